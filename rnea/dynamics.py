@@ -1,0 +1,162 @@
+"""Inverse dynamics over trajectory rows: the library's entry points to the kernel.
+
+Shapes: ``q``, ``qd``, ``qdd`` are (N, n) for N rows of an n-joint robot, or (n,) for one row
+(results then drop the row axis too). Units are SI: rad or m, rad/s or m/s, rad/s^2 or m/s^2;
+torques in N m (revolute) or N (prismatic). ``ftip`` is the wrench (m, f) that the
+end-effector applies to the environment, in {n+1}: (6,) for all rows or (N, 6) per row.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import kernel as _interpreted
+from .errors import RneaError
+from .model import Model
+
+#: Below this many rows the kernel runs interpreted: loading the compiled kernel costs more.
+JIT_MIN_ROWS = int(os.environ.get("RNEA_JIT_MIN_ROWS", "200"))
+
+_compiled = None
+
+
+def _jit_kernel():
+    """The kernel module compiled by numba (loaded once; compiled once, then from cache)."""
+    global _compiled
+    if _compiled is None:
+        spec = importlib.util.spec_from_file_location("rnea._kernel_jit", _interpreted.__file__)
+        module = importlib.util.module_from_spec(spec)
+        module._RNEA_JIT = True
+        spec.loader.exec_module(module)
+        _compiled = module
+    return _compiled
+
+
+def kernel_for(rows: int, compiled: bool | None = None):
+    """The kernel module to use for ``rows`` rows: compiled, or interpreted for a few rows.
+
+    ``compiled`` forces the choice; the environment variable ``RNEA_JIT=0`` or ``1`` too.
+    """
+    if compiled is None:
+        env = os.environ.get("RNEA_JIT")
+        compiled = (env == "1") if env in ("0", "1") else rows >= JIT_MIN_ROWS
+    return _jit_kernel() if compiled else _interpreted
+
+
+def set_threads(threads: int | None) -> int:
+    """Use ``threads`` worker threads for the compiled kernel (None: all cores)."""
+    import numba
+
+    limit = numba.config.NUMBA_NUM_THREADS
+    if threads is None:
+        threads = limit
+    if threads < 1:
+        raise RneaError(f"--threads must be at least 1, got {threads}")
+    numba.set_num_threads(min(threads, limit))
+    return min(threads, limit)
+
+
+@dataclass(frozen=True)
+class NewtonEuler:
+    """Every quantity of the recursion, row for row.
+
+    tau (N, n); T (N, n, 4, 4): T_{i,i-1}, {i-1} seen from {i}; V, Vdot, F (N, n, 6): the
+    twist (w, v), acceleration and wrench (m, f) on link i through joint i, all in {i}.
+    Vdot includes gravity as the base acceleration, as in the recursion.
+    """
+
+    tau: np.ndarray
+    T: np.ndarray
+    V: np.ndarray
+    Vdot: np.ndarray
+    F: np.ndarray
+
+
+def _rows(model: Model, name: str, x, N: int | None) -> np.ndarray:
+    a = np.asarray(x, dtype=np.float64)
+    if a.ndim == 1:
+        a = a[None, :]
+    if a.ndim != 2 or a.shape[1] != model.n:
+        raise RneaError(f"{name} must have shape (N, {model.n}) or ({model.n},) for "
+                        f"{model.name}, got {np.shape(x)}")
+    if N is not None and a.shape[0] != N:
+        raise RneaError(f"{name} has {a.shape[0]} rows, q has {N}")
+    return np.ascontiguousarray(a)
+
+
+def _prepare(model, q, qd, qdd, ftip, gravity):
+    single = np.ndim(q) == 1
+    q = _rows(model, "q", q, None)
+    N = q.shape[0]
+    qd = _rows(model, "qd", qd, N)
+    qdd = _rows(model, "qdd", qdd, N)
+    if ftip is None:
+        ftip = np.zeros((1, 6))
+    else:
+        ftip = np.ascontiguousarray(np.asarray(ftip, dtype=np.float64))
+        if ftip.ndim == 1:
+            ftip = ftip[None, :]
+        if ftip.ndim != 2 or ftip.shape[1] != 6 or ftip.shape[0] not in (1, N):
+            raise RneaError(f"ftip must have shape (6,) or ({N}, 6), got {ftip.shape}")
+    if gravity is True or gravity is None:
+        vdot0 = model.vdot0
+    elif gravity is False:
+        vdot0 = np.zeros(6)
+    else:
+        g = np.asarray(gravity, dtype=np.float64)
+        if g.shape != (3,):
+            raise RneaError(f"gravity must be 3 numbers, got shape {g.shape}")
+        vdot0 = np.concatenate([np.zeros(3), -g])
+    return single, q, qd, qdd, ftip, np.ascontiguousarray(vdot0)
+
+
+def _run(model, q, qd, qdd, ftip, vdot0, dump, compiled, threads):
+    N, n = q.shape
+    K = kernel_for(N, compiled)
+    tau = np.empty((N, n))
+    rows = N if dump else 1
+    T = np.empty((rows, n, 12))
+    V = np.empty((rows, n, 6))
+    Vd = np.empty((rows, n, 6))
+    F = np.empty((rows, n, 6))
+    if K is _interpreted:
+        chunks = 1
+    else:
+        chunks = max(1, min(N, set_threads(threads)))
+    if N:
+        K.newton_euler_rows(*model.kernel_constants, q, qd, qdd, vdot0, ftip,
+                            tau, T, V, Vd, F, dump, chunks)
+    return tau, T, V, Vd, F
+
+
+def inverse_dynamics(model: Model, q, qd, qdd, ftip=None, *, gravity=True,
+                     threads: int | None = None, compiled: bool | None = None) -> np.ndarray:
+    """Joint torques tau = ID(q, qd, qdd, F_tip): (N, n) float64, or (n,) for one row.
+
+    ``gravity``: True for the model's, False for none, or a 3-vector in {0} (m/s^2).
+    ``threads``: threads for the compiled kernel (default all cores).
+    """
+    single, q, qd, qdd, ftip, vdot0 = _prepare(model, q, qd, qdd, ftip, gravity)
+    tau = _run(model, q, qd, qdd, ftip, vdot0, False, compiled, threads)[0]
+    return tau[0] if single else tau
+
+
+def newton_euler(model: Model, q, qd, qdd, ftip=None, *, gravity=True,
+                 threads: int | None = None, compiled: bool | None = None) -> NewtonEuler:
+    """The torques and every intermediate quantity of the recursion (see :class:`NewtonEuler`).
+
+    The same kernel as :func:`inverse_dynamics`, asked to keep what it computes per link.
+    """
+    single, q, qd, qdd, ftip, vdot0 = _prepare(model, q, qd, qdd, ftip, gravity)
+    tau, T12, V, Vd, F = _run(model, q, qd, qdd, ftip, vdot0, True, compiled, threads)
+    N, n = q.shape
+    T = np.zeros((N, n, 4, 4))
+    T[:, :, :3, :] = T12.reshape(N, n, 3, 4)
+    T[:, :, 3, 3] = 1.0
+    if single:
+        return NewtonEuler(tau[0], T[0], V[0], Vd[0], F[0])
+    return NewtonEuler(tau, T, V, Vd, F)

@@ -1,0 +1,40 @@
+"""Errors that reach a user as one line.
+
+Every problem with a user's input is raised as :class:`RneaError` (or a subclass) whose
+``str()`` is the whole message: the file, the place in it (line, row, column or field) and
+what was expected. The CLI prints that line and exits non-zero; the library lets it propagate.
+"""
+
+from __future__ import annotations
+
+
+class RneaError(Exception):
+    """A problem with the user's input, described in one line.
+
+    ``source`` is the file (or ``<stdin>``) and ``where`` the place inside it, e.g.
+    ``"links[2].M"`` or ``"row 14, column qd3"``. Both are optional.
+    """
+
+    def __init__(self, message: str, source: str | None = None, where: str | None = None):
+        self.message = message
+        self.source = source
+        self.where = where
+        super().__init__(self._format())
+
+    def _format(self) -> str:
+        place = ": ".join(p for p in (self.source, self.where) if p)
+        text = f"{place}: {self.message}" if place else self.message
+        # One line, whatever the inner exception said.
+        return " ".join(text.split())
+
+    def located(self, source: str | None = None, where: str | None = None) -> "RneaError":
+        """The same error with a source file and/or place filled in where they were missing."""
+        return type(self)(self.message, self.source or source, self.where or where)
+
+
+class RobotError(RneaError):
+    """The robot description is malformed or not physical."""
+
+
+class TrajectoryError(RneaError):
+    """The trajectory table is malformed."""

@@ -1,0 +1,97 @@
+"""Arithmetic expressions in robot descriptions, evaluated safely (never with eval).
+
+A description may declare ``parameters: {L1: 0.5, m2: "2 * m1"}`` and write numeric fields as
+expressions over them (``"L1 + L2"``, ``"-m1/2"``, ``"pi/2"``, ``"sqrt(2)/2"``). Only numbers,
+names of parameters and constants, + - * / ** %, unary signs and a few math functions are
+accepted; anything else is a one-line error naming the field.
+"""
+
+from __future__ import annotations
+
+import ast
+import math
+import operator
+
+from .errors import RobotError
+
+CONSTANTS = {"pi": math.pi, "e": math.e, "tau": math.tau}
+FUNCTIONS = {"sin": math.sin, "cos": math.cos, "tan": math.tan, "sqrt": math.sqrt,
+             "asin": math.asin, "acos": math.acos, "atan": math.atan, "atan2": math.atan2,
+             "exp": math.exp, "log": math.log, "abs": abs, "radians": math.radians,
+             "degrees": math.degrees}
+_BINARY = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
+           ast.Div: operator.truediv, ast.Pow: operator.pow, ast.Mod: operator.mod}
+_UNARY = {ast.UAdd: operator.pos, ast.USub: operator.neg}
+
+
+def parse(text: str, source=None, where=None) -> ast.AST:
+    """The syntax tree of an expression, after checking that it uses only allowed forms."""
+    try:
+        tree = ast.parse(text.strip(), mode="eval")
+    except SyntaxError:
+        raise RobotError(f"not a number or an arithmetic expression: '{text}'",
+                         source, where) from None
+    for node in ast.walk(tree):
+        ok = isinstance(node, (ast.Expression, ast.BinOp, ast.UnaryOp, ast.Name, ast.Load,
+                               ast.Call, ast.Constant, *_BINARY, *_UNARY))
+        if isinstance(node, ast.Constant) and (isinstance(node.value, bool)
+                                               or not isinstance(node.value, (int, float))):
+            ok = False
+        if isinstance(node, ast.Call) and not (isinstance(node.func, ast.Name)
+                                               and node.func.id in FUNCTIONS
+                                               and not node.keywords):
+            ok = False
+        if not ok:
+            raise RobotError(f"'{text}' is not allowed in an expression (only numbers, "
+                             "parameters, + - * / ** and math functions)", source, where)
+    return tree
+
+
+def evaluate(text: str, parameters: dict, source=None, where=None) -> float:
+    """The value of ``text`` with the given parameter values."""
+    tree = parse(text, source, where)
+
+    def ev(node):
+        if isinstance(node, ast.Expression):
+            return ev(node.body)
+        if isinstance(node, ast.Constant):
+            return float(node.value)
+        if isinstance(node, ast.Name):
+            if node.id in parameters:
+                return parameters[node.id]
+            if node.id in CONSTANTS:
+                return CONSTANTS[node.id]
+            known = ", ".join(sorted(parameters)) or "none declared"
+            raise RobotError(f"unknown name '{node.id}' in '{text}' (parameters: {known})",
+                             source, where)
+        if isinstance(node, ast.BinOp):
+            return _BINARY[type(node.op)](ev(node.left), ev(node.right))
+        if isinstance(node, ast.UnaryOp):
+            return _UNARY[type(node.op)](ev(node.operand))
+        if isinstance(node, ast.Call):
+            return FUNCTIONS[node.func.id](*[ev(a) for a in node.args])
+        raise AssertionError(node)  # parse() admits nothing else
+
+    try:
+        return float(ev(tree))
+    except RobotError:
+        raise
+    except (ArithmeticError, ValueError, TypeError) as exc:
+        raise RobotError(f"cannot evaluate '{text}': {exc}", source, where) from None
+
+
+def evaluate_parameters(params: dict, source=None) -> dict:
+    """Values of the declared parameters; each may use those declared before it."""
+    values: dict[str, float] = {}
+    for name, raw in params.items():
+        where = f"parameters.{name}"
+        if not isinstance(name, str) or not name.isidentifier() or name in CONSTANTS:
+            raise RobotError("a parameter name must be an identifier other than pi, e, tau",
+                             source, where)
+        if isinstance(raw, bool) or not isinstance(raw, (int, float, str)):
+            raise RobotError(f"expected a number or an expression, got {raw!r}", source, where)
+        value = float(raw) if not isinstance(raw, str) else evaluate(raw, values, source, where)
+        if not math.isfinite(value):
+            raise RobotError(f"expected a finite value, got {raw!r}", source, where)
+        values[name] = value
+    return values

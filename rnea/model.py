@@ -1,0 +1,335 @@
+"""The robot model: parsed and validated once, constants precomputed, then immutable.
+
+A :class:`Model` is built from the YAML description (see README, "Robot description") or
+directly from arrays. Everything the kernel needs per row that does not depend on the row
+(M_{i-1,i}, the affine coefficients of T_{i,i-1}(q_i), T_{n+1,n}) is computed here.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import lie
+from .errors import RobotError
+
+TOP_KEYS = ("name", "description", "gravity", "links", "tip", "parameters", "source")
+LINK_KEYS = ("name", "joint", "M", "A", "S", "G", "mass", "inertia")
+TIP_KEYS = ("M", "name")
+
+# Tolerances for the SE(3) checks; a YAML written by hand with 6 significant digits passes.
+ROTATION_TOL = 1e-6
+DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
+
+
+def _frozen(a) -> np.ndarray:
+    a = np.ascontiguousarray(a, dtype=np.float64)
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True, eq=False)
+class Model:
+    """An immutable serial-chain robot with n joints.
+
+    Attributes (SI units; frames as in the seed):
+        M        (n, 4, 4)  home pose of {i}, at link i's centre of mass, in {0}
+        M_tip    (4, 4)     home pose of the end-effector frame {n+1} in {0}
+        A        (n, 6)     joint screw axes (w, v) in {i}, not normalised
+        G        (n, 6, 6)  spatial inertias in {i}, rotational block first
+        gravity  (3,)       gravitational acceleration in {0}, m/s^2
+        M_im1_i  (n, 4, 4)  M_{i-1,i} = M_{i-1}^-1 M_i ({i} seen from {i-1} at home)
+        T_tip_n  (4, 4)     T_{n+1,n} = M_{n+1}^-1 M_n (constant)
+        kinds    tuple      "revolute", "prismatic" or "helical" per joint
+    """
+
+    M: np.ndarray
+    A: np.ndarray
+    G: np.ndarray
+    M_tip: np.ndarray
+    gravity: np.ndarray
+    name: str = "robot"
+    description: str = ""
+    link_names: tuple = ()
+    joint_names: tuple = ()
+    source: str | None = None
+    warnings: tuple = ()
+    # Derived constants, filled in by __post_init__.
+    M_im1_i: np.ndarray = field(init=False, repr=False)
+    T_tip_n: np.ndarray = field(init=False, repr=False)
+    kinds: tuple = field(init=False)
+    kernel_constants: tuple = field(init=False, repr=False)
+
+    def __post_init__(self):
+        set_ = object.__setattr__
+        M = _frozen(self.M)
+        n = M.shape[0]
+        set_(self, "M", M)
+        set_(self, "A", _frozen(self.A))
+        set_(self, "G", _frozen(self.G))
+        set_(self, "M_tip", _frozen(self.M_tip))
+        set_(self, "gravity", _frozen(self.gravity))
+        if not self.link_names:
+            set_(self, "link_names", tuple(f"link{i + 1}" for i in range(n)))
+        if not self.joint_names:
+            set_(self, "joint_names", tuple(f"j{i + 1}" for i in range(n)))
+        M_im1_i = np.empty((n, 4, 4))
+        prev = np.eye(4)
+        for i in range(n):
+            M_im1_i[i] = lie.inv_se3(prev) @ M[i]
+            prev = M[i]
+        T_tip_n = lie.inv_se3(self.M_tip) @ M[n - 1]
+        C = np.empty((n, 4, 12))
+        k = np.empty(n)
+        kinds = []
+        for i in range(n):
+            k[i], E = lie.exp_twist_coefficients(self.A[i])
+            Minv = lie.inv_se3(M_im1_i[i])
+            for t in range(4):
+                C[i, t] = (E[t] @ Minv).reshape(12)
+            w, v = self.A[i, :3], self.A[i, 3:]
+            if k[i] == 0.0:
+                kinds.append("prismatic")
+            elif abs(w @ v) <= 1e-12 * k[i] * max(k[i], np.linalg.norm(v)):
+                kinds.append("revolute")
+            else:
+                kinds.append("helical")
+        set_(self, "M_im1_i", _frozen(M_im1_i))
+        set_(self, "T_tip_n", _frozen(T_tip_n))
+        set_(self, "kinds", tuple(kinds))
+        set_(self, "kernel_constants",
+             (_frozen(C), _frozen(k), self.A, self.G, _frozen(T_tip_n[:3].reshape(12))))
+
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        return self.M.shape[0]
+
+    @property
+    def vdot0(self) -> np.ndarray:
+        """The base acceleration (0, -gravity): gravity entered as a fictitious acceleration."""
+        return np.concatenate([np.zeros(3), -self.gravity])
+
+    def total_mass(self) -> float:
+        return float(sum(np.trace(self.G[i, 3:, 3:]) / 3.0 for i in range(self.n)))
+
+    def to_dict(self) -> dict:
+        """The YAML description of this model (M, A, G form), loadable by :func:`from_dict`."""
+        links = []
+        for i in range(self.n):
+            links.append({"name": self.link_names[i], "joint": self.joint_names[i],
+                          "M": self.M[i].tolist(), "A": self.A[i].tolist(),
+                          "G": self.G[i].tolist()})
+        return {"name": self.name, "description": self.description,
+                "gravity": self.gravity.tolist(), "links": links,
+                "tip": {"M": self.M_tip.tolist()}}
+
+
+# ---------------------------------------------------------------------------------------
+# Parsing the YAML description
+
+
+def _suggest(key: str, allowed) -> str:
+    close = difflib.get_close_matches(key, allowed, n=1, cutoff=0.5)
+    hint = f" (did you mean '{close[0]}'?)" if close else ""
+    return f"unknown key '{key}'{hint}; expected one of: {', '.join(allowed)}"
+
+
+def _check_keys(d: dict, allowed, where: str, source):
+    for key in d:
+        if key not in allowed:
+            raise RobotError(_suggest(str(key), allowed), source, where or "top level")
+
+
+class _Numbers:
+    """Turns YAML values into float arrays, naming the field on failure.
+
+    ``parameters`` is the mapping of named values a description may declare; a string field
+    is evaluated as an arithmetic expression over them by :mod:`rnea.expressions` when that
+    module is present.
+    """
+
+    def __init__(self, source, parameters=None):
+        self.source = source
+        self.parameters = parameters or {}
+
+    def scalar(self, x, where: str) -> float:
+        if isinstance(x, bool) or x is None:
+            raise RobotError(f"expected a number, got {x!r}", self.source, where)
+        if isinstance(x, (int, float)):
+            value = float(x)
+        elif isinstance(x, str):
+            value = self._expression(x, where)
+        else:
+            raise RobotError(f"expected a number, got {type(x).__name__}", self.source, where)
+        if not math.isfinite(value):
+            raise RobotError(f"expected a finite number, got {x!r}", self.source, where)
+        return value
+
+    def _expression(self, text: str, where: str) -> float:
+        try:
+            from .expressions import evaluate
+        except ImportError:  # pragma: no cover - expressions ship with the package
+            raise RobotError(f"expected a number, got '{text}'", self.source, where) from None
+        return evaluate(text, self.parameters, self.source, where)
+
+    def array(self, x, shape: tuple, where: str) -> np.ndarray:
+        def walk(value, dims, path):
+            if not dims:
+                return self.scalar(value, path)
+            if not isinstance(value, (list, tuple)):
+                raise RobotError(f"expected a list of {dims[0]}, got {type(value).__name__}",
+                                 self.source, path)
+            if len(value) != dims[0]:
+                raise RobotError(f"expected {dims[0]} entries, got {len(value)}",
+                                 self.source, path)
+            return [walk(v, dims[1:], f"{path}[{j}]") for j, v in enumerate(value)]
+
+        return np.array(walk(x, shape, where), dtype=np.float64)
+
+
+def check_se3(T: np.ndarray, source, where: str):
+    """Raise unless T is a rigid transform (orthonormal R with det +1, last row 0 0 0 1)."""
+    last = np.abs(T[3] - [0.0, 0.0, 0.0, 1.0]).max()
+    if last > 0.0:
+        raise RobotError(f"last row must be [0, 0, 0, 1], is {T[3].tolist()}", source, where)
+    R = T[:3, :3]
+    err = np.abs(R.T @ R - np.eye(3)).max()
+    if err > ROTATION_TOL:
+        raise RobotError(f"rotation part is not orthonormal (R^T R differs from I by {err:.3g}, "
+                         f"tolerance {ROTATION_TOL:g})", source, where)
+    det = np.linalg.det(R)
+    if det < 0:
+        raise RobotError(f"rotation part has determinant {det:.6g}: a reflection, not a rotation",
+                         source, where)
+
+
+def _inertia(link: dict, i: int, num: _Numbers, warnings: list) -> np.ndarray:
+    where = f"links[{i}]"
+    has_G = "G" in link
+    has_mass = "mass" in link or "inertia" in link
+    if has_G and has_mass:
+        raise RobotError("give either G or mass with inertia, not both", num.source, where)
+    if not has_G and not has_mass:
+        raise RobotError("missing inertia: give G (6x6) or mass with inertia", num.source, where)
+    if has_G:
+        G = num.array(link["G"], (6, 6), f"{where}.G")
+        asym = np.abs(G - G.T).max()
+        if asym > 1e-9 * max(1.0, np.abs(G).max()):
+            raise RobotError(f"G is not symmetric (largest |G - G^T| is {asym:.3g})",
+                             num.source, f"{where}.G")
+        low = np.linalg.eigvalsh(G).min()
+        if low < -1e-9 * max(1.0, np.abs(G).max()):
+            raise RobotError(f"G is not positive semi-definite (smallest eigenvalue {low:.3g})",
+                             num.source, f"{where}.G")
+        return G
+    if "mass" not in link:
+        raise RobotError("inertia given without mass", num.source, where)
+    mass = num.scalar(link["mass"], f"{where}.mass")
+    if mass < 0:
+        raise RobotError(f"mass must be >= 0, is {mass:g}", num.source, f"{where}.mass")
+    raw = link.get("inertia", [0.0, 0.0, 0.0])
+    if isinstance(raw, (list, tuple)) and len(raw) == 3 and not any(
+            isinstance(r, (list, tuple)) for r in raw):
+        I = np.diag(num.array(raw, (3,), f"{where}.inertia"))
+    else:
+        I = num.array(raw, (3, 3), f"{where}.inertia")
+    if np.abs(I - I.T).max() > 1e-9 * max(1.0, np.abs(I).max()):
+        raise RobotError("inertia is not symmetric", num.source, f"{where}.inertia")
+    eig = np.linalg.eigvalsh(I)
+    if eig.min() < -1e-12 * max(1.0, eig.max()):
+        raise RobotError(f"inertia is not positive semi-definite (smallest principal moment "
+                         f"{eig.min():.3g})", num.source, f"{where}.inertia")
+    a, b, c = eig
+    if a + b < c * (1 - 1e-9):
+        warnings.append(f"{where}.inertia: principal moments {a:.4g}, {b:.4g}, {c:.4g} break the "
+                        "triangle inequality (no rigid body has them)")
+    return lie.spatial_inertia(mass, I)
+
+
+def from_dict(d, source: str | None = None) -> Model:
+    """Build a :class:`Model` from a parsed YAML description (a dict)."""
+    if not isinstance(d, dict):
+        raise RobotError("expected a mapping with a 'links' list at the top level", source)
+    _check_keys(d, TOP_KEYS, "", source)
+    params = d.get("parameters") or {}
+    if not isinstance(params, dict):
+        raise RobotError("expected a mapping of name: value", source, "parameters")
+    if params:
+        from .expressions import evaluate_parameters
+        params = evaluate_parameters(params, source)
+    num = _Numbers(source, params)
+    gravity = num.array(d.get("gravity", list(DEFAULT_GRAVITY)), (3,), "gravity")
+    links = d.get("links")
+    if links is None:
+        raise RobotError("missing 'links': a list of links from the base outward", source)
+    if not isinstance(links, list) or not links:
+        raise RobotError("expected a non-empty list of links", source, "links")
+    n = len(links)
+    M = np.empty((n, 4, 4))
+    A = np.empty((n, 6))
+    G = np.empty((n, 6, 6))
+    warnings: list[str] = []
+    names, joints = [], []
+    for i, link in enumerate(links):
+        where = f"links[{i}]"
+        if not isinstance(link, dict):
+            raise RobotError("expected a mapping with M, A or S, and G or mass", source, where)
+        _check_keys(link, LINK_KEYS, where, source)
+        names.append(str(link.get("name", f"link{i + 1}")))
+        joints.append(str(link.get("joint", f"j{i + 1}")))
+        if "M" not in link:
+            raise RobotError("missing M (4x4 home pose of the link frame in {0})", source, where)
+        M[i] = num.array(link["M"], (4, 4), f"{where}.M")
+        check_se3(M[i], source, f"{where}.M")
+        if ("A" in link) == ("S" in link):
+            raise RobotError("give exactly one of A (screw in {i}) or S (screw in {0})",
+                             source, where)
+        if "A" in link:
+            A[i] = num.array(link["A"], (6,), f"{where}.A")
+            key = "A"
+        else:
+            S = num.array(link["S"], (6,), f"{where}.S")
+            A[i] = lie.adjoint(lie.inv_se3(M[i])) @ S
+            key = "S"
+        if not np.any(A[i]):
+            raise RobotError("the screw axis is zero", source, f"{where}.{key}")
+        G[i] = _inertia(link, i, num, warnings)
+    for label, seq in (("link name", names), ("joint name", joints)):
+        dup = sorted({x for x in seq if seq.count(x) > 1})
+        if dup:
+            raise RobotError(f"duplicate {label} {dup[0]!r}", source, "links")
+    M_tip = M[-1]
+    tip = d.get("tip")
+    if tip is not None:
+        if not isinstance(tip, dict) or "M" not in tip:
+            raise RobotError("expected a mapping with M (4x4)", source, "tip")
+        _check_keys(tip, TIP_KEYS, "tip", source)
+        M_tip = num.array(tip["M"], (4, 4), "tip.M")
+        check_se3(M_tip, source, "tip.M")
+    name = d.get("name")
+    if name is None and source:
+        name = Path(source).stem
+    return Model(M=M, A=A, G=G, M_tip=M_tip, gravity=gravity, name=str(name or "robot"),
+                 description=str(d.get("description") or ""), link_names=tuple(names),
+                 joint_names=tuple(joints), source=source, warnings=tuple(warnings))
+
+
+def parse_yaml(text: str, source: str | None = None) -> Model:
+    """Parse YAML text (safe loader only) into a :class:`Model`."""
+    import yaml
+
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else None
+        problem = getattr(exc, "problem", None) or str(exc)
+        if "could not determine a constructor" in str(exc):
+            problem = "YAML tags that construct Python objects are not allowed"
+        raise RobotError(f"not valid YAML: {problem}", source, where) from None
+    return from_dict(data, source)

@@ -1,0 +1,65 @@
+"""Loading robots: from a YAML or URDF file, or by the name of a built-in robot.
+
+Built-in robots are the YAML files shipped in the package (``robots/`` in the source tree).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from .errors import RobotError
+from .model import Model, parse_yaml
+
+
+def _robots_dir() -> Path:
+    here = Path(__file__).resolve().parent
+    for candidate in (here / "robots", here.parent / "robots"):
+        if candidate.is_dir():
+            return candidate
+    raise RobotError("the built-in robot directory is missing from this installation")
+
+
+def builtin_names() -> list[str]:
+    """Names of the built-in robots, sorted."""
+    return sorted(p.stem for p in _robots_dir().glob("*.yaml"))
+
+
+def builtin_path(name: str) -> Path:
+    path = _robots_dir() / f"{name}.yaml"
+    if not path.is_file():
+        raise RobotError(f"unknown robot '{name}': not a file and not a built-in robot "
+                         f"(built-in: {', '.join(builtin_names())})")
+    return path
+
+
+def _looks_like_path(spec: str) -> bool:
+    return (os.sep in spec or "/" in spec or spec.lower().endswith((".yaml", ".yml", ".urdf"))
+            or os.path.exists(spec))
+
+
+def resolve(spec) -> Path:
+    """The file behind ``spec``: a path, or the YAML of the built-in robot of that name."""
+    spec = str(spec)
+    if _looks_like_path(spec):
+        return Path(spec)
+    return builtin_path(spec)
+
+
+def load_robot(spec) -> Model:
+    """A :class:`Model` from a YAML or URDF path or a built-in robot's name (e.g. ``"ur5"``)."""
+    path = resolve(spec)
+    source = str(spec)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise RobotError("no such file", source) from None
+    except IsADirectoryError:
+        raise RobotError("is a directory, expected a robot file", source) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise RobotError(f"cannot read: {getattr(exc, 'strerror', None) or exc}", source) from None
+    if path.suffix.lower() == ".urdf":
+        from .urdf import model_from_urdf_text
+
+        return model_from_urdf_text(text, source)
+    return parse_yaml(text, source)

@@ -1,0 +1,356 @@
+"""Reading trajectory tables and writing result tables, streamed in chunks.
+
+Formats by file name: ``.csv`` (also ``.csv.gz``) and ``.parquet``; ``-`` is stdin/stdout
+(CSV, gzip detected by its magic bytes). Reading goes through pyarrow's multi-threaded CSV
+parser; every problem is raised as a one-line :class:`TrajectoryError` naming the file, the
+line and row, and the column. Writing is atomic: results go to a temporary file beside the
+target, renamed into place only when the whole run has succeeded.
+"""
+
+from __future__ import annotations
+
+import csv
+import gzip
+import io
+import os
+import re
+import shutil
+import sys
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .errors import RneaError, TrajectoryError
+
+CHUNK_BYTES = 16 << 20  # pyarrow block size: about 50k rows of an 18-column trajectory
+_NUMBER = re.compile(
+    r"^\s*[+-]?((\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|nan|inf|infinity)\s*$", re.IGNORECASE)
+
+
+def display_name(source) -> str:
+    return "<stdin>" if str(source) == "-" else str(source)
+
+
+def is_parquet(path) -> bool:
+    return str(path).lower().endswith((".parquet", ".pq"))
+
+
+# ---------------------------------------------------------------------------------------
+# Reading
+
+
+def _spool_stdin() -> str:
+    """Stdin copied to a temporary file, so that errors can be located by re-reading it."""
+    fd, path = tempfile.mkstemp(prefix="rnea-stdin-", suffix=".csv")
+    with os.fdopen(fd, "wb") as out:
+        shutil.copyfileobj(sys.stdin.buffer, out, 1 << 20)
+    return path
+
+
+def _open_text(path: str):
+    with open(path, "rb") as f:
+        magic = f.read(2)
+    raw = gzip.open(path, "rb") if magic == b"\x1f\x8b" else open(path, "rb")
+    return io.TextIOWrapper(raw, encoding="utf-8-sig", newline="")
+
+
+@dataclass
+class Chunk:
+    """``rows`` consecutive data rows starting at data row ``start`` (0-based).
+
+    ``columns`` maps each requested column name to a float64 array of shape (rows,).
+    """
+
+    start: int
+    rows: int
+    columns: dict
+
+
+class TableReader:
+    """A trajectory table opened for streaming.
+
+    ``header`` is the list of column names (stripped). :meth:`chunks` yields :class:`Chunk`
+    objects holding the float64 columns named in ``wanted``.
+    """
+
+    def __init__(self, source, *, allow_nonfinite: bool = False):
+        self.source = display_name(source)
+        self.allow_nonfinite = allow_nonfinite
+        self._tmp = None
+        try:
+            if str(source) == "-":
+                self._tmp = self.path = _spool_stdin()
+            else:
+                self.path = str(source)
+                if os.path.isdir(self.path):
+                    raise TrajectoryError("is a directory, expected a trajectory file",
+                                          self.source)
+                with open(self.path, "rb"):
+                    pass
+        except OSError as exc:
+            raise TrajectoryError(f"cannot read: {exc.strerror or exc}", self.source) from None
+        self.parquet = is_parquet(self.path)
+        self.header = self._read_header()
+        seen = set()
+        for j, name in enumerate(self.header):
+            if name in seen:
+                raise TrajectoryError(f"duplicate column name '{name}' (columns "
+                                      f"{self.header.index(name) + 1} and {j + 1})",
+                                      self.source, "header")
+            seen.add(name)
+
+    def close(self):
+        if self._tmp:
+            try:
+                os.unlink(self._tmp)
+            except OSError:
+                pass
+            self._tmp = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def _read_header(self) -> list[str]:
+        if self.parquet:
+            import pyarrow.parquet as pq
+
+            try:
+                return [str(c) for c in pq.ParquetFile(self.path).schema_arrow.names]
+            except Exception as exc:
+                raise TrajectoryError(f"not a readable Parquet file ({exc})", self.source) from None
+        try:
+            with _open_text(self.path) as f:
+                first = f.readline()
+        except (OSError, EOFError, UnicodeDecodeError) as exc:
+            raise TrajectoryError(f"cannot read as UTF-8 CSV text ({exc})", self.source) from None
+        if not first.strip():
+            raise TrajectoryError("empty input: expected a header row such as q1,...,qd1,...",
+                                  self.source)
+        return [c.strip() for c in next(csv.reader([first]))]
+
+    def chunks(self, wanted: list[str], chunk_bytes: int = CHUNK_BYTES):
+        """Yield :class:`Chunk` objects with the ``wanted`` columns, in file order."""
+        if self.parquet:
+            yield from self._parquet_chunks(wanted)
+            return
+        import pyarrow as pa
+        import pyarrow.csv as pc
+
+        read = pc.ReadOptions(column_names=self.header, skip_rows=1, block_size=chunk_bytes)
+        convert = pc.ConvertOptions(
+            column_types={c: pa.float64() for c in wanted}, include_columns=list(wanted),
+            null_values=[], strings_can_be_null=False, quoted_strings_can_be_null=False)
+        start = 0
+        try:
+            reader = pc.open_csv(self.path, read_options=read, convert_options=convert)
+            for batch in reader:
+                yield self._checked(start, batch.num_rows,
+                                    {c: batch.column(c).to_numpy() for c in wanted})
+                start += batch.num_rows
+        except pa.ArrowInvalid as exc:
+            raise self._locate(wanted, start, str(exc)) from None
+
+    def _parquet_chunks(self, wanted):
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        start = 0
+        try:
+            pf = pq.ParquetFile(self.path)
+            for batch in pf.iter_batches(batch_size=65536, columns=list(wanted)):
+                cols = {}
+                for c in wanted:
+                    col = batch.column(c)
+                    try:
+                        col = col.cast(pa.float64())
+                    except (pa.ArrowInvalid, pa.ArrowNotImplementedError):
+                        raise TrajectoryError(f"expected numbers, column has type {col.type}",
+                                              self.source, f"column {c}") from None
+                    if col.null_count:
+                        row = start + int(np.flatnonzero(col.is_null().to_numpy(
+                            zero_copy_only=False))[0]) + 1
+                        raise TrajectoryError("missing value", self.source,
+                                              f"row {row}, column {c}")
+                    cols[c] = col.to_numpy()
+                yield self._checked(start, batch.num_rows, cols)
+                start += batch.num_rows
+        except (pa.ArrowInvalid, OSError) as exc:
+            raise TrajectoryError(f"cannot read Parquet ({exc})", self.source) from None
+
+    def _checked(self, start: int, rows: int, cols: dict) -> Chunk:
+        if not self.allow_nonfinite:
+            for name, a in cols.items():
+                bad = ~np.isfinite(a)
+                if bad.any():
+                    r = int(np.flatnonzero(bad)[0])
+                    where = (f"row {start + r + 1}, column {name}" if self.parquet else
+                             f"line {start + r + 2} (row {start + r + 1}), column {name}")
+                    raise TrajectoryError(f"value {a[r]!r} is not finite (use --allow-nan to "
+                                          "let NaN and infinity through)", self.source, where)
+        return Chunk(start, rows, cols)
+
+    def _locate(self, wanted, start: int, arrow_message: str) -> TrajectoryError:
+        """Find the first bad line at or after data row ``start`` (error path only)."""
+        index = {c: self.header.index(c) for c in wanted}
+        width = len(self.header)
+        with _open_text(self.path) as f:
+            rows = csv.reader(f)
+            next(rows, None)
+            for r, fields in enumerate(rows):
+                line = rows.line_num
+                if r < start:
+                    continue
+                if len(fields) != width:
+                    if not fields:
+                        return TrajectoryError(f"blank line: expected {width} fields",
+                                               self.source, f"line {line}")
+                    return TrajectoryError(f"expected {width} fields like the header, "
+                                           f"got {len(fields)}", self.source, f"line {line}")
+                for c, j in index.items():
+                    if not _NUMBER.match(fields[j]):
+                        got = fields[j].strip()
+                        what = f"got '{got}'" if got else "the cell is empty"
+                        return TrajectoryError(f"expected a number, {what}", self.source,
+                                               f"line {line} (row {r + 1}), column {c}")
+        return TrajectoryError(f"cannot parse CSV ({arrow_message})", self.source)
+
+
+# ---------------------------------------------------------------------------------------
+# Writing
+
+
+def format_columns(block: np.ndarray, precision: int | None):
+    """Columns for the writer: float64 (written in shortest round-trip form) or strings."""
+    if precision is None:
+        return [np.ascontiguousarray(block[:, j]) for j in range(block.shape[1])]
+    fmt = f"%.{precision}g"
+    return [np.char.mod(fmt, block[:, j]) for j in range(block.shape[1])]
+
+
+class TableWriter:
+    """Writes a table of named float columns, atomically, to a path or to stdout (``-``).
+
+    Rows go to a temporary file in the target's directory; :meth:`commit` renames it into
+    place, :meth:`abort` removes it. On stdout rows are written as they come.
+    """
+
+    def __init__(self, dest, header: list[str], precision: int | None = None):
+        self.dest = str(dest)
+        self.header = list(header)
+        self.precision = precision
+        self._writer = None
+        self._tmp = None
+        self._stream = None
+        self.parquet = is_parquet(self.dest)
+        if self.dest != "-":
+            directory = os.path.dirname(os.path.abspath(self.dest))
+            if not os.path.isdir(directory):
+                raise RneaError(f"output directory does not exist: {directory}", self.dest)
+            if os.path.isdir(self.dest):
+                raise RneaError("is a directory, expected an output file name", self.dest)
+
+    def _open(self, columns):
+        import pyarrow as pa
+
+        self._schema = pa.schema([(h, c.dtype if c.dtype.kind == "f" else pa.string())
+                                  for h, c in zip(self.header, columns)])
+        if self.dest == "-":
+            self._stream = sys.stdout.buffer
+            sink = self._stream
+        else:
+            fd, self._tmp = tempfile.mkstemp(prefix=".rnea-", suffix=".part",
+                                             dir=os.path.dirname(os.path.abspath(self.dest)))
+            os.close(fd)
+            sink = self._tmp
+        if self.parquet:
+            import pyarrow.parquet as pq
+
+            self._writer = pq.ParquetWriter(sink, self._schema)
+        else:
+            import pyarrow.csv as pc
+
+            self._writer = pc.CSVWriter(sink, self._schema,
+                                        write_options=pc.WriteOptions(quoting_style="none"))
+
+    def write(self, block: np.ndarray):
+        """Append rows: ``block`` is (rows, len(header)) float64."""
+        import pyarrow as pa
+
+        columns = format_columns(block, self.precision)
+        if self._writer is None:
+            self._open(columns)
+        self._writer.write_table(pa.Table.from_arrays(
+            [pa.array(c) for c in columns], schema=self._schema))
+        if self._stream is not None:
+            self._stream.flush()
+
+    def commit(self):
+        if self._writer is None:
+            self.write(np.empty((0, len(self.header))))
+        self._writer.close()
+        self._writer = None
+        if self._tmp:
+            os.chmod(self._tmp, 0o666 & ~_umask())
+            os.replace(self._tmp, self.dest)
+            self._tmp = None
+
+    def abort(self):
+        if self._writer is not None:
+            try:
+                self._writer.close()
+            except Exception:
+                pass
+            self._writer = None
+        if self._tmp:
+            try:
+                os.unlink(self._tmp)
+            except OSError:
+                pass
+            self._tmp = None
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+class OutputSet:
+    """Several writers that succeed or fail together (torques plus dumps, say)."""
+
+    def __init__(self):
+        self.writers: list[TableWriter] = []
+
+    def add(self, writer: TableWriter) -> TableWriter:
+        self.writers.append(writer)
+        return writer
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, exc, tb):
+        if exc_type is None:
+            for w in self.writers:
+                w.commit()
+        else:
+            for w in self.writers:
+                w.abort()
+        return False
+
+
+def check_distinct_paths(inputs, outputs):
+    """An output must never overwrite an input."""
+    real_in = {os.path.realpath(p): p for p in inputs if str(p) != "-"}
+    for out in outputs:
+        if str(out) != "-" and os.path.realpath(out) in real_in:
+            raise RneaError("output path is the same as the input file; "
+                            "choose another output name", str(out))
+
+
+def output_path(directory, name: str) -> str:
+    return str(Path(directory) / name)
