@@ -92,7 +92,7 @@ precision_option = click.option(
     help="Write N significant digits instead of the exact shortest round-trip form.")
 allow_nan_option = click.option("--allow-nan", is_flag=True,
                                 help="Let NaN and infinite input values through.")
-threads_option = click.option("--threads", "-j", type=click.IntRange(min=1), default=None,
+threads_option = click.option("--threads", type=click.IntRange(min=1), default=None,
                               metavar="N", help="Threads for the kernel (default: all cores).")
 
 

@@ -190,7 +190,7 @@ class TableReader:
                     r = int(np.flatnonzero(bad)[0])
                     where = (f"row {start + r + 1}, column {name}" if self.parquet else
                              f"line {start + r + 2} (row {start + r + 1}), column {name}")
-                    raise TrajectoryError(f"value {a[r]!r} is not finite (use --allow-nan to "
+                    raise TrajectoryError(f"value {float(a[r])!r} is not finite (use --allow-nan to "
                                           "let NaN and infinity through)", self.source, where)
         return Chunk(start, rows, cols)
 
@@ -246,6 +246,7 @@ class TableWriter:
         self._writer = None
         self._tmp = None
         self._stream = None
+        self._sink = None
         self.parquet = is_parquet(self.dest)
         if self.dest != "-":
             directory = os.path.dirname(os.path.abspath(self.dest))
@@ -257,7 +258,7 @@ class TableWriter:
     def _open(self, columns):
         import pyarrow as pa
 
-        self._schema = pa.schema([(h, c.dtype if c.dtype.kind == "f" else pa.string())
+        self._schema = pa.schema([(h, pa.float64() if c.dtype.kind == "f" else pa.string())
                                   for h, c in zip(self.header, columns)])
         if self.dest == "-":
             self._stream = sys.stdout.buffer
@@ -266,7 +267,8 @@ class TableWriter:
             fd, self._tmp = tempfile.mkstemp(prefix=".rnea-", suffix=".part",
                                              dir=os.path.dirname(os.path.abspath(self.dest)))
             os.close(fd)
-            sink = self._tmp
+            sink = pa.OSFile(self._tmp, "wb")
+            self._sink = sink
         if self.parquet:
             import pyarrow.parquet as pq
 
@@ -274,8 +276,10 @@ class TableWriter:
         else:
             import pyarrow.csv as pc
 
-            self._writer = pc.CSVWriter(sink, self._schema,
-                                        write_options=pc.WriteOptions(quoting_style="none"))
+            # Arrow quotes header names; ours are plain identifiers, written bare.
+            sink.write((",".join(self.header) + "\n").encode())
+            self._writer = pc.CSVWriter(sink, self._schema, write_options=pc.WriteOptions(
+                include_header=False, quoting_style="none"))
 
     def write(self, block: np.ndarray):
         """Append rows: ``block`` is (rows, len(header)) float64."""
@@ -294,6 +298,9 @@ class TableWriter:
             self.write(np.empty((0, len(self.header))))
         self._writer.close()
         self._writer = None
+        if self._sink is not None:
+            self._sink.close()
+            self._sink = None
         if self._tmp:
             os.chmod(self._tmp, 0o666 & ~_umask())
             os.replace(self._tmp, self.dest)
@@ -306,6 +313,9 @@ class TableWriter:
             except Exception:
                 pass
             self._writer = None
+        if self._sink is not None:
+            self._sink.close()
+            self._sink = None
         if self._tmp:
             try:
                 os.unlink(self._tmp)
