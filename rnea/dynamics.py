@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import importlib.util
 import os
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,6 +32,8 @@ def _jit_kernel():
         spec = importlib.util.spec_from_file_location("rnea._kernel_jit", _interpreted.__file__)
         module = importlib.util.module_from_spec(spec)
         module._RNEA_JIT = True
+        # numba's cache re-imports the module by name when it loads a compiled function.
+        sys.modules[spec.name] = module
         spec.loader.exec_module(module)
         _compiled = module
     return _compiled
