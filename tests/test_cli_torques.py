@@ -1,0 +1,226 @@
+"""`rnea torques` and `rnea robots` end to end: CliRunner and a real subprocess.
+
+Every test re-reads what the command wrote and compares it with the library's result.
+"""
+
+import csv
+import io
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+import rnea
+from rnea.pipeline import dump_headers
+from rnea_cli.main import cli
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def write_csv(path, header, rows):
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(header)
+        w.writerows(rows)
+    return str(path)
+
+
+def read_csv(text_or_path):
+    text = Path(text_or_path).read_text() if os.path.exists(str(text_or_path)) else text_or_path
+    rows = list(csv.reader(io.StringIO(text)))
+    return rows[0], np.array(rows[1:], dtype=float).reshape(len(rows) - 1, len(rows[0]))
+
+
+def trajectory(model, N, seed, time=True):
+    rng = np.random.default_rng(seed)
+    q, qd, qdd = (rng.uniform(-2, 2, (N, model.n)) for _ in range(3))
+    t = np.arange(N) * 0.01
+    header = ([f"q{i}" for i in range(1, model.n + 1)] + [f"qd{i}" for i in range(1, model.n + 1)]
+              + [f"qdd{i}" for i in range(1, model.n + 1)])
+    data = np.hstack([q, qd, qdd])
+    if time:
+        header = ["t"] + header
+        data = np.column_stack([t, data])
+    return header, data, (t, q, qd, qdd)
+
+
+def run(args, input=None):
+    result = CliRunner().invoke(cli, args, input=input, catch_exceptions=False)
+    return result
+
+
+@pytest.fixture
+def mr3():
+    return rnea.load_robot("mr-3link")
+
+
+def test_torques_file_to_file(tmp_path, mr3):
+    header, data, (t, q, qd, qdd) = trajectory(mr3, 50, seed=1)
+    src = write_csv(tmp_path / "traj.csv", header, [[repr(float(x)) for x in r] for r in data])
+    out = tmp_path / "tau.csv"
+    res = run(["torques", "mr-3link", src, "-o", str(out)])
+    assert res.exit_code == 0, res.output
+    head, got = read_csv(out)
+    assert head == ["t", "tau1", "tau2", "tau3"]
+    np.testing.assert_array_equal(got[:, 0], t)
+    # Shortest round-trip output: the values read back are bit-identical to the library's.
+    np.testing.assert_array_equal(got[:, 1:], rnea.inverse_dynamics(mr3, q, qd, qdd))
+
+
+def test_columns_in_any_order_extra_columns_and_time_name(tmp_path, mr3):
+    header, data, (t, q, qd, qdd) = trajectory(mr3, 10, seed=2, time=False)
+    perm = np.random.default_rng(0).permutation(len(header))
+    header = [header[j] for j in perm] + ["notes"]
+    data = np.column_stack([data[:, perm], np.arange(10)])
+    rows = [[repr(float(x)) for x in r[:-1]] + [f"x{int(r[-1])}"] for r in data]
+    header = ["time"] + header
+    rows = [[str(k)] + r for k, r in enumerate(rows)]
+    src = write_csv(tmp_path / "traj.csv", header, rows)
+    res = run(["torques", "mr-3link", src])
+    assert res.exit_code == 0, res.stderr
+    head, got = read_csv(res.stdout)
+    assert head == ["time", "tau1", "tau2", "tau3"]
+    np.testing.assert_array_equal(got[:, 0], np.arange(10))
+    np.testing.assert_array_equal(got[:, 1:], rnea.inverse_dynamics(mr3, q, qd, qdd))
+
+
+def test_integer_cells_give_float_torques(tmp_path):
+    src = write_csv(tmp_path / "t.csv", ["q1", "q2", "qd1", "qd2", "qdd1", "qdd2"],
+                    [[0, 0, 0, 0, 0, 0], [1, 2, 3, 4, 5, 6]])
+    res = run(["torques", "planar-2r", src])
+    head, got = read_csv(res.stdout)
+    model = rnea.load_robot("planar-2r")
+    np.testing.assert_array_equal(got[1], rnea.inverse_dynamics(model, [1, 2], [3, 4], [5, 6]))
+    # Exactly (m1 + m2) g L1 + m2 g (L1 + L2) at q = 0, written as a float.
+    assert float(res.stdout.splitlines()[1].split(",")[0]) == pytest.approx(46.107, abs=1e-12)
+
+
+def test_tip_wrench_columns_and_constant_option(tmp_path, mr3):
+    import json
+
+    ref = json.loads((ROOT / "tests/data/modern_robotics_examples.json").read_text())
+    base = ["q1", "q2", "q3", "qd1", "qd2", "qd3", "qdd1", "qdd2", "qdd3"]
+    values = ref["q"] + ref["qd"] + ref["qdd"]
+    ftip_cols = ["ftip_mx", "ftip_my", "ftip_mz", "ftip_fx", "ftip_fy", "ftip_fz"]
+    src = write_csv(tmp_path / "a.csv", base + ftip_cols, [values + ref["Ftip"]])
+    _, got = read_csv(run(["torques", "mr-3link", src]).stdout)
+    assert np.abs(got[0] - ref["InverseDynamics"]).max() < 1e-8
+    src2 = write_csv(tmp_path / "b.csv", base, [values])
+    _, got2 = read_csv(run(["torques", "mr-3link", src2, "--ftip", *["1"] * 6]).stdout)
+    assert np.abs(got2[0] - ref["InverseDynamics"]).max() < 1e-8
+    _, no_tip = read_csv(run(["torques", "mr-3link", src2]).stdout)
+    assert np.abs(no_tip[0] - got2[0]).max() > 0.1
+
+
+def test_column_map_by_joint_name_template_and_single_rename(tmp_path):
+    model = rnea.load_robot("ur5")
+    header, data, (t, q, qd, qdd) = trajectory(model, 5, seed=3)
+    names = model.joint_names
+    mapped = (["stamp"] + [f"{j}_pos" for j in names] + [f"vel_{i}" for i in range(6)]
+              + [f"qdd{i}" for i in range(1, 7)])
+    mapped[-1] = "last_acc"
+    src = write_csv(tmp_path / "log.csv", mapped, [[repr(float(x)) for x in r] for r in data])
+    res = run(["torques", "ur5", src, "--columns", "q={joint}_pos,qd=vel_{i0}",
+               "-c", "qdd6=last_acc", "-c", "t=stamp"])
+    assert res.exit_code == 0, res.stderr
+    head, got = read_csv(res.stdout)
+    assert head[0] == "stamp"
+    np.testing.assert_array_equal(got[:, 1:], rnea.inverse_dynamics(model, q, qd, qdd))
+
+
+def test_precision_option(tmp_path, mr3):
+    header, data, _ = trajectory(mr3, 3, seed=4)
+    src = write_csv(tmp_path / "t.csv", header, [[repr(float(x)) for x in r] for r in data])
+    res = run(["torques", "mr-3link", src, "--precision", "4"])
+    exact = run(["torques", "mr-3link", src])
+    _, a = read_csv(res.stdout)
+    _, b = read_csv(exact.stdout)
+    for line in res.stdout.splitlines()[1:]:
+        for cell in line.split(",")[1:]:
+            assert len(cell.lstrip("-").replace(".", "").split("e")[0].lstrip("0")) <= 4
+    np.testing.assert_allclose(a, b, rtol=1e-3)
+
+
+def test_dump_dir_matches_library_and_torques(tmp_path, mr3):
+    header, data, (t, q, qd, qdd) = trajectory(mr3, 20, seed=5)
+    src = write_csv(tmp_path / "t.csv", header, [[repr(float(x)) for x in r] for r in data])
+    dump = tmp_path / "dump"
+    res = run(["torques", "mr-3link", src, "-o", str(tmp_path / "tau.csv"),
+               "--dump-dir", str(dump)])
+    assert res.exit_code == 0, res.stderr
+    r = rnea.newton_euler(mr3, q, qd, qdd)
+    expect = {"twists.csv": r.V, "accelerations.csv": r.Vdot, "wrenches.csv": r.F,
+              "transforms.csv": r.T[:, :, :3, :]}
+    headers = dump_headers(3)
+    for name, arr in expect.items():
+        head, got = read_csv(dump / name)
+        assert head == ["t"] + headers[name]
+        np.testing.assert_array_equal(got[:, 0], t)
+        np.testing.assert_array_equal(got[:, 1:], arr.reshape(20, -1))
+    _, tau = read_csv(tmp_path / "tau.csv")
+    # tau_i = F_i . A_i, row for row, from the dumped wrenches
+    _, F = read_csv(dump / "wrenches.csv")
+    F = F[:, 1:].reshape(20, 3, 6)
+    np.testing.assert_allclose(tau[:, 1:], np.einsum("rij,ij->ri", F, mr3.A), atol=1e-12)
+    assert headers["twists.csv"][:6] == ["V1_wx", "V1_wy", "V1_wz", "V1_vx", "V1_vy", "V1_vz"]
+    assert headers["wrenches.csv"][6] == "F2_mx"
+    assert headers["accelerations.csv"][-1] == "Vdot3_vz"
+
+
+def test_robots_list_and_show():
+    res = run(["robots"])
+    assert res.exit_code == 0
+    for name in ("planar-2r", "mr-3link", "ur5"):
+        assert name in res.stdout
+    shown = run(["robots", "show", "planar-2r"]).stdout
+    assert rnea.parse_yaml(shown).n == 2
+    bad = CliRunner().invoke(cli, ["robots", "show", "nosuch"])
+    assert bad.exit_code == 1 and "built-in: " in bad.stderr and "planar-2r" in bad.stderr
+
+
+def test_every_builtin_robot_runs_its_example_trajectory(tmp_path):
+    for name in rnea.builtin_names():
+        example = ROOT / "examples" / f"{name}_trajectory.csv"
+        assert example.is_file(), f"no example trajectory for {name}"
+        res = run(["torques", name, str(example), "-o", str(tmp_path / f"{name}.csv")])
+        assert res.exit_code == 0, res.stderr
+        head, got = read_csv(tmp_path / f"{name}.csv")
+        assert head[0] == "t" and len(head) == rnea.load_robot(name).n + 1
+        assert np.isfinite(got).all() and len(got) > 10
+
+
+def test_bad_inputs_give_one_line(tmp_path):
+    bad_yaml = tmp_path / "bad.yaml"
+    bad_yaml.write_text("links:\n  - M: [[1, 0, 0, 0]]\n    A: [0, 0, 1, 0, 0, 0]\n    G: 1\n")
+    res = CliRunner().invoke(cli, ["torques", str(bad_yaml), "-"], input="q1\n")
+    assert res.exit_code == 1
+    assert res.stderr.count("\n") == 1 and "links[0].M" in res.stderr
+    src = write_csv(tmp_path / "t.csv", ["q1", "q2", "qd1", "qd2", "qdd1", "qdd2"],
+                    [[0, 0, 0, 0, 0, 0], [0, "abc", 0, 0, 0, 0]])
+    out = tmp_path / "tau.csv"
+    res = CliRunner().invoke(cli, ["torques", "planar-2r", src, "-o", str(out)])
+    assert res.exit_code == 1 and not out.exists()
+    assert res.stderr.strip() == (f"rnea: error: {src}: line 3 (row 2), column q2: "
+                                  "expected a number, got 'abc'")
+    assert "Traceback" not in res.stderr
+
+
+def test_subprocess_stdin_to_stdout():
+    model = rnea.load_robot("mr-3link")
+    header, data, (t, q, qd, qdd) = trajectory(model, 30, seed=7)
+    text = ",".join(header) + "\n" + "\n".join(",".join(repr(float(x)) for x in r) for r in data) + "\n"
+    proc = subprocess.run([sys.executable, "-c", "from rnea_cli.main import main; main()",
+                           "torques", "mr-3link", "-"], input=text, capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stderr == ""
+    head, got = read_csv(proc.stdout)
+    np.testing.assert_array_equal(got[:, 1:], rnea.inverse_dynamics(model, q, qd, qdd))
+    # and the installed console script
+    proc2 = subprocess.run(["rnea", "torques", "mr-3link"], input=text, capture_output=True,
+                           text=True, timeout=120)
+    assert proc2.returncode == 0 and proc2.stdout == proc.stdout

@@ -1,0 +1,182 @@
+"""The core recursion against independent references.
+
+- planar-2r: the closed form of the seed (re-derived by hand, see README);
+- mr-3link: the Modern Robotics library's InverseDynamics docstring values;
+- ur5: the `modern_robotics` package's InverseDynamics on random rows;
+- the dumped quantities against the recursion's equations, evaluated with numpy and scipy.
+"""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.linalg import expm
+
+import rnea
+from rnea import lie
+
+DATA = Path(__file__).parent / "data"
+
+
+def closed_form_2r(q, qd, qdd, L1, L2, m1, m2, g):
+    """tau of the planar 2R arm with point masses (seed, NOTES.md), gravity g along -y."""
+    q1, q2 = q.T
+    d1, d2 = qd.T
+    a1, a2 = qdd.T
+    c2, s2 = np.cos(q2), np.sin(q2)
+    tau1 = ((m1 * L1**2 + m2 * (L1**2 + 2 * L1 * L2 * c2 + L2**2)) * a1
+            + m2 * (L1 * L2 * c2 + L2**2) * a2
+            - m2 * L1 * L2 * s2 * (2 * d1 * d2 + d2**2)
+            + (m1 + m2) * g * L1 * np.cos(q1) + m2 * g * L2 * np.cos(q1 + q2))
+    tau2 = (m2 * (L1 * L2 * c2 + L2**2) * a1 + m2 * L2**2 * a2
+            + m2 * L1 * L2 * s2 * d1**2 + m2 * g * L2 * np.cos(q1 + q2))
+    return np.column_stack([tau1, tau2])
+
+
+def random_rows(n, N, seed, scale=(np.pi, 3.0, 10.0)):
+    rng = np.random.default_rng(seed)
+    return tuple(rng.uniform(-s, s, (N, n)) for s in scale)
+
+
+@pytest.mark.parametrize("compiled", [False, True])
+def test_planar_2r_closed_form(compiled):
+    model = rnea.load_robot("planar-2r")
+    q, qd, qdd = random_rows(2, 1000, seed=1)
+    tau = rnea.inverse_dynamics(model, q, qd, qdd, compiled=compiled)
+    ref = closed_form_2r(q, qd, qdd, L1=1.0, L2=0.8, m1=2.0, m2=1.5, g=9.81)
+    assert tau.dtype == np.float64 and tau.shape == (1000, 2)
+    assert np.abs(tau - ref).max() < 1e-10
+
+
+def test_planar_2r_parameters_match_closed_form_constants():
+    """The built-in planar-2r is the seed's model: M_i, A_i, G_i of NOTES.md."""
+    m = rnea.load_robot("planar-2r")
+    L1, L2, m1, m2 = 1.0, 0.8, 2.0, 1.5
+    np.testing.assert_array_equal(m.A, [[0, 0, 1, 0, L1, 0], [0, 0, 1, 0, L2, 0]])
+    np.testing.assert_array_equal(m.M[1][:3, 3], [L1 + L2, 0, 0])
+    np.testing.assert_array_equal(np.diag(m.G[1]), [0, 0, 0, m2, m2, m2])
+    np.testing.assert_array_equal(np.diag(m.G[0]), [0, 0, 0, m1, m1, m1])
+    np.testing.assert_array_equal(m.gravity, [0, -9.81, 0])
+
+
+def mr_reference():
+    return json.loads((DATA / "modern_robotics_examples.json").read_text())
+
+
+def test_mr_3link_inverse_dynamics_reference():
+    ref = mr_reference()
+    model = rnea.load_robot("mr-3link")
+    tau = rnea.inverse_dynamics(model, ref["q"], ref["qd"], ref["qdd"], ref["Ftip"])
+    assert tau.shape == (3,)
+    assert np.abs(tau - ref["InverseDynamics"]).max() < 1e-8
+    # The YAML gives S; A = Ad_{M^-1} S must match the reference's A, non-unit S1 kept as is.
+    np.testing.assert_allclose(model.A, [l["A"] for l in ref["links"]], atol=1e-12)
+    assert np.linalg.norm(model.A[0, :3]) == pytest.approx(np.sqrt(2))
+
+
+def mr_lists(model):
+    """The model in the `modern_robotics` package's form (Mlist, Glist, Slist)."""
+    Mlist = list(model.M_im1_i) + [lie.inv_se3(model.M[-1]) @ model.M_tip]
+    Slist = np.column_stack([lie.adjoint(model.M[i]) @ model.A[i] for i in range(model.n)])
+    return Mlist, list(model.G), Slist
+
+
+@pytest.mark.parametrize("robot", ["ur5", "mr-3link"])
+def test_against_modern_robotics_package(robot):
+    mr = pytest.importorskip("modern_robotics")
+    model = rnea.load_robot(robot)
+    q, qd, qdd = random_rows(model.n, 1000, seed=2)
+    rng = np.random.default_rng(3)
+    ftip = rng.uniform(-5, 5, (1000, 6))
+    tau = rnea.inverse_dynamics(model, q, qd, qdd, ftip)
+    Mlist, Glist, Slist = mr_lists(model)
+    ref = np.array([mr.InverseDynamics(q[r], qd[r], qdd[r], model.gravity, ftip[r],
+                                       Mlist, Glist, Slist) for r in range(1000)])
+    scale = np.abs(ref).max()
+    assert np.abs(tau - ref).max() < 1e-9 * max(1.0, scale)
+
+
+def test_single_row_and_batch_shapes_and_dtype():
+    model = rnea.load_robot("mr-3link")
+    q, qd, qdd = (np.array([[1, 2, 3]]),) * 3  # integers in: float torques out
+    tau = rnea.inverse_dynamics(model, q, qd, qdd)
+    assert tau.dtype == np.float64 and tau.shape == (1, 3)
+    tau1 = rnea.inverse_dynamics(model, [1, 2, 3], [1, 2, 3], [1, 2, 3])
+    assert tau1.shape == (3,)
+    np.testing.assert_array_equal(tau1, tau[0])
+    with pytest.raises(rnea.RneaError, match=r"shape \(N, 3\)"):
+        rnea.inverse_dynamics(model, np.zeros((4, 2)), np.zeros((4, 2)), np.zeros((4, 2)))
+    with pytest.raises(rnea.RneaError, match="rows"):
+        rnea.inverse_dynamics(model, np.zeros((4, 3)), np.zeros((3, 3)), np.zeros((4, 3)))
+
+
+def test_model_is_immutable():
+    model = rnea.load_robot("mr-3link")
+    with pytest.raises(ValueError):
+        model.M[0, 0, 0] = 2.0
+    with pytest.raises(AttributeError):
+        model.gravity = np.zeros(3)
+
+
+@pytest.mark.parametrize("compiled", [False, True])
+def test_dumps_follow_the_recursion(compiled):
+    """Each dumped quantity satisfies its equation, evaluated independently with numpy."""
+    ref = mr_reference()
+    model = rnea.load_robot("mr-3link")
+    q, qd, qdd = random_rows(model.n, 300, seed=4)
+    ftip = np.asarray(ref["Ftip"])
+    r = rnea.newton_euler(model, q, qd, qdd, ftip, compiled=compiled)
+    np.testing.assert_array_equal(r.tau, rnea.inverse_dynamics(model, q, qd, qdd, ftip,
+                                                               compiled=compiled))
+    def hat(A):
+        X = np.zeros((4, 4))
+        X[:3, :3] = lie.skew(A[:3])
+        X[:3, 3] = A[3:]
+        return X
+    for row in (0, 17, 299):
+        V_prev, Vd_prev = np.zeros(6), model.vdot0
+        for i in range(model.n):
+            A = model.A[i]
+            T = expm(-hat(A) * q[row, i]) @ lie.inv_se3(model.M_im1_i[i])
+            np.testing.assert_allclose(r.T[row, i], T, atol=1e-12)
+            Ad = lie.adjoint(T)
+            V = Ad @ V_prev + A * qd[row, i]
+            Vd = Ad @ Vd_prev + lie.ad(V) @ A * qd[row, i] + A * qdd[row, i]
+            np.testing.assert_allclose(r.V[row, i], V, atol=1e-12)
+            np.testing.assert_allclose(r.Vdot[row, i], Vd, atol=1e-10)
+            V_prev, Vd_prev = V, Vd
+        F_next, T_next = ftip, model.T_tip_n
+        for i in reversed(range(model.n)):
+            G, V = model.G[i], r.V[row, i]
+            F = lie.adjoint(T_next).T @ F_next + G @ r.Vdot[row, i] - lie.ad(V).T @ (G @ V)
+            np.testing.assert_allclose(r.F[row, i], F, atol=1e-10)
+            assert r.tau[row, i] == pytest.approx(F @ model.A[i], abs=1e-10)
+            F_next, T_next = r.F[row, i], r.T[row, i]
+    # V_1 = A_1 qd_1 (the base is at rest)
+    np.testing.assert_allclose(r.V[:, 0], qd[:, :1] * model.A[0], atol=1e-14)
+
+
+def test_compiled_equals_interpreted():
+    model = rnea.load_robot("ur5")
+    q, qd, qdd = random_rows(model.n, 500, seed=5)
+    a = rnea.newton_euler(model, q, qd, qdd, np.ones(6), compiled=False)
+    b = rnea.newton_euler(model, q, qd, qdd, np.ones(6), compiled=True)
+    for x, y in zip((a.tau, a.T, a.V, a.Vdot, a.F), (b.tau, b.T, b.V, b.Vdot, b.F)):
+        assert np.abs(x - y).max() <= 1e-12 * max(1.0, np.abs(x).max())
+
+
+def test_gravity_and_tip_wrench_arguments():
+    model = rnea.load_robot("planar-2r")
+    q, qd, qdd = random_rows(2, 20, seed=6)
+    no_g = rnea.inverse_dynamics(model, q, qd, qdd, gravity=False)
+    ref = closed_form_2r(q, qd, qdd, 1.0, 0.8, 2.0, 1.5, g=0.0)
+    assert np.abs(no_g - ref).max() < 1e-12
+    other = rnea.inverse_dynamics(model, q, qd, qdd, gravity=[0, -3.0, 0])
+    assert np.abs(other - closed_form_2r(q, qd, qdd, 1.0, 0.8, 2.0, 1.5, g=3.0)).max() < 1e-12
+    # A pure force pushing the tip along {3}'s +y needs tau = J^T F: (L1 c2 + L2, L2) * f.
+    f = 2.5
+    tau = rnea.inverse_dynamics(model, q, np.zeros_like(q), np.zeros_like(q),
+                                [0, 0, 0, 0, f, 0], gravity=False)
+    expect = np.column_stack([(1.0 * np.cos(q[:, 1]) + 0.8) * f, np.full(20, 0.8 * f)])
+    assert np.abs(tau - expect).max() < 1e-12
