@@ -10,6 +10,17 @@ from rnea import __version__
 COMMANDS = {
     "torques": "torques:torques",
     "robots": "robots:robots",
+    "mass-matrix": "mass_matrix:mass_matrix",
+    "gravity": "gravity:gravity",
+    "bias": "bias:bias",
+    "tip-forces": "tip_forces:tip_forces",
+    "forward": "forward:forward",
+    "simulate": "simulate:simulate",
+    "check": "check:check",
+    "import-urdf": "import_urdf:import_urdf",
+    "explain": "explain:explain",
+    "plot": "plot:plot",
+    "derive": "derive:derive",
 }
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import functools
 import os
 import sys
+import warnings
 
 import click
 
@@ -36,7 +37,11 @@ def handle_errors(f):
     def wrapper(*args, **kwargs):
         ctx = click.get_current_context()
         try:
-            return f(*args, **kwargs)
+            with warnings.catch_warnings():
+                # NaN or infinity let through (--allow-nan), or an overflow, shows in the
+                # output table; numpy's "invalid value encountered" lines would only bury it.
+                warnings.filterwarnings("ignore", r".* encountered in ", RuntimeWarning)
+                return f(*args, **kwargs)
         except RneaError as exc:
             if _debug_requested(ctx):
                 raise
@@ -50,6 +55,12 @@ def handle_errors(f):
             if _debug_requested(ctx):
                 raise
             fail("out of memory")
+        except OSError as exc:
+            # The system refused (disk full, permission denied while writing): still one line.
+            if _debug_requested(ctx):
+                raise
+            place = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
+            fail(f"{place}{exc.strerror or exc}")
 
     return wrapper
 

@@ -1,30 +1,108 @@
 """``rnea torques``: joint torques for every row of a trajectory."""
 
+import os
+import sys
+
 import click
 
-from .options import (column_map, ftip_option, handle_errors, load_model, robot_argument,
-                      table_options, trajectory_argument)
+from .options import (column_map, fail, ftip_option, handle_errors, load_model,
+                      robot_argument, table_options)
 
 
 @click.command()
 @robot_argument
-@trajectory_argument
+@click.argument("trajectory", metavar="TRAJ...", nargs=-1)
 @click.option("--dump-dir", type=click.Path(file_okay=False), default=None, metavar="DIR",
               help="Also write twists.csv, accelerations.csv, wrenches.csv and transforms.csv "
                    "(every link, every row) to DIR.")
+@click.option("--out-dir", type=click.Path(file_okay=False), default=None, metavar="DIR",
+              help="Batch mode: write each TRAJ's table under DIR with the same name (a "
+                   "directory TRAJ is walked, its tree mirrored); with --dump-dir, a "
+                   "sub-directory per input there.")
+@click.option("-j", "--jobs", type=click.IntRange(min=1), default=None, metavar="N",
+              help="Batch mode: worker processes (default: one per core).")
+@click.option("--force", is_flag=True,
+              help="Batch mode: redo files whose outputs are newer than their input.")
+@click.option("--scheduler", default=None, metavar="tcp://HOST:PORT",
+              help="Batch mode: run on this Dask scheduler (needs rnea[dask]; workers must "
+                   "see the same paths).")
+@click.option("--derive", is_flag=True,
+              help="Take qd and qdd from q and the time column (as `rnea derive` does) "
+                   "instead of reading them.")
+@click.option("--derive-method", type=click.Choice(["savgol", "spline", "central"]),
+              default="savgol", show_default=True, help="With --derive: see `rnea derive`.")
+@click.option("--derive-window", default=None, metavar="N|Ts",
+              help="With --derive: window in samples or seconds (0.02s); see `rnea derive`.")
+@click.option("--derive-order", type=click.IntRange(min=2), default=3, show_default=True,
+              help="With --derive: savgol polynomial order.")
 @ftip_option
 @table_options
 @handle_errors
-def torques(robot, trajectory, dump_dir, ftip, output, columns, precision, allow_nan, threads,
-            debug):
+def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive,
+            derive_method, derive_window, derive_order, ftip, output, columns,
+            precision, allow_nan, threads, debug):
     """Joint torques tau1..taun for each row (q, qd, qdd) of TRAJ.
 
     ROBOT is a built-in robot's name (see `rnea robots`) or a YAML/URDF file. TRAJ is a CSV
     or Parquet table with columns q1..qn, qd1..qdn, qdd1..qddn (any order; a time column
-    t or time is copied through); - or nothing reads stdin.
+    t or time is copied through); - or nothing reads stdin. Several TRAJs, or a directory,
+    need --out-dir.
     """
     from rnea.pipeline import torques as run
 
     model = load_model(robot)
+    derivation = None
+    if derive:
+        from rnea.derive import Derivation
+
+        derivation = Derivation(derive_method, derive_window, derive_order)
+    elif (derive_method, derive_window, derive_order) != ("savgol", None, 3):
+        fail("--derive-method, --derive-window and --derive-order need --derive")
+    if out_dir is not None:
+        if derivation is not None:
+            fail("--derive works on one TRAJ at a time (not with --out-dir)")
+        if output != "-":
+            fail("-o/--output is for one TRAJ; with --out-dir outputs are named after inputs")
+        from rnea import batch
+
+        options = batch.Options(column_map(columns), ftip, precision, allow_nan, threads)
+        _report(batch.run(robot, trajectory, out_dir, dump_dir=dump_dir, options=options,
+                          jobs=jobs, force=force, scheduler=scheduler, progress=_progress()))
+        return
+    trajectory = trajectory or ("-",)
+    if len(trajectory) > 1:
+        fail(f"{len(trajectory)} inputs given: several inputs need --out-dir DIR "
+             "(or one TRAJ with -o FILE)")
+    if trajectory[0] != "-" and os.path.isdir(trajectory[0]):
+        fail(f"{trajectory[0]}: is a directory: give --out-dir DIR to process the files in "
+             "it, or a trajectory file")
+    if jobs or force or scheduler:
+        fail("-j/--jobs, --force and --scheduler need --out-dir DIR")
+    (trajectory,) = trajectory
     run(model, trajectory, output, dump_dir=dump_dir, columns=column_map(columns), ftip=ftip,
-        precision=precision, allow_nonfinite=allow_nan, threads=threads)
+        precision=precision, allow_nonfinite=allow_nan, threads=threads, derive=derivation)
+
+
+def _progress():
+    """A callback drawing a bar over files on stderr, or None when stderr is no terminal."""
+    if not sys.stderr.isatty():
+        return None
+    bars = []
+
+    def advance(result, total):
+        if not bars:
+            bars.append(click.progressbar(length=total, label="rnea", file=sys.stderr,
+                                          show_pos=True, item_show_func=lambda name: name))
+        bars[0].update(1, result.job.name)
+        if bars[0].pos >= total:
+            bars[0].render_finish()
+    return advance
+
+
+def _report(summary):
+    """Each failure's one-line error, then the summary; exit 1 if any file failed."""
+    for r in summary.failed:
+        click.echo(f"rnea: error: {r.error}", err=True)
+    click.echo(summary.line(), err=True)
+    if summary.failed:
+        sys.exit(1)

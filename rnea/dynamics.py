@@ -140,11 +140,18 @@ def inverse_dynamics(model: Model, q, qd, qdd, ftip=None, *, gravity=True,
                      threads: int | None = None, compiled: bool | None = None) -> np.ndarray:
     """Joint torques tau = ID(q, qd, qdd, F_tip): (N, n) float64, or (n,) for one row.
 
+    Includes the model's joint terms when it has any: armature qdd + viscous qd +
+    coulomb tanh(qd / coulomb_velocity) (see :class:`rnea.model.Model`);
+    :func:`newton_euler` gives the rigid-body torque alone.
     ``gravity``: True for the model's, False for none, or a 3-vector in {0} (m/s^2).
     ``threads``: threads for the compiled kernel (default all cores).
     """
     single, q, qd, qdd, ftip, vdot0 = _prepare(model, q, qd, qdd, ftip, gravity)
     tau = _run(model, q, qd, qdd, ftip, vdot0, False, compiled, threads)[0]
+    if model.has_joint_terms:
+        # The motor side of each joint, outside the recursion: one formula with the kernel's.
+        tau += model.armature * qdd + _interpreted.friction_torque(
+            model.viscous, model.coulomb, model.coulomb_velocity, qd)
     return tau[0] if single else tau
 
 

@@ -47,33 +47,50 @@ def parse(text: str, source=None, where=None) -> ast.AST:
     return tree
 
 
-def evaluate(text: str, parameters: dict, source=None, where=None) -> float:
-    """The value of ``text`` with the given parameter values."""
-    tree = parse(text, source, where)
+def fold(tree: ast.AST, number, name, function):
+    """Reduce a tree from :func:`parse` bottom-up with the arithmetic operators of Python.
+
+    ``number(value)`` turns a numeric literal (int or float) into a value, ``name(id)`` a
+    name, ``function(id)`` a function name into a callable. The operators are those of
+    :mod:`operator`, so the values may be floats or any type that overloads them (sympy).
+    """
 
     def ev(node):
         if isinstance(node, ast.Expression):
             return ev(node.body)
         if isinstance(node, ast.Constant):
-            return float(node.value)
+            return number(node.value)
         if isinstance(node, ast.Name):
-            if node.id in parameters:
-                return parameters[node.id]
-            if node.id in CONSTANTS:
-                return CONSTANTS[node.id]
-            known = ", ".join(sorted(parameters)) or "none declared"
-            raise RobotError(f"unknown name '{node.id}' in '{text}' (parameters: {known})",
-                             source, where)
+            return name(node.id)
         if isinstance(node, ast.BinOp):
             return _BINARY[type(node.op)](ev(node.left), ev(node.right))
         if isinstance(node, ast.UnaryOp):
             return _UNARY[type(node.op)](ev(node.operand))
         if isinstance(node, ast.Call):
-            return FUNCTIONS[node.func.id](*[ev(a) for a in node.args])
+            return function(node.func.id)(*[ev(a) for a in node.args])
         raise AssertionError(node)  # parse() admits nothing else
 
+    return ev(tree)
+
+
+def unknown_name(name: str, text: str, parameters, source=None, where=None) -> RobotError:
+    known = ", ".join(sorted(parameters)) or "none declared"
+    return RobotError(f"unknown name '{name}' in '{text}' (parameters: {known})", source, where)
+
+
+def evaluate(text: str, parameters: dict, source=None, where=None) -> float:
+    """The value of ``text`` with the given parameter values."""
+    tree = parse(text, source, where)
+
+    def name(id_):
+        if id_ in parameters:
+            return parameters[id_]
+        if id_ in CONSTANTS:
+            return CONSTANTS[id_]
+        raise unknown_name(id_, text, parameters, source, where)
+
     try:
-        return float(ev(tree))
+        return float(fold(tree, float, name, FUNCTIONS.__getitem__))
     except RobotError:
         raise
     except (ArithmeticError, ValueError, TypeError) as exc:

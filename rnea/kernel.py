@@ -190,3 +190,248 @@ def newton_euler_rows(C, k, A, G, Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, 
             newton_euler_row(C, k, A, G, Ttip, q[r], qd[r], qdd[r], vdot0,
                              ftip[r] if per_row_ftip else ftip[0],
                              tau[r], Ts[j], Vs[j], Vds[j], Fs[j])
+
+
+# ---------------------------------------------------------------------------------------
+# The rest of the dynamics, from the same recursion (library side: rnea.derived). Each term
+# is newton_euler_row with chosen inputs: column j of M(q) is ID(q, 0, e_j) without gravity
+# or tip wrench, the bias h(q, qd) = ID(q, qd, 0) with both, and forward dynamics solves
+# (M + diag(armature)) qdd = tau - h - friction(qd) row by row.
+#
+# Extra layout: armature, viscous, coulomb, vscale (n,) joint terms; Mq (N, n, n) out;
+# tau (N, n) in for forward dynamics; ok (N,) uint8 out, 0 where M is not positive definite.
+
+
+@_jit
+def friction_torque(viscous, coulomb, vscale, qd):
+    """viscous qd + coulomb tanh(qd / vscale): on scalars (compiled) or numpy arrays.
+
+    tanh instead of sign(qd) keeps forward dynamics Lipschitz in qd, so that an ODE solver
+    can pass through qd = 0; the Coulomb torque is 76 % of F_c at qd = vscale, 99.5 % at 3x.
+    """
+    return viscous * qd + coulomb * np.tanh(qd / vscale)
+
+
+@_jit
+def _mass_matrix_row(C, k, A, G, Ttip, q, armature, Mq, zero, e, zero6, tau, T, V, Vd, F):
+    """Mq (n, n) = M(q) + diag(armature), column j = ID(q, 0, e_j) with Vdot_0 = F_tip = 0.
+
+    ``zero`` and ``e`` (n,) and ``zero6`` (6,) must hold zeros; they are left so.
+    """
+    n = q.shape[0]
+    for j in range(n):
+        e[j] = 1.0
+        newton_euler_row(C, k, A, G, Ttip, q, zero, e, zero6, zero6, tau, T, V, Vd, F)
+        e[j] = 0.0
+        for i in range(n):
+            Mq[i, j] = tau[i]
+        Mq[j, j] += armature[j]
+
+
+@_jit
+def _cholesky_solve(Mq, b, x):
+    """x = Mq^-1 b for symmetric positive-definite Mq (n, n); False if it is not.
+
+    Written out because numba's np.linalg needs SciPy's LAPACK at run time and n is small.
+    Reads the lower triangle of Mq and overwrites it with the Cholesky factor L.
+    """
+    n = b.shape[0]
+    for j in range(n):
+        s = Mq[j, j]
+        for p in range(j):
+            s -= Mq[j, p] * Mq[j, p]
+        if not s > 0.0:
+            return False
+        d = np.sqrt(s)
+        Mq[j, j] = d
+        for i in range(j + 1, n):
+            s = Mq[i, j]
+            for p in range(j):
+                s -= Mq[i, p] * Mq[j, p]
+            Mq[i, j] = s / d
+    for i in range(n):
+        s = b[i]
+        for p in range(i):
+            s -= Mq[i, p] * x[p]
+        x[i] = s / Mq[i, i]
+    for i in range(n - 1, -1, -1):
+        s = x[i]
+        for p in range(i + 1, n):
+            s -= Mq[p, i] * x[p]
+        x[i] = s / Mq[i, i]
+    return True
+
+
+@_jit
+def _forward_row(C, k, A, G, Ttip, q, qd, tau, vdot0, ftip, armature, viscous, coulomb,
+                 vscale, qdd, Mq, zero, e, zero6, h, T, V, Vd, F):
+    """qdd (n,) = (M + diag(armature))^-1 (tau - ID(q, qd, 0, F_tip) - friction(qd)).
+
+    False (qdd untouched) if the matrix is not positive definite. Scratch as in
+    :func:`_mass_matrix_row`, plus ``h`` (n,).
+    """
+    n = q.shape[0]
+    _mass_matrix_row(C, k, A, G, Ttip, q, armature, Mq, zero, e, zero6, h, T, V, Vd, F)
+    newton_euler_row(C, k, A, G, Ttip, q, qd, zero, vdot0, ftip, h, T, V, Vd, F)
+    for i in range(n):
+        h[i] = tau[i] - h[i] - friction_torque(viscous[i], coulomb[i], vscale[i], qd[i])
+    return _cholesky_solve(Mq, h, qdd)
+
+
+@_pjit
+def mass_matrix_rows(C, k, A, G, Ttip, q, armature, Mq, nchunks):
+    """Mq[r] = M(q[r]) + diag(armature) for all rows, in ``nchunks`` parallel blocks."""
+    N = q.shape[0]
+    n = q.shape[1]
+    for b in prange(nchunks):
+        lo = b * N // nchunks
+        hi = (b + 1) * N // nchunks
+        zero = np.zeros(n)
+        e = np.zeros(n)
+        zero6 = np.zeros(6)
+        tau = np.empty(n)
+        T = np.empty((n, 12))
+        V = np.empty((n, 6))
+        Vd = np.empty((n, 6))
+        F = np.empty((n, 6))
+        for r in range(lo, hi):
+            _mass_matrix_row(C, k, A, G, Ttip, q[r], armature, Mq[r], zero, e, zero6, tau,
+                             T, V, Vd, F)
+
+
+@_pjit
+def forward_dynamics_rows(C, k, A, G, Ttip, q, qd, tau, vdot0, ftip, armature, viscous,
+                          coulomb, vscale, qdd, ok, nchunks):
+    """qdd[r] from (q[r], qd[r], tau[r], ftip[r] or ftip[0]) for all rows; ok[r] = 0 and
+    qdd[r] = NaN where the mass matrix is not positive definite."""
+    N = q.shape[0]
+    n = q.shape[1]
+    per_row_ftip = ftip.shape[0] > 1
+    for b in prange(nchunks):
+        lo = b * N // nchunks
+        hi = (b + 1) * N // nchunks
+        Mq = np.empty((n, n))
+        zero = np.zeros(n)
+        e = np.zeros(n)
+        zero6 = np.zeros(6)
+        h = np.empty(n)
+        T = np.empty((n, 12))
+        V = np.empty((n, 6))
+        Vd = np.empty((n, 6))
+        F = np.empty((n, 6))
+        for r in range(lo, hi):
+            good = _forward_row(C, k, A, G, Ttip, q[r], qd[r], tau[r], vdot0,
+                                ftip[r] if per_row_ftip else ftip[0], armature, viscous,
+                                coulomb, vscale, qdd[r], Mq, zero, e, zero6, h, T, V, Vd, F)
+            ok[r] = 1 if good else 0
+            if not good:
+                for i in range(n):
+                    qdd[r, i] = np.nan
+
+
+@_jit
+def _failure(q, qd):
+    """Why forward dynamics failed at (q, qd): 2 for a non-finite state, else 1 (M not PD)."""
+    for i in range(q.shape[0]):
+        if not (np.isfinite(q[i]) and np.isfinite(qd[i])):
+            return 2
+    return 1
+
+
+@_jit
+def simulate_rows(C, k, A, G, Ttip, t, tau, ftip, vdot0, armature, viscous, coulomb, vscale,
+                  dt, q, qd, qdd):
+    """Integrate (q, qd) from the state (q[0], qd[0]) at t[0] through the stamps t (K,).
+
+    Between t[r] and t[r+1] the torque tau[r] (and the tip wrench ftip[r], or ftip[0] for
+    all) is held; classical RK4 with equal substeps of at most ``dt``. Fills q[1:], qd[1:]
+    and qdd (K, n), qdd[r] being the acceleration at t[r] under tau[r]. Returns
+    (status, row, time): (0, K, t[-1]) when done; (1, r, time) if the mass matrix is not
+    positive definite at ``time`` on the way from row r; (2, r, time) if the state is not
+    finite there (the integration diverged).
+    """
+    K = t.shape[0]
+    n = q.shape[1]
+    per_row_ftip = ftip.shape[0] > 1
+    Mq = np.empty((n, n))
+    zero = np.zeros(n)
+    e = np.zeros(n)
+    zero6 = np.zeros(6)
+    h = np.empty(n)
+    T = np.empty((n, 12))
+    V = np.empty((n, 6))
+    Vd = np.empty((n, 6))
+    F = np.empty((n, 6))
+    cq = np.empty(n)  # state at the start of the substep
+    cv = np.empty(n)
+    sq = np.empty(n)  # state at the current stage
+    sv = np.empty(n)
+    a = np.empty(n)  # acceleration at the current stage
+    dq = np.empty(n)  # weighted sums of the stage slopes
+    dv = np.empty(n)
+    for r in range(K):
+        f = ftip[r] if per_row_ftip else ftip[0]
+        if not _forward_row(C, k, A, G, Ttip, q[r], qd[r], tau[r], vdot0, f, armature,
+                            viscous, coulomb, vscale, qdd[r], Mq, zero, e, zero6, h,
+                            T, V, Vd, F):
+            return 1, r, t[r]
+        if r == K - 1:
+            break
+        span = t[r + 1] - t[r]
+        # The factor keeps span = 10 dt from becoming 11 substeps through rounding.
+        m = int(np.ceil(span / dt * (1.0 - 1e-12)))
+        if m < 1:
+            m = 1
+        hs = span / m
+        for i in range(n):
+            cq[i] = q[r, i]
+            cv[i] = qd[r, i]
+            a[i] = qdd[r, i]
+        for s in range(m):
+            tnow = t[r] + s * hs
+            if s > 0 and not _forward_row(C, k, A, G, Ttip, cq, cv, tau[r], vdot0, f,
+                                          armature, viscous, coulomb, vscale, a, Mq, zero,
+                                          e, zero6, h, T, V, Vd, F):
+                return _failure(cq, cv), r, tnow
+            # Stage 1 at (cq, cv); stage 2 at the half step along it.
+            for i in range(n):
+                dq[i] = cv[i]
+                dv[i] = a[i]
+                sq[i] = cq[i] + 0.5 * hs * cv[i]
+                sv[i] = cv[i] + 0.5 * hs * a[i]
+            if not _forward_row(C, k, A, G, Ttip, sq, sv, tau[r], vdot0, f, armature,
+                                viscous, coulomb, vscale, a, Mq, zero, e, zero6, h,
+                                T, V, Vd, F):
+                return _failure(sq, sv), r, tnow
+            # Stage 3 at the half step along stage 2's slope.
+            for i in range(n):
+                dq[i] += 2.0 * sv[i]
+                dv[i] += 2.0 * a[i]
+                sq[i] = cq[i] + 0.5 * hs * sv[i]
+                sv[i] = cv[i] + 0.5 * hs * a[i]
+            if not _forward_row(C, k, A, G, Ttip, sq, sv, tau[r], vdot0, f, armature,
+                                viscous, coulomb, vscale, a, Mq, zero, e, zero6, h,
+                                T, V, Vd, F):
+                return _failure(sq, sv), r, tnow
+            # Stage 4 at the full step along stage 3's slope.
+            for i in range(n):
+                dq[i] += 2.0 * sv[i]
+                dv[i] += 2.0 * a[i]
+                sq[i] = cq[i] + hs * sv[i]
+                sv[i] = cv[i] + hs * a[i]
+            if not _forward_row(C, k, A, G, Ttip, sq, sv, tau[r], vdot0, f, armature,
+                                viscous, coulomb, vscale, a, Mq, zero, e, zero6, h,
+                                T, V, Vd, F):
+                return _failure(sq, sv), r, tnow
+            for i in range(n):
+                cq[i] += hs / 6.0 * (dq[i] + sv[i])
+                cv[i] += hs / 6.0 * (dv[i] + a[i])
+        finite = True
+        for i in range(n):
+            q[r + 1, i] = cq[i]
+            qd[r + 1, i] = cv[i]
+            if not (np.isfinite(cq[i]) and np.isfinite(cv[i])):
+                finite = False
+        if not finite:
+            return 2, r + 1, t[r + 1]
+    return 0, K, t[K - 1]

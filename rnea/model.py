@@ -18,12 +18,17 @@ from . import lie
 from .errors import RobotError
 
 TOP_KEYS = ("name", "description", "gravity", "links", "tip", "parameters", "source")
-LINK_KEYS = ("name", "joint", "M", "A", "S", "G", "mass", "inertia")
+LINK_KEYS = ("name", "joint", "M", "A", "S", "G", "mass", "inertia",
+             "armature", "viscous", "coulomb", "coulomb_velocity")
+#: Joint terms outside the rigid-body recursion, per joint (see :class:`Model`).
+JOINT_TERM_KEYS = ("armature", "viscous", "coulomb")
 TIP_KEYS = ("M", "name")
 
 # Tolerances for the SE(3) checks; a YAML written by hand with 6 significant digits passes.
 ROTATION_TOL = 1e-6
 DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
+#: Velocity (rad/s or m/s) over which the Coulomb torque is smoothed: F_c tanh(qd / v_s).
+DEFAULT_COULOMB_VELOCITY = 0.01
 
 
 def _frozen(a) -> np.ndarray:
@@ -45,6 +50,13 @@ class Model:
         M_im1_i  (n, 4, 4)  M_{i-1,i} = M_{i-1}^-1 M_i ({i} seen from {i-1} at home)
         T_tip_n  (4, 4)     T_{n+1,n} = M_{n+1}^-1 M_n (constant)
         kinds    tuple      "revolute", "prismatic" or "helical" per joint
+
+    Joint terms added to the rigid-body torque, per joint (n,), all >= 0, default 0:
+        armature          reflected rotor inertia: armature_i qdd_i (kg m^2 or kg)
+        viscous           viscous friction: viscous_i qd_i (N m s/rad or N s/m)
+        coulomb           Coulomb friction F_c,i tanh(qd_i / coulomb_velocity_i) (N m or N)
+        coulomb_velocity  the smoothing velocity v_s > 0 (rad/s or m/s, default 0.01):
+                          sign(qd) would make forward dynamics discontinuous at qd = 0
     """
 
     M: np.ndarray
@@ -58,6 +70,10 @@ class Model:
     joint_names: tuple = ()
     source: str | None = None
     warnings: tuple = ()
+    armature: np.ndarray | None = None
+    viscous: np.ndarray | None = None
+    coulomb: np.ndarray | None = None
+    coulomb_velocity: np.ndarray | None = None
     # Derived constants, filled in by __post_init__.
     M_im1_i: np.ndarray = field(init=False, repr=False)
     T_tip_n: np.ndarray = field(init=False, repr=False)
@@ -101,6 +117,16 @@ class Model:
         set_(self, "M_im1_i", _frozen(M_im1_i))
         set_(self, "T_tip_n", _frozen(T_tip_n))
         set_(self, "kinds", tuple(kinds))
+        for key in JOINT_TERM_KEYS + ("coulomb_velocity",):
+            value = getattr(self, key)
+            default = DEFAULT_COULOMB_VELOCITY if key == "coulomb_velocity" else 0.0
+            value = np.full(n, default) if value is None else np.broadcast_to(
+                np.asarray(value, dtype=np.float64), (n,))
+            positive = key == "coulomb_velocity"
+            if not (np.isfinite(value).all() and ((value > 0) if positive else (value >= 0)).all()):
+                raise RobotError(f"{key} must be finite and {'> 0' if positive else '>= 0'} "
+                                 f"per joint, got {value.tolist()}", self.source)
+            set_(self, key, _frozen(value))
         set_(self, "kernel_constants",
              (_frozen(C), _frozen(k), self.A, self.G, _frozen(T_tip_n[:3].reshape(12))))
 
@@ -114,6 +140,11 @@ class Model:
         """The base acceleration (0, -gravity): gravity entered as a fictitious acceleration."""
         return np.concatenate([np.zeros(3), -self.gravity])
 
+    @property
+    def has_joint_terms(self) -> bool:
+        """True when any joint has armature, viscous or Coulomb friction."""
+        return any(getattr(self, key).any() for key in JOINT_TERM_KEYS)
+
     def total_mass(self) -> float:
         return float(sum(np.trace(self.G[i, 3:, 3:]) / 3.0 for i in range(self.n)))
 
@@ -124,6 +155,11 @@ class Model:
             links.append({"name": self.link_names[i], "joint": self.joint_names[i],
                           "M": self.M[i].tolist(), "A": self.A[i].tolist(),
                           "G": self.G[i].tolist()})
+            for key in JOINT_TERM_KEYS:
+                if getattr(self, key)[i]:
+                    links[-1][key] = float(getattr(self, key)[i])
+            if self.coulomb[i] and self.coulomb_velocity[i] != DEFAULT_COULOMB_VELOCITY:
+                links[-1]["coulomb_velocity"] = float(self.coulomb_velocity[i])
         return {"name": self.name, "description": self.description,
                 "gravity": self.gravity.tolist(), "links": links,
                 "tip": {"M": self.M_tip.tolist()}}
@@ -134,8 +170,9 @@ class Model:
 
 
 def _suggest(key: str, allowed) -> str:
-    close = difflib.get_close_matches(key, allowed, n=1, cutoff=0.5)
-    hint = f" (did you mean '{close[0]}'?)" if close else ""
+    lower = {a.lower(): a for a in allowed}  # 'm' for 'M', 'Gravity' for 'gravity'
+    close = difflib.get_close_matches(key.lower(), list(lower), n=1, cutoff=0.5)
+    hint = f" (did you mean '{lower[close[0]]}'?)" if close else ""
     return f"unknown key '{key}'{hint}; expected one of: {', '.join(allowed)}"
 
 
@@ -208,6 +245,22 @@ def check_se3(T: np.ndarray, source, where: str):
                          source, where)
 
 
+def _rigid_body_warnings(G: np.ndarray, where: str, warnings: list):
+    """Warn about a symmetric PSD G that no rigid body has in a frame at its centre of mass."""
+    tol = 1e-9 * max(1.0, np.abs(G).max())
+    m = np.trace(G[3:, 3:]) / 3.0
+    if np.abs(G[3:, 3:] - m * np.eye(3)).max() > tol:
+        warnings.append(f"{where}: the lower-right block is not mass times the identity "
+                        "(no rigid body has this G)")
+    elif np.abs(G[:3, 3:]).max() > tol:
+        warnings.append(f"{where}: the off-diagonal blocks are not zero: the frame is not at "
+                        "the centre of mass, as the description expects")
+    a, b, c = np.linalg.eigvalsh(G[:3, :3])
+    if a + b < c * (1 - 1e-9):
+        warnings.append(f"{where}: principal moments {a:.4g}, {b:.4g}, {c:.4g} break the "
+                        "triangle inequality (no rigid body has them)")
+
+
 def _inertia(link: dict, i: int, num: _Numbers, warnings: list) -> np.ndarray:
     where = f"links[{i}]"
     has_G = "G" in link
@@ -226,6 +279,7 @@ def _inertia(link: dict, i: int, num: _Numbers, warnings: list) -> np.ndarray:
         if low < -1e-9 * max(1.0, np.abs(G).max()):
             raise RobotError(f"G is not positive semi-definite (smallest eigenvalue {low:.3g})",
                              num.source, f"{where}.G")
+        _rigid_body_warnings(G, f"{where}.G", warnings)
         return G
     if "mass" not in link:
         raise RobotError("inertia given without mass", num.source, where)
@@ -273,6 +327,8 @@ def from_dict(d, source: str | None = None) -> Model:
     M = np.empty((n, 4, 4))
     A = np.empty((n, 6))
     G = np.empty((n, 6, 6))
+    terms = {key: np.zeros(n) for key in JOINT_TERM_KEYS}
+    terms["coulomb_velocity"] = np.full(n, DEFAULT_COULOMB_VELOCITY)
     warnings: list[str] = []
     names, joints = [], []
     for i, link in enumerate(links):
@@ -299,22 +355,34 @@ def from_dict(d, source: str | None = None) -> Model:
         if not np.any(A[i]):
             raise RobotError("the screw axis is zero", source, f"{where}.{key}")
         G[i] = _inertia(link, i, num, warnings)
+        for key, values in terms.items():
+            if key in link:
+                values[i] = num.scalar(link[key], f"{where}.{key}")
+                low_ok = values[i] > 0 if key == "coulomb_velocity" else values[i] >= 0
+                if not low_ok:
+                    bound = "> 0" if key == "coulomb_velocity" else ">= 0"
+                    raise RobotError(f"{key} must be {bound}, is {values[i]:g}", source,
+                                     f"{where}.{key}")
     for label, seq in (("link name", names), ("joint name", joints)):
-        dup = sorted({x for x in seq if seq.count(x) > 1})
-        if dup:
-            raise RobotError(f"duplicate {label} {dup[0]!r}", source, "links")
+        again = next((j for j, x in enumerate(seq) if x in seq[:j]), None)
+        if again is not None:
+            first = seq.index(seq[again])
+            raise RobotError(f"duplicate {label} {seq[again]!r} (also links[{first}])", source,
+                             f"links[{again}].{'name' if label == 'link name' else 'joint'}")
     M_tip = M[-1]
     tip = d.get("tip")
     if tip is not None:
+        if isinstance(tip, dict):
+            _check_keys(tip, TIP_KEYS, "tip", source)
         if not isinstance(tip, dict) or "M" not in tip:
             raise RobotError("expected a mapping with M (4x4)", source, "tip")
-        _check_keys(tip, TIP_KEYS, "tip", source)
         M_tip = num.array(tip["M"], (4, 4), "tip.M")
         check_se3(M_tip, source, "tip.M")
     name = d.get("name")
     if name is None and source:
         name = Path(source).stem
     return Model(M=M, A=A, G=G, M_tip=M_tip, gravity=gravity, name=str(name or "robot"),
+                 **terms,
                  description=str(d.get("description") or ""), link_names=tuple(names),
                  joint_names=tuple(joints), source=source, warnings=tuple(warnings))
 
@@ -331,5 +399,9 @@ def parse_yaml(text: str, source: str | None = None) -> Model:
         problem = getattr(exc, "problem", None) or str(exc)
         if "could not determine a constructor" in str(exc):
             problem = "YAML tags that construct Python objects are not allowed"
+        context, cmark = getattr(exc, "context", None), getattr(exc, "context_mark", None)
+        if context and cmark and mark and cmark.line != mark.line:
+            # An unclosed quote or bracket is reported where the file ends; say where it began.
+            problem += f" ({context} at line {cmark.line + 1}, column {cmark.column + 1})"
         raise RobotError(f"not valid YAML: {problem}", source, where) from None
     return from_dict(data, source)

@@ -14,12 +14,16 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import dynamics
+from .derived import joint_torque_parts
 from .columns import FTIP_COLUMNS, ColumnMap
 from .errors import RneaError, TrajectoryError
 from .model import Model
 from .tables import OutputSet, TableReader, TableWriter, check_distinct_paths, display_name
 
 DUMP_FILES = ("twists.csv", "accelerations.csv", "wrenches.csv", "transforms.csv")
+#: Also in the dump: the torque split into the rigid-body part and the joint terms.
+JOINT_TORQUES_FILE = "joint_torques.csv"
+JOINT_TORQUE_PARTS = ("rb", "armature", "viscous", "coulomb")
 _TWIST = ("wx", "wy", "wz", "vx", "vy", "vz")
 _WRENCH = ("mx", "my", "mz", "fx", "fy", "fz")
 _TRANSFORM = ("R11", "R12", "R13", "px", "R21", "R22", "R23", "py", "R31", "R32", "R33", "pz")
@@ -59,6 +63,13 @@ class InputTable:
         self.model = model
         self.columns = columns or ColumnMap()
         self.reader = TableReader(source, allow_nonfinite=allow_nonfinite)
+        try:
+            self._resolve(model, required, optional)
+        except BaseException:
+            self.reader.close()
+            raise
+
+    def _resolve(self, model, required, optional):
         header = self.reader.header
         self.names = {}
         missing = []
@@ -117,23 +128,30 @@ def _ftip_for(rows: Rows, ftip_const):
 
 def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap | None = None,
             ftip=None, precision: int | None = None, allow_nonfinite: bool = False,
-            threads: int | None = None) -> int:
+            threads: int | None = None, derive=None) -> int:
     """``rnea torques``: read q, qd, qdd (and ftip columns), write t, tau1..taun.
 
+    ``derive`` (a :class:`rnea.derive.Derivation`): read only t and q, and take qd and qdd
+    from them (see :func:`_with_derivatives`).
+
     ``ftip`` is a constant tip wrench (6,) used when the table has no ftip columns.
-    With ``dump_dir``, also writes the per-link tables of :data:`DUMP_FILES`. Returns the
+    With ``dump_dir``, also writes the per-link tables of :data:`DUMP_FILES` and
+    :data:`JOINT_TORQUES_FILE` (tau = tau_rb + tau_armature + tau_viscous + tau_coulomb,
+    columns tau_rb1..n, tau_armature1..n, ...). Returns the
     number of rows processed.
     """
     n = model.n
-    outputs = [dest] + ([os.path.join(dump_dir, f) for f in DUMP_FILES] if dump_dir else [])
+    outputs = [dest] + ([os.path.join(dump_dir, f) for f in DUMP_FILES + (JOINT_TORQUES_FILE,)]
+                        if dump_dir else [])
     check_distinct_paths([source], outputs)
-    if dump_dir is not None:
-        _make_dump_dir(dump_dir)
-    table = InputTable(model, source, ("q", "qd", "qdd"), ("ftip",), columns=columns,
-                       allow_nonfinite=allow_nonfinite)
+    table = InputTable(model, source, ("q",) if derive else ("q", "qd", "qdd"), ("ftip",),
+                       columns=columns, allow_nonfinite=allow_nonfinite)
     tcol = [table.time_name] if table.time_name else []
     total = 0
+    made_dir = False
     try:
+        if dump_dir is not None:
+            made_dir = _make_dump_dir(dump_dir)
         with OutputSet() as out:
             tau_w = out.add(TableWriter(dest, tcol + [f"tau{i}" for i in range(1, n + 1)],
                                         precision))
@@ -142,7 +160,11 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
                 for fname, header in dump_headers(n).items():
                     dumps[fname] = out.add(TableWriter(os.path.join(dump_dir, fname),
                                                        tcol + header, precision))
-            for rows in table:
+                dumps[JOINT_TORQUES_FILE] = out.add(TableWriter(
+                    os.path.join(dump_dir, JOINT_TORQUES_FILE),
+                    tcol + [f"tau_{p}{i}" for p in JOINT_TORQUE_PARTS for i in range(1, n + 1)],
+                    precision))
+            for rows in _with_derivatives(table, derive):
                 f = _ftip_for(rows, ftip)
                 if dumps:
                     r = dynamics.newton_euler(model, rows["q"], rows["qd"], rows["qdd"], f,
@@ -153,20 +175,61 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
                     dumps["wrenches.csv"].write(_with_time(rows, r.F.reshape(N, -1)))
                     dumps["transforms.csv"].write(
                         _with_time(rows, r.T[:, :, :3, :].reshape(N, -1)))
-                    tau = r.tau
+                    # newton_euler is the rigid body alone; the joint terms are added here,
+                    # in the order inverse_dynamics adds them, so that tau is the same.
+                    parts = joint_torque_parts(model, rows["qd"], rows["qdd"])
+                    tau = r.tau + (parts["armature"] + (parts["viscous"] + parts["coulomb"]))
+                    dumps[JOINT_TORQUES_FILE].write(_with_time(rows, np.column_stack(
+                        [r.tau] + [parts[p] for p in JOINT_TORQUE_PARTS[1:]])))
                 else:
                     tau = dynamics.inverse_dynamics(model, rows["q"], rows["qd"], rows["qdd"],
                                                     f, threads=threads)
                 tau_w.write(_with_time(rows, tau))
                 total += tau.shape[0]
+    except BaseException:
+        if made_dir:  # a failed run leaves nothing behind, not even an empty directory
+            try:
+                os.rmdir(dump_dir)
+            except OSError:
+                pass
+        raise
     finally:
         table.close()
     return total
 
 
-def _make_dump_dir(path):
-    if os.path.isdir(path):
+def _with_derivatives(table: InputTable, derive):
+    """The table's chunks, with qd and qdd derived from (t, q) when ``derive`` is given.
+
+    A smoothing window reaches across chunk boundaries (and a spline spans the whole file),
+    so the t and q columns are first read whole (8 (n + 1) bytes a row) and differentiated
+    at once; the chunks are then read again and given their slices. The result is the same
+    whatever the chunking, and the same as ``rnea derive`` followed by ``rnea torques``.
+    """
+    if derive is None:
+        yield from table
         return
+    from .derive import derive as differentiate
+
+    if table.time_name is None:
+        raise TrajectoryError("--derive needs a time column (t or time; map another with "
+                              "--columns t=NAME)", table.source, "header")
+    parts = [(rows.t, rows["q"]) for rows in table]
+    n = table.model.n
+    t = np.concatenate([p[0] for p in parts]) if parts else np.empty(0)
+    q = np.concatenate([p[1] for p in parts]) if parts else np.empty((0, n))
+    qd, qdd = differentiate(t, q, derive, table.source, table.time_name)
+    for rows in table:
+        lo, hi = rows.start, rows.start + rows["q"].shape[0]
+        rows.groups["qd"] = qd[lo:hi]
+        rows.groups["qdd"] = qdd[lo:hi]
+        yield rows
+
+
+def _make_dump_dir(path) -> bool:
+    """Create the dump directory unless it exists; True if it was created."""
+    if os.path.isdir(path):
+        return False
     parent = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(parent):
         raise RneaError(f"cannot create the dump directory: {parent} does not exist", str(path))
@@ -174,6 +237,7 @@ def _make_dump_dir(path):
         os.mkdir(path)
     except OSError as exc:
         raise RneaError(f"cannot create the dump directory: {exc.strerror}", str(path)) from None
+    return True
 
 
 __all__ = ["torques", "InputTable", "Rows", "dump_headers", "DUMP_FILES", "FTIP_COLUMNS",

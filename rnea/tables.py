@@ -43,9 +43,17 @@ def is_parquet(path) -> bool:
 
 def _spool_stdin() -> str:
     """Stdin copied to a temporary file, so that errors can be located by re-reading it."""
-    fd, path = tempfile.mkstemp(prefix="rnea-stdin-", suffix=".csv")
-    with os.fdopen(fd, "wb") as out:
-        shutil.copyfileobj(sys.stdin.buffer, out, 1 << 20)
+    magic = sys.stdin.buffer.read(2)
+    # pyarrow decides on decompression by the file name, so gzip on stdin gets a .gz name.
+    suffix = ".csv.gz" if magic == b"\x1f\x8b" else ".csv"
+    fd, path = tempfile.mkstemp(prefix="rnea-stdin-", suffix=suffix)
+    try:
+        with os.fdopen(fd, "wb") as out:
+            out.write(magic)
+            shutil.copyfileobj(sys.stdin.buffer, out, 1 << 20)
+    except BaseException:
+        os.unlink(path)
+        raise
     return path
 
 
@@ -92,14 +100,18 @@ class TableReader:
         except OSError as exc:
             raise TrajectoryError(f"cannot read: {exc.strerror or exc}", self.source) from None
         self.parquet = is_parquet(self.path)
-        self.header = self._read_header()
-        seen = set()
-        for j, name in enumerate(self.header):
-            if name in seen:
-                raise TrajectoryError(f"duplicate column name '{name}' (columns "
-                                      f"{self.header.index(name) + 1} and {j + 1})",
-                                      self.source, "header")
-            seen.add(name)
+        try:
+            self.header = self._read_header()
+            seen = set()
+            for j, name in enumerate(self.header):
+                if name in seen:
+                    raise TrajectoryError(f"duplicate column name '{name}' (columns "
+                                          f"{self.header.index(name) + 1} and {j + 1})",
+                                          self.source, "header")
+                seen.add(name)
+        except BaseException:
+            self.close()  # no caller will: the spooled copy of stdin would stay in /tmp
+            raise
 
     def close(self):
         if self._tmp:
@@ -123,6 +135,15 @@ class TableReader:
                 return [str(c) for c in pq.ParquetFile(self.path).schema_arrow.names]
             except Exception as exc:
                 raise TrajectoryError(f"not a readable Parquet file ({exc})", self.source) from None
+        with open(self.path, "rb") as f:
+            gzipped = f.read(2) == b"\x1f\x8b"
+        # pyarrow decompresses by the name, so name and content must agree.
+        if gzipped and not self.path.lower().endswith(".gz"):
+            raise TrajectoryError("gzip-compressed, but the name does not end in .gz "
+                                  "(rename it to *.csv.gz, or pipe it to stdin)", self.source)
+        if not gzipped and self.path.lower().endswith(".gz") and os.path.getsize(self.path):
+            raise TrajectoryError("the name ends in .gz, but the file is not gzip-compressed",
+                                  self.source)
         try:
             with _open_text(self.path) as f:
                 first = f.readline()
@@ -153,7 +174,12 @@ class TableReader:
                                     {c: batch.column(c).to_numpy() for c in wanted})
                 start += batch.num_rows
         except pa.ArrowInvalid as exc:
+            if start == 0 and next(self._data_lines(), None) is None:
+                return  # a header without a final newline: zero rows, not an error
             raise self._locate(wanted, start, str(exc)) from None
+        except (OSError, EOFError) as exc:  # a truncated or corrupt gzip stream, say
+            raise TrajectoryError(f"cannot read (after data row {start}): {exc}",
+                                  self.source) from None
 
     def _parquet_chunks(self, wanted):
         import pyarrow as pa
@@ -189,35 +215,46 @@ class TableReader:
                 if bad.any():
                     r = int(np.flatnonzero(bad)[0])
                     where = (f"row {start + r + 1}, column {name}" if self.parquet else
-                             f"line {start + r + 2} (row {start + r + 1}), column {name}")
+                             f"line {self._line_of_row(start + r)} (row {start + r + 1}), "
+                             f"column {name}")
                     raise TrajectoryError(f"value {float(a[r])!r} is not finite (use --allow-nan to "
                                           "let NaN and infinity through)", self.source, where)
         return Chunk(start, rows, cols)
+
+    def _data_lines(self):
+        """(data row, line number, fields) of each data row, skipping blank lines as the
+        parser does (error paths only: this is the slow csv module)."""
+        with _open_text(self.path) as f:
+            rows = csv.reader(f)
+            next(rows, None)
+            r = 0
+            for fields in rows:
+                if fields:
+                    yield r, rows.line_num, fields
+                    r += 1
+
+    def _line_of_row(self, row: int):
+        return next((line for r, line, _ in self._data_lines() if r == row), "?")
 
     def _locate(self, wanted, start: int, arrow_message: str) -> TrajectoryError:
         """Find the first bad line at or after data row ``start`` (error path only)."""
         index = {c: self.header.index(c) for c in wanted}
         width = len(self.header)
-        with _open_text(self.path) as f:
-            rows = csv.reader(f)
-            next(rows, None)
-            for r, fields in enumerate(rows):
-                line = rows.line_num
-                if r < start:
-                    continue
-                if len(fields) != width:
-                    if not fields:
-                        return TrajectoryError(f"blank line: expected {width} fields",
-                                               self.source, f"line {line}")
-                    return TrajectoryError(f"expected {width} fields like the header, "
-                                           f"got {len(fields)}", self.source, f"line {line}")
-                for c, j in index.items():
-                    if not _NUMBER.match(fields[j]):
-                        got = fields[j].strip()
-                        what = f"got '{got}'" if got else "the cell is empty"
-                        return TrajectoryError(f"expected a number, {what}", self.source,
-                                               f"line {line} (row {r + 1}), column {c}")
-        return TrajectoryError(f"cannot parse CSV ({arrow_message})", self.source)
+        for r, line, fields in self._data_lines():
+            if r < start:
+                continue
+            if len(fields) != width:
+                return TrajectoryError(f"expected {width} fields like the header, "
+                                       f"got {len(fields)}", self.source, f"line {line}")
+            for c, j in index.items():
+                if not _NUMBER.match(fields[j]):
+                    got = fields[j].strip()
+                    what = f"got '{got}'" if got else "the cell is empty"
+                    return TrajectoryError(f"expected a number, {what}", self.source,
+                                           f"line {line} (row {r + 1}), column {c}")
+        # Arrow quotes the offending bytes; keep the message printable and short.
+        text = "".join(ch if ch.isprintable() else "?" for ch in arrow_message)
+        return TrajectoryError(f"cannot parse CSV ({text[:200]})", self.source)
 
 
 # ---------------------------------------------------------------------------------------

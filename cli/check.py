@@ -1,0 +1,50 @@
+"""``rnea check``: validate a robot description and summarise it."""
+
+import click
+
+from .options import debug_option, fail, handle_errors, robot_argument
+
+
+def summary(model) -> list[str]:
+    """The lines ``rnea check`` prints for a valid model."""
+    kinds = [model.kinds.count(k) for k in ("revolute", "prismatic", "helical")]
+    counts = ", ".join(f"{c} {k}" for c, k in zip(kinds, ("revolute", "prismatic", "helical"))
+                       if c)
+    title = model.name if model.source in (None, model.name) else f"{model.name} ({model.source})"
+    lines = [f"{title}: valid, {model.n} joint{'s' if model.n != 1 else ''} ({counts})"]
+    width = max(len(j) for j in model.joint_names)
+    lwidth = max(len(name) for name in model.link_names)
+    for i in range(model.n):
+        mass = model.G[i, 3:, 3:].trace() / 3.0
+        lines.append(f"  {model.joint_names[i]:<{width}}  {model.kinds[i]:<9}  "
+                     f"{model.link_names[i]:<{lwidth}}  mass {mass:.6g} kg")
+    lines.append(f"total mass: {model.total_mass():.6g} kg")
+    g = ", ".join(f"{x:g}" for x in model.gravity)
+    lines.append(f"gravity: [{g}] m/s^2")
+    if model.warnings:
+        lines += [f"warning: {w}" for w in model.warnings]
+    else:
+        lines.append("warnings: none")
+    return lines
+
+
+@click.command()
+@robot_argument
+@click.option("--strict", is_flag=True, help="Treat warnings as errors (exit status 1).")
+@debug_option
+@handle_errors
+def check(robot, strict, debug):
+    """Validate ROBOT (a built-in name or a YAML/URDF file) and print a short summary:
+    its joints and their kinds, the total mass and any warnings.
+
+    The exit status is 0 for a valid robot and 1 for an invalid one (with one line on
+    stderr naming the file and the place), or with --strict for a robot with warnings.
+    """
+    from rnea import load_robot
+
+    model = load_robot(robot)
+    for line in summary(model):
+        click.echo(line)
+    if strict and model.warnings:
+        fail(f"{robot}: {len(model.warnings)} warning{'s' if len(model.warnings) > 1 else ''} "
+             "(--strict)")

@@ -1,0 +1,50 @@
+"""``rnea derive``: joint velocities and accelerations from positions and time."""
+
+import click
+
+from .options import (allow_nan_option, column_map, columns_option, debug_option,
+                      handle_errors, load_model, output_option, precision_option,
+                      trajectory_argument)
+
+method_choice = click.Choice(["savgol", "spline", "central"])
+
+
+@click.command()
+@trajectory_argument
+@click.option("--method", "-m", type=method_choice, default="savgol", show_default=True,
+              help="savgol: Savitzky-Golay (smooths; uniform time); spline: quintic spline "
+                   "(any time steps); central: central differences (any, no smoothing).")
+@click.option("--window", "-w", default=None, metavar="N|Ts",
+              help="Window: N samples (odd, savgol default 11) or a time such as 0.02s or "
+                   "20ms. For spline: the knot spacing (default: interpolate every sample).")
+@click.option("--order", type=click.IntRange(min=2), default=3, show_default=True,
+              help="Polynomial order of the savgol fit.")
+@click.option("--dt", type=float, default=None, metavar="SECONDS",
+              help="Sampling step, for a table without a time column.")
+@click.option("--robot", metavar="ROBOT", default=None,
+              help="Take the joints (and {joint} names for --columns) from ROBOT; default: "
+                   "every q1, q2, ... column.")
+@output_option
+@columns_option
+@precision_option
+@allow_nan_option
+@debug_option
+@handle_errors
+def derive(trajectory, method, window, order, dt, robot, output, columns, precision,
+           allow_nan, debug):
+    """Add qd1..qdn and qdd1..qddn to TRAJ, from its positions q1..qn and time column.
+
+    Every column of TRAJ is copied (existing qd/qdd columns are replaced). The time column
+    is t or time (--columns t=NAME for another) and must be strictly increasing.
+    """
+    from rnea.derive import Derivation, derive_table
+
+    how = Derivation(method, window, order)
+    model = load_model(robot) if robot else None
+    rows, replaced = derive_table(
+        trajectory, output, how, columns=column_map(columns),
+        joint_names=model.joint_names if model else None,
+        link_names=model.link_names if model else None, dt=dt, precision=precision,
+        allow_nonfinite=allow_nan)
+    if replaced:
+        click.echo(f"rnea: replaced the existing columns {', '.join(replaced)}", err=True)

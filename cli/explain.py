@@ -1,0 +1,84 @@
+"""``rnea explain``: one row of the recursion term by term, or the torques in closed form."""
+
+import click
+
+from .options import (columns_option, column_map, debug_option, fail, ftip_option,
+                      handle_errors, load_model, robot_argument)
+
+
+@click.command()
+@robot_argument
+@click.argument("trajectory", metavar="[TRAJ]", required=False)
+@click.option("--row", "-r", type=int, default=None, metavar="K",
+              help="The data row of TRAJ to explain, counting from 1 (as in error messages).")
+@click.option("--q", "q_text", metavar="Q1,Q2,...", default=None,
+              help="Joint positions instead of a TRAJ row (rad or m), comma-separated.")
+@click.option("--qd", "qd_text", metavar="QD1,...", default=None,
+              help="Joint velocities (rad/s or m/s); default 0.")
+@click.option("--qdd", "qdd_text", metavar="QDD1,...", default=None,
+              help="Joint accelerations (rad/s^2 or m/s^2); default 0.")
+@ftip_option
+@click.option("--precision", type=click.IntRange(1, 17), default=6, show_default=True,
+              metavar="N", help="Significant digits printed (17: exactly the dumped values).")
+@click.option("--symbolic", is_flag=True,
+              help="Print the torques in closed form in q, qd, qdd and the YAML's parameters "
+                   "(needs sympy: pip install 'rnea[symbolic]').")
+@click.option("--latex", is_flag=True, help="With --symbolic: print LaTeX (an aligned block).")
+@columns_option
+@debug_option
+@handle_errors
+def explain(robot, trajectory, row, q_text, qd_text, qdd_text, ftip, precision, symbolic,
+            latex, columns, debug):
+    """Walk the Newton-Euler recursion for one row, every term of every equation shown.
+
+    Either a row of a trajectory table (`rnea explain ROBOT TRAJ --row K`) or values on the
+    command line (`rnea explain ROBOT --q 0.1,0.2 --qd 0,1 --qdd 1,0`). The numbers are
+    those that `rnea torques --dump-dir` writes for that row.
+
+    With --symbolic (no TRAJ): the simplified closed-form torques of ROBOT, with its
+    `parameters:` kept as symbols.
+    """
+    if symbolic:
+        if trajectory or row is not None or q_text or qd_text or qdd_text:
+            fail("--symbolic takes no TRAJ, --row or --q/--qd/--qdd: it prints the torques "
+                 "for all q, qd, qdd")
+        from rnea import symbolic as sym
+
+        sm = sym.load(robot)
+        r, taus = sym.torques(sm, ftip=ftip)
+        click.echo(sym.format_torques(r, taus, latex=latex), nl=False)
+        return
+    if latex:
+        fail("--latex goes with --symbolic")
+    from rnea.explain import explain_row, format_explanation, parse_vector, read_row
+
+    model = load_model(robot)
+    inline = q_text is not None or qd_text is not None or qdd_text is not None
+    if trajectory is not None and inline:
+        fail("give either TRAJ with --row K or --q/--qd/--qdd, not both")
+    if trajectory is not None:
+        if row is None:
+            fail("which row of TRAJ? give --row K (data rows count from 1)")
+        r = read_row(model, trajectory, row, column_map(columns))
+        q, qd, qdd = r.q, r.qd, r.qdd
+        f = r.ftip if r.ftip is not None else ftip
+        when = f", {r.time_name} = {r.t:g} s" if r.t is not None else ""
+        title = f"rnea explain: {model.name} ({model.n} joints), row {row} of {r.source}{when}"
+    elif inline:
+        if row is not None:
+            fail("--row needs a TRAJ file")
+        if q_text is None:
+            fail("--qd/--qdd need --q too")
+        zeros = ",".join(["0"] * model.n)
+        q = parse_vector(q_text, model.n, "--q", model.name)
+        qd = parse_vector(qd_text if qd_text is not None else zeros, model.n, "--qd",
+                          model.name)
+        qdd = parse_vector(qdd_text if qdd_text is not None else zeros, model.n, "--qdd",
+                           model.name)
+        f = ftip
+        title = f"rnea explain: {model.name} ({model.n} joints), q, qd, qdd as given"
+    else:
+        fail("nothing to explain: give TRAJ --row K, or --q (with --qd, --qdd), "
+             "or --symbolic")
+    click.echo(format_explanation(explain_row(model, q, qd, qdd, f), precision, title),
+               nl=False)

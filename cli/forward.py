@@ -1,0 +1,25 @@
+"""``rnea forward``: joint accelerations from torques (forward dynamics)."""
+
+import click
+
+from .options import (column_map, ftip_option, handle_errors, load_model, robot_argument,
+                      table_options, trajectory_argument)
+
+
+@click.command()
+@robot_argument
+@trajectory_argument
+@ftip_option
+@table_options
+@handle_errors
+def forward(robot, trajectory, ftip, output, columns, precision, allow_nan, threads, debug):
+    """Accelerations qdd1..qddn from the q, qd and tau1..taun columns of TRAJ.
+
+    The inverse of `rnea torques`, friction and armature included:
+    qdd = (M + diag(armature))^-1 (tau - c - g - J^T F_tip - friction). A tip wrench comes
+    from ftip_* columns or --ftip; a time column is copied through.
+    """
+    from rnea.jobs import forward as run
+
+    run(load_model(robot), trajectory, output, ftip=ftip, columns=column_map(columns),
+        precision=precision, allow_nonfinite=allow_nan, threads=threads)

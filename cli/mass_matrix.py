@@ -1,0 +1,24 @@
+"""``rnea mass-matrix``: the joint-space mass matrix M(q) for every row."""
+
+import click
+
+from .options import (column_map, handle_errors, load_model, robot_argument, table_options,
+                      trajectory_argument)
+
+
+@click.command("mass-matrix")
+@robot_argument
+@trajectory_argument
+@table_options
+@handle_errors
+def mass_matrix(robot, trajectory, output, columns, precision, allow_nan, threads, debug):
+    """Mass matrix M11, M12, ..., Mnn (row-major) at each row's q1..qn.
+
+    Column j of M(q) is the torque for qdd = e_j at rest without gravity; the joints'
+    armature (rotor inertia) is on the diagonal. Only the q columns of TRAJ are read; a time
+    column is copied through.
+    """
+    from rnea.jobs import mass_matrix as run
+
+    run(load_model(robot), trajectory, output, columns=column_map(columns),
+        precision=precision, allow_nonfinite=allow_nan, threads=threads)

@@ -1,0 +1,54 @@
+"""``rnea simulate``: integrate the motion under a table of joint torques."""
+
+import click
+
+from .options import (column_map, columns_option, debug_option, ftip_option, handle_errors,
+                      load_model, output_option, precision_option, robot_argument)
+
+
+def _numbers(text, option: str, n: int, robot: str):
+    """'0.1,-0.2,0' -> [0.1, -0.2, 0.0], exactly n of them."""
+    from rnea.errors import RneaError
+
+    parts = [p.strip() for p in text.split(",")]
+    try:
+        values = [float(p) for p in parts]
+    except ValueError:
+        values = None
+    if values is None or len(values) != n:
+        raise RneaError(f"{option}: expected {n} comma-separated numbers for {robot} "
+                        f"({n} joints), got '{text}'")
+    return values
+
+
+@click.command()
+@robot_argument
+@click.argument("torques", metavar="TORQUES", default="-")
+@click.option("--q0", required=True, metavar="Q1,...,Qn",
+              help="Initial joint positions at the first time stamp (rad or m).")
+@click.option("--qd0", default=None, metavar="V1,...,Vn",
+              help="Initial joint velocities (rad/s or m/s); default zero.")
+@click.option("--dt", type=float, default=1e-3, show_default=True, metavar="SECONDS",
+              help="Largest RK4 substep; each interval between stamps is split evenly.")
+@ftip_option
+@output_option
+@columns_option
+@precision_option
+@debug_option
+@handle_errors
+def simulate(robot, torques, q0, qd0, dt, ftip, output, columns, precision, debug):
+    """Integrate (q, qd) from --q0/--qd0 under the torque rows of TORQUES.
+
+    TORQUES has a time column t (or time) and tau1..taun; each row's torque (and tip
+    wrench, from ftip_* columns or --ftip) is held until the next time stamp, and the
+    motion is integrated by RK4 with substeps of at most --dt, friction and armature
+    included. Writes t, q1..qn, qd1..qdn, qdd1..qddn at every stamp: a table `rnea torques`
+    reads back into the same torques.
+    """
+    from rnea.jobs import simulate as run
+
+    model = load_model(robot)
+    q0 = _numbers(q0, "--q0", model.n, model.name)
+    qd0 = None if qd0 is None else _numbers(qd0, "--qd0", model.n, model.name)
+    run(model, torques, output, q0=q0, qd0=qd0, dt=dt, ftip=ftip, columns=column_map(columns),
+        precision=precision)

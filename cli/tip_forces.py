@@ -1,0 +1,25 @@
+"""``rnea tip-forces``: the joint torques J^T F_tip that balance a tip wrench."""
+
+import click
+
+from .options import (column_map, ftip_option, handle_errors, load_model, robot_argument,
+                      table_options, trajectory_argument)
+
+
+@click.command("tip-forces")
+@robot_argument
+@trajectory_argument
+@ftip_option
+@table_options
+@handle_errors
+def tip_forces(robot, trajectory, ftip, output, columns, precision, allow_nan, threads, debug):
+    """Torques tau1..taun = J(q)^T F_tip for the end-effector to apply F_tip.
+
+    F_tip (moment, force, in the end-effector frame {n+1}) comes from the columns
+    ftip_mx..ftip_fz of TRAJ or from --ftip. Gravity and motion are left out: this is the
+    torque to add to `rnea torques` without a tip wrench.
+    """
+    from rnea.jobs import tip_forces as run
+
+    run(load_model(robot), trajectory, output, ftip=ftip, columns=column_map(columns),
+        precision=precision, allow_nonfinite=allow_nan, threads=threads)

@@ -1,0 +1,256 @@
+"""The rest of the dynamics, each term from the one Newton–Euler recursion.
+
+With ID(q, qd, qdd, F_tip) the recursion of :mod:`rnea.kernel` (gravity on unless said):
+
+    M(q)             column j = ID(q, 0, e_j), gravity and F_tip off, plus diag(armature)
+    c(q, qd)         = ID(q, qd, 0), gravity off: Coriolis and centripetal torques
+    g(q)             = ID(q, 0, 0): the torques that hold the robot still against gravity
+    J(q)^T F_tip     = ID(q, 0, 0, F_tip), gravity off
+    friction(qd)     = viscous qd + coulomb tanh(qd / coulomb_velocity)
+    tau              = M(q) qdd + c(q, qd) + g(q) + J^T F_tip + friction(qd)
+
+and forward dynamics solves the last line for qdd; :func:`simulate` integrates it in time.
+``rnea.inverse_dynamics`` is the last line evaluated directly.
+
+Shapes as in :func:`rnea.inverse_dynamics`: q, qd, qdd, tau (N, n) or (n,) for one row
+(results then drop the row axis too); ftip (6,) for all rows or (N, 6). SI units; torques
+N m (revolute) or N (prismatic). M includes the armature (reflected rotor inertia) because
+that is the matrix that multiplies qdd in ``tau``; c, g and J^T F_tip are rigid-body terms.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import dynamics
+from . import kernel as _interpreted
+from .errors import RneaError
+from .model import Model
+
+#: Default largest RK4 substep of :func:`simulate`, s.
+DEFAULT_DT = 1e-3
+
+
+def _chunks(K, rows: int, threads) -> int:
+    if K is _interpreted:
+        return 1
+    return max(1, min(rows, dynamics.set_threads(threads)))
+
+
+def _q_rows(model: Model, q):
+    return np.ndim(q) == 1, dynamics._rows(model, "q", q, None)
+
+
+def _rigid(model, q, qd, qdd, ftip, gravity, threads, compiled):
+    """The rigid-body recursion alone (no joint terms), with the row axis."""
+    _, q, qd, qdd, ftip, vdot0 = dynamics._prepare(model, q, qd, qdd, ftip, gravity)
+    return dynamics._run(model, q, qd, qdd, ftip, vdot0, False, compiled, threads)[0]
+
+
+def mass_matrix(model: Model, q, *, threads: int | None = None,
+                compiled: bool | None = None) -> np.ndarray:
+    """M(q) + diag(armature): (N, n, n), or (n, n) for one row; symmetric positive definite.
+
+    n recursions per row (column j is the torque for qdd = e_j at rest, gravity off).
+    """
+    single, q = _q_rows(model, q)
+    N, n = q.shape
+    K = dynamics.kernel_for(N * n, compiled)
+    Mq = np.empty((N, n, n))
+    if N:
+        K.mass_matrix_rows(*model.kernel_constants, q, model.armature, Mq,
+                           _chunks(K, N, threads))
+    return Mq[0] if single else Mq
+
+
+def gravity_torques(model: Model, q, *, gravity=True, threads: int | None = None,
+                    compiled: bool | None = None) -> np.ndarray:
+    """g(q) = ID(q, 0, 0): (N, n) or (n,). ``gravity`` as in :func:`rnea.inverse_dynamics`."""
+    single, q = _q_rows(model, q)
+    z = np.zeros_like(q)
+    tau = _rigid(model, q, z, z, None, gravity, threads, compiled)
+    return tau[0] if single else tau
+
+
+def bias_torques(model: Model, q, qd, *, threads: int | None = None,
+                 compiled: bool | None = None) -> np.ndarray:
+    """c(q, qd) = ID(q, qd, 0) without gravity: Coriolis and centripetal torques, (N, n)."""
+    single, q = _q_rows(model, q)
+    tau = _rigid(model, q, qd, np.zeros_like(q), None, False, threads, compiled)
+    return tau[0] if single else tau
+
+
+def tip_torques(model: Model, q, ftip, *, threads: int | None = None,
+                compiled: bool | None = None) -> np.ndarray:
+    """J(q)^T F_tip = ID(q, 0, 0, F_tip) without gravity: (N, n) or (n,).
+
+    The joint torques that let the end-effector apply the wrench ``ftip`` (m, f), in
+    {n+1}, to the environment (J the body Jacobian of {n+1}).
+    """
+    if ftip is None:
+        raise RneaError("tip_torques needs a tip wrench ftip (6,) or (N, 6)")
+    single, q = _q_rows(model, q)
+    z = np.zeros_like(q)
+    tau = _rigid(model, q, z, z, ftip, False, threads, compiled)
+    return tau[0] if single else tau
+
+
+def friction_torques(model: Model, qd) -> np.ndarray:
+    """viscous qd + coulomb tanh(qd / coulomb_velocity): the joint friction, (N, n) or (n,)."""
+    qd = np.asarray(qd, dtype=np.float64)
+    return _interpreted.friction_torque(model.viscous, model.coulomb,
+                                        model.coulomb_velocity, qd)
+
+
+def joint_torque_parts(model: Model, qd, qdd) -> dict:
+    """The joint terms of ``tau`` one by one: {"armature", "viscous", "coulomb"} -> (N, n).
+
+    Their sum is what :func:`rnea.inverse_dynamics` adds to the rigid-body torque.
+    """
+    qd = np.asarray(qd, dtype=np.float64)
+    qdd = np.asarray(qdd, dtype=np.float64)
+    return {"armature": model.armature * qdd,
+            "viscous": model.viscous * qd,
+            "coulomb": _interpreted.friction_torque(0.0, model.coulomb,
+                                                    model.coulomb_velocity, qd)}
+
+
+def _forward(model, q, qd, tau, ftip, gravity, threads, compiled):
+    """Forward dynamics on (N, n) rows: (qdd, ok, q) with ok[r] False where M(q[r]) is not
+    positive definite (qdd[r] is NaN there)."""
+    q = dynamics._rows(model, "q", q, None)
+    tau = dynamics._rows(model, "tau", tau, q.shape[0])
+    _, q, qd, tau, ftip, vdot0 = dynamics._prepare(model, q, qd, tau, ftip, gravity)
+    N, n = q.shape
+    K = dynamics.kernel_for(N * (n + 1), compiled)
+    qdd = np.empty((N, n))
+    ok = np.ones(N, dtype=np.uint8)
+    if N:
+        K.forward_dynamics_rows(*model.kernel_constants, q, qd, tau, vdot0, ftip,
+                                model.armature, model.viscous, model.coulomb,
+                                model.coulomb_velocity, qdd, ok, _chunks(K, N, threads))
+    return qdd, ok.astype(bool), q
+
+
+def not_positive_definite(model: Model, what: str) -> str:
+    return (f"the mass matrix of {model.name} is not positive definite at {what} (a joint "
+            "that moves no mass and no inertia? give it an armature)")
+
+
+def forward_dynamics(model: Model, q, qd, tau, ftip=None, *, gravity=True,
+                     threads: int | None = None, compiled: bool | None = None) -> np.ndarray:
+    """qdd = (M + diag(armature))^-1 (tau - ID(q, qd, 0, F_tip) - friction(qd)): (N, n).
+
+    The inverse of :func:`rnea.inverse_dynamics`: forward(inverse(q, qd, qdd)) = qdd.
+    Raises :class:`RneaError` naming the first row whose mass matrix is not positive
+    definite (rows with non-finite inputs give NaN instead).
+    """
+    single = np.ndim(q) == 1
+    qdd, ok, q = _forward(model, q, qd, tau, ftip, gravity, threads, compiled)
+    bad = np.flatnonzero(~ok & np.isfinite(q).all(axis=1))
+    if bad.size:
+        raise RneaError(not_positive_definite(model, f"row {bad[0]} (q = {q[bad[0]].tolist()})"))
+    return qdd[0] if single else qdd
+
+
+@dataclass(frozen=True)
+class Simulation:
+    """A simulated trajectory: t (K,); q, qd, qdd (K, n) at the time stamps.
+
+    qdd[r] is the acceleration at t[r] under the torque of row r, so (q, qd, qdd) fed to
+    :func:`rnea.inverse_dynamics` give back the torques.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+
+
+def _substeps(t: np.ndarray, dt: float) -> int:
+    if t.size < 2:
+        return 0
+    return int(np.maximum(1, np.ceil(np.diff(t) / dt * (1.0 - 1e-12))).sum())
+
+
+def check_dt(dt) -> float:
+    dt = float(dt)
+    if not (np.isfinite(dt) and dt > 0):
+        raise RneaError(f"dt must be a positive number of seconds, got {dt:g}")
+    return dt
+
+
+def simulate_block(model, t, tau, ftip, q0, qd0, dt, vdot0, compiled=None):
+    """Integrate one block of rows; t (K,) strictly increasing, tau (K, n), ftip (1 or K, 6).
+
+    Returns (q, qd, qdd, status, row, time) as :func:`rnea.kernel.simulate_rows` does.
+    """
+    K, n = tau.shape
+    q = np.empty((K, n))
+    qd = np.empty((K, n))
+    qdd = np.empty((K, n))
+    if K == 0:
+        return q, qd, qdd, 0, 0, 0.0
+    q[0] = q0
+    qd[0] = qd0
+    evaluations = (4 * _substeps(t, dt) + K) * (n + 1)
+    Kmod = dynamics.kernel_for(evaluations, compiled)
+    status, row, time = Kmod.simulate_rows(*model.kernel_constants, t, tau, ftip, vdot0,
+                                           model.armature, model.viscous, model.coulomb,
+                                           model.coulomb_velocity, dt, q, qd, qdd)
+    return q, qd, qdd, int(status), int(row), float(time)
+
+
+def failure_message(model: Model, status: int, time: float, dt: float) -> str:
+    if status == 1:
+        return not_positive_definite(model, f"t = {time:g}")
+    return (f"the simulation diverged (the state is not finite) by t = {time:g}; try a "
+            f"smaller dt than {dt:g} s (large Coulomb friction over a small coulomb_velocity "
+            "makes the dynamics stiff)")
+
+
+def _vector(model: Model, name: str, x) -> np.ndarray:
+    a = np.asarray(x, dtype=np.float64)
+    if a.shape != (model.n,):
+        raise RneaError(f"{name} must have shape ({model.n},) for {model.name}, got {a.shape}")
+    if not np.isfinite(a).all():
+        raise RneaError(f"{name} must be finite, got {a.tolist()}")
+    return a
+
+
+def simulate(model: Model, t, tau, q0, qd0=None, *, dt: float = DEFAULT_DT, ftip=None,
+             gravity=True, compiled: bool | None = None) -> Simulation:
+    """Integrate the forward dynamics under torques held between the time stamps.
+
+    t (K,) strictly increasing, s; tau (K, n): tau[r] acts from t[r] to t[r+1] (zero-order
+    hold); ftip (6,) or (K, 6) likewise. The state (q0, qd0) (n,) is at t[0] (qd0 default
+    zero). Classical RK4 with equal substeps of at most ``dt`` per interval. Friction and
+    armature are included.
+    """
+    dt = check_dt(dt)
+    t = np.ascontiguousarray(np.asarray(t, dtype=np.float64))
+    if t.ndim != 1:
+        raise RneaError(f"t must have shape (K,), got {t.shape}")
+    if not np.isfinite(t).all():
+        raise RneaError("t must be finite")
+    steps = np.diff(t)
+    if (steps <= 0).any():
+        r = int(np.flatnonzero(steps <= 0)[0]) + 1
+        raise RneaError(f"t must increase strictly: t[{r}] = {t[r]:g} after {t[r - 1]:g}")
+    q0 = _vector(model, "q0", q0)
+    qd0 = np.zeros(model.n) if qd0 is None else _vector(model, "qd0", qd0)
+    tau = dynamics._rows(model, "tau", tau, None)
+    if tau.shape[0] != t.size:
+        raise RneaError(f"tau has {tau.shape[0]} rows, t has {t.size}")
+    _, _, tau, _, ftip, vdot0 = dynamics._prepare(model, tau, tau, tau, ftip, gravity)
+    q, qd, qdd, status, _, time = simulate_block(model, t, tau, ftip, q0, qd0, dt, vdot0,
+                                                 compiled)
+    if status:
+        raise RneaError(failure_message(model, status, time, dt))
+    return Simulation(t, q, qd, qdd)
+
+
+__all__ = ["DEFAULT_DT", "Simulation", "bias_torques", "forward_dynamics", "friction_torques",
+           "gravity_torques", "joint_torque_parts", "mass_matrix", "simulate", "tip_torques"]

@@ -1,0 +1,216 @@
+"""Streaming table jobs for the dynamics terms: mass-matrix, gravity, bias, tip-forces,
+forward and simulate.
+
+Each reads its input table chunk by chunk (:class:`rnea.pipeline.InputTable`), computes on
+the chunk with :mod:`rnea.derived` and appends to one output table, committed only when the
+whole run has succeeded. A time column in the input is copied through as the first output
+column, as ``rnea torques`` does.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import derived
+from .columns import ColumnMap
+from .errors import TrajectoryError
+from .model import Model
+from .pipeline import InputTable, _ftip_for, _with_time
+from .tables import OutputSet, TableWriter, check_distinct_paths
+
+
+def mass_matrix_header(n: int) -> list[str]:
+    """M11, M12, ..., Mnn (row-major); M1_10 style from 10 joints on, to stay unambiguous."""
+    sep = "_" if n >= 10 else ""
+    return [f"M{i}{sep}{j}" for i in range(1, n + 1) for j in range(1, n + 1)]
+
+
+def _joint_header(prefix: str, n: int) -> list[str]:
+    return [f"{prefix}{i}" for i in range(1, n + 1)]
+
+
+def _location(table: InputTable, row: int) -> str:
+    """Where data row ``row`` (0-based) is in the input file, as the reader reports it."""
+    if table.reader.parquet:
+        return f"row {row + 1}"
+    return f"line {row + 2} (row {row + 1})"
+
+
+def _run_table(model: Model, source, dest, required, header, compute, *, columns=None,
+               precision=None, allow_nonfinite=False, check=None) -> int:
+    """Read ``required`` groups (and ftip if present), write ``header`` rows by ``compute``.
+
+    ``compute(rows)`` returns (rows, len(header)); ``check(table)`` runs once the header is
+    known. Returns the number of rows.
+    """
+    check_distinct_paths([source], [dest])
+    table = InputTable(model, source, required, ("ftip",), columns=columns,
+                       allow_nonfinite=allow_nonfinite)
+    tcol = [table.time_name] if table.time_name else []
+    total = 0
+    try:
+        if check is not None:
+            check(table)
+        with OutputSet() as out:
+            writer = out.add(TableWriter(dest, tcol + header, precision))
+            for rows in table:
+                block = compute(table, rows)
+                writer.write(_with_time(rows, block))
+                total += block.shape[0]
+    finally:
+        table.close()
+    return total
+
+
+def mass_matrix(model: Model, source, dest="-", *, columns: ColumnMap | None = None,
+                precision: int | None = None, allow_nonfinite: bool = False,
+                threads: int | None = None) -> int:
+    """``rnea mass-matrix``: q columns in; M11..Mnn (row-major, armature included) out."""
+    n = model.n
+
+    def compute(table, rows):
+        return derived.mass_matrix(model, rows["q"], threads=threads).reshape(-1, n * n)
+
+    return _run_table(model, source, dest, ("q",), mass_matrix_header(n), compute,
+                      columns=columns, precision=precision, allow_nonfinite=allow_nonfinite)
+
+
+def gravity(model: Model, source, dest="-", *, columns: ColumnMap | None = None,
+            precision: int | None = None, allow_nonfinite: bool = False,
+            threads: int | None = None) -> int:
+    """``rnea gravity``: q columns in; g1..gn = ID(q, 0, 0) out."""
+
+    def compute(table, rows):
+        return derived.gravity_torques(model, rows["q"], threads=threads)
+
+    return _run_table(model, source, dest, ("q",), _joint_header("g", model.n), compute,
+                      columns=columns, precision=precision, allow_nonfinite=allow_nonfinite)
+
+
+def bias(model: Model, source, dest="-", *, columns: ColumnMap | None = None,
+         precision: int | None = None, allow_nonfinite: bool = False,
+         threads: int | None = None) -> int:
+    """``rnea bias``: q, qd columns in; c1..cn = ID(q, qd, 0) without gravity out."""
+
+    def compute(table, rows):
+        return derived.bias_torques(model, rows["q"], rows["qd"], threads=threads)
+
+    return _run_table(model, source, dest, ("q", "qd"), _joint_header("c", model.n), compute,
+                      columns=columns, precision=precision, allow_nonfinite=allow_nonfinite)
+
+
+def _require_ftip(ftip):
+    def check(table):
+        if "ftip" not in table.names and ftip is None:
+            names = table.columns.group("ftip")
+            raise TrajectoryError(f"no tip wrench: expected columns {', '.join(names)} or the "
+                                  "option --ftip MX MY MZ FX FY FZ", table.source, "header")
+    return check
+
+
+def tip_forces(model: Model, source, dest="-", *, ftip=None,
+               columns: ColumnMap | None = None, precision: int | None = None,
+               allow_nonfinite: bool = False, threads: int | None = None) -> int:
+    """``rnea tip-forces``: q and ftip columns (or a constant ``ftip``) in; tau = J^T F_tip
+    out."""
+
+    def compute(table, rows):
+        return derived.tip_torques(model, rows["q"], _ftip_for(rows, ftip), threads=threads)
+
+    return _run_table(model, source, dest, ("q",), _joint_header("tau", model.n), compute,
+                      columns=columns, precision=precision, allow_nonfinite=allow_nonfinite,
+                      check=_require_ftip(ftip))
+
+
+def forward(model: Model, source, dest="-", *, ftip=None, columns: ColumnMap | None = None,
+            precision: int | None = None, allow_nonfinite: bool = False,
+            threads: int | None = None) -> int:
+    """``rnea forward``: q, qd, tau (and ftip) columns in; qdd1..qddn out, friction and
+    armature included."""
+
+    def compute(table, rows):
+        qdd, ok, q = derived._forward(model, rows["q"], rows["qd"], rows["tau"],
+                                      _ftip_for(rows, ftip), True, threads, None)
+        bad = np.flatnonzero(~ok & np.isfinite(q).all(axis=1))
+        if bad.size:
+            raise TrajectoryError(derived.not_positive_definite(model, "this row"),
+                                  table.source, _location(table, rows.start + int(bad[0])))
+        return qdd
+
+    return _run_table(model, source, dest, ("q", "qd", "tau"), _joint_header("qdd", model.n),
+                      compute, columns=columns, precision=precision,
+                      allow_nonfinite=allow_nonfinite)
+
+
+def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derived.DEFAULT_DT,
+             ftip=None, columns: ColumnMap | None = None,
+             precision: int | None = None) -> int:
+    """``rnea simulate``: integrate from (q0, qd0) at the first time stamp under the tau rows.
+
+    Input: a time column and tau1..taun (and ftip columns, or a constant ``ftip``), each row
+    held until the next time stamp; output: t, q1..qn, qd1..qdn, qdd1..qddn at every stamp.
+    """
+    n = model.n
+    dt = derived.check_dt(dt)
+    q0 = derived._vector(model, "--q0", q0)
+    qd0 = np.zeros(n) if qd0 is None else derived._vector(model, "--qd0", qd0)
+    check_distinct_paths([source], [dest])
+    table = InputTable(model, source, ("tau",), ("ftip",), columns=columns)
+    total = 0
+    try:
+        if table.time_name is None:
+            raise TrajectoryError("simulate needs a time column (t or time, or map one with "
+                                  "--columns t=NAME)", table.source, "header")
+        header = ([table.time_name] + _joint_header("q", n) + _joint_header("qd", n)
+                  + _joint_header("qdd", n))
+        vdot0 = model.vdot0
+        const_ftip = np.zeros((1, 6)) if ftip is None else np.asarray(
+            ftip, dtype=np.float64).reshape(1, 6)
+        # The last row of a chunk starts the next one: its torque holds until the next stamp.
+        last = None  # (t, tau, ftip row or None, q, qd, file row)
+        with OutputSet() as out:
+            writer = out.add(TableWriter(dest, header, precision))
+            for rows in table:
+                t, tau, f = rows.t, rows["tau"], rows["ftip"]
+                if t.size == 0:
+                    continue
+                _check_time(table, rows.start, t, None if last is None else last[0])
+                if last is None:
+                    q_start, qd_start, skip = q0, qd0, 0
+                else:
+                    t = np.concatenate([[last[0]], t])
+                    tau = np.vstack([last[1], tau])
+                    if f is not None:
+                        f = np.vstack([last[2], f])
+                    q_start, qd_start, skip = last[3], last[4], 1
+                ft = np.ascontiguousarray(f) if f is not None else const_ftip
+                q, qd, qdd, status, row, time = derived.simulate_block(
+                    model, np.ascontiguousarray(t), np.ascontiguousarray(tau), ft, q_start,
+                    qd_start, dt, vdot0)
+                if status:
+                    raise TrajectoryError(derived.failure_message(model, status, time, dt),
+                                          table.source,
+                                          _location(table, rows.start + row - skip))
+                writer.write(np.column_stack([t, q, qd, qdd])[skip:])
+                total += t.size - skip
+                last = (t[-1], tau[-1], None if f is None else f[-1], q[-1], qd[-1])
+    finally:
+        table.close()
+    return total
+
+
+def _check_time(table: InputTable, start: int, t: np.ndarray, before):
+    """Time stamps must increase strictly, across chunks too."""
+    full = t if before is None else np.concatenate([[before], t])
+    steps = np.diff(full)
+    bad = np.flatnonzero(steps <= 0)
+    if bad.size:
+        r = int(bad[0]) + 1  # index into full
+        row = start + r - (0 if before is None else 1)
+        raise TrajectoryError(f"time must increase strictly, got {full[r]!r} after "
+                              f"{full[r - 1]!r}", table.source,
+                              f"{_location(table, row)}, column {table.time_name}")
+
+
+__all__ = ["bias", "forward", "gravity", "mass_matrix", "mass_matrix_header", "simulate",
+           "tip_forces"]

@@ -1,0 +1,587 @@
+"""URDF import: the serial chain from a base link to a tip link, as an rnea robot description.
+
+A URDF is a tree of links joined by joints. Each joint places its child link's frame in its
+parent's: T_parent,child(q) = Origin(xyz, rpy) * Motion(axis, q), with the axis (a direction,
+normalised here) in the child frame. Each link's ``<inertial>`` gives mass, the centre of mass
+and the inertia tensor about it in the inertial frame (origin xyz, rpy in the link frame).
+
+The import builds one rigid body per movable joint of the chain base -> tip:
+
+* links attached through fixed joints are lumped into the body they are fixed to (wherever
+  they sit: mid-chain, after the tip, or hanging off the chain);
+* movable joints off the chain are an error unless ``lock=True``, which holds them at 0
+  (a mimic joint at its offset) and lumps what they carry into the body they hang from;
+* everything fixed to the base, and everything not below it, never moves and is dropped.
+
+Frames of the result (see :data:`FRAMES_NOTE`): {0} is the base link's frame; {i} has its
+origin at the centre of mass of body i and its axes parallel to the URDF frame of body i's
+link (the child link of joint i), so ``inertia`` is the lumped tensor about the COM in those
+axes (R I R^T of each URDF inertial, then parallel-axis shifts); {n+1} is the tip link's frame.
+
+    d = import_urdf(text, "arm.urdf", tip="tool0")    # the YAML description, a dict
+    model = rnea.from_dict(d, "arm.urdf")
+    print(to_yaml(d))
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import lie
+from .errors import RobotError
+from .model import DEFAULT_GRAVITY, Model, from_dict
+
+MOVABLE = ("revolute", "continuous", "prismatic")
+UNSUPPORTED = ("floating", "planar")
+
+FRAMES_NOTE = (
+    "Frames: {0} is the base link's frame. Each {i} has its origin at the centre of mass of "
+    "link i with everything fixed to it lumped in, and its axes parallel to the URDF frame of "
+    "link i (the child link of joint i); so `inertia` is about that centre of mass, in those "
+    "axes (each URDF inertial rotated as R I R^T and shifted by the parallel-axis theorem). "
+    "A and M follow from the joint origins (xyz, rpy) and unit axes. {n+1} is the tip link's "
+    "frame.")
+
+
+@dataclass
+class _Link:
+    name: str
+    mass: float
+    com: np.ndarray        # (3,) in the link frame
+    inertia: np.ndarray    # (3, 3) about the COM, in the link frame's axes
+
+
+@dataclass
+class _Joint:
+    name: str
+    type: str
+    parent: str
+    child: str
+    origin: np.ndarray     # (4, 4) child frame at q = 0 in the parent frame
+    axis: np.ndarray       # (3,) unit, in the child frame
+    mimic: tuple | None    # (joint, multiplier, offset)
+
+    def screw(self) -> np.ndarray:
+        """The joint's screw (w, v) in the child link frame."""
+        if self.type == "prismatic":
+            return np.concatenate([np.zeros(3), self.axis])
+        return np.concatenate([self.axis, np.zeros(3)])
+
+    def transform(self, q: float) -> np.ndarray:
+        """T_parent,child(q) (4x4)."""
+        if self.type == "fixed" or q == 0.0:
+            return self.origin
+        return self.origin @ lie.exp_twist(self.screw(), q)
+
+
+# ---------------------------------------------------------------------------------------
+# Parsing
+
+
+def rpy_matrix(rpy) -> np.ndarray:
+    """URDF rpy: roll about x, then pitch about y, then yaw about z, all fixed axes."""
+    r, p, y = rpy
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), \
+        math.sin(y)
+    Rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
+    Ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
+    Rz = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
+    return Rz @ Ry @ Rx
+
+
+class _Parser:
+    def __init__(self, source):
+        self.source = source
+
+    def fail(self, message, where=None):
+        raise RobotError(message, self.source, where)
+
+    def number(self, elem, attr, where, default=None) -> float:
+        raw = elem.get(attr)
+        if raw is None:
+            if default is None:
+                self.fail(f"<{elem.tag}> has no '{attr}' attribute", where)
+            return default
+        try:
+            value = float(raw)
+        except ValueError:
+            value = math.nan
+        if not math.isfinite(value):
+            self.fail(f"<{elem.tag} {attr}=\"{raw}\">: expected a finite number", where)
+        return value
+
+    def vector(self, elem, attr, where, default=(0.0, 0.0, 0.0)) -> np.ndarray:
+        raw = elem.get(attr) if elem is not None else None
+        if raw is None:
+            return np.array(default, dtype=float)
+        parts = raw.split()
+        try:
+            values = [float(p) for p in parts]
+        except ValueError:
+            values = []
+        if len(values) != 3 or not all(math.isfinite(v) for v in values):
+            self.fail(f"<{elem.tag} {attr}=\"{raw}\">: expected 3 numbers", where)
+        return np.array(values)
+
+    def origin(self, parent_elem, where) -> np.ndarray:
+        elem = parent_elem.find("origin")
+        T = np.eye(4)
+        T[:3, :3] = rpy_matrix(self.vector(elem, "rpy", where))
+        T[:3, 3] = self.vector(elem, "xyz", where)
+        return T
+
+    def link(self, elem) -> _Link:
+        name = elem.get("name")
+        where = f"link '{name}'"
+        inertial = elem.find("inertial")
+        if inertial is None:
+            return _Link(name, 0.0, np.zeros(3), np.zeros((3, 3)))
+        mass_elem = inertial.find("mass")
+        if mass_elem is None:
+            self.fail("<inertial> has no <mass>", where)
+        mass = self.number(mass_elem, "value", where)
+        if mass < 0:
+            self.fail(f"negative mass {mass:g}", where)
+        ie = inertial.find("inertia")
+        if ie is None:
+            self.fail("<inertial> has no <inertia>", where)
+        ixx, ixy, ixz, iyy, iyz, izz = (self.number(ie, a, where)
+                                        for a in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"))
+        I = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+        if mass == 0.0 and np.any(I):
+            self.fail("zero mass with a non-zero inertia tensor", where)
+        T = self.origin(inertial, f"{where} <inertial>")
+        R = T[:3, :3]
+        return _Link(name, mass, T[:3, 3].copy(), R @ I @ R.T)
+
+    def joint(self, elem, links) -> _Joint:
+        name = elem.get("name")
+        where = f"joint '{name}'"
+        jtype = elem.get("type")
+        if jtype is None:
+            self.fail("no 'type' attribute", where)
+        if jtype not in MOVABLE + ("fixed",) + UNSUPPORTED:
+            self.fail(f"unknown joint type '{jtype}' (expected revolute, continuous, prismatic "
+                      "or fixed)", where)
+        ends = {}
+        for tag in ("parent", "child"):
+            e = elem.find(tag)
+            if e is None or e.get("link") is None:
+                self.fail(f"missing <{tag} link=\"...\"/>", where)
+            if e.get("link") not in links:
+                self.fail(f"{tag} link '{e.get('link')}' is not defined", where)
+            ends[tag] = e.get("link")
+        axis = np.array([1.0, 0.0, 0.0])
+        if jtype in MOVABLE:
+            axis = self.vector(elem.find("axis"), "xyz", where, default=(1.0, 0.0, 0.0))
+            norm = float(np.linalg.norm(axis))
+            if norm < 1e-12:
+                self.fail("<axis xyz> is zero; expected a direction", where)
+            axis = axis / norm
+        mimic = None
+        m = elem.find("mimic")
+        if m is not None:
+            if m.get("joint") is None:
+                self.fail("<mimic> has no 'joint' attribute", where)
+            mimic = (m.get("joint"), self.number(m, "multiplier", where, 1.0),
+                     self.number(m, "offset", where, 0.0))
+        return _Joint(name, jtype, ends["parent"], ends["child"], self.origin(elem, where),
+                      axis, mimic)
+
+
+@dataclass
+class URDF:
+    """The parsed tree: links and joints by name (document order), parent joint of each link."""
+
+    name: str
+    links: dict
+    joints: dict
+    parent_joint: dict     # child link -> joint
+    children: dict         # link -> [joints], document order
+    root: str
+    source: str | None
+
+
+def parse_urdf(text: str, source: str | None = None) -> URDF:
+    """Parse URDF text into a checked tree (one root, no cycles, every link defined)."""
+    p = _Parser(source)
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as exc:
+        line, col = exc.position
+        msg = re.sub(r":\s*line \d+, column \d+$", "", str(exc))
+        p.fail(f"not valid XML: {msg}", f"line {line}, column {col + 1}")
+    if root.tag != "robot":
+        p.fail(f"expected a <robot> element at the top, found <{root.tag}>")
+    links = {}
+    for i, e in enumerate(root.findall("link")):
+        name = e.get("name")
+        if not name:
+            p.fail("a <link> has no name", f"link #{i + 1}")
+        if name in links:
+            p.fail("duplicate link name", f"link '{name}'")
+        links[name] = p.link(e)
+    if not links:
+        p.fail("no <link> elements")
+    joints = {}
+    for i, e in enumerate(root.findall("joint")):
+        name = e.get("name")
+        if not name:
+            p.fail("a <joint> has no name", f"joint #{i + 1}")
+        if name in joints:
+            p.fail("duplicate joint name", f"joint '{name}'")
+        joints[name] = p.joint(e, links)
+    parent_joint, children = {}, {name: [] for name in links}
+    for j in joints.values():
+        if j.child in parent_joint:
+            p.fail(f"link '{j.child}' is already the child of joint '{parent_joint[j.child].name}'"
+                   "; a URDF is a tree", f"joint '{j.name}'")
+        parent_joint[j.child] = j
+        children[j.parent].append(j)
+    roots = [name for name in links if name not in parent_joint]
+    reached = set()
+    stack = list(roots)
+    while stack:
+        link = stack.pop()
+        reached.add(link)
+        stack.extend(j.child for j in children[link])
+    if len(reached) < len(links):
+        start = next(name for name in links if name not in reached)
+        path, link = [], start
+        while link not in path:
+            path.append(link)
+            link = parent_joint[link].parent
+        cycle = path[path.index(link):] + [link]
+        p.fail("the joints form a cycle: " + " -> ".join(reversed(cycle)),
+               f"joint '{parent_joint[cycle[0]].name}'")
+    if len(roots) > 1:
+        p.fail(f"several root links ({', '.join(roots)}); a URDF is one tree")
+    return URDF(root.get("name") or "robot", links, joints, parent_joint, children, roots[0],
+                source)
+
+
+# ---------------------------------------------------------------------------------------
+# The chain
+
+
+def _path(urdf: URDF, base: str, link: str) -> list | None:
+    """Links from base to link (both included), or None when link is not below base."""
+    path = [link]
+    while link != base:
+        j = urdf.parent_joint.get(link)
+        if j is None:
+            return None
+        link = j.parent
+        path.append(link)
+    return path[::-1]
+
+
+def _subtree_joints(urdf: URDF, base: str) -> list:
+    out, stack = [], [base]
+    while stack:
+        link = stack.pop(0)
+        for j in urdf.children[link]:
+            out.append(j)
+            stack.append(j.child)
+    return out
+
+
+def _check_link(urdf: URDF, name: str, what: str):
+    if name not in urdf.links:
+        import difflib
+
+        close = difflib.get_close_matches(name, list(urdf.links), n=1)
+        hint = f" (did you mean '{close[0]}'?)" if close else ""
+        raise RobotError(f"no link named '{name}'{hint}", urdf.source, what)
+
+
+def _default_tip(urdf: URDF, base: str, below: list, lock: bool) -> str:
+    """The child link of the last movable joint, when the movable joints below base end in one."""
+    movable = [j for j in below if j.type in MOVABLE]
+    if not movable:
+        raise RobotError(f"no movable joint below the base link '{base}'", urdf.source)
+    has_movable_below = set()
+    for j in reversed(below):   # children come after their parents in `below`
+        if j.type in MOVABLE or j.child in has_movable_below:
+            has_movable_below.add(j.parent)
+    candidates = [j.child for j in movable if j.child not in has_movable_below]
+    if len(candidates) == 1:
+        return candidates[0]
+    paths = [_path(urdf, base, c) for c in candidates]
+    common = 0
+    while all(len(p) > common and p[common] == paths[0][common] for p in paths):
+        common += 1
+    branch = paths[0][common - 1]
+    branch_movable = any(urdf.parent_joint[link].type in MOVABLE
+                         for link in paths[0][1:common])
+    if lock and branch_movable:
+        return branch
+    hint = (f", or --lock to end the chain at '{branch}' where they branch"
+            if branch_movable else "")
+    raise RobotError(f"several candidate tips: {', '.join(candidates)}; choose one with "
+                     f"--tip{hint}", urdf.source)
+
+
+def _lumped(parts) -> tuple[float, np.ndarray, np.ndarray]:
+    """Total mass, COM and inertia about it of (mass, com, inertia) parts in one frame."""
+    m = sum(part[0] for part in parts)
+    if m == 0.0:
+        return 0.0, np.zeros(3), np.zeros((3, 3))
+    c = sum(part[0] * part[1] for part in parts) / m
+    I = np.zeros((3, 3))
+    for mk, ck, Ik in parts:
+        d = ck - c
+        I += Ik + mk * (d @ d * np.eye(3) - np.outer(d, d))
+    return m, c, I
+
+
+def import_urdf(text: str, source: str | None = None, *, base: str | None = None,
+                tip: str | None = None, lock: bool = False, name: str | None = None,
+                command: str | None = None) -> dict:
+    """The rnea YAML description (a dict, see :data:`FRAMES_NOTE`) of a URDF's chain.
+
+    ``base`` defaults to the root link, ``tip`` to the child of the last movable joint when
+    the movable joints below the base end in one link (with ``lock``, to the link where
+    several such branches part). ``command`` is recorded under ``source``.
+    """
+    urdf = parse_urdf(text, source)
+    base = base or urdf.root
+    _check_link(urdf, base, "--base")
+    below = _subtree_joints(urdf, base)
+    for j in below:
+        if j.type in UNSUPPORTED:
+            raise RobotError(f"{j.type} joints are not supported (rnea models serial chains of "
+                             "revolute, continuous and prismatic joints)", source,
+                             f"joint '{j.name}'")
+    if tip is None:
+        tip = _default_tip(urdf, base, below, lock)
+    _check_link(urdf, tip, "--tip")
+    path = _path(urdf, base, tip)
+    if path is None:
+        raise RobotError(f"the tip link '{tip}' is not reachable from the base link '{base}' "
+                         f"(it is not below it in the tree)", source, "--tip")
+    path_joints = [urdf.parent_joint[link] for link in path[1:]]
+    chain = [j for j in path_joints if j.type in MOVABLE]
+    if not chain:
+        raise RobotError(f"no movable joint between the base link '{base}' and the tip link "
+                         f"'{tip}'", source, "--tip")
+    on_chain = {j.name for j in chain}
+    for j in chain:
+        if j.mimic:
+            raise RobotError(f"mimic joints are not supported on the chain (it mimics "
+                             f"'{j.mimic[0]}'; rnea's joints are independent)", source,
+                             f"joint '{j.name}'")
+    off = [j for j in below if j.type in MOVABLE and j.name not in on_chain]
+    if off and not lock:
+        names = ", ".join(f"{j.name} (on {j.parent})" for j in off)
+        raise RobotError(f"movable joints off the chain {base} -> {tip}: {names}; lock them at "
+                         "0 (--lock) or choose another --tip", source)
+
+    def locked_value(j, seen=()):
+        if j.mimic is None:
+            return 0.0
+        target = urdf.joints.get(j.mimic[0])
+        if target is None:
+            raise RobotError(f"<mimic joint=\"{j.mimic[0]}\">: no such joint", source,
+                             f"joint '{j.name}'")
+        if target.name in on_chain:
+            raise RobotError(f"mimics the chain joint '{target.name}', which rnea cannot "
+                             "couple", source, f"joint '{j.name}'")
+        if target.name in seen:
+            raise RobotError("mimic joints form a cycle", source, f"joint '{j.name}'")
+        return j.mimic[2] + j.mimic[1] * locked_value(target, seen + (j.name,))
+
+    # Home poses of every link below the base in {0}, and the body each one moves with.
+    X = {base: np.eye(4)}
+    body = {base: 0}
+    body_link = [base] + [j.child for j in chain]
+    locked = []
+    for j in below:
+        q = 0.0
+        if j.type in MOVABLE and j.name not in on_chain:
+            q = locked_value(j)
+            locked.append(j.name)
+        X[j.child] = X[j.parent] @ j.transform(q)
+        body[j.child] = (body_link.index(j.child) if j.name in on_chain else body[j.parent])
+    for link in X:
+        lk = urdf.links[link]
+        if body[link] and np.linalg.eigvalsh(lk.inertia).min() < -1e-12 * max(
+                1.0, np.abs(lk.inertia).max()):
+            raise RobotError("the inertia tensor is not positive semi-definite", source,
+                             f"link '{link}'")
+
+    links = []
+    for k, j in enumerate(chain, start=1):
+        Xk_inv = lie.inv_se3(X[j.child])
+        parts = []
+        for link, b in body.items():
+            if b != k:
+                continue
+            lk = urdf.links[link]
+            T = Xk_inv @ X[link]        # link frame in body k's frame
+            R = T[:3, :3]
+            parts.append((lk.mass, T[:3, :3] @ lk.com + T[:3, 3], R @ lk.inertia @ R.T))
+        mass, com, inertia = _lumped(parts)
+        T_link_com = np.eye(4)
+        T_link_com[:3, 3] = com
+        M = X[j.child] @ T_link_com
+        A = lie.adjoint(lie.inv_se3(T_link_com)) @ j.screw()
+        links.append({"name": j.child, "joint": j.name, "M": _tidy(M), "A": _tidy(A),
+                      "mass": _tidy(mass), "inertia": _tidy(inertia)})
+
+    # Gravity points along the root's -z; {0} is the base frame (the joints above it at 0).
+    R_root_base = np.eye(3)
+    for link in _path(urdf, urdf.root, base)[1:]:
+        R_root_base = R_root_base @ urdf.parent_joint[link].transform(0.0)[:3, :3]
+    gravity = R_root_base.T @ np.array(DEFAULT_GRAVITY)
+    file = Path(source).name if source else "<urdf>"
+    record = {"file": str(source) if source else "<urdf>", "robot": urdf.name, "base": base,
+              "tip": tip, "chain": path}
+    if locked:
+        record["locked"] = locked
+    if command:
+        record["command"] = command
+    return {
+        "name": name or urdf.name,
+        "description": f"{urdf.name} from {file}: {len(chain)} joints, {base} -> {tip}"
+                       + (f", {len(locked)} locked" if locked else ""),
+        "source": record,
+        "gravity": _tidy(gravity),
+        "links": links,
+        "tip": {"name": tip, "M": _tidy(X[tip])},
+    }
+
+
+def model_from_urdf_text(text: str, source: str | None = None, **options) -> Model:
+    """A :class:`Model` of a URDF's chain (options as for :func:`import_urdf`)."""
+    return from_dict(import_urdf(text, source, **options), source)
+
+
+def import_urdf_file(path, **options) -> dict:
+    """:func:`import_urdf` on a file, with read errors as one-line :class:`RobotError`."""
+    source = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise RobotError("no such file", source) from None
+    except IsADirectoryError:
+        raise RobotError("is a directory, expected a URDF file", source) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise RobotError(f"cannot read: {getattr(exc, 'strerror', None) or exc}", source) from None
+    return import_urdf(text, source, **options)
+
+
+# ---------------------------------------------------------------------------------------
+# Writing
+
+
+def _clean(x: float, tol: float = 0.0) -> float:
+    """The shortest decimal within ``tol`` (at least 2 ulps) of x: no last-bit noise."""
+    x = float(x) + 0.0          # no -0.0
+    if x == 0.0 or not math.isfinite(x):
+        return x
+    tol = max(tol, 2 * math.ulp(x))
+    for digits in range(1, 17):
+        y = float(f"{x:.{digits}g}")
+        if abs(y - x) <= tol:
+            return y
+    return x
+
+
+def _tidy(a):
+    """Floats (or nested lists) for the YAML, without the rounding noise of the transforms.
+
+    Noise is taken as 4 ulps of the array's largest entry: entries below it become 0, and
+    each entry is written as the shortest decimal within it (0.13585, not 0.13585000000000003).
+    """
+    a = np.asarray(a, dtype=float)
+    if a.ndim == 0:
+        return _clean(a)
+    tol = 4 * math.ulp(float(np.abs(a).max()))
+    a = np.where(np.abs(a) <= tol, 0.0, a)
+    return np.vectorize(lambda x: _clean(x, tol), otypes=[float])(a).tolist()
+
+
+def _scalar(x) -> str:
+    if isinstance(x, bool) or x is None:
+        return json.dumps(x)
+    if isinstance(x, (int, float)):
+        x = float(x)
+        if x.is_integer() and abs(x) < 1e15:
+            return str(int(x))
+        s = repr(x)
+        mantissa, e, exp = s.partition("e")
+        # YAML 1.1 (PyYAML) reads 1e-05 as a string: it wants a dot and a signed exponent.
+        if e:
+            if "." not in mantissa:
+                mantissa += ".0"
+            if exp[0] not in "+-":
+                exp = "+" + exp
+            s = f"{mantissa}e{exp}"
+        return s
+    s = str(x)
+    import yaml
+
+    if re.fullmatch(r"[A-Za-z_][\w.\-/]*", s) and yaml.safe_load(s) == s:
+        return s
+    return json.dumps(s, ensure_ascii=False)
+
+
+def _flow(value, indent: int) -> str:
+    """A list as YAML flow, a matrix one row per line aligned under the first."""
+    if value and isinstance(value[0], list):
+        rows = ["[" + ", ".join(_scalar(v) for v in row) + "]" for row in value]
+        return "[" + (",\n" + " " * (indent + 1)).join(rows) + "]"
+    items = [_scalar(v) for v in value]
+    lines, line = [], "["
+    for k, item in enumerate(items):
+        piece = item + ("]" if k == len(items) - 1 else ",")
+        if len(line) > 1 and indent + len(line) + len(piece) > 92:
+            lines.append(line.rstrip())
+            line = " " * (indent + 1)
+        line += piece + " "
+    lines.append(line.rstrip())
+    return "\n".join(lines)
+
+
+def _block(d: dict, indent: int, first_prefix: str = "") -> list[str]:
+    lines = []
+    for i, (key, value) in enumerate(d.items()):
+        pad = first_prefix if i == 0 and first_prefix else " " * indent
+        head = f"{pad}{key}:"
+        if isinstance(value, dict):
+            lines.append(head)
+            lines.extend(_block(value, indent + 2))
+        elif isinstance(value, list) and value and isinstance(value[0], dict):
+            lines.append(head)
+            for item in value:
+                lines.extend(_block(item, indent + 4, " " * (indent + 2) + "- "))
+        elif isinstance(value, list):
+            lines.append(f"{head} {_flow(value, len(head) + 1)}")
+        else:
+            lines.append(f"{head} {_scalar(value)}")
+    return lines
+
+
+def to_yaml(d: dict) -> str:
+    """The description ``d`` as YAML text, with a header comment on its origin and frames.
+
+    Floats are written in their shortest round-trip form, so re-reading gives ``d`` exactly.
+    """
+    import textwrap
+
+    src = d.get("source") or {}
+    header = [f"Imported from the URDF {src.get('file', '?')} by rnea import-urdf."]
+    if src.get("command"):
+        header.append(f"Command: {src['command']}")
+    header.extend(textwrap.wrap(FRAMES_NOTE, 88))
+    header.append("Gravity points along the root link's -z, expressed in {0}.")
+    lines = [f"# {h}" for h in header] + _block(d, 0)
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,107 @@
+"""Shared fixtures for the bad-input tests (tests/test_bad_*.py).
+
+``fails(args, *fragments)`` runs ``rnea`` in-process (click's CliRunner) in a scratch
+directory and asserts what every bad input must give: exit status 1, exactly one line on
+stderr, ``rnea: error: ...``, containing every fragment (the file and the place), no
+traceback, and not one byte changed in the directory (no output file appeared, an existing
+one is untouched, no temporary file is left).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+import rnea
+from rnea_cli.main import cli
+
+
+def snapshot(root) -> dict:
+    """Every file under ``root``: relative path -> bytes (directories as None)."""
+    out = {}
+    for dirpath, dirnames, filenames in os.walk(root):
+        for d in dirnames:
+            out[os.path.relpath(os.path.join(dirpath, d), root)] = None
+        for f in filenames:
+            p = os.path.join(dirpath, f)
+            out[os.path.relpath(p, root)] = Path(p).read_bytes()
+    return out
+
+
+def invoke(args, input=None):
+    """Run the CLI in-process; an exception other than SystemExit fails the test."""
+    result = CliRunner().invoke(cli, [str(a) for a in args], input=input)
+    if result.exception is not None and not isinstance(result.exception, SystemExit):
+        raise AssertionError(f"rnea {' '.join(map(str, args))} raised "
+                             f"{type(result.exception).__name__}: {result.exception}"
+                             ) from result.exception
+    return result
+
+
+def assert_one_line_error(result, *fragments) -> str:
+    """The line on stderr, after checking the status, the form and the fragments."""
+    assert result.exit_code == 1, (result.exit_code, result.stderr)
+    assert "Traceback" not in result.output
+    lines = result.stderr.splitlines()
+    assert len(lines) == 1, lines
+    line = lines[0]
+    assert line.startswith("rnea: error: "), line
+    for fragment in fragments:
+        assert fragment in line, f"{fragment!r} not in {line!r}"
+    return line
+
+
+def trajectory_text(model, rows: int = 5, seed: int = 0, time: bool = True, eol="\n") -> str:
+    """A valid CSV trajectory for ``model``: t, q1..qn, qd1..qdn, qdd1..qddn."""
+    rng = np.random.default_rng(seed)
+    n = model.n
+    header = [f"{g}{i}" for g in ("q", "qd", "qdd") for i in range(1, n + 1)]
+    data = rng.uniform(-2, 2, (rows, 3 * n))
+    if time:
+        header = ["t"] + header
+        data = np.column_stack([np.arange(rows) * 0.01, data])
+    lines = [",".join(header)] + [",".join(repr(float(x)) for x in row) for row in data]
+    return eol.join(lines) + eol
+
+
+@pytest.fixture
+def workdir(tmp_path, monkeypatch):
+    """A scratch directory, made the current one (error messages then name short paths)."""
+    monkeypatch.chdir(tmp_path)
+    return tmp_path
+
+
+@pytest.fixture
+def mr3():
+    return rnea.load_robot("mr-3link")
+
+
+@pytest.fixture
+def fails(workdir):
+    """fails(args, *fragments, input=None) -> the error line; see the module docstring.
+
+    An ``"OUT"`` in ``args`` is run twice: as a file that does not exist (it must not
+    appear) and as an existing file (it must stay byte-identical).
+    """
+
+    def check(args, *fragments, input=None):
+        if "OUT" not in args:
+            before = snapshot(workdir)
+            line = assert_one_line_error(invoke(args, input), *fragments)
+            assert snapshot(workdir) == before
+            return line
+        Path("existing.csv").write_bytes(b"t,tau1\n0,1.5\n")
+        line = None
+        for out in ("new.csv", "existing.csv"):
+            before = snapshot(workdir)
+            result = invoke([out if a == "OUT" else a for a in args], input)
+            line = assert_one_line_error(result, *fragments)
+            assert result.stdout == ""
+            assert snapshot(workdir) == before
+        return line
+
+    return check

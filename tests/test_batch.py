@@ -1,0 +1,341 @@
+"""Batches of files (rnea.batch, `rnea torques ROBOT FILES... --out-dir DIR`).
+
+The reference for every output is the single-file run (`rnea torques ROBOT FILE -o OUT`),
+itself tested against closed forms elsewhere: a batch must reproduce it byte for byte,
+whether it runs serially, in worker processes, or with big files cut into parts. Files
+stay under 200 rows so that the interpreted kernel runs (no numba compile in the workers).
+"""
+
+from __future__ import annotations
+
+import os
+import pty
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from rnea import batch
+from rnea.errors import RneaError
+from rnea.pipeline import DUMP_FILES
+from rnea_cli.main import cli
+
+CLI = [sys.executable, "-c", "from rnea_cli.main import main; main()"]
+ROBOT = "mr-3link"
+
+
+def write_trajectory(path, rows, seed, n=3):
+    """A seeded random trajectory table (t, q, qd, qdd) as CSV or Parquet."""
+    rng = np.random.default_rng(seed)
+    header = ["t"] + [f"{g}{i}" for g in ("q", "qd", "qdd") for i in range(1, n + 1)]
+    data = np.column_stack([np.arange(rows) * 0.01, rng.uniform(-2, 2, (rows, 3 * n))])
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if str(path).endswith(".parquet"):
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        pq.write_table(pa.table({h: data[:, j] for j, h in enumerate(header)}), path)
+    else:
+        lines = [",".join(header)] + [",".join(repr(float(x)) for x in r) for r in data]
+        path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def corrupt(path, line, column, text="oops"):
+    """Replace the cell of 1-based ``line`` in the 0-based ``column`` of a CSV file."""
+    lines = Path(path).read_text().splitlines(keepends=True)
+    cells = lines[line - 1].rstrip("\n").split(",")
+    cells[column] = text
+    lines[line - 1] = ",".join(cells) + "\n"
+    Path(path).write_text("".join(lines))
+
+
+@dataclass
+class Ran:
+    returncode: int
+    stdout: str
+    stderr: str
+
+
+def rnea(*args, cwd):
+    """The CLI in-process (worker processes are spawned all the same), run in ``cwd``."""
+    assert Path(cwd).resolve() == Path.cwd().resolve()
+    result = CliRunner().invoke(cli, [str(a) for a in args])
+    if result.exception is not None and not isinstance(result.exception, SystemExit):
+        raise result.exception
+    return Ran(result.exit_code, result.stdout, result.stderr)
+
+
+def tree(root) -> dict:
+    """Relative path -> bytes for every file below ``root`` (hidden ones included)."""
+    root = Path(root)
+    return {str(p.relative_to(root)): p.read_bytes() for p in sorted(root.rglob("*"))
+            if p.is_file()}
+
+
+@pytest.fixture
+def logs(tmp_path, monkeypatch):
+    """A directory tree of logs: three levels, CSV and Parquet, and things to ignore."""
+    monkeypatch.chdir(tmp_path)
+    write_trajectory("logs/a.csv", 120, 1)
+    write_trajectory("logs/b.csv", 7, 2)
+    write_trajectory("logs/day1/c.csv", 150, 3)
+    write_trajectory("logs/day1/deep/d.parquet", 40, 4)
+    write_trajectory("logs/day2/e.csv", 1, 5)
+    write_trajectory("logs/.hidden/x.csv", 5, 6)
+    write_trajectory("logs/.y.csv", 5, 7)
+    Path("logs/notes.txt").write_text("not a table\n")
+    return tmp_path
+
+
+EXPECTED = ["a.csv", "b.csv", "day1/c.csv", "day1/deep/d.parquet", "day2/e.csv"]
+
+
+def reference(tmp_path, names, dumps=False):
+    """Each file of ``logs/`` through the single-file command, the way a user runs it."""
+    ref = tmp_path / "reference"
+    for name in names:
+        out = ref / "out" / name
+        out.parent.mkdir(parents=True, exist_ok=True)
+        args = ["torques", ROBOT, f"logs/{name}", "-o", out]
+        if dumps:
+            d = ref / "dumps" / name.split(".")[0]
+            d.parent.mkdir(parents=True, exist_ok=True)
+            args += ["--dump-dir", d]
+        r = rnea(*args, cwd=tmp_path)
+        assert r.returncode == 0, r.stderr
+    return ref
+
+
+def test_plan_mirrors_a_directory_tree(logs):
+    jobs = batch.plan(["logs"], "out", dump_dir="dumps")
+    assert [j.name for j in jobs] == [os.path.join("logs", n) for n in EXPECTED]
+    assert [os.path.relpath(j.dest, logs / "out") for j in jobs] == EXPECTED
+    assert [os.path.relpath(j.dump_dir, logs / "dumps") for j in jobs] == [
+        "a", "b", "day1/c", "day1/deep/d", "day2/e"]
+    # Files given one by one go to the top of the output directory.
+    jobs = batch.plan(["logs/day1/c.csv", "logs/a.csv"], "out")
+    assert [os.path.relpath(j.dest, logs / "out") for j in jobs] == ["c.csv", "a.csv"]
+
+
+def test_plan_does_not_walk_its_own_outputs(logs):
+    (logs / "logs/torques").mkdir()
+    write_trajectory("logs/torques/a.csv", 3, 0)  # a previous run's output
+    jobs = batch.plan(["logs"], "logs/torques")
+    assert [os.path.relpath(j.source, logs / "logs") for j in jobs] == EXPECTED
+
+
+def test_plan_refuses_collisions_and_overwriting_inputs(logs):
+    write_trajectory("other/a.csv", 3, 0)
+    with pytest.raises(RneaError, match=r"logs/a.csv and other/a.csv would both be written"):
+        batch.plan(["logs/a.csv", "other/a.csv"], "out")
+    with pytest.raises(RneaError, match="output would overwrite an input"):
+        batch.plan(["logs/a.csv"], "logs")
+    with pytest.raises(RneaError, match="stdin"):
+        batch.plan(["-"], "out")
+
+
+def test_parallel_equals_serial_equals_single_file_runs(logs):
+    ref = reference(logs, EXPECTED, dumps=True)
+    serial = rnea("torques", ROBOT, "logs", "--out-dir", "s", "--dump-dir", "sd", "-j", "1",
+                  cwd=logs)
+    parallel = rnea("torques", ROBOT, "logs", "--out-dir", "p", "--dump-dir", "pd", "-j", "2",
+                    cwd=logs)
+    for r in (serial, parallel):
+        assert r.returncode == 0, r.stderr
+        assert r.stdout == ""
+        assert r.stderr == "rnea: 5 files done (318 rows)\n"
+    assert tree(logs / "s") == tree(logs / "p") == tree(ref / "out")
+    assert tree(logs / "sd") == tree(logs / "pd") == tree(ref / "dumps")
+    names = sorted(os.listdir(ref / "dumps/a"))
+    assert set(DUMP_FILES) <= set(names)
+    assert sorted(tree(logs / "pd")) == sorted(f"{d}/{f}" for d in (
+        "a", "b", "day1/c", "day1/deep/d", "day2/e") for f in names)
+
+
+def test_a_corrupt_file_among_good_ones(logs):
+    corrupt("logs/day1/c.csv", 88, 2)                     # line 88 = row 87, column q2
+    Path("logs/b.csv").write_text("t,q1,q2\n0,1,2\n")      # columns missing
+    good = ["a.csv", "day1/deep/d.parquet", "day2/e.csv"]
+    ref = reference(logs, good, dumps=True)
+    for jobs in ("1", "2"):
+        out, dumps = f"out{jobs}", f"dumps{jobs}"
+        r = rnea("torques", ROBOT, "logs", "--out-dir", out, "--dump-dir", dumps, "-j", jobs,
+                 cwd=logs)
+        assert r.returncode == 1
+        assert "Traceback" not in r.stderr
+        lines = r.stderr.splitlines()
+        assert lines[0].startswith("rnea: error: logs/b.csv: header: missing columns q3, ")
+        assert lines[1] == ("rnea: error: logs/day1/c.csv: line 88 (row 87), column q2: "
+                            "expected a number, got 'oops'")
+        assert lines[2] == ("rnea: 3 files done (161 rows), 2 failed: logs/b.csv, "
+                            "logs/day1/c.csv")
+        assert len(lines) == 3
+        # The others are complete and right; the failed ones left nothing, not even a
+        # temporary file or an empty dump directory.
+        assert tree(out) == tree(ref / "out")
+        assert tree(dumps) == tree(ref / "dumps")
+        assert not (logs / dumps / "b").exists() and not (logs / dumps / "day1/c").exists()
+
+
+def test_a_missing_input_is_one_failure(logs):
+    r = rnea("torques", ROBOT, "logs/a.csv", "nope.csv", "--out-dir", "out", cwd=logs)
+    assert r.returncode == 1
+    assert r.stderr.splitlines() == [
+        "rnea: error: nope.csv: cannot read: No such file or directory",
+        "rnea: 1 file done (120 rows), 1 failed: nope.csv"]
+    assert tree(logs / "out") == tree(reference(logs, ["a.csv"]) / "out")
+
+
+NOW = int(time.time())  # later than the checkout of the built-in robot file
+
+
+def set_mtime(path, seconds):
+    os.utime(path, ns=(seconds * 10**9, seconds * 10**9))
+
+
+def mtime(path):
+    return Path(path).stat().st_mtime_ns // 10**9
+
+
+def test_rerun_skips_what_is_up_to_date_and_force_redoes_it(logs):
+    args = ("torques", ROBOT, "logs", "--out-dir", "out", "--dump-dir", "dumps", "-j", "1")
+    assert rnea(*args, cwd=logs).returncode == 0
+    # Explicit times: the inputs at NOW - 300, their outputs newer, at NOW - 200.
+    outputs = [p for p in list((logs / "out").rglob("*")) + list((logs / "dumps").rglob("*"))
+               if p.is_file()]
+    for p in (logs / "logs").rglob("*"):
+        set_mtime(p, NOW - 300)
+    for p in outputs:
+        set_mtime(p, NOW - 200)
+    r = rnea(*args, cwd=logs)
+    assert r.returncode == 0, r.stderr
+    assert r.stderr == "rnea: 0 files done (0 rows), 5 up to date (skipped; --force to redo)\n"
+    assert all(mtime(p) == NOW - 200 for p in outputs)
+
+    # An input changed after its output, and a dump file gone: those two are redone.
+    set_mtime(logs / "logs/day1/c.csv", NOW - 100)
+    (logs / "dumps/b/twists.csv").unlink()
+    r = rnea(*args, cwd=logs)
+    assert r.stderr == ("rnea: 2 files done (157 rows), 3 up to date (skipped; --force to "
+                        "redo)\n")
+    assert mtime(logs / "out/day1/c.csv") >= NOW - 1
+    assert mtime(logs / "out/b.csv") >= NOW - 1
+    assert mtime(logs / "out/a.csv") == NOW - 200
+
+    r = rnea(*args, "--force", cwd=logs)
+    assert r.stderr == "rnea: 5 files done (318 rows)\n"
+    assert mtime(logs / "out/a.csv") >= NOW - 1
+    assert tree(logs / "out") == tree(reference(logs, EXPECTED) / "out")
+
+
+def test_a_robot_file_newer_than_the_outputs_redoes_them(logs):
+    robot = logs / "arm.yaml"
+    robot.write_text(Path(batch.Robot.load(ROBOT).path).read_text())
+    args = ("torques", robot, "logs/a.csv", "--out-dir", "out", "-j", "1")
+    assert rnea(*args, cwd=logs).returncode == 0
+    set_mtime(logs / "logs/a.csv", NOW - 300)
+    set_mtime(logs / "out/a.csv", NOW - 200)
+    set_mtime(robot, NOW - 250)
+    assert "1 up to date" in rnea(*args, cwd=logs).stderr
+    set_mtime(robot, NOW - 100)
+    assert rnea(*args, cwd=logs).stderr == "rnea: 1 file done (120 rows)\n"
+
+
+def test_files_in_parts_join_to_the_whole(logs):
+    """Byte ranges of a file (the Dask path for big files), here run in this process."""
+    ref = reference(logs, ["a.csv", "day1/c.csv"], dumps=True)
+    jobs = batch.plan(["logs/day1/c.csv"], "out")
+    parts = batch.split(jobs[0], 1000)
+    assert len(parts) > 5
+    data = Path("logs/day1/c.csv").read_bytes()
+    assert parts[0].start == data.index(b"\n") + 1 and parts[-1].end == len(data)
+    assert all(a.end == b.start and data[a.end - 1:a.end] == b"\n"
+               for a, b in zip(parts, parts[1:]))
+
+    s = batch.run(ROBOT, ["logs/a.csv", "logs/day1/c.csv", "logs/day1/deep/d.parquet"],
+                  "out", dump_dir="dumps", jobs=1, split_bytes=1000)
+    assert [r.error for r in s.results] == [None] * 3
+    assert [r.rows for r in s.results] == [120, 150, 40]
+    got = tree(logs / "out")
+    assert got.pop("d.parquet")
+    assert got == {"a.csv": (ref / "out/a.csv").read_bytes(),
+                   "c.csv": (ref / "out/day1/c.csv").read_bytes()}
+    assert tree(logs / "dumps/c") == tree(ref / "dumps/day1/c")
+    assert not [p for p in (logs / "out").iterdir() if p.name.startswith(".")]
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_an_error_in_a_part_names_the_whole_files_line(logs, jobs):
+    corrupt("logs/day1/c.csv", 131, 4, "")                # line 131 = row 130, qd1 empty
+    whole = rnea("torques", ROBOT, "logs/day1/c.csv", "-o", "c.csv", cwd=logs)
+    assert whole.returncode == 1
+    s = batch.run(ROBOT, ["logs/day1/c.csv", "logs/a.csv"], "out", jobs=jobs,
+                  split_bytes=700)
+    assert s.results[0].error == ("logs/day1/c.csv: line 131 (row 130), column qd1: "
+                                  "expected a number, the cell is empty")
+    assert whole.stderr == f"rnea: error: {s.results[0].error}\n"
+    assert s.results[1].ok
+    assert sorted(os.listdir(logs / "out")) == ["a.csv"]  # no stage or temporary left
+
+
+def test_one_trajectory_without_out_dir_is_unchanged(logs):
+    r = rnea("torques", ROBOT, "logs/a.csv", cwd=logs)
+    assert r.returncode == 0 and r.stderr == ""
+    assert r.stdout.encode() == (reference(logs, ["a.csv"]) / "out/a.csv").read_bytes()
+    for args, message in [
+            (["logs/a.csv", "logs/b.csv"], "2 inputs given: several inputs need --out-dir"),
+            (["logs"], "logs: is a directory: give --out-dir DIR"),
+            (["logs/a.csv", "-j", "2"], "-j/--jobs, --force and --scheduler need --out-dir"),
+            (["logs/a.csv", "--out-dir", "o", "-o", "x.csv"], "-o/--output is for one TRAJ"),
+            (["--out-dir", "o"], "no input files"),
+            (["logs/a.csv", "--out-dir", "no/such/dir"], "cannot create the output directory")]:
+        r = rnea("torques", ROBOT, *args, cwd=logs)
+        assert r.returncode == 1
+        assert r.stderr.startswith("rnea: error: ") and message in r.stderr, r.stderr
+        assert len(r.stderr.splitlines()) == 1
+
+
+def test_progress_bar_only_on_a_terminal(logs):
+    master, slave = pty.openpty()
+    try:
+        p = subprocess.run(CLI + ["torques", ROBOT, "logs", "--out-dir", "out", "-j", "1"],
+                           cwd=logs, stdout=subprocess.PIPE, stderr=slave, timeout=120)
+        os.close(slave)
+        slave = None
+        chunks = []
+        while True:
+            try:
+                chunk = os.read(master, 4096)
+            except OSError:  # the terminal is closed once the child is gone
+                break
+            if not chunk:
+                break
+            chunks.append(chunk)
+    finally:
+        if slave is not None:
+            os.close(slave)
+        os.close(master)
+    shown = b"".join(chunks).decode()
+    assert p.returncode == 0
+    assert "5/5" in shown and shown.rstrip().endswith("rnea: 5 files done (318 rows)")
+
+
+def test_small_files_are_grouped_for_dask_but_keep_every_slot_busy(logs, monkeypatch):
+    for i in range(40):
+        write_trajectory(f"many/f{i:02d}.csv", 3, i)
+    jobs = batch.plan(["many"], "out")
+    assert [len(g) for g in batch._bundles(jobs, 2)] == [5] * 8       # 40 // (4 * 2)
+    assert [len(g) for g in batch._bundles(jobs, 100)] == [1] * 40
+    assert [j for g in batch._bundles(jobs, 1) for j in g] == jobs
+    cap = 3 * os.path.getsize("many/f00.csv")
+    monkeypatch.setattr(batch, "BUNDLE_BYTES", cap)
+    groups = batch._bundles(jobs, 1)
+    assert max(len(g) for g in groups) >= 2
+    assert all(sum(os.path.getsize(j.source) for j in g) <= cap for g in groups)

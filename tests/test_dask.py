@@ -1,0 +1,133 @@
+"""`rnea torques ... --scheduler tcp://...` on a real Dask cluster started by the test.
+
+A scheduler and two worker processes, all bound to 127.0.0.1, live for this module; the
+outputs they write must be byte for byte those of a local serial run. Skipped when the
+optional dependency (rnea[dask], i.e. dask[distributed]) is not installed.
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+distributed = pytest.importorskip("distributed")
+
+from rnea import batch  # noqa: E402
+from rnea.errors import RneaError  # noqa: E402
+from rnea_cli.main import cli  # noqa: E402
+
+ROBOT = "mr-3link"
+FILES = 20
+
+
+def ROWS(i):
+    return 45 + 7 * i
+
+
+@pytest.fixture(scope="module")
+def scheduler():
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                       host="127.0.0.1", dashboard_address=None,
+                                       worker_dashboard_address=None)
+    try:
+        assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
+        yield cluster.scheduler_address
+    finally:
+        cluster.close()
+
+
+def write_trajectory(path, rows, seed, n=3):
+    rng = np.random.default_rng(seed)
+    header = ["t"] + [f"{g}{i}" for g in ("q", "qd", "qdd") for i in range(1, n + 1)]
+    data = np.column_stack([np.arange(rows) * 0.01, rng.uniform(-2, 2, (rows, 3 * n))])
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    lines = [",".join(header)] + [",".join(repr(float(x)) for x in r) for r in data]
+    path.write_text("\n".join(lines) + "\n")
+
+
+def tree(root) -> dict:
+    root = Path(root)
+    return {str(p.relative_to(root)): p.read_bytes() for p in sorted(root.rglob("*"))
+            if p.is_file()}
+
+
+def run_cli(*args):
+    result = CliRunner().invoke(cli, [str(a) for a in args])
+    if result.exception is not None and not isinstance(result.exception, SystemExit):
+        raise result.exception
+    return result
+
+
+@pytest.fixture
+def logs(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    for i in range(FILES):  # enough for the groups of small files to hold two or more
+        write_trajectory(f"logs/{'sub/' if i % 3 == 0 else ''}f{i:02d}.csv", ROWS(i), i)
+    text = Path("logs/f05.csv").read_text().splitlines(keepends=True)
+    cells = text[40].split(",")
+    text[40] = ",".join([cells[0], "bad"] + cells[2:])      # line 41: t is fine, q1 is not
+    Path("logs/f05.csv").write_text("".join(text))
+    return tmp_path
+
+
+def test_cluster_outputs_equal_a_local_run(logs, scheduler):
+    local = run_cli("torques", ROBOT, "logs", "--out-dir", "local", "--dump-dir", "ldump",
+                    "-j", "1")
+    remote = run_cli("torques", ROBOT, "logs", "--out-dir", "remote", "--dump-dir", "rdump",
+                     "--scheduler", scheduler)
+    assert local.exit_code == remote.exit_code == 1
+    assert remote.stderr == local.stderr
+    assert remote.stderr.splitlines() == [
+        "rnea: error: logs/f05.csv: line 41 (row 40), column q1: expected a number, got 'bad'",
+        f"rnea: 19 files done ({sum(ROWS(i) for i in range(FILES) if i != 5)} rows), "
+        "1 failed: logs/f05.csv"]
+    assert len(batch._bundles(batch.plan(["logs"], "x"), 2)[0]) == 2
+    assert len(tree("remote")) == 19
+    assert tree("remote") == tree("local")
+    assert tree("rdump") == tree("ldump")
+
+    # A rerun against the cluster skips what is up to date; --force redoes it, identically.
+    again = run_cli("torques", ROBOT, "logs", "--out-dir", "remote", "--scheduler", scheduler)
+    assert "19 up to date" in again.stderr
+    forced = run_cli("torques", ROBOT, "logs", "--out-dir", "remote", "--dump-dir", "rdump",
+                     "--scheduler", scheduler, "--force")
+    assert forced.stderr.splitlines()[-1] == local.stderr.splitlines()[-1]
+    assert tree("remote") == tree("local") and tree("rdump") == tree("ldump")
+
+
+def test_big_files_split_into_tasks_on_the_cluster(logs, scheduler):
+    write_trajectory("big/a.csv", 190, 100)
+    write_trajectory("big/b.csv", 170, 101)
+    text = Path("big/b.csv").read_text().splitlines(keepends=True)
+    text[150] = ",".join(text[150].split(",")[:5]) + "\n"   # line 151: too few fields
+    Path("big/b.csv").write_text("".join(text))
+    whole = run_cli("torques", ROBOT, "big/b.csv", "-o", "b.csv")
+    local = run_cli("torques", ROBOT, "big/a.csv", "--out-dir", "local", "--dump-dir", "ld")
+    assert local.exit_code == 0
+    jobs = batch.plan(["big/a.csv"], "remote")
+    assert len(batch.split(jobs[0], 2000)) >= 10
+    s = batch.run(ROBOT, ["big/a.csv", "big/b.csv"], "remote", dump_dir="rd",
+                  scheduler=scheduler, split_bytes=2000)
+    assert s.results[0].ok and s.results[0].rows == 190
+    assert whole.stderr == f"rnea: error: {s.results[1].error}\n"
+    assert "line 151: expected 10 fields like the header, got 5" in s.results[1].error
+    assert tree("remote") == tree("local")              # no b.csv, no stage left behind
+    assert tree("rd") == tree("ld")
+    assert os.listdir("rd") == ["a"]
+
+
+def test_an_unreachable_scheduler_is_one_line():
+    with socket.socket() as s:  # a loopback port with nobody listening
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    with pytest.raises(RneaError, match=rf"^tcp://127.0.0.1:{port}: cannot reach the Dask "
+                                        "scheduler") as info:
+        batch._run_dask(batch.Robot.load(ROBOT), batch.Options(), [object()],
+                        f"tcp://127.0.0.1:{port}", print, timeout=1)
+    assert "\n" not in str(info.value)

@@ -1,0 +1,244 @@
+"""Fuzzing the readers: every input gives a result or a clean RneaError, nothing else.
+
+"Clean" means a one-line message, and for the trajectory pipeline that no output file was
+left behind. Hypothesis runs derandomized (the same inputs on every run).
+"""
+
+from __future__ import annotations
+
+import copy
+import gzip
+import math
+
+import numpy as np
+import pytest
+import yaml
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import rnea
+from rnea.errors import RneaError
+from rnea.pipeline import torques
+from rnea.robots import builtin_path
+
+FUZZ = settings(derandomize=True, max_examples=150, deadline=None, database=None,
+                suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much,
+                                       HealthCheck.function_scoped_fixture])
+
+BASE_TEXT = builtin_path("mr-3link").read_text()
+BASE = yaml.safe_load(BASE_TEXT)
+
+
+def clean(exc: RneaError):
+    text = str(exc)
+    assert text and "\n" not in text and "\r" not in text, repr(text)
+    assert "Traceback" not in text
+
+
+def parse_or_clean_error(text):
+    try:
+        model = rnea.parse_yaml(text, "fuzz.yaml")
+    except RneaError as exc:
+        clean(exc)
+        return None
+    # Whatever is accepted is a usable model.
+    assert np.isfinite(model.A).all() and np.isfinite(model.G).all()
+    assert np.isfinite(model.M).all() and np.isfinite(model.gravity).all()
+    tau = rnea.inverse_dynamics(model, np.zeros(model.n), np.zeros(model.n), np.zeros(model.n),
+                                compiled=False)
+    assert tau.shape == (model.n,)
+    return model
+
+
+# ---------------------------------------------------------------------------------------
+# Robot YAML
+
+scalars = st.one_of(
+    st.none(), st.booleans(), st.integers(-10**20, 10**20),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.text(max_size=12),
+    st.sampled_from(["1 + ", "pi/2", "sqrt(-1)", "1/0", "9**9**9", "__import__('os')",
+                     "M", "links", "", "nan", ".inf", "1e999", "0x10", "True", "{a: 1}"]),
+)
+values = st.recursive(scalars, lambda inner: st.one_of(
+    st.lists(inner, max_size=7),
+    st.dictionaries(st.one_of(st.sampled_from(["M", "A", "S", "G", "mass", "inertia", "name",
+                                                "joint", "links", "gravity", "tip",
+                                                "parameters", "armature"]),
+                              st.text(max_size=6), st.integers(0, 3)), inner, max_size=4)),
+    max_leaves=12)
+
+
+def _paths(node, prefix=()):
+    yield prefix
+    if isinstance(node, dict):
+        for k, v in node.items():
+            yield from _paths(v, prefix + (k,))
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            yield from _paths(v, prefix + (i,))
+
+
+@st.composite
+def mutated_descriptions(draw):
+    """The mr-3link description with a few parts replaced, removed or added."""
+    d = copy.deepcopy(BASE)
+    for _ in range(draw(st.integers(1, 3))):
+        paths = [p for p in _paths(d) if p]
+        path = draw(st.sampled_from(paths))
+        parent = d
+        for k in path[:-1]:
+            parent = parent[k]
+        action = draw(st.sampled_from(["replace", "delete", "add", "perturb"]))
+        key = path[-1]
+        if action == "replace":
+            parent[key] = draw(values)
+        elif action == "delete":
+            del parent[key]
+        elif action == "add" and isinstance(parent, dict):
+            parent[draw(st.text(min_size=1, max_size=8))] = draw(values)
+        elif action == "perturb" and isinstance(parent[key], (int, float)) \
+                and not isinstance(parent[key], bool):
+            parent[key] = parent[key] + draw(st.floats(-2, 2))
+    return d
+
+
+@FUZZ
+@given(mutated_descriptions())
+def test_mutated_descriptions(d):
+    try:
+        text = yaml.safe_dump(d, sort_keys=False)
+    except yaml.YAMLError:
+        return
+    parse_or_clean_error(text)
+
+
+@FUZZ
+@given(st.data())
+def test_mutated_yaml_text(data):
+    """Characters inserted, deleted or replaced anywhere in the text of a valid robot."""
+    text = BASE_TEXT
+    for _ in range(data.draw(st.integers(1, 4))):
+        i = data.draw(st.integers(0, len(text)))
+        j = data.draw(st.integers(i, min(len(text), i + 8)))
+        new = data.draw(st.one_of(st.text(max_size=4), st.sampled_from(
+            ["[", "]", "{", "}", ":", "- ", "\t", "!!python/object:os.system ", "&a ", "*a",
+             "'", '"', "#", "\n", "  ", "%YAML 1.1\n", "---\n", "? ", "|", ">"])))
+        text = text[:i] + new + text[j:]
+    parse_or_clean_error(text)
+
+
+@FUZZ
+@given(st.text(max_size=200))
+def test_arbitrary_yaml_text(text):
+    parse_or_clean_error(text)
+
+
+@FUZZ
+@given(values)
+def test_arbitrary_parsed_values(value):
+    """from_dict on any value a YAML document could hold."""
+    try:
+        rnea.from_dict(value, "fuzz.yaml")
+    except RneaError as exc:
+        clean(exc)
+
+
+def test_yaml_bombs_are_refused_or_bounded():
+    """Aliases nested a few levels deep (billion laughs) must not hang or crash."""
+    text = ("a: &a [x, x, x, x, x, x, x, x, x]\nb: &b [*a, *a, *a, *a, *a, *a, *a, *a, *a]\n"
+            "c: &c [*b, *b, *b, *b, *b, *b, *b, *b, *b]\nlinks: [*c, *c, *c]\n")
+    with pytest.raises(RneaError) as err:
+        rnea.parse_yaml(text, "bomb.yaml")
+    clean(err.value)
+
+
+# ---------------------------------------------------------------------------------------
+# Trajectory CSV
+
+COLUMNS = ["t", "q1", "q2", "q3", "qd1", "qd2", "qd3", "qdd1", "qdd2", "qdd3"]
+cells = st.one_of(
+    st.floats(allow_nan=False, allow_infinity=False, width=32).map(repr),
+    st.sampled_from(["", " ", "nan", "NaN", "inf", "-inf", "1e400", "x", "1,5", '"1"', '"',
+                     "'", "+1", "-.5", ".", "1e", "0x1", "1_0", "\t2\t", "１", "１.5", "\x00",
+                     "true", "null", "N/A", "-", "--1", "1e-400", "١"]),
+    st.text(max_size=4),
+)
+
+
+@st.composite
+def csv_files(draw):
+    header = list(COLUMNS)
+    if draw(st.booleans()):
+        header = draw(st.permutations(header))
+    if draw(st.integers(0, 4)) == 0:
+        header = draw(st.lists(st.sampled_from(COLUMNS + ["ftip_fx", "x", "", "q1 "]),
+                               max_size=12))
+    rows = []
+    for _ in range(draw(st.integers(0, 6))):
+        width = len(header) if draw(st.integers(0, 5)) else draw(st.integers(0, 12))
+        rows.append([draw(cells) if draw(st.integers(0, 3)) == 0 else
+                     repr(draw(st.floats(-10, 10))) for _ in range(width)])
+    eol = draw(st.sampled_from(["\n", "\r\n", "\r"]))
+    text = eol.join(",".join(r) for r in [header] + rows)
+    if draw(st.booleans()):
+        text += eol
+    if draw(st.integers(0, 3)) == 0:
+        text = "\ufeff" + text
+    data = text.encode("utf-8", "surrogatepass")
+    compress = draw(st.integers(0, 4)) == 0
+    return (gzip.compress(data) if compress else data), compress
+
+
+MODEL = rnea.load_robot("mr-3link")
+
+
+def run_pipeline(path, out):
+    try:
+        n = torques(MODEL, str(path), str(out))
+    except RneaError as exc:
+        clean(exc)
+        assert not out.exists()
+        return None
+    assert out.exists()
+    lines = out.read_text().splitlines()
+    assert len(lines) == n + 1
+    return n
+
+
+@FUZZ
+@given(csv_files())
+def test_fuzzed_trajectory_tables(tmp_path, file):
+    data, compressed = file
+    path = tmp_path / ("fuzz.csv.gz" if compressed else "fuzz.csv")
+    path.write_bytes(data)
+    out = tmp_path / "out.csv"
+    if out.exists():
+        out.unlink()
+    run_pipeline(path, out)
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".rnea-")] == []
+
+
+@FUZZ
+@given(st.binary(max_size=300), st.booleans())
+def test_arbitrary_bytes_as_a_trajectory(tmp_path, data, gz_name):
+    path = tmp_path / ("fuzz.csv.gz" if gz_name else "fuzz.csv")
+    path.write_bytes(data)
+    out = tmp_path / "out.csv"
+    if out.exists():
+        out.unlink()
+    run_pipeline(path, out)
+
+
+def test_float_cells_that_parse_are_read_exactly(tmp_path):
+    """The accepted spellings of numbers give the numbers Python's float() gives."""
+    spellings = ["1", "-2.5", "+3", ".5", "5.", "1e3", "1E-3", " 7 ", "-0", "1.7976931348623157e308"]
+    body = "\n".join(",".join([s] * 9) for s in spellings)
+    path = tmp_path / "t.csv"
+    path.write_text(",".join(COLUMNS[1:]) + "\n" + body + "\n")
+    from rnea.tables import TableReader
+
+    with TableReader(str(path)) as reader:
+        chunk = next(reader.chunks(["q1"]))
+    assert chunk.columns["q1"].tolist() == [float(s) for s in spellings]
+    assert math.copysign(1, chunk.columns["q1"][8]) == -1

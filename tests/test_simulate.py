@@ -1,0 +1,220 @@
+"""`rnea simulate`: energy conservation, the round trip through `rnea torques`, zero-order
+hold against a closed form, chunked input, and the command-line contracts."""
+
+import csv
+import io
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from click.testing import CliRunner
+
+import rnea
+from rnea import tables
+from rnea_cli.main import cli
+
+
+def write_csv(path, header, rows):
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(header)
+        w.writerows([[repr(float(x)) for x in row] for row in np.atleast_2d(rows)])
+    return str(path)
+
+
+def read_csv(path):
+    rows = list(csv.reader(io.StringIO(Path(path).read_text())))
+    return rows[0], np.array(rows[1:], dtype=float).reshape(len(rows) - 1, len(rows[0]))
+
+
+def rnea_cli(*args):
+    result = CliRunner().invoke(cli, [str(a) for a in args], catch_exceptions=False)
+    assert result.exit_code == 0, result.output
+    return result
+
+
+def numbers(values):
+    return ",".join(repr(float(x)) for x in values)
+
+
+def joint(prefix, n):
+    return [f"{prefix}{i}" for i in range(1, n + 1)]
+
+
+def energy(model, q, qd):
+    """Kinetic 1/2 qd^T M qd plus potential sum_i m_i (-gravity) . p_com,i, per row.
+
+    The centre-of-mass positions come from the kernel's transforms T_{i,i-1} chained into
+    T_{0,i}, and the offset r of the centre of mass in {i} from G (upper-right block m [r]).
+    """
+    kinetic = 0.5 * np.einsum("ri,rij,rj->r", qd, rnea.mass_matrix(model, q), qd)
+    zero = np.zeros_like(q)
+    T = rnea.newton_euler(model, q, zero, zero).T
+    T0i = np.broadcast_to(np.eye(4), (q.shape[0], 4, 4))
+    potential = np.zeros(q.shape[0])
+    for i in range(model.n):
+        T0i = T0i @ np.linalg.inv(T[:, i])
+        G = model.G[i]
+        m = G[3, 3]
+        if m == 0:
+            continue
+        K = G[:3, 3:] / m
+        r = np.array([K[2, 1], K[0, 2], K[1, 0]])
+        p = T0i[:, :3, :3] @ r + T0i[:, :3, 3]
+        potential += m * (p @ -model.gravity)
+    return kinetic + potential, kinetic
+
+
+def test_energy_is_conserved_ur5():
+    model = rnea.load_robot("ur5")
+    assert not model.has_joint_terms
+    t = np.arange(0, 2001) * 1e-3
+    q0 = [0.2, -0.6, 0.9, -0.4, 0.7, 0.1]
+    qd0 = [0.5, 0.3, -0.4, 1.0, -0.8, 1.5]
+    sim = rnea.simulate(model, t, np.zeros((t.size, 6)), q0, qd0, dt=1e-3)
+    E, kinetic = energy(model, sim.q, sim.qd)
+    drift = np.abs(E - E[0]).max() / abs(E[0])
+    print(f"ur5, 2 s, dt = 1 ms: E0 = {E[0]:.6g} J, kinetic up to {kinetic.max():.4g} J, "
+          f"max |E - E0| / |E0| = {drift:.3g}, joints moved up to "
+          f"{np.abs(sim.q - sim.q[0]).max():.3g} rad")
+    assert kinetic.max() > 10 * kinetic[0]  # it really fell: energy changed hands
+    assert drift < 1e-6
+
+
+def test_energy_conserved_planar_2r_closed_form_energy():
+    # The seed's arm, with the closed-form energy of its point masses.
+    model = rnea.load_robot("planar-2r")
+    L1, L2, m1, m2, g = 1.0, 0.8, 2.0, 1.5, 9.81
+    t = np.arange(0, 1001) * 2e-3
+    sim = rnea.simulate(model, t, np.zeros((t.size, 2)), [0.3, 1.0], [0.0, 0.0], dt=1e-3)
+    q1, q12 = sim.q[:, 0], sim.q.sum(axis=1)
+    w1, w12 = sim.qd[:, 0], sim.qd.sum(axis=1)
+    v1 = L1 * w1
+    v2x = -L1 * np.sin(q1) * w1 - L2 * np.sin(q12) * w12
+    v2y = L1 * np.cos(q1) * w1 + L2 * np.cos(q12) * w12
+    E = (0.5 * m1 * v1**2 + 0.5 * m2 * (v2x**2 + v2y**2)
+         + m1 * g * L1 * np.sin(q1) + m2 * g * (L1 * np.sin(q1) + L2 * np.sin(q12)))
+    E_rnea, _ = energy(model, sim.q, sim.qd)
+    assert np.abs(E_rnea - E).max() < 1e-10
+    assert np.abs(E - E[0]).max() / abs(E[0]) < 1e-6
+
+
+def torque_table(model, path, K=101, step=0.01, seed=30):
+    """Gravity compensation at the start plus sinusoids: moves without flailing."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(K) * step
+    q0 = rng.uniform(-1, 1, model.n)
+    base = rnea.gravity_torques(model, q0)
+    amp, freq = rng.uniform(0.5, 2.0, model.n), rng.uniform(0.5, 3.0, model.n)
+    tau = base + amp * np.sin(2 * np.pi * freq * t[:, None])
+    write_csv(path, ["t"] + joint("tau", model.n), np.column_stack([t, tau]))
+    return t, tau, q0
+
+
+def with_friction(name, tmp_path):
+    d = rnea.load_robot(name).to_dict()
+    for link in d["links"]:
+        link.update(armature=0.05, viscous=0.4, coulomb=0.3, coulomb_velocity=0.05)
+    path = tmp_path / f"{name}-friction.yaml"
+    path.write_text(yaml.safe_dump(d))
+    return str(path)
+
+
+@pytest.mark.parametrize("robot", ["ur5", "mr-3link", "friction"])
+def test_simulated_trajectory_gives_back_its_torques(tmp_path, robot):
+    robot = with_friction("mr-3link", tmp_path) if robot == "friction" else robot
+    model = rnea.load_robot(robot)
+    n = model.n
+    t, tau, q0 = torque_table(model, tmp_path / "tau.csv")
+    rnea_cli("simulate", robot, tmp_path / "tau.csv", "--q0", numbers(q0),
+             "--qd0", ",".join(["0.1"] * n), "--dt", "0.002", "-o", tmp_path / "sim.csv")
+    header, sim = read_csv(tmp_path / "sim.csv")
+    assert header == ["t"] + joint("q", n) + joint("qd", n) + joint("qdd", n)
+    assert (sim[:, 0] == t).all()
+    np.testing.assert_array_equal(sim[0, 1:n + 1], q0)
+    rnea_cli("torques", robot, tmp_path / "sim.csv", "-o", tmp_path / "back.csv")
+    header, back = read_csv(tmp_path / "back.csv")
+    assert header == ["t"] + joint("tau", n)
+    err = np.abs(back[:, 1:] - tau).max()
+    print(f"{Path(robot).stem}: simulate -> torques, max |tau - input| = {err:.3g} "
+          f"(moved up to {np.abs(sim[:, 1:n + 1] - q0).max():.3g} rad)")
+    assert err < 1e-6
+
+
+def test_zero_order_hold_closed_form():
+    # A wheel (constant inertia, gravity along its axis): q is piecewise quadratic, which
+    # RK4 integrates exactly whatever the substeps; stamps are not multiples of dt.
+    I = 0.25
+    model = rnea.from_dict({"name": "wheel", "links": [
+        {"M": np.eye(4).tolist(), "A": [0, 0, 1, 0, 0, 0], "mass": 1.0,
+         "inertia": [1.0, 1.0, I]}]})
+    t = np.array([0.0, 0.0137, 0.05, 0.1003, 0.2])
+    tau = np.array([[1.0], [-2.0], [0.5], [0.0], [3.0]])
+    sim = rnea.simulate(model, t, tau, [0.2], [-1.0], dt=0.004)
+    q, v = 0.2, -1.0
+    for r in range(len(t)):
+        assert abs(sim.q[r, 0] - q) < 1e-14 and abs(sim.qd[r, 0] - v) < 1e-14
+        assert abs(sim.qdd[r, 0] - tau[r, 0] / I) < 1e-12
+        if r + 1 < len(t):
+            h, a = t[r + 1] - t[r], tau[r, 0] / I
+            q, v = q + v * h + 0.5 * a * h * h, v + a * h
+
+
+def test_chunked_input_equals_one_block(tmp_path, monkeypatch):
+    monkeypatch.setenv("RNEA_JIT", "0")  # the same kernel for every block
+    model = rnea.load_robot("mr-3link")
+    t, tau, q0 = torque_table(model, tmp_path / "tau.csv", K=60, step=0.005)
+    whole = rnea.simulate(model, t, tau, q0, dt=0.002)
+    calls = []
+    original = tables.TableReader.chunks
+
+    def small_chunks(self, wanted, chunk_bytes=None):
+        for chunk in original(self, wanted, 400):
+            calls.append(chunk.rows)
+            yield chunk
+
+    monkeypatch.setattr(tables.TableReader, "chunks", small_chunks)
+    rnea_cli("simulate", "mr-3link", tmp_path / "tau.csv", "--q0", numbers(q0),
+             "--dt", "0.002", "-o", tmp_path / "sim.csv")
+    assert len(calls) > 3 and sum(calls) == 60
+    _, sim = read_csv(tmp_path / "sim.csv")
+    np.testing.assert_array_equal(sim[:, 1:], np.hstack([whole.q, whole.qd, whole.qdd]))
+
+
+def test_stdout_and_time_column_name(tmp_path):
+    write_csv(tmp_path / "tau.csv", ["time", "tau1", "tau2"], [[0, 0, 0], [0.01, 0, 0]])
+    result = rnea_cli("simulate", "planar-2r", tmp_path / "tau.csv", "--q0", "-0.5,0.25")
+    lines = result.stdout.splitlines()
+    assert lines[0] == "time,q1,q2,qd1,qd2,qdd1,qdd2" and len(lines) == 3
+    assert lines[1].startswith("0,-0.5,0.25,0,0,")
+
+
+def test_cli_errors(fails, workdir):
+    write_csv("tau.csv", ["t", "tau1", "tau2", "tau3"], [[0, 0, 0, 0], [0.1, 0, 0, 0],
+                                                         [0.1, 0, 0, 0]])
+    fails(["simulate", "mr-3link", "tau.csv", "--q0", "0,0,0", "-o", "OUT"], "tau.csv",
+          "line 4 (row 3), column t", "time must increase strictly")
+    write_csv("notime.csv", ["tau1", "tau2", "tau3"], [[0, 0, 0]])
+    fails(["simulate", "mr-3link", "notime.csv", "--q0", "0,0,0", "-o", "OUT"], "notime.csv",
+          "header", "time column")
+    write_csv("short.csv", ["t", "tau1", "tau2"], [[0, 0, 0]])
+    fails(["simulate", "mr-3link", "short.csv", "--q0", "0,0,0", "-o", "OUT"], "short.csv",
+          "tau3")
+    fails(["simulate", "mr-3link", "tau.csv", "--q0", "0,0", "-o", "OUT"], "--q0",
+          "expected 3 comma-separated numbers")
+    fails(["simulate", "mr-3link", "tau.csv", "--q0", "0,0,0", "--qd0", "a,b,c", "-o", "OUT"],
+          "--qd0")
+    fails(["simulate", "mr-3link", "tau.csv", "--q0", "0,0,0", "--dt", "0", "-o", "OUT"],
+          "dt must be a positive")
+
+
+def test_divergence_is_one_line_error(fails, workdir):
+    # Viscous friction far too stiff for the step: RK4 blows up, and says so.
+    d = {"name": "stiff", "links": [{"M": np.eye(4).tolist(), "A": [0, 0, 1, 0, 0, 0],
+                                     "mass": 1.0, "inertia": [1.0, 1.0, 0.01],
+                                     "viscous": 1e6}]}
+    Path("stiff.yaml").write_text(yaml.safe_dump(d))
+    write_csv("tau.csv", ["t", "tau1"], [[0.0, 1.0], [0.5, 1.0], [1.0, 1.0]])
+    fails(["simulate", "stiff.yaml", "tau.csv", "--q0", "0", "--qd0", "1", "-o", "OUT"],
+          "tau.csv", "diverged", "smaller dt")

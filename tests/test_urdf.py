@@ -1,0 +1,467 @@
+"""URDF import: against Pinocchio (an independent URDF parser and RNEA), physics identities,
+the built-in robots it made, the YAML it writes, and the one-line errors of the CLI."""
+
+import math
+import shlex
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from click.testing import CliRunner
+
+import rnea
+from rnea.errors import RobotError
+from rnea.urdf import import_urdf, import_urdf_file, model_from_urdf_text, rpy_matrix, to_yaml
+from rnea_cli.main import cli
+
+pin = pytest.importorskip("pinocchio")
+
+ROOT = Path(__file__).resolve().parent.parent
+URDF_DIR = ROOT / "tests" / "data" / "urdf"
+UR5 = URDF_DIR / "ur5_robot.urdf"
+PANDA = URDF_DIR / "panda.urdf"
+PENDULUM = URDF_DIR / "double_pendulum.urdf"
+
+
+def random_rows(n, N=1000, seed=0):
+    rng = np.random.default_rng(seed)
+    return tuple(rng.uniform(-2, 2, (N, n)) for _ in range(3))
+
+
+def ours(model, q, qd, qdd, ftip=None):
+    return rnea.inverse_dynamics(model, q, qd, qdd, ftip, compiled=False)
+
+
+def pinocchio_torques(pm, joint_names, q, qd, qdd):
+    """Pinocchio's RNEA on rows given in rnea's joint order (continuous joints: cos, sin)."""
+    data = pm.createData()
+    out = np.empty_like(q)
+    slots = []
+    for name in joint_names:
+        j = pm.joints[pm.getJointId(name)]
+        slots.append((j.idx_q, j.nq, j.idx_v))
+    assert pm.nv == len(joint_names)
+    for r in range(q.shape[0]):
+        pq, pv, pa = pin.neutral(pm), np.zeros(pm.nv), np.zeros(pm.nv)
+        for k, (iq, nq, iv) in enumerate(slots):
+            if nq == 2:
+                pq[iq:iq + 2] = math.cos(q[r, k]), math.sin(q[r, k])
+            else:
+                pq[iq] = q[r, k]
+            pv[iv], pa[iv] = qd[r, k], qdd[r, k]
+        tau = pin.rnea(pm, data, pq, pv, pa)
+        out[r] = [tau[iv] for _, _, iv in slots]
+    return out
+
+
+def locked_pinocchio(pm, keep, values=None):
+    """Pinocchio model with every joint not in ``keep`` locked (at 0 or ``values[name]``)."""
+    q0 = pin.neutral(pm)
+    for name, v in (values or {}).items():
+        q0[pm.joints[pm.getJointId(name)].idx_q] = v
+    lock = [pm.getJointId(n) for n in list(pm.names)[1:] if n not in keep]
+    return pin.buildReducedModel(pm, lock, q0) if lock else pm
+
+
+def rel_err(a, b):
+    return np.abs(a - b).max() / np.abs(b).max()
+
+
+# ---------------------------------------------------------------------------------------
+# The three URDFs of the issue, against Pinocchio
+
+
+def test_ur5_matches_pinocchio_and_builtin():
+    model = rnea.load_robot(str(UR5))
+    assert model.n == 6 and model.kinds == ("revolute",) * 6
+    q, qd, qdd = random_rows(6, seed=1)
+    tau = ours(model, q, qd, qdd)
+    ref = pinocchio_torques(pin.buildModelFromUrdf(str(UR5)), model.joint_names, q, qd, qdd)
+    assert rel_err(tau, ref) < 1e-9
+    builtin = rnea.load_robot("ur5")
+    assert builtin.joint_names == model.joint_names
+    assert rel_err(ours(builtin, q, qd, qdd), tau) < 1e-9
+
+
+def test_panda_locked_has_7_joints_and_matches_pinocchio_with_fingers_at_0():
+    model = model_from_urdf_text(PANDA.read_text(), str(PANDA), lock=True)
+    assert model.n == 7 and model.joint_names == tuple(f"panda_joint{i}" for i in range(1, 8))
+    q, qd, qdd = random_rows(7, seed=2)
+    pm = locked_pinocchio(pin.buildModelFromUrdf(str(PANDA)), model.joint_names)
+    ref = pinocchio_torques(pm, model.joint_names, q, qd, qdd)
+    assert rel_err(ours(model, q, qd, qdd), ref) < 1e-9
+    builtin = rnea.load_robot("panda")   # same chain, tip frame at panda_hand_tcp
+    assert rel_err(ours(builtin, q, qd, qdd), ref) < 1e-9
+
+
+def test_double_pendulum_matches_pinocchio():
+    model = rnea.load_robot(str(PENDULUM))
+    assert model.n == 2
+    q, qd, qdd = random_rows(2, seed=3)
+    ref = pinocchio_torques(pin.buildModelFromUrdf(str(PENDULUM)), model.joint_names, q, qd, qdd)
+    assert rel_err(ours(model, q, qd, qdd), ref) < 1e-9
+    assert rel_err(ours(rnea.load_robot("double-pendulum"), q, qd, qdd), ref) < 1e-9
+
+
+@pytest.mark.parametrize("name", ["ur5", "panda", "double-pendulum"])
+def test_builtin_file_is_what_its_recorded_command_writes(name):
+    path = ROOT / "robots" / f"{name}.yaml"
+    d = yaml.safe_load(path.read_text())
+    words = shlex.split(d["source"]["command"])
+    assert words[:2] == ["rnea", "import-urdf"]
+    opts = {"tip": None, "base": None, "name": None}
+    it = iter(words[3:])
+    lock = False
+    for w in it:
+        if w == "--lock":
+            lock = True
+        elif w in ("--tip", "--base", "--name"):
+            opts[w[2:]] = next(it)
+        else:
+            assert w == "-o" and next(it) == f"robots/{name}.yaml"
+    regenerated = import_urdf_file(ROOT / words[2], lock=lock, command=d["source"]["command"],
+                                   **opts)
+    regenerated["source"]["file"] = words[2]
+    assert to_yaml(regenerated) == path.read_text()
+
+
+# ---------------------------------------------------------------------------------------
+# Synthetic URDFs: every feature at once, and random trees
+
+
+def _f(*xs):
+    return " ".join(repr(float(x)) for x in xs)
+
+
+def _inertial(rng, mass=None, rotated=True):
+    mass = rng.uniform(0.2, 3.0) if mass is None else mass
+    a, b, c = rng.uniform(0.05, 0.4, 3)       # box sides: a physical tensor
+    I = mass / 12 * np.array([b * b + c * c, a * a + c * c, a * a + b * b])
+    rpy = rng.uniform(-math.pi, math.pi, 3) if rotated else np.zeros(3)
+    if rotated:   # off-diagonal terms too, as tools write them
+        R = rpy_matrix(rng.uniform(-1, 1, 3))
+        T = R @ np.diag(I) @ R.T
+    else:
+        T = np.diag(I)
+    xyz = rng.uniform(-0.2, 0.2, 3)
+    return (f'<inertial><origin xyz="{_f(*xyz)}" rpy="{_f(*rpy)}"/><mass value="{_f(mass)}"/>'
+            f'<inertia ixx="{_f(T[0, 0])}" ixy="{_f(T[0, 1])}" ixz="{_f(T[0, 2])}" '
+            f'iyy="{_f(T[1, 1])}" iyz="{_f(T[1, 2])}" izz="{_f(T[2, 2])}"/></inertial>')
+
+
+def _joint(rng, name, jtype, parent, child, axis=None, extra=""):
+    xyz, rpy = rng.uniform(-0.3, 0.3, 3), rng.uniform(-math.pi, math.pi, 3)
+    if axis is None:
+        axis = rng.normal(size=3) * rng.uniform(0.5, 3.0)   # not unit: URDF axes are directions
+    ax = f'<axis xyz="{_f(*axis)}"/>' if jtype != "fixed" else ""
+    lim = '<limit lower="-1" upper="1" effort="1" velocity="1"/>' if jtype in (
+        "revolute", "prismatic") else ""
+    return (f'<joint name="{name}" type="{jtype}"><origin xyz="{_f(*xyz)}" '
+            f'rpy="{_f(*rpy)}"/><parent link="{parent}"/><child link="{child}"/>'
+            f'{ax}{lim}{extra}</joint>')
+
+
+def feature_urdf(seed=0, branch=False):
+    """world -fixed-> base -rev-> l1 -fixed-> mid -cont-> l2 -pris-> l3 -rev-> l4 -fixed-> tool,
+    with fixed links hanging off l1 and l3, rotated inertials, rpy everywhere; ``branch`` adds
+    a movable branch on l2 (a revolute arm carrying a mimic joint with an offset)."""
+    rng = np.random.default_rng(seed)
+    links = {"world": "", "base": _inertial(rng), "l1": _inertial(rng), "mid": _inertial(rng),
+             "l2": _inertial(rng), "l3": _inertial(rng), "l4": _inertial(rng),
+             "tool": _inertial(rng), "side1": _inertial(rng), "side3": _inertial(rng),
+             "empty": ""}
+    joints = [
+        _joint(rng, "world_fixed", "fixed", "world", "base"),
+        _joint(rng, "j1", "revolute", "base", "l1"),
+        _joint(rng, "l1_mid", "fixed", "l1", "mid"),
+        _joint(rng, "side1_fixed", "fixed", "l1", "side1"),
+        _joint(rng, "j2", "continuous", "mid", "l2"),
+        _joint(rng, "j3", "prismatic", "l2", "l3"),
+        _joint(rng, "side3_fixed", "fixed", "l3", "side3"),
+        _joint(rng, "empty_fixed", "fixed", "side3", "empty"),
+        _joint(rng, "j4", "revolute", "l3", "l4"),
+        _joint(rng, "tool_fixed", "fixed", "l4", "tool"),
+    ]
+    if branch:
+        links.update({"b1": _inertial(rng), "b2": _inertial(rng), "b3": _inertial(rng)})
+        joints += [_joint(rng, "bj1", "revolute", "l2", "b1"),
+                   _joint(rng, "bj2", "continuous", "b1", "b2"),
+                   _joint(rng, "bj3", "prismatic", "b1", "b3",
+                          extra='<mimic joint="bj1" multiplier="2.0" offset="0.3"/>')]
+    body = "".join(f'<link name="{k}">{v}</link>' for k, v in links.items())
+    return f'<?xml version="1.0"?><robot name="features">{body}{"".join(joints)}</robot>'
+
+
+def test_features_match_pinocchio():
+    text = feature_urdf()
+    d = import_urdf(text, "features.urdf", tip="tool")
+    model = rnea.from_dict(d, "features.urdf")
+    assert model.joint_names == ("j1", "j2", "j3", "j4")
+    assert model.kinds == ("revolute", "revolute", "prismatic", "revolute")
+    q, qd, qdd = random_rows(4, seed=4)
+    ref = pinocchio_torques(pin.buildModelFromXML(text), model.joint_names, q, qd, qdd)
+    assert rel_err(ours(model, q, qd, qdd), ref) < 1e-9
+    # Whatever the tip, the torques are the same with no tip wrench; mid is lumped into l1.
+    assert rnea.from_dict(import_urdf(text, "f.urdf"), "f").link_names == ("l1", "l2", "l3", "l4")
+    assert rel_err(ours(model_from_urdf_text(text), q, qd, qdd), ref) < 1e-9
+
+
+def test_locked_branch_and_mimic_match_pinocchio():
+    text = feature_urdf(seed=5, branch=True)
+    with pytest.raises(RobotError, match=r"off the chain .*bj1 \(on l2\), bj2 \(on b1\)"):
+        import_urdf(text, "b.urdf", tip="tool")
+    d = import_urdf(text, "b.urdf", tip="tool", lock=True)
+    assert d["source"]["locked"] == ["bj1", "bj2", "bj3"]
+    model = rnea.from_dict(d, "b.urdf")
+    q, qd, qdd = random_rows(4, seed=6)
+    # Pinocchio reads the mimic joint as an ordinary one: lock it at its offset, 0.3.
+    pm = locked_pinocchio(pin.buildModelFromXML(text), model.joint_names, {"bj3": 0.3})
+    assert rel_err(ours(model, q, qd, qdd), pinocchio_torques(pm, model.joint_names, q, qd,
+                                                              qdd)) < 1e-9
+    with pytest.raises(RobotError, match="several candidate tips: l4, b2, b3; .*--lock to end the chain at .l2."):
+        import_urdf(text, "b.urdf")
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_random_trees_match_pinocchio(seed):
+    """Random chains with fixed links before, between, after and beside the movable joints."""
+    rng = np.random.default_rng(100 + seed)
+    links, joints, count = ['<link name="root"/>'], [], 0
+    chain_end, names = "root", []
+    n = int(rng.integers(1, 7))
+    for i in range(n):
+        for _ in range(int(rng.integers(0, 3))):           # fixed links on the chain
+            count += 1
+            child = f"f{count}"
+            links.append(f'<link name="{child}">{_inertial(rng) if rng.random() < 0.7 else ""}'
+                         "</link>")
+            joints.append(_joint(rng, f"fj{count}", "fixed", chain_end, child))
+            chain_end = child
+        child = f"m{i}"
+        jtype = ["revolute", "continuous", "prismatic"][int(rng.integers(0, 3))]
+        links.append(f'<link name="{child}">{_inertial(rng, rotated=rng.random() < 0.8)}</link>')
+        joints.append(_joint(rng, f"j{i}", jtype, chain_end, child))
+        names.append(f"j{i}")
+        chain_end = child
+        if rng.random() < 0.5:                              # a fixed link off the chain
+            count += 1
+            links.append(f'<link name="s{count}">{_inertial(rng)}</link>')
+            joints.append(_joint(rng, f"sj{count}", "fixed", child, f"s{count}"))
+    joints = [joints[k] for k in rng.permutation(len(joints))]   # document order is free
+    text = f'<robot name="r{seed}">{"".join(links)}{"".join(joints)}</robot>'
+    model = model_from_urdf_text(text, f"r{seed}.urdf")
+    assert model.joint_names == tuple(names)
+    q, qd, qdd = random_rows(n, N=200, seed=seed)
+    ref = pinocchio_torques(pin.buildModelFromXML(text), model.joint_names, q, qd, qdd)
+    assert rel_err(ours(model, q, qd, qdd), ref) < 1e-9
+
+
+def test_axis_is_a_direction_and_rpy_is_fixed_axis_xyz():
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(7)
+    for rpy in rng.uniform(-math.pi, math.pi, (20, 3)):
+        assert np.allclose(rpy_matrix(rpy), Rotation.from_euler("xyz", rpy).as_matrix(),
+                           atol=1e-15)
+    import re
+
+    text = feature_urdf(seed=8)
+    scaled = re.sub(r'<axis xyz="([^"]*)"/>', lambda m: '<axis xyz="%s"/>' % " ".join(
+        repr(7.5 * float(x)) for x in m.group(1).split()), text)
+    assert scaled != text
+    a, b = model_from_urdf_text(text, tip="tool"), model_from_urdf_text(scaled, tip="tool")
+    for A in a.A:   # unit screws: |w| = 1 (revolute) or |v| = 1 (prismatic)
+        assert np.isclose(np.linalg.norm(A[:3]) or np.linalg.norm(A[3:]), 1.0)
+    assert np.allclose(a.A, b.A, rtol=0, atol=1e-15)
+
+
+def test_tip_frame_and_tip_wrench():
+    """--tip tool0 only moves {n+1}: a wrench at tool0 equals the same wrench moved to wrist_3."""
+    text = UR5.read_text()
+    wrist = model_from_urdf_text(text)
+    tool = model_from_urdf_text(text, tip="tool0")
+    assert wrist.M_tip is not None and not np.allclose(wrist.M_tip, tool.M_tip)
+    F_tool = np.array([0.3, -0.2, 0.5, 4.0, -7.0, 2.0])
+    T_tool_wrist = rnea.lie.inv_se3(tool.M_tip) @ wrist.M_tip
+    F_wrist = rnea.lie.adjoint(T_tool_wrist).T @ F_tool
+    q, qd, qdd = random_rows(6, N=50, seed=9)
+    assert rel_err(ours(tool, q, qd, qdd, F_tool), ours(wrist, q, qd, qdd, F_wrist)) < 1e-12
+
+
+def test_base_below_the_root_expresses_gravity_in_it():
+    text = feature_urdf(seed=10)
+    full = model_from_urdf_text(text, tip="tool")
+    based = model_from_urdf_text(text, base="base", tip="tool")
+    assert not np.allclose(based.gravity, full.gravity)
+    assert np.isclose(np.linalg.norm(based.gravity), 9.81)
+    q, qd, qdd = random_rows(4, N=50, seed=11)
+    assert rel_err(ours(based, q, qd, qdd), ours(full, q, qd, qdd)) < 1e-12
+
+
+def test_puma560_published_gravity_torques_and_dh_check():
+    """Corke's Robotics, Vision and Control quotes gravload(qn) and gravload(qz) for this set."""
+    model = rnea.load_robot("puma560")
+    z = np.zeros(6)
+    qn = np.array([0, math.pi / 4, math.pi, 0, math.pi / 4, 0])
+    assert np.allclose(ours(model, qn, z, z), [0, 31.6399, 6.0351, 0, 0.0283, 0], atol=1e-4)
+    assert np.allclose(ours(model, z, z, z), [0, 37.4837, 0.2489, 0, 0, 0], atol=1e-4)
+    # Independently: a Pinocchio model built straight from the DH table in the file header.
+    dh = [(0, 0, math.pi / 2), (0, 0.4318, 0), (0.15005, 0.0203, -math.pi / 2),
+          (0.4318, 0, math.pi / 2), (0, 0, -math.pi / 2), (0, 0, 0)]
+    mass = [0, 17.4, 4.8, 0.82, 0.34, 0.09]
+    com = [(0, 0, 0), (-0.3638, 0.006, 0.2275), (-0.0203, -0.0141, 0.07), (0, 0.019, 0),
+           (0, 0, 0), (0, 0, 0.032)]
+    inertia = [(0, 0.35, 0), (0.13, 0.524, 0.539), (0.066, 0.086, 0.0125),
+               (1.8e-3, 1.3e-3, 1.8e-3), (0.3e-3, 0.4e-3, 0.3e-3), (0.15e-3, 0.15e-3, 0.04e-3)]
+    pm = pin.Model()
+    parent, placement = 0, pin.SE3.Identity()
+    for i, (d, a, alpha) in enumerate(dh):
+        jid = pm.addJoint(parent, pin.JointModelRZ(), placement, f"j{i + 1}")
+        # The body of joint i is DH frame i = Rz(q) Tz(d) Tx(a) Rx(alpha) after the joint.
+        X = pin.SE3(pin.utils.rotate("x", alpha), np.zeros(3))
+        X = pin.SE3(np.eye(3), np.array([a, 0, d])) * X
+        Y = pin.Inertia(mass[i], X.rotation @ np.array(com[i], float) + X.translation,
+                        X.rotation @ np.diag(inertia[i]) @ X.rotation.T)
+        pm.appendBodyToJoint(jid, Y, pin.SE3.Identity())
+        parent, placement = jid, X
+    q, qd, qdd = random_rows(6, seed=12)
+    assert rel_err(ours(model, q, qd, qdd),
+                   pinocchio_torques(pm, model.joint_names, q, qd, qdd)) < 1e-9
+
+
+# ---------------------------------------------------------------------------------------
+# The YAML and the CLI
+
+
+def test_yaml_round_trips_floats_exactly():
+    d = import_urdf(PENDULUM.read_text(), "p.urdf")
+    d["links"][0]["mass"] = 1e-05                # PyYAML reads "1e-05" as a string
+    d["links"][1]["inertia"][0][0] = 1.2345678901234567e+20
+    text = to_yaml(d)
+    assert yaml.safe_load(text) == d
+    assert "1.0e-05" in text and "\t" not in text
+
+
+def invoke(*args):
+    return CliRunner().invoke(cli, [str(a) for a in args])
+
+
+def test_cli_writes_loadable_yaml(tmp_path):
+    out = tmp_path / "panda.yaml"
+    res = invoke("import-urdf", PANDA, "--lock", "-o", out)
+    assert res.exit_code == 0, res.stderr
+    assert res.stdout == "" and res.stderr == ""
+    text = out.read_text()
+    assert text.startswith("# Imported from the URDF ")
+    assert f"# Command: rnea import-urdf {PANDA} --lock -o {out}" in text
+    assert "axes parallel to the URDF frame" in text
+    model = rnea.load_robot(str(out))
+    direct = model_from_urdf_text(PANDA.read_text(), str(PANDA), lock=True)
+    assert model.n == 7 and model.joint_names == direct.joint_names
+    for attr in ("M", "A", "G", "M_tip", "gravity"):
+        assert np.array_equal(getattr(model, attr), getattr(direct, attr)), attr
+    src = yaml.safe_load(text)["source"]
+    assert src["file"] == str(PANDA) and src["tip"] == "panda_hand"
+    assert src["chain"][0] == "panda_link0" and src["chain"][-1] == "panda_hand"
+    assert src["locked"] == ["panda_finger_joint1", "panda_finger_joint2"]
+    # stdout by default
+    res = invoke("import-urdf", PENDULUM)
+    assert res.exit_code == 0 and yaml.safe_load(res.stdout)["links"][1]["joint"] == "joint2"
+
+
+def test_torques_straight_from_urdf_with_joint_named_columns(tmp_path):
+    model = rnea.load_robot(str(UR5))
+    q, qd, qdd = random_rows(6, N=5, seed=13)
+    names = model.joint_names
+    header = ([f"{j}_pos" for j in names] + [f"{j}_vel" for j in names]
+              + [f"{j}_acc" for j in names])
+    traj = tmp_path / "log.csv"
+    rows = np.hstack([q, qd, qdd])
+    traj.write_text(",".join(header) + "\n"
+                    + "\n".join(",".join(repr(float(x)) for x in r) for r in rows) + "\n")
+    out = tmp_path / "tau.csv"
+    res = invoke("torques", UR5, traj, "-c", "q={joint}_pos", "-c", "qd={joint}_vel",
+                 "-c", "qdd={joint}_acc", "-o", out)
+    assert res.exit_code == 0, res.stderr
+    got = np.loadtxt(out, delimiter=",", skiprows=1, ndmin=2)
+    assert rel_err(got[:, -6:], ours(model, q, qd, qdd)) < 1e-12
+
+
+def _bad(tmp_path, text, name="bad.urdf"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+ARM = """<robot name="arm">
+  <link name="a"/>
+  <link name="b"><inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1"
+    iyz="0" izz="0.1"/></inertial></link>
+  <link name="c"/>
+  <joint name="ja" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint>
+  <joint name="jb" type="revolute"><parent link="b"/><child link="c"/><axis xyz="0 1 0"/></joint>
+</robot>"""
+
+
+@pytest.mark.parametrize("text, args, expected", [
+    ("<robot><link name='a'>", [], r"bad\.urdf: line 1, column \d+: not valid XML"),
+    ("not xml at all", [], r"bad\.urdf: line 1, column 1: not valid XML"),
+    ("<robot name='x'/>", [], "no <link> elements"),
+    ("<sdf/>", [], "expected a <robot> element at the top, found <sdf>"),
+    (ARM.replace('<parent link="b"/>', '<parent link="q"/>'), [],
+     "joint 'jb': parent link 'q' is not defined"),
+    (ARM.replace('<parent link="a"/>', '<parent link="c"/>'), [],
+     "joint 'j[ab]': the joints form a cycle: (b -> c -> b|c -> b -> c)"),
+    (ARM.replace('<mass value="1"/>', '<mass value="0"/>'), [],
+     "link 'b': zero mass with a non-zero inertia tensor"),
+    (ARM.replace('<mass value="1"/>', '<mass value="-1"/>'), [], "link 'b': negative mass"),
+    (ARM.replace('iyy="0.1"', 'iyy="x"'), [], "link 'b': <inertia iyy=\"x\">: expected a finite"),
+    (ARM.replace('xyz="0 1 0"', 'xyz="0 1"'), [], "joint 'jb': <axis xyz=\"0 1\">: expected 3"),
+    (ARM.replace('xyz="0 1 0"', 'xyz="0 0 0"'), [], "joint 'jb': <axis xyz> is zero"),
+    (ARM, ["--tip", "a"], "no movable joint between the base link 'a' and the tip link 'a'"),
+    (ARM, ["--base", "b", "--tip", "a"], "--tip: the tip link 'a' is not reachable from the "
+                                         "base link 'b'"),
+    (ARM, ["--tip", "cc"], "--tip: no link named 'cc' \\(did you mean 'c'\\?\\)"),
+    (ARM, ["--tip", "b"], r"movable joints off the chain a -> b: jb \(on b\); lock them"),
+    (ARM.replace('type="revolute"><parent link="b"',
+                 'type="revolute"><mimic joint="ja"/><parent link="b"'), [],
+     "joint 'jb': mimic joints are not supported on the chain"),
+    (ARM.replace('type="revolute"><parent link="b"',
+                 'type="revolute"><mimic joint="ja"/><parent link="b"'),
+     ["--tip", "b", "--lock"], "joint 'jb': mimics the chain joint 'ja'"),
+    (ARM.replace('name="jb" type="revolute"', 'name="jb" type="floating"'), [],
+     "joint 'jb': floating joints are not supported"),
+    (ARM.replace('name="jb" type="revolute"', 'name="jb" type="planar"'), [],
+     "joint 'jb': planar joints are not supported"),
+    (ARM.replace('name="jb" type="revolute"', 'name="jb" type="ball"'), [],
+     "joint 'jb': unknown joint type 'ball'"),
+    (ARM.replace('<link name="c"/>', '<link name="c"/><link name="d"/>').replace(
+        "</robot>", '<joint name="jc" type="prismatic"><parent link="b"/><child link="d"/>'
+                    '</joint></robot>'), [],
+     "several candidate tips: c, d; choose one with --tip, or --lock to end the chain at 'b'"),
+    (ARM.replace('<child link="c"/>', '<child link="b"/>'), [],
+     "joint 'jb': link 'b' is already the child of joint 'ja'"),
+    (ARM.replace('<link name="c"/>', '<link name="c"/><link name="z"/>'), [],
+     r"several root links \(a, z\)"),
+])
+def test_bad_urdf_one_line_error_and_no_output(tmp_path, text, args, expected):
+    import re
+
+    src = _bad(tmp_path, text)
+    out = tmp_path / "out.yaml"
+    res = invoke("import-urdf", src, *args, "-o", out)
+    assert res.exit_code == 1, res.stdout
+    assert res.stderr.count("\n") == 1, res.stderr
+    assert res.stderr.startswith(f"rnea: error: {src}: "), res.stderr
+    assert re.search(expected, res.stderr), res.stderr
+    assert not out.exists() and list(tmp_path.iterdir()) == [src]
+
+
+def test_cli_missing_file_and_output_over_input(tmp_path):
+    res = invoke("import-urdf", tmp_path / "nope.urdf")
+    assert res.exit_code == 1 and "nope.urdf: no such file" in res.stderr
+    src = _bad(tmp_path, ARM, "arm.urdf")
+    res = invoke("import-urdf", src, "-o", src)
+    assert res.exit_code == 1 and "same as the input" in res.stderr
+    assert src.read_text() == ARM
