@@ -89,6 +89,7 @@ class Options:
     precision: int | None = None
     allow_nonfinite: bool = False
     threads: int | None = None
+    derive: object = None  # an rnea.derive.Derivation: qd, qdd from t and q
 
 
 @dataclass(frozen=True)
@@ -285,7 +286,7 @@ def run_file(robot: Robot, options: Options, job: Job) -> Result:
         rows = torques(robot.model(), job.source, job.dest, dump_dir=job.dump_dir,
                        columns=options.columns, ftip=options.ftip,
                        precision=options.precision, allow_nonfinite=options.allow_nonfinite,
-                       threads=options.threads)
+                       threads=options.threads, derive=options.derive)
         return Result(job, rows)
     except Exception as exc:  # one bad file must not stop the batch
         return Result(job, error=_message(exc, job))
@@ -315,8 +316,10 @@ class Part:
         return os.path.join(self.stage, f"part-{self.index:05d}") if self.job.dump_dir else None
 
 
-def _splittable(job: Job, split_bytes: int | None) -> bool:
-    if not split_bytes or not job.source.lower().endswith(".csv") \
+def _splittable(job: Job, split_bytes: int | None, options: Options) -> bool:
+    # Derivatives from q need the neighbouring rows: a file to derive is never cut.
+    if not split_bytes or options.derive is not None \
+            or not job.source.lower().endswith(".csv") \
             or not job.dest.lower().endswith(".csv"):
         return False
     try:
@@ -396,7 +399,8 @@ def run_part(robot: Robot, options: Options, part: Part) -> Result:
             rows = torques(robot.model(), tmp, part.dest, dump_dir=part.dump_dir,
                            columns=options.columns, ftip=options.ftip,
                            precision=options.precision,
-                           allow_nonfinite=options.allow_nonfinite, threads=options.threads)
+                           allow_nonfinite=options.allow_nonfinite, threads=options.threads,
+                           derive=options.derive)
         except RneaError as exc:
             if exc.source is not None and os.path.abspath(exc.source) == os.path.abspath(tmp):
                 exc = _relocate(exc, part)
@@ -481,6 +485,15 @@ def _task(robot, options, unit):
         robot, options, unit)
 
 
+def _pool_task(robot, options, unit):
+    try:
+        return _task(robot, options, unit)
+    except KeyboardInterrupt:
+        # Ctrl-C reaches the whole process group. The file in hand has been cleaned up on
+        # the way here; leave, rather than let the pool hand this worker the next file.
+        os._exit(130)
+
+
 class _Joiner:
     """Collects the results of a job's parts; the job's result once the last is in."""
 
@@ -524,17 +537,21 @@ def _run_pool(robot, options, units, jobs, threads, report):
         died = []
         with ProcessPoolExecutor(max_workers=min(jobs, len(pending)), mp_context=context,
                                  initializer=_worker_init, initargs=(threads,)) as pool:
-            futures = {pool.submit(_task, robot, options, u): u for u in pending}
-            for fut in as_completed(futures):
-                u = futures[fut]
-                try:
-                    result = fut.result()
-                except BrokenProcessPool:
-                    died.append(u)
-                    continue
-                r = joiner.add(u, result)
-                if r is not None:
-                    report(r)
+            futures = {pool.submit(_pool_task, robot, options, u): u for u in pending}
+            try:
+                for fut in as_completed(futures):
+                    u = futures[fut]
+                    try:
+                        result = fut.result()
+                    except BrokenProcessPool:
+                        died.append(u)
+                        continue
+                    r = joiner.add(u, result)
+                    if r is not None:
+                        report(r)
+            except BaseException:  # Ctrl-C: start no more files
+                pool.shutdown(wait=True, cancel_futures=True)
+                raise
         pending = died
         if not pending:
             return
@@ -668,7 +685,7 @@ def run(robot, inputs, out_dir, *, dump_dir=None, options: Options | None = None
         split_bytes = DASK_SPLIT_BYTES
     units = []
     for job in todo:
-        units += split(job, split_bytes) if _splittable(job, split_bytes) else [job]
+        units += split(job, split_bytes) if _splittable(job, split_bytes, options) else [job]
     if units:
         if scheduler is not None:
             if options.threads is None:

@@ -122,7 +122,7 @@ def check_time(t: np.ndarray, source=None, name: str = "t") -> np.ndarray:
 
 def _scipy(what: str):
     try:
-        import scipy  # noqa: F401
+        import scipy  # noqa: F401  (only whether it is there)
     except ImportError:
         raise RneaError(f"--method {what} needs scipy, which is not installed: pip install "
                         "'rnea[derive]' (or use --method central)") from None
@@ -163,7 +163,8 @@ def uniform_step(t: np.ndarray, source=None, time_name="t") -> float:
         raise TrajectoryError(
             f"savgol needs uniformly sampled time, but steps range from {steps.min():.6g} to "
             f"{steps.max():.6g} s (e.g. {float(t[r])!r} after {float(t[r - 1])!r}); use "
-            "--method spline or central, which take any sampling", source, f"row {r + 1}, column {time_name}")
+            "--method spline or central, which take any sampling", source,
+            f"row {r + 1}, column {time_name}")
     return float(dt)
 
 
@@ -212,16 +213,6 @@ def _spline(t, Q, how: Derivation, source):
             raise TrajectoryError(f"--window {how.window} leaves some spline pieces without "
                                   "enough samples; use a longer window", source) from None
     return spl.derivative(1)(t), spl.derivative(2)(t)
-
-
-def edge_rows(how: Derivation, t) -> int:
-    """Rows at each end where the estimate is less accurate than inside (for reports)."""
-    if how.method == "central":
-        return 1
-    dt = (t[-1] - t[0]) / (len(t) - 1)
-    if how.method == "savgol":
-        return (how.window or Window(DEFAULT_WINDOW)).samples(dt) // 2
-    return SPLINE_DEGREE if how.window is None else how.window.samples(dt) // 2
 
 
 # ---------------------------------------------------------------------------------------

@@ -22,6 +22,9 @@ from .model import Model
 #: Below this many rows the kernel runs interpreted: loading the compiled kernel costs more.
 JIT_MIN_ROWS = int(os.environ.get("RNEA_JIT_MIN_ROWS", "200"))
 
+#: Rows per block of the compiled kernel's parallel loop.
+BLOCK_ROWS = 4096
+
 _compiled = None
 
 
@@ -126,13 +129,21 @@ def _run(model, q, qd, qdd, ftip, vdot0, dump, compiled, threads):
     V = np.empty((rows, n, 6))
     Vd = np.empty((rows, n, 6))
     F = np.empty((rows, n, 6))
-    if K is _interpreted:
-        chunks = 1
-    else:
-        chunks = max(1, min(N, set_threads(threads)))
-    if N:
+    if not N:
+        pass
+    elif K is _interpreted:
         K.newton_euler_rows(*model.kernel_constants, q, qd, qdd, vdot0, ftip,
-                            tau, T, V, Vd, F, dump, chunks)
+                            tau, T, V, Vd, F, dump, 1)
+    else:
+        import numba
+
+        workers = set_threads(threads)
+        # Blocks of a few thousand rows handed out one at a time, so that a thread slowed
+        # down (another process on its core, the reader thread) does not hold up the rest.
+        chunks = max(1, min(N, max(workers, N // BLOCK_ROWS)))
+        with numba.parallel_chunksize(1):
+            K.newton_euler_rows(*model.kernel_constants, q, qd, qdd, vdot0, ftip,
+                                tau, T, V, Vd, F, dump, chunks)
     return tau, T, V, Vd, F
 
 

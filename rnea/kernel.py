@@ -81,8 +81,37 @@ def _ad_t_transpose(T, m0, m1, m2, f0, f1, f2):
 
 
 @_jit
+def _com_mask(G):
+    """Bit i set where G_i = diag(I_i, m_i 1), the inertia of a frame at the centre of mass.
+
+    Those links take the short products G V = (I w, m v); any other symmetric G, and every
+    link past the 62nd, the full 6x6 ones. Either way the result is the same G V.
+    """
+    mask = 0
+    for i in range(min(G.shape[0], 62)):
+        Gi = G[i]
+        m = Gi[3, 3]
+        com = Gi[4, 4] == m and Gi[5, 5] == m
+        for a in range(3):
+            for b in range(3):
+                if Gi[a, 3 + b] != 0.0 or Gi[3 + a, b] != 0.0:
+                    com = False
+                elif a != b and Gi[3 + a, 3 + b] != 0.0:
+                    com = False
+        if com:
+            mask |= 1 << i
+    return mask
+
+
+@_jit
 def newton_euler_row(C, k, A, G, Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F):
     """One row of the recursion. q, qd, qdd, tau: (n,); T: (n, 12); V, Vd, F: (n, 6)."""
+    _newton_euler(C, k, A, G, _com_mask(G), Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F)
+
+
+@_jit
+def _newton_euler(C, k, A, G, com, Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F):
+    """:func:`newton_euler_row`, told which G_i are diag(I, m 1) by ``com = _com_mask(G)``."""
     n = q.shape[0]
     # Forward: twists and accelerations from the base outward.
     w0 = w1 = w2 = v0 = v1 = v2 = 0.0
@@ -97,8 +126,13 @@ def newton_euler_row(C, k, A, G, Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F
             c = 0.0
         Ci = C[i]
         Ti = T[i]
+        # T_{i,i-1} = C0 + sin C1 + cos C2 + q C3, where C3 (a prismatic or helical joint's
+        # travel) only moves p, entries 3, 7, 11 of [R | p].
         for e in range(12):
-            Ti[e] = Ci[0, e] + s * Ci[1, e] + c * Ci[2, e] + qi * Ci[3, e]
+            Ti[e] = Ci[0, e] + s * Ci[1, e] + c * Ci[2, e]
+        Ti[3] += qi * Ci[3, 3]
+        Ti[7] += qi * Ci[3, 7]
+        Ti[11] += qi * Ci[3, 11]
         a = A[i]
         qdi = qd[i]
         qddi = qdd[i]
@@ -133,24 +167,40 @@ def newton_euler_row(C, k, A, G, Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F
         Gi = G[i]
         Vi = V[i]
         Vdi = Vd[i]
-        # P = G_i V_i (momentum); F_i += G_i Vdot_i - ad_{V_i}^T P
-        P0 = P1 = P2 = P3 = P4 = P5 = 0.0
-        for c in range(6):
-            vc = Vi[c]
-            ac = Vdi[c]
-            P0 += Gi[0, c] * vc
-            P1 += Gi[1, c] * vc
-            P2 += Gi[2, c] * vc
-            P3 += Gi[3, c] * vc
-            P4 += Gi[4, c] * vc
-            P5 += Gi[5, c] * vc
-            m0 += Gi[0, c] * ac
-            m1 += Gi[1, c] * ac
-            m2 += Gi[2, c] * ac
-            f0 += Gi[3, c] * ac
-            f1 += Gi[4, c] * ac
-            f2 += Gi[5, c] * ac
         w0, w1, w2, v0, v1, v2 = Vi[0], Vi[1], Vi[2], Vi[3], Vi[4], Vi[5]
+        # P = G_i V_i (momentum); F_i += G_i Vdot_i - ad_{V_i}^T P
+        if com >> i & 1:
+            # G_i = diag(I, m 1): P = (I w, m v), G_i Vdot_i = (I dw, m dv)
+            mass = Gi[3, 3]
+            P0 = Gi[0, 0] * w0 + Gi[0, 1] * w1 + Gi[0, 2] * w2
+            P1 = Gi[1, 0] * w0 + Gi[1, 1] * w1 + Gi[1, 2] * w2
+            P2 = Gi[2, 0] * w0 + Gi[2, 1] * w1 + Gi[2, 2] * w2
+            P3 = mass * v0
+            P4 = mass * v1
+            P5 = mass * v2
+            m0 += Gi[0, 0] * Vdi[0] + Gi[0, 1] * Vdi[1] + Gi[0, 2] * Vdi[2]
+            m1 += Gi[1, 0] * Vdi[0] + Gi[1, 1] * Vdi[1] + Gi[1, 2] * Vdi[2]
+            m2 += Gi[2, 0] * Vdi[0] + Gi[2, 1] * Vdi[1] + Gi[2, 2] * Vdi[2]
+            f0 += mass * Vdi[3]
+            f1 += mass * Vdi[4]
+            f2 += mass * Vdi[5]
+        else:
+            P0 = P1 = P2 = P3 = P4 = P5 = 0.0
+            for c in range(6):
+                vc = Vi[c]
+                ac = Vdi[c]
+                P0 += Gi[0, c] * vc
+                P1 += Gi[1, c] * vc
+                P2 += Gi[2, c] * vc
+                P3 += Gi[3, c] * vc
+                P4 += Gi[4, c] * vc
+                P5 += Gi[5, c] * vc
+                m0 += Gi[0, c] * ac
+                m1 += Gi[1, c] * ac
+                m2 += Gi[2, c] * ac
+                f0 += Gi[3, c] * ac
+                f1 += Gi[4, c] * ac
+                f2 += Gi[5, c] * ac
         # -ad_V^T P = (w x P_m + v x P_f, w x P_f)
         m0 += w1 * P2 - w2 * P1 + v1 * P5 - v2 * P4
         m1 += w2 * P0 - w0 * P2 + v2 * P3 - v0 * P5
@@ -171,10 +221,12 @@ def newton_euler_rows(C, k, A, G, Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, 
 
     With ``dump`` the per-link arrays have N rows and are filled; without it they are
     ignored and each block uses scratch of its own, so memory stays O(n) per thread.
+    More blocks than threads let a thread that finishes early take the next block.
     """
     N = q.shape[0]
     n = q.shape[1]
     per_row_ftip = ftip.shape[0] > 1
+    com = _com_mask(G)
     for b in prange(nchunks):
         lo = b * N // nchunks
         hi = (b + 1) * N // nchunks
@@ -187,10 +239,9 @@ def newton_euler_rows(C, k, A, G, Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, 
             Fs = np.empty((1, n, 6))
         for r in range(lo, hi):
             j = r if dump else 0
-            newton_euler_row(C, k, A, G, Ttip, q[r], qd[r], qdd[r], vdot0,
-                             ftip[r] if per_row_ftip else ftip[0],
-                             tau[r], Ts[j], Vs[j], Vds[j], Fs[j])
-
+            _newton_euler(C, k, A, G, com, Ttip, q[r], qd[r], qdd[r], vdot0,
+                          ftip[r] if per_row_ftip else ftip[0],
+                          tau[r], Ts[j], Vs[j], Vds[j], Fs[j])
 
 # ---------------------------------------------------------------------------------------
 # The rest of the dynamics, from the same recursion (library side: rnea.derived). Each term

@@ -34,7 +34,7 @@ _TWIST = {"V": ("rad/s", "m/s"), "Vdot": ("rad/s^2", "m/s^2"), "F": ("N m", "N")
 
 def require_matplotlib():
     try:
-        import matplotlib  # noqa: F401
+        import matplotlib  # noqa: F401  (only whether it is there)
     except ImportError:
         raise RneaError("rnea plot needs matplotlib, which is not installed: "
                         "pip install 'rnea[plot]'") from None

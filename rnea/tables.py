@@ -17,6 +17,8 @@ import re
 import shutil
 import sys
 import tempfile
+import threading
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -24,9 +26,12 @@ import numpy as np
 
 from .errors import RneaError, TrajectoryError
 
-CHUNK_BYTES = 16 << 20  # pyarrow block size: about 50k rows of an 18-column trajectory
+CHUNK_BYTES = 16 << 20  # CSV bytes per chunk: about 45k rows of an 18-column trajectory
+PARQUET_BATCH_ROWS = 65536
 _NUMBER = re.compile(
-    r"^\s*[+-]?((\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|nan|inf|infinity)\s*$", re.IGNORECASE)
+    r"^\s*[+-]?((\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|nan|inf|infinity)\s*$",
+    re.IGNORECASE | re.ASCII)  # ASCII: the parser takes no other digits, such as '１'
+
 
 
 def display_name(source) -> str:
@@ -87,6 +92,8 @@ class TableReader:
         self.source = display_name(source)
         self.allow_nonfinite = allow_nonfinite
         self._tmp = None
+        #: (done, total) so far: bytes of the file for CSV, rows for Parquet.
+        self.progress = (0, 0)
         try:
             if str(source) == "-":
                 self._tmp = self.path = _spool_stdin()
@@ -155,31 +162,76 @@ class TableReader:
         return [c.strip() for c in next(csv.reader([first]))]
 
     def chunks(self, wanted: list[str], chunk_bytes: int = CHUNK_BYTES):
-        """Yield :class:`Chunk` objects with the ``wanted`` columns, in file order."""
+        """Yield :class:`Chunk` objects with the ``wanted`` columns, in file order.
+
+        The file is cut at line ends into pieces of about ``chunk_bytes``, and each piece
+        goes through pyarrow's multi-threaded parser: memory stays bounded by the piece
+        size, and every core parses (pyarrow's streaming reader would parse on one).
+        ``progress`` is (bytes of the file consumed, its size) after each chunk.
+        """
         if self.parquet:
             yield from self._parquet_chunks(wanted)
             return
         import pyarrow as pa
         import pyarrow.csv as pc
 
-        read = pc.ReadOptions(column_names=self.header, skip_rows=1, block_size=chunk_bytes)
+        read = pc.ReadOptions(column_names=self.header, use_threads=True,
+                              block_size=max(1 << 16, min(chunk_bytes // 4, 4 << 20)))
         convert = pc.ConvertOptions(
             column_types={c: pa.float64() for c in wanted}, include_columns=list(wanted),
             null_values=[], strings_can_be_null=False, quoted_strings_can_be_null=False)
         start = 0
         try:
-            reader = pc.open_csv(self.path, read_options=read, convert_options=convert)
-            for batch in reader:
-                yield self._checked(start, batch.num_rows,
-                                    {c: batch.column(c).to_numpy() for c in wanted})
-                start += batch.num_rows
+            for piece in self._pieces(chunk_bytes):
+                table = pc.read_csv(pa.py_buffer(piece), read_options=read,
+                                    convert_options=convert)
+                yield self._checked(start, table.num_rows,
+                                    {c: table.column(c).to_numpy() for c in wanted})
+                start += table.num_rows
         except pa.ArrowInvalid as exc:
-            if start == 0 and next(self._data_lines(), None) is None:
-                return  # a header without a final newline: zero rows, not an error
             raise self._locate(wanted, start, str(exc)) from None
-        except (OSError, EOFError) as exc:  # a truncated or corrupt gzip stream, say
+        except (OSError, EOFError, zlib.error) as exc:  # a truncated or corrupt gzip stream
             raise TrajectoryError(f"cannot read (after data row {start}): {exc}",
                                   self.source) from None
+
+    def _pieces(self, size: int):
+        """The bytes after the header line, in whole lines of about ``size`` bytes each."""
+        with open(self.path, "rb") as raw:
+            self.progress = (0, os.fstat(raw.fileno()).st_size)
+            f = gzip.GzipFile(fileobj=raw, mode="rb") if self.path.lower().endswith(
+                ".gz") else raw
+            carry = b""
+            header_done = False
+            while True:
+                buf = bytearray(len(carry) + size)
+                buf[:len(carry)] = carry
+                end = len(carry)
+                view = memoryview(buf)
+                while end < len(buf):
+                    got = f.readinto(view[end:])
+                    if not got:
+                        break
+                    end += got
+                eof = end < len(buf)
+                lo = 0
+                if not header_done:
+                    lo = buf.find(b"\n", 0, end) + 1
+                    if lo == 0:  # the header line goes on (or has no final newline)
+                        if eof:
+                            return
+                        carry = bytes(buf[:end])
+                        continue
+                    header_done = True
+                cut = end if eof else buf.rfind(b"\n", lo, end) + 1
+                if cut <= lo and not eof:  # one line longer than the piece: read more
+                    carry = bytes(buf[lo:end])
+                    continue
+                carry = bytes(buf[cut:end])
+                self.progress = (raw.tell(), self.progress[1])
+                if cut > lo:
+                    yield view[lo:cut]
+                if eof:
+                    return
 
     def _parquet_chunks(self, wanted):
         import pyarrow as pa
@@ -188,7 +240,8 @@ class TableReader:
         start = 0
         try:
             pf = pq.ParquetFile(self.path)
-            for batch in pf.iter_batches(batch_size=65536, columns=list(wanted)):
+            self.progress = (0, pf.metadata.num_rows)
+            for batch in pf.iter_batches(batch_size=PARQUET_BATCH_ROWS, columns=list(wanted)):
                 cols = {}
                 for c in wanted:
                     col = batch.column(c)
@@ -203,6 +256,7 @@ class TableReader:
                         raise TrajectoryError("missing value", self.source,
                                               f"row {row}, column {c}")
                     cols[c] = col.to_numpy()
+                self.progress = (start + batch.num_rows, self.progress[1])
                 yield self._checked(start, batch.num_rows, cols)
                 start += batch.num_rows
         except (pa.ArrowInvalid, OSError) as exc:
@@ -260,6 +314,9 @@ class TableReader:
 # ---------------------------------------------------------------------------------------
 # Writing
 
+#: zlib level for .csv.gz outputs: 6 packs a float table nearly as tight as 9, twice as fast.
+GZIP_LEVEL = 6
+
 
 def format_columns(block: np.ndarray, precision: int | None):
     """Columns for the writer: float64 (written in shortest round-trip form) or strings."""
@@ -269,22 +326,95 @@ def format_columns(block: np.ndarray, precision: int | None):
     return [np.char.mod(fmt, block[:, j]) for j in range(block.shape[1])]
 
 
+def _polars():
+    """polars, whose CSV writer formats floats (shortest round-trip) 3-4x faster than
+    pyarrow's; None when it is not installed (pyarrow's writer is then used)."""
+    try:
+        import polars
+    except ImportError:
+        return None
+    return polars
+
+
+class Background:
+    """Runs ``work(item)`` for each :meth:`put` item, in order, in one thread.
+
+    At most ``depth`` items wait, so a slow consumer holds the producer back instead of
+    letting memory grow. An exception raised by ``work`` is raised again in the caller, by
+    the next :meth:`put` or by :meth:`finish`.
+    """
+
+    def __init__(self, work, depth: int = 1, name: str = "rnea-writer"):
+        import queue
+
+        self._work = work
+        self._queue = queue.Queue(maxsize=depth)
+        self._error = None
+        self._cancelled = False
+        self._thread = threading.Thread(target=self._loop, name=name, daemon=True)
+        self._thread.start()
+
+    def _loop(self):
+        while True:
+            item = self._queue.get()
+            if item is _DONE:
+                return
+            if self._error is None and not self._cancelled:
+                try:
+                    self._work(item)
+                except BaseException as exc:
+                    self._error = exc
+
+    def _raise(self):
+        if self._error is not None:
+            exc, self._error = self._error, None
+            self._cancelled = True
+            raise exc
+
+    def put(self, item):
+        self._raise()
+        self._queue.put(item)
+
+    def finish(self):
+        """Wait until every item is done; raise the first error of ``work``."""
+        self._queue.put(_DONE)
+        self._thread.join()
+        self._raise()
+
+    def cancel(self):
+        """Drop the items still waiting, wait for the one under way, forget any error."""
+        self._cancelled = True
+        self._queue.put(_DONE)
+        self._thread.join()
+        self._error = None
+
+
+_DONE = object()
+
+
 class TableWriter:
     """Writes a table of named float columns, atomically, to a path or to stdout (``-``).
 
-    Rows go to a temporary file in the target's directory; :meth:`commit` renames it into
-    place, :meth:`abort` removes it. On stdout rows are written as they come.
+    The format follows the name: ``.parquet`` (or ``.pq``), ``.csv.gz`` (any ``.gz``), else
+    CSV. Floats are written in their shortest round-trip form (or to ``precision``
+    significant digits). Rows go to a temporary file in the target's directory;
+    :meth:`commit` renames it into place, :meth:`abort` removes it. On stdout rows are
+    written as they come. Formatting and writing run in a thread of their own, so that the
+    caller computes the next block meanwhile; :meth:`write` copies what it needs first.
     """
 
     def __init__(self, dest, header: list[str], precision: int | None = None):
         self.dest = str(dest)
         self.header = list(header)
         self.precision = precision
+        self._bg = None
+        self._finished = False
         self._writer = None
         self._tmp = None
         self._stream = None
-        self._sink = None
+        self._sinks = []
         self.parquet = is_parquet(self.dest)
+        self.gzip = not self.parquet and self.dest.lower().endswith(".gz")
         if self.dest != "-":
             directory = os.path.dirname(os.path.abspath(self.dest))
             if not os.path.isdir(directory):
@@ -298,61 +428,97 @@ class TableWriter:
         self._schema = pa.schema([(h, pa.float64() if c.dtype.kind == "f" else pa.string())
                                   for h, c in zip(self.header, columns)])
         if self.dest == "-":
-            self._stream = sys.stdout.buffer
-            sink = self._stream
+            self._stream = sink = sys.stdout.buffer
         else:
             fd, self._tmp = tempfile.mkstemp(prefix=".rnea-", suffix=".part",
                                              dir=os.path.dirname(os.path.abspath(self.dest)))
-            os.close(fd)
-            sink = pa.OSFile(self._tmp, "wb")
-            self._sink = sink
+            sink = os.fdopen(fd, "wb")
+            self._sinks.append(sink)
+            if self.gzip:
+                # The name inside the gzip header is the target's, not the temporary's.
+                name = os.path.basename(self.dest)[:-3]
+                sink = gzip.GzipFile(name, "wb", GZIP_LEVEL, sink)
+                self._sinks.append(sink)
+        self._sink = sink
+        self._polars = None
         if self.parquet:
             import pyarrow.parquet as pq
 
             self._writer = pq.ParquetWriter(sink, self._schema)
         else:
-            import pyarrow.csv as pc
-
             # Arrow quotes header names; ours are plain identifiers, written bare.
             sink.write((",".join(self.header) + "\n").encode())
-            self._writer = pc.CSVWriter(sink, self._schema, write_options=pc.WriteOptions(
-                include_header=False, quoting_style="none"))
+            self._polars = _polars() if self.precision is None else None
+            if self._polars is None:
+                import pyarrow.csv as pc
 
-    def write(self, block: np.ndarray):
-        """Append rows: ``block`` is (rows, len(header)) float64."""
-        import pyarrow as pa
+                self._writer = pc.CSVWriter(sink, self._schema, write_options=pc.WriteOptions(
+                    include_header=False, quoting_style="none"))
+        self._bg = Background(self._write_columns)
 
-        columns = format_columns(block, self.precision)
-        if self._writer is None:
-            self._open(columns)
-        self._writer.write_table(pa.Table.from_arrays(
-            [pa.array(c) for c in columns], schema=self._schema))
+    def _write_columns(self, columns):
+        if self._polars is not None:
+            # Through a buffer, so that a full disk or a closed pipe raises Python's own
+            # OSError or BrokenPipeError here (polars would turn them into a bare OSError).
+            buf = io.BytesIO()
+            self._polars.DataFrame({f"c{j}": c for j, c in enumerate(columns)},
+                                   nan_to_null=False).write_csv(buf, include_header=False)
+            self._sink.write(buf.getbuffer())
+        else:
+            import pyarrow as pa
+
+            self._writer.write_table(pa.Table.from_arrays(
+                [pa.array(c) for c in columns], schema=self._schema))
         if self._stream is not None:
             self._stream.flush()
 
-    def commit(self):
-        if self._writer is None:
+    def write(self, block: np.ndarray):
+        """Append rows: ``block`` is (rows, len(header)) float64."""
+        columns = format_columns(block, self.precision)
+        if self._bg is None:
+            self._open(columns)
+        self._bg.put(columns)
+
+    def finish(self):
+        """Write out everything (the temporary file is then complete); abort on failure."""
+        if self._bg is None:
             self.write(np.empty((0, len(self.header))))
-        self._writer.close()
-        self._writer = None
-        if self._sink is not None:
-            self._sink.close()
-            self._sink = None
+        if self._finished:
+            return
+        try:
+            self._bg.finish()
+            self._finished = True
+            if self._writer is not None:
+                self._writer.close()
+                self._writer = None
+            while self._sinks:
+                self._sinks.pop().close()
+        except BaseException:
+            self.abort()
+            raise
+
+    def commit(self):
+        """:meth:`finish`, then put the file in place."""
+        self.finish()
         if self._tmp:
             os.chmod(self._tmp, 0o666 & ~_umask())
             os.replace(self._tmp, self.dest)
             self._tmp = None
 
     def abort(self):
+        if self._bg is not None:
+            self._bg.cancel()
         if self._writer is not None:
             try:
                 self._writer.close()
             except Exception:
                 pass
             self._writer = None
-        if self._sink is not None:
-            self._sink.close()
-            self._sink = None
+        while self._sinks:
+            try:
+                self._sinks.pop().close()
+            except Exception:
+                pass
         if self._tmp:
             try:
                 os.unlink(self._tmp)
@@ -382,6 +548,14 @@ class OutputSet:
 
     def __exit__(self, exc_type, exc, tb):
         if exc_type is None:
+            try:
+                # Every file complete first (a full disk shows here), then all renamed.
+                for w in self.writers:
+                    w.finish()
+            except BaseException:
+                for w in self.writers:
+                    w.abort()
+                raise
             for w in self.writers:
                 w.commit()
         else:

@@ -339,3 +339,16 @@ def test_small_files_are_grouped_for_dask_but_keep_every_slot_busy(logs, monkeyp
     groups = batch._bundles(jobs, 1)
     assert max(len(g) for g in groups) >= 2
     assert all(sum(os.path.getsize(j.source) for j in g) <= cap for g in groups)
+
+
+def test_derived_velocities_in_a_batch_equal_the_single_file_run(logs):
+    from rnea.derive import Derivation
+
+    single = rnea("torques", ROBOT, "logs/a.csv", "--derive", "-o", "single.csv", cwd=logs)
+    assert single.returncode == 0, single.stderr
+    s = batch.run(ROBOT, ["logs/a.csv", "logs/day1/c.csv"], "out", jobs=2,
+                  options=batch.Options(derive=Derivation()), split_bytes=1000)
+    assert [r.error for r in s.results] == [None, None]
+    assert (logs / "out/a.csv").read_bytes() == (logs / "single.csv").read_bytes()
+    assert (logs / "out/a.csv").read_bytes() != (reference(logs, ["a.csv"]) / "out/a.csv"
+                                                 ).read_bytes()

@@ -58,7 +58,8 @@ def test_explain_numbers_equal_the_dump(workdir, robot, row):
     lines = text.splitlines()
     rng = np.random.default_rng(5)
     lines[0] += ",ftip_mx,ftip_my,ftip_mz,ftip_fx,ftip_fy,ftip_fz"
-    lines[1:] = [ln + "," + ",".join(repr(float(x)) for x in rng.normal(size=6)) for ln in lines[1:]]
+    lines[1:] = [ln + "," + ",".join(repr(float(x)) for x in rng.normal(size=6))
+                 for ln in lines[1:]]
     (workdir / "traj.csv").write_text("\n".join(lines) + "\n")
     assert invoke(["torques", robot, "traj.csv", "-o", "tau.csv", "--dump-dir", "dump"]
                   ).exit_code == 0
@@ -115,7 +116,7 @@ def test_the_terms_add_up_in_the_library():
 def test_planar_2r_matches_the_seed_by_hand():
     """The seed's own V_2, Vdot_1, Vdot_2 and F_2 for point masses, gravity along -y."""
     model = rnea.load_robot("planar-2r")
-    L1, L2, m1, m2, g = 1.0, 0.8, 2.0, 1.5, 9.81
+    L1, L2, m2, g = 1.0, 0.8, 1.5, 9.81
     q1, q2, qd1, qd2, qdd1, qdd2 = np.random.default_rng(2).uniform(-2, 2, 6)
     ex = explain_row(model, [q1, q2], [qd1, qd2], [qdd1, qdd2])
     s2, c2 = np.sin(q2), np.cos(q2)

@@ -26,7 +26,8 @@ FUZZ = settings(derandomize=True, max_examples=150, deadline=None, database=None
                                        HealthCheck.function_scoped_fixture])
 
 BASE_TEXT = builtin_path("mr-3link").read_text()
-BASE = yaml.safe_load(BASE_TEXT)
+# planar-2r declares parameters and writes fields as expressions over them.
+BASES = [yaml.safe_load(builtin_path(name).read_text()) for name in ("mr-3link", "planar-2r")]
 
 
 def clean(exc: RneaError):
@@ -57,7 +58,8 @@ scalars = st.one_of(
     st.none(), st.booleans(), st.integers(-10**20, 10**20),
     st.floats(allow_nan=True, allow_infinity=True),
     st.text(max_size=12),
-    st.sampled_from(["1 + ", "pi/2", "sqrt(-1)", "1/0", "9**9**9", "__import__('os')",
+    st.sampled_from(["1 + ", "pi/2", "sqrt(-1)", "1/0", "9**9**9", "__import__('os')", "L1 * m1",
+                     "L1 +", "g ** 400", "log(0)", "-L2", "(L1", "m1 if 1 else 2", "L1.real",
                      "M", "links", "", "nan", ".inf", "1e999", "0x10", "True", "{a: 1}"]),
 )
 values = st.recursive(scalars, lambda inner: st.one_of(
@@ -81,8 +83,8 @@ def _paths(node, prefix=()):
 
 @st.composite
 def mutated_descriptions(draw):
-    """The mr-3link description with a few parts replaced, removed or added."""
-    d = copy.deepcopy(BASE)
+    """A built-in description with a few parts replaced, removed or added."""
+    d = copy.deepcopy(draw(st.sampled_from(BASES)))
     for _ in range(draw(st.integers(1, 3))):
         paths = [p for p in _paths(d) if p]
         path = draw(st.sampled_from(paths))
@@ -191,6 +193,7 @@ def csv_files(draw):
 
 
 MODEL = rnea.load_robot("mr-3link")
+PLACES = ("line ", "header", "empty input", "gzip", ".gz", "cannot read")
 
 
 def run_pipeline(path, out):
@@ -198,6 +201,8 @@ def run_pipeline(path, out):
         n = torques(MODEL, str(path), str(out))
     except RneaError as exc:
         clean(exc)
+        # Every error names its place, or is about the file as a whole.
+        assert any(k in str(exc) for k in PLACES), str(exc)
         assert not out.exists()
         return None
     assert out.exists()
