@@ -18,7 +18,8 @@ from .derived import joint_torque_parts
 from .columns import FTIP_COLUMNS, ColumnMap
 from .errors import RneaError, TrajectoryError
 from .model import Model
-from .tables import OutputSet, TableReader, TableWriter, check_distinct_paths, display_name
+from .tables import (OutputSet, Prefetch, Progress, TableReader, TableWriter,
+                     check_distinct_paths, display_name)
 
 DUMP_FILES = ("twists.csv", "accelerations.csv", "wrenches.csv", "transforms.csv")
 #: Also in the dump: the torque split into the rigid-body part and the joint terms.
@@ -128,7 +129,7 @@ def _ftip_for(rows: Rows, ftip_const):
 
 def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap | None = None,
             ftip=None, precision: int | None = None, allow_nonfinite: bool = False,
-            threads: int | None = None, derive=None) -> int:
+            threads: int | None = None, derive=None, progress: bool | None = None) -> int:
     """``rnea torques``: read q, qd, qdd (and ftip columns), write t, tau1..taun.
 
     ``derive`` (a :class:`rnea.derive.Derivation`): read only t and q, and take qd and qdd
@@ -139,6 +140,9 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
     :data:`JOINT_TORQUES_FILE` (tau = tau_rb + tau_armature + tau_viscous + tau_coulomb,
     columns tau_rb1..n, tau_armature1..n, ...). Returns the
     number of rows processed.
+
+    Chunk k+1 is read while chunk k is computed and chunk k-1 written (each in a thread of
+    its own). ``progress``: a bar on stderr (None: when stderr is a terminal).
     """
     n = model.n
     outputs = [dest] + ([os.path.join(dump_dir, f) for f in DUMP_FILES + (JOINT_TORQUES_FILE,)]
@@ -149,6 +153,8 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
     tcol = [table.time_name] if table.time_name else []
     total = 0
     made_dir = False
+    chunks = Prefetch(_with_derivatives(table, derive))  # reads ahead while we compute
+    bar = Progress("rnea torques", progress)
     try:
         if dump_dir is not None:
             made_dir = _make_dump_dir(dump_dir)
@@ -164,17 +170,15 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
                     os.path.join(dump_dir, JOINT_TORQUES_FILE),
                     tcol + [f"tau_{p}{i}" for p in JOINT_TORQUE_PARTS for i in range(1, n + 1)],
                     precision))
-            for rows in _with_derivatives(table, derive):
+            for rows in chunks:
                 f = _ftip_for(rows, ftip)
                 if dumps:
-                    r = dynamics.newton_euler(model, rows["q"], rows["qd"], rows["qdd"], f,
-                                              threads=threads)
+                    r = _newton_euler_rows(model, rows, f, threads)
                     N = r.tau.shape[0]
                     dumps["twists.csv"].write(_with_time(rows, r.V.reshape(N, -1)))
                     dumps["accelerations.csv"].write(_with_time(rows, r.Vdot.reshape(N, -1)))
                     dumps["wrenches.csv"].write(_with_time(rows, r.F.reshape(N, -1)))
-                    dumps["transforms.csv"].write(
-                        _with_time(rows, r.T[:, :, :3, :].reshape(N, -1)))
+                    dumps["transforms.csv"].write(_with_time(rows, r.T.reshape(N, -1)))
                     # newton_euler is the rigid body alone; the joint terms are added here,
                     # in the order inverse_dynamics adds them, so that tau is the same.
                     parts = joint_torque_parts(model, rows["qd"], rows["qdd"])
@@ -186,6 +190,7 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
                                                     f, threads=threads)
                 tau_w.write(_with_time(rows, tau))
                 total += tau.shape[0]
+                bar.update(*table.reader.progress)
     except BaseException:
         if made_dir:  # a failed run leaves nothing behind, not even an empty directory
             try:
@@ -194,8 +199,21 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
                 pass
         raise
     finally:
+        chunks.close()
+        bar.close()
         table.close()
     return total
+
+
+def _newton_euler_rows(model: Model, rows: Rows, ftip, threads):
+    """:func:`rnea.dynamics.newton_euler` on a chunk, T left as the kernel's (N, n, 12)
+    [R | p] rows (the layout of transforms.csv) instead of 4x4 copies."""
+    from types import SimpleNamespace
+
+    _, q, qd, qdd, ftip, vdot0 = dynamics._prepare(model, rows["q"], rows["qd"], rows["qdd"],
+                                                   ftip, True)
+    tau, T, V, Vd, F = dynamics._run(model, q, qd, qdd, ftip, vdot0, True, None, threads)
+    return SimpleNamespace(tau=tau, T=T, V=V, Vdot=Vd, F=F)
 
 
 def _with_derivatives(table: InputTable, derive):

@@ -15,7 +15,11 @@ from rnea.errors import RobotError
 from rnea.urdf import import_urdf, import_urdf_file, model_from_urdf_text, rpy_matrix, to_yaml
 from rnea_cli.main import cli
 
-pin = pytest.importorskip("pinocchio")
+try:
+    import pinocchio as pin
+except ImportError:     # test-only dependency (pip package `pin`)
+    pin = None
+needs_pinocchio = pytest.mark.skipif(pin is None, reason="needs Pinocchio (pip install pin)")
 
 ROOT = Path(__file__).resolve().parent.parent
 URDF_DIR = ROOT / "tests" / "data" / "urdf"
@@ -72,6 +76,7 @@ def rel_err(a, b):
 # The three URDFs of the issue, against Pinocchio
 
 
+@needs_pinocchio
 def test_ur5_matches_pinocchio_and_builtin():
     model = rnea.load_robot(str(UR5))
     assert model.n == 6 and model.kinds == ("revolute",) * 6
@@ -84,6 +89,7 @@ def test_ur5_matches_pinocchio_and_builtin():
     assert rel_err(ours(builtin, q, qd, qdd), tau) < 1e-9
 
 
+@needs_pinocchio
 def test_panda_locked_has_7_joints_and_matches_pinocchio_with_fingers_at_0():
     model = model_from_urdf_text(PANDA.read_text(), str(PANDA), lock=True)
     assert model.n == 7 and model.joint_names == tuple(f"panda_joint{i}" for i in range(1, 8))
@@ -95,6 +101,7 @@ def test_panda_locked_has_7_joints_and_matches_pinocchio_with_fingers_at_0():
     assert rel_err(ours(builtin, q, qd, qdd), ref) < 1e-9
 
 
+@needs_pinocchio
 def test_double_pendulum_matches_pinocchio():
     model = rnea.load_robot(str(PENDULUM))
     assert model.n == 2
@@ -193,6 +200,7 @@ def feature_urdf(seed=0, branch=False):
     return f'<?xml version="1.0"?><robot name="features">{body}{"".join(joints)}</robot>'
 
 
+@needs_pinocchio
 def test_features_match_pinocchio():
     text = feature_urdf()
     d = import_urdf(text, "features.urdf", tip="tool")
@@ -207,6 +215,7 @@ def test_features_match_pinocchio():
     assert rel_err(ours(model_from_urdf_text(text), q, qd, qdd), ref) < 1e-9
 
 
+@needs_pinocchio
 def test_locked_branch_and_mimic_match_pinocchio():
     text = feature_urdf(seed=5, branch=True)
     with pytest.raises(RobotError, match=r"off the chain .*bj1 \(on l2\), bj2 \(on b1\)"):
@@ -219,10 +228,12 @@ def test_locked_branch_and_mimic_match_pinocchio():
     pm = locked_pinocchio(pin.buildModelFromXML(text), model.joint_names, {"bj3": 0.3})
     assert rel_err(ours(model, q, qd, qdd), pinocchio_torques(pm, model.joint_names, q, qd,
                                                               qdd)) < 1e-9
-    with pytest.raises(RobotError, match="several candidate tips: l4, b2, b3; .*--lock to end the chain at .l2."):
+    with pytest.raises(RobotError, match="several candidate tips: l4, b2, b3; .*--lock to end "
+                                         "the chain at 'l2'"):
         import_urdf(text, "b.urdf")
 
 
+@needs_pinocchio
 @pytest.mark.parametrize("seed", range(8))
 def test_random_trees_match_pinocchio(seed):
     """Random chains with fixed links before, between, after and beside the movable joints."""
@@ -299,6 +310,7 @@ def test_base_below_the_root_expresses_gravity_in_it():
     assert rel_err(ours(based, q, qd, qdd), ours(full, q, qd, qdd)) < 1e-12
 
 
+@needs_pinocchio
 def test_puma560_published_gravity_torques_and_dh_check():
     """Corke's Robotics, Vision and Control quotes gravload(qn) and gravload(qz) for this set."""
     model = rnea.load_robot("puma560")
