@@ -272,7 +272,8 @@ def _message(exc: BaseException, job: Job) -> str:
         return str(type(exc)(exc.message, source or job.name, exc.where))
     if isinstance(exc, MemoryError):
         return f"{job.name}: out of memory"
-    return f"{job.name}: unexpected error ({type(exc).__name__}: {exc}); please report it"
+    text = f"{job.name}: unexpected error ({type(exc).__name__}: {exc}); please report it"
+    return " ".join(text.split())
 
 
 def run_file(robot: Robot, options: Options, job: Job) -> Result:
@@ -685,7 +686,8 @@ def run(robot, inputs, out_dir, *, dump_dir=None, options: Options | None = None
         split_bytes = DASK_SPLIT_BYTES
     units = []
     for job in todo:
-        units += split(job, split_bytes) if _splittable(job, split_bytes, options) else [job]
+        parts = split(job, split_bytes) if _splittable(job, split_bytes, options) else []
+        units += parts if len(parts) > 1 else [job]
     if units:
         if scheduler is not None:
             if options.threads is None:

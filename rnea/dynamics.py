@@ -11,6 +11,7 @@ from __future__ import annotations
 import importlib.util
 import os
 import sys
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,20 +27,43 @@ JIT_MIN_ROWS = int(os.environ.get("RNEA_JIT_MIN_ROWS", "200"))
 BLOCK_ROWS = 4096
 
 _compiled = None
+_compiled_lock = threading.Lock()
 
 
 def _jit_kernel():
     """The kernel module compiled by numba (loaded once; compiled once, then from cache)."""
     global _compiled
-    if _compiled is None:
-        spec = importlib.util.spec_from_file_location("rnea._kernel_jit", _interpreted.__file__)
-        module = importlib.util.module_from_spec(spec)
-        module._RNEA_JIT = True
-        # numba's cache re-imports the module by name when it loads a compiled function.
-        sys.modules[spec.name] = module
-        spec.loader.exec_module(module)
-        _compiled = module
+    with _compiled_lock:
+        if _compiled is None:
+            spec = importlib.util.spec_from_file_location("rnea._kernel_jit",
+                                                          _interpreted.__file__)
+            module = importlib.util.module_from_spec(spec)
+            module._RNEA_JIT = True
+            # numba's cache re-imports the module by name when it loads a compiled function.
+            sys.modules[spec.name] = module
+            spec.loader.exec_module(module)
+            _compiled = module
     return _compiled
+
+
+def warm_up(model: Model) -> threading.Thread:
+    """Load the compiled kernel for ``model`` in a background thread; returns the thread.
+
+    Importing numba and loading the kernel from its cache take about half a second of one
+    core, which a streaming job spends while its first chunks are being parsed instead of
+    before. Join the thread before the process ends. Errors are left to the real call.
+    """
+    def load():
+        try:
+            n = model.n
+            z = np.zeros((1, n))
+            _run(model, z, z, z, np.zeros((1, 6)), model.vdot0, False, True, 1)
+        except Exception:
+            pass
+
+    thread = threading.Thread(target=load, name="rnea-warm-up", daemon=True)
+    thread.start()
+    return thread
 
 
 def kernel_for(rows: int, compiled: bool | None = None):

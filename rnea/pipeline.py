@@ -147,13 +147,17 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
     n = model.n
     outputs = [dest] + ([os.path.join(dump_dir, f) for f in DUMP_FILES + (JOINT_TORQUES_FILE,)]
                         if dump_dir else [])
-    check_distinct_paths([source], outputs)
+    robot_file = [model.source] if model.source and os.path.isfile(model.source) else []
+    check_distinct_paths([source] + robot_file, outputs)
     table = InputTable(model, source, ("q",) if derive else ("q", "qd", "qdd"), ("ftip",),
                        columns=columns, allow_nonfinite=allow_nonfinite)
     tcol = [table.time_name] if table.time_name else []
     total = 0
     made_dir = False
-    chunks = Prefetch(_with_derivatives(table, derive))  # reads ahead while we compute
+    chunks = Prefetch(_with_derivatives(table, derive), depth=4)  # reads ahead of us
+    # A long run loads the compiled kernel while its first chunks are parsed.
+    warm = (dynamics.warm_up(model) if table.reader.rows_hint() >= dynamics.JIT_MIN_ROWS
+            and os.environ.get("RNEA_JIT") != "0" else None)
     bar = Progress("rnea torques", progress)
     try:
         if dump_dir is not None:
@@ -202,6 +206,8 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
         chunks.close()
         bar.close()
         table.close()
+        if warm is not None:
+            warm.join()
     return total
 
 

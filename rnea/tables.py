@@ -120,6 +120,21 @@ class TableReader:
             self.close()  # no caller will: the spooled copy of stdin would stay in /tmp
             raise
 
+    def rows_hint(self) -> int:
+        """About how many data rows the table has (exact for Parquet; for CSV an upper
+        estimate from the file size), to choose between quick and long-run set-ups."""
+        if self.parquet:
+            import pyarrow.parquet as pq
+
+            try:
+                return pq.ParquetFile(self.path).metadata.num_rows
+            except Exception:
+                return 0
+        size = os.path.getsize(self.path)
+        # A row holds at least 3 numbers and 3 separators per joint, and gzip packs text
+        # of numbers about 2.5 to 1.
+        return size * (3 if self.path.lower().endswith(".gz") else 1) // 32
+
     def close(self):
         if self._tmp:
             try:
@@ -336,62 +351,6 @@ def _polars():
     return polars
 
 
-class Background:
-    """Runs ``work(item)`` for each :meth:`put` item, in order, in one thread.
-
-    At most ``depth`` items wait, so a slow consumer holds the producer back instead of
-    letting memory grow. An exception raised by ``work`` is raised again in the caller, by
-    the next :meth:`put` or by :meth:`finish`.
-    """
-
-    def __init__(self, work, depth: int = 1, name: str = "rnea-writer"):
-        import queue
-
-        self._work = work
-        self._queue = queue.Queue(maxsize=depth)
-        self._error = None
-        self._cancelled = False
-        self._thread = threading.Thread(target=self._loop, name=name, daemon=True)
-        self._thread.start()
-
-    def _loop(self):
-        while True:
-            item = self._queue.get()
-            if item is _DONE:
-                return
-            if self._error is None and not self._cancelled:
-                try:
-                    self._work(item)
-                except BaseException as exc:
-                    self._error = exc
-
-    def _raise(self):
-        if self._error is not None:
-            exc, self._error = self._error, None
-            self._cancelled = True
-            raise exc
-
-    def put(self, item):
-        self._raise()
-        self._queue.put(item)
-
-    def finish(self):
-        """Wait until every item is done; raise the first error of ``work``."""
-        self._queue.put(_DONE)
-        self._thread.join()
-        self._raise()
-
-    def cancel(self):
-        """Drop the items still waiting, wait for the one under way, forget any error."""
-        self._cancelled = True
-        self._queue.put(_DONE)
-        self._thread.join()
-        self._error = None
-
-
-_DONE = object()
-
-
 class TableWriter:
     """Writes a table of named float columns, atomically, to a path or to stdout (``-``).
 
@@ -399,15 +358,14 @@ class TableWriter:
     CSV. Floats are written in their shortest round-trip form (or to ``precision``
     significant digits). Rows go to a temporary file in the target's directory;
     :meth:`commit` renames it into place, :meth:`abort` removes it. On stdout rows are
-    written as they come. Formatting and writing run in a thread of their own, so that the
-    caller computes the next block meanwhile; :meth:`write` copies what it needs first.
+    written as they come.
     """
 
     def __init__(self, dest, header: list[str], precision: int | None = None):
         self.dest = str(dest)
         self.header = list(header)
         self.precision = precision
-        self._bg = None
+        self._open_ = False
         self._finished = False
         self._writer = None
         self._tmp = None
@@ -454,9 +412,13 @@ class TableWriter:
 
                 self._writer = pc.CSVWriter(sink, self._schema, write_options=pc.WriteOptions(
                     include_header=False, quoting_style="none"))
-        self._bg = Background(self._write_columns)
+        self._open_ = True
 
-    def _write_columns(self, columns):
+    def write(self, block: np.ndarray):
+        """Append rows: ``block`` is (rows, len(header)) float64."""
+        columns = format_columns(block, self.precision)
+        if not self._open_:
+            self._open(columns)
         if self._polars is not None:
             # Through a buffer, so that a full disk or a closed pipe raises Python's own
             # OSError or BrokenPipeError here (polars would turn them into a bare OSError).
@@ -472,21 +434,13 @@ class TableWriter:
         if self._stream is not None:
             self._stream.flush()
 
-    def write(self, block: np.ndarray):
-        """Append rows: ``block`` is (rows, len(header)) float64."""
-        columns = format_columns(block, self.precision)
-        if self._bg is None:
-            self._open(columns)
-        self._bg.put(columns)
-
     def finish(self):
         """Write out everything (the temporary file is then complete); abort on failure."""
-        if self._bg is None:
+        if not self._open_:
             self.write(np.empty((0, len(self.header))))
         if self._finished:
             return
         try:
-            self._bg.finish()
             self._finished = True
             if self._writer is not None:
                 self._writer.close()
@@ -506,8 +460,6 @@ class TableWriter:
             self._tmp = None
 
     def abort(self):
-        if self._bg is not None:
-            self._bg.cancel()
         if self._writer is not None:
             try:
                 self._writer.close()

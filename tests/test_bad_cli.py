@@ -86,6 +86,9 @@ def test_output_equal_to_input(fails, traj, workdir):
     fails(["torques", "mr-3link", traj, "-o", str(workdir / traj)], "same as the input")
     os.symlink(traj, "link.csv")
     fails(["torques", "mr-3link", traj, "-o", "link.csv"], "link.csv", "same as the input")
+    # The robot file is an input too.
+    Path("arm.yaml").write_text(rnea.robots.builtin_path("mr-3link").read_text())
+    fails(["torques", "arm.yaml", traj, "-o", "arm.yaml"], "arm.yaml", "same as the input")
 
 
 def test_output_directory_missing(fails, traj, workdir):
@@ -148,14 +151,15 @@ def test_check_invalid_robot_status(workdir):
 
 @pytest.fixture(scope="module")
 def big_trajectory(tmp_path_factory):
-    """About 300k rows (25 MB): long enough that a pipe fills and a run can be interrupted."""
+    """150k rows (26 MB, two chunks): long enough that a pipe fills and a run can be
+    interrupted while it writes."""
     model = rnea.load_robot("mr-3link")
     block = trajectory_text(model, rows=1000, seed=1, time=False)
     header, body = block.split("\n", 1)
     path = tmp_path_factory.mktemp("big") / "big.csv"
     with open(path, "w") as f:
         f.write(header + "\n")
-        for _ in range(300):
+        for _ in range(150):
             f.write(body)
     return path
 

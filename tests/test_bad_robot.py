@@ -13,10 +13,12 @@ import numpy as np
 import pytest
 import yaml
 
+import rnea
 from conftest import assert_one_line_error, invoke, trajectory_text
 from rnea.robots import builtin_path
 
 BASE = yaml.safe_load(builtin_path("mr-3link").read_text())
+TRAJ = trajectory_text(rnea.load_robot("mr-3link"))
 
 
 def mutated(change):
@@ -78,8 +80,10 @@ def _G(i, r, c, value, symmetric=True):
 # (id, YAML text or a change to the base description, fragments the message must hold)
 CASES = [
     # Not YAML, or not the right YAML.
-    ("syntax-error", "name: x\nlinks: [\n  - a: 1\n b: 2\n", ["robot.yaml", "line 3", "not valid YAML"]),
-    ("unclosed-quote", 'name: "x\nlinks: []\n', ["robot.yaml", "line 3", "quoted scalar at line 1"]),
+    ("syntax-error", "name: x\nlinks: [\n  - a: 1\n b: 2\n",
+     ["robot.yaml", "line 3", "not valid YAML"]),
+    ("unclosed-quote", 'name: "x\nlinks: []\n',
+     ["robot.yaml", "line 3", "quoted scalar at line 1"]),
     ("tab-indent", "links:\n\t- M: 1\n", ["robot.yaml", "line 2", "not valid YAML"]),
     ("plain-text", "just some words\n", ["robot.yaml", "expected a mapping"]),
     ("empty-file", "", ["robot.yaml", "expected a mapping"]),
@@ -93,34 +97,44 @@ CASES = [
      ["robot.yaml", "line 1", "tags that construct Python objects are not allowed"]),
     ("python-object", "name: x\nlinks: !!python/object:collections.OrderedDict {}\n",
      ["robot.yaml", "line 2", "not allowed"]),
-    ("python-name", "name: !!python/name:os.system\nlinks: []\n", ["robot.yaml", "line 1", "not allowed"]),
+    ("python-name", "name: !!python/name:os.system\nlinks: []\n",
+     ["robot.yaml", "line 1", "not allowed"]),
     # Shapes and numbers.
-    ("M-3x3", mutated(link(0, M=np.eye(3).tolist())), ["robot.yaml", "links[0].M", "4 entries, got 3"]),
-    ("M-row-short", mutated(_set(["links", 2, "M", 1], [0, 1, 0])), ["links[2].M[1]", "4 entries, got 3"]),
+    ("M-3x3", mutated(link(0, M=np.eye(3).tolist())),
+     ["robot.yaml", "links[0].M", "4 entries, got 3"]),
+    ("M-row-short", mutated(_set(["links", 2, "M", 1], [0, 1, 0])),
+     ["links[2].M[1]", "4 entries, got 3"]),
     ("M-scalar", mutated(link(1, M=1.0)), ["links[1].M", "expected a list of 4"]),
     ("S-5", mutated(link(1, S=[0, 1, 0, 0, 0])), ["links[1].S", "6 entries, got 5"]),
     ("G-5x6", mutated(link(2, G=BOX_G[:5])), ["links[2].G", "6 entries, got 5"]),
-    ("G-text", mutated(_G(1, 2, 2, "abc", symmetric=False)), ["robot.yaml", "links[1].G[2][2]", "abc"]),
-    ("M-bool", mutated(_set(["links", 0, "M", 0, 0], True)), ["links[0].M[0][0]", "expected a number"]),
-    ("M-null", mutated(_set(["links", 0, "M", 0, 3], None)), ["links[0].M[0][3]", "expected a number"]),
+    ("G-text", mutated(_G(1, 2, 2, "abc", symmetric=False)),
+     ["robot.yaml", "links[1].G[2][2]", "abc"]),
+    ("M-bool", mutated(_set(["links", 0, "M", 0, 0], True)),
+     ["links[0].M[0][0]", "expected a number"]),
+    ("M-null", mutated(_set(["links", 0, "M", 0, 3], None)),
+     ["links[0].M[0][3]", "expected a number"]),
     ("M-nan", mutated(_set(["links", 0, "M", 0, 3], float("nan"))), ["links[0].M[0][3]", "finite"]),
-    ("mass-text", mutated(link(0, G=DELETE, mass="heavy", inertia=[1, 1, 1])), ["links[0].mass", "heavy"]),
+    ("mass-text", mutated(link(0, G=DELETE, mass="heavy", inertia=[1, 1, 1])),
+     ["links[0].mass", "heavy"]),
     # M not in SE(3), saying by how much.
     ("M-not-orthonormal", mutated(_not_orthonormal), ["links[0].M", "not orthonormal", "0.0201"]),
     ("M-det-minus-1", mutated(_reflection), ["links[0].M", "determinant -1", "reflection"]),
     ("M-last-row", mutated(_set(["links", 1, "M", 3], [0, 0, 0.5, 1])),
      ["links[1].M", "last row must be [0, 0, 0, 1]", "0.5"]),
     ("tip-M-scaled", mutated(_set(["tip", "M"], (2 * np.eye(4)).tolist())), ["tip.M", "last row"]),
-    ("tip-M-reflection", mutated(_set(["tip", "M"], np.diag([1, 1, -1, 1]).tolist())), ["tip.M", "determinant"]),
+    ("tip-M-reflection", mutated(_set(["tip", "M"], np.diag([1, 1, -1, 1]).tolist())),
+     ["tip.M", "determinant"]),
     # Screws and inertias: exactly one of each pair.
     ("A-and-S", mutated(link(0, A=[0, 0, 1, 0, 0, 0])), ["links[0]", "exactly one of A", "or S"]),
     ("neither-A-nor-S", mutated(link(2, S=DELETE)), ["links[2]", "exactly one of A", "or S"]),
     ("G-and-mass", mutated(link(0, mass=1.0)), ["links[0]", "either G or mass"]),
     ("neither-G-nor-mass", mutated(link(1, G=DELETE)), ["links[1]", "missing inertia"]),
-    ("inertia-without-mass", mutated(link(1, G=DELETE, inertia=[1, 1, 1])), ["links[1]", "without mass"]),
+    ("inertia-without-mass", mutated(link(1, G=DELETE, inertia=[1, 1, 1])),
+     ["links[1]", "without mass"]),
     ("zero-screw", mutated(link(1, S=[0] * 6)), ["links[1].S", "screw axis is zero"]),
     ("zero-A", mutated(link(1, S=DELETE, A=[0.0] * 6)), ["links[1].A", "screw axis is zero"]),
-    ("G-not-symmetric", mutated(_G(0, 0, 1, 0.5, symmetric=False)), ["links[0].G", "not symmetric", "0.5"]),
+    ("G-not-symmetric", mutated(_G(0, 0, 1, 0.5, symmetric=False)),
+     ["links[0].G", "not symmetric", "0.5"]),
     ("G-not-psd", mutated(_G(1, 2, 2, -0.1)), ["links[1].G", "not positive semi-definite", "-0.1"]),
     ("G-negative-mass", mutated(link(0, G=np.diag([0.1, 0.1, 0.1, -1, -1, -1]).tolist())),
      ["links[0].G", "not positive semi-definite"]),
@@ -137,11 +151,13 @@ CASES = [
     ("inertia_tensor", mutated(link(0, G=DELETE, mass=1.0, inertia_tensor=[0.1, 0.1, 0.1])),
      ["robot.yaml", "links[0]", "unknown key 'inertia_tensor'", "did you mean 'inertia'"]),
     ("lnks", mutated(_rename("links", "lnks")), ["unknown key 'lnks'", "did you mean 'links'"]),
-    ("tip-typo", mutated(_rename("M", "m", ("tip",))), ["tip", "unknown key 'm'", "did you mean 'M'"]),
+    ("tip-typo", mutated(_rename("M", "m", ("tip",))),
+     ["tip", "unknown key 'm'", "did you mean 'M'"]),
     ("key-far-from-all", mutated(_set(["links", 0, "colour"], "red")),
      ["links[0]", "unknown key 'colour'", "expected one of"]),
     # Gravity must be 3 numbers.
-    ("gravity-2", mutated(_set(["gravity"], [0, -9.81])), ["robot.yaml", "gravity", "3 entries, got 2"]),
+    ("gravity-2", mutated(_set(["gravity"], [0, -9.81])),
+     ["robot.yaml", "gravity", "3 entries, got 2"]),
     ("gravity-4", mutated(_set(["gravity"], [0, 0, -9.81, 0])), ["gravity", "3 entries, got 4"]),
     ("gravity-text", mutated(_set(["gravity"], "down")), ["gravity", "expected a list of 3"]),
     ("gravity-scalar", mutated(_set(["gravity"], -9.81)), ["gravity", "expected a list of 3"]),
@@ -161,7 +177,7 @@ CASES = [
 def robot_file(workdir):
     def write(text):
         Path("robot.yaml").write_text(text, encoding="utf-8")
-        Path("traj.csv").write_text(trajectory_text(type("M", (), {"n": 3})), encoding="utf-8")
+        Path("traj.csv").write_text(TRAJ, encoding="utf-8")
         return "robot.yaml"
     return write
 
@@ -224,6 +240,6 @@ def test_G_off_centre_of_mass_is_a_warning(robot_file):
 ], ids=["missing", "directory", "not-utf8"])
 def test_unreadable_robot_file(workdir, fails, make, fragments):
     make(workdir / "nosuch.yaml")
-    Path("traj.csv").write_text(trajectory_text(type("M", (), {"n": 3})))
+    Path("traj.csv").write_text(TRAJ)
     fails(["torques", "nosuch.yaml", "traj.csv", "-o", "OUT"], *fragments)
     fails(["check", "nosuch.yaml"], *fragments)

@@ -62,7 +62,8 @@ def expected_output(text: str) -> str:
 CASES = [
     ("empty-file", "", ["traj.csv", "empty input"]),
     ("only-blank-lines", "\n\n\n", ["traj.csv", "empty input"]),
-    ("missing-one-column", lambda: without_columns("qd2"), ["traj.csv", "header", "missing column qd2"]),
+    ("missing-one-column", lambda: without_columns("qd2"),
+     ["traj.csv", "header", "missing column qd2"]),
     ("missing-columns-all-named", lambda: without_columns("q3", "qd1", "qdd2"),
      ["traj.csv", "header", "missing columns q3, qd1, qdd2", "mr-3link (3 joints)"]),
     ("wrong-names", lambda: with_line(1, "t,a,b,c,d,e,f,g,h,i"),
@@ -73,13 +74,17 @@ CASES = [
      ["header", "duplicate column name 'q1'"]),
     ("non-numeric", lambda: with_cell(4, "qd2", "fast"),
      ["traj.csv", "line 4 (row 3), column qd2", "expected a number, got 'fast'"]),
-    ("empty-cell", lambda: with_cell(6, "qdd3", ""), ["line 6 (row 5), column qdd3", "cell is empty"]),
+    ("empty-cell", lambda: with_cell(6, "qdd3", ""),
+     ["line 6 (row 5), column qdd3", "cell is empty"]),
     ("comma-decimal", lambda: with_cell(2, "q1", '"0,5"'), ["line 2 (row 1), column q1", "'0,5'"]),
     ("nan", lambda: with_cell(5, "q2", "nan"),
      ["traj.csv", "line 5 (row 4), column q2", "not finite", "--allow-nan"]),
-    ("NaN-capitals", lambda: with_cell(3, "qd1", "NaN"), ["line 3 (row 2), column qd1", "not finite"]),
-    ("inf", lambda: with_cell(7, "qdd1", "inf"), ["line 7 (row 6), column qdd1", "inf", "not finite"]),
-    ("minus-infinity", lambda: with_cell(2, "q3", "-Infinity"), ["line 2 (row 1), column q3", "not finite"]),
+    ("NaN-capitals", lambda: with_cell(3, "qd1", "NaN"),
+     ["line 3 (row 2), column qd1", "not finite"]),
+    ("inf", lambda: with_cell(7, "qdd1", "inf"),
+     ["line 7 (row 6), column qdd1", "inf", "not finite"]),
+    ("minus-infinity", lambda: with_cell(2, "q3", "-Infinity"),
+     ["line 2 (row 1), column q3", "not finite"]),
     ("overflow", lambda: with_cell(4, "q1", "1e400"), ["line 4 (row 3), column q1", "not finite"]),
     ("ragged-short", lambda: with_line(5, "0.04,1,2"),
      ["traj.csv", "line 5", "expected 10 fields like the header, got 3"]),
@@ -202,7 +207,8 @@ def _crlf(t):
 
 
 def _spaces(t):
-    return "\n".join(" , ".join(f" {c}\t" for c in line.split(",")) for line in t.splitlines()) + "\n"
+    spaced = (" , ".join(f" {c}\t" for c in line.split(",")) for line in t.splitlines())
+    return "\n".join(spaced) + "\n"
 
 
 @pytest.mark.parametrize("variant", [

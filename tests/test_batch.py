@@ -352,3 +352,44 @@ def test_derived_velocities_in_a_batch_equal_the_single_file_run(logs):
     assert (logs / "out/a.csv").read_bytes() == (logs / "single.csv").read_bytes()
     assert (logs / "out/a.csv").read_bytes() != (reference(logs, ["a.csv"]) / "out/a.csv"
                                                  ).read_bytes()
+
+
+@dataclass(frozen=True)
+class DyingRobot(batch.Robot):
+    """A robot whose first ``deaths`` uses, across all processes, kill the process using it
+    (marker files in ``markers`` count them): a worker lost mid-task, on demand."""
+
+    markers: str = ""
+    deaths: int = 0
+
+    def model(self):
+        for k in range(self.deaths):
+            try:
+                os.close(os.open(os.path.join(self.markers, f"death-{k}"),
+                                 os.O_CREAT | os.O_EXCL | os.O_WRONLY))
+            except FileExistsError:
+                continue
+            os._exit(1)
+        return super().model()
+
+
+def dying(markers, deaths):
+    r = batch.Robot.load(ROBOT)
+    Path(markers).mkdir(exist_ok=True)
+    return DyingRobot(r.text, r.source, r.urdf, r.path, str(markers), deaths)
+
+
+def test_a_worker_process_that_dies_is_replaced_and_its_file_redone(logs):
+    ref = reference(logs, EXPECTED)
+    s = batch.run(dying(logs / "markers", 1), ["logs"], "out", jobs=2)
+    assert (logs / "markers/death-0").exists()
+    assert [r.error for r in s.results] == [None] * 5
+    assert tree(logs / "out") == tree(ref / "out")
+
+
+def test_a_file_that_kills_every_worker_is_given_up(logs):
+    s = batch.run(dying(logs / "markers", 99), ["logs/a.csv", "logs/b.csv"], "out", jobs=2)
+    assert [r.error for r in s.results] == [
+        f"logs/{f}: the worker process died {batch.ATTEMPTS} times (killed, or out of memory)"
+        for f in ("a.csv", "b.csv")]
+    assert os.listdir(logs / "out") == []

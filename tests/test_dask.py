@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import socket
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -31,11 +32,14 @@ def ROWS(i):
 
 @pytest.fixture(scope="module")
 def scheduler():
+    # Loopback only, every port (the HTTP ones too) chosen free by the system.
     cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                       host="127.0.0.1", dashboard_address=None,
-                                       worker_dashboard_address=None)
+                                       host="127.0.0.1", dashboard_address="127.0.0.1:0",
+                                       worker_dashboard_address="127.0.0.1:0")
     try:
         assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
+        assert all(w.startswith("tcp://127.0.0.1:")
+                   for w in cluster.scheduler_info["workers"])
         yield cluster.scheduler_address
     finally:
         cluster.close()
@@ -131,3 +135,34 @@ def test_an_unreachable_scheduler_is_one_line():
         batch._run_dask(batch.Robot.load(ROBOT), batch.Options(), [object()],
                         f"tcp://127.0.0.1:{port}", print, timeout=1)
     assert "\n" not in str(info.value)
+
+
+@dataclass(frozen=True)
+class DyingRobot(batch.Robot):
+    """A robot whose first ``deaths`` uses, across all processes, kill the worker using it
+    (marker files in ``markers`` count them): a worker lost mid-task, on demand."""
+
+    markers: str = ""
+    deaths: int = 0
+
+    def model(self):
+        for k in range(self.deaths):
+            try:
+                os.close(os.open(os.path.join(self.markers, f"death-{k}"),
+                                 os.O_CREAT | os.O_EXCL | os.O_WRONLY))
+            except FileExistsError:
+                continue
+            os._exit(1)
+        return super().model()
+
+
+def test_a_task_whose_worker_dies_runs_again(logs, scheduler):
+    local = run_cli("torques", ROBOT, "logs/f01.csv", "logs/f02.csv", "--out-dir", "local")
+    assert local.exit_code == 0
+    r = batch.Robot.load(ROBOT)
+    Path("markers").mkdir()
+    robot = DyingRobot(r.text, r.source, r.urdf, r.path, os.path.abspath("markers"), 1)
+    s = batch.run(robot, ["logs/f01.csv", "logs/f02.csv"], "remote", scheduler=scheduler)
+    assert Path("markers/death-0").exists()      # a worker did die ...
+    assert [x.error for x in s.results] == [None, None]
+    assert tree("remote") == tree("local")       # ... and its file was done again, elsewhere

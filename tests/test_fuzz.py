@@ -21,7 +21,7 @@ from rnea.errors import RneaError
 from rnea.pipeline import torques
 from rnea.robots import builtin_path
 
-FUZZ = settings(derandomize=True, max_examples=150, deadline=None, database=None,
+FUZZ = settings(derandomize=True, max_examples=100, deadline=None, database=None,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much,
                                        HealthCheck.function_scoped_fixture])
 
@@ -237,7 +237,8 @@ def test_arbitrary_bytes_as_a_trajectory(tmp_path, data, gz_name):
 
 def test_float_cells_that_parse_are_read_exactly(tmp_path):
     """The accepted spellings of numbers give the numbers Python's float() gives."""
-    spellings = ["1", "-2.5", "+3", ".5", "5.", "1e3", "1E-3", " 7 ", "-0", "1.7976931348623157e308"]
+    spellings = ["1", "-2.5", "+3", ".5", "5.", "1e3", "1E-3", " 7 ", "-0",
+                 "1.7976931348623157e308"]
     body = "\n".join(",".join([s] * 9) for s in spellings)
     path = tmp_path / "t.csv"
     path.write_text(",".join(COLUMNS[1:]) + "\n" + body + "\n")

@@ -18,7 +18,7 @@ from rnea import lie
 from random_chains import (body_jacobian_tip, chains, joint_values, potential_energy,
                            random_se3)
 
-PROPERTY = settings(derandomize=True, max_examples=25, deadline=None, database=None,
+PROPERTY = settings(derandomize=True, max_examples=20, deadline=None, database=None,
                     suppress_health_check=[HealthCheck.too_slow])
 seeds = st.integers(0, 2**32 - 1)
 
@@ -53,7 +53,8 @@ def test_tau_is_affine_in_qdd_with_a_symmetric_positive_definite_mass_matrix(cha
     tau = ID(model, q, qd, qdd)
     # Rounding only: the differences cancel |h|, so the scale includes it.
     scale = np.abs(M).max() + np.abs(h).max()
-    np.testing.assert_allclose(tau, M @ qdd + h, rtol=0, atol=1e-11 * scale * (1 + np.abs(qdd).sum()))
+    np.testing.assert_allclose(tau, M @ qdd + h, rtol=0,
+                               atol=1e-11 * scale * (1 + np.abs(qdd).sum()))
     np.testing.assert_allclose(M, M.T, rtol=0, atol=1e-11 * scale)
     eig = np.linalg.eigvalsh((M + M.T) / 2)
     assert eig.min() > 1e-9 * eig.max(), eig

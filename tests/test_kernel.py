@@ -1,0 +1,357 @@
+"""The fast path: the compiled kernel against the interpreted one, threads, chunking, and the
+table formats (Parquet, .csv.gz, exact CSV floats) of the streaming pipeline.
+
+The interpreted kernel is the same source run by Python, so "compiled equals interpreted to
+1e-12" checks numba's translation (and the kernel's fast paths for diag(I, m) inertias,
+which the general 6x6 product must agree with); the physics itself is checked against
+Modern Robotics and Pinocchio in the other test files. No timing is asserted here.
+"""
+
+from __future__ import annotations
+
+import gzip
+import io
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import rnea
+from rnea import dynamics, kernel, lie, tables
+from rnea.pipeline import torques
+from rnea.tables import OutputSet, Prefetch, Progress, TableReader, TableWriter
+
+sys.path.insert(0, str(Path(__file__).parent))
+from conftest import invoke  # noqa: E402
+from random_chains import random_chain  # noqa: E402
+
+TOL = 1e-12
+FIELDS = ("tau", "T", "V", "Vdot", "F")
+
+
+def general_inertia(rng, G):
+    """G seen from a frame off the centre of mass: a full symmetric 6x6, Ad^T G Ad."""
+    T = np.eye(4)
+    T[:3, 3] = rng.uniform(-0.3, 0.3, 3)
+    Ad = lie.adjoint(T)
+    return Ad.T @ G @ Ad
+
+
+def models():
+    """Built-in robots and random chains: revolute, prismatic, helical, non-unit screws,
+    COM-frame and general inertias (one chain with both kinds mixed)."""
+    out = [rnea.load_robot(name) for name in ("ur5", "mr-3link", "planar-2r")]
+    for seed, n in ((1, 7), (2, 4)):
+        out.append(random_chain(seed, n).model())
+    chain = random_chain(3, 6)
+    rng = np.random.default_rng(3)
+    G = chain.G.copy()
+    for i in (0, 2, 3):
+        G[i] = general_inertia(rng, G[i])
+    out.append(rnea.Model(M=chain.M, A=chain.A, G=G, M_tip=chain.M_tip,
+                          gravity=chain.gravity, name="general-G"))
+    return out
+
+
+MODELS = models()
+
+
+def rows(model, N, seed=0):
+    rng = np.random.default_rng(seed)
+    q, qd, qdd = (rng.uniform(-4, 4, (N, model.n)) for _ in range(3))
+    ftip = rng.normal(0, 5, (N, 6))
+    return q, qd, qdd, ftip
+
+
+def close(a, b):
+    return np.abs(a - b).max() <= TOL * max(1.0, np.abs(b).max())
+
+
+@pytest.mark.parametrize("model", MODELS, ids=[m.name for m in MODELS])
+def test_compiled_equals_interpreted_with_dumps(model):
+    q, qd, qdd, ftip = rows(model, 400, seed=model.n)
+    fast = rnea.newton_euler(model, q, qd, qdd, ftip, compiled=True)
+    ref = rnea.newton_euler(model, q, qd, qdd, ftip, compiled=False)
+    for f in FIELDS:
+        assert close(getattr(fast, f), getattr(ref, f)), f
+    tau = rnea.inverse_dynamics(model, q, qd, qdd, ftip[0], compiled=True)
+    tau_ref = rnea.inverse_dynamics(model, q, qd, qdd, ftip[0], compiled=False)
+    assert close(tau, tau_ref)
+
+
+def test_short_inertia_product_equals_the_full_one():
+    """A link whose G = diag(I, m 1) takes the short product; the same G given with an
+    invisible 1e-300 off-block entry takes the full 6x6 product: the torques agree."""
+    model = rnea.load_robot("ur5")
+    assert kernel._com_mask(model.G) == (1 << model.n) - 1
+    G = model.G.copy()
+    G[:, 0, 3] = G[:, 3, 0] = 1e-300
+    full = rnea.Model(M=model.M, A=model.A, G=G, M_tip=model.M_tip, gravity=model.gravity)
+    assert kernel._com_mask(full.G) == 0
+    q, qd, qdd, ftip = rows(model, 300)
+    for compiled in (False, True):
+        a = rnea.newton_euler(model, q, qd, qdd, ftip, compiled=compiled)
+        b = rnea.newton_euler(full, q, qd, qdd, ftip, compiled=compiled)
+        for f in FIELDS:
+            assert close(getattr(a, f), getattr(b, f)), f
+
+
+def test_newton_euler_row_is_the_same_recursion():
+    """The per-row entry point other kernels call gives what the batch gives."""
+    model = MODELS[-1]
+    q, qd, qdd, ftip = rows(model, 5)
+    batch = rnea.newton_euler(model, q, qd, qdd, ftip, compiled=False)
+    n = model.n
+    for r in range(5):
+        tau, T, V, Vd, F = (np.empty(s) for s in ((n,), (n, 12), (n, 6), (n, 6), (n, 6)))
+        kernel.newton_euler_row(*model.kernel_constants, q[r], qd[r], qdd[r], model.vdot0,
+                                ftip[r], tau, T, V, Vd, F)
+        assert np.array_equal(tau, batch.tau[r])
+        assert np.array_equal(F, batch.F[r])
+
+
+def test_threads_give_identical_results():
+    model = rnea.load_robot("ur5")
+    q, qd, qdd, ftip = rows(model, 3 * dynamics.BLOCK_ROWS + 17)
+    one = rnea.inverse_dynamics(model, q, qd, qdd, ftip, threads=1, compiled=True)
+    two = rnea.inverse_dynamics(model, q, qd, qdd, ftip, threads=2, compiled=True)
+    assert np.array_equal(one, two)
+    dump1 = rnea.newton_euler(model, q, qd, qdd, threads=1, compiled=True)
+    dump2 = rnea.newton_euler(model, q, qd, qdd, threads=2, compiled=True)
+    for f in FIELDS:
+        assert np.array_equal(getattr(dump1, f), getattr(dump2, f)), f
+
+
+def test_block_and_jit_boundaries():
+    """Row r's torque does not depend on how many rows surround it, whatever path runs."""
+    model = rnea.load_robot("ur5")
+    q, qd, qdd, _ = rows(model, dynamics.BLOCK_ROWS + 1)
+    whole = rnea.inverse_dynamics(model, q, qd, qdd, compiled=True)
+    for N in (1, 2, dynamics.JIT_MIN_ROWS - 1, dynamics.JIT_MIN_ROWS, dynamics.BLOCK_ROWS):
+        part = rnea.inverse_dynamics(model, q[:N], qd[:N], qdd[:N])
+        assert close(part, whole[:N]), N
+    assert np.array_equal(rnea.inverse_dynamics(model, q[-1], qd[-1], qdd[-1], compiled=True),
+                          whole[-1])
+
+
+def test_threads_option_is_checked():
+    with pytest.raises(rnea.RneaError, match="at least 1"):
+        dynamics.set_threads(0)
+    assert dynamics.set_threads(10_000) >= 1  # more than the cores: capped, not an error
+
+
+# ---------------------------------------------------------------------------------------
+# Tables
+
+
+def trajectory_file(path: Path, model, N, seed=0, time=True):
+    q, qd, qdd, _ = rows(model, N, seed)
+    cols = [f"{g}{i}" for g in ("q", "qd", "qdd") for i in range(1, model.n + 1)]
+    data = np.column_stack([q, qd, qdd])
+    if time:
+        cols = ["t"] + cols
+        data = np.column_stack([np.arange(N) * 1e-3, data])
+    with OutputSet() as out:
+        out.add(TableWriter(path, cols)).write(data)
+    return q, qd, qdd
+
+
+def read_table(path) -> tuple[list, np.ndarray]:
+    with TableReader(path) as r:
+        header = r.header
+        data = np.concatenate([np.column_stack([c.columns[h] for h in header])
+                               for c in r.chunks(header)] or [np.empty((0, len(header)))])
+    return header, data
+
+
+def nasty_floats(rng, N):
+    """Finite doubles of every magnitude and sign from random bit patterns, plus the edge
+    cases: signed zeros, subnormals, extremes, integers, short decimals."""
+    bits = rng.integers(0, 2**63 - 1, N, dtype=np.int64) | (
+        rng.integers(0, 2, N, dtype=np.int64) << 63)
+    x = bits.view(np.float64)
+    x = np.where(np.isfinite(x), x, 1.5)
+    edge = np.array([0.0, -0.0, 5e-324, -5e-324, 2.2250738585072014e-308,
+                     1.7976931348623157e308, -1.7976931348623157e308, 1.0, -3.0, 0.1,
+                     1e15, 1e16, 123456789012345678.0, 1 / 3, 2.5e-7, 1e-5, 100.0])
+    x[:len(edge)] = edge
+    return x
+
+
+@pytest.mark.parametrize("name", ["exact.csv", "exact.csv.gz", "exact.parquet"])
+def test_written_floats_round_trip_exactly(tmp_path, name):
+    rng = np.random.default_rng(7)
+    X = nasty_floats(rng, 30_000).reshape(-1, 3)
+    path = tmp_path / name
+    with OutputSet() as out:
+        w = out.add(TableWriter(path, ["a", "b", "c"]))
+        w.write(X[:4000])
+        w.write(X[4000:])
+    header, got = read_table(path)
+    assert header == ["a", "b", "c"]
+    assert np.array_equal(got.view(np.int64), X.view(np.int64))  # bit for bit, -0.0 too
+    if name.endswith(".gz"):
+        assert gzip.decompress(path.read_bytes()).startswith(b"a,b,c\n")
+
+
+def test_written_csv_text_is_plain(tmp_path):
+    """Bare header, no quotes, one row per line, the shortest digits that round-trip."""
+    path = tmp_path / "plain.csv"
+    with OutputSet() as out:
+        out.add(TableWriter(path, ["t", "tau1"])).write(np.array([[0.1, -2.5], [0.25, 1e-7]]))
+    lines = path.read_text().splitlines()
+    assert lines[0] == "t,tau1"
+    assert [[float(v) for v in line.split(",")] for line in lines[1:]] == [[0.1, -2.5],
+                                                                          [0.25, 1e-7]]
+    assert all(len(v) <= 6 for line in lines[1:] for v in line.split(","))
+
+
+def test_chunks_cut_at_line_ends(tmp_path):
+    """Reading in small pieces gives the same rows (and every row once) as in one piece."""
+    model = rnea.load_robot("mr-3link")
+    src = tmp_path / "traj.csv"
+    text = "\ufeff" + "t,q1,q2,q3\r\n" + "".join(
+        f"{r * 0.5},{r},{-r},{r / 3}\r\n" + ("\r\n" if r % 97 == 0 else "")
+        for r in range(5000))
+    src.write_text(text, newline="")
+    whole = read_table(src)[1]
+    with TableReader(src) as r:
+        pieces = list(r.chunks(r.header, chunk_bytes=1000))
+        assert r.progress == (src.stat().st_size, src.stat().st_size)
+    assert len(pieces) > 50
+    assert [p.start for p in pieces] == list(np.cumsum([0] + [p.rows for p in pieces])[:-1])
+    got = np.concatenate([np.column_stack([p.columns[h] for h in ("t", "q1", "q2", "q3")])
+                          for p in pieces])
+    assert np.array_equal(got, whole)
+    assert np.array_equal(got[:, 1], np.arange(5000))
+    del model
+
+
+def test_pipeline_chunk_boundaries_do_not_change_results(tmp_path, monkeypatch):
+    model = rnea.load_robot("ur5")
+    src = tmp_path / "traj.csv"
+    q, qd, qdd = trajectory_file(src, model, 3000)
+    torques(model, src, tmp_path / "one.csv")
+    monkeypatch.setattr(tables, "CHUNK_BYTES", 4096)
+    monkeypatch.setattr(TableReader.chunks, "__defaults__", (4096,))
+    torques(model, src, tmp_path / "many.csv")
+    one = read_table(tmp_path / "one.csv")[1]
+    many = read_table(tmp_path / "many.csv")[1]
+    assert np.array_equal(one, many)
+    assert np.array_equal(one[:, 1:], rnea.inverse_dynamics(model, q, qd, qdd))
+
+
+@pytest.mark.parametrize("src_name, dest_name", [
+    ("traj.parquet", "tau.parquet"), ("traj.csv.gz", "tau.csv.gz"),
+    ("traj.parquet", "tau.csv.gz"), ("traj.csv.gz", "tau.parquet")])
+def test_parquet_and_gzip_in_and_out(tmp_path, src_name, dest_name):
+    model = rnea.load_robot("ur5")
+    q, qd, qdd = trajectory_file(tmp_path / src_name, model, 1500, seed=4)
+    res = invoke(["torques", "ur5", tmp_path / src_name, "-o", tmp_path / dest_name])
+    assert res.exit_code == 0, res.stderr
+    header, got = read_table(tmp_path / dest_name)
+    assert header == ["t"] + [f"tau{i}" for i in range(1, 7)]
+    assert np.array_equal(got[:, 0], np.arange(1500) * 1e-3)
+    assert np.array_equal(got[:, 1:], rnea.inverse_dynamics(model, q, qd, qdd))
+    if dest_name.endswith(".parquet"):
+        import pyarrow.parquet as pq
+
+        assert pq.read_table(tmp_path / dest_name).column_names == header
+
+
+def test_dumps_come_from_the_same_kernel(tmp_path):
+    model = rnea.load_robot("ur5")
+    q, qd, qdd = trajectory_file(tmp_path / "traj.csv", model, 700, seed=5)
+    res = invoke(["torques", "ur5", tmp_path / "traj.csv", "-o", tmp_path / "tau.csv",
+                  "--dump-dir", tmp_path / "d", "--threads", "2"])
+    assert res.exit_code == 0, res.stderr
+    ref = rnea.newton_euler(model, q, qd, qdd, compiled=False)
+    N = 700
+    want = {"twists.csv": ref.V.reshape(N, -1), "accelerations.csv": ref.Vdot.reshape(N, -1),
+            "wrenches.csv": ref.F.reshape(N, -1),
+            "transforms.csv": ref.T[:, :, :3, :].reshape(N, -1)}
+    for name, block in want.items():
+        header, got = read_table(tmp_path / "d" / name)
+        assert header[0] == "t"
+        assert close(got[:, 1:], block), name
+    assert close(read_table(tmp_path / "tau.csv")[1][:, 1:], ref.tau)
+
+
+def test_stdout_output_streams_csv(tmp_path):
+    model = rnea.load_robot("mr-3link")
+    q, qd, qdd = trajectory_file(tmp_path / "traj.parquet", model, 50, time=False)
+    res = invoke(["torques", "mr-3link", tmp_path / "traj.parquet"])
+    assert res.exit_code == 0, res.stderr
+    lines = res.stdout.splitlines()
+    assert lines[0] == "tau1,tau2,tau3"
+    got = np.array([[float(v) for v in line.split(",")] for line in lines[1:]])
+    assert np.array_equal(got, rnea.inverse_dynamics(model, q, qd, qdd))
+
+
+# ---------------------------------------------------------------------------------------
+# Overlap and progress
+
+
+def test_prefetch_passes_items_and_errors_in_order():
+    def gen():
+        yield 1
+        yield 2
+        raise rnea.TrajectoryError("bad row", "f.csv", "line 9")
+
+    with Prefetch(gen(), depth=1) as p:
+        got = []
+        with pytest.raises(rnea.TrajectoryError, match="line 9"):
+            for item in p:
+                got.append(item)
+    assert got == [1, 2]
+
+
+def test_prefetch_stops_its_thread_when_the_consumer_stops():
+    closed = []
+
+    def endless():
+        try:
+            i = 0
+            while True:
+                yield i
+                i += 1
+        finally:
+            closed.append(True)
+
+    p = Prefetch(endless(), depth=2)
+    assert next(iter(p)) == 0
+    p.close()
+    assert closed == [True]
+    assert not p._thread.is_alive()
+
+
+class FakeTerminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_progress_bar_only_on_a_terminal(monkeypatch):
+    term = FakeTerminal()
+    monkeypatch.setattr(sys, "stderr", term)
+    bar = Progress("rnea torques", delay=0.0)
+    assert bar.enabled
+    bar.update(50, 100)
+    bar.update(100, 100)
+    bar.close()
+    out = term.getvalue()
+    assert "rnea torques" in out and "100%" in out
+    assert out.endswith("\r\x1b[2K")  # erased: the prompt or an error line starts clean
+    pipe = io.StringIO()
+    monkeypatch.setattr(sys, "stderr", pipe)
+    bar = Progress("rnea torques", delay=0.0)
+    bar.update(50, 100)
+    bar.close()
+    assert not bar.enabled and pipe.getvalue() == ""
+
+
+def test_cli_is_silent_on_a_pipe(tmp_path):
+    model = rnea.load_robot("ur5")
+    trajectory_file(tmp_path / "traj.csv", model, 300)
+    res = invoke(["torques", "ur5", tmp_path / "traj.csv", "-o", tmp_path / "tau.csv"])
+    assert res.exit_code == 0 and res.stderr == ""
