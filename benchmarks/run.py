@@ -459,37 +459,51 @@ def bench_startup(rep, model, data: Path, threads):
 
 
 def bench_readonly(rep, model, data: Path):
-    """A non-editable install into a venv whose site-packages is then read-only."""
+    """A non-editable install into a venv whose site-packages is then read-only.
+
+    As root, chmod does not stop writes: the run then sees site-packages through a
+    read-only bind mount in a mount namespace of its own (``unshare -m``), which ends with
+    the command. numba must fall back to the user's cache directory.
+    """
     print("\n5b. read-only install: later runs must not compile")
     venv = Path(tempfile.mkdtemp(prefix="rnea-venv-"))
     try:
         subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)],
                        check=True)
         py = venv / "bin" / "python"
-        subprocess.run([str(py), "-m", "pip", "install", "-q", "--no-deps",
-                        "--no-build-isolation", "--no-warn-script-location", str(ROOT)],
-                       check=True, capture_output=True)
+        base = [str(py), "-m", "pip", "install", "-q", "--no-deps", "--no-warn-script-location"]
+        if subprocess.run(base + ["--no-build-isolation", str(ROOT)],
+                          capture_output=True).returncode != 0:
+            subprocess.run(base + [str(ROOT)], check=True, capture_output=True)
         site = subprocess.run([str(py), "-c", "import rnea, os; print(os.path.dirname("
                                "os.path.dirname(rnea.__file__)))"], capture_output=True,
                               text=True, check=True, cwd="/").stdout.strip()
-        subprocess.run(["chmod", "-R", "a-w", site], check=True)
         mid = write_trajectory(model, data / f"{model.name}-5000.csv", 5000)
         cache = venv / "user-cache"
         env = dict(os.environ, NUMBA_DEBUG_CACHE="1", XDG_CACHE_HOME=str(cache))
         env.pop("NUMBA_CACHE_DIR", None)
-        cmd = [str(venv / "bin" / "rnea"), "torques", model.name, str(mid),
-               "-o", str(venv / "m.csv")]
-        first = subprocess.run(cmd, env=env, capture_output=True, text=True, cwd="/")
-        second = subprocess.run(cmd, env=env, capture_output=True, text=True, cwd="/")
-        ok = first.returncode == 0 and second.returncode == 0
+        cmd = f"{venv / 'bin' / 'rnea'} torques {model.name} {mid} -o {venv / 'm.csv'}"
+        if os.geteuid() == 0 and shutil.which("unshare"):
+            probe = f"touch {site}/.probe 2>/dev/null && echo writable || echo read-only"
+            cmd = (f"mount --bind {site} {site} && mount -o remount,bind,ro {site} && "
+                   f"{probe} && {cmd}")
+            argv = ["unshare", "-m", "sh", "-c", cmd]
+        else:
+            subprocess.run(["chmod", "-R", "a-w", site], check=True)
+            argv = ["sh", "-c", cmd]
+        runs = [subprocess.run(argv, env=env, capture_output=True, text=True, cwd="/")
+                for _ in range(2)]
+        ok = all(r.returncode == 0 and "writable" not in r.stdout.split() for r in runs)
+        first, second = runs
+        saved1 = len(re.findall(r"data saved", first.stdout))
         saved2 = len(re.findall(r"data saved", second.stdout))
         loaded2 = len(re.findall(r"data loaded", second.stdout))
-        where = "user cache dir" if any(cache.rglob("*.nbi")) else "?"
-        rep.add("read-only install, second run: functions compiled",
-                f"{saved2} compiled, {loaded2} loaded ({where})" if ok else
-                f"failed: {second.stderr.strip()[-200:]}", "", "", "0 compiled",
-                ok and saved2 == 0 and loaded2 > 0)
-        subprocess.run(["chmod", "-R", "u+w", site], check=False)
+        in_site = any(Path(site).rglob("*.nbi"))
+        where = "user cache dir" if any(cache.rglob("*.nbi")) and not in_site else "?"
+        rep.add("read-only install: functions compiled by the 1st / 2nd run",
+                f"{saved1} / {saved2}, 2nd loaded {loaded2} from the {where}" if ok else
+                f"failed: {(first.stderr + second.stderr).strip()[-200:]}", "", "",
+                "2nd: 0 compiled", ok and saved2 == 0 and loaded2 > 0)
     finally:
         subprocess.run(["chmod", "-R", "u+w", str(venv)], check=False)
         shutil.rmtree(venv, ignore_errors=True)

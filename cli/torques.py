@@ -59,13 +59,12 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
     elif (derive_method, derive_window, derive_order) != ("savgol", None, 3):
         fail("--derive-method, --derive-window and --derive-order need --derive")
     if out_dir is not None:
-        if derivation is not None:
-            fail("--derive works on one TRAJ at a time (not with --out-dir)")
         if output != "-":
             fail("-o/--output is for one TRAJ; with --out-dir outputs are named after inputs")
         from rnea import batch
 
-        options = batch.Options(column_map(columns), ftip, precision, allow_nan, threads)
+        options = batch.Options(column_map(columns), ftip, precision, allow_nan, threads,
+                                derivation)
         _report(batch.run(robot, trajectory, out_dir, dump_dir=dump_dir, options=options,
                           jobs=jobs, force=force, scheduler=scheduler, progress=_progress()))
         return
