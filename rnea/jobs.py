@@ -15,8 +15,8 @@ from . import derived
 from .columns import ColumnMap
 from .errors import TrajectoryError
 from .model import Model
-from .pipeline import InputTable, _ftip_for, _with_time
-from .tables import OutputSet, TableWriter, check_distinct_paths
+from .pipeline import InputTable, _ftip_for, _with_time, check_outputs
+from .tables import OutputSet, TableWriter
 
 
 def mass_matrix_header(n: int) -> list[str]:
@@ -43,7 +43,7 @@ def _run_table(model: Model, source, dest, required, header, compute, *, columns
     ``compute(rows)`` returns (rows, len(header)); ``check(table)`` runs once the header is
     known. Returns the number of rows.
     """
-    check_distinct_paths([source], [dest])
+    check_outputs(model, source, [dest])
     table = InputTable(model, source, required, ("ftip",), columns=columns,
                        allow_nonfinite=allow_nonfinite)
     tcol = [table.time_name] if table.time_name else []
@@ -154,7 +154,7 @@ def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derive
     dt = derived.check_dt(dt)
     q0 = derived._vector(model, "--q0", q0)
     qd0 = np.zeros(n) if qd0 is None else derived._vector(model, "--qd0", qd0)
-    check_distinct_paths([source], [dest])
+    check_outputs(model, source, [dest])
     table = InputTable(model, source, ("tau",), ("ftip",), columns=columns)
     total = 0
     try:

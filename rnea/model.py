@@ -387,12 +387,30 @@ def from_dict(d, source: str | None = None) -> Model:
                  joint_names=tuple(joints), source=source, warnings=tuple(warnings))
 
 
+def _strict_safe_loader():
+    """yaml.SafeLoader that refuses duplicate keys (PyYAML silently keeps the last one)."""
+    import yaml
+
+    class Loader(yaml.SafeLoader):
+        def construct_mapping(self, node, deep=False):
+            seen = set()
+            for key_node, _ in node.value:
+                key = self.construct_object(key_node, deep=deep)
+                if isinstance(key, str) and key in seen:
+                    raise yaml.constructor.ConstructorError(
+                        None, None, f"duplicate key '{key}'", key_node.start_mark)
+                seen.add(key)
+            return super().construct_mapping(node, deep=deep)
+
+    return Loader
+
+
 def parse_yaml(text: str, source: str | None = None) -> Model:
-    """Parse YAML text (safe loader only) into a :class:`Model`."""
+    """Parse YAML text into a :class:`Model` (PyYAML's safe loader; duplicate keys refused)."""
     import yaml
 
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=_strict_safe_loader())
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else None

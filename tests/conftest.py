@@ -1,4 +1,4 @@
-"""Shared fixtures for the bad-input tests (tests/test_bad_*.py).
+"""Shared test helpers: CSV tables in and out, running the CLI, and the bad-input fixtures.
 
 ``fails(args, *fragments)`` runs ``rnea`` in-process (click's CliRunner) in a scratch
 directory and asserts what every bad input must give: exit status 1, exactly one line on
@@ -9,6 +9,8 @@ one is untouched, no temporary file is left).
 
 from __future__ import annotations
 
+import csv
+import io
 import os
 from pathlib import Path
 
@@ -30,6 +32,34 @@ def snapshot(root) -> dict:
             p = os.path.join(dirpath, f)
             out[os.path.relpath(p, root)] = Path(p).read_bytes()
     return out
+
+
+def write_csv(path, header, rows) -> str:
+    """A CSV table; numbers as their shortest round-trip text, strings as given."""
+    def cell(x):
+        return x if isinstance(x, str) else repr(float(x))
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(header)
+        w.writerows([[cell(x) for x in row] for row in
+                     (rows if isinstance(rows, list) else np.atleast_2d(rows))])
+    return str(path)
+
+
+def read_csv(path_or_text):
+    """(header, float array (rows, columns)) of a CSV file, or of CSV text."""
+    text = (Path(path_or_text).read_text() if "\n" not in str(path_or_text)
+            else str(path_or_text))
+    rows = list(csv.reader(io.StringIO(text)))
+    return rows[0], np.array(rows[1:], dtype=float).reshape(len(rows) - 1, len(rows[0]))
+
+
+def rnea_cli(*args, input=None):
+    """Run the CLI in-process and require success."""
+    result = CliRunner().invoke(cli, [str(a) for a in args], input=input,
+                                catch_exceptions=False)
+    assert result.exit_code == 0, result.output
+    return result
 
 
 def invoke(args, input=None):

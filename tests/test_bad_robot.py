@@ -92,6 +92,9 @@ CASES = [
     ("links-empty", mutated(_set(["links"], [])), ["robot.yaml", "links", "non-empty list"]),
     ("links-not-list", mutated(_set(["links"], "arm")), ["robot.yaml", "links", "list"]),
     ("link-not-mapping", mutated(_set(["links", 1], 3)), ["robot.yaml", "links[1]", "mapping"]),
+    # A key given twice: PyYAML alone would keep the last value without a word.
+    ("duplicate-key", "name: x\nname: y\nlinks: []\n",
+     ["robot.yaml", "line 2", "duplicate key 'name'"]),
     # YAML tags that would construct Python objects (and must not run anything).
     ("python-object-apply", "!!python/object/apply:os.system ['touch pwned']\n",
      ["robot.yaml", "line 1", "tags that construct Python objects are not allowed"]),

@@ -3,9 +3,6 @@
 Every test re-reads what the command wrote and compares it with the library's result.
 """
 
-import csv
-import io
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -17,22 +14,13 @@ from click.testing import CliRunner
 import rnea
 from rnea.pipeline import dump_headers
 from rnea_cli.main import cli
+from conftest import write_csv, read_csv
 
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def write_csv(path, header, rows):
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(header)
-        w.writerows(rows)
-    return str(path)
 
 
-def read_csv(text_or_path):
-    text = Path(text_or_path).read_text() if os.path.exists(str(text_or_path)) else text_or_path
-    rows = list(csv.reader(io.StringIO(text)))
-    return rows[0], np.array(rows[1:], dtype=float).reshape(len(rows) - 1, len(rows[0]))
 
 
 def trajectory(model, N, seed, time=True):

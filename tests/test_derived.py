@@ -2,42 +2,26 @@
 the identity tau = M qdd + c + g + J^T F_tip on every built-in robot, the modern_robotics
 package on random rows, and the command-line contracts (columns, errors)."""
 
-import csv
-import io
 import json
 from pathlib import Path
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
 
 import rnea
 from rnea import derived
 from rnea.jobs import mass_matrix_header
-from rnea_cli.main import cli
+from conftest import write_csv, read_csv, rnea_cli
 
 DATA = Path(__file__).resolve().parent / "data"
 REF = json.loads((DATA / "modern_robotics_examples.json").read_text())
 FTIP = ("ftip_mx", "ftip_my", "ftip_mz", "ftip_fx", "ftip_fy", "ftip_fz")
 
 
-def write_csv(path, header, rows):
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(header)
-        w.writerows([[repr(float(x)) for x in row] for row in np.atleast_2d(rows)])
-    return str(path)
 
 
-def read_csv(path):
-    rows = list(csv.reader(io.StringIO(Path(path).read_text())))
-    return rows[0], np.array(rows[1:], dtype=float).reshape(len(rows) - 1, len(rows[0]))
 
 
-def rnea_cli(*args):
-    result = CliRunner().invoke(cli, [str(a) for a in args], catch_exceptions=False)
-    assert result.exit_code == 0, result.output
-    return result
 
 
 def joint(prefix, n):

@@ -7,7 +7,6 @@ seed's hand-derived planar-2R expressions for V_2, Vdot_1 and F_2 (NOTES.md).
 
 from __future__ import annotations
 
-import csv
 import re
 
 import numpy as np
@@ -16,13 +15,9 @@ import pytest
 import rnea
 from rnea.explain import explain_row, format_explanation
 
-from conftest import invoke, trajectory_text
+from conftest import invoke, read_csv, trajectory_text
 
 
-def read_csv(path):
-    with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    return rows[0], np.array(rows[1:], dtype=float)
 
 
 def parse_blocks(text):

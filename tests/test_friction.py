@@ -1,9 +1,6 @@
 """Joint friction and rotor inertia: the YAML keys, the terms added to inverse dynamics,
 their split in `rnea torques --dump-dir`, forward(inverse) with them, and closed forms."""
 
-import csv
-import io
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,6 +10,7 @@ from click.testing import CliRunner
 import rnea
 from rnea.model import DEFAULT_COULOMB_VELOCITY
 from rnea_cli.main import cli
+from conftest import read_csv
 
 TERMS = {"armature": [0.4, 0.25, 0.1], "viscous": [1.5, 0.8, 0.3], "coulomb": [2.0, 1.2, 0.5],
          "coulomb_velocity": [0.05, 0.02, 0.1]}
@@ -32,9 +30,6 @@ def with_terms(name, terms=None, seed=None):
     return d
 
 
-def read_csv(path):
-    rows = list(csv.reader(io.StringIO(Path(path).read_text())))
-    return rows[0], np.array(rows[1:], dtype=float).reshape(len(rows) - 1, len(rows[0]))
 
 
 def test_yaml_keys_and_defaults():

@@ -1,37 +1,21 @@
 """`rnea simulate`: energy conservation, the round trip through `rnea torques`, zero-order
 hold against a closed form, chunked input, and the command-line contracts."""
 
-import csv
-import io
 from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
-from click.testing import CliRunner
 
 import rnea
 from rnea import tables
-from rnea_cli.main import cli
+from conftest import write_csv, read_csv, rnea_cli
 
 
-def write_csv(path, header, rows):
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(header)
-        w.writerows([[repr(float(x)) for x in row] for row in np.atleast_2d(rows)])
-    return str(path)
 
 
-def read_csv(path):
-    rows = list(csv.reader(io.StringIO(Path(path).read_text())))
-    return rows[0], np.array(rows[1:], dtype=float).reshape(len(rows) - 1, len(rows[0]))
 
 
-def rnea_cli(*args):
-    result = CliRunner().invoke(cli, [str(a) for a in args], catch_exceptions=False)
-    assert result.exit_code == 0, result.output
-    return result
 
 
 def numbers(values):
