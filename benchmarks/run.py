@@ -51,21 +51,32 @@ def best(fn, repeat=3):
     return min(times)
 
 
+# Runs a command and reports its wall time and its own peak RSS. Measured from this small
+# process: a child forked from the benchmark (which holds a million rows in memory) would
+# report the benchmark's RSS as its own peak, since ru_maxrss survives exec.
+_LAUNCHER = """
+import resource, subprocess, sys, time
+t = time.perf_counter()
+code = subprocess.run(sys.argv[1:], stdout=subprocess.DEVNULL).returncode
+wall = time.perf_counter() - t
+print(f"@@ {wall} {resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss}", file=sys.stderr)
+sys.exit(code)
+"""
+
+
 def run_cli(args, repeat=1, env=None, check=True):
     """(best wall seconds, peak RSS in MB of the last run) of ``rnea ARGS`` in a subprocess."""
     times, rss = [], 0.0
     for _ in range(repeat):
-        t = time.perf_counter()
-        proc = subprocess.Popen(RNEA + [str(a) for a in args], stdout=subprocess.DEVNULL,
-                                stderr=subprocess.PIPE, env=env)
-        _, status, usage = os.wait4(proc.pid, 0)
-        times.append(time.perf_counter() - t)
-        err = proc.stderr.read().decode()
-        proc.stderr.close()
-        proc.returncode = os.waitstatus_to_exitcode(status)
+        proc = subprocess.run([sys.executable, "-c", _LAUNCHER] + RNEA + [str(a) for a in args],
+                              stderr=subprocess.PIPE, text=True, env=env)
+        lines = proc.stderr.splitlines()
+        wall, kb = lines[-1].split()[1:]
         if check and proc.returncode != 0:
-            raise SystemExit(f"rnea {' '.join(map(str, args))} failed: {err}")
-        rss = usage.ru_maxrss / 1024.0
+            raise SystemExit(f"rnea {' '.join(map(str, args))} failed: "
+                             + "\n".join(lines[:-1]))
+        times.append(float(wall))
+        rss = int(kb) / 1024.0
     return min(times), rss
 
 
@@ -298,16 +309,18 @@ def io_floor(path: Path, N, ncols=6, repeat=3):
                 df = pl.DataFrame({f"c{j}": X[:, j] for j in range(ncols)})
                 writers["polars"] = lambda: df.write_parquet(out / "w.parquet")
         elif name.endswith(".gz"):
+            from rnea.tables import GZIP_LEVEL
+
             def pa_gz():
-                with pa.CompressedOutputStream(str(out / "w.csv.gz"), "gzip") as s:
-                    pc.write_csv(table, s)
+                with gzip.open(out / "w.csv.gz", "wb", compresslevel=GZIP_LEVEL) as f:
+                    pc.write_csv(table, f)
             writers["pyarrow"] = pa_gz
             if have("polars"):
                 import polars as pl
                 df = pl.DataFrame({f"c{j}": X[:, j] for j in range(ncols)})
 
-                def pl_gz():
-                    with gzip.open(out / "w.csv.gz", "wb", compresslevel=6) as f:
+                def pl_gz():  # at rnea's level
+                    with gzip.open(out / "w.csv.gz", "wb", compresslevel=GZIP_LEVEL) as f:
                         df.write_csv(f)
                 writers["polars"] = pl_gz
         else:
@@ -337,6 +350,14 @@ def bench_end_to_end(rep, model, data: Path, N, threads):
         rep.add(f"end to end, {N:,} rows, CSV", f"{ours:.2f} s", f"I/O floor {floor:.2f} s "
                 f"({how})", f"{ours / floor:.2f}x the floor", "<= 1.3x", ours / floor <= 1.3)
         check_output(model, src, out / "tau.csv", N, rep)
+        # The same job inside this process, once its fixed costs are paid (Python started,
+        # numba and polars imported, the kernel loaded): the streaming pipeline alone.
+        from rnea.pipeline import torques
+
+        torques(model, src, out / "tau2.csv", threads=threads)
+        steady = best(lambda: torques(model, src, out / "tau2.csv", threads=threads), 2)
+        rep.add(f"same, in one process after a first run", f"{steady:.2f} s",
+                f"I/O floor {floor:.2f} s", f"{steady / floor:.2f}x the floor")
     finally:
         shutil.rmtree(out, ignore_errors=True)
     return src

@@ -9,6 +9,7 @@ end-effector applies to the environment, in {n+1}: (6,) for all rows or (N, 6) p
 from __future__ import annotations
 
 import importlib.util
+import itertools
 import os
 import sys
 import threading
@@ -23,7 +24,7 @@ from .model import Model
 #: Below this many rows the kernel runs interpreted: loading the compiled kernel costs more.
 JIT_MIN_ROWS = int(os.environ.get("RNEA_JIT_MIN_ROWS", "200"))
 
-#: Rows per block of the compiled kernel's parallel loop.
+#: Rows per block handed to a kernel thread.
 BLOCK_ROWS = 4096
 
 _compiled = None
@@ -35,6 +36,7 @@ def _jit_kernel():
     global _compiled
     with _compiled_lock:
         if _compiled is None:
+            _import_numba_array_support()
             spec = importlib.util.spec_from_file_location("rnea._kernel_jit",
                                                           _interpreted.__file__)
             module = importlib.util.module_from_spec(spec)
@@ -44,6 +46,31 @@ def _jit_kernel():
             spec.loader.exec_module(module)
             _compiled = module
     return _compiled
+
+
+def _import_numba_array_support():
+    """Import numba's array functions without their BLAS probe.
+
+    On import, numba.np.arraymath checks for a BLAS by importing scipy.linalg: a third of a
+    second of every run's start-up when scipy is installed. The answer only decides whether
+    np.correlate and np.convolve of floats call BLAS or a plain loop (np.dot checks again
+    when it is compiled); rnea's kernel uses neither, so the probe is told "no BLAS", as
+    on an installation without scipy.
+    """
+    if "numba.np.arraymath" in sys.modules:
+        return
+    import numba.np.linalg as linalg
+
+    probe = linalg.ensure_blas
+
+    def no_blas():
+        raise ImportError("BLAS probe skipped by rnea")
+
+    linalg.ensure_blas = no_blas
+    try:
+        import numba.np.arraymath  # noqa: F401
+    finally:
+        linalg.ensure_blas = probe
 
 
 def warm_up(model: Model) -> threading.Thread:
@@ -159,16 +186,82 @@ def _run(model, q, qd, qdd, ftip, vdot0, dump, compiled, threads):
         K.newton_euler_rows(*model.kernel_constants, q, qd, qdd, vdot0, ftip,
                             tau, T, V, Vd, F, dump, 1)
     else:
-        import numba
-
-        workers = set_threads(threads)
-        # Blocks of a few thousand rows handed out one at a time, so that a thread slowed
-        # down (another process on its core, the reader thread) does not hold up the rest.
-        chunks = max(1, min(N, max(workers, N // BLOCK_ROWS)))
-        with numba.parallel_chunksize(1):
-            K.newton_euler_rows(*model.kernel_constants, q, qd, qdd, vdot0, ftip,
-                                tau, T, V, Vd, F, dump, chunks)
+        _spans(K, model.kernel_constants, (q, qd, qdd), vdot0, ftip, (tau, T, V, Vd, F), dump,
+               N, _workers(threads))
     return tau, T, V, Vd, F
+
+
+def _workers(threads: int | None) -> int:
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (
+        os.cpu_count() or 1)
+    if threads is None:
+        return cores
+    if threads < 1:
+        raise RneaError(f"--threads must be at least 1, got {threads}")
+    return min(threads, cores)
+
+
+_pool = None
+_pool_lock = threading.Lock()
+_local = threading.local()
+
+
+def _spans(K, constants, inputs, vdot0, ftip, outputs, dump, N: int, workers: int):
+    """The compiled kernel over rows 0..N-1 in blocks of BLOCK_ROWS, on ``workers`` threads.
+
+    Each block is one call of ``newton_euler_rows`` with one numba thread (numba compiles
+    its parallel loop body into faster code than a plain loop: the arrays are known not to
+    alias), from Python threads: the kernel releases the GIL, so they run side by side.
+    Blocks are handed out one at a time, so that a thread slowed down (another process on
+    its core, the reader thread of a streaming job) does not hold up the others; and no
+    OpenMP workers are left spinning between calls, taking the cores from the reader.
+    """
+    import numba
+
+    global _pool
+    blocks = -(-N // BLOCK_ROWS)
+    workers = min(workers, blocks)
+    per_row_ftip = ftip.shape[0] > 1
+    tau = outputs[0]
+
+    def block(lo, hi):
+        if not getattr(_local, "single", False):
+            numba.set_num_threads(1)  # per thread: this block runs in the calling thread
+            _local.single = True
+        dumps = [a[lo:hi] for a in outputs[1:]] if dump else outputs[1:]
+        K.newton_euler_rows(*constants, *(x[lo:hi] for x in inputs), vdot0,
+                            ftip[lo:hi] if per_row_ftip else ftip, tau[lo:hi], *dumps, dump, 1)
+
+    counter = itertools.count()
+
+    def work():
+        for b in iter(counter.__next__, None):
+            if b >= blocks:
+                return
+            block(b * BLOCK_ROWS, min(N, (b + 1) * BLOCK_ROWS))
+
+    previous = numba.get_num_threads()
+    helpers = []
+    try:
+        block(0, min(N, BLOCK_ROWS))  # also starts numba's threading layer, to ask it:
+        next(counter)
+        # the workqueue layer (numba's fallback without OpenMP or TBB) aborts the process
+        # when called from two threads at once.
+        if workers > 1 and numba.threading_layer() != "workqueue":
+            with _pool_lock:
+                if _pool is None or _pool._max_workers < workers - 1:
+                    from concurrent.futures import ThreadPoolExecutor
+
+                    _pool = ThreadPoolExecutor(max(workers - 1, _workers(None) - 1),
+                                               thread_name_prefix="rnea-kernel")
+                pool = _pool
+            helpers = [pool.submit(work) for _ in range(workers - 1)]
+        work()  # the calling thread takes blocks too
+    finally:
+        numba.set_num_threads(previous)
+        _local.single = False
+        for h in helpers:
+            h.result()
 
 
 def inverse_dynamics(model: Model, q, qd, qdd, ftip=None, *, gravity=True,

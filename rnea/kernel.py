@@ -214,34 +214,42 @@ def _newton_euler(C, k, A, G, com, Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd,
         tau[i] = m0 * a[0] + m1 * a[1] + m2 * a[2] + f0 * a[3] + f1 * a[4] + f2 * a[5]
 
 
-@_pjit
-def newton_euler_rows(C, k, A, G, Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F,
-                      dump, nchunks):
-    """All rows, split into ``nchunks`` contiguous blocks run in parallel.
+@_jit
+def newton_euler_span(C, k, A, G, Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F, dump,
+                      lo, hi):
+    """Rows lo..hi-1, serially (nogil when compiled: threads may run spans side by side).
 
-    With ``dump`` the per-link arrays have N rows and are filled; without it they are
-    ignored and each block uses scratch of its own, so memory stays O(n) per thread.
-    More blocks than threads let a thread that finishes early take the next block.
+    With ``dump`` the per-link arrays have N rows and rows lo..hi-1 are filled; without
+    it they are ignored and the span uses scratch of its own, O(n).
     """
-    N = q.shape[0]
     n = q.shape[1]
     per_row_ftip = ftip.shape[0] > 1
     com = _com_mask(G)
+    if dump:
+        Ts, Vs, Vds, Fs = T, V, Vd, F
+    else:
+        Ts = np.empty((1, n, 12))
+        Vs = np.empty((1, n, 6))
+        Vds = np.empty((1, n, 6))
+        Fs = np.empty((1, n, 6))
+    for r in range(lo, hi):
+        j = r if dump else 0
+        _newton_euler(C, k, A, G, com, Ttip, q[r], qd[r], qdd[r], vdot0,
+                      ftip[r] if per_row_ftip else ftip[0], tau[r], Ts[j], Vs[j], Vds[j], Fs[j])
+
+
+@_pjit
+def newton_euler_rows(C, k, A, G, Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F,
+                      dump, nchunks):
+    """All rows, split into ``nchunks`` contiguous spans run in parallel by numba's threads.
+
+    (rnea itself runs :func:`newton_euler_span` in Python threads, see
+    :func:`rnea.dynamics._run`: no OpenMP layer to load, no spinning workers.)
+    """
+    N = q.shape[0]
     for b in prange(nchunks):
-        lo = b * N // nchunks
-        hi = (b + 1) * N // nchunks
-        if dump:
-            Ts, Vs, Vds, Fs = T, V, Vd, F
-        else:
-            Ts = np.empty((1, n, 12))
-            Vs = np.empty((1, n, 6))
-            Vds = np.empty((1, n, 6))
-            Fs = np.empty((1, n, 6))
-        for r in range(lo, hi):
-            j = r if dump else 0
-            _newton_euler(C, k, A, G, com, Ttip, q[r], qd[r], qdd[r], vdot0,
-                          ftip[r] if per_row_ftip else ftip[0],
-                          tau[r], Ts[j], Vs[j], Vds[j], Fs[j])
+        newton_euler_span(C, k, A, G, Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F, dump,
+                          b * N // nchunks, (b + 1) * N // nchunks)
 
 # ---------------------------------------------------------------------------------------
 # The rest of the dynamics, from the same recursion (library side: rnea.derived). Each term

@@ -396,7 +396,9 @@ def _strict_safe_loader():
             seen = set()
             for key_node, _ in node.value:
                 key = self.construct_object(key_node, deep=deep)
-                if isinstance(key, str) and key in seen:
+                if not isinstance(key, str):
+                    continue  # not a key of the schema; from_dict names it
+                if key in seen:
                     raise yaml.constructor.ConstructorError(
                         None, None, f"duplicate key '{key}'", key_node.start_mark)
                 seen.add(key)

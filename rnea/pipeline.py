@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import dynamics
+from . import dynamics, tables
 from .derived import joint_torque_parts
 from .columns import FTIP_COLUMNS, ColumnMap
 from .errors import RneaError, TrajectoryError
@@ -22,6 +22,8 @@ from .tables import (OutputSet, Prefetch, Progress, TableReader, TableWriter,
                      check_distinct_paths, display_name)
 
 DUMP_FILES = ("twists.csv", "accelerations.csv", "wrenches.csv", "transforms.csv")
+#: Chunks parsed ahead of the computation, at most (memory: about 4 MB each for a 6-joint arm).
+READ_AHEAD = 4
 #: Also in the dump: the torque split into the rigid-body part and the joint terms.
 JOINT_TORQUES_FILE = "joint_torques.csv"
 JOINT_TORQUE_PARTS = ("rb", "armature", "viscous", "coulomb")
@@ -115,6 +117,12 @@ class InputTable:
         self.reader.close()
 
 
+def check_outputs(model: Model, source, outputs):
+    """No output may overwrite the trajectory or the robot file it was computed from."""
+    robot_file = [model.source] if model.source and os.path.isfile(model.source) else []
+    check_distinct_paths([source] + robot_file, outputs)
+
+
 def _with_time(rows: Rows, block: np.ndarray) -> np.ndarray:
     if rows.t is None:
         return block
@@ -147,14 +155,17 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
     n = model.n
     outputs = [dest] + ([os.path.join(dump_dir, f) for f in DUMP_FILES + (JOINT_TORQUES_FILE,)]
                         if dump_dir else [])
-    robot_file = [model.source] if model.source and os.path.isfile(model.source) else []
-    check_distinct_paths([source] + robot_file, outputs)
+    check_outputs(model, source, outputs)
     table = InputTable(model, source, ("q",) if derive else ("q", "qd", "qdd"), ("ftip",),
                        columns=columns, allow_nonfinite=allow_nonfinite)
     tcol = [table.time_name] if table.time_name else []
     total = 0
     made_dir = False
-    chunks = Prefetch(_with_derivatives(table, derive), depth=4)  # reads ahead of us
+    if dump_dir is not None:  # 30 numbers out per number in: fewer, larger writes
+        table.reader.chunk_bytes = 4 * tables.CHUNK_BYTES
+    # Read ahead: up to READ_AHEAD chunks wait, so the parser goes on while the compiled
+    # kernel loads and while we compute and write.
+    chunks = Prefetch(_with_derivatives(table, derive), depth=READ_AHEAD)
     # A long run loads the compiled kernel while its first chunks are parsed.
     warm = (dynamics.warm_up(model) if table.reader.rows_hint() >= dynamics.JIT_MIN_ROWS
             and os.environ.get("RNEA_JIT") != "0" else None)

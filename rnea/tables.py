@@ -1,20 +1,25 @@
 """Reading trajectory tables and writing result tables, streamed in chunks.
 
 Formats by file name: ``.csv`` (also ``.csv.gz``) and ``.parquet``; ``-`` is stdin/stdout
-(CSV, gzip detected by its magic bytes). Reading goes through pyarrow's multi-threaded CSV
-parser; every problem is raised as a one-line :class:`TrajectoryError` naming the file, the
-line and row, and the column. Writing is atomic: results go to a temporary file beside the
-target, renamed into place only when the whole run has succeeded.
+(CSV, gzip detected by its magic bytes). Reading cuts the file at line ends into pieces of
+a few MB, each parsed by pyarrow's multi-threaded CSV parser; every problem is raised as a
+one-line :class:`TrajectoryError` naming the file, the line and row, and the column.
+Writing formats floats in their shortest round-trip form (polars' CSV writer when polars
+is installed, else pyarrow's) and is atomic: results go to a temporary file beside the
+target, renamed into place only when the whole run has succeeded. :class:`Prefetch` reads
+ahead in a thread; :class:`Progress` draws a bar on a terminal.
 """
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import gzip
 import io
 import os
 import re
 import shutil
+import signal
 import sys
 import tempfile
 import threading
@@ -26,7 +31,7 @@ import numpy as np
 
 from .errors import RneaError, TrajectoryError
 
-CHUNK_BYTES = 16 << 20  # CSV bytes per chunk: about 45k rows of an 18-column trajectory
+CHUNK_BYTES = 4 << 20  # CSV bytes per chunk: about 12k rows of an 18-column trajectory
 PARQUET_BATCH_ROWS = 65536
 _NUMBER = re.compile(
     r"^\s*[+-]?((\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|nan|inf|infinity)\s*$",
@@ -69,6 +74,28 @@ def _open_text(path: str):
     return io.TextIOWrapper(raw, encoding="utf-8-sig", newline="")
 
 
+def _floats(col) -> np.ndarray:
+    """A float64 pyarrow Array or ChunkedArray without nulls as numpy (read-only; a view
+    of a single chunk). pyarrow's own to_numpy imports pandas: a fifth of a second of
+    start-up for nothing."""
+    chunks = getattr(col, "chunks", None)
+    parts = [np.frombuffer(c.buffers()[1], dtype=np.float64, count=len(c), offset=c.offset * 8)
+             for c in (chunks if chunks is not None else [col]) if len(c)]
+    if len(parts) == 1:
+        return parts[0]
+    return np.concatenate(parts) if parts else np.empty(0)
+
+
+def _arrow(column: np.ndarray):
+    """A numpy column as a pyarrow Array: floats without a copy (nor pandas, which
+    pa.array imports), strings (written to a precision) through pa.array."""
+    import pyarrow as pa
+
+    if column.dtype == np.float64:
+        return pa.Array.from_buffers(pa.float64(), len(column), [None, pa.py_buffer(column)])
+    return pa.array(column)
+
+
 @dataclass
 class Chunk:
     """``rows`` consecutive data rows starting at data row ``start`` (0-based).
@@ -94,6 +121,8 @@ class TableReader:
         self._tmp = None
         #: (done, total) so far: bytes of the file for CSV, rows for Parquet.
         self.progress = (0, 0)
+        #: CSV bytes per chunk (a job writing much per row does better with more).
+        self.chunk_bytes = CHUNK_BYTES
         try:
             if str(source) == "-":
                 self._tmp = self.path = _spool_stdin()
@@ -176,10 +205,11 @@ class TableReader:
                                   self.source)
         return [c.strip() for c in next(csv.reader([first]))]
 
-    def chunks(self, wanted: list[str], chunk_bytes: int = CHUNK_BYTES):
+    def chunks(self, wanted: list[str], chunk_bytes: int | None = None):
         """Yield :class:`Chunk` objects with the ``wanted`` columns, in file order.
 
-        The file is cut at line ends into pieces of about ``chunk_bytes``, and each piece
+        The file is cut at line ends into pieces of about ``chunk_bytes`` (default
+        :attr:`chunk_bytes`), and each piece
         goes through pyarrow's multi-threaded parser: memory stays bounded by the piece
         size, and every core parses (pyarrow's streaming reader would parse on one).
         ``progress`` is (bytes of the file consumed, its size) after each chunk.
@@ -190,6 +220,7 @@ class TableReader:
         import pyarrow as pa
         import pyarrow.csv as pc
 
+        chunk_bytes = chunk_bytes or self.chunk_bytes
         read = pc.ReadOptions(column_names=self.header, use_threads=True,
                               block_size=max(1 << 16, min(chunk_bytes // 4, 4 << 20)))
         convert = pc.ConvertOptions(
@@ -201,7 +232,7 @@ class TableReader:
                 table = pc.read_csv(pa.py_buffer(piece), read_options=read,
                                     convert_options=convert)
                 yield self._checked(start, table.num_rows,
-                                    {c: table.column(c).to_numpy() for c in wanted})
+                                    {c: _floats(table.column(c)) for c in wanted})
                 start += table.num_rows
         except pa.ArrowInvalid as exc:
             raise self._locate(wanted, start, str(exc)) from None
@@ -210,17 +241,23 @@ class TableReader:
                                   self.source) from None
 
     def _pieces(self, size: int):
-        """The bytes after the header line, in whole lines of about ``size`` bytes each."""
+        """The bytes after the header line, in whole lines of about ``size`` bytes each.
+
+        One buffer serves every piece: the caller has parsed a piece (into arrays of its
+        own) before it asks for the next, and fresh buffers would cost a page fault per
+        4 kB read.
+        """
         with open(self.path, "rb") as raw:
             self.progress = (0, os.fstat(raw.fileno()).st_size)
             f = gzip.GzipFile(fileobj=raw, mode="rb") if self.path.lower().endswith(
                 ".gz") else raw
-            carry = b""
+            buf = bytearray(size)
+            keep = 0  # bytes at the start of buf carried over: a line begun, not ended
             header_done = False
             while True:
-                buf = bytearray(len(carry) + size)
-                buf[:len(carry)] = carry
-                end = len(carry)
+                if len(buf) - keep < size // 2:  # a very long line: make room
+                    buf = buf[:keep] + bytearray(len(buf) + size - keep)
+                end = keep
                 view = memoryview(buf)
                 while end < len(buf):
                     got = f.readinto(view[end:])
@@ -234,19 +271,21 @@ class TableReader:
                     if lo == 0:  # the header line goes on (or has no final newline)
                         if eof:
                             return
-                        carry = bytes(buf[:end])
+                        keep = end
                         continue
                     header_done = True
                 cut = end if eof else buf.rfind(b"\n", lo, end) + 1
                 if cut <= lo and not eof:  # one line longer than the piece: read more
-                    carry = bytes(buf[lo:end])
+                    buf[:end - lo] = buf[lo:end]
+                    keep = end - lo
                     continue
-                carry = bytes(buf[cut:end])
                 self.progress = (raw.tell(), self.progress[1])
                 if cut > lo:
-                    yield view[lo:cut]
+                    yield view[lo:cut]  # parsed by the caller before it asks for more
                 if eof:
                     return
+                buf[:end - cut] = buf[cut:end]
+                keep = end - cut
 
     def _parquet_chunks(self, wanted):
         import pyarrow as pa
@@ -270,7 +309,7 @@ class TableReader:
                             zero_copy_only=False))[0]) + 1
                         raise TrajectoryError("missing value", self.source,
                                               f"row {row}, column {c}")
-                    cols[c] = col.to_numpy()
+                    cols[c] = _floats(col)
                 self.progress = (start + batch.num_rows, self.progress[1])
                 yield self._checked(start, batch.num_rows, cols)
                 start += batch.num_rows
@@ -329,14 +368,17 @@ class TableReader:
 # ---------------------------------------------------------------------------------------
 # Writing
 
-#: zlib level for .csv.gz outputs: 6 packs a float table nearly as tight as 9, twice as fast.
-GZIP_LEVEL = 6
+#: zlib level for .csv.gz outputs: on a table of floats level 1 packs 2.1 to 1 against
+#: level 6's 2.2 to 1, four times as fast.
+GZIP_LEVEL = 1
 
 
 def format_columns(block: np.ndarray, precision: int | None):
     """Columns for the writer: float64 (written in shortest round-trip form) or strings."""
     if precision is None:
-        return [np.ascontiguousarray(block[:, j]) for j in range(block.shape[1])]
+        # One transpose (numpy does it in cache-sized tiles) instead of a strided gather
+        # per column; each row of the result is then a contiguous column.
+        return list(np.ascontiguousarray(np.asarray(block, dtype=np.float64).T))
     fmt = f"%.{precision}g"
     return [np.char.mod(fmt, block[:, j]) for j in range(block.shape[1])]
 
@@ -349,6 +391,28 @@ def _polars():
     except ImportError:
         return None
     return polars
+
+
+@contextlib.contextmanager
+def _interrupt_after():
+    """Take a Ctrl-C that comes during the block once the block is done.
+
+    Interrupted inside a polars call, Python raises KeyboardInterrupt twice, the second in
+    the clean-up that would remove the temporary output file. Deferred, it is raised once,
+    a few milliseconds later. (Only the main thread receives signals.)
+    """
+    if (threading.current_thread() is not threading.main_thread()
+            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler):
+        yield
+        return
+    hit = []
+    signal.signal(signal.SIGINT, lambda signum, frame: hit.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    if hit:
+        raise KeyboardInterrupt
 
 
 class TableWriter:
@@ -402,7 +466,8 @@ class TableWriter:
         if self.parquet:
             import pyarrow.parquet as pq
 
-            self._writer = pq.ParquetWriter(sink, self._schema)
+            # Dictionary pages do nothing for measured floats but cost a third of the time.
+            self._writer = pq.ParquetWriter(sink, self._schema, use_dictionary=False)
         else:
             # Arrow quotes header names; ours are plain identifiers, written bare.
             sink.write((",".join(self.header) + "\n").encode())
@@ -420,17 +485,29 @@ class TableWriter:
         if not self._open_:
             self._open(columns)
         if self._polars is not None:
-            # Through a buffer, so that a full disk or a closed pipe raises Python's own
-            # OSError or BrokenPipeError here (polars would turn them into a bare OSError).
-            buf = io.BytesIO()
-            self._polars.DataFrame({f"c{j}": c for j, c in enumerate(columns)},
-                                   nan_to_null=False).write_csv(buf, include_header=False)
-            self._sink.write(buf.getbuffer())
+            frame = self._polars.DataFrame({f"c{j}": c for j, c in enumerate(columns)})
+            if self._stream is not None:
+                # Through a buffer, so that a closed pipe raises BrokenPipeError here, which
+                # ends the run quietly (polars would turn it into a bare OSError).
+                buf = io.BytesIO()
+                with _interrupt_after():
+                    frame.write_csv(buf, include_header=False)
+                self._sink.write(buf.getbuffer())
+            else:
+                try:
+                    with _interrupt_after():
+                        frame.write_csv(self._sink, include_header=False)
+                except OSError as exc:  # polars drops errno and file name: put them back
+                    code = re.match(r"\[Errno (\d+)\]", str(exc))
+                    if code is None:
+                        raise
+                    errno = int(code.group(1))
+                    raise OSError(errno, os.strerror(errno), self.dest) from None
         else:
             import pyarrow as pa
 
             self._writer.write_table(pa.Table.from_arrays(
-                [pa.array(c) for c in columns], schema=self._schema))
+                [_arrow(c) for c in columns], schema=self._schema))
         if self._stream is not None:
             self._stream.flush()
 

@@ -173,7 +173,8 @@ def test_closed_pipe_ends_quietly(big_trajectory, tmp_path):
                            text=True, timeout=300)
         assert r.stdout.splitlines()[0] == "tau1,tau2,tau3"
         assert len(r.stdout.splitlines()) == 3
-        assert (tmp_path / "err").read_text() == ""
+        err = (tmp_path / "err").read_text()
+        assert err == "", err
         assert r.returncode == 0  # pipefail: rnea itself exited 0
 
 

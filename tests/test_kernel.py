@@ -179,8 +179,10 @@ def nasty_floats(rng, N):
     return x
 
 
-@pytest.mark.parametrize("name", ["exact.csv", "exact.csv.gz", "exact.parquet"])
-def test_written_floats_round_trip_exactly(tmp_path, name):
+@pytest.mark.parametrize("name", ["exact.csv", "exact.csv.gz", "exact.parquet", "pyarrow.csv"])
+def test_written_floats_round_trip_exactly(tmp_path, monkeypatch, name):
+    if name.startswith("pyarrow"):  # the writer used when polars is not installed
+        monkeypatch.setattr(tables, "_polars", lambda: None)
     rng = np.random.default_rng(7)
     X = nasty_floats(rng, 30_000).reshape(-1, 3)
     path = tmp_path / name
@@ -233,8 +235,7 @@ def test_pipeline_chunk_boundaries_do_not_change_results(tmp_path, monkeypatch):
     src = tmp_path / "traj.csv"
     q, qd, qdd = trajectory_file(src, model, 3000)
     torques(model, src, tmp_path / "one.csv")
-    monkeypatch.setattr(tables, "CHUNK_BYTES", 4096)
-    monkeypatch.setattr(TableReader.chunks, "__defaults__", (4096,))
+    monkeypatch.setattr(tables, "CHUNK_BYTES", 4096)  # some 12 rows a chunk
     torques(model, src, tmp_path / "many.csv")
     one = read_table(tmp_path / "one.csv")[1]
     many = read_table(tmp_path / "many.csv")[1]

@@ -171,7 +171,7 @@ def test_stdout_and_time_column_name(tmp_path):
     result = rnea_cli("simulate", "planar-2r", tmp_path / "tau.csv", "--q0", "-0.5,0.25")
     lines = result.stdout.splitlines()
     assert lines[0] == "time,q1,q2,qd1,qd2,qdd1,qdd2" and len(lines) == 3
-    assert lines[1].startswith("0,-0.5,0.25,0,0,")
+    assert [float(x) for x in lines[1].split(",")[:5]] == [0, -0.5, 0.25, 0, 0]
 
 
 def test_cli_errors(fails, workdir):
