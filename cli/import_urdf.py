@@ -28,7 +28,7 @@ def import_urdf(urdf, base, tip, lock, name, output, debug):
     URDF link frame's axes, and the URDF joint names are kept (usable in --columns templates).
     """
     from rnea.model import from_dict
-    from rnea.tables import check_distinct_paths
+    from rnea.tables import atomic_path, check_distinct_paths
     from rnea.urdf import import_urdf_file, to_yaml
 
     words = ["rnea", "import-urdf", urdf]
@@ -47,32 +47,6 @@ def import_urdf(urdf, base, tip, lock, name, output, debug):
         click.echo(text, nl=False)
         return
     check_distinct_paths([urdf], [output])
-    _write_atomically(output, text)
-
-
-def _write_atomically(path, text):
-    """Write to a temporary file beside ``path``, then rename: never a partial file."""
-    import os
-    import tempfile
-
-    from rnea.errors import RneaError
-
-    directory = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(directory):
-        raise RneaError(f"output directory does not exist: {directory}", path)
-    if os.path.isdir(path):
-        raise RneaError("is a directory, expected an output file name", path)
-    fd, tmp = tempfile.mkstemp(prefix=".rnea-", suffix=".part", dir=directory)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
+    with atomic_path(output) as tmp:
+        with open(tmp, "w", encoding="utf-8") as f:
             f.write(text)
-        mask = os.umask(0)
-        os.umask(mask)
-        os.chmod(tmp, 0o666 & ~mask)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise

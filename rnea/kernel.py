@@ -452,36 +452,26 @@ def simulate_rows(C, k, A, G, Ttip, t, tau, ftip, vdot0, armature, viscous, coul
                                           armature, viscous, coulomb, vscale, a, Mq, zero,
                                           e, zero6, h, T, V, Vd, F):
                 return _failure(cq, cv), r, tnow
-            # Stage 1 at (cq, cv); stage 2 at the half step along it.
+            # Classical RK4: slopes k1 at (cq, cv), k2 and k3 at half steps, k4 at a full
+            # step; dq, dv gather k1 + 2 k2 + 2 k3, k4 is added last.
             for i in range(n):
                 dq[i] = cv[i]
                 dv[i] = a[i]
                 sq[i] = cq[i] + 0.5 * hs * cv[i]
                 sv[i] = cv[i] + 0.5 * hs * a[i]
-            if not _forward_row(C, k, A, G, Ttip, sq, sv, tau[r], vdot0, f, armature,
-                                viscous, coulomb, vscale, a, Mq, zero, e, zero6, h,
-                                T, V, Vd, F):
-                return _failure(sq, sv), r, tnow
-            # Stage 3 at the half step along stage 2's slope.
-            for i in range(n):
-                dq[i] += 2.0 * sv[i]
-                dv[i] += 2.0 * a[i]
-                sq[i] = cq[i] + 0.5 * hs * sv[i]
-                sv[i] = cv[i] + 0.5 * hs * a[i]
-            if not _forward_row(C, k, A, G, Ttip, sq, sv, tau[r], vdot0, f, armature,
-                                viscous, coulomb, vscale, a, Mq, zero, e, zero6, h,
-                                T, V, Vd, F):
-                return _failure(sq, sv), r, tnow
-            # Stage 4 at the full step along stage 3's slope.
-            for i in range(n):
-                dq[i] += 2.0 * sv[i]
-                dv[i] += 2.0 * a[i]
-                sq[i] = cq[i] + hs * sv[i]
-                sv[i] = cv[i] + hs * a[i]
-            if not _forward_row(C, k, A, G, Ttip, sq, sv, tau[r], vdot0, f, armature,
-                                viscous, coulomb, vscale, a, Mq, zero, e, zero6, h,
-                                T, V, Vd, F):
-                return _failure(sq, sv), r, tnow
+            for stage in range(3):  # stages 2, 3 and 4
+                if not _forward_row(C, k, A, G, Ttip, sq, sv, tau[r], vdot0, f, armature,
+                                    viscous, coulomb, vscale, a, Mq, zero, e, zero6, h,
+                                    T, V, Vd, F):
+                    return _failure(sq, sv), r, tnow
+                if stage == 2:
+                    break
+                step = 0.5 * hs if stage == 0 else hs
+                for i in range(n):
+                    dq[i] += 2.0 * sv[i]
+                    dv[i] += 2.0 * a[i]
+                    sq[i] = cq[i] + step * sv[i]
+                    sv[i] = cv[i] + step * a[i]
             for i in range(n):
                 cq[i] += hs / 6.0 * (dq[i] + sv[i])
                 cv[i] += hs / 6.0 * (dv[i] + a[i])

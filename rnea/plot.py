@@ -15,7 +15,6 @@ from __future__ import annotations
 import math
 import os
 import re
-import tempfile
 from dataclasses import dataclass
 
 import numpy as np
@@ -229,24 +228,12 @@ def _check_dest(dest):
 
 def save(fig, dest):
     """Write the figure atomically (a temporary file beside ``dest``, renamed on success)."""
+    from .tables import atomic_path
+
     _check_dest(dest)
-    dest = str(dest)
-    ext = dest.rsplit(".", 1)[-1].lower()
-    fd, tmp = tempfile.mkstemp(prefix=".rnea-", suffix=f".{ext}",
-                               dir=os.path.dirname(os.path.abspath(dest)))
-    os.close(fd)
-    try:
+    ext = str(dest).rsplit(".", 1)[-1].lower()
+    with atomic_path(dest, suffix=f".{ext}") as tmp:
         fig.savefig(tmp, format=ext)
-        mask = os.umask(0)
-        os.umask(mask)
-        os.chmod(tmp, 0o666 & ~mask)
-        os.replace(tmp, dest)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
 
 
 __all__ = ["plot_table", "select_columns", "Column", "save", "display_name"]

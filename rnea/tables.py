@@ -556,6 +556,33 @@ class TableWriter:
             self._tmp = None
 
 
+@contextlib.contextmanager
+def atomic_path(dest, suffix: str = ".part"):
+    """A temporary path beside ``dest``, renamed to ``dest`` when the block succeeds.
+
+    For outputs written whole by another library (a figure, a YAML text); a failure or an
+    interrupt removes the temporary file and leaves an existing ``dest`` untouched.
+    """
+    dest = str(dest)
+    directory = os.path.dirname(os.path.abspath(dest))
+    if not os.path.isdir(directory):
+        raise RneaError(f"output directory does not exist: {directory}", dest)
+    if os.path.isdir(dest):
+        raise RneaError("is a directory, expected an output file name", dest)
+    fd, tmp = tempfile.mkstemp(prefix=".rnea-", suffix=suffix, dir=directory)
+    os.close(fd)
+    try:
+        yield tmp
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, dest)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
 def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
