@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 import pty
+import shutil
 import subprocess
 import sys
 import time
@@ -23,6 +24,7 @@ from click.testing import CliRunner
 from rnea import batch
 from rnea.errors import RneaError
 from rnea.pipeline import DUMP_FILES
+from rnea.robots import builtin_path
 from rnea_cli.main import cli
 
 CLI = [sys.executable, "-c", "from rnea_cli.main import main; main()"]
@@ -205,7 +207,13 @@ def mtime(path):
 
 
 def test_rerun_skips_what_is_up_to_date_and_force_redoes_it(logs):
-    args = ("torques", ROBOT, "logs", "--out-dir", "out", "--dump-dir", "dumps", "-j", "1")
+    # The robot file counts as an input too: a copy with a known time, older than all else
+    # (a built-in's file is as new as the installation, which may be seconds old).
+    robot = logs / "robot.yaml"
+    shutil.copyfile(builtin_path(ROBOT), robot)
+    set_mtime(robot, NOW - 400)
+    args = ("torques", str(robot), "logs", "--out-dir", "out", "--dump-dir", "dumps",
+            "-j", "1")
     assert rnea(*args, cwd=logs).returncode == 0
     # Explicit times: the inputs at NOW - 300, their outputs newer, at NOW - 200.
     outputs = [p for p in list((logs / "out").rglob("*")) + list((logs / "dumps").rglob("*"))
