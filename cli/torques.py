@@ -14,7 +14,8 @@ from .options import (column_map, fail, ftip_option, handle_errors, load_model,
 @click.argument("trajectory", metavar="TRAJ...", nargs=-1)
 @click.option("--dump-dir", type=click.Path(file_okay=False), default=None, metavar="DIR",
               help="Also write twists.csv, accelerations.csv, wrenches.csv and transforms.csv "
-                   "(every link, every row) to DIR.")
+                   "(every link, every row), and joint_torques.csv (the rigid-body, armature "
+                   "and friction parts of each torque), to DIR.")
 @click.option("--out-dir", type=click.Path(file_okay=False), default=None, metavar="DIR",
               help="Batch mode: write each TRAJ's table under DIR with the same name (a "
                    "directory TRAJ is walked, its tree mirrored); with --dump-dir, a "

@@ -112,10 +112,9 @@ class Job:
 
 def _dump_names() -> tuple:
     """Every file a dump directory gets from :func:`rnea.pipeline.torques`."""
-    from . import pipeline
+    from .pipeline import DUMP_DIR_FILES
 
-    extra = getattr(pipeline, "JOINT_TORQUES_FILE", None)
-    return pipeline.DUMP_FILES + ((extra,) if extra else ())
+    return DUMP_DIR_FILES
 
 
 @dataclass

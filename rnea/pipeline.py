@@ -27,6 +27,8 @@ READ_AHEAD = 4
 #: Also in the dump: the torque split into the rigid-body part and the joint terms.
 JOINT_TORQUES_FILE = "joint_torques.csv"
 JOINT_TORQUE_PARTS = ("rb", "armature", "viscous", "coulomb")
+#: Every file a dump directory gets.
+DUMP_DIR_FILES = DUMP_FILES + (JOINT_TORQUES_FILE,)
 _TWIST = ("wx", "wy", "wz", "vx", "vy", "vz")
 _WRENCH = ("mx", "my", "mz", "fx", "fy", "fz")
 _TRANSFORM = ("R11", "R12", "R13", "px", "R21", "R22", "R23", "py", "R31", "R32", "R33", "pz")
@@ -153,7 +155,7 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
     its own). ``progress``: a bar on stderr (None: when stderr is a terminal).
     """
     n = model.n
-    outputs = [dest] + ([os.path.join(dump_dir, f) for f in DUMP_FILES + (JOINT_TORQUES_FILE,)]
+    outputs = [dest] + ([os.path.join(dump_dir, f) for f in DUMP_DIR_FILES]
                         if dump_dir else [])
     check_outputs(model, source, outputs)
     table = InputTable(model, source, ("q",) if derive else ("q", "qd", "qdd"), ("ftip",),
