@@ -12,6 +12,7 @@ from __future__ import annotations
 import csv
 import io
 import os
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +20,7 @@ import pytest
 from click.testing import CliRunner
 
 import rnea
+from rnea.batch import Robot
 from rnea_cli.main import cli
 
 
@@ -135,3 +137,23 @@ def fails(workdir):
         return line
 
     return check
+
+
+@dataclass(frozen=True)
+class DyingRobot(Robot):
+    """A robot whose first ``deaths`` uses, across all processes, kill the process (a pool
+    worker or a Dask worker) using it; marker files in ``markers`` count them. A worker
+    lost mid-task, on demand, for the batch and Dask tests."""
+
+    markers: str = ""
+    deaths: int = 0
+
+    def model(self):
+        for k in range(self.deaths):
+            try:
+                os.close(os.open(os.path.join(self.markers, f"death-{k}"),
+                                 os.O_CREAT | os.O_EXCL | os.O_WRONLY))
+            except FileExistsError:
+                continue
+            os._exit(1)
+        return super().model()

@@ -26,6 +26,7 @@ from rnea.errors import RneaError
 from rnea.pipeline import DUMP_FILES
 from rnea.robots import builtin_path
 from rnea_cli.main import cli
+from conftest import DyingRobot
 
 CLI = [sys.executable, "-c", "from rnea_cli.main import main; main()"]
 ROBOT = "mr-3link"
@@ -360,25 +361,6 @@ def test_derived_velocities_in_a_batch_equal_the_single_file_run(logs):
     assert (logs / "out/a.csv").read_bytes() == (logs / "single.csv").read_bytes()
     assert (logs / "out/a.csv").read_bytes() != (reference(logs, ["a.csv"]) / "out/a.csv"
                                                  ).read_bytes()
-
-
-@dataclass(frozen=True)
-class DyingRobot(batch.Robot):
-    """A robot whose first ``deaths`` uses, across all processes, kill the process using it
-    (marker files in ``markers`` count them): a worker lost mid-task, on demand."""
-
-    markers: str = ""
-    deaths: int = 0
-
-    def model(self):
-        for k in range(self.deaths):
-            try:
-                os.close(os.open(os.path.join(self.markers, f"death-{k}"),
-                                 os.O_CREAT | os.O_EXCL | os.O_WRONLY))
-            except FileExistsError:
-                continue
-            os._exit(1)
-        return super().model()
 
 
 def dying(markers, deaths):

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import os
 import socket
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +20,7 @@ distributed = pytest.importorskip("distributed")
 from rnea import batch  # noqa: E402
 from rnea.errors import RneaError  # noqa: E402
 from rnea_cli.main import cli  # noqa: E402
+from conftest import DyingRobot
 
 ROBOT = "mr-3link"
 FILES = 20
@@ -135,25 +135,6 @@ def test_an_unreachable_scheduler_is_one_line():
         batch._run_dask(batch.Robot.load(ROBOT), batch.Options(), [object()],
                         f"tcp://127.0.0.1:{port}", print, timeout=1)
     assert "\n" not in str(info.value)
-
-
-@dataclass(frozen=True)
-class DyingRobot(batch.Robot):
-    """A robot whose first ``deaths`` uses, across all processes, kill the worker using it
-    (marker files in ``markers`` count them): a worker lost mid-task, on demand."""
-
-    markers: str = ""
-    deaths: int = 0
-
-    def model(self):
-        for k in range(self.deaths):
-            try:
-                os.close(os.open(os.path.join(self.markers, f"death-{k}"),
-                                 os.O_CREAT | os.O_EXCL | os.O_WRONLY))
-            except FileExistsError:
-                continue
-            os._exit(1)
-        return super().model()
 
 
 def test_a_task_whose_worker_dies_runs_again(logs, scheduler):
