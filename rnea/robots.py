@@ -46,18 +46,23 @@ def resolve(spec) -> Path:
     return builtin_path(spec)
 
 
+def read_text(path, source: str, what: str = "robot") -> str:
+    """The UTF-8 text of a robot (or URDF) file, read errors as one-line RobotError."""
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise RobotError("no such file", source) from None
+    except IsADirectoryError:
+        raise RobotError(f"is a directory, expected a {what} file", source) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise RobotError(f"cannot read: {getattr(exc, 'strerror', None) or exc}", source) from None
+
+
 def load_robot(spec) -> Model:
     """A :class:`Model` from a YAML or URDF path or a built-in robot's name (e.g. ``"ur5"``)."""
     path = resolve(spec)
     source = str(spec)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise RobotError("no such file", source) from None
-    except IsADirectoryError:
-        raise RobotError("is a directory, expected a robot file", source) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise RobotError(f"cannot read: {getattr(exc, 'strerror', None) or exc}", source) from None
+    text = read_text(path, source)
     if path.suffix.lower() == ".urdf":
         from .urdf import model_from_urdf_text
 

@@ -466,16 +466,10 @@ def model_from_urdf_text(text: str, source: str | None = None, **options) -> Mod
 
 def import_urdf_file(path, **options) -> dict:
     """:func:`import_urdf` on a file, with read errors as one-line :class:`RobotError`."""
+    from .robots import read_text
+
     source = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise RobotError("no such file", source) from None
-    except IsADirectoryError:
-        raise RobotError("is a directory, expected a URDF file", source) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise RobotError(f"cannot read: {getattr(exc, 'strerror', None) or exc}", source) from None
-    return import_urdf(text, source, **options)
+    return import_urdf(read_text(path, source, "URDF"), source, **options)
 
 
 # ---------------------------------------------------------------------------------------

@@ -157,3 +157,20 @@ class DyingRobot(Robot):
                 continue
             os._exit(1)
         return super().model()
+
+def write_trajectory(path, rows, seed, n=3):
+    """A seeded random trajectory table (t, q, qd, qdd) as CSV or Parquet."""
+    rng = np.random.default_rng(seed)
+    header = ["t"] + [f"{g}{i}" for g in ("q", "qd", "qdd") for i in range(1, n + 1)]
+    data = np.column_stack([np.arange(rows) * 0.01, rng.uniform(-2, 2, (rows, 3 * n))])
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if str(path).endswith(".parquet"):
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        pq.write_table(pa.table({h: data[:, j] for j, h in enumerate(header)}), path)
+    else:
+        lines = [",".join(header)] + [",".join(repr(float(x)) for x in r) for r in data]
+        path.write_text("\n".join(lines) + "\n")
+    return path

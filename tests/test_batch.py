@@ -17,7 +17,6 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
 import pytest
 from click.testing import CliRunner
 
@@ -26,28 +25,11 @@ from rnea.errors import RneaError
 from rnea.pipeline import DUMP_FILES
 from rnea.robots import builtin_path
 from rnea_cli.main import cli
-from conftest import DyingRobot
+from conftest import DyingRobot, write_trajectory
 
 CLI = [sys.executable, "-c", "from rnea_cli.main import main; main()"]
 ROBOT = "mr-3link"
 
-
-def write_trajectory(path, rows, seed, n=3):
-    """A seeded random trajectory table (t, q, qd, qdd) as CSV or Parquet."""
-    rng = np.random.default_rng(seed)
-    header = ["t"] + [f"{g}{i}" for g in ("q", "qd", "qdd") for i in range(1, n + 1)]
-    data = np.column_stack([np.arange(rows) * 0.01, rng.uniform(-2, 2, (rows, 3 * n))])
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    if str(path).endswith(".parquet"):
-        import pyarrow as pa
-        import pyarrow.parquet as pq
-
-        pq.write_table(pa.table({h: data[:, j] for j, h in enumerate(header)}), path)
-    else:
-        lines = [",".join(header)] + [",".join(repr(float(x)) for x in r) for r in data]
-        path.write_text("\n".join(lines) + "\n")
-    return path
 
 
 def corrupt(path, line, column, text="oops"):

@@ -11,7 +11,6 @@ import os
 import socket
 from pathlib import Path
 
-import numpy as np
 import pytest
 from click.testing import CliRunner
 
@@ -20,7 +19,7 @@ distributed = pytest.importorskip("distributed")
 from rnea import batch  # noqa: E402
 from rnea.errors import RneaError  # noqa: E402
 from rnea_cli.main import cli  # noqa: E402
-from conftest import DyingRobot
+from conftest import DyingRobot, write_trajectory
 
 ROBOT = "mr-3link"
 FILES = 20
@@ -44,15 +43,6 @@ def scheduler():
     finally:
         cluster.close()
 
-
-def write_trajectory(path, rows, seed, n=3):
-    rng = np.random.default_rng(seed)
-    header = ["t"] + [f"{g}{i}" for g in ("q", "qd", "qdd") for i in range(1, n + 1)]
-    data = np.column_stack([np.arange(rows) * 0.01, rng.uniform(-2, 2, (rows, 3 * n))])
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    lines = [",".join(header)] + [",".join(repr(float(x)) for x in r) for r in data]
-    path.write_text("\n".join(lines) + "\n")
 
 
 def tree(root) -> dict:
