@@ -380,6 +380,7 @@ def _relocate(exc: RneaError, part: Part) -> RneaError:
 def run_part(robot: Robot, options: Options, part: Part) -> Result:
     """One byte range of a big CSV file, through the same pipeline as a whole file."""
     from .pipeline import torques
+    from .tables import estimate_rows
 
     job = part.job
     fd, tmp = tempfile.mkstemp(prefix="rnea-part-", suffix=".csv")
@@ -400,7 +401,8 @@ def run_part(robot: Robot, options: Options, part: Part) -> Result:
                            columns=options.columns, ftip=options.ftip,
                            precision=options.precision,
                            allow_nonfinite=options.allow_nonfinite, threads=options.threads,
-                           derive=options.derive)
+                           derive=options.derive,
+                           rows_hint=estimate_rows(job.source, parquet=False))
         except RneaError as exc:
             if exc.source is not None and os.path.abspath(exc.source) == os.path.abspath(tmp):
                 exc = _relocate(exc, part)

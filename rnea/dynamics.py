@@ -172,23 +172,31 @@ def _prepare(model, q, qd, qdd, ftip, gravity):
 
 
 def _run(model, q, qd, qdd, ftip, vdot0, dump, compiled, threads):
+    """The kernel on (N, n) C-contiguous rows; ftip (1 or N, 6).
+
+    Returns tau (N, n) and, with ``dump``, T (n, 12, N), V, Vd, F (n, 6, N): the kernel's
+    own layout, one contiguous array per link and component (None without ``dump``).
+    """
     N, n = q.shape
     K = kernel_for(N, compiled)
     tau = np.empty((N, n))
-    rows = N if dump else 1
-    T = np.empty((rows, n, 12))
-    V = np.empty((rows, n, 6))
-    Vd = np.empty((rows, n, 6))
-    F = np.empty((rows, n, 6))
+    if dump:
+        T, V, Vd, F = np.empty((n, 12, N)), np.empty((n, 6, N)), np.empty((n, 6, N)), \
+            np.empty((n, 6, N))
+    else:
+        T = V = Vd = F = _NO_DUMP
+    args = (q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F, dump)
     if not N:
         pass
     elif K is _interpreted:
-        K.newton_euler_rows(*model.kernel_constants, q, qd, qdd, vdot0, ftip,
-                            tau, T, V, Vd, F, dump, 1)
+        K.newton_euler_span(*model.kernel_constants, *args, 0, N)
     else:
-        _spans(K, model.kernel_constants, (q, qd, qdd), vdot0, ftip, (tau, T, V, Vd, F), dump,
-               N, _workers(threads))
-    return tau, T, V, Vd, F
+        _spans(K, model.kernel_constants, args, N, _workers(threads))
+    return (tau, T, V, Vd, F) if dump else (tau, None, None, None, None)
+
+
+#: Stand-in for the dump arrays when there is no dump (the kernel ignores them).
+_NO_DUMP = np.empty((1, 1, 1))
 
 
 def _workers(threads: int | None) -> int:
@@ -203,63 +211,42 @@ def _workers(threads: int | None) -> int:
 
 _pool = None
 _pool_lock = threading.Lock()
-_local = threading.local()
 
 
-def _spans(K, constants, inputs, vdot0, ftip, outputs, dump, N: int, workers: int):
+def _spans(K, constants, args, N: int, workers: int):
     """The compiled kernel over rows 0..N-1 in blocks of BLOCK_ROWS, on ``workers`` threads.
 
-    Each block is one call of ``newton_euler_rows`` with one numba thread (numba compiles
-    its parallel loop body into faster code than a plain loop: the arrays are known not to
-    alias), from Python threads: the kernel releases the GIL, so they run side by side.
-    Blocks are handed out one at a time, so that a thread slowed down (another process on
-    its core, the reader thread of a streaming job) does not hold up the others; and no
-    OpenMP workers are left spinning between calls, taking the cores from the reader.
+    Each block is one call of ``newton_euler_span``, from Python threads: the kernel
+    releases the GIL, so they run side by side. Blocks are handed out one at a time, so that
+    a thread slowed down (another process on its core, the reader thread of a streaming
+    job) does not hold up the others; there is no OpenMP layer to load and no workers left
+    spinning between calls, taking the cores from the reader.
     """
-    import numba
-
     global _pool
     blocks = -(-N // BLOCK_ROWS)
     workers = min(workers, blocks)
-    per_row_ftip = ftip.shape[0] > 1
-    tau = outputs[0]
-
-    def block(lo, hi):
-        if not getattr(_local, "single", False):
-            numba.set_num_threads(1)  # per thread: this block runs in the calling thread
-            _local.single = True
-        dumps = [a[lo:hi] for a in outputs[1:]] if dump else outputs[1:]
-        K.newton_euler_rows(*constants, *(x[lo:hi] for x in inputs), vdot0,
-                            ftip[lo:hi] if per_row_ftip else ftip, tau[lo:hi], *dumps, dump, 1)
-
     counter = itertools.count()
 
     def work():
         for b in iter(counter.__next__, None):
             if b >= blocks:
                 return
-            block(b * BLOCK_ROWS, min(N, (b + 1) * BLOCK_ROWS))
+            K.newton_euler_span(*constants, *args, b * BLOCK_ROWS,
+                                min(N, (b + 1) * BLOCK_ROWS))
 
-    previous = numba.get_num_threads()
     helpers = []
-    try:
-        block(0, min(N, BLOCK_ROWS))  # also starts numba's threading layer, to ask it:
-        next(counter)
-        # the workqueue layer (numba's fallback without OpenMP or TBB) aborts the process
-        # when called from two threads at once.
-        if workers > 1 and numba.threading_layer() != "workqueue":
-            with _pool_lock:
-                if _pool is None or _pool._max_workers < workers - 1:
-                    from concurrent.futures import ThreadPoolExecutor
+    if workers > 1:
+        with _pool_lock:
+            if _pool is None or _pool._max_workers < workers - 1:
+                from concurrent.futures import ThreadPoolExecutor
 
-                    _pool = ThreadPoolExecutor(max(workers - 1, _workers(None) - 1),
-                                               thread_name_prefix="rnea-kernel")
-                pool = _pool
-            helpers = [pool.submit(work) for _ in range(workers - 1)]
+                _pool = ThreadPoolExecutor(max(workers - 1, _workers(None) - 1),
+                                           thread_name_prefix="rnea-kernel")
+            pool = _pool
+        helpers = [pool.submit(work) for _ in range(workers - 1)]
+    try:
         work()  # the calling thread takes blocks too
     finally:
-        numba.set_num_threads(previous)
-        _local.single = False
         for h in helpers:
             h.result()
 
@@ -293,8 +280,9 @@ def newton_euler(model: Model, q, qd, qdd, ftip=None, *, gravity=True,
     tau, T12, V, Vd, F = _run(model, q, qd, qdd, ftip, vdot0, True, compiled, threads)
     N, n = q.shape
     T = np.zeros((N, n, 4, 4))
-    T[:, :, :3, :] = T12.reshape(N, n, 3, 4)
+    T[:, :, :3, :] = T12.transpose(2, 0, 1).reshape(N, n, 3, 4)
     T[:, :, 3, 3] = 1.0
+    V, Vd, F = (np.ascontiguousarray(x.transpose(2, 0, 1)) for x in (V, Vd, F))
     if single:
         return NewtonEuler(tau[0], T[0], V[0], Vd[0], F[0])
     return NewtonEuler(tau, T, V, Vd, F)

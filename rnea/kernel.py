@@ -12,31 +12,53 @@ recursion, per trajectory row, in the Modern Robotics formulation:
 with V_0 = 0, Vdot_0 = (0, -gravity), F_{n+1} = F_tip and T_{n+1,n} a constant.
 
 The source is plain Python on scalars so that it reads like the equations and runs in two
-ways from the same text: interpreted (no compile, for a handful of rows, and as the reference
-in tests) and compiled by numba into a multi-threaded loop over rows. :mod:`rnea.dynamics`
-chooses; this module is loaded a second time, with ``_RNEA_JIT = True`` in its namespace
-before execution, to get the compiled variant (see :func:`rnea.dynamics._jit_kernel`).
+ways from the same text: interpreted (no compile, for a handful of rows, as the reference in
+tests, and on sympy symbols) and compiled by numba. :mod:`rnea.dynamics` chooses; this module
+is loaded a second time, with ``_RNEA_JIT = True`` in its namespace before execution, to get
+the compiled variant (see :func:`rnea.dynamics._jit_kernel`).
 
-Array layout (all float64, C-contiguous):
+Rows side by side ("lanes"). :func:`_newton_euler` runs the recursion on up to ``LANES``
+rows at once, each equation a loop over the rows. The loops have no dependence from one row
+to the next and work on a workspace the compiled driver allocates itself, so LLVM turns each
+into SIMD code (4 rows per instruction on AVX2): a 6-joint row then costs about 100 ns
+instead of 600 ns as a loop over rows of scalar code. The sines and cosines are SIMD too
+(:func:`_sincos`, below).
+
+Constants (float64, C-contiguous; :attr:`rnea.model.Model.kernel_constants`):
     C     (n, 4, 12)  T_{i,i-1} = C[i,0] + sin(k_i q_i) C[i,1] + cos(k_i q_i) C[i,2] + q_i C[i,3],
                       each a 3x4 [R | p] flattened row-major
     k     (n,)        |w_i| of the joint screw (0 for a prismatic joint)
     A     (n, 6)      joint screws in {i}
     G     (n, 6, 6)   spatial inertias in {i}
     Ttip  (12,)       T_{n+1,n} as [R | p]
-    q, qd, qdd (N, n); vdot0 (6,); ftip (1 or N, 6)
-    tau   (N, n) out; T (N or 1, n, 12), V, Vd, F (N or 1, n, 6) out when ``dump`` else scratch
+
+Workspace (:func:`workspace`), B = ``LANES``, slots numbered as the links, 0 the base and
+n+1 the tip: joint j of the code is link i = j + 1 of the equations.
+    q, qd, qdd, tau  (n, B)       joint values per lane (tau out)
+    s, c             (B,)         scratch for sin, cos
+    T                (n+2, 12, B) T[i] = T_{i,i-1} (out, 1..n); T[n+1] = T_{n+1,n} (in)
+    V, Vd            (n+2, 6, B)  V_i, Vdot_i (out, 1..n); V[0], Vd[0] = V_0, Vdot_0 (in)
+    F                (n+2, 6, B)  F_i (out, 1..n); F[n+1] = F_tip (in)
 """
 
-from math import cos, sin
+from math import cos, floor, isfinite, nan, sin
 
 _RNEA_JIT = globals().get("_RNEA_JIT", False)
+
+#: Rows computed side by side: one SIMD loop per equation, over at most this many rows.
+LANES = 64
 
 if _RNEA_JIT:
     import numba
 
-    _jit = numba.njit(cache=True, nogil=True, boundscheck=False)
-    _pjit = numba.njit(cache=True, nogil=True, boundscheck=False, parallel=True)
+    _FASTMATH = set()
+    _jit = numba.njit(cache=True, nogil=True, boundscheck=False, fastmath=_FASTMATH)
+    _pjit = numba.njit(cache=True, nogil=True, boundscheck=False, fastmath=_FASTMATH,
+                       parallel=True)
+    # Inlined at numba's level into the drivers: LLVM then sees that the workspace is the
+    # driver's own memory, aliased by nothing, and vectorises without runtime checks.
+    _ijit = numba.njit(cache=True, nogil=True, boundscheck=False, fastmath=_FASTMATH,
+                       inline="always")
     prange = numba.prange
     import numpy as np
 else:
@@ -45,39 +67,141 @@ else:
     def _jit(f):
         return f
 
-    _pjit = _jit
+    _pjit = _ijit = _jit
     prange = range
 
 
-@_jit
-def _ad_t(T, x0, x1, x2, y0, y1, y2):
-    """Ad_T (x, y) for T = [R | p] (12,): (R x, p x R x + R y)."""
-    a0 = T[0] * x0 + T[1] * x1 + T[2] * x2
-    a1 = T[4] * x0 + T[5] * x1 + T[6] * x2
-    a2 = T[8] * x0 + T[9] * x1 + T[10] * x2
-    b0 = T[0] * y0 + T[1] * y1 + T[2] * y2
-    b1 = T[4] * y0 + T[5] * y1 + T[6] * y2
-    b2 = T[8] * y0 + T[9] * y1 + T[10] * y2
-    p0, p1, p2 = T[3], T[7], T[11]
+# sin and cos by Cody-Waite reduction by pi/2 in three parts and fdlibm's polynomials on
+# [-pi/4, pi/4]: straight-line arithmetic that LLVM vectorises (numba's sin and cos are calls
+# into libm, one lane at a time: 100 ns of a 6-joint row). Within 2 ulp for
+# |x| <= SINCOS_LIMIT; beyond it, and for inf and NaN, libm's. Interpreted, the same
+# operations in the same order give the same bits as compiled.
+SINCOS_LIMIT = 1e5
+_PIO2_1 = 1.57079632673412561417e+00  # pi/2 = _PIO2_1 + _PIO2_2 + _PIO2_2T
+_PIO2_2 = 6.07710050630396597660e-11
+_PIO2_2T = 2.02226624879595063154e-21
+_INVPIO2 = 6.36619772367581382433e-01
+
+
+@_ijit
+def _sincos(x):
+    """(sin x, cos x) for |x| <= SINCOS_LIMIT, branch-free."""
+    n = floor(x * _INVPIO2 + 0.5)
+    r = x - n * _PIO2_1
+    w = n * _PIO2_2
+    y = r - w
+    y = y - (n * _PIO2_2T - ((r - y) - w))
+    z = y * y
+    sp = y + y * z * (-1.66666666666666324348e-01 + z * (
+        8.33333333332248946124e-03 + z * (-1.98412698298579493134e-04 + z * (
+            2.75573137070700676789e-06 + z * (-2.50507602534068634195e-08 + z *
+                                              1.58969099521155010221e-10)))))
+    cp = 1.0 - 0.5 * z + z * z * (4.16666666666666019037e-02 + z * (
+        -1.38888888888741095749e-03 + z * (2.48015872894767294178e-05 + z * (
+            -2.75573143513906633035e-07 + z * (2.08757232129817482790e-09 + z *
+                                               -1.13596475577881948265e-11)))))
+    quadrant = int(n) & 3
+    s = cp if quadrant & 1 else sp
+    c = sp if quadrant & 1 else cp
+    if quadrant & 2:
+        s = -s
+    if (quadrant + 1) & 2:
+        c = -c
+    return s, c
+
+
+@_ijit
+def _sincos_lanes(k, q, s, c, nl):
+    """s[r], c[r] = sin(k q[r]), cos(k q[r]) for r < nl (:mod:`rnea.symbolic` puts sympy's
+    sin and cos in its place)."""
+    for r in range(nl):
+        x = k * q[r]
+        s[r], c[r] = _sincos(x if abs(x) <= SINCOS_LIMIT else 0.0)
+    for r in range(nl):  # a loop of its own: the one above stays branch-free
+        x = k * q[r]
+        if not abs(x) <= SINCOS_LIMIT:
+            if isfinite(x):
+                s[r] = sin(x)
+                c[r] = cos(x)
+            else:  # inf or NaN: NaN, as from libm (math.sin would raise)
+                s[r] = c[r] = nan
+
+
+@_ijit
+def _ad_t(T, r, x0, x1, x2, y0, y1, y2):
+    """Ad_T (x, y) for lane r of T = [R | p] (12, B): (R x, p x R x + R y)."""
+    a0 = T[0, r] * x0 + T[1, r] * x1 + T[2, r] * x2
+    a1 = T[4, r] * x0 + T[5, r] * x1 + T[6, r] * x2
+    a2 = T[8, r] * x0 + T[9, r] * x1 + T[10, r] * x2
+    b0 = T[0, r] * y0 + T[1, r] * y1 + T[2, r] * y2
+    b1 = T[4, r] * y0 + T[5, r] * y1 + T[6, r] * y2
+    b2 = T[8, r] * y0 + T[9, r] * y1 + T[10, r] * y2
+    p0, p1, p2 = T[3, r], T[7, r], T[11, r]
     return (a0, a1, a2,
             p1 * a2 - p2 * a1 + b0,
             p2 * a0 - p0 * a2 + b1,
             p0 * a1 - p1 * a0 + b2)
 
 
-@_jit
-def _ad_t_transpose(T, m0, m1, m2, f0, f1, f2):
-    """Ad_T^T (m, f) for T = [R | p] (12,): (R^T (m - p x f), R^T f)."""
-    p0, p1, p2 = T[3], T[7], T[11]
+@_ijit
+def _ad_t_transpose(T, r, m0, m1, m2, f0, f1, f2):
+    """Ad_T^T (m, f) for lane r of T = [R | p] (12, B): (R^T (m - p x f), R^T f)."""
+    p0, p1, p2 = T[3, r], T[7, r], T[11, r]
     u0 = m0 - (p1 * f2 - p2 * f1)
     u1 = m1 - (p2 * f0 - p0 * f2)
     u2 = m2 - (p0 * f1 - p1 * f0)
-    return (T[0] * u0 + T[4] * u1 + T[8] * u2,
-            T[1] * u0 + T[5] * u1 + T[9] * u2,
-            T[2] * u0 + T[6] * u1 + T[10] * u2,
-            T[0] * f0 + T[4] * f1 + T[8] * f2,
-            T[1] * f0 + T[5] * f1 + T[9] * f2,
-            T[2] * f0 + T[6] * f1 + T[10] * f2)
+    return (T[0, r] * u0 + T[4, r] * u1 + T[8, r] * u2,
+            T[1, r] * u0 + T[5, r] * u1 + T[9, r] * u2,
+            T[2, r] * u0 + T[6, r] * u1 + T[10, r] * u2,
+            T[0, r] * f0 + T[4, r] * f1 + T[8, r] * f2,
+            T[1, r] * f0 + T[5, r] * f1 + T[9, r] * f2,
+            T[2, r] * f0 + T[6, r] * f1 + T[10, r] * f2)
+
+
+@_ijit
+def _get6(X, r):
+    return X[0, r], X[1, r], X[2, r], X[3, r], X[4, r], X[5, r]
+
+
+@_ijit
+def _com_inertia(Gi, x0, x1, x2, y0, y1, y2):
+    """G (x, y) for G = diag(I, m 1), the inertia of a frame at the centre of mass."""
+    m = Gi[3, 3]
+    return (Gi[0, 0] * x0 + Gi[0, 1] * x1 + Gi[0, 2] * x2,
+            Gi[1, 0] * x0 + Gi[1, 1] * x1 + Gi[1, 2] * x2,
+            Gi[2, 0] * x0 + Gi[2, 1] * x1 + Gi[2, 2] * x2,
+            m * y0, m * y1, m * y2)
+
+
+@_ijit
+def _full_inertia(Gi, x0, x1, x2, y0, y1, y2):
+    """G (x, y) for any 6x6 G."""
+    return (Gi[0, 0] * x0 + Gi[0, 1] * x1 + Gi[0, 2] * x2 + Gi[0, 3] * y0 + Gi[0, 4] * y1 + Gi[0, 5] * y2,
+            Gi[1, 0] * x0 + Gi[1, 1] * x1 + Gi[1, 2] * x2 + Gi[1, 3] * y0 + Gi[1, 4] * y1 + Gi[1, 5] * y2,
+            Gi[2, 0] * x0 + Gi[2, 1] * x1 + Gi[2, 2] * x2 + Gi[2, 3] * y0 + Gi[2, 4] * y1 + Gi[2, 5] * y2,
+            Gi[3, 0] * x0 + Gi[3, 1] * x1 + Gi[3, 2] * x2 + Gi[3, 3] * y0 + Gi[3, 4] * y1 + Gi[3, 5] * y2,
+            Gi[4, 0] * x0 + Gi[4, 1] * x1 + Gi[4, 2] * x2 + Gi[4, 3] * y0 + Gi[4, 4] * y1 + Gi[4, 5] * y2,
+            Gi[5, 0] * x0 + Gi[5, 1] * x1 + Gi[5, 2] * x2 + Gi[5, 3] * y0 + Gi[5, 4] * y1 + Gi[5, 5] * y2)
+
+
+@_ijit
+def _wrench(T, F, tau, a, i, r, w0, w1, w2, v0, v1, v2, P0, P1, P2, P3, P4, P5,
+            g0, g1, g2, g3, g4, g5):
+    """Lane r of F_i = Ad_{T_{i+1,i}}^T F_{i+1} + G_i Vdot_i - ad_{V_i}^T P and
+    tau_{i-1} = F_i^T A_i (joint i - 1 of the code), given V_i = (w, v), P = G_i V_i and
+    g = G_i Vdot_i."""
+    x0, x1, x2, y0, y1, y2 = _get6(F[i + 1], r)
+    m0, m1, m2, f0, f1, f2 = _ad_t_transpose(T[i + 1], r, x0, x1, x2, y0, y1, y2)
+    # -ad_V^T P = (w x P_m + v x P_f, w x P_f)
+    m0 += g0 + w1 * P2 - w2 * P1 + v1 * P5 - v2 * P4
+    m1 += g1 + w2 * P0 - w0 * P2 + v2 * P3 - v0 * P5
+    m2 += g2 + w0 * P1 - w1 * P0 + v0 * P4 - v1 * P3
+    f0 += g3 + w1 * P5 - w2 * P4
+    f1 += g4 + w2 * P3 - w0 * P5
+    f2 += g5 + w0 * P4 - w1 * P3
+    F[i, 0, r], F[i, 1, r], F[i, 2, r] = m0, m1, m2
+    F[i, 3, r], F[i, 4, r], F[i, 5, r] = f0, f1, f2
+    tau[i - 1, r] = m0 * a[0] + m1 * a[1] + m2 * a[2] + f0 * a[3] + f1 * a[4] + f2 * a[5]
 
 
 @_jit
@@ -103,159 +227,171 @@ def _com_mask(G):
     return mask
 
 
-@_jit
-def newton_euler_row(C, k, A, G, Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F):
-    """One row of the recursion. q, qd, qdd, tau: (n,); T: (n, 12); V, Vd, F: (n, 6)."""
-    _newton_euler(C, k, A, G, _com_mask(G), Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F)
+@_ijit
+def _newton_euler(C, k, A, G, com, nl, q, qd, qdd, s, c, T, V, Vd, F, tau):
+    """The recursion on lanes 0..nl-1 of a workspace (see the module docstring).
 
-
-@_jit
-def _newton_euler(C, k, A, G, com, Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F):
-    """:func:`newton_euler_row`, told which G_i are diag(I, m 1) by ``com = _com_mask(G)``."""
+    Reads q, qd, qdd, T[n+1], V[0], Vd[0], F[n+1]; writes T, V, Vd, F at slots 1..n and
+    tau. ``com = _com_mask(G)``.
+    """
     n = q.shape[0]
     # Forward: twists and accelerations from the base outward.
-    w0 = w1 = w2 = v0 = v1 = v2 = 0.0
-    dw0, dw1, dw2, dv0, dv1, dv2 = vdot0[0], vdot0[1], vdot0[2], vdot0[3], vdot0[4], vdot0[5]
-    for i in range(n):
-        qi = q[i]
-        if k[i] != 0.0:
-            s = sin(k[i] * qi)
-            c = cos(k[i] * qi)
-        else:
-            s = 0.0
-            c = 0.0
-        Ci = C[i]
+    for i in range(1, n + 1):
+        j = i - 1
+        a = A[j]
+        Cj = C[j]
         Ti = T[i]
-        # T_{i,i-1} = C0 + sin C1 + cos C2 + q C3, where C3 (a prismatic or helical joint's
-        # travel) only moves p, entries 3, 7, 11 of [R | p].
+        _sincos_lanes(k[j], q[j], s, c, nl)
+        # T_{i,i-1} = C0 + sin C1 + cos C2 + q C3
         for e in range(12):
-            Ti[e] = Ci[0, e] + s * Ci[1, e] + c * Ci[2, e]
-        Ti[3] += qi * Ci[3, 3]
-        Ti[7] += qi * Ci[3, 7]
-        Ti[11] += qi * Ci[3, 11]
-        a = A[i]
-        qdi = qd[i]
-        qddi = qdd[i]
-        # V_i = Ad_{T_{i,i-1}} V_{i-1} + A_i qd_i
-        w0, w1, w2, v0, v1, v2 = _ad_t(Ti, w0, w1, w2, v0, v1, v2)
-        w0 += a[0] * qdi
-        w1 += a[1] * qdi
-        w2 += a[2] * qdi
-        v0 += a[3] * qdi
-        v1 += a[4] * qdi
-        v2 += a[5] * qdi
-        # Vdot_i = Ad_{T_{i,i-1}} Vdot_{i-1} + ad_{V_i} A_i qd_i + A_i qdd_i
-        dw0, dw1, dw2, dv0, dv1, dv2 = _ad_t(Ti, dw0, dw1, dw2, dv0, dv1, dv2)
-        # ad_V A = (w x a_w, w x a_v + v x a_w)
-        dw0 += (w1 * a[2] - w2 * a[1]) * qdi + a[0] * qddi
-        dw1 += (w2 * a[0] - w0 * a[2]) * qdi + a[1] * qddi
-        dw2 += (w0 * a[1] - w1 * a[0]) * qdi + a[2] * qddi
-        dv0 += (w1 * a[5] - w2 * a[4] + v1 * a[2] - v2 * a[1]) * qdi + a[3] * qddi
-        dv1 += (w2 * a[3] - w0 * a[5] + v2 * a[0] - v0 * a[2]) * qdi + a[4] * qddi
-        dv2 += (w0 * a[4] - w1 * a[3] + v0 * a[1] - v1 * a[0]) * qdi + a[5] * qddi
-        Vi = V[i]
-        Vi[0], Vi[1], Vi[2], Vi[3], Vi[4], Vi[5] = w0, w1, w2, v0, v1, v2
-        Vdi = Vd[i]
-        Vdi[0], Vdi[1], Vdi[2], Vdi[3], Vdi[4], Vdi[5] = dw0, dw1, dw2, dv0, dv1, dv2
+            c0, c1, c2, c3 = Cj[0, e], Cj[1, e], Cj[2, e], Cj[3, e]
+            for r in range(nl):
+                Ti[e, r] = c0 + s[r] * c1 + c[r] * c2 + q[j, r] * c3
+        for r in range(nl):
+            qdi = qd[j, r]
+            qddi = qdd[j, r]
+            # V_i = Ad_{T_{i,i-1}} V_{i-1} + A_i qd_i
+            x0, x1, x2, y0, y1, y2 = _get6(V[i - 1], r)
+            w0, w1, w2, v0, v1, v2 = _ad_t(Ti, r, x0, x1, x2, y0, y1, y2)
+            w0 += a[0] * qdi
+            w1 += a[1] * qdi
+            w2 += a[2] * qdi
+            v0 += a[3] * qdi
+            v1 += a[4] * qdi
+            v2 += a[5] * qdi
+            V[i, 0, r], V[i, 1, r], V[i, 2, r] = w0, w1, w2
+            V[i, 3, r], V[i, 4, r], V[i, 5, r] = v0, v1, v2
+            # Vdot_i = Ad_{T_{i,i-1}} Vdot_{i-1} + ad_{V_i} A_i qd_i + A_i qdd_i, where
+            # ad_V A = (w x a_w, w x a_v + v x a_w)
+            x0, x1, x2, y0, y1, y2 = _get6(Vd[i - 1], r)
+            dw0, dw1, dw2, dv0, dv1, dv2 = _ad_t(Ti, r, x0, x1, x2, y0, y1, y2)
+            Vd[i, 0, r] = dw0 + (w1 * a[2] - w2 * a[1]) * qdi + a[0] * qddi
+            Vd[i, 1, r] = dw1 + (w2 * a[0] - w0 * a[2]) * qdi + a[1] * qddi
+            Vd[i, 2, r] = dw2 + (w0 * a[1] - w1 * a[0]) * qdi + a[2] * qddi
+            Vd[i, 3, r] = dv0 + (w1 * a[5] - w2 * a[4] + v1 * a[2] - v2 * a[1]) * qdi + a[3] * qddi
+            Vd[i, 4, r] = dv1 + (w2 * a[3] - w0 * a[5] + v2 * a[0] - v0 * a[2]) * qdi + a[4] * qddi
+            Vd[i, 5, r] = dv2 + (w0 * a[4] - w1 * a[3] + v0 * a[1] - v1 * a[0]) * qdi + a[5] * qddi
 
-    # Backward: wrenches from the tip inward.
-    m0, m1, m2, f0, f1, f2 = _ad_t_transpose(
-        Ttip, ftip[0], ftip[1], ftip[2], ftip[3], ftip[4], ftip[5])
-    for i in range(n - 1, -1, -1):
-        if i < n - 1:
-            m0, m1, m2, f0, f1, f2 = _ad_t_transpose(T[i + 1], m0, m1, m2, f0, f1, f2)
-        Gi = G[i]
-        Vi = V[i]
-        Vdi = Vd[i]
-        w0, w1, w2, v0, v1, v2 = Vi[0], Vi[1], Vi[2], Vi[3], Vi[4], Vi[5]
-        # P = G_i V_i (momentum); F_i += G_i Vdot_i - ad_{V_i}^T P
-        if com >> i & 1:
-            # G_i = diag(I, m 1): P = (I w, m v), G_i Vdot_i = (I dw, m dv)
-            mass = Gi[3, 3]
-            P0 = Gi[0, 0] * w0 + Gi[0, 1] * w1 + Gi[0, 2] * w2
-            P1 = Gi[1, 0] * w0 + Gi[1, 1] * w1 + Gi[1, 2] * w2
-            P2 = Gi[2, 0] * w0 + Gi[2, 1] * w1 + Gi[2, 2] * w2
-            P3 = mass * v0
-            P4 = mass * v1
-            P5 = mass * v2
-            m0 += Gi[0, 0] * Vdi[0] + Gi[0, 1] * Vdi[1] + Gi[0, 2] * Vdi[2]
-            m1 += Gi[1, 0] * Vdi[0] + Gi[1, 1] * Vdi[1] + Gi[1, 2] * Vdi[2]
-            m2 += Gi[2, 0] * Vdi[0] + Gi[2, 1] * Vdi[1] + Gi[2, 2] * Vdi[2]
-            f0 += mass * Vdi[3]
-            f1 += mass * Vdi[4]
-            f2 += mass * Vdi[5]
+    # Backward: wrenches from the tip inward. A link at its centre of mass takes the short
+    # inertia products; the branch is per link, outside the loops over lanes (inside, LLVM
+    # would not vectorise them).
+    for i in range(n, 0, -1):
+        j = i - 1
+        Gi = G[j]
+        if com >> j & 1:
+            for r in range(nl):
+                w0, w1, w2, v0, v1, v2 = _get6(V[i], r)
+                P0, P1, P2, P3, P4, P5 = _com_inertia(Gi, w0, w1, w2, v0, v1, v2)
+                x0, x1, x2, y0, y1, y2 = _get6(Vd[i], r)
+                g0, g1, g2, g3, g4, g5 = _com_inertia(Gi, x0, x1, x2, y0, y1, y2)
+                _wrench(T, F, tau, A[j], i, r, w0, w1, w2, v0, v1, v2,
+                        P0, P1, P2, P3, P4, P5, g0, g1, g2, g3, g4, g5)
         else:
-            P0 = P1 = P2 = P3 = P4 = P5 = 0.0
-            for c in range(6):
-                vc = Vi[c]
-                ac = Vdi[c]
-                P0 += Gi[0, c] * vc
-                P1 += Gi[1, c] * vc
-                P2 += Gi[2, c] * vc
-                P3 += Gi[3, c] * vc
-                P4 += Gi[4, c] * vc
-                P5 += Gi[5, c] * vc
-                m0 += Gi[0, c] * ac
-                m1 += Gi[1, c] * ac
-                m2 += Gi[2, c] * ac
-                f0 += Gi[3, c] * ac
-                f1 += Gi[4, c] * ac
-                f2 += Gi[5, c] * ac
-        # -ad_V^T P = (w x P_m + v x P_f, w x P_f)
-        m0 += w1 * P2 - w2 * P1 + v1 * P5 - v2 * P4
-        m1 += w2 * P0 - w0 * P2 + v2 * P3 - v0 * P5
-        m2 += w0 * P1 - w1 * P0 + v0 * P4 - v1 * P3
-        f0 += w1 * P5 - w2 * P4
-        f1 += w2 * P3 - w0 * P5
-        f2 += w0 * P4 - w1 * P3
-        Fi = F[i]
-        Fi[0], Fi[1], Fi[2], Fi[3], Fi[4], Fi[5] = m0, m1, m2, f0, f1, f2
-        a = A[i]
-        tau[i] = m0 * a[0] + m1 * a[1] + m2 * a[2] + f0 * a[3] + f1 * a[4] + f2 * a[5]
+            for r in range(nl):
+                w0, w1, w2, v0, v1, v2 = _get6(V[i], r)
+                P0, P1, P2, P3, P4, P5 = _full_inertia(Gi, w0, w1, w2, v0, v1, v2)
+                x0, x1, x2, y0, y1, y2 = _get6(Vd[i], r)
+                g0, g1, g2, g3, g4, g5 = _full_inertia(Gi, x0, x1, x2, y0, y1, y2)
+                _wrench(T, F, tau, A[j], i, r, w0, w1, w2, v0, v1, v2,
+                        P0, P1, P2, P3, P4, P5, g0, g1, g2, g3, g4, g5)
+
+
+@_ijit
+def workspace(n):
+    """A float64 workspace for :func:`_newton_euler`: (q, qd, qdd, s, c, T, V, Vd, F, tau)."""
+    B = LANES
+    return (np.empty((n, B)), np.empty((n, B)), np.empty((n, B)), np.empty(B), np.empty(B),
+            np.empty((n + 2, 12, B)), np.empty((n + 2, 6, B)), np.empty((n + 2, 6, B)),
+            np.empty((n + 2, 6, B)), np.empty((n, B)))
+
+
+@_ijit
+def _set_ends(W, r, vdot0, ftip, Ttip):
+    """Lane r's boundary values: V_0 = 0, Vdot_0 = vdot0 (6,), F_{n+1} = ftip (6,),
+    T_{n+1,n} = Ttip (12,)."""
+    T, V, Vd, F = W[5], W[6], W[7], W[8]
+    n1 = V.shape[0] - 1
+    for e in range(6):
+        V[0, e, r] = 0.0
+        Vd[0, e, r] = vdot0[e]
+        F[n1, e, r] = ftip[e]
+    for e in range(12):
+        T[n1, e, r] = Ttip[e]
+
+
+@_ijit
+def _run_lanes(C, k, A, G, com, W, nl):
+    _newton_euler(C, k, A, G, com, nl, W[0], W[1], W[2], W[3], W[4], W[5], W[6], W[7], W[8],
+                  W[9])
+
+
+def newton_euler_row(C, k, A, G, Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F):
+    """One row of the recursion. q, qd, qdd, tau: (n,); T: (n, 12); V, Vd, F: (n, 6).
+
+    Any dtype numpy can hold (object for sympy), with the interpreted kernel.
+    """
+    n = q.shape[0]
+    dt = np.result_type(q.dtype, qd.dtype, qdd.dtype, ftip.dtype, vdot0.dtype)
+    W = (q.reshape(n, 1).astype(dt), qd.reshape(n, 1).astype(dt),
+         qdd.reshape(n, 1).astype(dt), np.empty(1, dt), np.empty(1, dt),
+         np.empty((n + 2, 12, 1), dt), np.empty((n + 2, 6, 1), dt), np.empty((n + 2, 6, 1), dt),
+         np.empty((n + 2, 6, 1), dt), np.empty((n, 1), dt))
+    _set_ends(W, 0, vdot0, ftip, Ttip)
+    _run_lanes(C, k, A, G, _com_mask(G), W, 1)
+    tau[:] = W[9][:, 0]
+    T[:] = W[5][1:n + 1, :, 0]
+    V[:] = W[6][1:n + 1, :, 0]
+    Vd[:] = W[7][1:n + 1, :, 0]
+    F[:] = W[8][1:n + 1, :, 0]
 
 
 @_jit
 def newton_euler_span(C, k, A, G, Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F, dump,
                       lo, hi):
-    """Rows lo..hi-1, serially (nogil when compiled: threads may run spans side by side).
+    """Rows lo..hi-1, LANES at a time (nogil when compiled: threads may run spans side by side).
 
-    With ``dump`` the per-link arrays have N rows and rows lo..hi-1 are filled; without
-    it they are ignored and the span uses scratch of its own, O(n).
+    q, qd, qdd, tau (N, n); ftip (1, 6) for all rows or (N, 6). With ``dump``, T (n, 12, N)
+    and V, Vd, F (n, 6, N) get rows lo..hi-1 (T as [R | p] row-major, one contiguous
+    column per link and entry); without it they are ignored.
     """
     n = q.shape[1]
     per_row_ftip = ftip.shape[0] > 1
     com = _com_mask(G)
-    if dump:
-        Ts, Vs, Vds, Fs = T, V, Vd, F
-    else:
-        Ts = np.empty((1, n, 12))
-        Vs = np.empty((1, n, 6))
-        Vds = np.empty((1, n, 6))
-        Fs = np.empty((1, n, 6))
-    for r in range(lo, hi):
-        j = r if dump else 0
-        _newton_euler(C, k, A, G, com, Ttip, q[r], qd[r], qdd[r], vdot0,
-                      ftip[r] if per_row_ftip else ftip[0], tau[r], Ts[j], Vs[j], Vds[j], Fs[j])
+    W = workspace(n)
+    Q, Qd, Qdd, F_tip, tau_ = W[0], W[1], W[2], W[8][n + 1], W[9]
+    for r in range(LANES):
+        _set_ends(W, r, vdot0, ftip[0], Ttip)
+    for b in range(lo, hi, LANES):
+        nl = min(LANES, hi - b)
+        for r in range(nl):
+            for j in range(n):
+                Q[j, r] = q[b + r, j]
+                Qd[j, r] = qd[b + r, j]
+                Qdd[j, r] = qdd[b + r, j]
+            if per_row_ftip:
+                for e in range(6):
+                    F_tip[e, r] = ftip[b + r, e]
+        _run_lanes(C, k, A, G, com, W, nl)
+        for r in range(nl):
+            for j in range(n):
+                tau[b + r, j] = tau_[j, r]
+        if dump:
+            for j in range(n):
+                for e in range(12):
+                    for r in range(nl):
+                        T[j, e, b + r] = W[5][j + 1, e, r]
+                for e in range(6):
+                    for r in range(nl):
+                        V[j, e, b + r] = W[6][j + 1, e, r]
+                        Vd[j, e, b + r] = W[7][j + 1, e, r]
+                        F[j, e, b + r] = W[8][j + 1, e, r]
 
-
-@_pjit
-def newton_euler_rows(C, k, A, G, Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F,
-                      dump, nchunks):
-    """All rows, split into ``nchunks`` contiguous spans run in parallel by numba's threads.
-
-    (rnea itself runs :func:`newton_euler_span` in Python threads, see
-    :func:`rnea.dynamics._run`: no OpenMP layer to load, no spinning workers.)
-    """
-    N = q.shape[0]
-    for b in prange(nchunks):
-        newton_euler_span(C, k, A, G, Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F, dump,
-                          b * N // nchunks, (b + 1) * N // nchunks)
 
 # ---------------------------------------------------------------------------------------
 # The rest of the dynamics, from the same recursion (library side: rnea.derived). Each term
-# is newton_euler_row with chosen inputs: column j of M(q) is ID(q, 0, e_j) without gravity
-# or tip wrench, the bias h(q, qd) = ID(q, qd, 0) with both, and forward dynamics solves
-# (M + diag(armature)) qdd = tau - h - friction(qd) row by row.
+# is the recursion with chosen inputs, one lane per evaluation: column j of M(q) is
+# ID(q, 0, e_j) without gravity or tip wrench, the bias h(q, qd) = ID(q, qd, 0) with both,
+# and forward dynamics solves (M + diag(armature)) qdd = tau - h - friction(qd) row by row.
 #
 # Extra layout: armature, viscous, coulomb, vscale (n,) joint terms; Mq (N, n, n) out;
 # tau (N, n) in for forward dynamics; ok (N,) uint8 out, 0 where M is not positive definite.
@@ -271,19 +407,39 @@ def friction_torque(viscous, coulomb, vscale, qd):
     return viscous * qd + coulomb * np.tanh(qd / vscale)
 
 
-@_jit
-def _mass_matrix_row(C, k, A, G, Ttip, q, armature, Mq, zero, e, zero6, tau, T, V, Vd, F):
-    """Mq (n, n) = M(q) + diag(armature), column j = ID(q, 0, e_j) with Vdot_0 = F_tip = 0.
+@_ijit
+def _mass_matrix_and_bias(C, k, A, G, com, Ttip, q, qd, vdot0, ftip, armature, Mq, h, bias,
+                          W):
+    """Mq (n, n) = M(q) + diag(armature), and with ``bias`` h (n,) = ID(q, qd, 0, F_tip).
 
-    ``zero`` and ``e`` (n,) and ``zero6`` (6,) must hold zeros; they are left so.
+    Evaluation e < n, column e of M, is ID(q, 0, e_e) with Vdot_0 = F_tip = 0; e = n is h
+    (gravity vdot0 and ftip on). They run side by side, LANES at a time, in workspace W.
     """
     n = q.shape[0]
+    Q, Qd, Qdd, tau = W[0], W[1], W[2], W[9]
+    evaluations = n + 1 if bias else n
+    zero6 = np.zeros(6)
+    for e0 in range(0, evaluations, LANES):
+        nl = min(LANES, evaluations - e0)
+        for r in range(nl):
+            e = e0 + r
+            for i in range(n):
+                Q[i, r] = q[i]
+                Qd[i, r] = qd[i] if e == n else 0.0
+                Qdd[i, r] = 1.0 if i == e else 0.0
+            if e == n:
+                _set_ends(W, r, vdot0, ftip, Ttip)
+            else:
+                _set_ends(W, r, zero6, zero6, Ttip)
+        _run_lanes(C, k, A, G, com, W, nl)
+        for r in range(nl):
+            e = e0 + r
+            for i in range(n):
+                if e == n:
+                    h[i] = tau[i, r]
+                else:
+                    Mq[i, e] = tau[i, r]
     for j in range(n):
-        e[j] = 1.0
-        newton_euler_row(C, k, A, G, Ttip, q, zero, e, zero6, zero6, tau, T, V, Vd, F)
-        e[j] = 0.0
-        for i in range(n):
-            Mq[i, j] = tau[i]
         Mq[j, j] += armature[j]
 
 
@@ -322,16 +478,15 @@ def _cholesky_solve(Mq, b, x):
 
 
 @_jit
-def _forward_row(C, k, A, G, Ttip, q, qd, tau, vdot0, ftip, armature, viscous, coulomb,
-                 vscale, qdd, Mq, zero, e, zero6, h, T, V, Vd, F):
+def _forward_row(C, k, A, G, com, Ttip, q, qd, tau, vdot0, ftip, armature, viscous, coulomb,
+                 vscale, qdd, Mq, h, W):
     """qdd (n,) = (M + diag(armature))^-1 (tau - ID(q, qd, 0, F_tip) - friction(qd)).
 
-    False (qdd untouched) if the matrix is not positive definite. Scratch as in
-    :func:`_mass_matrix_row`, plus ``h`` (n,).
+    False (qdd untouched) if the matrix is not positive definite. Scratch: Mq (n, n), h (n,)
+    and a workspace W.
     """
     n = q.shape[0]
-    _mass_matrix_row(C, k, A, G, Ttip, q, armature, Mq, zero, e, zero6, h, T, V, Vd, F)
-    newton_euler_row(C, k, A, G, Ttip, q, qd, zero, vdot0, ftip, h, T, V, Vd, F)
+    _mass_matrix_and_bias(C, k, A, G, com, Ttip, q, qd, vdot0, ftip, armature, Mq, h, True, W)
     for i in range(n):
         h[i] = tau[i] - h[i] - friction_torque(viscous[i], coulomb[i], vscale[i], qd[i])
     return _cholesky_solve(Mq, h, qdd)
@@ -342,20 +497,14 @@ def mass_matrix_rows(C, k, A, G, Ttip, q, armature, Mq, nchunks):
     """Mq[r] = M(q[r]) + diag(armature) for all rows, in ``nchunks`` parallel blocks."""
     N = q.shape[0]
     n = q.shape[1]
+    com = _com_mask(G)
     for b in prange(nchunks):
-        lo = b * N // nchunks
-        hi = (b + 1) * N // nchunks
-        zero = np.zeros(n)
-        e = np.zeros(n)
+        W = workspace(n)
+        h = np.empty(n)
         zero6 = np.zeros(6)
-        tau = np.empty(n)
-        T = np.empty((n, 12))
-        V = np.empty((n, 6))
-        Vd = np.empty((n, 6))
-        F = np.empty((n, 6))
-        for r in range(lo, hi):
-            _mass_matrix_row(C, k, A, G, Ttip, q[r], armature, Mq[r], zero, e, zero6, tau,
-                             T, V, Vd, F)
+        for r in range((b * N) // nchunks, ((b + 1) * N) // nchunks):
+            _mass_matrix_and_bias(C, k, A, G, com, Ttip, q[r], q[r], zero6, zero6, armature,
+                                  Mq[r], h, False, W)
 
 
 @_pjit
@@ -366,22 +515,15 @@ def forward_dynamics_rows(C, k, A, G, Ttip, q, qd, tau, vdot0, ftip, armature, v
     N = q.shape[0]
     n = q.shape[1]
     per_row_ftip = ftip.shape[0] > 1
+    com = _com_mask(G)
     for b in prange(nchunks):
-        lo = b * N // nchunks
-        hi = (b + 1) * N // nchunks
+        W = workspace(n)
         Mq = np.empty((n, n))
-        zero = np.zeros(n)
-        e = np.zeros(n)
-        zero6 = np.zeros(6)
         h = np.empty(n)
-        T = np.empty((n, 12))
-        V = np.empty((n, 6))
-        Vd = np.empty((n, 6))
-        F = np.empty((n, 6))
-        for r in range(lo, hi):
-            good = _forward_row(C, k, A, G, Ttip, q[r], qd[r], tau[r], vdot0,
+        for r in range((b * N) // nchunks, ((b + 1) * N) // nchunks):
+            good = _forward_row(C, k, A, G, com, Ttip, q[r], qd[r], tau[r], vdot0,
                                 ftip[r] if per_row_ftip else ftip[0], armature, viscous,
-                                coulomb, vscale, qdd[r], Mq, zero, e, zero6, h, T, V, Vd, F)
+                                coulomb, vscale, qdd[r], Mq, h, W)
             ok[r] = 1 if good else 0
             if not good:
                 for i in range(n):
@@ -412,15 +554,10 @@ def simulate_rows(C, k, A, G, Ttip, t, tau, ftip, vdot0, armature, viscous, coul
     K = t.shape[0]
     n = q.shape[1]
     per_row_ftip = ftip.shape[0] > 1
+    com = _com_mask(G)
+    W = workspace(n)
     Mq = np.empty((n, n))
-    zero = np.zeros(n)
-    e = np.zeros(n)
-    zero6 = np.zeros(6)
     h = np.empty(n)
-    T = np.empty((n, 12))
-    V = np.empty((n, 6))
-    Vd = np.empty((n, 6))
-    F = np.empty((n, 6))
     cq = np.empty(n)  # state at the start of the substep
     cv = np.empty(n)
     sq = np.empty(n)  # state at the current stage
@@ -430,9 +567,8 @@ def simulate_rows(C, k, A, G, Ttip, t, tau, ftip, vdot0, armature, viscous, coul
     dv = np.empty(n)
     for r in range(K):
         f = ftip[r] if per_row_ftip else ftip[0]
-        if not _forward_row(C, k, A, G, Ttip, q[r], qd[r], tau[r], vdot0, f, armature,
-                            viscous, coulomb, vscale, qdd[r], Mq, zero, e, zero6, h,
-                            T, V, Vd, F):
+        if not _forward_row(C, k, A, G, com, Ttip, q[r], qd[r], tau[r], vdot0, f, armature,
+                            viscous, coulomb, vscale, qdd[r], Mq, h, W):
             return 1, r, t[r]
         if r == K - 1:
             break
@@ -448,9 +584,8 @@ def simulate_rows(C, k, A, G, Ttip, t, tau, ftip, vdot0, armature, viscous, coul
             a[i] = qdd[r, i]
         for s in range(m):
             tnow = t[r] + s * hs
-            if s > 0 and not _forward_row(C, k, A, G, Ttip, cq, cv, tau[r], vdot0, f,
-                                          armature, viscous, coulomb, vscale, a, Mq, zero,
-                                          e, zero6, h, T, V, Vd, F):
+            if s > 0 and not _forward_row(C, k, A, G, com, Ttip, cq, cv, tau[r], vdot0, f,
+                                          armature, viscous, coulomb, vscale, a, Mq, h, W):
                 return _failure(cq, cv), r, tnow
             # Classical RK4: slopes k1 at (cq, cv), k2 and k3 at half steps, k4 at a full
             # step; dq, dv gather k1 + 2 k2 + 2 k3, k4 is added last.
@@ -460,9 +595,8 @@ def simulate_rows(C, k, A, G, Ttip, t, tau, ftip, vdot0, armature, viscous, coul
                 sq[i] = cq[i] + 0.5 * hs * cv[i]
                 sv[i] = cv[i] + 0.5 * hs * a[i]
             for stage in range(3):  # stages 2, 3 and 4
-                if not _forward_row(C, k, A, G, Ttip, sq, sv, tau[r], vdot0, f, armature,
-                                    viscous, coulomb, vscale, a, Mq, zero, e, zero6, h,
-                                    T, V, Vd, F):
+                if not _forward_row(C, k, A, G, com, Ttip, sq, sv, tau[r], vdot0, f, armature,
+                                    viscous, coulomb, vscale, a, Mq, h, W):
                     return _failure(sq, sv), r, tnow
                 if stage == 2:
                     break

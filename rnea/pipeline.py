@@ -139,8 +139,13 @@ def _ftip_for(rows: Rows, ftip_const):
 
 def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap | None = None,
             ftip=None, precision: int | None = None, allow_nonfinite: bool = False,
-            threads: int | None = None, derive=None, progress: bool | None = None) -> int:
+            threads: int | None = None, derive=None, progress: bool | None = None,
+            rows_hint: int | None = None) -> int:
     """``rnea torques``: read q, qd, qdd (and ftip columns), write t, tau1..taun.
+
+    ``rows_hint``: about how many rows the whole job has (default: estimated from
+    ``source``), which chooses the compiled or the interpreted kernel for every chunk; a
+    part of a big file gives the whole file's, so that the parts compute what one pass does.
 
     ``derive`` (a :class:`rnea.derive.Derivation`): read only t and q, and take qd and qdd
     from them (see :func:`_with_derivatives`).
@@ -169,8 +174,13 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
     # kernel loads and while we compute and write.
     chunks = Prefetch(_with_derivatives(table, derive), depth=READ_AHEAD)
     # A long run loads the compiled kernel while its first chunks are parsed.
-    warm = (dynamics.warm_up(model) if table.reader.rows_hint() >= dynamics.JIT_MIN_ROWS
+    if rows_hint is None:
+        rows_hint = table.reader.rows_hint()
+    warm = (dynamics.warm_up(model) if rows_hint >= dynamics.JIT_MIN_ROWS
             and os.environ.get("RNEA_JIT") != "0" else None)
+    # One kernel for the whole file, so that the bits do not depend on the chunking (the
+    # compiled and the interpreted kernel agree to about 1e-15, not to the last bit).
+    compiled = True if warm is not None else None
     bar = Progress("rnea torques", progress)
     try:
         if dump_dir is not None:
@@ -190,12 +200,11 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
             for rows in chunks:
                 f = _ftip_for(rows, ftip)
                 if dumps:
-                    r = _newton_euler_rows(model, rows, f, threads)
-                    N = r.tau.shape[0]
-                    dumps["twists.csv"].write(_with_time(rows, r.V.reshape(N, -1)))
-                    dumps["accelerations.csv"].write(_with_time(rows, r.Vdot.reshape(N, -1)))
-                    dumps["wrenches.csv"].write(_with_time(rows, r.F.reshape(N, -1)))
-                    dumps["transforms.csv"].write(_with_time(rows, r.T.reshape(N, -1)))
+                    r = _newton_euler_rows(model, rows, f, threads, compiled)
+                    dumps["twists.csv"].write(_with_time(rows, r.V))
+                    dumps["accelerations.csv"].write(_with_time(rows, r.Vdot))
+                    dumps["wrenches.csv"].write(_with_time(rows, r.F))
+                    dumps["transforms.csv"].write(_with_time(rows, r.T))
                     # newton_euler is the rigid body alone; the joint terms are added here,
                     # in the order inverse_dynamics adds them, so that tau is the same.
                     parts = joint_torque_parts(model, rows["qd"], rows["qdd"])
@@ -204,7 +213,7 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
                         [r.tau] + [parts[p] for p in JOINT_TORQUE_PARTS[1:]])))
                 else:
                     tau = dynamics.inverse_dynamics(model, rows["q"], rows["qd"], rows["qdd"],
-                                                    f, threads=threads)
+                                                    f, threads=threads, compiled=compiled)
                 tau_w.write(_with_time(rows, tau))
                 total += tau.shape[0]
                 bar.update(*table.reader.progress)
@@ -224,14 +233,17 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
     return total
 
 
-def _newton_euler_rows(model: Model, rows: Rows, ftip, threads):
-    """:func:`rnea.dynamics.newton_euler` on a chunk, T left as the kernel's (N, n, 12)
-    [R | p] rows (the layout of transforms.csv) instead of 4x4 copies."""
+def _newton_euler_rows(model: Model, rows: Rows, ftip, threads, compiled):
+    """:func:`rnea.dynamics.newton_euler` on a chunk, in the layout of the dump tables:
+    T (N, 12 n) as [R | p] rows, V, Vdot, F (N, 6 n), link by link; each column a
+    contiguous array (views of the kernel's output, no copies)."""
     from types import SimpleNamespace
 
     _, q, qd, qdd, ftip, vdot0 = dynamics._prepare(model, rows["q"], rows["qd"], rows["qdd"],
                                                    ftip, True)
-    tau, T, V, Vd, F = dynamics._run(model, q, qd, qdd, ftip, vdot0, True, None, threads)
+    tau, T, V, Vd, F = dynamics._run(model, q, qd, qdd, ftip, vdot0, True, compiled, threads)
+    N = tau.shape[0]
+    T, V, Vd, F = (x.reshape(-1, N).T for x in (T, V, Vd, F))
     return SimpleNamespace(tau=tau, T=T, V=V, Vdot=Vd, F=F)
 
 

@@ -284,9 +284,15 @@ def _kernel():
         spec = importlib.util.spec_from_file_location("rnea._kernel_symbolic", kernel.__file__)
         module = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(module)
-        # The kernel's functions look these names up in their module at call time.
-        module.sin = sp.sin
-        module.cos = sp.cos
+        # The kernel's functions look these names up in their module at call time; sines
+        # and cosines come from one function (a polynomial on floats).
+
+        def sincos_lanes(k, q, s, c, nl):
+            for r in range(nl):
+                s[r] = sp.sin(k * q[r])
+                c[r] = sp.cos(k * q[r])
+
+        module._sincos_lanes = sincos_lanes
         _KERNEL = module
     return _KERNEL
 

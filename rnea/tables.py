@@ -108,6 +108,21 @@ class Chunk:
     columns: dict
 
 
+def estimate_rows(path, parquet: bool) -> int:
+    """About how many data rows the file has: exact for Parquet; for CSV an upper estimate
+    from the file size (see :meth:`TableReader.rows_hint`)."""
+    if parquet:
+        import pyarrow.parquet as pq
+
+        try:
+            return pq.ParquetFile(path).metadata.num_rows
+        except Exception:
+            return 0
+    # A row holds at least 3 numbers and 3 separators per joint, and gzip packs text
+    # of numbers about 2.5 to 1.
+    return os.path.getsize(path) * (3 if str(path).lower().endswith(".gz") else 1) // 32
+
+
 class TableReader:
     """A trajectory table opened for streaming.
 
@@ -152,17 +167,7 @@ class TableReader:
     def rows_hint(self) -> int:
         """About how many data rows the table has (exact for Parquet; for CSV an upper
         estimate from the file size), to choose between quick and long-run set-ups."""
-        if self.parquet:
-            import pyarrow.parquet as pq
-
-            try:
-                return pq.ParquetFile(self.path).metadata.num_rows
-            except Exception:
-                return 0
-        size = os.path.getsize(self.path)
-        # A row holds at least 3 numbers and 3 separators per joint, and gzip packs text
-        # of numbers about 2.5 to 1.
-        return size * (3 if self.path.lower().endswith(".gz") else 1) // 32
+        return estimate_rows(self.path, self.parquet)
 
     def close(self):
         if self._tmp:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import gzip
 import io
+import math
 import sys
 from pathlib import Path
 
@@ -133,6 +134,71 @@ def test_block_and_jit_boundaries():
         assert close(part, whole[:N]), N
     assert np.array_equal(rnea.inverse_dynamics(model, q[-1], qd[-1], qdd[-1], compiled=True),
                           whole[-1])
+
+
+def test_sincos_is_within_two_ulp_and_the_same_bits_interpreted():
+    """The kernel's own sin and cos (a polynomial that vectorises) against libm's."""
+    rng = np.random.default_rng(11)
+    limit = kernel.SINCOS_LIMIT
+    x = np.concatenate([rng.uniform(-4, 4, 3000), rng.uniform(-limit, limit, 3000),
+                        [0.0, -0.0, 5e-324, np.pi / 4, np.pi / 2, -np.pi, limit, -limit,
+                         np.nextafter(limit, np.inf), 1e300, np.inf, -np.inf, np.nan]])
+    K = dynamics._jit_kernel()
+    out = {}
+    for name, mod in (("compiled", K), ("interpreted", kernel)):
+        s, c = np.empty_like(x), np.empty_like(x)
+        for b in range(0, x.size, kernel.LANES):  # the kernel calls it on LANES at most
+            nl = min(kernel.LANES, x.size - b)
+            mod._sincos_lanes(1.0, x[b:b + nl], s[b:b + nl], c[b:b + nl], nl)
+        out[name] = s, c
+    s, c = out["compiled"]
+    assert np.array_equal(s, out["interpreted"][0], equal_nan=True)
+    assert np.array_equal(c, out["interpreted"][1], equal_nan=True)
+    finite = np.isfinite(x)
+    S = np.array([math.sin(v) if f else np.nan for v, f in zip(x, finite)])
+    C = np.array([math.cos(v) if f else np.nan for v, f in zip(x, finite)])
+    inside = np.abs(x) <= limit
+    assert (np.abs(s - S)[inside] <= 2 * np.spacing(np.abs(S[inside]))).all()
+    assert (np.abs(c - C)[inside] <= 2 * np.spacing(np.abs(C[inside]))).all()
+    beyond = finite & ~inside  # libm's own values there
+    assert np.array_equal(s[beyond], S[beyond]) and np.array_equal(c[beyond], C[beyond])
+    assert np.isnan(s[~finite]).all() and np.isnan(c[~finite]).all()
+    edge = 6000  # x = 0.0, -0.0, the smallest subnormal: exact
+    assert (s[edge], c[edge], s[edge + 1], c[edge + 1]) == (0.0, 1.0, 0.0, 1.0)
+    assert (s[edge + 2], c[edge + 2]) == (5e-324, 1.0)
+
+
+@pytest.mark.parametrize("N", [1, 3, kernel.LANES - 1, kernel.LANES, kernel.LANES + 1,
+                               3 * kernel.LANES + 5])
+def test_rows_side_by_side_do_not_change_a_bit(N):
+    """A row gives the same bits in a SIMD lane, in the scalar remainder loop, alone, and
+    interpreted."""
+    model = MODELS[-1]  # general and COM inertias, every joint kind
+    q, qd, qdd, ftip = rows(model, 3 * kernel.LANES + 5, seed=N)
+    whole = rnea.newton_euler(model, q, qd, qdd, ftip, compiled=True)
+    part = rnea.newton_euler(model, q[-N:], qd[-N:], qdd[-N:], ftip[-N:], compiled=True)
+    ref = rnea.newton_euler(model, q[-N:], qd[-N:], qdd[-N:], ftip[-N:], compiled=False)
+    for f in FIELDS:
+        assert np.array_equal(getattr(part, f), getattr(whole, f)[-N:]), f
+        assert np.array_equal(getattr(ref, f), getattr(part, f)), f
+
+
+def test_more_joints_than_lanes():
+    """A chain longer than LANES: M(q) takes its columns LANES at a time."""
+    model = random_chain(5, kernel.LANES + 6).model()
+    n = model.n
+    rng = np.random.default_rng(5)
+    q = rng.uniform(-1, 1, (2, n))
+    M = rnea.mass_matrix(model, q, compiled=True)
+    for r in range(2):
+        cols = rnea.inverse_dynamics(model, np.tile(q[r], (n, 1)), np.zeros((n, n)),
+                                     np.eye(n), gravity=False, compiled=False)
+        assert np.array_equal(M[r], cols.T)
+    qdd = rng.uniform(-1, 1, (2, n))
+    qd = rng.uniform(-1, 1, (2, n))
+    tau = rnea.inverse_dynamics(model, q, qd, qdd, compiled=True)
+    back = rnea.forward_dynamics(model, q, qd, tau, compiled=True)
+    assert np.abs(back - qdd).max() <= 1e-6 * np.linalg.cond(M[0])
 
 
 def test_threads_option_is_checked():
