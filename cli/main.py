@@ -1,8 +1,16 @@
 """The ``rnea`` command group. Each command lives in its own module, imported on use."""
 
-import importlib
+import os
 
-import click
+# rnea calls no BLAS in a run that matters (numpy's matrix products here are 4x4), and
+# OpenBLAS's idle worker threads spin on the cores the parser and the kernel need.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import gc  # noqa: E402
+import importlib  # noqa: E402
+import sys  # noqa: E402
+
+import click  # noqa: E402
 
 from rnea import __version__
 
@@ -49,4 +57,28 @@ def cli():
 
 
 def main():
-    cli(prog_name="rnea")
+    """The console script: runs the command, then leaves without Python's finalisation.
+
+    Tearing down numba, pyarrow and polars at exit takes 0.1-0.2 s, after every output is
+    committed and closed; a finished command has nothing left for it to do.
+    """
+    # The cyclic collector would run some hundred times while numba and polars load (7 %
+    # of a million-row run's CPU); a run makes little cyclic garbage, so it runs rarely.
+    gc.set_threshold(100_000, 50, 100)
+    try:
+        cli(prog_name="rnea")
+        code = 0
+    except SystemExit as exc:
+        code = exc.code
+    if code is not None and not isinstance(code, int):
+        print(code, file=sys.stderr)
+        code = 1
+    try:
+        sys.stdout.flush()
+    except (BrokenPipeError, ValueError):  # stdout closed by the reader: nothing to say
+        pass
+    try:
+        sys.stderr.flush()
+    except (OSError, ValueError):
+        pass
+    os._exit(code or 0)

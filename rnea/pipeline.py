@@ -125,10 +125,9 @@ def check_outputs(model: Model, source, outputs):
     check_distinct_paths([source] + robot_file, outputs)
 
 
-def _with_time(rows: Rows, block: np.ndarray) -> np.ndarray:
-    if rows.t is None:
-        return block
-    return np.column_stack([rows.t, block])
+def _with_time(rows: Rows, block: np.ndarray) -> list:
+    """The columns of (t, block): views where they are contiguous (dump blocks are)."""
+    return ([] if rows.t is None else [rows.t]) + list(block.T)
 
 
 def _ftip_for(rows: Rows, ftip_const):

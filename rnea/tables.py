@@ -378,8 +378,21 @@ class TableReader:
 GZIP_LEVEL = 1
 
 
-def format_columns(block: np.ndarray, precision: int | None):
-    """Columns for the writer: float64 (written in shortest round-trip form) or strings."""
+#: Numbers (rows x columns) a file output collects before it formats them: 16 MB of floats.
+WRITE_BATCH_VALUES = 1 << 21
+
+
+def format_columns(block, precision: int | None):
+    """Columns for the writer: float64 (written in shortest round-trip form) or strings.
+
+    ``block``: (rows, k) array, or a list of k columns (rows,).
+    """
+    if isinstance(block, (list, tuple)):
+        cols = [np.ascontiguousarray(c, dtype=np.float64) for c in block]
+        if precision is None:
+            return cols
+        fmt = f"%.{precision}g"
+        return [np.char.mod(fmt, c) for c in cols]
     if precision is None:
         # One transpose (numpy does it in cache-sized tiles) instead of a strided gather
         # per column; each row of the result is then a contiguous column.
@@ -440,6 +453,8 @@ class TableWriter:
         self._tmp = None
         self._stream = None
         self._sinks = []
+        self._pending = []  # blocks of columns not yet written
+        self._pending_rows = 0
         self.parquet = is_parquet(self.dest)
         self.gzip = not self.parquet and self.dest.lower().endswith(".gz")
         if self.dest != "-":
@@ -484,9 +499,32 @@ class TableWriter:
                     include_header=False, quoting_style="none"))
         self._open_ = True
 
-    def write(self, block: np.ndarray):
-        """Append rows: ``block`` is (rows, len(header)) float64."""
+    def write(self, block):
+        """Append rows: ``block`` is (rows, len(header)) float64, or a list of the
+        len(header) columns (rows,).
+
+        A file collects blocks up to about :data:`WRITE_BATCH_VALUES` numbers before they
+        are formatted: each call of the CSV writer costs some milliseconds, a third of the
+        time of a 12k-row chunk. stdout gets each block as it comes.
+        """
         columns = format_columns(block, self.precision)
+        if self.dest == "-":
+            self._write(columns)
+            return
+        self._pending.append(columns)
+        self._pending_rows += len(columns[0]) if columns else 0
+        if self._pending_rows * max(1, len(columns)) >= WRITE_BATCH_VALUES:
+            self._flush()
+
+    def _flush(self):
+        pending, self._pending, self._pending_rows = self._pending, [], 0
+        if len(pending) == 1:
+            self._write(pending[0])
+        elif pending:
+            self._write([np.concatenate([p[j] for p in pending])
+                         for j in range(len(pending[0]))])
+
+    def _write(self, columns):
         if not self._open_:
             self._open(columns)
         if self._polars is not None:
@@ -518,11 +556,12 @@ class TableWriter:
 
     def finish(self):
         """Write out everything (the temporary file is then complete); abort on failure."""
-        if not self._open_:
-            self.write(np.empty((0, len(self.header))))
         if self._finished:
             return
         try:
+            if not self._open_ and not self._pending:
+                self.write(np.empty((0, len(self.header))))
+            self._flush()
             self._finished = True
             if self._writer is not None:
                 self._writer.close()

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import rnea
+from rnea import tables
 from conftest import invoke, snapshot, trajectory_text
 
 GOOD = None  # the clean trajectory text for mr-3link, built once
@@ -152,6 +153,7 @@ def test_error_far_into_a_long_file_writes_nothing(fails, monkeypatch, last, fra
         abort(self)
 
     monkeypatch.setattr(TableWriter, "abort", recording_abort)
+    monkeypatch.setattr(tables, "WRITE_BATCH_VALUES", 1)  # each chunk written as it comes
     rows = 100_000
     Path("traj.csv").write_text(big_text(rows, last))
     assert Path("traj.csv").stat().st_size > 16 << 20
