@@ -378,8 +378,8 @@ class TableReader:
 GZIP_LEVEL = 1
 
 
-#: Numbers (rows x columns) a file output collects before it formats them: 16 MB of floats.
-WRITE_BATCH_VALUES = 1 << 21
+#: Numbers (rows x columns) a file output collects before it formats them: 64 MB of floats.
+WRITE_BATCH_VALUES = 1 << 23
 
 
 def format_columns(block, precision: int | None):

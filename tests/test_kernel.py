@@ -1,10 +1,11 @@
 """The fast path: the compiled kernel against the interpreted one, threads, chunking, and the
 table formats (Parquet, .csv.gz, exact CSV floats) of the streaming pipeline.
 
-The interpreted kernel is the same source run by Python, so "compiled equals interpreted to
-1e-12" checks numba's translation (and the kernel's fast paths for diag(I, m) inertias,
-which the general 6x6 product must agree with); the physics itself is checked against
-Modern Robotics and Pinocchio in the other test files. No timing is asserted here.
+The interpreted kernel is the same source run by Python, so "compiled equals interpreted,
+bit for bit" checks numba's translation, the SIMD lanes and the kernel's own sin and cos
+(and the fast paths for diag(I, m) inertias, which the general 6x6 product must agree
+with); the physics itself is checked against Modern Robotics and Pinocchio in the other
+test files. No timing is asserted here.
 """
 
 from __future__ import annotations
@@ -71,14 +72,22 @@ def close(a, b):
 
 @pytest.mark.parametrize("model", MODELS, ids=[m.name for m in MODELS])
 def test_compiled_equals_interpreted_with_dumps(model):
+    """Bit for bit: the compiled kernel does the interpreted one's operations in its order
+    (no fused multiply-adds, the same sin and cos)."""
     q, qd, qdd, ftip = rows(model, 400, seed=model.n)
     fast = rnea.newton_euler(model, q, qd, qdd, ftip, compiled=True)
     ref = rnea.newton_euler(model, q, qd, qdd, ftip, compiled=False)
     for f in FIELDS:
-        assert close(getattr(fast, f), getattr(ref, f)), f
+        assert np.array_equal(getattr(fast, f), getattr(ref, f)), f
     tau = rnea.inverse_dynamics(model, q, qd, qdd, ftip[0], compiled=True)
     tau_ref = rnea.inverse_dynamics(model, q, qd, qdd, ftip[0], compiled=False)
-    assert close(tau, tau_ref)
+    assert np.array_equal(tau, tau_ref)
+    for name in ("mass_matrix", "gravity_torques"):
+        f = getattr(rnea, name)
+        assert np.array_equal(f(model, q[:50], compiled=True), f(model, q[:50], compiled=False))
+    back = rnea.forward_dynamics(model, q[:50], qd[:50], tau[:50], compiled=True)
+    assert np.array_equal(back, rnea.forward_dynamics(model, q[:50], qd[:50], tau[:50],
+                                                      compiled=False))
 
 
 def test_short_inertia_product_equals_the_full_one():
