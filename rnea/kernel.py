@@ -11,8 +11,8 @@ recursion, per trajectory row, in the Modern Robotics formulation:
 
 with V_0 = 0, Vdot_0 = (0, -gravity), F_{n+1} = F_tip and T_{n+1,n} a constant.
 
-The source is plain Python on scalars so that it reads like the equations and runs in two
-ways from the same text: interpreted (no compile, for a handful of rows, as the reference in
+The source is plain Python on scalars (one row, "lane", at a time in each loop) so that it
+reads like the equations and runs in two ways from the same text: interpreted (no compile, for a handful of rows, as the reference in
 tests, and on sympy symbols) and compiled by numba. :mod:`rnea.dynamics` chooses; this module
 is loaded a second time, with ``_RNEA_JIT = True`` in its namespace before execution, to get
 the compiled variant (see :func:`rnea.dynamics._jit_kernel`).
@@ -51,14 +51,13 @@ LANES = 64
 if _RNEA_JIT:
     import numba
 
-    _FASTMATH = set()
-    _jit = numba.njit(cache=True, nogil=True, boundscheck=False, fastmath=_FASTMATH)
-    _pjit = numba.njit(cache=True, nogil=True, boundscheck=False, fastmath=_FASTMATH,
-                       parallel=True)
+    # No fastmath: without fused multiply-adds or reordering, the compiled kernel gives the
+    # interpreted one's bits (FMA would be 10 % faster).
+    _jit = numba.njit(cache=True, nogil=True, boundscheck=False)
+    _pjit = numba.njit(cache=True, nogil=True, boundscheck=False, parallel=True)
     # Inlined at numba's level into the drivers: LLVM then sees that the workspace is the
     # driver's own memory, aliased by nothing, and vectorises without runtime checks.
-    _ijit = numba.njit(cache=True, nogil=True, boundscheck=False, fastmath=_FASTMATH,
-                       inline="always")
+    _ijit = numba.njit(cache=True, nogil=True, boundscheck=False, inline="always")
     prange = numba.prange
     import numpy as np
 else:
