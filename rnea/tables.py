@@ -378,8 +378,8 @@ class TableReader:
 GZIP_LEVEL = 1
 
 
-#: Numbers (rows x columns) a file output collects before it formats them: 64 MB of floats.
-WRITE_BATCH_VALUES = 1 << 23
+#: Numbers (rows x columns) a file output collects before it formats them: 32 MB of floats.
+WRITE_BATCH_VALUES = 1 << 22
 
 
 def format_columns(block, precision: int | None):
@@ -455,6 +455,8 @@ class TableWriter:
         self._sinks = []
         self._pending = []  # blocks of columns not yet written
         self._pending_rows = 0
+        self._thread = None  # the writer's thread (file outputs), made on first use
+        self._inflight = None  # the batch it is writing (a Future)
         self.parquet = is_parquet(self.dest)
         self.gzip = not self.parquet and self.dest.lower().endswith(".gz")
         if self.dest != "-":
@@ -514,15 +516,45 @@ class TableWriter:
         self._pending.append(columns)
         self._pending_rows += len(columns[0]) if columns else 0
         if self._pending_rows * max(1, len(columns)) >= WRITE_BATCH_VALUES:
-            self._flush()
+            self._flush(background=True)
 
-    def _flush(self):
+    def _flush(self, background: bool = False):
+        """Write the pending blocks as one; ``background``: in the writer's own thread.
+
+        Formatting a batch takes a fifth of a second or more, during which the caller
+        computes the next chunks and the other outputs write theirs (polars formats without
+        the GIL). One batch at a time is in flight: its error, if any, is raised here or
+        in :meth:`finish`, and memory stays bounded.
+        """
         pending, self._pending, self._pending_rows = self._pending, [], 0
         if len(pending) == 1:
-            self._write(pending[0])
+            columns = pending[0]
         elif pending:
-            self._write([np.concatenate([p[j] for p in pending])
-                         for j in range(len(pending[0]))])
+            columns = [np.concatenate([p[j] for p in pending]) for j in range(len(pending[0]))]
+        else:
+            columns = None
+        self._wait()
+        if columns is None:
+            return
+        if background:
+            if self._thread is None:
+                from concurrent.futures import ThreadPoolExecutor
+
+                self._thread = ThreadPoolExecutor(1, thread_name_prefix="rnea-writer")
+            self._inflight = self._thread.submit(self._write, columns)
+        else:
+            self._write(columns)
+
+    def _wait(self):
+        """Wait for the batch in flight; its exception, if it had one, is raised here."""
+        inflight, self._inflight = self._inflight, None
+        if inflight is not None:
+            inflight.result()
+
+    def _stop_thread(self):
+        if self._thread is not None:
+            self._thread.shutdown(wait=True)
+            self._thread = None
 
     def _write(self, columns):
         if not self._open_:
@@ -559,9 +591,10 @@ class TableWriter:
         if self._finished:
             return
         try:
-            if not self._open_ and not self._pending:
+            if not self._open_ and not self._pending and self._inflight is None:
                 self.write(np.empty((0, len(self.header))))
             self._flush()
+            self._stop_thread()
             self._finished = True
             if self._writer is not None:
                 self._writer.close()
@@ -581,6 +614,12 @@ class TableWriter:
             self._tmp = None
 
     def abort(self):
+        self._pending = []
+        try:
+            self._wait()  # the thread may not hold the file while it is removed
+        except BaseException:
+            pass
+        self._stop_thread()
         if self._writer is not None:
             try:
                 self._writer.close()
@@ -649,7 +688,11 @@ class OutputSet:
     def __exit__(self, exc_type, exc, tb):
         if exc_type is None:
             try:
-                # Every file complete first (a full disk shows here), then all renamed.
+                # Every file complete first (a full disk shows here), then all renamed. The
+                # last batches go out side by side, each in its writer's thread.
+                for w in self.writers:
+                    if w.dest != "-":
+                        w._flush(background=True)
                 for w in self.writers:
                     w.finish()
             except BaseException:
