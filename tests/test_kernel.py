@@ -14,6 +14,7 @@ import gzip
 import io
 import math
 import sys
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -270,6 +271,62 @@ def test_written_floats_round_trip_exactly(tmp_path, monkeypatch, name):
     assert np.array_equal(got.view(np.int64), X.view(np.int64))  # bit for bit, -0.0 too
     if name.endswith(".gz"):
         assert gzip.decompress(path.read_bytes()).startswith(b"a,b,c\n")
+
+
+@pytest.mark.parametrize("name", ["batches.csv", "batches.parquet"])
+def test_batches_written_in_the_background_keep_their_order(tmp_path, monkeypatch, name):
+    """Small batches (many of them in flight, one after another, in the writer's thread)
+    give the file that one batch gives; so do several outputs side by side."""
+    rng = np.random.default_rng(8)
+    X = rng.normal(0, 10, (20_000, 4))
+    one, many = tmp_path / f"one-{name}", tmp_path / name
+    with OutputSet() as out:
+        out.add(TableWriter(one, list("abcd"))).write(X)
+    monkeypatch.setattr(tables, "WRITE_BATCH_VALUES", 4 * 700)
+    threads = set()
+    write = TableWriter._write
+
+    def recording(self, columns):
+        threads.add(threading.current_thread().name)
+        write(self, columns)
+
+    monkeypatch.setattr(TableWriter, "_write", recording)
+    with OutputSet() as out:
+        ws = [out.add(TableWriter(p, list("abcd"))) for p in (many, tmp_path / f"2-{name}")]
+        for b in range(0, len(X), 500):
+            for w in ws:
+                w.write(X[b:b + 500])
+    assert any(t.startswith("rnea-writer") for t in threads)
+    want = read_table(one)[1]
+    assert np.array_equal(want, X)
+    for p in (many, tmp_path / f"2-{name}"):
+        assert np.array_equal(read_table(p)[1], want)  # Parquet: row groups differ, not values
+    if name.endswith(".csv"):
+        assert many.read_bytes() == one.read_bytes()
+
+
+def test_an_error_in_the_writer_thread_leaves_nothing(tmp_path, monkeypatch):
+    """A full disk while a batch is written in the background: the error reaches the
+    caller (at the next write, or at the end), and no output or temporary file is left."""
+    monkeypatch.setattr(tables, "WRITE_BATCH_VALUES", 1000)
+    calls = []
+    write = TableWriter._write
+
+    def failing(self, columns):
+        calls.append(threading.current_thread().name)
+        if len(calls) == 3:
+            raise OSError(28, "No space left on device", self.dest)
+        write(self, columns)
+
+    monkeypatch.setattr(TableWriter, "_write", failing)
+    X = np.ones((10_000, 2))
+    with pytest.raises(OSError, match="No space"):
+        with OutputSet() as out:
+            w = out.add(TableWriter(tmp_path / "out.csv", ["a", "b"]))
+            for b in range(0, len(X), 600):
+                w.write(X[b:b + 600])
+    assert calls[2].startswith("rnea-writer")
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_written_csv_text_is_plain(tmp_path):
