@@ -296,12 +296,16 @@ def _newton_euler(C, k, A, G, com, nl, q, qd, qdd, s, c, T, V, Vd, F, tau):
 
 
 @_ijit
-def workspace(n):
-    """A float64 workspace for :func:`_newton_euler`: (q, qd, qdd, s, c, T, V, Vd, F, tau)."""
-    B = LANES
-    return (np.empty((n, B)), np.empty((n, B)), np.empty((n, B)), np.empty(B), np.empty(B),
-            np.empty((n + 2, 12, B)), np.empty((n + 2, 6, B)), np.empty((n + 2, 6, B)),
-            np.empty((n + 2, 6, B)), np.empty((n, B)))
+def workspace(n, B, dtype):
+    """A workspace of B lanes for :func:`_newton_euler`: (q, qd, qdd, s, c, T, V, Vd, F, tau).
+
+    The compiled drivers take float64 and LANES; :func:`newton_euler_row` one lane of any
+    dtype (object for sympy).
+    """
+    return (np.empty((n, B), dtype), np.empty((n, B), dtype), np.empty((n, B), dtype),
+            np.empty(B, dtype), np.empty(B, dtype), np.empty((n + 2, 12, B), dtype),
+            np.empty((n + 2, 6, B), dtype), np.empty((n + 2, 6, B), dtype),
+            np.empty((n + 2, 6, B), dtype), np.empty((n, B), dtype))
 
 
 @_ijit
@@ -330,11 +334,8 @@ def newton_euler_row(C, k, A, G, Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F
     Any dtype numpy can hold (object for sympy), with the interpreted kernel.
     """
     n = q.shape[0]
-    dt = np.result_type(q.dtype, qd.dtype, qdd.dtype, ftip.dtype, vdot0.dtype)
-    W = (q.reshape(n, 1).astype(dt), qd.reshape(n, 1).astype(dt),
-         qdd.reshape(n, 1).astype(dt), np.empty(1, dt), np.empty(1, dt),
-         np.empty((n + 2, 12, 1), dt), np.empty((n + 2, 6, 1), dt), np.empty((n + 2, 6, 1), dt),
-         np.empty((n + 2, 6, 1), dt), np.empty((n, 1), dt))
+    W = workspace(n, 1, np.result_type(q.dtype, qd.dtype, qdd.dtype, ftip.dtype, vdot0.dtype))
+    W[0][:, 0], W[1][:, 0], W[2][:, 0] = q, qd, qdd
     _set_ends(W, 0, vdot0, ftip, Ttip)
     _run_lanes(C, k, A, G, _com_mask(G), W, 1)
     tau[:] = W[9][:, 0]
@@ -356,7 +357,7 @@ def newton_euler_span(C, k, A, G, Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, 
     n = q.shape[1]
     per_row_ftip = ftip.shape[0] > 1
     com = _com_mask(G)
-    W = workspace(n)
+    W = workspace(n, LANES, np.float64)
     Q, Qd, Qdd, F_tip, tau_ = W[0], W[1], W[2], W[8][n + 1], W[9]
     for r in range(LANES):
         _set_ends(W, r, vdot0, ftip[0], Ttip)
@@ -498,7 +499,7 @@ def mass_matrix_rows(C, k, A, G, Ttip, q, armature, Mq, nchunks):
     n = q.shape[1]
     com = _com_mask(G)
     for b in prange(nchunks):
-        W = workspace(n)
+        W = workspace(n, LANES, np.float64)
         h = np.empty(n)
         zero6 = np.zeros(6)
         for r in range((b * N) // nchunks, ((b + 1) * N) // nchunks):
@@ -516,7 +517,7 @@ def forward_dynamics_rows(C, k, A, G, Ttip, q, qd, tau, vdot0, ftip, armature, v
     per_row_ftip = ftip.shape[0] > 1
     com = _com_mask(G)
     for b in prange(nchunks):
-        W = workspace(n)
+        W = workspace(n, LANES, np.float64)
         Mq = np.empty((n, n))
         h = np.empty(n)
         for r in range((b * N) // nchunks, ((b + 1) * N) // nchunks):
@@ -554,7 +555,7 @@ def simulate_rows(C, k, A, G, Ttip, t, tau, ftip, vdot0, armature, viscous, coul
     n = q.shape[1]
     per_row_ftip = ftip.shape[0] > 1
     com = _com_mask(G)
-    W = workspace(n)
+    W = workspace(n, LANES, np.float64)
     Mq = np.empty((n, n))
     h = np.empty(n)
     cq = np.empty(n)  # state at the start of the substep

@@ -389,16 +389,14 @@ def format_columns(block, precision: int | None):
     """
     if isinstance(block, (list, tuple)):
         cols = [np.ascontiguousarray(c, dtype=np.float64) for c in block]
-        if precision is None:
-            return cols
-        fmt = f"%.{precision}g"
-        return [np.char.mod(fmt, c) for c in cols]
-    if precision is None:
+    else:
         # One transpose (numpy does it in cache-sized tiles) instead of a strided gather
         # per column; each row of the result is then a contiguous column.
-        return list(np.ascontiguousarray(np.asarray(block, dtype=np.float64).T))
+        cols = list(np.ascontiguousarray(np.asarray(block, dtype=np.float64).T))
+    if precision is None:
+        return cols
     fmt = f"%.{precision}g"
-    return [np.char.mod(fmt, block[:, j]) for j in range(block.shape[1])]
+    return [np.char.mod(fmt, c) for c in cols]
 
 
 def _polars():

@@ -209,6 +209,19 @@ class URDF:
     source: str | None
 
 
+def _named(p, root, tag: str, parse) -> dict:
+    """{name: parse(element)} for the <tag> children of root, names given and distinct."""
+    out = {}
+    for i, e in enumerate(root.findall(tag)):
+        name = e.get("name")
+        if not name:
+            p.fail(f"a <{tag}> has no name", f"{tag} #{i + 1}")
+        if name in out:
+            p.fail(f"duplicate {tag} name", f"{tag} '{name}'")
+        out[name] = parse(e)
+    return out
+
+
 def parse_urdf(text: str, source: str | None = None) -> URDF:
     """Parse URDF text into a checked tree (one root, no cycles, every link defined)."""
     p = _Parser(source)
@@ -220,24 +233,10 @@ def parse_urdf(text: str, source: str | None = None) -> URDF:
         p.fail(f"not valid XML: {msg}", f"line {line}, column {col + 1}")
     if root.tag != "robot":
         p.fail(f"expected a <robot> element at the top, found <{root.tag}>")
-    links = {}
-    for i, e in enumerate(root.findall("link")):
-        name = e.get("name")
-        if not name:
-            p.fail("a <link> has no name", f"link #{i + 1}")
-        if name in links:
-            p.fail("duplicate link name", f"link '{name}'")
-        links[name] = p.link(e)
+    links = _named(p, root, "link", p.link)
     if not links:
         p.fail("no <link> elements")
-    joints = {}
-    for i, e in enumerate(root.findall("joint")):
-        name = e.get("name")
-        if not name:
-            p.fail("a <joint> has no name", f"joint #{i + 1}")
-        if name in joints:
-            p.fail("duplicate joint name", f"joint '{name}'")
-        joints[name] = p.joint(e, links)
+    joints = _named(p, root, "joint", lambda e: p.joint(e, links))
     parent_joint, children = {}, {name: [] for name in links}
     for j in joints.values():
         if j.child in parent_joint:

@@ -24,6 +24,21 @@ from rnea.batch import Robot
 from rnea_cli.main import cli
 
 
+def planar_2r_closed_form(q, qd, qdd, L1, L2, m1, m2, g, cos=np.cos, sin=np.sin):
+    """(tau1, tau2) of the planar 2R arm with point masses: the seed's closed form, checked in
+    NOTES.md; gravity g along -y. q, qd, qdd: pairs of numbers, numpy arrays or sympy
+    expressions (with cos, sin from sympy)."""
+    (q1, q2), (d1, d2), (a1, a2) = q, qd, qdd
+    c2, s2 = cos(q2), sin(q2)
+    tau1 = ((m1 * L1**2 + m2 * (L1**2 + 2 * L1 * L2 * c2 + L2**2)) * a1
+            + m2 * (L1 * L2 * c2 + L2**2) * a2
+            - m2 * L1 * L2 * s2 * (2 * d1 * d2 + d2**2)
+            + (m1 + m2) * g * L1 * cos(q1) + m2 * g * L2 * cos(q1 + q2))
+    tau2 = (m2 * (L1 * L2 * c2 + L2**2) * a1 + m2 * L2**2 * a2
+            + m2 * L1 * L2 * s2 * d1**2 + m2 * g * L2 * cos(q1 + q2))
+    return tau1, tau2
+
+
 def snapshot(root) -> dict:
     """Every file under ``root``: relative path -> bytes (directories as None)."""
     out = {}

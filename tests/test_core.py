@@ -7,6 +7,7 @@
 """
 
 import json
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -16,22 +17,15 @@ from scipy.linalg import expm
 import rnea
 from rnea import lie
 
+sys.path.insert(0, str(Path(__file__).parent))
+from conftest import planar_2r_closed_form  # noqa: E402
+
 DATA = Path(__file__).parent / "data"
 
 
 def closed_form_2r(q, qd, qdd, L1, L2, m1, m2, g):
-    """tau of the planar 2R arm with point masses (seed, NOTES.md), gravity g along -y."""
-    q1, q2 = q.T
-    d1, d2 = qd.T
-    a1, a2 = qdd.T
-    c2, s2 = np.cos(q2), np.sin(q2)
-    tau1 = ((m1 * L1**2 + m2 * (L1**2 + 2 * L1 * L2 * c2 + L2**2)) * a1
-            + m2 * (L1 * L2 * c2 + L2**2) * a2
-            - m2 * L1 * L2 * s2 * (2 * d1 * d2 + d2**2)
-            + (m1 + m2) * g * L1 * np.cos(q1) + m2 * g * L2 * np.cos(q1 + q2))
-    tau2 = (m2 * (L1 * L2 * c2 + L2**2) * a1 + m2 * L2**2 * a2
-            + m2 * L1 * L2 * s2 * d1**2 + m2 * g * L2 * np.cos(q1 + q2))
-    return np.column_stack([tau1, tau2])
+    """tau (N, 2) of the planar 2R arm with point masses (seed, NOTES.md), gravity g along -y."""
+    return np.column_stack(planar_2r_closed_form(q.T, qd.T, qdd.T, L1, L2, m1, m2, g))
 
 
 def random_rows(n, N, seed, scale=(np.pi, 3.0, 10.0)):

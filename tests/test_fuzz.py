@@ -214,19 +214,18 @@ def run_pipeline(path, out):
 @FUZZ
 @given(csv_files())
 def test_fuzzed_trajectory_tables(tmp_path, file):
-    data, compressed = file
-    path = tmp_path / ("fuzz.csv.gz" if compressed else "fuzz.csv")
-    path.write_bytes(data)
-    out = tmp_path / "out.csv"
-    if out.exists():
-        out.unlink()
-    run_pipeline(path, out)
+    run_bytes(tmp_path, *file)
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".rnea-")] == []
 
 
 @FUZZ
 @given(st.binary(max_size=300), st.booleans())
 def test_arbitrary_bytes_as_a_trajectory(tmp_path, data, gz_name):
+    run_bytes(tmp_path, data, gz_name)
+
+
+def run_bytes(tmp_path, data: bytes, gz_name: bool):
+    """:func:`run_pipeline` on ``data`` saved as fuzz.csv (or fuzz.csv.gz), into out.csv."""
     path = tmp_path / ("fuzz.csv.gz" if gz_name else "fuzz.csv")
     path.write_bytes(data)
     out = tmp_path / "out.csv"

@@ -18,21 +18,13 @@ from rnea.errors import RneaError
 sp = pytest.importorskip("sympy")
 from rnea import symbolic  # noqa: E402
 
-from conftest import invoke  # noqa: E402
+from conftest import invoke, planar_2r_closed_form  # noqa: E402
 
 
 def closed_form(P, q, qd, qdd):
-    """NOTES.md: the seed's tau_1, tau_2 (g > 0, gravity along -y)."""
-    L1, L2, m1, m2, g = (P[k] for k in ("L1", "L2", "m1", "m2", "g"))
-    (q1, q2), (qd1, qd2), (qdd1, qdd2) = q, qd, qdd
-    c2, s2 = sp.cos(q2), sp.sin(q2)
-    tau1 = ((m1 * L1**2 + m2 * (L1**2 + 2 * L1 * L2 * c2 + L2**2)) * qdd1
-            + m2 * (L1 * L2 * c2 + L2**2) * qdd2
-            - m2 * L1 * L2 * s2 * (2 * qd1 * qd2 + qd2**2)
-            + (m1 + m2) * g * L1 * sp.cos(q1) + m2 * g * L2 * sp.cos(q1 + q2))
-    tau2 = (m2 * (L1 * L2 * c2 + L2**2) * qdd1 + m2 * L2**2 * qdd2
-            + m2 * L1 * L2 * s2 * qd1**2 + m2 * g * L2 * sp.cos(q1 + q2))
-    return tau1, tau2
+    """NOTES.md: the seed's tau_1, tau_2 (g > 0, gravity along -y), in sympy."""
+    return planar_2r_closed_form(q, qd, qdd, *(P[k] for k in ("L1", "L2", "m1", "m2", "g")),
+                                 cos=sp.cos, sin=sp.sin)
 
 
 def test_planar_2r_reproduces_the_seed_closed_form():
