@@ -59,25 +59,31 @@ import resource, subprocess, sys, time
 t = time.perf_counter()
 code = subprocess.run(sys.argv[1:], stdout=subprocess.DEVNULL).returncode
 wall = time.perf_counter() - t
-print(f"@@ {wall} {resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss}", file=sys.stderr)
+ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+print(f"@@ {wall} {ru.ru_maxrss} {ru.ru_utime + ru.ru_stime}", file=sys.stderr)
 sys.exit(code)
 """
 
 
-def run_cli(args, repeat=1, env=None, check=True):
-    """(best wall seconds, peak RSS in MB of the last run) of ``rnea ARGS`` in a subprocess."""
-    times, rss = [], 0.0
+def run_cli(args, repeat=1, env=None, check=True, cpu=False):
+    """(best wall seconds, peak RSS in MB of the last run) of ``rnea ARGS`` in a subprocess;
+    with ``cpu``, also the CPU seconds (user + system) of the fastest run."""
+    return run_command(RNEA + [str(a) for a in args], repeat, env, check, cpu)
+
+
+def run_command(argv, repeat=1, env=None, check=True, cpu=False):
+    runs, rss = [], 0.0
     for _ in range(repeat):
-        proc = subprocess.run([sys.executable, "-c", _LAUNCHER] + RNEA + [str(a) for a in args],
+        proc = subprocess.run([sys.executable, "-c", _LAUNCHER] + argv,
                               stderr=subprocess.PIPE, text=True, env=env)
         lines = proc.stderr.splitlines()
-        wall, kb = lines[-1].split()[1:]
+        wall, kb, secs = lines[-1].split()[1:]
         if check and proc.returncode != 0:
-            raise SystemExit(f"rnea {' '.join(map(str, args))} failed: "
-                             + "\n".join(lines[:-1]))
-        times.append(float(wall))
+            raise SystemExit(f"{' '.join(map(str, argv))} failed: " + "\n".join(lines[:-1]))
+        runs.append((float(wall), float(secs)))
         rss = int(kb) / 1024.0
-    return min(times), rss
+    wall, secs = min(runs)
+    return (wall, rss, secs) if cpu else (wall, rss)
 
 
 def run_python(code, repeat=5):
@@ -345,11 +351,25 @@ def bench_end_to_end(rep, model, data: Path, N, threads):
     try:
         args = ["torques", model.name, src, "-o", out / "tau.csv", "--threads", threads]
         run_cli(args)  # warm the caches (file, compiled kernel)
-        ours, rss = run_cli(args, repeat=3)
+        ours, rss, cpu = run_cli(args, repeat=3, cpu=True)
         floor, how = io_floor(src, N)
         rep.add(f"end to end, {N:,} rows, CSV", f"{ours:.2f} s", f"I/O floor {floor:.2f} s "
                 f"({how})", f"{ours / floor:.2f}x the floor", "<= 1.3x", ours / floor <= 1.3)
         check_output(model, src, out / "tau.csv", N, rep)
+        # The floor as a command: a fresh Python that imports the fastest reader, reads the
+        # file and writes an N x 6 float table. What any command line pays before it
+        # computes anything (interpreter, imports), beside what rnea pays.
+        if have("polars"):
+            code = ("import sys, numpy as np, polars as pl\n"
+                    "df = pl.read_csv(sys.argv[1])\n"
+                    "X = np.random.default_rng(0).standard_normal((df.height, 6)) * 50.0\n"
+                    "pl.DataFrame({f'c{j}': X[:, j] for j in range(6)}).write_csv(sys.argv[2])")
+            cmd = [sys.executable, "-c", code, str(src), str(out / "floor.csv")]
+            run_command(cmd)
+            pfloor, _, pcpu = run_command(cmd, repeat=3, cpu=True)
+            rep.add(f"end to end, {N:,} rows, vs the floor as a command", f"{ours:.2f} s, "
+                    f"{cpu:.2f} CPU s", f"python -c 'read polars, write polars' {pfloor:.2f} s,"
+                    f" {pcpu:.2f} CPU s", f"{ours / pfloor:.2f}x")
         # The same job inside this process, once its fixed costs are paid (Python started,
         # numba and polars imported, the kernel loaded): the streaming pipeline alone.
         from rnea.pipeline import torques
@@ -466,17 +486,33 @@ def bench_startup(rep, model, data: Path, threads):
                 ", ".join(mods) or "none", "", "", "none", not mods)
         # A run above JIT_MIN_ROWS loads the compiled kernel: from the cache, not compiling.
         mid = write_trajectory(model, data / f"{model.name}-5000.csv", 5000)
-        env = dict(os.environ, NUMBA_DEBUG_CACHE="1")
+        env = dict(os.environ, NUMBA_DEBUG_CACHE="1", RNEA_DEBUG_CACHE="1")
         cmd = RNEA + ["torques", model.name, str(mid), "-o", str(out / "m.csv")]
         subprocess.run(cmd, env=env, capture_output=True, check=True)
-        log = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True).stdout
-        saved = len(re.findall(r"data saved", log))
-        loaded = len(re.findall(r"data loaded", log))
+        log = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True)
         rep.add("compiled-kernel run after the first: functions compiled",
-                f"{saved} compiled, {loaded} loaded from cache", "", "", "0 compiled",
-                saved == 0)
+                cache_report(log), "", "", "0 compiled", compiled_count(log) == 0)
     finally:
         shutil.rmtree(out, ignore_errors=True)
+
+
+def compiled_count(proc) -> int:
+    """Functions numba compiled (and saved) in a run with NUMBA_DEBUG_CACHE=1, plus a
+    native library built (RNEA_DEBUG_CACHE=1)."""
+    return (len(re.findall(r"data saved", proc.stdout))
+            + len(re.findall(r"native kernel built", proc.stderr)))
+
+
+def cache_report(proc) -> str:
+    saved = len(re.findall(r"data saved", proc.stdout))
+    loaded = len(re.findall(r"data loaded", proc.stdout))
+    parts = [f"numba: {saved} compiled, {loaded} loaded" if saved or loaded else
+             "numba not loaded"]
+    if "native kernel built" in proc.stderr:
+        parts.append("native library built")
+    elif "native kernel loaded" in proc.stderr:
+        parts.append("native library loaded")
+    return "; ".join(parts)
 
 
 def bench_readonly(rep, model, data: Path):
@@ -501,8 +537,10 @@ def bench_readonly(rep, model, data: Path):
                               text=True, check=True, cwd="/").stdout.strip()
         mid = write_trajectory(model, data / f"{model.name}-5000.csv", 5000)
         cache = venv / "user-cache"
-        env = dict(os.environ, NUMBA_DEBUG_CACHE="1", XDG_CACHE_HOME=str(cache))
+        env = dict(os.environ, NUMBA_DEBUG_CACHE="1", RNEA_DEBUG_CACHE="1",
+                   XDG_CACHE_HOME=str(cache))
         env.pop("NUMBA_CACHE_DIR", None)
+        env.pop("RNEA_CACHE_DIR", None)
         cmd = f"{venv / 'bin' / 'rnea'} torques {model.name} {mid} -o {venv / 'm.csv'}"
         if os.geteuid() == 0 and shutil.which("unshare"):
             probe = f"touch {site}/.probe 2>/dev/null && echo writable || echo read-only"
@@ -516,15 +554,14 @@ def bench_readonly(rep, model, data: Path):
                 for _ in range(2)]
         ok = all(r.returncode == 0 and "writable" not in r.stdout.split() for r in runs)
         first, second = runs
-        saved1 = len(re.findall(r"data saved", first.stdout))
-        saved2 = len(re.findall(r"data saved", second.stdout))
-        loaded2 = len(re.findall(r"data loaded", second.stdout))
-        in_site = any(Path(site).rglob("*.nbi"))
-        where = "user cache dir" if any(cache.rglob("*.nbi")) and not in_site else "?"
-        rep.add("read-only install: functions compiled by the 1st / 2nd run",
-                f"{saved1} / {saved2}, 2nd loaded {loaded2} from the {where}" if ok else
+        in_site = any(Path(site).rglob("*.nbi")) or any(Path(site).rglob("rnea_native_*"))
+        where = "user cache dir" if (any(cache.rglob("*.nbi")) or any(
+            cache.rglob("rnea_native_*.so"))) and not in_site else "?"
+        rep.add("read-only install: the 1st run / the 2nd",
+                f"{cache_report(first)} / {cache_report(second)}, in the {where}" if ok else
                 f"failed: {(first.stderr + second.stderr).strip()[-200:]}", "", "",
-                "2nd: 0 compiled", ok and saved2 == 0 and loaded2 > 0)
+                "2nd: 0 compiled", ok and compiled_count(second) == 0 and (
+                    "native kernel loaded" in second.stderr or "data loaded" in second.stdout))
     finally:
         subprocess.run(["chmod", "-R", "u+w", str(venv)], check=False)
         shutil.rmtree(venv, ignore_errors=True)

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import kernel as _interpreted
+from . import native
 from .errors import RneaError
 from .model import Model
 
@@ -93,15 +94,33 @@ def warm_up(model: Model) -> threading.Thread:
     return thread
 
 
+def _use_compiled(rows: int, compiled: bool | None) -> bool:
+    if compiled is None:
+        env = os.environ.get("RNEA_JIT")
+        compiled = (env == "1") if env in ("0", "1") else rows >= JIT_MIN_ROWS
+    return bool(compiled)
+
+
 def kernel_for(rows: int, compiled: bool | None = None):
     """The kernel module to use for ``rows`` rows: compiled, or interpreted for a few rows.
 
     ``compiled`` forces the choice; the environment variable ``RNEA_JIT=0`` or ``1`` too.
     """
-    if compiled is None:
-        env = os.environ.get("RNEA_JIT")
-        compiled = (env == "1") if env in ("0", "1") else rows >= JIT_MIN_ROWS
-    return _jit_kernel() if compiled else _interpreted
+    return _jit_kernel() if _use_compiled(rows, compiled) else _interpreted
+
+
+def _compiled_span():
+    """The compiled newton_euler_span as ``bind(*arguments without lo, hi)`` returning
+    ``span(lo, hi)``: the native library's (:mod:`rnea.native`, no numba to load) when it is
+    built, else numba's, building the library for the next run on the way."""
+    lib = native.load()
+    if lib is None:
+        K = _jit_kernel()
+        if native.build(K):
+            lib = native.load()
+        if lib is None:
+            return lambda *args: (lambda lo, hi: K.newton_euler_span(*args, lo, hi))
+    return lib.bind
 
 
 def set_threads(threads: int | None) -> int:
@@ -178,20 +197,19 @@ def _run(model, q, qd, qdd, ftip, vdot0, dump, compiled, threads):
     own layout, one contiguous array per link and component (None without ``dump``).
     """
     N, n = q.shape
-    K = kernel_for(N, compiled)
     tau = np.empty((N, n))
     if dump:
         T, V, Vd, F = np.empty((n, 12, N)), np.empty((n, 6, N)), np.empty((n, 6, N)), \
             np.empty((n, 6, N))
     else:
         T = V = Vd = F = _NO_DUMP
-    args = (q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F, dump)
+    args = (*model.kernel_constants, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F, dump)
     if not N:
         pass
-    elif K is _interpreted:
-        K.newton_euler_span(*model.kernel_constants, *args, 0, N)
+    elif not _use_compiled(N, compiled):
+        _interpreted.newton_euler_span(*args, 0, N)
     else:
-        _spans(K, model.kernel_constants, args, N, _workers(threads))
+        _spans(_compiled_span()(*args), N, _workers(threads))
     return (tau, T, V, Vd, F) if dump else (tau, None, None, None, None)
 
 
@@ -213,11 +231,11 @@ _pool = None
 _pool_lock = threading.Lock()
 
 
-def _spans(K, constants, args, N: int, workers: int):
-    """The compiled kernel over rows 0..N-1 in blocks of BLOCK_ROWS, on ``workers`` threads.
+def _spans(span, N: int, workers: int):
+    """``span(lo, hi)`` over rows 0..N-1 in blocks of BLOCK_ROWS, on ``workers`` threads.
 
-    Each block is one call of ``newton_euler_span``, from Python threads: the kernel
-    releases the GIL, so they run side by side. Blocks are handed out one at a time, so that
+    Each block is one call of the compiled ``newton_euler_span``, from Python threads: the
+    kernel releases the GIL, so they run side by side. Blocks are handed out one at a time, so that
     a thread slowed down (another process on its core, the reader thread of a streaming
     job) does not hold up the others; there is no OpenMP layer to load and no workers left
     spinning between calls, taking the cores from the reader.
@@ -231,8 +249,7 @@ def _spans(K, constants, args, N: int, workers: int):
         for b in iter(counter.__next__, None):
             if b >= blocks:
                 return
-            K.newton_euler_span(*constants, *args, b * BLOCK_ROWS,
-                                min(N, (b + 1) * BLOCK_ROWS))
+            span(b * BLOCK_ROWS, min(N, (b + 1) * BLOCK_ROWS))
 
     helpers = []
     if workers > 1:

@@ -354,10 +354,16 @@ def newton_euler_span(C, k, A, G, Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, 
     and V, Vd, F (n, 6, N) get rows lo..hi-1 (T as [R | p] row-major, one contiguous
     column per link and entry); without it they are ignored.
     """
+    _span(C, k, A, G, Ttip, _com_mask(G), q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F, dump,
+          lo, hi, workspace(q.shape[1], LANES, np.float64))
+
+
+@_ijit
+def _span(C, k, A, G, Ttip, com, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F, dump, lo, hi, W):
+    """:func:`newton_euler_span` on a given workspace W of LANES lanes; ``com`` is
+    ``_com_mask(G)``. (The native kernel, :mod:`rnea.native`, brings its own W.)"""
     n = q.shape[1]
     per_row_ftip = ftip.shape[0] > 1
-    com = _com_mask(G)
-    W = workspace(n, LANES, np.float64)
     Q, Qd, Qdd, F_tip, tau_ = W[0], W[1], W[2], W[8][n + 1], W[9]
     for r in range(LANES):
         _set_ends(W, r, vdot0, ftip[0], Ttip)
