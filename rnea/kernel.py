@@ -12,17 +12,20 @@ recursion, per trajectory row, in the Modern Robotics formulation:
 with V_0 = 0, Vdot_0 = (0, -gravity), F_{n+1} = F_tip and T_{n+1,n} a constant.
 
 The source is plain Python on scalars (one row, "lane", at a time in each loop) so that it
-reads like the equations and runs in two ways from the same text: interpreted (no compile, for a handful of rows, as the reference in
-tests, and on sympy symbols) and compiled by numba. :mod:`rnea.dynamics` chooses; this module
-is loaded a second time, with ``_RNEA_JIT = True`` in its namespace before execution, to get
-the compiled variant (see :func:`rnea.dynamics._jit_kernel`).
+reads like the equations and runs in two ways from the same text: interpreted (no compile,
+for a handful of rows, as the reference in tests, and on sympy symbols) and compiled by
+numba. :mod:`rnea.dynamics` chooses; this module is loaded a second time, with
+``_RNEA_JIT = True`` in its namespace before execution, to get the compiled variant (see
+:func:`rnea.dynamics._jit_kernel`). numba's machine code of the span driver
+(:func:`_span`) is also kept as a shared library, which later runs load without numba
+(:mod:`rnea.native`).
 
 Rows side by side ("lanes"). :func:`_newton_euler` runs the recursion on up to ``LANES``
 rows at once, each equation a loop over the rows. The loops have no dependence from one row
 to the next and work on a workspace the compiled driver allocates itself, so LLVM turns each
-into SIMD code (4 rows per instruction on AVX2): a 6-joint row then costs about 100 ns
-instead of 600 ns as a loop over rows of scalar code. The sines and cosines are SIMD too
-(:func:`_sincos`, below).
+into SIMD code (4 rows per instruction on AVX2): a 6-joint row then costs about 180 ns
+of one core instead of 570 ns as a loop over rows of scalar code. The sines and cosines
+are SIMD too (:func:`_sincos`, below).
 
 Constants (float64, C-contiguous; :attr:`rnea.model.Model.kernel_constants`):
     C     (n, 4, 12)  T_{i,i-1} = C[i,0] + sin(k_i q_i) C[i,1] + cos(k_i q_i) C[i,2] + q_i C[i,3],
