@@ -116,8 +116,7 @@ def _compiled_span():
     lib = native.load()
     if lib is None:
         K = _jit_kernel()
-        if native.build(K):
-            lib = native.load()
+        lib = native.build(K)
         if lib is None:
             return lambda *args: (lambda lo, hi: K.newton_euler_span(*args, lo, hi))
     return lib.bind

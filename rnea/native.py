@@ -43,6 +43,7 @@ _POINTERS = 25
 _INTEGERS = 8
 
 _lock = threading.Lock()
+_build_lock = threading.Lock()
 _loaded = None  # the loaded Span, False once looked for and absent
 _tried_build = False
 
@@ -182,53 +183,64 @@ def load() -> Span | None:
     return _loaded or None
 
 
-def build(K) -> str | None:
+def build(K) -> Span | None:
     """Build the library from the numba kernel module ``K`` unless it exists or a build has
-    failed before; returns its path or None. Called with numba loaded, once per process."""
+    failed before; returns it loaded, or None. The first call in a process does the work
+    (about 10 s, once per machine and installation); later ones return at once. Meanwhile
+    :func:`load` in other threads finds no library, and their rows go to numba's kernel,
+    which gives the same bits."""
     global _tried_build, _loaded
-    with _lock:
-        if not enabled():
-            return None
-        if _tried_build:
-            return library_path()
-        _tried_build = True
-        try:
-            name = _file_name()
-        except (OSError, ImportError):
-            return None
-        for d in cache_dirs():
-            if os.path.isfile(os.path.join(d, name)):
-                return os.path.join(d, name)
-            if os.path.isfile(os.path.join(d, name + ".failed")):
-                return None
-        cc = (os.environ.get("CC") or "cc").split()
-        if not shutil.which(cc[0]):
-            _say(f"not built: no C compiler driver '{cc[0]}' to link it")
-            return None
-        import tempfile
-
-        for d in cache_dirs():
-            try:
-                os.makedirs(d, exist_ok=True)
-                work = tempfile.mkdtemp(prefix=".rnea-native-", dir=d)
-            except OSError:
-                continue
-            try:
-                path = _build_in(K, cc, work, os.path.join(d, name))
-                _loaded = None  # look again
-                _say(f"built: {path}")
-                return path
-            except Exception as exc:  # noqa: BLE001 - any failure: numba, and not again
-                _say(f"build failed: {exc}")
-                try:
-                    with open(os.path.join(d, name + ".failed"), "w") as f:
-                        f.write(f"{type(exc).__name__}: {exc}\n")
-                except OSError:
-                    pass
-                return None
-            finally:
-                shutil.rmtree(work, ignore_errors=True)
+    if not enabled():
         return None
+    if not _build_lock.acquire(blocking=False):
+        return None  # another thread is building: numba's kernel until it is done
+    try:
+        if not _tried_build:
+            _tried_build = True
+            if _build_once(K):
+                _loaded = None  # look again
+    finally:
+        _build_lock.release()
+    return load()
+
+
+def _build_once(K) -> bool:
+    try:
+        name = _file_name()
+    except (OSError, ImportError):
+        return False
+    for d in cache_dirs():
+        if os.path.isfile(os.path.join(d, name)):
+            return True
+        if os.path.isfile(os.path.join(d, name + ".failed")):
+            return False
+    cc = (os.environ.get("CC") or "cc").split()
+    if not shutil.which(cc[0]):
+        _say(f"not built: no C compiler driver '{cc[0]}' to link it")
+        return False
+    import tempfile
+
+    for d in cache_dirs():
+        try:
+            os.makedirs(d, exist_ok=True)
+            work = tempfile.mkdtemp(prefix=".rnea-native-", dir=d)
+        except OSError:
+            continue
+        try:
+            path = _build_in(K, cc, work, os.path.join(d, name))
+            _say(f"built: {path}")
+            return True
+        except Exception as exc:  # noqa: BLE001 - any failure: numba, and not again
+            _say(f"build failed: {exc}")
+            try:
+                with open(os.path.join(d, name + ".failed"), "w") as f:
+                    f.write(f"{type(exc).__name__}: {exc}\n")
+            except OSError:
+                pass
+            return False
+        finally:
+            shutil.rmtree(work, ignore_errors=True)
+    return False
 
 
 # The gaps numba's code leaves for its runtime to fill: the decref of an array that owns

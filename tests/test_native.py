@@ -40,10 +40,10 @@ def built(tmp_path_factory):
     mp.setattr(native, "cache_dirs", lambda: dirs)
     mp.setattr(native, "_tried_build", False)
     mp.setattr(native, "_loaded", None)
-    path = native.build(dynamics._jit_kernel())
+    span = native.build(dynamics._jit_kernel())
     mp.undo()
-    assert path == os.path.join(dirs[1], native._file_name())
-    return native.Span(path)
+    assert span.path == os.path.join(dirs[1], native._file_name())
+    return span
 
 
 @pytest.fixture
@@ -170,3 +170,12 @@ def test_bind_refuses_memory_it_does_not_understand(built):
     bad[11] = np.empty((6, 12, 9))
     with pytest.raises(ValueError, match="dump"):
         built.bind(*bad)
+
+
+def test_a_build_in_another_thread_is_not_waited_for(monkeypatch):
+    """While one thread builds (seconds), the others' rows go to numba's kernel."""
+    monkeypatch.setattr(native, "_tried_build", False)
+    monkeypatch.setattr(native, "_build_once", lambda K: pytest.fail("built twice"))
+    with native._build_lock:
+        assert native.build(dynamics._jit_kernel()) is None
+    assert native._tried_build is False
