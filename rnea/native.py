@@ -10,9 +10,10 @@ threads run blocks side by side) and never import numba.
 
 It is the numba kernel's code, not a second kernel: the IR is numba's, with the same
 flags (no fastmath), and a build is installed only after it has given the numba kernel's
-bits on a random mechanism. Without a compiler, on a CPU or system where it can't be
-checked, or with ``RNEA_NATIVE=0``, runs use the numba kernel as before; a failed build
-is remembered (a ``.failed`` file beside where the library would be) and not retried.
+bits on a random mechanism. Off Linux, without a compiler driver, when a build fails
+(its check included), or with ``RNEA_NATIVE=0``, runs use the numba kernel as before; a
+failed build is remembered (a ``.failed`` file where the library would be) and not
+retried. ``RNEA_DEBUG_CACHE=1`` prints on stderr what was loaded, built or not.
 
 The cache: ``$RNEA_CACHE_DIR`` if set, else the package's ``__pycache__`` (where numba
 keeps its cache) or, when that is read-only, ``$XDG_CACHE_HOME/rnea`` (``~/.cache/rnea``).
