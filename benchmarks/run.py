@@ -424,7 +424,7 @@ def bench_dumps(rep, model, data: Path, N, threads):
         args = ["torques", model.name, src, "-o", out / "tau.csv", "--dump-dir", out / "d",
                 "--threads", threads]
         run_cli(args)
-        ours, _ = run_cli(args, repeat=2)
+        ours, _ = run_cli(args, repeat=3)
         files = sorted(p.name for p in (out / "d").iterdir())
         widths = {}
         for p in (out / "d").iterdir():
@@ -442,7 +442,7 @@ def bench_dumps(rep, model, data: Path, N, threads):
             f"{ours / floor:.2f}x the floor", "<= 1.5x", ours / floor <= 1.5)
 
 
-def io_floor_write(N, ncols, repeat=2):
+def io_floor_write(N, ncols, repeat=3):
     """The fastest writer of an N x ncols float table (one file), seconds."""
     import pyarrow as pa
     import pyarrow.csv as pc
