@@ -370,6 +370,9 @@ def bench_end_to_end(rep, model, data: Path, N, threads):
             rep.add(f"end to end, {N:,} rows, vs the floor as a command", f"{ours:.2f} s, "
                     f"{cpu:.2f} CPU s", f"python -c 'read polars, write polars' {pfloor:.2f} s,"
                     f" {pcpu:.2f} CPU s", f"{ours / pfloor:.2f}x")
+            imports = run_python("import numpy, polars", 5)
+            rep.note(f"`python -c 'import numpy, polars'` alone takes {imports:.2f} s, "
+                     f"{imports / floor:.0%} of the I/O floor")
         # The same job inside this process, once its fixed costs are paid (Python started,
         # numba and polars imported, the kernel loaded): the streaming pipeline alone.
         from rnea.pipeline import torques
