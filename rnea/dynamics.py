@@ -234,9 +234,9 @@ def _spans(span, N: int, workers: int):
     """``span(lo, hi)`` over rows 0..N-1 in blocks of BLOCK_ROWS, on ``workers`` threads.
 
     Each block is one call of the compiled ``newton_euler_span``, from Python threads: the
-    kernel releases the GIL, so they run side by side. Blocks are handed out one at a time, so that
-    a thread slowed down (another process on its core, the reader thread of a streaming
-    job) does not hold up the others; there is no OpenMP layer to load and no workers left
+    kernel releases the GIL, so they run side by side. Blocks are handed out one at a time,
+    so that a thread slowed down (another process on its core, the reader thread of a
+    streaming job) does not hold up the others; there is no OpenMP layer to load and no workers left
     spinning between calls, taking the cores from the reader.
     """
     global _pool
