@@ -108,6 +108,7 @@ def test_a_later_process_loads_it_and_imports_no_numba(tmp_path, built):
     assert np.array_equal(got, rnea.inverse_dynamics(model, q, qd, qdd, compiled=False))
 
 
+@pytest.mark.skipif(not native.enabled(), reason="the native library is off (not Linux, or RNEA_NATIVE=0)")
 def test_the_library_is_for_this_cpu_and_this_kernel_only(monkeypatch):
     key = native.key()
     monkeypatch.setattr(native, "_cpu", lambda: "another CPU: flags sse2")
