@@ -279,23 +279,23 @@ def _newton_euler(C, k, A, G, com, nl, q, qd, qdd, s, c, T, V, Vd, F, tau):
     # would not vectorise them).
     for i in range(n, 0, -1):
         j = i - 1
-        Gi = G[j]
         if com >> j & 1:
-            for r in range(nl):
-                w0, w1, w2, v0, v1, v2 = _get6(V[i], r)
-                P0, P1, P2, P3, P4, P5 = _com_inertia(Gi, w0, w1, w2, v0, v1, v2)
-                x0, x1, x2, y0, y1, y2 = _get6(Vd[i], r)
-                g0, g1, g2, g3, g4, g5 = _com_inertia(Gi, x0, x1, x2, y0, y1, y2)
-                _wrench(T, F, tau, A[j], i, r, w0, w1, w2, v0, v1, v2,
-                        P0, P1, P2, P3, P4, P5, g0, g1, g2, g3, g4, g5)
+            _backward_lanes(_com_inertia, G[j], A[j], i, nl, T, V, Vd, F, tau)
         else:
-            for r in range(nl):
-                w0, w1, w2, v0, v1, v2 = _get6(V[i], r)
-                P0, P1, P2, P3, P4, P5 = _full_inertia(Gi, w0, w1, w2, v0, v1, v2)
-                x0, x1, x2, y0, y1, y2 = _get6(Vd[i], r)
-                g0, g1, g2, g3, g4, g5 = _full_inertia(Gi, x0, x1, x2, y0, y1, y2)
-                _wrench(T, F, tau, A[j], i, r, w0, w1, w2, v0, v1, v2,
-                        P0, P1, P2, P3, P4, P5, g0, g1, g2, g3, g4, g5)
+            _backward_lanes(_full_inertia, G[j], A[j], i, nl, T, V, Vd, F, tau)
+
+
+@_ijit
+def _backward_lanes(inertia, Gi, a, i, nl, T, V, Vd, F, tau):
+    """F_i and tau_i on lanes 0..nl-1, with ``inertia(Gi, w, v)`` the product G_i (w, v)
+    (one function per call, so that the loop has no branch and vectorises)."""
+    for r in range(nl):
+        w0, w1, w2, v0, v1, v2 = _get6(V[i], r)
+        P0, P1, P2, P3, P4, P5 = inertia(Gi, w0, w1, w2, v0, v1, v2)
+        x0, x1, x2, y0, y1, y2 = _get6(Vd[i], r)
+        g0, g1, g2, g3, g4, g5 = inertia(Gi, x0, x1, x2, y0, y1, y2)
+        _wrench(T, F, tau, a, i, r, w0, w1, w2, v0, v1, v2,
+                P0, P1, P2, P3, P4, P5, g0, g1, g2, g3, g4, g5)
 
 
 @_ijit

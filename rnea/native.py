@@ -132,7 +132,7 @@ class Span:
     def _workspace(self, n: int) -> list:
         cache = getattr(self._local, "work", None)
         if cache is None or cache[0] != n:
-            W = [np.empty(w.shape) for w in _kernel.workspace(n, _kernel.LANES, np.float64)]
+            W = _kernel.workspace(n, _kernel.LANES, np.float64)
             cache = self._local.work = (n, W, [w.ctypes.data for w in W])
         return cache[2]
 
