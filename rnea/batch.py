@@ -448,8 +448,10 @@ def join_parts(parts: list[Part], results: list[Result]) -> Result:
                 mask = os.umask(0)
                 os.umask(mask)
                 os.chmod(tmp, 0o666 & ~mask)
+            from .tables import replace as replace_file
+
             for target, tmp in staged.items():
-                os.replace(tmp, target)
+                replace_file(tmp, target)
             staged.clear()
         finally:
             for tmp in staged.values():

@@ -391,7 +391,8 @@ def _strict_safe_loader():
     """yaml.SafeLoader that refuses duplicate keys (PyYAML silently keeps the last one)."""
     import yaml
 
-    class Loader(yaml.SafeLoader):
+    # libyaml's parser when PyYAML has it: a tenth of the time of the pure-Python one.
+    class Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
         def construct_mapping(self, node, deep=False):
             seen = set()
             for key_node, _ in node.value:

@@ -53,10 +53,10 @@ def enabled() -> bool:
     return os.environ.get("RNEA_NATIVE", "1") != "0" and sys.platform.startswith("linux")
 
 
-def _say(message: str):
+def _say(message: str, what: str = "native kernel"):
     """With ``RNEA_DEBUG_CACHE=1``, one line on stderr for what the cache did."""
     if os.environ.get("RNEA_DEBUG_CACHE") == "1":
-        print(f"rnea: native kernel {message}", file=sys.stderr)
+        print(f"rnea: {what} {message}", file=sys.stderr)
 
 
 def _cpu() -> str:
@@ -210,14 +210,23 @@ def _build_once(K) -> bool:
         name = _file_name()
     except (OSError, ImportError):
         return False
+    cc = (os.environ.get("CC") or "cc").split()
+    return build_cached(name, cc, lambda work: _build_in(K, cc, work), _say)
+
+
+def build_cached(name: str, tool: list, make, say) -> bool:
+    """Put the file ``name`` in the first writable cache directory, built by
+    ``make(work)`` (which returns the path of the checked file it built in the scratch
+    directory ``work``) with the compiler driver ``tool``, unless the file or a
+    ``.failed`` note of an earlier attempt is there. True when the file is there after.
+    A failure leaves the note (with the reason) and nothing else."""
     for d in cache_dirs():
         if os.path.isfile(os.path.join(d, name)):
             return True
         if os.path.isfile(os.path.join(d, name + ".failed")):
             return False
-    cc = (os.environ.get("CC") or "cc").split()
-    if not shutil.which(cc[0]):
-        _say(f"not built: no C compiler driver '{cc[0]}' to link it")
+    if not shutil.which(tool[0]):
+        say(f"not built: no compiler driver '{tool[0]}'")
         return False
     import tempfile
 
@@ -228,11 +237,17 @@ def _build_once(K) -> bool:
         except OSError:
             continue
         try:
-            path = _build_in(K, cc, work, os.path.join(d, name))
-            _say(f"built: {path}")
+            dest = os.path.join(d, name)
+            built = make(work)
+            # Readable by everyone who can read the cache; replaced in one step.
+            final_tmp = dest + f".{os.getpid()}.tmp"
+            shutil.copyfile(built, final_tmp)
+            os.chmod(final_tmp, 0o755)
+            os.replace(final_tmp, dest)
+            say(f"built: {dest}")
             return True
-        except Exception as exc:  # noqa: BLE001 - any failure: numba, and not again
-            _say(f"build failed: {exc}")
+        except Exception as exc:  # noqa: BLE001 - any failure: the fallback, and not again
+            say(f"build failed: {exc}")
             try:
                 with open(os.path.join(d, name + ".failed"), "w") as f:
                     f.write(f"{type(exc).__name__}: {exc}\n")
@@ -293,7 +308,7 @@ def _entry_point(K):
                        error_model="numpy")(entry)
 
 
-def _build_in(K, cc: list, work: str, dest: str) -> str:
+def _build_in(K, cc: list, work: str) -> str:
     import subprocess
 
     import llvmlite.binding as ll
@@ -323,13 +338,7 @@ def _build_in(K, cc: list, work: str, dest: str) -> str:
     if done.returncode != 0:
         raise RuntimeError(f"{' '.join(cc)} -shared: {done.stderr.strip()[:500]}")
     _check(Span(tmp), K)
-    # Readable by everyone who can read the cache; replaced in one step.
-    os.chmod(tmp, 0o755)
-    final_tmp = dest + f".{os.getpid()}.tmp"
-    shutil.copyfile(tmp, final_tmp)
-    os.chmod(final_tmp, 0o755)
-    os.replace(final_tmp, dest)
-    return dest
+    return tmp
 
 
 def _check(span: Span, K):

@@ -14,12 +14,15 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import ctypes
+import functools
 import gzip
 import io
 import os
 import re
 import shutil
 import signal
+import stat
 import sys
 import tempfile
 import threading
@@ -33,6 +36,8 @@ from .errors import RneaError, TrajectoryError
 
 CHUNK_BYTES = 4 << 20  # CSV bytes per chunk: about 12k rows of an 18-column trajectory
 PARQUET_BATCH_ROWS = 65536
+#: A CSV job of about this many rows or more builds the text I/O library if there is none.
+TEXTIO_BUILD_ROWS = 50_000
 _NUMBER = re.compile(
     r"^\s*[+-]?((\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|nan|inf|infinity)\s*$",
     re.IGNORECASE | re.ASCII)  # ASCII: the parser takes no other digits, such as '１'
@@ -106,6 +111,17 @@ class Chunk:
     start: int
     rows: int
     columns: dict
+
+
+def _text_library(rows_hint: int):
+    """The C++ text I/O library (:mod:`rnea.textio`): loaded when built, built first when
+    the job is long enough to be worth the two seconds; None without it."""
+    from . import textio
+
+    lib = textio.load()
+    if lib is None and rows_hint >= TEXTIO_BUILD_ROWS:
+        lib = textio.build()
+    return lib
 
 
 def estimate_rows(path, parquet: bool) -> int:
@@ -222,28 +238,50 @@ class TableReader:
         if self.parquet:
             yield from self._parquet_chunks(wanted)
             return
+        chunk_bytes = chunk_bytes or self.chunk_bytes
+        text = _text_library(self.rows_hint())
+        slot = np.full(len(self.header), -1, dtype=np.int32)
+        for k, c in enumerate(wanted):
+            slot[self.header.index(c)] = k
+        threads = os.cpu_count() or 1
+        general = None
+        start = 0
+        try:
+            for piece in self._pieces(chunk_bytes):
+                block = (None if text is None else
+                         text.parse(piece, len(self.header), slot, len(wanted), threads))
+                if block is not None:
+                    # Only finite numbers come through the plain parser: no check needed.
+                    chunk = Chunk(start, block.shape[1], dict(zip(wanted, block)))
+                else:
+                    general = general or self._general_parser(wanted, chunk_bytes)
+                    chunk = self._checked(start, *general(piece, start))
+                yield chunk
+                start += chunk.rows
+        except (OSError, EOFError, zlib.error) as exc:  # a truncated or corrupt gzip stream
+            raise TrajectoryError(f"cannot read (after data row {start}): {exc}",
+                                  self.source) from None
+
+    def _general_parser(self, wanted, chunk_bytes):
+        """``parse(piece, start) -> (rows, columns)`` by pyarrow's multi-threaded parser,
+        which takes every CSV (quotes, spaces, nan, blank lines) and says what is wrong."""
         import pyarrow as pa
         import pyarrow.csv as pc
 
-        chunk_bytes = chunk_bytes or self.chunk_bytes
         read = pc.ReadOptions(column_names=self.header, use_threads=True,
                               block_size=max(1 << 16, min(chunk_bytes // 4, 4 << 20)))
         convert = pc.ConvertOptions(
             column_types={c: pa.float64() for c in wanted}, include_columns=list(wanted),
             null_values=[], strings_can_be_null=False, quoted_strings_can_be_null=False)
-        start = 0
-        try:
-            for piece in self._pieces(chunk_bytes):
+
+        def parse(piece, start):
+            try:
                 table = pc.read_csv(pa.py_buffer(piece), read_options=read,
                                     convert_options=convert)
-                yield self._checked(start, table.num_rows,
-                                    {c: _floats(table.column(c)) for c in wanted})
-                start += table.num_rows
-        except pa.ArrowInvalid as exc:
-            raise self._locate(wanted, start, str(exc)) from None
-        except (OSError, EOFError, zlib.error) as exc:  # a truncated or corrupt gzip stream
-            raise TrajectoryError(f"cannot read (after data row {start}): {exc}",
-                                  self.source) from None
+            except pa.ArrowInvalid as exc:
+                raise self._locate(wanted, start, str(exc)) from None
+            return table.num_rows, {c: _floats(table.column(c)) for c in wanted}
+        return parse
 
     def _pieces(self, size: int):
         """The bytes after the header line, in whole lines of about ``size`` bytes each.
@@ -376,10 +414,15 @@ class TableReader:
 #: zlib level for .csv.gz outputs: on a table of floats level 1 packs 2.1 to 1 against
 #: level 6's 2.2 to 1, four times as fast.
 GZIP_LEVEL = 1
+#: What the text I/O library formats at a time, at most (then written).
+TEXT_BUFFER_BYTES = 4 << 20
 
 
 #: Numbers (rows x columns) a file output collects before it formats them: 32 MB of floats.
 WRITE_BATCH_VALUES = 1 << 22
+#: The same for the text I/O library, whose calls cost next to nothing: a batch is then
+#: formatted while the next ones are computed, from the first chunks on.
+TEXT_BATCH_VALUES = 1 << 18
 
 
 def format_columns(block, precision: int | None):
@@ -437,8 +480,8 @@ class TableWriter:
     The format follows the name: ``.parquet`` (or ``.pq``), ``.csv.gz`` (any ``.gz``), else
     CSV. Floats are written in their shortest round-trip form (or to ``precision``
     significant digits). Rows go to a temporary file in the target's directory;
-    :meth:`commit` renames it into place, :meth:`abort` removes it. On stdout rows are
-    written as they come.
+    :meth:`commit` renames it into place, :meth:`abort` removes it. On stdout, and on an
+    existing device or pipe (``/dev/null``, a FIFO), rows are written as they come.
     """
 
     def __init__(self, dest, header: list[str], precision: int | None = None):
@@ -457,20 +500,31 @@ class TableWriter:
         self._inflight = None  # the batch it is writing (a Future)
         self.parquet = is_parquet(self.dest)
         self.gzip = not self.parquet and self.dest.lower().endswith(".gz")
+        self._text = None  # the text I/O library, for CSV of floats (polars' bytes)
+        if not self.parquet and precision is None:
+            from . import textio
+
+            self._text = textio.load()
         if self.dest != "-":
             directory = os.path.dirname(os.path.abspath(self.dest))
             if not os.path.isdir(directory):
                 raise RneaError(f"output directory does not exist: {directory}", self.dest)
             if os.path.isdir(self.dest):
                 raise RneaError("is a directory, expected an output file name", self.dest)
+        #: An existing device or pipe (/dev/null, a FIFO): written in place, as it can't
+        #: be replaced by a file (root could, and /dev/null would be a file after).
+        self.device = self.dest != "-" and os.path.exists(self.dest) and not stat.S_ISREG(
+            os.stat(self.dest).st_mode)
 
     def _open(self, columns):
-        import pyarrow as pa
-
-        self._schema = pa.schema([(h, pa.float64() if c.dtype.kind == "f" else pa.string())
-                                  for h, c in zip(self.header, columns)])
         if self.dest == "-":
             self._stream = sink = sys.stdout.buffer
+        elif self.device:
+            try:
+                sink = open(self.dest, "wb")
+            except OSError as exc:
+                raise OSError(exc.errno, exc.strerror, self.dest) from None
+            self._sinks.append(sink)
         else:
             fd, self._tmp = tempfile.mkstemp(prefix=".rnea-", suffix=".part",
                                              dir=os.path.dirname(os.path.abspath(self.dest)))
@@ -483,6 +537,11 @@ class TableWriter:
                 self._sinks.append(sink)
         self._sink = sink
         self._polars = None
+        if self.parquet or self.precision is not None:
+            import pyarrow as pa
+
+            self._schema = pa.schema([(h, pa.float64() if c.dtype.kind == "f" else
+                                       pa.string()) for h, c in zip(self.header, columns)])
         if self.parquet:
             import pyarrow.parquet as pq
 
@@ -491,9 +550,14 @@ class TableWriter:
         else:
             # Arrow quotes header names; ours are plain identifiers, written bare.
             sink.write((",".join(self.header) + "\n").encode())
-            self._polars = _polars() if self.precision is None else None
-            if self._polars is None:
+            if self.precision is None and self._text is None:
+                self._polars = _polars()
+            if self._text is None and self._polars is None:
+                import pyarrow as pa
                 import pyarrow.csv as pc
+
+                self._schema = pa.schema([(h, pa.float64() if c.dtype.kind == "f" else
+                                           pa.string()) for h, c in zip(self.header, columns)])
 
                 self._writer = pc.CSVWriter(sink, self._schema, write_options=pc.WriteOptions(
                     include_header=False, quoting_style="none"))
@@ -513,7 +577,9 @@ class TableWriter:
             return
         self._pending.append(columns)
         self._pending_rows += len(columns[0]) if columns else 0
-        if self._pending_rows * max(1, len(columns)) >= WRITE_BATCH_VALUES:
+        batch = (min(TEXT_BATCH_VALUES, WRITE_BATCH_VALUES) if self._text is not None
+                 else WRITE_BATCH_VALUES)
+        if self._pending_rows * max(1, len(columns)) >= batch:
             self._flush(background=True)
 
     def _flush(self, background: bool = False):
@@ -557,7 +623,9 @@ class TableWriter:
     def _write(self, columns):
         if not self._open_:
             self._open(columns)
-        if self._polars is not None:
+        if self._text is not None:
+            self._write_text(columns)
+        elif self._polars is not None:
             frame = self._polars.DataFrame({f"c{j}": c for j, c in enumerate(columns)})
             if self._stream is not None:
                 # Through a buffer, so that a closed pipe raises BrokenPipeError here, which
@@ -584,6 +652,25 @@ class TableWriter:
         if self._stream is not None:
             self._stream.flush()
 
+    def _write_text(self, columns):
+        """The columns as CSV lines by the text I/O library, some MB at a time."""
+        lib = self._text
+        rows, k = (len(columns[0]), len(columns)) if columns else (0, 0)
+        step = max(1, TEXT_BUFFER_BYTES // (max(k, 1) * lib.max_field))
+        if getattr(self, "_buf", None) is None:
+            self._buf = np.empty(min(step, max(rows, 1)) * max(k, 1) * lib.max_field, np.uint8)
+        for lo in range(0, rows, step):
+            hi = min(rows, lo + step)
+            if (hi - lo) * k * lib.max_field > len(self._buf):
+                self._buf = np.empty(step * k * lib.max_field, np.uint8)
+            text = lib.format_rows(columns, lo, hi, self._buf, os.cpu_count() or 1)
+            try:
+                self._sink.write(text)
+            except OSError as exc:
+                if exc.filename is None and self._stream is None:
+                    raise OSError(exc.errno, exc.strerror, self.dest) from None
+                raise
+
     def finish(self):
         """Write out everything (the temporary file is then complete); abort on failure."""
         if self._finished:
@@ -608,7 +695,7 @@ class TableWriter:
         self.finish()
         if self._tmp:
             os.chmod(self._tmp, 0o666 & ~_umask())
-            os.replace(self._tmp, self.dest)
+            replace(self._tmp, self.dest)
             self._tmp = None
 
     def abort(self):
@@ -655,13 +742,41 @@ def atomic_path(dest, suffix: str = ".part"):
     try:
         yield tmp
         os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, dest)
+        replace(tmp, dest)
     except BaseException:
         try:
             os.unlink(tmp)
         except OSError:
             pass
         raise
+
+
+_RENAME_EXCHANGE = 2
+
+
+@functools.lru_cache(maxsize=None)
+def _renameat2():
+    try:
+        fn = ctypes.CDLL(None, use_errno=True).renameat2
+    except (OSError, AttributeError):
+        return None
+    fn.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_uint]
+    return fn
+
+
+def replace(tmp: str, dest: str):
+    """``os.replace(tmp, dest)``: atomic, ``dest`` is the old file or the new one, never
+    neither. Over an existing file, ext4 flushes the new file's data before a rename may
+    replace one (its guard against empty files after a crash, for programs that do not
+    fsync), 0.1 s for a 130 MB table; an exchange of the two names is as atomic and is not
+    flushed, and the old file then goes. Elsewhere (no such call, another file system),
+    os.replace."""
+    fn = _renameat2() if sys.platform.startswith("linux") and os.path.isfile(dest) else None
+    if fn is not None and fn(-100, os.fsencode(tmp), -100, os.fsencode(dest),
+                             _RENAME_EXCHANGE) == 0:
+        os.unlink(tmp)  # now the old file
+        return
+    os.replace(tmp, dest)
 
 
 def _umask() -> int:

@@ -212,3 +212,31 @@ def test_subprocess_stdin_to_stdout():
     proc2 = subprocess.run(["rnea", "torques", "mr-3link"], input=text, capture_output=True,
                            text=True, timeout=120)
     assert proc2.returncode == 0 and proc2.stdout == proc.stdout
+
+
+def test_an_existing_pipe_or_device_is_written_in_place(tmp_path):
+    """-o onto a FIFO (or /dev/null, /dev/stdout) writes into it: it is not replaced by a
+    file, which root could do to /dev/null itself. /dev/full says the disk is full."""
+    import os
+    import stat
+    import threading
+
+    model = rnea.load_robot("mr-3link")
+    header, data, (t, q, qd, qdd) = trajectory(model, 200, seed=9)
+    src = write_csv(tmp_path / "t.csv", header, data)
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    got = []
+    reader = threading.Thread(target=lambda: got.append(fifo.read_text()))
+    reader.start()
+    run(["torques", "mr-3link", src, "-o", str(fifo)])
+    reader.join(30)
+    assert stat.S_ISFIFO(os.stat(fifo).st_mode)
+    _, values = read_csv(got[0])
+    np.testing.assert_array_equal(values[:, 1:], rnea.inverse_dynamics(model, q, qd, qdd))
+    if os.path.exists("/dev/full"):
+        res = CliRunner().invoke(cli, ["torques", "mr-3link", src, "-o", "/dev/full"])
+        assert res.exit_code == 1
+        assert res.stderr.strip() == "rnea: error: /dev/full: No space left on device"
+        assert stat.S_ISCHR(os.stat("/dev/full").st_mode)
+    assert sorted(tmp_path.iterdir()) == sorted([tmp_path / "t.csv", fifo])

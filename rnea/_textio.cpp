@@ -1,0 +1,245 @@
+// CSV numbers in and out for rnea's file jobs (see textio.py, which builds and loads this).
+//
+// The conversions are the C++ standard library's: std::from_chars (correctly rounded) reads
+// a number, std::to_chars (shortest round trip) writes one. What is here is the CSV around
+// them: fields split at commas, lines at LF or CRLF, and the layout polars gives a float.
+//
+// The parser takes only the plain case: every line has exactly `ncol` fields, each wanted
+// field is a decimal number ([-]digits[.digits][e[+-]digits], or starting with '.'), no
+// quotes, no blank lines, no spaces, nothing out of range. On anything else it returns -1
+// and the caller hands the piece to its general parser, which gives the same numbers or
+// the error message. So this code never decides what is an error.
+#include <algorithm>
+#include <cmath>
+#include <charconv>
+#include <cstdint>
+#include <cstring>
+#include <system_error>
+#include <thread>
+#include <vector>
+
+namespace {
+
+// One line's fields into out[slot[j] * stride + row]; returns the next line or nullptr.
+inline const char* parse_line(const char* p, const char* e, int32_t ncol, const int32_t* slot,
+                              double* out, int64_t stride, int64_t row) {
+    for (int32_t j = 0; j < ncol; ++j) {
+        if (slot[j] >= 0) {
+            const char* s = p;
+            if (s < e && *s == '-') ++s;
+            if (s >= e || !((*s >= '0' && *s <= '9') || *s == '.')) return nullptr;
+            double v;
+            auto r = std::from_chars(p, e, v, std::chars_format::general);
+            if (r.ec != std::errc()) return nullptr;
+            out[slot[j] * stride + row] = v;
+            p = r.ptr;
+        } else {
+            while (p < e && *p != ',' && *p != '\n' && *p != '\r') {
+                if (*p == '"') return nullptr;
+                ++p;
+            }
+        }
+        if (j + 1 < ncol) {
+            if (p >= e || *p != ',') return nullptr;
+            ++p;
+        }
+    }
+    if (p == e) return p;
+    if (*p == '\r') ++p;
+    if (p < e && *p == '\n') return p + 1;
+    return nullptr;
+}
+
+// libc's memchr is vectorised; a line is some hundreds of bytes.
+int64_t newlines(const char* p, const char* e) {
+    int64_t n = 0;
+    while (p < e && (p = static_cast<const char*>(memchr(p, '\n', e - p)))) {
+        ++n;
+        ++p;
+    }
+    return n;
+}
+
+int64_t parse_part(const char* p, const char* e, int32_t ncol, const int32_t* slot, double* out,
+                   int64_t stride, int64_t row, int64_t last) {
+    while (p < e) {
+        if (row >= last) return -1;
+        if (*p == '\n' || *p == '\r') return -1;  // a blank line: the general parser's case
+        p = parse_line(p, e, ncol, slot, out, stride, row);
+        if (p == nullptr) return -1;
+        ++row;
+    }
+    return row;
+}
+
+}  // namespace
+
+extern "C" {
+
+// Lines in buf[0:len): the newlines, plus one for a last line without its own.
+int64_t rnea_csv_lines_v1(const char* buf, int64_t len) {
+    return newlines(buf, buf + len) + (len && buf[len - 1] != '\n');
+}
+
+// Parse buf[0:len) (whole data lines; the last may lack its newline) into `out`, column
+// slot[j] of field j (slot -1: field skipped), out[slot * stride + row]; `stride` is the
+// number of lines, rnea_csv_lines_v1(buf, len). Returns the number of rows (`stride`), or
+// -1 when the piece is not of the plain kind above. `threads` parts are parsed side by
+// side.
+int64_t rnea_csv_parse_v1(const char* buf, int64_t len, int32_t ncol, const int32_t* slot,
+                          double* out, int64_t stride, int32_t threads) {
+    const char* e = buf + len;
+    if (threads < 1) threads = 1;
+    if (len < (int64_t(1) << 20)) threads = 1;
+    std::vector<const char*> cut{buf};
+    for (int32_t k = 1; k < threads; ++k) {
+        const char* m = std::max(cut.back(), buf + len * k / threads);
+        const char* nl = static_cast<const char*>(memchr(m, '\n', e - m));
+        cut.push_back(nl ? nl + 1 : e);
+    }
+    cut.push_back(e);
+    // Each part starts at the row after the lines before it (a blank line would shift
+    // this, but any blank line sends the piece to the general parser anyway). The caller
+    // has counted the lines (the room it made): the last part has the rest.
+    std::vector<int64_t> first(threads + 1, 0), got(threads, 0);
+    for (int32_t k = 0; k + 1 < threads; ++k)
+        first[k + 1] = first[k] + newlines(cut[k], cut[k + 1]);
+    first[threads] = stride;
+    if (first[threads - 1] > stride) return -1;
+    auto work = [&](int32_t k) {
+        got[k] = parse_part(cut[k], cut[k + 1], ncol, slot, out, stride, first[k], first[k + 1]);
+    };
+    std::vector<std::thread> pool;
+    for (int32_t k = 1; k < threads; ++k) pool.emplace_back(work, k);
+    work(0);
+    for (auto& t : pool) t.join();
+    for (int32_t k = 0; k < threads; ++k)
+        if (got[k] != first[k + 1]) return -1;
+    return first[threads];
+}
+
+}  // extern "C"
+
+namespace {
+
+// The most a value takes, with its separator: "-d.dddddddddddddddde-308," is 25.
+constexpr int32_t kMaxField = 26;
+
+// A float as polars writes it: the shortest digits that read back to the same double,
+// positional with at least one decimal ("3.0", "0.00001") for decimal exponents -5..15,
+// else scientific ("1e+16", "-2.5e-7"); "NaN", "inf", "-inf".
+inline char* put_float(char* o, double v) {
+    if (v != v) {
+        std::memcpy(o, "NaN", 3);
+        return o + 3;
+    }
+    if (std::signbit(v)) {
+        *o++ = '-';
+        v = -v;
+    }
+    if (v == __builtin_inf()) {
+        std::memcpy(o, "inf", 3);
+        return o + 3;
+    }
+    if (v == 0.0) {
+        std::memcpy(o, "0.0", 3);
+        return o + 3;
+    }
+    char s[40];
+    auto r = std::to_chars(s, s + sizeof s, v, std::chars_format::scientific);
+    // s is d[.ddd]e(+|-)xx: the digits, then the exponent of the first one.
+    char digits[24];
+    int nd = 0;
+    const char* p = s;
+    for (; *p != 'e'; ++p)
+        if (*p != '.') digits[nd++] = *p;
+    int exp = 0;
+    bool neg = p[1] == '-';
+    for (const char* x = p + 2; x < r.ptr; ++x) exp = exp * 10 + (*x - '0');
+    if (neg) exp = -exp;
+    if (exp >= 0 && exp < 16) {
+        int point = exp + 1;
+        if (nd <= point) {
+            std::memcpy(o, digits, nd);
+            o += nd;
+            std::memset(o, '0', point - nd);
+            o += point - nd;
+            *o++ = '.';
+            *o++ = '0';
+        } else {
+            std::memcpy(o, digits, point);
+            o += point;
+            *o++ = '.';
+            std::memcpy(o, digits + point, nd - point);
+            o += nd - point;
+        }
+    } else if (exp < 0 && exp >= -5) {
+        *o++ = '0';
+        *o++ = '.';
+        std::memset(o, '0', -exp - 1);
+        o += -exp - 1;
+        std::memcpy(o, digits, nd);
+        o += nd;
+    } else {
+        *o++ = digits[0];
+        if (nd > 1) {
+            *o++ = '.';
+            std::memcpy(o, digits + 1, nd - 1);
+            o += nd - 1;
+        }
+        *o++ = 'e';
+        *o++ = neg ? '-' : '+';
+        int a = neg ? -exp : exp;
+        char t[4];
+        int nt = 0;
+        do {
+            t[nt++] = char('0' + a % 10);
+            a /= 10;
+        } while (a);
+        while (nt) *o++ = t[--nt];
+    }
+    return o;
+}
+
+}  // namespace
+
+extern "C" {
+
+//: Bytes a formatted value takes at most, with its separator.
+int32_t rnea_csv_max_field_v1() { return kMaxField; }
+
+// Rows lo..hi-1 of the `ncol` float64 columns cols[j] as CSV lines (LF) into out, which
+// has room for (hi - lo) * ncol * rnea_csv_max_field_v1() bytes; returns the bytes written.
+// `threads` parts of the rows are formatted side by side, each where its rows would start
+// if every value took the most room, and then moved up behind the part before.
+int64_t rnea_csv_format_v1(const double* const* cols, int32_t ncol, int64_t lo, int64_t hi,
+                           char* out, int32_t threads) {
+    if (threads < 1 || (hi - lo) * ncol < (int64_t(1) << 16)) threads = 1;
+    const int64_t width = int64_t(ncol) * kMaxField;
+    std::vector<int64_t> size(threads, 0);
+    auto work = [&](int32_t k) {
+        int64_t a = lo + (hi - lo) * k / threads, b = lo + (hi - lo) * (k + 1) / threads;
+        char* o = out + (a - lo) * width;
+        char* start = o;
+        for (int64_t r = a; r < b; ++r) {
+            for (int32_t j = 0; j < ncol; ++j) {
+                o = put_float(o, cols[j][r]);
+                *o++ = j + 1 < ncol ? ',' : '\n';
+            }
+        }
+        size[k] = o - start;
+    };
+    std::vector<std::thread> pool;
+    for (int32_t k = 1; k < threads; ++k) pool.emplace_back(work, k);
+    work(0);
+    for (auto& t : pool) t.join();
+    int64_t n = size[0];
+    for (int32_t k = 1; k < threads; ++k) {
+        int64_t a = (hi - lo) * k / threads;
+        std::memmove(out + n, out + a * width, size[k]);
+        n += size[k];
+    }
+    return n;
+}
+
+}  // extern "C"
