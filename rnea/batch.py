@@ -478,10 +478,14 @@ def _cores() -> int:
 
 
 def _worker_init(threads: int):
-    # pyarrow's parser has its own pool; share the cores out, as the kernel's threads are.
+    # The parsers and the formatter have threads of their own; share the cores out, as
+    # the kernel's threads are.
     import pyarrow
 
+    from . import textio
+
     pyarrow.set_cpu_count(threads)
+    textio.THREADS = threads
 
 
 def _task(robot, options, unit):

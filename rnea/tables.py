@@ -2,12 +2,14 @@
 
 Formats by file name: ``.csv`` (also ``.csv.gz``) and ``.parquet``; ``-`` is stdin/stdout
 (CSV, gzip detected by its magic bytes). Reading cuts the file at line ends into pieces of
-a few MB, each parsed by pyarrow's multi-threaded CSV parser; every problem is raised as a
+a few MB. A piece of plain numbers goes through the C++ text library (:mod:`rnea.textio`)
+when it is built; any other piece, or every piece without it, through pyarrow's
+multi-threaded CSV parser, which gives the same numbers. Every problem is raised as a
 one-line :class:`TrajectoryError` naming the file, the line and row, and the column.
-Writing formats floats in their shortest round-trip form (polars' CSV writer when polars
-is installed, else pyarrow's) and is atomic: results go to a temporary file beside the
-target, renamed into place only when the whole run has succeeded. :class:`Prefetch` reads
-ahead in a thread; :class:`Progress` draws a bar on a terminal.
+Writing formats floats in their shortest round-trip form, as polars writes them (the text
+library, else polars' CSV writer, else pyarrow's) and is atomic: results go to a temporary
+file beside the target, renamed into place only when the whole run has succeeded.
+:class:`Prefetch` reads ahead in a thread; :class:`Progress` draws a bar on a terminal.
 """
 
 from __future__ import annotations
@@ -32,6 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import textio
 from .errors import RneaError, TrajectoryError
 
 CHUNK_BYTES = 4 << 20  # CSV bytes per chunk: about 12k rows of an 18-column trajectory
@@ -116,8 +119,6 @@ class Chunk:
 def _text_library(rows_hint: int):
     """The C++ text I/O library (:mod:`rnea.textio`): loaded when built, built first when
     the job is long enough to be worth the two seconds; None without it."""
-    from . import textio
-
     lib = textio.load()
     if lib is None and rows_hint >= TEXTIO_BUILD_ROWS:
         lib = textio.build()
@@ -230,9 +231,9 @@ class TableReader:
         """Yield :class:`Chunk` objects with the ``wanted`` columns, in file order.
 
         The file is cut at line ends into pieces of about ``chunk_bytes`` (default
-        :attr:`chunk_bytes`), and each piece
-        goes through pyarrow's multi-threaded parser: memory stays bounded by the piece
-        size, and every core parses (pyarrow's streaming reader would parse on one).
+        :attr:`chunk_bytes`), and each piece is parsed on every core, by the text library
+        when the piece is plain, else by pyarrow's parser: memory stays bounded by the
+        piece size (pyarrow's streaming reader would parse on one core).
         ``progress`` is (bytes of the file consumed, its size) after each chunk.
         """
         if self.parquet:
@@ -243,7 +244,7 @@ class TableReader:
         slot = np.full(len(self.header), -1, dtype=np.int32)
         for k, c in enumerate(wanted):
             slot[self.header.index(c)] = k
-        threads = os.cpu_count() or 1
+        threads = textio.threads()
         general = None
         start = 0
         try:
@@ -502,8 +503,6 @@ class TableWriter:
         self.gzip = not self.parquet and self.dest.lower().endswith(".gz")
         self._text = None  # the text I/O library, for CSV of floats (polars' bytes)
         if not self.parquet and precision is None:
-            from . import textio
-
             self._text = textio.load()
         if self.dest != "-":
             directory = os.path.dirname(os.path.abspath(self.dest))
@@ -663,7 +662,7 @@ class TableWriter:
             hi = min(rows, lo + step)
             if (hi - lo) * k * lib.max_field > len(self._buf):
                 self._buf = np.empty(step * k * lib.max_field, np.uint8)
-            text = lib.format_rows(columns, lo, hi, self._buf, os.cpu_count() or 1)
+            text = lib.format_rows(columns, lo, hi, self._buf, textio.threads())
             try:
                 self._sink.write(text)
             except OSError as exc:

@@ -30,9 +30,19 @@ from . import native
 SOURCE = os.path.join(os.path.dirname(__file__), "_textio.cpp")
 _FLAGS = ["-O2", "-std=c++17", "-shared", "-fPIC", "-pthread"]
 
+#: Threads a parse or a format call may use; None: one per core this process may run on.
+THREADS = None
+
 _lock = threading.Lock()
 _loaded = None  # the loaded Library, False once looked for and absent
 _tried_build = False
+
+
+def threads() -> int:
+    if THREADS is not None:
+        return THREADS
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (
+        os.cpu_count() or 1)
 
 
 def _say(message: str):
