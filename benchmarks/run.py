@@ -679,7 +679,8 @@ def main(argv=None):
     if "readonly" in only:
         bench_readonly(rep, model, a.data)
     if "progress" in only:
-        bench_progress(rep, model, a.data, a.rows)
+        # A long run: the bar waits a second before it shows, and 1M rows take about one.
+        bench_progress(rep, model, a.data, a.big_rows)
     if "formats" in only:
         src = src or write_trajectory(model, a.data / f"{model.name}-{a.rows}.csv", a.rows)
         bench_formats(rep, model, a.data, src, a.rows, a.threads)

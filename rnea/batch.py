@@ -30,6 +30,7 @@ from dataclasses import dataclass, field, replace
 
 from .columns import ColumnMap
 from .errors import RneaError
+from .native import cores
 
 #: File names a directory walk picks up (lower-cased comparison).
 TABLE_SUFFIXES = (".csv", ".csv.gz", ".parquet", ".pq")
@@ -470,13 +471,6 @@ def join_parts(parts: list[Part], results: list[Result]) -> Result:
 # Executors
 
 
-def _cores() -> int:
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not on Linux
-        return os.cpu_count() or 1
-
-
 def _worker_init(threads: int):
     # The parsers and the formatter have threads of their own; share the cores out, as
     # the kernel's threads are.
@@ -701,11 +695,11 @@ def run(robot, inputs, out_dir, *, dump_dir=None, options: Options | None = None
                 options = replace(options, threads=1)
             _run_dask(robot, options, units, scheduler, report, connect_timeout)
         else:
-            jobs = max(1, min(jobs or _cores(), len(units)))
+            jobs = max(1, min(jobs or cores(), len(units)))
             if jobs == 1:
                 _run_serial(robot, options, units, report)
             else:
-                threads = options.threads or max(1, _cores() // jobs)
+                threads = options.threads or max(1, cores() // jobs)
                 _run_pool(robot, replace(options, threads=threads), units, jobs, threads,
                           report)
     return Summary([results[j] for j in jobs_list])

@@ -217,8 +217,7 @@ _NO_DUMP = np.empty((1, 1, 1))
 
 
 def _workers(threads: int | None) -> int:
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (
-        os.cpu_count() or 1)
+    cores = native.cores()
     if threads is None:
         return cores
     if threads < 1:

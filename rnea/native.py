@@ -59,6 +59,14 @@ def _say(message: str, what: str = "native kernel"):
         print(f"rnea: {what} {message}", file=sys.stderr)
 
 
+def cores() -> int:
+    """The cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
 def _cpu() -> str:
     """The CPU's model and flags (Linux): code built for one CPU must not run on another."""
     with open("/proc/cpuinfo", "rb") as f:

@@ -502,6 +502,7 @@ class TableWriter:
         self.parquet = is_parquet(self.dest)
         self.gzip = not self.parquet and self.dest.lower().endswith(".gz")
         self._text = None  # the text I/O library, for CSV of floats (polars' bytes)
+        self._buf = None  # its output buffer
         if not self.parquet and precision is None:
             self._text = textio.load()
         if self.dest != "-":
@@ -518,16 +519,17 @@ class TableWriter:
     def _open(self, columns):
         if self.dest == "-":
             self._stream = sink = sys.stdout.buffer
-        elif self.device:
-            try:
-                sink = open(self.dest, "wb")
-            except OSError as exc:
-                raise OSError(exc.errno, exc.strerror, self.dest) from None
-            self._sinks.append(sink)
         else:
-            fd, self._tmp = tempfile.mkstemp(prefix=".rnea-", suffix=".part",
-                                             dir=os.path.dirname(os.path.abspath(self.dest)))
-            sink = os.fdopen(fd, "wb")
+            if self.device:
+                try:
+                    sink = open(self.dest, "wb")
+                except OSError as exc:
+                    raise OSError(exc.errno, exc.strerror, self.dest) from None
+            else:
+                fd, self._tmp = tempfile.mkstemp(
+                    prefix=".rnea-", suffix=".part",
+                    dir=os.path.dirname(os.path.abspath(self.dest)))
+                sink = os.fdopen(fd, "wb")
             self._sinks.append(sink)
             if self.gzip:
                 # The name inside the gzip header is the target's, not the temporary's.
@@ -536,27 +538,24 @@ class TableWriter:
                 self._sinks.append(sink)
         self._sink = sink
         self._polars = None
-        if self.parquet or self.precision is not None:
-            import pyarrow as pa
-
-            self._schema = pa.schema([(h, pa.float64() if c.dtype.kind == "f" else
-                                       pa.string()) for h, c in zip(self.header, columns)])
-        if self.parquet:
-            import pyarrow.parquet as pq
-
-            # Dictionary pages do nothing for measured floats but cost a third of the time.
-            self._writer = pq.ParquetWriter(sink, self._schema, use_dictionary=False)
-        else:
+        if not self.parquet:
             # Arrow quotes header names; ours are plain identifiers, written bare.
             sink.write((",".join(self.header) + "\n").encode())
             if self.precision is None and self._text is None:
                 self._polars = _polars()
-            if self._text is None and self._polars is None:
-                import pyarrow as pa
-                import pyarrow.csv as pc
+        if self.parquet or (self._text is None and self._polars is None):
+            import pyarrow as pa
 
-                self._schema = pa.schema([(h, pa.float64() if c.dtype.kind == "f" else
-                                           pa.string()) for h, c in zip(self.header, columns)])
+            self._schema = pa.schema([(h, pa.float64() if c.dtype.kind == "f" else
+                                       pa.string()) for h, c in zip(self.header, columns)])
+            if self.parquet:
+                import pyarrow.parquet as pq
+
+                # Dictionary pages do nothing for measured floats but cost a third of the
+                # time.
+                self._writer = pq.ParquetWriter(sink, self._schema, use_dictionary=False)
+            else:
+                import pyarrow.csv as pc
 
                 self._writer = pc.CSVWriter(sink, self._schema, write_options=pc.WriteOptions(
                     include_header=False, quoting_style="none"))
@@ -656,12 +655,11 @@ class TableWriter:
         lib = self._text
         rows, k = (len(columns[0]), len(columns)) if columns else (0, 0)
         step = max(1, TEXT_BUFFER_BYTES // (max(k, 1) * lib.max_field))
-        if getattr(self, "_buf", None) is None:
-            self._buf = np.empty(min(step, max(rows, 1)) * max(k, 1) * lib.max_field, np.uint8)
+        room = min(step, rows) * k * lib.max_field
+        if self._buf is None or len(self._buf) < room:
+            self._buf = np.empty(room, np.uint8)
         for lo in range(0, rows, step):
             hi = min(rows, lo + step)
-            if (hi - lo) * k * lib.max_field > len(self._buf):
-                self._buf = np.empty(step * k * lib.max_field, np.uint8)
             text = lib.format_rows(columns, lo, hi, self._buf, textio.threads())
             try:
                 self._sink.write(text)

@@ -20,7 +20,6 @@ from __future__ import annotations
 import ctypes
 import os
 import shutil
-import sys
 import threading
 
 import numpy as np
@@ -39,10 +38,7 @@ _tried_build = False
 
 
 def threads() -> int:
-    if THREADS is not None:
-        return THREADS
-    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (
-        os.cpu_count() or 1)
+    return THREADS if THREADS is not None else native.cores()
 
 
 def _say(message: str):
