@@ -21,6 +21,7 @@ import rnea
 from rnea import dynamics, native
 
 sys.path.insert(0, str(Path(__file__).parent))
+from conftest import library_user  # noqa: E402
 from test_kernel import FIELDS, MODELS, rows  # noqa: E402
 
 HAVE_CC = shutil.which(os.environ.get("CC", "cc").split()[0]) is not None
@@ -49,10 +50,7 @@ def built(tmp_path_factory):
 @pytest.fixture
 def use(monkeypatch):
     """use(span) makes the compiled path take ``span`` (a Span, or None for numba)."""
-    def set_(span):
-        monkeypatch.setattr(native, "_loaded", span if span is not None else False)
-        monkeypatch.setattr(native, "_tried_build", True)
-    return set_
+    return library_user(monkeypatch, native)
 
 
 @pytest.mark.parametrize("model", MODELS, ids=[m.name for m in MODELS])

@@ -24,6 +24,7 @@ from click.testing import CliRunner
 import rnea
 from rnea import native, tables, textio
 from rnea_cli.main import cli
+from conftest import library_user
 
 HAVE_CXX = shutil.which(os.environ.get("CXX", "c++").split()[0]) is not None
 
@@ -47,10 +48,7 @@ def lib(tmp_path_factory):
 @pytest.fixture
 def use(monkeypatch):
     """use(lib) makes jobs take ``lib`` (a Library, or None for pyarrow and polars)."""
-    def set_(library):
-        monkeypatch.setattr(textio, "_loaded", library if library is not None else False)
-        monkeypatch.setattr(textio, "_tried_build", True)
-    return set_
+    return library_user(monkeypatch, textio)
 
 
 def polars_text(x: np.ndarray) -> bytes:
