@@ -146,57 +146,51 @@ inline char* put_float(char* o, double v) {
         return o + 3;
     }
     char s[40];
-    auto r = std::to_chars(s, s + sizeof s, v, std::chars_format::scientific);
-    // s is d[.ddd]e(+|-)xx: the digits, then the exponent of the first one.
-    char digits[24];
-    int nd = 0;
-    const char* p = s;
-    for (; *p != 'e'; ++p)
-        if (*p != '.') digits[nd++] = *p;
+    const char* end = std::to_chars(s, s + sizeof s, v, std::chars_format::scientific).ptr;
+    // s is d[.ddd]e(+|-)xx[x]: the first digit, the others, the exponent of the first.
+    const char* e = end[-4] == 'e' ? end - 4 : end - 5;
+    const char* rest = s + 2;  // the digits after the first
+    int nrest = e - s > 1 ? int(e - rest) : 0;
     int exp = 0;
-    bool neg = p[1] == '-';
-    for (const char* x = p + 2; x < r.ptr; ++x) exp = exp * 10 + (*x - '0');
-    if (neg) exp = -exp;
+    for (const char* x = e + 2; x < end; ++x) exp = exp * 10 + (*x - '0');
+    if (e[1] == '-') exp = -exp;
     if (exp >= 0 && exp < 16) {
-        int point = exp + 1;
-        if (nd <= point) {
-            std::memcpy(o, digits, nd);
-            o += nd;
-            std::memset(o, '0', point - nd);
-            o += point - nd;
+        *o++ = s[0];
+        if (nrest <= exp) {  // an integer: its digits, zeros, ".0"
+            std::memcpy(o, rest, nrest);
+            o += nrest;
+            std::memset(o, '0', exp - nrest);
+            o += exp - nrest;
             *o++ = '.';
             *o++ = '0';
         } else {
-            std::memcpy(o, digits, point);
-            o += point;
+            std::memcpy(o, rest, exp);
+            o += exp;
             *o++ = '.';
-            std::memcpy(o, digits + point, nd - point);
-            o += nd - point;
+            std::memcpy(o, rest + exp, nrest - exp);
+            o += nrest - exp;
         }
     } else if (exp < 0 && exp >= -5) {
         *o++ = '0';
         *o++ = '.';
         std::memset(o, '0', -exp - 1);
         o += -exp - 1;
-        std::memcpy(o, digits, nd);
-        o += nd;
+        *o++ = s[0];
+        std::memcpy(o, rest, nrest);
+        o += nrest;
     } else {
-        *o++ = digits[0];
-        if (nd > 1) {
+        *o++ = s[0];
+        if (nrest) {
             *o++ = '.';
-            std::memcpy(o, digits + 1, nd - 1);
-            o += nd - 1;
+            std::memcpy(o, rest, nrest);
+            o += nrest;
         }
         *o++ = 'e';
-        *o++ = neg ? '-' : '+';
-        int a = neg ? -exp : exp;
-        char t[4];
-        int nt = 0;
-        do {
-            t[nt++] = char('0' + a % 10);
-            a /= 10;
-        } while (a);
-        while (nt) *o++ = t[--nt];
+        *o++ = exp < 0 ? '-' : '+';
+        int a = exp < 0 ? -exp : exp;  // no leading zero, as polars writes it
+        if (a >= 100) *o++ = char('0' + a / 100);
+        if (a >= 10) *o++ = char('0' + a / 10 % 10);
+        *o++ = char('0' + a % 10);
     }
     return o;
 }
