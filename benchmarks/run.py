@@ -500,10 +500,10 @@ def bench_startup(rep, model, data: Path, threads):
 
 
 def compiled_count(proc) -> int:
-    """Functions numba compiled (and saved) in a run with NUMBA_DEBUG_CACHE=1, plus a
-    native library built (RNEA_DEBUG_CACHE=1)."""
+    """Functions numba compiled (and saved) in a run with NUMBA_DEBUG_CACHE=1, plus the
+    native kernel or the text I/O library built (RNEA_DEBUG_CACHE=1)."""
     return (len(re.findall(r"data saved", proc.stdout))
-            + len(re.findall(r"native kernel built", proc.stderr)))
+            + len(re.findall(r"(native kernel|text I/O library) built", proc.stderr)))
 
 
 def cache_report(proc) -> str:

@@ -110,14 +110,18 @@ def _file_name() -> str:
     return f"rnea_native_{key()}.so"
 
 
-def library_path() -> str | None:
-    """The built library for this installation and CPU, or None."""
-    name = _file_name()
+def cached(name: str) -> str | None:
+    """The path of the file ``name`` in the first cache directory that has it, or None."""
     for d in cache_dirs():
         path = os.path.join(d, name)
         if os.path.isfile(path):
             return path
     return None
+
+
+def library_path() -> str | None:
+    """The built library for this installation and CPU, or None."""
+    return cached(_file_name())
 
 
 class Span:

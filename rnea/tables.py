@@ -521,10 +521,7 @@ class TableWriter:
             self._stream = sink = sys.stdout.buffer
         else:
             if self.device:
-                try:
-                    sink = open(self.dest, "wb")
-                except OSError as exc:
-                    raise OSError(exc.errno, exc.strerror, self.dest) from None
+                sink = open(self.dest, "wb")
             else:
                 fd, self._tmp = tempfile.mkstemp(
                     prefix=".rnea-", suffix=".part",
@@ -565,8 +562,9 @@ class TableWriter:
         """Append rows: ``block`` is (rows, len(header)) float64, or a list of the
         len(header) columns (rows,).
 
-        A file collects blocks up to about :data:`WRITE_BATCH_VALUES` numbers before they
-        are formatted: each call of the CSV writer costs some milliseconds, a third of the
+        A file collects blocks up to about :data:`WRITE_BATCH_VALUES` numbers
+        (:data:`TEXT_BATCH_VALUES` with the text library) before they are formatted: each
+        call of polars' or pyarrow's CSV writer costs some milliseconds, a third of the
         time of a 12k-row chunk. stdout gets each block as it comes.
         """
         columns = format_columns(block, self.precision)
@@ -618,7 +616,29 @@ class TableWriter:
             self._thread.shutdown(wait=True)
             self._thread = None
 
+    @contextlib.contextmanager
+    def _naming_the_file(self):
+        """An OSError from writing a file output names the file (Python's file objects
+        and the writers' libraries leave the name out; polars the errno too, but its
+        message has it). stdout's errors stay as they are: a closed pipe ends quietly."""
+        try:
+            yield
+        except OSError as exc:
+            if self._stream is not None or exc.filename is not None:
+                raise
+            errno = exc.errno
+            if errno is None:
+                code = re.match(r"\[Errno (\d+)\]", str(exc))
+                if code is None:
+                    raise
+                errno = int(code.group(1))
+            raise OSError(errno, os.strerror(errno), self.dest) from None
+
     def _write(self, columns):
+        with self._naming_the_file():
+            self._write_unnamed(columns)
+
+    def _write_unnamed(self, columns):
         if not self._open_:
             self._open(columns)
         if self._text is not None:
@@ -633,15 +653,8 @@ class TableWriter:
                     frame.write_csv(buf, include_header=False)
                 self._sink.write(buf.getbuffer())
             else:
-                try:
-                    with _interrupt_after():
-                        frame.write_csv(self._sink, include_header=False)
-                except OSError as exc:  # polars drops errno and file name: put them back
-                    code = re.match(r"\[Errno (\d+)\]", str(exc))
-                    if code is None:
-                        raise
-                    errno = int(code.group(1))
-                    raise OSError(errno, os.strerror(errno), self.dest) from None
+                with _interrupt_after():
+                    frame.write_csv(self._sink, include_header=False)
         else:
             import pyarrow as pa
 
@@ -660,13 +673,7 @@ class TableWriter:
             self._buf = np.empty(room, np.uint8)
         for lo in range(0, rows, step):
             hi = min(rows, lo + step)
-            text = lib.format_rows(columns, lo, hi, self._buf, textio.threads())
-            try:
-                self._sink.write(text)
-            except OSError as exc:
-                if exc.filename is None and self._stream is None:
-                    raise OSError(exc.errno, exc.strerror, self.dest) from None
-                raise
+            self._sink.write(lib.format_rows(columns, lo, hi, self._buf, textio.threads()))
 
     def finish(self):
         """Write out everything (the temporary file is then complete); abort on failure."""
@@ -678,11 +685,12 @@ class TableWriter:
             self._flush()
             self._stop_thread()
             self._finished = True
-            if self._writer is not None:
-                self._writer.close()
-                self._writer = None
-            while self._sinks:
-                self._sinks.pop().close()
+            with self._naming_the_file():  # closing flushes the last bytes
+                if self._writer is not None:
+                    self._writer.close()
+                    self._writer = None
+                while self._sinks:
+                    self._sinks.pop().close()
         except BaseException:
             self.abort()
             raise

@@ -126,9 +126,7 @@ def load() -> Library | None:
         with _lock:
             if _loaded is None:
                 try:
-                    path = next((p for p in (os.path.join(d, _file_name())
-                                             for d in native.cache_dirs())
-                                 if os.path.isfile(p)), None)
+                    path = native.cached(_file_name())
                     _loaded = Library(path) if path else False
                     _say(f"loaded from {path}" if path else "not built yet")
                 except (OSError, AttributeError) as exc:
