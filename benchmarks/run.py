@@ -481,11 +481,11 @@ def bench_startup(rep, model, data: Path, threads):
         else:
             rep.note("pandas is not installed: no start-up reference")
         mods = subprocess.run(
-            [sys.executable, "-c", "import sys, rnea_cli.main, rnea.pipeline; print(' '.join("
+            [sys.executable, "-c", "import sys, rnea.cli.main, rnea.pipeline; print(' '.join("
              "m for m in ('numba', 'llvmlite', 'polars', 'pandas', 'scipy', 'sympy', "
              "'matplotlib', 'dask') if m in sys.modules))"],
             capture_output=True, text=True, check=True).stdout.split()
-        rep.add("heavy modules imported by `import rnea_cli.main, rnea.pipeline`",
+        rep.add("heavy modules imported by `import rnea.cli.main, rnea.pipeline`",
                 ", ".join(mods) or "none", "", "", "none", not mods)
         # A run above JIT_MIN_ROWS loads the compiled kernel: from the cache, not compiling.
         mid = write_trajectory(model, data / f"{model.name}-5000.csv", 5000)
@@ -649,7 +649,7 @@ def main(argv=None):
     if a.quick:
         a.rows, a.big_rows, a.dump_rows = 100_000, 300_000, 20_000
     exe = shutil.which("rnea")
-    RNEA = [exe] if exe else [sys.executable, "-c", "from rnea_cli.main import main; main()"]
+    RNEA = [exe] if exe else [sys.executable, "-c", "from rnea.cli.main import main; main()"]
     a.data.mkdir(parents=True, exist_ok=True)
     model = rnea.load_robot(a.robot)
     only = set(a.only or ["kernel", "e2e", "memory", "dumps", "startup", "readonly",

@@ -21,7 +21,7 @@ from click.testing import CliRunner
 
 import rnea
 from rnea.batch import Robot
-from rnea_cli.main import cli
+from rnea.cli.main import cli
 
 
 def planar_2r_closed_form(q, qd, qdd, L1, L2, m1, m2, g, cos=np.cos, sin=np.sin):

@@ -19,7 +19,7 @@ import pytest
 import rnea
 from conftest import assert_one_line_error, invoke, snapshot, trajectory_text
 
-RNEA = [sys.executable, "-m", "rnea_cli.main"] if shutil.which("rnea") is None else ["rnea"]
+RNEA = [sys.executable, "-m", "rnea.cli.main"] if shutil.which("rnea") is None else ["rnea"]
 
 
 @pytest.fixture

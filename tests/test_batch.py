@@ -24,10 +24,10 @@ from rnea import batch
 from rnea.errors import RneaError
 from rnea.pipeline import DUMP_FILES
 from rnea.robots import builtin_path
-from rnea_cli.main import cli
+from rnea.cli.main import cli
 from conftest import DyingRobot, write_trajectory
 
-CLI = [sys.executable, "-c", "from rnea_cli.main import main; main()"]
+CLI = [sys.executable, "-c", "from rnea.cli.main import main; main()"]
 ROBOT = "mr-3link"
 
 

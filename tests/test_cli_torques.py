@@ -13,7 +13,7 @@ from click.testing import CliRunner
 
 import rnea
 from rnea.pipeline import dump_headers
-from rnea_cli.main import cli
+from rnea.cli.main import cli
 from conftest import write_csv, read_csv
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -201,7 +201,7 @@ def test_subprocess_stdin_to_stdout():
     model = rnea.load_robot("mr-3link")
     header, data, (t, q, qd, qdd) = trajectory(model, 30, seed=7)
     text = ",".join(header) + "\n" + "\n".join(",".join(repr(float(x)) for x in r) for r in data) + "\n"
-    proc = subprocess.run([sys.executable, "-c", "from rnea_cli.main import main; main()",
+    proc = subprocess.run([sys.executable, "-c", "from rnea.cli.main import main; main()",
                            "torques", "mr-3link", "-"], input=text, capture_output=True,
                           text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr

@@ -18,7 +18,7 @@ distributed = pytest.importorskip("distributed")
 
 from rnea import batch  # noqa: E402
 from rnea.errors import RneaError  # noqa: E402
-from rnea_cli.main import cli  # noqa: E402
+from rnea.cli.main import cli  # noqa: E402
 from conftest import DyingRobot, write_trajectory
 
 ROBOT = "mr-3link"

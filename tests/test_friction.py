@@ -9,7 +9,7 @@ from click.testing import CliRunner
 
 import rnea
 from rnea.model import DEFAULT_COULOMB_VELOCITY
-from rnea_cli.main import cli
+from rnea.cli.main import cli
 from conftest import read_csv
 
 TERMS = {"armature": [0.4, 0.25, 0.1], "viscous": [1.5, 0.8, 0.3], "coulomb": [2.0, 1.2, 0.5],

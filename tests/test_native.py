@@ -93,7 +93,7 @@ def test_a_later_process_loads_it_and_imports_no_numba(tmp_path, built):
     header = [f"{g}{i}" for g in ("q", "qd", "qdd") for i in range(1, 7)]
     np.savetxt(src, np.hstack([q, qd, qdd]), delimiter=",", header=",".join(header),
                comments="", fmt="%.17g")
-    code = ("import sys; from rnea_cli.main import cli\n"
+    code = ("import sys; from rnea.cli.main import cli\n"
             f"cli(['torques', 'ur5', {str(src)!r}, '-o', {str(tmp_path / 'tau.csv')!r}], "
             "standalone_mode=False)\n"
             "print('numba' in sys.modules)")

@@ -23,7 +23,7 @@ from click.testing import CliRunner
 
 import rnea
 from rnea import native, tables, textio
-from rnea_cli.main import cli
+from rnea.cli.main import cli
 from conftest import library_user
 
 HAVE_CXX = shutil.which(os.environ.get("CXX", "c++").split()[0]) is not None
@@ -266,7 +266,7 @@ def test_errors_are_the_same_with_the_library(lib, use, tmp_path, monkeypatch):
 def test_a_run_with_the_library_imports_neither_pyarrow_nor_polars(lib, tmp_path):
     model = rnea.load_robot("ur5")
     write_trajectory(tmp_path / "traj.csv", model, 100)
-    code = ("import sys; from rnea_cli.main import cli\n"
+    code = ("import sys; from rnea.cli.main import cli\n"
             f"cli(['torques', 'ur5', {str(tmp_path / 'traj.csv')!r}, '-o', "
             f"{str(tmp_path / 'tau.csv')!r}], standalone_mode=False)\n"
             "print([m for m in ('pyarrow', 'polars', 'pandas') if m in sys.modules])")

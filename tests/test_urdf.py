@@ -13,7 +13,7 @@ from click.testing import CliRunner
 import rnea
 from rnea.errors import RobotError
 from rnea.urdf import import_urdf, import_urdf_file, model_from_urdf_text, rpy_matrix, to_yaml
-from rnea_cli.main import cli
+from rnea.cli.main import cli
 
 try:
     import pinocchio as pin
@@ -113,7 +113,8 @@ def test_double_pendulum_matches_pinocchio():
 
 @pytest.mark.parametrize("name", ["ur5", "panda", "double-pendulum"])
 def test_builtin_file_is_what_its_recorded_command_writes(name):
-    path = ROOT / "robots" / f"{name}.yaml"
+    from rnea.robots import builtin_path
+    path = builtin_path(name)
     d = yaml.safe_load(path.read_text())
     words = shlex.split(d["source"]["command"])
     assert words[:2] == ["rnea", "import-urdf"]
@@ -126,7 +127,7 @@ def test_builtin_file_is_what_its_recorded_command_writes(name):
         elif w in ("--tip", "--base", "--name"):
             opts[w[2:]] = next(it)
         else:
-            assert w == "-o" and next(it) == f"robots/{name}.yaml"
+            assert w == "-o" and next(it).endswith(f"robots/{name}.yaml")
     regenerated = import_urdf_file(ROOT / words[2], lock=lock, command=d["source"]["command"],
                                    **opts)
     regenerated["source"]["file"] = words[2]

@@ -1,6 +1,6 @@
 """Loading robots: from a YAML or URDF file, or by the name of a built-in robot.
 
-Built-in robots are the YAML files shipped in the package (``robots/`` in the source tree).
+Built-in robots are the YAML files shipped beside this module, as package data.
 """
 
 from __future__ import annotations
@@ -8,16 +8,12 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from .errors import RobotError
-from .model import Model, parse_yaml
+from ..errors import RobotError
+from ..model import Model, parse_yaml
 
 
 def _robots_dir() -> Path:
-    here = Path(__file__).resolve().parent
-    for candidate in (here / "robots", here.parent / "robots"):
-        if candidate.is_dir():
-            return candidate
-    raise RobotError("the built-in robot directory is missing from this installation")
+    return Path(__file__).resolve().parent
 
 
 def builtin_names() -> list[str]:
@@ -64,7 +60,7 @@ def load_robot(spec) -> Model:
     source = str(spec)
     text = read_text(path, source)
     if path.suffix.lower() == ".urdf":
-        from .urdf import model_from_urdf_text
+        from ..urdf import model_from_urdf_text
 
         return model_from_urdf_text(text, source)
     return parse_yaml(text, source)

@@ -14,7 +14,7 @@ import click  # noqa: E402
 
 from rnea import __version__
 
-#: command name -> "module:attribute" inside rnea_cli. One line per command.
+#: command name -> "module:attribute" inside rnea.cli. One line per command.
 COMMANDS = {
     "torques": "torques:torques",
     "robots": "robots:robots",
