@@ -1,0 +1,1 @@
+"""rnea's benchmarks: ``python benchmarks/run.py --help`` (see run.py)."""
