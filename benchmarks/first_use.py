@@ -145,6 +145,18 @@ def new_files(before: dict, after: dict) -> list[str]:
                   if before.get(p) != v and not p.endswith(".pyc"))
 
 
+def third_party(path: str) -> str | None:
+    """Why a new file is not rnea's doing, or None: pip's cache is written by the other
+    processes of a shared machine (rnea runs no pip), and matplotlib keeps a font cache in
+    a cache home it has not seen before (``rnea plot``)."""
+    parts = Path(path).parts
+    if "pip" in parts and ".cache" in parts:
+        return "pip's cache, written by other processes"
+    if "matplotlib" in parts and Path(path).name.startswith("fontlist"):
+        return "matplotlib's font cache, from rnea plot in an empty cache home"
+    return None
+
+
 def watched_dirs(inst: Install, env: dict) -> list[Path]:
     roots = [inst.package_dir, Path.home() / ".cache", Path(env["XDG_CACHE_HOME"])]
     for var in ("XDG_CACHE_HOME", "NUMBA_CACHE_DIR", "RNEA_CACHE_DIR"):
@@ -257,17 +269,26 @@ def first_use(rep, model, data_dir: Path, inst: Install, sizes: dict, compiler: 
                 if proc.returncode != 0:
                     failed.append(f"{name}: {proc.stderr.strip()[-200:]}")
             after = snapshot(roots)
-            # The outputs the commands were told to write are not "new files".
-            found = [p for p in new_files(before, after) if not p.startswith(str(out) + "/")]
-            strays = [p for p in new_files(before, after)
-                      if p.startswith(str(out) + "/") and not Path(p).name.startswith("e-")
-                      and Path(p).parent == out and Path(p).name not in
-                      ("tau.csv", "M.csv", "qdd.csv", "sim.csv")]
-            shown = ", ".join(found[:8] + strays[:4]) + (" ..." if len(found) > 8 else "")
+            # The outputs the commands were told to write are not "new files"; a file a
+            # command drops in its working directory is.
+            found = [p for p in new_files(before, after)
+                     if not p.startswith(str(out) + "/") or (
+                         Path(p).parent == out and not Path(p).name.startswith("e-")
+                         and Path(p).name not in ("tau.csv", "M.csv", "qdd.csv", "sim.csv"))]
+            others = {}
+            for p in found:
+                why = third_party(p)
+                if why:
+                    others.setdefault(why, []).append(p)
+            ours = [p for p in found if not third_party(p)]
+            shown = ", ".join(ours[:8]) + (" ..." if len(ours) > 8 else "")
             rep.add(f"new files after every command once ({where})",
-                    f"{len(found) + len(strays)}" + (f": {shown}" if shown else ""),
+                    f"{len(ours)}" + (f": {shown}" if shown else ""),
                     "watched: " + ", ".join(str(r) for r in roots[:-1]) + ", the cwd", "",
-                    "none", not found and not strays)
+                    "none", not ours)
+            for why, paths in others.items():
+                rep.note(f"also new, not counted ({why}): " + ", ".join(paths[:4])
+                         + (" ..." if len(paths) > 4 else ""))
             for f in failed:
                 rep.note(f"rnea {f}")
     return outputs

@@ -92,7 +92,8 @@ def main(argv=None):
                                                    a.threads)),
         ("startup", lambda: end_to_end.bench_startup(rep, model, a.data)),
         # A long run: the bar waits a second before it shows.
-        ("progress", lambda: end_to_end.bench_progress(rep, model, a.data, a.big_rows)),
+        ("progress", lambda: end_to_end.bench_progress(rep, model, a.data,
+                                                       max(a.big_rows, 1_000_000))),
     ]
     for name, step in steps:
         if name not in only:
