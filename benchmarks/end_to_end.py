@@ -38,7 +38,8 @@ def bench_csv(rep, model, data_dir: Path, N, threads):
         args = ["torques", model.name, src, "-o", out / "tau.csv", "--threads", threads]
         run_cli(args)  # warms the file cache
         ours, rss, cpu = run_cli(args, repeat=3, cpu=True)
-        floor, how = io_floor(src, N, model.n + 1)
+        # The floor writes an N x n table, as the old script's did (rnea also writes t).
+        floor, how = io_floor(src, N, model.n)
         rep.add(f"end to end, {N:,} rows, CSV", f"{ours:.2f} s", f"I/O floor {floor:.2f} s "
                 f"({how})", f"{ours / floor:.2f}x the floor", "<= 1.3x (goal 1.0x)",
                 ours / floor <= 1.3)
@@ -48,8 +49,8 @@ def bench_csv(rep, model, data_dir: Path, N, threads):
         if have("polars"):
             code = ("import sys, numpy as np, polars as pl\n"
                     "df = pl.read_csv(sys.argv[1])\n"
-                    "X = np.random.default_rng(0).standard_normal((df.height, 7)) * 50.0\n"
-                    "pl.DataFrame({f'c{j}': X[:, j] for j in range(7)}).write_csv(sys.argv[2])")
+                    "X = np.random.default_rng(0).standard_normal((df.height, 6)) * 50.0\n"
+                    "pl.DataFrame({f'c{j}': X[:, j] for j in range(6)}).write_csv(sys.argv[2])")
             cmd = [sys.executable, "-c", code, src, out / "floor.csv"]
             run_command(cmd)
             pfloor, _, pcpu = run_command(cmd, repeat=3, cpu=True)
@@ -75,7 +76,7 @@ def bench_formats(rep, model, data_dir: Path, N, threads):
                         f"pyarrow {floor:.2f} s ({how})", f"{ours / floor:.2f}x", "<= 2x",
                         ours / floor <= 2.0)
             else:
-                floor, how = io_floor(src, N, model.n + 1)
+                floor, how = io_floor(src, N, model.n)
                 rep.add(f"csv.gz in and out, {N:,} rows", f"{ours:.2f} s",
                         f"I/O floor {floor:.2f} s ({how})", f"{ours / floor:.2f}x the floor")
             check_output(rep, model, out / dest, N)
