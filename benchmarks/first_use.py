@@ -157,6 +157,19 @@ def third_party(path: str) -> str | None:
     return None
 
 
+def summary(paths) -> str:
+    """New files grouped by directory: ``dir: name, name, ... (k files)``."""
+    groups = {}
+    for p in paths:
+        groups.setdefault(os.path.dirname(p), []).append(os.path.basename(p))
+    parts = []
+    for d, names in sorted(groups.items()):
+        exts = sorted({os.path.splitext(n)[1] or n for n in names})
+        parts.append(f"{d}/: {len(names)} ({', '.join(exts[:5])})" if len(names) > 3
+                     else f"{d}/: {', '.join(names)}")
+    return "; ".join(parts)
+
+
 def watched_dirs(inst: Install, env: dict) -> list[Path]:
     roots = [inst.package_dir, Path.home() / ".cache", Path(env["XDG_CACHE_HOME"])]
     for var in ("XDG_CACHE_HOME", "NUMBA_CACHE_DIR", "RNEA_CACHE_DIR"):
@@ -281,7 +294,7 @@ def first_use(rep, model, data_dir: Path, inst: Install, sizes: dict, compiler: 
                 if why:
                     others.setdefault(why, []).append(p)
             ours = [p for p in found if not third_party(p)]
-            shown = ", ".join(ours[:8]) + (" ..." if len(ours) > 8 else "")
+            shown = summary(ours)
             rep.add(f"new files after every command once ({where})",
                     f"{len(ours)}" + (f": {shown}" if shown else ""),
                     "watched: " + ", ".join(str(r) for r in roots[:-1]) + ", the cwd", "",
