@@ -307,6 +307,15 @@ def first_use(rep, model, data_dir: Path, inst: Install, sizes: dict, compiler: 
     return outputs
 
 
+def bench_install(rep, isolated: bool):
+    """Only the install time(s), each into a fresh venv."""
+    section("pip install into a fresh venv")
+    for iso in (False, True) if isolated else (False,):
+        inst = fresh_install(rep, "build isolation" if iso else "no build isolation", iso)
+        if inst is not None:
+            inst.close()
+
+
 def bench_first_use(rep, model, data_dir: Path, sizes: dict, fresh: bool, isolated: bool):
     """First use with and without a compiler; new files; the install time(s)."""
     results = {}

@@ -12,7 +12,8 @@ load average is printed with the results. Nothing is asserted: the report says f
 target whether it is met. References that are not installed are skipped with a note:
 Pinocchio (pip package ``pin``), Modern Robotics (``modern_robotics``), polars, pandas.
 
-The parts (``--only``): kernel, first-use, e2e, formats, dumps, memory, startup, progress.
+The parts (``--only``): kernel, install (with --fresh-venv), first-use, e2e, formats, dumps,
+memory, startup, progress.
 Modules: common (timing, launching, the Report), data (input files), references
 (Pinocchio, Modern Robotics, the I/O floor), kernel, end_to_end, first_use.
 """
@@ -35,7 +36,8 @@ import rnea  # noqa: E402
 from benchmarks import end_to_end, first_use, kernel  # noqa: E402
 from benchmarks.common import ROOT, CommandFailed, Report, have  # noqa: E402
 
-PARTS = ["kernel", "first-use", "e2e", "formats", "dumps", "memory", "startup", "progress"]
+PARTS = ["kernel", "install", "first-use", "e2e", "formats", "dumps", "memory", "startup",
+         "progress"]
 
 
 def cpu_name():
@@ -82,6 +84,9 @@ def main(argv=None):
           f"({cpu_name()}), CLI threads {a.threads}, load average {load[0]:.1f}")
     steps = [
         ("kernel", lambda: kernel.bench_kernel(rep, model, a.rows, threads)),
+        # first-use measures the install itself when it makes fresh venvs.
+        ("install", lambda: (first_use.bench_install(rep, a.isolated_build)
+                             if fresh and "first-use" not in only else None)),
         ("first-use", lambda: first_use.bench_first_use(rep, model, a.data, sizes, fresh,
                                                         a.isolated_build)),
         ("e2e", lambda: end_to_end.bench_csv(rep, model, a.data, a.rows, a.threads)),
