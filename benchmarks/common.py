@@ -66,7 +66,8 @@ def run_command(argv, repeat=1, env=None, check=True, cpu=False, cwd=None):
     runs, rss = [], 0.0
     for _ in range(repeat):
         proc = subprocess.run([sys.executable, "-c", _LAUNCHER] + argv,
-                              stderr=subprocess.PIPE, text=True, env=env, cwd=cwd)
+                              stderr=subprocess.PIPE, text=True, env=env, cwd=cwd,
+                              check=False)
         lines = proc.stderr.splitlines()
         if not lines or not lines[-1].startswith("@@"):
             raise CommandFailed(f"{' '.join(argv)}: the launcher failed: {proc.stderr[-500:]}")

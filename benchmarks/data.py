@@ -76,7 +76,7 @@ def _arrow(names, X):
 
 def expected_torques(model, N):
     """The kernel's torques for the first N rows of the benchmark trajectory."""
-    t, q, qd, qdd = sine_trajectory(model.n, N)
+    _, q, qd, qdd = sine_trajectory(model.n, N)
     return rnea.inverse_dynamics(model, q, qd, qdd)
 
 
@@ -118,7 +118,7 @@ def torque_file(model, data: Path, N: int) -> Path:
 
 def initial_state(model):
     """(q0, qd0) of the benchmark trajectory, as `rnea simulate` --q0/--qd0 values."""
-    t, q, qd, qdd = sine_trajectory(model.n, 1)
+    _, q, qd, _ = sine_trajectory(model.n, 1)
     return ",".join(repr(float(x)) for x in q[0]), ",".join(repr(float(x)) for x in qd[0])
 
 

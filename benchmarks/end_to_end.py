@@ -37,7 +37,7 @@ def bench_csv(rep, model, data_dir: Path, N, threads):
     with scratch() as out:
         args = ["torques", model.name, src, "-o", out / "tau.csv", "--threads", threads]
         run_cli(args)  # warms the file cache
-        ours, rss, cpu = run_cli(args, repeat=3, cpu=True)
+        ours, _, cpu = run_cli(args, repeat=3, cpu=True)
         # The floor writes an N x n table, as the old script's did (rnea also writes t).
         floor, how = io_floor(src, N, model.n)
         rep.add(f"end to end, {N:,} rows, CSV", f"{ours:.2f} s", f"I/O floor {floor:.2f} s "
@@ -168,7 +168,8 @@ def bench_progress(rep, model, data_dir: Path, N):
             seen += chunk
         proc.wait()
         os.close(master)
-        quiet = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE).stderr
+        quiet = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                               check=False).stderr
     shown = b"rnea torques" in seen and b"%" in seen
     rep.add(f"progress bar, {N:,} rows", f"terminal: {'shown' if shown else 'not shown'}; "
             f"file: {len(quiet)} bytes on stderr", "", "", "shown; 0 bytes",

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from . import data
-from .common import ROOT, CommandFailed, run_cli, rnea_command, scratch, section
+from .common import ROOT, CommandFailed, rnea_command, run_cli, scratch, section
 
 RATIO = 1.2
 INSTALL_TARGET = 180.0
@@ -45,9 +45,9 @@ class Install:
 
 
 def _package_dir(python: Path, env=None) -> Path:
-    out = subprocess.run([str(python), "-c", "import rnea, os; print(os.path.dirname("
-                          "rnea.__file__))"], capture_output=True, text=True, check=True,
-                         cwd="/", env=env)
+    code = "import rnea, os; print(os.path.dirname(rnea.__file__))"
+    out = subprocess.run([str(python), "-c", code], capture_output=True, text=True,
+                         check=True, cwd="/", env=env)
     return Path(out.stdout.strip())
 
 
@@ -71,7 +71,7 @@ def fresh_install(rep, label, isolated=False) -> Install | None:
     if not isolated:
         argv.append("--no-build-isolation")
     t = time.perf_counter()
-    proc = subprocess.run(argv + [str(ROOT)], capture_output=True, text=True)
+    proc = subprocess.run(argv + [str(ROOT)], capture_output=True, text=True, check=False)
     secs = time.perf_counter() - t
     if proc.returncode != 0:
         rep.add(f"{how} ({label})", "failed", "", "", f"< {INSTALL_TARGET:.0f} s", False)
@@ -278,7 +278,7 @@ def first_use(rep, model, data_dir: Path, inst: Install, sizes: dict, compiler: 
             failed = []
             for name, args in every_command(model, data_dir, out).items():
                 proc = subprocess.run(inst.rnea + [str(a) for a in args], env=env, cwd=out,
-                                      capture_output=True, text=True)
+                                      capture_output=True, text=True, check=False)
                 if proc.returncode != 0:
                     failed.append(f"{name}: {proc.stderr.strip()[-200:]}")
             after = snapshot(roots)

@@ -18,12 +18,12 @@ TARGET, GOAL = 4.0, 6.0
 
 def bench_kernel(rep, model, N, thread_counts):
     section(f"kernel: {N:,} in-memory rows of {model.name}, threads {thread_counts}")
-    t, q, qd, qdd = sine_trajectory(model.n, N, seed=1)
+    _, q, qd, qdd = sine_trajectory(model.n, N, seed=1)
     rnea.inverse_dynamics(model, q[:1000], qd[:1000], qdd[:1000])  # loads the kernel
     tau = rnea.inverse_dynamics(model, q, qd, qdd, threads=1)
     ours = {}
     for k in thread_counts:
-        secs = best(lambda: rnea.inverse_dynamics(model, q, qd, qdd, threads=k), 5)
+        secs = best(lambda k=k: rnea.inverse_dynamics(model, q, qd, qdd, threads=k), 5)
         ours[k] = secs
         rep.add(f"kernel, {k} thread(s)",
                 f"{N / secs / 1e6:.2f} M rows/s ({secs / N * 1e9:.0f} ns/row)")
@@ -47,7 +47,7 @@ def bench_kernel(rep, model, N, thread_counts):
             pool = pin.ModelPool(pm, k)
             pin.rneaInParallel(k, pool, Q[:, :1000], V[:, :1000], A[:, :1000],
                                out[:, :1000])
-            psecs = best(lambda: pin.rneaInParallel(k, pool, Q, V, A, out), 5)
+            psecs = best(lambda k=k, pool=pool: pin.rneaInParallel(k, pool, Q, V, A, out), 5)
             ratio = psecs / ours[k]
             rep.add(f"kernel vs Pinocchio rneaInParallel, {k} thread(s)",
                     f"{N / ours[k] / 1e6:.2f} M rows/s", f"{N / psecs / 1e6:.2f} M rows/s",

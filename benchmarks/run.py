@@ -31,10 +31,9 @@ if __package__ in (None, ""):
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
     __package__ = "benchmarks"
 
-import rnea  # noqa: E402
-
-from benchmarks import end_to_end, first_use, kernel  # noqa: E402
-from benchmarks.common import ROOT, CommandFailed, Report, have  # noqa: E402
+import rnea
+from benchmarks import end_to_end, first_use, kernel
+from benchmarks.common import ROOT, CommandFailed, Report, have
 
 PARTS = ["kernel", "install", "first-use", "e2e", "formats", "dumps", "memory", "startup",
          "progress"]
