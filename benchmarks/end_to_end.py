@@ -140,8 +140,12 @@ def bench_startup(rep, model, data_dir: Path):
         rep.note("pandas is not installed: no start-up reference")
     code = (f"import sys, rnea, rnea.cli.main; print(' '.join(m for m in {HEAVY!r} "
             "if m in sys.modules))")
-    mods = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          check=True).stdout.split()
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          check=False)
+    if proc.returncode != 0:
+        rep.note(f"`import rnea, rnea.cli.main` failed: {proc.stderr.strip()[-200:]}")
+        return
+    mods = proc.stdout.split()
     rep.add("heavy modules imported by `import rnea, rnea.cli.main`", ", ".join(mods) or "none",
             "", "", "none", not mods)
 
