@@ -8,131 +8,45 @@ end-effector applies to the environment, in {n+1}: (6,) for all rows or (N, 6) p
 
 from __future__ import annotations
 
-import importlib.util
-import itertools
-import os
-import sys
-import threading
 from dataclasses import dataclass
 
 import numpy as np
 
+from . import core
 from . import kernel as _interpreted
-from . import native
 from .errors import RneaError
 from .model import Model
 
-#: Below this many rows the kernel runs interpreted: loading the compiled kernel costs more.
-JIT_MIN_ROWS = int(os.environ.get("RNEA_JIT_MIN_ROWS", "200"))
-
-#: Rows per block handed to a kernel thread.
-BLOCK_ROWS = 4096
-
-_compiled = None
-_compiled_lock = threading.Lock()
-
-
-def _jit_kernel():
-    """The kernel module compiled by numba (loaded once; compiled once, then from cache)."""
-    global _compiled
-    with _compiled_lock:
-        if _compiled is None:
-            _import_numba_array_support()
-            spec = importlib.util.spec_from_file_location("rnea._kernel_jit",
-                                                          _interpreted.__file__)
-            module = importlib.util.module_from_spec(spec)
-            module._RNEA_JIT = True
-            # numba's cache re-imports the module by name when it loads a compiled function.
-            sys.modules[spec.name] = module
-            spec.loader.exec_module(module)
-            _compiled = module
-    return _compiled
-
-
-def _import_numba_array_support():
-    """Import numba's array functions without their BLAS probe.
-
-    On import, numba.np.arraymath checks for a BLAS by importing scipy.linalg: a third of a
-    second of every run's start-up when scipy is installed. The answer only decides whether
-    np.correlate and np.convolve of floats call BLAS or a plain loop (np.dot checks again
-    when it is compiled); rnea's kernel uses neither, so the probe is told "no BLAS", as
-    on an installation without scipy.
-    """
-    if "numba.np.arraymath" in sys.modules:
-        return
-    import numba.np.linalg as linalg
-
-    probe = linalg.ensure_blas
-
-    def no_blas():
-        raise ImportError("BLAS probe skipped by rnea")
-
-    linalg.ensure_blas = no_blas
-    try:
-        import numba.np.arraymath  # noqa: F401
-    finally:
-        linalg.ensure_blas = probe
-
-
-def warm_up(model: Model) -> threading.Thread:
-    """Load the compiled kernel for ``model`` in a background thread; returns the thread.
-
-    Importing numba and loading the kernel from its cache take about half a second of one
-    core, which a streaming job spends while its first chunks are being parsed instead of
-    before. Join the thread before the process ends. Errors are left to the real call.
-    """
-    def load():
-        try:
-            n = model.n
-            z = np.zeros((1, n))
-            _run(model, z, z, z, np.zeros((1, 6)), model.vdot0, False, True, 1)
-        except Exception:
-            pass
-
-    thread = threading.Thread(target=load, name="rnea-warm-up", daemon=True)
-    thread.start()
-    return thread
-
-
-def _use_compiled(rows: int, compiled: bool | None) -> bool:
-    if compiled is None:
-        env = os.environ.get("RNEA_JIT")
-        compiled = (env == "1") if env in ("0", "1") else rows >= JIT_MIN_ROWS
-    return bool(compiled)
-
-
-def kernel_for(rows: int, compiled: bool | None = None):
-    """The kernel module to use for ``rows`` rows: compiled, or interpreted for a few rows.
-
-    ``compiled`` forces the choice; the environment variable ``RNEA_JIT=0`` or ``1`` too.
-    """
-    return _jit_kernel() if _use_compiled(rows, compiled) else _interpreted
-
-
-def _compiled_span():
-    """The compiled newton_euler_span as ``bind(*arguments without lo, hi)`` returning
-    ``span(lo, hi)``: the native library's (:mod:`rnea.native`, no numba to load) when it is
-    built, else numba's, building the library for the next run on the way."""
-    lib = native.load()
-    if lib is None:
-        K = _jit_kernel()
-        lib = native.build(K)
-        if lib is None:
-            return lambda *args: (lambda lo, hi: K.newton_euler_span(*args, lo, hi))
-    return lib.bind
+_default_threads = None  # set_threads' count; None: every core
 
 
 def set_threads(threads: int | None) -> int:
-    """Use ``threads`` worker threads for the compiled kernel (None: all cores)."""
-    import numba
+    """Use ``threads`` threads for the compiled core when a call says none (None: all the
+    cores this process may use); returns the count calls will use, at most the cores."""
+    global _default_threads
+    if threads is not None and threads < 1:
+        raise RneaError(f"--threads must be at least 1, got {threads}")
+    _default_threads = threads
+    return _workers(None)
 
-    limit = numba.config.NUMBA_NUM_THREADS
+
+def _workers(threads: int | None) -> int:
+    """The threads a compiled call runs on: ``threads`` (else set_threads', else all the
+    cores), at most the cores this process may use."""
+    cores = core.cores()
     if threads is None:
-        threads = limit
+        threads = _default_threads
+        if threads is None:
+            return cores
     if threads < 1:
         raise RneaError(f"--threads must be at least 1, got {threads}")
-    numba.set_num_threads(min(threads, limit))
-    return min(threads, limit)
+    return min(threads, cores)
+
+
+def use_compiled(compiled: bool | None) -> bool:
+    """compiled=False: the Python reference kernel (:mod:`rnea.kernel`); True or None: the
+    compiled core (:mod:`rnea.core`), which gives the same bits."""
+    return compiled is None or bool(compiled)
 
 
 @dataclass(frozen=True)
@@ -202,68 +116,20 @@ def _run(model, q, qd, qdd, ftip, vdot0, dump, compiled, threads):
             np.empty((n, 6, N))
     else:
         T = V = Vd = F = _NO_DUMP
-    args = (*model.kernel_constants, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F, dump)
+    workers = _workers(threads)  # checked even for no rows
     if not N:
         pass
-    elif not _use_compiled(N, compiled):
-        _interpreted.newton_euler_span(*args, 0, N)
+    elif not use_compiled(compiled):
+        _interpreted.newton_euler_span(*model.kernel_constants, q, qd, qdd, vdot0, ftip, tau,
+                                       T, V, Vd, F, dump, 0, N)
     else:
-        _spans(_compiled_span()(*args), N, _workers(threads))
+        core.newton_euler(model.kernel_constants, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F,
+                          dump, workers)
     return (tau, T, V, Vd, F) if dump else (tau, None, None, None, None)
 
 
 #: Stand-in for the dump arrays when there is no dump (the kernel ignores them).
 _NO_DUMP = np.empty((1, 1, 1))
-
-
-def _workers(threads: int | None) -> int:
-    cores = native.cores()
-    if threads is None:
-        return cores
-    if threads < 1:
-        raise RneaError(f"--threads must be at least 1, got {threads}")
-    return min(threads, cores)
-
-
-_pool = None
-_pool_lock = threading.Lock()
-
-
-def _spans(span, N: int, workers: int):
-    """``span(lo, hi)`` over rows 0..N-1 in blocks of BLOCK_ROWS, on ``workers`` threads.
-
-    Each block is one call of the compiled ``newton_euler_span``, from Python threads: the
-    kernel releases the GIL, so they run side by side. Blocks are handed out one at a time,
-    so that a thread slowed down (another process on its core, the reader thread of a
-    streaming job) does not hold up the others; there is no OpenMP layer to load and no workers left
-    spinning between calls, taking the cores from the reader.
-    """
-    global _pool
-    blocks = -(-N // BLOCK_ROWS)
-    workers = min(workers, blocks)
-    counter = itertools.count()
-
-    def work():
-        for b in iter(counter.__next__, None):
-            if b >= blocks:
-                return
-            span(b * BLOCK_ROWS, min(N, (b + 1) * BLOCK_ROWS))
-
-    helpers = []
-    if workers > 1:
-        with _pool_lock:
-            if _pool is None or _pool._max_workers < workers - 1:
-                from concurrent.futures import ThreadPoolExecutor
-
-                _pool = ThreadPoolExecutor(max(workers - 1, _workers(None) - 1),
-                                           thread_name_prefix="rnea-kernel")
-            pool = _pool
-        helpers = [pool.submit(work) for _ in range(workers - 1)]
-    try:
-        work()  # the calling thread takes blocks too
-    finally:
-        for h in helpers:
-            h.result()
 
 
 def inverse_dynamics(model: Model, q, qd, qdd, ftip=None, *, gravity=True,
@@ -274,7 +140,8 @@ def inverse_dynamics(model: Model, q, qd, qdd, ftip=None, *, gravity=True,
     coulomb tanh(qd / coulomb_velocity) (see :class:`rnea.model.Model`);
     :func:`newton_euler` gives the rigid-body torque alone.
     ``gravity``: True for the model's, False for none, or a 3-vector in {0} (m/s^2).
-    ``threads``: threads for the compiled kernel (default all cores).
+    ``threads``: threads for the compiled core (default all cores); ``compiled=False``
+    runs the Python reference kernel instead (the same bits, slowly).
     """
     single, q, qd, qdd, ftip, vdot0 = _prepare(model, q, qd, qdd, ftip, gravity)
     tau = _run(model, q, qd, qdd, ftip, vdot0, False, compiled, threads)[0]

@@ -12,20 +12,15 @@ recursion, per trajectory row, in the Modern Robotics formulation:
 with V_0 = 0, Vdot_0 = (0, -gravity), F_{n+1} = F_tip and T_{n+1,n} a constant.
 
 The source is plain Python on scalars (one row, "lane", at a time in each loop) so that it
-reads like the equations and runs in two ways from the same text: interpreted (no compile,
-for a handful of rows, as the reference in tests, and on sympy symbols) and compiled by
-numba. :mod:`rnea.dynamics` chooses; this module is loaded a second time, with
-``_RNEA_JIT = True`` in its namespace before execution, to get the compiled variant (see
-:func:`rnea.dynamics._jit_kernel`). numba's machine code of the span driver
-(:func:`_span`) is also kept as a shared library, which later runs load without numba
-(:mod:`rnea.native`).
+reads like the equations. It is the reference: interpreted (for a handful of rows, in the
+tests, by ``compiled=False``, and on sympy symbols in :mod:`rnea.symbolic`), and ported
+operation for operation to C++ in ``src/rnea/_core/kernel.hpp`` and ``drivers.cpp`` (the
+compiled core, :mod:`rnea.core`), which gives its bits: IEEE operations in the same
+order, no fused multiply-adds, the same sin and cos (:func:`_sincos`) and libm's tanh.
 
 Rows side by side ("lanes"). :func:`_newton_euler` runs the recursion on up to ``LANES``
 rows at once, each equation a loop over the rows. The loops have no dependence from one row
-to the next and work on a workspace the compiled driver allocates itself, so LLVM turns each
-into SIMD code (4 rows per instruction on AVX2): a 6-joint row then costs about 180 ns
-of one core instead of 570 ns as a loop over rows of scalar code. The sines and cosines
-are SIMD too (:func:`_sincos`, below).
+to the next, so the C++ compiler turns each into SIMD code.
 
 Constants (float64, C-contiguous; :attr:`rnea.model.Model.kernel_constants`):
     C     (n, 4, 12)  T_{i,i-1} = C[i,0] + sin(k_i q_i) C[i,1] + cos(k_i q_i) C[i,2] + q_i C[i,3],
@@ -44,40 +39,18 @@ n+1 the tip: joint j of the code is link i = j + 1 of the equations.
     F                (n+2, 6, B)  F_i (out, 1..n); F[n+1] = F_tip (in)
 """
 
-from math import cos, floor, isfinite, nan, sin
+from math import cos, floor, isfinite, nan, sin, tanh
 
-_RNEA_JIT = globals().get("_RNEA_JIT", False)
+import numpy as np
 
 #: Rows computed side by side: one SIMD loop per equation, over at most this many rows.
 LANES = 64
 
-if _RNEA_JIT:
-    import numba
-
-    # No fastmath: without fused multiply-adds or reordering, the compiled kernel gives the
-    # interpreted one's bits (FMA would be 10 % faster).
-    _jit = numba.njit(cache=True, nogil=True, boundscheck=False)
-    _pjit = numba.njit(cache=True, nogil=True, boundscheck=False, parallel=True)
-    # Inlined at numba's level into the drivers: LLVM then sees that the workspace is the
-    # driver's own memory, aliased by nothing, and vectorises without runtime checks.
-    _ijit = numba.njit(cache=True, nogil=True, boundscheck=False, inline="always")
-    prange = numba.prange
-    import numpy as np
-else:
-    import numpy as np
-
-    def _jit(f):
-        return f
-
-    _pjit = _ijit = _jit
-    prange = range
-
 
 # sin and cos by Cody-Waite reduction by pi/2 in three parts and fdlibm's polynomials on
-# [-pi/4, pi/4]: straight-line arithmetic that LLVM vectorises (numba's sin and cos are calls
-# into libm, one lane at a time: 100 ns of a 6-joint row). Within 2 ulp for
-# |x| <= SINCOS_LIMIT; beyond it, and for inf and NaN, libm's. Interpreted, the same
-# operations in the same order give the same bits as compiled.
+# [-pi/4, pi/4]: straight-line arithmetic that vectorises (libm's sin and cos are calls,
+# one lane at a time). Within 2 ulp for |x| <= SINCOS_LIMIT; beyond it, and for inf and
+# NaN, libm's. The core's sincos.hpp does the same operations in the same order.
 SINCOS_LIMIT = 1e5
 _PIO2_1 = 1.57079632673412561417e+00  # pi/2 = _PIO2_1 + _PIO2_2 + _PIO2_2T
 _PIO2_2 = 6.07710050630396597660e-11
@@ -85,7 +58,6 @@ _PIO2_2T = 2.02226624879595063154e-21
 _INVPIO2 = 6.36619772367581382433e-01
 
 
-@_ijit
 def _sincos(x):
     """(sin x, cos x) for |x| <= SINCOS_LIMIT, branch-free."""
     n = floor(x * _INVPIO2 + 0.5)
@@ -112,7 +84,6 @@ def _sincos(x):
     return s, c
 
 
-@_ijit
 def _sincos_lanes(k, q, s, c, nl):
     """s[r], c[r] = sin(k q[r]), cos(k q[r]) for r < nl (:mod:`rnea.symbolic` puts sympy's
     sin and cos in its place)."""
@@ -129,7 +100,6 @@ def _sincos_lanes(k, q, s, c, nl):
                 s[r] = c[r] = nan
 
 
-@_ijit
 def _ad_t(T, r, x0, x1, x2, y0, y1, y2):
     """Ad_T (x, y) for lane r of T = [R | p] (12, B): (R x, p x R x + R y)."""
     a0 = T[0, r] * x0 + T[1, r] * x1 + T[2, r] * x2
@@ -145,7 +115,6 @@ def _ad_t(T, r, x0, x1, x2, y0, y1, y2):
             p0 * a1 - p1 * a0 + b2)
 
 
-@_ijit
 def _ad_t_transpose(T, r, m0, m1, m2, f0, f1, f2):
     """Ad_T^T (m, f) for lane r of T = [R | p] (12, B): (R^T (m - p x f), R^T f)."""
     p0, p1, p2 = T[3, r], T[7, r], T[11, r]
@@ -160,12 +129,10 @@ def _ad_t_transpose(T, r, m0, m1, m2, f0, f1, f2):
             T[2, r] * f0 + T[6, r] * f1 + T[10, r] * f2)
 
 
-@_ijit
 def _get6(X, r):
     return X[0, r], X[1, r], X[2, r], X[3, r], X[4, r], X[5, r]
 
 
-@_ijit
 def _com_inertia(Gi, x0, x1, x2, y0, y1, y2):
     """G (x, y) for G = diag(I, m 1), the inertia of a frame at the centre of mass."""
     m = Gi[3, 3]
@@ -175,7 +142,6 @@ def _com_inertia(Gi, x0, x1, x2, y0, y1, y2):
             m * y0, m * y1, m * y2)
 
 
-@_ijit
 def _full_inertia(Gi, x0, x1, x2, y0, y1, y2):
     """G (x, y) for any 6x6 G."""
     return (Gi[0, 0] * x0 + Gi[0, 1] * x1 + Gi[0, 2] * x2 + Gi[0, 3] * y0 + Gi[0, 4] * y1 + Gi[0, 5] * y2,
@@ -186,7 +152,6 @@ def _full_inertia(Gi, x0, x1, x2, y0, y1, y2):
             Gi[5, 0] * x0 + Gi[5, 1] * x1 + Gi[5, 2] * x2 + Gi[5, 3] * y0 + Gi[5, 4] * y1 + Gi[5, 5] * y2)
 
 
-@_ijit
 def _wrench(T, F, tau, a, i, r, w0, w1, w2, v0, v1, v2, P0, P1, P2, P3, P4, P5,
             g0, g1, g2, g3, g4, g5):
     """Lane r of F_i = Ad_{T_{i+1,i}}^T F_{i+1} + G_i Vdot_i - ad_{V_i}^T P and
@@ -206,7 +171,6 @@ def _wrench(T, F, tau, a, i, r, w0, w1, w2, v0, v1, v2, P0, P1, P2, P3, P4, P5,
     tau[i - 1, r] = m0 * a[0] + m1 * a[1] + m2 * a[2] + f0 * a[3] + f1 * a[4] + f2 * a[5]
 
 
-@_jit
 def _com_mask(G):
     """Bit i set where G_i = diag(I_i, m_i 1), the inertia of a frame at the centre of mass.
 
@@ -229,7 +193,6 @@ def _com_mask(G):
     return mask
 
 
-@_ijit
 def _newton_euler(C, k, A, G, com, nl, q, qd, qdd, s, c, T, V, Vd, F, tau):
     """The recursion on lanes 0..nl-1 of a workspace (see the module docstring).
 
@@ -275,8 +238,8 @@ def _newton_euler(C, k, A, G, com, nl, q, qd, qdd, s, c, T, V, Vd, F, tau):
             Vd[i, 5, r] = dv2 + (w0 * a[4] - w1 * a[3] + v0 * a[1] - v1 * a[0]) * qdi + a[5] * qddi
 
     # Backward: wrenches from the tip inward. A link at its centre of mass takes the short
-    # inertia products; the branch is per link, outside the loops over lanes (inside, LLVM
-    # would not vectorise them).
+    # inertia products; the branch is per link, outside the loops over lanes (inside, the
+    # compiler would not vectorise them).
     for i in range(n, 0, -1):
         j = i - 1
         if com >> j & 1:
@@ -285,7 +248,6 @@ def _newton_euler(C, k, A, G, com, nl, q, qd, qdd, s, c, T, V, Vd, F, tau):
             _backward_lanes(_full_inertia, G[j], A[j], i, nl, T, V, Vd, F, tau)
 
 
-@_ijit
 def _backward_lanes(inertia, Gi, a, i, nl, T, V, Vd, F, tau):
     """F_i and tau_i on lanes 0..nl-1, with ``inertia(Gi, w, v)`` the product G_i (w, v)
     (one function per call, so that the loop has no branch and vectorises)."""
@@ -298,12 +260,11 @@ def _backward_lanes(inertia, Gi, a, i, nl, T, V, Vd, F, tau):
                 P0, P1, P2, P3, P4, P5, g0, g1, g2, g3, g4, g5)
 
 
-@_ijit
 def workspace(n, B, dtype):
     """A workspace of B lanes for :func:`_newton_euler`: (q, qd, qdd, s, c, T, V, Vd, F, tau).
 
-    The compiled drivers take float64 and LANES; :func:`newton_euler_row` one lane of any
-    dtype (object for sympy).
+    The drivers take float64 and LANES; :func:`newton_euler_row` one lane of any dtype
+    (object for sympy).
     """
     return (np.empty((n, B), dtype), np.empty((n, B), dtype), np.empty((n, B), dtype),
             np.empty(B, dtype), np.empty(B, dtype), np.empty((n + 2, 12, B), dtype),
@@ -311,7 +272,6 @@ def workspace(n, B, dtype):
             np.empty((n + 2, 6, B), dtype), np.empty((n, B), dtype))
 
 
-@_ijit
 def _set_ends(W, r, vdot0, ftip, Ttip):
     """Lane r's boundary values: V_0 = 0, Vdot_0 = vdot0 (6,), F_{n+1} = ftip (6,),
     T_{n+1,n} = Ttip (12,)."""
@@ -325,7 +285,6 @@ def _set_ends(W, r, vdot0, ftip, Ttip):
         T[n1, e, r] = Ttip[e]
 
 
-@_ijit
 def _run_lanes(C, k, A, G, com, W, nl):
     _newton_euler(C, k, A, G, com, nl, W[0], W[1], W[2], W[3], W[4], W[5], W[6], W[7], W[8],
                   W[9])
@@ -348,10 +307,9 @@ def newton_euler_row(C, k, A, G, Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F
     F[:] = W[8][1:n + 1, :, 0]
 
 
-@_jit
 def newton_euler_span(C, k, A, G, Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F, dump,
                       lo, hi):
-    """Rows lo..hi-1, LANES at a time (nogil when compiled: threads may run spans side by side).
+    """Rows lo..hi-1, LANES at a time.
 
     q, qd, qdd, tau (N, n); ftip (1, 6) for all rows or (N, 6). With ``dump``, T (n, 12, N)
     and V, Vd, F (n, 6, N) get rows lo..hi-1 (T as [R | p] row-major, one contiguous
@@ -361,10 +319,9 @@ def newton_euler_span(C, k, A, G, Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, 
           lo, hi, workspace(q.shape[1], LANES, np.float64))
 
 
-@_ijit
 def _span(C, k, A, G, Ttip, com, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F, dump, lo, hi, W):
     """:func:`newton_euler_span` on a given workspace W of LANES lanes; ``com`` is
-    ``_com_mask(G)``. (The native kernel, :mod:`rnea.native`, brings its own W.)"""
+    ``_com_mask(G)``."""
     n = q.shape[1]
     per_row_ftip = ftip.shape[0] > 1
     Q, Qd, Qdd, F_tip, tau_ = W[0], W[1], W[2], W[8][n + 1], W[9]
@@ -406,17 +363,20 @@ def _span(C, k, A, G, Ttip, com, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F, dump
 # tau (N, n) in for forward dynamics; ok (N,) uint8 out, 0 where M is not positive definite.
 
 
-@_jit
 def friction_torque(viscous, coulomb, vscale, qd):
-    """viscous qd + coulomb tanh(qd / vscale): on scalars (compiled) or numpy arrays.
+    """viscous qd + coulomb tanh(qd / vscale): on scalars or numpy arrays.
+
+    On a scalar qd, libm's tanh (math.tanh), which the compiled core calls too: numpy's
+    tanh is its own SIMD code and differs from libm's in the last bit.
 
     tanh instead of sign(qd) keeps forward dynamics Lipschitz in qd, so that an ODE solver
     can pass through qd = 0; the Coulomb torque is 76 % of F_c at qd = vscale, 99.5 % at 3x.
     """
+    if isinstance(qd, float):  # numpy's float64 included
+        return viscous * qd + coulomb * tanh(qd / vscale)
     return viscous * qd + coulomb * np.tanh(qd / vscale)
 
 
-@_ijit
 def _mass_matrix_and_bias(C, k, A, G, com, Ttip, q, qd, vdot0, ftip, armature, Mq, h, bias,
                           W):
     """Mq (n, n) = M(q) + diag(armature), and with ``bias`` h (n,) = ID(q, qd, 0, F_tip).
@@ -452,12 +412,10 @@ def _mass_matrix_and_bias(C, k, A, G, com, Ttip, q, qd, vdot0, ftip, armature, M
         Mq[j, j] += armature[j]
 
 
-@_jit
 def _cholesky_solve(Mq, b, x):
     """x = Mq^-1 b for symmetric positive-definite Mq (n, n); False if it is not.
 
-    Written out because numba's np.linalg needs SciPy's LAPACK at run time and n is small.
-    Reads the lower triangle of Mq and overwrites it with the Cholesky factor L.
+    Written out (n is small) so that the core's port gives the same bits. Reads the lower triangle of Mq and overwrites it with the Cholesky factor L.
     """
     n = b.shape[0]
     for j in range(n):
@@ -486,7 +444,6 @@ def _cholesky_solve(Mq, b, x):
     return True
 
 
-@_jit
 def _forward_row(C, k, A, G, com, Ttip, q, qd, tau, vdot0, ftip, armature, viscous, coulomb,
                  vscale, qdd, Mq, h, W):
     """qdd (n,) = (M + diag(armature))^-1 (tau - ID(q, qd, 0, F_tip) - friction(qd)).
@@ -501,13 +458,12 @@ def _forward_row(C, k, A, G, com, Ttip, q, qd, tau, vdot0, ftip, armature, visco
     return _cholesky_solve(Mq, h, qdd)
 
 
-@_pjit
 def mass_matrix_rows(C, k, A, G, Ttip, q, armature, Mq, nchunks):
-    """Mq[r] = M(q[r]) + diag(armature) for all rows, in ``nchunks`` parallel blocks."""
+    """Mq[r] = M(q[r]) + diag(armature) for all rows, in ``nchunks`` blocks."""
     N = q.shape[0]
     n = q.shape[1]
     com = _com_mask(G)
-    for b in prange(nchunks):
+    for b in range(nchunks):
         W = workspace(n, LANES, np.float64)
         h = np.empty(n)
         zero6 = np.zeros(6)
@@ -516,7 +472,6 @@ def mass_matrix_rows(C, k, A, G, Ttip, q, armature, Mq, nchunks):
                                   Mq[r], h, False, W)
 
 
-@_pjit
 def forward_dynamics_rows(C, k, A, G, Ttip, q, qd, tau, vdot0, ftip, armature, viscous,
                           coulomb, vscale, qdd, ok, nchunks):
     """qdd[r] from (q[r], qd[r], tau[r], ftip[r] or ftip[0]) for all rows; ok[r] = 0 and
@@ -525,7 +480,7 @@ def forward_dynamics_rows(C, k, A, G, Ttip, q, qd, tau, vdot0, ftip, armature, v
     n = q.shape[1]
     per_row_ftip = ftip.shape[0] > 1
     com = _com_mask(G)
-    for b in prange(nchunks):
+    for b in range(nchunks):
         W = workspace(n, LANES, np.float64)
         Mq = np.empty((n, n))
         h = np.empty(n)
@@ -539,7 +494,6 @@ def forward_dynamics_rows(C, k, A, G, Ttip, q, qd, tau, vdot0, ftip, armature, v
                     qdd[r, i] = np.nan
 
 
-@_jit
 def _failure(q, qd):
     """Why forward dynamics failed at (q, qd): 2 for a non-finite state, else 1 (M not PD)."""
     for i in range(q.shape[0]):
@@ -548,7 +502,6 @@ def _failure(q, qd):
     return 1
 
 
-@_jit
 def simulate_rows(C, k, A, G, Ttip, t, tau, ftip, vdot0, armature, viscous, coulomb, vscale,
                   dt, q, qd, qdd):
     """Integrate (q, qd) from the state (q[0], qd[0]) at t[0] through the stamps t (K,).

@@ -1,4 +1,4 @@
-// CSV numbers in and out for rnea's file jobs (see textio.py, which builds and loads this).
+// CSV numbers in and out for rnea's file jobs (bound in module.cpp; used by tables.py).
 //
 // The conversions are the C++ standard library's: std::from_chars (correctly rounded) reads
 // a number, std::to_chars (shortest round trip) writes one. What is here is the CSV around
@@ -9,6 +9,8 @@
 // quotes, no blank lines, no spaces, nothing out of range. On anything else it returns -1
 // and the caller hands the piece to its general parser, which gives the same numbers or
 // the error message. So this code never decides what is an error.
+#include "csv.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <charconv>
@@ -74,19 +76,19 @@ int64_t parse_part(const char* p, const char* e, int32_t ncol, const int32_t* sl
 
 }  // namespace
 
-extern "C" {
+namespace rnea {
 
 // Lines in buf[0:len): the newlines, plus one for a last line without its own.
-int64_t rnea_csv_lines_v1(const char* buf, int64_t len) {
+int64_t csv_lines(const char* buf, int64_t len) {
     return newlines(buf, buf + len) + (len && buf[len - 1] != '\n');
 }
 
 // Parse buf[0:len) (whole data lines; the last may lack its newline) into `out`, column
 // slot[j] of field j (slot -1: field skipped), out[slot * stride + row]; `stride` is the
-// number of lines, rnea_csv_lines_v1(buf, len). Returns the number of rows (`stride`), or
+// number of lines, csv_lines(buf, len). Returns the number of rows (`stride`), or
 // -1 when the piece is not of the plain kind above. `threads` parts are parsed side by
 // side.
-int64_t rnea_csv_parse_v1(const char* buf, int64_t len, int32_t ncol, const int32_t* slot,
+int64_t csv_parse(const char* buf, int64_t len, int32_t ncol, const int32_t* slot,
                           double* out, int64_t stride, int32_t threads) {
     const char* e = buf + len;
     if (threads < 1) threads = 1;
@@ -118,7 +120,7 @@ int64_t rnea_csv_parse_v1(const char* buf, int64_t len, int32_t ncol, const int3
     return first[threads];
 }
 
-}  // extern "C"
+}  // namespace rnea
 
 namespace {
 
@@ -195,21 +197,41 @@ inline char* put_float(char* o, double v) {
     return o;
 }
 
+// A float as Python's "%.<precision>g" gives it ("nan", "inf", "-inf" included), which
+// is what tables.format_columns writes: std::to_chars in its general format is printf's
+// %g, correctly rounded, without the locale.
+inline char* put_float_g(char* o, double v, int precision) {
+    if (v != v) {
+        std::memcpy(o, "nan", 3);
+        return o + 3;
+    }
+    if (std::isinf(v)) {
+        if (v < 0) *o++ = '-';
+        std::memcpy(o, "inf", 3);
+        return o + 3;
+    }
+    return std::to_chars(o, o + 64, v, std::chars_format::general, precision).ptr;
+}
+
 }  // namespace
 
-extern "C" {
+namespace rnea {
 
-//: Bytes a formatted value takes at most, with its separator.
-int32_t rnea_csv_max_field_v1() { return kMaxField; }
+int32_t csv_max_field(int32_t precision) {
+    // "-0.0000" + the digits, or "-d." + the other digits + "e-308", and the separator.
+    return precision > 0 ? std::max(kMaxField, precision + 10) : kMaxField;
+}
 
 // Rows lo..hi-1 of the `ncol` float64 columns cols[j] as CSV lines (LF) into out, which
-// has room for (hi - lo) * ncol * rnea_csv_max_field_v1() bytes; returns the bytes written.
-// `threads` parts of the rows are formatted side by side, each where its rows would start
-// if every value took the most room, and then moved up behind the part before.
-int64_t rnea_csv_format_v1(const double* const* cols, int32_t ncol, int64_t lo, int64_t hi,
-                           char* out, int32_t threads) {
+// has room for (hi - lo) * ncol * csv_max_field(precision) bytes; returns the bytes
+// written. precision 0: the shortest round trip in polars' layout; else that many
+// significant digits (%g). `threads` parts of the rows are formatted side by side, each
+// where its rows would start if every value took the most room, and then moved up behind
+// the part before.
+int64_t csv_format(const double* const* cols, int32_t ncol, int64_t lo, int64_t hi, char* out,
+                   int32_t threads, int32_t precision) {
     if (threads < 1 || (hi - lo) * ncol < (int64_t(1) << 16)) threads = 1;
-    const int64_t width = int64_t(ncol) * kMaxField;
+    const int64_t width = int64_t(ncol) * csv_max_field(precision);
     std::vector<int64_t> size(threads, 0);
     auto work = [&](int32_t k) {
         int64_t a = lo + (hi - lo) * k / threads, b = lo + (hi - lo) * (k + 1) / threads;
@@ -217,7 +239,8 @@ int64_t rnea_csv_format_v1(const double* const* cols, int32_t ncol, int64_t lo, 
         char* start = o;
         for (int64_t r = a; r < b; ++r) {
             for (int32_t j = 0; j < ncol; ++j) {
-                o = put_float(o, cols[j][r]);
+                o = precision > 0 ? put_float_g(o, cols[j][r], precision)
+                                  : put_float(o, cols[j][r]);
                 *o++ = j + 1 < ncol ? ',' : '\n';
             }
         }
@@ -236,4 +259,4 @@ int64_t rnea_csv_format_v1(const double* const* cols, int32_t ncol, int64_t lo, 
     return n;
 }
 
-}  // extern "C"
+}  // namespace rnea

@@ -1,0 +1,32 @@
+cmake_minimum_required(VERSION 3.18...3.30)
+project(rnea LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+find_package(Python 3.10 REQUIRED COMPONENTS Interpreter Development.Module)
+execute_process(COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
+                OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE nanobind_ROOT)
+find_package(nanobind CONFIG REQUIRED)
+find_package(Threads REQUIRED)
+
+# NOMINSIZE: nanobind would build with -Os otherwise.
+nanobind_add_module(_core NOMINSIZE NB_STATIC
+  src/rnea/_core/module.cpp
+  src/rnea/_core/drivers.cpp
+  src/rnea/_core/csv.cpp)
+target_link_libraries(_core PRIVATE Threads::Threads)
+
+# Bit-exact with the Python reference kernel: IEEE operations in source order, no fused
+# multiply-adds, no fast-math; portable (no -march=native: ISA clones choose at run time).
+if(MSVC)
+  target_compile_options(_core PRIVATE /O2 /fp:precise)  # no contractions by default
+else()
+  target_compile_options(_core PRIVATE -O3 -ffp-contract=off -fno-fast-math
+                         -fno-math-errno -fno-trapping-math)
+endif()
+
+install(TARGETS _core LIBRARY DESTINATION rnea)

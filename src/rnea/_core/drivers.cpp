@@ -1,0 +1,305 @@
+// Ports of kernel.py's drivers, operation for operation. The functions marked RNEA_CLONES
+// are compiled once per ISA; the kernel (kernel.hpp) is inlined into each.
+#include "drivers.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <thread>
+#include <vector>
+
+namespace rnea {
+
+namespace {
+
+//: Rows per block handed to a thread by newton_euler.
+constexpr int64_t BLOCK_ROWS = 4096;
+
+const double ZERO6[6] = {0, 0, 0, 0, 0, 0};
+
+// Rows lo..hi-1, LANES at a time (kernel.py's _span).
+RNEA_CLONES void span(const Rows& a, double* tau, bool dump, double* T, double* V, double* Vd,
+                      double* F, int64_t lo, int64_t hi, Workspace& W) {
+    const int n = a.m.n;
+    const int64_t N = a.N;
+    const bool per_row_ftip = a.nftip > 1;
+    double* Ftip = W.Fi(n + 1);
+    for (int r = 0; r < LANES; ++r) W.set_ends(r, a.vdot0, a.ftip, a.m.Ttip);
+    for (int64_t b = lo; b < hi; b += LANES) {
+        const int nl = int(std::min<int64_t>(LANES, hi - b));
+        for (int r = 0; r < nl; ++r) {
+            const int64_t row = (b + r) * n;
+            for (int j = 0; j < n; ++j) {
+                W.q[j * B + r] = a.q[row + j];
+                W.qd[j * B + r] = a.qd[row + j];
+                W.qdd[j * B + r] = a.qdd[row + j];
+            }
+            if (per_row_ftip)
+                for (int e = 0; e < 6; ++e) Ftip[e * B + r] = a.ftip[(b + r) * 6 + e];
+        }
+        newton_euler_lanes(a.m, W, nl);
+        for (int r = 0; r < nl; ++r)
+            for (int j = 0; j < n; ++j) tau[(b + r) * n + j] = W.tau[j * B + r];
+        if (dump) {
+            for (int j = 0; j < n; ++j) {
+                const double* Ts = W.Ti(j + 1);
+                for (int e = 0; e < 12; ++e)
+                    for (int r = 0; r < nl; ++r) T[(int64_t(j) * 12 + e) * N + b + r] = Ts[e * B + r];
+                const double *Vs = W.Vi(j + 1), *Vds = W.Vdi(j + 1), *Fs = W.Fi(j + 1);
+                for (int e = 0; e < 6; ++e)
+                    for (int r = 0; r < nl; ++r) {
+                        const int64_t o = (int64_t(j) * 6 + e) * N + b + r;
+                        V[o] = Vs[e * B + r];
+                        Vd[o] = Vds[e * B + r];
+                        F[o] = Fs[e * B + r];
+                    }
+            }
+        }
+    }
+}
+
+// Mq (n, n) = M(q) + diag(armature), and with `bias` h (n,) = ID(q, qd, 0, ftip):
+// evaluation e < n (column e of M) is ID(q, 0, e_e) with Vdot_0 = F_tip = 0, e = n is h.
+RNEA_INLINE void mass_matrix_and_bias(const Chain& m, const double* q, const double* qd,
+                                      const double* vdot0, const double* ftip,
+                                      const double* armature, double* Mq, double* h, bool bias,
+                                      Workspace& W) {
+    const int n = m.n;
+    const int evaluations = bias ? n + 1 : n;
+    for (int e0 = 0; e0 < evaluations; e0 += LANES) {
+        const int nl = std::min(LANES, evaluations - e0);
+        for (int r = 0; r < nl; ++r) {
+            const int e = e0 + r;
+            for (int i = 0; i < n; ++i) {
+                W.q[i * B + r] = q[i];
+                W.qd[i * B + r] = e == n ? qd[i] : 0.0;
+                W.qdd[i * B + r] = i == e ? 1.0 : 0.0;
+            }
+            if (e == n)
+                W.set_ends(r, vdot0, ftip, m.Ttip);
+            else
+                W.set_ends(r, ZERO6, ZERO6, m.Ttip);
+        }
+        newton_euler_lanes(m, W, nl);
+        for (int r = 0; r < nl; ++r) {
+            const int e = e0 + r;
+            for (int i = 0; i < n; ++i) {
+                if (e == n)
+                    h[i] = W.tau[i * B + r];
+                else
+                    Mq[i * n + e] = W.tau[i * B + r];
+            }
+        }
+    }
+    for (int j = 0; j < n; ++j) Mq[j * n + j] += armature[j];
+}
+
+// viscous qd + coulomb tanh(qd / vscale), with libm's tanh (kernel.friction_torque on
+// scalars uses math.tanh, the same function).
+RNEA_INLINE double friction(double viscous, double coulomb, double vscale, double qd) {
+    return viscous * qd + coulomb * std::tanh(qd / vscale);
+}
+
+// x = Mq^-1 b for symmetric positive-definite Mq (n, n), false if it is not; overwrites
+// the lower triangle of Mq with its Cholesky factor.
+RNEA_INLINE bool cholesky_solve(double* Mq, const double* b, double* x, int n) {
+    for (int j = 0; j < n; ++j) {
+        double s = Mq[j * n + j];
+        for (int p = 0; p < j; ++p) s -= Mq[j * n + p] * Mq[j * n + p];
+        if (!(s > 0.0)) return false;
+        const double d = std::sqrt(s);
+        Mq[j * n + j] = d;
+        for (int i = j + 1; i < n; ++i) {
+            double t = Mq[i * n + j];
+            for (int p = 0; p < j; ++p) t -= Mq[i * n + p] * Mq[j * n + p];
+            Mq[i * n + j] = t / d;
+        }
+    }
+    for (int i = 0; i < n; ++i) {
+        double s = b[i];
+        for (int p = 0; p < i; ++p) s -= Mq[i * n + p] * x[p];
+        x[i] = s / Mq[i * n + i];
+    }
+    for (int i = n - 1; i >= 0; --i) {
+        double s = x[i];
+        for (int p = i + 1; p < n; ++p) s -= Mq[p * n + i] * x[p];
+        x[i] = s / Mq[i * n + i];
+    }
+    return true;
+}
+
+// Scratch of one thread for the derived drivers.
+struct Scratch {
+    Workspace W;
+    std::vector<double> Mq, h;
+    explicit Scratch(int n) : W(n), Mq(size_t(n) * n), h(n) {}
+};
+
+// qdd = (M + diag(armature))^-1 (tau - ID(q, qd, 0, ftip) - friction(qd)); false (qdd
+// untouched) if the matrix is not positive definite.
+RNEA_INLINE bool forward_row(const Chain& m, const JointTerms& jt, const double* q,
+                             const double* qd, const double* tau, const double* vdot0,
+                             const double* ftip, double* qdd, Scratch& S) {
+    const int n = m.n;
+    double* h = S.h.data();
+    mass_matrix_and_bias(m, q, qd, vdot0, ftip, jt.armature, S.Mq.data(), h, true, S.W);
+    for (int i = 0; i < n; ++i)
+        h[i] = tau[i] - h[i] - friction(jt.viscous[i], jt.coulomb[i], jt.vscale[i], qd[i]);
+    return cholesky_solve(S.Mq.data(), h, qdd, n);
+}
+
+RNEA_CLONES void mass_matrix_span(const Rows& a, const double* armature, double* Mq,
+                                  int64_t lo, int64_t hi, Scratch& S) {
+    const int n = a.m.n;
+    for (int64_t r = lo; r < hi; ++r)
+        mass_matrix_and_bias(a.m, a.q + r * n, a.q + r * n, ZERO6, ZERO6, armature,
+                             Mq + r * n * n, S.h.data(), false, S.W);
+}
+
+RNEA_CLONES void forward_span(const Rows& a, const JointTerms& jt, double* qdd, uint8_t* ok,
+                              int64_t lo, int64_t hi, Scratch& S) {
+    const int n = a.m.n;
+    for (int64_t r = lo; r < hi; ++r) {
+        const double* f = a.nftip > 1 ? a.ftip + r * 6 : a.ftip;
+        const bool good = forward_row(a.m, jt, a.q + r * n, a.qd + r * n, a.qdd + r * n,
+                                      a.vdot0, f, qdd + r * n, S);
+        ok[r] = good ? 1 : 0;
+        if (!good)
+            for (int i = 0; i < n; ++i) qdd[r * n + i] = std::numeric_limits<double>::quiet_NaN();
+    }
+}
+
+// Why forward dynamics failed at (q, qd): 2 for a non-finite state, else 1 (M not PD).
+int failure(const double* q, const double* qd, int n) {
+    for (int i = 0; i < n; ++i)
+        if (!(std::isfinite(q[i]) && std::isfinite(qd[i]))) return 2;
+    return 1;
+}
+
+RNEA_CLONES SimResult simulate_span(const Rows& a, const JointTerms& jt, const double* t,
+                                    double dt, double* q, double* qd, double* qdd,
+                                    Scratch& S) {
+    const int64_t K = a.N;
+    const int n = a.m.n;
+    const double* tau = a.qdd;
+    std::vector<double> buf(7 * size_t(n));
+    double *cq = buf.data(), *cv = cq + n;  // state at the start of the substep
+    double *sq = cv + n, *sv = sq + n;      // state at the current stage
+    double* acc = sv + n;                   // acceleration at the current stage
+    double *dq = acc + n, *dv = dq + n;     // weighted sums of the stage slopes
+    for (int64_t r = 0; r < K; ++r) {
+        const double* f = a.nftip > 1 ? a.ftip + r * 6 : a.ftip;
+        const double* taur = tau + r * n;
+        if (!forward_row(a.m, jt, q + r * n, qd + r * n, taur, a.vdot0, f, qdd + r * n, S))
+            return {1, r, t[r]};
+        if (r == K - 1) break;
+        const double span = t[r + 1] - t[r];
+        // The factor keeps span = 10 dt from becoming 11 substeps through rounding.
+        int64_t m = int64_t(std::ceil(span / dt * (1.0 - 1e-12)));
+        if (m < 1) m = 1;
+        const double hs = span / double(m);
+        for (int i = 0; i < n; ++i) {
+            cq[i] = q[r * n + i];
+            cv[i] = qd[r * n + i];
+            acc[i] = qdd[r * n + i];
+        }
+        for (int64_t s = 0; s < m; ++s) {
+            const double tnow = t[r] + double(s) * hs;
+            if (s > 0 && !forward_row(a.m, jt, cq, cv, taur, a.vdot0, f, acc, S))
+                return {failure(cq, cv, n), r, tnow};
+            // Classical RK4: k1 at (cq, cv), k2 and k3 at half steps, k4 at a full step;
+            // dq, dv gather k1 + 2 k2 + 2 k3, k4 is added last.
+            for (int i = 0; i < n; ++i) {
+                dq[i] = cv[i];
+                dv[i] = acc[i];
+                sq[i] = cq[i] + 0.5 * hs * cv[i];
+                sv[i] = cv[i] + 0.5 * hs * acc[i];
+            }
+            for (int stage = 0; stage < 3; ++stage) {  // stages 2, 3 and 4
+                if (!forward_row(a.m, jt, sq, sv, taur, a.vdot0, f, acc, S))
+                    return {failure(sq, sv, n), r, tnow};
+                if (stage == 2) break;
+                const double step = stage == 0 ? 0.5 * hs : hs;
+                for (int i = 0; i < n; ++i) {
+                    dq[i] += 2.0 * sv[i];
+                    dv[i] += 2.0 * acc[i];
+                    sq[i] = cq[i] + step * sv[i];
+                    sv[i] = cv[i] + step * acc[i];
+                }
+            }
+            for (int i = 0; i < n; ++i) {
+                cq[i] += hs / 6.0 * (dq[i] + sv[i]);
+                cv[i] += hs / 6.0 * (dv[i] + acc[i]);
+            }
+        }
+        bool finite = true;
+        for (int i = 0; i < n; ++i) {
+            q[(r + 1) * n + i] = cq[i];
+            qd[(r + 1) * n + i] = cv[i];
+            if (!(std::isfinite(cq[i]) && std::isfinite(cv[i]))) finite = false;
+        }
+        if (!finite) return {2, r + 1, t[r + 1]};
+    }
+    return {0, K, t[K - 1]};
+}
+
+// work(k) on threads k = 0..threads-1, k = 0 on the calling thread.
+template <class Work>
+void on_threads(int threads, Work work) {
+    std::vector<std::thread> pool;
+    pool.reserve(threads > 1 ? threads - 1 : 0);
+    for (int k = 1; k < threads; ++k) pool.emplace_back(work, k);
+    work(0);
+    for (auto& th : pool) th.join();
+}
+
+}  // namespace
+
+void newton_euler(const Rows& a, double* tau, bool dump, double* T, double* V, double* Vd,
+                  double* F, int threads) {
+    const int64_t blocks = (a.N + BLOCK_ROWS - 1) / BLOCK_ROWS;
+    threads = int(std::max<int64_t>(1, std::min<int64_t>(threads, blocks)));
+    // Blocks are handed out one at a time, so that a thread slowed down (another process
+    // on its core, the reader thread of a streaming job) does not hold up the others.
+    std::atomic<int64_t> next{0};
+    on_threads(threads, [&](int) {
+        Workspace W(a.m.n);
+        for (int64_t b; (b = next.fetch_add(1)) < blocks;)
+            span(a, tau, dump, T, V, Vd, F, b * BLOCK_ROWS, std::min(a.N, (b + 1) * BLOCK_ROWS), W);
+    });
+}
+
+void mass_matrix(const Rows& a, const double* armature, double* Mq, int threads) {
+    threads = int(std::max<int64_t>(1, std::min<int64_t>(threads, a.N)));
+    on_threads(threads, [&](int k) {
+        Scratch S(a.m.n);
+        mass_matrix_span(a, armature, Mq, a.N * k / threads, a.N * (k + 1) / threads, S);
+    });
+}
+
+void forward_dynamics(const Rows& a, const JointTerms& jt, double* qdd, uint8_t* ok,
+                      int threads) {
+    threads = int(std::max<int64_t>(1, std::min<int64_t>(threads, a.N)));
+    on_threads(threads, [&](int k) {
+        Scratch S(a.m.n);
+        forward_span(a, jt, qdd, ok, a.N * k / threads, a.N * (k + 1) / threads, S);
+    });
+}
+
+SimResult simulate(const Rows& a, const JointTerms& jt, const double* t, double dt, double* q,
+                   double* qd, double* qdd) {
+    Scratch S(a.m.n);
+    return simulate_span(a, jt, t, dt, q, qd, qdd, S);
+}
+
+const char* isa() {
+#if RNEA_HAVE_CLONES
+    __builtin_cpu_init();
+    if (__builtin_cpu_supports("avx512f")) return "avx512f";
+    if (__builtin_cpu_supports("avx2")) return "avx2";
+#endif
+    return "default";
+}
+
+}  // namespace rnea

@@ -1,0 +1,260 @@
+// The Newton-Euler recursion of kernel.py on lanes: the same equations, the same operation
+// order (compiled with -ffp-contract=off: no fused multiply-adds), so the same bits.
+//
+// Constants (float64, C-contiguous, as Model.kernel_constants):
+//   C (n, 4, 12)  T_{i,i-1} = C[i,0] + sin(k_i q_i) C[i,1] + cos(k_i q_i) C[i,2] + q_i C[i,3]
+//   k (n,)  A (n, 6)  G (n, 6, 6)  Ttip (12,): see kernel.py's module docstring.
+// Workspace of LANES lanes, structure of arrays (lane index fastest), slots as the links:
+//   q, qd, qdd, tau (n, B); s, c (B,); T (n+2, 12, B); V, Vd, F (n+2, 6, B).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "platform.hpp"
+#include "sincos.hpp"
+
+namespace rnea {
+
+constexpr int LANES = 64;
+
+struct Chain {
+    const double* C;
+    const double* k;
+    const double* A;
+    const double* G;
+    const double* Ttip;
+    int n;
+    uint64_t com;  // bit i: G_i = diag(I, m 1) (kernel.py's _com_mask)
+};
+
+// Bit i set where G_i = diag(I_i, m_i 1); links past the 62nd take the full product.
+inline uint64_t com_mask(const double* G, int n) {
+    uint64_t mask = 0;
+    for (int i = 0; i < n && i < 62; ++i) {
+        const double* g = G + 36 * i;
+        const double m = g[3 * 6 + 3];
+        bool com = g[4 * 6 + 4] == m && g[5 * 6 + 5] == m;
+        for (int a = 0; a < 3; ++a)
+            for (int b = 0; b < 3; ++b) {
+                if (g[a * 6 + 3 + b] != 0.0 || g[(3 + a) * 6 + b] != 0.0)
+                    com = false;
+                else if (a != b && g[(3 + a) * 6 + 3 + b] != 0.0)
+                    com = false;
+            }
+        if (com) mask |= uint64_t(1) << i;
+    }
+    return mask;
+}
+
+// One allocation per thread and call, none per row.
+struct Workspace {
+    int n;
+    std::vector<double> mem;
+    double *q, *qd, *qdd, *tau, *s, *c, *T, *V, *Vd, *F;
+
+    explicit Workspace(int n_) : n(n_), mem(size_t(LANES) * (4 * n_ + 2 + 30 * (n_ + 2))) {
+        double* p = mem.data();
+        auto take = [&p](size_t count) { double* r = p; p += count; return r; };
+        q = take(size_t(n) * LANES);
+        qd = take(size_t(n) * LANES);
+        qdd = take(size_t(n) * LANES);
+        tau = take(size_t(n) * LANES);
+        s = take(LANES);
+        c = take(LANES);
+        T = take(size_t(n + 2) * 12 * LANES);
+        V = take(size_t(n + 2) * 6 * LANES);
+        Vd = take(size_t(n + 2) * 6 * LANES);
+        F = take(size_t(n + 2) * 6 * LANES);
+    }
+    double* Ti(int i) { return T + size_t(i) * 12 * LANES; }
+    double* Vi(int i) { return V + size_t(i) * 6 * LANES; }
+    double* Vdi(int i) { return Vd + size_t(i) * 6 * LANES; }
+    double* Fi(int i) { return F + size_t(i) * 6 * LANES; }
+
+    // Lane r's boundary values: V_0 = 0, Vdot_0 = vdot0, F_{n+1} = ftip, T_{n+1,n} = Ttip.
+    void set_ends(int r, const double* vdot0, const double* ftip, const double* Ttip) {
+        double *V0 = Vi(0), *Vd0 = Vdi(0), *Ft = Fi(n + 1), *Tt = Ti(n + 1);
+        for (int e = 0; e < 6; ++e) {
+            V0[e * LANES + r] = 0.0;
+            Vd0[e * LANES + r] = vdot0[e];
+            Ft[e * LANES + r] = ftip[e];
+        }
+        for (int e = 0; e < 12; ++e) Tt[e * LANES + r] = Ttip[e];
+    }
+};
+
+constexpr int B = LANES;
+
+// T_{i,i-1} = C0 + sin C1 + cos C2 + q C3 on lanes 0..nl-1.
+RNEA_INLINE void transform_lanes(const double* RNEA_RESTRICT Cj, const double* RNEA_RESTRICT s,
+                                 const double* RNEA_RESTRICT c, const double* RNEA_RESTRICT q,
+                                 double* RNEA_RESTRICT Ti, int nl) {
+    for (int e = 0; e < 12; ++e) {
+        const double c0 = Cj[e], c1 = Cj[12 + e], c2 = Cj[24 + e], c3 = Cj[36 + e];
+        double* RNEA_RESTRICT out = Ti + e * B;
+        for (int r = 0; r < nl; ++r) out[r] = c0 + s[r] * c1 + c[r] * c2 + q[r] * c3;
+    }
+}
+
+// Ad_T (x, y) for lane r of T = [R | p]: (R x, p x R x + R y).
+RNEA_INLINE void ad_t(const double* RNEA_RESTRICT T, int r, const double* x, double* o) {
+    const double x0 = x[0], x1 = x[1], x2 = x[2], y0 = x[3], y1 = x[4], y2 = x[5];
+    const double t0 = T[0 * B + r], t1 = T[1 * B + r], t2 = T[2 * B + r];
+    const double t4 = T[4 * B + r], t5 = T[5 * B + r], t6 = T[6 * B + r];
+    const double t8 = T[8 * B + r], t9 = T[9 * B + r], t10 = T[10 * B + r];
+    const double a0 = t0 * x0 + t1 * x1 + t2 * x2;
+    const double a1 = t4 * x0 + t5 * x1 + t6 * x2;
+    const double a2 = t8 * x0 + t9 * x1 + t10 * x2;
+    const double b0 = t0 * y0 + t1 * y1 + t2 * y2;
+    const double b1 = t4 * y0 + t5 * y1 + t6 * y2;
+    const double b2 = t8 * y0 + t9 * y1 + t10 * y2;
+    const double p0 = T[3 * B + r], p1 = T[7 * B + r], p2 = T[11 * B + r];
+    o[0] = a0;
+    o[1] = a1;
+    o[2] = a2;
+    o[3] = p1 * a2 - p2 * a1 + b0;
+    o[4] = p2 * a0 - p0 * a2 + b1;
+    o[5] = p0 * a1 - p1 * a0 + b2;
+}
+
+// V_i and Vdot_i on lanes 0..nl-1 (joint j = i - 1, screw a).
+RNEA_INLINE void forward_lanes(const double* RNEA_RESTRICT Ti, const double* RNEA_RESTRICT Vp,
+                               const double* RNEA_RESTRICT Vdp, const double* RNEA_RESTRICT a,
+                               const double* RNEA_RESTRICT qd, const double* RNEA_RESTRICT qdd,
+                               double* RNEA_RESTRICT Vo, double* RNEA_RESTRICT Vdo, int nl) {
+    const double a0 = a[0], a1 = a[1], a2 = a[2], a3 = a[3], a4 = a[4], a5 = a[5];
+    for (int r = 0; r < nl; ++r) {
+        const double qdi = qd[r], qddi = qdd[r];
+        double x[6], o[6];
+        for (int e = 0; e < 6; ++e) x[e] = Vp[e * B + r];
+        ad_t(Ti, r, x, o);
+        double w0 = o[0], w1 = o[1], w2 = o[2], v0 = o[3], v1 = o[4], v2 = o[5];
+        w0 += a0 * qdi;
+        w1 += a1 * qdi;
+        w2 += a2 * qdi;
+        v0 += a3 * qdi;
+        v1 += a4 * qdi;
+        v2 += a5 * qdi;
+        Vo[0 * B + r] = w0;
+        Vo[1 * B + r] = w1;
+        Vo[2 * B + r] = w2;
+        Vo[3 * B + r] = v0;
+        Vo[4 * B + r] = v1;
+        Vo[5 * B + r] = v2;
+        for (int e = 0; e < 6; ++e) x[e] = Vdp[e * B + r];
+        ad_t(Ti, r, x, o);
+        Vdo[0 * B + r] = o[0] + (w1 * a2 - w2 * a1) * qdi + a0 * qddi;
+        Vdo[1 * B + r] = o[1] + (w2 * a0 - w0 * a2) * qdi + a1 * qddi;
+        Vdo[2 * B + r] = o[2] + (w0 * a1 - w1 * a0) * qdi + a2 * qddi;
+        Vdo[3 * B + r] = o[3] + (w1 * a5 - w2 * a4 + v1 * a2 - v2 * a1) * qdi + a3 * qddi;
+        Vdo[4 * B + r] = o[4] + (w2 * a3 - w0 * a5 + v2 * a0 - v0 * a2) * qdi + a4 * qddi;
+        Vdo[5 * B + r] = o[5] + (w0 * a4 - w1 * a3 + v0 * a1 - v1 * a0) * qdi + a5 * qddi;
+    }
+}
+
+// G (x, y) for G = diag(I, m 1).
+struct ComInertia {
+    double g00, g01, g02, g10, g11, g12, g20, g21, g22, m;
+    explicit ComInertia(const double* G)
+        : g00(G[0]), g01(G[1]), g02(G[2]), g10(G[6]), g11(G[7]), g12(G[8]), g20(G[12]),
+          g21(G[13]), g22(G[14]), m(G[21]) {}
+    RNEA_INLINE_MEMBER void apply(const double* x, double* o) const {
+        o[0] = g00 * x[0] + g01 * x[1] + g02 * x[2];
+        o[1] = g10 * x[0] + g11 * x[1] + g12 * x[2];
+        o[2] = g20 * x[0] + g21 * x[1] + g22 * x[2];
+        o[3] = m * x[3];
+        o[4] = m * x[4];
+        o[5] = m * x[5];
+    }
+};
+
+// G (x, y) for any 6x6 G.
+struct FullInertia {
+    double g[36];
+    explicit FullInertia(const double* G) {
+        for (int e = 0; e < 36; ++e) g[e] = G[e];
+    }
+    RNEA_INLINE_MEMBER void apply(const double* x, double* o) const {
+        for (int a = 0; a < 6; ++a) {
+            const double* row = g + 6 * a;
+            o[a] = row[0] * x[0] + row[1] * x[1] + row[2] * x[2] + row[3] * x[3] +
+                   row[4] * x[4] + row[5] * x[5];
+        }
+    }
+};
+
+// F_i and tau_{i-1} on lanes 0..nl-1:
+// F_i = Ad_{T_{i+1,i}}^T F_{i+1} + G_i Vdot_i - ad_{V_i}^T (G_i V_i), tau = F_i . A_i.
+template <class Inertia>
+RNEA_INLINE void backward_lanes(const Inertia& G, const double* RNEA_RESTRICT a,
+                                const double* RNEA_RESTRICT Tn, const double* RNEA_RESTRICT Vi,
+                                const double* RNEA_RESTRICT Vdi, const double* RNEA_RESTRICT Fn,
+                                double* RNEA_RESTRICT Fo, double* RNEA_RESTRICT tau, int nl) {
+    const double a0 = a[0], a1 = a[1], a2 = a[2], a3 = a[3], a4 = a[4], a5 = a[5];
+    for (int r = 0; r < nl; ++r) {
+        double v[6], P[6], x[6], g[6];
+        for (int e = 0; e < 6; ++e) v[e] = Vi[e * B + r];
+        G.apply(v, P);
+        for (int e = 0; e < 6; ++e) x[e] = Vdi[e * B + r];
+        G.apply(x, g);
+        const double w0 = v[0], w1 = v[1], w2 = v[2], v0 = v[3], v1 = v[4], v2 = v[5];
+        // Ad_T^T (m, f) = (R^T (m - p x f), R^T f) with T = T_{i+1,i}
+        const double x0 = Fn[0 * B + r], x1 = Fn[1 * B + r], x2 = Fn[2 * B + r];
+        const double f0_ = Fn[3 * B + r], f1_ = Fn[4 * B + r], f2_ = Fn[5 * B + r];
+        const double p0 = Tn[3 * B + r], p1 = Tn[7 * B + r], p2 = Tn[11 * B + r];
+        const double u0 = x0 - (p1 * f2_ - p2 * f1_);
+        const double u1 = x1 - (p2 * f0_ - p0 * f2_);
+        const double u2 = x2 - (p0 * f1_ - p1 * f0_);
+        const double t0 = Tn[0 * B + r], t1 = Tn[1 * B + r], t2 = Tn[2 * B + r];
+        const double t4 = Tn[4 * B + r], t5 = Tn[5 * B + r], t6 = Tn[6 * B + r];
+        const double t8 = Tn[8 * B + r], t9 = Tn[9 * B + r], t10 = Tn[10 * B + r];
+        double m0 = t0 * u0 + t4 * u1 + t8 * u2;
+        double m1 = t1 * u0 + t5 * u1 + t9 * u2;
+        double m2 = t2 * u0 + t6 * u1 + t10 * u2;
+        double f0 = t0 * f0_ + t4 * f1_ + t8 * f2_;
+        double f1 = t1 * f0_ + t5 * f1_ + t9 * f2_;
+        double f2 = t2 * f0_ + t6 * f1_ + t10 * f2_;
+        // -ad_V^T P = (w x P_m + v x P_f, w x P_f)
+        m0 += g[0] + w1 * P[2] - w2 * P[1] + v1 * P[5] - v2 * P[4];
+        m1 += g[1] + w2 * P[0] - w0 * P[2] + v2 * P[3] - v0 * P[5];
+        m2 += g[2] + w0 * P[1] - w1 * P[0] + v0 * P[4] - v1 * P[3];
+        f0 += g[3] + w1 * P[5] - w2 * P[4];
+        f1 += g[4] + w2 * P[3] - w0 * P[5];
+        f2 += g[5] + w0 * P[4] - w1 * P[3];
+        Fo[0 * B + r] = m0;
+        Fo[1 * B + r] = m1;
+        Fo[2 * B + r] = m2;
+        Fo[3 * B + r] = f0;
+        Fo[4 * B + r] = f1;
+        Fo[5 * B + r] = f2;
+        tau[r] = m0 * a0 + m1 * a1 + m2 * a2 + f0 * a3 + f1 * a4 + f2 * a5;
+    }
+}
+
+// The recursion on lanes 0..nl-1 of W: reads q, qd, qdd, T[n+1], V[0], Vd[0], F[n+1];
+// writes T, V, Vd, F at slots 1..n and tau.
+RNEA_INLINE void newton_euler_lanes(const Chain& m, Workspace& W, int nl) {
+    const int n = m.n;
+    for (int i = 1; i <= n; ++i) {
+        const int j = i - 1;
+        double* Ti = W.Ti(i);
+        sincos_lanes(m.k[j], W.q + j * B, W.s, W.c, nl);
+        transform_lanes(m.C + 48 * j, W.s, W.c, W.q + j * B, Ti, nl);
+        forward_lanes(Ti, W.Vi(i - 1), W.Vdi(i - 1), m.A + 6 * j, W.qd + j * B, W.qdd + j * B,
+                      W.Vi(i), W.Vdi(i), nl);
+    }
+    // The inertia product is chosen per link, outside the loops over lanes.
+    for (int i = n; i >= 1; --i) {
+        const int j = i - 1;
+        const double* Gj = m.G + 36 * j;
+        if (m.com >> j & 1)
+            backward_lanes(ComInertia(Gj), m.A + 6 * j, W.Ti(i + 1), W.Vi(i), W.Vdi(i),
+                           W.Fi(i + 1), W.Fi(i), W.tau + j * B, nl);
+        else
+            backward_lanes(FullInertia(Gj), m.A + 6 * j, W.Ti(i + 1), W.Vi(i), W.Vdi(i),
+                           W.Fi(i + 1), W.Fi(i), W.tau + j * B, nl);
+    }
+}
+
+}  // namespace rnea

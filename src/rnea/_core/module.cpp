@@ -1,0 +1,265 @@
+// rnea._core: the nanobind bindings of the kernel drivers and the CSV codec.
+//
+// Every array is checked here, once per call (dtype, C-contiguity, shape), so that the
+// C++ below reads raw memory it understands; each call then releases the GIL.
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/tuple.h>
+
+#include <cstdint>
+#include <initializer_list>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "csv.hpp"
+#include "drivers.hpp"
+
+namespace nb = nanobind;
+using namespace nb::literals;
+
+namespace {
+
+using In = nb::ndarray<nb::ro, nb::device::cpu>;
+using Out = nb::ndarray<nb::device::cpu>;
+
+std::string shape_text(const std::vector<int64_t>& shape) {
+    std::string s = "(";
+    for (size_t i = 0; i < shape.size(); ++i) {
+        if (i) s += ", ";
+        s += shape[i] < 0 ? std::string("*") : std::to_string(shape[i]);
+    }
+    return s + (shape.size() == 1 ? ",)" : ")");
+}
+
+template <class T, class A>
+void check(const A& a, const char* name, std::vector<int64_t> shape) {
+    bool ok = a.dtype() == nb::dtype<T>() && a.ndim() == shape.size();
+    int64_t stride = 1;
+    for (size_t d = a.ndim(); ok && d-- > 0;) {
+        if (shape[d] >= 0 && int64_t(a.shape(d)) != shape[d]) ok = false;
+        if (a.shape(d) > 1 && a.stride(d) != stride) ok = false;
+        stride *= int64_t(a.shape(d));
+    }
+    if (!ok) {
+        std::string got = "(";
+        for (size_t d = 0; d < a.ndim(); ++d) got += (d ? ", " : "") + std::to_string(a.shape(d));
+        got += a.ndim() == 1 ? ",)" : ")";
+        throw std::invalid_argument(std::string("rnea._core: ") + name + " must be a C-contiguous " +
+                                    (sizeof(T) == 8 ? "float64" : "uint8") + " array of shape " +
+                                    shape_text(shape) + ", got shape " + got);
+    }
+}
+
+const double* din(const In& a, const char* name, std::vector<int64_t> shape) {
+    check<double>(a, name, shape);
+    return static_cast<const double*>(a.data());
+}
+
+double* dout(const Out& a, const char* name, std::vector<int64_t> shape) {
+    check<double>(a, name, shape);
+    return static_cast<double*>(a.data());
+}
+
+// The chain constants of Model.kernel_constants, for n joints.
+rnea::Chain chain(const In& C, const In& k, const In& A, const In& G, const In& Ttip, int64_t n) {
+    if (n < 1 || n > 100000) throw std::invalid_argument("rnea._core: bad number of joints");
+    rnea::Chain c;
+    c.C = din(C, "C", {n, 4, 12});
+    c.k = din(k, "k", {n});
+    c.A = din(A, "A", {n, 6});
+    c.G = din(G, "G", {n, 6, 6});
+    c.Ttip = din(Ttip, "Ttip", {12});
+    c.n = int(n);
+    c.com = rnea::com_mask(c.G, int(n));
+    return c;
+}
+
+int64_t joints(const In& q) {
+    if (q.ndim() != 2) throw std::invalid_argument("rnea._core: q must have shape (N, n)");
+    return q.shape(1);
+}
+
+// Rows of (q, qd, qdd or tau) with the ends vdot0 (6,) and ftip (1 or N, 6).
+rnea::Rows rows(const rnea::Chain& c, const In& q, const In& qd, const In& qdd,
+                const char* qdd_name, const In& vdot0, const In& ftip) {
+    const int64_t N = q.shape(0), n = c.n;
+    rnea::Rows r;
+    r.m = c;
+    r.N = N;
+    r.q = din(q, "q", {N, n});
+    r.qd = din(qd, "qd", {N, n});
+    r.qdd = din(qdd, qdd_name, {N, n});
+    r.vdot0 = din(vdot0, "vdot0", {6});
+    if (ftip.ndim() != 2 || !(ftip.shape(0) == 1 || int64_t(ftip.shape(0)) == N))
+        throw std::invalid_argument("rnea._core: ftip must have shape (1, 6) or (N, 6)");
+    r.ftip = din(ftip, "ftip", {-1, 6});
+    r.nftip = ftip.shape(0);
+    return r;
+}
+
+rnea::JointTerms joint_terms(int64_t n, const In& armature, const In& viscous, const In& coulomb,
+                             const In& vscale) {
+    return {din(armature, "armature", {n}), din(viscous, "viscous", {n}),
+            din(coulomb, "coulomb", {n}), din(vscale, "vscale", {n})};
+}
+
+int threads_arg(int threads) {
+    if (threads < 1) throw std::invalid_argument("rnea._core: threads must be at least 1");
+    return threads;
+}
+
+}  // namespace
+
+NB_MODULE(_core, m) {
+    m.doc() = "rnea's compiled core: the Newton-Euler drivers and the CSV number codec";
+    m.attr("LANES") = rnea::LANES;
+
+    m.def("newton_euler",
+          [](In C, In k, In A, In G, In Ttip, In q, In qd, In qdd, In vdot0, In ftip, Out tau,
+             Out T, Out V, Out Vd, Out F, bool dump, int threads) {
+              rnea::Rows r = rows(chain(C, k, A, G, Ttip, joints(q)), q, qd, qdd, "qdd",
+                                  vdot0, ftip);
+              const int64_t N = r.N, n = r.m.n;
+              double* t = dout(tau, "tau", {N, n});
+              double *pT = nullptr, *pV = nullptr, *pVd = nullptr, *pF = nullptr;
+              if (dump) {
+                  pT = dout(T, "T", {n, 12, N});
+                  pV = dout(V, "V", {n, 6, N});
+                  pVd = dout(Vd, "Vd", {n, 6, N});
+                  pF = dout(F, "F", {n, 6, N});
+              }
+              threads = threads_arg(threads);
+              nb::gil_scoped_release release;
+              rnea::newton_euler(r, t, dump, pT, pV, pVd, pF, threads);
+          },
+          "C"_a, "k"_a, "A"_a, "G"_a, "Ttip"_a, "q"_a, "qd"_a, "qdd"_a, "vdot0"_a, "ftip"_a,
+          "tau"_a, "T"_a, "V"_a, "Vd"_a, "F"_a, "dump"_a, "threads"_a,
+          "tau (N, n) = ID(q, qd, qdd, ftip) for q, qd, qdd (N, n), ftip (1 or N, 6); with\n"
+          "dump, T (n, 12, N) and V, Vd, F (n, 6, N) too (else not touched).");
+
+    m.def("mass_matrix",
+          [](In C, In k, In A, In G, In Ttip, In q, In armature, Out Mq, int threads) {
+              const rnea::Chain c = chain(C, k, A, G, Ttip, joints(q));
+              const int64_t N = q.shape(0), n = c.n;
+              rnea::Rows r;
+              r.m = c;
+              r.N = N;
+              r.q = din(q, "q", {N, n});
+              r.qd = r.qdd = r.vdot0 = r.ftip = nullptr;
+              r.nftip = 1;
+              const double* arm = din(armature, "armature", {n});
+              double* out = dout(Mq, "Mq", {N, n, n});
+              threads = threads_arg(threads);
+              nb::gil_scoped_release release;
+              rnea::mass_matrix(r, arm, out, threads);
+          },
+          "C"_a, "k"_a, "A"_a, "G"_a, "Ttip"_a, "q"_a, "armature"_a, "Mq"_a, "threads"_a,
+          "Mq (N, n, n) = M(q) + diag(armature) for q (N, n).");
+
+    m.def("forward_dynamics",
+          [](In C, In k, In A, In G, In Ttip, In q, In qd, In tau, In vdot0, In ftip,
+             In armature, In viscous, In coulomb, In vscale, Out qdd, Out ok, int threads) {
+              rnea::Rows r = rows(chain(C, k, A, G, Ttip, joints(q)), q, qd, tau, "tau",
+                                  vdot0, ftip);
+              const rnea::JointTerms jt = joint_terms(r.m.n, armature, viscous, coulomb, vscale);
+              double* out = dout(qdd, "qdd", {r.N, r.m.n});
+              check<uint8_t>(ok, "ok", {r.N});
+              uint8_t* pok = static_cast<uint8_t*>(ok.data());
+              threads = threads_arg(threads);
+              nb::gil_scoped_release release;
+              rnea::forward_dynamics(r, jt, out, pok, threads);
+          },
+          "C"_a, "k"_a, "A"_a, "G"_a, "Ttip"_a, "q"_a, "qd"_a, "tau"_a, "vdot0"_a, "ftip"_a,
+          "armature"_a, "viscous"_a, "coulomb"_a, "vscale"_a, "qdd"_a, "ok"_a, "threads"_a,
+          "qdd (N, n) = (M + diag(armature))^-1 (tau - ID(q, qd, 0, ftip) - friction(qd));\n"
+          "ok (N,) uint8 = 0 and qdd = NaN where M is not positive definite.");
+
+    m.def("simulate",
+          [](In C, In k, In A, In G, In Ttip, In t, In tau, In ftip, In vdot0, In armature,
+             In viscous, In coulomb, In vscale, double dt, Out q, Out qd, Out qdd) {
+              const rnea::Chain c = chain(C, k, A, G, Ttip, joints(tau));
+              const int64_t K = tau.shape(0), n = c.n;
+              if (K < 1) throw std::invalid_argument("rnea._core: simulate needs a row");
+              const double* pt = din(t, "t", {K});
+              double* pq = dout(q, "q", {K, n});
+              double* pqd = dout(qd, "qd", {K, n});
+              double* pqdd = dout(qdd, "qdd", {K, n});
+              rnea::Rows r = rows(c, tau, tau, tau, "tau", vdot0, ftip);
+              const rnea::JointTerms jt = joint_terms(n, armature, viscous, coulomb, vscale);
+              rnea::SimResult res;
+              {
+                  nb::gil_scoped_release release;
+                  res = rnea::simulate(r, jt, pt, dt, pq, pqd, pqdd);
+              }
+              return std::make_tuple(res.status, res.row, res.time);
+          },
+          "C"_a, "k"_a, "A"_a, "G"_a, "Ttip"_a, "t"_a, "tau"_a, "ftip"_a, "vdot0"_a,
+          "armature"_a, "viscous"_a, "coulomb"_a, "vscale"_a, "dt"_a, "q"_a, "qd"_a, "qdd"_a,
+          "kernel.simulate_rows: RK4 from (q[0], qd[0]) at t[0] through t (K,) under tau (K, n);\n"
+          "fills q[1:], qd[1:], qdd; returns (status, row, time).");
+
+    m.def("csv_lines",
+          [](In buf) {
+              check<uint8_t>(buf, "buf", {-1});
+              return rnea::csv_lines(static_cast<const char*>(buf.data()), buf.shape(0));
+          },
+          "buf"_a, "Lines in buf (uint8): the newlines, plus one for a last line without its own.");
+
+    m.def("csv_parse",
+          [](In buf, int ncol, In slot, Out out, int threads) {
+              check<uint8_t>(buf, "buf", {-1});
+              check<int32_t>(slot, "slot", {ncol});
+              if (out.ndim() != 2) throw std::invalid_argument("rnea._core: out must be 2-d");
+              const int64_t rows_ = out.shape(1);
+              double* o = dout(out, "out", {-1, rows_});
+              const int32_t* s = static_cast<const int32_t*>(slot.data());
+              for (int j = 0; j < ncol; ++j)
+                  if (s[j] >= int64_t(out.shape(0)))
+                      throw std::invalid_argument("rnea._core: slot beyond out's rows");
+              threads = threads_arg(threads);
+              nb::gil_scoped_release release;
+              return rnea::csv_parse(static_cast<const char*>(buf.data()), buf.shape(0), ncol, s,
+                                     o, rows_, threads);
+          },
+          "buf"_a, "ncol"_a, "slot"_a, "out"_a, "threads"_a,
+          "Parse the whole data lines buf (uint8) of ncol fields into out (k, csv_lines(buf)),\n"
+          "field j into row slot[j] (int32, -1: skipped); the rows parsed, or -1 when the\n"
+          "piece is not plain (quotes, spaces, blank lines, nan, ragged lines...).");
+
+    m.def("csv_max_field", &rnea::csv_max_field, "precision"_a,
+          "Bytes a value takes at most in csv_format, with its separator (precision 0: shortest).");
+
+    m.def("csv_format",
+          [](nb::sequence columns, int64_t lo, int64_t hi, Out out, int threads, int precision) {
+              std::vector<In> keep;
+              std::vector<const double*> cols;
+              for (nb::handle h : columns) {
+                  In c = nb::cast<In>(h);
+                  check<double>(c, "a column", {-1});
+                  if (int64_t(c.shape(0)) < hi)
+                      throw std::invalid_argument("rnea._core: a column is shorter than hi");
+                  cols.push_back(static_cast<const double*>(c.data()));
+                  keep.push_back(c);
+              }
+              check<uint8_t>(out, "out", {-1});
+              if (precision < 0 || precision > 100)
+                  throw std::invalid_argument("rnea._core: precision must be 0..100");
+              if (lo < 0 || hi < lo)
+                  throw std::invalid_argument("rnea._core: bad row range");
+              const int64_t ncol = int64_t(cols.size());
+              if ((hi - lo) * ncol * rnea::csv_max_field(precision) > int64_t(out.shape(0)))
+                  throw std::invalid_argument("rnea._core: the format buffer is too small");
+              threads = threads_arg(threads);
+              nb::gil_scoped_release release;
+              return rnea::csv_format(cols.data(), int32_t(ncol), lo, hi,
+                                      static_cast<char*>(out.data()), threads, precision);
+          },
+          "columns"_a, "lo"_a, "hi"_a, "out"_a, "threads"_a, "precision"_a = 0,
+          "Rows lo..hi-1 of the float64 columns as CSV lines (LF) into out (uint8, of at least\n"
+          "(hi - lo) * len(columns) * csv_max_field(precision) bytes); the bytes written.\n"
+          "precision 0: shortest round trip laid out as polars does; else %.<precision>g.");
+
+    m.def("isa", &rnea::isa, "The instruction set the drivers run with on this CPU.");
+}

@@ -1,0 +1,67 @@
+// sin and cos of kernel.py's _sincos, operation for operation: Cody-Waite reduction by pi/2
+// in three parts, fdlibm's polynomials on [-pi/4, pi/4], and libm's sin/cos beyond
+// SINCOS_LIMIT (the libm Python's math.sin calls). Straight-line arithmetic with selects,
+// so that the loop over lanes vectorises.
+#pragma once
+
+#include <cmath>
+
+#include "platform.hpp"
+
+namespace rnea {
+
+constexpr double SINCOS_LIMIT = 1e5;
+constexpr double PIO2_1 = 1.57079632673412561417e+00;  // pi/2 = PIO2_1 + PIO2_2 + PIO2_2T
+constexpr double PIO2_2 = 6.07710050630396597660e-11;
+constexpr double PIO2_2T = 2.02226624879595063154e-21;
+constexpr double INVPIO2 = 6.36619772367581382433e-01;
+
+// (sin x, cos x) for |x| <= SINCOS_LIMIT, branch-free.
+RNEA_INLINE void sincos_reduced(double x, double& s_out, double& c_out) {
+    const double n = std::floor(x * INVPIO2 + 0.5);
+    const double r = x - n * PIO2_1;
+    const double w = n * PIO2_2;
+    double y = r - w;
+    y = y - (n * PIO2_2T - ((r - y) - w));
+    const double z = y * y;
+    const double sp = y + y * z * (-1.66666666666666324348e-01 + z * (
+        8.33333333332248946124e-03 + z * (-1.98412698298579493134e-04 + z * (
+            2.75573137070700676789e-06 + z * (-2.50507602534068634195e-08 + z *
+                                              1.58969099521155010221e-10)))));
+    const double cp = 1.0 - 0.5 * z + z * z * (4.16666666666666019037e-02 + z * (
+        -1.38888888888741095749e-03 + z * (2.48015872894767294178e-05 + z * (
+            -2.75573143513906633035e-07 + z * (2.08757232129817482790e-09 + z *
+                                               -1.13596475577881948265e-11)))));
+    // int(n) & 3 of the reference, in doubles (exact for |n| < 2^52): AVX2 has no
+    // double -> int64 conversion, and this keeps the loop vectorisable.
+    const double quadrant = n - 4.0 * std::floor(n * 0.25);
+    const bool odd = quadrant == 1.0 || quadrant == 3.0;
+    double s = odd ? cp : sp;
+    double c = odd ? sp : cp;
+    s = quadrant >= 2.0 ? -s : s;
+    c = (quadrant == 1.0 || quadrant == 2.0) ? -c : c;
+    s_out = s;
+    c_out = c;
+}
+
+// s[r], c[r] = sin(k q[r]), cos(k q[r]) for r < nl.
+RNEA_INLINE void sincos_lanes(double k, const double* RNEA_RESTRICT q, double* RNEA_RESTRICT s,
+                              double* RNEA_RESTRICT c, int nl) {
+    for (int r = 0; r < nl; ++r) {
+        const double x = k * q[r];
+        sincos_reduced(std::fabs(x) <= SINCOS_LIMIT ? x : 0.0, s[r], c[r]);
+    }
+    for (int r = 0; r < nl; ++r) {  // a loop of its own: the one above stays branch-free
+        const double x = k * q[r];
+        if (!(std::fabs(x) <= SINCOS_LIMIT)) {
+            if (std::isfinite(x)) {
+                s[r] = std::sin(x);
+                c[r] = std::cos(x);
+            } else {  // inf or NaN: NaN, as from libm
+                s[r] = c[r] = std::nan("");
+            }
+        }
+    }
+}
+
+}  // namespace rnea

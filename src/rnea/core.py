@@ -1,0 +1,103 @@
+"""The compiled core, :mod:`rnea._core` (C++, built when rnea is installed), for Python.
+
+It holds the drivers of the Newton–Euler recursion of :mod:`rnea.kernel` (the readable
+reference, which the core follows operation for operation and matches bit for bit) and
+the CSV number codec of the file jobs. Nothing is compiled, generated or cached at run
+time; every call releases the GIL and runs on its own threads (std::thread).
+
+Threads: ``threads=None`` means the cores this process may run on (:func:`cores`),
+or the count given to :func:`rnea.dynamics.set_threads`.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from . import _core
+
+#: Rows the kernel computes side by side (SIMD lanes), as :data:`rnea.kernel.LANES`.
+LANES = _core.LANES
+
+#: Threads a CSV parse or format call may use; None: one per core this process may use.
+THREADS = None
+
+
+def cores() -> int:
+    """The cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+def threads() -> int:
+    """Threads for the CSV codec: :data:`THREADS`, else :func:`cores`."""
+    return THREADS if THREADS is not None else cores()
+
+
+def isa() -> str:
+    """The instruction set the drivers were dispatched to on this CPU: "avx512f", "avx2"
+    or "default" (the build's baseline; any platform without ISA clones)."""
+    return _core.isa()
+
+
+# The kernel drivers: the arguments of rnea.kernel's functions of the same purpose, with
+# ``constants`` = Model.kernel_constants (C, k, A, G, Ttip) and a thread count.
+
+def newton_euler(constants, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F, dump: bool,
+                 threads: int):
+    """tau (N, n) and, with ``dump``, T (n, 12, N), V, Vd, F (n, 6, N): as
+    :func:`rnea.kernel.newton_euler_span` over all rows."""
+    _core.newton_euler(*constants, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F, dump, threads)
+
+
+def mass_matrix(constants, q, armature, Mq, threads: int):
+    """Mq (N, n, n) = M(q) + diag(armature), as :func:`rnea.kernel.mass_matrix_rows`."""
+    _core.mass_matrix(*constants, q, armature, Mq, threads)
+
+
+def forward_dynamics(constants, q, qd, tau, vdot0, ftip, armature, viscous, coulomb, vscale,
+                     qdd, ok, threads: int):
+    """qdd (N, n), ok (N,) uint8: as :func:`rnea.kernel.forward_dynamics_rows`."""
+    _core.forward_dynamics(*constants, q, qd, tau, vdot0, ftip, armature, viscous, coulomb,
+                           vscale, qdd, ok, threads)
+
+
+def simulate(constants, t, tau, ftip, vdot0, armature, viscous, coulomb, vscale, dt, q, qd,
+             qdd):
+    """(status, row, time), filling q, qd, qdd (K, n): as :func:`rnea.kernel.simulate_rows`."""
+    return _core.simulate(*constants, t, tau, ftip, vdot0, armature, viscous, coulomb, vscale,
+                          float(dt), q, qd, qdd)
+
+
+# The CSV codec.
+
+def max_field(precision: int | None = None) -> int:
+    """Bytes a value takes at most in :func:`format_rows`, with its separator."""
+    return _core.csv_max_field(precision or 0)
+
+
+def parse(piece, ncol: int, slot: np.ndarray, nout: int, threads: int = 1):
+    """The data lines ``piece`` (bytes-like, whole lines) of a table of ``ncol`` fields as
+    an (nout, rows) float64 array, field j in row ``slot[j]`` (-1: skipped); None when the
+    piece is not plain (the caller then parses it in full)."""
+    data = np.frombuffer(memoryview(piece), dtype=np.uint8)
+    rows = _core.csv_lines(data)
+    out = np.empty((nout, rows))
+    slot = np.ascontiguousarray(slot, dtype=np.int32)
+    got = _core.csv_parse(data, ncol, slot, out, threads)
+    if got < 0:
+        return None
+    return out[:, :got]
+
+
+def format_rows(columns: list, lo: int, hi: int, buf: np.ndarray, threads: int = 1,
+                precision: int | None = None) -> memoryview:
+    """Rows lo..hi-1 of the float64 columns (rows,) as CSV lines, in ``buf`` (uint8, of at
+    least (hi - lo) * len(columns) * :func:`max_field` (precision) bytes): the shortest
+    round trip in polars' layout, or ``precision`` significant digits as ``"%.{p}g"``;
+    a view of what was written."""
+    n = _core.csv_format(columns, lo, hi, buf, threads, precision or 0)
+    return memoryview(buf)[:n]
