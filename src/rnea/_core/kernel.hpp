@@ -93,6 +93,7 @@ RNEA_INLINE void transform_lanes(const double* RNEA_RESTRICT Cj, const double* R
     for (int e = 0; e < 12; ++e) {
         const double c0 = Cj[e], c1 = Cj[12 + e], c2 = Cj[24 + e], c3 = Cj[36 + e];
         double* RNEA_RESTRICT out = Ti + e * B;
+        RNEA_LANES
         for (int r = 0; r < nl; ++r) out[r] = c0 + s[r] * c1 + c[r] * c2 + q[r] * c3;
     }
 }
@@ -124,6 +125,7 @@ RNEA_INLINE void forward_lanes(const double* RNEA_RESTRICT Ti, const double* RNE
                                const double* RNEA_RESTRICT qd, const double* RNEA_RESTRICT qdd,
                                double* RNEA_RESTRICT Vo, double* RNEA_RESTRICT Vdo, int nl) {
     const double a0 = a[0], a1 = a[1], a2 = a[2], a3 = a[3], a4 = a[4], a5 = a[5];
+    RNEA_LANES
     for (int r = 0; r < nl; ++r) {
         const double qdi = qd[r], qddi = qdd[r];
         double x[6], o[6];
@@ -192,6 +194,7 @@ RNEA_INLINE void backward_lanes(const Inertia& G, const double* RNEA_RESTRICT a,
                                 const double* RNEA_RESTRICT Vdi, const double* RNEA_RESTRICT Fn,
                                 double* RNEA_RESTRICT Fo, double* RNEA_RESTRICT tau, int nl) {
     const double a0 = a[0], a1 = a[1], a2 = a[2], a3 = a[3], a4 = a[4], a5 = a[5];
+    RNEA_LANES
     for (int r = 0; r < nl; ++r) {
         double v[6], P[6], x[6], g[6];
         for (int e = 0; e < 6; ++e) v[e] = Vi[e * B + r];

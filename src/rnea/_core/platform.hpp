@@ -25,3 +25,13 @@
 #else
 #define RNEA_INLINE_MEMBER inline __attribute__((always_inline))
 #endif
+
+// Before a loop over lanes: its iterations touch different lanes only, whatever the
+// compiler can prove about the pointers (they are all into one workspace).
+#if defined(__clang__)
+#define RNEA_LANES _Pragma("clang loop vectorize(assume_safety)")
+#elif defined(__GNUC__)
+#define RNEA_LANES _Pragma("GCC ivdep")
+#else
+#define RNEA_LANES
+#endif

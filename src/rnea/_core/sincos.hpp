@@ -35,11 +35,11 @@ RNEA_INLINE void sincos_reduced(double x, double& s_out, double& c_out) {
     // int(n) & 3 of the reference, in doubles (exact for |n| < 2^52): AVX2 has no
     // double -> int64 conversion, and this keeps the loop vectorisable.
     const double quadrant = n - 4.0 * std::floor(n * 0.25);
-    const bool odd = quadrant == 1.0 || quadrant == 3.0;
-    double s = odd ? cp : sp;
-    double c = odd ? sp : cp;
-    s = quadrant >= 2.0 ? -s : s;
-    c = (quadrant == 1.0 || quadrant == 2.0) ? -c : c;
+    const double odd = quadrant - 2.0 * std::floor(quadrant * 0.5);
+    // Selects and multiplications by +-1 (exact, as the reference's negations), all in
+    // doubles: comparisons combined as bools would keep GCC from vectorising the loop.
+    const double s = (odd == 1.0 ? cp : sp) * (quadrant >= 2.0 ? -1.0 : 1.0);
+    const double c = (odd == 1.0 ? sp : cp) * (std::fabs(quadrant - 1.5) < 1.0 ? -1.0 : 1.0);
     s_out = s;
     c_out = c;
 }
@@ -47,10 +47,12 @@ RNEA_INLINE void sincos_reduced(double x, double& s_out, double& c_out) {
 // s[r], c[r] = sin(k q[r]), cos(k q[r]) for r < nl.
 RNEA_INLINE void sincos_lanes(double k, const double* RNEA_RESTRICT q, double* RNEA_RESTRICT s,
                               double* RNEA_RESTRICT c, int nl) {
+    RNEA_LANES
     for (int r = 0; r < nl; ++r) {
         const double x = k * q[r];
         sincos_reduced(std::fabs(x) <= SINCOS_LIMIT ? x : 0.0, s[r], c[r]);
     }
+    RNEA_LANES
     for (int r = 0; r < nl; ++r) {  // a loop of its own: the one above stays branch-free
         const double x = k * q[r];
         if (!(std::fabs(x) <= SINCOS_LIMIT)) {
