@@ -24,19 +24,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import dynamics
+from . import core, dynamics
 from . import kernel as _interpreted
 from .errors import RneaError
 from .model import Model
 
 #: Default largest RK4 substep of :func:`simulate`, s.
 DEFAULT_DT = 1e-3
-
-
-def _chunks(K, rows: int, threads) -> int:
-    if K is _interpreted:
-        return 1
-    return max(1, min(rows, dynamics.set_threads(threads)))
 
 
 def _q_rows(model: Model, q):
@@ -57,11 +51,14 @@ def mass_matrix(model: Model, q, *, threads: int | None = None,
     """
     single, q = _q_rows(model, q)
     N, n = q.shape
-    K = dynamics.kernel_for(N * n, compiled)
     Mq = np.empty((N, n, n))
-    if N:
-        K.mass_matrix_rows(*model.kernel_constants, q, model.armature, Mq,
-                           _chunks(K, N, threads))
+    workers = dynamics._workers(threads)
+    if not N:
+        pass
+    elif dynamics.use_compiled(compiled):
+        core.mass_matrix(model.kernel_constants, q, model.armature, Mq, workers)
+    else:
+        _interpreted.mass_matrix_rows(*model.kernel_constants, q, model.armature, Mq, 1)
     return Mq[0] if single else Mq
 
 
@@ -124,13 +121,18 @@ def _forward(model, q, qd, tau, ftip, gravity, threads, compiled):
     tau = dynamics._rows(model, "tau", tau, q.shape[0])
     _, q, qd, tau, ftip, vdot0 = dynamics._prepare(model, q, qd, tau, ftip, gravity)
     N, n = q.shape
-    K = dynamics.kernel_for(N * (n + 1), compiled)
     qdd = np.empty((N, n))
     ok = np.ones(N, dtype=np.uint8)
-    if N:
-        K.forward_dynamics_rows(*model.kernel_constants, q, qd, tau, vdot0, ftip,
-                                model.armature, model.viscous, model.coulomb,
-                                model.coulomb_velocity, qdd, ok, _chunks(K, N, threads))
+    workers = dynamics._workers(threads)
+    joint = (model.armature, model.viscous, model.coulomb, model.coulomb_velocity)
+    if not N:
+        pass
+    elif dynamics.use_compiled(compiled):
+        core.forward_dynamics(model.kernel_constants, q, qd, tau, vdot0, ftip, *joint, qdd, ok,
+                              workers)
+    else:
+        _interpreted.forward_dynamics_rows(*model.kernel_constants, q, qd, tau, vdot0, ftip,
+                                           *joint, qdd, ok, 1)
     return qdd, ok.astype(bool), q
 
 
@@ -169,12 +171,6 @@ class Simulation:
     qdd: np.ndarray
 
 
-def _substeps(t: np.ndarray, dt: float) -> int:
-    if t.size < 2:
-        return 0
-    return int(np.maximum(1, np.ceil(np.diff(t) / dt * (1.0 - 1e-12))).sum())
-
-
 def check_dt(dt) -> float:
     dt = float(dt)
     if not (np.isfinite(dt) and dt > 0):
@@ -195,11 +191,13 @@ def simulate_block(model, t, tau, ftip, q0, qd0, dt, vdot0, compiled=None):
         return q, qd, qdd, 0, 0, 0.0
     q[0] = q0
     qd[0] = qd0
-    evaluations = (4 * _substeps(t, dt) + K) * (n + 1)
-    Kmod = dynamics.kernel_for(evaluations, compiled)
-    status, row, time = Kmod.simulate_rows(*model.kernel_constants, t, tau, ftip, vdot0,
-                                           model.armature, model.viscous, model.coulomb,
-                                           model.coulomb_velocity, dt, q, qd, qdd)
+    joint = (model.armature, model.viscous, model.coulomb, model.coulomb_velocity)
+    if dynamics.use_compiled(compiled):
+        status, row, time = core.simulate(model.kernel_constants, t, tau, ftip, vdot0, *joint,
+                                          dt, q, qd, qdd)
+    else:
+        status, row, time = _interpreted.simulate_rows(*model.kernel_constants, t, tau, ftip,
+                                                       vdot0, *joint, dt, q, qd, qdd)
     return q, qd, qdd, int(status), int(row), float(time)
 
 

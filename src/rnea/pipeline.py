@@ -142,9 +142,8 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
             rows_hint: int | None = None) -> int:
     """``rnea torques``: read q, qd, qdd (and ftip columns), write t, tau1..taun.
 
-    ``rows_hint``: about how many rows the whole job has (default: estimated from
-    ``source``), which chooses the compiled or the interpreted kernel for every chunk; a
-    part of a big file gives the whole file's, so that the parts compute what one pass does.
+    ``rows_hint``: accepted for the callers that pass it (every chunk runs the compiled
+    core now, whatever the size of the job).
 
     ``derive`` (a :class:`rnea.derive.Derivation`): read only t and q, and take qd and qdd
     from them (see :func:`_with_derivatives`).
@@ -169,17 +168,10 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
     made_dir = False
     if dump_dir is not None:  # 30 numbers out per number in: fewer, larger writes
         table.reader.chunk_bytes = 4 * tables.CHUNK_BYTES
-    # Read ahead: up to READ_AHEAD chunks wait, so the parser goes on while the compiled
-    # kernel loads and while we compute and write.
+    # Read ahead: up to READ_AHEAD chunks wait, so the parser goes on while we compute and
+    # write.
     chunks = Prefetch(_with_derivatives(table, derive), depth=READ_AHEAD)
-    # A long run loads the compiled kernel while its first chunks are parsed.
-    if rows_hint is None:
-        rows_hint = table.reader.rows_hint()
-    warm = (dynamics.warm_up(model) if rows_hint >= dynamics.JIT_MIN_ROWS
-            and os.environ.get("RNEA_JIT") != "0" else None)
-    # One kernel for the whole file, so that the bits do not depend on the chunking (the
-    # compiled and the interpreted kernel agree to about 1e-15, not to the last bit).
-    compiled = True if warm is not None else None
+    compiled = None  # the compiled core, for every chunk
     bar = Progress("rnea torques", progress)
     try:
         if dump_dir is not None:
@@ -227,8 +219,6 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
         chunks.close()
         bar.close()
         table.close()
-        if warm is not None:
-            warm.join()
     return total
 
 
