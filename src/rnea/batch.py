@@ -30,7 +30,7 @@ from dataclasses import dataclass, field, replace
 
 from .columns import ColumnMap
 from .errors import RneaError
-from .native import cores
+from .core import cores
 
 #: File names a directory walk picks up (lower-cased comparison).
 TABLE_SUFFIXES = (".csv", ".csv.gz", ".parquet", ".pq")
@@ -476,10 +476,10 @@ def _worker_init(threads: int):
     # the kernel's threads are.
     import pyarrow
 
-    from . import textio
+    from . import core
 
     pyarrow.set_cpu_count(threads)
-    textio.THREADS = threads
+    core.THREADS = threads
 
 
 def _task(robot, options, unit):
@@ -530,7 +530,7 @@ def _run_pool(robot, options, units, jobs, threads, report):
     from concurrent.futures import ProcessPoolExecutor, as_completed
     from concurrent.futures.process import BrokenProcessPool
 
-    # Spawned, not forked: a fork of a process whose OpenMP/numba threads already run is
+    # Spawned, not forked: a fork of a process whose threads (pyarrow's) already run is
     # not safe, and a fresh interpreter per worker costs about a second once.
     context = multiprocessing.get_context("spawn")
     joiner = _Joiner(units)

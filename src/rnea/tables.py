@@ -2,13 +2,14 @@
 
 Formats by file name: ``.csv`` (also ``.csv.gz``) and ``.parquet``; ``-`` is stdin/stdout
 (CSV, gzip detected by its magic bytes). Reading cuts the file at line ends into pieces of
-a few MB. A piece of plain numbers goes through the C++ text library (:mod:`rnea.textio`)
-when it is built; any other piece, or every piece without it, through pyarrow's
-multi-threaded CSV parser, which gives the same numbers. Every problem is raised as a
-one-line :class:`TrajectoryError` naming the file, the line and row, and the column.
-Writing formats floats in their shortest round-trip form, as polars writes them (the text
-library, else polars' CSV writer, else pyarrow's) and is atomic: results go to a temporary
-file beside the target, renamed into place only when the whole run has succeeded.
+a few MB. A piece of plain numbers goes through the compiled core's CSV codec
+(:mod:`rnea.core`); any other piece through pyarrow's multi-threaded CSV parser, which
+gives the same numbers. Every problem is raised as a one-line :class:`TrajectoryError`
+naming the file, the line and row, and the column. Writing CSV formats floats by the core:
+in their shortest round-trip form, laid out as polars writes them, or to ``precision``
+significant digits as ``"%.{precision}g"``; Parquet is pyarrow's. Writing is atomic:
+results go to a temporary file beside the target, renamed into place only when the whole
+run has succeeded.
 :class:`Prefetch` reads ahead in a thread; :class:`Progress` draws a bar on a terminal.
 """
 
@@ -23,7 +24,6 @@ import io
 import os
 import re
 import shutil
-import signal
 import stat
 import sys
 import tempfile
@@ -34,13 +34,11 @@ from pathlib import Path
 
 import numpy as np
 
-from . import textio
+from . import core
 from .errors import RneaError, TrajectoryError
 
 CHUNK_BYTES = 4 << 20  # CSV bytes per chunk: about 12k rows of an 18-column trajectory
 PARQUET_BATCH_ROWS = 65536
-#: A CSV job of about this many rows or more builds the text I/O library if there is none.
-TEXTIO_BUILD_ROWS = 50_000
 _NUMBER = re.compile(
     r"^\s*[+-]?((\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|nan|inf|infinity)\s*$",
     re.IGNORECASE | re.ASCII)  # ASCII: the parser takes no other digits, such as '１'
@@ -114,15 +112,6 @@ class Chunk:
     start: int
     rows: int
     columns: dict
-
-
-def _text_library(rows_hint: int):
-    """The C++ text I/O library (:mod:`rnea.textio`): loaded when built, built first when
-    the job is long enough to be worth the two seconds; None without it."""
-    lib = textio.load()
-    if lib is None and rows_hint >= TEXTIO_BUILD_ROWS:
-        lib = textio.build()
-    return lib
 
 
 def estimate_rows(path, parquet: bool) -> int:
@@ -231,7 +220,7 @@ class TableReader:
         """Yield :class:`Chunk` objects with the ``wanted`` columns, in file order.
 
         The file is cut at line ends into pieces of about ``chunk_bytes`` (default
-        :attr:`chunk_bytes`), and each piece is parsed on every core, by the text library
+        :attr:`chunk_bytes`), and each piece is parsed on every core, by the core's codec
         when the piece is plain, else by pyarrow's parser: memory stays bounded by the
         piece size (pyarrow's streaming reader would parse on one core).
         ``progress`` is (bytes of the file consumed, its size) after each chunk.
@@ -240,17 +229,15 @@ class TableReader:
             yield from self._parquet_chunks(wanted)
             return
         chunk_bytes = chunk_bytes or self.chunk_bytes
-        text = _text_library(self.rows_hint())
         slot = np.full(len(self.header), -1, dtype=np.int32)
         for k, c in enumerate(wanted):
             slot[self.header.index(c)] = k
-        threads = textio.threads()
+        threads = core.threads()
         general = None
         start = 0
         try:
             for piece in self._pieces(chunk_bytes):
-                block = (None if text is None else
-                         text.parse(piece, len(self.header), slot, len(wanted), threads))
+                block = core.parse(piece, len(self.header), slot, len(wanted), threads)
                 if block is not None:
                     # Only finite numbers come through the plain parser: no check needed.
                     chunk = Chunk(start, block.shape[1], dict(zip(wanted, block)))
@@ -415,19 +402,20 @@ class TableReader:
 #: zlib level for .csv.gz outputs: on a table of floats level 1 packs 2.1 to 1 against
 #: level 6's 2.2 to 1, four times as fast.
 GZIP_LEVEL = 1
-#: What the text I/O library formats at a time, at most (then written).
+#: What the core's formatter formats at a time, at most (then written).
 TEXT_BUFFER_BYTES = 4 << 20
 
 
 #: Numbers (rows x columns) a file output collects before it formats them: 32 MB of floats.
 WRITE_BATCH_VALUES = 1 << 22
-#: The same for the text I/O library, whose calls cost next to nothing: a batch is then
-#: formatted while the next ones are computed, from the first chunks on.
+#: The same for CSV (the core's formatter), whose calls cost next to nothing: a batch is
+#: then formatted while the next ones are computed, from the first chunks on.
 TEXT_BATCH_VALUES = 1 << 18
 
 
 def format_columns(block, precision: int | None):
-    """Columns for the writer: float64 (written in shortest round-trip form) or strings.
+    """Columns for the writer: float64 (written in shortest round-trip form) or strings
+    (``"%.{precision}g"``; the core's CSV formatter writes the same bytes from floats).
 
     ``block``: (rows, k) array, or a list of k columns (rows,).
     """
@@ -441,38 +429,6 @@ def format_columns(block, precision: int | None):
         return cols
     fmt = f"%.{precision}g"
     return [np.char.mod(fmt, c) for c in cols]
-
-
-def _polars():
-    """polars, whose CSV writer formats floats (shortest round-trip) 3-4x faster than
-    pyarrow's; None when it is not installed (pyarrow's writer is then used)."""
-    try:
-        import polars
-    except ImportError:
-        return None
-    return polars
-
-
-@contextlib.contextmanager
-def _interrupt_after():
-    """Take a Ctrl-C that comes during the block once the block is done.
-
-    Interrupted inside a polars call, Python raises KeyboardInterrupt twice, the second in
-    the clean-up that would remove the temporary output file. Deferred, it is raised once,
-    a few milliseconds later. (Only the main thread receives signals.)
-    """
-    if (threading.current_thread() is not threading.main_thread()
-            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler):
-        yield
-        return
-    hit = []
-    signal.signal(signal.SIGINT, lambda signum, frame: hit.append(signum))
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, signal.default_int_handler)
-    if hit:
-        raise KeyboardInterrupt
 
 
 class TableWriter:
@@ -501,10 +457,7 @@ class TableWriter:
         self._inflight = None  # the batch it is writing (a Future)
         self.parquet = is_parquet(self.dest)
         self.gzip = not self.parquet and self.dest.lower().endswith(".gz")
-        self._text = None  # the text I/O library, for CSV of floats (polars' bytes)
-        self._buf = None  # its output buffer
-        if not self.parquet and precision is None:
-            self._text = textio.load()
+        self._buf = None  # the CSV formatter's output buffer
         if self.dest != "-":
             directory = os.path.dirname(os.path.abspath(self.dest))
             if not os.path.isdir(directory):
@@ -534,28 +487,17 @@ class TableWriter:
                 sink = gzip.GzipFile(name, "wb", GZIP_LEVEL, sink)
                 self._sinks.append(sink)
         self._sink = sink
-        self._polars = None
         if not self.parquet:
-            # Arrow quotes header names; ours are plain identifiers, written bare.
+            # Header names are plain identifiers, written bare.
             sink.write((",".join(self.header) + "\n").encode())
-            if self.precision is None and self._text is None:
-                self._polars = _polars()
-        if self.parquet or (self._text is None and self._polars is None):
+        else:
             import pyarrow as pa
+            import pyarrow.parquet as pq
 
             self._schema = pa.schema([(h, pa.float64() if c.dtype.kind == "f" else
                                        pa.string()) for h, c in zip(self.header, columns)])
-            if self.parquet:
-                import pyarrow.parquet as pq
-
-                # Dictionary pages do nothing for measured floats but cost a third of the
-                # time.
-                self._writer = pq.ParquetWriter(sink, self._schema, use_dictionary=False)
-            else:
-                import pyarrow.csv as pc
-
-                self._writer = pc.CSVWriter(sink, self._schema, write_options=pc.WriteOptions(
-                    include_header=False, quoting_style="none"))
+            # Dictionary pages do nothing for measured floats but cost a third of the time.
+            self._writer = pq.ParquetWriter(sink, self._schema, use_dictionary=False)
         self._open_ = True
 
     def write(self, block):
@@ -563,18 +505,19 @@ class TableWriter:
         len(header) columns (rows,).
 
         A file collects blocks up to about :data:`WRITE_BATCH_VALUES` numbers
-        (:data:`TEXT_BATCH_VALUES` with the text library) before they are formatted: each
-        call of polars' or pyarrow's CSV writer costs some milliseconds, a third of the
-        time of a 12k-row chunk. stdout gets each block as it comes.
+        (:data:`TEXT_BATCH_VALUES` for CSV) before they are written: each call of
+        pyarrow's Parquet writer costs some milliseconds. stdout gets each block as it
+        comes.
         """
-        columns = format_columns(block, self.precision)
+        # CSV columns stay floats: the core formats them, to the precision too.
+        columns = format_columns(block, self.precision if self.parquet else None)
         if self.dest == "-":
             self._write(columns)
             return
         self._pending.append(columns)
         self._pending_rows += len(columns[0]) if columns else 0
-        batch = (min(TEXT_BATCH_VALUES, WRITE_BATCH_VALUES) if self._text is not None
-                 else WRITE_BATCH_VALUES)
+        batch = (WRITE_BATCH_VALUES if self.parquet
+                 else min(TEXT_BATCH_VALUES, WRITE_BATCH_VALUES))
         if self._pending_rows * max(1, len(columns)) >= batch:
             self._flush(background=True)
 
@@ -582,8 +525,8 @@ class TableWriter:
         """Write the pending blocks as one; ``background``: in the writer's own thread.
 
         Formatting a batch takes a fifth of a second or more, during which the caller
-        computes the next chunks and the other outputs write theirs (polars formats without
-        the GIL). One batch at a time is in flight: its error, if any, is raised here or
+        computes the next chunks and the other outputs write theirs (the core formats
+        without the GIL). One batch at a time is in flight: its error, if any, is raised here or
         in :meth:`finish`, and memory stays bounded.
         """
         pending, self._pending, self._pending_rows = self._pending, [], 0
@@ -619,8 +562,7 @@ class TableWriter:
     @contextlib.contextmanager
     def _naming_the_file(self):
         """An OSError from writing a file output names the file (Python's file objects
-        and the writers' libraries leave the name out; polars the errno too, but its
-        message has it). stdout's errors stay as they are: a closed pipe ends quietly."""
+        and pyarrow's writer leave the name out). stdout's errors stay as they are: a closed pipe ends quietly."""
         try:
             yield
         except OSError as exc:
@@ -641,20 +583,8 @@ class TableWriter:
     def _write_unnamed(self, columns):
         if not self._open_:
             self._open(columns)
-        if self._text is not None:
+        if not self.parquet:
             self._write_text(columns)
-        elif self._polars is not None:
-            frame = self._polars.DataFrame({f"c{j}": c for j, c in enumerate(columns)})
-            if self._stream is not None:
-                # Through a buffer, so that a closed pipe raises BrokenPipeError here, which
-                # ends the run quietly (polars would turn it into a bare OSError).
-                buf = io.BytesIO()
-                with _interrupt_after():
-                    frame.write_csv(buf, include_header=False)
-                self._sink.write(buf.getbuffer())
-            else:
-                with _interrupt_after():
-                    frame.write_csv(self._sink, include_header=False)
         else:
             import pyarrow as pa
 
@@ -664,16 +594,17 @@ class TableWriter:
             self._stream.flush()
 
     def _write_text(self, columns):
-        """The columns as CSV lines by the text I/O library, some MB at a time."""
-        lib = self._text
+        """The columns as CSV lines by the core's formatter, some MB at a time."""
         rows, k = (len(columns[0]), len(columns)) if columns else (0, 0)
-        step = max(1, TEXT_BUFFER_BYTES // (max(k, 1) * lib.max_field))
-        room = min(step, rows) * k * lib.max_field
+        field = core.max_field(self.precision)
+        step = max(1, TEXT_BUFFER_BYTES // (max(k, 1) * field))
+        room = min(step, rows) * k * field
         if self._buf is None or len(self._buf) < room:
             self._buf = np.empty(room, np.uint8)
         for lo in range(0, rows, step):
             hi = min(rows, lo + step)
-            self._sink.write(lib.format_rows(columns, lo, hi, self._buf, textio.threads()))
+            self._sink.write(core.format_rows(columns, lo, hi, self._buf, core.threads(),
+                                              self.precision))
 
     def finish(self):
         """Write out everything (the temporary file is then complete); abort on failure."""
