@@ -189,12 +189,3 @@ def write_trajectory(path, rows, seed, n=3):
         lines = [",".join(header)] + [",".join(repr(float(x)) for x in r) for r in data]
         path.write_text("\n".join(lines) + "\n")
     return path
-
-
-def library_user(monkeypatch, module):
-    """set_(lib) makes ``module`` (rnea.native or rnea.textio) hand out ``lib`` as its
-    loaded library (None: none, its fallback runs) and try no build."""
-    def set_(library):
-        monkeypatch.setattr(module, "_loaded", library if library is not None else False)
-        monkeypatch.setattr(module, "_tried_build", True)
-    return set_

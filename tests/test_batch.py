@@ -2,8 +2,7 @@
 
 The reference for every output is the single-file run (`rnea torques ROBOT FILE -o OUT`),
 itself tested against closed forms elsewhere: a batch must reproduce it byte for byte,
-whether it runs serially, in worker processes, or with big files cut into parts. Files
-stay under 200 rows so that the interpreted kernel runs (no numba compile in the workers).
+whether it runs serially, in worker processes, or with big files cut into parts.
 """
 
 from __future__ import annotations

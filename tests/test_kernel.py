@@ -1,8 +1,9 @@
-"""The fast path: the compiled kernel against the interpreted one, threads, chunking, and the
-table formats (Parquet, .csv.gz, exact CSV floats) of the streaming pipeline.
+"""The fast path: the compiled core against the interpreted kernel, threads, chunking, and
+the table formats (Parquet, .csv.gz, exact CSV floats) of the streaming pipeline.
 
-The interpreted kernel is the same source run by Python, so "compiled equals interpreted,
-bit for bit" checks numba's translation, the SIMD lanes and the kernel's own sin and cos
+The interpreted kernel (rnea/kernel.py) is the reference the C++ core ports operation for
+operation, so "compiled equals interpreted, bit for bit" checks the port, the SIMD lanes
+and the kernel's own sin and cos
 (and the fast paths for diag(I, m) inertias, which the general 6x6 product must agree
 with); the physics itself is checked against Modern Robotics and Pinocchio in the other
 test files. No timing is asserted here.
@@ -21,7 +22,7 @@ import numpy as np
 import pytest
 
 import rnea
-from rnea import dynamics, kernel, lie, tables
+from rnea import _core, dynamics, kernel, lie, tables
 from rnea.pipeline import torques
 from rnea.tables import OutputSet, Prefetch, Progress, TableReader, TableWriter
 
@@ -124,7 +125,7 @@ def test_newton_euler_row_is_the_same_recursion():
 
 def test_threads_give_identical_results():
     model = rnea.load_robot("ur5")
-    q, qd, qdd, ftip = rows(model, 3 * dynamics.BLOCK_ROWS + 17)
+    q, qd, qdd, ftip = rows(model, 3 * 4096 + 17)  # blocks of 4096 rows per thread
     one = rnea.inverse_dynamics(model, q, qd, qdd, ftip, threads=1, compiled=True)
     two = rnea.inverse_dynamics(model, q, qd, qdd, ftip, threads=2, compiled=True)
     assert np.array_equal(one, two)
@@ -134,14 +135,17 @@ def test_threads_give_identical_results():
         assert np.array_equal(getattr(dump1, f), getattr(dump2, f)), f
 
 
-def test_block_and_jit_boundaries():
+def test_block_boundaries():
     """Row r's torque does not depend on how many rows surround it, whatever path runs."""
     model = rnea.load_robot("ur5")
-    q, qd, qdd, _ = rows(model, dynamics.BLOCK_ROWS + 1)
-    whole = rnea.inverse_dynamics(model, q, qd, qdd, compiled=True)
-    for N in (1, 2, dynamics.JIT_MIN_ROWS - 1, dynamics.JIT_MIN_ROWS, dynamics.BLOCK_ROWS):
+    q, qd, qdd, _ = rows(model, 4096 + 1)
+    whole = rnea.inverse_dynamics(model, q, qd, qdd, compiled=True, threads=2)
+    for N in (1, 2, 199, 200, 4096):
         part = rnea.inverse_dynamics(model, q[:N], qd[:N], qdd[:N])
-        assert close(part, whole[:N]), N
+        assert np.array_equal(part, whole[:N]), N
+        if N < 300:
+            assert np.array_equal(rnea.inverse_dynamics(model, q[:N], qd[:N], qdd[:N],
+                                                        compiled=False), whole[:N]), N
     assert np.array_equal(rnea.inverse_dynamics(model, q[-1], qd[-1], qdd[-1], compiled=True),
                           whole[-1])
 
@@ -153,14 +157,15 @@ def test_sincos_is_within_two_ulp_and_the_same_bits_interpreted():
     x = np.concatenate([rng.uniform(-4, 4, 3000), rng.uniform(-limit, limit, 3000),
                         [0.0, -0.0, 5e-324, np.pi / 4, np.pi / 2, -np.pi, limit, -limit,
                          np.nextafter(limit, np.inf), 1e300, np.inf, -np.inf, np.nan]])
-    K = dynamics._jit_kernel()
     out = {}
-    for name, mod in (("compiled", K), ("interpreted", kernel)):
-        s, c = np.empty_like(x), np.empty_like(x)
-        for b in range(0, x.size, kernel.LANES):  # the kernel calls it on LANES at most
-            nl = min(kernel.LANES, x.size - b)
-            mod._sincos_lanes(1.0, x[b:b + nl], s[b:b + nl], c[b:b + nl], nl)
-        out[name] = s, c
+    s, c = np.empty_like(x), np.empty_like(x)
+    for b in range(0, x.size, kernel.LANES):  # the kernel calls it on LANES at most
+        nl = min(kernel.LANES, x.size - b)
+        kernel._sincos_lanes(1.0, x[b:b + nl], s[b:b + nl], c[b:b + nl], nl)
+    out["interpreted"] = s, c
+    s, c = np.empty_like(x), np.empty_like(x)
+    _core._sincos(x, s, c)  # the core's sincos.hpp, LANES at a time
+    out["compiled"] = s, c
     s, c = out["compiled"]
     assert np.array_equal(s, out["interpreted"][0], equal_nan=True)
     assert np.array_equal(c, out["interpreted"][1], equal_nan=True)
@@ -214,7 +219,14 @@ def test_more_joints_than_lanes():
 def test_threads_option_is_checked():
     with pytest.raises(rnea.RneaError, match="at least 1"):
         dynamics.set_threads(0)
-    assert dynamics.set_threads(10_000) >= 1  # more than the cores: capped, not an error
+    try:
+        assert dynamics.set_threads(10_000) >= 1  # more than the cores: capped, not an error
+        assert dynamics._workers(None) == dynamics.set_threads(None)
+    finally:
+        dynamics.set_threads(None)
+    with pytest.raises(rnea.RneaError, match="at least 1"):
+        rnea.inverse_dynamics(rnea.load_robot("ur5"), np.zeros(6), np.zeros(6), np.zeros(6),
+                              threads=0)
 
 
 # ---------------------------------------------------------------------------------------
@@ -255,10 +267,8 @@ def nasty_floats(rng, N):
     return x
 
 
-@pytest.mark.parametrize("name", ["exact.csv", "exact.csv.gz", "exact.parquet", "pyarrow.csv"])
+@pytest.mark.parametrize("name", ["exact.csv", "exact.csv.gz", "exact.parquet"])
 def test_written_floats_round_trip_exactly(tmp_path, monkeypatch, name):
-    if name.startswith("pyarrow"):  # the writer used when polars is not installed
-        monkeypatch.setattr(tables, "_polars", lambda: None)
     rng = np.random.default_rng(7)
     X = nasty_floats(rng, 30_000).reshape(-1, 3)
     path = tmp_path / name

@@ -146,7 +146,6 @@ def test_zero_order_hold_closed_form():
 
 
 def test_chunked_input_equals_one_block(tmp_path, monkeypatch):
-    monkeypatch.setenv("RNEA_JIT", "0")  # the same kernel for every block
     model = rnea.load_robot("mr-3link")
     t, tau, q0 = torque_table(model, tmp_path / "tau.csv", K=60, step=0.005)
     whole = rnea.simulate(model, t, tau, q0, dt=0.002)

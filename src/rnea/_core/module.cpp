@@ -7,6 +7,7 @@
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/tuple.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <initializer_list>
 #include <stdexcept>
@@ -260,6 +261,19 @@ NB_MODULE(_core, m) {
           "Rows lo..hi-1 of the float64 columns as CSV lines (LF) into out (uint8, of at least\n"
           "(hi - lo) * len(columns) * csv_max_field(precision) bytes); the bytes written.\n"
           "precision 0: shortest round trip laid out as polars does; else %.<precision>g.");
+
+    m.def("_sincos",
+          [](In x, Out s, Out c) {
+              const int64_t N = x.ndim() == 1 ? int64_t(x.shape(0)) : -1;
+              const double* px = din(x, "x", {N});
+              double* ps = dout(s, "s", {N});
+              double* pc = dout(c, "c", {N});
+              for (int64_t b = 0; b < N; b += rnea::LANES) {
+                  const int nl = int(std::min<int64_t>(rnea::LANES, N - b));
+                  rnea::sincos_lanes(1.0, px + b, ps + b, pc + b, nl);
+              }
+          },
+          "x"_a, "s"_a, "c"_a, "s, c (N,) = the kernel's sin x, cos x (a test hook).");
 
     m.def("isa", &rnea::isa, "The instruction set the drivers run with on this CPU.");
 }
