@@ -1,16 +1,17 @@
-"""The C++ text I/O library (rnea.textio): CSV numbers in and out without pyarrow or polars.
+"""The CSV number codec of the compiled core (rnea.core over rnea._core, csv.cpp): CSV
+numbers in and out without pyarrow or polars.
 
 Its contract: every number it reads is the one pyarrow reads from the same text, every
 piece it does not take whole is left to pyarrow (so that what is an error, and its message,
-stay pyarrow's and rnea's), and every number it writes is the text polars writes. Jobs give
-the same bytes with it and without it.
+stay pyarrow's and rnea's), every number it writes is the text polars writes, and with a
+precision the text "%.{p}g" gives, as rnea wrote it through pyarrow before. polars stays
+here as the reference of the bytes only (the test extra).
 """
 
 from __future__ import annotations
 
 import io
 import os
-import shutil
 import subprocess
 import sys
 
@@ -22,33 +23,27 @@ import pytest
 from click.testing import CliRunner
 
 import rnea
-from rnea import native, tables, textio
+from rnea import core, tables
 from rnea.cli.main import cli
-from conftest import library_user
-
-HAVE_CXX = shutil.which(os.environ.get("CXX", "c++").split()[0]) is not None
 
 
-@pytest.fixture(scope="module")
-def lib(tmp_path_factory):
-    """The library, built into a fresh cache directory."""
-    if not HAVE_CXX or not native.enabled():
-        pytest.skip("the text I/O library can't be built here")
-    root = tmp_path_factory.mktemp("textio-cache")
-    mp = pytest.MonkeyPatch()
-    mp.setattr(native, "cache_dirs", lambda: [str(root)])
-    mp.setattr(textio, "_tried_build", False)
-    mp.setattr(textio, "_loaded", None)
-    built = textio.build()
-    mp.undo()
-    assert built is not None and built.path == str(root / textio._file_name())
-    return built
+class Codec:
+    """The codec's functions as the tests call them (rnea.core's, patchable)."""
+
+    max_field = core.max_field()
+
+    @staticmethod
+    def parse(*args, **kwargs):
+        return core.parse(*args, **kwargs)
+
+    @staticmethod
+    def format_rows(columns, lo, hi, buf, threads=1, precision=None):
+        return core.format_rows(columns, lo, hi, buf, threads, precision)
 
 
 @pytest.fixture
-def use(monkeypatch):
-    """use(lib) makes jobs take ``lib`` (a Library, or None for pyarrow and polars)."""
-    return library_user(monkeypatch, textio)
+def lib():
+    return Codec
 
 
 def polars_text(x: np.ndarray) -> bytes:
@@ -85,15 +80,47 @@ def awkward_floats(rng, n: int) -> np.ndarray:
          2.2250738585072014e-308, 1.7976931348623157e308, 0.1, 0.3, 1 / 3]])
 
 
-def formatted(lib, columns) -> bytes:
+def formatted(lib, columns, precision=None, threads=1) -> bytes:
     columns = [np.ascontiguousarray(c, dtype=np.float64) for c in columns]
-    buf = np.empty(len(columns[0]) * len(columns) * lib.max_field, np.uint8)
-    return bytes(lib.format_rows(columns, 0, len(columns[0]), buf))
+    buf = np.empty(len(columns[0]) * len(columns) * core.max_field(precision), np.uint8)
+    return bytes(lib.format_rows(columns, 0, len(columns[0]), buf, threads, precision))
 
 
 def test_numbers_are_written_as_polars_writes_them(lib):
     x = awkward_floats(np.random.default_rng(20261213), 100_000)
     assert formatted(lib, [x]) == polars_text(x)
+    assert formatted(lib, [x], threads=3) == polars_text(x)
+
+
+def pyarrow_text(columns, precision) -> bytes:
+    """What rnea wrote for ``--precision`` before the core: tables.format_columns' strings
+    through pyarrow's CSV writer, unquoted."""
+    strings = tables.format_columns(list(columns), precision)
+    table = pa.table({f"c{j}": pa.array(c) for j, c in enumerate(strings)})
+    buf = io.BytesIO()
+    pc.write_csv(table, buf, pc.WriteOptions(include_header=False, quoting_style="none"))
+    return buf.getvalue()
+
+
+@pytest.mark.parametrize("precision", [1, 2, 6, 9, 12, 15, 16, 17])
+def test_numbers_to_a_precision_are_the_bytes_rnea_wrote_before(lib, precision):
+    x = awkward_floats(np.random.default_rng(precision), 20_000)
+    cols = [x, x[::-1].copy()]
+    assert formatted(lib, cols, precision) == pyarrow_text(cols, precision)
+    assert formatted(lib, cols, precision, threads=4) == pyarrow_text(cols, precision)
+
+
+def test_precision_option_of_a_job(tmp_path):
+    """--precision N: the output bytes as before (format_columns' strings, by pyarrow)."""
+    model = rnea.load_robot("ur5")
+    X = write_trajectory(tmp_path / "traj.csv", model, 300)
+    run(["torques", "ur5", str(tmp_path / "traj.csv"), "-o", str(tmp_path / "tau.csv"),
+         "--precision", "5"])
+    n = model.n
+    tau = rnea.inverse_dynamics(model, X[:, 1:1 + n], X[:, 1 + n:1 + 2 * n], X[:, 1 + 2 * n:])
+    text = (tmp_path / "tau.csv").read_bytes()
+    header = b"t," + ",".join(f"tau{i}" for i in range(1, n + 1)).encode() + b"\n"
+    assert text == header + pyarrow_text([X[:, 0]] + list(tau.T), 5)
 
 
 def test_rows_of_several_columns(lib):
@@ -106,8 +133,12 @@ def test_rows_of_several_columns(lib):
     small = np.empty(10 * 4 * lib.max_field, np.uint8)
     part = bytes(lib.format_rows(cols, 500, 510, small))
     assert part.splitlines() == buf.getvalue().splitlines()[500:510]
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="too small"):
         lib.format_rows(cols, 0, 11, small)
+    with pytest.raises(ValueError, match="shorter"):
+        lib.format_rows(cols, 0, 1001, np.empty(1001 * 4 * lib.max_field, np.uint8))
+    with pytest.raises(ValueError, match="float64"):
+        lib.format_rows([c.astype(np.float32) for c in cols], 0, 10, small)
 
 
 def test_numbers_read_are_pyarrows_to_the_bit(lib):
@@ -205,116 +236,73 @@ def run(args):
     return result
 
 
-def test_a_job_gives_the_same_bytes_with_and_without_the_library(lib, use, tmp_path,
-                                                                  monkeypatch):
+def test_a_job_with_pieces_not_plain_gives_the_bytes_of_the_plain_file(lib, tmp_path,
+                                                                       monkeypatch):
     """Plain pieces, and a piece with a quoted cell and one with a blank line (handed to
-    pyarrow), in one file: every output byte as without the library, dumps included."""
+    pyarrow), in one file: every output byte as from the same numbers all plain, dumps
+    included."""
     model = rnea.load_robot("ur5")
     monkeypatch.setattr(tables, "CHUNK_BYTES", 1 << 16)
-    X = write_trajectory(tmp_path / "traj.csv", model, 3000)
-    text = (tmp_path / "traj.csv").read_text().splitlines(keepends=True)
+    X = write_trajectory(tmp_path / "plain.csv", model, 3000)
+    text = (tmp_path / "plain.csv").read_text().splitlines(keepends=True)
     cells = text[1500].split(",")
     text[1500] = ",".join([cells[0], f'"{cells[1]}"'] + cells[2:])
     text.insert(2500, "\n")
-    (tmp_path / "traj.csv").write_text("".join(text))
+    (tmp_path / "mixed.csv").write_text("".join(text))
     calls = []
-    parse = lib.parse
+    parse = core.parse
 
     def counting(*a, **k):
         got = parse(*a, **k)
         calls.append(got is not None)
         return got
-    monkeypatch.setattr(lib, "parse", counting)
+    monkeypatch.setattr(core, "parse", counting)
     outs = {}
-    for name, library in (("with", lib), ("without", None)):
-        use(library)
-        run(["torques", "ur5", str(tmp_path / "traj.csv"), "-o", str(tmp_path / f"{name}.csv"),
+    for name in ("mixed", "plain"):
+        calls.clear()
+        run(["torques", "ur5", str(tmp_path / f"{name}.csv"), "-o", str(tmp_path / f"{name}-tau.csv"),
              "--dump-dir", str(tmp_path / f"dump-{name}")])
-        outs[name] = [(tmp_path / f"{name}.csv").read_bytes()] + [
+        outs[name] = [(tmp_path / f"{name}-tau.csv").read_bytes()] + [
             (tmp_path / f"dump-{name}" / f).read_bytes() for f in sorted(
                 os.listdir(tmp_path / f"dump-{name}"))]
-    assert calls.count(False) == 2 and calls.count(True) >= 3
-    assert outs["with"] == outs["without"]
-    tau = np.loadtxt(tmp_path / "with.csv", delimiter=",", skiprows=1)[:, 1:]
+        if name == "mixed":
+            assert calls.count(False) == 2 and calls.count(True) >= 3
+        else:
+            assert all(calls)
+    assert outs["mixed"] == outs["plain"]
+    tau = np.loadtxt(tmp_path / "mixed-tau.csv", delimiter=",", skiprows=1)[:, 1:]
     n = model.n
     ref = rnea.inverse_dynamics(model, X[:, 1:1 + n], X[:, 1 + n:1 + 2 * n], X[:, 1 + 2 * n:],
                                 compiled=False)
-    assert np.allclose(tau, ref, rtol=0, atol=1e-9)
+    assert np.array_equal(tau, ref)
 
 
-def test_errors_are_the_same_with_the_library(lib, use, tmp_path, monkeypatch):
+def test_errors_name_the_line_and_column(tmp_path, monkeypatch):
     """A bad cell far into a file: the piece goes to pyarrow, and the message names the
-    same line and column; no output is left."""
+    line and column; no output is left."""
     model = rnea.load_robot("mr-3link")
     monkeypatch.setattr(tables, "CHUNK_BYTES", 1 << 15)
     write_trajectory(tmp_path / "traj.csv", model, 2000)
     lines = (tmp_path / "traj.csv").read_text().splitlines(keepends=True)
     lines[1700] = lines[1700].replace(lines[1700].split(",")[5], "oops", 1)
     (tmp_path / "traj.csv").write_text("".join(lines))
-    messages = []
-    for library in (lib, None):
-        use(library)
-        result = CliRunner().invoke(cli, ["torques", "mr-3link", str(tmp_path / "traj.csv"),
-                                          "-o", str(tmp_path / "out.csv")])
-        assert result.exit_code != 0
-        messages.append(result.output)
-    assert messages[0] == messages[1]
-    assert "line 1701" in messages[0] and "column qd2" in messages[0], messages[0]
+    result = CliRunner().invoke(cli, ["torques", "mr-3link", str(tmp_path / "traj.csv"),
+                                      "-o", str(tmp_path / "out.csv")])
+    assert result.exit_code != 0
+    assert "line 1701" in result.output and "column qd2" in result.output, result.output
     assert not (tmp_path / "out.csv").exists()
 
 
-def test_a_run_with_the_library_imports_neither_pyarrow_nor_polars(lib, tmp_path):
+@pytest.mark.parametrize("precision", [[], ["--precision", "4"]], ids=["shortest", "precision"])
+def test_a_csv_run_imports_neither_numba_pyarrow_nor_polars(tmp_path, precision):
     model = rnea.load_robot("ur5")
-    write_trajectory(tmp_path / "traj.csv", model, 100)
+    write_trajectory(tmp_path / "traj.csv", model, 5000)
+    args = ["torques", "ur5", str(tmp_path / "traj.csv"), "-o", str(tmp_path / "tau.csv"),
+            *precision]
     code = ("import sys; from rnea.cli.main import cli\n"
-            f"cli(['torques', 'ur5', {str(tmp_path / 'traj.csv')!r}, '-o', "
-            f"{str(tmp_path / 'tau.csv')!r}], standalone_mode=False)\n"
-            "print([m for m in ('pyarrow', 'polars', 'pandas') if m in sys.modules])")
-    env = dict(os.environ, RNEA_CACHE_DIR=os.path.dirname(lib.path), RNEA_DEBUG_CACHE="1",
-               RNEA_JIT="0")
-    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
-                          text=True, check=True)
+            f"cli({args!r}, standalone_mode=False)\n"
+            "print([m for m in ('numba', 'pyarrow', 'polars', 'pandas') if m in sys.modules])")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          check=True)
     assert done.stdout.split() == ["[]"], done.stderr
-    assert f"text I/O library loaded from {lib.path}" in done.stderr
-
-
-def test_without_a_compiler_nothing_is_built_and_jobs_run(tmp_path, monkeypatch, use):
-    monkeypatch.setenv("RNEA_CACHE_DIR", str(tmp_path / "cache"))
-    monkeypatch.setenv("CXX", "no-such-compiler-rnea")
-    monkeypatch.setattr(textio, "_tried_build", False)
-    monkeypatch.setattr(textio, "_loaded", None)
-    monkeypatch.setattr(tables, "TEXTIO_BUILD_ROWS", 0)  # any job would build
-    model = rnea.load_robot("mr-3link")
-    write_trajectory(tmp_path / "traj.csv", model, 50)
-    run(["torques", "mr-3link", str(tmp_path / "traj.csv"), "-o", str(tmp_path / "tau.csv")])
-    assert textio.load() is None and not (tmp_path / "cache").exists()
-    assert len((tmp_path / "tau.csv").read_text().splitlines()) == 51
-
-
-def test_a_failed_build_is_remembered(tmp_path, monkeypatch):
-    monkeypatch.setenv("RNEA_CACHE_DIR", str(tmp_path))
-    monkeypatch.setenv("CXX", "false")  # a compiler that fails
-    monkeypatch.setattr(textio, "_tried_build", False)
-    monkeypatch.setattr(textio, "_loaded", None)
-    if not native.enabled():
-        pytest.skip("the native libraries are off")
-    assert textio.build() is None
-    assert os.listdir(tmp_path) == [textio._file_name() + ".failed"]
-    monkeypatch.setattr(textio, "_tried_build", False)  # as in a new process
-    monkeypatch.setattr(textio, "_build_in", lambda *a: pytest.fail("built again"))
-    assert textio.build() is None
-
-
-def test_a_library_that_misreads_is_not_installed(tmp_path, monkeypatch):
-    """The build's own check: a library whose numbers do not come back is refused."""
-    if not HAVE_CXX or not native.enabled():
-        pytest.skip("the text I/O library can't be built here")
-    src = tmp_path / "bad.cpp"
-    src.write_text(open(textio.SOURCE).read().replace("out[slot[j] * stride + row] = v;",
-                                                      "out[slot[j] * stride + row] = v + 1;"))
-    monkeypatch.setattr(textio, "SOURCE", str(src))
-    monkeypatch.setenv("RNEA_CACHE_DIR", str(tmp_path / "cache"))
-    monkeypatch.setattr(textio, "_tried_build", False)
-    monkeypatch.setattr(textio, "_loaded", None)
-    assert textio.build() is None
-    assert os.listdir(tmp_path / "cache") == [textio._file_name() + ".failed"]
+    assert len((tmp_path / "tau.csv").read_text().splitlines()) == 5001
