@@ -18,7 +18,6 @@ import argparse
 import gzip
 import os
 import platform
-import re
 import shutil
 import subprocess
 import sys
@@ -350,7 +349,7 @@ def bench_end_to_end(rep, model, data: Path, N, threads):
     out = Path(tempfile.mkdtemp(prefix="rnea-bench-"))
     try:
         args = ["torques", model.name, src, "-o", out / "tau.csv", "--threads", threads]
-        run_cli(args)  # warm the caches (file, compiled kernel)
+        run_cli(args)  # warm the file cache
         ours, rss, cpu = run_cli(args, repeat=3, cpu=True)
         floor, how = io_floor(src, N)
         rep.add(f"end to end, {N:,} rows, CSV", f"{ours:.2f} s", f"I/O floor {floor:.2f} s "
@@ -374,7 +373,7 @@ def bench_end_to_end(rep, model, data: Path, N, threads):
             rep.note(f"`python -c 'import numpy, polars'` alone takes {imports:.2f} s, "
                      f"{imports / floor:.0%} of the I/O floor")
         # The same job inside this process, once its fixed costs are paid (Python started,
-        # numba and polars imported, the kernel loaded): the streaming pipeline alone.
+        # the modules imported): the streaming pipeline alone.
         from rnea.pipeline import torques
 
         torques(model, src, out / "tau2.csv", threads=threads)
@@ -487,87 +486,8 @@ def bench_startup(rep, model, data: Path, threads):
             capture_output=True, text=True, check=True).stdout.split()
         rep.add("heavy modules imported by `import rnea.cli.main, rnea.pipeline`",
                 ", ".join(mods) or "none", "", "", "none", not mods)
-        # A run above JIT_MIN_ROWS loads the compiled kernel: from the cache, not compiling.
-        mid = write_trajectory(model, data / f"{model.name}-5000.csv", 5000)
-        env = dict(os.environ, NUMBA_DEBUG_CACHE="1", RNEA_DEBUG_CACHE="1")
-        cmd = RNEA + ["torques", model.name, str(mid), "-o", str(out / "m.csv")]
-        subprocess.run(cmd, env=env, capture_output=True, check=True)
-        log = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True)
-        rep.add("compiled-kernel run after the first: functions compiled",
-                cache_report(log), "", "", "0 compiled", compiled_count(log) == 0)
     finally:
         shutil.rmtree(out, ignore_errors=True)
-
-
-def compiled_count(proc) -> int:
-    """Functions numba compiled (and saved) in a run with NUMBA_DEBUG_CACHE=1, plus the
-    native kernel or the text I/O library built (RNEA_DEBUG_CACHE=1)."""
-    return (len(re.findall(r"data saved", proc.stdout))
-            + len(re.findall(r"(native kernel|text I/O library) built", proc.stderr)))
-
-
-def cache_report(proc) -> str:
-    saved = len(re.findall(r"data saved", proc.stdout))
-    loaded = len(re.findall(r"data loaded", proc.stdout))
-    parts = [f"numba: {saved} compiled, {loaded} loaded" if saved or loaded else
-             "numba not loaded"]
-    if "native kernel built" in proc.stderr:
-        parts.append("native library built")
-    elif "native kernel loaded" in proc.stderr:
-        parts.append("native library loaded")
-    return "; ".join(parts)
-
-
-def bench_readonly(rep, model, data: Path):
-    """A non-editable install into a venv whose site-packages is then read-only.
-
-    As root, chmod does not stop writes: the run then sees site-packages through a
-    read-only bind mount in a mount namespace of its own (``unshare -m``), which ends with
-    the command. numba must fall back to the user's cache directory.
-    """
-    print("\n5b. read-only install: later runs must not compile")
-    venv = Path(tempfile.mkdtemp(prefix="rnea-venv-"))
-    try:
-        subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)],
-                       check=True)
-        py = venv / "bin" / "python"
-        base = [str(py), "-m", "pip", "install", "-q", "--no-deps", "--no-warn-script-location"]
-        if subprocess.run(base + ["--no-build-isolation", str(ROOT)],
-                          capture_output=True).returncode != 0:
-            subprocess.run(base + [str(ROOT)], check=True, capture_output=True)
-        site = subprocess.run([str(py), "-c", "import rnea, os; print(os.path.dirname("
-                               "os.path.dirname(rnea.__file__)))"], capture_output=True,
-                              text=True, check=True, cwd="/").stdout.strip()
-        mid = write_trajectory(model, data / f"{model.name}-5000.csv", 5000)
-        cache = venv / "user-cache"
-        env = dict(os.environ, NUMBA_DEBUG_CACHE="1", RNEA_DEBUG_CACHE="1",
-                   XDG_CACHE_HOME=str(cache))
-        env.pop("NUMBA_CACHE_DIR", None)
-        env.pop("RNEA_CACHE_DIR", None)
-        cmd = f"{venv / 'bin' / 'rnea'} torques {model.name} {mid} -o {venv / 'm.csv'}"
-        if os.geteuid() == 0 and shutil.which("unshare"):
-            probe = f"touch {site}/.probe 2>/dev/null && echo writable || echo read-only"
-            cmd = (f"mount --bind {site} {site} && mount -o remount,bind,ro {site} && "
-                   f"{probe} && {cmd}")
-            argv = ["unshare", "-m", "sh", "-c", cmd]
-        else:
-            subprocess.run(["chmod", "-R", "a-w", site], check=True)
-            argv = ["sh", "-c", cmd]
-        runs = [subprocess.run(argv, env=env, capture_output=True, text=True, cwd="/")
-                for _ in range(2)]
-        ok = all(r.returncode == 0 and "writable" not in r.stdout.split() for r in runs)
-        first, second = runs
-        in_site = any(Path(site).rglob("*.nbi")) or any(Path(site).rglob("rnea_native_*"))
-        where = "user cache dir" if (any(cache.rglob("*.nbi")) or any(
-            cache.rglob("rnea_native_*.so"))) and not in_site else "?"
-        rep.add("read-only install: the 1st run / the 2nd",
-                f"{cache_report(first)} / {cache_report(second)}, in the {where}" if ok else
-                f"failed: {(first.stderr + second.stderr).strip()[-200:]}", "", "",
-                "2nd: 0 compiled", ok and compiled_count(second) == 0 and (
-                    "native kernel loaded" in second.stderr or "data loaded" in second.stdout))
-    finally:
-        subprocess.run(["chmod", "-R", "u+w", str(venv)], check=False)
-        shutil.rmtree(venv, ignore_errors=True)
 
 
 def bench_progress(rep, model, data: Path, N):
@@ -642,8 +562,8 @@ def main(argv=None):
     p.add_argument("--data", type=Path, default=ROOT / "bench-data")
     p.add_argument("--quick", action="store_true", help="small sizes (a smoke test)")
     p.add_argument("--only", nargs="*", default=None,
-                   choices=["kernel", "e2e", "memory", "dumps", "startup", "readonly",
-                            "progress", "formats"])
+                   choices=["kernel", "e2e", "memory", "dumps", "startup", "progress",
+                            "formats"])
     p.add_argument("--markdown", type=Path, default=None, help="also write the table here")
     a = p.parse_args(argv)
     if a.quick:
@@ -652,8 +572,8 @@ def main(argv=None):
     RNEA = [exe] if exe else [sys.executable, "-c", "from rnea.cli.main import main; main()"]
     a.data.mkdir(parents=True, exist_ok=True)
     model = rnea.load_robot(a.robot)
-    only = set(a.only or ["kernel", "e2e", "memory", "dumps", "startup", "readonly",
-                          "progress", "formats"])
+    only = set(a.only or ["kernel", "e2e", "memory", "dumps", "startup", "progress",
+                          "formats"])
     rep = Report()
     load = os.getloadavg()
     cpu = platform.processor() or platform.machine()
@@ -664,7 +584,8 @@ def main(argv=None):
     except OSError:
         pass
     print(f"rnea {rnea.__version__}, {model.name} ({model.n} joints), {os.cpu_count()} cores "
-          f"({cpu}), threads {a.threads}, load average {load[0]:.1f}")
+          f"({cpu}), threads {a.threads}, core ISA {rnea.core.isa()}, "
+          f"load average {load[0]:.1f}")
     if "kernel" in only:
         bench_kernel(rep, model, a.rows, a.threads)
     src = None
@@ -676,8 +597,6 @@ def main(argv=None):
         bench_dumps(rep, model, a.data, a.dump_rows, a.threads)
     if "startup" in only:
         bench_startup(rep, model, a.data, a.threads)
-    if "readonly" in only:
-        bench_readonly(rep, model, a.data)
     if "progress" in only:
         # A long run: the bar waits a second before it shows, and 1M rows take about one.
         bench_progress(rep, model, a.data, a.big_rows)
@@ -687,7 +606,7 @@ def main(argv=None):
     rep.note(f"load average at the end {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores "
              f"(at the start {load[0]:.1f}); the ratios compare figures of this one run")
     if not have("polars"):
-        rep.note("polars is not installed: rnea and the floor use pyarrow's CSV writer")
+        rep.note("polars is not installed: the floor uses pyarrow's CSV writer")
     print("\n" + rep.markdown())
     if a.markdown:
         a.markdown.write_text(rep.markdown())

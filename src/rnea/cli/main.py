@@ -59,11 +59,11 @@ def cli():
 def main():
     """The console script: runs the command, then leaves without Python's finalisation.
 
-    Tearing down numba, pyarrow and polars at exit takes 0.1-0.2 s, after every output is
+    Tearing down pyarrow (where it was loaded) at exit costs time after every output is
     committed and closed; a finished command has nothing left for it to do.
     """
-    # The cyclic collector would run some hundred times while numba and polars load (7 %
-    # of a million-row run's CPU); a run makes little cyclic garbage, so it runs rarely.
+    # The cyclic collector would run some hundred times while the big modules load; a run
+    # makes little cyclic garbage, so it runs rarely.
     gc.set_threshold(100_000, 50, 100)
     try:
         cli(prog_name="rnea")
