@@ -139,7 +139,7 @@ inline char* put_float(char* o, double v) {
         *o++ = '-';
         v = -v;
     }
-    if (v == __builtin_inf()) {
+    if (std::isinf(v)) {
         std::memcpy(o, "inf", 3);
         return o + 3;
     }
