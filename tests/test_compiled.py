@@ -218,11 +218,41 @@ def test_the_binding_refuses_memory_it_does_not_understand():
     core.newton_euler(consts, *ok[:-1], 1)
 
 
+def test_every_instruction_set_gives_the_same_bits():
+    """The drivers built for AVX-512F, AVX2 and the baseline (those this CPU runs) give the
+    reference's bits, every quantity."""
+    model = chain_model(6, 7, True)
+    q, qd, qdd, ftip = chain_rows(model, 2 * kernel.LANES + 3, 9)
+    tau = rnea.inverse_dynamics(model, q, qd, qdd, ftip, compiled=False)
+    t = np.linspace(0.0, 0.03, 4)
+
+    def everything(compiled):
+        ne = rnea.newton_euler(model, q, qd, qdd, ftip, compiled=compiled)
+        sim = rnea.simulate(model, t, tau[:4], q[0], qd[0], dt=0.004, compiled=compiled)
+        return [getattr(ne, f) for f in FIELDS] + [
+            rnea.mass_matrix(model, q, compiled=compiled),
+            rnea.forward_dynamics(model, q, qd, tau, ftip, compiled=compiled),
+            sim.q, sim.qd, sim.qdd]
+
+    ref = everything(False)
+    chosen = _core.isa()
+    assert chosen == _core.isas()[-1]  # the best one the CPU runs
+    try:
+        for isa in _core.isas():
+            assert _core._use_isa(isa)
+            assert _core.isa() == isa
+            for a, b in zip(everything(True), ref):
+                assert np.array_equal(a, b), isa
+    finally:
+        _core._use_isa(chosen)
+    assert not _core._use_isa("no-such-isa")
+
+
 def test_the_core_is_an_extension_built_at_install():
     """An extension module next to the package, dispatched to an ISA of this CPU; nothing
     is left of numba or of a run-time build."""
     assert any(_core.__file__.endswith(s) for s in importlib.machinery.EXTENSION_SUFFIXES)
-    assert core.isa() in ("avx512f", "avx2", "default")
+    assert core.isa() in ("avx512f", "avx2", "default") and core.isa() in _core.isas()
     assert core.LANES == kernel.LANES
     assert not hasattr(dynamics, "warm_up") and not hasattr(dynamics, "kernel_for")
     for gone in ("native", "textio"):

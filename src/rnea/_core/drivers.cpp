@@ -1,11 +1,13 @@
-// Ports of kernel.py's drivers, operation for operation. The functions marked RNEA_CLONES
-// are compiled once per ISA; the kernel (kernel.hpp) is inlined into each.
+// Ports of kernel.py's drivers, operation for operation. The bodies (*_body) are inlined,
+// with the kernel (kernel.hpp), into one set of entry points per ISA (RNEA_ISA_SETS);
+// the best set the CPU runs is chosen once, when the module loads.
 #include "drivers.hpp"
 
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -19,7 +21,7 @@ constexpr int64_t BLOCK_ROWS = 4096;
 const double ZERO6[6] = {0, 0, 0, 0, 0, 0};
 
 // Rows lo..hi-1, LANES at a time (kernel.py's _span).
-RNEA_CLONES void span(const Rows& a, double* tau, bool dump, double* T, double* V, double* Vd,
+RNEA_INLINE void span_body(const Rows& a, double* tau, bool dump, double* T, double* V, double* Vd,
                       double* F, int64_t lo, int64_t hi, Workspace& W) {
     const int n = a.m.n;
     const int64_t N = a.N;
@@ -149,7 +151,7 @@ RNEA_INLINE bool forward_row(const Chain& m, const JointTerms& jt, const double*
     return cholesky_solve(S.Mq.data(), h, qdd, n);
 }
 
-RNEA_CLONES void mass_matrix_span(const Rows& a, const double* armature, double* Mq,
+RNEA_INLINE void mass_matrix_body(const Rows& a, const double* armature, double* Mq,
                                   int64_t lo, int64_t hi, Scratch& S) {
     const int n = a.m.n;
     for (int64_t r = lo; r < hi; ++r)
@@ -157,7 +159,7 @@ RNEA_CLONES void mass_matrix_span(const Rows& a, const double* armature, double*
                              Mq + r * n * n, S.h.data(), false, S.W);
 }
 
-RNEA_CLONES void forward_span(const Rows& a, const JointTerms& jt, double* qdd, uint8_t* ok,
+RNEA_INLINE void forward_body(const Rows& a, const JointTerms& jt, double* qdd, uint8_t* ok,
                               int64_t lo, int64_t hi, Scratch& S) {
     const int n = a.m.n;
     for (int64_t r = lo; r < hi; ++r) {
@@ -171,13 +173,13 @@ RNEA_CLONES void forward_span(const Rows& a, const JointTerms& jt, double* qdd, 
 }
 
 // Why forward dynamics failed at (q, qd): 2 for a non-finite state, else 1 (M not PD).
-int failure(const double* q, const double* qd, int n) {
+RNEA_INLINE int failure(const double* q, const double* qd, int n) {
     for (int i = 0; i < n; ++i)
         if (!(std::isfinite(q[i]) && std::isfinite(qd[i]))) return 2;
     return 1;
 }
 
-RNEA_CLONES SimResult simulate_span(const Rows& a, const JointTerms& jt, const double* t,
+RNEA_INLINE SimResult simulate_body(const Rows& a, const JointTerms& jt, const double* t,
                                     double dt, double* q, double* qd, double* qdd,
                                     Scratch& S) {
     const int64_t K = a.N;
@@ -244,6 +246,57 @@ RNEA_CLONES SimResult simulate_span(const Rows& a, const JointTerms& jt, const d
     return {0, K, t[K - 1]};
 }
 
+// The entry points of one ISA, and the table of them.
+struct Drivers {
+    const char* name;
+    void (*span)(const Rows&, double*, bool, double*, double*, double*, double*, int64_t,
+                 int64_t, Workspace&);
+    void (*mass_matrix)(const Rows&, const double*, double*, int64_t, int64_t, Scratch&);
+    void (*forward)(const Rows&, const JointTerms&, double*, uint8_t*, int64_t, int64_t,
+                    Scratch&);
+    SimResult (*simulate)(const Rows&, const JointTerms&, const double*, double, double*,
+                          double*, double*, Scratch&);
+};
+
+#define RNEA_DRIVERS(SET, ATTR)                                                              \
+    ATTR void span_##SET(const Rows& a, double* tau, bool dump, double* T, double* V,        \
+                         double* Vd, double* F, int64_t lo, int64_t hi, Workspace& W) {      \
+        span_body(a, tau, dump, T, V, Vd, F, lo, hi, W);                                     \
+    }                                                                                        \
+    ATTR void mass_matrix_##SET(const Rows& a, const double* armature, double* Mq,           \
+                                int64_t lo, int64_t hi, Scratch& S) {                        \
+        mass_matrix_body(a, armature, Mq, lo, hi, S);                                        \
+    }                                                                                        \
+    ATTR void forward_##SET(const Rows& a, const JointTerms& jt, double* qdd, uint8_t* ok,   \
+                            int64_t lo, int64_t hi, Scratch& S) {                            \
+        forward_body(a, jt, qdd, ok, lo, hi, S);                                             \
+    }                                                                                        \
+    ATTR SimResult simulate_##SET(const Rows& a, const JointTerms& jt, const double* t,      \
+                                  double dt, double* q, double* qd, double* qdd,             \
+                                  Scratch& S) {                                              \
+        return simulate_body(a, jt, t, dt, q, qd, qdd, S);                                   \
+    }                                                                                        \
+    const Drivers drivers_##SET = {#SET, span_##SET, mass_matrix_##SET, forward_##SET,       \
+                                   simulate_##SET};
+
+RNEA_DRIVERS(default, )
+#if RNEA_ISA_SETS
+RNEA_DRIVERS(avx2, __attribute__((target("avx2"))))
+RNEA_DRIVERS(avx512f, __attribute__((target("avx512f"))))
+#endif
+
+// The best set this CPU (and its OS: the checks include the saved register state) runs.
+const Drivers* best_drivers() {
+#if RNEA_ISA_SETS
+    __builtin_cpu_init();
+    if (__builtin_cpu_supports("avx512f")) return &drivers_avx512f;
+    if (__builtin_cpu_supports("avx2")) return &drivers_avx2;
+#endif
+    return &drivers_default;
+}
+
+const Drivers* active = best_drivers();
+
 // work(k) on threads k = 0..threads-1, k = 0 on the calling thread.
 template <class Work>
 void on_threads(int threads, Work work) {
@@ -258,6 +311,7 @@ void on_threads(int threads, Work work) {
 
 void newton_euler(const Rows& a, double* tau, bool dump, double* T, double* V, double* Vd,
                   double* F, int threads) {
+    const Drivers* d = active;
     const int64_t blocks = (a.N + BLOCK_ROWS - 1) / BLOCK_ROWS;
     threads = int(std::max<int64_t>(1, std::min<int64_t>(threads, blocks)));
     // Blocks are handed out one at a time, so that a thread slowed down (another process
@@ -266,40 +320,63 @@ void newton_euler(const Rows& a, double* tau, bool dump, double* T, double* V, d
     on_threads(threads, [&](int) {
         Workspace W(a.m.n);
         for (int64_t b; (b = next.fetch_add(1)) < blocks;)
-            span(a, tau, dump, T, V, Vd, F, b * BLOCK_ROWS, std::min(a.N, (b + 1) * BLOCK_ROWS), W);
+            d->span(a, tau, dump, T, V, Vd, F, b * BLOCK_ROWS,
+                    std::min(a.N, (b + 1) * BLOCK_ROWS), W);
     });
 }
 
 void mass_matrix(const Rows& a, const double* armature, double* Mq, int threads) {
+    const Drivers* d = active;
     threads = int(std::max<int64_t>(1, std::min<int64_t>(threads, a.N)));
     on_threads(threads, [&](int k) {
         Scratch S(a.m.n);
-        mass_matrix_span(a, armature, Mq, a.N * k / threads, a.N * (k + 1) / threads, S);
+        d->mass_matrix(a, armature, Mq, a.N * k / threads, a.N * (k + 1) / threads, S);
     });
 }
 
 void forward_dynamics(const Rows& a, const JointTerms& jt, double* qdd, uint8_t* ok,
                       int threads) {
+    const Drivers* d = active;
     threads = int(std::max<int64_t>(1, std::min<int64_t>(threads, a.N)));
     on_threads(threads, [&](int k) {
         Scratch S(a.m.n);
-        forward_span(a, jt, qdd, ok, a.N * k / threads, a.N * (k + 1) / threads, S);
+        d->forward(a, jt, qdd, ok, a.N * k / threads, a.N * (k + 1) / threads, S);
     });
 }
 
 SimResult simulate(const Rows& a, const JointTerms& jt, const double* t, double dt, double* q,
                    double* qd, double* qdd) {
     Scratch S(a.m.n);
-    return simulate_span(a, jt, t, dt, q, qd, qdd, S);
+    return active->simulate(a, jt, t, dt, q, qd, qdd, S);
 }
 
-const char* isa() {
-#if RNEA_HAVE_CLONES
+const char* isa() { return active->name; }
+
+std::vector<std::string> isas() {
+    std::vector<std::string> out{"default"};
+#if RNEA_ISA_SETS
     __builtin_cpu_init();
-    if (__builtin_cpu_supports("avx512f")) return "avx512f";
-    if (__builtin_cpu_supports("avx2")) return "avx2";
+    if (__builtin_cpu_supports("avx2")) out.push_back("avx2");
+    if (__builtin_cpu_supports("avx512f")) out.push_back("avx512f");
 #endif
-    return "default";
+    return out;
+}
+
+bool use_isa(const std::string& name) {
+    for (const Drivers* d : {&drivers_default
+#if RNEA_ISA_SETS
+                             , &drivers_avx2, &drivers_avx512f
+#endif
+         }) {
+        if (name == d->name) {
+            for (const std::string& ok : isas())
+                if (ok == name) {
+                    active = d;
+                    return true;
+                }
+        }
+    }
+    return false;
 }
 
 }  // namespace rnea

@@ -4,6 +4,8 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
+#include <vector>
 
 #include "kernel.hpp"
 
@@ -48,7 +50,12 @@ struct SimResult {
 SimResult simulate(const Rows& rows, const JointTerms& jt, const double* t, double dt,
                    double* q, double* qd, double* qdd);
 
-// The instruction set the cloned drivers run with here ("avx512f", "avx2" or "default").
+// The instruction set the drivers run with ("avx512f", "avx2" or "default": the build's
+// baseline, the only one off x86-64 GCC/Clang).
 const char* isa();
+// The sets this CPU can run, and a switch to one of them (false if it can't): for tests,
+// which check that every set gives the same bits. Not thread-safe against running calls.
+std::vector<std::string> isas();
+bool use_isa(const std::string& name);
 
 }  // namespace rnea

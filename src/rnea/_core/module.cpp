@@ -6,6 +6,7 @@
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/tuple.h>
+#include <nanobind/stl/vector.h>
 
 #include <algorithm>
 #include <cstdint>
@@ -274,6 +275,11 @@ NB_MODULE(_core, m) {
               }
           },
           "x"_a, "s"_a, "c"_a, "s, c (N,) = the kernel's sin x, cos x (a test hook).");
+
+    m.def("isas", &rnea::isas, "The instruction sets this CPU can run the drivers with.");
+    m.def("_use_isa", &rnea::use_isa, "name"_a,
+          "Run the drivers with this instruction set from now on (a test hook); False if the\n"
+          "CPU can't.");
 
     m.def("isa", &rnea::isa, "The instruction set the drivers run with on this CPU.");
 }

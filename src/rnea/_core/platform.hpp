@@ -9,15 +9,14 @@
 #define RNEA_RESTRICT __restrict__
 #endif
 
-// One build, several ISAs: GCC/Clang emit a clone per target and pick one at load time
-// (ifunc resolver on CPUID). Elsewhere the plain build.
-#if defined(__GNUC__) && defined(__x86_64__) && !defined(__APPLE__) && !defined(_WIN32) && \
-    !defined(RNEA_NO_CLONES)
-#define RNEA_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#define RNEA_HAVE_CLONES 1
+// One build, several ISAs: on x86-64 with GCC or Clang, the drivers are compiled for
+// AVX-512F, AVX2 and the baseline, and chosen by CPUID at load time (drivers.cpp).
+// Elsewhere (MSVC, ARM) the plain build.
+#if (defined(__GNUC__) || defined(__clang__)) && (defined(__x86_64__) || defined(_M_X64)) && \
+    !defined(RNEA_NO_ISA_SETS)
+#define RNEA_ISA_SETS 1
 #else
-#define RNEA_CLONES
-#define RNEA_HAVE_CLONES 0
+#define RNEA_ISA_SETS 0
 #endif
 
 #if defined(_MSC_VER) && !defined(__clang__)
