@@ -15,8 +15,15 @@ namespace rnea {
 
 namespace {
 
-//: Rows per block handed to a thread by newton_euler.
+// Rows per block handed to a thread by newton_euler, at most; fewer (whole lanes) when
+// the call has too few rows to give each thread several blocks.
 constexpr int64_t BLOCK_ROWS = 4096;
+
+int64_t block_rows(int64_t N, int threads) {
+    const int64_t want = (N + 4 * int64_t(threads) - 1) / (4 * int64_t(threads));
+    const int64_t lanes = (want + LANES - 1) / LANES * LANES;
+    return std::max<int64_t>(LANES, std::min(BLOCK_ROWS, lanes));
+}
 
 const double ZERO6[6] = {0, 0, 0, 0, 0, 0};
 
@@ -312,7 +319,8 @@ void on_threads(int threads, Work work) {
 void newton_euler(const Rows& a, double* tau, bool dump, double* T, double* V, double* Vd,
                   double* F, int threads) {
     const Drivers* d = active;
-    const int64_t blocks = (a.N + BLOCK_ROWS - 1) / BLOCK_ROWS;
+    const int64_t rows = block_rows(a.N, threads);
+    const int64_t blocks = (a.N + rows - 1) / rows;
     threads = int(std::max<int64_t>(1, std::min<int64_t>(threads, blocks)));
     // Blocks are handed out one at a time, so that a thread slowed down (another process
     // on its core, the reader thread of a streaming job) does not hold up the others.
@@ -320,8 +328,7 @@ void newton_euler(const Rows& a, double* tau, bool dump, double* T, double* V, d
     on_threads(threads, [&](int) {
         Workspace W(a.m.n);
         for (int64_t b; (b = next.fetch_add(1)) < blocks;)
-            d->span(a, tau, dump, T, V, Vd, F, b * BLOCK_ROWS,
-                    std::min(a.N, (b + 1) * BLOCK_ROWS), W);
+            d->span(a, tau, dump, T, V, Vd, F, b * rows, std::min(a.N, (b + 1) * rows), W);
     });
 }
 
