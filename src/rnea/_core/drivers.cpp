@@ -153,6 +153,7 @@ RNEA_INLINE bool forward_row(const Chain& m, const JointTerms& jt, const double*
     const int n = m.n;
     double* h = S.h.data();
     mass_matrix_and_bias(m, q, qd, vdot0, ftip, jt.armature, S.Mq.data(), h, true, S.W);
+    RNEA_SCALAR_LIBM
     for (int i = 0; i < n; ++i)
         h[i] = tau[i] - h[i] - friction(jt.viscous[i], jt.coulomb[i], jt.vscale[i], qd[i]);
     return cholesky_solve(S.Mq.data(), h, qdd, n);

@@ -34,3 +34,11 @@
 #else
 #define RNEA_LANES
 #endif
+
+// Before a loop that calls libm: the loop must call the scalar function (Python's), not a
+// vector math library's variant (MSVC would substitute one, with other last bits).
+#if defined(_MSC_VER) && !defined(__clang__)
+#define RNEA_SCALAR_LIBM __pragma(loop(no_vector))
+#else
+#define RNEA_SCALAR_LIBM
+#endif

@@ -52,7 +52,7 @@ RNEA_INLINE void sincos_lanes(double k, const double* RNEA_RESTRICT q, double* R
         const double x = k * q[r];
         sincos_reduced(std::fabs(x) <= SINCOS_LIMIT ? x : 0.0, s[r], c[r]);
     }
-    RNEA_LANES
+    RNEA_SCALAR_LIBM
     for (int r = 0; r < nl; ++r) {  // a loop of its own: the one above stays branch-free
         const double x = k * q[r];
         if (!(std::fabs(x) <= SINCOS_LIMIT)) {
