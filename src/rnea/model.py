@@ -30,6 +30,16 @@ DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
 #: Velocity (rad/s or m/s) over which the Coulomb torque is smoothed: F_c tanh(qd / v_s).
 DEFAULT_COULOMB_VELOCITY = 0.01
 
+# Bounds on a robot file, so that any input is refused or loaded in bounded time and memory.
+#: Largest robot file (YAML or URDF), bytes.
+MAX_ROBOT_BYTES = 64 * 2**20
+#: Most links (joints) in one robot.
+MAX_LINKS = 10_000
+#: Deepest nesting of YAML collections (a robot needs 4: links, a link, M, a row of M).
+MAX_YAML_DEPTH = 32
+#: Most digits of an integer in the YAML (no float is finite beyond 309).
+MAX_INTEGER_DIGITS = 320
+
 
 def _frozen(a) -> np.ndarray:
     a = np.ascontiguousarray(a, dtype=np.float64)
@@ -197,8 +207,11 @@ class _Numbers:
     def scalar(self, x, where: str) -> float:
         if isinstance(x, bool) or x is None:
             raise RobotError(f"expected a number, got {x!r}", self.source, where)
-        if isinstance(x, (int, float)):
-            value = float(x)
+        if isinstance(x, int):
+            # float() of an int beyond 1.8e308 raises OverflowError.
+            value = float(x) if abs(x) < 2**1024 else math.inf
+        elif isinstance(x, float):
+            value = x
         elif isinstance(x, str):
             value = self._expression(x, where)
         else:
@@ -323,6 +336,8 @@ def from_dict(d, source: str | None = None) -> Model:
         raise RobotError("missing 'links': a list of links from the base outward", source)
     if not isinstance(links, list) or not links:
         raise RobotError("expected a non-empty list of links", source, "links")
+    if len(links) > MAX_LINKS:
+        raise RobotError(f"{len(links)} links: at most {MAX_LINKS} are allowed", source, "links")
     n = len(links)
     M = np.empty((n, 4, 4))
     A = np.empty((n, 6))
@@ -364,11 +379,12 @@ def from_dict(d, source: str | None = None) -> Model:
                     raise RobotError(f"{key} must be {bound}, is {values[i]:g}", source,
                                      f"{where}.{key}")
     for label, seq in (("link name", names), ("joint name", joints)):
-        again = next((j for j, x in enumerate(seq) if x in seq[:j]), None)
-        if again is not None:
-            first = seq.index(seq[again])
-            raise RobotError(f"duplicate {label} {seq[again]!r} (also links[{first}])", source,
-                             f"links[{again}].{'name' if label == 'link name' else 'joint'}")
+        first_at: dict[str, int] = {}  # a dict, not a scan of the list: linear in n
+        for again, x in enumerate(seq):
+            first = first_at.setdefault(x, again)
+            if first != again:
+                raise RobotError(f"duplicate {label} {x!r} (also links[{first}])", source,
+                                 f"links[{again}].{'name' if label == 'link name' else 'joint'}")
     M_tip = M[-1]
     tip = d.get("tip")
     if tip is not None:
@@ -388,7 +404,8 @@ def from_dict(d, source: str | None = None) -> Model:
 
 
 def _strict_safe_loader():
-    """yaml.SafeLoader that refuses duplicate keys (PyYAML silently keeps the last one)."""
+    """yaml.SafeLoader that refuses duplicate keys (PyYAML silently keeps the last one) and
+    integers of more than MAX_INTEGER_DIGITS digits (int() of 5000 digits raises ValueError)."""
     import yaml
 
     # libyaml's parser when PyYAML has it: a tenth of the time of the pure-Python one.
@@ -405,15 +422,79 @@ def _strict_safe_loader():
                 seen.add(key)
             return super().construct_mapping(node, deep=deep)
 
+        def construct_yaml_int(self, node):
+            if sum(c.isalnum() for c in node.value) > MAX_INTEGER_DIGITS:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"an integer of more than {MAX_INTEGER_DIGITS} digits",
+                    node.start_mark)
+            return super().construct_yaml_int(node)
+
+    Loader.add_constructor("tag:yaml.org,2002:int", Loader.construct_yaml_int)
     return Loader
 
 
-def parse_yaml(text: str, source: str | None = None) -> Model:
-    """Parse YAML text into a :class:`Model` (PyYAML's safe loader; duplicate keys refused)."""
+def _first_alias_line(text: str, loader) -> int | None:
+    """The line (1-based) of the first alias (*name) in ``text``."""
     import yaml
 
+    events = loader(text)
     try:
-        data = yaml.load(text, Loader=_strict_safe_loader())
+        while events.check_event():
+            event = events.get_event()
+            if isinstance(event, yaml.AliasEvent):
+                return event.start_mark.line + 1
+    finally:
+        events.dispose()
+    return None
+
+
+def _check_nodes(root, text: str, loader, source):
+    """Refuse aliases and deep nesting before anything is built from the node graph.
+
+    An alias shares a node, so a few hundred bytes of nested aliases expand to billions of
+    values (or to nesting deeper than Python's recursion) as soon as a field is read; a
+    robot file has no use for them. The walk is iterative and visits each node once.
+    """
+    import yaml
+
+    seen = set()
+    stack = [(root, 1)]
+    while stack:
+        node, depth = stack.pop()
+        if id(node) in seen:
+            line = _first_alias_line(text, loader)
+            raise RobotError("YAML aliases (*name) are not allowed in a robot file; write the "
+                             "value out", source, f"line {line}" if line else None)
+        seen.add(id(node))
+        if isinstance(node, yaml.ScalarNode):
+            continue
+        if depth > MAX_YAML_DEPTH:
+            mark = node.start_mark
+            raise RobotError(f"nested more than {MAX_YAML_DEPTH} levels deep", source,
+                             f"line {mark.line + 1}, column {mark.column + 1}")
+        children = (node.value if isinstance(node, yaml.SequenceNode)
+                    else [x for pair in node.value for x in pair])
+        stack.extend((child, depth + 1) for child in children)
+
+
+def load_yaml_data(text: str, source: str | None = None):
+    """The parsed YAML of a robot file, after its bounds (see MAX_ROBOT_BYTES and the rest);
+    every problem a one-line :class:`RobotError` naming the line."""
+    import yaml
+
+    if len(text) > MAX_ROBOT_BYTES:
+        raise RobotError(f"the robot file is larger than {MAX_ROBOT_BYTES // 2**20} MiB", source)
+    Loader = _strict_safe_loader()
+    try:
+        loader = Loader(text)
+        try:
+            root = loader.get_single_node()
+            if root is None:
+                return None
+            _check_nodes(root, text, Loader, source)
+            return loader.construct_document(root)
+        finally:
+            loader.dispose()
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else None
@@ -425,4 +506,9 @@ def parse_yaml(text: str, source: str | None = None) -> Model:
             # An unclosed quote or bracket is reported where the file ends; say where it began.
             problem += f" ({context} at line {cmark.line + 1}, column {cmark.column + 1})"
         raise RobotError(f"not valid YAML: {problem}", source, where) from None
-    return from_dict(data, source)
+
+
+def parse_yaml(text: str, source: str | None = None) -> Model:
+    """Parse YAML text into a :class:`Model` (PyYAML's safe loader; duplicate keys, aliases
+    and the sizes beyond the bounds above refused)."""
+    return from_dict(load_yaml_data(text, source), source)

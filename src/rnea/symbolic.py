@@ -229,8 +229,6 @@ def model_from_dict(d: dict, source=None) -> SymbolicModel:
 
 def load(spec) -> SymbolicModel:
     """The :class:`SymbolicModel` of a YAML file or a built-in robot's name."""
-    import yaml
-
     from .robots import resolve
 
     path = resolve(spec)
@@ -238,18 +236,12 @@ def load(spec) -> SymbolicModel:
     if path.suffix.lower() == ".urdf":
         raise RobotError("symbolic torques need a YAML description (a URDF has no parameters "
                          "to keep as symbols)", source)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise RobotError(f"cannot read: {exc.strerror or exc}", source) from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError:
-        from .model import parse_yaml
+    from .robots import read_text
 
-        parse_yaml(text, source)  # raises the located one-line error
-        raise
-    return model_from_dict(data, source)
+    text = read_text(path, source)
+    from .model import load_yaml_data
+
+    return model_from_dict(load_yaml_data(text, source), source)
 
 
 def kernel_constants(sm: SymbolicModel):
