@@ -91,6 +91,7 @@ class Options:
     allow_nonfinite: bool = False
     threads: int | None = None
     derive: object = None  # an rnea.derive.Derivation: qd, qdd from t and q
+    ignore_extra: bool = False
 
 
 @dataclass(frozen=True)
@@ -287,7 +288,8 @@ def run_file(robot: Robot, options: Options, job: Job) -> Result:
         rows = torques(robot.model(), job.source, job.dest, dump_dir=job.dump_dir,
                        columns=options.columns, ftip=options.ftip,
                        precision=options.precision, allow_nonfinite=options.allow_nonfinite,
-                       threads=options.threads, derive=options.derive)
+                       threads=options.threads, derive=options.derive,
+                       ignore_extra=options.ignore_extra)
         return Result(job, rows)
     except Exception as exc:  # one bad file must not stop the batch
         return Result(job, error=_message(exc, job))
@@ -402,7 +404,7 @@ def run_part(robot: Robot, options: Options, part: Part) -> Result:
                            columns=options.columns, ftip=options.ftip,
                            precision=options.precision,
                            allow_nonfinite=options.allow_nonfinite, threads=options.threads,
-                           derive=options.derive,
+                           derive=options.derive, ignore_extra=options.ignore_extra,
                            rows_hint=estimate_rows(job.source, parquet=False))
         except RneaError as exc:
             if exc.source is not None and os.path.abspath(exc.source) == os.path.abspath(tmp):

@@ -25,6 +25,41 @@ TIME_COLUMNS = ("t", "time")
 _SINGLE = re.compile(r"^(q|qd|qdd|tau)([1-9][0-9]*)$|^(ftip_(?:mx|my|mz|fx|fy|fz))$")
 
 
+# A format spec a template may give an index: a zero-padded width of at most 9 (q{i:02}).
+_INDEX_SPEC = re.compile(r"^0?[1-9]?d?$")
+
+
+def _template(key: str, value: str) -> str:
+    """``value`` checked as a template for group ``key``: only the group's placeholders,
+    plain or (indices) with a small width; anything else a one-line error."""
+    allowed = {"c"} if key == "ftip" else {"i", "i0", "joint", "link"}
+    expected = ", ".join("{" + a + "}" for a in sorted(allowed))
+
+    def bad(why):
+        return RneaError(f"--columns: bad template for {key}, '{value}': {why} (use "
+                         f"{expected}; {{{{ and }}}} for literal braces)")
+
+    try:
+        parts = list(string.Formatter().parse(value))
+    except ValueError as exc:  # an unclosed or a lone brace
+        raise bad(str(exc)) from None
+    fields = set()
+    for _, name, spec, conversion in parts:
+        if name is None:
+            continue
+        if name not in allowed:
+            raise bad(f"unknown placeholder {{{name}}}" if name else "empty placeholder {}")
+        if conversion is not None:
+            raise bad(f"conversion !{conversion} is not allowed")
+        if spec and not (name in ("i", "i0") and _INDEX_SPEC.match(spec)):
+            raise bad(f"format '{spec}' is not allowed (only a width for {{i}}, {{i0}}: "
+                      f"{{i:02}})")
+        fields.add(name)
+    if not fields:
+        raise bad("no placeholder")
+    return value
+
+
 @dataclass(frozen=True)
 class ColumnMap:
     """Templates per group, renames of single columns, and the time column's name."""
@@ -45,14 +80,7 @@ class ColumnMap:
                 if key in ("t", "time"):
                     time = value
                 elif key in JOINT_GROUPS or key == "ftip":
-                    fields = {f for _, f, _, _ in string.Formatter().parse(value) if f}
-                    allowed = {"c"} if key == "ftip" else {"i", "i0", "joint", "link"}
-                    bad = fields - allowed
-                    if bad or not fields:
-                        raise RneaError(
-                            f"--columns: template for {key} must use "
-                            f"{', '.join('{' + a + '}' for a in sorted(allowed))}, got '{value}'")
-                    templates[key] = value
+                    templates[key] = _template(key, value)
                 elif _SINGLE.match(key):
                     renames[key] = value
                 else:
@@ -73,6 +101,36 @@ class ColumnMap:
                       for i, (j, l) in enumerate(zip(joint_names, link_names))]
                      if tpl else std)
         return [self.renames.get(s, c) for s, c in zip(std, names)]
+
+    def extra(self, header, n: int, used=()) -> list[str]:
+        """Columns of ``header`` named as a joint quantity (q, qd, qdd, tau) of a joint past
+        the ``n`` of the robot (q7 for 6 joints), other than those in ``used``: a table
+        written for another robot, whose extra columns would otherwise be ignored."""
+        patterns = []
+        for g in JOINT_GROUPS:
+            tpl = self.templates.get(g, g + "{i}")
+            pieces, index = [], None
+            for literal, name, _, _ in string.Formatter().parse(tpl):
+                pieces.append(re.escape(literal))
+                if name in ("i", "i0") and index is None:
+                    pieces.append(r"(\d+)")
+                    index = 1 if name == "i" else 0
+                elif name is not None:
+                    pieces.append(".*")  # {joint}, {link}: any name
+            if index is not None:
+                patterns.append((re.compile("".join(pieces)), index))
+        used = set(used)
+        out = []
+        for col in header:
+            if col in used:
+                continue
+            for pattern, first in patterns:
+                m = pattern.fullmatch(col)
+                # Digits only up to 6 long: "q0001234567" is no joint of any robot here.
+                if m and len(m.group(1)) <= 6 and int(m.group(1)) - first >= n:
+                    out.append(col)
+                    break
+        return out
 
     def time_column(self, header) -> str | None:
         """The time column's name in ``header``, if any."""

@@ -169,10 +169,27 @@ class Simulation:
     qdd: np.ndarray
 
 
-def _substeps(t: np.ndarray, dt: float) -> int:
-    if t.size < 2:
-        return 0
-    return int(np.maximum(1, np.ceil(np.diff(t) / dt * (1.0 - 1e-12))).sum())
+#: Most RK4 substeps one simulation may take (a run of this size takes minutes to hours).
+MAX_SIMULATE_STEPS = 10**8
+#: Substeps per call of the compiled loop: Ctrl-C is seen between calls.
+CALL_STEPS = 2**16
+
+
+def interval_substeps(t: np.ndarray, dt: float) -> np.ndarray:
+    """The RK4 substeps of each interval between the stamps t (K,), as floats (K - 1,):
+    the kernel's count, computed without integer overflow (a huge span / dt is inf)."""
+    with np.errstate(over="ignore"):
+        # The factor keeps span = 10 dt from becoming 11 substeps through rounding.
+        return np.maximum(1.0, np.ceil(np.diff(t) / dt * (1.0 - 1e-12)))
+
+
+def too_many_steps(steps: float, dt: float) -> str:
+    return (f"the simulation needs {steps:.3g} RK4 substeps at dt = {dt:g} s, more than the "
+            f"limit of {MAX_SIMULATE_STEPS:.0e}: give a larger --dt, or split the run")
+
+
+def _substeps(t: np.ndarray, dt: float) -> float:
+    return float(interval_substeps(t, dt).sum()) if t.size >= 2 else 0.0
 
 
 def check_dt(dt) -> float:
@@ -195,12 +212,55 @@ def simulate_block(model, t, tau, ftip, q0, qd0, dt, vdot0, compiled=None):
         return q, qd, qdd, 0, 0, 0.0
     q[0] = q0
     qd[0] = qd0
-    evaluations = (4 * _substeps(t, dt) + K) * (n + 1)
-    Kmod = dynamics.kernel_for(evaluations, compiled)
-    status, row, time = Kmod.simulate_rows(*model.kernel_constants, t, tau, ftip, vdot0,
-                                           model.armature, model.viscous, model.coulomb,
-                                           model.coulomb_velocity, dt, q, qd, qdd)
-    return q, qd, qdd, int(status), int(row), float(time)
+    counts = interval_substeps(t, dt)
+    steps = float(counts.sum())
+    if steps > MAX_SIMULATE_STEPS:  # before any work, and before an int could overflow
+        raise RneaError(too_many_steps(steps, dt))
+    evaluations = (4 * steps + K) * (n + 1)
+    Kmod = dynamics.kernel_for(int(evaluations), compiled)
+    constants = (*model.kernel_constants,)
+    terms = (model.armature, model.viscous, model.coulomb, model.coulomb_velocity)
+    if Kmod is _interpreted:  # interpreted: Python sees Ctrl-C on its own
+        status, row, time = Kmod.simulate_rows(*constants, t, tau, ftip, vdot0, *terms, dt,
+                                               q, qd, qdd)
+        return q, qd, qdd, int(status), int(row), float(time)
+    # The compiled loop in pieces of about CALL_STEPS substeps, rows a..b each, the state at
+    # row b starting the next piece; each interval is integrated as in one call.
+    done = np.cumsum(counts)  # done[r]: substeps up to row r + 1
+    a = 0
+    while True:
+        before = done[a - 1] if a else 0.0
+        b = min(K - 1, max(a + 1, int(np.searchsorted(done, before + CALL_STEPS)) + 1))
+        f = ftip[a:b + 1] if ftip.shape[0] > 1 else ftip
+        status, row, time = _interruptible(
+            Kmod.simulate_rows, *constants, t[a:b + 1], tau[a:b + 1], f, vdot0, *terms, dt,
+            q[a:b + 1], qd[a:b + 1], qdd[a:b + 1])
+        if status or b == K - 1:
+            return q, qd, qdd, int(status), a + int(row), float(time)
+        a = b
+
+
+def _interruptible(function, *args):
+    """``function(*args)`` (compiled, nogil) in a thread the main thread waits for, so that
+    Ctrl-C is seen at once even in a long interval."""
+    import threading
+
+    result = []
+
+    def run():
+        try:
+            result.append((True, function(*args)))
+        except BaseException as exc:  # handed to the caller
+            result.append((False, exc))
+
+    worker = threading.Thread(target=run, name="rnea-simulate", daemon=True)
+    worker.start()
+    while worker.is_alive():
+        worker.join(0.1)
+    ok, value = result[0]
+    if not ok:
+        raise value
+    return value
 
 
 def failure_message(model: Model, status: int, time: float, dt: float) -> str:

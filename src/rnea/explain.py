@@ -147,13 +147,15 @@ class Row:
     time_name: str | None
 
 
-def read_row(model: Model, source, row: int, columns: ColumnMap | None = None) -> Row:
+def read_row(model: Model, source, row: int, columns: ColumnMap | None = None, *,
+             ignore_extra: bool = False) -> Row:
     """Data row ``row`` (1-based, as in rnea's error messages) of a trajectory table."""
     from .pipeline import InputTable
 
     if row < 1:
         raise RneaError(f"--row counts data rows from 1, got {row}")
-    table = InputTable(model, source, ("q", "qd", "qdd"), ("ftip",), columns=columns)
+    table = InputTable(model, source, ("q", "qd", "qdd"), ("ftip",), columns=columns,
+                       ignore_extra=ignore_extra)
     seen = 0
     try:
         for rows in table:

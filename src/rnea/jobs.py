@@ -15,7 +15,7 @@ from . import derived
 from .columns import ColumnMap
 from .errors import TrajectoryError
 from .model import Model
-from .pipeline import InputTable, _ftip_for, _with_time, check_outputs
+from .pipeline import InputTable, _ftip_for, _with_time, check_ftip, check_outputs
 from .tables import OutputSet, TableWriter
 
 
@@ -37,7 +37,7 @@ def _location(table: InputTable, row: int) -> str:
 
 
 def _run_table(model: Model, source, dest, required, header, compute, *, columns=None,
-               precision=None, allow_nonfinite=False, check=None) -> int:
+               precision=None, allow_nonfinite=False, check=None, ignore_extra=False) -> int:
     """Read ``required`` groups (and ftip if present), write ``header`` rows by ``compute``.
 
     ``compute(rows)`` returns (rows, len(header)); ``check(table)`` runs once the header is
@@ -45,7 +45,7 @@ def _run_table(model: Model, source, dest, required, header, compute, *, columns
     """
     check_outputs(model, source, [dest])
     table = InputTable(model, source, required, ("ftip",), columns=columns,
-                       allow_nonfinite=allow_nonfinite)
+                       allow_nonfinite=allow_nonfinite, ignore_extra=ignore_extra)
     tcol = [table.time_name] if table.time_name else []
     total = 0
     try:
@@ -64,7 +64,8 @@ def _run_table(model: Model, source, dest, required, header, compute, *, columns
 
 def mass_matrix(model: Model, source, dest="-", *, columns: ColumnMap | None = None,
                 precision: int | None = None, allow_nonfinite: bool = False,
-                threads: int | None = None) -> int:
+                threads: int | None = None,
+                ignore_extra: bool = False) -> int:
     """``rnea mass-matrix``: q columns in; M11..Mnn (row-major, armature included) out."""
     n = model.n
 
@@ -72,31 +73,36 @@ def mass_matrix(model: Model, source, dest="-", *, columns: ColumnMap | None = N
         return derived.mass_matrix(model, rows["q"], threads=threads).reshape(-1, n * n)
 
     return _run_table(model, source, dest, ("q",), mass_matrix_header(n), compute,
-                      columns=columns, precision=precision, allow_nonfinite=allow_nonfinite)
+                      columns=columns, precision=precision, allow_nonfinite=allow_nonfinite,
+                      ignore_extra=ignore_extra)
 
 
 def gravity(model: Model, source, dest="-", *, columns: ColumnMap | None = None,
             precision: int | None = None, allow_nonfinite: bool = False,
-            threads: int | None = None) -> int:
+            threads: int | None = None,
+            ignore_extra: bool = False) -> int:
     """``rnea gravity``: q columns in; g1..gn = ID(q, 0, 0) out."""
 
     def compute(table, rows):
         return derived.gravity_torques(model, rows["q"], threads=threads)
 
     return _run_table(model, source, dest, ("q",), _joint_header("g", model.n), compute,
-                      columns=columns, precision=precision, allow_nonfinite=allow_nonfinite)
+                      columns=columns, precision=precision, allow_nonfinite=allow_nonfinite,
+                      ignore_extra=ignore_extra)
 
 
 def bias(model: Model, source, dest="-", *, columns: ColumnMap | None = None,
          precision: int | None = None, allow_nonfinite: bool = False,
-         threads: int | None = None) -> int:
+         threads: int | None = None,
+         ignore_extra: bool = False) -> int:
     """``rnea bias``: q, qd columns in; c1..cn = ID(q, qd, 0) without gravity out."""
 
     def compute(table, rows):
         return derived.bias_torques(model, rows["q"], rows["qd"], threads=threads)
 
     return _run_table(model, source, dest, ("q", "qd"), _joint_header("c", model.n), compute,
-                      columns=columns, precision=precision, allow_nonfinite=allow_nonfinite)
+                      columns=columns, precision=precision, allow_nonfinite=allow_nonfinite,
+                      ignore_extra=ignore_extra)
 
 
 def _require_ftip(ftip):
@@ -110,23 +116,27 @@ def _require_ftip(ftip):
 
 def tip_forces(model: Model, source, dest="-", *, ftip=None,
                columns: ColumnMap | None = None, precision: int | None = None,
-               allow_nonfinite: bool = False, threads: int | None = None) -> int:
+               allow_nonfinite: bool = False, threads: int | None = None,
+               ignore_extra: bool = False) -> int:
     """``rnea tip-forces``: q and ftip columns (or a constant ``ftip``) in; tau = J^T F_tip
     out."""
+    ftip = check_ftip(ftip, allow_nonfinite)
 
     def compute(table, rows):
         return derived.tip_torques(model, rows["q"], _ftip_for(rows, ftip), threads=threads)
 
     return _run_table(model, source, dest, ("q",), _joint_header("tau", model.n), compute,
                       columns=columns, precision=precision, allow_nonfinite=allow_nonfinite,
-                      check=_require_ftip(ftip))
+                      check=_require_ftip(ftip), ignore_extra=ignore_extra)
 
 
 def forward(model: Model, source, dest="-", *, ftip=None, columns: ColumnMap | None = None,
             precision: int | None = None, allow_nonfinite: bool = False,
-            threads: int | None = None) -> int:
+            threads: int | None = None,
+            ignore_extra: bool = False) -> int:
     """``rnea forward``: q, qd, tau (and ftip) columns in; qdd1..qddn out, friction and
     armature included."""
+    ftip = check_ftip(ftip, allow_nonfinite)
 
     def compute(table, rows):
         qdd, ok, q = derived._forward(model, rows["q"], rows["qd"], rows["tau"],
@@ -139,12 +149,12 @@ def forward(model: Model, source, dest="-", *, ftip=None, columns: ColumnMap | N
 
     return _run_table(model, source, dest, ("q", "qd", "tau"), _joint_header("qdd", model.n),
                       compute, columns=columns, precision=precision,
-                      allow_nonfinite=allow_nonfinite)
+                      allow_nonfinite=allow_nonfinite, ignore_extra=ignore_extra)
 
 
 def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derived.DEFAULT_DT,
              ftip=None, columns: ColumnMap | None = None,
-             precision: int | None = None) -> int:
+             precision: int | None = None, ignore_extra: bool = False) -> int:
     """``rnea simulate``: integrate from (q0, qd0) at the first time stamp under the tau rows.
 
     Input: a time column and tau1..taun (and ftip columns, or a constant ``ftip``), each row
@@ -154,9 +164,12 @@ def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derive
     dt = derived.check_dt(dt)
     q0 = derived._vector(model, "--q0", q0)
     qd0 = np.zeros(n) if qd0 is None else derived._vector(model, "--qd0", qd0)
+    ftip = check_ftip(ftip, flag=False)
     check_outputs(model, source, [dest])
-    table = InputTable(model, source, ("tau",), ("ftip",), columns=columns)
+    table = InputTable(model, source, ("tau",), ("ftip",), columns=columns,
+                       ignore_extra=ignore_extra)
     total = 0
+    steps = 0.0  # RK4 substeps so far, against derived.MAX_SIMULATE_STEPS
     try:
         if table.time_name is None:
             raise TrajectoryError("simulate needs a time column (t or time, or map one with "
@@ -183,6 +196,15 @@ def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derive
                     if f is not None:
                         f = np.vstack([last[2], f])
                     q_start, qd_start, skip = last[3], last[4], 1
+                # The substep budget is checked before the block is integrated.
+                done = steps + np.cumsum(derived.interval_substeps(t, dt))
+                over = np.flatnonzero(done > derived.MAX_SIMULATE_STEPS)
+                if over.size:
+                    r = rows.start + int(over[0]) + 1 - skip
+                    raise TrajectoryError(derived.too_many_steps(float(done[-1]), dt),
+                                          table.source,
+                                          f"{_location(table, r)}, column {table.time_name}")
+                steps = float(done[-1]) if done.size else steps
                 ft = np.ascontiguousarray(f) if f is not None else const_ftip
                 q, qd, qdd, status, row, time = derived.simulate_block(
                     model, np.ascontiguousarray(t), np.ascontiguousarray(tau), ft, q_start,

@@ -64,9 +64,11 @@ class InputTable:
     """
 
     def __init__(self, model: Model, source, required, optional=("ftip",), *,
-                 columns: ColumnMap | None = None, allow_nonfinite: bool = False):
+                 columns: ColumnMap | None = None, allow_nonfinite: bool = False,
+                 ignore_extra: bool = False):
         self.model = model
         self.columns = columns or ColumnMap()
+        self.ignore_extra = ignore_extra
         self.reader = TableReader(source, allow_nonfinite=allow_nonfinite)
         try:
             self._resolve(model, required, optional)
@@ -99,6 +101,9 @@ class InputTable:
             raise TrajectoryError(f"time column '{self.columns.time}' not in the header",
                                   self.reader.source, "header")
         self.time_name = self.columns.time_column(header)
+        if not self.ignore_extra:
+            check_extra_columns(self.columns, header, model, self.reader.source,
+                                [c for names in self.names.values() for c in names])
 
     @property
     def source(self) -> str:
@@ -117,6 +122,32 @@ class InputTable:
 
     def close(self):
         self.reader.close()
+
+
+def check_extra_columns(columns: ColumnMap, header, model: Model, source, used=()):
+    """Refuse joint columns past the robot's joints (q7 for 6 joints): nothing is silently
+    left unread. ``--ignore-extra`` (``ignore_extra=True``) reads such a table anyway."""
+    extra = columns.extra(header, model.n, used)
+    if extra:
+        shown = ", ".join(extra[:8]) + (", ..." if len(extra) > 8 else "")
+        raise TrajectoryError(
+            f"column{'s' if len(extra) > 1 else ''} {shown} for joints past the {model.n} of "
+            f"{model.name}: a table for another robot? (--ignore-extra reads it anyway)",
+            source, "header")
+
+
+def check_ftip(ftip, allow_nonfinite: bool = False, *, flag: bool = True):
+    """The constant tip wrench (--ftip) as a (6,) array (or None), finite unless allowed;
+    ``flag``: the command has --allow-nan (the message then names it)."""
+    if ftip is None:
+        return None
+    f = np.asarray(ftip, dtype=np.float64)
+    if f.shape != (6,):
+        raise RneaError(f"--ftip: expected 6 numbers (MX MY MZ FX FY FZ), got shape {f.shape}")
+    if not allow_nonfinite and not np.isfinite(f).all():
+        raise RneaError(f"--ftip: values must be finite, got {f.tolist()}"
+                        + (" (--allow-nan lets NaN and infinity through)" if flag else ""))
+    return f
 
 
 def check_outputs(model: Model, source, outputs):
@@ -139,7 +170,7 @@ def _ftip_for(rows: Rows, ftip_const):
 def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap | None = None,
             ftip=None, precision: int | None = None, allow_nonfinite: bool = False,
             threads: int | None = None, derive=None, progress: bool | None = None,
-            rows_hint: int | None = None) -> int:
+            rows_hint: int | None = None, ignore_extra: bool = False) -> int:
     """``rnea torques``: read q, qd, qdd (and ftip columns), write t, tau1..taun.
 
     ``rows_hint``: about how many rows the whole job has (default: estimated from
@@ -149,7 +180,9 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
     ``derive`` (a :class:`rnea.derive.Derivation`): read only t and q, and take qd and qdd
     from them (see :func:`_with_derivatives`).
 
-    ``ftip`` is a constant tip wrench (6,) used when the table has no ftip columns.
+    ``ftip`` is a constant tip wrench (6,) used when the table has no ftip columns (finite
+    unless ``allow_nonfinite``). ``ignore_extra``: read a table with columns for joints past
+    the robot's (q7 for 6 joints), which is otherwise an error.
     With ``dump_dir``, also writes the per-link tables of :data:`DUMP_FILES` and
     :data:`JOINT_TORQUES_FILE` (tau = tau_rb + tau_armature + tau_viscous + tau_coulomb,
     columns tau_rb1..n, tau_armature1..n, ...). Returns the
@@ -159,11 +192,13 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
     its own). ``progress``: a bar on stderr (None: when stderr is a terminal).
     """
     n = model.n
+    ftip = check_ftip(ftip, allow_nonfinite)
     outputs = [dest] + ([os.path.join(dump_dir, f) for f in DUMP_DIR_FILES]
                         if dump_dir else [])
     check_outputs(model, source, outputs)
     table = InputTable(model, source, ("q",) if derive else ("q", "qd", "qdd"), ("ftip",),
-                       columns=columns, allow_nonfinite=allow_nonfinite)
+                       columns=columns, allow_nonfinite=allow_nonfinite,
+                       ignore_extra=ignore_extra)
     tcol = [table.time_name] if table.time_name else []
     total = 0
     made_dir = False

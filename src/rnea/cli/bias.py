@@ -11,7 +11,8 @@ from .options import (column_map, handle_errors, load_model, robot_argument, tab
 @trajectory_argument
 @table_options
 @handle_errors
-def bias(robot, trajectory, output, columns, precision, allow_nan, threads, debug):
+def bias(robot, trajectory, output, columns, precision, allow_nan, threads,
+         ignore_extra, debug):
     """Coriolis and centripetal torques c1..cn at (q, qd), without gravity, qdd = 0.
 
     Rigid body only: friction is not included (see `rnea torques --dump-dir`). Reads the
@@ -20,4 +21,5 @@ def bias(robot, trajectory, output, columns, precision, allow_nan, threads, debu
     from rnea.jobs import bias as run
 
     run(load_model(robot), trajectory, output, columns=column_map(columns),
-        precision=precision, allow_nonfinite=allow_nan, threads=threads)
+        precision=precision, allow_nonfinite=allow_nan, threads=threads,
+        ignore_extra=ignore_extra)

@@ -3,7 +3,7 @@
 import click
 
 from .options import (columns_option, column_map, debug_option, fail, ftip_option,
-                      handle_errors, load_model, robot_argument)
+                      handle_errors, ignore_extra_option, load_model, robot_argument)
 
 
 @click.command()
@@ -25,10 +25,11 @@ from .options import (columns_option, column_map, debug_option, fail, ftip_optio
                    "(needs sympy: pip install 'rnea[symbolic]').")
 @click.option("--latex", is_flag=True, help="With --symbolic: print LaTeX (an aligned block).")
 @columns_option
+@ignore_extra_option
 @debug_option
 @handle_errors
 def explain(robot, trajectory, row, q_text, qd_text, qdd_text, ftip, precision, symbolic,
-            latex, columns, debug):
+            latex, columns, ignore_extra, debug):
     """Walk the Newton-Euler recursion for one row, every term of every equation shown.
 
     Either a row of a trajectory table (`rnea explain ROBOT TRAJ --row K`) or values on the
@@ -38,6 +39,9 @@ def explain(robot, trajectory, row, q_text, qd_text, qdd_text, ftip, precision, 
     With --symbolic (no TRAJ): the simplified closed-form torques of ROBOT, with its
     `parameters:` kept as symbols.
     """
+    from rnea.pipeline import check_ftip
+
+    ftip = check_ftip(ftip, flag=False)
     if symbolic:
         if trajectory or row is not None or q_text or qd_text or qdd_text:
             fail("--symbolic takes no TRAJ, --row or --q/--qd/--qdd: it prints the torques "
@@ -59,7 +63,7 @@ def explain(robot, trajectory, row, q_text, qd_text, qdd_text, ftip, precision, 
     if trajectory is not None:
         if row is None:
             fail("which row of TRAJ? give --row K (data rows count from 1)")
-        r = read_row(model, trajectory, row, column_map(columns))
+        r = read_row(model, trajectory, row, column_map(columns), ignore_extra=ignore_extra)
         q, qd, qdd = r.q, r.qd, r.qdd
         f = r.ftip if r.ftip is not None else ftip
         when = f", {r.time_name} = {r.t:g} s" if r.t is not None else ""

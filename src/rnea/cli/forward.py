@@ -12,7 +12,8 @@ from .options import (column_map, ftip_option, handle_errors, load_model, robot_
 @ftip_option
 @table_options
 @handle_errors
-def forward(robot, trajectory, ftip, output, columns, precision, allow_nan, threads, debug):
+def forward(robot, trajectory, ftip, output, columns, precision, allow_nan, threads,
+            ignore_extra, debug):
     """Accelerations qdd1..qddn from the q, qd and tau1..taun columns of TRAJ.
 
     The inverse of `rnea torques`, friction and armature included:
@@ -22,4 +23,5 @@ def forward(robot, trajectory, ftip, output, columns, precision, allow_nan, thre
     from rnea.jobs import forward as run
 
     run(load_model(robot), trajectory, output, ftip=ftip, columns=column_map(columns),
-        precision=precision, allow_nonfinite=allow_nan, threads=threads)
+        precision=precision, allow_nonfinite=allow_nan, threads=threads,
+        ignore_extra=ignore_extra)

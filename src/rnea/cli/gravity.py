@@ -11,7 +11,8 @@ from .options import (column_map, handle_errors, load_model, robot_argument, tab
 @trajectory_argument
 @table_options
 @handle_errors
-def gravity(robot, trajectory, output, columns, precision, allow_nan, threads, debug):
+def gravity(robot, trajectory, output, columns, precision, allow_nan, threads,
+            ignore_extra, debug):
     """Gravity torques g1..gn: the torques that hold q still (qd = qdd = 0).
 
     Only the q columns of TRAJ are read; a time column is copied through.
@@ -19,4 +20,5 @@ def gravity(robot, trajectory, output, columns, precision, allow_nan, threads, d
     from rnea.jobs import gravity as run
 
     run(load_model(robot), trajectory, output, columns=column_map(columns),
-        precision=precision, allow_nonfinite=allow_nan, threads=threads)
+        precision=precision, allow_nonfinite=allow_nan, threads=threads,
+        ignore_extra=ignore_extra)

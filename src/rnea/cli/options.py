@@ -107,10 +107,16 @@ threads_option = click.option("--threads", type=click.IntRange(min=1), default=N
                               metavar="N", help="Threads for the kernel (default: all cores).")
 
 
+ignore_extra_option = click.option(
+    "--ignore-extra", is_flag=True,
+    help="Read a table with columns for joints past the robot's (q7 for 6 joints), which is "
+         "otherwise an error.")
+
+
 def table_options(f):
     """The options of every table-in, table-out command."""
     for option in reversed((output_option, columns_option, precision_option, allow_nan_option,
-                            threads_option, debug_option)):
+                            threads_option, ignore_extra_option, debug_option)):
         f = option(f)
     return f
 

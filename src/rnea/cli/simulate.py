@@ -3,7 +3,8 @@
 import click
 
 from .options import (column_map, columns_option, debug_option, ftip_option, handle_errors,
-                      load_model, output_option, precision_option, robot_argument)
+                      ignore_extra_option, load_model, output_option, precision_option,
+                      robot_argument)
 
 
 def _numbers(text, option: str, n: int, robot: str):
@@ -34,9 +35,11 @@ def _numbers(text, option: str, n: int, robot: str):
 @output_option
 @columns_option
 @precision_option
+@ignore_extra_option
 @debug_option
 @handle_errors
-def simulate(robot, torques, q0, qd0, dt, ftip, output, columns, precision, debug):
+def simulate(robot, torques, q0, qd0, dt, ftip, output, columns, precision, ignore_extra,
+             debug):
     """Integrate (q, qd) from --q0/--qd0 under the torque rows of TORQUES.
 
     TORQUES has a time column t (or time) and tau1..taun; each row's torque (and tip
@@ -51,4 +54,4 @@ def simulate(robot, torques, q0, qd0, dt, ftip, output, columns, precision, debu
     q0 = _numbers(q0, "--q0", model.n, model.name)
     qd0 = None if qd0 is None else _numbers(qd0, "--qd0", model.n, model.name)
     run(model, torques, output, q0=q0, qd0=qd0, dt=dt, ftip=ftip, columns=column_map(columns),
-        precision=precision)
+        precision=precision, ignore_extra=ignore_extra)

@@ -12,7 +12,8 @@ from .options import (column_map, ftip_option, handle_errors, load_model, robot_
 @ftip_option
 @table_options
 @handle_errors
-def tip_forces(robot, trajectory, ftip, output, columns, precision, allow_nan, threads, debug):
+def tip_forces(robot, trajectory, ftip, output, columns, precision, allow_nan, threads,
+               ignore_extra, debug):
     """Torques tau1..taun = J(q)^T F_tip for the end-effector to apply F_tip.
 
     F_tip (moment, force, in the end-effector frame {n+1}) comes from the columns
@@ -22,4 +23,5 @@ def tip_forces(robot, trajectory, ftip, output, columns, precision, allow_nan, t
     from rnea.jobs import tip_forces as run
 
     run(load_model(robot), trajectory, output, ftip=ftip, columns=column_map(columns),
-        precision=precision, allow_nonfinite=allow_nan, threads=threads)
+        precision=precision, allow_nonfinite=allow_nan, threads=threads,
+        ignore_extra=ignore_extra)

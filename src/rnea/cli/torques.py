@@ -41,7 +41,7 @@ from .options import (column_map, fail, ftip_option, handle_errors, load_model,
 @handle_errors
 def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive,
             derive_method, derive_window, derive_order, ftip, output, columns,
-            precision, allow_nan, threads, debug):
+            precision, allow_nan, threads, ignore_extra, debug):
     """Joint torques tau1..taun for each row (q, qd, qdd) of TRAJ.
 
     ROBOT is a built-in robot's name (see `rnea robots`) or a YAML/URDF file. TRAJ is a CSV
@@ -64,8 +64,11 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
             fail("-o/--output is for one TRAJ; with --out-dir outputs are named after inputs")
         from rnea import batch
 
+        from rnea.pipeline import check_ftip
+
+        check_ftip(ftip, allow_nan)  # once, not once per file
         options = batch.Options(column_map(columns), ftip, precision, allow_nan, threads,
-                                derivation)
+                                derivation, ignore_extra)
         _report(batch.run(robot, trajectory, out_dir, dump_dir=dump_dir, options=options,
                           jobs=jobs, force=force, scheduler=scheduler, progress=_progress()))
         return
@@ -80,7 +83,8 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
         fail("-j/--jobs, --force and --scheduler need --out-dir DIR")
     (trajectory,) = trajectory
     run(model, trajectory, output, dump_dir=dump_dir, columns=column_map(columns), ftip=ftip,
-        precision=precision, allow_nonfinite=allow_nan, threads=threads, derive=derivation)
+        precision=precision, allow_nonfinite=allow_nan, threads=threads, derive=derivation,
+        ignore_extra=ignore_extra)
 
 
 def _progress():
