@@ -38,15 +38,32 @@ def _jit_kernel():
     with _compiled_lock:
         if _compiled is None:
             _import_numba_array_support()
-            spec = importlib.util.spec_from_file_location("rnea._kernel_jit",
-                                                          _interpreted.__file__)
-            module = importlib.util.module_from_spec(spec)
-            module._RNEA_JIT = True
-            # numba's cache re-imports the module by name when it loads a compiled function.
-            sys.modules[spec.name] = module
-            spec.loader.exec_module(module)
-            _compiled = module
+            try:
+                _compiled = _load_jit_module(cache=True)
+            except RuntimeError as exc:
+                if "cannot cache" not in str(exc):
+                    raise
+                # No writable cache directory: compile at every run rather than fail.
+                sys.stderr.write("rnea: warning: numba cannot cache the compiled kernel (no "
+                                 "writable __pycache__ or home); it is compiled at every run "
+                                 "(set NUMBA_CACHE_DIR to a writable directory)\n")
+                _compiled = _load_jit_module(cache=False)
     return _compiled
+
+
+def _load_jit_module(cache: bool):
+    spec = importlib.util.spec_from_file_location("rnea._kernel_jit", _interpreted.__file__)
+    module = importlib.util.module_from_spec(spec)
+    module._RNEA_JIT = True
+    module._RNEA_JIT_CACHE = cache
+    # numba's cache re-imports the module by name when it loads a compiled function.
+    sys.modules[spec.name] = module
+    try:
+        spec.loader.exec_module(module)
+    except BaseException:
+        del sys.modules[spec.name]
+        raise
+    return module
 
 
 def _import_numba_array_support():

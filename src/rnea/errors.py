@@ -7,6 +7,17 @@ what was expected. The CLI prints that line and exits non-zero; the library lets
 
 from __future__ import annotations
 
+import re
+
+# C0 and C1 controls, DEL, and the Unicode line and paragraph separators.
+_CONTROL = re.compile("[\x00-\x1f\x7f-\x9f\u2028\u2029]")
+
+
+def visible(text: str) -> str:
+    """``text`` with control characters escaped (\\n, \\x1b, ...): a name from a robot
+    file shown on a terminal can neither break a line nor send an escape sequence."""
+    return _CONTROL.sub(lambda m: m.group().encode("unicode_escape").decode("ascii"), str(text))
+
 
 class RneaError(Exception):
     """A problem with the user's input, described in one line.
@@ -24,8 +35,8 @@ class RneaError(Exception):
     def _format(self) -> str:
         place = ": ".join(p for p in (self.source, self.where) if p)
         text = f"{place}: {self.message}" if place else self.message
-        # One line, whatever the inner exception said.
-        return " ".join(text.split())
+        # One line, whatever the inner exception said, and nothing a terminal would act on.
+        return visible(" ".join(text.split()))
 
     def located(self, source: str | None = None, where: str | None = None) -> "RneaError":
         """The same error with a source file and/or place filled in where they were missing."""

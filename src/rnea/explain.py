@@ -20,7 +20,7 @@ import numpy as np
 
 from . import dynamics, lie
 from .columns import ColumnMap
-from .errors import RneaError, TrajectoryError
+from .errors import RneaError, TrajectoryError, visible
 from .model import Model
 
 TWIST = ("wx", "wy", "wz", "vx", "vy", "vz")
@@ -180,7 +180,8 @@ def read_row(model: Model, source, row: int, columns: ColumnMap | None = None, *
 class _Layout:
     def __init__(self, precision: int, label_width: int):
         self.p = precision
-        self.w = precision + 7
+        # The longest %g: sign, digits, point, e-308; one more for the space between.
+        self.w = precision + 8
         self.label = label_width
 
     def num(self, x: float) -> str:
@@ -208,9 +209,14 @@ def format_explanation(ex: Explanation, precision: int = 6, title: str | None = 
     last = _sub(n)
     L = _Layout(precision, label_width=len(f"-ad_{{V_{last}}}^T (G_{last} V_{last})") + 2)
     kinds = [JOINT_UNITS[k] for k in m.kinds]
+    # Names as they may be shown (control characters escaped), and the joint column as wide
+    # as the longest "k name" in it.
+    joints = [f"{j + 1} {visible(name)}" for j, name in enumerate(m.joint_names)]
+    links = [visible(name) for name in m.link_names]
+    jw = max(14, max(len(j) for j in joints) + 2)
     out = []
     add = out.append
-    add(title or f"rnea explain: {m.name} ({n} joints)")
+    add(visible(title or f"rnea explain: {m.name} ({n} joints)"))
     add("")
     add("Units: twists V = (w [rad/s], v [m/s]); accelerations Vdot = (dw [rad/s^2], "
         "dv [m/s^2]);")
@@ -221,10 +227,10 @@ def format_explanation(ex: Explanation, precision: int = 6, title: str | None = 
     add("")
     add("Joint inputs")
     w = L.w
-    add(f"  {'joint':<14}{'kind':<11}{'q':>{w}}{'qd':>{w}}{'qdd':>{w}}   units")
+    add(f"  {'joint':<{jw}}{'kind':<11}{'q':>{w}}{'qd':>{w}}{'qdd':>{w}}   units")
     for j in range(n):
         u = kinds[j]
-        add(f"  {f'{j + 1} {m.joint_names[j]}':<14}{m.kinds[j]:<11}"
+        add(f"  {joints[j]:<{jw}}{m.kinds[j]:<11}"
             f"{L.cells([ex.q[j], ex.qd[j], ex.qdd[j]])}   {u[0]}, {u[1]}, {u[2]}")
     add("")
     add(f"Base: V_0 = 0; gravity = ({', '.join(L.num(g) for g in m.gravity)}) m/s^2 in {{0}}, "
@@ -237,7 +243,8 @@ def format_explanation(ex: Explanation, precision: int = 6, title: str | None = 
         i = s.i
         sub, prev = _sub(i), _sub(i - 1)
         add("")
-        add(f"Link {i} ({m.link_names[i - 1]}, joint {m.joint_names[i - 1]}, {m.kinds[i - 1]})")
+        add(f"Link {i} ({links[i - 1]}, joint {visible(m.joint_names[i - 1])}, "
+            f"{m.kinds[i - 1]})")
         add(f"  T_{{{i},{i - 1}}} = exp(-[A_{sub}] q_{sub}) M_{{{i - 1},{i}}}^-1, "
             f"{{{i - 1}}} seen from {{{i}}}:")
         add(L.header(("R", "", "", "p [m]")))
@@ -260,7 +267,8 @@ def format_explanation(ex: Explanation, precision: int = 6, title: str | None = 
         i = s.i
         sub, nxt = _sub(i), _sub(i + 1)
         add("")
-        add(f"Link {i} ({m.link_names[i - 1]}, joint {m.joint_names[i - 1]}, {m.kinds[i - 1]})")
+        add(f"Link {i} ({links[i - 1]}, joint {visible(m.joint_names[i - 1])}, "
+            f"{m.kinds[i - 1]})")
         how = ("M_{n+1}^-1 M_n, constant" if i == n else "from the forward pass")
         add(f"  T_{{{i + 1},{i}}} ({how}), {{{i}}} seen from {{{i + 1}}}:")
         add(L.header(("R", "", "", "p [m]")))
@@ -281,10 +289,11 @@ def format_explanation(ex: Explanation, precision: int = 6, title: str | None = 
         add("JOINT TERMS (outside the recursion, from the YAML's armature, viscous, coulomb):")
         add("  tau_i = F_i . A_i + armature_i qdd_i + viscous_i qd_i "
             "+ coulomb_i tanh(qd_i / coulomb_velocity_i)")
-        add(f"  {'joint':<14}" + "".join(f"{c:>{w}}" for c in
-                                         ("F_i . A_i", "armature", "viscous", "coulomb", "tau_i")))
+        add(f"  {'joint':<{jw}}" + "".join(f"{c:>{w}}" for c in
+                                          ("F_i . A_i", "armature", "viscous", "coulomb",
+                                           "tau_i")))
         for j in range(n):
-            add(f"  {f'{j + 1} {m.joint_names[j]}':<14}" + L.cells(
+            add(f"  {joints[j]:<{jw}}" + L.cells(
                 [ex.tau_rb[j], ex.joint_terms["armature"][j], ex.joint_terms["viscous"][j],
                  ex.joint_terms["coulomb"][j], ex.tau[j]]) + f"   {kinds[j][3]}")
     add("")

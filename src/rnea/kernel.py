@@ -47,6 +47,8 @@ n+1 the tip: joint j of the code is link i = j + 1 of the equations.
 from math import cos, floor, isfinite, nan, sin
 
 _RNEA_JIT = globals().get("_RNEA_JIT", False)
+# False when numba has nowhere to cache (read-only install, no writable home).
+_RNEA_JIT_CACHE = globals().get("_RNEA_JIT_CACHE", True)
 
 #: Rows computed side by side: one SIMD loop per equation, over at most this many rows.
 LANES = 64
@@ -56,11 +58,12 @@ if _RNEA_JIT:
 
     # No fastmath: without fused multiply-adds or reordering, the compiled kernel gives the
     # interpreted one's bits (FMA would be 10 % faster).
-    _jit = numba.njit(cache=True, nogil=True, boundscheck=False)
-    _pjit = numba.njit(cache=True, nogil=True, boundscheck=False, parallel=True)
+    _jit = numba.njit(cache=_RNEA_JIT_CACHE, nogil=True, boundscheck=False)
+    _pjit = numba.njit(cache=_RNEA_JIT_CACHE, nogil=True, boundscheck=False, parallel=True)
     # Inlined at numba's level into the drivers: LLVM then sees that the workspace is the
     # driver's own memory, aliased by nothing, and vectorises without runtime checks.
-    _ijit = numba.njit(cache=True, nogil=True, boundscheck=False, inline="always")
+    _ijit = numba.njit(cache=_RNEA_JIT_CACHE, nogil=True, boundscheck=False,
+                       inline="always")
     prange = numba.prange
     import numpy as np
 else:

@@ -522,9 +522,30 @@ def _scalar(x) -> str:
     s = str(x)
     import yaml
 
-    if re.fullmatch(r"[A-Za-z_][\w.\-/]*", s) and yaml.safe_load(s) == s:
+    if re.fullmatch(r"[A-Za-z_][\w.\-/]*", s, re.ASCII) and yaml.safe_load(s) == s:
         return s
-    return json.dumps(s, ensure_ascii=False)
+    return _quoted(s)
+
+
+# Characters a YAML double-quoted scalar may hold as they are: printable, and no line break
+# (YAML folds a raw NEL, LS or PS into a space) and no BOM.
+_YAML_RAW = re.compile("[^\x20-\x7e\xa0-\u2027\u202a-\ud7ff\ue000-\ufefe\uff00-\ufffd"
+                       "\U00010000-\U0010ffff]")
+
+
+def _quoted(s: str) -> str:
+    """``s`` as a YAML double-quoted scalar that reads back as ``s``, whatever it holds."""
+    def escape(m):
+        c = ord(m.group())
+        return f"\\x{c:02x}" if c < 0x100 else f"\\u{c:04x}" if c < 0x10000 else f"\\U{c:08x}"
+
+    body = s.replace("\\", "\\\\").replace('"', '\\"')
+    return '"' + _YAML_RAW.sub(escape, body) + '"'
+
+
+def _comment(s: str) -> str:
+    """``s`` for a comment line: control characters and line breaks escaped."""
+    return _YAML_RAW.sub(lambda m: m.group().encode("unicode_escape").decode("ascii"), s)
 
 
 def _flow(value, indent: int) -> str:
@@ -571,9 +592,10 @@ def to_yaml(d: dict) -> str:
     import textwrap
 
     src = d.get("source") or {}
-    header = [f"Imported from the URDF {src.get('file', '?')} by rnea import-urdf."]
+    header = [f"Imported from the URDF {_comment(str(src.get('file', '?')))} by rnea "
+              "import-urdf."]
     if src.get("command"):
-        header.append(f"Command: {src['command']}")
+        header.append(f"Command: {_comment(str(src['command']))}")
     header.extend(textwrap.wrap(FRAMES_NOTE, 88))
     header.append("Gravity points along the root link's -z, expressed in {0}.")
     lines = [f"# {h}" for h in header] + _block(d, 0)

@@ -2,6 +2,8 @@
 
 import click
 
+from rnea.errors import visible
+
 from .options import debug_option, fail, handle_errors, robot_argument
 
 
@@ -11,18 +13,21 @@ def summary(model) -> list[str]:
     counts = ", ".join(f"{c} {k}" for c, k in zip(kinds, ("revolute", "prismatic", "helical"))
                        if c)
     title = model.name if model.source in (None, model.name) else f"{model.name} ({model.source})"
-    lines = [f"{title}: valid, {model.n} joint{'s' if model.n != 1 else ''} ({counts})"]
-    width = max(len(j) for j in model.joint_names)
-    lwidth = max(len(name) for name in model.link_names)
+    lines = [visible(f"{title}: valid, {model.n} joint{'s' if model.n != 1 else ''} ({counts})")]
+    # Names as shown: control characters escaped (a name can hold any character).
+    joints = [visible(j) for j in model.joint_names]
+    links = [visible(name) for name in model.link_names]
+    width = max(len(j) for j in joints)
+    lwidth = max(len(name) for name in links)
     for i in range(model.n):
         mass = model.G[i, 3:, 3:].trace() / 3.0
-        lines.append(f"  {model.joint_names[i]:<{width}}  {model.kinds[i]:<9}  "
-                     f"{model.link_names[i]:<{lwidth}}  mass {mass:.6g} kg")
+        lines.append(f"  {joints[i]:<{width}}  {model.kinds[i]:<9}  "
+                     f"{links[i]:<{lwidth}}  mass {mass:.6g} kg")
     lines.append(f"total mass: {model.total_mass():.6g} kg")
     g = ", ".join(f"{x:g}" for x in model.gravity)
     lines.append(f"gravity: [{g}] m/s^2")
     if model.warnings:
-        lines += [f"warning: {w}" for w in model.warnings]
+        lines += [f"warning: {visible(w)}" for w in model.warnings]
     else:
         lines.append("warnings: none")
     return lines

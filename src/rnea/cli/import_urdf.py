@@ -27,7 +27,7 @@ def import_urdf(urdf, base, tip, lock, name, output, debug):
     Fixed joints are merged, each {i} sits at the centre of mass of its merged link with the
     URDF link frame's axes, and the URDF joint names are kept (usable in --columns templates).
     """
-    from rnea.model import from_dict
+    from rnea.model import parse_yaml
     from rnea.tables import atomic_path, check_distinct_paths
     from rnea.urdf import import_urdf_file, to_yaml
 
@@ -41,8 +41,8 @@ def import_urdf(urdf, base, tip, lock, name, output, debug):
         words += ["-o", output]
     d = import_urdf_file(urdf, base=base, tip=tip, lock=lock, name=name,
                          command=shlex.join(words))
-    from_dict(d, urdf)    # what we write must load as is
     text = to_yaml(d)
+    parse_yaml(text, urdf)    # what we write must load as is
     if output == "-":
         click.echo(text, nl=False)
         return
