@@ -247,3 +247,123 @@ def test_float_cells_that_parse_are_read_exactly(tmp_path):
         chunk = next(reader.chunks(["q1"]))
     assert chunk.columns["q1"].tolist() == [float(s) for s in spellings]
     assert math.copysign(1, chunk.columns["q1"][8]) == -1
+
+
+# ---------------------------------------------------------------------------------------
+# The commands, end to end, on mutated inputs
+
+ROBOT_TEXT = builtin_path("planar-2r").read_text()
+URDF_TEXT = (__import__("pathlib").Path(__file__).parent / "data" / "urdf"
+             / "double_pendulum.urdf").read_text()
+
+
+def _table_text() -> str:
+    rng = np.random.default_rng(7)
+    header = ["t"] + [f"{g}{i}" for g in ("q", "qd", "qdd", "tau") for i in (1, 2)]
+    data = np.column_stack([np.arange(5) * 0.01, rng.uniform(-2, 2, (5, 8))])
+    return "\n".join([",".join(header)] + [",".join(repr(float(x)) for x in r)
+                                           for r in data]) + "\n"
+
+
+TABLE_TEXT = _table_text()
+
+# command line, and the file it reads that the fuzz mutates
+CLI_COMMANDS = {
+    "torques": (["torques", "robot.yaml", "traj.csv", "-o", "out.csv", "--dump-dir", "dump"],
+                ("robot.yaml", "traj.csv")),
+    "mass-matrix": (["mass-matrix", "robot.yaml", "traj.csv", "-o", "out.csv"],
+                    ("robot.yaml", "traj.csv")),
+    "gravity": (["gravity", "robot.yaml", "traj.csv", "-o", "out.csv"], ("traj.csv",)),
+    "bias": (["bias", "robot.yaml", "traj.csv", "-o", "out.csv"], ("traj.csv",)),
+    "tip-forces": (["tip-forces", "robot.yaml", "traj.csv", "-o", "out.csv",
+                    "--ftip", "0", "0", "0", "1", "2", "3"], ("robot.yaml", "traj.csv")),
+    "forward": (["forward", "robot.yaml", "traj.csv", "-o", "out.csv"],
+                ("robot.yaml", "traj.csv")),
+    "simulate": (["simulate", "robot.yaml", "traj.csv", "-o", "out.csv", "--q0", "0.1,0.2",
+                  "--dt", "0.01"], ("robot.yaml", "traj.csv")),
+    "check": (["check", "robot.yaml"], ("robot.yaml",)),
+    "explain": (["explain", "robot.yaml", "traj.csv", "--row", "2"], ("robot.yaml", "traj.csv")),
+    "explain-symbolic": (["explain", "robot.yaml", "--symbolic"], ("robot.yaml",)),
+    "derive": (["derive", "traj.csv", "--method", "central", "-o", "out.csv"], ("traj.csv",)),
+    "import-urdf": (["import-urdf", "robot.urdf", "-o", "out.yaml"], ("robot.urdf",)),
+}
+HUGE = [b"1e999", b"9" * 400, b"-1e308", b"nan", b"123456789", b"0", b"-0", b"1e-320",
+        b"99999999999999999999", b"inf"]
+INSERTS = [b"\r", b"\r\n", b"\x00", b"\x1b", b"\t", b"\x7f", b"\xff", b"\xc3", b"\x85",
+           b"\xe2\x80\xa8", b"\n", b",", b":", b"&a ", b"*a", b'"', b"<", b"&#10;"]
+
+
+@st.composite
+def mutated_bytes(draw, data: bytes) -> bytes:
+    for _ in range(draw(st.integers(1, 3))):
+        kind = draw(st.sampled_from(["flip", "truncate", "insert", "dup-line", "del-line",
+                                     "huge"]))
+        i = draw(st.integers(0, max(0, len(data) - 1)))
+        if kind == "flip" and data:
+            data = data[:i] + bytes([data[i] ^ draw(st.integers(1, 255))]) + data[i + 1:]
+        elif kind == "truncate":
+            data = data[:i]
+        elif kind == "insert":
+            new = draw(st.one_of(st.sampled_from(INSERTS), st.binary(min_size=1, max_size=3)))
+            data = data[:i] + new + data[i:]
+        elif kind in ("dup-line", "del-line"):
+            lines = data.split(b"\n")
+            k = draw(st.integers(0, len(lines) - 1))
+            lines[k:k + 1] = [lines[k]] * (2 if kind == "dup-line" else 0)
+            data = b"\n".join(lines)
+        elif kind == "huge":
+            # A number (a run of digits) replaced by a huge or special one.
+            import re
+
+            numbers = list(re.finditer(rb"-?\d+(\.\d+)?(e-?\d+)?", data))
+            if numbers:
+                m = numbers[draw(st.integers(0, len(numbers) - 1))]
+                data = data[:m.start()] + draw(st.sampled_from(HUGE)) + data[m.end():]
+    return data
+
+
+CLI_EXAMPLES = {"explain-symbolic": 12}  # sympy takes a while per robot
+
+
+@pytest.mark.parametrize("name", list(CLI_COMMANDS))
+def test_commands_on_mutated_inputs(tmp_path, monkeypatch, name):
+    """Each command on mutated inputs: exit 0, or exit 1 with one ``rnea: error:`` line on
+    stderr, no traceback, and not a byte changed in the directory."""
+    import itertools
+    import os
+
+    from conftest import invoke, snapshot
+    from rnea import derived
+
+    # A mutated time stamp may ask for millions of RK4 steps: the limit, lowered, refuses.
+    monkeypatch.setattr(derived, "MAX_SIMULATE_STEPS", 10**5)
+    args, targets = CLI_COMMANDS[name]
+    originals = {"robot.yaml": ROBOT_TEXT.encode(), "traj.csv": TABLE_TEXT.encode(),
+                 "robot.urdf": URDF_TEXT.encode()}
+    counter = itertools.count()
+
+    @settings(FUZZ, max_examples=CLI_EXAMPLES.get(name, 40))
+    @given(st.data())
+    def run(data):
+        work = tmp_path / f"case{next(counter)}"
+        work.mkdir()
+        target = data.draw(st.sampled_from(targets))
+        for fname, content in originals.items():
+            (work / fname).write_bytes(data.draw(mutated_bytes(content)) if fname == target
+                                       else content)
+        before = snapshot(work)
+        cwd = os.getcwd()
+        os.chdir(work)
+        try:
+            result = invoke(args)
+        finally:
+            os.chdir(cwd)
+        assert "Traceback" not in result.output
+        if result.exit_code == 0:
+            return
+        assert result.exit_code == 1, (result.exit_code, result.output)
+        lines = result.stderr.splitlines()
+        assert len(lines) == 1 and lines[0].startswith("rnea: error: "), lines
+        assert snapshot(work) == before
+
+    run()
