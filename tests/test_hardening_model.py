@@ -420,11 +420,11 @@ def test_explain_joint_table_is_aligned_for_long_names(workdir):
 
 def test_explain_numbers_never_touch(workdir):
     robot = named_robot(workdir, ["a", "b", "c"])
-    result = invoke(["explain", robot, "--q", "-1e-100,-2e-200,-3e-300", "--qd",
-                     "-1e-100,-1e-100,-1e-100"])
+    small = ",".join(["-1.2345678e-100"] * 3)
+    result = invoke(["explain", robot, "--q", small, "--qd", small, "--qdd", small])
     assert result.exit_code == 0
-    for line in result.stdout.splitlines():
-        assert "0-" not in line and "e-100-" not in line, line
+    assert "-1.23457e-100 -1.23457e-100" in result.stdout
+    assert "e-100-" not in result.stdout
 
 
 def test_control_characters_in_names_are_escaped(workdir):
