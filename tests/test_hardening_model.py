@@ -271,7 +271,7 @@ def test_numbers_and_expressions_out_of_bounds(fails, workdir, mass, fragments):
 def test_nested_aliases_in_the_description(fails, workdir):
     lines = ["a0: &a0 x"] + [f"a{i}: &a{i} [*a{i - 1}]" for i in range(1, 1000)]
     (workdir / "r.yaml").write_text(one_link(extra="\n".join(lines) + "\n"))
-    fails(["check", "r.yaml"], "r.yaml: line")
+    fails(["check", "r.yaml"], "r.yaml: line 2: YAML aliases")
 
 
 def test_deep_nesting_is_refused(fails, workdir):

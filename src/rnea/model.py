@@ -457,10 +457,12 @@ def _check_nodes(root, text: str, loader, source):
     """
     import yaml
 
+    from collections import deque
+
     seen = set()
-    stack = [(root, 1)]
-    while stack:
-        node, depth = stack.pop()
+    queue = deque([(root, 1)])
+    while queue:  # breadth first: an alias is met before the nesting it builds
+        node, depth = queue.popleft()
         if id(node) in seen:
             line = _first_alias_line(text, loader)
             raise RobotError("YAML aliases (*name) are not allowed in a robot file; write the "
@@ -474,7 +476,7 @@ def _check_nodes(root, text: str, loader, source):
                              f"line {mark.line + 1}, column {mark.column + 1}")
         children = (node.value if isinstance(node, yaml.SequenceNode)
                     else [x for pair in node.value for x in pair])
-        stack.extend((child, depth + 1) for child in children)
+        queue.extend((child, depth + 1) for child in children)
 
 
 def load_yaml_data(text: str, source: str | None = None):
