@@ -83,6 +83,20 @@ def test_extra_columns_with_a_template_and_in_simulate_and_explain(fails, workdi
                    "--ignore-extra"]).exit_code == 0
 
 
+def test_derive_with_a_robot_refuses_extra_columns(fails, workdir):
+    write_csv(workdir / "q.csv", ["t", "q1", "q2", "q3", "q4"],
+              [[0.01 * k, 0, 0, 0, 0] for k in range(5)])
+    fails(["derive", "q.csv", "--robot", "mr-3link", "--method", "central", "-o", "OUT"],
+          "q.csv: header", "q4", "3 of mr-3link", "--ignore-extra")
+    assert invoke(["derive", "q.csv", "--robot", "mr-3link", "--method", "central",
+                   "--ignore-extra"]).exit_code == 0
+    # Without a robot, the joints are those of the table: nothing is extra.
+    assert invoke(["derive", "q.csv", "--method", "central"]).exit_code == 0
+    write_csv(workdir / "qonly.csv", ["q1", "q2", "q3"], [[0, 0, 0]] * 5)
+    fails(["derive", "qonly.csv", "--dt", "inf", "--method", "central", "-o", "OUT"],
+          "--dt", "finite")
+
+
 def test_batch_refuses_extra_columns_unless_ignore_extra(workdir):
     (workdir / "in").mkdir()
     extra_table(workdir / "in")

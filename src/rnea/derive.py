@@ -243,7 +243,9 @@ def joint_columns(header, columns=None, joint_names=None, link_names=None,
 
 def derive_table(source, dest="-", how: Derivation | None = None, *, columns=None,
                  joint_names=None, link_names=None, dt: float | None = None,
-                 precision=None, allow_nonfinite: bool = False) -> tuple[int, list[str]]:
+                 robot_name: str | None = None,
+                 precision=None, allow_nonfinite: bool = False,
+                 ignore_extra: bool = False) -> tuple[int, list[str]]:
     """``rnea derive``: copy the table and add (or replace) the qd and qdd columns.
 
     Joints as in :func:`joint_columns`; the time column is t or time (or the ``columns``
@@ -266,6 +268,12 @@ def derive_table(source, dest="-", how: Derivation | None = None, *, columns=Non
                                   f"{', '.join(header[:12])}"
                                   f"{', ...' if len(header) > 12 else ''} (map other names "
                                   "with --columns)", reader.source, "header")
+        if joint_names is not None and not ignore_extra:
+            # q7 of a 6-joint robot would be copied but not differentiated.
+            from .pipeline import check_extra_columns
+
+            check_extra_columns(columns, header, len(qcols), robot_name or "the robot",
+                                reader.source, qcols)
         missing = [c for c in qcols if c not in header]
         if missing:
             raise TrajectoryError(f"missing column{'s' if len(missing) > 1 else ''} "
@@ -289,8 +297,8 @@ def derive_table(source, dest="-", how: Derivation | None = None, *, columns=Non
             for h in header}
     N = len(cols[header[0]])
     if dt is not None:
-        if not dt > 0:
-            raise RneaError(f"--dt must be positive, got {dt}")
+        if not (np.isfinite(dt) and dt > 0):
+            raise RneaError(f"--dt must be a finite positive number of seconds, got {dt}")
         t = np.arange(N) * dt
     else:
         t = cols[tname]

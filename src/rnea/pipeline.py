@@ -102,7 +102,7 @@ class InputTable:
                                   self.reader.source, "header")
         self.time_name = self.columns.time_column(header)
         if not self.ignore_extra:
-            check_extra_columns(self.columns, header, model, self.reader.source,
+            check_extra_columns(self.columns, header, model.n, model.name, self.reader.source,
                                 [c for names in self.names.values() for c in names])
 
     @property
@@ -124,15 +124,15 @@ class InputTable:
         self.reader.close()
 
 
-def check_extra_columns(columns: ColumnMap, header, model: Model, source, used=()):
-    """Refuse joint columns past the robot's joints (q7 for 6 joints): nothing is silently
-    left unread. ``--ignore-extra`` (``ignore_extra=True``) reads such a table anyway."""
-    extra = columns.extra(header, model.n, used)
+def check_extra_columns(columns: ColumnMap, header, n: int, robot: str, source, used=()):
+    """Refuse joint columns past the ``n`` joints of ``robot`` (q7 for 6): nothing is
+    silently left unread. ``--ignore-extra`` (``ignore_extra=True``) reads such a table."""
+    extra = columns.extra(header, n, used)
     if extra:
         shown = ", ".join(extra[:8]) + (", ..." if len(extra) > 8 else "")
         raise TrajectoryError(
-            f"column{'s' if len(extra) > 1 else ''} {shown} for joints past the {model.n} of "
-            f"{model.name}: a table for another robot? (--ignore-extra reads it anyway)",
+            f"column{'s' if len(extra) > 1 else ''} {shown} for joints past the {n} of "
+            f"{robot}: a table for another robot? (--ignore-extra reads it anyway)",
             source, "header")
 
 

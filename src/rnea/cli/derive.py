@@ -3,8 +3,8 @@
 import click
 
 from .options import (allow_nan_option, column_map, columns_option, debug_option,
-                      handle_errors, load_model, output_option, precision_option,
-                      trajectory_argument)
+                      handle_errors, ignore_extra_option, load_model, output_option,
+                      precision_option, trajectory_argument)
 
 method_choice = click.Choice(["savgol", "spline", "central"])
 
@@ -28,10 +28,11 @@ method_choice = click.Choice(["savgol", "spline", "central"])
 @columns_option
 @precision_option
 @allow_nan_option
+@ignore_extra_option
 @debug_option
 @handle_errors
 def derive(trajectory, method, window, order, dt, robot, output, columns, precision,
-           allow_nan, debug):
+           allow_nan, ignore_extra, debug):
     """Add qd1..qdn and qdd1..qddn to TRAJ, from its positions q1..qn and time column.
 
     Every column of TRAJ is copied (existing qd/qdd columns are replaced). The time column
@@ -45,6 +46,7 @@ def derive(trajectory, method, window, order, dt, robot, output, columns, precis
         trajectory, output, how, columns=column_map(columns),
         joint_names=model.joint_names if model else None,
         link_names=model.link_names if model else None, dt=dt, precision=precision,
-        allow_nonfinite=allow_nan)
+        allow_nonfinite=allow_nan, ignore_extra=ignore_extra,
+        robot_name=model.name if model else None)
     if replaced:
         click.echo(f"rnea: replaced the existing columns {', '.join(replaced)}", err=True)
