@@ -288,10 +288,29 @@ def test_nested_aliases_in_the_description(fails, workdir):
     fails(["check", "r.yaml"], "r.yaml: line 2: YAML aliases")
 
 
+@pytest.mark.parametrize("text", ["a: " + "[" * 100000 + "]" * 100000,
+                                  "a: " + "- " * 100000 + "x",
+                                  "a: " + "{a: " * 100000 + "}" * 100000])
+def test_nesting_that_would_crash_libyaml_is_refused_first(text):
+    """libyaml recurses while it composes: 10^5 levels crash the process (no exception)."""
+    with pytest.raises(RobotError, match="r.yaml: line 1: nested more than 1000"):
+        rnea.parse_yaml(text, "r.yaml")
+
+
+def test_names_must_be_text(fails, workdir):
+    (workdir / "r.yaml").write_text(one_link().replace("    mass", "    name: [a, b]\n    mass"))
+    fails(["check", "r.yaml"], "r.yaml: links[0].name: expected a string, got list")
+    (workdir / "r.yaml").write_text("description: {a: 1}\n" + one_link())
+    fails(["check", "r.yaml"], "r.yaml: description: expected a string")
+
+
 def test_deep_nesting_is_refused(fails, workdir):
     (workdir / "r.yaml").write_text(one_link(extra="description: " + "[" * 500 + "]" * 500
                                              + "\n"))
-    fails(["check", "r.yaml"], "r.yaml: line 1, column", "nested more than 32")
+    fails(["check", "r.yaml"], "r.yaml: description: expected a string")
+    (workdir / "r.yaml").write_text(one_link(extra="description: " + "[" * 1001 + "]" * 1001
+                                             + "\n"))
+    fails(["check", "r.yaml"], "r.yaml: line 1: nested more than 1000")
 
 
 @pytest.mark.parametrize("spec, fragment", [

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -39,6 +40,9 @@ MAX_LINKS = 10_000
 MAX_YAML_DEPTH = 32
 #: Most digits of an integer in the YAML (no float is finite beyond 309).
 MAX_INTEGER_DIGITS = 320
+#: Deepest nesting of brackets or of "- " on one line, found by a scan of the text before
+#: libyaml parses it (libyaml recurses, and crashes the process beyond some 10^4 levels).
+MAX_TEXT_NESTING = 1000
 
 
 def _frozen(a) -> np.ndarray:
@@ -318,6 +322,13 @@ def _inertia(link: dict, i: int, num: _Numbers, warnings: list) -> np.ndarray:
     return lie.spatial_inertia(mass, I)
 
 
+def _name(x, source, where: str) -> str:
+    """A name or description: text (a number is taken as its text), not a list or mapping."""
+    if isinstance(x, bool) or not isinstance(x, (str, int, float)):
+        raise RobotError(f"expected a string, got {type(x).__name__}", source, where)
+    return str(x)
+
+
 def from_dict(d, source: str | None = None) -> Model:
     """Build a :class:`Model` from a parsed YAML description (a dict)."""
     if not isinstance(d, dict):
@@ -351,8 +362,8 @@ def from_dict(d, source: str | None = None) -> Model:
         if not isinstance(link, dict):
             raise RobotError("expected a mapping with M, A or S, and G or mass", source, where)
         _check_keys(link, LINK_KEYS, where, source)
-        names.append(str(link.get("name", f"link{i + 1}")))
-        joints.append(str(link.get("joint", f"j{i + 1}")))
+        names.append(_name(link.get("name", f"link{i + 1}"), source, f"{where}.name"))
+        joints.append(_name(link.get("joint", f"j{i + 1}"), source, f"{where}.joint"))
         if "M" not in link:
             raise RobotError("missing M (4x4 home pose of the link frame in {0})", source, where)
         M[i] = num.array(link["M"], (4, 4), f"{where}.M")
@@ -397,9 +408,11 @@ def from_dict(d, source: str | None = None) -> Model:
     name = d.get("name")
     if name is None and source:
         name = Path(source).stem
+    name = _name(name, source, "name") if name is not None else None
+    description = _name(d.get("description") or "", source, "description")
     return Model(M=M, A=A, G=G, M_tip=M_tip, gravity=gravity, name=str(name or "robot"),
                  **terms,
-                 description=str(d.get("description") or ""), link_names=tuple(names),
+                 description=description, link_names=tuple(names),
                  joint_names=tuple(joints), source=source, warnings=tuple(warnings))
 
 
@@ -479,6 +492,40 @@ def _check_nodes(root, text: str, loader, source):
         queue.extend((child, depth + 1) for child in children)
 
 
+_INDICATOR_RUN = re.compile(r"(?:[-?:][ \t]+){%d,}" % MAX_TEXT_NESTING)
+
+
+def _check_text_nesting(text: str, source):
+    """Refuse nesting libyaml could not take, in one linear pass over the text. Brackets in
+    quotes and comments count too: only an absurd file has a thousand of them open."""
+    raw = np.frombuffer(text.encode("utf-8", "surrogatepass"), dtype=np.uint8)
+    depth = np.cumsum(np.isin(raw, (ord("["), ord("{"))).astype(np.int32)
+                      - np.isin(raw, (ord("]"), ord("}"))))
+    over = np.flatnonzero(depth > MAX_TEXT_NESTING)
+    at = None
+    if over.size:
+        at = text.encode("utf-8", "surrogatepass")[:int(over[0])].count(b"\n")
+    else:
+        m = _INDICATOR_RUN.search(text)
+        if m:
+            at = text.count("\n", 0, m.start())
+    if at is not None:
+        raise RobotError(f"nested more than {MAX_TEXT_NESTING} levels deep", source,
+                         f"line {at + 1}")
+
+
+def _check_link_count(root, source):
+    """Refuse too many links before the values are built (most of the time of a load)."""
+    import yaml
+
+    if isinstance(root, yaml.MappingNode):
+        for key, value in root.value:
+            if (isinstance(key, yaml.ScalarNode) and key.value == "links"
+                    and isinstance(value, yaml.SequenceNode) and len(value.value) > MAX_LINKS):
+                raise RobotError(f"{len(value.value)} links: at most {MAX_LINKS} are allowed",
+                                 source, "links")
+
+
 def load_yaml_data(text: str, source: str | None = None):
     """The parsed YAML of a robot file, after its bounds (see MAX_ROBOT_BYTES and the rest);
     every problem a one-line :class:`RobotError` naming the line."""
@@ -486,6 +533,7 @@ def load_yaml_data(text: str, source: str | None = None):
 
     if len(text) > MAX_ROBOT_BYTES:
         raise RobotError(f"the robot file is larger than {MAX_ROBOT_BYTES // 2**20} MiB", source)
+    _check_text_nesting(text, source)
     Loader = _strict_safe_loader()
     try:
         loader = Loader(text)
@@ -493,7 +541,9 @@ def load_yaml_data(text: str, source: str | None = None):
             root = loader.get_single_node()
             if root is None:
                 return None
-            _check_nodes(root, text, Loader, source)
+            if "&" in text or "*" in text:  # else no alias can be there: skip the walk
+                _check_nodes(root, text, Loader, source)
+            _check_link_count(root, source)
             return loader.construct_document(root)
         finally:
             loader.dispose()
