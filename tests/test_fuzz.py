@@ -333,6 +333,7 @@ def test_commands_on_mutated_inputs(tmp_path, monkeypatch, name):
     import os
 
     from conftest import invoke, snapshot
+
     from rnea import derived
 
     # A mutated time stamp may ask for millions of RK4 steps: the limit, lowered, refuses.

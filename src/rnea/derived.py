@@ -250,7 +250,7 @@ def _interruptible(function, *args):
     def run():
         try:
             result.append((True, function(*args)))
-        except BaseException as exc:  # handed to the caller
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller
             result.append((False, exc))
 
     worker = threading.Thread(target=run, name="rnea-simulate", daemon=True)

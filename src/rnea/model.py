@@ -468,9 +468,9 @@ def _check_nodes(root, text: str, loader, source):
     values (or to nesting deeper than Python's recursion) as soon as a field is read; a
     robot file has no use for them. The walk is iterative and visits each node once.
     """
-    import yaml
-
     from collections import deque
+
+    import yaml
 
     seen = set()
     queue = deque([(root, 1)])
@@ -492,7 +492,7 @@ def _check_nodes(root, text: str, loader, source):
         queue.extend((child, depth + 1) for child in children)
 
 
-_INDICATOR_RUN = re.compile(r"(?:[-?:][ \t]+){%d,}" % MAX_TEXT_NESTING)
+_INDICATOR_RUN = re.compile(rf"(?:[-?:][ \t]+){{{MAX_TEXT_NESTING},}}")
 
 
 def _check_text_nesting(text: str, source):

@@ -592,8 +592,8 @@ def to_yaml(d: dict) -> str:
     import textwrap
 
     src = d.get("source") or {}
-    header = [f"Imported from the URDF {_comment(str(src.get('file', '?')))} by rnea "
-              "import-urdf."]
+    file = _comment(str(src.get("file", "?")))
+    header = [f"Imported from the URDF {file} by rnea import-urdf."]
     if src.get("command"):
         header.append(f"Command: {_comment(str(src['command']))}")
     header.extend(textwrap.wrap(FRAMES_NOTE, 88))

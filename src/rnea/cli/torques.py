@@ -63,7 +63,6 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
         if output != "-":
             fail("-o/--output is for one TRAJ; with --out-dir outputs are named after inputs")
         from rnea import batch
-
         from rnea.pipeline import check_ftip
 
         check_ftip(ftip, allow_nan)  # once, not once per file
