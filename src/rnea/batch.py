@@ -182,7 +182,15 @@ def _table_stem(name: str) -> str | None:
 def _walk(directory: str, exclude: set) -> list[str]:
     """Table files under ``directory``, relative to it, sorted; hidden entries are skipped."""
     found = []
-    for root, dirs, files in os.walk(directory):
+
+    from .tables import shown
+
+    def unreadable(exc: OSError):
+        # A sub-directory that cannot be listed would drop its tables without a word.
+        raise RneaError(f"cannot read the directory: {exc.strerror or exc}",
+                        shown(exc.filename or directory))
+
+    for root, dirs, files in os.walk(directory, onerror=unreadable):
         dirs[:] = sorted(d for d in dirs if not d.startswith(".")
                          and os.path.realpath(os.path.join(root, d)) not in exclude)
         for f in sorted(files):
@@ -213,8 +221,11 @@ def plan(inputs, out_dir, dump_dir=None) -> list[Job]:
                 pairs.append((os.path.join(item, rel), rel))
         else:
             pairs.append((item, os.path.basename(item)))
+    from .tables import file_identity
+
     jobs, seen = [], {}
-    sources = {os.path.realpath(name) for name, _ in pairs}
+    # Compared as files: a hard link or a symbolic link to an input is that input.
+    sources = {file_identity(name) for name, _ in pairs}
     for name, rel in pairs:
         dest = os.path.join(out_dir, rel)
         dump = None
@@ -223,7 +234,7 @@ def plan(inputs, out_dir, dump_dir=None) -> list[Job]:
             dump = os.path.join(os.path.abspath(dump_dir), stem)
         job = Job(name, os.path.abspath(name), dest, dump)
         for out in job.outputs():
-            real = os.path.realpath(out)
+            real = file_identity(out)
             if real in sources:
                 raise RneaError("output would overwrite an input; choose another --out-dir "
                                 "or --dump-dir", out)
@@ -327,7 +338,9 @@ def _splittable(job: Job, split_bytes: int | None, options: Options) -> bool:
         if os.path.getsize(job.source) <= split_bytes:
             return False
         with open(job.source, "rb") as f:
-            return f.read(2) != b"\x1f\x8b"
+            head = f.read(1 << 20)
+        # Parts are cut at LF: a file with line ends in CR alone is read whole.
+        return head[:2] != b"\x1f\x8b" and head.count(b"\r") == head.count(b"\r\n")
     except OSError:
         return False
 
@@ -446,14 +459,22 @@ def join_parts(parts: list[Part], results: list[Result]) -> Result:
                             if i == 0:
                                 out.write(header)
                             shutil.copyfileobj(f, out, 16 << 20)
-                mask = os.umask(0)
-                os.umask(mask)
-                os.chmod(tmp, 0o666 & ~mask)
-            from .tables import replace as replace_file
+            from .tables import _check_destination, _install
 
-            for target, tmp in staged.items():
-                replace_file(tmp, target)
+            # All of the job's outputs or none: each checked first, undone on a failure.
+            for target in staged:
+                _check_destination(target, target)
+            done = []
+            try:
+                for target, tmp in staged.items():
+                    done.append(_install(tmp, target))
+            except BaseException:
+                for d in reversed(done):
+                    d.undo()
+                raise
             staged.clear()
+            for d in done:
+                d.done()
         finally:
             for tmp in staged.values():
                 try:

@@ -38,3 +38,12 @@ class RobotError(RneaError):
 
 class TrajectoryError(RneaError):
     """The trajectory table is malformed."""
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM or SIGHUP, raised in the main thread like Ctrl-C's KeyboardInterrupt, so
+    that the same clean-up runs (temporary outputs and spooled inputs removed)."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum

@@ -207,8 +207,8 @@ def _check_time(table: InputTable, start: int, t: np.ndarray, before):
     if bad.size:
         r = int(bad[0]) + 1  # index into full
         row = start + r - (0 if before is None else 1)
-        raise TrajectoryError(f"time must increase strictly, got {full[r]!r} after "
-                              f"{full[r - 1]!r}", table.source,
+        raise TrajectoryError(f"time must increase strictly, got {float(full[r])!r} after "
+                              f"{float(full[r - 1])!r}", table.source,
                               f"{_location(table, row)}, column {table.time_name}")
 
 

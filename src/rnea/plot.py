@@ -12,6 +12,7 @@ drawn with the Agg backend (no display needed).
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import re
@@ -20,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import RneaError
-from .tables import TableReader, display_name
+from .tables import TableReader, check_distinct_paths, display_name
 
 #: Above this many subplots a figure is no longer legible; ask for a selection instead.
 MAX_AXES = 48
@@ -145,10 +146,11 @@ def _layout(cols):
     return nrows, ncols, place
 
 
-def read_columns(source, wanted) -> dict:
-    """Whole float64 columns of a table (CSV or Parquet; - for stdin)."""
-    with TableReader(source) as reader:
-        blocks = [c.columns for c in reader.chunks(list(wanted))]
+def read_columns(source, wanted, reader: TableReader | None = None) -> dict:
+    """Whole float64 columns of a table (CSV or Parquet; - for stdin), or of an open
+    ``reader`` (stdin or a pipe can be opened only once)."""
+    with contextlib.nullcontext(reader) if reader is not None else TableReader(source) as r:
+        blocks = [c.columns for c in r.chunks(list(wanted))]
     return {w: np.concatenate([b[w] for b in blocks]) if blocks else np.empty(0)
             for w in wanted}
 
@@ -169,16 +171,19 @@ def plot_table(source, dest=None, *, links=None, quantities=None, select=None, t
 
     if dest is not None:
         _check_dest(dest)
+        check_distinct_paths([source], [dest])
     with TableReader(source) as reader:
         header = reader.header
         source_name = reader.source
-    time_name = next((c for c in TIME_COLUMNS if c in header), None)
-    cols = select_columns(header, time_name, links=links, quantities=quantities,
-                          select=select)
-    if len(cols) > MAX_AXES:
-        raise RneaError(f"{len(cols)} columns selected: more than {MAX_AXES} subplots are not "
-                        "legible; choose some with --links 1,2 and/or --quantities wz,fy")
-    data = read_columns(source, ([time_name] if time_name else []) + [c.name for c in cols])
+        time_name = next((c for c in TIME_COLUMNS if c in header), None)
+        cols = select_columns(header, time_name, links=links, quantities=quantities,
+                              select=select)
+        if len(cols) > MAX_AXES:
+            raise RneaError(f"{len(cols)} columns selected: more than {MAX_AXES} subplots are "
+                            "not legible; choose some with --links 1,2 and/or --quantities "
+                            "wz,fy")
+        data = read_columns(source, ([time_name] if time_name else []) + [c.name for c in cols],
+                            reader)
     rows = len(data[cols[0].name])
     x = data[time_name] if time_name else np.arange(1, rows + 1)
     xlabel = f"{time_name} [s]" if time_name else "row"

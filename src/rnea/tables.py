@@ -48,7 +48,12 @@ _NUMBER = re.compile(
 
 
 def display_name(source) -> str:
-    return "<stdin>" if str(source) == "-" else str(source)
+    return "<stdin>" if str(source) == "-" else shown(source)
+
+
+#: The inputs being read now (their display names), for a message that has no other
+#: place to name, such as running out of memory.
+_open_inputs: list = []
 
 
 def is_parquet(path) -> bool:
@@ -59,27 +64,83 @@ def is_parquet(path) -> bool:
 # Reading
 
 
-def _spool_stdin() -> str:
-    """Stdin copied to a temporary file, so that errors can be located by re-reading it."""
-    magic = sys.stdin.buffer.read(2)
-    # pyarrow decides on decompression by the file name, so gzip on stdin gets a .gz name.
-    suffix = ".csv.gz" if magic == b"\x1f\x8b" else ".csv"
-    fd, path = tempfile.mkstemp(prefix="rnea-stdin-", suffix=suffix)
+#: The longest line (header or data row) a CSV input may have, in bytes: a longer one is an
+#: error naming its line, so that a file of one endless line (or a gzip of zeros) is
+#: refused after this many bytes instead of being collected whole.
+MAX_LINE_BYTES = 1 << 20
+# The csv module's own limit (128 KiB a field) would otherwise be hit first, as a traceback.
+csv.field_size_limit(max(csv.field_size_limit(), 16 * MAX_LINE_BYTES))
+
+
+def _spool(stream, prefix: str = "rnea-stdin-") -> str:
+    """A non-seekable input (stdin, a pipe, a FIFO) copied to a temporary file, read once
+    from its start, so that the table can be read in pieces and errors located by
+    re-reading it. The format is sniffed from the first bytes, not by opening it again."""
+    magic = stream.read(4) or b""
+    # pyarrow decides on decompression by the file name, so gzip gets a .gz name.
+    suffix = (".csv.gz" if magic[:2] == b"\x1f\x8b" else
+              ".parquet" if magic == b"PAR1" else ".csv")
+    fd, path = tempfile.mkstemp(prefix=prefix, suffix=suffix)
     try:
         with os.fdopen(fd, "wb") as out:
             out.write(magic)
-            shutil.copyfileobj(sys.stdin.buffer, out, 1 << 20)
+            shutil.copyfileobj(stream, out, 1 << 20)
     except BaseException:
         os.unlink(path)
         raise
     return path
 
 
+def _spool_stdin() -> str:
+    return _spool(sys.stdin.buffer)
+
+
 def _open_text(path: str):
-    with open(path, "rb") as f:
-        magic = f.read(2)
-    raw = gzip.open(path, "rb") if magic == b"\x1f\x8b" else open(path, "rb")
+    raw = open(path, "rb")
+    try:
+        magic = raw.peek(2)[:2]
+    except BaseException:
+        raw.close()
+        raise
+    if magic == b"\x1f\x8b":
+        raw = gzip.GzipFile(fileobj=raw, mode="rb")
     return io.TextIOWrapper(raw, encoding="utf-8-sig", newline="")
+
+
+def shown(text) -> str:
+    """``text`` from a user's file, for a message: control characters (a tab, an escape
+    sequence, a NUL) as backslash escapes, never raw on the terminal."""
+    text = str(text)
+    if text.isprintable():
+        return text
+    return "".join(ch if ch.isprintable() else ch.encode("unicode_escape").decode("ascii")
+                   for ch in text)
+
+
+def _line_end(buf, lo: int, hi: int) -> int:
+    """The index just after the first line end (LF, CR or CRLF) in buf[lo:hi], or -1.
+    A CR at hi - 1 counts only when the caller knows no LF follows (-2 asks for more)."""
+    n = buf.find(b"\n", lo, hi)
+    r = buf.find(b"\r", lo, n if n >= 0 else hi)
+    if r < 0:
+        return n + 1 if n >= 0 else -1
+    if r + 1 == hi:
+        return -2
+    return r + 2 if buf[r + 1] == 10 else r + 1
+
+
+def _last_line_end(buf, lo: int, hi: int) -> int:
+    """The index just after the last LF or CR in buf[lo:hi] (lo when there is none)."""
+    return max(buf.rfind(b"\n", lo, hi), buf.rfind(b"\r", lo, hi), lo - 1) + 1
+
+
+def _lf_lines(buf, lo: int, hi: int):
+    """buf[lo:hi] with every line ending in LF or CRLF, the two the parsers cut at: a CR
+    alone (old Mac files, or mixed) becomes LF, so that no row is joined to the next."""
+    crs = buf.count(b"\r", lo, hi)
+    if not crs or crs == buf.count(b"\r\n", lo, hi):
+        return memoryview(buf)[lo:hi]
+    return bytes(buf[lo:hi]).replace(b"\r\n", b"\n").replace(b"\r", b"\n")
 
 
 def _floats(col) -> np.ndarray:
@@ -155,6 +216,7 @@ class TableReader:
         self.progress = (0, 0)
         #: CSV bytes per chunk (a job writing much per row does better with more).
         self.chunk_bytes = CHUNK_BYTES
+        _open_inputs.append(self.source)
         try:
             if str(source) == "-":
                 self._tmp = self.path = _spool_stdin()
@@ -163,17 +225,24 @@ class TableReader:
                 if os.path.isdir(self.path):
                     raise TrajectoryError("is a directory, expected a trajectory file",
                                           self.source)
-                with open(self.path, "rb"):
-                    pass
+                with open(self.path, "rb") as f:
+                    # A pipe, a FIFO, /dev/stdin or <(...) can be read only once: it is
+                    # copied as it is read, and the copy read as a file.
+                    if not stat.S_ISREG(os.fstat(f.fileno()).st_mode):
+                        self._tmp = self.path = _spool(f, "rnea-input-")
         except OSError as exc:
+            self.close()
             raise TrajectoryError(f"cannot read: {exc.strerror or exc}", self.source) from None
+        except BaseException:
+            self.close()
+            raise
         self.parquet = is_parquet(self.path)
         try:
             self.header = self._read_header()
             seen = set()
             for j, name in enumerate(self.header):
                 if name in seen:
-                    raise TrajectoryError(f"duplicate column name '{name}' (columns "
+                    raise TrajectoryError(f"duplicate column name '{shown(name)}' (columns "
                                           f"{self.header.index(name) + 1} and {j + 1})",
                                           self.source, "header")
                 seen.add(name)
@@ -187,6 +256,8 @@ class TableReader:
         return estimate_rows(self.path, self.parquet)
 
     def close(self):
+        with contextlib.suppress(ValueError):
+            _open_inputs.remove(self.source)
         if self._tmp:
             try:
                 os.unlink(self._tmp)
@@ -219,13 +290,27 @@ class TableReader:
                                   self.source)
         try:
             with _open_text(self.path) as f:
-                first = f.readline()
-        except (OSError, EOFError, UnicodeDecodeError) as exc:
-            raise TrajectoryError(f"cannot read as UTF-8 CSV text ({exc})", self.source) from None
+                # Bounded: a file of one endless line is refused, not read whole.
+                first = f.readline(MAX_LINE_BYTES + 1)
+        except (OSError, EOFError, zlib.error) as exc:
+            raise TrajectoryError(f"cannot read: {exc.strerror or exc}", self.source) from None
+        except UnicodeDecodeError as exc:
+            raise TrajectoryError(f"cannot read as UTF-8 CSV text ({exc.reason} at byte "
+                                  f"{exc.start})", self.source, "header") from None
+        if len(first.encode("utf-8", "surrogatepass")) > MAX_LINE_BYTES:
+            raise self._too_long(1)
         if not first.strip():
             raise TrajectoryError("empty input: expected a header row such as q1,...,qd1,...",
                                   self.source)
-        return [c.strip() for c in next(csv.reader([first]))]
+        try:
+            return [c.strip() for c in next(csv.reader([first.rstrip("\r\n")]))]
+        except csv.Error as exc:
+            raise TrajectoryError(f"cannot parse the header ({exc})", self.source,
+                                  "line 1") from None
+
+    def _too_long(self, line) -> TrajectoryError:
+        return TrajectoryError(f"line longer than {MAX_LINE_BYTES} bytes (the limit for a "
+                               "header or a data line)", self.source, f"line {line}")
 
     def chunks(self, wanted: list[str], chunk_bytes: int | None = None):
         """Yield :class:`Chunk` objects with the ``wanted`` columns, in file order.
@@ -287,22 +372,26 @@ class TableReader:
     def _pieces(self, size: int):
         """The bytes after the header line, in whole lines of about ``size`` bytes each.
 
-        One buffer serves every piece: the caller has parsed a piece (into arrays of its
-        own) before it asks for the next, and fresh buffers would cost a page fault per
-        4 kB read.
+        Lines end in LF, CRLF or CR (each piece is handed on with LF or CRLF only). One
+        buffer serves every piece: the caller has parsed a piece (into arrays of its own)
+        before it asks for the next, and fresh buffers would cost a page fault per 4 kB
+        read. A line longer than :data:`MAX_LINE_BYTES` is an error (memory and time stay
+        linear in the file).
         """
         with open(self.path, "rb") as raw:
             self.progress = (0, os.fstat(raw.fileno()).st_size)
             f = gzip.GzipFile(fileobj=raw, mode="rb") if self.path.lower().endswith(
                 ".gz") else raw
             buf = bytearray(size)
+            view = memoryview(buf)
             keep = 0  # bytes at the start of buf carried over: a line begun, not ended
+            offset = 0  # bytes of the file before buf[0]
             header_done = False
             while True:
-                if len(buf) - keep < size // 2:  # a very long line: make room
-                    buf = buf[:keep] + bytearray(len(buf) + size - keep)
+                if len(buf) - keep < size // 2:  # a long line: room by doubling (linear)
+                    buf = buf[:keep] + bytearray(len(buf))
+                    view = memoryview(buf)
                 end = keep
-                view = memoryview(buf)
                 while end < len(buf):
                     got = f.readinto(view[end:])
                     if not got:
@@ -311,25 +400,68 @@ class TableReader:
                 eof = end < len(buf)
                 lo = 0
                 if not header_done:
-                    lo = buf.find(b"\n", 0, end) + 1
-                    if lo == 0:  # the header line goes on (or has no final newline)
+                    lo = _line_end(buf, 0, end)
+                    if lo == -2 and eof:
+                        lo = end
+                    if lo < 0:  # the header line goes on (or has no final line end)
                         if eof:
                             return
+                        if end > MAX_LINE_BYTES:
+                            raise self._too_long(1)
                         keep = end
                         continue
                     header_done = True
-                cut = end if eof else buf.rfind(b"\n", lo, end) + 1
-                if cut <= lo and not eof:  # one line longer than the piece: read more
-                    buf[:end - lo] = buf[lo:end]
-                    keep = end - lo
-                    continue
+                cut = end if eof else _last_line_end(buf, lo, end)
+                self._check_line_lengths(buf, lo, end, offset)
                 self.progress = (raw.tell(), self.progress[1])
                 if cut > lo:
-                    yield view[lo:cut]  # parsed by the caller before it asks for more
+                    # Parsed by the caller before it asks for more.
+                    yield _lf_lines(buf, lo, cut)
                 if eof:
                     return
                 buf[:end - cut] = buf[cut:end]
                 keep = end - cut
+                offset += cut
+
+    def _check_line_lengths(self, buf, lo: int, hi: int, offset: int):
+        """Error if a line in buf[lo:hi] is longer than :data:`MAX_LINE_BYTES`. Such a line
+        spans a whole aligned window of half that size without a line end, so a find per
+        window suffices on good data."""
+        half = max(1, MAX_LINE_BYTES // 2)
+        for w in range(lo, hi, half):
+            if w + half > hi:
+                if hi - lo <= MAX_LINE_BYTES:
+                    return
+                w = hi - half
+            if buf.find(b"\n", w, w + half) >= 0 or buf.find(b"\r", w, w + half) >= 0:
+                continue
+            start = _last_line_end(buf, lo, w)
+            stop = hi
+            for sep in (b"\n", b"\r"):
+                k = buf.find(sep, w, hi)
+                if k >= 0:
+                    stop = min(stop, k)
+            if stop - start > MAX_LINE_BYTES:
+                raise self._too_long(self._line_at(offset + start))
+
+    def _line_at(self, pos: int):
+        """The line number of the byte at ``pos`` of the (decompressed) file (error path)."""
+        try:
+            with open(self.path, "rb") as raw:
+                f = gzip.GzipFile(fileobj=raw, mode="rb") if self.path.lower().endswith(
+                    ".gz") else raw
+                line, prev_cr = 1, False
+                while pos > 0:
+                    data = f.read(min(pos, 16 << 20))
+                    if not data:
+                        break
+                    pos -= len(data)
+                    line += data.count(b"\n") + data.count(b"\r") - data.count(b"\r\n")
+                    line -= prev_cr and data[:1] == b"\n"  # a CRLF across two blocks
+                    prev_cr = data[-1:] == b"\r"
+        except (OSError, EOFError, zlib.error):
+            return "?"
+        return line
 
     def _parquet_chunks(self, wanted):
         import pyarrow as pa
@@ -378,12 +510,22 @@ class TableReader:
         parser does (error paths only: this is the slow csv module)."""
         with _open_text(self.path) as f:
             rows = csv.reader(f)
-            next(rows, None)
-            r = 0
-            for fields in rows:
-                if fields:
-                    yield r, rows.line_num, fields
-                    r += 1
+            try:
+                next(rows, None)
+                r = 0
+                line = rows.line_num + 1  # where the next record starts
+                for fields in rows:
+                    if fields:
+                        # A quoted cell may hold line ends: the record's first line.
+                        yield r, line, fields
+                        r += 1
+                    line = rows.line_num + 1
+            except csv.Error as exc:
+                raise TrajectoryError(f"cannot parse CSV ({exc})", self.source,
+                                      f"line {rows.line_num}") from None
+            except UnicodeDecodeError as exc:
+                raise TrajectoryError(f"cannot read as UTF-8 CSV text ({exc.reason})",
+                                      self.source, f"line {rows.line_num + 1}") from None
 
     def _line_of_row(self, row: int):
         return next((line for r, line, _ in self._data_lines() if r == row), "?")
@@ -400,8 +542,8 @@ class TableReader:
                                        f"got {len(fields)}", self.source, f"line {line}")
             for c, j in index.items():
                 if not _NUMBER.match(fields[j]):
-                    got = fields[j].strip()
-                    what = f"got '{got}'" if got else "the cell is empty"
+                    got = shown(fields[j].strip())
+                    what = f"got '{got[:80]}'" if got else "the cell is empty"
                     return TrajectoryError(f"expected a number, {what}", self.source,
                                            f"line {line} (row {r + 1}), column {c}")
         # Arrow quotes the offending bytes; keep the message printable and short.
@@ -455,24 +597,39 @@ def _polars():
 
 @contextlib.contextmanager
 def _interrupt_after():
-    """Take a Ctrl-C that comes during the block once the block is done.
+    """Take a Ctrl-C (or a SIGTERM, SIGHUP turned into an exception by the command line)
+    that comes during the block once the block is done.
 
     Interrupted inside a polars call, Python raises KeyboardInterrupt twice, the second in
     the clean-up that would remove the temporary output file. Deferred, it is raised once,
     a few milliseconds later. (Only the main thread receives signals.)
     """
-    if (threading.current_thread() is not threading.main_thread()
-            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler):
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    handlers = {}
+    for sig in _deferred_signals():
+        h = signal.getsignal(sig)
+        if h is signal.default_int_handler or getattr(h, "raises", False):
+            handlers[sig] = h
+    if not handlers:
         yield
         return
     hit = []
-    signal.signal(signal.SIGINT, lambda signum, frame: hit.append(signum))
+    for sig in handlers:
+        signal.signal(sig, lambda signum, frame: hit.append(signum))
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, signal.default_int_handler)
+        for sig, h in handlers.items():
+            signal.signal(sig, h)
     if hit:
-        raise KeyboardInterrupt
+        handlers[hit[0]](hit[0], None)
+
+
+def _deferred_signals():
+    return [signal.SIGINT] + [getattr(signal, n) for n in ("SIGTERM", "SIGHUP")
+                              if hasattr(signal, n)]
 
 
 class TableWriter:
@@ -505,12 +662,10 @@ class TableWriter:
         self._buf = None  # its output buffer
         if not self.parquet and precision is None:
             self._text = textio.load()
+        #: The file replaced on commit: a symbolic link's target (the link stays a link).
+        self.target = os.path.realpath(self.dest) if self.dest != "-" else "-"
         if self.dest != "-":
-            directory = os.path.dirname(os.path.abspath(self.dest))
-            if not os.path.isdir(directory):
-                raise RneaError(f"output directory does not exist: {directory}", self.dest)
-            if os.path.isdir(self.dest):
-                raise RneaError("is a directory, expected an output file name", self.dest)
+            _check_destination(self.dest, self.target)
         #: An existing device or pipe (/dev/null, a FIFO): written in place, as it can't
         #: be replaced by a file (root could, and /dev/null would be a file after).
         self.device = self.dest != "-" and os.path.exists(self.dest) and not stat.S_ISREG(
@@ -524,8 +679,7 @@ class TableWriter:
                 sink = open(self.dest, "wb")
             else:
                 fd, self._tmp = tempfile.mkstemp(
-                    prefix=".rnea-", suffix=".part",
-                    dir=os.path.dirname(os.path.abspath(self.dest)))
+                    prefix=".rnea-", suffix=".part", dir=os.path.dirname(self.target))
                 sink = os.fdopen(fd, "wb")
             self._sinks.append(sink)
             if self.gzip:
@@ -623,16 +777,22 @@ class TableWriter:
         message has it). stdout's errors stay as they are: a closed pipe ends quietly."""
         try:
             yield
+        except BrokenPipeError:
+            raise
         except OSError as exc:
-            if self._stream is not None or exc.filename is not None:
+            name = "<stdout>" if self._stream is not None else self.dest
+            if exc.filename is not None and exc.filename not in (self._tmp, self.target):
                 raise
             errno = exc.errno
             if errno is None:
-                code = re.match(r"\[Errno (\d+)\]", str(exc))
+                # Python's "[Errno 28] ...", polars' "... (os error 28)".
+                code = re.search(r"\[Errno (\d+)\]|os error (\d+)", str(exc))
                 if code is None:
                     raise
-                errno = int(code.group(1))
-            raise OSError(errno, os.strerror(errno), self.dest) from None
+                errno = int(code.group(1) or code.group(2))
+            if errno == 32:  # EPIPE: a reader that went away, as BrokenPipeError
+                raise BrokenPipeError(errno, os.strerror(errno)) from None
+            raise OSError(errno, os.strerror(errno), name) from None
 
     def _write(self, columns):
         with self._naming_the_file():
@@ -698,10 +858,30 @@ class TableWriter:
     def commit(self):
         """:meth:`finish`, then put the file in place."""
         self.finish()
-        if self._tmp:
-            os.chmod(self._tmp, 0o666 & ~_umask())
-            replace(self._tmp, self.dest)
-            self._tmp = None
+        try:
+            _check_destination(self.dest, self.target)
+            undo = self._install()
+        except BaseException:
+            self.abort()
+            raise
+        undo.done()
+
+    def _install(self) -> "_Installed":
+        """Put the finished temporary file in place; the returned record can take it back
+        (the old file is kept aside until :meth:`_Installed.done`)."""
+        tmp, self._tmp = self._tmp, None
+        if not tmp:
+            return _Installed(None, None, None)
+        try:
+            return _install(tmp, self.target)
+        except OSError as exc:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+            raise OSError(exc.errno, exc.strerror, self.dest) from None
+        except BaseException:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+            raise
 
     def abort(self):
         self._pending = []
@@ -737,23 +917,89 @@ def atomic_path(dest, suffix: str = ".part"):
     interrupt removes the temporary file and leaves an existing ``dest`` untouched.
     """
     dest = str(dest)
-    directory = os.path.dirname(os.path.abspath(dest))
-    if not os.path.isdir(directory):
-        raise RneaError(f"output directory does not exist: {directory}", dest)
-    if os.path.isdir(dest):
-        raise RneaError("is a directory, expected an output file name", dest)
-    fd, tmp = tempfile.mkstemp(prefix=".rnea-", suffix=suffix, dir=directory)
+    target = os.path.realpath(dest)
+    _check_destination(dest, target)
+    fd, tmp = tempfile.mkstemp(prefix=".rnea-", suffix=suffix, dir=os.path.dirname(target))
     os.close(fd)
     try:
         yield tmp
-        os.chmod(tmp, 0o666 & ~_umask())
-        replace(tmp, dest)
+        _check_destination(dest, target)
+        try:
+            installed = _install(tmp, target)
+        except OSError as exc:
+            raise OSError(exc.errno, exc.strerror, dest) from None
+        installed.done()
     except BaseException:
         try:
             os.unlink(tmp)
         except OSError:
             pass
         raise
+
+
+def _check_destination(dest: str, target: str):
+    """An output can be put at ``dest`` (``target``: its real path): its directory
+    exists and it is not a directory."""
+    directory = os.path.dirname(target)
+    if not os.path.isdir(directory):
+        raise RneaError(f"output directory does not exist: {shown(directory)}", dest)
+    if os.path.isdir(target):
+        raise RneaError("is a directory, expected an output file name", dest)
+
+
+class _Installed:
+    """An output put in place, with the old file (if any) kept aside under ``aside``:
+    :meth:`undo` restores the state before, :meth:`done` drops the old file."""
+
+    def __init__(self, target, aside, exchanged):
+        self.target, self.aside, self.exchanged = target, aside, exchanged
+
+    def undo(self):
+        if self.target is None:
+            return
+        with contextlib.suppress(OSError):
+            if self.aside is None:  # there was no file before
+                os.unlink(self.target)
+            elif self.exchanged:
+                _exchange(self.aside, self.target)
+                os.unlink(self.aside)
+            else:
+                os.replace(self.aside, self.target)
+        self.target = None
+
+    def done(self):
+        if self.aside is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(self.aside)
+        self.target = self.aside = None
+
+
+def _install(tmp: str, target: str) -> _Installed:
+    """Rename ``tmp`` to ``target``, keeping an existing ``target``'s permission bits and
+    the old file aside (see :class:`_Installed`)."""
+    try:
+        st = os.stat(target)
+        old = stat.S_ISREG(st.st_mode)
+    except FileNotFoundError:
+        old = False
+    os.chmod(tmp, stat.S_IMODE(st.st_mode) if old else 0o666 & ~_umask())
+    if not old:
+        os.replace(tmp, target)
+        return _Installed(target, None, False)
+    if _exchange(tmp, target):
+        return _Installed(target, tmp, True)  # tmp now names the old file
+    aside = tmp + ".old"
+    try:
+        os.link(target, aside)
+    except OSError:  # no hard links here: replaced, but not restorable
+        aside = None
+    try:
+        os.replace(tmp, target)
+    except BaseException:
+        if aside is not None:
+            os.unlink(aside)
+        raise
+    return _Installed(target, aside, False) if aside else _Installed(None, None, None)
 
 
 _RENAME_EXCHANGE = 2
@@ -769,16 +1015,22 @@ def _renameat2():
     return fn
 
 
+def _exchange(a: str, b: str) -> bool:
+    """Swap the names ``a`` and ``b`` atomically (Linux renameat2 RENAME_EXCHANGE); False
+    where that is not available (the caller then renames).
+
+    Over an existing file, ext4 flushes the new file's data before a rename may replace
+    one (its guard against empty files after a crash, for programs that do not fsync);
+    an exchange is as atomic, is not flushed, and keeps the old file for a rollback."""
+    fn = _renameat2() if sys.platform.startswith("linux") else None
+    return fn is not None and fn(-100, os.fsencode(a), -100, os.fsencode(b),
+                                 _RENAME_EXCHANGE) == 0
+
+
 def replace(tmp: str, dest: str):
     """``os.replace(tmp, dest)``: atomic, ``dest`` is the old file or the new one, never
-    neither. Over an existing file, ext4 flushes the new file's data before a rename may
-    replace one (its guard against empty files after a crash, for programs that do not
-    fsync), 0.1 s for a 130 MB table; an exchange of the two names is as atomic and is not
-    flushed, and the old file then goes. Elsewhere (no such call, another file system),
-    os.replace."""
-    fn = _renameat2() if sys.platform.startswith("linux") and os.path.isfile(dest) else None
-    if fn is not None and fn(-100, os.fsencode(tmp), -100, os.fsencode(dest),
-                             _RENAME_EXCHANGE) == 0:
+    neither (by an exchange where possible, see :func:`_exchange`)."""
+    if os.path.isfile(dest) and _exchange(tmp, dest):
         os.unlink(tmp)  # now the old file
         return
     os.replace(tmp, dest)
@@ -813,16 +1065,49 @@ class OutputSet:
                         w._flush(background=True)
                 for w in self.writers:
                     w.finish()
-            except BaseException:
-                for w in self.writers:
-                    w.abort()
+                self._commit()
+            except BrokenPipeError:
+                self._abort()
+                self._pipe_closed()
                 raise
-            for w in self.writers:
-                w.commit()
+            except BaseException:
+                self._abort()
+                raise
         else:
-            for w in self.writers:
-                w.abort()
+            self._abort()
+            if issubclass(exc_type, BrokenPipeError):
+                self._pipe_closed()
         return False
+
+    def _commit(self):
+        """All outputs in place, or none: every destination is checked before the first
+        rename, and a rename that fails takes back the ones before it."""
+        for w in self.writers:
+            if w.dest != "-":
+                _check_destination(w.dest, w.target)
+        done = []
+        try:
+            for w in self.writers:
+                done.append(w._install())
+        except BaseException:
+            for d in reversed(done):
+                d.undo()
+            raise
+        for d in done:
+            d.done()
+
+    def _abort(self):
+        for w in self.writers:
+            w.abort()
+
+    def _pipe_closed(self):
+        """stdout's reader went away: the file outputs requested are not silently left
+        out (a quiet end is for stdout alone)."""
+        files = [w.dest for w in self.writers if w.dest != "-" and not w.device]
+        if files and any(w.dest == "-" for w in self.writers):
+            names = ", ".join(shown(f) for f in files[:6]) + (", ..." if len(files) > 6 else "")
+            raise RneaError(f"the output pipe closed before the end; not written: {names}",
+                            "<stdout>") from None
 
 
 # ---------------------------------------------------------------------------------------
@@ -940,13 +1225,44 @@ class Progress:
         self.close()
 
 
+def file_identity(path):
+    """What makes two names the same file: (device, inode) of an existing file (hard links
+    and symbolic links included), else the real path."""
+    try:
+        st = os.stat(path)
+        return ("inode", st.st_dev, st.st_ino)
+    except OSError:
+        return ("path", os.path.realpath(path))
+
+
+def _is_device(path) -> bool:
+    try:
+        return not stat.S_ISREG(os.stat(path).st_mode) and not stat.S_ISDIR(
+            os.stat(path).st_mode)
+    except OSError:
+        return False
+
+
 def check_distinct_paths(inputs, outputs):
-    """An output must never overwrite an input."""
-    real_in = {os.path.realpath(p): p for p in inputs if str(p) != "-"}
+    """No output may overwrite an input, and no two outputs of a run may be the same file
+    (both compared as files, see :func:`file_identity`). Devices such as /dev/null may
+    take several outputs."""
+    real_in = {file_identity(p): p for p in inputs if str(p) != "-"}
+    seen = {}
     for out in outputs:
-        if str(out) != "-" and os.path.realpath(out) in real_in:
+        if str(out) == "-":
+            continue
+        key = file_identity(out)
+        if key in real_in:
             raise RneaError("output path is the same as the input file; "
-                            "choose another output name", str(out))
+                            "choose another output name", shown(out))
+        if _is_device(out):
+            continue
+        if key in seen:
+            also = "" if str(seen[key]) == str(out) else f" (also named {shown(seen[key])})"
+            raise RneaError(f"two outputs of the run would be this one file{also}; choose "
+                            "distinct output names", shown(out))
+        seen[key] = out
 
 
 def output_path(directory, name: str) -> str:

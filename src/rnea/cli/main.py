@@ -77,6 +77,9 @@ def main():
         sys.stdout.flush()
     except (BrokenPipeError, ValueError):  # stdout closed by the reader: nothing to say
         pass
+    except OSError as exc:  # a full disk behind stdout, say: still one line
+        print(f"rnea: error: <stdout>: {exc.strerror or exc}", file=sys.stderr)
+        code = code or 1
     try:
         sys.stderr.flush()
     except (OSError, ValueError):

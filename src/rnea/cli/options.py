@@ -2,20 +2,67 @@
 
 from __future__ import annotations
 
+import contextlib
+import errno
 import functools
 import os
+import signal
 import sys
+import threading
 import warnings
 
 import click
 
-from rnea.errors import RneaError
+from rnea.errors import RneaError, Terminated
 
 
 def fail(message: str, code: int = 1):
-    """Print ``rnea: error: message`` on stderr and exit with ``code``."""
-    click.echo(f"rnea: error: {' '.join(str(message).split())}", err=True)
+    """Print ``rnea: error: message`` on stderr and exit with ``code``.
+
+    One line: white space runs become one space, and any other control character (from a
+    file's header, cell or name) is shown as an escape, never sent raw to the terminal."""
+    text = " ".join(str(message).split())
+    if not text.isprintable():
+        text = "".join(ch if ch.isprintable() else ch.encode("unicode_escape").decode("ascii")
+                       for ch in text)
+    click.echo(f"rnea: error: {text}", err=True)
     sys.exit(code)
+
+
+#: Signals that end a run as Ctrl-C does (clean-up included), with exit status 128 + number.
+TERMINATING = tuple(getattr(signal, n) for n in ("SIGTERM", "SIGHUP") if hasattr(signal, n))
+
+
+@contextlib.contextmanager
+def _signals_raise():
+    """SIGTERM and SIGHUP raise :class:`Terminated` in the main thread while the command
+    runs, so that its temporary files go as on Ctrl-C (their default ends the process at
+    once, leaving them)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum, frame):
+        # A second signal during the clean-up must not cut it short.
+        for s in TERMINATING + (signal.SIGINT,):
+            signal.signal(s, signal.SIG_IGN)
+        raise Terminated(signum)
+
+    handler.raises = True  # rnea.tables defers it around calls that must not be broken
+    old = {s: signal.signal(s, handler) for s in TERMINATING}
+    try:
+        yield
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+        if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
+def _where_inputs() -> str:
+    from rnea.tables import _open_inputs
+
+    return f"{', '.join(dict.fromkeys(_open_inputs))}: " if _open_inputs else ""
 
 
 def _debug_requested(ctx) -> bool:
@@ -37,7 +84,7 @@ def handle_errors(f):
     def wrapper(*args, **kwargs):
         ctx = click.get_current_context()
         try:
-            with warnings.catch_warnings():
+            with warnings.catch_warnings(), _signals_raise():
                 # NaN or infinity let through (--allow-nan), or an overflow, shows in the
                 # output table; numpy's "invalid value encountered" lines would only bury it.
                 warnings.filterwarnings("ignore", r".* encountered in ", RuntimeWarning)
@@ -48,18 +95,23 @@ def handle_errors(f):
             fail(str(exc))
         except BrokenPipeError:
             _quiet_broken_pipe()
+        except Terminated as exc:
+            click.echo(f"rnea: terminated by {signal.Signals(exc.signum).name}", err=True)
+            sys.exit(128 + exc.signum)
         except KeyboardInterrupt:
             click.echo("rnea: interrupted", err=True)
             sys.exit(130)
         except MemoryError:
             if _debug_requested(ctx):
                 raise
-            fail("out of memory")
+            fail(f"{_where_inputs()}out of memory")
         except OSError as exc:
             # The system refused (disk full, permission denied while writing): still one line.
             if _debug_requested(ctx):
                 raise
             place = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
+            if not place and exc.errno == errno.ENOSPC:  # only stdout writes unnamed
+                place = "<stdout>: "
             fail(f"{place}{exc.strerror or exc}")
 
     return wrapper
