@@ -42,7 +42,9 @@ PARQUET_BATCH_ROWS = 65536
 #: A CSV job of about this many rows or more builds the text I/O library if there is none.
 TEXTIO_BUILD_ROWS = 50_000
 _NUMBER = re.compile(
-    r"^\s*[+-]?((\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|nan|inf|infinity)\s*$",
+    # One way to match each digit run (\d+\.?\d* would try every split of a long run of
+    # digits: quadratic time on a long bad cell).
+    r"^\s*[+-]?((\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?|nan|inf|infinity)\s*$",
     re.IGNORECASE | re.ASCII)  # ASCII: the parser takes no other digits, such as '１'
 
 
@@ -278,7 +280,8 @@ class TableReader:
             try:
                 return [str(c) for c in pq.ParquetFile(self.path).schema_arrow.names]
             except Exception as exc:
-                raise TrajectoryError(f"not a readable Parquet file ({exc})", self.source) from None
+                raise TrajectoryError(f"not a readable Parquet file ({self._said(exc)})",
+                                      self.source) from None
         with open(self.path, "rb") as f:
             gzipped = f.read(2) == b"\x1f\x8b"
         # pyarrow decompresses by the name, so name and content must agree.
@@ -307,6 +310,12 @@ class TableReader:
         except csv.Error as exc:
             raise TrajectoryError(f"cannot parse the header ({exc})", self.source,
                                   "line 1") from None
+
+    def _said(self, exc) -> str:
+        """An inner exception's text for a message: the user's file name, never that of a
+        spooled copy."""
+        text = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+        return text.replace(self._tmp, self.source) if self._tmp else text
 
     def _too_long(self, line) -> TrajectoryError:
         return TrajectoryError(f"line longer than {MAX_LINE_BYTES} bytes (the limit for a "
@@ -344,8 +353,11 @@ class TableReader:
                     chunk = self._checked(start, *general(piece, start))
                 yield chunk
                 start += chunk.rows
+        except MemoryError:
+            raise TrajectoryError(f"out of memory (after data row {start})",
+                                  self.source) from None
         except (OSError, EOFError, zlib.error) as exc:  # a truncated or corrupt gzip stream
-            raise TrajectoryError(f"cannot read (after data row {start}): {exc}",
+            raise TrajectoryError(f"cannot read (after data row {start}): {self._said(exc)}",
                                   self.source) from None
 
     def _general_parser(self, wanted, chunk_bytes):
@@ -490,7 +502,8 @@ class TableReader:
                 yield self._checked(start, batch.num_rows, cols)
                 start += batch.num_rows
         except (pa.ArrowInvalid, OSError) as exc:
-            raise TrajectoryError(f"cannot read Parquet ({exc})", self.source) from None
+            raise TrajectoryError(f"cannot read Parquet ({self._said(exc)})",
+                                  self.source) from None
 
     def _checked(self, start: int, rows: int, cols: dict) -> Chunk:
         if not self.allow_nonfinite:
@@ -859,7 +872,8 @@ class TableWriter:
         """:meth:`finish`, then put the file in place."""
         self.finish()
         try:
-            _check_destination(self.dest, self.target)
+            if self._tmp:
+                _check_destination(self.dest, self.target)
             undo = self._install()
         except BaseException:
             self.abort()
