@@ -44,13 +44,15 @@ def isa() -> str:
 
 
 # The kernel drivers: the arguments of rnea.kernel's functions of the same purpose, with
-# ``constants`` = Model.kernel_constants (C, k, A, G, Ttip) and a thread count.
+# ``constants`` = Model.kernel_constants (C, k, A, G, Ttip, parent, tip_link) and a thread
+# count; fext None (no loads) or (1 or N, n, 6).
 
-def newton_euler(constants, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F, dump: bool,
+def newton_euler(constants, q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd, F, dump: bool,
                  threads: int):
     """tau (N, n) and, with ``dump``, T (n, 12, N), V, Vd, F (n, 6, N): as
     :func:`rnea.kernel.newton_euler_span` over all rows."""
-    _core.newton_euler(*constants, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F, dump, threads)
+    _core.newton_euler(*constants, q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd, F, dump,
+                       threads)
 
 
 def mass_matrix(constants, q, armature, Mq, threads: int):
@@ -58,18 +60,18 @@ def mass_matrix(constants, q, armature, Mq, threads: int):
     _core.mass_matrix(*constants, q, armature, Mq, threads)
 
 
-def forward_dynamics(constants, q, qd, tau, vdot0, ftip, armature, viscous, coulomb, vscale,
-                     qdd, ok, threads: int):
+def forward_dynamics(constants, q, qd, tau, vdot0, ftip, fext, armature, viscous, coulomb,
+                     vscale, qdd, ok, threads: int):
     """qdd (N, n), ok (N,) uint8: as :func:`rnea.kernel.forward_dynamics_rows`."""
-    _core.forward_dynamics(*constants, q, qd, tau, vdot0, ftip, armature, viscous, coulomb,
-                           vscale, qdd, ok, threads)
+    _core.forward_dynamics(*constants, q, qd, tau, vdot0, ftip, fext, armature, viscous,
+                           coulomb, vscale, qdd, ok, threads)
 
 
-def simulate(constants, t, tau, ftip, vdot0, armature, viscous, coulomb, vscale, dt, q, qd,
-             qdd):
+def simulate(constants, t, tau, ftip, fext, vdot0, armature, viscous, coulomb, vscale, dt, q,
+             qd, qdd):
     """(status, row, time), filling q, qd, qdd (K, n): as :func:`rnea.kernel.simulate_rows`."""
-    return _core.simulate(*constants, t, tau, ftip, vdot0, armature, viscous, coulomb, vscale,
-                          float(dt), q, qd, qdd)
+    return _core.simulate(*constants, t, tau, ftip, fext, vdot0, armature, viscous, coulomb,
+                          vscale, float(dt), q, qd, qdd)
 
 
 # The CSV codec.

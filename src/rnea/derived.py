@@ -114,12 +114,13 @@ def joint_torque_parts(model: Model, qd, qdd) -> dict:
                                                     model.coulomb_velocity, qd)}
 
 
-def _forward(model, q, qd, tau, ftip, gravity, threads, compiled):
+def _forward(model, q, qd, tau, ftip, gravity, threads, compiled, fext=None):
     """Forward dynamics on (N, n) rows: (qdd, ok, q) with ok[r] False where M(q[r]) is not
     positive definite (qdd[r] is NaN there)."""
     q = dynamics._rows(model, "q", q, None)
     tau = dynamics._rows(model, "tau", tau, q.shape[0])
     _, q, qd, tau, ftip, vdot0 = dynamics._prepare(model, q, qd, tau, ftip, gravity)
+    fext = dynamics._loads(model, fext, q.shape[0])
     N, n = q.shape
     qdd = np.empty((N, n))
     ok = np.ones(N, dtype=np.uint8)
@@ -128,11 +129,11 @@ def _forward(model, q, qd, tau, ftip, gravity, threads, compiled):
     if not N:
         pass
     elif dynamics.use_compiled(compiled):
-        core.forward_dynamics(model.kernel_constants, q, qd, tau, vdot0, ftip, *joint, qdd, ok,
-                              workers)
+        core.forward_dynamics(model.kernel_constants, q, qd, tau, vdot0, ftip, fext, *joint,
+                              qdd, ok, workers)
     else:
         _interpreted.forward_dynamics_rows(*model.kernel_constants, q, qd, tau, vdot0, ftip,
-                                           *joint, qdd, ok, 1)
+                                           fext, *joint, qdd, ok, 1)
     return qdd, ok.astype(bool), q
 
 
@@ -141,16 +142,18 @@ def not_positive_definite(model: Model, what: str) -> str:
             "that moves no mass and no inertia? give it an armature)")
 
 
-def forward_dynamics(model: Model, q, qd, tau, ftip=None, *, gravity=True,
+def forward_dynamics(model: Model, q, qd, tau, ftip=None, *, fext=None, gravity=True,
                      threads: int | None = None, compiled: bool | None = None) -> np.ndarray:
-    """qdd = (M + diag(armature))^-1 (tau - ID(q, qd, 0, F_tip) - friction(qd)): (N, n).
+    """qdd = (M + diag(armature))^-1 (tau - ID(q, qd, 0, F_tip, fext) - friction(qd)): (N, n).
 
-    The inverse of :func:`rnea.inverse_dynamics`: forward(inverse(q, qd, qdd)) = qdd.
+    The inverse of :func:`rnea.inverse_dynamics`: forward(inverse(q, qd, qdd)) = qdd (with
+    the same ``ftip`` and loads ``fext``, (N, n, 6) or (n, 6) in {0}, see
+    :mod:`rnea.dynamics`).
     Raises :class:`RneaError` naming the first row whose mass matrix is not positive
     definite (rows with non-finite inputs give NaN instead).
     """
     single = np.ndim(q) == 1
-    qdd, ok, q = _forward(model, q, qd, tau, ftip, gravity, threads, compiled)
+    qdd, ok, q = _forward(model, q, qd, tau, ftip, gravity, threads, compiled, fext)
     bad = np.flatnonzero(~ok & np.isfinite(q).all(axis=1))
     if bad.size:
         raise RneaError(not_positive_definite(model, f"row {bad[0]} (q = {q[bad[0]].tolist()})"))
@@ -201,8 +204,9 @@ def check_dt(dt) -> float:
     return dt
 
 
-def simulate_block(model, t, tau, ftip, q0, qd0, dt, vdot0, compiled=None):
-    """Integrate one block of rows; t (K,) strictly increasing, tau (K, n), ftip (1 or K, 6).
+def simulate_block(model, t, tau, ftip, q0, qd0, dt, vdot0, compiled=None, fext=None):
+    """Integrate one block of rows; t (K,) strictly increasing, tau (K, n), ftip (1 or K, 6),
+    fext None or (1 or K, n, 6).
 
     Returns (q, qd, qdd, status, row, time) as :func:`rnea.kernel.simulate_rows` does.
     """
@@ -221,7 +225,7 @@ def simulate_block(model, t, tau, ftip, q0, qd0, dt, vdot0, compiled=None):
     joint = (model.armature, model.viscous, model.coulomb, model.coulomb_velocity)
     if not dynamics.use_compiled(compiled):  # interpreted: Python sees Ctrl-C on its own
         status, row, time = _interpreted.simulate_rows(*model.kernel_constants, t, tau, ftip,
-                                                       vdot0, *joint, dt, q, qd, qdd)
+                                                       fext, vdot0, *joint, dt, q, qd, qdd)
         return q, qd, qdd, int(status), int(row), float(time)
     # The compiled loop in pieces of about CALL_STEPS substeps, rows a..b each, the state at
     # row b starting the next piece; each interval is integrated as in one call.
@@ -231,9 +235,10 @@ def simulate_block(model, t, tau, ftip, q0, qd0, dt, vdot0, compiled=None):
         before = done[a - 1] if a else 0.0
         b = min(K - 1, max(a + 1, int(np.searchsorted(done, before + CALL_STEPS)) + 1))
         f = ftip[a:b + 1] if ftip.shape[0] > 1 else ftip
+        fe = fext[a:b + 1] if fext is not None and fext.shape[0] > 1 else fext
         status, row, time = _interruptible(
-            core.simulate, model.kernel_constants, t[a:b + 1], tau[a:b + 1], f, vdot0, *joint,
-            dt, q[a:b + 1], qd[a:b + 1], qdd[a:b + 1])
+            core.simulate, model.kernel_constants, t[a:b + 1], tau[a:b + 1], f, fe, vdot0,
+            *joint, dt, q[a:b + 1], qd[a:b + 1], qdd[a:b + 1])
         if status or b == K - 1:
             return q, qd, qdd, int(status), a + int(row), float(time)
         a = b
@@ -280,11 +285,11 @@ def _vector(model: Model, name: str, x) -> np.ndarray:
 
 
 def simulate(model: Model, t, tau, q0, qd0=None, *, dt: float = DEFAULT_DT, ftip=None,
-             gravity=True, compiled: bool | None = None) -> Simulation:
+             fext=None, gravity=True, compiled: bool | None = None) -> Simulation:
     """Integrate the forward dynamics under torques held between the time stamps.
 
     t (K,) strictly increasing, s; tau (K, n): tau[r] acts from t[r] to t[r+1] (zero-order
-    hold); ftip (6,) or (K, 6) likewise. The state (q0, qd0) (n,) is at t[0] (qd0 default
+    hold); ftip (6,) or (K, 6) likewise, and the loads fext (n, 6) or (K, n, 6) in {0}. The state (q0, qd0) (n,) is at t[0] (qd0 default
     zero). Classical RK4 with equal substeps of at most ``dt`` per interval. Friction and
     armature are included.
     """
@@ -304,8 +309,9 @@ def simulate(model: Model, t, tau, q0, qd0=None, *, dt: float = DEFAULT_DT, ftip
     if tau.shape[0] != t.size:
         raise RneaError(f"tau has {tau.shape[0]} rows, t has {t.size}")
     _, _, tau, _, ftip, vdot0 = dynamics._prepare(model, tau, tau, tau, ftip, gravity)
+    fext = dynamics._loads(model, fext, t.size)
     q, qd, qdd, status, _, time = simulate_block(model, t, tau, ftip, q0, qd0, dt, vdot0,
-                                                 compiled)
+                                                 compiled, fext)
     if status:
         raise RneaError(failure_message(model, status, time, dt))
     return Simulation(t, q, qd, qdd)

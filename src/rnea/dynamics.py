@@ -4,6 +4,10 @@ Shapes: ``q``, ``qd``, ``qdd`` are (N, n) for N rows of an n-joint robot, or (n,
 (results then drop the row axis too). Units are SI: rad or m, rad/s or m/s, rad/s^2 or m/s^2;
 torques in N m (revolute) or N (prismatic). ``ftip`` is the wrench (m, f) that the
 end-effector applies to the environment, in {n+1}: (6,) for all rows or (N, 6) per row.
+``fext`` are external loads on the links: (N, n, 6) per row or (n, 6) for all rows, row i
+the wrench (m, f) acting ON link i, expressed in the world frame {0} about the origin of
+{0} (m = free moment + p x f for a force f at the world point p); a load on the robot
+lowers the torque it needs (the opposite sense of ``ftip``).
 """
 
 from __future__ import annotations
@@ -53,8 +57,9 @@ def use_compiled(compiled: bool | None) -> bool:
 class NewtonEuler:
     """Every quantity of the recursion, row for row.
 
-    tau (N, n); T (N, n, 4, 4): T_{i,i-1}, {i-1} seen from {i}; V, Vdot, F (N, n, 6): the
-    twist (w, v), acceleration and wrench (m, f) on link i through joint i, all in {i}.
+    tau (N, n); T (N, n, 4, 4): T_{i,lambda(i)}, the parent's frame {lambda(i)} seen from
+    {i} ({i-1} on a chain); V, Vdot, F (N, n, 6): the twist (w, v), acceleration and wrench
+    (m, f) on link i through joint i, all in {i}.
     Vdot includes gravity as the base acceleration, as in the recursion.
     """
 
@@ -103,8 +108,23 @@ def _prepare(model, q, qd, qdd, ftip, gravity):
     return single, q, qd, qdd, ftip, np.ascontiguousarray(vdot0)
 
 
-def _run(model, q, qd, qdd, ftip, vdot0, dump, compiled, threads):
-    """The kernel on (N, n) C-contiguous rows; ftip (1 or N, 6).
+def _loads(model: Model, fext, N: int):
+    """fext as the kernel takes it: None, or (1 or N, n, 6) float64 C-contiguous."""
+    if fext is None:
+        return None
+    a = np.asarray(fext, dtype=np.float64)
+    n = model.n
+    if a.ndim == 2:
+        a = a[None]
+    if a.ndim != 3 or a.shape[1:] != (n, 6) or a.shape[0] not in (1, N):
+        raise RneaError(f"fext must have shape ({N}, {n}, 6) or ({n}, 6) for {model.name} "
+                        f"(a wrench (m, f) on each link, in {{0}}), got {np.shape(fext)}")
+    return np.ascontiguousarray(a)
+
+
+def _run(model, q, qd, qdd, ftip, vdot0, dump, compiled, threads, fext=None):
+    """The kernel on (N, n) C-contiguous rows; ftip (1 or N, 6); fext None or as
+    :func:`_loads` gives it.
 
     Returns tau (N, n) and, with ``dump``, T (n, 12, N), V, Vd, F (n, 6, N): the kernel's
     own layout, one contiguous array per link and component (None without ``dump``).
@@ -120,11 +140,11 @@ def _run(model, q, qd, qdd, ftip, vdot0, dump, compiled, threads):
     if not N:
         pass
     elif not use_compiled(compiled):
-        _interpreted.newton_euler_span(*model.kernel_constants, q, qd, qdd, vdot0, ftip, tau,
-                                       T, V, Vd, F, dump, 0, N)
+        _interpreted.newton_euler_span(*model.kernel_constants, q, qd, qdd, vdot0, ftip, fext,
+                                       tau, T, V, Vd, F, dump, 0, N)
     else:
-        core.newton_euler(model.kernel_constants, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F,
-                          dump, workers)
+        core.newton_euler(model.kernel_constants, q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd,
+                          F, dump, workers)
     return (tau, T, V, Vd, F) if dump else (tau, None, None, None, None)
 
 
@@ -132,19 +152,21 @@ def _run(model, q, qd, qdd, ftip, vdot0, dump, compiled, threads):
 _NO_DUMP = np.empty((1, 1, 1))
 
 
-def inverse_dynamics(model: Model, q, qd, qdd, ftip=None, *, gravity=True,
+def inverse_dynamics(model: Model, q, qd, qdd, ftip=None, *, fext=None, gravity=True,
                      threads: int | None = None, compiled: bool | None = None) -> np.ndarray:
-    """Joint torques tau = ID(q, qd, qdd, F_tip): (N, n) float64, or (n,) for one row.
+    """Joint torques tau = ID(q, qd, qdd, F_tip, fext): (N, n) float64, or (n,) for one row.
 
     Includes the model's joint terms when it has any: armature qdd + viscous qd +
     coulomb tanh(qd / coulomb_velocity) (see :class:`rnea.model.Model`);
     :func:`newton_euler` gives the rigid-body torque alone.
+    ``fext``: loads on the links, (N, n, 6) or (n, 6), in {0} (see the module docstring).
     ``gravity``: True for the model's, False for none, or a 3-vector in {0} (m/s^2).
     ``threads``: threads for the compiled core (default all cores); ``compiled=False``
     runs the Python reference kernel instead (the same bits, slowly).
     """
     single, q, qd, qdd, ftip, vdot0 = _prepare(model, q, qd, qdd, ftip, gravity)
-    tau = _run(model, q, qd, qdd, ftip, vdot0, False, compiled, threads)[0]
+    fext = _loads(model, fext, q.shape[0])
+    tau = _run(model, q, qd, qdd, ftip, vdot0, False, compiled, threads, fext)[0]
     if model.has_joint_terms:
         # The motor side of each joint, outside the recursion: one formula with the kernel's.
         tau += model.armature * qdd + _interpreted.friction_torque(
@@ -152,14 +174,15 @@ def inverse_dynamics(model: Model, q, qd, qdd, ftip=None, *, gravity=True,
     return tau[0] if single else tau
 
 
-def newton_euler(model: Model, q, qd, qdd, ftip=None, *, gravity=True,
+def newton_euler(model: Model, q, qd, qdd, ftip=None, *, fext=None, gravity=True,
                  threads: int | None = None, compiled: bool | None = None) -> NewtonEuler:
     """The torques and every intermediate quantity of the recursion (see :class:`NewtonEuler`).
 
     The same kernel as :func:`inverse_dynamics`, asked to keep what it computes per link.
     """
     single, q, qd, qdd, ftip, vdot0 = _prepare(model, q, qd, qdd, ftip, gravity)
-    tau, T12, V, Vd, F = _run(model, q, qd, qdd, ftip, vdot0, True, compiled, threads)
+    fext = _loads(model, fext, q.shape[0])
+    tau, T12, V, Vd, F = _run(model, q, qd, qdd, ftip, vdot0, True, compiled, threads, fext)
     N, n = q.shape
     T = np.zeros((N, n, 4, 4))
     T[:, :, :3, :] = T12.transpose(2, 0, 1).reshape(N, n, 3, 4)

@@ -152,23 +152,44 @@ def _full_inertia(Gi, x0, x1, x2, y0, y1, y2):
             Gi[5, 0] * x0 + Gi[5, 1] * x1 + Gi[5, 2] * x2 + Gi[5, 3] * y0 + Gi[5, 4] * y1 + Gi[5, 5] * y2)
 
 
-def _wrench(T, F, tau, a, i, r, w0, w1, w2, v0, v1, v2, P0, P1, P2, P3, P4, P5,
-            g0, g1, g2, g3, g4, g5):
-    """Lane r of F_i = Ad_{T_{i+1,i}}^T F_{i+1} + G_i Vdot_i - ad_{V_i}^T P and
-    tau_{i-1} = F_i^T A_i (joint i - 1 of the code), given V_i = (w, v), P = G_i V_i and
-    g = G_i Vdot_i."""
-    x0, x1, x2, y0, y1, y2 = _get6(F[i + 1], r)
-    m0, m1, m2, f0, f1, f2 = _ad_t_transpose(T[i + 1], r, x0, x1, x2, y0, y1, y2)
-    # -ad_V^T P = (w x P_m + v x P_f, w x P_f)
-    m0 += g0 + w1 * P2 - w2 * P1 + v1 * P5 - v2 * P4
-    m1 += g1 + w2 * P0 - w0 * P2 + v2 * P3 - v0 * P5
-    m2 += g2 + w0 * P1 - w1 * P0 + v0 * P4 - v1 * P3
-    f0 += g3 + w1 * P5 - w2 * P4
-    f1 += g4 + w2 * P3 - w0 * P5
-    f2 += g5 + w0 * P4 - w1 * P3
-    F[i, 0, r], F[i, 1, r], F[i, 2, r] = m0, m1, m2
-    F[i, 3, r], F[i, 4, r], F[i, 5, r] = f0, f1, f2
-    tau[i - 1, r] = m0 * a[0] + m1 * a[1] + m2 * a[2] + f0 * a[3] + f1 * a[4] + f2 * a[5]
+def _backward_lanes(inertia, Gi, a, i, p, assign, nl, T, V, Vd, F, tau):
+    """Lanes 0..nl-1 of link i: F_i = F[i] + G_i Vdot_i - ad_{V_i}^T (G_i V_i) with F[i]
+    holding the sum of what its children, the tip and the loads contribute, then
+    tau_{i-1} = F_i^T A_i (joint i - 1 of the code), and F_i's share Ad_{T_{i,p}}^T F_i
+    assigned (first contributor) or added to the parent's F[p] (none for p = 0, the base).
+
+    ``inertia(Gi, w, v)`` is the product G_i (w, v): one function per call, so that the loop
+    has no branch and vectorises.
+    """
+    Fi, Fp, Ti = F[i], F[p], T[i]
+    for r in range(nl):
+        w0, w1, w2, v0, v1, v2 = _get6(V[i], r)
+        P0, P1, P2, P3, P4, P5 = inertia(Gi, w0, w1, w2, v0, v1, v2)
+        x0, x1, x2, y0, y1, y2 = _get6(Vd[i], r)
+        g0, g1, g2, g3, g4, g5 = inertia(Gi, x0, x1, x2, y0, y1, y2)
+        m0, m1, m2, f0, f1, f2 = _get6(Fi, r)
+        # -ad_V^T P = (w x P_m + v x P_f, w x P_f)
+        m0 += g0 + w1 * P2 - w2 * P1 + v1 * P5 - v2 * P4
+        m1 += g1 + w2 * P0 - w0 * P2 + v2 * P3 - v0 * P5
+        m2 += g2 + w0 * P1 - w1 * P0 + v0 * P4 - v1 * P3
+        f0 += g3 + w1 * P5 - w2 * P4
+        f1 += g4 + w2 * P3 - w0 * P5
+        f2 += g5 + w0 * P4 - w1 * P3
+        Fi[0, r], Fi[1, r], Fi[2, r] = m0, m1, m2
+        Fi[3, r], Fi[4, r], Fi[5, r] = f0, f1, f2
+        tau[i - 1, r] = m0 * a[0] + m1 * a[1] + m2 * a[2] + f0 * a[3] + f1 * a[4] + f2 * a[5]
+        if p:
+            _push(Fp, r, assign, _ad_t_transpose(Ti, r, m0, m1, m2, f0, f1, f2))
+
+
+def _push(Fp, r, assign, w):
+    """Lane r of the accumulator Fp (6, B) = w (assign) or += w."""
+    if assign:
+        for e in range(6):
+            Fp[e, r] = w[e]
+    else:
+        for e in range(6):
+            Fp[e, r] += w[e]
 
 
 def _com_mask(G):
@@ -193,21 +214,70 @@ def _com_mask(G):
     return mask
 
 
-def _newton_euler(C, k, A, G, com, nl, q, qd, qdd, s, c, T, V, Vd, F, tau):
+def plan(G, parent=None, tip=None):
+    """The per-model constants of the recursion's control flow, computed once per call:
+    (com, parent, tip, first, bare).
+
+    com: :func:`_com_mask`. parent: list of lambda(j) per joint j (0-based, -1 the base;
+    None: a chain). tip: the tip link (None: the last). The backward pass visits links
+    from the last to the first, after the tip's wrench; the first contribution to a link's
+    accumulator is assigned, the others added (so a chain does exactly one assignment and
+    no addition per link, as before trees): first[j] says link j's push into its parent
+    is the first. bare: the links nothing contributes to (leaves without the tip), whose
+    accumulator starts at zero.
+    """
+    n = G.shape[0]
+    par = list(range(-1, n - 1)) if parent is None else [int(x) for x in parent]
+    tip = n - 1 if tip is None else int(tip)
+    has = [False] * n
+    has[tip] = True  # the tip's wrench comes first
+    first = [False] * n
+    for j in range(n - 1, -1, -1):
+        if par[j] >= 0:
+            first[j] = not has[par[j]]
+            has[par[j]] = True
+    bare = [j for j in range(n) if not has[j]]
+    return _com_mask(G), par, tip, first, bare
+
+
+def _compose(Ti, Xp, Xi, nl):
+    """Xi = Ti Xp on lanes 0..nl-1, 3x4 [R | p] each: (R_T R_X, R_T p_X + p_T)."""
+    for a in range(3):
+        for b in range(4):
+            e = 4 * a + b
+            for r in range(nl):
+                x = Ti[4 * a, r] * Xp[b, r] + Ti[4 * a + 1, r] * Xp[4 + b, r] + \
+                    Ti[4 * a + 2, r] * Xp[8 + b, r]
+                Xi[e, r] = x + Ti[e, r] if b == 3 else x
+
+
+def _load_lanes(Xi, fe, Fi, nl):
+    """Fi = -(the load fe (6, B), a wrench (m, f) about the origin of {0} in {0}, in {i}):
+    with Xi = T_{i,0} = [R | p], f_i = R f, m_i = R m + p x f_i (Ad_{T_{0,i}}^T)."""
+    for r in range(nl):
+        f0, f1, f2, m0, m1, m2 = _ad_t(Xi, r, fe[3, r], fe[4, r], fe[5, r],
+                                       fe[0, r], fe[1, r], fe[2, r])
+        Fi[0, r], Fi[1, r], Fi[2, r] = -m0, -m1, -m2
+        Fi[3, r], Fi[4, r], Fi[5, r] = -f0, -f1, -f2
+
+
+def _newton_euler(C, k, A, G, pl, loads, nl, q, qd, qdd, s, c, T, V, Vd, F, tau, X, Fe):
     """The recursion on lanes 0..nl-1 of a workspace (see the module docstring).
 
-    Reads q, qd, qdd, T[n+1], V[0], Vd[0], F[n+1]; writes T, V, Vd, F at slots 1..n and
-    tau. ``com = _com_mask(G)``.
+    Reads q, qd, qdd, T[n+1], V[0], Vd[0], F[n+1] and, with ``loads``, Fe; writes T, V, Vd,
+    F at slots 1..n and tau (and X with loads). ``pl = plan(G, parent, tip)``.
     """
+    com, parent, tip, first, bare = pl
     n = q.shape[0]
-    # Forward: twists and accelerations from the base outward.
+    # Forward: twists and accelerations from the base outward, each from its parent's.
     for i in range(1, n + 1):
         j = i - 1
+        p = parent[j] + 1
         a = A[j]
         Cj = C[j]
         Ti = T[i]
         _sincos_lanes(k[j], q[j], s, c, nl)
-        # T_{i,i-1} = C0 + sin C1 + cos C2 + q C3
+        # T_{i,p} = C0 + sin C1 + cos C2 + q C3
         for e in range(12):
             c0, c1, c2, c3 = Cj[0, e], Cj[1, e], Cj[2, e], Cj[3, e]
             for r in range(nl):
@@ -215,8 +285,8 @@ def _newton_euler(C, k, A, G, com, nl, q, qd, qdd, s, c, T, V, Vd, F, tau):
         for r in range(nl):
             qdi = qd[j, r]
             qddi = qdd[j, r]
-            # V_i = Ad_{T_{i,i-1}} V_{i-1} + A_i qd_i
-            x0, x1, x2, y0, y1, y2 = _get6(V[i - 1], r)
+            # V_i = Ad_{T_{i,p}} V_p + A_i qd_i
+            x0, x1, x2, y0, y1, y2 = _get6(V[p], r)
             w0, w1, w2, v0, v1, v2 = _ad_t(Ti, r, x0, x1, x2, y0, y1, y2)
             w0 += a[0] * qdi
             w1 += a[1] * qdi
@@ -226,9 +296,9 @@ def _newton_euler(C, k, A, G, com, nl, q, qd, qdd, s, c, T, V, Vd, F, tau):
             v2 += a[5] * qdi
             V[i, 0, r], V[i, 1, r], V[i, 2, r] = w0, w1, w2
             V[i, 3, r], V[i, 4, r], V[i, 5, r] = v0, v1, v2
-            # Vdot_i = Ad_{T_{i,i-1}} Vdot_{i-1} + ad_{V_i} A_i qd_i + A_i qdd_i, where
+            # Vdot_i = Ad_{T_{i,p}} Vdot_p + ad_{V_i} A_i qd_i + A_i qdd_i, where
             # ad_V A = (w x a_w, w x a_v + v x a_w)
-            x0, x1, x2, y0, y1, y2 = _get6(Vd[i - 1], r)
+            x0, x1, x2, y0, y1, y2 = _get6(Vd[p], r)
             dw0, dw1, dw2, dv0, dv1, dv2 = _ad_t(Ti, r, x0, x1, x2, y0, y1, y2)
             Vd[i, 0, r] = dw0 + (w1 * a[2] - w2 * a[1]) * qdi + a[0] * qddi
             Vd[i, 1, r] = dw1 + (w2 * a[0] - w0 * a[2]) * qdi + a[1] * qddi
@@ -236,32 +306,44 @@ def _newton_euler(C, k, A, G, com, nl, q, qd, qdd, s, c, T, V, Vd, F, tau):
             Vd[i, 3, r] = dv0 + (w1 * a[5] - w2 * a[4] + v1 * a[2] - v2 * a[1]) * qdi + a[3] * qddi
             Vd[i, 4, r] = dv1 + (w2 * a[3] - w0 * a[5] + v2 * a[0] - v0 * a[2]) * qdi + a[4] * qddi
             Vd[i, 5, r] = dv2 + (w0 * a[4] - w1 * a[3] + v0 * a[1] - v1 * a[0]) * qdi + a[5] * qddi
+        if loads:  # T_{i,0} = T_{i,p} T_{p,0}: the link poses, only for the loads
+            if p:
+                _compose(Ti, X[p], X[i], nl)
+            else:
+                for e in range(12):
+                    for r in range(nl):
+                        X[i, e, r] = Ti[e, r]
 
-    # Backward: wrenches from the tip inward. A link at its centre of mass takes the short
-    # inertia products; the branch is per link, outside the loops over lanes (inside, the
-    # compiler would not vectorise them).
+    # Backward: wrenches from the leaves inward. F[i] gathers what acts on link i from
+    # outside it (minus the loads, plus its children's and the tip's shares); each link, once
+    # finished, pushes its share into its parent's F. The accumulators start as minus the
+    # loads (all contributions then added) or, without loads, with their first contribution
+    # (see plan); links that get none start at zero.
+    if loads:
+        for j in range(n):
+            _load_lanes(X[j + 1], Fe[j], F[j + 1], nl)
+    else:
+        zero = 0 if F.dtype == object else 0.0
+        for j in bare:
+            for e in range(6):
+                for r in range(nl):
+                    F[j + 1, e, r] = zero
+    Ft = F[n + 1]
+    for r in range(nl):
+        x0, x1, x2, y0, y1, y2 = _get6(Ft, r)
+        _push(F[tip + 1], r, not loads, _ad_t_transpose(T[n + 1], r, x0, x1, x2, y0, y1, y2))
+    # A link at its centre of mass takes the short inertia products; the branch is per
+    # link, outside the loops over lanes (inside, the compiler would not vectorise them).
     for i in range(n, 0, -1):
         j = i - 1
-        if com >> j & 1:
-            _backward_lanes(_com_inertia, G[j], A[j], i, nl, T, V, Vd, F, tau)
-        else:
-            _backward_lanes(_full_inertia, G[j], A[j], i, nl, T, V, Vd, F, tau)
-
-
-def _backward_lanes(inertia, Gi, a, i, nl, T, V, Vd, F, tau):
-    """F_i and tau_i on lanes 0..nl-1, with ``inertia(Gi, w, v)`` the product G_i (w, v)
-    (one function per call, so that the loop has no branch and vectorises)."""
-    for r in range(nl):
-        w0, w1, w2, v0, v1, v2 = _get6(V[i], r)
-        P0, P1, P2, P3, P4, P5 = inertia(Gi, w0, w1, w2, v0, v1, v2)
-        x0, x1, x2, y0, y1, y2 = _get6(Vd[i], r)
-        g0, g1, g2, g3, g4, g5 = inertia(Gi, x0, x1, x2, y0, y1, y2)
-        _wrench(T, F, tau, a, i, r, w0, w1, w2, v0, v1, v2,
-                P0, P1, P2, P3, P4, P5, g0, g1, g2, g3, g4, g5)
+        inertia = _com_inertia if com >> j & 1 else _full_inertia
+        _backward_lanes(inertia, G[j], A[j], i, parent[j] + 1, first[j] and not loads, nl, T,
+                        V, Vd, F, tau)
 
 
 def workspace(n, B, dtype):
-    """A workspace of B lanes for :func:`_newton_euler`: (q, qd, qdd, s, c, T, V, Vd, F, tau).
+    """A workspace of B lanes for :func:`_newton_euler`: (q, qd, qdd, s, c, T, V, Vd, F, tau,
+    X, Fe).
 
     The drivers take float64 and LANES; :func:`newton_euler_row` one lane of any dtype
     (object for sympy).
@@ -269,12 +351,13 @@ def workspace(n, B, dtype):
     return (np.empty((n, B), dtype), np.empty((n, B), dtype), np.empty((n, B), dtype),
             np.empty(B, dtype), np.empty(B, dtype), np.empty((n + 2, 12, B), dtype),
             np.empty((n + 2, 6, B), dtype), np.empty((n + 2, 6, B), dtype),
-            np.empty((n + 2, 6, B), dtype), np.empty((n, B), dtype))
+            np.empty((n + 2, 6, B), dtype), np.empty((n, B), dtype),
+            np.empty((n + 1, 12, B), dtype), np.empty((n, 6, B), dtype))
 
 
 def _set_ends(W, r, vdot0, ftip, Ttip):
     """Lane r's boundary values: V_0 = 0, Vdot_0 = vdot0 (6,), F_{n+1} = ftip (6,),
-    T_{n+1,n} = Ttip (12,)."""
+    T_{n+1,t} = Ttip (12,)."""
     T, V, Vd, F = W[5], W[6], W[7], W[8]
     n1 = V.shape[0] - 1
     for e in range(6):
@@ -285,13 +368,22 @@ def _set_ends(W, r, vdot0, ftip, Ttip):
         T[n1, e, r] = Ttip[e]
 
 
-def _run_lanes(C, k, A, G, com, W, nl):
-    _newton_euler(C, k, A, G, com, nl, W[0], W[1], W[2], W[3], W[4], W[5], W[6], W[7], W[8],
-                  W[9])
+def _set_loads(W, r, fext):
+    """Lane r's loads: fext (n, 6), wrenches (m, f) on each link in {0} about its origin."""
+    Fe = W[11]
+    for j in range(Fe.shape[0]):
+        for e in range(6):
+            Fe[j, e, r] = fext[j, e]
 
 
-def newton_euler_row(C, k, A, G, Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F):
-    """One row of the recursion. q, qd, qdd, tau: (n,); T: (n, 12); V, Vd, F: (n, 6).
+def _run_lanes(C, k, A, G, pl, loads, W, nl):
+    _newton_euler(C, k, A, G, pl, loads, nl, *W)
+
+
+def newton_euler_row(C, k, A, G, Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F,
+                     parent=None, tip=None, fext=None):
+    """One row of the recursion. q, qd, qdd, tau: (n,); T: (n, 12); V, Vd, F: (n, 6);
+    parent (n,) and tip as in :func:`plan` (None: a chain); fext None or (n, 6).
 
     Any dtype numpy can hold (object for sympy), with the interpreted kernel.
     """
@@ -299,7 +391,9 @@ def newton_euler_row(C, k, A, G, Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F
     W = workspace(n, 1, np.result_type(q.dtype, qd.dtype, qdd.dtype, ftip.dtype, vdot0.dtype))
     W[0][:, 0], W[1][:, 0], W[2][:, 0] = q, qd, qdd
     _set_ends(W, 0, vdot0, ftip, Ttip)
-    _run_lanes(C, k, A, G, _com_mask(G), W, 1)
+    if fext is not None:
+        _set_loads(W, 0, fext)
+    _run_lanes(C, k, A, G, plan(G, parent, tip), fext is not None, W, 1)
     tau[:] = W[9][:, 0]
     T[:] = W[5][1:n + 1, :, 0]
     V[:] = W[6][1:n + 1, :, 0]
@@ -307,26 +401,32 @@ def newton_euler_row(C, k, A, G, Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F
     F[:] = W[8][1:n + 1, :, 0]
 
 
-def newton_euler_span(C, k, A, G, Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F, dump,
-                      lo, hi):
+def newton_euler_span(C, k, A, G, Ttip, parent, tip, q, qd, qdd, vdot0, ftip, fext, tau, T, V,
+                      Vd, F, dump, lo, hi):
     """Rows lo..hi-1, LANES at a time.
 
-    q, qd, qdd, tau (N, n); ftip (1, 6) for all rows or (N, 6). With ``dump``, T (n, 12, N)
-    and V, Vd, F (n, 6, N) get rows lo..hi-1 (T as [R | p] row-major, one contiguous
-    column per link and entry); without it they are ignored.
+    q, qd, qdd, tau (N, n); ftip (1, 6) for all rows or (N, 6); fext None (no loads) or
+    (1 or N, n, 6). With ``dump``, T (n, 12, N) and V, Vd, F (n, 6, N) get rows lo..hi-1 (T
+    as [R | p] row-major, one contiguous column per link and entry); without it they are
+    ignored.
     """
-    _span(C, k, A, G, Ttip, _com_mask(G), q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F, dump,
-          lo, hi, workspace(q.shape[1], LANES, np.float64))
+    _span(C, k, A, G, Ttip, plan(G, parent, tip), q, qd, qdd, vdot0, ftip, fext, tau, T, V,
+          Vd, F, dump, lo, hi, workspace(q.shape[1], LANES, np.float64))
 
 
-def _span(C, k, A, G, Ttip, com, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F, dump, lo, hi, W):
-    """:func:`newton_euler_span` on a given workspace W of LANES lanes; ``com`` is
-    ``_com_mask(G)``."""
+def _span(C, k, A, G, Ttip, pl, q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd, F, dump, lo,
+          hi, W):
+    """:func:`newton_euler_span` on a given workspace W of LANES lanes; ``pl`` is
+    ``plan(G, parent, tip)``."""
     n = q.shape[1]
     per_row_ftip = ftip.shape[0] > 1
+    loads = fext is not None
+    per_row_fext = loads and fext.shape[0] > 1
     Q, Qd, Qdd, F_tip, tau_ = W[0], W[1], W[2], W[8][n + 1], W[9]
     for r in range(LANES):
         _set_ends(W, r, vdot0, ftip[0], Ttip)
+        if loads:
+            _set_loads(W, r, fext[0])
     for b in range(lo, hi, LANES):
         nl = min(LANES, hi - b)
         for r in range(nl):
@@ -337,7 +437,9 @@ def _span(C, k, A, G, Ttip, com, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F, dump
             if per_row_ftip:
                 for e in range(6):
                     F_tip[e, r] = ftip[b + r, e]
-        _run_lanes(C, k, A, G, com, W, nl)
+            if per_row_fext:
+                _set_loads(W, r, fext[b + r])
+        _run_lanes(C, k, A, G, pl, loads, W, nl)
         for r in range(nl):
             for j in range(n):
                 tau[b + r, j] = tau_[j, r]
@@ -377,17 +479,20 @@ def friction_torque(viscous, coulomb, vscale, qd):
     return viscous * qd + coulomb * np.tanh(qd / vscale)
 
 
-def _mass_matrix_and_bias(C, k, A, G, com, Ttip, q, qd, vdot0, ftip, armature, Mq, h, bias,
-                          W):
-    """Mq (n, n) = M(q) + diag(armature), and with ``bias`` h (n,) = ID(q, qd, 0, F_tip).
+def _mass_matrix_and_bias(C, k, A, G, pl, Ttip, q, qd, vdot0, ftip, fext, armature, Mq, h,
+                          bias, W):
+    """Mq (n, n) = M(q) + diag(armature), and with ``bias`` h (n,) = ID(q, qd, 0, F_tip)
+    (minus the loads fext (n, 6), or None).
 
-    Evaluation e < n, column e of M, is ID(q, 0, e_e) with Vdot_0 = F_tip = 0; e = n is h
-    (gravity vdot0 and ftip on). They run side by side, LANES at a time, in workspace W.
+    Evaluation e < n, column e of M, is ID(q, 0, e_e) with Vdot_0 = F_tip = 0 (and zero
+    loads); e = n is h (gravity vdot0, ftip and fext on). They run side by side, LANES at a
+    time, in workspace W.
     """
     n = q.shape[0]
     Q, Qd, Qdd, tau = W[0], W[1], W[2], W[9]
     evaluations = n + 1 if bias else n
     zero6 = np.zeros(6)
+    loads = fext is not None
     for e0 in range(0, evaluations, LANES):
         nl = min(LANES, evaluations - e0)
         for r in range(nl):
@@ -400,7 +505,9 @@ def _mass_matrix_and_bias(C, k, A, G, com, Ttip, q, qd, vdot0, ftip, armature, M
                 _set_ends(W, r, vdot0, ftip, Ttip)
             else:
                 _set_ends(W, r, zero6, zero6, Ttip)
-        _run_lanes(C, k, A, G, com, W, nl)
+            if loads:
+                _set_loads(W, r, fext if e == n else np.zeros((n, 6)))
+        _run_lanes(C, k, A, G, pl, loads, W, nl)
         for r in range(nl):
             e = e0 + r
             for i in range(n):
@@ -444,54 +551,63 @@ def _cholesky_solve(Mq, b, x):
     return True
 
 
-def _forward_row(C, k, A, G, com, Ttip, q, qd, tau, vdot0, ftip, armature, viscous, coulomb,
-                 vscale, qdd, Mq, h, W):
-    """qdd (n,) = (M + diag(armature))^-1 (tau - ID(q, qd, 0, F_tip) - friction(qd)).
+def _forward_row(C, k, A, G, pl, Ttip, q, qd, tau, vdot0, ftip, fext, armature, viscous,
+                 coulomb, vscale, qdd, Mq, h, W):
+    """qdd (n,) = (M + diag(armature))^-1 (tau - ID(q, qd, 0, F_tip, fext) - friction(qd)).
 
     False (qdd untouched) if the matrix is not positive definite. Scratch: Mq (n, n), h (n,)
     and a workspace W.
     """
     n = q.shape[0]
-    _mass_matrix_and_bias(C, k, A, G, com, Ttip, q, qd, vdot0, ftip, armature, Mq, h, True, W)
+    _mass_matrix_and_bias(C, k, A, G, pl, Ttip, q, qd, vdot0, ftip, fext, armature, Mq, h,
+                          True, W)
     for i in range(n):
         h[i] = tau[i] - h[i] - friction_torque(viscous[i], coulomb[i], vscale[i], qd[i])
     return _cholesky_solve(Mq, h, qdd)
 
 
-def mass_matrix_rows(C, k, A, G, Ttip, q, armature, Mq, nchunks):
+def mass_matrix_rows(C, k, A, G, Ttip, parent, tip, q, armature, Mq, nchunks):
     """Mq[r] = M(q[r]) + diag(armature) for all rows, in ``nchunks`` blocks."""
     N = q.shape[0]
     n = q.shape[1]
-    com = _com_mask(G)
+    pl = plan(G, parent, tip)
     for b in range(nchunks):
         W = workspace(n, LANES, np.float64)
         h = np.empty(n)
         zero6 = np.zeros(6)
         for r in range((b * N) // nchunks, ((b + 1) * N) // nchunks):
-            _mass_matrix_and_bias(C, k, A, G, com, Ttip, q[r], q[r], zero6, zero6, armature,
-                                  Mq[r], h, False, W)
+            _mass_matrix_and_bias(C, k, A, G, pl, Ttip, q[r], q[r], zero6, zero6, None,
+                                  armature, Mq[r], h, False, W)
 
 
-def forward_dynamics_rows(C, k, A, G, Ttip, q, qd, tau, vdot0, ftip, armature, viscous,
-                          coulomb, vscale, qdd, ok, nchunks):
-    """qdd[r] from (q[r], qd[r], tau[r], ftip[r] or ftip[0]) for all rows; ok[r] = 0 and
-    qdd[r] = NaN where the mass matrix is not positive definite."""
+def forward_dynamics_rows(C, k, A, G, Ttip, parent, tip, q, qd, tau, vdot0, ftip, fext,
+                          armature, viscous, coulomb, vscale, qdd, ok, nchunks):
+    """qdd[r] from (q[r], qd[r], tau[r], ftip[r] or ftip[0], fext[r] or fext[0] or no
+    loads) for all rows; ok[r] = 0 and qdd[r] = NaN where the mass matrix is not positive
+    definite."""
     N = q.shape[0]
     n = q.shape[1]
     per_row_ftip = ftip.shape[0] > 1
-    com = _com_mask(G)
+    pl = plan(G, parent, tip)
     for b in range(nchunks):
         W = workspace(n, LANES, np.float64)
         Mq = np.empty((n, n))
         h = np.empty(n)
         for r in range((b * N) // nchunks, ((b + 1) * N) // nchunks):
-            good = _forward_row(C, k, A, G, com, Ttip, q[r], qd[r], tau[r], vdot0,
-                                ftip[r] if per_row_ftip else ftip[0], armature, viscous,
-                                coulomb, vscale, qdd[r], Mq, h, W)
+            good = _forward_row(C, k, A, G, pl, Ttip, q[r], qd[r], tau[r], vdot0,
+                                ftip[r] if per_row_ftip else ftip[0], _row_loads(fext, r),
+                                armature, viscous, coulomb, vscale, qdd[r], Mq, h, W)
             ok[r] = 1 if good else 0
             if not good:
                 for i in range(n):
                     qdd[r, i] = np.nan
+
+
+def _row_loads(fext, r):
+    """Row r's loads (n, 6) of fext (1 or N, n, 6), or None."""
+    if fext is None:
+        return None
+    return fext[r] if fext.shape[0] > 1 else fext[0]
 
 
 def _failure(q, qd):
@@ -502,12 +618,12 @@ def _failure(q, qd):
     return 1
 
 
-def simulate_rows(C, k, A, G, Ttip, t, tau, ftip, vdot0, armature, viscous, coulomb, vscale,
-                  dt, q, qd, qdd):
+def simulate_rows(C, k, A, G, Ttip, parent, tip, t, tau, ftip, fext, vdot0, armature, viscous,
+                  coulomb, vscale, dt, q, qd, qdd):
     """Integrate (q, qd) from the state (q[0], qd[0]) at t[0] through the stamps t (K,).
 
     Between t[r] and t[r+1] the torque tau[r] (and the tip wrench ftip[r], or ftip[0] for
-    all) is held; classical RK4 with equal substeps of at most ``dt``. Fills q[1:], qd[1:]
+    all, and the loads fext[r] or fext[0], or none for fext None) is held; classical RK4 with equal substeps of at most ``dt``. Fills q[1:], qd[1:]
     and qdd (K, n), qdd[r] being the acceleration at t[r] under tau[r]. Returns
     (status, row, time): (0, K, t[-1]) when done; (1, r, time) if the mass matrix is not
     positive definite at ``time`` on the way from row r; (2, r, time) if the state is not
@@ -516,7 +632,7 @@ def simulate_rows(C, k, A, G, Ttip, t, tau, ftip, vdot0, armature, viscous, coul
     K = t.shape[0]
     n = q.shape[1]
     per_row_ftip = ftip.shape[0] > 1
-    com = _com_mask(G)
+    pl = plan(G, parent, tip)
     W = workspace(n, LANES, np.float64)
     Mq = np.empty((n, n))
     h = np.empty(n)
@@ -529,7 +645,8 @@ def simulate_rows(C, k, A, G, Ttip, t, tau, ftip, vdot0, armature, viscous, coul
     dv = np.empty(n)
     for r in range(K):
         f = ftip[r] if per_row_ftip else ftip[0]
-        if not _forward_row(C, k, A, G, com, Ttip, q[r], qd[r], tau[r], vdot0, f, armature,
+        fe = _row_loads(fext, r)
+        if not _forward_row(C, k, A, G, pl, Ttip, q[r], qd[r], tau[r], vdot0, f, fe, armature,
                             viscous, coulomb, vscale, qdd[r], Mq, h, W):
             return 1, r, t[r]
         if r == K - 1:
@@ -546,7 +663,7 @@ def simulate_rows(C, k, A, G, Ttip, t, tau, ftip, vdot0, armature, viscous, coul
             a[i] = qdd[r, i]
         for s in range(m):
             tnow = t[r] + s * hs
-            if s > 0 and not _forward_row(C, k, A, G, com, Ttip, cq, cv, tau[r], vdot0, f,
+            if s > 0 and not _forward_row(C, k, A, G, pl, Ttip, cq, cv, tau[r], vdot0, f, fe,
                                           armature, viscous, coulomb, vscale, a, Mq, h, W):
                 return _failure(cq, cv), r, tnow
             # Classical RK4: slopes k1 at (cq, cv), k2 and k3 at half steps, k4 at a full
@@ -557,7 +674,7 @@ def simulate_rows(C, k, A, G, Ttip, t, tau, ftip, vdot0, armature, viscous, coul
                 sq[i] = cq[i] + 0.5 * hs * cv[i]
                 sv[i] = cv[i] + 0.5 * hs * a[i]
             for stage in range(3):  # stages 2, 3 and 4
-                if not _forward_row(C, k, A, G, com, Ttip, sq, sv, tau[r], vdot0, f, armature,
+                if not _forward_row(C, k, A, G, pl, Ttip, sq, sv, tau[r], vdot0, f, fe, armature,
                                     viscous, coulomb, vscale, a, Mq, h, W):
                     return _failure(sq, sv), r, tnow
                 if stage == 2:

@@ -1,8 +1,11 @@
 """The robot model: parsed and validated once, constants precomputed, then immutable.
 
 A :class:`Model` is built from the YAML description (see README, "Robot description") or
-directly from arrays. Everything the kernel needs per row that does not depend on the row
-(M_{i-1,i}, the affine coefficients of T_{i,i-1}(q_i), T_{n+1,n}) is computed here.
+directly from arrays. The robot is a kinematic tree: each link i has a parent lambda(i), an
+earlier link or the base {0} (by default the previous link, so a list of links is a serial
+chain). Everything the kernel needs per row that does not depend on the row (M_{lambda(i),i},
+the affine coefficients of T_{i,lambda(i)}(q_i), T_{n+1,t} for the tip link t) is computed
+here.
 """
 
 from __future__ import annotations
@@ -19,11 +22,13 @@ from . import lie
 from .errors import RobotError
 
 TOP_KEYS = ("name", "description", "gravity", "links", "tip", "parameters", "source")
-LINK_KEYS = ("name", "joint", "M", "A", "S", "G", "mass", "inertia",
+LINK_KEYS = ("name", "joint", "parent", "M", "A", "S", "G", "mass", "inertia",
              "armature", "viscous", "coulomb", "coulomb_velocity")
 #: Joint terms outside the rigid-body recursion, per joint (see :class:`Model`).
 JOINT_TERM_KEYS = ("armature", "viscous", "coulomb")
-TIP_KEYS = ("M", "name")
+TIP_KEYS = ("M", "name", "link")
+#: The name of {0} as a link's parent (so no link may be called so).
+BASE = "base"
 
 # Tolerances for the SE(3) checks; a YAML written by hand with 6 significant digits passes.
 ROTATION_TOL = 1e-6
@@ -53,7 +58,9 @@ def _frozen(a) -> np.ndarray:
 
 @dataclass(frozen=True, eq=False)
 class Model:
-    """An immutable serial-chain robot with n joints.
+    """An immutable robot with n joints: a kinematic tree (a serial chain by default).
+
+    Link (and joint) i is numbered in the file's order; its parent lambda(i) comes before it.
 
     Attributes (SI units; frames as in the seed):
         M        (n, 4, 4)  home pose of {i}, at link i's centre of mass, in {0}
@@ -61,8 +68,12 @@ class Model:
         A        (n, 6)     joint screw axes (w, v) in {i}, not normalised
         G        (n, 6, 6)  spatial inertias in {i}, rotational block first
         gravity  (3,)       gravitational acceleration in {0}, m/s^2
-        M_im1_i  (n, 4, 4)  M_{i-1,i} = M_{i-1}^-1 M_i ({i} seen from {i-1} at home)
-        T_tip_n  (4, 4)     T_{n+1,n} = M_{n+1}^-1 M_n (constant)
+        parent   (n,) int   lambda(i), 0-based, -1 for the base (default: i - 1, a chain)
+        tip_link int        the link {n+1} is attached to, 0-based (default: n - 1)
+        children tuple      children[i]: the links whose parent is i, in increasing order
+        M_im1_i  (n, 4, 4)  M_{lambda(i),i} = M_{lambda(i)}^-1 M_i ({i} seen from its parent
+                            at home; M_{lambda(i)} = 1 for the base)
+        T_tip_n  (4, 4)     T_{n+1,t} = M_{n+1}^-1 M_t, t the tip link (constant)
         kinds    tuple      "revolute", "prismatic" or "helical" per joint
 
     Joint terms added to the rigid-body torque, per joint (n,), all >= 0, default 0:
@@ -88,7 +99,10 @@ class Model:
     viscous: np.ndarray | None = None
     coulomb: np.ndarray | None = None
     coulomb_velocity: np.ndarray | None = None
+    parent: np.ndarray | None = None
+    tip_link: int | None = None
     # Derived constants, filled in by __post_init__.
+    children: tuple = field(init=False, repr=False)
     M_im1_i: np.ndarray = field(init=False, repr=False)
     T_tip_n: np.ndarray = field(init=False, repr=False)
     kinds: tuple = field(init=False)
@@ -107,12 +121,19 @@ class Model:
             set_(self, "link_names", tuple(f"link{i + 1}" for i in range(n)))
         if not self.joint_names:
             set_(self, "joint_names", tuple(f"j{i + 1}" for i in range(n)))
-        M_im1_i = np.empty((n, 4, 4))
-        prev = np.eye(4)
+        parent, tip_link = _tree(self.parent, self.tip_link, n, self.source)
+        set_(self, "parent", parent)
+        set_(self, "tip_link", tip_link)
+        children = [[] for _ in range(n)]
         for i in range(n):
-            M_im1_i[i] = lie.inv_se3(prev) @ M[i]
-            prev = M[i]
-        T_tip_n = lie.inv_se3(self.M_tip) @ M[n - 1]
+            if parent[i] >= 0:
+                children[parent[i]].append(i)
+        set_(self, "children", tuple(tuple(c) for c in children))
+        M_im1_i = np.empty((n, 4, 4))
+        for i in range(n):
+            # A chain takes exactly the products it always took: inv(M_{i-1}) M_i.
+            M_im1_i[i] = lie.inv_se3(np.eye(4) if parent[i] < 0 else M[parent[i]]) @ M[i]
+        T_tip_n = lie.inv_se3(self.M_tip) @ M[tip_link]
         C = np.empty((n, 4, 12))
         k = np.empty(n)
         kinds = []
@@ -142,12 +163,19 @@ class Model:
                                  f"per joint, got {value.tolist()}", self.source)
             set_(self, key, _frozen(value))
         set_(self, "kernel_constants",
-             (_frozen(C), _frozen(k), self.A, self.G, _frozen(T_tip_n[:3].reshape(12))))
+             (_frozen(C), _frozen(k), self.A, self.G, _frozen(T_tip_n[:3].reshape(12)),
+              self.parent, self.tip_link))
 
     @property
     def n(self) -> int:
         """Number of joints."""
         return self.M.shape[0]
+
+    @property
+    def is_chain(self) -> bool:
+        """True when every link's parent is the previous one (and the tip on the last)."""
+        return (bool((self.parent == np.arange(-1, self.n - 1)).all())
+                and self.tip_link == self.n - 1)
 
     @property
     def vdot0(self) -> np.ndarray:
@@ -169,14 +197,92 @@ class Model:
             links.append({"name": self.link_names[i], "joint": self.joint_names[i],
                           "M": self.M[i].tolist(), "A": self.A[i].tolist(),
                           "G": self.G[i].tolist()})
+            if self.parent[i] != i - 1:  # only where it is not the default
+                links[-1]["parent"] = (BASE if self.parent[i] < 0
+                                       else self.link_names[self.parent[i]])
             for key in JOINT_TERM_KEYS:
                 if getattr(self, key)[i]:
                     links[-1][key] = float(getattr(self, key)[i])
             if self.coulomb[i] and self.coulomb_velocity[i] != DEFAULT_COULOMB_VELOCITY:
                 links[-1]["coulomb_velocity"] = float(self.coulomb_velocity[i])
+        tip = {"M": self.M_tip.tolist()}
+        if self.tip_link != self.n - 1:
+            tip["link"] = self.link_names[self.tip_link]
         return {"name": self.name, "description": self.description,
-                "gravity": self.gravity.tolist(), "links": links,
-                "tip": {"M": self.M_tip.tolist()}}
+                "gravity": self.gravity.tolist(), "links": links, "tip": tip}
+
+
+def _tree(parent, tip_link, n: int, source):
+    """(parent (n,) int32 frozen, tip_link int), checked: -1 <= parent[i] < i (parents
+    before their children, so no cycle) and 0 <= tip_link < n. Defaults: the chain."""
+    if parent is None:
+        p = np.arange(-1, n - 1, dtype=np.int32)
+    else:
+        raw = np.asarray(parent)
+        if raw.shape != (n,) or not (np.issubdtype(raw.dtype, np.integer)
+                                     or (np.isfinite(raw).all() and (raw == np.round(raw)).all())):
+            raise RobotError(f"parent must be {n} integers (-1 for the base), got {raw.tolist()}",
+                             source)
+        p = raw.astype(np.int32)
+        bad = np.flatnonzero((p < -1) | (p >= np.arange(n)))
+        if bad.size:
+            i = int(bad[0])
+            raise RobotError(f"parent[{i}] = {int(p[i])}: a link's parent must be -1 (the base) "
+                             f"or an earlier link, 0..{i - 1}", source)
+    if tip_link is None:
+        t = n - 1
+    else:
+        if isinstance(tip_link, bool) or int(tip_link) != tip_link or not 0 <= tip_link < n:
+            raise RobotError(f"tip_link must be a link index 0..{n - 1}, got {tip_link!r}",
+                             source)
+        t = int(tip_link)
+    p = np.ascontiguousarray(p)
+    p.setflags(write=False)
+    return p, t
+
+
+def _parents(links: list, names: list, source) -> list:
+    """Each link's parent index (-1 for the base) from its ``parent`` key, by default the
+    previous link; a name not of an earlier link is a one-line error naming the place."""
+    index = {name: i for i, name in enumerate(names)}
+    out = []
+    for i, link in enumerate(links):
+        if "parent" not in link:
+            out.append(i - 1)
+            continue
+        where = f"links[{i}].parent"
+        name = _name(link["parent"], source, where)
+        if name == BASE:
+            out.append(-1)
+            continue
+        j = index.get(name)
+        if j is None:
+            close = difflib.get_close_matches(name, names[:i] + [BASE], n=1, cutoff=0.5)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            raise RobotError(f"unknown parent link '{name}'{hint}; a parent is '{BASE}' or the "
+                             "name of an earlier link", source, where)
+        if j == i:
+            raise RobotError(f"link '{name}' is its own parent (a cycle)", source, where)
+        if j > i:
+            # Follow the later link's parents: coming back here is a cycle.
+            path, k, seen = [name], j, {j}
+            while k > i:
+                if "parent" in links[k]:
+                    up = str(links[k]["parent"])
+                    k = -1 if up == BASE else index.get(up, -1)
+                else:
+                    k -= 1
+                    up = names[k] if k >= 0 else BASE
+                if k in seen:
+                    break  # a cycle among later links: reported where it is entered
+                seen.add(k)
+                path.append(up)
+            what = (f"a cycle ({' -> '.join([names[i]] + path)})" if k == i else
+                    f"'{name}' is links[{j}], after this link")
+            raise RobotError(f"{what}: a link's parent must come before it in the file",
+                             source, where)
+        out.append(j)
+    return out
 
 
 # ---------------------------------------------------------------------------------------
@@ -389,6 +495,10 @@ def from_dict(d, source: str | None = None) -> Model:
                     bound = "> 0" if key == "coulomb_velocity" else ">= 0"
                     raise RobotError(f"{key} must be {bound}, is {values[i]:g}", source,
                                      f"{where}.{key}")
+    if BASE in names:
+        i = names.index(BASE)
+        raise RobotError(f"a link may not be called '{BASE}': it names {{0}} as a parent",
+                         source, f"links[{i}].name")
     for label, seq in (("link name", names), ("joint name", joints)):
         first_at: dict[str, int] = {}  # a dict, not a scan of the list: linear in n
         for again, x in enumerate(seq):
@@ -396,13 +506,24 @@ def from_dict(d, source: str | None = None) -> Model:
             if first != again:
                 raise RobotError(f"duplicate {label} {x!r} (also links[{first}])", source,
                                  f"links[{again}].{'name' if label == 'link name' else 'joint'}")
-    M_tip = M[-1]
+    parent = _parents(links, names, source)
+    tip_link = n - 1
     tip = d.get("tip")
     if tip is not None:
         if isinstance(tip, dict):
             _check_keys(tip, TIP_KEYS, "tip", source)
-        if not isinstance(tip, dict) or "M" not in tip:
-            raise RobotError("expected a mapping with M (4x4)", source, "tip")
+        if not isinstance(tip, dict) or not ("M" in tip or "link" in tip):
+            raise RobotError("expected a mapping with M (4x4) and/or link (a link's name)",
+                             source, "tip")
+        if "link" in tip:
+            name = _name(tip["link"], source, "tip.link")
+            if name not in names:
+                close = difflib.get_close_matches(name, names, n=1, cutoff=0.5)
+                hint = f" (did you mean '{close[0]}'?)" if close else ""
+                raise RobotError(f"unknown link '{name}'{hint}", source, "tip.link")
+            tip_link = names.index(name)
+    M_tip = M[tip_link]  # without M, {n+1} is the tip link's frame
+    if tip is not None and "M" in tip:
         M_tip = num.array(tip["M"], (4, 4), "tip.M")
         check_se3(M_tip, source, "tip.M")
     name = d.get("name")
@@ -413,7 +534,8 @@ def from_dict(d, source: str | None = None) -> Model:
     return Model(M=M, A=A, G=G, M_tip=M_tip, gravity=gravity, name=str(name or "robot"),
                  **terms,
                  description=description, link_names=tuple(names),
-                 joint_names=tuple(joints), source=source, warnings=tuple(warnings))
+                 joint_names=tuple(joints), source=source, warnings=tuple(warnings),
+                 parent=np.array(parent, dtype=np.int32), tip_link=tip_link)
 
 
 def _strict_safe_loader():
