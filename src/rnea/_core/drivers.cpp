@@ -33,8 +33,13 @@ RNEA_INLINE void span_body(const Rows& a, double* tau, bool dump, double* T, dou
     const int n = a.m.n;
     const int64_t N = a.N;
     const bool per_row_ftip = a.nftip > 1;
+    const bool loads = a.fext != nullptr;
+    const bool per_row_fext = loads && a.nfext > 1;
     double* Ftip = W.Fi(n + 1);
-    for (int r = 0; r < LANES; ++r) W.set_ends(r, a.vdot0, a.ftip, a.m.Ttip);
+    for (int r = 0; r < LANES; ++r) {
+        W.set_ends(r, a.vdot0, a.ftip, a.m.Ttip);
+        if (loads) W.set_loads(r, a.fext);
+    }
     for (int64_t b = lo; b < hi; b += LANES) {
         const int nl = int(std::min<int64_t>(LANES, hi - b));
         for (int r = 0; r < nl; ++r) {
@@ -46,8 +51,9 @@ RNEA_INLINE void span_body(const Rows& a, double* tau, bool dump, double* T, dou
             }
             if (per_row_ftip)
                 for (int e = 0; e < 6; ++e) Ftip[e * B + r] = a.ftip[(b + r) * 6 + e];
+            if (per_row_fext) W.set_loads(r, a.fext_row(b + r));
         }
-        newton_euler_lanes(a.m, W, nl);
+        newton_euler_lanes(a.m, W, nl, loads);
         for (int r = 0; r < nl; ++r)
             for (int j = 0; j < n; ++j) tau[(b + r) * n + j] = W.tau[j * B + r];
         if (dump) {
@@ -68,13 +74,15 @@ RNEA_INLINE void span_body(const Rows& a, double* tau, bool dump, double* T, dou
     }
 }
 
-// Mq (n, n) = M(q) + diag(armature), and with `bias` h (n,) = ID(q, qd, 0, ftip):
-// evaluation e < n (column e of M) is ID(q, 0, e_e) with Vdot_0 = F_tip = 0, e = n is h.
+// Mq (n, n) = M(q) + diag(armature), and with `bias` h (n,) = ID(q, qd, 0, ftip, fext):
+// evaluation e < n (column e of M) is ID(q, 0, e_e) with Vdot_0 = F_tip = 0 (and zero
+// loads), e = n is h; fext (n, 6) or nullptr.
 RNEA_INLINE void mass_matrix_and_bias(const Chain& m, const double* q, const double* qd,
                                       const double* vdot0, const double* ftip,
-                                      const double* armature, double* Mq, double* h, bool bias,
-                                      Workspace& W) {
+                                      const double* fext, const double* armature, double* Mq,
+                                      double* h, bool bias, Workspace& W) {
     const int n = m.n;
+    const bool loads = fext != nullptr;
     const int evaluations = bias ? n + 1 : n;
     for (int e0 = 0; e0 < evaluations; e0 += LANES) {
         const int nl = std::min(LANES, evaluations - e0);
@@ -89,8 +97,14 @@ RNEA_INLINE void mass_matrix_and_bias(const Chain& m, const double* q, const dou
                 W.set_ends(r, vdot0, ftip, m.Ttip);
             else
                 W.set_ends(r, ZERO6, ZERO6, m.Ttip);
+            if (loads) {
+                if (e == n)
+                    W.set_loads(r, fext);
+                else
+                    W.zero_loads(r);
+            }
         }
-        newton_euler_lanes(m, W, nl);
+        newton_euler_lanes(m, W, nl, loads);
         for (int r = 0; r < nl; ++r) {
             const int e = e0 + r;
             for (int i = 0; i < n; ++i) {
@@ -145,14 +159,14 @@ struct Scratch {
     explicit Scratch(int n) : W(n), Mq(size_t(n) * n), h(n) {}
 };
 
-// qdd = (M + diag(armature))^-1 (tau - ID(q, qd, 0, ftip) - friction(qd)); false (qdd
-// untouched) if the matrix is not positive definite.
+// qdd = (M + diag(armature))^-1 (tau - ID(q, qd, 0, ftip, fext) - friction(qd)); false
+// (qdd untouched) if the matrix is not positive definite.
 RNEA_INLINE bool forward_row(const Chain& m, const JointTerms& jt, const double* q,
                              const double* qd, const double* tau, const double* vdot0,
-                             const double* ftip, double* qdd, Scratch& S) {
+                             const double* ftip, const double* fext, double* qdd, Scratch& S) {
     const int n = m.n;
     double* h = S.h.data();
-    mass_matrix_and_bias(m, q, qd, vdot0, ftip, jt.armature, S.Mq.data(), h, true, S.W);
+    mass_matrix_and_bias(m, q, qd, vdot0, ftip, fext, jt.armature, S.Mq.data(), h, true, S.W);
     RNEA_SCALAR_LIBM
     for (int i = 0; i < n; ++i)
         h[i] = tau[i] - h[i] - friction(jt.viscous[i], jt.coulomb[i], jt.vscale[i], qd[i]);
@@ -163,7 +177,7 @@ RNEA_INLINE void mass_matrix_body(const Rows& a, const double* armature, double*
                                   int64_t lo, int64_t hi, Scratch& S) {
     const int n = a.m.n;
     for (int64_t r = lo; r < hi; ++r)
-        mass_matrix_and_bias(a.m, a.q + r * n, a.q + r * n, ZERO6, ZERO6, armature,
+        mass_matrix_and_bias(a.m, a.q + r * n, a.q + r * n, ZERO6, ZERO6, nullptr, armature,
                              Mq + r * n * n, S.h.data(), false, S.W);
 }
 
@@ -171,9 +185,8 @@ RNEA_INLINE void forward_body(const Rows& a, const JointTerms& jt, double* qdd, 
                               int64_t lo, int64_t hi, Scratch& S) {
     const int n = a.m.n;
     for (int64_t r = lo; r < hi; ++r) {
-        const double* f = a.nftip > 1 ? a.ftip + r * 6 : a.ftip;
         const bool good = forward_row(a.m, jt, a.q + r * n, a.qd + r * n, a.qdd + r * n,
-                                      a.vdot0, f, qdd + r * n, S);
+                                      a.vdot0, a.ftip_row(r), a.fext_row(r), qdd + r * n, S);
         ok[r] = good ? 1 : 0;
         if (!good)
             for (int i = 0; i < n; ++i) qdd[r * n + i] = std::numeric_limits<double>::quiet_NaN();
@@ -199,9 +212,10 @@ RNEA_INLINE SimResult simulate_body(const Rows& a, const JointTerms& jt, const d
     double* acc = sv + n;                   // acceleration at the current stage
     double *dq = acc + n, *dv = dq + n;     // weighted sums of the stage slopes
     for (int64_t r = 0; r < K; ++r) {
-        const double* f = a.nftip > 1 ? a.ftip + r * 6 : a.ftip;
+        const double* f = a.ftip_row(r);
+        const double* fe = a.fext_row(r);
         const double* taur = tau + r * n;
-        if (!forward_row(a.m, jt, q + r * n, qd + r * n, taur, a.vdot0, f, qdd + r * n, S))
+        if (!forward_row(a.m, jt, q + r * n, qd + r * n, taur, a.vdot0, f, fe, qdd + r * n, S))
             return {1, r, t[r]};
         if (r == K - 1) break;
         const double span = t[r + 1] - t[r];
@@ -216,7 +230,7 @@ RNEA_INLINE SimResult simulate_body(const Rows& a, const JointTerms& jt, const d
         }
         for (int64_t s = 0; s < m; ++s) {
             const double tnow = t[r] + double(s) * hs;
-            if (s > 0 && !forward_row(a.m, jt, cq, cv, taur, a.vdot0, f, acc, S))
+            if (s > 0 && !forward_row(a.m, jt, cq, cv, taur, a.vdot0, f, fe, acc, S))
                 return {failure(cq, cv, n), r, tnow};
             // Classical RK4: k1 at (cq, cv), k2 and k3 at half steps, k4 at a full step;
             // dq, dv gather k1 + 2 k2 + 2 k3, k4 is added last.
@@ -227,7 +241,7 @@ RNEA_INLINE SimResult simulate_body(const Rows& a, const JointTerms& jt, const d
                 sv[i] = cv[i] + 0.5 * hs * acc[i];
             }
             for (int stage = 0; stage < 3; ++stage) {  // stages 2, 3 and 4
-                if (!forward_row(a.m, jt, sq, sv, taur, a.vdot0, f, acc, S))
+                if (!forward_row(a.m, jt, sq, sv, taur, a.vdot0, f, fe, acc, S))
                     return {failure(sq, sv, n), r, tnow};
                 if (stage == 2) break;
                 const double step = stage == 0 ? 0.5 * hs : hs;

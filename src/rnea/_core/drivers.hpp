@@ -20,6 +20,13 @@ struct Rows {
     const double* vdot0;  // (6,)
     const double* ftip;   // (nftip, 6), nftip 1 or N
     int64_t nftip;
+    const double* fext;   // (nfext, n, 6), nfext 1 or N; nullptr (nfext 0): no loads
+    int64_t nfext;
+    // Row r's tip wrench (6,) and loads (n, 6) or nullptr.
+    const double* ftip_row(int64_t r) const { return nftip > 1 ? ftip + r * 6 : ftip; }
+    const double* fext_row(int64_t r) const {
+        return fext == nullptr ? nullptr : nfext > 1 ? fext + r * 6 * m.n : fext;
+    }
 };
 
 // Joint terms: armature, viscous, coulomb, coulomb velocity (n,).
@@ -35,7 +42,7 @@ void newton_euler(const Rows& rows, double* tau, bool dump, double* T, double* V
                   double* F, int threads);
 // Mq (N, n, n) = M(q) + diag(armature).
 void mass_matrix(const Rows& rows, const double* armature, double* Mq, int threads);
-// qdd (N, n) from (q, qd, tau = rows.qdd, ftip); ok[r] = 0 and qdd[r] = NaN where M is not
+// qdd (N, n) from (q, qd, tau = rows.qdd, ftip, fext); ok[r] = 0 and qdd[r] = NaN where M is not
 // positive definite.
 void forward_dynamics(const Rows& rows, const JointTerms& jt, double* qdd, uint8_t* ok,
                       int threads);

@@ -1,11 +1,14 @@
-// The Newton-Euler recursion of kernel.py on lanes: the same equations, the same operation
-// order (compiled with -ffp-contract=off: no fused multiply-adds), so the same bits.
+// The Newton-Euler recursion of kernel.py on lanes, on a kinematic tree: the same
+// equations, the same operation order (compiled with -ffp-contract=off: no fused
+// multiply-adds), so the same bits.
 //
-// Constants (float64, C-contiguous, as Model.kernel_constants):
-//   C (n, 4, 12)  T_{i,i-1} = C[i,0] + sin(k_i q_i) C[i,1] + cos(k_i q_i) C[i,2] + q_i C[i,3]
-//   k (n,)  A (n, 6)  G (n, 6, 6)  Ttip (12,): see kernel.py's module docstring.
+// Constants (C-contiguous, as Model.kernel_constants):
+//   C (n, 4, 12)  T_{i,p} = C[i,0] + sin(k_i q_i) C[i,1] + cos(k_i q_i) C[i,2] + q_i C[i,3]
+//   k (n,)  A (n, 6)  G (n, 6, 6)  Ttip (12,) float64; parent (n,) int32; tip: see
+//   kernel.py's module docstring.
 // Workspace of LANES lanes, structure of arrays (lane index fastest), slots as the links:
-//   q, qd, qdd, tau (n, B); s, c (B,); T (n+2, 12, B); V, Vd, F (n+2, 6, B).
+//   q, qd, qdd, tau (n, B); s, c (B,); T (n+2, 12, B); V, Vd, F (n+2, 6, B);
+//   X (n+1, 12, B), Fe (n, 6, B) for the loads.
 #pragma once
 
 #include <cstdint>
@@ -18,15 +21,37 @@ namespace rnea {
 
 constexpr int LANES = 64;
 
+// The model: a tree (a chain when parent[j] = j - 1 and tip = n - 1).
 struct Chain {
     const double* C;
     const double* k;
     const double* A;
     const double* G;
     const double* Ttip;
+    const int32_t* parent;  // lambda(j), 0-based, -1 the base; parent[j] < j
     int n;
-    uint64_t com;  // bit i: G_i = diag(I, m 1) (kernel.py's _com_mask)
+    int tip;                     // the link {n+1} is attached to
+    uint64_t com;                // bit i: G_i = diag(I, m 1) (kernel.py's _com_mask)
+    std::vector<uint8_t> first;  // kernel.py's plan: link j's push into its parent assigns
+    std::vector<int> bare;       // links nothing contributes to: accumulators start at 0
 };
+
+// kernel.py's plan: first and bare from parent and tip (once per call).
+inline void tree_plan(Chain& m) {
+    std::vector<uint8_t> has(m.n, 0);
+    has[m.tip] = 1;  // the tip's wrench comes first
+    m.first.assign(m.n, 0);
+    for (int j = m.n - 1; j >= 0; --j) {
+        const int p = m.parent[j];
+        if (p >= 0) {
+            m.first[j] = !has[p];
+            has[p] = 1;
+        }
+    }
+    m.bare.clear();
+    for (int j = 0; j < m.n; ++j)
+        if (!has[j]) m.bare.push_back(j);
+}
 
 // Bit i set where G_i = diag(I_i, m_i 1); links past the 62nd take the full product.
 inline uint64_t com_mask(const double* G, int n) {
@@ -51,9 +76,10 @@ inline uint64_t com_mask(const double* G, int n) {
 struct Workspace {
     int n;
     std::vector<double> mem;
-    double *q, *qd, *qdd, *tau, *s, *c, *T, *V, *Vd, *F;
+    double *q, *qd, *qdd, *tau, *s, *c, *T, *V, *Vd, *F, *X, *Fe;
 
-    explicit Workspace(int n_) : n(n_), mem(size_t(LANES) * (4 * n_ + 2 + 30 * (n_ + 2))) {
+    explicit Workspace(int n_)
+        : n(n_), mem(size_t(LANES) * (4 * n_ + 2 + 30 * (n_ + 2) + 12 * (n_ + 1) + 6 * n_)) {
         double* p = mem.data();
         auto take = [&p](size_t count) { double* r = p; p += count; return r; };
         q = take(size_t(n) * LANES);
@@ -66,11 +92,15 @@ struct Workspace {
         V = take(size_t(n + 2) * 6 * LANES);
         Vd = take(size_t(n + 2) * 6 * LANES);
         F = take(size_t(n + 2) * 6 * LANES);
+        X = take(size_t(n + 1) * 12 * LANES);
+        Fe = take(size_t(n) * 6 * LANES);
     }
     double* Ti(int i) { return T + size_t(i) * 12 * LANES; }
     double* Vi(int i) { return V + size_t(i) * 6 * LANES; }
     double* Vdi(int i) { return Vd + size_t(i) * 6 * LANES; }
     double* Fi(int i) { return F + size_t(i) * 6 * LANES; }
+    double* Xi(int i) { return X + size_t(i) * 12 * LANES; }
+    double* Fej(int j) { return Fe + size_t(j) * 6 * LANES; }
 
     // Lane r's boundary values: V_0 = 0, Vdot_0 = vdot0, F_{n+1} = ftip, T_{n+1,n} = Ttip.
     void set_ends(int r, const double* vdot0, const double* ftip, const double* Ttip) {
@@ -81,6 +111,22 @@ struct Workspace {
             Ft[e * LANES + r] = ftip[e];
         }
         for (int e = 0; e < 12; ++e) Tt[e * LANES + r] = Ttip[e];
+    }
+
+    // Lane r's loads all zero (the mass-matrix columns of a call with loads).
+    void zero_loads(int r) {
+        for (int j = 0; j < n; ++j) {
+            double* f = Fej(j);
+            for (int e = 0; e < 6; ++e) f[e * LANES + r] = 0.0;
+        }
+    }
+
+    // Lane r's loads: fext (n, 6), wrenches (m, f) on the links in {0} about its origin.
+    void set_loads(int r, const double* fext) {
+        for (int j = 0; j < n; ++j) {
+            double* f = Fej(j);
+            for (int e = 0; e < 6; ++e) f[e * LANES + r] = fext[j * 6 + e];
+        }
     }
 };
 
@@ -186,13 +232,36 @@ struct FullInertia {
     }
 };
 
-// F_i and tau_{i-1} on lanes 0..nl-1:
-// F_i = Ad_{T_{i+1,i}}^T F_{i+1} + G_i Vdot_i - ad_{V_i}^T (G_i V_i), tau = F_i . A_i.
-template <class Inertia>
+// Ad_T^T (m, f) = (R^T (m - p x f), R^T f) for lane r of T = [R | p].
+RNEA_INLINE void ad_t_transpose(const double* RNEA_RESTRICT T, int r, const double* x,
+                                double* o) {
+    const double x0 = x[0], x1 = x[1], x2 = x[2], f0 = x[3], f1 = x[4], f2 = x[5];
+    const double p0 = T[3 * B + r], p1 = T[7 * B + r], p2 = T[11 * B + r];
+    const double u0 = x0 - (p1 * f2 - p2 * f1);
+    const double u1 = x1 - (p2 * f0 - p0 * f2);
+    const double u2 = x2 - (p0 * f1 - p1 * f0);
+    const double t0 = T[0 * B + r], t1 = T[1 * B + r], t2 = T[2 * B + r];
+    const double t4 = T[4 * B + r], t5 = T[5 * B + r], t6 = T[6 * B + r];
+    const double t8 = T[8 * B + r], t9 = T[9 * B + r], t10 = T[10 * B + r];
+    o[0] = t0 * u0 + t4 * u1 + t8 * u2;
+    o[1] = t1 * u0 + t5 * u1 + t9 * u2;
+    o[2] = t2 * u0 + t6 * u1 + t10 * u2;
+    o[3] = t0 * f0 + t4 * f1 + t8 * f2;
+    o[4] = t1 * f0 + t5 * f1 + t9 * f2;
+    o[5] = t2 * f0 + t6 * f1 + t10 * f2;
+}
+
+// What a finished link does with its share Ad_{T_{i,p}}^T F_i of its parent's wrench.
+enum Push { NO_PUSH = 0, ASSIGN = 1, ADD = 2 };
+
+// Lanes 0..nl-1 of link i (kernel.py's _backward_lanes): F_i = Fi + G_i Vdot_i -
+// ad_{V_i}^T (G_i V_i), Fi holding what the children, the tip and the loads contribute;
+// tau = F_i . A_i; then Ad_{T_{i,p}}^T F_i assigned or added to the parent's Fp.
+template <class Inertia, int PUSH>
 RNEA_INLINE void backward_lanes(const Inertia& G, const double* RNEA_RESTRICT a,
-                                const double* RNEA_RESTRICT Tn, const double* RNEA_RESTRICT Vi,
-                                const double* RNEA_RESTRICT Vdi, const double* RNEA_RESTRICT Fn,
-                                double* RNEA_RESTRICT Fo, double* RNEA_RESTRICT tau, int nl) {
+                                const double* RNEA_RESTRICT Ti, const double* RNEA_RESTRICT Vi,
+                                const double* RNEA_RESTRICT Vdi, double* RNEA_RESTRICT Fi,
+                                double* RNEA_RESTRICT Fp, double* RNEA_RESTRICT tau, int nl) {
     const double a0 = a[0], a1 = a[1], a2 = a[2], a3 = a[3], a4 = a[4], a5 = a[5];
     RNEA_LANES
     for (int r = 0; r < nl; ++r) {
@@ -202,22 +271,8 @@ RNEA_INLINE void backward_lanes(const Inertia& G, const double* RNEA_RESTRICT a,
         for (int e = 0; e < 6; ++e) x[e] = Vdi[e * B + r];
         G.apply(x, g);
         const double w0 = v[0], w1 = v[1], w2 = v[2], v0 = v[3], v1 = v[4], v2 = v[5];
-        // Ad_T^T (m, f) = (R^T (m - p x f), R^T f) with T = T_{i+1,i}
-        const double x0 = Fn[0 * B + r], x1 = Fn[1 * B + r], x2 = Fn[2 * B + r];
-        const double f0_ = Fn[3 * B + r], f1_ = Fn[4 * B + r], f2_ = Fn[5 * B + r];
-        const double p0 = Tn[3 * B + r], p1 = Tn[7 * B + r], p2 = Tn[11 * B + r];
-        const double u0 = x0 - (p1 * f2_ - p2 * f1_);
-        const double u1 = x1 - (p2 * f0_ - p0 * f2_);
-        const double u2 = x2 - (p0 * f1_ - p1 * f0_);
-        const double t0 = Tn[0 * B + r], t1 = Tn[1 * B + r], t2 = Tn[2 * B + r];
-        const double t4 = Tn[4 * B + r], t5 = Tn[5 * B + r], t6 = Tn[6 * B + r];
-        const double t8 = Tn[8 * B + r], t9 = Tn[9 * B + r], t10 = Tn[10 * B + r];
-        double m0 = t0 * u0 + t4 * u1 + t8 * u2;
-        double m1 = t1 * u0 + t5 * u1 + t9 * u2;
-        double m2 = t2 * u0 + t6 * u1 + t10 * u2;
-        double f0 = t0 * f0_ + t4 * f1_ + t8 * f2_;
-        double f1 = t1 * f0_ + t5 * f1_ + t9 * f2_;
-        double f2 = t2 * f0_ + t6 * f1_ + t10 * f2_;
+        double m0 = Fi[0 * B + r], m1 = Fi[1 * B + r], m2 = Fi[2 * B + r];
+        double f0 = Fi[3 * B + r], f1 = Fi[4 * B + r], f2 = Fi[5 * B + r];
         // -ad_V^T P = (w x P_m + v x P_f, w x P_f)
         m0 += g[0] + w1 * P[2] - w2 * P[1] + v1 * P[5] - v2 * P[4];
         m1 += g[1] + w2 * P[0] - w0 * P[2] + v2 * P[3] - v0 * P[5];
@@ -225,38 +280,135 @@ RNEA_INLINE void backward_lanes(const Inertia& G, const double* RNEA_RESTRICT a,
         f0 += g[3] + w1 * P[5] - w2 * P[4];
         f1 += g[4] + w2 * P[3] - w0 * P[5];
         f2 += g[5] + w0 * P[4] - w1 * P[3];
-        Fo[0 * B + r] = m0;
-        Fo[1 * B + r] = m1;
-        Fo[2 * B + r] = m2;
-        Fo[3 * B + r] = f0;
-        Fo[4 * B + r] = f1;
-        Fo[5 * B + r] = f2;
+        Fi[0 * B + r] = m0;
+        Fi[1 * B + r] = m1;
+        Fi[2 * B + r] = m2;
+        Fi[3 * B + r] = f0;
+        Fi[4 * B + r] = f1;
+        Fi[5 * B + r] = f2;
         tau[r] = m0 * a0 + m1 * a1 + m2 * a2 + f0 * a3 + f1 * a4 + f2 * a5;
+        if (PUSH != NO_PUSH) {
+            const double w[6] = {m0, m1, m2, f0, f1, f2};
+            double o[6];
+            ad_t_transpose(Ti, r, w, o);
+            for (int e = 0; e < 6; ++e) {
+                if (PUSH == ASSIGN)
+                    Fp[e * B + r] = o[e];
+                else
+                    Fp[e * B + r] += o[e];
+            }
+        }
     }
 }
 
-// The recursion on lanes 0..nl-1 of W: reads q, qd, qdd, T[n+1], V[0], Vd[0], F[n+1];
-// writes T, V, Vd, F at slots 1..n and tau.
-RNEA_INLINE void newton_euler_lanes(const Chain& m, Workspace& W, int nl) {
+template <class Inertia>
+RNEA_INLINE void backward_link(const Inertia& G, const double* a, int push, Workspace& W, int i,
+                               int p, double* tau, int nl) {
+    double* Fp = W.Fi(p);
+    if (push == ASSIGN)
+        backward_lanes<Inertia, ASSIGN>(G, a, W.Ti(i), W.Vi(i), W.Vdi(i), W.Fi(i), Fp, tau, nl);
+    else if (push == ADD)
+        backward_lanes<Inertia, ADD>(G, a, W.Ti(i), W.Vi(i), W.Vdi(i), W.Fi(i), Fp, tau, nl);
+    else
+        backward_lanes<Inertia, NO_PUSH>(G, a, W.Ti(i), W.Vi(i), W.Vdi(i), W.Fi(i), Fp, tau, nl);
+}
+
+// Xi = Ti Xp on lanes 0..nl-1 (kernel.py's _compose): (R_T R_X, R_T p_X + p_T).
+RNEA_INLINE void compose_lanes(const double* RNEA_RESTRICT Ti, const double* RNEA_RESTRICT Xp,
+                               double* RNEA_RESTRICT Xi, int nl) {
+    for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 4; ++b) {
+            const int e = 4 * a + b;
+            const double *t0 = Ti + (4 * a) * B, *t1 = Ti + (4 * a + 1) * B,
+                         *t2 = Ti + (4 * a + 2) * B;
+            const double *x0 = Xp + b * B, *x1 = Xp + (4 + b) * B, *x2 = Xp + (8 + b) * B;
+            double* out = Xi + e * B;
+            if (b == 3) {
+                const double* pt = Ti + e * B;
+                RNEA_LANES
+                for (int r = 0; r < nl; ++r)
+                    out[r] = t0[r] * x0[r] + t1[r] * x1[r] + t2[r] * x2[r] + pt[r];
+            } else {
+                RNEA_LANES
+                for (int r = 0; r < nl; ++r) out[r] = t0[r] * x0[r] + t1[r] * x1[r] + t2[r] * x2[r];
+            }
+        }
+}
+
+// Fi = -(the load fe, (m, f) in {0} about its origin, in {i}) on lanes 0..nl-1, with
+// Xi = T_{i,0} = [R | p]: f_i = R f, m_i = R m + p x f_i (kernel.py's _load_lanes).
+RNEA_INLINE void load_lanes(const double* RNEA_RESTRICT Xi, const double* RNEA_RESTRICT fe,
+                            double* RNEA_RESTRICT Fi, int nl) {
+    RNEA_LANES
+    for (int r = 0; r < nl; ++r) {
+        const double x[6] = {fe[3 * B + r], fe[4 * B + r], fe[5 * B + r],
+                             fe[0 * B + r], fe[1 * B + r], fe[2 * B + r]};
+        double o[6];
+        ad_t(Xi, r, x, o);
+        Fi[0 * B + r] = -o[3];
+        Fi[1 * B + r] = -o[4];
+        Fi[2 * B + r] = -o[5];
+        Fi[3 * B + r] = -o[0];
+        Fi[4 * B + r] = -o[1];
+        Fi[5 * B + r] = -o[2];
+    }
+}
+
+// The recursion on lanes 0..nl-1 of W (kernel.py's _newton_euler): reads q, qd, qdd,
+// T[n+1], V[0], Vd[0], F[n+1] and, with loads, Fe; writes T, V, Vd, F at slots 1..n, tau
+// (and X with loads).
+RNEA_INLINE void newton_euler_lanes(const Chain& m, Workspace& W, int nl, bool loads) {
     const int n = m.n;
     for (int i = 1; i <= n; ++i) {
         const int j = i - 1;
+        const int p = m.parent[j] + 1;
         double* Ti = W.Ti(i);
         sincos_lanes(m.k[j], W.q + j * B, W.s, W.c, nl);
         transform_lanes(m.C + 48 * j, W.s, W.c, W.q + j * B, Ti, nl);
-        forward_lanes(Ti, W.Vi(i - 1), W.Vdi(i - 1), m.A + 6 * j, W.qd + j * B, W.qdd + j * B,
+        forward_lanes(Ti, W.Vi(p), W.Vdi(p), m.A + 6 * j, W.qd + j * B, W.qdd + j * B,
                       W.Vi(i), W.Vdi(i), nl);
+        if (loads) {  // T_{i,0} = T_{i,p} T_{p,0}: the link poses, only for the loads
+            if (p)
+                compose_lanes(Ti, W.Xi(p), W.Xi(i), nl);
+            else
+                for (int e = 0; e < 12 * B; ++e) W.Xi(i)[e] = Ti[e];
+        }
     }
-    // The inertia product is chosen per link, outside the loops over lanes.
+    // Backward (see kernel.py): accumulators start as minus the loads, or with their first
+    // contribution; links nothing contributes to start at zero.
+    if (loads) {
+        for (int j = 0; j < n; ++j) load_lanes(W.Xi(j + 1), W.Fej(j), W.Fi(j + 1), nl);
+    } else {
+        for (int j : m.bare) {
+            double* f = W.Fi(j + 1);
+            for (int e = 0; e < 6; ++e)
+                for (int r = 0; r < nl; ++r) f[e * B + r] = 0.0;
+        }
+    }
+    {
+        const double* Ft = W.Fi(n + 1);
+        const double* Tt = W.Ti(n + 1);
+        double* Fo = W.Fi(m.tip + 1);
+        for (int r = 0; r < nl; ++r) {
+            double x[6], o[6];
+            for (int e = 0; e < 6; ++e) x[e] = Ft[e * B + r];
+            ad_t_transpose(Tt, r, x, o);
+            if (loads)
+                for (int e = 0; e < 6; ++e) Fo[e * B + r] += o[e];
+            else
+                for (int e = 0; e < 6; ++e) Fo[e * B + r] = o[e];
+        }
+    }
+    // The inertia product and the push are chosen per link, outside the loops over lanes.
     for (int i = n; i >= 1; --i) {
         const int j = i - 1;
+        const int p = m.parent[j] + 1;
+        const int push = p == 0 ? NO_PUSH : (m.first[j] && !loads) ? ASSIGN : ADD;
         const double* Gj = m.G + 36 * j;
         if (m.com >> j & 1)
-            backward_lanes(ComInertia(Gj), m.A + 6 * j, W.Ti(i + 1), W.Vi(i), W.Vdi(i),
-                           W.Fi(i + 1), W.Fi(i), W.tau + j * B, nl);
+            backward_link(ComInertia(Gj), m.A + 6 * j, push, W, i, p, W.tau + j * B, nl);
         else
-            backward_lanes(FullInertia(Gj), m.A + 6 * j, W.Ti(i + 1), W.Vi(i), W.Vdi(i),
-                           W.Fi(i + 1), W.Fi(i), W.tau + j * B, nl);
+            backward_link(FullInertia(Gj), m.A + 6 * j, push, W, i, p, W.tau + j * B, nl);
     }
 }
 

@@ -4,6 +4,7 @@
 // C++ below reads raw memory it understands; each call then releases the GIL.
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
+#include <nanobind/stl/optional.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/tuple.h>
 #include <nanobind/stl/vector.h>
@@ -11,6 +12,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <initializer_list>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -49,7 +51,7 @@ void check(const A& a, const char* name, std::vector<int64_t> shape) {
         for (size_t d = 0; d < a.ndim(); ++d) got += (d ? ", " : "") + std::to_string(a.shape(d));
         got += a.ndim() == 1 ? ",)" : ")";
         throw std::invalid_argument(std::string("rnea._core: ") + name + " must be a C-contiguous " +
-                                    (sizeof(T) == 8 ? "float64" : "uint8") + " array of shape " +
+                                    (sizeof(T) == 8 ? "float64" : sizeof(T) == 4 ? "int32" : "uint8") + " array of shape " +
                                     shape_text(shape) + ", got shape " + got);
     }
 }
@@ -64,10 +66,19 @@ double* dout(const Out& a, const char* name, std::vector<int64_t> shape) {
     return static_cast<double*>(a.data());
 }
 
-// The chain constants of Model.kernel_constants, for n joints.
-rnea::Chain chain(const In& C, const In& k, const In& A, const In& G, const In& Ttip, int64_t n) {
+// The tree constants of Model.kernel_constants, for n joints: parent (n,) int32 with
+// -1 <= parent[j] < j (parents first: no cycle), 0 <= tip < n.
+rnea::Chain chain(const In& C, const In& k, const In& A, const In& G, const In& Ttip,
+                  const In& parent, int tip, int64_t n) {
     if (n < 1 || n > 100000) throw std::invalid_argument("rnea._core: bad number of joints");
     rnea::Chain c;
+    check<int32_t>(parent, "parent", {n});
+    c.parent = static_cast<const int32_t*>(parent.data());
+    for (int64_t j = 0; j < n; ++j)
+        if (c.parent[j] < -1 || c.parent[j] >= j)
+            throw std::invalid_argument("rnea._core: parent[j] must be -1 or an earlier link");
+    if (tip < 0 || tip >= n) throw std::invalid_argument("rnea._core: tip must be a link");
+    c.tip = tip;
     c.C = din(C, "C", {n, 4, 12});
     c.k = din(k, "k", {n});
     c.A = din(A, "A", {n, 6});
@@ -75,6 +86,7 @@ rnea::Chain chain(const In& C, const In& k, const In& A, const In& G, const In& 
     c.Ttip = din(Ttip, "Ttip", {12});
     c.n = int(n);
     c.com = rnea::com_mask(c.G, int(n));
+    rnea::tree_plan(c);
     return c;
 }
 
@@ -83,9 +95,11 @@ int64_t joints(const In& q) {
     return q.shape(1);
 }
 
-// Rows of (q, qd, qdd or tau) with the ends vdot0 (6,) and ftip (1 or N, 6).
+// Rows of (q, qd, qdd or tau) with the ends vdot0 (6,), ftip (1 or N, 6) and the loads
+// fext (1 or N, n, 6), or None.
 rnea::Rows rows(const rnea::Chain& c, const In& q, const In& qd, const In& qdd,
-                const char* qdd_name, const In& vdot0, const In& ftip) {
+                const char* qdd_name, const In& vdot0, const In& ftip,
+                const std::optional<In>& fext) {
     const int64_t N = q.shape(0), n = c.n;
     rnea::Rows r;
     r.m = c;
@@ -98,6 +112,15 @@ rnea::Rows rows(const rnea::Chain& c, const In& q, const In& qd, const In& qdd,
         throw std::invalid_argument("rnea._core: ftip must have shape (1, 6) or (N, 6)");
     r.ftip = din(ftip, "ftip", {-1, 6});
     r.nftip = ftip.shape(0);
+    r.fext = nullptr;
+    r.nfext = 0;
+    if (fext) {
+        const In& f = *fext;
+        if (f.ndim() != 3 || !(f.shape(0) == 1 || int64_t(f.shape(0)) == N))
+            throw std::invalid_argument("rnea._core: fext must have shape (1, n, 6) or (N, n, 6)");
+        r.fext = din(f, "fext", {-1, n, 6});
+        r.nfext = f.shape(0);
+    }
     return r;
 }
 
@@ -119,10 +142,11 @@ NB_MODULE(_core, m) {
     m.attr("LANES") = rnea::LANES;
 
     m.def("newton_euler",
-          [](In C, In k, In A, In G, In Ttip, In q, In qd, In qdd, In vdot0, In ftip, Out tau,
-             Out T, Out V, Out Vd, Out F, bool dump, int threads) {
-              rnea::Rows r = rows(chain(C, k, A, G, Ttip, joints(q)), q, qd, qdd, "qdd",
-                                  vdot0, ftip);
+          [](In C, In k, In A, In G, In Ttip, In parent, int tip, In q, In qd, In qdd, In vdot0,
+             In ftip, std::optional<In> fext, Out tau, Out T, Out V, Out Vd, Out F, bool dump,
+             int threads) {
+              rnea::Rows r = rows(chain(C, k, A, G, Ttip, parent, tip, joints(q)), q, qd, qdd,
+                                  "qdd", vdot0, ftip, fext);
               const int64_t N = r.N, n = r.m.n;
               double* t = dout(tau, "tau", {N, n});
               double *pT = nullptr, *pV = nullptr, *pVd = nullptr, *pF = nullptr;
@@ -136,35 +160,41 @@ NB_MODULE(_core, m) {
               nb::gil_scoped_release release;
               rnea::newton_euler(r, t, dump, pT, pV, pVd, pF, threads);
           },
-          "C"_a, "k"_a, "A"_a, "G"_a, "Ttip"_a, "q"_a, "qd"_a, "qdd"_a, "vdot0"_a, "ftip"_a,
-          "tau"_a, "T"_a, "V"_a, "Vd"_a, "F"_a, "dump"_a, "threads"_a,
-          "tau (N, n) = ID(q, qd, qdd, ftip) for q, qd, qdd (N, n), ftip (1 or N, 6); with\n"
-          "dump, T (n, 12, N) and V, Vd, F (n, 6, N) too (else not touched).");
+          "C"_a, "k"_a, "A"_a, "G"_a, "Ttip"_a, "parent"_a, "tip"_a, "q"_a, "qd"_a, "qdd"_a,
+          "vdot0"_a, "ftip"_a, "fext"_a.none(), "tau"_a, "T"_a, "V"_a, "Vd"_a, "F"_a, "dump"_a,
+          "threads"_a,
+          "tau (N, n) = ID(q, qd, qdd, ftip, fext) for q, qd, qdd (N, n), ftip (1 or N, 6),\n"
+          "fext (1 or N, n, 6) or None; with dump, T (n, 12, N) and V, Vd, F (n, 6, N) too\n"
+          "(else not touched).");
 
     m.def("mass_matrix",
-          [](In C, In k, In A, In G, In Ttip, In q, In armature, Out Mq, int threads) {
-              const rnea::Chain c = chain(C, k, A, G, Ttip, joints(q));
+          [](In C, In k, In A, In G, In Ttip, In parent, int tip, In q, In armature, Out Mq,
+             int threads) {
+              const rnea::Chain c = chain(C, k, A, G, Ttip, parent, tip, joints(q));
               const int64_t N = q.shape(0), n = c.n;
               rnea::Rows r;
               r.m = c;
               r.N = N;
               r.q = din(q, "q", {N, n});
-              r.qd = r.qdd = r.vdot0 = r.ftip = nullptr;
+              r.qd = r.qdd = r.vdot0 = r.ftip = r.fext = nullptr;
               r.nftip = 1;
+              r.nfext = 0;
               const double* arm = din(armature, "armature", {n});
               double* out = dout(Mq, "Mq", {N, n, n});
               threads = threads_arg(threads);
               nb::gil_scoped_release release;
               rnea::mass_matrix(r, arm, out, threads);
           },
-          "C"_a, "k"_a, "A"_a, "G"_a, "Ttip"_a, "q"_a, "armature"_a, "Mq"_a, "threads"_a,
+          "C"_a, "k"_a, "A"_a, "G"_a, "Ttip"_a, "parent"_a, "tip"_a, "q"_a, "armature"_a,
+          "Mq"_a, "threads"_a,
           "Mq (N, n, n) = M(q) + diag(armature) for q (N, n).");
 
     m.def("forward_dynamics",
-          [](In C, In k, In A, In G, In Ttip, In q, In qd, In tau, In vdot0, In ftip,
-             In armature, In viscous, In coulomb, In vscale, Out qdd, Out ok, int threads) {
-              rnea::Rows r = rows(chain(C, k, A, G, Ttip, joints(q)), q, qd, tau, "tau",
-                                  vdot0, ftip);
+          [](In C, In k, In A, In G, In Ttip, In parent, int tip, In q, In qd, In tau,
+             In vdot0, In ftip, std::optional<In> fext, In armature, In viscous, In coulomb,
+             In vscale, Out qdd, Out ok, int threads) {
+              rnea::Rows r = rows(chain(C, k, A, G, Ttip, parent, tip, joints(q)), q, qd, tau,
+                                  "tau", vdot0, ftip, fext);
               const rnea::JointTerms jt = joint_terms(r.m.n, armature, viscous, coulomb, vscale);
               double* out = dout(qdd, "qdd", {r.N, r.m.n});
               check<uint8_t>(ok, "ok", {r.N});
@@ -173,22 +203,24 @@ NB_MODULE(_core, m) {
               nb::gil_scoped_release release;
               rnea::forward_dynamics(r, jt, out, pok, threads);
           },
-          "C"_a, "k"_a, "A"_a, "G"_a, "Ttip"_a, "q"_a, "qd"_a, "tau"_a, "vdot0"_a, "ftip"_a,
-          "armature"_a, "viscous"_a, "coulomb"_a, "vscale"_a, "qdd"_a, "ok"_a, "threads"_a,
-          "qdd (N, n) = (M + diag(armature))^-1 (tau - ID(q, qd, 0, ftip) - friction(qd));\n"
+          "C"_a, "k"_a, "A"_a, "G"_a, "Ttip"_a, "parent"_a, "tip"_a, "q"_a, "qd"_a, "tau"_a,
+          "vdot0"_a, "ftip"_a, "fext"_a.none(), "armature"_a, "viscous"_a, "coulomb"_a,
+          "vscale"_a, "qdd"_a, "ok"_a, "threads"_a,
+          "qdd (N, n) = (M + diag(armature))^-1 (tau - ID(q, qd, 0, ftip, fext) - friction(qd));\n"
           "ok (N,) uint8 = 0 and qdd = NaN where M is not positive definite.");
 
     m.def("simulate",
-          [](In C, In k, In A, In G, In Ttip, In t, In tau, In ftip, In vdot0, In armature,
-             In viscous, In coulomb, In vscale, double dt, Out q, Out qd, Out qdd) {
-              const rnea::Chain c = chain(C, k, A, G, Ttip, joints(tau));
+          [](In C, In k, In A, In G, In Ttip, In parent, int tip, In t, In tau, In ftip,
+             std::optional<In> fext, In vdot0, In armature, In viscous, In coulomb, In vscale,
+             double dt, Out q, Out qd, Out qdd) {
+              const rnea::Chain c = chain(C, k, A, G, Ttip, parent, tip, joints(tau));
               const int64_t K = tau.shape(0), n = c.n;
               if (K < 1) throw std::invalid_argument("rnea._core: simulate needs a row");
               const double* pt = din(t, "t", {K});
               double* pq = dout(q, "q", {K, n});
               double* pqd = dout(qd, "qd", {K, n});
               double* pqdd = dout(qdd, "qdd", {K, n});
-              rnea::Rows r = rows(c, tau, tau, tau, "tau", vdot0, ftip);
+              rnea::Rows r = rows(c, tau, tau, tau, "tau", vdot0, ftip, fext);
               const rnea::JointTerms jt = joint_terms(n, armature, viscous, coulomb, vscale);
               rnea::SimResult res;
               {
@@ -197,8 +229,8 @@ NB_MODULE(_core, m) {
               }
               return std::make_tuple(res.status, res.row, res.time);
           },
-          "C"_a, "k"_a, "A"_a, "G"_a, "Ttip"_a, "t"_a, "tau"_a, "ftip"_a, "vdot0"_a,
-          "armature"_a, "viscous"_a, "coulomb"_a, "vscale"_a, "dt"_a, "q"_a, "qd"_a, "qdd"_a,
+          "C"_a, "k"_a, "A"_a, "G"_a, "Ttip"_a, "parent"_a, "tip"_a, "t"_a, "tau"_a, "ftip"_a,
+          "fext"_a.none(), "vdot0"_a, "armature"_a, "viscous"_a, "coulomb"_a, "vscale"_a, "dt"_a, "q"_a, "qd"_a, "qdd"_a,
           "kernel.simulate_rows: RK4 from (q[0], qd[0]) at t[0] through t (K,) under tau (K, n);\n"
           "fills q[1:], qd[1:], qdd; returns (status, row, time).");
 
