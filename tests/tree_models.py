@@ -77,25 +77,38 @@ class Tree:
     def model(self) -> rnea.Model:
         return rnea.from_dict(self.to_dict())
 
+    def dfs_order(self) -> list:
+        """The links depth first from the base (children in increasing order): the order
+        Pinocchio needs (its crba and aba take each subtree's joints as one block)."""
+        out, stack = [], [i for i in range(self.n - 1, -1, -1) if self.parent[i] < 0]
+        while stack:
+            i = stack.pop()
+            out.append(i)
+            stack.extend(c for c in range(self.n - 1, i, -1) if self.parent[c] == i)
+        return out
+
     def pinocchio(self):
-        """(pin.Model, tip frame id): the same tree, joints at the joint frames."""
+        """(pin.Model, tip frame id, order): the same tree, joints at the joint frames,
+        added depth first: Pinocchio's joint k is our link order[k] (to Pinocchio:
+        x[..., order]; back: out[..., order] = y)."""
         import pinocchio as pin
 
         pm = pin.Model()
         pm.gravity = pin.Motion(self.gravity, np.zeros(3))
-        ids = []
-        for i in range(self.n):
+        order = self.dfs_order()
+        ids = {}
+        for i in order:
             parent = 0 if self.parent[i] < 0 else ids[self.parent[i]]
             joint = (pin.JointModelRevoluteUnaligned(self.axis[i]) if self.kinds[i] == "revolute"
                      else pin.JointModelPrismaticUnaligned(self.axis[i]))
             jid = pm.addJoint(parent, joint, pin.SE3(self.placement[i]), f"j{i}")
-            ids.append(jid)
+            ids[i] = jid
             inertia = pin.Inertia(self.mass[i], self.com[i][:3, 3].copy(),
                                   self.inertia_in_joint(i))
             pm.appendBodyToJoint(jid, inertia, pin.SE3.Identity())
         fid = pm.addFrame(pin.Frame("tip", ids[self.tip_link], 0, pin.SE3(self.tip),
                                     pin.FrameType.OP_FRAME))
-        return pm, fid
+        return pm, fid, order
 
 
 def _se3(rng, scale):

@@ -172,6 +172,8 @@ class SymbolicModel:
     joint_names: tuple
     kinds: tuple
     joint_terms: dict = None  # armature, viscous, coulomb, coulomb_velocity -> n expressions
+    parent: tuple = None  # lambda(i) per link, 0-based, -1 the base (None: a chain)
+    tip_link: int = None  # the link {n+1} is attached to (None: the last)
 
     @property
     def n(self) -> int:
@@ -221,10 +223,12 @@ def model_from_dict(d: dict, source=None) -> SymbolicModel:
         A.append(Ai)
         G.append(Gi)
     tip = d.get("tip")
-    M_tip = ex.matrix(tip["M"], 4, 4, "tip.M") if tip is not None else M[-1]
+    M_tip = (ex.matrix(tip["M"], 4, 4, "tip.M") if tip is not None and "M" in tip
+             else M[numeric.tip_link])
     return SymbolicModel(numeric.name, tuple(M), tuple(A), tuple(G), M_tip, gravity, exprs,
                          values, numeric.joint_names, numeric.kinds,
-                         {key: tuple(v) for key, v in terms.items()})
+                         {key: tuple(v) for key, v in terms.items()},
+                         tuple(int(p) for p in numeric.parent), numeric.tip_link)
 
 
 def load(spec) -> SymbolicModel:
@@ -250,17 +254,17 @@ def kernel_constants(sm: SymbolicModel):
     n = sm.n
     C = np.empty((n, 4, 12), dtype=object)
     k = np.empty(n, dtype=object)
-    prev = sp.eye(4)
+    parent = sm.parent if sm.parent is not None else tuple(range(-1, n - 1))
+    tip = sm.tip_link if sm.tip_link is not None else n - 1
     for i in range(n):
-        M_im1_i = _inv_se3(sp, prev) * sm.M[i]
-        prev = sm.M[i]
+        M_im1_i = _inv_se3(sp, sp.eye(4) if parent[i] < 0 else sm.M[parent[i]]) * sm.M[i]
         k[i], E = _exp_twist_coefficients(sp, sm.A[i])
         Minv = _inv_se3(sp, M_im1_i)
         for t in range(4):
             C[i, t] = list(sp.expand(E[t] * Minv))  # row-major 3x4, as the kernel reads it
     A = np.array([list(a) for a in sm.A], dtype=object)
     G = np.array([[list(Gi.row(r)) for r in range(6)] for Gi in sm.G], dtype=object)
-    T_tip_n = _inv_se3(sp, sm.M_tip) * sm.M[-1]
+    T_tip_n = _inv_se3(sp, sm.M_tip) * sm.M[tip]
     Ttip = np.array(list(sp.expand(T_tip_n[:3, :])), dtype=object)
     return C, k, A, G, Ttip
 
@@ -331,7 +335,7 @@ def newton_euler(sm: SymbolicModel, ftip=None) -> SymbolicResult:
     F = np.empty((n, 6), dtype=object)
     _kernel().newton_euler_row(C, k, A, G, Ttip, np.array(q, dtype=object),
                                np.array(qd, dtype=object), np.array(qdd, dtype=object),
-                               vdot0, ft, tau, T, V, Vd, F)
+                               vdot0, ft, tau, T, V, Vd, F, parent=sm.parent, tip=sm.tip_link)
     return SymbolicResult(sm, tau, T, V, Vd, F, q, qd, qdd)
 
 
