@@ -289,9 +289,9 @@ def simulate(model: Model, t, tau, q0, qd0=None, *, dt: float = DEFAULT_DT, ftip
     """Integrate the forward dynamics under torques held between the time stamps.
 
     t (K,) strictly increasing, s; tau (K, n): tau[r] acts from t[r] to t[r+1] (zero-order
-    hold); ftip (6,) or (K, 6) likewise, and the loads fext (n, 6) or (K, n, 6) in {0}. The state (q0, qd0) (n,) is at t[0] (qd0 default
-    zero). Classical RK4 with equal substeps of at most ``dt`` per interval. Friction and
-    armature are included.
+    hold); ftip (6,) or (K, 6) likewise, and the loads fext (n, 6) or (K, n, 6) in {0}.
+    The state (q0, qd0) (n,) is at t[0] (qd0 default zero). Classical RK4 with equal
+    substeps of at most ``dt`` per interval. Friction and armature are included.
     """
     dt = check_dt(dt)
     t = np.ascontiguousarray(np.asarray(t, dtype=np.float64))

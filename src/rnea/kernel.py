@@ -1,15 +1,30 @@
 """The recursive Newton–Euler recursion: the one kernel of rnea.
 
 Everything rnea computes (torques, dumps, and the quantities derived from them) is this
-recursion, per trajectory row, in the Modern Robotics formulation:
+recursion, per trajectory row, in the Modern Robotics formulation, on a kinematic tree
+(link i's parent lambda(i) < i, 0 the base; a chain when lambda(i) = i - 1):
 
-    T_{i,i-1} = exp(-[A_i] q_i) M_{i-1,i}^-1
-    V_i       = Ad_{T_{i,i-1}} V_{i-1} + A_i qd_i
-    Vdot_i    = Ad_{T_{i,i-1}} Vdot_{i-1} + ad_{V_i} A_i qd_i + A_i qdd_i
-    F_i       = Ad_{T_{i+1,i}}^T F_{i+1} + G_i Vdot_i - ad_{V_i}^T (G_i V_i)
+    T_{i,lambda(i)} = exp(-[A_i] q_i) M_{lambda(i),i}^-1
+    V_i       = Ad_{T_{i,lambda(i)}} V_{lambda(i)} + A_i qd_i
+    Vdot_i    = Ad_{T_{i,lambda(i)}} Vdot_{lambda(i)} + ad_{V_i} A_i qd_i + A_i qdd_i
+    F_i       = sum over the children c of i of Ad_{T_{c,i}}^T F_c
+                + [i is the tip link t] Ad_{T_{n+1,t}}^T F_tip
+                + G_i Vdot_i - ad_{V_i}^T (G_i V_i) - Ad_{T_{0,i}}^T Fext_i
     tau_i     = F_i^T A_i
 
-with V_0 = 0, Vdot_0 = (0, -gravity), F_{n+1} = F_tip and T_{n+1,n} a constant.
+with V_0 = 0, Vdot_0 = (0, -gravity), F_tip the wrench the end-effector applies to the
+environment in {n+1}, T_{n+1,t} a constant, and Fext_i the load acting on link i, a
+wrench (m, f) in {0} about its origin (so it lowers the torque F_tip would raise); the
+pose T_{0,i} of {i} is composed along the tree (T_{i,0} = T_{i,lambda(i)} T_{lambda(i),0})
+only when there are loads.
+
+Backward pass. Links are finished from n down to 1 (children before parents, since
+lambda(i) < i); F[i] is link i's accumulator. First the tip's share goes into F[t]; each
+finished link then pushes Ad_{T_{i,lambda(i)}}^T F_i into F[lambda(i)]. The first share a
+link receives is assigned and the others added (:func:`plan`'s ``first``), links that get
+none start at zero, and with loads every accumulator starts at -Ad^T Fext_i and every share
+is added. So a chain without loads does exactly the operations it did before trees, in the
+same order: F_i = Ad_{T_{i+1,i}}^T F_{i+1} + (G_i Vdot_i - ad^T ...), the same bits.
 
 The source is plain Python on scalars (one row, "lane", at a time in each loop) so that it
 reads like the equations. It is the reference: interpreted (for a handful of rows, in the
@@ -22,21 +37,28 @@ Rows side by side ("lanes"). :func:`_newton_euler` runs the recursion on up to `
 rows at once, each equation a loop over the rows. The loops have no dependence from one row
 to the next, so the C++ compiler turns each into SIMD code.
 
-Constants (float64, C-contiguous; :attr:`rnea.model.Model.kernel_constants`):
-    C     (n, 4, 12)  T_{i,i-1} = C[i,0] + sin(k_i q_i) C[i,1] + cos(k_i q_i) C[i,2] + q_i C[i,3],
-                      each a 3x4 [R | p] flattened row-major
-    k     (n,)        |w_i| of the joint screw (0 for a prismatic joint)
-    A     (n, 6)      joint screws in {i}
-    G     (n, 6, 6)   spatial inertias in {i}
-    Ttip  (12,)       T_{n+1,n} as [R | p]
+Constants (:attr:`rnea.model.Model.kernel_constants`, C-contiguous; float64 but for parent):
+    C       (n, 4, 12)  T_{i,lambda(i)} = C[i,0] + sin(k_i q_i) C[i,1] + cos(k_i q_i) C[i,2]
+                        + q_i C[i,3], each a 3x4 [R | p] flattened row-major, from
+                        M_{lambda(i),i} = M_{lambda(i)}^-1 M_i
+    k       (n,)        |w_i| of the joint screw (0 for a prismatic joint)
+    A       (n, 6)      joint screws in {i}
+    G       (n, 6, 6)   spatial inertias in {i}
+    Ttip    (12,)       T_{n+1,t} = M_{n+1}^-1 M_t as [R | p], t the tip link
+    parent  (n,) int32  lambda(j) of joint j, 0-based, -1 the base (parent[j] < j)
+    tip     int         t, the link {n+1} is attached to, 0-based
+:func:`plan` derives the control flow from them once per call (the COM-inertia mask,
+first-share flags, bare links).
 
 Workspace (:func:`workspace`), B = ``LANES``, slots numbered as the links, 0 the base and
-n+1 the tip: joint j of the code is link i = j + 1 of the equations.
+n+1 the tip: joint j of the code is link i = j + 1 of the equations, p = parent[j] + 1.
     q, qd, qdd, tau  (n, B)       joint values per lane (tau out)
     s, c             (B,)         scratch for sin, cos
-    T                (n+2, 12, B) T[i] = T_{i,i-1} (out, 1..n); T[n+1] = T_{n+1,n} (in)
+    T                (n+2, 12, B) T[i] = T_{i,p} (out, 1..n); T[n+1] = T_{n+1,t} (in)
     V, Vd            (n+2, 6, B)  V_i, Vdot_i (out, 1..n); V[0], Vd[0] = V_0, Vdot_0 (in)
-    F                (n+2, 6, B)  F_i (out, 1..n); F[n+1] = F_tip (in)
+    F                (n+2, 6, B)  F_i (accumulator, then out, 1..n); F[n+1] = F_tip (in)
+    X                (n+1, 12, B) X[i] = T_{i,0} (only with loads)
+    Fe               (n, 6, B)    Fext of joint j's link, (m, f) in {0} (in, with loads)
 """
 
 from math import cos, floor, isfinite, nan, sin, tanh
@@ -458,8 +480,9 @@ def _span(C, k, A, G, Ttip, pl, q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd, F,
 # ---------------------------------------------------------------------------------------
 # The rest of the dynamics, from the same recursion (library side: rnea.derived). Each term
 # is the recursion with chosen inputs, one lane per evaluation: column j of M(q) is
-# ID(q, 0, e_j) without gravity or tip wrench, the bias h(q, qd) = ID(q, qd, 0) with both,
-# and forward dynamics solves (M + diag(armature)) qdd = tau - h - friction(qd) row by row.
+# ID(q, 0, e_j) without gravity, tip wrench or loads, the bias h(q, qd) = ID(q, qd, 0) with
+# all three, and forward dynamics solves (M + diag(armature)) qdd = tau - h - friction(qd)
+# row by row.
 #
 # Extra layout: armature, viscous, coulomb, vscale (n,) joint terms; Mq (N, n, n) out;
 # tau (N, n) in for forward dynamics; ok (N,) uint8 out, 0 where M is not positive definite.
@@ -493,6 +516,7 @@ def _mass_matrix_and_bias(C, k, A, G, pl, Ttip, q, qd, vdot0, ftip, fext, armatu
     evaluations = n + 1 if bias else n
     zero6 = np.zeros(6)
     loads = fext is not None
+    no_loads = np.zeros((n, 6)) if loads else None  # the columns' loads
     for e0 in range(0, evaluations, LANES):
         nl = min(LANES, evaluations - e0)
         for r in range(nl):
@@ -506,7 +530,7 @@ def _mass_matrix_and_bias(C, k, A, G, pl, Ttip, q, qd, vdot0, ftip, fext, armatu
             else:
                 _set_ends(W, r, zero6, zero6, Ttip)
             if loads:
-                _set_loads(W, r, fext if e == n else np.zeros((n, 6)))
+                _set_loads(W, r, fext if e == n else no_loads)
         _run_lanes(C, k, A, G, pl, loads, W, nl)
         for r in range(nl):
             e = e0 + r
@@ -623,8 +647,9 @@ def simulate_rows(C, k, A, G, Ttip, parent, tip, t, tau, ftip, fext, vdot0, arma
     """Integrate (q, qd) from the state (q[0], qd[0]) at t[0] through the stamps t (K,).
 
     Between t[r] and t[r+1] the torque tau[r] (and the tip wrench ftip[r], or ftip[0] for
-    all, and the loads fext[r] or fext[0], or none for fext None) is held; classical RK4 with equal substeps of at most ``dt``. Fills q[1:], qd[1:]
-    and qdd (K, n), qdd[r] being the acceleration at t[r] under tau[r]. Returns
+    all, and the loads fext[r] or fext[0], or none for fext None) is held; classical RK4
+    with equal substeps of at most ``dt``. Fills q[1:], qd[1:] and qdd (K, n), qdd[r]
+    being the acceleration at t[r] under tau[r]. Returns
     (status, row, time): (0, K, t[-1]) when done; (1, r, time) if the mass matrix is not
     positive definite at ``time`` on the way from row r; (2, r, time) if the state is not
     finite there (the integration diverged).

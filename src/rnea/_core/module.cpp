@@ -51,7 +51,10 @@ void check(const A& a, const char* name, std::vector<int64_t> shape) {
         for (size_t d = 0; d < a.ndim(); ++d) got += (d ? ", " : "") + std::to_string(a.shape(d));
         got += a.ndim() == 1 ? ",)" : ")";
         throw std::invalid_argument(std::string("rnea._core: ") + name + " must be a C-contiguous " +
-                                    (sizeof(T) == 8 ? "float64" : sizeof(T) == 4 ? "int32" : "uint8") + " array of shape " +
+                                    (sizeof(T) == 8   ? "float64"
+                                     : sizeof(T) == 4 ? "int32"
+                                                      : "uint8") +
+                                    " array of shape " +
                                     shape_text(shape) + ", got shape " + got);
     }
 }
@@ -230,7 +233,8 @@ NB_MODULE(_core, m) {
               return std::make_tuple(res.status, res.row, res.time);
           },
           "C"_a, "k"_a, "A"_a, "G"_a, "Ttip"_a, "parent"_a, "tip"_a, "t"_a, "tau"_a, "ftip"_a,
-          "fext"_a.none(), "vdot0"_a, "armature"_a, "viscous"_a, "coulomb"_a, "vscale"_a, "dt"_a, "q"_a, "qd"_a, "qdd"_a,
+          "fext"_a.none(), "vdot0"_a, "armature"_a, "viscous"_a, "coulomb"_a, "vscale"_a,
+          "dt"_a, "q"_a, "qd"_a, "qdd"_a,
           "kernel.simulate_rows: RK4 from (q[0], qd[0]) at t[0] through t (K,) under tau (K, n);\n"
           "fills q[1:], qd[1:], qdd; returns (status, row, time).");
 
