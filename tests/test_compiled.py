@@ -182,7 +182,7 @@ def test_the_binding_refuses_memory_it_does_not_understand():
     q, qd, qdd, ftip = rows(model, 10)
     tau = np.empty((10, 6))
     dump = [np.empty((6, m, 10)) for m in (12, 6, 6, 6)]
-    ok = [q, qd, qdd, model.vdot0, ftip, tau, *dump, True, 1]
+    ok = [q, qd, qdd, model.vdot0, ftip, None, tau, *dump, True, 1]
     core.newton_euler(consts, *ok[:-1], 1)
 
     def refused(index, value, match):
@@ -194,25 +194,32 @@ def test_the_binding_refuses_memory_it_does_not_understand():
     refused(0, np.asfortranarray(q), "q must be a C-contiguous float64 array of shape")
     refused(1, qd[:, ::2], "qd must be")
     refused(2, qdd.astype(np.float32), "qdd must be a C-contiguous float64")
-    refused(5, np.empty((9, 6)), r"tau must be .* shape \(10, 6\), got shape \(9, 6\)")
-    refused(6, np.empty((6, 12, 9)), "T must be")
+    refused(6, np.empty((9, 6)), r"tau must be .* shape \(10, 6\), got shape \(9, 6\)")
+    refused(7, np.empty((6, 12, 9)), "T must be")
     refused(4, np.empty((3, 6)), "ftip must have shape")
+    refused(5, np.empty((3, 6, 6)), "fext must have shape")
+    refused(5, np.empty((10, 5, 6)), r"fext must be .* shape \(\*, 6, 6\)")
+    bad_parent = consts[:5] + (np.array([-1, 0, 2, 2, 3, 4], dtype=np.int32), consts[6])
+    with pytest.raises(ValueError, match="parent"):
+        core.newton_euler(bad_parent, *ok[:-1], 1)
+    with pytest.raises(ValueError, match="tip must be a link"):
+        core.newton_euler(consts[:6] + (6,), *ok[:-1], 1)
     with pytest.raises((ValueError, TypeError)):  # a read-only output
         ro = np.empty((10, 6))
         ro.flags.writeable = False
-        core.newton_euler(consts, q, qd, qdd, model.vdot0, ftip, ro, *dump, True, 1)
+        core.newton_euler(consts, q, qd, qdd, model.vdot0, ftip, None, ro, *dump, True, 1)
     with pytest.raises(ValueError, match="threads must be at least 1"):
         core.newton_euler(consts, *ok[:-1], 0)
     with pytest.raises(ValueError, match="Mq must be"):
         core.mass_matrix(consts, q, model.armature, np.empty((10, 6, 5)), 1)
     with pytest.raises(ValueError, match="ok must be"):
-        core.forward_dynamics(consts, q, qd, qdd, model.vdot0, ftip, model.armature,
+        core.forward_dynamics(consts, q, qd, qdd, model.vdot0, ftip, None, model.armature,
                               model.viscous, model.coulomb, model.coulomb_velocity,
                               np.empty((10, 6)), np.ones(10, dtype=np.int64), 1)
     # No dump: the dump arrays are not looked at.
     stub = np.empty((1, 1, 1))
-    core.newton_euler(consts, q, qd, qdd, model.vdot0, ftip, tau, stub, stub, stub, stub,
-                      False, 1)
+    core.newton_euler(consts, q, qd, qdd, model.vdot0, ftip, None, tau, stub, stub, stub,
+                      stub, False, 1)
     # Read-only inputs (views of a parsed file) are taken as they are.
     q.flags.writeable = False
     core.newton_euler(consts, *ok[:-1], 1)

@@ -402,8 +402,8 @@ def _run_lanes(C, k, A, G, pl, loads, W, nl):
     _newton_euler(C, k, A, G, pl, loads, nl, *W)
 
 
-def newton_euler_row(C, k, A, G, Ttip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F,
-                     parent=None, tip=None, fext=None):
+def newton_euler_row(C, k, A, G, Ttip, parent, tip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F,
+                     fext=None):
     """One row of the recursion. q, qd, qdd, tau: (n,); T: (n, 12); V, Vd, F: (n, 6);
     parent (n,) and tip as in :func:`plan` (None: a chain); fext None or (n, 6).
 

@@ -333,9 +333,9 @@ def newton_euler(sm: SymbolicModel, ftip=None) -> SymbolicResult:
     V = np.empty((n, 6), dtype=object)
     Vd = np.empty((n, 6), dtype=object)
     F = np.empty((n, 6), dtype=object)
-    _kernel().newton_euler_row(C, k, A, G, Ttip, np.array(q, dtype=object),
-                               np.array(qd, dtype=object), np.array(qdd, dtype=object),
-                               vdot0, ft, tau, T, V, Vd, F, parent=sm.parent, tip=sm.tip_link)
+    _kernel().newton_euler_row(C, k, A, G, Ttip, sm.parent, sm.tip_link,
+                               np.array(q, dtype=object), np.array(qd, dtype=object),
+                               np.array(qdd, dtype=object), vdot0, ft, tau, T, V, Vd, F)
     return SymbolicResult(sm, tau, T, V, Vd, F, q, qd, qdd)
 
 
