@@ -15,6 +15,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import rnea
 from rnea import _core, kernel, lie
@@ -164,6 +166,27 @@ def test_tree_dynamics_match_pinocchio(seed, n):
         assert rel(g[r], gp) < TOL
         assert rel(c[r], p.nonLinearEffects(q[r], qd[r]) - gp) < TOL
         assert rel(fd[r], p.aba(q[r], qd[r], tau[r] + 0.5)) < TOL
+
+
+@settings(max_examples=25, deadline=None)
+@given(n=st.integers(1, 15), seed=st.integers(0, 2**32 - 1))
+def test_random_trees_with_loads_match_pinocchio_and_the_reference(n, seed):
+    tree = random_tree(seed, n)
+    model = tree.model()
+    p = Pin(tree)
+    rng = np.random.default_rng(seed)
+    q, qd, qdd = rows(n, 3, seed)
+    fext = world_loads(rng, 3, n)
+    ftip = rng.normal(0, 3, 6)
+    tau = rnea.inverse_dynamics(model, q, qd, qdd, fext=fext)
+    assert np.array_equal(tau, rnea.inverse_dynamics(model, q, qd, qdd, fext=fext,
+                                                     compiled=False))
+    for r in range(3):
+        assert rel(tau[r], p.rnea(q[r], qd[r], qdd[r], p.fext(q[r], fext[r]))) < TOL
+    a = rnea.newton_euler(model, q, qd, qdd, ftip)
+    b = rnea.newton_euler(model, q, qd, qdd, ftip, compiled=False)
+    for f in FIELDS:
+        assert np.array_equal(getattr(a, f), getattr(b, f)), f
 
 
 @pytest.mark.parametrize("seed,n", TREES)

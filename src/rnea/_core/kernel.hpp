@@ -371,7 +371,8 @@ RNEA_INLINE void newton_euler_lanes(const Chain& m, Workspace& W, int nl, bool l
             if (p)
                 compose_lanes(Ti, W.Xi(p), W.Xi(i), nl);
             else
-                for (int e = 0; e < 12 * B; ++e) W.Xi(i)[e] = Ti[e];
+                for (int e = 0; e < 12; ++e)
+                    for (int r = 0; r < nl; ++r) W.Xi(i)[e * B + r] = Ti[e * B + r];
         }
     }
     // Backward (see kernel.py): accumulators start as minus the loads, or with their first
