@@ -16,7 +16,7 @@ nav:
       - Robot descriptions: robots.md
       - Trajectory tables and output: tables.md
       - Errors and guarantees: guarantees.md
-      - "M(q), c, g, forward dynamics, simulation": dynamics.md
+      - "M(q), c, g, loads, forward dynamics, simulation": dynamics.md
       - URDF import: importers.md
       - Debugging and teaching: debugging.md
       - Many files and Dask: batches.md
