@@ -1,0 +1,316 @@
+"""Writing result tables (:class:`TableWriter`), atomically, to CSV, CSV.gz or Parquet.
+
+CSV floats are formatted by the compiled core: in their shortest round-trip form, laid out
+as polars writes them, or to ``precision`` significant digits as ``"%.{precision}g"``;
+Parquet is pyarrow's. Results go to a temporary file beside the target, put in place
+(:mod:`rnea.io.outputs`) only when the whole run has succeeded.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import gzip
+import os
+import re
+import stat
+import sys
+import tempfile
+
+import numpy as np
+
+from ..kernel import core
+from .outputs import Installed, check_destination, install
+from .reader import is_parquet
+
+def _arrow(column: np.ndarray):
+    """A numpy column as a pyarrow Array: floats without a copy (nor pandas, which
+    pa.array imports), strings (written to a precision) through pa.array."""
+    import pyarrow as pa
+
+    if column.dtype == np.float64:
+        return pa.Array.from_buffers(pa.float64(), len(column), [None, pa.py_buffer(column)])
+    return pa.array(column)
+
+
+#: level 6's 2.2 to 1, four times as fast.
+GZIP_LEVEL = 1
+#: What the core's formatter formats at a time, at most (then written).
+TEXT_BUFFER_BYTES = 4 << 20
+
+
+#: Numbers (rows x columns) a file output collects before it formats them: 32 MB of floats.
+WRITE_BATCH_VALUES = 1 << 22
+#: The same for CSV (the core's formatter), whose calls cost next to nothing: a batch is
+#: then formatted while the next ones are computed, from the first chunks on.
+TEXT_BATCH_VALUES = 1 << 18
+
+
+def format_columns(block, precision: int | None):
+    """Columns for the writer: float64 (written in shortest round-trip form) or strings
+    (``"%.{precision}g"``; the core's CSV formatter writes the same bytes from floats).
+
+    ``block``: (rows, k) array, or a list of k columns (rows,).
+    """
+    if isinstance(block, (list, tuple)):
+        cols = [np.ascontiguousarray(c, dtype=np.float64) for c in block]
+    else:
+        # One transpose (numpy does it in cache-sized tiles) instead of a strided gather
+        # per column; each row of the result is then a contiguous column.
+        cols = list(np.ascontiguousarray(np.asarray(block, dtype=np.float64).T))
+    if precision is None:
+        return cols
+    fmt = f"%.{precision}g"
+    return [np.char.mod(fmt, c) for c in cols]
+
+
+class TableWriter:
+    """Writes a table of named float columns, atomically, to a path or to stdout (``-``).
+
+    The format follows the name: ``.parquet`` (or ``.pq``), ``.csv.gz`` (any ``.gz``), else
+    CSV. Floats are written in their shortest round-trip form (or to ``precision``
+    significant digits). Rows go to a temporary file in the target's directory;
+    :meth:`commit` renames it into place, :meth:`abort` removes it. On stdout, and on an
+    existing device or pipe (``/dev/null``, a FIFO), rows are written as they come.
+    """
+
+    def __init__(self, dest, header: list[str], precision: int | None = None):
+        self.dest = str(dest)
+        self.header = list(header)
+        self.precision = precision
+        self._open_ = False
+        self._finished = False
+        self._writer = None
+        self._tmp = None
+        self._stream = None
+        self._sinks = []
+        self._pending = []  # blocks of columns not yet written
+        self._pending_rows = 0
+        self._thread = None  # the writer's thread (file outputs), made on first use
+        self._inflight = None  # the batch it is writing (a Future)
+        self.parquet = is_parquet(self.dest)
+        self.gzip = not self.parquet and self.dest.lower().endswith(".gz")
+        self._buf = None  # the CSV formatter's output buffer
+        #: The file replaced on commit: a symbolic link's target (the link stays a link).
+        self.target = os.path.realpath(self.dest) if self.dest != "-" else "-"
+        if self.dest != "-":
+            check_destination(self.dest, self.target)
+        #: An existing device or pipe (/dev/null, a FIFO): written in place, as it can't
+        #: be replaced by a file (root could, and /dev/null would be a file after).
+        self.device = self.dest != "-" and os.path.exists(self.dest) and not stat.S_ISREG(
+            os.stat(self.dest).st_mode)
+
+    def _open(self, columns):
+        if self.dest == "-":
+            self._stream = sink = sys.stdout.buffer
+        else:
+            if self.device:
+                sink = open(self.dest, "wb")
+            else:
+                fd, self._tmp = tempfile.mkstemp(
+                    prefix=".rnea-", suffix=".part", dir=os.path.dirname(self.target))
+                sink = os.fdopen(fd, "wb")
+            self._sinks.append(sink)
+            if self.gzip:
+                # The name inside the gzip header is the target's, not the temporary's.
+                name = os.path.basename(self.dest)[:-3]
+                sink = gzip.GzipFile(name, "wb", GZIP_LEVEL, sink)
+                self._sinks.append(sink)
+        self._sink = sink
+        if not self.parquet:
+            # Header names are plain identifiers, written bare.
+            sink.write((",".join(self.header) + "\n").encode())
+        else:
+            import pyarrow as pa
+            import pyarrow.parquet as pq
+
+            self._schema = pa.schema([(h, pa.float64() if c.dtype.kind == "f" else
+                                       pa.string()) for h, c in zip(self.header, columns)])
+            # Dictionary pages do nothing for measured floats but cost a third of the time.
+            self._writer = pq.ParquetWriter(sink, self._schema, use_dictionary=False)
+        self._open_ = True
+
+    def write(self, block):
+        """Append rows: ``block`` is (rows, len(header)) float64, or a list of the
+        len(header) columns (rows,).
+
+        A file collects blocks up to about :data:`WRITE_BATCH_VALUES` numbers
+        (:data:`TEXT_BATCH_VALUES` for CSV) before they are written: each call of
+        pyarrow's Parquet writer costs some milliseconds. stdout gets each block as it
+        comes.
+        """
+        # CSV columns stay floats: the core formats them, to the precision too.
+        columns = format_columns(block, self.precision if self.parquet else None)
+        if self.dest == "-":
+            self._write(columns)
+            return
+        self._pending.append(columns)
+        self._pending_rows += len(columns[0]) if columns else 0
+        batch = (WRITE_BATCH_VALUES if self.parquet
+                 else min(TEXT_BATCH_VALUES, WRITE_BATCH_VALUES))
+        if self._pending_rows * max(1, len(columns)) >= batch:
+            self.flush(background=True)
+
+    def flush(self, background: bool = False):
+        """Write the pending blocks as one; ``background``: in the writer's own thread.
+
+        Formatting a batch takes a fifth of a second or more, during which the caller
+        computes the next chunks and the other outputs write theirs (the core formats
+        without the GIL). One batch at a time is in flight: its error, if any, is raised here or
+        in :meth:`finish`, and memory stays bounded.
+        """
+        pending, self._pending, self._pending_rows = self._pending, [], 0
+        if len(pending) == 1:
+            columns = pending[0]
+        elif pending:
+            columns = [np.concatenate([p[j] for p in pending]) for j in range(len(pending[0]))]
+        else:
+            columns = None
+        self._wait()
+        if columns is None:
+            return
+        if background:
+            if self._thread is None:
+                from concurrent.futures import ThreadPoolExecutor
+
+                self._thread = ThreadPoolExecutor(1, thread_name_prefix="rnea-writer")
+            self._inflight = self._thread.submit(self._write, columns)
+        else:
+            self._write(columns)
+
+    def _wait(self):
+        """Wait for the batch in flight; its exception, if it had one, is raised here."""
+        inflight, self._inflight = self._inflight, None
+        if inflight is not None:
+            inflight.result()
+
+    def _stop_thread(self):
+        if self._thread is not None:
+            self._thread.shutdown(wait=True)
+            self._thread = None
+
+    @contextlib.contextmanager
+    def _naming_the_file(self):
+        """An OSError from writing a file output names the file (Python's file objects
+        and pyarrow's writer leave the name out). stdout's errors stay as they are: a closed pipe ends quietly."""
+        try:
+            yield
+        except BrokenPipeError:
+            raise
+        except OSError as exc:
+            name = "<stdout>" if self._stream is not None else self.dest
+            if exc.filename is not None and exc.filename not in (self._tmp, self.target):
+                raise
+            errno = exc.errno
+            if errno is None:
+                # Python's "[Errno 28] ...", polars' "... (os error 28)".
+                code = re.search(r"\[Errno (\d+)\]|os error (\d+)", str(exc))
+                if code is None:
+                    raise
+                errno = int(code.group(1) or code.group(2))
+            if errno == 32:  # EPIPE: a reader that went away, as BrokenPipeError
+                raise BrokenPipeError(errno, os.strerror(errno)) from None
+            raise OSError(errno, os.strerror(errno), name) from None
+
+    def _write(self, columns):
+        with self._naming_the_file():
+            self._write_unnamed(columns)
+
+    def _write_unnamed(self, columns):
+        if not self._open_:
+            self._open(columns)
+        if not self.parquet:
+            self._write_text(columns)
+        else:
+            import pyarrow as pa
+
+            self._writer.write_table(pa.Table.from_arrays(
+                [_arrow(c) for c in columns], schema=self._schema))
+        if self._stream is not None:
+            self._stream.flush()
+
+    def _write_text(self, columns):
+        """The columns as CSV lines by the core's formatter, some MB at a time."""
+        rows, k = (len(columns[0]), len(columns)) if columns else (0, 0)
+        field = core.max_field(self.precision)
+        step = max(1, TEXT_BUFFER_BYTES // (max(k, 1) * field))
+        room = min(step, rows) * k * field
+        if self._buf is None or len(self._buf) < room:
+            self._buf = np.empty(room, np.uint8)
+        for lo in range(0, rows, step):
+            hi = min(rows, lo + step)
+            self._sink.write(core.format_rows(columns, lo, hi, self._buf, core.threads(),
+                                              self.precision))
+
+    def finish(self):
+        """Write out everything (the temporary file is then complete); abort on failure."""
+        if self._finished:
+            return
+        try:
+            if not self._open_ and not self._pending and self._inflight is None:
+                self.write(np.empty((0, len(self.header))))
+            self.flush()
+            self._stop_thread()
+            self._finished = True
+            with self._naming_the_file():  # closing flushes the last bytes
+                if self._writer is not None:
+                    self._writer.close()
+                    self._writer = None
+                while self._sinks:
+                    self._sinks.pop().close()
+        except BaseException:
+            self.abort()
+            raise
+
+    def commit(self):
+        """:meth:`finish`, then put the file in place."""
+        self.finish()
+        try:
+            if self._tmp:
+                check_destination(self.dest, self.target)
+            undo = self.install()
+        except BaseException:
+            self.abort()
+            raise
+        undo.done()
+
+    def install(self) -> "Installed":
+        """Put the finished temporary file in place; the returned record can take it back
+        (the old file is kept aside until :meth:`Installed.done`)."""
+        tmp, self._tmp = self._tmp, None
+        if not tmp:
+            return Installed(None, None, None)
+        try:
+            return install(tmp, self.target)
+        except OSError as exc:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+            raise OSError(exc.errno, exc.strerror, self.dest) from None
+        except BaseException:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+            raise
+
+    def abort(self):
+        self._pending = []
+        try:
+            self._wait()  # the thread may not hold the file while it is removed
+        except BaseException:
+            pass
+        self._stop_thread()
+        if self._writer is not None:
+            try:
+                self._writer.close()
+            except Exception:
+                pass
+            self._writer = None
+        while self._sinks:
+            try:
+                self._sinks.pop().close()
+            except Exception:
+                pass
+        if self._tmp:
+            try:
+                os.unlink(self._tmp)
+            except OSError:
+                pass
+            self._tmp = None
