@@ -15,9 +15,9 @@ find_package(Threads REQUIRED)
 
 # NOMINSIZE: nanobind would build with -Os otherwise.
 nanobind_add_module(_core NOMINSIZE NB_STATIC
-  src/rnea/_core/module.cpp
-  src/rnea/_core/drivers.cpp
-  src/rnea/_core/csv.cpp)
+  src/rnea/kernel/_core/module.cpp
+  src/rnea/kernel/_core/drivers.cpp
+  src/rnea/kernel/_core/csv.cpp)
 target_link_libraries(_core PRIVATE Threads::Threads)
 
 # Bit-exact with the Python reference kernel: IEEE operations in source order, no fused
@@ -29,4 +29,4 @@ else()
                          -fno-math-errno -fno-trapping-math)
 endif()
 
-install(TARGETS _core LIBRARY DESTINATION rnea)
+install(TARGETS _core LIBRARY DESTINATION rnea/kernel)

@@ -20,7 +20,7 @@ import pytest
 from click.testing import CliRunner
 
 import rnea
-from rnea.batch import Robot
+from rnea.jobs.plan import Robot
 from rnea.cli.main import cli
 
 

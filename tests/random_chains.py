@@ -20,7 +20,7 @@ from scipy.linalg import expm
 from scipy.spatial.transform import Rotation
 
 import rnea
-from rnea import lie
+from rnea.model import lie
 
 KINDS = ("revolute", "prismatic", "helical")
 

@@ -53,7 +53,7 @@ def test_directory_as_input(fails, traj, workdir):
                     reason="root reads files whatever their permissions")
 def test_unreadable_files(fails, traj, workdir):
     Path("secret.csv").write_text(Path(traj).read_text())
-    Path("secret.yaml").write_text(rnea.robots.builtin_path("mr-3link").read_text())
+    Path("secret.yaml").write_text(rnea.model.builtin_path("mr-3link").read_text())
     os.chmod("secret.csv", 0)
     os.chmod("secret.yaml", 0)
     try:
@@ -87,7 +87,7 @@ def test_output_equal_to_input(fails, traj, workdir):
     os.symlink(traj, "link.csv")
     fails(["torques", "mr-3link", traj, "-o", "link.csv"], "link.csv", "same as the input")
     # The robot file is an input too.
-    Path("arm.yaml").write_text(rnea.robots.builtin_path("mr-3link").read_text())
+    Path("arm.yaml").write_text(rnea.model.builtin_path("mr-3link").read_text())
     fails(["torques", "arm.yaml", traj, "-o", "arm.yaml"], "arm.yaml", "same as the input")
 
 

@@ -15,7 +15,7 @@ import yaml
 
 import rnea
 from conftest import assert_one_line_error, invoke, trajectory_text
-from rnea.robots import builtin_path
+from rnea.model import builtin_path
 
 BASE = yaml.safe_load(builtin_path("mr-3link").read_text())
 TRAJ = trajectory_text(rnea.load_robot("mr-3link"))

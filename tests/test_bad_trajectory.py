@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import rnea
-from rnea import tables
+from rnea.io import writer
 from conftest import invoke, snapshot, trajectory_text
 
 GOOD = None  # the clean trajectory text for mr-3link, built once
@@ -143,7 +143,7 @@ def big_text(rows: int, last: str | None = None) -> str:
 def test_error_far_into_a_long_file_writes_nothing(fails, monkeypatch, last, fragments):
     """A bad row after the first chunk (16 MB) was read, computed and written to the
     temporary file: the temporary goes, the target is not created or stays as it was."""
-    from rnea.tables import TableWriter
+    from rnea.io.writer import TableWriter
 
     partial = []
     abort = TableWriter.abort
@@ -153,7 +153,7 @@ def test_error_far_into_a_long_file_writes_nothing(fails, monkeypatch, last, fra
         abort(self)
 
     monkeypatch.setattr(TableWriter, "abort", recording_abort)
-    monkeypatch.setattr(tables, "WRITE_BATCH_VALUES", 1)  # each chunk written as it comes
+    monkeypatch.setattr(writer, "WRITE_BATCH_VALUES", 1)  # each chunk written as it comes
     rows = 100_000
     Path("traj.csv").write_text(big_text(rows, last))
     assert Path("traj.csv").stat().st_size > 16 << 20

@@ -19,10 +19,13 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from rnea import batch
+from rnea.jobs import dask as jobs_dask
+from rnea.jobs import plan as jobs_plan
+from rnea.jobs import pool as jobs_pool
+from rnea.jobs import split as jobs_split
 from rnea.errors import RneaError
-from rnea.pipeline import DUMP_FILES
-from rnea.robots import builtin_path
+from rnea.jobs.table import DUMP_FILES
+from rnea.model import builtin_path
 from rnea.cli.main import cli
 from conftest import DyingRobot, write_trajectory
 
@@ -98,31 +101,31 @@ def reference(tmp_path, names, dumps=False):
 
 
 def test_plan_mirrors_a_directory_tree(logs):
-    jobs = batch.plan(["logs"], "out", dump_dir="dumps")
+    jobs = jobs_plan.plan(["logs"], "out", dump_dir="dumps")
     assert [j.name for j in jobs] == [os.path.join("logs", n) for n in EXPECTED]
     assert [os.path.relpath(j.dest, logs / "out") for j in jobs] == EXPECTED
     assert [os.path.relpath(j.dump_dir, logs / "dumps") for j in jobs] == [
         "a", "b", "day1/c", "day1/deep/d", "day2/e"]
     # Files given one by one go to the top of the output directory.
-    jobs = batch.plan(["logs/day1/c.csv", "logs/a.csv"], "out")
+    jobs = jobs_plan.plan(["logs/day1/c.csv", "logs/a.csv"], "out")
     assert [os.path.relpath(j.dest, logs / "out") for j in jobs] == ["c.csv", "a.csv"]
 
 
 def test_plan_does_not_walk_its_own_outputs(logs):
     (logs / "logs/torques").mkdir()
     write_trajectory("logs/torques/a.csv", 3, 0)  # a previous run's output
-    jobs = batch.plan(["logs"], "logs/torques")
+    jobs = jobs_plan.plan(["logs"], "logs/torques")
     assert [os.path.relpath(j.source, logs / "logs") for j in jobs] == EXPECTED
 
 
 def test_plan_refuses_collisions_and_overwriting_inputs(logs):
     write_trajectory("other/a.csv", 3, 0)
     with pytest.raises(RneaError, match=r"logs/a.csv and other/a.csv would both be written"):
-        batch.plan(["logs/a.csv", "other/a.csv"], "out")
+        jobs_plan.plan(["logs/a.csv", "other/a.csv"], "out")
     with pytest.raises(RneaError, match="output would overwrite an input"):
-        batch.plan(["logs/a.csv"], "logs")
+        jobs_plan.plan(["logs/a.csv"], "logs")
     with pytest.raises(RneaError, match="stdin"):
-        batch.plan(["-"], "out")
+        jobs_plan.plan(["-"], "out")
 
 
 def test_parallel_equals_serial_equals_single_file_runs(logs):
@@ -227,7 +230,7 @@ def test_rerun_skips_what_is_up_to_date_and_force_redoes_it(logs):
 
 def test_a_robot_file_newer_than_the_outputs_redoes_them(logs):
     robot = logs / "arm.yaml"
-    robot.write_text(Path(batch.Robot.load(ROBOT).path).read_text())
+    robot.write_text(Path(jobs_plan.Robot.load(ROBOT).path).read_text())
     args = ("torques", robot, "logs/a.csv", "--out-dir", "out", "-j", "1")
     assert rnea(*args, cwd=logs).returncode == 0
     set_mtime(logs / "logs/a.csv", NOW - 300)
@@ -241,15 +244,15 @@ def test_a_robot_file_newer_than_the_outputs_redoes_them(logs):
 def test_files_in_parts_join_to_the_whole(logs):
     """Byte ranges of a file (the Dask path for big files), here run in this process."""
     ref = reference(logs, ["a.csv", "day1/c.csv"], dumps=True)
-    jobs = batch.plan(["logs/day1/c.csv"], "out")
-    parts = batch.split(jobs[0], 1000)
+    jobs = jobs_plan.plan(["logs/day1/c.csv"], "out")
+    parts = jobs_split.split(jobs[0], 1000)
     assert len(parts) > 5
     data = Path("logs/day1/c.csv").read_bytes()
     assert parts[0].start == data.index(b"\n") + 1 and parts[-1].end == len(data)
     assert all(a.end == b.start and data[a.end - 1:a.end] == b"\n"
                for a, b in zip(parts, parts[1:]))
 
-    s = batch.run(ROBOT, ["logs/a.csv", "logs/day1/c.csv", "logs/day1/deep/d.parquet"],
+    s = jobs_pool.run(ROBOT, ["logs/a.csv", "logs/day1/c.csv", "logs/day1/deep/d.parquet"],
                   "out", dump_dir="dumps", jobs=1, split_bytes=1000)
     assert [r.error for r in s.results] == [None] * 3
     assert [r.rows for r in s.results] == [120, 150, 40]
@@ -266,7 +269,7 @@ def test_an_error_in_a_part_names_the_whole_files_line(logs, jobs):
     corrupt("logs/day1/c.csv", 131, 4, "")                # line 131 = row 130, qd1 empty
     whole = rnea("torques", ROBOT, "logs/day1/c.csv", "-o", "c.csv", cwd=logs)
     assert whole.returncode == 1
-    s = batch.run(ROBOT, ["logs/day1/c.csv", "logs/a.csv"], "out", jobs=jobs,
+    s = jobs_pool.run(ROBOT, ["logs/day1/c.csv", "logs/a.csv"], "out", jobs=jobs,
                   split_bytes=700)
     assert s.results[0].error == ("logs/day1/c.csv: line 131 (row 130), column qd1: "
                                   "expected a number, the cell is empty")
@@ -320,24 +323,24 @@ def test_progress_bar_only_on_a_terminal(logs):
 def test_small_files_are_grouped_for_dask_but_keep_every_slot_busy(logs, monkeypatch):
     for i in range(40):
         write_trajectory(f"many/f{i:02d}.csv", 3, i)
-    jobs = batch.plan(["many"], "out")
-    assert [len(g) for g in batch._bundles(jobs, 2)] == [5] * 8       # 40 // (4 * 2)
-    assert [len(g) for g in batch._bundles(jobs, 100)] == [1] * 40
-    assert [j for g in batch._bundles(jobs, 1) for j in g] == jobs
+    jobs = jobs_plan.plan(["many"], "out")
+    assert [len(g) for g in jobs_dask.bundles(jobs, 2)] == [5] * 8       # 40 // (4 * 2)
+    assert [len(g) for g in jobs_dask.bundles(jobs, 100)] == [1] * 40
+    assert [j for g in jobs_dask.bundles(jobs, 1) for j in g] == jobs
     cap = 3 * os.path.getsize("many/f00.csv")
-    monkeypatch.setattr(batch, "BUNDLE_BYTES", cap)
-    groups = batch._bundles(jobs, 1)
+    monkeypatch.setattr(jobs_dask, "BUNDLE_BYTES", cap)
+    groups = jobs_dask.bundles(jobs, 1)
     assert max(len(g) for g in groups) >= 2
     assert all(sum(os.path.getsize(j.source) for j in g) <= cap for g in groups)
 
 
 def test_derived_velocities_in_a_batch_equal_the_single_file_run(logs):
-    from rnea.derive import Derivation
+    from rnea.jobs.differentiate import Derivation
 
     single = rnea("torques", ROBOT, "logs/a.csv", "--derive", "-o", "single.csv", cwd=logs)
     assert single.returncode == 0, single.stderr
-    s = batch.run(ROBOT, ["logs/a.csv", "logs/day1/c.csv"], "out", jobs=2,
-                  options=batch.Options(derive=Derivation()), split_bytes=1000)
+    s = jobs_pool.run(ROBOT, ["logs/a.csv", "logs/day1/c.csv"], "out", jobs=2,
+                  options=jobs_plan.Options(derive=Derivation()), split_bytes=1000)
     assert [r.error for r in s.results] == [None, None]
     assert (logs / "out/a.csv").read_bytes() == (logs / "single.csv").read_bytes()
     assert (logs / "out/a.csv").read_bytes() != (reference(logs, ["a.csv"]) / "out/a.csv"
@@ -345,22 +348,22 @@ def test_derived_velocities_in_a_batch_equal_the_single_file_run(logs):
 
 
 def dying(markers, deaths):
-    r = batch.Robot.load(ROBOT)
+    r = jobs_plan.Robot.load(ROBOT)
     Path(markers).mkdir(exist_ok=True)
     return DyingRobot(r.text, r.source, r.urdf, r.path, str(markers), deaths)
 
 
 def test_a_worker_process_that_dies_is_replaced_and_its_file_redone(logs):
     ref = reference(logs, EXPECTED)
-    s = batch.run(dying(logs / "markers", 1), ["logs"], "out", jobs=2)
+    s = jobs_pool.run(dying(logs / "markers", 1), ["logs"], "out", jobs=2)
     assert (logs / "markers/death-0").exists()
     assert [r.error for r in s.results] == [None] * 5
     assert tree(logs / "out") == tree(ref / "out")
 
 
 def test_a_file_that_kills_every_worker_is_given_up(logs):
-    s = batch.run(dying(logs / "markers", 99), ["logs/a.csv", "logs/b.csv"], "out", jobs=2)
+    s = jobs_pool.run(dying(logs / "markers", 99), ["logs/a.csv", "logs/b.csv"], "out", jobs=2)
     assert [r.error for r in s.results] == [
-        f"logs/{f}: the worker process died {batch.ATTEMPTS} times (killed, or out of memory)"
+        f"logs/{f}: the worker process died {jobs_plan.ATTEMPTS} times (killed, or out of memory)"
         for f in ("a.csv", "b.csv")]
     assert os.listdir(logs / "out") == []

@@ -12,7 +12,7 @@ import pytest
 from click.testing import CliRunner
 
 import rnea
-from rnea.pipeline import dump_headers
+from rnea.jobs.table import dump_headers
 from rnea.cli.main import cli
 from conftest import write_csv, read_csv
 

@@ -23,7 +23,8 @@ import pytest
 from click.testing import CliRunner
 
 import rnea
-from rnea import core, tables
+from rnea.io import reader, writer
+from rnea.kernel import core
 from rnea.cli.main import cli
 
 
@@ -93,9 +94,9 @@ def test_numbers_are_written_as_polars_writes_them(lib):
 
 
 def pyarrow_text(columns, precision) -> bytes:
-    """What rnea wrote for ``--precision`` before the core: tables.format_columns' strings
+    """What rnea wrote for ``--precision`` before the core: writer.format_columns' strings
     through pyarrow's CSV writer, unquoted."""
-    strings = tables.format_columns(list(columns), precision)
+    strings = writer.format_columns(list(columns), precision)
     table = pa.table({f"c{j}": pa.array(c) for j, c in enumerate(strings)})
     buf = io.BytesIO()
     pc.write_csv(table, buf, pc.WriteOptions(include_header=False, quoting_style="none"))
@@ -242,7 +243,7 @@ def test_a_job_with_pieces_not_plain_gives_the_bytes_of_the_plain_file(lib, tmp_
     pyarrow), in one file: every output byte as from the same numbers all plain, dumps
     included."""
     model = rnea.load_robot("ur5")
-    monkeypatch.setattr(tables, "CHUNK_BYTES", 1 << 16)
+    monkeypatch.setattr(reader, "CHUNK_BYTES", 1 << 16)
     X = write_trajectory(tmp_path / "plain.csv", model, 3000)
     text = (tmp_path / "plain.csv").read_text().splitlines(keepends=True)
     cells = text[1500].split(",")
@@ -281,7 +282,7 @@ def test_errors_name_the_line_and_column(tmp_path, monkeypatch):
     """A bad cell far into a file: the piece goes to pyarrow, and the message names the
     line and column; no output is left."""
     model = rnea.load_robot("mr-3link")
-    monkeypatch.setattr(tables, "CHUNK_BYTES", 1 << 15)
+    monkeypatch.setattr(reader, "CHUNK_BYTES", 1 << 15)
     write_trajectory(tmp_path / "traj.csv", model, 2000)
     lines = (tmp_path / "traj.csv").read_text().splitlines(keepends=True)
     lines[1700] = lines[1700].replace(lines[1700].split(",")[5], "oops", 1)

@@ -15,7 +15,7 @@ import pytest
 from scipy.linalg import expm
 
 import rnea
-from rnea import lie
+from rnea.model import lie
 
 sys.path.insert(0, str(Path(__file__).parent))
 from conftest import planar_2r_closed_form  # noqa: E402

@@ -16,7 +16,10 @@ from click.testing import CliRunner
 
 distributed = pytest.importorskip("distributed")
 
-from rnea import batch  # noqa: E402
+from rnea.jobs import dask as jobs_dask  # noqa: E402
+from rnea.jobs import plan as jobs_plan  # noqa: E402
+from rnea.jobs import pool as jobs_pool  # noqa: E402
+from rnea.jobs import split as jobs_split  # noqa: E402
 from rnea.errors import RneaError  # noqa: E402
 from rnea.cli.main import cli  # noqa: E402
 from conftest import DyingRobot, write_trajectory
@@ -81,7 +84,7 @@ def test_cluster_outputs_equal_a_local_run(logs, scheduler):
         "rnea: error: logs/f05.csv: line 41 (row 40), column q1: expected a number, got 'bad'",
         f"rnea: 19 files done ({sum(ROWS(i) for i in range(FILES) if i != 5)} rows), "
         "1 failed: logs/f05.csv"]
-    assert len(batch._bundles(batch.plan(["logs"], "x"), 2)[0]) == 2
+    assert len(jobs_dask.bundles(jobs_plan.plan(["logs"], "x"), 2)[0]) == 2
     assert len(tree("remote")) == 19
     assert tree("remote") == tree("local")
     assert tree("rdump") == tree("ldump")
@@ -104,9 +107,9 @@ def test_big_files_split_into_tasks_on_the_cluster(logs, scheduler):
     whole = run_cli("torques", ROBOT, "big/b.csv", "-o", "b.csv")
     local = run_cli("torques", ROBOT, "big/a.csv", "--out-dir", "local", "--dump-dir", "ld")
     assert local.exit_code == 0
-    jobs = batch.plan(["big/a.csv"], "remote")
-    assert len(batch.split(jobs[0], 2000)) >= 10
-    s = batch.run(ROBOT, ["big/a.csv", "big/b.csv"], "remote", dump_dir="rd",
+    jobs = jobs_plan.plan(["big/a.csv"], "remote")
+    assert len(jobs_split.split(jobs[0], 2000)) >= 10
+    s = jobs_pool.run(ROBOT, ["big/a.csv", "big/b.csv"], "remote", dump_dir="rd",
                   scheduler=scheduler, split_bytes=2000)
     assert s.results[0].ok and s.results[0].rows == 190
     assert whole.stderr == f"rnea: error: {s.results[1].error}\n"
@@ -122,7 +125,7 @@ def test_an_unreachable_scheduler_is_one_line():
         port = s.getsockname()[1]
     with pytest.raises(RneaError, match=rf"^tcp://127.0.0.1:{port}: cannot reach the Dask "
                                         "scheduler") as info:
-        batch._run_dask(batch.Robot.load(ROBOT), batch.Options(), [object()],
+        jobs_dask.run_dask(jobs_plan.Robot.load(ROBOT), jobs_plan.Options(), [object()],
                         f"tcp://127.0.0.1:{port}", print, timeout=1)
     assert "\n" not in str(info.value)
 
@@ -130,10 +133,10 @@ def test_an_unreachable_scheduler_is_one_line():
 def test_a_task_whose_worker_dies_runs_again(logs, scheduler):
     local = run_cli("torques", ROBOT, "logs/f01.csv", "logs/f02.csv", "--out-dir", "local")
     assert local.exit_code == 0
-    r = batch.Robot.load(ROBOT)
+    r = jobs_plan.Robot.load(ROBOT)
     Path("markers").mkdir()
     robot = DyingRobot(r.text, r.source, r.urdf, r.path, os.path.abspath("markers"), 1)
-    s = batch.run(robot, ["logs/f01.csv", "logs/f02.csv"], "remote", scheduler=scheduler)
+    s = jobs_pool.run(robot, ["logs/f01.csv", "logs/f02.csv"], "remote", scheduler=scheduler)
     assert Path("markers/death-0").exists()      # a worker did die ...
     assert [x.error for x in s.results] == [None, None]
     assert tree("remote") == tree("local")       # ... and its file was done again, elsewhere

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import rnea
-from rnea.derive import Derivation, Window, derive
+from rnea.jobs.differentiate import Derivation, Window, derive
 from rnea.errors import RneaError
 
 from conftest import invoke
@@ -185,7 +185,7 @@ def test_torques_derive_is_derive_then_torques(workdir, monkeypatch):
     a, b = read(workdir / "a.csv")[1], read(workdir / "b.csv")[1]
     assert np.array_equal(a, b)
     # Small chunks: the window reaches across chunk boundaries, the result does not change.
-    from rnea.tables import TableReader
+    from rnea.io.reader import TableReader
 
     chunks = TableReader.chunks
     monkeypatch.setattr(TableReader, "chunks",

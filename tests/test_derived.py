@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import rnea
-from rnea import derived
-from rnea.jobs import mass_matrix_header
+from rnea.kernel import terms as derived
+from rnea.jobs.commands import mass_matrix_header
 from conftest import write_csv, read_csv, rnea_cli
 
 DATA = Path(__file__).resolve().parent / "data"

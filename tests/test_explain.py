@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import rnea
-from rnea.explain import explain_row, format_explanation
+from rnea.explain.explain import explain_row, format_explanation
 
 from conftest import invoke, read_csv, trajectory_text
 

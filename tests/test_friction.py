@@ -8,7 +8,7 @@ import yaml
 from click.testing import CliRunner
 
 import rnea
-from rnea.model import DEFAULT_COULOMB_VELOCITY
+from rnea.model.model import DEFAULT_COULOMB_VELOCITY
 from rnea.cli.main import cli
 from conftest import read_csv
 

@@ -18,8 +18,8 @@ from hypothesis import strategies as st
 
 import rnea
 from rnea.errors import RneaError
-from rnea.pipeline import torques
-from rnea.robots import builtin_path
+from rnea.jobs.torques import torques
+from rnea.model import builtin_path
 
 FUZZ = settings(derandomize=True, max_examples=100, deadline=None, database=None,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much,
@@ -241,7 +241,7 @@ def test_float_cells_that_parse_are_read_exactly(tmp_path):
     body = "\n".join(",".join([s] * 9) for s in spellings)
     path = tmp_path / "t.csv"
     path.write_text(",".join(COLUMNS[1:]) + "\n" + body + "\n")
-    from rnea.tables import TableReader
+    from rnea.io.reader import TableReader
 
     with TableReader(str(path)) as reader:
         chunk = next(reader.chunks(["q1"]))
@@ -334,7 +334,7 @@ def test_commands_on_mutated_inputs(tmp_path, monkeypatch, name):
 
     from conftest import invoke, snapshot
 
-    from rnea import derived
+    from rnea.kernel import terms as derived
 
     # A mutated time stamp may ask for millions of RK4 steps: the limit, lowered, refuses.
     monkeypatch.setattr(derived, "MAX_SIMULATE_STEPS", 10**5)

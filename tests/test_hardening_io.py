@@ -20,7 +20,8 @@ import numpy as np
 import pytest
 
 import rnea
-from rnea import core, tables
+from rnea.io import outputs, reader, writer
+from rnea.kernel import core
 from conftest import invoke, snapshot, trajectory_text
 
 PLANAR = rnea.load_robot("planar-2r")
@@ -102,7 +103,7 @@ def test_every_line_end_gives_every_row(workdir, parser, command):
 
 
 def test_cr_only_big_file_through_the_core_and_pyarrow(workdir, parser, monkeypatch):
-    monkeypatch.setattr(tables, "CHUNK_BYTES", 1 << 16)  # many pieces, cut at CRs
+    monkeypatch.setattr(reader, "CHUNK_BYTES", 1 << 16)  # many pieces, cut at CRs
     body = trajectory(3000).replace("\n", "\r")
     Path("cr.csv").write_bytes(body.encode())
     Path("lf.csv").write_text(trajectory(3000))
@@ -119,13 +120,14 @@ def test_cr_100k_rows_read_whole(workdir):
 
 
 def test_batch_reads_cr_files_whole(workdir):
-    from rnea import batch
+    from rnea.jobs import plan as jobs_plan
+    from rnea.jobs import pool as jobs_pool
 
     Path("logs").mkdir()
     Path("logs/a.csv").write_bytes(trajectory(50).replace("\n", "\r").encode())
     Path("logs/b.csv").write_bytes(trajectory(50).replace("\n", "\r\n").encode())
-    summary = batch.run(batch.Robot.load("planar-2r"), ["logs"], "out", split_bytes=100,
-                        options=batch.Options())
+    summary = jobs_pool.run(jobs_plan.Robot.load("planar-2r"), ["logs"], "out", split_bytes=100,
+                        options=jobs_plan.Options())
     assert all(r.ok for r in summary.results), summary
     assert Path("out/a.csv").read_text().count("\n") == 51
     assert Path("out/b.csv").read_text() == Path("out/a.csv").read_text()
@@ -188,14 +190,14 @@ def test_a_directory_appearing_at_a_dump_leaves_every_output_as_it_was(workdir,
                                                                        monkeypatch):
     Path("in.csv").write_text(trajectory(50))
     _old_outputs()
-    from rnea import pipeline
+    from rnea.jobs import torques as pipeline
 
-    real = pipeline._newton_euler_rows
+    real = pipeline.newton_euler_rows
 
     def appear(*a, **k):
         os.makedirs("dr/wrenches.csv", exist_ok=True)
         return real(*a, **k)
-    monkeypatch.setattr(pipeline, "_newton_euler_rows", appear)
+    monkeypatch.setattr(pipeline, "newton_euler_rows", appear)
     r = invoke(["torques", "planar-2r", "in.csv", "-o", "tau.csv", "--dump-dir", "dr"])
     one_line(r, 1, "dr/wrenches.csv", "directory")
     assert Path("tau.csv").read_text() == "old tau\n"
@@ -209,8 +211,8 @@ def test_a_rename_that_fails_rolls_back_the_others(workdir, monkeypatch, exchang
     Path("in.csv").write_text(trajectory(50))
     _old_outputs()
     if not exchange:
-        monkeypatch.setattr(tables, "_exchange", lambda a, b: False)
-    real = tables._install
+        monkeypatch.setattr(outputs, "_exchange", lambda a, b: False)
+    real = outputs.install
     calls = []
 
     def failing(tmp, target):
@@ -218,7 +220,7 @@ def test_a_rename_that_fails_rolls_back_the_others(workdir, monkeypatch, exchang
         if len(calls) == 4:
             raise PermissionError(13, "Permission denied", target)
         return real(tmp, target)
-    monkeypatch.setattr(tables, "_install", failing)
+    monkeypatch.setattr(outputs, "install", failing)
     before = snapshot(workdir)
     r = invoke(["torques", "planar-2r", "in.csv", "-o", "tau.csv", "--dump-dir", "dr"])
     line = one_line(r, 1, "Permission denied")
@@ -228,7 +230,7 @@ def test_a_rename_that_fails_rolls_back_the_others(workdir, monkeypatch, exchang
 
 def test_a_new_output_renamed_before_a_failure_is_removed(workdir, monkeypatch):
     Path("in.csv").write_text(trajectory(50))
-    real = tables._install
+    real = outputs.install
     calls = []
 
     def failing(tmp, target):
@@ -236,7 +238,7 @@ def test_a_new_output_renamed_before_a_failure_is_removed(workdir, monkeypatch):
         if len(calls) == 2:
             raise OSError(28, "No space left on device", target)
         return real(tmp, target)
-    monkeypatch.setattr(tables, "_install", failing)
+    monkeypatch.setattr(outputs, "install", failing)
     before = snapshot(workdir)
     r = invoke(["torques", "planar-2r", "in.csv", "-o", "tau.csv", "--dump-dir", "dr"])
     one_line(r, 1, "No space left")
@@ -372,8 +374,8 @@ def test_a_cell_over_128_kib_is_one_line(fails, parser):
 
 @pytest.mark.parametrize("where", ["header", "data"])
 def test_a_line_over_the_limit_names_the_file_and_line(fails, monkeypatch, parser, where):
-    monkeypatch.setattr(tables, "MAX_LINE_BYTES", 2000)
-    monkeypatch.setattr(tables, "CHUNK_BYTES", 1 << 12)
+    monkeypatch.setattr(reader, "MAX_LINE_BYTES", 2000)
+    monkeypatch.setattr(reader, "CHUNK_BYTES", 1 << 12)
     lines = trajectory(40).splitlines()
     if where == "header":
         lines[0] += "," + "x" * 3000
@@ -399,9 +401,9 @@ def test_an_endless_header_line_is_refused_quickly(fails):
 
 
 def test_a_long_line_is_read_in_linear_time(workdir, monkeypatch):
-    monkeypatch.setattr(tables, "CHUNK_BYTES", 1 << 10)  # the line spans a thousand reads
+    monkeypatch.setattr(reader, "CHUNK_BYTES", 1 << 10)  # the line spans a thousand reads
     lines = trajectory(5).splitlines()
-    lines[3] += " " * (tables.MAX_LINE_BYTES - len(lines[3]) - 10)
+    lines[3] += " " * (reader.MAX_LINE_BYTES - len(lines[3]) - 10)
     Path("l.csv").write_text("\n".join(lines) + "\n")
     start = time.monotonic()
     ok(["gravity", "planar-2r", "l.csv", "-o", "g.csv"])
@@ -537,13 +539,13 @@ def test_a_full_disk_on_stdout_is_one_line_naming_stdout(workdir, command):
 def test_a_full_disk_on_a_file_output_names_the_file_not_the_temporary(workdir,
                                                                        monkeypatch):
     Path("in.csv").write_text(trajectory(50))
-    real = tables.TableWriter._write_unnamed
+    real = writer.TableWriter._write_unnamed
 
     def full(self, columns):
         real(self, columns)
         if self._tmp:
             raise OSError(28, "No space left on device", self._tmp)
-    monkeypatch.setattr(tables.TableWriter, "_write_unnamed", full)
+    monkeypatch.setattr(writer.TableWriter, "_write_unnamed", full)
     before = snapshot(workdir)
     line = one_line(invoke(["torques", "planar-2r", "in.csv", "-o", "tau.csv"]), 1,
                     "tau.csv: No space left on device")
@@ -556,6 +558,6 @@ def test_out_of_memory_names_the_input(workdir, monkeypatch):
 
     def oom(*a, **k):
         raise MemoryError
-    monkeypatch.setattr(tables.TableReader, "_pieces", oom)
+    monkeypatch.setattr(reader.TableReader, "_pieces", oom)
     one_line(invoke(["torques", "planar-2r", "in.csv", "-o", "tau.csv"]), 1,
              "in.csv: out of memory")

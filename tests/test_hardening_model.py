@@ -16,9 +16,13 @@ import pytest
 import yaml
 
 import rnea
-from rnea import derived, dynamics, expressions, model as model_module
+from rnea.kernel import dynamics
+from rnea.kernel import terms as derived
+from rnea.model import expressions
+from rnea.model import files as robot_files
 from rnea.errors import RneaError, RobotError
-from rnea.urdf import import_urdf, to_yaml
+from rnea.model.urdf import import_urdf
+from rnea.model.yaml_writer import to_yaml
 
 from conftest import assert_one_line_error, invoke, trajectory_text, write_csv
 
@@ -110,7 +114,8 @@ def test_batch_refuses_extra_columns_unless_ignore_extra(workdir):
 
 def test_library_functions_take_ignore_extra(workdir, mr3):
     path = extra_table(workdir)
-    from rnea import jobs, pipeline
+    from rnea.jobs import commands as jobs
+    from rnea.jobs import torques as pipeline
 
     with pytest.raises(RneaError, match="q4"):
         pipeline.torques(mr3, path, str(workdir / "a.csv"))
@@ -170,9 +175,9 @@ def test_simulate_library_refuses_too_many_steps(mr3):
 
 def test_the_step_limit_counts_across_chunks(monkeypatch, workdir, fails):
     monkeypatch.setattr(derived, "MAX_SIMULATE_STEPS", 50)
-    from rnea import tables
+    from rnea.io import reader
 
-    monkeypatch.setattr(tables, "CHUNK_BYTES", 64)  # many chunks of a few rows
+    monkeypatch.setattr(reader, "CHUNK_BYTES", 64)  # many chunks of a few rows
     rows = [[0.01 * k, 0, 0, 0] for k in range(80)]
     write_csv(workdir / "tau.csv", ["t", "tau1", "tau2", "tau3"], rows)
     fails(["simulate", "mr-3link", "tau.csv", "--q0", "0,0,0", "--dt", "0.01", "-o", "OUT"],
@@ -385,7 +390,7 @@ def test_many_links_are_refused_and_checks_are_linear():
 
 
 def test_robot_file_size_is_limited(monkeypatch, fails, workdir):
-    monkeypatch.setattr(model_module, "MAX_ROBOT_BYTES", 1000)
+    monkeypatch.setattr(robot_files, "MAX_ROBOT_BYTES", 1000)
     (workdir / "r.yaml").write_text(one_link() + "#" * 1000 + "\n")
     fails(["check", "r.yaml"], "r.yaml: ", "larger than")
     (workdir / "r.urdf").write_text(hostile_urdf(["a"]) + " " * 1000)
@@ -405,10 +410,10 @@ def test_exponents_are_bounded_numeric_and_symbolic(fails, workdir, mass):
 
 
 def test_exact_numbers_are_bounded_in_symbolic_evaluation():
-    from rnea.symbolic import _Exact, require_sympy
+    from rnea.explain.symbolic import Exact, require_sympy
 
     sp = require_sympy()
-    ex = _Exact(sp, "r.yaml", {})
+    ex = Exact(sp, "r.yaml", {})
     assert ex.scalar("2**10", "x") == 1024
     with pytest.raises(RobotError, match="r.yaml: x: .*bits"):
         ex.scalar("(3**500 + 1)**9", "x")

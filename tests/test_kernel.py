@@ -22,9 +22,16 @@ import numpy as np
 import pytest
 
 import rnea
-from rnea import _core, dynamics, kernel, lie, tables
-from rnea.pipeline import torques
-from rnea.tables import OutputSet, Prefetch, Progress, TableReader, TableWriter
+from rnea import kernel as kernel_api
+from rnea.io import reader, writer
+from rnea.kernel import _core, dynamics
+from rnea.kernel import reference as kernel
+from rnea.model import lie
+from rnea.jobs.torques import torques
+from rnea.io.outputs import OutputSet
+from rnea.io.progress import Prefetch, Progress
+from rnea.io.reader import TableReader
+from rnea.io.writer import TableWriter
 
 sys.path.insert(0, str(Path(__file__).parent))
 from conftest import invoke  # noqa: E402
@@ -221,7 +228,7 @@ def test_threads_option_is_checked():
         dynamics.set_threads(0)
     try:
         assert dynamics.set_threads(10_000) >= 1  # more than the cores: capped, not an error
-        assert dynamics._workers(None) == dynamics.set_threads(None)
+        assert kernel_api.workers(None) == dynamics.set_threads(None)
     finally:
         dynamics.set_threads(None)
     with pytest.raises(rnea.RneaError, match="at least 1"):
@@ -292,7 +299,7 @@ def test_batches_written_in_the_background_keep_their_order(tmp_path, monkeypatc
     one, many = tmp_path / f"one-{name}", tmp_path / name
     with OutputSet() as out:
         out.add(TableWriter(one, list("abcd"))).write(X)
-    monkeypatch.setattr(tables, "WRITE_BATCH_VALUES", 4 * 700)
+    monkeypatch.setattr(writer, "WRITE_BATCH_VALUES", 4 * 700)
     threads = set()
     write = TableWriter._write
 
@@ -318,7 +325,7 @@ def test_batches_written_in_the_background_keep_their_order(tmp_path, monkeypatc
 def test_an_error_in_the_writer_thread_leaves_nothing(tmp_path, monkeypatch):
     """A full disk while a batch is written in the background: the error reaches the
     caller (at the next write, or at the end), and no output or temporary file is left."""
-    monkeypatch.setattr(tables, "WRITE_BATCH_VALUES", 1000)
+    monkeypatch.setattr(writer, "WRITE_BATCH_VALUES", 1000)
     calls = []
     write = TableWriter._write
 
@@ -377,7 +384,7 @@ def test_pipeline_chunk_boundaries_do_not_change_results(tmp_path, monkeypatch):
     src = tmp_path / "traj.csv"
     q, qd, qdd = trajectory_file(src, model, 3000)
     torques(model, src, tmp_path / "one.csv")
-    monkeypatch.setattr(tables, "CHUNK_BYTES", 4096)  # some 12 rows a chunk
+    monkeypatch.setattr(reader, "CHUNK_BYTES", 4096)  # some 12 rows a chunk
     torques(model, src, tmp_path / "many.csv")
     one = read_table(tmp_path / "one.csv")[1]
     many = read_table(tmp_path / "many.csv")[1]

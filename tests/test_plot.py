@@ -12,7 +12,7 @@ from rnea.errors import RneaError
 pytest.importorskip("matplotlib")
 import matplotlib.image  # noqa: E402
 
-from rnea.plot import Column, plot_table  # noqa: E402
+from rnea.explain.plot import Column, plot_table  # noqa: E402
 
 from conftest import invoke, trajectory_text  # noqa: E402
 

@@ -14,7 +14,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import rnea
-from rnea import lie
+from rnea.model import lie
 from random_chains import (body_jacobian_tip, chains, joint_values, potential_energy,
                            random_se3)
 

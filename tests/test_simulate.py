@@ -8,7 +8,7 @@ import pytest
 import yaml
 
 import rnea
-from rnea import tables
+from rnea.io import reader
 from conftest import write_csv, read_csv, rnea_cli
 
 
@@ -150,14 +150,14 @@ def test_chunked_input_equals_one_block(tmp_path, monkeypatch):
     t, tau, q0 = torque_table(model, tmp_path / "tau.csv", K=60, step=0.005)
     whole = rnea.simulate(model, t, tau, q0, dt=0.002)
     calls = []
-    original = tables.TableReader.chunks
+    original = reader.TableReader.chunks
 
     def small_chunks(self, wanted, chunk_bytes=None):
         for chunk in original(self, wanted, 400):
             calls.append(chunk.rows)
             yield chunk
 
-    monkeypatch.setattr(tables.TableReader, "chunks", small_chunks)
+    monkeypatch.setattr(reader.TableReader, "chunks", small_chunks)
     rnea_cli("simulate", "mr-3link", tmp_path / "tau.csv", "--q0", numbers(q0),
              "--dt", "0.002", "-o", tmp_path / "sim.csv")
     assert len(calls) > 3 and sum(calls) == 60

@@ -16,7 +16,7 @@ import rnea
 from rnea.errors import RneaError
 
 sp = pytest.importorskip("sympy")
-from rnea import symbolic  # noqa: E402
+from rnea.explain import symbolic  # noqa: E402
 
 from conftest import invoke, planar_2r_closed_form  # noqa: E402
 
@@ -111,7 +111,7 @@ tip:
 
 
 def test_fields_become_exact_sympy():
-    ex = symbolic._Exact(sp, "x.yaml", {"L1": sp.Symbol("L1"), "m1": sp.Symbol("m1")})
+    ex = symbolic.Exact(sp, "x.yaml", {"L1": sp.Symbol("L1"), "m1": sp.Symbol("m1")})
     L1, m1 = sp.symbols("L1 m1")
     assert ex.scalar(0.1, "f") == sp.Rational(1, 10)
     assert ex.scalar(3, "f") == 3

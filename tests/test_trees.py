@@ -19,7 +19,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import rnea
-from rnea import _core, kernel, lie
+from rnea.kernel import _core
+from rnea.kernel import reference as kernel
+from rnea.model import lie
 from rnea.errors import RneaError, RobotError
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -358,7 +360,7 @@ def test_model_from_arrays_with_parents():
 def test_symbolic_torques_on_a_tree():
     """rnea.symbolic runs the reference kernel on sympy: on a tree too."""
     sp = pytest.importorskip("sympy")
-    from rnea import symbolic
+    from rnea.explain import symbolic
 
     tree = random_tree(81, 3)
     tree.parent = np.array([-1, 0, 0])

@@ -12,7 +12,8 @@ from click.testing import CliRunner
 
 import rnea
 from rnea.errors import RobotError
-from rnea.urdf import import_urdf, import_urdf_file, model_from_urdf_text, rpy_matrix, to_yaml
+from rnea.model.urdf import import_urdf, import_urdf_file, model_from_urdf_text, rpy_matrix
+from rnea.model.yaml_writer import to_yaml
 from rnea.cli.main import cli
 
 try:
@@ -113,7 +114,7 @@ def test_double_pendulum_matches_pinocchio():
 
 @pytest.mark.parametrize("name", ["ur5", "panda", "double-pendulum"])
 def test_builtin_file_is_what_its_recorded_command_writes(name):
-    from rnea.robots import builtin_path
+    from rnea.model import builtin_path
     path = builtin_path(name)
     d = yaml.safe_load(path.read_text())
     words = shlex.split(d["source"]["command"])
@@ -295,8 +296,8 @@ def test_tip_frame_and_tip_wrench():
     tool = model_from_urdf_text(text, tip="tool0")
     assert wrist.M_tip is not None and not np.allclose(wrist.M_tip, tool.M_tip)
     F_tool = np.array([0.3, -0.2, 0.5, 4.0, -7.0, 2.0])
-    T_tool_wrist = rnea.lie.inv_se3(tool.M_tip) @ wrist.M_tip
-    F_wrist = rnea.lie.adjoint(T_tool_wrist).T @ F_tool
+    T_tool_wrist = rnea.model.lie.inv_se3(tool.M_tip) @ wrist.M_tip
+    F_wrist = rnea.model.lie.adjoint(T_tool_wrist).T @ F_tool
     q, qd, qdd = random_rows(6, N=50, seed=9)
     assert rel_err(ours(tool, q, qd, qdd, F_tool), ours(wrist, q, qd, qdd, F_wrist)) < 1e-12
 

@@ -18,7 +18,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 import rnea
-from rnea import lie
+from rnea.model import lie
 
 CHAIN_BITS = Path(__file__).parent / "data" / "chain_bits.npz"
 

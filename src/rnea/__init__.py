@@ -10,14 +10,23 @@
 Conventions: twists (w, v), wrenches (m, f), frames {i} at the link centres of mass, gravity
 entered as the base acceleration Vdot_0 = (0, -gravity), F_tip applied by the end-effector
 to the environment and expressed in {n+1}.
+
+Layers, each a package that imports only from the ones above it in this list:
+
+    rnea.errors, rnea.trajectory   the errors; a sample-trajectory generator
+    rnea.model     robot descriptions: YAML, URDF import, built-in robots -> Model
+    rnea.kernel    the recursion (reference Python, compiled C++) and the derived terms
+    rnea.io        tables in and out: CSV/Parquet reading, writing, atomic outputs
+    rnea.jobs      the streaming jobs behind the commands, batches of files, Dask
+    rnea.explain   explanations, symbolic equations, plots
+    rnea.cli       the command line, one module per command
 """
 
-from .dynamics import NewtonEuler, inverse_dynamics, newton_euler
-from .derived import (Simulation, bias_torques, forward_dynamics, friction_torques,
-                      gravity_torques, mass_matrix, simulate, tip_torques)
 from .errors import RneaError, RobotError, TrajectoryError
-from .model import Model, from_dict, parse_yaml
-from .robots import builtin_names, load_robot
+from .kernel.dynamics import NewtonEuler, inverse_dynamics, newton_euler
+from .kernel.terms import (Simulation, bias_torques, forward_dynamics, friction_torques,
+                           gravity_torques, mass_matrix, simulate, tip_torques)
+from .model import Model, builtin_names, from_dict, load_robot, parse_yaml
 
 __version__ = "0.1.0"
 

@@ -18,7 +18,7 @@ def bias(robot, trajectory, output, columns, precision, allow_nan, threads,
     Rigid body only: friction is not included (see `rnea torques --dump-dir`). Reads the
     q and qd columns of TRAJ; a time column is copied through.
     """
-    from rnea.jobs import bias as run
+    from rnea.jobs.commands import bias as run
 
     run(load_model(robot), trajectory, output, columns=column_map(columns),
         precision=precision, allow_nonfinite=allow_nan, threads=threads,

@@ -38,7 +38,7 @@ def derive(trajectory, method, window, order, dt, robot, output, columns, precis
     Every column of TRAJ is copied (existing qd/qdd columns are replaced). The time column
     is t or time (--columns t=NAME for another) and must be strictly increasing.
     """
-    from rnea.derive import Derivation, derive_table
+    from rnea.jobs.differentiate import Derivation, derive_table
 
     how = Derivation(method, window, order)
     model = load_model(robot) if robot else None

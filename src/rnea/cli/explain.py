@@ -39,14 +39,14 @@ def explain(robot, trajectory, row, q_text, qd_text, qdd_text, ftip, precision, 
     With --symbolic (no TRAJ): the simplified closed-form torques of ROBOT, with its
     `parameters:` kept as symbols.
     """
-    from rnea.pipeline import check_ftip
+    from rnea.jobs.table import check_ftip
 
     ftip = check_ftip(ftip, flag=False)
     if symbolic:
         if trajectory or row is not None or q_text or qd_text or qdd_text:
             fail("--symbolic takes no TRAJ, --row or --q/--qd/--qdd: it prints the torques "
                  "for all q, qd, qdd")
-        from rnea import symbolic as sym
+        from rnea.explain import symbolic as sym
 
         sm = sym.load(robot)
         r, taus = sym.torques(sm, ftip=ftip)
@@ -54,7 +54,7 @@ def explain(robot, trajectory, row, q_text, qd_text, qdd_text, ftip, precision, 
         return
     if latex:
         fail("--latex goes with --symbolic")
-    from rnea.explain import explain_row, format_explanation, parse_vector, read_row
+    from rnea.explain.explain import explain_row, format_explanation, parse_vector, read_row
 
     model = load_model(robot)
     inline = q_text is not None or qd_text is not None or qdd_text is not None

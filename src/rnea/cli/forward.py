@@ -20,7 +20,7 @@ def forward(robot, trajectory, ftip, output, columns, precision, allow_nan, thre
     qdd = (M + diag(armature))^-1 (tau - c - g - J^T F_tip - friction). A tip wrench comes
     from ftip_* columns or --ftip; a time column is copied through.
     """
-    from rnea.jobs import forward as run
+    from rnea.jobs.commands import forward as run
 
     run(load_model(robot), trajectory, output, ftip=ftip, columns=column_map(columns),
         precision=precision, allow_nonfinite=allow_nan, threads=threads,

@@ -17,7 +17,7 @@ def gravity(robot, trajectory, output, columns, precision, allow_nan, threads,
 
     Only the q columns of TRAJ are read; a time column is copied through.
     """
-    from rnea.jobs import gravity as run
+    from rnea.jobs.commands import gravity as run
 
     run(load_model(robot), trajectory, output, columns=column_map(columns),
         precision=precision, allow_nonfinite=allow_nan, threads=threads,

@@ -28,8 +28,9 @@ def import_urdf(urdf, base, tip, lock, name, output, debug):
     URDF link frame's axes, and the URDF joint names are kept (usable in --columns templates).
     """
     from rnea.model import parse_yaml
-    from rnea.tables import atomic_path, check_distinct_paths
-    from rnea.urdf import import_urdf_file, to_yaml
+    from rnea.io.outputs import atomic_path, check_distinct_paths
+    from rnea.model.urdf import import_urdf_file
+    from rnea.model.yaml_writer import to_yaml
 
     words = ["rnea", "import-urdf", urdf]
     for flag, value in (("--base", base), ("--tip", tip), ("--name", name)):

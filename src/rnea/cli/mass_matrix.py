@@ -19,7 +19,7 @@ def mass_matrix(robot, trajectory, output, columns, precision, allow_nan, thread
     armature (rotor inertia) is on the diagonal. Only the q columns of TRAJ are read; a time
     column is copied through.
     """
-    from rnea.jobs import mass_matrix as run
+    from rnea.jobs.commands import mass_matrix as run
 
     run(load_model(robot), trajectory, output, columns=column_map(columns),
         precision=precision, allow_nonfinite=allow_nan, threads=threads,

@@ -60,9 +60,9 @@ def _signals_raise():
 
 
 def _where_inputs() -> str:
-    from rnea.tables import _open_inputs
+    from rnea.io.reader import open_inputs
 
-    return f"{', '.join(dict.fromkeys(_open_inputs))}: " if _open_inputs else ""
+    return f"{', '.join(dict.fromkeys(open_inputs))}: " if open_inputs else ""
 
 
 def _debug_requested(ctx) -> bool:
@@ -174,6 +174,6 @@ def table_options(f):
 
 
 def column_map(columns):
-    from rnea.columns import ColumnMap
+    from rnea.io.columns import ColumnMap
 
     return ColumnMap.parse(columns)

@@ -29,7 +29,7 @@ def plot(table, output, links, quantities, select, robot, title, dpi, debug):
     Columns named like V2_wx, F1_fy or tau3 are laid out one row per link or joint and one
     column per quantity, each titled with its unit.
     """
-    from rnea.plot import plot_table
+    from rnea.explain.plot import plot_table
 
     kinds = load_model(robot).kinds if robot else None
     fig = plot_table(table, output, links=links, quantities=quantities, select=select,

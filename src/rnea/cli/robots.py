@@ -14,7 +14,7 @@ def robots(ctx, debug):
     if ctx.invoked_subcommand is not None:
         return
     from rnea import load_robot
-    from rnea.robots import builtin_names
+    from rnea.model import builtin_names
 
     for name in builtin_names():
         model = load_robot(name)
@@ -30,7 +30,7 @@ def robots(ctx, debug):
 @handle_errors
 def show(name, debug):
     """Print the YAML description of the built-in robot NAME."""
-    from rnea.robots import builtin_path
+    from rnea.model import builtin_path
 
     click.echo(builtin_path(name).read_text(encoding="utf-8"), nl=False)
 
@@ -41,6 +41,6 @@ def show(name, debug):
 @handle_errors
 def path(name, debug):
     """Print the path of the built-in robot NAME's YAML file."""
-    from rnea.robots import builtin_path
+    from rnea.model import builtin_path
 
     click.echo(str(builtin_path(name)))

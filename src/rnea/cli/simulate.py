@@ -48,7 +48,7 @@ def simulate(robot, torques, q0, qd0, dt, ftip, output, columns, precision, igno
     included. Writes t, q1..qn, qd1..qdn, qdd1..qddn at every stamp: a table `rnea torques`
     reads back into the same torques.
     """
-    from rnea.jobs import simulate as run
+    from rnea.jobs.commands import simulate as run
 
     model = load_model(robot)
     q0 = _numbers(q0, "--q0", model.n, model.name)

@@ -20,7 +20,7 @@ def tip_forces(robot, trajectory, ftip, output, columns, precision, allow_nan, t
     ftip_mx..ftip_fz of TRAJ or from --ftip. Gravity and motion are left out: this is the
     torque to add to `rnea torques` without a tip wrench.
     """
-    from rnea.jobs import tip_forces as run
+    from rnea.jobs.commands import tip_forces as run
 
     run(load_model(robot), trajectory, output, ftip=ftip, columns=column_map(columns),
         precision=precision, allow_nonfinite=allow_nan, threads=threads,

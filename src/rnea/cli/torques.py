@@ -49,12 +49,12 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
     t or time is copied through); - or nothing reads stdin. Several TRAJs, or a directory,
     need --out-dir.
     """
-    from rnea.pipeline import torques as run
+    from rnea.jobs.torques import torques as run
 
     model = load_model(robot)
     derivation = None
     if derive:
-        from rnea.derive import Derivation
+        from rnea.jobs.differentiate import Derivation
 
         derivation = Derivation(derive_method, derive_window, derive_order)
     elif (derive_method, derive_window, derive_order) != ("savgol", None, 3):
@@ -62,13 +62,14 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
     if out_dir is not None:
         if output != "-":
             fail("-o/--output is for one TRAJ; with --out-dir outputs are named after inputs")
-        from rnea import batch
-        from rnea.pipeline import check_ftip
+        from rnea.jobs.plan import Options
+        from rnea.jobs.pool import run as run_batch
+        from rnea.jobs.table import check_ftip
 
         check_ftip(ftip, allow_nan)  # once, not once per file
-        options = batch.Options(column_map(columns), ftip, precision, allow_nan, threads,
-                                derivation, ignore_extra)
-        _report(batch.run(robot, trajectory, out_dir, dump_dir=dump_dir, options=options,
+        options = Options(column_map(columns), ftip, precision, allow_nan, threads,
+                          derivation, ignore_extra)
+        _report(run_batch(robot, trajectory, out_dir, dump_dir=dump_dir, options=options,
                           jobs=jobs, force=force, scheduler=scheduler, progress=_progress()))
         return
     trajectory = trajectory or ("-",)

@@ -18,10 +18,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import dynamics, lie
-from .columns import ColumnMap
-from .errors import RneaError, TrajectoryError, visible
-from .model import Model
+from ..errors import RneaError, TrajectoryError, visible
+from ..io.columns import ColumnMap
+from ..kernel import dynamics
+from ..model import Model, lie
 
 TWIST = ("wx", "wy", "wz", "vx", "vy", "vz")
 WRENCH = ("mx", "my", "mz", "fx", "fy", "fz")
@@ -105,10 +105,10 @@ def explain_row(model: Model, q, qd, qdd, ftip=None) -> Explanation:
                                  -lie.ad(r.V[j]).T @ (G @ r.V[j]), r.F[j], float(r.tau[j])))
     parts, tau = {}, r.tau
     if model.has_joint_terms:
-        from .derived import joint_torque_parts
+        from ..kernel.terms import joint_torque_parts
 
         parts = joint_torque_parts(model, qd, qdd)
-        # The same sum, in the same order, as rnea.pipeline.torques.
+        # The same sum, in the same order, as rnea.jobs.torques.torques.
         tau = r.tau + (parts["armature"] + (parts["viscous"] + parts["coulomb"]))
     return Explanation(model, q, qd, qdd, ftip, vdot0, tuple(forward), tuple(backward), r.tau,
                        parts, tau)
@@ -150,7 +150,7 @@ class Row:
 def read_row(model: Model, source, row: int, columns: ColumnMap | None = None, *,
              ignore_extra: bool = False) -> Row:
     """Data row ``row`` (1-based, as in rnea's error messages) of a trajectory table."""
-    from .pipeline import InputTable
+    from ..jobs.table import InputTable
 
     if row < 1:
         raise RneaError(f"--row counts data rows from 1, got {row}")

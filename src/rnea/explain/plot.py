@@ -20,8 +20,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import RneaError
-from .tables import TableReader, check_distinct_paths, display_name
+from ..errors import RneaError
+from ..io.outputs import check_distinct_paths
+from ..io.reader import TableReader, display_name
 
 #: Above this many subplots a figure is no longer legible; ask for a selection instead.
 MAX_AXES = 48
@@ -167,7 +168,7 @@ def plot_table(source, dest=None, *, links=None, quantities=None, select=None, t
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    from .columns import TIME_COLUMNS
+    from ..io.columns import TIME_COLUMNS
 
     if dest is not None:
         _check_dest(dest)
@@ -233,7 +234,7 @@ def _check_dest(dest):
 
 def save(fig, dest):
     """Write the figure atomically (a temporary file beside ``dest``, renamed on success)."""
-    from .tables import atomic_path
+    from ..io.outputs import atomic_path
 
     _check_dest(dest)
     ext = str(dest).rsplit(".", 1)[-1].lower()

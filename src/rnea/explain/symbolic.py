@@ -21,8 +21,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import expressions, kernel
-from .errors import RneaError, RobotError
+from ..errors import RneaError, RobotError
+from ..kernel import reference as kernel
+from ..model import expressions
 
 
 def require_sympy():
@@ -39,7 +40,7 @@ def require_sympy():
 # Fields of the description as sympy expressions
 
 
-class _Exact:
+class Exact:
     """Turns YAML values (numbers, expression strings) into exact sympy expressions."""
 
     def __init__(self, sp, source, parameters: dict):
@@ -93,7 +94,7 @@ def parameter_symbols(sp, params: dict, source=None) -> tuple[dict, dict]:
     """
     values = expressions.evaluate_parameters(params, source)
     exprs, numeric = {}, {}
-    exact = _Exact(sp, source, exprs)
+    exact = Exact(sp, source, exprs)
     for name, raw in params.items():
         if isinstance(raw, str):
             exprs[name] = exact.scalar(raw, f"parameters.{name}")
@@ -186,15 +187,15 @@ def model_from_dict(d: dict, source=None) -> SymbolicModel:
     The description is first built and validated as a numeric :class:`rnea.Model`, so that
     every problem is reported the same way as for ``rnea torques``.
     """
-    from .model import DEFAULT_GRAVITY, from_dict
+    from ..model.model import DEFAULT_GRAVITY, from_dict
 
     numeric = from_dict(d, source)
     sp = require_sympy()
     exprs, values = parameter_symbols(sp, d.get("parameters") or {}, source)
-    ex = _Exact(sp, source, exprs)
+    ex = Exact(sp, source, exprs)
     gravity = ex.vector(d.get("gravity", list(DEFAULT_GRAVITY)), 3, "gravity")
     M, A, G = [], [], []
-    from .model import DEFAULT_COULOMB_VELOCITY, JOINT_TERM_KEYS
+    from ..model.model import DEFAULT_COULOMB_VELOCITY, JOINT_TERM_KEYS
 
     defaults = {**{key: 0 for key in JOINT_TERM_KEYS},
                 "coulomb_velocity": DEFAULT_COULOMB_VELOCITY}
@@ -233,17 +234,17 @@ def model_from_dict(d: dict, source=None) -> SymbolicModel:
 
 def load(spec) -> SymbolicModel:
     """The :class:`SymbolicModel` of a YAML file or a built-in robot's name."""
-    from .robots import resolve
+    from ..model.builtin import resolve
 
     path = resolve(spec)
     source = str(spec)
     if path.suffix.lower() == ".urdf":
         raise RobotError("symbolic torques need a YAML description (a URDF has no parameters "
                          "to keep as symbols)", source)
-    from .robots import read_text
+    from ..model.files import read_text
 
     text = read_text(path, source)
-    from .model import load_yaml_data
+    from ..model.model import load_yaml_data
 
     return model_from_dict(load_yaml_data(text, source), source)
 
@@ -325,7 +326,7 @@ def newton_euler(sm: SymbolicModel, ftip=None) -> SymbolicResult:
     q, qd, qdd = joint_symbols(sp, n)
     C, k, A, G, Ttip = kernel_constants(sm)
     vdot0 = np.array([sp.Integer(0)] * 3 + list(-sm.gravity), dtype=object)
-    ex = _Exact(sp, None, {})
+    ex = Exact(sp, None, {})
     ft = np.array([sp.Integer(0) if ftip is None else ex.number(f)
                    for f in (ftip if ftip is not None else range(6))], dtype=object)
     tau = np.empty(n, dtype=object)

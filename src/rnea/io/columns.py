@@ -16,7 +16,7 @@ import re
 import string
 from dataclasses import dataclass, field
 
-from .errors import RneaError
+from ..errors import RneaError
 
 JOINT_GROUPS = ("q", "qd", "qdd", "tau")
 FTIP_COMPONENTS = ("mx", "my", "mz", "fx", "fy", "fz")

@@ -19,7 +19,7 @@ import tempfile
 import numpy as np
 
 from ..kernel import core
-from .outputs import Installed, check_destination, install
+from . import outputs
 from .reader import is_parquet
 
 def _arrow(column: np.ndarray):
@@ -93,7 +93,7 @@ class TableWriter:
         #: The file replaced on commit: a symbolic link's target (the link stays a link).
         self.target = os.path.realpath(self.dest) if self.dest != "-" else "-"
         if self.dest != "-":
-            check_destination(self.dest, self.target)
+            outputs.check_destination(self.dest, self.target)
         #: An existing device or pipe (/dev/null, a FIFO): written in place, as it can't
         #: be replaced by a file (root could, and /dev/null would be a file after).
         self.device = self.dest != "-" and os.path.exists(self.dest) and not stat.S_ISREG(
@@ -266,21 +266,21 @@ class TableWriter:
         self.finish()
         try:
             if self._tmp:
-                check_destination(self.dest, self.target)
+                outputs.check_destination(self.dest, self.target)
             undo = self.install()
         except BaseException:
             self.abort()
             raise
         undo.done()
 
-    def install(self) -> "Installed":
+    def install(self) -> outputs.Installed:
         """Put the finished temporary file in place; the returned record can take it back
-        (the old file is kept aside until :meth:`Installed.done`)."""
+        (the old file is kept aside until :meth:`rnea.io.outputs.Installed.done`)."""
         tmp, self._tmp = self._tmp, None
         if not tmp:
-            return Installed(None, None, None)
+            return outputs.Installed(None, None, None)
         try:
-            return install(tmp, self.target)
+            return outputs.install(tmp, self.target)
         except OSError as exc:
             with contextlib.suppress(OSError):
                 os.unlink(tmp)

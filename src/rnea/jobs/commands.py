@@ -1,8 +1,8 @@
 """Streaming table jobs for the dynamics terms: mass-matrix, gravity, bias, tip-forces,
 forward and simulate.
 
-Each reads its input table chunk by chunk (:class:`rnea.pipeline.InputTable`), computes on
-the chunk with :mod:`rnea.derived` and appends to one output table, committed only when the
+Each reads its input table chunk by chunk (:class:`rnea.jobs.table.InputTable`), computes on
+the chunk with :mod:`rnea.kernel.terms` and appends to one output table, committed only when the
 whole run has succeeded. A time column in the input is copied through as the first output
 column, as ``rnea torques`` does.
 """
@@ -11,12 +11,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import derived
-from .columns import ColumnMap
-from .errors import TrajectoryError
-from .model import Model
-from .pipeline import InputTable, _ftip_for, _with_time, check_ftip, check_outputs
-from .tables import OutputSet, TableWriter
+from .. import kernel
+from ..errors import TrajectoryError
+from ..io.columns import ColumnMap
+from ..io.outputs import OutputSet
+from ..io.writer import TableWriter
+from ..kernel import terms as derived
+from ..model import Model
+from .table import InputTable, check_ftip, check_outputs, ftip_for, with_time
 
 
 def mass_matrix_header(n: int) -> list[str]:
@@ -55,7 +57,7 @@ def _run_table(model: Model, source, dest, required, header, compute, *, columns
             writer = out.add(TableWriter(dest, tcol + header, precision))
             for rows in table:
                 block = compute(table, rows)
-                writer.write(_with_time(rows, block))
+                writer.write(with_time(rows, block))
                 total += block.shape[0]
     finally:
         table.close()
@@ -123,7 +125,7 @@ def tip_forces(model: Model, source, dest="-", *, ftip=None,
     ftip = check_ftip(ftip, allow_nonfinite)
 
     def compute(table, rows):
-        return derived.tip_torques(model, rows["q"], _ftip_for(rows, ftip), threads=threads)
+        return derived.tip_torques(model, rows["q"], ftip_for(rows, ftip), threads=threads)
 
     return _run_table(model, source, dest, ("q",), _joint_header("tau", model.n), compute,
                       columns=columns, precision=precision, allow_nonfinite=allow_nonfinite,
@@ -139,8 +141,8 @@ def forward(model: Model, source, dest="-", *, ftip=None, columns: ColumnMap | N
     ftip = check_ftip(ftip, allow_nonfinite)
 
     def compute(table, rows):
-        qdd, ok, q = derived._forward(model, rows["q"], rows["qd"], rows["tau"],
-                                      _ftip_for(rows, ftip), True, threads, None)
+        qdd, ok, q = kernel.forward(model, rows["q"], rows["qd"], rows["tau"],
+                                      ftip_for(rows, ftip), True, threads, None)
         bad = np.flatnonzero(~ok & np.isfinite(q).all(axis=1))
         if bad.size:
             raise TrajectoryError(derived.not_positive_definite(model, "this row"),
@@ -162,8 +164,8 @@ def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derive
     """
     n = model.n
     dt = derived.check_dt(dt)
-    q0 = derived._vector(model, "--q0", q0)
-    qd0 = np.zeros(n) if qd0 is None else derived._vector(model, "--qd0", qd0)
+    q0 = kernel.vector(model, "--q0", q0)
+    qd0 = np.zeros(n) if qd0 is None else kernel.vector(model, "--qd0", qd0)
     ftip = check_ftip(ftip, flag=False)
     check_outputs(model, source, [dest])
     table = InputTable(model, source, ("tau",), ("ftip",), columns=columns,

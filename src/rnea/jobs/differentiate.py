@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import RneaError, TrajectoryError
+from ..errors import RneaError, TrajectoryError
 
 METHODS = ("savgol", "spline", "central")
 DEFAULT_WINDOW = 11
@@ -226,7 +226,7 @@ def joint_columns(header, columns=None, joint_names=None, link_names=None,
     With ``joint_names`` (a robot's), one per joint; without, as many joints as the header
     has q columns for, counting from 1 (q1, q2, ... or the ``columns`` map's template).
     """
-    from .columns import ColumnMap
+    from ..io.columns import ColumnMap
 
     columns = columns or ColumnMap()
     if joint_names is not None:
@@ -252,8 +252,10 @@ def derive_table(source, dest="-", how: Derivation | None = None, *, columns=Non
     map's); without one, ``dt`` gives a uniform step in seconds. Every column is copied
     (all must be numeric). Returns (rows, names of the columns that were replaced).
     """
-    from .columns import ColumnMap
-    from .tables import TableReader, TableWriter, check_distinct_paths
+    from ..io.columns import ColumnMap
+    from ..io.outputs import check_distinct_paths
+    from ..io.reader import TableReader
+    from ..io.writer import TableWriter
 
     how = how or Derivation()
     columns = columns or ColumnMap()

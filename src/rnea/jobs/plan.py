@@ -5,7 +5,7 @@ the same name in the output directory (a directory input is walked recursively a
 mirrored) and, with a dump directory, a sub-directory of its own there. Jobs whose outputs are
 all at least as new as their input (and the robot file) are skipped unless ``force``.
 
-Every file then goes through :func:`rnea.pipeline.torques`, the same function as a single-file
+Every file then goes through :func:`rnea.jobs.torques.torques`, the same function as a single-file
 run, so a batch's outputs are byte for byte those of ``rnea torques ROBOT FILE -o OUT``, and a
 file that fails or whose worker is killed leaves nothing under its output names (writes are
 atomic). A failure is recorded in that file's :class:`Result`; the other files go on.
@@ -16,21 +16,21 @@ CSV file, a byte range. No arrays cross process or network boundaries.
 
 Executors: in the calling process (``jobs=1``), a pool of ``jobs`` spawned processes, or a
 Dask distributed cluster (``scheduler="tcp://host:port"``, optional extra ``rnea[dask]``).
+
+This module: what a task carries (:class:`Robot`, :class:`Options`, :class:`Job`,
+:class:`Result`), the planning (:func:`plan`) and the run of one file (:func:`run_file`).
+Parts of big files are in :mod:`rnea.jobs.split`, the executors in :mod:`rnea.jobs.pool`
+(which has :func:`rnea.jobs.pool.run`, the entry point) and :mod:`rnea.jobs.dask`.
 """
 
 from __future__ import annotations
 
 import functools
 import os
-import re
-import shutil
-import tempfile
-import uuid
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
-from .columns import ColumnMap
-from .errors import RneaError
-from .core import cores
+from ..errors import RneaError
+from ..io.columns import ColumnMap
 
 #: File names a directory walk picks up (lower-cased comparison).
 TABLE_SUFFIXES = (".csv", ".csv.gz", ".parquet", ".pq")
@@ -59,7 +59,7 @@ class Robot:
     @classmethod
     def load(cls, spec) -> "Robot":
         """From a built-in name or a YAML/URDF path (errors as :func:`rnea.load_robot`)."""
-        from .robots import load_robot, resolve
+        from ..model import load_robot, resolve
 
         load_robot(spec)  # validates, with the usual one-line errors
         path = resolve(spec)
@@ -73,24 +73,24 @@ class Robot:
 @functools.lru_cache(maxsize=8)
 def _parse_robot(text: str, source: str, urdf: bool):
     if urdf:
-        from .urdf import model_from_urdf_text
+        from ..model.urdf import model_from_urdf_text
 
         return model_from_urdf_text(text, source)
-    from .model import parse_yaml
+    from ..model import parse_yaml
 
     return parse_yaml(text, source)
 
 
 @dataclass(frozen=True)
 class Options:
-    """The per-file options of ``rnea torques`` (see :func:`rnea.pipeline.torques`)."""
+    """The per-file options of ``rnea torques`` (see :func:`rnea.jobs.torques.torques`)."""
 
     columns: ColumnMap | None = None
     ftip: tuple | None = None
     precision: int | None = None
     allow_nonfinite: bool = False
     threads: int | None = None
-    derive: object = None  # an rnea.derive.Derivation: qd, qdd from t and q
+    derive: object = None  # an rnea.jobs.differentiate.Derivation: qd, qdd from t and q
     ignore_extra: bool = False
 
 
@@ -113,8 +113,8 @@ class Job:
 
 
 def _dump_names() -> tuple:
-    """Every file a dump directory gets from :func:`rnea.pipeline.torques`."""
-    from .pipeline import DUMP_DIR_FILES
+    """Every file a dump directory gets from :func:`rnea.jobs.torques.torques`."""
+    from .table import DUMP_DIR_FILES
 
     return DUMP_DIR_FILES
 
@@ -184,7 +184,7 @@ def _walk(directory: str, exclude: set) -> list[str]:
     """Table files under ``directory``, relative to it, sorted; hidden entries are skipped."""
     found = []
 
-    from .tables import shown
+    from ..io.reader import shown
 
     def unreadable(exc: OSError):
         # A sub-directory that cannot be listed would drop its tables without a word.
@@ -222,7 +222,7 @@ def plan(inputs, out_dir, dump_dir=None) -> list[Job]:
                 pairs.append((os.path.join(item, rel), rel))
         else:
             pairs.append((item, os.path.basename(item)))
-    from .tables import file_identity
+    from ..io.outputs import file_identity
 
     jobs, seen = [], {}
     # Compared as files: a hard link or a symbolic link to an input is that input.
@@ -259,7 +259,7 @@ def up_to_date(job: Job, robot_path: str | None = None) -> bool:
     return oldest_output >= newest_input
 
 
-def _make_out_dir(path: str, what: str):
+def make_out_dir(path: str, what: str):
     if os.path.isdir(path):
         return
     parent = os.path.dirname(os.path.abspath(path))
@@ -275,7 +275,7 @@ def _make_out_dir(path: str, what: str):
 # Running one file (in whichever process or worker gets the task)
 
 
-def _message(exc: BaseException, job: Job) -> str:
+def message(exc: BaseException, job: Job) -> str:
     """One line for a failure, naming the input as the user wrote it."""
     if isinstance(exc, RneaError):
         source = exc.source
@@ -290,7 +290,7 @@ def _message(exc: BaseException, job: Job) -> str:
 
 def run_file(robot: Robot, options: Options, job: Job) -> Result:
     """``rnea torques`` on one file. Never raises for a problem with that file."""
-    from .pipeline import torques
+    from .torques import torques
 
     try:
         os.makedirs(os.path.dirname(job.dest), exist_ok=True)
@@ -303,431 +303,9 @@ def run_file(robot: Robot, options: Options, job: Job) -> Result:
                        ignore_extra=options.ignore_extra)
         return Result(job, rows)
     except Exception as exc:  # one bad file must not stop the batch
-        return Result(job, error=_message(exc, job))
-
-
-# ---------------------------------------------------------------------------------------
-# Big plain CSV files in parts: byte ranges cut at line ends, computed separately, joined
-
-
-@dataclass(frozen=True)
-class Part:
-    """Data bytes [start, end) of ``job.source``; results staged under ``stage``."""
-
-    job: Job
-    index: int
-    start: int
-    end: int
-    header_end: int
-    stage: str
-
-    @property
-    def dest(self) -> str:
-        return os.path.join(self.stage, f"part-{self.index:05d}.csv")
-
-    @property
-    def dump_dir(self) -> str | None:
-        return os.path.join(self.stage, f"part-{self.index:05d}") if self.job.dump_dir else None
-
-
-def _splittable(job: Job, split_bytes: int | None, options: Options) -> bool:
-    # Derivatives from q need the neighbouring rows: a file to derive is never cut.
-    if not split_bytes or options.derive is not None \
-            or not job.source.lower().endswith(".csv") \
-            or not job.dest.lower().endswith(".csv"):
-        return False
-    try:
-        if os.path.getsize(job.source) <= split_bytes:
-            return False
-        with open(job.source, "rb") as f:
-            head = f.read(1 << 20)
-        # Parts are cut at LF: a file with line ends in CR alone is read whole.
-        return head[:2] != b"\x1f\x8b" and head.count(b"\r") == head.count(b"\r\n")
-    except OSError:
-        return False
-
-
-def split(job: Job, split_bytes: int) -> list[Part]:
-    """Byte ranges of about ``split_bytes`` each, every one ending just after a newline."""
-    size = os.path.getsize(job.source)
-    with open(job.source, "rb") as f:
-        f.readline()
-        header_end = f.tell()
-        cuts = [header_end]
-        while True:
-            f.seek(cuts[-1] + split_bytes)
-            f.readline()
-            at = f.tell()
-            if at >= size or at <= cuts[-1]:
-                break
-            cuts.append(at)
-    cuts.append(size)
-    stage = os.path.join(os.path.dirname(job.dest),
-                         f".rnea-parts-{os.path.basename(job.dest)}-{uuid.uuid4().hex[:12]}")
-    return [Part(job, i, a, b, header_end, stage)
-            for i, (a, b) in enumerate(zip(cuts, cuts[1:])) if b > a]
-
-
-_LINE_ROW = re.compile(r"^line (\d+)(?: \(row (\d+)\))?(.*)$", re.S)
-
-
-def _relocate(exc: RneaError, part: Part) -> RneaError:
-    """An error in a part's staged copy, with the whole file's name and line numbers."""
-    where = exc.where
-    m = _LINE_ROW.match(where or "")
-    if m:
-        with open(part.job.source, "rb") as f:
-            # Line numbers of the whole file are wanted only on this error path.
-            before, left = 0, part.start
-            while left:
-                block = f.read(min(left, 16 << 20))
-                if not block:
-                    break
-                before += block.count(b"\n")
-                left -= len(block)
-        shift = before - 1  # the staged copy's line 2 is the whole file's line before + 1
-        where = f"line {int(m.group(1)) + shift}"
-        if m.group(2):
-            where += f" (row {int(m.group(2)) + shift})"
-        where += m.group(3)
-    return type(exc)(exc.message, part.job.source, where)
-
-
-def run_part(robot: Robot, options: Options, part: Part) -> Result:
-    """One byte range of a big CSV file, through the same pipeline as a whole file."""
-    from .pipeline import torques
-    from .tables import estimate_rows
-
-    job = part.job
-    fd, tmp = tempfile.mkstemp(prefix="rnea-part-", suffix=".csv")
-    try:
-        with os.fdopen(fd, "wb") as out, open(job.source, "rb") as f:
-            out.write(f.read(part.header_end))
-            f.seek(part.start)
-            left = part.end - part.start
-            while left:
-                block = f.read(min(left, 16 << 20))
-                if not block:
-                    break
-                out.write(block)
-                left -= len(block)
-        os.makedirs(part.stage, exist_ok=True)
-        try:
-            rows = torques(robot.model(), tmp, part.dest, dump_dir=part.dump_dir,
-                           columns=options.columns, ftip=options.ftip,
-                           precision=options.precision,
-                           allow_nonfinite=options.allow_nonfinite, threads=options.threads,
-                           derive=options.derive, ignore_extra=options.ignore_extra,
-                           rows_hint=estimate_rows(job.source, parquet=False))
-        except RneaError as exc:
-            if exc.source is not None and os.path.abspath(exc.source) == os.path.abspath(tmp):
-                exc = _relocate(exc, part)
-            raise exc from None
-        return Result(job, rows)
-    except Exception as exc:
-        return Result(job, error=_message(exc, job))
-    finally:
-        os.unlink(tmp)
-
-
-def join_parts(parts: list[Part], results: list[Result]) -> Result:
-    """The parts' tables joined into the job's outputs (atomically), the stage removed.
-
-    CSV output is value by value, so the header of the first part followed by the rows of
-    every part, in order, is byte for byte what one pass over the whole file writes.
-    """
-    job = parts[0].job
-    try:
-        failed = [r for r in results if not r.ok]
-        if failed:
-            return replace(failed[0], rows=0)
-        pieces = {job.dest: [p.dest for p in parts]}
-        if job.dump_dir:
-            os.makedirs(job.dump_dir, exist_ok=True)
-            # Whatever the pipeline wrote for the first part, it wrote for every part.
-            for f in sorted(os.listdir(parts[0].dump_dir)):
-                pieces[os.path.join(job.dump_dir, f)] = [os.path.join(p.dump_dir, f)
-                                                         for p in parts]
-        staged = {}
-        try:
-            for target, files in pieces.items():
-                fd, tmp = tempfile.mkstemp(prefix=".rnea-", suffix=".part",
-                                           dir=os.path.dirname(target))
-                staged[target] = tmp
-                with os.fdopen(fd, "wb") as out:
-                    for i, name in enumerate(files):
-                        with open(name, "rb") as f:
-                            header = f.readline()
-                            if i == 0:
-                                out.write(header)
-                            shutil.copyfileobj(f, out, 16 << 20)
-            from .tables import _check_destination, _install
-
-            # All of the job's outputs or none: each checked first, undone on a failure.
-            for target in staged:
-                _check_destination(target, target)
-            done = []
-            try:
-                for target, tmp in staged.items():
-                    done.append(_install(tmp, target))
-            except BaseException:
-                for d in reversed(done):
-                    d.undo()
-                raise
-            staged.clear()
-            for d in done:
-                d.done()
-        finally:
-            for tmp in staged.values():
-                try:
-                    os.unlink(tmp)
-                except OSError:
-                    pass
-        return Result(job, sum(r.rows for r in results))
-    except Exception as exc:
-        return Result(job, error=_message(exc, job))
-    finally:
-        shutil.rmtree(parts[0].stage, ignore_errors=True)
-
-
-# ---------------------------------------------------------------------------------------
-# Executors
-
-
-def _worker_init(threads: int):
-    # The parsers and the formatter have threads of their own; share the cores out, as
-    # the kernel's threads are.
-    import pyarrow
-
-    from . import core
-
-    pyarrow.set_cpu_count(threads)
-    core.THREADS = threads
-
-
-def _task(robot, options, unit):
-    return run_part(robot, options, unit) if isinstance(unit, Part) else run_file(
-        robot, options, unit)
-
-
-def _pool_task(robot, options, unit):
-    try:
-        return _task(robot, options, unit)
-    except KeyboardInterrupt:
-        # Ctrl-C reaches the whole process group. The file in hand has been cleaned up on
-        # the way here; leave, rather than let the pool hand this worker the next file.
-        os._exit(130)
-
-
-class _Joiner:
-    """Collects the results of a job's parts; the job's result once the last is in."""
-
-    def __init__(self, units):
-        self.parts = {}
-        for u in units:
-            if isinstance(u, Part):
-                self.parts.setdefault(u.job, []).append(u)
-        self.results = {job: {} for job in self.parts}
-
-    def add(self, unit, result: Result) -> Result | None:
-        if not isinstance(unit, Part):
-            return result
-        got = self.results[unit.job]
-        got[unit.index] = result
-        parts = self.parts[unit.job]
-        if len(got) < len(parts):
-            return None
-        return join_parts(parts, [got[p.index] for p in parts])
-
-
-def _run_serial(robot, options, units, report):
-    joiner = _Joiner(units)
-    for u in units:
-        r = joiner.add(u, _task(robot, options, u))
-        if r is not None:
-            report(r)
-
-
-def _run_pool(robot, options, units, jobs, threads, report):
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-    from concurrent.futures.process import BrokenProcessPool
-
-    # Spawned, not forked: a fork of a process whose threads (pyarrow's) already run is
-    # not safe, and a fresh interpreter per worker costs about a second once.
-    context = multiprocessing.get_context("spawn")
-    joiner = _Joiner(units)
-    pending = list(units)
-    for attempt in range(1, ATTEMPTS + 1):
-        died = []
-        with ProcessPoolExecutor(max_workers=min(jobs, len(pending)), mp_context=context,
-                                 initializer=_worker_init, initargs=(threads,)) as pool:
-            futures = {pool.submit(_pool_task, robot, options, u): u for u in pending}
-            try:
-                for fut in as_completed(futures):
-                    u = futures[fut]
-                    try:
-                        result = fut.result()
-                    except BrokenProcessPool:
-                        died.append(u)
-                        continue
-                    r = joiner.add(u, result)
-                    if r is not None:
-                        report(r)
-            except BaseException:  # Ctrl-C: start no more files
-                pool.shutdown(wait=True, cancel_futures=True)
-                raise
-        pending = died
-        if not pending:
-            return
-    for u in pending:
-        job = u.job if isinstance(u, Part) else u
-        r = joiner.add(u, Result(job, error=f"{job.name}: the worker process died "
-                                            f"{ATTEMPTS} times (killed, or out of memory)"))
-        if r is not None:
-            report(r)
-
-
-def _bundles(jobs: list, slots: int) -> list[list]:
-    """Small files grouped into tasks: a Dask task costs about 1 ms of scheduling, more
-    than a 200-row file takes; groups stay small enough to keep every slot busy."""
-    size = max(1, min(BUNDLE_FILES, len(jobs) // (4 * max(1, slots))))
-    groups, group, nbytes = [], [], 0
-    for job in jobs:
-        try:
-            b = os.path.getsize(job.source)
-        except OSError:
-            b = 0
-        if group and (len(group) >= size or nbytes + b > BUNDLE_BYTES):
-            groups.append(group)
-            group, nbytes = [], 0
-        group.append(job)
-        nbytes += b
-    if group:
-        groups.append(group)
-    return groups
-
-
-def _bundle_task(robot, options, jobs):
-    return [run_file(robot, options, job) for job in jobs]
-
-
-def _run_dask(robot, options, units, scheduler, report, timeout=10):
-    try:
-        from distributed import Client, as_completed
-    except ImportError:
-        raise RneaError("--scheduler needs Dask: pip install 'rnea[dask]' "
-                        "(dask[distributed])") from None
-    try:
-        client = Client(scheduler, timeout=timeout, set_as_default=False)
-    except (OSError, TimeoutError, ValueError) as exc:
-        raise RneaError(f"cannot reach the Dask scheduler ({' '.join(str(exc).split())})",
-                        scheduler) from None
-    tag = uuid.uuid4().hex[:8]
-    staged = []
-    try:
-        slots = sum(w.get("nthreads", 1)
-                    for w in client.scheduler_info().get("workers", {}).values())
-        finals = {}  # future -> the jobs whose results it brings
-        whole = [u for u in units if not isinstance(u, Part)]
-        for i, group in enumerate(_bundles(whole, slots)):
-            fut = client.submit(_bundle_task, robot, options, group, key=f"rnea-{tag}-{i}",
-                                pure=False)
-            finals[fut] = group
-        by_job = {}
-        for u in units:
-            if isinstance(u, Part):
-                by_job.setdefault(u.job, []).append(u)
-        for j, (job, parts) in enumerate(by_job.items()):
-            futs = [client.submit(run_part, robot, options, p, key=f"rnea-{tag}-{j}-{p.index}",
-                                  pure=False) for p in parts]
-            fut = client.submit(join_parts, parts, futs, key=f"rnea-{tag}-{j}-join",
-                                pure=False)
-            finals[fut] = [job]
-            staged.append(parts[0].stage)
-        for fut in as_completed(list(finals), loop=client.loop):
-            jobs = finals[fut]
-            if fut.status == "finished":
-                result = fut.result()
-                for r in result if isinstance(result, list) else [result]:
-                    report(r)
-                continue
-            try:
-                exc = fut.exception()
-            except BaseException as cancelled:  # cancelled: the cluster went away
-                exc = cancelled
-            name = type(exc).__name__
-            for job in jobs:
-                if name == "KilledWorker":
-                    message = (f"{job.name}: the Dask worker died {ATTEMPTS} times while "
-                               "processing it (killed, or out of memory)")
-                else:
-                    message = f"{job.name}: the Dask task failed ({name}: {exc})"
-                report(Result(job, error=" ".join(message.split())))
-    finally:
-        for stage in staged:  # a failed part leaves its stage; the join removes the others
-            shutil.rmtree(stage, ignore_errors=True)
-        client.close()
-
-
-def run(robot, inputs, out_dir, *, dump_dir=None, options: Options | None = None,
-        jobs: int | None = None, force: bool = False, scheduler: str | None = None,
-        split_bytes: int | None = None, progress=None, connect_timeout: float = 10) -> Summary:
-    """``rnea torques`` over many inputs; see the module docstring.
-
-    ``robot``: a :class:`Robot`, a built-in name or a robot file. ``jobs``: worker
-    processes (default: one per core; 1 runs in this process); each uses
-    ``options.threads`` kernel threads, by default cores // jobs. ``scheduler``: a Dask
-    scheduler address, instead of local processes; tasks then use one kernel thread unless
-    ``options.threads`` says otherwise. ``split_bytes``: plain CSV files bigger than this
-    are computed in parts of about that size (default: :data:`DASK_SPLIT_BYTES` on Dask,
-    never locally); on Dask, small files go in groups (:data:`BUNDLE_FILES`) to keep the
-    scheduler's per-task cost small. ``progress``: called as ``progress(result, total)``
-    with each :class:`Result` as it arrives, in completion order. The returned
-    :class:`Summary` lists the results in input order.
-    """
-    if not isinstance(robot, Robot):
-        robot = Robot.load(robot)
-    options = options or Options()
-    jobs_list = plan(inputs, out_dir, dump_dir)
-    _make_out_dir(os.path.abspath(out_dir), "output directory")
-    if dump_dir is not None:
-        _make_out_dir(os.path.abspath(dump_dir), "dump directory")
-    results = {}
-
-    def report(r: Result):
-        results[r.job] = r
-        if progress is not None:
-            progress(r, len(jobs_list))
-
-    todo = []
-    for job in jobs_list:
-        if not force and up_to_date(job, robot.path):
-            report(Result(job, skipped=True))
-        else:
-            todo.append(job)
-    if scheduler is not None and split_bytes is None:
-        split_bytes = DASK_SPLIT_BYTES
-    units = []
-    for job in todo:
-        parts = split(job, split_bytes) if _splittable(job, split_bytes, options) else []
-        units += parts if len(parts) > 1 else [job]
-    if units:
-        if scheduler is not None:
-            if options.threads is None:
-                options = replace(options, threads=1)
-            _run_dask(robot, options, units, scheduler, report, connect_timeout)
-        else:
-            jobs = max(1, min(jobs or cores(), len(units)))
-            if jobs == 1:
-                _run_serial(robot, options, units, report)
-            else:
-                threads = options.threads or max(1, cores() // jobs)
-                _run_pool(robot, replace(options, threads=threads), units, jobs, threads,
-                          report)
-    return Summary([results[j] for j in jobs_list])
+        return Result(job, error=message(exc, job))
 
 
 __all__ = ["ATTEMPTS", "BUNDLE_BYTES", "BUNDLE_FILES", "DASK_SPLIT_BYTES", "Job", "Options",
-           "Part", "Result", "Robot", "Summary", "TABLE_SUFFIXES", "join_parts", "plan", "run",
-           "run_file", "run_part", "split", "up_to_date"]
+           "Result", "Robot", "Summary", "TABLE_SUFFIXES", "make_out_dir", "message", "plan",
+           "run_file", "up_to_date"]

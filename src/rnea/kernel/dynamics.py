@@ -17,9 +17,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import core
-from . import kernel as _interpreted
-from .errors import RneaError
-from .model import Model
+from . import reference as _interpreted
+from ..errors import RneaError
+from ..model import Model
 
 _default_threads = None  # set_threads' count; None: every core
 

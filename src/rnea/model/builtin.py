@@ -1,6 +1,6 @@
 """Loading robots: from a YAML or URDF file, or by the name of a built-in robot.
 
-Built-in robots are the YAML files shipped beside this module, as package data.
+Built-in robots are the YAML files in ``robots/`` beside this module, as package data.
 """
 
 from __future__ import annotations
@@ -9,11 +9,12 @@ import os
 from pathlib import Path
 
 from ..errors import RobotError
-from ..model import Model, parse_yaml
+from .files import read_text
+from .model import Model, parse_yaml
 
 
 def _robots_dir() -> Path:
-    return Path(__file__).resolve().parent
+    return Path(__file__).resolve().parent / "robots"
 
 
 def builtin_names() -> list[str]:
@@ -42,34 +43,16 @@ def resolve(spec) -> Path:
     return builtin_path(spec)
 
 
-def read_text(path, source: str, what: str = "robot") -> str:
-    """The UTF-8 text of a robot (or URDF) file, read errors as one-line RobotError."""
-    from ..model import MAX_ROBOT_BYTES
-
-    try:
-        with open(path, "rb") as f:
-            # One byte over the limit is enough to refuse, without reading a huge file.
-            data = f.read(MAX_ROBOT_BYTES + 1)
-        if len(data) > MAX_ROBOT_BYTES:
-            raise RobotError(f"the {what} file is larger than {MAX_ROBOT_BYTES // 2**20} MiB",
-                             source)
-        # Universal newlines, as Path.read_text gives.
-        return data.decode("utf-8").replace("\r\n", "\n").replace("\r", "\n")
-    except FileNotFoundError:
-        raise RobotError("no such file", source) from None
-    except IsADirectoryError:
-        raise RobotError(f"is a directory, expected a {what} file", source) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise RobotError(f"cannot read: {getattr(exc, 'strerror', None) or exc}", source) from None
-
-
 def load_robot(spec) -> Model:
     """A :class:`Model` from a YAML or URDF path or a built-in robot's name (e.g. ``"ur5"``)."""
     path = resolve(spec)
     source = str(spec)
     text = read_text(path, source)
     if path.suffix.lower() == ".urdf":
-        from ..urdf import model_from_urdf_text
+        from .urdf import model_from_urdf_text
 
         return model_from_urdf_text(text, source)
     return parse_yaml(text, source)
+
+
+__all__ = ["builtin_names", "builtin_path", "load_robot", "read_text", "resolve"]

@@ -12,7 +12,7 @@ import ast
 import math
 import operator
 
-from .errors import RobotError
+from ..errors import RobotError
 
 CONSTANTS = {"pi": math.pi, "e": math.e, "tau": math.tau}
 FUNCTIONS = {"sin": math.sin, "cos": math.cos, "tan": math.tan, "sqrt": math.sqrt,

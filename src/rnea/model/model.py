@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from . import lie
-from .errors import RobotError
+from ..errors import RobotError
 
 TOP_KEYS = ("name", "description", "gravity", "links", "tip", "parameters", "source")
 LINK_KEYS = ("name", "joint", "parent", "M", "A", "S", "G", "mass", "inertia",

@@ -25,7 +25,6 @@ axes (R I R^T of each URDF inertial, then parallel-axis shifts); {n+1} is the ti
 
 from __future__ import annotations
 
-import json
 import math
 import re
 import xml.etree.ElementTree as ET
@@ -35,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from . import lie
-from .errors import RobotError
+from ..errors import RobotError
 from .model import DEFAULT_GRAVITY, Model, from_dict
 
 MOVABLE = ("revolute", "continuous", "prismatic")
@@ -465,7 +464,7 @@ def model_from_urdf_text(text: str, source: str | None = None, **options) -> Mod
 
 def import_urdf_file(path, **options) -> dict:
     """:func:`import_urdf` on a file, with read errors as one-line :class:`RobotError`."""
-    from .robots import read_text
+    from .files import read_text
 
     source = str(path)
     return import_urdf(read_text(path, source, "URDF"), source, **options)
@@ -500,103 +499,3 @@ def _tidy(a):
     tol = 4 * math.ulp(float(np.abs(a).max()))
     a = np.where(np.abs(a) <= tol, 0.0, a)
     return np.vectorize(lambda x: _clean(x, tol), otypes=[float])(a).tolist()
-
-
-def _scalar(x) -> str:
-    if isinstance(x, bool) or x is None:
-        return json.dumps(x)
-    if isinstance(x, (int, float)):
-        x = float(x)
-        if x.is_integer() and abs(x) < 1e15:
-            return str(int(x))
-        s = repr(x)
-        mantissa, e, exp = s.partition("e")
-        # YAML 1.1 (PyYAML) reads 1e-05 as a string: it wants a dot and a signed exponent.
-        if e:
-            if "." not in mantissa:
-                mantissa += ".0"
-            if exp[0] not in "+-":
-                exp = "+" + exp
-            s = f"{mantissa}e{exp}"
-        return s
-    s = str(x)
-    import yaml
-
-    if re.fullmatch(r"[A-Za-z_][\w.\-/]*", s, re.ASCII) and yaml.safe_load(s) == s:
-        return s
-    return _quoted(s)
-
-
-# Characters a YAML double-quoted scalar may hold as they are: printable, and no line break
-# (YAML folds a raw NEL, LS or PS into a space) and no BOM.
-_YAML_RAW = re.compile("[^\x20-\x7e\xa0-\u2027\u202a-\ud7ff\ue000-\ufefe\uff00-\ufffd"
-                       "\U00010000-\U0010ffff]")
-
-
-def _quoted(s: str) -> str:
-    """``s`` as a YAML double-quoted scalar that reads back as ``s``, whatever it holds."""
-    def escape(m):
-        c = ord(m.group())
-        return f"\\x{c:02x}" if c < 0x100 else f"\\u{c:04x}" if c < 0x10000 else f"\\U{c:08x}"
-
-    body = s.replace("\\", "\\\\").replace('"', '\\"')
-    return '"' + _YAML_RAW.sub(escape, body) + '"'
-
-
-def _comment(s: str) -> str:
-    """``s`` for a comment line: control characters and line breaks escaped."""
-    return _YAML_RAW.sub(lambda m: m.group().encode("unicode_escape").decode("ascii"), s)
-
-
-def _flow(value, indent: int) -> str:
-    """A list as YAML flow, a matrix one row per line aligned under the first."""
-    if value and isinstance(value[0], list):
-        rows = ["[" + ", ".join(_scalar(v) for v in row) + "]" for row in value]
-        return "[" + (",\n" + " " * (indent + 1)).join(rows) + "]"
-    items = [_scalar(v) for v in value]
-    lines, line = [], "["
-    for k, item in enumerate(items):
-        piece = item + ("]" if k == len(items) - 1 else ",")
-        if len(line) > 1 and indent + len(line) + len(piece) > 92:
-            lines.append(line.rstrip())
-            line = " " * (indent + 1)
-        line += piece + " "
-    lines.append(line.rstrip())
-    return "\n".join(lines)
-
-
-def _block(d: dict, indent: int, first_prefix: str = "") -> list[str]:
-    lines = []
-    for i, (key, value) in enumerate(d.items()):
-        pad = first_prefix if i == 0 and first_prefix else " " * indent
-        head = f"{pad}{key}:"
-        if isinstance(value, dict):
-            lines.append(head)
-            lines.extend(_block(value, indent + 2))
-        elif isinstance(value, list) and value and isinstance(value[0], dict):
-            lines.append(head)
-            for item in value:
-                lines.extend(_block(item, indent + 4, " " * (indent + 2) + "- "))
-        elif isinstance(value, list):
-            lines.append(f"{head} {_flow(value, len(head) + 1)}")
-        else:
-            lines.append(f"{head} {_scalar(value)}")
-    return lines
-
-
-def to_yaml(d: dict) -> str:
-    """The description ``d`` as YAML text, with a header comment on its origin and frames.
-
-    Floats are written in their shortest round-trip form, so re-reading gives ``d`` exactly.
-    """
-    import textwrap
-
-    src = d.get("source") or {}
-    file = _comment(str(src.get("file", "?")))
-    header = [f"Imported from the URDF {file} by rnea import-urdf."]
-    if src.get("command"):
-        header.append(f"Command: {_comment(str(src['command']))}")
-    header.extend(textwrap.wrap(FRAMES_NOTE, 88))
-    header.append("Gravity points along the root link's -z, expressed in {0}.")
-    lines = [f"# {h}" for h in header] + _block(d, 0)
-    return "\n".join(lines) + "\n"

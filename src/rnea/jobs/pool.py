@@ -1,0 +1,169 @@
+"""Running a batch (:func:`run`, the entry point): here in this process, or in a pool of
+worker processes (a worker that dies is replaced, and its task tried again); on a Dask
+cluster through :mod:`rnea.jobs.dask`.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import replace
+
+from ..kernel.core import cores
+from .plan import (ATTEMPTS, DASK_SPLIT_BYTES, Job, Options, Result, Robot, Summary,
+                   make_out_dir, plan, run_file, up_to_date)
+from .dask import run_dask
+from .split import Part, join_parts, run_part, split, splittable
+
+def _worker_init(threads: int):
+    # The parsers and the formatter have threads of their own; share the cores out, as
+    # the kernel's threads are.
+    import pyarrow
+
+    from ..kernel import core
+
+    pyarrow.set_cpu_count(threads)
+    core.THREADS = threads
+
+
+def _task(robot, options, unit):
+    return run_part(robot, options, unit) if isinstance(unit, Part) else run_file(
+        robot, options, unit)
+
+
+def _pool_task(robot, options, unit):
+    try:
+        return _task(robot, options, unit)
+    except KeyboardInterrupt:
+        # Ctrl-C reaches the whole process group. The file in hand has been cleaned up on
+        # the way here; leave, rather than let the pool hand this worker the next file.
+        os._exit(130)
+
+
+class _Joiner:
+    """Collects the results of a job's parts; the job's result once the last is in."""
+
+    def __init__(self, units):
+        self.parts = {}
+        for u in units:
+            if isinstance(u, Part):
+                self.parts.setdefault(u.job, []).append(u)
+        self.results = {job: {} for job in self.parts}
+
+    def add(self, unit, result: Result) -> Result | None:
+        if not isinstance(unit, Part):
+            return result
+        got = self.results[unit.job]
+        got[unit.index] = result
+        parts = self.parts[unit.job]
+        if len(got) < len(parts):
+            return None
+        return join_parts(parts, [got[p.index] for p in parts])
+
+
+def _run_serial(robot, options, units, report):
+    joiner = _Joiner(units)
+    for u in units:
+        r = joiner.add(u, _task(robot, options, u))
+        if r is not None:
+            report(r)
+
+
+def _run_pool(robot, options, units, jobs, threads, report):
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures.process import BrokenProcessPool
+
+    # Spawned, not forked: a fork of a process whose threads (pyarrow's) already run is
+    # not safe, and a fresh interpreter per worker costs about a second once.
+    context = multiprocessing.get_context("spawn")
+    joiner = _Joiner(units)
+    pending = list(units)
+    for attempt in range(1, ATTEMPTS + 1):
+        died = []
+        with ProcessPoolExecutor(max_workers=min(jobs, len(pending)), mp_context=context,
+                                 initializer=_worker_init, initargs=(threads,)) as pool:
+            futures = {pool.submit(_pool_task, robot, options, u): u for u in pending}
+            try:
+                for fut in as_completed(futures):
+                    u = futures[fut]
+                    try:
+                        result = fut.result()
+                    except BrokenProcessPool:
+                        died.append(u)
+                        continue
+                    r = joiner.add(u, result)
+                    if r is not None:
+                        report(r)
+            except BaseException:  # Ctrl-C: start no more files
+                pool.shutdown(wait=True, cancel_futures=True)
+                raise
+        pending = died
+        if not pending:
+            return
+    for u in pending:
+        job = u.job if isinstance(u, Part) else u
+        r = joiner.add(u, Result(job, error=f"{job.name}: the worker process died "
+                                            f"{ATTEMPTS} times (killed, or out of memory)"))
+        if r is not None:
+            report(r)
+
+
+def run(robot, inputs, out_dir, *, dump_dir=None, options: Options | None = None,
+        jobs: int | None = None, force: bool = False, scheduler: str | None = None,
+        split_bytes: int | None = None, progress=None, connect_timeout: float = 10) -> Summary:
+    """``rnea torques`` over many inputs; see the module docstring.
+
+    ``robot``: a :class:`Robot`, a built-in name or a robot file. ``jobs``: worker
+    processes (default: one per core; 1 runs in this process); each uses
+    ``options.threads`` kernel threads, by default cores // jobs. ``scheduler``: a Dask
+    scheduler address, instead of local processes; tasks then use one kernel thread unless
+    ``options.threads`` says otherwise. ``split_bytes``: plain CSV files bigger than this
+    are computed in parts of about that size (default: :data:`DASK_SPLIT_BYTES` on Dask,
+    never locally); on Dask, small files go in groups (:data:`BUNDLE_FILES`) to keep the
+    scheduler's per-task cost small. ``progress``: called as ``progress(result, total)``
+    with each :class:`Result` as it arrives, in completion order. The returned
+    :class:`Summary` lists the results in input order.
+    """
+    if not isinstance(robot, Robot):
+        robot = Robot.load(robot)
+    options = options or Options()
+    jobs_list = plan(inputs, out_dir, dump_dir)
+    make_out_dir(os.path.abspath(out_dir), "output directory")
+    if dump_dir is not None:
+        make_out_dir(os.path.abspath(dump_dir), "dump directory")
+    results = {}
+
+    def report(r: Result):
+        results[r.job] = r
+        if progress is not None:
+            progress(r, len(jobs_list))
+
+    todo = []
+    for job in jobs_list:
+        if not force and up_to_date(job, robot.path):
+            report(Result(job, skipped=True))
+        else:
+            todo.append(job)
+    if scheduler is not None and split_bytes is None:
+        split_bytes = DASK_SPLIT_BYTES
+    units = []
+    for job in todo:
+        parts = split(job, split_bytes) if splittable(job, split_bytes, options) else []
+        units += parts if len(parts) > 1 else [job]
+    if units:
+        if scheduler is not None:
+            if options.threads is None:
+                options = replace(options, threads=1)
+            run_dask(robot, options, units, scheduler, report, connect_timeout)
+        else:
+            jobs = max(1, min(jobs or cores(), len(units)))
+            if jobs == 1:
+                _run_serial(robot, options, units, report)
+            else:
+                threads = options.threads or max(1, cores() // jobs)
+                _run_pool(robot, replace(options, threads=threads), units, jobs, threads,
+                          report)
+    return Summary([results[j] for j in jobs_list])
+
+
+__all__ = ["Job", "Options", "Result", "Robot", "Summary", "run"]

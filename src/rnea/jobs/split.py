@@ -1,0 +1,198 @@
+"""Big plain CSV files in parts: byte ranges cut at line ends (:func:`split`), each
+computed on its own (:func:`run_part`) through the same pipeline as a whole file, and the
+parts' tables joined into the file's outputs, atomically (:func:`join_parts`).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import tempfile
+import uuid
+from dataclasses import dataclass, replace
+
+from ..errors import RneaError
+from .plan import Job, Options, Result, Robot, message
+
+@dataclass(frozen=True)
+class Part:
+    """Data bytes [start, end) of ``job.source``; results staged under ``stage``."""
+
+    job: Job
+    index: int
+    start: int
+    end: int
+    header_end: int
+    stage: str
+
+    @property
+    def dest(self) -> str:
+        return os.path.join(self.stage, f"part-{self.index:05d}.csv")
+
+    @property
+    def dump_dir(self) -> str | None:
+        return os.path.join(self.stage, f"part-{self.index:05d}") if self.job.dump_dir else None
+
+
+def splittable(job: Job, split_bytes: int | None, options: Options) -> bool:
+    # Derivatives from q need the neighbouring rows: a file to derive is never cut.
+    if not split_bytes or options.derive is not None \
+            or not job.source.lower().endswith(".csv") \
+            or not job.dest.lower().endswith(".csv"):
+        return False
+    try:
+        if os.path.getsize(job.source) <= split_bytes:
+            return False
+        with open(job.source, "rb") as f:
+            head = f.read(1 << 20)
+        # Parts are cut at LF: a file with line ends in CR alone is read whole.
+        return head[:2] != b"\x1f\x8b" and head.count(b"\r") == head.count(b"\r\n")
+    except OSError:
+        return False
+
+
+def split(job: Job, split_bytes: int) -> list[Part]:
+    """Byte ranges of about ``split_bytes`` each, every one ending just after a newline."""
+    size = os.path.getsize(job.source)
+    with open(job.source, "rb") as f:
+        f.readline()
+        header_end = f.tell()
+        cuts = [header_end]
+        while True:
+            f.seek(cuts[-1] + split_bytes)
+            f.readline()
+            at = f.tell()
+            if at >= size or at <= cuts[-1]:
+                break
+            cuts.append(at)
+    cuts.append(size)
+    stage = os.path.join(os.path.dirname(job.dest),
+                         f".rnea-parts-{os.path.basename(job.dest)}-{uuid.uuid4().hex[:12]}")
+    return [Part(job, i, a, b, header_end, stage)
+            for i, (a, b) in enumerate(zip(cuts, cuts[1:])) if b > a]
+
+
+_LINE_ROW = re.compile(r"^line (\d+)(?: \(row (\d+)\))?(.*)$", re.S)
+
+
+def _relocate(exc: RneaError, part: Part) -> RneaError:
+    """An error in a part's staged copy, with the whole file's name and line numbers."""
+    where = exc.where
+    m = _LINE_ROW.match(where or "")
+    if m:
+        with open(part.job.source, "rb") as f:
+            # Line numbers of the whole file are wanted only on this error path.
+            before, left = 0, part.start
+            while left:
+                block = f.read(min(left, 16 << 20))
+                if not block:
+                    break
+                before += block.count(b"\n")
+                left -= len(block)
+        shift = before - 1  # the staged copy's line 2 is the whole file's line before + 1
+        where = f"line {int(m.group(1)) + shift}"
+        if m.group(2):
+            where += f" (row {int(m.group(2)) + shift})"
+        where += m.group(3)
+    return type(exc)(exc.message, part.job.source, where)
+
+
+def run_part(robot: Robot, options: Options, part: Part) -> Result:
+    """One byte range of a big CSV file, through the same pipeline as a whole file."""
+    from .torques import torques
+    from ..io.reader import estimate_rows
+
+    job = part.job
+    fd, tmp = tempfile.mkstemp(prefix="rnea-part-", suffix=".csv")
+    try:
+        with os.fdopen(fd, "wb") as out, open(job.source, "rb") as f:
+            out.write(f.read(part.header_end))
+            f.seek(part.start)
+            left = part.end - part.start
+            while left:
+                block = f.read(min(left, 16 << 20))
+                if not block:
+                    break
+                out.write(block)
+                left -= len(block)
+        os.makedirs(part.stage, exist_ok=True)
+        try:
+            rows = torques(robot.model(), tmp, part.dest, dump_dir=part.dump_dir,
+                           columns=options.columns, ftip=options.ftip,
+                           precision=options.precision,
+                           allow_nonfinite=options.allow_nonfinite, threads=options.threads,
+                           derive=options.derive, ignore_extra=options.ignore_extra,
+                           rows_hint=estimate_rows(job.source, parquet=False))
+        except RneaError as exc:
+            if exc.source is not None and os.path.abspath(exc.source) == os.path.abspath(tmp):
+                exc = _relocate(exc, part)
+            raise exc from None
+        return Result(job, rows)
+    except Exception as exc:
+        return Result(job, error=message(exc, job))
+    finally:
+        os.unlink(tmp)
+
+
+def join_parts(parts: list[Part], results: list[Result]) -> Result:
+    """The parts' tables joined into the job's outputs (atomically), the stage removed.
+
+    CSV output is value by value, so the header of the first part followed by the rows of
+    every part, in order, is byte for byte what one pass over the whole file writes.
+    """
+    job = parts[0].job
+    try:
+        failed = [r for r in results if not r.ok]
+        if failed:
+            return replace(failed[0], rows=0)
+        pieces = {job.dest: [p.dest for p in parts]}
+        if job.dump_dir:
+            os.makedirs(job.dump_dir, exist_ok=True)
+            # Whatever the pipeline wrote for the first part, it wrote for every part.
+            for f in sorted(os.listdir(parts[0].dump_dir)):
+                pieces[os.path.join(job.dump_dir, f)] = [os.path.join(p.dump_dir, f)
+                                                         for p in parts]
+        staged = {}
+        try:
+            for target, files in pieces.items():
+                fd, tmp = tempfile.mkstemp(prefix=".rnea-", suffix=".part",
+                                           dir=os.path.dirname(target))
+                staged[target] = tmp
+                with os.fdopen(fd, "wb") as out:
+                    for i, name in enumerate(files):
+                        with open(name, "rb") as f:
+                            header = f.readline()
+                            if i == 0:
+                                out.write(header)
+                            shutil.copyfileobj(f, out, 16 << 20)
+            from ..io.outputs import check_destination, install
+
+            # All of the job's outputs or none: each checked first, undone on a failure.
+            for target in staged:
+                check_destination(target, target)
+            done = []
+            try:
+                for target, tmp in staged.items():
+                    done.append(install(tmp, target))
+            except BaseException:
+                for d in reversed(done):
+                    d.undo()
+                raise
+            staged.clear()
+            for d in done:
+                d.done()
+        finally:
+            for tmp in staged.values():
+                try:
+                    os.unlink(tmp)
+                except OSError:
+                    pass
+        return Result(job, sum(r.rows for r in results))
+    except Exception as exc:
+        return Result(job, error=message(exc, job))
+    finally:
+        shutil.rmtree(parts[0].stage, ignore_errors=True)
+
+
+__all__ = ["Part", "join_parts", "run_part", "split", "splittable"]

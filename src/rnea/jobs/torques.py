@@ -1,0 +1,174 @@
+"""The torques job (``rnea torques``): table in, tau out, and the per-link dump tables.
+
+The trajectory is read chunk by chunk (:class:`rnea.jobs.table.InputTable`), the kernel runs
+on each chunk and the results are appended to the output tables, all committed together at
+the end (nothing is left behind by a run that fails).
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from .. import kernel
+from ..errors import RneaError, TrajectoryError
+from ..io import reader
+from ..io.columns import ColumnMap
+from ..io.outputs import OutputSet
+from ..io.progress import Prefetch, Progress
+from ..io.writer import TableWriter
+from ..kernel import dynamics
+from ..kernel.terms import joint_torque_parts
+from ..model import Model
+from .table import (DUMP_DIR_FILES, JOINT_TORQUE_PARTS, JOINT_TORQUES_FILE, READ_AHEAD,
+                    InputTable, Rows, check_ftip, check_outputs, dump_headers, ftip_for,
+                    with_time)
+
+def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap | None = None,
+            ftip=None, precision: int | None = None, allow_nonfinite: bool = False,
+            threads: int | None = None, derive=None, progress: bool | None = None,
+            rows_hint: int | None = None, ignore_extra: bool = False) -> int:
+    """``rnea torques``: read q, qd, qdd (and ftip columns), write t, tau1..taun.
+
+    ``rows_hint``: accepted for the callers that pass it (every chunk runs the compiled
+    core now, whatever the size of the job).
+
+    ``derive`` (a :class:`rnea.jobs.differentiate.Derivation`): read only t and q, and take qd and qdd
+    from them (see :func:`_with_derivatives`).
+
+    ``ftip`` is a constant tip wrench (6,) used when the table has no ftip columns (finite
+    unless ``allow_nonfinite``). ``ignore_extra``: read a table with columns for joints past
+    the robot's (q7 for 6 joints), which is otherwise an error.
+    With ``dump_dir``, also writes the per-link tables of :data:`DUMP_FILES` and
+    :data:`JOINT_TORQUES_FILE` (tau = tau_rb + tau_armature + tau_viscous + tau_coulomb,
+    columns tau_rb1..n, tau_armature1..n, ...). Returns the
+    number of rows processed.
+
+    Chunk k+1 is read while chunk k is computed and chunk k-1 written (each in a thread of
+    its own). ``progress``: a bar on stderr (None: when stderr is a terminal).
+    """
+    n = model.n
+    ftip = check_ftip(ftip, allow_nonfinite)
+    outputs = [dest] + ([os.path.join(dump_dir, f) for f in DUMP_DIR_FILES]
+                        if dump_dir else [])
+    check_outputs(model, source, outputs)
+    table = InputTable(model, source, ("q",) if derive else ("q", "qd", "qdd"), ("ftip",),
+                       columns=columns, allow_nonfinite=allow_nonfinite,
+                       ignore_extra=ignore_extra)
+    tcol = [table.time_name] if table.time_name else []
+    total = 0
+    made_dir = False
+    if dump_dir is not None:  # 30 numbers out per number in: fewer, larger writes
+        table.reader.chunk_bytes = 4 * reader.CHUNK_BYTES
+    # Read ahead: up to READ_AHEAD chunks wait, so the parser goes on while we compute and
+    # write.
+    chunks = Prefetch(_with_derivatives(table, derive), depth=READ_AHEAD)
+    compiled = None  # the compiled core, for every chunk
+    bar = Progress("rnea torques", progress)
+    try:
+        if dump_dir is not None:
+            made_dir = _make_dump_dir(dump_dir)
+        with OutputSet() as out:
+            tau_w = out.add(TableWriter(dest, tcol + [f"tau{i}" for i in range(1, n + 1)],
+                                        precision))
+            dumps = {}
+            if dump_dir is not None:
+                for fname, header in dump_headers(n).items():
+                    dumps[fname] = out.add(TableWriter(os.path.join(dump_dir, fname),
+                                                       tcol + header, precision))
+                dumps[JOINT_TORQUES_FILE] = out.add(TableWriter(
+                    os.path.join(dump_dir, JOINT_TORQUES_FILE),
+                    tcol + [f"tau_{p}{i}" for p in JOINT_TORQUE_PARTS for i in range(1, n + 1)],
+                    precision))
+            for rows in chunks:
+                f = ftip_for(rows, ftip)
+                if dumps:
+                    r = newton_euler_rows(model, rows, f, threads, compiled)
+                    dumps["twists.csv"].write(with_time(rows, r.V))
+                    dumps["accelerations.csv"].write(with_time(rows, r.Vdot))
+                    dumps["wrenches.csv"].write(with_time(rows, r.F))
+                    dumps["transforms.csv"].write(with_time(rows, r.T))
+                    # newton_euler is the rigid body alone; the joint terms are added here,
+                    # in the order inverse_dynamics adds them, so that tau is the same.
+                    parts = joint_torque_parts(model, rows["qd"], rows["qdd"])
+                    tau = r.tau + (parts["armature"] + (parts["viscous"] + parts["coulomb"]))
+                    dumps[JOINT_TORQUES_FILE].write(with_time(rows, np.column_stack(
+                        [r.tau] + [parts[p] for p in JOINT_TORQUE_PARTS[1:]])))
+                else:
+                    tau = dynamics.inverse_dynamics(model, rows["q"], rows["qd"], rows["qdd"],
+                                                    f, threads=threads, compiled=compiled)
+                tau_w.write(with_time(rows, tau))
+                total += tau.shape[0]
+                bar.update(*table.reader.progress)
+    except BaseException:
+        if made_dir:  # a failed run leaves nothing behind, not even an empty directory
+            try:
+                os.rmdir(dump_dir)
+            except OSError:
+                pass
+        raise
+    finally:
+        chunks.close()
+        bar.close()
+        table.close()
+    return total
+
+
+def newton_euler_rows(model: Model, rows: Rows, ftip, threads, compiled):
+    """:func:`rnea.kernel.dynamics.newton_euler` on a chunk, in the layout of the dump tables:
+    T (N, 12 n) as [R | p] rows, V, Vdot, F (N, 6 n), link by link; each column a
+    contiguous array (views of the kernel's output, no copies)."""
+    from types import SimpleNamespace
+
+    _, q, qd, qdd, ftip, vdot0 = kernel.prepare(model, rows["q"], rows["qd"], rows["qdd"],
+                                                   ftip, True)
+    tau, T, V, Vd, F = kernel.run(model, q, qd, qdd, ftip, vdot0, True, compiled, threads)
+    N = tau.shape[0]
+    T, V, Vd, F = (x.reshape(-1, N).T for x in (T, V, Vd, F))
+    return SimpleNamespace(tau=tau, T=T, V=V, Vdot=Vd, F=F)
+
+
+def _with_derivatives(table: InputTable, derive):
+    """The table's chunks, with qd and qdd derived from (t, q) when ``derive`` is given.
+
+    A smoothing window reaches across chunk boundaries (and a spline spans the whole file),
+    so the t and q columns are first read whole (8 (n + 1) bytes a row) and differentiated
+    at once; the chunks are then read again and given their slices. The result is the same
+    whatever the chunking, and the same as ``rnea derive`` followed by ``rnea torques``.
+    """
+    if derive is None:
+        yield from table
+        return
+    from .differentiate import derive as differentiate
+
+    if table.time_name is None:
+        raise TrajectoryError("--derive needs a time column (t or time; map another with "
+                              "--columns t=NAME)", table.source, "header")
+    parts = [(rows.t, rows["q"]) for rows in table]
+    n = table.model.n
+    t = np.concatenate([p[0] for p in parts]) if parts else np.empty(0)
+    q = np.concatenate([p[1] for p in parts]) if parts else np.empty((0, n))
+    qd, qdd = differentiate(t, q, derive, table.source, table.time_name)
+    for rows in table:
+        lo, hi = rows.start, rows.start + rows["q"].shape[0]
+        rows.groups["qd"] = qd[lo:hi]
+        rows.groups["qdd"] = qdd[lo:hi]
+        yield rows
+
+
+def _make_dump_dir(path) -> bool:
+    """Create the dump directory unless it exists; True if it was created."""
+    if os.path.isdir(path):
+        return False
+    parent = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(parent):
+        raise RneaError(f"cannot create the dump directory: {parent} does not exist", str(path))
+    try:
+        os.mkdir(path)
+    except OSError as exc:
+        raise RneaError(f"cannot create the dump directory: {exc.strerror}", str(path)) from None
+    return True
+
+
+__all__ = ["torques", "newton_euler_rows"]
