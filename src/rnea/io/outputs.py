@@ -14,13 +14,9 @@ import stat
 import sys
 import tempfile
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 from ..errors import RneaError
 from .reader import shown
-
-if TYPE_CHECKING:
-    from .writer import TableWriter
 
 @contextlib.contextmanager
 def atomic_path(dest, suffix: str = ".part"):
@@ -159,7 +155,7 @@ class OutputSet:
     """Several writers that succeed or fail together (torques plus dumps, say)."""
 
     def __init__(self):
-        self.writers: list[TableWriter] = []
+        self.writers: list = []  # of rnea.io.writer.TableWriter
 
     def add(self, writer: TableWriter) -> TableWriter:
         self.writers.append(writer)

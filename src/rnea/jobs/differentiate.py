@@ -272,7 +272,7 @@ def derive_table(source, dest="-", how: Derivation | None = None, *, columns=Non
                                   "with --columns)", reader.source, "header")
         if joint_names is not None and not ignore_extra:
             # q7 of a 6-joint robot would be copied but not differentiated.
-            from .pipeline import check_extra_columns
+            from .table import check_extra_columns
 
             check_extra_columns(columns, header, len(qcols), robot_name or "the robot",
                                 reader.source, qcols)
