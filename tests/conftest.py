@@ -20,8 +20,8 @@ import pytest
 from click.testing import CliRunner
 
 import rnea
-from rnea.jobs.plan import Robot
 from rnea.cli.main import cli
+from rnea.jobs.plan import Robot
 
 
 def planar_2r_closed_form(q, qd, qdd, L1, L2, m1, m2, g, cos=np.cos, sin=np.sin):

@@ -15,9 +15,9 @@ import time
 from pathlib import Path
 
 import pytest
+from conftest import assert_one_line_error, invoke, snapshot, trajectory_text
 
 import rnea
-from conftest import assert_one_line_error, invoke, snapshot, trajectory_text
 
 RNEA = [sys.executable, "-m", "rnea.cli.main"] if shutil.which("rnea") is None else ["rnea"]
 
@@ -124,8 +124,8 @@ def test_check_valid_robot(workdir):
 
 
 def test_check_names_every_joint_kind(workdir):
-    from random_chains import random_chain
     import yaml
+    from random_chains import random_chain
 
     chain = random_chain(5, 4, ["revolute", "prismatic", "helical", "prismatic"])
     Path("mixed.yaml").write_text(yaml.safe_dump(chain.to_dict("A")))

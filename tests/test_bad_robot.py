@@ -12,9 +12,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from conftest import assert_one_line_error, invoke, trajectory_text
 
 import rnea
-from conftest import assert_one_line_error, invoke, trajectory_text
 from rnea.model import builtin_path
 
 BASE = yaml.safe_load(builtin_path("mr-3link").read_text())

@@ -10,10 +10,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import invoke, snapshot, trajectory_text
 
 import rnea
 from rnea.io import writer
-from conftest import invoke, snapshot, trajectory_text
 
 GOOD = None  # the clean trajectory text for mr-3link, built once
 

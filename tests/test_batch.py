@@ -18,16 +18,16 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from conftest import DyingRobot, write_trajectory
 
+from rnea.cli.main import cli
+from rnea.errors import RneaError
 from rnea.jobs import dask as jobs_dask
 from rnea.jobs import plan as jobs_plan
 from rnea.jobs import pool as jobs_pool
 from rnea.jobs import split as jobs_split
-from rnea.errors import RneaError
 from rnea.jobs.table import DUMP_FILES
 from rnea.model import builtin_path
-from rnea.cli.main import cli
-from conftest import DyingRobot, write_trajectory
 
 CLI = [sys.executable, "-c", "from rnea.cli.main import main; main()"]
 ROBOT = "mr-3link"

@@ -10,11 +10,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from conftest import read_csv, write_csv
 
 import rnea
-from rnea.jobs.table import dump_headers
 from rnea.cli.main import cli
-from conftest import write_csv, read_csv
+from rnea.jobs.table import dump_headers
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -200,7 +200,8 @@ def test_bad_inputs_give_one_line(tmp_path):
 def test_subprocess_stdin_to_stdout():
     model = rnea.load_robot("mr-3link")
     header, data, (t, q, qd, qdd) = trajectory(model, 30, seed=7)
-    text = ",".join(header) + "\n" + "\n".join(",".join(repr(float(x)) for x in r) for r in data) + "\n"
+    text = (",".join(header) + "\n"
+            + "\n".join(",".join(repr(float(x)) for x in r) for r in data) + "\n")
     proc = subprocess.run([sys.executable, "-c", "from rnea.cli.main import main; main()",
                            "torques", "mr-3link", "-"], input=text, capture_output=True,
                           text=True, timeout=120)

@@ -23,9 +23,9 @@ import pytest
 from click.testing import CliRunner
 
 import rnea
+from rnea.cli.main import cli
 from rnea.io import reader, writer
 from rnea.kernel import core
-from rnea.cli.main import cli
 
 
 class Codec:
@@ -165,7 +165,7 @@ def test_token_fuzz_the_library_takes_only_what_pyarrow_reads_alike(lib):
     too, with the same bits; pieces of only numbers it takes."""
     rng = np.random.default_rng(20261213)
     taken = 0
-    for trial in range(3000):
+    for _trial in range(3000):
         ncol = int(rng.integers(1, 4))
         lines = []
         for _ in range(int(rng.integers(1, 4))):
@@ -261,8 +261,8 @@ def test_a_job_with_pieces_not_plain_gives_the_bytes_of_the_plain_file(lib, tmp_
     outs = {}
     for name in ("mixed", "plain"):
         calls.clear()
-        run(["torques", "ur5", str(tmp_path / f"{name}.csv"), "-o", str(tmp_path / f"{name}-tau.csv"),
-             "--dump-dir", str(tmp_path / f"dump-{name}")])
+        run(["torques", "ur5", str(tmp_path / f"{name}.csv"),
+             "-o", str(tmp_path / f"{name}-tau.csv"), "--dump-dir", str(tmp_path / f"dump-{name}")])
         outs[name] = [(tmp_path / f"{name}-tau.csv").read_bytes()] + [
             (tmp_path / f"dump-{name}" / f).read_bytes() for f in sorted(
                 os.listdir(tmp_path / f"dump-{name}"))]

@@ -63,7 +63,7 @@ def test_tau_and_dumps_are_the_reference_bits(seed, n, joint_terms):
     for f in FIELDS:
         assert np.array_equal(getattr(fast, f), getattr(ref, f)), f
     for ft in (ftip, ftip[0], None):
-        a, b = both(lambda c: rnea.inverse_dynamics(model, q, qd, qdd, ft, compiled=c))
+        a, b = both(lambda c, ft=ft: rnea.inverse_dynamics(model, q, qd, qdd, ft, compiled=c))
         assert np.array_equal(a, b)
     a, b = both(lambda c: rnea.inverse_dynamics(model, q[3], qd[3], qdd[3], compiled=c))
     assert np.array_equal(a, b)
@@ -102,8 +102,8 @@ def test_simulate_is_the_reference_bits(seed, n, joint_terms):
     tau = rng.normal(0, 2, (8, n))
     q0, qd0 = rng.uniform(-1, 1, n), rng.uniform(-1, 1, n)
     for ftip in (None, rng.normal(0, 1, (8, 6))):
-        a, b = both(lambda c: rnea.simulate(model, t, tau, q0, qd0, dt=0.003, ftip=ftip,
-                                            compiled=c))
+        a, b = both(lambda c, ftip=ftip: rnea.simulate(model, t, tau, q0, qd0, dt=0.003,
+                                                       ftip=ftip, compiled=c))
         for f in ("q", "qd", "qdd"):
             assert np.array_equal(getattr(a, f), getattr(b, f)), f
 

@@ -16,13 +16,15 @@ from click.testing import CliRunner
 
 distributed = pytest.importorskip("distributed")
 
+# E402: imported after the importorskip above, so that without Dask the module is skipped.
+from conftest import DyingRobot, write_trajectory  # noqa: E402
+
+from rnea.cli.main import cli  # noqa: E402
+from rnea.errors import RneaError  # noqa: E402
 from rnea.jobs import dask as jobs_dask  # noqa: E402
 from rnea.jobs import plan as jobs_plan  # noqa: E402
 from rnea.jobs import pool as jobs_pool  # noqa: E402
 from rnea.jobs import split as jobs_split  # noqa: E402
-from rnea.errors import RneaError  # noqa: E402
-from rnea.cli.main import cli  # noqa: E402
-from conftest import DyingRobot, write_trajectory
 
 ROBOT = "mr-3link"
 FILES = 20

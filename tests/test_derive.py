@@ -12,12 +12,11 @@ import csv
 
 import numpy as np
 import pytest
+from conftest import invoke
 
 import rnea
-from rnea.jobs.differentiate import Derivation, Window, derive
 from rnea.errors import RneaError
-
-from conftest import invoke
+from rnea.jobs.differentiate import Derivation, Window, derive
 
 pytest.importorskip("scipy")
 

@@ -7,11 +7,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import read_csv, rnea_cli, write_csv
 
 import rnea
-from rnea.kernel import terms as derived
 from rnea.jobs.commands import mass_matrix_header
-from conftest import write_csv, read_csv, rnea_cli
+from rnea.kernel import terms as derived
 
 DATA = Path(__file__).resolve().parent / "data"
 REF = json.loads((DATA / "modern_robotics_examples.json").read_text())

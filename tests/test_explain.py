@@ -11,13 +11,10 @@ import re
 
 import numpy as np
 import pytest
+from conftest import invoke, read_csv, trajectory_text
 
 import rnea
 from rnea.explain.explain import explain_row, format_explanation
-
-from conftest import invoke, read_csv, trajectory_text
-
-
 
 
 def parse_blocks(text):

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 import yaml
 from click.testing import CliRunner
+from conftest import read_csv
 
 import rnea
-from rnea.model.model import DEFAULT_COULOMB_VELOCITY
 from rnea.cli.main import cli
-from conftest import read_csv
+from rnea.model.model import DEFAULT_COULOMB_VELOCITY
 
 TERMS = {"armature": [0.4, 0.25, 0.1], "viscous": [1.5, 0.8, 0.3], "coulomb": [2.0, 1.2, 0.5],
          "coulomb_velocity": [0.05, 0.02, 0.1]}

@@ -18,11 +18,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import invoke, snapshot
 
 import rnea
 from rnea.io import outputs, reader, writer
 from rnea.kernel import core
-from conftest import invoke, snapshot, trajectory_text
 
 PLANAR = rnea.load_robot("planar-2r")
 RUN = [sys.executable, "-c", "from rnea.cli.main import main; main()"]
@@ -260,7 +260,8 @@ def _fifo(path, data: bytes):
     return t
 
 
-@pytest.mark.parametrize("command", TABLE_COMMANDS + [["plot"], ["explain", "planar-2r", "-r", "3"]],
+@pytest.mark.parametrize("command",
+                         TABLE_COMMANDS + [["plot"], ["explain", "planar-2r", "-r", "3"]],
                          ids=lambda c: c[0])
 def test_a_fifo_input_works_like_a_file(workdir, command):
     pytest.importorskip("matplotlib") if command == ["plot"] else None

@@ -13,18 +13,15 @@ import time
 
 import numpy as np
 import pytest
-import yaml
+from conftest import assert_one_line_error, invoke, trajectory_text, write_csv
 
 import rnea
-from rnea.kernel import dynamics
+from rnea.errors import RneaError, RobotError
 from rnea.kernel import terms as derived
 from rnea.model import expressions
 from rnea.model import files as robot_files
-from rnea.errors import RneaError, RobotError
 from rnea.model.urdf import import_urdf
 from rnea.model.yaml_writer import to_yaml
-
-from conftest import assert_one_line_error, invoke, trajectory_text, write_csv
 
 EYE = "[[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]"
 

@@ -24,14 +24,14 @@ import pytest
 import rnea
 from rnea import kernel as kernel_api
 from rnea.io import reader, writer
-from rnea.kernel import _core, dynamics
-from rnea.kernel import reference as kernel
-from rnea.model import lie
-from rnea.jobs.torques import torques
 from rnea.io.outputs import OutputSet
 from rnea.io.progress import Prefetch, Progress
 from rnea.io.reader import TableReader
 from rnea.io.writer import TableWriter
+from rnea.jobs.torques import torques
+from rnea.kernel import _core, dynamics
+from rnea.kernel import reference as kernel
+from rnea.model import lie
 
 sys.path.insert(0, str(Path(__file__).parent))
 from conftest import invoke  # noqa: E402

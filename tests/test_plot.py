@@ -11,10 +11,9 @@ from rnea.errors import RneaError
 
 pytest.importorskip("matplotlib")
 import matplotlib.image  # noqa: E402
+from conftest import invoke, trajectory_text  # noqa: E402
 
 from rnea.explain.plot import Column, plot_table  # noqa: E402
-
-from conftest import invoke, trajectory_text  # noqa: E402
 
 
 @pytest.fixture

@@ -12,11 +12,10 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from random_chains import body_jacobian_tip, chains, joint_values, potential_energy, random_se3
 
 import rnea
 from rnea.model import lie
-from random_chains import (body_jacobian_tip, chains, joint_values, potential_energy,
-                           random_se3)
 
 PROPERTY = settings(derandomize=True, max_examples=20, deadline=None, database=None,
                     suppress_health_check=[HealthCheck.too_slow])
@@ -140,7 +139,7 @@ def test_gravity_torque_is_the_gradient_of_the_potential_energy(chain, seed):
     zero = np.zeros(model.n)
     tau_g = ID(model, q, zero, zero)
     step = 1e-3
-    grad = np.array([five_point(lambda x: potential_energy(chain, np.where(
+    grad = np.array([five_point(lambda x, j=j: potential_energy(chain, np.where(
         np.arange(model.n) == j, x, q)), q[j], step) for j in range(model.n)])
     P_scale = np.linalg.norm(chain.gravity) * chain.G[:, 3, 3].sum() * (
         1 + np.abs(chain.M[:, :3, 3]).max() + np.abs(chain.S).max())

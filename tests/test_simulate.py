@@ -6,16 +6,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from conftest import read_csv, rnea_cli, write_csv
 
 import rnea
 from rnea.io import reader
-from conftest import write_csv, read_csv, rnea_cli
-
-
-
-
-
-
 
 
 def numbers(values):

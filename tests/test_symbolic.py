@@ -16,9 +16,9 @@ import rnea
 from rnea.errors import RneaError
 
 sp = pytest.importorskip("sympy")
-from rnea.explain import symbolic  # noqa: E402
-
 from conftest import invoke, planar_2r_closed_form  # noqa: E402
+
+from rnea.explain import symbolic  # noqa: E402
 
 
 def closed_form(P, q, qd, qdd):

@@ -19,10 +19,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import rnea
+from rnea.errors import RneaError, RobotError
 from rnea.kernel import _core
 from rnea.kernel import reference as kernel
 from rnea.model import lie
-from rnea.errors import RneaError, RobotError
 
 sys.path.insert(0, str(Path(__file__).parent))
 from tree_models import CHAIN_BITS, chain_bits_outputs, random_tree  # noqa: E402
@@ -283,8 +283,8 @@ def test_compiled_is_the_reference_on_trees(seed, n):
         return f(True), f(False)
 
     for ft, fe in ((ftip, None), (ftip, fext), (ftip[0], fext[0]), (None, fext)):
-        a, b = both(lambda c: rnea.newton_euler(model, q, qd, qdd, ft, fext=fe, compiled=c,
-                                                threads=2))
+        a, b = both(lambda c, ft=ft, fe=fe: rnea.newton_euler(model, q, qd, qdd, ft, fext=fe,
+                                                              compiled=c, threads=2))
         for f in FIELDS:
             assert np.array_equal(getattr(a, f), getattr(b, f)), f
     tau = rnea.inverse_dynamics(model, q, qd, qdd, ftip, fext=fext)
@@ -304,8 +304,8 @@ def test_compiled_is_the_reference_on_trees(seed, n):
     t = np.cumsum(rng.uniform(0.002, 0.01, 6)) - 0.002
     tau_s = rng.normal(0, 2, (6, n))
     for fe in (None, fext[:6], fext[0]):
-        a, b = both(lambda c: rnea.simulate(model, t, tau_s, q[0], qd[0], dt=0.003,
-                                            ftip=ftip[:6], fext=fe, compiled=c))
+        a, b = both(lambda c, fe=fe: rnea.simulate(model, t, tau_s, q[0], qd[0], dt=0.003,
+                                                   ftip=ftip[:6], fext=fe, compiled=c))
         for f in ("q", "qd", "qdd"):
             assert np.array_equal(getattr(a, f), getattr(b, f)), f
 
@@ -457,8 +457,8 @@ def test_bad_loads_shape_is_one_clear_error():
     model = random_tree(92, 4).model()
     q, qd, qdd = rows(4, 5, 1)
     for bad in (np.zeros((5, 3, 6)), np.zeros((4, 6, 1)), np.zeros((2, 4, 6)), np.zeros(6)):
-        for f in (lambda: rnea.inverse_dynamics(model, q, qd, qdd, fext=bad),
-                  lambda: rnea.newton_euler(model, q, qd, qdd, fext=bad),
-                  lambda: rnea.forward_dynamics(model, q, qd, qdd, fext=bad)):
+        for f in (lambda bad=bad: rnea.inverse_dynamics(model, q, qd, qdd, fext=bad),
+                  lambda bad=bad: rnea.newton_euler(model, q, qd, qdd, fext=bad),
+                  lambda bad=bad: rnea.forward_dynamics(model, q, qd, qdd, fext=bad)):
             with pytest.raises(RneaError, match=r"fext must have shape \(5, 4, 6\) or \(4, 6\)"):
                 f()

@@ -11,10 +11,10 @@ import yaml
 from click.testing import CliRunner
 
 import rnea
+from rnea.cli.main import cli
 from rnea.errors import RobotError
 from rnea.model.urdf import import_urdf, import_urdf_file, model_from_urdf_text, rpy_matrix
 from rnea.model.yaml_writer import to_yaml
-from rnea.cli.main import cli
 
 try:
     import pinocchio as pin
@@ -280,8 +280,8 @@ def test_axis_is_a_direction_and_rpy_is_fixed_axis_xyz():
     import re
 
     text = feature_urdf(seed=8)
-    scaled = re.sub(r'<axis xyz="([^"]*)"/>', lambda m: '<axis xyz="%s"/>' % " ".join(
-        repr(7.5 * float(x)) for x in m.group(1).split()), text)
+    scaled = re.sub(r'<axis xyz="([^"]*)"/>', lambda m: '<axis xyz="{}"/>'.format(" ".join(
+        repr(7.5 * float(x)) for x in m.group(1).split())), text)
     assert scaled != text
     a, b = model_from_urdf_text(text, tip="tool"), model_from_urdf_text(scaled, tip="tool")
     for A in a.A:   # unit screws: |w| = 1 (revolute) or |v| = 1 (prismatic)

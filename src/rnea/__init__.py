@@ -24,8 +24,16 @@ Layers, each a package that imports only from the ones above it in this list:
 
 from .errors import RneaError, RobotError, TrajectoryError
 from .kernel.dynamics import NewtonEuler, inverse_dynamics, newton_euler
-from .kernel.terms import (Simulation, bias_torques, forward_dynamics, friction_torques,
-                           gravity_torques, mass_matrix, simulate, tip_torques)
+from .kernel.terms import (
+                           Simulation,
+                           bias_torques,
+                           forward_dynamics,
+                           friction_torques,
+                           gravity_torques,
+                           mass_matrix,
+                           simulate,
+                           tip_torques,
+)
 from .model import Model, builtin_names, from_dict, load_robot, parse_yaml
 
 __version__ = "0.1.0"

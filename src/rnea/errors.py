@@ -38,7 +38,7 @@ class RneaError(Exception):
         # One line, whatever the inner exception said, and nothing a terminal would act on.
         return visible(" ".join(text.split()))
 
-    def located(self, source: str | None = None, where: str | None = None) -> "RneaError":
+    def located(self, source: str | None = None, where: str | None = None) -> RneaError:
         """The same error with a source file and/or place filled in where they were missing."""
         return type(self)(self.message, self.source or source, self.where or where)
 

@@ -2,8 +2,14 @@
 
 import click
 
-from .options import (column_map, handle_errors, load_model, robot_argument, table_options,
-                      trajectory_argument)
+from .options import (
+    column_map,
+    handle_errors,
+    load_model,
+    robot_argument,
+    table_options,
+    trajectory_argument,
+)
 
 
 @click.command()

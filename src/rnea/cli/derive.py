@@ -2,9 +2,18 @@
 
 import click
 
-from .options import (allow_nan_option, column_map, columns_option, debug_option,
-                      handle_errors, ignore_extra_option, load_model, output_option,
-                      precision_option, trajectory_argument)
+from .options import (
+    allow_nan_option,
+    column_map,
+    columns_option,
+    debug_option,
+    handle_errors,
+    ignore_extra_option,
+    load_model,
+    output_option,
+    precision_option,
+    trajectory_argument,
+)
 
 method_choice = click.Choice(["savgol", "spline", "central"])
 

@@ -2,8 +2,17 @@
 
 import click
 
-from .options import (columns_option, column_map, debug_option, fail, ftip_option,
-                      handle_errors, ignore_extra_option, load_model, robot_argument)
+from .options import (
+    column_map,
+    columns_option,
+    debug_option,
+    fail,
+    ftip_option,
+    handle_errors,
+    ignore_extra_option,
+    load_model,
+    robot_argument,
+)
 
 
 @click.command()

@@ -2,8 +2,15 @@
 
 import click
 
-from .options import (column_map, ftip_option, handle_errors, load_model, robot_argument,
-                      table_options, trajectory_argument)
+from .options import (
+    column_map,
+    ftip_option,
+    handle_errors,
+    load_model,
+    robot_argument,
+    table_options,
+    trajectory_argument,
+)
 
 
 @click.command()

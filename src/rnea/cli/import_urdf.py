@@ -27,8 +27,8 @@ def import_urdf(urdf, base, tip, lock, name, output, debug):
     Fixed joints are merged, each {i} sits at the centre of mass of its merged link with the
     URDF link frame's axes, and the URDF joint names are kept (usable in --columns templates).
     """
-    from rnea.model import parse_yaml
     from rnea.io.outputs import atomic_path, check_distinct_paths
+    from rnea.model import parse_yaml
     from rnea.model.urdf import import_urdf_file
     from rnea.model.yaml_writer import to_yaml
 

@@ -2,9 +2,18 @@
 
 import click
 
-from .options import (column_map, columns_option, debug_option, ftip_option, handle_errors,
-                      ignore_extra_option, load_model, output_option, precision_option,
-                      robot_argument)
+from .options import (
+    column_map,
+    columns_option,
+    debug_option,
+    ftip_option,
+    handle_errors,
+    ignore_extra_option,
+    load_model,
+    output_option,
+    precision_option,
+    robot_argument,
+)
 
 
 def _numbers(text, option: str, n: int, robot: str):

@@ -5,8 +5,15 @@ import sys
 
 import click
 
-from .options import (column_map, fail, ftip_option, handle_errors, load_model,
-                      robot_argument, table_options)
+from .options import (
+    column_map,
+    fail,
+    ftip_option,
+    handle_errors,
+    load_model,
+    robot_argument,
+    table_options,
+)
 
 
 @click.command()

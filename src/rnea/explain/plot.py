@@ -51,7 +51,7 @@ class Column:
     comp: str | None
 
     @classmethod
-    def parse(cls, name: str) -> "Column":
+    def parse(cls, name: str) -> Column:
         m = _NAME.match(name)
         if not m:
             return cls(name, name, None, None)
@@ -208,7 +208,7 @@ def plot_table(source, dest=None, *, links=None, quantities=None, select=None, t
         ax.margins(x=0)
         if k not in bottom or r > bottom[k][0]:
             bottom[k] = (r, ax)
-    for k, (r, ax) in bottom.items():
+    for _r, ax in bottom.values():
         ax.set_xlabel(xlabel, fontsize=8)
     for ax in fig.axes:
         if not any(ax is b for _, b in bottom.values()):

@@ -69,7 +69,7 @@ class ColumnMap:
     time: str | None = None
 
     @classmethod
-    def parse(cls, specs) -> "ColumnMap":
+    def parse(cls, specs) -> ColumnMap:
         """From ``KEY=VALUE`` strings (each may hold several, comma-separated)."""
         templates, renames, time = {}, {}, None
         for spec in specs or ():

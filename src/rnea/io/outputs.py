@@ -18,6 +18,7 @@ from pathlib import Path
 from ..errors import RneaError
 from .reader import shown
 
+
 @contextlib.contextmanager
 def atomic_path(dest, suffix: str = ".part"):
     """A temporary path beside ``dest``, renamed to ``dest`` when the block succeeds.
@@ -114,7 +115,7 @@ def install(tmp: str, target: str) -> Installed:
 _RENAME_EXCHANGE = 2
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _renameat2():
     try:
         fn = ctypes.CDLL(None, use_errno=True).renameat2
@@ -157,7 +158,8 @@ class OutputSet:
     def __init__(self):
         self.writers: list = []  # of rnea.io.writer.TableWriter
 
-    def add(self, writer: TableWriter) -> TableWriter:
+    def add(self, writer):
+        """Add ``writer`` (a :class:`rnea.io.writer.TableWriter`) to the set; returns it."""
         self.writers.append(writer)
         return writer
 

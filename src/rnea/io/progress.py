@@ -7,6 +7,7 @@ from __future__ import annotations
 import sys
 import threading
 
+
 class Prefetch:
     """Iterates ``iterable`` in a thread of its own, up to ``depth`` items ahead.
 

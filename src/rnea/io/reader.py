@@ -484,8 +484,9 @@ class TableReader:
                     where = (f"row {start + r + 1}, column {name}" if self.parquet else
                              f"line {self._line_of_row(start + r)} (row {start + r + 1}), "
                              f"column {name}")
-                    raise TrajectoryError(f"value {float(a[r])!r} is not finite (use --allow-nan to "
-                                          "let NaN and infinity through)", self.source, where)
+                    raise TrajectoryError(f"value {float(a[r])!r} is not finite (use "
+                                          "--allow-nan to let NaN and infinity through)",
+                                          self.source, where)
         return Chunk(start, rows, cols)
 
     def _data_lines(self):

@@ -22,6 +22,7 @@ from ..kernel import core
 from . import outputs
 from .reader import is_parquet
 
+
 def _arrow(column: np.ndarray):
     """A numpy column as a pyarrow Array: floats without a copy (nor pandas, which
     pa.array imports), strings (written to a precision) through pa.array."""
@@ -191,7 +192,8 @@ class TableWriter:
     @contextlib.contextmanager
     def _naming_the_file(self):
         """An OSError from writing a file output names the file (Python's file objects
-        and pyarrow's writer leave the name out). stdout's errors stay as they are: a closed pipe ends quietly."""
+        and pyarrow's writer leave the name out). stdout's errors stay as they are: a closed
+        pipe ends quietly."""
         try:
             yield
         except BrokenPipeError:

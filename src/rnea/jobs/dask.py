@@ -13,6 +13,7 @@ from ..errors import RneaError
 from .plan import ATTEMPTS, BUNDLE_BYTES, BUNDLE_FILES, Result, run_file
 from .split import Part, join_parts, run_part
 
+
 def bundles(jobs: list, slots: int) -> list[list]:
     """Small files grouped into tasks: a Dask task costs about 1 ms of scheduling, more
     than a 200-row file takes; groups stay small enough to keep every slot busy."""

@@ -45,7 +45,7 @@ class Window:
     seconds: bool = False
 
     @classmethod
-    def parse(cls, text) -> "Window | None":
+    def parse(cls, text) -> Window | None:
         """``"21"`` (samples) or ``"0.02s"`` / ``"20ms"`` (time); None passes through."""
         if text is None or isinstance(text, Window):
             return text

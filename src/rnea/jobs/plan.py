@@ -57,7 +57,7 @@ class Robot:
     path: str | None = None
 
     @classmethod
-    def load(cls, spec) -> "Robot":
+    def load(cls, spec) -> Robot:
         """From a built-in name or a YAML/URDF path (errors as :func:`rnea.load_robot`)."""
         from ..model import load_robot, resolve
 

@@ -9,10 +9,22 @@ import os
 from dataclasses import replace
 
 from ..kernel.core import cores
-from .plan import (ATTEMPTS, DASK_SPLIT_BYTES, Job, Options, Result, Robot, Summary,
-                   make_out_dir, plan, run_file, up_to_date)
 from .dask import run_dask
+from .plan import (
+    ATTEMPTS,
+    DASK_SPLIT_BYTES,
+    Job,
+    Options,
+    Result,
+    Robot,
+    Summary,
+    make_out_dir,
+    plan,
+    run_file,
+    up_to_date,
+)
 from .split import Part, join_parts, run_part, split, splittable
+
 
 def _worker_init(threads: int):
     # The parsers and the formatter have threads of their own; share the cores out, as
@@ -78,7 +90,7 @@ def _run_pool(robot, options, units, jobs, threads, report):
     context = multiprocessing.get_context("spawn")
     joiner = _Joiner(units)
     pending = list(units)
-    for attempt in range(1, ATTEMPTS + 1):
+    for _attempt in range(1, ATTEMPTS + 1):
         died = []
         with ProcessPoolExecutor(max_workers=min(jobs, len(pending)), mp_context=context,
                                  initializer=_worker_init, initargs=(threads,)) as pool:

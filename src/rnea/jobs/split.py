@@ -15,6 +15,7 @@ from dataclasses import dataclass, replace
 from ..errors import RneaError
 from .plan import Job, Options, Result, Robot, message
 
+
 @dataclass(frozen=True)
 class Part:
     """Data bytes [start, end) of ``job.source``; results staged under ``stage``."""
@@ -100,8 +101,8 @@ def _relocate(exc: RneaError, part: Part) -> RneaError:
 
 def run_part(robot: Robot, options: Options, part: Part) -> Result:
     """One byte range of a big CSV file, through the same pipeline as a whole file."""
-    from .torques import torques
     from ..io.reader import estimate_rows
+    from .torques import torques
 
     job = part.job
     fd, tmp = tempfile.mkstemp(prefix="rnea-part-", suffix=".csv")

@@ -21,9 +21,20 @@ from ..io.writer import TableWriter
 from ..kernel import dynamics
 from ..kernel.terms import joint_torque_parts
 from ..model import Model
-from .table import (DUMP_DIR_FILES, JOINT_TORQUE_PARTS, JOINT_TORQUES_FILE, READ_AHEAD,
-                    InputTable, Rows, check_ftip, check_outputs, dump_headers, ftip_for,
-                    with_time)
+from .table import (
+    DUMP_DIR_FILES,
+    JOINT_TORQUE_PARTS,
+    JOINT_TORQUES_FILE,
+    READ_AHEAD,
+    InputTable,
+    Rows,
+    check_ftip,
+    check_outputs,
+    dump_headers,
+    ftip_for,
+    with_time,
+)
+
 
 def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap | None = None,
             ftip=None, precision: int | None = None, allow_nonfinite: bool = False,
@@ -34,8 +45,8 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
     ``rows_hint``: accepted for the callers that pass it (every chunk runs the compiled
     core now, whatever the size of the job).
 
-    ``derive`` (a :class:`rnea.jobs.differentiate.Derivation`): read only t and q, and take qd and qdd
-    from them (see :func:`_with_derivatives`).
+    ``derive`` (a :class:`rnea.jobs.differentiate.Derivation`): read only t and q, and take
+    qd and qdd from them (see :func:`_with_derivatives`).
 
     ``ftip`` is a constant tip wrench (6,) used when the table has no ftip columns (finite
     unless ``allow_nonfinite``). ``ignore_extra``: read a table with columns for joints past

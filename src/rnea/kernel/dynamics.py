@@ -16,10 +16,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import core
-from . import reference as _interpreted
 from ..errors import RneaError
 from ..model import Model
+from . import core
+from . import reference as _interpreted
 
 _default_threads = None  # set_threads' count; None: every core
 

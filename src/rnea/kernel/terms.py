@@ -24,10 +24,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import core, dynamics
-from . import reference as _interpreted
 from ..errors import RneaError
 from ..model import Model
+from . import core, dynamics
+from . import reference as _interpreted
 
 #: Default largest RK4 substep of :func:`simulate`, s.
 DEFAULT_DT = 1e-3

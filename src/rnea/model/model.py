@@ -18,8 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import lie
 from ..errors import RobotError
+from . import lie
 
 TOP_KEYS = ("name", "description", "gravity", "links", "tip", "parameters", "source")
 LINK_KEYS = ("name", "joint", "parent", "M", "A", "S", "G", "mass", "inertia",

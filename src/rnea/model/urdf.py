@@ -33,8 +33,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import lie
 from ..errors import RobotError
+from . import lie
 from .model import DEFAULT_GRAVITY, Model, from_dict
 
 MOVABLE = ("revolute", "continuous", "prismatic")
