@@ -22,6 +22,8 @@ from click.testing import CliRunner
 import rnea
 from rnea.cli.main import cli
 from rnea.jobs.plan import Robot
+from rnea.trajectory import sine_trajectory, trajectory_header
+from rnea.trajectory import write_csv as write_csv_table
 
 
 def planar_2r_closed_form(q, qd, qdd, L1, L2, m1, m2, g, cos=np.cos, sin=np.sin):
@@ -103,14 +105,13 @@ def assert_one_line_error(result, *fragments) -> str:
 
 
 def trajectory_text(model, rows: int = 5, seed: int = 0, time: bool = True, eol="\n") -> str:
-    """A valid CSV trajectory for ``model``: t, q1..qn, qd1..qdn, qdd1..qddn."""
-    rng = np.random.default_rng(seed)
-    n = model.n
-    header = [f"{g}{i}" for g in ("q", "qd", "qdd") for i in range(1, n + 1)]
-    data = rng.uniform(-2, 2, (rows, 3 * n))
-    if time:
-        header = ["t"] + header
-        data = np.column_stack([np.arange(rows) * 0.01, data])
+    """A valid CSV trajectory for ``model``: t, q1..qn, qd1..qdn, qdd1..qddn (the shared
+    sine generator, :func:`rnea.trajectory.sine_trajectory`)."""
+    t, q, qd, qdd = sine_trajectory(model.n, rows, seed=seed)
+    header = trajectory_header(model.n)
+    data = np.column_stack([t, q, qd, qdd])
+    if not time:
+        header, data = header[1:], data[:, 1:]
     lines = [",".join(header)] + [",".join(repr(float(x)) for x in row) for row in data]
     return eol.join(lines) + eol
 
@@ -174,18 +175,18 @@ class DyingRobot(Robot):
         return super().model()
 
 def write_trajectory(path, rows, seed, n=3):
-    """A seeded random trajectory table (t, q, qd, qdd) as CSV or Parquet."""
-    rng = np.random.default_rng(seed)
-    header = ["t"] + [f"{g}{i}" for g in ("q", "qd", "qdd") for i in range(1, n + 1)]
-    data = np.column_stack([np.arange(rows) * 0.01, rng.uniform(-2, 2, (rows, 3 * n))])
+    """A seeded trajectory table (t, q, qd, qdd) of the shared sine generator
+    (:func:`rnea.trajectory.sine_trajectory`), as CSV or Parquet."""
+    t, q, qd, qdd = sine_trajectory(n, rows, seed=seed)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     if str(path).endswith(".parquet"):
         import pyarrow as pa
         import pyarrow.parquet as pq
 
+        data = np.column_stack([t, q, qd, qdd])
+        header = trajectory_header(n)
         pq.write_table(pa.table({h: data[:, j] for j, h in enumerate(header)}), path)
     else:
-        lines = [",".join(header)] + [",".join(repr(float(x)) for x in r) for r in data]
-        path.write_text("\n".join(lines) + "\n")
+        write_csv_table(path, t, q, qd, qdd)
     return path
