@@ -15,6 +15,7 @@ import pytest
 from click.testing import CliRunner
 
 distributed = pytest.importorskip("distributed")
+pytestmark = pytest.mark.dask
 
 # E402: imported after the importorskip above, so that without Dask the module is skipped.
 from conftest import DyingRobot, write_trajectory  # noqa: E402

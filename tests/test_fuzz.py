@@ -105,6 +105,7 @@ def mutated_descriptions(draw):
     return d
 
 
+@pytest.mark.slow
 @FUZZ
 @given(mutated_descriptions())
 def test_mutated_descriptions(d):

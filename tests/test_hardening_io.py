@@ -439,6 +439,7 @@ def test_a_signal_while_stdin_is_spooled_leaves_nothing(workdir, sig, code):
     assert temporaries(workdir) == []
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("sig, code", [(signal.SIGTERM, 143), (signal.SIGHUP, 129)])
 def test_a_signal_mid_run_removes_the_partial_outputs(workdir, sig, code):
     Path("in.csv").write_text(trajectory(400_000))

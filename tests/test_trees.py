@@ -102,6 +102,7 @@ class Pin:
 # Chains keep their bits
 
 
+@pytest.mark.slow
 def test_chains_keep_the_bits_of_the_code_before_trees():
     """Every quantity (tau, dumps, M, g, c, J^T F, forward dynamics, simulate) on the
     built-in robots and random chains, compiled and interpreted, is the pre-tree output."""
@@ -260,6 +261,7 @@ def test_tip_on_an_inner_link_is_the_frame_jacobian_transpose(seed, n):
 # The compiled core is the reference on trees, bit for bit
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed,n", [(51, 3), (52, 7), (53, 13)])
 def test_compiled_is_the_reference_on_trees(seed, n):
     tree = random_tree(seed, n)
@@ -357,6 +359,7 @@ def test_model_from_arrays_with_parents():
         rnea.Model(M=m.M, A=m.A, G=m.G, M_tip=m.M_tip, gravity=m.gravity, tip_link=4)
 
 
+@pytest.mark.slow
 def test_symbolic_torques_on_a_tree():
     """rnea.symbolic runs the reference kernel on sympy: on a tree too."""
     sp = pytest.importorskip("sympy")
