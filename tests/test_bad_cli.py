@@ -15,9 +15,9 @@ import time
 from pathlib import Path
 
 import pytest
+from conftest import assert_one_line_error, invoke, snapshot, trajectory_text
 
 import rnea
-from conftest import assert_one_line_error, invoke, snapshot, trajectory_text
 
 RNEA = [sys.executable, "-m", "rnea.cli.main"] if shutil.which("rnea") is None else ["rnea"]
 
@@ -53,7 +53,7 @@ def test_directory_as_input(fails, traj, workdir):
                     reason="root reads files whatever their permissions")
 def test_unreadable_files(fails, traj, workdir):
     Path("secret.csv").write_text(Path(traj).read_text())
-    Path("secret.yaml").write_text(rnea.robots.builtin_path("mr-3link").read_text())
+    Path("secret.yaml").write_text(rnea.model.builtin_path("mr-3link").read_text())
     os.chmod("secret.csv", 0)
     os.chmod("secret.yaml", 0)
     try:
@@ -87,7 +87,7 @@ def test_output_equal_to_input(fails, traj, workdir):
     os.symlink(traj, "link.csv")
     fails(["torques", "mr-3link", traj, "-o", "link.csv"], "link.csv", "same as the input")
     # The robot file is an input too.
-    Path("arm.yaml").write_text(rnea.robots.builtin_path("mr-3link").read_text())
+    Path("arm.yaml").write_text(rnea.model.builtin_path("mr-3link").read_text())
     fails(["torques", "arm.yaml", traj, "-o", "arm.yaml"], "arm.yaml", "same as the input")
 
 
@@ -124,8 +124,8 @@ def test_check_valid_robot(workdir):
 
 
 def test_check_names_every_joint_kind(workdir):
-    from random_chains import random_chain
     import yaml
+    from random_chains import random_chain
 
     chain = random_chain(5, 4, ["revolute", "prismatic", "helical", "prismatic"])
     Path("mixed.yaml").write_text(yaml.safe_dump(chain.to_dict("A")))

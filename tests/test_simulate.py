@@ -6,16 +6,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from conftest import read_csv, rnea_cli, write_csv
 
 import rnea
-from rnea import tables
-from conftest import write_csv, read_csv, rnea_cli
-
-
-
-
-
-
+from rnea.io import reader
 
 
 def numbers(values):
@@ -150,14 +144,14 @@ def test_chunked_input_equals_one_block(tmp_path, monkeypatch):
     t, tau, q0 = torque_table(model, tmp_path / "tau.csv", K=60, step=0.005)
     whole = rnea.simulate(model, t, tau, q0, dt=0.002)
     calls = []
-    original = tables.TableReader.chunks
+    original = reader.TableReader.chunks
 
     def small_chunks(self, wanted, chunk_bytes=None):
         for chunk in original(self, wanted, 400):
             calls.append(chunk.rows)
             yield chunk
 
-    monkeypatch.setattr(tables.TableReader, "chunks", small_chunks)
+    monkeypatch.setattr(reader.TableReader, "chunks", small_chunks)
     rnea_cli("simulate", "mr-3link", tmp_path / "tau.csv", "--q0", numbers(q0),
              "--dt", "0.002", "-o", tmp_path / "sim.csv")
     assert len(calls) > 3 and sum(calls) == 60

@@ -2,9 +2,18 @@
 
 import click
 
-from .options import (allow_nan_option, column_map, columns_option, debug_option,
-                      handle_errors, ignore_extra_option, load_model, output_option,
-                      precision_option, trajectory_argument)
+from .options import (
+    allow_nan_option,
+    column_map,
+    columns_option,
+    debug_option,
+    handle_errors,
+    ignore_extra_option,
+    load_model,
+    output_option,
+    precision_option,
+    trajectory_argument,
+)
 
 method_choice = click.Choice(["savgol", "spline", "central"])
 
@@ -38,7 +47,7 @@ def derive(trajectory, method, window, order, dt, robot, output, columns, precis
     Every column of TRAJ is copied (existing qd/qdd columns are replaced). The time column
     is t or time (--columns t=NAME for another) and must be strictly increasing.
     """
-    from rnea.derive import Derivation, derive_table
+    from rnea.jobs.differentiate import Derivation, derive_table
 
     how = Derivation(method, window, order)
     model = load_model(robot) if robot else None

@@ -2,8 +2,15 @@
 
 import click
 
-from .options import (column_map, ftip_option, handle_errors, load_model, robot_argument,
-                      table_options, trajectory_argument)
+from .options import (
+    column_map,
+    ftip_option,
+    handle_errors,
+    load_model,
+    robot_argument,
+    table_options,
+    trajectory_argument,
+)
 
 
 @click.command()
@@ -20,7 +27,7 @@ def forward(robot, trajectory, ftip, output, columns, precision, allow_nan, thre
     qdd = (M + diag(armature))^-1 (tau - c - g - J^T F_tip - friction). A tip wrench comes
     from ftip_* columns or --ftip; a time column is copied through.
     """
-    from rnea.jobs import forward as run
+    from rnea.jobs.commands import forward as run
 
     run(load_model(robot), trajectory, output, ftip=ftip, columns=column_map(columns),
         precision=precision, allow_nonfinite=allow_nan, threads=threads,

@@ -20,8 +20,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import RneaError
-from .tables import TableReader, check_distinct_paths, display_name
+from ..errors import RneaError
+from ..io.outputs import check_distinct_paths
+from ..io.reader import TableReader, display_name
 
 #: Above this many subplots a figure is no longer legible; ask for a selection instead.
 MAX_AXES = 48
@@ -50,7 +51,7 @@ class Column:
     comp: str | None
 
     @classmethod
-    def parse(cls, name: str) -> "Column":
+    def parse(cls, name: str) -> Column:
         m = _NAME.match(name)
         if not m:
             return cls(name, name, None, None)
@@ -167,7 +168,7 @@ def plot_table(source, dest=None, *, links=None, quantities=None, select=None, t
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    from .columns import TIME_COLUMNS
+    from ..io.columns import TIME_COLUMNS
 
     if dest is not None:
         _check_dest(dest)
@@ -207,7 +208,7 @@ def plot_table(source, dest=None, *, links=None, quantities=None, select=None, t
         ax.margins(x=0)
         if k not in bottom or r > bottom[k][0]:
             bottom[k] = (r, ax)
-    for k, (r, ax) in bottom.items():
+    for _r, ax in bottom.values():
         ax.set_xlabel(xlabel, fontsize=8)
     for ax in fig.axes:
         if not any(ax is b for _, b in bottom.values()):
@@ -233,7 +234,7 @@ def _check_dest(dest):
 
 def save(fig, dest):
     """Write the figure atomically (a temporary file beside ``dest``, renamed on success)."""
-    from .tables import atomic_path
+    from ..io.outputs import atomic_path
 
     _check_dest(dest)
     ext = str(dest).rsplit(".", 1)[-1].lower()

@@ -16,7 +16,7 @@ import re
 import string
 from dataclasses import dataclass, field
 
-from .errors import RneaError
+from ..errors import RneaError
 
 JOINT_GROUPS = ("q", "qd", "qdd", "tau")
 FTIP_COMPONENTS = ("mx", "my", "mz", "fx", "fy", "fz")
@@ -69,7 +69,7 @@ class ColumnMap:
     time: str | None = None
 
     @classmethod
-    def parse(cls, specs) -> "ColumnMap":
+    def parse(cls, specs) -> ColumnMap:
         """From ``KEY=VALUE`` strings (each may hold several, comma-separated)."""
         templates, renames, time = {}, {}, None
         for spec in specs or ():

@@ -1,0 +1,311 @@
+"""Many trajectory files at once: one output per input, in worker processes or on Dask.
+
+A batch is planned on the calling machine (:func:`plan`): every input file gets an output of
+the same name in the output directory (a directory input is walked recursively and its tree
+mirrored) and, with a dump directory, a sub-directory of its own there. Jobs whose outputs are
+all at least as new as their input (and the robot file) are skipped unless ``force``.
+
+Every file then goes through :func:`rnea.jobs.torques.torques`, the same function as a single-file
+run, so a batch's outputs are byte for byte those of ``rnea torques ROBOT FILE -o OUT``, and a
+file that fails or whose worker is killed leaves nothing under its output names (writes are
+atomic). A failure is recorded in that file's :class:`Result`; the other files go on.
+
+What a task carries is small: the robot's description as text, the options, and file paths
+(absolute: workers must see the same filesystem at the same paths) or, for a part of a big
+CSV file, a byte range. No arrays cross process or network boundaries.
+
+Executors: in the calling process (``jobs=1``), a pool of ``jobs`` spawned processes, or a
+Dask distributed cluster (``scheduler="tcp://host:port"``, optional extra ``rnea[dask]``).
+
+This module: what a task carries (:class:`Robot`, :class:`Options`, :class:`Job`,
+:class:`Result`), the planning (:func:`plan`) and the run of one file (:func:`run_file`).
+Parts of big files are in :mod:`rnea.jobs.split`, the executors in :mod:`rnea.jobs.pool`
+(which has :func:`rnea.jobs.pool.run`, the entry point) and :mod:`rnea.jobs.dask`.
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+from dataclasses import dataclass, field
+
+from ..errors import RneaError
+from ..io.columns import ColumnMap
+
+#: File names a directory walk picks up (lower-cased comparison).
+TABLE_SUFFIXES = (".csv", ".csv.gz", ".parquet", ".pq")
+#: Plain CSV files bigger than this are split into byte ranges on a Dask cluster.
+DASK_SPLIT_BYTES = 256 << 20
+#: A task whose worker process died is tried this many times in all (Dask's default too).
+ATTEMPTS = 3
+#: On Dask, small files travel in groups of at most this many files and input bytes.
+BUNDLE_FILES = 64
+BUNDLE_BYTES = 64 << 20
+
+
+# ---------------------------------------------------------------------------------------
+# What a task carries
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A robot as its description text, parsed again (once per process) where it is used."""
+
+    text: str
+    source: str
+    urdf: bool = False
+    path: str | None = None
+
+    @classmethod
+    def load(cls, spec) -> Robot:
+        """From a built-in name or a YAML/URDF path (errors as :func:`rnea.load_robot`)."""
+        from ..model import load_robot, resolve
+
+        load_robot(spec)  # validates, with the usual one-line errors
+        path = resolve(spec)
+        return cls(path.read_text(encoding="utf-8"), str(spec),
+                   path.suffix.lower() == ".urdf", str(path.resolve()))
+
+    def model(self):
+        return _parse_robot(self.text, self.source, self.urdf)
+
+
+@functools.lru_cache(maxsize=8)
+def _parse_robot(text: str, source: str, urdf: bool):
+    if urdf:
+        from ..model.urdf import model_from_urdf_text
+
+        return model_from_urdf_text(text, source)
+    from ..model import parse_yaml
+
+    return parse_yaml(text, source)
+
+
+@dataclass(frozen=True)
+class Options:
+    """The per-file options of ``rnea torques`` (see :func:`rnea.jobs.torques.torques`)."""
+
+    columns: ColumnMap | None = None
+    ftip: tuple | None = None
+    precision: int | None = None
+    allow_nonfinite: bool = False
+    threads: int | None = None
+    derive: object = None  # an rnea.jobs.differentiate.Derivation: qd, qdd from t and q
+    ignore_extra: bool = False
+
+
+@dataclass(frozen=True)
+class Job:
+    """One input file and where its results go.
+
+    ``name`` is the input as the user would write it (used in messages); ``source``, ``dest``
+    and ``dump_dir`` are absolute paths.
+    """
+
+    name: str
+    source: str
+    dest: str
+    dump_dir: str | None = None
+
+    def outputs(self) -> list[str]:
+        return [self.dest] + ([os.path.join(self.dump_dir, f) for f in _dump_names()]
+                              if self.dump_dir else [])
+
+
+def _dump_names() -> tuple:
+    """Every file a dump directory gets from :func:`rnea.jobs.torques.torques`."""
+    from .table import DUMP_DIR_FILES
+
+    return DUMP_DIR_FILES
+
+
+@dataclass
+class Result:
+    """What became of one job: ``rows`` written, or ``error`` (one line), or ``skipped``."""
+
+    job: Job
+    rows: int = 0
+    error: str | None = None
+    skipped: bool = False
+
+    @property
+    def ok(self) -> bool:
+        return self.error is None
+
+
+@dataclass
+class Summary:
+    results: list = field(default_factory=list)
+
+    @property
+    def done(self):
+        return [r for r in self.results if r.ok and not r.skipped]
+
+    @property
+    def skipped(self):
+        return [r for r in self.results if r.skipped]
+
+    @property
+    def failed(self):
+        return [r for r in self.results if not r.ok]
+
+    @property
+    def rows(self) -> int:
+        return sum(r.rows for r in self.results)
+
+    def line(self, names: int = 10) -> str:
+        """``rnea: 98 files done (1234 rows), 2 failed: a.csv, b.csv`` (no error text)."""
+        done = len(self.done)
+        parts = [f"{done} file{'' if done == 1 else 's'} done ({self.rows} rows)"]
+        if self.skipped:
+            parts.append(f"{len(self.skipped)} up to date (skipped; --force to redo)")
+        text = "rnea: " + ", ".join(parts)
+        if self.failed:
+            shown = [r.job.name for r in self.failed[:names]]
+            more = len(self.failed) - len(shown)
+            text += (f", {len(self.failed)} failed: {', '.join(shown)}"
+                     + (f" and {more} more" if more else ""))
+        return text
+
+
+# ---------------------------------------------------------------------------------------
+# Planning
+
+
+def _table_stem(name: str) -> str | None:
+    low = name.lower()
+    for suffix in TABLE_SUFFIXES:
+        if low.endswith(suffix) and len(name) > len(suffix):
+            return name[: -len(suffix)]
+    return None
+
+
+def _walk(directory: str, exclude: set) -> list[str]:
+    """Table files under ``directory``, relative to it, sorted; hidden entries are skipped."""
+    found = []
+
+    from ..io.reader import shown
+
+    def unreadable(exc: OSError):
+        # A sub-directory that cannot be listed would drop its tables without a word.
+        raise RneaError(f"cannot read the directory: {exc.strerror or exc}",
+                        shown(exc.filename or directory))
+
+    for root, dirs, files in os.walk(directory, onerror=unreadable):
+        dirs[:] = sorted(d for d in dirs if not d.startswith(".")
+                         and os.path.realpath(os.path.join(root, d)) not in exclude)
+        for f in sorted(files):
+            if not f.startswith(".") and _table_stem(f) is not None:
+                found.append(os.path.relpath(os.path.join(root, f), directory))
+    return found
+
+
+def plan(inputs, out_dir, dump_dir=None) -> list[Job]:
+    """The jobs for ``inputs`` (files or directories), outputs under ``out_dir``.
+
+    A file ``x/a.csv`` goes to ``out_dir/a.csv`` (dumps to ``dump_dir/a/``); a directory
+    ``logs`` contributes every table file below it, ``logs/s/b.csv`` going to
+    ``out_dir/s/b.csv`` (dumps to ``dump_dir/s/b/``). The output and dump directories are
+    not walked. Two inputs with the same output, or an output that is an input, is an error.
+    """
+    if not inputs:
+        raise RneaError("no input files")
+    out_dir = os.path.abspath(out_dir)
+    exclude = {os.path.realpath(d) for d in (out_dir, dump_dir) if d}
+    pairs = []  # (display name, relative output name)
+    for item in inputs:
+        item = str(item)
+        if item == "-":
+            raise RneaError("stdin (-) cannot be part of a batch; give file names")
+        if os.path.isdir(item):
+            for rel in _walk(item, exclude):
+                pairs.append((os.path.join(item, rel), rel))
+        else:
+            pairs.append((item, os.path.basename(item)))
+    from ..io.outputs import file_identity
+
+    jobs, seen = [], {}
+    # Compared as files: a hard link or a symbolic link to an input is that input.
+    sources = {file_identity(name) for name, _ in pairs}
+    for name, rel in pairs:
+        dest = os.path.join(out_dir, rel)
+        dump = None
+        if dump_dir is not None:
+            stem = _table_stem(rel) or os.path.splitext(rel)[0]
+            dump = os.path.join(os.path.abspath(dump_dir), stem)
+        job = Job(name, os.path.abspath(name), dest, dump)
+        for out in job.outputs():
+            real = file_identity(out)
+            if real in sources:
+                raise RneaError("output would overwrite an input; choose another --out-dir "
+                                "or --dump-dir", out)
+            if real in seen:
+                raise RneaError(f"{seen[real]} and {name} would both be written to {out}; "
+                                "give them separate batches or rename one", out)
+            seen[real] = name
+        jobs.append(job)
+    return jobs
+
+
+def up_to_date(job: Job, robot_path: str | None = None) -> bool:
+    """Every output of ``job`` exists and is at least as new as its input and the robot."""
+    try:
+        newest_input = os.stat(job.source).st_mtime_ns
+        if robot_path:
+            newest_input = max(newest_input, os.stat(robot_path).st_mtime_ns)
+        oldest_output = min(os.stat(p).st_mtime_ns for p in job.outputs())
+    except OSError:
+        return False
+    return oldest_output >= newest_input
+
+
+def make_out_dir(path: str, what: str):
+    if os.path.isdir(path):
+        return
+    parent = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(parent):
+        raise RneaError(f"cannot create the {what}: {parent} does not exist", path)
+    try:
+        os.mkdir(path)
+    except OSError as exc:
+        raise RneaError(f"cannot create the {what}: {exc.strerror}", path) from None
+
+
+# ---------------------------------------------------------------------------------------
+# Running one file (in whichever process or worker gets the task)
+
+
+def message(exc: BaseException, job: Job) -> str:
+    """One line for a failure, naming the input as the user wrote it."""
+    if isinstance(exc, RneaError):
+        source = exc.source
+        if source is not None and os.path.abspath(source) == job.source:
+            source = job.name
+        return str(type(exc)(exc.message, source or job.name, exc.where))
+    if isinstance(exc, MemoryError):
+        return f"{job.name}: out of memory"
+    text = f"{job.name}: unexpected error ({type(exc).__name__}: {exc}); please report it"
+    return " ".join(text.split())
+
+
+def run_file(robot: Robot, options: Options, job: Job) -> Result:
+    """``rnea torques`` on one file. Never raises for a problem with that file."""
+    from .torques import torques
+
+    try:
+        os.makedirs(os.path.dirname(job.dest), exist_ok=True)
+        if job.dump_dir:
+            os.makedirs(os.path.dirname(job.dump_dir), exist_ok=True)
+        rows = torques(robot.model(), job.source, job.dest, dump_dir=job.dump_dir,
+                       columns=options.columns, ftip=options.ftip,
+                       precision=options.precision, allow_nonfinite=options.allow_nonfinite,
+                       threads=options.threads, derive=options.derive,
+                       ignore_extra=options.ignore_extra)
+        return Result(job, rows)
+    except Exception as exc:  # one bad file must not stop the batch
+        return Result(job, error=message(exc, job))
+
+
+__all__ = ["ATTEMPTS", "BUNDLE_BYTES", "BUNDLE_FILES", "DASK_SPLIT_BYTES", "Job", "Options",
+           "Result", "Robot", "Summary", "TABLE_SUFFIXES", "make_out_dir", "message", "plan",
+           "run_file", "up_to_date"]
