@@ -12,7 +12,7 @@ entered as the base acceleration Vdot_0 = (0, -gravity), F_tip applied by the en
 to the environment and expressed in {n+1}.
 """
 
-from .dynamics import NewtonEuler, inverse_dynamics, newton_euler
+from .dynamics import BaseState, NewtonEuler, inverse_dynamics, newton_euler
 from .derived import (Simulation, bias_torques, forward_dynamics, friction_torques,
                       gravity_torques, mass_matrix, simulate, tip_torques)
 from .errors import RneaError, RobotError, TrajectoryError
@@ -21,7 +21,7 @@ from .robots import builtin_names, load_robot
 
 __version__ = "0.1.0"
 
-__all__ = ["Model", "NewtonEuler", "RneaError", "RobotError", "TrajectoryError",
+__all__ = ["BaseState", "Model", "NewtonEuler", "RneaError", "RobotError", "TrajectoryError",
            "builtin_names", "from_dict", "inverse_dynamics", "load_robot", "newton_euler",
            "parse_yaml", "Simulation", "bias_torques", "forward_dynamics", "friction_torques",
            "gravity_torques", "mass_matrix", "simulate", "tip_torques"]

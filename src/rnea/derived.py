@@ -16,6 +16,13 @@ Shapes as in :func:`rnea.inverse_dynamics`: q, qd, qdd, tau (N, n) or (n,) for o
 (results then drop the row axis too); ftip (6,) for all rows or (N, 6). SI units; torques
 N m (revolute) or N (prismatic). M includes the armature (reflected rotor inertia) because
 that is the matrix that multiplies qdd in ``tau``; c, g and J^T F_tip are rigid-body terms.
+
+A floating base (see :mod:`rnea.dynamics`): nv = n + 6 coordinates, the base's body twist
+(w_b, v_b) in {b} first, so M is (N, n+6, n+6) (pose-independent), g, c and J^T F_tip are
+(N, n+6) with the base's residual wrench (m, f) first, at the base's pose (``base``: the
+pose for g, the twist for c), and forward dynamics takes tau (N, n) (no wrench on the base)
+or (N, n+6) (the wrench (m, f) acting on {b}, in {b}, first) and gives (N, n+6):
+(dw_b, dv_b, qdd), the base's acceleration as the derivative of its body twist.
 """
 
 from __future__ import annotations
@@ -37,10 +44,19 @@ def _q_rows(model: Model, q):
     return np.ndim(q) == 1, dynamics._rows(model, "q", q, None)
 
 
-def _rigid(model, q, qd, qdd, ftip, gravity, threads, compiled):
+def _rigid(model, q, qd, qdd, ftip, gravity, threads, compiled, base=None):
     """The rigid-body recursion alone (no joint terms), with the row axis."""
     _, q, qd, qdd, ftip, vdot0 = dynamics._prepare(model, q, qd, qdd, ftip, gravity)
-    return dynamics._run(model, q, qd, qdd, ftip, vdot0, False, compiled, threads)[0]
+    b = dynamics._base(model, base, q.shape[0], vdot0)
+    return dynamics._run(model, q, qd, qdd, ftip, vdot0, False, compiled, threads, None, b)[0]
+
+
+def _only(model, base, keep):
+    """The base state with only ``keep`` ("pose" or "twist") of ``base``, the rest zero."""
+    if not model.floating:
+        return base
+    b = dynamics.base_state(base)
+    return dynamics.BaseState(**{keep: getattr(b, keep)})
 
 
 def mass_matrix(model: Model, q, *, threads: int | None = None,
@@ -50,32 +66,36 @@ def mass_matrix(model: Model, q, *, threads: int | None = None,
     n recursions per row (column j is the torque for qdd = e_j at rest, gravity off).
     """
     single, q = _q_rows(model, q)
-    N, n = q.shape
-    Mq = np.empty((N, n, n))
+    N, nv = q.shape[0], model.nv
+    Mq = np.empty((N, nv, nv))
     workers = dynamics._workers(threads)
     if not N:
         pass
     elif dynamics.use_compiled(compiled):
-        core.mass_matrix(model.kernel_constants, q, model.armature, Mq, workers)
+        core.mass_matrix(model.kernel_constants, q, model.armature, Mq, workers, model.base_G)
     else:
-        _interpreted.mass_matrix_rows(*model.kernel_constants, q, model.armature, Mq, 1)
+        _interpreted.mass_matrix_rows(*model.kernel_constants, q, model.armature, Mq, 1,
+                                      model.base_G)
     return Mq[0] if single else Mq
 
 
-def gravity_torques(model: Model, q, *, gravity=True, threads: int | None = None,
+def gravity_torques(model: Model, q, *, base=None, gravity=True, threads: int | None = None,
                     compiled: bool | None = None) -> np.ndarray:
-    """g(q) = ID(q, 0, 0): (N, n) or (n,). ``gravity`` as in :func:`rnea.inverse_dynamics`."""
+    """g(q) = ID(q, 0, 0): (N, n) or (n,). ``gravity`` as in :func:`rnea.inverse_dynamics`.
+    A floating base: (N, n+6) at the pose of ``base`` (its twists are not used)."""
     single, q = _q_rows(model, q)
     z = np.zeros_like(q)
-    tau = _rigid(model, q, z, z, None, gravity, threads, compiled)
+    tau = _rigid(model, q, z, z, None, gravity, threads, compiled, _only(model, base, "pose"))
     return tau[0] if single else tau
 
 
-def bias_torques(model: Model, q, qd, *, threads: int | None = None,
+def bias_torques(model: Model, q, qd, *, base=None, threads: int | None = None,
                  compiled: bool | None = None) -> np.ndarray:
-    """c(q, qd) = ID(q, qd, 0) without gravity: Coriolis and centripetal torques, (N, n)."""
+    """c(q, qd) = ID(q, qd, 0) without gravity: Coriolis and centripetal torques, (N, n).
+    A floating base: (N, n+6) with the twist of ``base`` (its pose and dtwist not used)."""
     single, q = _q_rows(model, q)
-    tau = _rigid(model, q, qd, np.zeros_like(q), None, False, threads, compiled)
+    tau = _rigid(model, q, qd, np.zeros_like(q), None, False, threads, compiled,
+                 _only(model, base, "twist"))
     return tau[0] if single else tau
 
 
@@ -114,26 +134,50 @@ def joint_torque_parts(model: Model, qd, qdd) -> dict:
                                                     model.coulomb_velocity, qd)}
 
 
-def _forward(model, q, qd, tau, ftip, gravity, threads, compiled, fext=None):
+def _floating_tau(model, tau, N):
+    """A floating model's tau as (N, n+6): (N, n) gets a zero wrench on the base."""
+    a = np.asarray(tau, dtype=np.float64)
+    if a.ndim == 1:
+        a = a[None, :]
+    if a.ndim == 2 and a.shape[1] == model.n and a.shape[0] == N:
+        return np.ascontiguousarray(np.concatenate([np.zeros((N, 6)), a], axis=1))
+    if a.ndim != 2 or a.shape[1] != model.nv or a.shape[0] != N:
+        raise RneaError(f"tau must have shape ({N}, {model.n}) or ({N}, {model.nv}) (the "
+                        f"wrench (m, f) on the base first) for {model.name}, got "
+                        f"{np.shape(tau)}")
+    return np.ascontiguousarray(a)
+
+
+def _forward(model, q, qd, tau, ftip, gravity, threads, compiled, fext=None, base=None):
     """Forward dynamics on (N, n) rows: (qdd, ok, q) with ok[r] False where M(q[r]) is not
-    positive definite (qdd[r] is NaN there)."""
+    positive definite (qdd[r] is NaN there); (N, n+6) with a floating base."""
     q = dynamics._rows(model, "q", q, None)
+    if model.floating:
+        full = _floating_tau(model, tau, q.shape[0])
+        tau = full[:, 6:]
     tau = dynamics._rows(model, "tau", tau, q.shape[0])
     _, q, qd, tau, ftip, vdot0 = dynamics._prepare(model, q, qd, tau, ftip, gravity)
     fext = dynamics._loads(model, fext, q.shape[0])
-    N, n = q.shape
-    qdd = np.empty((N, n))
+    b = dynamics._base(model, base, q.shape[0], vdot0)
+    if model.floating:
+        tau = full
+    N, nv = q.shape[0], model.nv
+    qdd = np.empty((N, nv))
     ok = np.ones(N, dtype=np.uint8)
     workers = dynamics._workers(threads)
     joint = (model.armature, model.viscous, model.coulomb, model.coulomb_velocity)
     if not N:
         pass
     elif dynamics.use_compiled(compiled):
-        core.forward_dynamics(model.kernel_constants, q, qd, tau, vdot0, ftip, fext, *joint,
-                              qdd, ok, workers)
+        if model.floating:
+            core.floating_forward_dynamics(model.kernel_constants, model.base_G, q, qd, tau, b,
+                                           ftip, fext, *joint, qdd, ok, workers)
+        else:
+            core.forward_dynamics(model.kernel_constants, q, qd, tau, vdot0, ftip, fext,
+                                  *joint, qdd, ok, workers)
     else:
         _interpreted.forward_dynamics_rows(*model.kernel_constants, q, qd, tau, vdot0, ftip,
-                                           fext, *joint, qdd, ok, 1)
+                                           fext, *joint, qdd, ok, 1, model.base_G, b)
     return qdd, ok.astype(bool), q
 
 
@@ -142,8 +186,9 @@ def not_positive_definite(model: Model, what: str) -> str:
             "that moves no mass and no inertia? give it an armature)")
 
 
-def forward_dynamics(model: Model, q, qd, tau, ftip=None, *, fext=None, gravity=True,
-                     threads: int | None = None, compiled: bool | None = None) -> np.ndarray:
+def forward_dynamics(model: Model, q, qd, tau, ftip=None, *, base=None, fext=None,
+                     gravity=True, threads: int | None = None,
+                     compiled: bool | None = None) -> np.ndarray:
     """qdd = (M + diag(armature))^-1 (tau - ID(q, qd, 0, F_tip, fext) - friction(qd)): (N, n).
 
     The inverse of :func:`rnea.inverse_dynamics`: forward(inverse(q, qd, qdd)) = qdd (with
@@ -151,9 +196,12 @@ def forward_dynamics(model: Model, q, qd, tau, ftip=None, *, fext=None, gravity=
     :mod:`rnea.dynamics`).
     Raises :class:`RneaError` naming the first row whose mass matrix is not positive
     definite (rows with non-finite inputs give NaN instead).
+
+    A floating base: ``base`` its pose and twist (dtwist is not used), tau (N, n) or
+    (N, n+6), the result (N, n+6) = (Vdot_b, qdd) (see the module docstring).
     """
     single = np.ndim(q) == 1
-    qdd, ok, q = _forward(model, q, qd, tau, ftip, gravity, threads, compiled, fext)
+    qdd, ok, q = _forward(model, q, qd, tau, ftip, gravity, threads, compiled, fext, base)
     bad = np.flatnonzero(~ok & np.isfinite(q).all(axis=1))
     if bad.size:
         raise RneaError(not_positive_definite(model, f"row {bad[0]} (q = {q[bad[0]].tolist()})"))
@@ -293,6 +341,8 @@ def simulate(model: Model, t, tau, q0, qd0=None, *, dt: float = DEFAULT_DT, ftip
     The state (q0, qd0) (n,) is at t[0] (qd0 default zero). Classical RK4 with equal
     substeps of at most ``dt`` per interval. Friction and armature are included.
     """
+    if model.floating:
+        raise RneaError(f"simulate does not take a floating base yet ({model.name})")
     dt = check_dt(dt)
     t = np.ascontiguousarray(np.asarray(t, dtype=np.float64))
     if t.ndim != 1:

@@ -8,6 +8,21 @@ end-effector applies to the environment, in {n+1}: (6,) for all rows or (N, 6) p
 the wrench (m, f) acting ON link i, expressed in the world frame {0} about the origin of
 {0} (m = free moment + p x f for a force f at the world point p); a load on the robot
 lowers the torque it needs (the opposite sense of ``ftip``).
+
+A floating base (``model.floating``, see :mod:`rnea.model`). ``base`` gives the motion of
+the base frame {b} per row, a :class:`BaseState` (or a dict with its keys, or a tuple
+(pose, twist[, dtwist])), each (N, k) or (k,) for all rows:
+    pose    (7,)  x, y, z, qw, qx, qy, qz: T_sb, {b} in the world {s} (default the
+                  identity); the quaternion unit to 1e-6 (normalised in the kernel)
+    twist   (6,)  V_b = (w_b, v_b), the body twist of {b} in {b} (default 0)
+    dtwist  (6,)  its time derivative component by component (default 0)
+Gravity (in {s}) enters as the base's acceleration, Vdot_0 = (dw_b, dv_b - R_sb^T g).
+Results then have nv = 6 + n columns, the base first: inverse dynamics gives
+[m_x, m_y, m_z, f_x, f_y, f_z, tau_1..tau_n], the residual wrench (m, f) on {b} in {b}
+(what would have to act on the base for this motion, with the given loads) and the joint
+torques; ``fext`` has n + 1 rows per row of q, row 0 the load on the base (in {s}, about
+its origin, as the links'). Pinocchio's free-flyer is v = (v_b, w_b) and tau[:6] = (f, m):
+the same numbers, the halves swapped.
 """
 
 from __future__ import annotations
@@ -54,6 +69,21 @@ def use_compiled(compiled: bool | None) -> bool:
 
 
 @dataclass(frozen=True)
+class BaseState:
+    """The motion of a floating base, per row: pose (N, 7) or (7,) as (x, y, z, qw, qx, qy,
+    qz) of {b} in {s}; twist (N, 6) or (6,) the body twist (w, v) in {b}; dtwist likewise,
+    its derivative. None: the identity pose, zero twist, zero derivative."""
+
+    pose: object = None
+    twist: object = None
+    dtwist: object = None
+
+
+#: The base pose at the identity, as BaseState.pose.
+HOME_POSE = (0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
 class NewtonEuler:
     """Every quantity of the recursion, row for row.
 
@@ -61,6 +91,10 @@ class NewtonEuler:
     {i} ({i-1} on a chain); V, Vdot, F (N, n, 6): the twist (w, v), acceleration and wrench
     (m, f) on link i through joint i, all in {i}.
     Vdot includes gravity as the base acceleration, as in the recursion.
+
+    A floating base: tau (N, 6 + n), the residual wrench then the joint torques; T, V,
+    Vdot, F have n + 1 links, 0 the base: T_{b,s}, V_b, Vdot_0 (with gravity) and the
+    residual F_b, in {b}.
     """
 
     tau: np.ndarray
@@ -109,31 +143,86 @@ def _prepare(model, q, qd, qdd, ftip, gravity):
 
 
 def _loads(model: Model, fext, N: int):
-    """fext as the kernel takes it: None, or (1 or N, n, 6) float64 C-contiguous."""
+    """fext as the kernel takes it: None, or (1 or N, n, 6) float64 C-contiguous ((1 or N,
+    n + 1, 6) with a floating base, row 0 the base's)."""
     if fext is None:
         return None
     a = np.asarray(fext, dtype=np.float64)
-    n = model.n
+    n = model.n + 1 if model.floating else model.n
     if a.ndim == 2:
         a = a[None]
     if a.ndim != 3 or a.shape[1:] != (n, 6) or a.shape[0] not in (1, N):
+        what = "the base, then each link" if model.floating else "each link"
         raise RneaError(f"fext must have shape ({N}, {n}, 6) or ({n}, 6) for {model.name} "
-                        f"(a wrench (m, f) on each link, in {{0}}), got {np.shape(fext)}")
+                        f"(a wrench (m, f) on {what}, in {{0}}), got {np.shape(fext)}")
     return np.ascontiguousarray(a)
 
 
-def _run(model, q, qd, qdd, ftip, vdot0, dump, compiled, threads, fext=None):
+def _base_part(name, x, k, N, default):
+    a = np.asarray(default if x is None else x, dtype=np.float64)
+    if a.ndim == 1:
+        a = a[None, :]
+    if a.ndim != 2 or a.shape[1] != k or a.shape[0] not in (1, N):
+        raise RneaError(f"base {name} must have shape ({N}, {k}) or ({k},), got {np.shape(x)}")
+    return np.ascontiguousarray(np.broadcast_to(a, (N, k)))
+
+
+def base_state(base) -> BaseState:
+    """A :class:`BaseState` from one, a dict of its keys, a tuple (pose, twist[, dtwist]) or
+    None (at rest at the identity)."""
+    if base is None:
+        return BaseState()
+    if isinstance(base, BaseState):
+        return base
+    if isinstance(base, dict):
+        unknown = set(base) - {"pose", "twist", "dtwist"}
+        if unknown:
+            raise RneaError(f"base has unknown keys {sorted(unknown)}: expected pose, twist, "
+                            "dtwist")
+        return BaseState(**base)
+    if isinstance(base, (tuple, list)) and 1 <= len(base) <= 3:
+        return BaseState(*base)
+    raise RneaError("base must be a BaseState, a dict of pose, twist, dtwist, or a tuple "
+                    "(pose, twist[, dtwist])")
+
+
+def _base(model: Model, base, N: int, vdot0) -> _interpreted.Base | None:
+    """The kernel's :class:`rnea.kernel.Base` for a floating model (None for a fixed one,
+    which takes no ``base``), checked: shapes, finite values, unit quaternions (1e-6)."""
+    if not model.floating:
+        if base is not None:
+            raise RneaError(f"base is for a floating base; {model.name} has a fixed base")
+        return None
+    base = base_state(base)
+    pose = _base_part("pose", base.pose, 7, N, HOME_POSE)
+    twist = _base_part("twist", base.twist, 6, N, np.zeros(6))
+    dtwist = _base_part("dtwist", base.dtwist, 6, N, np.zeros(6))
+    for name, a in (("pose", pose), ("twist", twist), ("dtwist", dtwist)):
+        bad = np.flatnonzero(~np.isfinite(a).all(axis=1))
+        if bad.size:
+            raise RneaError(f"base {name} is not finite in row {bad[0]}: {a[bad[0]].tolist()}")
+    norm = np.sqrt((pose[:, 3:] ** 2).sum(axis=1))
+    bad = np.flatnonzero(np.abs(norm - 1.0) > 1e-6)
+    if bad.size:
+        raise RneaError(f"base pose quaternion (qw, qx, qy, qz) of row {bad[0]} has norm "
+                        f"{norm[bad[0]]:.9g}, not 1 (to 1e-6)")
+    return _interpreted.Base(pose, twist, dtwist, np.ascontiguousarray(-vdot0[3:]))
+
+
+def _run(model, q, qd, qdd, ftip, vdot0, dump, compiled, threads, fext=None, base=None):
     """The kernel on (N, n) C-contiguous rows; ftip (1 or N, 6); fext None or as
-    :func:`_loads` gives it.
+    :func:`_loads` gives it; base as :func:`_base` gives it.
 
     Returns tau (N, n) and, with ``dump``, T (n, 12, N), V, Vd, F (n, 6, N): the kernel's
-    own layout, one contiguous array per link and component (None without ``dump``).
+    own layout, one contiguous array per link and component (None without ``dump``). A
+    floating base: tau (N, 6 + n), the dumps n + 1 links (0 the base).
     """
     N, n = q.shape
-    tau = np.empty((N, n))
+    tau = np.empty((N, model.nv))
+    links = n + 1 if model.floating else n
     if dump:
-        T, V, Vd, F = np.empty((n, 12, N)), np.empty((n, 6, N)), np.empty((n, 6, N)), \
-            np.empty((n, 6, N))
+        T, V, Vd, F = np.empty((links, 12, N)), np.empty((links, 6, N)), \
+            np.empty((links, 6, N)), np.empty((links, 6, N))
     else:
         T = V = Vd = F = _NO_DUMP
     workers = _workers(threads)  # checked even for no rows
@@ -141,7 +230,10 @@ def _run(model, q, qd, qdd, ftip, vdot0, dump, compiled, threads, fext=None):
         pass
     elif not use_compiled(compiled):
         _interpreted.newton_euler_span(*model.kernel_constants, q, qd, qdd, vdot0, ftip, fext,
-                                       tau, T, V, Vd, F, dump, 0, N)
+                                       tau, T, V, Vd, F, dump, 0, N, model.base_G, base)
+    elif model.floating:
+        core.floating_newton_euler(model.kernel_constants, model.base_G, q, qd, qdd, base,
+                                   ftip, fext, tau, T, V, Vd, F, dump, workers)
     else:
         core.newton_euler(model.kernel_constants, q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd,
                           F, dump, workers)
@@ -152,9 +244,14 @@ def _run(model, q, qd, qdd, ftip, vdot0, dump, compiled, threads, fext=None):
 _NO_DUMP = np.empty((1, 1, 1))
 
 
-def inverse_dynamics(model: Model, q, qd, qdd, ftip=None, *, fext=None, gravity=True,
-                     threads: int | None = None, compiled: bool | None = None) -> np.ndarray:
+def inverse_dynamics(model: Model, q, qd, qdd, ftip=None, *, base=None, fext=None,
+                     gravity=True, threads: int | None = None,
+                     compiled: bool | None = None) -> np.ndarray:
     """Joint torques tau = ID(q, qd, qdd, F_tip, fext): (N, n) float64, or (n,) for one row.
+
+    A floating base: (N, 6 + n), the residual wrench (m, f) on {b} in {b} first, then tau;
+    ``base`` the base's motion (see the module docstring; default at rest at the identity)
+    and ``fext`` (N, n + 1, 6) or (n + 1, 6), row 0 the base's.
 
     Includes the model's joint terms when it has any: armature qdd + viscous qd +
     coulomb tanh(qd / coulomb_velocity) (see :class:`rnea.model.Model`);
@@ -166,15 +263,16 @@ def inverse_dynamics(model: Model, q, qd, qdd, ftip=None, *, fext=None, gravity=
     """
     single, q, qd, qdd, ftip, vdot0 = _prepare(model, q, qd, qdd, ftip, gravity)
     fext = _loads(model, fext, q.shape[0])
-    tau = _run(model, q, qd, qdd, ftip, vdot0, False, compiled, threads, fext)[0]
+    b = _base(model, base, q.shape[0], vdot0)
+    tau = _run(model, q, qd, qdd, ftip, vdot0, False, compiled, threads, fext, b)[0]
     if model.has_joint_terms:
         # The motor side of each joint, outside the recursion: one formula with the kernel's.
-        tau += model.armature * qdd + _interpreted.friction_torque(
+        tau[:, model.nv - model.n:] += model.armature * qdd + _interpreted.friction_torque(
             model.viscous, model.coulomb, model.coulomb_velocity, qd)
     return tau[0] if single else tau
 
 
-def newton_euler(model: Model, q, qd, qdd, ftip=None, *, fext=None, gravity=True,
+def newton_euler(model: Model, q, qd, qdd, ftip=None, *, base=None, fext=None, gravity=True,
                  threads: int | None = None, compiled: bool | None = None) -> NewtonEuler:
     """The torques and every intermediate quantity of the recursion (see :class:`NewtonEuler`).
 
@@ -182,8 +280,9 @@ def newton_euler(model: Model, q, qd, qdd, ftip=None, *, fext=None, gravity=True
     """
     single, q, qd, qdd, ftip, vdot0 = _prepare(model, q, qd, qdd, ftip, gravity)
     fext = _loads(model, fext, q.shape[0])
-    tau, T12, V, Vd, F = _run(model, q, qd, qdd, ftip, vdot0, True, compiled, threads, fext)
-    N, n = q.shape
+    b = _base(model, base, q.shape[0], vdot0)
+    tau, T12, V, Vd, F = _run(model, q, qd, qdd, ftip, vdot0, True, compiled, threads, fext, b)
+    N, n = q.shape[0], T12.shape[0]
     T = np.zeros((N, n, 4, 4))
     T[:, :, :3, :] = T12.transpose(2, 0, 1).reshape(N, n, 3, 4)
     T[:, :, 3, 3] = 1.0

@@ -61,12 +61,56 @@ n+1 the tip: joint j of the code is link i = j + 1 of the equations, p = parent[
     Fe               (n, 6, B)    Fext of joint j's link, (m, f) in {0} (in, with loads)
 """
 
-from math import cos, floor, isfinite, nan, sin, tanh
+from math import cos, floor, isfinite, nan, sin, sqrt, tanh
+from typing import NamedTuple
 
 import numpy as np
 
 #: Rows computed side by side: one SIMD loop per equation, over at most this many rows.
 LANES = 64
+
+
+class KernelConstants(NamedTuple):
+    """The per-model constants of the recursion (see the module docstring); a tuple, so
+    that ``*constants`` passes them on in this order."""
+
+    C: np.ndarray
+    k: np.ndarray
+    A: np.ndarray
+    G: np.ndarray
+    Ttip: np.ndarray
+    parent: np.ndarray
+    tip: int
+
+
+class Workspace(NamedTuple):
+    """The lanes of one call of :func:`_newton_euler` (see the module docstring)."""
+
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    s: np.ndarray
+    c: np.ndarray
+    T: np.ndarray
+    V: np.ndarray
+    Vd: np.ndarray
+    F: np.ndarray
+    tau: np.ndarray
+    X: np.ndarray
+    Fe: np.ndarray
+    Fb: np.ndarray
+
+
+class Plan(NamedTuple):
+    """The control flow of the recursion for one model (:func:`plan`)."""
+
+    com: int
+    parent: list
+    tip: int
+    first: list
+    bare: list
+    Gb: np.ndarray | None  # the base's inertia in {b}: None for a fixed base
+    base_com: bool         # Gb = diag(I, m 1): the short products
 
 
 # sin and cos by Cody-Waite reduction by pi/2 in three parts and fdlibm's polynomials on
@@ -174,11 +218,12 @@ def _full_inertia(Gi, x0, x1, x2, y0, y1, y2):
             Gi[5, 0] * x0 + Gi[5, 1] * x1 + Gi[5, 2] * x2 + Gi[5, 3] * y0 + Gi[5, 4] * y1 + Gi[5, 5] * y2)
 
 
-def _backward_lanes(inertia, Gi, a, i, p, assign, nl, T, V, Vd, F, tau):
+def _backward_lanes(inertia, Gi, a, i, p, assign, nl, T, V, Vd, F, tau, floating=False):
     """Lanes 0..nl-1 of link i: F_i = F[i] + G_i Vdot_i - ad_{V_i}^T (G_i V_i) with F[i]
     holding the sum of what its children, the tip and the loads contribute, then
     tau_{i-1} = F_i^T A_i (joint i - 1 of the code), and F_i's share Ad_{T_{i,p}}^T F_i
-    assigned (first contributor) or added to the parent's F[p] (none for p = 0, the base).
+    assigned (first contributor) or added to the parent's F[p] (for p = 0, the base, only
+    when it is ``floating``).
 
     ``inertia(Gi, w, v)`` is the product G_i (w, v): one function per call, so that the loop
     has no branch and vectorises.
@@ -200,8 +245,29 @@ def _backward_lanes(inertia, Gi, a, i, p, assign, nl, T, V, Vd, F, tau):
         Fi[0, r], Fi[1, r], Fi[2, r] = m0, m1, m2
         Fi[3, r], Fi[4, r], Fi[5, r] = f0, f1, f2
         tau[i - 1, r] = m0 * a[0] + m1 * a[1] + m2 * a[2] + f0 * a[3] + f1 * a[4] + f2 * a[5]
-        if p:
+        if p or floating:
             _push(Fp, r, assign, _ad_t_transpose(Ti, r, m0, m1, m2, f0, f1, f2))
+
+
+def _base_lanes(inertia, Gb, nl, V, Vd, F):
+    """Lanes 0..nl-1 of a floating base: F_b = F[0] + G_b Vdot_0 - ad_{V_0}^T (G_b V_0), the
+    wrench that must act on the base for the motion (its residual), in {b}; as
+    :func:`_backward_lanes` without a joint or a parent."""
+    F0 = F[0]
+    for r in range(nl):
+        w0, w1, w2, v0, v1, v2 = _get6(V[0], r)
+        P0, P1, P2, P3, P4, P5 = inertia(Gb, w0, w1, w2, v0, v1, v2)
+        x0, x1, x2, y0, y1, y2 = _get6(Vd[0], r)
+        g0, g1, g2, g3, g4, g5 = inertia(Gb, x0, x1, x2, y0, y1, y2)
+        m0, m1, m2, f0, f1, f2 = _get6(F0, r)
+        m0 += g0 + w1 * P2 - w2 * P1 + v1 * P5 - v2 * P4
+        m1 += g1 + w2 * P0 - w0 * P2 + v2 * P3 - v0 * P5
+        m2 += g2 + w0 * P1 - w1 * P0 + v0 * P4 - v1 * P3
+        f0 += g3 + w1 * P5 - w2 * P4
+        f1 += g4 + w2 * P3 - w0 * P5
+        f2 += g5 + w0 * P4 - w1 * P3
+        F0[0, r], F0[1, r], F0[2, r] = m0, m1, m2
+        F0[3, r], F0[4, r], F0[5, r] = f0, f1, f2
 
 
 def _push(Fp, r, assign, w):
@@ -236,9 +302,9 @@ def _com_mask(G):
     return mask
 
 
-def plan(G, parent=None, tip=None):
+def plan(G, parent=None, tip=None, Gb=None):
     """The per-model constants of the recursion's control flow, computed once per call:
-    (com, parent, tip, first, bare).
+    a :class:`Plan` (com, parent, tip, first, bare, Gb, base_com).
 
     com: :func:`_com_mask`. parent: list of lambda(j) per joint j (0-based, -1 the base;
     None: a chain). tip: the tip link (None: the last). The backward pass visits links
@@ -246,20 +312,27 @@ def plan(G, parent=None, tip=None):
     accumulator is assigned, the others added (so a chain does exactly one assignment and
     no addition per link, as before trees): first[j] says link j's push into its parent
     is the first. bare: the links nothing contributes to (leaves without the tip), whose
-    accumulator starts at zero.
+    accumulator starts at zero. Gb: the base's spatial inertia (6, 6) in {b} for a floating
+    base, whose accumulator F[0] then takes the pushes of the root links as any link's
+    (link 0 is one of them, so the base is never bare); None for a fixed base.
     """
     n = G.shape[0]
     par = list(range(-1, n - 1)) if parent is None else [int(x) for x in parent]
     tip = n - 1 if tip is None else int(tip)
     has = [False] * n
     has[tip] = True  # the tip's wrench comes first
+    has_base = False
     first = [False] * n
     for j in range(n - 1, -1, -1):
         if par[j] >= 0:
             first[j] = not has[par[j]]
             has[par[j]] = True
+        elif Gb is not None:
+            first[j] = not has_base
+            has_base = True
     bare = [j for j in range(n) if not has[j]]
-    return _com_mask(G), par, tip, first, bare
+    base_com = Gb is not None and _com_mask(np.asarray(Gb)[None]) == 1
+    return Plan(_com_mask(G), par, tip, first, bare, Gb, base_com)
 
 
 def _compose(Ti, Xp, Xi, nl):
@@ -283,13 +356,16 @@ def _load_lanes(Xi, fe, Fi, nl):
         Fi[3, r], Fi[4, r], Fi[5, r] = -f0, -f1, -f2
 
 
-def _newton_euler(C, k, A, G, pl, loads, nl, q, qd, qdd, s, c, T, V, Vd, F, tau, X, Fe):
+def _newton_euler(C, k, A, G, pl, loads, nl, q, qd, qdd, s, c, T, V, Vd, F, tau, X, Fe, Fb):
     """The recursion on lanes 0..nl-1 of a workspace (see the module docstring).
 
     Reads q, qd, qdd, T[n+1], V[0], Vd[0], F[n+1] and, with ``loads``, Fe; writes T, V, Vd,
-    F at slots 1..n and tau (and X with loads). ``pl = plan(G, parent, tip)``.
+    F at slots 1..n and tau (and X with loads). ``pl = plan(G, parent, tip, Gb)``. With a
+    floating base (pl.Gb) it also reads X[0] = T_{b,s} and, with loads, Fb, and writes F[0],
+    the base's residual wrench.
     """
-    com, parent, tip, first, bare = pl
+    com, parent, tip, first, bare = pl.com, pl.parent, pl.tip, pl.first, pl.bare
+    floating = pl.Gb is not None
     n = q.shape[0]
     # Forward: twists and accelerations from the base outward, each from its parent's.
     for i in range(1, n + 1):
@@ -329,7 +405,7 @@ def _newton_euler(C, k, A, G, pl, loads, nl, q, qd, qdd, s, c, T, V, Vd, F, tau,
             Vd[i, 4, r] = dv1 + (w2 * a[3] - w0 * a[5] + v2 * a[0] - v0 * a[2]) * qdi + a[4] * qddi
             Vd[i, 5, r] = dv2 + (w0 * a[4] - w1 * a[3] + v0 * a[1] - v1 * a[0]) * qdi + a[5] * qddi
         if loads:  # T_{i,0} = T_{i,p} T_{p,0}: the link poses, only for the loads
-            if p:
+            if p or floating:  # X[0] = T_{b,s} for a floating base
                 _compose(Ti, X[p], X[i], nl)
             else:
                 for e in range(12):
@@ -344,6 +420,8 @@ def _newton_euler(C, k, A, G, pl, loads, nl, q, qd, qdd, s, c, T, V, Vd, F, tau,
     if loads:
         for j in range(n):
             _load_lanes(X[j + 1], Fe[j], F[j + 1], nl)
+        if floating:
+            _load_lanes(X[0], Fb, F[0], nl)
     else:
         zero = 0 if F.dtype == object else 0.0
         for j in bare:
@@ -360,27 +438,29 @@ def _newton_euler(C, k, A, G, pl, loads, nl, q, qd, qdd, s, c, T, V, Vd, F, tau,
         j = i - 1
         inertia = _com_inertia if com >> j & 1 else _full_inertia
         _backward_lanes(inertia, G[j], A[j], i, parent[j] + 1, first[j] and not loads, nl, T,
-                        V, Vd, F, tau)
+                        V, Vd, F, tau, floating)
+    if floating:  # the base last: its accumulator has all of the root links' shares
+        _base_lanes(_com_inertia if pl.base_com else _full_inertia, pl.Gb, nl, V, Vd, F)
 
 
 def workspace(n, B, dtype):
-    """A workspace of B lanes for :func:`_newton_euler`: (q, qd, qdd, s, c, T, V, Vd, F, tau,
-    X, Fe).
+    """A :class:`Workspace` of B lanes for :func:`_newton_euler`.
 
     The drivers take float64 and LANES; :func:`newton_euler_row` one lane of any dtype
     (object for sympy).
     """
-    return (np.empty((n, B), dtype), np.empty((n, B), dtype), np.empty((n, B), dtype),
-            np.empty(B, dtype), np.empty(B, dtype), np.empty((n + 2, 12, B), dtype),
-            np.empty((n + 2, 6, B), dtype), np.empty((n + 2, 6, B), dtype),
-            np.empty((n + 2, 6, B), dtype), np.empty((n, B), dtype),
-            np.empty((n + 1, 12, B), dtype), np.empty((n, 6, B), dtype))
+    return Workspace(np.empty((n, B), dtype), np.empty((n, B), dtype), np.empty((n, B), dtype),
+                     np.empty(B, dtype), np.empty(B, dtype), np.empty((n + 2, 12, B), dtype),
+                     np.empty((n + 2, 6, B), dtype), np.empty((n + 2, 6, B), dtype),
+                     np.empty((n + 2, 6, B), dtype), np.empty((n, B), dtype),
+                     np.empty((n + 1, 12, B), dtype), np.empty((n, 6, B), dtype),
+                     np.empty((6, B), dtype))
 
 
 def _set_ends(W, r, vdot0, ftip, Ttip):
     """Lane r's boundary values: V_0 = 0, Vdot_0 = vdot0 (6,), F_{n+1} = ftip (6,),
     T_{n+1,t} = Ttip (12,)."""
-    T, V, Vd, F = W[5], W[6], W[7], W[8]
+    T, V, Vd, F = W.T, W.V, W.Vd, W.F
     n1 = V.shape[0] - 1
     for e in range(6):
         V[0, e, r] = 0.0
@@ -390,12 +470,53 @@ def _set_ends(W, r, vdot0, ftip, Ttip):
         T[n1, e, r] = Ttip[e]
 
 
-def _set_loads(W, r, fext):
-    """Lane r's loads: fext (n, 6), wrenches (m, f) on each link in {0} about its origin."""
-    Fe = W[11]
+def _set_base(W, r, pose, twist, dtwist, g):
+    """Lane r's floating base, after :func:`_set_ends`: X[0] = T_{b,s} from the pose (7,)
+    (x, y, z, qw, qx, qy, qz) of {b} in {s}, the quaternion normalised; V_0 = twist (6,),
+    the body twist (w_b, v_b) in {b}; Vdot_0 = (dw_b, dv_b - R_sb^T g): dtwist (6,) its
+    component-wise derivative, with gravity g (3,) in {s} entered as the base's acceleration.
+    """
+    X0, V, Vd = W.X[0], W.V, W.Vd
+    x, y, z = pose[0], pose[1], pose[2]
+    qw, qx, qy, qz = pose[3], pose[4], pose[5], pose[6]
+    d = sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
+    qw, qx, qy, qz = qw / d, qx / d, qy / d, qz / d
+    R00 = 1.0 - 2.0 * (qy * qy + qz * qz)
+    R01 = 2.0 * (qx * qy - qz * qw)
+    R02 = 2.0 * (qx * qz + qy * qw)
+    R10 = 2.0 * (qx * qy + qz * qw)
+    R11 = 1.0 - 2.0 * (qx * qx + qz * qz)
+    R12 = 2.0 * (qy * qz - qx * qw)
+    R20 = 2.0 * (qx * qz - qy * qw)
+    R21 = 2.0 * (qy * qz + qx * qw)
+    R22 = 1.0 - 2.0 * (qx * qx + qy * qy)
+    # T_{b,s} = [R^T | -R^T p]
+    X0[0, r], X0[1, r], X0[2, r] = R00, R10, R20
+    X0[4, r], X0[5, r], X0[6, r] = R01, R11, R21
+    X0[8, r], X0[9, r], X0[10, r] = R02, R12, R22
+    X0[3, r] = -(R00 * x + R10 * y + R20 * z)
+    X0[7, r] = -(R01 * x + R11 * y + R21 * z)
+    X0[11, r] = -(R02 * x + R12 * y + R22 * z)
+    for e in range(6):
+        V[0, e, r] = twist[e]
+    for e in range(3):
+        Vd[0, e, r] = dtwist[e]
+    Vd[0, 3, r] = dtwist[3] - (R00 * g[0] + R10 * g[1] + R20 * g[2])
+    Vd[0, 4, r] = dtwist[4] - (R01 * g[0] + R11 * g[1] + R21 * g[2])
+    Vd[0, 5, r] = dtwist[5] - (R02 * g[0] + R12 * g[1] + R22 * g[2])
+
+
+def _set_loads(W, r, fext, floating=False):
+    """Lane r's loads: fext (n, 6), wrenches (m, f) on each link in {0} about its origin;
+    with a ``floating`` base (n + 1, 6), row 0 the load on the base."""
+    Fe = W.Fe
+    o = 1 if floating else 0
     for j in range(Fe.shape[0]):
         for e in range(6):
-            Fe[j, e, r] = fext[j, e]
+            Fe[j, e, r] = fext[j + o, e]
+    if floating:
+        for e in range(6):
+            W.Fb[e, r] = fext[0, e]
 
 
 def _run_lanes(C, k, A, G, pl, loads, W, nl):
@@ -404,51 +525,71 @@ def _run_lanes(C, k, A, G, pl, loads, W, nl):
 
 def newton_euler_row(C, k, A, G, Ttip, parent, tip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F,
                      fext=None):
-    """One row of the recursion. q, qd, qdd, tau: (n,); T: (n, 12); V, Vd, F: (n, 6);
-    parent (n,) and tip as in :func:`plan` (None: a chain); fext None or (n, 6).
+    """One row of the recursion on a fixed base. q, qd, qdd, tau: (n,); T: (n, 12); V, Vd,
+    F: (n, 6); parent (n,) and tip as in :func:`plan` (None: a chain); fext None or (n, 6).
 
     Any dtype numpy can hold (object for sympy), with the interpreted kernel.
     """
     n = q.shape[0]
     W = workspace(n, 1, np.result_type(q.dtype, qd.dtype, qdd.dtype, ftip.dtype, vdot0.dtype))
-    W[0][:, 0], W[1][:, 0], W[2][:, 0] = q, qd, qdd
+    W.q[:, 0], W.qd[:, 0], W.qdd[:, 0] = q, qd, qdd
     _set_ends(W, 0, vdot0, ftip, Ttip)
     if fext is not None:
         _set_loads(W, 0, fext)
     _run_lanes(C, k, A, G, plan(G, parent, tip), fext is not None, W, 1)
-    tau[:] = W[9][:, 0]
-    T[:] = W[5][1:n + 1, :, 0]
-    V[:] = W[6][1:n + 1, :, 0]
-    Vd[:] = W[7][1:n + 1, :, 0]
-    F[:] = W[8][1:n + 1, :, 0]
+    tau[:] = W.tau[:, 0]
+    T[:] = W.T[1:n + 1, :, 0]
+    V[:] = W.V[1:n + 1, :, 0]
+    Vd[:] = W.Vd[1:n + 1, :, 0]
+    F[:] = W.F[1:n + 1, :, 0]
+
+
+class Base(NamedTuple):
+    """The per-row inputs of a floating base to the drivers: pose (N, 7) of {b} in {s} as
+    (x, y, z, qw, qx, qy, qz); twist (N, 6), the body twist (w_b, v_b) in {b}; dtwist (N, 6)
+    its component-wise time derivative (unused by forward dynamics); g (3,) gravity in {s}."""
+
+    pose: np.ndarray
+    twist: np.ndarray
+    dtwist: np.ndarray
+    g: np.ndarray
 
 
 def newton_euler_span(C, k, A, G, Ttip, parent, tip, q, qd, qdd, vdot0, ftip, fext, tau, T, V,
-                      Vd, F, dump, lo, hi):
+                      Vd, F, dump, lo, hi, Gb=None, base=None):
     """Rows lo..hi-1, LANES at a time.
 
-    q, qd, qdd, tau (N, n); ftip (1, 6) for all rows or (N, 6); fext None (no loads) or
-    (1 or N, n, 6). With ``dump``, T (n, 12, N) and V, Vd, F (n, 6, N) get rows lo..hi-1 (T
-    as [R | p] row-major, one contiguous column per link and entry); without it they are
-    ignored.
+    q, qd, qdd (N, n); ftip (1, 6) for all rows or (N, 6); fext None (no loads) or
+    (1 or N, n, 6). tau (N, n). With ``dump``, T (n, 12, N) and V, Vd, F (n, 6, N) get rows
+    lo..hi-1 (T as [R | p] row-major, one contiguous column per link and entry); without it
+    they are ignored.
+
+    A floating base: Gb (6, 6) its inertia in {b} and ``base`` a :class:`Base` (vdot0 is
+    then unused: gravity is base.g); fext (1 or N, n + 1, 6), row 0 the base's load; tau
+    (N, 6 + n) gets the base's residual wrench (m, f) in {b} then the joint torques; the
+    dumps have n + 1 links, 0 the base (T_{b,s}, V_b, Vdot_0, F_b).
     """
-    _span(C, k, A, G, Ttip, plan(G, parent, tip), q, qd, qdd, vdot0, ftip, fext, tau, T, V,
-          Vd, F, dump, lo, hi, workspace(q.shape[1], LANES, np.float64))
+    _span(C, k, A, G, Ttip, plan(G, parent, tip, Gb), q, qd, qdd, vdot0, ftip, fext, tau, T, V,
+          Vd, F, dump, lo, hi, workspace(q.shape[1], LANES, np.float64), base)
 
 
 def _span(C, k, A, G, Ttip, pl, q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd, F, dump, lo,
-          hi, W):
+          hi, W, base=None):
     """:func:`newton_euler_span` on a given workspace W of LANES lanes; ``pl`` is
-    ``plan(G, parent, tip)``."""
+    ``plan(G, parent, tip, Gb)``."""
     n = q.shape[1]
+    floating = pl.Gb is not None
+    o = 6 if floating else 0  # the joints' first column of tau
+    links = n + 1 if floating else n  # the links dumped, from slot 1 - floating
+    first_slot = 0 if floating else 1
     per_row_ftip = ftip.shape[0] > 1
     loads = fext is not None
     per_row_fext = loads and fext.shape[0] > 1
-    Q, Qd, Qdd, F_tip, tau_ = W[0], W[1], W[2], W[8][n + 1], W[9]
+    Q, Qd, Qdd, F_tip, tau_ = W.q, W.qd, W.qdd, W.F[n + 1], W.tau
     for r in range(LANES):
         _set_ends(W, r, vdot0, ftip[0], Ttip)
         if loads:
-            _set_loads(W, r, fext[0])
+            _set_loads(W, r, fext[0], floating)
     for b in range(lo, hi, LANES):
         nl = min(LANES, hi - b)
         for r in range(nl):
@@ -460,21 +601,28 @@ def _span(C, k, A, G, Ttip, pl, q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd, F,
                 for e in range(6):
                     F_tip[e, r] = ftip[b + r, e]
             if per_row_fext:
-                _set_loads(W, r, fext[b + r])
+                _set_loads(W, r, fext[b + r], floating)
+            if floating:
+                _set_base(W, r, base.pose[b + r], base.twist[b + r], base.dtwist[b + r], base.g)
         _run_lanes(C, k, A, G, pl, loads, W, nl)
         for r in range(nl):
             for j in range(n):
-                tau[b + r, j] = tau_[j, r]
+                tau[b + r, o + j] = tau_[j, r]
+            if floating:
+                for e in range(6):
+                    tau[b + r, e] = W.F[0, e, r]
         if dump:
-            for j in range(n):
+            for j in range(links):
+                i = j + first_slot
+                Ts = W.X[0] if i == 0 else W.T[i]  # the base: T_{b,s}
                 for e in range(12):
                     for r in range(nl):
-                        T[j, e, b + r] = W[5][j + 1, e, r]
+                        T[j, e, b + r] = Ts[e, r]
                 for e in range(6):
                     for r in range(nl):
-                        V[j, e, b + r] = W[6][j + 1, e, r]
-                        Vd[j, e, b + r] = W[7][j + 1, e, r]
-                        F[j, e, b + r] = W[8][j + 1, e, r]
+                        V[j, e, b + r] = W.V[i, e, r]
+                        Vd[j, e, b + r] = W.Vd[i, e, r]
+                        F[j, e, b + r] = W.F[i, e, r]
 
 
 # ---------------------------------------------------------------------------------------
@@ -503,44 +651,65 @@ def friction_torque(viscous, coulomb, vscale, qd):
 
 
 def _mass_matrix_and_bias(C, k, A, G, pl, Ttip, q, qd, vdot0, ftip, fext, armature, Mq, h,
-                          bias, W):
+                          bias, W, base=None):
     """Mq (n, n) = M(q) + diag(armature), and with ``bias`` h (n,) = ID(q, qd, 0, F_tip)
     (minus the loads fext (n, 6), or None).
 
     Evaluation e < n, column e of M, is ID(q, 0, e_e) with Vdot_0 = F_tip = 0 (and zero
     loads); e = n is h (gravity vdot0, ftip and fext on). They run side by side, LANES at a
     time, in workspace W.
+
+    A floating base (``pl.Gb``; ``base`` = (pose (7,), twist (6,), g (3,)) of this row):
+    the n + 6 coordinates are the base's body twist then the joints, Mq (n+6, n+6) and h
+    (n+6,) in that order (the residual wrench (m, f) first); column e < 6 is the response
+    to Vdot_b = e_e at rest without gravity, column 6 + j to qdd = e_j; fext (n + 1, 6).
     """
     n = q.shape[0]
-    Q, Qd, Qdd, tau = W[0], W[1], W[2], W[9]
-    evaluations = n + 1 if bias else n
+    floating = pl.Gb is not None
+    o = 6 if floating else 0
+    nv = n + o
+    Q, Qd, Qdd, tau = W.q, W.qd, W.qdd, W.tau
+    evaluations = nv + 1 if bias else nv
     zero6 = np.zeros(6)
     loads = fext is not None
-    no_loads = np.zeros((n, 6)) if loads else None  # the columns' loads
+    no_loads = np.zeros((n + 1 if floating else n, 6)) if loads else None  # the columns'
+    unit = np.eye(6)
     for e0 in range(0, evaluations, LANES):
         nl = min(LANES, evaluations - e0)
         for r in range(nl):
             e = e0 + r
             for i in range(n):
                 Q[i, r] = q[i]
-                Qd[i, r] = qd[i] if e == n else 0.0
-                Qdd[i, r] = 1.0 if i == e else 0.0
-            if e == n:
+                Qd[i, r] = qd[i] if e == nv else 0.0
+                Qdd[i, r] = 1.0 if i + o == e else 0.0
+            if e == nv:
                 _set_ends(W, r, vdot0, ftip, Ttip)
             else:
                 _set_ends(W, r, zero6, zero6, Ttip)
+            if floating:
+                pose, twist, g = base
+                if e == nv:
+                    _set_base(W, r, pose, twist, zero6, g)
+                else:
+                    _set_base(W, r, pose, zero6, unit[e] if e < 6 else zero6, zero6[:3])
             if loads:
-                _set_loads(W, r, fext if e == n else no_loads)
+                _set_loads(W, r, fext if e == nv else no_loads, floating)
         _run_lanes(C, k, A, G, pl, loads, W, nl)
         for r in range(nl):
             e = e0 + r
             for i in range(n):
-                if e == n:
-                    h[i] = tau[i, r]
+                if e == nv:
+                    h[o + i] = tau[i, r]
                 else:
-                    Mq[i, e] = tau[i, r]
+                    Mq[o + i, e] = tau[i, r]
+            if floating:
+                for a in range(6):
+                    if e == nv:
+                        h[a] = W.F[0, a, r]
+                    else:
+                        Mq[a, e] = W.F[0, a, r]
     for j in range(n):
-        Mq[j, j] += armature[j]
+        Mq[o + j, o + j] += armature[j]
 
 
 def _cholesky_solve(Mq, b, x):
@@ -576,54 +745,68 @@ def _cholesky_solve(Mq, b, x):
 
 
 def _forward_row(C, k, A, G, pl, Ttip, q, qd, tau, vdot0, ftip, fext, armature, viscous,
-                 coulomb, vscale, qdd, Mq, h, W):
+                 coulomb, vscale, qdd, Mq, h, W, base=None):
     """qdd (n,) = (M + diag(armature))^-1 (tau - ID(q, qd, 0, F_tip, fext) - friction(qd)).
 
     False (qdd untouched) if the matrix is not positive definite. Scratch: Mq (n, n), h (n,)
-    and a workspace W.
+    and a workspace W. A floating base (see :func:`_mass_matrix_and_bias`): tau (n+6,) is
+    the wrench (m, f) acting on the base in {b} then the joint torques, qdd (n+6,) gets
+    (Vdot_b, qdd), Mq and h are (n+6, n+6) and (n+6,).
     """
     n = q.shape[0]
+    o = 0 if pl.Gb is None else 6
     _mass_matrix_and_bias(C, k, A, G, pl, Ttip, q, qd, vdot0, ftip, fext, armature, Mq, h,
-                          True, W)
+                          True, W, base)
+    for a in range(o):
+        h[a] = tau[a] - h[a]
     for i in range(n):
-        h[i] = tau[i] - h[i] - friction_torque(viscous[i], coulomb[i], vscale[i], qd[i])
+        h[o + i] = tau[o + i] - h[o + i] - friction_torque(viscous[i], coulomb[i], vscale[i],
+                                                           qd[i])
     return _cholesky_solve(Mq, h, qdd)
 
 
-def mass_matrix_rows(C, k, A, G, Ttip, parent, tip, q, armature, Mq, nchunks):
-    """Mq[r] = M(q[r]) + diag(armature) for all rows, in ``nchunks`` blocks."""
+def mass_matrix_rows(C, k, A, G, Ttip, parent, tip, q, armature, Mq, nchunks, Gb=None):
+    """Mq[r] = M(q[r]) + diag(armature) for all rows, in ``nchunks`` blocks; with a floating
+    base of inertia Gb (6, 6) in {b}, Mq (N, n+6, n+6), the base's coordinates first."""
     N = q.shape[0]
     n = q.shape[1]
-    pl = plan(G, parent, tip)
+    pl = plan(G, parent, tip, Gb)
+    nv = n if Gb is None else n + 6
+    home = np.array([0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0])  # M does not depend on the pose
     for b in range(nchunks):
         W = workspace(n, LANES, np.float64)
-        h = np.empty(n)
+        h = np.empty(nv)
         zero6 = np.zeros(6)
         for r in range((b * N) // nchunks, ((b + 1) * N) // nchunks):
             _mass_matrix_and_bias(C, k, A, G, pl, Ttip, q[r], q[r], zero6, zero6, None,
-                                  armature, Mq[r], h, False, W)
+                                  armature, Mq[r], h, False, W,
+                                  None if Gb is None else (home, zero6, zero6[:3]))
 
 
 def forward_dynamics_rows(C, k, A, G, Ttip, parent, tip, q, qd, tau, vdot0, ftip, fext,
-                          armature, viscous, coulomb, vscale, qdd, ok, nchunks):
+                          armature, viscous, coulomb, vscale, qdd, ok, nchunks, Gb=None,
+                          base=None):
     """qdd[r] from (q[r], qd[r], tau[r], ftip[r] or ftip[0], fext[r] or fext[0] or no
     loads) for all rows; ok[r] = 0 and qdd[r] = NaN where the mass matrix is not positive
-    definite."""
+    definite. A floating base: Gb (6, 6), ``base`` a :class:`Base` (its dtwist unused);
+    tau and qdd (N, n+6), the base first (see :func:`_forward_row`)."""
     N = q.shape[0]
     n = q.shape[1]
+    nv = n if Gb is None else n + 6
     per_row_ftip = ftip.shape[0] > 1
-    pl = plan(G, parent, tip)
+    pl = plan(G, parent, tip, Gb)
     for b in range(nchunks):
         W = workspace(n, LANES, np.float64)
-        Mq = np.empty((n, n))
-        h = np.empty(n)
+        Mq = np.empty((nv, nv))
+        h = np.empty(nv)
         for r in range((b * N) // nchunks, ((b + 1) * N) // nchunks):
             good = _forward_row(C, k, A, G, pl, Ttip, q[r], qd[r], tau[r], vdot0,
                                 ftip[r] if per_row_ftip else ftip[0], _row_loads(fext, r),
-                                armature, viscous, coulomb, vscale, qdd[r], Mq, h, W)
+                                armature, viscous, coulomb, vscale, qdd[r], Mq, h, W,
+                                None if Gb is None else (base.pose[r], base.twist[r], base.g))
             ok[r] = 1 if good else 0
             if not good:
-                for i in range(n):
+                for i in range(nv):
                     qdd[r, i] = np.nan
 
 

@@ -6,6 +6,24 @@ earlier link or the base {0} (by default the previous link, so a list of links i
 chain). Everything the kernel needs per row that does not depend on the row (M_{lambda(i),i},
 the affine coefficients of T_{i,lambda(i)}(q_i), T_{n+1,t} for the tip link t) is computed
 here.
+
+A floating base (issue 17). ``base: floating`` (default ``fixed``) makes the root link {b}
+a free body: its pose T_sb in the world {s} and its body twist V_b = (w_b, v_b) in {b}
+are inputs of every row, and inverse dynamics gives the residual wrench on it with the
+joint torques. Its inertia is declared at the top level, as a link's is::
+
+    base: floating
+    base_link:
+      name: pelvis            # optional, default "base"
+      mass: 12.0              # kg, with inertia (about the centre of mass, in {b}'s axes:
+      inertia: [0.1, 0.2, 0.3]  # 3 principal moments or a 3x3 matrix) and com (default
+      com: [0.0, 0.0, 0.05]   # [0, 0, 0]), the centre of mass in {b}, m; or instead
+      # G: 6x6                # the spatial inertia in {b} itself (any symmetric PSD G)
+
+{b} is the root link's own frame, not necessarily at its centre of mass. Links with
+``parent: base`` (or the base link's name) hang off {b}; every M_i (and tip.M) is a home
+pose with {b} = {s}. ``gravity`` is in {s}. A fixed base is {b} = {s} held still: the
+description and the model are exactly those of before floating bases.
 """
 
 from __future__ import annotations
@@ -20,8 +38,14 @@ import numpy as np
 
 from . import lie
 from .errors import RobotError
+from .kernel import KernelConstants
 
-TOP_KEYS = ("name", "description", "gravity", "links", "tip", "parameters", "source")
+TOP_KEYS = ("name", "description", "gravity", "links", "tip", "parameters", "source", "base",
+            "base_link")
+#: Keys of the floating base's ``base_link`` mapping.
+BASE_LINK_KEYS = ("name", "mass", "inertia", "com", "G")
+#: Values of the top-level ``base`` key.
+BASE_KINDS = ("fixed", "floating")
 LINK_KEYS = ("name", "joint", "parent", "M", "A", "S", "G", "mass", "inertia",
              "armature", "viscous", "coulomb", "coulomb_velocity")
 #: Joint terms outside the rigid-body recursion, per joint (see :class:`Model`).
@@ -75,6 +99,11 @@ class Model:
                             at home; M_{lambda(i)} = 1 for the base)
         T_tip_n  (4, 4)     T_{n+1,t} = M_{n+1}^-1 M_t, t the tip link (constant)
         kinds    tuple      "revolute", "prismatic" or "helical" per joint
+        floating bool       a floating base: {b} a free body (default False: fixed, {b} = {0})
+        base_G   (6, 6)     the floating base's spatial inertia in {b} (None for a fixed base)
+        base_name str       the base link's name ("base" by default)
+        nv       int        coordinates of the velocity: n, or n + 6 with a floating base
+                            (the base's body twist (w, v) first)
 
     Joint terms added to the rigid-body torque, per joint (n,), all >= 0, default 0:
         armature          reflected rotor inertia: armature_i qdd_i (kg m^2 or kg)
@@ -101,6 +130,9 @@ class Model:
     coulomb_velocity: np.ndarray | None = None
     parent: np.ndarray | None = None
     tip_link: int | None = None
+    floating: bool = False
+    base_G: np.ndarray | None = None
+    base_name: str = BASE
     # Derived constants, filled in by __post_init__.
     children: tuple = field(init=False, repr=False)
     M_im1_i: np.ndarray = field(init=False, repr=False)
@@ -162,14 +194,33 @@ class Model:
                 raise RobotError(f"{key} must be finite and {'> 0' if positive else '>= 0'} "
                                  f"per joint, got {value.tolist()}", self.source)
             set_(self, key, _frozen(value))
+        set_(self, "floating", bool(self.floating))
+        if self.floating:
+            if self.base_G is None:
+                raise RobotError("a floating base needs its inertia (base_G, 6x6 in {b})",
+                                 self.source)
+            Gb = np.asarray(self.base_G, dtype=np.float64)
+            if Gb.shape != (6, 6) or not np.isfinite(Gb).all() or \
+                    np.abs(Gb - Gb.T).max() > 1e-9 * max(1.0, np.abs(Gb).max()):
+                raise RobotError(f"base_G must be a finite symmetric 6x6 matrix, got shape "
+                                 f"{Gb.shape}", self.source)
+            set_(self, "base_G", _frozen(Gb))
+        elif self.base_G is not None:
+            raise RobotError("base_G is given but the base is fixed (floating=False)",
+                             self.source)
         set_(self, "kernel_constants",
-             (_frozen(C), _frozen(k), self.A, self.G, _frozen(T_tip_n[:3].reshape(12)),
-              self.parent, self.tip_link))
+             KernelConstants(_frozen(C), _frozen(k), self.A, self.G,
+                             _frozen(T_tip_n[:3].reshape(12)), self.parent, self.tip_link))
 
     @property
     def n(self) -> int:
         """Number of joints."""
         return self.M.shape[0]
+
+    @property
+    def nv(self) -> int:
+        """Velocity coordinates: n, or n + 6 with a floating base (its body twist first)."""
+        return self.n + 6 if self.floating else self.n
 
     @property
     def is_chain(self) -> bool:
@@ -188,7 +239,9 @@ class Model:
         return any(getattr(self, key).any() for key in JOINT_TERM_KEYS)
 
     def total_mass(self) -> float:
-        return float(sum(np.trace(self.G[i, 3:, 3:]) / 3.0 for i in range(self.n)))
+        """The links' masses, and the floating base's."""
+        base = np.trace(self.base_G[3:, 3:]) / 3.0 if self.floating else 0.0
+        return float(base + sum(np.trace(self.G[i, 3:, 3:]) / 3.0 for i in range(self.n)))
 
     def to_dict(self) -> dict:
         """The YAML description of this model (M, A, G form), loadable by :func:`from_dict`."""
@@ -208,8 +261,12 @@ class Model:
         tip = {"M": self.M_tip.tolist()}
         if self.tip_link != self.n - 1:
             tip["link"] = self.link_names[self.tip_link]
-        return {"name": self.name, "description": self.description,
-                "gravity": self.gravity.tolist(), "links": links, "tip": tip}
+        out = {"name": self.name, "description": self.description,
+               "gravity": self.gravity.tolist(), "links": links, "tip": tip}
+        if self.floating:
+            out["base"] = "floating"
+            out["base_link"] = {"name": self.base_name, "G": self.base_G.tolist()}
+        return out
 
 
 def _tree(parent, tip_link, n: int, source):
@@ -241,7 +298,7 @@ def _tree(parent, tip_link, n: int, source):
     return p, t
 
 
-def _parents(links: list, names: list, source) -> list:
+def _parents(links: list, names: list, source, base_name: str = BASE) -> list:
     """Each link's parent index (-1 for the base) from its ``parent`` key, by default the
     previous link; a name not of an earlier link is a one-line error naming the place."""
     index = {name: i for i, name in enumerate(names)}
@@ -252,7 +309,7 @@ def _parents(links: list, names: list, source) -> list:
             continue
         where = f"links[{i}].parent"
         name = _name(link["parent"], source, where)
-        if name == BASE:
+        if name == BASE or name == base_name:
             out.append(-1)
             continue
         j = index.get(name)
@@ -384,8 +441,11 @@ def _rigid_body_warnings(G: np.ndarray, where: str, warnings: list):
                         "triangle inequality (no rigid body has them)")
 
 
-def _inertia(link: dict, i: int, num: _Numbers, warnings: list) -> np.ndarray:
-    where = f"links[{i}]"
+def _inertia(link: dict, i: int, num: _Numbers, warnings: list, where: str | None = None,
+             at_com: bool = True) -> np.ndarray:
+    """G from a link's G, or mass and inertia. ``at_com`` False (the floating base): a G
+    off the centre of mass is expected, and no warning."""
+    where = where or f"links[{i}]"
     has_G = "G" in link
     has_mass = "mass" in link or "inertia" in link
     if has_G and has_mass:
@@ -402,7 +462,8 @@ def _inertia(link: dict, i: int, num: _Numbers, warnings: list) -> np.ndarray:
         if low < -1e-9 * max(1.0, np.abs(G).max()):
             raise RobotError(f"G is not positive semi-definite (smallest eigenvalue {low:.3g})",
                              num.source, f"{where}.G")
-        _rigid_body_warnings(G, f"{where}.G", warnings)
+        if at_com:
+            _rigid_body_warnings(G, f"{where}.G", warnings)
         return G
     if "mass" not in link:
         raise RobotError("inertia given without mass", num.source, where)
@@ -435,6 +496,36 @@ def _name(x, source, where: str) -> str:
     return str(x)
 
 
+def _floating_base(d: dict, num: _Numbers, warnings: list, source):
+    """(floating, base_G, base_name) from the top-level ``base`` and ``base_link`` keys."""
+    kind = d.get("base", "fixed")
+    if not isinstance(kind, str) or kind not in BASE_KINDS:
+        raise RobotError(f"expected one of {', '.join(BASE_KINDS)}, got {kind!r}", source,
+                         "base")
+    link = d.get("base_link")
+    if kind == "fixed":
+        if link is not None:
+            raise RobotError("base_link is given but the base is fixed: add 'base: floating'",
+                             source, "base_link")
+        return False, None, BASE
+    if not isinstance(link, dict):
+        raise RobotError("a floating base needs base_link: a mapping with mass and inertia "
+                         "(and com), or G (6x6 in {b})", source, "base_link")
+    _check_keys(link, BASE_LINK_KEYS, "base_link", source)
+    name = _name(link.get("name", BASE), source, "base_link.name")
+    if "G" in link and "com" in link:
+        raise RobotError("give com with mass and inertia, not with G (G is already in {b})",
+                         source, "base_link")
+    Gc = _inertia(link, -1, num, warnings, "base_link", at_com="com" not in link)
+    if "com" in link:
+        com = num.array(link["com"], (3,), "base_link.com")
+        T_cb = np.eye(4)
+        T_cb[:3, 3] = -com  # {b} seen from the centre-of-mass frame (parallel axes)
+        Ad = lie.adjoint(T_cb)
+        return True, Ad.T @ Gc @ Ad, name
+    return True, Gc, name
+
+
 def from_dict(d, source: str | None = None) -> Model:
     """Build a :class:`Model` from a parsed YAML description (a dict)."""
     if not isinstance(d, dict):
@@ -448,6 +539,8 @@ def from_dict(d, source: str | None = None) -> Model:
         params = evaluate_parameters(params, source)
     num = _Numbers(source, params)
     gravity = num.array(d.get("gravity", list(DEFAULT_GRAVITY)), (3,), "gravity")
+    warnings: list[str] = []
+    floating, base_G, base_name = _floating_base(d, num, warnings, source)
     links = d.get("links")
     if links is None:
         raise RobotError("missing 'links': a list of links from the base outward", source)
@@ -461,7 +554,6 @@ def from_dict(d, source: str | None = None) -> Model:
     G = np.empty((n, 6, 6))
     terms = {key: np.zeros(n) for key in JOINT_TERM_KEYS}
     terms["coulomb_velocity"] = np.full(n, DEFAULT_COULOMB_VELOCITY)
-    warnings: list[str] = []
     names, joints = [], []
     for i, link in enumerate(links):
         where = f"links[{i}]"
@@ -495,10 +587,11 @@ def from_dict(d, source: str | None = None) -> Model:
                     bound = "> 0" if key == "coulomb_velocity" else ">= 0"
                     raise RobotError(f"{key} must be {bound}, is {values[i]:g}", source,
                                      f"{where}.{key}")
-    if BASE in names:
-        i = names.index(BASE)
-        raise RobotError(f"a link may not be called '{BASE}': it names {{0}} as a parent",
-                         source, f"links[{i}].name")
+    for reserved in {BASE, base_name}:
+        if reserved in names:
+            i = names.index(reserved)
+            raise RobotError(f"a link may not be called '{reserved}': it names the base as a "
+                             "parent", source, f"links[{i}].name")
     for label, seq in (("link name", names), ("joint name", joints)):
         first_at: dict[str, int] = {}  # a dict, not a scan of the list: linear in n
         for again, x in enumerate(seq):
@@ -506,7 +599,7 @@ def from_dict(d, source: str | None = None) -> Model:
             if first != again:
                 raise RobotError(f"duplicate {label} {x!r} (also links[{first}])", source,
                                  f"links[{again}].{'name' if label == 'link name' else 'joint'}")
-    parent = _parents(links, names, source)
+    parent = _parents(links, names, source, base_name)
     tip_link = n - 1
     tip = d.get("tip")
     if tip is not None:
@@ -535,7 +628,8 @@ def from_dict(d, source: str | None = None) -> Model:
                  **terms,
                  description=description, link_names=tuple(names),
                  joint_names=tuple(joints), source=source, warnings=tuple(warnings),
-                 parent=np.array(parent, dtype=np.int32), tip_link=tip_link)
+                 parent=np.array(parent, dtype=np.int32), tip_link=tip_link,
+                 floating=floating, base_G=base_G, base_name=base_name)
 
 
 def _strict_safe_loader():
