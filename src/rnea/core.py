@@ -55,9 +55,33 @@ def newton_euler(constants, q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd, F, dum
                        threads)
 
 
-def mass_matrix(constants, q, armature, Mq, threads: int):
-    """Mq (N, n, n) = M(q) + diag(armature), as :func:`rnea.kernel.mass_matrix_rows`."""
-    _core.mass_matrix(*constants, q, armature, Mq, threads)
+def mass_matrix(constants, q, armature, Mq, threads: int, Gb=None):
+    """Mq (N, n, n) = M(q) + diag(armature), as :func:`rnea.kernel.mass_matrix_rows`; with
+    a floating base of inertia Gb (6, 6) in {b}, (N, n+6, n+6), the base first."""
+    if Gb is None:
+        _core.mass_matrix(*constants, q, armature, Mq, threads)
+    else:
+        _core.floating_mass_matrix(*constants, Gb, q, armature, Mq, threads)
+
+
+_ZERO6 = np.zeros(6)
+
+
+def floating_newton_euler(constants, Gb, q, qd, qdd, base, ftip, fext, tau, T, V, Vd, F,
+                          dump: bool, threads: int):
+    """A floating base (Gb (6, 6) in {b}; ``base`` a :class:`rnea.kernel.Base`): tau
+    (N, 6 + n) and the dumps (n + 1, ...), as :func:`rnea.kernel.newton_euler_span`."""
+    _core.floating_newton_euler(*constants, Gb, q, qd, qdd, base.pose, base.twist, base.dtwist,
+                                base.g, _ZERO6, ftip, fext, tau, T, V, Vd, F, dump, threads)
+
+
+def floating_forward_dynamics(constants, Gb, q, qd, tau, base, ftip, fext, armature, viscous,
+                              coulomb, vscale, qdd, ok, threads: int):
+    """(Vdot_b, qdd) (N, n + 6) from tau (N, n + 6), ok (N,) uint8: as
+    :func:`rnea.kernel.forward_dynamics_rows` with a floating base."""
+    _core.floating_forward_dynamics(*constants, Gb, q, qd, tau, base.pose, base.twist, base.g,
+                                    _ZERO6, ftip, fext, armature, viscous, coulomb, vscale, qdd,
+                                    ok, threads)
 
 
 def forward_dynamics(constants, q, qd, tau, vdot0, ftip, fext, armature, viscous, coulomb,

@@ -35,10 +35,13 @@ RNEA_INLINE void span_body(const Rows& a, double* tau, bool dump, double* T, dou
     const bool per_row_ftip = a.nftip > 1;
     const bool loads = a.fext != nullptr;
     const bool per_row_fext = loads && a.nfext > 1;
+    const bool floating = a.m.Gb != nullptr;
+    const int nv = a.nv(), o = nv - n;  // the joints' first column of tau
+    const int links = a.bodies(), first_slot = floating ? 0 : 1;
     double* Ftip = W.Fi(n + 1);
     for (int r = 0; r < LANES; ++r) {
         W.set_ends(r, a.vdot0, a.ftip, a.m.Ttip);
-        if (loads) W.set_loads(r, a.fext);
+        if (loads) W.set_loads(r, a.fext, floating);
     }
     for (int64_t b = lo; b < hi; b += LANES) {
         const int nl = int(std::min<int64_t>(LANES, hi - b));
@@ -51,17 +54,24 @@ RNEA_INLINE void span_body(const Rows& a, double* tau, bool dump, double* T, dou
             }
             if (per_row_ftip)
                 for (int e = 0; e < 6; ++e) Ftip[e * B + r] = a.ftip[(b + r) * 6 + e];
-            if (per_row_fext) W.set_loads(r, a.fext_row(b + r));
+            if (per_row_fext) W.set_loads(r, a.fext_row(b + r), floating);
+            if (floating)
+                W.set_base(r, a.pose + (b + r) * 7, a.twist + (b + r) * 6, a.dtwist + (b + r) * 6,
+                           a.g);
         }
         newton_euler_lanes(a.m, W, nl, loads);
-        for (int r = 0; r < nl; ++r)
-            for (int j = 0; j < n; ++j) tau[(b + r) * n + j] = W.tau[j * B + r];
+        for (int r = 0; r < nl; ++r) {
+            for (int j = 0; j < n; ++j) tau[(b + r) * nv + o + j] = W.tau[j * B + r];
+            if (floating)
+                for (int e = 0; e < 6; ++e) tau[(b + r) * nv + e] = W.Fi(0)[e * B + r];
+        }
         if (dump) {
-            for (int j = 0; j < n; ++j) {
-                const double* Ts = W.Ti(j + 1);
+            for (int j = 0; j < links; ++j) {
+                const int i = j + first_slot;
+                const double* Ts = i == 0 ? W.Xi(0) : W.Ti(i);  // the base: T_{b,s}
                 for (int e = 0; e < 12; ++e)
                     for (int r = 0; r < nl; ++r) T[(int64_t(j) * 12 + e) * N + b + r] = Ts[e * B + r];
-                const double *Vs = W.Vi(j + 1), *Vds = W.Vdi(j + 1), *Fs = W.Fi(j + 1);
+                const double *Vs = W.Vi(i), *Vds = W.Vdi(i), *Fs = W.Fi(i);
                 for (int e = 0; e < 6; ++e)
                     for (int r = 0; r < nl; ++r) {
                         const int64_t o = (int64_t(j) * 6 + e) * N + b + r;
@@ -74,48 +84,74 @@ RNEA_INLINE void span_body(const Rows& a, double* tau, bool dump, double* T, dou
     }
 }
 
+const double UNIT6[6][6] = {{1, 0, 0, 0, 0, 0}, {0, 1, 0, 0, 0, 0}, {0, 0, 1, 0, 0, 0},
+                             {0, 0, 0, 1, 0, 0}, {0, 0, 0, 0, 1, 0}, {0, 0, 0, 0, 0, 1}};
+const double HOME_POSE[7] = {0, 0, 0, 1, 0, 0, 0};
+
 // Mq (n, n) = M(q) + diag(armature), and with `bias` h (n,) = ID(q, qd, 0, ftip, fext):
 // evaluation e < n (column e of M) is ID(q, 0, e_e) with Vdot_0 = F_tip = 0 (and zero
-// loads), e = n is h; fext (n, 6) or nullptr.
+// loads), e = n is h; fext (n, 6) or nullptr. A floating base (m.Gb; this row's pose (7,),
+// twist (6,), gravity g (3,)): nv = n + 6, the base first (kernel.py's
+// _mass_matrix_and_bias); fext (n + 1, 6).
 RNEA_INLINE void mass_matrix_and_bias(const Chain& m, const double* q, const double* qd,
                                       const double* vdot0, const double* ftip,
                                       const double* fext, const double* armature, double* Mq,
-                                      double* h, bool bias, Workspace& W) {
+                                      double* h, bool bias, Workspace& W,
+                                      const double* pose = nullptr,
+                                      const double* twist = nullptr,
+                                      const double* g = nullptr) {
     const int n = m.n;
+    const bool floating = m.Gb != nullptr;
+    const int o = floating ? 6 : 0, nv = n + o;
     const bool loads = fext != nullptr;
-    const int evaluations = bias ? n + 1 : n;
+    const int evaluations = bias ? nv + 1 : nv;
     for (int e0 = 0; e0 < evaluations; e0 += LANES) {
         const int nl = std::min(LANES, evaluations - e0);
         for (int r = 0; r < nl; ++r) {
             const int e = e0 + r;
             for (int i = 0; i < n; ++i) {
                 W.q[i * B + r] = q[i];
-                W.qd[i * B + r] = e == n ? qd[i] : 0.0;
-                W.qdd[i * B + r] = i == e ? 1.0 : 0.0;
+                W.qd[i * B + r] = e == nv ? qd[i] : 0.0;
+                W.qdd[i * B + r] = i + o == e ? 1.0 : 0.0;
             }
-            if (e == n)
+            if (e == nv)
                 W.set_ends(r, vdot0, ftip, m.Ttip);
             else
                 W.set_ends(r, ZERO6, ZERO6, m.Ttip);
-            if (loads) {
-                if (e == n)
-                    W.set_loads(r, fext);
+            if (floating) {
+                if (e == nv)
+                    W.set_base(r, pose, twist, ZERO6, g);
                 else
+                    W.set_base(r, pose, ZERO6, e < 6 ? UNIT6[e] : ZERO6, ZERO6);
+            }
+            if (loads) {
+                if (e == nv) {
+                    W.set_loads(r, fext, floating);
+                } else {
                     W.zero_loads(r);
+                    if (floating) W.zero_base_load(r);
+                }
             }
         }
         newton_euler_lanes(m, W, nl, loads);
         for (int r = 0; r < nl; ++r) {
             const int e = e0 + r;
             for (int i = 0; i < n; ++i) {
-                if (e == n)
-                    h[i] = W.tau[i * B + r];
+                if (e == nv)
+                    h[o + i] = W.tau[i * B + r];
                 else
-                    Mq[i * n + e] = W.tau[i * B + r];
+                    Mq[(o + i) * nv + e] = W.tau[i * B + r];
             }
+            if (floating)
+                for (int a = 0; a < 6; ++a) {
+                    if (e == nv)
+                        h[a] = W.Fi(0)[a * B + r];
+                    else
+                        Mq[a * nv + e] = W.Fi(0)[a * B + r];
+                }
         }
     }
-    for (int j = 0; j < n; ++j) Mq[j * n + j] += armature[j];
+    for (int j = 0; j < n; ++j) Mq[(o + j) * nv + o + j] += armature[j];
 }
 
 // viscous qd + coulomb tanh(qd / vscale), with libm's tanh (kernel.friction_torque on
@@ -156,40 +192,55 @@ RNEA_INLINE bool cholesky_solve(double* Mq, const double* b, double* x, int n) {
 struct Scratch {
     Workspace W;
     std::vector<double> Mq, h;
-    explicit Scratch(int n) : W(n), Mq(size_t(n) * n), h(n) {}
+    // nv: n, or n + 6 with a floating base.
+    Scratch(int n, int nv) : W(n), Mq(size_t(nv) * nv), h(nv) {}
 };
 
 // qdd = (M + diag(armature))^-1 (tau - ID(q, qd, 0, ftip, fext) - friction(qd)); false
-// (qdd untouched) if the matrix is not positive definite.
+// (qdd untouched) if the matrix is not positive definite. A floating base: tau and qdd
+// (n + 6,), the base first; pose and twist of the row, gravity g.
 RNEA_INLINE bool forward_row(const Chain& m, const JointTerms& jt, const double* q,
                              const double* qd, const double* tau, const double* vdot0,
-                             const double* ftip, const double* fext, double* qdd, Scratch& S) {
+                             const double* ftip, const double* fext, double* qdd, Scratch& S,
+                             const double* pose = nullptr, const double* twist = nullptr,
+                             const double* g = nullptr) {
     const int n = m.n;
+    const int o = m.Gb != nullptr ? 6 : 0;
     double* h = S.h.data();
-    mass_matrix_and_bias(m, q, qd, vdot0, ftip, fext, jt.armature, S.Mq.data(), h, true, S.W);
+    mass_matrix_and_bias(m, q, qd, vdot0, ftip, fext, jt.armature, S.Mq.data(), h, true, S.W,
+                         pose, twist, g);
+    for (int a = 0; a < o; ++a) h[a] = tau[a] - h[a];
     RNEA_SCALAR_LIBM
     for (int i = 0; i < n; ++i)
-        h[i] = tau[i] - h[i] - friction(jt.viscous[i], jt.coulomb[i], jt.vscale[i], qd[i]);
-    return cholesky_solve(S.Mq.data(), h, qdd, n);
+        h[o + i] = tau[o + i] - h[o + i] -
+                   friction(jt.viscous[i], jt.coulomb[i], jt.vscale[i], qd[i]);
+    return cholesky_solve(S.Mq.data(), h, qdd, n + o);
 }
 
 RNEA_INLINE void mass_matrix_body(const Rows& a, const double* armature, double* Mq,
                                   int64_t lo, int64_t hi, Scratch& S) {
     const int n = a.m.n;
+    const int64_t nv = a.nv();
     for (int64_t r = lo; r < hi; ++r)
         mass_matrix_and_bias(a.m, a.q + r * n, a.q + r * n, ZERO6, ZERO6, nullptr, armature,
-                             Mq + r * n * n, S.h.data(), false, S.W);
+                             Mq + r * nv * nv, S.h.data(), false, S.W, HOME_POSE, ZERO6,
+                             ZERO6);
 }
 
 RNEA_INLINE void forward_body(const Rows& a, const JointTerms& jt, double* qdd, uint8_t* ok,
                               int64_t lo, int64_t hi, Scratch& S) {
     const int n = a.m.n;
+    const int64_t nv = a.nv();
+    const bool floating = a.m.Gb != nullptr;
     for (int64_t r = lo; r < hi; ++r) {
-        const bool good = forward_row(a.m, jt, a.q + r * n, a.qd + r * n, a.qdd + r * n,
-                                      a.vdot0, a.ftip_row(r), a.fext_row(r), qdd + r * n, S);
+        const bool good = forward_row(a.m, jt, a.q + r * n, a.qd + r * n, a.qdd + r * nv,
+                                      a.vdot0, a.ftip_row(r), a.fext_row(r), qdd + r * nv, S,
+                                      floating ? a.pose + r * 7 : nullptr,
+                                      floating ? a.twist + r * 6 : nullptr, a.g);
         ok[r] = good ? 1 : 0;
         if (!good)
-            for (int i = 0; i < n; ++i) qdd[r * n + i] = std::numeric_limits<double>::quiet_NaN();
+            for (int i = 0; i < nv; ++i)
+                qdd[r * nv + i] = std::numeric_limits<double>::quiet_NaN();
     }
 }
 
@@ -351,7 +402,7 @@ void mass_matrix(const Rows& a, const double* armature, double* Mq, int threads)
     const Drivers* d = active;
     threads = int(std::max<int64_t>(1, std::min<int64_t>(threads, a.N)));
     on_threads(threads, [&](int k) {
-        Scratch S(a.m.n);
+        Scratch S(a.m.n, a.nv());
         d->mass_matrix(a, armature, Mq, a.N * k / threads, a.N * (k + 1) / threads, S);
     });
 }
@@ -361,14 +412,14 @@ void forward_dynamics(const Rows& a, const JointTerms& jt, double* qdd, uint8_t*
     const Drivers* d = active;
     threads = int(std::max<int64_t>(1, std::min<int64_t>(threads, a.N)));
     on_threads(threads, [&](int k) {
-        Scratch S(a.m.n);
+        Scratch S(a.m.n, a.nv());
         d->forward(a, jt, qdd, ok, a.N * k / threads, a.N * (k + 1) / threads, S);
     });
 }
 
 SimResult simulate(const Rows& a, const JointTerms& jt, const double* t, double dt, double* q,
                    double* qd, double* qdd) {
-    Scratch S(a.m.n);
+    Scratch S(a.m.n, a.nv());
     return active->simulate(a, jt, t, dt, q, qd, qdd, S);
 }
 

@@ -21,11 +21,19 @@ struct Rows {
     const double* ftip;   // (nftip, 6), nftip 1 or N
     int64_t nftip;
     const double* fext;   // (nfext, n, 6), nfext 1 or N; nullptr (nfext 0): no loads
-    int64_t nfext;
+    int64_t nfext;        // (nfext, n + 1, 6) with a floating base, row 0 the base's
+    // A floating base (m.Gb): pose (N, 7), twist and dtwist (N, 6), gravity g (3,) in {s}
+    // (vdot0 unused); the outputs have nv = n + 6 columns, the base first.
+    const double* pose = nullptr;
+    const double* twist = nullptr;
+    const double* dtwist = nullptr;
+    const double* g = nullptr;
+    int bodies() const { return m.Gb != nullptr ? m.n + 1 : m.n; }
+    int nv() const { return m.Gb != nullptr ? m.n + 6 : m.n; }
     // Row r's tip wrench (6,) and loads (n, 6) or nullptr.
     const double* ftip_row(int64_t r) const { return nftip > 1 ? ftip + r * 6 : ftip; }
     const double* fext_row(int64_t r) const {
-        return fext == nullptr ? nullptr : nfext > 1 ? fext + r * 6 * m.n : fext;
+        return fext == nullptr ? nullptr : nfext > 1 ? fext + r * 6 * bodies() : fext;
     }
 };
 
@@ -37,13 +45,14 @@ struct JointTerms {
     const double* vscale;
 };
 
-// tau (N, n); with dump, T (n, 12, N) and V, Vd, F (n, 6, N).
+// tau (N, nv); with dump, T (b, 12, N) and V, Vd, F (b, 6, N), b = rows.bodies() (with a
+// floating base, link 0 the base: T_{b,s}, V_b, Vdot_0, F_b).
 void newton_euler(const Rows& rows, double* tau, bool dump, double* T, double* V, double* Vd,
                   double* F, int threads);
-// Mq (N, n, n) = M(q) + diag(armature).
+// Mq (N, nv, nv) = M(q) + diag(armature).
 void mass_matrix(const Rows& rows, const double* armature, double* Mq, int threads);
-// qdd (N, n) from (q, qd, tau = rows.qdd, ftip, fext); ok[r] = 0 and qdd[r] = NaN where M is not
-// positive definite.
+// qdd (N, nv) from (q, qd, tau = rows.qdd (N, nv), ftip, fext); ok[r] = 0 and qdd[r] = NaN
+// where M is not positive definite.
 void forward_dynamics(const Rows& rows, const JointTerms& jt, double* qdd, uint8_t* ok,
                       int threads);
 

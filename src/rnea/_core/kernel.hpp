@@ -8,9 +8,12 @@
 //   kernel.py's module docstring.
 // Workspace of LANES lanes, structure of arrays (lane index fastest), slots as the links:
 //   q, qd, qdd, tau (n, B); s, c (B,); T (n+2, 12, B); V, Vd, F (n+2, 6, B);
-//   X (n+1, 12, B), Fe (n, 6, B) for the loads.
+//   X (n+1, 12, B), Fe (n, 6, B) for the loads; Fb (6, B) the floating base's load.
+// A floating base (Chain::Gb): slot 0 is the base {b}, V[0], Vd[0] and X[0] = T_{b,s} set
+// per lane (set_base), F[0] its residual wrench (out).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -34,18 +37,25 @@ struct Chain {
     uint64_t com;                // bit i: G_i = diag(I, m 1) (kernel.py's _com_mask)
     std::vector<uint8_t> first;  // kernel.py's plan: link j's push into its parent assigns
     std::vector<int> bare;       // links nothing contributes to: accumulators start at 0
+    const double* Gb = nullptr;  // a floating base's inertia (6, 6) in {b}; nullptr: fixed
+    bool base_com = false;       // Gb = diag(I, m 1)
 };
 
 // kernel.py's plan: first and bare from parent and tip (once per call).
+// A floating base takes the root links' pushes as a link takes its children's.
 inline void tree_plan(Chain& m) {
     std::vector<uint8_t> has(m.n, 0);
     has[m.tip] = 1;  // the tip's wrench comes first
+    bool has_base = false;
     m.first.assign(m.n, 0);
     for (int j = m.n - 1; j >= 0; --j) {
         const int p = m.parent[j];
         if (p >= 0) {
             m.first[j] = !has[p];
             has[p] = 1;
+        } else if (m.Gb != nullptr) {
+            m.first[j] = !has_base;
+            has_base = true;
         }
     }
     m.bare.clear();
@@ -76,10 +86,11 @@ inline uint64_t com_mask(const double* G, int n) {
 struct Workspace {
     int n;
     std::vector<double> mem;
-    double *q, *qd, *qdd, *tau, *s, *c, *T, *V, *Vd, *F, *X, *Fe;
+    double *q, *qd, *qdd, *tau, *s, *c, *T, *V, *Vd, *F, *X, *Fe, *Fb;
 
     explicit Workspace(int n_)
-        : n(n_), mem(size_t(LANES) * (4 * n_ + 2 + 30 * (n_ + 2) + 12 * (n_ + 1) + 6 * n_)) {
+        : n(n_),
+          mem(size_t(LANES) * (4 * n_ + 2 + 30 * (n_ + 2) + 12 * (n_ + 1) + 6 * n_ + 6)) {
         double* p = mem.data();
         auto take = [&p](size_t count) { double* r = p; p += count; return r; };
         q = take(size_t(n) * LANES);
@@ -94,6 +105,7 @@ struct Workspace {
         F = take(size_t(n + 2) * 6 * LANES);
         X = take(size_t(n + 1) * 12 * LANES);
         Fe = take(size_t(n) * 6 * LANES);
+        Fb = take(6 * LANES);
     }
     double* Ti(int i) { return T + size_t(i) * 12 * LANES; }
     double* Vi(int i) { return V + size_t(i) * 6 * LANES; }
@@ -121,12 +133,63 @@ struct Workspace {
         }
     }
 
-    // Lane r's loads: fext (n, 6), wrenches (m, f) on the links in {0} about its origin.
-    void set_loads(int r, const double* fext) {
+    // Lane r's loads: fext (n, 6), wrenches (m, f) on the links in {0} about its origin;
+    // with a floating base (n + 1, 6), row 0 the base's.
+    void set_loads(int r, const double* fext, bool floating = false) {
+        const int o = floating ? 1 : 0;
         for (int j = 0; j < n; ++j) {
             double* f = Fej(j);
-            for (int e = 0; e < 6; ++e) f[e * LANES + r] = fext[j * 6 + e];
+            for (int e = 0; e < 6; ++e) f[e * LANES + r] = fext[(j + o) * 6 + e];
         }
+        if (floating)
+            for (int e = 0; e < 6; ++e) Fb[e * LANES + r] = fext[e];
+    }
+
+    // The floating base's loads all zero (with zero_loads).
+    void zero_base_load(int r) {
+        for (int e = 0; e < 6; ++e) Fb[e * LANES + r] = 0.0;
+    }
+
+    // Lane r's floating base, after set_ends (kernel.py's _set_base): X[0] = T_{b,s} from
+    // pose (x, y, z, qw, qx, qy, qz), the quaternion normalised; V_0 = twist (w_b, v_b);
+    // Vdot_0 = (dw_b, dv_b - R_sb^T g), gravity g (3,) in {s} as the base's acceleration.
+    void set_base(int r, const double* pose, const double* twist, const double* dtwist,
+                  const double* g) {
+        double *X0 = Xi(0), *V0 = Vi(0), *Vd0 = Vdi(0);
+        const double x = pose[0], y = pose[1], z = pose[2];
+        double qw = pose[3], qx = pose[4], qy = pose[5], qz = pose[6];
+        const double d = std::sqrt(qw * qw + qx * qx + qy * qy + qz * qz);
+        qw = qw / d;
+        qx = qx / d;
+        qy = qy / d;
+        qz = qz / d;
+        const double R00 = 1.0 - 2.0 * (qy * qy + qz * qz);
+        const double R01 = 2.0 * (qx * qy - qz * qw);
+        const double R02 = 2.0 * (qx * qz + qy * qw);
+        const double R10 = 2.0 * (qx * qy + qz * qw);
+        const double R11 = 1.0 - 2.0 * (qx * qx + qz * qz);
+        const double R12 = 2.0 * (qy * qz - qx * qw);
+        const double R20 = 2.0 * (qx * qz - qy * qw);
+        const double R21 = 2.0 * (qy * qz + qx * qw);
+        const double R22 = 1.0 - 2.0 * (qx * qx + qy * qy);
+        // T_{b,s} = [R^T | -R^T p]
+        X0[0 * LANES + r] = R00;
+        X0[1 * LANES + r] = R10;
+        X0[2 * LANES + r] = R20;
+        X0[4 * LANES + r] = R01;
+        X0[5 * LANES + r] = R11;
+        X0[6 * LANES + r] = R21;
+        X0[8 * LANES + r] = R02;
+        X0[9 * LANES + r] = R12;
+        X0[10 * LANES + r] = R22;
+        X0[3 * LANES + r] = -(R00 * x + R10 * y + R20 * z);
+        X0[7 * LANES + r] = -(R01 * x + R11 * y + R21 * z);
+        X0[11 * LANES + r] = -(R02 * x + R12 * y + R22 * z);
+        for (int e = 0; e < 6; ++e) V0[e * LANES + r] = twist[e];
+        for (int e = 0; e < 3; ++e) Vd0[e * LANES + r] = dtwist[e];
+        Vd0[3 * LANES + r] = dtwist[3] - (R00 * g[0] + R10 * g[1] + R20 * g[2]);
+        Vd0[4 * LANES + r] = dtwist[4] - (R01 * g[0] + R11 * g[1] + R21 * g[2]);
+        Vd0[5 * LANES + r] = dtwist[5] - (R02 * g[0] + R12 * g[1] + R22 * g[2]);
     }
 };
 
@@ -301,6 +364,36 @@ RNEA_INLINE void backward_lanes(const Inertia& G, const double* RNEA_RESTRICT a,
     }
 }
 
+// Lanes 0..nl-1 of a floating base (kernel.py's _base_lanes): F_b = F[0] + G_b Vdot_0 -
+// ad_{V_0}^T (G_b V_0), its residual wrench in {b}.
+template <class Inertia>
+RNEA_INLINE void base_lanes(const Inertia& G, const double* RNEA_RESTRICT Vi,
+                            const double* RNEA_RESTRICT Vdi, double* RNEA_RESTRICT Fi, int nl) {
+    RNEA_LANES
+    for (int r = 0; r < nl; ++r) {
+        double v[6], P[6], x[6], g[6];
+        for (int e = 0; e < 6; ++e) v[e] = Vi[e * B + r];
+        G.apply(v, P);
+        for (int e = 0; e < 6; ++e) x[e] = Vdi[e * B + r];
+        G.apply(x, g);
+        const double w0 = v[0], w1 = v[1], w2 = v[2], v0 = v[3], v1 = v[4], v2 = v[5];
+        double m0 = Fi[0 * B + r], m1 = Fi[1 * B + r], m2 = Fi[2 * B + r];
+        double f0 = Fi[3 * B + r], f1 = Fi[4 * B + r], f2 = Fi[5 * B + r];
+        m0 += g[0] + w1 * P[2] - w2 * P[1] + v1 * P[5] - v2 * P[4];
+        m1 += g[1] + w2 * P[0] - w0 * P[2] + v2 * P[3] - v0 * P[5];
+        m2 += g[2] + w0 * P[1] - w1 * P[0] + v0 * P[4] - v1 * P[3];
+        f0 += g[3] + w1 * P[5] - w2 * P[4];
+        f1 += g[4] + w2 * P[3] - w0 * P[5];
+        f2 += g[5] + w0 * P[4] - w1 * P[3];
+        Fi[0 * B + r] = m0;
+        Fi[1 * B + r] = m1;
+        Fi[2 * B + r] = m2;
+        Fi[3 * B + r] = f0;
+        Fi[4 * B + r] = f1;
+        Fi[5 * B + r] = f2;
+    }
+}
+
 template <class Inertia>
 RNEA_INLINE void backward_link(const Inertia& G, const double* a, int push, Workspace& W, int i,
                                int p, double* tau, int nl) {
@@ -356,9 +449,10 @@ RNEA_INLINE void load_lanes(const double* RNEA_RESTRICT Xi, const double* RNEA_R
 
 // The recursion on lanes 0..nl-1 of W (kernel.py's _newton_euler): reads q, qd, qdd,
 // T[n+1], V[0], Vd[0], F[n+1] and, with loads, Fe; writes T, V, Vd, F at slots 1..n, tau
-// (and X with loads).
+// (and X with loads). A floating base (m.Gb): reads X[0] too, writes F[0].
 RNEA_INLINE void newton_euler_lanes(const Chain& m, Workspace& W, int nl, bool loads) {
     const int n = m.n;
+    const bool floating = m.Gb != nullptr;
     for (int i = 1; i <= n; ++i) {
         const int j = i - 1;
         const int p = m.parent[j] + 1;
@@ -368,7 +462,7 @@ RNEA_INLINE void newton_euler_lanes(const Chain& m, Workspace& W, int nl, bool l
         forward_lanes(Ti, W.Vi(p), W.Vdi(p), m.A + 6 * j, W.qd + j * B, W.qdd + j * B,
                       W.Vi(i), W.Vdi(i), nl);
         if (loads) {  // T_{i,0} = T_{i,p} T_{p,0}: the link poses, only for the loads
-            if (p)
+            if (p || floating)  // X[0] = T_{b,s} for a floating base
                 compose_lanes(Ti, W.Xi(p), W.Xi(i), nl);
             else
                 for (int e = 0; e < 12; ++e)
@@ -379,6 +473,7 @@ RNEA_INLINE void newton_euler_lanes(const Chain& m, Workspace& W, int nl, bool l
     // contribution; links nothing contributes to start at zero.
     if (loads) {
         for (int j = 0; j < n; ++j) load_lanes(W.Xi(j + 1), W.Fej(j), W.Fi(j + 1), nl);
+        if (floating) load_lanes(W.Xi(0), W.Fb, W.Fi(0), nl);
     } else {
         for (int j : m.bare) {
             double* f = W.Fi(j + 1);
@@ -404,12 +499,18 @@ RNEA_INLINE void newton_euler_lanes(const Chain& m, Workspace& W, int nl, bool l
     for (int i = n; i >= 1; --i) {
         const int j = i - 1;
         const int p = m.parent[j] + 1;
-        const int push = p == 0 ? NO_PUSH : (m.first[j] && !loads) ? ASSIGN : ADD;
+        const int push = (p == 0 && !floating) ? NO_PUSH : (m.first[j] && !loads) ? ASSIGN : ADD;
         const double* Gj = m.G + 36 * j;
         if (m.com >> j & 1)
             backward_link(ComInertia(Gj), m.A + 6 * j, push, W, i, p, W.tau + j * B, nl);
         else
             backward_link(FullInertia(Gj), m.A + 6 * j, push, W, i, p, W.tau + j * B, nl);
+    }
+    if (floating) {  // the base last: its accumulator has all of the root links' shares
+        if (m.base_com)
+            base_lanes(ComInertia(m.Gb), W.Vi(0), W.Vdi(0), W.Fi(0), nl);
+        else
+            base_lanes(FullInertia(m.Gb), W.Vi(0), W.Vdi(0), W.Fi(0), nl);
     }
 }
 

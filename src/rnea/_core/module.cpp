@@ -93,6 +93,25 @@ rnea::Chain chain(const In& C, const In& k, const In& A, const In& G, const In& 
     return c;
 }
 
+// chain() with a floating base of inertia Gb (6, 6) in {b}.
+rnea::Chain floating_chain(const In& C, const In& k, const In& A, const In& G, const In& Ttip,
+                           const In& parent, int tip, const In& Gb, int64_t n) {
+    rnea::Chain c = chain(C, k, A, G, Ttip, parent, tip, n);
+    c.Gb = din(Gb, "Gb", {6, 6});
+    c.base_com = rnea::com_mask(c.Gb, 1) == 1;
+    rnea::tree_plan(c);  // again: the root links' pushes into the base
+    return c;
+}
+
+// The floating base's rows: pose (N, 7), twist (N, 6), dtwist (N, 6) or None, g (3,).
+void base_rows(rnea::Rows& r, const In& pose, const In& twist, const std::optional<In>& dtwist,
+               const In& g) {
+    r.pose = din(pose, "pose", {r.N, 7});
+    r.twist = din(twist, "twist", {r.N, 6});
+    r.dtwist = dtwist ? din(*dtwist, "dtwist", {r.N, 6}) : nullptr;
+    r.g = din(g, "g", {3});
+}
+
 int64_t joints(const In& q) {
     if (q.ndim() != 2) throw std::invalid_argument("rnea._core: q must have shape (N, n)");
     return q.shape(1);
@@ -109,7 +128,8 @@ rnea::Rows rows(const rnea::Chain& c, const In& q, const In& qd, const In& qdd,
     r.N = N;
     r.q = din(q, "q", {N, n});
     r.qd = din(qd, "qd", {N, n});
-    r.qdd = din(qdd, qdd_name, {N, n});
+    // Forward dynamics with a floating base: tau (N, n + 6), the base's wrench first.
+    r.qdd = din(qdd, qdd_name, {N, c.Gb != nullptr && qdd_name[0] == 't' ? n + 6 : n});
     r.vdot0 = din(vdot0, "vdot0", {6});
     if (ftip.ndim() != 2 || !(ftip.shape(0) == 1 || int64_t(ftip.shape(0)) == N))
         throw std::invalid_argument("rnea._core: ftip must have shape (1, 6) or (N, 6)");
@@ -120,8 +140,8 @@ rnea::Rows rows(const rnea::Chain& c, const In& q, const In& qd, const In& qdd,
     if (fext) {
         const In& f = *fext;
         if (f.ndim() != 3 || !(f.shape(0) == 1 || int64_t(f.shape(0)) == N))
-            throw std::invalid_argument("rnea._core: fext must have shape (1, n, 6) or (N, n, 6)");
-        r.fext = din(f, "fext", {-1, n, 6});
+            throw std::invalid_argument("rnea._core: fext must have shape (1, b, 6) or (N, b, 6)");
+        r.fext = din(f, "fext", {-1, r.bodies(), 6});
         r.nfext = f.shape(0);
     }
     return r;
@@ -169,6 +189,77 @@ NB_MODULE(_core, m) {
           "tau (N, n) = ID(q, qd, qdd, ftip, fext) for q, qd, qdd (N, n), ftip (1 or N, 6),\n"
           "fext (1 or N, n, 6) or None; with dump, T (n, 12, N) and V, Vd, F (n, 6, N) too\n"
           "(else not touched).");
+
+    m.def("floating_newton_euler",
+          [](In C, In k, In A, In G, In Ttip, In parent, int tip, In Gb, In q, In qd, In qdd,
+             In pose, In twist, In dtwist, In g, In vdot0, In ftip, std::optional<In> fext, Out tau,
+             Out T, Out V, Out Vd, Out F, bool dump, int threads) {
+              const rnea::Chain c = floating_chain(C, k, A, G, Ttip, parent, tip, Gb, joints(q));
+              // vdot0 (6,): set_ends writes it, set_base overwrites it: gravity is g.
+              rnea::Rows r = rows(c, q, qd, qdd, "qdd", vdot0, ftip, fext);
+              base_rows(r, pose, twist, dtwist, g);
+              const int64_t N = r.N, n = r.m.n;
+              double* t = dout(tau, "tau", {N, n + 6});
+              double *pT = nullptr, *pV = nullptr, *pVd = nullptr, *pF = nullptr;
+              if (dump) {
+                  pT = dout(T, "T", {n + 1, 12, N});
+                  pV = dout(V, "V", {n + 1, 6, N});
+                  pVd = dout(Vd, "Vd", {n + 1, 6, N});
+                  pF = dout(F, "F", {n + 1, 6, N});
+              }
+              threads = threads_arg(threads);
+              nb::gil_scoped_release release;
+              rnea::newton_euler(r, t, dump, pT, pV, pVd, pF, threads);
+          },
+          "C"_a, "k"_a, "A"_a, "G"_a, "Ttip"_a, "parent"_a, "tip"_a, "Gb"_a, "q"_a, "qd"_a,
+          "qdd"_a, "pose"_a, "twist"_a, "dtwist"_a, "g"_a, "vdot0"_a, "ftip"_a, "fext"_a.none(), "tau"_a,
+          "T"_a, "V"_a, "Vd"_a, "F"_a, "dump"_a, "threads"_a,
+          "A floating base: tau (N, n + 6) = (residual wrench (m, f) on {b}, joint torques)\n"
+          "for q, qd, qdd (N, n), the base's pose (N, 7), twist, dtwist (N, 6), gravity g (3,)\n"
+          "in {s}, fext (1 or N, n + 1, 6) or None; dumps (n + 1, ...), 0 the base.");
+
+    m.def("floating_mass_matrix",
+          [](In C, In k, In A, In G, In Ttip, In parent, int tip, In Gb, In q, In armature,
+             Out Mq, int threads) {
+              const rnea::Chain c = floating_chain(C, k, A, G, Ttip, parent, tip, Gb, joints(q));
+              const int64_t N = q.shape(0), n = c.n;
+              rnea::Rows r;
+              r.m = c;
+              r.N = N;
+              r.q = din(q, "q", {N, n});
+              r.qd = r.qdd = r.vdot0 = r.ftip = r.fext = nullptr;
+              r.nftip = 1;
+              r.nfext = 0;
+              const double* arm = din(armature, "armature", {n});
+              double* out = dout(Mq, "Mq", {N, n + 6, n + 6});
+              threads = threads_arg(threads);
+              nb::gil_scoped_release release;
+              rnea::mass_matrix(r, arm, out, threads);
+          },
+          "C"_a, "k"_a, "A"_a, "G"_a, "Ttip"_a, "parent"_a, "tip"_a, "Gb"_a, "q"_a,
+          "armature"_a, "Mq"_a, "threads"_a,
+          "Mq (N, n + 6, n + 6) = M(q) + diag(0, armature), the base's body twist first.");
+
+    m.def("floating_forward_dynamics",
+          [](In C, In k, In A, In G, In Ttip, In parent, int tip, In Gb, In q, In qd, In tau,
+             In pose, In twist, In g, In vdot0, In ftip, std::optional<In> fext, In armature,
+             In viscous, In coulomb, In vscale, Out qdd, Out ok, int threads) {
+              const rnea::Chain c = floating_chain(C, k, A, G, Ttip, parent, tip, Gb, joints(q));
+              rnea::Rows r = rows(c, q, qd, tau, "tau", vdot0, ftip, fext);
+              base_rows(r, pose, twist, std::nullopt, g);
+              const rnea::JointTerms jt = joint_terms(r.m.n, armature, viscous, coulomb, vscale);
+              double* out = dout(qdd, "qdd", {r.N, r.m.n + 6});
+              check<uint8_t>(ok, "ok", {r.N});
+              uint8_t* pok = static_cast<uint8_t*>(ok.data());
+              threads = threads_arg(threads);
+              nb::gil_scoped_release release;
+              rnea::forward_dynamics(r, jt, out, pok, threads);
+          },
+          "C"_a, "k"_a, "A"_a, "G"_a, "Ttip"_a, "parent"_a, "tip"_a, "Gb"_a, "q"_a, "qd"_a,
+          "tau"_a, "pose"_a, "twist"_a, "g"_a, "vdot0"_a, "ftip"_a, "fext"_a.none(), "armature"_a,
+          "viscous"_a, "coulomb"_a, "vscale"_a, "qdd"_a, "ok"_a, "threads"_a,
+          "A floating base: (Vdot_b, qdd) (N, n + 6) from tau (N, n + 6) (the wrench (m, f) on\n"
+          "{b} first), the base's pose (N, 7) and twist (N, 6), gravity g (3,) in {s}.");
 
     m.def("mass_matrix",
           [](In C, In k, In A, In G, In Ttip, In parent, int tip, In q, In armature, Out Mq,
