@@ -99,3 +99,115 @@ def random_pose(rng, N, spread=1.0):
     quat = rng.standard_normal((N, 4))
     quat /= np.linalg.norm(quat, axis=1, keepdims=True)
     return np.concatenate([rng.uniform(-spread, spread, (N, 3)), quat], axis=1)
+
+
+# ---------------------------------------------------------------------------------------
+# Random floating trees: tests/tree_models.py's trees on a free base
+
+
+def random_base(seed: int):
+    """(mass, com (3,) in {b}, inertia (3, 3) about the COM in {b}'s axes): a box, rotated,
+    its centre of mass off the base frame's origin."""
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(seed + 1000)
+    mass = rng.uniform(2.0, 15.0)
+    box = rng.uniform(0.1, 0.6, 3)
+    principal = mass / 12.0 * np.array([box[1]**2 + box[2]**2, box[0]**2 + box[2]**2,
+                                        box[0]**2 + box[1]**2])
+    R = Rotation.random(random_state=rng).as_matrix()
+    return mass, rng.uniform(-0.3, 0.3, 3), R @ np.diag(principal) @ R.T
+
+
+def floating_tree_dict(tree, base) -> dict:
+    """The YAML description of ``tree`` on a floating base (mass, inertia and com keys)."""
+    mass, com, inertia = base
+    d = tree.to_dict()
+    d["base"] = "floating"
+    d["base_link"] = {"name": "trunk", "mass": float(mass), "inertia": inertia.tolist(),
+                      "com": com.tolist()}
+    return d
+
+
+def floating_tree_pinocchio(tree, base):
+    """(pin.Model, order): ``tree`` under a free-flyer joint 1 with the base's inertia;
+    Pinocchio's joint k + 2 is our link order[k]."""
+    import pinocchio as pin
+
+    mass, com, inertia = base
+    pm = pin.Model()
+    pm.gravity = pin.Motion(tree.gravity, np.zeros(3))
+    root = pm.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "root")
+    pm.appendBodyToJoint(root, pin.Inertia(mass, com.copy(), inertia.copy()), pin.SE3.Identity())
+    order = tree.dfs_order()
+    ids = {}
+    for i in order:
+        parent = root if tree.parent[i] < 0 else ids[tree.parent[i]]
+        joint = (pin.JointModelRevoluteUnaligned(tree.axis[i]) if tree.kinds[i] == "revolute"
+                 else pin.JointModelPrismaticUnaligned(tree.axis[i]))
+        jid = pm.addJoint(parent, joint, pin.SE3(tree.placement[i]), f"j{i}")
+        ids[i] = jid
+        pm.appendBodyToJoint(jid, pin.Inertia(tree.mass[i], tree.com[i][:3, 3].copy(),
+                                              tree.inertia_in_joint(i)), pin.SE3.Identity())
+    return pm, order
+
+
+# ---------------------------------------------------------------------------------------
+# MuJoCo models with a free root, read from the compiled model
+
+
+def _mj_pose(pos, quat) -> np.ndarray:
+    import mujoco
+
+    T = np.eye(4)
+    R = np.empty(9)
+    mujoco.mju_quat2Mat(R, np.asarray(quat, dtype=np.float64))
+    T[:3, :3] = R.reshape(3, 3)
+    T[:3, 3] = pos
+    return T
+
+
+def from_mujoco(mm) -> rnea.Model:
+    """Our floating model of a compiled MuJoCo model whose body 1 has a free joint and whose
+    other bodies have one hinge each or none (those are welded to their parent and their
+    inertia lumped into it). Link frames are the body frames (G general); {b} is body 1's
+    frame, at the identity at home; hinge angles count from qpos0."""
+    import mujoco
+
+    assert mm.jnt_type[0] == mujoco.mjtJoint.mjJNT_FREE and mm.jnt_bodyid[0] == 1
+    nb = mm.nbody
+    H = [np.eye(4) for _ in range(nb)]  # home pose of each body frame, {b} = {s}
+    owner = list(range(nb))  # the moving body (or the base, 1) a body is welded to
+    link_of = {1: -1}
+    links, Gs = [], {1: np.zeros((6, 6))}
+    for b in range(1, nb):
+        p = mm.body_parentid[b]
+        if b > 1:
+            H[b] = H[p] @ _mj_pose(mm.body_pos[b], mm.body_quat[b])
+        nj = mm.body_jntnum[b]
+        if b > 1 and nj == 0:
+            owner[b] = owner[p]
+        elif b > 1:
+            assert nj == 1
+            j = mm.body_jntadr[b]
+            assert mm.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE
+            assert mm.qpos0[mm.jnt_qposadr[j]] == 0.0
+            a, pj = mm.jnt_axis[j], mm.jnt_pos[j]
+            link_of[b] = len(links)
+            Gs[b] = np.zeros((6, 6))
+            links.append({"b": b, "A": np.r_[a, -np.cross(a, pj)],
+                          "parent": link_of[owner[p]]})
+        o = owner[b]
+        T_oc = lie.inv_se3(H[o]) @ H[b] @ _mj_pose(mm.body_ipos[b], mm.body_iquat[b])
+        Ad = lie.adjoint(lie.inv_se3(T_oc))
+        Gc = lie.spatial_inertia(mm.body_mass[b], np.diag(mm.body_inertia[b]))
+        Gs[o] = Gs[o] + Ad.T @ Gc @ Ad
+    out = []
+    for i, link in enumerate(links):
+        b = link["b"]
+        out.append({"name": f"body{b}", "joint": f"hinge{b}", "M": H[b].tolist(),
+                    "A": link["A"].tolist(), "G": Gs[b].tolist(),
+                    "parent": "base" if link["parent"] < 0 else f"body{links[link['parent']]['b']}"})
+    return rnea.from_dict({"name": "mujoco", "gravity": np.array(mm.opt.gravity).tolist(),
+                           "base": "floating", "base_link": {"name": "torso", "G": Gs[1].tolist()},
+                           "links": out})
