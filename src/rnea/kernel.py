@@ -26,6 +26,23 @@ none start at zero, and with loads every accumulator starts at -Ad^T Fext_i and 
 is added. So a chain without loads does exactly the operations it did before trees, in the
 same order: F_i = Ad_{T_{i+1,i}}^T F_{i+1} + (G_i Vdot_i - ad^T ...), the same bits.
 
+A floating base (``Gb``, the base's spatial inertia in {b}, any symmetric 6x6: {b} need
+not be at its centre of mass). Slot 0 is then the base body {b}, moving: per row its pose
+T_sb (x, y, z and a unit quaternion qw, qx, qy, qz), body twist V_b = (w_b, v_b) and its
+component-wise derivative give
+
+    V_0 = V_b,   Vdot_0 = (dw_b, dv_b - R_sb^T g),   X_0 = T_{b,s}
+    F_b = sum over the root links c of Ad_{T_{c,b}}^T F_c + G_b Vdot_0
+          - ad_{V_0}^T (G_b V_0) - Ad_{T_{s,b}}^T Fext_b
+
+with gravity g in the world {s} entered, as on a fixed base, as an acceleration of the
+base, now expressed in {b}; the link poses in {s} (for the loads) compose from X_0; F_b,
+the residual wrench (m, f) on {b} in {b}, is what would have to act on the base for the
+motion (zero for a free body under the given loads), and the root links push into F[0] as
+any link into its parent. With V_b = 0, dV_b = 0 and the identity pose, Vdot_0 is
+(0, -g) exactly and the joint torques are the fixed base's bits. The mass matrix and
+forward dynamics take the n + 6 coordinates (V_b, qd), the base first.
+
 The source is plain Python on scalars (one row, "lane", at a time in each loop) so that it
 reads like the equations. It is the reference: interpreted (for a handful of rows, in the
 tests, by ``compiled=False``, and on sympy symbols in :mod:`rnea.symbolic`), and ported
@@ -47,18 +64,25 @@ Constants (:attr:`rnea.model.Model.kernel_constants`, C-contiguous; float64 but 
     Ttip    (12,)       T_{n+1,t} = M_{n+1}^-1 M_t as [R | p], t the tip link
     parent  (n,) int32  lambda(j) of joint j, 0-based, -1 the base (parent[j] < j)
     tip     int         t, the link {n+1} is attached to, 0-based
-:func:`plan` derives the control flow from them once per call (the COM-inertia mask,
-first-share flags, bare links).
+(a :class:`KernelConstants`), and for a floating base Gb (6, 6) (:attr:`Model.base_G`).
+:func:`plan` derives the control flow from them once per call (a :class:`Plan`: the
+COM-inertia mask, first-share flags, bare links; the base's inertia and its mask).
 
-Workspace (:func:`workspace`), B = ``LANES``, slots numbered as the links, 0 the base and
-n+1 the tip: joint j of the code is link i = j + 1 of the equations, p = parent[j] + 1.
+Floating-base rows (:class:`Base`): pose (N, 7), twist (N, 6), dtwist (N, 6), g (3,).
+
+Workspace (:func:`workspace`, a :class:`Workspace`), B = ``LANES``, slots numbered as the
+links, 0 the base and n+1 the tip: joint j of the code is link i = j + 1 of the equations,
+p = parent[j] + 1.
     q, qd, qdd, tau  (n, B)       joint values per lane (tau out)
     s, c             (B,)         scratch for sin, cos
     T                (n+2, 12, B) T[i] = T_{i,p} (out, 1..n); T[n+1] = T_{n+1,t} (in)
     V, Vd            (n+2, 6, B)  V_i, Vdot_i (out, 1..n); V[0], Vd[0] = V_0, Vdot_0 (in)
-    F                (n+2, 6, B)  F_i (accumulator, then out, 1..n); F[n+1] = F_tip (in)
-    X                (n+1, 12, B) X[i] = T_{i,0} (only with loads)
+    F                (n+2, 6, B)  F_i (accumulator, then out, 1..n); F[n+1] = F_tip (in);
+                                  F[0] = F_b (out, floating base)
+    X                (n+1, 12, B) X[i] = T_{i,0} (only with loads); X[0] = T_{b,s} (in,
+                                  floating base)
     Fe               (n, 6, B)    Fext of joint j's link, (m, f) in {0} (in, with loads)
+    Fb               (6, B)       Fext of the floating base (in, with loads)
 """
 
 from math import cos, floor, isfinite, nan, sin, sqrt, tanh
