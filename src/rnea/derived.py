@@ -214,12 +214,17 @@ class Simulation:
 
     qdd[r] is the acceleration at t[r] under the torque of row r, so (q, qd, qdd) fed to
     :func:`rnea.inverse_dynamics` give back the torques.
+
+    A floating base: pose (K, 7) and twist (K, 6) of the base too, and qdd (K, n+6) is
+    (Vdot_b, qdd) (so ``BaseState(pose, twist, qdd[:, :6])`` is the base's motion).
     """
 
     t: np.ndarray
     q: np.ndarray
     qd: np.ndarray
     qdd: np.ndarray
+    pose: np.ndarray | None = None
+    twist: np.ndarray | None = None
 
 
 #: Most RK4 substeps one simulation may take (a run of this size takes minutes to hours).
@@ -332,17 +337,46 @@ def _vector(model: Model, name: str, x) -> np.ndarray:
     return a
 
 
-def simulate(model: Model, t, tau, q0, qd0=None, *, dt: float = DEFAULT_DT, ftip=None,
-             fext=None, gravity=True, compiled: bool | None = None) -> Simulation:
+def _simulate_floating(model, t, tau, q0, qd0, base, dt, ftip, fext, gravity, compiled):
+    K, n = t.size, model.n
+    tau = _floating_tau(model, tau, K)
+    _, _, _, _, ftip, vdot0 = dynamics._prepare(model, tau[:, 6:], tau[:, 6:], tau[:, 6:],
+                                                ftip, gravity)
+    fext = dynamics._loads(model, fext, K)
+    b = dynamics._base(model, base, 1, vdot0)
+    pose, twist = np.empty((K, 7)), np.empty((K, 6))
+    q, qd, acc = np.empty((K, n)), np.empty((K, n)), np.empty((K, n + 6))
+    pose[0], twist[0], q[0], qd[0] = b.pose[0], b.twist[0], q0, qd0
+    steps = _substeps(t, dt)
+    if steps > MAX_SIMULATE_STEPS:
+        raise RneaError(too_many_steps(steps, dt))
+    joint = (model.armature, model.viscous, model.coulomb, model.coulomb_velocity)
+    args = (t, tau, ftip, fext, vdot0, b.g, *joint, dt, pose, twist, q, qd, acc)
+    if dynamics.use_compiled(compiled):
+        status, _, time = _interruptible(core.simulate_floating, model.kernel_constants,
+                                         model.base_G, *args)
+    else:
+        status, _, time = _interpreted.simulate_floating_rows(*model.kernel_constants,
+                                                              model.base_G, *args)
+    if status:
+        raise RneaError(failure_message(model, int(status), float(time), dt))
+    return Simulation(t, q, qd, acc, pose, twist)
+
+
+def simulate(model: Model, t, tau, q0, qd0=None, *, base=None, dt: float = DEFAULT_DT,
+             ftip=None, fext=None, gravity=True, compiled: bool | None = None) -> Simulation:
     """Integrate the forward dynamics under torques held between the time stamps.
 
     t (K,) strictly increasing, s; tau (K, n): tau[r] acts from t[r] to t[r+1] (zero-order
     hold); ftip (6,) or (K, 6) likewise, and the loads fext (n, 6) or (K, n, 6) in {0}.
     The state (q0, qd0) (n,) is at t[0] (qd0 default zero). Classical RK4 with equal
     substeps of at most ``dt`` per interval. Friction and armature are included.
+
+    A floating base: ``base`` its initial pose and twist (a :class:`BaseState`; dtwist
+    unused), tau (K, n) or (K, n+6) (the wrench (m, f) on the base in {b} first, default
+    zero: a free body), loads (K or 1, n+1, 6); the pose is integrated on SE(3) (RK4 in the
+    exponential chart about each substep's start, see :mod:`rnea.kernel`).
     """
-    if model.floating:
-        raise RneaError(f"simulate does not take a floating base yet ({model.name})")
     dt = check_dt(dt)
     t = np.ascontiguousarray(np.asarray(t, dtype=np.float64))
     if t.ndim != 1:
@@ -355,6 +389,11 @@ def simulate(model: Model, t, tau, q0, qd0=None, *, dt: float = DEFAULT_DT, ftip
         raise RneaError(f"t must increase strictly: t[{r}] = {t[r]:g} after {t[r - 1]:g}")
     q0 = _vector(model, "q0", q0)
     qd0 = np.zeros(model.n) if qd0 is None else _vector(model, "qd0", qd0)
+    if model.floating:
+        return _simulate_floating(model, t, tau, q0, qd0, base, dt, ftip, fext, gravity,
+                                  compiled)
+    if base is not None:
+        dynamics._base(model, base, 1, model.vdot0)  # the error for a fixed base
     tau = dynamics._rows(model, "tau", tau, None)
     if tau.shape[0] != t.size:
         raise RneaError(f"tau has {tau.shape[0]} rows, t has {t.size}")

@@ -929,3 +929,191 @@ def simulate_rows(C, k, A, G, Ttip, parent, tip, t, tau, ftip, fext, vdot0, arma
         if not finite:
             return 2, r + 1, t[r + 1]
     return 0, K, t[K - 1]
+
+
+# ---------------------------------------------------------------------------------------
+# Simulation with a floating base: the base pose on SE(3). Each RK4 substep works in the
+# chart T = T_c exp([xi]) about the pose T_c at its start (xi = 0 there): xi moves with
+# dexp^-1_{-xi}(V_b), the joints and all velocities as in simulate_rows, and the substep ends
+# with T_c exp([xi]) (Munthe-Kaas RK4: no component-wise quaternion integration).
+
+
+def _rotation(qw, qx, qy, qz):
+    """R (row-major, 9) of the unit quaternion (qw, qx, qy, qz)."""
+    return (1.0 - 2.0 * (qy * qy + qz * qz), 2.0 * (qx * qy - qz * qw), 2.0 * (qx * qz + qy * qw),
+            2.0 * (qx * qy + qz * qw), 1.0 - 2.0 * (qx * qx + qz * qz), 2.0 * (qy * qz - qx * qw),
+            2.0 * (qx * qz - qy * qw), 2.0 * (qy * qz + qx * qw), 1.0 - 2.0 * (qx * qx + qy * qy))
+
+
+def _exp_pose(p0, xi, out):
+    """out (7,) = the pose p0 (7,) times exp([xi]), xi (6,) a body twist (w, v) times time;
+    the quaternion renormalised. Series below |w| = 1e-2, where the closed forms cancel."""
+    w0, w1, w2, v0, v1, v2 = xi[0], xi[1], xi[2], xi[3], xi[4], xi[5]
+    th2 = w0 * w0 + w1 * w1 + w2 * w2
+    if th2 < 1e-4:
+        s = 0.5 - th2 / 48.0 + th2 * th2 / 3840.0  # sin(th/2) / th
+        c = 1.0 - th2 / 8.0 + th2 * th2 / 384.0  # cos(th/2)
+        a = 0.5 - th2 / 24.0 + th2 * th2 / 720.0  # (1 - cos th) / th^2
+        b = 1.0 / 6.0 - th2 / 120.0 + th2 * th2 / 5040.0  # (th - sin th) / th^3
+    else:
+        th = sqrt(th2)
+        s = sin(0.5 * th) / th
+        c = cos(0.5 * th)
+        a = (1.0 - cos(th)) / th2
+        b = (th - sin(th)) / (th2 * th)
+    # The translation of exp([xi]): v + a w x v + b w x (w x v).
+    c0 = w1 * v2 - w2 * v1
+    c1 = w2 * v0 - w0 * v2
+    c2 = w0 * v1 - w1 * v0
+    d0 = w1 * c2 - w2 * c1
+    d1 = w2 * c0 - w0 * c2
+    d2 = w0 * c1 - w1 * c0
+    e0 = v0 + a * c0 + b * d0
+    e1 = v1 + a * c1 + b * d1
+    e2 = v2 + a * c2 + b * d2
+    qw, qx, qy, qz = p0[3], p0[4], p0[5], p0[6]
+    R = _rotation(qw, qx, qy, qz)
+    x = p0[0] + (R[0] * e0 + R[1] * e1 + R[2] * e2)
+    y = p0[1] + (R[3] * e0 + R[4] * e1 + R[5] * e2)
+    z = p0[2] + (R[6] * e0 + R[7] * e1 + R[8] * e2)
+    # q0 (x) (c, s w)
+    sw0, sw1, sw2 = s * w0, s * w1, s * w2
+    nw = qw * c - (qx * sw0 + qy * sw1 + qz * sw2)
+    nx = qw * sw0 + c * qx + (qy * sw2 - qz * sw1)
+    ny = qw * sw1 + c * qy + (qz * sw0 - qx * sw2)
+    nz = qw * sw2 + c * qz + (qx * sw1 - qy * sw0)
+    d = sqrt(nw * nw + nx * nx + ny * ny + nz * nz)
+    out[0], out[1], out[2] = x, y, z
+    out[3], out[4], out[5], out[6] = nw / d, nx / d, ny / d, nz / d
+
+
+def _position_rate(x, u, out):
+    """out (n+6,) = d/dt of the chart position x = (xi, q) at the velocity u = (V_b, qd):
+    (dexp^-1_{-xi} V_b, qd): for T = T_c exp([xi]) the body twist is V_b = dexp_{-xi}(dxi/dt),
+    so dxi/dt = V + [xi, V]/2 + [xi, [xi, V]]/12 + ..., the terms RK4 needs."""
+    w0, w1, w2, v0, v1, v2 = x[0], x[1], x[2], x[3], x[4], x[5]
+    p0, p1, p2, r0, r1, r2 = u[0], u[1], u[2], u[3], u[4], u[5]
+    # [xi, V] = (w x p, w x r + v x p)
+    a0 = w1 * p2 - w2 * p1
+    a1 = w2 * p0 - w0 * p2
+    a2 = w0 * p1 - w1 * p0
+    a3 = (w1 * r2 - w2 * r1) + (v1 * p2 - v2 * p1)
+    a4 = (w2 * r0 - w0 * r2) + (v2 * p0 - v0 * p2)
+    a5 = (w0 * r1 - w1 * r0) + (v0 * p1 - v1 * p0)
+    # [xi, [xi, V]]
+    b0 = w1 * a2 - w2 * a1
+    b1 = w2 * a0 - w0 * a2
+    b2 = w0 * a1 - w1 * a0
+    b3 = (w1 * a5 - w2 * a4) + (v1 * a2 - v2 * a1)
+    b4 = (w2 * a3 - w0 * a5) + (v2 * a0 - v0 * a2)
+    b5 = (w0 * a4 - w1 * a3) + (v0 * a1 - v1 * a0)
+    out[0] = p0 + 0.5 * a0 + b0 / 12.0
+    out[1] = p1 + 0.5 * a1 + b1 / 12.0
+    out[2] = p2 + 0.5 * a2 + b2 / 12.0
+    out[3] = r0 + 0.5 * a3 + b3 / 12.0
+    out[4] = r1 + 0.5 * a4 + b4 / 12.0
+    out[5] = r2 + 0.5 * a5 + b5 / 12.0
+    for i in range(6, x.shape[0]):
+        out[i] = u[i]
+
+
+def simulate_floating_rows(C, k, A, G, Ttip, parent, tip, Gb, t, tau, ftip, fext, vdot0, g,
+                           armature, viscous, coulomb, vscale, dt, pose, twist, q, qd, acc):
+    """:func:`simulate_rows` with a floating base of inertia Gb (6, 6): the state is the
+    base pose (K, 7), its body twist (K, 6) and q, qd (K, n), from row 0; tau (K, n+6) the
+    wrench on the base then the joint torques, held per interval; acc (K, n+6) gets
+    (Vdot_b, qdd) at each stamp; g (3,) gravity in {s}. The pose moves on SE(3) (see
+    above). Returns (status, row, time) as :func:`simulate_rows`.
+    """
+    K = t.shape[0]
+    n = q.shape[1]
+    nv = n + 6
+    per_row_ftip = ftip.shape[0] > 1
+    pl = plan(G, parent, tip, Gb)
+    W = workspace(n, LANES, np.float64)
+    Mq = np.empty((nv, nv))
+    h = np.empty(nv)
+    cp = np.empty(7)  # pose at the start of the substep
+    sp = np.empty(7)  # pose at the current stage
+    cx = np.empty(nv)  # chart position (xi = 0, q) at the start of the substep
+    cv = np.empty(nv)  # velocity (V_b, qd) there
+    sx = np.empty(nv)  # position and velocity at the current stage
+    sv = np.empty(nv)
+    a = np.empty(nv)  # acceleration at the current stage
+    d = np.empty(nv)  # position rate at the current stage
+    dx = np.empty(nv)  # weighted sums of the stage slopes
+    dv = np.empty(nv)
+
+    def accel(p, x, u, out):
+        return _forward_row(C, k, A, G, pl, Ttip, x[6:], u[6:], tau[r], vdot0, f, fe, armature,
+                            viscous, coulomb, vscale, out, Mq, h, W, (p, u[:6], g))
+
+    for r in range(K):
+        f = ftip[r] if per_row_ftip else ftip[0]
+        fe = _row_loads(fext, r)
+        for e in range(7):
+            cp[e] = pose[r, e]
+        for e in range(6):
+            cx[e] = 0.0
+            cv[e] = twist[r, e]
+        for i in range(n):
+            cx[6 + i] = q[r, i]
+            cv[6 + i] = qd[r, i]
+        if not accel(cp, cx, cv, acc[r]):
+            return 1, r, t[r]
+        if r == K - 1:
+            break
+        span = t[r + 1] - t[r]
+        m = int(np.ceil(span / dt * (1.0 - 1e-12)))  # as simulate_rows
+        if m < 1:
+            m = 1
+        hs = span / m
+        for i in range(nv):
+            a[i] = acc[r, i]
+        for s in range(m):
+            tnow = t[r] + s * hs
+            if s > 0 and not accel(cp, cx, cv, a):
+                return _failure(cx, cv), r, tnow
+            _position_rate(cx, cv, d)
+            for i in range(nv):
+                dx[i] = d[i]
+                dv[i] = a[i]
+                sx[i] = cx[i] + 0.5 * hs * d[i]
+                sv[i] = cv[i] + 0.5 * hs * a[i]
+            for stage in range(3):  # stages 2, 3 and 4
+                _exp_pose(cp, sx, sp)
+                if not accel(sp, sx, sv, a):
+                    return _failure(sx, sv), r, tnow
+                _position_rate(sx, sv, d)
+                if stage == 2:
+                    break
+                step = 0.5 * hs if stage == 0 else hs
+                for i in range(nv):
+                    dx[i] += 2.0 * d[i]
+                    dv[i] += 2.0 * a[i]
+                    sx[i] = cx[i] + step * d[i]
+                    sv[i] = cv[i] + step * a[i]
+            for i in range(nv):
+                cx[i] += hs / 6.0 * (dx[i] + d[i])
+                cv[i] += hs / 6.0 * (dv[i] + a[i])
+            _exp_pose(cp, cx, sp)  # the substep's end: T_c exp([xi]); xi back to 0
+            for e in range(7):
+                cp[e] = sp[e]
+            for e in range(6):
+                cx[e] = 0.0
+        finite = True
+        for e in range(7):
+            pose[r + 1, e] = cp[e]
+            if not np.isfinite(cp[e]):
+                finite = False
+        for e in range(6):
+            twist[r + 1, e] = cv[e]
+        for i in range(n):
+            q[r + 1, i] = cx[6 + i]
+            qd[r + 1, i] = cv[6 + i]
+        for i in range(nv):
+            if not (np.isfinite(cx[i]) and np.isfinite(cv[i])):
+                finite = False
+        if not finite:
+            return 2, r + 1, t[r + 1]
+    return 0, K, t[K - 1]
