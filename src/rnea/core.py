@@ -98,6 +98,15 @@ def simulate(constants, t, tau, ftip, fext, vdot0, armature, viscous, coulomb, v
                           vscale, float(dt), q, qd, qdd)
 
 
+def simulate_floating(constants, Gb, t, tau, ftip, fext, vdot0, g, armature, viscous, coulomb,
+                      vscale, dt, pose, twist, q, qd, acc):
+    """(status, row, time), filling pose, twist, q, qd from row 1 and acc: as
+    :func:`rnea.kernel.simulate_floating_rows`."""
+    return _core.simulate_floating(*constants, Gb, t, tau, ftip, fext, vdot0, g, armature,
+                                   viscous, coulomb, vscale, float(dt), pose, twist, q, qd,
+                                   acc)
+
+
 # The CSV codec.
 
 def max_field(precision: int | None = None) -> int:

@@ -319,6 +319,169 @@ RNEA_INLINE SimResult simulate_body(const Rows& a, const JointTerms& jt, const d
     return {0, K, t[K - 1]};
 }
 
+// Simulation with a floating base (kernel.py's simulate_floating_rows): RK4 in the chart
+// T = T_c exp([xi]) about each substep's start.
+
+// R (row-major, 9) of the unit quaternion (qw, qx, qy, qz) (kernel.py's _rotation).
+RNEA_INLINE void quat_rotation(double qw, double qx, double qy, double qz, double* R) {
+    R[0] = 1.0 - 2.0 * (qy * qy + qz * qz);
+    R[1] = 2.0 * (qx * qy - qz * qw);
+    R[2] = 2.0 * (qx * qz + qy * qw);
+    R[3] = 2.0 * (qx * qy + qz * qw);
+    R[4] = 1.0 - 2.0 * (qx * qx + qz * qz);
+    R[5] = 2.0 * (qy * qz - qx * qw);
+    R[6] = 2.0 * (qx * qz - qy * qw);
+    R[7] = 2.0 * (qy * qz + qx * qw);
+    R[8] = 1.0 - 2.0 * (qx * qx + qy * qy);
+}
+
+// out (7,) = p0 exp([xi]), the quaternion renormalised (kernel.py's _exp_pose).
+RNEA_INLINE void exp_pose(const double* p0, const double* xi, double* out) {
+    const double w0 = xi[0], w1 = xi[1], w2 = xi[2], v0 = xi[3], v1 = xi[4], v2 = xi[5];
+    const double th2 = w0 * w0 + w1 * w1 + w2 * w2;
+    double s, c, a, b;
+    if (th2 < 1e-4) {
+        s = 0.5 - th2 / 48.0 + th2 * th2 / 3840.0;
+        c = 1.0 - th2 / 8.0 + th2 * th2 / 384.0;
+        a = 0.5 - th2 / 24.0 + th2 * th2 / 720.0;
+        b = 1.0 / 6.0 - th2 / 120.0 + th2 * th2 / 5040.0;
+    } else {
+        const double th = std::sqrt(th2);
+        s = std::sin(0.5 * th) / th;
+        c = std::cos(0.5 * th);
+        a = (1.0 - std::cos(th)) / th2;
+        b = (th - std::sin(th)) / (th2 * th);
+    }
+    const double c0 = w1 * v2 - w2 * v1, c1 = w2 * v0 - w0 * v2, c2 = w0 * v1 - w1 * v0;
+    const double d0 = w1 * c2 - w2 * c1, d1 = w2 * c0 - w0 * c2, d2 = w0 * c1 - w1 * c0;
+    const double e0 = v0 + a * c0 + b * d0, e1 = v1 + a * c1 + b * d1, e2 = v2 + a * c2 + b * d2;
+    const double qw = p0[3], qx = p0[4], qy = p0[5], qz = p0[6];
+    double R[9];
+    quat_rotation(qw, qx, qy, qz, R);
+    const double x = p0[0] + (R[0] * e0 + R[1] * e1 + R[2] * e2);
+    const double y = p0[1] + (R[3] * e0 + R[4] * e1 + R[5] * e2);
+    const double z = p0[2] + (R[6] * e0 + R[7] * e1 + R[8] * e2);
+    const double sw0 = s * w0, sw1 = s * w1, sw2 = s * w2;
+    const double nw = qw * c - (qx * sw0 + qy * sw1 + qz * sw2);
+    const double nx = qw * sw0 + c * qx + (qy * sw2 - qz * sw1);
+    const double ny = qw * sw1 + c * qy + (qz * sw0 - qx * sw2);
+    const double nz = qw * sw2 + c * qz + (qx * sw1 - qy * sw0);
+    const double d = std::sqrt(nw * nw + nx * nx + ny * ny + nz * nz);
+    out[0] = x;
+    out[1] = y;
+    out[2] = z;
+    out[3] = nw / d;
+    out[4] = nx / d;
+    out[5] = ny / d;
+    out[6] = nz / d;
+}
+
+// out (nv,) = (dexp^-1_{-xi} V_b, qd) for x = (xi, q), u = (V_b, qd) (kernel.py's
+// _position_rate).
+RNEA_INLINE void position_rate(const double* x, const double* u, double* out, int nv) {
+    const double w0 = x[0], w1 = x[1], w2 = x[2], v0 = x[3], v1 = x[4], v2 = x[5];
+    const double p0 = u[0], p1 = u[1], p2 = u[2], r0 = u[3], r1 = u[4], r2 = u[5];
+    const double a0 = w1 * p2 - w2 * p1, a1 = w2 * p0 - w0 * p2, a2 = w0 * p1 - w1 * p0;
+    const double a3 = (w1 * r2 - w2 * r1) + (v1 * p2 - v2 * p1);
+    const double a4 = (w2 * r0 - w0 * r2) + (v2 * p0 - v0 * p2);
+    const double a5 = (w0 * r1 - w1 * r0) + (v0 * p1 - v1 * p0);
+    const double b0 = w1 * a2 - w2 * a1, b1 = w2 * a0 - w0 * a2, b2 = w0 * a1 - w1 * a0;
+    const double b3 = (w1 * a5 - w2 * a4) + (v1 * a2 - v2 * a1);
+    const double b4 = (w2 * a3 - w0 * a5) + (v2 * a0 - v0 * a2);
+    const double b5 = (w0 * a4 - w1 * a3) + (v0 * a1 - v1 * a0);
+    out[0] = p0 + 0.5 * a0 + b0 / 12.0;
+    out[1] = p1 + 0.5 * a1 + b1 / 12.0;
+    out[2] = p2 + 0.5 * a2 + b2 / 12.0;
+    out[3] = r0 + 0.5 * a3 + b3 / 12.0;
+    out[4] = r1 + 0.5 * a4 + b4 / 12.0;
+    out[5] = r2 + 0.5 * a5 + b5 / 12.0;
+    for (int i = 6; i < nv; ++i) out[i] = u[i];
+}
+
+RNEA_INLINE SimResult simulate_floating_body(const Rows& a, const JointTerms& jt,
+                                             const double* t, double dt, double* pose,
+                                             double* twist, double* q, double* qd, double* acc,
+                                             Scratch& S) {
+    const int64_t K = a.N;
+    const int n = a.m.n, nv = n + 6;
+    const double* tau = a.qdd;
+    double cp[7], sp[7];  // pose at the start of the substep, at the current stage
+    std::vector<double> buf(8 * size_t(nv));
+    double *cx = buf.data(), *cv = cx + nv;  // chart position (xi, q), velocity (V_b, qd)
+    double *sx = cv + nv, *sv = sx + nv;     // at the current stage
+    double *ac = sv + nv, *d = ac + nv;      // acceleration, position rate at the stage
+    double *dx = d + nv, *dv = dx + nv;      // weighted sums of the stage slopes
+    for (int64_t r = 0; r < K; ++r) {
+        const double* f = a.ftip_row(r);
+        const double* fe = a.fext_row(r);
+        const double* taur = tau + r * nv;
+        auto accel = [&](const double* p, const double* x, const double* u, double* out) {
+            return forward_row(a.m, jt, x + 6, u + 6, taur, a.vdot0, f, fe, out, S, p, u, a.g);
+        };
+        for (int e = 0; e < 7; ++e) cp[e] = pose[r * 7 + e];
+        for (int e = 0; e < 6; ++e) {
+            cx[e] = 0.0;
+            cv[e] = twist[r * 6 + e];
+        }
+        for (int i = 0; i < n; ++i) {
+            cx[6 + i] = q[r * n + i];
+            cv[6 + i] = qd[r * n + i];
+        }
+        if (!accel(cp, cx, cv, acc + r * nv)) return {1, r, t[r]};
+        if (r == K - 1) break;
+        const double span = t[r + 1] - t[r];
+        int64_t m = int64_t(std::ceil(span / dt * (1.0 - 1e-12)));
+        if (m < 1) m = 1;
+        const double hs = span / double(m);
+        for (int i = 0; i < nv; ++i) ac[i] = acc[r * nv + i];
+        for (int64_t s = 0; s < m; ++s) {
+            const double tnow = t[r] + double(s) * hs;
+            if (s > 0 && !accel(cp, cx, cv, ac)) return {failure(cx, cv, nv), r, tnow};
+            position_rate(cx, cv, d, nv);
+            for (int i = 0; i < nv; ++i) {
+                dx[i] = d[i];
+                dv[i] = ac[i];
+                sx[i] = cx[i] + 0.5 * hs * d[i];
+                sv[i] = cv[i] + 0.5 * hs * ac[i];
+            }
+            for (int stage = 0; stage < 3; ++stage) {
+                exp_pose(cp, sx, sp);
+                if (!accel(sp, sx, sv, ac)) return {failure(sx, sv, nv), r, tnow};
+                position_rate(sx, sv, d, nv);
+                if (stage == 2) break;
+                const double step = stage == 0 ? 0.5 * hs : hs;
+                for (int i = 0; i < nv; ++i) {
+                    dx[i] += 2.0 * d[i];
+                    dv[i] += 2.0 * ac[i];
+                    sx[i] = cx[i] + step * d[i];
+                    sv[i] = cv[i] + step * ac[i];
+                }
+            }
+            for (int i = 0; i < nv; ++i) {
+                cx[i] += hs / 6.0 * (dx[i] + d[i]);
+                cv[i] += hs / 6.0 * (dv[i] + ac[i]);
+            }
+            exp_pose(cp, cx, sp);  // the substep's end; xi back to 0
+            for (int e = 0; e < 7; ++e) cp[e] = sp[e];
+            for (int e = 0; e < 6; ++e) cx[e] = 0.0;
+        }
+        bool finite = true;
+        for (int e = 0; e < 7; ++e) {
+            pose[(r + 1) * 7 + e] = cp[e];
+            if (!std::isfinite(cp[e])) finite = false;
+        }
+        for (int e = 0; e < 6; ++e) twist[(r + 1) * 6 + e] = cv[e];
+        for (int i = 0; i < n; ++i) {
+            q[(r + 1) * n + i] = cx[6 + i];
+            qd[(r + 1) * n + i] = cv[6 + i];
+        }
+        for (int i = 0; i < nv; ++i)
+            if (!(std::isfinite(cx[i]) && std::isfinite(cv[i]))) finite = false;
+        if (!finite) return {2, r + 1, t[r + 1]};
+    }
+    return {0, K, t[K - 1]};
+}
+
 // The entry points of one ISA, and the table of them.
 struct Drivers {
     const char* name;
@@ -329,6 +492,8 @@ struct Drivers {
                     Scratch&);
     SimResult (*simulate)(const Rows&, const JointTerms&, const double*, double, double*,
                           double*, double*, Scratch&);
+    SimResult (*simulate_floating)(const Rows&, const JointTerms&, const double*, double,
+                                   double*, double*, double*, double*, double*, Scratch&);
 };
 
 #define RNEA_DRIVERS(SET, ATTR)                                                              \
@@ -349,8 +514,14 @@ struct Drivers {
                                   Scratch& S) {                                              \
         return simulate_body(a, jt, t, dt, q, qd, qdd, S);                                   \
     }                                                                                        \
+    ATTR SimResult simulate_floating_##SET(const Rows& a, const JointTerms& jt,              \
+                                           const double* t, double dt, double* pose,         \
+                                           double* twist, double* q, double* qd,             \
+                                           double* acc, Scratch& S) {                        \
+        return simulate_floating_body(a, jt, t, dt, pose, twist, q, qd, acc, S);             \
+    }                                                                                        \
     const Drivers drivers_##SET = {#SET, span_##SET, mass_matrix_##SET, forward_##SET,       \
-                                   simulate_##SET};
+                                   simulate_##SET, simulate_floating_##SET};
 
 RNEA_DRIVERS(default, )
 #if RNEA_ISA_SETS
@@ -421,6 +592,12 @@ SimResult simulate(const Rows& a, const JointTerms& jt, const double* t, double 
                    double* qd, double* qdd) {
     Scratch S(a.m.n, a.nv());
     return active->simulate(a, jt, t, dt, q, qd, qdd, S);
+}
+
+SimResult simulate_floating(const Rows& a, const JointTerms& jt, const double* t, double dt,
+                            double* pose, double* twist, double* q, double* qd, double* acc) {
+    Scratch S(a.m.n, a.nv());
+    return active->simulate_floating(a, jt, t, dt, pose, twist, q, qd, acc, S);
 }
 
 const char* isa() { return active->name; }

@@ -65,6 +65,12 @@ struct SimResult {
 // with q[0], qd[0] the initial state.
 SimResult simulate(const Rows& rows, const JointTerms& jt, const double* t, double dt,
                    double* q, double* qd, double* qdd);
+// kernel.py's simulate_floating_rows (rows.m.Gb set): rows.qdd is tau (K, n + 6), rows.g
+// gravity; pose (K, 7), twist (K, 6), q, qd (K, n) with row 0 the initial state; acc
+// (K, n + 6).
+SimResult simulate_floating(const Rows& rows, const JointTerms& jt, const double* t,
+                            double dt, double* pose, double* twist, double* q, double* qd,
+                            double* acc);
 
 // The instruction set the drivers run with ("avx512f", "avx2" or "default": the build's
 // baseline, the only one off x86-64 GCC/Clang).

@@ -121,13 +121,13 @@ int64_t joints(const In& q) {
 // fext (1 or N, n, 6), or None.
 rnea::Rows rows(const rnea::Chain& c, const In& q, const In& qd, const In& qdd,
                 const char* qdd_name, const In& vdot0, const In& ftip,
-                const std::optional<In>& fext) {
+                const std::optional<In>& fext, bool state = true) {
     const int64_t N = q.shape(0), n = c.n;
     rnea::Rows r;
     r.m = c;
     r.N = N;
-    r.q = din(q, "q", {N, n});
-    r.qd = din(qd, "qd", {N, n});
+    r.q = state ? din(q, "q", {N, n}) : nullptr;  // state false: a simulation's own arrays
+    r.qd = state ? din(qd, "qd", {N, n}) : nullptr;
     // Forward dynamics with a floating base: tau (N, n + 6), the base's wrench first.
     r.qdd = din(qdd, qdd_name, {N, c.Gb != nullptr && qdd_name[0] == 't' ? n + 6 : n});
     r.vdot0 = din(vdot0, "vdot0", {6});
@@ -328,6 +328,37 @@ NB_MODULE(_core, m) {
           "dt"_a, "q"_a, "qd"_a, "qdd"_a,
           "kernel.simulate_rows: RK4 from (q[0], qd[0]) at t[0] through t (K,) under tau (K, n);\n"
           "fills q[1:], qd[1:], qdd; returns (status, row, time).");
+
+    m.def("simulate_floating",
+          [](In C, In k, In A, In G, In Ttip, In parent, int tip, In Gb, In t, In tau, In ftip,
+             std::optional<In> fext, In vdot0, In g, In armature, In viscous, In coulomb,
+             In vscale, double dt, Out pose, Out twist, Out q, Out qd, Out acc) {
+              if (tau.ndim() != 2 || tau.shape(1) < 7)
+                  throw std::invalid_argument("rnea._core: tau must have shape (K, n + 6)");
+              const int64_t K = tau.shape(0), n = int64_t(tau.shape(1)) - 6;
+              const rnea::Chain c = floating_chain(C, k, A, G, Ttip, parent, tip, Gb, n);
+              if (K < 1) throw std::invalid_argument("rnea._core: simulate needs a row");
+              const double* pt = din(t, "t", {K});
+              double* pp = dout(pose, "pose", {K, 7});
+              double* ptw = dout(twist, "twist", {K, 6});
+              double* pq = dout(q, "q", {K, n});
+              double* pqd = dout(qd, "qd", {K, n});
+              double* pacc = dout(acc, "acc", {K, n + 6});
+              rnea::Rows r = rows(c, tau, tau, tau, "tau", vdot0, ftip, fext, false);
+              r.g = din(g, "g", {3});
+              const rnea::JointTerms jt = joint_terms(n, armature, viscous, coulomb, vscale);
+              rnea::SimResult res;
+              {
+                  nb::gil_scoped_release release;
+                  res = rnea::simulate_floating(r, jt, pt, dt, pp, ptw, pq, pqd, pacc);
+              }
+              return std::make_tuple(res.status, res.row, res.time);
+          },
+          "C"_a, "k"_a, "A"_a, "G"_a, "Ttip"_a, "parent"_a, "tip"_a, "Gb"_a, "t"_a, "tau"_a,
+          "ftip"_a, "fext"_a.none(), "vdot0"_a, "g"_a, "armature"_a, "viscous"_a, "coulomb"_a,
+          "vscale"_a, "dt"_a, "pose"_a, "twist"_a, "q"_a, "qd"_a, "acc"_a,
+          "kernel.simulate_floating_rows: RK4 on SE(3) x R^n from row 0 through t (K,) under\n"
+          "tau (K, n + 6); fills pose, twist, q, qd from row 1, acc; returns (status, row, time).");
 
     m.def("csv_lines",
           [](In buf) {
