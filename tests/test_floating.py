@@ -500,10 +500,72 @@ def test_bad_base_inputs_are_one_clear_error():
         rnea.inverse_dynamics(model, q, qd, qdd, base=bs, fext=np.zeros((5, 4, 6)))
     with pytest.raises(RneaError, match=r"tau must have shape \(5, 4\) or \(5, 10\)"):
         rnea.forward_dynamics(model, q, qd, np.zeros((5, 7)), base=bs)
-    with pytest.raises(RneaError, match="floating base"):
-        rnea.simulate(model, [0.0, 0.01], np.zeros((2, 4)), q[0])
+    with pytest.raises(RneaError, match="fixed base"):
+        rnea.simulate(random_tree(53, 4).model(), [0.0, 0.01], np.zeros((2, 4)), q[0], base=bs)
     # A tuple (pose, twist, dtwist) and one row for all rows.
     a = rnea.inverse_dynamics(model, q, qd, qdd, base=(bs.pose[0], bs.twist[0], bs.dtwist[0]))
     b = rnea.inverse_dynamics(model, q[0], qd[0], qdd[0], base=rnea.BaseState(
         bs.pose[0], bs.twist[0], bs.dtwist[0]))
     assert a.shape == (5, 10) and b.shape == (10,) and np.array_equal(a[0], b)
+
+
+# ---------------------------------------------------------------------------------------
+# Simulation on SE(3)
+
+
+def sim_case(seed, n):
+    tree, base, model, pm, order = tree_case(seed, n)
+    rng = np.random.default_rng(seed)
+    start = rnea.BaseState(random_pose(rng, 1)[0], rng.normal(0, 1.5, 6))
+    return model, pm, order, start, rng.uniform(-1, 1, n), rng.normal(0, 1, n), rng
+
+
+@pytest.mark.parametrize("seed,n", [(61, 3), (62, 8)])
+def test_a_free_robot_keeps_its_energy_and_its_centre_of_mass_falls_freely(seed, n):
+    """No torques, no loads: without gravity the kinetic energy (1/2 u^T M u, u = (V_b,
+    qd)) is constant; with gravity the centre of mass (Pinocchio's, from the simulated
+    poses and joints) follows c0 + v0 t + g t^2 / 2 whatever the joints do."""
+    model, pm, order, start, q0, qd0, _ = sim_case(seed, n)
+    pd = pm.createData()
+    t = np.linspace(0.0, 0.3, 7)
+    free = rnea.simulate(model, t, np.zeros((7, n)), q0, qd0, base=start, dt=0.005,
+                         gravity=False)
+    u = np.c_[free.twist, free.qd]
+    Mq = rnea.mass_matrix(model, free.q)
+    energy = 0.5 * np.einsum("ri,rij,rj->r", u, Mq, u)
+    assert np.abs(energy - energy[0]).max() < 1e-8 * energy[0]
+    falling = rnea.simulate(model, t, np.zeros((7, n)), q0, qd0, base=start, dt=0.002)
+    com = []
+    for r in range(7):
+        p = falling.pose[r]
+        qp = np.r_[p[:3], p[4:], p[3], falling.q[r][order]]
+        vp = np.r_[falling.twist[r, 3:], falling.twist[r, :3], falling.qd[r][order]]
+        com.append((pin.centerOfMass(pm, pd, qp, vp).copy(), pd.vcom[0].copy()))
+    c0, v0 = com[0]
+    for r in range(7):
+        expect = c0 + v0 * t[r] + 0.5 * model.gravity * t[r] ** 2
+        assert np.abs(com[r][0] - expect).max() < 1e-10
+    assert np.abs(np.linalg.norm(falling.pose[:, 3:], axis=1) - 1.0).max() < 1e-14
+
+
+@pytest.mark.parametrize("seed,n", [(63, 2), (64, 7)])
+def test_simulated_motion_gives_back_its_torques_and_compiled_is_the_reference(seed, n):
+    model, _, _, start, q0, qd0, rng = sim_case(seed, n)
+    d = model.to_dict()
+    d["links"][0]["viscous"] = 0.4
+    d["links"][-1]["coulomb"] = 0.3
+    model = rnea.from_dict(d)
+    t = np.cumsum(rng.uniform(0.002, 0.01, 6)) - 0.002
+    tau = rng.normal(0, 2, (6, n + 6))
+    ftip = rng.normal(0, 3, (6, 6))
+    fext = rng.normal(0, 3, (6, n + 1, 6))
+    for fe in (None, fext, fext[0]):
+        a, b = (rnea.simulate(model, t, tau, q0, qd0, base=start, dt=0.003, ftip=ftip,
+                              fext=fe, compiled=c) for c in (True, False))
+        for f in ("q", "qd", "qdd", "pose", "twist"):
+            assert np.array_equal(getattr(a, f), getattr(b, f)), f
+    sim = a
+    again = rnea.inverse_dynamics(model, sim.q, sim.qd, sim.qdd[:, 6:], ftip, fext=fext[0],
+                                  base=rnea.BaseState(sim.pose, sim.twist, sim.qdd[:, :6]))
+    assert rel(again, tau) < 1e-9
+    assert sim.pose.shape == (6, 7) and sim.twist.shape == (6, 6) and sim.qdd.shape == (6, n + 6)
