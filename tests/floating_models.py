@@ -15,6 +15,7 @@ import numpy as np
 import rnea
 from rnea import lie
 
+
 def _robots() -> Path:
     """example-robot-data's robots directory (a cmeel wheel: not importable)."""
     import site

@@ -24,10 +24,20 @@ from rnea import _core, kernel, lie
 from rnea.errors import RneaError, RobotError
 
 sys.path.insert(0, str(Path(__file__).parent))
-from floating_models import (find_urdf, floating_tree_dict, floating_tree_pinocchio,  # noqa: E402
-                             from_mujoco, from_pinocchio, from_pin_tau, perm, random_base,
-                             random_pose, to_pin_q, to_pin_v)
-from tree_models import random_tree  # noqa: E402
+from floating_models import (
+    find_urdf,
+    floating_tree_dict,
+    floating_tree_pinocchio,
+    from_mujoco,
+    from_pin_tau,
+    from_pinocchio,
+    perm,
+    random_base,
+    random_pose,
+    to_pin_q,
+    to_pin_v,
+)
+from tree_models import random_tree
 
 pin = pytest.importorskip("pinocchio")
 
@@ -110,7 +120,7 @@ def test_legged_robots_match_pinocchio(robot):
 
 
 def test_legged_robot_bias_and_gravity_match_pinocchio(robot):
-    name, pm, model = robot
+    _, pm, model = robot
     pd = pm.createData()
     base, q, qd, _ = states(model.n, 3, 11)
     g = rnea.gravity_torques(model, q, base=base)
@@ -142,7 +152,7 @@ def pin_order(order):
 @settings(max_examples=20, deadline=None)
 @given(n=st.integers(1, 12), seed=st.integers(0, 2**32 - 1))
 def test_random_floating_trees_match_pinocchio(n, seed):
-    tree, _, model, pm, order = tree_case(seed, n)
+    _, _, model, pm, order = tree_case(seed, n)
     pd = pm.createData()
     N = 3
     bs, q, qd, qdd = states(n, N, seed)
@@ -271,7 +281,7 @@ def test_a_fixed_robot_described_as_floating_and_held_still(seed, n):
 def test_the_static_residual_is_the_weight(seed, n):
     """At rest, anywhere: the residual force is -m_total R_sb^T g (holding the weight up)
     and the moment c_b x f, c_b the centre of mass in {b} (Pinocchio's centerOfMass)."""
-    tree, _, model, pm, order = tree_case(seed, n)
+    _, _, model, pm, order = tree_case(seed, n)
     pd = pm.createData()
     bs, q, _, _ = states(n, 5, seed)
     z = np.zeros_like(q)
@@ -314,7 +324,7 @@ def test_a_base_held_by_its_residual_needs_none(seed, n):
 
 @pytest.mark.parametrize("seed,n", [(10, 2), (11, 7), (12, 13)])
 def test_forward_dynamics_inverts_inverse_dynamics(seed, n):
-    tree, _, model, _, _ = tree_case(seed, n)
+    _, _, model, _, _ = tree_case(seed, n)
     d = model.to_dict()
     for link in d["links"][::2]:
         link["armature"], link["viscous"], link["coulomb"] = 0.05, 0.3, 0.7
@@ -351,7 +361,7 @@ def test_mass_matrix_is_symmetric_positive_definite_and_pose_free():
 
 @pytest.mark.parametrize("seed,n", [(21, 1), (22, 6), (23, 13)])
 def test_compiled_is_the_reference_with_a_floating_base(seed, n):
-    tree, _, model, _, _ = tree_case(seed, n)
+    _, _, model, _, _ = tree_case(seed, n)
     d = model.to_dict()
     rng = np.random.default_rng(seed)
     for i in range(0, n, 3):  # frames off the centre of mass: the full 6x6 product
@@ -514,7 +524,7 @@ def test_bad_base_inputs_are_one_clear_error():
 
 
 def sim_case(seed, n):
-    tree, base, model, pm, order = tree_case(seed, n)
+    _, _, model, pm, order = tree_case(seed, n)
     rng = np.random.default_rng(seed)
     start = rnea.BaseState(random_pose(rng, 1)[0], rng.normal(0, 1.5, 6))
     return model, pm, order, start, rng.uniform(-1, 1, n), rng.normal(0, 1, n), rng
