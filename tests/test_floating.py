@@ -443,6 +443,7 @@ def test_yaml_base_link_forms_agree_and_round_trip():
     d["base_link"] = {"name": "trunk", "G": G.tolist()}
     with_G = rnea.from_dict(d)
     assert np.allclose(with_G.base_G, with_com.base_G, rtol=0, atol=1e-14)
+    assert not with_G.warnings  # a base's G off its centre of mass is expected
     again = rnea.from_dict(with_com.to_dict())
     assert again.floating and again.base_name == "trunk"
     assert np.array_equal(again.base_G, with_com.base_G)

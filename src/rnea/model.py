@@ -516,7 +516,7 @@ def _floating_base(d: dict, num: _Numbers, warnings: list, source):
     if "G" in link and "com" in link:
         raise RobotError("give com with mass and inertia, not with G (G is already in {b})",
                          source, "base_link")
-    Gc = _inertia(link, -1, num, warnings, "base_link", at_com="com" not in link)
+    Gc = _inertia(link, -1, num, warnings, "base_link", at_com=False)  # G: any, in {b}
     if "com" in link:
         com = num.array(link["com"], (3,), "base_link.com")
         T_cb = np.eye(4)

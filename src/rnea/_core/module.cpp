@@ -121,15 +121,15 @@ int64_t joints(const In& q) {
 // fext (1 or N, n, 6), or None.
 rnea::Rows rows(const rnea::Chain& c, const In& q, const In& qd, const In& qdd,
                 const char* qdd_name, const In& vdot0, const In& ftip,
-                const std::optional<In>& fext, bool state = true) {
+                const std::optional<In>& fext, bool state = true, int64_t qdd_cols = -1) {
     const int64_t N = q.shape(0), n = c.n;
     rnea::Rows r;
     r.m = c;
     r.N = N;
     r.q = state ? din(q, "q", {N, n}) : nullptr;  // state false: a simulation's own arrays
     r.qd = state ? din(qd, "qd", {N, n}) : nullptr;
-    // Forward dynamics with a floating base: tau (N, n + 6), the base's wrench first.
-    r.qdd = din(qdd, qdd_name, {N, c.Gb != nullptr && qdd_name[0] == 't' ? n + 6 : n});
+    // qdd_cols: n by default; n + 6 for the tau of a floating base (its wrench first).
+    r.qdd = din(qdd, qdd_name, {N, qdd_cols < 0 ? n : qdd_cols});
     r.vdot0 = din(vdot0, "vdot0", {6});
     if (ftip.ndim() != 2 || !(ftip.shape(0) == 1 || int64_t(ftip.shape(0)) == N))
         throw std::invalid_argument("rnea._core: ftip must have shape (1, 6) or (N, 6)");
@@ -245,7 +245,7 @@ NB_MODULE(_core, m) {
              In pose, In twist, In g, In vdot0, In ftip, std::optional<In> fext, In armature,
              In viscous, In coulomb, In vscale, Out qdd, Out ok, int threads) {
               const rnea::Chain c = floating_chain(C, k, A, G, Ttip, parent, tip, Gb, joints(q));
-              rnea::Rows r = rows(c, q, qd, tau, "tau", vdot0, ftip, fext);
+              rnea::Rows r = rows(c, q, qd, tau, "tau", vdot0, ftip, fext, true, c.n + 6);
               base_rows(r, pose, twist, std::nullopt, g);
               const rnea::JointTerms jt = joint_terms(r.m.n, armature, viscous, coulomb, vscale);
               double* out = dout(qdd, "qdd", {r.N, r.m.n + 6});
@@ -344,7 +344,7 @@ NB_MODULE(_core, m) {
               double* pq = dout(q, "q", {K, n});
               double* pqd = dout(qd, "qd", {K, n});
               double* pacc = dout(acc, "acc", {K, n + 6});
-              rnea::Rows r = rows(c, tau, tau, tau, "tau", vdot0, ftip, fext, false);
+              rnea::Rows r = rows(c, tau, tau, tau, "tau", vdot0, ftip, fext, false, n + 6);
               r.g = din(g, "g", {3});
               const rnea::JointTerms jt = joint_terms(n, armature, viscous, coulomb, vscale);
               rnea::SimResult res;
