@@ -23,7 +23,7 @@ Layers, each a package that imports only from the ones above it in this list:
 """
 
 from .errors import RneaError, RobotError, TrajectoryError
-from .kernel.dynamics import NewtonEuler, inverse_dynamics, newton_euler
+from .kernel.dynamics import BaseState, NewtonEuler, inverse_dynamics, newton_euler
 from .kernel.terms import (
                            Simulation,
                            bias_torques,
@@ -38,7 +38,7 @@ from .model import Model, builtin_names, from_dict, load_robot, parse_yaml
 
 __version__ = "0.1.0"
 
-__all__ = ["Model", "NewtonEuler", "RneaError", "RobotError", "TrajectoryError",
+__all__ = ["BaseState", "Model", "NewtonEuler", "RneaError", "RobotError", "TrajectoryError",
            "builtin_names", "from_dict", "inverse_dynamics", "load_robot", "newton_euler",
            "parse_yaml", "Simulation", "bias_torques", "forward_dynamics", "friction_torques",
            "gravity_torques", "mass_matrix", "simulate", "tip_torques"]

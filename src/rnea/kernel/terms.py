@@ -16,6 +16,13 @@ Shapes as in :func:`rnea.inverse_dynamics`: q, qd, qdd, tau (N, n) or (n,) for o
 (results then drop the row axis too); ftip (6,) for all rows or (N, 6). SI units; torques
 N m (revolute) or N (prismatic). M includes the armature (reflected rotor inertia) because
 that is the matrix that multiplies qdd in ``tau``; c, g and J^T F_tip are rigid-body terms.
+
+A floating base (see :mod:`rnea.dynamics`): nv = n + 6 coordinates, the base's body twist
+(w_b, v_b) in {b} first, so M is (N, n+6, n+6) (pose-independent), g, c and J^T F_tip are
+(N, n+6) with the base's residual wrench (m, f) first, at the base's pose (``base``: the
+pose for g, the twist for c), and forward dynamics takes tau (N, n) (no wrench on the base)
+or (N, n+6) (the wrench (m, f) acting on {b}, in {b}, first) and gives (N, n+6):
+(dw_b, dv_b, qdd), the base's acceleration as the derivative of its body twist.
 """
 
 from __future__ import annotations
@@ -37,10 +44,19 @@ def _q_rows(model: Model, q):
     return np.ndim(q) == 1, dynamics._rows(model, "q", q, None)
 
 
-def _rigid(model, q, qd, qdd, ftip, gravity, threads, compiled):
+def _rigid(model, q, qd, qdd, ftip, gravity, threads, compiled, base=None):
     """The rigid-body recursion alone (no joint terms), with the row axis."""
     _, q, qd, qdd, ftip, vdot0 = dynamics._prepare(model, q, qd, qdd, ftip, gravity)
-    return dynamics._run(model, q, qd, qdd, ftip, vdot0, False, compiled, threads)[0]
+    b = dynamics._base(model, base, q.shape[0], vdot0)
+    return dynamics._run(model, q, qd, qdd, ftip, vdot0, False, compiled, threads, None, b)[0]
+
+
+def _only(model, base, keep):
+    """The base state with only ``keep`` ("pose" or "twist") of ``base``, the rest zero."""
+    if not model.floating:
+        return base
+    b = dynamics.base_state(base)
+    return dynamics.BaseState(**{keep: getattr(b, keep)})
 
 
 def mass_matrix(model: Model, q, *, threads: int | None = None,
@@ -50,32 +66,36 @@ def mass_matrix(model: Model, q, *, threads: int | None = None,
     n recursions per row (column j is the torque for qdd = e_j at rest, gravity off).
     """
     single, q = _q_rows(model, q)
-    N, n = q.shape
-    Mq = np.empty((N, n, n))
+    N, nv = q.shape[0], model.nv
+    Mq = np.empty((N, nv, nv))
     workers = dynamics._workers(threads)
     if not N:
         pass
     elif dynamics.use_compiled(compiled):
-        core.mass_matrix(model.kernel_constants, q, model.armature, Mq, workers)
+        core.mass_matrix(model.kernel_constants, q, model.armature, Mq, workers, model.base_G)
     else:
-        _interpreted.mass_matrix_rows(*model.kernel_constants, q, model.armature, Mq, 1)
+        _interpreted.mass_matrix_rows(*model.kernel_constants, q, model.armature, Mq, 1,
+                                      model.base_G)
     return Mq[0] if single else Mq
 
 
-def gravity_torques(model: Model, q, *, gravity=True, threads: int | None = None,
+def gravity_torques(model: Model, q, *, base=None, gravity=True, threads: int | None = None,
                     compiled: bool | None = None) -> np.ndarray:
-    """g(q) = ID(q, 0, 0): (N, n) or (n,). ``gravity`` as in :func:`rnea.inverse_dynamics`."""
+    """g(q) = ID(q, 0, 0): (N, n) or (n,). ``gravity`` as in :func:`rnea.inverse_dynamics`.
+    A floating base: (N, n+6) at the pose of ``base`` (its twists are not used)."""
     single, q = _q_rows(model, q)
     z = np.zeros_like(q)
-    tau = _rigid(model, q, z, z, None, gravity, threads, compiled)
+    tau = _rigid(model, q, z, z, None, gravity, threads, compiled, _only(model, base, "pose"))
     return tau[0] if single else tau
 
 
-def bias_torques(model: Model, q, qd, *, threads: int | None = None,
+def bias_torques(model: Model, q, qd, *, base=None, threads: int | None = None,
                  compiled: bool | None = None) -> np.ndarray:
-    """c(q, qd) = ID(q, qd, 0) without gravity: Coriolis and centripetal torques, (N, n)."""
+    """c(q, qd) = ID(q, qd, 0) without gravity: Coriolis and centripetal torques, (N, n).
+    A floating base: (N, n+6) with the twist of ``base`` (its pose and dtwist not used)."""
     single, q = _q_rows(model, q)
-    tau = _rigid(model, q, qd, np.zeros_like(q), None, False, threads, compiled)
+    tau = _rigid(model, q, qd, np.zeros_like(q), None, False, threads, compiled,
+                 _only(model, base, "twist"))
     return tau[0] if single else tau
 
 
@@ -114,26 +134,50 @@ def joint_torque_parts(model: Model, qd, qdd) -> dict:
                                                     model.coulomb_velocity, qd)}
 
 
-def _forward(model, q, qd, tau, ftip, gravity, threads, compiled, fext=None):
+def _floating_tau(model, tau, N):
+    """A floating model's tau as (N, n+6): (N, n) gets a zero wrench on the base."""
+    a = np.asarray(tau, dtype=np.float64)
+    if a.ndim == 1:
+        a = a[None, :]
+    if a.ndim == 2 and a.shape[1] == model.n and a.shape[0] == N:
+        return np.ascontiguousarray(np.concatenate([np.zeros((N, 6)), a], axis=1))
+    if a.ndim != 2 or a.shape[1] != model.nv or a.shape[0] != N:
+        raise RneaError(f"tau must have shape ({N}, {model.n}) or ({N}, {model.nv}) (the "
+                        f"wrench (m, f) on the base first) for {model.name}, got "
+                        f"{np.shape(tau)}")
+    return np.ascontiguousarray(a)
+
+
+def _forward(model, q, qd, tau, ftip, gravity, threads, compiled, fext=None, base=None):
     """Forward dynamics on (N, n) rows: (qdd, ok, q) with ok[r] False where M(q[r]) is not
-    positive definite (qdd[r] is NaN there)."""
+    positive definite (qdd[r] is NaN there); (N, n+6) with a floating base."""
     q = dynamics._rows(model, "q", q, None)
+    if model.floating:
+        full = _floating_tau(model, tau, q.shape[0])
+        tau = full[:, 6:]
     tau = dynamics._rows(model, "tau", tau, q.shape[0])
     _, q, qd, tau, ftip, vdot0 = dynamics._prepare(model, q, qd, tau, ftip, gravity)
     fext = dynamics._loads(model, fext, q.shape[0])
-    N, n = q.shape
-    qdd = np.empty((N, n))
+    b = dynamics._base(model, base, q.shape[0], vdot0)
+    if model.floating:
+        tau = full
+    N, nv = q.shape[0], model.nv
+    qdd = np.empty((N, nv))
     ok = np.ones(N, dtype=np.uint8)
     workers = dynamics._workers(threads)
     joint = (model.armature, model.viscous, model.coulomb, model.coulomb_velocity)
     if not N:
         pass
     elif dynamics.use_compiled(compiled):
-        core.forward_dynamics(model.kernel_constants, q, qd, tau, vdot0, ftip, fext, *joint,
-                              qdd, ok, workers)
+        if model.floating:
+            core.floating_forward_dynamics(model.kernel_constants, model.base_G, q, qd, tau, b,
+                                           ftip, fext, *joint, qdd, ok, workers)
+        else:
+            core.forward_dynamics(model.kernel_constants, q, qd, tau, vdot0, ftip, fext,
+                                  *joint, qdd, ok, workers)
     else:
         _interpreted.forward_dynamics_rows(*model.kernel_constants, q, qd, tau, vdot0, ftip,
-                                           fext, *joint, qdd, ok, 1)
+                                           fext, *joint, qdd, ok, 1, model.base_G, b)
     return qdd, ok.astype(bool), q
 
 
@@ -142,8 +186,9 @@ def not_positive_definite(model: Model, what: str) -> str:
             "that moves no mass and no inertia? give it an armature)")
 
 
-def forward_dynamics(model: Model, q, qd, tau, ftip=None, *, fext=None, gravity=True,
-                     threads: int | None = None, compiled: bool | None = None) -> np.ndarray:
+def forward_dynamics(model: Model, q, qd, tau, ftip=None, *, base=None, fext=None,
+                     gravity=True, threads: int | None = None,
+                     compiled: bool | None = None) -> np.ndarray:
     """qdd = (M + diag(armature))^-1 (tau - ID(q, qd, 0, F_tip, fext) - friction(qd)): (N, n).
 
     The inverse of :func:`rnea.inverse_dynamics`: forward(inverse(q, qd, qdd)) = qdd (with
@@ -151,9 +196,12 @@ def forward_dynamics(model: Model, q, qd, tau, ftip=None, *, fext=None, gravity=
     :mod:`rnea.dynamics`).
     Raises :class:`RneaError` naming the first row whose mass matrix is not positive
     definite (rows with non-finite inputs give NaN instead).
+
+    A floating base: ``base`` its pose and twist (dtwist is not used), tau (N, n) or
+    (N, n+6), the result (N, n+6) = (Vdot_b, qdd) (see the module docstring).
     """
     single = np.ndim(q) == 1
-    qdd, ok, q = _forward(model, q, qd, tau, ftip, gravity, threads, compiled, fext)
+    qdd, ok, q = _forward(model, q, qd, tau, ftip, gravity, threads, compiled, fext, base)
     bad = np.flatnonzero(~ok & np.isfinite(q).all(axis=1))
     if bad.size:
         raise RneaError(not_positive_definite(model, f"row {bad[0]} (q = {q[bad[0]].tolist()})"))
@@ -166,12 +214,17 @@ class Simulation:
 
     qdd[r] is the acceleration at t[r] under the torque of row r, so (q, qd, qdd) fed to
     :func:`rnea.inverse_dynamics` give back the torques.
+
+    A floating base: pose (K, 7) and twist (K, 6) of the base too, and qdd (K, n+6) is
+    (Vdot_b, qdd) (so ``BaseState(pose, twist, qdd[:, :6])`` is the base's motion).
     """
 
     t: np.ndarray
     q: np.ndarray
     qd: np.ndarray
     qdd: np.ndarray
+    pose: np.ndarray | None = None
+    twist: np.ndarray | None = None
 
 
 #: Most RK4 substeps one simulation may take (a run of this size takes minutes to hours).
@@ -284,14 +337,45 @@ def _vector(model: Model, name: str, x) -> np.ndarray:
     return a
 
 
-def simulate(model: Model, t, tau, q0, qd0=None, *, dt: float = DEFAULT_DT, ftip=None,
-             fext=None, gravity=True, compiled: bool | None = None) -> Simulation:
+def _simulate_floating(model, t, tau, q0, qd0, base, dt, ftip, fext, gravity, compiled):
+    K, n = t.size, model.n
+    tau = _floating_tau(model, tau, K)
+    _, _, _, _, ftip, vdot0 = dynamics._prepare(model, tau[:, 6:], tau[:, 6:], tau[:, 6:],
+                                                ftip, gravity)
+    fext = dynamics._loads(model, fext, K)
+    b = dynamics._base(model, base, 1, vdot0)
+    pose, twist = np.empty((K, 7)), np.empty((K, 6))
+    q, qd, acc = np.empty((K, n)), np.empty((K, n)), np.empty((K, n + 6))
+    pose[0], twist[0], q[0], qd[0] = b.pose[0], b.twist[0], q0, qd0
+    steps = _substeps(t, dt)
+    if steps > MAX_SIMULATE_STEPS:
+        raise RneaError(too_many_steps(steps, dt))
+    joint = (model.armature, model.viscous, model.coulomb, model.coulomb_velocity)
+    args = (t, tau, ftip, fext, vdot0, b.g, *joint, dt, pose, twist, q, qd, acc)
+    if dynamics.use_compiled(compiled):
+        status, _, time = _interruptible(core.simulate_floating, model.kernel_constants,
+                                         model.base_G, *args)
+    else:
+        status, _, time = _interpreted.simulate_floating_rows(*model.kernel_constants,
+                                                              model.base_G, *args)
+    if status:
+        raise RneaError(failure_message(model, int(status), float(time), dt))
+    return Simulation(t, q, qd, acc, pose, twist)
+
+
+def simulate(model: Model, t, tau, q0, qd0=None, *, base=None, dt: float = DEFAULT_DT,
+             ftip=None, fext=None, gravity=True, compiled: bool | None = None) -> Simulation:
     """Integrate the forward dynamics under torques held between the time stamps.
 
     t (K,) strictly increasing, s; tau (K, n): tau[r] acts from t[r] to t[r+1] (zero-order
     hold); ftip (6,) or (K, 6) likewise, and the loads fext (n, 6) or (K, n, 6) in {0}.
     The state (q0, qd0) (n,) is at t[0] (qd0 default zero). Classical RK4 with equal
     substeps of at most ``dt`` per interval. Friction and armature are included.
+
+    A floating base: ``base`` its initial pose and twist (a :class:`BaseState`; dtwist
+    unused), tau (K, n) or (K, n+6) (the wrench (m, f) on the base in {b} first, default
+    zero: a free body), loads (K or 1, n+1, 6); the pose is integrated on SE(3) (RK4 in the
+    exponential chart about each substep's start, see :mod:`rnea.kernel`).
     """
     dt = check_dt(dt)
     t = np.ascontiguousarray(np.asarray(t, dtype=np.float64))
@@ -305,6 +389,11 @@ def simulate(model: Model, t, tau, q0, qd0=None, *, dt: float = DEFAULT_DT, ftip
         raise RneaError(f"t must increase strictly: t[{r}] = {t[r]:g} after {t[r - 1]:g}")
     q0 = _vector(model, "q0", q0)
     qd0 = np.zeros(model.n) if qd0 is None else _vector(model, "qd0", qd0)
+    if model.floating:
+        return _simulate_floating(model, t, tau, q0, qd0, base, dt, ftip, fext, gravity,
+                                  compiled)
+    if base is not None:
+        dynamics._base(model, base, 1, model.vdot0)  # the error for a fixed base
     tau = dynamics._rows(model, "tau", tau, None)
     if tau.shape[0] != t.size:
         raise RneaError(f"tau has {tau.shape[0]} rows, t has {t.size}")

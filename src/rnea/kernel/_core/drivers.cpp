@@ -35,10 +35,13 @@ RNEA_INLINE void span_body(const Rows& a, double* tau, bool dump, double* T, dou
     const bool per_row_ftip = a.nftip > 1;
     const bool loads = a.fext != nullptr;
     const bool per_row_fext = loads && a.nfext > 1;
+    const bool floating = a.m.Gb != nullptr;
+    const int nv = a.nv(), o = nv - n;  // the joints' first column of tau
+    const int links = a.bodies(), first_slot = floating ? 0 : 1;
     double* Ftip = W.Fi(n + 1);
     for (int r = 0; r < LANES; ++r) {
         W.set_ends(r, a.vdot0, a.ftip, a.m.Ttip);
-        if (loads) W.set_loads(r, a.fext);
+        if (loads) W.set_loads(r, a.fext, floating);
     }
     for (int64_t b = lo; b < hi; b += LANES) {
         const int nl = int(std::min<int64_t>(LANES, hi - b));
@@ -51,17 +54,24 @@ RNEA_INLINE void span_body(const Rows& a, double* tau, bool dump, double* T, dou
             }
             if (per_row_ftip)
                 for (int e = 0; e < 6; ++e) Ftip[e * B + r] = a.ftip[(b + r) * 6 + e];
-            if (per_row_fext) W.set_loads(r, a.fext_row(b + r));
+            if (per_row_fext) W.set_loads(r, a.fext_row(b + r), floating);
+            if (floating)
+                W.set_base(r, a.pose + (b + r) * 7, a.twist + (b + r) * 6, a.dtwist + (b + r) * 6,
+                           a.g);
         }
         newton_euler_lanes(a.m, W, nl, loads);
-        for (int r = 0; r < nl; ++r)
-            for (int j = 0; j < n; ++j) tau[(b + r) * n + j] = W.tau[j * B + r];
+        for (int r = 0; r < nl; ++r) {
+            for (int j = 0; j < n; ++j) tau[(b + r) * nv + o + j] = W.tau[j * B + r];
+            if (floating)
+                for (int e = 0; e < 6; ++e) tau[(b + r) * nv + e] = W.Fi(0)[e * B + r];
+        }
         if (dump) {
-            for (int j = 0; j < n; ++j) {
-                const double* Ts = W.Ti(j + 1);
+            for (int j = 0; j < links; ++j) {
+                const int i = j + first_slot;
+                const double* Ts = i == 0 ? W.Xi(0) : W.Ti(i);  // the base: T_{b,s}
                 for (int e = 0; e < 12; ++e)
                     for (int r = 0; r < nl; ++r) T[(int64_t(j) * 12 + e) * N + b + r] = Ts[e * B + r];
-                const double *Vs = W.Vi(j + 1), *Vds = W.Vdi(j + 1), *Fs = W.Fi(j + 1);
+                const double *Vs = W.Vi(i), *Vds = W.Vdi(i), *Fs = W.Fi(i);
                 for (int e = 0; e < 6; ++e)
                     for (int r = 0; r < nl; ++r) {
                         const int64_t o = (int64_t(j) * 6 + e) * N + b + r;
@@ -74,48 +84,74 @@ RNEA_INLINE void span_body(const Rows& a, double* tau, bool dump, double* T, dou
     }
 }
 
+const double UNIT6[6][6] = {{1, 0, 0, 0, 0, 0}, {0, 1, 0, 0, 0, 0}, {0, 0, 1, 0, 0, 0},
+                             {0, 0, 0, 1, 0, 0}, {0, 0, 0, 0, 1, 0}, {0, 0, 0, 0, 0, 1}};
+const double HOME_POSE[7] = {0, 0, 0, 1, 0, 0, 0};
+
 // Mq (n, n) = M(q) + diag(armature), and with `bias` h (n,) = ID(q, qd, 0, ftip, fext):
 // evaluation e < n (column e of M) is ID(q, 0, e_e) with Vdot_0 = F_tip = 0 (and zero
-// loads), e = n is h; fext (n, 6) or nullptr.
+// loads), e = n is h; fext (n, 6) or nullptr. A floating base (m.Gb; this row's pose (7,),
+// twist (6,), gravity g (3,)): nv = n + 6, the base first (kernel.py's
+// _mass_matrix_and_bias); fext (n + 1, 6).
 RNEA_INLINE void mass_matrix_and_bias(const Chain& m, const double* q, const double* qd,
                                       const double* vdot0, const double* ftip,
                                       const double* fext, const double* armature, double* Mq,
-                                      double* h, bool bias, Workspace& W) {
+                                      double* h, bool bias, Workspace& W,
+                                      const double* pose = nullptr,
+                                      const double* twist = nullptr,
+                                      const double* g = nullptr) {
     const int n = m.n;
+    const bool floating = m.Gb != nullptr;
+    const int o = floating ? 6 : 0, nv = n + o;
     const bool loads = fext != nullptr;
-    const int evaluations = bias ? n + 1 : n;
+    const int evaluations = bias ? nv + 1 : nv;
     for (int e0 = 0; e0 < evaluations; e0 += LANES) {
         const int nl = std::min(LANES, evaluations - e0);
         for (int r = 0; r < nl; ++r) {
             const int e = e0 + r;
             for (int i = 0; i < n; ++i) {
                 W.q[i * B + r] = q[i];
-                W.qd[i * B + r] = e == n ? qd[i] : 0.0;
-                W.qdd[i * B + r] = i == e ? 1.0 : 0.0;
+                W.qd[i * B + r] = e == nv ? qd[i] : 0.0;
+                W.qdd[i * B + r] = i + o == e ? 1.0 : 0.0;
             }
-            if (e == n)
+            if (e == nv)
                 W.set_ends(r, vdot0, ftip, m.Ttip);
             else
                 W.set_ends(r, ZERO6, ZERO6, m.Ttip);
-            if (loads) {
-                if (e == n)
-                    W.set_loads(r, fext);
+            if (floating) {
+                if (e == nv)
+                    W.set_base(r, pose, twist, ZERO6, g);
                 else
+                    W.set_base(r, pose, ZERO6, e < 6 ? UNIT6[e] : ZERO6, ZERO6);
+            }
+            if (loads) {
+                if (e == nv) {
+                    W.set_loads(r, fext, floating);
+                } else {
                     W.zero_loads(r);
+                    if (floating) W.zero_base_load(r);
+                }
             }
         }
         newton_euler_lanes(m, W, nl, loads);
         for (int r = 0; r < nl; ++r) {
             const int e = e0 + r;
             for (int i = 0; i < n; ++i) {
-                if (e == n)
-                    h[i] = W.tau[i * B + r];
+                if (e == nv)
+                    h[o + i] = W.tau[i * B + r];
                 else
-                    Mq[i * n + e] = W.tau[i * B + r];
+                    Mq[(o + i) * nv + e] = W.tau[i * B + r];
             }
+            if (floating)
+                for (int a = 0; a < 6; ++a) {
+                    if (e == nv)
+                        h[a] = W.Fi(0)[a * B + r];
+                    else
+                        Mq[a * nv + e] = W.Fi(0)[a * B + r];
+                }
         }
     }
-    for (int j = 0; j < n; ++j) Mq[j * n + j] += armature[j];
+    for (int j = 0; j < n; ++j) Mq[(o + j) * nv + o + j] += armature[j];
 }
 
 // viscous qd + coulomb tanh(qd / vscale), with libm's tanh (kernel.friction_torque on
@@ -156,40 +192,55 @@ RNEA_INLINE bool cholesky_solve(double* Mq, const double* b, double* x, int n) {
 struct Scratch {
     Workspace W;
     std::vector<double> Mq, h;
-    explicit Scratch(int n) : W(n), Mq(size_t(n) * n), h(n) {}
+    // nv: n, or n + 6 with a floating base.
+    Scratch(int n, int nv) : W(n), Mq(size_t(nv) * nv), h(nv) {}
 };
 
 // qdd = (M + diag(armature))^-1 (tau - ID(q, qd, 0, ftip, fext) - friction(qd)); false
-// (qdd untouched) if the matrix is not positive definite.
+// (qdd untouched) if the matrix is not positive definite. A floating base: tau and qdd
+// (n + 6,), the base first; pose and twist of the row, gravity g.
 RNEA_INLINE bool forward_row(const Chain& m, const JointTerms& jt, const double* q,
                              const double* qd, const double* tau, const double* vdot0,
-                             const double* ftip, const double* fext, double* qdd, Scratch& S) {
+                             const double* ftip, const double* fext, double* qdd, Scratch& S,
+                             const double* pose = nullptr, const double* twist = nullptr,
+                             const double* g = nullptr) {
     const int n = m.n;
+    const int o = m.Gb != nullptr ? 6 : 0;
     double* h = S.h.data();
-    mass_matrix_and_bias(m, q, qd, vdot0, ftip, fext, jt.armature, S.Mq.data(), h, true, S.W);
+    mass_matrix_and_bias(m, q, qd, vdot0, ftip, fext, jt.armature, S.Mq.data(), h, true, S.W,
+                         pose, twist, g);
+    for (int a = 0; a < o; ++a) h[a] = tau[a] - h[a];
     RNEA_SCALAR_LIBM
     for (int i = 0; i < n; ++i)
-        h[i] = tau[i] - h[i] - friction(jt.viscous[i], jt.coulomb[i], jt.vscale[i], qd[i]);
-    return cholesky_solve(S.Mq.data(), h, qdd, n);
+        h[o + i] = tau[o + i] - h[o + i] -
+                   friction(jt.viscous[i], jt.coulomb[i], jt.vscale[i], qd[i]);
+    return cholesky_solve(S.Mq.data(), h, qdd, n + o);
 }
 
 RNEA_INLINE void mass_matrix_body(const Rows& a, const double* armature, double* Mq,
                                   int64_t lo, int64_t hi, Scratch& S) {
     const int n = a.m.n;
+    const int64_t nv = a.nv();
     for (int64_t r = lo; r < hi; ++r)
         mass_matrix_and_bias(a.m, a.q + r * n, a.q + r * n, ZERO6, ZERO6, nullptr, armature,
-                             Mq + r * n * n, S.h.data(), false, S.W);
+                             Mq + r * nv * nv, S.h.data(), false, S.W, HOME_POSE, ZERO6,
+                             ZERO6);
 }
 
 RNEA_INLINE void forward_body(const Rows& a, const JointTerms& jt, double* qdd, uint8_t* ok,
                               int64_t lo, int64_t hi, Scratch& S) {
     const int n = a.m.n;
+    const int64_t nv = a.nv();
+    const bool floating = a.m.Gb != nullptr;
     for (int64_t r = lo; r < hi; ++r) {
-        const bool good = forward_row(a.m, jt, a.q + r * n, a.qd + r * n, a.qdd + r * n,
-                                      a.vdot0, a.ftip_row(r), a.fext_row(r), qdd + r * n, S);
+        const bool good = forward_row(a.m, jt, a.q + r * n, a.qd + r * n, a.qdd + r * nv,
+                                      a.vdot0, a.ftip_row(r), a.fext_row(r), qdd + r * nv, S,
+                                      floating ? a.pose + r * 7 : nullptr,
+                                      floating ? a.twist + r * 6 : nullptr, a.g);
         ok[r] = good ? 1 : 0;
         if (!good)
-            for (int i = 0; i < n; ++i) qdd[r * n + i] = std::numeric_limits<double>::quiet_NaN();
+            for (int i = 0; i < nv; ++i)
+                qdd[r * nv + i] = std::numeric_limits<double>::quiet_NaN();
     }
 }
 
@@ -268,6 +319,169 @@ RNEA_INLINE SimResult simulate_body(const Rows& a, const JointTerms& jt, const d
     return {0, K, t[K - 1]};
 }
 
+// Simulation with a floating base (kernel.py's simulate_floating_rows): RK4 in the chart
+// T = T_c exp([xi]) about each substep's start.
+
+// R (row-major, 9) of the unit quaternion (qw, qx, qy, qz) (kernel.py's _rotation).
+RNEA_INLINE void quat_rotation(double qw, double qx, double qy, double qz, double* R) {
+    R[0] = 1.0 - 2.0 * (qy * qy + qz * qz);
+    R[1] = 2.0 * (qx * qy - qz * qw);
+    R[2] = 2.0 * (qx * qz + qy * qw);
+    R[3] = 2.0 * (qx * qy + qz * qw);
+    R[4] = 1.0 - 2.0 * (qx * qx + qz * qz);
+    R[5] = 2.0 * (qy * qz - qx * qw);
+    R[6] = 2.0 * (qx * qz - qy * qw);
+    R[7] = 2.0 * (qy * qz + qx * qw);
+    R[8] = 1.0 - 2.0 * (qx * qx + qy * qy);
+}
+
+// out (7,) = p0 exp([xi]), the quaternion renormalised (kernel.py's _exp_pose).
+RNEA_INLINE void exp_pose(const double* p0, const double* xi, double* out) {
+    const double w0 = xi[0], w1 = xi[1], w2 = xi[2], v0 = xi[3], v1 = xi[4], v2 = xi[5];
+    const double th2 = w0 * w0 + w1 * w1 + w2 * w2;
+    double s, c, a, b;
+    if (th2 < 1e-4) {
+        s = 0.5 - th2 / 48.0 + th2 * th2 / 3840.0;
+        c = 1.0 - th2 / 8.0 + th2 * th2 / 384.0;
+        a = 0.5 - th2 / 24.0 + th2 * th2 / 720.0;
+        b = 1.0 / 6.0 - th2 / 120.0 + th2 * th2 / 5040.0;
+    } else {
+        const double th = std::sqrt(th2);
+        s = std::sin(0.5 * th) / th;
+        c = std::cos(0.5 * th);
+        a = (1.0 - std::cos(th)) / th2;
+        b = (th - std::sin(th)) / (th2 * th);
+    }
+    const double c0 = w1 * v2 - w2 * v1, c1 = w2 * v0 - w0 * v2, c2 = w0 * v1 - w1 * v0;
+    const double d0 = w1 * c2 - w2 * c1, d1 = w2 * c0 - w0 * c2, d2 = w0 * c1 - w1 * c0;
+    const double e0 = v0 + a * c0 + b * d0, e1 = v1 + a * c1 + b * d1, e2 = v2 + a * c2 + b * d2;
+    const double qw = p0[3], qx = p0[4], qy = p0[5], qz = p0[6];
+    double R[9];
+    quat_rotation(qw, qx, qy, qz, R);
+    const double x = p0[0] + (R[0] * e0 + R[1] * e1 + R[2] * e2);
+    const double y = p0[1] + (R[3] * e0 + R[4] * e1 + R[5] * e2);
+    const double z = p0[2] + (R[6] * e0 + R[7] * e1 + R[8] * e2);
+    const double sw0 = s * w0, sw1 = s * w1, sw2 = s * w2;
+    const double nw = qw * c - (qx * sw0 + qy * sw1 + qz * sw2);
+    const double nx = qw * sw0 + c * qx + (qy * sw2 - qz * sw1);
+    const double ny = qw * sw1 + c * qy + (qz * sw0 - qx * sw2);
+    const double nz = qw * sw2 + c * qz + (qx * sw1 - qy * sw0);
+    const double d = std::sqrt(nw * nw + nx * nx + ny * ny + nz * nz);
+    out[0] = x;
+    out[1] = y;
+    out[2] = z;
+    out[3] = nw / d;
+    out[4] = nx / d;
+    out[5] = ny / d;
+    out[6] = nz / d;
+}
+
+// out (nv,) = (dexp^-1_{-xi} V_b, qd) for x = (xi, q), u = (V_b, qd) (kernel.py's
+// _position_rate).
+RNEA_INLINE void position_rate(const double* x, const double* u, double* out, int nv) {
+    const double w0 = x[0], w1 = x[1], w2 = x[2], v0 = x[3], v1 = x[4], v2 = x[5];
+    const double p0 = u[0], p1 = u[1], p2 = u[2], r0 = u[3], r1 = u[4], r2 = u[5];
+    const double a0 = w1 * p2 - w2 * p1, a1 = w2 * p0 - w0 * p2, a2 = w0 * p1 - w1 * p0;
+    const double a3 = (w1 * r2 - w2 * r1) + (v1 * p2 - v2 * p1);
+    const double a4 = (w2 * r0 - w0 * r2) + (v2 * p0 - v0 * p2);
+    const double a5 = (w0 * r1 - w1 * r0) + (v0 * p1 - v1 * p0);
+    const double b0 = w1 * a2 - w2 * a1, b1 = w2 * a0 - w0 * a2, b2 = w0 * a1 - w1 * a0;
+    const double b3 = (w1 * a5 - w2 * a4) + (v1 * a2 - v2 * a1);
+    const double b4 = (w2 * a3 - w0 * a5) + (v2 * a0 - v0 * a2);
+    const double b5 = (w0 * a4 - w1 * a3) + (v0 * a1 - v1 * a0);
+    out[0] = p0 + 0.5 * a0 + b0 / 12.0;
+    out[1] = p1 + 0.5 * a1 + b1 / 12.0;
+    out[2] = p2 + 0.5 * a2 + b2 / 12.0;
+    out[3] = r0 + 0.5 * a3 + b3 / 12.0;
+    out[4] = r1 + 0.5 * a4 + b4 / 12.0;
+    out[5] = r2 + 0.5 * a5 + b5 / 12.0;
+    for (int i = 6; i < nv; ++i) out[i] = u[i];
+}
+
+RNEA_INLINE SimResult simulate_floating_body(const Rows& a, const JointTerms& jt,
+                                             const double* t, double dt, double* pose,
+                                             double* twist, double* q, double* qd, double* acc,
+                                             Scratch& S) {
+    const int64_t K = a.N;
+    const int n = a.m.n, nv = n + 6;
+    const double* tau = a.qdd;
+    double cp[7], sp[7];  // pose at the start of the substep, at the current stage
+    std::vector<double> buf(8 * size_t(nv));
+    double *cx = buf.data(), *cv = cx + nv;  // chart position (xi, q), velocity (V_b, qd)
+    double *sx = cv + nv, *sv = sx + nv;     // at the current stage
+    double *ac = sv + nv, *d = ac + nv;      // acceleration, position rate at the stage
+    double *dx = d + nv, *dv = dx + nv;      // weighted sums of the stage slopes
+    for (int64_t r = 0; r < K; ++r) {
+        const double* f = a.ftip_row(r);
+        const double* fe = a.fext_row(r);
+        const double* taur = tau + r * nv;
+        auto accel = [&](const double* p, const double* x, const double* u, double* out) {
+            return forward_row(a.m, jt, x + 6, u + 6, taur, a.vdot0, f, fe, out, S, p, u, a.g);
+        };
+        for (int e = 0; e < 7; ++e) cp[e] = pose[r * 7 + e];
+        for (int e = 0; e < 6; ++e) {
+            cx[e] = 0.0;
+            cv[e] = twist[r * 6 + e];
+        }
+        for (int i = 0; i < n; ++i) {
+            cx[6 + i] = q[r * n + i];
+            cv[6 + i] = qd[r * n + i];
+        }
+        if (!accel(cp, cx, cv, acc + r * nv)) return {1, r, t[r]};
+        if (r == K - 1) break;
+        const double span = t[r + 1] - t[r];
+        int64_t m = int64_t(std::ceil(span / dt * (1.0 - 1e-12)));
+        if (m < 1) m = 1;
+        const double hs = span / double(m);
+        for (int i = 0; i < nv; ++i) ac[i] = acc[r * nv + i];
+        for (int64_t s = 0; s < m; ++s) {
+            const double tnow = t[r] + double(s) * hs;
+            if (s > 0 && !accel(cp, cx, cv, ac)) return {failure(cx, cv, nv), r, tnow};
+            position_rate(cx, cv, d, nv);
+            for (int i = 0; i < nv; ++i) {
+                dx[i] = d[i];
+                dv[i] = ac[i];
+                sx[i] = cx[i] + 0.5 * hs * d[i];
+                sv[i] = cv[i] + 0.5 * hs * ac[i];
+            }
+            for (int stage = 0; stage < 3; ++stage) {
+                exp_pose(cp, sx, sp);
+                if (!accel(sp, sx, sv, ac)) return {failure(sx, sv, nv), r, tnow};
+                position_rate(sx, sv, d, nv);
+                if (stage == 2) break;
+                const double step = stage == 0 ? 0.5 * hs : hs;
+                for (int i = 0; i < nv; ++i) {
+                    dx[i] += 2.0 * d[i];
+                    dv[i] += 2.0 * ac[i];
+                    sx[i] = cx[i] + step * d[i];
+                    sv[i] = cv[i] + step * ac[i];
+                }
+            }
+            for (int i = 0; i < nv; ++i) {
+                cx[i] += hs / 6.0 * (dx[i] + d[i]);
+                cv[i] += hs / 6.0 * (dv[i] + ac[i]);
+            }
+            exp_pose(cp, cx, sp);  // the substep's end; xi back to 0
+            for (int e = 0; e < 7; ++e) cp[e] = sp[e];
+            for (int e = 0; e < 6; ++e) cx[e] = 0.0;
+        }
+        bool finite = true;
+        for (int e = 0; e < 7; ++e) {
+            pose[(r + 1) * 7 + e] = cp[e];
+            if (!std::isfinite(cp[e])) finite = false;
+        }
+        for (int e = 0; e < 6; ++e) twist[(r + 1) * 6 + e] = cv[e];
+        for (int i = 0; i < n; ++i) {
+            q[(r + 1) * n + i] = cx[6 + i];
+            qd[(r + 1) * n + i] = cv[6 + i];
+        }
+        for (int i = 0; i < nv; ++i)
+            if (!(std::isfinite(cx[i]) && std::isfinite(cv[i]))) finite = false;
+        if (!finite) return {2, r + 1, t[r + 1]};
+    }
+    return {0, K, t[K - 1]};
+}
+
 // The entry points of one ISA, and the table of them.
 struct Drivers {
     const char* name;
@@ -278,6 +492,8 @@ struct Drivers {
                     Scratch&);
     SimResult (*simulate)(const Rows&, const JointTerms&, const double*, double, double*,
                           double*, double*, Scratch&);
+    SimResult (*simulate_floating)(const Rows&, const JointTerms&, const double*, double,
+                                   double*, double*, double*, double*, double*, Scratch&);
 };
 
 #define RNEA_DRIVERS(SET, ATTR)                                                              \
@@ -298,8 +514,14 @@ struct Drivers {
                                   Scratch& S) {                                              \
         return simulate_body(a, jt, t, dt, q, qd, qdd, S);                                   \
     }                                                                                        \
+    ATTR SimResult simulate_floating_##SET(const Rows& a, const JointTerms& jt,              \
+                                           const double* t, double dt, double* pose,         \
+                                           double* twist, double* q, double* qd,             \
+                                           double* acc, Scratch& S) {                        \
+        return simulate_floating_body(a, jt, t, dt, pose, twist, q, qd, acc, S);             \
+    }                                                                                        \
     const Drivers drivers_##SET = {#SET, span_##SET, mass_matrix_##SET, forward_##SET,       \
-                                   simulate_##SET};
+                                   simulate_##SET, simulate_floating_##SET};
 
 RNEA_DRIVERS(default, )
 #if RNEA_ISA_SETS
@@ -351,7 +573,7 @@ void mass_matrix(const Rows& a, const double* armature, double* Mq, int threads)
     const Drivers* d = active;
     threads = int(std::max<int64_t>(1, std::min<int64_t>(threads, a.N)));
     on_threads(threads, [&](int k) {
-        Scratch S(a.m.n);
+        Scratch S(a.m.n, a.nv());
         d->mass_matrix(a, armature, Mq, a.N * k / threads, a.N * (k + 1) / threads, S);
     });
 }
@@ -361,15 +583,21 @@ void forward_dynamics(const Rows& a, const JointTerms& jt, double* qdd, uint8_t*
     const Drivers* d = active;
     threads = int(std::max<int64_t>(1, std::min<int64_t>(threads, a.N)));
     on_threads(threads, [&](int k) {
-        Scratch S(a.m.n);
+        Scratch S(a.m.n, a.nv());
         d->forward(a, jt, qdd, ok, a.N * k / threads, a.N * (k + 1) / threads, S);
     });
 }
 
 SimResult simulate(const Rows& a, const JointTerms& jt, const double* t, double dt, double* q,
                    double* qd, double* qdd) {
-    Scratch S(a.m.n);
+    Scratch S(a.m.n, a.nv());
     return active->simulate(a, jt, t, dt, q, qd, qdd, S);
+}
+
+SimResult simulate_floating(const Rows& a, const JointTerms& jt, const double* t, double dt,
+                            double* pose, double* twist, double* q, double* qd, double* acc) {
+    Scratch S(a.m.n, a.nv());
+    return active->simulate_floating(a, jt, t, dt, pose, twist, q, qd, acc, S);
 }
 
 const char* isa() { return active->name; }
