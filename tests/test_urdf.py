@@ -220,8 +220,13 @@ def test_features_match_pinocchio():
 @needs_pinocchio
 def test_locked_branch_and_mimic_match_pinocchio():
     text = feature_urdf(seed=5, branch=True)
-    with pytest.raises(RobotError, match=r"off the chain .*bj1 \(on l2\), bj2 \(on b1\)"):
+    # The whole tree is imported; the mimic joint must be locked, and with the joint it
+    # mimics (rnea's joints are independent).
+    with pytest.raises(RobotError, match=r"joint 'bj3': mimic joints are not supported .*"
+                                         r"--lock bj3"):
         import_urdf(text, "b.urdf", tip="tool")
+    with pytest.raises(RobotError, match=r"mimics the joint 'bj1'"):
+        import_urdf(text, "b.urdf", tip="tool", lock=["bj3"])
     d = import_urdf(text, "b.urdf", tip="tool", lock=True)
     assert d["source"]["locked"] == ["bj1", "bj2", "bj3"]
     model = rnea.from_dict(d, "b.urdf")
@@ -230,9 +235,20 @@ def test_locked_branch_and_mimic_match_pinocchio():
     pm = locked_pinocchio(pin.buildModelFromXML(text), model.joint_names, {"bj3": 0.3})
     assert rel_err(ours(model, q, qd, qdd), pinocchio_torques(pm, model.joint_names, q, qd,
                                                               qdd)) < 1e-9
-    with pytest.raises(RobotError, match="several candidate tips: l4, b2, b3; .*--lock to end "
-                                         "the chain at 'l2'"):
-        import_urdf(text, "b.urdf")
+    # Locking bj1 and bj3 by name leaves a tree: bj2 hangs off l2, in Pinocchio's order.
+    tree = rnea.from_dict(import_urdf(text, "b.urdf", tip="tool", lock=["bj1", "bj3"]), "b")
+    assert tree.joint_names == ("j1", "j2", "bj2", "j3", "j4")
+    assert not tree.is_chain and tree.tip_link == 4
+    q, qd, qdd = random_rows(5, seed=7)
+    pm = locked_pinocchio(pin.buildModelFromXML(text), tree.joint_names, {"bj3": 0.3})
+    assert rel_err(ours(tree, q, qd, qdd), pinocchio_torques(pm, tree.joint_names, q, qd,
+                                                             qdd)) < 1e-9
+    # With lock=True and no --tip the chain ends where the movable branches part.
+    assert import_urdf(text, "b.urdf", lock=True)["source"]["tip"] == "l2"
+    with pytest.raises(RobotError, match=r"cannot lock 'bj9': no movable .*mean 'bj\d'"):
+        import_urdf(text, "b.urdf", lock=["bj9"])
+    with pytest.raises(RobotError, match=r"cannot lock 'l1_mid': a fixed joint"):
+        import_urdf(text, "b.urdf", lock=["l1_mid"])
 
 
 @needs_pinocchio
@@ -437,13 +453,16 @@ ARM = """<robot name="arm">
     (ARM, ["--base", "b", "--tip", "a"], "--tip: the tip link 'a' is not reachable from the "
                                          "base link 'b'"),
     (ARM, ["--tip", "cc"], "--tip: no link named 'cc' \\(did you mean 'c'\\?\\)"),
-    (ARM, ["--tip", "b"], r"movable joints off the chain a -> b: jb \(on b\); lock them"),
+    (ARM, ["--lock", "jbb"], r"--lock: cannot lock 'jbb': no movable joint below the base link "
+                            r"'a' \(did you mean 'j[ab]'\?\)"),
+    (ARM, ["--tip", "c", "--lock", "ja", "--lock", "jb"],
+     "no movable joint between the base link 'a' and the tip link 'c' that is not locked"),
     (ARM.replace('type="revolute"><parent link="b"',
                  'type="revolute"><mimic joint="ja"/><parent link="b"'), [],
-     "joint 'jb': mimic joints are not supported on the chain"),
+     "joint 'jb': mimic joints are not supported .*lock it with --lock jb"),
     (ARM.replace('type="revolute"><parent link="b"',
                  'type="revolute"><mimic joint="ja"/><parent link="b"'),
-     ["--tip", "b", "--lock"], "joint 'jb': mimics the chain joint 'ja'"),
+     ["--tip", "b", "--lock"], "joint 'jb': mimics the joint 'ja', which rnea cannot couple"),
     (ARM.replace('name="jb" type="revolute"', 'name="jb" type="floating"'), [],
      "joint 'jb': floating joints are not supported"),
     (ARM.replace('name="jb" type="revolute"', 'name="jb" type="planar"'), [],
@@ -451,9 +470,9 @@ ARM = """<robot name="arm">
     (ARM.replace('name="jb" type="revolute"', 'name="jb" type="ball"'), [],
      "joint 'jb': unknown joint type 'ball'"),
     (ARM.replace('<link name="c"/>', '<link name="c"/><link name="d"/>').replace(
-        "</robot>", '<joint name="jc" type="prismatic"><parent link="b"/><child link="d"/>'
-                    '</joint></robot>'), [],
-     "several candidate tips: c, d; choose one with --tip, or --lock to end the chain at 'b'"),
+        "</robot>", '<joint name="jc" type="prismatic"><parent link="a"/><child link="d"/>'
+                    '</joint></robot>'), ["--lock"],
+     "several candidate tips: d, c; choose one with --tip$"),
     (ARM.replace('<child link="c"/>', '<child link="b"/>'), [],
      "joint 'jb': link 'b' is already the child of joint 'ja'"),
     (ARM.replace('<link name="c"/>', '<link name="c"/><link name="z"/>'), [],

@@ -4,7 +4,7 @@ import click
 
 from rnea.errors import visible
 
-from .options import debug_option, fail, handle_errors, robot_argument
+from .options import debug_option, fail, handle_errors, robot_argument, urdf_choices
 
 
 def summary(model) -> list[str]:
@@ -19,10 +19,13 @@ def summary(model) -> list[str]:
     links = [visible(name) for name in model.link_names]
     width = max(len(j) for j in joints)
     lwidth = max(len(name) for name in links)
-    for i in range(model.n):
-        mass = model.G[i, 3:, 3:].trace() / 3.0
-        lines.append(f"  {joints[i]:<{width}}  {model.kinds[i]:<9}  "
-                     f"{links[i]:<{lwidth}}  mass {mass:.6g} kg")
+    if model.is_chain:
+        for i in range(model.n):
+            mass = model.G[i, 3:, 3:].trace() / 3.0
+            lines.append(f"  {joints[i]:<{width}}  {model.kinds[i]:<9}  "
+                         f"{links[i]:<{lwidth}}  mass {mass:.6g} kg")
+    else:
+        lines += _outline(model, joints, links)
     lines.append(f"total mass: {model.total_mass():.6g} kg")
     g = ", ".join(f"{x:g}" for x in model.gravity)
     lines.append(f"gravity: [{g}] m/s^2")
@@ -31,6 +34,27 @@ def summary(model) -> list[str]:
     else:
         lines.append("warnings: none")
     return lines
+
+
+def _outline(model, joints, links) -> list[str]:
+    """The tree: each link under its parent, indented, with its joint, kind and mass; the
+    link carrying the tip frame {n+1} is marked."""
+    rows, stack = [], [(c, 1) for c in reversed(
+        [i for i in range(model.n) if model.parent[i] < 0])]
+    while stack:
+        i, depth = stack.pop()
+        rows.append((i, depth))
+        stack.extend((c, depth + 1) for c in reversed(model.children[i]))
+    heads = [f"{'  ' * d}{links[i]}" for i, d in rows]
+    hw = max(len(h) for h in heads)
+    jw = max(len(j) for j in joints)
+    out = ["  base"]
+    for (i, _), head in zip(rows, heads):
+        mass = model.G[i, 3:, 3:].trace() / 3.0
+        tip = "  (tip {n+1})" if i == model.tip_link else ""
+        out.append(f"  {head:<{hw}}  joint {joints[i]:<{jw}}  {model.kinds[i]:<9}  "
+                   f"mass {mass:.6g} kg{tip}")
+    return out
 
 
 @click.command()
@@ -47,7 +71,7 @@ def check(robot, strict, debug):
     """
     from rnea import load_robot
 
-    model = load_robot(robot)
+    model = load_robot(robot, **urdf_choices())
     for line in summary(model):
         click.echo(line)
     if strict and model.warnings:

@@ -13,6 +13,7 @@ from .options import (
     output_option,
     precision_option,
     trajectory_argument,
+    urdf_options,
 )
 
 method_choice = click.Choice(["savgol", "spline", "central"])
@@ -33,6 +34,7 @@ method_choice = click.Choice(["savgol", "spline", "central"])
 @click.option("--robot", metavar="ROBOT", default=None,
               help="Take the joints (and {joint} names for --columns) from ROBOT; default: "
                    "every q1, q2, ... column.")
+@urdf_options
 @output_option
 @columns_option
 @precision_option

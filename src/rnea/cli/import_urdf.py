@@ -11,18 +11,23 @@ from .options import debug_option, handle_errors
 @click.argument("urdf", metavar="FILE.urdf")
 @click.option("--base", default=None, metavar="LINK", help="Base link {0} (default: the root).")
 @click.option("--tip", default=None, metavar="LINK",
-              help="Tip link, the frame {n+1} (default: the child of the last movable joint, "
-                   "when the movable joints end in one link).")
-@click.option("--lock", is_flag=True,
-              help="Hold movable joints off the chain (fingers, ...) at 0 and lump what they "
-                   "carry into the link they hang from.")
+              help="Tip link, the frame {n+1} is fixed to it (default: the child of the last "
+                   "movable joint in Pinocchio's order: for a chain, its last joint).")
+@click.option("--lock", multiple=True, is_flag=False, flag_value="*", default=(),
+              metavar="JOINT",
+              help="Hold JOINT at 0 (a mimic joint at its offset) and lump what it carries into "
+                   "the link it hangs from; repeatable. A bare --lock holds every joint off the "
+                   "chain base -> tip (fingers, ...): the robot is that chain.")
+@click.option("--lock-off-chain", is_flag=True, help="The same as a bare --lock.")
 @click.option("--name", default=None, help="The robot's name (default: the URDF's).")
 @click.option("-o", "--output", default="-", metavar="FILE", show_default=True,
               help="YAML file to write; - for stdout.")
 @debug_option
 @handle_errors
-def import_urdf(urdf, base, tip, lock, name, output, debug):
-    """Write the chain base -> tip of FILE.urdf as a robot YAML that `rnea torques` loads.
+def import_urdf(urdf, base, tip, lock, lock_off_chain, name, output, debug):
+    """Write FILE.urdf as a robot YAML that `rnea torques` loads: every movable joint below
+    the base becomes a link of the tree, in Pinocchio's joint order (depth first, siblings by
+    joint name).
 
     Fixed joints are merged, each {i} sits at the centre of mass of its merged link with the
     URDF link frame's axes, and the URDF joint names are kept (usable in --columns templates).
@@ -36,10 +41,15 @@ def import_urdf(urdf, base, tip, lock, name, output, debug):
     for flag, value in (("--base", base), ("--tip", tip), ("--name", name)):
         if value is not None:
             words += [flag, value]
-    if lock:
+    names = [v for v in lock if v != "*"]
+    for v in names:
+        words += ["--lock", v]
+    off_chain = lock_off_chain or "*" in lock
+    if off_chain:
         words.append("--lock")
     if output != "-":
         words += ["-o", output]
+    lock = (True if not names else ("*", *names)) if off_chain else tuple(names)
     d = import_urdf_file(urdf, base=base, tip=tip, lock=lock, name=name,
                          command=shlex.join(words))
     text = to_yaml(d)

@@ -127,10 +127,16 @@ def _quiet_broken_pipe():
     sys.exit(0)
 
 
+def urdf_choices() -> dict:
+    """The --tip, --lock and --base of the running command (see :data:`robot_argument`)."""
+    ctx = click.get_current_context(silent=True)
+    return dict(ctx.meta.get("rnea.urdf", {})) if ctx is not None else {}
+
+
 def load_model(spec: str):
     from rnea import load_robot
 
-    model = load_robot(spec)
+    model = load_robot(spec, **urdf_choices())
     for w in model.warnings:
         click.echo(f"rnea: warning: {model.source}: {w}", err=True)
     return model
@@ -138,7 +144,54 @@ def load_model(spec: str):
 
 debug_option = click.option("--debug", "-v", "debug", is_flag=True,
                             help="Show the full traceback on errors (for bug reports).")
-robot_argument = click.argument("robot", metavar="ROBOT")
+def _keep_urdf_choice(ctx, param, value):
+    choices = ctx.meta.setdefault("rnea.urdf", {})
+    if param.name == "lock":
+        # A bare --lock (or --lock-off-chain) locks every joint off the chain base -> tip.
+        names = [v for v in value if v != "*"]
+        if "*" in value or choices.get("lock") is True:
+            choices["lock"] = True if not names else ("*", *names)
+        elif names:
+            choices["lock"] = tuple(names)
+    elif param.name == "lock_off_chain":
+        if value:
+            old = choices.get("lock")
+            choices["lock"] = True if not old or old is True else ("*", *old)
+    elif value is not None:
+        choices[param.name] = value
+    return value
+
+
+_URDF_OPTIONS = (
+    click.option("--tip", default=None, metavar="LINK", expose_value=False,
+                 callback=_keep_urdf_choice,
+                 help="URDF robot: the link the end-effector frame {n+1} is fixed to "
+                      "(default: the child of the last movable joint in Pinocchio's order)."),
+    click.option("--lock", multiple=True, is_flag=False, flag_value="*", default=(),
+                 metavar="JOINT", expose_value=False, callback=_keep_urdf_choice,
+                 help="URDF robot: hold JOINT at 0 and lump what it carries into its parent "
+                      "link (repeatable); a bare --lock holds every joint off the chain "
+                      "base -> tip."),
+    click.option("--lock-off-chain", is_flag=True, expose_value=False,
+                 callback=_keep_urdf_choice,
+                 help="URDF robot: hold every joint off the chain base -> tip at 0 (the "
+                      "robot is that chain; as a bare --lock)."),
+    click.option("--base", default=None, metavar="LINK", expose_value=False,
+                 callback=_keep_urdf_choice,
+                 help="URDF robot: the base link {0} (default: the root)."),
+)
+
+
+def urdf_options(f):
+    """--tip, --lock, --lock-off-chain and --base, kept for :func:`load_model`."""
+    for option in reversed(_URDF_OPTIONS):
+        f = option(f)
+    return f
+
+
+def robot_argument(f):
+    """ROBOT, with the options that choose what a URDF robot becomes."""
+    return click.argument("robot", metavar="ROBOT")(urdf_options(f))
 trajectory_argument = click.argument("trajectory", metavar="TRAJ", default="-")
 output_option = click.option("-o", "--output", default="-", metavar="FILE", show_default=True,
                              help="Output table (.csv, .csv.gz or .parquet); - for stdout.")

@@ -2,7 +2,7 @@
 
 import click
 
-from .options import debug_option, handle_errors, load_model
+from .options import debug_option, handle_errors, load_model, urdf_options
 
 
 @click.command()
@@ -18,6 +18,7 @@ from .options import debug_option, handle_errors, load_model
               help="Only these columns, by exact name, comma-separated.")
 @click.option("--robot", metavar="ROBOT", default=None,
               help="The robot, to label joint columns in rad or m, N m or N by joint kind.")
+@urdf_options
 @click.option("--title", default=None, help="Figure title (default: the file name).")
 @click.option("--dpi", type=click.IntRange(30, 600), default=100, show_default=True)
 @debug_option

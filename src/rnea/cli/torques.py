@@ -13,6 +13,7 @@ from .options import (
     load_model,
     robot_argument,
     table_options,
+    urdf_choices,
 )
 
 
@@ -69,13 +70,14 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
     if out_dir is not None:
         if output != "-":
             fail("-o/--output is for one TRAJ; with --out-dir outputs are named after inputs")
-        from rnea.jobs.plan import Options
+        from rnea.jobs.plan import Options, Robot
         from rnea.jobs.pool import run as run_batch
         from rnea.jobs.table import check_ftip
 
         check_ftip(ftip, allow_nan)  # once, not once per file
         options = Options(column_map(columns), ftip, precision, allow_nan, threads,
                           derivation, ignore_extra)
+        robot = Robot.load(robot, **urdf_choices())
         _report(run_batch(robot, trajectory, out_dir, dump_dir=dump_dir, options=options,
                           jobs=jobs, force=force, scheduler=scheduler, progress=_progress()))
         return

@@ -55,27 +55,30 @@ class Robot:
     source: str
     urdf: bool = False
     path: str | None = None
+    urdf_options: tuple = ()   # (key, value) pairs: tip, lock, base for a URDF
 
     @classmethod
-    def load(cls, spec) -> Robot:
+    def load(cls, spec, *, tip=None, lock=False, base=None) -> Robot:
         """From a built-in name or a YAML/URDF path (errors as :func:`rnea.load_robot`)."""
         from ..model import load_robot, resolve
+        from ..model.builtin import urdf_options
 
-        load_robot(spec)  # validates, with the usual one-line errors
+        load_robot(spec, tip=tip, lock=lock, base=base)  # validates, one-line errors
         path = resolve(spec)
         return cls(path.read_text(encoding="utf-8"), str(spec),
-                   path.suffix.lower() == ".urdf", str(path.resolve()))
+                   path.suffix.lower() == ".urdf", str(path.resolve()),
+                   tuple(sorted(urdf_options(tip, lock, base).items())))
 
     def model(self):
-        return _parse_robot(self.text, self.source, self.urdf)
+        return _parse_robot(self.text, self.source, self.urdf, self.urdf_options)
 
 
 @functools.lru_cache(maxsize=8)
-def _parse_robot(text: str, source: str, urdf: bool):
+def _parse_robot(text: str, source: str, urdf: bool, options: tuple = ()):
     if urdf:
         from ..model.urdf import model_from_urdf_text
 
-        return model_from_urdf_text(text, source)
+        return model_from_urdf_text(text, source, **dict(options))
     from ..model import parse_yaml
 
     return parse_yaml(text, source)

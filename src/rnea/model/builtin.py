@@ -43,16 +43,44 @@ def resolve(spec) -> Path:
     return builtin_path(spec)
 
 
-def load_robot(spec) -> Model:
-    """A :class:`Model` from a YAML or URDF path or a built-in robot's name (e.g. ``"ur5"``)."""
+def load_robot(spec, *, tip: str | None = None, lock=False, base: str | None = None) -> Model:
+    """A :class:`Model` from a YAML or URDF path or a built-in robot's name (e.g. ``"ur5"``).
+
+    ``tip``, ``lock`` and ``base`` choose what a URDF becomes (see
+    :func:`rnea.model.urdf.import_urdf`: the whole tree by default, ``tip`` the link {n+1}
+    is fixed to, ``lock`` joint names held at 0, or True for every joint off the chain
+    base -> tip); they are an error for a YAML robot, which has made those choices already.
+    """
     path = resolve(spec)
     source = str(spec)
     text = read_text(path, source)
     if path.suffix.lower() == ".urdf":
         from .urdf import model_from_urdf_text
 
-        return model_from_urdf_text(text, source)
+        return model_from_urdf_text(text, source, **urdf_options(tip, lock, base))
+    check_no_urdf_options(source, tip, lock, base)
     return parse_yaml(text, source)
 
 
-__all__ = ["builtin_names", "builtin_path", "load_robot", "read_text", "resolve"]
+def urdf_options(tip=None, lock=False, base=None) -> dict:
+    """The keyword arguments of :func:`rnea.model.urdf.import_urdf` that were given."""
+    out = {}
+    if tip is not None:
+        out["tip"] = tip
+    if lock:
+        out["lock"] = lock if lock is True or isinstance(lock, str) else tuple(lock)
+    if base is not None:
+        out["base"] = base
+    return out
+
+
+def check_no_urdf_options(source, tip=None, lock=False, base=None):
+    given = [flag for flag, v in (("--tip", tip), ("--lock", lock), ("--base", base))
+             if v not in (None, False, (), [])]
+    if given:
+        raise RobotError(f"{', '.join(given)} only apply to a URDF robot (this robot's "
+                         "description fixes its tree and tip already)", source)
+
+
+__all__ = ["builtin_names", "builtin_path", "check_no_urdf_options", "load_robot", "read_text",
+           "resolve", "urdf_options"]

@@ -35,7 +35,7 @@ import numpy as np
 
 from ..errors import RobotError
 from . import lie
-from .model import DEFAULT_GRAVITY, Model, from_dict
+from .model import BASE, DEFAULT_GRAVITY, Model, from_dict
 
 MOVABLE = ("revolute", "continuous", "prismatic")
 UNSUPPORTED = ("floating", "planar")
@@ -340,14 +340,47 @@ def _lumped(parts) -> tuple[float, np.ndarray, np.ndarray]:
     return m, c, I
 
 
-def import_urdf(text: str, source: str | None = None, *, base: str | None = None,
-                tip: str | None = None, lock: bool = False, name: str | None = None,
-                command: str | None = None) -> dict:
-    """The rnea YAML description (a dict, see :data:`FRAMES_NOTE`) of a URDF's chain.
+def _preorder(urdf: URDF, base: str) -> list:
+    """The joints below ``base`` depth first, siblings by joint name (byte order).
 
-    ``base`` defaults to the root link, ``tip`` to the child of the last movable joint when
-    the movable joints below the base end in one link (with ``lock``, to the link where
-    several such branches part). ``command`` is recorded under ``source``.
+    This is the order of Pinocchio's ``buildModelFromUrdf`` (urdfdom keeps a link's child
+    joints in a map sorted by name, not in file order), so that rnea's joint i is
+    Pinocchio's joint i.
+    """
+    order, stack = [], [base]
+    while stack:
+        item = stack.pop()
+        if not isinstance(item, str):
+            order.append(item)
+            item = item.child
+        stack.extend(sorted(urdf.children[item], key=lambda j: j.name.encode("utf-8"),
+                            reverse=True))
+    return order
+
+
+def _lock_request(lock) -> tuple[bool, list]:
+    """(off_chain, named joints) from ``lock``: True (or "*") locks every joint off the
+    chain base -> tip; a joint name or a list of them locks those joints."""
+    if lock is True:
+        return True, []
+    if not lock:
+        return False, []
+    names = [lock] if isinstance(lock, str) else list(lock)
+    return "*" in names, [str(n) for n in names if n != "*"]
+
+
+def import_urdf(text: str, source: str | None = None, *, base: str | None = None,
+                tip: str | None = None, lock=False, name: str | None = None,
+                command: str | None = None) -> dict:
+    """The rnea YAML description (a dict, see :data:`FRAMES_NOTE`) of a URDF's tree.
+
+    Every movable joint below ``base`` (default: the root link) becomes a link, in
+    Pinocchio's order (:func:`_preorder`); fixed joints are merged. ``lock`` holds joints at
+    0 (a mimic joint at its offset) and lumps what they carry into the link they hang from:
+    a list of joint names, or True for every joint off the chain base -> tip (the robot is
+    then that chain). ``tip`` is the link {n+1} is fixed to; by default the child of the last
+    movable joint in that order (for a chain, its last joint; with ``lock=True``, the link
+    where several branches part). ``command`` is recorded under ``source``.
     """
     urdf = parse_urdf(text, source)
     base = base or urdf.root
@@ -355,32 +388,51 @@ def import_urdf(text: str, source: str | None = None, *, base: str | None = None
     below = _subtree_joints(urdf, base)
     for j in below:
         if j.type in UNSUPPORTED:
-            raise RobotError(f"{j.type} joints are not supported (rnea models serial chains of "
-                             "revolute, continuous and prismatic joints)", source,
+            raise RobotError(f"{j.type} joints are not supported (rnea models kinematic trees "
+                             "of revolute, continuous and prismatic joints)", source,
                              f"joint '{j.name}'")
+    off_chain, named = _lock_request(lock)
+    below_names = {j.name for j in below if j.type in MOVABLE}
+    for jn in named:
+        if jn not in below_names:
+            import difflib
+
+            close = difflib.get_close_matches(jn, sorted(below_names), n=1)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            what = ("a fixed joint" if jn in urdf.joints and urdf.joints[jn].type == "fixed"
+                    else f"no movable joint below the base link '{base}'")
+            raise RobotError(f"cannot lock '{jn}': {what}{hint}", source, "--lock")
+    held = set(named)
+    order = _preorder(urdf, base)
     if tip is None:
-        tip = _default_tip(urdf, base, below, lock)
+        if off_chain:
+            tip = _default_tip(urdf, base, below, True)
+        else:
+            free = [j for j in order if j.type in MOVABLE and j.name not in held]
+            if not free:
+                raise RobotError(f"no movable joint below the base link '{base}'"
+                                 + (" that is not locked" if held else ""), source)
+            tip = free[-1].child
     _check_link(urdf, tip, "--tip")
     path = _path(urdf, base, tip)
     if path is None:
         raise RobotError(f"the tip link '{tip}' is not reachable from the base link '{base}' "
                          f"(it is not below it in the tree)", source, "--tip")
-    path_joints = [urdf.parent_joint[link] for link in path[1:]]
-    chain = [j for j in path_joints if j.type in MOVABLE]
-    if not chain:
+    path_joints = {urdf.parent_joint[link].name for link in path[1:]}
+    if off_chain:
+        bodies = [j for j in order if j.type in MOVABLE and j.name in path_joints
+                  and j.name not in held]
+    else:
+        bodies = [j for j in order if j.type in MOVABLE and j.name not in held]
+    if not any(j.name in path_joints for j in bodies):
         raise RobotError(f"no movable joint between the base link '{base}' and the tip link "
-                         f"'{tip}'", source, "--tip")
-    on_chain = {j.name for j in chain}
-    for j in chain:
+                         f"'{tip}'" + (" that is not locked" if held else ""), source, "--tip")
+    is_body = {j.name for j in bodies}
+    for j in bodies:
         if j.mimic:
-            raise RobotError(f"mimic joints are not supported on the chain (it mimics "
-                             f"'{j.mimic[0]}'; rnea's joints are independent)", source,
-                             f"joint '{j.name}'")
-    off = [j for j in below if j.type in MOVABLE and j.name not in on_chain]
-    if off and not lock:
-        names = ", ".join(f"{j.name} (on {j.parent})" for j in off)
-        raise RobotError(f"movable joints off the chain {base} -> {tip}: {names}; lock them at "
-                         "0 (--lock) or choose another --tip", source)
+            raise RobotError(f"mimic joints are not supported (it mimics '{j.mimic[0]}'; "
+                             f"rnea's joints are independent): lock it with --lock {j.name}",
+                             source, f"joint '{j.name}'")
 
     def locked_value(j, seen=()):
         if j.mimic is None:
@@ -389,25 +441,25 @@ def import_urdf(text: str, source: str | None = None, *, base: str | None = None
         if target is None:
             raise RobotError(f"<mimic joint=\"{j.mimic[0]}\">: no such joint", source,
                              f"joint '{j.name}'")
-        if target.name in on_chain:
-            raise RobotError(f"mimics the chain joint '{target.name}', which rnea cannot "
-                             "couple", source, f"joint '{j.name}'")
+        if target.name in is_body:
+            raise RobotError(f"mimics the joint '{target.name}', which rnea cannot couple: "
+                             f"lock both or neither", source, f"joint '{j.name}'")
         if target.name in seen:
             raise RobotError("mimic joints form a cycle", source, f"joint '{j.name}'")
         return j.mimic[2] + j.mimic[1] * locked_value(target, seen + (j.name,))
 
     # Home poses of every link below the base in {0}, and the body each one moves with.
+    index = {j.name: k for k, j in enumerate(bodies, start=1)}
     X = {base: np.eye(4)}
     body = {base: 0}
-    body_link = [base] + [j.child for j in chain]
     locked = []
     for j in below:
         q = 0.0
-        if j.type in MOVABLE and j.name not in on_chain:
+        if j.type in MOVABLE and j.name not in is_body:
             q = locked_value(j)
             locked.append(j.name)
         X[j.child] = X[j.parent] @ j.transform(q)
-        body[j.child] = (body_link.index(j.child) if j.name in on_chain else body[j.parent])
+        body[j.child] = index[j.name] if j.name in is_body else body[j.parent]
     for link in X:
         lk = urdf.links[link]
         if body[link] and np.linalg.eigvalsh(lk.inertia).min() < -1e-12 * max(
@@ -416,7 +468,7 @@ def import_urdf(text: str, source: str | None = None, *, base: str | None = None
                              f"link '{link}'")
 
     links = []
-    for k, j in enumerate(chain, start=1):
+    for k, j in enumerate(bodies, start=1):
         Xk_inv = lie.inv_se3(X[j.child])
         parts = []
         for link, b in body.items():
@@ -431,8 +483,15 @@ def import_urdf(text: str, source: str | None = None, *, base: str | None = None
         T_link_com[:3, 3] = com
         M = X[j.child] @ T_link_com
         A = lie.adjoint(lie.inv_se3(T_link_com)) @ j.screw()
-        links.append({"name": j.child, "joint": j.name, "M": _tidy(M), "A": _tidy(A),
-                      "mass": _tidy(mass), "inertia": _tidy(inertia)})
+        entry = {"name": j.child, "joint": j.name}
+        parent = body[j.parent]
+        if parent != k - 1:     # only where it is not the default (chains keep their bytes)
+            entry["parent"] = bodies[parent - 1].child if parent else BASE
+        entry.update({"M": _tidy(M), "A": _tidy(A), "mass": _tidy(mass),
+                      "inertia": _tidy(inertia)})
+        links.append(entry)
+    chain = all(body[j.parent] == k - 1 for k, j in enumerate(bodies, start=1)) \
+        and body[tip] == len(bodies)
 
     # Gravity points along the root's -z; {0} is the base frame (the joints above it at 0).
     R_root_base = np.eye(3)
@@ -441,19 +500,23 @@ def import_urdf(text: str, source: str | None = None, *, base: str | None = None
     gravity = R_root_base.T @ np.array(DEFAULT_GRAVITY)
     file = Path(source).name if source else "<urdf>"
     record = {"file": str(source) if source else "<urdf>", "robot": urdf.name, "base": base,
-              "tip": tip, "chain": path}
+              "tip": tip, ("chain" if chain else "tip_path"): path}
     if locked:
         record["locked"] = locked
     if command:
         record["command"] = command
+    shape = f"{base} -> {tip}" if chain else f"a tree on {base}, tip {tip}"
+    tip_entry = {"name": tip, "M": _tidy(X[tip])}
+    if body[tip] != len(bodies):
+        tip_entry["link"] = bodies[body[tip] - 1].child
     return {
         "name": name or urdf.name,
-        "description": f"{urdf.name} from {file}: {len(chain)} joints, {base} -> {tip}"
+        "description": f"{urdf.name} from {file}: {len(bodies)} joints, {shape}"
                        + (f", {len(locked)} locked" if locked else ""),
         "source": record,
         "gravity": _tidy(gravity),
         "links": links,
-        "tip": {"name": tip, "M": _tidy(X[tip])},
+        "tip": tip_entry,
     }
 
 
