@@ -350,7 +350,7 @@ def test_derived_velocities_in_a_batch_equal_the_single_file_run(logs):
 def dying(markers, deaths):
     r = jobs_plan.Robot.load(ROBOT)
     Path(markers).mkdir(exist_ok=True)
-    return DyingRobot(r.text, r.source, r.urdf, r.path, str(markers), deaths)
+    return DyingRobot(r.text, r.source, r.urdf, r.path, markers=str(markers), deaths=deaths)
 
 
 def test_a_worker_process_that_dies_is_replaced_and_its_file_redone(logs):

@@ -138,7 +138,8 @@ def test_a_task_whose_worker_dies_runs_again(logs, scheduler):
     assert local.exit_code == 0
     r = jobs_plan.Robot.load(ROBOT)
     Path("markers").mkdir()
-    robot = DyingRobot(r.text, r.source, r.urdf, r.path, os.path.abspath("markers"), 1)
+    robot = DyingRobot(r.text, r.source, r.urdf, r.path, markers=os.path.abspath("markers"),
+                       deaths=1)
     s = jobs_pool.run(robot, ["logs/f01.csv", "logs/f02.csv"], "remote", scheduler=scheduler)
     assert Path("markers/death-0").exists()      # a worker did die ...
     assert [x.error for x in s.results] == [None, None]

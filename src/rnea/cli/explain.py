@@ -11,6 +11,7 @@ from .options import (
     handle_errors,
     ignore_extra_option,
     load_model,
+    load_option,
     robot_argument,
 )
 
@@ -27,6 +28,7 @@ from .options import (
 @click.option("--qdd", "qdd_text", metavar="QDD1,...", default=None,
               help="Joint accelerations (rad/s^2 or m/s^2); default 0.")
 @ftip_option
+@load_option
 @click.option("--precision", type=click.IntRange(1, 17), default=6, show_default=True,
               metavar="N", help="Significant digits printed (17: exactly the dumped values).")
 @click.option("--symbolic", is_flag=True,
@@ -37,7 +39,7 @@ from .options import (
 @ignore_extra_option
 @debug_option
 @handle_errors
-def explain(robot, trajectory, row, q_text, qd_text, qdd_text, ftip, precision, symbolic,
+def explain(robot, trajectory, row, q_text, qd_text, qdd_text, ftip, loads, precision, symbolic,
             latex, columns, ignore_extra, debug):
     """Walk the Newton-Euler recursion for one row, every term of every equation shown.
 
@@ -52,8 +54,8 @@ def explain(robot, trajectory, row, q_text, qd_text, qdd_text, ftip, precision, 
 
     ftip = check_ftip(ftip, flag=False)
     if symbolic:
-        if trajectory or row is not None or q_text or qd_text or qdd_text:
-            fail("--symbolic takes no TRAJ, --row or --q/--qd/--qdd: it prints the torques "
+        if trajectory or row is not None or q_text or qd_text or qdd_text or loads:
+            fail("--symbolic takes no TRAJ, --row, --load or --q/--qd/--qdd: it prints the torques "
                  "for all q, qd, qdd")
         from rnea.explain import symbolic as sym
 
@@ -72,11 +74,13 @@ def explain(robot, trajectory, row, q_text, qd_text, qdd_text, ftip, precision, 
     if trajectory is not None:
         if row is None:
             fail("which row of TRAJ? give --row K (data rows count from 1)")
-        r = read_row(model, trajectory, row, column_map(columns), ignore_extra=ignore_extra)
+        r = read_row(model, trajectory, row, column_map(columns), ignore_extra=ignore_extra,
+                     loads=loads)
         q, qd, qdd = r.q, r.qd, r.qdd
         f = r.ftip if r.ftip is not None else ftip
         when = f", {r.time_name} = {r.t:g} s" if r.t is not None else ""
         title = f"rnea explain: {model.name} ({model.n} joints), row {row} of {r.source}{when}"
+        terms = r.loads
     elif inline:
         if row is not None:
             fail("--row needs a TRAJ file")
@@ -88,10 +92,12 @@ def explain(robot, trajectory, row, q_text, qd_text, qdd_text, ftip, precision, 
                           model.name)
         qdd = parse_vector(qdd_text if qdd_text is not None else zeros, model.n, "--qdd",
                            model.name)
-        f = ftip
+        if loads:
+            fail("--load reads its columns from a TRAJ row (give TRAJ --row K)")
+        f, terms = ftip, ()
         title = f"rnea explain: {model.name} ({model.n} joints), q, qd, qdd as given"
     else:
         fail("nothing to explain: give TRAJ --row K, or --q (with --qd, --qdd), "
              "or --symbolic")
-    click.echo(format_explanation(explain_row(model, q, qd, qdd, f), precision, title),
+    click.echo(format_explanation(explain_row(model, q, qd, qdd, f, terms), precision, title),
                nl=False)

@@ -7,6 +7,7 @@ from .options import (
     ftip_option,
     handle_errors,
     load_model,
+    load_option,
     robot_argument,
     table_options,
     trajectory_argument,
@@ -17,18 +18,20 @@ from .options import (
 @robot_argument
 @trajectory_argument
 @ftip_option
+@load_option
 @table_options
 @handle_errors
-def forward(robot, trajectory, ftip, output, columns, precision, allow_nan, threads,
+def forward(robot, trajectory, ftip, loads, output, columns, precision, allow_nan, threads,
             ignore_extra, debug):
     """Accelerations qdd1..qddn from the q, qd and tau1..taun columns of TRAJ.
 
     The inverse of `rnea torques`, friction and armature included:
     qdd = (M + diag(armature))^-1 (tau - c - g - J^T F_tip - friction). A tip wrench comes
-    from ftip_* columns or --ftip; a time column is copied through.
+    from ftip_* columns or --ftip, loads on links from the columns of --load; a time
+    column is copied through.
     """
     from rnea.jobs.commands import forward as run
 
     run(load_model(robot), trajectory, output, ftip=ftip, columns=column_map(columns),
         precision=precision, allow_nonfinite=allow_nan, threads=threads,
-        ignore_extra=ignore_extra)
+        ignore_extra=ignore_extra, loads=loads)

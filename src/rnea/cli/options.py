@@ -203,6 +203,14 @@ ftip_option = click.option(
     "--ftip", nargs=6, type=float, default=None, metavar="MX MY MZ FX FY FZ",
     help="Constant wrench the end-effector applies to the environment, in {n+1} "
          "(used when the table has no ftip_* columns).")
+load_option = click.option(
+    "--load", "loads", multiple=True, metavar="NAME=LINK",
+    help="An external load NAME acting ON link LINK (a ground reaction pushes the foot up; "
+         "F_tip is the opposite: what the end-effector applies to the environment), read per "
+         "row from columns NAME_fx NAME_fy NAME_fz (N) and optionally NAME_mx NAME_my NAME_mz "
+         "(a free moment, N m) and NAME_px NAME_py NAME_pz (where the force acts, m; default "
+         "the link's origin {i} at that row's q), all in the world frame {0}. Repeatable; "
+         "loads on one link add.")
 precision_option = click.option(
     "--precision", type=click.IntRange(1, 17), default=None, metavar="N",
     help="Write N significant digits instead of the exact shortest round-trip form.")

@@ -10,6 +10,7 @@ from .options import (
     handle_errors,
     ignore_extra_option,
     load_model,
+    load_option,
     output_option,
     precision_option,
     robot_argument,
@@ -41,18 +42,20 @@ def _numbers(text, option: str, n: int, robot: str):
 @click.option("--dt", type=float, default=1e-3, show_default=True, metavar="SECONDS",
               help="Largest RK4 substep; each interval between stamps is split evenly.")
 @ftip_option
+@load_option
 @output_option
 @columns_option
 @precision_option
 @ignore_extra_option
 @debug_option
 @handle_errors
-def simulate(robot, torques, q0, qd0, dt, ftip, output, columns, precision, ignore_extra,
+def simulate(robot, torques, q0, qd0, dt, ftip, loads, output, columns, precision, ignore_extra,
              debug):
     """Integrate (q, qd) from --q0/--qd0 under the torque rows of TORQUES.
 
     TORQUES has a time column t (or time) and tau1..taun; each row's torque (and tip
-    wrench, from ftip_* columns or --ftip) is held until the next time stamp, and the
+    wrench, from ftip_* columns or --ftip, and --load columns) is held until the next time
+    stamp (a load without point columns at its link's origin at the interval's start), and the
     motion is integrated by RK4 with substeps of at most --dt, friction and armature
     included. Writes t, q1..qn, qd1..qdn, qdd1..qddn at every stamp: a table `rnea torques`
     reads back into the same torques.
@@ -63,4 +66,4 @@ def simulate(robot, torques, q0, qd0, dt, ftip, output, columns, precision, igno
     q0 = _numbers(q0, "--q0", model.n, model.name)
     qd0 = None if qd0 is None else _numbers(qd0, "--qd0", model.n, model.name)
     run(model, torques, output, q0=q0, qd0=qd0, dt=dt, ftip=ftip, columns=column_map(columns),
-        precision=precision, ignore_extra=ignore_extra)
+        precision=precision, ignore_extra=ignore_extra, loads=loads)

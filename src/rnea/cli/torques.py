@@ -11,6 +11,7 @@ from .options import (
     ftip_option,
     handle_errors,
     load_model,
+    load_option,
     robot_argument,
     table_options,
     urdf_choices,
@@ -45,10 +46,11 @@ from .options import (
 @click.option("--derive-order", type=click.IntRange(min=2), default=3, show_default=True,
               help="With --derive: savgol polynomial order.")
 @ftip_option
+@load_option
 @table_options
 @handle_errors
 def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive,
-            derive_method, derive_window, derive_order, ftip, output, columns,
+            derive_method, derive_window, derive_order, ftip, loads, output, columns,
             precision, allow_nan, threads, ignore_extra, debug):
     """Joint torques tau1..taun for each row (q, qd, qdd) of TRAJ.
 
@@ -75,8 +77,10 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
         from rnea.jobs.table import check_ftip
 
         check_ftip(ftip, allow_nan)  # once, not once per file
+        from rnea.io.loads import resolve
+
         options = Options(column_map(columns), ftip, precision, allow_nan, threads,
-                          derivation, ignore_extra)
+                          derivation, ignore_extra, resolve(loads, model))
         robot = Robot.load(robot, **urdf_choices())
         _report(run_batch(robot, trajectory, out_dir, dump_dir=dump_dir, options=options,
                           jobs=jobs, force=force, scheduler=scheduler, progress=_progress()))
@@ -93,7 +97,7 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
     (trajectory,) = trajectory
     run(model, trajectory, output, dump_dir=dump_dir, columns=column_map(columns), ftip=ftip,
         precision=precision, allow_nonfinite=allow_nan, threads=threads, derive=derivation,
-        ignore_extra=ignore_extra)
+        ignore_extra=ignore_extra, loads=loads)
 
 
 def _progress():

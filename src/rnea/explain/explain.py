@@ -5,9 +5,10 @@ The quantities T_{i,i-1}, V_i, Vdot_i, F_i and tau_i come from the kernel
 terms of each equation are then evaluated from those quantities with :mod:`rnea.lie`, so
 that a reader sees what each term contributes and that the terms add up to the kernel's sum:
 
-    V_i    = Ad_{T_{i,i-1}} V_{i-1} + A_i qd_i
-    Vdot_i = Ad_{T_{i,i-1}} Vdot_{i-1} + ad_{V_i} A_i qd_i + A_i qdd_i
-    F_i    = Ad_{T_{i+1,i}}^T F_{i+1} + G_i Vdot_i - ad_{V_i}^T (G_i V_i)
+    V_i    = Ad_{T_{i,p}} V_p + A_i qd_i                      (p = lambda(i), the parent)
+    Vdot_i = Ad_{T_{i,p}} Vdot_p + ad_{V_i} A_i qd_i + A_i qdd_i
+    F_i    = sum over the children c of Ad_{T_{c,i}}^T F_c [+ Ad_{T_{n+1,i}}^T F_tip at the tip]
+             + G_i Vdot_i - ad_{V_i}^T (G_i V_i) [- Ad_{T_{0,i}}^T Fext, each load on i]
     tau_i  = F_i . A_i
 """
 
@@ -35,7 +36,7 @@ class Forward:
     """Link i's forward step (i is 1-based). Vectors (6,) in {i}; T (4, 4)."""
 
     i: int
-    T: np.ndarray          # T_{i,i-1}
+    T: np.ndarray          # T_{i,p}, p = lambda(i)
     A: np.ndarray
     V_prev: np.ndarray
     Ad_V: np.ndarray       # Ad_{T_{i,i-1}} V_{i-1}
@@ -46,18 +47,36 @@ class Forward:
     bracket: np.ndarray    # ad_{V_i} A_i qd_i
     A_qdd: np.ndarray      # A_i qdd_i
     Vdot: np.ndarray
+    parent: int = 0        # lambda(i), 1-based, 0 the base
+
+
+@dataclass(frozen=True)
+class Share:
+    """What a child c (1-based, or n + 1 for the tip frame) passes to its parent i:
+    Ad_{T_{c,i}}^T F_c, with T (4, 4) = T_{c,i} and F = F_c in {c}."""
+
+    c: int
+    T: np.ndarray
+    F: np.ndarray
+    Ad_F: np.ndarray
 
 
 @dataclass(frozen=True)
 class Backward:
-    """Link i's backward step. Wrenches (6,) in {i}; T_next = T_{i+1,i} (4, 4)."""
+    """Link i's backward step. Wrenches (6,) in {i}.
+
+    ``shares``: one per child (and the tip frame on the tip link), children in increasing
+    order; ``Ad_F`` their sum. ``loads``: (name, -Ad_{T_{0,i}}^T Fext) for each load on i;
+    ``load`` their sum. F = Ad_F + G_Vdot + coriolis + load."""
 
     i: int
-    T_next: np.ndarray
-    F_next: np.ndarray     # F_{i+1} in {i+1} (F_tip for the last link)
-    Ad_F: np.ndarray       # Ad_{T_{i+1,i}}^T F_{i+1}
+    parent: int            # lambda(i), 1-based, 0 the base
+    shares: tuple
+    Ad_F: np.ndarray
     G_Vdot: np.ndarray     # G_i Vdot_i
     coriolis: np.ndarray   # -ad_{V_i}^T (G_i V_i)
+    loads: tuple
+    load: np.ndarray
     F: np.ndarray
     tau: float
 
@@ -72,37 +91,59 @@ class Explanation:
     qdd: np.ndarray
     ftip: np.ndarray
     vdot0: np.ndarray
-    forward: tuple
+    forward: tuple            # link 1 first; each with parent = lambda(i) (0 the base)
     backward: tuple   # in the order computed: link n first
     tau_rb: np.ndarray   # F_i . A_i, the rigid-body torques (n,)
     joint_terms: dict    # "armature", "viscous", "coulomb" -> (n,), when the model has any
     tau: np.ndarray      # what rnea torques writes: tau_rb plus the joint terms
+    loads: tuple = ()    # (name, link index, wrench (6,) in {0} about its origin)
 
 
-def explain_row(model: Model, q, qd, qdd, ftip=None) -> Explanation:
-    """The terms of every equation for one row (q, qd, qdd: (n,); ftip: (6,) or None)."""
+def explain_row(model: Model, q, qd, qdd, ftip=None, loads=()) -> Explanation:
+    """The terms of every equation for one row (q, qd, qdd: (n,); ftip: (6,) or None).
+
+    ``loads``: (name, link index 0-based, wrench (m, f) (6,) on that link in {0} about its
+    origin), each shown as its own term on its link."""
     q, qd, qdd = (np.asarray(x, dtype=np.float64).reshape(-1) for x in (q, qd, qdd))
     ftip = np.zeros(6) if ftip is None else np.asarray(ftip, dtype=np.float64).reshape(6)
-    r = dynamics.newton_euler(model, q, qd, qdd, ftip)
     n = model.n
+    fext = None
+    if loads:
+        fext = np.zeros((n, 6))
+        for _, k, w in loads:
+            fext[k] += w
+    r = dynamics.newton_euler(model, q, qd, qdd, ftip, fext=fext)
     vdot0 = model.vdot0
+    parent = [int(p) for p in model.parent]
     forward = []
     for j in range(n):
         Ad = lie.adjoint(r.T[j])
         A = model.A[j]
-        V_prev = r.V[j - 1] if j else np.zeros(6)
-        Vd_prev = r.Vdot[j - 1] if j else vdot0
+        p = parent[j]
+        V_prev = r.V[p] if p >= 0 else np.zeros(6)
+        Vd_prev = r.Vdot[p] if p >= 0 else vdot0
         forward.append(Forward(j + 1, r.T[j], A, V_prev, Ad @ V_prev, A * qd[j], r.V[j],
                                Vd_prev, Ad @ Vd_prev, lie.ad(r.V[j]) @ A * qd[j], A * qdd[j],
-                               r.Vdot[j]))
+                               r.Vdot[j], p + 1))
+    # T_{0,i}: the pose of {i} in {0}, composed along the tree (for the loads' terms).
+    T0 = []
+    for j in range(n):
+        Tpj = lie.inv_se3(r.T[j])
+        T0.append(Tpj if parent[j] < 0 else T0[parent[j]] @ Tpj)
     backward = []
     for j in range(n - 1, -1, -1):
-        T_next = model.T_tip_n if j == n - 1 else r.T[j + 1]
-        F_next = ftip if j == n - 1 else r.F[j + 1]
+        shares = [Share(c + 1, r.T[c], r.F[c], lie.adjoint(r.T[c]).T @ r.F[c])
+                  for c in model.children[j]]
+        if j == model.tip_link:
+            T_tip = np.asarray(model.T_tip_n)
+            shares.append(Share(n + 1, T_tip, ftip, lie.adjoint(T_tip).T @ ftip))
+        terms = tuple((name, -lie.adjoint(T0[j]).T @ w) for name, k, w in loads if k == j)
         G = model.G[j]
-        backward.append(Backward(j + 1, np.asarray(T_next), F_next,
-                                 lie.adjoint(T_next).T @ F_next, G @ r.Vdot[j],
-                                 -lie.ad(r.V[j]).T @ (G @ r.V[j]), r.F[j], float(r.tau[j])))
+        backward.append(Backward(j + 1, parent[j] + 1, tuple(shares),
+                                 sum((sh.Ad_F for sh in shares), np.zeros(6)), G @ r.Vdot[j],
+                                 -lie.ad(r.V[j]).T @ (G @ r.V[j]), terms,
+                                 sum((t for _, t in terms), np.zeros(6)), r.F[j],
+                                 float(r.tau[j])))
     parts, tau = {}, r.tau
     if model.has_joint_terms:
         from ..kernel.terms import joint_torque_parts
@@ -111,7 +152,7 @@ def explain_row(model: Model, q, qd, qdd, ftip=None) -> Explanation:
         # The same sum, in the same order, as rnea.jobs.torques.torques.
         tau = r.tau + (parts["armature"] + (parts["viscous"] + parts["coulomb"]))
     return Explanation(model, q, qd, qdd, ftip, vdot0, tuple(forward), tuple(backward), r.tau,
-                       parts, tau)
+                       parts, tau, tuple(loads))
 
 
 # ---------------------------------------------------------------------------------------
@@ -145,17 +186,19 @@ class Row:
     t: float | None
     source: str
     time_name: str | None
+    loads: tuple = ()      # (name, link index, wrench (6,) in {0} about its origin)
 
 
 def read_row(model: Model, source, row: int, columns: ColumnMap | None = None, *,
-             ignore_extra: bool = False) -> Row:
-    """Data row ``row`` (1-based, as in rnea's error messages) of a trajectory table."""
+             ignore_extra: bool = False, loads=()) -> Row:
+    """Data row ``row`` (1-based, as in rnea's error messages) of a trajectory table, with
+    the columns of ``loads`` (``NAME=LINK`` strings, see :mod:`rnea.io.loads`)."""
     from ..jobs.table import InputTable
 
     if row < 1:
         raise RneaError(f"--row counts data rows from 1, got {row}")
     table = InputTable(model, source, ("q", "qd", "qdd"), ("ftip",), columns=columns,
-                       ignore_extra=ignore_extra)
+                       ignore_extra=ignore_extra, loads=loads)
     seen = 0
     try:
         for rows in table:
@@ -165,8 +208,15 @@ def read_row(model: Model, source, row: int, columns: ColumnMap | None = None, *
             if 0 <= k < n:
                 ftip = rows["ftip"][k].copy() if rows["ftip"] is not None else None
                 t = float(rows.t[k]) if rows.t is not None else None
+                from ..io import loads as load_columns
+
+                terms = tuple(
+                    (ld.name, ld.index, load_columns.fext(
+                        model, (ld,), {g: v[k:k + 1] for g, v in rows.groups.items()},
+                        rows["q"][k:k + 1])[0, ld.index]) for ld in table.loads)
                 return Row(row, rows["q"][k].copy(), rows["qd"][k].copy(),
-                           rows["qdd"][k].copy(), ftip, t, table.source, table.time_name)
+                           rows["qdd"][k].copy(), ftip, t, table.source, table.time_name,
+                           terms)
     finally:
         table.close()
     raise TrajectoryError(f"--row {row} is past the end: the table has {seen} data rows",
@@ -236,51 +286,79 @@ def format_explanation(ex: Explanation, precision: int = 6, title: str | None = 
     add(f"Base: V_0 = 0; gravity = ({', '.join(L.num(g) for g in m.gravity)}) m/s^2 in {{0}}, "
         f"entered as the base acceleration Vdot_0 = (0, -gravity)")
     add(f"Tip:  F_{_sub(n + 1)} = F_tip = ({', '.join(L.num(f) for f in ex.ftip)}) "
-        f"[N m, N] in {{{n + 1}}}, the wrench the end-effector applies to the environment")
+        f"[N m, N] in {{{n + 1}}}, the wrench the end-effector applies to the environment"
+        + ("" if m.tip_link == n - 1 else f", on link {m.tip_link + 1} "
+           f"({links[m.tip_link]})"))
+    for name, k, w in ex.loads:
+        values = ", ".join(L.num(x) for x in w)
+        add(f"Load: {visible(name)} on link {k + 1} ({links[k]}): ({values}) [N m, N] in {{0}} "
+            "about its origin, acting ON the robot")
     add("")
-    add("FORWARD: base to tip")
+    add("FORWARD: base to tip" + ("" if m.is_chain else
+                                   " (each link after its parent p = lambda(i); 0 the base)"))
+
+    def name_of(k):
+        return "base" if k == 0 else links[k - 1]
+
     for s in ex.forward:
-        i = s.i
-        sub, prev = _sub(i), _sub(i - 1)
+        i, p = s.i, s.parent
+        sub, prev = _sub(i), _sub(p)
         add("")
         add(f"Link {i} ({links[i - 1]}, joint {visible(m.joint_names[i - 1])}, "
-            f"{m.kinds[i - 1]})")
-        add(f"  T_{{{i},{i - 1}}} = exp(-[A_{sub}] q_{sub}) M_{{{i - 1},{i}}}^-1, "
-            f"{{{i - 1}}} seen from {{{i}}}:")
+            f"{m.kinds[i - 1]}; parent {p} ({name_of(p)}))")
+        add(f"  T_{{{i},{p}}} = exp(-[A_{sub}] q_{sub}) M_{{{p},{i}}}^-1, "
+            f"{{{p}}} seen from {{{i}}}:")
         add(L.header(("R", "", "", "p [m]")))
         for r in range(3):
-            add(L.line(" ", "" if r else f"T_{{{i},{i - 1}}}", s.T[r]))
+            add(L.line(" ", "" if r else f"T_{{{i},{p}}}", s.T[r]))
         add(L.header(TWIST))
         add(L.line(" ", f"A_{sub} (joint screw)", s.A))
         add("")
-        add(L.line(" ", f"Ad_{{T_{{{i},{i - 1}}}}} V_{prev}", s.Ad_V))
+        add(L.line(" ", f"Ad_{{T_{{{i},{p}}}}} V_{prev}", s.Ad_V))
         add(L.line("+", f"A_{sub} qd_{sub}", s.A_qd))
         add(L.line("=", f"V_{sub}", s.V, "rad/s, m/s"))
         add("")
-        add(L.line(" ", f"Ad_{{T_{{{i},{i - 1}}}}} Vdot_{prev}", s.Ad_Vdot))
+        add(L.line(" ", f"Ad_{{T_{{{i},{p}}}}} Vdot_{prev}", s.Ad_Vdot))
         add(L.line("+", f"ad_{{V_{sub}}} A_{sub} qd_{sub}", s.bracket))
         add(L.line("+", f"A_{sub} qdd_{sub}", s.A_qdd))
         add(L.line("=", f"Vdot_{sub}", s.Vdot, "rad/s^2, m/s^2"))
     add("")
-    add("BACKWARD: tip to base")
+    add("BACKWARD: tip to base" + ("" if m.is_chain else
+                                   " (each link sums the wrenches its children pass it)"))
     for s in ex.backward:
         i = s.i
-        sub, nxt = _sub(i), _sub(i + 1)
+        sub = _sub(i)
         add("")
         add(f"Link {i} ({links[i - 1]}, joint {visible(m.joint_names[i - 1])}, "
-            f"{m.kinds[i - 1]})")
-        how = ("M_{n+1}^-1 M_n, constant" if i == n else "from the forward pass")
-        add(f"  T_{{{i + 1},{i}}} ({how}), {{{i}}} seen from {{{i + 1}}}:")
-        add(L.header(("R", "", "", "p [m]")))
-        for r in range(3):
-            add(L.line(" ", "" if r else f"T_{{{i + 1},{i}}}", s.T_next[r]))
-        add(L.header(WRENCH))
-        add(L.line(" ", f"F_{nxt}" + (" = F_tip" if i == n else ""), s.F_next,
-                   f"in {{{i + 1}}}"))
+            f"{m.kinds[i - 1]}; parent {s.parent} ({name_of(s.parent)}))")
+        for sh in s.shares:
+            c = sh.c
+            if c == n + 1:
+                how, what = "M_{n+1}^-1 M_t, constant", " = F_tip"
+            else:
+                how, what = f"from the forward pass; child link {c} ({links[c - 1]})", ""
+            add(f"  T_{{{c},{i}}} ({how}), {{{i}}} seen from {{{c}}}:")
+            add(L.header(("R", "", "", "p [m]")))
+            for r in range(3):
+                add(L.line(" ", "" if r else f"T_{{{c},{i}}}", sh.T[r]))
+            add(L.header(WRENCH))
+            add(L.line(" ", f"F_{_sub(c)}{what}", sh.F, f"in {{{c}}}"))
+        if not s.shares:
+            add("  (a leaf: no child, not the tip link)")
+        for name, w in ((nm, w) for nm, k, w in ex.loads if k == i - 1):
+            add(L.header(WRENCH))
+            add(L.line(" ", f"Fext {visible(name)}", w, "on the link, in {0} about its origin"))
         add("")
-        add(L.line(" ", f"Ad_{{T_{{{i + 1},{i}}}}}^T F_{nxt}", s.Ad_F))
-        add(L.line("+", f"G_{sub} Vdot_{sub}", s.G_Vdot))
+        add(L.header(WRENCH))
+        first = True
+        for sh in s.shares:
+            add(L.line(" " if first else "+", f"Ad_{{T_{{{sh.c},{i}}}}}^T F_{_sub(sh.c)}",
+                       sh.Ad_F))
+            first = False
+        add(L.line(" " if first else "+", f"G_{sub} Vdot_{sub}", s.G_Vdot))
         add(L.line("+", f"-ad_{{V_{sub}}}^T (G_{sub} V_{sub})", s.coriolis))
+        for name, term in s.loads:
+            add(L.line("+", f"-Ad_{{T_{{0,{i}}}}}^T Fext {visible(name)}", term))
         add(L.line("=", f"F_{sub}", s.F, "N m, N"))
         add("")
         add(f"  tau_{sub} = F_{sub} . A_{sub} = {L.num(s.tau)} {kinds[i - 1][3]}")

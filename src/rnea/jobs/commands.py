@@ -18,7 +18,7 @@ from ..io.outputs import OutputSet
 from ..io.writer import TableWriter
 from ..kernel import terms as derived
 from ..model import Model
-from .table import InputTable, check_ftip, check_outputs, ftip_for, with_time
+from .table import InputTable, check_ftip, check_outputs, fext_for, ftip_for, with_time
 
 
 def mass_matrix_header(n: int) -> list[str]:
@@ -39,7 +39,8 @@ def _location(table: InputTable, row: int) -> str:
 
 
 def _run_table(model: Model, source, dest, required, header, compute, *, columns=None,
-               precision=None, allow_nonfinite=False, check=None, ignore_extra=False) -> int:
+               precision=None, allow_nonfinite=False, check=None, ignore_extra=False,
+               loads=()) -> int:
     """Read ``required`` groups (and ftip if present), write ``header`` rows by ``compute``.
 
     ``compute(rows)`` returns (rows, len(header)); ``check(table)`` runs once the header is
@@ -47,7 +48,8 @@ def _run_table(model: Model, source, dest, required, header, compute, *, columns
     """
     check_outputs(model, source, [dest])
     table = InputTable(model, source, required, ("ftip",), columns=columns,
-                       allow_nonfinite=allow_nonfinite, ignore_extra=ignore_extra)
+                       allow_nonfinite=allow_nonfinite, ignore_extra=ignore_extra,
+                       loads=loads)
     tcol = [table.time_name] if table.time_name else []
     total = 0
     try:
@@ -135,14 +137,15 @@ def tip_forces(model: Model, source, dest="-", *, ftip=None,
 def forward(model: Model, source, dest="-", *, ftip=None, columns: ColumnMap | None = None,
             precision: int | None = None, allow_nonfinite: bool = False,
             threads: int | None = None,
-            ignore_extra: bool = False) -> int:
-    """``rnea forward``: q, qd, tau (and ftip) columns in; qdd1..qddn out, friction and
-    armature included."""
+            ignore_extra: bool = False, loads=()) -> int:
+    """``rnea forward``: q, qd, tau (and ftip, and --load) columns in; qdd1..qddn out,
+    friction and armature included."""
     ftip = check_ftip(ftip, allow_nonfinite)
 
     def compute(table, rows):
+        fe = fext_for(table, rows)
         qdd, ok, q = kernel.forward(model, rows["q"], rows["qd"], rows["tau"],
-                                      ftip_for(rows, ftip), True, threads, None)
+                                      ftip_for(rows, ftip), True, threads, None, fe)
         bad = np.flatnonzero(~ok & np.isfinite(q).all(axis=1))
         if bad.size:
             raise TrajectoryError(derived.not_positive_definite(model, "this row"),
@@ -151,17 +154,21 @@ def forward(model: Model, source, dest="-", *, ftip=None, columns: ColumnMap | N
 
     return _run_table(model, source, dest, ("q", "qd", "tau"), _joint_header("qdd", model.n),
                       compute, columns=columns, precision=precision,
-                      allow_nonfinite=allow_nonfinite, ignore_extra=ignore_extra)
+                      allow_nonfinite=allow_nonfinite, ignore_extra=ignore_extra, loads=loads)
 
 
 def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derived.DEFAULT_DT,
              ftip=None, columns: ColumnMap | None = None,
-             precision: int | None = None, ignore_extra: bool = False) -> int:
+             precision: int | None = None, ignore_extra: bool = False, loads=()) -> int:
     """``rnea simulate``: integrate from (q0, qd0) at the first time stamp under the tau rows.
 
-    Input: a time column and tau1..taun (and ftip columns, or a constant ``ftip``), each row
-    held until the next time stamp; output: t, q1..qn, qd1..qdn, qdd1..qddn at every stamp.
+    Input: a time column and tau1..taun (and ftip columns, or a constant ``ftip``, and the
+    columns of ``loads``), each row held until the next time stamp; output: t, q1..qn,
+    qd1..qdn, qdd1..qddn at every stamp. A load without point columns acts at its link's
+    origin where it is at the interval's first stamp (held, as tau is, over the interval).
     """
+    from ..io import loads as load_columns
+
     n = model.n
     dt = derived.check_dt(dt)
     q0 = kernel.vector(model, "--q0", q0)
@@ -169,9 +176,10 @@ def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derive
     ftip = check_ftip(ftip, flag=False)
     check_outputs(model, source, [dest])
     table = InputTable(model, source, ("tau",), ("ftip",), columns=columns,
-                       ignore_extra=ignore_extra)
+                       ignore_extra=ignore_extra, loads=loads)
     total = 0
     steps = 0.0  # RK4 substeps so far, against derived.MAX_SIMULATE_STEPS
+    load_groups = [g for g in table.names if ":" in g]
     try:
         if table.time_name is None:
             raise TrajectoryError("simulate needs a time column (t or time, or map one with "
@@ -182,11 +190,12 @@ def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derive
         const_ftip = np.zeros((1, 6)) if ftip is None else np.asarray(
             ftip, dtype=np.float64).reshape(1, 6)
         # The last row of a chunk starts the next one: its torque holds until the next stamp.
-        last = None  # (t, tau, ftip row or None, q, qd, file row)
+        last = None  # (t, tau, ftip row or None, q, qd, load rows)
         with OutputSet() as out:
             writer = out.add(TableWriter(dest, header, precision))
             for rows in table:
                 t, tau, f = rows.t, rows["tau"], rows["ftip"]
+                lg = {g: rows[g] for g in load_groups}
                 if t.size == 0:
                     continue
                 _check_time(table, rows.start, t, None if last is None else last[0])
@@ -197,6 +206,7 @@ def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derive
                     tau = np.vstack([last[1], tau])
                     if f is not None:
                         f = np.vstack([last[2], f])
+                    lg = {g: np.vstack([last[5][g], v]) for g, v in lg.items()}
                     q_start, qd_start, skip = last[3], last[4], 1
                 # The substep budget is checked before the block is integrated.
                 done = steps + np.cumsum(derived.interval_substeps(t, dt))
@@ -208,19 +218,55 @@ def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derive
                                           f"{_location(table, r)}, column {table.time_name}")
                 steps = float(done[-1]) if done.size else steps
                 ft = np.ascontiguousarray(f) if f is not None else const_ftip
-                q, qd, qdd, status, row, time = derived.simulate_block(
-                    model, np.ascontiguousarray(t), np.ascontiguousarray(tau), ft, q_start,
-                    qd_start, dt, vdot0)
+                if table.loads and load_columns.at_link_origin(table.loads, lg):
+                    q, qd, qdd, status, row, time = _simulate_moving_loads(
+                        model, table.loads, lg, t, tau, ft, q_start, qd_start, dt, vdot0)
+                else:
+                    fe = None
+                    if table.loads:
+                        fe = load_columns.fext(model, table.loads, lg, np.zeros((t.size, n)))
+                    q, qd, qdd, status, row, time = derived.simulate_block(
+                        model, np.ascontiguousarray(t), np.ascontiguousarray(tau), ft,
+                        q_start, qd_start, dt, vdot0, None, fe)
                 if status:
                     raise TrajectoryError(derived.failure_message(model, status, time, dt),
                                           table.source,
                                           _location(table, rows.start + row - skip))
                 writer.write(np.column_stack([t, q, qd, qdd])[skip:])
                 total += t.size - skip
-                last = (t[-1], tau[-1], None if f is None else f[-1], q[-1], qd[-1])
+                last = (t[-1], tau[-1], None if f is None else f[-1], q[-1], qd[-1],
+                        {g: v[-1:] for g, v in lg.items()})
     finally:
         table.close()
     return total
+
+
+def _simulate_moving_loads(model, loads, lg, t, tau, ft, q0, qd0, dt, vdot0):
+    """:func:`rnea.kernel.terms.simulate_block` one interval at a time, each load's wrench
+    about {0} taken at the interval's first state (a load at a link origin moves with q)."""
+    from ..io import loads as load_columns
+
+    K, n = tau.shape
+    q, qd, qdd = np.empty((K, n)), np.empty((K, n)), np.empty((K, n))
+    q[0], qd[0] = q0, qd0
+    fe = np.empty((K, n, 6))
+    for r in range(K):
+        fe[r] = load_columns.fext(model, loads, {g: v[r:r + 1] for g, v in lg.items()},
+                                  q[r:r + 1])[0]
+        if r == K - 1:
+            break
+        f = ft[r:r + 2] if ft.shape[0] > 1 else ft
+        qb, qdb, _, status, row, time = derived.simulate_block(
+            model, np.ascontiguousarray(t[r:r + 2]), np.ascontiguousarray(tau[r:r + 2]),
+            np.ascontiguousarray(f), q[r], qd[r], dt, vdot0, None, fe[r:r + 1].copy())
+        if status:
+            return q, qd, qdd, status, r + row, time
+        q[r + 1], qd[r + 1] = qb[1], qdb[1]
+    # qdd at each stamp with that stamp's loads.
+    acc, ok, _ = kernel.forward(model, q, qd, tau, ft, True, None, None, fe)
+    if not ok.all():
+        return q, qd, qdd, 1, int(np.flatnonzero(~ok)[0]), float(t[np.flatnonzero(~ok)[0]])
+    return q, qd, acc, 0, 0, 0.0
 
 
 def _check_time(table: InputTable, start: int, t: np.ndarray, before):

@@ -95,6 +95,7 @@ class Options:
     threads: int | None = None
     derive: object = None  # an rnea.jobs.differentiate.Derivation: qd, qdd from t and q
     ignore_extra: bool = False
+    loads: tuple = ()      # rnea.io.loads.Load, or NAME=LINK strings
 
 
 @dataclass(frozen=True)
@@ -303,7 +304,7 @@ def run_file(robot: Robot, options: Options, job: Job) -> Result:
                        columns=options.columns, ftip=options.ftip,
                        precision=options.precision, allow_nonfinite=options.allow_nonfinite,
                        threads=options.threads, derive=options.derive,
-                       ignore_extra=options.ignore_extra)
+                       ignore_extra=options.ignore_extra, loads=options.loads)
         return Result(job, rows)
     except Exception as exc:  # one bad file must not stop the batch
         return Result(job, error=message(exc, job))

@@ -124,7 +124,7 @@ def run_part(robot: Robot, options: Options, part: Part) -> Result:
                            precision=options.precision,
                            allow_nonfinite=options.allow_nonfinite, threads=options.threads,
                            derive=options.derive, ignore_extra=options.ignore_extra,
-                           rows_hint=estimate_rows(job.source, parquet=False))
+                           loads=options.loads, rows_hint=estimate_rows(job.source, parquet=False))
         except RneaError as exc:
             if exc.source is not None and os.path.abspath(exc.source) == os.path.abspath(tmp):
                 exc = _relocate(exc, part)

@@ -60,8 +60,11 @@ class InputTable:
 
     def __init__(self, model: Model, source, required, optional=("ftip",), *,
                  columns: ColumnMap | None = None, allow_nonfinite: bool = False,
-                 ignore_extra: bool = False):
+                 ignore_extra: bool = False, loads=()):
+        from ..io import loads as load_columns
+
         self.model = model
+        self.loads = load_columns.resolve(loads, model)
         self.columns = columns or ColumnMap()
         self.ignore_extra = ignore_extra
         self.reader = TableReader(source, allow_nonfinite=allow_nonfinite)
@@ -96,6 +99,10 @@ class InputTable:
             raise TrajectoryError(f"time column '{self.columns.time}' not in the header",
                                   self.reader.source, "header")
         self.time_name = self.columns.time_column(header)
+        if self.loads:
+            from ..io import loads as load_columns
+
+            self.names.update(load_columns.columns(self.loads, header, self.reader.source))
         if not self.ignore_extra:
             check_extra_columns(self.columns, header, model.n, model.name, self.reader.source,
                                 [c for names in self.names.values() for c in names])
@@ -156,6 +163,17 @@ def with_time(rows: Rows, block: np.ndarray) -> list:
     return ([] if rows.t is None else [rows.t]) + list(block.T)
 
 
+def fext_for(table: InputTable, rows: Rows, q=None):
+    """The kernel's loads (rows, n, 6) for the table's --load columns at ``q`` (default the
+    rows' q), or None without loads."""
+    if not table.loads:
+        return None
+    from ..io import loads as load_columns
+
+    return load_columns.fext(table.model, table.loads, rows.groups,
+                             rows["q"] if q is None else q)
+
+
 def ftip_for(rows: Rows, ftip_const):
     if rows["ftip"] is not None:
         return rows["ftip"]
@@ -164,4 +182,4 @@ def ftip_for(rows: Rows, ftip_const):
 
 __all__ = ["InputTable", "Rows", "dump_headers", "DUMP_FILES", "DUMP_DIR_FILES",
            "JOINT_TORQUES_FILE", "JOINT_TORQUE_PARTS", "check_extra_columns", "check_ftip",
-           "check_outputs", "ftip_for", "with_time"]
+           "check_outputs", "fext_for", "ftip_for", "with_time"]

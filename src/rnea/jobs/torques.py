@@ -31,6 +31,7 @@ from .table import (
     check_ftip,
     check_outputs,
     dump_headers,
+    fext_for,
     ftip_for,
     with_time,
 )
@@ -39,7 +40,7 @@ from .table import (
 def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap | None = None,
             ftip=None, precision: int | None = None, allow_nonfinite: bool = False,
             threads: int | None = None, derive=None, progress: bool | None = None,
-            rows_hint: int | None = None, ignore_extra: bool = False) -> int:
+            rows_hint: int | None = None, ignore_extra: bool = False, loads=()) -> int:
     """``rnea torques``: read q, qd, qdd (and ftip columns), write t, tau1..taun.
 
     ``rows_hint``: accepted for the callers that pass it (every chunk runs the compiled
@@ -50,7 +51,8 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
 
     ``ftip`` is a constant tip wrench (6,) used when the table has no ftip columns (finite
     unless ``allow_nonfinite``). ``ignore_extra``: read a table with columns for joints past
-    the robot's (q7 for 6 joints), which is otherwise an error.
+    the robot's (q7 for 6 joints), which is otherwise an error. ``loads``: ``NAME=LINK``
+    strings or :class:`rnea.io.loads.Load` (see :mod:`rnea.io.loads`), read per row.
     With ``dump_dir``, also writes the per-link tables of :data:`DUMP_FILES` and
     :data:`JOINT_TORQUES_FILE` (tau = tau_rb + tau_armature + tau_viscous + tau_coulomb,
     columns tau_rb1..n, tau_armature1..n, ...). Returns the
@@ -66,7 +68,7 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
     check_outputs(model, source, outputs)
     table = InputTable(model, source, ("q",) if derive else ("q", "qd", "qdd"), ("ftip",),
                        columns=columns, allow_nonfinite=allow_nonfinite,
-                       ignore_extra=ignore_extra)
+                       ignore_extra=ignore_extra, loads=loads)
     tcol = [table.time_name] if table.time_name else []
     total = 0
     made_dir = False
@@ -94,8 +96,9 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
                     precision))
             for rows in chunks:
                 f = ftip_for(rows, ftip)
+                fe = fext_for(table, rows)
                 if dumps:
-                    r = newton_euler_rows(model, rows, f, threads, compiled)
+                    r = newton_euler_rows(model, rows, f, threads, compiled, fe)
                     dumps["twists.csv"].write(with_time(rows, r.V))
                     dumps["accelerations.csv"].write(with_time(rows, r.Vdot))
                     dumps["wrenches.csv"].write(with_time(rows, r.F))
@@ -108,7 +111,8 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
                         [r.tau] + [parts[p] for p in JOINT_TORQUE_PARTS[1:]])))
                 else:
                     tau = dynamics.inverse_dynamics(model, rows["q"], rows["qd"], rows["qdd"],
-                                                    f, threads=threads, compiled=compiled)
+                                                    f, fext=fe, threads=threads,
+                                                    compiled=compiled)
                 tau_w.write(with_time(rows, tau))
                 total += tau.shape[0]
                 bar.update(*table.reader.progress)
@@ -126,7 +130,7 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
     return total
 
 
-def newton_euler_rows(model: Model, rows: Rows, ftip, threads, compiled):
+def newton_euler_rows(model: Model, rows: Rows, ftip, threads, compiled, fext=None):
     """:func:`rnea.kernel.dynamics.newton_euler` on a chunk, in the layout of the dump tables:
     T (N, 12 n) as [R | p] rows, V, Vdot, F (N, 6 n), link by link; each column a
     contiguous array (views of the kernel's output, no copies)."""
@@ -134,7 +138,9 @@ def newton_euler_rows(model: Model, rows: Rows, ftip, threads, compiled):
 
     _, q, qd, qdd, ftip, vdot0 = kernel.prepare(model, rows["q"], rows["qd"], rows["qdd"],
                                                    ftip, True)
-    tau, T, V, Vd, F = kernel.run(model, q, qd, qdd, ftip, vdot0, True, compiled, threads)
+    fext = kernel.loads(model, fext, q.shape[0])
+    tau, T, V, Vd, F = kernel.run(model, q, qd, qdd, ftip, vdot0, True, compiled, threads,
+                                  fext)
     N = tau.shape[0]
     T, V, Vd, F = (x.reshape(-1, N).T for x in (T, V, Vd, F))
     return SimpleNamespace(tau=tau, T=T, V=V, Vdot=Vd, F=F)

@@ -1,0 +1,153 @@
+"""External loads read from table columns (``--load NAME=LINK``).
+
+A load NAME on link LINK is read, per row, from the columns ``NAME_fx NAME_fy NAME_fz`` (a
+force, N, required), ``NAME_mx NAME_my NAME_mz`` (a free moment, N m, optional) and
+``NAME_px NAME_py NAME_pz`` (the point the force acts at, m, optional), all in the world
+frame {0}. Without point columns the force acts at the origin of the link's frame {i} (its
+centre of mass) where it is at that row's q, as MuJoCo's ``xfrc_applied`` does.
+
+A load acts ON the robot (a ground reaction pushes the foot up); the kernel takes it as the
+wrench (m, f) on link i about the origin of {0}: m = m_free + p x f. Several loads on one
+link add.
+"""
+
+from __future__ import annotations
+
+import difflib
+import re
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import RneaError, TrajectoryError
+
+FORCE = ("fx", "fy", "fz")
+MOMENT = ("mx", "my", "mz")
+POINT = ("px", "py", "pz")
+_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_.-]*$")
+
+
+@dataclass(frozen=True)
+class Load:
+    """A load NAME on the link called ``link``; ``index`` its 0-based link number once
+    resolved on a model (:func:`resolve`)."""
+
+    name: str
+    link: str
+    index: int = -1
+
+    def columns(self, part) -> list[str]:
+        return [f"{self.name}_{c}" for c in part]
+
+
+def parse(specs) -> tuple[Load, ...]:
+    """``NAME=LINK`` strings (``--load``, repeatable) as loads, names distinct."""
+    out = []
+    for spec in specs or ():
+        name, sep, link = (x.strip() for x in str(spec).partition("="))
+        if not sep or not name or not link:
+            raise RneaError(f"--load: expected NAME=LINK, got '{spec}'")
+        if not _NAME.match(name):
+            raise RneaError(f"--load {spec}: a load's name is letters, digits, _ . - "
+                            "(it starts its column names, NAME_fx ...)")
+        if any(ld.name == name for ld in out):
+            raise RneaError(f"--load: the load name '{name}' is given twice")
+        out.append(Load(name, link))
+    return tuple(out)
+
+
+def resolve(loads, model) -> tuple[Load, ...]:
+    """The loads with their links' indices in ``model``; an unknown link is an error with
+    the closest link name."""
+    loads = parse(loads) if loads and isinstance(next(iter(loads)), str) else tuple(loads or ())
+    out = []
+    for ld in loads:
+        if ld.link not in model.link_names:
+            close = difflib.get_close_matches(ld.link, list(model.link_names), n=1)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            raise RneaError(f"--load {ld.name}={ld.link}: {model.name} has no link "
+                            f"'{ld.link}'{hint}; its links: {', '.join(model.link_names[:8])}"
+                            f"{', ...' if model.n > 8 else ''}")
+        out.append(Load(ld.name, ld.link, model.link_names.index(ld.link)))
+    return tuple(out)
+
+
+def columns(loads, header, source) -> dict:
+    """{group: column names} of the loads' columns in ``header``: groups ``NAME:f`` (always),
+    ``NAME:m`` and ``NAME:p`` (when present). Missing force columns, or some but not all of
+    the moment or point columns, are one-line errors."""
+    out = {}
+    header = set(header)
+    for ld in loads:
+        force = ld.columns(FORCE)
+        absent = [c for c in force if c not in header]
+        if absent:
+            raise TrajectoryError(f"load '{ld.name}' on {ld.link}: missing column"
+                                  f"{'s' if len(absent) > 1 else ''} {', '.join(absent)} "
+                                  "(the force, N, in {0})", source, "header")
+        out[f"{ld.name}:f"] = force
+        for key, part, what in (("m", MOMENT, "a free moment"), ("p", POINT, "the point")):
+            names = ld.columns(part)
+            absent = [c for c in names if c not in header]
+            if absent and len(absent) < len(names):
+                raise TrajectoryError(f"load '{ld.name}': columns for {what} incomplete: "
+                                      f"missing {', '.join(absent)} (give all three of "
+                                      f"{', '.join(names)} or none)", source, "header")
+            if not absent:
+                out[f"{ld.name}:{key}"] = names
+    return out
+
+
+def link_origins(model, q) -> np.ndarray:
+    """p_i(q): the origin of each link frame {i} in {0}, (N, n, 3), composed along the tree
+    from the kernel's constants (T_{i,lambda(i)} = C0 + sin(k q) C1 + cos(k q) C2 + q C3)."""
+    C, k = model.kernel_constants[0], model.kernel_constants[1]
+    q = np.asarray(q, dtype=np.float64)
+    N, n = q.shape
+    R0 = np.empty((N, n, 3, 3))
+    p0 = np.empty((N, n, 3))
+    for i in range(n):
+        s, c = np.sin(k[i] * q[:, i]), np.cos(k[i] * q[:, i])
+        T = (C[i, 0][None] + s[:, None] * C[i, 1] + c[:, None] * C[i, 2]
+             + q[:, i, None] * C[i, 3]).reshape(N, 3, 4)
+        # T_{lambda,i} = T_{i,lambda}^-1: R^T, -R^T p.
+        Rt = T[:, :, :3].transpose(0, 2, 1)
+        pt = -np.einsum("nij,nj->ni", Rt, T[:, :, 3])
+        p = model.parent[i]
+        if p < 0:
+            R0[:, i], p0[:, i] = Rt, pt
+        else:
+            R0[:, i] = R0[:, p] @ Rt
+            p0[:, i] = p0[:, p] + np.einsum("nij,nj->ni", R0[:, p], pt)
+    return p0
+
+
+def fext(model, loads, groups, q) -> np.ndarray:
+    """The kernel's loads (N, n, 6): for each load, (m + p x f, f) on its link, p the point
+    columns or the link's origin p_i(q)."""
+    q = np.asarray(q, dtype=np.float64)
+    N = q.shape[0]
+    out = np.zeros((N, model.n, 6))
+    origins = None
+    for ld in loads:
+        f = groups[f"{ld.name}:f"]
+        p = groups.get(f"{ld.name}:p")
+        if p is None:
+            if origins is None:
+                origins = link_origins(model, q)
+            p = origins[:, ld.index]
+        m = np.cross(p, f)
+        if groups.get(f"{ld.name}:m") is not None:
+            m = m + groups[f"{ld.name}:m"]
+        out[:, ld.index, :3] += m
+        out[:, ld.index, 3:] += f
+    return out
+
+
+def at_link_origin(loads, groups) -> bool:
+    """True when some load has no point columns (its point moves with q)."""
+    return any(groups.get(f"{ld.name}:p") is None for ld in loads)
+
+
+__all__ = ["FORCE", "Load", "MOMENT", "POINT", "at_link_origin", "columns", "fext",
+           "link_origins", "parse", "resolve"]
