@@ -289,8 +289,8 @@ def format_explanation(ex: Explanation, precision: int = 6, title: str | None = 
         f"[N m, N] in {{{n + 1}}}, the wrench the end-effector applies to the environment"
         + ("" if m.tip_link == n - 1 else f", on link {m.tip_link + 1} "
            f"({links[m.tip_link]})"))
-    for name, k, w in ex.loads:
-        values = ", ".join(L.num(x) for x in w)
+    for name, k, wrench in ex.loads:
+        values = ", ".join(L.num(x) for x in wrench)
         add(f"Load: {visible(name)} on link {k + 1} ({links[k]}): ({values}) [N m, N] in {{0}} "
             "about its origin, acting ON the robot")
     add("")
@@ -345,9 +345,11 @@ def format_explanation(ex: Explanation, precision: int = 6, title: str | None = 
             add(L.line(" ", f"F_{_sub(c)}{what}", sh.F, f"in {{{c}}}"))
         if not s.shares:
             add("  (a leaf: no child, not the tip link)")
-        for name, w in ((nm, w) for nm, k, w in ex.loads if k == i - 1):
-            add(L.header(WRENCH))
-            add(L.line(" ", f"Fext {visible(name)}", w, "on the link, in {0} about its origin"))
+        for name, k, wrench in ex.loads:
+            if k == i - 1:
+                add(L.header(WRENCH))
+                add(L.line(" ", f"Fext {visible(name)}", wrench,
+                           "on the link, in {0} about its origin"))
         add("")
         add(L.header(WRENCH))
         first = True
