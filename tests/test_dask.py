@@ -144,3 +144,41 @@ def test_a_task_whose_worker_dies_runs_again(logs, scheduler):
     assert Path("markers/death-0").exists()      # a worker did die ...
     assert [x.error for x in s.results] == [None, None]
     assert tree("remote") == tree("local")       # ... and its file was done again, elsewhere
+
+
+def test_a_urdf_tree_with_locks_and_loads_on_the_cluster(tmp_path, monkeypatch, scheduler):
+    """A URDF tree robot (--lock, --tip) with --load columns: the cluster's outputs, a big
+    file split in parts included, are those of a local run, byte for byte."""
+    import numpy as np
+    from conftest import write_csv
+    from test_urdf_trees import random_tree_urdf
+
+    import rnea
+
+    monkeypatch.chdir(tmp_path)
+    Path("tree.urdf").write_text(random_tree_urdf(3, links=12))
+    whole = rnea.load_robot("tree.urdf")
+    lock = whole.joint_names[-1]
+    model = rnea.load_robot("tree.urdf", lock=[lock])
+    assert not model.is_chain
+    n, link = model.n, model.link_names[-1]
+    rng = np.random.default_rng(4)
+    header = ([f"{g}{i}" for g in ("q", "qd", "qdd") for i in range(1, n + 1)]
+              + [f"foot_{c}" for c in ("fx", "fy", "fz", "px", "py", "pz")]
+              + ["hand_fx", "hand_fy", "hand_fz"])
+    Path("logs").mkdir()
+    for k, rows in enumerate((30, 40, 3000)):
+        write_csv(f"logs/f{k}.csv", header, rng.uniform(-1, 1, (rows, len(header))))
+    args = ["--lock", lock, "--load", f"foot={link}", "--load", f"hand={model.link_names[0]}"]
+    local = run_cli("torques", "tree.urdf", "logs", "--out-dir", "local", "-j", "1", *args)
+    assert local.exit_code == 0, local.output
+    remote = jobs_pool.run(
+        jobs_plan.Robot.load("tree.urdf", lock=[lock]), ["logs"], "remote",
+        options=jobs_plan.Options(loads=(f"foot={link}", f"hand={model.link_names[0]}")),
+        scheduler=scheduler, split_bytes=20000)
+    assert [r.error for r in remote.results] == [None] * 3
+    assert tree("remote") == tree("local")
+    cli_remote = run_cli("torques", "tree.urdf", "logs", "--out-dir", "remote2",
+                         "--scheduler", scheduler, *args)
+    assert cli_remote.exit_code == 0, cli_remote.output
+    assert tree("remote2") == tree("local")
