@@ -279,3 +279,52 @@ def test_chain_with_parent_keys_is_the_same_chain_bit_for_bit(workdir):
     for f in ("wrenches.csv", "transforms.csv", "twists.csv"):
         assert Path("da", f).read_bytes() == Path("db", f).read_bytes()
     assert rnea.load_robot("ur5p.yaml").is_chain and model.is_chain
+
+
+SMALL_TREE = """<robot name="y">
+  <link name="root"/>
+  <link name="a"><inertial><origin xyz="0.1 0 0"/><mass value="1.5"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.03"/></inertial></link>
+  <link name="b"><inertial><origin xyz="0 0.2 0"/><mass value="0.7"/>
+    <inertia ixx="0.015" ixy="0.001" ixz="0" iyy="0.02" iyz="0" izz="0.012"/></inertial></link>
+  <link name="c"><inertial><origin xyz="0 0 0.1"/><mass value="0.4"/>
+    <inertia ixx="0.002" ixy="0" ixz="0" iyy="0.003" iyz="0" izz="0.001"/></inertial></link>
+  <joint name="ja" type="revolute"><parent link="root"/><child link="a"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="jb" type="revolute"><origin xyz="0.3 0 0" rpy="0.3 0 0"/><parent link="a"/>
+    <child link="b"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/>
+  </joint>
+  <joint name="jc" type="prismatic"><origin xyz="0 0 0.2"/><parent link="a"/><child link="c"/>
+    <axis xyz="1 0 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+</robot>
+"""
+
+
+def test_symbolic_and_derive_on_a_urdf_tree(workdir):
+    sp = pytest.importorskip("sympy")
+    from rnea.explain import symbolic
+
+    Path("y.urdf").write_text(SMALL_TREE)
+    model = rnea.load_robot("y.urdf")
+    assert model.joint_names == ("ja", "jb", "jc") and list(model.parent) == [-1, 0, 0]
+    res = invoke(["explain", "y.urdf", "--symbolic"])
+    assert res.exit_code == 0, res.output
+    assert "tau3" in res.stdout or "tau_3" in res.stdout
+    r, taus = symbolic.torques(symbolic.load("y.urdf"), simplify=False)
+    f = sp.lambdify((*r.q, *r.qd, *r.qdd), [t.subs(r.model.values) for t in taus], "math")
+    rng = np.random.default_rng(1)
+    for _ in range(3):
+        q, qd, qdd = rng.uniform(-1.5, 1.5, (3, 3))
+        assert np.allclose(f(*q, *qd, *qdd), rnea.inverse_dynamics(model, q, qd, qdd),
+                           rtol=1e-9, atol=1e-9)
+    # Locked to a chain, the symbolic form has two joints.
+    res = invoke(["explain", "y.urdf", "--symbolic", "--lock", "jc"])
+    assert res.exit_code == 0 and "tau3" not in res.stdout and "q_{3}" not in res.stdout
+    # rnea derive with the tree robot: its joints' columns.
+    t = np.arange(50) * 0.01
+    write_csv("pos.csv", ["t", "q1", "q2", "q3"], np.column_stack([t, np.sin(t), t, t * t]))
+    res = invoke(["derive", "pos.csv", "--robot", "y.urdf", "-o", "d.csv"])
+    assert res.exit_code == 0, res.output
+    assert read_csv("d.csv")[0][-1] == "qdd3"
+    res = invoke(["derive", "pos.csv", "--robot", "y.urdf", "--lock", "jc", "-o", "d2.csv"])
+    assert_one_line_error(res, "column q3 for joints past the 2 of y")

@@ -13,6 +13,7 @@ from .options import (
     load_model,
     load_option,
     robot_argument,
+    urdf_choices,
 )
 
 
@@ -59,7 +60,7 @@ def explain(robot, trajectory, row, q_text, qd_text, qdd_text, ftip, loads, prec
                  "for all q, qd, qdd")
         from rnea.explain import symbolic as sym
 
-        sm = sym.load(robot)
+        sm = sym.load(robot, **urdf_choices())
         r, taus = sym.torques(sm, ftip=ftip)
         click.echo(sym.format_torques(r, taus, latex=latex), nl=False)
         return

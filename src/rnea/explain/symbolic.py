@@ -232,15 +232,19 @@ def model_from_dict(d: dict, source=None) -> SymbolicModel:
                          tuple(int(p) for p in numeric.parent), numeric.tip_link)
 
 
-def load(spec) -> SymbolicModel:
-    """The :class:`SymbolicModel` of a YAML file or a built-in robot's name."""
-    from ..model.builtin import resolve
+def load(spec, *, tip=None, lock=False, base=None) -> SymbolicModel:
+    """The :class:`SymbolicModel` of a YAML or URDF file or a built-in robot's name; ``tip``,
+    ``lock`` and ``base`` as for :func:`rnea.load_robot` (a URDF's numbers stay numbers: it
+    has no parameters to keep as symbols)."""
+    from ..model.builtin import check_no_urdf_options, resolve, urdf_options
 
     path = resolve(spec)
     source = str(spec)
     if path.suffix.lower() == ".urdf":
-        raise RobotError("symbolic torques need a YAML description (a URDF has no parameters "
-                         "to keep as symbols)", source)
+        from ..model.urdf import import_urdf_file
+
+        return model_from_dict(import_urdf_file(path, **urdf_options(tip, lock, base)), source)
+    check_no_urdf_options(source, tip, lock, base)
     from ..model.files import read_text
 
     text = read_text(path, source)
