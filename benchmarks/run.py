@@ -12,10 +12,10 @@ load average is printed with the results. Nothing is asserted: the report says f
 target whether it is met. References that are not installed are skipped with a note:
 Pinocchio (pip package ``pin``), Modern Robotics (``modern_robotics``), polars, pandas.
 
-The parts (``--only``): kernel, install (with --fresh-venv), first-use, e2e, formats, dumps,
+The parts (``--only``): kernel, trees (a 32-joint humanoid URDF), install (with --fresh-venv), first-use, e2e, formats, dumps,
 memory, startup, progress.
 Modules: common (timing, launching, the Report), data (input files), references
-(Pinocchio, Modern Robotics, the I/O floor), kernel, end_to_end, first_use.
+(Pinocchio, Modern Robotics, the I/O floor), kernel, trees, end_to_end, first_use.
 """
 
 from __future__ import annotations
@@ -32,10 +32,10 @@ if __package__ in (None, ""):
     __package__ = "benchmarks"
 
 import rnea
-from benchmarks import end_to_end, first_use, kernel
+from benchmarks import end_to_end, first_use, kernel, trees
 from benchmarks.common import ROOT, CommandFailed, Report, have
 
-PARTS = ["kernel", "install", "first-use", "e2e", "formats", "dumps", "memory", "startup",
+PARTS = ["kernel", "trees", "install", "first-use", "e2e", "formats", "dumps", "memory", "startup",
          "progress"]
 
 
@@ -83,6 +83,7 @@ def main(argv=None):
           f"({cpu_name()}), CLI threads {a.threads}, load average {load[0]:.1f}")
     steps = [
         ("kernel", lambda: kernel.bench_kernel(rep, model, a.rows, threads)),
+        ("trees", lambda: trees.bench_trees(rep, a.rows // 5, threads)),
         # first-use measures the install itself when it makes fresh venvs.
         ("install", lambda: (first_use.bench_install(rep, a.isolated_build)
                              if fresh and "first-use" not in only else None)),
