@@ -12,8 +12,8 @@ load average is printed with the results. Nothing is asserted: the report says f
 target whether it is met. References that are not installed are skipped with a note:
 Pinocchio (pip package ``pin``), Modern Robotics (``modern_robotics``), polars, pandas.
 
-The parts (``--only``): kernel, trees (a 32-joint humanoid URDF), install (with --fresh-venv), first-use, e2e, formats, dumps,
-memory, startup, progress.
+The parts (``--only``): kernel, trees (a 32-joint humanoid URDF), install (with
+--fresh-venv), first-use, e2e, formats, dumps, memory, startup, progress.
 Modules: common (timing, launching, the Report), data (input files), references
 (Pinocchio, Modern Robotics, the I/O floor), kernel, trees, end_to_end, first_use.
 """
