@@ -1,22 +1,26 @@
-"""URDF import: the serial chain from a base link to a tip link, as an rnea robot description.
+"""URDF import: a URDF's kinematic tree below a base link, as an rnea robot description.
 
 A URDF is a tree of links joined by joints. Each joint places its child link's frame in its
 parent's: T_parent,child(q) = Origin(xyz, rpy) * Motion(axis, q), with the axis (a direction,
 normalised here) in the child frame. Each link's ``<inertial>`` gives mass, the centre of mass
 and the inertia tensor about it in the inertial frame (origin xyz, rpy in the link frame).
 
-The import builds one rigid body per movable joint of the chain base -> tip:
+The import builds one rigid body per movable joint below the base, in Pinocchio's order
+(depth first, the joints leaving a link by name: :func:`_preorder`), each with the body of
+its parent joint as its parent:
 
 * links attached through fixed joints are lumped into the body they are fixed to (wherever
-  they sit: mid-chain, after the tip, or hanging off the chain);
-* movable joints off the chain are an error unless ``lock=True``, which holds them at 0
-  (a mimic joint at its offset) and lumps what they carry into the body they hang from;
+  they sit: mid-chain, at a leaf, or hanging off a branch);
+* locked joints (``lock``: names, or True for every joint off the chain base -> tip) are
+  held at 0 (a mimic joint at its offset) and lumped like fixed joints; a mimic joint must
+  be locked, with the joint it mimics;
 * everything fixed to the base, and everything not below it, never moves and is dropped.
 
 Frames of the result (see :data:`FRAMES_NOTE`): {0} is the base link's frame; {i} has its
 origin at the centre of mass of body i and its axes parallel to the URDF frame of body i's
 link (the child link of joint i), so ``inertia`` is the lumped tensor about the COM in those
-axes (R I R^T of each URDF inertial, then parallel-axis shifts); {n+1} is the tip link's frame.
+axes (R I R^T of each URDF inertial, then parallel-axis shifts); {n+1} is the tip link's frame
+(``tip``: any link below the base; it only places {n+1}).
 
     d = import_urdf(text, "arm.urdf", tip="tool0")    # the YAML description, a dict
     model = rnea.from_dict(d, "arm.urdf")
