@@ -117,6 +117,13 @@ def test_loads_from_columns_match_pinocchio_on_a_urdf_tree(workdir):
     res = invoke(["forward", path, "fwd.csv", *args, "-o", "qdd.csv"])
     assert res.exit_code == 0, res.output
     assert rel(read_csv("qdd.csv")[1][:, 1:], qdd) < 1e-8
+    res = invoke(["tip-forces", path, "traj.csv", *args, "--ftip", *"1 -2 3 0.5 4 -1".split(),
+                  "-o", "tf.csv"])
+    assert res.exit_code == 0, res.output
+    ftip = [1, -2, 3, 0.5, 4, -1]
+    z = np.zeros_like(q)
+    assert np.array_equal(read_csv("tf.csv")[1][:, 1:], rnea.inverse_dynamics(
+        model, q, z, z, ftip, fext=fe, gravity=False))
     res = invoke(["explain", path, "traj.csv", "--row", "3", *args, "--precision", "17"])
     assert res.exit_code == 0, res.output
     for name, link, _, _ in loads:

@@ -201,8 +201,9 @@ columns_option = click.option(
          "ftip=wrench_{c}), one column (q3=elbow), or the time column (t=stamp). Repeatable.")
 ftip_option = click.option(
     "--ftip", nargs=6, type=float, default=None, metavar="MX MY MZ FX FY FZ",
-    help="Constant wrench the end-effector applies to the environment, in {n+1} "
-         "(used when the table has no ftip_* columns).")
+    help="Constant wrench the end-effector applies TO the environment, in {n+1} (Modern "
+         "Robotics' sense; a --load acts ON the robot), used when the table has no ftip_* "
+         "columns.")
 load_option = click.option(
     "--load", "loads", multiple=True, metavar="NAME=LINK",
     help="An external load NAME acting ON link LINK (a ground reaction pushes the foot up; "

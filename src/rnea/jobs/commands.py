@@ -111,27 +111,36 @@ def bias(model: Model, source, dest="-", *, columns: ColumnMap | None = None,
 
 def _require_ftip(ftip):
     def check(table):
-        if "ftip" not in table.names and ftip is None:
+        if "ftip" not in table.names and ftip is None and not table.loads:
             names = table.columns.group("ftip")
             raise TrajectoryError(f"no tip wrench: expected columns {', '.join(names)} or the "
-                                  "option --ftip MX MY MZ FX FY FZ", table.source, "header")
+                                  "option --ftip MX MY MZ FX FY FZ (or loads, --load)",
+                                  table.source, "header")
     return check
 
 
 def tip_forces(model: Model, source, dest="-", *, ftip=None,
                columns: ColumnMap | None = None, precision: int | None = None,
                allow_nonfinite: bool = False, threads: int | None = None,
-               ignore_extra: bool = False) -> int:
+               ignore_extra: bool = False, loads=()) -> int:
     """``rnea tip-forces``: q and ftip columns (or a constant ``ftip``) in; tau = J^T F_tip
-    out."""
+    out; with ``loads``, minus J_i^T Fext_i for each load (the static torques that hold
+    them, gravity off)."""
     ftip = check_ftip(ftip, allow_nonfinite)
 
     def compute(table, rows):
-        return derived.tip_torques(model, rows["q"], ftip_for(rows, ftip), threads=threads)
+        fe = fext_for(table, rows)
+        f = ftip_for(rows, ftip)
+        if fe is None:
+            return derived.tip_torques(model, rows["q"], f, threads=threads)
+        z = np.zeros_like(rows["q"])
+        _, q, qd, qdd, f, vdot0 = kernel.prepare(model, rows["q"], z, z, f, False)
+        return kernel.run(model, q, qd, qdd, f, vdot0, False, None, threads,
+                          kernel.loads(model, fe, q.shape[0]))[0]
 
     return _run_table(model, source, dest, ("q",), _joint_header("tau", model.n), compute,
                       columns=columns, precision=precision, allow_nonfinite=allow_nonfinite,
-                      check=_require_ftip(ftip), ignore_extra=ignore_extra)
+                      check=_require_ftip(ftip), ignore_extra=ignore_extra, loads=loads)
 
 
 def forward(model: Model, source, dest="-", *, ftip=None, columns: ColumnMap | None = None,
