@@ -136,7 +136,7 @@ class TableWriter:
 
         A file collects blocks up to about :data:`WRITE_BATCH_VALUES` numbers
         (:data:`TEXT_BATCH_VALUES` for CSV) before they are written: each call of
-        pyarrow's Parquet writer costs some milliseconds. stdout gets each block as it
+        pyarrow's Parquet writer has a fixed cost. stdout gets each block as it
         comes.
         """
         # CSV columns stay floats: the core formats them, to the precision too.
@@ -154,7 +154,7 @@ class TableWriter:
     def flush(self, background: bool = False):
         """Write the pending blocks as one; ``background``: in the writer's own thread.
 
-        Formatting a batch takes a fifth of a second or more, during which the caller
+        Formatting a batch takes a while, during which the caller
         computes the next chunks and the other outputs write theirs (the core formats
         without the GIL). One batch at a time is in flight: its error, if any, is raised here or
         in :meth:`finish`, and memory stays bounded.

@@ -15,8 +15,8 @@ from .split import Part, join_parts, run_part
 
 
 def bundles(jobs: list, slots: int) -> list[list]:
-    """Small files grouped into tasks: a Dask task costs about 1 ms of scheduling, more
-    than a 200-row file takes; groups stay small enough to keep every slot busy."""
+    """Small files grouped into tasks: scheduling a Dask task costs more than computing a
+    small file; groups stay small enough to keep every slot busy."""
     size = max(1, min(BUNDLE_FILES, len(jobs) // (4 * max(1, slots))))
     groups, group, nbytes = [], [], 0
     for job in jobs:

@@ -86,7 +86,7 @@ def _run_pool(robot, options, units, jobs, threads, report):
     from concurrent.futures.process import BrokenProcessPool
 
     # Spawned, not forked: a fork of a process whose threads (pyarrow's) already run is
-    # not safe, and a fresh interpreter per worker costs about a second once.
+    # not safe, and a fresh interpreter per worker is a one-time start-up cost.
     context = multiprocessing.get_context("spawn")
     joiner = _Joiner(units)
     pending = list(units)

@@ -227,7 +227,7 @@ class Simulation:
     twist: np.ndarray | None = None
 
 
-#: Most RK4 substeps one simulation may take (a run of this size takes minutes to hours).
+#: Most RK4 substeps one simulation may take (far beyond any interactive run).
 MAX_SIMULATE_STEPS = 10**8
 #: Substeps per call of the compiled loop: Ctrl-C is seen between calls.
 CALL_STEPS = 2**16
