@@ -150,7 +150,7 @@ def test_non_finite_inputs_give_the_reference_bits():
     a, b = both(lambda c: rnea.newton_euler(model, q, qd, qdd, ftip, compiled=c))
     for f in FIELDS:
         assert np.array_equal(getattr(a, f), getattr(b, f), equal_nan=True), f
-    a, b = both(lambda c: kernel_api.forward(model, q, qd, qdd, ftip, True, 1, c))
+    a, b = both(lambda c: kernel_api.forward_rows(model, q, qd, qdd, ftip, True, 1, c))
     for x, y in zip(a, b):  # qdd, ok, q
         assert np.array_equal(x, y, equal_nan=True)
 

@@ -228,7 +228,7 @@ def test_threads_option_is_checked():
         dynamics.set_threads(0)
     try:
         assert dynamics.set_threads(10_000) >= 1  # more than the cores: capped, not an error
-        assert kernel_api.workers(None) == dynamics.set_threads(None)
+        assert kernel_api.worker_count(None) == dynamics.set_threads(None)
     finally:
         dynamics.set_threads(None)
     with pytest.raises(rnea.RneaError, match="at least 1"):

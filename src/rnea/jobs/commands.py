@@ -136,7 +136,7 @@ def tip_forces(model: Model, source, dest="-", *, ftip=None,
         z = np.zeros_like(rows["q"])
         _, q, qd, qdd, f, vdot0 = kernel.prepare(model, rows["q"], z, z, f, False)
         return kernel.run(model, q, qd, qdd, f, vdot0, False, None, threads,
-                          kernel.loads(model, fe, q.shape[0]))[0]
+                          kernel.checked_loads(model, fe, q.shape[0]))[0]
 
     return _run_table(model, source, dest, ("q",), _joint_header("tau", model.n), compute,
                       columns=columns, precision=precision, allow_nonfinite=allow_nonfinite,
@@ -153,7 +153,7 @@ def forward(model: Model, source, dest="-", *, ftip=None, columns: ColumnMap | N
 
     def compute(table, rows):
         fe = fext_for(table, rows)
-        qdd, ok, q = kernel.forward(model, rows["q"], rows["qd"], rows["tau"],
+        qdd, ok, q = kernel.forward_rows(model, rows["q"], rows["qd"], rows["tau"],
                                       ftip_for(rows, ftip), True, threads, None, fe)
         bad = np.flatnonzero(~ok & np.isfinite(q).all(axis=1))
         if bad.size:
@@ -180,8 +180,8 @@ def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derive
 
     n = model.n
     dt = derived.check_dt(dt)
-    q0 = kernel.vector(model, "--q0", q0)
-    qd0 = np.zeros(n) if qd0 is None else kernel.vector(model, "--qd0", qd0)
+    q0 = kernel.checked_vector(model, "--q0", q0)
+    qd0 = np.zeros(n) if qd0 is None else kernel.checked_vector(model, "--qd0", qd0)
     ftip = check_ftip(ftip, flag=False)
     check_outputs(model, source, [dest])
     table = InputTable(model, source, ("tau",), ("ftip",), columns=columns,
@@ -272,7 +272,7 @@ def _simulate_moving_loads(model, loads, lg, t, tau, ft, q0, qd0, dt, vdot0):
             return q, qd, qdd, status, r + row, time
         q[r + 1], qd[r + 1] = qb[1], qdb[1]
     # qdd at each stamp with that stamp's loads.
-    acc, ok, _ = kernel.forward(model, q, qd, tau, ft, True, None, None, fe)
+    acc, ok, _ = kernel.forward_rows(model, q, qd, tau, ft, True, None, None, fe)
     if not ok.all():
         return q, qd, qdd, 1, int(np.flatnonzero(~ok)[0]), float(t[np.flatnonzero(~ok)[0]])
     return q, qd, acc, 0, 0, 0.0

@@ -138,7 +138,7 @@ def newton_euler_rows(model: Model, rows: Rows, ftip, threads, compiled, fext=No
 
     _, q, qd, qdd, ftip, vdot0 = kernel.prepare(model, rows["q"], rows["qd"], rows["qdd"],
                                                    ftip, True)
-    fext = kernel.loads(model, fext, q.shape[0])
+    fext = kernel.checked_loads(model, fext, q.shape[0])
     tau, T, V, Vd, F = kernel.run(model, q, qd, qdd, ftip, vdot0, True, compiled, threads,
                                   fext)
     N = tau.shape[0]

@@ -11,12 +11,8 @@ The names below are the kernel's internal API for the layers above it (jobs): th
 that put arrays of rows in the kernel's layout, and the kernel run on such rows.
 """
 
-from .dynamics import _loads as loads
-from .dynamics import _prepare as prepare
-from .dynamics import _rows as rows
-from .dynamics import _run as run
-from .dynamics import _workers as workers
-from .terms import _forward as forward
-from .terms import _vector as vector
+from .dynamics import checked_base, checked_loads, checked_rows, prepare, run, worker_count
+from .terms import checked_vector, forward_rows
 
-__all__ = ["forward", "loads", "prepare", "rows", "run", "vector", "workers"]
+__all__ = ["checked_base", "checked_loads", "checked_rows", "checked_vector", "forward_rows",
+           "prepare", "run", "worker_count"]

@@ -46,10 +46,10 @@ def set_threads(threads: int | None) -> int:
     if threads is not None and threads < 1:
         raise RneaError(f"--threads must be at least 1, got {threads}")
     _default_threads = threads
-    return _workers(None)
+    return worker_count(None)
 
 
-def _workers(threads: int | None) -> int:
+def worker_count(threads: int | None) -> int:
     """The threads a compiled call runs on: ``threads`` (else set_threads', else all the
     cores), at most the cores this process may use."""
     cores = core.cores()
@@ -104,7 +104,7 @@ class NewtonEuler:
     F: np.ndarray
 
 
-def _rows(model: Model, name: str, x, N: int | None) -> np.ndarray:
+def checked_rows(model: Model, name: str, x, N: int | None) -> np.ndarray:
     a = np.asarray(x, dtype=np.float64)
     if a.ndim == 1:
         a = a[None, :]
@@ -116,12 +116,12 @@ def _rows(model: Model, name: str, x, N: int | None) -> np.ndarray:
     return np.ascontiguousarray(a)
 
 
-def _prepare(model, q, qd, qdd, ftip, gravity):
+def prepare(model, q, qd, qdd, ftip, gravity):
     single = np.ndim(q) == 1
-    q = _rows(model, "q", q, None)
+    q = checked_rows(model, "q", q, None)
     N = q.shape[0]
-    qd = _rows(model, "qd", qd, N)
-    qdd = _rows(model, "qdd", qdd, N)
+    qd = checked_rows(model, "qd", qd, N)
+    qdd = checked_rows(model, "qdd", qdd, N)
     if ftip is None:
         ftip = np.zeros((1, 6))
     else:
@@ -142,7 +142,7 @@ def _prepare(model, q, qd, qdd, ftip, gravity):
     return single, q, qd, qdd, ftip, np.ascontiguousarray(vdot0)
 
 
-def _loads(model: Model, fext, N: int):
+def checked_loads(model: Model, fext, N: int):
     """fext as the kernel takes it: None, or (1 or N, n, 6) float64 C-contiguous ((1 or N,
     n + 1, 6) with a floating base, row 0 the base's)."""
     if fext is None:
@@ -186,7 +186,7 @@ def base_state(base) -> BaseState:
                     "(pose, twist[, dtwist])")
 
 
-def _base(model: Model, base, N: int, vdot0) -> _interpreted.Base | None:
+def checked_base(model: Model, base, N: int, vdot0) -> _interpreted.Base | None:
     """The kernel's :class:`rnea.kernel.Base` for a floating model (None for a fixed one,
     which takes no ``base``), checked: shapes, finite values, unit quaternions (1e-6)."""
     if not model.floating:
@@ -209,9 +209,9 @@ def _base(model: Model, base, N: int, vdot0) -> _interpreted.Base | None:
     return _interpreted.Base(pose, twist, dtwist, np.ascontiguousarray(-vdot0[3:]))
 
 
-def _run(model, q, qd, qdd, ftip, vdot0, dump, compiled, threads, fext=None, base=None):
+def run(model, q, qd, qdd, ftip, vdot0, dump, compiled, threads, fext=None, base=None):
     """The kernel on (N, n) C-contiguous rows; ftip (1 or N, 6); fext None or as
-    :func:`_loads` gives it; base as :func:`_base` gives it.
+    :func:`checked_loads` gives it; base as :func:`checked_base` gives it.
 
     Returns tau (N, n) and, with ``dump``, T (n, 12, N), V, Vd, F (n, 6, N): the kernel's
     own layout, one contiguous array per link and component (None without ``dump``). A
@@ -225,7 +225,7 @@ def _run(model, q, qd, qdd, ftip, vdot0, dump, compiled, threads, fext=None, bas
             np.empty((links, 6, N)), np.empty((links, 6, N))
     else:
         T = V = Vd = F = _NO_DUMP
-    workers = _workers(threads)  # checked even for no rows
+    workers = worker_count(threads)  # checked even for no rows
     if not N:
         pass
     elif not use_compiled(compiled):
@@ -261,10 +261,10 @@ def inverse_dynamics(model: Model, q, qd, qdd, ftip=None, *, base=None, fext=Non
     ``threads``: threads for the compiled core (default all cores); ``compiled=False``
     runs the Python reference kernel instead (the same bits, slowly).
     """
-    single, q, qd, qdd, ftip, vdot0 = _prepare(model, q, qd, qdd, ftip, gravity)
-    fext = _loads(model, fext, q.shape[0])
-    b = _base(model, base, q.shape[0], vdot0)
-    tau = _run(model, q, qd, qdd, ftip, vdot0, False, compiled, threads, fext, b)[0]
+    single, q, qd, qdd, ftip, vdot0 = prepare(model, q, qd, qdd, ftip, gravity)
+    fext = checked_loads(model, fext, q.shape[0])
+    b = checked_base(model, base, q.shape[0], vdot0)
+    tau = run(model, q, qd, qdd, ftip, vdot0, False, compiled, threads, fext, b)[0]
     if model.has_joint_terms:
         # The motor side of each joint, outside the recursion: one formula with the kernel's.
         tau[:, model.nv - model.n:] += model.armature * qdd + _interpreted.friction_torque(
@@ -278,10 +278,10 @@ def newton_euler(model: Model, q, qd, qdd, ftip=None, *, base=None, fext=None, g
 
     The same kernel as :func:`inverse_dynamics`, asked to keep what it computes per link.
     """
-    single, q, qd, qdd, ftip, vdot0 = _prepare(model, q, qd, qdd, ftip, gravity)
-    fext = _loads(model, fext, q.shape[0])
-    b = _base(model, base, q.shape[0], vdot0)
-    tau, T12, V, Vd, F = _run(model, q, qd, qdd, ftip, vdot0, True, compiled, threads, fext, b)
+    single, q, qd, qdd, ftip, vdot0 = prepare(model, q, qd, qdd, ftip, gravity)
+    fext = checked_loads(model, fext, q.shape[0])
+    b = checked_base(model, base, q.shape[0], vdot0)
+    tau, T12, V, Vd, F = run(model, q, qd, qdd, ftip, vdot0, True, compiled, threads, fext, b)
     N, n = q.shape[0], T12.shape[0]
     T = np.zeros((N, n, 4, 4))
     T[:, :, :3, :] = T12.transpose(2, 0, 1).reshape(N, n, 3, 4)

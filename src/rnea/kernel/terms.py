@@ -41,14 +41,14 @@ DEFAULT_DT = 1e-3
 
 
 def _q_rows(model: Model, q):
-    return np.ndim(q) == 1, dynamics._rows(model, "q", q, None)
+    return np.ndim(q) == 1, dynamics.checked_rows(model, "q", q, None)
 
 
 def _rigid(model, q, qd, qdd, ftip, gravity, threads, compiled, base=None):
     """The rigid-body recursion alone (no joint terms), with the row axis."""
-    _, q, qd, qdd, ftip, vdot0 = dynamics._prepare(model, q, qd, qdd, ftip, gravity)
-    b = dynamics._base(model, base, q.shape[0], vdot0)
-    return dynamics._run(model, q, qd, qdd, ftip, vdot0, False, compiled, threads, None, b)[0]
+    _, q, qd, qdd, ftip, vdot0 = dynamics.prepare(model, q, qd, qdd, ftip, gravity)
+    b = dynamics.checked_base(model, base, q.shape[0], vdot0)
+    return dynamics.run(model, q, qd, qdd, ftip, vdot0, False, compiled, threads, None, b)[0]
 
 
 def _only(model, base, keep):
@@ -68,7 +68,7 @@ def mass_matrix(model: Model, q, *, threads: int | None = None,
     single, q = _q_rows(model, q)
     N, nv = q.shape[0], model.nv
     Mq = np.empty((N, nv, nv))
-    workers = dynamics._workers(threads)
+    workers = dynamics.worker_count(threads)
     if not N:
         pass
     elif dynamics.use_compiled(compiled):
@@ -148,23 +148,23 @@ def _floating_tau(model, tau, N):
     return np.ascontiguousarray(a)
 
 
-def _forward(model, q, qd, tau, ftip, gravity, threads, compiled, fext=None, base=None):
+def forward_rows(model, q, qd, tau, ftip, gravity, threads, compiled, fext=None, base=None):
     """Forward dynamics on (N, n) rows: (qdd, ok, q) with ok[r] False where M(q[r]) is not
     positive definite (qdd[r] is NaN there); (N, n+6) with a floating base."""
-    q = dynamics._rows(model, "q", q, None)
+    q = dynamics.checked_rows(model, "q", q, None)
     if model.floating:
         full = _floating_tau(model, tau, q.shape[0])
         tau = full[:, 6:]
-    tau = dynamics._rows(model, "tau", tau, q.shape[0])
-    _, q, qd, tau, ftip, vdot0 = dynamics._prepare(model, q, qd, tau, ftip, gravity)
-    fext = dynamics._loads(model, fext, q.shape[0])
-    b = dynamics._base(model, base, q.shape[0], vdot0)
+    tau = dynamics.checked_rows(model, "tau", tau, q.shape[0])
+    _, q, qd, tau, ftip, vdot0 = dynamics.prepare(model, q, qd, tau, ftip, gravity)
+    fext = dynamics.checked_loads(model, fext, q.shape[0])
+    b = dynamics.checked_base(model, base, q.shape[0], vdot0)
     if model.floating:
         tau = full
     N, nv = q.shape[0], model.nv
     qdd = np.empty((N, nv))
     ok = np.ones(N, dtype=np.uint8)
-    workers = dynamics._workers(threads)
+    workers = dynamics.worker_count(threads)
     joint = (model.armature, model.viscous, model.coulomb, model.coulomb_velocity)
     if not N:
         pass
@@ -201,7 +201,7 @@ def forward_dynamics(model: Model, q, qd, tau, ftip=None, *, base=None, fext=Non
     (N, n+6), the result (N, n+6) = (Vdot_b, qdd) (see the module docstring).
     """
     single = np.ndim(q) == 1
-    qdd, ok, q = _forward(model, q, qd, tau, ftip, gravity, threads, compiled, fext, base)
+    qdd, ok, q = forward_rows(model, q, qd, tau, ftip, gravity, threads, compiled, fext, base)
     bad = np.flatnonzero(~ok & np.isfinite(q).all(axis=1))
     if bad.size:
         raise RneaError(not_positive_definite(model, f"row {bad[0]} (q = {q[bad[0]].tolist()})"))
@@ -328,7 +328,7 @@ def failure_message(model: Model, status: int, time: float, dt: float) -> str:
             "makes the dynamics stiff)")
 
 
-def _vector(model: Model, name: str, x) -> np.ndarray:
+def checked_vector(model: Model, name: str, x) -> np.ndarray:
     a = np.asarray(x, dtype=np.float64)
     if a.shape != (model.n,):
         raise RneaError(f"{name} must have shape ({model.n},) for {model.name}, got {a.shape}")
@@ -340,10 +340,10 @@ def _vector(model: Model, name: str, x) -> np.ndarray:
 def _simulate_floating(model, t, tau, q0, qd0, base, dt, ftip, fext, gravity, compiled):
     K, n = t.size, model.n
     tau = _floating_tau(model, tau, K)
-    _, _, _, _, ftip, vdot0 = dynamics._prepare(model, tau[:, 6:], tau[:, 6:], tau[:, 6:],
+    _, _, _, _, ftip, vdot0 = dynamics.prepare(model, tau[:, 6:], tau[:, 6:], tau[:, 6:],
                                                 ftip, gravity)
-    fext = dynamics._loads(model, fext, K)
-    b = dynamics._base(model, base, 1, vdot0)
+    fext = dynamics.checked_loads(model, fext, K)
+    b = dynamics.checked_base(model, base, 1, vdot0)
     pose, twist = np.empty((K, 7)), np.empty((K, 6))
     q, qd, acc = np.empty((K, n)), np.empty((K, n)), np.empty((K, n + 6))
     pose[0], twist[0], q[0], qd[0] = b.pose[0], b.twist[0], q0, qd0
@@ -387,18 +387,18 @@ def simulate(model: Model, t, tau, q0, qd0=None, *, base=None, dt: float = DEFAU
     if (steps <= 0).any():
         r = int(np.flatnonzero(steps <= 0)[0]) + 1
         raise RneaError(f"t must increase strictly: t[{r}] = {t[r]:g} after {t[r - 1]:g}")
-    q0 = _vector(model, "q0", q0)
-    qd0 = np.zeros(model.n) if qd0 is None else _vector(model, "qd0", qd0)
+    q0 = checked_vector(model, "q0", q0)
+    qd0 = np.zeros(model.n) if qd0 is None else checked_vector(model, "qd0", qd0)
     if model.floating:
         return _simulate_floating(model, t, tau, q0, qd0, base, dt, ftip, fext, gravity,
                                   compiled)
     if base is not None:
-        dynamics._base(model, base, 1, model.vdot0)  # the error for a fixed base
-    tau = dynamics._rows(model, "tau", tau, None)
+        dynamics.checked_base(model, base, 1, model.vdot0)  # the error for a fixed base
+    tau = dynamics.checked_rows(model, "tau", tau, None)
     if tau.shape[0] != t.size:
         raise RneaError(f"tau has {tau.shape[0]} rows, t has {t.size}")
-    _, _, tau, _, ftip, vdot0 = dynamics._prepare(model, tau, tau, tau, ftip, gravity)
-    fext = dynamics._loads(model, fext, t.size)
+    _, _, tau, _, ftip, vdot0 = dynamics.prepare(model, tau, tau, tau, ftip, gravity)
+    fext = dynamics.checked_loads(model, fext, t.size)
     q, qd, qdd, status, _, time = simulate_block(model, t, tau, ftip, q0, qd0, dt, vdot0,
                                                  compiled, fext)
     if status:
