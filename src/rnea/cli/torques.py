@@ -95,9 +95,14 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
     if jobs or force or scheduler:
         fail("-j/--jobs, --force and --scheduler need --out-dir DIR")
     (trajectory,) = trajectory
+    residual = {}
     run(model, trajectory, output, dump_dir=dump_dir, columns=column_map(columns), ftip=ftip,
         precision=precision, allow_nonfinite=allow_nan, threads=threads, derive=derivation,
-        ignore_extra=ignore_extra, loads=loads)
+        ignore_extra=ignore_extra, loads=loads, residual=residual)
+    if residual:
+        from rnea.jobs.torques import residual_line
+
+        click.echo(residual_line(residual), err=True)
 
 
 def _progress():

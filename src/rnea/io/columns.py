@@ -22,6 +22,15 @@ JOINT_GROUPS = ("q", "qd", "qdd", "tau")
 FTIP_COMPONENTS = ("mx", "my", "mz", "fx", "fy", "fz")
 FTIP_COLUMNS = tuple(f"ftip_{c}" for c in FTIP_COMPONENTS)
 TIME_COLUMNS = ("t", "time")
+#: A floating base's columns, fixed names (no templates): the pose T_sb (position, m, and
+#: unit quaternion), the body twist (w_b, v_b) in {b} and its derivative, component by
+#: component. Their residual wrench on {b} goes out as BASE_OUTPUT.
+BASE_GROUPS = {
+    "base_pose": tuple(f"base_{c}" for c in ("x", "y", "z", "qw", "qx", "qy", "qz")),
+    "base_twist": tuple(f"base_{c}" for c in ("wx", "wy", "wz", "vx", "vy", "vz")),
+    "base_dtwist": tuple(f"base_d{c}" for c in ("wx", "wy", "wz", "vx", "vy", "vz")),
+}
+BASE_OUTPUT = tuple(f"base_{c}" for c in FTIP_COMPONENTS)
 _SINGLE = re.compile(r"^(q|qd|qdd|tau)([1-9][0-9]*)$|^(ftip_(?:mx|my|mz|fx|fy|fz))$")
 
 
@@ -89,7 +98,10 @@ class ColumnMap:
         return cls(templates, renames, time)
 
     def group(self, name: str, joint_names=(), link_names=()) -> list[str]:
-        """The file's column names for group ``name`` (q, qd, qdd, tau or ftip)."""
+        """The file's column names for group ``name`` (q, qd, qdd, tau, ftip or one of
+        :data:`BASE_GROUPS`)."""
+        if name in BASE_GROUPS:
+            return list(BASE_GROUPS[name])
         if name == "ftip":
             tpl = self.templates.get("ftip")
             std = list(FTIP_COLUMNS)

@@ -9,6 +9,11 @@ centre of mass) where it is at that row's q, as MuJoCo's ``xfrc_applied`` does.
 A load acts ON the robot (a ground reaction pushes the foot up); the kernel takes it as the
 wrench (m, f) on link i about the origin of {0}: m = m_free + p x f. Several loads on one
 link add.
+
+A floating base (``model.floating``): the base link is named too (``--load foot=base``,
+by ``model.base_name``); a load's ``index`` is then its row of the kernel's fext, 0 the
+base and i the link i (1-based), and the link origins are composed from the row's base
+pose T_sb (the ``base_pose`` columns).
 """
 
 from __future__ import annotations
@@ -29,8 +34,9 @@ _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_.-]*$")
 
 @dataclass(frozen=True)
 class Load:
-    """A load NAME on the link called ``link``; ``index`` its 0-based link number once
-    resolved on a model (:func:`resolve`)."""
+    """A load NAME on the link called ``link``; ``index`` its row of the kernel's fext
+    once resolved on a model (:func:`resolve`): the 0-based link number, or with a floating
+    base 0 for the base and i for link i."""
 
     name: str
     link: str
@@ -61,14 +67,15 @@ def resolve(loads, model) -> tuple[Load, ...]:
     the closest link name."""
     loads = parse(loads) if loads and isinstance(next(iter(loads)), str) else tuple(loads or ())
     out = []
+    names = ([model.base_name] if model.floating else []) + list(model.link_names)
     for ld in loads:
-        if ld.link not in model.link_names:
-            close = difflib.get_close_matches(ld.link, list(model.link_names), n=1)
+        if ld.link not in names:
+            close = difflib.get_close_matches(ld.link, names, n=1)
             hint = f" (did you mean '{close[0]}'?)" if close else ""
             raise RneaError(f"--load {ld.name}={ld.link}: {model.name} has no link "
-                            f"'{ld.link}'{hint}; its links: {', '.join(model.link_names[:8])}"
-                            f"{', ...' if model.n > 8 else ''}")
-        out.append(Load(ld.name, ld.link, model.link_names.index(ld.link)))
+                            f"'{ld.link}'{hint}; its links: {', '.join(names[:8])}"
+                            f"{', ...' if len(names) > 8 else ''}")
+        out.append(Load(ld.name, ld.link, names.index(ld.link)))
     return tuple(out)
 
 
@@ -98,9 +105,10 @@ def columns(loads, header, source) -> dict:
     return out
 
 
-def link_origins(model, q) -> np.ndarray:
+def link_origins(model, q, pose=None) -> np.ndarray:
     """p_i(q): the origin of each link frame {i} in {0}, (N, n, 3), composed along the tree
-    from the kernel's constants (T_{i,lambda(i)} = C0 + sin(k q) C1 + cos(k q) C2 + q C3)."""
+    from the kernel's constants (T_{i,lambda(i)} = C0 + sin(k q) C1 + cos(k q) C2 + q C3).
+    A floating base: (N, n + 1, 3), row 0 the base's origin, ``pose`` (N, 7) its T_sb."""
     C, k = model.kernel_constants[0], model.kernel_constants[1]
     q = np.asarray(q, dtype=np.float64)
     N, n = q.shape
@@ -119,22 +127,40 @@ def link_origins(model, q) -> np.ndarray:
         else:
             R0[:, i] = R0[:, p] @ Rt
             p0[:, i] = p0[:, p] + np.einsum("nij,nj->ni", R0[:, p], pt)
-    return p0
+    if not model.floating:
+        return p0
+    pose = np.asarray(pose, dtype=np.float64)
+    Rb = quaternion_matrix(pose[:, 3:])
+    world = pose[:, None, :3] + np.einsum("nij,nkj->nki", Rb, p0)
+    return np.concatenate([pose[:, None, :3], world], axis=1)
 
 
-def fext(model, loads, groups, q) -> np.ndarray:
+def quaternion_matrix(quat) -> np.ndarray:
+    """R (N, 3, 3) of quaternions (N, 4) (qw, qx, qy, qz), normalised first as the kernel
+    normalises them."""
+    quat = np.asarray(quat, dtype=np.float64)
+    w, x, y, z = (quat / np.linalg.norm(quat, axis=1, keepdims=True)).T
+    return np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
+        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
+        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1)],
+        axis=1)
+
+
+def fext(model, loads, groups, q, pose=None) -> np.ndarray:
     """The kernel's loads (N, n, 6): for each load, (m + p x f, f) on its link, p the point
-    columns or the link's origin p_i(q)."""
+    columns or the link's origin p_i(q). A floating base: (N, n + 1, 6), row 0 the base's,
+    the origins placed by ``pose`` (N, 7)."""
     q = np.asarray(q, dtype=np.float64)
     N = q.shape[0]
-    out = np.zeros((N, model.n, 6))
+    out = np.zeros((N, model.n + 1 if model.floating else model.n, 6))
     origins = None
     for ld in loads:
         f = groups[f"{ld.name}:f"]
         p = groups.get(f"{ld.name}:p")
         if p is None:
             if origins is None:
-                origins = link_origins(model, q)
+                origins = link_origins(model, q, pose)
             p = origins[:, ld.index]
         m = np.cross(p, f)
         if groups.get(f"{ld.name}:m") is not None:
@@ -150,4 +176,4 @@ def at_link_origin(loads, groups) -> bool:
 
 
 __all__ = ["FORCE", "Load", "MOMENT", "POINT", "at_link_origin", "columns", "fext",
-           "link_origins", "parse", "resolve"]
+           "link_origins", "parse", "quaternion_matrix", "resolve"]

@@ -29,13 +29,16 @@ _WRENCH = ("mx", "my", "mz", "fx", "fy", "fz")
 _TRANSFORM = ("R11", "R12", "R13", "px", "R21", "R22", "R23", "py", "R31", "R32", "R33", "pz")
 
 
-def dump_headers(n: int) -> dict:
-    """Column names of the dump tables (without the time column)."""
+def dump_headers(n: int, floating: bool = False) -> dict:
+    """Column names of the dump tables (without the time column). A floating base is link
+    0, first: V0 its body twist, Vdot0 its acceleration with gravity, F0 the residual
+    wrench, T0 = T_{b,s}, all in {b} (as :func:`rnea.newton_euler` gives them)."""
+    links = range(0 if floating else 1, n + 1)
     return {
-        "twists.csv": [f"V{i}_{c}" for i in range(1, n + 1) for c in _TWIST],
-        "accelerations.csv": [f"Vdot{i}_{c}" for i in range(1, n + 1) for c in _TWIST],
-        "wrenches.csv": [f"F{i}_{c}" for i in range(1, n + 1) for c in _WRENCH],
-        "transforms.csv": [f"T{i}_{c}" for i in range(1, n + 1) for c in _TRANSFORM],
+        "twists.csv": [f"V{i}_{c}" for i in links for c in _TWIST],
+        "accelerations.csv": [f"Vdot{i}_{c}" for i in links for c in _TWIST],
+        "wrenches.csv": [f"F{i}_{c}" for i in links for c in _WRENCH],
+        "transforms.csv": [f"T{i}_{c}" for i in links for c in _TRANSFORM],
     }
 
 
@@ -171,7 +174,35 @@ def fext_for(table: InputTable, rows: Rows, q=None):
     from ..io import loads as load_columns
 
     return load_columns.fext(table.model, table.loads, rows.groups,
-                             rows["q"] if q is None else q)
+                             rows["q"] if q is None else q, rows["base_pose"])
+
+
+def base_groups(model: Model) -> tuple:
+    """The input groups a floating model's jobs require (none for a fixed base)."""
+    from ..io.columns import BASE_GROUPS
+
+    return tuple(BASE_GROUPS) if model.floating else ()
+
+
+def base_for(table: InputTable, rows: Rows):
+    """The rows' :class:`rnea.BaseState` from the base columns (None for a fixed base); a
+    quaternion whose norm is off 1 by more than 1e-6 is an error naming its line and row."""
+    if not table.model.floating:
+        return None
+    from ..kernel.dynamics import BaseState
+
+    pose = rows["base_pose"]
+    norm = np.sqrt((pose[:, 3:] ** 2).sum(axis=1))
+    # NaN passes (--allow-nan): the kernel then gives NaN, as for any other column.
+    bad = np.flatnonzero(np.abs(norm - 1.0) > 1e-6)
+    if bad.size:
+        r = rows.start + int(bad[0])
+        reader = table.reader
+        where = (f"row {r + 1}" if reader.parquet else
+                 f"line {reader._line_of_row(r)} (row {r + 1})")
+        raise TrajectoryError(f"base quaternion (base_qw, base_qx, base_qy, base_qz) has norm "
+                              f"{norm[bad[0]]:.9g}, not 1 (to 1e-6)", table.source, where)
+    return BaseState(pose, rows["base_twist"], rows["base_dtwist"])
 
 
 def ftip_for(rows: Rows, ftip_const):
@@ -180,6 +211,7 @@ def ftip_for(rows: Rows, ftip_const):
     return ftip_const
 
 
-__all__ = ["InputTable", "Rows", "dump_headers", "DUMP_FILES", "DUMP_DIR_FILES",
+__all__ = ["InputTable", "Rows", "base_for", "base_groups", "dump_headers", "DUMP_FILES",
+           "DUMP_DIR_FILES",
            "JOINT_TORQUES_FILE", "JOINT_TORQUE_PARTS", "check_extra_columns", "check_ftip",
            "check_outputs", "fext_for", "ftip_for", "with_time"]

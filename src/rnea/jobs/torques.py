@@ -28,6 +28,8 @@ from .table import (
     READ_AHEAD,
     InputTable,
     Rows,
+    base_for,
+    base_groups,
     check_ftip,
     check_outputs,
     dump_headers,
@@ -40,7 +42,8 @@ from .table import (
 def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap | None = None,
             ftip=None, precision: int | None = None, allow_nonfinite: bool = False,
             threads: int | None = None, derive=None, progress: bool | None = None,
-            rows_hint: int | None = None, ignore_extra: bool = False, loads=()) -> int:
+            rows_hint: int | None = None, ignore_extra: bool = False, loads=(),
+            residual: dict | None = None) -> int:
     """``rnea torques``: read q, qd, qdd (and ftip columns), write t, tau1..taun.
 
     ``rows_hint``: accepted for the callers that pass it (every chunk runs the compiled
@@ -58,20 +61,32 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
     columns tau_rb1..n, tau_armature1..n, ...). Returns the
     number of rows processed.
 
+    A floating base (``model.floating``): the table must also hold the columns of
+    :data:`rnea.io.columns.BASE_GROUPS` (pose, body twist, its derivative), and the output
+    has base_mx..base_fz, the residual wrench on {b} in {b}, before tau1..taun (the dump
+    tables get the base as link 0). ``residual``: a dict, filled with the RMS over the rows
+    of the residual force |f| (N) and moment |m| (N m), as ``rms_force``, ``rms_moment``,
+    and ``weight`` (m_total |g|, N) and ``rows``.
+
     Chunk k+1 is read while chunk k is computed and chunk k-1 written (each in a thread of
     its own). ``progress``: a bar on stderr (None: when stderr is a terminal).
     """
+    from ..io.columns import BASE_OUTPUT
+
     n = model.n
     ftip = check_ftip(ftip, allow_nonfinite)
     outputs = [dest] + ([os.path.join(dump_dir, f) for f in DUMP_DIR_FILES]
                         if dump_dir else [])
     check_outputs(model, source, outputs)
-    table = InputTable(model, source, ("q",) if derive else ("q", "qd", "qdd"), ("ftip",),
+    table = InputTable(model, source, (("q",) if derive else ("q", "qd", "qdd"))
+                       + base_groups(model), ("ftip",),
                        columns=columns, allow_nonfinite=allow_nonfinite,
                        ignore_extra=ignore_extra, loads=loads)
     tcol = [table.time_name] if table.time_name else []
     total = 0
     made_dir = False
+    sums = np.zeros(2)  # sum over rows of |f|^2 and |m|^2 of the base residual
+    nb = 6 if model.floating else 0  # the base's columns before tau
     if dump_dir is not None:  # 30 numbers out per number in: fewer, larger writes
         table.reader.chunk_bytes = 4 * reader.CHUNK_BYTES
     # Read ahead: up to READ_AHEAD chunks wait, so the parser goes on while we compute and
@@ -83,11 +98,11 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
         if dump_dir is not None:
             made_dir = _make_dump_dir(dump_dir)
         with OutputSet() as out:
-            tau_w = out.add(TableWriter(dest, tcol + [f"tau{i}" for i in range(1, n + 1)],
-                                        precision))
+            tau_w = out.add(TableWriter(dest, tcol + list(BASE_OUTPUT[:nb])
+                                        + [f"tau{i}" for i in range(1, n + 1)], precision))
             dumps = {}
             if dump_dir is not None:
-                for fname, header in dump_headers(n).items():
+                for fname, header in dump_headers(n, model.floating).items():
                     dumps[fname] = out.add(TableWriter(os.path.join(dump_dir, fname),
                                                        tcol + header, precision))
                 dumps[JOINT_TORQUES_FILE] = out.add(TableWriter(
@@ -97,8 +112,9 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
             for rows in chunks:
                 f = ftip_for(rows, ftip)
                 fe = fext_for(table, rows)
+                base = base_for(table, rows)
                 if dumps:
-                    r = newton_euler_rows(model, rows, f, threads, compiled, fe)
+                    r = newton_euler_rows(model, rows, f, threads, compiled, fe, base)
                     dumps["twists.csv"].write(with_time(rows, r.V))
                     dumps["accelerations.csv"].write(with_time(rows, r.Vdot))
                     dumps["wrenches.csv"].write(with_time(rows, r.F))
@@ -106,13 +122,16 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
                     # newton_euler is the rigid body alone; the joint terms are added here,
                     # in the order inverse_dynamics adds them, so that tau is the same.
                     parts = joint_torque_parts(model, rows["qd"], rows["qdd"])
-                    tau = r.tau + (parts["armature"] + (parts["viscous"] + parts["coulomb"]))
+                    tau = r.tau.copy()
+                    tau[:, nb:] += (parts["armature"] + (parts["viscous"] + parts["coulomb"]))
                     dumps[JOINT_TORQUES_FILE].write(with_time(rows, np.column_stack(
-                        [r.tau] + [parts[p] for p in JOINT_TORQUE_PARTS[1:]])))
+                        [r.tau[:, nb:]] + [parts[p] for p in JOINT_TORQUE_PARTS[1:]])))
                 else:
                     tau = dynamics.inverse_dynamics(model, rows["q"], rows["qd"], rows["qdd"],
                                                     f, fext=fe, threads=threads,
-                                                    compiled=compiled)
+                                                    compiled=compiled, base=base)
+                if nb:
+                    sums += [(tau[:, 3:6] ** 2).sum(), (tau[:, :3] ** 2).sum()]
                 tau_w.write(with_time(rows, tau))
                 total += tau.shape[0]
                 bar.update(*table.reader.progress)
@@ -127,20 +146,41 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
         chunks.close()
         bar.close()
         table.close()
+    if residual is not None and model.floating:
+        rms = np.sqrt(sums / max(total, 1))
+        residual.update(rms_force=float(rms[0]), rms_moment=float(rms[1]), rows=total,
+                        weight=float(model.total_mass() * np.linalg.norm(model.gravity)))
     return total
 
 
-def newton_euler_rows(model: Model, rows: Rows, ftip, threads, compiled, fext=None):
+def residual_line(stats: dict) -> str:
+    """The line ``rnea torques`` prints on stderr after a floating-base run: the RMS residual
+    force relative to the weight, the moment relative to the weight times 1 m (absolute
+    values without gravity)."""
+    rows = f"({stats['rows']} row{'s' if stats['rows'] != 1 else ''})"
+    w = stats["weight"]
+    if not w > 0:
+        return (f"rnea: residual: RMS force {stats['rms_force']:.3g} N, RMS moment "
+                f"{stats['rms_moment']:.3g} N m (no gravity: no weight to compare) {rows}")
+    return (f"rnea: residual: RMS force {100 * stats['rms_force'] / w:.3g}% of the weight, "
+            f"RMS moment {100 * stats['rms_moment'] / w:.3g}% of weight·m "
+            f"(weight {w:.4g} N) {rows}")
+
+
+def newton_euler_rows(model: Model, rows: Rows, ftip, threads, compiled, fext=None,
+                      base=None):
     """:func:`rnea.kernel.dynamics.newton_euler` on a chunk, in the layout of the dump tables:
     T (N, 12 n) as [R | p] rows, V, Vdot, F (N, 6 n), link by link; each column a
-    contiguous array (views of the kernel's output, no copies)."""
+    contiguous array (views of the kernel's output, no copies). A floating base: n + 1
+    links, the base first, and tau (N, 6 + n)."""
     from types import SimpleNamespace
 
     _, q, qd, qdd, ftip, vdot0 = kernel.prepare(model, rows["q"], rows["qd"], rows["qdd"],
                                                    ftip, True)
     fext = kernel.loads(model, fext, q.shape[0])
+    b = dynamics._base(model, base, q.shape[0], vdot0)
     tau, T, V, Vd, F = kernel.run(model, q, qd, qdd, ftip, vdot0, True, compiled, threads,
-                                  fext)
+                                  fext, b)
     N = tau.shape[0]
     T, V, Vd, F = (x.reshape(-1, N).T for x in (T, V, Vd, F))
     return SimpleNamespace(tau=tau, T=T, V=V, Vdot=Vd, F=F)
@@ -188,4 +228,4 @@ def _make_dump_dir(path) -> bool:
     return True
 
 
-__all__ = ["torques", "newton_euler_rows"]
+__all__ = ["torques", "newton_euler_rows", "residual_line"]

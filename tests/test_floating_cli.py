@@ -1,0 +1,175 @@
+"""Floating bases through the command line (issue 17, the CLI half): ``rnea torques`` with
+the base columns against :func:`rnea.inverse_dynamics` (columns in any order, loads on the
+base and on links, the dump tables), the residual line, and the one-line errors."""
+
+from __future__ import annotations
+
+import re
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+import rnea
+from rnea.io.columns import BASE_GROUPS, BASE_OUTPUT
+from rnea.model import lie
+
+sys.path.insert(0, str(Path(__file__).parent))
+from conftest import assert_one_line_error, invoke, read_csv, write_csv  # noqa: E402
+from floating_models import floating_tree_dict, random_base, random_pose  # noqa: E402
+from tree_models import random_tree  # noqa: E402
+
+BASE_COLUMNS = [c for g in BASE_GROUPS.values() for c in g]
+
+
+def rel(a, b) -> float:
+    return float(np.abs(np.asarray(a) - b).max() / max(1e-300, np.abs(b).max()))
+
+
+def floating_robot(tmp_path, seed, n):
+    """(model, path of its YAML): a random tree on a floating base named trunk."""
+    d = floating_tree_dict(random_tree(seed, n), random_base(seed))
+    path = tmp_path / f"floating{seed}.yaml"
+    path.write_text(yaml.safe_dump(d))
+    return rnea.load_robot(str(path)), path
+
+
+def motion(n, N, seed):
+    rng = np.random.default_rng(seed)
+    base = rnea.BaseState(random_pose(rng, N), rng.normal(0, 1, (N, 6)), rng.normal(0, 2, (N, 6)))
+    q, qd, qdd = (rng.uniform(-1.5, 1.5, (N, n)) for _ in range(3))
+    return base, q, qd, qdd
+
+
+def table(path, base, q, qd, qdd, extra=None, seed=0, drop=()):
+    """The trajectory as CSV with its columns shuffled (names, not order, must matter)."""
+    n = q.shape[1]
+    N = q.shape[0]
+    cols = {"t": np.arange(N) * 0.01}
+    for g, a in (("q", q), ("qd", qd), ("qdd", qdd)):
+        cols.update({f"{g}{i + 1}": a[:, i] for i in range(n)})
+    for g, a in zip(BASE_GROUPS, (base.pose, base.twist, base.dtwist)):
+        cols.update({c: a[:, k] for k, c in enumerate(BASE_GROUPS[g])})
+    cols.update(extra or {})
+    names = [c for c in cols if c not in drop]
+    order = list(np.random.default_rng(seed).permutation(len(names)))
+    names = [names[k] for k in order]
+    write_csv(path, names, np.column_stack([cols[c] for c in names]))
+    return path
+
+
+def world_poses(model, ne):
+    """T_{s,k} (N, n + 1, 4, 4) of the base (k = 0) and each link (k = i + 1), composed from
+    the dumps T_{i,lambda(i)} (independently of the loads module)."""
+    N, L = ne.T.shape[:2]
+    out = np.empty((N, L, 4, 4))
+    for r in range(N):
+        out[r, 0] = lie.inv_se3(ne.T[r, 0])
+        for i in range(model.n):
+            out[r, i + 1] = out[r, model.parent[i] + 1] @ lie.inv_se3(ne.T[r, i + 1])
+    return out
+
+
+@pytest.mark.parametrize("seed,n", [(1, 4), (2, 9)])
+def test_torques_floating_equals_the_library_with_loads(tmp_path, seed, n):
+    """Output (base_mx..base_fz, tau) equals rnea.inverse_dynamics(..., base=, fext=) to
+    1e-12: a load on the base by its name (at its origin), one on a link at a point, one
+    on a link at its origin; the dump tables hold the base as link 0."""
+    model, robot = floating_robot(tmp_path, seed, n)
+    N = 7
+    base, q, qd, qdd = motion(n, N, seed)
+    rng = np.random.default_rng(seed + 50)
+    f0, f1, m1, p1, f2 = (rng.normal(0, 10, (N, 3)) for _ in range(5))
+    last = model.link_names[-1]
+    extra = {**{f"g_f{c}": f0[:, k] for k, c in enumerate("xyz")},
+             **{f"h_f{c}": f1[:, k] for k, c in enumerate("xyz")},
+             **{f"h_m{c}": m1[:, k] for k, c in enumerate("xyz")},
+             **{f"h_p{c}": p1[:, k] for k, c in enumerate("xyz")},
+             **{f"k_f{c}": f2[:, k] for k, c in enumerate("xyz")}}
+    traj = table(tmp_path / "in.csv", base, q, qd, qdd, extra, seed)
+    ne = rnea.newton_euler(model, q, qd, qdd, base=base)
+    Ts = world_poses(model, ne)
+    fext = np.zeros((N, n + 1, 6))
+    fext[:, 0] = np.c_[np.cross(base.pose[:, :3], f0), f0]
+    fext[:, 1] = np.c_[m1 + np.cross(p1, f1), f1]
+    fext[:, n] += np.c_[np.cross(Ts[:, n, :3, 3], f2), f2]
+    expected = rnea.inverse_dynamics(model, q, qd, qdd, base=base, fext=fext)
+    dump = tmp_path / "dump"
+    result = invoke(["torques", robot, traj, "-o", tmp_path / "out.csv", "--dump-dir", dump,
+                     "--load", "g=trunk", "--load", f"h={model.link_names[0]}",
+                     "--load", f"k={last}"])
+    assert result.exit_code == 0, result.output
+    header, out = read_csv(tmp_path / "out.csv")
+    assert header == ["t", *BASE_OUTPUT] + [f"tau{i}" for i in range(1, n + 1)]
+    assert rel(out[:, 1:], expected) < 1e-12
+    assert re.search(r"^rnea: residual: RMS force .*% of the weight, RMS moment .*% of "
+                     rf"weight·m .*\({N} rows\)$", result.stderr, re.M), result.stderr
+    h, F = read_csv(dump / "wrenches.csv")
+    assert h[1:7] == [f"F0_{c}" for c in ("mx", "my", "mz", "fx", "fy", "fz")]
+    assert rel(F[:, 1:7], expected[:, :6]) < 1e-12
+    h, T = read_csv(dump / "transforms.csv")
+    assert len(h) == 1 + 12 * (n + 1)
+    h, J = read_csv(dump / "joint_torques.csv")
+    assert rel(J[:, 1:n + 1], expected[:, 6:]) < 1e-12  # no joint terms: tau_rb is tau
+    # Without --dump-dir the same numbers.
+    result = invoke(["torques", robot, traj, "-o", tmp_path / "out2.csv", "--load", "g=trunk",
+                     "--load", f"h={model.link_names[0]}", "--load", f"k={last}"])
+    assert result.exit_code == 0, result.output
+    assert rel(read_csv(tmp_path / "out2.csv")[1][:, 1:], expected) < 1e-12
+
+
+def test_a_motion_with_its_exact_contact_loads_leaves_no_residual(tmp_path):
+    """The residual of a free motion, put back as a contact load on a foot (a force at a
+    point plus a moment, in {s}), leaves ~0 through the CLI, and the residual line says so."""
+    seed, n = 5, 6
+    model, robot = floating_robot(tmp_path, seed, n)
+    N = 9
+    base, q, qd, qdd = motion(n, N, seed)
+    out = rnea.inverse_dynamics(model, q, qd, qdd, base=base)
+    ne = rnea.newton_euler(model, q, qd, qdd, base=base)
+    # The residual F_b in {b} is Ad_{T_{b,s}}^T F_b in {s}, about the world origin; given
+    # as a force at the point p with the moment m - p x f.
+    w = np.stack([lie.adjoint(ne.T[r, 0]).T @ out[r, :6] for r in range(N)])
+    p = np.random.default_rng(1).normal(0, 0.5, (N, 3))
+    m = w[:, :3] - np.cross(p, w[:, 3:])
+    extra = {**{f"c_f{c}": w[:, 3 + k] for k, c in enumerate("xyz")},
+             **{f"c_m{c}": m[:, k] for k, c in enumerate("xyz")},
+             **{f"c_p{c}": p[:, k] for k, c in enumerate("xyz")}}
+    traj = table(tmp_path / "in.csv", base, q, qd, qdd, extra)
+    result = invoke(["torques", robot, traj, "-o", tmp_path / "out.csv", "--load",
+                     f"c={model.link_names[-1]}"])
+    assert result.exit_code == 0, result.output
+    weight = model.total_mass() * np.linalg.norm(model.gravity)
+    res = read_csv(tmp_path / "out.csv")[1][:, 1:7]
+    assert np.abs(res).max() < 1e-9 * weight
+    assert np.abs(out[:, :6]).max() > 0.1 * weight  # the test can fail
+    force, moment = (float(x) for x in re.search(
+        r"RMS force (\S+)% of the weight, RMS moment (\S+)% of weight·m",
+        result.stderr).groups())
+    assert force < 1e-7 and moment < 1e-7
+    # Without the load: the residual line reports its RMS.
+    result = invoke(["torques", robot, traj, "-o", tmp_path / "free.csv"])
+    force = float(re.search(r"RMS force (\S+)%", result.stderr).group(1))
+    rms = np.sqrt((out[:, 3:6] ** 2).sum(axis=1).mean())
+    assert force == pytest.approx(100 * rms / weight, rel=1e-2)
+
+
+def test_missing_base_columns_are_named_in_one_error(tmp_path):
+    model, robot = floating_robot(tmp_path, 1, 3)
+    base, q, qd, qdd = motion(3, 4, 1)
+    traj = table(tmp_path / "in.csv", base, q, qd, qdd, drop=("base_qw", "base_dvz"))
+    assert_one_line_error(invoke(["torques", robot, traj]), "in.csv", "header",
+                          "base_qw", "base_dvz")
+
+
+def test_an_unnormalised_quaternion_is_an_error_naming_its_line(tmp_path):
+    model, robot = floating_robot(tmp_path, 1, 3)
+    base, q, qd, qdd = motion(3, 6, 1)
+    pose = base.pose.copy()
+    pose[3, 3:] *= 1.00001
+    traj = table(tmp_path / "in.csv", rnea.BaseState(pose, base.twist, base.dtwist), q, qd, qdd)
+    assert_one_line_error(invoke(["torques", robot, traj, "-o", tmp_path / "o.csv"]),
+                          "in.csv", "line 5 (row 4)", "quaternion", "norm")
+    assert not (tmp_path / "o.csv").exists()
