@@ -173,3 +173,22 @@ def test_an_unnormalised_quaternion_is_an_error_naming_its_line(tmp_path):
     assert_one_line_error(invoke(["torques", robot, traj, "-o", tmp_path / "o.csv"]),
                           "in.csv", "line 5 (row 4)", "quaternion", "norm")
     assert not (tmp_path / "o.csv").exists()
+
+
+@pytest.mark.parametrize("args", [
+    ["mass-matrix"], ["gravity"], ["bias"], ["forward"], ["tip-forces", "--ftip", *"000001"],
+    ["simulate", "--q0", "0,0,0"], ["explain", "--row", "1"]])
+def test_commands_without_a_floating_base_say_so(tmp_path, args):
+    """No command answers for a fixed base when given a floating one."""
+    model, robot = floating_robot(tmp_path, 1, 3)
+    base, q, qd, qdd = motion(3, 4, 1)
+    traj = table(tmp_path / "in.csv", base, q, qd, qdd,
+                 {f"tau{i}": q[:, i - 1] for i in (1, 2, 3)})
+    assert_one_line_error(invoke([args[0], robot, traj, *args[1:]]), "floating base",
+                          f"rnea {args[0]}")
+
+
+def test_check_names_the_floating_base(tmp_path):
+    model, robot = floating_robot(tmp_path, 1, 3)
+    result = invoke(["check", robot])
+    assert result.exit_code == 0 and "base: floating, link trunk, mass" in result.stdout

@@ -1,6 +1,7 @@
 """``rnea check``: validate a robot description and summarise it."""
 
 import click
+import numpy as np
 
 from rnea.errors import visible
 
@@ -26,6 +27,9 @@ def summary(model) -> list[str]:
                          f"{links[i]:<{lwidth}}  mass {mass:.6g} kg")
     else:
         lines += _outline(model, joints, links)
+    if model.floating:
+        lines.append(visible(f"base: floating, link {model.base_name}, mass "
+                             f"{np.trace(model.base_G[3:, 3:]) / 3.0:.6g} kg"))
     lines.append(f"total mass: {model.total_mass():.6g} kg")
     g = ", ".join(f"{x:g}" for x in model.gravity)
     lines.append(f"gravity: [{g}] m/s^2")

@@ -54,6 +54,10 @@ def explain(robot, trajectory, row, q_text, qd_text, qdd_text, ftip, loads, prec
     from rnea.jobs.table import check_ftip
 
     ftip = check_ftip(ftip, flag=False)
+    from rnea.jobs.table import refuse_floating
+
+    # The term-by-term account is written for a fixed base.
+    refuse_floating(load_model(robot), "explain")
     if symbolic:
         if trajectory or row is not None or q_text or qd_text or qdd_text or loads:
             fail("--symbolic takes no TRAJ, --row, --load or --q/--qd/--qdd: it prints the torques "

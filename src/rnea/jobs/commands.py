@@ -18,7 +18,15 @@ from ..io.outputs import OutputSet
 from ..io.writer import TableWriter
 from ..kernel import terms as derived
 from ..model import Model
-from .table import InputTable, check_ftip, check_outputs, fext_for, ftip_for, with_time
+from .table import (
+    InputTable,
+    check_ftip,
+    check_outputs,
+    fext_for,
+    ftip_for,
+    refuse_floating,
+    with_time,
+)
 
 
 def mass_matrix_header(n: int) -> list[str]:
@@ -40,12 +48,13 @@ def _location(table: InputTable, row: int) -> str:
 
 def _run_table(model: Model, source, dest, required, header, compute, *, columns=None,
                precision=None, allow_nonfinite=False, check=None, ignore_extra=False,
-               loads=()) -> int:
+               loads=(), command="") -> int:
     """Read ``required`` groups (and ftip if present), write ``header`` rows by ``compute``.
 
     ``compute(rows)`` returns (rows, len(header)); ``check(table)`` runs once the header is
     known. Returns the number of rows.
     """
+    refuse_floating(model, command)
     check_outputs(model, source, [dest])
     table = InputTable(model, source, required, ("ftip",), columns=columns,
                        allow_nonfinite=allow_nonfinite, ignore_extra=ignore_extra,
@@ -78,7 +87,7 @@ def mass_matrix(model: Model, source, dest="-", *, columns: ColumnMap | None = N
 
     return _run_table(model, source, dest, ("q",), mass_matrix_header(n), compute,
                       columns=columns, precision=precision, allow_nonfinite=allow_nonfinite,
-                      ignore_extra=ignore_extra)
+                      ignore_extra=ignore_extra, command="mass-matrix")
 
 
 def gravity(model: Model, source, dest="-", *, columns: ColumnMap | None = None,
@@ -92,7 +101,7 @@ def gravity(model: Model, source, dest="-", *, columns: ColumnMap | None = None,
 
     return _run_table(model, source, dest, ("q",), _joint_header("g", model.n), compute,
                       columns=columns, precision=precision, allow_nonfinite=allow_nonfinite,
-                      ignore_extra=ignore_extra)
+                      ignore_extra=ignore_extra, command="gravity")
 
 
 def bias(model: Model, source, dest="-", *, columns: ColumnMap | None = None,
@@ -106,7 +115,7 @@ def bias(model: Model, source, dest="-", *, columns: ColumnMap | None = None,
 
     return _run_table(model, source, dest, ("q", "qd"), _joint_header("c", model.n), compute,
                       columns=columns, precision=precision, allow_nonfinite=allow_nonfinite,
-                      ignore_extra=ignore_extra)
+                      ignore_extra=ignore_extra, command="bias")
 
 
 def _require_ftip(ftip):
@@ -140,7 +149,8 @@ def tip_forces(model: Model, source, dest="-", *, ftip=None,
 
     return _run_table(model, source, dest, ("q",), _joint_header("tau", model.n), compute,
                       columns=columns, precision=precision, allow_nonfinite=allow_nonfinite,
-                      check=_require_ftip(ftip), ignore_extra=ignore_extra, loads=loads)
+                      check=_require_ftip(ftip), ignore_extra=ignore_extra, loads=loads,
+                      command="tip-forces")
 
 
 def forward(model: Model, source, dest="-", *, ftip=None, columns: ColumnMap | None = None,
@@ -163,7 +173,8 @@ def forward(model: Model, source, dest="-", *, ftip=None, columns: ColumnMap | N
 
     return _run_table(model, source, dest, ("q", "qd", "tau"), _joint_header("qdd", model.n),
                       compute, columns=columns, precision=precision,
-                      allow_nonfinite=allow_nonfinite, ignore_extra=ignore_extra, loads=loads)
+                      allow_nonfinite=allow_nonfinite, ignore_extra=ignore_extra, loads=loads,
+                      command="forward")
 
 
 def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derived.DEFAULT_DT,
@@ -178,6 +189,7 @@ def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derive
     """
     from ..io import loads as load_columns
 
+    refuse_floating(model, "simulate")
     n = model.n
     dt = derived.check_dt(dt)
     q0 = kernel.vector(model, "--q0", q0)

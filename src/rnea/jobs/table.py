@@ -177,6 +177,14 @@ def fext_for(table: InputTable, rows: Rows, q=None):
                              rows["q"] if q is None else q, rows["base_pose"])
 
 
+def refuse_floating(model: Model, command: str):
+    """A one-line error for a command that does not handle a floating base (rather than an
+    answer for a fixed one)."""
+    if model.floating:
+        raise RneaError(f"rnea {command} does not handle a floating base yet ({model.name} "
+                        "has one); rnea torques does", model.source or None)
+
+
 def base_groups(model: Model) -> tuple:
     """The input groups a floating model's jobs require (none for a fixed base)."""
     from ..io.columns import BASE_GROUPS
@@ -212,6 +220,6 @@ def ftip_for(rows: Rows, ftip_const):
 
 
 __all__ = ["InputTable", "Rows", "base_for", "base_groups", "dump_headers", "DUMP_FILES",
-           "DUMP_DIR_FILES",
-           "JOINT_TORQUES_FILE", "JOINT_TORQUE_PARTS", "check_extra_columns", "check_ftip",
-           "check_outputs", "fext_for", "ftip_for", "with_time"]
+           "DUMP_DIR_FILES", "JOINT_TORQUES_FILE", "JOINT_TORQUE_PARTS", "check_extra_columns",
+           "check_ftip", "check_outputs", "fext_for", "ftip_for", "refuse_floating",
+           "with_time"]
