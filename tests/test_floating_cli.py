@@ -192,3 +192,62 @@ def test_check_names_the_floating_base(tmp_path):
     model, robot = floating_robot(tmp_path, 1, 3)
     result = invoke(["check", robot])
     assert result.exit_code == 0 and "base: floating, link trunk, mass" in result.stdout
+
+
+@pytest.mark.parametrize("robot", [("solo_description", "robots", "solo12.urdf"),
+                                   ("anymal_b_simple_description", "robots", "anymal.urdf")])
+def test_urdf_floating_through_the_cli_equals_pinocchio_free_flyer(tmp_path, robot):
+    """``--floating`` on a legged URDF, imported and given directly: base residual and joint
+    torques equal Pinocchio's rnea on buildModelFromUrdf(path, JointModelFreeFlyer()) to
+    1e-9 (its v = (v_b, w_b) local, tau[:6] = (f, m): halves swapped); --load on the base
+    by the root link's name too."""
+    pin = pytest.importorskip("pinocchio")
+    from floating_models import find_urdf, from_pin_tau, to_pin_q, to_pin_v
+
+    path = find_urdf(*robot)
+    if path is None:
+        pytest.skip("example-robot-data not installed")
+    yaml_path = tmp_path / "robot.yaml"
+    result = invoke(["import-urdf", path, "--floating", "-o", yaml_path])
+    assert result.exit_code == 0, result.output
+    model = rnea.load_robot(str(yaml_path))
+    assert model.floating and model.base_name == rnea.load_robot(str(path), floating=True).base_name
+    pm = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+    pd = pm.createData()
+    n, N = model.n, 6
+    assert pm.nv == n + 6
+    base, q, qd, qdd = motion(n, N, 11)
+    rng = np.random.default_rng(12)
+    f0 = rng.normal(0, 20, (N, 3))
+    traj = table(tmp_path / "in.csv", base, q, qd, qdd,
+                 {f"g_f{c}": f0[:, k] for k, c in enumerate("xyz")})
+    expected = np.empty((N, n + 6))
+    for r in range(N):
+        qp = to_pin_q(base.pose[r], q[r])
+        pin.forwardKinematics(pm, pd, qp)
+        fe = [pin.Force.Zero() for _ in range(pm.njoints)]
+        # At the base origin, in {s}: in the free-flyer's local frame, R^T f.
+        R = pd.oMi[1].rotation
+        fe[1] = pin.Force(R.T @ f0[r], np.zeros(3))
+        expected[r] = from_pin_tau(pin.rnea(pm, pd, qp, to_pin_v(base.twist[r], qd[r]),
+                                            to_pin_v(base.dtwist[r], qdd[r]), fe))
+    for spec in ([yaml_path], [path, "--floating"]):
+        out_path = tmp_path / "out.csv"
+        result = invoke(["torques", *spec, traj, "-o", out_path, "--load",
+                         f"g={model.base_name}"])
+        assert result.exit_code == 0, result.output
+        out = read_csv(out_path)[1][:, 1:]
+        assert rel(out, expected) < 1e-9, rel(out, expected)
+
+
+def test_floating_is_only_for_a_urdf_and_its_root(tmp_path):
+    model, robot = floating_robot(tmp_path, 1, 3)
+    assert_one_line_error(invoke(["check", robot, "--floating"]), "--floating",
+                          "only apply to a URDF")
+    from floating_models import find_urdf
+
+    path = find_urdf("solo_description", "robots", "solo12.urdf")
+    if path is None:
+        pytest.skip("example-robot-data not installed")
+    assert_one_line_error(invoke(["import-urdf", path, "--floating", "--base", "FL_SHOULDER"]),
+                          "--floating", "root link")

@@ -19,12 +19,15 @@ from .options import debug_option, handle_errors
                    "the link it hangs from; repeatable. A bare --lock holds every joint off the "
                    "chain base -> tip (fingers, ...): the robot is that chain.")
 @click.option("--lock-off-chain", is_flag=True, help="The same as a bare --lock.")
+@click.option("--floating", is_flag=True,
+              help="The root link is a free base {b} (base: floating): its URDF frame, its "
+                   "inertia with the links fixed to it merged.")
 @click.option("--name", default=None, help="The robot's name (default: the URDF's).")
 @click.option("-o", "--output", default="-", metavar="FILE", show_default=True,
               help="YAML file to write; - for stdout.")
 @debug_option
 @handle_errors
-def import_urdf(urdf, base, tip, lock, lock_off_chain, name, output, debug):
+def import_urdf(urdf, base, tip, lock, lock_off_chain, floating, name, output, debug):
     """Write FILE.urdf as a robot YAML that `rnea torques` loads: every movable joint below
     the base becomes a link of the tree, in Pinocchio's joint order (depth first, siblings by
     joint name).
@@ -47,11 +50,13 @@ def import_urdf(urdf, base, tip, lock, lock_off_chain, name, output, debug):
     off_chain = lock_off_chain or "*" in lock
     if off_chain:
         words.append("--lock")
+    if floating:
+        words.append("--floating")
     if output != "-":
         words += ["-o", output]
     lock = (True if not names else ("*", *names)) if off_chain else tuple(names)
     d = import_urdf_file(urdf, base=base, tip=tip, lock=lock, name=name,
-                         command=shlex.join(words))
+                         command=shlex.join(words), floating=floating)
     text = to_yaml(d)
     parse_yaml(text, urdf)    # what we write must load as is
     if output == "-":

@@ -128,7 +128,8 @@ def _quiet_broken_pipe():
 
 
 def urdf_choices() -> dict:
-    """The --tip, --lock and --base of the running command (see :data:`robot_argument`)."""
+    """The --tip, --lock, --base and --floating of the running command (see
+    :data:`robot_argument`)."""
     ctx = click.get_current_context(silent=True)
     return dict(ctx.meta.get("rnea.urdf", {})) if ctx is not None else {}
 
@@ -179,11 +180,14 @@ _URDF_OPTIONS = (
     click.option("--base", default=None, metavar="LINK", expose_value=False,
                  callback=_keep_urdf_choice,
                  help="URDF robot: the base link {0} (default: the root)."),
+    click.option("--floating", is_flag=True, expose_value=False, callback=_keep_urdf_choice,
+                 help="URDF robot: the root link is a free (floating) base {b}, its pose and "
+                      "twist read from the base_* columns."),
 )
 
 
 def urdf_options(f):
-    """--tip, --lock, --lock-off-chain and --base, kept for :func:`load_model`."""
+    """--tip, --lock, --lock-off-chain, --base and --floating, kept for :func:`load_model`."""
     for option in reversed(_URDF_OPTIONS):
         f = option(f)
     return f

@@ -232,7 +232,7 @@ def model_from_dict(d: dict, source=None) -> SymbolicModel:
                          tuple(int(p) for p in numeric.parent), numeric.tip_link)
 
 
-def load(spec, *, tip=None, lock=False, base=None) -> SymbolicModel:
+def load(spec, *, tip=None, lock=False, base=None, floating=False) -> SymbolicModel:
     """The :class:`SymbolicModel` of a YAML or URDF file or a built-in robot's name; ``tip``,
     ``lock`` and ``base`` as for :func:`rnea.load_robot` (a URDF's numbers stay numbers: it
     has no parameters to keep as symbols)."""
@@ -240,6 +240,10 @@ def load(spec, *, tip=None, lock=False, base=None) -> SymbolicModel:
 
     path = resolve(spec)
     source = str(spec)
+    if floating:  # the symbolic recursion is written for a fixed base
+        from ..errors import RneaError
+
+        raise RneaError("rnea explain does not handle a floating base yet (--floating)", source)
     if path.suffix.lower() == ".urdf":
         from ..model.urdf import import_urdf_file
 

@@ -58,16 +58,16 @@ class Robot:
     urdf_options: tuple = ()   # (key, value) pairs: tip, lock, base for a URDF
 
     @classmethod
-    def load(cls, spec, *, tip=None, lock=False, base=None) -> Robot:
+    def load(cls, spec, *, tip=None, lock=False, base=None, floating=False) -> Robot:
         """From a built-in name or a YAML/URDF path (errors as :func:`rnea.load_robot`)."""
         from ..model import load_robot, resolve
         from ..model.builtin import urdf_options
 
-        load_robot(spec, tip=tip, lock=lock, base=base)  # validates, one-line errors
+        load_robot(spec, tip=tip, lock=lock, base=base, floating=floating)  # one-line errors
         path = resolve(spec)
         return cls(path.read_text(encoding="utf-8"), str(spec),
                    path.suffix.lower() == ".urdf", str(path.resolve()),
-                   tuple(sorted(urdf_options(tip, lock, base).items())))
+                   tuple(sorted(urdf_options(tip, lock, base, floating).items())))
 
     def model(self):
         return _parse_robot(self.text, self.source, self.urdf, self.urdf_options)

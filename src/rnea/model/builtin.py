@@ -43,13 +43,15 @@ def resolve(spec) -> Path:
     return builtin_path(spec)
 
 
-def load_robot(spec, *, tip: str | None = None, lock=False, base: str | None = None) -> Model:
+def load_robot(spec, *, tip: str | None = None, lock=False, base: str | None = None,
+               floating: bool = False) -> Model:
     """A :class:`Model` from a YAML or URDF path or a built-in robot's name (e.g. ``"ur5"``).
 
     ``tip``, ``lock`` and ``base`` choose what a URDF becomes (see
     :func:`rnea.model.urdf.import_urdf`: the whole tree by default, ``tip`` the link {n+1}
     is fixed to, ``lock`` joint names held at 0, or True for every joint off the chain
-    base -> tip); they are an error for a YAML robot, which has made those choices already.
+    base -> tip), ``floating`` the root link a free base; they are an error for a YAML
+    robot, which has made those choices already.
     """
     path = resolve(spec)
     source = str(spec)
@@ -57,14 +59,14 @@ def load_robot(spec, *, tip: str | None = None, lock=False, base: str | None = N
     if path.suffix.lower() == ".urdf":
         from .urdf import model_from_urdf_text
 
-        return model_from_urdf_text(text, source, **urdf_options(tip, lock, base))
-    check_no_urdf_options(source, tip, lock, base)
+        return model_from_urdf_text(text, source, **urdf_options(tip, lock, base, floating))
+    check_no_urdf_options(source, tip, lock, base, floating)
     return parse_yaml(text, source)
 
 
-def urdf_options(tip=None, lock=False, base=None) -> dict:
+def urdf_options(tip=None, lock=False, base=None, floating=False) -> dict:
     """The keyword arguments of :func:`rnea.model.urdf.import_urdf` that were given."""
-    out = {}
+    out = {"floating": True} if floating else {}
     if tip is not None:
         out["tip"] = tip
     if lock:
@@ -74,8 +76,9 @@ def urdf_options(tip=None, lock=False, base=None) -> dict:
     return out
 
 
-def check_no_urdf_options(source, tip=None, lock=False, base=None):
-    given = [flag for flag, v in (("--tip", tip), ("--lock", lock), ("--base", base))
+def check_no_urdf_options(source, tip=None, lock=False, base=None, floating=False):
+    given = [flag for flag, v in (("--tip", tip), ("--lock", lock), ("--base", base),
+                                  ("--floating", floating))
              if v not in (None, False, (), [])]
     if given:
         raise RobotError(f"{', '.join(given)} only apply to a URDF robot (this robot's "

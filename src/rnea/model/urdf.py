@@ -375,7 +375,7 @@ def _lock_request(lock) -> tuple[bool, list]:
 
 def import_urdf(text: str, source: str | None = None, *, base: str | None = None,
                 tip: str | None = None, lock=False, name: str | None = None,
-                command: str | None = None) -> dict:
+                command: str | None = None, floating: bool = False) -> dict:
     """The rnea YAML description (a dict, see :data:`FRAMES_NOTE`) of a URDF's tree.
 
     Every movable joint below ``base`` (default: the root link) becomes a link, in
@@ -385,8 +385,16 @@ def import_urdf(text: str, source: str | None = None, *, base: str | None = None
     then that chain). ``tip`` is the link {n+1} is fixed to; by default the child of the last
     movable joint in that order (for a chain, its last joint; with ``lock=True``, the link
     where several branches part). ``command`` is recorded under ``source``.
+
+    ``floating``: the base is a free body (``base: floating``): {b} is the root link's URDF
+    frame, its inertia that of the root link and of the links fixed to it (merged), its name
+    the root link's; gravity is the world's -z (9.81 m/s^2) in {s}. The base must then be the
+    root (a floating base under other links would need them reversed).
     """
     urdf = parse_urdf(text, source)
+    if floating and base not in (None, urdf.root):
+        raise RobotError(f"--floating makes the root link '{urdf.root}' the free base: "
+                         f"--base {base} cannot go with it", source, "--base")
     base = base or urdf.root
     _check_link(urdf, base, "--base")
     below = _subtree_joints(urdf, base)
@@ -497,6 +505,19 @@ def import_urdf(text: str, source: str | None = None, *, base: str | None = None
     chain = all(body[j.parent] == k - 1 for k, j in enumerate(bodies, start=1)) \
         and body[tip] == len(bodies)
 
+    base_link = None
+    if floating:
+        # {b} is the base link's own frame: the merged inertia about its COM, and the COM, in
+        # {b} (mass zero: a massless base, G = 0, which the model accepts).
+        parts = []
+        for link, b in body.items():
+            if b == 0:
+                lk = urdf.links[link]
+                R = X[link][:3, :3]
+                parts.append((lk.mass, R @ lk.com + X[link][:3, 3], R @ lk.inertia @ R.T))
+        mass, com, inertia = _lumped(parts)
+        base_link = {"name": base, "mass": _tidy(mass), "inertia": _tidy(inertia),
+                     "com": _tidy(com)}
     # Gravity points along the root's -z; {0} is the base frame (the joints above it at 0).
     R_root_base = np.eye(3)
     for link in _path(urdf, urdf.root, base)[1:]:
@@ -507,21 +528,28 @@ def import_urdf(text: str, source: str | None = None, *, base: str | None = None
               "tip": tip, ("chain" if chain else "tip_path"): path}
     if locked:
         record["locked"] = locked
+    if floating:
+        record["floating"] = True
     if command:
         record["command"] = command
     shape = f"{base} -> {tip}" if chain else f"a tree on {base}, tip {tip}"
     tip_entry = {"name": tip, "M": _tidy(X[tip])}
     if body[tip] != len(bodies):
         tip_entry["link"] = bodies[body[tip] - 1].child
-    return {
+    out = {
         "name": name or urdf.name,
         "description": f"{urdf.name} from {file}: {len(bodies)} joints, {shape}"
-                       + (f", {len(locked)} locked" if locked else ""),
+                       + (f", {len(locked)} locked" if locked else "")
+                       + (", floating base" if floating else ""),
         "source": record,
         "gravity": _tidy(gravity),
         "links": links,
         "tip": tip_entry,
     }
+    if floating:
+        out["base"] = "floating"
+        out["base_link"] = base_link
+    return out
 
 
 def model_from_urdf_text(text: str, source: str | None = None, **options) -> Model:
