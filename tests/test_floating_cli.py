@@ -251,3 +251,54 @@ def test_floating_is_only_for_a_urdf_and_its_root(tmp_path):
         pytest.skip("example-robot-data not installed")
     assert_one_line_error(invoke(["import-urdf", path, "--floating", "--base", "FL_SHOULDER"]),
                           "--floating", "root link")
+
+
+def test_base_velocity_mujoco_equals_mj_inverse_on_ant(tmp_path):
+    """--base-velocity mujoco: the base columns as the ant's free-joint qvel, qacc (linear in
+    the world, angular in the body) give MuJoCo's mj_inverse (constraints, springs, damping,
+    armature and fluid off), its free-joint force (world) and torque (body) moved to {b}."""
+    mujoco = pytest.importorskip("mujoco")
+    gym = pytest.importorskip("gymnasium")
+    from floating_models import from_mujoco
+
+    from rnea.model.yaml_writer import to_yaml
+
+    path = Path(gym.__file__).parent / "envs" / "mujoco" / "assets" / "ant.xml"
+    if not path.exists():
+        pytest.skip("gymnasium's ant.xml is not installed")
+    mm = mujoco.MjModel.from_xml_path(str(path))
+    mm.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
+    mm.jnt_stiffness[:] = 0.0
+    mm.opt.density = mm.opt.viscosity = 0.0
+    mm.dof_damping[:] = 0.0
+    mm.dof_armature[:] = 0.0
+    md = mujoco.MjData(mm)
+    model = from_mujoco(mm)
+    robot = tmp_path / "ant.yaml"
+    robot.write_text(to_yaml(model.to_dict()))
+    n, N = model.n, 8
+    rng = np.random.default_rng(21)
+    pose = random_pose(rng, N)
+    q, qd, qdd = (rng.uniform(-1, 1, (N, n)) for _ in range(3))
+    qvel, qacc = rng.normal(0, 1, (N, 6)), rng.normal(0, 2, (N, 6))
+    # Our columns (w, v): MuJoCo's qvel is (v_world, w_body).
+    cols = rnea.BaseState(pose, np.c_[qvel[:, 3:], qvel[:, :3]], np.c_[qacc[:, 3:], qacc[:, :3]])
+    traj = table(tmp_path / "in.csv", cols, q, qd, qdd)
+    result = invoke(["torques", robot, traj, "-o", tmp_path / "out.csv",
+                     "--base-velocity", "mujoco"])
+    assert result.exit_code == 0, result.output
+    out = read_csv(tmp_path / "out.csv")[1][:, 1:]
+    ref = np.empty((N, n + 6))
+    for r in range(N):
+        md.qpos[:] = np.r_[pose[r], q[r]]
+        md.qvel[:] = np.r_[qvel[r], qd[r]]
+        md.qacc[:] = np.r_[qacc[r], qdd[r]]
+        mujoco.mj_inverse(mm, md)
+        f = md.qfrc_inverse
+        R = np.empty(9)
+        mujoco.mju_quat2Mat(R, pose[r, 3:])
+        ref[r] = np.r_[f[3:6], R.reshape(3, 3).T @ f[:3], f[6:]]
+    assert rel(out, ref) < 1e-9, rel(out, ref)
+    # Read as a body twist instead, the same columns give other numbers (the test can fail).
+    invoke(["torques", robot, traj, "-o", tmp_path / "body.csv"])
+    assert rel(read_csv(tmp_path / "body.csv")[1][:, 1:], ref) > 1e-3

@@ -45,12 +45,18 @@ from .options import (
               help="With --derive: window in samples or seconds (0.02s); see `rnea derive`.")
 @click.option("--derive-order", type=click.IntRange(min=2), default=3, show_default=True,
               help="With --derive: savgol polynomial order.")
+@click.option("--base-velocity", type=click.Choice(["body", "mujoco"]), default="body",
+              show_default=True,
+              help="Floating base: base_w*, base_v* (and base_d*) are the body twist in {b} "
+                   "and its derivative (body), or a MuJoCo free joint's qvel and qacc: linear "
+                   "velocity of the base origin in the world, angular in the body (mujoco).")
 @ftip_option
 @load_option
 @table_options
 @handle_errors
 def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive,
-            derive_method, derive_window, derive_order, ftip, loads, output, columns,
+            derive_method, derive_window, derive_order, base_velocity, ftip, loads, output,
+            columns,
             precision, allow_nan, threads, ignore_extra, debug):
     """Joint torques tau1..taun for each row (q, qd, qdd) of TRAJ.
 
@@ -70,6 +76,8 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
     elif (derive_method, derive_window, derive_order) != ("savgol", None, 3):
         fail("--derive-method, --derive-window and --derive-order need --derive")
     if out_dir is not None:
+        if base_velocity != "body":
+            fail("--base-velocity mujoco is for one TRAJ, not with --out-dir")
         if output != "-":
             fail("-o/--output is for one TRAJ; with --out-dir outputs are named after inputs")
         from rnea.jobs.plan import Options, Robot
@@ -98,7 +106,7 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
     residual = {}
     run(model, trajectory, output, dump_dir=dump_dir, columns=column_map(columns), ftip=ftip,
         precision=precision, allow_nonfinite=allow_nan, threads=threads, derive=derivation,
-        ignore_extra=ignore_extra, loads=loads, residual=residual)
+        ignore_extra=ignore_extra, loads=loads, residual=residual, base_velocity=base_velocity)
     if residual:
         from rnea.jobs.torques import residual_line
 

@@ -192,9 +192,19 @@ def base_groups(model: Model) -> tuple:
     return tuple(BASE_GROUPS) if model.floating else ()
 
 
-def base_for(table: InputTable, rows: Rows):
+#: How the base velocity columns are meant (--base-velocity).
+BASE_VELOCITIES = ("body", "mujoco")
+
+
+def base_for(table: InputTable, rows: Rows, velocity: str = "body"):
     """The rows' :class:`rnea.BaseState` from the base columns (None for a fixed base); a
-    quaternion whose norm is off 1 by more than 1e-6 is an error naming its line and row."""
+    quaternion whose norm is off 1 by more than 1e-6 is an error naming its line and row.
+
+    ``velocity`` "body": base_w*, base_v* are the body twist (w_b, v_b) in {b}, base_d* its
+    derivative. "mujoco": they are a free joint's qvel and qacc, base_v* the velocity of
+    {b}'s origin in the world and base_w* the angular velocity in {b}, base_dv*, base_dw*
+    their time derivatives; converted (docs/tables.md): v_b = R^T v_s and
+    dv_b = R^T a_s - w_b x v_b, w_b and dw_b as they are."""
     if not table.model.floating:
         return None
     from ..kernel.dynamics import BaseState
@@ -210,7 +220,20 @@ def base_for(table: InputTable, rows: Rows):
                  f"line {reader._line_of_row(r)} (row {r + 1})")
         raise TrajectoryError(f"base quaternion (base_qw, base_qx, base_qy, base_qz) has norm "
                               f"{norm[bad[0]]:.9g}, not 1 (to 1e-6)", table.source, where)
-    return BaseState(pose, rows["base_twist"], rows["base_dtwist"])
+    twist, dtwist = rows["base_twist"], rows["base_dtwist"]
+    if velocity == "mujoco":
+        from ..io.loads import quaternion_matrix
+
+        R = quaternion_matrix(pose[:, 3:])
+        w = twist[:, :3]
+        v_b = np.einsum("nji,nj->ni", R, twist[:, 3:])
+        dv_b = np.einsum("nji,nj->ni", R, dtwist[:, 3:]) - np.cross(w, v_b)
+        twist = np.concatenate([w, v_b], axis=1)
+        dtwist = np.concatenate([dtwist[:, :3], dv_b], axis=1)
+    elif velocity != "body":
+        raise RneaError(f"--base-velocity: expected one of {', '.join(BASE_VELOCITIES)}, "
+                        f"got {velocity!r}")
+    return BaseState(pose, twist, dtwist)
 
 
 def ftip_for(rows: Rows, ftip_const):
@@ -219,7 +242,7 @@ def ftip_for(rows: Rows, ftip_const):
     return ftip_const
 
 
-__all__ = ["InputTable", "Rows", "base_for", "base_groups", "dump_headers", "DUMP_FILES",
-           "DUMP_DIR_FILES", "JOINT_TORQUES_FILE", "JOINT_TORQUE_PARTS", "check_extra_columns",
-           "check_ftip", "check_outputs", "fext_for", "ftip_for", "refuse_floating",
-           "with_time"]
+__all__ = ["BASE_VELOCITIES", "InputTable", "Rows", "base_for", "base_groups", "dump_headers",
+           "DUMP_FILES", "DUMP_DIR_FILES", "JOINT_TORQUES_FILE", "JOINT_TORQUE_PARTS",
+           "check_extra_columns", "check_ftip", "check_outputs", "fext_for", "ftip_for",
+           "refuse_floating", "with_time"]

@@ -43,7 +43,7 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
             ftip=None, precision: int | None = None, allow_nonfinite: bool = False,
             threads: int | None = None, derive=None, progress: bool | None = None,
             rows_hint: int | None = None, ignore_extra: bool = False, loads=(),
-            residual: dict | None = None) -> int:
+            residual: dict | None = None, base_velocity: str = "body") -> int:
     """``rnea torques``: read q, qd, qdd (and ftip columns), write t, tau1..taun.
 
     ``rows_hint``: accepted for the callers that pass it (every chunk runs the compiled
@@ -66,7 +66,9 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
     has base_mx..base_fz, the residual wrench on {b} in {b}, before tau1..taun (the dump
     tables get the base as link 0). ``residual``: a dict, filled with the RMS over the rows
     of the residual force |f| (N) and moment |m| (N m), as ``rms_force``, ``rms_moment``,
-    and ``weight`` (m_total |g|, N) and ``rows``.
+    and ``weight`` (m_total |g|, N) and ``rows``. ``base_velocity``: "body" (the columns
+    are the body twist and its derivative) or "mujoco" (a free joint's qvel and qacc, see
+    :func:`rnea.jobs.table.base_for`).
 
     Chunk k+1 is read while chunk k is computed and chunk k-1 written (each in a thread of
     its own). ``progress``: a bar on stderr (None: when stderr is a terminal).
@@ -74,6 +76,8 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
     from ..io.columns import BASE_OUTPUT
 
     n = model.n
+    if base_velocity != "body" and not model.floating:
+        raise RneaError(f"--base-velocity is for a floating base; {model.name} has a fixed one")
     ftip = check_ftip(ftip, allow_nonfinite)
     outputs = [dest] + ([os.path.join(dump_dir, f) for f in DUMP_DIR_FILES]
                         if dump_dir else [])
@@ -112,7 +116,7 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
             for rows in chunks:
                 f = ftip_for(rows, ftip)
                 fe = fext_for(table, rows)
-                base = base_for(table, rows)
+                base = base_for(table, rows, base_velocity)
                 if dumps:
                     r = newton_euler_rows(model, rows, f, threads, compiled, fe, base)
                     dumps["twists.csv"].write(with_time(rows, r.V))
