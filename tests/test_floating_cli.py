@@ -176,8 +176,8 @@ def test_an_unnormalised_quaternion_is_an_error_naming_its_line(tmp_path):
 
 
 @pytest.mark.parametrize("args", [
-    ["mass-matrix"], ["gravity"], ["bias"], ["forward"], ["tip-forces", "--ftip", *"000001"],
-    ["simulate", "--q0", "0,0,0"], ["explain", "--row", "1"]])
+    ["tip-forces", "--ftip", *"000001"], ["simulate", "--q0", "0,0,0"],
+    ["explain", "--row", "1"]])
 def test_commands_without_a_floating_base_say_so(tmp_path, args):
     """No command answers for a fixed base when given a floating one."""
     model, robot = floating_robot(tmp_path, 1, 3)
@@ -302,3 +302,47 @@ def test_base_velocity_mujoco_equals_mj_inverse_on_ant(tmp_path):
     # Read as a body twist instead, the same columns give other numbers (the test can fail).
     invoke(["torques", robot, traj, "-o", tmp_path / "body.csv"])
     assert rel(read_csv(tmp_path / "body.csv")[1][:, 1:], ref) > 1e-3
+
+
+def test_mass_matrix_gravity_bias_forward_with_a_floating_base(tmp_path):
+    """mass-matrix ((n+6)^2, base first), gravity and bias (base_m*, base_f*, then the
+    joints) and forward (base_dw*, base_dv*, qdd; with and without base_m*/base_f* columns)
+    equal the library's functions, to 1e-12."""
+    from rnea.kernel import terms
+
+    n, N = 4, 5
+    model, robot = floating_robot(tmp_path, 3, n)
+    base, q, qd, qdd = motion(n, N, 3)
+    rng = np.random.default_rng(4)
+    tau, wrench = rng.normal(0, 5, (N, n)), rng.normal(0, 5, (N, 6))
+    extra = {**{f"tau{i + 1}": tau[:, i] for i in range(n)},
+             **{c: wrench[:, k] for k, c in enumerate(BASE_OUTPUT)}}
+    traj = table(tmp_path / "in.csv", base, q, qd, qdd, extra)
+    plain = table(tmp_path / "plain.csv", base, q, qd, qdd, extra, drop=BASE_OUTPUT)
+
+    def run(*args):
+        out = tmp_path / "out.csv"
+        result = invoke([*args[:1], robot, *args[1:], "-o", out])
+        assert result.exit_code == 0, result.output
+        return read_csv(out)
+
+    h, M = run("mass-matrix", traj)
+    assert h[1] == "M1_1" and h[-1] == f"M{n + 6}_{n + 6}" and len(h) == 1 + (n + 6) ** 2
+    assert rel(M[:, 1:], terms.mass_matrix(model, q).reshape(N, -1)) < 1e-12
+    h, g = run("gravity", traj)
+    assert h[1:] == [*BASE_OUTPUT] + [f"g{i}" for i in range(1, n + 1)]
+    assert rel(g[:, 1:], terms.gravity_torques(model, q, base=base)) < 1e-12
+    h, c = run("bias", traj)
+    assert h[1:] == [*BASE_OUTPUT] + [f"c{i}" for i in range(1, n + 1)]
+    assert rel(c[:, 1:], terms.bias_torques(model, q, qd, base=base)) < 1e-12
+    h, a = run("forward", traj)
+    assert h[1:7] == list(BASE_GROUPS["base_dtwist"]) and h[7:] == [f"qdd{i}" for i in
+                                                                    range(1, n + 1)]
+    full = np.c_[wrench, tau]
+    assert rel(a[:, 1:], rnea.forward_dynamics(model, q, qd, full, base=base)) < 1e-12
+    # Forward of inverse: the motion back.
+    assert rel(rnea.inverse_dynamics(model, q, qd, a[:, 7:], base=rnea.BaseState(
+        base.pose, base.twist, a[:, 1:7])), full) < 1e-9
+    h, a0 = run("forward", plain)
+    assert rel(a0[:, 1:], rnea.forward_dynamics(model, q, qd, tau, base=base)) < 1e-12
+    assert rel(a0[:, 1:], a[:, 1:]) > 1e-6  # the wrench columns were read

@@ -31,6 +31,8 @@ BASE_GROUPS = {
     "base_dtwist": tuple(f"base_d{c}" for c in ("wx", "wy", "wz", "vx", "vy", "vz")),
 }
 BASE_OUTPUT = tuple(f"base_{c}" for c in FTIP_COMPONENTS)
+#: The wrench (m, f) on {b} in {b} as an input (rnea forward): the group base_wrench.
+BASE_WRENCH = "base_wrench"
 _SINGLE = re.compile(r"^(q|qd|qdd|tau)([1-9][0-9]*)$|^(ftip_(?:mx|my|mz|fx|fy|fz))$")
 
 
@@ -102,6 +104,8 @@ class ColumnMap:
         :data:`BASE_GROUPS`)."""
         if name in BASE_GROUPS:
             return list(BASE_GROUPS[name])
+        if name == BASE_WRENCH:
+            return list(BASE_OUTPUT)
         if name == "ftip":
             tpl = self.templates.get("ftip")
             std = list(FTIP_COLUMNS)

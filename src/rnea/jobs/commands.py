@@ -13,13 +13,15 @@ import numpy as np
 
 from .. import kernel
 from ..errors import TrajectoryError
-from ..io.columns import ColumnMap
+from ..io.columns import BASE_OUTPUT, BASE_WRENCH, ColumnMap
 from ..io.outputs import OutputSet
 from ..io.writer import TableWriter
 from ..kernel import terms as derived
 from ..model import Model
 from .table import (
     InputTable,
+    base_for,
+    base_groups,
     check_ftip,
     check_outputs,
     fext_for,
@@ -29,14 +31,23 @@ from .table import (
 )
 
 
-def mass_matrix_header(n: int) -> list[str]:
-    """M11, M12, ..., Mnn (row-major); M1_10 style from 10 joints on, to stay unambiguous."""
+def mass_matrix_header(n: int, floating: bool = False) -> list[str]:
+    """M11, M12, ..., Mnn (row-major); M1_10 style from 10 joints on, to stay unambiguous.
+    A floating base: (n + 6)^2 entries M1_1 .. M{n+6}_{n+6}, always with the separator,
+    indices 1..6 the base's (w_x, w_y, w_z, v_x, v_y, v_z) and 7..n+6 the joints."""
+    if floating:
+        return [f"M{i}_{j}" for i in range(1, n + 7) for j in range(1, n + 7)]
     sep = "_" if n >= 10 else ""
     return [f"M{i}{sep}{j}" for i in range(1, n + 1) for j in range(1, n + 1)]
 
 
 def _joint_header(prefix: str, n: int) -> list[str]:
     return [f"{prefix}{i}" for i in range(1, n + 1)]
+
+
+def _floating_header(model: Model, prefix: str, base=BASE_OUTPUT) -> list[str]:
+    """The base's columns (a floating model's) then prefix1..prefixn."""
+    return (list(base) if model.floating else []) + _joint_header(prefix, model.n)
 
 
 def _location(table: InputTable, row: int) -> str:
@@ -48,15 +59,16 @@ def _location(table: InputTable, row: int) -> str:
 
 def _run_table(model: Model, source, dest, required, header, compute, *, columns=None,
                precision=None, allow_nonfinite=False, check=None, ignore_extra=False,
-               loads=(), command="") -> int:
+               loads=(), command="", floating_ok=False, optional=("ftip",)) -> int:
     """Read ``required`` groups (and ftip if present), write ``header`` rows by ``compute``.
 
     ``compute(rows)`` returns (rows, len(header)); ``check(table)`` runs once the header is
     known. Returns the number of rows.
     """
-    refuse_floating(model, command)
+    if not floating_ok:
+        refuse_floating(model, command)
     check_outputs(model, source, [dest])
-    table = InputTable(model, source, required, ("ftip",), columns=columns,
+    table = InputTable(model, source, required, optional, columns=columns,
                        allow_nonfinite=allow_nonfinite, ignore_extra=ignore_extra,
                        loads=loads)
     tcol = [table.time_name] if table.time_name else []
@@ -79,13 +91,16 @@ def mass_matrix(model: Model, source, dest="-", *, columns: ColumnMap | None = N
                 precision: int | None = None, allow_nonfinite: bool = False,
                 threads: int | None = None,
                 ignore_extra: bool = False) -> int:
-    """``rnea mass-matrix``: q columns in; M11..Mnn (row-major, armature included) out."""
-    n = model.n
+    """``rnea mass-matrix``: q columns in; M11..Mnn (row-major, armature included) out; a
+    floating base: the (n + 6)^2 entries, base first (:func:`mass_matrix_header`), which do
+    not depend on the base's pose (M is in {b})."""
+    nv = model.nv
 
     def compute(table, rows):
-        return derived.mass_matrix(model, rows["q"], threads=threads).reshape(-1, n * n)
+        return derived.mass_matrix(model, rows["q"], threads=threads).reshape(-1, nv * nv)
 
-    return _run_table(model, source, dest, ("q",), mass_matrix_header(n), compute,
+    return _run_table(model, source, dest, ("q",), mass_matrix_header(model.n, model.floating),
+                      compute, floating_ok=True,
                       columns=columns, precision=precision, allow_nonfinite=allow_nonfinite,
                       ignore_extra=ignore_extra, command="mass-matrix")
 
@@ -94,12 +109,15 @@ def gravity(model: Model, source, dest="-", *, columns: ColumnMap | None = None,
             precision: int | None = None, allow_nonfinite: bool = False,
             threads: int | None = None,
             ignore_extra: bool = False) -> int:
-    """``rnea gravity``: q columns in; g1..gn = ID(q, 0, 0) out."""
+    """``rnea gravity``: q columns in; g1..gn = ID(q, 0, 0) out. A floating base: its pose
+    columns too, and base_mx..base_fz (the residual at rest, in {b}) before g1..gn."""
 
     def compute(table, rows):
-        return derived.gravity_torques(model, rows["q"], threads=threads)
+        return derived.gravity_torques(model, rows["q"], base=base_for(table, rows),
+                                       threads=threads)
 
-    return _run_table(model, source, dest, ("q",), _joint_header("g", model.n), compute,
+    return _run_table(model, source, dest, ("q",) + base_groups(model, ("base_pose",)),
+                      _floating_header(model, "g"), compute, floating_ok=True,
                       columns=columns, precision=precision, allow_nonfinite=allow_nonfinite,
                       ignore_extra=ignore_extra, command="gravity")
 
@@ -108,12 +126,16 @@ def bias(model: Model, source, dest="-", *, columns: ColumnMap | None = None,
          precision: int | None = None, allow_nonfinite: bool = False,
          threads: int | None = None,
          ignore_extra: bool = False) -> int:
-    """``rnea bias``: q, qd columns in; c1..cn = ID(q, qd, 0) without gravity out."""
+    """``rnea bias``: q, qd columns in; c1..cn = ID(q, qd, 0) without gravity out. A floating
+    base: its body twist columns too (base_w*, base_v*), and base_mx..base_fz before c1..cn
+    (the base's acceleration zero)."""
 
     def compute(table, rows):
-        return derived.bias_torques(model, rows["q"], rows["qd"], threads=threads)
+        return derived.bias_torques(model, rows["q"], rows["qd"], base=base_for(table, rows),
+                                    threads=threads)
 
-    return _run_table(model, source, dest, ("q", "qd"), _joint_header("c", model.n), compute,
+    return _run_table(model, source, dest, ("q", "qd") + base_groups(model, ("base_twist",)),
+                      _floating_header(model, "c"), compute, floating_ok=True,
                       columns=columns, precision=precision, allow_nonfinite=allow_nonfinite,
                       ignore_extra=ignore_extra, command="bias")
 
@@ -158,21 +180,31 @@ def forward(model: Model, source, dest="-", *, ftip=None, columns: ColumnMap | N
             threads: int | None = None,
             ignore_extra: bool = False, loads=()) -> int:
     """``rnea forward``: q, qd, tau (and ftip, and --load) columns in; qdd1..qddn out,
-    friction and armature included."""
+    friction and armature included. A floating base: its pose and body twist columns too,
+    and base_mx..base_fz (a wrench on {b} in {b}, default zero) if present; out
+    base_dwx..base_dvz (the derivative of the body twist) before qdd1..qddn."""
     ftip = check_ftip(ftip, allow_nonfinite)
 
     def compute(table, rows):
         fe = fext_for(table, rows)
-        qdd, ok, q = kernel.forward(model, rows["q"], rows["qd"], rows["tau"],
-                                      ftip_for(rows, ftip), True, threads, None, fe)
+        tau = rows["tau"]
+        if model.floating and rows[BASE_WRENCH] is not None:
+            tau = np.concatenate([rows[BASE_WRENCH], tau], axis=1)
+        qdd, ok, q = kernel.forward(model, rows["q"], rows["qd"], tau,
+                                      ftip_for(rows, ftip), True, threads, None, fe,
+                                      base_for(table, rows))
         bad = np.flatnonzero(~ok & np.isfinite(q).all(axis=1))
         if bad.size:
             raise TrajectoryError(derived.not_positive_definite(model, "this row"),
                                   table.source, _location(table, rows.start + int(bad[0])))
         return qdd
 
-    return _run_table(model, source, dest, ("q", "qd", "tau"), _joint_header("qdd", model.n),
-                      compute, columns=columns, precision=precision,
+    base_in = ("base_dwx", "base_dwy", "base_dwz", "base_dvx", "base_dvy", "base_dvz")
+    return _run_table(model, source, dest,
+                      ("q", "qd", "tau") + base_groups(model, ("base_pose", "base_twist")),
+                      _floating_header(model, "qdd", base_in), compute, floating_ok=True,
+                      optional=("ftip",) + ((BASE_WRENCH,) if model.floating else ()),
+                      columns=columns, precision=precision,
                       allow_nonfinite=allow_nonfinite, ignore_extra=ignore_extra, loads=loads,
                       command="forward")
 

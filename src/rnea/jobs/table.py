@@ -87,7 +87,8 @@ class InputTable:
             if g in required:
                 missing += absent
             elif absent and len(absent) < len(names):
-                raise TrajectoryError(f"tip wrench columns incomplete: missing {', '.join(absent)}"
+                what = "tip wrench" if g == "ftip" else "base wrench"
+                raise TrajectoryError(f"{what} columns incomplete: missing {', '.join(absent)}"
                                       f" (give all six of {', '.join(names)} or none)",
                                       self.reader.source, "header")
             if not absent:
@@ -185,11 +186,12 @@ def refuse_floating(model: Model, command: str):
                         "has one); rnea torques does", model.source or None)
 
 
-def base_groups(model: Model) -> tuple:
-    """The input groups a floating model's jobs require (none for a fixed base)."""
+def base_groups(model: Model, which=None) -> tuple:
+    """The input groups a floating model's jobs require (none for a fixed base): ``which``
+    of base_pose, base_twist, base_dtwist (default all)."""
     from ..io.columns import BASE_GROUPS
 
-    return tuple(BASE_GROUPS) if model.floating else ()
+    return tuple(which if which is not None else BASE_GROUPS) if model.floating else ()
 
 
 #: How the base velocity columns are meant (--base-velocity).
@@ -210,6 +212,8 @@ def base_for(table: InputTable, rows: Rows, velocity: str = "body"):
     from ..kernel.dynamics import BaseState
 
     pose = rows["base_pose"]
+    if pose is None:  # a command that needs no pose (bias)
+        return BaseState(None, rows["base_twist"], rows["base_dtwist"])
     norm = np.sqrt((pose[:, 3:] ** 2).sum(axis=1))
     # NaN passes (--allow-nan): the kernel then gives NaN, as for any other column.
     bad = np.flatnonzero(np.abs(norm - 1.0) > 1e-6)
