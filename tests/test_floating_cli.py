@@ -176,8 +176,7 @@ def test_an_unnormalised_quaternion_is_an_error_naming_its_line(tmp_path):
 
 
 @pytest.mark.parametrize("args", [
-    ["tip-forces", "--ftip", *"000001"], ["simulate", "--q0", "0,0,0"],
-    ["explain", "--row", "1"]])
+    ["tip-forces", "--ftip", *"000001"], ["explain", "--row", "1"]])
 def test_commands_without_a_floating_base_say_so(tmp_path, args):
     """No command answers for a fixed base when given a floating one."""
     model, robot = floating_robot(tmp_path, 1, 3)
@@ -346,3 +345,38 @@ def test_mass_matrix_gravity_bias_forward_with_a_floating_base(tmp_path):
     h, a0 = run("forward", plain)
     assert rel(a0[:, 1:], rnea.forward_dynamics(model, q, qd, tau, base=base)) < 1e-12
     assert rel(a0[:, 1:], a[:, 1:]) > 1e-6  # the wrench columns were read
+
+
+def test_simulate_a_floating_base_and_read_it_back(tmp_path):
+    """simulate with --base0/--base-twist0 equals rnea.simulate(..., base=), and its output,
+    read by rnea torques, gives back the torques and a zero residual (a free body)."""
+    n = 3
+    model, robot = floating_robot(tmp_path, 6, n)
+    rng = np.random.default_rng(7)
+    K = 12
+    t = np.arange(K) * 0.01
+    tau = rng.normal(0, 2, (K, n))
+    traj = tmp_path / "tau.csv"
+    write_csv(traj, ["t"] + [f"tau{i}" for i in range(1, n + 1)], np.c_[t, tau])
+    pose0 = random_pose(rng, 1)[0]
+    tw0 = rng.normal(0, 0.5, 6)
+    out = tmp_path / "sim.csv"
+    result = invoke(["simulate", robot, traj, "--q0", "0.1,0.2,-0.3", "--base0",
+                     ",".join(repr(float(x)) for x in pose0), "--base-twist0",
+                     ",".join(repr(float(x)) for x in tw0),
+                     "-o", out])
+    assert result.exit_code == 0, result.output
+    h, sim = read_csv(out)
+    assert h[:8] == ["t", *BASE_GROUPS["base_pose"]]
+    ref = rnea.simulate(model, t, tau, [0.1, 0.2, -0.3], base=rnea.BaseState(pose0, tw0))
+    assert rel(sim[:, 1:8], ref.pose) < 1e-12 and rel(sim[:, 8:14], ref.twist) < 1e-12
+    assert rel(sim[:, 14:14 + n], ref.q) < 1e-12
+    back = tmp_path / "back.csv"
+    result = invoke(["torques", robot, out, "-o", back])
+    assert result.exit_code == 0, result.output
+    b = read_csv(back)[1]
+    weight = model.total_mass() * np.linalg.norm(model.gravity)
+    assert np.abs(b[:, 1:7]).max() < 1e-9 * weight
+    assert rel(b[:, 7:], tau) < 1e-9
+    assert_one_line_error(invoke(["simulate", robot, traj, "--q0", "0,0,0", "--base0", "1,2"]),
+                          "--base0", "7 pose numbers")

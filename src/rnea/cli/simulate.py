@@ -17,7 +17,7 @@ from .options import (
 )
 
 
-def _numbers(text, option: str, n: int, robot: str):
+def _numbers(text, option: str, n: int, robot: str, what: str = "joints"):
     """'0.1,-0.2,0' -> [0.1, -0.2, 0.0], exactly n of them."""
     from rnea.errors import RneaError
 
@@ -28,7 +28,7 @@ def _numbers(text, option: str, n: int, robot: str):
         values = None
     if values is None or len(values) != n:
         raise RneaError(f"{option}: expected {n} comma-separated numbers for {robot} "
-                        f"({n} joints), got '{text}'")
+                        f"({n} {what}), got '{text}'")
     return values
 
 
@@ -41,6 +41,10 @@ def _numbers(text, option: str, n: int, robot: str):
               help="Initial joint velocities (rad/s or m/s); default zero.")
 @click.option("--dt", type=float, default=1e-3, show_default=True, metavar="SECONDS",
               help="Largest RK4 substep; each interval between stamps is split evenly.")
+@click.option("--base0", default=None, metavar="X,Y,Z,QW,QX,QY,QZ",
+              help="Floating base: its initial pose (default the identity).")
+@click.option("--base-twist0", default=None, metavar="WX,WY,WZ,VX,VY,VZ",
+              help="Floating base: its initial body twist in {b} (default zero).")
 @ftip_option
 @load_option
 @output_option
@@ -49,8 +53,8 @@ def _numbers(text, option: str, n: int, robot: str):
 @ignore_extra_option
 @debug_option
 @handle_errors
-def simulate(robot, torques, q0, qd0, dt, ftip, loads, output, columns, precision, ignore_extra,
-             debug):
+def simulate(robot, torques, q0, qd0, dt, base0, base_twist0, ftip, loads, output, columns,
+             precision, ignore_extra, debug):
     """Integrate (q, qd) from --q0/--qd0 under the torque rows of TORQUES.
 
     TORQUES has a time column t (or time) and tau1..taun; each row's torque (and tip
@@ -58,12 +62,17 @@ def simulate(robot, torques, q0, qd0, dt, ftip, loads, output, columns, precisio
     stamp (a load without point columns at its link's origin at the interval's start), and the
     motion is integrated by RK4 with substeps of at most --dt, friction and armature
     included. Writes t, q1..qn, qd1..qdn, qdd1..qddn at every stamp: a table `rnea torques`
-    reads back into the same torques.
+    reads back into the same torques. A floating base: --base0 and --base-twist0 start it,
+    optional base_mx..base_fz columns push it (default a free body), and the base's pose,
+    twist and twist derivative are written too (the whole table is read first).
     """
     from rnea.jobs.commands import simulate as run
 
     model = load_model(robot)
     q0 = _numbers(q0, "--q0", model.n, model.name)
     qd0 = None if qd0 is None else _numbers(qd0, "--qd0", model.n, model.name)
+    b0 = None if base0 is None else _numbers(base0, "--base0", 7, model.name, "pose numbers")
+    t0 = None if base_twist0 is None else _numbers(base_twist0, "--base-twist0", 6, model.name,
+                                                   "twist components")
     run(model, torques, output, q0=q0, qd0=qd0, dt=dt, ftip=ftip, columns=column_map(columns),
-        precision=precision, ignore_extra=ignore_extra, loads=loads)
+        precision=precision, ignore_extra=ignore_extra, loads=loads, base0=b0, twist0=t0)

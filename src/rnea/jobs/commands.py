@@ -211,8 +211,12 @@ def forward(model: Model, source, dest="-", *, ftip=None, columns: ColumnMap | N
 
 def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derived.DEFAULT_DT,
              ftip=None, columns: ColumnMap | None = None,
-             precision: int | None = None, ignore_extra: bool = False, loads=()) -> int:
+             precision: int | None = None, ignore_extra: bool = False, loads=(),
+             base0=None, twist0=None) -> int:
     """``rnea simulate``: integrate from (q0, qd0) at the first time stamp under the tau rows.
+
+    A floating base: ``base0`` its initial pose (x, y, z, qw, qx, qy, qz; default the
+    identity) and ``twist0`` its body twist (default zero); see :func:`_simulate_floating`.
 
     Input: a time column and tau1..taun (and ftip columns, or a constant ``ftip``, and the
     columns of ``loads``), each row held until the next time stamp; output: t, q1..qn,
@@ -221,7 +225,14 @@ def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derive
     """
     from ..io import loads as load_columns
 
-    refuse_floating(model, "simulate")
+    if model.floating:
+        return _simulate_floating(model, source, dest, q0=q0, qd0=qd0, dt=dt, ftip=ftip,
+                                  columns=columns, precision=precision,
+                                  ignore_extra=ignore_extra, loads=loads, base0=base0,
+                                  twist0=twist0)
+    if base0 is not None or twist0 is not None:
+        raise TrajectoryError("--base0 and --base-twist0 are for a floating base; "
+                              f"{model.name} has a fixed one")
     n = model.n
     dt = derived.check_dt(dt)
     q0 = kernel.vector(model, "--q0", q0)
@@ -292,6 +303,52 @@ def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derive
     finally:
         table.close()
     return total
+
+
+def _simulate_floating(model, source, dest, *, q0, qd0, dt, ftip, columns, precision,
+                       ignore_extra, loads, base0, twist0) -> int:
+    """``rnea simulate`` on a floating base: the whole table read first (the pose is carried
+    on SE(3) by :func:`rnea.kernel.terms.simulate`, which takes all the rows at once), then
+    integrated; optional base_mx..base_fz columns are a wrench on {b} in {b} (default zero).
+    Out: t, the base pose, twist, q, qd, the base's twist derivative and qdd, named as
+    ``rnea torques`` reads them back."""
+    from ..io.columns import BASE_GROUPS
+    from ..kernel.dynamics import HOME_POSE, BaseState
+
+    if loads:
+        raise TrajectoryError("--load with a floating base is not handled by rnea simulate "
+                              "yet")
+    n = model.n
+    ftip = check_ftip(ftip, flag=False)
+    check_outputs(model, source, [dest])
+    table = InputTable(model, source, ("tau",), ("ftip", BASE_WRENCH), columns=columns,
+                       ignore_extra=ignore_extra)
+    try:
+        if table.time_name is None:
+            raise TrajectoryError("simulate needs a time column (t or time, or map one with "
+                                  "--columns t=NAME)", table.source, "header")
+        parts = list(table)
+    finally:
+        table.close()
+    t = np.concatenate([p.t for p in parts]) if parts else np.empty(0)
+    if t.size == 0:
+        raise TrajectoryError("no data rows", table.source)
+    _check_time(table, 0, t, None)
+    tau = np.concatenate([p["tau"] for p in parts])
+    if "base_wrench" in table.names:
+        tau = np.concatenate([np.concatenate([p[BASE_WRENCH] for p in parts]), tau], axis=1)
+    f = (np.concatenate([p["ftip"] for p in parts]) if "ftip" in table.names else ftip)
+    base = BaseState(HOME_POSE if base0 is None else base0,
+                     np.zeros(6) if twist0 is None else twist0)
+    sim = derived.simulate(model, t, tau, q0, qd0, base=base, dt=dt, ftip=f)
+    header = ([table.time_name] + list(BASE_GROUPS["base_pose"]) + list(BASE_GROUPS["base_twist"])
+              + _joint_header("q", n) + _joint_header("qd", n) + list(BASE_GROUPS["base_dtwist"])
+              + _joint_header("qdd", n))
+    with OutputSet() as out:
+        writer = out.add(TableWriter(dest, header, precision))
+        writer.write(list(np.column_stack([t, sim.pose, sim.twist, sim.q, sim.qd,
+                                           sim.qdd]).T))
+    return t.size
 
 
 def _simulate_moving_loads(model, loads, lg, t, tau, ft, q0, qd0, dt, vdot0):
