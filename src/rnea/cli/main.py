@@ -26,6 +26,7 @@ COMMANDS = {
     "simulate": "simulate:simulate",
     "check": "check:check",
     "import-urdf": "import_urdf:import_urdf",
+    "import-mjcf": "import_mjcf:import_mjcf",
     "explain": "explain:explain",
     "plot": "plot:plot",
     "derive": "derive:derive",

@@ -252,6 +252,11 @@ def load(spec, *, tip=None, lock=False, base=None, floating=False) -> SymbolicMo
     from ..model.files import read_text
 
     text = read_text(path, source)
+    if path.suffix.lower() == ".xml":
+        from ..model.mjcf import import_mjcf, is_mjcf
+
+        if is_mjcf(text):
+            return model_from_dict(import_mjcf(path, source)[0], source)
     from ..model.model import load_yaml_data
 
     return model_from_dict(load_yaml_data(text, source), source)

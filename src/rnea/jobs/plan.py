@@ -65,6 +65,14 @@ class Robot:
 
         load_robot(spec, tip=tip, lock=lock, base=base, floating=floating)  # one-line errors
         path = resolve(spec)
+        if path.suffix.lower() == ".xml":
+            from ..model.mjcf import import_mjcf, is_mjcf
+            from ..model.yaml_writer import to_yaml
+
+            if is_mjcf(path.read_text(encoding="utf-8")):
+                # Workers parse text: an MJCF goes to them as its YAML description.
+                return cls(to_yaml(import_mjcf(path, str(spec))[0]), str(spec), False,
+                           str(path.resolve()))
         return cls(path.read_text(encoding="utf-8"), str(spec),
                    path.suffix.lower() == ".urdf", str(path.resolve()),
                    tuple(sorted(urdf_options(tip, lock, base, floating).items())))

@@ -31,8 +31,8 @@ def builtin_path(name: str) -> Path:
 
 
 def _looks_like_path(spec: str) -> bool:
-    return (os.sep in spec or "/" in spec or spec.lower().endswith((".yaml", ".yml", ".urdf"))
-            or os.path.exists(spec))
+    return (os.sep in spec or "/" in spec
+            or spec.lower().endswith((".yaml", ".yml", ".urdf", ".xml")) or os.path.exists(spec))
 
 
 def resolve(spec) -> Path:
@@ -61,6 +61,11 @@ def load_robot(spec, *, tip: str | None = None, lock=False, base: str | None = N
 
         return model_from_urdf_text(text, source, **urdf_options(tip, lock, base, floating))
     check_no_urdf_options(source, tip, lock, base, floating)
+    if path.suffix.lower() == ".xml":
+        from .mjcf import is_mjcf, model_from_mjcf
+
+        if is_mjcf(text):
+            return model_from_mjcf(path, source)
     return parse_yaml(text, source)
 
 

@@ -102,6 +102,13 @@ def to_yaml(d: dict) -> str:
 
     src = d.get("source") or {}
     file = _comment(str(src.get("file", "?")))
+    if src.get("format") == "MJCF":
+        from .mjcf import FRAMES_NOTE as MJCF_NOTE
+
+        header = [f"Imported from the MJCF {file} by rnea import-mjcf."]
+        header.extend(textwrap.wrap(MJCF_NOTE, 88))
+        lines = [f"# {h}" for h in header] + _block(d, 0)
+        return "\n".join(lines) + "\n"
     header = [f"Imported from the URDF {file} by rnea import-urdf."]
     if src.get("command"):
         header.append(f"Command: {_comment(str(src['command']))}")

@@ -1,0 +1,38 @@
+"""``rnea import-mjcf``: a MuJoCo MJCF model as an rnea robot description (YAML)."""
+
+import click
+
+from .options import debug_option, handle_errors
+
+
+@click.command("import-mjcf")
+@click.argument("mjcf", metavar="FILE.xml")
+@click.option("--name", default=None, help="The robot's name (default: the model's).")
+@click.option("-o", "--output", default="-", metavar="FILE", show_default=True,
+              help="YAML file to write; - for stdout.")
+@debug_option
+@handle_errors
+def import_mjcf(mjcf, name, output, debug):
+    """Write FILE.xml (a <mujoco> model, compiled by the mujoco package) as a robot YAML:
+    hinge and slide joints become links (several in one body: a chain of massless links
+    but the last), a free root joint a floating base; q counts from qpos0 (the joints'
+    reference), armature and damping are kept. Springs and friction loss are left out,
+    with a warning; ball joints, tendons and equality constraints are errors.
+    """
+    from rnea.io.outputs import atomic_path, check_distinct_paths
+    from rnea.model import parse_yaml
+    from rnea.model.mjcf import import_mjcf as run
+    from rnea.model.yaml_writer import to_yaml
+
+    d, warnings = run(mjcf, name=name)
+    for w in warnings:
+        click.echo(f"rnea: warning: {mjcf}: {w}", err=True)
+    text = to_yaml(d)
+    parse_yaml(text, mjcf)    # what we write must load as is
+    if output == "-":
+        click.echo(text, nl=False)
+        return
+    check_distinct_paths([mjcf], [output])
+    with atomic_path(output) as tmp:
+        with open(tmp, "w", encoding="utf-8") as f:
+            f.write(text)

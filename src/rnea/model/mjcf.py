@@ -1,0 +1,202 @@
+"""MJCF import (``rnea import-mjcf``, and an MJCF file as ROBOT), through the ``mujoco``
+package (the optional extra ``rnea[mjcf]``): the model is compiled by MuJoCo and its arrays
+read, so that defaults, classes and includes mean what MuJoCo says they mean.
+
+* bodies: hinge -> revolute, slide -> prismatic; a body with several joints becomes a chain
+  of links at the body's frame, massless but the last (MuJoCo applies a body's joints in
+  order, each about its axis as the previous ones moved it); a body without joints is
+  welded to its parent, its inertia merged; bodies welded to the world are dropped (they
+  do not move);
+* a free joint on a child of the world makes the robot floating: {b} is that body's frame;
+* each link's ``joint`` is the MJCF joint's name; q counts from qpos0 (q = qpos - qpos0);
+* dof_armature -> ``armature``, dof_damping -> ``viscous``, opt.gravity -> ``gravity``.
+
+Ball joints, tendons and equality constraints are errors; joint springs, friction loss, and
+armature or damping on a free joint are warnings (rnea leaves them out).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import RobotError
+from . import lie
+
+#: What the written YAML's header says about its frames.
+FRAMES_NOTE = ("Frames: each link's {i} has its origin at the centre of mass of its MuJoCo "
+               "body (with the bodies welded to it merged) and the body frame's axes; a "
+               "body's joints but the last are massless links at the body frame. A floating "
+               "base's {b} is its body's frame. q counts from the model's qpos0 (q = qpos - "
+               "qpos0, source.qpos0); gravity is MuJoCo's opt.gravity, in the world.")
+
+
+def _pose(mujoco, pos, quat) -> np.ndarray:
+    T = np.eye(4)
+    R = np.empty(9)
+    mujoco.mju_quat2Mat(R, np.asarray(quat, dtype=np.float64))
+    T[:3, :3] = R.reshape(3, 3)
+    T[:3, 3] = pos
+    return T
+
+
+def _compile(path, source):
+    try:
+        import mujoco
+    except ImportError:
+        raise RobotError("reading MJCF needs the mujoco package: pip install 'rnea[mjcf]'",
+                         source) from None
+    try:
+        return mujoco, mujoco.MjModel.from_xml_path(str(path))
+    except Exception as exc:  # MuJoCo's compiler errors: one line
+        raise RobotError(f"MuJoCo cannot compile it: {' '.join(str(exc).split())}",
+                         source) from None
+
+
+def import_mjcf(path, source: str | None = None, name: str | None = None) -> tuple[dict, list]:
+    """(the rnea YAML description as a dict, warnings) of the MJCF file ``path``."""
+    source = source or str(path)
+    mujoco, mm = _compile(path, source)
+    J = mujoco.mjtJoint
+    warnings = []
+
+    def jname(j):
+        return mm.joint(j).name or f"joint{j}"
+
+    def bname(b):
+        return mm.body(b).name or f"body{b}"
+
+    if mm.ntendon:
+        raise RobotError(f"{mm.ntendon} tendon(s): rnea models joints only", source, "tendon")
+    if mm.neq:
+        raise RobotError(f"{mm.neq} equality constraint(s): rnea models open trees", source,
+                         "equality")
+    for j in range(mm.njnt):
+        if mm.jnt_type[j] == J.mjJNT_BALL:
+            raise RobotError("ball joints are not supported", source, f"joint '{jname(j)}'")
+        if mm.jnt_type[j] == J.mjJNT_FREE and (mm.jnt_bodyid[j] == 0 or
+                                               mm.body_parentid[mm.jnt_bodyid[j]] != 0):
+            raise RobotError("a free joint is only supported on a child of the world (the "
+                             "floating base)", source, f"joint '{jname(j)}'")
+        if mm.jnt_stiffness[j] != 0.0:
+            warnings.append(f"joint '{jname(j)}': its spring (stiffness {mm.jnt_stiffness[j]:g})"
+                            " is left out")
+    for d in range(mm.nv):
+        if mm.dof_frictionloss[d] != 0.0:
+            warnings.append(f"joint '{jname(mm.dof_jntid[d])}': friction loss "
+                            f"{mm.dof_frictionloss[d]:g} is left out")
+    free = [j for j in range(mm.njnt) if mm.jnt_type[j] == J.mjJNT_FREE]
+    if len(free) > 1:
+        raise RobotError(f"{len(free)} free joints: rnea models one robot on one base", source)
+    root = mm.jnt_bodyid[free[0]] if free else 0
+    if free:
+        if mm.body_jntnum[root] != 1:
+            raise RobotError("the free joint's body has other joints too", source,
+                             f"body '{bname(root)}'")
+        d0 = mm.jnt_dofadr[free[0]]
+        if np.any(mm.dof_armature[d0:d0 + 6]) or np.any(mm.dof_damping[d0:d0 + 6]):
+            warnings.append(f"joint '{jname(free[0])}': armature and damping on the free "
+                            "joint are left out")
+    from .urdf import _lumped
+
+    nb = mm.nbody
+    H = [np.eye(4) for _ in range(nb)]  # home frames, the root's at the identity if floating
+    owner = [0] * nb  # the link a body moves with: -1 the base (world or free body)
+    parts = {-1: []}  # (mass, com, inertia about it) in the owner's body frame
+    links = []
+    for b in range(1, nb):
+        p = mm.body_parentid[b]
+        if b != root:
+            H[b] = H[p] @ _pose(mujoco, mm.body_pos[b], mm.body_quat[b])
+        parent = -1 if p == 0 or p == root else owner[p]
+        if b == root:
+            owner[b] = -1
+        elif mm.body_jntnum[b] == 0:
+            owner[b] = parent
+            if p == 0:  # welded to the world: it does not move
+                owner[b] = None
+                continue
+        else:
+            for k in range(mm.body_jntnum[b]):
+                j = mm.body_jntadr[b] + k
+                a, pj = np.asarray(mm.jnt_axis[j], float), np.asarray(mm.jnt_pos[j], float)
+                if mm.jnt_type[j] == J.mjJNT_HINGE:
+                    A = np.r_[a, -np.cross(a, pj)]
+                else:
+                    A = np.r_[np.zeros(3), a]
+                d = mm.jnt_dofadr[j]
+                last = k == mm.body_jntnum[b] - 1
+                entry = {"name": bname(b) if last else f"{bname(b)}.{jname(j)}",
+                         "joint": jname(j),
+                         "parent": "base" if parent in (-1, None) else links[parent]["name"],
+                         "H": H[b], "A": A}
+                if mm.dof_armature[d]:
+                    entry["armature"] = float(mm.dof_armature[d])
+                if mm.dof_damping[d]:
+                    entry["viscous"] = float(mm.dof_damping[d])
+                links.append(entry)
+                parts[len(links) - 1] = []
+                parent = len(links) - 1
+            owner[b] = parent
+        o = owner[b]
+        if o is None:
+            continue
+        H_o = np.eye(4) if o == -1 else links[o]["H"]
+        T_oc = lie.inv_se3(H_o) @ H[b] @ _pose(mujoco, mm.body_ipos[b], mm.body_iquat[b])
+        R = T_oc[:3, :3]
+        parts[o].append((float(mm.body_mass[b]), T_oc[:3, 3].copy(),
+                         R @ np.diag(mm.body_inertia[b]) @ R.T))
+    if not links:
+        raise RobotError("no hinge or slide joint", source)
+    out_links = []
+    for k, entry in enumerate(links):
+        mass, com, inertia = _lumped(parts[k])
+        T = np.eye(4)
+        T[:3, 3] = com  # {i} at the centre of mass, the body's axes
+        e = {key: v for key, v in entry.items() if key not in ("H", "A")}
+        e["M"] = (entry["H"] @ T).tolist()
+        e["A"] = (lie.adjoint(lie.inv_se3(T)) @ entry["A"]).tolist()
+        e["mass"] = mass
+        e["inertia"] = inertia.tolist()
+        out_links.append(e)
+    base_G = None
+    if free:
+        mass, com, inertia = _lumped(parts[-1])
+        T_cb = np.eye(4)
+        T_cb[:3, 3] = -com
+        Ad = lie.adjoint(T_cb)
+        base_G = Ad.T @ lie.spatial_inertia(mass, inertia) @ Ad
+    file = Path(source).name
+    d = {"name": name or (mm.names[:mm.names.find(b"\0")].decode() or "mjcf"),
+         "description": f"{file}: {len(links)} joints" + (", floating base" if free else ""),
+         "source": {"file": str(source), "format": "MJCF",
+                    "qpos0": [float(x) for x in mm.qpos0]},
+         "gravity": [float(x) for x in mm.opt.gravity], "links": out_links}
+    if free:
+        d["base"] = "floating"
+        d["base_link"] = {"name": bname(root), "G": base_G.tolist()}
+    return d, warnings
+
+
+def model_from_mjcf(path, source: str | None = None):
+    """A :class:`rnea.Model` of an MJCF file, the importer's warnings among its own."""
+    from .model import from_dict
+
+    d, warnings = import_mjcf(path, source)
+    model = from_dict(d, source or str(path))
+    # Model is frozen; its warnings are a plain tuple set once, here with the importer's.
+    object.__setattr__(model, "warnings", tuple(warnings) + tuple(model.warnings))
+    return model
+
+
+def is_mjcf(text: str) -> bool:
+    """An XML text whose root element is <mujoco>."""
+    head = text.lstrip()[:2000]
+    import re
+
+    head = re.sub(r"<\?.*?\?>|<!--.*?-->", "", head, flags=re.S).lstrip()
+    return head.startswith("<mujoco")
+
+
+__all__ = ["import_mjcf", "is_mjcf", "model_from_mjcf"]

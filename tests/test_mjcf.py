@@ -1,0 +1,104 @@
+"""MJCF import (``rnea import-mjcf``, an MJCF file as ROBOT) against MuJoCo's mj_inverse on
+gymnasium's ant (free root), hopper, walker2d and half_cheetah (planar roots: several
+joints in one body), through the CLI; the errors and warnings."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+from conftest import assert_one_line_error, invoke, read_csv, write_csv  # noqa: E402
+
+mujoco = pytest.importorskip("mujoco")
+gym = pytest.importorskip("gymnasium")
+ASSETS = Path(gym.__file__).parent / "envs" / "mujoco" / "assets"
+
+
+def rel(a, b) -> float:
+    return float(np.abs(np.asarray(a) - b).max() / max(1e-300, np.abs(b).max()))
+
+
+@pytest.mark.parametrize("name", ["ant", "hopper", "walker2d", "half_cheetah"])
+def test_mjcf_through_the_cli_equals_mj_inverse(tmp_path, name):
+    """Random states (q = qpos - qpos0; the free joint's qvel/qacc with --base-velocity
+    mujoco): rnea torques on the imported YAML and on the .xml itself equals qfrc_inverse
+    with constraints, springs and fluid off (armature and damping kept), to 1e-9; the free
+    joint's force (world) and torque (body) moved to {b}."""
+    path = ASSETS / f"{name}.xml"
+    if not path.exists():
+        pytest.skip(f"gymnasium's {name}.xml is not installed")
+    mm = mujoco.MjModel.from_xml_path(str(path))
+    mm.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
+    mm.jnt_stiffness[:] = 0.0
+    mm.opt.density = mm.opt.viscosity = 0.0
+    free = mm.jnt_type[0] == mujoco.mjtJoint.mjJNT_FREE
+    if free:  # rnea's base has no armature or damping (the importer warns)
+        mm.dof_damping[:6] = mm.dof_armature[:6] = 0.0
+    md = mujoco.MjData(mm)
+    rng = np.random.default_rng(len(name))
+    N, nb = 7, 7 if free else 0
+    qpos = mm.qpos0 + rng.uniform(-1, 1, (N, mm.nq))
+    if free:
+        qpos[:, 3:7] /= np.linalg.norm(qpos[:, 3:7], axis=1, keepdims=True)
+    qvel, qacc = rng.normal(0, 1, (N, mm.nv)), rng.normal(0, 2, (N, mm.nv))
+    ref = np.empty((N, mm.nv))
+    for r in range(N):
+        md.qpos[:], md.qvel[:], md.qacc[:] = qpos[r], qvel[r], qacc[r]
+        mujoco.mj_inverse(mm, md)
+        f = md.qfrc_inverse.copy()
+        if free:
+            R = np.empty(9)
+            mujoco.mju_quat2Mat(R, qpos[r, 3:7])
+            f = np.r_[f[3:6], R.reshape(3, 3).T @ f[:3], f[6:]]
+        ref[r] = f
+    dv = 6 if free else 0
+    n = mm.nv - dv
+    cols = {"t": np.arange(N) * 0.01}
+    cols.update({f"q{i + 1}": qpos[:, nb + i] - mm.qpos0[nb + i] for i in range(n)})
+    cols.update({f"qd{i + 1}": qvel[:, dv + i] for i in range(n)})
+    cols.update({f"qdd{i + 1}": qacc[:, dv + i] for i in range(n)})
+    if free:
+        for k, c in enumerate(("x", "y", "z", "qw", "qx", "qy", "qz")):
+            cols[f"base_{c}"] = qpos[:, k]
+        for k, c in enumerate(("vx", "vy", "vz", "wx", "wy", "wz")):
+            cols[f"base_{c}"] = qvel[:, k]
+            cols[f"base_d{c}"] = qacc[:, k]
+    traj = write_csv(tmp_path / "in.csv", list(cols), np.column_stack(list(cols.values())))
+    yaml_path = tmp_path / "robot.yaml"
+    result = invoke(["import-mjcf", path, "-o", yaml_path])
+    assert result.exit_code == 0, result.output
+    extra = ["--base-velocity", "mujoco"] if free else []
+    for robot in (yaml_path, path):
+        result = invoke(["torques", robot, traj, "-o", tmp_path / "out.csv", *extra])
+        assert result.exit_code == 0, result.output
+        out = read_csv(tmp_path / "out.csv")[1][:, 1:]
+        assert rel(out, ref) < 1e-9, rel(out, ref)
+
+
+def test_springs_are_a_warning(tmp_path):
+    path = ASSETS / "half_cheetah.xml"
+    if not path.exists():
+        pytest.skip("gymnasium's half_cheetah.xml is not installed")
+    result = invoke(["import-mjcf", path, "-o", tmp_path / "c.yaml"])
+    assert result.exit_code == 0
+    assert "rnea: warning:" in result.stderr and "stiffness 240" in result.stderr
+
+
+BALL = """<mujoco><worldbody><body name="a"><joint name="j" type="ball"/>
+<geom size="0.1" mass="1"/></body></worldbody></mujoco>"""
+TENDON = """<mujoco><worldbody><body name="a"><joint name="j" type="hinge"/>
+<geom size="0.1" mass="1"/><site name="s1"/><site name="s2" pos="0 0 1"/></body></worldbody>
+<tendon><spatial name="t"><site site="s1"/><site site="s2"/></spatial></tendon></mujoco>"""
+
+
+@pytest.mark.parametrize("text,fragment", [(BALL, "ball joints"), (TENDON, "tendon"),
+                                           ("<mujoco><bad", "MuJoCo cannot compile")])
+def test_unsupported_mjcf_is_a_one_line_error(tmp_path, text, fragment):
+    path = tmp_path / "m.xml"
+    path.write_text(text)
+    assert_one_line_error(invoke(["import-mjcf", path]), "m.xml", fragment)
+    assert_one_line_error(invoke(["check", path]), "m.xml", fragment)
