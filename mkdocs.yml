@@ -17,7 +17,7 @@ nav:
       - Trajectory tables and output: tables.md
       - Errors and guarantees: guarantees.md
       - "M(q), c, g, loads, forward dynamics, simulation": dynamics.md
-      - URDF import: importers.md
+      - URDF and MJCF import: importers.md
       - Debugging and teaching: debugging.md
       - Many files and Dask: batches.md
       - Performance: performance.md
