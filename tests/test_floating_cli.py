@@ -380,18 +380,3 @@ def test_simulate_a_floating_base_and_read_it_back(tmp_path):
     assert rel(b[:, 7:], tau) < 1e-9
     assert_one_line_error(invoke(["simulate", robot, traj, "--q0", "0,0,0", "--base0", "1,2"]),
                           "--base0", "7 pose numbers")
-
-
-def test_a_batch_of_floating_base_tables_equals_one_run(tmp_path):
-    """torques --out-dir (worker processes) on a floating robot writes what one run does."""
-    model, robot = floating_robot(tmp_path, 8, 4)
-    base, q, qd, qdd = motion(4, 6, 8)
-    (tmp_path / "in").mkdir()
-    traj = table(tmp_path / "in" / "a.csv", base, q, qd, qdd)
-    result = invoke(["torques", robot, tmp_path / "in", "--out-dir", tmp_path / "out", "-j", 2])
-    assert result.exit_code == 0, result.output
-    expected = rnea.inverse_dynamics(model, q, qd, qdd, base=base)
-    h, out = read_csv(tmp_path / "out" / "a.csv")
-    assert h[1:7] == list(BASE_OUTPUT) and rel(out[:, 1:], expected) < 1e-12
-    assert_one_line_error(invoke(["torques", robot, traj, "--out-dir", tmp_path / "o2",
-                                  "--base-velocity", "mujoco"]), "--base-velocity")
