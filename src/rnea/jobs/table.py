@@ -29,13 +29,16 @@ _WRENCH = ("mx", "my", "mz", "fx", "fy", "fz")
 _TRANSFORM = ("R11", "R12", "R13", "px", "R21", "R22", "R23", "py", "R31", "R32", "R33", "pz")
 
 
-def dump_headers(n: int) -> dict:
-    """Column names of the dump tables (without the time column)."""
+def dump_headers(n: int, floating: bool = False) -> dict:
+    """Column names of the dump tables (without the time column). A floating base is link
+    0, first: V0 its body twist, Vdot0 its acceleration with gravity, F0 the residual
+    wrench, T0 = T_{b,s}, all in {b} (as :func:`rnea.newton_euler` gives them)."""
+    links = range(0 if floating else 1, n + 1)
     return {
-        "twists.csv": [f"V{i}_{c}" for i in range(1, n + 1) for c in _TWIST],
-        "accelerations.csv": [f"Vdot{i}_{c}" for i in range(1, n + 1) for c in _TWIST],
-        "wrenches.csv": [f"F{i}_{c}" for i in range(1, n + 1) for c in _WRENCH],
-        "transforms.csv": [f"T{i}_{c}" for i in range(1, n + 1) for c in _TRANSFORM],
+        "twists.csv": [f"V{i}_{c}" for i in links for c in _TWIST],
+        "accelerations.csv": [f"Vdot{i}_{c}" for i in links for c in _TWIST],
+        "wrenches.csv": [f"F{i}_{c}" for i in links for c in _WRENCH],
+        "transforms.csv": [f"T{i}_{c}" for i in links for c in _TRANSFORM],
     }
 
 
@@ -84,7 +87,8 @@ class InputTable:
             if g in required:
                 missing += absent
             elif absent and len(absent) < len(names):
-                raise TrajectoryError(f"tip wrench columns incomplete: missing {', '.join(absent)}"
+                what = "tip wrench" if g == "ftip" else "base wrench"
+                raise TrajectoryError(f"{what} columns incomplete: missing {', '.join(absent)}"
                                       f" (give all six of {', '.join(names)} or none)",
                                       self.reader.source, "header")
             if not absent:
@@ -171,7 +175,69 @@ def fext_for(table: InputTable, rows: Rows, q=None):
     from ..io import loads as load_columns
 
     return load_columns.fext(table.model, table.loads, rows.groups,
-                             rows["q"] if q is None else q)
+                             rows["q"] if q is None else q, rows["base_pose"])
+
+
+def refuse_floating(model: Model, command: str):
+    """A one-line error for a command that does not handle a floating base (rather than an
+    answer for a fixed one)."""
+    if model.floating:
+        raise RneaError(f"rnea {command} does not handle a floating base yet ({model.name} "
+                        "has one); rnea torques does", model.source or None)
+
+
+def base_groups(model: Model, which=None) -> tuple:
+    """The input groups a floating model's jobs require (none for a fixed base): ``which``
+    of base_pose, base_twist, base_dtwist (default all)."""
+    from ..io.columns import BASE_GROUPS
+
+    return tuple(which if which is not None else BASE_GROUPS) if model.floating else ()
+
+
+#: How the base velocity columns are meant (--base-velocity).
+BASE_VELOCITIES = ("body", "mujoco")
+
+
+def base_for(table: InputTable, rows: Rows, velocity: str = "body"):
+    """The rows' :class:`rnea.BaseState` from the base columns (None for a fixed base); a
+    quaternion whose norm is off 1 by more than 1e-6 is an error naming its line and row.
+
+    ``velocity`` "body": base_w*, base_v* are the body twist (w_b, v_b) in {b}, base_d* its
+    derivative. "mujoco": they are a free joint's qvel and qacc, base_v* the velocity of
+    {b}'s origin in the world and base_w* the angular velocity in {b}, base_dv*, base_dw*
+    their time derivatives; converted (docs/tables.md): v_b = R^T v_s and
+    dv_b = R^T a_s - w_b x v_b, w_b and dw_b as they are."""
+    if not table.model.floating:
+        return None
+    from ..kernel.dynamics import BaseState
+
+    pose = rows["base_pose"]
+    if pose is None:  # a command that needs no pose (bias)
+        return BaseState(None, rows["base_twist"], rows["base_dtwist"])
+    norm = np.sqrt((pose[:, 3:] ** 2).sum(axis=1))
+    # NaN passes (--allow-nan): the kernel then gives NaN, as for any other column.
+    bad = np.flatnonzero(np.abs(norm - 1.0) > 1e-6)
+    if bad.size:
+        r = rows.start + int(bad[0])
+        reader = table.reader
+        where = (f"row {r + 1}" if reader.parquet else
+                 f"line {reader._line_of_row(r)} (row {r + 1})")
+        raise TrajectoryError(f"base quaternion (base_qw, base_qx, base_qy, base_qz) has norm "
+                              f"{norm[bad[0]]:.9g}, not 1 (to 1e-6)", table.source, where)
+    twist, dtwist = rows["base_twist"], rows["base_dtwist"]
+    if velocity == "mujoco":
+        from ..io.loads import quaternion_matrix
+
+        R = quaternion_matrix(pose[:, 3:])
+        w = twist[:, :3]
+        v_b = np.einsum("nji,nj->ni", R, twist[:, 3:])
+        dv_b = np.einsum("nji,nj->ni", R, dtwist[:, 3:]) - np.cross(w, v_b)
+        twist = np.concatenate([w, v_b], axis=1)
+        dtwist = np.concatenate([dtwist[:, :3], dv_b], axis=1)
+    elif velocity != "body":
+        raise RneaError(f"--base-velocity: expected one of {', '.join(BASE_VELOCITIES)}, "
+                        f"got {velocity!r}")
+    return BaseState(pose, twist, dtwist)
 
 
 def ftip_for(rows: Rows, ftip_const):
@@ -180,6 +246,7 @@ def ftip_for(rows: Rows, ftip_const):
     return ftip_const
 
 
-__all__ = ["InputTable", "Rows", "dump_headers", "DUMP_FILES", "DUMP_DIR_FILES",
-           "JOINT_TORQUES_FILE", "JOINT_TORQUE_PARTS", "check_extra_columns", "check_ftip",
-           "check_outputs", "fext_for", "ftip_for", "with_time"]
+__all__ = ["BASE_VELOCITIES", "InputTable", "Rows", "base_for", "base_groups", "dump_headers",
+           "DUMP_FILES", "DUMP_DIR_FILES", "JOINT_TORQUES_FILE", "JOINT_TORQUE_PARTS",
+           "check_extra_columns", "check_ftip", "check_outputs", "fext_for", "ftip_for",
+           "refuse_floating", "with_time"]
