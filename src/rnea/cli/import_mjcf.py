@@ -2,7 +2,7 @@
 
 import click
 
-from .options import debug_option, handle_errors
+from .options import debug_option, handle_errors, write_description
 
 
 @click.command("import-mjcf")
@@ -19,20 +19,9 @@ def import_mjcf(mjcf, name, output, debug):
     reference), armature and damping are kept. Springs and friction loss are left out,
     with a warning; ball joints, tendons and equality constraints are errors.
     """
-    from rnea.io.outputs import atomic_path, check_distinct_paths
-    from rnea.model import parse_yaml
     from rnea.model.mjcf import import_mjcf as run
-    from rnea.model.yaml_writer import to_yaml
 
     d, warnings = run(mjcf, name=name)
     for w in warnings:
         click.echo(f"rnea: warning: {mjcf}: {w}", err=True)
-    text = to_yaml(d)
-    parse_yaml(text, mjcf)    # what we write must load as is
-    if output == "-":
-        click.echo(text, nl=False)
-        return
-    check_distinct_paths([mjcf], [output])
-    with atomic_path(output) as tmp:
-        with open(tmp, "w", encoding="utf-8") as f:
-            f.write(text)
+    write_description(d, mjcf, output)

@@ -4,7 +4,7 @@ import shlex
 
 import click
 
-from .options import debug_option, handle_errors
+from .options import debug_option, handle_errors, write_description
 
 
 @click.command("import-urdf")
@@ -35,10 +35,7 @@ def import_urdf(urdf, base, tip, lock, lock_off_chain, floating, name, output, d
     Fixed joints are merged, each {i} sits at the centre of mass of its merged link with the
     URDF link frame's axes, and the URDF joint names are kept (usable in --columns templates).
     """
-    from rnea.io.outputs import atomic_path, check_distinct_paths
-    from rnea.model import parse_yaml
     from rnea.model.urdf import import_urdf_file
-    from rnea.model.yaml_writer import to_yaml
 
     words = ["rnea", "import-urdf", urdf]
     for flag, value in (("--base", base), ("--tip", tip), ("--name", name)):
@@ -57,12 +54,4 @@ def import_urdf(urdf, base, tip, lock, lock_off_chain, floating, name, output, d
     lock = (True if not names else ("*", *names)) if off_chain else tuple(names)
     d = import_urdf_file(urdf, base=base, tip=tip, lock=lock, name=name,
                          command=shlex.join(words), floating=floating)
-    text = to_yaml(d)
-    parse_yaml(text, urdf)    # what we write must load as is
-    if output == "-":
-        click.echo(text, nl=False)
-        return
-    check_distinct_paths([urdf], [output])
-    with atomic_path(output) as tmp:
-        with open(tmp, "w", encoding="utf-8") as f:
-            f.write(text)
+    write_description(d, urdf, output)

@@ -243,3 +243,21 @@ def column_map(columns):
     from rnea.io.columns import ColumnMap
 
     return ColumnMap.parse(columns)
+
+
+def write_description(d: dict, source: str, output: str):
+    """The robot description ``d``, imported from ``source``, as YAML to ``output`` (``-``:
+    stdout), atomically; checked first to load again as written."""
+    from rnea.io.outputs import atomic_path, check_distinct_paths
+    from rnea.model import parse_yaml
+    from rnea.model.yaml_writer import to_yaml
+
+    text = to_yaml(d)
+    parse_yaml(text, source)    # what we write must load as is
+    if output == "-":
+        click.echo(text, nl=False)
+        return
+    check_distinct_paths([source], [output])
+    with atomic_path(output) as tmp:
+        with open(tmp, "w", encoding="utf-8") as f:
+            f.write(text)
