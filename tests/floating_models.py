@@ -212,3 +212,23 @@ def from_mujoco(mm) -> rnea.Model:
     return rnea.from_dict({"name": "mujoco", "gravity": np.array(mm.opt.gravity).tolist(),
                            "base": "floating", "base_link": {"name": "torso", "G": Gs[1].tolist()},
                            "links": out})
+
+
+def rigid_ant():
+    """(mujoco, gymnasium's ant as a compiled MjModel with constraints, springs, damping,
+    armature and fluid forces off: a rigid-body reference for mj_inverse); skips the test
+    when mujoco, gymnasium or the model is missing."""
+    import pytest
+
+    mujoco = pytest.importorskip("mujoco")
+    gym = pytest.importorskip("gymnasium")
+    path = Path(gym.__file__).parent / "envs" / "mujoco" / "assets" / "ant.xml"
+    if not path.exists():
+        pytest.skip("gymnasium's ant.xml is not installed")
+    mm = mujoco.MjModel.from_xml_path(str(path))
+    mm.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
+    mm.jnt_stiffness[:] = 0.0
+    mm.opt.density = mm.opt.viscosity = 0.0
+    mm.dof_damping[:] = 0.0
+    mm.dof_armature[:] = 0.0
+    return mujoco, mm

@@ -36,6 +36,7 @@ from floating_models import (
     perm,
     random_base,
     random_pose,
+    rigid_ant,
     to_pin_q,
     to_pin_v,
 )
@@ -205,18 +206,7 @@ def test_random_floating_trees_match_pinocchio(n, seed):
 
 
 def test_ant_matches_mujoco_inverse():
-    mujoco = pytest.importorskip("mujoco")
-    gym = pytest.importorskip("gymnasium")
-    path = Path(gym.__file__).parent / "envs" / "mujoco" / "assets" / "ant.xml"
-    if not path.exists():
-        pytest.skip("gymnasium's ant.xml is not installed")
-    mm = mujoco.MjModel.from_xml_path(str(path))
-    mm.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
-    mm.jnt_stiffness[:] = 0.0
-    mm.opt.density = 0.0
-    mm.opt.viscosity = 0.0
-    mm.dof_damping[:] = 0.0
-    mm.dof_armature[:] = 0.0
+    mujoco, mm = rigid_ant()
     md = mujoco.MjData(mm)
     model = from_mujoco(mm)
     assert model.nv == mm.nv

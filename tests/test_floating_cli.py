@@ -256,21 +256,11 @@ def test_base_velocity_mujoco_equals_mj_inverse_on_ant(tmp_path):
     """--base-velocity mujoco: the base columns as the ant's free-joint qvel, qacc (linear in
     the world, angular in the body) give MuJoCo's mj_inverse (constraints, springs, damping,
     armature and fluid off), its free-joint force (world) and torque (body) moved to {b}."""
-    mujoco = pytest.importorskip("mujoco")
-    gym = pytest.importorskip("gymnasium")
-    from floating_models import from_mujoco
+    from floating_models import from_mujoco, rigid_ant
 
     from rnea.model.yaml_writer import to_yaml
 
-    path = Path(gym.__file__).parent / "envs" / "mujoco" / "assets" / "ant.xml"
-    if not path.exists():
-        pytest.skip("gymnasium's ant.xml is not installed")
-    mm = mujoco.MjModel.from_xml_path(str(path))
-    mm.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
-    mm.jnt_stiffness[:] = 0.0
-    mm.opt.density = mm.opt.viscosity = 0.0
-    mm.dof_damping[:] = 0.0
-    mm.dof_armature[:] = 0.0
+    mujoco, mm = rigid_ant()
     md = mujoco.MjData(mm)
     model = from_mujoco(mm)
     robot = tmp_path / "ant.yaml"
