@@ -61,9 +61,12 @@ BASE_LINK_KEYS = ("name", "mass", "inertia", "com", "G")
 #: Values of the top-level ``base`` key.
 BASE_KINDS = ("fixed", "floating")
 LINK_KEYS = ("name", "joint", "parent", "M", "A", "S", "G", "mass", "inertia",
-             "armature", "viscous", "coulomb", "coulomb_velocity")
+             "armature", "viscous", "coulomb", "coulomb_velocity", "effort_limit",
+             "velocity_limit")
 #: Joint terms outside the rigid-body recursion, per joint (see :class:`Model`).
 JOINT_TERM_KEYS = ("armature", "viscous", "coulomb")
+#: Per-joint limits (> 0; absent: none), for ``rnea stats`` (N m or N; rad/s or m/s).
+LIMIT_KEYS = ("effort_limit", "velocity_limit")
 TIP_KEYS = ("M", "name", "link")
 #: The name of {0} as a link's parent (so no link may be called so).
 BASE = "base"
@@ -125,6 +128,11 @@ class Model:
         coulomb           Coulomb friction F_c,i tanh(qd_i / coulomb_velocity_i) (N m or N)
         coulomb_velocity  the smoothing velocity v_s > 0 (rad/s or m/s, default 0.01):
                           sign(qd) would make forward dynamics discontinuous at qd = 0
+
+    Limits per joint (n,), > 0, ``inf`` where there is none (the default); not used by the
+    dynamics, only checked by ``rnea stats``:
+        effort_limit      largest |torque| (N m) or |force| (N) the actuator gives
+        velocity_limit    largest |qd| (rad/s or m/s)
     """
 
     M: np.ndarray
@@ -147,6 +155,8 @@ class Model:
     floating: bool = False
     base_G: np.ndarray | None = None
     base_name: str = BASE
+    effort_limit: np.ndarray | None = None
+    velocity_limit: np.ndarray | None = None
     # Derived constants, filled in by __post_init__.
     children: tuple = field(init=False, repr=False)
     M_im1_i: np.ndarray = field(init=False, repr=False)
@@ -208,6 +218,14 @@ class Model:
                 raise RobotError(f"{key} must be finite and {'> 0' if positive else '>= 0'} "
                                  f"per joint, got {value.tolist()}", self.source)
             set_(self, key, _frozen(value))
+        for key in LIMIT_KEYS:
+            value = getattr(self, key)
+            value = np.full(n, np.inf) if value is None else np.broadcast_to(
+                np.asarray(value, dtype=np.float64), (n,))
+            if np.isnan(value).any() or (value <= 0).any():
+                raise RobotError(f"{key} must be > 0 (inf: no limit) per joint, got "
+                                 f"{value.tolist()}", self.source)
+            set_(self, key, _frozen(value))
         set_(self, "floating", bool(self.floating))
         if self.floating:
             if self.base_G is None:
@@ -252,6 +270,12 @@ class Model:
         """True when any joint has armature, viscous or Coulomb friction."""
         return any(getattr(self, key).any() for key in JOINT_TERM_KEYS)
 
+    @property
+    def has_limits(self) -> bool:
+        """True when any joint has a finite effort or velocity limit."""
+        return bool(np.isfinite(self.effort_limit).any()
+                    or np.isfinite(self.velocity_limit).any())
+
     def total_mass(self) -> float:
         """The links' masses, and the floating base's."""
         base = np.trace(self.base_G[3:, 3:]) / 3.0 if self.floating else 0.0
@@ -272,6 +296,9 @@ class Model:
                     links[-1][key] = float(getattr(self, key)[i])
             if self.coulomb[i] and self.coulomb_velocity[i] != DEFAULT_COULOMB_VELOCITY:
                 links[-1]["coulomb_velocity"] = float(self.coulomb_velocity[i])
+            for key in LIMIT_KEYS:
+                if np.isfinite(getattr(self, key)[i]):
+                    links[-1][key] = float(getattr(self, key)[i])
         tip = {"M": self.M_tip.tolist()}
         if self.tip_link != self.n - 1:
             tip["link"] = self.link_names[self.tip_link]
@@ -568,6 +595,7 @@ def from_dict(d, source: str | None = None) -> Model:
     G = np.empty((n, 6, 6))
     terms = {key: np.zeros(n) for key in JOINT_TERM_KEYS}
     terms["coulomb_velocity"] = np.full(n, DEFAULT_COULOMB_VELOCITY)
+    limits = {key: np.full(n, np.inf) for key in LIMIT_KEYS}
     names, joints = [], []
     for i, link in enumerate(links):
         where = f"links[{i}]"
@@ -601,6 +629,12 @@ def from_dict(d, source: str | None = None) -> Model:
                     bound = "> 0" if key == "coulomb_velocity" else ">= 0"
                     raise RobotError(f"{key} must be {bound}, is {values[i]:g}", source,
                                      f"{where}.{key}")
+        for key, values in limits.items():
+            if key in link:
+                values[i] = num.scalar(link[key], f"{where}.{key}")
+                if not values[i] > 0:
+                    raise RobotError(f"{key} must be > 0 (leave it out for no limit), is "
+                                     f"{values[i]:g}", source, f"{where}.{key}")
     for reserved in {BASE, base_name}:
         if reserved in names:
             i = names.index(reserved)
@@ -639,7 +673,7 @@ def from_dict(d, source: str | None = None) -> Model:
     name = _name(name, source, "name") if name is not None else None
     description = _name(d.get("description") or "", source, "description")
     return Model(M=M, A=A, G=G, M_tip=M_tip, gravity=gravity, name=str(name or "robot"),
-                 **terms,
+                 **terms, **limits,
                  description=description, link_names=tuple(names),
                  joint_names=tuple(joints), source=source, warnings=tuple(warnings),
                  parent=np.array(parent, dtype=np.int32), tip_link=tip_link,

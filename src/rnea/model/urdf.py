@@ -70,6 +70,7 @@ class _Joint:
     origin: np.ndarray     # (4, 4) child frame at q = 0 in the parent frame
     axis: np.ndarray       # (3,) unit, in the child frame
     mimic: tuple | None    # (joint, multiplier, offset)
+    limits: dict = None    # effort_limit / velocity_limit from <limit>, where > 0
 
     def screw(self) -> np.ndarray:
         """The joint's screw (w, v) in the child link frame."""
@@ -195,8 +196,16 @@ class _Parser:
                 self.fail("<mimic> has no 'joint' attribute", where)
             mimic = (m.get("joint"), self.number(m, "multiplier", where, 1.0),
                      self.number(m, "offset", where, 0.0))
+        limits = {}
+        lim = elem.find("limit")
+        if lim is not None and jtype in MOVABLE:
+            # 0 (or a missing attribute) is "no limit", as in ROS tools.
+            for attr in ("effort", "velocity"):
+                value = self.number(lim, attr, where, 0.0)
+                if value > 0:
+                    limits[f"{attr}_limit"] = value
         return _Joint(name, jtype, ends["parent"], ends["child"], self.origin(elem, where),
-                      axis, mimic)
+                      axis, mimic, limits)
 
 
 @dataclass
@@ -501,6 +510,7 @@ def import_urdf(text: str, source: str | None = None, *, base: str | None = None
             entry["parent"] = bodies[parent - 1].child if parent else BASE
         entry.update({"M": _tidy(M), "A": _tidy(A), "mass": _tidy(mass),
                       "inertia": _tidy(inertia)})
+        entry.update(j.limits or {})  # a locked joint's limits go with it: it has no torque
         links.append(entry)
     chain = all(body[j.parent] == k - 1 for k, j in enumerate(bodies, start=1)) \
         and body[tip] == len(bodies)

@@ -30,6 +30,8 @@ links:
     inertia: [[0.010267495893, 0, 0],
               [0, 0.010267495893, 0],
               [0, 0, 0.00666]]
+    effort_limit: 150
+    velocity_limit: 3.15
   - name: upper_arm_link
     joint: shoulder_lift_joint
     M: [[4.897e-12, 0, 1, 0.28],
@@ -41,6 +43,8 @@ links:
     inertia: [[0.22689067591, 0, 0],
               [0, 0.22689067591, 0],
               [0, 0, 0.0151074]]
+    effort_limit: 150
+    velocity_limit: 3.15
   - name: forearm_link
     joint: elbow_joint
     M: [[4.897e-12, 0, 1, 0.675],
@@ -52,6 +56,8 @@ links:
     inertia: [[0.049443313556, 0, 0],
               [0, 0.049443313556, 0],
               [0, 0, 0.004095]]
+    effort_limit: 150
+    velocity_limit: 3.15
   - name: wrist_1_link
     joint: wrist_1_joint
     M: [[-1, 0, 9.793e-12, 0.81725],
@@ -63,6 +69,8 @@ links:
     inertia: [[0.111172755531, 0, 0],
               [0, 0.111172755531, 0],
               [0, 0, 0.21942]]
+    effort_limit: 28
+    velocity_limit: 3.2
   - name: wrist_2_link
     joint: wrist_2_joint
     M: [[-1, 0, 9.793e-12, 0.81725],
@@ -74,6 +82,8 @@ links:
     inertia: [[0.111172755531, 0, 0],
               [0, 0.111172755531, 0],
               [0, 0, 0.21942]]
+    effort_limit: 28
+    velocity_limit: 3.2
   - name: wrist_3_link
     joint: wrist_3_joint
     M: [[-1, 0, 9.793e-12, 0.817250000000927],
@@ -85,6 +95,8 @@ links:
     inertia: [[0.0171364731454, 0, 0],
               [0, 0.0171364731454, 0],
               [0, 0, 0.033822]]
+    effort_limit: 28
+    velocity_limit: 3.2
 tip:
   name: tool0
   M: [[-1, -9.793e-12, 0, 0.817250000000927],

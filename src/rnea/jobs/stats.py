@@ -1,0 +1,398 @@
+"""Motor sizing (``rnea stats``): per-joint torque figures of a torques table, against limits.
+
+One pass over the table, chunk by chunk (memory bounded by a chunk, whatever the length),
+gives per joint i, over the N rows (every row weighs the same: the figures of a uniformly
+sampled log):
+
+* ``peak_abs``   max |tau_i| (N m, or N for a prismatic joint), ``t_peak`` the time of its first
+  occurrence (the ``t`` column; without one, the row index, 0-based);
+* ``rms``        sqrt(sum tau_i^2 / N); ``mean_abs`` sum |tau_i| / N;
+* with qd (in the table, or a row-aligned trajectory): ``peak_power`` max |tau_i qd_i| and
+  ``rms_power`` sqrt(sum (tau_i qd_i)^2 / N) (W);
+* with limits in the robot (``effort_limit``, ``velocity_limit``, inf where none):
+  ``effort_limit`` and ``effort_margin`` = effort_limit - peak_abs, and with qd
+  ``velocity_limit`` and ``velocity_margin`` = velocity_limit - max |qd_i|; a negative
+  margin is a limit exceeded, and every interval of consecutive rows over a limit
+  (|tau_i| > effort_limit or |qd_i| > velocity_limit) is listed in :attr:`Stats.intervals`.
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import TrajectoryError
+from ..io.columns import ColumnMap
+from ..io.reader import TableReader
+from ..model import Model
+
+#: The output columns, in order (the power and limit ones only when they apply).
+BASE_COLUMNS = ("joint", "peak_abs", "t_peak", "rms", "mean_abs")
+POWER_COLUMNS = ("peak_power", "rms_power")
+EFFORT_COLUMNS = ("effort_limit", "effort_margin")
+VELOCITY_COLUMNS = ("velocity_limit", "velocity_margin")
+#: Columns of the intervals table (``--intervals FILE``).
+INTERVAL_COLUMNS = ("joint", "kind", "limit", "start", "end", "rows", "peak", "t_peak")
+
+
+@dataclass
+class Interval:
+    """Consecutive rows where joint ``joint`` exceeds its ``kind`` ("effort" or "velocity")
+    limit: from ``start`` to ``end`` (times, or row indices without a time column), both
+    rows over the limit; ``peak`` the largest |value| in it, at ``t_peak``."""
+
+    joint: str
+    kind: str
+    limit: float
+    start: float
+    end: float
+    rows: int
+    peak: float
+    t_peak: float
+
+
+@dataclass
+class Stats:
+    """The result of :func:`stats`: ``columns`` (name -> list of n values, "joint" the joint
+    names), ``intervals`` (every :class:`Interval` over a limit, by joint then time), the
+    number of ``rows`` and whether a ``time`` column was there."""
+
+    columns: dict
+    intervals: list = field(default_factory=list)
+    rows: int = 0
+    time: bool = False
+    units: tuple = ()
+
+    @property
+    def exceeded(self) -> bool:
+        return bool(self.intervals)
+
+    def text(self) -> str:
+        """The table as aligned text (numbers to 6 significant digits)."""
+        names = list(self.columns)
+        cells = [names] + [[_cell(self.columns[c][r]) for c in names]
+                           for r in range(len(self.columns["joint"]))]
+        widths = [max(len(row[k]) for row in cells) for k in range(len(names))]
+        lines = []
+        for row in cells:
+            lines.append("  ".join(v.ljust(w) if k == 0 else v.rjust(w)
+                                   for k, (v, w) in enumerate(zip(row, widths))).rstrip())
+        return "\n".join(lines) + "\n"
+
+
+def _cell(v) -> str:
+    return v if isinstance(v, str) else f"{v:.6g}"
+
+
+class _Runs:
+    """Intervals of consecutive rows where a (rows, n) array of |values| exceeds the limits
+    (n,), across chunks."""
+
+    def __init__(self, limits: np.ndarray):
+        self.limits = limits
+        self.joints = np.flatnonzero(np.isfinite(limits))
+        self.open = {}  # joint -> [start, end, rows, peak, t_peak]
+        self.done = []  # (joint, start, end, rows, peak, t_peak)
+
+    def add(self, values: np.ndarray, t: np.ndarray):
+        for j in self.joints:
+            over = values[:, j] > self.limits[j]
+            if not over.any() and j not in self.open:
+                continue
+            edges = np.diff(np.concatenate([[0], over.view(np.int8), [0]]))
+            starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+            for a, b in zip(starts, ends):  # rows a..b-1 over
+                k = a + int(np.argmax(values[a:b, j]))
+                piece = [t[a], t[b - 1], b - a, values[k, j], t[k]]
+                cur = self.open.pop(j, None)
+                if cur is not None:
+                    if a == 0:  # continues the interval open at the end of the last chunk
+                        cur[1], cur[2] = piece[1], cur[2] + piece[2]
+                        if piece[3] > cur[3]:
+                            cur[3], cur[4] = piece[3], piece[4]
+                        piece = cur
+                    else:
+                        self.done.append((j, *cur))
+                if b == len(over):
+                    self.open[j] = piece
+                else:
+                    self.done.append((j, *piece))
+            if j in self.open and not over[-1:].any():
+                self.done.append((j, *self.open.pop(j)))
+
+    def finish(self) -> list:
+        for j, cur in self.open.items():
+            self.done.append((j, *cur))
+        self.open = {}
+        return self.done
+
+
+def _group(columns: ColumnMap, group: str, header, joint_names, link_names):
+    """The names of ``group``'s columns in ``header`` for the joints, or None if absent;
+    the standard names (tau1), then those ``--names joints`` writes (tau_<joint>)."""
+    names = columns.group(group, joint_names, link_names)
+    if all(c in header for c in names):
+        return names
+    if group not in columns.templates:
+        named = [f"{group}_{j}" for j in joint_names]
+        if all(c in header for c in named):
+            return named
+    return None
+
+
+def _count_joints(header, columns: ColumnMap) -> int:
+    """Joints of a table read without a robot: tau1..tauk all present, k as large as can be."""
+    n = 0
+    while True:
+        names = columns.group("tau", [f"j{i + 1}" for i in range(n + 1)],
+                              [f"link{i + 1}" for i in range(n + 1)])
+        if names[-1] not in header:
+            return n
+        n += 1
+
+
+class _Aligned:
+    """The qd rows (and t) of a second table, handed out in the row counts asked for."""
+
+    def __init__(self, reader: TableReader, names, time_name):
+        self.reader, self.names, self.time_name = reader, names, time_name
+        self.wanted = ([time_name] if time_name else []) + list(names)
+        self.it = reader.chunks(self.wanted)
+        self.buf = []   # of (t or None, qd) blocks
+        self.have = 0
+        self.taken = 0
+
+    def take(self, rows: int):
+        while self.have < rows:
+            chunk = next(self.it, None)
+            if chunk is None:
+                raise TrajectoryError(f"has fewer rows than the torques table (it ends after "
+                                      f"row {self.taken + self.have}); the two tables must "
+                                      "match row for row", self.reader.source)
+            qd = np.column_stack([chunk.columns[c] for c in self.names]) if chunk.rows else \
+                np.empty((0, len(self.names)))
+            t = chunk.columns[self.time_name] if self.time_name else None
+            self.buf.append((t, qd))
+            self.have += chunk.rows
+        ts = [b[0] for b in self.buf]
+        qd = np.concatenate([b[1] for b in self.buf]) if self.buf else np.empty((0, 0))
+        t = np.concatenate(ts) if self.time_name else None
+        self.buf = [(t[rows:] if t is not None else None, qd[rows:])] if self.have > rows else []
+        self.have -= rows
+        self.taken += rows
+        return (t[:rows] if t is not None else None), qd[:rows]
+
+    def check_end(self):
+        extra = self.have + sum(c.rows for c in self.it)
+        if extra:
+            raise TrajectoryError(f"has {extra} more rows than the torques table ({self.taken});"
+                                  " the two tables must match row for row", self.reader.source)
+
+
+def stats(source, *, model: Model | None = None, trajectory=None,
+          columns: ColumnMap | None = None) -> Stats:
+    """Per-joint figures of the torques in table ``source`` (see the module's docstring).
+
+    ``source``: a table with tau1..taun (or tau_<joint> names; --columns maps apply), and
+    optionally qd1..qdn and a time column t. ``model``: names the joints (and fixes n) and
+    brings the limits; without it n is the count of tau1, tau2, ... columns.
+    ``trajectory``: a second table, row for row the same as ``source`` (the input of
+    ``rnea torques``), to take qd (and its time column, which must equal the torques') from
+    when ``source`` has none.
+    """
+    columns = columns or ColumnMap()
+    reader = TableReader(source)
+    others = []
+    try:
+        header = reader.header
+        if model is not None:
+            joints, links = model.joint_names, model.link_names
+            n = model.n
+        else:
+            n = _count_joints(header, columns)
+            joints = tuple(f"j{i + 1}" for i in range(n))
+            links = tuple(f"link{i + 1}" for i in range(n))
+        tau = _group(columns, "tau", header, joints, links) if n else None
+        if tau is None:
+            want = columns.group("tau", joints or ("j1",), links or ("link1",))
+            raise TrajectoryError(
+                f"no torque columns: expected {', '.join(want[:3])}"
+                f"{', ...' if len(want) > 3 else ''} (the output of rnea torques; map other "
+                f"names with --columns tau=...); the header has: {', '.join(header[:12])}"
+                f"{', ...' if len(header) > 12 else ''}", reader.source, "header")
+        if model is not None:
+            from .table import check_extra_columns
+
+            qd_here = _group(columns, "qd", header, joints, links)
+            check_extra_columns(columns, header, n, model.name, reader.source,
+                                tau + (qd_here or []))
+        time_name = columns.time_column(header)
+        qd = _group(columns, "qd", header, joints, links)
+        aligned = None
+        if trajectory is not None:
+            if qd is not None:
+                raise TrajectoryError("has qd columns already: give --trajectory only for a "
+                                      "torques table without them", reader.source, "header")
+            other = TableReader(trajectory)
+            others.append(other)
+            qd = _group(columns, "qd", other.header, joints, links)
+            if qd is None:
+                want = columns.group("qd", joints, links)
+                raise TrajectoryError(f"missing qd columns ({', '.join(want[:3])}, ...) for "
+                                      "the power", other.source, "header")
+            aligned = _Aligned(other, qd, columns.time_column(other.header))
+        wanted = list(dict.fromkeys(([time_name] if time_name else []) + tau
+                                    + (qd if aligned is None and qd else [])))
+        has_qd = qd is not None
+        acc = _Accumulator(n, has_qd, model)
+        for chunk in reader.chunks(wanted):
+            cols = chunk.columns
+            T = np.column_stack([cols[c] for c in tau]) if chunk.rows else np.empty((0, n))
+            t = cols[time_name] if time_name else np.arange(chunk.start,
+                                                            chunk.start + chunk.rows, 1.0)
+            Qd = None
+            if aligned is not None:
+                t2, Qd = aligned.take(chunk.rows)
+                if t2 is not None and time_name:
+                    bad = np.flatnonzero(t2 != t)
+                    if bad.size:
+                        r = chunk.start + int(bad[0])
+                        raise TrajectoryError(
+                            f"time {t2[bad[0]]!r} differs from the torques table's "
+                            f"{t[bad[0]]!r}: the two tables must match row for row",
+                            aligned.reader.source, f"row {r + 1}, column {aligned.time_name}")
+            elif has_qd:
+                Qd = np.column_stack([cols[c] for c in qd]) if chunk.rows else \
+                    np.empty((0, n))
+            acc.add(T, Qd, t)
+        if aligned is not None:
+            aligned.check_end()
+    finally:
+        reader.close()
+        for o in others:
+            o.close()
+    return acc.result(joints, time_name is not None)
+
+
+class _Accumulator:
+    def __init__(self, n: int, has_qd: bool, model: Model | None):
+        self.n, self.has_qd = n, has_qd
+        self.rows = 0
+        self.peak = np.full(n, -np.inf)
+        self.t_peak = np.full(n, np.nan)
+        self.sum_sq = np.zeros(n)
+        self.sum_abs = np.zeros(n)
+        self.peak_power = np.full(n, -np.inf)
+        self.sum_sq_power = np.zeros(n)
+        self.peak_qd = np.full(n, -np.inf)
+        self.model = model
+        has = model is not None and model.has_limits
+        self.effort = model.effort_limit if has else None
+        self.velocity = model.velocity_limit if has and has_qd else None
+        self.runs = {}
+        if self.effort is not None:
+            self.runs["effort"] = _Runs(self.effort)
+        if self.velocity is not None:
+            self.runs["velocity"] = _Runs(self.velocity)
+
+    def add(self, T, Qd, t):
+        if not T.shape[0]:
+            return
+        self.rows += T.shape[0]
+        A = np.abs(T)
+        k = np.argmax(A, axis=0)
+        top = A[k, np.arange(self.n)]
+        better = top > self.peak  # strictly: the first occurrence keeps the time
+        self.peak = np.where(better, top, self.peak)
+        self.t_peak = np.where(better, t[k], self.t_peak)
+        self.sum_sq += np.einsum("ij,ij->j", T, T)
+        self.sum_abs += A.sum(axis=0)
+        if "effort" in self.runs:
+            self.runs["effort"].add(A, t)
+        if Qd is not None:
+            P = T * Qd
+            self.peak_power = np.maximum(self.peak_power, np.abs(P).max(axis=0))
+            self.sum_sq_power += np.einsum("ij,ij->j", P, P)
+            V = np.abs(Qd)
+            self.peak_qd = np.maximum(self.peak_qd, V.max(axis=0))
+            if "velocity" in self.runs:
+                self.runs["velocity"].add(V, t)
+
+    def result(self, joints, time: bool) -> Stats:
+        if not self.rows:
+            raise TrajectoryError("the table has no data rows: nothing to take figures of")
+        N = float(self.rows)
+        cols = {"joint": list(joints), "peak_abs": self.peak.tolist(),
+                "t_peak": self.t_peak.tolist(), "rms": np.sqrt(self.sum_sq / N).tolist(),
+                "mean_abs": (self.sum_abs / N).tolist()}
+        if self.has_qd:
+            cols["peak_power"] = self.peak_power.tolist()
+            cols["rms_power"] = np.sqrt(self.sum_sq_power / N).tolist()
+        if self.effort is not None:
+            cols["effort_limit"] = self.effort.tolist()
+            cols["effort_margin"] = (self.effort - self.peak).tolist()
+        if self.velocity is not None:
+            cols["velocity_limit"] = self.velocity.tolist()
+            cols["velocity_margin"] = (self.velocity - self.peak_qd).tolist()
+        intervals = []
+        for kind, runs in self.runs.items():
+            limits = runs.limits
+            for j, a, b, rows, peak, tp in runs.finish():
+                intervals.append(Interval(joints[j], kind, float(limits[j]), float(a),
+                                          float(b), int(rows), float(peak), float(tp)))
+        order = {name: i for i, name in enumerate(joints)}
+        intervals.sort(key=lambda iv: (order[iv.joint], iv.kind, iv.start))
+        units = tuple(("N" if k == "prismatic" else "N m") for k in self.model.kinds) \
+            if self.model is not None else ("N m",) * self.n
+        return Stats(cols, intervals, self.rows, time, units)
+
+
+def interval_line(iv: Interval, time: bool, unit: str) -> str:
+    """One interval as a line for stderr."""
+    what = "|tau|" if iv.kind == "effort" else "|qd|"
+    unit = unit if iv.kind == "effort" else ("m/s" if unit == "N" else "rad/s")
+    at = "t" if time else "row"
+    span = (f"{at}={iv.start:.6g}" if iv.rows == 1 else
+            f"{at}={iv.start:.6g} to {iv.end:.6g} ({iv.rows} rows)")
+    return (f"joint {iv.joint}: {what} over its {iv.kind} limit {iv.limit:.6g} {unit} at "
+            f"{span}, peak {iv.peak:.6g} at {at}={iv.t_peak:.6g}")
+
+
+def write_tables(tables):
+    """Each (path, columns) of ``tables`` (columns: name -> values, strings or floats) to
+    its path, CSV (floats in their shortest round-trip form) or Parquet by the extension;
+    all put in place together, after every one is written (none if one fails)."""
+    import contextlib
+
+    from ..io.outputs import atomic_path
+
+    with contextlib.ExitStack() as stack:
+        for path, columns in tables:
+            _write(stack.enter_context(atomic_path(path)), path, columns)
+
+
+def _write(tmp: str, path: str, columns: dict):
+    from ..io.reader import is_parquet
+
+    names = list(columns)
+    rows = len(columns[names[0]]) if names else 0
+    if is_parquet(path):
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        types = {c: pa.string() if c in ("joint", "kind") else
+                 pa.int64() if c == "rows" else pa.float64() for c in names}
+        pq.write_table(pa.table({c: pa.array(columns[c], types[c]) for c in names}), tmp)
+        return
+    with open(tmp, "w", newline="", encoding="utf-8") as f:
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(names)
+        for r in range(rows):
+            w.writerow([v if isinstance(v, (str, int)) else repr(float(v))
+                        for v in (columns[c][r] for c in names)])
+
+
+def intervals_columns(intervals) -> dict:
+    return {c: [getattr(iv, c) for iv in intervals] for c in INTERVAL_COLUMNS}
