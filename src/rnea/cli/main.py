@@ -31,6 +31,7 @@ COMMANDS = {
     "plot": "plot:plot",
     "derive": "derive:derive",
     "stats": "stats:stats",
+    "run": "run:run",
 }
 
 
