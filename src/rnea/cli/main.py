@@ -32,6 +32,7 @@ COMMANDS = {
     "derive": "derive:derive",
     "stats": "stats:stats",
     "run": "run:run",
+    "import-bag": "import_bag:import_bag",
 }
 
 

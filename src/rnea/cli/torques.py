@@ -50,13 +50,16 @@ from .options import (
               help="Floating base: base_w*, base_v* (and base_d*) are the body twist in {b} "
                    "and its derivative (body), or a MuJoCo free joint's qvel and qacc: linear "
                    "velocity of the base origin in the world, angular in the body (mujoco).")
+@click.option("--topic", default="/joint_states", show_default=True, metavar="TOPIC",
+              help="A ROS bag as TRAJ (.bag, .mcap, .db3 or a ROS 2 bag directory): the "
+                   "sensor_msgs/JointState topic read (as `rnea import-bag` does).")
 @ftip_option
 @load_option
 @table_options
 @handle_errors
 def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive,
-            derive_method, derive_window, derive_order, base_velocity, ftip, loads, output,
-            columns,
+            derive_method, derive_window, derive_order, base_velocity, topic, ftip, loads,
+            output, columns,
             precision, allow_nan, threads, ignore_extra, debug):
     """Joint torques tau1..taun for each row (q, qd, qdd) of TRAJ.
 
@@ -94,10 +97,15 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
                           jobs=jobs, force=force, scheduler=scheduler, progress=_progress()))
         return
     trajectory = trajectory or ("-",)
+    from rnea.io.bags import BagInput, is_bag
+
+    if len(trajectory) == 1 and is_bag(trajectory[0]):
+        trajectory = (BagInput(trajectory[0], model.joint_names, topic,
+                               allow_nonfinite=allow_nan),)
     if len(trajectory) > 1:
         fail(f"{len(trajectory)} inputs given: several inputs need --out-dir DIR "
              "(or one TRAJ with -o FILE)")
-    if trajectory[0] != "-" and os.path.isdir(trajectory[0]):
+    if trajectory[0] != "-" and os.path.isdir(trajectory[0]) and not is_bag(trajectory[0]):
         fail(f"{trajectory[0]}: is a directory: give --out-dir DIR to process the files in "
              "it, or a trajectory file")
     if jobs or force or scheduler:

@@ -190,7 +190,10 @@ class TableReader:
         self.chunk_bytes = CHUNK_BYTES
         open_inputs.append(self.source)
         try:
-            if str(source) == "-":
+            spool = getattr(source, "spool", None)  # a ROS bag: rnea.io.bags.BagInput
+            if spool is not None:
+                self._tmp = self.path = spool()
+            elif str(source) == "-":
                 self._tmp = self.path = _spool_stdin()
             else:
                 self.path = str(source)

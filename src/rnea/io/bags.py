@@ -1,0 +1,381 @@
+"""ROS bags of ``sensor_msgs/JointState`` as trajectory tables (``rnea import-bag``; a bag
+given to ``rnea torques``). Needs the pure-Python ``rosbags`` library (``rnea[ros]``).
+
+ROS 1 ``.bag``, ROS 2 sqlite3 (a directory with ``metadata.yaml`` and ``.db3``, or the
+``.db3`` in it) and MCAP (``.mcap``, or its directory) are read by ``rosbags``'
+``AnyReader``. From the messages on one topic:
+
+* joints are mapped **by name** onto the robot's joint names, in any order; names of the
+  bag that the robot has not are left out (said so on stderr); a robot joint the bag never
+  names is an error naming it;
+* ``t`` is the header stamp (s; since the first row's, or absolute with ``absolute``);
+  a message whose stamp is zero takes the bag's receive time instead (said so);
+* messages are sorted by that time (out-of-order ones counted); a message with the same
+  time as one already taken, for a joint already filled, is a duplicate and dropped
+  (counted); messages that carry subsets of the joints are merged into one row when they
+  lie within ``merge_tolerance`` seconds of the row's first message (whose time the row
+  takes); a row still missing a joint is dropped (counted);
+* gaps (a step over :data:`GAP_FACTOR` times the median step) are counted;
+* ``position`` -> q1..qn; ``velocity`` -> qd1..qdn and ``effort`` -> tau_meas1..n (N m or
+  N, as measured) when every row has them (else the group is left out, said so);
+* NaN or infinite values are refused (one line naming the message and joint) unless
+  ``allow_nonfinite``, as in tables.
+
+Every report is one line in :attr:`BagTable.notes`, each kind once with its count and the
+first place.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import TrajectoryError
+
+#: The message type read.
+JOINT_STATE = "sensor_msgs/msg/JointState"
+#: Default topic.
+DEFAULT_TOPIC = "/joint_states"
+#: Default merge tolerance, s: messages of one cycle of a 1 kHz controller, not of two.
+DEFAULT_MERGE_TOLERANCE = 5e-4
+#: A step longer than this many median steps is reported as a gap.
+GAP_FACTOR = 5.0
+#: Most messages read from one topic (bounded memory: three floats per joint each).
+MAX_MESSAGES = 50_000_000
+
+
+def is_bag(path) -> bool:
+    """A ROS bag by its name: ``.bag``, ``.mcap``, ``.db3``, or a directory holding a
+    ``metadata.yaml`` (ROS 2)."""
+    p = str(path)
+    if p.lower().endswith((".bag", ".mcap", ".db3")):
+        return True
+    return os.path.isdir(p) and os.path.isfile(os.path.join(p, "metadata.yaml"))
+
+
+@dataclass
+class BagTable:
+    """A bag's joint states as table columns: ``columns`` (name -> (rows,) float64, in
+    output order: t, q1..qn, then qd1..qdn and tau_meas1..n when present) and ``notes``
+    (the report lines, without the ``rnea: warning:`` prefix)."""
+
+    columns: dict
+    notes: list = field(default_factory=list)
+
+    @property
+    def rows(self) -> int:
+        return len(self.columns["t"])
+
+
+def _reader_path(path: str):
+    from pathlib import Path
+
+    p = Path(path)
+    # A .db3 inside its bag directory: rosbags opens the directory.
+    if p.suffix.lower() == ".db3" and (p.parent / "metadata.yaml").is_file():
+        return p.parent
+    return p
+
+
+def read_bag(path, joint_names, *, topic: str = DEFAULT_TOPIC,
+             merge_tolerance: float = DEFAULT_MERGE_TOLERANCE, allow_nonfinite: bool = False,
+             absolute: bool = False) -> BagTable:
+    """The joint states on ``topic`` of the bag at ``path`` as a :class:`BagTable` for a
+    robot with joints ``joint_names`` (see the module's docstring)."""
+    source = str(path)
+    try:
+        from rosbags.highlevel import AnyReader
+        from rosbags.typesys import Stores, get_typestore
+    except ImportError:
+        raise TrajectoryError("reading ROS bags needs the rosbags library: pip install "
+                              "'rnea[ros]'", source) from None
+    if not os.path.exists(source):
+        raise TrajectoryError("cannot read: No such file or directory", source)
+    if not merge_tolerance >= 0:
+        raise TrajectoryError(f"--merge-tolerance must be >= 0 s, got {merge_tolerance}")
+    joints = list(joint_names)
+    index = {name: i for i, name in enumerate(joints)}
+    try:
+        reader = AnyReader([_reader_path(source)],
+                           default_typestore=get_typestore(Stores.ROS2_HUMBLE))
+        reader.open()
+    except Exception as exc:  # rosbags' errors have no common base; all are "cannot read"
+        raise TrajectoryError(f"not a readable ROS bag ({' '.join(str(exc).split())})",
+                              source) from None
+    try:
+        conns = [c for c in reader.connections if c.topic == topic]
+        if not conns:
+            states = sorted({c.topic for c in reader.connections
+                             if c.msgtype == JOINT_STATE})
+            others = sorted({c.topic for c in reader.connections})
+            hint = (f"JointState topics: {', '.join(states)}" if states else
+                    f"topics: {', '.join(others[:10]) or 'none'}")
+            raise TrajectoryError(f"no topic {topic} in the bag ({hint}); choose one with "
+                                  "--topic", source)
+        bad = [c.msgtype for c in conns if c.msgtype != JOINT_STATE]
+        if bad:
+            raise TrajectoryError(f"topic {topic} carries {bad[0]}, not {JOINT_STATE}", source)
+        msgs = _messages(reader, conns, index, source, topic, allow_nonfinite)
+    finally:
+        try:
+            reader.close()
+        except Exception:
+            pass
+    return _table(msgs, joints, source, topic, merge_tolerance, absolute)
+
+
+@dataclass
+class _Messages:
+    stamp: np.ndarray           # (m,) int64 ns, header stamps (0 where none)
+    received: np.ndarray        # (m,) int64 ns, bag receive times
+    cols: list                  # per message: (m_k,) robot joint indices
+    pos: list
+    vel: list                   # per message: values or None (empty field)
+    eff: list
+    unknown: dict               # name of a joint the robot has not -> first message
+
+
+def _messages(reader, conns, index, source, topic, allow_nonfinite) -> _Messages:
+    stamps, received, cols, pos, vel, eff = [], [], [], [], [], []
+    unknown = {}
+    for k, (conn, t_ns, raw) in enumerate(reader.messages(connections=conns)):
+        if k >= MAX_MESSAGES:
+            raise TrajectoryError(f"more than {MAX_MESSAGES} messages on {topic}", source)
+        where = f"{topic} message {k + 1}"
+        try:
+            m = reader.deserialize(raw, conn.msgtype)
+        except Exception as exc:
+            raise TrajectoryError(f"cannot decode the message ({exc})", source, where) from None
+        names = list(m.name)
+        fields = {}
+        for fname in ("position", "velocity", "effort"):
+            a = np.asarray(getattr(m, fname), dtype=np.float64)
+            if a.size and a.size != len(names):
+                raise TrajectoryError(f"{a.size} {fname} values for {len(names)} names",
+                                      source, where)
+            fields[fname] = a if a.size else None
+        if fields["position"] is None and names:
+            raise TrajectoryError("no position values for the names it lists", source, where)
+        take = [j for j, name in enumerate(names) if name in index]
+        for name in names:
+            if name not in index:
+                unknown.setdefault(name, k + 1)
+        if len(set(names)) != len(names):
+            dup = next(x for x in names if names.count(x) > 1)
+            raise TrajectoryError(f"joint '{dup}' is named twice", source, where)
+        if not allow_nonfinite:
+            for fname, a in fields.items():
+                if a is None:
+                    continue
+                bad = [j for j in take if not np.isfinite(a[j])]
+                if bad:
+                    raise TrajectoryError(
+                        f"{fname} {float(a[bad[0]])!r} of joint '{names[bad[0]]}' is not "
+                        "finite (use --allow-nan to let NaN and infinity through)",
+                        source, where)
+        stamps.append(int(m.header.stamp.sec) * 1_000_000_000 + int(m.header.stamp.nanosec))
+        received.append(int(t_ns))
+        cols.append(np.array([index[names[j]] for j in take], dtype=np.int64))
+        sel = np.array(take, dtype=np.int64)
+        pos.append(fields["position"][sel] if take else np.empty(0))
+        vel.append(fields["velocity"][sel] if fields["velocity"] is not None else None)
+        eff.append(fields["effort"][sel] if fields["effort"] is not None else None)
+    return _Messages(np.array(stamps, dtype=np.int64), np.array(received, dtype=np.int64),
+                     cols, pos, vel, eff, unknown)
+
+
+def _at(t_ns: int, t0: int, absolute: bool) -> str:
+    return f"t={(t_ns if absolute else t_ns - t0) * 1e-9:.9g} s"
+
+
+def _table(msgs: _Messages, joints, source, topic, tol_s, absolute) -> BagTable:
+    notes = []
+    n = len(joints)
+    m = len(msgs.stamp)
+    if m == 0:
+        raise TrajectoryError(f"no messages on {topic}", source)
+    seen = np.zeros(n, dtype=bool)
+    for c in msgs.cols:
+        seen[c] = True
+    if not seen.all():
+        missing = [joints[i] for i in np.flatnonzero(~seen)]
+        raise TrajectoryError(f"robot joint{'s' if len(missing) > 1 else ''} "
+                              f"{', '.join(missing)} not in any message on {topic} (the bag "
+                              f"names {len(msgs.unknown)} other joints"
+                              + (f": {', '.join(list(msgs.unknown)[:8])}" if msgs.unknown
+                                 else "") + ")", source)
+    if msgs.unknown:
+        names = list(msgs.unknown)
+        notes.append(f"{topic}: {len(names)} joint(s) the robot has not, left out: "
+                     f"{', '.join(names[:8])}{', ...' if len(names) > 8 else ''}")
+    t = msgs.stamp.copy()
+    zero = t == 0
+    if zero.any():
+        t[zero] = msgs.received[zero]
+        first = int(np.flatnonzero(zero)[0]) + 1
+        notes.append(f"{topic}: {int(zero.sum())} of {m} messages have no header stamp "
+                     f"(zero): the bag's receive time is used for them (first: message "
+                     f"{first})")
+    back = np.flatnonzero(np.diff(t) < 0)
+    if back.size:
+        k = int(back[0]) + 1
+        notes.append(f"{topic}: {back.size} message(s) out of order by stamp, sorted (first: "
+                     f"message {k + 1}, {_at(int(t[k]), int(t.min()), absolute)}, after "
+                     f"{_at(int(t[k - 1]), int(t.min()), absolute)})")
+    order = np.argsort(t, kind="stable")
+    t0 = int(t[order[0]])
+    tol = int(round(tol_s * 1e9))
+    # Merge into rows: one pass in time order.
+    row_t, Q, V, E = [], [], [], []
+    filled = np.zeros(n, dtype=bool)
+    q = np.full(n, np.nan)
+    v = np.full(n, np.nan)
+    e = np.full(n, np.nan)
+    hv = np.zeros(n, dtype=bool)
+    he = np.zeros(n, dtype=bool)
+    rows_first = []  # each row's first message (0-based, in the bag)
+    incomplete, first_incomplete = 0, None
+    dup, first_dup = 0, None
+    cur_t = None
+    cur_stamps = {}  # joint -> stamp that filled it in the current row
+
+    def close_row():
+        nonlocal incomplete, first_incomplete
+        if cur_t is None:
+            return
+        if filled.all():
+            row_t.append(cur_t)
+            Q.append(q.copy())
+            V.append(v.copy() if hv.all() else None)
+            E.append(e.copy() if he.all() else None)
+            rows_first.append(cur_first)
+        else:
+            incomplete += 1
+            if first_incomplete is None:
+                first_incomplete = (cur_t, [joints[i] for i in np.flatnonzero(~filled)])
+
+    cur_first = None
+    for k in order:
+        tk = int(t[k])
+        c = msgs.cols[k]
+        if not c.size:
+            continue
+        if cur_t is not None and tk - cur_t <= tol and not filled[c].any():
+            pass  # a subset of the same instant: merged into the current row
+        elif cur_t is not None and filled[c].all() and all(cur_stamps.get(int(i)) == tk
+                                                           for i in c):
+            dup += 1  # the same stamp for joints already filled: a duplicate
+            if first_dup is None:
+                first_dup = (int(k) + 1, tk)
+            continue
+        else:
+            close_row()
+            cur_t, cur_first = tk, int(k)
+            filled[:] = False
+            hv[:] = False
+            he[:] = False
+            cur_stamps = {}
+        filled[c] = True
+        q[c] = msgs.pos[k]
+        if msgs.vel[k] is not None:
+            v[c] = msgs.vel[k]
+            hv[c] = True
+        if msgs.eff[k] is not None:
+            e[c] = msgs.eff[k]
+            he[c] = True
+        cur_stamps.update({int(i): tk for i in c})
+    close_row()
+    if dup:
+        notes.append(f"{topic}: {dup} duplicate message(s) dropped (the same stamp for the "
+                     f"same joints; first: message {first_dup[0]}, "
+                     f"{_at(first_dup[1], t0, absolute)})")
+    if incomplete:
+        ft, names = first_incomplete
+        notes.append(f"{topic}: {incomplete} row(s) dropped that lack some joints after "
+                     f"merging within {tol_s:g} s (first at {_at(ft, t0, absolute)}, missing "
+                     f"{', '.join(names[:4])}{', ...' if len(names) > 4 else ''}; see "
+                     "--merge-tolerance)")
+    if not row_t:
+        raise TrajectoryError(f"no row of {topic} has every robot joint (merging messages "
+                              f"within {tol_s:g} s; see --merge-tolerance)", source)
+    T = np.array(row_t, dtype=np.int64)
+    steps = np.diff(T)
+    if steps.size >= 2:
+        med = float(np.median(steps))
+        gaps = np.flatnonzero(steps > GAP_FACTOR * med) if med > 0 else np.empty(0, int)
+        if gaps.size:
+            g = int(gaps[0])
+            big = int(np.argmax(steps))
+            notes.append(f"{topic}: {gaps.size} gap(s) longer than {GAP_FACTOR:g} times the "
+                         f"median step {med * 1e-9:.3g} s (first at "
+                         f"{_at(int(T[g]), t0, absolute)}, {steps[g] * 1e-9:.3g} s long; "
+                         f"longest {steps[big] * 1e-9:.3g} s at "
+                         f"{_at(int(T[big]), t0, absolute)})")
+    rel = (T if absolute else T - t0).astype(np.float64) * 1e-9
+    columns = {"t": rel}
+    Qa = np.array(Q)
+    for i in range(n):
+        columns[f"q{i + 1}"] = np.ascontiguousarray(Qa[:, i])
+    for group, rows, what in (("qd", V, "velocity"), ("tau_meas", E, "effort")):
+        have = [r is not None for r in rows]
+        if all(have):
+            A = np.array(rows)
+            for i in range(n):
+                columns[f"{group}{i + 1}"] = np.ascontiguousarray(A[:, i])
+        elif any(have):
+            k = have.index(False)
+            notes.append(f"{topic}: {what} missing in {have.count(False)} of {len(have)} "
+                         f"rows (first at {_at(int(T[k]), t0, absolute)}): the "
+                         f"{group} columns are left out")
+    return BagTable(columns, notes)
+
+
+def write_table(table: BagTable, dest: str, precision: int | None = None):
+    """The table to ``dest`` (CSV, CSV.gz or Parquet by the name; ``-`` stdout),
+    atomically (rnea's table writer)."""
+    from .outputs import OutputSet
+    from .writer import TableWriter
+
+    names = list(table.columns)
+    with OutputSet() as out:
+        w = out.add(TableWriter(dest, names, precision))
+        w.write([table.columns[c] for c in names])
+
+
+class BagInput(str):
+    """A bag's path (a ``str``) that a :class:`rnea.io.reader.TableReader` reads as the
+    table :func:`read_bag` makes of it, for the robot's ``joint_names``; the notes go to
+    stderr as ``rnea: warning:`` lines."""
+
+    def __new__(cls, path, joint_names, topic=DEFAULT_TOPIC,
+                merge_tolerance=DEFAULT_MERGE_TOLERANCE, allow_nonfinite=False):
+        self = super().__new__(cls, str(path))
+        self.joint_names = tuple(joint_names)
+        self.topic = topic
+        self.merge_tolerance = merge_tolerance
+        self.allow_nonfinite = allow_nonfinite
+        return self
+
+    def spool(self) -> str:
+        """The bag as a temporary Parquet table (the caller removes it)."""
+        import sys
+        import tempfile
+
+        table = read_bag(str(self), self.joint_names, topic=self.topic,
+                         merge_tolerance=self.merge_tolerance,
+                         allow_nonfinite=self.allow_nonfinite)
+        for line in table.notes:
+            print(f"rnea: warning: {self}: {line}", file=sys.stderr)
+        fd, tmp = tempfile.mkstemp(prefix="rnea-bag-", suffix=".parquet")
+        os.close(fd)
+        try:
+            import pyarrow as pa
+            import pyarrow.parquet as pq
+
+            pq.write_table(pa.table(table.columns), tmp)
+        except BaseException:
+            os.unlink(tmp)
+            raise
+        return tmp
