@@ -240,3 +240,51 @@ def test_limit_yaml_errors(tmp_path, key, value, fragment):
         rnea.load_robot(str(path))
     message = str(info.value)
     assert "\n" not in message and "links[1]" in message and fragment in message, message
+
+
+MJCF_ACTUATED = """<mujoco>
+  <worldbody>
+    <body name="a"><joint name="j1" type="hinge" axis="0 0 1"/><geom size="0.1" mass="1"/>
+      <body name="b" pos="0 0 0.5">
+        <joint name="j2" type="hinge" axis="0 1 0" actuatorfrcrange="-7 9"
+               actuatorfrclimited="true"/><geom size="0.1" mass="1"/>
+        <body name="c" pos="0 0 0.5"><joint name="j3" type="slide" axis="1 0 0"/>
+          <geom size="0.1" mass="1"/>
+          <body name="d" pos="0 0 0.5"><joint name="j4" type="hinge" axis="1 0 0"/>
+            <geom size="0.1" mass="1"/></body>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+  <actuator>
+    <motor joint="j1" gear="50" ctrlrange="-1 2" ctrllimited="true"/>
+    <motor joint="j2" gear="3"/>
+    <general joint="j3" gear="2" forcerange="-4 3" forcelimited="true"/>
+    <position joint="j4" kp="10"/>
+  </actuator>
+</mujoco>"""
+
+
+def test_mjcf_actuator_limits(tmp_path):
+    """j1: a motor, |gear| max|ctrlrange| = 50 * 2; j2: the joint's actuatorfrcrange, 9;
+    j3: |gear| max|forcerange| = 2 * 4; j4: a position servo without forcerange: none."""
+    pytest.importorskip("mujoco")
+    path = tmp_path / "act.xml"
+    path.write_text(MJCF_ACTUATED)
+    model = rnea.load_robot(str(path))
+    np.testing.assert_array_equal(model.effort_limit, [100.0, 9.0, 8.0, np.inf])
+    assert np.isinf(model.velocity_limit).all()
+
+
+def test_stats_reads_columns_named_after_joints(tmp_path):
+    """A table with tau_<joint> and qd_<joint> (as --names joints writes them), with
+    --robot: the same figures as with tau1..n."""
+    model = rnea.load_robot("mr-3link")
+    rng = np.random.default_rng(9)
+    tau, qd = rng.normal(size=(30, 3)), rng.normal(size=(30, 3))
+    named = write_csv(tmp_path / "named.csv", [f"tau_{j}" for j in model.joint_names]
+                      + [f"qd_{j}" for j in model.joint_names], np.column_stack([tau, qd]))
+    plain = write_csv(tmp_path / "plain.csv", [f"tau{i}" for i in (1, 2, 3)]
+                      + [f"qd{i}" for i in (1, 2, 3)], np.column_stack([tau, qd]))
+    assert stats(named, model=model).columns == stats(plain, model=model).columns
+    assert "peak_power" in stats(named, model=model).columns

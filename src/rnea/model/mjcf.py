@@ -9,7 +9,11 @@ read, so that defaults, classes and includes mean what MuJoCo says they mean.
   do not move);
 * a free joint on a child of the world makes the robot floating: {b} is that body's frame;
 * each link's ``joint`` is the MJCF joint's name; q counts from qpos0 (q = qpos - qpos0);
-* dof_armature -> ``armature``, dof_damping -> ``viscous``, opt.gravity -> ``gravity``.
+* dof_armature -> ``armature``, dof_damping -> ``viscous``, opt.gravity -> ``gravity``;
+* ``effort_limit``: the joint's ``actuatorfrcrange`` when limited, else the sum over the
+  joint's actuators (joint transmission) of |gear| max|forcerange| (force-limited) or, for
+  a motor, |gear gain| max|ctrlrange| (control-limited); none if any of them is unlimited
+  or another kind. MJCF has no velocity limit.
 
 Ball joints, tendons and equality constraints are errors; joint springs, friction loss, and
 armature or damping on a free joint are warnings (rnea leaves them out).
@@ -148,6 +152,9 @@ def import_mjcf(path, source: str | None = None, name: str | None = None) -> tup
                     entry["armature"] = float(mm.dof_armature[d])
                 if mm.dof_damping[d]:
                     entry["viscous"] = float(mm.dof_damping[d])
+                limit = _effort_limit(mujoco, mm, j)
+                if limit:
+                    entry["effort_limit"] = limit
                 links.append(entry)
                 parts[len(links) - 1] = []
                 parent = len(links) - 1
@@ -190,6 +197,30 @@ def import_mjcf(path, source: str | None = None, name: str | None = None) -> tup
         d["base"] = "floating"
         d["base_link"] = {"name": bname(root), "G": base_G.tolist()}
     return d, warnings
+
+
+def _effort_limit(mujoco, mm, j: int) -> float | None:
+    """The largest |generalised force| the actuators can put on joint ``j`` (None: no
+    limit known; see the module's docstring)."""
+    if getattr(mm, "jnt_actfrclimited", None) is not None and mm.jnt_actfrclimited[j]:
+        return float(np.abs(mm.jnt_actfrcrange[j]).max()) or None
+    total, any_ = 0.0, False
+    for a in range(mm.nu):
+        if mm.actuator_trntype[a] != mujoco.mjtTrn.mjTRN_JOINT or mm.actuator_trnid[a, 0] != j:
+            continue
+        any_ = True
+        gear = abs(float(mm.actuator_gear[a, 0]))
+        motor = (mm.actuator_dyntype[a] == mujoco.mjtDyn.mjDYN_NONE
+                 and mm.actuator_gaintype[a] == mujoco.mjtGain.mjGAIN_FIXED
+                 and mm.actuator_biastype[a] == mujoco.mjtBias.mjBIAS_NONE)
+        if mm.actuator_forcelimited[a]:
+            total += gear * float(np.abs(mm.actuator_forcerange[a]).max())
+        elif motor and mm.actuator_ctrllimited[a]:
+            total += gear * abs(float(mm.actuator_gainprm[a, 0])) * float(
+                np.abs(mm.actuator_ctrlrange[a]).max())
+        else:
+            return None
+    return total if any_ and total > 0 else None
 
 
 def model_from_mjcf(path, source: str | None = None):
