@@ -15,6 +15,7 @@ nav:
   - User guide:
       - Robot descriptions: robots.md
       - Trajectory tables and output: tables.md
+      - "Real logs: ROS bags, job files, motor sizing": logs.md
       - Errors and guarantees: guarantees.md
       - "M(q), c, g, loads, forward dynamics, simulation": dynamics.md
       - URDF and MJCF import: importers.md
