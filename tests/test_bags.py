@@ -214,3 +214,9 @@ def test_bag_errors(fails, workdir):
           "notabag.bag: not a readable ROS bag")
     fails(["torques", "ur5", "short.bag", "--derive", "-o", "OUT"],
           "short.bag: robot joint")
+
+
+def test_bags_are_not_for_batches(fails, workdir):
+    write_bag("a.bag", messages(*truth(rows=10), messy=False), "ros1")
+    fails(["torques", "ur5", "a.bag", "--derive", "--out-dir", "out"],
+          "a.bag: a ROS bag is read as one TRAJ")

@@ -78,6 +78,11 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
         derivation = Derivation(derive_method, derive_window, derive_order)
     elif (derive_method, derive_window, derive_order) != ("savgol", None, 3):
         fail("--derive-method, --derive-window and --derive-order need --derive")
+    from rnea.io.bags import BagInput, is_bag
+
+    if (out_dir is not None or len(trajectory) > 1) and any(map(is_bag, trajectory)):
+        fail(f"{next(filter(is_bag, trajectory))}: a ROS bag is read as one TRAJ (with -o "
+             "FILE); for a batch, convert the bags with `rnea import-bag` first")
     if out_dir is not None:
         if base_velocity != "body":
             fail("--base-velocity mujoco is for one TRAJ, not with --out-dir")
@@ -97,8 +102,6 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
                           jobs=jobs, force=force, scheduler=scheduler, progress=_progress()))
         return
     trajectory = trajectory or ("-",)
-    from rnea.io.bags import BagInput, is_bag
-
     if len(trajectory) == 1 and is_bag(trajectory[0]):
         trajectory = (BagInput(trajectory[0], model.joint_names, topic,
                                allow_nonfinite=allow_nan),)

@@ -117,7 +117,13 @@ def read_bag(path, joint_names, *, topic: str = DEFAULT_TOPIC,
         bad = [c.msgtype for c in conns if c.msgtype != JOINT_STATE]
         if bad:
             raise TrajectoryError(f"topic {topic} carries {bad[0]}, not {JOINT_STATE}", source)
-        msgs = _messages(reader, conns, index, source, topic, allow_nonfinite)
+        try:
+            msgs = _messages(reader, conns, index, source, topic, allow_nonfinite)
+        except (TrajectoryError, MemoryError):
+            raise
+        except Exception as exc:  # a damaged bag: rosbags' errors have no common base
+            raise TrajectoryError(f"cannot read the bag's messages ("
+                                  f"{' '.join(str(exc).split())[:200]})", source) from None
     finally:
         try:
             reader.close()
