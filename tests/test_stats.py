@@ -288,3 +288,25 @@ def test_stats_reads_columns_named_after_joints(tmp_path):
                       + [f"qd{i}" for i in (1, 2, 3)], np.column_stack([tau, qd]))
     assert stats(named, model=model).columns == stats(plain, model=model).columns
     assert "peak_power" in stats(named, model=model).columns
+
+
+def test_allow_nan_leaves_non_finite_values_out(tmp_path, fails):
+    rng = np.random.default_rng(11)
+    tau, qd = rng.normal(size=(50, 2)), rng.normal(size=(50, 2))
+    tau[[3, 17], 0] = np.nan
+    qd[8, 1] = np.inf
+    path = write_csv(tmp_path / "tau.csv", ["tau1", "tau2", "qd1", "qd2"],
+                     np.column_stack([tau, qd]))
+    s = stats(path, allow_nonfinite=True)
+    assert s.skipped == 3
+    np.testing.assert_array_equal(s.columns["peak_abs"], np.nanmax(np.abs(tau), axis=0))
+    np.testing.assert_allclose(s.columns["rms"], np.sqrt(np.nanmean(tau**2, axis=0)),
+                               rtol=1e-13)
+    P = tau * qd
+    P[~np.isfinite(P)] = np.nan
+    np.testing.assert_allclose(s.columns["rms_power"], np.sqrt(np.nanmean(P**2, axis=0)),
+                               rtol=1e-13)
+    fails(["stats", path], "tau.csv: line 5 (row 4), column tau1", "not finite")
+    result = invoke(["stats", path, "--allow-nan"])
+    assert result.exit_code == 0
+    assert "3 non-finite value(s) left out" in result.stderr

@@ -31,10 +31,14 @@ SHOWN_INTERVALS = 10
 @click.option("--check-limits", is_flag=True,
               help=f"Exit with status {LIMITS_EXCEEDED} when a limit is exceeded (the "
                    "outputs are written first), for a CI job to gate on.")
+@click.option("--allow-nan", is_flag=True,
+              help="Read NaN and infinite values and leave them out of the figures (their "
+                   "count on stderr), instead of refusing the table.")
 @columns_option
 @debug_option
 @handle_errors
-def stats(table, robot, trajectory, output, intervals, check_limits, columns, debug):
+def stats(table, robot, trajectory, output, intervals, check_limits, allow_nan, columns,
+          debug):
     """Peak, RMS and mean |torque| per joint of TABLE, with power and limit margins.
 
     TABLE is the output of `rnea torques` (tau1..taun, or tau_<joint>; t), - for stdin. One
@@ -54,7 +58,10 @@ def stats(table, robot, trajectory, output, intervals, check_limits, columns, de
     if intervals == "-":
         fail("--intervals needs a file name")
     result = job.stats(table, model=model, trajectory=trajectory,
-                       columns=column_map(columns))
+                       columns=column_map(columns), allow_nonfinite=allow_nan)
+    if result.skipped:
+        click.echo(f"rnea: warning: {table}: {result.skipped} non-finite value(s) left out of "
+                   "the figures (--allow-nan)", err=True)
     files = [] if output == "-" else [(output, result.columns)]
     if intervals is not None:
         files.append((intervals, job.intervals_columns(result.intervals)))

@@ -64,6 +64,8 @@ class Stats:
     rows: int = 0
     time: bool = False
     units: tuple = ()
+    #: Non-finite values left out (only with ``allow_nonfinite``).
+    skipped: int = 0
 
     @property
     def exceeded(self) -> bool:
@@ -192,7 +194,7 @@ class _Aligned:
 
 
 def stats(source, *, model: Model | None = None, trajectory=None,
-          columns: ColumnMap | None = None) -> Stats:
+          columns: ColumnMap | None = None, allow_nonfinite: bool = False) -> Stats:
     """Per-joint figures of the torques in table ``source`` (see the module's docstring).
 
     ``source``: a table with tau1..taun (or tau_<joint> names; --columns maps apply), and
@@ -200,10 +202,12 @@ def stats(source, *, model: Model | None = None, trajectory=None,
     brings the limits; without it n is the count of tau1, tau2, ... columns.
     ``trajectory``: a second table, row for row the same as ``source`` (the input of
     ``rnea torques``), to take qd (and its time column, which must equal the torques') from
-    when ``source`` has none.
+    when ``source`` has none. ``allow_nonfinite``: read NaN and infinite values and leave
+    them out of the figures, joint by joint (counted in :attr:`Stats.skipped`); else they
+    are an error.
     """
     columns = columns or ColumnMap()
-    reader = TableReader(source)
+    reader = TableReader(source, allow_nonfinite=allow_nonfinite)
     others = []
     try:
         header = reader.header
@@ -235,7 +239,7 @@ def stats(source, *, model: Model | None = None, trajectory=None,
             if qd is not None:
                 raise TrajectoryError("has qd columns already: give --trajectory only for a "
                                       "torques table without them", reader.source, "header")
-            other = TableReader(trajectory)
+            other = TableReader(trajectory, allow_nonfinite=allow_nonfinite)
             others.append(other)
             qd = _group(columns, "qd", other.header, joints, links)
             if qd is None:
@@ -287,6 +291,9 @@ class _Accumulator:
         self.peak_power = np.full(n, -np.inf)
         self.sum_sq_power = np.zeros(n)
         self.peak_qd = np.full(n, -np.inf)
+        self.count = np.zeros(n, dtype=np.int64)
+        self.count_power = np.zeros(n, dtype=np.int64)
+        self.skipped = 0
         self.model = model
         has = model is not None and model.has_limits
         self.effort = model.effort_limit if has else None
@@ -301,21 +308,33 @@ class _Accumulator:
         if not T.shape[0]:
             return
         self.rows += T.shape[0]
-        A = np.abs(T)
-        k = np.argmax(A, axis=0)
-        top = A[k, np.arange(self.n)]
+        # Non-finite values (let through by --allow-nan) are left out, joint by joint.
+        ok = np.isfinite(T)
+        self.count += ok.sum(axis=0)
+        self.skipped += int(T.size - ok.sum())
+        Tz = np.where(ok, T, 0.0)
+        A = np.abs(Tz)
+        Am = np.where(ok, A, -np.inf)
+        k = np.argmax(Am, axis=0)
+        top = Am[k, np.arange(self.n)]
         better = top > self.peak  # strictly: the first occurrence keeps the time
         self.peak = np.where(better, top, self.peak)
         self.t_peak = np.where(better, t[k], self.t_peak)
-        self.sum_sq += np.einsum("ij,ij->j", T, T)
+        self.sum_sq += np.einsum("ij,ij->j", Tz, Tz)
         self.sum_abs += A.sum(axis=0)
         if "effort" in self.runs:
-            self.runs["effort"].add(A, t)
+            self.runs["effort"].add(Am, t)
         if Qd is not None:
+            okv = np.isfinite(Qd)
+            self.skipped += int(Qd.size - okv.sum())
             P = T * Qd
-            self.peak_power = np.maximum(self.peak_power, np.abs(P).max(axis=0))
-            self.sum_sq_power += np.einsum("ij,ij->j", P, P)
-            V = np.abs(Qd)
+            okp = np.isfinite(P)
+            self.count_power += okp.sum(axis=0)
+            Pz = np.where(okp, P, 0.0)
+            self.peak_power = np.maximum(self.peak_power,
+                                         np.where(okp, np.abs(Pz), -np.inf).max(axis=0))
+            self.sum_sq_power += np.einsum("ij,ij->j", Pz, Pz)
+            V = np.where(okv, np.abs(Qd), -np.inf)
             self.peak_qd = np.maximum(self.peak_qd, V.max(axis=0))
             if "velocity" in self.runs:
                 self.runs["velocity"].add(V, t)
@@ -323,19 +342,27 @@ class _Accumulator:
     def result(self, joints, time: bool) -> Stats:
         if not self.rows:
             raise TrajectoryError("the table has no data rows: nothing to take figures of")
-        N = float(self.rows)
-        cols = {"joint": list(joints), "peak_abs": self.peak.tolist(),
-                "t_peak": self.t_peak.tolist(), "rms": np.sqrt(self.sum_sq / N).tolist(),
-                "mean_abs": (self.sum_abs / N).tolist()}
+
+        def mean(total, count):
+            with np.errstate(invalid="ignore", divide="ignore"):
+                return np.where(count > 0, total / np.maximum(count, 1), np.nan)
+
+        def peak(x):
+            return np.where(np.isfinite(x), x, np.nan)
+
+        cols = {"joint": list(joints), "peak_abs": peak(self.peak).tolist(),
+                "t_peak": self.t_peak.tolist(),
+                "rms": np.sqrt(mean(self.sum_sq, self.count)).tolist(),
+                "mean_abs": mean(self.sum_abs, self.count).tolist()}
         if self.has_qd:
-            cols["peak_power"] = self.peak_power.tolist()
-            cols["rms_power"] = np.sqrt(self.sum_sq_power / N).tolist()
+            cols["peak_power"] = peak(self.peak_power).tolist()
+            cols["rms_power"] = np.sqrt(mean(self.sum_sq_power, self.count_power)).tolist()
         if self.effort is not None:
             cols["effort_limit"] = self.effort.tolist()
-            cols["effort_margin"] = (self.effort - self.peak).tolist()
+            cols["effort_margin"] = (self.effort - peak(self.peak)).tolist()
         if self.velocity is not None:
             cols["velocity_limit"] = self.velocity.tolist()
-            cols["velocity_margin"] = (self.velocity - self.peak_qd).tolist()
+            cols["velocity_margin"] = (self.velocity - peak(self.peak_qd)).tolist()
         intervals = []
         for kind, runs in self.runs.items():
             limits = runs.limits
@@ -346,7 +373,7 @@ class _Accumulator:
         intervals.sort(key=lambda iv: (order[iv.joint], iv.kind, iv.start))
         units = tuple(("N" if k == "prismatic" else "N m") for k in self.model.kinds) \
             if self.model is not None else ("N m",) * self.n
-        return Stats(cols, intervals, self.rows, time, units)
+        return Stats(cols, intervals, self.rows, time, units, self.skipped)
 
 
 def interval_line(iv: Interval, time: bool, unit: str) -> str:
