@@ -153,3 +153,26 @@ def test_every_option_of_a_table_command_is_a_key(workdir):
     for p in command.params:
         if isinstance(p, click.Option):
             assert max(p.opts, key=len) in argv, (p.name, argv)
+
+
+def test_numbers_lists_and_negative_values(workdir):
+    """ftip's six numbers (negative too) and a one-value option given as a list (simulate's
+    q0, joined with commas) reach the command as on the command line; the record keeps
+    them as numbers."""
+    log_table("log.csv")
+    rnea_cli("torques", "ur5", "log.csv", "-c", "t=stamp", "-c", "q={joint}_pos", "--derive",
+             "-o", "tau.csv")
+    Path("sim.yaml").write_text(
+        "command: simulate\nrobot: ur5\ninput: tau.csv\noutput: sim.csv\n"
+        "q0: [0.1, -0.2, 0.3, 0, 0, 0]\ndt: 0.004\nftip: [-1, 0, 0, 0, 0, -5]\n"
+        "columns: {t: stamp}\n")
+    result = invoke(["run", "sim.yaml"])
+    assert result.exit_code == 0, result.output
+    rnea_cli("simulate", "ur5", "tau.csv", "--q0", "0.1,-0.2,0.3,0,0,0", "--dt", "0.004",
+             "--ftip", "-1", "0", "0", "0", "0", "-5", "-c", "t=stamp", "-o", "direct.csv")
+    assert Path("sim.csv").read_bytes() == Path("direct.csv").read_bytes()
+    record = yaml.safe_load(Path("sim.job.yaml").read_text())
+    assert record["ftip"] == [-1, 0, 0, 0, 0, -5] and record["q0"][1] == -0.2
+    os.remove("sim.csv")
+    assert invoke(["run", "sim.job.yaml"]).exit_code == 0
+    assert Path("sim.csv").read_bytes() == Path("direct.csv").read_bytes()

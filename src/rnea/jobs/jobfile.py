@@ -239,7 +239,7 @@ def plan(job: Job, params: list) -> Plan:
     for p in params:
         if p.argument and p.name in given:
             v = values[p.name]
-            positional += [str(x) for x in v] if isinstance(v, list) else [str(v)]
+            positional += [_text(x) for x in v] if isinstance(v, list) else [_text(v)]
     if positional:
         argv += ["--"] + positional
     inputs, outputs = [], []
@@ -264,7 +264,9 @@ def _default(p: Param):
 
 
 def _checked(value, p: Param, job: Job, key: str):
-    """A job value as the command takes it, or a one-line error naming the key's line."""
+    """A job value checked against the parameter's shape (numbers stay numbers; the text
+    of the command line is made by :func:`_option_argv`), or a one-line error naming the
+    key's line."""
     def bad(what):
         raise RneaError(f"{key}: {what}", job.source, job.where(key))
 
@@ -274,27 +276,26 @@ def _checked(value, p: Param, job: Job, key: str):
         if not isinstance(value, bool):
             bad(f"expected true or false, got {value!r}")
         return value
+    many = p.multiple or (p.argument and p.nargs == -1)
     if isinstance(value, dict):
-        if not (p.multiple or p.argument and p.nargs == -1):
+        if not many:
             bad("expected a value, not a mapping")
         return [f"{k}={_text(v)}" for k, v in value.items()]
     if isinstance(value, list):
         if any(isinstance(v, (list, dict)) for v in value):
             bad("expected a list of values, not of lists or mappings")
-        if p.multiple or p.nargs != 1 or (p.argument and p.nargs == -1):
-            if p.nargs > 1 and not p.multiple and len(value) != p.nargs:
-                bad(f"expected {p.nargs} values, got {len(value)}")
-            return [_text(v) for v in value]
-        if p.argument:
+        if p.nargs > 1 and not p.multiple and len(value) != p.nargs:
+            bad(f"expected {p.nargs} values, got {len(value)}")
+        if p.argument and not many:
             bad("expected one value, not a list")
-        return ",".join(_text(v) for v in value)  # q0: [0.1, 0.2] -> --q0 0.1,0.2
+        return list(value)  # a one-value option's list is joined with commas
     if isinstance(value, bool) and not p.optional_value:
         bad(f"expected a value, got {value!r} (true/false are for flags)")
-    if p.multiple or (p.argument and p.nargs == -1):
-        return [value if isinstance(value, bool) else _text(value)]
+    if many:
+        return [value]
     if p.nargs > 1:
         bad(f"expected a list of {p.nargs} values")
-    return value if isinstance(value, bool) else _text(value)
+    return value
 
 
 def _text(v) -> str:
@@ -336,13 +337,15 @@ def _option_argv(p: Param, value) -> list:
     if p.multiple:
         out = []
         for v in value:
-            out += [p.long] if v is True else [f"{p.long}={v}"]
+            out += [p.long] if v is True else [f"{p.long}={_text(v)}"]
         return out
     if value is True and p.optional_value:
         return [p.long]
     if p.nargs > 1:
-        return [p.long] + [str(v) for v in value]
-    return [f"{p.long}={value}"]
+        return [p.long] + [_text(v) for v in value]
+    if isinstance(value, list):  # q0: [0.1, 0.2] -> --q0=0.1,0.2
+        return [f"{p.long}={','.join(_text(v) for v in value)}"]
+    return [f"{p.long}={_text(value)}"]
 
 
 # ---------------------------------------------------------------------------------------
