@@ -110,7 +110,10 @@ BAG_NAMES = {"sqlite3": "run_sqlite", "mcap": "run_mcap", "ros1": "run.bag"}
 
 @pytest.mark.parametrize("kind", ["sqlite3", "mcap", "ros1"])
 @pytest.mark.parametrize("fmt", ["csv", "parquet"])
-def test_import_bag_merges_sorts_and_reports(workdir, kind, fmt):
+def test_import_bag_merges_sorts_and_reports(workdir, monkeypatch, kind, fmt):
+    from rnea.io import bags
+
+    monkeypatch.setattr(bags, "_BLOCK", 7)  # the messages' arrays grow across blocks
     bag = write_bag(BAG_NAMES[kind], messages(*truth()), kind)
     result = invoke(["import-bag", bag, "--robot", "ur5", "-o", f"traj.{fmt}"])
     assert result.exit_code == 0, result.output

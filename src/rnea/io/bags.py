@@ -42,8 +42,9 @@ DEFAULT_TOPIC = "/joint_states"
 DEFAULT_MERGE_TOLERANCE = 5e-4
 #: A step longer than this many median steps is reported as a gap.
 GAP_FACTOR = 5.0
-#: Most messages read from one topic (bounded memory: three floats per joint each).
-MAX_MESSAGES = 50_000_000
+#: Most messages read from one topic (bounded memory: some 25 bytes per joint each; an hour
+#: at 1 kHz is 3.6 million).
+MAX_MESSAGES = 20_000_000
 
 
 def is_bag(path) -> bool:
@@ -134,18 +135,35 @@ def read_bag(path, joint_names, *, topic: str = DEFAULT_TOPIC,
 
 @dataclass
 class _Messages:
+    """The messages on the topic, one row each, dense: (m,) and (m, n) arrays."""
+
     stamp: np.ndarray           # (m,) int64 ns, header stamps (0 where none)
     received: np.ndarray        # (m,) int64 ns, bag receive times
-    cols: list                  # per message: (m_k,) robot joint indices
-    pos: list
-    vel: list                   # per message: values or None (empty field)
-    eff: list
+    mask: np.ndarray            # (m, n) bool: the message names robot joint i
+    pos: np.ndarray             # (m, n) float64 (where mask)
+    vel: np.ndarray
+    eff: np.ndarray
+    has_vel: np.ndarray         # (m,) bool: the velocity field is not empty
+    has_eff: np.ndarray
     unknown: dict               # name of a joint the robot has not -> first message
 
 
+#: Messages per block of the dense arrays (grown a block at a time).
+_BLOCK = 8192
+
+
 def _messages(reader, conns, index, source, topic, allow_nonfinite) -> _Messages:
-    stamps, received, cols, pos, vel, eff = [], [], [], [], [], []
+    n = len(index)
+    done = []      # finished blocks: tuples of arrays
+    block = None
+    r = _BLOCK
     unknown = {}
+
+    def new_block():
+        return (np.zeros(_BLOCK, np.int64), np.zeros(_BLOCK, np.int64),
+                np.zeros((_BLOCK, n), bool), np.zeros((_BLOCK, n)), np.zeros((_BLOCK, n)),
+                np.zeros((_BLOCK, n)), np.zeros(_BLOCK, bool), np.zeros(_BLOCK, bool))
+
     for k, (conn, t_ns, raw) in enumerate(reader.messages(connections=conns)):
         if k >= MAX_MESSAGES:
             raise TrajectoryError(f"more than {MAX_MESSAGES} messages on {topic}", source)
@@ -164,13 +182,13 @@ def _messages(reader, conns, index, source, topic, allow_nonfinite) -> _Messages
             fields[fname] = a if a.size else None
         if fields["position"] is None and names:
             raise TrajectoryError("no position values for the names it lists", source, where)
+        if len(set(names)) != len(names):
+            dup = next(x for x in names if names.count(x) > 1)
+            raise TrajectoryError(f"joint '{dup}' is named twice", source, where)
         take = [j for j, name in enumerate(names) if name in index]
         for name in names:
             if name not in index:
                 unknown.setdefault(name, k + 1)
-        if len(set(names)) != len(names):
-            dup = next(x for x in names if names.count(x) > 1)
-            raise TrajectoryError(f"joint '{dup}' is named twice", source, where)
         if not allow_nonfinite:
             for fname, a in fields.items():
                 if a is None:
@@ -181,15 +199,31 @@ def _messages(reader, conns, index, source, topic, allow_nonfinite) -> _Messages
                         f"{fname} {float(a[bad[0]])!r} of joint '{names[bad[0]]}' is not "
                         "finite (use --allow-nan to let NaN and infinity through)",
                         source, where)
-        stamps.append(int(m.header.stamp.sec) * 1_000_000_000 + int(m.header.stamp.nanosec))
-        received.append(int(t_ns))
-        cols.append(np.array([index[names[j]] for j in take], dtype=np.int64))
-        sel = np.array(take, dtype=np.int64)
-        pos.append(fields["position"][sel] if take else np.empty(0))
-        vel.append(fields["velocity"][sel] if fields["velocity"] is not None else None)
-        eff.append(fields["effort"][sel] if fields["effort"] is not None else None)
-    return _Messages(np.array(stamps, dtype=np.int64), np.array(received, dtype=np.int64),
-                     cols, pos, vel, eff, unknown)
+        if r == _BLOCK:
+            if block is not None:
+                done.append(block)
+            block, r = new_block(), 0
+        stamp, recv, mask, P, V, E, hv, he = block
+        stamp[r] = int(m.header.stamp.sec) * 1_000_000_000 + int(m.header.stamp.nanosec)
+        recv[r] = int(t_ns)
+        if take:
+            sel = np.array(take, dtype=np.int64)
+            cols = np.array([index[names[j]] for j in take], dtype=np.int64)
+            mask[r, cols] = True
+            P[r, cols] = fields["position"][sel]
+            if fields["velocity"] is not None:
+                V[r, cols] = fields["velocity"][sel]
+                hv[r] = True
+            if fields["effort"] is not None:
+                E[r, cols] = fields["effort"][sel]
+                he[r] = True
+        r += 1
+    if block is not None:
+        done.append(tuple(x[:r] for x in block))
+    if not done:
+        done = [tuple(x[:0] for x in new_block())]
+    parts = [np.concatenate([b[i] for b in done]) for i in range(8)]
+    return _Messages(*parts, unknown)
 
 
 def _at(t_ns: int, t0: int, absolute: bool) -> str:
@@ -202,9 +236,7 @@ def _table(msgs: _Messages, joints, source, topic, tol_s, absolute) -> BagTable:
     m = len(msgs.stamp)
     if m == 0:
         raise TrajectoryError(f"no messages on {topic}", source)
-    seen = np.zeros(n, dtype=bool)
-    for c in msgs.cols:
-        seen[c] = True
+    seen = msgs.mask.any(axis=0)
     if not seen.all():
         missing = [joints[i] for i in np.flatnonzero(~seen)]
         raise TrajectoryError(f"robot joint{'s' if len(missing) > 1 else ''} "
@@ -265,7 +297,7 @@ def _table(msgs: _Messages, joints, source, topic, tol_s, absolute) -> BagTable:
     cur_first = None
     for k in order:
         tk = int(t[k])
-        c = msgs.cols[k]
+        c = np.flatnonzero(msgs.mask[k])
         if not c.size:
             continue
         if cur_t is not None and tk - cur_t <= tol and not filled[c].any():
@@ -284,12 +316,12 @@ def _table(msgs: _Messages, joints, source, topic, tol_s, absolute) -> BagTable:
             he[:] = False
             cur_stamps = {}
         filled[c] = True
-        q[c] = msgs.pos[k]
-        if msgs.vel[k] is not None:
-            v[c] = msgs.vel[k]
+        q[c] = msgs.pos[k, c]
+        if msgs.has_vel[k]:
+            v[c] = msgs.vel[k, c]
             hv[c] = True
-        if msgs.eff[k] is not None:
-            e[c] = msgs.eff[k]
+        if msgs.has_eff[k]:
+            e[c] = msgs.eff[k, c]
             he[c] = True
         cur_stamps.update({int(i): tk for i in c})
     close_row()
