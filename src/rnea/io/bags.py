@@ -189,16 +189,15 @@ def _messages(reader, conns, index, source, topic, allow_nonfinite) -> _Messages
         for name in names:
             if name not in index:
                 unknown.setdefault(name, k + 1)
+        sel = np.array(take, dtype=np.int64)
         if not allow_nonfinite:
             for fname, a in fields.items():
-                if a is None:
+                if a is None or np.isfinite(a[sel]).all():
                     continue
-                bad = [j for j in take if not np.isfinite(a[j])]
-                if bad:
-                    raise TrajectoryError(
-                        f"{fname} {float(a[bad[0]])!r} of joint '{names[bad[0]]}' is not "
-                        "finite (use --allow-nan to let NaN and infinity through)",
-                        source, where)
+                j = int(sel[np.flatnonzero(~np.isfinite(a[sel]))[0]])
+                raise TrajectoryError(
+                    f"{fname} {float(a[j])!r} of joint '{names[j]}' is not finite (use "
+                    "--allow-nan to let NaN and infinity through)", source, where)
         if r == _BLOCK:
             if block is not None:
                 done.append(block)
@@ -207,7 +206,6 @@ def _messages(reader, conns, index, source, topic, allow_nonfinite) -> _Messages
         stamp[r] = int(m.header.stamp.sec) * 1_000_000_000 + int(m.header.stamp.nanosec)
         recv[r] = int(t_ns)
         if take:
-            sel = np.array(take, dtype=np.int64)
             cols = np.array([index[names[j]] for j in take], dtype=np.int64)
             mask[r, cols] = True
             P[r, cols] = fields["position"][sel]
