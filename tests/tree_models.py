@@ -21,6 +21,8 @@ import rnea
 from rnea.model import lie
 
 CHAIN_BITS = Path(__file__).parent / "data" / "chain_bits.npz"
+#: The random chains behind CHAIN_BITS, as arrays (their generation is not bit-stable).
+CHAIN_MODELS = Path(__file__).parent / "data" / "chain_models.npz"
 
 
 @dataclass
@@ -144,18 +146,19 @@ def random_tree(seed: int, n: int, chain: bool = False) -> Tree:
 # code before trees (tests/data/chain_bits.npz) and compared bit for bit ever since.
 
 
-def chain_bits_models():
-    """(key, Model): the built-in robots and random chains, with and without joint terms
-    and with general 6x6 inertias."""
+def _generated_chain_models():
+    """The random chains of the fixture as generated (scipy's expm and numpy's products:
+    their last bits depend on the machine and library versions, hence CHAIN_MODELS)."""
     import sys
 
     sys.path.insert(0, str(Path(__file__).parent))
     from random_chains import random_chain
 
-    out = [(name, rnea.load_robot(name)) for name in rnea.builtin_names()]
+    out = []
     for seed, n in ((11, 1), (12, 3), (13, 6), (14, 9)):
         ch = random_chain(seed, n)
-        out.append((f"chain{seed}", ch.model()))
+        out.append((f"chain{seed}", dict(M=ch.M, A=ch.A, G=ch.G, M_tip=ch.M_tip,
+                                          gravity=ch.gravity)))
         rng = np.random.default_rng(seed)
         G = ch.G.copy()
         for i in range(0, n, 2):  # a frame off the centre of mass: the full product
@@ -163,10 +166,22 @@ def chain_bits_models():
             T[:3, 3] = rng.uniform(-0.3, 0.3, 3)
             Ad = lie.adjoint(T)
             G[i] = Ad.T @ G[i] @ Ad
-        out.append((f"chain{seed}-terms", rnea.Model(
-            M=ch.M, A=ch.A, G=G, M_tip=ch.M_tip, gravity=ch.gravity, name="random",
+        out.append((f"chain{seed}-terms", dict(
+            M=ch.M, A=ch.A, G=G, M_tip=ch.M_tip, gravity=ch.gravity,
             armature=rng.uniform(0.01, 0.2, n), viscous=rng.uniform(0, 0.5, n),
             coulomb=rng.uniform(0, 2.0, n), coulomb_velocity=rng.uniform(0.01, 0.5, n))))
+    return out
+
+
+def chain_bits_models():
+    """(key, Model): the built-in robots and random chains, with and without joint terms
+    and with general 6x6 inertias; the random chains' arrays read from CHAIN_MODELS."""
+    out = [(name, rnea.load_robot(name)) for name in rnea.builtin_names()]
+    saved = np.load(CHAIN_MODELS)
+    keys = sorted({k.split(":")[0] for k in saved.files}, key=lambda k: (len(k), k))
+    for key in keys:
+        arrays = {k.split(":")[1]: saved[k] for k in saved.files if k.split(":")[0] == key}
+        out.append((key, rnea.Model(name="random", **arrays)))
     return out
 
 
@@ -201,5 +216,8 @@ def chain_bits_outputs(compiled=True) -> dict:
     return out
 
 
-if __name__ == "__main__":  # regenerate the fixture: only ever with the code before trees
+if __name__ == "__main__":  # regenerate the fixtures (models first, then their outputs)
+    np.savez_compressed(CHAIN_MODELS, **{f"{key}:{name}": np.asarray(a, dtype=np.float64)
+                                         for key, d in _generated_chain_models()
+                                         for name, a in d.items()})
     np.savez_compressed(CHAIN_BITS, **chain_bits_outputs())
