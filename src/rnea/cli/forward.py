@@ -9,6 +9,7 @@ from .options import (
     load_model,
     load_option,
     robot_argument,
+    table_choices,
     table_options,
     trajectory_argument,
 )
@@ -34,4 +35,5 @@ def forward(robot, trajectory, ftip, loads, output, columns, precision, allow_na
 
     run(load_model(robot), trajectory, output, ftip=ftip, columns=column_map(columns),
         precision=precision, allow_nonfinite=allow_nan, threads=threads,
-        ignore_extra=ignore_extra, loads=loads)
+        ignore_extra=ignore_extra, loads=loads,
+        options=table_choices())

@@ -7,6 +7,7 @@ from .options import (
     handle_errors,
     load_model,
     robot_argument,
+    table_choices,
     table_options,
     trajectory_argument,
 )
@@ -27,4 +28,4 @@ def gravity(robot, trajectory, output, columns, precision, allow_nan, threads,
 
     run(load_model(robot), trajectory, output, columns=column_map(columns),
         precision=precision, allow_nonfinite=allow_nan, threads=threads,
-        ignore_extra=ignore_extra)
+        ignore_extra=ignore_extra, options=table_choices())

@@ -135,12 +135,85 @@ def urdf_choices() -> dict:
 
 
 def load_model(spec: str):
+    """The robot ``spec`` as the running command's options make it: --tip, --lock, --base,
+    --floating (a URDF's), then --gravity and --payload (any robot's)."""
     from rnea import load_robot
 
     model = load_robot(spec, **urdf_choices())
     for w in model.warnings:
         click.echo(f"rnea: warning: {model.source}: {w}", err=True)
+    ctx = click.get_current_context(silent=True)
+    edits = dict(ctx.meta.get("rnea.edit", {})) if ctx is not None else {}
+    if edits:
+        from rnea.model.edit import parse_gravity, parse_payload, with_gravity, with_payload
+
+        if edits.get("gravity") is not None:
+            model = with_gravity(model, parse_gravity(edits["gravity"]))
+        if edits.get("payload") is not None:
+            model = with_payload(model, *parse_payload(edits["payload"]))
     return model
+
+
+def _keep(key):
+    def callback(ctx, param, value):
+        ctx.meta.setdefault(key, {})[param.name] = value
+        return value
+    return callback
+
+
+_EDIT_OPTIONS = (
+    click.option("--gravity", default=None, metavar="X,Y,Z", expose_value=False,
+                 callback=_keep("rnea.edit"),
+                 help="Gravity in {0}, m/s^2, instead of the robot's (0,0,-9.81 for most)."),
+    click.option("--payload", default=None, metavar="MASS[:X,Y,Z]", expose_value=False,
+                 callback=_keep("rnea.edit"),
+                 help="Add a point mass MASS (kg) to the tip link, at (X,Y,Z) in the "
+                      "end-effector frame {n+1} (m; default its origin)."),
+)
+
+
+def table_choices():
+    """The running command's --degrees, --time-unit, --start, --end, --every and --names
+    as a :class:`rnea.jobs.table.TableOptions`."""
+    from rnea.jobs.table import TableOptions
+
+    ctx = click.get_current_context(silent=True)
+    given = dict(ctx.meta.get("rnea.table", {})) if ctx is not None else {}
+    return TableOptions(**{k: v for k, v in given.items() if v is not None})
+
+
+#: The options every table command reads its units, range and output names by.
+UNITS_OPTIONS = (
+    click.option("--degrees", is_flag=True, default=None, expose_value=False,
+                 callback=_keep("rnea.table"),
+                 help="Angles of revolute joints in degrees, rates in deg/s and deg/s^2 "
+                      "(in and out; prismatic joints in m, torques in N m as always)."),
+    click.option("--time-unit", "time_unit", type=click.Choice(["s", "ms", "us", "ns"]),
+                 default=None, expose_value=False, callback=_keep("rnea.table"),
+                 help="The time column's unit (default s): converted to seconds for "
+                      "--derive, --start/--end and simulate; written as it is."),
+    click.option("--start", type=float, default=None, metavar="T", expose_value=False,
+                 callback=_keep("rnea.table"),
+                 help="Only the rows with t >= T (seconds, after --time-unit)."),
+    click.option("--end", type=float, default=None, metavar="T", expose_value=False,
+                 callback=_keep("rnea.table"),
+                 help="Only the rows with t <= T (seconds, after --time-unit)."),
+    click.option("--every", type=click.IntRange(min=1), default=None, metavar="K",
+                 expose_value=False, callback=_keep("rnea.table"),
+                 help="Only every K-th row (the first, the K+1-th, ...; after --start/--end)."),
+    click.option("--names", type=click.Choice(["index", "joints"]), default=None,
+                 expose_value=False, callback=_keep("rnea.table"),
+                 help="Per-joint output columns by index (tau1, default) or after the "
+                      "joints (tau_shoulder_pan_joint)."),
+)
+
+
+def units_options(f):
+    """--degrees, --time-unit, --start, --end, --every and --names, kept for
+    :func:`table_choices`."""
+    for option in reversed(UNITS_OPTIONS):
+        f = option(f)
+    return f
 
 
 debug_option = click.option("--debug", "-v", "debug", is_flag=True,
@@ -194,11 +267,15 @@ def urdf_options(f):
 
 
 def robot_argument(f):
-    """ROBOT, with the options that choose what a URDF robot becomes."""
+    """ROBOT, with the options that choose what a URDF robot becomes, and --gravity and
+    --payload (see :func:`load_model`)."""
+    for option in reversed(_EDIT_OPTIONS):
+        f = option(f)
     return click.argument("robot", metavar="ROBOT")(urdf_options(f))
 trajectory_argument = click.argument("trajectory", metavar="TRAJ", default="-")
 output_option = click.option("-o", "--output", default="-", metavar="FILE", show_default=True,
-                             help="Output table (.csv, .csv.gz or .parquet); - for stdout.")
+                             help="Output table (.csv, .csv.gz, .parquet, or OpenSim's .sto "
+                                  "or .mot); - for stdout.")
 columns_option = click.option(
     "--columns", "-c", "columns", multiple=True, metavar="KEY=NAME",
     help="Map the file's column names: a template per group (q={joint}_pos, qd=vel_{i}, "
@@ -232,9 +309,10 @@ ignore_extra_option = click.option(
 
 
 def table_options(f):
-    """The options of every table-in, table-out command."""
+    """The options of every table-in, table-out command (with :data:`UNITS_OPTIONS`)."""
     for option in reversed((output_option, columns_option, precision_option, allow_nan_option,
-                            threads_option, ignore_extra_option, debug_option)):
+                            threads_option, ignore_extra_option) + UNITS_OPTIONS
+                           + (debug_option,)):
         f = option(f)
     return f
 

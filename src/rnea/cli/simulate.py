@@ -14,6 +14,8 @@ from .options import (
     output_option,
     precision_option,
     robot_argument,
+    table_choices,
+    units_options,
 )
 
 
@@ -36,7 +38,8 @@ def _numbers(text, option: str, n: int, robot: str, what: str = "joints"):
 @robot_argument
 @click.argument("torques", metavar="TORQUES", default="-")
 @click.option("--q0", required=True, metavar="Q1,...,Qn",
-              help="Initial joint positions at the first time stamp (rad or m).")
+              help="Initial joint positions at the first time stamp (rad or m; degrees "
+                   "with --degrees).")
 @click.option("--qd0", default=None, metavar="V1,...,Vn",
               help="Initial joint velocities (rad/s or m/s); default zero.")
 @click.option("--dt", type=float, default=1e-3, show_default=True, metavar="SECONDS",
@@ -51,6 +54,7 @@ def _numbers(text, option: str, n: int, robot: str, what: str = "joints"):
 @columns_option
 @precision_option
 @ignore_extra_option
+@units_options
 @debug_option
 @handle_errors
 def simulate(robot, torques, q0, qd0, dt, base0, base_twist0, ftip, loads, output, columns,
@@ -75,4 +79,5 @@ def simulate(robot, torques, q0, qd0, dt, base0, base_twist0, ftip, loads, outpu
     t0 = None if base_twist0 is None else _numbers(base_twist0, "--base-twist0", 6, model.name,
                                                    "twist components")
     run(model, torques, output, q0=q0, qd0=qd0, dt=dt, ftip=ftip, columns=column_map(columns),
-        precision=precision, ignore_extra=ignore_extra, loads=loads, base0=b0, twist0=t0)
+        precision=precision, ignore_extra=ignore_extra, loads=loads, base0=b0, twist0=t0,
+        options=table_choices())

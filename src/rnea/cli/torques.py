@@ -13,6 +13,7 @@ from .options import (
     load_model,
     load_option,
     robot_argument,
+    table_choices,
     table_options,
     urdf_choices,
 )
@@ -76,6 +77,9 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
     elif (derive_method, derive_window, derive_order) != ("savgol", None, 3):
         fail("--derive-method, --derive-window and --derive-order need --derive")
     if out_dir is not None:
+        if table_choices() != type(table_choices())():
+            fail("--degrees, --time-unit, --start, --end, --every and --names are for one "
+                 "TRAJ, not with --out-dir yet")
         if base_velocity != "body":
             fail("--base-velocity mujoco is for one TRAJ, not with --out-dir")
         if output != "-":
@@ -106,7 +110,8 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
     residual = {}
     run(model, trajectory, output, dump_dir=dump_dir, columns=column_map(columns), ftip=ftip,
         precision=precision, allow_nonfinite=allow_nan, threads=threads, derive=derivation,
-        ignore_extra=ignore_extra, loads=loads, residual=residual, base_velocity=base_velocity)
+        ignore_extra=ignore_extra, loads=loads, residual=residual, base_velocity=base_velocity,
+        options=table_choices())
     if residual:
         from rnea.jobs.torques import residual_line
 

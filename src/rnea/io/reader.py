@@ -39,7 +39,26 @@ _NUMBER = re.compile(
 
 
 def display_name(source) -> str:
+    if isinstance(source, ArrowSource):
+        return source.name
     return "<stdin>" if str(source) == "-" else shown(source)
+
+
+@dataclass(frozen=True)
+class ArrowSource:
+    """A table in memory (a pyarrow Table) read as a file would be: the Python table API
+    (:mod:`rnea.jobs.frames`) and the OpenSim reader hand their tables to the jobs so.
+    ``name`` is what messages call it; ``in_degrees``: its angles are in degrees (an
+    OpenSim header's ``inDegrees=yes``)."""
+
+    table: object
+    name: str = "<table>"
+    in_degrees: bool = False
+    opensim: bool = False  # columns named by OpenSim's conventions (coordinates)
+
+
+def is_opensim(path) -> bool:
+    return str(path).lower().endswith((".mot", ".sto"))
 
 
 #: The inputs being read now (their display names), for a message that has no other
@@ -184,11 +203,37 @@ class TableReader:
         self.source = display_name(source)
         self.allow_nonfinite = allow_nonfinite
         self._tmp = None
+        self._arrow = None
+        #: Angles in degrees (an OpenSim file's inDegrees=yes), for the jobs to convert.
+        self.in_degrees = False
+        self.opensim = False
         #: (done, total) so far: bytes of the file for CSV, rows for Parquet.
         self.progress = (0, 0)
         #: CSV bytes per chunk (a job writing much per row does better with more).
         self.chunk_bytes = CHUNK_BYTES
         open_inputs.append(self.source)
+        if not isinstance(source, ArrowSource) and is_opensim(source) and str(source) != "-":
+            from .opensim import read_opensim
+
+            try:
+                table, in_degrees = read_opensim(source, self.source)
+                source = ArrowSource(table, self.source, in_degrees, opensim=True)
+            except BaseException:
+                self.close()
+                raise
+        if isinstance(source, ArrowSource):
+            self._arrow = source.table
+            self.in_degrees = source.in_degrees
+            self.opensim = source.opensim
+            self.path = None
+            self.parquet = True  # locations as "row N", columns typed
+            try:
+                self.header = [str(c) for c in self._arrow.column_names]
+                self._check_duplicates()
+            except BaseException:
+                self.close()
+                raise
+            return
         try:
             if str(source) == "-":
                 self._tmp = self.path = _spool_stdin()
@@ -212,20 +257,25 @@ class TableReader:
         self.parquet = is_parquet(self.path)
         try:
             self.header = self._read_header()
-            seen = set()
-            for j, name in enumerate(self.header):
-                if name in seen:
-                    raise TrajectoryError(f"duplicate column name '{shown(name)}' (columns "
-                                          f"{self.header.index(name) + 1} and {j + 1})",
-                                          self.source, "header")
-                seen.add(name)
+            self._check_duplicates()
         except BaseException:
             self.close()  # no caller will: the spooled copy of stdin would stay in /tmp
             raise
 
+    def _check_duplicates(self):
+        seen = set()
+        for j, name in enumerate(self.header):
+            if name in seen:
+                raise TrajectoryError(f"duplicate column name '{shown(name)}' (columns "
+                                      f"{self.header.index(name) + 1} and {j + 1})",
+                                      self.source, "header")
+            seen.add(name)
+
     def rows_hint(self) -> int:
         """About how many data rows the table has (exact for Parquet; for CSV an upper
         estimate from the file size), to choose between quick and long-run set-ups."""
+        if self._arrow is not None:
+            return self._arrow.num_rows
         return estimate_rows(self.path, self.parquet)
 
     def close(self):
@@ -451,9 +501,14 @@ class TableReader:
 
         start = 0
         try:
-            pf = pq.ParquetFile(self.path)
-            self.progress = (0, pf.metadata.num_rows)
-            for batch in pf.iter_batches(batch_size=PARQUET_BATCH_ROWS, columns=list(wanted)):
+            if self._arrow is not None:
+                self.progress = (0, self._arrow.num_rows)
+                batches = self._arrow.select(list(wanted)).to_batches(PARQUET_BATCH_ROWS)
+            else:
+                pf = pq.ParquetFile(self.path)
+                self.progress = (0, pf.metadata.num_rows)
+                batches = pf.iter_batches(batch_size=PARQUET_BATCH_ROWS, columns=list(wanted))
+            for batch in batches:
                 cols = {}
                 for c in wanted:
                     col = batch.column(c)

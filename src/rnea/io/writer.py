@@ -20,7 +20,7 @@ import numpy as np
 
 from ..kernel import core
 from . import outputs
-from .reader import is_parquet
+from .reader import is_opensim, is_parquet
 
 
 def _arrow(column: np.ndarray):
@@ -74,8 +74,11 @@ class TableWriter:
     existing device or pipe (``/dev/null``, a FIFO), rows are written as they come.
     """
 
-    def __init__(self, dest, header: list[str], precision: int | None = None):
+    def __init__(self, dest, header: list[str], precision: int | None = None, *,
+                 in_degrees: bool = False):
         self.dest = str(dest)
+        #: An OpenSim output's inDegrees (its angles written in degrees).
+        self.in_degrees = in_degrees
         self.header = list(header)
         self.precision = precision
         self._open_ = False
@@ -89,6 +92,9 @@ class TableWriter:
         self._thread = None  # the writer's thread (file outputs), made on first use
         self._inflight = None  # the batch it is writing (a Future)
         self.parquet = is_parquet(self.dest)
+        #: An OpenSim .sto/.mot: held until the end, its header block needs the row count.
+        self.opensim = is_opensim(self.dest)
+        self._held = []
         self.gzip = not self.parquet and self.dest.lower().endswith(".gz")
         self._buf = None  # the CSV formatter's output buffer
         #: The file replaced on commit: a symbolic link's target (the link stays a link).
@@ -117,7 +123,14 @@ class TableWriter:
                 sink = gzip.GzipFile(name, "wb", GZIP_LEVEL, sink)
                 self._sinks.append(sink)
         self._sink = sink
-        if not self.parquet:
+        if self.opensim:
+            from .opensim import header_block
+
+            rows = len(columns[0]) if columns else 0
+            name = os.path.splitext(os.path.basename(self.dest))[0]
+            sink.write(header_block(name, rows, len(self.header), self.in_degrees))
+            sink.write(("\t".join(self.header) + "\n").encode())
+        elif not self.parquet:
             # Header names are plain identifiers, written bare.
             sink.write((",".join(self.header) + "\n").encode())
         else:
@@ -218,6 +231,9 @@ class TableWriter:
             self._write_unnamed(columns)
 
     def _write_unnamed(self, columns):
+        if self.opensim and not self._open_:
+            self._held.append(columns)  # written whole by finish
+            return
         if not self._open_:
             self._open(columns)
         if not self.parquet:
@@ -240,8 +256,10 @@ class TableWriter:
             self._buf = np.empty(room, np.uint8)
         for lo in range(0, rows, step):
             hi = min(rows, lo + step)
-            self._sink.write(core.format_rows(columns, lo, hi, self._buf, core.threads(),
-                                              self.precision))
+            text = core.format_rows(columns, lo, hi, self._buf, core.threads(),
+                                    self.precision)
+            # An OpenSim table is tab-separated (numbers hold no commas).
+            self._sink.write(bytes(text).replace(b",", b"\t") if self.opensim else text)
 
     def finish(self):
         """Write out everything (the temporary file is then complete); abort on failure."""
@@ -252,6 +270,12 @@ class TableWriter:
                 self.write(np.empty((0, len(self.header))))
             self.flush()
             self._stop_thread()
+            if self.opensim:
+                held, self._held = self._held, []
+                columns = [np.concatenate([h[j] for h in held]) for j in range(len(held[0]))]
+                with self._naming_the_file():
+                    self._open(columns)
+                    self._write_text(columns)
             self._finished = True
             with self._naming_the_file():  # closing flushes the last bytes
                 if self._writer is not None:

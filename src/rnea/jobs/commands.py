@@ -20,13 +20,17 @@ from ..kernel import terms as derived
 from ..model import Model
 from .table import (
     InputTable,
+    Rows,
+    TableOptions,
     base_for,
     base_groups,
     check_ftip,
     check_outputs,
     fext_for,
     ftip_for,
+    output_header,
     refuse_floating,
+    to_degrees,
     with_time,
 )
 
@@ -59,27 +63,33 @@ def _location(table: InputTable, row: int) -> str:
 
 def _run_table(model: Model, source, dest, required, header, compute, *, columns=None,
                precision=None, allow_nonfinite=False, check=None, ignore_extra=False,
-               loads=(), command="", floating_ok=False, optional=("ftip",)) -> int:
+               loads=(), command="", floating_ok=False, optional=("ftip",),
+               options: TableOptions | None = None, degrees_out=None) -> int:
     """Read ``required`` groups (and ftip if present), write ``header`` rows by ``compute``.
 
     ``compute(rows)`` returns (rows, len(header)); ``check(table)`` runs once the header is
-    known. Returns the number of rows.
+    known. ``degrees_out``: the output columns (a slice) that are angles or rates, written
+    in degrees with --degrees. Returns the number of rows.
     """
     if not floating_ok:
         refuse_floating(model, command)
     check_outputs(model, source, [dest])
     table = InputTable(model, source, required, optional, columns=columns,
                        allow_nonfinite=allow_nonfinite, ignore_extra=ignore_extra,
-                       loads=loads)
-    tcol = [table.time_name] if table.time_name else []
+                       loads=loads, options=options)
     total = 0
     try:
         if check is not None:
             check(table)
         with OutputSet() as out:
-            writer = out.add(TableWriter(dest, tcol + header, precision))
+            writer = out.add(TableWriter(dest, output_header(model, header, dest, options,
+                                                             table.time_name), precision,
+                                         in_degrees=table.degrees and bool(degrees_out)))
             for rows in table:
                 block = compute(table, rows)
+                if degrees_out is not None and table.degrees:
+                    block = np.array(block)
+                    block[:, degrees_out] = to_degrees(model, block[:, degrees_out], True)
                 writer.write(with_time(rows, block))
                 total += block.shape[0]
     finally:
@@ -90,7 +100,8 @@ def _run_table(model: Model, source, dest, required, header, compute, *, columns
 def mass_matrix(model: Model, source, dest="-", *, columns: ColumnMap | None = None,
                 precision: int | None = None, allow_nonfinite: bool = False,
                 threads: int | None = None,
-                ignore_extra: bool = False) -> int:
+                ignore_extra: bool = False,
+                options: TableOptions | None = None) -> int:
     """``rnea mass-matrix``: q columns in; M11..Mnn (row-major, armature included) out; a
     floating base: the (n + 6)^2 entries, base first (:func:`mass_matrix_header`), which do
     not depend on the base's pose (M is in {b})."""
@@ -102,13 +113,14 @@ def mass_matrix(model: Model, source, dest="-", *, columns: ColumnMap | None = N
     return _run_table(model, source, dest, ("q",), mass_matrix_header(model.n, model.floating),
                       compute, floating_ok=True,
                       columns=columns, precision=precision, allow_nonfinite=allow_nonfinite,
-                      ignore_extra=ignore_extra, command="mass-matrix")
+                      ignore_extra=ignore_extra, command="mass-matrix", options=options)
 
 
 def gravity(model: Model, source, dest="-", *, columns: ColumnMap | None = None,
             precision: int | None = None, allow_nonfinite: bool = False,
             threads: int | None = None,
-            ignore_extra: bool = False) -> int:
+            ignore_extra: bool = False,
+                options: TableOptions | None = None) -> int:
     """``rnea gravity``: q columns in; g1..gn = ID(q, 0, 0) out. A floating base: its pose
     columns too, and base_mx..base_fz (the residual at rest, in {b}) before g1..gn."""
 
@@ -119,13 +131,14 @@ def gravity(model: Model, source, dest="-", *, columns: ColumnMap | None = None,
     return _run_table(model, source, dest, ("q",) + base_groups(model, ("base_pose",)),
                       _floating_header(model, "g"), compute, floating_ok=True,
                       columns=columns, precision=precision, allow_nonfinite=allow_nonfinite,
-                      ignore_extra=ignore_extra, command="gravity")
+                      ignore_extra=ignore_extra, command="gravity", options=options)
 
 
 def bias(model: Model, source, dest="-", *, columns: ColumnMap | None = None,
          precision: int | None = None, allow_nonfinite: bool = False,
          threads: int | None = None,
-         ignore_extra: bool = False) -> int:
+         ignore_extra: bool = False,
+                options: TableOptions | None = None) -> int:
     """``rnea bias``: q, qd columns in; c1..cn = ID(q, qd, 0) without gravity out. A floating
     base: its body twist columns too (base_w*, base_v*), and base_mx..base_fz before c1..cn
     (the base's acceleration zero)."""
@@ -137,7 +150,7 @@ def bias(model: Model, source, dest="-", *, columns: ColumnMap | None = None,
     return _run_table(model, source, dest, ("q", "qd") + base_groups(model, ("base_twist",)),
                       _floating_header(model, "c"), compute, floating_ok=True,
                       columns=columns, precision=precision, allow_nonfinite=allow_nonfinite,
-                      ignore_extra=ignore_extra, command="bias")
+                      ignore_extra=ignore_extra, command="bias", options=options)
 
 
 def _require_ftip(ftip):
@@ -153,7 +166,8 @@ def _require_ftip(ftip):
 def tip_forces(model: Model, source, dest="-", *, ftip=None,
                columns: ColumnMap | None = None, precision: int | None = None,
                allow_nonfinite: bool = False, threads: int | None = None,
-               ignore_extra: bool = False, loads=()) -> int:
+               ignore_extra: bool = False, loads=(),
+            options: TableOptions | None = None) -> int:
     """``rnea tip-forces``: q and ftip columns (or a constant ``ftip``) in; tau = J^T F_tip
     out; with ``loads``, minus J_i^T Fext_i for each load (the static torques that hold
     them, gravity off)."""
@@ -172,13 +186,14 @@ def tip_forces(model: Model, source, dest="-", *, ftip=None,
     return _run_table(model, source, dest, ("q",), _joint_header("tau", model.n), compute,
                       columns=columns, precision=precision, allow_nonfinite=allow_nonfinite,
                       check=_require_ftip(ftip), ignore_extra=ignore_extra, loads=loads,
-                      command="tip-forces")
+                      command="tip-forces", options=options)
 
 
 def forward(model: Model, source, dest="-", *, ftip=None, columns: ColumnMap | None = None,
             precision: int | None = None, allow_nonfinite: bool = False,
             threads: int | None = None,
-            ignore_extra: bool = False, loads=()) -> int:
+            ignore_extra: bool = False, loads=(),
+            options: TableOptions | None = None) -> int:
     """``rnea forward``: q, qd, tau (and ftip, and --load) columns in; qdd1..qddn out,
     friction and armature included. A floating base: its pose and body twist columns too,
     and base_mx..base_fz (a wrench on {b} in {b}, default zero) if present; out
@@ -196,7 +211,7 @@ def forward(model: Model, source, dest="-", *, ftip=None, columns: ColumnMap | N
         bad = np.flatnonzero(~ok & np.isfinite(q).all(axis=1))
         if bad.size:
             raise TrajectoryError(derived.not_positive_definite(model, "this row"),
-                                  table.source, _location(table, rows.start + int(bad[0])))
+                                  table.source, _location(table, rows.file_row(int(bad[0]))))
         return qdd
 
     base_in = ("base_dwx", "base_dwy", "base_dwz", "base_dvx", "base_dvy", "base_dvz")
@@ -206,13 +221,14 @@ def forward(model: Model, source, dest="-", *, ftip=None, columns: ColumnMap | N
                       optional=("ftip",) + ((BASE_WRENCH,) if model.floating else ()),
                       columns=columns, precision=precision,
                       allow_nonfinite=allow_nonfinite, ignore_extra=ignore_extra, loads=loads,
-                      command="forward")
+                      command="forward", options=options,
+                      degrees_out=slice(6 if model.floating else 0, None))
 
 
 def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derived.DEFAULT_DT,
              ftip=None, columns: ColumnMap | None = None,
              precision: int | None = None, ignore_extra: bool = False, loads=(),
-             base0=None, twist0=None) -> int:
+             base0=None, twist0=None, options: TableOptions | None = None) -> int:
     """``rnea simulate``: integrate from (q0, qd0) at the first time stamp under the tau rows.
 
     A floating base: ``base0`` its initial pose (x, y, z, qw, qx, qy, qz; default the
@@ -222,6 +238,10 @@ def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derive
     columns of ``loads``), each row held until the next time stamp; output: t, q1..qn,
     qd1..qdn, qdd1..qddn at every stamp. A load without point columns acts at its link's
     origin where it is at the interval's first stamp (held, as tau is, over the interval).
+
+    ``options`` (:class:`rnea.jobs.table.TableOptions`): with ``degrees``, ``q0``, ``qd0``
+    and the q, qd, qdd written are in degrees for revolute joints; the time column is
+    integrated in seconds (``time_unit``) and written as it is in the input.
     """
     from ..io import loads as load_columns
 
@@ -229,7 +249,7 @@ def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derive
         return _simulate_floating(model, source, dest, q0=q0, qd0=qd0, dt=dt, ftip=ftip,
                                   columns=columns, precision=precision,
                                   ignore_extra=ignore_extra, loads=loads, base0=base0,
-                                  twist0=twist0)
+                                  twist0=twist0, options=options)
     if base0 is not None or twist0 is not None:
         raise TrajectoryError("--base0 and --base-twist0 are for a floating base; "
                               f"{model.name} has a fixed one")
@@ -237,10 +257,12 @@ def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derive
     dt = derived.check_dt(dt)
     q0 = kernel.checked_vector(model, "--q0", q0)
     qd0 = np.zeros(n) if qd0 is None else kernel.checked_vector(model, "--qd0", qd0)
+    options = options or TableOptions()
     ftip = check_ftip(ftip, flag=False)
     check_outputs(model, source, [dest])
     table = InputTable(model, source, ("tau",), ("ftip",), columns=columns,
-                       ignore_extra=ignore_extra, loads=loads)
+                       ignore_extra=ignore_extra, loads=loads, options=options)
+    q0, qd0 = _from_degrees(model, table.degrees, q0, qd0)
     total = 0
     steps = 0.0  # RK4 substeps so far, against derived.MAX_SIMULATE_STEPS
     load_groups = [g for g in table.names if ":" in g]
@@ -248,21 +270,21 @@ def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derive
         if table.time_name is None:
             raise TrajectoryError("simulate needs a time column (t or time, or map one with "
                                   "--columns t=NAME)", table.source, "header")
-        header = ([table.time_name] + _joint_header("q", n) + _joint_header("qd", n)
-                  + _joint_header("qdd", n))
+        header = output_header(model, _joint_header("q", n) + _joint_header("qd", n)
+                               + _joint_header("qdd", n), dest, options, table.time_name)
         vdot0 = model.vdot0
         const_ftip = np.zeros((1, 6)) if ftip is None else np.asarray(
             ftip, dtype=np.float64).reshape(1, 6)
         # The last row of a chunk starts the next one: its torque holds until the next stamp.
         last = None  # (t, tau, ftip row or None, q, qd, load rows)
         with OutputSet() as out:
-            writer = out.add(TableWriter(dest, header, precision))
+            writer = out.add(TableWriter(dest, header, precision, in_degrees=table.degrees))
             for rows in table:
                 t, tau, f = rows.t, rows["tau"], rows["ftip"]
                 lg = {g: rows[g] for g in load_groups}
                 if t.size == 0:
                     continue
-                _check_time(table, rows.start, t, None if last is None else last[0])
+                _check_time(table, rows, t, None if last is None else last[0])
                 if last is None:
                     q_start, qd_start, skip = q0, qd0, 0
                 else:
@@ -276,7 +298,7 @@ def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derive
                 done = steps + np.cumsum(derived.interval_substeps(t, dt))
                 over = np.flatnonzero(done > derived.MAX_SIMULATE_STEPS)
                 if over.size:
-                    r = rows.start + int(over[0]) + 1 - skip
+                    r = rows.file_row(int(over[0]) + 1 - skip)
                     raise TrajectoryError(derived.too_many_steps(float(done[-1]), dt),
                                           table.source,
                                           f"{_location(table, r)}, column {table.time_name}")
@@ -295,8 +317,10 @@ def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derive
                 if status:
                     raise TrajectoryError(derived.failure_message(model, status, time, dt),
                                           table.source,
-                                          _location(table, rows.start + row - skip))
-                writer.write(np.column_stack([t, q, qd, qdd])[skip:])
+                                          _location(table, rows.file_row(row - skip)))
+                deg = table.degrees
+                writer.write(np.column_stack([rows.t_out, *(to_degrees(model, x[skip:], deg)
+                                                            for x in (q, qd, qdd))]))
                 total += t.size - skip
                 last = (t[-1], tau[-1], None if f is None else f[-1], q[-1], qd[-1],
                         {g: v[-1:] for g, v in lg.items()})
@@ -305,8 +329,16 @@ def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derive
     return total
 
 
+def _from_degrees(model, on, *vectors):
+    """--q0, --qd0 given in degrees (revolute joints) with --degrees, in SI."""
+    angular = [k in ("revolute", "helical") for k in model.kinds]
+    return tuple(v if v is None or not on else
+                 np.where(angular, np.radians(np.asarray(v, dtype=np.float64)), v)
+                 for v in vectors)
+
+
 def _simulate_floating(model, source, dest, *, q0, qd0, dt, ftip, columns, precision,
-                       ignore_extra, loads, base0, twist0) -> int:
+                       ignore_extra, loads, base0, twist0, options=None) -> int:
     """``rnea simulate`` on a floating base: the whole table read first (the pose is carried
     on SE(3) by :func:`rnea.kernel.terms.simulate`, which takes all the rows at once), then
     integrated; optional base_mx..base_fz columns are a wrench on {b} in {b} (default zero).
@@ -322,7 +354,8 @@ def _simulate_floating(model, source, dest, *, q0, qd0, dt, ftip, columns, preci
     ftip = check_ftip(ftip, flag=False)
     check_outputs(model, source, [dest])
     table = InputTable(model, source, ("tau",), ("ftip", BASE_WRENCH), columns=columns,
-                       ignore_extra=ignore_extra)
+                       ignore_extra=ignore_extra, options=options)
+    q0, qd0 = _from_degrees(model, table.degrees, q0, qd0)
     try:
         if table.time_name is None:
             raise TrajectoryError("simulate needs a time column (t or time, or map one with "
@@ -331,9 +364,12 @@ def _simulate_floating(model, source, dest, *, q0, qd0, dt, ftip, columns, preci
     finally:
         table.close()
     t = np.concatenate([p.t for p in parts]) if parts else np.empty(0)
+    t_out = np.concatenate([p.t_out for p in parts]) if parts else np.empty(0)
     if t.size == 0:
         raise TrajectoryError("no data rows", table.source)
-    _check_time(table, 0, t, None)
+    file_rows = (np.concatenate([p.file_rows for p in parts])
+                 if parts[0].file_rows is not None else None)
+    _check_time(table, Rows(0, t, file_rows=file_rows), t, None)
     tau = np.concatenate([p["tau"] for p in parts])
     if "base_wrench" in table.names:
         tau = np.concatenate([np.concatenate([p[BASE_WRENCH] for p in parts]), tau], axis=1)
@@ -341,13 +377,18 @@ def _simulate_floating(model, source, dest, *, q0, qd0, dt, ftip, columns, preci
     base = BaseState(HOME_POSE if base0 is None else base0,
                      np.zeros(6) if twist0 is None else twist0)
     sim = derived.simulate(model, t, tau, q0, qd0, base=base, dt=dt, ftip=f)
-    header = ([table.time_name] + list(BASE_GROUPS["base_pose"]) + list(BASE_GROUPS["base_twist"])
-              + _joint_header("q", n) + _joint_header("qd", n) + list(BASE_GROUPS["base_dtwist"])
-              + _joint_header("qdd", n))
+    header = output_header(model, list(BASE_GROUPS["base_pose"])
+                           + list(BASE_GROUPS["base_twist"]) + _joint_header("q", n)
+                           + _joint_header("qd", n) + list(BASE_GROUPS["base_dtwist"])
+                           + _joint_header("qdd", n), dest, options, table.time_name)
+    deg = table.degrees
     with OutputSet() as out:
-        writer = out.add(TableWriter(dest, header, precision))
-        writer.write(list(np.column_stack([t, sim.pose, sim.twist, sim.q, sim.qd,
-                                           sim.qdd]).T))
+        writer = out.add(TableWriter(dest, header, precision, in_degrees=deg))
+        qdd = np.array(sim.qdd)  # the base's twist derivative (6), then the joints'
+        qdd[:, 6:] = to_degrees(model, qdd[:, 6:], deg)
+        writer.write(list(np.column_stack([t_out, sim.pose, sim.twist,
+                                           to_degrees(model, sim.q, deg),
+                                           to_degrees(model, sim.qd, deg), qdd]).T))
     return t.size
 
 
@@ -379,14 +420,14 @@ def _simulate_moving_loads(model, loads, lg, t, tau, ft, q0, qd0, dt, vdot0):
     return q, qd, acc, 0, 0, 0.0
 
 
-def _check_time(table: InputTable, start: int, t: np.ndarray, before):
+def _check_time(table: InputTable, rows: Rows, t: np.ndarray, before):
     """Time stamps must increase strictly, across chunks too."""
     full = t if before is None else np.concatenate([[before], t])
     steps = np.diff(full)
     bad = np.flatnonzero(steps <= 0)
     if bad.size:
         r = int(bad[0]) + 1  # index into full
-        row = start + r - (0 if before is None else 1)
+        row = rows.file_row(r - (0 if before is None else 1))
         raise TrajectoryError(f"time must increase strictly, got {float(full[r])!r} after "
                               f"{float(full[r - 1])!r}", table.source,
                               f"{_location(table, row)}, column {table.time_name}")

@@ -6,6 +6,7 @@ and the row helpers the jobs share (checks of ftip and outputs, time columns).
 from __future__ import annotations
 
 import os
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -42,16 +43,94 @@ def dump_headers(n: int, floating: bool = False) -> dict:
     }
 
 
+#: --time-unit: the time column's unit, in seconds.
+TIME_UNITS = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "ns": 1e-9}
+#: --names: output columns by index (tau1) or after the joints (tau_shoulder_pan_joint).
+NAMES = ("index", "joints")
+#: Joint kinds whose coordinate is an angle (--degrees converts them).
+ANGULAR = ("revolute", "helical")
+
+
+@dataclass(frozen=True)
+class TableOptions:
+    """How a table command reads its input and names its output (the CLI's --degrees,
+    --time-unit, --start, --end, --every and --names).
+
+    ``degrees``: the q, qd, qdd columns of revolute (and helical) joints are in degrees,
+    deg/s and deg/s^2 (prismatic ones in m, m/s, m/s^2 as always; torques, forces and the
+    floating base's columns stay SI); the angles and rates a command writes (forward's qdd,
+    simulate's q, qd, qdd) are then in degrees too. ``time_unit``: the time column's unit
+    (s, ms, us, ns), converted to seconds for --derive and simulate; the time column is
+    copied to the output as it is in the input. ``start``, ``end``: keep the rows with
+    start <= t <= end, in seconds (after the ``time_unit`` conversion); they need a time
+    column. ``every``: keep every K-th of those rows (the first, the K+1-th, ...). ``names``:
+    "index" (tau1) or "joints" (tau_shoulder_pan_joint) for the per-joint output columns.
+    """
+
+    degrees: bool = False
+    time_unit: str = "s"
+    start: float | None = None
+    end: float | None = None
+    every: int = 1
+    names: str = "index"
+
+    def __post_init__(self):
+        if self.time_unit not in TIME_UNITS:
+            raise RneaError(f"--time-unit: expected one of {', '.join(TIME_UNITS)}, got "
+                            f"{self.time_unit!r}")
+        if self.names not in NAMES:
+            raise RneaError(f"--names: expected one of {', '.join(NAMES)}, got {self.names!r}")
+        if not (isinstance(self.every, (int, np.integer)) and self.every >= 1):
+            raise RneaError(f"--every: expected a whole number >= 1, got {self.every!r}")
+        for flag, v in (("--start", self.start), ("--end", self.end)):
+            if v is not None and not np.isfinite(v):
+                raise RneaError(f"{flag}: expected a finite time, got {v!r}")
+        if self.start is not None and self.end is not None and self.start > self.end:
+            raise RneaError(f"--start {self.start!r} is after --end {self.end!r}")
+
+    @property
+    def filters(self) -> bool:
+        """Rows are dropped (a range or --every)."""
+        return self.start is not None or self.end is not None or self.every > 1
+
+
+def to_degrees(model: Model, block: np.ndarray, on: bool) -> np.ndarray:
+    """A (rows, n) block of joint angles or rates in SI, with the revolute (and helical)
+    joints' columns in degrees when ``on`` (a copy; the block itself when not)."""
+    if not on:
+        return block
+    out = np.array(block, dtype=np.float64)
+    for j, kind in enumerate(model.kinds):
+        if kind in ANGULAR:
+            out[:, j] = np.degrees(out[:, j])
+    return out
+
+
 @dataclass
 class Rows:
-    """One chunk of inputs: each group is (rows, n) float64 (ftip (rows, 6)), or None."""
+    """One chunk of inputs: each group is (rows, n) float64 (ftip (rows, 6)), or None.
+
+    ``t``: the time column in seconds; ``t_out`` as it is in the input (copied to the
+    outputs). ``start``: the first row's index among the rows read (after a range or
+    --every); ``file_rows``: each row's data row in the file (0-based), None when no row was
+    dropped (then ``start + r``)."""
 
     start: int
     t: np.ndarray | None
     groups: dict = field(default_factory=dict)
+    t_out: np.ndarray | None = None
+    file_rows: np.ndarray | None = None
+
+    def __post_init__(self):
+        if self.t_out is None:
+            self.t_out = self.t
 
     def __getitem__(self, name):
         return self.groups.get(name)
+
+    def file_row(self, r: int) -> int:
+        """The file's data row (0-based) of this chunk's row ``r``."""
+        return self.start + r if self.file_rows is None else int(self.file_rows[r])
 
 
 class InputTable:
@@ -63,15 +142,20 @@ class InputTable:
 
     def __init__(self, model: Model, source, required, optional=("ftip",), *,
                  columns: ColumnMap | None = None, allow_nonfinite: bool = False,
-                 ignore_extra: bool = False, loads=()):
+                 ignore_extra: bool = False, loads=(), options: TableOptions | None = None):
         from ..io import loads as load_columns
 
         self.model = model
         self.loads = load_columns.resolve(loads, model)
         self.columns = columns or ColumnMap()
         self.ignore_extra = ignore_extra
+        self.options = options or TableOptions()
         self.reader = TableReader(source, allow_nonfinite=allow_nonfinite)
         try:
+            if self.reader.opensim:
+                self.columns = opensim_columns(self.columns, model)
+            #: q, qd, qdd of angular joints in degrees: --degrees, or inDegrees=yes.
+            self.degrees = self.options.degrees or self.reader.in_degrees
             self._resolve(model, required, optional)
         except BaseException:
             self.reader.close()
@@ -94,15 +178,27 @@ class InputTable:
             if not absent:
                 self.names[g] = names
         if missing:
+            hint = "map other names with --columns"
+            if ("q" in self.names and any(g in required for g in ("qd", "qdd"))
+                    and self.columns.time_column(header) is not None
+                    and not any(c in header for g in ("qd", "qdd")
+                                for c in self.columns.group(g, model.joint_names,
+                                                            model.link_names))):
+                # Positions and time only: the rates can be derived from them.
+                hint = "only t and q: add --derive to take qd and qdd from them; or " + hint
             raise TrajectoryError(
                 f"missing column{'s' if len(missing) > 1 else ''} {', '.join(missing)} for "
                 f"{model.name} ({model.n} joints); the header has: "
                 f"{', '.join(header[:12])}{', ...' if len(header) > 12 else ''} "
-                f"(map other names with --columns)", self.reader.source, "header")
+                f"({hint})", self.reader.source, "header")
         if self.columns.time is not None and self.columns.time not in header:
             raise TrajectoryError(f"time column '{self.columns.time}' not in the header",
                                   self.reader.source, "header")
         self.time_name = self.columns.time_column(header)
+        o = self.options
+        if (o.start is not None or o.end is not None) and self.time_name is None:
+            raise TrajectoryError("--start and --end need a time column (t or time, or map "
+                                  "one with --columns t=NAME)", self.reader.source, "header")
         if self.loads:
             from ..io import loads as load_columns
 
@@ -120,11 +216,41 @@ class InputTable:
             c for names in self.names.values() for c in names]
         # A column may serve two groups; read it once.
         wanted = list(dict.fromkeys(wanted))
+        o = self.options
+        scale = TIME_UNITS[o.time_unit]
+        angular = [j for j, k in enumerate(self.model.kinds) if k in ANGULAR]
+        kept = 0  # rows kept so far (after the range), for --every
+        out = 0   # rows handed on so far
         for chunk in self.reader.chunks(wanted):
             cols = chunk.columns
+            t_in = cols[self.time_name] if self.time_name else None
+            # Seconds: the column itself when it is in seconds (bit for bit).
+            t = None if t_in is None else (t_in if scale == 1.0 else t_in * scale)
             groups = {g: np.column_stack([cols[c] for c in names]) if chunk.rows else
                       np.empty((0, len(names))) for g, names in self.names.items()}
-            yield Rows(chunk.start, cols[self.time_name] if self.time_name else None, groups)
+            if self.degrees and angular:
+                for g in ("q", "qd", "qdd"):
+                    if g in groups:
+                        groups[g][:, angular] = np.radians(groups[g][:, angular])
+            file_rows = None
+            if o.filters:
+                keep = np.ones(chunk.rows, dtype=bool)
+                if o.start is not None:
+                    keep &= t >= o.start
+                if o.end is not None:
+                    keep &= t <= o.end
+                if o.every > 1:
+                    idx = np.flatnonzero(keep)
+                    keep[idx[(kept + np.arange(idx.size)) % o.every != 0]] = False
+                    kept += idx.size
+                file_rows = chunk.start + np.flatnonzero(keep)
+                groups = {g: v[keep] for g, v in groups.items()}
+                if t is not None:
+                    t, t_in = t[keep], t_in[keep]
+            rows = Rows(out if o.filters else chunk.start, t, groups, t_out=t_in,
+                        file_rows=file_rows)
+            out += file_rows.size if file_rows is not None else chunk.rows
+            yield rows
 
     def close(self):
         self.reader.close()
@@ -158,13 +284,64 @@ def check_ftip(ftip, allow_nonfinite: bool = False, *, flag: bool = True):
 
 def check_outputs(model: Model, source, outputs):
     """No output may overwrite the trajectory or the robot file it was computed from."""
+    from ..io.reader import ArrowSource
+
     robot_file = [model.source] if model.source and os.path.isfile(model.source) else []
-    check_distinct_paths([source] + robot_file, outputs)
+    inputs = [] if isinstance(source, ArrowSource) else [source]
+    check_distinct_paths(inputs + robot_file, outputs)
 
 
 def with_time(rows: Rows, block: np.ndarray) -> list:
-    """The columns of (t, block): views where they are contiguous (dump blocks are)."""
-    return ([] if rows.t is None else [rows.t]) + list(block.T)
+    """The columns of (t, block), t as in the input: views where they are contiguous (dump
+    blocks are)."""
+    return ([] if rows.t_out is None else [rows.t_out]) + list(block.T)
+
+
+_PER_JOINT = re.compile(r"^(tau|g|c|q|qd|qdd)([1-9][0-9]*)$")
+
+
+def output_header(model: Model, header, dest="-", options: TableOptions | None = None,
+                  time_name: str | None = None) -> list[str]:
+    """A command's output column names as written to ``dest``: ``header`` (time column
+    first when ``time_name``) with the per-joint columns (tau1, g1, c1, q1, qd1, qdd1)
+    named after the joints with --names joints (tau_shoulder_pan_joint); for an OpenSim
+    ``.sto``/``.mot`` output the time column is ``time`` and the columns are OpenSim's
+    (see :func:`rnea.io.opensim.opensim_names`)."""
+    from ..io.reader import is_opensim
+
+    names = list(header)
+    if isinstance(dest, str) and is_opensim(dest):
+        from ..io.opensim import opensim_names
+
+        return (["time"] if time_name else []) + opensim_names(model, names)
+    if options is not None and options.names == "joints":
+        def rename(c):
+            m = _PER_JOINT.match(c)
+            if m and int(m.group(2)) <= model.n:
+                return f"{m.group(1)}_{model.joint_names[int(m.group(2)) - 1]}"
+            return c
+        names = [rename(c) for c in names]
+    return ([time_name] if time_name else []) + names
+
+
+def opensim_columns(columns: ColumnMap, model: Model) -> ColumnMap:
+    """An OpenSim table's default names: q by coordinate (= joint) name (qd, qdd as
+    ``<joint>_u``, ``<joint>_dudt``), tau as
+    ``<joint>_moment`` / ``<joint>_force`` (what OpenSim's inverse dynamics writes), unless
+    --columns maps them otherwise."""
+    from dataclasses import replace
+
+    from ..io.opensim import force_suffix
+
+    templates = dict(columns.templates)
+    templates.setdefault("q", "{joint}")
+    templates.setdefault("qd", "{joint}_u")
+    templates.setdefault("qdd", "{joint}_dudt")
+    renames = dict(columns.renames)
+    if "tau" not in templates:
+        for i, j in enumerate(model.joint_names):
+            renames.setdefault(f"tau{i + 1}", f"{j}_{force_suffix(model.kinds[i])}")
+    return replace(columns, templates=templates, renames=renames)
 
 
 def fext_for(table: InputTable, rows: Rows, q=None):
@@ -218,7 +395,7 @@ def base_for(table: InputTable, rows: Rows, velocity: str = "body"):
     # NaN passes (--allow-nan): the kernel then gives NaN, as for any other column.
     bad = np.flatnonzero(np.abs(norm - 1.0) > 1e-6)
     if bad.size:
-        r = rows.start + int(bad[0])
+        r = rows.file_row(int(bad[0]))
         reader = table.reader
         where = (f"row {r + 1}" if reader.parquet else
                  f"line {reader._line_of_row(r)} (row {r + 1})")
@@ -246,7 +423,9 @@ def ftip_for(rows: Rows, ftip_const):
     return ftip_const
 
 
-__all__ = ["BASE_VELOCITIES", "InputTable", "Rows", "base_for", "base_groups", "dump_headers",
+__all__ = ["ANGULAR", "BASE_VELOCITIES", "InputTable", "NAMES", "Rows", "TIME_UNITS",
+           "TableOptions", "opensim_columns", "output_header", "to_degrees", "base_for",
+           "base_groups", "dump_headers",
            "DUMP_FILES", "DUMP_DIR_FILES", "JOINT_TORQUES_FILE", "JOINT_TORQUE_PARTS",
            "check_extra_columns", "check_ftip", "check_outputs", "fext_for", "ftip_for",
            "refuse_floating", "with_time"]

@@ -28,6 +28,7 @@ from .table import (
     READ_AHEAD,
     InputTable,
     Rows,
+    TableOptions,
     base_for,
     base_groups,
     check_ftip,
@@ -35,6 +36,7 @@ from .table import (
     dump_headers,
     fext_for,
     ftip_for,
+    output_header,
     with_time,
 )
 
@@ -43,7 +45,8 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
             ftip=None, precision: int | None = None, allow_nonfinite: bool = False,
             threads: int | None = None, derive=None, progress: bool | None = None,
             rows_hint: int | None = None, ignore_extra: bool = False, loads=(),
-            residual: dict | None = None, base_velocity: str = "body") -> int:
+            residual: dict | None = None, base_velocity: str = "body",
+            options: TableOptions | None = None) -> int:
     """``rnea torques``: read q, qd, qdd (and ftip columns), write t, tau1..taun.
 
     ``rows_hint``: accepted for the callers that pass it (every chunk runs the compiled
@@ -68,7 +71,9 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
     of the residual force |f| (N) and moment |m| (N m), as ``rms_force``, ``rms_moment``,
     and ``weight`` (m_total |g|, N) and ``rows``. ``base_velocity``: "body" (the columns
     are the body twist and its derivative) or "mujoco" (a free joint's qvel and qacc, see
-    :func:`rnea.jobs.table.base_for`).
+    :func:`rnea.jobs.table.base_for`). ``options``: units, range, --every and output names
+    (:class:`rnea.jobs.table.TableOptions`); the time is converted to seconds before qd and
+    qdd are derived.
 
     Chunk k+1 is read while chunk k is computed and chunk k-1 written (each in a thread of
     its own). ``progress``: a bar on stderr (None: when stderr is a terminal).
@@ -85,7 +90,7 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
     table = InputTable(model, source, (("q",) if derive else ("q", "qd", "qdd"))
                        + base_groups(model), ("ftip",),
                        columns=columns, allow_nonfinite=allow_nonfinite,
-                       ignore_extra=ignore_extra, loads=loads)
+                       ignore_extra=ignore_extra, loads=loads, options=options)
     tcol = [table.time_name] if table.time_name else []
     total = 0
     made_dir = False
@@ -102,8 +107,9 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
         if dump_dir is not None:
             made_dir = _make_dump_dir(dump_dir)
         with OutputSet() as out:
-            tau_w = out.add(TableWriter(dest, tcol + list(BASE_OUTPUT[:nb])
-                                        + [f"tau{i}" for i in range(1, n + 1)], precision))
+            tau_w = out.add(TableWriter(dest, output_header(
+                model, list(BASE_OUTPUT[:nb]) + [f"tau{i}" for i in range(1, n + 1)], dest,
+                options, table.time_name), precision))
             dumps = {}
             if dump_dir is not None:
                 for fname, header in dump_headers(n, model.floating).items():
