@@ -6,6 +6,8 @@
     r = rnea.newton_euler(model, q, qd, qdd, ftip)      # r.tau, r.T, r.V, r.Vdot, r.F
     M = rnea.mass_matrix(model, q)                      # (N, n, n); also gravity_torques,
     qdd = rnea.forward_dynamics(model, q, qd, tau)      # bias_torques, tip_torques, simulate
+    out = rnea.torques(model, df)                       # a pandas/polars/pyarrow table in,
+                                                        # the same kind out (rnea.jobs.frames)
 
 Conventions: twists (w, v), wrenches (m, f), frames {i} at the link centres of mass, gravity
 entered as the base acceleration Vdot_0 = (0, -gravity), F_tip applied by the end-effector
@@ -35,10 +37,26 @@ from .kernel.terms import (
                            tip_torques,
 )
 from .model import Model, builtin_names, from_dict, load_robot, parse_yaml
+from .model.edit import with_gravity, with_payload
 
 __version__ = "0.1.0"
+
+#: The table commands on pandas, polars and pyarrow tables (rnea.jobs.frames), imported on
+#: first use (they bring the jobs layer, and pyarrow).
+_TABLE_FUNCTIONS = ("torques", "mass_matrix_table", "gravity_table", "bias_table",
+                    "tip_forces_table", "forward_table", "simulate_table")
+
+
+def __getattr__(name):
+    if name in _TABLE_FUNCTIONS:
+        from .jobs import frames
+
+        return getattr(frames, name)
+    raise AttributeError(f"module 'rnea' has no attribute {name!r}")
+
 
 __all__ = ["BaseState", "Model", "NewtonEuler", "RneaError", "RobotError", "TrajectoryError",
            "builtin_names", "from_dict", "inverse_dynamics", "load_robot", "newton_euler",
            "parse_yaml", "Simulation", "bias_torques", "forward_dynamics", "friction_torques",
-           "gravity_torques", "mass_matrix", "simulate", "tip_torques"]
+           "gravity_torques", "mass_matrix", "simulate", "tip_torques", "with_gravity",
+           "with_payload", *_TABLE_FUNCTIONS]

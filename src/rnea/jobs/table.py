@@ -93,6 +93,20 @@ class TableOptions:
         """Rows are dropped (a range or --every)."""
         return self.start is not None or self.end is not None or self.every > 1
 
+    def keep(self, rows: int, t, kept: int = 0):
+        """(the rows to keep (rows,) bool, ``kept`` + the rows in the range): of ``rows``
+        rows with times ``t`` (s; None without a time column), after ``kept`` rows in the
+        range before them (--every counts across chunks)."""
+        keep = np.ones(rows, dtype=bool)
+        if self.start is not None:
+            keep &= t >= self.start
+        if self.end is not None:
+            keep &= t <= self.end
+        idx = np.flatnonzero(keep)
+        if self.every > 1:
+            keep[idx[(kept + np.arange(idx.size)) % self.every != 0]] = False
+        return keep, kept + idx.size
+
 
 def to_degrees(model: Model, block: np.ndarray, on: bool) -> np.ndarray:
     """A (rows, n) block of joint angles or rates in SI, with the revolute (and helical)
@@ -234,15 +248,7 @@ class InputTable:
                         groups[g][:, angular] = np.radians(groups[g][:, angular])
             file_rows = None
             if o.filters:
-                keep = np.ones(chunk.rows, dtype=bool)
-                if o.start is not None:
-                    keep &= t >= o.start
-                if o.end is not None:
-                    keep &= t <= o.end
-                if o.every > 1:
-                    idx = np.flatnonzero(keep)
-                    keep[idx[(kept + np.arange(idx.size)) % o.every != 0]] = False
-                    kept += idx.size
+                keep, kept = o.keep(chunk.rows, t, kept)
                 file_rows = chunk.start + np.flatnonzero(keep)
                 groups = {g: v[keep] for g, v in groups.items()}
                 if t is not None:

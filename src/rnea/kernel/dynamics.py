@@ -244,7 +244,19 @@ def run(model, q, qd, qdd, ftip, vdot0, dump, compiled, threads, fext=None, base
 _NO_DUMP = np.empty((1, 1, 1))
 
 
-def inverse_dynamics(model: Model, q, qd, qdd, ftip=None, *, base=None, fext=None,
+def _refuse_table(q, qd, qdd):
+    """A table (pandas, polars, pyarrow) where arrays are expected: a one-line error naming
+    the function that takes tables, not numpy's or Python's TypeError."""
+    module = type(q).__module__.split(".")[0]
+    if module in ("pandas", "polars", "pyarrow") or hasattr(q, "__arrow_c_stream__"):
+        raise RneaError(f"inverse_dynamics takes arrays q, qd, qdd; for a table "
+                        f"({type(q).__name__}) with columns q1.., qd1.., qdd1.. use "
+                        "rnea.torques(model, table), which returns a table")
+    if qd is None or qdd is None:
+        raise RneaError("inverse_dynamics needs q, qd and qdd (arrays (N, n) or (n,))")
+
+
+def inverse_dynamics(model: Model, q, qd=None, qdd=None, ftip=None, *, base=None, fext=None,
                      gravity=True, threads: int | None = None,
                      compiled: bool | None = None) -> np.ndarray:
     """Joint torques tau = ID(q, qd, qdd, F_tip, fext): (N, n) float64, or (n,) for one row.
@@ -261,6 +273,7 @@ def inverse_dynamics(model: Model, q, qd, qdd, ftip=None, *, base=None, fext=Non
     ``threads``: threads for the compiled core (default all cores); ``compiled=False``
     runs the Python reference kernel instead (the same bits, slowly).
     """
+    _refuse_table(q, qd, qdd)
     single, q, qd, qdd, ftip, vdot0 = prepare(model, q, qd, qdd, ftip, gravity)
     fext = checked_loads(model, fext, q.shape[0])
     b = checked_base(model, base, q.shape[0], vdot0)

@@ -226,6 +226,15 @@ class Model:
              KernelConstants(_frozen(C), _frozen(k), self.A, self.G,
                              _frozen(T_tip_n[:3].reshape(12)), self.parent, self.tip_link))
 
+    def __repr__(self) -> str:
+        """One line: name, joints and their kinds (R revolute, P prismatic, H helical),
+        mass; e.g. ``Model('ur5', 6 joints RRRRRR, 18.6 kg)``."""
+        letters = "".join({"revolute": "R", "prismatic": "P"}.get(k, "H") for k in self.kinds)
+        n = self.n
+        joints = f"{n} joint{'s' if n != 1 else ''}" + (f" {letters}" if letters else "")
+        base = "floating base + " if self.floating else ""
+        return f"Model({self.name!r}, {base}{joints}, {self.total_mass():.4g} kg)"
+
     @property
     def n(self) -> int:
         """Number of joints."""

@@ -1,0 +1,244 @@
+"""The table commands for tables in memory: pandas, polars or pyarrow in, the same kind out.
+
+    import rnea
+    model = rnea.load_robot("ur5")
+    out = rnea.torques(model, df)                       # t, tau1..tau6, df's index kept
+    out = rnea.torques(model, df, columns={"q": "{joint}_pos", "t": "stamp"}, derive=True)
+    M = rnea.mass_matrix_table(model, df)               # also gravity_table, bias_table,
+    qdd = rnea.forward_table(model, df)                 # tip_forces_table, simulate_table
+
+One function per table command, named after it (``rnea torques`` -> :func:`torques`,
+``rnea mass-matrix`` -> :func:`mass_matrix_table`, ...; the ``_table`` suffix keeps them
+apart from the array functions :func:`rnea.mass_matrix`, :func:`rnea.gravity_torques`, ...
+of the same quantities). Each takes the command's options as keywords, with the same
+names (``columns``, ``ftip``, ``loads``, ``degrees``, ``time_unit``, ``start``, ``end``,
+``every``, ``names``, ``allow_nonfinite``, ``ignore_extra``, ``threads``), and returns the
+command's output columns in its order (the time column first when the input has one).
+
+The input is read by the very job the command runs (:mod:`rnea.jobs.commands`,
+:mod:`rnea.jobs.torques`), from an in-memory pyarrow Table; the output goes through a
+Parquet file in a private temporary directory (removed at once) and comes back as the
+input's kind, so that a table run and the command's output are the same numbers, bit for
+bit. pandas and polars are optional: a table of either is recognised by its type without
+importing them; any object with the Arrow PyCapsule interface (``__arrow_c_stream__``), a
+pyarrow Table or RecordBatch, or a dict of columns is taken too (a pyarrow Table out).
+A pandas input keeps its index (the rows kept by ``start``/``end``/``every``); pandas NaN
+is NaN (an error unless ``allow_nonfinite``).
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+
+import numpy as np
+
+from ..errors import RneaError
+from ..io.columns import ColumnMap
+from ..io.reader import ArrowSource
+from ..model import Model
+from .table import TIME_UNITS, TableOptions
+
+#: What messages call a table in memory.
+NAME = "<table>"
+
+
+def _kind(table) -> str:
+    """"pandas", "polars", "arrow" (a pyarrow Table or batch, a dict, a PyCapsule
+    exporter)."""
+    module = type(table).__module__.split(".")[0]
+    if module == "pandas" and hasattr(table, "columns") and hasattr(table, "index"):
+        return "pandas"
+    if module == "polars" and hasattr(table, "to_arrow"):
+        return "polars"
+    return "arrow"
+
+
+def to_arrow(table):
+    """(a pyarrow Table of ``table``, its kind, the pandas index or None)."""
+    import pyarrow as pa
+    import pyarrow.compute as pc
+
+    kind = _kind(table)
+    if kind == "pandas":
+        frame = table.rename(columns=str)
+        arrow = pa.Table.from_pandas(frame, preserve_index=False)
+        # pandas' NaN arrives as a null: NaN it is (not finite, unless allowed).
+        cols = [pc.fill_null(c, float("nan"))
+                if pa.types.is_floating(c.type) and c.null_count else c
+                for c in arrow.columns]
+        return pa.Table.from_arrays(cols, names=arrow.column_names), kind, table.index
+    if kind == "polars":
+        return table.to_arrow(), kind, None
+    if isinstance(table, pa.Table):
+        return table, kind, None
+    if isinstance(table, pa.RecordBatch):
+        return pa.Table.from_batches([table]), kind, None
+    if isinstance(table, dict):
+        try:
+            return pa.table({str(k): np.asarray(v) for k, v in table.items()}), kind, None
+        except (pa.ArrowInvalid, ValueError) as exc:
+            raise RneaError(f"{NAME}: cannot make a table of the dict ({exc})") from None
+    if hasattr(table, "__arrow_c_stream__"):
+        return pa.table(table), kind, None
+    raise RneaError(f"expected a table (pandas, polars or pyarrow; or a dict of columns), got "
+                    f"{type(table).__name__}; for arrays use rnea.inverse_dynamics and the "
+                    "other array functions")
+
+
+def _back(arrow, kind: str, index):
+    if kind == "pandas":
+        frame = arrow.to_pandas()
+        if index is not None:
+            frame.index = index
+        return frame
+    if kind == "polars":
+        import polars as pl
+
+        return pl.from_arrow(arrow)
+    return arrow
+
+
+def column_map(columns) -> ColumnMap | None:
+    """``columns`` as a :class:`ColumnMap`: a dict ({"q": "{joint}_pos", "t": "stamp"}),
+    KEY=NAME strings (one, or a list, as ``--columns``), a ColumnMap, or None."""
+    if columns is None or isinstance(columns, ColumnMap):
+        return columns
+    if isinstance(columns, str):
+        columns = [columns]
+    if isinstance(columns, dict):
+        columns = [f"{k}={v}" for k, v in columns.items()]
+    return ColumnMap.parse(list(columns))
+
+
+def _kept_index(index, arrow, columns: ColumnMap | None, options: TableOptions):
+    """The pandas index at the rows the job keeps (the job's own rule,
+    :meth:`TableOptions.keep`)."""
+    if index is None or not options.filters:
+        return index
+    from ..io.reader import _floats
+
+    name = (columns or ColumnMap()).time_column(arrow.column_names)
+    t = None
+    if name is not None:
+        import pyarrow as pa
+
+        t_in = _floats(arrow.column(name).cast(pa.float64()))
+        scale = TIME_UNITS[options.time_unit]
+        t = t_in if scale == 1.0 else t_in * scale
+    keep, _ = options.keep(arrow.num_rows, t)
+    return index[keep]
+
+
+def _run(job, model: Model, table, *, columns=None, degrees=False, time_unit="s",
+         start=None, end=None, every=1, names="index", **kwargs):
+    """``job(model, source, dest, ...)`` on ``table``; the result as the input's kind."""
+    import pyarrow.parquet as pq
+
+    if not isinstance(model, Model):
+        raise RneaError(f"expected a robot model (rnea.load_robot(...)) first, got "
+                        f"{type(model).__name__}")
+    arrow, kind, index = to_arrow(table)
+    cmap = column_map(columns)
+    options = TableOptions(degrees=degrees, time_unit=time_unit, start=start, end=end,
+                           every=every, names=names)
+    with tempfile.TemporaryDirectory(prefix="rnea-table-") as tmp:
+        dest = os.path.join(tmp, "out.parquet")
+        job(model, ArrowSource(arrow, NAME), dest, columns=cmap, options=options, **kwargs)
+        out = pq.read_table(dest)
+    out = out.replace_schema_metadata(None)
+    return _back(out, kind, _kept_index(index, arrow, cmap, options))
+
+
+def torques(model: Model, table, *, columns=None, ftip=None, loads=(), derive=False,
+            derive_method: str = "savgol", derive_window=None, derive_order: int | None = None,
+            base_velocity: str = "body", degrees: bool = False, time_unit: str = "s",
+            start: float | None = None, end: float | None = None, every: int = 1,
+            names: str = "index", allow_nonfinite: bool = False, ignore_extra: bool = False,
+            threads: int | None = None):
+    """``rnea torques`` on a table: q1..qn, qd1..qdn, qdd1..qddn (rad, rad/s, rad/s^2, or m
+    for prismatic joints) in; t (when present), tau1..taun (N m or N) out; a floating base
+    base_mx..base_fz first. ``derive``: take qd, qdd from t and q (``derive_method``,
+    ``derive_window`` as "0.02s" or a sample count, ``derive_order``), as ``--derive``.
+    ``ftip`` (6,): a constant tip wrench in {n+1}; ``loads``: NAME=LINK strings. See the
+    module docstring for the input kinds and the other keywords (the CLI's options)."""
+    from .torques import torques as job
+
+    derivation = None
+    if derive:
+        from .differentiate import Derivation
+
+        derivation = derive if isinstance(derive, Derivation) else Derivation(
+            derive_method, derive_window,
+            *(() if derive_order is None else (derive_order,)))
+    elif (derive_method, derive_window, derive_order) != ("savgol", None, None):
+        raise RneaError("derive_method, derive_window and derive_order need derive=True")
+    return _run(job, model, table, columns=columns, ftip=ftip, loads=loads,
+                derive=derivation, base_velocity=base_velocity, degrees=degrees,
+                time_unit=time_unit, start=start, end=end, every=every, names=names,
+                allow_nonfinite=allow_nonfinite, ignore_extra=ignore_extra, threads=threads,
+                progress=False)
+
+
+def _common(name: str, command: str, what: str, extra: str = ""):
+    def run(model: Model, table, *, columns=None, degrees: bool = False,
+            time_unit: str = "s", start: float | None = None, end: float | None = None,
+            every: int = 1, names: str = "index", allow_nonfinite: bool = False,
+            ignore_extra: bool = False, threads: int | None = None, **kwargs):
+        from . import commands
+
+        return _run(getattr(commands, name), model, table, columns=columns, degrees=degrees,
+                    time_unit=time_unit, start=start, end=end, every=every, names=names,
+                    allow_nonfinite=allow_nonfinite, ignore_extra=ignore_extra,
+                    threads=threads, **kwargs)
+    run.__name__ = run.__qualname__ = f"{name}_table"
+    run.__doc__ = (f"``rnea {command}`` on a table: {what}{extra} See the module docstring "
+                   "for the input kinds and the keywords (the CLI's options).")
+    return run
+
+
+mass_matrix_table = _common(
+    "mass_matrix", "mass-matrix",
+    "q1..qn in; t (when present), M11, M12, ..., Mnn (row-major; kg m^2, ...) out.")
+gravity_table = _common("gravity", "gravity", "q1..qn in; t (when present), g1..gn out.")
+bias_table = _common("bias", "bias", "q1..qn, qd1..qdn in; t (when present), c1..cn "
+                     "(Coriolis and centripetal, no gravity) out.")
+_tip_forces = _common("tip_forces", "tip-forces", "q1..qn and ftip_* columns (or ftip=) in; "
+                      "t (when present), tau1..taun = J^T F_tip out.",
+                      " Keywords also ftip (6,) and loads.")
+_forward = _common("forward", "forward", "q1..qn, qd1..qdn, tau1..taun in; t (when present), "
+                   "qdd1..qddn out (in degrees with degrees=True).",
+                   " Keywords also ftip (6,) and loads.")
+
+
+def tip_forces_table(model: Model, table, *, ftip=None, loads=(), **options):
+    return _tip_forces(model, table, ftip=ftip, loads=loads, **options)
+
+
+def forward_table(model: Model, table, *, ftip=None, loads=(), **options):
+    return _forward(model, table, ftip=ftip, loads=loads, **options)
+
+
+tip_forces_table.__doc__ = _tip_forces.__doc__
+forward_table.__doc__ = _forward.__doc__
+
+
+def simulate_table(model: Model, table, q0, qd0=None, *, dt: float = 1e-3, ftip=None,
+                   loads=(), base0=None, twist0=None, columns=None, degrees: bool = False,
+                   time_unit: str = "s", start: float | None = None,
+                   end: float | None = None, every: int = 1, names: str = "index",
+                   ignore_extra: bool = False):
+    """``rnea simulate`` on a table: t and tau1..taun in (each row held until the next
+    stamp), integrated by RK4 from ``q0`` (n,), ``qd0`` (n,, default zero; in degrees with
+    ``degrees=True``) with substeps of at most ``dt`` s; t, q1..qn, qd1..qdn, qdd1..qddn out
+    (a floating base: its pose, twist and twist derivative too, as the command)."""
+    from .commands import simulate as job
+
+    return _run(job, model, table, q0=q0, qd0=qd0, dt=dt, ftip=ftip, loads=loads,
+                base0=base0, twist0=twist0, columns=columns, degrees=degrees,
+                time_unit=time_unit, start=start, end=end, every=every, names=names,
+                ignore_extra=ignore_extra)
+
+
+__all__ = ["bias_table", "column_map", "forward_table", "gravity_table", "mass_matrix_table",
+           "simulate_table", "tip_forces_table", "to_arrow", "torques"]
