@@ -1,0 +1,115 @@
+""".mot and .sto (OpenSim's Storage format): a coordinates file written here by hand from
+OpenSim's documented layout (a header block ended by ``endheader``, tab-separated columns
+named after the coordinates, ``inDegrees``) gives the torques of the same motion as CSV;
+.sto outputs carry OpenSim's names and read back."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import yaml
+from conftest import assert_one_line_error, invoke, read_csv, rnea_cli, write_csv
+from random_chains import random_chain
+
+import rnea
+
+
+def motion(n, K=120, dt=0.01):
+    t = np.arange(K) * dt
+    w = np.arange(1, n + 1) * 0.9
+    return t, 0.6 * np.sin(np.outer(t, w) + 0.3)
+
+
+def write_mot(path, names, t, values, in_degrees, name="walk", sep="\t", n_rows=None):
+    """An OpenSim coordinates file as its documentation lays it out."""
+    lines = [name, "version=1", f"nRows={len(t) if n_rows is None else n_rows}",
+             f"nColumns={len(names) + 1}", f"inDegrees={'yes' if in_degrees else 'no'}",
+             "", "Units are S.I. units (second, meters, Newtons, ...)", "endheader",
+             "\t".join(["time"] + list(names))]
+    for r in range(len(t)):
+        lines.append(sep.join(f"{x:.17g}" for x in [t[r], *values[r]]))
+    path.write_text("\n".join(lines) + "\n")
+    return str(path)
+
+
+def read_sto(path):
+    """(header lines, column names, values) of an OpenSim table."""
+    lines = path.read_text().splitlines()
+    end = lines.index("endheader")
+    names = lines[end + 1].split("\t")
+    values = np.array([line.split("\t") for line in lines[end + 2:]], dtype=float)
+    return lines[:end], names, values
+
+
+def test_coordinates_in_degrees_give_the_csv_torques(tmp_path):
+    model = rnea.load_robot("ur5")
+    t, q = motion(6)
+    # Columns by coordinate name, in another order, and one the robot does not have.
+    order = [3, 0, 5, 1, 4, 2]
+    names = [model.joint_names[j] for j in order] + ["pelvis_tilt"]
+    vals = np.column_stack([np.degrees(q[:, order]), np.zeros(len(t))])
+    mot = write_mot(tmp_path / "walk.mot", names, t, vals, in_degrees=True)
+    rnea_cli("torques", "ur5", mot, "--derive", "-o", tmp_path / "forces.sto")
+    csv = write_csv(tmp_path / "walk.csv", ["t"] + [f"q{i}" for i in range(1, 7)],
+                    np.column_stack([t, q]))
+    rnea_cli("torques", "ur5", csv, "--derive", "-o", tmp_path / "forces.csv")
+    head, cols, got = read_sto(tmp_path / "forces.sto")
+    _, ref = read_csv(tmp_path / "forces.csv")
+    assert head == ["forces", "version=1", f"nRows={len(t)}", "nColumns=7", "inDegrees=no"]
+    assert cols == ["time"] + [f"{j}_moment" for j in model.joint_names]
+    np.testing.assert_array_equal(got[:, 0], t)
+    np.testing.assert_allclose(got[:, 1:], ref[:, 1:], rtol=1e-7, atol=1e-7)
+    # The same file in radians, space-separated rows.
+    mot2 = write_mot(tmp_path / "rad.mot", names, t, np.column_stack(
+        [q[:, order], np.zeros(len(t))]), in_degrees=False, sep="   ")
+    r = rnea_cli("torques", "ur5", mot2, "--derive")
+    np.testing.assert_allclose(read_csv(r.stdout)[1], ref, rtol=1e-9, atol=1e-9)
+
+
+def test_sto_forces_read_back_and_prismatic_names(tmp_path):
+    chain = random_chain(8, 3, ("revolute", "prismatic", "revolute"))
+    d = chain.to_dict()
+    for i, link in enumerate(d["links"]):
+        link["joint"] = ["hip", "slide", "knee"][i]
+    path = tmp_path / "leg.yaml"
+    path.write_text(yaml.safe_dump(d))
+    model = rnea.load_robot(str(path))
+    t, q = motion(3, K=40)
+    qd = np.gradient(q, t, axis=0)
+    qdd = np.gradient(qd, t, axis=0)
+    header = ["time"] + [f"{g}{i}" for g in ("q", "qd", "qdd") for i in (1, 2, 3)]
+    src = write_csv(tmp_path / "m.csv", header, np.column_stack([t, q, qd, qdd]))
+    rnea_cli("torques", path, src, "-o", tmp_path / "f.sto")
+    _, cols, tau = read_sto(tmp_path / "f.sto")
+    assert cols == ["time", "hip_moment", "slide_force", "knee_moment"]
+    np.testing.assert_allclose(tau[:, 1:], rnea.inverse_dynamics(model, q, qd, qdd),
+                               rtol=1e-12, atol=1e-12)
+    # Forces in, motion out (and back): simulate reads <joint>_moment / _force as tau.
+    rnea_cli("simulate", path, tmp_path / "f.sto", "--q0", ",".join(map(repr, q[0].tolist())),
+             "--qd0", ",".join(map(repr, qd[0].tolist())), "--degrees", "-o",
+             tmp_path / "sim.mot")
+    head, cols, sim = read_sto(tmp_path / "sim.mot")
+    assert "inDegrees=yes" in head
+    assert cols[:4] == ["time", "hip", "slide", "knee"] and cols[4] == "hip_u"
+    assert cols[-1] == "knee_dudt"
+    # Read back: inDegrees=yes converts the angles, the prismatic column stays metres.
+    r = rnea_cli("torques", path, tmp_path / "sim.mot")
+    tau_back = read_csv(r.stdout)[1][:, 1:]
+    np.testing.assert_allclose(sim[0, 1:4], [np.degrees(q[0, 0]), q[0, 1],
+                                             np.degrees(q[0, 2])], rtol=1e-12)
+    np.testing.assert_allclose(tau_back, tau[:, 1:], rtol=1e-6, atol=1e-6)
+
+
+@pytest.mark.parametrize("text, fragment", [
+    ("walk\nversion=1\ntime\tj1\n0\t1\n", "no 'endheader' line"),
+    ("walk\nnRows=3\nendheader\ntime\tq\n0\t1\n", "nRows=3 in the header, but 1 data rows"),
+    ("walk\nnColumns=4\nendheader\ntime\tq\n0\t1\n", "nColumns=4 in the header, but 2"),
+    ("walk\ninDegrees=maybe\nendheader\ntime\tq\n0\t1\n", "inDegrees: expected yes or no"),
+    ("walk\nendheader\ntime\tshoulder_pan_joint\n0\tx\n",
+     "line 4 (row 1), column shoulder_pan_joint: expected a number"),
+    ("walk\nendheader\ntime\tshoulder_pan_joint\n0\t1\t2\n", "line 4: expected 2 values"),
+])
+def test_bad_files(tmp_path, workdir, text, fragment):
+    (tmp_path / "bad.mot").write_text(text)
+    r = invoke(["gravity", "ur5", str(tmp_path / "bad.mot")])
+    assert_one_line_error(r, "bad.mot", fragment)
