@@ -85,8 +85,11 @@ def test_sto_forces_read_back_and_prismatic_names(tmp_path):
     np.testing.assert_allclose(tau[:, 1:], rnea.inverse_dynamics(model, q, qd, qdd),
                                rtol=1e-12, atol=1e-12)
     # Forces in, motion out (and back): simulate reads <joint>_moment / _force as tau.
-    rnea_cli("simulate", path, tmp_path / "f.sto", "--q0", ",".join(map(repr, q[0].tolist())),
-             "--qd0", ",".join(map(repr, qd[0].tolist())), "--degrees", "-o",
+    # --degrees: --q0 and --qd0 in degrees for the revolute joints too.
+    deg = np.array([np.degrees(1.0), 1.0, np.degrees(1.0)])
+    rnea_cli("simulate", path, tmp_path / "f.sto", "--q0",
+             ",".join(map(repr, (q[0] * deg).tolist())), "--qd0",
+             ",".join(map(repr, (qd[0] * deg).tolist())), "--degrees", "-o",
              tmp_path / "sim.mot")
     head, cols, sim = read_sto(tmp_path / "sim.mot")
     assert "inDegrees=yes" in head
@@ -95,8 +98,10 @@ def test_sto_forces_read_back_and_prismatic_names(tmp_path):
     # Read back: inDegrees=yes converts the angles, the prismatic column stays metres.
     r = rnea_cli("torques", path, tmp_path / "sim.mot")
     tau_back = read_csv(r.stdout)[1][:, 1:]
-    np.testing.assert_allclose(sim[0, 1:4], [np.degrees(q[0, 0]), q[0, 1],
-                                             np.degrees(q[0, 2])], rtol=1e-12)
+    np.testing.assert_allclose(sim[0, 1:4], q[0] * deg, rtol=1e-12)
+    # The motion those torques give is the motion they came from (to the error of the
+    # finite differences that made qd and qdd).
+    np.testing.assert_allclose(sim[:, 1:4] / deg, q, atol=0.05)
     np.testing.assert_allclose(tau_back, tau[:, 1:], rtol=1e-6, atol=1e-6)
 
 
