@@ -5,7 +5,14 @@ import numpy as np
 
 from rnea.errors import visible
 
-from .options import debug_option, fail, handle_errors, robot_argument, urdf_choices
+from .options import (
+    debug_option,
+    edit_model,
+    fail,
+    handle_errors,
+    robot_argument,
+    urdf_choices,
+)
 
 
 def summary(model) -> list[str]:
@@ -75,7 +82,7 @@ def check(robot, strict, debug):
     """
     from rnea import load_robot
 
-    model = load_robot(robot, **urdf_choices())
+    model = edit_model(load_robot(robot, **urdf_choices()))
     for line in summary(model):
         click.echo(line)
     if strict and model.warnings:

@@ -12,6 +12,7 @@ from .options import (
     ignore_extra_option,
     load_model,
     load_option,
+    model_edits,
     robot_argument,
     urdf_choices,
 )
@@ -62,6 +63,8 @@ def explain(robot, trajectory, row, q_text, qd_text, qdd_text, ftip, loads, prec
         if trajectory or row is not None or q_text or qd_text or qdd_text or loads:
             fail("--symbolic takes no TRAJ, --row, --load or --q/--qd/--qdd: it prints the torques "
                  "for all q, qd, qdd")
+        if model_edits():
+            fail("--gravity and --payload are not handled by --symbolic yet")
         from rnea.explain import symbolic as sym
 
         sm = sym.load(robot, **urdf_choices())

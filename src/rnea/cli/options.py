@@ -142,14 +142,25 @@ def load_model(spec: str):
     model = load_robot(spec, **urdf_choices())
     for w in model.warnings:
         click.echo(f"rnea: warning: {model.source}: {w}", err=True)
+    return edit_model(model)
+
+
+def model_edits() -> dict:
+    """The running command's --gravity and --payload that were given (text)."""
     ctx = click.get_current_context(silent=True)
     edits = dict(ctx.meta.get("rnea.edit", {})) if ctx is not None else {}
+    return {k: v for k, v in edits.items() if v is not None}
+
+
+def edit_model(model):
+    """``model`` with the running command's --gravity, then --payload, applied."""
+    edits = model_edits()
     if edits:
         from rnea.model.edit import parse_gravity, parse_payload, with_gravity, with_payload
 
-        if edits.get("gravity") is not None:
+        if "gravity" in edits:
             model = with_gravity(model, parse_gravity(edits["gravity"]))
-        if edits.get("payload") is not None:
+        if "payload" in edits:
             model = with_payload(model, *parse_payload(edits["payload"]))
     return model
 
