@@ -165,6 +165,8 @@ def test_errors(tmp_path, workdir):
     only_q = write_csv(tmp_path / "tq.csv", ["t"] + joint("q", 6), np.column_stack([t, q]))
     r = invoke(["torques", "ur5", only_q])
     assert_one_line_error(r, "tq.csv", "missing columns qd1", "--derive")
+    r = invoke(["forward", "ur5", only_q])  # forward has no --derive to suggest
+    assert "--derive" not in assert_one_line_error(r, "tq.csv", "missing columns qd1")
     seven = write_csv(tmp_path / "q7.csv", ["t"] + joint("q", 7) + joint("qd", 7)
                       + joint("qdd", 7), np.column_stack([t, q, q[:, :1], qd, qd[:, :1], qdd,
                                                           qdd[:, :1]]))

@@ -62,7 +62,11 @@ def to_arrow(table):
     kind = _kind(table)
     if kind == "pandas":
         frame = table.rename(columns=str)
-        arrow = pa.Table.from_pandas(frame, preserve_index=False)
+        try:
+            arrow = pa.Table.from_pandas(frame, preserve_index=False)
+        except (pa.ArrowException, ValueError, TypeError) as exc:
+            raise RneaError(f"{NAME}: cannot read the DataFrame's columns "
+                            f"({str(exc).splitlines()[0][:200]})") from None
         # pandas' NaN arrives as a null: NaN it is (not finite, unless allowed).
         cols = [pc.fill_null(c, float("nan"))
                 if pa.types.is_floating(c.type) and c.null_count else c

@@ -151,12 +151,16 @@ class InputTable:
     """A trajectory table with the columns of the requested groups resolved.
 
     ``required``: groups that must be present (e.g. q, qd, qdd); ``optional``: groups used
-    when present (ftip). A missing group is one error listing every missing column.
+    when present (ftip). A missing group is one error listing every missing column (which
+    suggests --derive, with ``derive_hint``, when the table has t and q but no qd, qdd).
+    ``options``: units, range and --every (:class:`TableOptions`), applied as the chunks
+    are read.
     """
 
     def __init__(self, model: Model, source, required, optional=("ftip",), *,
                  columns: ColumnMap | None = None, allow_nonfinite: bool = False,
-                 ignore_extra: bool = False, loads=(), options: TableOptions | None = None):
+                 ignore_extra: bool = False, loads=(), options: TableOptions | None = None,
+                 derive_hint: bool = False):
         from ..io import loads as load_columns
 
         self.model = model
@@ -164,6 +168,7 @@ class InputTable:
         self.columns = columns or ColumnMap()
         self.ignore_extra = ignore_extra
         self.options = options or TableOptions()
+        self.derive_hint = derive_hint
         self.reader = TableReader(source, allow_nonfinite=allow_nonfinite)
         try:
             if self.reader.opensim:
@@ -193,7 +198,7 @@ class InputTable:
                 self.names[g] = names
         if missing:
             hint = "map other names with --columns"
-            if ("q" in self.names and any(g in required for g in ("qd", "qdd"))
+            if (self.derive_hint and "q" in self.names
                     and self.columns.time_column(header) is not None
                     and not any(c in header for g in ("qd", "qdd")
                                 for c in self.columns.group(g, model.joint_names,

@@ -90,7 +90,8 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
     table = InputTable(model, source, (("q",) if derive else ("q", "qd", "qdd"))
                        + base_groups(model), ("ftip",),
                        columns=columns, allow_nonfinite=allow_nonfinite,
-                       ignore_extra=ignore_extra, loads=loads, options=options)
+                       ignore_extra=ignore_extra, loads=loads, options=options,
+                       derive_hint=True)
     tcol = [table.time_name] if table.time_name else []
     total = 0
     made_dir = False
