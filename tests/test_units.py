@@ -183,3 +183,33 @@ def test_errors(tmp_path, workdir):
     assert_one_line_error(r, "bad.csv", "line 8 (row 7)", "time must increase")
     r = invoke(["torques", "ur5", seven, "--time-unit", "min"])
     assert r.exit_code == 2
+
+
+def test_floating_simulate_in_degrees_ms_and_a_range(tmp_path):
+    from test_floating_cli import floating_robot
+
+    model, path = floating_robot(tmp_path, 6, 3)
+    assert repr(model).startswith(f"Model({model.name!r}, floating base + 3 joints ")
+    K = 14
+    t = np.arange(K) * 0.01
+    tau = np.random.default_rng(9).normal(0, 2, (K, 3))
+    si = write_csv(tmp_path / "si.csv", ["t"] + joint("tau", 3), np.column_stack([t, tau]))
+    ms = write_csv(tmp_path / "ms.csv", ["t"] + joint("tau", 3),
+                   np.column_stack([t * 1e3, tau]))
+    q0 = np.array([0.1, 0.2, -0.3])
+    rnea_cli("simulate", path, si, "--q0", ",".join(map(repr, q0.tolist())), "--start", "0.02",
+             "-o", tmp_path / "a.csv")
+    rnea_cli("simulate", path, ms, "--q0", ",".join(map(repr, in_degrees(model, q0[None])[0]
+                                                         .tolist())),
+             "--degrees", "--time-unit", "ms", "--start", "0.02", "-o", tmp_path / "b.csv")
+    ha, a = read_csv(tmp_path / "a.csv")
+    hb, b = read_csv(tmp_path / "b.csv")
+    assert ha == hb and a.shape[0] == K - 2
+    np.testing.assert_array_equal(b[:, 0], t[2:] * 1e3)
+    ref = rnea.simulate(model, t[2:], tau[2:], q0)
+    np.testing.assert_allclose(a[:, 14:17], ref.q, rtol=1e-12, atol=1e-12)
+    for lo, hi in ((1, 14), (20, 26)):  # the base: SI
+        np.testing.assert_allclose(b[:, lo:hi], a[:, lo:hi], rtol=1e-9, atol=1e-12)
+    for lo in (14, 17, 26):  # q, qd, then qdd after the base's twist derivative
+        np.testing.assert_allclose(b[:, lo:lo + 3], in_degrees(model, a[:, lo:lo + 3]),
+                                   rtol=1e-8, atol=1e-9)
