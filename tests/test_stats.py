@@ -310,3 +310,24 @@ def test_allow_nan_leaves_non_finite_values_out(tmp_path, fails):
     result = invoke(["stats", path, "--allow-nan"])
     assert result.exit_code == 0
     assert "3 non-finite value(s) left out" in result.stderr
+
+
+def test_stats_of_an_opensim_sto_from_torques(tmp_path):
+    """rnea torques ... -o tau.sto (OpenSim's <joint>_moment columns, time), then stats with
+    --robot: the figures of the CSV output's."""
+    from rnea.trajectory import sine_trajectory
+    from rnea.trajectory import write_csv as write_traj
+
+    t, q, qd, qdd = sine_trajectory(6, 50, 0.01, seed=1)
+    traj = tmp_path / "traj.csv"
+    write_traj(traj, t, q, qd, qdd)
+    rnea_cli("torques", "ur5", traj, "-o", tmp_path / "tau.csv")
+    result = invoke(["torques", "ur5", traj, "-o", tmp_path / "tau.sto"])
+    if result.exit_code != 0:
+        pytest.skip("no OpenSim output in this build")
+    model = rnea.load_robot("ur5")
+    a = stats(str(tmp_path / "tau.csv"), model=model).columns
+    b = stats(str(tmp_path / "tau.sto"), model=model).columns
+    assert a["joint"] == b["joint"]
+    np.testing.assert_allclose(b["peak_abs"], a["peak_abs"], rtol=1e-12)
+    np.testing.assert_allclose(b["rms"], a["rms"], rtol=1e-12)

@@ -13,6 +13,7 @@ from .options import (
     load_model,
     load_option,
     robot_argument,
+    table_choices,
     table_options,
     urdf_choices,
 )
@@ -84,6 +85,9 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
         fail(f"{next(filter(is_bag, trajectory))}: a ROS bag is read as one TRAJ (with -o "
              "FILE); for a batch, convert the bags with `rnea import-bag` first")
     if out_dir is not None:
+        if table_choices() != type(table_choices())():
+            fail("--degrees, --time-unit, --start, --end, --every and --names are for one "
+                 "TRAJ, not with --out-dir yet")
         if base_velocity != "body":
             fail("--base-velocity mujoco is for one TRAJ, not with --out-dir")
         if output != "-":
@@ -117,7 +121,8 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
     residual = {}
     run(model, trajectory, output, dump_dir=dump_dir, columns=column_map(columns), ftip=ftip,
         precision=precision, allow_nonfinite=allow_nan, threads=threads, derive=derivation,
-        ignore_extra=ignore_extra, loads=loads, residual=residual, base_velocity=base_velocity)
+        ignore_extra=ignore_extra, loads=loads, residual=residual, base_velocity=base_velocity,
+        options=table_choices())
     if residual:
         from rnea.jobs.torques import residual_line
 

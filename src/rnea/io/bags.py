@@ -381,9 +381,10 @@ def write_table(table: BagTable, dest: str, precision: int | None = None):
 
 
 class BagInput(str):
-    """A bag's path (a ``str``) that a :class:`rnea.io.reader.TableReader` reads as the
-    table :func:`read_bag` makes of it, for the robot's ``joint_names``; the notes go to
-    stderr as ``rnea: warning:`` lines."""
+    """A bag's path (a ``str``: checks of paths treat it as the file) that a
+    :class:`rnea.io.reader.TableReader` reads as the table :func:`read_bag` makes of it,
+    in memory, for the robot's ``joint_names``; the notes go to stderr as
+    ``rnea: warning:`` lines."""
 
     def __new__(cls, path, joint_names, topic=DEFAULT_TOPIC,
                 merge_tolerance=DEFAULT_MERGE_TOLERANCE, allow_nonfinite=False):
@@ -394,24 +395,18 @@ class BagInput(str):
         self.allow_nonfinite = allow_nonfinite
         return self
 
-    def spool(self) -> str:
-        """The bag as a temporary Parquet table (the caller removes it)."""
+    def arrow_source(self):
+        """The bag as an in-memory table (:class:`rnea.io.reader.ArrowSource`); its notes
+        printed on stderr."""
         import sys
-        import tempfile
+
+        import pyarrow as pa
+
+        from .reader import ArrowSource
 
         table = read_bag(str(self), self.joint_names, topic=self.topic,
                          merge_tolerance=self.merge_tolerance,
                          allow_nonfinite=self.allow_nonfinite)
         for line in table.notes:
             print(f"rnea: warning: {self}: {line}", file=sys.stderr)
-        fd, tmp = tempfile.mkstemp(prefix="rnea-bag-", suffix=".parquet")
-        os.close(fd)
-        try:
-            import pyarrow as pa
-            import pyarrow.parquet as pq
-
-            pq.write_table(pa.table(table.columns), tmp)
-        except BaseException:
-            os.unlink(tmp)
-            raise
-        return tmp
+        return ArrowSource(pa.table(table.columns), str(self))

@@ -131,16 +131,21 @@ class _Runs:
         return self.done
 
 
-def _group(columns: ColumnMap, group: str, header, joint_names, link_names):
+def _group(columns: ColumnMap, group: str, header, joint_names, link_names, kinds=()):
     """The names of ``group``'s columns in ``header`` for the joints, or None if absent;
-    the standard names (tau1), then those ``--names joints`` writes (tau_<joint>)."""
+    the standard names (tau1), then those ``--names joints`` writes (tau_<joint>), then, for
+    tau with the joints' ``kinds``, OpenSim's (<joint>_moment, <joint>_force)."""
     names = columns.group(group, joint_names, link_names)
     if all(c in header for c in names):
         return names
     if group not in columns.templates:
-        named = [f"{group}_{j}" for j in joint_names]
-        if all(c in header for c in named):
-            return named
+        candidates = [[f"{group}_{j}" for j in joint_names]]
+        if group == "tau" and kinds:
+            candidates.append([f"{j}_{'force' if k == 'prismatic' else 'moment'}"
+                               for j, k in zip(joint_names, kinds)])
+        for named in candidates:
+            if all(c in header for c in named):
+                return named
     return None
 
 
@@ -197,7 +202,8 @@ def stats(source, *, model: Model | None = None, trajectory=None,
           columns: ColumnMap | None = None, allow_nonfinite: bool = False) -> Stats:
     """Per-joint figures of the torques in table ``source`` (see the module's docstring).
 
-    ``source``: a table with tau1..taun (or tau_<joint> names; --columns maps apply), and
+    ``source``: a table with tau1..taun (or tau_<joint>, or with ``model`` OpenSim's
+    <joint>_moment / <joint>_force names; --columns maps apply), and
     optionally qd1..qdn and a time column t. ``model``: names the joints (and fixes n) and
     brings the limits; without it n is the count of tau1, tau2, ... columns.
     ``trajectory``: a second table, row for row the same as ``source`` (the input of
@@ -218,7 +224,8 @@ def stats(source, *, model: Model | None = None, trajectory=None,
             n = _count_joints(header, columns)
             joints = tuple(f"j{i + 1}" for i in range(n))
             links = tuple(f"link{i + 1}" for i in range(n))
-        tau = _group(columns, "tau", header, joints, links) if n else None
+        kinds = model.kinds if model is not None else ()
+        tau = _group(columns, "tau", header, joints, links, kinds) if n else None
         if tau is None:
             want = columns.group("tau", joints or ("j1",), links or ("link1",))
             raise TrajectoryError(
