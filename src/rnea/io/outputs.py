@@ -194,7 +194,7 @@ class OutputSet:
         """All outputs in place, or none: every destination is checked before the first
         rename, and a rename that fails takes back the ones before it."""
         for w in self.writers:
-            if w.dest != "-":
+            if w.dest != "-" and getattr(w, "memory", None) is None:
                 check_destination(w.dest, w.target)
         done = []
         try:

@@ -64,6 +64,25 @@ def format_columns(block, precision: int | None):
     return [np.char.mod(fmt, c) for c in cols]
 
 
+class MemoryOutput(str):
+    """A destination held in memory, for the Python table API: the name ``<table>``, and
+    the column blocks as written (``blocks``, each a list of (rows,) float arrays).
+
+    Nothing touches the file system: no temporary file, no rename."""
+
+    def __new__(cls, name: str = "<table>"):
+        self = super().__new__(cls, name)
+        self.blocks = []
+        self.header = []
+        return self
+
+    def columns(self, count: int) -> list:
+        """The written table as ``count`` float64 columns."""
+        if not self.blocks:
+            return [np.empty(0) for _ in range(count)]
+        return [np.concatenate([b[j] for b in self.blocks]) for j in range(count)]
+
+
 class TableWriter:
     """Writes a table of named float columns, atomically, to a path or to stdout (``-``).
 
@@ -76,10 +95,14 @@ class TableWriter:
 
     def __init__(self, dest, header: list[str], precision: int | None = None, *,
                  in_degrees: bool = False):
+        #: An in-memory destination (:class:`MemoryOutput`), or None.
+        self.memory = dest if isinstance(dest, MemoryOutput) else None
         self.dest = str(dest)
         #: An OpenSim output's inDegrees (its angles written in degrees).
         self.in_degrees = in_degrees
         self.header = list(header)
+        if self.memory is not None:
+            self.memory.header = self.header
         self.precision = precision
         self._open_ = False
         self._finished = False
@@ -91,20 +114,21 @@ class TableWriter:
         self._pending_rows = 0
         self._thread = None  # the writer's thread (file outputs), made on first use
         self._inflight = None  # the batch it is writing (a Future)
-        self.parquet = is_parquet(self.dest)
+        self.parquet = self.memory is None and is_parquet(self.dest)
         #: An OpenSim .sto/.mot: held until the end, its header block needs the row count.
-        self.opensim = is_opensim(self.dest)
+        self.opensim = self.memory is None and is_opensim(self.dest)
         self._held = []
         self.gzip = not self.parquet and self.dest.lower().endswith(".gz")
         self._buf = None  # the CSV formatter's output buffer
         #: The file replaced on commit: a symbolic link's target (the link stays a link).
-        self.target = os.path.realpath(self.dest) if self.dest != "-" else "-"
-        if self.dest != "-":
+        self.target = (os.path.realpath(self.dest) if self.dest != "-" and self.memory is None
+                       else self.dest)
+        if self.dest != "-" and self.memory is None:
             outputs.check_destination(self.dest, self.target)
         #: An existing device or pipe (/dev/null, a FIFO): written in place, as it can't
         #: be replaced by a file (root could, and /dev/null would be a file after).
-        self.device = self.dest != "-" and os.path.exists(self.dest) and not stat.S_ISREG(
-            os.stat(self.dest).st_mode)
+        self.device = (self.dest != "-" and self.memory is None and os.path.exists(self.dest)
+                       and not stat.S_ISREG(os.stat(self.dest).st_mode))
 
     def _open(self, columns):
         if self.dest == "-":
@@ -154,6 +178,9 @@ class TableWriter:
         """
         # CSV columns stay floats: the core formats them, to the precision too.
         columns = format_columns(block, self.precision if self.parquet else None)
+        if self.memory is not None:
+            self.memory.blocks.append(columns)
+            return
         if self.dest == "-":
             self._write(columns)
             return

@@ -16,9 +16,9 @@ names (``columns``, ``ftip``, ``loads``, ``degrees``, ``time_unit``, ``start``, 
 command's output columns in its order (the time column first when the input has one).
 
 The input is read by the very job the command runs (:mod:`rnea.jobs.commands`,
-:mod:`rnea.jobs.torques`), from an in-memory pyarrow Table; the output goes through a
-Parquet file in a private temporary directory (removed at once) and comes back as the
-input's kind, so that a table run and the command's output are the same numbers, bit for
+:mod:`rnea.jobs.torques`), from an in-memory pyarrow Table; its output is held in memory
+(:class:`rnea.io.writer.MemoryOutput`: nothing is written to the file system) and comes back
+as the input's kind, so that a table run and the command's output are the same numbers, bit for
 bit. pandas and polars are optional: a table of either is recognised by its type without
 importing them; any object with the Arrow PyCapsule interface (``__arrow_c_stream__``), a
 pyarrow Table or RecordBatch, or a dict of columns is taken too (a pyarrow Table out).
@@ -28,14 +28,12 @@ is NaN (an error unless ``allow_nonfinite``).
 
 from __future__ import annotations
 
-import os
-import tempfile
-
 import numpy as np
 
 from ..errors import RneaError
 from ..io.columns import ColumnMap
 from ..io.reader import ArrowSource
+from ..io.writer import MemoryOutput
 from ..model import Model
 from .table import TIME_UNITS, TableOptions
 
@@ -137,7 +135,7 @@ def _kept_index(index, arrow, columns: ColumnMap | None, options: TableOptions):
 def _run(job, model: Model, table, *, columns=None, degrees=False, time_unit="s",
          start=None, end=None, every=1, names="index", **kwargs):
     """``job(model, source, dest, ...)`` on ``table``; the result as the input's kind."""
-    import pyarrow.parquet as pq
+    import pyarrow as pa
 
     if not isinstance(model, Model):
         raise RneaError(f"expected a robot model (rnea.load_robot(...)) first, got "
@@ -146,11 +144,9 @@ def _run(job, model: Model, table, *, columns=None, degrees=False, time_unit="s"
     cmap = column_map(columns)
     options = TableOptions(degrees=degrees, time_unit=time_unit, start=start, end=end,
                            every=every, names=names)
-    with tempfile.TemporaryDirectory(prefix="rnea-table-") as tmp:
-        dest = os.path.join(tmp, "out.parquet")
-        job(model, ArrowSource(arrow, NAME), dest, columns=cmap, options=options, **kwargs)
-        out = pq.read_table(dest)
-    out = out.replace_schema_metadata(None)
+    dest = MemoryOutput(NAME)  # the job's output, held in memory: no file is written
+    job(model, ArrowSource(arrow, NAME), dest, columns=cmap, options=options, **kwargs)
+    out = pa.table(dict(zip(dest.header, dest.columns(len(dest.header)))))
     return _back(out, kind, _kept_index(index, arrow, cmap, options))
 
 
