@@ -181,3 +181,29 @@ def test_repr_and_load_robot():
     assert repr(locked).startswith(f"Model({locked.name!r}, {locked.n} joints ")
     with pytest.raises(rnea.RobotError, match="--tip"):
         rnea.load_robot("ur5", tip="tool0")
+
+
+def test_a_table_run_writes_no_file(tmp_path, monkeypatch):
+    """The output is held in memory: nothing appears in the working or temporary
+    directory."""
+    work, tmp = tmp_path / "work", tmp_path / "tmp"
+    work.mkdir()
+    tmp.mkdir()
+    monkeypatch.chdir(work)
+    monkeypatch.setenv("TMPDIR", str(tmp))
+    import tempfile
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp))
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("a table run made a temporary file")
+
+    for name in ("mkstemp", "mkdtemp", "TemporaryDirectory", "NamedTemporaryFile"):
+        monkeypatch.setattr(tempfile, name, refuse)
+    model = rnea.load_robot("ur5")
+    rng = np.random.default_rng(5)
+    frame = pd.DataFrame({f"{g}{i}": rng.normal(size=40) for g in ("q", "qd", "qdd")
+                          for i in range(1, 7)})
+    out = rnea.torques(model, frame)
+    assert out.shape == (40, 6)
+    assert not list(work.iterdir()) and not list(tmp.iterdir())
