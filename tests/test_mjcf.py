@@ -22,7 +22,7 @@ def rel(a, b) -> float:
     return float(np.abs(np.asarray(a) - b).max() / max(1e-300, np.abs(b).max()))
 
 
-@pytest.mark.parametrize("name", ["ant", "hopper", "walker2d", "half_cheetah"])
+@pytest.mark.parametrize("name", ["ant", "humanoid", "hopper", "walker2d", "half_cheetah"])
 def test_mjcf_through_the_cli_equals_mj_inverse(tmp_path, name):
     """Random states (q = qpos - qpos0; the free joint's qvel/qacc with --base-velocity
     mujoco): rnea torques on the imported YAML and on the .xml itself equals qfrc_inverse
@@ -92,7 +92,8 @@ BALL = """<mujoco><worldbody><body name="a"><joint name="j" type="ball"/>
 <geom size="0.1" mass="1"/></body></worldbody></mujoco>"""
 TENDON = """<mujoco><worldbody><body name="a"><joint name="j" type="hinge"/>
 <geom size="0.1" mass="1"/><site name="s1"/><site name="s2" pos="0 0 1"/></body></worldbody>
-<tendon><spatial name="t"><site site="s1"/><site site="s2"/></spatial></tendon></mujoco>"""
+<tendon><spatial name="t" stiffness="10"><site site="s1"/><site site="s2"/></spatial></tendon>
+</mujoco>"""
 
 
 @pytest.mark.parametrize("text,fragment", [(BALL, "ball joints"), (TENDON, "tendon"),
@@ -117,3 +118,14 @@ def test_mujoco_warnings_are_ours_and_leave_no_log_file(tmp_path, monkeypatch):
     _, said = mjcf.import_mjcf(tmp_path / "w.xml")
     assert any("settotalmass" in w for w in said), said
     assert sorted(p.name for p in tmp_path.iterdir()) == ["w.xml"]
+
+
+def test_a_tendon_without_force_is_a_warning(tmp_path):
+    """gymnasium's humanoid has two fixed tendons with no spring, damper, friction or limit
+    (they apply no force): each is named in a warning, and the model loads."""
+    path = tmp_path / "m.xml"
+    path.write_text(TENDON.replace(' stiffness="10"', ""))
+    result = invoke(["import-mjcf", path, "-o", tmp_path / "m.yaml"])
+    assert result.exit_code == 0, result.output
+    assert "rnea: warning:" in result.stderr
+    assert "tendon 't': applies no force" in result.stderr

@@ -11,7 +11,8 @@ read, so that defaults, classes and includes mean what MuJoCo says they mean.
 * each link's ``joint`` is the MJCF joint's name; q counts from qpos0 (q = qpos - qpos0);
 * dof_armature -> ``armature``, dof_damping -> ``viscous``, opt.gravity -> ``gravity``.
 
-Ball joints, tendons and equality constraints are errors; joint springs, friction loss, and
+Ball joints, tendons that apply a force and equality constraints are errors; force-free
+tendons (humanoid.xml has two), joint springs, friction loss, and
 armature or damping on a free joint are warnings (rnea leaves them out).
 """
 
@@ -80,8 +81,16 @@ def import_mjcf(path, source: str | None = None, name: str | None = None) -> tup
     def bname(b):
         return mm.body(b).name or f"body{b}"
 
-    if mm.ntendon:
-        raise RobotError(f"{mm.ntendon} tendon(s): rnea models joints only", source, "tendon")
+    for k in range(mm.ntendon):
+        # A tendon with no spring, damper, friction or limit applies no force (gymnasium's
+        # humanoid has two, for sensing): named in a warning. Any other is an error.
+        name = mm.tendon(k).name or f"tendon{k}"
+        if (mm.tendon_stiffness[k] or mm.tendon_damping[k] or mm.tendon_frictionloss[k]
+                or mm.tendon_limited[k]):
+            raise RobotError(f"tendon '{name}' has a spring, damper, friction or limit: rnea "
+                             "models joints only", source, "tendon")
+        warnings.append(f"tendon '{name}': applies no force (no spring, damper, friction or "
+                        "limit); left out")
     if mm.neq:
         raise RobotError(f"{mm.neq} equality constraint(s): rnea models open trees", source,
                          "equality")
