@@ -48,6 +48,11 @@ def derive(trajectory, method, window, order, dt, robot, output, columns, precis
 
     Every column of TRAJ is copied (existing qd/qdd columns are replaced). The time column
     is t or time (--columns t=NAME for another) and must be strictly increasing.
+
+    A floating base (a floating --robot, or a table with base_x base_y base_z base_qw
+    base_qx base_qy base_qz): also adds the body twist base_wx..base_vz (in {b}, angular
+    first) and its derivative base_dwx..base_dvz, derived from the poses on SE(3), in the
+    exponential chart about each sample (never from the quaternion's components).
     """
     from rnea.jobs.differentiate import Derivation, derive_table
 
@@ -58,6 +63,7 @@ def derive(trajectory, method, window, order, dt, robot, output, columns, precis
         joint_names=model.joint_names if model else None,
         link_names=model.link_names if model else None, dt=dt, precision=precision,
         allow_nonfinite=allow_nan, ignore_extra=ignore_extra,
-        robot_name=model.name if model else None)
+        robot_name=model.name if model else None,
+        floating=model.floating if model else None)
     if replaced:
         click.echo(f"rnea: replaced the existing columns {', '.join(replaced)}", err=True)

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import RneaError, TrajectoryError
+from ..io.columns import BASE_GROUPS
 
 METHODS = ("savgol", "spline", "central")
 DEFAULT_WINDOW = 11
@@ -173,9 +174,16 @@ def _savgol(t, Q, how: Derivation, source, time_name):
     from scipy.signal import savgol_filter
 
     dt = uniform_step(t, source, time_name)
+    w = _savgol_samples(how, dt, t.shape[0], source)
+    qd = savgol_filter(Q, w, how.order, deriv=1, delta=dt, axis=0, mode="interp")
+    qdd = savgol_filter(Q, w, how.order, deriv=2, delta=dt, axis=0, mode="interp")
+    return qd, qdd
+
+
+def _savgol_samples(how: Derivation, dt: float, N: int, source) -> int:
+    """The savgol window in samples for a step ``dt`` and N rows, checked."""
     window = how.window or Window(DEFAULT_WINDOW)
     w = window.samples(dt)
-    N = t.shape[0]
     if w % 2 == 0:
         raise RneaError(f"--window for savgol must be an odd number of samples (a window "
                         f"centred on each sample), got {w}")
@@ -186,9 +194,7 @@ def _savgol(t, Q, how: Derivation, source, time_name):
     if w > N:
         raise TrajectoryError(f"--window ({w} samples) is longer than the table ({N} rows)",
                               source)
-    qd = savgol_filter(Q, w, how.order, deriv=1, delta=dt, axis=0, mode="interp")
-    qdd = savgol_filter(Q, w, how.order, deriv=2, delta=dt, axis=0, mode="interp")
-    return qd, qdd
+    return w
 
 
 def _spline(t, Q, how: Derivation, source):
@@ -241,12 +247,31 @@ def joint_columns(header, columns=None, joint_names=None, link_names=None,
     return columns.group(group, js, js)
 
 
+def _base_pose_columns(header, floating, source) -> list[str]:
+    """The base pose columns to derive from (empty for none): all seven, or an error naming
+    the missing ones when the robot is floating or the table has some of them."""
+    names = list(BASE_GROUPS["base_pose"])
+    absent = [c for c in names if c not in header]
+    if floating is False or (floating is None and len(absent) == len(names)):
+        return []
+    if absent:
+        raise TrajectoryError(f"base pose column{'s' if len(absent) > 1 else ''} "
+                              f"{', '.join(absent)} missing (a floating base's twist is "
+                              f"derived from all of {', '.join(names)})", source, "header")
+    return names
+
+
 def derive_table(source, dest="-", how: Derivation | None = None, *, columns=None,
                  joint_names=None, link_names=None, dt: float | None = None,
                  robot_name: str | None = None,
                  precision=None, allow_nonfinite: bool = False,
-                 ignore_extra: bool = False) -> tuple[int, list[str]]:
+                 ignore_extra: bool = False,
+                 floating: bool | None = None) -> tuple[int, list[str]]:
     """``rnea derive``: copy the table and add (or replace) the qd and qdd columns.
+
+    A floating base (``floating`` true: the robot has one; None: the table has the seven
+    base pose columns base_x..base_qz): the base twist base_wx..base_vz and its derivative
+    base_dwx..base_dvz are added too, derived from the pose on SE(3) (:func:`derive_base`).
 
     Joints as in :func:`joint_columns`; the time column is t or time (or the ``columns``
     map's); without one, ``dt`` gives a uniform step in seconds. Every column is copied
@@ -283,6 +308,7 @@ def derive_table(source, dest="-", how: Derivation | None = None, *, columns=Non
         if columns.time is not None and columns.time not in header:
             raise TrajectoryError(f"time column '{columns.time}' not in the header",
                                   reader.source, "header")
+        pose_cols = _base_pose_columns(header, floating, reader.source)
         tname = columns.time_column(header)
         if tname is None and dt is None:
             raise TrajectoryError("no time column (t or time): map one with --columns t=NAME, "
@@ -311,6 +337,11 @@ def derive_table(source, dest="-", how: Derivation | None = None, *, columns=Non
     ls = tuple(link_names) if link_names is not None else js
     new = dict(zip(columns.group("qd", js, ls), qd.T))
     new.update(zip(columns.group("qdd", js, ls), qdd.T))
+    if pose_cols:
+        twist, dtwist = derive_base(t, np.column_stack([cols[c] for c in pose_cols]), how,
+                                    source_name, tname or "t")
+        new.update(zip(BASE_GROUPS["base_twist"], twist.T))
+        new.update(zip(BASE_GROUPS["base_dtwist"], dtwist.T))
     replaced = [h for h in header if h in new]
     out_header = [h for h in header if h not in new] + list(new)
     data = {**cols, **new}
@@ -322,3 +353,149 @@ def derive_table(source, dest="-", how: Derivation | None = None, *, columns=Non
         writer.abort()
         raise
     return N, replaced
+
+
+# ---------------------------------------------------------------------------------------
+# A floating base: the body twist and its derivative from the pose samples, on SE(3)
+#
+# The pose T(t) is never differentiated component by component (a quaternion's components
+# are not a vector space). About each sample k, the neighbours are expressed in the
+# exponential chart xi_j = log(T_k^-1 T_j), a curve in the vector space se(3) through 0 at
+# t_k, and the method's derivative weights are applied to it. With T(t) = T_k exp([xi(t)]),
+# T^-1 dT/dt = dexp_xi(xi') = xi' - ad_xi xi' / 2 + O(|xi|^2), so at t_k (xi = 0):
+#     V_b = xi'(t_k),   dV_b/dt = xi''(t_k) - ad_{xi'} xi' / 2 = xi''(t_k)
+# (ad_x x = [x, x] = 0): the chart's derivatives at 0 are exactly the body twist and its
+# derivative (tests/test_derive_se3.py checks it on closed-form motions).
+
+#: Samples on each side of a row in the local interpolating spline of a floating base
+#: (the global interpolant's weights decay by about 0.3 a sample: 1e-8 at 15).
+SPLINE_REACH = 15
+#: Rows whose charts are computed at once (memory: 16 L doubles a row for a stencil of L).
+_CHART_BLOCK = 2048
+
+
+def _lagrange_weights(ts: np.ndarray, t0: float, deriv: int) -> np.ndarray:
+    """Weights (L,) of the ``deriv``-th derivative at ``t0`` of the polynomial through the
+    values at the L times ``ts``."""
+    L = ts.shape[0]
+    V = np.vander(ts - t0, L, increasing=True)  # value at ts of the monomials (t - t0)^p
+    e = np.zeros(L)
+    e[deriv] = math.factorial(deriv)
+    return np.linalg.solve(V.T, e)
+
+
+def _stencils(t: np.ndarray, how: Derivation, source, time_name):
+    """(idx (N, L) sample indices, W1, W2 (N, L) weights of the first and second derivative
+    at each row, or W2 None for central differences, whose second derivative is the
+    gradient of the first as for the joints)."""
+    N = t.shape[0]
+    if how.method == "central":
+        base = np.clip(np.arange(N) - 1, 0, N - 3)
+        idx = base[:, None] + np.arange(3)
+        W1 = np.stack([_lagrange_weights(t[i], t[k], 1) for k, i in enumerate(idx)])
+        return idx, W1, None
+    if how.method == "savgol":
+        _scipy("savgol")
+        from scipy.signal import savgol_coeffs
+
+        dt = uniform_step(t, source, time_name)
+        w = _savgol_samples(how, dt, N, source)
+        h = w // 2
+        idx = np.clip(np.arange(N) - h, 0, N - w)[:, None] + np.arange(w)
+        W1 = np.empty((N, w))
+        W2 = np.empty((N, w))
+        pos = np.arange(N) - idx[:, 0]  # the row's place in its window (h but near the ends)
+        for p in np.unique(pos):
+            rows = pos == p
+            # mode="interp" of savgol_filter: the ends evaluate the first/last window's fit.
+            W1[rows] = savgol_coeffs(w, how.order, deriv=1, delta=dt, pos=int(p), use="dot")
+            W2[rows] = savgol_coeffs(w, how.order, deriv=2, delta=dt, pos=int(p), use="dot")
+        return idx, W1, W2
+    return _spline_stencils(t, how, source)
+
+
+def _spline_stencils(t, how: Derivation, source):
+    """The spline's weights, from a local fit about each row (the spline of
+    :func:`_spline`, restricted to the samples near the row: interpolating, the
+    :data:`SPLINE_REACH` samples on each side; least squares, three knot spans each side)."""
+    _scipy("spline")
+    from scipy.interpolate import make_interp_spline, make_lsq_spline
+
+    k = SPLINE_DEGREE
+    N = t.shape[0]
+    if N <= k:
+        raise TrajectoryError(f"a quintic spline needs at least {k + 1} rows, got {N}", source)
+    if how.window is None:
+        reach = SPLINE_REACH
+    else:
+        dt = (t[-1] - t[0]) / (N - 1)
+        span = how.window.span(dt)
+        pieces = max(1, int(math.floor((t[-1] - t[0]) / span)))
+        grid = np.linspace(t[0], t[-1], pieces + 1)
+        reach = int(math.ceil(3 * (grid[1] - grid[0]) / dt)) + k + 1
+    L = min(N, 2 * reach + 1)
+    idx = np.clip(np.arange(N) - reach, 0, N - L)[:, None] + np.arange(L)
+    W1 = np.empty((N, L))
+    W2 = np.empty((N, L))
+    cache = {}
+    for r in range(N):
+        ts = t[idx[r]]
+        if how.window is None:
+            key = (r - idx[r, 0], tuple(np.round((ts - t[r]) / (ts[-1] - ts[0]), 9)))
+        else:
+            key = None  # the knots move relative to the rows
+        if key is not None and key in cache:
+            W1[r], W2[r] = cache[key]
+            continue
+        eye = np.eye(L)
+        try:
+            if how.window is None:
+                spl = make_interp_spline(ts, eye, k=k, axis=0)
+            else:
+                inner = grid[(grid > ts[0]) & (grid < ts[-1])]
+                knots = np.r_[[ts[0]] * (k + 1), inner, [ts[-1]] * (k + 1)]
+                spl = make_lsq_spline(ts, eye, knots, k=k, axis=0)
+        except (ValueError, np.linalg.LinAlgError):
+            raise TrajectoryError(f"--window {how.window} leaves some spline pieces without "
+                                  "enough samples; use a longer window", source) from None
+        W1[r] = spl.derivative(1)(t[r])
+        W2[r] = spl.derivative(2)(t[r])
+        if key is not None:
+            cache[key] = (W1[r], W2[r])
+    return idx, W1, W2
+
+
+def derive_base(t, pose, how: Derivation | None = None, source=None, time_name: str = "t"):
+    """(V_b, dV_b/dt), each (N, 6), of a floating base from its pose samples ``pose`` (N, 7)
+    (x, y, z in m and a unit quaternion qw, qx, qy, qz of T_sb) at times ``t`` (N,) in s.
+
+    V_b = (w_b, v_b) is the body twist of {b} in {b} (rad/s, m/s), dV_b/dt its derivative
+    component by component in {b} (rad/s^2, m/s^2), as the base_twist and base_dtwist
+    columns. The method and window are those of :func:`derive`, applied in the exponential
+    chart about each sample (see the comment above; never to the quaternion's components).
+    A rotation between neighbouring samples of more than pi is aliased (as any sampling).
+    """
+    from ..model.lie import inv_se3_batch, log_se3, pose_matrices
+
+    how = how or Derivation()
+    t = check_time(t, source, time_name)
+    pose = np.asarray(pose, dtype=np.float64)
+    if pose.ndim != 2 or pose.shape[1] != 7 or pose.shape[0] != t.shape[0]:
+        raise RneaError(f"base pose must be ({t.shape[0]}, 7), got {pose.shape}", source)
+    N = t.shape[0]
+    if N < 3:
+        raise TrajectoryError(f"need at least 3 rows to differentiate, got {N}", source)
+    idx, W1, W2 = _stencils(t, how, source, time_name)
+    T = pose_matrices(pose)
+    Tinv = inv_se3_batch(T)
+    V = np.empty((N, 6))
+    dV = np.empty((N, 6)) if W2 is not None else None
+    for lo in range(0, N, _CHART_BLOCK):
+        hi = min(N, lo + _CHART_BLOCK)
+        xi = log_se3(Tinv[lo:hi, None] @ T[idx[lo:hi]])  # (rows, L, 6)
+        V[lo:hi] = np.einsum("rl,rlc->rc", W1[lo:hi], xi)
+        if dV is not None:
+            dV[lo:hi] = np.einsum("rl,rlc->rc", W2[lo:hi], xi)
+    if dV is None:
+        dV = np.gradient(V, t, axis=0, edge_order=2)
+    return V, dV

@@ -50,7 +50,9 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
     core now, whatever the size of the job).
 
     ``derive`` (a :class:`rnea.jobs.differentiate.Derivation`): read only t and q, and take
-    qd and qdd from them (see :func:`_with_derivatives`).
+    qd and qdd from them (see :func:`_with_derivatives`); a floating base: also only the
+    pose, the body twist and its derivative derived from it on SE(3)
+    (:func:`rnea.jobs.differentiate.derive_base`).
 
     ``ftip`` is a constant tip wrench (6,) used when the table has no ftip columns (finite
     unless ``allow_nonfinite``). ``ignore_extra``: read a table with columns for joints past
@@ -82,8 +84,11 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
     outputs = [dest] + ([os.path.join(dump_dir, f) for f in DUMP_DIR_FILES]
                         if dump_dir else [])
     check_outputs(model, source, outputs)
+    if derive is not None and base_velocity != "body":
+        raise RneaError("--base-velocity mujoco reads given base velocity columns; with "
+                        "--derive the base twist is derived from the pose instead")
     table = InputTable(model, source, (("q",) if derive else ("q", "qd", "qdd"))
-                       + base_groups(model), ("ftip",),
+                       + base_groups(model, ("base_pose",) if derive else None), ("ftip",),
                        columns=columns, allow_nonfinite=allow_nonfinite,
                        ignore_extra=ignore_extra, loads=loads)
     tcol = [table.time_name] if table.time_name else []
@@ -206,15 +211,24 @@ def _with_derivatives(table: InputTable, derive):
     if table.time_name is None:
         raise TrajectoryError("--derive needs a time column (t or time; map another with "
                               "--columns t=NAME)", table.source, "header")
-    parts = [(rows.t, rows["q"]) for rows in table]
+    floating = table.model.floating
+    parts = [(rows.t, rows["q"], rows["base_pose"]) for rows in table]
     n = table.model.n
     t = np.concatenate([p[0] for p in parts]) if parts else np.empty(0)
     q = np.concatenate([p[1] for p in parts]) if parts else np.empty((0, n))
     qd, qdd = differentiate(t, q, derive, table.source, table.time_name)
+    if floating:  # the base twist and its derivative from the pose, on SE(3)
+        from .differentiate import derive_base
+
+        pose = np.concatenate([p[2] for p in parts]) if parts else np.empty((0, 7))
+        twist, dtwist = derive_base(t, pose, derive, table.source, table.time_name)
     for rows in table:
         lo, hi = rows.start, rows.start + rows["q"].shape[0]
         rows.groups["qd"] = qd[lo:hi]
         rows.groups["qdd"] = qdd[lo:hi]
+        if floating:
+            rows.groups["base_twist"] = twist[lo:hi]
+            rows.groups["base_dtwist"] = dtwist[lo:hi]
         yield rows
 
 
