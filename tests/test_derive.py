@@ -28,10 +28,10 @@ def sine(t):
     return np.sin(W * t), W * np.cos(W * t), -W * W * np.sin(W * t)
 
 
-def errors(t, how):
+def errors(t, how, edge=EDGE):
     q, qd_true, qdd_true = sine(t)
     qd, qdd = derive(t, q, how)
-    inner = slice(EDGE, len(t) - EDGE)
+    inner = slice(edge, len(t) - edge)
     return (np.abs(qd - qd_true)[inner].max() / W,
             np.abs(qdd - qdd_true)[inner].max() / W ** 2)
 
@@ -41,8 +41,10 @@ def errors(t, how):
                                  Derivation("spline", "50ms"), Derivation("central")],
                          ids=str)
 def test_sine_at_1khz_is_accurate(how):
+    """Away from the ends: the default savgol window (0.1 s, 101 samples here) evaluates
+    off-centre fits in its first and last half-window."""
     t = np.arange(2001) / 1000.0
-    e_qd, e_qdd = errors(t, how)
+    e_qd, e_qdd = errors(t, how, 51 if how.window is None else EDGE)
     assert e_qd < 1e-4 and e_qdd < 1e-2, (e_qd, e_qdd)
 
 
@@ -197,5 +199,7 @@ def test_torques_derive_is_derive_then_torques(workdir, monkeypatch):
     qd = np.column_stack([W * np.cos(W * t), -1.5 * np.sin(3 * t)])
     qdd = np.column_stack([-W * W * np.sin(W * t), -4.5 * np.cos(3 * t)])
     exact = rnea.inverse_dynamics(model, q, qd, qdd)
-    inner = slice(EDGE, -EDGE)
-    assert np.abs(a[inner, 1:] - exact[inner]).max() < 1e-3 * np.abs(exact).max()
+    # Away from the default window's off-centre ends (0.1 s); the 0.1 s cubic passes this
+    # 1 Hz motion's acceleration to 0.7 % (docs/debugging.md, what the filters do).
+    inner = slice(51, -51)
+    assert np.abs(a[inner, 1:] - exact[inner]).max() < 1e-2 * np.abs(exact).max()

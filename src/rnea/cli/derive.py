@@ -25,8 +25,8 @@ method_choice = click.Choice(["savgol", "spline", "central"])
               help="savgol: Savitzky-Golay (smooths; uniform time); spline: quintic spline "
                    "(any time steps); central: central differences (any, no smoothing).")
 @click.option("--window", "-w", default=None, metavar="N|Ts",
-              help="Window: N samples (odd, savgol default 11) or a time such as 0.02s or "
-                   "20ms. For spline: the knot spacing (default: interpolate every sample).")
+              help="Window: N samples (odd) or a time such as 0.02s or 20ms (savgol default "
+                   "0.1s). For spline: the knot spacing (default: interpolate every sample).")
 @click.option("--order", type=click.IntRange(min=2), default=3, show_default=True,
               help="Polynomial order of the savgol fit.")
 @click.option("--dt", type=float, default=None, metavar="SECONDS",
@@ -58,12 +58,15 @@ def derive(trajectory, method, window, order, dt, robot, output, columns, precis
 
     how = Derivation(method, window, order)
     model = load_model(robot) if robot else None
+    said = []
     rows, replaced = derive_table(
         trajectory, output, how, columns=column_map(columns),
         joint_names=model.joint_names if model else None,
         link_names=model.link_names if model else None, dt=dt, precision=precision,
         allow_nonfinite=allow_nan, ignore_extra=ignore_extra,
         robot_name=model.name if model else None,
-        floating=model.floating if model else None)
+        floating=model.floating if model else None, warnings=said)
+    for w in said:
+        click.echo(f"rnea: warning: {trajectory}: {w}", err=True)
     if replaced:
         click.echo(f"rnea: replaced the existing columns {', '.join(replaced)}", err=True)

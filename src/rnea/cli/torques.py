@@ -104,9 +104,13 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
         fail("-j/--jobs, --force and --scheduler need --out-dir DIR")
     (trajectory,) = trajectory
     residual = {}
+    said = []
     run(model, trajectory, output, dump_dir=dump_dir, columns=column_map(columns), ftip=ftip,
         precision=precision, allow_nonfinite=allow_nan, threads=threads, derive=derivation,
-        ignore_extra=ignore_extra, loads=loads, residual=residual, base_velocity=base_velocity)
+        ignore_extra=ignore_extra, loads=loads, residual=residual, base_velocity=base_velocity,
+        warnings=said)
+    for w in said:
+        click.echo(f"rnea: warning: {trajectory}: {w}", err=True)
     if residual:
         from rnea.jobs.torques import residual_line
 

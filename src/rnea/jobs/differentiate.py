@@ -4,7 +4,8 @@ Three methods, all centred (non-causal: no phase lag, each estimate uses samples
 sides), each along the time axis of a (N, n) array of positions:
 
 * ``savgol`` (default): Savitzky-Golay, a least-squares polynomial of degree ``order`` (3)
-  fitted over a sliding window of ``window`` samples (11), differentiated at the centre
+  fitted over a sliding window of ``window`` samples (default 0.1 s of samples),
+  differentiated at the centre
   (:func:`scipy.signal.savgol_filter`). Smooths noise; needs uniform sampling. In the first
   and last half-window it evaluates the polynomial fitted to the first/last whole window,
   so the estimate there is less accurate (and off-centre).
@@ -31,8 +32,23 @@ from ..errors import RneaError, TrajectoryError
 from ..io.columns import BASE_GROUPS
 
 METHODS = ("savgol", "spline", "central")
-DEFAULT_WINDOW = 11
+#: The default savgol window, in seconds (odd samples nearest it, at least order + 1 and at
+#: most the table). A time, not a number of samples, because noise grows into q-double-dot
+#: as 1/dt^2: on a 500 Hz UR5 log with 1e-4 rad of noise, 11 samples gave torque errors of
+#: 56 N m, 0.1 s below 0.6 N m (tests/test_noisy_derive.py).
+DEFAULT_WINDOW_S = 0.1
 DEFAULT_ORDER = 3
+#: The noise warning (see :func:`noise_warning`): the samples of the cubic fit whose
+#: residual estimates the noise in q, the share of q-double-dot's RMS the predicted noise
+#: may reach before a warning, and the share the suggested window brings it to.
+NOISE_FIT = 7
+NOISE_SHARE = 0.02
+NOISE_TARGET = 0.005
+#: The window of the smooth fit whose q-double-dot RMS is the scale noise is compared with.
+SCALE_WINDOW_S = 0.2
+#: Integer time stamps whose median step is at least this are not seconds (a log in ms,
+#: us or ns): an error suggesting --time-unit.
+UNIT_STEP = 0.5
 SPLINE_DEGREE = 5
 #: Largest relative spread of time steps still taken as uniform (printing round-off).
 UNIFORM_TOL = 1e-6
@@ -129,11 +145,33 @@ def _scipy(what: str):
                         "'rnea[derive]' (or use --method central)") from None
 
 
-def derive(t, q, how: Derivation | None = None, source=None, time_name: str = "t"):
+def check_time_unit(t: np.ndarray, source=None, name: str = "t", flag: str = "--time-unit"):
+    """Refuse time stamps that look like ms, us or ns rather than seconds: all integers with
+    a median step of at least :data:`UNIT_STEP` (a derivative would be off by 1e3 to 1e9)."""
+    if t.shape[0] < 2 or not np.all(t == np.round(t)):
+        return
+    step = float(np.median(np.diff(t)))
+    if step < UNIT_STEP:
+        return
+    unit, word = (("ms", "milliseconds") if step < 100 else
+                  ("us", "microseconds") if step < 1e5 else ("ns", "nanoseconds"))
+    raise TrajectoryError(f"integer time stamps {step:g} apart: {name} looks like {word}; "
+                          f"give {flag} {unit}", source, f"column {name}")
+
+
+def derive(t, q, how: Derivation | None = None, source=None, time_name: str = "t", *,
+           warnings: list | None = None, window_flag: str = "--window",
+           check_unit: bool = True):
     """(qd, qdd), each shaped like ``q``, from positions ``q`` (N,) or (N, n) at times ``t``
-    (N,), in the units of q per second and per second squared."""
+    (N,), in the units of q per second and per second squared.
+
+    ``check_unit``: refuse integer stamps that look like ms or ns (:func:`check_time_unit`).
+    ``warnings``: a list that gets the noise warning of :func:`noise_warning`, if any
+    (``window_flag`` names the option it suggests)."""
     how = how or Derivation()
     t = check_time(t, source, time_name)
+    if check_unit:
+        check_time_unit(t, source, time_name)
     q = np.asarray(q, dtype=np.float64)
     single = q.ndim == 1
     Q = q[:, None] if single else q
@@ -149,9 +187,109 @@ def derive(t, q, how: Derivation | None = None, source=None, time_name: str = "t
         qd, qdd = _savgol(t, Q, how, source, time_name)
     else:
         qd, qdd = _spline(t, Q, how, source)
+    if warnings is not None:
+        w = noise_warning(t, Q, qdd, how, window_flag)
+        if w:
+            warnings.append(w)
     if single:
         return qd[:, 0], qdd[:, 0]
     return qd, qdd
+
+
+def _unit_noise_gain(t, how: Derivation) -> float:
+    """The std of q-double-dot that unit white noise in q gives with ``how`` (seeded: the
+    same figure every run), over at most 4000 rows away from the ends."""
+    N = min(t.shape[0], 4000)
+    noise = np.random.default_rng(0).standard_normal((N, 4))
+    _, dd = derive(t[:N], noise, how, check_unit=False)
+    h = N // 8
+    return float(np.sqrt((dd[h:N - h] ** 2).mean()))
+
+
+def _acceleration_scale(t, Q, dt) -> float:
+    """The RMS over rows and joints of q-double-dot from a cubic over
+    :data:`SCALE_WINDOW_S` (a smooth estimate: the scale the noise is compared with)."""
+    from scipy.signal import savgol_filter
+
+    N = Q.shape[0]
+    w = min(max(Window(SCALE_WINDOW_S, True).samples(dt), 11), N - 1 + N % 2)
+    qdd = savgol_filter(Q, w, 3, deriv=2, delta=dt, axis=0, mode="interp")
+    h = w // 2
+    return float(np.sqrt((qdd[h:N - h] ** 2).mean())) if N > 2 * h else 0.0
+
+
+def _noise_sigma(Q: np.ndarray) -> np.ndarray:
+    """The noise std (n,) in each column of uniformly sampled Q (N, n), from the residual of
+    a cubic fitted over :data:`NOISE_FIT` samples (its bias on a smooth motion sampled fast
+    is far smaller than sensor noise): the residual's variance is sigma^2 (1 - c_0), c_0 the
+    fit's weight on the centre sample."""
+    from scipy.signal import savgol_coeffs, savgol_filter
+
+    r = Q - savgol_filter(Q, NOISE_FIT, 3, axis=0, mode="interp")
+    h = NOISE_FIT // 2
+    c0 = savgol_coeffs(NOISE_FIT, 3, use="dot")[h]
+    return np.sqrt((r[h:-h] ** 2).mean(axis=0) / (1.0 - c0))
+
+
+def noise_warning(t, Q, qdd, how: Derivation, flag: str = "--window") -> str | None:
+    """A one-line warning when the measurement noise amplified into q-double-dot is a
+    sizeable share of it, else None.
+
+    The noise std sigma_j of each column of Q is estimated from a short fit's residual
+    (:func:`_noise_sigma`); the method's gain g (std of q-double-dot per unit white noise in
+    q) predicts the noise std g sigma_j in the derived qdd_j. The warning is given when, for
+    some joint, that is more than :data:`NOISE_SHARE` of the RMS joint acceleration (over
+    the rows and joints, from a smooth fit: :func:`_acceleration_scale`) -- the noise's
+    share of the inertial torques, joint inertias taken alike -- and it names the savgol
+    window (in seconds) that brings every joint to :data:`NOISE_TARGET`. Only for uniform sampling and at least
+    4 :data:`NOISE_FIT` rows (otherwise None); needs scipy.
+    """
+    N = t.shape[0]
+    if N < 4 * NOISE_FIT:
+        return None
+    steps = np.diff(t)
+    dt = (t[-1] - t[0]) / (N - 1)
+    if (steps.max() - steps.min()) / dt > UNIFORM_TOL:
+        return None
+    try:
+        from scipy.signal import savgol_coeffs
+    except ImportError:
+        return None
+    sigma = _noise_sigma(Q)
+    signal = _acceleration_scale(t, Q, dt)
+    if not signal > 0:
+        return None
+    noise = _unit_noise_gain(t, how) * sigma
+    share = noise / signal
+    j = int(np.argmax(share))
+    if not share[j] > NOISE_SHARE:
+        return None
+    # savgol's gain is |c2| / dt^2, falling as w^-2.5: the shortest odd window that brings
+    # the noisiest joint to the target.
+    need = NOISE_TARGET * signal / max(float(sigma.max()), 1e-300)
+    fix = None
+    order = max(how.order, 2) if how.method == "savgol" else DEFAULT_ORDER
+    w = order + 1 + order % 2
+    while w <= N:
+        g = np.linalg.norm(savgol_coeffs(w, order, deriv=2, delta=dt, use="dot"))
+        if g <= need:
+            fix = w
+            break
+        w += 2 if w < 51 else 2 * max(1, w // 20)
+    if how.method == "savgol":
+        used = f"savgol over {_savgol_samples(how, dt, N, None)} samples"
+    else:
+        used = how.method
+    pct = f"{100 * share[j]:.0f}% of" if share[j] < 10 else f"{share[j]:.0f} times"
+    text = (f"noise of about {sigma[j]:.2g} in q{j + 1} (from a {NOISE_FIT}-sample fit's "
+            f"residual) gives qdd noise about {pct} the RMS joint "
+            f"acceleration ({signal:.3g}) with {used}")
+    if fix is None:
+        return text + " (the table is too short for a window that smooths it out)"
+    opt = "" if how.method == "savgol" else (" --derive-method savgol" if flag.startswith(
+        "--derive") else " --method savgol")
+    return (text + f"; a window of {fix * dt:.3g}s would bring it to about "
+            f"{100 * NOISE_TARGET:.1g}% ({flag} {fix * dt:.3g}s{opt})")
 
 
 def uniform_step(t: np.ndarray, source=None, time_name="t") -> float:
@@ -181,9 +319,14 @@ def _savgol(t, Q, how: Derivation, source, time_name):
 
 
 def _savgol_samples(how: Derivation, dt: float, N: int, source) -> int:
-    """The savgol window in samples for a step ``dt`` and N rows, checked."""
-    window = how.window or Window(DEFAULT_WINDOW)
-    w = window.samples(dt)
+    """The savgol window in samples for a step ``dt`` and N rows, checked. The default
+    (:data:`DEFAULT_WINDOW_S`) is kept within [order + 1, N] samples, odd."""
+    if how.window is None:
+        w = Window(DEFAULT_WINDOW_S, True).samples(dt)
+        w = max(w, how.order + 1 + how.order % 2)
+        w = min(w, N - 1 + N % 2)
+    else:
+        w = how.window.samples(dt)
     if w % 2 == 0:
         raise RneaError(f"--window for savgol must be an odd number of samples (a window "
                         f"centred on each sample), got {w}")
@@ -266,7 +409,8 @@ def derive_table(source, dest="-", how: Derivation | None = None, *, columns=Non
                  robot_name: str | None = None,
                  precision=None, allow_nonfinite: bool = False,
                  ignore_extra: bool = False,
-                 floating: bool | None = None) -> tuple[int, list[str]]:
+                 floating: bool | None = None,
+                 warnings: list | None = None) -> tuple[int, list[str]]:
     """``rnea derive``: copy the table and add (or replace) the qd and qdd columns.
 
     A floating base (``floating`` true: the robot has one; None: the table has the seven
@@ -274,7 +418,8 @@ def derive_table(source, dest="-", how: Derivation | None = None, *, columns=Non
     base_dwx..base_dvz are added too, derived from the pose on SE(3) (:func:`derive_base`).
 
     Joints as in :func:`joint_columns`; the time column is t or time (or the ``columns``
-    map's); without one, ``dt`` gives a uniform step in seconds. Every column is copied
+    map's); without one, ``dt`` gives a uniform step in seconds. ``warnings``: a list that
+    gets the noise warning (:func:`noise_warning`), if any. Every column is copied
     (all must be numeric). Returns (rows, names of the columns that were replaced).
     """
     from ..io.columns import ColumnMap
@@ -331,7 +476,8 @@ def derive_table(source, dest="-", how: Derivation | None = None, *, columns=Non
     else:
         t = cols[tname]
     Q = np.column_stack([cols[c] for c in qcols]) if N else np.empty((0, len(qcols)))
-    qd, qdd = derive(t, Q, how, source_name, tname or "t")
+    qd, qdd = derive(t, Q, how, source_name, tname or "t", warnings=warnings,
+                     check_unit=dt is None)
     js = tuple(joint_names) if joint_names is not None else tuple(
         f"j{i}" for i in range(1, len(qcols) + 1))
     ls = tuple(link_names) if link_names is not None else js
@@ -339,7 +485,7 @@ def derive_table(source, dest="-", how: Derivation | None = None, *, columns=Non
     new.update(zip(columns.group("qdd", js, ls), qdd.T))
     if pose_cols:
         twist, dtwist = derive_base(t, np.column_stack([cols[c] for c in pose_cols]), how,
-                                    source_name, tname or "t")
+                                    source_name, tname or "t", check_unit=False)
         new.update(zip(BASE_GROUPS["base_twist"], twist.T))
         new.update(zip(BASE_GROUPS["base_dtwist"], dtwist.T))
     replaced = [h for h in header if h in new]
@@ -465,7 +611,8 @@ def _spline_stencils(t, how: Derivation, source):
     return idx, W1, W2
 
 
-def derive_base(t, pose, how: Derivation | None = None, source=None, time_name: str = "t"):
+def derive_base(t, pose, how: Derivation | None = None, source=None, time_name: str = "t",
+                *, check_unit: bool = True):
     """(V_b, dV_b/dt), each (N, 6), of a floating base from its pose samples ``pose`` (N, 7)
     (x, y, z in m and a unit quaternion qw, qx, qy, qz of T_sb) at times ``t`` (N,) in s.
 
@@ -479,6 +626,8 @@ def derive_base(t, pose, how: Derivation | None = None, source=None, time_name: 
 
     how = how or Derivation()
     t = check_time(t, source, time_name)
+    if check_unit:
+        check_time_unit(t, source, time_name)
     pose = np.asarray(pose, dtype=np.float64)
     if pose.ndim != 2 or pose.shape[1] != 7 or pose.shape[0] != t.shape[0]:
         raise RneaError(f"base pose must be ({t.shape[0]}, 7), got {pose.shape}", source)

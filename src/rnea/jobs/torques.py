@@ -43,7 +43,8 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
             ftip=None, precision: int | None = None, allow_nonfinite: bool = False,
             threads: int | None = None, derive=None, progress: bool | None = None,
             rows_hint: int | None = None, ignore_extra: bool = False, loads=(),
-            residual: dict | None = None, base_velocity: str = "body") -> int:
+            residual: dict | None = None, base_velocity: str = "body",
+            warnings: list | None = None) -> int:
     """``rnea torques``: read q, qd, qdd (and ftip columns), write t, tau1..taun.
 
     ``rows_hint``: accepted for the callers that pass it (every chunk runs the compiled
@@ -52,7 +53,8 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
     ``derive`` (a :class:`rnea.jobs.differentiate.Derivation`): read only t and q, and take
     qd and qdd from them (see :func:`_with_derivatives`); a floating base: also only the
     pose, the body twist and its derivative derived from it on SE(3)
-    (:func:`rnea.jobs.differentiate.derive_base`).
+    (:func:`rnea.jobs.differentiate.derive_base`). ``warnings``: a list that gets the
+    derivation's noise warning, if any (:func:`rnea.jobs.differentiate.noise_warning`).
 
     ``ftip`` is a constant tip wrench (6,) used when the table has no ftip columns (finite
     unless ``allow_nonfinite``). ``ignore_extra``: read a table with columns for joints past
@@ -100,7 +102,7 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
         table.reader.chunk_bytes = 4 * reader.CHUNK_BYTES
     # Read ahead: up to READ_AHEAD chunks wait, so the parser goes on while we compute and
     # write.
-    chunks = Prefetch(_with_derivatives(table, derive), depth=READ_AHEAD)
+    chunks = Prefetch(_with_derivatives(table, derive, warnings), depth=READ_AHEAD)
     compiled = None  # the compiled core, for every chunk
     bar = Progress("rnea torques", progress)
     try:
@@ -195,7 +197,7 @@ def newton_euler_rows(model: Model, rows: Rows, ftip, threads, compiled, fext=No
     return SimpleNamespace(tau=tau, T=T, V=V, Vdot=Vd, F=F)
 
 
-def _with_derivatives(table: InputTable, derive):
+def _with_derivatives(table: InputTable, derive, warnings=None):
     """The table's chunks, with qd and qdd derived from (t, q) when ``derive`` is given.
 
     A smoothing window reaches across chunk boundaries (and a spline spans the whole file),
@@ -216,12 +218,14 @@ def _with_derivatives(table: InputTable, derive):
     n = table.model.n
     t = np.concatenate([p[0] for p in parts]) if parts else np.empty(0)
     q = np.concatenate([p[1] for p in parts]) if parts else np.empty((0, n))
-    qd, qdd = differentiate(t, q, derive, table.source, table.time_name)
+    qd, qdd = differentiate(t, q, derive, table.source, table.time_name, warnings=warnings,
+                            window_flag="--derive-window")
     if floating:  # the base twist and its derivative from the pose, on SE(3)
         from .differentiate import derive_base
 
         pose = np.concatenate([p[2] for p in parts]) if parts else np.empty((0, 7))
-        twist, dtwist = derive_base(t, pose, derive, table.source, table.time_name)
+        twist, dtwist = derive_base(t, pose, derive, table.source, table.time_name,
+                                    check_unit=False)
     for rows in table:
         lo, hi = rows.start, rows.start + rows["q"].shape[0]
         rows.groups["qd"] = qd[lo:hi]
