@@ -241,8 +241,8 @@ def noise_warning(t, Q, qdd, how: Derivation, flag: str = "--window") -> str | N
     some joint, that is more than :data:`NOISE_SHARE` of the RMS joint acceleration (over
     the rows and joints, from a smooth fit: :func:`_acceleration_scale`) -- the noise's
     share of the inertial torques, joint inertias taken alike -- and it names the savgol
-    window (in seconds) that brings every joint to :data:`NOISE_TARGET`. Only for uniform sampling and at least
-    4 :data:`NOISE_FIT` rows (otherwise None); needs scipy.
+    window (in seconds) that brings every joint to :data:`NOISE_TARGET`. Only for uniform
+    sampling and at least 4 :data:`NOISE_FIT` rows (otherwise None); needs scipy.
     """
     N = t.shape[0]
     if N < 4 * NOISE_FIT:
