@@ -21,7 +21,7 @@ def parse_blocks(text):
     """{'V_1': (terms (k, 6), sum (6,)), 'Vdot_1': ..., 'F_1': ...} from explain's output."""
     blocks, terms = {}, []
     for line in text.splitlines():
-        if line[:2] in ("  ", "+ ") and re.match(r"^[ +] (Ad_|A_\d+ qdd?_|ad_|G_|-ad_)", line):
+        if line[:2] in ("  ", "+ ") and re.match(r"^[ +] (Ad_|A_\d+ qdd?_|ad_|G_|-ad_|-Ad_)", line):
             terms.append([float(x) for x in line[2:].split()[-6:]])
         elif line.startswith("= "):
             tokens = line.split()
@@ -199,3 +199,93 @@ links:
 def test_bad_requests_are_one_line(fails, workdir, args, fragments):
     (workdir / "traj.csv").write_text(trajectory_text(rnea.load_robot("planar-2r"), rows=5))
     fails(args, *fragments)
+
+
+# ---------------------------------------------------------------------------------------
+# A floating base (issue 17): the base is link 0, its residual the first six "torques"
+
+
+def floating_case(tmp_path, seed=4, n=5, N=3):
+    import sys
+    from pathlib import Path
+
+    import yaml
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from floating_models import floating_tree_dict, random_base, random_pose
+    from test_floating_cli import table
+    from tree_models import random_tree
+
+    d = floating_tree_dict(random_tree(seed, n), random_base(seed))
+    d["links"][1]["armature"] = 0.3  # a joint term too
+    path = tmp_path / "floating.yaml"
+    path.write_text(yaml.safe_dump(d))
+    model = rnea.load_robot(str(path))
+    rng = np.random.default_rng(seed)
+    base = rnea.BaseState(random_pose(rng, N), rng.normal(0, 1, (N, 6)),
+                          rng.normal(0, 2, (N, 6)))
+    q, qd, qdd = (rng.uniform(-1.5, 1.5, (N, n)) for _ in range(3))
+    f = rng.normal(0, 5, (N, 3))
+    extra = {f"g_f{c}": f[:, k] for k, c in enumerate("xyz")}
+    traj = table(tmp_path / "in.csv", base, q, qd, qdd, extra, seed)
+    return model, path, traj, base, q, qd, qdd
+
+
+def test_explain_a_floating_base_equals_torques(tmp_path):
+    """Every row: explain's result line (base_mx..base_fz, tau1..taun) equals rnea torques'
+    output for that row at the printed precision, with a load on the base and one on a
+    link; the printed terms add up (the base's Vdot_0 and its F_0 = residual among them),
+    and the base's V_0 and F_0 equal the dump's link 0."""
+    model, robot, traj, base, q, qd, qdd = floating_case(tmp_path)
+    loads = ["--load", f"g={model.base_name}"]
+    out = tmp_path / "tau.csv"
+    r = invoke(["torques", robot, traj, "-o", out, "--dump-dir", tmp_path / "d", *loads])
+    assert r.exit_code == 0, r.output
+    header, tau = read_csv(out)
+    _, V = read_csv(tmp_path / "d" / "twists.csv")
+    _, F = read_csv(tmp_path / "d" / "wrenches.csv")
+    for row in (1, 2, 3):
+        r = invoke(["explain", robot, traj, "--row", row, "--precision", 17, *loads])
+        assert r.exit_code == 0, r.output
+        text = r.stdout
+        lines = text.splitlines()
+        k = lines.index(next(x for x in lines if x.startswith("Result")))
+        assert lines[k + 1].split() == header[1:]
+        got = np.array([float(x) for x in lines[k + 2].split()[:len(header) - 1]])
+        assert np.allclose(got, tau[row - 1, 1:], rtol=1e-14, atol=1e-12), (got, tau[row - 1])
+        blocks = parse_blocks(text)
+        for name, (terms, total) in blocks.items():
+            if len(terms):
+                assert np.allclose(terms.sum(axis=0), total, atol=1e-9), name
+        assert np.allclose(blocks["F_0"][1], F[row - 1, 1:7], atol=1e-11)
+        assert np.allclose(blocks["V_0"][1], V[row - 1, 1:7], atol=1e-14)
+        assert "residual" in text
+        # Vdot_0 = dV_b/dt + (0, -R_sb^T gravity), the terms as printed.
+        k = next(j for j, x in enumerate(lines) if x.startswith("  dV_b/dt"))
+        dv, g = (np.array([float(x) for x in lines[k + j].split()[-6:]]) for j in range(2))
+        vd0 = np.array([float(x) for x in lines[k + 2].split()[2:8]])
+        assert lines[k + 2].split()[:2] == ["=", "Vdot_0"]
+        assert np.allclose(dv, base.dtwist[row - 1], atol=1e-14)
+        assert np.allclose(dv + g, vd0, atol=1e-12)
+
+
+def test_explain_row_floating_in_the_library(tmp_path):
+    """explain_row's tau (6 + n) is rnea.inverse_dynamics with the same base state."""
+    model, robot, traj, base, q, qd, qdd = floating_case(tmp_path, seed=6, n=7)
+    for r in range(3):
+        b = rnea.BaseState(base.pose[r], base.twist[r], base.dtwist[r])
+        ex = explain_row(model, q[r], qd[r], qdd[r], base=b)
+        ref = rnea.inverse_dynamics(model, q[r], qd[r], qdd[r], base=b)
+        assert np.allclose(ex.tau, ref, rtol=1e-13, atol=1e-12)
+        assert np.allclose(ex.base_backward.F, ref[:6], atol=1e-11)
+        text = format_explanation(ex, 8)
+        assert "base_mx" in text
+
+
+def test_explain_floating_inline_or_symbolic_is_refused(tmp_path):
+    from conftest import assert_one_line_error
+
+    model, robot, *_ = floating_case(tmp_path)
+    assert_one_line_error(invoke(["explain", robot, "--q", "0,0,0,0,0"]), "floating base",
+                          "--row")
+    assert_one_line_error(invoke(["explain", robot, "--symbolic"]), "floating base")

@@ -175,15 +175,11 @@ def test_an_unnormalised_quaternion_is_an_error_naming_its_line(tmp_path):
     assert not (tmp_path / "o.csv").exists()
 
 
-@pytest.mark.parametrize("args", [
-    ["tip-forces", "--ftip", *"000001"], ["explain", "--row", "1"]])
+@pytest.mark.parametrize("args", [["explain", "--symbolic"]])
 def test_commands_without_a_floating_base_say_so(tmp_path, args):
     """No command answers for a fixed base when given a floating one."""
     model, robot = floating_robot(tmp_path, 1, 3)
-    base, q, qd, qdd = motion(3, 4, 1)
-    traj = table(tmp_path / "in.csv", base, q, qd, qdd,
-                 {f"tau{i}": q[:, i - 1] for i in (1, 2, 3)})
-    assert_one_line_error(invoke([args[0], robot, traj, *args[1:]]), "floating base",
+    assert_one_line_error(invoke([args[0], robot, *args[1:]]), "floating base",
                           f"rnea {args[0]}")
 
 
@@ -370,3 +366,45 @@ def test_simulate_a_floating_base_and_read_it_back(tmp_path):
     assert rel(b[:, 7:], tau) < 1e-9
     assert_one_line_error(invoke(["simulate", robot, traj, "--q0", "0,0,0", "--base0", "1,2"]),
                           "--base0", "7 pose numbers")
+
+
+def test_tip_forces_with_a_floating_base_is_j_transpose_f_tip(tmp_path):
+    """tip-forces on a floating base: base_mx..base_fz then tau1..taun, the nv rows of
+    J^T F_tip, J the body Jacobian of {n+1} over (V_b, qd). The reference is virtual work:
+    F_tip . (J e_k) for each unit velocity e_k, the tip twist J e_k from the forward pass's
+    twists alone (newton_euler at that velocity, carried to {n+1}). With a load on the base,
+    minus its share (the load in {s} needs the pose columns)."""
+    model, robot = floating_robot(tmp_path, 3, 6)
+    N = 4
+    base, q, qd, qdd = motion(6, N, 3)
+    rng = np.random.default_rng(8)
+    f = rng.normal(0, 5, (N, 6))
+    extra = {f"ftip_{c}": f[:, k] for k, c in enumerate(("mx", "my", "mz", "fx", "fy", "fz"))}
+    traj = table(tmp_path / "in.csv", base, q, qd, qdd, extra, 3)
+    out = tmp_path / "o.csv"
+    r = invoke(["tip-forces", robot, traj, "-o", out])
+    assert r.exit_code == 0, r.output
+    header, got = read_csv(out)
+    assert header == ["t", *BASE_OUTPUT, *[f"tau{i}" for i in range(1, 7)]]
+    Ad_tip = lie.adjoint(np.asarray(model.T_tip_n))
+    nv = model.nv
+    for r_ in range(N):
+        J = np.empty((6, nv))
+        for k in range(nv):
+            e = np.zeros(nv)
+            e[k] = 1.0
+            ne = rnea.newton_euler(model, q[r_], e[6:], np.zeros(6),
+                                   base=rnea.BaseState(base.pose[r_], e[:6]), gravity=False)
+            J[:, k] = Ad_tip @ ne.V[model.tip_link + 1]
+        assert rel(got[r_, 1:], J.T @ f[r_]) < 1e-12
+    # A load on the base (its force columns; the pose places it).
+    g = rng.normal(0, 5, (N, 3))
+    traj = table(tmp_path / "in2.csv", base, q, qd, qdd,
+                 {**extra, **{f"g_f{c}": g[:, k] for k, c in enumerate("xyz")}}, 3)
+    r = invoke(["tip-forces", robot, traj, "-o", out, "--load", "g=trunk"])
+    assert r.exit_code == 0, r.output
+    with_load = read_csv(out)[1]
+    R = lie.quaternion_matrices(base.pose[:, 3:])
+    f_b = np.einsum("nji,nj->ni", R, g)  # the load's force in {b}, at {b}'s origin
+    assert rel(with_load[:, 1:] - got[:, 1:], np.c_[np.zeros((N, 3)), -f_b,
+                                                    np.zeros((N, 6))]) < 1e-10

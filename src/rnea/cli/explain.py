@@ -50,15 +50,19 @@ def explain(robot, trajectory, row, q_text, qd_text, qdd_text, ftip, loads, prec
 
     With --symbolic (no TRAJ): the simplified closed-form torques of ROBOT, with its
     `parameters:` kept as symbols.
+
+    A floating base: TRAJ's base columns give the base's pose, twist and derivative; the
+    base is link 0 (its twist and acceleration start the forward pass) and its wrench
+    balance, the residual base_mx..base_fz in {b}, ends the backward pass.
     """
     from rnea.jobs.table import check_ftip
 
     ftip = check_ftip(ftip, flag=False)
-    from rnea.jobs.table import refuse_floating
-
-    # The term-by-term account is written for a fixed base.
-    refuse_floating(load_model(robot), "explain")
     if symbolic:
+        from rnea.jobs.table import refuse_floating
+
+        # The closed form is written for a fixed base.
+        refuse_floating(load_model(robot), "explain --symbolic")
         if trajectory or row is not None or q_text or qd_text or qdd_text or loads:
             fail("--symbolic takes no TRAJ, --row, --load or --q/--qd/--qdd: it prints the torques "
                  "for all q, qd, qdd")
@@ -85,12 +89,15 @@ def explain(robot, trajectory, row, q_text, qd_text, qdd_text, ftip, loads, prec
         f = r.ftip if r.ftip is not None else ftip
         when = f", {r.time_name} = {r.t:g} s" if r.t is not None else ""
         title = f"rnea explain: {model.name} ({model.n} joints), row {row} of {r.source}{when}"
-        terms = r.loads
+        terms, base = r.loads, r.base
     elif inline:
         if row is not None:
             fail("--row needs a TRAJ file")
         if q_text is None:
             fail("--qd/--qdd need --q too")
+        if model.floating:
+            fail(f"{model.name} has a floating base: give a TRAJ row (--row K), which holds "
+                 "the base's pose, twist and its derivative")
         zeros = ",".join(["0"] * model.n)
         q = parse_vector(q_text, model.n, "--q", model.name)
         qd = parse_vector(qd_text if qd_text is not None else zeros, model.n, "--qd",
@@ -99,10 +106,10 @@ def explain(robot, trajectory, row, q_text, qd_text, qdd_text, ftip, loads, prec
                            model.name)
         if loads:
             fail("--load reads its columns from a TRAJ row (give TRAJ --row K)")
-        f, terms = ftip, ()
+        f, terms, base = ftip, (), None
         title = f"rnea explain: {model.name} ({model.n} joints), q, qd, qdd as given"
     else:
         fail("nothing to explain: give TRAJ --row K, or --q (with --qd, --qdd), "
              "or --symbolic")
-    click.echo(format_explanation(explain_row(model, q, qd, qdd, f, terms), precision, title),
-               nl=False)
+    click.echo(format_explanation(explain_row(model, q, qd, qdd, f, terms, base), precision,
+                                  title), nl=False)

@@ -82,6 +82,20 @@ class Backward:
 
 
 @dataclass(frozen=True)
+class BaseMotion:
+    """A floating base's row: its pose (7,) in {s}, T = T_{b,s} (4, 4), the body twist
+    V_b, its derivative dV_b, the gravity term -(0, R^T g) and their sum Vdot_0 (the base
+    acceleration the recursion starts from), all (6,) in {b}."""
+
+    pose: np.ndarray
+    T: np.ndarray
+    V: np.ndarray
+    dV: np.ndarray
+    gravity: np.ndarray
+    Vdot: np.ndarray
+
+
+@dataclass(frozen=True)
 class Explanation:
     """The recursion for one row: inputs, forward steps (base out), backward steps (tip in)."""
 
@@ -96,63 +110,102 @@ class Explanation:
     tau_rb: np.ndarray   # F_i . A_i, the rigid-body torques (n,)
     joint_terms: dict    # "armature", "viscous", "coulomb" -> (n,), when the model has any
     tau: np.ndarray      # what rnea torques writes: tau_rb plus the joint terms
-    loads: tuple = ()    # (name, link index, wrench (6,) in {0} about its origin)
+    loads: tuple = ()    # (name, fext row, wrench (6,) in {0} about its origin)
+    base: BaseMotion | None = None  # a floating base's motion (then tau is (6 + n,))
+    base_backward: Backward | None = None  # its wrench balance: F_b, the residual
 
 
-def explain_row(model: Model, q, qd, qdd, ftip=None, loads=()) -> Explanation:
+def explain_row(model: Model, q, qd, qdd, ftip=None, loads=(), base=None) -> Explanation:
     """The terms of every equation for one row (q, qd, qdd: (n,); ftip: (6,) or None).
 
-    ``loads``: (name, link index 0-based, wrench (m, f) (6,) on that link in {0} about its
-    origin), each shown as its own term on its link."""
+    ``loads``: (name, row of the kernel's fext -- the link index 0-based, or for a floating
+    base 0 the base and i link i --, wrench (m, f) (6,) on that link in {0} (the world {s}
+    for a floating base) about its origin), each shown as its own term on its link.
+
+    A floating base: ``base`` a :class:`rnea.BaseState` of one row (pose (7,), body twist
+    (6,), its derivative (6,); default at rest at the identity). The base is link 0: its
+    twist and acceleration start the forward pass, its wrench balance ends the backward
+    pass, and the residual F_b (in {b}) comes first in ``tau`` (6 + n,), as in rnea
+    torques."""
     q, qd, qdd = (np.asarray(x, dtype=np.float64).reshape(-1) for x in (q, qd, qdd))
     ftip = np.zeros(6) if ftip is None else np.asarray(ftip, dtype=np.float64).reshape(6)
     n = model.n
+    off = 1 if model.floating else 0  # the kernel's row of link 1
     fext = None
     if loads:
-        fext = np.zeros((n, 6))
+        fext = np.zeros((n + off, 6))
         for _, k, w in loads:
             fext[k] += w
-    r = dynamics.newton_euler(model, q, qd, qdd, ftip, fext=fext)
-    vdot0 = model.vdot0
+    b = None
+    if model.floating:
+        bs = dynamics.base_state(base) if base is not None else dynamics.BaseState()
+        b = dynamics.BaseState(*(None if x is None else np.asarray(x, dtype=np.float64)
+                                 .reshape(-1) for x in (bs.pose, bs.twist, bs.dtwist)))
+    r = dynamics.newton_euler(model, q, qd, qdd, ftip, fext=fext, base=b)
+    T, V, Vd, F = (x[off:] for x in (r.T, r.V, r.Vdot, r.F))
+    tau_rb = r.tau[6 * off:]
+    if model.floating:
+        R_sb = lie.inv_se3(r.T[0])[:3, :3]
+        g_term = np.r_[np.zeros(3), -R_sb.T @ np.asarray(model.gravity, dtype=float)]
+        pose = dynamics.HOME_POSE if b.pose is None else b.pose
+        dV = np.zeros(6) if b.dtwist is None else b.dtwist
+        bm = BaseMotion(np.asarray(pose, dtype=float), r.T[0], r.V[0], dV, g_term, r.Vdot[0])
+        V0, vdot0 = r.V[0], r.Vdot[0]
+        Ts0 = lie.inv_se3(r.T[0])
+    else:
+        bm, V0, vdot0, Ts0 = None, np.zeros(6), model.vdot0, np.eye(4)
     parent = [int(p) for p in model.parent]
     forward = []
     for j in range(n):
-        Ad = lie.adjoint(r.T[j])
+        Ad = lie.adjoint(T[j])
         A = model.A[j]
         p = parent[j]
-        V_prev = r.V[p] if p >= 0 else np.zeros(6)
-        Vd_prev = r.Vdot[p] if p >= 0 else vdot0
-        forward.append(Forward(j + 1, r.T[j], A, V_prev, Ad @ V_prev, A * qd[j], r.V[j],
-                               Vd_prev, Ad @ Vd_prev, lie.ad(r.V[j]) @ A * qd[j], A * qdd[j],
-                               r.Vdot[j], p + 1))
-    # T_{0,i}: the pose of {i} in {0}, composed along the tree (for the loads' terms).
+        V_prev = V[p] if p >= 0 else V0
+        Vd_prev = Vd[p] if p >= 0 else vdot0
+        forward.append(Forward(j + 1, T[j], A, V_prev, Ad @ V_prev, A * qd[j], V[j],
+                               Vd_prev, Ad @ Vd_prev, lie.ad(V[j]) @ A * qd[j], A * qdd[j],
+                               Vd[j], p + 1))
+    # T_{0,i}: the pose of {i} in {0} (in {s} for a floating base), composed along the
+    # tree (for the loads' terms).
     T0 = []
     for j in range(n):
-        Tpj = lie.inv_se3(r.T[j])
-        T0.append(Tpj if parent[j] < 0 else T0[parent[j]] @ Tpj)
+        Tpj = lie.inv_se3(T[j])
+        T0.append(Ts0 @ Tpj if parent[j] < 0 else T0[parent[j]] @ Tpj)
     backward = []
     for j in range(n - 1, -1, -1):
-        shares = [Share(c + 1, r.T[c], r.F[c], lie.adjoint(r.T[c]).T @ r.F[c])
+        shares = [Share(c + 1, T[c], F[c], lie.adjoint(T[c]).T @ F[c])
                   for c in model.children[j]]
         if j == model.tip_link:
             T_tip = np.asarray(model.T_tip_n)
             shares.append(Share(n + 1, T_tip, ftip, lie.adjoint(T_tip).T @ ftip))
-        terms = tuple((name, -lie.adjoint(T0[j]).T @ w) for name, k, w in loads if k == j)
+        terms = tuple((name, -lie.adjoint(T0[j]).T @ w) for name, k, w in loads
+                      if k == j + off)
         G = model.G[j]
         backward.append(Backward(j + 1, parent[j] + 1, tuple(shares),
-                                 sum((sh.Ad_F for sh in shares), np.zeros(6)), G @ r.Vdot[j],
-                                 -lie.ad(r.V[j]).T @ (G @ r.V[j]), terms,
-                                 sum((t for _, t in terms), np.zeros(6)), r.F[j],
-                                 float(r.tau[j])))
+                                 sum((sh.Ad_F for sh in shares), np.zeros(6)), G @ Vd[j],
+                                 -lie.ad(V[j]).T @ (G @ V[j]), terms,
+                                 sum((t for _, t in terms), np.zeros(6)), F[j],
+                                 float(tau_rb[j])))
+    base_back = None
+    if model.floating:
+        shares = [Share(c + 1, T[c], F[c], lie.adjoint(T[c]).T @ F[c])
+                  for c in range(n) if parent[c] < 0]
+        terms = tuple((name, -lie.adjoint(Ts0).T @ w) for name, k, w in loads if k == 0)
+        G = np.asarray(model.base_G, dtype=float)
+        base_back = Backward(0, -1, tuple(shares),
+                             sum((sh.Ad_F for sh in shares), np.zeros(6)), G @ r.Vdot[0],
+                             -lie.ad(r.V[0]).T @ (G @ r.V[0]), terms,
+                             sum((t for _, t in terms), np.zeros(6)), r.F[0], float("nan"))
     parts, tau = {}, r.tau
     if model.has_joint_terms:
         from ..kernel.terms import joint_torque_parts
 
         parts = joint_torque_parts(model, qd, qdd)
         # The same sum, in the same order, as rnea.jobs.torques.torques.
-        tau = r.tau + (parts["armature"] + (parts["viscous"] + parts["coulomb"]))
-    return Explanation(model, q, qd, qdd, ftip, vdot0, tuple(forward), tuple(backward), r.tau,
-                       parts, tau, tuple(loads))
+        tau = r.tau.copy()
+        tau[6 * off:] += (parts["armature"] + (parts["viscous"] + parts["coulomb"]))
+    return Explanation(model, q, qd, qdd, ftip, vdot0, tuple(forward), tuple(backward),
+                       tau_rb, parts, tau, tuple(loads), bm, base_back)
 
 
 # ---------------------------------------------------------------------------------------
@@ -186,7 +239,8 @@ class Row:
     t: float | None
     source: str
     time_name: str | None
-    loads: tuple = ()      # (name, link index, wrench (6,) in {0} about its origin)
+    loads: tuple = ()      # (name, fext row, wrench (6,) in {0} about its origin)
+    base: object = None    # a floating base's rnea.BaseState of the row
 
 
 def read_row(model: Model, source, row: int, columns: ColumnMap | None = None, *,
@@ -197,8 +251,10 @@ def read_row(model: Model, source, row: int, columns: ColumnMap | None = None, *
 
     if row < 1:
         raise RneaError(f"--row counts data rows from 1, got {row}")
-    table = InputTable(model, source, ("q", "qd", "qdd"), ("ftip",), columns=columns,
-                       ignore_extra=ignore_extra, loads=loads)
+    from ..jobs.table import base_for, base_groups
+
+    table = InputTable(model, source, ("q", "qd", "qdd") + base_groups(model), ("ftip",),
+                       columns=columns, ignore_extra=ignore_extra, loads=loads)
     seen = 0
     try:
         for rows in table:
@@ -210,13 +266,21 @@ def read_row(model: Model, source, row: int, columns: ColumnMap | None = None, *
                 t = float(rows.t[k]) if rows.t is not None else None
                 from ..io import loads as load_columns
 
+                one = {g: v[k:k + 1] for g, v in rows.groups.items()}
+                pose = one.get("base_pose")
                 terms = tuple(
                     (ld.name, ld.index, load_columns.fext(
-                        model, (ld,), {g: v[k:k + 1] for g, v in rows.groups.items()},
-                        rows["q"][k:k + 1])[0, ld.index]) for ld in table.loads)
+                        model, (ld,), one, rows["q"][k:k + 1], pose)[0, ld.index])
+                    for ld in table.loads)
+                base = None
+                if model.floating:
+                    from ..jobs.table import Rows
+
+                    bs = base_for(table, Rows(rows.start + k, None, one))
+                    base = dynamics.BaseState(bs.pose[0], bs.twist[0], bs.dtwist[0])
                 return Row(row, rows["q"][k].copy(), rows["qd"][k].copy(),
                            rows["qdd"][k].copy(), ftip, t, table.source, table.time_name,
-                           terms)
+                           terms, base)
     finally:
         table.close()
     raise TrajectoryError(f"--row {row} is past the end: the table has {seen} data rows",
@@ -264,6 +328,7 @@ def format_explanation(ex: Explanation, precision: int = 6, title: str | None = 
     joints = [f"{j + 1} {visible(name)}" for j, name in enumerate(m.joint_names)]
     links = [visible(name) for name in m.link_names]
     jw = max(14, max(len(j) for j in joints) + 2)
+    nb = 6 if m.floating else 0  # the residual's entries before the joints' in ex.tau
     out = []
     add = out.append
     add(visible(title or f"rnea explain: {m.name} ({n} joints)"))
@@ -283,8 +348,26 @@ def format_explanation(ex: Explanation, precision: int = 6, title: str | None = 
         add(f"  {joints[j]:<{jw}}{m.kinds[j]:<11}"
             f"{L.cells([ex.q[j], ex.qd[j], ex.qdd[j]])}   {u[0]}, {u[1]}, {u[2]}")
     add("")
-    add(f"Base: V_0 = 0; gravity = ({', '.join(L.num(g) for g in m.gravity)}) m/s^2 in {{0}}, "
-        f"entered as the base acceleration Vdot_0 = (0, -gravity)")
+    fb = ex.base
+    if fb is None:
+        add(f"Base: V_0 = 0; gravity = ({', '.join(L.num(g) for g in m.gravity)}) m/s^2 in "
+            "{0}, entered as the base acceleration Vdot_0 = (0, -gravity)")
+    else:
+        add(f"Base: floating, link 0 = {{b}} ({visible(m.base_name)}); pose of {{b}} in {{s}}: "
+            f"p = ({', '.join(L.num(x) for x in fb.pose[:3])}) m, "
+            f"quaternion (qw, qx, qy, qz) = ({', '.join(L.num(x) for x in fb.pose[3:])})")
+        add("  T_{b,s} = T_sb^-1, {s} seen from {b}:")
+        add(L.header(("R", "", "", "p [m]")))
+        for r in range(3):
+            add(L.line(" ", "" if r else "T_{b,s}", fb.T[r]))
+        add(L.header(TWIST))
+        add(L.line("=", "V_0", fb.V, "rad/s, m/s: the body twist V_b"))
+        add("")
+        add(L.line(" ", "dV_b/dt", fb.dV))
+        add(L.line("+", "(0, -R_sb^T gravity)", fb.gravity))
+        add(L.line("=", "Vdot_0", fb.Vdot, "rad/s^2, m/s^2"))
+        add(f"      gravity = ({', '.join(L.num(g) for g in m.gravity)}) m/s^2 in {{s}}, "
+            "entered as the base acceleration")
     add(f"Tip:  F_{_sub(n + 1)} = F_tip = ({', '.join(L.num(f) for f in ex.ftip)}) "
         f"[N m, N] in {{{n + 1}}}, the wrench the end-effector applies to the environment"
         + ("" if m.tip_link == n - 1 else f", on link {m.tip_link + 1} "
@@ -298,7 +381,9 @@ def format_explanation(ex: Explanation, precision: int = 6, title: str | None = 
                                    " (each link after its parent p = lambda(i); 0 the base)"))
 
     def name_of(k):
-        return "base" if k == 0 else links[k - 1]
+        if k == 0:
+            return visible(m.base_name) if m.floating else "base"
+        return links[k - 1]
 
     for s in ex.forward:
         i, p = s.i, s.parent
@@ -325,12 +410,16 @@ def format_explanation(ex: Explanation, precision: int = 6, title: str | None = 
     add("")
     add("BACKWARD: tip to base" + ("" if m.is_chain else
                                    " (each link sums the wrenches its children pass it)"))
-    for s in ex.backward:
+    steps = list(ex.backward) + ([ex.base_backward] if ex.base_backward is not None else [])
+    for s in steps:
         i = s.i
         sub = _sub(i)
         add("")
-        add(f"Link {i} ({links[i - 1]}, joint {visible(m.joint_names[i - 1])}, "
-            f"{m.kinds[i - 1]}; parent {s.parent} ({name_of(s.parent)}))")
+        if i == 0:
+            add(f"Base, link 0 ({name_of(0)}): the wrench the base's motion needs, in {{b}}")
+        else:
+            add(f"Link {i} ({links[i - 1]}, joint {visible(m.joint_names[i - 1])}, "
+                f"{m.kinds[i - 1]}; parent {s.parent} ({name_of(s.parent)}))")
         for sh in s.shares:
             c = sh.c
             if c == n + 1:
@@ -345,10 +434,12 @@ def format_explanation(ex: Explanation, precision: int = 6, title: str | None = 
             add(L.line(" ", f"F_{_sub(c)}{what}", sh.F, f"in {{{c}}}"))
         if not s.shares:
             add("  (a leaf: no child, not the tip link)")
+        off = 1 if m.floating else 0
         for name, k, wrench in ex.loads:
-            if k == i - 1:
+            if k == i - 1 + off:
                 add(L.header(WRENCH))
                 add(L.line(" ", f"Fext {visible(name)}", wrench,
+                           "on the link, in {s} about its origin" if m.floating else
                            "on the link, in {0} about its origin"))
         add("")
         add(L.header(WRENCH))
@@ -361,6 +452,12 @@ def format_explanation(ex: Explanation, precision: int = 6, title: str | None = 
         add(L.line("+", f"-ad_{{V_{sub}}}^T (G_{sub} V_{sub})", s.coriolis))
         for name, term in s.loads:
             add(L.line("+", f"-Ad_{{T_{{0,{i}}}}}^T Fext {visible(name)}", term))
+        if i == 0:
+            add(L.line("=", "F_0", s.F, "N m, N: the residual"))
+            add("")
+            add("  base_mx..base_fz = F_0: the wrench that would have to act on the base, in "
+                "{b} (about 0 when the motion is free and its loads are all given)")
+            continue
         add(L.line("=", f"F_{sub}", s.F, "N m, N"))
         add("")
         add(f"  tau_{sub} = F_{sub} . A_{sub} = {L.num(s.tau)} {kinds[i - 1][3]}")
@@ -375,9 +472,13 @@ def format_explanation(ex: Explanation, precision: int = 6, title: str | None = 
         for j in range(n):
             add(f"  {joints[j]:<{jw}}" + L.cells(
                 [ex.tau_rb[j], ex.joint_terms["armature"][j], ex.joint_terms["viscous"][j],
-                 ex.joint_terms["coulomb"][j], ex.tau[j]]) + f"   {kinds[j][3]}")
+                 ex.joint_terms["coulomb"][j], ex.tau[nb + j]]) + f"   {kinds[j][3]}")
     add("")
-    add("Result")
-    add("  " + "".join(f"{f'tau{j + 1}':>{w}}" for j in range(n)))
-    add("  " + L.cells(ex.tau) + "   " + ", ".join(k[3] for k in kinds))
+    add("Result" + (" (as rnea torques writes it: the residual on the base, then the joints)"
+                    if m.floating else ""))
+    names = ([f"base_{c}" for c in WRENCH] if m.floating else []) + [
+        f"tau{j + 1}" for j in range(n)]
+    add("  " + "".join(f"{c:>{w}}" for c in names))
+    add("  " + L.cells(ex.tau) + "   " + ", ".join(
+        (["N m"] * 3 + ["N"] * 3 if m.floating else []) + [k[3] for k in kinds]))
     return "\n".join(out) + "\n"

@@ -156,7 +156,11 @@ def tip_forces(model: Model, source, dest="-", *, ftip=None,
                ignore_extra: bool = False, loads=()) -> int:
     """``rnea tip-forces``: q and ftip columns (or a constant ``ftip``) in; tau = J^T F_tip
     out; with ``loads``, minus J_i^T Fext_i for each load (the static torques that hold
-    them, gravity off)."""
+    them, gravity off).
+
+    A floating base: the nv = 6 + n rows of J^T F_tip, base first (base_mx..base_fz: the
+    tip wrench carried to {b}, in {b}, then tau1..taun); J^T F_tip does not depend on the
+    base pose, which is read (base_x..base_qz) only with ``loads`` (they are in {s})."""
     ftip = check_ftip(ftip, allow_nonfinite)
 
     def compute(table, rows):
@@ -166,10 +170,15 @@ def tip_forces(model: Model, source, dest="-", *, ftip=None,
             return derived.tip_torques(model, rows["q"], f, threads=threads)
         z = np.zeros_like(rows["q"])
         _, q, qd, qdd, f, vdot0 = kernel.prepare(model, rows["q"], z, z, f, False)
+        b = None
+        if model.floating:  # at rest, gravity off: only the pose (placing the loads)
+            b = kernel.checked_base(model, base_for(table, rows), q.shape[0], vdot0)
         return kernel.run(model, q, qd, qdd, f, vdot0, False, None, threads,
-                          kernel.checked_loads(model, fe, q.shape[0]))[0]
+                          kernel.checked_loads(model, fe, q.shape[0]), b)[0]
 
-    return _run_table(model, source, dest, ("q",), _joint_header("tau", model.n), compute,
+    pose = base_groups(model, ("base_pose",)) if loads else ()
+    return _run_table(model, source, dest, ("q",) + pose, _floating_header(model, "tau"),
+                      compute, floating_ok=True,
                       columns=columns, precision=precision, allow_nonfinite=allow_nonfinite,
                       check=_require_ftip(ftip), ignore_extra=ignore_extra, loads=loads,
                       command="tip-forces")
