@@ -408,3 +408,93 @@ def test_tip_forces_with_a_floating_base_is_j_transpose_f_tip(tmp_path):
     f_b = np.einsum("nji,nj->ni", R, g)  # the load's force in {b}, at {b}'s origin
     assert rel(with_load[:, 1:] - got[:, 1:], np.c_[np.zeros((N, 3)), -f_b,
                                                     np.zeros((N, 6))]) < 1e-10
+
+
+def test_a_batch_prints_each_files_residual_and_takes_base_velocity_mujoco(tmp_path):
+    """torques --out-dir on floating-base tables: each file's output equals its own run
+    (with --base-velocity mujoco too), and stderr has one residual line per file, named,
+    equal to the single run's figures; a file cut in parts gives the same line."""
+    from rnea.jobs import plan, pool
+
+    model, robot = floating_robot(tmp_path, 2, 4)
+    ins = tmp_path / "in"
+    ins.mkdir()
+    for k in range(3):
+        base, q, qd, qdd = motion(4, 6 + 10 * k, 30 + k)
+        table(ins / f"f{k}.csv", base, q, qd, qdd, seed=k)
+    for extra in ([], ["--base-velocity", "mujoco"]):
+        out = tmp_path / f"out{len(extra)}"
+        r = invoke(["torques", robot, ins, "--out-dir", out, *extra])
+        assert r.exit_code == 0, r.output
+        lines = [x for x in r.stderr.splitlines() if x.startswith("rnea: residual:")]
+        assert len(lines) == 3
+        for k in range(3):
+            one = invoke(["torques", robot, ins / f"f{k}.csv", "-o", tmp_path / "one.csv",
+                          *extra])
+            assert one.exit_code == 0, one.output
+            assert read_csv(out / f"f{k}.csv")[1].tolist() == \
+                read_csv(tmp_path / "one.csv")[1].tolist()
+            single = one.stderr.strip().replace("rnea: residual: ", "")
+            assert lines[k].startswith("rnea: residual: ") and \
+                lines[k].endswith(f"f{k}.csv: {single}"), (lines[k], single)
+    # mujoco and body readings differ (the option reaches the workers).
+    assert read_csv(tmp_path / "out0" / "f2.csv")[1].tolist() != \
+        read_csv(tmp_path / "out2" / "f2.csv")[1].tolist()
+    # Cut into parts: the same figures.
+    whole = pool.run(plan.Robot.load(str(robot)), [str(ins / "f2.csv")], str(tmp_path / "w"))
+    parts = pool.run(plan.Robot.load(str(robot)), [str(ins / "f2.csv")], str(tmp_path / "p"),
+                     split_bytes=400)
+    a, b = whole.results[0].residual, parts.results[0].residual
+    assert a["rows"] == b["rows"] == 26
+    assert abs(a["rms_force"] - b["rms_force"]) < 1e-12 * a["rms_force"]
+    assert abs(a["rms_moment"] - b["rms_moment"]) < 1e-12 * a["rms_moment"]
+
+
+@pytest.mark.parametrize("at_point", [True, False])
+def test_simulate_a_floating_base_with_loads_gives_back_its_torques(tmp_path, at_point):
+    """simulate --load on a floating base (a load on the base, one on a link, at point
+    columns or at the links' origins), then torques with the same loads on the simulated
+    motion: the joint torques come back and the residual is zero (each stamp's
+    acceleration is under that stamp's loads). With point columns the motion is
+    rnea.simulate's with the same fext."""
+    n = 3
+    model, robot = floating_robot(tmp_path, 6, n)
+    rng = np.random.default_rng(17)
+    K = 10
+    t = np.arange(K) * 0.01
+    tau = rng.normal(0, 2, (K, n))
+    g, h, hp = rng.normal(0, 20, (K, 3)), rng.normal(0, 10, (K, 3)), rng.normal(0, 0.5, (K, 3))
+    cols = {"t": t, **{f"tau{i + 1}": tau[:, i] for i in range(n)},
+            **{f"g_f{c}": g[:, k] for k, c in enumerate("xyz")},
+            **{f"h_f{c}": h[:, k] for k, c in enumerate("xyz")}}
+    if at_point:  # g at {s}'s origin, h at a point: the state moves neither
+        cols.update({f"h_p{c}": hp[:, k] for k, c in enumerate("xyz")})
+        cols.update({f"g_p{c}": np.zeros(K) for c in "xyz"})
+    traj = write_csv(tmp_path / "tau.csv", list(cols), np.column_stack(list(cols.values())))
+    pose0 = random_pose(rng, 1)[0]
+    tw0 = rng.normal(0, 0.5, 6)
+    loads = ["--load", "g=trunk", "--load", f"h={model.link_names[1]}"]
+    out = tmp_path / "sim.csv"
+    r = invoke(["simulate", robot, traj, "--q0", "0.1,0.2,-0.3", "--base0",
+                ",".join(repr(float(x)) for x in pose0), "--base-twist0",
+                ",".join(repr(float(x)) for x in tw0), "-o", out, *loads])
+    assert r.exit_code == 0, r.output
+    hs, sim = read_csv(out)
+    free = rnea.simulate(model, t, tau, [0.1, 0.2, -0.3], base=rnea.BaseState(pose0, tw0))
+    assert rel(sim[:, 14:14 + n], free.q) > 1e-6  # the loads move it
+    if at_point:
+        fe = np.zeros((K, n + 1, 6))
+        fe[:, 0] = np.c_[np.zeros((K, 3)), g]
+        fe[:, 2] = np.c_[np.cross(hp, h), h]
+        ref = rnea.simulate(model, t, tau, [0.1, 0.2, -0.3], base=rnea.BaseState(pose0, tw0),
+                            fext=fe)
+        assert rel(sim[:, 14:14 + n], ref.q) < 1e-12
+    both = {**{c: sim[:, k] for k, c in enumerate(hs)},
+            **{c: v for c, v in cols.items() if c[0] in "gh"}}
+    back_in = write_csv(tmp_path / "both.csv", list(both), np.column_stack(list(both.values())))
+    r = invoke(["torques", robot, back_in, "-o", tmp_path / "back.csv", *loads])
+    assert r.exit_code == 0, r.output
+    b = read_csv(tmp_path / "back.csv")[1]
+    weight = model.total_mass() * np.linalg.norm(model.gravity)
+    assert np.abs(b[:, 1:7]).max() < 1e-9 * weight
+    assert rel(b[:, 7:], tau) < 1e-9

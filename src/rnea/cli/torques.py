@@ -76,8 +76,6 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
     elif (derive_method, derive_window, derive_order) != ("savgol", None, 3):
         fail("--derive-method, --derive-window and --derive-order need --derive")
     if out_dir is not None:
-        if base_velocity != "body":
-            fail("--base-velocity mujoco is for one TRAJ, not with --out-dir")
         if output != "-":
             fail("-o/--output is for one TRAJ; with --out-dir outputs are named after inputs")
         from rnea.jobs.plan import Options, Robot
@@ -87,8 +85,10 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
         check_ftip(ftip, allow_nan)  # once, not once per file
         from rnea.io.loads import resolve
 
+        if base_velocity != "body" and not model.floating:
+            fail(f"--base-velocity is for a floating base; {model.name} has a fixed one")
         options = Options(column_map(columns), ftip, precision, allow_nan, threads,
-                          derivation, ignore_extra, resolve(loads, model))
+                          derivation, ignore_extra, resolve(loads, model), base_velocity)
         robot = Robot.load(robot, **urdf_choices())
         _report(run_batch(robot, trajectory, out_dir, dump_dir=dump_dir, options=options,
                           jobs=jobs, force=force, scheduler=scheduler, progress=_progress()))
@@ -134,9 +134,12 @@ def _progress():
 
 
 def _report(summary):
-    """Each failure's one-line error, then the summary; exit 1 if any file failed."""
+    """Each failure's one-line error, a floating base's residual line per file done, then
+    the summary; exit 1 if any file failed."""
     for r in summary.failed:
         click.echo(f"rnea: error: {r.error}", err=True)
+    for line in summary.residual_lines():
+        click.echo(line, err=True)
     click.echo(summary.line(), err=True)
     if summary.failed:
         sys.exit(1)

@@ -318,20 +318,19 @@ def _simulate_floating(model, source, dest, *, q0, qd0, dt, ftip, columns, preci
                        ignore_extra, loads, base0, twist0) -> int:
     """``rnea simulate`` on a floating base: the whole table read first (the pose is carried
     on SE(3) by :func:`rnea.kernel.terms.simulate`, which takes all the rows at once), then
-    integrated; optional base_mx..base_fz columns are a wrench on {b} in {b} (default zero).
+    integrated; optional base_mx..base_fz columns are a wrench on {b} in {b} (default zero);
+    ``loads`` as for a fixed base (in {s}; at a link origin, taken at each interval's start).
     Out: t, the base pose, twist, q, qd, the base's twist derivative and qdd, named as
     ``rnea torques`` reads them back."""
+    from ..io import loads as load_columns
     from ..io.columns import BASE_GROUPS
     from ..kernel.dynamics import HOME_POSE, BaseState
 
-    if loads:
-        raise TrajectoryError("--load with a floating base is not handled by rnea simulate "
-                              "yet")
     n = model.n
     ftip = check_ftip(ftip, flag=False)
     check_outputs(model, source, [dest])
     table = InputTable(model, source, ("tau",), ("ftip", BASE_WRENCH), columns=columns,
-                       ignore_extra=ignore_extra)
+                       ignore_extra=ignore_extra, loads=loads)
     try:
         if table.time_name is None:
             raise TrajectoryError("simulate needs a time column (t or time, or map one with "
@@ -349,7 +348,16 @@ def _simulate_floating(model, source, dest, *, q0, qd0, dt, ftip, columns, preci
     f = (np.concatenate([p["ftip"] for p in parts]) if "ftip" in table.names else ftip)
     base = BaseState(HOME_POSE if base0 is None else base0,
                      np.zeros(6) if twist0 is None else twist0)
-    sim = derived.simulate(model, t, tau, q0, qd0, base=base, dt=dt, ftip=f)
+    lg = {g: np.concatenate([p[g] for p in parts]) for g in table.names if ":" in g}
+    if table.loads and load_columns.at_link_origin(table.loads, lg):
+        sim = _simulate_floating_moving_loads(model, table.loads, lg, t, tau, f, q0, qd0,
+                                              base, dt)
+    else:
+        fe = None
+        if table.loads:  # every load at its own point columns: the state does not move it
+            fe = load_columns.fext(model, table.loads, lg, np.zeros((t.size, n)),
+                                   np.tile(HOME_POSE, (t.size, 1)))
+        sim = derived.simulate(model, t, tau, q0, qd0, base=base, dt=dt, ftip=f, fext=fe)
     header = ([table.time_name] + list(BASE_GROUPS["base_pose"]) + list(BASE_GROUPS["base_twist"])
               + _joint_header("q", n) + _joint_header("qd", n) + list(BASE_GROUPS["base_dtwist"])
               + _joint_header("qdd", n))
@@ -358,6 +366,36 @@ def _simulate_floating(model, source, dest, *, q0, qd0, dt, ftip, columns, preci
         writer.write(list(np.column_stack([t, sim.pose, sim.twist, sim.q, sim.qd,
                                            sim.qdd]).T))
     return t.size
+
+
+def _simulate_floating_moving_loads(model, loads, lg, t, tau, f, q0, qd0, base, dt):
+    """A floating base under loads at link origins: one interval at a time, each load's
+    wrench about {s} taken at the interval's first state (pose and q), held over it, as
+    :func:`_simulate_moving_loads` does for a fixed base. qdd (and the base's Vdot) at each
+    stamp under that stamp's loads."""
+    from types import SimpleNamespace
+
+    from ..io import loads as load_columns
+    from ..kernel.dynamics import BaseState
+
+    K, n = t.size, model.n
+    pose, twist = np.empty((K, 7)), np.empty((K, 6))
+    q, qd, acc = np.empty((K, n)), np.empty((K, n)), np.empty((K, n + 6))
+    pose[0], twist[0] = base.pose, base.twist
+    q[0], qd[0] = q0, np.zeros(n) if qd0 is None else qd0
+    f = None if f is None else np.asarray(f, dtype=np.float64)
+    for r in range(K):
+        fe = load_columns.fext(model, loads, {g: v[r:r + 1] for g, v in lg.items()},
+                               q[r:r + 1], pose[r:r + 1])
+        span = slice(r, min(r + 2, K))
+        fr = f[span] if f is not None and f.ndim == 2 else f
+        sim = derived.simulate(model, t[span], tau[span], q[r], qd[r],
+                               base=BaseState(pose[r], twist[r]), dt=dt, ftip=fr, fext=fe)
+        acc[r] = sim.qdd[0]
+        if r + 1 < K:
+            pose[r + 1], twist[r + 1] = sim.pose[1], sim.twist[1]
+            q[r + 1], qd[r + 1] = sim.q[1], sim.qd[1]
+    return SimpleNamespace(t=t, q=q, qd=qd, qdd=acc, pose=pose, twist=twist)
 
 
 def _simulate_moving_loads(model, loads, lg, t, tau, ft, q0, qd0, dt, vdot0):

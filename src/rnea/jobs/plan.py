@@ -104,6 +104,7 @@ class Options:
     derive: object = None  # an rnea.jobs.differentiate.Derivation: qd, qdd from t and q
     ignore_extra: bool = False
     loads: tuple = ()      # rnea.io.loads.Load, or NAME=LINK strings
+    base_velocity: str = "body"  # a floating base's velocity columns: body or mujoco
 
 
 @dataclass(frozen=True)
@@ -139,6 +140,9 @@ class Result:
     rows: int = 0
     error: str | None = None
     skipped: bool = False
+    #: A floating base: the RMS residual over the file (rnea.jobs.torques.torques'
+    #: ``residual`` dict: rms_force, rms_moment, rows, weight), else None.
+    residual: dict | None = None
 
     @property
     def ok(self) -> bool:
@@ -164,6 +168,14 @@ class Summary:
     @property
     def rows(self) -> int:
         return sum(r.rows for r in self.results)
+
+    def residual_lines(self) -> list[str]:
+        """A floating base: one line per file done, in the order of the inputs' names,
+        ``rnea: residual: NAME: RMS force ...`` (see :func:`rnea.jobs.torques.residual_line`)."""
+        from .torques import residual_line
+
+        done = sorted((r for r in self.done if r.residual), key=lambda r: r.job.name)
+        return [residual_line(r.residual, r.job.name) for r in done]
 
     def line(self, names: int = 10) -> str:
         """``rnea: 98 files done (1234 rows), 2 failed: a.csv, b.csv`` (no error text)."""
@@ -308,12 +320,14 @@ def run_file(robot: Robot, options: Options, job: Job) -> Result:
         os.makedirs(os.path.dirname(job.dest), exist_ok=True)
         if job.dump_dir:
             os.makedirs(os.path.dirname(job.dump_dir), exist_ok=True)
+        residual = {}
         rows = torques(robot.model(), job.source, job.dest, dump_dir=job.dump_dir,
                        columns=options.columns, ftip=options.ftip,
                        precision=options.precision, allow_nonfinite=options.allow_nonfinite,
                        threads=options.threads, derive=options.derive,
-                       ignore_extra=options.ignore_extra, loads=options.loads)
-        return Result(job, rows)
+                       ignore_extra=options.ignore_extra, loads=options.loads,
+                       residual=residual, base_velocity=options.base_velocity)
+        return Result(job, rows, residual=residual or None)
     except Exception as exc:  # one bad file must not stop the batch
         return Result(job, error=message(exc, job))
 

@@ -12,6 +12,8 @@ import tempfile
 import uuid
 from dataclasses import dataclass, replace
 
+import numpy as np
+
 from ..errors import RneaError
 from .plan import Job, Options, Result, Robot, message
 
@@ -118,18 +120,20 @@ def run_part(robot: Robot, options: Options, part: Part) -> Result:
                 out.write(block)
                 left -= len(block)
         os.makedirs(part.stage, exist_ok=True)
+        residual = {}
         try:
             rows = torques(robot.model(), tmp, part.dest, dump_dir=part.dump_dir,
                            columns=options.columns, ftip=options.ftip,
                            precision=options.precision,
                            allow_nonfinite=options.allow_nonfinite, threads=options.threads,
                            derive=options.derive, ignore_extra=options.ignore_extra,
-                           loads=options.loads, rows_hint=estimate_rows(job.source, parquet=False))
+                           loads=options.loads, rows_hint=estimate_rows(job.source, parquet=False),
+                           residual=residual, base_velocity=options.base_velocity)
         except RneaError as exc:
             if exc.source is not None and os.path.abspath(exc.source) == os.path.abspath(tmp):
                 exc = _relocate(exc, part)
             raise exc from None
-        return Result(job, rows)
+        return Result(job, rows, residual=residual or None)
     except Exception as exc:
         return Result(job, error=message(exc, job))
     finally:
@@ -189,11 +193,23 @@ def join_parts(parts: list[Part], results: list[Result]) -> Result:
                     os.unlink(tmp)
                 except OSError:
                     pass
-        return Result(job, sum(r.rows for r in results))
+        return Result(job, sum(r.rows for r in results), residual=_joined_residual(results))
     except Exception as exc:
         return Result(job, error=message(exc, job))
     finally:
         shutil.rmtree(parts[0].stage, ignore_errors=True)
+
+
+def _joined_residual(results: list[Result]) -> dict | None:
+    """The parts' RMS residuals as one over the whole file (mean squares weighted by rows)."""
+    parts = [r.residual for r in results if r.residual]
+    if not parts:
+        return None
+    rows = sum(p["rows"] for p in parts)
+    out = {"rows": rows, "weight": parts[0]["weight"]}
+    for key in ("rms_force", "rms_moment"):
+        out[key] = float(np.sqrt(sum(p[key] ** 2 * p["rows"] for p in parts) / max(rows, 1)))
+    return out
 
 
 __all__ = ["Part", "join_parts", "run_part", "split", "splittable"]

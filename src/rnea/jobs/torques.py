@@ -164,16 +164,17 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
     return total
 
 
-def residual_line(stats: dict) -> str:
+def residual_line(stats: dict, name: str | None = None) -> str:
     """The line ``rnea torques`` prints on stderr after a floating-base run: the RMS residual
     force relative to the weight, the moment relative to the weight times 1 m (absolute
-    values without gravity)."""
+    values without gravity). ``name``: the file's, after ``residual:`` (batches)."""
     rows = f"({stats['rows']} row{'s' if stats['rows'] != 1 else ''})"
     w = stats["weight"]
+    head = "rnea: residual: " + (f"{name}: " if name else "")
     if not w > 0:
-        return (f"rnea: residual: RMS force {stats['rms_force']:.3g} N, RMS moment "
+        return (f"{head}RMS force {stats['rms_force']:.3g} N, RMS moment "
                 f"{stats['rms_moment']:.3g} N m (no gravity: no weight to compare) {rows}")
-    return (f"rnea: residual: RMS force {100 * stats['rms_force'] / w:.3g}% of the weight, "
+    return (f"{head}RMS force {100 * stats['rms_force'] / w:.3g}% of the weight, "
             f"RMS moment {100 * stats['rms_moment'] / w:.3g}% of weight·m "
             f"(weight {w:.4g} N) {rows}")
 
