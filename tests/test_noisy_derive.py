@@ -137,3 +137,25 @@ def test_integer_stamps_in_ms_or_ns_are_an_error_suggesting_time_unit(tmp_path, 
     # Seconds, even integer ones at 1 s steps... are not refused when --dt gives the step.
     path = write_csv(tmp_path / "log2.csv", ["q1"], q[:, :1])
     assert invoke(["derive", path, "--dt", "1", "-o", tmp_path / "o.csv"]).exit_code == 0
+
+
+def test_time_unit_ms_reads_the_same_log(tmp_path):
+    """With --time-unit ms the same log in ms gives the numbers of the log in seconds
+    (derive copies the time column as it is; torques --derive too)."""
+    t = np.arange(300) * 0.002
+    q = np.sin(3 * t)[:, None] * np.linspace(0.5, 1, 6)
+    names = ["t"] + [f"q{i}" for i in range(1, 7)]
+    s = write_csv(tmp_path / "s.csv", names, np.column_stack([t, q]))
+    ms = write_csv(tmp_path / "ms.csv", names, np.column_stack([np.round(t * 1000), q]))
+    assert invoke(["derive", s, "-o", tmp_path / "a.csv"]).exit_code == 0
+    r = invoke(["derive", ms, "--time-unit", "ms", "-o", tmp_path / "b.csv"])
+    assert r.exit_code == 0, r.output
+    a, b = read_csv(tmp_path / "a.csv")[1], read_csv(tmp_path / "b.csv")[1]
+    assert np.array_equal(b[:, 0], np.round(t * 1000))
+    assert np.allclose(a[:, 1:], b[:, 1:], rtol=1e-9, atol=1e-9)
+    r = invoke(["torques", "ur5", ms, "--derive", "--time-unit", "ms", "-o", tmp_path / "c.csv"])
+    assert r.exit_code == 0, r.output
+    r = invoke(["torques", "ur5", s, "--derive", "-o", tmp_path / "d.csv"])
+    assert r.exit_code == 0, r.output
+    c, d = read_csv(tmp_path / "c.csv")[1], read_csv(tmp_path / "d.csv")[1]
+    assert np.allclose(c[:, 1:], d[:, 1:], rtol=1e-9, atol=1e-9)

@@ -31,6 +31,10 @@ method_choice = click.Choice(["savgol", "spline", "central"])
               help="Polynomial order of the savgol fit.")
 @click.option("--dt", type=float, default=None, metavar="SECONDS",
               help="Sampling step, for a table without a time column.")
+@click.option("--time-unit", type=click.Choice(["s", "ms", "us", "ns"]), default=None,
+              help="The time column's unit (converted to seconds for the derivatives; the "
+                   "column is copied as it is). Default s; integer stamps that look like ms "
+                   "or ns are an error.")
 @click.option("--robot", metavar="ROBOT", default=None,
               help="Take the joints (and {joint} names for --columns) from ROBOT; default: "
                    "every q1, q2, ... column.")
@@ -42,8 +46,8 @@ method_choice = click.Choice(["savgol", "spline", "central"])
 @ignore_extra_option
 @debug_option
 @handle_errors
-def derive(trajectory, method, window, order, dt, robot, output, columns, precision,
-           allow_nan, ignore_extra, debug):
+def derive(trajectory, method, window, order, dt, time_unit, robot, output, columns,
+           precision, allow_nan, ignore_extra, debug):
     """Add qd1..qdn and qdd1..qddn to TRAJ, from its positions q1..qn and time column.
 
     Every column of TRAJ is copied (existing qd/qdd columns are replaced). The time column
@@ -65,7 +69,7 @@ def derive(trajectory, method, window, order, dt, robot, output, columns, precis
         link_names=model.link_names if model else None, dt=dt, precision=precision,
         allow_nonfinite=allow_nan, ignore_extra=ignore_extra,
         robot_name=model.name if model else None,
-        floating=model.floating if model else None, warnings=said)
+        floating=model.floating if model else None, warnings=said, time_unit=time_unit)
     for w in said:
         click.echo(f"rnea: warning: {trajectory}: {w}", err=True)
     if replaced:

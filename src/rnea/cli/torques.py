@@ -13,6 +13,7 @@ from .options import (
     load_model,
     load_option,
     robot_argument,
+    table_choices,
     table_options,
     urdf_choices,
 )
@@ -76,6 +77,9 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
     elif (derive_method, derive_window, derive_order) != ("savgol", None, 3):
         fail("--derive-method, --derive-window and --derive-order need --derive")
     if out_dir is not None:
+        if table_choices() != type(table_choices())():
+            fail("--degrees, --time-unit, --start, --end, --every and --names are for one "
+                 "TRAJ, not with --out-dir yet")
         if output != "-":
             fail("-o/--output is for one TRAJ; with --out-dir outputs are named after inputs")
         from rnea.jobs.plan import Options, Robot
@@ -108,7 +112,7 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
     run(model, trajectory, output, dump_dir=dump_dir, columns=column_map(columns), ftip=ftip,
         precision=precision, allow_nonfinite=allow_nan, threads=threads, derive=derivation,
         ignore_extra=ignore_extra, loads=loads, residual=residual, base_velocity=base_velocity,
-        warnings=said)
+        warnings=said, options=table_choices())
     for w in said:
         click.echo(f"rnea: warning: {trajectory}: {w}", err=True)
     if residual:

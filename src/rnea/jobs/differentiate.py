@@ -410,7 +410,8 @@ def derive_table(source, dest="-", how: Derivation | None = None, *, columns=Non
                  precision=None, allow_nonfinite: bool = False,
                  ignore_extra: bool = False,
                  floating: bool | None = None,
-                 warnings: list | None = None) -> tuple[int, list[str]]:
+                 warnings: list | None = None,
+                 time_unit: str | None = None) -> tuple[int, list[str]]:
     """``rnea derive``: copy the table and add (or replace) the qd and qdd columns.
 
     A floating base (``floating`` true: the robot has one; None: the table has the seven
@@ -419,8 +420,10 @@ def derive_table(source, dest="-", how: Derivation | None = None, *, columns=Non
 
     Joints as in :func:`joint_columns`; the time column is t or time (or the ``columns``
     map's); without one, ``dt`` gives a uniform step in seconds. ``warnings``: a list that
-    gets the noise warning (:func:`noise_warning`), if any. Every column is copied
-    (all must be numeric). Returns (rows, names of the columns that were replaced).
+    gets the noise warning (:func:`noise_warning`), if any. ``time_unit``: the time column's
+    unit (s, ms, us, ns; converted to seconds for the derivatives, the column copied as it
+    is); None: seconds, and integer stamps that look like ms or ns are an error. Every
+    column is copied (all must be numeric). Returns (rows, names of the columns that were replaced).
     """
     from ..io.columns import ColumnMap
     from ..io.outputs import check_distinct_paths
@@ -475,9 +478,16 @@ def derive_table(source, dest="-", how: Derivation | None = None, *, columns=Non
         t = np.arange(N) * dt
     else:
         t = cols[tname]
+        if time_unit is not None:
+            from .table import TIME_UNITS
+
+            if time_unit not in TIME_UNITS:
+                raise RneaError(f"--time-unit: expected one of {', '.join(TIME_UNITS)}, got "
+                                f"{time_unit!r}")
+            t = t * TIME_UNITS[time_unit]
     Q = np.column_stack([cols[c] for c in qcols]) if N else np.empty((0, len(qcols)))
     qd, qdd = derive(t, Q, how, source_name, tname or "t", warnings=warnings,
-                     check_unit=dt is None)
+                     check_unit=dt is None and time_unit is None)
     js = tuple(joint_names) if joint_names is not None else tuple(
         f"j{i}" for i in range(1, len(qcols) + 1))
     ls = tuple(link_names) if link_names is not None else js
