@@ -25,12 +25,16 @@ method_choice = click.Choice(["savgol", "spline", "central"])
               help="savgol: Savitzky-Golay (smooths; uniform time); spline: quintic spline "
                    "(any time steps); central: central differences (any, no smoothing).")
 @click.option("--window", "-w", default=None, metavar="N|Ts",
-              help="Window: N samples (odd, savgol default 11) or a time such as 0.02s or "
-                   "20ms. For spline: the knot spacing (default: interpolate every sample).")
+              help="Window: N samples (odd) or a time such as 0.02s or 20ms (savgol default "
+                   "0.1s). For spline: the knot spacing (default: interpolate every sample).")
 @click.option("--order", type=click.IntRange(min=2), default=3, show_default=True,
               help="Polynomial order of the savgol fit.")
 @click.option("--dt", type=float, default=None, metavar="SECONDS",
               help="Sampling step, for a table without a time column.")
+@click.option("--time-unit", type=click.Choice(["s", "ms", "us", "ns"]), default=None,
+              help="The time column's unit (converted to seconds for the derivatives; the "
+                   "column is copied as it is). Default s; integer stamps that look like ms "
+                   "or ns are an error.")
 @click.option("--robot", metavar="ROBOT", default=None,
               help="Take the joints (and {joint} names for --columns) from ROBOT; default: "
                    "every q1, q2, ... column.")
@@ -42,22 +46,31 @@ method_choice = click.Choice(["savgol", "spline", "central"])
 @ignore_extra_option
 @debug_option
 @handle_errors
-def derive(trajectory, method, window, order, dt, robot, output, columns, precision,
-           allow_nan, ignore_extra, debug):
+def derive(trajectory, method, window, order, dt, time_unit, robot, output, columns,
+           precision, allow_nan, ignore_extra, debug):
     """Add qd1..qdn and qdd1..qddn to TRAJ, from its positions q1..qn and time column.
 
     Every column of TRAJ is copied (existing qd/qdd columns are replaced). The time column
     is t or time (--columns t=NAME for another) and must be strictly increasing.
+
+    A floating base (a floating --robot, or a table with base_x base_y base_z base_qw
+    base_qx base_qy base_qz): also adds the body twist base_wx..base_vz (in {b}, angular
+    first) and its derivative base_dwx..base_dvz, derived from the poses on SE(3), in the
+    exponential chart about each sample (never from the quaternion's components).
     """
     from rnea.jobs.differentiate import Derivation, derive_table
 
     how = Derivation(method, window, order)
     model = load_model(robot) if robot else None
+    said = []
     rows, replaced = derive_table(
         trajectory, output, how, columns=column_map(columns),
         joint_names=model.joint_names if model else None,
         link_names=model.link_names if model else None, dt=dt, precision=precision,
         allow_nonfinite=allow_nan, ignore_extra=ignore_extra,
-        robot_name=model.name if model else None)
+        robot_name=model.name if model else None,
+        floating=model.floating if model else None, warnings=said, time_unit=time_unit)
+    for w in said:
+        click.echo(f"rnea: warning: {trajectory}: {w}", err=True)
     if replaced:
         click.echo(f"rnea: replaced the existing columns {', '.join(replaced)}", err=True)

@@ -80,8 +80,6 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
         if table_choices() != type(table_choices())():
             fail("--degrees, --time-unit, --start, --end, --every and --names are for one "
                  "TRAJ, not with --out-dir yet")
-        if base_velocity != "body":
-            fail("--base-velocity mujoco is for one TRAJ, not with --out-dir")
         if output != "-":
             fail("-o/--output is for one TRAJ; with --out-dir outputs are named after inputs")
         from rnea.jobs.plan import Options, Robot
@@ -91,8 +89,10 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
         check_ftip(ftip, allow_nan)  # once, not once per file
         from rnea.io.loads import resolve
 
+        if base_velocity != "body" and not model.floating:
+            fail(f"--base-velocity is for a floating base; {model.name} has a fixed one")
         options = Options(column_map(columns), ftip, precision, allow_nan, threads,
-                          derivation, ignore_extra, resolve(loads, model))
+                          derivation, ignore_extra, resolve(loads, model), base_velocity)
         robot = Robot.load(robot, **urdf_choices())
         _report(run_batch(robot, trajectory, out_dir, dump_dir=dump_dir, options=options,
                           jobs=jobs, force=force, scheduler=scheduler, progress=_progress()))
@@ -108,10 +108,13 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
         fail("-j/--jobs, --force and --scheduler need --out-dir DIR")
     (trajectory,) = trajectory
     residual = {}
+    said = []
     run(model, trajectory, output, dump_dir=dump_dir, columns=column_map(columns), ftip=ftip,
         precision=precision, allow_nonfinite=allow_nan, threads=threads, derive=derivation,
         ignore_extra=ignore_extra, loads=loads, residual=residual, base_velocity=base_velocity,
-        options=table_choices())
+        warnings=said, options=table_choices())
+    for w in said:
+        click.echo(f"rnea: warning: {trajectory}: {w}", err=True)
     if residual:
         from rnea.jobs.torques import residual_line
 
@@ -135,9 +138,12 @@ def _progress():
 
 
 def _report(summary):
-    """Each failure's one-line error, then the summary; exit 1 if any file failed."""
+    """Each failure's one-line error, a floating base's residual line per file done, then
+    the summary; exit 1 if any file failed."""
     for r in summary.failed:
         click.echo(f"rnea: error: {r.error}", err=True)
+    for line in summary.residual_lines():
+        click.echo(line, err=True)
     click.echo(summary.line(), err=True)
     if summary.failed:
         sys.exit(1)

@@ -46,6 +46,7 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
             threads: int | None = None, derive=None, progress: bool | None = None,
             rows_hint: int | None = None, ignore_extra: bool = False, loads=(),
             residual: dict | None = None, base_velocity: str = "body",
+            warnings: list | None = None,
             options: TableOptions | None = None) -> int:
     """``rnea torques``: read q, qd, qdd (and ftip columns), write t, tau1..taun.
 
@@ -53,7 +54,10 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
     core now, whatever the size of the job).
 
     ``derive`` (a :class:`rnea.jobs.differentiate.Derivation`): read only t and q, and take
-    qd and qdd from them (see :func:`_with_derivatives`).
+    qd and qdd from them (see :func:`_with_derivatives`); a floating base: also only the
+    pose, the body twist and its derivative derived from it on SE(3)
+    (:func:`rnea.jobs.differentiate.derive_base`). ``warnings``: a list that gets the
+    derivation's noise warning, if any (:func:`rnea.jobs.differentiate.noise_warning`).
 
     ``ftip`` is a constant tip wrench (6,) used when the table has no ftip columns (finite
     unless ``allow_nonfinite``). ``ignore_extra``: read a table with columns for joints past
@@ -87,8 +91,11 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
     outputs = [dest] + ([os.path.join(dump_dir, f) for f in DUMP_DIR_FILES]
                         if dump_dir else [])
     check_outputs(model, source, outputs)
+    if derive is not None and base_velocity != "body":
+        raise RneaError("--base-velocity mujoco reads given base velocity columns; with "
+                        "--derive the base twist is derived from the pose instead")
     table = InputTable(model, source, (("q",) if derive else ("q", "qd", "qdd"))
-                       + base_groups(model), ("ftip",),
+                       + base_groups(model, ("base_pose",) if derive else None), ("ftip",),
                        columns=columns, allow_nonfinite=allow_nonfinite,
                        ignore_extra=ignore_extra, loads=loads, options=options,
                        derive_hint=True)
@@ -101,7 +108,7 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
         table.reader.chunk_bytes = 4 * reader.CHUNK_BYTES
     # Read ahead: up to READ_AHEAD chunks wait, so the parser goes on while we compute and
     # write.
-    chunks = Prefetch(_with_derivatives(table, derive), depth=READ_AHEAD)
+    chunks = Prefetch(_with_derivatives(table, derive, warnings), depth=READ_AHEAD)
     compiled = None  # the compiled core, for every chunk
     bar = Progress("rnea torques", progress)
     try:
@@ -164,16 +171,17 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
     return total
 
 
-def residual_line(stats: dict) -> str:
+def residual_line(stats: dict, name: str | None = None) -> str:
     """The line ``rnea torques`` prints on stderr after a floating-base run: the RMS residual
     force relative to the weight, the moment relative to the weight times 1 m (absolute
-    values without gravity)."""
+    values without gravity). ``name``: the file's, after ``residual:`` (batches)."""
     rows = f"({stats['rows']} row{'s' if stats['rows'] != 1 else ''})"
     w = stats["weight"]
+    head = "rnea: residual: " + (f"{name}: " if name else "")
     if not w > 0:
-        return (f"rnea: residual: RMS force {stats['rms_force']:.3g} N, RMS moment "
+        return (f"{head}RMS force {stats['rms_force']:.3g} N, RMS moment "
                 f"{stats['rms_moment']:.3g} N m (no gravity: no weight to compare) {rows}")
-    return (f"rnea: residual: RMS force {100 * stats['rms_force'] / w:.3g}% of the weight, "
+    return (f"{head}RMS force {100 * stats['rms_force'] / w:.3g}% of the weight, "
             f"RMS moment {100 * stats['rms_moment'] / w:.3g}% of weight·m "
             f"(weight {w:.4g} N) {rows}")
 
@@ -197,7 +205,7 @@ def newton_euler_rows(model: Model, rows: Rows, ftip, threads, compiled, fext=No
     return SimpleNamespace(tau=tau, T=T, V=V, Vdot=Vd, F=F)
 
 
-def _with_derivatives(table: InputTable, derive):
+def _with_derivatives(table: InputTable, derive, warnings=None):
     """The table's chunks, with qd and qdd derived from (t, q) when ``derive`` is given.
 
     A smoothing window reaches across chunk boundaries (and a spline spans the whole file),
@@ -213,15 +221,29 @@ def _with_derivatives(table: InputTable, derive):
     if table.time_name is None:
         raise TrajectoryError("--derive needs a time column (t or time; map another with "
                               "--columns t=NAME)", table.source, "header")
-    parts = [(rows.t, rows["q"]) for rows in table]
+    floating = table.model.floating
+    parts = [(rows.t, rows["q"], rows["base_pose"]) for rows in table]
     n = table.model.n
     t = np.concatenate([p[0] for p in parts]) if parts else np.empty(0)
     q = np.concatenate([p[1] for p in parts]) if parts else np.empty((0, n))
-    qd, qdd = differentiate(t, q, derive, table.source, table.time_name)
+    # Integer stamps that look like ms or ns are refused, unless --time-unit said what they
+    # are (t is then in seconds already).
+    given = getattr(getattr(table, "options", None), "time_unit", "s") != "s"
+    qd, qdd = differentiate(t, q, derive, table.source, table.time_name, warnings=warnings,
+                            window_flag="--derive-window", check_unit=not given)
+    if floating:  # the base twist and its derivative from the pose, on SE(3)
+        from .differentiate import derive_base
+
+        pose = np.concatenate([p[2] for p in parts]) if parts else np.empty((0, 7))
+        twist, dtwist = derive_base(t, pose, derive, table.source, table.time_name,
+                                    check_unit=False)
     for rows in table:
         lo, hi = rows.start, rows.start + rows["q"].shape[0]
         rows.groups["qd"] = qd[lo:hi]
         rows.groups["qdd"] = qdd[lo:hi]
+        if floating:
+            rows.groups["base_twist"] = twist[lo:hi]
+            rows.groups["base_dtwist"] = dtwist[lo:hi]
         yield rows
 
 
