@@ -367,3 +367,61 @@ def test_a_file_that_kills_every_worker_is_given_up(logs):
         f"logs/{f}: the worker process died {jobs_plan.ATTEMPTS} times (killed, or out of memory)"
         for f in ("a.csv", "b.csv")]
     assert os.listdir(logs / "out") == []
+
+
+def test_a_batch_takes_units_ranges_names_and_model_edits(tmp_path):
+    """--degrees, --time-unit, --start/--end, --every, --names, --gravity and --payload in
+    --out-dir mode give each file's single-run output, byte for byte."""
+    import numpy as np
+    from conftest import write_csv
+
+    rng = np.random.default_rng(21)
+    header = ["t"] + [f"{g}{i}" for g in ("q", "qd", "qdd") for i in range(1, 7)]
+    src = tmp_path / "in"
+    src.mkdir()
+    for k in range(2):
+        rows = np.column_stack([np.arange(300) * 2.0 + k, rng.normal(0, 40, (300, 18))])
+        write_csv(src / f"log{k}.csv", header, rows)
+    for extra in (["--degrees", "--time-unit", "ms", "--names", "joints", "--gravity",
+                   "0,0,-3", "--payload", "2:0,0,0.1"],
+                  ["--time-unit", "ms", "--start", "0.1", "--end", "0.4", "--every", "3"]):
+        out = tmp_path / f"out{len(extra)}"
+        r = CliRunner().invoke(cli, ["torques", "ur5", str(src), "--out-dir", str(out),
+                                     "-j", "1", *extra], catch_exceptions=False)
+        assert r.exit_code == 0, r.output
+        for k in range(2):
+            one = CliRunner().invoke(cli, ["torques", "ur5", str(src / f"log{k}.csv"),
+                                           *extra], catch_exceptions=False)
+            assert one.exit_code == 0, one.output
+            assert (out / f"log{k}.csv").read_text() == one.output
+
+
+def test_parts_of_a_cut_file_take_units_and_a_range_is_never_cut(tmp_path):
+    """A big CSV cut into parts keeps --degrees per part; a --start/--every run is not cut
+    (--every counts from the file's first row)."""
+    import numpy as np
+    from conftest import write_csv
+
+    from rnea.jobs.table import TableOptions
+
+    rng = np.random.default_rng(22)
+    header = ["t"] + [f"{g}{i}" for g in ("q", "qd", "qdd") for i in range(1, 7)]
+    src = tmp_path / "in"
+    src.mkdir()
+    rows = np.column_stack([np.arange(2000) * 0.001, rng.normal(0, 40, (2000, 18))])
+    write_csv(src / "big.csv", header, rows)
+    robot = jobs_plan.Robot.load("ur5")
+    for table, cut in ((TableOptions(degrees=True), True),
+                       (TableOptions(start=0.5, every=3), False)):
+        options = jobs_plan.Options(table=table)
+        job = jobs_plan.Job("big.csv", str(src / "big.csv"), str(tmp_path / "o.csv"))
+        assert jobs_split.splittable(job, 4096, options) is cut
+        out = tmp_path / f"out-{cut}"
+        summary = jobs_pool.run(robot, [str(src)], str(out), options=options, jobs=1,
+                                split_bytes=4096)
+        assert not summary.failed
+        one = CliRunner().invoke(cli, ["torques", "ur5", str(src / "big.csv"),
+                                       *(["--degrees"] if cut else
+                                         ["--start", "0.5", "--every", "3"])],
+                                 catch_exceptions=False)
+        assert (out / "big.csv").read_text() == one.output

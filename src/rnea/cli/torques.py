@@ -1,5 +1,6 @@
 """``rnea torques``: joint torques for every row of a trajectory."""
 
+import dataclasses
 import os
 import sys
 
@@ -12,6 +13,7 @@ from .options import (
     handle_errors,
     load_model,
     load_option,
+    model_edits,
     robot_argument,
     table_choices,
     table_options,
@@ -77,9 +79,6 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
     elif (derive_method, derive_window, derive_order) != ("savgol", None, 3):
         fail("--derive-method, --derive-window and --derive-order need --derive")
     if out_dir is not None:
-        if table_choices() != type(table_choices())():
-            fail("--degrees, --time-unit, --start, --end, --every and --names are for one "
-                 "TRAJ, not with --out-dir yet")
         if output != "-":
             fail("-o/--output is for one TRAJ; with --out-dir outputs are named after inputs")
         from rnea.jobs.plan import Options, Robot
@@ -92,8 +91,10 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
         if base_velocity != "body" and not model.floating:
             fail(f"--base-velocity is for a floating base; {model.name} has a fixed one")
         options = Options(column_map(columns), ftip, precision, allow_nan, threads,
-                          derivation, ignore_extra, resolve(loads, model), base_velocity)
-        robot = Robot.load(robot, **urdf_choices())
+                          derivation, ignore_extra, resolve(loads, model), base_velocity,
+                          table_choices())
+        robot = dataclasses.replace(Robot.load(robot, **urdf_choices()),
+                                    edits=tuple(sorted(model_edits().items())))
         _report(run_batch(robot, trajectory, out_dir, dump_dir=dump_dir, options=options,
                           jobs=jobs, force=force, scheduler=scheduler, progress=_progress()))
         return

@@ -56,6 +56,7 @@ class Robot:
     urdf: bool = False
     path: str | None = None
     urdf_options: tuple = ()   # (key, value) pairs: tip, lock, base for a URDF
+    edits: tuple = ()          # (key, text) pairs: --gravity, --payload (rnea.model.edit)
 
     @classmethod
     def load(cls, spec, *, tip=None, lock=False, base=None, floating=False) -> Robot:
@@ -78,11 +79,24 @@ class Robot:
                    tuple(sorted(urdf_options(tip, lock, base, floating).items())))
 
     def model(self):
-        return _parse_robot(self.text, self.source, self.urdf, self.urdf_options)
+        return _parse_robot(self.text, self.source, self.urdf, self.urdf_options, self.edits)
 
 
 @functools.lru_cache(maxsize=8)
-def _parse_robot(text: str, source: str, urdf: bool, options: tuple = ()):
+def _parse_robot(text: str, source: str, urdf: bool, options: tuple = (), edits: tuple = ()):
+    model = _parse_description(text, source, urdf, options)
+    if edits:
+        from ..model.edit import parse_gravity, parse_payload, with_gravity, with_payload
+
+        edits = dict(edits)
+        if "gravity" in edits:
+            model = with_gravity(model, parse_gravity(edits["gravity"]))
+        if "payload" in edits:
+            model = with_payload(model, *parse_payload(edits["payload"]))
+    return model
+
+
+def _parse_description(text: str, source: str, urdf: bool, options: tuple = ()):
     if urdf:
         from ..model.urdf import model_from_urdf_text
 
@@ -105,6 +119,7 @@ class Options:
     ignore_extra: bool = False
     loads: tuple = ()      # rnea.io.loads.Load, or NAME=LINK strings
     base_velocity: str = "body"  # a floating base's velocity columns: body or mujoco
+    table: object = None   # an rnea.jobs.table.TableOptions: units, range, output names
 
 
 @dataclass(frozen=True)
@@ -326,7 +341,8 @@ def run_file(robot: Robot, options: Options, job: Job) -> Result:
                        precision=options.precision, allow_nonfinite=options.allow_nonfinite,
                        threads=options.threads, derive=options.derive,
                        ignore_extra=options.ignore_extra, loads=options.loads,
-                       residual=residual, base_velocity=options.base_velocity)
+                       residual=residual, base_velocity=options.base_velocity,
+                       options=options.table)
         return Result(job, rows, residual=residual or None)
     except Exception as exc:  # one bad file must not stop the batch
         return Result(job, error=message(exc, job))

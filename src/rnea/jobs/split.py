@@ -40,7 +40,9 @@ class Part:
 
 def splittable(job: Job, split_bytes: int | None, options: Options) -> bool:
     # Derivatives from q need the neighbouring rows: a file to derive is never cut.
+    # So does a range or --every (counted from the file's first row).
     if not split_bytes or options.derive is not None \
+            or (options.table is not None and options.table.filters) \
             or not job.source.lower().endswith(".csv") \
             or not job.dest.lower().endswith(".csv"):
         return False
@@ -128,7 +130,8 @@ def run_part(robot: Robot, options: Options, part: Part) -> Result:
                            allow_nonfinite=options.allow_nonfinite, threads=options.threads,
                            derive=options.derive, ignore_extra=options.ignore_extra,
                            loads=options.loads, rows_hint=estimate_rows(job.source, parquet=False),
-                           residual=residual, base_velocity=options.base_velocity)
+                           residual=residual, base_velocity=options.base_velocity,
+                           options=options.table)
         except RneaError as exc:
             if exc.source is not None and os.path.abspath(exc.source) == os.path.abspath(tmp):
                 exc = _relocate(exc, part)
