@@ -175,15 +175,11 @@ def test_an_unnormalised_quaternion_is_an_error_naming_its_line(tmp_path):
     assert not (tmp_path / "o.csv").exists()
 
 
-@pytest.mark.parametrize("args", [
-    ["tip-forces", "--ftip", *"000001"], ["explain", "--row", "1"]])
+@pytest.mark.parametrize("args", [["explain", "--symbolic"]])
 def test_commands_without_a_floating_base_say_so(tmp_path, args):
     """No command answers for a fixed base when given a floating one."""
     model, robot = floating_robot(tmp_path, 1, 3)
-    base, q, qd, qdd = motion(3, 4, 1)
-    traj = table(tmp_path / "in.csv", base, q, qd, qdd,
-                 {f"tau{i}": q[:, i - 1] for i in (1, 2, 3)})
-    assert_one_line_error(invoke([args[0], robot, traj, *args[1:]]), "floating base",
+    assert_one_line_error(invoke([args[0], robot, *args[1:]]), "floating base",
                           f"rnea {args[0]}")
 
 
@@ -370,3 +366,135 @@ def test_simulate_a_floating_base_and_read_it_back(tmp_path):
     assert rel(b[:, 7:], tau) < 1e-9
     assert_one_line_error(invoke(["simulate", robot, traj, "--q0", "0,0,0", "--base0", "1,2"]),
                           "--base0", "7 pose numbers")
+
+
+def test_tip_forces_with_a_floating_base_is_j_transpose_f_tip(tmp_path):
+    """tip-forces on a floating base: base_mx..base_fz then tau1..taun, the nv rows of
+    J^T F_tip, J the body Jacobian of {n+1} over (V_b, qd). The reference is virtual work:
+    F_tip . (J e_k) for each unit velocity e_k, the tip twist J e_k from the forward pass's
+    twists alone (newton_euler at that velocity, carried to {n+1}). With a load on the base,
+    minus its share (the load in {s} needs the pose columns)."""
+    model, robot = floating_robot(tmp_path, 3, 6)
+    N = 4
+    base, q, qd, qdd = motion(6, N, 3)
+    rng = np.random.default_rng(8)
+    f = rng.normal(0, 5, (N, 6))
+    extra = {f"ftip_{c}": f[:, k] for k, c in enumerate(("mx", "my", "mz", "fx", "fy", "fz"))}
+    traj = table(tmp_path / "in.csv", base, q, qd, qdd, extra, 3)
+    out = tmp_path / "o.csv"
+    r = invoke(["tip-forces", robot, traj, "-o", out])
+    assert r.exit_code == 0, r.output
+    header, got = read_csv(out)
+    assert header == ["t", *BASE_OUTPUT, *[f"tau{i}" for i in range(1, 7)]]
+    Ad_tip = lie.adjoint(np.asarray(model.T_tip_n))
+    nv = model.nv
+    for r_ in range(N):
+        J = np.empty((6, nv))
+        for k in range(nv):
+            e = np.zeros(nv)
+            e[k] = 1.0
+            ne = rnea.newton_euler(model, q[r_], e[6:], np.zeros(6),
+                                   base=rnea.BaseState(base.pose[r_], e[:6]), gravity=False)
+            J[:, k] = Ad_tip @ ne.V[model.tip_link + 1]
+        assert rel(got[r_, 1:], J.T @ f[r_]) < 1e-12
+    # A load on the base (its force columns; the pose places it).
+    g = rng.normal(0, 5, (N, 3))
+    traj = table(tmp_path / "in2.csv", base, q, qd, qdd,
+                 {**extra, **{f"g_f{c}": g[:, k] for k, c in enumerate("xyz")}}, 3)
+    r = invoke(["tip-forces", robot, traj, "-o", out, "--load", "g=trunk"])
+    assert r.exit_code == 0, r.output
+    with_load = read_csv(out)[1]
+    R = lie.quaternion_matrices(base.pose[:, 3:])
+    f_b = np.einsum("nji,nj->ni", R, g)  # the load's force in {b}, at {b}'s origin
+    assert rel(with_load[:, 1:] - got[:, 1:], np.c_[np.zeros((N, 3)), -f_b,
+                                                    np.zeros((N, 6))]) < 1e-10
+
+
+def test_a_batch_prints_each_files_residual_and_takes_base_velocity_mujoco(tmp_path):
+    """torques --out-dir on floating-base tables: each file's output equals its own run
+    (with --base-velocity mujoco too), and stderr has one residual line per file, named,
+    equal to the single run's figures; a file cut in parts gives the same line."""
+    from rnea.jobs import plan, pool
+
+    model, robot = floating_robot(tmp_path, 2, 4)
+    ins = tmp_path / "in"
+    ins.mkdir()
+    for k in range(3):
+        base, q, qd, qdd = motion(4, 6 + 10 * k, 30 + k)
+        table(ins / f"f{k}.csv", base, q, qd, qdd, seed=k)
+    for extra in ([], ["--base-velocity", "mujoco"]):
+        out = tmp_path / f"out{len(extra)}"
+        r = invoke(["torques", robot, ins, "--out-dir", out, *extra])
+        assert r.exit_code == 0, r.output
+        lines = [x for x in r.stderr.splitlines() if x.startswith("rnea: residual:")]
+        assert len(lines) == 3
+        for k in range(3):
+            one = invoke(["torques", robot, ins / f"f{k}.csv", "-o", tmp_path / "one.csv",
+                          *extra])
+            assert one.exit_code == 0, one.output
+            assert read_csv(out / f"f{k}.csv")[1].tolist() == \
+                read_csv(tmp_path / "one.csv")[1].tolist()
+            single = one.stderr.strip().replace("rnea: residual: ", "")
+            assert lines[k].startswith("rnea: residual: ") and \
+                lines[k].endswith(f"f{k}.csv: {single}"), (lines[k], single)
+    # mujoco and body readings differ (the option reaches the workers).
+    assert read_csv(tmp_path / "out0" / "f2.csv")[1].tolist() != \
+        read_csv(tmp_path / "out2" / "f2.csv")[1].tolist()
+    # Cut into parts: the same figures.
+    whole = pool.run(plan.Robot.load(str(robot)), [str(ins / "f2.csv")], str(tmp_path / "w"))
+    parts = pool.run(plan.Robot.load(str(robot)), [str(ins / "f2.csv")], str(tmp_path / "p"),
+                     split_bytes=400)
+    a, b = whole.results[0].residual, parts.results[0].residual
+    assert a["rows"] == b["rows"] == 26
+    assert abs(a["rms_force"] - b["rms_force"]) < 1e-12 * a["rms_force"]
+    assert abs(a["rms_moment"] - b["rms_moment"]) < 1e-12 * a["rms_moment"]
+
+
+@pytest.mark.parametrize("at_point", [True, False])
+def test_simulate_a_floating_base_with_loads_gives_back_its_torques(tmp_path, at_point):
+    """simulate --load on a floating base (a load on the base, one on a link, at point
+    columns or at the links' origins), then torques with the same loads on the simulated
+    motion: the joint torques come back and the residual is zero (each stamp's
+    acceleration is under that stamp's loads). With point columns the motion is
+    rnea.simulate's with the same fext."""
+    n = 3
+    model, robot = floating_robot(tmp_path, 6, n)
+    rng = np.random.default_rng(17)
+    K = 10
+    t = np.arange(K) * 0.01
+    tau = rng.normal(0, 2, (K, n))
+    g, h, hp = rng.normal(0, 20, (K, 3)), rng.normal(0, 10, (K, 3)), rng.normal(0, 0.5, (K, 3))
+    cols = {"t": t, **{f"tau{i + 1}": tau[:, i] for i in range(n)},
+            **{f"g_f{c}": g[:, k] for k, c in enumerate("xyz")},
+            **{f"h_f{c}": h[:, k] for k, c in enumerate("xyz")}}
+    if at_point:  # g at {s}'s origin, h at a point: the state moves neither
+        cols.update({f"h_p{c}": hp[:, k] for k, c in enumerate("xyz")})
+        cols.update({f"g_p{c}": np.zeros(K) for c in "xyz"})
+    traj = write_csv(tmp_path / "tau.csv", list(cols), np.column_stack(list(cols.values())))
+    pose0 = random_pose(rng, 1)[0]
+    tw0 = rng.normal(0, 0.5, 6)
+    loads = ["--load", "g=trunk", "--load", f"h={model.link_names[1]}"]
+    out = tmp_path / "sim.csv"
+    r = invoke(["simulate", robot, traj, "--q0", "0.1,0.2,-0.3", "--base0",
+                ",".join(repr(float(x)) for x in pose0), "--base-twist0",
+                ",".join(repr(float(x)) for x in tw0), "-o", out, *loads])
+    assert r.exit_code == 0, r.output
+    hs, sim = read_csv(out)
+    free = rnea.simulate(model, t, tau, [0.1, 0.2, -0.3], base=rnea.BaseState(pose0, tw0))
+    assert rel(sim[:, 14:14 + n], free.q) > 1e-6  # the loads move it
+    if at_point:
+        fe = np.zeros((K, n + 1, 6))
+        fe[:, 0] = np.c_[np.zeros((K, 3)), g]
+        fe[:, 2] = np.c_[np.cross(hp, h), h]
+        ref = rnea.simulate(model, t, tau, [0.1, 0.2, -0.3], base=rnea.BaseState(pose0, tw0),
+                            fext=fe)
+        assert rel(sim[:, 14:14 + n], ref.q) < 1e-12
+    both = {**{c: sim[:, k] for k, c in enumerate(hs)},
+            **{c: v for c, v in cols.items() if c[0] in "gh"}}
+    back_in = write_csv(tmp_path / "both.csv", list(both), np.column_stack(list(both.values())))
+    r = invoke(["torques", robot, back_in, "-o", tmp_path / "back.csv", *loads])
+    assert r.exit_code == 0, r.output
+    b = read_csv(tmp_path / "back.csv")[1]
+    weight = model.total_mass() * np.linalg.norm(model.gravity)
+    assert np.abs(b[:, 1:7]).max() < 1e-9 * weight
+    assert rel(b[:, 7:], tau) < 1e-9

@@ -56,6 +56,7 @@ class Robot:
     urdf: bool = False
     path: str | None = None
     urdf_options: tuple = ()   # (key, value) pairs: tip, lock, base for a URDF
+    edits: tuple = ()          # (key, text) pairs: --gravity, --payload (rnea.model.edit)
 
     @classmethod
     def load(cls, spec, *, tip=None, lock=False, base=None, floating=False) -> Robot:
@@ -78,11 +79,24 @@ class Robot:
                    tuple(sorted(urdf_options(tip, lock, base, floating).items())))
 
     def model(self):
-        return _parse_robot(self.text, self.source, self.urdf, self.urdf_options)
+        return _parse_robot(self.text, self.source, self.urdf, self.urdf_options, self.edits)
 
 
 @functools.lru_cache(maxsize=8)
-def _parse_robot(text: str, source: str, urdf: bool, options: tuple = ()):
+def _parse_robot(text: str, source: str, urdf: bool, options: tuple = (), edits: tuple = ()):
+    model = _parse_description(text, source, urdf, options)
+    if edits:
+        from ..model.edit import parse_gravity, parse_payload, with_gravity, with_payload
+
+        edits = dict(edits)
+        if "gravity" in edits:
+            model = with_gravity(model, parse_gravity(edits["gravity"]))
+        if "payload" in edits:
+            model = with_payload(model, *parse_payload(edits["payload"]))
+    return model
+
+
+def _parse_description(text: str, source: str, urdf: bool, options: tuple = ()):
     if urdf:
         from ..model.urdf import model_from_urdf_text
 
@@ -104,6 +118,8 @@ class Options:
     derive: object = None  # an rnea.jobs.differentiate.Derivation: qd, qdd from t and q
     ignore_extra: bool = False
     loads: tuple = ()      # rnea.io.loads.Load, or NAME=LINK strings
+    base_velocity: str = "body"  # a floating base's velocity columns: body or mujoco
+    table: object = None   # an rnea.jobs.table.TableOptions: units, range, output names
 
 
 @dataclass(frozen=True)
@@ -139,6 +155,9 @@ class Result:
     rows: int = 0
     error: str | None = None
     skipped: bool = False
+    #: A floating base: the RMS residual over the file (rnea.jobs.torques.torques'
+    #: ``residual`` dict: rms_force, rms_moment, rows, weight), else None.
+    residual: dict | None = None
 
     @property
     def ok(self) -> bool:
@@ -164,6 +183,14 @@ class Summary:
     @property
     def rows(self) -> int:
         return sum(r.rows for r in self.results)
+
+    def residual_lines(self) -> list[str]:
+        """A floating base: one line per file done, in the order of the inputs' names,
+        ``rnea: residual: NAME: RMS force ...`` (see :func:`rnea.jobs.torques.residual_line`)."""
+        from .torques import residual_line
+
+        done = sorted((r for r in self.done if r.residual), key=lambda r: r.job.name)
+        return [residual_line(r.residual, r.job.name) for r in done]
 
     def line(self, names: int = 10) -> str:
         """``rnea: 98 files done (1234 rows), 2 failed: a.csv, b.csv`` (no error text)."""
@@ -308,12 +335,15 @@ def run_file(robot: Robot, options: Options, job: Job) -> Result:
         os.makedirs(os.path.dirname(job.dest), exist_ok=True)
         if job.dump_dir:
             os.makedirs(os.path.dirname(job.dump_dir), exist_ok=True)
+        residual = {}
         rows = torques(robot.model(), job.source, job.dest, dump_dir=job.dump_dir,
                        columns=options.columns, ftip=options.ftip,
                        precision=options.precision, allow_nonfinite=options.allow_nonfinite,
                        threads=options.threads, derive=options.derive,
-                       ignore_extra=options.ignore_extra, loads=options.loads)
-        return Result(job, rows)
+                       ignore_extra=options.ignore_extra, loads=options.loads,
+                       residual=residual, base_velocity=options.base_velocity,
+                       options=options.table)
+        return Result(job, rows, residual=residual or None)
     except Exception as exc:  # one bad file must not stop the batch
         return Result(job, error=message(exc, job))
 
