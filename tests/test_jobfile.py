@@ -126,6 +126,9 @@ def test_job_errors(fails, workdir):
     Path("g.yaml").write_text("command: torques\nrobot: ur5\ninput: log.csv\n"
                               "derive: true\nderive-window: 0.05s\nderive_window: 3\n")
     fails(["run", "g.yaml"], "g.yaml: line 6", "same option")
+    Path("i.yaml").write_text("command: torques\nrobot: ur5\ninput: log.csv\n"
+                              "columns: {q: [a, b]}\n")
+    fails(["run", "i.yaml"], "i.yaml: line 4: columns: expected a mapping of KEY: NAME")
     # The command's own errors keep their one line (here: columns missing from the log).
     Path("h.yaml").write_text("command: torques\nrobot: ur5\ninput: log.csv\n"
                               "output: h.csv\n")

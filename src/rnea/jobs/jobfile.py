@@ -40,7 +40,7 @@ from ..errors import RneaError
 #: Keys of a job file that are not a command's parameters.
 JOB_KEYS = ("command", "rnea", "files")
 #: Keys of the ``rnea`` mapping of a resolved job (written there; informational).
-RNEA_KEYS = ("version", "job", "argv")
+RNEA_KEYS = ("version", "job")
 #: Aliases of the data argument (the command's argument that is not ``robot``).
 INPUT_KEYS = ("input", "inputs")
 #: Parameters whose values name files or directories, besides those of type click.Path.
@@ -280,6 +280,8 @@ def _checked(value, p: Param, job: Job, key: str):
     if isinstance(value, dict):
         if not many:
             bad("expected a value, not a mapping")
+        if any(isinstance(v, (list, dict)) for v in value.values()):
+            bad("expected a mapping of KEY: NAME, not of lists or mappings")
         return [f"{k}={_text(v)}" for k, v in value.items()]
     if isinstance(value, list):
         if any(isinstance(v, (list, dict)) for v in value):
