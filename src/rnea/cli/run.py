@@ -100,9 +100,9 @@ def run(ctx, job, record, dry_run, debug):
             raise
     if text is not None:
         jobfile.write_resolved(text, dest)
-    elif plan.values.get("output", "-") == "-":
-        click.echo("rnea: note: the output went to stdout: no resolved job written "
-                   "(--record FILE writes one)", err=True)
+    elif "output" in plan.values:
+        click.echo("rnea: note: the output went to stdout or a device: no resolved job "
+                   "written (--record FILE writes one)", err=True)
     if code:
         ctx.exit(code)
 

@@ -357,11 +357,12 @@ def _option_argv(p: Param, value) -> list:
 def record_path(plan_: Plan, job: Job, record: str | None) -> str | None:
     """Where the resolved job goes: ``record`` if given; else beside ``output``, named
     after it (out/torques.csv -> out/torques.job.yaml); else in ``out_dir``, named after
-    the job file; None when the outputs go to stdout only."""
+    the job file; None when the outputs go to stdout (or a device) only."""
     if record:
         return record
     out = plan_.values.get("output")
-    if isinstance(out, str) and out != "-" and not os.path.isdir(out):
+    # A device or pipe (/dev/null) has no "beside": no record unless asked for.
+    if isinstance(out, str) and out != "-" and (os.path.isfile(out) or not os.path.exists(out)):
         d, name = os.path.split(out)
         return os.path.join(d, _stem(name) + ".job.yaml")
     out_dir = plan_.values.get("out_dir")
