@@ -440,4 +440,58 @@ NB_MODULE(_core, m) {
           "CPU can't.");
 
     m.def("isa", &rnea::isa, "The instruction set the drivers run with on this CPU.");
+
+    void bind_derivatives(nb::module_&);  // below
+    bind_derivatives(m);
+}
+
+// The derivatives of inverse dynamics (derivatives.hpp).
+#include "derivatives.hpp"
+
+void bind_derivatives(nb::module_& m) {
+    m.def("id_derivatives",
+          [](In C, In k, In A, In G, In Ttip, In parent, int tip, In q, In qd, In qdd,
+             In vdot0, In ftip, std::optional<In> fext, In armature, In viscous, In coulomb,
+             In vscale, Out dq, Out dqd, Out dqdd, int threads) {
+              rnea::Rows r = rows(chain(C, k, A, G, Ttip, parent, tip, joints(q)), q, qd, qdd,
+                                  "qdd", vdot0, ftip, fext);
+              const rnea::JointTerms jt = joint_terms(r.m.n, armature, viscous, coulomb, vscale);
+              const int64_t N = r.N, n = r.m.n;
+              double* pq = dout(dq, "dq", {N, n, n});
+              double* pqd = dout(dqd, "dqd", {N, n, n});
+              double* pqdd = dout(dqdd, "dqdd", {N, n, n});
+              threads = threads_arg(threads);
+              nb::gil_scoped_release release;
+              rnea::id_derivatives(r, jt, pq, pqd, pqdd, threads);
+          },
+          "C"_a, "k"_a, "A"_a, "G"_a, "Ttip"_a, "parent"_a, "tip"_a, "q"_a, "qd"_a, "qdd"_a,
+          "vdot0"_a, "ftip"_a, "fext"_a.none(), "armature"_a, "viscous"_a, "coulomb"_a,
+          "vscale"_a, "dq"_a, "dqd"_a, "dqdd"_a, "threads"_a,
+          "dq, dqd, dqdd (N, n, n) = d tau_i / d (q_j, qd_j, qdd_j) of ID(q, qd, qdd, ftip,\n"
+          "fext) + armature qdd + friction(qd), [row][i][j].");
+
+    m.def("floating_id_derivatives",
+          [](In C, In k, In A, In G, In Ttip, In parent, int tip, In Gb, In q, In qd, In qdd,
+             In pose, In twist, In dtwist, In g, In vdot0, In ftip, std::optional<In> fext,
+             In armature, In viscous, In coulomb, In vscale, Out dq, Out dqd, Out dqdd,
+             int threads) {
+              const rnea::Chain c = floating_chain(C, k, A, G, Ttip, parent, tip, Gb, joints(q));
+              rnea::Rows r = rows(c, q, qd, qdd, "qdd", vdot0, ftip, fext);
+              base_rows(r, pose, twist, dtwist, g);
+              const rnea::JointTerms jt = joint_terms(r.m.n, armature, viscous, coulomb, vscale);
+              const int64_t N = r.N, nv = r.m.n + 6;
+              double* pq = dout(dq, "dq", {N, nv, nv});
+              double* pqd = dout(dqd, "dqd", {N, nv, nv});
+              double* pqdd = dout(dqdd, "dqdd", {N, nv, nv});
+              threads = threads_arg(threads);
+              nb::gil_scoped_release release;
+              rnea::id_derivatives(r, jt, pq, pqd, pqdd, threads);
+          },
+          "C"_a, "k"_a, "A"_a, "G"_a, "Ttip"_a, "parent"_a, "tip"_a, "Gb"_a, "q"_a, "qd"_a,
+          "qdd"_a, "pose"_a, "twist"_a, "dtwist"_a, "g"_a, "vdot0"_a, "ftip"_a, "fext"_a.none(),
+          "armature"_a, "viscous"_a, "coulomb"_a, "vscale"_a, "dq"_a, "dqd"_a, "dqdd"_a,
+          "threads"_a,
+          "A floating base: dq, dqd, dqdd (N, n + 6, n + 6), the base first (rows: its\n"
+          "residual wrench (m, f); columns: a body twist (w, v) right-multiplying its pose,\n"
+          "its body twist, its twist's derivative), [row][i][j].");
 }

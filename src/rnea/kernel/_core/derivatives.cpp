@@ -1,0 +1,527 @@
+// Analytic derivatives of inverse dynamics by forward-mode propagation (derivatives.hpp).
+//
+// With T_{i,p}(q_i + e) = exp(-[A_i] e) T_{i,p}(q_i) (kernel.hpp's transforms), the
+// recursion V_i = Ad_{T_i} V_p + A_i qd_i, Vdot_i = Ad_{T_i} Vdot_p + ad_{V_i} A_i qd_i +
+// A_i qdd_i, F_i = sum_c Ad_{T_c}^T F_c + G_i Vdot_i - ad_{V_i}^T G_i V_i - L_i (L_i the
+// load in {i}), tau_i = F_i . A_i differentiates, for a direction at joint j, into
+//   head (i = j):  q_j:   dV = ad_{V_j} A_j,  dVdot = ad_{(Ad_{T_j} Vdot_p + qd_j dV)} A_j
+//                  qd_j:  dV = A_j,           dVdot = ad_{V_j} A_j
+//                  qdd_j: dV = 0,             dVdot = A_j
+//   below j:       dV_i = Ad_{T_i} dV_p,  dVdot_i = Ad_{T_i} dVdot_p + qd_i ad_{dV_i} A_i
+//   backward:      dF_i = sum_c (pushes) + G_i dVdot_i - ad_{dV_i}^T G_i V_i
+//                         - ad_{V_i}^T G_i dV_i - dL_i,   d tau_i = dF_i . A_i,
+//                  the push of j itself for q_j gaining Ad_{T_j}^T (-ad_{A_j}^T F_j);
+//   loads (q_j):   X_i = T_{i,0} turns by Y_i = A_j carried into {i}, dL_i = ad_{Y_i}^T L_i.
+// A floating base's coordinates are heads at the base slot (every link below them): its
+// pose by a body twist xi (T_sb exp([xi] e)) turns gravity and the loads, its twist and
+// its twist's derivative enter as V_0 and Vdot_0 do.
+#include "derivatives.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace rnea {
+
+namespace {
+
+// The subtree (ascending, j first) and the ancestors (parent first) of each link.
+struct Plan {
+    std::vector<std::vector<int>> sub, anc;
+    std::vector<int> all;
+    explicit Plan(const Chain& m) : sub(m.n), anc(m.n) {
+        for (int i = 0; i < m.n; ++i) {
+            all.push_back(i);
+            for (int p = i; p >= 0; p = m.parent[p]) sub[p].push_back(i);
+            for (int p = m.parent[i]; p >= 0; p = m.parent[p]) anc[i].push_back(p);
+        }
+    }
+};
+
+// Per-thread derivative workspace: slots as Workspace's (0 the base, i = link i - 1).
+struct DWork {
+    std::vector<double> mem;
+    double *dV, *dVd, *dF, *Y, *L;
+    explicit DWork(int n) : mem(size_t(5) * (n + 2) * 6 * LANES, 0.0) {
+        const size_t s = size_t(n + 2) * 6 * LANES;
+        dV = mem.data();
+        dVd = dV + s;
+        dF = dVd + s;
+        Y = dF + s;
+        L = Y + s;
+    }
+    static size_t at(int slot) { return size_t(slot) * 6 * LANES; }
+};
+
+RNEA_INLINE void get6(const double* p, int r, double* x) {
+    for (int e = 0; e < 6; ++e) x[e] = p[e * B + r];
+}
+RNEA_INLINE void put6(double* p, int r, const double* x) {
+    for (int e = 0; e < 6; ++e) p[e * B + r] = x[e];
+}
+
+// ad_X a = (X_w x a_w, X_w x a_v + X_v x a_w).
+RNEA_INLINE void adx(const double* X, const double* a, double* o) {
+    o[0] = X[1] * a[2] - X[2] * a[1];
+    o[1] = X[2] * a[0] - X[0] * a[2];
+    o[2] = X[0] * a[1] - X[1] * a[0];
+    o[3] = X[1] * a[5] - X[2] * a[4] + X[4] * a[2] - X[5] * a[1];
+    o[4] = X[2] * a[3] - X[0] * a[5] + X[5] * a[0] - X[3] * a[2];
+    o[5] = X[0] * a[4] - X[1] * a[3] + X[3] * a[1] - X[4] * a[0];
+}
+
+// o += -ad_V^T P = (w x P_m + v x P_f, w x P_f).
+RNEA_INLINE void add_bil(const double* V, const double* P, double* o) {
+    o[0] += V[1] * P[2] - V[2] * P[1] + V[4] * P[5] - V[5] * P[4];
+    o[1] += V[2] * P[0] - V[0] * P[2] + V[5] * P[3] - V[3] * P[5];
+    o[2] += V[0] * P[1] - V[1] * P[0] + V[3] * P[4] - V[4] * P[3];
+    o[3] += V[1] * P[5] - V[2] * P[4];
+    o[4] += V[2] * P[3] - V[0] * P[5];
+    o[5] += V[0] * P[4] - V[1] * P[3];
+}
+
+enum Kind { KQ = 0, KQD = 1, KQDD = 2 };
+
+// The head of a joint direction at link slot s (parent slot ps).
+template <int KIND>
+RNEA_INLINE void head_joint(const Workspace& Wc, DWork& D, const double* a, int s, int ps,
+                            const double* qd, bool loads, int nl) {
+    Workspace& W = const_cast<Workspace&>(Wc);
+    const double* Ts = W.Ti(s);
+    const double *Vs = W.Vi(s), *Vdp = W.Vdi(ps);
+    double *dV = D.dV + D.at(s), *dVd = D.dVd + D.at(s), *Y = D.Y + D.at(s);
+    const double A[6] = {a[0], a[1], a[2], a[3], a[4], a[5]};
+    RNEA_LANES
+    for (int r = 0; r < nl; ++r) {
+        double V[6], d[6], dd[6];
+        if (KIND == KQ) {
+            get6(Vs, r, V);
+            adx(V, A, d);
+            double x[6], u[6];
+            get6(Vdp, r, x);
+            ad_t(Ts, r, x, u);
+            const double w = qd[r];
+            for (int e = 0; e < 6; ++e) u[e] += w * d[e];
+            adx(u, A, dd);
+            if (loads) put6(Y, r, A);
+        } else if (KIND == KQD) {
+            get6(Vs, r, V);
+            for (int e = 0; e < 6; ++e) d[e] = A[e];
+            adx(V, A, dd);
+        } else {
+            for (int e = 0; e < 6; ++e) {
+                d[e] = 0.0;
+                dd[e] = A[e];
+            }
+        }
+        put6(dV, r, d);
+        put6(dVd, r, dd);
+    }
+}
+
+// A link below the head: dV, dVdot (VEL: dV may be non-zero) and Y (TURN) carried down.
+template <bool VEL, bool TURN>
+RNEA_INLINE void carry(Workspace& W, DWork& D, const double* a, int s, int ps,
+                       const double* qd, int nl) {
+    const double* Ts = W.Ti(s);
+    const double *dVp = D.dV + D.at(ps), *dVdp = D.dVd + D.at(ps), *Yp = D.Y + D.at(ps);
+    double *dV = D.dV + D.at(s), *dVd = D.dVd + D.at(s), *Y = D.Y + D.at(s);
+    const double A[6] = {a[0], a[1], a[2], a[3], a[4], a[5]};
+    RNEA_LANES
+    for (int r = 0; r < nl; ++r) {
+        double x[6], d[6], dd[6];
+        get6(dVdp, r, x);
+        ad_t(Ts, r, x, dd);
+        if (VEL) {
+            get6(dVp, r, x);
+            ad_t(Ts, r, x, d);
+            double c[6];
+            adx(d, A, c);
+            const double w = qd[r];
+            for (int e = 0; e < 6; ++e) dd[e] += w * c[e];
+            put6(dV, r, d);
+        }
+        put6(dVd, r, dd);
+        if (TURN) {
+            get6(Yp, r, x);
+            ad_t(Ts, r, x, d);
+            put6(Y, r, d);
+        }
+    }
+}
+
+// The backward step of a link in the direction's subtree (slot s): dF from its pushes,
+// its own terms, d tau into out (stride per lane), the push into slot ps (PUSH).
+// HEADQ: the head of a q direction (its transform turns too).
+template <class Inertia, bool VEL, bool TURN, bool HEADQ, bool PUSH>
+RNEA_INLINE void back_sub(const Inertia& G, Workspace& W, DWork& D, const double* a, int s,
+                          int ps, double* out, int64_t stride, int nl) {
+    const double* Ts = W.Ti(s);
+    const double *Vs = W.Vi(s), *Fs = W.Fi(s);
+    const double *dV = D.dV + D.at(s), *dVd = D.dVd + D.at(s), *Y = D.Y + D.at(s),
+                 *L = D.L + D.at(s);
+    const double* dFs = D.dF + D.at(s);
+    double* dFp = D.dF + D.at(ps);
+    const double A[6] = {a[0], a[1], a[2], a[3], a[4], a[5]};
+    RNEA_LANES
+    for (int r = 0; r < nl; ++r) {
+        double f[6], x[6], g[6];
+        get6(dFs, r, f);
+        get6(dVd, r, x);
+        G.apply(x, g);
+        for (int e = 0; e < 6; ++e) f[e] += g[e];
+        if (VEL) {
+            double V[6], d[6], P[6];
+            get6(Vs, r, V);
+            get6(dV, r, d);
+            G.apply(V, P);
+            add_bil(d, P, f);
+            G.apply(d, P);
+            add_bil(V, P, f);
+        }
+        if (TURN) {  // -dL = -ad_Y^T L = ad_Y^T (-L), D.L holding -L
+            double y[6], l[6], t[6] = {0, 0, 0, 0, 0, 0};
+            get6(Y, r, y);
+            get6(L, r, l);
+            add_bil(y, l, t);
+            for (int e = 0; e < 6; ++e) f[e] -= t[e];
+        }
+        out[r * stride] = f[0] * A[0] + f[1] * A[1] + f[2] * A[2] + f[3] * A[3] +
+                          f[4] * A[4] + f[5] * A[5];
+        if (PUSH) {
+            if (HEADQ) {
+                double F[6];
+                get6(Fs, r, F);
+                add_bil(A, F, f);
+            }
+            double o[6];
+            ad_t_transpose(Ts, r, f, o);
+            for (int e = 0; e < 6; ++e) dFp[e * B + r] += o[e];
+        }
+    }
+}
+
+// An ancestor of the head (slot s): only the push of its child on the path.
+template <bool PUSH>
+RNEA_INLINE void back_path(Workspace& W, DWork& D, const double* a, int s, int ps, double* out,
+                           int64_t stride, int nl) {
+    const double* Ts = W.Ti(s);
+    const double* dFs = D.dF + D.at(s);
+    double* dFp = D.dF + D.at(ps);
+    const double A[6] = {a[0], a[1], a[2], a[3], a[4], a[5]};
+    RNEA_LANES
+    for (int r = 0; r < nl; ++r) {
+        double f[6];
+        get6(dFs, r, f);
+        out[r * stride] = f[0] * A[0] + f[1] * A[1] + f[2] * A[2] + f[3] * A[3] +
+                          f[4] * A[4] + f[5] * A[5];
+        if (PUSH) {
+            double o[6];
+            ad_t_transpose(Ts, r, f, o);
+            for (int e = 0; e < 6; ++e) dFp[e * B + r] += o[e];
+        }
+    }
+}
+
+// The floating base's own terms (slot 0) and its six outputs.
+template <class Inertia, bool VEL, bool TURN>
+RNEA_INLINE void back_base(const Inertia& G, Workspace& W, DWork& D, double* out,
+                           int64_t stride, int64_t row_stride, int nl) {
+    const double* Vs = W.Vi(0);
+    const double *dV = D.dV, *dVd = D.dVd, *Y = D.Y, *L = D.L, *dF = D.dF;
+    RNEA_LANES
+    for (int r = 0; r < nl; ++r) {
+        double f[6], x[6], g[6];
+        get6(dF, r, f);
+        get6(dVd, r, x);
+        G.apply(x, g);
+        for (int e = 0; e < 6; ++e) f[e] += g[e];
+        if (VEL) {
+            double V[6], d[6], P[6];
+            get6(Vs, r, V);
+            get6(dV, r, d);
+            G.apply(V, P);
+            add_bil(d, P, f);
+            G.apply(d, P);
+            add_bil(V, P, f);
+        }
+        if (TURN) {
+            double y[6], l[6], t[6] = {0, 0, 0, 0, 0, 0};
+            get6(Y, r, y);
+            get6(L, r, l);
+            add_bil(y, l, t);
+            for (int e = 0; e < 6; ++e) f[e] -= t[e];
+        }
+        for (int e = 0; e < 6; ++e) out[r * stride + e * row_stride] = f[e];
+    }
+}
+
+// The base's dF pushes only (a joint direction's): its six outputs.
+RNEA_INLINE void base_path(DWork& D, double* out, int64_t stride, int64_t row_stride, int nl) {
+    for (int e = 0; e < 6; ++e)
+        for (int r = 0; r < nl; ++r) out[r * stride + e * row_stride] = D.dF[e * B + r];
+}
+
+template <bool VEL, bool TURN, bool HEADQ, bool PUSH>
+RNEA_INLINE void back_sub_link(const Chain& m, Workspace& W, DWork& D, int j, int ps,
+                               double* out, int64_t stride, int nl) {
+    const double* Gj = m.G + 36 * j;
+    if (m.com >> j & 1)
+        back_sub<ComInertia, VEL, TURN, HEADQ, PUSH>(ComInertia(Gj), W, D, m.A + 6 * j, j + 1,
+                                                    ps, out, stride, nl);
+    else
+        back_sub<FullInertia, VEL, TURN, HEADQ, PUSH>(FullInertia(Gj), W, D, m.A + 6 * j,
+                                                     j + 1, ps, out, stride, nl);
+}
+
+template <bool VEL, bool TURN, bool HEADQ>
+RNEA_INLINE void back_sub_any(const Chain& m, Workspace& W, DWork& D, int j, double* out,
+                              int64_t stride, int nl) {
+    const int ps = m.parent[j] + 1;
+    if (ps > 0 || m.Gb != nullptr)
+        back_sub_link<VEL, TURN, HEADQ, true>(m, W, D, j, ps, out, stride, nl);
+    else
+        back_sub_link<VEL, TURN, HEADQ, false>(m, W, D, j, ps, out, stride, nl);
+}
+
+RNEA_INLINE void zero_slot(double* p, int nl) {
+    for (int e = 0; e < 6; ++e)
+        for (int r = 0; r < nl; ++r) p[e * B + r] = 0.0;
+}
+
+// One direction's backward pass over `sub` (descending) then `anc`, outputs of column c
+// of `out` (rows b.., (nv, nv) each); `head` the first of sub (HEADQ applies to it).
+template <bool VEL, bool TURN, bool HEADQ>
+RNEA_INLINE void backward_direction(const Chain& m, Workspace& W, DWork& D,
+                                    const std::vector<int>& sub, const std::vector<int>& anc,
+                                    bool base_head, double* out, int nv, int nl) {
+    const int o = nv - m.n;
+    const int64_t stride = int64_t(nv) * nv;
+    for (int j : sub) zero_slot(D.dF + D.at(j + 1), nl);
+    for (int j : anc) zero_slot(D.dF + D.at(j + 1), nl);
+    if (m.Gb != nullptr) zero_slot(D.dF, nl);
+    for (size_t k = sub.size(); k-- > 0;) {
+        const int j = sub[k];
+        double* col = out + int64_t(o + j) * nv;
+        if (HEADQ && k == 0 && !base_head)
+            back_sub_any<VEL, TURN, true>(m, W, D, j, col, stride, nl);
+        else
+            back_sub_any<VEL, TURN, false>(m, W, D, j, col, stride, nl);
+    }
+    for (int j : anc) {
+        const int ps = m.parent[j] + 1;
+        double* col = out + int64_t(o + j) * nv;
+        if (ps > 0 || m.Gb != nullptr)
+            back_path<true>(W, D, m.A + 6 * j, j + 1, ps, col, stride, nl);
+        else
+            back_path<false>(W, D, m.A + 6 * j, j + 1, ps, col, stride, nl);
+    }
+    if (m.Gb != nullptr) {
+        if (!base_head)
+            base_path(D, out, stride, nv, nl);
+        else if (m.base_com)
+            back_base<ComInertia, VEL, TURN>(ComInertia(m.Gb), W, D, out, stride, nv, nl);
+        else
+            back_base<FullInertia, VEL, TURN>(FullInertia(m.Gb), W, D, out, stride, nv, nl);
+    }
+}
+
+// The forward pass below a head over `sub` (sub[0] the head itself when skip_first).
+template <bool VEL, bool TURN>
+RNEA_INLINE void carry_down(const Chain& m, Workspace& W, DWork& D, const std::vector<int>& sub,
+                            bool skip_first, int nl) {
+    for (size_t k = skip_first ? 1 : 0; k < sub.size(); ++k) {
+        const int j = sub[k];
+        carry<VEL, TURN>(W, D, m.A + 6 * j, j + 1, m.parent[j] + 1, W.qd + j * B, nl);
+    }
+}
+
+// Joint j's three directions; columns o + j of dq, dqd, dqdd (pointers at row b).
+RNEA_INLINE void joint_directions(const Chain& m, const Plan& P, Workspace& W, DWork& D, int j,
+                                  bool loads, double* dq, double* dqd, double* dqdd, int nv,
+                                  int nl) {
+    const int s = j + 1, ps = m.parent[j] + 1, o = nv - m.n;
+    const double* a = m.A + 6 * j;
+    const double* qd = W.qd + j * B;
+    const std::vector<int>&sub = P.sub[j], &anc = P.anc[j];
+    head_joint<KQ>(W, D, a, s, ps, qd, loads, nl);
+    if (loads) {
+        carry_down<true, true>(m, W, D, sub, true, nl);
+        backward_direction<true, true, true>(m, W, D, sub, anc, false, dq + o + j, nv, nl);
+    } else {
+        carry_down<true, false>(m, W, D, sub, true, nl);
+        backward_direction<true, false, true>(m, W, D, sub, anc, false, dq + o + j, nv, nl);
+    }
+    head_joint<KQD>(W, D, a, s, ps, qd, false, nl);
+    carry_down<true, false>(m, W, D, sub, true, nl);
+    backward_direction<true, false, false>(m, W, D, sub, anc, false, dqd + o + j, nv, nl);
+    head_joint<KQDD>(W, D, a, s, ps, qd, false, nl);
+    carry_down<false, false>(m, W, D, sub, true, nl);
+    backward_direction<false, false, false>(m, W, D, sub, anc, false, dqdd + o + j, nv, nl);
+}
+
+// A floating base's 3 x 6 directions (columns 0..5); g (3,) gravity in {s}.
+RNEA_INLINE void base_directions(const Chain& m, const Plan& P, Workspace& W, DWork& D,
+                                 bool loads, const double* g, double* dq, double* dqd,
+                                 double* dqdd, int nv, int nl) {
+    static const std::vector<int> none;
+    const double* X0 = W.Xi(0);
+    for (int k = 0; k < 6; ++k) {
+        // The pose turned by xi = e_k: Vdot_0 gains (0, xi_w x R^T g), the loads turn.
+        for (int r = 0; r < nl; ++r) {
+            double xi[6] = {0, 0, 0, 0, 0, 0};
+            xi[k] = 1.0;
+            double Rg[3];
+            for (int a = 0; a < 3; ++a)
+                Rg[a] = X0[(4 * a) * B + r] * g[0] + X0[(4 * a + 1) * B + r] * g[1] +
+                        X0[(4 * a + 2) * B + r] * g[2];
+            const double dd[6] = {0.0, 0.0, 0.0, xi[1] * Rg[2] - xi[2] * Rg[1],
+                                  xi[2] * Rg[0] - xi[0] * Rg[2], xi[0] * Rg[1] - xi[1] * Rg[0]};
+            const double z[6] = {0, 0, 0, 0, 0, 0};
+            put6(D.dV, r, z);
+            put6(D.dVd, r, dd);
+            put6(D.Y, r, xi);
+        }
+        if (loads) {
+            carry_down<false, true>(m, W, D, P.all, false, nl);
+            backward_direction<false, true, false>(m, W, D, P.all, none, true, dq + k, nv, nl);
+        } else {
+            carry_down<false, false>(m, W, D, P.all, false, nl);
+            backward_direction<false, false, false>(m, W, D, P.all, none, true, dq + k, nv, nl);
+        }
+        // The twist's component k.
+        for (int r = 0; r < nl; ++r)
+            for (int e = 0; e < 6; ++e) {
+                D.dV[e * B + r] = e == k ? 1.0 : 0.0;
+                D.dVd[e * B + r] = 0.0;
+            }
+        carry_down<true, false>(m, W, D, P.all, false, nl);
+        backward_direction<true, false, false>(m, W, D, P.all, none, true, dqd + k, nv, nl);
+        // Its derivative's component k.
+        for (int r = 0; r < nl; ++r)
+            for (int e = 0; e < 6; ++e) {
+                D.dV[e * B + r] = 0.0;
+                D.dVd[e * B + r] = e == k ? 1.0 : 0.0;
+            }
+        carry_down<false, false>(m, W, D, P.all, false, nl);
+        backward_direction<false, false, false>(m, W, D, P.all, none, true, dqdd + k, nv, nl);
+    }
+}
+
+const double ZERO6[6] = {0, 0, 0, 0, 0, 0};
+
+// Rows lo..hi-1, LANES at a time (as drivers.cpp's span_body loads them).
+RNEA_INLINE void derivatives_body(const Rows& a, const JointTerms& jt, const Plan& P,
+                                  double* dq, double* dqd, double* dqdd, int64_t lo,
+                                  int64_t hi, Workspace& W, DWork& D) {
+    const Chain& m = a.m;
+    const int n = m.n;
+    const bool per_row_ftip = a.nftip > 1;
+    const bool loads = a.fext != nullptr;
+    const bool per_row_fext = loads && a.nfext > 1;
+    const bool floating = m.Gb != nullptr;
+    const int nv = a.nv(), o = nv - n;
+    const int64_t nv2 = int64_t(nv) * nv;
+    double* Ftip = W.Fi(n + 1);
+    for (int r = 0; r < LANES; ++r) {
+        W.set_ends(r, a.vdot0, a.ftip, m.Ttip);
+        if (loads) W.set_loads(r, a.fext, floating);
+    }
+    for (int64_t b = lo; b < hi; b += LANES) {
+        const int nl = int(std::min<int64_t>(LANES, hi - b));
+        for (int r = 0; r < nl; ++r) {
+            const int64_t row = (b + r) * n;
+            for (int j = 0; j < n; ++j) {
+                W.q[j * B + r] = a.q[row + j];
+                W.qd[j * B + r] = a.qd[row + j];
+                W.qdd[j * B + r] = a.qdd[row + j];
+            }
+            if (per_row_ftip)
+                for (int e = 0; e < 6; ++e) Ftip[e * B + r] = a.ftip[(b + r) * 6 + e];
+            if (per_row_fext) W.set_loads(r, a.fext_row(b + r), floating);
+            if (floating)
+                W.set_base(r, a.pose + (b + r) * 7, a.twist + (b + r) * 6,
+                           a.dtwist ? a.dtwist + (b + r) * 6 : ZERO6, a.g);
+        }
+        newton_euler_lanes(m, W, nl, loads);
+        // With loads, -L_i (the loads in {i}) as the recursion started its accumulators;
+        // the poses X_i are there only with loads.
+        if (loads) {
+            for (int j = 0; j < n; ++j) load_lanes(W.Xi(j + 1), W.Fej(j), D.L + D.at(j + 1), nl);
+            if (floating) load_lanes(W.Xi(0), W.Fb, D.L, nl);
+        }
+        double *oq = dq + b * nv2, *oqd = dqd + b * nv2, *oqdd = dqdd + b * nv2;
+        std::memset(oq, 0, sizeof(double) * size_t(nl) * nv2);
+        std::memset(oqd, 0, sizeof(double) * size_t(nl) * nv2);
+        std::memset(oqdd, 0, sizeof(double) * size_t(nl) * nv2);
+        for (int j = 0; j < n; ++j) joint_directions(m, P, W, D, j, loads, oq, oqd, oqdd, nv, nl);
+        if (floating) base_directions(m, P, W, D, loads, a.g, oq, oqd, oqdd, nv, nl);
+        // The joint terms, on the diagonals.
+        RNEA_SCALAR_LIBM
+        for (int r = 0; r < nl; ++r)
+            for (int j = 0; j < n; ++j) {
+                const int64_t d = r * nv2 + int64_t(o + j) * (nv + 1);
+                const double x = W.qd[j * B + r] / jt.vscale[j];
+                const double ch = std::cosh(x);
+                oqd[d] += jt.viscous[j] + jt.coulomb[j] / jt.vscale[j] / (ch * ch);
+                oqdd[d] += jt.armature[j];
+            }
+    }
+}
+
+using Body = void (*)(const Rows&, const JointTerms&, const Plan&, double*, double*, double*,
+                      int64_t, int64_t, Workspace&, DWork&);
+
+#define RNEA_DERIVATIVES(SET, ATTR)                                                         \
+    ATTR void derivatives_##SET(const Rows& a, const JointTerms& jt, const Plan& P,         \
+                                double* dq, double* dqd, double* dqdd, int64_t lo,          \
+                                int64_t hi, Workspace& W, DWork& D) {                       \
+        derivatives_body(a, jt, P, dq, dqd, dqdd, lo, hi, W, D);                            \
+    }
+
+RNEA_DERIVATIVES(default, )
+#if RNEA_ISA_SETS
+RNEA_DERIVATIVES(avx2, __attribute__((target("avx2"))))
+RNEA_DERIVATIVES(avx512f, __attribute__((target("avx512f"))))
+#endif
+
+// The set drivers.cpp runs with (isa(): chosen at load, switched by the test hook).
+Body body_for_isa() {
+#if RNEA_ISA_SETS
+    const std::string name = isa();
+    if (name == "avx512f") return derivatives_avx512f;
+    if (name == "avx2") return derivatives_avx2;
+#endif
+    return derivatives_default;
+}
+
+}  // namespace
+
+void id_derivatives(const Rows& a, const JointTerms& jt, double* dq, double* dqd, double* dqdd,
+                    int threads) {
+    const Body body = body_for_isa();
+    const Plan P(a.m);
+    // Blocks of whole lanes handed out one at a time, as newton_euler does.
+    const int64_t want = (a.N + 4 * int64_t(threads) - 1) / (4 * int64_t(threads));
+    const int64_t rows =
+        std::max<int64_t>(LANES, std::min<int64_t>(1024, (want + LANES - 1) / LANES * LANES));
+    const int64_t blocks = (a.N + rows - 1) / rows;
+    threads = int(std::max<int64_t>(1, std::min<int64_t>(threads, blocks)));
+    std::atomic<int64_t> next{0};
+    auto work = [&]() {
+        Workspace W(a.m.n);
+        DWork D(a.m.n);
+        for (int64_t b; (b = next.fetch_add(1)) < blocks;)
+            body(a, jt, P, dq, dqd, dqdd, b * rows, std::min(a.N, (b + 1) * rows), W, D);
+    };
+    std::vector<std::thread> pool;
+    for (int k = 1; k < threads; ++k) pool.emplace_back(work);
+    work();
+    for (auto& th : pool) th.join();
+}
+
+}  // namespace rnea
