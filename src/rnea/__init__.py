@@ -23,6 +23,7 @@ Layers, each a package that imports only from the ones above it in this list:
 """
 
 from .errors import RneaError, RobotError, TrajectoryError
+from .kernel.derivatives import Derivatives, id_derivatives
 from .kernel.dynamics import BaseState, NewtonEuler, inverse_dynamics, newton_euler
 from .kernel.terms import (
                            Simulation,
@@ -42,3 +43,4 @@ __all__ = ["BaseState", "Model", "NewtonEuler", "RneaError", "RobotError", "Traj
            "builtin_names", "from_dict", "inverse_dynamics", "load_robot", "newton_euler",
            "parse_yaml", "Simulation", "bias_torques", "forward_dynamics", "friction_torques",
            "gravity_torques", "mass_matrix", "simulate", "tip_torques"]
+__all__ += ["Derivatives", "id_derivatives"]

@@ -30,6 +30,7 @@ COMMANDS = {
     "explain": "explain:explain",
     "plot": "plot:plot",
     "derive": "derive:derive",
+    "derivatives": "derivatives:derivatives",
 }
 
 
