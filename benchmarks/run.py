@@ -37,6 +37,7 @@ from benchmarks.common import ROOT, CommandFailed, Report, have
 
 PARTS = ["kernel", "trees", "install", "first-use", "e2e", "formats", "dumps", "memory", "startup",
          "progress"]
+PARTS += ["derivatives"]  # benchmarks/derivatives.py
 
 
 def cpu_name():
@@ -84,6 +85,7 @@ def main(argv=None):
     steps = [
         ("kernel", lambda: kernel.bench_kernel(rep, model, a.rows, threads)),
         ("trees", lambda: trees.bench_trees(rep, a.rows // 5, threads)),
+        ("derivatives", lambda: __import__("benchmarks.derivatives").derivatives.bench_derivatives(rep, model, min(a.rows, 100_000), threads)),  # noqa: E501
         # first-use measures the install itself when it makes fresh venvs.
         ("install", lambda: (first_use.bench_install(rep, a.isolated_build)
                              if fresh and "first-use" not in only else None)),
