@@ -280,9 +280,9 @@ RNEA_INLINE void back_sub_link(const Chain& m, Workspace& W, DWork& D, int j, in
 
 template <bool VEL, bool TURN, bool HEADQ>
 RNEA_INLINE void back_sub_any(const Chain& m, Workspace& W, DWork& D, int j, double* out,
-                              int64_t stride, int nl) {
+                              int64_t stride, int nl, bool push = true) {
     const int ps = m.parent[j] + 1;
-    if (ps > 0 || m.Gb != nullptr)
+    if (push && (ps > 0 || m.Gb != nullptr))
         back_sub_link<VEL, TURN, HEADQ, true>(m, W, D, j, ps, out, stride, nl);
     else
         back_sub_link<VEL, TURN, HEADQ, false>(m, W, D, j, ps, out, stride, nl);
@@ -295,23 +295,28 @@ RNEA_INLINE void zero_slot(double* p, int nl) {
 
 // One direction's backward pass over `sub` (descending) then `anc`, outputs of column c
 // of `out` (rows b.., (nv, nv) each); `head` the first of sub (HEADQ applies to it).
-template <bool VEL, bool TURN, bool HEADQ>
+// PATH false: the subtree's outputs only (the head pushes nothing; the caller fills the
+// path's outputs by symmetry).
+template <bool VEL, bool TURN, bool HEADQ, bool PATH = true>
 RNEA_INLINE void backward_direction(const Chain& m, Workspace& W, DWork& D,
                                     const std::vector<int>& sub, const std::vector<int>& anc,
                                     bool base_head, double* out, int nv, int nl) {
     const int o = nv - m.n;
     const int64_t stride = int64_t(nv) * nv;
     for (int j : sub) zero_slot(D.dF + D.at(j + 1), nl);
-    for (int j : anc) zero_slot(D.dF + D.at(j + 1), nl);
-    if (m.Gb != nullptr) zero_slot(D.dF, nl);
+    if (PATH) {
+        for (int j : anc) zero_slot(D.dF + D.at(j + 1), nl);
+        if (m.Gb != nullptr) zero_slot(D.dF, nl);
+    }
     for (size_t k = sub.size(); k-- > 0;) {
         const int j = sub[k];
         double* col = out + int64_t(o + j) * nv;
         if (HEADQ && k == 0 && !base_head)
             back_sub_any<VEL, TURN, true>(m, W, D, j, col, stride, nl);
         else
-            back_sub_any<VEL, TURN, false>(m, W, D, j, col, stride, nl);
+            back_sub_any<VEL, TURN, false>(m, W, D, j, col, stride, nl, PATH || k > 0);
     }
+    if (!PATH) return;
     for (int j : anc) {
         const int ps = m.parent[j] + 1;
         double* col = out + int64_t(o + j) * nv;
@@ -359,9 +364,25 @@ RNEA_INLINE void joint_directions(const Chain& m, const Plan& P, Workspace& W, D
     head_joint<KQD>(W, D, a, s, ps, qd, false, nl);
     carry_down<true, false>(m, W, D, sub, true, nl);
     backward_direction<true, false, false>(m, W, D, sub, anc, false, dqd + o + j, nv, nl);
+    // M is symmetric: the subtree's column here, the path's entries from its rows.
     head_joint<KQDD>(W, D, a, s, ps, qd, false, nl);
     carry_down<false, false>(m, W, D, sub, true, nl);
-    backward_direction<false, false, false>(m, W, D, sub, anc, false, dqdd + o + j, nv, nl);
+    backward_direction<false, false, false, false>(m, W, D, sub, anc, false, dqdd + o + j, nv,
+                                                   nl);
+}
+
+// The entries of M above the subtrees' columns: M[a][j] = M[j][a] for a on j's path (and
+// the base's rows of a floating base), after every direction.
+RNEA_INLINE void mirror_path(const Chain& m, const Plan& P, double* dqdd, int nv, int nl) {
+    const int o = nv - m.n;
+    const int64_t nv2 = int64_t(nv) * nv;
+    for (int r = 0; r < nl; ++r) {
+        double* M = dqdd + r * nv2;
+        for (int j = 0; j < m.n; ++j) {
+            for (int a : P.anc[j]) M[(o + a) * nv + o + j] = M[(o + j) * nv + o + a];
+            for (int e = 0; e < o; ++e) M[e * nv + o + j] = M[(o + j) * nv + e];
+        }
+    }
 }
 
 // A floating base's 3 x 6 directions (columns 0..5); g (3,) gravity in {s}.
@@ -460,6 +481,7 @@ RNEA_INLINE void derivatives_body(const Rows& a, const JointTerms& jt, const Pla
         std::memset(oqdd, 0, sizeof(double) * size_t(nl) * nv2);
         for (int j = 0; j < n; ++j) joint_directions(m, P, W, D, j, loads, oq, oqd, oqdd, nv, nl);
         if (floating) base_directions(m, P, W, D, loads, a.g, oq, oqd, oqdd, nv, nl);
+        mirror_path(m, P, oqdd, nv, nl);
         // The joint terms, on the diagonals.
         RNEA_SCALAR_LIBM
         for (int r = 0; r < nl; ++r)
