@@ -372,3 +372,95 @@ def test_command_bad_input_one_line_no_output(tmp_path):
     assert res.exit_code == 1 and not out.exists()
     assert res.stderr.count("\n") == 1 and "qdd1" in res.stderr
     assert "Traceback" not in res.stderr
+
+
+def test_command_floating_base_and_loads(tmp_path):
+    """A floating tree with a world-point load: the table equals the library (base first,
+    (n+6)^2 columns per matrix); a load without point columns is refused in one line."""
+    import yaml
+
+    n, N = 3, 5
+    d = floating_tree_dict(random_tree(2, n), random_base(2))
+    robot = tmp_path / "floating.yaml"
+    robot.write_text(yaml.safe_dump(d))
+    model = rnea.load_robot(str(robot))
+    rng = np.random.default_rng(3)
+    pose, twist, dtwist = random_pose(rng, N), rng.normal(0, 1, (N, 6)), rng.normal(0, 1, (N, 6))
+    q, qd, qdd = rows(n, N, 4)
+    f, p = rng.normal(0, 5, (N, 3)), rng.uniform(-1, 1, (N, 3))
+    cols = {**{f"base_{c}": pose[:, k] for k, c in enumerate(["x", "y", "z", "qw", "qx", "qy",
+                                                             "qz"])},
+            **{f"base_{c}": twist[:, k] for k, c in enumerate(["wx", "wy", "wz", "vx", "vy",
+                                                              "vz"])},
+            **{f"base_d{c}": dtwist[:, k] for k, c in enumerate(["wx", "wy", "wz", "vx", "vy",
+                                                                "vz"])},
+            **{f"{x}{i + 1}": v[:, i] for x, v in (("q", q), ("qd", qd), ("qdd", qdd))
+               for i in range(n)},
+            **{f"w_f{c}": f[:, k] for k, c in enumerate("xyz")},
+            **{f"w_p{c}": p[:, k] for k, c in enumerate("xyz")}}
+    src = write_csv(tmp_path / "in.csv", list(cols), np.column_stack(list(cols.values())))
+    out = tmp_path / "d.csv"
+    link = model.link_names[1]
+    res = CliRunner().invoke(cli, ["derivatives", str(robot), src, "-o", str(out), "--load",
+                                   f"w={link}"])
+    assert res.exit_code == 0, res.output
+    nv = n + 6
+    header = out.read_text().splitlines()[0].split(",")
+    assert len(header) == 2 * nv * nv and header[0] == "dtau1_dq1"
+    assert header[nv * nv - 1] == f"dtau{nv}_dq{nv}" and header[-1] == f"dtau{nv}_dqd{nv}"
+    fext = np.zeros((N, n + 1, 6))
+    fext[:, 2] = np.c_[np.cross(p, f), f]
+    ref = rnea.id_derivatives(model, q, qd, qdd, base=rnea.BaseState(pose, twist, dtwist),
+                              fext=fext)
+    table = np.loadtxt(out, delimiter=",", skiprows=1)
+    assert rel(table, np.c_[ref.dtau_dq.reshape(N, -1), ref.dtau_dqd.reshape(N, -1)]) < 1e-14
+    plain = rnea.id_derivatives(model, q, qd, qdd, base=rnea.BaseState(pose, twist, dtwist))
+    assert rel(plain.dtau_dq, ref.dtau_dq) > 1e-6  # the load matters
+    # the same load at the link's origin (no point columns): refused
+    moving = write_csv(tmp_path / "m.csv", [c for c in cols if not c.startswith("w_p")],
+                       np.column_stack([v for c, v in cols.items() if not c.startswith("w_p")]))
+    res = CliRunner().invoke(cli, ["derivatives", str(robot), moving, "-o", str(out),
+                                   "--load", f"w={link}"])
+    assert res.exit_code == 1 and res.stderr.count("\n") == 1
+    assert "w_px, w_py, w_pz" in res.stderr and "header" in res.stderr
+
+
+def test_general_inertias_and_many_links():
+    """Link frames off the centres of mass (the general 6x6 product) and a chain of 70 links
+    (past the 62 links whose inertia form the kernel records): finite differences."""
+    from rnea.model import lie
+
+    ch = random_chain(31, 5)
+    rng = np.random.default_rng(31)
+    G = ch.G.copy()
+    for i in range(5):
+        T = np.eye(4)
+        T[:3, 3] = rng.uniform(-0.3, 0.3, 3)
+        Ad = lie.adjoint(T)
+        G[i] = Ad.T @ G[i] @ Ad
+    off = rnea.Model(M=ch.M, A=ch.A, G=G, M_tip=ch.M_tip, gravity=ch.gravity, name="off")
+    long = random_tree(32, 70, chain=True).model()
+    for model in (off, long):
+        q, qd, qdd = (x[0] for x in rows(model.n, 1, 33, 0.5))
+        fext = rng.normal(0, 1, (model.n, 6))
+        d = rnea.id_derivatives(model, q, qd, qdd, fext=fext)
+        ref = fixed_fd(model, q, qd, qdd, fext=fext)
+        assert all(rel(a, b) < TOL for a, b in zip(d, ref))
+
+
+def test_every_instruction_set_gives_the_same_bits():
+    from rnea.kernel import _core
+
+    model = with_terms(random_tree(5, 8).model(), 5)
+    q, qd, qdd = rows(8, 70, 6)
+    fext = np.random.default_rng(7).normal(0, 2, (8, 6))
+    first = _core.isa()
+    try:
+        outs = []
+        for name in _core.isas():
+            assert _core._use_isa(name)
+            outs.append(rnea.id_derivatives(model, q, qd, qdd, fext=fext))
+    finally:
+        _core._use_isa(first)
+    for other in outs[1:]:
+        assert all(np.array_equal(a, b) for a, b in zip(outs[0], other))

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import TrajectoryError
 from ..io.columns import ColumnMap
 from ..kernel.derivatives import id_derivatives
 from ..model import Model
@@ -27,9 +28,10 @@ def derivatives(model: Model, source, dest="-", *, ftip=None,
                 columns: ColumnMap | None = None, precision: int | None = None,
                 allow_nonfinite: bool = False, threads: int | None = None,
                 ignore_extra: bool = False, loads=()) -> int:
-    """``rnea derivatives``: q, qd, qdd (and ftip, --load; a floating base's pose, twist
-    and twist derivative) columns in; d tau / d q then d tau / d qd, row-major
-    (:func:`derivatives_header`), friction included, out."""
+    """``rnea derivatives``: q, qd, qdd (and ftip, --load with point columns; a floating
+    base's pose, twist and twist derivative) columns in; d tau / d q then d tau / d qd,
+    row-major (:func:`derivatives_header`), friction included, out. The tip wrench (in
+    {n+1}) and the loads (in {0}, at their points) are held fixed."""
     ftip = check_ftip(ftip, allow_nonfinite)
     nv = model.nv
 
@@ -44,7 +46,20 @@ def derivatives(model: Model, source, dest="-", *, ftip=None,
     return _run_table(model, source, dest, ("q", "qd", "qdd") + base_groups(model),
                       derivatives_header(model.n, model.floating), compute, floating_ok=True,
                       columns=columns, precision=precision, allow_nonfinite=allow_nonfinite,
-                      ignore_extra=ignore_extra, loads=loads, command="derivatives")
+                      check=_fixed_points, ignore_extra=ignore_extra, loads=loads,
+                      command="derivatives")
+
+
+def _fixed_points(table):
+    """The derivatives hold each load fixed in {0}, at its point: a load without point
+    columns (at its link's origin, which moves with q) is refused rather than differentiated
+    as if it stayed put."""
+    for ld in table.loads:
+        if f"{ld.name}:p" not in table.names:
+            names = ", ".join(ld.columns(("px", "py", "pz")))
+            raise TrajectoryError(f"--load {ld.name}: derivatives need the point the force acts "
+                                  f"at (columns {names}): at the link's origin it moves with q",
+                                  table.source, "header")
 
 
 __all__ = ["derivatives", "derivatives_header"]
