@@ -464,3 +464,30 @@ def test_every_instruction_set_gives_the_same_bits():
         _core._use_isa(first)
     for other in outs[1:]:
         assert all(np.array_equal(a, b) for a, b in zip(outs[0], other))
+
+
+def test_command_blocks_of_a_chunk_with_tip_columns(tmp_path, monkeypatch):
+    """A chunk computed in several blocks (a small block size) gives the library's rows, with
+    per-row ftip_* columns and the time column in order."""
+    import rnea.jobs.derivatives as job
+
+    monkeypatch.setattr(job, "BLOCK_ENTRIES", 64 * 9)  # 64 rows of a 3-joint robot per block
+    model = rnea.load_robot("mr-3link")
+    N = 150
+    q, qd, qdd = rows(3, N, 8)
+    ftip = np.random.default_rng(9).normal(0, 2, (N, 6))
+    t = np.arange(N) * 0.5
+    names = ([f"{p}{i}" for p in ("q", "qd", "qdd") for i in (1, 2, 3)]
+             + [f"ftip_{c}" for c in ("mx", "my", "mz", "fx", "fy", "fz")])
+    src = write_csv(tmp_path / "in.csv", ["time"] + names, np.column_stack([t, q, qd, qdd, ftip]))
+    out = tmp_path / "d.parquet"
+    res = CliRunner().invoke(cli, ["derivatives", "mr-3link", src, "-o", str(out)])
+    assert res.exit_code == 0, res.output
+    import pyarrow.parquet as pq
+
+    tab = pq.read_table(out)
+    assert tab.column_names[0] == "time" and tab.num_rows == N
+    got = np.column_stack([tab.column(c).to_numpy() for c in tab.column_names])
+    d = rnea.id_derivatives(model, q, qd, qdd, ftip)
+    assert np.array_equal(got[:, 0], t)
+    assert np.array_equal(got[:, 1:], np.c_[d.dtau_dq.reshape(N, -1), d.dtau_dqd.reshape(N, -1)])

@@ -1,5 +1,6 @@
-"""``rnea derivatives``: the streaming job behind the command (see :mod:`rnea.jobs.commands`
-for the table machinery it shares with mass-matrix, gravity, forward...).
+"""``rnea derivatives``: the streaming job behind the command, as the jobs of
+:mod:`rnea.jobs.commands` (chunks in, one atomic output), each chunk computed in blocks of
+bounded size (the output has 2 nv^2 columns).
 """
 
 from __future__ import annotations
@@ -8,10 +9,22 @@ import numpy as np
 
 from ..errors import TrajectoryError
 from ..io.columns import ColumnMap
+from ..io.outputs import OutputSet
+from ..io.writer import TableWriter
+from ..kernel.core import LANES
 from ..kernel.derivatives import id_derivatives
 from ..model import Model
-from .commands import _run_table
-from .table import base_for, base_groups, check_ftip, fext_for, ftip_for
+from .table import (
+    InputTable,
+    Rows,
+    base_for,
+    base_groups,
+    check_ftip,
+    check_outputs,
+    fext_for,
+    ftip_for,
+    with_time,
+)
 
 
 def derivatives_header(n: int, floating: bool = False) -> list[str]:
@@ -24,6 +37,11 @@ def derivatives_header(n: int, floating: bool = False) -> list[str]:
             + [f"dtau{i}_dqd{j}" for i in range(1, nv + 1) for j in range(1, nv + 1)])
 
 
+#: Matrix entries (rows x nv^2) computed at once: bounds the memory of a chunk of a big
+#: robot (a Parquet batch is 65536 rows).
+BLOCK_ENTRIES = 1 << 20
+
+
 def derivatives(model: Model, source, dest="-", *, ftip=None,
                 columns: ColumnMap | None = None, precision: int | None = None,
                 allow_nonfinite: bool = False, threads: int | None = None,
@@ -31,23 +49,58 @@ def derivatives(model: Model, source, dest="-", *, ftip=None,
     """``rnea derivatives``: q, qd, qdd (and ftip, --load with point columns; a floating
     base's pose, twist and twist derivative) columns in; d tau / d q then d tau / d qd,
     row-major (:func:`derivatives_header`), friction included, out. The tip wrench (in
-    {n+1}) and the loads (in {0}, at their points) are held fixed."""
+    {n+1}) and the loads (in {0}, at their points) are held fixed. Returns the rows."""
     ftip = check_ftip(ftip, allow_nonfinite)
     nv = model.nv
+    step = max(LANES, BLOCK_ENTRIES // (nv * nv) // LANES * LANES)
+    check_outputs(model, source, [dest])
+    table = InputTable(model, source, ("q", "qd", "qdd") + base_groups(model), ("ftip",),
+                       columns=columns, allow_nonfinite=allow_nonfinite,
+                       ignore_extra=ignore_extra, loads=loads)
+    tcol = [table.time_name] if table.time_name else []
+    total = 0
+    try:
+        _fixed_points(table)
+        with OutputSet() as out:
+            writer = out.add(TableWriter(dest, tcol + derivatives_header(model.n,
+                                                                         model.floating),
+                                         precision))
+            for rows in table:
+                base, fext = base_for(table, rows), fext_for(table, rows)
+                f = ftip_for(rows, ftip)
+                for a in range(0, rows["q"].shape[0], step):
+                    b = a + step
+                    d = id_derivatives(model, rows["q"][a:b], rows["qd"][a:b],
+                                       rows["qdd"][a:b], _part(f, a, b),
+                                       base=_base_part(base, a, b), fext=_part(fext, a, b),
+                                       threads=threads)
+                    k = d.dtau_dq.shape[0]
+                    part = Rows(rows.start + a, None if rows.t is None else rows.t[a:b])
+                    writer.write(with_time(part, np.concatenate(
+                        [d.dtau_dq.reshape(k, nv * nv), d.dtau_dqd.reshape(k, nv * nv)],
+                        axis=1)))
+                    total += k
+    finally:
+        table.close()
+    return total
 
-    def compute(table, rows):
-        d = id_derivatives(model, rows["q"], rows["qd"], rows["qdd"], ftip_for(rows, ftip),
-                           base=base_for(table, rows), fext=fext_for(table, rows),
-                           threads=threads)
-        N = d.dtau_dq.shape[0]
-        return np.concatenate([d.dtau_dq.reshape(N, nv * nv),
-                               d.dtau_dqd.reshape(N, nv * nv)], axis=1)
 
-    return _run_table(model, source, dest, ("q", "qd", "qdd") + base_groups(model),
-                      derivatives_header(model.n, model.floating), compute, floating_ok=True,
-                      columns=columns, precision=precision, allow_nonfinite=allow_nonfinite,
-                      check=_fixed_points, ignore_extra=ignore_extra, loads=loads,
-                      command="derivatives")
+def _part(x, a, b):
+    """Rows a..b of a per-row array (ftip (rows, 6), fext (rows, links, 6)); a constant
+    (6,) tip wrench as it is."""
+    if x is None:
+        return None
+    x = np.asarray(x)
+    return x if x.ndim == 1 else x[a:b]
+
+
+def _base_part(base, a, b):
+    if base is None:
+        return None
+    from ..kernel.dynamics import BaseState
+
+    return BaseState(*(None if x is None else np.asarray(x)[a:b]
+                       for x in (base.pose, base.twist, base.dtwist)))
 
 
 def _fixed_points(table):
