@@ -54,14 +54,10 @@ def id_derivatives(model: Model, q, qd, qdd, ftip=None, *, base=None, fext=None,
 
     The arguments are :func:`rnea.inverse_dynamics`' (q, qd, qdd (N, n) or (n,); ftip (6,)
     or (N, 6) in {n+1}; fext loads in {0}; gravity; a floating base's ``base``, whose
-    dtwist enters like qdd); ``ftip``, ``fext`` and gravity are held fixed. ``compiled``:
-    the derivatives exist only in the compiled core; compiled=False is refused.
+    dtwist enters like qdd); ``ftip``, ``fext`` (in {0}, each at its point) and gravity are
+    held fixed. ``compiled=False``: the readable Python reference of the same propagation
+    (numpy over the rows, slowly; equal to the compiled core to rounding, not bit for bit).
     """
-    from ..errors import RneaError
-
-    if compiled is not None and not compiled:
-        raise RneaError("id_derivatives has no Python reference kernel: leave compiled at "
-                        "its default")
     single, q, qd, qdd, ftip, vdot0 = dynamics.prepare(model, q, qd, qdd, ftip, gravity)
     N, nv = q.shape[0], model.nv
     fext = dynamics.checked_loads(model, fext, N)
@@ -71,6 +67,8 @@ def id_derivatives(model: Model, q, qd, qdd, ftip=None, *, base=None, fext=None,
     joint = (model.armature, model.viscous, model.coulomb, model.coulomb_velocity)
     if not N:
         pass
+    elif not dynamics.use_compiled(compiled):
+        out = _reference(model, q, qd, qdd, ftip, vdot0, fext, b)
     elif model.floating:
         _floating_core(*model.kernel_constants, model.base_G, q, qd, qdd, b.pose, b.twist,
                        b.dtwist, b.g, np.zeros(6), ftip, fext, *joint, *out, workers)
@@ -79,6 +77,131 @@ def id_derivatives(model: Model, q, qd, qdd, ftip=None, *, base=None, fext=None,
     if single:
         out = [x[0] for x in out]
     return Derivatives(*out)
+
+
+# ---------------------------------------------------------------------------------------
+# The readable reference: the propagation of the compiled core (derivatives.cpp), on numpy
+# arrays over the rows, every direction through every link (the links outside the
+# direction's subtree get zeros by themselves).
+
+
+def _skew(w):
+    """[w] (N, 3, 3) for w (N, 3)."""
+    z = np.zeros(w.shape[0])
+    return np.stack([np.stack([z, -w[:, 2], w[:, 1]], 1), np.stack([w[:, 2], z, -w[:, 0]], 1),
+                     np.stack([-w[:, 1], w[:, 0], z], 1)], 1)
+
+
+def _Ad(T12):
+    """Ad_T (N, 6, 6) for T = [R | p] as 12 numbers a row (N, 12)."""
+    R, p = T12.reshape(-1, 3, 4)[:, :, :3], T12.reshape(-1, 3, 4)[:, :, 3]
+    out = np.zeros((T12.shape[0], 6, 6))
+    out[:, :3, :3] = R
+    out[:, 3:, 3:] = R
+    out[:, 3:, :3] = _skew(p) @ R
+    return out
+
+
+def _ad(V):
+    """ad_V (N, 6, 6) = [[w], 0; [v], [w]] for twists V (N, 6)."""
+    out = np.zeros((V.shape[0], 6, 6))
+    out[:, :3, :3] = out[:, 3:, 3:] = _skew(V[:, :3])
+    out[:, 3:, :3] = _skew(V[:, 3:])
+    return out
+
+
+def _mv(A, x):
+    """A x for each row: A (N, a, b) or (a, b), x (N, b) or (b,)."""
+    x = np.broadcast_to(x, (len(A) if np.ndim(A) == 3 else len(x),) + np.shape(x)[-1:])
+    return np.einsum("ab,nb->na" if np.ndim(A) == 2 else "nab,nb->na", A, x)
+
+
+def _bil(x, P):
+    """-ad_x^T P for each row: (w x P_m + v x P_f, w x P_f)."""
+    return -np.einsum("nba,nb->na", _ad(np.broadcast_to(x, P.shape)), P)
+
+
+def _homogeneous(T12):
+    N = T12.shape[0]
+    return np.concatenate([T12.reshape(N, 3, 4), np.tile([0.0, 0.0, 0.0, 1.0], (N, 1, 1))], 1)
+
+
+def _reference(model, q, qd, qdd, ftip, vdot0, fext, base):
+    """[dq, dqd, dqdd] (N, nv, nv) as the compiled core computes them."""
+    N, n = q.shape
+    nv, o = model.nv, model.nv - n
+    floating = model.floating
+    _, T12, V, Vd, F = dynamics.run(model, q, qd, qdd, ftip, vdot0, True, False, 1, fext, base)
+    # Slots: 0 the base (zeros for a fixed one), s = i + 1 the link i; arrays (slot, N, k).
+    pad = 0 if floating else 1
+    T12, V, Vd, F = (np.concatenate([np.zeros((pad, x.shape[1], N)), x]).transpose(0, 2, 1)
+                     for x in (T12, V, Vd, F))
+    Ad = [_Ad(T12[s]) for s in range(n + 1)]  # slot 0: Ad_{T_{b,s}} (unused when fixed)
+    G = [model.base_G if floating else np.zeros((6, 6))] + list(model.G)
+    ps = [0] + [int(p) + 1 for p in model.parent]
+    A = [np.zeros(6)] + list(model.A)
+    # The loads in their links' frames: f_s = R f, m_s = R m + p x f_s for X_s = T_{s,0} =
+    # [R | p] (X_0 = T_{b,s}, the identity for a fixed base).
+    L = np.zeros((n + 1, N, 6))
+    if fext is not None:
+        fe = np.broadcast_to(fext, (N,) + fext.shape[1:])
+        X = [_homogeneous(T12[0]) if floating else np.broadcast_to(np.eye(4), (N, 4, 4))]
+        for s in range(1, n + 1):
+            X.append(_homogeneous(T12[s]) @ X[ps[s]])
+        for s in range(pad, n + 1):
+            w = fe[:, s - pad]
+            R, p = X[s][:, :3, :3], X[s][:, :3, 3]
+            f = _mv(R, w[:, 3:])
+            L[s] = np.concatenate([_mv(R, w[:, :3]) + np.cross(p, f), f], axis=1)
+
+    def direction(head, dV0, dVd0, Y0, turns):
+        """d tau (N, nv) of the direction that starts at slot ``head`` with dV, dVdot and Y
+        (the turn of the frames, for the loads) there; ``turns``: T_head turns too."""
+        dV, dVd, Y = (np.zeros((n + 1, N, 6)) for _ in range(3))
+        dV[head], dVd[head], Y[head] = dV0, dVd0, Y0
+        for s in range(head + 1, n + 1):  # parents first: zeros outside the subtree
+            dV[s] = _mv(Ad[s], dV[ps[s]])
+            dVd[s] = _mv(Ad[s], dVd[ps[s]]) + qd[:, s - 1, None] * _mv(_ad(dV[s]), A[s])
+            Y[s] = _mv(Ad[s], Y[ps[s]])
+        out = np.zeros((N, nv))
+        dF = np.zeros((n + 1, N, 6))
+        for s in range(n, -1, -1):
+            if s == 0 and not floating:
+                break
+            f = (dF[s] + _mv(G[s], dVd[s]) + _bil(dV[s], _mv(G[s], V[s]))
+                 + _bil(V[s], _mv(G[s], dV[s])) + _bil(Y[s], L[s]))
+            if s == 0:
+                out[:, :6] = f
+                break
+            out[:, o + s - 1] = f @ A[s]
+            if turns and s == head:  # d Ad_{T_s}^T F_s = Ad_{T_s}^T (-ad_{A_s}^T F_s)
+                f = f + _bil(A[s], F[s])
+            if ps[s] > 0 or floating:
+                dF[ps[s]] += np.einsum("nba,nb->na", Ad[s], f)
+        return out
+
+    dq, dqd, dqdd = (np.zeros((N, nv, nv)) for _ in range(3))
+    zero = np.zeros((N, 6))
+    for j in range(n):
+        s, a = j + 1, np.broadcast_to(model.A[j], (N, 6))
+        dv = _mv(_ad(V[s]), model.A[j])  # ad_{V_j} A_j
+        u = _mv(Ad[s], Vd[ps[s]]) + qd[:, j, None] * dv
+        dq[:, :, o + j] = direction(s, dv, _mv(_ad(u), model.A[j]), a, True)
+        dqd[:, :, o + j] = direction(s, a, dv, zero, False)
+        dqdd[:, :, o + j] = direction(s, zero, a, zero, False)
+    if floating:  # the pose turned by xi = e_k: Vdot_0 gains (0, xi_w x R^T g)
+        Rg = _mv(Ad[0][:, :3, :3], np.broadcast_to(base.g, (N, 3)))
+        for k in range(6):
+            e = np.zeros((N, 6))
+            e[:, k] = 1.0
+            turn = np.concatenate([np.zeros((N, 3)), np.cross(e[:, :3], Rg)], axis=1)
+            dq[:, :, k] = direction(0, zero, turn, e, False)
+            dqd[:, :, k] = direction(0, e, zero, zero, False)
+            dqdd[:, :, k] = direction(0, zero, e, zero, False)
+    i = np.arange(o, nv)
+    dqd[:, i, i] += friction_derivative(model, qd)
+    dqdd[:, i, i] += model.armature
+    return [dq, dqd, dqdd]
 
 
 def friction_derivative(model: Model, qd) -> np.ndarray:
