@@ -507,3 +507,25 @@ def test_python_reference_equals_the_compiled_core(floating):
     a = rnea.id_derivatives(model, q, qd, qdd, **kw)
     b = rnea.id_derivatives(model, q, qd, qdd, compiled=False, **kw)
     assert all(rel(x, y) < 1e-12 for x, y in zip(a, b))
+
+
+def test_command_degrees_time_unit_and_every(tmp_path):
+    """--degrees reads q, qd, qdd in degrees (the derivatives stay per rad); --every keeps
+    every K-th row; --time-unit ms leaves the time column as it is in the input."""
+    model = rnea.load_robot("planar-2r")
+    N = 9
+    q, qd, qdd = rows(2, N, 12)
+    t = np.arange(N) * 10.0  # ms
+    names = ["t"] + [f"{p}{i}" for p in ("q", "qd", "qdd") for i in (1, 2)]
+    src = write_csv(tmp_path / "in.csv", names, np.column_stack([t, np.degrees(q),
+                                                                 np.degrees(qd),
+                                                                 np.degrees(qdd)]))
+    out = tmp_path / "d.csv"
+    res = CliRunner().invoke(cli, ["derivatives", "planar-2r", src, "-o", str(out),
+                                   "--degrees", "--time-unit", "ms", "--every", "3"])
+    assert res.exit_code == 0, res.output
+    table = np.loadtxt(out, delimiter=",", skiprows=1)
+    keep = np.arange(0, N, 3)
+    d = rnea.id_derivatives(model, q[keep], qd[keep], qdd[keep])
+    assert np.array_equal(table[:, 0], t[keep])
+    assert rel(table[:, 1:], np.c_[d.dtau_dq.reshape(3, -1), d.dtau_dqd.reshape(3, -1)]) < 1e-13

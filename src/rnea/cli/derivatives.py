@@ -9,6 +9,7 @@ from .options import (
     load_model,
     load_option,
     robot_argument,
+    table_choices,
     table_options,
     trajectory_argument,
 )
@@ -30,10 +31,11 @@ def derivatives(robot, trajectory, ftip, loads, output, columns, precision, allo
     tip wrench, from ftip_* columns or --ftip, and the loads of --load held fixed). d tau /
     d qdd is the mass matrix (`rnea mass-matrix`). A floating base: i, j over 1..n+6, the
     base's six first (its residual wrench; a body-twist turn of its pose, its body twist).
-    A time column is copied through.
+    A time column is copied through. The derivatives are SI (per rad, rad/s), with
+    --degrees too.
     """
     from rnea.jobs.derivatives import derivatives as run
 
     run(load_model(robot), trajectory, output, ftip=ftip, columns=column_map(columns),
         precision=precision, allow_nonfinite=allow_nan, threads=threads,
-        ignore_extra=ignore_extra, loads=loads)
+        ignore_extra=ignore_extra, loads=loads, options=table_choices())

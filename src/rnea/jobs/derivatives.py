@@ -17,12 +17,14 @@ from ..model import Model
 from .table import (
     InputTable,
     Rows,
+    TableOptions,
     base_for,
     base_groups,
     check_ftip,
     check_outputs,
     fext_for,
     ftip_for,
+    output_header,
     with_time,
 )
 
@@ -45,26 +47,28 @@ BLOCK_ENTRIES = 1 << 20
 def derivatives(model: Model, source, dest="-", *, ftip=None,
                 columns: ColumnMap | None = None, precision: int | None = None,
                 allow_nonfinite: bool = False, threads: int | None = None,
-                ignore_extra: bool = False, loads=()) -> int:
+                ignore_extra: bool = False, loads=(),
+                options: TableOptions | None = None) -> int:
     """``rnea derivatives``: q, qd, qdd (and ftip, --load with point columns; a floating
     base's pose, twist and twist derivative) columns in; d tau / d q then d tau / d qd,
     row-major (:func:`derivatives_header`), friction included, out. The tip wrench (in
-    {n+1}) and the loads (in {0}, at their points) are held fixed. Returns the rows."""
+    {n+1}) and the loads (in {0}, at their points) are held fixed. ``options``: the input's
+    units, range and rows as for every table command (with --degrees the inputs are read
+    in degrees; the derivatives are SI, per rad and rad/s). Returns the rows."""
     ftip = check_ftip(ftip, allow_nonfinite)
     nv = model.nv
     step = max(LANES, BLOCK_ENTRIES // (nv * nv) // LANES * LANES)
     check_outputs(model, source, [dest])
     table = InputTable(model, source, ("q", "qd", "qdd") + base_groups(model), ("ftip",),
                        columns=columns, allow_nonfinite=allow_nonfinite,
-                       ignore_extra=ignore_extra, loads=loads)
-    tcol = [table.time_name] if table.time_name else []
+                       ignore_extra=ignore_extra, loads=loads, options=options)
     total = 0
     try:
         _fixed_points(table)
+        header = output_header(model, derivatives_header(model.n, model.floating), dest,
+                               options, table.time_name)
         with OutputSet() as out:
-            writer = out.add(TableWriter(dest, tcol + derivatives_header(model.n,
-                                                                         model.floating),
-                                         precision))
+            writer = out.add(TableWriter(dest, header, precision))
             for rows in table:
                 base, fext = base_for(table, rows), fext_for(table, rows)
                 f = ftip_for(rows, ftip)
@@ -75,7 +79,8 @@ def derivatives(model: Model, source, dest="-", *, ftip=None,
                                        base=_base_part(base, a, b), fext=_part(fext, a, b),
                                        threads=threads)
                     k = d.dtau_dq.shape[0]
-                    part = Rows(rows.start + a, None if rows.t is None else rows.t[a:b])
+                    part = Rows(rows.start + a, None, t_out=None if rows.t_out is None
+                                else rows.t_out[a:b])
                     writer.write(with_time(part, np.concatenate(
                         [d.dtau_dq.reshape(k, nv * nv), d.dtau_dqd.reshape(k, nv * nv)],
                         axis=1)))
