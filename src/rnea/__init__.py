@@ -25,6 +25,7 @@ Layers, each a package that imports only from the ones above it in this list:
 """
 
 from .errors import RneaError, RobotError, TrajectoryError
+from .kernel.derivatives import Derivatives, id_derivatives
 from .kernel.dynamics import BaseState, NewtonEuler, inverse_dynamics, newton_euler
 from .kernel.terms import (
                            Simulation,
@@ -60,3 +61,4 @@ __all__ = ["BaseState", "Model", "NewtonEuler", "RneaError", "RobotError", "Traj
            "parse_yaml", "Simulation", "bias_torques", "forward_dynamics", "friction_torques",
            "gravity_torques", "mass_matrix", "simulate", "tip_torques", "with_gravity",
            "with_payload", *_TABLE_FUNCTIONS]
+__all__ += ["Derivatives", "id_derivatives"]

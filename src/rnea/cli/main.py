@@ -33,6 +33,7 @@ COMMANDS = {
     "stats": "stats:stats",
     "run": "run:run",
     "import-bag": "import_bag:import_bag",
+    "derivatives": "derivatives:derivatives",
 }
 
 
