@@ -1,0 +1,259 @@
+"""The joint-torque regressor: tau = Y(q, qd, qdd) pi, linear in the inertial parameters.
+
+Parameters. Ten per link j, in Pinocchio's order, in link j's own frame {j} (our {j} is at
+the centre of mass in the Modern Robotics formulation, but nothing here assumes it):
+
+    m, mcx, mcy, mcz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz
+
+m the mass (kg), m c the first moment (kg m; c the centre of mass in {j}) and I the
+rotational inertia about the ORIGIN of {j}, in {j}'s axes (kg m^2). They are read from
+the spatial inertia G_j (rotational block first) as
+
+    m = trace(G_j[3:, 3:]) / 3,   [m c] = skew part of G_j[:3, 3:],   I = G_j[:3, :3]
+
+which is exact for every rigid body's G in any frame, G = [[I, [m c]], [[m c]^T, m 1]]
+(a frame at the centre of mass has m c = 0). A general symmetric 6x6 G that has no such
+form (the model accepts any PSD G, with a warning) is projected onto it: Y pi then gives
+the torques of that projection, not of G.
+
+Optionally (``friction=True``) three joint terms per joint i after the 10 n inertial ones,
+in the order armature, viscous, coulomb, with the columns qdd_i, qd_i and
+tanh(qd_i / coulomb_velocity_i) (coulomb_velocity fixed, the model's): the Coulomb term is
+linear in the coefficient because its smoothing velocity is not identified.
+
+Each link's wrench F_j = G_j Vdot_j - ad_{V_j}^T G_j V_j is linear in its ten parameters,
+F_j = (K(Vdot_j) - ad_{V_j}^T K(V_j)) pi_j with G V = K(V) pi; tau_i is the projection on
+A_i of the wrenches of the links in the subtree of i, carried to {i} by Ad^T (the
+recursion's backward pass, one link's columns at a time). V_j and Vdot_j come from the
+kernel's forward pass (gravity as the base acceleration), vectorised over rows.
+
+The tip wrench F_tip does not enter Y: tau = Y pi + tau_0 with tau_0 = J^T F_tip (the
+tip's share, which depends on no parameter); ``offset=True`` returns it.
+
+Another frame (Pinocchio's joint frames): with T = T_{a,j} the pose of {j} in a frame
+{a} (rotation R, position p), the parameters in {a} (I about {a}'s origin) are
+
+    m' = m,   h' = R h + m p,   I' = R I R^T - m [p]^2 - [p][R h] - [R h][p]     (h = m c)
+
+(:func:`transform_parameters`); ``parameters(model, frames=F)`` applies it with
+T_{a,j} = F_j^-1 M_j, F_j the home pose of frame {a} of link j in {0} (Pinocchio's
+``data.oMi[j]`` at the neutral configuration gives ``model.inertias[j].toDynamicParameters()``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import RneaError
+from ..model import Model
+
+#: The ten inertial parameters of a link, in Pinocchio's order.
+INERTIAL_NAMES = ("m", "mcx", "mcy", "mcz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
+#: The joint terms, per joint, in the order of their columns.
+JOINT_TERM_NAMES = ("armature", "viscous", "coulomb")
+# (row, column) of I's entries in INERTIAL_NAMES[4:].
+_I_INDEX = ((0, 0), (0, 1), (1, 1), (0, 2), (1, 2), (2, 2))
+
+
+def parameter_names(model: Model, friction: bool = False) -> list[str]:
+    """The names of pi's entries: ``{j}_{p}`` (link j 1-based, ``3_mcx``), the 10 n inertial
+    ones link by link, then with ``friction`` ``{i}_armature``, ``{i}_viscous``,
+    ``{i}_coulomb`` joint by joint."""
+    names = [f"{j + 1}_{p}" for j in range(model.n) for p in INERTIAL_NAMES]
+    if friction:
+        names += [f"{i + 1}_{p}" for i in range(model.n) for p in JOINT_TERM_NAMES]
+    return names
+
+
+def regressor_names(model: Model, friction: bool = False) -> list[str]:
+    """The columns of the flattened regressor, row-major: ``Y{i}_{j}_{p}`` for joint i's
+    torque and parameter ``{j}_{p}`` of :func:`parameter_names` (``Y2_3_mcx``,
+    ``Y2_2_armature``)."""
+    names = parameter_names(model, friction)
+    return [f"Y{i + 1}_{p}" for i in range(model.n) for p in names]
+
+
+def inertial_parameters(G) -> np.ndarray:
+    """The ten parameters (10,) of a spatial inertia G (6, 6) in its own frame (see the
+    module docstring; the rigid-body projection of a general G)."""
+    G = np.asarray(G, dtype=np.float64)
+    m = np.trace(G[3:, 3:]) / 3.0
+    S = 0.5 * (G[:3, 3:] - G[:3, 3:].T)
+    I = 0.5 * (G[:3, :3] + G[:3, :3].T)
+    return np.array([m, S[2, 1], S[0, 2], S[1, 0]] + [I[r, c] for r, c in _I_INDEX])
+
+
+def rotational_inertia(pi) -> np.ndarray:
+    """I (3, 3) from the last six of ten parameters."""
+    I = np.empty((3, 3))
+    for k, (r, c) in enumerate(_I_INDEX):
+        I[r, c] = I[c, r] = pi[4 + k]
+    return I
+
+
+def _skew(x) -> np.ndarray:
+    x0, x1, x2 = x
+    return np.array([[0.0, -x2, x1], [x2, 0.0, -x0], [-x1, x0, 0.0]])
+
+
+def spatial_inertia(pi) -> np.ndarray:
+    """G (6, 6) from ten parameters: [[I, [h]], [[h]^T, m 1]], h = (mcx, mcy, mcz)."""
+    pi = np.asarray(pi, dtype=np.float64)
+    G = np.zeros((6, 6))
+    G[:3, :3] = rotational_inertia(pi)
+    G[:3, 3:] = _skew(pi[1:4])
+    G[3:, :3] = G[:3, 3:].T
+    G[3:, 3:] = pi[0] * np.eye(3)
+    return G
+
+
+def transform_parameters(pi, T) -> np.ndarray:
+    """The ten parameters of a body in frame {a} from those in {b}, T = T_ab ({b} in {a}):
+    m' = m, h' = R h + m p, I' = R I R^T - m [p]^2 - [p][R h] - [R h][p]."""
+    pi = np.asarray(pi, dtype=np.float64)
+    T = np.asarray(T, dtype=np.float64)
+    R, p = T[:3, :3], T[:3, 3]
+    m, h = pi[0], R @ pi[1:4]
+    P, H = _skew(p), _skew(h)
+    I = R @ rotational_inertia(pi) @ R.T - m * P @ P - P @ H - H @ P
+    hp = h + m * p
+    return np.array([m, *hp] + [I[r, c] for r, c in _I_INDEX])
+
+
+def pseudo_inertia(pi) -> np.ndarray:
+    """The 4x4 pseudo-inertia [[tr(I)/2 1 - I, h], [h^T, m]] of ten parameters (I about the
+    frame's origin): positive definite exactly when the parameters are those of a physical
+    body (a positive mass density; Wensing, Kim and Slotine 2017)."""
+    pi = np.asarray(pi, dtype=np.float64)
+    I = rotational_inertia(pi)
+    J = np.empty((4, 4))
+    J[:3, :3] = 0.5 * np.trace(I) * np.eye(3) - I
+    J[:3, 3] = J[3, :3] = pi[1:4]
+    J[3, 3] = pi[0]
+    return J
+
+
+def parameters(model: Model, friction: bool = False, frames=None) -> np.ndarray:
+    """pi (10 n,), or (13 n,) with ``friction``: the model's parameters in the order of
+    :func:`parameter_names`, each link's in {j} (units kg, kg m, kg m^2; armature kg m^2 or
+    kg, viscous N m s/rad or N s/m, coulomb N m or N).
+
+    ``frames`` (n, 4, 4): home poses in {0} of other frames, one per link; the inertial
+    parameters are then expressed in those (:func:`transform_parameters` with
+    T = frames[j]^-1 M_j), e.g. Pinocchio's joint frames ``data.oMi[j + 1]`` at q = 0."""
+    _refuse_floating(model)
+    out = []
+    if frames is not None:
+        frames = np.asarray(frames, dtype=np.float64)
+        if frames.shape != (model.n, 4, 4):
+            raise RneaError(f"frames must have shape ({model.n}, 4, 4), got {frames.shape}")
+    for j in range(model.n):
+        pi = inertial_parameters(model.G[j])
+        if frames is not None:
+            F = frames[j]
+            Finv = np.eye(4)
+            Finv[:3, :3] = F[:3, :3].T
+            Finv[:3, 3] = -F[:3, :3].T @ F[:3, 3]
+            pi = transform_parameters(pi, Finv @ model.M[j])
+        out.append(pi)
+    if friction:
+        out.append(np.stack([model.armature, model.viscous, model.coulomb], axis=1).ravel())
+    return np.concatenate(out)
+
+
+def _refuse_floating(model: Model):
+    if model.floating:
+        raise RneaError(f"the regressor does not handle a floating base yet ({model.name} "
+                        "has one)", model.source or None)
+
+
+def _skews(x) -> np.ndarray:
+    """[x] for rows x (N, 3): (N, 3, 3)."""
+    out = np.zeros(x.shape[:-1] + (3, 3))
+    out[..., 0, 1], out[..., 0, 2] = -x[..., 2], x[..., 1]
+    out[..., 1, 0], out[..., 1, 2] = x[..., 2], -x[..., 0]
+    out[..., 2, 0], out[..., 2, 1] = -x[..., 1], x[..., 0]
+    return out
+
+
+def _momentum_matrix(V) -> np.ndarray:
+    """K(V) (N, 6, 10) with G V = K(V) pi for rows of twists V (N, 6)."""
+    w, v = V[:, :3], V[:, 3:]
+    K = np.zeros((V.shape[0], 6, 10))
+    K[:, 3:, 0] = v                  # m v
+    K[:, :3, 1:4] = -_skews(v)       # h x v
+    K[:, 3:, 1:4] = _skews(w)        # w x h
+    for k, (r, c) in enumerate(_I_INDEX):  # I w
+        K[:, r, 4 + k] = w[:, c]
+        if r != c:
+            K[:, c, 4 + k] = w[:, r]
+    return K
+
+
+def _link_wrench_matrix(V, Vd) -> np.ndarray:
+    """(N, 6, 10): F = G Vdot - ad_V^T G V as a matrix times pi."""
+    KV = _momentum_matrix(V)
+    W, Vs = _skews(V[:, :3]), _skews(V[:, 3:])
+    out = _momentum_matrix(Vd)
+    # ad_V^T = [[-[w], -[v]], [0, -[w]]]
+    out[:, :3] += W @ KV[:, :3] + Vs @ KV[:, 3:]
+    out[:, 3:] += W @ KV[:, 3:]
+    return out
+
+
+def regressor(model: Model, q, qd, qdd, ftip=None, *, friction: bool = False, gravity=True,
+              offset: bool = False, threads: int | None = None):
+    """Y (N, n, 10 n), or (N, n, 13 n) with ``friction``, such that the torques of
+    :func:`rnea.inverse_dynamics` are ``Y @ parameters(model, friction)`` (+ tau_0 with a
+    tip wrench); one row (n,) of q gives (n, 10 n).
+
+    Without ``friction``, the model's joint terms are not in Y (its torque is the rigid-body
+    one). ``gravity`` as for :func:`rnea.inverse_dynamics` (True, False or a 3-vector).
+
+    ``ftip`` (6,) or (N, 6) does not change Y; it gives tau_0 = J^T F_tip, the part of tau
+    that depends on no parameter, returned with ``offset=True`` as (Y, tau_0 (N, n)); a tip
+    wrench without ``offset=True`` is an error (it would be dropped). A floating base is
+    refused (one-line :class:`rnea.RneaError`).
+    """
+    from . import dynamics, terms
+
+    _refuse_floating(model)
+    if ftip is not None and not offset:
+        raise RneaError("ftip enters only tau_0 = J^T F_tip, not Y: pass offset=True to get "
+                        "(Y, tau_0)")
+    single, q, qd, qdd, _, _ = dynamics.prepare(model, q, qd, qdd, None, gravity)
+    N, n = q.shape
+    r = dynamics.newton_euler(model, q, qd, qdd, gravity=gravity, threads=threads)
+    p = 13 * n if friction else 10 * n
+    Y = np.zeros((N, n, p))
+    A = model.A
+    parent = model.parent
+    R = r.T[:, :, :3, :3]
+    P = _skews(r.T[:, :, :3, 3])
+    for j in range(n):
+        X = _link_wrench_matrix(r.V[:, j], r.Vdot[:, j])
+        i = j
+        while True:
+            Y[:, i, 10 * j:10 * j + 10] = np.einsum("k,nkp->np", A[i], X)
+            if parent[i] < 0:
+                break
+            # Ad_T^T with T = T_{i,lambda(i)} = (R, p): (R^T (m - p x f), R^T f).
+            Rt = R[:, i].transpose(0, 2, 1)
+            top = Rt @ (X[:, :3] - P[:, i] @ X[:, 3:])
+            X = np.concatenate([top, Rt @ X[:, 3:]], axis=1)
+            i = parent[i]
+    if friction:
+        idx = np.arange(n)
+        Y[:, idx, 10 * n + 3 * idx] = qdd
+        Y[:, idx, 10 * n + 3 * idx + 1] = qd
+        Y[:, idx, 10 * n + 3 * idx + 2] = np.tanh(qd / model.coulomb_velocity)
+    if offset:
+        tau0 = (np.zeros((N, n)) if ftip is None else
+                np.asarray(terms.tip_torques(model, q, ftip, threads=threads)).reshape(N, n))
+        return (Y[0], tau0[0]) if single else (Y, tau0)
+    return Y[0] if single else Y
+
+
+__all__ = ["INERTIAL_NAMES", "JOINT_TERM_NAMES", "inertial_parameters", "parameter_names",
+           "parameters", "pseudo_inertia", "regressor", "regressor_names", "spatial_inertia",
+           "transform_parameters"]
