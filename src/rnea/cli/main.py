@@ -30,6 +30,9 @@ COMMANDS = {
     "explain": "explain:explain",
     "plot": "plot:plot",
     "derive": "derive:derive",
+    "regressor": "regressor:regressor",
+    "parameters": "parameters:parameters",
+    "identify": "identify:identify",
 }
 
 

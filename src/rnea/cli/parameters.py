@@ -1,0 +1,33 @@
+"""``rnea parameters``: a robot's inertial parameter vector pi, as a one-row table."""
+
+import click
+
+from .options import (
+    debug_option,
+    handle_errors,
+    load_model,
+    output_option,
+    precision_option,
+    robot_argument,
+)
+
+
+@click.command()
+@robot_argument
+@click.option("--friction", is_flag=True,
+              help="Also the joint terms {i}_armature, {i}_viscous, {i}_coulomb, after the "
+                   "links' (the order of `rnea regressor --friction`).")
+@output_option
+@precision_option
+@debug_option
+@handle_errors
+def parameters(robot, friction, output, precision, debug):
+    """The parameters pi of ROBOT, in the order of `rnea regressor`'s columns.
+
+    Columns {j}_{p} (3_mcx) for link j and p in m, mcx, mcy, mcz, Ixx, Ixy, Iyy, Ixz, Iyz,
+    Izz: the mass (kg), the first moment m c (kg m) and the rotational inertia about the
+    origin of link frame {j}, in {j}'s axes (kg m^2).
+    """
+    from rnea.jobs.identify import parameters_table
+
+    parameters_table(load_model(robot), output, friction=friction, precision=precision)
