@@ -6,6 +6,7 @@
     r = rnea.newton_euler(model, q, qd, qdd, ftip)      # r.tau, r.T, r.V, r.Vdot, r.F
     M = rnea.mass_matrix(model, q)                      # (N, n, n); also gravity_torques,
     qdd = rnea.forward_dynamics(model, q, qd, tau)      # bias_torques, tip_torques, simulate
+    Y = rnea.regressor(model, q, qd, qdd)               # (N, n, 10n): tau = Y @ parameters(model)
 
 Conventions: twists (w, v), wrenches (m, f), frames {i} at the link centres of mass, gravity
 entered as the base acceleration Vdot_0 = (0, -gravity), F_tip applied by the end-effector
@@ -24,6 +25,7 @@ Layers, each a package that imports only from the ones above it in this list:
 
 from .errors import RneaError, RobotError, TrajectoryError
 from .kernel.dynamics import BaseState, NewtonEuler, inverse_dynamics, newton_euler
+from .kernel.regressor import parameter_names, parameters, regressor
 from .kernel.terms import (
                            Simulation,
                            bias_torques,
@@ -41,4 +43,5 @@ __version__ = "0.1.0"
 __all__ = ["BaseState", "Model", "NewtonEuler", "RneaError", "RobotError", "TrajectoryError",
            "builtin_names", "from_dict", "inverse_dynamics", "load_robot", "newton_euler",
            "parse_yaml", "Simulation", "bias_torques", "forward_dynamics", "friction_torques",
-           "gravity_torques", "mass_matrix", "simulate", "tip_torques"]
+           "gravity_torques", "mass_matrix", "simulate", "tip_torques", "regressor",
+           "parameters", "parameter_names"]

@@ -1,0 +1,211 @@
+"""The joint-torque regressor: Y pi against the kernel's torques on random chains and trees,
+the parameters and their change of frame against Pinocchio's."""
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+from random_chains import joint_values, random_chain  # noqa: E402
+from tree_models import random_tree  # noqa: E402
+
+import rnea  # noqa: E402
+from rnea.kernel import regressor as reg  # noqa: E402
+from rnea.model import lie  # noqa: E402
+
+UR5 = Path(__file__).parent / "data" / "urdf" / "ur5_robot.urdf"
+
+
+def chain_model(seed, n, **terms):
+    c = random_chain(seed, n)
+    return rnea.Model(M=c.M, A=c.A, G=c.G, M_tip=c.M_tip, gravity=c.gravity, **terms)
+
+
+def shifted(model, seed):
+    """The same robot with each link frame {i} moved off the centre of mass (a random
+    rigid transform): a G with off-diagonal blocks, the same torques."""
+    rng = np.random.default_rng(seed)
+    M, A, G = model.M.copy(), model.A.copy(), model.G.copy()
+    for i in range(model.n):
+        X = lie.exp_twist(rng.standard_normal(6), 0.5)     # {i'} in {i}
+        M[i] = model.M[i] @ X
+        Ad = lie.adjoint(lie.inv_se3(X))                    # twists {i} -> {i'}
+        A[i] = Ad @ model.A[i]
+        G[i] = lie.adjoint(X).T @ model.G[i] @ lie.adjoint(X)
+    return rnea.Model(M=M, A=A, G=G, M_tip=model.M_tip, gravity=model.gravity,
+                      parent=model.parent, tip_link=model.tip_link)
+
+
+def check(model, q, qd, qdd, ftip=None, friction=False):
+    Y, tau0 = reg.regressor(model, q, qd, qdd, ftip, friction=friction, offset=True)
+    pi = reg.parameters(model, friction)
+    tau = rnea.inverse_dynamics(model, q, qd, qdd, ftip)
+    if not friction and model.has_joint_terms:
+        tau = rnea.newton_euler(model, q, qd, qdd, ftip).tau
+    err = np.abs(Y @ pi + tau0 - tau).max()
+    assert err <= 1e-12 * np.abs(tau).max(), err
+    return Y
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_y_pi_is_the_torque_on_random_chains_with_ftip_and_gravity(seed):
+    n = 1 + seed % 6
+    model = chain_model(seed, n)
+    q, qd, qdd = joint_values(seed, n, 40)
+    ftip = np.random.default_rng(seed).standard_normal((40, 6))
+    Y = check(model, q, qd, qdd, ftip)
+    assert Y.shape == (40, n, 10 * n)
+    check(model, q, qd, qdd, ftip[0])                   # one tip wrench for every row
+    check(model, q[3], qd[3], qdd[3], ftip[3])          # one row: (n, 10 n)
+    assert reg.regressor(model, q[3], qd[3], qdd[3]).shape == (n, 10 * n)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_y_pi_is_the_torque_on_random_trees(seed):
+    tree = random_tree(100 + seed, 3 + seed)
+    model = tree.model()
+    q, qd, qdd = joint_values(seed, model.n, 30)
+    ftip = np.random.default_rng(seed).standard_normal(6)
+    Y = check(model, q, qd, qdd, ftip)
+    # Link j moves no joint outside the path from the base to it.
+    for j in range(model.n):
+        ancestors, i = set(), j
+        while i >= 0:
+            ancestors.add(i)
+            i = model.parent[i]
+        others = [i for i in range(model.n) if i not in ancestors]
+        assert not Y[:, others, 10 * j:10 * j + 10].any()
+
+
+def test_frames_off_the_centre_of_mass_and_no_gravity():
+    model = shifted(random_tree(7, 6).model(), 7)
+    assert np.abs(model.G[:, :3, 3:]).max() > 0.01      # truly off the centre of mass
+    q, qd, qdd = joint_values(7, model.n, 30)
+    check(model, q, qd, qdd, np.ones(6))
+    Y = reg.regressor(model, q, qd, qdd, gravity=False)
+    tau = rnea.inverse_dynamics(model, q, qd, qdd, gravity=False)
+    assert np.abs(Y @ reg.parameters(model) - tau).max() <= 1e-12 * np.abs(tau).max()
+
+
+def test_a_general_g_is_projected_on_the_rigid_body_form():
+    model = chain_model(3, 3)
+    G = model.G.copy()
+    G[1, 3:, 3:] += np.diag([0.3, 0.0, -0.1])           # no rigid body has this
+    G[1, :3, 3:] += np.eye(3) * 0.01                     # a symmetric part: projected away
+    G[1, 3:, :3] = G[1, :3, 3:].T
+    general = rnea.Model(M=model.M, A=model.A, G=G, M_tip=model.M_tip, gravity=model.gravity)
+    pi = reg.parameters(general)
+    assert pi[10] == pytest.approx(np.trace(G[1, 3:, 3:]) / 3)
+    rigid = rnea.Model(M=model.M, A=model.A, M_tip=model.M_tip, gravity=model.gravity,
+                       G=np.array([reg.spatial_inertia(pi[10 * j:10 * j + 10])
+                                   for j in range(3)]))
+    q, qd, qdd = joint_values(3, 3, 20)
+    tau = rnea.inverse_dynamics(rigid, q, qd, qdd)
+    assert np.abs(reg.regressor(general, q, qd, qdd) @ pi - tau).max() < 1e-12 * abs(tau).max()
+
+
+def test_joint_terms_columns():
+    model = chain_model(4, 4, armature=[0.1, 0.0, 0.3, 0.2], viscous=[0.5, 1.0, 0.0, 0.2],
+                        coulomb=[1.0, 0.0, 2.0, 0.5], coulomb_velocity=[0.01, 0.1, 0.02, 1.0])
+    q, qd, qdd = joint_values(4, 4, 25, scale=0.2)
+    Y = check(model, q, qd, qdd, friction=True)
+    assert Y.shape == (25, 4, 52)
+    check(model, q, qd, qdd)                             # the rigid body alone
+    names = reg.regressor_names(model, True)
+    k = names.index("Y3_3_coulomb")
+    np.testing.assert_array_equal(Y.reshape(25, -1)[:, k], np.tanh(qd[:, 2] / 0.02))
+    assert not Y.reshape(25, -1)[:, names.index("Y2_3_viscous")].any()
+    assert names[:2] == ["Y1_1_m", "Y1_1_mcx"] and "Y2_3_mcx" in names
+    assert reg.parameter_names(model, True)[-3:] == ["4_armature", "4_viscous", "4_coulomb"]
+    np.testing.assert_array_equal(reg.parameters(model, True)[-3:], [0.2, 0.2, 0.5])
+
+
+def test_parameters_in_another_frame_equal_those_of_the_transformed_inertia():
+    rng = np.random.default_rng(11)
+    for _ in range(10):
+        G = shifted(chain_model(int(rng.integers(1000)), 1), int(rng.integers(1000))).G[0]
+        T = lie.exp_twist(rng.standard_normal(6), 1.0)    # {b} in {a}
+        Ga = lie.adjoint(lie.inv_se3(T)).T @ G @ lie.adjoint(lie.inv_se3(T))
+        np.testing.assert_allclose(reg.transform_parameters(reg.inertial_parameters(G), T),
+                                   reg.inertial_parameters(Ga), atol=1e-12)
+        np.testing.assert_allclose(reg.spatial_inertia(reg.inertial_parameters(G)), G,
+                                   atol=1e-12)
+
+
+def test_pseudo_inertia_is_positive_definite_exactly_for_a_body():
+    model = random_tree(5, 5).model()
+    for j in range(5):
+        assert np.linalg.eigvalsh(reg.pseudo_inertia(reg.parameters(model)[10 * j:][:10]))[0] > 0
+    pi = reg.inertial_parameters(lie.spatial_inertia(1.0, np.diag([0.1, 0.1, 0.3])))
+    assert np.linalg.eigvalsh(reg.pseudo_inertia(pi))[0] < 0  # the triangle inequality broken
+
+
+def _pin_frames(pm, pd, joint_ids):
+    import pinocchio as pin
+
+    pin.forwardKinematics(pm, pd, pin.neutral(pm))
+    return np.array([pd.oMi[k].homogeneous for k in joint_ids])
+
+
+def test_ur5_against_pinocchio_joint_frame_parameters_and_regressor():
+    pin = pytest.importorskip("pinocchio")
+    model = rnea.load_robot(str(UR5))
+    pm = pin.buildModelFromUrdf(str(UR5))
+    pd = pm.createData()
+    ids = [pm.getJointId(name) for name in model.joint_names]
+    pi_pin = reg.parameters(model, frames=_pin_frames(pm, pd, ids))
+    ref = np.concatenate([pm.inertias[k].toDynamicParameters() for k in ids])
+    np.testing.assert_allclose(pi_pin, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
+    rng = np.random.default_rng(2)
+    for _ in range(5):
+        q, qd, qdd = rng.uniform(-2, 2, (3, 6))
+        tau = pin.rnea(pm, pd, q, qd, qdd)
+        Yp = pin.computeJointTorqueRegressor(pm, pd, q, qd, qdd)
+        assert np.abs(Yp @ pi_pin - tau).max() < 1e-11 * np.abs(tau).max()
+        assert np.abs(reg.regressor(model, q, qd, qdd) @ reg.parameters(model)
+                      - tau).max() < 1e-11 * np.abs(tau).max()
+
+
+def test_random_tree_against_pinocchio_joint_frame_parameters():
+    pin = pytest.importorskip("pinocchio")
+    tree = random_tree(21, 6)
+    model = tree.model()
+    pm, _, order = tree.pinocchio()
+    pd = pm.createData()
+    ids = [order.index(i) + 1 for i in range(tree.n)]   # our link i is Pinocchio's joint
+    pi_pin = reg.parameters(model, frames=_pin_frames(pm, pd, ids))
+    ref = np.concatenate([pm.inertias[k].toDynamicParameters() for k in ids])
+    np.testing.assert_allclose(pi_pin, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
+    q, qd, qdd = np.random.default_rng(3).uniform(-1, 1, (3, 6))
+    x = lambda v: v[order]  # noqa: E731
+    Yp = pin.computeJointTorqueRegressor(pm, pd, x(q), x(qd), x(qdd))
+    tau = pin.rnea(pm, pd, x(q), x(qd), x(qdd))
+    perm = np.concatenate([np.arange(10 * i, 10 * i + 10) for i in order])
+    assert np.abs(Yp @ pi_pin[perm] - tau).max() < 1e-11 * np.abs(tau).max()
+
+
+def test_refusals_are_one_line():
+    model = chain_model(1, 2)
+    q = np.zeros(2)
+    with pytest.raises(rnea.RneaError, match="offset=True"):
+        reg.regressor(model, q, q, q, np.ones(6))
+    with pytest.raises(rnea.RneaError, match="frames must have shape"):
+        reg.parameters(model, frames=np.eye(4))
+    with pytest.raises(rnea.RneaError, match=r"shape \(N, 2\)"):
+        reg.regressor(model, np.zeros(3), q, q)
+    d = model.to_dict()
+    d["base"] = "floating"
+    d["base_link"] = {"mass": 1.0, "inertia": [0.1, 0.1, 0.1]}
+    floating = rnea.from_dict(d)
+    with pytest.raises(rnea.RneaError, match="floating base"):
+        reg.regressor(floating, q, q, q)
+    with pytest.raises(rnea.RneaError, match="floating base"):
+        rnea.parameters(floating)
+
+
+def test_exports():
+    assert rnea.regressor is reg.regressor and rnea.parameters is reg.parameters
+    assert rnea.parameter_names is reg.parameter_names
