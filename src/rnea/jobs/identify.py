@@ -18,9 +18,12 @@ column norms of Y) before any rank decision. Then, numpy only:
 - the identifiable (base) parameters are the first r columns chosen by a column-pivoted QR
   of R D^-1; each of the others is a linear combination of them in its effect on tau, so
   the data determine only the r combinations beta_k = pi_{b_k} + sum_d K_kd pi_d;
-- pi = pi_0 + D^-1 x with x the minimum-norm least-squares solution of
-  R D^-1 x = Q^T (tau - Y pi_0): the fit around the prior pi_0 (the input robot's), so
-  every direction the trajectory does not excite keeps the prior's value.
+- pi = pi_0 + s y with y the minimum-norm least-squares solution of
+  R diag(s) y = Q^T (tau - Y pi_0) on its r largest singular directions, s the typical
+  size of each parameter (:func:`parameter_scales`): the fit nearest the prior pi_0 (the
+  input robot's) in that metric, so every direction the trajectory does not excite keeps
+  the prior's value, and a parameter that moves the torques little is not moved much to
+  fit them.
 
 Each link's result is checked for physical consistency: the 4x4 pseudo-inertia
 (:func:`rnea.kernel.regressor.pseudo_inertia`) positive definite.
@@ -152,6 +155,8 @@ class Identification:
     combinations      per base parameter k, [(coefficient, index)], beta_k = sum of them
                       (the base parameter itself first, coefficient 1)
     base_values (r,)  the identified beta_k
+    base_std (r,)     their standard errors, from the residual (noise alike on every joint
+                      and row, independent)
     unidentifiable    the indices of the other p - r parameters
     residual_rms (n,) per joint, RMS of tau_meas - (Y pi + known terms), N m or N
     torque_rms (n,)   per joint, RMS of the measured torque (less the known terms)
@@ -166,6 +171,7 @@ class Identification:
     base: np.ndarray
     combinations: list
     base_values: np.ndarray
+    base_std: np.ndarray
     unidentifiable: np.ndarray
     residual_rms: np.ndarray
     torque_rms: np.ndarray
@@ -233,17 +239,13 @@ def solve(acc: Accumulator, prior: np.ndarray, names, rcond: float = DEFAULT_RCO
         raise TrajectoryError("the trajectory excites no parameter (the regressor is zero)",
                               source)
     rhs = z - R @ prior
-    # A least-squares solution (minimum norm in the column-scaled metric), then moved along
-    # the null space of Y to the one nearest the prior in the metric of typical sizes.
-    delta = (Vt[:r].T @ ((U[:, :r].T @ rhs) / S[:r])) / D
     s = np.full(p, np.nan) if scales is None else np.array(scales, dtype=np.float64)
     data_scale = np.sqrt(acc.tt.sum()) / D
     s[~(s > 0)] = data_scale[~(s > 0)]
-    null = Vt[r:].T / D[:, None]  # (p, p - r): Y null = 0
-    if null.shape[1]:
-        W2 = 1.0 / s ** 2
-        A = null.T @ (W2[:, None] * null)
-        delta -= null @ np.linalg.solve(A, null.T @ (W2 * delta))
+    # The least-squares solution nearest the prior in the metric of typical sizes:
+    # delta = s y, y the minimum-norm solution of (R diag(s)) y = rhs on the r directions.
+    Uw, Sw, Vtw = np.linalg.svd(R * s)
+    delta = s * (Vtw[:r].T @ ((Uw[:, :r].T @ rhs) / Sw[:r]))
     pi = prior + delta
     perm, T = _pivoted_qr_order(Rs)
     base, dep = perm[:r], perm[r:]
@@ -258,10 +260,19 @@ def solve(acc: Accumulator, prior: np.ndarray, names, rcond: float = DEFAULT_RCO
         combinations.append(terms_k)
         values[k] = sum(c * pi[i] for c, i in terms_k)
     N = acc.rows
-    res = acc.tt - 2 * acc.Yt @ pi + np.einsum("p,ipq,q->i", pi, acc.YY, pi)
+    res = np.maximum(acc.tt - 2 * acc.Yt @ pi + np.einsum("p,ipq,q->i", pi, acc.YY, pi), 0.0)
+    # Standard errors: Var(c^T pi) = sigma^2 c^T (Y^T Y)^+ c for c in Y's row space, sigma^2
+    # the residual variance of the N n stacked equations (noise alike on every joint).
+    dof = N * acc.n - r
+    sigma2 = res.sum() / dof if dof > 0 else np.nan
+    C = np.zeros((r, p))
+    for k, combo in enumerate(combinations):
+        for c, i in combo:
+            C[k, i] = c
+    std = np.sqrt(sigma2) * np.linalg.norm((Vt[:r] @ (C / D).T) / S[:r, None], axis=0)
     return Identification(pi, prior, list(names), r, float(S[0] / S[r - 1]), base,
-                          combinations, values, np.sort(dep),
-                          np.sqrt(np.maximum(res, 0.0) / N), np.sqrt(acc.tt / N), N)
+                          combinations, values, std, np.sort(dep),
+                          np.sqrt(res / N), np.sqrt(acc.tt / N), N)
 
 
 def consistency(model: Model, pi: np.ndarray) -> list:
@@ -303,11 +314,13 @@ def report_text(model: Model, result: Identification, source, friction: bool,
     un = [names[i] for i in result.unidentifiable]
     lines.append(f"not identifiable from this trajectory ({len(un)}; kept at the prior in "
                  f"the unexcited directions): {', '.join(un) if un else 'none'}")
-    alone = [names[c[0][1]] for c in result.combinations if len(c) == 1]
-    lines.append(f"identifiable alone ({len(alone)}): {', '.join(alone) if alone else 'none'}")
-    mixed = [(c, v) for c, v in zip(result.combinations, result.base_values) if len(c) > 1]
+    rows = list(zip(result.combinations, result.base_values, result.base_std))
+    alone = [(c, v, e) for c, v, e in rows if len(c) == 1]
+    lines.append(f"identifiable alone ({len(alone)}; value +- standard error):")
+    lines += [f"  {names[c[0][1]]} = {v:.6g} +- {e:.2g}" for c, v, e in alone]
+    mixed = [(c, v, e) for c, v, e in rows if len(c) > 1]
     lines.append(f"identifiable only in combination ({len(mixed)}):")
-    lines += [f"  {_combination_text(names, c)} = {v:.6g}" for c, v in mixed]
+    lines += [f"  {_combination_text(names, c)} = {v:.6g} +- {e:.2g}" for c, v, e in mixed]
     lines.append("physical consistency (pseudo-inertia 4x4 positive definite):")
     for j, lo, hi in consistency(model, result.parameters):
         ok = lo > 1e-12 * max(abs(hi), 1e-300)
