@@ -13,7 +13,7 @@ target whether it is met. References that are not installed are skipped with a n
 Pinocchio (pip package ``pin``), Modern Robotics (``modern_robotics``), polars, pandas.
 
 The parts (``--only``): kernel, trees (a 32-joint humanoid URDF), install (with
---fresh-venv), first-use, e2e, formats, dumps, memory, startup, progress.
+--fresh-venv), first-use, e2e, formats, dumps, memory, startup, progress, regressor.
 Modules: common (timing, launching, the Report), data (input files), references
 (Pinocchio, Modern Robotics, the I/O floor), kernel, trees, end_to_end, first_use.
 """
@@ -32,11 +32,11 @@ if __package__ in (None, ""):
     __package__ = "benchmarks"
 
 import rnea
-from benchmarks import end_to_end, first_use, kernel, trees
+from benchmarks import end_to_end, first_use, kernel, regressor, trees
 from benchmarks.common import ROOT, CommandFailed, Report, have
 
 PARTS = ["kernel", "trees", "install", "first-use", "e2e", "formats", "dumps", "memory", "startup",
-         "progress"]
+         "progress", "regressor"]
 
 
 def cpu_name():
@@ -99,6 +99,7 @@ def main(argv=None):
         # A long run: the bar waits a second before it shows.
         ("progress", lambda: end_to_end.bench_progress(rep, model, a.data,
                                                        max(a.big_rows, 1_000_000))),
+        ("regressor", lambda: regressor.bench_regressor(rep, model, a.rows // 10)),
     ]
     for name, step in steps:
         if name not in only:

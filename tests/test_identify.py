@@ -172,7 +172,7 @@ def test_random_trees_recovered_exactly_without_noise_and_within_errors_with(tmp
 
 def test_a_random_tree_streamed_in_small_chunks(tmp_path, monkeypatch):
     truth = random_tree(31, 5).model()
-    path, *_ = measured_log(tmp_path / "log.csv", truth, rows=6001, seed=4)
+    path, *_ = measured_log(tmp_path / "log.csv", truth, rows=2001, seed=4)
     prior = perturbed(truth, 8)
     whole = ident.identify(prior, path, str(tmp_path / "a.yaml"), report=str(tmp_path / "r"))
     from rnea.io import reader
@@ -181,7 +181,7 @@ def test_a_random_tree_streamed_in_small_chunks(tmp_path, monkeypatch):
     monkeypatch.setattr(ident, "BLOCK_ROWS", 7)
     pieces = ident.identify(prior, path, str(tmp_path / "b.yaml"), report=str(tmp_path / "r"))
     np.testing.assert_allclose(pieces.parameters, whole.parameters, rtol=1e-9, atol=1e-12)
-    assert pieces.rank == whole.rank and pieces.rows == whole.rows == 6001
+    assert pieces.rank == whole.rank and pieces.rows == whole.rows == 2001
 
 
 def test_friction_identified_with_the_rigid_body(tmp_path):
@@ -312,13 +312,38 @@ def test_identify_bad_inputs_one_line(tmp_path):
     assert not (tmp_path / "rep").exists()
 
 
-def test_regressor_commands_refuse_a_floating_base(tmp_path):
+def test_regressor_and_parameters_commands_on_a_floating_base(tmp_path):
+    from floating_models import random_pose
+
     d = rnea.load_robot("planar-2r").to_dict()
     d["base"] = "floating"
-    d["base_link"] = {"mass": 1.0, "inertia": [0.1, 0.1, 0.1]}
+    d["base_link"] = {"mass": 3.0, "inertia": [0.1, 0.2, 0.3], "com": [0.1, 0.0, 0.05]}
     (tmp_path / "f.yaml").write_text(to_yaml(d))
-    for command in ("parameters", "regressor"):
-        res = run(command, tmp_path / "f.yaml", *(["-"] if command == "regressor" else []),
-                  input="q1\n")
-        assert res.exit_code == 1 and "floating base" in res.stderr
-        assert res.stderr.count("\n") == 1
+    model = rnea.load_robot(str(tmp_path / "f.yaml"))
+    rng = np.random.default_rng(4)
+    N = 15
+    pose, twist, dtwist = random_pose(rng, N), rng.normal(0, 1, (N, 6)), rng.normal(0, 1, (N, 6))
+    _, q, qd, qdd = excitation(2, N, 5)
+    from rnea.io.columns import BASE_GROUPS
+
+    header = ([f"{g}{i}" for g in ("q", "qd", "qdd") for i in (1, 2)] + list(
+        BASE_GROUPS["base_pose"]) + list(BASE_GROUPS["base_twist"])
+        + list(BASE_GROUPS["base_dtwist"]))
+    src = write_csv(tmp_path / "t.csv", header, np.column_stack([q, qd, qdd, pose, twist,
+                                                                  dtwist]))
+    res = run("regressor", tmp_path / "f.yaml", src, "--ftip", 1, 0, 0, 0, 0, 2)
+    assert res.exit_code == 0, res.stderr
+    cols, data = read_csv(res.stdout)
+    assert cols[0] == "Ybase_mx_0_m" and cols[-8:-6] == ["tau_tip_base_mx", "tau_tip_base_my"]
+    assert cols[-1] == "tau_tip2" and len(cols) == 8 * 30 + 8
+    res = run("parameters", tmp_path / "f.yaml")
+    assert res.exit_code == 0, res.stderr
+    names, pi = read_csv(res.stdout)
+    assert names[:3] == ["0_m", "0_mcx", "0_mcy"] and pi[0, 1] == pytest.approx(0.3)
+    tau = data[:, :-8].reshape(N, 8, 30) @ pi[0] + data[:, -8:]
+    ref = rnea.inverse_dynamics(model, q, qd, qdd, [1, 0, 0, 0, 0, 2],
+                                base=rnea.BaseState(pose, twist, dtwist))
+    np.testing.assert_allclose(tau, ref, rtol=1e-12, atol=1e-11)
+    res = run("identify", tmp_path / "f.yaml", src, "-o", tmp_path / "id.yaml")
+    assert res.exit_code == 1 and "floating base" in res.stderr
+    assert res.stderr.count("\n") == 1

@@ -187,6 +187,59 @@ def test_random_tree_against_pinocchio_joint_frame_parameters():
     assert np.abs(Yp @ pi_pin[perm] - tau).max() < 1e-11 * np.abs(tau).max()
 
 
+def floating_case(seed, n, N):
+    from floating_models import floating_tree_dict, random_base, random_pose
+
+    tree = random_tree(seed, n)
+    base = random_base(seed)
+    model = rnea.from_dict(floating_tree_dict(tree, base))
+    rng = np.random.default_rng(seed)
+    bs = rnea.BaseState(random_pose(rng, N), rng.normal(0, 1, (N, 6)), rng.normal(0, 1, (N, 6)))
+    q, qd, qdd = joint_values(seed, n, N)
+    return tree, base, model, bs, q, qd, qdd
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_floating_base_rows_and_parameters(seed):
+    n = 2 + seed
+    _, _, model, bs, q, qd, qdd = floating_case(seed, n, 20)
+    ftip = np.random.default_rng(seed).standard_normal((20, 6))
+    Y, tau0 = reg.regressor(model, q, qd, qdd, ftip, base=bs, offset=True)
+    assert Y.shape == (20, 6 + n, 10 * (n + 1))
+    pi = reg.parameters(model)
+    assert reg.parameter_names(model)[:2] == ["0_m", "0_mcx"]
+    np.testing.assert_allclose(pi[:10], reg.inertial_parameters(model.base_G))
+    tau = rnea.inverse_dynamics(model, q, qd, qdd, ftip, base=bs)
+    assert np.abs(Y @ pi + tau0 - tau).max() <= 1e-12 * np.abs(tau).max()
+    names = reg.regressor_names(model)
+    assert names[0] == "Ybase_mx_0_m" and names[-1] == f"Y{n}_{n}_Izz"
+    assert len(names) == (6 + n) * 10 * (n + 1)
+
+
+def test_floating_tree_against_pinocchio_free_flyer_regressor():
+    pin = pytest.importorskip("pinocchio")
+    from floating_models import floating_tree_pinocchio, from_pin_tau, to_pin_q, to_pin_v
+
+    tree, base, model, bs, q, qd, qdd = floating_case(40, 5, 3)
+    pm, order = floating_tree_pinocchio(tree, base)
+    pd = pm.createData()
+    ids = [order.index(i) + 2 for i in range(tree.n)]   # our link i is Pinocchio's joint
+    pi = reg.parameters(model, frames=_pin_frames(pm, pd, ids))
+    ref = np.concatenate([pm.inertias[1].toDynamicParameters()]
+                         + [pm.inertias[k].toDynamicParameters() for k in ids])
+    np.testing.assert_allclose(pi, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
+    Y = reg.regressor(model, q, qd, qdd, base=bs)
+    perm = np.r_[0:10, np.concatenate([np.arange(10 * (i + 1), 10 * (i + 2)) for i in order])]
+    idx = np.r_[0:6, 6 + np.asarray(order)]
+    for r in range(3):
+        qp = np.r_[to_pin_q(bs.pose[r], q[r])[:7], q[r][order]]
+        vp = np.r_[to_pin_v(bs.twist[r], qd[r])[:6], qd[r][order]]
+        ap = np.r_[to_pin_v(bs.dtwist[r], qdd[r])[:6], qdd[r][order]]
+        Yp = pin.computeJointTorqueRegressor(pm, pd, qp, vp, ap)
+        tau = from_pin_tau(Yp @ pi[perm])                 # Pinocchio's regressor, our pi
+        assert np.abs(tau - (Y[r] @ reg.parameters(model))[idx]).max() < 1e-10 * abs(tau).max()
+
+
 def test_refusals_are_one_line():
     model = chain_model(1, 2)
     q = np.zeros(2)
@@ -196,14 +249,8 @@ def test_refusals_are_one_line():
         reg.parameters(model, frames=np.eye(4))
     with pytest.raises(rnea.RneaError, match=r"shape \(N, 2\)"):
         reg.regressor(model, np.zeros(3), q, q)
-    d = model.to_dict()
-    d["base"] = "floating"
-    d["base_link"] = {"mass": 1.0, "inertia": [0.1, 0.1, 0.1]}
-    floating = rnea.from_dict(d)
-    with pytest.raises(rnea.RneaError, match="floating base"):
-        reg.regressor(floating, q, q, q)
-    with pytest.raises(rnea.RneaError, match="floating base"):
-        rnea.parameters(floating)
+    with pytest.raises(rnea.RneaError, match="fixed base"):
+        reg.regressor(model, q, q, q, base=rnea.BaseState())
 
 
 def test_exports():

@@ -43,7 +43,16 @@ from ..io.writer import TableWriter
 from ..kernel import regressor as reg
 from ..kernel import terms
 from ..model import Model
-from .table import InputTable, check_ftip, check_outputs, ftip_for, refuse_floating, with_time
+from ..kernel.dynamics import BaseState
+from .table import (
+    InputTable,
+    base_for,
+    base_groups,
+    check_ftip,
+    check_outputs,
+    ftip_for,
+    refuse_floating,
+)
 
 #: Rows of the regressor computed at once (memory: rows x n x 13 n float64).
 BLOCK_ROWS = 1024
@@ -63,29 +72,37 @@ def regressor_table(model: Model, source, dest="-", *, friction: bool = False, f
     """``rnea regressor``: q, qd, qdd columns in; the time column (if any), then
     Y{i}_{j}_{p} (row-major over joint i and parameter {j}_{p}) out; with a tip wrench
     (ftip columns or ``ftip``), also tau_tip1..n = J^T F_tip, so that
-    tau = Y pi + tau_tip. Returns the number of rows."""
-    refuse_floating(model, "regressor")
+    tau = Y pi + tau_tip. A floating base: its pose, body twist and derivative columns
+    too; the rows of its residual wrench first (Ybase_mx_{j}_{p} ..., and
+    tau_tip_base_mx .. tau_tip_base_fz), its parameters as link 0. Returns the number of
+    rows."""
+    from ..io.columns import BASE_OUTPUT
+
     ftip = check_ftip(ftip, allow_nonfinite)
     check_outputs(model, source, [dest])
-    table = InputTable(model, source, ("q", "qd", "qdd"), ("ftip",), columns=columns,
-                       allow_nonfinite=allow_nonfinite, ignore_extra=ignore_extra)
+    table = InputTable(model, source, ("q", "qd", "qdd") + base_groups(model), ("ftip",),
+                       columns=columns, allow_nonfinite=allow_nonfinite,
+                       ignore_extra=ignore_extra)
     n = model.n
     total = 0
     try:
         tip = "ftip" in table.names or ftip is not None
+        tip_names = ([f"tau_tip_{c}" for c in BASE_OUTPUT] if model.floating else []) + [
+            f"tau_tip{i + 1}" for i in range(n)]
         header = (([table.time_name] if table.time_name else [])
-                  + reg.regressor_names(model, friction)
-                  + ([f"tau_tip{i + 1}" for i in range(n)] if tip else []))
+                  + reg.regressor_names(model, friction) + (tip_names if tip else []))
         with OutputSet() as out:
             writer = out.add(TableWriter(dest, header, precision))
             for rows in table:
                 f = ftip_for(rows, ftip)
+                base = base_for(table, rows)
                 for s in _blocks(rows["q"].shape[0]):
+                    b = None if base is None else BaseState(base.pose[s], base.twist[s],
+                                                             base.dtwist[s])
+                    fs = None if f is None else (f if f.ndim == 1 else f[s])
                     Y, tau0 = reg.regressor(model, rows["q"][s], rows["qd"][s], rows["qdd"][s],
-                                            None if f is None or f.ndim == 1 else f[s],
-                                            friction=friction, offset=True, threads=threads)
-                    if f is not None and f.ndim == 1:
-                        tau0 = terms.tip_torques(model, rows["q"][s], f, threads=threads)
+                                            fs, friction=friction, offset=True, base=b,
+                                            threads=threads)
                     block = Y.reshape(Y.shape[0], -1)
                     if tip:
                         block = np.concatenate([block, tau0], axis=1)
@@ -101,7 +118,6 @@ def parameters_table(model: Model, dest="-", *, friction: bool = False,
                      precision: int | None = None) -> np.ndarray:
     """``rnea parameters``: pi as a one-row table, columns ``{j}_{p}`` in the order of the
     regressor's (:func:`rnea.kernel.regressor.parameter_names`). Returns pi."""
-    refuse_floating(model, "parameters")
     pi = reg.parameters(model, friction)
     if dest != "-":
         check_outputs(model, model.source or "", [dest])
@@ -136,9 +152,11 @@ class Accumulator:
         block = np.concatenate([Y.reshape(N * self.n, self.p), tau.reshape(N * self.n, 1)],
                                axis=1)
         self.R = np.linalg.qr(np.vstack([self.R, block]), mode="r")[:self.p + 1]
-        self.YY += np.einsum("nip,niq->ipq", Y, Y)
-        self.Yt += np.einsum("nip,ni->ip", Y, tau)
-        self.tt += np.einsum("ni,ni->i", tau, tau)
+        for i in range(self.n):  # one matrix product per joint (einsum would not use BLAS)
+            Yi = np.ascontiguousarray(Y[:, i])
+            self.YY[i] += Yi.T @ Yi
+            self.Yt[i] += Yi.T @ tau[:, i]
+            self.tt[i] += tau[:, i] @ tau[:, i]
         self.rows += N
 
 
@@ -393,9 +411,17 @@ def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction: boo
     ftip = check_ftip(ftip)
     files = [o for o in (dest, report) if o not in (None, "-")]
     check_outputs(model, source, files)
-    table = InputTable(model, source, ("q", "qd", "qdd", tau), ("ftip",), columns=columns,
-                       ignore_extra=ignore_extra)
     n = model.n
+    try:
+        table = InputTable(model, source, ("q", "qd", "qdd", tau), ("ftip",), columns=columns,
+                           ignore_extra=ignore_extra)
+    except TrajectoryError as exc:
+        if f" {tau}1" not in exc.message:
+            raise
+        hint = (f"(--tau PREFIX reads measured torques named PREFIX1..PREFIX{n}; --columns "
+                "maps the others)")
+        raise TrajectoryError(exc.message.replace("(map other names with --columns)", hint),
+                              exc.source, exc.where) from None
     p = 13 * n if friction else 10 * n
     acc = Accumulator(n, p)
     try:

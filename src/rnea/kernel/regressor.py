@@ -57,9 +57,10 @@ _I_INDEX = ((0, 0), (0, 1), (1, 1), (0, 2), (1, 2), (2, 2))
 
 def parameter_names(model: Model, friction: bool = False) -> list[str]:
     """The names of pi's entries: ``{j}_{p}`` (link j 1-based, ``3_mcx``), the 10 n inertial
-    ones link by link, then with ``friction`` ``{i}_armature``, ``{i}_viscous``,
-    ``{i}_coulomb`` joint by joint."""
-    names = [f"{j + 1}_{p}" for j in range(model.n) for p in INERTIAL_NAMES]
+    ones link by link (a floating base's first, as link 0: ``0_m``), then with ``friction``
+    ``{i}_armature``, ``{i}_viscous``, ``{i}_coulomb`` joint by joint."""
+    first = 0 if model.floating else 1
+    names = [f"{j}_{p}" for j in range(first, model.n + 1) for p in INERTIAL_NAMES]
     if friction:
         names += [f"{i + 1}_{p}" for i in range(model.n) for p in JOINT_TERM_NAMES]
     return names
@@ -68,9 +69,12 @@ def parameter_names(model: Model, friction: bool = False) -> list[str]:
 def regressor_names(model: Model, friction: bool = False) -> list[str]:
     """The columns of the flattened regressor, row-major: ``Y{i}_{j}_{p}`` for joint i's
     torque and parameter ``{j}_{p}`` of :func:`parameter_names` (``Y2_3_mcx``,
-    ``Y2_2_armature``)."""
+    ``Y2_2_armature``); a floating base's rows first, ``Ybase_mx_{j}_{p}`` ..
+    ``Ybase_fz_{j}_{p}`` (the residual wrench's components, as ``rnea torques`` names them)."""
     names = parameter_names(model, friction)
-    return [f"Y{i + 1}_{p}" for i in range(model.n) for p in names]
+    rows = ([f"base_{c}" for c in ("mx", "my", "mz", "fx", "fy", "fz")] if model.floating
+            else []) + [str(i + 1) for i in range(model.n)]
+    return [f"Y{i}_{p}" for i in rows for p in names]
 
 
 def inertial_parameters(G) -> np.ndarray:
@@ -136,13 +140,13 @@ def pseudo_inertia(pi) -> np.ndarray:
 def parameters(model: Model, friction: bool = False, frames=None) -> np.ndarray:
     """pi (10 n,), or (13 n,) with ``friction``: the model's parameters in the order of
     :func:`parameter_names`, each link's in {j} (units kg, kg m, kg m^2; armature kg m^2 or
-    kg, viscous N m s/rad or N s/m, coulomb N m or N).
+    kg, viscous N m s/rad or N s/m, coulomb N m or N). A floating base: its ten, in {b},
+    first (10 (n + 1) inertial parameters).
 
     ``frames`` (n, 4, 4): home poses in {0} of other frames, one per link; the inertial
     parameters are then expressed in those (:func:`transform_parameters` with
     T = frames[j]^-1 M_j), e.g. Pinocchio's joint frames ``data.oMi[j + 1]`` at q = 0."""
-    _refuse_floating(model)
-    out = []
+    out = [inertial_parameters(model.base_G)] if model.floating else []
     if frames is not None:
         frames = np.asarray(frames, dtype=np.float64)
         if frames.shape != (model.n, 4, 4):
@@ -159,12 +163,6 @@ def parameters(model: Model, friction: bool = False, frames=None) -> np.ndarray:
     if friction:
         out.append(np.stack([model.armature, model.viscous, model.coulomb], axis=1).ravel())
     return np.concatenate(out)
-
-
-def _refuse_floating(model: Model):
-    if model.floating:
-        raise RneaError(f"the regressor does not handle a floating base yet ({model.name} "
-                        "has one)", model.source or None)
 
 
 def _skews(x) -> np.ndarray:
@@ -202,7 +200,7 @@ def _link_wrench_matrix(V, Vd) -> np.ndarray:
 
 
 def regressor(model: Model, q, qd, qdd, ftip=None, *, friction: bool = False, gravity=True,
-              offset: bool = False, threads: int | None = None):
+              offset: bool = False, base=None, threads: int | None = None):
     """Y (N, n, 10 n), or (N, n, 13 n) with ``friction``, such that the torques of
     :func:`rnea.inverse_dynamics` are ``Y @ parameters(model, friction)`` (+ tau_0 with a
     tip wrench); one row (n,) of q gives (n, 10 n).
@@ -212,29 +210,40 @@ def regressor(model: Model, q, qd, qdd, ftip=None, *, friction: bool = False, gr
 
     ``ftip`` (6,) or (N, 6) does not change Y; it gives tau_0 = J^T F_tip, the part of tau
     that depends on no parameter, returned with ``offset=True`` as (Y, tau_0 (N, n)); a tip
-    wrench without ``offset=True`` is an error (it would be dropped). A floating base is
-    refused (one-line :class:`rnea.RneaError`).
+    wrench without ``offset=True`` is an error (it would be dropped).
+
+    A floating base: ``base`` as for :func:`rnea.inverse_dynamics` (pose, body twist and
+    its derivative); Y is (N, 6 + n, 10 (n + 1) [+ 3 n]): the rows those of tau, the
+    residual wrench (m, f) on {b} in {b} first, and the columns the base's ten parameters
+    (in {b}, named ``0_m`` .. ``0_Izz``) before the links'.
     """
     from . import dynamics, terms
 
-    _refuse_floating(model)
     if ftip is not None and not offset:
         raise RneaError("ftip enters only tau_0 = J^T F_tip, not Y: pass offset=True to get "
                         "(Y, tau_0)")
     single, q, qd, qdd, _, _ = dynamics.prepare(model, q, qd, qdd, None, gravity)
     N, n = q.shape
-    r = dynamics.newton_euler(model, q, qd, qdd, gravity=gravity, threads=threads)
-    p = 13 * n if friction else 10 * n
-    Y = np.zeros((N, n, p))
+    r = dynamics.newton_euler(model, q, qd, qdd, gravity=gravity, threads=threads,
+                              base=base)
+    # Slots of the recursion: the links, after the base (slot 0) on a floating model.
+    fb = 1 if model.floating else 0
+    slots = n + fb
+    parent = [-1] * fb + [int(x) + fb for x in model.parent]
+    off = 6 if fb else 0  # the rows of the base's wrench come first
+    p = 10 * slots + (3 * n if friction else 0)
+    Y = np.zeros((N, off + n, p))
     A = model.A
-    parent = model.parent
     R = r.T[:, :, :3, :3]
     P = _skews(r.T[:, :, :3, 3])
-    for j in range(n):
-        X = _link_wrench_matrix(r.V[:, j], r.Vdot[:, j])
-        i = j
+    for k in range(slots):
+        X = _link_wrench_matrix(r.V[:, k], r.Vdot[:, k])
+        i = k
         while True:
-            Y[:, i, 10 * j:10 * j + 10] = np.einsum("k,nkp->np", A[i], X)
+            if i < fb:
+                Y[:, :6, 10 * k:10 * k + 10] = X   # the base's whole wrench, in {b}
+            else:
+                Y[:, off + i - fb, 10 * k:10 * k + 10] = np.einsum("k,nkp->np", A[i - fb], X)
             if parent[i] < 0:
                 break
             # Ad_T^T with T = T_{i,lambda(i)} = (R, p): (R^T (m - p x f), R^T f).
@@ -244,12 +253,21 @@ def regressor(model: Model, q, qd, qdd, ftip=None, *, friction: bool = False, gr
             i = parent[i]
     if friction:
         idx = np.arange(n)
-        Y[:, idx, 10 * n + 3 * idx] = qdd
-        Y[:, idx, 10 * n + 3 * idx + 1] = qd
-        Y[:, idx, 10 * n + 3 * idx + 2] = np.tanh(qd / model.coulomb_velocity)
+        col = 10 * slots + 3 * idx
+        Y[:, off + idx, col] = qdd
+        Y[:, off + idx, col + 1] = qd
+        Y[:, off + idx, col + 2] = np.tanh(qd / model.coulomb_velocity)
     if offset:
-        tau0 = (np.zeros((N, n)) if ftip is None else
-                np.asarray(terms.tip_torques(model, q, ftip, threads=threads)).reshape(N, n))
+        if ftip is None:
+            tau0 = np.zeros((N, off + n))
+        elif model.floating:
+            z = np.zeros_like(q)
+            b = dynamics.base_state(base)
+            still = dynamics.BaseState(b.pose, None, None)
+            tau0 = dynamics.inverse_dynamics(model, q, z, z, ftip, base=still, gravity=False,
+                                             threads=threads).reshape(N, off + n)
+        else:
+            tau0 = np.asarray(terms.tip_torques(model, q, ftip, threads=threads)).reshape(N, n)
         return (Y[0], tau0[0]) if single else (Y, tau0)
     return Y[0] if single else Y
 
