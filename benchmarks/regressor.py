@@ -4,9 +4,6 @@ identification (rnea identify's fit) in rows per second."""
 
 from __future__ import annotations
 
-import numpy as np
-
-import rnea
 from rnea.trajectory import sine_trajectory
 
 from .common import best, have, section

@@ -42,8 +42,8 @@ from ..io.outputs import OutputSet
 from ..io.writer import TableWriter
 from ..kernel import regressor as reg
 from ..kernel import terms
-from ..model import Model
 from ..kernel.dynamics import BaseState
+from ..model import Model
 from .table import (
     InputTable,
     base_for,
