@@ -17,7 +17,8 @@ find_package(Threads REQUIRED)
 nanobind_add_module(_core NOMINSIZE NB_STATIC
   src/rnea/kernel/_core/module.cpp
   src/rnea/kernel/_core/drivers.cpp
-  src/rnea/kernel/_core/csv.cpp)
+  src/rnea/kernel/_core/csv.cpp
+  src/rnea/kernel/_core/regressor.cpp)
 target_link_libraries(_core PRIVATE Threads::Threads)
 
 # Bit-exact with the Python reference kernel: IEEE operations in source order, no fused

@@ -171,8 +171,8 @@ def test_random_trees_recovered_exactly_without_noise_and_within_errors_with(tmp
 
 
 def test_a_random_tree_streamed_in_small_chunks(tmp_path, monkeypatch):
-    truth = random_tree(31, 5).model()
-    path, *_ = measured_log(tmp_path / "log.csv", truth, rows=2001, seed=4)
+    truth = random_tree(33, 5).model()
+    path, *_ = measured_log(tmp_path / "log.csv", truth, rows=3001, seed=4)
     prior = perturbed(truth, 8)
     whole = ident.identify(prior, path, str(tmp_path / "a.yaml"), report=str(tmp_path / "r"))
     from rnea.io import reader
@@ -181,7 +181,7 @@ def test_a_random_tree_streamed_in_small_chunks(tmp_path, monkeypatch):
     monkeypatch.setattr(ident, "BLOCK_ROWS", 7)
     pieces = ident.identify(prior, path, str(tmp_path / "b.yaml"), report=str(tmp_path / "r"))
     np.testing.assert_allclose(pieces.parameters, whole.parameters, rtol=1e-9, atol=1e-12)
-    assert pieces.rank == whole.rank and pieces.rows == whole.rows == 2001
+    assert pieces.rank == whole.rank and pieces.rows == whole.rows == 3001
 
 
 def test_friction_identified_with_the_rigid_body(tmp_path):
@@ -207,8 +207,10 @@ def test_friction_identified_with_the_rigid_body(tmp_path):
     # combinations); every other joint term is a base parameter of its own.
     assert result.rank == 36 + 16
     un = {result.names[i] for i in result.unidentifiable}
-    assert {"1_armature", "2_armature"} <= un
-    assert not {f"{i}_{p}" for i in range(1, 7) for p in ("viscous", "coulomb")} & un
+    mixed = {result.names[i] for c in result.combinations if len(c) > 1 for _, i in c}
+    assert {"1_armature", "2_armature"} <= un | mixed   # which one leads is the pivot's
+    alone = {result.names[c[0][1]] for c in result.combinations if len(c) == 1}
+    assert {f"{i}_{p}" for i in range(1, 7) for p in ("viscous", "coulomb")} <= alone
     for name in [f"{i}_{p}" for i in range(1, 7) for p in ("viscous", "coulomb")]:
         k = result.names.index(name)
         assert result.parameters[k] == pytest.approx(pt[k], rel=0.03), name
@@ -307,9 +309,11 @@ def test_identify_bad_inputs_one_line(tmp_path):
     assert res.exit_code == 1 and "no data rows" in res.stderr and not out.exists()
     at_rest = write_csv(tmp_path / "rest.csv", ["q1", "q2", "qd1", "qd2", "qdd1", "qdd2",
                                                 "tau_meas1", "tau_meas2"], np.zeros((5, 8)))
+    # Torques of zero at rest: no mass holds the arm up, a fit no robot file can hold.
     res = run("identify", "planar-2r", at_rest, "-o", out, "--report", tmp_path / "rep")
     assert res.exit_code == 1 and res.stderr.count("\n") == 1 and not out.exists()
-    assert not (tmp_path / "rep").exists()
+    assert "is not positive semi-definite" in res.stderr
+    assert "physical consistency" in (tmp_path / "rep").read_text()  # the diagnosis
 
 
 def test_regressor_and_parameters_commands_on_a_floating_base(tmp_path):

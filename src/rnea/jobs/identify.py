@@ -385,6 +385,17 @@ def identified_description(model: Model, pi: np.ndarray, friction: bool,
     return d
 
 
+def _write_report(report, text: str):
+    from ..io.outputs import atomic_path
+
+    if report in (None, "-"):
+        sys.stderr.write(text)
+        return
+    with atomic_path(report) as tmp:
+        with open(tmp, "w", encoding="utf-8") as fh:
+            fh.write(text)
+
+
 def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction: bool = False,
              ftip=None, columns: ColumnMap | None = None, rcond: float = DEFAULT_RCOND,
              report=None, threads: int | None = None,
@@ -444,10 +455,16 @@ def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction: boo
     result = solve(acc, prior, names, rcond, table.source,
                    parameter_scales(prior, n, friction))
     warnings: list[str] = []
-    d = identified_description(model, result.parameters, friction, warnings)
+    rep = report_text(model, result, table.source, friction, tau)
+    try:
+        d = identified_description(model, result.parameters, friction, warnings)
+    except RneaError:
+        # No robot file can hold the result: the report says why (it is written, as the
+        # diagnosis of the failure; the robot is not).
+        _write_report(report, rep)
+        raise
     text = to_yaml(d)
     parse_yaml(text, dest if dest != "-" else "<stdout>")  # what we write must load as is
-    rep = report_text(model, result, table.source, friction, tau)
     rep += "".join(f"warning: {w}\n" for w in warnings)
     if report in (None, "-"):
         sys.stderr.write(rep)

@@ -199,8 +199,34 @@ def _link_wrench_matrix(V, Vd) -> np.ndarray:
     return out
 
 
+def _bodies(model, r, parent, fb, Y):
+    """The rigid bodies' columns of Y from the recursion's quantities ``r`` (a
+    :class:`rnea.NewtonEuler`), in numpy over rows (the reference of the compiled core's
+    ``regressor``)."""
+    A = model.A
+    R = r.T[:, :, :3, :3]
+    P = _skews(r.T[:, :, :3, 3])
+    off = 6 * fb
+    for k in range(len(parent)):
+        X = _link_wrench_matrix(r.V[:, k], r.Vdot[:, k])
+        i = k
+        while True:
+            if i < fb:
+                Y[:, :6, 10 * k:10 * k + 10] = X   # the base's whole wrench, in {b}
+            else:
+                Y[:, off + i - fb, 10 * k:10 * k + 10] = np.einsum("k,nkp->np", A[i - fb], X)
+            if parent[i] < 0:
+                break
+            # Ad_T^T with T = T_{i,lambda(i)} = (R, p): (R^T (m - p x f), R^T f).
+            Rt = R[:, i].transpose(0, 2, 1)
+            top = Rt @ (X[:, :3] - P[:, i] @ X[:, 3:])
+            X = np.concatenate([top, Rt @ X[:, 3:]], axis=1)
+            i = parent[i]
+
+
 def regressor(model: Model, q, qd, qdd, ftip=None, *, friction: bool = False, gravity=True,
-              offset: bool = False, base=None, threads: int | None = None):
+              offset: bool = False, base=None, threads: int | None = None,
+              compiled: bool | None = None):
     """Y (N, n, 10 n), or (N, n, 13 n) with ``friction``, such that the torques of
     :func:`rnea.inverse_dynamics` are ``Y @ parameters(model, friction)`` (+ tau_0 with a
     tip wrench); one row (n,) of q gives (n, 10 n).
@@ -216,16 +242,17 @@ def regressor(model: Model, q, qd, qdd, ftip=None, *, friction: bool = False, gr
     its derivative); Y is (N, 6 + n, 10 (n + 1) [+ 3 n]): the rows those of tau, the
     residual wrench (m, f) on {b} in {b} first, and the columns the base's ten parameters
     (in {b}, named ``0_m`` .. ``0_Izz``) before the links'.
+
+    ``threads`` as for :func:`rnea.inverse_dynamics`; ``compiled=False`` computes Y in numpy
+    over rows from the Python reference kernel (the same numbers to round-off).
     """
-    from . import dynamics, terms
+    from . import core, dynamics, terms
 
     if ftip is not None and not offset:
         raise RneaError("ftip enters only tau_0 = J^T F_tip, not Y: pass offset=True to get "
                         "(Y, tau_0)")
-    single, q, qd, qdd, _, _ = dynamics.prepare(model, q, qd, qdd, None, gravity)
+    single, q, qd, qdd, zero_tip, vdot0 = dynamics.prepare(model, q, qd, qdd, None, gravity)
     N, n = q.shape
-    r = dynamics.newton_euler(model, q, qd, qdd, gravity=gravity, threads=threads,
-                              base=base)
     # Slots of the recursion: the links, after the base (slot 0) on a floating model.
     fb = 1 if model.floating else 0
     slots = n + fb
@@ -233,24 +260,16 @@ def regressor(model: Model, q, qd, qdd, ftip=None, *, friction: bool = False, gr
     off = 6 if fb else 0  # the rows of the base's wrench come first
     p = 10 * slots + (3 * n if friction else 0)
     Y = np.zeros((N, off + n, p))
-    A = model.A
-    R = r.T[:, :, :3, :3]
-    P = _skews(r.T[:, :, :3, 3])
-    for k in range(slots):
-        X = _link_wrench_matrix(r.V[:, k], r.Vdot[:, k])
-        i = k
-        while True:
-            if i < fb:
-                Y[:, :6, 10 * k:10 * k + 10] = X   # the base's whole wrench, in {b}
-            else:
-                Y[:, off + i - fb, 10 * k:10 * k + 10] = np.einsum("k,nkp->np", A[i - fb], X)
-            if parent[i] < 0:
-                break
-            # Ad_T^T with T = T_{i,lambda(i)} = (R, p): (R^T (m - p x f), R^T f).
-            Rt = R[:, i].transpose(0, 2, 1)
-            top = Rt @ (X[:, :3] - P[:, i] @ X[:, 3:])
-            X = np.concatenate([top, Rt @ X[:, 3:]], axis=1)
-            i = parent[i]
+    if N and dynamics.use_compiled(compiled):
+        b = dynamics.checked_base(model, base, N, vdot0)
+        _, T, V, Vd, _ = dynamics.run(model, q, qd, qdd, zero_tip, vdot0, True, None, threads,
+                                      None, b)
+        core._core.regressor(T, V, Vd, model.A, np.array(parent, dtype=np.int32), fb, Y,
+                             dynamics.worker_count(threads))
+    elif N:
+        _bodies(model, dynamics.newton_euler(model, q, qd, qdd, gravity=gravity,
+                                             threads=threads, base=base, compiled=False),
+                parent, fb, Y)
     if friction:
         idx = np.arange(n)
         col = 10 * slots + 3 * idx

@@ -19,6 +19,7 @@
 
 #include "csv.hpp"
 #include "drivers.hpp"
+#include "regressor.hpp"
 
 namespace nb = nanobind;
 using namespace nb::literals;
@@ -440,4 +441,31 @@ NB_MODULE(_core, m) {
           "CPU can't.");
 
     m.def("isa", &rnea::isa, "The instruction set the drivers run with on this CPU.");
+
+    m.def("regressor",
+          [](In T, In V, In Vd, In A, In parent, int fb, Out Y, int threads) {
+              const int64_t slots = T.ndim() == 3 ? int64_t(T.shape(0)) : -1;
+              const int64_t N = T.ndim() == 3 ? int64_t(T.shape(2)) : -1;
+              if (slots < 1 || (fb != 0 && fb != 1) || slots - fb < 1)
+                  throw std::invalid_argument("rnea._core: bad regressor slots");
+              const double* pT = din(T, "T", {slots, 12, N});
+              const double* pV = din(V, "V", {slots, 6, N});
+              const double* pVd = din(Vd, "Vd", {slots, 6, N});
+              const double* pA = din(A, "A", {slots - fb, 6});
+              check<int32_t>(parent, "parent", {slots});
+              const int32_t* pp = static_cast<const int32_t*>(parent.data());
+              for (int64_t k = 0; k < slots; ++k)
+                  if (pp[k] < -1 || pp[k] >= k)
+                      throw std::invalid_argument("rnea._core: parent[k] must be -1 or earlier");
+              const int64_t P = Y.ndim() == 3 ? int64_t(Y.shape(2)) : -1;
+              if (P < 10 * slots) throw std::invalid_argument("rnea._core: Y has too few columns");
+              double* pY = dout(Y, "Y", {N, 6 * fb + slots - fb, P});
+              threads = threads_arg(threads);
+              nb::gil_scoped_release release;
+              rnea::regressor_rows(pT, pV, pVd, pA, pp, int(slots), fb, N, P, pY, threads);
+          },
+          "T"_a, "V"_a, "Vd"_a, "A"_a, "parent"_a, "fb"_a, "Y"_a, "threads"_a,
+          "The rigid bodies' columns of the regressor Y (N, 6 fb + n, P) from the kernel's\n"
+          "dump T (slots, 12, N), V, Vd (slots, 6, N), screws A (n, 6) and parent slots\n"
+          "(slots,) int32 (fb = 1: slot 0 the floating base); see rnea.kernel.regressor.");
 }
