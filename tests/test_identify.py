@@ -312,8 +312,8 @@ def test_identify_bad_inputs_one_line(tmp_path):
     # Torques of zero at rest: no mass holds the arm up, a fit no robot file can hold.
     res = run("identify", "planar-2r", at_rest, "-o", out, "--report", tmp_path / "rep")
     assert res.exit_code == 1 and res.stderr.count("\n") == 1 and not out.exists()
-    assert "is not positive semi-definite" in res.stderr
-    assert "physical consistency" in (tmp_path / "rep").read_text()  # the diagnosis
+    assert "is not positive semi-definite" in res.stderr and "condition number" in res.stderr
+    assert not (tmp_path / "rep").exists()
 
 
 def test_regressor_and_parameters_commands_on_a_floating_base(tmp_path):
@@ -351,3 +351,52 @@ def test_regressor_and_parameters_commands_on_a_floating_base(tmp_path):
     res = run("identify", tmp_path / "f.yaml", src, "-o", tmp_path / "id.yaml")
     assert res.exit_code == 1 and "floating base" in res.stderr
     assert res.stderr.count("\n") == 1
+
+
+@pytest.mark.parametrize("name", ["regressor", "parameters", "identify"])
+def test_commands_on_mutated_inputs(tmp_path, name):
+    """As tests/test_fuzz.py's: exit 0, or exit 1 with one ``rnea: error:`` line on stderr,
+    no traceback, and not a byte changed in the directory."""
+    import itertools
+    import os
+
+    from conftest import invoke, snapshot
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+    from test_fuzz import FUZZ, ROBOT_TEXT, TABLE_TEXT, mutated_bytes
+
+    args, targets = {
+        "regressor": (["regressor", "robot.yaml", "traj.csv", "-o", "out.csv", "--friction"],
+                      ("robot.yaml", "traj.csv")),
+        "parameters": (["parameters", "robot.yaml", "-o", "out.csv"], ("robot.yaml",)),
+        "identify": (["identify", "robot.yaml", "traj.csv", "--tau", "tau", "-o", "out.yaml",
+                      "--report", "rep.txt"], ("robot.yaml", "traj.csv")),
+    }[name]
+    originals = {"robot.yaml": ROBOT_TEXT.encode(), "traj.csv": TABLE_TEXT.encode()}
+    counter = itertools.count()
+
+    @settings(FUZZ, max_examples=25)
+    @given(st.data())
+    def run_case(data):
+        work = tmp_path / f"case{next(counter)}"
+        work.mkdir()
+        target = data.draw(st.sampled_from(targets))
+        for fname, content in originals.items():
+            (work / fname).write_bytes(data.draw(mutated_bytes(content)) if fname == target
+                                       else content)
+        before = snapshot(work)
+        cwd = os.getcwd()
+        os.chdir(work)
+        try:
+            result = invoke(args)
+        finally:
+            os.chdir(cwd)
+        assert "Traceback" not in result.output
+        if result.exit_code == 0:
+            return
+        assert result.exit_code == 1, (result.exit_code, result.output)
+        lines = result.stderr.splitlines()
+        assert len(lines) == 1 and lines[0].startswith("rnea: error: "), lines
+        assert snapshot(work) == before
+
+    run_case()

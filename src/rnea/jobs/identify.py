@@ -362,8 +362,7 @@ def identified_description(model: Model, pi: np.ndarray, friction: bool,
         if low < -1e-9 * max(1.0, np.abs(G).max()):
             raise RneaError(f"the identified inertia of link {j + 1} ({model.link_names[j]}) "
                             f"is not positive semi-definite (smallest eigenvalue {low:.3g}): no "
-                            "robot file can hold it; excite the robot more (see the report) "
-                            "or raise --rcond")
+                            "robot file can hold it; excite the robot more or raise --rcond")
         d["links"][j]["G"] = G.tolist()
     if friction:
         for i in range(n):
@@ -383,17 +382,6 @@ def identified_description(model: Model, pi: np.ndarray, friction: bool,
         d["description"] = (f"{d['description']} (parameters identified by rnea identify)"
                             if d["description"] else "parameters identified by rnea identify")
     return d
-
-
-def _write_report(report, text: str):
-    from ..io.outputs import atomic_path
-
-    if report in (None, "-"):
-        sys.stderr.write(text)
-        return
-    with atomic_path(report) as tmp:
-        with open(tmp, "w", encoding="utf-8") as fh:
-            fh.write(text)
 
 
 def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction: bool = False,
@@ -458,11 +446,11 @@ def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction: boo
     rep = report_text(model, result, table.source, friction, tau)
     try:
         d = identified_description(model, result.parameters, friction, warnings)
-    except RneaError:
-        # No robot file can hold the result: the report says why (it is written, as the
-        # diagnosis of the failure; the robot is not).
-        _write_report(report, rep)
-        raise
+    except RneaError as exc:
+        # No robot file can hold the result: one line, nothing written.
+        raise RneaError(f"{exc.message} ({result.rank} identifiable combinations of "
+                        f"{len(names)}, condition number {result.condition:.3g})",
+                        table.source) from None
     text = to_yaml(d)
     parse_yaml(text, dest if dest != "-" else "<stdout>")  # what we write must load as is
     rep += "".join(f"warning: {w}\n" for w in warnings)
