@@ -400,3 +400,18 @@ def test_commands_on_mutated_inputs(tmp_path, name):
         assert snapshot(work) == before
 
     run_case()
+
+
+def test_identify_from_a_urdf_robot_to_stdout(tmp_path):
+    urdf = Path(__file__).parent / "data" / "urdf" / "ur5_robot.urdf"
+    truth = rnea.load_robot(str(urdf))
+    path, tau, q, qd, qdd = measured_log(tmp_path / "log.csv", truth, rows=2001, noise=0.0)
+    res = run("identify", urdf, path, "-o", "-")
+    assert res.exit_code == 0, res.stderr
+    model = rnea.parse_yaml(res.stdout, "identified.yaml")
+    assert model.joint_names == truth.joint_names and model.link_names == truth.link_names
+    # Noise-free torques and a correct prior: the prior comes back, and so do the torques.
+    np.testing.assert_allclose(reg.parameters(model), reg.parameters(truth), rtol=0,
+                               atol=1e-9 * np.abs(reg.parameters(truth)).max())
+    np.testing.assert_allclose(rnea.inverse_dynamics(model, q, qd, qdd), tau, rtol=0,
+                               atol=1e-9 * np.abs(tau).max())
