@@ -415,3 +415,36 @@ def test_identify_from_a_urdf_robot_to_stdout(tmp_path):
                                atol=1e-9 * np.abs(reg.parameters(truth)).max())
     np.testing.assert_allclose(rnea.inverse_dynamics(model, q, qd, qdd), tau, rtol=0,
                                atol=1e-9 * np.abs(tau).max())
+
+
+def test_units_range_and_names_options(tmp_path):
+    model = rnea.load_robot("ur5")
+    t, q, qd, qdd = excitation(6, 30, 8)
+    cols = ["t"] + [f"{g}{i}" for g in ("q", "qd", "qdd") for i in range(1, 7)]
+    rad = write_csv(tmp_path / "rad.csv", cols, np.column_stack([t, q, qd, qdd]))
+    deg = write_csv(tmp_path / "deg.csv", cols, np.column_stack([t, np.degrees(q),
+                                                                 np.degrees(qd),
+                                                                 np.degrees(qdd)]))
+    a = read_csv(run("regressor", "ur5", rad).stdout)
+    b = read_csv(run("regressor", "ur5", deg, "--degrees", "--start", t[5], "--end",
+                     t[20]).stdout)
+    assert a[0] == b[0]
+    np.testing.assert_allclose(b[1], a[1][5:21], rtol=1e-12, atol=1e-12)
+    header, _ = read_csv(run("regressor", "ur5", rad, "--names", "joints", "--ftip",
+                             *[0] * 6).stdout)
+    assert header[1] == "Yshoulder_pan_joint_1_m" and "Yelbow_joint_3_mcx" in header
+    assert header[-1] == "tau_tip_wrist_3_joint"
+    # identify reads a log in degrees over a range as it reads one in radians
+    path, *_ = measured_log(tmp_path / "log.csv", model, rows=2001, noise=0.0)
+    _, data = read_csv(path)
+    data[:, 1:19] = np.degrees(data[:, 1:19])
+    names = read_csv(path)[0]
+    deg_log = write_csv(tmp_path / "log_deg.csv", names, data)
+    r1 = run("identify", "ur5", path, "-o", tmp_path / "a.yaml", "--start", 10, "--every", 2)
+    r2 = run("identify", "ur5", deg_log, "-o", tmp_path / "b.yaml", "--degrees", "--start",
+             10, "--every", 2)
+    assert r1.exit_code == 0 and r2.exit_code == 0, r2.stderr
+    assert ": 834 rows," in r1.stderr  # t >= 10 of 0..60 s in 2001 rows, every other one
+    np.testing.assert_allclose(reg.parameters(rnea.load_robot(str(tmp_path / "b.yaml"))),
+                               reg.parameters(rnea.load_robot(str(tmp_path / "a.yaml"))),
+                               rtol=1e-8, atol=1e-10)

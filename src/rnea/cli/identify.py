@@ -3,6 +3,7 @@
 import click
 
 from .options import (
+    UNITS_OPTIONS,
     column_map,
     columns_option,
     debug_option,
@@ -11,6 +12,7 @@ from .options import (
     ignore_extra_option,
     load_model,
     robot_argument,
+    table_choices,
     threads_option,
     trajectory_argument,
 )
@@ -33,6 +35,11 @@ from .options import (
                    "X times the largest are not identifiable: they keep the prior.")
 @ftip_option
 @columns_option
+@UNITS_OPTIONS[0]
+@UNITS_OPTIONS[1]
+@UNITS_OPTIONS[2]
+@UNITS_OPTIONS[3]
+@UNITS_OPTIONS[4]
 @threads_option
 @ignore_extra_option
 @debug_option
@@ -55,4 +62,4 @@ def identify(robot, trajectory, output, tau, friction, report, rcond, ftip, colu
 
     run(load_model(robot), trajectory, output, tau=tau, friction=friction, ftip=ftip,
         columns=column_map(columns), rcond=rcond, report=report, threads=threads,
-        ignore_extra=ignore_extra)
+        ignore_extra=ignore_extra, options=table_choices())

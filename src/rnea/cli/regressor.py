@@ -8,6 +8,7 @@ from .options import (
     handle_errors,
     load_model,
     robot_argument,
+    table_choices,
     table_options,
     trajectory_argument,
 )
@@ -30,10 +31,12 @@ def regressor(robot, trajectory, friction, ftip, output, columns, precision, all
     link j (Y2_3_mcx), p in m, mcx, mcy, mcz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz (about the origin
     of {j}, in {j}); with --friction also Y{i}_{j}_armature, _viscous, _coulomb (non-zero
     for j = i). A time column is copied through first. With a tip wrench (ftip_* columns or
-    --ftip), also tau_tip1..n = J^T F_tip: then tau = Y pi + tau_tip.
+    --ftip), also tau_tip1..n = J^T F_tip: then tau = Y pi + tau_tip. --degrees reads
+    the angles in degrees (Y stays SI); --names joints writes Y{joint}_{j}_{p}.
     """
     from rnea.jobs.identify import regressor_table
 
     regressor_table(load_model(robot), trajectory, output, friction=friction, ftip=ftip,
                     columns=column_map(columns), precision=precision,
-                    allow_nonfinite=allow_nan, threads=threads, ignore_extra=ignore_extra)
+                    allow_nonfinite=allow_nan, threads=threads, ignore_extra=ignore_extra,
+                    options=table_choices())

@@ -46,6 +46,7 @@ from ..kernel.dynamics import BaseState
 from ..model import Model
 from .table import (
     InputTable,
+    TableOptions,
     base_for,
     base_groups,
     check_ftip,
@@ -68,29 +69,41 @@ def _blocks(N: int):
 def regressor_table(model: Model, source, dest="-", *, friction: bool = False, ftip=None,
                     columns: ColumnMap | None = None, precision: int | None = None,
                     allow_nonfinite: bool = False, threads: int | None = None,
-                    ignore_extra: bool = False) -> int:
+                    ignore_extra: bool = False, options: TableOptions | None = None) -> int:
     """``rnea regressor``: q, qd, qdd columns in; the time column (if any), then
     Y{i}_{j}_{p} (row-major over joint i and parameter {j}_{p}) out; with a tip wrench
     (ftip columns or ``ftip``), also tau_tip1..n = J^T F_tip, so that
     tau = Y pi + tau_tip. A floating base: its pose, body twist and derivative columns
     too; the rows of its residual wrench first (Ybase_mx_{j}_{p} ..., and
-    tau_tip_base_mx .. tau_tip_base_fz), its parameters as link 0. Returns the number of
-    rows."""
+    tau_tip_base_mx .. tau_tip_base_fz), its parameters as link 0. ``options``
+    (:class:`rnea.jobs.table.TableOptions`): the units and range of the input (Y and tau_tip
+    are SI whatever they are); with ``names="joints"`` the torque's index i is its joint's
+    name (``Yshoulder_pan_joint_3_mcx``, ``tau_tip_shoulder_pan_joint``). Returns the number
+    of rows."""
     from ..io.columns import BASE_OUTPUT
 
     ftip = check_ftip(ftip, allow_nonfinite)
     check_outputs(model, source, [dest])
+    options = options or TableOptions()
     table = InputTable(model, source, ("q", "qd", "qdd") + base_groups(model), ("ftip",),
                        columns=columns, allow_nonfinite=allow_nonfinite,
-                       ignore_extra=ignore_extra)
+                       ignore_extra=ignore_extra, options=options)
     n = model.n
     total = 0
     try:
         tip = "ftip" in table.names or ftip is not None
+        joint = (list(model.joint_names) if options.names == "joints" else
+                 [str(i + 1) for i in range(n)])
         tip_names = ([f"tau_tip_{c}" for c in BASE_OUTPUT] if model.floating else []) + [
-            f"tau_tip{i + 1}" for i in range(n)]
-        header = (([table.time_name] if table.time_name else [])
-                  + reg.regressor_names(model, friction) + (tip_names if tip else []))
+            f"tau_tip{'_' if options.names == 'joints' else ''}{joint[i]}" for i in range(n)]
+        names = reg.regressor_names(model, friction)
+        if options.names == "joints":
+            per_row = len(reg.parameter_names(model, friction))
+            off = 6 * per_row if model.floating else 0
+            names = names[:off] + [f"Y{joint[k // per_row]}_{c.split('_', 1)[1]}"
+                                   for k, c in enumerate(names[off:])]
+        header = (([table.time_name] if table.time_name else []) + names
+                  + (tip_names if tip else []))
         with OutputSet() as out:
             writer = out.add(TableWriter(dest, header, precision))
             for rows in table:
@@ -106,7 +119,7 @@ def regressor_table(model: Model, source, dest="-", *, friction: bool = False, f
                     block = Y.reshape(Y.shape[0], -1)
                     if tip:
                         block = np.concatenate([block, tau0], axis=1)
-                    t = None if rows.t is None else rows.t[s]
+                    t = None if rows.t_out is None else rows.t_out[s]
                     writer.write(([] if t is None else [t]) + list(block.T))
                     total += block.shape[0]
     finally:
@@ -386,8 +399,8 @@ def identified_description(model: Model, pi: np.ndarray, friction: bool,
 
 def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction: bool = False,
              ftip=None, columns: ColumnMap | None = None, rcond: float = DEFAULT_RCOND,
-             report=None, threads: int | None = None,
-             ignore_extra: bool = False) -> Identification:
+             report=None, threads: int | None = None, ignore_extra: bool = False,
+             options: TableOptions | None = None) -> Identification:
     """``rnea identify``: fit the parameters of ``model`` to the measured torques
     ``{tau}1..{tau}n`` of ``source`` (with q, qd, qdd; ftip columns or ``ftip`` if the
     robot pushes on its environment), write the identified robot as YAML to ``dest`` and
@@ -395,6 +408,8 @@ def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction: boo
 
     Without ``friction``, the model's joint terms (armature, viscous, Coulomb) are taken as
     known and subtracted from the measurements; with it they are identified too.
+    ``options`` (:class:`rnea.jobs.table.TableOptions`): the units and the range of rows of
+    the log (``names`` has no use here: nothing per joint is written).
     """
     import contextlib
 
@@ -413,7 +428,7 @@ def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction: boo
     n = model.n
     try:
         table = InputTable(model, source, ("q", "qd", "qdd", tau), ("ftip",), columns=columns,
-                           ignore_extra=ignore_extra)
+                           ignore_extra=ignore_extra, options=options)
     except TrajectoryError as exc:
         if f" {tau}1" not in exc.message:
             raise
