@@ -6,6 +6,7 @@
     r = rnea.newton_euler(model, q, qd, qdd, ftip)      # r.tau, r.T, r.V, r.Vdot, r.F
     M = rnea.mass_matrix(model, q)                      # (N, n, n); also gravity_torques,
     qdd = rnea.forward_dynamics(model, q, qd, tau)      # bias_torques, tip_torques, simulate
+    Y = rnea.regressor(model, q, qd, qdd)               # (N, n, 10n): tau = Y @ parameters(model)
     out = rnea.torques(model, df)                       # a pandas/polars/pyarrow table in,
                                                         # the same kind out (rnea.jobs.frames)
 
@@ -27,6 +28,7 @@ Layers, each a package that imports only from the ones above it in this list:
 from .errors import RneaError, RobotError, TrajectoryError
 from .kernel.derivatives import Derivatives, id_derivatives
 from .kernel.dynamics import BaseState, NewtonEuler, inverse_dynamics, newton_euler
+from .kernel.regressor import parameter_names, parameters, regressor
 from .kernel.terms import (
                            Simulation,
                            bias_torques,
@@ -60,5 +62,5 @@ __all__ = ["BaseState", "Model", "NewtonEuler", "RneaError", "RobotError", "Traj
            "builtin_names", "from_dict", "inverse_dynamics", "load_robot", "newton_euler",
            "parse_yaml", "Simulation", "bias_torques", "forward_dynamics", "friction_torques",
            "gravity_torques", "mass_matrix", "simulate", "tip_torques", "with_gravity",
-           "with_payload", *_TABLE_FUNCTIONS]
+           "with_payload", "regressor", "parameters", "parameter_names", *_TABLE_FUNCTIONS]
 __all__ += ["Derivatives", "id_derivatives"]

@@ -34,6 +34,9 @@ COMMANDS = {
     "run": "run:run",
     "import-bag": "import_bag:import_bag",
     "derivatives": "derivatives:derivatives",
+    "regressor": "regressor:regressor",
+    "parameters": "parameters:parameters",
+    "identify": "identify:identify",
 }
 
 
