@@ -36,8 +36,7 @@ from benchmarks import end_to_end, first_use, kernel, regressor, trees
 from benchmarks.common import ROOT, CommandFailed, Report, have
 
 PARTS = ["kernel", "trees", "install", "first-use", "e2e", "formats", "dumps", "memory", "startup",
-         "progress", "regressor"]
-PARTS += ["derivatives"]  # benchmarks/derivatives.py
+         "progress", "regressor", "derivatives"]
 
 
 def cpu_name():

@@ -25,42 +25,83 @@ Layers, each a package that imports only from the ones above it in this list:
     rnea.cli       the command line, one module per command
 """
 
-from .errors import RneaError, RobotError, TrajectoryError
-from .kernel.derivatives import Derivatives, id_derivatives
-from .kernel.dynamics import BaseState, NewtonEuler, inverse_dynamics, newton_euler
-from .kernel.regressor import parameter_names, parameters, regressor
-from .kernel.terms import (
-                           Simulation,
-                           bias_torques,
-                           forward_dynamics,
-                           friction_torques,
-                           gravity_torques,
-                           mass_matrix,
-                           simulate,
-                           tip_torques,
-)
-from .model import Model, builtin_names, from_dict, load_robot, parse_yaml
-from .model.edit import with_gravity, with_payload
+from typing import TYPE_CHECKING
 
 __version__ = "0.1.0"
 
-#: The table commands on pandas, polars and pyarrow tables (rnea.jobs.frames), imported on
-#: first use (they bring the jobs layer, and pyarrow).
-_TABLE_FUNCTIONS = ("torques", "mass_matrix_table", "gravity_table", "bias_table",
-                    "tip_forces_table", "forward_table", "simulate_table")
+#: Each public name and the module that defines it, imported on first use: ``import rnea``
+#: loads nothing heavy (the command line sets up the process before numpy loads).
+_API = {
+    "RneaError": "errors", "RobotError": "errors", "TrajectoryError": "errors",
+    "Model": "model", "builtin_names": "model", "from_dict": "model", "load_robot": "model",
+    "parse_yaml": "model",
+    "with_gravity": "model.edit", "with_payload": "model.edit",
+    "BaseState": "kernel.dynamics", "NewtonEuler": "kernel.dynamics",
+    "inverse_dynamics": "kernel.dynamics", "newton_euler": "kernel.dynamics",
+    "Simulation": "kernel.terms", "bias_torques": "kernel.terms",
+    "forward_dynamics": "kernel.terms", "friction_torques": "kernel.terms",
+    "gravity_torques": "kernel.terms", "mass_matrix": "kernel.terms",
+    "simulate": "kernel.terms", "tip_torques": "kernel.terms",
+    "Derivatives": "kernel.derivatives", "id_derivatives": "kernel.derivatives",
+    "parameter_names": "kernel.regressor", "parameters": "kernel.regressor",
+    "regressor": "kernel.regressor",
+    # The table commands on pandas, polars and pyarrow tables (they bring the jobs layer).
+    "torques": "jobs.frames", "mass_matrix_table": "jobs.frames",
+    "gravity_table": "jobs.frames", "bias_table": "jobs.frames",
+    "tip_forces_table": "jobs.frames", "forward_table": "jobs.frames",
+    "simulate_table": "jobs.frames",
+}
+_LAYERS = ("errors", "trajectory", "model", "kernel", "io", "jobs", "explain", "cli")
+
+if TYPE_CHECKING:  # the same names for type checkers and the API documentation
+    from .errors import RneaError, RobotError, TrajectoryError
+    from .jobs.frames import (
+        bias_table,
+        forward_table,
+        gravity_table,
+        mass_matrix_table,
+        simulate_table,
+        tip_forces_table,
+        torques,
+    )
+    from .kernel.derivatives import Derivatives, id_derivatives
+    from .kernel.dynamics import BaseState, NewtonEuler, inverse_dynamics, newton_euler
+    from .kernel.regressor import parameter_names, parameters, regressor
+    from .kernel.terms import (
+        Simulation,
+        bias_torques,
+        forward_dynamics,
+        friction_torques,
+        gravity_torques,
+        mass_matrix,
+        simulate,
+        tip_torques,
+    )
+    from .model import Model, builtin_names, from_dict, load_robot, parse_yaml
+    from .model.edit import with_gravity, with_payload
 
 
 def __getattr__(name):
-    if name in _TABLE_FUNCTIONS:
-        from .jobs import frames
+    import importlib
 
-        return getattr(frames, name)
-    raise AttributeError(f"module 'rnea' has no attribute {name!r}")
+    if name in _LAYERS:
+        return importlib.import_module(f".{name}", __name__)
+    module = _API.get(name)
+    if module is None:
+        raise AttributeError(f"module 'rnea' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_API) | set(_LAYERS))
 
 
 __all__ = ["BaseState", "Model", "NewtonEuler", "RneaError", "RobotError", "TrajectoryError",
            "builtin_names", "from_dict", "inverse_dynamics", "load_robot", "newton_euler",
            "parse_yaml", "Simulation", "bias_torques", "forward_dynamics", "friction_torques",
            "gravity_torques", "mass_matrix", "simulate", "tip_torques", "with_gravity",
-           "with_payload", "regressor", "parameters", "parameter_names", *_TABLE_FUNCTIONS]
-__all__ += ["Derivatives", "id_derivatives"]
+           "with_payload", "regressor", "parameters", "parameter_names", "Derivatives",
+           "id_derivatives", "torques", "mass_matrix_table", "gravity_table", "bias_table",
+           "tip_forces_table", "forward_table", "simulate_table"]

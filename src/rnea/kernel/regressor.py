@@ -113,7 +113,7 @@ def spatial_inertia(pi) -> np.ndarray:
 
 def transform_parameters(pi, T) -> np.ndarray:
     """The ten parameters of a body in frame {a} from those in {b}, T = T_ab ({b} in {a}):
-    m' = m, h' = R h + m p, I' = R I R^T - m [p]^2 - [p][R h] - [R h][p]."""
+    ``m' = m``, ``h' = R h + m p``, ``I' = R I R^T - m [p]^2 - [p][R h] - [R h][p]``."""
     pi = np.asarray(pi, dtype=np.float64)
     T = np.asarray(T, dtype=np.float64)
     R, p = T[:3, :3], T[:3, 3]
