@@ -37,6 +37,8 @@ TABLE_COMMANDS = [
     ["tip-forces", "planar-2r", "--ftip", "0", "0", "0", "1", "2", "0"],
     ["forward", "planar-2r"],
     ["derive", "--robot", "planar-2r"],
+    ["derivatives", "planar-2r"],
+    ["regressor", "planar-2r"],
 ]
 
 
