@@ -272,3 +272,10 @@ def test_compiled_core_equals_the_numpy_reference(seed):
                                rtol=0, atol=1e-12)
     z = np.zeros((0, model.n))
     assert reg.regressor(model, z, z, z).shape == (0, model.n, 10 * model.n)
+
+
+def test_a_rigid_bodys_mass_is_its_own_number():
+    """The parameters of a rigid-body G give its mass exactly, not a mean of three."""
+    model = rnea.load_robot("ur5")
+    pi = rnea.parameters(model).reshape(model.n, 10)
+    assert pi[:, 0].tolist() == [float(G[3, 3]) for G in model.G]

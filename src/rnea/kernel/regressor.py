@@ -81,7 +81,9 @@ def inertial_parameters(G) -> np.ndarray:
     """The ten parameters (10,) of a spatial inertia G (6, 6) in its own frame (see the
     module docstring; the rigid-body projection of a general G)."""
     G = np.asarray(G, dtype=np.float64)
-    m = np.trace(G[3:, 3:]) / 3.0
+    d = np.diag(G[3:, 3:])
+    # A rigid body's three are one mass: taken as it is (their mean could be off a bit).
+    m = float(d[0]) if d[0] == d[1] == d[2] else float(d.sum() / 3.0)
     S = 0.5 * (G[:3, 3:] - G[:3, 3:].T)
     I = 0.5 * (G[:3, :3] + G[:3, :3].T)
     return np.array([m, S[2, 1], S[0, 2], S[1, 0]] + [I[r, c] for r, c in _I_INDEX])
