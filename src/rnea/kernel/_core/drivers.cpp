@@ -3,6 +3,8 @@
 // the best set the CPU runs is chosen once, when the module loads.
 #include "drivers.hpp"
 
+#include "algorithms.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -84,163 +86,97 @@ RNEA_INLINE void span_body(const Rows& a, double* tau, bool dump, double* T, dou
     }
 }
 
-const double UNIT6[6][6] = {{1, 0, 0, 0, 0, 0}, {0, 1, 0, 0, 0, 0}, {0, 0, 1, 0, 0, 0},
-                             {0, 0, 0, 1, 0, 0}, {0, 0, 0, 0, 1, 0}, {0, 0, 0, 0, 0, 1}};
-const double HOME_POSE[7] = {0, 0, 0, 1, 0, 0, 0};
-
-// Mq (n, n) = M(q) + diag(armature), and with `bias` h (n,) = ID(q, qd, 0, ftip, fext):
-// evaluation e < n (column e of M) is ID(q, 0, e_e) with Vdot_0 = F_tip = 0 (and zero
-// loads), e = n is h; fext (n, 6) or nullptr. A floating base (m.Gb; this row's pose (7,),
-// twist (6,), gravity g (3,)): nv = n + 6, the base first (kernel.py's
-// _mass_matrix_and_bias); fext (n + 1, 6).
-RNEA_INLINE void mass_matrix_and_bias(const Chain& m, const double* q, const double* qd,
-                                      const double* vdot0, const double* ftip,
-                                      const double* fext, const double* armature, double* Mq,
-                                      double* h, bool bias, Workspace& W,
-                                      const double* pose = nullptr,
-                                      const double* twist = nullptr,
-                                      const double* g = nullptr) {
+// Row r of a's rows into lane l of the ABA's workspace: q, qd, the joint torques, the
+// ends, the loads, a floating base's pose, twist and applied wrench (tau's first 6).
+RNEA_INLINE void set_lane(const Chain& m, AlgoWork& A, int l, const double* q, const double* qd,
+                          const double* tau, const double* vdot0, const double* ftip,
+                          const double* fext, const double* pose, const double* twist,
+                          const double* g) {
+    Workspace& W = A.W;
     const int n = m.n;
     const bool floating = m.Gb != nullptr;
-    const int o = floating ? 6 : 0, nv = n + o;
-    const bool loads = fext != nullptr;
-    const int evaluations = bias ? nv + 1 : nv;
-    for (int e0 = 0; e0 < evaluations; e0 += LANES) {
-        const int nl = std::min(LANES, evaluations - e0);
-        for (int r = 0; r < nl; ++r) {
-            const int e = e0 + r;
-            for (int i = 0; i < n; ++i) {
-                W.q[i * B + r] = q[i];
-                W.qd[i * B + r] = e == nv ? qd[i] : 0.0;
-                W.qdd[i * B + r] = i + o == e ? 1.0 : 0.0;
-            }
-            if (e == nv)
-                W.set_ends(r, vdot0, ftip, m.Ttip);
-            else
-                W.set_ends(r, ZERO6, ZERO6, m.Ttip);
-            if (floating) {
-                if (e == nv)
-                    W.set_base(r, pose, twist, ZERO6, g);
-                else
-                    W.set_base(r, pose, ZERO6, e < 6 ? UNIT6[e] : ZERO6, ZERO6);
-            }
-            if (loads) {
-                if (e == nv) {
-                    W.set_loads(r, fext, floating);
-                } else {
-                    W.zero_loads(r);
-                    if (floating) W.zero_base_load(r);
-                }
-            }
-        }
-        newton_euler_lanes(m, W, nl, loads);
-        for (int r = 0; r < nl; ++r) {
-            const int e = e0 + r;
-            for (int i = 0; i < n; ++i) {
-                if (e == nv)
-                    h[o + i] = W.tau[i * B + r];
-                else
-                    Mq[(o + i) * nv + e] = W.tau[i * B + r];
-            }
-            if (floating)
-                for (int a = 0; a < 6; ++a) {
-                    if (e == nv)
-                        h[a] = W.Fi(0)[a * B + r];
-                    else
-                        Mq[a * nv + e] = W.Fi(0)[a * B + r];
-                }
-        }
-    }
-    for (int j = 0; j < n; ++j) Mq[(o + j) * nv + o + j] += armature[j];
-}
-
-// viscous qd + coulomb tanh(qd / vscale), with libm's tanh (kernel.friction_torque on
-// scalars uses math.tanh, the same function).
-RNEA_INLINE double friction(double viscous, double coulomb, double vscale, double qd) {
-    return viscous * qd + coulomb * std::tanh(qd / vscale);
-}
-
-// x = Mq^-1 b for symmetric positive-definite Mq (n, n), false if it is not; overwrites
-// the lower triangle of Mq with its Cholesky factor.
-RNEA_INLINE bool cholesky_solve(double* Mq, const double* b, double* x, int n) {
+    const int o = floating ? 6 : 0;
     for (int j = 0; j < n; ++j) {
-        double s = Mq[j * n + j];
-        for (int p = 0; p < j; ++p) s -= Mq[j * n + p] * Mq[j * n + p];
-        if (!(s > 0.0)) return false;
-        const double d = std::sqrt(s);
-        Mq[j * n + j] = d;
-        for (int i = j + 1; i < n; ++i) {
-            double t = Mq[i * n + j];
-            for (int p = 0; p < j; ++p) t -= Mq[i * n + p] * Mq[j * n + p];
-            Mq[i * n + j] = t / d;
-        }
+        W.q[j * B + l] = q[j];
+        W.qd[j * B + l] = qd[j];
+        W.tau[j * B + l] = tau[o + j];
     }
-    for (int i = 0; i < n; ++i) {
-        double s = b[i];
-        for (int p = 0; p < i; ++p) s -= Mq[i * n + p] * x[p];
-        x[i] = s / Mq[i * n + i];
+    W.set_ends(l, vdot0, ftip, m.Ttip);
+    if (floating) {
+        W.set_base(l, pose, twist, ZERO6, g);
+        for (int e = 0; e < 6; ++e) A.wb[e * B + l] = tau[e];
     }
-    for (int i = n - 1; i >= 0; --i) {
-        double s = x[i];
-        for (int p = i + 1; p < n; ++p) s -= Mq[p * n + i] * x[p];
-        x[i] = s / Mq[i * n + i];
-    }
+    if (fext != nullptr) W.set_loads(l, fext, floating);
+}
+
+// Lane l's accelerations (nv,) into qdd, the base's first; false (qdd untouched) where the
+// ABA failed (a D_i or the base's articulated inertia not positive).
+RNEA_INLINE bool get_lane(const Chain& m, AlgoWork& A, int l, double* qdd) {
+    if (!(A.ok[l] > 0.0)) return false;
+    const int o = m.Gb != nullptr ? 6 : 0;
+    for (int e = 0; e < o; ++e) qdd[e] = A.wb[e * B + l];
+    for (int j = 0; j < m.n; ++j) qdd[o + j] = A.W.qdd[j * B + l];
     return true;
 }
 
 // Scratch of one thread for the derived drivers.
 struct Scratch {
-    Workspace W;
-    std::vector<double> Mq, h;
-    // nv: n, or n + 6 with a floating base.
-    Scratch(int n, int nv) : W(n), Mq(size_t(nv) * nv), h(nv) {}
+    AlgoWork A;
+    Scratch(int n, int) : A(n) {}
 };
 
-// qdd = (M + diag(armature))^-1 (tau - ID(q, qd, 0, ftip, fext) - friction(qd)); false
-// (qdd untouched) if the matrix is not positive definite. A floating base: tau and qdd
+// qdd = (M + diag(armature))^-1 (tau - ID(q, qd, 0, ftip, fext) - friction(qd)) by the ABA
+// on one lane; false (qdd untouched) where it fails. A floating base: tau and qdd
 // (n + 6,), the base first; pose and twist of the row, gravity g.
 RNEA_INLINE bool forward_row(const Chain& m, const JointTerms& jt, const double* q,
                              const double* qd, const double* tau, const double* vdot0,
                              const double* ftip, const double* fext, double* qdd, Scratch& S,
                              const double* pose = nullptr, const double* twist = nullptr,
                              const double* g = nullptr) {
-    const int n = m.n;
-    const int o = m.Gb != nullptr ? 6 : 0;
-    double* h = S.h.data();
-    mass_matrix_and_bias(m, q, qd, vdot0, ftip, fext, jt.armature, S.Mq.data(), h, true, S.W,
-                         pose, twist, g);
-    for (int a = 0; a < o; ++a) h[a] = tau[a] - h[a];
-    RNEA_SCALAR_LIBM
-    for (int i = 0; i < n; ++i)
-        h[o + i] = tau[o + i] - h[o + i] -
-                   friction(jt.viscous[i], jt.coulomb[i], jt.vscale[i], qd[i]);
-    return cholesky_solve(S.Mq.data(), h, qdd, n + o);
+    set_lane(m, S.A, 0, q, qd, tau, vdot0, ftip, fext, pose, twist, g);
+    aba_lanes(m, jt, S.A, 1, fext != nullptr);
+    return get_lane(m, S.A, 0, qdd);
 }
 
+// M(q) + diag(armature) by the CRBA, LANES rows at a time.
 RNEA_INLINE void mass_matrix_body(const Rows& a, const double* armature, double* Mq,
                                   int64_t lo, int64_t hi, Scratch& S) {
     const int n = a.m.n;
     const int64_t nv = a.nv();
-    for (int64_t r = lo; r < hi; ++r)
-        mass_matrix_and_bias(a.m, a.q + r * n, a.q + r * n, ZERO6, ZERO6, nullptr, armature,
-                             Mq + r * nv * nv, S.h.data(), false, S.W, HOME_POSE, ZERO6,
-                             ZERO6);
+    double* out[LANES];
+    for (int64_t b = lo; b < hi; b += LANES) {
+        const int nl = int(std::min<int64_t>(LANES, hi - b));
+        for (int r = 0; r < nl; ++r) {
+            for (int j = 0; j < n; ++j) S.A.W.q[j * B + r] = a.q[(b + r) * n + j];
+            out[r] = Mq + (b + r) * nv * nv;
+        }
+        crba_lanes(a.m, armature, S.A, nl, out);
+    }
 }
 
+// Forward dynamics by the ABA, LANES rows at a time.
 RNEA_INLINE void forward_body(const Rows& a, const JointTerms& jt, double* qdd, uint8_t* ok,
                               int64_t lo, int64_t hi, Scratch& S) {
     const int n = a.m.n;
     const int64_t nv = a.nv();
     const bool floating = a.m.Gb != nullptr;
-    for (int64_t r = lo; r < hi; ++r) {
-        const bool good = forward_row(a.m, jt, a.q + r * n, a.qd + r * n, a.qdd + r * nv,
-                                      a.vdot0, a.ftip_row(r), a.fext_row(r), qdd + r * nv, S,
-                                      floating ? a.pose + r * 7 : nullptr,
-                                      floating ? a.twist + r * 6 : nullptr, a.g);
-        ok[r] = good ? 1 : 0;
-        if (!good)
-            for (int i = 0; i < nv; ++i)
-                qdd[r * nv + i] = std::numeric_limits<double>::quiet_NaN();
+    for (int64_t b = lo; b < hi; b += LANES) {
+        const int nl = int(std::min<int64_t>(LANES, hi - b));
+        for (int r = 0; r < nl; ++r) {
+            const int64_t row = b + r;
+            set_lane(a.m, S.A, r, a.q + row * n, a.qd + row * n, a.qdd + row * nv, a.vdot0,
+                     a.ftip_row(row), a.fext_row(row), floating ? a.pose + row * 7 : nullptr,
+                     floating ? a.twist + row * 6 : nullptr, a.g);
+        }
+        aba_lanes(a.m, jt, S.A, nl, a.fext != nullptr);
+        for (int r = 0; r < nl; ++r) {
+            const int64_t row = b + r;
+            const bool good = get_lane(a.m, S.A, r, qdd + row * nv);
+            ok[row] = good ? 1 : 0;
+            if (!good)
+                for (int i = 0; i < nv; ++i)
+                    qdd[row * nv + i] = std::numeric_limits<double>::quiet_NaN();
+        }
     }
 }
 

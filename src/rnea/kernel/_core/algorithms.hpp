@@ -1,0 +1,468 @@
+// Featherstone's composite-rigid-body algorithm (CRBA: M(q)) and articulated-body algorithm
+// (ABA: forward dynamics) on lanes, over the tree of kernel.hpp (Chain: parent[], tip, a
+// floating base Gb), in the kernel's conventions: twists (w, v), wrenches (m, f), link
+// frames {i}, T_{i,p} = [R | p] taking the parent's coordinates to {i}, so that a twist
+// moves as Ad_T x and a wrench as Ad_T^T w; joint screw A_i (Featherstone's S_i) in {i};
+// G_i (I_i) the spatial inertia in {i}. Featherstone, Rigid Body Dynamics Algorithms
+// (2008), tables 6.2 (CRBA) and 7.1 (ABA); a floating base is the root body with its
+// 6-dof "joint" (section 9.3), its coordinates the body twist of {b} in {b}.
+//
+// Operation order is fixed (no reassociation, -ffp-contract=off), so every ISA gives the
+// same bits; the results differ from the n + 1 recursions of kernel.py (drivers.cpp before
+// these algorithms) by rounding only.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "drivers.hpp"
+#include "kernel.hpp"
+
+namespace rnea {
+
+// o (3x3) = a b, row-major.
+RNEA_INLINE void mul3(const double* a, const double* b, double* o) {
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+            o[3 * i + j] = a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j] + a[3 * i + 2] * b[6 + j];
+}
+
+// o (3x3) = R^T X R, row-major.
+RNEA_INLINE void rotate3(const double* R, const double* X, double* o) {
+    double Y[9];  // X R
+    mul3(X, R, Y);
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+            o[3 * i + j] = R[i] * Y[j] + R[3 + i] * Y[3 + j] + R[6 + i] * Y[6 + j];
+}
+
+// o (6x6) = Ad_T^T I Ad_T for lane r of T = [R | p] and a symmetric I (6x6, row-major),
+// Featherstone's X^T I X: the inertia I of {i} seen in the parent's frame. With
+// Ad_T = [[1, 0], [P, 1]] diag(R, R), P = [p]x, and I = [[A, B], [B^T, C]]:
+// [[1, -P], [0, 1]] I [[1, 0], [P, 1]] = [[A + BP + (BP)^T - PCP, B - PC], [., C]],
+// then each block X becomes R^T X R.
+RNEA_INLINE void congruence(const double* RNEA_RESTRICT T, int r, const double* I, double* o) {
+    const double R[9] = {T[0 * B + r], T[1 * B + r], T[2 * B + r],
+                         T[4 * B + r], T[5 * B + r], T[6 * B + r],
+                         T[8 * B + r], T[9 * B + r], T[10 * B + r]};
+    const double p0 = T[3 * B + r], p1 = T[7 * B + r], p2 = T[11 * B + r];
+    const double P[9] = {0.0, -p2, p1, p2, 0.0, -p0, -p1, p0, 0.0};
+    double A[9], Bm[9], C[9];
+    for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) {
+            A[3 * a + b] = I[6 * a + b];
+            Bm[3 * a + b] = I[6 * a + 3 + b];
+            C[3 * a + b] = I[6 * (3 + a) + 3 + b];
+        }
+    double BP[9], PC[9], PCP[9];
+    mul3(Bm, P, BP);
+    mul3(P, C, PC);
+    mul3(PC, P, PCP);
+    double A1[9], B1[9];
+    for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) {
+            A1[3 * a + b] = A[3 * a + b] + BP[3 * a + b] + BP[3 * b + a] - PCP[3 * a + b];
+            B1[3 * a + b] = Bm[3 * a + b] - PC[3 * a + b];
+        }
+    double A2[9], B2[9], C2[9];
+    rotate3(R, A1, A2);
+    rotate3(R, B1, B2);
+    rotate3(R, C, C2);
+    for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) {
+            o[6 * a + b] = A2[3 * a + b];
+            o[6 * a + 3 + b] = B2[3 * a + b];
+            o[6 * (3 + a) + b] = B2[3 * b + a];
+            o[6 * (3 + a) + 3 + b] = C2[3 * a + b];
+        }
+}
+
+// The algorithms' workspace: the kernel's (q, qd, tau, T, V, Vd, F, X, Fe, Fb and its
+// set_* helpers) and, per slot (0 the base), the 6x6 inertias I (n+1, 36, B) (composite
+// in the CRBA, articulated in the ABA), and for the ABA U_i = I^A_i S_i (n, 6, B),
+// D_i, u_i (n, B), the velocity-product accelerations c_i (n+1, 6, B), the base's
+// applied wrench (6, B) and the rows' flags ok (B).
+struct AlgoWork {
+    Workspace W;
+    std::vector<double> mem;
+    double *I, *U, *D, *u, *cv, *wb, *ok, *Fc;
+    explicit AlgoWork(int n)
+        : W(n), mem(size_t(LANES) * (36 * size_t(n + 1) + 8 * size_t(n) + 6 * size_t(n + 1) +
+                                     6 + 1 + 6)) {
+        double* p = mem.data();
+        auto take = [&p](size_t count) { double* r = p; p += count; return r; };
+        I = take(size_t(n + 1) * 36 * LANES);
+        U = take(size_t(n) * 6 * LANES);
+        D = take(size_t(n) * LANES);
+        u = take(size_t(n) * LANES);
+        cv = take(size_t(n + 1) * 6 * LANES);
+        wb = take(6 * LANES);
+        ok = take(LANES);
+        Fc = take(6 * LANES);
+    }
+    double* Ii(int i) { return I + size_t(i) * 36 * B; }
+    double* Ui(int j) { return U + size_t(j) * 6 * B; }
+    double* ci(int i) { return cv + size_t(i) * 6 * B; }
+};
+
+// T_{i,p} of every link on lanes 0..nl-1 (and X_i = T_{i,0}, T_{i,s} with a floating
+// base, with loads), as the kernel computes them.
+RNEA_INLINE void transforms_lanes(const Chain& m, Workspace& W, int nl, bool poses) {
+    const bool floating = m.Gb != nullptr;
+    for (int i = 1; i <= m.n; ++i) {
+        const int j = i - 1;
+        const int p = m.parent[j] + 1;
+        double* Ti = W.Ti(i);
+        sincos_lanes(m.k[j], W.q + j * B, W.s, W.c, nl);
+        transform_lanes(m.C + 48 * j, W.s, W.c, W.q + j * B, Ti, nl);
+        if (poses) {
+            if (p || floating)
+                compose_lanes(Ti, W.Xi(p), W.Xi(i), nl);
+            else
+                for (int e = 0; e < 12; ++e)
+                    for (int r = 0; r < nl; ++r) W.Xi(i)[e * B + r] = Ti[e * B + r];
+        }
+    }
+}
+
+// I (36, B) = G on lanes 0..nl-1.
+RNEA_INLINE void set_inertia(const double* G, double* RNEA_RESTRICT I, int nl) {
+    for (int e = 0; e < 36; ++e) {
+        const double g = G[e];
+        double* out = I + e * B;
+        for (int r = 0; r < nl; ++r) out[r] = g;
+    }
+}
+
+// Ip (36, B) += Ad_T^T Ii Ad_T on lanes 0..nl-1.
+RNEA_INLINE void push_inertia(const double* RNEA_RESTRICT T, const double* RNEA_RESTRICT Ii,
+                              double* RNEA_RESTRICT Ip, int nl) {
+    RNEA_LANES
+    for (int r = 0; r < nl; ++r) {
+        double x[36], o[36];
+        for (int e = 0; e < 36; ++e) x[e] = Ii[e * B + r];
+        congruence(T, r, x, o);
+        for (int e = 0; e < 36; ++e) Ip[e * B + r] += o[e];
+    }
+}
+
+// CRBA (Featherstone table 6.2) on lanes 0..nl-1 of A.W (q set): row r's
+// M(q) + diag(armature) into out[r] (nv, nv), row-major, nv = n (+ 6 with a floating
+// base, its body twist first). Composite inertias I^c_i = G_i + sum over the children c
+// of X_c^T I^c_c X_c, in {i}; then F = I^c_i S_i, M_ii = S_i . F, and up the ancestors
+// k of i: F = X^T F, M_ik = M_ki = S_k . F (zero off the ancestor pairs: the tree's
+// sparsity); with a floating base, F in {b} gives the base block's column, and
+// M_bb = I^c_b.
+RNEA_INLINE void crba_lanes(const Chain& m, const double* armature, AlgoWork& A, int nl,
+                            double* const* out) {
+    Workspace& W = A.W;
+    const int n = m.n;
+    const bool floating = m.Gb != nullptr;
+    const int o = floating ? 6 : 0, nv = n + o;
+    transforms_lanes(m, W, nl, false);
+    for (int j = 0; j < n; ++j) set_inertia(m.G + 36 * j, A.Ii(j + 1), nl);
+    if (floating) set_inertia(m.Gb, A.Ii(0), nl);
+    for (int i = n; i >= 1; --i) {
+        const int p = m.parent[i - 1] + 1;
+        if (p || floating) push_inertia(W.Ti(i), A.Ii(i), A.Ii(p), nl);
+    }
+    for (int r = 0; r < nl; ++r)
+        for (int e = 0; e < nv * nv; ++e) out[r][e] = 0.0;
+    double* F = A.Fc;
+    for (int j = 0; j < n; ++j) {
+        const double* a = m.A + 6 * j;
+        const double* Ic = A.Ii(j + 1);
+        const double arm = armature[j];
+        const int row = o + j;
+        RNEA_LANES
+        for (int r = 0; r < nl; ++r) {
+            double f[6];
+            for (int x = 0; x < 6; ++x) {
+                const double* g = Ic + 6 * x * B + r;
+                f[x] = g[0] * a[0] + g[B] * a[1] + g[2 * B] * a[2] + g[3 * B] * a[3] +
+                       g[4 * B] * a[4] + g[5 * B] * a[5];
+                F[x * B + r] = f[x];
+            }
+            out[r][row * nv + row] = a[0] * f[0] + a[1] * f[1] + a[2] * f[2] + a[3] * f[3] +
+                                     a[4] * f[4] + a[5] * f[5] + arm;
+        }
+        int k = j;
+        while (m.parent[k] >= 0 || floating) {
+            const double* Tk = W.Ti(k + 1);
+            const int pk = m.parent[k];
+            RNEA_LANES
+            for (int r = 0; r < nl; ++r) {
+                double x[6], f[6];
+                for (int e = 0; e < 6; ++e) x[e] = F[e * B + r];
+                ad_t_transpose(Tk, r, x, f);
+                for (int e = 0; e < 6; ++e) F[e * B + r] = f[e];
+                if (pk >= 0) {
+                    const double* ak = m.A + 6 * pk;
+                    const double v = ak[0] * f[0] + ak[1] * f[1] + ak[2] * f[2] +
+                                     ak[3] * f[3] + ak[4] * f[4] + ak[5] * f[5];
+                    out[r][row * nv + o + pk] = v;
+                    out[r][(o + pk) * nv + row] = v;
+                } else {
+                    for (int e = 0; e < 6; ++e) {
+                        out[r][row * nv + e] = f[e];
+                        out[r][e * nv + row] = f[e];
+                    }
+                }
+            }
+            if (pk < 0) break;
+            k = pk;
+        }
+    }
+    if (floating)
+        for (int r = 0; r < nl; ++r)
+            for (int a = 0; a < 6; ++a)
+                for (int b = 0; b < 6; ++b) out[r][a * nv + b] = A.Ii(0)[(6 * a + b) * B + r];
+}
+
+// F (6, B) += -ad_V^T (G V) (the velocity-product wrench) for each lane's V; I = G.
+template <class Inertia>
+RNEA_INLINE void bias_lanes(const Inertia& G, const double* RNEA_RESTRICT Vi,
+                            double* RNEA_RESTRICT Fi, int nl) {
+    RNEA_LANES
+    for (int r = 0; r < nl; ++r) {
+        double v[6], P[6];
+        for (int e = 0; e < 6; ++e) v[e] = Vi[e * B + r];
+        G.apply(v, P);
+        const double w0 = v[0], w1 = v[1], w2 = v[2], v0 = v[3], v1 = v[4], v2 = v[5];
+        Fi[0 * B + r] += w1 * P[2] - w2 * P[1] + v1 * P[5] - v2 * P[4];
+        Fi[1 * B + r] += w2 * P[0] - w0 * P[2] + v2 * P[3] - v0 * P[5];
+        Fi[2 * B + r] += w0 * P[1] - w1 * P[0] + v0 * P[4] - v1 * P[3];
+        Fi[3 * B + r] += w1 * P[5] - w2 * P[4];
+        Fi[4 * B + r] += w2 * P[3] - w0 * P[5];
+        Fi[5 * B + r] += w0 * P[4] - w1 * P[3];
+    }
+}
+
+template <class Inertia>
+RNEA_INLINE void bias_link(const Inertia& G, const double* Vi, double* Fi, int nl) {
+    bias_lanes(G, Vi, Fi, nl);
+}
+
+// V_i = Ad_T V_p + S qd and c_i = ad_{V_i} S qd (Featherstone's c_i) on lanes 0..nl-1.
+RNEA_INLINE void velocity_lanes(const double* RNEA_RESTRICT Ti, const double* RNEA_RESTRICT Vp,
+                                const double* RNEA_RESTRICT a, const double* RNEA_RESTRICT qd,
+                                double* RNEA_RESTRICT Vo, double* RNEA_RESTRICT co, int nl) {
+    const double a0 = a[0], a1 = a[1], a2 = a[2], a3 = a[3], a4 = a[4], a5 = a[5];
+    RNEA_LANES
+    for (int r = 0; r < nl; ++r) {
+        const double qdi = qd[r];
+        double x[6], o[6];
+        for (int e = 0; e < 6; ++e) x[e] = Vp[e * B + r];
+        ad_t(Ti, r, x, o);
+        const double w0 = o[0] + a0 * qdi, w1 = o[1] + a1 * qdi, w2 = o[2] + a2 * qdi;
+        const double v0 = o[3] + a3 * qdi, v1 = o[4] + a4 * qdi, v2 = o[5] + a5 * qdi;
+        Vo[0 * B + r] = w0;
+        Vo[1 * B + r] = w1;
+        Vo[2 * B + r] = w2;
+        Vo[3 * B + r] = v0;
+        Vo[4 * B + r] = v1;
+        Vo[5 * B + r] = v2;
+        co[0 * B + r] = (w1 * a2 - w2 * a1) * qdi;
+        co[1 * B + r] = (w2 * a0 - w0 * a2) * qdi;
+        co[2 * B + r] = (w0 * a1 - w1 * a0) * qdi;
+        co[3 * B + r] = (w1 * a5 - w2 * a4 + v1 * a2 - v2 * a1) * qdi;
+        co[4 * B + r] = (w2 * a3 - w0 * a5 + v2 * a0 - v0 * a2) * qdi;
+        co[5 * B + r] = (w0 * a4 - w1 * a3 + v0 * a1 - v1 * a0) * qdi;
+    }
+}
+
+// One link's step of the ABA's second pass on lanes 0..nl-1: U = I^A S, D = S . U +
+// armature, u = u - S . p^A (u holding tau - friction), ok &= D > 0; and, when it has a
+// parent (or the floating base), I^a = I^A - U U^T / D, p^a = p^A + I^a c + U u / D
+// pushed as X^T I^a X and X^T p^a.
+template <bool PUSH>
+RNEA_INLINE void articulate_lanes(const double* RNEA_RESTRICT a, double arm,
+                                  const double* RNEA_RESTRICT Ti, const double* RNEA_RESTRICT Ii,
+                                  const double* RNEA_RESTRICT pi, const double* RNEA_RESTRICT ci,
+                                  double* RNEA_RESTRICT Uo, double* RNEA_RESTRICT Do,
+                                  double* RNEA_RESTRICT uo, double* RNEA_RESTRICT ok,
+                                  double* RNEA_RESTRICT Ip, double* RNEA_RESTRICT pp, int nl) {
+    RNEA_LANES
+    for (int r = 0; r < nl; ++r) {
+        double I[36], U[6], p[6];
+        for (int e = 0; e < 36; ++e) I[e] = Ii[e * B + r];
+        for (int e = 0; e < 6; ++e) p[e] = pi[e * B + r];
+        for (int x = 0; x < 6; ++x) {
+            const double* g = I + 6 * x;
+            U[x] = g[0] * a[0] + g[1] * a[1] + g[2] * a[2] + g[3] * a[3] + g[4] * a[4] +
+                   g[5] * a[5];
+            Uo[x * B + r] = U[x];
+        }
+        const double D = a[0] * U[0] + a[1] * U[1] + a[2] * U[2] + a[3] * U[3] + a[4] * U[4] +
+                         a[5] * U[5] + arm;
+        const double u = uo[r] - (a[0] * p[0] + a[1] * p[1] + a[2] * p[2] + a[3] * p[3] +
+                                  a[4] * p[4] + a[5] * p[5]);
+        Do[r] = D;
+        uo[r] = u;
+        ok[r] = D > 0.0 ? ok[r] : 0.0;
+        if (PUSH) {
+            double Ia[36], pa[6], o[36], w[6];
+            for (int x = 0; x < 6; ++x)
+                for (int y = 0; y < 6; ++y) Ia[6 * x + y] = I[6 * x + y] - U[x] * U[y] / D;
+            const double ud = u / D;
+            double c[6];
+            for (int e = 0; e < 6; ++e) c[e] = ci[e * B + r];
+            for (int x = 0; x < 6; ++x) {
+                const double* g = Ia + 6 * x;
+                pa[x] = p[x] + (g[0] * c[0] + g[1] * c[1] + g[2] * c[2] + g[3] * c[3] +
+                                g[4] * c[4] + g[5] * c[5]) +
+                        U[x] * ud;
+            }
+            congruence(Ti, r, Ia, o);
+            for (int e = 0; e < 36; ++e) Ip[e * B + r] += o[e];
+            ad_t_transpose(Ti, r, pa, w);
+            for (int e = 0; e < 6; ++e) pp[e * B + r] += w[e];
+        }
+    }
+}
+
+// x (6,) = I^-1 y for lane r's symmetric I (36, B) by Cholesky; false if I is not
+// positive definite (x then meaningless).
+RNEA_INLINE bool solve6(const double* RNEA_RESTRICT Iw, int r, const double* y, double* x) {
+    double L[36];
+    bool good = true;
+    for (int j = 0; j < 6; ++j) {
+        double s = Iw[(6 * j + j) * B + r];
+        for (int p = 0; p < j; ++p) s -= L[6 * j + p] * L[6 * j + p];
+        good = good && s > 0.0;
+        const double d = std::sqrt(s);
+        L[6 * j + j] = d;
+        for (int i = j + 1; i < 6; ++i) {
+            double t = Iw[(6 * i + j) * B + r];
+            for (int p = 0; p < j; ++p) t -= L[6 * i + p] * L[6 * j + p];
+            L[6 * i + j] = t / d;
+        }
+    }
+    for (int i = 0; i < 6; ++i) {
+        double s = y[i];
+        for (int p = 0; p < i; ++p) s -= L[6 * i + p] * x[p];
+        x[i] = s / L[6 * i + i];
+    }
+    for (int i = 5; i >= 0; --i) {
+        double s = x[i];
+        for (int p = i + 1; p < 6; ++p) s -= L[6 * p + i] * x[p];
+        x[i] = s / L[6 * i + i];
+    }
+    return good;
+}
+
+// viscous qd + coulomb tanh(qd / vscale), with libm's tanh (kernel.friction_torque on
+// scalars uses math.tanh, the same function).
+RNEA_INLINE double friction(double viscous, double coulomb, double vscale, double qd) {
+    return viscous * qd + coulomb * std::tanh(qd / vscale);
+}
+
+// ABA (Featherstone table 7.1; section 9.3 for a floating base) on lanes 0..nl-1 of A.W:
+// reads q, qd, tau (the joint torques), T[n+1], V[0], Vd[0] (the base's acceleration:
+// vdot0, or the gravity part (0, -R^T g) with a floating base), F[n+1] (F_tip), X[0],
+// Fe, Fb (with loads) and A.wb (the wrench applied on a floating base, in {b}); writes
+// qdd, Vd[0] = the base's total acceleration (a floating base's Vdot_b + (0, -R^T g)),
+// A.wb = Vdot_b (a floating base) and A.ok (1, or 0 where some D_i <= 0 or the base's I^A is not positive definite).
+//   pass 1 (out): V_i, c_i; I^A_i = G_i, p^A_i = -ad_{V_i}^T G_i V_i - (the loads on i,
+//     in {i}) (+ X_tip^T F_tip on the tip link);
+//   pass 2 (in): U_i, D_i, u_i = tau_i - friction_i - S_i . p^A_i; the parent gets
+//     X^T I^a X and X^T p^a;
+//   pass 3 (out): a'_i = X a_p + c_i, qdd_i = (u_i - U_i . a'_i) / D_i, a_i = a'_i + S qdd;
+//     a floating base first: a_b = (I^A_b)^-1 (w_b - p^A_b).
+RNEA_INLINE void aba_lanes(const Chain& m, const JointTerms& jt, AlgoWork& A, int nl,
+                           bool loads) {
+    Workspace& W = A.W;
+    const int n = m.n;
+    const bool floating = m.Gb != nullptr;
+    transforms_lanes(m, W, nl, loads);
+    for (int i = 1; i <= n; ++i) {
+        const int j = i - 1;
+        const int p = m.parent[j] + 1;
+        velocity_lanes(W.Ti(i), W.Vi(p), m.A + 6 * j, W.qd + j * B, W.Vi(i), A.ci(i), nl);
+    }
+    for (int i = floating ? 0 : 1; i <= n; ++i) {
+        double* Fi = W.Fi(i);
+        if (loads) {
+            load_lanes(W.Xi(i), i ? W.Fej(i - 1) : W.Fb, Fi, nl);
+        } else {
+            for (int e = 0; e < 6; ++e)
+                for (int r = 0; r < nl; ++r) Fi[e * B + r] = 0.0;
+        }
+        const double* G = i ? m.G + 36 * (i - 1) : m.Gb;
+        const bool com = i ? (m.com >> (i - 1) & 1) : m.base_com;
+        if (com)
+            bias_link(ComInertia(G), W.Vi(i), Fi, nl);
+        else
+            bias_link(FullInertia(G), W.Vi(i), Fi, nl);
+        set_inertia(G, A.Ii(i), nl);
+    }
+    {
+        const double* Ft = W.Fi(n + 1);
+        const double* Tt = W.Ti(n + 1);
+        double* Fo = W.Fi(m.tip + 1);
+        for (int r = 0; r < nl; ++r) {
+            double x[6], o[6];
+            for (int e = 0; e < 6; ++e) x[e] = Ft[e * B + r];
+            ad_t_transpose(Tt, r, x, o);
+            for (int e = 0; e < 6; ++e) Fo[e * B + r] += o[e];
+        }
+    }
+    for (int j = 0; j < n; ++j) {
+        const double vis = jt.viscous[j], cou = jt.coulomb[j], vs = jt.vscale[j];
+        const double *tau = W.tau + j * B, *qd = W.qd + j * B;
+        double* u = A.u + j * B;
+        RNEA_SCALAR_LIBM
+        for (int r = 0; r < nl; ++r) u[r] = tau[r] - friction(vis, cou, vs, qd[r]);
+    }
+    for (int r = 0; r < nl; ++r) A.ok[r] = 1.0;
+    for (int i = n; i >= 1; --i) {
+        const int j = i - 1;
+        const int p = m.parent[j] + 1;
+        if (p || floating)
+            articulate_lanes<true>(m.A + 6 * j, jt.armature[j], W.Ti(i), A.Ii(i), W.Fi(i),
+                                   A.ci(i), A.Ui(j), A.D + j * B, A.u + j * B, A.ok, A.Ii(p),
+                                   W.Fi(p), nl);
+        else
+            articulate_lanes<false>(m.A + 6 * j, jt.armature[j], W.Ti(i), A.Ii(i), W.Fi(i),
+                                    A.ci(i), A.Ui(j), A.D + j * B, A.u + j * B, A.ok, nullptr,
+                                    nullptr, nl);
+    }
+    if (floating) {
+        const double *I0 = A.Ii(0), *p0 = W.Fi(0);
+        double* a0 = W.Vdi(0);
+        for (int r = 0; r < nl; ++r) {
+            double y[6], x[6];
+            for (int e = 0; e < 6; ++e) y[e] = A.wb[e * B + r] - p0[e * B + r];
+            const bool good = solve6(I0, r, y, x);
+            A.ok[r] = good ? A.ok[r] : 0.0;
+            for (int e = 0; e < 6; ++e) {
+                const double gravity = a0[e * B + r];
+                a0[e * B + r] = x[e];
+                A.wb[e * B + r] = x[e] - gravity;  // Vdot_b
+            }
+        }
+    }
+    for (int i = 1; i <= n; ++i) {
+        const int j = i - 1;
+        const int p = m.parent[j] + 1;
+        const double* a = m.A + 6 * j;
+        const double *Ti = W.Ti(i), *ap = W.Vdi(p), *c = A.ci(i), *U = A.Ui(j);
+        const double *D = A.D + j * B, *u = A.u + j * B;
+        double *ai = W.Vdi(i), *qdd = W.qdd + j * B;
+        RNEA_LANES
+        for (int r = 0; r < nl; ++r) {
+            double x[6], o[6];
+            for (int e = 0; e < 6; ++e) x[e] = ap[e * B + r];
+            ad_t(Ti, r, x, o);
+            for (int e = 0; e < 6; ++e) o[e] += c[e * B + r];
+            const double s = U[0 * B + r] * o[0] + U[1 * B + r] * o[1] + U[2 * B + r] * o[2] +
+                             U[3 * B + r] * o[3] + U[4 * B + r] * o[4] + U[5 * B + r] * o[5];
+            const double qddi = (u[r] - s) / D[r];
+            qdd[r] = qddi;
+            for (int e = 0; e < 6; ++e) ai[e * B + r] = o[e] + a[e] * qddi;
+        }
+    }
+}
+
+}  // namespace rnea
