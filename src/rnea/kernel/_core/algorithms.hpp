@@ -19,11 +19,23 @@
 #include "drivers.hpp"
 #include "kernel.hpp"
 
+// Before a fixed-size loop inside a loop over lanes: unrolled in full, so that the loop
+// over lanes is straight-line code and vectorises (GCC peels at most 16 iterations).
+#if defined(__clang__)
+#define RNEA_UNROLL _Pragma("unroll")
+#elif defined(__GNUC__)
+#define RNEA_UNROLL _Pragma("GCC unroll 64")
+#else
+#define RNEA_UNROLL
+#endif
+
 namespace rnea {
 
 // o (3x3) = a b, row-major.
 RNEA_INLINE void mul3(const double* a, const double* b, double* o) {
+    RNEA_UNROLL
     for (int i = 0; i < 3; ++i)
+        RNEA_UNROLL
         for (int j = 0; j < 3; ++j)
             o[3 * i + j] = a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j] + a[3 * i + 2] * b[6 + j];
 }
@@ -32,7 +44,9 @@ RNEA_INLINE void mul3(const double* a, const double* b, double* o) {
 RNEA_INLINE void rotate3(const double* R, const double* X, double* o) {
     double Y[9];  // X R
     mul3(X, R, Y);
+    RNEA_UNROLL
     for (int i = 0; i < 3; ++i)
+        RNEA_UNROLL
         for (int j = 0; j < 3; ++j)
             o[3 * i + j] = R[i] * Y[j] + R[3 + i] * Y[3 + j] + R[6 + i] * Y[6 + j];
 }
@@ -49,7 +63,9 @@ RNEA_INLINE void congruence(const double* RNEA_RESTRICT T, int r, const double* 
     const double p0 = T[3 * B + r], p1 = T[7 * B + r], p2 = T[11 * B + r];
     const double P[9] = {0.0, -p2, p1, p2, 0.0, -p0, -p1, p0, 0.0};
     double A[9], Bm[9], C[9];
+    RNEA_UNROLL
     for (int a = 0; a < 3; ++a)
+        RNEA_UNROLL
         for (int b = 0; b < 3; ++b) {
             A[3 * a + b] = I[6 * a + b];
             Bm[3 * a + b] = I[6 * a + 3 + b];
@@ -60,7 +76,9 @@ RNEA_INLINE void congruence(const double* RNEA_RESTRICT T, int r, const double* 
     mul3(P, C, PC);
     mul3(PC, P, PCP);
     double A1[9], B1[9];
+    RNEA_UNROLL
     for (int a = 0; a < 3; ++a)
+        RNEA_UNROLL
         for (int b = 0; b < 3; ++b) {
             A1[3 * a + b] = A[3 * a + b] + BP[3 * a + b] + BP[3 * b + a] - PCP[3 * a + b];
             B1[3 * a + b] = Bm[3 * a + b] - PC[3 * a + b];
@@ -69,7 +87,9 @@ RNEA_INLINE void congruence(const double* RNEA_RESTRICT T, int r, const double* 
     rotate3(R, A1, A2);
     rotate3(R, B1, B2);
     rotate3(R, C, C2);
+    RNEA_UNROLL
     for (int a = 0; a < 3; ++a)
+        RNEA_UNROLL
         for (int b = 0; b < 3; ++b) {
             o[6 * a + b] = A2[3 * a + b];
             o[6 * a + 3 + b] = B2[3 * a + b];
@@ -141,8 +161,10 @@ RNEA_INLINE void push_inertia(const double* RNEA_RESTRICT T, const double* RNEA_
     RNEA_LANES
     for (int r = 0; r < nl; ++r) {
         double x[36], o[36];
+        RNEA_UNROLL
         for (int e = 0; e < 36; ++e) x[e] = Ii[e * B + r];
         congruence(T, r, x, o);
+        RNEA_UNROLL
         for (int e = 0; e < 36; ++e) Ip[e * B + r] += o[e];
     }
 }
@@ -178,6 +200,7 @@ RNEA_INLINE void crba_lanes(const Chain& m, const double* armature, AlgoWork& A,
         RNEA_LANES
         for (int r = 0; r < nl; ++r) {
             double f[6];
+            RNEA_UNROLL
             for (int x = 0; x < 6; ++x) {
                 const double* g = Ic + 6 * x * B + r;
                 f[x] = g[0] * a[0] + g[B] * a[1] + g[2 * B] * a[2] + g[3 * B] * a[3] +
@@ -187,31 +210,40 @@ RNEA_INLINE void crba_lanes(const Chain& m, const double* armature, AlgoWork& A,
             out[r][row * nv + row] = a[0] * f[0] + a[1] * f[1] + a[2] * f[2] + a[3] * f[3] +
                                      a[4] * f[4] + a[5] * f[5] + arm;
         }
-        int k = j;
-        while (m.parent[k] >= 0 || floating) {
+        int root = j;
+        for (int k = j; m.parent[k] >= 0; k = m.parent[k]) {  // the ancestors' entries
             const double* Tk = W.Ti(k + 1);
             const int pk = m.parent[k];
+            const double* ak = m.A + 6 * pk;
             RNEA_LANES
             for (int r = 0; r < nl; ++r) {
                 double x[6], f[6];
+                RNEA_UNROLL
                 for (int e = 0; e < 6; ++e) x[e] = F[e * B + r];
                 ad_t_transpose(Tk, r, x, f);
+                RNEA_UNROLL
                 for (int e = 0; e < 6; ++e) F[e * B + r] = f[e];
-                if (pk >= 0) {
-                    const double* ak = m.A + 6 * pk;
-                    const double v = ak[0] * f[0] + ak[1] * f[1] + ak[2] * f[2] +
-                                     ak[3] * f[3] + ak[4] * f[4] + ak[5] * f[5];
-                    out[r][row * nv + o + pk] = v;
-                    out[r][(o + pk) * nv + row] = v;
-                } else {
-                    for (int e = 0; e < 6; ++e) {
-                        out[r][row * nv + e] = f[e];
-                        out[r][e * nv + row] = f[e];
-                    }
+                const double v = ak[0] * f[0] + ak[1] * f[1] + ak[2] * f[2] + ak[3] * f[3] +
+                                 ak[4] * f[4] + ak[5] * f[5];
+                out[r][row * nv + o + pk] = v;
+                out[r][(o + pk) * nv + row] = v;
+            }
+            root = pk;
+        }
+        if (floating) {  // F into {b}: the base's block of column j
+            const double* Tk = W.Ti(root + 1);
+            RNEA_LANES
+            for (int r = 0; r < nl; ++r) {
+                double x[6], f[6];
+                RNEA_UNROLL
+                for (int e = 0; e < 6; ++e) x[e] = F[e * B + r];
+                ad_t_transpose(Tk, r, x, f);
+                RNEA_UNROLL
+                for (int e = 0; e < 6; ++e) {
+                    out[r][row * nv + e] = f[e];
+                    out[r][e * nv + row] = f[e];
                 }
             }
-            if (pk < 0) break;
-            k = pk;
         }
     }
     if (floating)
@@ -227,6 +259,7 @@ RNEA_INLINE void bias_lanes(const Inertia& G, const double* RNEA_RESTRICT Vi,
     RNEA_LANES
     for (int r = 0; r < nl; ++r) {
         double v[6], P[6];
+        RNEA_UNROLL
         for (int e = 0; e < 6; ++e) v[e] = Vi[e * B + r];
         G.apply(v, P);
         const double w0 = v[0], w1 = v[1], w2 = v[2], v0 = v[3], v1 = v[4], v2 = v[5];
@@ -253,6 +286,7 @@ RNEA_INLINE void velocity_lanes(const double* RNEA_RESTRICT Ti, const double* RN
     for (int r = 0; r < nl; ++r) {
         const double qdi = qd[r];
         double x[6], o[6];
+        RNEA_UNROLL
         for (int e = 0; e < 6; ++e) x[e] = Vp[e * B + r];
         ad_t(Ti, r, x, o);
         const double w0 = o[0] + a0 * qdi, w1 = o[1] + a1 * qdi, w2 = o[2] + a2 * qdi;
@@ -286,8 +320,11 @@ RNEA_INLINE void articulate_lanes(const double* RNEA_RESTRICT a, double arm,
     RNEA_LANES
     for (int r = 0; r < nl; ++r) {
         double I[36], U[6], p[6];
+        RNEA_UNROLL
         for (int e = 0; e < 36; ++e) I[e] = Ii[e * B + r];
+        RNEA_UNROLL
         for (int e = 0; e < 6; ++e) p[e] = pi[e * B + r];
+        RNEA_UNROLL
         for (int x = 0; x < 6; ++x) {
             const double* g = I + 6 * x;
             U[x] = g[0] * a[0] + g[1] * a[1] + g[2] * a[2] + g[3] * a[3] + g[4] * a[4] +
@@ -303,11 +340,15 @@ RNEA_INLINE void articulate_lanes(const double* RNEA_RESTRICT a, double arm,
         ok[r] = D > 0.0 ? ok[r] : 0.0;
         if (PUSH) {
             double Ia[36], pa[6], o[36], w[6];
+            RNEA_UNROLL
             for (int x = 0; x < 6; ++x)
+                RNEA_UNROLL
                 for (int y = 0; y < 6; ++y) Ia[6 * x + y] = I[6 * x + y] - U[x] * U[y] / D;
             const double ud = u / D;
             double c[6];
+            RNEA_UNROLL
             for (int e = 0; e < 6; ++e) c[e] = ci[e * B + r];
+            RNEA_UNROLL
             for (int x = 0; x < 6; ++x) {
                 const double* g = Ia + 6 * x;
                 pa[x] = p[x] + (g[0] * c[0] + g[1] * c[1] + g[2] * c[2] + g[3] * c[3] +
@@ -315,8 +356,10 @@ RNEA_INLINE void articulate_lanes(const double* RNEA_RESTRICT a, double arm,
                         U[x] * ud;
             }
             congruence(Ti, r, Ia, o);
+            RNEA_UNROLL
             for (int e = 0; e < 36; ++e) Ip[e * B + r] += o[e];
             ad_t_transpose(Ti, r, pa, w);
+            RNEA_UNROLL
             for (int e = 0; e < 6; ++e) pp[e * B + r] += w[e];
         }
     }
@@ -327,25 +370,33 @@ RNEA_INLINE void articulate_lanes(const double* RNEA_RESTRICT a, double arm,
 RNEA_INLINE bool solve6(const double* RNEA_RESTRICT Iw, int r, const double* y, double* x) {
     double L[36];
     bool good = true;
+    RNEA_UNROLL
     for (int j = 0; j < 6; ++j) {
         double s = Iw[(6 * j + j) * B + r];
+        RNEA_UNROLL
         for (int p = 0; p < j; ++p) s -= L[6 * j + p] * L[6 * j + p];
         good = good && s > 0.0;
         const double d = std::sqrt(s);
         L[6 * j + j] = d;
+        RNEA_UNROLL
         for (int i = j + 1; i < 6; ++i) {
             double t = Iw[(6 * i + j) * B + r];
+            RNEA_UNROLL
             for (int p = 0; p < j; ++p) t -= L[6 * i + p] * L[6 * j + p];
             L[6 * i + j] = t / d;
         }
     }
+    RNEA_UNROLL
     for (int i = 0; i < 6; ++i) {
         double s = y[i];
+        RNEA_UNROLL
         for (int p = 0; p < i; ++p) s -= L[6 * i + p] * x[p];
         x[i] = s / L[6 * i + i];
     }
+    RNEA_UNROLL
     for (int i = 5; i >= 0; --i) {
         double s = x[i];
+        RNEA_UNROLL
         for (int p = i + 1; p < 6; ++p) s -= L[6 * p + i] * x[p];
         x[i] = s / L[6 * i + i];
     }
@@ -403,8 +454,10 @@ RNEA_INLINE void aba_lanes(const Chain& m, const JointTerms& jt, AlgoWork& A, in
         double* Fo = W.Fi(m.tip + 1);
         for (int r = 0; r < nl; ++r) {
             double x[6], o[6];
+            RNEA_UNROLL
             for (int e = 0; e < 6; ++e) x[e] = Ft[e * B + r];
             ad_t_transpose(Tt, r, x, o);
+            RNEA_UNROLL
             for (int e = 0; e < 6; ++e) Fo[e * B + r] += o[e];
         }
     }
@@ -433,9 +486,11 @@ RNEA_INLINE void aba_lanes(const Chain& m, const JointTerms& jt, AlgoWork& A, in
         double* a0 = W.Vdi(0);
         for (int r = 0; r < nl; ++r) {
             double y[6], x[6];
+            RNEA_UNROLL
             for (int e = 0; e < 6; ++e) y[e] = A.wb[e * B + r] - p0[e * B + r];
             const bool good = solve6(I0, r, y, x);
             A.ok[r] = good ? A.ok[r] : 0.0;
+            RNEA_UNROLL
             for (int e = 0; e < 6; ++e) {
                 const double gravity = a0[e * B + r];
                 a0[e * B + r] = x[e];
@@ -453,13 +508,16 @@ RNEA_INLINE void aba_lanes(const Chain& m, const JointTerms& jt, AlgoWork& A, in
         RNEA_LANES
         for (int r = 0; r < nl; ++r) {
             double x[6], o[6];
+            RNEA_UNROLL
             for (int e = 0; e < 6; ++e) x[e] = ap[e * B + r];
             ad_t(Ti, r, x, o);
+            RNEA_UNROLL
             for (int e = 0; e < 6; ++e) o[e] += c[e * B + r];
             const double s = U[0 * B + r] * o[0] + U[1 * B + r] * o[1] + U[2 * B + r] * o[2] +
                              U[3 * B + r] * o[3] + U[4 * B + r] * o[4] + U[5 * B + r] * o[5];
             const double qddi = (u[r] - s) / D[r];
             qdd[r] = qddi;
+            RNEA_UNROLL
             for (int e = 0; e < 6; ++e) ai[e * B + r] = o[e] + a[e] * qddi;
         }
     }
