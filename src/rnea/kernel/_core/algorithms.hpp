@@ -468,7 +468,13 @@ RNEA_INLINE void aba_lanes(const Chain& m, const JointTerms& jt, AlgoWork& A, in
         RNEA_SCALAR_LIBM
         for (int r = 0; r < nl; ++r) u[r] = tau[r] - friction(vis, cou, vs, qd[r]);
     }
+    // A non-finite q fails the row, as the Cholesky factor of M(q) did (x - x is 0 for
+    // finite x only).
     for (int r = 0; r < nl; ++r) A.ok[r] = 1.0;
+    for (int j = 0; j < n; ++j) {
+        const double* q = W.q + j * B;
+        for (int r = 0; r < nl; ++r) A.ok[r] = q[r] - q[r] == 0.0 ? A.ok[r] : 0.0;
+    }
     for (int i = n; i >= 1; --i) {
         const int j = i - 1;
         const int p = m.parent[j] + 1;
