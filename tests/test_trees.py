@@ -122,7 +122,11 @@ def test_chains_keep_the_bits_of_the_code_before_trees():
         assert not bad, (compiled, bad[:5])
         for k in set(saved.files) - set(exact):
             assert np.isfinite(saved[k]).all()
-            assert rel(now[k], saved[k]) <= 1e-12, k
+            tol = 1e-12
+            if not k.endswith("/mass"):  # two solves of M x = b differ by up to cond(M) eps
+                cond = np.linalg.cond(saved[k.rsplit("/", 1)[0] + "/mass"]).max()
+                tol = max(tol, 10 * np.finfo(float).eps * cond)
+            assert rel(now[k], saved[k]) <= tol, k
 
 
 @pytest.mark.parametrize("name", rnea.builtin_names())
