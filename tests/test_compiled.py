@@ -1,13 +1,12 @@
 """The compiled core (rnea._core, C++ built at install) against the Python reference kernel.
 
-The core ports rnea/kernel.py's Newton-Euler recursion operation for operation (no fused
-multiply-adds, the same sin and cos, libm's tanh), so every quantity of the recursion must
-come out with the reference's bits, on random chains of every joint kind, with and without
-joint terms, in whole SIMD lanes and a remainder, on one thread and several. M(q), forward
-dynamics and simulate are the CRBA and the ABA in the core, n + 1 recursions and a
-Cholesky solve in the reference: equal to 1e-12 relative (and bit for bit across threads
-and instruction sets). The binding checks the memory it is given; nothing is compiled,
-cached or loaded at run time.
+The core ports rnea/kernel.py operation for operation (no fused multiply-adds, the same sin
+and cos, libm's tanh), so every quantity must come out with the reference's bits, on random
+chains of every joint kind, with and without joint terms, in whole SIMD lanes and a
+remainder, on one thread and several. M(q), forward dynamics and simulate are the CRBA and
+the ABA on both sides (rnea/kernel/crba.py, aba.py; _core/algorithms.hpp), bit for bit too;
+tests/test_crba_aba.py checks them against n + 1 recursions, Pinocchio and inverse dynamics. The binding checks the memory it is given; nothing
+is compiled, cached or loaded at run time.
 """
 
 from __future__ import annotations
@@ -49,21 +48,6 @@ def chain_rows(model, N, seed):
     rng = np.random.default_rng(seed)
     q, qd, qdd = (rng.uniform(-3, 3, (N, model.n)) for _ in range(3))
     return q, qd, qdd, rng.normal(0, 3, (N, 6))
-
-
-#: The quantities the core computes by the CRBA and the ABA (tests/test_crba_aba.py).
-ALGORITHMS = ("mass_matrix", "forward", "forward no gravity")
-
-
-def close(a, b, rtol=1e-12) -> bool:
-    """a and b equal to rtol relative to b's largest entry, NaN where b is."""
-    a, b = np.asarray(a), np.asarray(b)
-    if a.shape != b.shape or not np.array_equal(np.isnan(a), np.isnan(b)):
-        return False
-    good = ~np.isnan(b)
-    if not good.any():
-        return True
-    return bool(np.abs(a[good] - b[good]).max() <= rtol * max(1.0, np.abs(b[good]).max()))
 
 
 def both(f):
@@ -108,10 +92,7 @@ def test_derived_quantities_are_the_reference_bits(seed, n, joint_terms):
     }
     for name, f in checks.items():
         a, b = both(f)
-        if name in ALGORITHMS:
-            assert close(a, b), name
-        else:
-            assert np.array_equal(a, b), name
+        assert np.array_equal(a, b), name
 
 
 @pytest.mark.parametrize("seed,n", CHAINS[:5])
@@ -125,8 +106,8 @@ def test_simulate_is_the_reference_bits(seed, n, joint_terms):
     for ftip in (None, rng.normal(0, 1, (8, 6))):
         a, b = both(lambda c, ftip=ftip: rnea.simulate(model, t, tau, q0, qd0, dt=0.003,
                                                        ftip=ftip, compiled=c))
-        for f in ("q", "qd", "qdd"):  # the ABA against Cholesky solves
-            assert close(getattr(a, f), getattr(b, f)), f
+        for f in ("q", "qd", "qdd"):
+            assert np.array_equal(getattr(a, f), getattr(b, f)), f
 
 
 def simulate_both(model, t, tau, q0, dt):
@@ -157,7 +138,7 @@ def test_simulate_failures_are_the_reference_ones():
     for a, b in ((fast, ref), (fast2, ref2)):
         assert a[:3] == b[:3]
         for x, y in zip(a[3:], b[3:]):
-            assert close(x, y)
+            assert np.array_equal(x, y, equal_nan=True)
 
 
 @pytest.mark.filterwarnings("ignore::RuntimeWarning")  # the reference's numpy scalars
@@ -172,16 +153,7 @@ def test_non_finite_inputs_give_the_reference_bits():
     for f in FIELDS:
         assert np.array_equal(getattr(a, f), getattr(b, f), equal_nan=True), f
     a, b = both(lambda c: kernel_api.forward_rows(model, q, qd, qdd, ftip, True, 1, c))
-    # qdd: the ABA's NaN rows are the Cholesky solve's; q = 3e5 (row 5) happens to be near
-    # a singular M (cond ~ 3e11), where two solves differ by up to cond(M) eps.
-    assert np.array_equal(np.isnan(a[0]), np.isnan(b[0]))
-    fine = np.isfinite(b[0]).all(axis=1)
-    cond = np.linalg.cond(rnea.mass_matrix(model, q[fine], compiled=False))
-    err = np.abs(a[0][fine] - b[0][fine]).max(axis=1)
-    scale = np.abs(b[0][fine]).max(axis=1)
-    assert (err <= (1e-12 + cond * np.finfo(float).eps) * np.maximum(1.0, scale)).all()
-    assert close(np.delete(a[0], 5, 0), np.delete(b[0], 5, 0))
-    for x, y in zip(a[1:], b[1:]):  # ok, q
+    for x, y in zip(a, b):  # qdd, ok, q
         assert np.array_equal(x, y, equal_nan=True)
 
 
@@ -190,10 +162,10 @@ def test_more_joints_than_lanes_and_than_the_com_mask():
     past the 62nd take the full inertia product."""
     model = random_chain(5, kernel.LANES + 6).model()
     q, qd, qdd, ftip = chain_rows(model, 3, 5)
-    a, b = both(lambda c: rnea.mass_matrix(model, q, compiled=c))
-    assert close(a, b)
-    a, b = both(lambda c: rnea.inverse_dynamics(model, q, qd, qdd, ftip, compiled=c))
-    assert np.array_equal(a, b)
+    for f in (lambda c: rnea.mass_matrix(model, q, compiled=c),
+              lambda c: rnea.inverse_dynamics(model, q, qd, qdd, ftip, compiled=c)):
+        a, b = both(f)
+        assert np.array_equal(a, b)
 
 
 def test_threads_change_no_bit():
@@ -260,8 +232,7 @@ def test_the_binding_refuses_memory_it_does_not_understand():
 
 def test_every_instruction_set_gives_the_same_bits():
     """The drivers built for AVX-512F, AVX2 and the baseline (those this CPU runs) give the
-    reference's bits, every Newton-Euler quantity, and one another's bits for M, forward
-    dynamics and simulate (the CRBA and ABA, 1e-12 relative from the reference's)."""
+    reference's bits, every quantity."""
     model = chain_model(6, 7, True)
     q, qd, qdd, ftip = chain_rows(model, 2 * kernel.LANES + 3, 9)
     tau = rnea.inverse_dynamics(model, q, qd, qdd, ftip, compiled=False)
@@ -278,19 +249,11 @@ def test_every_instruction_set_gives_the_same_bits():
     ref = everything(False)
     chosen = _core.isa()
     assert chosen == _core.isas()[-1]  # the best one the CPU runs
-    exact = len(FIELDS)  # the Newton-Euler quantities first
-    first = None
     try:
         for isa in _core.isas():
             assert _core._use_isa(isa)
             assert _core.isa() == isa
-            now = everything(True)
-            for a, b in zip(now[:exact], ref[:exact]):
-                assert np.array_equal(a, b), isa
-            for a, b in zip(now[exact:], ref[exact:]):
-                assert close(a, b), isa
-            first = first or now
-            for a, b in zip(now[exact:], first[exact:]):
+            for a, b in zip(everything(True), ref):
                 assert np.array_equal(a, b), isa
     finally:
         _core._use_isa(chosen)

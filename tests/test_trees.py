@@ -110,14 +110,13 @@ def test_chains_keep_the_bits_of_the_code_before_trees():
     relative where the compiled core computes them by the CRBA and the ABA."""
     saved = np.load(CHAIN_BITS)
     # The fixture's M, forward and sim entries came from n + 1 recursions and a Cholesky
-    # solve (still the interpreted path's, so bit for bit there); the compiled core's CRBA
-    # and ABA are other operation orders, equal up to rounding.
+    # solve; the CRBA and the ABA (compiled and interpreted alike) are other operation
+    # orders, equal up to rounding.
     algorithms = ("/mass", "/forward", "/sim.q", "/sim.qd", "/sim.qdd")
     for compiled in (True, False):
         now = chain_bits_outputs(compiled)
         assert sorted(now) == sorted(saved.files)
-        exact = [k for k in saved.files if not (compiled and k.endswith(algorithms))]
-        assert len(exact) < len(saved.files) or not compiled
+        exact = [k for k in saved.files if not k.endswith(algorithms)]
         bad = [k for k in exact if not np.array_equal(saved[k], now[k], equal_nan=True)]
         assert not bad, (compiled, bad[:5])
         for k in set(saved.files) - set(exact):

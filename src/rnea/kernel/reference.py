@@ -776,6 +776,9 @@ def _forward_row(C, k, A, G, pl, Ttip, q, qd, tau, vdot0, ftip, fext, armature, 
     return _cholesky_solve(Mq, h, qdd)
 
 
+_forward_row_default = _forward_row
+
+
 def mass_matrix_rows(C, k, A, G, Ttip, parent, tip, q, armature, Mq, nchunks, Gb=None):
     """Mq[r] = M(q[r]) + diag(armature) for all rows, in ``nchunks`` blocks; with a floating
     base of inertia Gb (6, 6) in {b}, Mq (N, n+6, n+6), the base's coordinates first."""
@@ -837,7 +840,7 @@ def _failure(q, qd):
 
 
 def simulate_rows(C, k, A, G, Ttip, parent, tip, t, tau, ftip, fext, vdot0, armature, viscous,
-                  coulomb, vscale, dt, q, qd, qdd):
+                  coulomb, vscale, dt, q, qd, qdd, forward=None):
     """Integrate (q, qd) from the state (q[0], qd[0]) at t[0] through the stamps t (K,).
 
     Between t[r] and t[r+1] the torque tau[r] (and the tip wrench ftip[r], or ftip[0] for
@@ -847,7 +850,11 @@ def simulate_rows(C, k, A, G, Ttip, parent, tip, t, tau, ftip, fext, vdot0, arma
     (status, row, time): (0, K, t[-1]) when done; (1, r, time) if the mass matrix is not
     positive definite at ``time`` on the way from row r; (2, r, time) if the state is not
     finite there (the integration diverged).
+
+    ``forward``: the forward dynamics of one row (:func:`_forward_row`'s arguments; default
+    :func:`_forward_row`, n + 1 recursions; :func:`rnea.kernel.aba.forward_row` the ABA).
     """
+    _forward_row = _forward_row_default if forward is None else forward
     K = t.shape[0]
     n = q.shape[1]
     per_row_ftip = ftip.shape[0] > 1
@@ -1005,13 +1012,15 @@ def _position_rate(x, u, out):
 
 
 def simulate_floating_rows(C, k, A, G, Ttip, parent, tip, Gb, t, tau, ftip, fext, vdot0, g,
-                           armature, viscous, coulomb, vscale, dt, pose, twist, q, qd, acc):
+                           armature, viscous, coulomb, vscale, dt, pose, twist, q, qd, acc,
+                           forward=None):
     """:func:`simulate_rows` with a floating base of inertia Gb (6, 6): the state is the
     base pose (K, 7), its body twist (K, 6) and q, qd (K, n), from row 0; tau (K, n+6) the
     wrench on the base then the joint torques, held per interval; acc (K, n+6) gets
     (Vdot_b, qdd) at each stamp; g (3,) gravity in {s}. The pose moves on SE(3) (see
-    above). Returns (status, row, time) as :func:`simulate_rows`.
+    above). Returns (status, row, time) as :func:`simulate_rows`; ``forward`` as there.
     """
+    _forward_row = _forward_row_default if forward is None else forward
     K = t.shape[0]
     n = q.shape[1]
     nv = n + 6

@@ -33,7 +33,7 @@ import numpy as np
 
 from ..errors import RneaError
 from ..model import Model
-from . import core, dynamics
+from . import aba, core, crba, dynamics
 from . import reference as _interpreted
 
 #: Default largest RK4 substep of :func:`simulate`, s.
@@ -63,7 +63,8 @@ def mass_matrix(model: Model, q, *, threads: int | None = None,
                 compiled: bool | None = None) -> np.ndarray:
     """M(q) + diag(armature): (N, n, n), or (n, n) for one row; symmetric positive definite.
 
-    n recursions per row (column j is the torque for qdd = e_j at rest, gravity off).
+    Featherstone's composite-rigid-body algorithm (:mod:`rnea.kernel.crba`), zero off the
+    ancestor pairs of a tree. A floating base: (N, n+6, n+6), the base's body twist first.
     """
     single, q = _q_rows(model, q)
     N, nv = q.shape[0], model.nv
@@ -74,8 +75,7 @@ def mass_matrix(model: Model, q, *, threads: int | None = None,
     elif dynamics.use_compiled(compiled):
         core.mass_matrix(model.kernel_constants, q, model.armature, Mq, workers, model.base_G)
     else:
-        _interpreted.mass_matrix_rows(*model.kernel_constants, q, model.armature, Mq, 1,
-                                      model.base_G)
+        crba.mass_matrix_rows(*model.kernel_constants, q, model.armature, Mq, model.base_G)
     return Mq[0] if single else Mq
 
 
@@ -176,8 +176,8 @@ def forward_rows(model, q, qd, tau, ftip, gravity, threads, compiled, fext=None,
             core.forward_dynamics(model.kernel_constants, q, qd, tau, vdot0, ftip, fext,
                                   *joint, qdd, ok, workers)
     else:
-        _interpreted.forward_dynamics_rows(*model.kernel_constants, q, qd, tau, vdot0, ftip,
-                                           fext, *joint, qdd, ok, 1, model.base_G, b)
+        aba.forward_dynamics_rows(*model.kernel_constants, q, qd, tau, vdot0, ftip, fext,
+                                  *joint, qdd, ok, model.base_G, b)
     return qdd, ok.astype(bool), q
 
 
@@ -189,7 +189,8 @@ def not_positive_definite(model: Model, what: str) -> str:
 def forward_dynamics(model: Model, q, qd, tau, ftip=None, *, base=None, fext=None,
                      gravity=True, threads: int | None = None,
                      compiled: bool | None = None) -> np.ndarray:
-    """qdd = (M + diag(armature))^-1 (tau - ID(q, qd, 0, F_tip, fext) - friction(qd)): (N, n).
+    """qdd = (M + diag(armature))^-1 (tau - ID(q, qd, 0, F_tip, fext) - friction(qd)): (N, n),
+    by Featherstone's articulated-body algorithm (:mod:`rnea.kernel.aba`).
 
     The inverse of :func:`rnea.inverse_dynamics`: forward(inverse(q, qd, qdd)) = qdd (with
     the same ``ftip`` and loads ``fext``, (N, n, 6) or (n, 6) in {0}, see
@@ -277,8 +278,8 @@ def simulate_block(model, t, tau, ftip, q0, qd0, dt, vdot0, compiled=None, fext=
         raise RneaError(too_many_steps(steps, dt))
     joint = (model.armature, model.viscous, model.coulomb, model.coulomb_velocity)
     if not dynamics.use_compiled(compiled):  # interpreted: Python sees Ctrl-C on its own
-        status, row, time = _interpreted.simulate_rows(*model.kernel_constants, t, tau, ftip,
-                                                       fext, vdot0, *joint, dt, q, qd, qdd)
+        status, row, time = aba.simulate_rows(*model.kernel_constants, t, tau, ftip, fext,
+                                              vdot0, *joint, dt, q, qd, qdd)
         return q, qd, qdd, int(status), int(row), float(time)
     # The compiled loop in pieces of about CALL_STEPS substeps, rows a..b each, the state at
     # row b starting the next piece; each interval is integrated as in one call.
@@ -356,8 +357,8 @@ def _simulate_floating(model, t, tau, q0, qd0, base, dt, ftip, fext, gravity, co
         status, _, time = _interruptible(core.simulate_floating, model.kernel_constants,
                                          model.base_G, *args)
     else:
-        status, _, time = _interpreted.simulate_floating_rows(*model.kernel_constants,
-                                                              model.base_G, *args)
+        status, _, time = aba.simulate_floating_rows(*model.kernel_constants, model.base_G,
+                                                     *args)
     if status:
         raise RneaError(failure_message(model, int(status), float(time), dt))
     return Simulation(t, q, qd, acc, pose, twist)

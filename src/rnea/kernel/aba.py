@@ -1,0 +1,240 @@
+"""The articulated-body algorithm (ABA): forward dynamics qdd = FD(q, qd, tau).
+
+Featherstone, Rigid Body Dynamics Algorithms (2008), table 7.1 (section 9.3 for a floating
+base), in the kernel's conventions (see :mod:`rnea.kernel.reference` and
+:mod:`rnea.kernel.crba`): X_i = Ad_{T_{i,lambda(i)}}, S_i = A_i, I_i = G_i, all in {i}.
+
+    pass 1, i = 1 .. n (outward):
+        v_i = X_i v_lambda(i) + S_i qd_i,   c_i = ad_{v_i} S_i qd_i
+        I^A_i = I_i,   p^A_i = -ad_{v_i}^T I_i v_i - (the loads on i, in {i})
+                       (+ X_tip^T F_tip on the tip link: F_tip is applied BY the robot)
+    pass 2, i = n .. 1 (inward):
+        U_i = I^A_i S_i,   D_i = S_i^T U_i + armature_i
+        u_i = tau_i - friction_i(qd_i) - S_i^T p^A_i
+        I^a = I^A_i - U_i U_i^T / D_i,   p^a = p^A_i + I^a c_i + U_i u_i / D_i
+        I^A_lambda(i) += X_i^T I^a X_i,   p^A_lambda(i) += X_i^T p^a
+    pass 3, i = 1 .. n (outward), a_0 = the base's acceleration (0, -gravity):
+        a'_i = X_i a_lambda(i) + c_i,   qdd_i = (u_i - U_i^T a'_i) / D_i,
+        a_i = a'_i + S_i qdd_i
+
+A floating base {b} is the root body: its I^A_b, p^A_b gather the root links' shares,
+and its acceleration solves the 6x6 I^A_b a_b = w_b - p^A_b (Cholesky), w_b the wrench
+applied to the base in {b} (the first 6 entries of tau, default zero); a_b includes
+gravity, (dw_b, dv_b - R_sb^T g), so Vdot_b = a_b - (0, -R_sb^T g).
+
+Contract: forward dynamics of :func:`rnea.forward_dynamics` for one row: the armature in
+D_i, viscous and Coulomb friction, the tip wrench, the loads fext (world frame, acting on
+the robot) and gravity as :func:`rnea.kernel.reference.forward_dynamics_rows` takes them
+(M^-1 (tau - h) by n + 1 recursions and Cholesky: the independent check). A row fails
+(False; NaN from the drivers) where some D_i <= 0, the base's I^A_b is not positive
+definite, or q is not finite. The same operations in the same order as the compiled core's
+aba_lanes (src/rnea/kernel/_core/algorithms.hpp), so the same bits. O(n) per row.
+"""
+
+from __future__ import annotations
+
+from math import sqrt
+
+import numpy as np
+
+from . import reference as ref
+from .crba import congruence, transforms
+
+
+def _bias(inertia, Gi, V, F):
+    """F (6,) += -ad_V^T (G V), the velocity-product wrench, for V (6,)."""
+    w0, w1, w2, v0, v1, v2 = V
+    P0, P1, P2, P3, P4, P5 = inertia(Gi, w0, w1, w2, v0, v1, v2)
+    F[0] += w1 * P2 - w2 * P1 + v1 * P5 - v2 * P4
+    F[1] += w2 * P0 - w0 * P2 + v2 * P3 - v0 * P5
+    F[2] += w0 * P1 - w1 * P0 + v0 * P4 - v1 * P3
+    F[3] += w1 * P5 - w2 * P4
+    F[4] += w2 * P3 - w0 * P5
+    F[5] += w0 * P4 - w1 * P3
+
+
+def _solve6(I, y):
+    """x = I^-1 y for a symmetric 6x6 I (36, row-major) by Cholesky; None if I is not
+    positive definite."""
+    L = [0.0] * 36
+    for j in range(6):
+        s = I[6 * j + j]
+        for p in range(j):
+            s -= L[6 * j + p] * L[6 * j + p]
+        if not s > 0.0:
+            return None
+        d = sqrt(s)
+        L[6 * j + j] = d
+        for i in range(j + 1, 6):
+            t = I[6 * i + j]
+            for p in range(j):
+                t -= L[6 * i + p] * L[6 * j + p]
+            L[6 * i + j] = t / d
+    x = [0.0] * 6
+    for i in range(6):
+        s = y[i]
+        for p in range(i):
+            s -= L[6 * i + p] * x[p]
+        x[i] = s / L[6 * i + i]
+    for i in range(5, -1, -1):
+        s = x[i]
+        for p in range(i + 1, 6):
+            s -= L[6 * p + i] * x[p]
+        x[i] = s / L[6 * i + i]
+    return x
+
+
+def forward_row(C, k, A, G, pl, Ttip, q, qd, tau, vdot0, ftip, fext, armature, viscous,
+                coulomb, vscale, qdd, Mq=None, h=None, W=None, base=None):
+    """qdd (nv,) by the ABA for one row; False (qdd untouched) where it fails.
+
+    The arguments of :func:`rnea.kernel.reference._forward_row` (Mq and h unused; W a
+    workspace of at least one lane, made if None): q, qd (n,), tau (nv,) (a floating base:
+    the wrench (m, f) on {b} first; ``base`` = (pose (7,), twist (6,), g (3,)) of the row),
+    ftip (6,), fext None or (n, 6) ((n + 1, 6), the base's first).
+    """
+    n = q.shape[0]
+    floating = pl.Gb is not None
+    o = 6 if floating else 0
+    loads = fext is not None
+    parent = pl.parent
+    if W is None:
+        W = ref.workspace(n, 1, np.float64)
+    for j in range(n):
+        W.q[j, 0] = q[j]
+    ref._set_ends(W, 0, vdot0, ftip, Ttip)
+    zero6 = np.zeros(6)
+    if floating:
+        pose, twist, g = base
+        ref._set_base(W, 0, pose, twist, zero6, g)
+    if loads:
+        ref._set_loads(W, 0, fext, floating)
+    transforms(C, k, pl, W)
+    T, X = W.T, W.X
+    if loads:
+        for i in range(1, n + 1):
+            p = parent[i - 1] + 1
+            if p or floating:
+                ref._compose(T[i], X[p], X[i], 1)
+            else:
+                for e in range(12):
+                    X[i, e, 0] = T[i, e, 0]
+    # Pass 1: velocities, velocity-product accelerations c_i, I^A = I, p^A = the bias.
+    V = [None] * (n + 1)
+    c = [None] * (n + 1)
+    V[0] = [W.V[0, e, 0] for e in range(6)]
+    for i in range(1, n + 1):
+        j = i - 1
+        a = A[j]
+        qdi = qd[j]
+        x = ref._ad_t(T[i], 0, *V[parent[j] + 1])
+        w0, w1, w2 = x[0] + a[0] * qdi, x[1] + a[1] * qdi, x[2] + a[2] * qdi
+        v0, v1, v2 = x[3] + a[3] * qdi, x[4] + a[4] * qdi, x[5] + a[5] * qdi
+        V[i] = [w0, w1, w2, v0, v1, v2]
+        c[i] = [(w1 * a[2] - w2 * a[1]) * qdi,
+                (w2 * a[0] - w0 * a[2]) * qdi,
+                (w0 * a[1] - w1 * a[0]) * qdi,
+                (w1 * a[5] - w2 * a[4] + v1 * a[2] - v2 * a[1]) * qdi,
+                (w2 * a[3] - w0 * a[5] + v2 * a[0] - v0 * a[2]) * qdi,
+                (w0 * a[4] - w1 * a[3] + v0 * a[1] - v1 * a[0]) * qdi]
+    IA = [None] * (n + 1)
+    pA = [None] * (n + 1)
+    for i in range(0 if floating else 1, n + 1):
+        if loads:
+            ref._load_lanes(X[i], W.Fe[i - 1] if i else W.Fb, W.F[i], 1)
+            F = [W.F[i, e, 0] for e in range(6)]
+        else:
+            F = [0.0] * 6
+        Gi = G[i - 1] if i else pl.Gb
+        com = (pl.com >> (i - 1) & 1) if i else pl.base_com
+        _bias(ref._com_inertia if com else ref._full_inertia, Gi, V[i], F)
+        pA[i] = F
+        IA[i] = [float(x) for x in np.asarray(Gi).ravel()]
+    tw = ref._ad_t_transpose(T[n + 1], 0, *[W.F[n + 1, e, 0] for e in range(6)])
+    for e in range(6):
+        pA[pl.tip + 1][e] += tw[e]
+    u = [tau[o + j] - ref.friction_torque(viscous[j], coulomb[j], vscale[j], qd[j])
+         for j in range(n)]
+    for j in range(n):
+        if not q[j] - q[j] == 0.0:  # not finite
+            return False
+    # Pass 2: articulated inertias and bias wrenches, inward.
+    U = [None] * n
+    D = [None] * n
+    for i in range(n, 0, -1):
+        j = i - 1
+        p = parent[j] + 1
+        a, I, pi = A[j], IA[i], pA[i]
+        Uj = [I[6 * x] * a[0] + I[6 * x + 1] * a[1] + I[6 * x + 2] * a[2] + I[6 * x + 3] * a[3]
+              + I[6 * x + 4] * a[4] + I[6 * x + 5] * a[5] for x in range(6)]
+        Dj = (a[0] * Uj[0] + a[1] * Uj[1] + a[2] * Uj[2] + a[3] * Uj[3] + a[4] * Uj[4]
+              + a[5] * Uj[5] + armature[j])
+        u[j] = u[j] - (a[0] * pi[0] + a[1] * pi[1] + a[2] * pi[2] + a[3] * pi[3]
+                       + a[4] * pi[4] + a[5] * pi[5])
+        if not Dj > 0.0:
+            return False
+        U[j], D[j] = Uj, Dj
+        if p or floating:
+            Ia = [I[6 * x + y] - Uj[x] * Uj[y] / Dj for x in range(6) for y in range(6)]
+            ud = u[j] / Dj
+            ci = c[i]
+            pa = [pi[x] + (Ia[6 * x] * ci[0] + Ia[6 * x + 1] * ci[1] + Ia[6 * x + 2] * ci[2]
+                           + Ia[6 * x + 3] * ci[3] + Ia[6 * x + 4] * ci[4]
+                           + Ia[6 * x + 5] * ci[5]) + Uj[x] * ud for x in range(6)]
+            xo = congruence(T[i], 0, Ia)
+            IA[p] = [IA[p][e] + xo[e] for e in range(36)]
+            w = ref._ad_t_transpose(T[i], 0, *pa)
+            pA[p] = [pA[p][e] + w[e] for e in range(6)]
+    # Pass 3: accelerations, outward; a floating base's first.
+    acc = [None] * (n + 1)
+    acc[0] = [W.Vd[0, e, 0] for e in range(6)]
+    if floating:
+        x = _solve6(IA[0], [tau[e] - pA[0][e] for e in range(6)])
+        if x is None:
+            return False
+        for e in range(6):
+            qdd[e] = x[e] - acc[0][e]  # Vdot_b
+        acc[0] = x
+    for i in range(1, n + 1):
+        j = i - 1
+        a, Uj = A[j], U[j]
+        x = list(ref._ad_t(T[i], 0, *acc[parent[j] + 1]))
+        for e in range(6):
+            x[e] += c[i][e]
+        s = (Uj[0] * x[0] + Uj[1] * x[1] + Uj[2] * x[2] + Uj[3] * x[3] + Uj[4] * x[4]
+             + Uj[5] * x[5])
+        qddi = (u[j] - s) / D[j]
+        qdd[o + j] = qddi
+        acc[i] = [x[e] + a[e] * qddi for e in range(6)]
+    return True
+
+
+def forward_dynamics_rows(C, k, A, G, Ttip, parent, tip, q, qd, tau, vdot0, ftip, fext,
+                          armature, viscous, coulomb, vscale, qdd, ok, Gb=None, base=None):
+    """:func:`rnea.kernel.reference.forward_dynamics_rows` by the ABA: qdd (N, nv), ok (N,)
+    0 and qdd NaN where a row fails."""
+    n = q.shape[1]
+    per_row_ftip = ftip.shape[0] > 1
+    pl = ref.plan(G, parent, tip, Gb)
+    W = ref.workspace(n, 1, np.float64)
+    for r in range(q.shape[0]):
+        good = forward_row(C, k, A, G, pl, Ttip, q[r], qd[r], tau[r], vdot0,
+                           ftip[r] if per_row_ftip else ftip[0], ref._row_loads(fext, r),
+                           armature, viscous, coulomb, vscale, qdd[r], None, None, W,
+                           None if Gb is None else (base.pose[r], base.twist[r], base.g))
+        ok[r] = 1 if good else 0
+        if not good:
+            qdd[r, :] = np.nan
+
+
+def simulate_rows(*args):
+    """:func:`rnea.kernel.reference.simulate_rows` with the ABA."""
+    return ref.simulate_rows(*args, forward=forward_row)
+
+
+def simulate_floating_rows(*args):
+    """:func:`rnea.kernel.reference.simulate_floating_rows` with the ABA."""
+    return ref.simulate_floating_rows(*args, forward=forward_row)
+
+
+__all__ = ["forward_dynamics_rows", "forward_row", "simulate_floating_rows", "simulate_rows"]
