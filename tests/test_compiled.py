@@ -5,8 +5,9 @@ and cos, libm's tanh), so every quantity must come out with the reference's bits
 chains of every joint kind, with and without joint terms, in whole SIMD lanes and a
 remainder, on one thread and several. M(q), forward dynamics and simulate are the CRBA and
 the ABA on both sides (rnea/kernel/crba.py, aba.py; _core/algorithms.hpp), bit for bit too;
-tests/test_crba_aba.py checks them against n + 1 recursions, Pinocchio and inverse dynamics. The binding checks the memory it is given; nothing
-is compiled, cached or loaded at run time.
+tests/test_crba_aba.py checks them against n + 1 recursions, Pinocchio and inverse
+dynamics. The binding checks the memory it is given; nothing is compiled, cached or loaded
+at run time.
 """
 
 from __future__ import annotations

@@ -90,7 +90,6 @@ def crba_row(C, k, A, G, pl, q, armature, Mq, W):
     n = q.shape[0]
     floating = pl.Gb is not None
     o = 6 if floating else 0
-    nv = n + o
     parent = pl.parent
     for j in range(n):
         W.q[j, 0] = q[j]
