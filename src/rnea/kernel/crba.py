@@ -44,11 +44,22 @@ def _rotate3(R, X):
             for i in range(3) for j in range(3)]
 
 
+def _rotate3_symmetric(R, X):
+    """R^T X R for a symmetric X: the upper triangle, mirrored (exactly symmetric)."""
+    Y = _mul3(X, R)
+    o = [0.0] * 9
+    for i in range(3):
+        for j in range(i, 3):
+            o[3 * i + j] = o[3 * j + i] = R[i] * Y[j] + R[3 + i] * Y[3 + j] + R[6 + i] * Y[6 + j]
+    return o
+
+
 def congruence(T, r, I):
     """X^T I X (36, row-major) for lane r of T = [R | p] (12, B), X = Ad_T, and a symmetric
     I (36, row-major): with Ad_T = [[1, 0], [P, 1]] diag(R, R), P = [p]x, and
     I = [[A, B], [B^T, C]], [[1, -P], [0, 1]] I [[1, 0], [P, 1]] = [[A + BP + (BP)^T - PCP,
-    B - PC], [., C]], then each 3x3 block Y becomes R^T Y R."""
+    B - PC], [., C]], then each 3x3 block Y becomes R^T Y R (the diagonal blocks exactly
+    symmetric: A1 and C are)."""
     R = [T[0, r], T[1, r], T[2, r], T[4, r], T[5, r], T[6, r], T[8, r], T[9, r], T[10, r]]
     p0, p1, p2 = T[3, r], T[7, r], T[11, r]
     P = [0.0, -p2, p1, p2, 0.0, -p0, -p1, p0, 0.0]
@@ -58,10 +69,13 @@ def congruence(T, r, I):
     BP = _mul3(Bm, P)
     PC = _mul3(P, C)
     PCP = _mul3(PC, P)
-    A1 = [A[3 * a + b] + BP[3 * a + b] + BP[3 * b + a] - PCP[3 * a + b]
-          for a in range(3) for b in range(3)]
+    A1 = [0.0] * 9
+    for a in range(3):
+        for b in range(3):  # the upper triangle, mirrored
+            A1[3 * a + b] = (A1[3 * b + a] if b < a else
+                             A[3 * a + b] + BP[3 * a + b] + BP[3 * b + a] - PCP[3 * a + b])
     B1 = [Bm[e] - PC[e] for e in range(9)]
-    A2, B2, C2 = _rotate3(R, A1), _rotate3(R, B1), _rotate3(R, C)
+    A2, B2, C2 = _rotate3_symmetric(R, A1), _rotate3(R, B1), _rotate3_symmetric(R, C)
     o = [0.0] * 36
     for a in range(3):
         for b in range(3):
@@ -133,8 +147,8 @@ def crba_row(C, k, A, G, pl, q, armature, Mq, W):
                 Mq[e, row] = F[e]
     if floating:
         for a in range(6):
-            for b in range(6):
-                Mq[a, b] = Ic[0][6 * a + b]
+            for b in range(6):  # the upper triangle, mirrored
+                Mq[a, b] = Ic[0][6 * a + b if a < b else 6 * b + a]
 
 
 def mass_matrix_rows(C, k, A, G, Ttip, parent, tip, q, armature, Mq, Gb=None):

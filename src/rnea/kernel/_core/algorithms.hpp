@@ -51,11 +51,24 @@ RNEA_INLINE void rotate3(const double* R, const double* X, double* o) {
             o[3 * i + j] = R[i] * Y[j] + R[3 + i] * Y[3 + j] + R[6 + i] * Y[6 + j];
 }
 
+// o (3x3) = R^T X R for a symmetric X: the upper triangle, mirrored (exactly symmetric).
+RNEA_INLINE void rotate3_symmetric(const double* R, const double* X, double* o) {
+    double Y[9];  // X R
+    mul3(X, R, Y);
+    RNEA_UNROLL
+    for (int i = 0; i < 3; ++i)
+        RNEA_UNROLL
+        for (int j = i; j < 3; ++j) {
+            o[3 * i + j] = R[i] * Y[j] + R[3 + i] * Y[3 + j] + R[6 + i] * Y[6 + j];
+            o[3 * j + i] = o[3 * i + j];
+        }
+}
+
 // o (6x6) = Ad_T^T I Ad_T for lane r of T = [R | p] and a symmetric I (6x6, row-major),
 // Featherstone's X^T I X: the inertia I of {i} seen in the parent's frame. With
 // Ad_T = [[1, 0], [P, 1]] diag(R, R), P = [p]x, and I = [[A, B], [B^T, C]]:
 // [[1, -P], [0, 1]] I [[1, 0], [P, 1]] = [[A + BP + (BP)^T - PCP, B - PC], [., C]],
-// then each block X becomes R^T X R.
+// then each block X becomes R^T X R (the diagonal blocks exactly symmetric: A1 and C are).
 RNEA_INLINE void congruence(const double* RNEA_RESTRICT T, int r, const double* I, double* o) {
     const double R[9] = {T[0 * B + r], T[1 * B + r], T[2 * B + r],
                          T[4 * B + r], T[5 * B + r], T[6 * B + r],
@@ -80,13 +93,14 @@ RNEA_INLINE void congruence(const double* RNEA_RESTRICT T, int r, const double* 
     for (int a = 0; a < 3; ++a)
         RNEA_UNROLL
         for (int b = 0; b < 3; ++b) {
-            A1[3 * a + b] = A[3 * a + b] + BP[3 * a + b] + BP[3 * b + a] - PCP[3 * a + b];
+            A1[3 * a + b] = b < a ? A1[3 * b + a]  // the upper triangle, mirrored
+                                  : A[3 * a + b] + BP[3 * a + b] + BP[3 * b + a] - PCP[3 * a + b];
             B1[3 * a + b] = Bm[3 * a + b] - PC[3 * a + b];
         }
     double A2[9], B2[9], C2[9];
-    rotate3(R, A1, A2);
+    rotate3_symmetric(R, A1, A2);
     rotate3(R, B1, B2);
-    rotate3(R, C, C2);
+    rotate3_symmetric(R, C, C2);
     RNEA_UNROLL
     for (int a = 0; a < 3; ++a)
         RNEA_UNROLL
@@ -249,7 +263,8 @@ RNEA_INLINE void crba_lanes(const Chain& m, const double* armature, AlgoWork& A,
     if (floating)
         for (int r = 0; r < nl; ++r)
             for (int a = 0; a < 6; ++a)
-                for (int b = 0; b < 6; ++b) out[r][a * nv + b] = A.Ii(0)[(6 * a + b) * B + r];
+                for (int b = 0; b < 6; ++b)  // the upper triangle, mirrored
+                    out[r][a * nv + b] = A.Ii(0)[(a < b ? 6 * a + b : 6 * b + a) * B + r];
 }
 
 // F (6, B) += -ad_V^T (G V) (the velocity-product wrench) for each lane's V; I = G.
