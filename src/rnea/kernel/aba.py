@@ -11,7 +11,7 @@ base), in the kernel's conventions (see :mod:`rnea.kernel.reference` and
     pass 2, i = n .. 1 (inward):
         U_i = I^A_i S_i,   D_i = S_i^T U_i + armature_i
         u_i = tau_i - friction_i(qd_i) - S_i^T p^A_i
-        I^a = I^A_i - U_i U_i^T / D_i,   p^a = p^A_i + I^a c_i + U_i u_i / D_i
+        I^a = I^A_i - (U_i / D_i) U_i^T,   p^a = p^A_i + I^a c_i + U_i u_i / D_i
         I^A_lambda(i) += X_i^T I^a X_i,   p^A_lambda(i) += X_i^T p^a
     pass 3, i = 1 .. n (outward), a_0 = the base's acceleration (0, -gravity):
         a'_i = X_i a_lambda(i) + c_i,   qdd_i = (u_i - U_i^T a'_i) / D_i,
@@ -38,7 +38,7 @@ from math import sqrt
 import numpy as np
 
 from . import reference as ref
-from .crba import congruence, transforms
+from .crba import congruence, sym, transforms
 
 
 def _bias(inertia, Gi, V, F):
@@ -66,7 +66,7 @@ def _solve6(I, y):
         d = sqrt(s)
         L[6 * j + j] = d
         for i in range(j + 1, 6):
-            t = I[6 * i + j]
+            t = I[sym(i, j)]
             for p in range(j):
                 t -= L[6 * i + p] * L[6 * j + p]
             L[6 * i + j] = t / d
@@ -153,7 +153,8 @@ def forward_row(C, k, A, G, pl, Ttip, q, qd, tau, vdot0, ftip, fext, armature, v
     tw = ref._ad_t_transpose(T[n + 1], 0, *[W.F[n + 1, e, 0] for e in range(6)])
     for e in range(6):
         pA[pl.tip + 1][e] += tw[e]
-    u = [tau[o + j] - ref.friction_torque(viscous[j], coulomb[j], vscale[j], qd[j])
+    u = [tau[o + j] - (viscous[j] * qd[j] if coulomb[j] == 0.0 else  # as the core: no tanh
+                       ref.friction_torque(viscous[j], coulomb[j], vscale[j], qd[j]))
          for j in range(n)]
     for j in range(n):
         if not q[j] - q[j] == 0.0:  # not finite
@@ -165,8 +166,9 @@ def forward_row(C, k, A, G, pl, Ttip, q, qd, tau, vdot0, ftip, fext, armature, v
         j = i - 1
         p = parent[j] + 1
         a, I, pi = A[j], IA[i], pA[i]
-        Uj = [I[6 * x] * a[0] + I[6 * x + 1] * a[1] + I[6 * x + 2] * a[2] + I[6 * x + 3] * a[3]
-              + I[6 * x + 4] * a[4] + I[6 * x + 5] * a[5] for x in range(6)]
+        Uj = [I[sym(x, 0)] * a[0] + I[sym(x, 1)] * a[1] + I[sym(x, 2)] * a[2]
+              + I[sym(x, 3)] * a[3] + I[sym(x, 4)] * a[4] + I[sym(x, 5)] * a[5]
+              for x in range(6)]
         Dj = (a[0] * Uj[0] + a[1] * Uj[1] + a[2] * Uj[2] + a[3] * Uj[3] + a[4] * Uj[4]
               + a[5] * Uj[5] + armature[j])
         u[j] = u[j] - (a[0] * pi[0] + a[1] * pi[1] + a[2] * pi[2] + a[3] * pi[3]
@@ -175,12 +177,17 @@ def forward_row(C, k, A, G, pl, Ttip, q, qd, tau, vdot0, ftip, fext, armature, v
             return False
         U[j], D[j] = Uj, Dj
         if p or floating:
-            Ia = [I[6 * x + y] - Uj[x] * Uj[y] / Dj for x in range(6) for y in range(6)]
+            UD = [Uj[x] / Dj for x in range(6)]
+            Ia = [0.0] * 36
+            for x in range(6):
+                for y in range(x, 6):  # the upper triangle
+                    Ia[6 * x + y] = I[6 * x + y] - UD[x] * Uj[y]
             ud = u[j] / Dj
             ci = c[i]
-            pa = [pi[x] + (Ia[6 * x] * ci[0] + Ia[6 * x + 1] * ci[1] + Ia[6 * x + 2] * ci[2]
-                           + Ia[6 * x + 3] * ci[3] + Ia[6 * x + 4] * ci[4]
-                           + Ia[6 * x + 5] * ci[5]) + Uj[x] * ud for x in range(6)]
+            pa = [pi[x] + (Ia[sym(x, 0)] * ci[0] + Ia[sym(x, 1)] * ci[1]
+                           + Ia[sym(x, 2)] * ci[2] + Ia[sym(x, 3)] * ci[3]
+                           + Ia[sym(x, 4)] * ci[4] + Ia[sym(x, 5)] * ci[5]) + Uj[x] * ud
+                  for x in range(6)]
             xo = congruence(T[i], 0, Ia)
             IA[p] = [IA[p][e] + xo[e] for e in range(36)]
             w = ref._ad_t_transpose(T[i], 0, *pa)

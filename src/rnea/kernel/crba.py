@@ -31,6 +31,12 @@ import numpy as np
 from .reference import _ad_t_transpose, _sincos_lanes, plan, workspace
 
 
+def sym(a, b):
+    """Where entry (a, b) of a symmetric 6x6 is read: its upper triangle (column >= row),
+    the only part written and read (as in the core)."""
+    return 6 * a + b if a <= b else 6 * b + a
+
+
 def _mul3(a, b):
     """a b for 3x3 a, b (row-major, 9)."""
     return [a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j] + a[3 * i + 2] * b[6 + j]
@@ -42,6 +48,28 @@ def _rotate3(R, X):
     Y = _mul3(X, R)
     return [R[i] * Y[j] + R[3 + i] * Y[3 + j] + R[6 + i] * Y[6 + j]
             for i in range(3) for j in range(3)]
+
+
+def _times_cross(X, p0, p1, p2):
+    """X [p]x for 3x3 X (row-major, 9), [p]x = [[0, -p2, p1], [p2, 0, -p0], [-p1, p0, 0]]."""
+    o = [0.0] * 9
+    for i in range(3):
+        x0, x1, x2 = X[3 * i], X[3 * i + 1], X[3 * i + 2]
+        o[3 * i] = x1 * p2 - x2 * p1
+        o[3 * i + 1] = x2 * p0 - x0 * p2
+        o[3 * i + 2] = x0 * p1 - x1 * p0
+    return o
+
+
+def _cross_times(p0, p1, p2, X):
+    """[p]x X for 3x3 X (row-major, 9)."""
+    o = [0.0] * 9
+    for j in range(3):
+        x0, x1, x2 = X[j], X[3 + j], X[6 + j]
+        o[j] = p1 * x2 - p2 * x1
+        o[3 + j] = p2 * x0 - p0 * x2
+        o[6 + j] = p0 * x1 - p1 * x0
+    return o
 
 
 def _rotate3_symmetric(R, X):
@@ -62,13 +90,12 @@ def congruence(T, r, I):
     symmetric: A1 and C are)."""
     R = [T[0, r], T[1, r], T[2, r], T[4, r], T[5, r], T[6, r], T[8, r], T[9, r], T[10, r]]
     p0, p1, p2 = T[3, r], T[7, r], T[11, r]
-    P = [0.0, -p2, p1, p2, 0.0, -p0, -p1, p0, 0.0]
-    A = [I[6 * a + b] for a in range(3) for b in range(3)]
+    A = [I[sym(a, b)] for a in range(3) for b in range(3)]
     Bm = [I[6 * a + 3 + b] for a in range(3) for b in range(3)]
-    C = [I[6 * (3 + a) + 3 + b] for a in range(3) for b in range(3)]
-    BP = _mul3(Bm, P)
-    PC = _mul3(P, C)
-    PCP = _mul3(PC, P)
+    C = [I[sym(3 + a, 3 + b)] for a in range(3) for b in range(3)]
+    BP = _times_cross(Bm, p0, p1, p2)
+    PC = _cross_times(p0, p1, p2, C)
+    PCP = _times_cross(PC, p0, p1, p2)
     A1 = [0.0] * 9
     for a in range(3):
         for b in range(3):  # the upper triangle, mirrored
@@ -81,7 +108,7 @@ def congruence(T, r, I):
         for b in range(3):
             o[6 * a + b] = A2[3 * a + b]
             o[6 * a + 3 + b] = B2[3 * a + b]
-            o[6 * (3 + a) + b] = B2[3 * b + a]
+            o[6 * (3 + a) + b] = 0.0  # the lower triangle is not used
             o[6 * (3 + a) + 3 + b] = C2[3 * a + b]
     return o
 
@@ -109,7 +136,7 @@ def crba_row(C, k, A, G, pl, q, armature, Mq, W):
         W.q[j, 0] = q[j]
     transforms(C, k, pl, W)
     T = W.T
-    Ic = [None] * (n + 1)  # I^c per slot, 36 row-major; slot 0 the floating base
+    Ic = [None] * (n + 1)  # I^c per slot, 36 row-major (upper triangle); 0 a floating base
     for j in range(n):
         Ic[j + 1] = [float(x) for x in G[j].ravel()]
     if floating:
@@ -124,8 +151,8 @@ def crba_row(C, k, A, G, pl, q, armature, Mq, W):
         a = A[j]
         I = Ic[j + 1]
         row = o + j
-        F = [I[6 * x] * a[0] + I[6 * x + 1] * a[1] + I[6 * x + 2] * a[2] + I[6 * x + 3] * a[3]
-             + I[6 * x + 4] * a[4] + I[6 * x + 5] * a[5] for x in range(6)]
+        F = [I[sym(x, 0)] * a[0] + I[sym(x, 1)] * a[1] + I[sym(x, 2)] * a[2]
+             + I[sym(x, 3)] * a[3] + I[sym(x, 4)] * a[4] + I[sym(x, 5)] * a[5] for x in range(6)]
         Mq[row, row] = (a[0] * F[0] + a[1] * F[1] + a[2] * F[2] + a[3] * F[3] + a[4] * F[4]
                         + a[5] * F[5] + armature[j])
         root = j

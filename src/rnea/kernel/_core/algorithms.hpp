@@ -31,6 +31,11 @@
 
 namespace rnea {
 
+// The 6x6 inertias (symmetric) are stored row-major in 36 slots, of which only the upper
+// triangle (column >= row) is written and read: entry (a, b) is at sym(a, b).
+constexpr int sym(int a, int b) { return a <= b ? 6 * a + b : 6 * b + a; }
+constexpr bool upper(int e) { return e % 6 >= e / 6; }
+
 // o (3x3) = a b, row-major.
 RNEA_INLINE void mul3(const double* a, const double* b, double* o) {
     RNEA_UNROLL
@@ -49,6 +54,28 @@ RNEA_INLINE void rotate3(const double* R, const double* X, double* o) {
         RNEA_UNROLL
         for (int j = 0; j < 3; ++j)
             o[3 * i + j] = R[i] * Y[j] + R[3 + i] * Y[3 + j] + R[6 + i] * Y[6 + j];
+}
+
+// o (3x3) = X [p]x, row-major ([p]x = [[0, -p2, p1], [p2, 0, -p0], [-p1, p0, 0]]).
+RNEA_INLINE void times_cross(const double* X, double p0, double p1, double p2, double* o) {
+    RNEA_UNROLL
+    for (int i = 0; i < 3; ++i) {
+        const double x0 = X[3 * i], x1 = X[3 * i + 1], x2 = X[3 * i + 2];
+        o[3 * i] = x1 * p2 - x2 * p1;
+        o[3 * i + 1] = x2 * p0 - x0 * p2;
+        o[3 * i + 2] = x0 * p1 - x1 * p0;
+    }
+}
+
+// o (3x3) = [p]x X, row-major.
+RNEA_INLINE void cross_times(double p0, double p1, double p2, const double* X, double* o) {
+    RNEA_UNROLL
+    for (int j = 0; j < 3; ++j) {
+        const double x0 = X[j], x1 = X[3 + j], x2 = X[6 + j];
+        o[j] = p1 * x2 - p2 * x1;
+        o[3 + j] = p2 * x0 - p0 * x2;
+        o[6 + j] = p0 * x1 - p1 * x0;
+    }
 }
 
 // o (3x3) = R^T X R for a symmetric X: the upper triangle, mirrored (exactly symmetric).
@@ -74,20 +101,19 @@ RNEA_INLINE void congruence(const double* RNEA_RESTRICT T, int r, const double* 
                          T[4 * B + r], T[5 * B + r], T[6 * B + r],
                          T[8 * B + r], T[9 * B + r], T[10 * B + r]};
     const double p0 = T[3 * B + r], p1 = T[7 * B + r], p2 = T[11 * B + r];
-    const double P[9] = {0.0, -p2, p1, p2, 0.0, -p0, -p1, p0, 0.0};
     double A[9], Bm[9], C[9];
     RNEA_UNROLL
     for (int a = 0; a < 3; ++a)
         RNEA_UNROLL
         for (int b = 0; b < 3; ++b) {
-            A[3 * a + b] = I[6 * a + b];
+            A[3 * a + b] = I[sym(a, b)];
             Bm[3 * a + b] = I[6 * a + 3 + b];
-            C[3 * a + b] = I[6 * (3 + a) + 3 + b];
+            C[3 * a + b] = I[sym(3 + a, 3 + b)];
         }
     double BP[9], PC[9], PCP[9];
-    mul3(Bm, P, BP);
-    mul3(P, C, PC);
-    mul3(PC, P, PCP);
+    times_cross(Bm, p0, p1, p2, BP);
+    cross_times(p0, p1, p2, C, PC);
+    times_cross(PC, p0, p1, p2, PCP);
     double A1[9], B1[9];
     RNEA_UNROLL
     for (int a = 0; a < 3; ++a)
@@ -105,9 +131,9 @@ RNEA_INLINE void congruence(const double* RNEA_RESTRICT T, int r, const double* 
     for (int a = 0; a < 3; ++a)
         RNEA_UNROLL
         for (int b = 0; b < 3; ++b) {
-            o[6 * a + b] = A2[3 * a + b];
+            o[6 * a + b] = A2[3 * a + b];  // the lower triangle is not used
             o[6 * a + 3 + b] = B2[3 * a + b];
-            o[6 * (3 + a) + b] = B2[3 * b + a];
+            o[6 * (3 + a) + b] = 0.0;
             o[6 * (3 + a) + 3 + b] = C2[3 * a + b];
         }
 }
@@ -163,6 +189,7 @@ RNEA_INLINE void transforms_lanes(const Chain& m, Workspace& W, int nl, bool pos
 // I (36, B) = G on lanes 0..nl-1.
 RNEA_INLINE void set_inertia(const double* G, double* RNEA_RESTRICT I, int nl) {
     for (int e = 0; e < 36; ++e) {
+        if (!upper(e)) continue;
         const double g = G[e];
         double* out = I + e * B;
         for (int r = 0; r < nl; ++r) out[r] = g;
@@ -176,10 +203,11 @@ RNEA_INLINE void push_inertia(const double* RNEA_RESTRICT T, const double* RNEA_
     for (int r = 0; r < nl; ++r) {
         double x[36], o[36];
         RNEA_UNROLL
-        for (int e = 0; e < 36; ++e) x[e] = Ii[e * B + r];
+        for (int e = 0; e < 36; ++e) x[e] = upper(e) ? Ii[e * B + r] : 0.0;
         congruence(T, r, x, o);
         RNEA_UNROLL
-        for (int e = 0; e < 36; ++e) Ip[e * B + r] += o[e];
+        for (int e = 0; e < 36; ++e)
+            if (upper(e)) Ip[e * B + r] += o[e];
     }
 }
 
@@ -216,9 +244,10 @@ RNEA_INLINE void crba_lanes(const Chain& m, const double* armature, AlgoWork& A,
             double f[6];
             RNEA_UNROLL
             for (int x = 0; x < 6; ++x) {
-                const double* g = Ic + 6 * x * B + r;
-                f[x] = g[0] * a[0] + g[B] * a[1] + g[2 * B] * a[2] + g[3 * B] * a[3] +
-                       g[4 * B] * a[4] + g[5 * B] * a[5];
+                const double* g = Ic + r;
+                f[x] = g[sym(x, 0) * B] * a[0] + g[sym(x, 1) * B] * a[1] +
+                       g[sym(x, 2) * B] * a[2] + g[sym(x, 3) * B] * a[3] +
+                       g[sym(x, 4) * B] * a[4] + g[sym(x, 5) * B] * a[5];
                 F[x * B + r] = f[x];
             }
             out[r][row * nv + row] = a[0] * f[0] + a[1] * f[1] + a[2] * f[2] + a[3] * f[3] +
@@ -323,8 +352,8 @@ RNEA_INLINE void velocity_lanes(const double* RNEA_RESTRICT Ti, const double* RN
 
 // One link's step of the ABA's second pass on lanes 0..nl-1: U = I^A S, D = S . U +
 // armature, u = u - S . p^A (u holding tau - friction), ok &= D > 0; and, when it has a
-// parent (or the floating base), I^a = I^A - U U^T / D, p^a = p^A + I^a c + U u / D
-// pushed as X^T I^a X and X^T p^a.
+// parent (or the floating base), I^a = I^A - (U / D) U^T (its upper triangle, mirrored),
+// p^a = p^A + I^a c + U u / D pushed as X^T I^a X and X^T p^a.
 template <bool PUSH>
 RNEA_INLINE void articulate_lanes(const double* RNEA_RESTRICT a, double arm,
                                   const double* RNEA_RESTRICT Ti, const double* RNEA_RESTRICT Ii,
@@ -336,14 +365,13 @@ RNEA_INLINE void articulate_lanes(const double* RNEA_RESTRICT a, double arm,
     for (int r = 0; r < nl; ++r) {
         double I[36], U[6], p[6];
         RNEA_UNROLL
-        for (int e = 0; e < 36; ++e) I[e] = Ii[e * B + r];
+        for (int e = 0; e < 36; ++e) I[e] = upper(e) ? Ii[e * B + r] : 0.0;
         RNEA_UNROLL
         for (int e = 0; e < 6; ++e) p[e] = pi[e * B + r];
         RNEA_UNROLL
         for (int x = 0; x < 6; ++x) {
-            const double* g = I + 6 * x;
-            U[x] = g[0] * a[0] + g[1] * a[1] + g[2] * a[2] + g[3] * a[3] + g[4] * a[4] +
-                   g[5] * a[5];
+            U[x] = I[sym(x, 0)] * a[0] + I[sym(x, 1)] * a[1] + I[sym(x, 2)] * a[2] +
+                   I[sym(x, 3)] * a[3] + I[sym(x, 4)] * a[4] + I[sym(x, 5)] * a[5];
             Uo[x * B + r] = U[x];
         }
         const double D = a[0] * U[0] + a[1] * U[1] + a[2] * U[2] + a[3] * U[3] + a[4] * U[4] +
@@ -354,25 +382,29 @@ RNEA_INLINE void articulate_lanes(const double* RNEA_RESTRICT a, double arm,
         uo[r] = u;
         ok[r] = D > 0.0 ? ok[r] : 0.0;
         if (PUSH) {
-            double Ia[36], pa[6], o[36], w[6];
+            double Ia[36], pa[6], o[36], w[6], UD[6];
+            RNEA_UNROLL
+            for (int x = 0; x < 6; ++x) UD[x] = U[x] / D;
             RNEA_UNROLL
             for (int x = 0; x < 6; ++x)
                 RNEA_UNROLL
-                for (int y = 0; y < 6; ++y) Ia[6 * x + y] = I[6 * x + y] - U[x] * U[y] / D;
+                for (int y = 0; y < 6; ++y)  // the upper triangle
+                    Ia[6 * x + y] = y >= x ? I[6 * x + y] - UD[x] * U[y] : 0.0;
             const double ud = u / D;
             double c[6];
             RNEA_UNROLL
             for (int e = 0; e < 6; ++e) c[e] = ci[e * B + r];
             RNEA_UNROLL
             for (int x = 0; x < 6; ++x) {
-                const double* g = Ia + 6 * x;
-                pa[x] = p[x] + (g[0] * c[0] + g[1] * c[1] + g[2] * c[2] + g[3] * c[3] +
-                                g[4] * c[4] + g[5] * c[5]) +
+                pa[x] = p[x] + (Ia[sym(x, 0)] * c[0] + Ia[sym(x, 1)] * c[1] +
+                                Ia[sym(x, 2)] * c[2] + Ia[sym(x, 3)] * c[3] +
+                                Ia[sym(x, 4)] * c[4] + Ia[sym(x, 5)] * c[5]) +
                         U[x] * ud;
             }
             congruence(Ti, r, Ia, o);
             RNEA_UNROLL
-            for (int e = 0; e < 36; ++e) Ip[e * B + r] += o[e];
+            for (int e = 0; e < 36; ++e)
+                if (upper(e)) Ip[e * B + r] += o[e];
             ad_t_transpose(Ti, r, pa, w);
             RNEA_UNROLL
             for (int e = 0; e < 6; ++e) pp[e * B + r] += w[e];
@@ -395,7 +427,7 @@ RNEA_INLINE bool solve6(const double* RNEA_RESTRICT Iw, int r, const double* y, 
         L[6 * j + j] = d;
         RNEA_UNROLL
         for (int i = j + 1; i < 6; ++i) {
-            double t = Iw[(6 * i + j) * B + r];
+            double t = Iw[sym(i, j) * B + r];
             RNEA_UNROLL
             for (int p = 0; p < j; ++p) t -= L[6 * i + p] * L[6 * j + p];
             L[6 * i + j] = t / d;
@@ -480,8 +512,13 @@ RNEA_INLINE void aba_lanes(const Chain& m, const JointTerms& jt, AlgoWork& A, in
         const double vis = jt.viscous[j], cou = jt.coulomb[j], vs = jt.vscale[j];
         const double *tau = W.tau + j * B, *qd = W.qd + j * B;
         double* u = A.u + j * B;
-        RNEA_SCALAR_LIBM
-        for (int r = 0; r < nl; ++r) u[r] = tau[r] - friction(vis, cou, vs, qd[r]);
+        if (cou == 0.0) {  // no Coulomb term: no tanh call (a tenth of a row's time)
+            RNEA_LANES
+            for (int r = 0; r < nl; ++r) u[r] = tau[r] - vis * qd[r];
+        } else {
+            RNEA_SCALAR_LIBM
+            for (int r = 0; r < nl; ++r) u[r] = tau[r] - friction(vis, cou, vs, qd[r]);
+        }
     }
     // A non-finite q fails the row, as the Cholesky factor of M(q) did (x - x is 0 for
     // finite x only).
