@@ -12,10 +12,13 @@ load average is printed with the results. Nothing is asserted: the report says f
 target whether it is met. References that are not installed are skipped with a note:
 Pinocchio (pip package ``pin``), Modern Robotics (``modern_robotics``), polars, pandas.
 
-The parts (``--only``): kernel, trees (a 32-joint humanoid URDF), install (with
---fresh-venv), first-use, e2e, formats, dumps, memory, startup, progress, regressor.
+The parts (``--only``): kernel, algorithms (M by the CRBA, forward dynamics by the ABA and
+a 10 s simulation, vs inverse dynamics and Pinocchio), trees (a 32-joint humanoid URDF),
+install (with --fresh-venv), first-use, e2e, formats, dumps, memory, startup, progress,
+regressor.
 Modules: common (timing, launching, the Report), data (input files), references
-(Pinocchio, Modern Robotics, the I/O floor), kernel, trees, end_to_end, first_use.
+(Pinocchio, Modern Robotics, the I/O floor), kernel, algorithms, trees, end_to_end,
+first_use.
 """
 
 from __future__ import annotations
@@ -32,11 +35,11 @@ if __package__ in (None, ""):
     __package__ = "benchmarks"
 
 import rnea
-from benchmarks import end_to_end, first_use, kernel, regressor, trees
+from benchmarks import algorithms, end_to_end, first_use, kernel, regressor, trees
 from benchmarks.common import ROOT, CommandFailed, Report, have
 
-PARTS = ["kernel", "trees", "install", "first-use", "e2e", "formats", "dumps", "memory", "startup",
-         "progress", "regressor"]
+PARTS = ["kernel", "algorithms", "trees", "install", "first-use", "e2e", "formats", "dumps",
+         "memory", "startup", "progress", "regressor"]
 PARTS += ["derivatives"]  # benchmarks/derivatives.py
 
 
@@ -84,6 +87,8 @@ def main(argv=None):
           f"({cpu_name()}), CLI threads {a.threads}, load average {load[0]:.1f}")
     steps = [
         ("kernel", lambda: kernel.bench_kernel(rep, model, a.rows, threads)),
+        ("algorithms", lambda: algorithms.bench_algorithms(
+            rep, model, 50_000 if a.quick else 200_000, a.threads)),
         ("trees", lambda: trees.bench_trees(rep, a.rows // 5, threads)),
         ("derivatives", lambda: __import__("benchmarks.derivatives").derivatives.bench_derivatives(rep, model, min(a.rows, 100_000), threads)),  # noqa: E501
         # first-use measures the install itself when it makes fresh venvs.
