@@ -56,7 +56,8 @@ def newton_euler(constants, q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd, F, dum
 
 
 def mass_matrix(constants, q, armature, Mq, threads: int, Gb=None):
-    """Mq (N, n, n) = M(q) + diag(armature), as :func:`rnea.kernel.mass_matrix_rows`; with
+    """Mq (N, n, n) = M(q) + diag(armature) by the CRBA, as
+    :func:`rnea.kernel.crba.mass_matrix_rows` (the same bits); with
     a floating base of inertia Gb (6, 6) in {b}, (N, n+6, n+6), the base first."""
     if Gb is None:
         _core.mass_matrix(*constants, q, armature, Mq, threads)
@@ -78,7 +79,7 @@ def floating_newton_euler(constants, Gb, q, qd, qdd, base, ftip, fext, tau, T, V
 def floating_forward_dynamics(constants, Gb, q, qd, tau, base, ftip, fext, armature, viscous,
                               coulomb, vscale, qdd, ok, threads: int):
     """(Vdot_b, qdd) (N, n + 6) from tau (N, n + 6), ok (N,) uint8: as
-    :func:`rnea.kernel.forward_dynamics_rows` with a floating base."""
+    :func:`rnea.kernel.aba.forward_dynamics_rows` (the ABA) with a floating base."""
     _core.floating_forward_dynamics(*constants, Gb, q, qd, tau, base.pose, base.twist, base.g,
                                     _ZERO6, ftip, fext, armature, viscous, coulomb, vscale, qdd,
                                     ok, threads)
@@ -86,14 +87,14 @@ def floating_forward_dynamics(constants, Gb, q, qd, tau, base, ftip, fext, armat
 
 def forward_dynamics(constants, q, qd, tau, vdot0, ftip, fext, armature, viscous, coulomb,
                      vscale, qdd, ok, threads: int):
-    """qdd (N, n), ok (N,) uint8: as :func:`rnea.kernel.forward_dynamics_rows`."""
+    """qdd (N, n), ok (N,) uint8: as :func:`rnea.kernel.aba.forward_dynamics_rows` (the ABA)."""
     _core.forward_dynamics(*constants, q, qd, tau, vdot0, ftip, fext, armature, viscous,
                            coulomb, vscale, qdd, ok, threads)
 
 
 def simulate(constants, t, tau, ftip, fext, vdot0, armature, viscous, coulomb, vscale, dt, q,
              qd, qdd):
-    """(status, row, time), filling q, qd, qdd (K, n): as :func:`rnea.kernel.simulate_rows`."""
+    """(status, row, time), filling q, qd, qdd (K, n): as :func:`rnea.kernel.aba.simulate_rows`."""
     return _core.simulate(*constants, t, tau, ftip, fext, vdot0, armature, viscous, coulomb,
                           vscale, float(dt), q, qd, qdd)
 
@@ -101,7 +102,7 @@ def simulate(constants, t, tau, ftip, fext, vdot0, armature, viscous, coulomb, v
 def simulate_floating(constants, Gb, t, tau, ftip, fext, vdot0, g, armature, viscous, coulomb,
                       vscale, dt, pose, twist, q, qd, acc):
     """(status, row, time), filling pose, twist, q, qd from row 1 and acc: as
-    :func:`rnea.kernel.simulate_floating_rows`."""
+    :func:`rnea.kernel.aba.simulate_floating_rows`."""
     return _core.simulate_floating(*constants, Gb, t, tau, ftip, fext, vdot0, g, armature,
                                    viscous, coulomb, vscale, float(dt), pose, twist, q, qd,
                                    acc)

@@ -43,6 +43,12 @@ any link into its parent. With V_b = 0, dV_b = 0 and the identity pose, Vdot_0 i
 (0, -g) exactly and the joint torques are the fixed base's bits. The mass matrix and
 forward dynamics take the n + 6 coordinates (V_b, qd), the base first.
 
+M(q), forward dynamics and simulate here (:func:`mass_matrix_rows`,
+:func:`forward_dynamics_rows`, :func:`simulate_rows`, :func:`simulate_floating_rows`) are n + 1
+recursions per row and a Cholesky solve: the definitions, kept as the tests' independent check
+of the composite-rigid-body and articulated-body algorithms that rnea computes them with
+(:mod:`rnea.kernel.crba`, :mod:`rnea.kernel.aba`, and the core's algorithms.hpp).
+
 The source is plain Python on scalars (one row, "lane", at a time in each loop) so that it
 reads like the equations. It is the reference: interpreted (for a handful of rows, in the
 tests, by ``compiled=False``, and on sympy symbols in :mod:`rnea.symbolic`), and ported

@@ -1,4 +1,4 @@
-// Ports of kernel.py's drivers, operation for operation. The bodies (*_body) are inlined,
+// Ports of kernel.py's drivers (and of crba.py's and aba.py's), operation for operation. The bodies (*_body) are inlined,
 // with the kernel (kernel.hpp), into one set of entry points per ISA (RNEA_ISA_SETS);
 // the best set the CPU runs is chosen once, when the module loads.
 #include "drivers.hpp"

@@ -1,5 +1,5 @@
 // The drivers over trajectory rows: the spans of the recursion (tau and dumps) and the
-// quantities derived from it (kernel.py's mass_matrix_rows, forward_dynamics_rows,
+// quantities derived from it (crba.py's mass_matrix_rows, aba.py's forward_dynamics_rows,
 // simulate_rows), each split over threads. Shapes as in kernel.py; arrays C-contiguous.
 #pragma once
 
@@ -49,10 +49,11 @@ struct JointTerms {
 // floating base, link 0 the base: T_{b,s}, V_b, Vdot_0, F_b).
 void newton_euler(const Rows& rows, double* tau, bool dump, double* T, double* V, double* Vd,
                   double* F, int threads);
-// Mq (N, nv, nv) = M(q) + diag(armature).
+// Mq (N, nv, nv) = M(q) + diag(armature), by the CRBA (algorithms.hpp).
 void mass_matrix(const Rows& rows, const double* armature, double* Mq, int threads);
-// qdd (N, nv) from (q, qd, tau = rows.qdd (N, nv), ftip, fext); ok[r] = 0 and qdd[r] = NaN
-// where M is not positive definite.
+// qdd (N, nv) from (q, qd, tau = rows.qdd (N, nv), ftip, fext) by the ABA; ok[r] = 0 and
+// qdd[r] = NaN where it fails (a D_i <= 0, a base's I^A not positive definite, q not
+// finite: where M is not positive definite).
 void forward_dynamics(const Rows& rows, const JointTerms& jt, double* qdd, uint8_t* ok,
                       int threads);
 

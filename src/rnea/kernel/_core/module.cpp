@@ -239,7 +239,8 @@ NB_MODULE(_core, m) {
           },
           "C"_a, "k"_a, "A"_a, "G"_a, "Ttip"_a, "parent"_a, "tip"_a, "Gb"_a, "q"_a,
           "armature"_a, "Mq"_a, "threads"_a,
-          "Mq (N, n + 6, n + 6) = M(q) + diag(0, armature), the base's body twist first.");
+          "Mq (N, n + 6, n + 6) = M(q) + diag(0, armature) by the CRBA, the base's body twist\n"
+          "first.");
 
     m.def("floating_forward_dynamics",
           [](In C, In k, In A, In G, In Ttip, In parent, int tip, In Gb, In q, In qd, In tau,
@@ -259,8 +260,8 @@ NB_MODULE(_core, m) {
           "C"_a, "k"_a, "A"_a, "G"_a, "Ttip"_a, "parent"_a, "tip"_a, "Gb"_a, "q"_a, "qd"_a,
           "tau"_a, "pose"_a, "twist"_a, "g"_a, "vdot0"_a, "ftip"_a, "fext"_a.none(), "armature"_a,
           "viscous"_a, "coulomb"_a, "vscale"_a, "qdd"_a, "ok"_a, "threads"_a,
-          "A floating base: (Vdot_b, qdd) (N, n + 6) from tau (N, n + 6) (the wrench (m, f) on\n"
-          "{b} first), the base's pose (N, 7) and twist (N, 6), gravity g (3,) in {s}.");
+          "A floating base: (Vdot_b, qdd) (N, n + 6) by the ABA from tau (N, n + 6) (the wrench\n"
+          "(m, f) on {b} first), the base's pose (N, 7) and twist (N, 6), gravity g (3,) in {s}.");
 
     m.def("mass_matrix",
           [](In C, In k, In A, In G, In Ttip, In parent, int tip, In q, In armature, Out Mq,
@@ -282,7 +283,7 @@ NB_MODULE(_core, m) {
           },
           "C"_a, "k"_a, "A"_a, "G"_a, "Ttip"_a, "parent"_a, "tip"_a, "q"_a, "armature"_a,
           "Mq"_a, "threads"_a,
-          "Mq (N, n, n) = M(q) + diag(armature) for q (N, n).");
+          "Mq (N, n, n) = M(q) + diag(armature) for q (N, n), by the CRBA.");
 
     m.def("forward_dynamics",
           [](In C, In k, In A, In G, In Ttip, In parent, int tip, In q, In qd, In tau,
@@ -301,8 +302,8 @@ NB_MODULE(_core, m) {
           "C"_a, "k"_a, "A"_a, "G"_a, "Ttip"_a, "parent"_a, "tip"_a, "q"_a, "qd"_a, "tau"_a,
           "vdot0"_a, "ftip"_a, "fext"_a.none(), "armature"_a, "viscous"_a, "coulomb"_a,
           "vscale"_a, "qdd"_a, "ok"_a, "threads"_a,
-          "qdd (N, n) = (M + diag(armature))^-1 (tau - ID(q, qd, 0, ftip, fext) - friction(qd));\n"
-          "ok (N,) uint8 = 0 and qdd = NaN where M is not positive definite.");
+          "qdd (N, n) = (M + diag(armature))^-1 (tau - ID(q, qd, 0, ftip, fext) - friction(qd)) by\n"
+          "the ABA; ok (N,) uint8 = 0 and qdd = NaN where a D_i <= 0 or q is not finite.");
 
     m.def("simulate",
           [](In C, In k, In A, In G, In Ttip, In parent, int tip, In t, In tau, In ftip,
