@@ -39,10 +39,11 @@ constexpr bool upper(int e) { return e % 6 >= e / 6; }
 // o (3x3) = a b, row-major.
 RNEA_INLINE void mul3(const double* a, const double* b, double* o) {
     RNEA_UNROLL
-    for (int i = 0; i < 3; ++i)
+    for (int i = 0; i < 3; ++i) {
         RNEA_UNROLL
         for (int j = 0; j < 3; ++j)
             o[3 * i + j] = a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j] + a[3 * i + 2] * b[6 + j];
+    }
 }
 
 // o (3x3) = R^T X R, row-major.
@@ -50,10 +51,11 @@ RNEA_INLINE void rotate3(const double* R, const double* X, double* o) {
     double Y[9];  // X R
     mul3(X, R, Y);
     RNEA_UNROLL
-    for (int i = 0; i < 3; ++i)
+    for (int i = 0; i < 3; ++i) {
         RNEA_UNROLL
         for (int j = 0; j < 3; ++j)
             o[3 * i + j] = R[i] * Y[j] + R[3 + i] * Y[3 + j] + R[6 + i] * Y[6 + j];
+    }
 }
 
 // o (3x3) = X [p]x, row-major ([p]x = [[0, -p2, p1], [p2, 0, -p0], [-p1, p0, 0]]).
@@ -83,12 +85,13 @@ RNEA_INLINE void rotate3_symmetric(const double* R, const double* X, double* o) 
     double Y[9];  // X R
     mul3(X, R, Y);
     RNEA_UNROLL
-    for (int i = 0; i < 3; ++i)
+    for (int i = 0; i < 3; ++i) {
         RNEA_UNROLL
         for (int j = i; j < 3; ++j) {
             o[3 * i + j] = R[i] * Y[j] + R[3 + i] * Y[3 + j] + R[6 + i] * Y[6 + j];
             o[3 * j + i] = o[3 * i + j];
         }
+    }
 }
 
 // o (6x6) = Ad_T^T I Ad_T for lane r of T = [R | p] and a symmetric I (6x6, row-major),
@@ -103,32 +106,34 @@ RNEA_INLINE void congruence(const double* RNEA_RESTRICT T, int r, const double* 
     const double p0 = T[3 * B + r], p1 = T[7 * B + r], p2 = T[11 * B + r];
     double A[9], Bm[9], C[9];
     RNEA_UNROLL
-    for (int a = 0; a < 3; ++a)
+    for (int a = 0; a < 3; ++a) {
         RNEA_UNROLL
         for (int b = 0; b < 3; ++b) {
             A[3 * a + b] = I[sym(a, b)];
             Bm[3 * a + b] = I[6 * a + 3 + b];
             C[3 * a + b] = I[sym(3 + a, 3 + b)];
         }
+    }
     double BP[9], PC[9], PCP[9];
     times_cross(Bm, p0, p1, p2, BP);
     cross_times(p0, p1, p2, C, PC);
     times_cross(PC, p0, p1, p2, PCP);
     double A1[9], B1[9];
     RNEA_UNROLL
-    for (int a = 0; a < 3; ++a)
+    for (int a = 0; a < 3; ++a) {
         RNEA_UNROLL
         for (int b = 0; b < 3; ++b) {
             A1[3 * a + b] = b < a ? A1[3 * b + a]  // the upper triangle, mirrored
                                   : A[3 * a + b] + BP[3 * a + b] + BP[3 * b + a] - PCP[3 * a + b];
             B1[3 * a + b] = Bm[3 * a + b] - PC[3 * a + b];
         }
+    }
     double A2[9], B2[9], C2[9];
     rotate3_symmetric(R, A1, A2);
     rotate3(R, B1, B2);
     rotate3_symmetric(R, C, C2);
     RNEA_UNROLL
-    for (int a = 0; a < 3; ++a)
+    for (int a = 0; a < 3; ++a) {
         RNEA_UNROLL
         for (int b = 0; b < 3; ++b) {
             o[6 * a + b] = A2[3 * a + b];  // the lower triangle is not used
@@ -136,6 +141,7 @@ RNEA_INLINE void congruence(const double* RNEA_RESTRICT T, int r, const double* 
             o[6 * (3 + a) + b] = 0.0;
             o[6 * (3 + a) + 3 + b] = C2[3 * a + b];
         }
+    }
 }
 
 // The algorithms' workspace: the kernel's (q, qd, tau, T, V, Vd, F, X, Fe, Fb and its
@@ -386,10 +392,11 @@ RNEA_INLINE void articulate_lanes(const double* RNEA_RESTRICT a, double arm,
             RNEA_UNROLL
             for (int x = 0; x < 6; ++x) UD[x] = U[x] / D;
             RNEA_UNROLL
-            for (int x = 0; x < 6; ++x)
+            for (int x = 0; x < 6; ++x) {
                 RNEA_UNROLL
                 for (int y = 0; y < 6; ++y)  // the upper triangle
                     Ia[6 * x + y] = y >= x ? I[6 * x + y] - UD[x] * U[y] : 0.0;
+            }
             const double ud = u / D;
             double c[6];
             RNEA_UNROLL
