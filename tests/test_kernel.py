@@ -206,7 +206,8 @@ def test_rows_side_by_side_do_not_change_a_bit(N):
 
 
 def test_more_joints_than_lanes():
-    """A chain longer than LANES: M(q) takes its columns LANES at a time."""
+    """A chain longer than LANES: M(q) (by the CRBA) is the recursion's columns (taken
+    LANES at a time) to rounding."""
     model = random_chain(5, kernel.LANES + 6).model()
     n = model.n
     rng = np.random.default_rng(5)
@@ -215,7 +216,7 @@ def test_more_joints_than_lanes():
     for r in range(2):
         cols = rnea.inverse_dynamics(model, np.tile(q[r], (n, 1)), np.zeros((n, n)),
                                      np.eye(n), gravity=False, compiled=False)
-        assert np.array_equal(M[r], cols.T)
+        assert np.abs(M[r] - cols.T).max() <= 1e-12 * np.abs(cols).max()
     qdd = rng.uniform(-1, 1, (2, n))
     qd = rng.uniform(-1, 1, (2, n))
     tau = rnea.inverse_dynamics(model, q, qd, qdd, compiled=True)
