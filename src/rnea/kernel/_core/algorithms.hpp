@@ -237,8 +237,11 @@ RNEA_INLINE void crba_lanes(const Chain& m, const double* armature, AlgoWork& A,
         const int p = m.parent[i - 1] + 1;
         if (p || floating) push_inertia(W.Ti(i), A.Ii(i), A.Ii(p), nl);
     }
-    for (int r = 0; r < nl; ++r)
-        for (int e = 0; e < nv * nv; ++e) out[r][e] = 0.0;
+    bool chain = true;  // every pair of joints an ancestor pair: every entry written below
+    for (int j = 0; j < n; ++j) chain = chain && m.parent[j] == j - 1;
+    if (!chain)
+        for (int r = 0; r < nl; ++r)
+            for (int e = 0; e < nv * nv; ++e) out[r][e] = 0.0;
     double* F = A.Fc;
     for (int j = 0; j < n; ++j) {
         const double* a = m.A + 6 * j;
