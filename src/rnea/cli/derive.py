@@ -1,5 +1,7 @@
 """``rnea derive``: joint velocities and accelerations from positions and time."""
 
+import functools
+
 import click
 
 from .options import (
@@ -12,7 +14,9 @@ from .options import (
     load_model,
     output_option,
     precision_option,
+    table_choices,
     trajectory_argument,
+    units_options,
     urdf_options,
 )
 
@@ -39,6 +43,7 @@ method_choice = click.Choice(["savgol", "spline", "central"])
               help="Take the joints (and {joint} names for --columns) from ROBOT; default: "
                    "every q1, q2, ... column.")
 @urdf_options
+@functools.partial(units_options, time_unit=False)
 @output_option
 @columns_option
 @precision_option
@@ -57,6 +62,11 @@ def derive(trajectory, method, window, order, dt, time_unit, robot, output, colu
     base_qx base_qy base_qz): also adds the body twist base_wx..base_vz (in {b}, angular
     first) and its derivative base_dwx..base_dvz, derived from the poses on SE(3), in the
     exponential chart about each sample (never from the quaternion's components).
+
+    --degrees: q of revolute and helical joints (of --robot; without one, every joint) in
+    degrees, qd and qdd written in deg/s and deg/s^2. --start, --end and --every select the
+    rows first, which are then derived alone (as torques --derive does); --names joints
+    (with --robot) names the derived columns qd_JOINT, qdd_JOINT.
     """
     from rnea.jobs.differentiate import Derivation, derive_table
 
@@ -69,7 +79,8 @@ def derive(trajectory, method, window, order, dt, time_unit, robot, output, colu
         link_names=model.link_names if model else None, dt=dt, precision=precision,
         allow_nonfinite=allow_nan, ignore_extra=ignore_extra,
         robot_name=model.name if model else None,
-        floating=model.floating if model else None, warnings=said, time_unit=time_unit)
+        floating=model.floating if model else None, warnings=said, time_unit=time_unit,
+        options=table_choices(), kinds=model.kinds if model else None)
     for w in said:
         click.echo(f"rnea: warning: {trajectory}: {w}", err=True)
     if replaced:

@@ -193,36 +193,37 @@ def table_choices():
     return TableOptions(**{k: v for k, v in given.items() if v is not None})
 
 
+_DEGREES = click.option("--degrees", is_flag=True, default=None, expose_value=False,
+                        callback=_keep("rnea.table"),
+                        help="Angles of revolute joints in degrees, rates in deg/s and deg/s^2 "
+                             "(in and out; prismatic joints in m, torques in N m as always).")
+_TIME_UNIT = click.option("--time-unit", "time_unit", type=click.Choice(["s", "ms", "us", "ns"]),
+                          default=None, expose_value=False, callback=_keep("rnea.table"),
+                          help="The time column's unit (default s): converted to seconds for "
+                               "--derive, --start/--end and simulate; written as it is.")
+_START = click.option("--start", type=float, default=None, metavar="T", expose_value=False,
+                      callback=_keep("rnea.table"),
+                      help="Only the rows with t >= T (seconds, after --time-unit).")
+_END = click.option("--end", type=float, default=None, metavar="T", expose_value=False,
+                    callback=_keep("rnea.table"),
+                    help="Only the rows with t <= T (seconds, after --time-unit).")
+_EVERY = click.option("--every", type=click.IntRange(min=1), default=None, metavar="K",
+                      expose_value=False, callback=_keep("rnea.table"),
+                      help="Only every K-th row (the first, the K+1-th, ...; after --start/--end).")
+_NAMES = click.option("--names", type=click.Choice(["index", "joints"]), default=None,
+                      expose_value=False, callback=_keep("rnea.table"),
+                      help="Per-joint output columns by index (tau1, default) or after the "
+                           "joints (tau_shoulder_pan_joint).")
 #: The options every table command reads its units, range and output names by.
-UNITS_OPTIONS = (
-    click.option("--degrees", is_flag=True, default=None, expose_value=False,
-                 callback=_keep("rnea.table"),
-                 help="Angles of revolute joints in degrees, rates in deg/s and deg/s^2 "
-                      "(in and out; prismatic joints in m, torques in N m as always)."),
-    click.option("--time-unit", "time_unit", type=click.Choice(["s", "ms", "us", "ns"]),
-                 default=None, expose_value=False, callback=_keep("rnea.table"),
-                 help="The time column's unit (default s): converted to seconds for "
-                      "--derive, --start/--end and simulate; written as it is."),
-    click.option("--start", type=float, default=None, metavar="T", expose_value=False,
-                 callback=_keep("rnea.table"),
-                 help="Only the rows with t >= T (seconds, after --time-unit)."),
-    click.option("--end", type=float, default=None, metavar="T", expose_value=False,
-                 callback=_keep("rnea.table"),
-                 help="Only the rows with t <= T (seconds, after --time-unit)."),
-    click.option("--every", type=click.IntRange(min=1), default=None, metavar="K",
-                 expose_value=False, callback=_keep("rnea.table"),
-                 help="Only every K-th row (the first, the K+1-th, ...; after --start/--end)."),
-    click.option("--names", type=click.Choice(["index", "joints"]), default=None,
-                 expose_value=False, callback=_keep("rnea.table"),
-                 help="Per-joint output columns by index (tau1, default) or after the "
-                      "joints (tau_shoulder_pan_joint)."),
-)
+UNITS_OPTIONS = (_DEGREES, _TIME_UNIT, _START, _END, _EVERY, _NAMES)
+#: The same without --time-unit, for a command with its own (``rnea derive``).
+RANGE_OPTIONS = (_DEGREES, _START, _END, _EVERY, _NAMES)
 
 
-def units_options(f):
+def units_options(f, time_unit: bool = True):
     """--degrees, --time-unit, --start, --end, --every and --names, kept for
-    :func:`table_choices`."""
-    for option in reversed(UNITS_OPTIONS):
+    :func:`table_choices` (``time_unit`` False: all but --time-unit)."""
+    for option in reversed(UNITS_OPTIONS if time_unit else RANGE_OPTIONS):
         f = option(f)
     return f
 

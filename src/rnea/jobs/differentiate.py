@@ -411,7 +411,8 @@ def derive_table(source, dest="-", how: Derivation | None = None, *, columns=Non
                  ignore_extra: bool = False,
                  floating: bool | None = None,
                  warnings: list | None = None,
-                 time_unit: str | None = None) -> tuple[int, list[str]]:
+                 time_unit: str | None = None, options=None,
+                 kinds=None) -> tuple[int, list[str]]:
     """``rnea derive``: copy the table and add (or replace) the qd and qdd columns.
 
     A floating base (``floating`` true: the robot has one; None: the table has the seven
@@ -423,8 +424,28 @@ def derive_table(source, dest="-", how: Derivation | None = None, *, columns=Non
     gets the noise warning (:func:`noise_warning`), if any. ``time_unit``: the time column's
     unit (s, ms, us, ns; converted to seconds for the derivatives, the column copied as it
     is); None: seconds, and integer stamps that look like ms or ns are an error. Every
-    column is copied (all must be numeric). Returns (rows, names of the columns that were replaced).
+    column is copied (all must be numeric).
+
+    ``options`` (:class:`rnea.jobs.table.TableOptions`): ``degrees``: the q columns of
+    revolute and helical joints (``kinds``, a robot's; None: every joint) are in degrees
+    and their qd, qdd are written in deg/s, deg/s^2 (converted to radians, derived,
+    converted back; prismatic joints and the floating base stay SI). ``start``, ``end``
+    (s, after ``time_unit``; they need a time column) and ``every`` select the rows
+    *before* the derivation, as ``rnea torques --derive`` does: the rows written are
+    derived from the kept rows alone (a fit near the range's ends does not see the rows
+    outside it), so ``derive`` then ``torques`` gives the numbers of ``torques --derive``
+    with the same options. ``names`` "joints" (needs ``joint_names``): the derived columns
+    qd{i}, qdd{i} are named qd_{joint}, qdd_{joint} (copied columns keep their names). Its
+    ``time_unit`` is used when ``time_unit`` is None and it is not "s".
+    Returns (rows written, names of the columns that were replaced).
     """
+    from .table import ANGULAR, TableOptions
+
+    options = options or TableOptions()
+    if time_unit is None and options.time_unit != "s":
+        time_unit = options.time_unit
+    if options.names == "joints" and joint_names is None:
+        raise RneaError("--names joints needs the joints' names: give --robot ROBOT")
     from ..io.columns import ColumnMap
     from ..io.outputs import check_distinct_paths
     from ..io.reader import TableReader
@@ -485,21 +506,49 @@ def derive_table(source, dest="-", how: Derivation | None = None, *, columns=Non
                 raise RneaError(f"--time-unit: expected one of {', '.join(TIME_UNITS)}, got "
                                 f"{time_unit!r}")
             t = t * TIME_UNITS[time_unit]
+    if (options.start is not None or options.end is not None) and tname is None:
+        raise TrajectoryError("--start and --end need a time column (t or time, or map one "
+                              "with --columns t=NAME)", source_name, "header")
+    if options.filters:
+        # The rows are selected first and derived alone, as torques --derive does.
+        keep, _ = options.keep(N, t)
+        cols = {h: v[keep] for h, v in cols.items()}
+        t = t[keep]
+        N = int(keep.sum())
     Q = np.column_stack([cols[c] for c in qcols]) if N else np.empty((0, len(qcols)))
+    angular = ([j for j, k in enumerate(kinds) if k in ANGULAR] if kinds is not None
+               else list(range(len(qcols))))
+    if options.degrees and angular:
+        # In radians, as torques --derive --degrees derives (the same numbers and warning).
+        Q[:, angular] = np.radians(Q[:, angular])
     qd, qdd = derive(t, Q, how, source_name, tname or "t", warnings=warnings,
                      check_unit=dt is None and time_unit is None)
+    if options.degrees and angular:
+        qd[:, angular] = np.degrees(qd[:, angular])
+        qdd[:, angular] = np.degrees(qdd[:, angular])
     js = tuple(joint_names) if joint_names is not None else tuple(
         f"j{i}" for i in range(1, len(qcols) + 1))
     ls = tuple(link_names) if link_names is not None else js
     new = dict(zip(columns.group("qd", js, ls), qd.T))
     new.update(zip(columns.group("qdd", js, ls), qdd.T))
+    if options.names == "joints":
+        named = {}
+        for c, v in new.items():
+            m = re.fullmatch(r"(qd|qdd)([1-9][0-9]*)", c)
+            if m and int(m.group(2)) <= len(js):
+                named[f"{m.group(1)}_{js[int(m.group(2)) - 1]}"] = v
+                named.setdefault(c, None)  # the index-named column is replaced too
+            else:
+                named[c] = v
+        new = named
     if pose_cols:
         twist, dtwist = derive_base(t, np.column_stack([cols[c] for c in pose_cols]), how,
                                     source_name, tname or "t", check_unit=False)
         new.update(zip(BASE_GROUPS["base_twist"], twist.T))
         new.update(zip(BASE_GROUPS["base_dtwist"], dtwist.T))
     replaced = [h for h in header if h in new]
-    out_header = [h for h in header if h not in new] + list(new)
+    new = {c: v for c, v in new.items() if v is not None}
+    out_header = [h for h in header if h not in replaced] + list(new)
     data = {**cols, **new}
     writer = TableWriter(dest, out_header, precision)
     try:
