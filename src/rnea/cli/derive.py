@@ -36,9 +36,9 @@ method_choice = click.Choice(["savgol", "spline", "central"])
 @click.option("--dt", type=float, default=None, metavar="SECONDS",
               help="Sampling step, for a table without a time column.")
 @click.option("--time-unit", type=click.Choice(["s", "ms", "us", "ns"]), default=None,
-              help="The time column's unit (converted to seconds for the derivatives; the "
-                   "column is copied as it is). Default s; integer stamps that look like ms "
-                   "or ns are an error.")
+              help="The time column's unit (converted to seconds for the derivatives and "
+                   "--start/--end; the column is copied as it is). Default s; integer "
+                   "stamps that look like ms or ns are an error.")
 @click.option("--robot", metavar="ROBOT", default=None,
               help="Take the joints (and {joint} names for --columns) from ROBOT; default: "
                    "every q1, q2, ... column.")
