@@ -81,7 +81,7 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
         derivation = Derivation(derive_method, derive_window, derive_order)
     elif (derive_method, derive_window, derive_order) != ("savgol", None, 3):
         fail("--derive-method, --derive-window and --derive-order need --derive")
-    from rnea.io.bags import BagInput, is_bag
+    from rnea.io.reader import is_bag
 
     if (out_dir is not None or len(trajectory) > 1) and any(map(is_bag, trajectory)):
         fail(f"{next(filter(is_bag, trajectory))}: a ROS bag is read as one TRAJ (with -o "
@@ -108,6 +108,8 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
         return
     trajectory = trajectory or ("-",)
     if len(trajectory) == 1 and is_bag(trajectory[0]):
+        from rnea.io.bags import BagInput
+
         trajectory = (BagInput(trajectory[0], model.joint_names, topic,
                                allow_nonfinite=allow_nan),)
     if len(trajectory) > 1:

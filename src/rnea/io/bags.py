@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import TrajectoryError
+from .reader import is_bag  # noqa: F401 - where the bag commands look for it
 
 #: The message type read.
 JOINT_STATE = "sensor_msgs/msg/JointState"
@@ -45,15 +46,6 @@ GAP_FACTOR = 5.0
 #: Most messages read from one topic (bounded memory: some 25 bytes per joint each; an hour
 #: at 1 kHz is 3.6 million).
 MAX_MESSAGES = 20_000_000
-
-
-def is_bag(path) -> bool:
-    """A ROS bag by its name: ``.bag``, ``.mcap``, ``.db3``, or a directory holding a
-    ``metadata.yaml`` (ROS 2)."""
-    p = str(path)
-    if p.lower().endswith((".bag", ".mcap", ".db3")):
-        return True
-    return os.path.isdir(p) and os.path.isfile(os.path.join(p, "metadata.yaml"))
 
 
 @dataclass

@@ -66,6 +66,15 @@ def is_opensim(path) -> bool:
 open_inputs: list = []
 
 
+def is_bag(path) -> bool:
+    """A ROS bag by its name: ``.bag``, ``.mcap``, ``.db3``, or a directory holding a
+    ``metadata.yaml`` (ROS 2); read by :mod:`rnea.io.bags`."""
+    p = str(path)
+    if p.lower().endswith((".bag", ".mcap", ".db3")):
+        return True
+    return os.path.isdir(p) and os.path.isfile(os.path.join(p, "metadata.yaml"))
+
+
 def is_parquet(path) -> bool:
     return str(path).lower().endswith((".parquet", ".pq"))
 

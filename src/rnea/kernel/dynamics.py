@@ -34,7 +34,27 @@ import numpy as np
 from ..errors import RneaError
 from ..model import Model
 from . import core
-from . import reference as _interpreted
+
+
+def interpreted(name: str):
+    """The module ``rnea.kernel.<name>`` (an interpreted algorithm: reference, crba, aba),
+    imported when one of its names is first used: compiled runs never load them."""
+    import importlib.util
+    import sys
+
+    full = f"{__package__}.{name}"
+    if full in sys.modules:
+        return sys.modules[full]
+    spec = importlib.util.find_spec(full)
+    loader = importlib.util.LazyLoader(spec.loader)
+    spec.loader = loader
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[full] = module
+    loader.exec_module(module)
+    return module
+
+
+_interpreted = interpreted("reference")
 
 _default_threads = None  # set_threads' count; None: every core
 

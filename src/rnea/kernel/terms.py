@@ -37,8 +37,14 @@ import numpy as np
 
 from ..errors import RneaError
 from ..model import Model
-from . import aba, core, crba, dynamics
-from . import reference as _interpreted
+from . import core, dynamics
+from .dynamics import interpreted
+
+# The interpreted algorithms (compiled=False and the joint-friction formula) load on first
+# use: a compiled run never needs them.
+aba = interpreted("aba")
+crba = interpreted("crba")
+_interpreted = interpreted("reference")
 
 #: Default largest RK4 substep of :func:`simulate`, s.
 DEFAULT_DT = 1e-3
