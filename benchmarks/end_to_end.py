@@ -75,6 +75,19 @@ def bench_formats(rep, model, data_dir: Path, N, threads):
                 rep.add(f"parquet in and out, {N:,} rows", f"{ours:.2f} s",
                         f"pyarrow {floor:.2f} s ({how})", f"{ours / floor:.2f}x", "<= 2x",
                         ours / floor <= 2.0)
+                # The same floor as a command: the interpreter and pyarrow's import, which
+                # any command pays before its first byte, beside what rnea pays.
+                code = ("import sys, numpy as np, pyarrow as pa, pyarrow.parquet as pq\n"
+                        "t = pq.read_table(sys.argv[1])\n"
+                        "X = np.random.default_rng(0).standard_normal((t.num_rows, 7)) * 50.0\n"
+                        "pq.write_table(pa.table({f'c{j}': X[:, j] for j in range(7)}), "
+                        "sys.argv[2], use_dictionary=False)")
+                cmd = [sys.executable, "-c", code, src, out / "floor.parquet"]
+                run_command(cmd)
+                pfloor, _ = run_command(cmd, repeat=2)
+                rep.add(f"parquet in and out, {N:,} rows, vs the floor as a command",
+                        f"{ours:.2f} s", f"python -c 'read pyarrow, write pyarrow' "
+                        f"{pfloor:.2f} s", f"{ours / pfloor:.2f}x")
             else:
                 floor, how = io_floor(src, N, model.n)
                 rep.add(f"csv.gz in and out, {N:,} rows", f"{ours:.2f} s",
@@ -110,13 +123,24 @@ def bench_memory(rep, model, data_dir: Path, N1, N5, threads):
     section(f"memory: peak RSS for {N1:,} and {N5:,} rows")
     small = data.trajectory_file(model, data_dir, N1)
     big = data.trajectory_file(model, data_dir, N5)
+    # The peak of one run moves by some 20 % with how the reader's, the kernel's and the
+    # writer's buffers happen to overlap (the RSS rises and falls within a run, without
+    # trend): the medians of three runs each are compared, the range printed beside them.
+    rss1, rss5, secs = [], [], []
     with scratch() as out:
-        _, rss1 = run_cli(["torques", model.name, small, "-o", out / "a.csv",
-                           "--threads", threads])
-        secs5, rss5 = run_cli(["torques", model.name, big, "-o", out / "b.csv",
-                               "--threads", threads])
-    rep.add(f"peak RSS, {N5:,} rows vs {N1:,}", f"{rss5:.0f} MB", f"{rss1:.0f} MB",
-            f"{rss5 / rss1:.2f}x", "<= 1.2x and < 500 MB", rss5 / rss1 <= 1.2 and rss5 < 500)
+        for _ in range(3):
+            rss1.append(run_cli(["torques", model.name, small, "-o", out / "a.csv",
+                                 "--threads", threads])[1])
+            t5, r5 = run_cli(["torques", model.name, big, "-o", out / "b.csv",
+                              "--threads", threads])
+            rss5.append(r5)
+            secs.append(t5)
+    m1, m5 = float(np.median(rss1)), float(np.median(rss5))
+    rep.add(f"peak RSS, {N5:,} rows vs {N1:,} (median of 3)",
+            f"{m5:.0f} MB ({min(rss5):.0f}-{max(rss5):.0f})",
+            f"{m1:.0f} MB ({min(rss1):.0f}-{max(rss1):.0f})", f"{m5 / m1:.2f}x",
+            "<= 1.2x and < 500 MB", m5 / m1 <= 1.2 and max(rss5) < 500)
+    secs5 = min(secs)
     rep.add(f"end to end, {N5:,} rows, CSV", f"{secs5:.2f} s ({N5 / secs5 / 1e6:.2f} M rows/s)")
 
 
