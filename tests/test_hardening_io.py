@@ -325,7 +325,8 @@ def test_a_closed_stdout_with_dumps_requested_is_an_error(workdir):
     p.stdout.readline()
     p.stdout.close()
     err = p.stderr.read().decode()
-    assert p.wait(60) == 1
+    code = p.wait(60)
+    assert code == 1, (code, err, sorted(p.name for p in Path(".").rglob("*")))
     lines = err.splitlines()
     assert len(lines) == 1 and "pipe closed" in lines[0] and "twists.csv" in lines[0], err
     assert not Path("dd").exists() and temporaries(workdir) == []

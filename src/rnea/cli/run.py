@@ -19,8 +19,8 @@ def _param(p: click.Parameter):
         default = None  # click's "unset"
     if default is None and ((option and p.multiple) or p.nargs == -1):
         default = []
-    flag = option and p.is_flag and not getattr(p, "_flag_needs_value", False) \
-        and isinstance(p.flag_value, bool)
+    flag = option and bool(getattr(p, "is_bool_flag", False))  # click >= 8.2 leaves
+    # flag_value unset until parsing, so the flag's own attribute decides
     return Param(
         name=p.name, opts=tuple(p.opts), argument=not option, nargs=p.nargs,
         multiple=option and p.multiple, flag=flag,
