@@ -32,11 +32,19 @@ def bench_algorithms(rep, model, N, threads):
         "M": best(lambda: rnea.mass_matrix(model, q, threads=threads), 5),
         "FD": best(lambda: rnea.forward_dynamics(model, q, qd, tau, threads=threads), 5),
     }
+    out = rnea.mass_matrix(model, q, threads=threads)
+    secs["M out"] = best(lambda: rnea.mass_matrix(model, q, out=out, threads=threads), 5)
     per = {k: v / N for k, v in secs.items()}
     rep.add("inverse dynamics (RNEA)", f"{per['ID'] * 1e9:.0f} ns/row")
     rep.add("mass matrix (CRBA) vs inverse dynamics", f"{per['M'] * 1e9:.0f} ns/row",
             f"{per['ID'] * 1e9:.0f} ns/row", f"{per['M'] / per['ID']:.2f}x the time",
             f"<= {M_PER_ID}x", per["M"] / per["ID"] <= M_PER_ID)
+    rep.add("mass matrix (CRBA) into a reused out= array vs inverse dynamics",
+            f"{per['M out'] * 1e9:.0f} ns/row", f"{per['ID'] * 1e9:.0f} ns/row",
+            f"{per['M out'] / per['ID']:.2f}x the time", f"<= {M_PER_ID}x",
+            per["M out"] / per["ID"] <= M_PER_ID)
+    rep.note("a new M array each call also pays the system's zeroing of its pages on first "
+             f"touch ({model.nv * model.nv * 8} bytes a row, against {model.nv * 8} for tau)")
     rep.add("forward dynamics (ABA) vs inverse dynamics", f"{per['FD'] * 1e9:.0f} ns/row",
             f"{per['ID'] * 1e9:.0f} ns/row", f"{per['FD'] / per['ID']:.2f}x the time",
             f"<= {FD_PER_ID}x", per["FD"] / per["ID"] <= FD_PER_ID)

@@ -343,6 +343,35 @@ def test_branches_give_exact_zeros():
     assert (Mq[:, anc] != 0.0).all()
 
 
+@pytest.mark.parametrize("kind", ["chain", "tree", "floating"])
+@pytest.mark.parametrize("compiled", [True, False])
+def test_mass_matrix_into_out_overwrites_every_entry(kind, compiled):
+    """out= gives the same bits as a new array, whatever out held (NaN: nothing read or
+    left over, the zeros off a tree's ancestor pairs included), and returns out itself."""
+    model, q, *_ = case(kind, 13, 5, 70)
+    ref = rnea.mass_matrix(model, q, compiled=compiled)
+    out = np.full((70, model.nv, model.nv), np.nan)
+    got = rnea.mass_matrix(model, q, out=out, compiled=compiled)
+    assert got is out and np.array_equal(out, ref)
+    one = np.full((model.nv, model.nv), np.nan)
+    assert rnea.mass_matrix(model, q[3], out=one, compiled=compiled) is one
+    assert np.array_equal(one, ref[3])
+
+
+@pytest.mark.parametrize("bad", [
+    np.empty((70, 5, 5), np.float32), np.empty((69, 5, 5)), np.empty((70, 5, 6)),
+    np.empty((70, 5, 5, 1)), np.empty((5, 70, 5)).transpose(1, 0, 2), [[0.0]]])
+def test_mass_matrix_out_of_the_wrong_kind_is_refused(bad):
+    model, q, *_ = case("chain", 13, 5, 70)
+    with pytest.raises(rnea.RneaError, match=r"out must be a writeable C-contiguous float64 "
+                       r"array of shape \(70, 5, 5\)"):
+        rnea.mass_matrix(model, q, out=bad)
+    ro = np.empty((70, 5, 5))
+    ro.flags.writeable = False
+    with pytest.raises(rnea.RneaError, match="writeable"):
+        rnea.mass_matrix(model, q, out=ro)
+
+
 def test_a_joint_that_moves_nothing_fails_its_row_as_cholesky_did():
     ch = random_chain(3, 3)
     G = ch.G.copy()

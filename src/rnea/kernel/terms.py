@@ -69,16 +69,30 @@ def _only(model, base, keep):
     return dynamics.BaseState(**{keep: getattr(b, keep)})
 
 
-def mass_matrix(model: Model, q, *, threads: int | None = None,
+def mass_matrix(model: Model, q, *, out: np.ndarray | None = None, threads: int | None = None,
                 compiled: bool | None = None) -> np.ndarray:
     """M(q) + diag(armature): (N, n, n), or (n, n) for one row; symmetric positive definite.
 
     Featherstone's composite-rigid-body algorithm (:mod:`rnea.kernel.crba`), zero off the
     ancestor pairs of a tree. A floating base: (N, n+6, n+6), the base's body twist first.
+    ``out``: a C-contiguous float64 array of that shape to write into (and return), as
+    numpy's ``out=``: calls over many rows of the same size then reuse one block of memory
+    (a new (N, nv, nv) array costs the system's zeroing of its pages on first touch).
     """
     single, q = _q_rows(model, q)
     N, nv = q.shape[0], model.nv
-    Mq = np.empty((N, nv, nv))
+    shape = (nv, nv) if single else (N, nv, nv)
+    if out is None:
+        Mq = np.empty((N, nv, nv))
+    elif (not isinstance(out, np.ndarray) or out.dtype != np.float64
+          or out.shape != shape or not out.flags.c_contiguous or not out.flags.writeable):
+        raise RneaError(f"out must be a writeable C-contiguous float64 array of shape {shape} "
+                        f"for {model.name}, got "
+                        f"{getattr(out, 'dtype', type(out).__name__)} {np.shape(out)}")
+    elif np.may_share_memory(out, q):
+        raise RneaError("out must not share memory with q")
+    else:
+        Mq = out.reshape(N, nv, nv)
     workers = dynamics.worker_count(threads)
     if not N:
         pass
@@ -86,6 +100,8 @@ def mass_matrix(model: Model, q, *, threads: int | None = None,
         core.mass_matrix(model.kernel_constants, q, model.armature, Mq, workers, model.base_G)
     else:
         crba.mass_matrix_rows(*model.kernel_constants, q, model.armature, Mq, model.base_G)
+    if out is not None:
+        return out
     return Mq[0] if single else Mq
 
 
