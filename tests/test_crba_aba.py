@@ -120,6 +120,32 @@ def test_crba_is_the_n_plus_one_recursions(kind, seed, n):
     assert np.array_equal(rnea.mass_matrix(model, q, compiled=False), Mq)
 
 
+@pytest.mark.parametrize("kind,seed,n", [("chain", 2, 4), ("tree", 5, 8), ("floating", 8, 5)])
+def test_crba_of_inertias_no_rigid_body_has(kind, seed, n):
+    """The test models are rigid bodies (the CRBA carries 10 numbers per composite); a G
+    whose mass block is not m 1 (accepted with a warning) takes the general 6x6 path,
+    compiled and interpreted alike, and is still the n + 1 recursions' M."""
+    from rnea.kernel import crba
+
+    model, q, *_ = case(kind, seed, n, 70)
+    assert all(crba.rigid_inertia(g) for g in model.G)
+    assert model.base_G is None or crba.rigid_inertia(model.base_G)
+    d = model.to_dict()
+    where = d["base_link"] if kind == "floating" else d["links"][n // 2]
+    G = np.array(where["G"])
+    G[4, 4] *= 1.5  # still symmetric positive definite
+    where["G"] = G.tolist()
+    odd = rnea.from_dict(d)
+    assert not crba.rigid_inertia(odd.base_G if kind == "floating" else odd.G[n // 2])
+    Mq = rnea.mass_matrix(odd, q)
+    ref = np.empty_like(Mq)
+    reference.mass_matrix_rows(*odd.kernel_constants, q, odd.armature, ref, 1, odd.base_G)
+    assert rel(Mq, ref) <= 1e-12
+    assert rel(Mq, rnea.mass_matrix(model, q)) > 1e-6  # the change shows
+    assert np.array_equal(rnea.mass_matrix(odd, q, compiled=False), Mq)
+    assert np.array_equal(Mq, np.swapaxes(Mq, 1, 2))
+
+
 @pytest.mark.parametrize("kind,seed,n", MODELS)
 def test_aba_is_the_cholesky_solve_of_the_recursions(kind, seed, n):
     model, q, qd, qdd, ftip, fext, base = case(kind, seed, n, 70)

@@ -16,6 +16,11 @@ its body twist (w_b, v_b) in {b}: I^c_b = G_b + the root links' X^T I^c X, H_bb 
 column i's base block is F carried on into {b}. M is then (n+6, n+6), the base first, and
 does not depend on the base's pose.
 
+When every G_i (and G_b) has a rigid body's form [[Ibar, [h]x], [[h]x^T, m 1]] (a model
+built from masses, centres and inertias always does), the composites are carried as their
+10 numbers (m, h, Ibar), a cheaper X^T I X (:func:`rigid_congruence`); any other symmetric
+G takes the general 6x6 :func:`congruence`. Both are Featherstone's I^c_i.
+
 Contract: :func:`mass_matrix_rows` fills Mq (N, nv, nv) = M(q) + diag(armature) (zero
 armature on the base) for q (N, n); the same operations, in the same order, as the compiled
 core's crba_lanes (src/rnea/kernel/_core/algorithms.hpp), so the same bits. M(q) by n + 1
@@ -113,6 +118,49 @@ def congruence(T, r, I):
     return o
 
 
+def rigid_inertia(G) -> bool:
+    """G (6, 6), read by its upper triangle, has a rigid body's form [[Ibar, [h]x],
+    [[h]x^T, m 1]] exactly: the CRBA then carries its 10 numbers (:func:`rigid_numbers`)
+    through the composites instead of 21 (any other symmetric G takes :func:`congruence`)."""
+    g = np.asarray(G, dtype=np.float64).ravel()
+    m = g[21]
+    ok = g[28] == m and g[35] == m and g[22] == 0.0 and g[23] == 0.0 and g[29] == 0.0
+    for a in range(3):
+        ok = ok and g[6 * a + 3 + a] == 0.0
+        for b in range(a + 1, 3):
+            ok = ok and g[6 * a + 3 + b] == -g[6 * b + 3 + a]
+    return bool(ok)
+
+
+def rigid_numbers(G) -> list:
+    """(m, h0, h1, h2, Ibar00, Ibar01, Ibar02, Ibar11, Ibar12, Ibar22) of a rigid G."""
+    g = [float(x) for x in np.asarray(G, dtype=np.float64).ravel()]
+    return [g[21], g[16], g[5], g[9], g[0], g[1], g[2], g[7], g[8], g[14]]
+
+
+def rigid_congruence(T, r, c):
+    """X^T I X as 10 numbers for lane r of T = [R | p] and a rigid I of numbers c: the mass
+    stays, h' = R^T y with y = h - m p, and Ibar' = R^T A1 R where A1 = Ibar + HP + PH - m PP
+    (H = [h]x, P = [p]x): entry (a, b) is Ibar_ab + p_a y_b + h_a p_b, plus
+    m (p . p) - 2 (h . p) on the diagonal. These are :func:`congruence`'s blocks for this
+    form (B - PC = [y]x, R^T [y]x R = [R^T y]x, R^T m 1 R = m 1)."""
+    R = [T[0, r], T[1, r], T[2, r], T[4, r], T[5, r], T[6, r], T[8, r], T[9, r], T[10, r]]
+    p0, p1, p2 = T[3, r], T[7, r], T[11, r]
+    m, h0, h1, h2 = c[0], c[1], c[2], c[3]
+    y0, y1, y2 = h0 - m * p0, h1 - m * p1, h2 - m * p2
+    s = m * (p0 * p0 + p1 * p1 + p2 * p2) - 2.0 * (h0 * p0 + h1 * p1 + h2 * p2)
+    A1 = [0.0] * 9
+    A1[0] = (c[4] + (p0 * y0 + h0 * p0)) + s
+    A1[1] = A1[3] = c[5] + (p0 * y1 + h0 * p1)
+    A1[2] = A1[6] = c[6] + (p0 * y2 + h0 * p2)
+    A1[4] = (c[7] + (p1 * y1 + h1 * p1)) + s
+    A1[5] = A1[7] = c[8] + (p1 * y2 + h1 * p2)
+    A1[8] = (c[9] + (p2 * y2 + h2 * p2)) + s
+    A2 = _rotate3_symmetric(R, A1)
+    return [m, R[0] * y0 + R[3] * y1 + R[6] * y2, R[1] * y0 + R[4] * y1 + R[7] * y2,
+            R[2] * y0 + R[5] * y1 + R[8] * y2, A2[0], A2[1], A2[2], A2[4], A2[5], A2[8]]
+
+
 def transforms(C, k, pl, W, nl=1):
     """T[i] = T_{i,lambda(i)} (12, B) of every link on lanes 0..nl-1 of W (q set)."""
     n = W.q.shape[0]
@@ -126,8 +174,10 @@ def transforms(C, k, pl, W, nl=1):
                 Ti[e, r] = c0 + W.s[r] * c1 + W.c[r] * c2 + W.q[j, r] * c3
 
 
-def crba_row(C, k, A, G, pl, q, armature, Mq, W):
-    """Mq (nv, nv) = M(q) + diag(armature) for one row q (n,); W a one-lane workspace."""
+def crba_row(C, k, A, G, pl, q, armature, Mq, W, rigid=False):
+    """Mq (nv, nv) = M(q) + diag(armature) for one row q (n,); W a one-lane workspace;
+    ``rigid``: every G (and Gb) passes :func:`rigid_inertia`, the composites are carried
+    as 10 numbers (as the core does then)."""
     n = q.shape[0]
     floating = pl.Gb is not None
     o = 6 if floating else 0
@@ -136,23 +186,36 @@ def crba_row(C, k, A, G, pl, q, armature, Mq, W):
         W.q[j, 0] = q[j]
     transforms(C, k, pl, W)
     T = W.T
-    Ic = [None] * (n + 1)  # I^c per slot, 36 row-major (upper triangle); 0 a floating base
+    # I^c per slot (0 a floating base): 10 numbers (rigid) or 36 row-major (upper triangle).
+    numbers = rigid_numbers if rigid else (lambda g: [float(x) for x in np.ravel(g)])
+    push = rigid_congruence if rigid else congruence
+    Ic = [None] * (n + 1)
     for j in range(n):
-        Ic[j + 1] = [float(x) for x in G[j].ravel()]
+        Ic[j + 1] = numbers(G[j])
     if floating:
-        Ic[0] = [float(x) for x in np.asarray(pl.Gb).ravel()]
+        Ic[0] = numbers(pl.Gb)
     for i in range(n, 0, -1):
         p = parent[i - 1] + 1
         if p or floating:
-            x = congruence(T[i], 0, Ic[i])
-            Ic[p] = [Ic[p][e] + x[e] for e in range(36)]
+            x = push(T[i], 0, Ic[i])
+            Ic[p] = [Ic[p][e] + x[e] for e in range(len(x))]
     Mq[:, :] = 0.0
     for j in range(n):
         a = A[j]
         I = Ic[j + 1]
         row = o + j
-        F = [I[sym(x, 0)] * a[0] + I[sym(x, 1)] * a[1] + I[sym(x, 2)] * a[2]
-             + I[sym(x, 3)] * a[3] + I[sym(x, 4)] * a[4] + I[sym(x, 5)] * a[5] for x in range(6)]
+        if rigid:  # F = I^c S = (Ibar S_w + h x S_v, m S_v - h x S_w)
+            mc, h0, h1, h2, i00, i01, i02, i11, i12, i22 = I
+            F = [(i00 * a[0] + i01 * a[1] + i02 * a[2]) + (h1 * a[5] - h2 * a[4]),
+                 (i01 * a[0] + i11 * a[1] + i12 * a[2]) + (h2 * a[3] - h0 * a[5]),
+                 (i02 * a[0] + i12 * a[1] + i22 * a[2]) + (h0 * a[4] - h1 * a[3]),
+                 mc * a[3] - (h1 * a[2] - h2 * a[1]),
+                 mc * a[4] - (h2 * a[0] - h0 * a[2]),
+                 mc * a[5] - (h0 * a[1] - h1 * a[0])]
+        else:
+            F = [I[sym(x, 0)] * a[0] + I[sym(x, 1)] * a[1] + I[sym(x, 2)] * a[2]
+                 + I[sym(x, 3)] * a[3] + I[sym(x, 4)] * a[4] + I[sym(x, 5)] * a[5]
+                 for x in range(6)]
         Mq[row, row] = (a[0] * F[0] + a[1] * F[1] + a[2] * F[2] + a[3] * F[3] + a[4] * F[4]
                         + a[5] * F[5] + armature[j])
         root = j
@@ -172,7 +235,18 @@ def crba_row(C, k, A, G, pl, q, armature, Mq, W):
             for e in range(6):
                 Mq[row, e] = F[e]
                 Mq[e, row] = F[e]
-    if floating:
+    if floating and rigid:
+        mc, h0, h1, h2 = Ic[0][:4]
+        i00, i01, i02, i11, i12, i22 = Ic[0][4:]
+        I3 = [[i00, i01, i02], [i01, i11, i12], [i02, i12, i22]]
+        H = [[0.0, 0.0 - h2, h1], [h2, 0.0, 0.0 - h0], [0.0 - h1, h0, 0.0]]  # no -0.0
+        for a in range(3):
+            for b in range(3):
+                Mq[a, b] = I3[a][b]
+                Mq[a, 3 + b] = H[a][b]
+                Mq[3 + a, b] = H[b][a]
+                Mq[3 + a, 3 + b] = mc if a == b else 0.0
+    elif floating:
         for a in range(6):
             for b in range(6):  # the upper triangle, mirrored
                 Mq[a, b] = Ic[0][6 * a + b if a < b else 6 * b + a]
@@ -183,6 +257,7 @@ def mass_matrix_rows(C, k, A, G, Ttip, parent, tip, q, armature, Mq, Gb=None):
     base of inertia Gb (6, 6) in {b}, Mq (N, n+6, n+6), the base's body twist first."""
     n = q.shape[1]
     pl = plan(G, parent, tip, Gb)
+    rigid = all(rigid_inertia(g) for g in G) and (Gb is None or rigid_inertia(Gb))
     W = workspace(n, 1, np.float64)
     for r in range(q.shape[0]):
-        crba_row(C, k, A, G, pl, q[r], armature, Mq[r], W)
+        crba_row(C, k, A, G, pl, q[r], armature, Mq[r], W, rigid)

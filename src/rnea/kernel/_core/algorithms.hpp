@@ -217,25 +217,89 @@ RNEA_INLINE void push_inertia(const double* RNEA_RESTRICT T, const double* RNEA_
     }
 }
 
+// A rigid body's inertia G = [[Ibar, [h]x], [[h]x^T, m 1]] as its 10 numbers on lanes:
+// (m, h0, h1, h2, Ibar00, Ibar01, Ibar02, Ibar11, Ibar12, Ibar22) (10, B).
+RNEA_INLINE void set_rigid(const double* g, double* RNEA_RESTRICT I, int nl) {
+    const double x[10] = {g[21], g[16], g[5], g[9], g[0], g[1], g[2], g[7], g[8], g[14]};
+    for (int e = 0; e < 10; ++e)
+        for (int r = 0; r < nl; ++r) I[e * B + r] = x[e];
+}
+
+// Ip (10, B) += Ad_T^T Ii Ad_T for rigid-body inertias (10, B) and T = [R | p]: the mass
+// stays; h' = R^T y, y = h - m p; Ibar' = R^T A1 R with A1 = Ibar + HP + PH - m PP
+// (H = [h]x, P = [p]x), entry (a, b) Ibar_ab + p_a y_b + h_a p_b, plus
+// m (p . p) - 2 (h . p) on the diagonal: the general congruence's blocks for this form.
+RNEA_INLINE void push_rigid(const double* RNEA_RESTRICT T, const double* RNEA_RESTRICT Ii,
+                            double* RNEA_RESTRICT Ip, int nl) {
+    RNEA_LANES
+    for (int r = 0; r < nl; ++r) {
+        const double R[9] = {T[0 * B + r], T[1 * B + r], T[2 * B + r],
+                             T[4 * B + r], T[5 * B + r], T[6 * B + r],
+                             T[8 * B + r], T[9 * B + r], T[10 * B + r]};
+        const double p0 = T[3 * B + r], p1 = T[7 * B + r], p2 = T[11 * B + r];
+        const double m = Ii[0 * B + r], h0 = Ii[1 * B + r], h1 = Ii[2 * B + r],
+                     h2 = Ii[3 * B + r];
+        const double y0 = h0 - m * p0, y1 = h1 - m * p1, y2 = h2 - m * p2;
+        const double s = m * (p0 * p0 + p1 * p1 + p2 * p2) - 2.0 * (h0 * p0 + h1 * p1 + h2 * p2);
+        double A1[9], A2[9];
+        A1[0] = (Ii[4 * B + r] + (p0 * y0 + h0 * p0)) + s;
+        A1[1] = Ii[5 * B + r] + (p0 * y1 + h0 * p1);
+        A1[2] = Ii[6 * B + r] + (p0 * y2 + h0 * p2);
+        A1[4] = (Ii[7 * B + r] + (p1 * y1 + h1 * p1)) + s;
+        A1[5] = Ii[8 * B + r] + (p1 * y2 + h1 * p2);
+        A1[8] = (Ii[9 * B + r] + (p2 * y2 + h2 * p2)) + s;
+        A1[3] = A1[1];
+        A1[6] = A1[2];
+        A1[7] = A1[5];
+        rotate3_symmetric(R, A1, A2);
+        Ip[0 * B + r] += m;
+        Ip[1 * B + r] += R[0] * y0 + R[3] * y1 + R[6] * y2;
+        Ip[2 * B + r] += R[1] * y0 + R[4] * y1 + R[7] * y2;
+        Ip[3 * B + r] += R[2] * y0 + R[5] * y1 + R[8] * y2;
+        Ip[4 * B + r] += A2[0];
+        Ip[5 * B + r] += A2[1];
+        Ip[6 * B + r] += A2[2];
+        Ip[7 * B + r] += A2[4];
+        Ip[8 * B + r] += A2[5];
+        Ip[9 * B + r] += A2[8];
+    }
+}
+
 // CRBA (Featherstone table 6.2) on lanes 0..nl-1 of A.W (q set): row r's
 // M(q) + diag(armature) into out[r] (nv, nv), row-major, nv = n (+ 6 with a floating
 // base, its body twist first). Composite inertias I^c_i = G_i + sum over the children c
 // of X_c^T I^c_c X_c, in {i}; then F = I^c_i S_i, M_ii = S_i . F, and up the ancestors
 // k of i: F = X^T F, M_ik = M_ki = S_k . F (zero off the ancestor pairs: the tree's
 // sparsity); with a floating base, F in {b} gives the base block's column, and
-// M_bb = I^c_b.
+// M_bb = I^c_b. With Chain::rigid the composites are rigid bodies' 10 numbers (set_rigid,
+// push_rigid), else 6x6 (set_inertia, push_inertia), as kernel/crba.py.
 RNEA_INLINE void crba_lanes(const Chain& m, const double* armature, AlgoWork& A, int nl,
                             double* const* out) {
     Workspace& W = A.W;
     const int n = m.n;
     const bool floating = m.Gb != nullptr;
     const int o = floating ? 6 : 0, nv = n + o;
+    const bool rigid = m.rigid;  // composites as 10 numbers (rigid bodies), else 6x6
     transforms_lanes(m, W, nl, false);
-    for (int j = 0; j < n; ++j) set_inertia(m.G + 36 * j, A.Ii(j + 1), nl);
-    if (floating) set_inertia(m.Gb, A.Ii(0), nl);
+    for (int j = 0; j < n; ++j) {
+        if (rigid)
+            set_rigid(m.G + 36 * j, A.Ii(j + 1), nl);
+        else
+            set_inertia(m.G + 36 * j, A.Ii(j + 1), nl);
+    }
+    if (floating) {
+        if (rigid)
+            set_rigid(m.Gb, A.Ii(0), nl);
+        else
+            set_inertia(m.Gb, A.Ii(0), nl);
+    }
     for (int i = n; i >= 1; --i) {
         const int p = m.parent[i - 1] + 1;
-        if (p || floating) push_inertia(W.Ti(i), A.Ii(i), A.Ii(p), nl);
+        if (!(p || floating)) continue;
+        if (rigid)
+            push_rigid(W.Ti(i), A.Ii(i), A.Ii(p), nl);
+        else
+            push_inertia(W.Ti(i), A.Ii(i), A.Ii(p), nl);
     }
     bool chain = true;  // every pair of joints an ancestor pair: every entry written below
     for (int j = 0; j < n; ++j) chain = chain && m.parent[j] == j - 1;
@@ -248,19 +312,41 @@ RNEA_INLINE void crba_lanes(const Chain& m, const double* armature, AlgoWork& A,
         const double* Ic = A.Ii(j + 1);
         const double arm = armature[j];
         const int row = o + j;
-        RNEA_LANES
-        for (int r = 0; r < nl; ++r) {
-            double f[6];
-            RNEA_UNROLL
-            for (int x = 0; x < 6; ++x) {
+        if (rigid) {
+            // F = I^c S = (Ibar S_w + h x S_v, m S_v - h x S_w).
+            RNEA_LANES
+            for (int r = 0; r < nl; ++r) {
                 const double* g = Ic + r;
-                f[x] = g[sym(x, 0) * B] * a[0] + g[sym(x, 1) * B] * a[1] +
-                       g[sym(x, 2) * B] * a[2] + g[sym(x, 3) * B] * a[3] +
-                       g[sym(x, 4) * B] * a[4] + g[sym(x, 5) * B] * a[5];
-                F[x * B + r] = f[x];
+                const double mc = g[0 * B], h0 = g[1 * B], h1 = g[2 * B], h2 = g[3 * B];
+                const double i00 = g[4 * B], i01 = g[5 * B], i02 = g[6 * B], i11 = g[7 * B],
+                             i12 = g[8 * B], i22 = g[9 * B];
+                double f[6];
+                f[0] = (i00 * a[0] + i01 * a[1] + i02 * a[2]) + (h1 * a[5] - h2 * a[4]);
+                f[1] = (i01 * a[0] + i11 * a[1] + i12 * a[2]) + (h2 * a[3] - h0 * a[5]);
+                f[2] = (i02 * a[0] + i12 * a[1] + i22 * a[2]) + (h0 * a[4] - h1 * a[3]);
+                f[3] = mc * a[3] - (h1 * a[2] - h2 * a[1]);
+                f[4] = mc * a[4] - (h2 * a[0] - h0 * a[2]);
+                f[5] = mc * a[5] - (h0 * a[1] - h1 * a[0]);
+                RNEA_UNROLL
+                for (int x = 0; x < 6; ++x) F[x * B + r] = f[x];
+                out[r][row * nv + row] = a[0] * f[0] + a[1] * f[1] + a[2] * f[2] +
+                                         a[3] * f[3] + a[4] * f[4] + a[5] * f[5] + arm;
             }
-            out[r][row * nv + row] = a[0] * f[0] + a[1] * f[1] + a[2] * f[2] + a[3] * f[3] +
-                                     a[4] * f[4] + a[5] * f[5] + arm;
+        } else {
+            RNEA_LANES
+            for (int r = 0; r < nl; ++r) {
+                double f[6];
+                RNEA_UNROLL
+                for (int x = 0; x < 6; ++x) {
+                    const double* g = Ic + r;
+                    f[x] = g[sym(x, 0) * B] * a[0] + g[sym(x, 1) * B] * a[1] +
+                           g[sym(x, 2) * B] * a[2] + g[sym(x, 3) * B] * a[3] +
+                           g[sym(x, 4) * B] * a[4] + g[sym(x, 5) * B] * a[5];
+                    F[x * B + r] = f[x];
+                }
+                out[r][row * nv + row] = a[0] * f[0] + a[1] * f[1] + a[2] * f[2] +
+                                         a[3] * f[3] + a[4] * f[4] + a[5] * f[5] + arm;
+            }
         }
         int root = j;
         for (int k = j; m.parent[k] >= 0; k = m.parent[k]) {  // the ancestors' entries
@@ -298,11 +384,31 @@ RNEA_INLINE void crba_lanes(const Chain& m, const double* armature, AlgoWork& A,
             }
         }
     }
-    if (floating)
+    if (floating && rigid) {
+        const double* c = A.Ii(0);
+        for (int r = 0; r < nl; ++r) {
+            const double mc = c[0 * B + r], h0 = c[1 * B + r], h1 = c[2 * B + r],
+                         h2 = c[3 * B + r];
+            const double I3[9] = {c[4 * B + r], c[5 * B + r], c[6 * B + r],
+                                  c[5 * B + r], c[7 * B + r], c[8 * B + r],
+                                  c[6 * B + r], c[8 * B + r], c[9 * B + r]};
+            // [h]x; 0 - h, not -h: no negative zeros
+            const double H[9] = {0.0, 0.0 - h2, h1, h2, 0.0, 0.0 - h0, 0.0 - h1, h0, 0.0};
+            double* M = out[r];
+            for (int a = 0; a < 3; ++a)
+                for (int b = 0; b < 3; ++b) {
+                    M[a * nv + b] = I3[3 * a + b];
+                    M[a * nv + 3 + b] = H[3 * a + b];
+                    M[(3 + a) * nv + b] = H[3 * b + a];
+                    M[(3 + a) * nv + 3 + b] = a == b ? mc : 0.0;
+                }
+        }
+    } else if (floating) {
         for (int r = 0; r < nl; ++r)
             for (int a = 0; a < 6; ++a)
                 for (int b = 0; b < 6; ++b)  // the upper triangle, mirrored
                     out[r][a * nv + b] = A.Ii(0)[(a < b ? 6 * a + b : 6 * b + a) * B + r];
+    }
 }
 
 // F (6, B) += -ad_V^T (G V) (the velocity-product wrench) for each lane's V; I = G.

@@ -39,6 +39,7 @@ struct Chain {
     std::vector<int> bare;       // links nothing contributes to: accumulators start at 0
     const double* Gb = nullptr;  // a floating base's inertia (6, 6) in {b}; nullptr: fixed
     bool base_com = false;       // Gb = diag(I, m 1)
+    bool rigid = false;          // every G (and Gb) a rigid body's: rigid_inertia()
 };
 
 // kernel.py's plan: first and bare from parent and tip (once per call).
@@ -61,6 +62,25 @@ inline void tree_plan(Chain& m) {
     m.bare.clear();
     for (int j = 0; j < m.n; ++j)
         if (!has[j]) m.bare.push_back(j);
+}
+
+// G (6, 6) read by its upper triangle has a rigid body's form [[Ibar, [h]x], [., m 1]]
+// exactly (kernel.crba.rigid_inertia): the CRBA then carries the 10 numbers m, h, Ibar.
+inline bool rigid_inertia(const double* g) {
+    const double m = g[3 * 6 + 3];
+    bool ok = g[4 * 6 + 4] == m && g[5 * 6 + 5] == m && g[3 * 6 + 4] == 0.0 &&
+              g[3 * 6 + 5] == 0.0 && g[4 * 6 + 5] == 0.0;
+    for (int a = 0; a < 3; ++a) {
+        ok = ok && g[6 * a + 3 + a] == 0.0;
+        for (int b = a + 1; b < 3; ++b) ok = ok && g[6 * a + 3 + b] == -g[6 * b + 3 + a];
+    }
+    return ok;
+}
+
+inline bool rigid_inertias(const double* G, int n) {
+    bool ok = true;
+    for (int i = 0; i < n; ++i) ok = ok && rigid_inertia(G + 36 * i);
+    return ok;
 }
 
 // Bit i set where G_i = diag(I_i, m_i 1); links past the 62nd take the full product.

@@ -90,6 +90,7 @@ rnea::Chain chain(const In& C, const In& k, const In& A, const In& G, const In& 
     c.Ttip = din(Ttip, "Ttip", {12});
     c.n = int(n);
     c.com = rnea::com_mask(c.G, int(n));
+    c.rigid = rnea::rigid_inertias(c.G, int(n));
     rnea::tree_plan(c);
     return c;
 }
@@ -100,6 +101,7 @@ rnea::Chain floating_chain(const In& C, const In& k, const In& A, const In& G, c
     rnea::Chain c = chain(C, k, A, G, Ttip, parent, tip, n);
     c.Gb = din(Gb, "Gb", {6, 6});
     c.base_com = rnea::com_mask(c.Gb, 1) == 1;
+    c.rigid = c.rigid && rnea::rigid_inertia(c.Gb);
     rnea::tree_plan(c);  // again: the root links' pushes into the base
     return c;
 }
