@@ -217,8 +217,8 @@ def forward(model: Model, source, dest="-", *, ftip=None, columns: ColumnMap | N
         qdd, ok, q = kernel.forward_rows(model, rows["q"], rows["qd"], tau,
                                            ftip_for(rows, ftip), True, threads, None, fe,
                                       base_for(table, rows))
-        bad = np.flatnonzero(~ok & np.isfinite(q).all(axis=1))
-        if bad.size:
+        bad = np.flatnonzero(~ok & np.isfinite(q).all(axis=1)) if not ok.all() else ()
+        if len(bad):
             raise TrajectoryError(derived.not_positive_definite(model, "this row"),
                                   table.source, _location(table, rows.file_row(int(bad[0]))))
         return qdd

@@ -229,9 +229,11 @@ def forward_dynamics(model: Model, q, qd, tau, ftip=None, *, base=None, fext=Non
     """
     single = np.ndim(q) == 1
     qdd, ok, q = forward_rows(model, q, qd, tau, ftip, gravity, threads, compiled, fext, base)
-    bad = np.flatnonzero(~ok & np.isfinite(q).all(axis=1))
-    if bad.size:
-        raise RneaError(not_positive_definite(model, f"row {bad[0]} (q = {q[bad[0]].tolist()})"))
+    if not ok.all():  # a failed row with a finite q is an error; one with a NaN gives NaN
+        bad = np.flatnonzero(~ok & np.isfinite(q).all(axis=1))
+        if bad.size:
+            raise RneaError(not_positive_definite(model,
+                                                  f"row {bad[0]} (q = {q[bad[0]].tolist()})"))
     return qdd[0] if single else qdd
 
 
