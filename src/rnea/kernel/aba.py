@@ -13,6 +13,7 @@ base), in the kernel's conventions (see :mod:`rnea.kernel.reference` and
         u_i = tau_i - friction_i(qd_i) - S_i^T p^A_i
         I^a = I^A_i - (U_i / D_i) U_i^T,   p^a = p^A_i + I^a c_i + U_i u_i / D_i
         I^A_lambda(i) += X_i^T I^a X_i,   p^A_lambda(i) += X_i^T p^a
+        (x / D_i computed as x * (1 / D_i), one division per link)
     pass 3, i = 1 .. n (outward), a_0 = the base's acceleration (0, -gravity):
         a'_i = X_i a_lambda(i) + c_i,   qdd_i = (u_i - U_i^T a'_i) / D_i,
         a_i = a'_i + S_i qdd_i
@@ -175,14 +176,15 @@ def forward_row(C, k, A, G, pl, Ttip, q, qd, tau, vdot0, ftip, fext, armature, v
                        + a[4] * pi[4] + a[5] * pi[5])
         if not Dj > 0.0:
             return False
-        U[j], D[j] = Uj, Dj
+        Dinv = 1.0 / Dj  # one division; products by it (as the core)
+        U[j], D[j] = Uj, Dinv
         if p or floating:
-            UD = [Uj[x] / Dj for x in range(6)]
+            UD = [Uj[x] * Dinv for x in range(6)]
             Ia = [0.0] * 36
             for x in range(6):
                 for y in range(x, 6):  # the upper triangle
                     Ia[6 * x + y] = I[6 * x + y] - UD[x] * Uj[y]
-            ud = u[j] / Dj
+            ud = u[j] * Dinv
             ci = c[i]
             pa = [pi[x] + (Ia[sym(x, 0)] * ci[0] + Ia[sym(x, 1)] * ci[1]
                            + Ia[sym(x, 2)] * ci[2] + Ia[sym(x, 3)] * ci[3]
@@ -210,7 +212,7 @@ def forward_row(C, k, A, G, pl, Ttip, q, qd, tau, vdot0, ftip, fext, armature, v
             x[e] += c[i][e]
         s = (Uj[0] * x[0] + Uj[1] * x[1] + Uj[2] * x[2] + Uj[3] * x[3] + Uj[4] * x[4]
              + Uj[5] * x[5])
-        qddi = (u[j] - s) / D[j]
+        qddi = (u[j] - s) * D[j]  # D holds 1 / D_i
         qdd[o + j] = qddi
         acc[i] = [x[e] + a[e] * qddi for e in range(6)]
     return True

@@ -466,9 +466,10 @@ RNEA_INLINE void velocity_lanes(const double* RNEA_RESTRICT Ti, const double* RN
 }
 
 // One link's step of the ABA's second pass on lanes 0..nl-1: U = I^A S, D = S . U +
-// armature, u = u - S . p^A (u holding tau - friction), ok &= D > 0; and, when it has a
-// parent (or the floating base), I^a = I^A - (U / D) U^T (its upper triangle, mirrored),
-// p^a = p^A + I^a c + U u / D pushed as X^T I^a X and X^T p^a.
+// armature (Do holds 1 / D: one division, then products), u = u - S . p^A (u holding
+// tau - friction), ok &= D > 0; and, when it has a parent (or the floating base),
+// I^a = I^A - (U / D) U^T (its upper triangle, mirrored), p^a = p^A + I^a c + U u / D
+// pushed as X^T I^a X and X^T p^a.
 template <bool PUSH>
 RNEA_INLINE void articulate_lanes(const double* RNEA_RESTRICT a, double arm,
                                   const double* RNEA_RESTRICT Ti, const double* RNEA_RESTRICT Ii,
@@ -493,20 +494,21 @@ RNEA_INLINE void articulate_lanes(const double* RNEA_RESTRICT a, double arm,
                          a[5] * U[5] + arm;
         const double u = uo[r] - (a[0] * p[0] + a[1] * p[1] + a[2] * p[2] + a[3] * p[3] +
                                   a[4] * p[4] + a[5] * p[5]);
-        Do[r] = D;
+        const double Dinv = 1.0 / D;  // one division; products by it below
+        Do[r] = Dinv;
         uo[r] = u;
         ok[r] = D > 0.0 ? ok[r] : 0.0;
         if (PUSH) {
             double Ia[36], pa[6], o[36], w[6], UD[6];
             RNEA_UNROLL
-            for (int x = 0; x < 6; ++x) UD[x] = U[x] / D;
+            for (int x = 0; x < 6; ++x) UD[x] = U[x] * Dinv;
             RNEA_UNROLL
             for (int x = 0; x < 6; ++x) {
                 RNEA_UNROLL
                 for (int y = 0; y < 6; ++y)  // the upper triangle
                     Ia[6 * x + y] = y >= x ? I[6 * x + y] - UD[x] * U[y] : 0.0;
             }
-            const double ud = u / D;
+            const double ud = u * Dinv;
             double c[6];
             RNEA_UNROLL
             for (int e = 0; e < 6; ++e) c[e] = ci[e * B + r];
@@ -689,7 +691,7 @@ RNEA_INLINE void aba_lanes(const Chain& m, const JointTerms& jt, AlgoWork& A, in
             for (int e = 0; e < 6; ++e) o[e] += c[e * B + r];
             const double s = U[0 * B + r] * o[0] + U[1 * B + r] * o[1] + U[2 * B + r] * o[2] +
                              U[3 * B + r] * o[3] + U[4 * B + r] * o[4] + U[5 * B + r] * o[5];
-            const double qddi = (u[r] - s) / D[r];
+            const double qddi = (u[r] - s) * D[r];  // D holds 1 / D_i
             qdd[r] = qddi;
             RNEA_UNROLL
             for (int e = 0; e < 6; ++e) ai[e * B + r] = o[e] + a[e] * qddi;

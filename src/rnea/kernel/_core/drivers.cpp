@@ -109,6 +109,35 @@ RNEA_INLINE void set_lane(const Chain& m, AlgoWork& A, int l, const double* q, c
     if (fext != nullptr) W.set_loads(l, fext, floating);
 }
 
+// Rows b .. b+nl-1 of a into lanes 0..nl-1, as set_lane does row by row: the ends that
+// are the same for every row written once for the block.
+RNEA_INLINE void set_rows(const Rows& a, AlgoWork& A, int64_t b, int nl) {
+    Workspace& W = A.W;
+    const Chain& m = a.m;
+    const int n = m.n;
+    const bool floating = m.Gb != nullptr;
+    const int64_t nv = a.nv();
+    const int o = floating ? 6 : 0;
+    W.set_block_ends(nl, a.vdot0, m.Ttip);
+    double* Ft = W.Fi(n + 1);
+    for (int r = 0; r < nl; ++r) {
+        const int64_t row = b + r;
+        const double *q = a.q + row * n, *qd = a.qd + row * n, *tau = a.qdd + row * nv;
+        for (int j = 0; j < n; ++j) {
+            W.q[j * B + r] = q[j];
+            W.qd[j * B + r] = qd[j];
+            W.tau[j * B + r] = tau[o + j];
+        }
+        const double* ftip = a.ftip_row(row);
+        for (int e = 0; e < 6; ++e) Ft[e * B + r] = ftip[e];
+        if (floating) {
+            W.set_base(r, a.pose + row * 7, a.twist + row * 6, ZERO6, a.g);
+            for (int e = 0; e < 6; ++e) A.wb[e * B + r] = tau[e];
+        }
+        if (a.fext != nullptr) W.set_loads(r, a.fext_row(row), floating);
+    }
+}
+
 // Lane l's accelerations (nv,) into qdd, the base's first; false (qdd untouched) where the
 // ABA failed (a D_i or the base's articulated inertia not positive).
 RNEA_INLINE bool get_lane(const Chain& m, AlgoWork& A, int l, double* qdd) {
@@ -157,17 +186,10 @@ RNEA_INLINE void mass_matrix_body(const Rows& a, const double* armature, double*
 // Forward dynamics by the ABA, LANES rows at a time.
 RNEA_INLINE void forward_body(const Rows& a, const JointTerms& jt, double* qdd, uint8_t* ok,
                               int64_t lo, int64_t hi, Scratch& S) {
-    const int n = a.m.n;
     const int64_t nv = a.nv();
-    const bool floating = a.m.Gb != nullptr;
     for (int64_t b = lo; b < hi; b += LANES) {
         const int nl = int(std::min<int64_t>(LANES, hi - b));
-        for (int r = 0; r < nl; ++r) {
-            const int64_t row = b + r;
-            set_lane(a.m, S.A, r, a.q + row * n, a.qd + row * n, a.qdd + row * nv, a.vdot0,
-                     a.ftip_row(row), a.fext_row(row), floating ? a.pose + row * 7 : nullptr,
-                     floating ? a.twist + row * 6 : nullptr, a.g);
-        }
+        set_rows(a, S.A, b, nl);
         aba_lanes(a.m, jt, S.A, nl, a.fext != nullptr);
         for (int r = 0; r < nl; ++r) {
             const int64_t row = b + r;

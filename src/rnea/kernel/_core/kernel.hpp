@@ -145,6 +145,23 @@ struct Workspace {
         for (int e = 0; e < 12; ++e) Tt[e * LANES + r] = Ttip[e];
     }
 
+    // set_ends on lanes 0..nl-1 but F_{n+1} (set per lane where ftip changes per row):
+    // the constants written once per block, lane loops that vectorise.
+    void set_block_ends(int nl, const double* vdot0, const double* Ttip) {
+        double *V0 = Vi(0), *Vd0 = Vdi(0), *Tt = Ti(n + 1);
+        for (int e = 0; e < 6; ++e) {
+            const double a = vdot0[e];
+            for (int r = 0; r < nl; ++r) {
+                V0[e * LANES + r] = 0.0;
+                Vd0[e * LANES + r] = a;
+            }
+        }
+        for (int e = 0; e < 12; ++e) {
+            const double a = Ttip[e];
+            for (int r = 0; r < nl; ++r) Tt[e * LANES + r] = a;
+        }
+    }
+
     // Lane r's loads all zero (the mass-matrix columns of a call with loads).
     void zero_loads(int r) {
         for (int j = 0; j < n; ++j) {
