@@ -13,7 +13,7 @@ import numpy as np
 import rnea
 from rnea.trajectory import sine_trajectory
 
-from .common import best, have, section
+from .common import best, best_interleaved, have, section
 from .references import pinocchio_model
 
 #: Targets: M / ID and FD / ID per row (ratios of times), rnea vs Pinocchio's ABA, and the
@@ -27,13 +27,13 @@ def bench_algorithms(rep, model, N, threads):
     tau = rnea.inverse_dynamics(model, q, qd, qdd, threads=threads)
     rnea.mass_matrix(model, q[:1000])  # the first calls, outside the timings
     rnea.forward_dynamics(model, q[:1000], qd[:1000], tau[:1000])
-    secs = {
-        "ID": best(lambda: rnea.inverse_dynamics(model, q, qd, qdd, threads=threads), 5),
-        "M": best(lambda: rnea.mass_matrix(model, q, threads=threads), 5),
-        "FD": best(lambda: rnea.forward_dynamics(model, q, qd, tau, threads=threads), 5),
-    }
     out = rnea.mass_matrix(model, q, threads=threads)
-    secs["M out"] = best(lambda: rnea.mass_matrix(model, q, out=out, threads=threads), 5)
+    secs = best_interleaved({
+        "ID": lambda: rnea.inverse_dynamics(model, q, qd, qdd, threads=threads),
+        "M": lambda: rnea.mass_matrix(model, q, threads=threads),
+        "M out": lambda: rnea.mass_matrix(model, q, out=out, threads=threads),
+        "FD": lambda: rnea.forward_dynamics(model, q, qd, tau, threads=threads),
+    }, 7)
     per = {k: v / N for k, v in secs.items()}
     rep.add("inverse dynamics (RNEA)", f"{per['ID'] * 1e9:.0f} ns/row")
     rep.add("mass matrix (CRBA) vs inverse dynamics", f"{per['M'] * 1e9:.0f} ns/row",

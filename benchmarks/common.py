@@ -41,6 +41,19 @@ def best(fn, repeat=3):
     return min(times)
 
 
+def best_interleaved(fns: dict, repeat=5) -> dict:
+    """{name: shortest wall time (s)} of ``repeat`` rounds calling each of ``fns`` once per
+    round, in turn: figures that are compared with each other see the same machine (a
+    shared machine's speed drifts over seconds)."""
+    times = {k: [] for k in fns}
+    for _ in range(repeat):
+        for k, fn in fns.items():
+            t = time.perf_counter()
+            fn()
+            times[k].append(time.perf_counter() - t)
+    return {k: min(v) for k, v in times.items()}
+
+
 # Runs a command and reports its wall time and its own peak RSS. Measured from this small
 # process: a child forked from the benchmark (which holds a million rows in memory) would
 # report the benchmark's RSS as its own peak, since ru_maxrss survives exec.
