@@ -16,7 +16,6 @@ import subprocess
 import sys
 
 import numpy as np
-import polars as pl
 import pyarrow as pa
 import pyarrow.csv as pc
 import pytest
@@ -26,6 +25,11 @@ import rnea
 from rnea.cli.main import cli
 from rnea.io import reader, writer
 from rnea.kernel import core
+
+try:  # the reference writer; the suite also runs without it (its byte tests skip)
+    import polars as pl
+except ImportError:
+    pl = None
 
 
 class Codec:
@@ -87,6 +91,11 @@ def formatted(lib, columns, precision=None, threads=1) -> bytes:
     return bytes(lib.format_rows(columns, 0, len(columns[0]), buf, threads, precision))
 
 
+needs_polars = pytest.mark.skipif(pl is None, reason="polars (the reference bytes) is not "
+                                  "installed")
+
+
+@needs_polars
 def test_numbers_are_written_as_polars_writes_them(lib):
     x = awkward_floats(np.random.default_rng(20261213), 100_000)
     assert formatted(lib, [x]) == polars_text(x)
@@ -124,6 +133,24 @@ def test_precision_option_of_a_job(tmp_path):
     assert text == header + pyarrow_text([X[:, 0]] + list(tau.T), 5)
 
 
+def test_numbers_written_read_back_exactly_in_the_fewest_digits(lib):
+    """Without polars too: every number written reads back (Python's float) to the same
+    double, in no more significant digits than Python's shortest repr."""
+    x = awkward_floats(np.random.default_rng(20261220), 20_000)
+    x = x[np.isfinite(x)]
+    lines = formatted(lib, [x]).decode().splitlines()
+    assert len(lines) == x.size
+    back = np.array([float(t) for t in lines])
+    assert np.array_equal(back.view(np.uint64), x.view(np.uint64))
+
+    def digits(text):
+        mantissa = text.lower().split("e")[0].lstrip("-").replace(".", "").lstrip("0")
+        return len(mantissa.rstrip("0")) or 1
+
+    assert all(digits(t) <= digits(repr(float(v))) for t, v in zip(lines, x))
+
+
+@needs_polars
 def test_rows_of_several_columns(lib):
     rng = np.random.default_rng(3)
     cols = [rng.standard_normal(1000) * 10.0 ** k for k in (-7, 0, 3, 17)]

@@ -8,12 +8,16 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-import polars as pl
 import pyarrow as pa
 import pytest
 from conftest import read_csv, rnea_cli, write_csv
 
 import rnea
+
+try:  # polars tables are tested where polars is installed
+    import polars as pl
+except ImportError:
+    pl = None
 
 DATA = Path(__file__).parent / "data"
 
@@ -96,9 +100,10 @@ def test_polars_pyarrow_and_dict_give_their_kind(tmp_path):
     model = rnea.load_robot("ur5")
     df = frame()
     ref = rnea.torques(model, df)
-    out = rnea.torques(model, pl.from_pandas(df.reset_index(drop=True)))
-    assert isinstance(out, pl.DataFrame) and out.columns == list(ref.columns)
-    np.testing.assert_array_equal(out.to_numpy(), ref.to_numpy())
+    if pl is not None:
+        out = rnea.torques(model, pl.from_pandas(df.reset_index(drop=True)))
+        assert isinstance(out, pl.DataFrame) and out.columns == list(ref.columns)
+        np.testing.assert_array_equal(out.to_numpy(), ref.to_numpy())
     tbl = pa.Table.from_pandas(df, preserve_index=False)
     out = rnea.torques(model, tbl)
     assert isinstance(out, pa.Table) and out.column_names == list(ref.columns)
