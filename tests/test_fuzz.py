@@ -327,6 +327,38 @@ def mutated_bytes(draw, data: bytes) -> bytes:
     return data
 
 
+def check_mutated_run(data, work, originals: dict, target: str, args, ok=(0,),
+                      warnings_allowed=False):
+    """Write ``originals`` into the new directory ``work``, ``target`` mutated by
+    :func:`mutated_bytes`, run ``args`` there: an exit status in ``ok``, or 1 with one
+    ``rnea: error:`` line on stderr (besides warning lines, with ``warnings_allowed``), no
+    traceback, and not a byte changed in ``work``."""
+    import os
+
+    from conftest import invoke, snapshot
+
+    work.mkdir()
+    for fname, content in originals.items():
+        (work / fname).write_bytes(data.draw(mutated_bytes(content)) if fname == target
+                                   else content)
+    before = snapshot(work)
+    cwd = os.getcwd()
+    os.chdir(work)
+    try:
+        result = invoke(args)
+    finally:
+        os.chdir(cwd)
+    assert "Traceback" not in result.output
+    if result.exit_code in ok:
+        return
+    assert result.exit_code == 1, (result.exit_code, result.output)
+    lines = [x for x in result.stderr.splitlines()
+             if not (warnings_allowed and x.startswith("rnea: warning"))]
+    assert len(lines) == 1 and lines[0].startswith("rnea: error: "), lines
+    assert snapshot(work) == before
+
+
+
 CLI_EXAMPLES = {"explain-symbolic": 12}  # sympy takes a while per robot
 
 
@@ -335,9 +367,6 @@ def test_commands_on_mutated_inputs(tmp_path, monkeypatch, name):
     """Each command on mutated inputs: exit 0, or exit 1 with one ``rnea: error:`` line on
     stderr, no traceback, and not a byte changed in the directory."""
     import itertools
-    import os
-
-    from conftest import invoke, snapshot
 
     from rnea.kernel import terms as derived
 
@@ -351,25 +380,7 @@ def test_commands_on_mutated_inputs(tmp_path, monkeypatch, name):
     @settings(FUZZ, max_examples=CLI_EXAMPLES.get(name, 40))
     @given(st.data())
     def run(data):
-        work = tmp_path / f"case{next(counter)}"
-        work.mkdir()
-        target = data.draw(st.sampled_from(targets))
-        for fname, content in originals.items():
-            (work / fname).write_bytes(data.draw(mutated_bytes(content)) if fname == target
-                                       else content)
-        before = snapshot(work)
-        cwd = os.getcwd()
-        os.chdir(work)
-        try:
-            result = invoke(args)
-        finally:
-            os.chdir(cwd)
-        assert "Traceback" not in result.output
-        if result.exit_code == 0:
-            return
-        assert result.exit_code == 1, (result.exit_code, result.output)
-        lines = result.stderr.splitlines()
-        assert len(lines) == 1 and lines[0].startswith("rnea: error: "), lines
-        assert snapshot(work) == before
+        check_mutated_run(data, tmp_path / f"case{next(counter)}", originals,
+                          data.draw(st.sampled_from(targets)), args)
 
     run()

@@ -358,12 +358,10 @@ def test_commands_on_mutated_inputs(tmp_path, name):
     """As tests/test_fuzz.py's: exit 0, or exit 1 with one ``rnea: error:`` line on stderr,
     no traceback, and not a byte changed in the directory."""
     import itertools
-    import os
 
-    from conftest import invoke, snapshot
     from hypothesis import given, settings
     from hypothesis import strategies as st
-    from test_fuzz import FUZZ, ROBOT_TEXT, TABLE_TEXT, mutated_bytes
+    from test_fuzz import FUZZ, ROBOT_TEXT, TABLE_TEXT, check_mutated_run
 
     args, targets = {
         "regressor": (["regressor", "robot.yaml", "traj.csv", "-o", "out.csv", "--friction"],
@@ -378,26 +376,8 @@ def test_commands_on_mutated_inputs(tmp_path, name):
     @settings(FUZZ, max_examples=25)
     @given(st.data())
     def run_case(data):
-        work = tmp_path / f"case{next(counter)}"
-        work.mkdir()
-        target = data.draw(st.sampled_from(targets))
-        for fname, content in originals.items():
-            (work / fname).write_bytes(data.draw(mutated_bytes(content)) if fname == target
-                                       else content)
-        before = snapshot(work)
-        cwd = os.getcwd()
-        os.chdir(work)
-        try:
-            result = invoke(args)
-        finally:
-            os.chdir(cwd)
-        assert "Traceback" not in result.output
-        if result.exit_code == 0:
-            return
-        assert result.exit_code == 1, (result.exit_code, result.output)
-        lines = result.stderr.splitlines()
-        assert len(lines) == 1 and lines[0].startswith("rnea: error: "), lines
-        assert snapshot(work) == before
+        check_mutated_run(data, tmp_path / f"case{next(counter)}", originals,
+                          data.draw(st.sampled_from(targets)), args)
 
     run_case()
 

@@ -5,14 +5,12 @@ traceback, and a failed run leaves the directory as it was."""
 from __future__ import annotations
 
 import itertools
-import os
 
 import numpy as np
 import pytest
-from conftest import invoke, snapshot
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from test_fuzz import FUZZ, mutated_bytes
+from test_fuzz import FUZZ, check_mutated_run
 
 JOB = (b"command: stats\ninput: tau.csv\nrobot: ur5\noutput: s.csv\ncheck_limits: true\n"
        b"columns: {t: t}\nintervals: iv.csv\n")
@@ -54,24 +52,7 @@ def test_mutated_inputs(tmp_path, name):
     @settings(FUZZ, max_examples=30)
     @given(st.data())
     def run(data):
-        work = tmp_path / f"case{next(counter)}"
-        work.mkdir()
-        for fname, content in originals.items():
-            (work / fname).write_bytes(data.draw(mutated_bytes(content)) if fname == target
-                                       else content)
-        before = snapshot(work)
-        cwd = os.getcwd()
-        os.chdir(work)
-        try:
-            result = invoke(args)
-        finally:
-            os.chdir(cwd)
-        assert "Traceback" not in result.output
-        if result.exit_code in (0, 3):
-            return
-        assert result.exit_code == 1, (result.exit_code, result.output)
-        lines = [x for x in result.stderr.splitlines() if not x.startswith("rnea: warning")]
-        assert len(lines) == 1 and lines[0].startswith("rnea: error: "), lines
-        assert snapshot(work) == before
+        check_mutated_run(data, tmp_path / f"case{next(counter)}", originals, target, args,
+                          ok=(0, 3), warnings_allowed=True)
 
     run()

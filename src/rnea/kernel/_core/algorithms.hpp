@@ -217,6 +217,18 @@ RNEA_INLINE void push_inertia(const double* RNEA_RESTRICT T, const double* RNEA_
     }
 }
 
+// f = X^T F for lane r of F (6, B), T = [R | p] the child's transform: the CRBA's column
+// carried into the parent's frame; F keeps f for the next step up.
+RNEA_INLINE void wrench_up(const double* RNEA_RESTRICT T, double* RNEA_RESTRICT F, int r,
+                           double* f) {
+    double x[6];
+    RNEA_UNROLL
+    for (int e = 0; e < 6; ++e) x[e] = F[e * B + r];
+    ad_t_transpose(T, r, x, f);
+    RNEA_UNROLL
+    for (int e = 0; e < 6; ++e) F[e * B + r] = f[e];
+}
+
 // A rigid body's inertia G = [[Ibar, [h]x], [[h]x^T, m 1]] as its 10 numbers on lanes:
 // (m, h0, h1, h2, Ibar00, Ibar01, Ibar02, Ibar11, Ibar12, Ibar22) (10, B).
 RNEA_INLINE void set_rigid(const double* g, double* RNEA_RESTRICT I, int nl) {
@@ -355,12 +367,8 @@ RNEA_INLINE void crba_lanes(const Chain& m, const double* armature, AlgoWork& A,
             const double* ak = m.A + 6 * pk;
             RNEA_LANES
             for (int r = 0; r < nl; ++r) {
-                double x[6], f[6];
-                RNEA_UNROLL
-                for (int e = 0; e < 6; ++e) x[e] = F[e * B + r];
-                ad_t_transpose(Tk, r, x, f);
-                RNEA_UNROLL
-                for (int e = 0; e < 6; ++e) F[e * B + r] = f[e];
+                double f[6];
+                wrench_up(Tk, F, r, f);
                 const double v = ak[0] * f[0] + ak[1] * f[1] + ak[2] * f[2] + ak[3] * f[3] +
                                  ak[4] * f[4] + ak[5] * f[5];
                 out[r][row * nv + o + pk] = v;
@@ -372,10 +380,8 @@ RNEA_INLINE void crba_lanes(const Chain& m, const double* armature, AlgoWork& A,
             const double* Tk = W.Ti(root + 1);
             RNEA_LANES
             for (int r = 0; r < nl; ++r) {
-                double x[6], f[6];
-                RNEA_UNROLL
-                for (int e = 0; e < 6; ++e) x[e] = F[e * B + r];
-                ad_t_transpose(Tk, r, x, f);
+                double f[6];
+                wrench_up(Tk, F, r, f);
                 RNEA_UNROLL
                 for (int e = 0; e < 6; ++e) {
                     out[r][row * nv + e] = f[e];

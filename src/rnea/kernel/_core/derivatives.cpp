@@ -154,6 +154,34 @@ RNEA_INLINE void carry(Workspace& W, DWork& D, const double* a, int s, int ps,
     }
 }
 
+// Lane r's dF of a body: the pushes gathered in dF plus its own terms, G dVd, the
+// velocity products' derivative (VEL) and the loads' turn (TURN).
+template <class Inertia, bool VEL, bool TURN>
+RNEA_INLINE void own_dF(const Inertia& G, const double* dF, const double* dVd, const double* Vs,
+                        const double* dV, const double* Y, const double* L, int r, double* f) {
+    double x[6], g[6];
+    get6(dF, r, f);
+    get6(dVd, r, x);
+    G.apply(x, g);
+    for (int e = 0; e < 6; ++e) f[e] += g[e];
+    if (VEL) {
+        double V[6], d[6], P[6];
+        get6(Vs, r, V);
+        get6(dV, r, d);
+        G.apply(V, P);
+        add_bil(d, P, f);
+        G.apply(d, P);
+        add_bil(V, P, f);
+    }
+    if (TURN) {  // -dL = -ad_Y^T L = ad_Y^T (-L), D.L holding -L
+        double y[6], l[6], t[6] = {0, 0, 0, 0, 0, 0};
+        get6(Y, r, y);
+        get6(L, r, l);
+        add_bil(y, l, t);
+        for (int e = 0; e < 6; ++e) f[e] -= t[e];
+    }
+}
+
 // The backward step of a link in the direction's subtree (slot s): dF from its pushes,
 // its own terms, d tau into out (stride per lane), the push into slot ps (PUSH).
 // HEADQ: the head of a q direction (its transform turns too).
@@ -169,27 +197,8 @@ RNEA_INLINE void back_sub(const Inertia& G, Workspace& W, DWork& D, const double
     const double A[6] = {a[0], a[1], a[2], a[3], a[4], a[5]};
     RNEA_LANES
     for (int r = 0; r < nl; ++r) {
-        double f[6], x[6], g[6];
-        get6(dFs, r, f);
-        get6(dVd, r, x);
-        G.apply(x, g);
-        for (int e = 0; e < 6; ++e) f[e] += g[e];
-        if (VEL) {
-            double V[6], d[6], P[6];
-            get6(Vs, r, V);
-            get6(dV, r, d);
-            G.apply(V, P);
-            add_bil(d, P, f);
-            G.apply(d, P);
-            add_bil(V, P, f);
-        }
-        if (TURN) {  // -dL = -ad_Y^T L = ad_Y^T (-L), D.L holding -L
-            double y[6], l[6], t[6] = {0, 0, 0, 0, 0, 0};
-            get6(Y, r, y);
-            get6(L, r, l);
-            add_bil(y, l, t);
-            for (int e = 0; e < 6; ++e) f[e] -= t[e];
-        }
+        double f[6];
+        own_dF<Inertia, VEL, TURN>(G, dFs, dVd, Vs, dV, Y, L, r, f);
         out[r * stride] = f[0] * A[0] + f[1] * A[1] + f[2] * A[2] + f[3] * A[3] +
                           f[4] * A[4] + f[5] * A[5];
         if (PUSH) {
@@ -235,27 +244,8 @@ RNEA_INLINE void back_base(const Inertia& G, Workspace& W, DWork& D, double* out
     const double *dV = D.dV, *dVd = D.dVd, *Y = D.Y, *L = D.L, *dF = D.dF;
     RNEA_LANES
     for (int r = 0; r < nl; ++r) {
-        double f[6], x[6], g[6];
-        get6(dF, r, f);
-        get6(dVd, r, x);
-        G.apply(x, g);
-        for (int e = 0; e < 6; ++e) f[e] += g[e];
-        if (VEL) {
-            double V[6], d[6], P[6];
-            get6(Vs, r, V);
-            get6(dV, r, d);
-            G.apply(V, P);
-            add_bil(d, P, f);
-            G.apply(d, P);
-            add_bil(V, P, f);
-        }
-        if (TURN) {
-            double y[6], l[6], t[6] = {0, 0, 0, 0, 0, 0};
-            get6(Y, r, y);
-            get6(L, r, l);
-            add_bil(y, l, t);
-            for (int e = 0; e < 6; ++e) f[e] -= t[e];
-        }
+        double f[6];
+        own_dF<Inertia, VEL, TURN>(G, dF, dVd, Vs, dV, Y, L, r, f);
         for (int e = 0; e < 6; ++e) out[r * stride + e * row_stride] = f[e];
     }
 }
@@ -433,41 +423,20 @@ RNEA_INLINE void base_directions(const Chain& m, const Plan& P, Workspace& W, DW
     }
 }
 
-const double ZERO6[6] = {0, 0, 0, 0, 0, 0};
-
 // Rows lo..hi-1, LANES at a time (as drivers.cpp's span_body loads them).
 RNEA_INLINE void derivatives_body(const Rows& a, const JointTerms& jt, const Plan& P,
                                   double* dq, double* dqd, double* dqdd, int64_t lo,
                                   int64_t hi, Workspace& W, DWork& D) {
     const Chain& m = a.m;
     const int n = m.n;
-    const bool per_row_ftip = a.nftip > 1;
     const bool loads = a.fext != nullptr;
-    const bool per_row_fext = loads && a.nfext > 1;
     const bool floating = m.Gb != nullptr;
     const int nv = a.nv(), o = nv - n;
     const int64_t nv2 = int64_t(nv) * nv;
-    double* Ftip = W.Fi(n + 1);
-    for (int r = 0; r < LANES; ++r) {
-        W.set_ends(r, a.vdot0, a.ftip, m.Ttip);
-        if (loads) W.set_loads(r, a.fext, floating);
-    }
+    set_call_ends(a, W);
     for (int64_t b = lo; b < hi; b += LANES) {
         const int nl = int(std::min<int64_t>(LANES, hi - b));
-        for (int r = 0; r < nl; ++r) {
-            const int64_t row = (b + r) * n;
-            for (int j = 0; j < n; ++j) {
-                W.q[j * B + r] = a.q[row + j];
-                W.qd[j * B + r] = a.qd[row + j];
-                W.qdd[j * B + r] = a.qdd[row + j];
-            }
-            if (per_row_ftip)
-                for (int e = 0; e < 6; ++e) Ftip[e * B + r] = a.ftip[(b + r) * 6 + e];
-            if (per_row_fext) W.set_loads(r, a.fext_row(b + r), floating);
-            if (floating)
-                W.set_base(r, a.pose + (b + r) * 7, a.twist + (b + r) * 6,
-                           a.dtwist ? a.dtwist + (b + r) * 6 : ZERO6, a.g);
-        }
+        set_call_rows(a, W, b, nl);
         newton_euler_lanes(m, W, nl, loads);
         // With loads, -L_i (the loads in {i}) as the recursion started its accumulators;
         // the poses X_i are there only with loads.

@@ -27,40 +27,19 @@ int64_t block_rows(int64_t N, int threads) {
     return std::max<int64_t>(LANES, std::min(BLOCK_ROWS, lanes));
 }
 
-const double ZERO6[6] = {0, 0, 0, 0, 0, 0};
-
 // Rows lo..hi-1, LANES at a time (kernel.py's _span).
 RNEA_INLINE void span_body(const Rows& a, double* tau, bool dump, double* T, double* V, double* Vd,
                       double* F, int64_t lo, int64_t hi, Workspace& W) {
     const int n = a.m.n;
     const int64_t N = a.N;
-    const bool per_row_ftip = a.nftip > 1;
     const bool loads = a.fext != nullptr;
-    const bool per_row_fext = loads && a.nfext > 1;
     const bool floating = a.m.Gb != nullptr;
     const int nv = a.nv(), o = nv - n;  // the joints' first column of tau
     const int links = a.bodies(), first_slot = floating ? 0 : 1;
-    double* Ftip = W.Fi(n + 1);
-    for (int r = 0; r < LANES; ++r) {
-        W.set_ends(r, a.vdot0, a.ftip, a.m.Ttip);
-        if (loads) W.set_loads(r, a.fext, floating);
-    }
+    set_call_ends(a, W);
     for (int64_t b = lo; b < hi; b += LANES) {
         const int nl = int(std::min<int64_t>(LANES, hi - b));
-        for (int r = 0; r < nl; ++r) {
-            const int64_t row = (b + r) * n;
-            for (int j = 0; j < n; ++j) {
-                W.q[j * B + r] = a.q[row + j];
-                W.qd[j * B + r] = a.qd[row + j];
-                W.qdd[j * B + r] = a.qdd[row + j];
-            }
-            if (per_row_ftip)
-                for (int e = 0; e < 6; ++e) Ftip[e * B + r] = a.ftip[(b + r) * 6 + e];
-            if (per_row_fext) W.set_loads(r, a.fext_row(b + r), floating);
-            if (floating)
-                W.set_base(r, a.pose + (b + r) * 7, a.twist + (b + r) * 6, a.dtwist + (b + r) * 6,
-                           a.g);
-        }
+        set_call_rows(a, W, b, nl);
         newton_euler_lanes(a.m, W, nl, loads);
         for (int r = 0; r < nl; ++r) {
             for (int j = 0; j < n; ++j) tau[(b + r) * nv + o + j] = W.tau[j * B + r];

@@ -37,6 +37,40 @@ struct Rows {
     }
 };
 
+inline constexpr double ZERO6[6] = {0, 0, 0, 0, 0, 0};
+
+// The inverse-dynamics inputs every row of a call shares (the ends, the loads when the
+// same for all rows) on all LANES lanes: once per call and thread.
+RNEA_INLINE void set_call_ends(const Rows& a, Workspace& W) {
+    const bool floating = a.m.Gb != nullptr;
+    for (int r = 0; r < LANES; ++r) {
+        W.set_ends(r, a.vdot0, a.ftip, a.m.Ttip);
+        if (a.fext != nullptr) W.set_loads(r, a.fext, floating);
+    }
+}
+
+// Rows b..b+nl-1 of q, qd, qdd, with the per-row tip wrench, loads and base state, into
+// lanes 0..nl-1 (after set_call_ends).
+RNEA_INLINE void set_call_rows(const Rows& a, Workspace& W, int64_t b, int nl) {
+    const int n = a.m.n;
+    const bool floating = a.m.Gb != nullptr;
+    double* Ftip = W.Fi(n + 1);
+    for (int r = 0; r < nl; ++r) {
+        const int64_t row = (b + r) * n;
+        for (int j = 0; j < n; ++j) {
+            W.q[j * B + r] = a.q[row + j];
+            W.qd[j * B + r] = a.qd[row + j];
+            W.qdd[j * B + r] = a.qdd[row + j];
+        }
+        if (a.nftip > 1)
+            for (int e = 0; e < 6; ++e) Ftip[e * B + r] = a.ftip[(b + r) * 6 + e];
+        if (a.fext != nullptr && a.nfext > 1) W.set_loads(r, a.fext_row(b + r), floating);
+        if (floating)
+            W.set_base(r, a.pose + (b + r) * 7, a.twist + (b + r) * 6,
+                       a.dtwist ? a.dtwist + (b + r) * 6 : ZERO6, a.g);
+    }
+}
+
 // Joint terms: armature, viscous, coulomb, coulomb velocity (n,).
 struct JointTerms {
     const double* armature;
