@@ -86,9 +86,11 @@ def mass_matrix(model: Model, q, *, out: np.ndarray | None = None, threads: int 
         Mq = np.empty((N, nv, nv))
     elif (not isinstance(out, np.ndarray) or out.dtype != np.float64
           or out.shape != shape or not out.flags.c_contiguous or not out.flags.writeable):
+        got = (type(out).__name__ if not isinstance(out, np.ndarray) else
+               f"{out.dtype} {out.shape}" + ("" if out.flags.c_contiguous else ", not C-contiguous")
+               + ("" if out.flags.writeable else ", read-only"))
         raise RneaError(f"out must be a writeable C-contiguous float64 array of shape {shape} "
-                        f"for {model.name}, got "
-                        f"{getattr(out, 'dtype', type(out).__name__)} {np.shape(out)}")
+                        f"for {model.name}, got {got}")
     elif np.may_share_memory(out, q):
         raise RneaError("out must not share memory with q")
     else:
