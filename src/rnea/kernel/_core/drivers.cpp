@@ -65,12 +65,13 @@ RNEA_INLINE void span_body(const Rows& a, double* tau, bool dump, double* T, dou
     }
 }
 
-// Row r of a's rows into lane l of the ABA's workspace: q, qd, the joint torques, the
-// ends, the loads, a floating base's pose, twist and applied wrench (tau's first 6).
-RNEA_INLINE void set_lane(const Chain& m, AlgoWork& A, int l, const double* q, const double* qd,
-                          const double* tau, const double* vdot0, const double* ftip,
-                          const double* fext, const double* pose, const double* twist,
-                          const double* g) {
+// Row r of a's rows into lane l of the ABA's workspace, but for the ends every row shares
+// (V_0, Vdot_0, T_{n+1}): q, qd, the joint torques, F_tip, the loads, a floating base's
+// pose, twist and applied wrench (tau's first 6).
+RNEA_INLINE void set_lane_state(const Chain& m, AlgoWork& A, int l, const double* q,
+                                const double* qd, const double* tau, const double* ftip,
+                                const double* fext, const double* pose, const double* twist,
+                                const double* g) {
     Workspace& W = A.W;
     const int n = m.n;
     const bool floating = m.Gb != nullptr;
@@ -80,7 +81,8 @@ RNEA_INLINE void set_lane(const Chain& m, AlgoWork& A, int l, const double* q, c
         W.qd[j * B + l] = qd[j];
         W.tau[j * B + l] = tau[o + j];
     }
-    W.set_ends(l, vdot0, ftip, m.Ttip);
+    double* Ft = W.Fi(n + 1);
+    for (int e = 0; e < 6; ++e) Ft[e * B + l] = ftip[e];
     if (floating) {
         W.set_base(l, pose, twist, ZERO6, g);
         for (int e = 0; e < 6; ++e) A.wb[e * B + l] = tau[e];
@@ -88,32 +90,28 @@ RNEA_INLINE void set_lane(const Chain& m, AlgoWork& A, int l, const double* q, c
     if (fext != nullptr) W.set_loads(l, fext, floating);
 }
 
-// Rows b .. b+nl-1 of a into lanes 0..nl-1, as set_lane does row by row: the ends that
-// are the same for every row written once for the block.
+// Row r of a's rows into lane l, the ends included.
+RNEA_INLINE void set_lane(const Chain& m, AlgoWork& A, int l, const double* q, const double* qd,
+                          const double* tau, const double* vdot0, const double* ftip,
+                          const double* fext, const double* pose, const double* twist,
+                          const double* g) {
+    A.W.set_ends(l, vdot0, ftip, m.Ttip);
+    set_lane_state(m, A, l, q, qd, tau, ftip, fext, pose, twist, g);
+}
+
+// Rows b .. b+nl-1 of a into lanes 0..nl-1: the shared ends once for the block.
 RNEA_INLINE void set_rows(const Rows& a, AlgoWork& A, int64_t b, int nl) {
-    Workspace& W = A.W;
     const Chain& m = a.m;
     const int n = m.n;
-    const bool floating = m.Gb != nullptr;
     const int64_t nv = a.nv();
-    const int o = floating ? 6 : 0;
-    W.set_block_ends(nl, a.vdot0, m.Ttip);
-    double* Ft = W.Fi(n + 1);
+    const bool floating = m.Gb != nullptr;
+    A.W.set_block_ends(nl, a.vdot0, m.Ttip);
     for (int r = 0; r < nl; ++r) {
         const int64_t row = b + r;
-        const double *q = a.q + row * n, *qd = a.qd + row * n, *tau = a.qdd + row * nv;
-        for (int j = 0; j < n; ++j) {
-            W.q[j * B + r] = q[j];
-            W.qd[j * B + r] = qd[j];
-            W.tau[j * B + r] = tau[o + j];
-        }
-        const double* ftip = a.ftip_row(row);
-        for (int e = 0; e < 6; ++e) Ft[e * B + r] = ftip[e];
-        if (floating) {
-            W.set_base(r, a.pose + row * 7, a.twist + row * 6, ZERO6, a.g);
-            for (int e = 0; e < 6; ++e) A.wb[e * B + r] = tau[e];
-        }
-        if (a.fext != nullptr) W.set_loads(r, a.fext_row(row), floating);
+        set_lane_state(m, A, r, a.q + row * n, a.qd + row * n, a.qdd + row * nv,
+                       a.ftip_row(row), a.fext_row(row),
+                       floating ? a.pose + row * 7 : nullptr,
+                       floating ? a.twist + row * 6 : nullptr, a.g);
     }
 }
 
