@@ -277,16 +277,28 @@ RNEA_INLINE void push_rigid(const double* RNEA_RESTRICT T, const double* RNEA_RE
     }
 }
 
+// Where the CRBA puts entry e = a nv + b of lane r's M: row r's own array (out[r][e]), or
+// lane-major scratch (M[e B + r]: vector stores) for the driver to copy out by rows.
+struct RowsOut {
+    double* const* out;
+    RNEA_INLINE_MEMBER void put(int r, int e, double v) const { out[r][e] = v; }
+};
+struct LanesOut {
+    double* RNEA_RESTRICT M;
+    RNEA_INLINE_MEMBER void put(int r, int e, double v) const { M[e * B + r] = v; }
+};
+
 // CRBA (Featherstone table 6.2) on lanes 0..nl-1 of A.W (q set): row r's
-// M(q) + diag(armature) into out[r] (nv, nv), row-major, nv = n (+ 6 with a floating
+// M(q) + diag(armature) into out (RowsOut or LanesOut) (nv, nv), row-major, nv = n (+ 6 with a floating
 // base, its body twist first). Composite inertias I^c_i = G_i + sum over the children c
 // of X_c^T I^c_c X_c, in {i}; then F = I^c_i S_i, M_ii = S_i . F, and up the ancestors
 // k of i: F = X^T F, M_ik = M_ki = S_k . F (zero off the ancestor pairs: the tree's
 // sparsity); with a floating base, F in {b} gives the base block's column, and
 // M_bb = I^c_b. With Chain::rigid the composites are rigid bodies' 10 numbers (set_rigid,
 // push_rigid), else 6x6 (set_inertia, push_inertia), as kernel/crba.py.
+template <class Out>
 RNEA_INLINE void crba_lanes(const Chain& m, const double* armature, AlgoWork& A, int nl,
-                            double* const* out) {
+                            Out out) {
     Workspace& W = A.W;
     const int n = m.n;
     const bool floating = m.Gb != nullptr;
@@ -317,7 +329,7 @@ RNEA_INLINE void crba_lanes(const Chain& m, const double* armature, AlgoWork& A,
     for (int j = 0; j < n; ++j) chain = chain && m.parent[j] == j - 1;
     if (!chain)
         for (int r = 0; r < nl; ++r)
-            for (int e = 0; e < nv * nv; ++e) out[r][e] = 0.0;
+            for (int e = 0; e < nv * nv; ++e) out.put(r, e, 0.0);
     double* F = A.Fc;
     for (int j = 0; j < n; ++j) {
         const double* a = m.A + 6 * j;
@@ -341,8 +353,8 @@ RNEA_INLINE void crba_lanes(const Chain& m, const double* armature, AlgoWork& A,
                 f[5] = mc * a[5] - (h0 * a[1] - h1 * a[0]);
                 RNEA_UNROLL
                 for (int x = 0; x < 6; ++x) F[x * B + r] = f[x];
-                out[r][row * nv + row] = a[0] * f[0] + a[1] * f[1] + a[2] * f[2] +
-                                         a[3] * f[3] + a[4] * f[4] + a[5] * f[5] + arm;
+                out.put(r, row * nv + row, a[0] * f[0] + a[1] * f[1] + a[2] * f[2] +
+                                               a[3] * f[3] + a[4] * f[4] + a[5] * f[5] + arm);
             }
         } else {
             RNEA_LANES
@@ -356,8 +368,8 @@ RNEA_INLINE void crba_lanes(const Chain& m, const double* armature, AlgoWork& A,
                            g[sym(x, 4) * B] * a[4] + g[sym(x, 5) * B] * a[5];
                     F[x * B + r] = f[x];
                 }
-                out[r][row * nv + row] = a[0] * f[0] + a[1] * f[1] + a[2] * f[2] +
-                                         a[3] * f[3] + a[4] * f[4] + a[5] * f[5] + arm;
+                out.put(r, row * nv + row, a[0] * f[0] + a[1] * f[1] + a[2] * f[2] +
+                                               a[3] * f[3] + a[4] * f[4] + a[5] * f[5] + arm);
             }
         }
         int root = j;
@@ -371,8 +383,8 @@ RNEA_INLINE void crba_lanes(const Chain& m, const double* armature, AlgoWork& A,
                 wrench_up(Tk, F, r, f);
                 const double v = ak[0] * f[0] + ak[1] * f[1] + ak[2] * f[2] + ak[3] * f[3] +
                                  ak[4] * f[4] + ak[5] * f[5];
-                out[r][row * nv + o + pk] = v;
-                out[r][(o + pk) * nv + row] = v;
+                out.put(r, row * nv + o + pk, v);
+                out.put(r, (o + pk) * nv + row, v);
             }
             root = pk;
         }
@@ -384,8 +396,8 @@ RNEA_INLINE void crba_lanes(const Chain& m, const double* armature, AlgoWork& A,
                 wrench_up(Tk, F, r, f);
                 RNEA_UNROLL
                 for (int e = 0; e < 6; ++e) {
-                    out[r][row * nv + e] = f[e];
-                    out[r][e * nv + row] = f[e];
+                    out.put(r, row * nv + e, f[e]);
+                    out.put(r, e * nv + row, f[e]);
                 }
             }
         }
@@ -400,20 +412,19 @@ RNEA_INLINE void crba_lanes(const Chain& m, const double* armature, AlgoWork& A,
                                   c[6 * B + r], c[8 * B + r], c[9 * B + r]};
             // [h]x; 0 - h, not -h: no negative zeros
             const double H[9] = {0.0, 0.0 - h2, h1, h2, 0.0, 0.0 - h0, 0.0 - h1, h0, 0.0};
-            double* M = out[r];
             for (int a = 0; a < 3; ++a)
                 for (int b = 0; b < 3; ++b) {
-                    M[a * nv + b] = I3[3 * a + b];
-                    M[a * nv + 3 + b] = H[3 * a + b];
-                    M[(3 + a) * nv + b] = H[3 * b + a];
-                    M[(3 + a) * nv + 3 + b] = a == b ? mc : 0.0;
+                    out.put(r, a * nv + b, I3[3 * a + b]);
+                    out.put(r, a * nv + 3 + b, H[3 * a + b]);
+                    out.put(r, (3 + a) * nv + b, H[3 * b + a]);
+                    out.put(r, (3 + a) * nv + 3 + b, a == b ? mc : 0.0);
                 }
         }
     } else if (floating) {
         for (int r = 0; r < nl; ++r)
             for (int a = 0; a < 6; ++a)
                 for (int b = 0; b < 6; ++b)  // the upper triangle, mirrored
-                    out[r][a * nv + b] = A.Ii(0)[(a < b ? 6 * a + b : 6 * b + a) * B + r];
+                    out.put(r, a * nv + b, A.Ii(0)[(a < b ? 6 * a + b : 6 * b + a) * B + r]);
     }
 }
 

@@ -125,10 +125,13 @@ RNEA_INLINE bool get_lane(const Chain& m, AlgoWork& A, int l, double* qdd) {
     return true;
 }
 
-// Scratch of one thread for the derived drivers.
+// Scratch of one thread for the derived drivers; Ms (nv * nv, B) the CRBA's lane-major
+// M of a block where it is small enough to stay in cache (LANES_M), else empty.
+constexpr int LANES_M = 144;
 struct Scratch {
     AlgoWork A;
-    Scratch(int n, int) : A(n) {}
+    std::vector<double> Ms;
+    Scratch(int n, int nv) : A(n), Ms(nv * nv <= LANES_M ? size_t(nv) * nv * LANES : 0) {}
 };
 
 // qdd = (M + diag(armature))^-1 (tau - ID(q, qd, 0, ftip, fext) - friction(qd)) by the ABA
@@ -150,13 +153,21 @@ RNEA_INLINE void mass_matrix_body(const Rows& a, const double* armature, double*
     const int n = a.m.n;
     const int64_t nv = a.nv();
     double* out[LANES];
+    const int64_t e_n = nv * nv;
     for (int64_t b = lo; b < hi; b += LANES) {
         const int nl = int(std::min<int64_t>(LANES, hi - b));
         for (int r = 0; r < nl; ++r) {
             for (int j = 0; j < n; ++j) S.A.W.q[j * B + r] = a.q[(b + r) * n + j];
-            out[r] = Mq + (b + r) * nv * nv;
+            out[r] = Mq + (b + r) * e_n;
         }
-        crba_lanes(a.m, armature, S.A, nl, out);
+        if (S.Ms.empty()) {
+            crba_lanes(a.m, armature, S.A, nl, RowsOut{out});
+        } else {
+            const double* Ms = S.Ms.data();
+            crba_lanes(a.m, armature, S.A, nl, LanesOut{S.Ms.data()});
+            for (int r = 0; r < nl; ++r)
+                for (int64_t e = 0; e < e_n; ++e) out[r][e] = Ms[e * B + r];
+        }
     }
 }
 
