@@ -150,6 +150,23 @@ def test_numbers_written_read_back_exactly_in_the_fewest_digits(lib):
     assert all(digits(t) <= digits(repr(float(v))) for t, v in zip(lines, x))
 
 
+@pytest.mark.parametrize("threads", [1, 2, 3])
+def test_the_formatter_writes_nothing_past_the_room_it_was_given(lib, threads):
+    """The formatter stores some bytes past a number's text (fixed-size copies), and parts
+    of the rows side by side: none of it may reach past the room the contract names, even
+    when every number takes the most room (negative, 17 digits, a 3-digit exponent)."""
+    rng = np.random.default_rng(20261222 + threads)
+    widest = -(1 + rng.random(3000)) * 10.0 ** rng.integers(-307, -100, 3000)
+    mixed = awkward_floats(rng, 1000)[:3000]
+    cols = [widest, mixed, np.sort(widest)]
+    room = len(widest) * len(cols) * lib.max_field
+    arena = np.full(room + 4096, 0xA5, np.uint8)
+    text = bytes(lib.format_rows(cols, 0, len(widest), arena[:room], threads))
+    assert np.all(arena[room:] == 0xA5)
+    assert text == formatted(lib, cols)
+    assert max(len(line.split(b",")[0]) for line in text.splitlines()) == 24  # the most
+
+
 @needs_polars
 def test_rows_of_several_columns(lib):
     rng = np.random.default_rng(3)

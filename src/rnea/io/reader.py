@@ -156,10 +156,15 @@ def _last_line_end(buf, lo: int, hi: int) -> int:
 def _lf_lines(buf, lo: int, hi: int):
     """buf[lo:hi] with every line ending in LF or CRLF, the two the parsers cut at: a CR
     alone (old Mac files, or mixed) becomes LF, so that no row is joined to the next."""
-    crs = buf.count(b"\r", lo, hi)
-    if not crs or crs == buf.count(b"\r\n", lo, hi):
+    # find and a regular expression with a literal first byte run at memchr's speed; a
+    # count of CRs would read every byte of a file that has none.
+    first = buf.find(b"\r", lo, hi)
+    if first < 0 or _LONE_CR.search(buf, first, hi) is None:
         return memoryview(buf)[lo:hi]
     return bytes(buf[lo:hi]).replace(b"\r\n", b"\n").replace(b"\r", b"\n")
+
+
+_LONE_CR = re.compile(rb"\r(?!\n)")
 
 
 def _floats(col) -> np.ndarray:

@@ -1,8 +1,11 @@
 // CSV numbers in and out for rnea's file jobs (bound in module.cpp; used by tables.py).
 //
-// The conversions are the C++ standard library's: std::from_chars (correctly rounded) reads
-// a number, std::to_chars (shortest round trip) writes one. What is here is the CSV around
-// them: fields split at commas, lines at LF or CRLF, and the layout polars gives a float.
+// The conversions are two well-kept libraries', vendored in third_party/ with their
+// licences: fast_float reads a number (correctly rounded, as std::from_chars), Dragonbox
+// finds the shortest digits that read back to the same double (as std::to_chars, Ryu and
+// polars do: the same digits); std::to_chars writes a number to a given precision. What
+// is here is the CSV around them: fields split at commas, lines at LF or CRLF, and the
+// layout polars gives a float.
 //
 // The parser takes only the plain case: every line has exactly `ncol` fields, each wanted
 // field is a decimal number ([-]digits[.digits][e[+-]digits], or starting with '.'), no
@@ -20,6 +23,9 @@
 #include <thread>
 #include <vector>
 
+#include "third_party/dragonbox/dragonbox.h"
+#include "third_party/fast_float/fast_float.h"
+
 namespace {
 
 // One line's fields into out[slot[j] * stride + row]; returns the next line or nullptr.
@@ -31,7 +37,7 @@ inline const char* parse_line(const char* p, const char* e, int32_t ncol, const 
             if (s < e && *s == '-') ++s;
             if (s >= e || !((*s >= '0' && *s <= '9') || *s == '.')) return nullptr;
             double v;
-            auto r = std::from_chars(p, e, v, std::chars_format::general);
+            auto r = fast_float::from_chars(p, e, v, fast_float::chars_format::general);
             if (r.ec != std::errc()) return nullptr;
             out[slot[j] * stride + row] = v;
             p = r.ptr;
@@ -127,9 +133,52 @@ namespace {
 // The most a value takes, with its separator: "-d.dddddddddddddddde-308," is 25.
 constexpr int32_t kMaxField = 26;
 
+// Two decimal digits of each number below 100.
+constexpr char kPairs[201] =
+    "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+    "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+    "8081828384858687888990919293949596979899";
+
+// The 8 decimal digits of x < 10^8, leading zeros included, at o: four independent
+// 32-bit divisions (a 17-digit number divided by 100 eight times in a row would be one
+// long chain of 64-bit multiplications).
+inline void put_8_digits(uint32_t x, char* o) {
+    const uint32_t a = x / 10000, b = x % 10000;
+    std::memcpy(o, kPairs + 2 * (a / 100), 2);
+    std::memcpy(o + 2, kPairs + 2 * (a % 100), 2);
+    std::memcpy(o + 4, kPairs + 2 * (b / 100), 2);
+    std::memcpy(o + 6, kPairs + 2 * (b % 100), 2);
+}
+
+// The decimal digits of 0 < x < 10^24 (a double's shortest significand has at most 17),
+// ending at end; returns where they start.
+inline char* put_digits(uint64_t x, char* end) {
+    while (x >= 100000000) {
+        end -= 8;
+        put_8_digits(uint32_t(x % 100000000), end);
+        x /= 100000000;
+    }
+    uint32_t y = uint32_t(x);
+    while (y >= 100) {
+        end -= 2;
+        std::memcpy(end, kPairs + 2 * (y % 100), 2);
+        y /= 100;
+    }
+    if (y >= 10) {
+        end -= 2;
+        std::memcpy(end, kPairs + 2 * y, 2);
+    } else {
+        *--end = char('0' + y);
+    }
+    return end;
+}
+
 // A float as polars writes it: the shortest digits that read back to the same double,
 // positional with at least one decimal ("3.0", "0.00001") for decimal exponents -5..15,
-// else scientific ("1e+16", "-2.5e-7"); "NaN", "inf", "-inf".
+// else scientific ("1e+16", "-2.5e-7"); "NaN", "inf", "-inf". Returns the end of the
+// text; it may write up to kSlack bytes past o (fixed-size copies): the caller's
+// buffer must have room for them.
+constexpr int kSlack = 48;
 inline char* put_float(char* o, double v) {
     if (v != v) {
         std::memcpy(o, "NaN", 3);
@@ -147,53 +196,47 @@ inline char* put_float(char* o, double v) {
         std::memcpy(o, "0.0", 3);
         return o + 3;
     }
-    char s[40];
-    const char* end = std::to_chars(s, s + sizeof s, v, std::chars_format::scientific).ptr;
-    // s is d[.ddd]e(+|-)xx[x]: the first digit, the others, the exponent of the first.
-    const char* e = end[-4] == 'e' ? end - 4 : end - 5;
-    const char* rest = s + 2;  // the digits after the first
-    int nrest = e - s > 1 ? int(e - rest) : 0;
-    int exp = 0;
-    for (const char* x = e + 2; x < end; ++x) exp = exp * 10 + (*x - '0');
-    if (e[1] == '-') exp = -exp;
+    // v = digits x 10^e10, the fewest digits (at most 17, no trailing zeros); s: the
+    // first of them, k: how many; exp: the decimal exponent of the first. They are
+    // written to buf, then copied to o in fixed sizes (as a loop of a variable length,
+    // the copy would be a call to memmove).
+    const auto dec = jkj::dragonbox::to_decimal(v, jkj::dragonbox::policy::sign::ignore);
+    char buf[48];
+    std::memset(buf + 24, 0, 24);  // what the fixed-size copies read past the digits
+    const char* s = put_digits(dec.significand, buf + 24);
+    const int k = int(buf + 24 - s);
+    const int exp = dec.exponent + k - 1;
     if (exp >= 0 && exp < 16) {
-        *o++ = s[0];
-        if (nrest <= exp) {  // an integer: its digits, zeros, ".0"
-            std::memcpy(o, rest, nrest);
-            o += nrest;
-            std::memset(o, '0', exp - nrest);
-            o += exp - nrest;
-            *o++ = '.';
-            *o++ = '0';
-        } else {
-            std::memcpy(o, rest, exp);
-            o += exp;
-            *o++ = '.';
-            std::memcpy(o, rest + exp, nrest - exp);
-            o += nrest - exp;
+        std::memcpy(o, s, 16);  // k <= 16 for an integer; else the exp + 1 before the point
+        if (k <= exp + 1) {  // an integer: its digits, zeros, ".0"
+            std::memset(o + k, '0', 16);
+            o[exp + 1] = '.';
+            o[exp + 2] = '0';
+            return o + exp + 3;
         }
-    } else if (exp < 0 && exp >= -5) {
-        *o++ = '0';
-        *o++ = '.';
-        std::memset(o, '0', -exp - 1);
-        o += -exp - 1;
-        *o++ = s[0];
-        std::memcpy(o, rest, nrest);
-        o += nrest;
-    } else {
-        *o++ = s[0];
-        if (nrest) {
-            *o++ = '.';
-            std::memcpy(o, rest, nrest);
-            o += nrest;
-        }
-        *o++ = 'e';
-        *o++ = exp < 0 ? '-' : '+';
-        int a = exp < 0 ? -exp : exp;  // no leading zero, as polars writes it
-        if (a >= 100) *o++ = char('0' + a / 100);
-        if (a >= 10) *o++ = char('0' + a / 10 % 10);
-        *o++ = char('0' + a % 10);
+        o[exp + 1] = '.';
+        std::memcpy(o + exp + 2, s + exp + 1, 16);  // the k - exp - 1 <= 16 after it
+        return o + k + 1;
     }
+    if (exp < 0 && exp >= -5) {
+        std::memcpy(o, "0.000000", 8);  // "0." and the -exp - 1 <= 4 zeros
+        std::memcpy(o + 1 - exp, s, 24);
+        return o + 1 - exp + k;
+    }
+    o[0] = s[0];
+    if (k > 1) {
+        o[1] = '.';
+        std::memcpy(o + 2, s + 1, 16);
+        o += k + 1;
+    } else {
+        o += 1;
+    }
+    *o++ = 'e';
+    *o++ = exp < 0 ? '-' : '+';
+    int a = exp < 0 ? -exp : exp;  // no leading zero, as polars writes it
+    if (a >= 100) *o++ = char('0' + a / 100);
+    if (a >= 10) *o++ = char('0' + a / 10 % 10);
+    *o++ = char('0' + a % 10);
     return o;
 }
 
@@ -237,10 +280,21 @@ int64_t csv_format(const double* const* cols, int32_t ncol, int64_t lo, int64_t 
         int64_t a = lo + (hi - lo) * k / threads, b = lo + (hi - lo) * (k + 1) / threads;
         char* o = out + (a - lo) * width;
         char* start = o;
+        // put_float writes past its text: directly while there is room before the next
+        // part (another thread's), through a copy near the end.
+        const int64_t room = (b - lo) * width - kSlack;  // offsets into out
         for (int64_t r = a; r < b; ++r) {
             for (int32_t j = 0; j < ncol; ++j) {
-                o = precision > 0 ? put_float_g(o, cols[j][r], precision)
-                                  : put_float(o, cols[j][r]);
+                if (precision > 0) {
+                    o = put_float_g(o, cols[j][r], precision);
+                } else if (o - out <= room) {
+                    o = put_float(o, cols[j][r]);
+                } else {
+                    char t[kMaxField + kSlack];
+                    const char* e = put_float(t, cols[j][r]);
+                    std::memcpy(o, t, e - t);
+                    o += e - t;
+                }
                 *o++ = j + 1 < ncol ? ',' : '\n';
             }
         }
