@@ -332,6 +332,26 @@ def test_a_closed_stdout_with_dumps_requested_is_an_error(workdir):
     assert not Path("dd").exists() and temporaries(workdir) == []
 
 
+@pytest.mark.parametrize("unbuffered", ["", "1"])
+def test_a_pipe_closed_during_a_long_write_is_seen_under_pythonunbuffered(workdir, unbuffered):
+    """Under PYTHONUNBUFFERED (python -u) stdout's binary layer is the raw file, whose
+    write can take part of a table and return: a reader that goes away while rnea waits
+    in a write must still make the run an error, not a quiet end with the rest dropped.
+    The reader waits before closing, so that rnea is inside its long write then."""
+    Path("in.csv").write_text(trajectory(20000))
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
+    if unbuffered:
+        env["PYTHONUNBUFFERED"] = unbuffered
+    p = subprocess.Popen(RUN + ["torques", "planar-2r", "in.csv", "--dump-dir", "dd"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env)
+    p.stdout.readline()
+    time.sleep(0.5)
+    p.stdout.close()
+    err = p.stderr.read().decode()
+    assert p.wait(60) == 1, err
+    assert "pipe closed" in err and not Path("dd").exists()
+
+
 def test_a_closed_stdout_alone_still_ends_quietly(workdir):
     Path("in.csv").write_text(trajectory(20000))
     p = subprocess.Popen(RUN + ["torques", "planar-2r", "in.csv"],

@@ -13,6 +13,7 @@ import sys  # noqa: E402
 import click  # noqa: E402
 
 from rnea import __version__
+from rnea.io.stdio import buffer_stdout
 
 #: command name -> "module:attribute" inside rnea.cli. One line per command.
 COMMANDS = {
@@ -73,6 +74,7 @@ def main():
     # The cyclic collector would run some hundred times while the big modules load; a run
     # makes little cyclic garbage, so it runs rarely.
     gc.set_threshold(100_000, 50, 100)
+    buffer_stdout()
     try:
         cli(prog_name="rnea")
         code = 0
@@ -86,8 +88,9 @@ def main():
     except (BrokenPipeError, ValueError):  # stdout closed by the reader: nothing to say
         pass
     except OSError as exc:  # a full disk behind stdout, say: still one line
-        print(f"rnea: error: <stdout>: {exc.strerror or exc}", file=sys.stderr)
-        code = code or 1
+        if not code:  # else the command has said it (what is left is what failed then)
+            print(f"rnea: error: <stdout>: {exc.strerror or exc}", file=sys.stderr)
+            code = 1
     try:
         sys.stderr.flush()
     except (OSError, ValueError):

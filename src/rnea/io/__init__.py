@@ -5,4 +5,5 @@ reader       reading CSV, CSV.gz and Parquet tables (:class:`TableReader`)
 writer       writing them (:class:`TableWriter`)
 outputs      atomic, all-or-nothing outputs (:class:`OutputSet`, :func:`atomic_path`)
 progress     reading ahead in a thread (:class:`Prefetch`), a progress bar (:class:`Progress`)
+stdio        stdout as a stream that writes all it is given (:func:`stdout_buffer`)
 """

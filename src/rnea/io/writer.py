@@ -13,13 +13,12 @@ import gzip
 import os
 import re
 import stat
-import sys
 import tempfile
 
 import numpy as np
 
 from ..kernel import core
-from . import outputs
+from . import outputs, stdio
 from .reader import is_opensim, is_parquet
 
 
@@ -132,7 +131,7 @@ class TableWriter:
 
     def _open(self, columns):
         if self.dest == "-":
-            self._stream = sink = sys.stdout.buffer
+            self._stream = sink = stdio.stdout_buffer()
         else:
             if self.device:
                 sink = open(self.dest, "wb")
