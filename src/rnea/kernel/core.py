@@ -20,7 +20,8 @@ from . import _core
 #: Rows the kernel computes side by side (SIMD lanes), as :data:`rnea.kernel.LANES`.
 LANES = _core.LANES
 
-#: Threads a CSV parse or format call may use; None: one per core this process may use.
+#: Threads the file jobs' CSV codec works beside: None, one per core this process may use
+#: (a batch's worker sets its share). See :func:`threads`.
 THREADS = None
 
 
@@ -33,8 +34,11 @@ def cores() -> int:
 
 
 def threads() -> int:
-    """Threads for the CSV codec: :data:`THREADS`, else :func:`cores`."""
-    return THREADS if THREADS is not None else cores()
+    """Threads for one CSV parse or format call of a file job: half of :data:`THREADS`
+    (else of :func:`cores`), at least one. A job parses in its reader's thread and formats
+    in its writer's while the kernel computes: three stages side by side, which on every
+    core each would only take turns (and spend the difference switching)."""
+    return max(1, (THREADS if THREADS is not None else cores()) // 2)
 
 
 def isa() -> str:
