@@ -252,6 +252,17 @@ def test_skipped_fields_and_line_ends(lib):
     assert lib.parse(b"", 2, np.array([0, 1]), 2).shape == (2, 0)
 
 
+@pytest.mark.parametrize("text", [b"1,2\r3,4\n", b"1,2\n3,4\r", b"1,2\r", b"1\r,2\n",
+                                  b"\r1,2\n", b"1,2\r\r\n3,4\n", b"1,2\n\r3,4\n"])
+def test_a_lone_cr_anywhere_is_handed_back(lib, text):
+    """The reader gives the plain parser its pieces as read and converts a lone CR (an old
+    Mac line end) only for a piece the parser hands back: so the parser must hand back
+    every piece with one, never join two rows."""
+    assert lib.parse(text, 2, np.array([0, 1]), 2) is None
+    three = text.replace(b"1,", b"1,skip,")
+    assert lib.parse(three, 3, np.array([0, -1, 1]), 2) is None
+
+
 def test_threads_give_the_rows_of_one(lib):
     rng = np.random.default_rng(5)
     x = rng.standard_normal((3, 200_000))

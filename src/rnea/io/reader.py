@@ -150,18 +150,18 @@ def _line_end(buf, lo: int, hi: int) -> int:
 
 def _last_line_end(buf, lo: int, hi: int) -> int:
     """The index just after the last LF or CR in buf[lo:hi] (lo when there is none)."""
-    return max(buf.rfind(b"\n", lo, hi), buf.rfind(b"\r", lo, hi), lo - 1) + 1
+    n = buf.rfind(b"\n", lo, hi)  # a CR only counts after the last LF: look there only
+    return max(n, buf.rfind(b"\r", n + 1 if n >= 0 else lo, hi), lo - 1) + 1
 
 
-def _lf_lines(buf, lo: int, hi: int):
-    """buf[lo:hi] with every line ending in LF or CRLF, the two the parsers cut at: a CR
-    alone (old Mac files, or mixed) becomes LF, so that no row is joined to the next."""
-    # find and a regular expression with a literal first byte run at memchr's speed; a
-    # count of CRs would read every byte of a file that has none.
-    first = buf.find(b"\r", lo, hi)
-    if first < 0 or _LONE_CR.search(buf, first, hi) is None:
-        return memoryview(buf)[lo:hi]
-    return bytes(buf[lo:hi]).replace(b"\r\n", b"\n").replace(b"\r", b"\n")
+def _lf_lines(piece):
+    """piece (whole lines, bytes-like) with every line ending in LF or CRLF, the two the
+    parsers cut at: a CR alone (old Mac files, or mixed) becomes LF, so that no row is
+    joined to the next. (The core's parser refuses a lone CR itself: only the pieces it
+    hands back come here.)"""
+    if _LONE_CR.search(piece) is None:  # a literal first byte: found at memchr's speed
+        return piece
+    return bytes(piece).replace(b"\r\n", b"\n").replace(b"\r", b"\n")
 
 
 _LONE_CR = re.compile(rb"\r(?!\n)")
@@ -391,7 +391,7 @@ class TableReader:
                     chunk = Chunk(start, block.shape[1], dict(zip(wanted, block)))
                 else:
                     general = general or self._general_parser(wanted, chunk_bytes)
-                    chunk = self._checked(start, *general(piece, start))
+                    chunk = self._checked(start, *general(_lf_lines(piece), start))
                 yield chunk
                 start += chunk.rows
         except MemoryError:
@@ -425,7 +425,9 @@ class TableReader:
     def _pieces(self, size: int):
         """The bytes after the header line, in whole lines of about ``size`` bytes each.
 
-        Lines end in LF, CRLF or CR (each piece is handed on with LF or CRLF only). One
+        Lines end in LF, CRLF or CR (pieces are cut after any of them; the core's parser
+        takes LF and CRLF, and hands back a piece with a CR alone, which
+        :func:`_lf_lines` then gives the general parser with LF instead). One
         buffer serves every piece: the caller has parsed a piece (into arrays of its own)
         before it asks for the next, and fresh buffers would cost a page fault per 4 kB
         read. A line longer than :data:`MAX_LINE_BYTES` is an error (memory and time stay
@@ -469,7 +471,7 @@ class TableReader:
                 self.progress = (raw.tell(), self.progress[1])
                 if cut > lo:
                     # Parsed by the caller before it asks for more.
-                    yield _lf_lines(buf, lo, cut)
+                    yield view[lo:cut]
                 if eof:
                     return
                 buf[:end - cut] = buf[cut:end]
