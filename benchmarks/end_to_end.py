@@ -14,7 +14,7 @@ import numpy as np
 
 from . import data
 from .common import RNEA, have, run_cli, run_command, run_python, scratch, section
-from .references import io_floor, read_floor, write_floor
+from .references import cold_parquet_floor, io_floor, read_floor, write_floor
 
 
 def check_output(rep, model, tau_path: Path, N):
@@ -88,6 +88,13 @@ def bench_formats(rep, model, data_dir: Path, N, threads):
                 rep.add(f"parquet in and out, {N:,} rows, vs the floor as a command",
                         f"{ours:.2f} s", f"python -c 'read pyarrow, write pyarrow' "
                         f"{pfloor:.2f} s", f"{ours / pfloor:.2f}x")
+                # The in-process floor above is warm (its best of three calls reuses
+                # pyarrow's pool and threads); a command reads the file once, cold. The
+                # same two calls, timed once in a new process, imports not counted:
+                cold = cold_parquet_floor(src, N, model.n + 1, out / "cold.parquet")
+                rep.add(f"parquet in and out, {N:,} rows, vs pyarrow cold",
+                        f"{ours:.2f} s", f"pyarrow read + write, first calls of a new "
+                        f"process {cold:.2f} s", f"{ours / cold:.2f}x")
             else:
                 floor, how = io_floor(src, N, model.n)
                 rep.add(f"csv.gz in and out, {N:,} rows", f"{ours:.2f} s",

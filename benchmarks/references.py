@@ -7,6 +7,8 @@ Every reference is optional: callers check ``have(...)`` and skip with a note.
 from __future__ import annotations
 
 import gzip
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -153,3 +155,28 @@ def io_floor(path: Path, N: int, ncols: int, repeat=3, only=None):
     r, rname = read_floor(path, repeat, only)
     w, wname = write_floor(N, [ncols], _kind(path), repeat, only)
     return r + w, f"read {rname} {r:.2f} s + write {wname} {w:.2f} s"
+
+
+_COLD_PARQUET = """\
+import sys, time, numpy as np, pyarrow as pa, pyarrow.parquet as pq
+N, k = int(sys.argv[3]), int(sys.argv[4])
+X = np.random.default_rng(0).standard_normal((N, k)) * 50.0
+t0 = time.perf_counter()
+pq.read_table(sys.argv[1])
+pq.write_table(pa.table({f"c{j}": X[:, j] for j in range(k)}), sys.argv[2],
+               use_dictionary=False)
+print(time.perf_counter() - t0)
+"""
+
+
+def cold_parquet_floor(path: Path, N: int, ncols: int, dest: Path, repeat=3) -> float:
+    """Seconds of pyarrow reading ``path`` and writing an N x ncols float table, the
+    first such calls of a new process (its start-up and imports not counted): the work a
+    command does once. The best of ``repeat`` processes."""
+    runs = []
+    for _ in range(repeat):
+        proc = subprocess.run([sys.executable, "-c", _COLD_PARQUET, str(path), str(dest),
+                               str(N), str(ncols)], capture_output=True, text=True,
+                              check=True)
+        runs.append(float(proc.stdout.split()[-1]))
+    return min(runs)
