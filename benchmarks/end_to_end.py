@@ -14,7 +14,7 @@ import numpy as np
 
 from . import data
 from .common import RNEA, have, run_cli, run_command, run_python, scratch, section
-from .references import cold_parquet_floor, io_floor, read_floor, write_floor
+from .references import cold_csv_floor, cold_parquet_floor, io_floor, read_floor, write_floor
 
 
 def check_output(rep, model, tau_path: Path, N):
@@ -58,6 +58,11 @@ def bench_csv(rep, model, data_dir: Path, N, threads):
                     f"{ours:.2f} s, {cpu:.2f} CPU s",
                     f"python -c 'read polars, write polars' {pfloor:.2f} s, {pcpu:.2f} CPU s",
                     f"{ours / pfloor:.2f}x")
+            # As for Parquet below: the in-process floor is warm; a command reads once.
+            cold = cold_csv_floor(src, N, model.n, out / "cold.csv")
+            rep.add(f"end to end, {N:,} rows, vs polars cold", f"{ours:.2f} s",
+                    f"polars read + write, first calls of a new process {cold:.2f} s",
+                    f"{ours / cold:.2f}x")
     return src
 
 

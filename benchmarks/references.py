@@ -169,14 +169,33 @@ print(time.perf_counter() - t0)
 """
 
 
+_COLD_CSV = """\
+import sys, time, numpy as np, polars as pl
+N, k = int(sys.argv[3]), int(sys.argv[4])
+X = np.random.default_rng(0).standard_normal((N, k)) * 50.0
+t0 = time.perf_counter()
+pl.read_csv(sys.argv[1])
+pl.DataFrame({f"c{j}": X[:, j] for j in range(k)}).write_csv(sys.argv[2])
+print(time.perf_counter() - t0)
+"""
+
+
+def _cold(code: str, path: Path, N: int, ncols: int, dest: Path, repeat: int) -> float:
+    runs = []
+    for _ in range(repeat):
+        proc = subprocess.run([sys.executable, "-c", code, str(path), str(dest), str(N),
+                               str(ncols)], capture_output=True, text=True, check=True)
+        runs.append(float(proc.stdout.split()[-1]))
+    return min(runs)
+
+
 def cold_parquet_floor(path: Path, N: int, ncols: int, dest: Path, repeat=3) -> float:
     """Seconds of pyarrow reading ``path`` and writing an N x ncols float table, the
     first such calls of a new process (its start-up and imports not counted): the work a
     command does once. The best of ``repeat`` processes."""
-    runs = []
-    for _ in range(repeat):
-        proc = subprocess.run([sys.executable, "-c", _COLD_PARQUET, str(path), str(dest),
-                               str(N), str(ncols)], capture_output=True, text=True,
-                              check=True)
-        runs.append(float(proc.stdout.split()[-1]))
-    return min(runs)
+    return _cold(_COLD_PARQUET, path, N, ncols, dest, repeat)
+
+
+def cold_csv_floor(path: Path, N: int, ncols: int, dest: Path, repeat=3) -> float:
+    """The same for polars reading the CSV ``path`` and writing an N x ncols table."""
+    return _cold(_COLD_CSV, path, N, ncols, dest, repeat)
