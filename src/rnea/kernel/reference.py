@@ -97,7 +97,7 @@ from typing import NamedTuple
 import numpy as np
 
 #: Rows computed side by side: one SIMD loop per equation, over at most this many rows.
-LANES = 64
+LANES = 72
 
 
 class Workspace(NamedTuple):

@@ -22,7 +22,10 @@
 
 namespace rnea {
 
-constexpr int LANES = 64;
+// 72, not 64: one lane's components are then 576 bytes apart (9 cache lines), which
+// spreads them over every set of the L1 cache; at 512 bytes they met in an eighth of
+// the sets and pushed each other out (the one-lane calls of simulate most of all).
+constexpr int LANES = 72;
 
 // The model: a tree (a chain when parent[j] = j - 1 and tip = n - 1).
 struct Chain {
