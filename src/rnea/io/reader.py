@@ -154,6 +154,9 @@ def _last_line_end(buf, lo: int, hi: int) -> int:
     return max(n, buf.rfind(b"\r", n + 1 if n >= 0 else lo, hi), lo - 1) + 1
 
 
+_LONE_CR = re.compile(rb"\r(?!\n)")
+
+
 def _lf_lines(piece):
     """piece (whole lines, bytes-like) with every line ending in LF or CRLF, the two the
     parsers cut at: a CR alone (old Mac files, or mixed) becomes LF, so that no row is
@@ -162,9 +165,6 @@ def _lf_lines(piece):
     if _LONE_CR.search(piece) is None:  # a literal first byte: found at memchr's speed
         return piece
     return bytes(piece).replace(b"\r\n", b"\n").replace(b"\r", b"\n")
-
-
-_LONE_CR = re.compile(rb"\r(?!\n)")
 
 
 def _floats(col) -> np.ndarray:

@@ -163,8 +163,8 @@ RNEA_INLINE void mass_matrix_body(const Rows& a, const double* armature, double*
         if (S.Ms.empty()) {
             crba_lanes(a.m, armature, S.A, nl, RowsOut{out});
         } else {
-            const double* Ms = S.Ms.data();
-            crba_lanes(a.m, armature, S.A, nl, LanesOut{S.Ms.data()});
+            double* Ms = S.Ms.data();
+            crba_lanes(a.m, armature, S.A, nl, LanesOut{Ms});
             for (int r = 0; r < nl; ++r)
                 for (int64_t e = 0; e < e_n; ++e) out[r][e] = Ms[e * B + r];
         }
