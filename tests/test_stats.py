@@ -331,3 +331,20 @@ def test_stats_of_an_opensim_sto_from_torques(tmp_path):
     assert a["joint"] == b["joint"]
     np.testing.assert_allclose(b["peak_abs"], a["peak_abs"], rtol=1e-12)
     np.testing.assert_allclose(b["rms"], a["rms"], rtol=1e-12)
+
+
+def test_fewer_torque_columns_than_joints_names_the_missing(fails, workdir):
+    write_csv("tau4.csv", ["t"] + [f"tau{i + 1}" for i in range(4)], [[0, 1, 2, 3, 4]])
+    fails(["stats", "--robot", "ur5", "tau4.csv", "-o", "OUT"], "tau4.csv",
+          "missing torque columns tau5, tau6", "ur5 (6 joints")
+
+
+@pytest.mark.parametrize("robot, fragments", [
+    ([], ("no limit to check", "--robot")),
+    (["--robot", "mr-3link"], ("no limit to check", "mr-3link has no effort or velocity")),
+])
+def test_check_limits_with_no_limit_to_check_says_so(fails, workdir, robot, fragments):
+    write_csv("tau.csv", ["t"] + [f"tau{i + 1}" for i in range(3)], [[0, 1, 2, 3]])
+    fails(["stats", "tau.csv", "--check-limits", "-o", "OUT"] + robot, *fragments)
+    # Without --check-limits the figures are all there is to give: no error.
+    assert invoke(["stats", "tau.csv"] + robot).exit_code == 0

@@ -4,7 +4,14 @@ import sys
 
 import click
 
-from .options import column_map, columns_option, debug_option, handle_errors, urdf_options
+from .options import (
+    column_map,
+    columns_option,
+    debug_option,
+    handle_errors,
+    ignore_extra_option,
+    urdf_options,
+)
 
 #: Exit status when a limit is exceeded and --check-limits is given.
 LIMITS_EXCEEDED = 3
@@ -34,11 +41,12 @@ SHOWN_INTERVALS = 10
 @click.option("--allow-nan", is_flag=True,
               help="Read NaN and infinite values and leave them out of the figures (their "
                    "count on stderr), instead of refusing the table.")
+@ignore_extra_option
 @columns_option
 @debug_option
 @handle_errors
-def stats(table, robot, trajectory, output, intervals, check_limits, allow_nan, columns,
-          debug):
+def stats(table, robot, trajectory, output, intervals, check_limits, allow_nan, ignore_extra,
+          columns, debug):
     """Peak, RMS and mean |torque| per joint of TABLE, with power and limit margins.
 
     TABLE is the output of `rnea torques` (tau1..taun, or tau_<joint>; t), - for stdin. One
@@ -58,7 +66,16 @@ def stats(table, robot, trajectory, output, intervals, check_limits, allow_nan, 
     if intervals == "-":
         fail("--intervals needs a file name")
     result = job.stats(table, model=model, trajectory=trajectory,
-                       columns=column_map(columns), allow_nonfinite=allow_nan)
+                       columns=column_map(columns), allow_nonfinite=allow_nan,
+                       ignore_extra=ignore_extra)
+    if check_limits and not result.checked:
+        fail("--check-limits: no limit to check ("
+             + ("give --robot ROBOT with effort or velocity limits" if model is None else
+                f"{model.name} has no effort or velocity limits (a URDF's <limit> gives them)"
+                if not model.has_limits else
+                f"{model.name} has velocity limits only, and TABLE has no qd columns: give "
+                "--trajectory")
+             + ")")
     if result.skipped:
         click.echo(f"rnea: warning: {table}: {result.skipped} non-finite value(s) left out of "
                    "the figures (--allow-nan)", err=True)

@@ -71,6 +71,13 @@ class Stats:
     def exceeded(self) -> bool:
         return bool(self.intervals)
 
+    @property
+    def checked(self) -> bool:
+        """Some limit was checked: a finite effort limit, or a finite velocity limit with
+        qd to check it against."""
+        return any(np.isfinite(v).any() for k in ("effort_limit", "velocity_limit")
+                   for v in [np.asarray(self.columns.get(k, []), dtype=float)])
+
     def text(self) -> str:
         """The table as aligned text (numbers to 6 significant digits)."""
         names = list(self.columns)
@@ -199,7 +206,8 @@ class _Aligned:
 
 
 def stats(source, *, model: Model | None = None, trajectory=None,
-          columns: ColumnMap | None = None, allow_nonfinite: bool = False) -> Stats:
+          columns: ColumnMap | None = None, allow_nonfinite: bool = False,
+          ignore_extra: bool = False) -> Stats:
     """Per-joint figures of the torques in table ``source`` (see the module's docstring).
 
     ``source``: a table with tau1..taun (or tau_<joint>, or with ``model`` OpenSim's
@@ -210,7 +218,8 @@ def stats(source, *, model: Model | None = None, trajectory=None,
     ``rnea torques``), to take qd (and its time column, which must equal the torques') from
     when ``source`` has none. ``allow_nonfinite``: read NaN and infinite values and leave
     them out of the figures, joint by joint (counted in :attr:`Stats.skipped`); else they
-    are an error.
+    are an error. ``ignore_extra``: with ``model``, read a table with columns of joints past
+    the model's, or a floating base's columns for a fixed-base model (else an error).
     """
     columns = columns or ColumnMap()
     reader = TableReader(source, allow_nonfinite=allow_nonfinite)
@@ -226,6 +235,15 @@ def stats(source, *, model: Model | None = None, trajectory=None,
             links = tuple(f"link{i + 1}" for i in range(n))
         kinds = model.kinds if model is not None else ()
         tau = _group(columns, "tau", header, joints, links, kinds) if n else None
+        if tau is None and model is not None:
+            want = columns.group("tau", joints, links)
+            missing = [c for c in want if c not in header]
+            if len(missing) < len(want):  # some of the robot's joints have no torque column
+                raise TrajectoryError(
+                    f"missing torque column{'s' if len(missing) > 1 else ''} "
+                    f"{', '.join(missing[:12])}{', ...' if len(missing) > 12 else ''} for "
+                    f"{model.name} ({n} joints; the table has {len(want) - len(missing)} of "
+                    "them)", reader.source, "header")
         if tau is None:
             want = columns.group("tau", joints or ("j1",), links or ("link1",))
             raise TrajectoryError(
@@ -233,12 +251,12 @@ def stats(source, *, model: Model | None = None, trajectory=None,
                 f"{', ...' if len(want) > 3 else ''} (the output of rnea torques; map other "
                 f"names with --columns tau=...); the header has: {', '.join(header[:12])}"
                 f"{', ...' if len(header) > 12 else ''}", reader.source, "header")
-        if model is not None:
+        if model is not None and not ignore_extra:
             from .table import check_extra_columns
 
             qd_here = _group(columns, "qd", header, joints, links)
             check_extra_columns(columns, header, n, model.name, reader.source,
-                                tau + (qd_here or []))
+                                tau + (qd_here or []), floating=model.floating)
         time_name = columns.time_column(header)
         qd = _group(columns, "qd", header, joints, links)
         aligned = None

@@ -169,6 +169,8 @@ class InputTable:
         self.ignore_extra = ignore_extra
         self.options = options or TableOptions()
         self.derive_hint = derive_hint
+        #: A table given to the Python API (messages name its arguments, not flags).
+        self.library = is_library_table(source)
         self.reader = TableReader(source, allow_nonfinite=allow_nonfinite)
         try:
             if self.reader.opensim:
@@ -224,7 +226,8 @@ class InputTable:
             self.names.update(load_columns.columns(self.loads, header, self.reader.source))
         if not self.ignore_extra:
             check_extra_columns(self.columns, header, model.n, model.name, self.reader.source,
-                                [c for names in self.names.values() for c in names])
+                                [c for names in self.names.values() for c in names],
+                                floating=model.floating, library=self.library)
 
     @property
     def source(self) -> str:
@@ -267,15 +270,45 @@ class InputTable:
         self.reader.close()
 
 
-def check_extra_columns(columns: ColumnMap, header, n: int, robot: str, source, used=()):
-    """Refuse joint columns past the ``n`` joints of ``robot`` (q7 for 6): nothing is
-    silently left unread. ``--ignore-extra`` (``ignore_extra=True``) reads such a table."""
+def is_library_table(source) -> bool:
+    """``source`` is a table handed to the Python API (:mod:`rnea.jobs.frames`)."""
+    from ..io.reader import ArrowSource
+
+    return isinstance(source, ArrowSource) and source.name == "<table>" and not source.opensim
+
+
+def base_columns(header) -> list[str]:
+    """The columns of ``header`` named as a floating base's (base_x, ..., base_dvz, and the
+    base wrench base_mx, ..., base_fz), in header order."""
+    from ..io.columns import BASE_GROUPS, BASE_OUTPUT
+
+    names = {c for group in BASE_GROUPS.values() for c in group} | set(BASE_OUTPUT)
+    return [c for c in header if c in names]
+
+
+def check_extra_columns(columns: ColumnMap, header, n: int, robot: str, source, used=(), *,
+                        floating: bool | None = None, library: bool = False):
+    """Refuse joint columns past the ``n`` joints of ``robot`` (q7 for 6), and (when
+    ``floating`` is False: a fixed-base robot) a floating base's columns: nothing is
+    silently left unread. ``--ignore-extra`` (``ignore_extra=True``) reads such a table;
+    ``library``: the message names the Python arguments instead of the flags."""
+    ignore = "ignore_extra=True" if library else "--ignore-extra"
+    if floating is False:
+        base = base_columns(header)
+        if base:
+            shown = ", ".join(base[:4]) + (", ..." if len(base) > 4 else "")
+            how = ("load it with rnea.load_robot(..., floating=True)" if library else
+                   "give --floating")
+            raise TrajectoryError(
+                f"{len(base)} floating-base column{'s' if len(base) > 1 else ''} ({shown}) "
+                f"but {robot} has a fixed base: for a URDF robot with a free base, {how} "
+                f"({ignore} reads the table anyway, without them)", source, "header")
     extra = columns.extra(header, n, used)
     if extra:
         shown = ", ".join(extra[:8]) + (", ..." if len(extra) > 8 else "")
         raise TrajectoryError(
             f"column{'s' if len(extra) > 1 else ''} {shown} for joints past the {n} of "
-            f"{robot}: a table for another robot? (--ignore-extra reads it anyway)",
+            f"{robot}: a table for another robot? ({ignore} reads it anyway)",
             source, "header")
 
 
