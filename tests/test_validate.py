@@ -1,13 +1,24 @@
 """rnea validate: the per-joint metrics, the HTML report, and the command."""
 
 import base64
+import json
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import read_csv, rnea_cli, write_csv
 
+import rnea
 from rnea.explain.report import Figure, Section, Table, html_report, markdown_report
 from rnea.jobs.validate import MetricsAccumulator, torque_metrics
+from rnea.model.edit import with_payload
+from rnea.model.yaml_writer import to_yaml
+
+try:
+    import pinocchio as pin
+except ImportError:
+    pin = None
 
 
 def _direct(m, p):
@@ -71,3 +82,142 @@ def test_html_report_is_self_contained():
     assert base64.b64decode(data) == png
     md = markdown_report("T", [Section("S", [Table(["a|b"], [[1]]), Figure(png, "c", "x.png")])])
     assert "| a\\|b |" in md and "![c](x.png)" in md
+
+
+# ---------------------------------------------------------------------------------------
+# The command, end to end
+
+UR5 = Path(__file__).resolve().parent / "data" / "urdf" / "ur5_robot.urdf"
+
+
+def _motion(n, N, seed, dt=0.004):
+    rng = np.random.default_rng(seed)
+    t = np.arange(N) * dt
+    w, ph, a = rng.uniform(0.5, 2.5, n), rng.uniform(0, 6, n), rng.uniform(0.3, 1.2, n)
+    arg = np.outer(t, w) + ph
+    return t, a * np.sin(arg), a * w * np.cos(arg), -a * w ** 2 * np.sin(arg)
+
+
+def _pin_torques(q, qd, qdd):
+    pm = pin.buildModelFromUrdf(str(UR5))
+    data = pm.createData()
+    return np.array([pin.rnea(pm, data, q[r], qd[r], qdd[r]).copy() for r in range(len(q))])
+
+
+def _log(path, t, q, qd, qdd, tau, derive=False):
+    n = q.shape[1]
+    header = ["t"] + [f"q{i}" for i in range(1, n + 1)]
+    cols = [t, q]
+    if not derive:
+        header += [f"qd{i}" for i in range(1, n + 1)] + [f"qdd{i}" for i in range(1, n + 1)]
+        cols += [qd, qdd]
+    header += [f"tau_meas{i}" for i in range(1, n + 1)]
+    return write_csv(path, header, np.column_stack(cols + [tau]))
+
+
+def _metrics_of(result):
+    return {j["joint"]: j for j in result["joints"]}
+
+
+@pytest.mark.skipif(pin is None, reason="needs Pinocchio (pip install pin)")
+def test_validate_figures_against_pinocchio_and_the_prior(workdir):
+    """Measured = Pinocchio's torques on the UR5 URDF + noise; the built-in ur5's figures
+    are those of that noise, the prior's (2 kg heavier) those of its own prediction."""
+    t, q, qd, qdd = _motion(6, 1500, seed=11)
+    ref = _pin_torques(q, qd, qdd)
+    rng = np.random.default_rng(5)
+    meas = ref + rng.normal(size=ref.shape) * [0.5, 1, 0.3, 0.1, 0.05, 0.02]
+    _log("log.csv", t, q, qd, qdd, meas)
+    heavy = with_payload(rnea.load_robot("ur5"), 2.0)
+    Path("heavy.yaml").write_text(to_yaml(heavy.to_dict()))
+    out = rnea_cli("validate", "ur5", "log.csv", "--prior", "heavy.yaml", "--report", "r.json")
+    assert "1500 rows" in out.stdout and "prior heavy.yaml" in out.stdout
+    got = json.loads(Path("r.json").read_text())
+    assert got["robot"] == "ur5" and got["rows"] == [1500]
+    for key, g in (("metrics", _direct(meas, ref)),
+                   ("prior_metrics", _direct(meas, rnea.inverse_dynamics(heavy, q, qd, qdd)))):
+        rows = got[key]["joints"]
+        for k, v in g.items():
+            np.testing.assert_allclose([r[k] for r in rows], v, rtol=1e-6, err_msg=(key, k))
+    # The robot that made the torques beats the heavier prior on the loaded joints.
+    assert all(a["rms"] < b["rms"] for a, b in
+               zip(got["metrics"]["joints"][:3], got["prior_metrics"]["joints"][:3]))
+
+
+def test_validate_several_logs_a_range_and_mapped_columns(workdir):
+    """Two logs count as one; --start/--end and --columns select as torques does."""
+    model = rnea.load_robot("mr-3link")
+    parts = []
+    for seed, name in ((1, "a.csv"), (2, "b.csv")):
+        t, q, qd, qdd = _motion(3, 400, seed)
+        meas = rnea.inverse_dynamics(model, q, qd, qdd) * 1.1 + 0.05
+        _log(name, t, q, qd, qdd, meas)
+        parts.append((t, q, qd, qdd, meas))
+    got = json.loads((rnea_cli("validate", "mr-3link", "a.csv", "b.csv", "--report", "r.json")
+                      and Path("r.json")).read_text())
+    meas = np.concatenate([p[4] for p in parts])
+    pred = rnea.inverse_dynamics(model, *(np.concatenate([p[k] for p in parts])
+                                          for k in (1, 2, 3)))
+    np.testing.assert_allclose([j["rms"] for j in got["metrics"]["joints"]],
+                               _direct(meas, pred)["rms"], rtol=1e-9)
+    assert got["rows"] == [400, 400]
+    # The same log with other column names, and a time range.
+    header, data = read_csv("a.csv")
+    renamed = [h.replace("tau_meas", "effort_") for h in header]
+    write_csv("c.csv", renamed, data)
+    rnea_cli("validate", "mr-3link", "c.csv", "--tau", "effort_", "--start", "0.4",
+             "--end", "1.0", "--report", "c.json")
+    keep = (data[:, 0] >= 0.4) & (data[:, 0] <= 1.0)
+    t, q, qd, qdd, m = (x[keep] for x in parts[0])
+    got = json.loads(Path("c.json").read_text())
+    assert got["rows"] == [int(keep.sum())]
+    np.testing.assert_allclose([j["r2"] for j in got["metrics"]["joints"]],
+                               _direct(m, rnea.inverse_dynamics(model, q, qd, qdd))["r2"],
+                               rtol=1e-9)
+
+
+def test_validate_derive_is_torques_derive(workdir):
+    """--derive gives the figures of the torques `rnea torques --derive` writes."""
+    model = rnea.load_robot("mr-3link")
+    t, q, qd, qdd = _motion(3, 600, seed=4, dt=0.002)
+    meas = rnea.inverse_dynamics(model, q, qd, qdd)
+    _log("log.csv", t, q, qd, qdd, meas, derive=True)
+    rnea_cli("validate", "mr-3link", "log.csv", "--derive", "--derive-window", "0.05s",
+             "--report", "r.json")
+    rnea_cli("torques", "mr-3link", "log.csv", "--derive", "--derive-window", "0.05s",
+             "--ignore-extra", "-o", "tau.csv")
+    _, tau = read_csv("tau.csv")
+    got = json.loads(Path("r.json").read_text())
+    np.testing.assert_allclose([j["rms"] for j in got["metrics"]["joints"]],
+                               _direct(meas, tau[:, 1:])["rms"], rtol=1e-9)
+
+
+def test_validate_html_report_and_plots(workdir):
+    pytest.importorskip("matplotlib")
+    model = rnea.load_robot("planar-2r")
+    t, q, qd, qdd = _motion(2, 300, seed=9)
+    _log("log.csv", t, q, qd, qdd, rnea.inverse_dynamics(model, q, qd, qdd) + 0.01)
+    rnea_cli("validate", "planar-2r", "log.csv", "--prior", "planar-2r", "--report", "r.html",
+             "--plot", "plots", "--report", "r.html")
+    assert sorted(p.name for p in Path("plots").iterdir()) == ["tau1.png", "tau2.png"]
+    page = Path("r.html").read_text()
+    imgs = re.findall(r'src="data:image/png;base64,([^"]+)"', page)
+    assert [base64.b64decode(i) for i in imgs] == [Path("plots", f"tau{j}.png").read_bytes()
+                                                   for j in (1, 2)]
+    assert "http" not in page and "prior RMS" in page
+
+
+def test_validate_bad_inputs_are_one_line_and_write_nothing(fails, workdir):
+    model = rnea.load_robot("mr-3link")
+    t, q, qd, qdd = _motion(3, 50, seed=1)
+    _log("log.csv", t, q, qd, qdd, rnea.inverse_dynamics(model, q, qd, qdd))
+    header, data = read_csv("log.csv")
+    write_csv("notau.csv", header[:10], data[:, :10])
+    fails(["validate", "mr-3link", "notau.csv", "--report", "r.json", "--plot", "p"],
+          "notau.csv", "tau_meas1", "--tau PREFIX")
+    fails(["validate", "mr-3link", "log.csv", "--prior", "ur5", "--report", "r.json"],
+          "ur5 has 6 joints")
+    fails(["validate", "mr-3link", "log.csv", "--report", "r.txt"], ".html, .md or .json")
+    fails(["validate", "mr-3link", "log.csv", "--derive-window", "0.1s"], "need --derive")
+    fails(["validate", "mr-3link", "log.csv", "--plot", "no/such/dir"], "does not exist")
+    fails(["validate", "mr-3link", "log.csv", "--start", "100"], "no data rows")

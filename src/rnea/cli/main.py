@@ -38,6 +38,7 @@ COMMANDS = {
     "regressor": "regressor:regressor",
     "parameters": "parameters:parameters",
     "identify": "identify:identify",
+    "validate": "validate:validate",
 }
 
 

@@ -351,3 +351,34 @@ def write_description(d: dict, source: str, output: str):
     with atomic_path(output) as tmp:
         with open(tmp, "w", encoding="utf-8") as f:
             f.write(text)
+
+
+#: The parameters of ``rnea torques --derive`` that other log-reading commands share.
+DERIVE_PARAMS = ("derive", "derive_method", "derive_window", "derive_order")
+
+
+def derive_options(f):
+    """``rnea torques``'s --derive, --derive-method, --derive-window and --derive-order
+    (the same options), for another command that reads logs; :func:`derivation` makes them
+    a :class:`rnea.jobs.differentiate.Derivation`."""
+    from rnea.cli.torques import torques
+
+    params = [p for p in torques.params if p.name in DERIVE_PARAMS]
+    f.__click_params__ = getattr(f, "__click_params__", []) + list(reversed(params))
+    return f
+
+
+def derivation(values: dict):
+    """The :class:`rnea.jobs.differentiate.Derivation` of the :func:`derive_options` in
+    ``values`` (the command's keyword arguments), or None without --derive (then the other
+    derive options must be at their defaults)."""
+    from rnea.cli.torques import torques
+    from rnea.jobs.differentiate import Derivation
+
+    defaults = {p.name: p.default for p in torques.params if p.name in DERIVE_PARAMS}
+    if values.get("derive"):
+        return Derivation(values["derive_method"], values["derive_window"],
+                          values["derive_order"])
+    if any(values.get(k) != defaults[k] for k in DERIVE_PARAMS[1:]):
+        fail("--derive-method, --derive-window and --derive-order need --derive")
+    return None
