@@ -22,7 +22,7 @@ DUMP_FILES = ("twists.csv", "accelerations.csv", "wrenches.csv", "transforms.csv
 READ_AHEAD = 4
 #: Also in the dump: the torque split into the rigid-body part and the joint terms.
 JOINT_TORQUES_FILE = "joint_torques.csv"
-JOINT_TORQUE_PARTS = ("rb", "armature", "viscous", "coulomb")
+JOINT_TORQUE_PARTS = ("rb", "armature", "viscous", "coulomb", "offset")
 #: Every file a dump directory gets.
 DUMP_DIR_FILES = DUMP_FILES + (JOINT_TORQUES_FILE,)
 _TWIST = ("wx", "wy", "wz", "vx", "vy", "vz")
@@ -243,6 +243,8 @@ class InputTable:
         angular = [j for j, k in enumerate(self.model.kinds) if k in ANGULAR]
         kept = 0  # rows kept so far (after the range), for --every
         out = 0   # rows handed on so far
+        looks = None if self.degrees or not angular else DegreesCheck(
+            self.model, self.names, "degrees=True" if self.library else "--degrees")
         for chunk in self.reader.chunks(wanted):
             cols = chunk.columns
             t_in = cols[self.time_name] if self.time_name else None
@@ -250,6 +252,8 @@ class InputTable:
             t = None if t_in is None else (t_in if scale == 1.0 else t_in * scale)
             groups = {g: np.column_stack([cols[c] for c in names]) if chunk.rows else
                       np.empty((0, len(names))) for g, names in self.names.items()}
+            if looks is not None:
+                self._warn(looks.add(groups))
             if self.degrees and angular:
                 for g in ("q", "qd", "qdd"):
                     if g in groups:
@@ -265,9 +269,95 @@ class InputTable:
                         file_rows=file_rows)
             out += file_rows.size if file_rows is not None else chunk.rows
             yield rows
+        if looks is not None:
+            self._warn(looks.finish())
+
+    def _warn(self, text):
+        """One warning line about the table (stderr for the CLI; a Python warning for the
+        table API)."""
+        if not text:
+            return
+        if self.library:
+            import warnings
+
+            warnings.warn(f"{self.source}: {text}", UserWarning, stacklevel=3)
+        else:
+            import sys
+
+            print(f"rnea: warning: {self.source}: {text}", file=sys.stderr, flush=True)
 
     def close(self):
         self.reader.close()
+
+
+class DegreesCheck:
+    """Whether a table's angles look like degrees read as radians, chunk by chunk.
+
+    Angles and rates of the revolute (and helical) joints are taken as radians; a table
+    in degrees holds numbers some 57 times too large. Signs of that: a rate over
+    :data:`DEGREES_LIMIT_FACTOR` times its joint's velocity limit (where the robot has
+    one); an angle over :data:`DEGREES_ANGLE` rad (many turns); or every angle a whole
+    number, the largest at least :data:`DEGREES_WHOLE` (0, 15, 30, 90, ...: degree steps).
+    :meth:`add` and :meth:`finish` return the warning's text once, else None.
+    """
+
+    def __init__(self, model: Model, names: dict, flag: str = "--degrees"):
+        self.flag = flag
+        self.angular = [j for j, k in enumerate(model.kinds) if k in ANGULAR]
+        self.names = names
+        limits = np.asarray(model.velocity_limit, dtype=np.float64)[self.angular] \
+            if model.velocity_limit is not None else np.full(len(self.angular), np.inf)
+        self.limits = limits
+        self.whole = True  # every angle so far a whole number
+        self.peak = np.zeros(len(self.angular))  # largest |q| so far per angular joint
+        self.said = False
+
+    def _say(self, what: str) -> str:
+        self.said = True
+        return (f"{what}: the angles look like degrees, but are read as radians (give "
+                f"{self.flag} if they are degrees)")
+
+    def add(self, groups: dict):
+        if self.said:
+            return None
+        q, qd = groups.get("q"), groups.get("qd")
+        if q is not None and q.shape[0]:
+            a = np.abs(q[:, self.angular])
+            with np.errstate(invalid="ignore"):
+                self.peak = np.fmax(self.peak, np.nanmax(np.where(np.isfinite(a), a, 0), 0))
+                self.whole = self.whole and bool(np.all((a == np.round(a)) | ~np.isfinite(a)))
+            j = int(np.argmax(self.peak))
+            if self.peak[j] > DEGREES_ANGLE:
+                return self._say(f"{self.names['q'][self.angular[j]]} reaches "
+                                 f"{self.peak[j]:.6g} rad ({self.peak[j] / (2 * np.pi):.3g} "
+                                 "turns)")
+        if qd is not None and qd.shape[0] and np.isfinite(self.limits).any():
+            with np.errstate(invalid="ignore"):
+                v = np.nanmax(np.where(np.isfinite(qd), np.abs(qd), 0)[:, self.angular], 0)
+            over = np.flatnonzero(v > DEGREES_LIMIT_FACTOR * self.limits)
+            if over.size:
+                k = int(over[np.argmax(v[over] / self.limits[over])])
+                return self._say(f"{self.names['qd'][self.angular[k]]} reaches {v[k]:.6g} "
+                                 f"rad/s, {v[k] / self.limits[k]:.3g} times its velocity "
+                                 f"limit {self.limits[k]:.6g} rad/s")
+        return None
+
+    def finish(self):
+        if self.said or not self.whole or not self.peak.size:
+            return None
+        j = int(np.argmax(self.peak))
+        if self.peak[j] >= DEGREES_WHOLE:
+            return self._say(f"every angle is a whole number, up to {self.peak[j]:.6g} rad "
+                             f"({self.names['q'][self.angular[j]]})")
+        return None
+
+
+#: A rate this many times its velocity limit suggests degrees (deg/s are 57 times rad/s).
+DEGREES_LIMIT_FACTOR = 3.0
+#: An angle over this many radians (three turns) suggests degrees.
+DEGREES_ANGLE = 6 * np.pi
+#: Whole-number angles only, the largest at least this: degree steps, not radians.
+DEGREES_WHOLE = 10.0
 
 
 def is_library_table(source) -> bool:

@@ -1,0 +1,86 @@
+"""A table in degrees read as radians gives torques some 16 times too large with exit 0:
+every table command warns in one line that suggests --degrees (exit 0, the output as
+without the warning), on rates over 3 times the robot's velocity limits, angles of many
+turns, or angles that are all whole numbers (degree steps); never on a table in radians,
+nor with --degrees."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pandas as pd
+import pytest
+from conftest import invoke
+
+import rnea
+from rnea.trajectory import write_csv
+
+
+def sine(n=6, N=120, amplitude=(0.3, 1.2), seed=0):
+    t = np.arange(N) * 0.01
+    rng = np.random.default_rng(seed)
+    A, w = rng.uniform(*amplitude, n), rng.uniform(0.5, 2, n)
+    s, c = np.sin(np.outer(t, w)), np.cos(np.outer(t, w))
+    return t, A * s, A * w * c, -A * w * w * s
+
+
+def tables(workdir):
+    t, q, qd, qdd = sine()
+    write_csv("rad.csv", t, q, qd, qdd)
+    write_csv("deg.csv", t, *(np.degrees(x) for x in (q, qd, qdd)))
+    # Small angles (under 17 deg), fast: only the rates give it away (ur5: 3.15 rad/s).
+    t, q, qd, qdd = sine(amplitude=(0.05, 0.3), seed=1)
+    write_csv("deg-small.csv", t, *(np.degrees(8 * x) for x in (q / 8, qd, qdd)))
+    # Degree steps, all under 17 deg, at rest: whole numbers only.
+    steps = np.round(np.degrees(q) / 5) * 5
+    steps[0, 0] = 15.0
+    write_csv("deg-steps.csv", t, steps, 0 * q, 0 * q)
+
+
+@pytest.mark.parametrize("name, fragment", [
+    ("deg.csv", "turns"), ("deg-small.csv", "times its velocity limit"),
+    ("deg-steps.csv", "every angle is a whole number")])
+@pytest.mark.parametrize("command", ["torques", "gravity", "mass-matrix", "bias"])
+def test_degrees_read_as_radians_warn(workdir, name, fragment, command):
+    tables(workdir)
+    if command in ("gravity", "mass-matrix") and fragment.startswith("times"):
+        pytest.skip("reads no rates")
+    result = invoke([command, "ur5", name, "-o", "out.csv"])
+    assert result.exit_code == 0, result.output
+    lines = result.stderr.splitlines()
+    assert len(lines) == 1, result.stderr
+    assert lines[0].startswith(f"rnea: warning: {name}: ")
+    assert fragment in lines[0] and "--degrees" in lines[0]
+    # With --degrees: no warning.
+    again = invoke([command, "ur5", name, "-o", "out2.csv", "--degrees"])
+    assert again.exit_code == 0 and again.stderr == ""
+
+
+def test_radians_and_degrees_given_are_quiet(workdir):
+    tables(workdir)
+    for seed in range(5):  # radians within the UR5's limits: no warning
+        t, q, qd, qdd = sine(seed=seed, amplitude=(0.5, 2.5))
+        write_csv("rad.csv", t, q, qd, qdd)
+        result = invoke(["torques", "ur5", "rad.csv", "-o", "tau.csv"])
+        assert result.exit_code == 0 and result.stderr == ""
+    # The warned table's torques are the radian table's once --degrees is given.
+    t, q, qd, qdd = sine()
+    write_csv("rad.csv", t, q, qd, qdd)
+    a = invoke(["torques", "ur5", "rad.csv"]).stdout
+    b = invoke(["torques", "ur5", "deg.csv", "--degrees"]).stdout
+    np.testing.assert_allclose(np.loadtxt(a.splitlines()[1:], delimiter=","),
+                               np.loadtxt(b.splitlines()[1:], delimiter=","), rtol=1e-9,
+                               atol=1e-9)
+
+
+def test_the_library_warns_too(workdir):
+    model = rnea.load_robot("ur5")
+    t, q, qd, qdd = sine()
+    df = pd.DataFrame({"t": t, **{f"{g}{i + 1}": np.degrees(a[:, i]) for g, a in
+                                  (("q", q), ("qd", qd), ("qdd", qdd)) for i in range(6)}})
+    with pytest.warns(UserWarning, match="give degrees=True"):
+        rnea.torques(model, df)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        rnea.torques(model, df, degrees=True)
