@@ -223,3 +223,66 @@ def test_bags_are_not_for_batches(fails, workdir):
     write_bag("a.bag", messages(*truth(rows=10), messy=False), "ros1")
     fails(["torques", "ur5", "a.bag", "--derive", "--out-dir", "out"],
           "a.bag: a ROS bag is read as one TRAJ")
+
+
+def test_effort_in_some_messages_only_is_said_when_left_out(workdir):
+    """The arm's messages carry efforts, the wrist's (merged into the same rows) do not:
+    no row has every effort, and the tau_meas columns left out are said so."""
+    t, q, qd, tau = truth(rows=40)
+    msgs = []
+    for r in range(len(t)):
+        arm, wrist = [0, 1, 2], [3, 4, 5]
+        recv = T0 + DT * r + 777_000
+        msgs.append((recv, int(t[r]), [JOINTS[i] for i in arm], q[r, arm], qd[r, arm],
+                     tau[r, arm]))
+        msgs.append((recv + 50_000, int(t[r]) + 50_000, [JOINTS[i] for i in wrist],
+                     q[r, wrist], qd[r, wrist], []))
+    write_bag("e.bag", msgs, "ros1")
+    result = invoke(["import-bag", "e.bag", "-r", "ur5", "-o", "e.csv"])
+    assert result.exit_code == 0, result.output
+    line = [x for x in result.stderr.splitlines() if "effort" in x]
+    assert len(line) == 1, result.stderr
+    assert line[0].startswith("rnea: warning: e.bag: /joint_states: effort in 40 of 80 "
+                              "messages only (never for wrist_1_joint, wrist_2_joint, "
+                              "wrist_3_joint)")
+    assert "tau_meas columns are left out" in line[0]
+    header, data = read_csv("e.csv")
+    assert "tau_meas1" not in header and "qd6" in header and len(data) == 40
+    np.testing.assert_array_equal(data[:, header.index("qd4")], qd[:, 3])
+
+
+@pytest.mark.parametrize("tolerance", ["inf", "1e300", "1e10"])
+def test_a_huge_merge_tolerance_merges_every_message(workdir, tolerance):
+    write_bag("m.bag", messages(*truth(), messy=True), "ros1")
+    default = invoke(["import-bag", "m.bag", "-r", "ur5"])
+    huge = invoke(["import-bag", "m.bag", "-r", "ur5", "--merge-tolerance", tolerance])
+    assert huge.exit_code == 0, huge.output
+    # Every message names every joint or merges with the next: the same rows.
+    assert huge.stdout == default.stdout
+    from rnea.io.bags import read_bag
+
+    with pytest.raises(rnea.RneaError, match="--merge-tolerance must be >= 0 s"):
+        read_bag("m.bag", JOINTS, merge_tolerance="soon")
+
+
+def test_import_bag_shows_progress_on_a_terminal(workdir, monkeypatch):
+    import io
+    import sys
+
+    from rnea.io import bags
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    write_bag("p.bag", messages(*truth(rows=30), messy=False), "ros1")
+    monkeypatch.setattr(bags, "PROGRESS_DELAY", 0.0)
+    term = Terminal()
+    monkeypatch.setattr(sys, "stderr", term)
+    table = bags.read_bag("p.bag", JOINTS)
+    assert table.rows == 30
+    assert "rnea import-bag" in term.getvalue() and term.getvalue().endswith("\r\x1b[2K")
+    pipe = io.StringIO()
+    monkeypatch.setattr(sys, "stderr", pipe)
+    bags.read_bag("p.bag", JOINTS)
+    assert pipe.getvalue() == ""

@@ -72,11 +72,18 @@ def _reader_path(path: str):
     return p
 
 
+#: Seconds of reading before the progress bar shows (on a terminal).
+PROGRESS_DELAY = 1.0
+
+
 def read_bag(path, joint_names, *, topic: str = DEFAULT_TOPIC,
              merge_tolerance: float = DEFAULT_MERGE_TOLERANCE, allow_nonfinite: bool = False,
-             absolute: bool = False) -> BagTable:
+             absolute: bool = False, progress: bool | None = None) -> BagTable:
     """The joint states on ``topic`` of the bag at ``path`` as a :class:`BagTable` for a
-    robot with joints ``joint_names`` (see the module's docstring)."""
+    robot with joints ``joint_names`` (see the module's docstring). ``merge_tolerance``
+    (s, >= 0; inf merges every message until a joint repeats). ``progress``: a bar of
+    the messages read on stderr once reading lasts :data:`PROGRESS_DELAY` s (None: when
+    stderr is a terminal)."""
     source = str(path)
     try:
         from rosbags.highlevel import AnyReader
@@ -86,6 +93,10 @@ def read_bag(path, joint_names, *, topic: str = DEFAULT_TOPIC,
                               "'rnea[ros]'", source) from None
     if not os.path.exists(source):
         raise TrajectoryError("cannot read: No such file or directory", source)
+    try:
+        merge_tolerance = float(merge_tolerance)
+    except (TypeError, ValueError):
+        merge_tolerance = float("nan")  # refused just below, by the same message
     if not merge_tolerance >= 0:
         raise TrajectoryError(f"--merge-tolerance must be >= 0 s, got {merge_tolerance}")
     joints = list(joint_names)
@@ -111,7 +122,7 @@ def read_bag(path, joint_names, *, topic: str = DEFAULT_TOPIC,
         if bad:
             raise TrajectoryError(f"topic {topic} carries {bad[0]}, not {JOINT_STATE}", source)
         try:
-            msgs = _messages(reader, conns, index, source, topic, allow_nonfinite)
+            msgs = _messages(reader, conns, index, source, topic, allow_nonfinite, progress)
         except (TrajectoryError, MemoryError):
             raise
         except Exception as exc:  # a damaged bag: rosbags' errors have no common base
@@ -144,7 +155,17 @@ class _Messages:
 _BLOCK = 8192
 
 
-def _messages(reader, conns, index, source, topic, allow_nonfinite) -> _Messages:
+def _messages(reader, conns, index, source, topic, allow_nonfinite,
+              progress: bool | None = None) -> _Messages:
+    from .progress import Progress
+
+    with Progress("rnea import-bag", progress, delay=PROGRESS_DELAY) as bar:
+        total = sum(int(getattr(c, "msgcount", 0) or 0) for c in conns)
+        return _read_messages(reader, conns, index, source, topic, allow_nonfinite,
+                              lambda k: bar.update(k, total) if k % 1024 == 0 else None)
+
+
+def _read_messages(reader, conns, index, source, topic, allow_nonfinite, tick) -> _Messages:
     n = len(index)
     done = []      # finished blocks: tuples of arrays
     block = None
@@ -160,6 +181,7 @@ def _messages(reader, conns, index, source, topic, allow_nonfinite) -> _Messages
         if k >= MAX_MESSAGES:
             raise TrajectoryError(f"more than {MAX_MESSAGES} messages on {topic}", source)
         where = f"{topic} message {k + 1}"
+        tick(k)
         try:
             m = reader.deserialize(raw, conn.msgtype)
         except Exception as exc:
@@ -254,7 +276,8 @@ def _table(msgs: _Messages, joints, source, topic, tol_s, absolute) -> BagTable:
                      f"{_at(int(t[k - 1]), int(t.min()), absolute)})")
     order = np.argsort(t, kind="stable")
     t0 = int(t[order[0]])
-    tol = int(round(tol_s * 1e9))
+    # ns; a tolerance past int64's (inf, 1e300 s) merges every message, as the largest.
+    tol = int(round(min(tol_s * 1e9, float(2**62))))
     # Merge into rows: one pass in time order.
     row_t, Q, V, E = [], [], [], []
     filled = np.zeros(n, dtype=bool)
@@ -346,7 +369,8 @@ def _table(msgs: _Messages, joints, source, topic, tol_s, absolute) -> BagTable:
     Qa = np.array(Q)
     for i in range(n):
         columns[f"q{i + 1}"] = np.ascontiguousarray(Qa[:, i])
-    for group, rows, what in (("qd", V, "velocity"), ("tau_meas", E, "effort")):
+    for group, rows, what, carried in (("qd", V, "velocity", msgs.has_vel),
+                                       ("tau_meas", E, "effort", msgs.has_eff)):
         have = [r is not None for r in rows]
         if all(have):
             A = np.array(rows)
@@ -357,6 +381,15 @@ def _table(msgs: _Messages, joints, source, topic, tol_s, absolute) -> BagTable:
             notes.append(f"{topic}: {what} missing in {have.count(False)} of {len(have)} "
                          f"rows (first at {_at(int(T[k]), t0, absolute)}): the "
                          f"{group} columns are left out")
+        elif carried.any():
+            # Some messages carry the field, but no merged row has it for every joint.
+            named = msgs.mask[carried].any(axis=0)
+            never = [joints[i] for i in np.flatnonzero(~named)]
+            which = (f"never for {', '.join(never[:4])}{', ...' if len(never) > 4 else ''}"
+                     if never else "never for every joint of one row")
+            notes.append(f"{topic}: {what} in {int(carried.sum())} of {m} messages only "
+                         f"({which}): no row has it for every joint, the {group} columns "
+                         "are left out")
     return BagTable(columns, notes)
 
 
