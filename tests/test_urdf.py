@@ -35,7 +35,10 @@ def random_rows(n, N=1000, seed=0):
 
 
 def ours(model, q, qd, qdd, ftip=None):
-    return rnea.inverse_dynamics(model, q, qd, qdd, ftip, compiled=False)
+    """The rigid-body torque (Pinocchio's rnea has no joint friction: the URDF's
+    <dynamics> are compared on their own, in test_urdf_dynamics_are_pinocchios)."""
+    return (rnea.inverse_dynamics(model, q, qd, qdd, ftip, compiled=False)
+            - rnea.friction_torques(model, qd))
 
 
 def pinocchio_torques(pm, joint_names, q, qd, qdd):
@@ -498,3 +501,154 @@ def test_cli_missing_file_and_output_over_input(tmp_path):
     res = invoke("import-urdf", src, "-o", src)
     assert res.exit_code == 1 and "same as the input" in res.stderr
     assert src.read_text() == ARM
+
+
+# ---------------------------------------------------------------------------------------
+# Joint friction, bounds, mimic joints and the real robots the importer once refused
+
+
+def _erd(*parts) -> Path:
+    """A file of example-robot-data (installed with Pinocchio's test extra), or a skip."""
+    if pin is None:
+        pytest.skip("needs Pinocchio (pip install pin)")
+    path = Path(pin.__file__).resolve().parents[4].joinpath(
+        "share", "example-robot-data", "robots", *parts)
+    if not path.exists():
+        pytest.skip(f"example-robot-data's {parts[-1]} is not installed")
+    return path
+
+
+def _pinocchio_order(pm, model, values):
+    """Pinocchio's per-dof array ``values`` in rnea's joint order."""
+    return np.array([values[pm.joints[pm.getJointId(j)].idx_v] for j in model.joint_names])
+
+
+DYNAMICS = """<robot name="rub">
+  <link name="a"/>
+  <link name="b">""" + '<inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" \
+iyy="0.1" iyz="0" izz="0.1"/></inertial>' + """</link>
+  <link name="c">""" + '<inertial><mass value="2"/><inertia ixx="0.2" ixy="0" ixz="0" \
+iyy="0.2" iyz="0" izz="0.2"/></inertial>' + """</link>
+  <link name="d">""" + '<inertial><mass value="0.5"/><inertia ixx="0.01" ixy="0" ixz="0" \
+iyy="0.01" iyz="0" izz="0.01"/></inertial>' + """</link>
+  <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+    <limit effort="10" velocity="2" lower="-3" upper="3"/>
+    <dynamics damping="0.7" friction="1.5"/></joint>
+  <joint name="j2" type="prismatic"><parent link="b"/><child link="c"/><axis xyz="1 0 0"/>
+    <limit effort="10" velocity="2" lower="-1" upper="1"/>
+    <origin xyz="0 0.3 0"/><dynamics friction="4"/></joint>
+  <joint name="j3" type="continuous"><parent link="b"/><child link="d"/><axis xyz="0 1 0"/>
+    <origin xyz="0.2 0 0"/><dynamics damping="0.05"/></joint>
+</robot>"""
+
+
+@needs_pinocchio
+@pytest.mark.parametrize("which", ["synthetic", "talos"])
+def test_urdf_dynamics_are_pinocchios(which, tmp_path):
+    """<dynamics damping friction> become viscous and coulomb, as Pinocchio reads them into
+    model.damping and model.friction, and the torque adds exactly those terms."""
+    if which == "talos":
+        path = _erd("talos_data", "robots", "talos_reduced.urdf")
+        text = path.read_text()
+    else:
+        text = DYNAMICS
+        path = tmp_path / "rub.urdf"
+        path.write_text(text)
+    model = rnea.load_robot(path)
+    pm = pin.buildModelFromXML(text)
+    assert model.n == pm.nv
+    assert np.array_equal(model.viscous, _pinocchio_order(pm, model, pm.damping))
+    assert np.array_equal(model.coulomb, _pinocchio_order(pm, model, pm.friction))
+    assert model.viscous.any() and model.coulomb.any()
+    q, qd, qdd = random_rows(model.n, N=20, seed=5)
+    extra = model.viscous * qd + model.coulomb * np.tanh(qd / model.coulomb_velocity)
+    assert rel_err(rnea.inverse_dynamics(model, q, qd, qdd) - extra,
+                   pinocchio_torques(pm, model.joint_names, q, qd, qdd)) < 1e-9
+    # Written by import-urdf, and said by check.
+    d = yaml.safe_load(invoke("import-urdf", path).stdout)
+    assert [e.get("viscous", 0.0) for e in d["links"]] == model.viscous.tolist()
+    out = invoke("check", path).stdout
+    assert "joint friction: viscous on" in out and "<dynamics damping friction>" in out
+
+
+def test_a_star_over_the_link_bound_is_refused_before_any_link_is_parsed(monkeypatch):
+    from rnea.model import urdf as urdf_module
+
+    def star(n):
+        return ('<robot name="star"><link name="hub"/>' + "".join(
+            f'<link name="l{i}"/><joint name="j{i}" type="revolute"><parent link="hub"/>'
+            f'<child link="l{i}"/></joint>' for i in range(n)) + "</robot>")
+
+    calls = []
+    original = urdf_module._Parser.link
+    monkeypatch.setattr(urdf_module._Parser, "link",
+                        lambda self, e: calls.append(1) or original(self, e))
+    with pytest.raises(RobotError, match=r"star\.urdf: 20001 <link> elements: at most 10001 "
+                                         r"are allowed"):
+        model_from_urdf_text(star(20000), "star.urdf")
+    assert calls == []
+    # 9000 links load (a load linear in the links: the lumping is one pass over them).
+    assert model_from_urdf_text(star(9000), "star.urdf").n == 9000
+    assert len(calls) == 9001
+
+
+def test_a_long_chain_of_locked_mimic_joints_is_held_iteratively():
+    """1200 prismatic joints, each mimicking the one before (plus 0.001 m), locked: held
+    where the chain of mimics puts them, with no RecursionError."""
+    n = 1200
+    parts = ['<robot name="m"><link name="l0"/>']
+    for i in range(1, n + 1):
+        mimic = f'<mimic joint="j{i - 1}" multiplier="1" offset="0.001"/>' if i > 1 else ""
+        parts.append(f'<link name="l{i}"><inertial><mass value="1"/><inertia ixx="0.01" '
+                     f'ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>'
+                     f'<joint name="j{i}" type="prismatic"><parent link="l{i - 1}"/>'
+                     f'<child link="l{i}"/><axis xyz="1 0 0"/>{mimic}</joint>')
+    parts.append('<link name="tipl"/><joint name="free" type="revolute"><parent link="l0"/>'
+                 '<child link="tipl"/><axis xyz="0 0 1"/></joint></robot>')
+    text = "".join(parts)
+    d = import_urdf(text, "m.urdf", lock="mimic")
+    assert [e["joint"] for e in d["links"]] == ["free"]
+    # j1 is held at 0 (it mimics nothing), joint i at 0.001 (i - 1): l_n sits at the sum.
+    frame = {f["name"]: f for f in d["frames"]}[f"l{n}"]
+    assert frame["parent"] == "base"
+    assert frame["M"][0][3] == pytest.approx(0.001 * n * (n - 1) / 2, rel=1e-9)
+
+
+@needs_pinocchio
+def test_bolt_loads_with_its_massless_feet_merged_as_pinocchio_does():
+    path = _erd("bolt_description", "robots", "bolt.urdf")
+    model = rnea.load_robot(path)
+    stray = [w for w in model.warnings if "zero mass with a non-zero inertia tensor" in w]
+    assert stray and any("FL_FOOT" in w for w in stray), model.warnings
+    pm = pin.buildModelFromUrdf(str(path))
+    q, qd, qdd = random_rows(model.n, N=30, seed=7)
+    assert rel_err(ours(model, q, qd, qdd),
+                   pinocchio_torques(pm, model.joint_names, q, qd, qdd)) < 1e-9
+    # The warning reaches the command line as a warning, and check --strict counts it.
+    result = CliRunner().invoke(cli, ["check", str(path)])
+    assert result.exit_code == 0 and "FL_FOOT" in result.stderr + result.stdout
+
+
+@needs_pinocchio
+def test_pr2_mimic_joints_one_error_and_lock_mimic():
+    path = _erd("pr2_description", "urdf", "pr2.urdf")
+    with pytest.raises(RobotError) as info:
+        rnea.load_robot(path)
+    message = str(info.value)
+    assert message.count("\n") == 0 and "--lock mimic" in message
+    import xml.etree.ElementTree as ET
+
+    mimic = [j.get("name") for j in ET.parse(path).getroot().iter("joint")
+             if j.find("mimic") is not None]
+    assert len(mimic) == 10 and all(name in message for name in mimic)
+    model = rnea.load_robot(path, lock=["mimic"])
+    held = set(mimic) | {"l_gripper_l_finger_joint", "r_gripper_l_finger_joint"}
+    pm = pin.buildModelFromUrdf(str(path))
+    full = list(pm.names)[1:]
+    assert set(full) - set(model.joint_names) == held
+    reduced = locked_pinocchio(pm, model.joint_names)
+    q, qd, qdd = random_rows(model.n, N=5, seed=3)
+    assert rel_err(ours(model, q, qd, qdd),
+                   pinocchio_torques(reduced, model.joint_names, q, qd, qdd)) < 1e-9
+    # On the command line, the same one word.
+    assert invoke("check", path, "--lock", "mimic").exit_code == 0

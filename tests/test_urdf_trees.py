@@ -80,7 +80,11 @@ def check_against_pinocchio(text, model, lock=(), N=40, seed=0):
     n = model.n
     q, qd, qdd = random_rows(n, N, seed)
     errors = {}
-    errors["tau"] = rel(rnea.inverse_dynamics(model, q, qd, qdd), P.rows(pin.rnea, q, qd, qdd))
+    # Pinocchio's rnea and aba have no joint friction (the URDF's <dynamics>, which rnea
+    # imports): the rigid-body parts are compared.
+    friction = rnea.friction_torques(model, qd)
+    errors["tau"] = rel(rnea.inverse_dynamics(model, q, qd, qdd) - friction,
+                        P.rows(pin.rnea, q, qd, qdd))
     Mp = P.rows(lambda m, d, x: pin.crba(m, d, x).copy(), q)
     iu = np.triu_indices(n)
     errors["M"] = rel(rnea.mass_matrix(model, q)[:, iu[0], iu[1]], Mp[:, iu[0], iu[1]])
@@ -88,10 +92,11 @@ def check_against_pinocchio(text, model, lock=(), N=40, seed=0):
     nle = P.rows(pin.nonLinearEffects, q, qd) - P.rows(pin.computeGeneralizedGravity, q)
     errors["c"] = rel(rnea.bias_torques(model, q, qd), nle)
     tau = P.rows(pin.rnea, q, qd, qdd)
-    errors["aba"] = rel(rnea.forward_dynamics(model, q, qd, tau), P.rows(pin.aba, q, qd, tau))
+    errors["aba"] = rel(rnea.forward_dynamics(model, q, qd, tau + friction),
+                        P.rows(pin.aba, q, qd, tau))
     # The interpreted reference agrees too (it is what --symbolic and explain follow).
     errors["tau_reference"] = rel(rnea.inverse_dynamics(model, q[:4], qd[:4], qdd[:4],
-                                                        compiled=False),
+                                                        compiled=False) - friction[:4],
                                   P.rows(pin.rnea, q[:4], qd[:4], qdd[:4]))
     return errors
 

@@ -37,6 +37,12 @@ def summary(model) -> list[str]:
     if model.floating:
         lines.append(visible(f"base: floating, link {model.base_name}, mass "
                              f"{np.trace(model.base_G[3:, 3:]) / 3.0:.6g} kg"))
+    lines += _joint_terms(model)
+    if model.frames:
+        shown = ", ".join(visible(f.name) for f in model.frames[:6])
+        more = ", ..." if len(model.frames) > 6 else ""
+        lines.append(f"frames: {len(model.frames)} fixed to links ({shown}{more}); a load "
+                     "(--load NAME=FRAME) may act at one")
     lines.append(f"total mass: {model.total_mass():.6g} kg")
     g = ", ".join(f"{x:g}" for x in model.gravity)
     lines.append(f"gravity: [{g}] m/s^2")
@@ -45,6 +51,29 @@ def summary(model) -> list[str]:
     else:
         lines.append("warnings: none")
     return lines
+
+
+def _joint_terms(model) -> list[str]:
+    """One line on the joint friction and armature, when there is any: on how many joints,
+    and where it came from for a URDF (its <dynamics damping friction>)."""
+    counts = {"armature": model.armature, "viscous": model.viscous}
+    coulomb = np.asarray(model.coulomb)
+    for key in ("coulomb_pos", "coulomb_neg"):
+        if getattr(model, key, None) is not None:
+            coulomb = np.maximum(coulomb, getattr(model, key))
+    counts["Coulomb"] = coulomb
+    if getattr(model, "offset", None) is not None:
+        counts["offset"] = model.offset
+    parts = [f"{key} on {int(np.count_nonzero(v))}" for key, v in counts.items()
+             if np.count_nonzero(v)]
+    if not parts:
+        return []
+    line = f"joint friction: {', '.join(parts)} of {model.n} joints"
+    if coulomb.any():
+        line += f" (Coulomb smoothed as tanh(qd / {float(model.coulomb_velocity.max()):g}))"
+    if str(model.source or "").lower().endswith(".urdf"):
+        line += "; from the URDF's <dynamics damping friction>"
+    return [line]
 
 
 def _outline(model, joints, links) -> list[str]:

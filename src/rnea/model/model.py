@@ -39,6 +39,7 @@ import numpy as np
 
 from ..errors import RobotError
 from . import lie
+from .frames import checked_frames, frames_to_yaml, parse_frames
 
 
 class KernelConstants(NamedTuple):
@@ -55,7 +56,7 @@ class KernelConstants(NamedTuple):
 
 
 TOP_KEYS = ("name", "description", "gravity", "links", "tip", "parameters", "source", "base",
-            "base_link")
+            "base_link", "frames")
 #: Keys of the floating base's ``base_link`` mapping.
 BASE_LINK_KEYS = ("name", "mass", "inertia", "com", "G")
 #: Values of the top-level ``base`` key.
@@ -133,6 +134,11 @@ class Model:
     dynamics, only checked by ``rnea stats``:
         effort_limit      largest |torque| (N m) or |force| (N) the actuator gives
         velocity_limit    largest |qd| (rad/s or m/s)
+
+    Named frames fixed to the links (URDF links merged by fixed joints, ...), a tuple of
+    :class:`rnea.model.frames.Frame` (name, parent link index or -1 for the base, M the
+    (4, 4) pose in the parent's frame); loads and tips may name them:
+        frames
     """
 
     M: np.ndarray
@@ -157,6 +163,7 @@ class Model:
     base_name: str = BASE
     effort_limit: np.ndarray | None = None
     velocity_limit: np.ndarray | None = None
+    frames: tuple = ()
     # Derived constants, filled in by __post_init__.
     children: tuple = field(init=False, repr=False)
     M_im1_i: np.ndarray = field(init=False, repr=False)
@@ -177,6 +184,8 @@ class Model:
             set_(self, "link_names", tuple(f"link{i + 1}" for i in range(n)))
         if not self.joint_names:
             set_(self, "joint_names", tuple(f"j{i + 1}" for i in range(n)))
+        set_(self, "frames", checked_frames(self.frames, n, self.link_names, self.base_name,
+                                            self.source))
         parent, tip_link = _tree(self.parent, self.tip_link, n, self.source)
         set_(self, "parent", parent)
         set_(self, "tip_link", tip_link)
@@ -316,6 +325,8 @@ class Model:
         if self.floating:
             out["base"] = "floating"
             out["base_link"] = {"name": self.base_name, "G": self.base_G.tolist()}
+        if self.frames:
+            out["frames"] = frames_to_yaml(self)
         return out
 
 
@@ -686,7 +697,8 @@ def from_dict(d, source: str | None = None) -> Model:
                  description=description, link_names=tuple(names),
                  joint_names=tuple(joints), source=source, warnings=tuple(warnings),
                  parent=np.array(parent, dtype=np.int32), tip_link=tip_link,
-                 floating=floating, base_G=base_G, base_name=base_name)
+                 floating=floating, base_G=base_G, base_name=base_name,
+                 frames=parse_frames(d.get("frames"), names, base_name, num, source))
 
 
 def _strict_safe_loader():

@@ -39,7 +39,7 @@ import numpy as np
 
 from ..errors import RobotError
 from . import lie
-from .model import BASE, DEFAULT_GRAVITY, Model, from_dict
+from .model import BASE, DEFAULT_GRAVITY, MAX_LINKS, Model, from_dict
 
 MOVABLE = ("revolute", "continuous", "prismatic")
 UNSUPPORTED = ("floating", "planar")
@@ -60,6 +60,11 @@ class _Link:
     com: np.ndarray        # (3,) in the link frame
     inertia: np.ndarray    # (3, 3) about the COM, in the link frame's axes
 
+    @property
+    def stray_inertia(self) -> bool:
+        """Zero mass with a non-zero inertia tensor (tools write such placeholder links)."""
+        return self.mass == 0.0 and bool(np.any(self.inertia))
+
 
 @dataclass
 class _Joint:
@@ -71,6 +76,7 @@ class _Joint:
     axis: np.ndarray       # (3,) unit, in the child frame
     mimic: tuple | None    # (joint, multiplier, offset)
     limits: dict = None    # effort_limit / velocity_limit from <limit>, where > 0
+    dynamics: dict = None  # viscous / coulomb from <dynamics damping friction>, where > 0
 
     def screw(self) -> np.ndarray:
         """The joint's screw (w, v) in the child link frame."""
@@ -159,8 +165,6 @@ class _Parser:
         ixx, ixy, ixz, iyy, iyz, izz = (self.number(ie, a, where)
                                         for a in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"))
         I = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
-        if mass == 0.0 and np.any(I):
-            self.fail("zero mass with a non-zero inertia tensor", where)
         T = self.origin(inertial, f"{where} <inertial>")
         R = T[:3, :3]
         return _Link(name, mass, T[:3, 3].copy(), R @ I @ R.T)
@@ -204,8 +208,20 @@ class _Parser:
                 value = self.number(lim, attr, where, 0.0)
                 if value > 0:
                     limits[f"{attr}_limit"] = value
+        dynamics = {}
+        dyn = elem.find("dynamics")
+        if dyn is not None and jtype in MOVABLE:
+            # As Pinocchio reads them (model.damping, model.friction): viscous N m s/rad (or
+            # N s/m) and Coulomb N m (or N); absent is 0.
+            for attr, key in (("damping", "viscous"), ("friction", "coulomb")):
+                value = self.number(dyn, attr, where, 0.0)
+                if value < 0:
+                    self.fail(f"<dynamics {attr}=\"{dyn.get(attr)}\">: expected a number >= 0",
+                              where)
+                if value > 0:
+                    dynamics[key] = value
         return _Joint(name, jtype, ends["parent"], ends["child"], self.origin(elem, where),
-                      axis, mimic, limits)
+                      axis, mimic, limits, dynamics)
 
 
 @dataclass
@@ -245,6 +261,12 @@ def parse_urdf(text: str, source: str | None = None) -> URDF:
         p.fail(f"not valid XML: {msg}", f"line {line}, column {col + 1}")
     if root.tag != "robot":
         p.fail(f"expected a <robot> element at the top, found <{root.tag}>")
+    # The bound comes before any work per link (the XML parse is linear in the text).
+    for tag in ("link", "joint"):
+        count, limit = sum(1 for _ in root.iterfind(tag)), MAX_LINKS + (tag == "link")
+        if count > limit:
+            p.fail(f"{count} <{tag}> elements: at most {limit} are allowed (a robot has at "
+                   f"most {MAX_LINKS} joints)")
     links = _named(p, root, "link", p.link)
     if not links:
         p.fail("no <link> elements")
@@ -295,12 +317,15 @@ def _path(urdf: URDF, base: str, link: str) -> list | None:
 
 
 def _subtree_joints(urdf: URDF, base: str) -> list:
-    out, stack = [], [base]
-    while stack:
-        link = stack.pop(0)
+    """The joints below ``base``, breadth first (parents before children)."""
+    from collections import deque
+
+    out, queue = [], deque([base])
+    while queue:
+        link = queue.popleft()
         for j in urdf.children[link]:
             out.append(j)
-            stack.append(j.child)
+            queue.append(j.child)
     return out
 
 
@@ -343,8 +368,8 @@ def _default_tip(urdf: URDF, base: str, below: list, lock: bool) -> str:
 def _lumped(parts) -> tuple[float, np.ndarray, np.ndarray]:
     """Total mass, COM and inertia about it of (mass, com, inertia) parts in one frame."""
     m = sum(part[0] for part in parts)
-    if m == 0.0:
-        return 0.0, np.zeros(3), np.zeros((3, 3))
+    if m == 0.0:  # massless: only rotational inertia, which no shift changes
+        return 0.0, np.zeros(3), sum((part[2] for part in parts), np.zeros((3, 3)))
     c = sum(part[0] * part[1] for part in parts) / m
     I = np.zeros((3, 3))
     for mk, ck, Ik in parts:
@@ -371,9 +396,14 @@ def _preorder(urdf: URDF, base: str) -> list:
     return order
 
 
+#: ``--lock mimic``: every mimic joint below the base, and the joints they mimic.
+LOCK_MIMIC = "mimic"
+
+
 def _lock_request(lock) -> tuple[bool, list]:
     """(off_chain, named joints) from ``lock``: True (or "*") locks every joint off the
-    chain base -> tip; a joint name or a list of them locks those joints."""
+    chain base -> tip; a joint name or a list of them locks those joints (``"mimic"``:
+    every mimic joint with the joints they mimic, see :data:`LOCK_MIMIC`)."""
     if lock is True:
         return True, []
     if not lock:
@@ -382,25 +412,57 @@ def _lock_request(lock) -> tuple[bool, list]:
     return "*" in names, [str(n) for n in names if n != "*"]
 
 
+def _mimic_group(urdf: URDF, below: list) -> list:
+    """The mimic joints of ``below`` and, iteratively, the joints they mimic (rnea cannot
+    couple them: both are held), in file order."""
+    movable = {j.name for j in below if j.type in MOVABLE}
+    out = {}
+    for j in below:
+        if j.mimic is None:
+            continue
+        while j is not None and j.name not in out:
+            out[j.name] = True
+            j = urdf.joints.get(j.mimic[0]) if j.mimic else None
+    return [n for n in out if n in movable]
+
+
 def import_urdf(text: str, source: str | None = None, *, base: str | None = None,
                 tip: str | None = None, lock=False, name: str | None = None,
                 command: str | None = None, floating: bool = False) -> dict:
     """The rnea YAML description (a dict, see :data:`FRAMES_NOTE`) of a URDF's tree.
 
     Every movable joint below ``base`` (default: the root link) becomes a link, in
-    Pinocchio's order (:func:`_preorder`); fixed joints are merged. ``lock`` holds joints at
+    Pinocchio's order (:func:`_preorder`); fixed joints are merged, each merged link kept
+    as a named frame of the link it is merged into (``frames``). ``lock`` holds joints at
     0 (a mimic joint at its offset) and lumps what they carry into the link they hang from:
-    a list of joint names, or True for every joint off the chain base -> tip (the robot is
-    then that chain). ``tip`` is the link {n+1} is fixed to; by default the child of the last
-    movable joint in that order (for a chain, its last joint; with ``lock=True``, the link
-    where several branches part). ``command`` is recorded under ``source``.
+    a list of joint names (``"mimic"``: every mimic joint and the joints they mimic), or
+    True for every joint off the chain base -> tip (the robot is then that chain). ``tip``
+    is the link {n+1} is fixed to (any URDF link below the base, merged ones too); by
+    default the child of the last movable joint in that order (for a chain, its last
+    joint; with ``lock=True``, the link where several branches part). ``command`` is
+    recorded under ``source``. A joint's ``<dynamics damping friction>`` become its
+    ``viscous`` and ``coulomb`` terms, as Pinocchio reads them into ``model.damping`` and
+    ``model.friction``.
 
     ``floating``: the base is a free body (``base: floating``): {b} is the root link's URDF
     frame, its inertia that of the root link and of the links fixed to it (merged), its name
     the root link's; gravity is the world's -z (9.81 m/s^2) in {s}. The base must then be the
     root (a floating base under other links would need them reversed).
+
+    The importer's warnings (a massless merged link's stray inertia, ...) are those of
+    :func:`import_urdf_with_warnings`; this function drops them.
     """
+    return import_urdf_with_warnings(text, source, base=base, tip=tip, lock=lock, name=name,
+                                     command=command, floating=floating)[0]
+
+
+def import_urdf_with_warnings(text: str, source: str | None = None, *,
+                              base: str | None = None, tip: str | None = None, lock=False,
+                              name: str | None = None, command: str | None = None,
+                              floating: bool = False) -> tuple[dict, list]:
+    """(the description of :func:`import_urdf`, the importer's warnings as lines)."""
     urdf = parse_urdf(text, source)
+    warnings: list[str] = []
     if floating and base not in (None, urdf.root):
         raise RobotError(f"--floating makes the root link '{urdf.root}' the free base: "
                          f"--base {base} cannot go with it", source, "--base")
@@ -413,6 +475,12 @@ def import_urdf(text: str, source: str | None = None, *, base: str | None = None
                              "of revolute, continuous and prismatic joints)", source,
                              f"joint '{j.name}'")
     off_chain, named = _lock_request(lock)
+    if LOCK_MIMIC in named and LOCK_MIMIC not in urdf.joints:
+        group = _mimic_group(urdf, below)
+        if not group:
+            warnings.append(f"--lock {LOCK_MIMIC}: no mimic joint below the base link "
+                            f"'{base}'")
+        named = list(dict.fromkeys([n for n in named if n != LOCK_MIMIC] + group))
     below_names = {j.name for j in below if j.type in MOVABLE}
     for jn in named:
         if jn not in below_names:
@@ -449,25 +517,41 @@ def import_urdf(text: str, source: str | None = None, *, base: str | None = None
         raise RobotError(f"no movable joint between the base link '{base}' and the tip link "
                          f"'{tip}'" + (" that is not locked" if held else ""), source, "--tip")
     is_body = {j.name for j in bodies}
-    for j in bodies:
-        if j.mimic:
-            raise RobotError(f"mimic joints are not supported (it mimics '{j.mimic[0]}'; "
-                             f"rnea's joints are independent): lock it with --lock {j.name}",
-                             source, f"joint '{j.name}'")
+    mimics = [j for j in bodies if j.mimic]
+    if len(mimics) == 1:
+        j = mimics[0]
+        raise RobotError(f"mimic joints are not supported (it mimics '{j.mimic[0]}'; "
+                         f"rnea's joints are independent): lock it with --lock {j.name} (or "
+                         f"--lock {LOCK_MIMIC}: every mimic joint and the joints they mimic)",
+                         source, f"joint '{j.name}'")
+    if mimics:
+        raise RobotError(f"{len(mimics)} mimic joints are not supported (rnea's joints are "
+                         f"independent): {', '.join(j.name for j in mimics)}; lock them all "
+                         f"with --lock {LOCK_MIMIC} (every mimic joint and the joints they "
+                         "mimic)", source)
 
-    def locked_value(j, seen=()):
-        if j.mimic is None:
-            return 0.0
-        target = urdf.joints.get(j.mimic[0])
-        if target is None:
-            raise RobotError(f"<mimic joint=\"{j.mimic[0]}\">: no such joint", source,
-                             f"joint '{j.name}'")
-        if target.name in is_body:
-            raise RobotError(f"mimics the joint '{target.name}', which rnea cannot couple: "
-                             f"lock both or neither", source, f"joint '{j.name}'")
-        if target.name in seen:
-            raise RobotError("mimic joints form a cycle", source, f"joint '{j.name}'")
-        return j.mimic[2] + j.mimic[1] * locked_value(target, seen + (j.name,))
+    values: dict = {}  # locked mimic joints' positions, by name
+
+    def locked_value(j) -> float:
+        # Iterative: a chain of mimic joints may be longer than Python's recursion.
+        walk, seen = [], set()
+        while j.mimic is not None and j.name not in values:
+            if j.name in seen:
+                raise RobotError("mimic joints form a cycle", source, f"joint '{j.name}'")
+            seen.add(j.name)
+            walk.append(j)
+            target = urdf.joints.get(j.mimic[0])
+            if target is None:
+                raise RobotError(f"<mimic joint=\"{j.mimic[0]}\">: no such joint", source,
+                                 f"joint '{j.name}'")
+            if target.name in is_body:
+                raise RobotError(f"mimics the joint '{target.name}', which rnea cannot "
+                                 "couple: lock both or neither", source, f"joint '{j.name}'")
+            j = target
+        value = values.get(j.name, 0.0)
+        for k in reversed(walk):
+            value = values[k.name] = k.mimic[2] + k.mimic[1] * value
+        return value
 
     # Home poses of every link below the base in {0}, and the body each one moves with.
     index = {j.name: k for k, j in enumerate(bodies, start=1)}
@@ -481,20 +565,30 @@ def import_urdf(text: str, source: str | None = None, *, base: str | None = None
             locked.append(j.name)
         X[j.child] = X[j.parent] @ j.transform(q)
         body[j.child] = index[j.name] if j.name in is_body else body[j.parent]
-    for link in X:
+    names = [None] + [j.child for j in bodies]  # body k's link; 0 the base
+    members = [[] for _ in names]               # the URDF links of each body, one pass
+    for link, b in body.items():
+        members[b].append(link)
         lk = urdf.links[link]
-        if body[link] and np.linalg.eigvalsh(lk.inertia).min() < -1e-12 * max(
+        if b and np.linalg.eigvalsh(lk.inertia).min() < -1e-12 * max(
                 1.0, np.abs(lk.inertia).max()):
             raise RobotError("the inertia tensor is not positive semi-definite", source,
                              f"link '{link}'")
+        if lk.stray_inertia:
+            moving = link != base and urdf.parent_joint[link].name in is_body
+            if moving:
+                raise RobotError("zero mass with a non-zero inertia tensor", source,
+                                 f"link '{link}'")
+            if b or floating:
+                into = names[b] if b else base
+                warnings.append(f"link '{link}': zero mass with a non-zero inertia tensor; "
+                                f"merged into '{into}' as given (its rotational inertia)")
 
-    links = []
+    links, frames_of = [], [np.eye(4)]  # frames_of[k]: the pose of {k} in {0}
     for k, j in enumerate(bodies, start=1):
         Xk_inv = lie.inv_se3(X[j.child])
         parts = []
-        for link, b in body.items():
-            if b != k:
-                continue
+        for link in members[k]:
             lk = urdf.links[link]
             T = Xk_inv @ X[link]        # link frame in body k's frame
             R = T[:3, :3]
@@ -503,28 +597,37 @@ def import_urdf(text: str, source: str | None = None, *, base: str | None = None
         T_link_com = np.eye(4)
         T_link_com[:3, 3] = com
         M = X[j.child] @ T_link_com
+        frames_of.append(M)
         A = lie.adjoint(lie.inv_se3(T_link_com)) @ j.screw()
         entry = {"name": j.child, "joint": j.name}
         parent = body[j.parent]
         if parent != k - 1:     # only where it is not the default (chains keep their bytes)
             entry["parent"] = bodies[parent - 1].child if parent else BASE
-        entry.update({"M": _tidy(M), "A": _tidy(A), "mass": _tidy(mass),
+        entry.update({"M": _tidy_pose(M), "A": _tidy(A), "mass": _tidy(mass),
                       "inertia": _tidy(inertia)})
         entry.update(j.limits or {})  # a locked joint's limits go with it: it has no torque
+        entry.update(j.dynamics or {})
         links.append(entry)
     chain = all(body[j.parent] == k - 1 for k, j in enumerate(bodies, start=1)) \
         and body[tip] == len(bodies)
+    # Every merged link (fixed or locked) as a named frame of the body it is merged into.
+    frames = []
+    for link in X:
+        if link in (base, BASE) or urdf.parent_joint[link].name in is_body:
+            continue  # a body's own link, or a name that says the base already
+        b = body[link]
+        frames.append({"name": link, "parent": names[b] if b else BASE,
+                       "M": _tidy_pose(lie.inv_se3(frames_of[b]) @ X[link])})
 
     base_link = None
     if floating:
         # {b} is the base link's own frame: the merged inertia about its COM, and the COM, in
         # {b} (mass zero: a massless base, G = 0, which the model accepts).
         parts = []
-        for link, b in body.items():
-            if b == 0:
-                lk = urdf.links[link]
-                R = X[link][:3, :3]
-                parts.append((lk.mass, R @ lk.com + X[link][:3, 3], R @ lk.inertia @ R.T))
+        for link in members[0]:
+            lk = urdf.links[link]
+            R = X[link][:3, :3]
+            parts.append((lk.mass, R @ lk.com + X[link][:3, 3], R @ lk.inertia @ R.T))
         mass, com, inertia = _lumped(parts)
         base_link = {"name": base, "mass": _tidy(mass), "inertia": _tidy(inertia),
                      "com": _tidy(com)}
@@ -543,36 +646,74 @@ def import_urdf(text: str, source: str | None = None, *, base: str | None = None
     if command:
         record["command"] = command
     shape = f"{base} -> {tip}" if chain else f"a tree on {base}, tip {tip}"
-    tip_entry = {"name": tip, "M": _tidy(X[tip])}
+    tip_entry = {"name": tip, "M": _tidy_pose(X[tip])}
     if body[tip] != len(bodies):
         tip_entry["link"] = bodies[body[tip] - 1].child
+    friction = sum(1 for e in links if "viscous" in e or "coulomb" in e)
     out = {
         "name": name or urdf.name,
         "description": f"{urdf.name} from {file}: {len(bodies)} joints, {shape}"
                        + (f", {len(locked)} locked" if locked else "")
-                       + (", floating base" if floating else ""),
+                       + (", floating base" if floating else "")
+                       + (f", friction from <dynamics> on {friction}" if friction else ""),
         "source": record,
         "gravity": _tidy(gravity),
         "links": links,
         "tip": tip_entry,
     }
+    if frames:
+        out["frames"] = frames
     if floating:
         out["base"] = "floating"
         out["base_link"] = base_link
-    return out
+    return out, warnings
+
+
+def _urdf_where(where, d: dict):
+    """The URDF's own place for a ``where`` of the description (``links[3].M`` -> the
+    joint and link it came from), so that no error names the internal YAML."""
+    import re
+
+    m = re.match(r"^links\[(\d+)\]", where or "")
+    if m and int(m.group(1)) < len(d.get("links", ())):
+        e = d["links"][int(m.group(1))]
+        return f"joint '{e['joint']}' (link '{e['name']}')"
+    m = re.match(r"^frames\[(\d+)\]", where or "")
+    if m and int(m.group(1)) < len(d.get("frames", ())):
+        return f"link '{d['frames'][int(m.group(1))]['name']}'"
+    if (where or "").startswith("tip"):
+        return f"link '{d['tip']['name']}' (the tip)"
+    if (where or "").startswith("base_link"):
+        return f"link '{d['base_link']['name']}' (the floating base)"
+    return where
 
 
 def model_from_urdf_text(text: str, source: str | None = None, **options) -> Model:
-    """A :class:`Model` of a URDF's chain (options as for :func:`import_urdf`)."""
-    return from_dict(import_urdf(text, source, **options), source)
+    """A :class:`Model` of a URDF's tree (options as for :func:`import_urdf`), the
+    importer's warnings among its own."""
+    d, warnings = import_urdf_with_warnings(text, source, **options)
+    try:
+        model = from_dict(d, source)
+    except RobotError as exc:
+        where = _urdf_where(exc.where, d)
+        raise RobotError(exc.message, exc.source, where) from None
+    if warnings:
+        # Model is frozen; its warnings are a plain tuple set once, here with the importer's.
+        object.__setattr__(model, "warnings", tuple(warnings) + tuple(model.warnings))
+    return model
 
 
 def import_urdf_file(path, **options) -> dict:
     """:func:`import_urdf` on a file, with read errors as one-line :class:`RobotError`."""
+    return import_urdf_file_with_warnings(path, **options)[0]
+
+
+def import_urdf_file_with_warnings(path, **options) -> tuple[dict, list]:
+    """:func:`import_urdf_with_warnings` on a file (read errors as one-line RobotError)."""
     from .files import read_text
 
     source = str(path)
-    return import_urdf(read_text(path, source, "URDF"), source, **options)
+    return import_urdf_with_warnings(read_text(path, source, "URDF"), source, **options)
 
 
 # ---------------------------------------------------------------------------------------
@@ -604,3 +745,32 @@ def _tidy(a):
     tol = 4 * math.ulp(float(np.abs(a).max()))
     a = np.where(np.abs(a) <= tol, 0.0, a)
     return np.vectorize(lambda x: _clean(x, tol), otypes=[float])(a).tolist()
+
+
+def _tidy_pose(T):
+    """:func:`_tidy` of a 4x4 pose, rotation and translation apart (a translation of 1e17 m
+    must not make the rotation's entries, or the last row's 1, look like noise)."""
+    T = np.asarray(T, dtype=float)
+    R, p = _tidy(T[:3, :3]), _tidy(T[:3, 3])
+    return [R[0] + [p[0]], R[1] + [p[1]], R[2] + [p[2]], [0.0, 0.0, 0.0, 1.0]]
+
+
+def referenced_files(path) -> list[str]:
+    """The mesh files the URDF ``path`` names (``<mesh filename>`` relative to its
+    directory or ``file://``; ``package://`` ones are the ROS package's, not listed).
+    Inputs of a command, like ``path`` itself."""
+    import os
+
+    try:
+        root = ET.parse(path).getroot()
+    except (OSError, ET.ParseError):
+        return []
+    here = os.path.dirname(os.path.abspath(path))
+    out = []
+    for el in root.iter("mesh"):
+        f = el.get("filename") or ""
+        if f.startswith("file://"):
+            f = f[len("file://"):]
+        if f and "://" not in f:
+            out.append(os.path.join(here, f))
+    return list(dict.fromkeys(out))

@@ -8,7 +8,7 @@
 # frame.
 # Gravity points along the root link's -z, expressed in {0}.
 name: double-pendulum
-description: "2dof_planar from double_pendulum.urdf: 2 joints, base_link -> link2"
+description: "2dof_planar from double_pendulum.urdf: 2 joints, base_link -> link2, friction from <dynamics> on 2"
 source:
   file: tests/data/urdf/double_pendulum.urdf
   robot: "2dof_planar"
@@ -29,6 +29,7 @@ links:
     inertia: [[0.00040827, 1.2675e-09, 1.8738e-05],
               [1.2675e-09, 0.00038791, 3.5443e-08],
               [1.8738e-05, 3.5443e-08, 3.6421e-05]]
+    viscous: 0.05
   - name: link2
     joint: joint2
     M: [[1, 0, 0, 0.0240765],
@@ -40,6 +41,7 @@ links:
     inertia: [[0.0011753, -3.854e-13, -2.9304e-08],
               [-3.854e-13, 0.0011666, -5.2365e-12],
               [-2.9304e-08, -5.2365e-12, 1.4553e-05]]
+    viscous: 0.05
 tip:
   name: link2
   M: [[1, 0, 0, 0.0290872],

@@ -8,7 +8,7 @@
 # frame.
 # Gravity points along the root link's -z, expressed in {0}.
 name: panda
-description: "panda from panda.urdf: 7 joints, panda_link0 -> panda_hand_tcp, 2 locked"
+description: "panda from panda.urdf: 7 joints, panda_link0 -> panda_hand_tcp, 2 locked, friction from <dynamics> on 7"
 source:
   file: tests/data/urdf/panda.urdf
   robot: panda
@@ -33,6 +33,7 @@ links:
               [0.006772, 0.019169, 0.009117]]
     effort_limit: 87
     velocity_limit: 2.175
+    viscous: 0.003
   - name: panda_link2
     joint: panda_joint2
     M: [[1, 0, 0, -0.003141],
@@ -46,6 +47,7 @@ links:
               [0.010254, 0.000704, 0.025995]]
     effort_limit: 87
     velocity_limit: 2.175
+    viscous: 0.003
   - name: panda_link3
     joint: panda_joint3
     M: [[1, 0, 0, 0.027518],
@@ -59,6 +61,7 @@ links:
               [-0.011396, -0.012805, 0.01083]]
     effort_limit: 87
     velocity_limit: 2.175
+    viscous: 0.003
   - name: panda_link4
     joint: panda_joint4
     M: [[1, 0, 0, 0.02933],
@@ -72,6 +75,7 @@ links:
               [-0.001332, 0.008641, 0.028323]]
     effort_limit: 87
     velocity_limit: 2.175
+    viscous: 0.003
   - name: panda_link5
     joint: panda_joint5
     M: [[1, 0, 0, -0.011953],
@@ -85,6 +89,7 @@ links:
               [-0.004037, 0.000229, 0.008627]]
     effort_limit: 12
     velocity_limit: 2.61
+    viscous: 0.003
   - name: panda_link6
     joint: panda_joint6
     M: [[1, 0, 0, 0.060149],
@@ -98,6 +103,7 @@ links:
               [-0.001158, 0.000341, 0.005433]]
     effort_limit: 12
     velocity_limit: 2.61
+    viscous: 0.003
   - name: panda_link7
     joint: panda_joint7
     M: [[1, 0, 0, 0.089720874297629],
@@ -111,9 +117,41 @@ links:
               [-0.0007066957106145, -0.0010511053270467, 0.00667695555664096]]
     effort_limit: 12
     velocity_limit: 2.61
+    viscous: 0.003
 tip:
   name: panda_hand_tcp
   M: [[0.707106781186548, 0.707106781186547, 0, 0.088],
       [0.707106781186547, -0.707106781186548, 0, 0],
       [0, 0, -1, 0.8226],
       [0, 0, 0, 1]]
+frames:
+  - name: panda_link8
+    parent: panda_link7
+    M: [[1, 0, 0, -0.001720874297628655],
+        [0, 1, 0, -0.00136035441716123],
+        [0, 0, 1, 0.00651471885134414],
+        [0, 0, 0, 1]]
+  - name: panda_hand
+    parent: panda_link7
+    M: [[0.707106781186548, 0.707106781186547, 0, -0.001720874297628655],
+        [-0.707106781186547, 0.707106781186548, 0, -0.00136035441716123],
+        [0, 0, 1, 0.00651471885134414],
+        [0, 0, 0, 1]]
+  - name: panda_hand_tcp
+    parent: panda_link7
+    M: [[0.707106781186548, 0.707106781186547, 0, -0.0017208742976287],
+        [-0.707106781186547, 0.707106781186548, 0, -0.0013603544171612],
+        [0, 0, 1, 0.1099147188513442],
+        [0, 0, 0, 1]]
+  - name: panda_leftfinger
+    parent: panda_link7
+    M: [[0.707106781186548, 0.707106781186547, 0, -0.0017208742976287],
+        [-0.707106781186547, 0.707106781186548, 0, -0.0013603544171612],
+        [0, 0, 1, 0.0649147188513441],
+        [0, 0, 0, 1]]
+  - name: panda_rightfinger
+    parent: panda_link7
+    M: [[0.707106781186548, 0.707106781186547, 0, -0.0017208742976287],
+        [-0.707106781186547, 0.707106781186548, 0, -0.0013603544171612],
+        [0, 0, 1, 0.0649147188513441],
+        [0, 0, 0, 1]]
