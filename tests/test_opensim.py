@@ -105,16 +105,66 @@ def test_sto_forces_read_back_and_prismatic_names(tmp_path):
     np.testing.assert_allclose(tau_back, tau[:, 1:], rtol=1e-6, atol=1e-6)
 
 
+UR5_MOT = "time\t" + "\t".join(rnea.load_robot("ur5").joint_names)
+
+
 @pytest.mark.parametrize("text, fragment", [
     ("walk\nversion=1\ntime\tj1\n0\t1\n", "no 'endheader' line"),
-    ("walk\nnRows=3\nendheader\ntime\tq\n0\t1\n", "nRows=3 in the header, but 1 data rows"),
+    (f"walk\nnRows=3\nendheader\n{UR5_MOT}\n0\t1\t2\t3\t4\t5\t6\n",
+     "nRows=3 in the header, but 1 data rows"),
     ("walk\nnColumns=4\nendheader\ntime\tq\n0\t1\n", "nColumns=4 in the header, but 2"),
     ("walk\ninDegrees=maybe\nendheader\ntime\tq\n0\t1\n", "inDegrees: expected yes or no"),
-    ("walk\nendheader\ntime\tshoulder_pan_joint\n0\tx\n",
-     "line 4 (row 1), column shoulder_pan_joint: expected a number"),
-    ("walk\nendheader\ntime\tshoulder_pan_joint\n0\t1\t2\n", "line 4: expected 2 values"),
+    (f"walk\nendheader\n{UR5_MOT}\n0\tx\t2\t3\t4\t5\t6\n",
+     "line 4 (row 1), column shoulder_pan_joint: expected a number, got 'x'"),
+    (f"walk\nendheader\n{UR5_MOT}\n0 1 2 3 4 5 6\n\n0\t1\t2\t3\t4\t5\t6\t7\n",
+     "line 6: expected 7 values like the column names, got 8"),
+    # The numbers a CSV table takes, and no others ("1_0" is 10 to Python's float()).
+    (f"walk\nendheader\n{UR5_MOT}\n0\t1_0\t2\t3\t4\t5\t6\n", "expected a number, got '1_0'"),
+    (f"walk\nendheader\n{UR5_MOT}\n0\t\uff11\t2\t3\t4\t5\t6\n", "expected a number"),
+    ("walk\nendheader\n\n", "no column names after 'endheader'"),
 ])
 def test_bad_files(tmp_path, workdir, text, fragment):
     (tmp_path / "bad.mot").write_text(text)
     r = invoke(["gravity", "ur5", str(tmp_path / "bad.mot")])
     assert_one_line_error(r, "bad.mot", fragment)
+
+
+def test_a_large_file_is_streamed_in_bounded_memory(tmp_path):
+    """Read in chunks as a CSV table: the memory peak stays a fraction of an 8 MB file
+    (reading it whole took some 31 times its size), and every value is read."""
+    import tracemalloc
+
+    from rnea.io.reader import TableReader
+
+    names = list(rnea.load_robot("ur5").joint_names)
+    rows = 90_000
+    t, q = motion(6, K=rows, dt=0.001)
+    path = write_mot(tmp_path / "big.mot", names, t, q, in_degrees=False, sep=" \t ")
+    size = (tmp_path / "big.mot").stat().st_size
+    assert size > 8e6
+    tracemalloc.start()
+    try:
+        with TableReader(path) as reader:
+            reader.chunk_bytes = 1 << 20
+            total, last = 0, None
+            for chunk in reader.chunks(["time"] + names):
+                total += chunk.rows
+                last = chunk.columns[names[5]][-1]
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert total == rows and last == q[-1, 5]
+    assert peak < 0.5 * size, (peak, size)
+
+
+def test_white_space_and_line_ends_as_written(tmp_path, workdir):
+    """Spaces, tabs, CRLF and blank lines between rows: the same numbers as the CSV."""
+    names = list(rnea.load_robot("ur5").joint_names)
+    t, q = motion(6, K=30)
+    plain = write_mot(tmp_path / "a.mot", names, t, q, in_degrees=False)
+    text = (tmp_path / "a.mot").read_text().replace("\n", "\r\n").replace("\t", "  \t ")
+    (tmp_path / "b.mot").write_text(text.replace("\r\n0.0", "\r\n\r\n  0.0", 1), newline="")
+    a = invoke(["gravity", "ur5", plain])
+    b = invoke(["gravity", "ur5", str(tmp_path / "b.mot")])
+    assert a.exit_code == 0 and b.exit_code == 0, b.output
+    assert a.stdout == b.stdout and len(a.stdout.splitlines()) == 31

@@ -13,8 +13,9 @@ A file is a header block, ended by a line ``endheader``::
     ...
 
 then a tab-separated header row (the time column ``time``, then one column per coordinate,
-named as the coordinate) and the rows (any white space between values is accepted). Read,
-such a file is an in-memory table (:class:`rnea.io.reader.ArrowSource`) whose columns map
+named as the coordinate) and the rows (any white space between values is accepted; the
+numbers as in a CSV table). Read, such a file is streamed in chunks as a CSV table is
+(:class:`rnea.io.reader.TableReader`: memory bounded by a chunk), whose columns map
 onto the robot's joints by name (coordinates = joint names; see
 :func:`rnea.jobs.table.opensim_columns`); ``inDegrees=yes`` converts as ``--degrees`` does.
 
@@ -27,15 +28,13 @@ names of OpenSim's Kinematics analysis); any other column as it is.
 
 from __future__ import annotations
 
-import os
 import re
+from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import TrajectoryError
 
-#: Largest OpenSim file read (it is read whole): 1 GiB.
-MAX_BYTES = 1 << 30
 _GENERALIZED_FORCES = ("tau", "g", "c")
 _PER_JOINT = re.compile(r"^(tau|g|c|q|qd|qdd)([1-9][0-9]*)$")
 
@@ -78,83 +77,91 @@ def _header_value(key: str, value: str, source, line: int) -> int:
     return n
 
 
-def read_opensim(path, source: str):
-    """(the table of an OpenSim ``.mot``/``.sto`` file as a pyarrow Table of float64
-    columns, its inDegrees), errors as one-line :class:`TrajectoryError` naming the line."""
-    import pyarrow as pa
+@dataclass(frozen=True)
+class Layout:
+    """Where an OpenSim file's data are: ``header`` the column names, ``in_degrees``,
+    ``rows`` the header's nRows (None without one), ``offset`` the byte where the data
+    rows begin and ``line`` the line number of the first of them."""
 
+    header: list
+    in_degrees: bool
+    rows: int | None
+    offset: int
+    line: int
+
+
+def read_layout(path, source: str) -> Layout:
+    """The header block and the column names of the OpenSim file at ``path`` (the lines up
+    to the column names, each at most ``max_line`` bytes), as a :class:`Layout`; errors as
+    one-line :class:`TrajectoryError` naming the line. The data rows are not read: the
+    table reader streams them (:class:`rnea.io.reader.TableReader`)."""
+    from .reader import MAX_LINE_BYTES
+
+    in_degrees, n_rows, n_cols = False, None, None
     try:
-        if os.path.getsize(path) > MAX_BYTES:
-            raise TrajectoryError(f"larger than {MAX_BYTES >> 20} MiB (an OpenSim table is "
-                                  "read whole)", source)
         with open(path, "rb") as f:
-            text = f.read().decode("utf-8-sig")
+            k, ended, header = 0, False, None
+            while header is None:
+                raw = f.readline(MAX_LINE_BYTES + 1)
+                k += 1
+                if len(raw) > MAX_LINE_BYTES:
+                    raise TrajectoryError(f"line longer than {MAX_LINE_BYTES} bytes (the "
+                                          "limit for a header line)", source, f"line {k}")
+                if not raw:
+                    if not ended:
+                        raise TrajectoryError("no 'endheader' line: not an OpenSim .mot/.sto "
+                                              "table", source)
+                    raise TrajectoryError("no column names after 'endheader'", source)
+                try:
+                    line = raw.decode("utf-8-sig" if k == 1 else "utf-8").strip()
+                except UnicodeDecodeError as exc:
+                    raise TrajectoryError(f"cannot read as UTF-8 text ({exc.reason})",
+                                          source, f"line {k}") from None
+                if ended:
+                    if line:
+                        header = [c.strip() for c in (line.split("\t") if "\t" in line
+                                                      else line.split())]
+                    continue
+                if line.lower() == "endheader":
+                    ended = True
+                    continue
+                key, sep, value = (x.strip() for x in line.partition("="))
+                if not sep:
+                    continue  # the name line, or a comment
+                low = key.lower()
+                if low == "indegrees":
+                    if value.lower() not in ("yes", "no"):
+                        raise TrajectoryError(f"inDegrees: expected yes or no, got "
+                                              f"'{value[:40]}'", source, f"line {k}")
+                    in_degrees = value.lower() == "yes"
+                elif low in ("nrows", "datarows"):
+                    n_rows = _header_value(key, value, source, k)
+                elif low in ("ncolumns", "datacolumns"):
+                    n_cols = _header_value(key, value, source, k)
+            offset = f.tell()
     except OSError as exc:
         raise TrajectoryError(f"cannot read: {exc.strerror or exc}", source) from None
-    except UnicodeDecodeError as exc:
-        raise TrajectoryError(f"cannot read as UTF-8 text ({exc.reason} at byte {exc.start})",
-                              source) from None
-    lines = text.splitlines()
-    in_degrees, n_rows, n_cols, end = False, None, None, None
-    for k, raw in enumerate(lines):
-        line = raw.strip()
-        if line.lower() == "endheader":
-            end = k
-            break
-        key, sep, value = (s.strip() for s in line.partition("="))
-        if not sep:
-            continue  # the name line, or a comment
-        low = key.lower()
-        if low == "indegrees":
-            if value.lower() not in ("yes", "no"):
-                raise TrajectoryError(f"inDegrees: expected yes or no, got '{value[:40]}'",
-                                      source, f"line {k + 1}")
-            in_degrees = value.lower() == "yes"
-        elif low in ("nrows", "datarows"):
-            n_rows = _header_value(key, value, source, k + 1)
-        elif low in ("ncolumns", "datacolumns"):
-            n_cols = _header_value(key, value, source, k + 1)
-    if end is None:
-        raise TrajectoryError("no 'endheader' line: not an OpenSim .mot/.sto table", source)
-    k = end + 1
-    while k < len(lines) and not lines[k].strip():
-        k += 1
-    if k == len(lines):
-        raise TrajectoryError("no column names after 'endheader'", source)
-    header = [c.strip() for c in (lines[k].split("\t") if "\t" in lines[k]
-                                  else lines[k].split())]
-    header_line = k + 1
     if n_cols is not None and n_cols != len(header):
         raise TrajectoryError(f"nColumns={n_cols} in the header, but {len(header)} column "
-                              "names", source, f"line {header_line}")
-    rows, row_lines = [], []
-    for j in range(k + 1, len(lines)):
-        fields = lines[j].split()
-        if not fields:
-            continue
-        if len(fields) != len(header):
-            raise TrajectoryError(f"expected {len(header)} values like the column names, got "
-                                  f"{len(fields)}", source, f"line {j + 1}")
-        rows.append(fields)
-        row_lines.append(j + 1)
-    try:
-        data = np.array(rows, dtype=np.float64).reshape(len(rows), len(header))
-    except ValueError:
-        for r, fields in enumerate(rows):
-            for c, v in enumerate(fields):
-                try:
-                    float(v)
-                except ValueError:
-                    raise TrajectoryError(f"expected a number, got '{v[:80]}'", source,
-                                          f"line {row_lines[r]} (row {r + 1}), column "
-                                          f"{header[c]}") from None
-        raise
-    if n_rows is not None and n_rows != len(rows):
-        raise TrajectoryError(f"nRows={n_rows} in the header, but {len(rows)} data rows",
-                              source)
-    table = pa.Table.from_arrays([pa.array(data[:, c]) for c in range(len(header))],
-                                 names=header)
-    return table, in_degrees
+                              "names", source, f"line {k}")
+    return Layout(header, in_degrees, n_rows, offset, k + 1)
+
+
+def read_opensim(path, source: str):
+    """(the table of an OpenSim ``.mot``/``.sto`` file as a pyarrow Table of float64
+    columns, its inDegrees), errors as one-line :class:`TrajectoryError` naming the line.
+    The whole table in memory: the commands stream the file instead
+    (:class:`rnea.io.reader.TableReader`)."""
+    import pyarrow as pa
+
+    from .reader import TableReader
+
+    with TableReader(path) as reader:
+        reader.source = source
+        blocks = [c.columns for c in reader.chunks(list(reader.header))]
+        table = pa.table({c: np.concatenate([b[c] for b in blocks]) if blocks else
+                          np.empty(0) for c in reader.header})
+        return table, reader.in_degrees
 
 
 def header_block(name: str, rows: int, columns: int, in_degrees: bool) -> bytes:
@@ -163,4 +170,5 @@ def header_block(name: str, rows: int, columns: int, in_degrees: bool) -> bytes:
             f"inDegrees={'yes' if in_degrees else 'no'}\nendheader\n").encode()
 
 
-__all__ = ["MAX_BYTES", "force_suffix", "header_block", "opensim_names", "read_opensim"]
+__all__ = ["Layout", "force_suffix", "header_block", "opensim_names", "read_layout",
+           "read_opensim"]

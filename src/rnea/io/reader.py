@@ -179,6 +179,24 @@ def _floats(col) -> np.ndarray:
     return np.concatenate(parts) if parts else np.empty(0)
 
 
+# White space other than one tab between two values.
+_ODD_BLANKS = re.compile(rb"[ \f\v]|\t\t|^\t|\t$", re.MULTILINE)
+_TAB_TO_COMMA = bytes.maketrans(b"\t", b",")
+
+
+def _spaced_to_csv(piece) -> bytes:
+    """Whole lines of values between white space (an OpenSim table's rows) as CSV: the
+    same numbers, parsed by the same parsers as a CSV table's. A piece of single tabs
+    (as OpenSim writes) is translated in place; other white space a line at a time (a
+    regular expression's substitution would hold some ten times the piece)."""
+    piece = bytes(piece)
+    if b"\r" in piece:
+        piece = piece.replace(b"\r\n", b"\n").replace(b"\r", b"\n")
+    if _ODD_BLANKS.search(piece) is None:
+        return piece.translate(_TAB_TO_COMMA)
+    return b"\n".join([b",".join(line.split()) for line in piece.split(b"\n")])
+
+
 @dataclass
 class Chunk:
     """``rows`` consecutive data rows starting at data row ``start`` (0-based).
@@ -233,15 +251,8 @@ class TableReader:
             except BaseException:
                 self.close()
                 raise
-        if not isinstance(source, ArrowSource) and is_opensim(source) and str(source) != "-":
-            from .opensim import read_opensim
-
-            try:
-                table, in_degrees = read_opensim(source, self.source)
-                source = ArrowSource(table, self.source, in_degrees, opensim=True)
-            except BaseException:
-                self.close()
-                raise
+        #: An OpenSim file's layout (rnea.io.opensim.Layout): its rows are streamed as CSV's.
+        self._layout = None
         if isinstance(source, ArrowSource):
             self._arrow = source.table
             self.in_degrees = source.in_degrees
@@ -277,7 +288,15 @@ class TableReader:
             raise
         self.parquet = is_parquet(self.path)
         try:
-            self.header = self._read_header()
+            if is_opensim(source) and str(source) != "-":
+                from .opensim import read_layout
+
+                self.parquet = False
+                self._layout = read_layout(self.path, self.source)
+                self.header = list(self._layout.header)
+                self.in_degrees, self.opensim = self._layout.in_degrees, True
+            else:
+                self.header = self._read_header()
             self._check_duplicates()
         except BaseException:
             self.close()  # no caller will: the spooled copy of stdin would stay in /tmp
@@ -383,8 +402,11 @@ class TableReader:
         threads = core.threads()
         general = None
         start = 0
+        layout = self._layout
         try:
             for piece in self._pieces(chunk_bytes):
+                if layout is not None:
+                    piece = _spaced_to_csv(piece)
                 block = core.parse(piece, len(self.header), slot, len(wanted), threads)
                 if block is not None:
                     # Only finite numbers come through the plain parser: no check needed.
@@ -394,6 +416,9 @@ class TableReader:
                     chunk = self._checked(start, *general(_lf_lines(piece), start))
                 yield chunk
                 start += chunk.rows
+            if layout is not None and layout.rows is not None and layout.rows != start:
+                raise TrajectoryError(f"nRows={layout.rows} in the header, but {start} data "
+                                      "rows", self.source)
         except MemoryError:
             raise TrajectoryError(f"out of memory (after data row {start})",
                                   self.source) from None
@@ -442,6 +467,10 @@ class TableReader:
             keep = 0  # bytes at the start of buf carried over: a line begun, not ended
             offset = 0  # bytes of the file before buf[0]
             header_done = False
+            if self._layout is not None:  # an OpenSim file: its rows start after its header
+                offset = self._layout.offset
+                raw.seek(offset)
+                header_done = True
             while True:
                 if len(buf) - keep < size // 2:  # a long line: room by doubling (linear)
                     buf = buf[:keep] + bytearray(len(buf))
@@ -570,6 +599,9 @@ class TableReader:
     def _data_lines(self):
         """(data row, line number, fields) of each data row, skipping blank lines as the
         parser does (error paths only: this is the slow csv module)."""
+        if self._layout is not None:
+            yield from self._spaced_lines()
+            return
         with _open_text(self.path) as f:
             rows = csv.reader(f)
             try:
@@ -589,6 +621,18 @@ class TableReader:
                 raise TrajectoryError(f"cannot read as UTF-8 CSV text ({exc.reason})",
                                       self.source, f"line {rows.line_num + 1}") from None
 
+    def _spaced_lines(self):
+        """:meth:`_data_lines` of an OpenSim file: values between white space."""
+        with open(self.path, "rb") as f:
+            f.seek(self._layout.offset)
+            r = 0
+            for line, raw in enumerate(io.TextIOWrapper(f, encoding="utf-8", errors="replace",
+                                                        newline=None), self._layout.line):
+                fields = raw.split()
+                if fields:
+                    yield r, line, fields
+                    r += 1
+
     def _line_of_row(self, row: int):
         return next((line for r, line, _ in self._data_lines() if r == row), "?")
 
@@ -600,8 +644,10 @@ class TableReader:
             if r < start:
                 continue
             if len(fields) != width:
-                return TrajectoryError(f"expected {width} fields like the header, "
-                                       f"got {len(fields)}", self.source, f"line {line}")
+                like = ("values like the column names" if self._layout is not None else
+                        "fields like the header")
+                return TrajectoryError(f"expected {width} {like}, got {len(fields)}",
+                                       self.source, f"line {line}")
             for c, j in index.items():
                 if not _NUMBER.match(fields[j]):
                     got = shown(fields[j].strip())
