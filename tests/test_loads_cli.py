@@ -335,3 +335,99 @@ def test_symbolic_and_derive_on_a_urdf_tree(workdir):
     assert read_csv("d.csv")[0][-1] == "qdd3"
     res = invoke(["derive", "pos.csv", "--robot", "y.urdf", "--lock", "jc", "-o", "d2.csv"])
     assert_one_line_error(res, "column q3 for joints past the 2 of y")
+
+
+def test_a_load_named_like_the_tip_wrench_is_an_error(workdir):
+    """--load ftip=LINK reads ftip_fx.. which are the tip wrench's columns: refused, not
+    counted twice."""
+    model = rnea.load_robot(ALLEGRO)
+    n = model.n
+    cols = ([f"q{i}" for i in range(1, n + 1)] + [f"qd{i}" for i in range(1, n + 1)]
+            + [f"qdd{i}" for i in range(1, n + 1)]
+            + [f"ftip_{c}" for c in ("mx", "my", "mz", "fx", "fy", "fz")])
+    write_csv("traj.csv", cols, np.random.default_rng(0).normal(size=(3, len(cols))))
+    res = invoke(["torques", ALLEGRO, "traj.csv", "--load", "ftip=link_3.0", "-o", "tau.csv"])
+    assert_one_line_error(res, "load 'ftip': its column ftip_fx is also the tip wrench")
+    assert not Path("tau.csv").exists()
+    # Renamed, the same columns are read once as the load (and there is no tip wrench).
+    res = invoke(["torques", ALLEGRO, "traj.csv", "--load", "ftip=link_3.0", "-c",
+                  "ftip=wrench_{c}", "--ignore-extra", "-o", "tau.csv"])
+    assert res.exit_code == 0, res.output
+
+
+TALOS = ROBOTS / "talos_data/robots/talos_reduced.urdf"
+
+
+@pytest.mark.parametrize("point", [False, True])
+def test_a_load_on_a_merged_frame_matches_pinocchio_on_its_parent_joint(workdir, point):
+    """TALOS's left_sole_link is fixed to leg_left_6_link: the load acts at the sole's
+    origin (or its point columns), as Pinocchio's fext on leg_left_6_joint."""
+    if not TALOS.exists():
+        pytest.skip("example-robot-data's TALOS is not installed")
+    model = rnea.load_robot(TALOS)
+    assert "left_sole_link" in {f.name for f in model.frames}
+    assert "left_sole_link" not in model.link_names
+    loads = [("lf", "left_sole_link", True, point)]
+    q, qd, qdd, values = load_table(model, "traj.csv", 12, 4, loads)
+    res = invoke(["torques", TALOS, "traj.csv", "--load", "lf=left_sole_link", "-o",
+                  "tau.csv"])
+    assert res.exit_code == 0, res.output
+    tau = read_csv("tau.csv")[1][:, 1:]
+    P = Pinocchio(TALOS.read_text(), model)
+    pm, data = P.model, P.data
+    sole = pm.getFrameId("left_sole_link")
+    j = pm.frames[sole].parentJoint
+    assert pm.names[j] == "leg_left_6_joint"
+    ref = []
+    for r in range(q.shape[0]):
+        pin.forwardKinematics(pm, data, P.q(q[r]))
+        pin.updateFramePlacements(pm, data)
+        f = values[("lf", "f")][r]
+        p = values[("lf", "p")][r] if point else data.oMf[sole].translation
+        m = np.cross(p, f) + values[("lf", "m")][r]
+        fext = [pin.Force.Zero() for _ in range(pm.njoints)]
+        fext[j] = data.oMi[j].actInv(pin.Force(f, m))
+        ref.append(pin.rnea(pm, data, P.q(q[r]), qd[r], qdd[r], fext))
+    friction = rnea.friction_torques(model, qd)
+    assert rel(tau - friction, np.array(ref)) < 1e-9
+    # At the sole, not at the foot link's centre of mass: the two differ.
+    if not point:
+        write_csv("at6.csv", *read_back_renamed("traj.csv", "lf", "lg"))
+        res = invoke(["torques", TALOS, "at6.csv", "--load", "lg=leg_left_6_link", "-o",
+                      "tau6.csv"])
+        assert res.exit_code == 0, res.output
+        assert rel(read_csv("tau6.csv")[1][:, 1:], tau) > 1e-6
+
+
+def read_back_renamed(path, old, new):
+    header, data = read_csv(path)
+    return [c.replace(f"{old}_", f"{new}_", 1) for c in header], data
+
+
+def test_a_load_on_a_merged_frame_of_a_floating_robot_acts_at_the_frame():
+    """Floating TALOS (README's example): the load on left_sole_link is the load on
+    leg_left_6_link at the sole's origin, placed by Pinocchio's free-flyer oMf."""
+    if not TALOS.exists():
+        pytest.skip("example-robot-data's TALOS is not installed")
+    from rnea.io.loads import fext, resolve
+
+    model = rnea.load_robot(TALOS, floating=True)
+    pm = pin.buildModelFromUrdf(str(TALOS), pin.JointModelFreeFlyer())
+    data = pm.createData()
+    rng = np.random.default_rng(9)
+    N = 6
+    q = rng.uniform(-1, 1, (N, model.n))
+    quat = rng.normal(size=(N, 4))
+    quat /= np.linalg.norm(quat, axis=1, keepdims=True)
+    pose = np.column_stack([rng.normal(size=(N, 3)), quat])
+    sole = pm.getFrameId("left_sole_link")
+    at = np.empty((N, 3))
+    for r in range(N):
+        x = np.r_[pose[r, :3], quat[r, 1:], quat[r, 0], q[r]]  # Pinocchio: (x, y, z, qx..qw)
+        pin.framesForwardKinematics(pm, data, x)
+        at[r] = data.oMf[sole].translation
+    F = rng.normal(size=(N, 3))
+    on_frame = fext(model, resolve(["lf=left_sole_link"], model), {"lf:f": F}, q, pose)
+    on_link = fext(model, resolve(["lf=leg_left_6_link"], model), {"lf:f": F, "lf:p": at},
+                   q, pose)
+    assert rel(on_frame, on_link) < 1e-12

@@ -223,7 +223,8 @@ class InputTable:
         if self.loads:
             from ..io import loads as load_columns
 
-            self.names.update(load_columns.columns(self.loads, header, self.reader.source))
+            self.names.update(load_columns.columns(self.loads, header, self.reader.source,
+                                                   self.names))
         if not self.ignore_extra:
             check_extra_columns(self.columns, header, model.n, model.name, self.reader.source,
                                 [c for names in self.names.values() for c in names],
