@@ -4,6 +4,7 @@ the same table written as CSV; repr(model); load_robot's URDF choices."""
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -212,3 +213,48 @@ def test_a_table_run_writes_no_file(tmp_path, monkeypatch):
     out = rnea.torques(model, frame)
     assert out.shape == (40, 6)
     assert not list(work.iterdir()) and not list(tmp.iterdir())
+
+
+@pytest.mark.parametrize("make, fragment", [
+    (lambda df: df["q1"], "got a pandas Series (one column)"),
+    (lambda df: pa.chunked_array([df["q1"].to_numpy()]), "cannot read the ChunkedArray"),
+    (lambda df: df.assign(q2=df["q2"] + 1e-3j), "column q2 holds complex numbers"),
+    (lambda df: {**{c: df[c].to_numpy() for c in df}, "q1": df["q1"].to_numpy() * 1j},
+     "column q1 holds complex numbers"),
+    (lambda df: {c: df[c].to_numpy() for c in df} | {"q1": [1j] * len(df)},
+     "column q1 holds complex numbers"),
+])
+def test_tables_that_are_not_tables_of_reals_are_one_line_errors(make, fragment):
+    model = rnea.load_robot("ur5")
+    with pytest.raises(rnea.RneaError, match=re.escape(fragment)):
+        rnea.torques(model, make(frame()))
+
+
+@pytest.mark.parametrize("threads", [1.5, "2", True, 0])
+def test_a_thread_count_is_a_whole_number(threads):
+    model = rnea.load_robot("ur5")
+    q = np.zeros((3, 6))
+    with pytest.raises(rnea.RneaError, match="threads"):
+        rnea.torques(model, frame(), threads=threads)
+    with pytest.raises(rnea.RneaError, match="threads"):
+        rnea.inverse_dynamics(model, q, q, q, threads=threads)
+    with pytest.raises(rnea.RneaError, match="threads"):
+        rnea.mass_matrix(model, q, threads=threads)
+    np.testing.assert_array_equal(rnea.inverse_dynamics(model, q, q, q, threads=np.int64(2)),
+                                  rnea.inverse_dynamics(model, q, q, q, threads=1))
+
+
+@pytest.mark.parametrize("function, args", [
+    ("inverse_dynamics", 3), ("mass_matrix", 1), ("gravity_torques", 1),
+    ("forward_dynamics", 3), ("newton_euler", 3)])
+def test_complex_arrays_are_refused_not_cut_to_their_real_part(function, args):
+    model = rnea.load_robot("ur5")
+    z = np.full((2, 6), 0.3)
+    for k in range(args):
+        given = [z] * args
+        given[k] = z + 1e-9j
+        with pytest.raises(rnea.RneaError, match="complex values are not taken"):
+            getattr(rnea, function)(model, *given)
+    # A complex dtype with a zero imaginary part too: the caller meant something else.
+    with pytest.raises(rnea.RneaError, match="ftip: complex"):
+        rnea.inverse_dynamics(model, z, z, z, ftip=np.zeros(6, complex))

@@ -58,8 +58,12 @@ def to_arrow(table):
     import pyarrow.compute as pc
 
     kind = _kind(table)
+    if type(table).__module__.split(".")[0] == "pandas" and kind != "pandas":
+        raise RneaError(f"expected a table, got a pandas {type(table).__name__} (one column): "
+                        "give a DataFrame (series.to_frame(), or pd.DataFrame({...}))")
     if kind == "pandas":
         frame = table.rename(columns=str)
+        _refuse_complex({c: d for c, d in frame.dtypes.items()})
         try:
             arrow = pa.Table.from_pandas(frame, preserve_index=False)
         except (pa.ArrowException, ValueError, TypeError) as exc:
@@ -77,15 +81,30 @@ def to_arrow(table):
     if isinstance(table, pa.RecordBatch):
         return pa.Table.from_batches([table]), kind, None
     if isinstance(table, dict):
+        arrays = {str(k): np.asarray(v) for k, v in table.items()}
+        _refuse_complex({k: a.dtype for k, a in arrays.items()})
         try:
-            return pa.table({str(k): np.asarray(v) for k, v in table.items()}), kind, None
-        except (pa.ArrowInvalid, ValueError) as exc:
+            return pa.table(arrays), kind, None
+        except (pa.ArrowException, ValueError, TypeError) as exc:
             raise RneaError(f"{NAME}: cannot make a table of the dict ({exc})") from None
     if hasattr(table, "__arrow_c_stream__"):
-        return pa.table(table), kind, None
+        try:
+            return pa.table(table), kind, None
+        except (pa.ArrowException, ValueError, TypeError) as exc:
+            raise RneaError(f"{NAME}: cannot read the {type(table).__name__} as a table "
+                            f"({str(exc).splitlines()[0][:200]})") from None
     raise RneaError(f"expected a table (pandas, polars or pyarrow; or a dict of columns), got "
                     f"{type(table).__name__}; for arrays use rnea.inverse_dynamics and the "
                     "other array functions")
+
+
+def _refuse_complex(dtypes: dict):
+    """Complex columns are an error (their imaginary part would be dropped)."""
+    bad = [str(c) for c, d in dtypes.items() if getattr(d, "kind", "") == "c"]
+    if bad:
+        raise RneaError(f"{NAME}: column{'s' if len(bad) > 1 else ''} {', '.join(bad[:6])} "
+                        f"hold{'' if len(bad) > 1 else 's'} complex numbers: give the real "
+                        "numbers")
 
 
 def _back(arrow, kind: str, index):

@@ -59,13 +59,42 @@ _interpreted = interpreted("reference")
 _default_threads = None  # set_threads' count; None: every core
 
 
+def checked_threads(threads):
+    """``threads`` as a whole number >= 1 (or None), else a one-line error: 1.5, "2" or
+    True are no thread counts."""
+    if threads is None:
+        return None
+    if isinstance(threads, (bool, np.bool_)) or not isinstance(threads, (int, np.integer)):
+        raise RneaError(f"threads must be a whole number >= 1 (or None), got {threads!r}")
+    if threads < 1:
+        raise RneaError(f"--threads must be at least 1, got {threads}")
+    return int(threads)
+
+
+def real_array(name: str, x) -> np.ndarray:
+    """``x`` as a float64 array; complex numbers (whose imaginary part would be dropped)
+    and anything else that is not real numbers a one-line error naming ``name``."""
+    try:
+        a = np.asarray(x)
+    except (TypeError, ValueError) as exc:
+        raise RneaError(f"{name}: expected real numbers ({str(exc).splitlines()[0][:120]})"
+                        ) from None
+    if np.iscomplexobj(a) or (a.dtype == object and any(isinstance(v, complex)
+                                                         for v in a.ravel()[:1000])):
+        raise RneaError(f"{name}: complex values are not taken (got {a.dtype}): give the "
+                        "real numbers")
+    try:
+        return np.asarray(a, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise RneaError(f"{name}: expected real numbers, got {a.dtype} "
+                        f"({str(exc).splitlines()[0][:120]})") from None
+
+
 def set_threads(threads: int | None) -> int:
     """Use ``threads`` threads for the compiled core when a call says none (None: all the
     cores this process may use); returns the count calls will use, at most the cores."""
     global _default_threads
-    if threads is not None and threads < 1:
-        raise RneaError(f"--threads must be at least 1, got {threads}")
-    _default_threads = threads
+    _default_threads = checked_threads(threads)
     return worker_count(None)
 
 
@@ -73,12 +102,11 @@ def worker_count(threads: int | None) -> int:
     """The threads a compiled call runs on: ``threads`` (else set_threads', else all the
     cores), at most the cores this process may use."""
     cores = core.cores()
+    threads = checked_threads(threads)
     if threads is None:
         threads = _default_threads
         if threads is None:
             return cores
-    if threads < 1:
-        raise RneaError(f"--threads must be at least 1, got {threads}")
     return min(threads, cores)
 
 
@@ -125,7 +153,7 @@ class NewtonEuler:
 
 
 def checked_rows(model: Model, name: str, x, N: int | None) -> np.ndarray:
-    a = np.asarray(x, dtype=np.float64)
+    a = real_array(name, x)
     if a.ndim == 1:
         a = a[None, :]
     if a.ndim != 2 or a.shape[1] != model.n:
@@ -145,7 +173,7 @@ def prepare(model, q, qd, qdd, ftip, gravity):
     if ftip is None:
         ftip = np.zeros((1, 6))
     else:
-        ftip = np.ascontiguousarray(np.asarray(ftip, dtype=np.float64))
+        ftip = np.ascontiguousarray(real_array("ftip", ftip))
         if ftip.ndim == 1:
             ftip = ftip[None, :]
         if ftip.ndim != 2 or ftip.shape[1] != 6 or ftip.shape[0] not in (1, N):
@@ -155,7 +183,7 @@ def prepare(model, q, qd, qdd, ftip, gravity):
     elif gravity is False:
         vdot0 = np.zeros(6)
     else:
-        g = np.asarray(gravity, dtype=np.float64)
+        g = real_array("gravity", gravity)
         if g.shape != (3,):
             raise RneaError(f"gravity must be 3 numbers, got shape {g.shape}")
         vdot0 = np.concatenate([np.zeros(3), -g])
@@ -167,7 +195,7 @@ def checked_loads(model: Model, fext, N: int):
     n + 1, 6) with a floating base, row 0 the base's)."""
     if fext is None:
         return None
-    a = np.asarray(fext, dtype=np.float64)
+    a = real_array("fext", fext)
     n = model.n + 1 if model.floating else model.n
     if a.ndim == 2:
         a = a[None]
@@ -179,7 +207,7 @@ def checked_loads(model: Model, fext, N: int):
 
 
 def _base_part(name, x, k, N, default):
-    a = np.asarray(default if x is None else x, dtype=np.float64)
+    a = real_array(f"base {name}", default if x is None else x)
     if a.ndim == 1:
         a = a[None, :]
     if a.ndim != 2 or a.shape[1] != k or a.shape[0] not in (1, N):
@@ -285,8 +313,9 @@ def inverse_dynamics(model: Model, q, qd=None, qdd=None, ftip=None, *, base=None
     ``base`` the base's motion (see the module docstring; default at rest at the identity)
     and ``fext`` (N, n + 1, 6) or (n + 1, 6), row 0 the base's.
 
-    Includes the model's joint terms when it has any: armature qdd + viscous qd +
-    coulomb tanh(qd / coulomb_velocity) (see :class:`rnea.model.Model`);
+    Includes the model's joint terms when it has any: armature qdd + the friction of
+    :func:`rnea.friction_torques` (viscous, Coulomb both ways, offset; see
+    :class:`rnea.model.Model`);
     :func:`newton_euler` gives the rigid-body torque alone.
     ``fext``: loads on the links, (N, n, 6) or (n, 6), in {0} (see the module docstring).
     ``gravity``: True for the model's, False for none, or a 3-vector in {0} (m/s^2).
@@ -300,8 +329,9 @@ def inverse_dynamics(model: Model, q, qd=None, qdd=None, ftip=None, *, base=None
     tau = run(model, q, qd, qdd, ftip, vdot0, False, compiled, threads, fext, b)[0]
     if model.has_joint_terms:
         # The motor side of each joint, outside the recursion: one formula with the kernel's.
-        tau[:, model.nv - model.n:] += model.armature * qdd + _interpreted.friction_torque(
-            model.viscous, model.coulomb, model.coulomb_velocity, qd)
+        tau[:, model.nv - model.n:] += model.armature * qdd + _interpreted.joint_friction(
+            model.viscous, model.coulomb_pos, model.coulomb_neg, model.offset,
+            model.coulomb_velocity, qd)
     return tau[0] if single else tau
 
 
