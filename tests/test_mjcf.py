@@ -129,3 +129,77 @@ def test_a_tendon_without_force_is_a_warning(tmp_path):
     assert result.exit_code == 0, result.output
     assert "rnea: warning:" in result.stderr
     assert "tendon 't': applies no force" in result.stderr
+
+
+#: A free-floating box beside an arm whose hinge hangs off the world: two robots.
+BESIDE = """<mujoco model="beside">
+<worldbody>
+  <body name="box" pos="0 0 1"><freejoint name="root"/><geom type="box" size="0.1 0.1 0.1"
+    mass="6"/></body>
+  <body name="arm" pos="1 0 0.5"><joint name="shoulder" type="hinge" axis="0 1 0"/>
+    <geom type="capsule" fromto="0 0 0 0.3 0 0" size="0.03" mass="2"/></body>
+</worldbody></mujoco>"""
+
+
+def _mj_inverse(path, qpos, qvel, qacc):
+    mm = mujoco.MjModel.from_xml_path(str(path))
+    mm.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
+    md = mujoco.MjData(mm)
+    md.qpos[:], md.qvel[:], md.qacc[:] = qpos, qvel, qacc
+    mujoco.mj_inverse(mm, md)
+    return md.qfrc_inverse.copy()
+
+
+def test_a_jointed_body_on_the_world_beside_a_free_body_is_refused(workdir):
+    """The arm does not hang off the box: importing it as the box's branch gave tau ~ 0
+    where MuJoCo gives the arm's gravity torque. Refused in one line, naming the body; the
+    arm alone (no free body) is the fixed-base robot MuJoCo computes."""
+    Path("beside.xml").write_text(BESIDE)
+    for command in ("import-mjcf", "check"):
+        assert_one_line_error(invoke([command, "beside.xml"]), "beside.xml: body 'arm'",
+                              "beside the free body 'box'")
+    alone = BESIDE.replace('<freejoint name="root"/>', "")
+    Path("alone.xml").write_text(alone)
+    import rnea
+
+    model = rnea.load_robot("alone.xml")
+    assert model.n == 1 and not model.floating
+    q, qd, qdd = np.array([[0.3]]), np.array([[-0.7]]), np.array([[1.1]])
+    ref = _mj_inverse("alone.xml", q[0], qd[0], qdd[0])
+    assert rel(rnea.inverse_dynamics(model, q, qd, qdd)[0], ref) < 1e-9
+
+
+def test_the_mjcf_robot_is_named_by_the_model_and_by_name(workdir):
+    """<mujoco model="..."> names the robot (not the last tendon), --name overrides it."""
+    Path("m.xml").write_text(TENDON.replace(' stiffness="10"', "").replace(
+        "<mujoco>", '<mujoco model="sling">'))
+    import yaml
+
+    import rnea
+
+    assert rnea.load_robot("m.xml").name == "sling"
+    out = invoke(["import-mjcf", "m.xml"])
+    assert out.exit_code == 0 and yaml.safe_load(out.stdout)["name"] == "sling"
+    out = invoke(["import-mjcf", "m.xml", "--name", "mine"])
+    assert out.exit_code == 0 and yaml.safe_load(out.stdout)["name"] == "mine"
+
+
+@pytest.mark.parametrize("head", ["\ufeff", "<!--" + "a long licence " * 300 + "-->\n",
+                                  '\ufeff<?xml version="1.0"?>\n<!-- c -->\n'])
+def test_an_mjcf_is_sniffed_by_its_root_element(workdir, head):
+    """A byte-order mark, a comment over 2 KB or a declaration before <mujoco>: still an
+    MJCF (it was parsed as YAML: "expected a mapping with a 'links' list")."""
+    Path("m.xml").write_bytes((head + BALL.replace('type="ball"', 'type="hinge"')).encode())
+    out = invoke(["check", "m.xml"])
+    assert out.exit_code == 0, out.output
+    assert "1 joint (1 revolute)" in out.stdout
+
+
+@pytest.mark.parametrize("text,fragment", [
+    ('<?xml version="1.0"?>\n<robot name="r"><link name="a"/></robot>',
+     "root element <robot>, not a YAML description: a URDF, read from a file named *.urdf"),
+    ("<!-- x -->\n<sdf version='1.6'/>", "root element <sdf>")])
+def test_other_xml_is_named_by_its_root_not_taken_for_yaml(workdir, text, fragment):
+    Path("r.xml").write_text(text)
+    line = assert_one_line_error(invoke(["check", "r.xml"]), "r.xml", fragment)
+    assert "links" not in line

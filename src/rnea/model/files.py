@@ -9,6 +9,35 @@ from ..errors import RobotError
 from .model import MAX_ROBOT_BYTES
 
 
+def xml_root(text: str) -> str | None:
+    """The name of the root element of an XML text (``"robot"`` for a URDF, ``"mujoco"``
+    for an MJCF), or None when the text does not start as XML does. A byte-order mark,
+    whitespace, the XML declaration, processing instructions, comments (of any length)
+    and a doctype before it are skipped, in one pass."""
+    i, n = 0, len(text)
+    if text.startswith("\ufeff"):
+        i = 1
+    while True:
+        while i < n and text[i] in " \t\r\n":
+            i += 1
+        for opener, closer in (("<?", "?>"), ("<!--", "-->"), ("<!DOCTYPE", ">"),
+                               ("<!doctype", ">")):
+            if text.startswith(opener, i):
+                end = text.find(closer, i + len(opener))
+                if end < 0:
+                    return None
+                i = end + len(closer)
+                break
+        else:
+            break
+    if not text.startswith("<", i):
+        return None
+    j = i + 1
+    while j < n and text[j] not in " \t\r\n/>":
+        j += 1
+    return text[i + 1:j] or None
+
+
 def read_text(path, source: str, what: str = "robot") -> str:
     """The UTF-8 text of a robot (or URDF) file, read errors as one-line RobotError."""
     try:

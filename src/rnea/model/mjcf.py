@@ -88,12 +88,12 @@ def import_mjcf(path, source: str | None = None, name: str | None = None) -> tup
     for k in range(mm.ntendon):
         # A tendon with no spring, damper, friction or limit applies no force (gymnasium's
         # humanoid has two, for sensing): named in a warning. Any other is an error.
-        name = mm.tendon(k).name or f"tendon{k}"
+        tendon = mm.tendon(k).name or f"tendon{k}"
         if (mm.tendon_stiffness[k] or mm.tendon_damping[k] or mm.tendon_frictionloss[k]
                 or mm.tendon_limited[k]):
-            raise RobotError(f"tendon '{name}' has a spring, damper, friction or limit: rnea "
+            raise RobotError(f"tendon '{tendon}' has a spring, damper, friction or limit: rnea "
                              "models joints only", source, "tendon")
-        warnings.append(f"tendon '{name}': applies no force (no spring, damper, friction or "
+        warnings.append(f"tendon '{tendon}': applies no force (no spring, damper, friction or "
                         "limit); left out")
     if mm.neq:
         raise RobotError(f"{mm.neq} equality constraint(s): rnea models open trees", source,
@@ -127,6 +127,18 @@ def import_mjcf(path, source: str | None = None, name: str | None = None) -> tup
     from .urdf import _lumped
 
     nb = mm.nbody
+    if free:
+        # One floating tree: a jointed body hanging off the world beside the free body would
+        # be a second robot (on a fixed base), not a branch of the free one.
+        in_tree = [False] * nb
+        for b in range(1, nb):
+            p = mm.body_parentid[b]
+            in_tree[b] = b == root or in_tree[p]
+            if mm.body_jntnum[b] and not in_tree[b]:
+                raise RobotError(f"the jointed body '{bname(b)}' hangs off the world beside the "
+                                 f"free body '{bname(root)}': rnea models one robot, a tree on "
+                                 "one base (import it alone, or weld it)", source,
+                                 f"body '{bname(b)}'")
     H = [np.eye(4) for _ in range(nb)]  # home frames, the root's at the identity if floating
     owner = [0] * nb  # the link a body moves with: -1 the base (world or free body)
     parts = {-1: []}  # (mass, com, inertia about it) in the owner's body frame
@@ -197,7 +209,9 @@ def import_mjcf(path, source: str | None = None, name: str | None = None) -> tup
         Ad = lie.adjoint(T_cb)
         base_G = Ad.T @ lie.spatial_inertia(mass, inertia) @ Ad
     file = Path(source).name
-    d = {"name": name or (mm.names[:mm.names.find(b"\0")].decode() or "mjcf"),
+    # The model's name (<mujoco model="...">) is the first of MuJoCo's names.
+    model_name = bytes(mm.names[:mm.names.find(b"\0")]).decode("utf-8", "replace")
+    d = {"name": name or model_name or Path(source).stem or "mjcf",
          "description": f"{file}: {len(links)} joints" + (", floating base" if free else ""),
          "source": {"file": str(source), "format": "MJCF",
                     "qpos0": [float(x) for x in mm.qpos0]},
@@ -244,12 +258,11 @@ def model_from_mjcf(path, source: str | None = None):
 
 
 def is_mjcf(text: str) -> bool:
-    """An XML text whose root element is <mujoco>."""
-    head = text.lstrip()[:2000]
-    import re
+    """An XML text whose root element is <mujoco> (after a byte-order mark, the XML
+    declaration, comments of any length, processing instructions and a doctype)."""
+    from .files import xml_root
 
-    head = re.sub(r"<\?.*?\?>|<!--.*?-->", "", head, flags=re.S).lstrip()
-    return head.startswith("<mujoco")
+    return xml_root(text) == "mujoco"
 
 
 __all__ = ["import_mjcf", "is_mjcf", "model_from_mjcf"]

@@ -818,6 +818,15 @@ def load_yaml_data(text: str, source: str | None = None):
 
     if len(text) > MAX_ROBOT_BYTES:
         raise RobotError(f"the robot file is larger than {MAX_ROBOT_BYTES // 2**20} MiB", source)
+    from .files import xml_root
+
+    root = xml_root(text)
+    if root is not None:  # sniffed by its root element, whatever the file's name
+        kind = {"robot": "a URDF, read from a file named *.urdf",
+                "mujoco": "an MJCF model, read from a file named *.xml"}.get(
+                    root, "expected a URDF (<robot>) or an MJCF model (<mujoco>)")
+        raise RobotError(f"an XML file with root element <{root}>, not a YAML description: "
+                         f"{kind}", source)
     _check_text_nesting(text, source)
     Loader = _strict_safe_loader()
     try:
