@@ -217,3 +217,23 @@ def test_ctrl_c_keeps_an_existing_output(big_trajectory, tmp_path):
     assert p.returncode == 130
     assert out.read_bytes() == b"t,tau1\n0,42\n"
     assert glob.glob(str(tmp_path / ".rnea-*")) == []
+
+
+@pytest.mark.parametrize("typed, meant", [("torqes", "torques"), ("Torques", "torques"),
+                                          ("mass_matrix", "mass-matrix"), ("stat", "stats")])
+def test_a_mistyped_command_suggests_the_one_meant(typed, meant):
+    """A usage error, as every unknown option or bad option value: exit 2 (click's), and
+    the command meant named."""
+    result = invoke([typed, "ur5", "x.csv"])
+    assert result.exit_code == 2
+    assert f"No such command '{typed}': did you mean '{meant}'?" in result.stderr
+    assert "Traceback" not in result.output
+
+
+@pytest.mark.parametrize("args", [["torques", "UR5", "x.csv"], ["robots", "show", "UR5"],
+                                  ["gravity", "ur-5", "x.csv"]])
+def test_a_mistyped_robot_suggests_the_one_meant(fails, args):
+    fails(args, f"unknown robot '{args[-2] if args[0] != 'robots' else args[-1]}'",
+          "did you mean 'ur5'?")
+    with pytest.raises(rnea.RobotError, match="did you mean 'ur5'"):
+        rnea.load_robot("UR5")

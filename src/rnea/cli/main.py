@@ -55,6 +55,18 @@ class LazyGroup(click.Group):
         module, attr = target.split(":")
         return getattr(importlib.import_module(f"{__package__}.{module}"), attr)
 
+    def resolve_command(self, ctx, args):
+        """A mistyped command is a usage error (exit 2) that names the command meant."""
+        name = args[0] if args else None
+        if name is not None and not name.startswith("-") and name not in COMMANDS:
+            from rnea.model.builtin import closest
+
+            guess = closest(name, COMMANDS)
+            ctx.fail(f"No such command '{name}'" + (
+                f": did you mean '{guess}'?" if guess else
+                f" (commands: {', '.join(sorted(COMMANDS))})"))
+        return super().resolve_command(ctx, args)
+
 
 @click.group(cls=LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="rnea")

@@ -22,11 +22,27 @@ def builtin_names() -> list[str]:
     return sorted(p.stem for p in _robots_dir().glob("*.yaml"))
 
 
+def closest(name: str, names) -> str | None:
+    """The one of ``names`` that ``name`` probably meant (case aside, a letter or two off),
+    or None."""
+    import difflib
+
+    names = list(names)
+    by_lower = {n.lower(): n for n in names}
+    if name.lower() in by_lower:
+        return by_lower[name.lower()]
+    close = difflib.get_close_matches(name.lower(), list(by_lower), n=1, cutoff=0.6)
+    return by_lower[close[0]] if close else None
+
+
 def builtin_path(name: str) -> Path:
     path = _robots_dir() / f"{name}.yaml"
-    if not path.is_file():
+    # Listed, not probed: on a file system that ignores case, 'UR5' would open ur5.yaml.
+    if name not in builtin_names() or not path.is_file():
+        guess = closest(name, builtin_names())
+        hint = f"did you mean '{guess}'? " if guess else ""
         raise RobotError(f"unknown robot '{name}': not a file and not a built-in robot "
-                         f"(built-in: {', '.join(builtin_names())})")
+                         f"({hint}built-in: {', '.join(builtin_names())})")
     return path
 
 
@@ -90,5 +106,5 @@ def check_no_urdf_options(source, tip=None, lock=False, base=None, floating=Fals
                          "description fixes its tree and tip already)", source)
 
 
-__all__ = ["builtin_names", "builtin_path", "check_no_urdf_options", "load_robot", "read_text",
-           "resolve", "urdf_options"]
+__all__ = ["builtin_names", "builtin_path", "check_no_urdf_options", "closest", "load_robot",
+           "read_text", "resolve", "urdf_options"]
