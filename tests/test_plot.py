@@ -116,3 +116,35 @@ def test_png_looked_at(tables):
     dark = (img.mean(axis=2) < 0.5).mean()
     coloured = (img.std(axis=2) > 0.15).mean()
     assert 0.005 < dark < 0.2 and coloured > 0.001
+
+
+def test_time_column_by_columns_map_and_x(workdir):
+    """A table whose time column is 'stamp' (as written after -c t=stamp): -c t=stamp
+    plots against it, --x against any column; a column that is not there is one line."""
+    import numpy as np
+
+    t = np.linspace(2.0, 3.0, 30)
+    lines = ["stamp,tau1,tau2,q1"] + [",".join(repr(float(v)) for v in
+                                               (a, np.sin(a), np.cos(a), 2 * a)) for a in t]
+    (workdir / "tau.csv").write_text("\n".join(lines) + "\n")
+    fig = plot_table("tau.csv", columns=rnea.io.columns.ColumnMap(time="stamp"))
+    assert len(fig.axes) == 3  # stamp is the x axis, not a subplot
+    line = fig.axes[0].lines[0]
+    np.testing.assert_array_equal(line.get_xdata(), t)
+    np.testing.assert_array_equal(line.get_ydata(), np.sin(t))
+    assert {ax.get_xlabel() for ax in fig.axes} == {"stamp [s]", ""}
+    fig = plot_table("tau.csv", x="q1")
+    assert [ax.get_title(loc="left") for ax in fig.axes][:2] == ["stamp", "tau1 [N m or N]"]
+    np.testing.assert_array_equal(fig.axes[1].lines[0].get_xdata(), 2 * t)
+    assert {ax.get_xlabel() for ax in fig.axes} == {"q1 [rad or m]", ""}
+    result = invoke(["plot", "tau.csv", "-c", "t=stamp", "-o", "a.png"])
+    assert result.exit_code == 0, result.output
+    assert "(2 plots)" not in result.stderr and "(3 plots)" in result.stderr
+    assert invoke(["plot", "tau.csv", "--x", "q1", "-o", "b.png"]).exit_code == 0
+
+
+def test_x_and_time_columns_that_are_not_there(workdir, fails):
+    (workdir / "tau.csv").write_text("stamp,tau1\n0,1\n1,2\n")
+    fails(["plot", "tau.csv", "--x", "time", "-o", "OUT.png"], "tau.csv", "--x: no column 'time'")
+    fails(["plot", "tau.csv", "-c", "t=when", "-o", "OUT.png"], "tau.csv",
+          "time column 'when' (-c t=when) not in the header")

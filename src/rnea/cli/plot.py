@@ -2,7 +2,14 @@
 
 import click
 
-from .options import debug_option, handle_errors, load_model, urdf_options
+from .options import (
+    column_map,
+    columns_option,
+    debug_option,
+    handle_errors,
+    load_model,
+    urdf_options,
+)
 
 
 @click.command()
@@ -21,11 +28,16 @@ from .options import debug_option, handle_errors, load_model, urdf_options
 @urdf_options
 @click.option("--title", default=None, help="Figure title (default: the file name).")
 @click.option("--dpi", type=click.IntRange(30, 600), default=100, show_default=True)
+@click.option("--x", "x", default=None, metavar="COLUMN",
+              help="Plot against COLUMN (default: the time column t or time, or the one "
+                   "-c t=NAME names; else the row number).")
+@columns_option
 @debug_option
 @handle_errors
-def plot(table, output, links, quantities, select, robot, title, dpi, debug):
+def plot(table, output, links, quantities, select, robot, title, dpi, x, columns, debug):
     """Plot every column of FILE (torques, a trajectory, or a --dump-dir table) against
-    its time column t or time (or the row number), one subplot per column.
+    its time column t or time (or -c t=NAME, or --x COLUMN; else the row number), one
+    subplot per column.
 
     Columns named like V2_wx, F1_fy or tau3 are laid out one row per link or joint and one
     column per quantity, each titled with its unit.
@@ -34,5 +46,5 @@ def plot(table, output, links, quantities, select, robot, title, dpi, debug):
 
     kinds = load_model(robot).kinds if robot else None
     fig = plot_table(table, output, links=links, quantities=quantities, select=select,
-                     title=title, kinds=kinds, dpi=dpi)
+                     title=title, kinds=kinds, dpi=dpi, x=x, columns=column_map(columns))
     click.echo(f"rnea: wrote {output} ({len(fig.axes)} plots)", err=True)

@@ -157,18 +157,21 @@ def read_columns(source, wanted, reader: TableReader | None = None) -> dict:
 
 
 def plot_table(source, dest=None, *, links=None, quantities=None, select=None, title=None,
-               kinds=None, dpi: int = 100):
+               kinds=None, dpi: int = 100, x: str | None = None, columns=None):
     """Draw the table ``source`` and return the matplotlib Figure (saved to ``dest`` if given).
 
     ``kinds``: the robot's joint kinds ("revolute"/"prismatic"/...), to label q and tau in
-    rad or m and N m or N; without them both are named. Raises :class:`RneaError` when
-    nothing or too much (more than :data:`MAX_AXES` subplots) is selected.
+    rad or m and N m or N; without them both are named. ``x``: the column to plot against
+    (default: the time column, t or time, or the one ``columns`` (a
+    :class:`rnea.io.columns.ColumnMap`, ``-c t=NAME``) names; without one the row number).
+    Raises :class:`RneaError` when nothing or too much (more than :data:`MAX_AXES`
+    subplots) is selected, or when ``x`` or the mapped time column is not in the table.
     """
     require_matplotlib()
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    from ..io.columns import TIME_COLUMNS
+    from ..io.columns import ColumnMap
 
     if dest is not None:
         _check_dest(dest)
@@ -176,7 +179,7 @@ def plot_table(source, dest=None, *, links=None, quantities=None, select=None, t
     with TableReader(source) as reader:
         header = reader.header
         source_name = reader.source
-        time_name = next((c for c in TIME_COLUMNS if c in header), None)
+        time_name = _x_column(header, x, columns or ColumnMap(), source_name)
         cols = select_columns(header, time_name, links=links, quantities=quantities,
                               select=select)
         if len(cols) > MAX_AXES:
@@ -186,8 +189,14 @@ def plot_table(source, dest=None, *, links=None, quantities=None, select=None, t
         data = read_columns(source, ([time_name] if time_name else []) + [c.name for c in cols],
                             reader)
     rows = len(data[cols[0].name])
-    x = data[time_name] if time_name else np.arange(1, rows + 1)
-    xlabel = f"{time_name} [s]" if time_name else "row"
+    xs = data[time_name] if time_name else np.arange(1, rows + 1)
+    if not time_name:
+        xlabel = "row"
+    elif x is None or x == (columns or ColumnMap()).time_column(header):
+        xlabel = f"{time_name} [s]"  # a time column: seconds, as rnea writes it
+    else:
+        unit = Column.parse(time_name).unit(kinds)
+        xlabel = f"{time_name} [{unit}]" if unit else time_name
 
     nrows, ncols, place = _layout(cols)
     size = (min(max(6.4, 3.2 * ncols + 0.6), 30), min(1.9 * nrows + 0.9, 40))  # inches
@@ -200,7 +209,7 @@ def plot_table(source, dest=None, *, links=None, quantities=None, select=None, t
         r, k = place[c.name]
         ax = fig.add_subplot(grid[r, k], sharex=first)
         first = first or ax
-        ax.plot(x, data[c.name], lw=1.0, color=f"C{(c.idx or 1) - 1}")
+        ax.plot(xs, data[c.name], lw=1.0, color=f"C{(c.idx or 1) - 1}")
         unit = c.unit(kinds)
         ax.set_title(f"{c.name} [{unit}]" if unit else c.name, fontsize=9, loc="left")
         ax.tick_params(labelsize=8)
@@ -217,6 +226,21 @@ def plot_table(source, dest=None, *, links=None, quantities=None, select=None, t
     if dest is not None:
         save(fig, dest)
     return fig
+
+
+def _x_column(header, x, columns, source) -> str | None:
+    """The column plotted along the x axis: ``x``, else the table's time column (as
+    ``columns`` names it), else None (the row number)."""
+    if x is not None:
+        if x not in header:
+            raise RneaError(f"--x: no column '{x}' (the table has {', '.join(header[:12])}"
+                            f"{', ...' if len(header) > 12 else ''})", source)
+        return x
+    if columns.time is not None and columns.time not in header:
+        raise RneaError(f"time column '{columns.time}' (-c t={columns.time}) not in the "
+                        f"header: {', '.join(header[:12])}"
+                        f"{', ...' if len(header) > 12 else ''}", source)
+    return columns.time_column(header)
 
 
 def _check_dest(dest):
