@@ -652,3 +652,31 @@ def test_pr2_mimic_joints_one_error_and_lock_mimic():
                    pinocchio_torques(reduced, model.joint_names, q, qd, qdd)) < 1e-9
     # On the command line, the same one word.
     assert invoke("check", path, "--lock", "mimic").exit_code == 0
+
+
+HUGE = """<robot name="far"><link name="a"/>
+<link name="b"><inertial><mass value="1"/><inertia ixx="IXX" ixy="0" ixz="0" iyy="IXX" iyz="0"
+ izz="0.1"/></inertial></link>
+<joint name="ja" type="revolute"><parent link="a"/><child link="b"/><origin xyz="X 0 0"/>
+ <axis xyz="0 0 1"/></joint></robot>"""
+
+
+def test_messages_name_the_urdf_not_the_internal_description(tmp_path):
+    """An origin 1e17 m away is a pose (the tidying of its digits once zeroed the last
+    row: "links[0].M: last row must be [0, 0, 0, 1]"); the importer's warnings name the
+    URDF's joint and link, never links[i]."""
+    far = tmp_path / "far.urdf"
+    far.write_text(HUGE.replace("IXX", "0.1").replace("X", "1e17"))
+    model = rnea.load_robot(far)
+    qdd = np.array([[2.0], [-1.0]])
+    # A vertical axis through the link's centre of mass: tau = izz qdd, wherever it is.
+    assert np.allclose(rnea.inverse_dynamics(model, np.array([[0.3], [1.0]]),
+                                             np.array([[0.5], [2.0]]), qdd), 0.1 * qdd)
+    assert invoke("import-urdf", far).exit_code == 0
+    odd = tmp_path / "odd.urdf"
+    odd.write_text(HUGE.replace("IXX", "0.01").replace("X", "0"))
+    (warning,) = rnea.load_robot(odd).warnings
+    assert warning.startswith("joint 'ja' (link 'b'): principal moments")
+    result = invoke("import-urdf", odd)
+    assert "rnea: warning:" in result.stderr and "joint 'ja' (link 'b')" in result.stderr
+    assert "links[" not in result.stderr

@@ -19,9 +19,12 @@ def import_mjcf(mjcf, name, output, debug):
     reference), armature and damping are kept. Springs and friction loss are left out,
     with a warning; ball joints, tendons and equality constraints are errors.
     """
+    from rnea.errors import visible
     from rnea.model.mjcf import import_mjcf as run
+    from rnea.model.urdf import imported_model
 
     d, warnings = run(mjcf, name=name)
-    for w in warnings:
-        click.echo(f"rnea: warning: {mjcf}: {w}", err=True)
+    # Loaded once as written: its errors and warnings name the MJCF's joints and bodies.
+    for w in imported_model(d, warnings, mjcf, "body").warnings:
+        click.echo(f"rnea: warning: {mjcf}: {visible(w)}", err=True)
     write_description(d, mjcf, output)

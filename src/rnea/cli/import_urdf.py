@@ -4,6 +4,8 @@ import shlex
 
 import click
 
+from rnea.errors import visible
+
 from .options import debug_option, handle_errors, write_description
 
 
@@ -33,9 +35,12 @@ def import_urdf(urdf, base, tip, lock, lock_off_chain, floating, name, output, d
     joint name).
 
     Fixed joints are merged, each {i} sits at the centre of mass of its merged link with the
-    URDF link frame's axes, and the URDF joint names are kept (usable in --columns templates).
+    URDF link frame's axes, and the URDF joint names are kept (usable in --columns templates);
+    the merged links are kept as named frames (``frames``: a --load may act at one). A
+    joint's <dynamics damping friction> become its viscous and coulomb friction. --lock
+    mimic holds every mimic joint and the joints they mimic.
     """
-    from rnea.model.urdf import import_urdf_file
+    from rnea.model.urdf import import_urdf_file_with_warnings, imported_model
 
     words = ["rnea", "import-urdf", urdf]
     for flag, value in (("--base", base), ("--tip", tip), ("--name", name)):
@@ -52,6 +57,10 @@ def import_urdf(urdf, base, tip, lock, lock_off_chain, floating, name, output, d
     if output != "-":
         words += ["-o", output]
     lock = (True if not names else ("*", *names)) if off_chain else tuple(names)
-    d = import_urdf_file(urdf, base=base, tip=tip, lock=lock, name=name,
-                         command=shlex.join(words), floating=floating)
+    d, warnings = import_urdf_file_with_warnings(urdf, base=base, tip=tip, lock=lock,
+                                                 name=name, command=shlex.join(words),
+                                                 floating=floating)
+    # Loaded once as written: its errors and warnings name the URDF's joints and links.
+    for w in imported_model(d, warnings, urdf).warnings:
+        click.echo(f"rnea: warning: {urdf}: {visible(w)}", err=True)
     write_description(d, urdf, output)

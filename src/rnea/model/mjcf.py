@@ -248,13 +248,10 @@ def _effort_limit(mujoco, mm, j: int) -> float | None:
 
 def model_from_mjcf(path, source: str | None = None):
     """A :class:`rnea.Model` of an MJCF file, the importer's warnings among its own."""
-    from .model import from_dict
+    from .urdf import imported_model
 
     d, warnings = import_mjcf(path, source)
-    model = from_dict(d, source or str(path))
-    # Model is frozen; its warnings are a plain tuple set once, here with the importer's.
-    object.__setattr__(model, "warnings", tuple(warnings) + tuple(model.warnings))
-    return model
+    return imported_model(d, warnings, source or str(path), "body")
 
 
 def is_mjcf(text: str) -> bool:

@@ -669,15 +669,16 @@ def import_urdf_with_warnings(text: str, source: str | None = None, *,
     return out, warnings
 
 
-def _urdf_where(where, d: dict):
-    """The URDF's own place for a ``where`` of the description (``links[3].M`` -> the
-    joint and link it came from), so that no error names the internal YAML."""
+def _urdf_where(where, d: dict, link: str = "link"):
+    """The file's own place for a ``where`` of the description it was imported as
+    (``links[3].M`` -> the joint and the link, or MJCF body, it came from), so that no
+    message names the internal YAML."""
     import re
 
     m = re.match(r"^links\[(\d+)\]", where or "")
     if m and int(m.group(1)) < len(d.get("links", ())):
         e = d["links"][int(m.group(1))]
-        return f"joint '{e['joint']}' (link '{e['name']}')"
+        return f"joint '{e['joint']}' ({link} '{e['name']}')"
     m = re.match(r"^frames\[(\d+)\]", where or "")
     if m and int(m.group(1)) < len(d.get("frames", ())):
         return f"link '{d['frames'][int(m.group(1))]['name']}'"
@@ -692,14 +693,26 @@ def model_from_urdf_text(text: str, source: str | None = None, **options) -> Mod
     """A :class:`Model` of a URDF's tree (options as for :func:`import_urdf`), the
     importer's warnings among its own."""
     d, warnings = import_urdf_with_warnings(text, source, **options)
+    return imported_model(d, warnings, source)
+
+
+def imported_model(d: dict, warnings, source, link: str = "link") -> Model:
+    """:func:`from_dict` of an imported description, its errors and warnings naming the
+    imported file's joints and links (``link``: what the file calls them), not the
+    description's ``links[i]``; the importer's ``warnings`` first."""
     try:
         model = from_dict(d, source)
     except RobotError as exc:
-        where = _urdf_where(exc.where, d)
-        raise RobotError(exc.message, exc.source, where) from None
-    if warnings:
-        # Model is frozen; its warnings are a plain tuple set once, here with the importer's.
-        object.__setattr__(model, "warnings", tuple(warnings) + tuple(model.warnings))
+        raise RobotError(exc.message, exc.source, _urdf_where(exc.where, d, link)) from None
+
+    def located(w: str) -> str:
+        head, sep, rest = w.partition(": ")
+        place = _urdf_where(head.split(".")[0], d, link) if head.startswith("links[") else None
+        return f"{place}: {rest}" if place and sep else w
+
+    # Model is frozen; its warnings are a plain tuple set once, here with the importer's.
+    object.__setattr__(model, "warnings",
+                       tuple(warnings) + tuple(located(w) for w in model.warnings))
     return model
 
 
