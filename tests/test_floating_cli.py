@@ -238,7 +238,7 @@ def test_urdf_floating_through_the_cli_equals_pinocchio_free_flyer(tmp_path, rob
 def test_floating_is_only_for_a_urdf_and_its_root(tmp_path):
     model, robot = floating_robot(tmp_path, 1, 3)
     assert_one_line_error(invoke(["check", robot, "--floating"]), "--floating",
-                          "only apply to a URDF")
+                          "--floating only applies to a URDF")
     from floating_models import find_urdf
 
     path = find_urdf("solo_description", "robots", "solo12.urdf")

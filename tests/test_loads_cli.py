@@ -262,7 +262,7 @@ def test_urdf_options_on_every_command_and_in_batches(workdir):
     res = invoke(["torques", path, "in/t0.csv", "--lock", "nope"])
     assert_one_line_error(res, "--lock: cannot lock 'nope'")
     res = invoke(["torques", "mr-3link", "in/t0.csv", "--tip", "x"])
-    assert_one_line_error(res, "--tip only apply to a URDF robot")
+    assert_one_line_error(res, "--tip only applies to a URDF robot")
     assert text == path.read_text()
 
 

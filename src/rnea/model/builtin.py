@@ -102,8 +102,9 @@ def check_no_urdf_options(source, tip=None, lock=False, base=None, floating=Fals
                                   ("--floating", floating))
              if v not in (None, False, (), [])]
     if given:
-        raise RobotError(f"{', '.join(given)} only apply to a URDF robot (this robot's "
-                         "description fixes its tree and tip already)", source)
+        raise RobotError(f"{', '.join(given)} only appl{'ies' if len(given) == 1 else 'y'} "
+                         "to a URDF robot (this robot's description fixes its tree and tip "
+                         "already)", source)
 
 
 __all__ = ["builtin_names", "builtin_path", "check_no_urdf_options", "closest", "load_robot",
