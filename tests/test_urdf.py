@@ -680,3 +680,39 @@ def test_messages_name_the_urdf_not_the_internal_description(tmp_path):
     result = invoke("import-urdf", odd)
     assert "rnea: warning:" in result.stderr and "joint 'ja' (link 'b')" in result.stderr
     assert "links[" not in result.stderr
+
+
+@needs_pinocchio
+def test_merged_links_are_named_frames_of_the_model():
+    """TALOS's left_sole_link (fixed to leg_left_6_link) is a Frame of the Model: its pose
+    T_{0,parent}(q) M is Pinocchio's oMf; it survives YAML, and names a tip."""
+    path = _erd("talos_data", "robots", "talos_reduced.urdf")
+    model = rnea.load_robot(path)
+    from rnea.model.frames import find_frame
+
+    sole = find_frame(model, "left_sole_link")
+    assert model.link_names[sole.parent] == "leg_left_6_link"
+    with pytest.raises(ValueError):
+        sole.M[0, 0] = 2.0
+    pm = pin.buildModelFromUrdf(str(path))
+    data = pm.createData()
+    q = np.random.default_rng(2).uniform(-1, 1, model.n)
+    pin.framesForwardKinematics(pm, data, q)
+    from rnea.io.loads import link_poses
+
+    R, p = link_poses(model, q[None])
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = R[0, sole.parent], p[0, sole.parent]
+    T = T @ sole.M
+    assert np.allclose(T, data.oMf[pm.getFrameId("left_sole_link")].homogeneous, atol=1e-12)
+    again = rnea.from_dict(yaml.safe_load(to_yaml(model.to_dict())), "again")
+    assert [f.name for f in again.frames] == [f.name for f in model.frames]
+    assert all(np.array_equal(a.M, b.M) and a.parent == b.parent
+               for a, b in zip(again.frames, model.frames))
+    # A YAML tip may name the frame: {n+1} is then at it, on its link.
+    d = model.to_dict()
+    d["tip"] = {"link": "left_sole_link"}
+    tipped = rnea.from_dict(d, "tipped")
+    assert tipped.tip_link == sole.parent
+    assert np.allclose(tipped.M_tip, rnea.load_robot(path, tip="left_sole_link").M_tip,
+                       atol=1e-12)

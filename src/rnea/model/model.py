@@ -668,7 +668,8 @@ def from_dict(d, source: str | None = None) -> Model:
                 raise RobotError(f"duplicate {label} {x!r} (also links[{first}])", source,
                                  f"links[{again}].{'name' if label == 'link name' else 'joint'}")
     parent = _parents(links, names, source, base_name)
-    tip_link = n - 1
+    tip_link, at = n - 1, None
+    frames = parse_frames(d.get("frames"), names, base_name, num, source)
     tip = d.get("tip")
     if tip is not None:
         if isinstance(tip, dict):
@@ -678,12 +679,16 @@ def from_dict(d, source: str | None = None) -> Model:
                              source, "tip")
         if "link" in tip:
             name = _name(tip["link"], source, "tip.link")
-            if name not in names:
+            frame = next((f for f in frames if f[0] == name and f[1] >= 0), None)
+            if frame is not None:  # a named frame: on its link, {n+1} there by default
+                tip_link, at = frame[1], M[frame[1]] @ frame[2]
+            elif name not in names:
                 close = difflib.get_close_matches(name, names, n=1, cutoff=0.5)
                 hint = f" (did you mean '{close[0]}'?)" if close else ""
                 raise RobotError(f"unknown link '{name}'{hint}", source, "tip.link")
-            tip_link = names.index(name)
-    M_tip = M[tip_link]  # without M, {n+1} is the tip link's frame
+            else:
+                tip_link = names.index(name)
+    M_tip = M[tip_link] if at is None else at  # without M, {n+1} is the tip link's frame
     if tip is not None and "M" in tip:
         M_tip = num.array(tip["M"], (4, 4), "tip.M")
         check_se3(M_tip, source, "tip.M")
@@ -698,7 +703,7 @@ def from_dict(d, source: str | None = None) -> Model:
                  joint_names=tuple(joints), source=source, warnings=tuple(warnings),
                  parent=np.array(parent, dtype=np.int32), tip_link=tip_link,
                  floating=floating, base_G=base_G, base_name=base_name,
-                 frames=parse_frames(d.get("frames"), names, base_name, num, source))
+                 frames=frames)
 
 
 def _strict_safe_loader():
