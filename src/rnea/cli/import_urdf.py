@@ -18,7 +18,8 @@ from .options import debug_option, handle_errors, write_description
 @click.option("--lock", multiple=True, is_flag=False, flag_value="*", default=(),
               metavar="JOINT",
               help="Hold JOINT at 0 (a mimic joint at its offset) and lump what it carries into "
-                   "the link it hangs from; repeatable. A bare --lock holds every joint off the "
+                   "the link it hangs from; repeatable. --lock mimic holds every mimic joint "
+                   "and the joints they mimic. A bare --lock holds every joint off the "
                    "chain base -> tip (fingers, ...): the robot is that chain.")
 @click.option("--lock-off-chain", is_flag=True, help="The same as a bare --lock.")
 @click.option("--floating", is_flag=True,

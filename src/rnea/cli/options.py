@@ -256,7 +256,8 @@ _URDF_OPTIONS = (
     click.option("--lock", multiple=True, is_flag=False, flag_value="*", default=(),
                  metavar="JOINT", expose_value=False, callback=_keep_urdf_choice,
                  help="URDF robot: hold JOINT at 0 and lump what it carries into its parent "
-                      "link (repeatable); a bare --lock holds every joint off the chain "
+                      "link (repeatable); --lock mimic holds every mimic joint and the "
+                      "joints they mimic; a bare --lock holds every joint off the chain "
                       "base -> tip."),
     click.option("--lock-off-chain", is_flag=True, expose_value=False,
                  callback=_keep_urdf_choice,
