@@ -14,6 +14,10 @@ from rnea.model.model import DEFAULT_COULOMB_VELOCITY
 
 TERMS = {"armature": [0.4, 0.25, 0.1], "viscous": [1.5, 0.8, 0.3], "coulomb": [2.0, 1.2, 0.5],
          "coulomb_velocity": [0.05, 0.02, 0.1]}
+#: Asymmetric Coulomb friction (qd > 0, qd < 0) and an offset of each sign.
+ASYMMETRIC = {"armature": [0.4, 0.25, 0.1], "viscous": [1.5, 0.8, 0.3],
+              "coulomb_pos": [2.0, 0.4, 0.0], "coulomb_neg": [1.1, 1.2, 0.7],
+              "offset": [0.3, -0.6, 0.0], "coulomb_velocity": [0.05, 0.02, 0.1]}
 
 
 def with_terms(name, terms=None, seed=None):
@@ -86,7 +90,7 @@ def test_inverse_dynamics_adds_the_joint_terms():
 
 
 def test_torques_dump_splits_rigid_body_and_joint_terms(tmp_path):
-    d = with_terms("mr-3link", TERMS)
+    d = with_terms("mr-3link", ASYMMETRIC)
     robot = tmp_path / "friction.yaml"
     robot.write_text(yaml.safe_dump(d))
     model = rnea.load_robot(str(robot))
@@ -109,15 +113,18 @@ def test_torques_dump_splits_rigid_body_and_joint_terms(tmp_path):
     np.testing.assert_array_equal(tau, tau_dump)
     np.testing.assert_array_equal(tau[:, 1:], rnea.inverse_dynamics(model, q, qd, qdd))
     header, parts = read_csv(tmp_path / "dump" / "joint_torques.csv")
-    assert header == ["t"] + [f"tau_{p}{i}" for p in ("rb", "armature", "viscous", "coulomb")
-                              for i in (1, 2, 3)]
-    rb, arm, visc, coul = (parts[:, 1 + 3 * k:4 + 3 * k] for k in range(4))
+    assert header == ["t"] + [f"tau_{p}{i}" for p in ("rb", "armature", "viscous", "coulomb",
+                                                      "offset") for i in (1, 2, 3)]
+    rb, arm, visc, coul, off = (parts[:, 1 + 3 * k:4 + 3 * k] for k in range(5))
+    T = {k: np.array(v) for k, v in ASYMMETRIC.items()}
     np.testing.assert_array_equal(rb, rnea.newton_euler(model, q, qd, qdd).tau)
-    np.testing.assert_allclose(arm, np.array(TERMS["armature"]) * qdd, rtol=1e-15)
-    np.testing.assert_allclose(visc, np.array(TERMS["viscous"]) * qd, rtol=1e-15)
-    np.testing.assert_allclose(coul, np.array(TERMS["coulomb"]) * np.tanh(
-        qd / np.array(TERMS["coulomb_velocity"])), rtol=1e-15)
-    np.testing.assert_array_equal(rb + (arm + (visc + coul)), tau[:, 1:])
+    np.testing.assert_allclose(arm, T["armature"] * qdd, rtol=1e-15)
+    np.testing.assert_allclose(visc, T["viscous"] * qd, rtol=1e-15)
+    magnitude = np.where(qd > 0, T["coulomb_pos"], T["coulomb_neg"])
+    np.testing.assert_allclose(coul, magnitude * np.tanh(qd / T["coulomb_velocity"]),
+                               rtol=1e-15)
+    np.testing.assert_array_equal(off, np.broadcast_to(T["offset"], qd.shape))
+    np.testing.assert_array_equal(rb + (arm + ((visc + coul) + off)), tau[:, 1:])
 
 
 @pytest.mark.parametrize("name", rnea.builtin_names())

@@ -108,7 +108,7 @@ class Explanation:
     forward: tuple            # link 1 first; each with parent = lambda(i) (0 the base)
     backward: tuple   # in the order computed: link n first
     tau_rb: np.ndarray   # F_i . A_i, the rigid-body torques (n,)
-    joint_terms: dict    # "armature", "viscous", "coulomb" -> (n,), when the model has any
+    joint_terms: dict    # "armature", "viscous", "coulomb", "offset" -> (n,), when any
     tau: np.ndarray      # what rnea torques writes: tau_rb plus the joint terms
     loads: tuple = ()    # (name, fext row, wrench (6,) in {0} about its origin)
     base: BaseMotion | None = None  # a floating base's motion (then tau is (6 + n,))
@@ -203,7 +203,8 @@ def explain_row(model: Model, q, qd, qdd, ftip=None, loads=(), base=None) -> Exp
         parts = joint_torque_parts(model, qd, qdd)
         # The same sum, in the same order, as rnea.jobs.torques.torques.
         tau = r.tau.copy()
-        tau[6 * off:] += (parts["armature"] + (parts["viscous"] + parts["coulomb"]))
+        tau[6 * off:] += (parts["armature"]
+                         + ((parts["viscous"] + parts["coulomb"]) + parts["offset"]))
     return Explanation(model, q, qd, qdd, ftip, vdot0, tuple(forward), tuple(backward),
                        tau_rb, parts, tau, tuple(loads), bm, base_back)
 
@@ -463,16 +464,19 @@ def format_explanation(ex: Explanation, precision: int = 6, title: str | None = 
         add(f"  tau_{sub} = F_{sub} . A_{sub} = {L.num(s.tau)} {kinds[i - 1][3]}")
     if ex.joint_terms:
         add("")
-        add("JOINT TERMS (outside the recursion, from the YAML's armature, viscous, coulomb):")
+        add("JOINT TERMS (outside the recursion, from the YAML's armature, viscous, coulomb "
+            "(or coulomb_pos, coulomb_neg), offset):")
         add("  tau_i = F_i . A_i + armature_i qdd_i + viscous_i qd_i "
-            "+ coulomb_i tanh(qd_i / coulomb_velocity_i)")
+            "+ coulomb_i tanh(qd_i / coulomb_velocity_i) + offset_i")
+        add("  (coulomb_i: coulomb_pos_i for qd_i >= 0, coulomb_neg_i below)")
         add(f"  {'joint':<{jw}}" + "".join(f"{c:>{w}}" for c in
                                           ("F_i . A_i", "armature", "viscous", "coulomb",
-                                           "tau_i")))
+                                           "offset", "tau_i")))
         for j in range(n):
             add(f"  {joints[j]:<{jw}}" + L.cells(
                 [ex.tau_rb[j], ex.joint_terms["armature"][j], ex.joint_terms["viscous"][j],
-                 ex.joint_terms["coulomb"][j], ex.tau[nb + j]]) + f"   {kinds[j][3]}")
+                 ex.joint_terms["coulomb"][j], ex.joint_terms["offset"][j], ex.tau[nb + j]])
+                + f"   {kinds[j][3]}")
     add("")
     add("Result" + (" (as rnea torques writes it: the residual on the base, then the joints)"
                     if m.floating else ""))

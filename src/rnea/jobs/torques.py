@@ -12,7 +12,7 @@ import os
 import numpy as np
 
 from .. import kernel
-from ..errors import RneaError, TrajectoryError
+from ..errors import RneaError
 from ..io import reader
 from ..io.columns import ColumnMap
 from ..io.outputs import OutputSet
@@ -64,9 +64,9 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
     the robot's (q7 for 6 joints), which is otherwise an error. ``loads``: ``NAME=LINK``
     strings or :class:`rnea.io.loads.Load` (see :mod:`rnea.io.loads`), read per row.
     With ``dump_dir``, also writes the per-link tables of :data:`DUMP_FILES` and
-    :data:`JOINT_TORQUES_FILE` (tau = tau_rb + tau_armature + tau_viscous + tau_coulomb,
-    columns tau_rb1..n, tau_armature1..n, ...). Returns the
-    number of rows processed.
+    :data:`JOINT_TORQUES_FILE` (tau = tau_rb + tau_armature + tau_viscous + tau_coulomb
+    + tau_offset, columns tau_rb1..n, tau_armature1..n, ...). Returns the number of rows
+    processed.
 
     A floating base (``model.floating``): the table must also hold the columns of
     :data:`rnea.io.columns.BASE_GROUPS` (pose, body twist, its derivative), and the output
@@ -141,7 +141,8 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
                     # in the order inverse_dynamics adds them, so that tau is the same.
                     parts = joint_torque_parts(model, rows["qd"], rows["qdd"])
                     tau = r.tau.copy()
-                    tau[:, nb:] += (parts["armature"] + (parts["viscous"] + parts["coulomb"]))
+                    tau[:, nb:] += (parts["armature"]
+                                     + ((parts["viscous"] + parts["coulomb"]) + parts["offset"]))
                     dumps[JOINT_TORQUES_FILE].write(with_time(rows, np.column_stack(
                         [r.tau[:, nb:]] + [parts[p] for p in JOINT_TORQUE_PARTS[1:]])))
                 else:
@@ -206,45 +207,14 @@ def newton_euler_rows(model: Model, rows: Rows, ftip, threads, compiled, fext=No
 
 
 def _with_derivatives(table: InputTable, derive, warnings=None):
-    """The table's chunks, with qd and qdd derived from (t, q) when ``derive`` is given.
-
-    A smoothing window reaches across chunk boundaries (and a spline spans the whole file),
-    so the t and q columns are first read whole (8 (n + 1) bytes a row) and differentiated
-    at once; the chunks are then read again and given their slices. The result is the same
-    whatever the chunking, and the same as ``rnea derive`` followed by ``rnea torques``.
-    """
+    """The table's chunks, with qd and qdd derived when ``derive`` is given (see
+    :func:`rnea.jobs.differentiate.derived_chunks`: measured qd used when present)."""
     if derive is None:
         yield from table
         return
-    from .differentiate import derive as differentiate
+    from .differentiate import derived_chunks
 
-    if table.time_name is None:
-        raise TrajectoryError("--derive needs a time column (t or time; map another with "
-                              "--columns t=NAME)", table.source, "header")
-    floating = table.model.floating
-    parts = [(rows.t, rows["q"], rows["base_pose"]) for rows in table]
-    n = table.model.n
-    t = np.concatenate([p[0] for p in parts]) if parts else np.empty(0)
-    q = np.concatenate([p[1] for p in parts]) if parts else np.empty((0, n))
-    # Integer stamps that look like ms or ns are refused, unless --time-unit said what they
-    # are (t is then in seconds already).
-    given = getattr(getattr(table, "options", None), "time_unit", "s") != "s"
-    qd, qdd = differentiate(t, q, derive, table.source, table.time_name, warnings=warnings,
-                            window_flag="--derive-window", check_unit=not given)
-    if floating:  # the base twist and its derivative from the pose, on SE(3)
-        from .differentiate import derive_base
-
-        pose = np.concatenate([p[2] for p in parts]) if parts else np.empty((0, 7))
-        twist, dtwist = derive_base(t, pose, derive, table.source, table.time_name,
-                                    check_unit=False)
-    for rows in table:
-        lo, hi = rows.start, rows.start + rows["q"].shape[0]
-        rows.groups["qd"] = qd[lo:hi]
-        rows.groups["qdd"] = qdd[lo:hi]
-        if floating:
-            rows.groups["base_twist"] = twist[lo:hi]
-            rows.groups["base_dtwist"] = dtwist[lo:hi]
-        yield rows
+    yield from derived_chunks(table, derive, warnings)
 
 
 def _make_dump_dir(path) -> bool:

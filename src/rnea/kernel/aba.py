@@ -154,9 +154,10 @@ def forward_row(C, k, A, G, pl, Ttip, q, qd, tau, vdot0, ftip, fext, armature, v
     tw = ref._ad_t_transpose(T[n + 1], 0, *[W.F[n + 1, e, 0] for e in range(6)])
     for e in range(6):
         pA[pl.tip + 1][e] += tw[e]
-    u = [tau[o + j] - (viscous[j] * qd[j] if coulomb[j] == 0.0 else  # as the core: no tanh
-                       ref.friction_torque(viscous[j], coulomb[j], vscale[j], qd[j]))
-         for j in range(n)]
+    cp, cn, off = ref.coulomb_rows(coulomb)
+    u = [tau[o + j] - (viscous[j] * qd[j] + off[j] if cp[j] == 0.0 and cn[j] == 0.0 else
+                       ref.joint_friction(viscous[j], cp[j], cn[j], off[j], vscale[j], qd[j]))
+         for j in range(n)]  # as the core: no tanh without a Coulomb term
     for j in range(n):
         if not q[j] - q[j] == 0.0:  # not finite
             return False

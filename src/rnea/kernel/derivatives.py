@@ -64,7 +64,7 @@ def id_derivatives(model: Model, q, qd, qdd, ftip=None, *, base=None, fext=None,
     b = dynamics.checked_base(model, base, N, vdot0)
     workers = dynamics.worker_count(threads)
     out = [np.empty((N, nv, nv)) for _ in range(3)]
-    joint = (model.armature, model.viscous, model.coulomb, model.coulomb_velocity)
+    joint = model.joint_terms
     if not N:
         pass
     elif not dynamics.use_compiled(compiled):
@@ -205,11 +205,13 @@ def _reference(model, q, qd, qdd, ftip, vdot0, fext, base):
 
 
 def friction_derivative(model: Model, qd) -> np.ndarray:
-    """d friction / d qd per joint, (N, n) or (n,): viscous + coulomb / coulomb_velocity
-    sech^2(qd / coulomb_velocity) (the diagonal that :func:`id_derivatives` adds)."""
+    """d friction / d qd per joint, (N, n) or (n,): viscous + c / coulomb_velocity
+    sech^2(qd / coulomb_velocity), c = coulomb_pos for qd >= 0 and coulomb_neg below (the
+    diagonal that :func:`id_derivatives` adds; at qd = 0 the slope on the qd >= 0 side)."""
     qd = np.asarray(qd, dtype=np.float64)
     x = qd / model.coulomb_velocity
-    return model.viscous + model.coulomb / model.coulomb_velocity / np.cosh(x) ** 2
+    c = np.where(qd >= 0.0, model.coulomb_pos, model.coulomb_neg)
+    return model.viscous + c / model.coulomb_velocity / np.cosh(x) ** 2
 
 
 __all__ = ["Derivatives", "friction_derivative", "id_derivatives"]

@@ -649,22 +649,47 @@ def _span(C, k, A, G, Ttip, pl, q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd, F,
 # all three, and forward dynamics solves (M + diag(armature)) qdd = tau - h - friction(qd)
 # row by row.
 #
-# Extra layout: armature, viscous, coulomb, vscale (n,) joint terms; Mq (N, n, n) out;
-# tau (N, n) in for forward dynamics; ok (N,) uint8 out, 0 where M is not positive definite.
+# Extra layout: armature, viscous, coulomb, vscale (n,) joint terms, coulomb either (n,)
+# (symmetric) or (3, n): the rows coulomb_pos, coulomb_neg, offset (Model.joint_terms);
+# Mq (N, n, n) out; tau (N, n) in for forward dynamics; ok (N,) uint8 out, 0 where M is
+# not positive definite.
 
 
-def friction_torque(viscous, coulomb, vscale, qd):
-    """viscous qd + coulomb tanh(qd / vscale): on scalars or numpy arrays.
+def coulomb_rows(coulomb):
+    """(coulomb_pos, coulomb_neg, offset) of a kernel's ``coulomb`` argument: the rows of a
+    (3, n) array, or (coulomb, coulomb, 0) for a symmetric (n,) one."""
+    c = np.asarray(coulomb, dtype=np.float64)
+    if c.ndim == 2:
+        return c[0], c[1], c[2]
+    return c, c, np.zeros_like(c)
+
+
+def joint_friction(viscous, coulomb_pos, coulomb_neg, offset, vscale, qd):
+    """viscous qd + (coulomb_pos if qd >= 0 else coulomb_neg) tanh(qd / vscale) + offset:
+    on scalars or numpy arrays (broadcast).
 
     On a scalar qd, libm's tanh (math.tanh), which the compiled core calls too: numpy's
     tanh is its own SIMD code and differs from libm's in the last bit.
 
     tanh instead of sign(qd) keeps forward dynamics Lipschitz in qd, so that an ODE solver
     can pass through qd = 0; the Coulomb torque is 76 % of F_c at qd = vscale, 99.5 % at 3x.
+    The two magnitudes meet at qd = 0, where the torque is the offset from either side (its
+    slope jumps from coulomb_neg / vscale to coulomb_pos / vscale there).
     """
     if isinstance(qd, float):  # numpy's float64 included
-        return viscous * qd + coulomb * tanh(qd / vscale)
-    return viscous * qd + coulomb * np.tanh(qd / vscale)
+        return (viscous * qd + (coulomb_pos if qd >= 0.0 else coulomb_neg) * tanh(qd / vscale)
+                + offset)
+    qd = np.asarray(qd, dtype=np.float64)
+    return viscous * qd + np.where(qd >= 0.0, coulomb_pos, coulomb_neg) * np.tanh(
+        qd / vscale) + offset
+
+
+def friction_torque(viscous, coulomb, vscale, qd):
+    """The joint friction of :func:`joint_friction`, ``coulomb`` (n,) symmetric or (3, n)
+    (coulomb_pos, coulomb_neg, offset), or a scalar; on scalars or numpy arrays."""
+    if np.ndim(coulomb) == 2:
+        return joint_friction(viscous, *coulomb_rows(coulomb), vscale, qd)
+    return joint_friction(viscous, coulomb, coulomb, 0.0, vscale, qd)
 
 
 def _mass_matrix_and_bias(C, k, A, G, pl, Ttip, q, qd, vdot0, ftip, fext, armature, Mq, h,
@@ -776,9 +801,10 @@ def _forward_row(C, k, A, G, pl, Ttip, q, qd, tau, vdot0, ftip, fext, armature, 
                           True, W, base)
     for a in range(o):
         h[a] = tau[a] - h[a]
+    cp, cn, off = coulomb_rows(coulomb)
     for i in range(n):
-        h[o + i] = tau[o + i] - h[o + i] - friction_torque(viscous[i], coulomb[i], vscale[i],
-                                                           qd[i])
+        h[o + i] = tau[o + i] - h[o + i] - joint_friction(viscous[i], cp[i], cn[i], off[i],
+                                                          vscale[i], qd[i])
     return _cholesky_solve(Mq, h, qdd)
 
 

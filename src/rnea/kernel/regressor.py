@@ -16,10 +16,24 @@ which is exact for every rigid body's G in any frame, G = [[I, [m c]], [[m c]^T,
 form (the model accepts any PSD G, with a warning) is projected onto it: Y pi then gives
 the torques of that projection, not of G.
 
-Optionally (``friction=True``) three joint terms per joint i after the 10 n inertial ones,
-in the order armature, viscous, coulomb, with the columns qdd_i, qd_i and
-tanh(qd_i / coulomb_velocity_i) (coulomb_velocity fixed, the model's): the Coulomb term is
-linear in the coefficient because its smoothing velocity is not identified.
+Optionally (``friction``) joint terms per joint i after the 10 n inertial ones, joint by
+joint, each joint's in the order of :data:`FRICTION_TERMS`, with the columns
+
+    armature      qdd_i
+    viscous       qd_i
+    coulomb       tanh(qd_i / v_i)                 (symmetric: one magnitude both ways)
+    coulomb_pos   tanh(qd_i / v_i) for qd_i >= 0, else 0
+    coulomb_neg   tanh(qd_i / v_i) for qd_i < 0, else 0
+    offset        1
+
+(v_i = coulomb_velocity_i fixed, the model's: the Coulomb terms are linear in their
+magnitudes because the smoothing velocity is not identified). ``friction=True`` is
+armature, viscous, coulomb on every joint; otherwise a collection of those names (every
+joint), a mapping {joint name: names} ("*" for the joints not named), or the text of
+``--friction`` (:func:`parse_friction`). The terms left out are held at the model's values:
+:func:`known_joint_torques` is their torque, so that for every selection
+
+    inverse_dynamics = Y @ parameters(model, friction) + known_joint_torques(model, ...)
 
 Each link's wrench F_j = G_j Vdot_j - ad_{V_j}^T G_j V_j is linear in its ten parameters,
 F_j = (K(Vdot_j) - ad_{V_j}^T K(V_j)) pi_j with G V = K(V) pi; tau_i is the projection on
@@ -49,24 +63,115 @@ from ..model import Model
 
 #: The ten inertial parameters of a link, in Pinocchio's order.
 INERTIAL_NAMES = ("m", "mcx", "mcy", "mcz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
-#: The joint terms, per joint, in the order of their columns.
+#: The joint terms of ``friction=True``, per joint, in the order of their columns.
 JOINT_TERM_NAMES = ("armature", "viscous", "coulomb")
+#: Every joint term a regressor may hold, per joint, in the order of their columns.
+FRICTION_TERMS = ("armature", "viscous", "coulomb", "coulomb_pos", "coulomb_neg", "offset")
 # (row, column) of I's entries in INERTIAL_NAMES[4:].
 _I_INDEX = ((0, 0), (0, 1), (1, 1), (0, 2), (1, 2), (2, 2))
 
 
-def parameter_names(model: Model, friction: bool = False) -> list[str]:
+def _term_list(items, where: str) -> frozenset:
+    import difflib
+
+    terms = set()
+    for item in items:
+        t = str(item).strip()
+        if t not in FRICTION_TERMS:
+            close = difflib.get_close_matches(t, FRICTION_TERMS, n=1, cutoff=0.5)
+            hint = f" (did you mean {close[0]}?)" if close else ""
+            raise RneaError(f"unknown friction term {t!r}{where}{hint}: the terms are "
+                            f"{', '.join(FRICTION_TERMS)}")
+        terms.add(t)
+    if "coulomb" in terms and terms & {"coulomb_pos", "coulomb_neg"}:
+        raise RneaError(f"coulomb (one magnitude both ways) with coulomb_pos/coulomb_neg{where}:"
+                        " their columns add up to coulomb's; give one or the other")
+    return frozenset(terms)
+
+
+def parse_friction(text: str) -> dict:
+    """The joint terms of ``--friction TEXT`` as a mapping {joint: frozenset of terms},
+    "*" for every joint not named. ``TEXT`` is groups separated by ";", each
+    ``TERMS[@JOINTS]``, both comma lists: ``viscous,coulomb,offset`` (every joint),
+    ``viscous;coulomb_pos,coulomb_neg,viscous@arm_1_joint,arm_2_joint`` (viscous on every
+    joint, asymmetric Coulomb too on two). A joint is a joint name or a 1-based number. The
+    empty text is ``friction=True``'s set."""
+    text = str(text).strip()
+    if not text:
+        return {"*": frozenset(JOINT_TERM_NAMES)}
+    out: dict = {}
+    for group in text.split(";"):
+        terms, at, joints = group.partition("@")
+        names = [t for t in terms.split(",") if t.strip()]
+        if not names:
+            raise RneaError(f"--friction {text!r}: a group without terms ({group.strip()!r})")
+        where = f" in --friction {text!r}"
+        selected = _term_list(names, where)
+        targets = [j.strip() for j in joints.split(",") if j.strip()] if at else ["*"]
+        if at and not targets:
+            raise RneaError(f"--friction {text!r}: no joint after '@'")
+        for j in targets:
+            if j in out:
+                raise RneaError(f"--friction {text!r}: "
+                                f"{'every joint' if j == '*' else repr(j)} is given twice")
+            out[j] = selected
+    return out
+
+
+def friction_terms(model: Model, friction=False) -> tuple:
+    """The joint terms of each joint (n tuples of names, in the order of
+    :data:`FRICTION_TERMS`) for a ``friction`` selection: False or None (none), True
+    (armature, viscous, coulomb), a collection of term names (every joint), a mapping
+    {joint name or 1-based number: names} ("*": the joints not named) or the text of
+    ``--friction`` (:func:`parse_friction`). Raises :class:`RneaError` on an unknown term
+    or joint, and on coulomb with coulomb_pos/coulomb_neg on one joint."""
+    import difflib
+
+    n = model.n
+    if friction is None or friction is False:
+        return ((),) * n
+    if friction is True:
+        return (JOINT_TERM_NAMES,) * n
+    if isinstance(friction, str):
+        friction = parse_friction(friction)
+    if not isinstance(friction, dict):
+        friction = {"*": friction}
+    default = _term_list(friction.get("*", ()), "")
+    per = [default] * n
+    for key, names in friction.items():
+        if key == "*":
+            continue
+        k = str(key).strip()
+        if k in model.joint_names:
+            i = model.joint_names.index(k)
+        elif k.isdigit() and 1 <= int(k) <= n:
+            i = int(k) - 1
+        else:
+            close = difflib.get_close_matches(k, model.joint_names, n=1, cutoff=0.5)
+            hint = f" (did you mean {close[0]}?)" if close else ""
+            raise RneaError(f"friction terms for an unknown joint {k!r}{hint}: {model.name}'s "
+                            f"joints are {', '.join(model.joint_names)} (or 1..{n})")
+        per[i] = _term_list(names, f" for joint {model.joint_names[i]}")
+    return tuple(tuple(t for t in FRICTION_TERMS if t in s) for s in per)
+
+
+def _friction_columns(model: Model, friction) -> list[tuple[int, str]]:
+    """(joint, term) of each friction column, in order."""
+    return [(i, t) for i, terms in enumerate(friction_terms(model, friction)) for t in terms]
+
+
+def parameter_names(model: Model, friction=False) -> list[str]:
     """The names of pi's entries: ``{j}_{p}`` (link j 1-based, ``3_mcx``), the 10 n inertial
     ones link by link (a floating base's first, as link 0: ``0_m``), then with ``friction``
-    ``{i}_armature``, ``{i}_viscous``, ``{i}_coulomb`` joint by joint."""
+    the joint terms ``{i}_{term}`` joint by joint (``friction=True``: ``{i}_armature``,
+    ``{i}_viscous``, ``{i}_coulomb``; see :func:`friction_terms`)."""
     first = 0 if model.floating else 1
     names = [f"{j}_{p}" for j in range(first, model.n + 1) for p in INERTIAL_NAMES]
-    if friction:
-        names += [f"{i + 1}_{p}" for i in range(model.n) for p in JOINT_TERM_NAMES]
+    names += [f"{i + 1}_{t}" for i, t in _friction_columns(model, friction)]
     return names
 
 
-def regressor_names(model: Model, friction: bool = False) -> list[str]:
+def regressor_names(model: Model, friction=False) -> list[str]:
     """The columns of the flattened regressor, row-major: ``Y{i}_{j}_{p}`` for joint i's
     torque and parameter ``{j}_{p}`` of :func:`parameter_names` (``Y2_3_mcx``,
     ``Y2_2_armature``); a floating base's rows first, ``Ybase_mx_{j}_{p}`` ..
@@ -139,11 +244,19 @@ def pseudo_inertia(pi) -> np.ndarray:
     return J
 
 
-def parameters(model: Model, friction: bool = False, frames=None) -> np.ndarray:
-    """pi (10 n,), or (13 n,) with ``friction``: the model's parameters in the order of
-    :func:`parameter_names`, each link's in {j} (units kg, kg m, kg m^2; armature kg m^2 or
-    kg, viscous N m s/rad or N s/m, coulomb N m or N). A floating base: its ten, in {b},
-    first (10 (n + 1) inertial parameters).
+def _joint_term_value(model: Model, i: int, term: str) -> float:
+    if term == "coulomb":  # exact on a symmetric joint; else the mean of the two
+        return 0.5 * (model.coulomb_pos[i] + model.coulomb_neg[i])
+    return float(getattr(model, term)[i])
+
+
+def parameters(model: Model, friction=False, frames=None) -> np.ndarray:
+    """pi (10 n,), or (10 n + k,) with ``friction``'s k joint terms: the model's
+    parameters in the order of :func:`parameter_names`, each link's in {j} (units kg,
+    kg m, kg m^2; armature kg m^2 or kg, viscous N m s/rad or N s/m, the Coulomb
+    magnitudes and the offset N m or N). ``coulomb`` of a joint with coulomb_pos !=
+    coulomb_neg is their mean (:func:`known_joint_torques` holds the rest). A floating base:
+    its ten, in {b}, first (10 (n + 1) inertial parameters).
 
     ``frames`` (n, 4, 4): home poses in {0} of other frames, one per link; the inertial
     parameters are then expressed in those (:func:`transform_parameters` with
@@ -162,9 +275,35 @@ def parameters(model: Model, friction: bool = False, frames=None) -> np.ndarray:
             Finv[:3, 3] = -F[:3, :3].T @ F[:3, 3]
             pi = transform_parameters(pi, Finv @ model.M[j])
         out.append(pi)
-    if friction:
-        out.append(np.stack([model.armature, model.viscous, model.coulomb], axis=1).ravel())
+    out.append(np.array([_joint_term_value(model, i, t)
+                         for i, t in _friction_columns(model, friction)], dtype=np.float64))
     return np.concatenate(out)
+
+
+def known_joint_torques(model: Model, qd, qdd, friction=False) -> np.ndarray:
+    """The torque (N, n) or (n,) of the joint terms that ``friction`` leaves out of the
+    regressor, at the model's values: what a fit of Y pi to measured torques subtracts
+    first. Zero on joints whose terms are all selected; the model's whole armature qdd +
+    friction without ``friction``. With it, inverse_dynamics = Y @ parameters(model,
+    friction) + known_joint_torques(model, qd, qdd, friction) (plus tau_0 with a tip
+    wrench); a selected symmetric ``coulomb`` on an asymmetric joint leaves its
+    asymmetry (coulomb_pos - mean, coulomb_neg - mean) here."""
+    from .terms import _interpreted
+
+    qd = np.asarray(qd, dtype=np.float64)
+    qdd = np.asarray(qdd, dtype=np.float64)
+    sel = friction_terms(model, friction)
+    has = {t: np.array([t in s for s in sel]) for t in FRICTION_TERMS}
+    keep = {t: ~has[t] for t in ("armature", "viscous", "offset")}
+    mean = 0.5 * (model.coulomb_pos + model.coulomb_neg)
+    pos = np.where(has["coulomb"], model.coulomb_pos - mean,
+                   np.where(has["coulomb_pos"], 0.0, model.coulomb_pos))
+    neg = np.where(has["coulomb"], model.coulomb_neg - mean,
+                   np.where(has["coulomb_neg"], 0.0, model.coulomb_neg))
+    return (np.where(keep["armature"], model.armature, 0.0) * qdd
+            + _interpreted.joint_friction(np.where(keep["viscous"], model.viscous, 0.0), pos,
+                                          neg, np.where(keep["offset"], model.offset, 0.0),
+                                          model.coulomb_velocity, qd))
 
 
 def _skews(x) -> np.ndarray:
@@ -226,12 +365,14 @@ def _bodies(model, r, parent, fb, Y):
             i = parent[i]
 
 
-def regressor(model: Model, q, qd, qdd, ftip=None, *, friction: bool = False, gravity=True,
+def regressor(model: Model, q, qd, qdd, ftip=None, *, friction=False, gravity=True,
               offset: bool = False, base=None, threads: int | None = None,
               compiled: bool | None = None):
-    """Y (N, n, 10 n), or (N, n, 13 n) with ``friction``, such that the torques of
-    :func:`rnea.inverse_dynamics` are ``Y @ parameters(model, friction)`` (+ tau_0 with a
-    tip wrench); one row (n,) of q gives (n, 10 n).
+    """Y (N, n, 10 n), or (N, n, 10 n + k) with ``friction``'s k joint terms (13 n with
+    ``friction=True``; see :func:`friction_terms`), such that the torques of
+    :func:`rnea.inverse_dynamics` are ``Y @ parameters(model, friction)`` +
+    :func:`known_joint_torques` (+ tau_0 with a tip wrench); one row (n,) of q gives
+    (n, 10 n).
 
     Without ``friction``, the model's joint terms are not in Y (its torque is the rigid-body
     one). ``gravity`` as for :func:`rnea.inverse_dynamics` (True, False or a 3-vector).
@@ -260,7 +401,8 @@ def regressor(model: Model, q, qd, qdd, ftip=None, *, friction: bool = False, gr
     slots = n + fb
     parent = [-1] * fb + [int(x) + fb for x in model.parent]
     off = 6 if fb else 0  # the rows of the base's wrench come first
-    p = 10 * slots + (3 * n if friction else 0)
+    columns = _friction_columns(model, friction)
+    p = 10 * slots + len(columns)
     Y = np.zeros((N, off + n, p))
     if N and dynamics.use_compiled(compiled):
         b = dynamics.checked_base(model, base, N, vdot0)
@@ -272,12 +414,8 @@ def regressor(model: Model, q, qd, qdd, ftip=None, *, friction: bool = False, gr
         _bodies(model, dynamics.newton_euler(model, q, qd, qdd, gravity=gravity,
                                              threads=threads, base=base, compiled=False),
                 parent, fb, Y)
-    if friction:
-        idx = np.arange(n)
-        col = 10 * slots + 3 * idx
-        Y[:, off + idx, col] = qdd
-        Y[:, off + idx, col + 1] = qd
-        Y[:, off + idx, col + 2] = np.tanh(qd / model.coulomb_velocity)
+    for c, (i, term) in enumerate(columns, start=10 * slots):
+        Y[:, off + i, c] = _friction_column(model, i, term, qd[:, i], qdd[:, i])
     if offset:
         if ftip is None:
             tau0 = np.zeros((N, off + n))
@@ -293,6 +431,23 @@ def regressor(model: Model, q, qd, qdd, ftip=None, *, friction: bool = False, gr
     return Y[0] if single else Y
 
 
-__all__ = ["INERTIAL_NAMES", "JOINT_TERM_NAMES", "inertial_parameters", "parameter_names",
+def _friction_column(model: Model, i: int, term: str, qd, qdd):
+    """Joint i's column of ``term`` (N,) for its qd, qdd (N,)."""
+    if term == "armature":
+        return qdd
+    if term == "viscous":
+        return qd
+    if term == "offset":
+        return 1.0
+    s = np.tanh(qd / model.coulomb_velocity[i])
+    if term == "coulomb_pos":
+        return np.where(qd >= 0.0, s, 0.0)
+    if term == "coulomb_neg":
+        return np.where(qd >= 0.0, 0.0, s)
+    return s
+
+
+__all__ = ["FRICTION_TERMS", "INERTIAL_NAMES", "JOINT_TERM_NAMES", "friction_terms",
+           "inertial_parameters", "known_joint_torques", "parameter_names", "parse_friction",
            "parameters", "pseudo_inertia", "regressor", "regressor_names", "spatial_inertia",
            "transform_parameters"]

@@ -6,7 +6,8 @@ With ID(q, qd, qdd, F_tip) the recursion of :mod:`rnea.kernel` (gravity on unles
     c(q, qd)         = ID(q, qd, 0), gravity off: Coriolis and centripetal torques
     g(q)             = ID(q, 0, 0): the torques that hold the robot still against gravity
     J(q)^T F_tip     = ID(q, 0, 0, F_tip), gravity off
-    friction(qd)     = viscous qd + coulomb tanh(qd / coulomb_velocity)
+    friction(qd)     = viscous qd + (coulomb_pos if qd >= 0 else coulomb_neg)
+                       tanh(qd / coulomb_velocity) + offset
     tau              = M(q) qdd + c(q, qd) + g(q) + J^T F_tip + friction(qd)
 
 and forward dynamics solves the last line for qdd; :func:`simulate` integrates it in time.
@@ -143,23 +144,32 @@ def tip_torques(model: Model, q, ftip, *, threads: int | None = None,
 
 
 def friction_torques(model: Model, qd) -> np.ndarray:
-    """viscous qd + coulomb tanh(qd / coulomb_velocity): the joint friction, (N, n) or (n,)."""
+    """The joint friction, (N, n) or (n,) (N m or N), for qd (N, n) or (n,):
+
+        viscous qd + (coulomb_pos if qd >= 0 else coulomb_neg) tanh(qd / coulomb_velocity)
+        + offset
+
+    (coulomb_pos = coulomb_neg = coulomb for a symmetric joint; see :class:`rnea.Model`).
+    """
     qd = np.asarray(qd, dtype=np.float64)
-    return _interpreted.friction_torque(model.viscous, model.coulomb,
-                                        model.coulomb_velocity, qd)
+    return _interpreted.joint_friction(model.viscous, model.coulomb_pos, model.coulomb_neg,
+                                       model.offset, model.coulomb_velocity, qd)
 
 
 def joint_torque_parts(model: Model, qd, qdd) -> dict:
-    """The joint terms of ``tau`` one by one: {"armature", "viscous", "coulomb"} -> (N, n).
+    """The joint terms of ``tau`` one by one: {"armature", "viscous", "coulomb",
+    "offset"} -> (N, n) ("coulomb" both magnitudes, each on its side of qd = 0).
 
-    Their sum is what :func:`rnea.inverse_dynamics` adds to the rigid-body torque.
+    Their sum (armature + (viscous + coulomb) + offset) is what
+    :func:`rnea.inverse_dynamics` adds to the rigid-body torque.
     """
     qd = np.asarray(qd, dtype=np.float64)
     qdd = np.asarray(qdd, dtype=np.float64)
     return {"armature": model.armature * qdd,
             "viscous": model.viscous * qd,
-            "coulomb": _interpreted.friction_torque(0.0, model.coulomb,
-                                                    model.coulomb_velocity, qd)}
+            "coulomb": _interpreted.joint_friction(0.0, model.coulomb_pos, model.coulomb_neg,
+                                                   0.0, model.coulomb_velocity, qd),
+            "offset": np.broadcast_to(model.offset, np.shape(qd)).copy()}
 
 
 def _floating_tau(model, tau, N):
@@ -193,7 +203,7 @@ def forward_rows(model, q, qd, tau, ftip, gravity, threads, compiled, fext=None,
     qdd = np.empty((N, nv))
     ok = np.ones(N, dtype=np.uint8)
     workers = dynamics.worker_count(threads)
-    joint = (model.armature, model.viscous, model.coulomb, model.coulomb_velocity)
+    joint = model.joint_terms
     if not N:
         pass
     elif dynamics.use_compiled(compiled):
@@ -306,7 +316,7 @@ def simulate_block(model, t, tau, ftip, q0, qd0, dt, vdot0, compiled=None, fext=
     steps = float(counts.sum())
     if steps > MAX_SIMULATE_STEPS:  # before any work, and before an int could overflow
         raise RneaError(too_many_steps(steps, dt))
-    joint = (model.armature, model.viscous, model.coulomb, model.coulomb_velocity)
+    joint = model.joint_terms
     if not dynamics.use_compiled(compiled):  # interpreted: Python sees Ctrl-C on its own
         status, row, time = aba.simulate_rows(*model.kernel_constants, t, tau, ftip, fext,
                                               vdot0, *joint, dt, q, qd, qdd)
@@ -381,7 +391,7 @@ def _simulate_floating(model, t, tau, q0, qd0, base, dt, ftip, fext, gravity, co
     steps = _substeps(t, dt)
     if steps > MAX_SIMULATE_STEPS:
         raise RneaError(too_many_steps(steps, dt))
-    joint = (model.armature, model.viscous, model.coulomb, model.coulomb_velocity)
+    joint = model.joint_terms
     args = (t, tau, ftip, fext, vdot0, b.g, *joint, dt, pose, twist, q, qd, acc)
     if dynamics.use_compiled(compiled):
         status, _, time = _interruptible(core.simulate_floating, model.kernel_constants,

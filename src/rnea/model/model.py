@@ -63,9 +63,16 @@ BASE_LINK_KEYS = ("name", "mass", "inertia", "com", "G")
 BASE_KINDS = ("fixed", "floating")
 LINK_KEYS = ("name", "joint", "parent", "M", "A", "S", "G", "mass", "inertia",
              "armature", "viscous", "coulomb", "coulomb_velocity", "effort_limit",
-             "velocity_limit")
-#: Joint terms outside the rigid-body recursion, per joint (see :class:`Model`).
+             "velocity_limit", "coulomb_pos", "coulomb_neg", "offset", "transmission")
+#: Joint terms outside the rigid-body recursion, per joint, that are >= 0 (see :class:`Model`).
 JOINT_TERM_KEYS = ("armature", "viscous", "coulomb")
+#: The asymmetric Coulomb magnitudes (qd > 0, qd < 0), >= 0, in place of ``coulomb``.
+ASYMMETRIC_COULOMB_KEYS = ("coulomb_pos", "coulomb_neg")
+#: Every friction (and armature) key of a link, in the order the YAML writer gives them.
+FRICTION_KEYS = JOINT_TERM_KEYS + ASYMMETRIC_COULOMB_KEYS + ("offset",)
+#: Keys of a link's ``transmission`` mapping: joint torque = effort ratio torque_constant,
+#: and the rotor's inertia J (kg m^2, on the motor side) reflected as armature ratio^2 J.
+TRANSMISSION_KEYS = ("ratio", "torque_constant", "rotor_inertia")
 #: Per-joint limits (> 0; absent: none), for ``rnea stats`` (N m or N; rad/s or m/s).
 LIMIT_KEYS = ("effort_limit", "velocity_limit")
 TIP_KEYS = ("M", "name", "link")
@@ -123,12 +130,24 @@ class Model:
         nv       int        coordinates of the velocity: n, or n + 6 with a floating base
                             (the base's body twist (w, v) first)
 
-    Joint terms added to the rigid-body torque, per joint (n,), all >= 0, default 0:
+    Joint terms added to the rigid-body torque, per joint (n,), all >= 0 but the offset,
+    default 0 (see :func:`rnea.friction_torques`):
         armature          reflected rotor inertia: armature_i qdd_i (kg m^2 or kg)
         viscous           viscous friction: viscous_i qd_i (N m s/rad or N s/m)
-        coulomb           Coulomb friction F_c,i tanh(qd_i / coulomb_velocity_i) (N m or N)
+        coulomb           symmetric Coulomb friction F_c,i tanh(qd_i / coulomb_velocity_i)
+                          (N m or N), as given (0 on a joint given coulomb_pos/neg)
+        coulomb_pos       the Coulomb magnitude for qd_i >= 0 (default: coulomb)
+        coulomb_neg       the Coulomb magnitude for qd_i < 0 (default: coulomb): the
+                          friction is (coulomb_pos if qd >= 0 else coulomb_neg) tanh(qd / v_s)
+        offset            a constant torque (N m or N), any sign
         coulomb_velocity  the smoothing velocity v_s > 0 (rad/s or m/s, default 0.01):
                           sign(qd) would make forward dynamics discontinuous at qd = 0
+
+    The measured effort of a joint, per joint (n,), finite and non-zero, default 1
+    (see :func:`rnea.effort_scale`): joint torque = effort ratio torque_constant.
+        transmission_ratio  the reduction ratio (motor turns per joint turn; a sign for a
+                            motor turning the other way)
+        torque_constant     N m per unit of effort (A for a current), on the motor side
 
     Limits per joint (n,), > 0, ``inf`` where there is none (the default); not used by the
     dynamics, only checked by ``rnea stats``:
@@ -156,6 +175,11 @@ class Model:
     viscous: np.ndarray | None = None
     coulomb: np.ndarray | None = None
     coulomb_velocity: np.ndarray | None = None
+    coulomb_pos: np.ndarray | None = None
+    coulomb_neg: np.ndarray | None = None
+    offset: np.ndarray | None = None
+    transmission_ratio: np.ndarray | None = None
+    torque_constant: np.ndarray | None = None
     parent: np.ndarray | None = None
     tip_link: int | None = None
     floating: bool = False
@@ -217,16 +241,31 @@ class Model:
         set_(self, "M_im1_i", _frozen(M_im1_i))
         set_(self, "T_tip_n", _frozen(T_tip_n))
         set_(self, "kinds", tuple(kinds))
-        for key in JOINT_TERM_KEYS + ("coulomb_velocity",):
+        for key in FRICTION_KEYS + ("coulomb_velocity", "transmission_ratio",
+                                    "torque_constant"):
             value = getattr(self, key)
-            default = DEFAULT_COULOMB_VELOCITY if key == "coulomb_velocity" else 0.0
+            if value is None and key in ASYMMETRIC_COULOMB_KEYS:
+                value = self.coulomb  # a symmetric joint: both magnitudes are coulomb
+            default = (DEFAULT_COULOMB_VELOCITY if key == "coulomb_velocity" else
+                       1.0 if key in ("transmission_ratio", "torque_constant") else 0.0)
             value = np.full(n, default) if value is None else np.broadcast_to(
                 np.asarray(value, dtype=np.float64), (n,))
-            positive = key == "coulomb_velocity"
-            if not (np.isfinite(value).all() and ((value > 0) if positive else (value >= 0)).all()):
-                raise RobotError(f"{key} must be finite and {'> 0' if positive else '>= 0'} "
-                                 f"per joint, got {value.tolist()}", self.source)
+            bound = {"coulomb_velocity": "> 0", "offset": "finite",
+                     "transmission_ratio": "non-zero", "torque_constant": "non-zero"}.get(
+                         key, ">= 0")
+            good = {"> 0": value > 0, ">= 0": value >= 0, "finite": True,
+                    "non-zero": value != 0}[bound]
+            if not (np.isfinite(value).all() and np.all(good)):
+                raise RobotError(f"{key} must be finite{'' if bound == 'finite' else ' and '}"
+                                 f"{'' if bound == 'finite' else bound} per joint, got "
+                                 f"{value.tolist()}", self.source)
             set_(self, key, _frozen(value))
+        both = (self.coulomb != 0) & ((self.coulomb_pos != self.coulomb)
+                                      | (self.coulomb_neg != self.coulomb))
+        if both.any():
+            i = int(np.flatnonzero(both)[0])
+            raise RobotError(f"joint {i + 1}: give coulomb (symmetric) or coulomb_pos and "
+                             "coulomb_neg, not both", self.source)
         for key in LIMIT_KEYS:
             value = getattr(self, key)
             value = np.full(n, np.inf) if value is None else np.broadcast_to(
@@ -285,8 +324,21 @@ class Model:
 
     @property
     def has_joint_terms(self) -> bool:
-        """True when any joint has armature, viscous or Coulomb friction."""
-        return any(getattr(self, key).any() for key in JOINT_TERM_KEYS)
+        """True when any joint has armature, viscous or Coulomb friction, or an offset."""
+        return any(getattr(self, key).any() for key in FRICTION_KEYS)
+
+    @property
+    def has_asymmetric_friction(self) -> bool:
+        """True when a joint's Coulomb friction differs between qd > 0 and qd < 0."""
+        return bool((self.coulomb_pos != self.coulomb_neg).any())
+
+    @property
+    def joint_terms(self) -> tuple:
+        """(armature, viscous, coulomb, vscale) as the kernels take them: coulomb the
+        (3, n) rows (coulomb_pos, coulomb_neg, offset), vscale the coulomb_velocity."""
+        return (self.armature, self.viscous,
+                _frozen(np.stack([self.coulomb_pos, self.coulomb_neg, self.offset])),
+                self.coulomb_velocity)
 
     @property
     def has_limits(self) -> bool:
@@ -309,11 +361,7 @@ class Model:
             if self.parent[i] != i - 1:  # only where it is not the default
                 links[-1]["parent"] = (BASE if self.parent[i] < 0
                                        else self.link_names[self.parent[i]])
-            for key in JOINT_TERM_KEYS:
-                if getattr(self, key)[i]:
-                    links[-1][key] = float(getattr(self, key)[i])
-            if self.coulomb[i] and self.coulomb_velocity[i] != DEFAULT_COULOMB_VELOCITY:
-                links[-1]["coulomb_velocity"] = float(self.coulomb_velocity[i])
+            links[-1].update(joint_terms_entry(self, i))
             for key in LIMIT_KEYS:
                 if np.isfinite(getattr(self, key)[i]):
                     links[-1][key] = float(getattr(self, key)[i])
@@ -328,6 +376,29 @@ class Model:
         if self.frames:
             out["frames"] = frames_to_yaml(self)
         return out
+
+
+def joint_terms_entry(model: Model, i: int) -> dict:
+    """Link i's friction, armature and transmission keys of the YAML description, those
+    that are not the defaults: ``coulomb`` for a symmetric joint, ``coulomb_pos`` and
+    ``coulomb_neg`` for an asymmetric one."""
+    out = {}
+    pos, neg = float(model.coulomb_pos[i]), float(model.coulomb_neg[i])
+    values = {"armature": model.armature[i], "viscous": model.viscous[i]}
+    if pos == neg:
+        values["coulomb"] = pos
+    else:
+        values.update(coulomb_pos=pos, coulomb_neg=neg)
+    values["offset"] = model.offset[i]
+    for key, value in values.items():
+        if value:
+            out[key] = float(value)
+    if (pos or neg) and model.coulomb_velocity[i] != DEFAULT_COULOMB_VELOCITY:
+        out["coulomb_velocity"] = float(model.coulomb_velocity[i])
+    ratio, kt = float(model.transmission_ratio[i]), float(model.torque_constant[i])
+    if ratio != 1.0 or kt != 1.0:
+        out["transmission"] = {"ratio": ratio, "torque_constant": kt}
+    return out
 
 
 def _tree(parent, tip_link, n: int, source):
@@ -613,8 +684,10 @@ def from_dict(d, source: str | None = None) -> Model:
     M = np.empty((n, 4, 4))
     A = np.empty((n, 6))
     G = np.empty((n, 6, 6))
-    terms = {key: np.zeros(n) for key in JOINT_TERM_KEYS}
+    terms = {key: np.zeros(n) for key in FRICTION_KEYS}
     terms["coulomb_velocity"] = np.full(n, DEFAULT_COULOMB_VELOCITY)
+    terms["transmission_ratio"] = np.ones(n)
+    terms["torque_constant"] = np.ones(n)
     limits = {key: np.full(n, np.inf) for key in LIMIT_KEYS}
     names, joints = [], []
     for i, link in enumerate(links):
@@ -641,14 +714,7 @@ def from_dict(d, source: str | None = None) -> Model:
         if not np.any(A[i]):
             raise RobotError("the screw axis is zero", source, f"{where}.{key}")
         G[i] = _inertia(link, i, num, warnings)
-        for key, values in terms.items():
-            if key in link:
-                values[i] = num.scalar(link[key], f"{where}.{key}")
-                low_ok = values[i] > 0 if key == "coulomb_velocity" else values[i] >= 0
-                if not low_ok:
-                    bound = "> 0" if key == "coulomb_velocity" else ">= 0"
-                    raise RobotError(f"{key} must be {bound}, is {values[i]:g}", source,
-                                     f"{where}.{key}")
+        _joint_terms(link, i, terms, num, source)
         for key, values in limits.items():
             if key in link:
                 values[i] = num.scalar(link[key], f"{where}.{key}")
@@ -704,6 +770,51 @@ def from_dict(d, source: str | None = None) -> Model:
                  parent=np.array(parent, dtype=np.int32), tip_link=tip_link,
                  floating=floating, base_G=base_G, base_name=base_name,
                  frames=frames)
+
+
+def _joint_terms(link: dict, i: int, terms: dict, num, source):
+    """Link i's friction, armature and transmission keys into ``terms`` (arrays (n,) by
+    Model field), checked: >= 0 (the offset any sign, coulomb_velocity > 0), ``coulomb``
+    or ``coulomb_pos``/``coulomb_neg`` but not both; the rotor inertia added to the
+    armature as ratio^2 rotor_inertia."""
+    where = f"links[{i}]"
+    for key in FRICTION_KEYS + ("coulomb_velocity",):
+        if key in link:
+            value = terms[key][i] = num.scalar(link[key], f"{where}.{key}")
+            bound = "> 0" if key == "coulomb_velocity" else ">= 0"
+            ok = value > 0 if key == "coulomb_velocity" else value >= 0 or key == "offset"
+            if not ok:
+                raise RobotError(f"{key} must be {bound}, is {value:g}", source,
+                                 f"{where}.{key}")
+    asymmetric = [key for key in ASYMMETRIC_COULOMB_KEYS if key in link]
+    if asymmetric and "coulomb" in link:
+        raise RobotError(f"give coulomb (the same both ways) or coulomb_pos and coulomb_neg "
+                         f"(qd > 0, qd < 0), not both: {asymmetric[0]} with coulomb", source,
+                         f"{where}.{asymmetric[0]}")
+    if not asymmetric:  # a symmetric joint: both magnitudes are coulomb
+        terms["coulomb_pos"][i] = terms["coulomb_neg"][i] = terms["coulomb"][i]
+    tr = link.get("transmission")
+    if tr is None:
+        return
+    if not isinstance(tr, dict):
+        raise RobotError("expected a mapping with ratio and/or torque_constant (and "
+                         "rotor_inertia)", source, f"{where}.transmission")
+    _check_keys(tr, TRANSMISSION_KEYS, f"{where}.transmission", source)
+    if not tr:
+        raise RobotError("expected ratio and/or torque_constant", source,
+                         f"{where}.transmission")
+    for key, field_ in (("ratio", "transmission_ratio"), ("torque_constant", "torque_constant")):
+        if key in tr:
+            value = terms[field_][i] = num.scalar(tr[key], f"{where}.transmission.{key}")
+            if value == 0:
+                raise RobotError(f"{key} must be non-zero (negative for a motor turning the "
+                                 "other way)", source, f"{where}.transmission.{key}")
+    if "rotor_inertia" in tr:
+        J = num.scalar(tr["rotor_inertia"], f"{where}.transmission.rotor_inertia")
+        if not J >= 0:
+            raise RobotError(f"rotor_inertia must be >= 0, is {J:g}", source,
+                             f"{where}.transmission.rotor_inertia")
+        terms["armature"][i] += terms["transmission_ratio"][i] ** 2 * J
 
 
 def _strict_safe_loader():

@@ -585,10 +585,13 @@ RNEA_INLINE bool solve6(const double* RNEA_RESTRICT Iw, int r, const double* y, 
     return good;
 }
 
-// viscous qd + coulomb tanh(qd / vscale), with libm's tanh (kernel.friction_torque on
-// scalars uses math.tanh, the same function).
-RNEA_INLINE double friction(double viscous, double coulomb, double vscale, double qd) {
-    return viscous * qd + coulomb * std::tanh(qd / vscale);
+// viscous qd + (qd >= 0 ? coulomb_pos : coulomb_neg) tanh(qd / vscale) + offset, with
+// libm's tanh (kernel.reference.joint_friction on scalars uses math.tanh, the same
+// function), in its order of operations.
+RNEA_INLINE double friction(double viscous, double coulomb_pos, double coulomb_neg,
+                            double offset, double vscale, double qd) {
+    return viscous * qd + (qd >= 0.0 ? coulomb_pos : coulomb_neg) * std::tanh(qd / vscale) +
+           offset;
 }
 
 // ABA (Featherstone table 7.1; section 9.3 for a floating base) on lanes 0..nl-1 of A.W:
@@ -644,15 +647,16 @@ RNEA_INLINE void aba_lanes(const Chain& m, const JointTerms& jt, AlgoWork& A, in
         }
     }
     for (int j = 0; j < n; ++j) {
-        const double vis = jt.viscous[j], cou = jt.coulomb[j], vs = jt.vscale[j];
+        const double vis = jt.viscous[j], cp = jt.coulomb[j], cn = jt.coulomb_neg[j],
+                     off = jt.offset ? jt.offset[j] : 0.0, vs = jt.vscale[j];
         const double *tau = W.tau + j * B, *qd = W.qd + j * B;
         double* u = A.u + j * B;
-        if (cou == 0.0) {  // no Coulomb term: no tanh call (a tenth of a row's time)
+        if (cp == 0.0 && cn == 0.0) {  // no Coulomb term: no tanh call (a tenth of a row's time)
             RNEA_LANES
-            for (int r = 0; r < nl; ++r) u[r] = tau[r] - vis * qd[r];
+            for (int r = 0; r < nl; ++r) u[r] = tau[r] - (vis * qd[r] + off);
         } else {
             RNEA_SCALAR_LIBM
-            for (int r = 0; r < nl; ++r) u[r] = tau[r] - friction(vis, cou, vs, qd[r]);
+            for (int r = 0; r < nl; ++r) u[r] = tau[r] - friction(vis, cp, cn, off, vs, qd[r]);
         }
     }
     // A non-finite q fails the row, as the Cholesky factor of M(q) did (x - x is 0 for

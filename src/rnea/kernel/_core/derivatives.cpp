@@ -456,9 +456,10 @@ RNEA_INLINE void derivatives_body(const Rows& a, const JointTerms& jt, const Pla
         for (int r = 0; r < nl; ++r)
             for (int j = 0; j < n; ++j) {
                 const int64_t d = r * nv2 + int64_t(o + j) * (nv + 1);
-                const double x = W.qd[j * B + r] / jt.vscale[j];
+                const double qd = W.qd[j * B + r], x = qd / jt.vscale[j];
                 const double ch = std::cosh(x);
-                oqd[d] += jt.viscous[j] + jt.coulomb[j] / jt.vscale[j] / (ch * ch);
+                const double c = qd >= 0.0 ? jt.coulomb[j] : jt.coulomb_neg[j];
+                oqd[d] += jt.viscous[j] + c / jt.vscale[j] / (ch * ch);
                 oqdd[d] += jt.armature[j];
             }
     }

@@ -71,12 +71,15 @@ RNEA_INLINE void set_call_rows(const Rows& a, Workspace& W, int64_t b, int nl) {
     }
 }
 
-// Joint terms: armature, viscous, coulomb, coulomb velocity (n,).
+// Joint terms (n,): armature, viscous, the Coulomb magnitudes for qd >= 0 (coulomb) and
+// qd < 0 (coulomb_neg), the coulomb velocity, and a constant offset (nullptr: none).
 struct JointTerms {
     const double* armature;
     const double* viscous;
     const double* coulomb;
     const double* vscale;
+    const double* coulomb_neg;
+    const double* offset;
 };
 
 // tau (N, nv); with dump, T (b, 12, N) and V, Vd, F (b, 6, N), b = rows.bodies() (with a

@@ -150,10 +150,18 @@ rnea::Rows rows(const rnea::Chain& c, const In& q, const In& qd, const In& qdd,
     return r;
 }
 
+// coulomb: (n,) the same both ways, or (3, n) the rows coulomb_pos, coulomb_neg, offset.
 rnea::JointTerms joint_terms(int64_t n, const In& armature, const In& viscous, const In& coulomb,
                              const In& vscale) {
-    return {din(armature, "armature", {n}), din(viscous, "viscous", {n}),
-            din(coulomb, "coulomb", {n}), din(vscale, "vscale", {n})};
+    const double* arm = din(armature, "armature", {n});
+    const double* vis = din(viscous, "viscous", {n});
+    const double* vs = din(vscale, "vscale", {n});
+    if (coulomb.ndim() == 2) {
+        const double* c = din(coulomb, "coulomb", {3, n});
+        return {arm, vis, c, vs, c + n, c + 2 * n};
+    }
+    const double* c = din(coulomb, "coulomb", {n});
+    return {arm, vis, c, vs, c, nullptr};
 }
 
 int threads_arg(int threads) {
