@@ -39,6 +39,7 @@ COMMANDS = {
     "parameters": "parameters:parameters",
     "identify": "identify:identify",
     "validate": "validate:validate",
+    "excite": "excite:excite",
 }
 
 

@@ -1,0 +1,563 @@
+"""Excitation trajectories for identification (``rnea excite``).
+
+Each joint j follows a finite Fourier series (Swevers et al. 1997), H harmonics of the
+base pulsation w_f = 2 pi f_base:
+
+    q_j(t)   = q_j0 + sum_k  a_jk / (w_f k) sin(w_f k t) - b_jk / (w_f k) cos(w_f k t)
+    qd_j(t)  =        sum_k  a_jk cos(w_f k t) + b_jk sin(w_f k t)
+    qdd_j(t) =        sum_k -a_jk w_f k sin(w_f k t) + b_jk w_f k cos(w_f k t)
+
+periodic with period T = 1 / f_base; qd and qdd are exact. The trajectory starts and ends
+at rest: qd(0) = 0 and qdd(0) = 0 (sum_k a_jk = 0, sum_k k b_jk = 0), a_j1 and b_j1 follow
+from the others.
+
+The coefficients minimise the condition number of the regressor over one period (sampled
+at :data:`SAMPLES` instants) as ``rnea identify`` reports it: W stacks
+Y(q, qd, qdd) of :func:`rnea.kernel.regressor.regressor` over the samples, its columns
+scaled to unit norm, and cond = s_1 / s_r, the largest singular value over the r-th, r the
+number of base parameters (identifiable combinations; from random states), so that every
+base parameter is excited. It is sqrt(l_1 / l_r) of W^T W, whose gradient is exact in W
+(d l = 2 (W v)^T dW v); dW / d(q, qd, qdd) by central differences, one joint at a time
+over every sample at once.
+
+Limits: |q_j - q_j0| <= sum_k rho_jk / (w_f k), |qd_j| <= sum_k rho_jk and
+|qdd_j| <= sum_k w_f k rho_jk with rho_jk = |(a_jk, b_jk)|, bounds that hold at every t.
+SLSQP (scipy) keeps them, each times the ratio of the trajectory's true peak to that bound
+at the previous solution (a few rounds, so the bounds tighten to the true peaks); at the end
+each joint's amplitudes are scaled down if needed so that the written rows are within the
+limits exactly.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import RneaError
+from ..model import Model
+
+#: Instants per period at which the regressor's condition number is evaluated.
+SAMPLES = 120
+#: Relative singular-value threshold of the base parameters (identify's default rcond).
+RCOND = 1e-6
+#: Rounds of SLSQP, each with the bounds rescaled to the previous solution's true peaks.
+ROUNDS = 3
+#: The acceleration limit taken when none is known or given (rad/s^2, or m/s^2).
+DEFAULT_QDD_LIMIT = 10.0
+#: A fraction of each limit kept free (round-off of the written rows).
+MARGIN = 1e-9
+
+
+def _scipy():
+    try:
+        import scipy.linalg  # noqa: F401
+        import scipy.optimize  # noqa: F401
+    except ImportError:
+        raise RneaError("rnea excite needs scipy, which is not installed: pip install "
+                        "'rnea[derive]'") from None
+
+
+@dataclass
+class Limits:
+    """Per joint (n,): position range [lower, upper], largest |qd|, largest |qdd| (rad,
+    rad/s, rad/s^2; m for a prismatic joint)."""
+
+    lower: np.ndarray
+    upper: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+
+
+def urdf_limits(path, joint_names) -> dict:
+    """``{joint: (lower, upper, velocity)}`` from the ``<limit>`` of each named joint of the
+    URDF at ``path`` (a missing attribute as None)."""
+    import xml.etree.ElementTree as ET
+
+    out = {}
+    try:
+        root = ET.parse(str(path)).getroot()
+    except (OSError, ET.ParseError):
+        return out
+    wanted = set(joint_names)
+    for j in root.iter("joint"):
+        name = j.get("name")
+        lim = j.find("limit")
+        if name not in wanted or lim is None:
+            continue
+
+        def num(key, lim=lim):
+            try:
+                v = float(lim.get(key))
+            except (TypeError, ValueError):
+                return None
+            return v if math.isfinite(v) else None
+
+        kind = j.get("type")
+        lo, hi = (num("lower"), num("upper")) if kind != "continuous" else (None, None)
+        vel = num("velocity")
+        out[name] = (lo, hi, vel if vel is not None and vel > 0 else None)
+    return out
+
+
+def _per_joint(text, n: int, flag: str, pair: bool):
+    """``--q-limits LO:HI`` (every joint) or ``LO:HI,LO:HI,...`` (one per joint), and
+    ``--qd-limits X`` or ``X1,X2,...``: (n, 2) or (n,) floats."""
+    if text is None:
+        return None
+    if not isinstance(text, str):
+        arr = np.asarray(text, dtype=np.float64)
+        arr = np.broadcast_to(arr, (n, 2) if pair else (n,)).copy()
+    else:
+        items = [s.strip() for s in text.split(",")]
+        what = "LO:HI" if pair else "X"
+        try:
+            vals = [tuple(float(x) for x in s.split(":")) for s in items]
+        except ValueError:
+            raise RneaError(f"{flag}: expected {what} or one {what} per joint separated by "
+                            f"commas, got '{text}'") from None
+        if any(len(v) != (2 if pair else 1) for v in vals) or len(vals) not in (1, n):
+            raise RneaError(f"{flag}: expected {what} or {n} of them separated by commas, "
+                            f"got '{text}'")
+        arr = np.array(vals * (n if len(vals) == 1 else 1), dtype=np.float64)
+        arr = arr if pair else arr[:, 0]
+    if not np.isfinite(arr).all():
+        raise RneaError(f"{flag}: limits must be finite, got '{text}'")
+    if pair and not (arr[:, 1] > arr[:, 0]).all():
+        raise RneaError(f"{flag}: each range needs LO < HI, got '{text}'")
+    if not pair and not (arr > 0).all():
+        raise RneaError(f"{flag}: limits must be > 0, got '{text}'")
+    return arr
+
+
+def joint_limits(model: Model, q=None, qd=None, qdd=None, urdf=None, notes=None) -> Limits:
+    """The limits of the excitation: each given one (``q`` "LO:HI[,...]" or (n, 2), ``qd``,
+    ``qdd`` "X[,...]" or (n,)), else the robot's (``urdf``: the URDF file's ``<limit>``
+    lower, upper and velocity; the model's ``velocity_limit``), else for qdd
+    :data:`DEFAULT_QDD_LIMIT` (said in ``notes``); a position or velocity limit known
+    nowhere is an error naming its option."""
+    n = model.n
+    names = model.joint_names
+    ql = _per_joint(q, n, "--q-limits", True)
+    vl = _per_joint(qd, n, "--qd-limits", False)
+    al = _per_joint(qdd, n, "--qdd-limits", False)
+    from_urdf = urdf_limits(urdf, names) if urdf is not None else {}
+    if ql is None:
+        ql = np.full((n, 2), np.nan)
+        for j, name in enumerate(names):
+            lo, hi, _ = from_urdf.get(name, (None, None, None))
+            if lo is not None and hi is not None and hi > lo:
+                ql[j] = lo, hi
+        missing = [names[j] for j in range(n) if np.isnan(ql[j]).any()]
+        if missing:
+            where = ("its URDF gives none for " if urdf is not None else
+                     "a robot YAML holds none; ")
+            raise RneaError(f"no joint position limits known for {model.name} ({where}"
+                            f"{', '.join(missing[:4])}{', ...' if len(missing) > 4 else ''}): "
+                            "give --q-limits LO:HI (every joint) or LO:HI,LO:HI,... (one "
+                            "per joint)")
+    if vl is None:
+        vl = np.array(model.velocity_limit, dtype=np.float64, copy=True)
+        for j, name in enumerate(names):
+            v = from_urdf.get(name, (None, None, None))[2]
+            if v is not None and not np.isfinite(vl[j]):
+                vl[j] = v
+        missing = [names[j] for j in range(n) if not np.isfinite(vl[j])]
+        if missing:
+            raise RneaError(f"no joint velocity limits known for {model.name} (none for "
+                            f"{', '.join(missing[:4])}{', ...' if len(missing) > 4 else ''}): "
+                            "give --qd-limits X (every joint) or X1,X2,... (one per joint)")
+    if al is None:
+        al = np.full(n, DEFAULT_QDD_LIMIT)
+        if notes is not None:
+            notes.append(f"no acceleration limits known for {model.name}: |qdd| <= "
+                         f"{DEFAULT_QDD_LIMIT:g} rad/s^2 (m/s^2) per joint (--qdd-limits to "
+                         "choose)")
+    return Limits(ql[:, 0].copy(), ql[:, 1].copy(), vl, al)
+
+
+# ---------------------------------------------------------------------------------------
+# The Fourier series
+
+
+class Fourier:
+    """The series of ``n`` joints, ``H`` harmonics of ``f_base`` Hz, at rest at t = 0.
+
+    Free parameters x (n (2 H - 1)): per joint q_j0, a_j2..a_jH, b_j2..b_jH; the full
+    coefficients (q0 (n,), a, b (n, H)) by :meth:`coefficients`."""
+
+    def __init__(self, n: int, harmonics: int, f_base: float):
+        self.n, self.H, self.f = n, harmonics, f_base
+        self.w = 2 * math.pi * f_base
+        self.k = np.arange(1, harmonics + 1, dtype=np.float64)
+        self.per = 2 * harmonics - 1
+        self.size = n * self.per
+
+    def coefficients(self, x):
+        x = np.asarray(x, dtype=np.float64).reshape(self.n, self.per)
+        H = self.H
+        q0 = x[:, 0]
+        a = np.empty((self.n, H))
+        b = np.empty((self.n, H))
+        a[:, 1:], b[:, 1:] = x[:, 1:H], x[:, H:]
+        a[:, 0] = -a[:, 1:].sum(axis=1)                 # qd(0) = 0
+        b[:, 0] = -(self.k[1:] * b[:, 1:]).sum(axis=1)  # qdd(0) = 0
+        return q0, a, b
+
+    def pack(self, q0, a, b):
+        """The free parameters of coefficients that satisfy the rest conditions."""
+        return np.column_stack([q0, a[:, 1:], b[:, 1:]]).ravel()
+
+    def basis(self, t):
+        """(S, C, cos, sin) at times ``t`` (M,): (M, H) each, S = sin(w k t) / (w k),
+        C = cos(w k t) / (w k)."""
+        wk = self.w * self.k
+        arg = np.outer(t, wk)
+        s, c = np.sin(arg), np.cos(arg)
+        return s / wk, c / wk, c, s
+
+    def evaluate(self, x, t):
+        """q, qd, qdd (M, n) at times ``t``."""
+        q0, a, b = self.coefficients(x)
+        S, C, c, s = self.basis(t)
+        wk = self.w * self.k
+        q = q0 + S @ a.T - C @ b.T
+        qd = c @ a.T + s @ b.T
+        qdd = -(s * wk) @ a.T + (c * wk) @ b.T
+        return q, qd, qdd
+
+    def chain(self, t, gq, gqd, gqdd):
+        """The gradient in x of a function of q, qd, qdd at ``t`` given its gradients in
+        them (M, n) each."""
+        S, C, c, s = self.basis(t)
+        wk = self.w * self.k
+        ga = gq.T @ S + gqd.T @ c - gqdd.T @ (s * wk)     # (n, H)
+        gb = -gq.T @ C + gqd.T @ s + gqdd.T @ (c * wk)
+        g0 = gq.sum(axis=0)
+        # a_1 = -sum a_k, b_1 = -sum k b_k.
+        gx = np.column_stack([g0, ga[:, 1:] - ga[:, :1],
+                              gb[:, 1:] - gb[:, :1] * self.k[1:]])
+        return gx.ravel()
+
+    def bounds(self, x, eps: float = 1e-12):
+        """The bounds on |q - q0|, |qd|, |qdd| per joint (n,) each, and their gradients in
+        x ((n, size) each)."""
+        q0, a, b = self.coefficients(x)
+        rho = np.sqrt(a * a + b * b + eps * eps)
+        wk = self.w * self.k
+        weights = (1.0 / wk, np.ones(self.H), wk)
+        out, grads = [], []
+        for wgt in weights:
+            out.append(rho @ wgt)
+            da, db = wgt * a / rho, wgt * b / rho     # (n, H)
+            gx = np.zeros((self.n, self.n, self.per))
+            for j in range(self.n):
+                gx[j, j, 1:self.H] = da[j, 1:] - da[j, 0]
+                gx[j, j, self.H:] = db[j, 1:] - db[j, 0] * self.k[1:]
+            grads.append(gx.reshape(self.n, self.size))
+        return out, grads
+
+
+# ---------------------------------------------------------------------------------------
+# The condition number and its gradient
+
+
+@dataclass(frozen=True)
+class Structure:
+    """What the regressor of ``model`` can identify: ``columns``, the parameters that move
+    some torque (the others' columns are zero at every state), and ``rank``, the number r
+    of base parameters (identifiable combinations)."""
+
+    columns: np.ndarray
+    rank: int
+
+
+def structure(model: Model, friction: bool = False, seed: int = 0, rows: int = 400,
+              rcond: float = RCOND) -> Structure:
+    """The :class:`Structure` of the regressor, from ``rows`` random states: r the singular
+    values of the column-scaled regressor above ``rcond`` times the largest (as ``rnea
+    identify`` counts them)."""
+    from ..kernel import regressor as reg
+
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(-math.pi, math.pi, (rows, model.n))
+    qd, qdd = rng.normal(size=(2, rows, model.n))
+    Y = reg.regressor(model, q, qd, qdd, friction=friction, threads=1)
+    W = Y.reshape(rows * model.n, -1)
+    d = np.linalg.norm(W, axis=0)
+    cols = np.flatnonzero(d > 1e-13 * d.max())
+    s = np.linalg.svd(W[:, cols] / d[cols], compute_uv=False)
+    return Structure(cols, int((s > rcond * s[0]).sum()))
+
+
+def condition(model: Model, q, qd, qdd, shape: Structure, friction: bool = False) -> float:
+    """The condition number of the regressor of the rows q, qd, qdd (M, n), as ``rnea
+    identify`` reports it: columns scaled to unit norm, the largest singular value over the
+    r-th (r = ``shape.rank``); from the Gram matrix, summed over blocks of rows (flat
+    memory)."""
+    from ..kernel import regressor as reg
+
+    cols = shape.columns
+    gram = np.zeros((cols.size, cols.size))
+    for lo in range(0, q.shape[0], 2048):
+        s = slice(lo, lo + 2048)
+        W = reg.regressor(model, q[s], qd[s], qdd[s], friction=friction,
+                          threads=1)[:, :, cols].reshape(-1, cols.size)
+        gram += np.einsum("mi,mj->ij", W, W)
+    d = np.sqrt(np.diag(gram))
+    if not (d > 0).all():
+        return math.inf
+    lam = np.linalg.eigvalsh(gram / np.outer(d, d))[::-1]
+    low = lam[shape.rank - 1]
+    return float(math.sqrt(lam[0] / low)) if low > 0 else math.inf
+
+
+class Objective:
+    """log cond (:func:`condition`) of the regressor along the series at ``t``, and its
+    gradient in the free parameters (cached per x)."""
+
+    def __init__(self, model: Model, series: Fourier, t, shape: Structure,
+                 friction: bool = False, step: float = 1e-5):
+        self.model, self.series, self.t = model, series, t
+        self.base, self.rank = shape.columns, shape.rank
+        self.friction, self.step = friction, step
+        self._x = None
+
+    def _Y(self, q, qd, qdd):
+        from ..kernel import regressor as reg
+
+        return reg.regressor(self.model, q, qd, qdd, friction=self.friction,
+                             threads=1)[:, :, self.base]
+
+    def __call__(self, x):
+        self._compute(x)
+        return self._f
+
+    def gradient(self, x):
+        self._compute(x)
+        return self._g
+
+    def _compute(self, x):
+        if self._x is not None and np.array_equal(x, self._x):
+            return
+        s = self.series
+        q, qd, qdd = s.evaluate(x, self.t)
+        Y = self._Y(q, qd, qdd)                     # (M, n, r)
+        M, n, r = Y.shape
+        W = Y.reshape(M * n, r)
+        d = np.linalg.norm(W, axis=0)
+        d[d == 0] = 1.0
+        Ws = W / d
+        # Small products by einsum, not BLAS: a threaded BLAS spends more than it saves on
+        # them.
+        lam, V = np.linalg.eigh(np.einsum("mi,mj->ij", Ws, Ws))
+        k = r - self.rank  # the r-th largest (ascending order)
+        lo, hi = max(lam[k], 1e-300), lam[-1]
+        f = 0.5 * (math.log(hi) - math.log(lo))
+        # d f / d Ws (d l = 2 (Ws v)^T dWs v), then through the column scaling Ws = W / |W|.
+        u1 = np.einsum("mi,i->m", Ws, V[:, -1])
+        uk = np.einsum("mi,i->m", Ws, V[:, k])
+        G = np.outer(u1, V[:, -1] / hi) - np.outer(uk, V[:, k] / lo)
+        GW = (G - Ws * (Ws * G).sum(axis=0)) / d
+        GW = GW.reshape(M, n, r)
+        h = self.step
+        grads = []
+        for which in range(3):
+            gx = np.empty((M, n))
+            for j in range(n):
+                args = [q, qd, qdd]
+                up = [a.copy() for a in args]
+                dn = [a.copy() for a in args]
+                up[which][:, j] += h
+                dn[which][:, j] -= h
+                dY = (self._Y(*up) - self._Y(*dn)) / (2 * h)
+                gx[:, j] = (dY * GW).sum(axis=(1, 2))
+            grads.append(gx)
+        self._x = np.array(x, copy=True)
+        self._f = f
+        self._g = s.chain(self.t, *grads)
+
+
+# ---------------------------------------------------------------------------------------
+# The optimisation
+
+
+@dataclass
+class Excitation:
+    """The result of :func:`excite`.
+
+    t (N,), q, qd, qdd (N, n)   the rows written (s, rad, rad/s, rad/s^2)
+    q0 (n,), a, b (n, H)        the series' coefficients (see the module docstring)
+    f_base, harmonics           its base frequency (Hz) and number of harmonics
+    condition                   the regressor's condition number over the rows (as
+                                identify reports it, :func:`condition`)
+    start_condition             the same for the random start the optimisation began at
+    shape                       the regressor's :class:`Structure` (r = shape.rank)
+    limits                      the :class:`Limits` kept
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    q0: np.ndarray
+    a: np.ndarray
+    b: np.ndarray
+    f_base: float
+    harmonics: int
+    condition: float
+    start_condition: float
+    shape: Structure
+    limits: Limits
+
+
+def _peaks(series: Fourier, x, t):
+    """The true |q - q0| (largest on either side, as (above, below)), |qd|, |qdd| per
+    joint on the grid ``t``."""
+    q0 = series.coefficients(x)[0]
+    q, qd, qdd = series.evaluate(x, t)
+    dev = q - q0
+    return dev.max(axis=0), -dev.min(axis=0), np.abs(qd).max(axis=0), np.abs(qdd).max(axis=0)
+
+
+def random_start(series: Fourier, limits: Limits, rng, fill: float = 0.5):
+    """A random series inside the limits: normal coefficients, q0 mid-range, each joint's
+    amplitudes scaled so that its bounds reach ``fill`` of the limits."""
+    n, H = series.n, series.H
+    a = rng.normal(size=(n, H))
+    b = rng.normal(size=(n, H))
+    q0 = 0.5 * (limits.lower + limits.upper)
+    x = series.pack(q0, a, b)
+    q0, a, b = series.coefficients(x)  # the rest conditions
+    (bq, bv, ba), _ = series.bounds(series.pack(q0, a, b))
+    half = 0.5 * (limits.upper - limits.lower)
+    s = fill * np.minimum.reduce([half / bq, limits.qd / bv, limits.qdd / ba])
+    return series.pack(q0, a * s[:, None], b * s[:, None])
+
+
+def fit_inside(series: Fourier, x, t, limits: Limits):
+    """The series with each joint's amplitudes scaled down (q0 kept) as far as needed for
+    q, qd, qdd at ``t`` to be within the limits."""
+    q0, a, b = series.coefficients(x)
+    if not ((limits.lower < q0) & (q0 < limits.upper)).all():
+        q0 = np.clip(q0, limits.lower, limits.upper)
+        q0 = np.where((q0 <= limits.lower) | (q0 >= limits.upper),
+                      0.5 * (limits.lower + limits.upper), q0)
+    x = series.pack(q0, a, b)
+    for _ in range(5):
+        up, down, v, acc = _peaks(series, x, t)
+        keep = 1.0 - MARGIN
+        with np.errstate(divide="ignore", invalid="ignore"):
+            s = np.minimum.reduce([
+                np.where(up > 0, keep * (limits.upper - q0) / up, np.inf),
+                np.where(down > 0, keep * (q0 - limits.lower) / down, np.inf),
+                np.where(v > 0, keep * limits.qd / v, np.inf),
+                np.where(acc > 0, keep * limits.qdd / acc, np.inf)])
+        if (s >= 1).all():
+            return x
+        s = np.minimum(s, 1.0)
+        q0, a, b = series.coefficients(x)
+        x = series.pack(q0, a * s[:, None], b * s[:, None])
+    return x
+
+
+def excite(model: Model, *, harmonics: int = 5, f_base: float = 0.1,
+           duration: float | None = None, rate: float = 100.0, limits: Limits | None = None,
+           friction: bool = False, seed: int = 0, maxiter: int = 150) -> Excitation:
+    """An excitation trajectory for ``model`` (see the module docstring): ``harmonics``
+    harmonics of ``f_base`` Hz, ``duration`` seconds (default one period, 1 / f_base; the
+    series repeats) sampled at ``rate`` Hz (the rows t = 0, 1/rate, ... up to ``duration``),
+    inside ``limits`` (:func:`joint_limits`), optimised from the random start of ``seed``;
+    ``friction``: the regressor with the joint terms' columns (as ``identify --friction``).
+    Deterministic for a given seed."""
+    from ..kernel import regressor as reg  # noqa: F401  (the compiled core, loaded once)
+    from .table import refuse_floating
+
+    _scipy()
+    import scipy.optimize
+
+    refuse_floating(model, "excite")
+    if not (isinstance(harmonics, (int, np.integer)) and harmonics >= 2):
+        raise RneaError(f"--harmonics: expected a whole number >= 2 (the trajectory starts "
+                        f"at rest), got {harmonics!r}")
+    for flag, v in (("--base-frequency", f_base), ("--rate", rate)):
+        if not (math.isfinite(v) and v > 0):
+            raise RneaError(f"{flag}: expected a positive number, got {v!r}")
+    period = 1.0 / f_base
+    duration = period if duration is None else duration
+    if not (math.isfinite(duration) and duration > 0):
+        raise RneaError(f"--duration: expected a positive number of seconds, got {duration!r}")
+    rows = int(round(duration * rate)) + 1
+    if rows > 50_000_000:
+        raise RneaError(f"--duration {duration:g} s at --rate {rate:g} Hz is {rows} rows: "
+                        "too many")
+    if limits is None:
+        raise RneaError("excite needs the joint limits (see joint_limits)")
+    series = Fourier(model.n, int(harmonics), float(f_base))
+    rng = np.random.default_rng(seed)
+    shape = structure(model, friction, seed=seed)
+    span = min(duration, period)
+    t_opt = np.arange(SAMPLES) * (span / SAMPLES)
+    # The peaks are checked on a grid fine enough for the highest harmonic.
+    t_chk = np.linspace(0.0, span, max(40 * harmonics, 400))
+    obj = Objective(model, series, t_opt, shape, friction)
+    x0 = random_start(series, limits, rng)
+    t_all = np.arange(rows) / rate
+    q, qd, qdd = series.evaluate(x0, t_all)
+    start_cond = condition(model, q, qd, qdd, shape, friction)
+    x = x0
+    ratios = [np.ones(model.n)] * 3
+    for _ in range(ROUNDS):
+        def cons(x, ratios=ratios):
+            (bq, bv, ba), _ = series.bounds(x)
+            q0 = series.coefficients(x)[0]
+            return np.concatenate([
+                limits.upper - q0 - ratios[0] * bq, q0 - limits.lower - ratios[0] * bq,
+                limits.qd - ratios[1] * bv, limits.qdd - ratios[2] * ba])
+
+        def cons_jac(x, ratios=ratios):
+            _, (gq, gv, ga) = series.bounds(x)
+            e0 = np.zeros((model.n, series.size))
+            e0[np.arange(model.n), np.arange(model.n) * series.per] = 1.0
+            return np.vstack([-e0 - ratios[0][:, None] * gq, e0 - ratios[0][:, None] * gq,
+                              -ratios[1][:, None] * gv, -ratios[2][:, None] * ga])
+
+        res = scipy.optimize.minimize(
+            obj, x, jac=obj.gradient, method="SLSQP",
+            constraints=[{"type": "ineq", "fun": cons, "jac": cons_jac}],
+            options={"maxiter": maxiter, "ftol": 1e-7})
+        if np.isfinite(res.x).all():
+            x = res.x
+        (bq, bv, ba), _ = series.bounds(x)
+        up, down, v, acc = _peaks(series, x, t_chk)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratios = [np.clip(np.nan_to_num(p / bnd, nan=1.0), 0.05, 1.0)
+                      for p, bnd in ((np.maximum(up, down), bq), (v, bv), (acc, ba))]
+    x = fit_inside(series, x, t_all, limits)
+    q, qd, qdd = series.evaluate(x, t_all)
+    cond = condition(model, q, qd, qdd, shape, friction)
+    if not cond < start_cond:  # the optimiser found nothing better: keep the start
+        x = fit_inside(series, x0, t_all, limits)
+        q, qd, qdd = series.evaluate(x, t_all)
+        cond = condition(model, q, qd, qdd, shape, friction)
+    q0, a, b = series.coefficients(x)
+    return Excitation(t_all, q, qd, qdd, q0, a, b, float(f_base), int(harmonics), cond,
+                      start_cond, shape, limits)
+
+
+def write_excitation(result: Excitation, dest, precision: int | None = None):
+    """The rows as a table: t, q1..qn, qd1..qdn, qdd1..qddn (what ``rnea torques`` reads)."""
+    from ..io.outputs import OutputSet
+    from ..io.writer import TableWriter
+    from ..trajectory import trajectory_header
+
+    n = result.q.shape[1]
+    with OutputSet() as out:
+        w = out.add(TableWriter(dest, trajectory_header(n), precision))
+        w.write([result.t] + list(result.q.T) + list(result.qd.T) + list(result.qdd.T))
+
+
+__all__ = ["Excitation", "Fourier", "Limits", "Structure", "condition", "excite",
+           "fit_inside", "joint_limits", "random_start", "structure", "urdf_limits",
+           "write_excitation"]
