@@ -315,6 +315,13 @@ threads_option = click.option("--threads", type=click.IntRange(min=1), default=N
                               metavar="N", help="Threads for the kernel (default: all cores).")
 
 
+_BASE_VELOCITY = click.option(
+    "--base-velocity", type=click.Choice(["body", "mujoco"]), default=None,
+    expose_value=False, callback=_keep("rnea.table"),
+    help="Floating base: base_w*, base_v* (and base_d*) are the body twist in {b} and its "
+         "derivative (body, the default), or a MuJoCo free joint's qvel and qacc: linear "
+         "velocity of the base origin in the world, angular in the body (mujoco).")
+
 ignore_extra_option = click.option(
     "--ignore-extra", is_flag=True,
     help="Read a table with columns for joints past the robot's (q7 for 6 joints), which is "
@@ -325,7 +332,7 @@ def table_options(f):
     """The options of every table-in, table-out command (with :data:`UNITS_OPTIONS`)."""
     for option in reversed((output_option, columns_option, precision_option, allow_nan_option,
                             threads_option, ignore_extra_option) + UNITS_OPTIONS
-                           + (debug_option,)):
+                           + (_BASE_VELOCITY, debug_option)):
         f = option(f)
     return f
 

@@ -48,11 +48,6 @@ from .options import (
               help="With --derive: window in samples or seconds (0.02s); see `rnea derive`.")
 @click.option("--derive-order", type=click.IntRange(min=2), default=3, show_default=True,
               help="With --derive: savgol polynomial order.")
-@click.option("--base-velocity", type=click.Choice(["body", "mujoco"]), default="body",
-              show_default=True,
-              help="Floating base: base_w*, base_v* (and base_d*) are the body twist in {b} "
-                   "and its derivative (body), or a MuJoCo free joint's qvel and qacc: linear "
-                   "velocity of the base origin in the world, angular in the body (mujoco).")
 @click.option("--topic", default="/joint_states", show_default=True, metavar="TOPIC",
               help="A ROS bag as TRAJ (.bag, .mcap, .db3 or a ROS 2 bag directory): the "
                    "sensor_msgs/JointState topic read (as `rnea import-bag` does).")
@@ -61,7 +56,7 @@ from .options import (
 @table_options
 @handle_errors
 def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive,
-            derive_method, derive_window, derive_order, base_velocity, topic, ftip, loads,
+            derive_method, derive_window, derive_order, topic, ftip, loads,
             output, columns,
             precision, allow_nan, threads, ignore_extra, debug):
     """Joint torques tau1..taun for each row (q, qd, qdd) of TRAJ.
@@ -74,6 +69,7 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
     from rnea.jobs.torques import torques as run
 
     model = load_model(robot)
+    base_velocity = table_choices().base_velocity  # --base-velocity, as every table command
     derivation = None
     if derive:
         from rnea.jobs.differentiate import Derivation

@@ -65,6 +65,8 @@ class TableOptions:
     start <= t <= end, in seconds (after the ``time_unit`` conversion); they need a time
     column. ``every``: keep every K-th of those rows (the first, the K+1-th, ...). ``names``:
     "index" (tau1) or "joints" (tau_shoulder_pan_joint) for the per-joint output columns.
+    ``base_velocity``: how a floating base's velocity columns are meant, "body" or
+    "mujoco" (--base-velocity; see :func:`base_for`).
     """
 
     degrees: bool = False
@@ -73,6 +75,7 @@ class TableOptions:
     end: float | None = None
     every: int = 1
     names: str = "index"
+    base_velocity: str = "body"
 
     def __post_init__(self):
         if self.time_unit not in TIME_UNITS:
@@ -80,6 +83,9 @@ class TableOptions:
                             f"{self.time_unit!r}")
         if self.names not in NAMES:
             raise RneaError(f"--names: expected one of {', '.join(NAMES)}, got {self.names!r}")
+        if self.base_velocity not in BASE_VELOCITIES:
+            raise RneaError(f"--base-velocity: expected one of {', '.join(BASE_VELOCITIES)}, "
+                            f"got {self.base_velocity!r}")
         if not (isinstance(self.every, (int, np.integer)) and self.every >= 1):
             raise RneaError(f"--every: expected a whole number >= 1, got {self.every!r}")
         for flag, v in (("--start", self.start), ("--end", self.end)):
@@ -171,6 +177,15 @@ class InputTable:
         self.derive_hint = derive_hint
         #: A table given to the Python API (messages name its arguments, not flags).
         self.library = is_library_table(source)
+        velocity = self.options.base_velocity
+        if velocity != "body" and not model.floating:
+            raise RneaError(f"--base-velocity is for a floating base; {model.name} has a "
+                            "fixed one")
+        #: The pose is read only to turn MuJoCo's velocities into body ones.
+        self.pose_for_velocity = (velocity == "mujoco" and "base_pose" not in required
+                                  and any(g in required for g in ("base_twist", "base_dtwist")))
+        if self.pose_for_velocity:
+            required = tuple(required) + ("base_pose",)
         self.reader = TableReader(source, allow_nonfinite=allow_nonfinite)
         try:
             if self.reader.opensim:
@@ -510,11 +525,12 @@ def base_groups(model: Model, which=None) -> tuple:
 BASE_VELOCITIES = ("body", "mujoco")
 
 
-def base_for(table: InputTable, rows: Rows, velocity: str = "body"):
+def base_for(table: InputTable, rows: Rows, velocity: str | None = None):
     """The rows' :class:`rnea.BaseState` from the base columns (None for a fixed base); a
     quaternion whose norm is off 1 by more than 1e-6 is an error naming its line and row.
 
-    ``velocity`` "body": base_w*, base_v* are the body twist (w_b, v_b) in {b}, base_d* its
+    ``velocity`` (default the table's ``options.base_velocity``, --base-velocity)
+    "body": base_w*, base_v* are the body twist (w_b, v_b) in {b}, base_d* its
     derivative. "mujoco": they are a free joint's qvel and qacc, base_v* the velocity of
     {b}'s origin in the world and base_w* the angular velocity in {b}, base_dv*, base_dw*
     their time derivatives; converted (docs/tables.md): v_b = R^T v_s and
@@ -523,6 +539,8 @@ def base_for(table: InputTable, rows: Rows, velocity: str = "body"):
         return None
     from ..kernel.dynamics import BaseState
 
+    if velocity is None:
+        velocity = table.options.base_velocity
     pose = rows["base_pose"]
     if pose is None:  # a command that needs no pose (bias)
         return BaseState(None, rows["base_twist"], rows["base_dtwist"])
@@ -543,13 +561,15 @@ def base_for(table: InputTable, rows: Rows, velocity: str = "body"):
         R = quaternion_matrix(pose[:, 3:])
         w = twist[:, :3]
         v_b = np.einsum("nji,nj->ni", R, twist[:, 3:])
-        dv_b = np.einsum("nji,nj->ni", R, dtwist[:, 3:]) - np.cross(w, v_b)
+        if dtwist is not None:  # forward reads no base acceleration
+            dv_b = np.einsum("nji,nj->ni", R, dtwist[:, 3:]) - np.cross(w, v_b)
+            dtwist = np.concatenate([dtwist[:, :3], dv_b], axis=1)
         twist = np.concatenate([w, v_b], axis=1)
-        dtwist = np.concatenate([dtwist[:, :3], dv_b], axis=1)
     elif velocity != "body":
         raise RneaError(f"--base-velocity: expected one of {', '.join(BASE_VELOCITIES)}, "
                         f"got {velocity!r}")
-    return BaseState(pose, twist, dtwist)
+    # A pose read only for the conversion is not handed on (the command takes none).
+    return BaseState(None if table.pose_for_velocity else pose, twist, dtwist)
 
 
 def ftip_for(rows: Rows, ftip_const):
