@@ -43,7 +43,9 @@ def plot(table, output, links, quantities, select, robot, title, dpi, x, columns
     column per quantity, each titled with its unit.
     """
     from rnea.explain.plot import plot_table
+    from rnea.io.outputs import check_distinct_paths
 
+    check_distinct_paths([p for p in (table, robot) if p], [output])
     kinds = load_model(robot).kinds if robot else None
     fig = plot_table(table, output, links=links, quantities=quantities, select=select,
                      title=title, kinds=kinds, dpi=dpi, x=x, columns=column_map(columns))

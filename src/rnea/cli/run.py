@@ -53,10 +53,11 @@ def run(ctx, job, record, dry_run, debug):
     as NAME.job.yaml; `rnea run NAME.job.yaml` repeats the run (and names any input that
     has changed since).
     """
+    import os
     import shlex
 
     from rnea import __version__
-    from rnea.io.outputs import check_distinct_paths
+    from rnea.io.outputs import OutputSet, check_distinct_paths
     from rnea.jobs import jobfile
 
     from .main import COMMANDS
@@ -70,9 +71,14 @@ def run(ctx, job, record, dry_run, debug):
     params = [_param(p) for p in command.params]
     plan = jobfile.plan(spec, params)
     dest = jobfile.record_path(plan, spec, record)
+    # The job file is an input of the run: no output may replace it, but its record may
+    # (a resolved job run again refreshes itself).
+    own = dest is not None and _same(dest, spec.source)
+    check_distinct_paths([i for i in plan.inputs if i != spec.source]
+                         + ([] if own else [spec.source]), plan.outputs)
     if dest is not None:
-        own = [spec.source] if dest and _same(dest, spec.source) else []
-        check_distinct_paths([i for i in plan.inputs if i not in own], plan.outputs + [dest])
+        check_distinct_paths([i for i in plan.inputs if not own or i != spec.source],
+                             plan.outputs + [dest])
     for line in jobfile.changed_inputs(spec, plan):
         click.echo(f"rnea: warning: {line}", err=True)
     if dry_run:
@@ -90,17 +96,24 @@ def run(ctx, job, record, dry_run, debug):
         raise RneaError(f"rnea {spec.command}: {exc.format_message()}", spec.source,
                         _key_line(spec, plan, key)) from None
     code = 0
-    try:
-        with sub:
-            command.invoke(sub)
-    except SystemExit as exc:
-        code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
-        # Exit 3 (stats --check-limits) has written its outputs: record them too.
-        if code not in (0, 3):
-            raise
-    if text is not None:
-        jobfile.write_resolved(text, dest)
-    elif "output" in plan.values:
+    # One commit for the command's outputs and the record. The record's destination is
+    # staged (checked, its temporary file made) before the command runs, unless its
+    # directory is one the command makes (--out-dir).
+    with OutputSet() as outputs:
+        early = text is not None and os.path.isdir(os.path.dirname(os.path.abspath(dest)))
+        staged = outputs.path(dest) if early else None
+        try:
+            with sub:
+                command.invoke(sub)
+        except SystemExit as exc:
+            code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+            # Exit 3 (stats --check-limits) has written its outputs: record them too.
+            if code not in (0, 3):
+                raise
+        if text is not None:
+            with open(staged or outputs.path(dest), "w", encoding="utf-8") as f:
+                f.write(text)
+    if text is None and "output" in plan.values:
         click.echo("rnea: note: the output went to stdout or a device: no resolved job "
                    "written (--record FILE writes one)", err=True)
     if code:

@@ -62,7 +62,7 @@ def stats(table, robot, trajectory, output, intervals, check_limits, allow_nan, 
 
     model = load_model(robot) if robot is not None else None
     outs = [p for p in (output, intervals) if p not in (None, "-")]
-    check_distinct_paths([p for p in (table, trajectory) if p], outs)
+    check_distinct_paths([p for p in (table, trajectory, robot) if p], outs)
     if intervals == "-":
         fail("--intervals needs a file name")
     result = job.stats(table, model=model, trajectory=trajectory,

@@ -1,7 +1,16 @@
 """Atomic, all-or-nothing outputs: a file appears whole or not at all, and the outputs of
-a run (torques plus dumps, say) are put in place together (:class:`OutputSet`) or none.
+a run (torques plus dumps, a robot plus its report, a job's outputs plus its record) are put
+in place together (:class:`OutputSet`) or none.
 
-Also the checks that no output overwrites an input nor another output of the same run.
+Every command's files go through an :class:`OutputSet`; the rules it keeps:
+
+- A regular file (or a new name) is written to a temporary file beside it
+  (``.rnea-XXXX.part``) and renamed over it at the commit; messages name the user's path,
+  never the temporary one.
+- An existing output that is not a regular file (a device such as ``/dev/null``, a FIFO, a
+  socket) is written to in place, never renamed over (root would replace the device).
+- No output may be an input (:func:`check_distinct_paths`): stdin's file, a bag directory's
+  files, the files a robot model pulls in are inputs too.
 """
 
 from __future__ import annotations
@@ -13,6 +22,7 @@ import os
 import stat
 import sys
 import tempfile
+import threading
 from pathlib import Path
 
 from ..errors import RneaError
@@ -21,30 +31,14 @@ from .reader import shown
 
 @contextlib.contextmanager
 def atomic_path(dest, suffix: str = ".part"):
-    """A temporary path beside ``dest``, renamed to ``dest`` when the block succeeds.
+    """A path to write ``dest`` through (see :meth:`OutputSet.path`), put in place when the
+    block succeeds: a one-file :class:`OutputSet`.
 
     For outputs written whole by another library (a figure, a YAML text); a failure or an
     interrupt removes the temporary file and leaves an existing ``dest`` untouched.
     """
-    dest = str(dest)
-    target = os.path.realpath(dest)
-    check_destination(dest, target)
-    fd, tmp = tempfile.mkstemp(prefix=".rnea-", suffix=suffix, dir=os.path.dirname(target))
-    os.close(fd)
-    try:
-        yield tmp
-        check_destination(dest, target)
-        try:
-            installed = install(tmp, target)
-        except OSError as exc:
-            raise OSError(exc.errno, exc.strerror, dest) from None
-        installed.done()
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+    with OutputSet() as out:
+        yield out.path(dest, suffix)
 
 
 def check_destination(dest: str, target: str):
@@ -55,6 +49,25 @@ def check_destination(dest: str, target: str):
         raise RneaError(f"output directory does not exist: {shown(directory)}", dest)
     if os.path.isdir(target):
         raise RneaError("is a directory, expected an output file name", dest)
+
+
+def is_special(path) -> bool:
+    """``path`` exists and is neither a regular file nor a directory (a device, a FIFO, a
+    socket): an output there is written in place."""
+    try:
+        mode = os.stat(path).st_mode
+    except (OSError, ValueError):
+        return False
+    return not stat.S_ISREG(mode) and not stat.S_ISDIR(mode)
+
+
+def temporary(dest: str, target: str, suffix: str = ".part") -> tuple[int, str]:
+    """(fd, path) of a new temporary file beside ``target`` for the output ``dest``; an
+    error names ``dest`` (a read-only directory, say), not the temporary name."""
+    try:
+        return tempfile.mkstemp(prefix=".rnea-", suffix=suffix, dir=os.path.dirname(target))
+    except OSError as exc:
+        raise OSError(exc.errno, exc.strerror, dest) from None
 
 
 class Installed:
@@ -112,6 +125,24 @@ def install(tmp: str, target: str) -> Installed:
     return Installed(target, aside, False) if aside else Installed(None, None, None)
 
 
+def install_temporary(tmp: str | None, target: str, dest: str) -> Installed:
+    """:func:`install` the finished temporary file ``tmp`` of the output ``dest``; on a
+    failure ``tmp`` is removed and the error names ``dest``. No ``tmp`` (an output written
+    in place): nothing to do."""
+    if not tmp:
+        return Installed(None, None, None)
+    try:
+        return install(tmp, target)
+    except OSError as exc:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise OSError(exc.errno, exc.strerror, dest) from None
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
 _RENAME_EXCHANGE = 2
 
 
@@ -152,21 +183,120 @@ def _umask() -> int:
     return mask
 
 
+class _Staged:
+    """A file output written whole by the caller, through :attr:`path` (see
+    :meth:`OutputSet.path`); the same interface as a :class:`rnea.io.writer.TableWriter`
+    for the commit."""
+
+    memory = None
+
+    def __init__(self, dest, suffix: str = ".part"):
+        self.dest = str(dest)
+        self.target = os.path.realpath(self.dest)
+        check_destination(self.dest, self.target)
+        #: Written in place (see :func:`is_special`).
+        self.device = is_special(self.dest)
+        self._tmp = None
+        if self.device:
+            self.path = self.dest
+        else:
+            fd, self._tmp = temporary(self.dest, self.target, suffix)
+            os.close(fd)
+            self.path = self._tmp
+
+    def flush(self, background: bool = False):
+        pass
+
+    def finish(self):
+        pass
+
+    def install(self) -> Installed:
+        tmp, self._tmp = self._tmp, None
+        return install_temporary(tmp, self.target, self.dest)
+
+    def abort(self):
+        tmp, self._tmp = self._tmp, None
+        if tmp:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+
+
+_local = threading.local()
+
+
+def _open_sets() -> list:
+    """The OutputSets open in this thread, innermost last (None: a :func:`separate` mark)."""
+    if not hasattr(_local, "sets"):
+        _local.sets = []
+    return _local.sets
+
+
+@contextlib.contextmanager
+def separate():
+    """OutputSets made inside commit on their own, not with an enclosing one (a batch puts
+    each file in place as it is done)."""
+    sets = _open_sets()
+    sets.append(None)
+    try:
+        yield
+    finally:
+        sets.pop()
+
+
 class OutputSet:
-    """Several writers that succeed or fail together (torques plus dumps, say)."""
+    """The files of a run, put in place together, or none of them.
+
+    Usage::
+
+        with OutputSet() as out:
+            w = out.add(TableWriter(dest, header))  # a table written in batches
+            p = out.path(figure, ".png")            # a file written whole by a library
+            fig.savefig(p)
+            out.text(report, text)                  # a text file
+        # here every file is complete and in place; on an exception none is, and every
+        # temporary file is gone
+
+    ``path``/``text``/``add`` check the destination at once (its directory exists, it is
+    not a directory) and create the temporary file beside it, so a bad destination fails
+    before any work. Leaving the block writes everything out (a full disk shows here), then
+    renames every temporary file over its destination; a rename that fails takes back the
+    ones before it. A destination that is a device, FIFO or socket is written in place
+    (:func:`is_special`). Errors name the user's paths, never the temporary names.
+
+    An OutputSet entered inside another (``rnea run`` around a command, say) does not
+    commit on its own: its finished files join the enclosing set and go in place with its
+    (one commit for every output of the run), unless :func:`separate` is in force. Check
+    that no output is an input with :func:`check_distinct_paths` first.
+    """
 
     def __init__(self):
-        self.writers: list = []  # of rnea.io.writer.TableWriter
+        self.writers: list = []  # of rnea.io.writer.TableWriter, or _Staged
 
     def add(self, writer):
         """Add ``writer`` (a :class:`rnea.io.writer.TableWriter`) to the set; returns it."""
         self.writers.append(writer)
         return writer
 
+    def path(self, dest, suffix: str = ".part") -> str:
+        """The path to write the output ``dest`` to, whole: a new temporary file beside it
+        (named ``.rnea-XXXX{suffix}``; the suffix matters to libraries that choose the
+        format by the name), or ``dest`` itself if it is a device or FIFO."""
+        return self.add(_Staged(dest, suffix)).path
+
+    def text(self, dest, text: str):
+        """The output ``dest`` with the content ``text`` (UTF-8)."""
+        with open(self.path(dest), "w", encoding="utf-8") as f:
+            f.write(text)
+
     def __enter__(self):
+        _open_sets().append(self)
         return self
 
     def __exit__(self, exc_type, exc, tb):
+        sets = _open_sets()
+        if sets and sets[-1] is self:
+            sets.pop()
+        parent = sets[-1] if sets else None
         if exc_type is None:
             try:
                 # Every file complete first (a full disk shows here), then all renamed. The
@@ -176,19 +306,37 @@ class OutputSet:
                         w.flush(background=True)
                 for w in self.writers:
                     w.finish()
+                if parent is not None:
+                    parent.writers.extend(self.writers)
+                    return False
                 self._commit()
             except BrokenPipeError:
                 self._abort()
                 self._pipe_closed()
                 raise
-            except BaseException:
+            except BaseException as failure:
                 self._abort()
+                self._renamed(failure)
                 raise
         else:
             self._abort()
             if issubclass(exc_type, BrokenPipeError):
                 self._pipe_closed()
+            self._renamed(exc)
         return False
+
+    def _renamed(self, exc):
+        """``exc`` again naming the user's path where it names a temporary file."""
+        if not isinstance(exc, OSError) or isinstance(exc, BrokenPipeError):
+            return
+        for w in self.writers:
+            tmp = getattr(w, "path", None) if isinstance(w, _Staged) else None
+            if not tmp or tmp == w.dest:
+                continue
+            if exc.filename == tmp:
+                raise OSError(exc.errno, exc.strerror, w.dest) from None
+            if tmp in str(exc):
+                raise OSError(str(exc).replace(tmp, w.dest)) from None
 
     def _commit(self):
         """All outputs in place, or none: every destination is checked before the first
@@ -209,7 +357,8 @@ class OutputSet:
 
     def _abort(self):
         for w in self.writers:
-            w.abort()
+            with contextlib.suppress(Exception):
+                w.abort()
 
     def _pipe_closed(self):
         """stdout's reader went away: the file outputs requested are not silently left
@@ -231,29 +380,86 @@ def file_identity(path):
         return ("path", os.path.realpath(path))
 
 
-def _is_device(path) -> bool:
+def stdin_identity():
+    """The identity (:func:`file_identity`) of the regular file stdin is redirected from
+    (``< file``), or None (a terminal, a pipe, no stdin)."""
     try:
-        return not stat.S_ISREG(os.stat(path).st_mode) and not stat.S_ISDIR(
-            os.stat(path).st_mode)
-    except OSError:
-        return False
+        st = os.fstat(sys.stdin.fileno())
+    except (AttributeError, OSError, ValueError):
+        return None
+    return ("inode", st.st_dev, st.st_ino) if stat.S_ISREG(st.st_mode) else None
+
+
+def input_files(path) -> list[str]:
+    """``path`` and every file it pulls in (an MJCF's included files and meshes, a URDF's
+    meshes): all are inputs. A bag directory stands for every file in it."""
+    p = str(path)
+    out = [p]
+    low = p.lower()
+    try:
+        if low.endswith(".xml") and os.path.isfile(p):
+            from ..model.mjcf import referenced_files
+
+            out += referenced_files(p)
+        elif low.endswith(".urdf") and os.path.isfile(p):
+            from ..model.urdf import referenced_files
+
+            out += referenced_files(p)
+    except (ImportError, AttributeError):  # an importer without the listing
+        pass
+    except Exception:  # a file that does not parse: its own error comes when it is read
+        pass
+    return out
+
+
+def _inside(path: str, directory: str) -> bool:
+    real, d = os.path.realpath(path), os.path.realpath(directory)
+    return real != d and os.path.commonpath([real, d]) == d
 
 
 def check_distinct_paths(inputs, outputs):
     """No output may overwrite an input, and no two outputs of a run may be the same file
-    (both compared as files, see :func:`file_identity`). Devices such as /dev/null may
-    take several outputs."""
-    real_in = {file_identity(p): p for p in inputs if str(p) != "-"}
+    (both compared as files, see :func:`file_identity`).
+
+    Inputs include stdin's file (``-`` redirected from a file), every file a model pulls in
+    (:func:`input_files`) and, for a ROS 2 bag directory, every file in it (an output may
+    not go inside it). An output that is a device or FIFO (/dev/null) is written in place:
+    it replaces no file, and may take several outputs."""
+    from .reader import is_bag
+
+    real_in, bag_dirs = {}, []
+    for p in inputs:
+        if p is None:
+            continue
+        if str(p) == "-":
+            key = stdin_identity()
+            if key is not None:
+                real_in[key] = ("<stdin>", None)
+            continue
+        for f in input_files(p):
+            if os.path.isdir(f):
+                if is_bag(f):
+                    bag_dirs.append(f)
+                continue
+            real_in.setdefault(file_identity(f), (f, None if f == str(p) else str(p)))
     seen = {}
     for out in outputs:
-        if str(out) == "-":
+        if out is None or str(out) == "-" or is_special(out):
             continue
         key = file_identity(out)
         if key in real_in:
-            raise RneaError("output path is the same as the input file; "
-                            "choose another output name", shown(out))
-        if _is_device(out):
-            continue
+            name, model = real_in[key]
+            what = ("stdin's file" if name == "<stdin>" else
+                    f"{shown(name)}, which {shown(model)} pulls in" if model else
+                    shown(name) if os.path.realpath(name) != os.path.realpath(out) else None)
+            raise RneaError("output path is the same as the input file"
+                            + (f" ({what})" if what else "")
+                            + "; choose another output name", shown(out))
+        for d in bag_dirs:
+            if _inside(str(out), d):
+                raise RneaError(f"output inside the input bag directory {shown(d)} (every "
+                                "file in it is part of the bag); choose another output name",
+                                shown(out))
         if key in seen:
             also = "" if str(seen[key]) == str(out) else f" (also named {shown(seen[key])})"
             raise RneaError(f"two outputs of the run would be this one file{also}; choose "

@@ -12,8 +12,6 @@ import contextlib
 import gzip
 import os
 import re
-import stat
-import tempfile
 
 import numpy as np
 
@@ -126,8 +124,7 @@ class TableWriter:
             outputs.check_destination(self.dest, self.target)
         #: An existing device or pipe (/dev/null, a FIFO): written in place, as it can't
         #: be replaced by a file (root could, and /dev/null would be a file after).
-        self.device = (self.dest != "-" and self.memory is None and os.path.exists(self.dest)
-                       and not stat.S_ISREG(os.stat(self.dest).st_mode))
+        self.device = self.dest != "-" and self.memory is None and outputs.is_special(self.dest)
 
     def _open(self, columns):
         if self.dest == "-":
@@ -136,8 +133,7 @@ class TableWriter:
             if self.device:
                 sink = open(self.dest, "wb")
             else:
-                fd, self._tmp = tempfile.mkstemp(
-                    prefix=".rnea-", suffix=".part", dir=os.path.dirname(self.target))
+                fd, self._tmp = outputs.temporary(self.dest, self.target)
                 sink = os.fdopen(fd, "wb")
             self._sinks.append(sink)
             if self.gzip:
@@ -329,18 +325,7 @@ class TableWriter:
         """Put the finished temporary file in place; the returned record can take it back
         (the old file is kept aside until :meth:`rnea.io.outputs.Installed.done`)."""
         tmp, self._tmp = self._tmp, None
-        if not tmp:
-            return outputs.Installed(None, None, None)
-        try:
-            return outputs.install(tmp, self.target)
-        except OSError as exc:
-            with contextlib.suppress(OSError):
-                os.unlink(tmp)
-            raise OSError(exc.errno, exc.strerror, self.dest) from None
-        except BaseException:
-            with contextlib.suppress(OSError):
-                os.unlink(tmp)
-            raise
+        return outputs.install_temporary(tmp, self.target, self.dest)
 
     def abort(self):
         self._pending = []

@@ -5,9 +5,13 @@ cluster through :mod:`rnea.jobs.dask`.
 
 from __future__ import annotations
 
+import contextlib
 import os
+import shutil
+import signal
 from dataclasses import replace
 
+from ..io.outputs import separate
 from ..kernel.core import cores
 from .dask import run_dask
 from .plan import (
@@ -25,6 +29,25 @@ from .plan import (
 )
 from .split import Part, join_parts, run_part, split, splittable
 
+#: A worker process is working on a file (its signal handler cleans up, then exits).
+_busy = False
+
+
+def _worker_signal(signum, frame):
+    """A worker told to stop (by the calling process, see :func:`_stop_workers`): the
+    file in hand, if any, is abandoned through its clean-up (temporary files removed,
+    nothing put in place), then the worker exits."""
+    for s in _STOP_SIGNALS:
+        signal.signal(s, signal.SIG_IGN)  # a second signal must not cut the clean-up short
+    if not _busy:
+        os._exit(128 + signum)
+    from ..errors import Terminated
+
+    raise Terminated(signum)
+
+
+_STOP_SIGNALS = tuple(getattr(signal, n) for n in ("SIGTERM", "SIGHUP") if hasattr(signal, n))
+
 
 def _worker_init(threads: int):
     # The parsers and the formatter have threads of their own; share the cores out, as
@@ -35,6 +58,12 @@ def _worker_init(threads: int):
 
     pyarrow.set_cpu_count(threads)
     core.THREADS = threads
+    # Ctrl-C reaches the whole process group: the calling process alone handles it and
+    # stops the workers (a worker leaving on its own would break the pool, which then
+    # kills the others by SIGTERM in the middle of their clean-up).
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    for s in _STOP_SIGNALS:
+        signal.signal(s, _worker_signal)
 
 
 def _task(robot, options, unit):
@@ -43,12 +72,28 @@ def _task(robot, options, unit):
 
 
 def _pool_task(robot, options, unit):
+    global _busy
+    _busy = True
     try:
         return _task(robot, options, unit)
-    except KeyboardInterrupt:
-        # Ctrl-C reaches the whole process group. The file in hand has been cleaned up on
-        # the way here; leave, rather than let the pool hand this worker the next file.
-        os._exit(130)
+    except KeyboardInterrupt as exc:
+        # Stopped: the file in hand has been cleaned up on the way here; leave, rather
+        # than let the pool hand this worker the next file.
+        os._exit(128 + getattr(exc, "signum", signal.SIGINT))
+    finally:
+        _busy = False
+
+
+def _stop_workers(pool):
+    """Tell every worker of ``pool`` to stop at once (SIGTERM: each abandons its file,
+    removing its temporary files, and exits), then wait for them."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    for p in processes:
+        with contextlib.suppress(OSError, ValueError, AttributeError):
+            p.terminate()
+    for p in processes:
+        with contextlib.suppress(OSError, ValueError, AttributeError, AssertionError):
+            p.join()
 
 
 class _Joiner:
@@ -106,7 +151,8 @@ def _run_pool(robot, options, units, jobs, threads, report):
                     r = joiner.add(u, result)
                     if r is not None:
                         report(r)
-            except BaseException:  # Ctrl-C: start no more files
+            except BaseException:  # Ctrl-C, SIGTERM: stop every file now, commit none
+                _stop_workers(pool)
                 pool.shutdown(wait=True, cancel_futures=True)
                 raise
         pending = died
@@ -162,20 +208,33 @@ def run(robot, inputs, out_dir, *, dump_dir=None, options: Options | None = None
     for job in todo:
         parts = split(job, split_bytes) if splittable(job, split_bytes, options) else []
         units += parts if len(parts) > 1 else [job]
-    if units:
-        if scheduler is not None:
-            if options.threads is None:
-                options = replace(options, threads=1)
-            run_dask(robot, options, units, scheduler, report, connect_timeout)
-        else:
-            jobs = max(1, min(jobs or cores(), len(units)))
-            if jobs == 1:
-                _run_serial(robot, options, units, report)
-            else:
-                threads = options.threads or max(1, cores() // jobs)
-                _run_pool(robot, replace(options, threads=threads), units, jobs, threads,
-                          report)
+    # Each file is put in place as it is done, on its own (not with an enclosing
+    # OutputSet: a failed file leaves the others).
+    with separate():
+        try:
+            _run_units(robot, options, units, jobs, scheduler, connect_timeout, report)
+        except BaseException:
+            # Interrupted: the parts' staged results go too.
+            for stage in {u.stage for u in units if isinstance(u, Part)}:
+                shutil.rmtree(stage, ignore_errors=True)
+            raise
     return Summary([results[j] for j in jobs_list])
+
+
+def _run_units(robot, options, units, jobs, scheduler, connect_timeout, report):
+    if not units:
+        return
+    if scheduler is not None:
+        if options.threads is None:
+            options = replace(options, threads=1)
+        run_dask(robot, options, units, scheduler, report, connect_timeout)
+        return
+    jobs = max(1, min(jobs or cores(), len(units)))
+    if jobs == 1:
+        _run_serial(robot, options, units, report)
+    else:
+        threads = options.threads or max(1, cores() // jobs)
+        _run_pool(robot, replace(options, threads=threads), units, jobs, threads, report)
 
 
 __all__ = ["Job", "Options", "Result", "Robot", "Summary", "run"]

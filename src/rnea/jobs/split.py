@@ -161,41 +161,18 @@ def join_parts(parts: list[Part], results: list[Result]) -> Result:
             for f in sorted(os.listdir(parts[0].dump_dir)):
                 pieces[os.path.join(job.dump_dir, f)] = [os.path.join(p.dump_dir, f)
                                                          for p in parts]
-        staged = {}
-        try:
+        from ..io.outputs import OutputSet
+
+        # All of the job's outputs or none (see rnea.io.outputs.OutputSet).
+        with OutputSet() as out:
             for target, files in pieces.items():
-                fd, tmp = tempfile.mkstemp(prefix=".rnea-", suffix=".part",
-                                           dir=os.path.dirname(target))
-                staged[target] = tmp
-                with os.fdopen(fd, "wb") as out:
+                with open(out.path(target), "wb") as dest:
                     for i, name in enumerate(files):
                         with open(name, "rb") as f:
                             header = f.readline()
                             if i == 0:
-                                out.write(header)
-                            shutil.copyfileobj(f, out, 16 << 20)
-            from ..io.outputs import check_destination, install
-
-            # All of the job's outputs or none: each checked first, undone on a failure.
-            for target in staged:
-                check_destination(target, target)
-            done = []
-            try:
-                for target, tmp in staged.items():
-                    done.append(install(tmp, target))
-            except BaseException:
-                for d in reversed(done):
-                    d.undo()
-                raise
-            staged.clear()
-            for d in done:
-                d.done()
-        finally:
-            for tmp in staged.values():
-                try:
-                    os.unlink(tmp)
-                except OSError:
-                    pass
+                                dest.write(header)
+                            shutil.copyfileobj(f, dest, 16 << 20)
         return Result(job, sum(r.rows for r in results), residual=_joined_residual(results))
     except Exception as exc:
         return Result(job, error=message(exc, job))

@@ -5,8 +5,24 @@
 
 from __future__ import annotations
 
+import os
+import stat
+
 from ..errors import RobotError
 from .model import MAX_ROBOT_BYTES
+
+#: The text of each pipe read (a robot given as ``<(...)``), by (device, inode): a pipe
+#: can be read once, and the command may load the robot twice (to check it, then for its
+#: workers).
+_pipes: dict = {}
+
+
+def _pipe(path):
+    try:
+        st = os.stat(path)
+    except (OSError, ValueError):
+        return None
+    return (st.st_dev, st.st_ino) if stat.S_ISFIFO(st.st_mode) else None
 
 
 def xml_root(text: str) -> str | None:
@@ -39,7 +55,18 @@ def xml_root(text: str) -> str | None:
 
 
 def read_text(path, source: str, what: str = "robot") -> str:
-    """The UTF-8 text of a robot (or URDF) file, read errors as one-line RobotError."""
+    """The UTF-8 text of a robot (or URDF) file, read errors as one-line RobotError; a
+    pipe's text is read once (the same text again after)."""
+    pipe = _pipe(path)
+    if pipe is not None and pipe in _pipes:
+        return _pipes[pipe]
+    text = _read_text(path, source, what)
+    if pipe is not None:
+        _pipes[pipe] = text
+    return text
+
+
+def _read_text(path, source: str, what: str) -> str:
     try:
         with open(path, "rb") as f:
             # One byte over the limit is enough to refuse, without reading a huge file.

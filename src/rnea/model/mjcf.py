@@ -262,4 +262,42 @@ def is_mjcf(text: str) -> bool:
     return xml_root(text) == "mujoco"
 
 
+def referenced_files(path) -> list[str]:
+    """The files the MJCF ``path`` pulls in: ``<include>``d files (recursively) and the
+    ``file`` of its meshes, height fields, skins and textures, as MuJoCo resolves them
+    (relative to the main file's directory; assets under ``meshdir``, ``texturedir`` or
+    ``assetdir``). Inputs of a command, like ``path`` itself."""
+    import os
+    import xml.etree.ElementTree as ET
+
+    top = os.path.dirname(os.path.abspath(path))
+    found, todo, dirs = [], [os.path.abspath(path)], {}
+    while todo and len(found) < 10000:
+        name = todo.pop()
+        try:
+            root = ET.parse(name).getroot()
+        except (OSError, ET.ParseError):
+            continue
+        for el in root.iter("compiler"):
+            for key in ("assetdir", "meshdir", "texturedir"):
+                if el.get(key) is not None:
+                    dirs[key] = el.get(key)
+        for el in root.iter():
+            f = el.get("file")
+            if not f:
+                continue
+            if el.tag == "include":
+                p = os.path.join(top, f)
+                if not os.path.exists(p):
+                    p = os.path.join(os.path.dirname(name), f)
+                if p not in found:
+                    found.append(p)
+                    todo.append(p)
+                continue
+            sub = dirs.get("texturedir" if el.tag == "texture" else "meshdir",
+                           dirs.get("assetdir", ""))
+            found.append(os.path.join(top, sub, f))
+    return list(dict.fromkeys(found))
+
+
 __all__ = ["import_mjcf", "is_mjcf", "model_from_mjcf"]

@@ -1,0 +1,342 @@
+"""Outputs never destroy what is not theirs, on every command: a device or FIFO at an
+output path is written in place (never replaced by a file), no output may be an input
+(stdin's file, a bag directory's files, the files a model pulls in, the job file), every
+output of a run is one commit (``rnea run --record`` included), an interrupted batch
+commits nothing unfinished and leaves no temporary file, and messages name the user's
+path, never a temporary one.
+"""
+
+from __future__ import annotations
+
+import errno
+import os
+import signal
+import stat
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import invoke, snapshot, write_trajectory
+
+import rnea
+from rnea.io import outputs
+
+RUN = [sys.executable, "-c", "from rnea.cli.main import main; main()"]
+DATA = Path(__file__).resolve().parent / "data"
+URDF = DATA / "urdf" / "double_pendulum.urdf"
+PLANAR = rnea.load_robot("planar-2r")
+
+
+def temporaries(root) -> list[str]:
+    return [os.path.join(d, f) for d, _, files in os.walk(root) for f in files
+            if f.startswith(".rnea-") or f.startswith("rnea-part-")]
+
+
+def ok(args):
+    r = invoke([str(a) for a in args])
+    assert r.exit_code == 0, r.output
+    return r
+
+
+def measured(path="log.csv", rows=300, seed=0):
+    """A planar-2r log: t, q, qd, qdd and its exact torques as tau_meas (identify's input),
+    and the torques table tau.csv (stats' and plot's)."""
+    rng = np.random.default_rng(seed)
+    q, qd, qdd = (rng.uniform(-2, 2, (rows, 2)) for _ in range(3))
+    t = np.arange(rows) * 0.01
+    tau = rnea.inverse_dynamics(PLANAR, q, qd, qdd)
+    header = ["t", "q1", "q2", "qd1", "qd2", "qdd1", "qdd2", "tau_meas1", "tau_meas2"]
+    np.savetxt(path, np.column_stack([t, q, qd, qdd, tau]), delimiter=",",
+               header=",".join(header), comments="")
+    np.savetxt("tau.csv", np.column_stack([t, tau, qd]), delimiter=",",
+               header="t,tau1,tau2,qd1,qd2", comments="")
+    return path
+
+
+MJCF = """<mujoco model="one">
+  <include file="arm.xml"/>
+</mujoco>
+"""
+MJCF_ARM = """<mujocoinclude>
+  <worldbody>
+    <body name="l1">
+      <joint name="j1" type="hinge" axis="0 1 0"/>
+      <geom type="capsule" fromto="0 0 0 0.5 0 0" size="0.05" mass="1"/>
+    </body>
+  </worldbody>
+</mujocoinclude>
+"""
+
+
+def setup_inputs():
+    """Every command's inputs in the current directory; returns nothing."""
+    measured()
+    Path("main.xml").write_text(MJCF)
+    Path("arm.xml").write_text(MJCF_ARM)
+    Path("job.yaml").write_text("command: torques\nrobot: planar-2r\ninput: log.csv\n"
+                                "output: out.csv\n")
+
+
+#: (command line with {out} for the output, the output's extension). Every command that
+#: writes a file.
+WRITERS = [
+    (["import-urdf", str(URDF), "-o", "{out}"], "yaml"),
+    (["import-mjcf", "main.xml", "-o", "{out}"], "yaml"),
+    (["identify", "planar-2r", "log.csv", "-o", "{out}"], "yaml"),
+    (["identify", "planar-2r", "log.csv", "-o", "id.yaml", "--report", "{out}"], "txt"),
+    (["stats", "tau.csv", "-o", "{out}"], "csv"),
+    (["stats", "tau.csv", "--intervals", "{out}"], "csv"),
+    (["plot", "tau.csv", "-o", "{out}"], "png"),
+    (["run", "job.yaml", "--record", "{out}"], "yaml"),
+    (["torques", "planar-2r", "log.csv", "-o", "{out}"], "csv"),
+]
+IDS = [" ".join(a[:1] + [x for x in a if x.startswith("-") and x != "-o"])
+       for a, _ in WRITERS]
+
+
+@pytest.mark.skipif(os.geteuid() != 0, reason="mknod needs root")
+@pytest.mark.parametrize("args, ext", WRITERS, ids=IDS)
+def test_a_device_at_an_output_path_stays_a_device(workdir, args, ext):
+    setup_inputs()
+    os.mkdir("x")
+    dev = f"x/null.{ext}"
+    os.mknod(dev, 0o666 | stat.S_IFCHR, os.makedev(1, 3))  # a /dev/null of our own
+    ok([a.replace("{out}", dev) for a in args])
+    assert stat.S_ISCHR(os.stat(dev).st_mode), "the device was replaced by a file"
+    assert os.listdir("x") == [f"null.{ext}"]
+
+
+SENTINEL = b"\0rnea-test-end\0"
+
+
+def drain(path):
+    """Read the FIFO ``path`` in a thread; returns a function that ends the reading and
+    gives the bytes read. The FIFO is held open for reading and writing here, so a writer
+    never blocks on the open and the end is our own sentinel, not a timeout."""
+    fd = os.open(path, os.O_RDWR)
+    got = []
+
+    def read():
+        buf = b""
+        while not buf.endswith(SENTINEL):
+            buf += os.read(fd, 1 << 16)
+        got.append(buf[:-len(SENTINEL)])
+
+    th = threading.Thread(target=read, daemon=True)
+    th.start()
+
+    def finish() -> bytes:
+        os.write(fd, SENTINEL)
+        th.join()
+        os.close(fd)
+        return got[0]
+
+    return finish
+
+
+@pytest.mark.parametrize("args, ext", [WRITERS[0], WRITERS[3], WRITERS[5], WRITERS[7]],
+                         ids=[IDS[0], IDS[3], IDS[5], IDS[7]])
+def test_a_fifo_at_an_output_path_is_written_in_place(workdir, args, ext):
+    setup_inputs()
+    fifo = f"pipe.{ext}"
+    os.mkfifo(fifo)
+    finish = drain(fifo)
+    ok([a.replace("{out}", fifo) for a in args])
+    data = finish()
+    assert stat.S_ISFIFO(os.stat(fifo).st_mode), "the FIFO was replaced by a file"
+    assert len(data) > 10
+    assert temporaries(workdir) == []
+
+
+# ---------------------------------------------------------------------------------------
+# No output is an input
+
+
+def test_an_output_inside_an_input_bag_directory_is_refused(fails):
+    pytest.importorskip("rosbags")
+    from test_bags import messages, truth, write_bag
+
+    bag = str(write_bag("run_mcap", messages(*truth(), messy=False), "mcap"))
+    for out in (f"{bag}/metadata.yaml", f"{bag}/x.mcap", f"{bag}/new.csv"):
+        fails(["import-bag", bag, "--robot", "ur5", "-o", out], out, "bag directory")
+    fails(["torques", "ur5", bag, "--derive", "-o", f"{bag}/x.db3"], "x.db3", "bag directory")
+    mcap = next(Path(bag).glob("*.mcap"))
+    fails(["import-bag", bag, "--robot", "ur5", "-o", str(mcap)], mcap.name)
+
+
+def test_a_job_cannot_write_over_its_own_job_file(fails):
+    measured()
+    Path("j.yaml").write_text("command: torques\nrobot: planar-2r\ninput: log.csv\n"
+                              "output: j.yaml\n")
+    fails(["run", "j.yaml"], "j.yaml", "input")
+    Path("k.yaml").write_text("command: stats\ninput: tau.csv\nintervals: k.yaml\n")
+    fails(["run", "k.yaml"], "k.yaml", "input")
+    # The record may not be another output either.
+    Path("r.yaml").write_text("command: torques\nrobot: planar-2r\ninput: log.csv\n"
+                              "output: out.csv\n")
+    fails(["run", "r.yaml", "--record", "out.csv"], "out.csv")
+
+
+def test_stdin_redirected_from_the_output_file_is_refused(workdir):
+    measured()
+    before = Path("log.csv").read_bytes()
+    for args in (["torques", "planar-2r", "-", "-o", "log.csv"],
+                 ["stats", "-", "-o", "log.csv"]):
+        with open("log.csv", "rb") as f:
+            p = subprocess.run(RUN + args, stdin=f, capture_output=True, timeout=120)
+        err = p.stderr.decode().splitlines()
+        assert p.returncode == 1 and len(err) == 1, err
+        assert err[0].startswith("rnea: error: log.csv: output path is the same as the "
+                                 "input file (stdin's file)"), err
+        assert Path("log.csv").read_bytes() == before
+    # Redirected from another file, and from /dev/null to /dev/null, it runs.
+    with open("log.csv", "rb") as f:
+        p = subprocess.run(RUN + ["torques", "planar-2r", "-", "-o", "t.csv"], stdin=f,
+                           capture_output=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+
+
+URDF_WITH_MESH = """<robot name="r">
+  <link name="base"/>
+  <link name="l1">
+    <inertial><mass value="1"/><origin xyz="0.5 0 0"/>
+      <inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
+    <visual><geometry><mesh filename="meshes/l1.stl"/></geometry></visual>
+  </link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+    <axis xyz="0 0 1"/><limit effort="10" velocity="1" lower="-1" upper="1"/></joint>
+</robot>
+"""
+
+
+def test_files_a_model_pulls_in_are_inputs(fails):
+    setup_inputs()
+    # An MJCF's <include>d file: for import-mjcf and for a command taking it as ROBOT.
+    fails(["import-mjcf", "main.xml", "-o", "arm.xml"], "arm.xml", "main.xml")
+    Path("q.csv").write_text("q1,qd1,qdd1\n0.1,0.2,0.3\n")
+    fails(["torques", "main.xml", "q.csv", "-o", "arm.xml"], "arm.xml", "main.xml")
+    # A URDF's mesh.
+    Path("meshes").mkdir()
+    Path("meshes/l1.stl").write_bytes(b"solid l1\nendsolid l1\n")
+    Path("m.urdf").write_text(URDF_WITH_MESH)
+    fails(["import-urdf", "m.urdf", "-o", "meshes/l1.stl"], "l1.stl", "m.urdf")
+    fails(["gravity", "m.urdf", "q.csv", "-o", "meshes/l1.stl"], "l1.stl")
+    # stats and plot take a robot too.
+    fails(["stats", "tau.csv", "--robot", "m.urdf", "-o", "m.urdf"], "m.urdf")
+
+
+def test_a_robot_given_as_a_pipe_is_read_once_in_a_batch(workdir):
+    for k in range(2):
+        write_trajectory(f"logs/f{k}.csv", 20, seed=k, n=2)
+    text = rnea.model.builtin.builtin_path("planar-2r").read_bytes()
+    r, w = os.pipe()
+    p = subprocess.Popen(RUN + ["torques", f"/dev/fd/{r}", "logs", "--out-dir", "out",
+                                "-j", "1"], pass_fds=(r,), stderr=subprocess.PIPE)
+    os.close(r)
+    os.write(w, text)
+    os.close(w)
+    err = p.communicate(timeout=120)[1].decode()
+    assert p.returncode == 0, err
+    for k in range(2):
+        ok(["torques", "planar-2r", f"logs/f{k}.csv", "-o", f"ref{k}.csv"])
+        assert Path(f"out/f{k}.csv").read_bytes() == Path(f"ref{k}.csv").read_bytes()
+
+
+# ---------------------------------------------------------------------------------------
+# One commit for a run, its record included
+
+
+def test_a_bad_record_destination_leaves_every_output_unwritten(fails):
+    setup_inputs()
+    fails(["run", "job.yaml", "--record", "nodir/r.job.yaml"], "nodir")
+    assert not Path("out.csv").exists()
+
+
+def test_a_record_that_cannot_be_put_in_place_takes_back_the_outputs(workdir, monkeypatch):
+    setup_inputs()
+    Path("out.csv").write_text("old\n")
+    real = outputs.install
+
+    def install(tmp, target):
+        if target.endswith(".job.yaml"):
+            raise OSError(errno.EIO, "Input/output error", tmp)
+        return real(tmp, target)
+
+    monkeypatch.setattr(outputs, "install", install)
+    r = invoke(["run", "job.yaml"])
+    assert r.exit_code == 1 and r.stderr.startswith("rnea: error: ")
+    assert "out.job.yaml: Input/output error" in r.stderr and ".rnea-" not in r.stderr
+    assert Path("out.csv").read_text() == "old\n"
+    assert not Path("out.job.yaml").exists()
+    assert temporaries(workdir) == []
+
+
+# ---------------------------------------------------------------------------------------
+# Messages name the user's path
+
+
+@pytest.mark.parametrize("args, ext", WRITERS, ids=IDS)
+def test_a_read_only_directory_is_named_by_the_users_path(workdir, monkeypatch, args, ext):
+    setup_inputs()
+    os.mkdir("ro")
+    real = tempfile.mkstemp
+
+    def mkstemp(suffix=None, prefix=None, dir=None, text=False):
+        if prefix == ".rnea-":  # an output's temporary file, in a read-only file system
+            raise OSError(errno.EROFS, "Read-only file system",
+                          os.path.join(dir, f".rnea-abcd1234{suffix}"))
+        return real(suffix, prefix, dir, text)
+
+    monkeypatch.setattr(tempfile, "mkstemp", mkstemp)
+    out = f"ro/out.{ext}"
+    before = snapshot(workdir)
+    r = invoke([a.replace("{out}", out) for a in args])
+    assert r.exit_code == 1, r.output
+    lines = r.stderr.splitlines()
+    assert lines[-1] == f"rnea: error: {out}: Read-only file system", lines
+    assert snapshot(workdir) == before
+
+
+# ---------------------------------------------------------------------------------------
+# Interrupting a batch
+
+
+@pytest.mark.parametrize("sig, group, code", [(signal.SIGINT, True, 130),
+                                              (signal.SIGTERM, False, 143)],
+                         ids=["ctrl-c", "sigterm"])
+def test_an_interrupted_parallel_batch_stops_at_once_and_commits_nothing(workdir, sig,
+                                                                         group, code):
+    write_trajectory("logs/f0.csv", 40_000, seed=0, n=6)
+    # f1 is a FIFO that never ends: a run that waits for the files in progress never
+    # stops (the timeout below is only a guard against a hang).
+    os.mkfifo("logs/f1.csv")
+    feed = os.open("logs/f1.csv", os.O_RDWR)
+    os.write(feed, Path("logs/f0.csv").read_bytes()[:20_000])
+    p = subprocess.Popen(RUN + ["torques", "ur5", "logs", "--out-dir", "out", "--dump-dir",
+                                "dump", "-j", "2"], stderr=subprocess.PIPE,
+                         start_new_session=True)
+    try:
+        for _ in range(6000):  # until a file is being written (bounded: 60 s)
+            if p.poll() is not None or temporaries(workdir):
+                break
+            time.sleep(0.01)
+        assert p.poll() is None and temporaries(workdir), "no file in progress to interrupt"
+        if group:
+            os.killpg(p.pid, sig)  # Ctrl-C reaches the whole process group
+        else:
+            p.send_signal(sig)
+        err = p.communicate(timeout=60)[1].decode()
+    finally:
+        if p.poll() is None:
+            os.killpg(p.pid, signal.SIGKILL)
+        os.close(feed)
+    assert p.returncode == code, err
+    assert temporaries(workdir) == []
+    # Both files were in progress: neither is put in place, nor any of its dumps.
+    assert [f for d in ("out", "dump") if os.path.isdir(d)
+            for _, _, fs in os.walk(d) for f in fs] == []
