@@ -168,3 +168,18 @@ def test_white_space_and_line_ends_as_written(tmp_path, workdir):
     b = invoke(["gravity", "ur5", str(tmp_path / "b.mot")])
     assert a.exit_code == 0 and b.exit_code == 0, b.output
     assert a.stdout == b.stdout and len(a.stdout.splitlines()) == 31
+
+
+def test_out_of_memory_names_the_file(tmp_path, workdir, monkeypatch):
+    from rnea.io import reader as reader_module
+
+    names = list(rnea.load_robot("ur5").joint_names)
+    t, q = motion(6, K=20)
+    path = write_mot(tmp_path / "walk.mot", names, t, q, in_degrees=False)
+
+    def no_memory(*args):
+        raise MemoryError
+
+    monkeypatch.setattr(reader_module.core, "parse", no_memory)
+    r = invoke(["gravity", "ur5", path, "-o", "g.csv"])
+    assert_one_line_error(r, "walk.mot", "out of memory")

@@ -258,3 +258,12 @@ def test_complex_arrays_are_refused_not_cut_to_their_real_part(function, args):
     # A complex dtype with a zero imaginary part too: the caller meant something else.
     with pytest.raises(rnea.RneaError, match="ftip: complex"):
         rnea.inverse_dynamics(model, z, z, z, ftip=np.zeros(6, complex))
+
+
+def test_a_decimal_column_reads_as_its_floats():
+    import decimal
+
+    model = rnea.load_robot("ur5")
+    df = frame()
+    as_decimal = df.assign(q2=[decimal.Decimal(repr(float(v))) for v in df["q2"]])
+    pd.testing.assert_frame_equal(rnea.torques(model, as_decimal), rnea.torques(model, df))
