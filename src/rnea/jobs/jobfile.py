@@ -446,12 +446,3 @@ def resolved_text(job: Job, plan_: Plan, dest: str, version: str) -> str:
             f"# written by rnea {version} at {when}. Run it again with: rnea run "
             f"{os.path.basename(dest)}\n")
     return head + yaml.safe_dump(out, sort_keys=False, allow_unicode=True, width=88)
-
-
-def write_resolved(text: str, dest: str):
-    """``text`` to ``dest``, atomically."""
-    from ..io.outputs import atomic_path
-
-    with atomic_path(dest) as tmp:
-        with open(tmp, "w", encoding="utf-8") as f:
-            f.write(text)
