@@ -3,6 +3,7 @@
 own torques (random chains and trees with armature, friction, tip wrenches and loads,
 floating bases), the mass matrix, and the command's table and errors."""
 
+import dataclasses
 import math
 import sys
 from pathlib import Path
@@ -115,6 +116,10 @@ def test_ur5_matches_pinocchio():
 def test_panda_matches_pinocchio():
     path = URDF_DIR / "panda.urdf"
     model = model_from_urdf_text(path.read_text(), str(path), lock=True)
+    # Pinocchio's derivatives have no joint friction (the URDF's <dynamics damping>, which
+    # rnea imports as viscous): the rigid-body parts are compared.
+    assert model.viscous.any() and not model.coulomb.any()
+    model = dataclasses.replace(model, viscous=np.zeros(model.n))
     pm = pin.buildModelFromUrdf(str(path))
     lock = [pm.getJointId(n) for n in list(pm.names)[1:] if n not in model.joint_names]
     pm = pin.buildReducedModel(pm, lock, pin.neutral(pm))
