@@ -39,6 +39,16 @@ def chain_model(seed: int, n: int, joint_terms: bool) -> rnea.Model:
     if not joint_terms:
         return ch.model()
     rng = np.random.default_rng(seed + 100)
+    if joint_terms == "asymmetric":
+        # Coulomb friction that differs by the sign of qd, an offset of either sign, and
+        # one joint with the offset alone (the core's branch without tanh).
+        pos, neg = rng.uniform(0, 2.0, n), rng.uniform(0, 2.0, n)
+        pos[0] = neg[0] = 0.0
+        return rnea.Model(M=ch.M, A=ch.A, G=ch.G, M_tip=ch.M_tip, gravity=ch.gravity,
+                          name="random", armature=rng.uniform(0, 0.2, n),
+                          viscous=rng.uniform(0, 0.5, n), coulomb_pos=pos, coulomb_neg=neg,
+                          offset=rng.normal(0, 1.0, n),
+                          coulomb_velocity=rng.uniform(0.01, 0.5, n))
     return rnea.Model(M=ch.M, A=ch.A, G=ch.G, M_tip=ch.M_tip, gravity=ch.gravity,
                       name="random", armature=rng.uniform(0, 0.2, n),
                       viscous=rng.uniform(0, 0.5, n), coulomb=rng.uniform(0, 2.0, n),
@@ -57,7 +67,8 @@ def both(f):
 
 
 @pytest.mark.parametrize("seed,n", CHAINS)
-@pytest.mark.parametrize("joint_terms", [False, True], ids=["rigid", "joint-terms"])
+@pytest.mark.parametrize("joint_terms", [False, True, "asymmetric"],
+                         ids=["rigid", "joint-terms", "asymmetric"])
 def test_tau_and_dumps_are_the_reference_bits(seed, n, joint_terms):
     model = chain_model(seed, n, joint_terms)
     q, qd, qdd, ftip = chain_rows(model, 2 * kernel.LANES + 7, seed)
@@ -73,7 +84,8 @@ def test_tau_and_dumps_are_the_reference_bits(seed, n, joint_terms):
 
 
 @pytest.mark.parametrize("seed,n", CHAINS)
-@pytest.mark.parametrize("joint_terms", [False, True], ids=["rigid", "joint-terms"])
+@pytest.mark.parametrize("joint_terms", [False, True, "asymmetric"],
+                         ids=["rigid", "joint-terms", "asymmetric"])
 def test_derived_quantities_are_the_reference_bits(seed, n, joint_terms):
     model = chain_model(seed, n, joint_terms)
     q, qd, qdd, ftip = chain_rows(model, kernel.LANES + 5, seed + 1)
@@ -97,7 +109,8 @@ def test_derived_quantities_are_the_reference_bits(seed, n, joint_terms):
 
 
 @pytest.mark.parametrize("seed,n", CHAINS[:5])
-@pytest.mark.parametrize("joint_terms", [False, True], ids=["rigid", "joint-terms"])
+@pytest.mark.parametrize("joint_terms", [False, True, "asymmetric"],
+                         ids=["rigid", "joint-terms", "asymmetric"])
 def test_simulate_is_the_reference_bits(seed, n, joint_terms):
     model = chain_model(seed, n, joint_terms)
     rng = np.random.default_rng(seed)

@@ -174,3 +174,212 @@ def test_coulomb_is_smooth_and_saturates():
     # Torque above F_c at speed: constant acceleration (tau - F_c) / I.
     qdd = rnea.forward_dynamics(model, [[0.0]], [[5.0]], [[3.0]])
     assert abs(qdd[0, 0] - (3.0 - 2.0) / 0.5) < 1e-12
+
+
+# ---------------------------------------------------------------------------------------
+# Asymmetric Coulomb friction, the offset, the transmission
+
+
+def one_joint_asym(inertia, **terms):
+    """The wheel of :func:`one_joint` with any joint terms (coulomb_pos, offset, ...)."""
+    link = {"M": np.eye(4).tolist(), "A": [0, 0, 1, 0, 0, 0], "mass": 2.0,
+            "inertia": [1.0, 1.0, inertia], **terms}
+    return rnea.from_dict({"name": "wheel", "gravity": [0, 0, -9.81], "links": [link]})
+
+
+def test_asymmetric_keys_round_trip_and_form():
+    model = rnea.from_dict(with_terms("mr-3link", ASYMMETRIC))
+    assert model.has_joint_terms and model.has_asymmetric_friction
+    for key, values in ASYMMETRIC.items():
+        np.testing.assert_array_equal(getattr(model, key), values)
+    np.testing.assert_array_equal(model.coulomb, 0.0)  # only the symmetric key sets it
+    from rnea.model.yaml_writer import to_yaml
+
+    again = rnea.from_dict(yaml.safe_load(to_yaml(model.to_dict())))
+    for key in ASYMMETRIC:
+        np.testing.assert_array_equal(getattr(again, key), getattr(model, key))
+    # A symmetric joint is written as coulomb, as before.
+    sym = rnea.from_dict(with_terms("mr-3link", TERMS))
+    assert all("coulomb_pos" not in link and "coulomb" in link
+               for link in sym.to_dict()["links"])
+    np.testing.assert_array_equal(sym.coulomb_pos, sym.coulomb)
+    np.testing.assert_array_equal(sym.coulomb_neg, sym.coulomb)
+    # tau_f = viscous qd + (coulomb_pos if qd >= 0 else coulomb_neg) tanh(qd / v) + offset
+    rng = np.random.default_rng(30)
+    q, qd, qdd = (rng.normal(0, 1, (40, 3)) for _ in range(3))
+    qd[0] = 0.0
+    T = {k: np.array(v) for k, v in ASYMMETRIC.items()}
+    f = (T["viscous"] * qd + T["offset"]
+         + np.where(qd > 0, T["coulomb_pos"], T["coulomb_neg"]) * np.tanh(
+             qd / T["coulomb_velocity"]))
+    np.testing.assert_allclose(rnea.friction_torques(model, qd), f, rtol=1e-14, atol=1e-15)
+    assert np.array_equal(rnea.friction_torques(model, qd[0]), T["offset"])  # at rest
+    rigid = rnea.newton_euler(model, q, qd, qdd).tau
+    for compiled in (True, False):
+        tau = rnea.inverse_dynamics(model, q, qd, qdd, compiled=compiled)
+        assert np.abs(tau - (rigid + T["armature"] * qdd + f)).max() < 1e-12
+
+
+@pytest.mark.parametrize("link, fragment, where", [
+    ({"coulomb": 1.0, "coulomb_pos": 2.0}, "not both", "links[1].coulomb_pos"),
+    ({"coulomb": 1.0, "coulomb_neg": 2.0}, "not both", "links[1].coulomb_neg"),
+    ({"coulomb_neg": -0.5}, "coulomb_neg must be >= 0", "links[1].coulomb_neg"),
+    ({"coulomb_pos": -1}, "coulomb_pos must be >= 0", "links[1].coulomb_pos"),
+    ({"offset": "x"}, "", "links[1].offset"),
+    ({"transmission": {"ratio": 0}}, "ratio must be non-zero", "links[1].transmission.ratio"),
+    ({"transmission": {"torque_constant": 0.0}}, "non-zero",
+     "links[1].transmission.torque_constant"),
+    ({"transmission": {"ratio": 10, "rotor_inertia": -1e-5}}, "rotor_inertia must be >= 0",
+     "links[1].transmission.rotor_inertia"),
+    ({"transmission": {"ratio": 10, "gear": 2}}, "", "links[1].transmission"),
+    ({"transmission": 100}, "expected a mapping", "links[1].transmission"),
+    ({"transmission": {}}, "expected ratio", "links[1].transmission"),
+])
+def test_asymmetric_and_transmission_yaml_errors(tmp_path, link, fragment, where):
+    d = rnea.load_robot("mr-3link").to_dict()
+    d["links"][1].update(link)
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(d))
+    with pytest.raises(rnea.RobotError) as info:
+        rnea.load_robot(str(path))
+    message = str(info.value)
+    assert "\n" not in message and where in message and fragment in message, message
+
+
+def test_negative_offset_and_model_arguments():
+    model = one_joint_asym(0.5, offset=-0.7)
+    assert rnea.friction_torques(model, [0.0])[0] == -0.7
+    with pytest.raises(rnea.RobotError, match="not both"):
+        rnea.Model(M=model.M, A=model.A, G=model.G, M_tip=model.M_tip, gravity=model.gravity,
+                   coulomb=[1.0], coulomb_pos=[2.0])
+    with pytest.raises(rnea.RobotError, match="torque_constant must be finite and non-zero"):
+        rnea.Model(M=model.M, A=model.A, G=model.G, M_tip=model.M_tip, gravity=model.gravity,
+                   torque_constant=[0.0])
+    # A copy with another field keeps the friction (dataclasses.replace re-validates).
+    import dataclasses
+
+    asym = one_joint_asym(0.5, coulomb_pos=2.0, coulomb_neg=1.0)
+    copy = dataclasses.replace(asym, gravity=[0.0, 0.0, -1.0])
+    assert copy.coulomb_pos[0] == 2.0 and copy.coulomb_neg[0] == 1.0
+
+
+def test_asymmetric_coulomb_decelerates_at_its_own_rate_each_way():
+    # tau = 0, |qd| >> v_s: (I + a) qdd = -(coulomb_pos + offset) for qd > 0 and
+    # +coulomb_neg - offset for qd < 0: qd(t) = qd0 -+ rate t, a straight line each way.
+    I, cp, cn, off = 0.5, 2.0, 1.0, 0.25
+    model = one_joint_asym(I, coulomb_pos=cp, coulomb_neg=cn, offset=off,
+                           coulomb_velocity=0.001)
+    t = np.linspace(0.0, 0.5, 11)
+    for qd0, rate in ((3.0, -(cp + off) / I), (-3.0, (cn - off) / I)):
+        for compiled in (True, False):
+            sim = rnea.simulate(model, t, np.zeros((11, 1)), [0.0], [qd0], dt=1e-3,
+                                compiled=compiled)
+            err = np.abs(sim.qd[:, 0] - (qd0 + rate * t)).max()
+            assert err < 1e-9, (qd0, compiled, err)
+            err_q = np.abs(sim.q[:, 0] - (qd0 * t + 0.5 * rate * t ** 2)).max()
+            assert err_q < 1e-9, (qd0, compiled, err_q)
+    # Forward dynamics at speed, both signs, against the same closed form.
+    qdd = rnea.forward_dynamics(model, [[0.0], [0.0]], [[5.0], [-5.0]], [[3.0], [3.0]])
+    np.testing.assert_allclose(qdd[:, 0], [(3.0 - cp - off) / I, (3.0 + cn - off) / I],
+                               rtol=1e-12)
+
+
+@pytest.mark.parametrize("name", ["ur5", "panda"])
+def test_forward_inverts_inverse_with_asymmetric_friction(name):
+    d = rnea.load_robot(name).to_dict()
+    rng = np.random.default_rng(31)
+    for link in d["links"]:
+        link.update(armature=float(rng.uniform(0, 0.5)), viscous=float(rng.uniform(0, 2)),
+                    coulomb_pos=float(rng.uniform(0, 3)), coulomb_neg=float(rng.uniform(0, 3)),
+                    offset=float(rng.normal(0, 1)),
+                    coulomb_velocity=float(rng.uniform(0.01, 0.2)))
+    model = rnea.from_dict(d)
+    N = 30
+    q = rng.uniform(-np.pi, np.pi, (N, model.n))
+    qd = rng.normal(0, 0.1, (N, model.n))
+    qdd = rng.normal(0, 5, (N, model.n))
+    tau = rnea.inverse_dynamics(model, q, qd, qdd)
+    fast = rnea.forward_dynamics(model, q, qd, tau)
+    assert np.abs(fast - qdd).max() < 1e-9
+    assert np.array_equal(fast, rnea.forward_dynamics(model, q, qd, tau, compiled=False))
+
+
+def test_derivatives_with_asymmetric_friction_match_finite_differences():
+    d = rnea.load_robot("ur5").to_dict()
+    rng = np.random.default_rng(32)
+    for link in d["links"]:
+        link.update(viscous=float(rng.uniform(0, 1)), coulomb_pos=float(rng.uniform(0.5, 3)),
+                    coulomb_neg=float(rng.uniform(0.5, 3)), offset=float(rng.normal()),
+                    coulomb_velocity=float(rng.uniform(0.3, 1.0)))
+    model = rnea.from_dict(d)
+    q, qd, qdd = (rng.uniform(-1.5, 1.5, (6, 6)) for _ in range(3))
+    qd[np.abs(qd) < 0.05] = 0.3  # away from the kink at qd = 0
+    der = rnea.id_derivatives(model, q, qd, qdd)
+    ref = rnea.id_derivatives(model, q, qd, qdd, compiled=False)
+    assert np.abs(der.dtau_dqd - ref.dtau_dqd).max() < 1e-11
+    h = 1e-6
+    for j in range(6):
+        e = np.zeros(6)
+        e[j] = h
+        fd = (rnea.inverse_dynamics(model, q, qd + e, qdd)
+              - rnea.inverse_dynamics(model, q, qd - e, qdd)) / (2 * h)
+        assert np.abs(fd - der.dtau_dqd[:, :, j]).max() < 1e-6
+    # The friction's own slope: the side of qd = 0 decides the magnitude.
+    from rnea.kernel.derivatives import friction_derivative
+
+    one = one_joint_asym(0.5, coulomb_pos=2.0, coulomb_neg=1.0, coulomb_velocity=0.5)
+    slope = friction_derivative(one, np.array([[1e-9], [-1e-9]]))[:, 0]
+    np.testing.assert_allclose(slope, [2.0 / 0.5, 1.0 / 0.5], rtol=1e-12)
+
+
+def test_transmission_keys_scale_and_rotor_inertia():
+    # The TIAGo arm's published drive (FIGAROH): ratio 100, k_motor -0.087 (a sign) on
+    # arm_3; ratio 336, k_motor -0.0613 on arm_5; the torso's effort as it is.
+    d = rnea.load_robot("mr-3link").to_dict()
+    d["links"][0]["armature"] = 0.01
+    d["links"][0]["transmission"] = {"ratio": 100, "torque_constant": -0.087,
+                                     "rotor_inertia": 2e-6}
+    d["links"][1]["transmission"] = {"ratio": 336, "torque_constant": -0.0613}
+    model = rnea.from_dict(d)
+    np.testing.assert_allclose(rnea.effort_scale(model), [-8.7, 336 * -0.0613, 1.0],
+                               rtol=1e-15)
+    assert model.armature[0] == 0.01 + 100 ** 2 * 2e-6  # ratio^2 J joins the armature
+    again = rnea.from_dict(model.to_dict())
+    np.testing.assert_array_equal(rnea.effort_scale(again), rnea.effort_scale(model))
+    np.testing.assert_array_equal(again.armature, model.armature)
+    assert model.to_dict()["links"][0]["transmission"] == {"ratio": 100.0,
+                                                           "torque_constant": -0.087}
+    # Overrides: n numbers, NAME=VALUE pairs (the rest the robot's), "robot".
+    j = model.joint_names
+    np.testing.assert_array_equal(rnea.effort_scale(model, "1,2,3"), [1, 2, 3])
+    np.testing.assert_array_equal(rnea.effort_scale(model, [1, 2, 3]), [1, 2, 3])
+    np.testing.assert_allclose(rnea.effort_scale(model, f"{j[2]}=-2"),
+                               [-8.7, 336 * -0.0613, -2.0], rtol=1e-15)
+    np.testing.assert_array_equal(rnea.effort_scale(model, "robot"), rnea.effort_scale(model))
+    np.testing.assert_array_equal(rnea.effort_scale(None, "2,3"), [2, 3])
+    for bad, fragment in (("1,2", r"2 scale\(s\) for 3 joint\(s\)"), ("1,0,1", "non-zero"),
+                          ("1,x,1", "expected a number"), ("nope=2", "unknown joint"),
+                          (f"1,{j[0]}=2", "not both"), ("1,nan,1", "finite")):
+        with pytest.raises(rnea.RneaError, match=fragment):
+            rnea.effort_scale(model, bad)
+
+
+def test_stats_scales_measured_efforts(tmp_path):
+    d = rnea.load_robot("mr-3link").to_dict()
+    d["links"][1]["transmission"] = {"ratio": 50, "torque_constant": 0.1}
+    robot = tmp_path / "r.yaml"
+    robot.write_text(yaml.safe_dump(d))
+    table = tmp_path / "efforts.csv"
+    table.write_text("t,tau1,tau2,tau3\n0,1,2,-3\n0.1,-2,1,0.5\n")
+    runner = CliRunner()
+    out = tmp_path / "s.csv"
+    for args, peaks in ((["-r", robot], [2, 2, 3]),
+                        (["-r", robot, "--effort-scale", "robot"], [2, 10, 3]),
+                        (["--effort-scale", "10,1,-2"], [20, 2, 6]),
+                        (["-r", robot, "--effort-scale", "3=4"], [2, 10, 12])):
+        result = runner.invoke(cli, ["stats", str(table), "-o", str(out)]
+                               + [str(a) for a in args])
+        assert result.exit_code == 0, result.output
+        rows = [line.split(",") for line in out.read_text().splitlines()]
+        k = rows[0].index("peak_abs")
+        np.testing.assert_allclose([float(r[k]) for r in rows[1:]], peaks, rtol=1e-15)

@@ -279,3 +279,126 @@ def test_a_rigid_bodys_mass_is_its_own_number():
     model = rnea.load_robot("ur5")
     pi = rnea.parameters(model).reshape(model.n, 10)
     assert pi[:, 0].tolist() == [float(G[3, 3]) for G in model.G]
+
+
+# ---------------------------------------------------------------------------------------
+# Selectable joint terms: asymmetric Coulomb, offset, per joint
+
+#: Selections of joint terms, as the library and --friction take them.
+SELECTIONS = [True, ("viscous", "offset"), {"armature", "coulomb_pos", "coulomb_neg"},
+              "viscous,coulomb,offset,armature", "coulomb_pos", "offset",
+              "viscous;coulomb_pos,coulomb_neg,offset@2,j4", {"*": ("viscous",), 3: ["coulomb"]}]
+
+
+def asymmetric_chain(seed=7, n=4):
+    rng = np.random.default_rng(seed)
+    pos, neg = rng.uniform(0.2, 2.0, n), rng.uniform(0.2, 2.0, n)
+    pos[1] = neg[1] = 0.8  # one symmetric joint
+    return chain_model(seed, n, armature=rng.uniform(0, 0.3, n), viscous=rng.uniform(0, 1, n),
+                       coulomb_pos=pos, coulomb_neg=neg, offset=rng.normal(0, 1, n),
+                       coulomb_velocity=rng.uniform(0.05, 0.5, n))
+
+
+@pytest.mark.parametrize("friction", SELECTIONS, ids=range(len(SELECTIONS)))
+def test_selected_terms_y_pi_plus_the_known_terms_is_the_torque(friction):
+    model = asymmetric_chain()
+    q, qd, qdd = joint_values(8, 4, 40, scale=0.4)
+    tau = rnea.inverse_dynamics(model, q, qd, qdd)
+    Y = reg.regressor(model, q, qd, qdd, friction=friction)
+    pi = reg.parameters(model, friction)
+    known = reg.known_joint_torques(model, qd, qdd, friction)
+    names = reg.parameter_names(model, friction)
+    assert Y.shape == (40, 4, len(pi)) and len(names) == len(pi)
+    assert np.abs(Y @ pi + known - tau).max() <= 1e-12 * np.abs(tau).max()
+    np.testing.assert_allclose(reg.regressor(model, q, qd, qdd, friction=friction,
+                                             compiled=False), Y, rtol=0, atol=1e-12)
+    # Each joint term's column is the torque's derivative in its parameter (linear: a
+    # difference of the model with the parameter moved, independent of the columns' code).
+    import dataclasses
+
+    for c, name in enumerate(names[40:], start=40):
+        i, term = int(name.split("_", 1)[0]) - 1, name.split("_", 1)[1]
+        changes = {}
+        fields = [term] if term != "coulomb" else ["coulomb_pos", "coulomb_neg"]
+        for f in fields:
+            v = getattr(model, f).copy()
+            v[i] += 0.5
+            changes[f] = v
+        if term == "coulomb":
+            changes["coulomb"] = None  # stays 0: the magnitudes are the asymmetric fields
+        moved = dataclasses.replace(model, **changes)
+        d = (rnea.inverse_dynamics(moved, q, qd, qdd) - tau) / 0.5
+        assert np.abs(d - Y[:, :, c]).max() < 1e-12, name
+
+
+def test_selection_names_order_and_without_the_asymmetry():
+    model = asymmetric_chain()
+    names = reg.parameter_names(model, "offset,viscous,coulomb_neg,coulomb_pos")
+    assert names[40:44] == ["1_viscous", "1_coulomb_pos", "1_coulomb_neg", "1_offset"]
+    assert reg.parameter_names(model, True) == reg.parameter_names(model, ["armature",
+                                                                           "viscous",
+                                                                           "coulomb"])
+    per = reg.friction_terms(model, "viscous;coulomb_pos,coulomb_neg@2,j4")
+    assert per == (("viscous",), ("coulomb_pos", "coulomb_neg"), ("viscous",),
+                   ("coulomb_pos", "coulomb_neg"))
+    assert reg.friction_terms(model, "") == (reg.JOINT_TERM_NAMES,) * 4
+    assert reg.friction_terms(model, False) == ((),) * 4
+    # "coulomb" of an asymmetric joint is the mean of its magnitudes.
+    k = reg.parameter_names(model, True).index("1_coulomb")
+    assert reg.parameters(model, True)[k] == 0.5 * (model.coulomb_pos[0]
+                                                    + model.coulomb_neg[0])
+    # Without friction the known torque is all of the joint terms.
+    q, qd, qdd = joint_values(9, 4, 5)
+    np.testing.assert_allclose(reg.known_joint_torques(model, qd, qdd),
+                               model.armature * qdd + rnea.friction_torques(model, qd),
+                               rtol=1e-15)
+
+
+@pytest.mark.parametrize("friction, fragment", [
+    ("viscus", "did you mean viscous"),
+    ("coulomb,coulomb_pos", "give one or the other"),
+    ("viscous@nope", "unknown joint 'nope'"),
+    ("viscous@", "no joint after '@'"),
+    ("viscous;offset", "every joint is given twice"),
+    ({"9": ["viscous"]}, "unknown joint '9'"),
+])
+def test_bad_selections_are_one_line_errors(friction, fragment):
+    model = asymmetric_chain()
+    with pytest.raises(rnea.RneaError, match=fragment) as info:
+        reg.parameter_names(model, friction)
+    assert "\n" not in str(info.value)
+
+
+def test_friction_option_on_the_commands(tmp_path):
+    from click.testing import CliRunner
+    from conftest import read_csv
+
+    from rnea.cli.main import cli
+
+    model = rnea.load_robot("mr-3link")
+    q, qd, qdd = joint_values(5, 3, 6)
+    header = [f"{g}{i}" for g in ("q", "qd", "qdd") for i in (1, 2, 3)]
+    src = tmp_path / "traj.csv"
+    src.write_text(",".join(header) + "\n" + "\n".join(
+        ",".join(repr(float(x)) for x in row) for row in np.column_stack([q, qd, qdd])) + "\n")
+    runner = CliRunner()
+    spec = "viscous,coulomb_pos,coulomb_neg,offset"
+    for args in (["regressor", "mr-3link", src, "--friction", spec],
+                 ["regressor", "--friction", spec, "mr-3link", src],
+                 ["regressor", f"--friction={spec}", "mr-3link", src]):
+        res = runner.invoke(cli, [str(a) for a in args] + ["-o", str(tmp_path / "Y.csv")])
+        assert res.exit_code == 0, res.output
+        h, data = read_csv(tmp_path / "Y.csv")
+        assert h == reg.regressor_names(model, spec)
+        np.testing.assert_allclose(data.reshape(6, 3, -1),
+                                   reg.regressor(model, q, qd, qdd, friction=spec), atol=1e-12)
+    # A bare --friction before the robot leaves the robot as the robot: today's set.
+    for args in (["parameters", "--friction", "mr-3link"], ["parameters", "mr-3link",
+                                                              "--friction"]):
+        res = runner.invoke(cli, args)
+        assert res.exit_code == 0, res.output
+        assert res.stdout.splitlines()[0].split(",") == reg.parameter_names(model, True)
+    res = runner.invoke(cli, ["parameters", "mr-3link", "--friction", "offset@2"])
+    assert res.stdout.splitlines()[0].split(",")[30:] == ["2_offset"]
+    res = runner.invoke(cli, ["parameters", "mr-3link", "--friction", "viscos"])
+    assert res.exit_code == 1 and res.stderr.startswith("rnea: error: unknown friction term")

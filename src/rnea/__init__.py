@@ -36,6 +36,7 @@ _API = {
     "Model": "model", "builtin_names": "model", "from_dict": "model", "load_robot": "model",
     "parse_yaml": "model",
     "with_gravity": "model.edit", "with_payload": "model.edit",
+    "effort_scale": "model.transmission",
     "BaseState": "kernel.dynamics", "NewtonEuler": "kernel.dynamics",
     "inverse_dynamics": "kernel.dynamics", "newton_euler": "kernel.dynamics",
     "Simulation": "kernel.terms", "bias_torques": "kernel.terms",
@@ -44,7 +45,8 @@ _API = {
     "simulate": "kernel.terms", "tip_torques": "kernel.terms",
     "Derivatives": "kernel.derivatives", "id_derivatives": "kernel.derivatives",
     "parameter_names": "kernel.regressor", "parameters": "kernel.regressor",
-    "regressor": "kernel.regressor",
+    "regressor": "kernel.regressor", "friction_terms": "kernel.regressor",
+    "known_joint_torques": "kernel.regressor",
     # The table commands on pandas, polars and pyarrow tables (they bring the jobs layer).
     "torques": "jobs.frames", "mass_matrix_table": "jobs.frames",
     "gravity_table": "jobs.frames", "bias_table": "jobs.frames",
@@ -66,7 +68,13 @@ if TYPE_CHECKING:  # the same names for type checkers and the API documentation
     )
     from .kernel.derivatives import Derivatives, id_derivatives
     from .kernel.dynamics import BaseState, NewtonEuler, inverse_dynamics, newton_euler
-    from .kernel.regressor import parameter_names, parameters, regressor
+    from .kernel.regressor import (
+        friction_terms,
+        known_joint_torques,
+        parameter_names,
+        parameters,
+        regressor,
+    )
     from .kernel.terms import (
         Simulation,
         bias_torques,
@@ -79,6 +87,7 @@ if TYPE_CHECKING:  # the same names for type checkers and the API documentation
     )
     from .model import Model, builtin_names, from_dict, load_robot, parse_yaml
     from .model.edit import with_gravity, with_payload
+    from .model.transmission import effort_scale
 
 
 def __getattr__(name):
@@ -104,4 +113,5 @@ __all__ = ["BaseState", "Model", "NewtonEuler", "RneaError", "RobotError", "Traj
            "gravity_torques", "mass_matrix", "simulate", "tip_torques", "with_gravity",
            "with_payload", "regressor", "parameters", "parameter_names", "Derivatives",
            "id_derivatives", "torques", "mass_matrix_table", "gravity_table", "bias_table",
-           "tip_forces_table", "forward_table", "simulate_table"]
+           "tip_forces_table", "forward_table", "simulate_table", "effort_scale",
+           "friction_terms", "known_joint_torques"]

@@ -390,3 +390,71 @@ def derivation(values: dict):
     if any(values.get(k) != defaults[k] for k in DERIVE_PARAMS[1:]):
         fail("--derive-method, --derive-window and --derive-order need --derive")
     return None
+
+
+def _looks_like_friction(value) -> bool:
+    """True when ``value``, the token after --friction, is a list of friction terms (or
+    a near miss of one, to be reported) rather than the next argument (a robot, a file)."""
+    import difflib
+
+    from rnea.kernel.regressor import FRICTION_TERMS
+
+    if not isinstance(value, str):
+        return True  # click's marker for a bare --friction
+    first = value.replace(";", ",").replace("@", ",").split(",")[0].strip()
+    return (value.strip() == "" or first in FRICTION_TERMS
+            or bool(difflib.get_close_matches(first, FRICTION_TERMS, n=1, cutoff=0.75)))
+
+
+class _OptionalValue(click.Option):
+    """An option whose value may be left out (then ``flag_value``): the next token is its
+    value only when ``takes(token)``; otherwise it stays an argument of the command, so that
+    ``--friction ROBOT TRAJ`` still reads ROBOT as the robot."""
+
+    def __init__(self, *args, takes, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._takes = takes
+
+    def add_to_parser(self, parser, ctx):
+        super().add_to_parser(parser, ctx)
+        for name in self.opts:
+            opt = parser._long_opt.get(name) or parser._short_opt.get(name)
+            if opt is None:
+                continue
+            process = opt.process
+
+            def checked(value, state, process=process):
+                if not self._takes(value):
+                    state.rargs.insert(0, value)
+                    value = self.flag_value
+                process(value, state)
+
+            opt.process = checked
+
+
+def _friction_value(ctx, param, value):
+    # Not given: no joint terms; bare --friction: today's set (True).
+    return False if value is None else True if value.strip() == "" else value
+
+
+def friction_option(help_text: str):
+    """``--friction [TERMS]``: bare, armature, viscous and coulomb per joint (``True``);
+    with TERMS, the joint terms of :func:`rnea.kernel.regressor.parse_friction` (``viscous,
+    coulomb,offset``; ``...@JOINT,JOINT``; groups separated by ``;``). The command gets
+    False, True or the text, as :func:`rnea.regressor`'s ``friction`` takes it."""
+    return click.option("--friction", cls=_OptionalValue, takes=_looks_like_friction,
+                        is_flag=False, flag_value="", default=None, metavar="[TERMS]",
+                        callback=_friction_value, help=help_text)
+
+
+#: The terms, for the help texts of the commands that take --friction.
+FRICTION_HELP = ("TERMS: any of armature, viscous, coulomb (one magnitude both ways), "
+                 "coulomb_pos, coulomb_neg (qd > 0, qd < 0), offset, comma-separated "
+                 "(bare --friction: armature,viscous,coulomb); per joint as "
+                 "TERMS@JOINT,JOINT, groups separated by ';'.")
+
+effort_scale_option = click.option(
+    "--effort-scale", default=None, metavar="SCALES",
+    help="Measured efforts to joint torques: tau = effort * scale per joint. SCALES: n "
+         "comma-separated numbers, or NAME=VALUE pairs (the other joints keep the robot's), "
+         "or 'robot' (the robot's transmission: ratio * torque_constant).")

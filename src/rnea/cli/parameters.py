@@ -3,7 +3,9 @@
 import click
 
 from .options import (
+    FRICTION_HELP,
     debug_option,
+    friction_option,
     handle_errors,
     load_model,
     output_option,
@@ -14,9 +16,9 @@ from .options import (
 
 @click.command()
 @robot_argument
-@click.option("--friction", is_flag=True,
-              help="Also the joint terms {i}_armature, {i}_viscous, {i}_coulomb, after the "
-                   "links' (the order of `rnea regressor --friction`).")
+@friction_option("Also the joint terms {i}_armature, {i}_viscous, {i}_coulomb (or those "
+                 "of TERMS), after the links' (the order of `rnea regressor --friction`). "
+                 + FRICTION_HELP)
 @output_option
 @precision_option
 @debug_option

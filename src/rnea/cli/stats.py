@@ -8,6 +8,7 @@ from .options import (
     column_map,
     columns_option,
     debug_option,
+    effort_scale_option,
     handle_errors,
     ignore_extra_option,
     urdf_options,
@@ -41,12 +42,13 @@ SHOWN_INTERVALS = 10
 @click.option("--allow-nan", is_flag=True,
               help="Read NaN and infinite values and leave them out of the figures (their "
                    "count on stderr), instead of refusing the table.")
+@effort_scale_option
 @ignore_extra_option
 @columns_option
 @debug_option
 @handle_errors
-def stats(table, robot, trajectory, output, intervals, check_limits, allow_nan, ignore_extra,
-          columns, debug):
+def stats(table, robot, trajectory, output, intervals, check_limits, allow_nan, effort_scale,
+          ignore_extra, columns, debug):
     """Peak, RMS and mean |torque| per joint of TABLE, with power and limit margins.
 
     TABLE is the output of `rnea torques` (tau1..taun, or tau_<joint>; t), - for stdin. One
@@ -54,6 +56,8 @@ def stats(table, robot, trajectory, output, intervals, check_limits, allow_nan, 
     --trajectory) peak_power, rms_power (|tau qd|, W); with --robot limits effort_limit,
     effort_margin (limit - peak_abs) and, with qd, velocity_limit, velocity_margin. Every
     interval over a limit is a line on stderr (the first 10 per joint and kind).
+    A log of measured efforts (motor currents): --effort-scale robot (the robot's
+    transmissions) or the scales, and the figures are of the joint torques.
     """
     from rnea.io.outputs import check_distinct_paths
     from rnea.jobs import stats as job
@@ -67,7 +71,7 @@ def stats(table, robot, trajectory, output, intervals, check_limits, allow_nan, 
         fail("--intervals needs a file name")
     result = job.stats(table, model=model, trajectory=trajectory,
                        columns=column_map(columns), allow_nonfinite=allow_nan,
-                       ignore_extra=ignore_extra)
+                       ignore_extra=ignore_extra, effort_scale=effort_scale)
     if check_limits and not result.checked:
         fail("--check-limits: no limit to check ("
              + ("give --robot ROBOT with effort or velocity limits" if model is None else

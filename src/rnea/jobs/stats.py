@@ -14,6 +14,10 @@ sampled log):
   ``velocity_limit`` and ``velocity_margin`` = velocity_limit - max |qd_i|; a negative
   margin is a limit exceeded, and every interval of consecutive rows over a limit
   (|tau_i| > effort_limit or |qd_i| > velocity_limit) is listed in :attr:`Stats.intervals`.
+
+A table of measured efforts that are not joint torques (motor currents) is scaled to joint
+torques first by ``effort_scale`` (:func:`rnea.effort_scale`: the robot's transmissions, or
+given), and every figure is of the torques.
 """
 
 from __future__ import annotations
@@ -207,7 +211,7 @@ class _Aligned:
 
 def stats(source, *, model: Model | None = None, trajectory=None,
           columns: ColumnMap | None = None, allow_nonfinite: bool = False,
-          ignore_extra: bool = False) -> Stats:
+          ignore_extra: bool = False, effort_scale=None) -> Stats:
     """Per-joint figures of the torques in table ``source`` (see the module's docstring).
 
     ``source``: a table with tau1..taun (or tau_<joint>, or with ``model`` OpenSim's
@@ -220,6 +224,9 @@ def stats(source, *, model: Model | None = None, trajectory=None,
     them out of the figures, joint by joint (counted in :attr:`Stats.skipped`); else they
     are an error. ``ignore_extra``: with ``model``, read a table with columns of joints past
     the model's, or a floating base's columns for a fixed-base model (else an error).
+    ``effort_scale``: the columns are measured efforts, tau = effort * scale per joint;
+    "robot" (the robot's transmissions), n numbers or NAME=VALUE pairs as
+    :func:`rnea.effort_scale` takes them; None: the columns are joint torques.
     """
     columns = columns or ColumnMap()
     reader = TableReader(source, allow_nonfinite=allow_nonfinite)
@@ -275,10 +282,17 @@ def stats(source, *, model: Model | None = None, trajectory=None,
         wanted = list(dict.fromkeys(([time_name] if time_name else []) + tau
                                     + (qd if aligned is None and qd else [])))
         has_qd = qd is not None
+        scale = None
+        if effort_scale is not None:
+            from ..model.transmission import effort_scale as scales
+
+            scale = scales(model, effort_scale, n=n)
         acc = _Accumulator(n, has_qd, model)
         for chunk in reader.chunks(wanted):
             cols = chunk.columns
             T = np.column_stack([cols[c] for c in tau]) if chunk.rows else np.empty((0, n))
+            if scale is not None:
+                T = T * scale
             t = cols[time_name] if time_name else np.arange(chunk.start,
                                                             chunk.start + chunk.rows, 1.0)
             Qd = None
