@@ -73,7 +73,7 @@ def test_savgol_smooths_noise_that_differences_amplify():
     q = np.sin(W * t) + rng.normal(0, 1e-4, t.size)
     qd_true = W * np.cos(W * t)
     inner = slice(50, -50)
-    noisy = np.abs(derive(t, q, Derivation("central"))[0] - qd_true)[inner].std()
+    noisy = np.abs(np.gradient(q, t) - qd_true)[inner].std()  # central differences
     smooth = np.abs(derive(t, q, Derivation("savgol", 41))[0] - qd_true)[inner].std()
     assert smooth < noisy / 10
 
@@ -95,7 +95,7 @@ def test_bad_options():
     q = np.sin(t)
     with pytest.raises(RneaError, match="must be an odd number"):
         derive(t, q, Derivation("savgol", 10))
-    with pytest.raises(RneaError, match="longer than --order"):
+    with pytest.raises(RneaError, match="longer than order"):
         derive(t, q, Derivation("savgol", 3, 3))
     with pytest.raises(RneaError, match="longer than the table"):
         derive(t, q, Derivation("savgol", 101))
@@ -103,7 +103,7 @@ def test_bad_options():
         Derivation("central", 5)
     with pytest.raises(RneaError, match="unknown derivation method"):
         Derivation("fourier")
-    with pytest.raises(RneaError, match="--window: expected"):
+    with pytest.raises(RneaError, match="window: expected"):
         Derivation("savgol", "ten")
     jitter = t + np.r_[0, 0.002, np.zeros(98)]
     with pytest.raises(RneaError, match="row 2, column t: savgol needs uniformly sampled"):
@@ -132,15 +132,23 @@ def test_cli_derive_adds_columns(workdir):
     qd, qdd = derive(t, np.column_stack([q1, q2]))
     assert np.array_equal(data[:, 4:6], qd) and np.array_equal(data[:, 6:8], qdd)
     assert np.array_equal(data[:, :4], read(workdir / "log.csv")[1])
-    # Existing columns are replaced, and said so; no time column needs --dt.
+    # Existing columns are replaced with --derive all, and said so; no time column needs --dt.
     write(workdir / "old.csv", ["q1", "qd1"], np.column_stack([q1, q1]))
     result = invoke(["derive", "old.csv", "--dt", "0.001", "--method", "central",
-                     "-o", "out2.csv"])
+                     "--derive", "all", "-o", "out2.csv"])
     assert result.exit_code == 0, result.output
     assert "replaced the existing columns qd1" in result.stderr
     header, data = read(workdir / "out2.csv")
     assert header == ["q1", "qd1", "qdd1"]
     assert np.array_equal(data[:, 1], derive(np.arange(301) * 0.001, q1, Derivation("central"))[0])
+    # By default measured qd columns are kept, and qdd is their derivative.
+    result = invoke(["derive", "old.csv", "--dt", "0.001", "--method", "central",
+                     "-o", "out3.csv"])
+    assert result.exit_code == 0, result.output
+    header, data = read(workdir / "out3.csv")
+    assert header == ["q1", "qd1", "qdd1"]
+    assert np.array_equal(data[:, 1], q1)
+    assert np.array_equal(data[:, 2], np.gradient(q1, np.arange(301) * 0.001, edge_order=2))
 
 
 def test_cli_derive_with_column_map(workdir):
@@ -156,14 +164,20 @@ def test_cli_derive_with_column_map(workdir):
 
 
 @pytest.mark.parametrize("args, text, fragments", [
+    (["derive", "log.csv", "--method", "spline", "-o", "OUT"],
+     "t,q1\n0,1\n0.1,2\n0.1,3\n0.3,4\n0.4,5\n0.5,6\n0.6,7\n",
+     ["log.csv: row 3, column t: time is not strictly increasing", "spline needs distinct",
+      "the default method, local, takes repeated stamps"]),
+    (["derive", "log.csv", "-o", "OUT"], "t,q1\n0,1\n0.1,2\n0.05,3\n0.3,4\n",
+     ["log.csv: row 3, column t: time is not increasing"]),
     (["derive", "log.csv", "-o", "OUT"], "t,q1\n0,1\n0.1,2\n0.1,3\n0.3,4\n",
-     ["log.csv: row 3, column t: time is not strictly increasing"]),
+     ["log.csv: rows 1-4, column t: 3 distinct time stamps", "too few"]),
     (["derive", "log.csv", "-o", "OUT"], "q1\n0\n1\n2\n", ["no time column", "--dt"]),
     (["derive", "log.csv", "--dt", "0.1", "-o", "OUT"], "t,q1\n0,0\n1,1\n2,2\n",
      ["--dt given", "'t'"]),
     (["derive", "log.csv", "-o", "OUT"], "t,x\n0,0\n1,1\n2,2\n", ["no joint position columns"]),
     (["derive", "log.csv", "--method", "central", "--window", "5", "-o", "OUT"],
-     "t,q1\n0,0\n1,1\n2,2\n", ["--window applies to savgol and spline"]),
+     "t,q1\n0,0\n1,1\n2,2\n", ["--window applies to local, savgol and spline"]),
     (["torques", "planar-2r", "log.csv", "--derive", "-o", "OUT"], "q1,q2\n0,0\n1,1\n2,2\n",
      ["log.csv: header: --derive needs a time column"]),
     (["torques", "planar-2r", "log.csv", "--derive-window", "5", "-o", "OUT"],

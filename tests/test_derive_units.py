@@ -234,12 +234,12 @@ def test_names_joints(tmp_path):
     t, q = motion(6, K=40)
     src = write_csv(tmp_path / "x.csv", ["t"] + joint("q", 6) + joint("qd", 6),
                     np.column_stack([t, q, np.zeros_like(q)]))
-    r = rnea_cli("derive", src, "--robot", "ur5", "--names", "joints")
+    r = rnea_cli("derive", src, "--robot", "ur5", "--names", "joints", "--derive", "all")
     h = r.stdout.splitlines()[0].split(",")
     assert h == (["t"] + joint("q", 6) + [f"qd_{j}" for j in model.joint_names]
                  + [f"qdd_{j}" for j in model.joint_names])
     assert "qd1" in r.stderr  # the old qd columns were replaced, and said so
-    plain = columns(rnea_cli("derive", src, "--robot", "ur5").stdout)
+    plain = columns(rnea_cli("derive", src, "--robot", "ur5", "--derive", "all").stdout)
     named = columns(r.stdout)
     for i, j in enumerate(model.joint_names, 1):
         np.testing.assert_array_equal(named[f"qdd_{j}"], plain[f"qdd{i}"])

@@ -51,7 +51,7 @@ def test_job_equals_command_line_and_resolved_job_reruns(workdir):
     assert record["inputs"] == ["../data/log.csv"]       # relative to the record's place
     assert record["output"] == "torques.csv" and record["dump_dir"] == "dump"
     assert record["derive"] is True and record["derive_window"] == "0.05s"
-    assert record["derive_method"] == "savgol" and record["derive_order"] == 3  # defaults
+    assert record["derive_method"] == "local" and record["derive_order"] == 3  # defaults
     assert record["precision"] is None and record["allow_nan"] is False
     assert record["columns"] == ["t=stamp", "q={joint}_pos"]
     assert record["rnea"]["version"] == __import__("rnea").__version__
@@ -117,7 +117,7 @@ def test_job_errors(fails, workdir):
                               "derive_method: nope\noutput: c.csv\n")
     fails(["run", "c.yaml"], "c.yaml: line 4", "nope")
     Path("d.yaml").write_text("command: torques\nrobot: ur5\ninput: log.csv\nderive: 3\n")
-    fails(["run", "d.yaml"], "d.yaml: line 4: derive: expected true or false")
+    fails(["run", "d.yaml"], "d.yaml: line 4", "expected qdd or all")
     Path("e.yaml").write_text("command: torques\nrobot: ur5\ninput: log.csv\n"
                               "output: x.csv\noutput: y.csv\n")
     fails(["run", "e.yaml"], "e.yaml", "duplicate key 'output'")

@@ -9,6 +9,7 @@ from .options import (
     column_map,
     columns_option,
     debug_option,
+    echo_said,
     handle_errors,
     ignore_extra_option,
     load_model,
@@ -20,19 +21,28 @@ from .options import (
     urdf_options,
 )
 
-method_choice = click.Choice(["savgol", "spline", "central"])
+method_choice = click.Choice(["local", "savgol", "spline", "central"])
 
 
 @click.command()
 @trajectory_argument
-@click.option("--method", "-m", type=method_choice, default="savgol", show_default=True,
-              help="savgol: Savitzky-Golay (smooths; uniform time); spline: quintic spline "
-                   "(any time steps); central: central differences (any, no smoothing).")
-@click.option("--window", "-w", default=None, metavar="N|Ts",
-              help="Window: N samples (odd) or a time such as 0.02s or 20ms (savgol default "
-                   "0.1s). For spline: the knot spacing (default: interpolate every sample).")
+@click.option("--method", "-m", type=method_choice, default="local", show_default=True,
+              help="local: polynomial fits on the actual stamps (any stamps, repeated "
+                   "samples, gaps; a window chosen from the noise); savgol: Savitzky-Golay "
+                   "(uniform time); spline: quintic spline (any time steps); central: "
+                   "central differences (any, no smoothing).")
+@click.option("--window", "-w", default=None, metavar="N|Ts|auto",
+              help="Window: N samples (odd for savgol) or a time such as 0.02s or 20ms. "
+                   "Default auto: for local, chosen from the noise (said on stderr); savgol "
+                   "0.1s; spline: the knot spacing (default: interpolate every sample).")
 @click.option("--order", type=click.IntRange(min=2), default=3, show_default=True,
-              help="Polynomial order of the savgol fit.")
+              help="Polynomial order of the local or savgol fit (local fits measured qd "
+                   "with one less).")
+@click.option("--derive", "what", type=click.Choice(["qdd", "all"]), default=None,
+              help="What to derive. Default: qdd from the measured qd columns when the table "
+                   "has them all (they are copied as they are), else qd and qdd from q; "
+                   "qdd: from measured qd (they must be there); all: both from q (replacing "
+                   "qd columns).")
 @click.option("--dt", type=float, default=None, metavar="SECONDS",
               help="Sampling step, for a table without a time column.")
 @click.option("--time-unit", type=click.Choice(["s", "ms", "us", "ns"]), default=None,
@@ -51,12 +61,15 @@ method_choice = click.Choice(["savgol", "spline", "central"])
 @ignore_extra_option
 @debug_option
 @handle_errors
-def derive(trajectory, method, window, order, dt, time_unit, robot, output, columns,
+def derive(trajectory, method, window, order, what, dt, time_unit, robot, output, columns,
            precision, allow_nan, ignore_extra, debug):
     """Add qd1..qdn and qdd1..qddn to TRAJ, from its positions q1..qn and time column.
 
-    Every column of TRAJ is copied (existing qd/qdd columns are replaced). The time column
-    is t or time (--columns t=NAME for another) and must be strictly increasing.
+    Every column of TRAJ is copied (existing qdd columns are replaced; qd columns too with
+    --derive all or when not all of them are there). The time column is t or time
+    (--columns t=NAME for another) and must increase (strictly, except for local). The
+    default method says on stderr what it chose: the window, the noise it estimated, the
+    gaps that split the log and the repeated samples it left out.
 
     A floating base (a floating --robot, or a table with base_x base_y base_z base_qw
     base_qx base_qy base_qz): also adds the body twist base_wx..base_vz (in {b}, angular
@@ -70,7 +83,7 @@ def derive(trajectory, method, window, order, dt, time_unit, robot, output, colu
     """
     from rnea.jobs.differentiate import Derivation, derive_table
 
-    how = Derivation(method, window, order)
+    how = Derivation(method, window, order, what=what or "auto", names="derive")
     model = load_model(robot) if robot else None
     said = []
     rows, replaced = derive_table(
@@ -81,7 +94,6 @@ def derive(trajectory, method, window, order, dt, time_unit, robot, output, colu
         robot_name=model.name if model else None,
         floating=model.floating if model else None, warnings=said, time_unit=time_unit,
         options=table_choices(), kinds=model.kinds if model else None)
-    for w in said:
-        click.echo(f"rnea: warning: {trajectory}: {w}", err=True)
+    echo_said(trajectory, said)
     if replaced:
         click.echo(f"rnea: replaced the existing columns {', '.join(replaced)}", err=True)

@@ -363,33 +363,127 @@ def write_description(d: dict, source: str, output: str):
 
 #: The parameters of ``rnea torques --derive`` that other log-reading commands share.
 DERIVE_PARAMS = ("derive", "derive_method", "derive_window", "derive_order")
+#: The words ``--derive`` takes (bare: ``auto``, measured qd used when the table has them).
+DERIVE_VALUES = ("qdd", "all")
+
+
+class OptionalValueOption(click.Option):
+    """An option that may be given bare (``--derive``) or with one of ``values``
+    (``--derive all``). A following word that is not one of them is left to the command
+    (``rnea torques ur5 --derive log.csv``: log.csv stays the TRAJ argument, as when
+    --derive was a flag)."""
+
+    def __init__(self, *args, values=(), **kwargs):
+        super().__init__(*args, **kwargs)
+        self.values = tuple(values)
+
+    def add_to_parser(self, parser, ctx):
+        super().add_to_parser(parser, ctx)
+        from click import parser as click_parser
+
+        bare = getattr(click_parser, "FLAG_NEEDS_VALUE",
+                       getattr(click_parser, "_flag_needs_value", None))
+        match = getattr(parser, "_match_long_opt", None)
+        if bare is None or match is None:
+            return  # another click: the option takes the next word, as click does
+        explicit = []
+
+        def match_long(opt, explicit_value, state, _match=match):
+            # --derive=WORD is meant as the value, whatever it is (an error if not ours).
+            explicit.append(opt in self.opts and explicit_value is not None)
+            try:
+                _match(opt, explicit_value, state)
+            finally:
+                explicit.pop()
+
+        parser._match_long_opt = match_long
+        for opt in self.opts:
+            option = getattr(parser, "_long_opt", {}).get(opt)
+            if option is None:
+                continue
+
+            def process(value, state, _process=option.process):
+                if (isinstance(value, str) and value.lower() not in self.values
+                        and not (explicit and explicit[-1])):
+                    state.rargs.insert(0, value)  # not ours: the next argument
+                    value = bare
+                _process(value, state)
+
+            option.process = process
+
+
+def _derive_value(ctx, param, value):
+    if value is None or value is False:
+        return None
+    v = str(value).strip().lower()
+    if v in ("auto", "true"):
+        return "auto"
+    if v == "false":  # a job file's derive: false
+        return None
+    if v not in DERIVE_VALUES:
+        raise click.BadParameter(f"expected {' or '.join(DERIVE_VALUES)} (or nothing), got "
+                                 f"{value!r}", ctx, param)
+    return v
+
+
+DERIVE_OPTIONS = (
+    click.option("--derive", cls=OptionalValueOption, values=DERIVE_VALUES, is_flag=False,
+                 flag_value="auto", default=None, callback=_derive_value,
+                 metavar="[qdd|all]",
+                 help="Take qdd (and qd) from the time column and q (as `rnea derive` does) "
+                      "instead of reading them. Bare or qdd: measured qd columns, when the "
+                      "table has them all, are used as they are and qdd is derived from them "
+                      "(qdd: they must be there); all: qd and qdd both from q."),
+    click.option("--derive-method", type=click.Choice(["local", "savgol", "spline",
+                                                       "central"]),
+                 default="local", show_default=True,
+                 help="With --derive: local (polynomial fits on the actual stamps, any "
+                      "stamps, a window chosen from the noise), savgol, spline or central; "
+                      "see `rnea derive`."),
+    click.option("--derive-window", default=None, metavar="N|Ts|auto",
+                 help="With --derive: window in samples or seconds (0.02s); default auto "
+                      "(local: chosen from the noise); see `rnea derive`."),
+    click.option("--derive-order", type=click.IntRange(min=2), default=3, show_default=True,
+                 help="With --derive: polynomial order of the local or savgol fit."),
+)
 
 
 def derive_options(f):
-    """``rnea torques``'s --derive, --derive-method, --derive-window and --derive-order
-    (the same options), for another command that reads logs; :func:`derivation` makes them
-    a :class:`rnea.jobs.differentiate.Derivation`."""
-    from rnea.cli.torques import torques
-
-    params = [p for p in torques.params if p.name in DERIVE_PARAMS]
-    f.__click_params__ = getattr(f, "__click_params__", []) + list(reversed(params))
+    """--derive [qdd|all], --derive-method, --derive-window and --derive-order (those of
+    ``rnea torques``), for a command that reads logs; :func:`derivation` makes them a
+    :class:`rnea.jobs.differentiate.Derivation`."""
+    for option in reversed(DERIVE_OPTIONS):
+        f = option(f)
     return f
 
 
 def derivation(values: dict):
     """The :class:`rnea.jobs.differentiate.Derivation` of the :func:`derive_options` in
     ``values`` (the command's keyword arguments), or None without --derive (then the other
-    derive options must be at their defaults)."""
-    from rnea.cli.torques import torques
+    derive options must be at their defaults). Its messages name these flags; an explicit
+    --time-unit (even s) turns off the check for stamps that look like ms."""
     from rnea.jobs.differentiate import Derivation
 
-    defaults = {p.name: p.default for p in torques.params if p.name in DERIVE_PARAMS}
     if values.get("derive"):
+        ctx = click.get_current_context(silent=True)
+        given = ctx is not None and ctx.meta.get("rnea.table", {}).get("time_unit") is not None
         return Derivation(values["derive_method"], values["derive_window"],
-                          values["derive_order"])
-    if any(values.get(k) != defaults[k] for k in DERIVE_PARAMS[1:]):
+                          values["derive_order"], what=values["derive"], names="torques",
+                          check_unit=not given)
+    if (values.get("derive_method", "local"), values.get("derive_window"),
+            values.get("derive_order", 3)) != ("local", None, 3):
         fail("--derive-method, --derive-window and --derive-order need --derive")
     return None
+
+
+def echo_said(source, said):
+    """Print a command's warnings (``rnea: warning: SOURCE: ...``) and notes (what rnea
+    chose: ``rnea: note: SOURCE: ...``)."""
+    from rnea.jobs.differentiate import Note
+
+    for w in said:
+        click.echo(f"rnea: {'note' if isinstance(w, Note) else 'warning'}: {source}: {w}",
+                   err=True)
 
 
 def _looks_like_friction(value) -> bool:

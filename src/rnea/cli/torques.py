@@ -8,6 +8,9 @@ import click
 
 from .options import (
     column_map,
+    derivation,
+    derive_options,
+    echo_said,
     fail,
     ftip_option,
     handle_errors,
@@ -39,15 +42,7 @@ from .options import (
 @click.option("--scheduler", default=None, metavar="tcp://HOST:PORT",
               help="Batch mode: run on this Dask scheduler (needs rnea[dask]; workers must "
                    "see the same paths).")
-@click.option("--derive", is_flag=True,
-              help="Take qd and qdd from q and the time column (as `rnea derive` does) "
-                   "instead of reading them.")
-@click.option("--derive-method", type=click.Choice(["savgol", "spline", "central"]),
-              default="savgol", show_default=True, help="With --derive: see `rnea derive`.")
-@click.option("--derive-window", default=None, metavar="N|Ts",
-              help="With --derive: window in samples or seconds (0.02s); see `rnea derive`.")
-@click.option("--derive-order", type=click.IntRange(min=2), default=3, show_default=True,
-              help="With --derive: savgol polynomial order.")
+@derive_options
 @click.option("--topic", default="/joint_states", show_default=True, metavar="TOPIC",
               help="A ROS bag as TRAJ (.bag, .mcap, .db3 or a ROS 2 bag directory): the "
                    "sensor_msgs/JointState topic read (as `rnea import-bag` does).")
@@ -70,13 +65,8 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
 
     model = load_model(robot)
     base_velocity = table_choices().base_velocity  # --base-velocity, as every table command
-    derivation = None
-    if derive:
-        from rnea.jobs.differentiate import Derivation
-
-        derivation = Derivation(derive_method, derive_window, derive_order)
-    elif (derive_method, derive_window, derive_order) != ("savgol", None, 3):
-        fail("--derive-method, --derive-window and --derive-order need --derive")
+    how = derivation(dict(derive=derive, derive_method=derive_method,
+                          derive_window=derive_window, derive_order=derive_order))
     from rnea.io.reader import is_bag
 
     if (out_dir is not None or len(trajectory) > 1) and any(map(is_bag, trajectory)):
@@ -95,7 +85,7 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
         if base_velocity != "body" and not model.floating:
             fail(f"--base-velocity is for a floating base; {model.name} has a fixed one")
         options = Options(column_map(columns), ftip, precision, allow_nan, threads,
-                          derivation, ignore_extra, resolve(loads, model), base_velocity,
+                          how, ignore_extra, resolve(loads, model), base_velocity,
                           table_choices())
         robot = dataclasses.replace(Robot.load(robot, **urdf_choices()),
                                     edits=tuple(sorted(model_edits().items())))
@@ -120,11 +110,10 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
     residual = {}
     said = []
     run(model, trajectory, output, dump_dir=dump_dir, columns=column_map(columns), ftip=ftip,
-        precision=precision, allow_nonfinite=allow_nan, threads=threads, derive=derivation,
+        precision=precision, allow_nonfinite=allow_nan, threads=threads, derive=how,
         ignore_extra=ignore_extra, loads=loads, residual=residual, base_velocity=base_velocity,
         warnings=said, options=table_choices())
-    for w in said:
-        click.echo(f"rnea: warning: {trajectory}: {w}", err=True)
+    echo_said(trajectory, said)
     if residual:
         from rnea.jobs.torques import residual_line
 

@@ -170,15 +170,19 @@ def _run(job, model: Model, table, *, columns=None, degrees=False, time_unit="s"
 
 
 def torques(model: Model, table, *, columns=None, ftip=None, loads=(), derive=False,
-            derive_method: str = "savgol", derive_window=None, derive_order: int | None = None,
+            derive_method: str | None = None, derive_window=None,
+            derive_order: int | None = None,
             base_velocity: str = "body", degrees: bool = False, time_unit: str = "s",
             start: float | None = None, end: float | None = None, every: int = 1,
             names: str = "index", allow_nonfinite: bool = False, ignore_extra: bool = False,
             threads: int | None = None):
     """``rnea torques`` on a table: q1..qn, qd1..qdn, qdd1..qddn (rad, rad/s, rad/s^2, or m
     for prismatic joints) in; t (when present), tau1..taun (N m or N) out; a floating base
-    base_mx..base_fz first. ``derive``: take qd, qdd from t and q (``derive_method``,
-    ``derive_window`` as "0.02s" or a sample count, ``derive_order``), as ``--derive``.
+    base_mx..base_fz first. ``derive``: take qdd (and qd) from t and q as ``--derive``
+    does: True or "auto" (measured qd columns used when the table has them all), "qdd"
+    (they must be there) or "all" (both from q); ``derive_method`` (default "local", a
+    window chosen from the noise), ``derive_window`` as "0.02s" or a sample count,
+    ``derive_order`` (see :func:`rnea.jobs.differentiate.derive_log`).
     ``ftip`` (6,): a constant tip wrench in {n+1}; ``loads``: NAME=LINK strings. See the
     module docstring for the input kinds and the other keywords (the CLI's options)."""
     from .torques import torques as job
@@ -188,9 +192,10 @@ def torques(model: Model, table, *, columns=None, ftip=None, loads=(), derive=Fa
         from .differentiate import Derivation
 
         derivation = derive if isinstance(derive, Derivation) else Derivation(
-            derive_method, derive_window,
-            *(() if derive_order is None else (derive_order,)))
-    elif (derive_method, derive_window, derive_order) != ("savgol", None, None):
+            derive_method or "local", derive_window,
+            *(() if derive_order is None else (derive_order,)),
+            what="auto" if derive is True else derive, names="table")
+    elif (derive_method, derive_window, derive_order) != (None, None, None):
         raise RneaError("derive_method, derive_window and derive_order need derive=True")
     return _run(job, model, table, columns=columns, ftip=ftip, loads=loads,
                 derive=derivation, base_velocity=base_velocity, degrees=degrees,
