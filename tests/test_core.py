@@ -174,3 +174,43 @@ def test_gravity_and_tip_wrench_arguments():
                                 [0, 0, 0, 0, f, 0], gravity=False)
     expect = np.column_stack([(1.0 * np.cos(q[:, 1]) + 0.8) * f, np.full(20, 0.8 * f)])
     assert np.abs(tau - expect).max() < 1e-12
+
+
+def test_the_cores_joint_terms_take_the_symmetric_and_the_asymmetric_form():
+    """The compiled core's ``coulomb`` argument: (n,) the same both ways, or (3, n) the rows
+    coulomb_pos, coulomb_neg, offset; equal magnitudes and a zero offset give the same
+    bits as the (n,) form, and another shape is refused."""
+    from rnea.kernel import core
+
+    model = rnea.load_robot("ur5")
+    n = model.n
+    rng = np.random.default_rng(40)
+    q, qd, tau = random_rows(n, 9, seed=41)
+    arm, vis, c, vs = rng.uniform(0, 0.3, n), rng.uniform(0, 1, n), rng.uniform(0, 2, n), \
+        rng.uniform(0.05, 0.5, n)
+    ftip, vdot0 = np.zeros((1, 6)), model.vdot0
+
+    def fd(coulomb):
+        qdd, ok = np.empty((9, n)), np.ones(9, dtype=np.uint8)
+        core.forward_dynamics(model.kernel_constants, q, qd, tau, vdot0, ftip, None, arm, vis,
+                              np.ascontiguousarray(coulomb), vs, qdd, ok, 1)
+        assert ok.all()
+        return qdd
+
+    same = fd(c)
+    assert np.array_equal(fd(np.stack([c, c, np.zeros(n)])), same)
+    # An offset is a torque taken off tau; asymmetric magnitudes pick their side of qd = 0.
+    off = rng.normal(0, 1, n)
+    assert np.abs(fd(np.stack([c, c, off])) - rnea.forward_dynamics(
+        rnea.Model(M=model.M, A=model.A, G=model.G, M_tip=model.M_tip, gravity=model.gravity,
+                   armature=arm, viscous=vis, coulomb=c, coulomb_velocity=vs),
+        q, qd, tau - off)).max() < 1e-9
+    neg = rng.uniform(0, 2, n)
+    sign = np.where(qd >= 0, c, neg)
+    expected = rnea.forward_dynamics(
+        rnea.Model(M=model.M, A=model.A, G=model.G, M_tip=model.M_tip, gravity=model.gravity,
+                   armature=arm),
+        q, qd, tau - vis * qd - sign * np.tanh(qd / vs))
+    assert np.abs(fd(np.stack([c, neg, np.zeros(n)])) - expected).max() < 1e-9
+    with pytest.raises(ValueError, match="coulomb"):
+        fd(np.stack([c, c]))
