@@ -31,8 +31,6 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-import numpy as np
-
 from ..errors import TrajectoryError
 
 _GENERALIZED_FORCES = ("tau", "g", "c")
@@ -90,23 +88,21 @@ class Layout:
     line: int
 
 
-def read_layout(path, source: str) -> Layout:
+def read_layout(path, source: str, max_line: int) -> Layout:
     """The header block and the column names of the OpenSim file at ``path`` (the lines up
     to the column names, each at most ``max_line`` bytes), as a :class:`Layout`; errors as
     one-line :class:`TrajectoryError` naming the line. The data rows are not read: the
     table reader streams them (:class:`rnea.io.reader.TableReader`)."""
-    from .reader import MAX_LINE_BYTES
-
     in_degrees, n_rows, n_cols = False, None, None
     try:
         with open(path, "rb") as f:
             k, ended, header = 0, False, None
             while header is None:
-                raw = f.readline(MAX_LINE_BYTES + 1)
+                raw = f.readline(max_line + 1)
                 k += 1
-                if len(raw) > MAX_LINE_BYTES:
-                    raise TrajectoryError(f"line longer than {MAX_LINE_BYTES} bytes (the "
-                                          "limit for a header line)", source, f"line {k}")
+                if len(raw) > max_line:
+                    raise TrajectoryError(f"line longer than {max_line} bytes (the limit for "
+                                          "a header line)", source, f"line {k}")
                 if not raw:
                     if not ended:
                         raise TrajectoryError("no 'endheader' line: not an OpenSim .mot/.sto "
@@ -147,28 +143,10 @@ def read_layout(path, source: str) -> Layout:
     return Layout(header, in_degrees, n_rows, offset, k + 1)
 
 
-def read_opensim(path, source: str):
-    """(the table of an OpenSim ``.mot``/``.sto`` file as a pyarrow Table of float64
-    columns, its inDegrees), errors as one-line :class:`TrajectoryError` naming the line.
-    The whole table in memory: the commands stream the file instead
-    (:class:`rnea.io.reader.TableReader`)."""
-    import pyarrow as pa
-
-    from .reader import TableReader
-
-    with TableReader(path) as reader:
-        reader.source = source
-        blocks = [c.columns for c in reader.chunks(list(reader.header))]
-        table = pa.table({c: np.concatenate([b[c] for b in blocks]) if blocks else
-                          np.empty(0) for c in reader.header})
-        return table, reader.in_degrees
-
-
 def header_block(name: str, rows: int, columns: int, in_degrees: bool) -> bytes:
     """The lines before the column names of an OpenSim table, ``endheader`` included."""
     return (f"{name}\nversion=1\nnRows={rows}\nnColumns={columns}\n"
             f"inDegrees={'yes' if in_degrees else 'no'}\nendheader\n").encode()
 
 
-__all__ = ["Layout", "force_suffix", "header_block", "opensim_names", "read_layout",
-           "read_opensim"]
+__all__ = ["Layout", "force_suffix", "header_block", "opensim_names", "read_layout"]

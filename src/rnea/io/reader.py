@@ -292,7 +292,7 @@ class TableReader:
                 from .opensim import read_layout
 
                 self.parquet = False
-                self._layout = read_layout(self.path, self.source)
+                self._layout = read_layout(self.path, self.source, MAX_LINE_BYTES)
                 self.header = list(self._layout.header)
                 self.in_degrees, self.opensim = self._layout.in_degrees, True
             else:
