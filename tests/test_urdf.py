@@ -115,7 +115,7 @@ def test_double_pendulum_matches_pinocchio():
     assert rel_err(ours(rnea.load_robot("double-pendulum"), q, qd, qdd), ref) < 1e-9
 
 
-@pytest.mark.parametrize("name", ["ur5", "panda", "double-pendulum"])
+@pytest.mark.parametrize("name", ["ur5", "panda", "panda-arm", "double-pendulum"])
 def test_builtin_file_is_what_its_recorded_command_writes(name):
     from rnea.model import builtin_path
     path = builtin_path(name)
@@ -135,6 +135,7 @@ def test_builtin_file_is_what_its_recorded_command_writes(name):
     regenerated = import_urdf_file(ROOT / words[2], lock=lock, command=d["source"]["command"],
                                    **opts)
     regenerated["source"]["file"] = words[2]
+    regenerated["description"] = d["description"]  # by hand: what the robot includes
     assert to_yaml(regenerated) == path.read_text()
 
 

@@ -176,7 +176,9 @@ def _generated_chain_models():
 def chain_bits_models():
     """(key, Model): the built-in robots and random chains, with and without joint terms
     and with general 6x6 inertias; the random chains' arrays read from CHAIN_MODELS."""
-    out = [(name, rnea.load_robot(name)) for name in rnea.builtin_names()]
+    # The built-ins the fixture has (a robot built in since has no pre-tree output).
+    before = {k.split("/")[0] for k in np.load(CHAIN_BITS).files}
+    out = [(name, rnea.load_robot(name)) for name in rnea.builtin_names() if name in before]
     saved = np.load(CHAIN_MODELS)
     keys = sorted({k.split(":")[0] for k in saved.files}, key=lambda k: (len(k), k))
     for key in keys:

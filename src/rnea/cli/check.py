@@ -44,6 +44,8 @@ def summary(model) -> list[str]:
         lines.append(f"frames: {len(model.frames)} fixed to links ({shown}{more}); a load "
                      "(--load NAME=FRAME) may act at one")
     lines.append(f"total mass: {model.total_mass():.6g} kg")
+    if model.description.strip():  # what the robot includes (a hand, a tool), as it says
+        lines.append(visible(f"description: {' '.join(model.description.split())}"))
     g = ", ".join(f"{x:g}" for x in model.gravity)
     lines.append(f"gravity: [{g}] m/s^2")
     if model.warnings:

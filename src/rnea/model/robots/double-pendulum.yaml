@@ -8,7 +8,7 @@
 # frame.
 # Gravity points along the root link's -z, expressed in {0}.
 name: double-pendulum
-description: "2dof_planar from double_pendulum.urdf: 2 joints, base_link -> link2, friction from <dynamics> on 2"
+description: "Double pendulum: 2 revolute links (example-robot-data), nothing attached; URDF damping as viscous friction"
 source:
   file: tests/data/urdf/double_pendulum.urdf
   robot: "2dof_planar"

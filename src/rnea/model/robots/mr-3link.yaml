@@ -3,7 +3,7 @@
 # S1 = (1, 0, 1, 0, 1, 0), is deliberately not a unit screw: rnea never normalises it.
 # Source: Lynch & Park, Modern Robotics, code library (MIT licence), mr.InverseDynamics.
 name: mr-3link
-description: Modern Robotics docstring robot (3R, non-unit first screw)
+description: "Modern Robotics docstring robot (3R, non-unit first screw): nothing attached"
 gravity: [0.0, 0.0, -9.8]
 links:
   - name: link1

@@ -8,7 +8,7 @@
 # frame.
 # Gravity points along the root link's -z, expressed in {0}.
 name: panda
-description: "panda from panda.urdf: 7 joints, panda_link0 -> panda_hand_tcp, 2 locked, friction from <dynamics> on 7"
+description: "Franka Emika Panda: arm + Franka Hand (0.76 kg, lumped into link 7, fingers at 0), tip at the hand TCP; URDF damping as viscous friction"
 source:
   file: tests/data/urdf/panda.urdf
   robot: panda

@@ -3,7 +3,7 @@
 # Frames {i} sit at the point masses; the end-effector frame {3} coincides with {2}.
 # Closed form (tau_1, tau_2) in the README and in tests/test_closed_form.py.
 name: planar-2r
-description: Planar 2R arm with point masses at the link ends (the seed's example)
+description: "Planar 2R arm with point masses at the link ends (the seed's example), nothing attached"
 parameters:
   L1: 1.0    # m
   L2: 0.8    # m

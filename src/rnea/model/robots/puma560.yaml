@@ -26,7 +26,7 @@
 # when it loads this file: link 1's (0, 0.35, 0), harmless since link 1 has no mass and only
 # ever turns about its y axis, and link 3's (0.066, 0.086, 0.0125). They are kept as published.
 name: puma560
-description: "Unimation Puma 560 (Corke & Armstrong-Helouvry 1994 parameters, rigid links)"
+description: "Unimation Puma 560: the arm alone (no tool; Corke & Armstrong-Helouvry 1994 parameters, rigid links), tip at the flange"
 gravity: [0, 0, -9.81]
 links:
   - name: link1

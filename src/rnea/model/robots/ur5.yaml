@@ -8,7 +8,7 @@
 # frame.
 # Gravity points along the root link's -z, expressed in {0}.
 name: ur5
-description: "ur5 from ur5_robot.urdf: 6 joints, world -> tool0"
+description: "Universal Robots UR5: the arm alone (no tool; Modern Robotics parameters), tip at tool0, the flange"
 source:
   file: tests/data/urdf/ur5_robot.urdf
   robot: ur5
