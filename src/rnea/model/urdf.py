@@ -350,13 +350,20 @@ def _default_tip(urdf: URDF, base: str, below: list, lock: bool) -> str:
     candidates = [j.child for j in movable if j.child not in has_movable_below]
     if len(candidates) == 1:
         return candidates[0]
-    paths = [_path(urdf, base, c) for c in candidates]
-    common = 0
-    while all(len(p) > common and p[common] == paths[0][common] for p in paths):
-        common += 1
-    branch = paths[0][common - 1]
+    # Where they part: the deepest link with every candidate below it (one pass up the
+    # tree counting candidates, one walk down; linear, where comparing paths is not).
+    below_count = dict.fromkeys(candidates, 1)
+    for j in reversed(below):
+        below_count[j.parent] = below_count.get(j.parent, 0) + below_count.get(j.child, 0)
+    branch = base
+    while True:
+        down = [j.child for j in urdf.children[branch]
+                if below_count.get(j.child, 0) == len(candidates)]
+        if not down:
+            break
+        branch = down[0]
     branch_movable = any(urdf.parent_joint[link].type in MOVABLE
-                         for link in paths[0][1:common])
+                         for link in _path(urdf, base, branch)[1:])
     if lock and branch_movable:
         return branch
     hint = (f", or --lock to end the chain at '{branch}' where they branch"
