@@ -49,7 +49,9 @@ def isa() -> str:
 
 # The kernel drivers: the arguments of rnea.kernel's functions of the same purpose, with
 # ``constants`` = Model.kernel_constants (C, k, A, G, Ttip, parent, tip_link) and a thread
-# count; fext None (no loads) or (1 or N, n, 6).
+# count; fext None (no loads) or (1 or N, n, 6). The joint terms (armature, viscous,
+# coulomb, vscale) are Model.joint_terms: coulomb (n,) the same both ways, or (3, n) the
+# rows coulomb_pos, coulomb_neg, offset.
 
 def newton_euler(constants, q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd, F, dump: bool,
                  threads: int):
