@@ -84,3 +84,19 @@ def test_the_library_warns_too(workdir):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         rnea.torques(model, df, degrees=True)
+
+
+def test_a_wheel_turning_many_times_is_no_sign_of_degrees(workdir):
+    """One continuous joint over 10 turns, the others small, in radians: no warning."""
+    t, q, qd, qdd = sine()
+    q[:, 5] = 6.0 * t * 2 * np.pi / t[-1] * 2  # 12 turns over the run
+    qd[:, 5] = 24 * np.pi / t[-1]
+    qdd[:, 5] = 0.0
+    write_csv("wheel.csv", t, q, qd, qdd)
+    result = invoke(["torques", "mr-3link", "wheel.csv", "--ignore-extra", "-c", "q3=q6",
+                     "-c", "qd3=qd6", "-c", "qdd3=qdd6", "-o", "tau.csv"])
+    assert result.exit_code == 0 and result.stderr == "", result.stderr
+    # The same table in degrees: every moving joint past 6 pi rad, the warning.
+    write_csv("deg.csv", t, *(np.degrees(x) for x in (q, qd, qdd)))
+    result = invoke(["torques", "mr-3link", "deg.csv", "--ignore-extra", "-o", "tau.csv"])
+    assert result.exit_code == 0 and "--degrees" in result.stderr

@@ -312,7 +312,8 @@ class DegreesCheck:
     Angles and rates of the revolute (and helical) joints are taken as radians; a table
     in degrees holds numbers some 57 times too large. Signs of that: a rate over
     :data:`DEGREES_LIMIT_FACTOR` times its joint's velocity limit (where the robot has
-    one); an angle over :data:`DEGREES_ANGLE` rad (many turns); or every angle a whole
+    one); angles over :data:`DEGREES_ANGLE` rad (many turns) on at least half the joints
+    that move (a wheel alone may turn as much); or every angle a whole
     number, the largest at least :data:`DEGREES_WHOLE` (0, 15, 30, 90, ...: degree steps).
     :meth:`add` and :meth:`finish` return the warning's text once, else None.
     """
@@ -343,7 +344,10 @@ class DegreesCheck:
                 self.peak = np.fmax(self.peak, np.nanmax(np.where(np.isfinite(a), a, 0), 0))
                 self.whole = self.whole and bool(np.all((a == np.round(a)) | ~np.isfinite(a)))
             j = int(np.argmax(self.peak))
-            if self.peak[j] > DEGREES_ANGLE:
+            turning = int((self.peak > DEGREES_ANGLE).sum())
+            # Half the moving joints at least: a wheel or a continuous joint alone may turn
+            # many times; in degrees every joint that moves more than 19 degrees does.
+            if turning and 2 * turning >= int((self.peak > 0).sum()):
                 return self._say(f"{self.names['q'][self.angular[j]]} reaches "
                                  f"{self.peak[j]:.6g} rad ({self.peak[j] / (2 * np.pi):.3g} "
                                  "turns)")
