@@ -34,7 +34,7 @@ __version__ = "0.1.0"
 _API = {
     "RneaError": "errors", "RobotError": "errors", "TrajectoryError": "errors",
     "Model": "model", "builtin_names": "model", "from_dict": "model", "load_robot": "model",
-    "parse_yaml": "model",
+    "parse_yaml": "model", "Frame": "model.frames",
     "with_gravity": "model.edit", "with_payload": "model.edit",
     "effort_scale": "model.transmission",
     "BaseState": "kernel.dynamics", "NewtonEuler": "kernel.dynamics",
@@ -87,6 +87,7 @@ if TYPE_CHECKING:  # the same names for type checkers and the API documentation
     )
     from .model import Model, builtin_names, from_dict, load_robot, parse_yaml
     from .model.edit import with_gravity, with_payload
+    from .model.frames import Frame
     from .model.transmission import effort_scale
 
 
@@ -114,4 +115,4 @@ __all__ = ["BaseState", "Model", "NewtonEuler", "RneaError", "RobotError", "Traj
            "with_payload", "regressor", "parameters", "parameter_names", "Derivatives",
            "id_derivatives", "torques", "mass_matrix_table", "gravity_table", "bias_table",
            "tip_forces_table", "forward_table", "simulate_table", "effort_scale",
-           "friction_terms", "known_joint_torques"]
+           "friction_terms", "known_joint_torques", "Frame"]

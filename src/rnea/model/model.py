@@ -154,10 +154,11 @@ class Model:
         effort_limit      largest |torque| (N m) or |force| (N) the actuator gives
         velocity_limit    largest |qd| (rad/s or m/s)
 
-    Named frames fixed to the links (URDF links merged by fixed joints, ...), a tuple of
-    :class:`rnea.model.frames.Frame` (name, parent link index or -1 for the base, M the
-    (4, 4) pose in the parent's frame); loads and tips may name them:
-        frames
+    Named frames fixed to the links (the URDF links merged by fixed joints, ...); a load
+    or the tip may name one:
+        frames   tuple  :class:`rnea.Frame` (name, parent, M) each: parent the link's
+                        0-based index (-1 the base), M (4, 4) the frame's constant pose in
+                        the parent's frame {parent}
     """
 
     M: np.ndarray
