@@ -221,3 +221,20 @@ def test_validate_bad_inputs_are_one_line_and_write_nothing(fails, workdir):
     fails(["validate", "mr-3link", "log.csv", "--derive-window", "0.1s"], "need --derive")
     fails(["validate", "mr-3link", "log.csv", "--plot", "no/such/dir"], "does not exist")
     fails(["validate", "mr-3link", "log.csv", "--start", "100"], "no data rows")
+
+
+def test_validate_effort_scale_turns_currents_into_torques(workdir):
+    """Currents = torque / scale: --effort-scale gives the figures of the torques."""
+    model = rnea.load_robot("mr-3link")
+    t, q, qd, qdd = _motion(3, 300, seed=8)
+    tau = rnea.inverse_dynamics(model, q, qd, qdd)
+    meas = tau * 1.05 + 0.1
+    scale = np.array([2.0, -3.0, 0.5])
+    _log("currents.csv", t, q, qd, qdd, meas / scale)
+    rnea_cli("validate", "mr-3link", "currents.csv", "--effort-scale", "2,-3,0.5",
+             "--report", "r.json")
+    got = json.loads(Path("r.json").read_text())
+    want = _direct(meas, tau)
+    for k in ("rms", "r2", "nrms"):
+        np.testing.assert_allclose([j[k] for j in got["metrics"]["joints"]], want[k],
+                                   rtol=1e-9)

@@ -10,6 +10,7 @@ from .options import (
     derivation,
     derive_options,
     edit_model,
+    effort_scale_option,
     ftip_option,
     handle_errors,
     ignore_extra_option,
@@ -33,6 +34,7 @@ from .options import (
                    "prior's) torque, and the residual (needs rnea[plot]).")
 @click.option("--tau", "tau", default="tau_meas", show_default=True, metavar="PREFIX",
               help="The measured torques are the columns PREFIX1..PREFIXn.")
+@effort_scale_option
 @derive_options
 @ftip_option
 @columns_option
@@ -45,12 +47,13 @@ from .options import (
 @ignore_extra_option
 @debug_option
 @handle_errors
-def validate(robot, logs, prior, report, plot_dir, tau, ftip, columns, threads, ignore_extra,
-             debug, **derive):
+def validate(robot, logs, prior, report, plot_dir, tau, effort_scale, ftip, columns, threads,
+             ignore_extra, debug, **derive):
     """Compare the torques ROBOT predicts with those measured in each LOG.
 
     Each LOG (CSV or Parquet; - or nothing reads stdin) has q, qd, qdd (or t and q with
-    --derive) and the measured torques tau_meas1..n (--tau for another prefix). Prints per
+    --derive) and the measured torques tau_meas1..n (--tau for another prefix; efforts such
+    as motor currents with --effort-scale: robot for the robot's transmissions). Prints per
     joint, over all the LOGs, the RMS and the largest residual (measured - predicted), R^2
     and the normalised RMS (residual RMS / measured RMS), and the same for --prior beside
     them. --report writes them as a page (.html, with the plots), .md or .json; --plot DIR
@@ -67,6 +70,7 @@ def validate(robot, logs, prior, report, plot_dir, tau, ftip, columns, threads, 
     result = run(model, list(logs) or ["-"], prior=prior_model, tau=tau,
                  columns=column_map(columns), derive=derivation(derive), ftip=ftip,
                  threads=threads, ignore_extra=ignore_extra, options=table_choices(),
+                 effort_scale=effort_scale,
                  report=report, plot_dir=plot_dir, warnings=said)
     for w in said:
         click.echo(f"rnea: warning: {w}", err=True)

@@ -249,7 +249,8 @@ def measured_torques(model: Model, source, tau: str, columns, ignore_extra, opti
 def validate(model: Model, sources, *, prior: Model | None = None, tau: str = "tau_meas",
              columns: ColumnMap | None = None, derive=None, ftip=None,
              threads: int | None = None, ignore_extra: bool = False,
-             options: TableOptions | None = None, scale=None, report=None, plot_dir=None,
+             options: TableOptions | None = None, effort_scale=None, report=None,
+             plot_dir=None,
              warnings: list | None = None, plot_rows: int = PLOT_ROWS) -> Validation:
     """``rnea validate``: compare the torques ``model`` predicts along each log of
     ``sources`` (q, qd, qdd, or t and q with ``derive``, a
@@ -258,8 +259,10 @@ def validate(model: Model, sources, *, prior: Model | None = None, tau: str = "t
     together), and those of ``prior`` beside them when given.
 
     The predicted torque is :func:`rnea.kernel.dynamics.inverse_dynamics` (rigid body and
-    the model's joint terms: armature, friction). ``scale`` (n,): the measured columns are
-    efforts that ``scale`` times makes joint torques (motor currents, say); default 1.
+    the model's joint terms: armature, friction). ``effort_scale``: the measured columns
+    are efforts (motor currents, say), tau = effort * scale per joint: "robot" (the robot's
+    transmissions), n numbers or NAME=VALUE pairs as :func:`rnea.effort_scale` takes them;
+    None: they are joint torques.
     ``options``: the units and range of the logs (:class:`rnea.jobs.table.TableOptions`).
     ``report``: a file (.html: one self-contained page with the plots, .md, .json);
     ``plot_dir``: a directory for one PNG per joint (tau{i}.png: measured, predicted and
@@ -280,7 +283,11 @@ def validate(model: Model, sources, *, prior: Model | None = None, tau: str = "t
         require_matplotlib("rnea validate --plot and an HTML --report")
     ftip = check_ftip(ftip)
     n = model.n
-    sc = None if scale is None else np.asarray(scale, dtype=np.float64).reshape(n)
+    sc = None
+    if effort_scale is not None:
+        from ..model.transmission import effort_scale as scales
+
+        sc = scales(model, effort_scale)
     outputs = [] if report in (None, "-") else [report]
     for src in sources:
         check_outputs(model, src, outputs)
