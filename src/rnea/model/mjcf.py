@@ -135,10 +135,9 @@ def import_mjcf(path, source: str | None = None, name: str | None = None) -> tup
             p = mm.body_parentid[b]
             in_tree[b] = b == root or in_tree[p]
             if mm.body_jntnum[b] and not in_tree[b]:
-                raise RobotError(f"the jointed body '{bname(b)}' hangs off the world beside the "
-                                 f"free body '{bname(root)}': rnea models one robot, a tree on "
-                                 "one base (import it alone, or weld it)", source,
-                                 f"body '{bname(b)}'")
+                raise RobotError(f"a jointed body on the world beside the free body "
+                                 f"'{bname(root)}': rnea models one robot, a tree on one base "
+                                 "(import it alone, or weld it)", source, f"body '{bname(b)}'")
     H = [np.eye(4) for _ in range(nb)]  # home frames, the root's at the identity if floating
     owner = [0] * nb  # the link a body moves with: -1 the base (world or free body)
     parts = {-1: []}  # (mass, com, inertia about it) in the owner's body frame
