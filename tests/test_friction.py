@@ -383,3 +383,35 @@ def test_stats_scales_measured_efforts(tmp_path):
         rows = [line.split(",") for line in out.read_text().splitlines()]
         k = rows[0].index("peak_abs")
         np.testing.assert_allclose([float(r[k]) for r in rows[1:]], peaks, rtol=1e-15)
+
+
+def test_tiago_motor_currents_become_joint_torques(tmp_path):
+    """The real TIAGo log's efforts are motor currents: --effort-scale with the published
+    reduction ratios and motor constants (README of the data) gives joint torques."""
+    from pathlib import Path
+
+    data = Path(__file__).resolve().parents[2] / "shared" / "data" / "tiago-identification"
+    if not (data / "tiago_effort.csv").exists():
+        pytest.skip("the shared TIAGo data is not beside the clone")
+    ratio = np.array([1, 100, 100, 100, 100, 336, 336, 336])
+    k = np.array([1, 0.136, 0.136, -0.087, -0.087, -0.0613, -0.0613, -0.0613])
+    names = ["torso_lift_joint"] + [f"arm_{i}_joint" for i in range(1, 8)]
+    links = [{"name": f"l{i}", "joint": j, "M": np.eye(4).tolist(), "A": [0, 0, 1, 0, 0, 0],
+              "mass": 1.0, "inertia": [0.1, 0.1, 0.1]}
+             | ({"transmission": {"ratio": int(ratio[i]), "torque_constant": float(k[i])}}
+                if i else {}) for i, j in enumerate(names)]
+    robot = tmp_path / "tiago8.yaml"
+    robot.write_text(yaml.safe_dump({"name": "tiago8", "links": links}))
+    model = rnea.load_robot(str(robot))
+    np.testing.assert_allclose(rnea.effort_scale(model), ratio * k, rtol=1e-15)
+    out = tmp_path / "stats.csv"
+    result = CliRunner().invoke(cli, ["stats", str(data / "tiago_effort.csv"), "-r", str(robot),
+                                      "--columns", "tau=- {joint}_effort", "--effort-scale",
+                                      "robot", "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    rows = [line.split(",") for line in out.read_text().splitlines()]
+    peaks = np.array([float(r[rows[0].index("peak_abs")]) for r in rows[1:]])
+    lines = (data / "tiago_effort.csv").read_text().splitlines()
+    effort = np.array([[float(x) for x in line.split(",")[1:]] for line in lines[1:]])
+    np.testing.assert_allclose(peaks, np.abs(effort * ratio * k).max(axis=0), rtol=1e-12)
+    assert 20 < peaks[2] < 200  # the shoulder: tens of N m, not a current of a few A
