@@ -125,7 +125,7 @@ def friction_terms(model: Model, friction=False) -> tuple:
     {joint name or 1-based number: names} ("*": the joints not named) or the text of
     ``--friction`` (:func:`parse_friction`). Raises :class:`RneaError` on an unknown term
     or joint, and on coulomb with coulomb_pos/coulomb_neg on one joint."""
-    import difflib
+    from ..model.transmission import joint_index
 
     n = model.n
     if friction is None or friction is False:
@@ -141,16 +141,7 @@ def friction_terms(model: Model, friction=False) -> tuple:
     for key, names in friction.items():
         if key == "*":
             continue
-        k = str(key).strip()
-        if k in model.joint_names:
-            i = model.joint_names.index(k)
-        elif k.isdigit() and 1 <= int(k) <= n:
-            i = int(k) - 1
-        else:
-            close = difflib.get_close_matches(k, model.joint_names, n=1, cutoff=0.5)
-            hint = f" (did you mean {close[0]}?)" if close else ""
-            raise RneaError(f"friction terms for an unknown joint {k!r}{hint}: {model.name}'s "
-                            f"joints are {', '.join(model.joint_names)} (or 1..{n})")
+        i = joint_index(model, key, n, "friction terms")
         per[i] = _term_list(names, f" for joint {model.joint_names[i]}")
     return tuple(tuple(t for t in FRICTION_TERMS if t in s) for s in per)
 

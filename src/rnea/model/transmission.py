@@ -24,7 +24,10 @@ from ..errors import RneaError
 from .model import Model
 
 
-def _joint_index(model: Model | None, key, n: int, where: str) -> int:
+def joint_index(model: Model | None, key, n: int, where: str) -> int:
+    """The 0-based index of joint ``key``: a joint name of ``model`` or a 1-based number
+    up to n (``model`` None: numbers only). Raises :class:`RneaError` naming ``where``,
+    with the closest name, for any other key."""
     k = str(key).strip()
     if model is not None and k in model.joint_names:
         return model.joint_names.index(k)
@@ -95,7 +98,7 @@ def effort_scale(model: Model | None, override=None, *, n: int | None = None) ->
     if isinstance(override, dict):
         seen = set()
         for key, value in override.items():
-            i = _joint_index(model, key, n, where)
+            i = joint_index(model, key, n, where)
             if i in seen:
                 raise RneaError(f"{where}: joint {key!r} is given twice")
             seen.add(i)
@@ -108,4 +111,4 @@ def effort_scale(model: Model | None, override=None, *, n: int | None = None) ->
     return np.array([_value(v, where) for v in values], dtype=np.float64)
 
 
-__all__ = ["effort_scale"]
+__all__ = ["effort_scale", "joint_index"]
