@@ -238,3 +238,15 @@ def test_validate_effort_scale_turns_currents_into_torques(workdir):
     for k in ("rms", "r2", "nrms"):
         np.testing.assert_allclose([j[k] for j in got["metrics"]["joints"]], want[k],
                                    rtol=1e-9)
+
+
+def test_validate_reads_a_bag_as_import_bag_writes_it(workdir):
+    """validate ur5 BAG --derive gives the figures of import-bag then validate."""
+    pytest.importorskip("rosbags")
+    from test_bags import messages, truth, write_bag
+
+    bag = write_bag("clean.bag", messages(*truth(), messy=False), "ros1")
+    rnea_cli("import-bag", bag, "-r", "ur5", "-o", "traj.csv")
+    a = rnea_cli("validate", "ur5", "traj.csv", "--derive").stdout
+    b = rnea_cli("validate", "ur5", bag, "--derive", "--topic", "/joint_states").stdout
+    assert a.splitlines()[1:] == b.splitlines()[1:] and "100 rows" in b

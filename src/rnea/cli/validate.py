@@ -34,6 +34,9 @@ from .options import (
                    "prior's) torque, and the residual (needs rnea[plot]).")
 @click.option("--tau", "tau", default="tau_meas", show_default=True, metavar="PREFIX",
               help="The measured torques are the columns PREFIX1..PREFIXn.")
+@click.option("--topic", default="/joint_states", show_default=True, metavar="TOPIC",
+              help="A ROS bag as LOG: the sensor_msgs/JointState topic read (effort as "
+                   "tau_meas).")
 @effort_scale_option
 @derive_options
 @ftip_option
@@ -47,11 +50,11 @@ from .options import (
 @ignore_extra_option
 @debug_option
 @handle_errors
-def validate(robot, logs, prior, report, plot_dir, tau, effort_scale, ftip, columns, threads,
-             ignore_extra, debug, **derive):
+def validate(robot, logs, prior, report, plot_dir, tau, topic, effort_scale, ftip, columns,
+             threads, ignore_extra, debug, **derive):
     """Compare the torques ROBOT predicts with those measured in each LOG.
 
-    Each LOG (CSV or Parquet; - or nothing reads stdin) has q, qd, qdd (or t and q with
+    Each LOG (CSV, Parquet or a ROS bag; - or nothing reads stdin) has q, qd, qdd (or t and q with
     --derive) and the measured torques tau_meas1..n (--tau for another prefix; efforts such
     as motor currents with --effort-scale: robot for the robot's transmissions). Prints per
     joint, over all the LOGs, the RMS and the largest residual (measured - predicted), R^2
@@ -61,13 +64,22 @@ def validate(robot, logs, prior, report, plot_dir, tau, effort_scale, ftip, colu
     figures use every row.
     """
     from rnea import load_robot
+    from rnea.io.reader import is_bag
     from rnea.jobs.validate import summary_text
     from rnea.jobs.validate import validate as run
 
     model = load_model(robot)
     prior_model = edit_model(load_robot(prior)) if prior else None
+
+    def log(path):
+        if is_bag(path):
+            from rnea.io.bags import BagInput
+
+            return BagInput(path, model.joint_names, topic)
+        return path
+
     said = []
-    result = run(model, list(logs) or ["-"], prior=prior_model, tau=tau,
+    result = run(model, [log(p) for p in logs or ("-",)], prior=prior_model, tau=tau,
                  columns=column_map(columns), derive=derivation(derive), ftip=ftip,
                  threads=threads, ignore_extra=ignore_extra, options=table_choices(),
                  effort_scale=effort_scale,
