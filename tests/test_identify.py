@@ -67,7 +67,7 @@ def unit_of(name):
         "I" if "_I" in name else name.split("_")[1])
 
 
-def assert_recovered(result, truth, tol=0.01):
+def assert_recovered(result, truth, tol=0.01, errors=True):
     """Each identifiable combination beta_k = sum c pi to ``tol`` of its true value, or of
     its typical size where the true value is about zero: sqrt(sum (c s)^2), s the RMS of
     the true parameters of the same unit (masses, first moments, inertias, ...; the first
@@ -81,7 +81,8 @@ def assert_recovered(result, truth, tol=0.01):
                      for combo in result.combinations])
     rel = np.abs(result.base_values - true) / np.maximum(np.abs(true), size)
     assert rel.max() < tol, (rel.max(), result.names[result.combinations[rel.argmax()][0][1]])
-    assert_within_errors(result, truth)
+    if errors:  # (noise-free data: errors and standard errors are both round-off)
+        assert_within_errors(result, truth)
 
 
 def assert_within_errors(result, truth, k=5.0):
@@ -99,11 +100,14 @@ def ur5_case(tmp_path_factory):
     path, tau, q, qd, qdd = measured_log(tmp / "log.csv", truth)
     prior = perturbed(truth, 5)
     result = ident.identify(prior, path, str(tmp / "id.yaml"), report=str(tmp / "report.txt"))
-    return truth, prior, result, tmp, (tau, q, qd, qdd)
+    ols = ident.identify(prior, path, str(tmp / "ols.yaml"), report=str(tmp / "ols.txt"),
+                         method="ols")
+    return truth, prior, result, tmp, (tau, q, qd, qdd), ols
 
 
 def test_ur5_recovered_on_its_identifiable_combinations(ur5_case):
-    truth, prior, result, tmp, (tau, q, qd, qdd) = ur5_case
+    truth, prior, result, tmp, (tau, q, qd, qdd), ols = ur5_case
+    assert result.method == "consistent" and result.consistent.all()
     assert result.rank == 36  # the UR5's base parameters, without friction
     assert_recovered(result, reg.parameters(truth))
     # The residual is the noise: 1 % of the RMS torque.
@@ -116,8 +120,10 @@ def test_ur5_recovered_on_its_identifiable_combinations(ur5_case):
     assert np.sqrt((err ** 2).mean()) < 0.1 * sigma
 
 
-def test_unexcited_directions_keep_the_prior(ur5_case):
-    truth, prior, result, tmp, _ = ur5_case
+@pytest.mark.parametrize("method", ["ols", "consistent"])
+def test_unexcited_directions_keep_the_prior(ur5_case, method):
+    truth, prior, result, tmp, _, ols = ur5_case
+    result = ols if method == "ols" else result
     names = result.names
     un = {names[i] for i in result.unidentifiable}
     # Link 1 turns about the vertical: its mass and first moments move no torque.
@@ -127,6 +133,11 @@ def test_unexcited_directions_keep_the_prior(ur5_case):
                  "1_Iyz"):
         k = names.index(name)
         assert result.parameters[k] == pytest.approx(pi0[k], abs=1e-9)
+    if method == "consistent":
+        # The null directions are also where a link is made consistent (link 5 here, which
+        # the plain fit leaves inconsistent): only the plain fit is orthogonal to them.
+        assert not ols.consistent.all() and result.consistent.all()
+        return
     # The change from the prior is orthogonal (in the weighted metric) to every direction
     # the data do not see: the null vector of Y of each dependent parameter d, e_d minus
     # its coefficient in each combination times that combination's base parameter.
@@ -145,7 +156,7 @@ def test_unexcited_directions_keep_the_prior(ur5_case):
 
 
 def test_report_names_what_it_must(ur5_case):
-    *_, tmp, _ = ur5_case
+    *_, tmp, _, _ = ur5_case
     text = (tmp / "report.txt").read_text()
     for what in ("condition number", "residual RMS per joint", "shoulder_pan_joint",
                  "not identifiable from this trajectory (24", "1_mcx",
@@ -159,10 +170,17 @@ def test_random_trees_recovered_exactly_without_noise_and_within_errors_with(tmp
     truth = random_tree(seed, 5).model()
     prior = perturbed(truth, seed)
     pt = reg.parameters(truth)
-    exact = ident.identify(prior, measured_log(tmp_path / "a.csv", truth, 4001, seed,
-                                               noise=0.0)[0],
-                           str(tmp_path / "a.yaml"), report=str(tmp_path / "r"))
-    assert_recovered(exact, pt, tol=1e-9)
+    log = measured_log(tmp_path / "a.csv", truth, 4001, seed, noise=0.0)[0]
+    exact = ident.identify(prior, log, str(tmp_path / "a.yaml"), report=str(tmp_path / "r"),
+                           method="ols")
+    assert_recovered(exact, pt, tol=1e-9, errors=False)
+    # The consistent fit: the same, but for the prior term's pull on the directions the
+    # trajectory excites least (about the weight over their share of the torques).
+    near = ident.identify(prior, log, str(tmp_path / "a.yaml"), report=str(tmp_path / "r"))
+    assert_recovered(near, pt, tol=1e-3, errors=False)
+    exact0 = ident.identify(prior, log, str(tmp_path / "a.yaml"), report=str(tmp_path / "r"),
+                            prior_weight=0.0)
+    assert_recovered(exact0, pt, tol=1e-9, errors=False)
     noisy = ident.identify(prior, measured_log(tmp_path / "b.csv", truth, 4001, seed)[0],
                            str(tmp_path / "b.yaml"), report=str(tmp_path / "r"))
     assert noisy.rank == exact.rank
@@ -180,8 +198,20 @@ def test_a_random_tree_streamed_in_small_chunks(tmp_path, monkeypatch):
     monkeypatch.setattr(reader, "CHUNK_BYTES", 20_000)   # a few dozen rows per chunk
     monkeypatch.setattr(ident, "BLOCK_ROWS", 7)
     pieces = ident.identify(prior, path, str(tmp_path / "b.yaml"), report=str(tmp_path / "r"))
-    np.testing.assert_allclose(pieces.parameters, whole.parameters, rtol=1e-9, atol=1e-12)
+    # The consistent fit puts link 2 on the boundary of the physical bodies, in a direction
+    # only the prior term sees: the solver's stop leaves it to about 1e-4 there, the fitted
+    # torques to round-off.
+    Y = reg.regressor(prior, *excitation(5, 200, 9)[1:])
+    np.testing.assert_allclose(Y @ pieces.parameters, Y @ whole.parameters, rtol=0,
+                               atol=1e-7 * np.abs(Y @ whole.parameters).max())
     assert pieces.rank == whole.rank and pieces.rows == whole.rows == 3001
+    a, b = (ident.identify(prior, path, str(tmp_path / "c.yaml"), report=str(tmp_path / "r"),
+                           method="ols") for _ in range(2))
+    monkeypatch.setattr(ident, "BLOCK_ROWS", 1024)
+    monkeypatch.setattr(reader, "CHUNK_BYTES", 1 << 24)
+    c = ident.identify(prior, path, str(tmp_path / "c.yaml"), report=str(tmp_path / "r"),
+                       method="ols")
+    np.testing.assert_allclose(a.parameters, c.parameters, rtol=1e-9, atol=1e-12)
 
 
 def test_friction_identified_with_the_rigid_body(tmp_path):
@@ -309,11 +339,25 @@ def test_identify_bad_inputs_one_line(tmp_path):
     assert res.exit_code == 1 and "no data rows" in res.stderr and not out.exists()
     at_rest = write_csv(tmp_path / "rest.csv", ["q1", "q2", "qd1", "qd2", "qdd1", "qdd2",
                                                 "tau_meas1", "tau_meas2"], np.zeros((5, 8)))
-    # Torques of zero at rest: no mass holds the arm up, a fit no robot file can hold.
-    res = run("identify", "planar-2r", at_rest, "-o", out, "--report", tmp_path / "rep")
+    # Torques of zero at rest: no mass holds the arm up. The plain fit is one no robot
+    # file can hold: it fails, with its report written (and advice), no robot.
+    res = run("identify", "planar-2r", at_rest, "-o", out, "--report", tmp_path / "rep",
+              "--method", "ols")
     assert res.exit_code == 1 and res.stderr.count("\n") == 1 and not out.exists()
     assert "is not positive semi-definite" in res.stderr and "condition number" in res.stderr
-    assert not (tmp_path / "rep").exists()
+    text = (tmp_path / "rep").read_text()
+    assert "FAILED: the identified inertia of link" in text
+    assert "advice: link 1 (link1), link 2 (link2) not physically consistent" in text
+    assert "drop --method ols" in text
+    # The consistent fit (the default) gives a robot: as light as the data allow, real.
+    res = run("identify", "planar-2r", at_rest, "-o", out, "--report", tmp_path / "rep.json")
+    assert res.exit_code == 0, res.stderr
+    import json
+
+    d = json.loads((tmp_path / "rep.json").read_text())
+    assert d["status"] == "ok" and all(x["consistent"] for x in d["links"])
+    model = rnea.load_robot(str(out))
+    assert (np.linalg.eigvalsh(model.G) >= -1e-12).all()
 
 
 def test_regressor_and_parameters_commands_on_a_floating_base(tmp_path):

@@ -7,26 +7,35 @@ columns of :func:`rnea.kernel.regressor.regressor_names`), ``rnea parameters``
 
 Identification. The measured torques tau (columns tau_meas1..n) are stacked over every row
 and joint, tau = Y pi + tau_0 (+ the model's joint terms when they are not identified), and
-pi solves the least-squares problem over the whole file, streamed: each block of rows is
-folded into the triangular factor R of [Y | tau] by a QR of [R; block] (R^T R = Y^T Y, so
-memory is flat in the row count and the condition number is not squared as in the normal
-equations), with per-joint sums for the residuals. Columns are scaled to unit norm (D, the
-column norms of Y) before any rank decision. Then, numpy only:
+pi is fitted over every row of every log, streamed: per joint i, each block of rows is
+folded into the triangular factor R_i of [Y_i | tau_i] (over the columns that can move
+joint i, :func:`joint_support`) by a QR of [R_i; block], and the R_i stacked give the
+factor R of the whole problem (R^T R = Y^T Y, so memory is flat in the row count and the
+condition number is not squared as in the normal equations). Columns are scaled to unit
+norm (D, the column norms of Y) before any rank decision. Then:
 
 - the rank r is the number of singular values of R D^-1 above ``rcond`` times the largest;
   the condition number reported is the ratio of the largest to the r-th;
 - the identifiable (base) parameters are the first r columns chosen by a column-pivoted QR
   of R D^-1; each of the others is a linear combination of them in its effect on tau, so
   the data determine only the r combinations beta_k = pi_{b_k} + sum_d K_kd pi_d;
-- pi = pi_0 + s y with y the minimum-norm least-squares solution of
-  R diag(s) y = Q^T (tau - Y pi_0) on its r largest singular directions, s the typical
-  size of each parameter (:func:`parameter_scales`): the fit nearest the prior pi_0 (the
-  input robot's) in that metric, so every direction the trajectory does not excite keeps
-  the prior's value, and a parameter that moves the torques little is not moved much to
-  fit them.
+- ``method="ols"`` (:func:`solve`): pi = pi_0 + s y with y the minimum-norm least-squares
+  solution of R diag(s) y = Q^T (tau - Y pi_0) on its r largest singular directions, s the
+  typical size of each parameter (:func:`parameter_scales`): the fit nearest the prior pi_0
+  (the input robot's) in that metric, every direction the trajectory does not excite at the
+  prior's value. Nothing keeps a link a physical body: the report says which are not, and
+  a link whose spatial inertia is not even positive semi-definite fails the run (the
+  report is written, the robot is not);
+- ``method="consistent"`` (the default): the same least squares, with every link's
+  pseudo-inertia positive semi-definite and the armature and friction coefficients >= 0,
+  plus ``prior_weight`` times the distance to the prior in the same metric
+  (:mod:`rnea.jobs.consistent`: log-Cholesky parameters, trust-region least squares on the
+  small problem R, whatever the row count). Where the plain fit is consistent the two
+  agree (to the prior term's pull, about ``prior_weight`` over the direction's share of
+  the torques).
 
 Each link's result is checked for physical consistency: the 4x4 pseudo-inertia
-(:func:`rnea.kernel.regressor.pseudo_inertia`) positive definite.
+(:func:`rnea.kernel.regressor.pseudo_inertia`) positive semi-definite.
 """
 
 from __future__ import annotations
@@ -144,38 +153,117 @@ def parameters_table(model: Model, dest="-", *, friction: bool = False,
 # Identification
 
 
+def joint_support(model: Model, p: int) -> list:
+    """Per joint i, the indices of pi (p,) that can move its torque (int arrays): the ten
+    of every link in the subtree of i, and every joint term of joint i (named ``{i+1}_...``
+    after the 10 n inertial ones). The rest of row i of Y is zero."""
+    n = model.n
+    inside = np.zeros((n, n), dtype=bool)   # inside[i, k]: link k in the subtree of i
+    for k in range(n):
+        i = k
+        while i >= 0:
+            inside[i, k] = True
+            i = int(model.parent[i])
+    per_joint = (p - 10 * n) // n if n else 0
+    out = []
+    for i in range(n):
+        cols = [10 * k + c for k in np.flatnonzero(inside[i]) for c in range(10)]
+        cols += [10 * n + per_joint * i + c for c in range(per_joint)]
+        out.append(np.array(cols, dtype=int))
+    return out
+
+
 class Accumulator:
-    """The least-squares problem tau = Y pi over every row seen, in flat memory: the
-    triangular factor of [Y | tau] (rows stacked over joints) and per joint i the sums
-    Y_i^T Y_i, Y_i^T tau_i, tau_i^T tau_i (for the residuals)."""
+    """The least-squares problem tau = Y pi over every row seen, in flat memory.
 
-    def __init__(self, n: int, p: int):
+    Per joint i, the triangular factor R_i of [Y_i | tau_i] over the columns that can move
+    joint i's torque (``support``, :func:`joint_support`; all when None): the residual of
+    any pi on joint i is then ||R_i [pi_i; -1]|| exactly, and stacking the R_i gives the
+    factor of the whole problem (:attr:`R`, (p + 1, p + 1)) for the cost of one QR of the
+    stacked rows. Also per joint: the sums of tau (the fitted one) and of the measured
+    torque and its square (for the mean and the R^2), and of Y's columns (the bias)."""
+
+    def __init__(self, n: int, p: int, support=None):
         self.n, self.p = n, p
-        self.R = np.zeros((p + 1, p + 1))
-        self.YY = np.zeros((n, p, p))
-        self.Yt = np.zeros((n, p))
-        self.tt = np.zeros(n)
+        self.support = ([np.arange(p)] * n if support is None else
+                        [np.asarray(s, dtype=int) for s in support])
+        self.Ri = [np.zeros((s.size + 1, s.size + 1)) for s in self.support]
+        self.ts = np.zeros(n)       # sum of tau (as fitted)
+        self.tt = np.zeros(n)       # sum of tau^2 (as fitted)
+        self.ms = np.zeros(n)       # sum of the measured torque
+        self.mm = np.zeros(n)       # sum of its square
+        self.Ys = np.zeros((n, p))  # column sums of Y_i
         self.rows = 0
+        self._R = None
 
-    def add(self, Y: np.ndarray, tau: np.ndarray):
-        """Y (N, n, p), tau (N, n)."""
+    def add(self, Y: np.ndarray, tau: np.ndarray, measured: np.ndarray | None = None):
+        """Y (N, n, p), tau (N, n); ``measured`` (N, n): the torques as logged when ``tau``
+        is them less known terms (default: tau)."""
         N = Y.shape[0]
         if not N:
             return
-        block = np.concatenate([Y.reshape(N * self.n, self.p), tau.reshape(N * self.n, 1)],
-                               axis=1)
-        self.R = np.linalg.qr(np.vstack([self.R, block]), mode="r")[:self.p + 1]
-        for i in range(self.n):  # one matrix product per joint (einsum would not use BLAS)
-            Yi = np.ascontiguousarray(Y[:, i])
-            self.YY[i] += Yi.T @ Yi
-            self.Yt[i] += Yi.T @ tau[:, i]
-            self.tt[i] += tau[:, i] @ tau[:, i]
+        measured = tau if measured is None else measured
+        for i, cols in enumerate(self.support):
+            block = np.empty((N, cols.size + 1))
+            block[:, :-1] = Y[:, i, cols]
+            block[:, -1] = tau[:, i]
+            k = cols.size + 1
+            self.Ri[i] = np.linalg.qr(np.vstack([self.Ri[i], block]), mode="r")[:k]
+            self.Ys[i, cols] += block[:, :-1].sum(axis=0)
+        self.ts += tau.sum(axis=0)
+        self.tt += (tau ** 2).sum(axis=0)
+        self.ms += measured.sum(axis=0)
+        self.mm += (measured ** 2).sum(axis=0)
         self.rows += N
+        self._R = None
+
+    @property
+    def R(self) -> np.ndarray:
+        """The triangular factor (p + 1, p + 1) of [Y | tau], rows stacked over joints:
+        R^T R = [Y | tau]^T [Y | tau]."""
+        if self._R is None:
+            p = self.p
+            stack = np.zeros((sum(R.shape[0] for R in self.Ri), p + 1))
+            r = 0
+            for R, cols in zip(self.Ri, self.support):
+                k = R.shape[0]
+                stack[r:r + k, cols] = R[:, :-1]
+                stack[r:r + k, p] = R[:, -1]
+                r += k
+            self._R = (np.linalg.qr(stack, mode="r")[:p + 1] if stack.shape[0] >= p + 1
+                       else np.vstack([stack, np.zeros((p + 1 - stack.shape[0], p + 1))]))
+        return self._R
+
+    def sse(self, pi: np.ndarray) -> np.ndarray:
+        """Per joint (n,), the sum over rows of (tau - Y pi)^2."""
+        out = np.empty(self.n)
+        for i, (R, cols) in enumerate(zip(self.Ri, self.support)):
+            out[i] = np.sum((R[:, :-1] @ pi[cols] - R[:, -1]) ** 2)
+        return out
+
+    def metrics(self, pi: np.ndarray):
+        """The agreement of Y pi (+ the known terms) with the measured torques, per joint
+        (:class:`rnea.jobs.validate.TorqueMetrics`; ``max`` is not kept: NaN)."""
+        from .validate import TorqueMetrics
+
+        N = self.rows
+        nan = np.full(self.n, np.nan)
+        if N == 0:
+            return TorqueMetrics(0, nan, nan, nan, nan, nan, nan)
+        sse = self.sse(pi)
+        rms = np.sqrt(sse / N)
+        mrms = np.sqrt(self.mm / N)
+        ss_tot = np.maximum(self.mm - self.ms ** 2 / N, 0.0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r2 = np.where(ss_tot > 0, 1.0 - sse / ss_tot, np.nan)
+            nrms = np.where(mrms > 0, rms / mrms, np.nan)
+        bias = (self.ts - self.Ys @ pi) / N
+        return TorqueMetrics(N, rms, nan, bias, r2, nrms, mrms)
 
 
 @dataclass
 class Identification:
-    """The result of :func:`solve`.
+    """The result of :func:`identify` (and of :func:`solve`, the plain least squares).
 
     parameters (p,)   the identified pi (the prior's value in unexcited directions)
     prior (p,)        pi_0, the input robot's
@@ -185,13 +273,22 @@ class Identification:
     base              (r,) indices of the base parameters (column-pivoted QR order)
     combinations      per base parameter k, [(coefficient, index)], beta_k = sum of them
                       (the base parameter itself first, coefficient 1)
-    base_values (r,)  the identified beta_k
-    base_std (r,)     their standard errors, from the residual (noise alike on every joint
-                      and row, independent)
-    unidentifiable    the indices of the other p - r parameters
+    base_values (r,)  the identified beta_k (of ``parameters``)
+    base_std (r,)     their standard errors, from the plain fit's residual (noise alike on
+                      every joint and row, independent)
+    unidentifiable    the indices of the free parameters outside the base set
     residual_rms (n,) per joint, RMS of tau_meas - (Y pi + known terms), N m or N
     torque_rms (n,)   per joint, RMS of the measured torque (less the known terms)
-    rows              rows used
+    rows              rows used in the fit
+    method            "consistent" or "ols"
+    free              indices of the parameters fitted (the others are the prior's)
+    ols (p,)          the plain least-squares fit nearest the prior (minimum norm)
+    consistent (L,)   per link, whether its pseudo-inertia is positive semi-definite
+    held_out          {"what": text, "identified": TorqueMetrics, "prior": TorqueMetrics}
+                      on the rows held out (--holdout), or None
+    validation        the same on the --validate logs, or None
+    prior_residual_rms (n,) the prior's residual RMS on the rows fitted
+    report            the report's content (:func:`report_data`), a dict
     """
 
     parameters: np.ndarray
@@ -207,6 +304,14 @@ class Identification:
     residual_rms: np.ndarray
     torque_rms: np.ndarray
     rows: int
+    method: str = "ols"
+    free: np.ndarray | None = None
+    ols: np.ndarray | None = None
+    consistent: np.ndarray | None = None
+    held_out: dict | None = None
+    validation: dict | None = None
+    report: dict | None = None
+    prior_residual_rms: np.ndarray | None = None
 
 
 def _pivoted_qr_order(A: np.ndarray) -> np.ndarray:
@@ -231,11 +336,11 @@ def _pivoted_qr_order(A: np.ndarray) -> np.ndarray:
     return perm, np.triu(A)
 
 
-def parameter_scales(prior: np.ndarray, n: int, friction: bool) -> np.ndarray:
+def parameter_scales(prior: np.ndarray, n: int, friction=None) -> np.ndarray:
     """A typical size of each parameter, the weights of the minimum-norm fit (p,): per link
     its mass m, its inertia I = trace(I_o) / 3 and sqrt(m I) for the first moments (the
     prior's; a massless link takes the mean of the others, 1 if none); NaN for the joint
-    terms (:func:`solve` takes theirs from the data)."""
+    terms after the 10 n inertial ones (:func:`solve` takes theirs from the data)."""
     links = prior[:10 * n].reshape(n, 10)
     m = links[:, 0].copy()
     inertia = (links[:, 4] + links[:, 6] + links[:, 9]) / 3.0
@@ -244,23 +349,43 @@ def parameter_scales(prior: np.ndarray, n: int, friction: bool) -> np.ndarray:
         x[~good] = x[good].mean() if good.any() else 1.0
     mc = np.sqrt(m * inertia)
     s = np.column_stack([m, mc, mc, mc] + [inertia] * 6).ravel()
-    if friction:
-        s = np.concatenate([s, np.full(3 * n, np.nan)])
+    return np.concatenate([s, np.full(len(prior) - 10 * n, np.nan)])
+
+
+def _reduced(R: np.ndarray, free: np.ndarray, pi_fixed: np.ndarray) -> np.ndarray:
+    """The triangular factor (k + 1, k + 1) of the problem in the ``free`` columns of the
+    factor R (p + 1, p + 1) of [Y | tau], the others held at ``pi_fixed`` (p,)."""
+    p = R.shape[0] - 1
+    fixed = np.setdiff1d(np.arange(p), free)
+    rhs = R[:, p] - R[:, fixed] @ pi_fixed[fixed]
+    return np.linalg.qr(np.column_stack([R[:, free], rhs]), mode="r")[:free.size + 1]
+
+
+def _fill_scales(s, total, D):
+    s = np.array(s, dtype=np.float64)
+    data_scale = np.sqrt(total) / D
+    s[~(s > 0)] = data_scale[~(s > 0)]
     return s
 
 
 def solve(acc: Accumulator, prior: np.ndarray, names, rcond: float = DEFAULT_RCOND,
-          source=None, scales=None) -> Identification:
-    """The minimum-norm fit around ``prior`` of the problem in ``acc`` (see the module
-    docstring); ``scales`` (p,) the typical size of each parameter (NaN: from the data, the
-    value that alone would explain the RMS torque), the weights of the norm."""
+          source=None, scales=None, free=None) -> Identification:
+    """The minimum-norm least-squares fit around ``prior`` of the problem in ``acc`` (see
+    the module docstring); ``scales`` (p,) the typical size of each parameter (NaN: from
+    the data, the value that alone would explain the RMS torque), the weights of the norm;
+    ``free`` the indices fitted (default all; the others stay at the prior's)."""
     p = acc.p
+    prior = np.asarray(prior, dtype=np.float64)
     if acc.rows == 0:
         raise TrajectoryError("no data rows to identify from", source)
-    R, z = acc.R[:p, :p], acc.R[:p, p]
-    D = np.sqrt((R ** 2).sum(axis=0))
-    if not (np.isfinite(D).all() and np.isfinite(z).all()):
+    free = np.arange(p) if free is None else np.asarray(free, dtype=int)
+    Rfull = acc.R
+    if not np.isfinite(Rfull).all():
         raise TrajectoryError("the regressor or the torques are not finite", source)
+    Rk = _reduced(Rfull, free, prior)
+    k = free.size
+    R, z = Rk[:k, :k], Rk[:k, k]
+    D = np.sqrt((R ** 2).sum(axis=0))
     # A column of round-off alone (a parameter that moves no torque) is no direction.
     D[D <= 1e-13 * D.max()] = 1.0 if D.max() == 0 else D.max()
     Rs = R / D
@@ -269,50 +394,76 @@ def solve(acc: Accumulator, prior: np.ndarray, names, rcond: float = DEFAULT_RCO
     if r == 0:
         raise TrajectoryError("the trajectory excites no parameter (the regressor is zero)",
                               source)
-    rhs = z - R @ prior
-    s = np.full(p, np.nan) if scales is None else np.array(scales, dtype=np.float64)
-    data_scale = np.sqrt(acc.tt.sum()) / D
-    s[~(s > 0)] = data_scale[~(s > 0)]
+    p0 = prior[free]
+    rhs = z - R @ p0
+    s = np.full(k, np.nan) if scales is None else np.asarray(scales, dtype=np.float64)[free]
+    s = _fill_scales(s, acc.tt.sum(), D)
     # The least-squares solution nearest the prior in the metric of typical sizes:
     # delta = s y, y the minimum-norm solution of (R diag(s)) y = rhs on the r directions.
     Uw, Sw, Vtw = np.linalg.svd(R * s)
     delta = s * (Vtw[:r].T @ ((Uw[:, :r].T @ rhs) / Sw[:r]))
-    pi = prior + delta
+    pi = prior.copy()
+    pi[free] = p0 + delta
     perm, T = _pivoted_qr_order(Rs)
     base, dep = perm[:r], perm[r:]
     K = np.linalg.solve(T[:r, :r], T[:r, r:]) if dep.size else np.zeros((r, 0))
-    combinations, values = [], np.empty(r)
-    for k in range(r):
-        terms_k = [(1.0, int(base[k]))]
+    combinations = []
+    for b in range(r):
+        terms_k = [(1.0, int(free[base[b]]))]
         for d in range(dep.size):
             # Scaled coefficients below 1e-9 are round-off, not a dependence.
-            if abs(K[k, d]) > 1e-9:
-                terms_k.append((float(K[k, d] * D[dep[d]] / D[base[k]]), int(dep[d])))
+            if abs(K[b, d]) > 1e-9:
+                terms_k.append((float(K[b, d] * D[dep[d]] / D[base[b]]), int(free[dep[d]])))
         combinations.append(terms_k)
-        values[k] = sum(c * pi[i] for c, i in terms_k)
     N = acc.rows
-    res = np.maximum(acc.tt - 2 * acc.Yt @ pi + np.einsum("p,ipq,q->i", pi, acc.YY, pi), 0.0)
+    res = acc.sse(pi)
     # Standard errors: Var(c^T pi) = sigma^2 c^T (Y^T Y)^+ c for c in Y's row space, sigma^2
     # the residual variance of the N n stacked equations (noise alike on every joint).
     dof = N * acc.n - r
     sigma2 = res.sum() / dof if dof > 0 else np.nan
-    C = np.zeros((r, p))
-    for k, combo in enumerate(combinations):
+    C = np.zeros((r, k))
+    where = {int(i): a for a, i in enumerate(free)}
+    for b, combo in enumerate(combinations):
         for c, i in combo:
-            C[k, i] = c
+            C[b, where[i]] = c
     std = np.sqrt(sigma2) * np.linalg.norm((Vt[:r] @ (C / D).T) / S[:r, None], axis=0)
-    return Identification(pi, prior, list(names), r, float(S[0] / S[r - 1]), base,
-                          combinations, values, std, np.sort(dep),
-                          np.sqrt(res / N), np.sqrt(acc.tt / N), N)
+    return Identification(pi, prior, list(names), r, float(S[0] / S[r - 1]),
+                          free[base], combinations, combination_values(combinations, pi),
+                          std, np.sort(free[dep]), np.sqrt(res / N), np.sqrt(acc.tt / N), N,
+                          "ols", free, pi.copy())
+
+
+def combination_values(combinations, pi) -> np.ndarray:
+    """beta_k = sum c pi_i over each combination's (c, i)."""
+    return np.array([sum(c * pi[i] for c, i in combo) for combo in combinations])
 
 
 def consistency(model: Model, pi: np.ndarray) -> list:
-    """Per link, the smallest eigenvalue of its pseudo-inertia (> 0: physically
-    consistent), scaled by the largest's magnitude: [(link index, eigmin, eigmax)]."""
+    """Per link, the smallest and largest eigenvalue of its pseudo-inertia (>= 0:
+    physically consistent): [(link index, eigmin, eigmax)]."""
     out = []
     for j in range(model.n):
         e = np.linalg.eigvalsh(reg.pseudo_inertia(pi[10 * j:10 * j + 10]))
         out.append((j, float(e[0]), float(e[-1])))
+    return out
+
+
+def is_consistent(lo: float, hi: float) -> bool:
+    """A pseudo-inertia with eigenvalues lo .. hi is positive semi-definite (to round-off)."""
+    return lo >= -1e-12 * max(abs(hi), 1e-300)
+
+
+def term_bounds(names, n: int, free) -> list:
+    """[(index, lower bound or None)] of the joint terms among ``free``: by the term's name
+    (``{i}_{term}``), 0 for :data:`rnea.jobs.consistent.NONNEGATIVE_TERMS`, None (free:
+    ``offset``) otherwise."""
+    from .consistent import NONNEGATIVE_TERMS
+
+    out = []
+    for i in free:
+        if i >= 10 * n:
+            term = names[i].split("_", 1)[1]
+            out.append((int(i), 0.0 if term in NONNEGATIVE_TERMS else None))
     return out
 
 
@@ -326,47 +477,250 @@ def _combination_text(names, combo) -> str:
     return " ".join(parts)
 
 
-def report_text(model: Model, result: Identification, source, friction: bool,
-                prefix: str) -> str:
-    """The identification report (what ``rnea identify`` writes to stderr)."""
+def _num(x):
+    x = float(x)
+    return x if np.isfinite(x) else None
+
+
+def report_data(model: Model, result: Identification, sources, friction, prefix: str,
+                prior_weight=None, failure=None, warnings=(), fit_info=None) -> dict:
+    """The identification report's content, JSON-ready (what every format shows): the
+    robot, logs and rows, the method, rank and condition number, the base parameters with
+    their standard errors, the parameters not identified, per joint the residual (and the
+    held-out and validation figures beside the prior's), each link's consistency (prior and
+    identified), the status and the advice that fits it."""
     names = result.names
     n = model.n
-    lines = [f"rnea identify: {model.name} ({n} joints) from {source}: {result.rows} rows, "
-             f"torques {prefix}1..{prefix}{n}, {len(names)} parameters "
-             f"(10 per link{', armature, viscous, coulomb per joint' if friction else ''})",
-             f"identifiable combinations: {result.rank} of {len(names)}; condition number "
-             f"(column-scaled regressor, identifiable part): {result.condition:.6g}"]
     unit = ["N" if k == "prismatic" else "N m" for k in model.kinds]
+    links = []
+    for (j, lo, hi), (_, plo, phi) in zip(consistency(model, result.parameters),
+                                          consistency(model, result.prior)):
+        links.append({"link": j + 1, "name": model.link_names[j],
+                      "consistent": is_consistent(lo, hi), "eigenvalues": [_num(lo), _num(hi)],
+                      "prior_consistent": is_consistent(plo, phi)})
+    free = set(range(len(names))) if result.free is None else {int(i) for i in result.free}
+    d = {
+        "robot": model.name, "joints": list(model.joint_names), "units": unit,
+        "logs": [str(s) for s in sources], "rows": int(result.rows),
+        "torques": f"{prefix}1..{prefix}{n}", "method": result.method,
+        "prior_weight": None if result.method == "ols" else prior_weight,
+        "parameters_count": len(names), "fitted": sorted(names[i] for i in free),
+        "rank": int(result.rank), "condition": _num(result.condition),
+        "residual_rms": [_num(x) for x in result.residual_rms],
+        "torque_rms": [_num(x) for x in result.torque_rms],
+        "base": [{"combination": _combination_text(names, c), "value": _num(v),
+                  "std": _num(e), "alone": len(c) == 1}
+                 for c, v, e in zip(result.combinations, result.base_values,
+                                    result.base_std)],
+        "not_identified": [names[i] for i in result.unidentifiable],
+        "links": links,
+        "parameters": {names[i]: _num(result.parameters[i]) for i in range(len(names))},
+        "prior": {names[i]: _num(result.prior[i]) for i in range(len(names))},
+        "status": "failed" if failure else "ok", "failure": failure,
+        "warnings": list(warnings), "fit": fit_info or {},
+    }
+    for key, what in (("held_out", result.held_out), ("validation", result.validation)):
+        d[key] = None if what is None else {
+            "what": what["what"], "identified": what["identified"].as_dict(model.joint_names),
+            "prior": what["prior"].as_dict(model.joint_names)}
+    d["prior_residual_rms"] = (None if result.prior_residual_rms is None else
+                               [_num(x) for x in result.prior_residual_rms])
+    d["advice"] = advice(d, friction)
+    return d
+
+
+def advice(d: dict, friction) -> list:
+    """What to try, for what the report shows went wrong or is weak."""
+    out = []
+    bad = [f"link {x['link']} ({x['name']})" for x in d["links"] if not x["consistent"]]
+    if bad:
+        out.append(f"{', '.join(bad)} not physically consistent: the plain least-squares fit "
+                   "(--method ols) follows the noise where the log excites little; drop "
+                   "--method ols (the default fit keeps every link a real body), or excite "
+                   "the robot more, or raise --rcond")
+    prior_bad = [f"link {x['link']}" for x in d["links"] if not x["prior_consistent"]]
+    if prior_bad:
+        out.append(f"the prior robot's {', '.join(prior_bad)} is not a physical body: its "
+                   "unidentified directions were moved to the nearest consistent body; check "
+                   "the robot file")
+    cond = d["condition"]
+    if cond is not None and cond > 1e4:
+        out.append(f"condition number {cond:.3g}: the log excites some combinations poorly "
+                   "(large standard errors); a richer trajectory (more joints moving, faster, "
+                   "over more of the workspace) identifies more")
+    for key, label in (("held_out", "held-out rows"), ("validation", "validation logs")):
+        h = d.get(key)
+        if not h:
+            continue
+        ident = [j["rms"] for j in h["identified"]["joints"]]
+        prior = [j["rms"] for j in h["prior"]["joints"]]
+        worse = [d["joints"][i] for i in range(len(ident))
+                 if ident[i] is not None and prior[i] is not None and ident[i] > prior[i]]
+        if worse:
+            out.append(f"on the {label} the identified robot predicts {', '.join(worse)} worse "
+                       "than the prior: the fit follows what this log alone shows; raise "
+                       "--prior-weight, or fit on more varied logs")
+    big = [d["joints"][i] for i, (r, t) in enumerate(zip(d["residual_rms"], d["torque_rms"]))
+           if r is not None and t and r > 0.2 * t]
+    if big:
+        hint = ("the effort scale (currents, not torques: --effort-scale or the robot's "
+                "transmission), or a load at the tip (--only)")
+        if not friction:
+            hint = "friction (--friction), " + hint
+        out.append(f"residual above 20 % of the torque on {', '.join(big)}: the model misses "
+                   f"something ({hint}), or the derivatives are noisy (--derive-window)")
+    return out
+
+
+def report_text(model: Model, result: Identification, source, friction, prefix: str,
+                data: dict | None = None) -> str:
+    """The identification report as plain text (what ``rnea identify`` writes to stderr,
+    and to a ``--report`` file that is not .md, .json or .html)."""
+    d = data if data is not None else report_data(model, result, [source], friction, prefix)
+    names = result.names
+    n = model.n
+    rows = f"{result.rows} rows"
+    lines = [f"rnea identify: {model.name} ({n} joints) from {', '.join(d['logs'])}: {rows}, "
+             f"torques {prefix}1..{prefix}{n}, {len(names)} parameters "
+             f"({_term_text(names, n)}); fitted {len(d['fitted'])}",
+             f"method: {_method_text(d)}",
+             f"identifiable combinations: {result.rank} of {len(d['fitted'])}; condition "
+             f"number (column-scaled regressor, identifiable part): {result.condition:.6g}"]
+    unit = d["units"]
     lines.append("residual RMS per joint: " + ", ".join(
         f"{model.joint_names[i]} {result.residual_rms[i]:.4g} {unit[i]} "
         f"({100 * result.residual_rms[i] / result.torque_rms[i]:.3g} %)"
         if result.torque_rms[i] > 0 else f"{model.joint_names[i]} {result.residual_rms[i]:.4g}"
         for i in range(n)))
-    un = [names[i] for i in result.unidentifiable]
-    lines.append(f"not identifiable from this trajectory ({len(un)}; kept at the prior in "
+    un = d["not_identified"]
+    lines.append(f"not identifiable from this trajectory ({len(un)}; the prior's values in "
                  f"the unexcited directions): {', '.join(un) if un else 'none'}")
-    rows = list(zip(result.combinations, result.base_values, result.base_std))
-    alone = [(c, v, e) for c, v, e in rows if len(c) == 1]
+    alone = [b for b in d["base"] if b["alone"]]
     lines.append(f"identifiable alone ({len(alone)}; value +- standard error):")
-    lines += [f"  {names[c[0][1]]} = {v:.6g} +- {e:.2g}" for c, v, e in alone]
-    mixed = [(c, v, e) for c, v, e in rows if len(c) > 1]
+    lines += [f"  {b['combination']} = {_f(b['value'], 6)} +- {_f(b['std'], 2)}"
+              for b in alone]
+    mixed = [b for b in d["base"] if not b["alone"]]
     lines.append(f"identifiable only in combination ({len(mixed)}):")
-    lines += [f"  {_combination_text(names, c)} = {v:.6g} +- {e:.2g}" for c, v, e in mixed]
-    lines.append("physical consistency (pseudo-inertia 4x4 positive definite):")
-    for j, lo, hi in consistency(model, result.parameters):
-        ok = lo > 1e-12 * max(abs(hi), 1e-300)
-        lines.append(f"  link {j + 1} ({model.link_names[j]}): "
-                     f"{'consistent' if ok else 'NOT physically consistent'} "
-                     f"(pseudo-inertia eigenvalues {lo:.4g} .. {hi:.4g})")
+    lines += [f"  {b['combination']} = {_f(b['value'], 6)} +- {_f(b['std'], 2)}"
+              for b in mixed]
+    lines.append("physical consistency (pseudo-inertia 4x4 positive semi-definite):")
+    for x in d["links"]:
+        lo, hi = x["eigenvalues"]
+        lines.append(f"  link {x['link']} ({x['name']}): "
+                     f"{'consistent' if x['consistent'] else 'NOT physically consistent'} "
+                     f"(pseudo-inertia eigenvalues {_f(lo)} .. {_f(hi)})"
+                     + ("" if x["prior_consistent"] else "; the prior's is not"))
+    for key in ("held_out", "validation"):
+        h = d.get(key)
+        if h:
+            lines.append(f"{h['what']}: per joint RMS (N m or N), R^2, normalised RMS, "
+                         "identified | prior:")
+            for a, b in zip(h["identified"]["joints"], h["prior"]["joints"]):
+                lines.append(f"  {a['joint']}: {_f(a['rms'])} {_f(a['r2'])} {_f(a['nrms'])} | "
+                             f"{_f(b['rms'])} {_f(b['r2'])} {_f(b['nrms'])}")
+    if d["failure"]:
+        lines.append(f"FAILED: {d['failure']}")
+    lines += [f"advice: {a}" for a in d["advice"]]
+    lines += [f"warning: {w}" for w in d["warnings"]]
     return "\n".join(lines) + "\n"
 
 
-def identified_description(model: Model, pi: np.ndarray, friction: bool,
-                           warnings: list) -> dict:
+def _f(x, digits=4):
+    return "-" if x is None else f"{x:.{digits}g}"
+
+
+def _term_text(names, n):
+    terms = list(dict.fromkeys(x.split("_", 1)[1] for x in names[10 * n:]))
+    return "10 per link" + (f", {', '.join(terms)} per joint" if terms else "")
+
+
+def _method_text(d):
+    if d["method"] == "ols":
+        return "plain least squares, nearest the prior (--method ols)"
+    return (f"physically consistent least squares (log-Cholesky), prior weight "
+            f"{d['prior_weight']:g}")
+
+
+def report_sections(d: dict) -> list:
+    """The report as :class:`rnea.explain.report.Section` s (for HTML and Markdown)."""
+    from ..explain.report import Section, Table
+
+    summary = [f"Robot {d['robot']}, {len(d['joints'])} joints; logs {', '.join(d['logs'])}: "
+               f"{d['rows']} rows, torques {d['torques']}.",
+               f"Method: {_method_text(d)}.",
+               f"Identifiable combinations: {d['rank']} of {len(d['fitted'])} fitted "
+               f"({d['parameters_count']} parameters); condition number "
+               f"{cell(d['condition'])}."]
+    if d["failure"]:
+        summary.insert(0, f"FAILED: {d['failure']}")
+    out = [Section("Summary", summary)]
+    out.append(Section("Residual per joint", [Table(
+        ["joint", "residual RMS", "torque RMS", "unit"],
+        [[j, r, t, u] for j, r, t, u in zip(d["joints"], _nan(d["residual_rms"]),
+                                            _nan(d["torque_rms"]), d["units"])])]))
+    for key, title in (("held_out", "Held-out rows"), ("validation", "Validation logs")):
+        h = d.get(key)
+        if h:
+            rows = [[a["joint"], *_nan([a["rms"], a["r2"], a["nrms"], b["rms"], b["r2"],
+                                        b["nrms"]])]
+                    for a, b in zip(h["identified"]["joints"], h["prior"]["joints"])]
+            out.append(Section(title, [h["what"], Table(
+                ["joint", "RMS", "R^2", "nRMS", "prior RMS", "prior R^2", "prior nRMS"],
+                rows)]))
+    out.append(Section("Physical consistency", [Table(
+        ["link", "name", "consistent", "pseudo-inertia eigmin", "eigmax", "prior consistent"],
+        [[x["link"], x["name"], x["consistent"], x["eigenvalues"][0], x["eigenvalues"][1],
+          x["prior_consistent"]] for x in d["links"]])]))
+    out.append(Section("Base parameters", [Table(
+        ["combination", "value", "standard error"],
+        [[b["combination"], *_nan([b["value"], b["std"]])] for b in d["base"]], digits=6)]))
+    out.append(Section("Not identified (the prior's values)",
+                       [list(d["not_identified"]) or "none"]))
+    if d["advice"] or d["warnings"]:
+        out.append(Section("Advice", [list(d["advice"]) + [f"warning: {w}"
+                                                          for w in d["warnings"]]]))
+    out.append(Section("Parameters", [Table(
+        ["parameter", "identified", "prior"],
+        [[k, *_nan([v, d["prior"][k]])] for k, v in d["parameters"].items()], digits=6)]))
+    return out
+
+
+def _nan(xs):
+    return [np.nan if x is None else x for x in xs]
+
+
+def cell(x):
+    return "-" if x is None else f"{x:.4g}"
+
+
+def render_report(path, model, result, data, friction, prefix) -> str:
+    """The report in the format of ``path``'s suffix: .json, .md, .html, else text."""
+    import json
+
+    suffix = str(path).lower().rsplit(".", 1)[-1] if "." in str(path) else ""
+    title = f"rnea identify: {data['robot']}"
+    if suffix == "json":
+        return json.dumps(data, indent=1) + "\n"
+    if suffix in ("md", "markdown"):
+        from ..explain.report import markdown_report
+
+        return markdown_report(title, report_sections(data))
+    if suffix in ("html", "htm"):
+        from ..explain.report import html_report
+
+        return html_report(title, report_sections(data))
+    return report_text(model, result, data["logs"][0] if data["logs"] else "", friction,
+                       prefix, data)
+
+
+def identified_description(model: Model, pi: np.ndarray, friction, warnings: list,
+                           names=None) -> dict:
     """The robot description of ``model`` with its parameters replaced by ``pi``: each
-    link's G from its ten (in its own frame, which stays where it was), and with
-    ``friction`` the joint terms (a negative value, which no joint has, written as 0 with a
-    line in ``warnings``)."""
+    link's G from its ten (in its own frame, which stays where it was), and the joint terms
+    after them by name (``{i}_{term}``; a negative value where the term cannot be,
+    written as 0 with a line in ``warnings``)."""
+    from .consistent import NONNEGATIVE_TERMS
+
     d = model.to_dict()
     n = model.n
     for j in range(n):
@@ -375,21 +729,25 @@ def identified_description(model: Model, pi: np.ndarray, friction: bool,
         if low < -1e-9 * max(1.0, np.abs(G).max()):
             raise RneaError(f"the identified inertia of link {j + 1} ({model.link_names[j]}) "
                             f"is not positive semi-definite (smallest eigenvalue {low:.3g}): no "
-                            "robot file can hold it; excite the robot more or raise --rcond")
+                            "robot file can hold it; drop --method ols, excite the robot more "
+                            "or raise --rcond")
         d["links"][j]["G"] = G.tolist()
-    if friction:
+    names = names if names is not None else reg.parameter_names(model, friction)
+    for k in range(10 * n, len(pi)):
+        joint, key = names[k].split("_", 1)
+        link = d["links"][int(joint) - 1]
+        value = float(pi[k])
+        if value < 0 and key in NONNEGATIVE_TERMS:
+            warnings.append(f"{names[k]} identified as {value:.4g} < 0: written as 0")
+            value = 0.0
+        link.pop(key, None)
+        if value:
+            link[key] = value
+    if len(pi) > 10 * n:
         for i in range(n):
             link = d["links"][i]
-            for k, key in enumerate(reg.JOINT_TERM_NAMES):
-                value = float(pi[10 * n + 3 * i + k])
-                if value < 0:
-                    warnings.append(f"{i + 1}_{key} identified as {value:.4g} < 0: written "
-                                    "as 0")
-                    value = 0.0
-                link.pop(key, None)
-                if value:
-                    link[key] = value
-            if link.get("coulomb") and model.coulomb_velocity[i] != 0.01:
+            if any(link.get(k) for k in ("coulomb", "coulomb_pos", "coulomb_neg")) and \
+                    model.coulomb_velocity[i] != 0.01:
                 link["coulomb_velocity"] = float(model.coulomb_velocity[i])
     if d.get("description") is not None:
         d["description"] = (f"{d['description']} (parameters identified by rnea identify)"
@@ -397,91 +755,265 @@ def identified_description(model: Model, pi: np.ndarray, friction: bool,
     return d
 
 
-def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction: bool = False,
+def parse_holdout(text) -> float:
+    """--holdout: "30%" or 0.3 -> 0.3, a share in (0, 1)."""
+    s = str(text).strip()
+    try:
+        share = float(s[:-1]) / 100.0 if s.endswith("%") else float(s)
+    except ValueError:
+        share = np.nan
+    if not 0.0 < share < 1.0:
+        raise RneaError(f"--holdout: expected a share of the rows such as 30% or 0.3 (in "
+                        f"(0, 1)), got {text!r}")
+    return share
+
+
+def _only_link(model: Model, only) -> int:
+    """--only's link index (0-based): a link name, its 1-based number, or True/"*"/"" for
+    the last link."""
+    if only is True or only in ("*", "", "last", "tip"):
+        return model.n - 1
+    text = str(only)
+    if text in model.link_names:
+        return model.link_names.index(text)
+    if text.isdigit() and 1 <= int(text) <= model.n:
+        return int(text) - 1
+    raise RneaError(f"--only: no link {text!r} in {model.name} (its links: "
+                    f"{', '.join(model.link_names)}; or a number 1..{model.n})")
+
+
+class _Reader:
+    """Reads logs block by block into accumulators: Y of each block and the torques to fit
+    (measured, less the tip's share and the joint terms not identified)."""
+
+    def __init__(self, model, tau, friction, ftip, columns, threads, ignore_extra, options,
+                 derive, warnings):
+        self.model, self.tau, self.friction, self.ftip = model, tau, friction, ftip
+        self.columns, self.threads, self.ignore_extra = columns, threads, ignore_extra
+        self.options, self.derive, self.warnings = options, derive, warnings
+        self.sources = []
+
+    def table(self, source, required=None):
+        n = self.model.n
+        req = required or ((("q",) if self.derive else ("q", "qd", "qdd")) + (self.tau,))
+        try:
+            return InputTable(self.model, source, req, ("ftip",), columns=self.columns,
+                              ignore_extra=self.ignore_extra, options=self.options,
+                              derive_hint=self.derive is None)
+        except TrajectoryError as exc:
+            if f" {self.tau}1" not in exc.message:
+                raise
+            hint = (f"(--tau PREFIX reads measured torques named PREFIX1..PREFIX{n}; "
+                    "--columns maps the others)")
+            raise TrajectoryError(exc.message.replace("(map other names with --columns)",
+                                                      hint), exc.source, exc.where) from None
+
+    def count(self, source) -> int:
+        """The rows of ``source`` that :meth:`read` would use (after the range options)."""
+        table = self.table(source)
+        try:
+            return sum(rows["q"].shape[0] for rows in table)
+        finally:
+            table.close()
+
+    def read(self, source, into, cut=None, rest=None):
+        """Add ``source``'s rows to ``into``; with ``cut``, rows from index ``cut`` on go to
+        ``rest`` instead."""
+        from .torques import _with_derivatives
+
+        model = self.model
+        table = self.table(source)
+        said = []
+        try:
+            self.sources.append(table.source)
+            for rows in _with_derivatives(table, self.derive, said):
+                f = ftip_for(rows, self.ftip)
+                for s in _blocks(rows["q"].shape[0]):
+                    q, qd, qdd = rows["q"][s], rows["qd"][s], rows["qdd"][s]
+                    Y = reg.regressor(model, q, qd, qdd, friction=self.friction,
+                                      threads=self.threads)
+                    meas = rows[self.tau][s]
+                    t = meas.copy()
+                    if f is not None:
+                        t -= terms.tip_torques(model, q, f if f.ndim == 1 else f[s],
+                                               threads=self.threads)
+                    if not self.friction and model.has_joint_terms:
+                        t -= model.armature * qdd + terms.friction_torques(model, qd)
+                    if cut is None:
+                        into.add(Y, t, meas)
+                        continue
+                    start = rows.start + s.start
+                    k = int(np.clip(cut - start, 0, Y.shape[0]))
+                    into.add(Y[:k], t[:k], meas[:k])
+                    rest.add(Y[k:], t[k:], meas[k:])
+        finally:
+            table.close()
+        self.warnings += [f"{table.source}: {w}" for w in said]
+
+
+def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction=False,
              ftip=None, columns: ColumnMap | None = None, rcond: float = DEFAULT_RCOND,
              report=None, threads: int | None = None, ignore_extra: bool = False,
-             options: TableOptions | None = None) -> Identification:
+             options: TableOptions | None = None, method: str = "consistent",
+             prior_weight: float | None = None, only=None, holdout=None, validate=(),
+             derive=None, warnings: list | None = None) -> Identification:
     """``rnea identify``: fit the parameters of ``model`` to the measured torques
-    ``{tau}1..{tau}n`` of ``source`` (with q, qd, qdd; ftip columns or ``ftip`` if the
-    robot pushes on its environment), write the identified robot as YAML to ``dest`` and
-    the report to ``report`` (a path, or None for stderr).
+    ``{tau}1..{tau}n`` of ``source`` (one log or a list of them, each with q, qd, qdd, or q
+    and t with ``derive``; ftip columns or ``ftip`` if the robot pushes on its
+    environment), write the identified robot as YAML to ``dest`` and the report to
+    ``report`` (a path: .md, .json, .html by its suffix, else text; None for text on
+    stderr).
 
-    Without ``friction``, the model's joint terms (armature, viscous, Coulomb) are taken as
-    known and subtracted from the measurements; with it they are identified too.
-    ``options`` (:class:`rnea.jobs.table.TableOptions`): the units and the range of rows of
-    the log (``names`` has no use here: nothing per joint is written).
+    ``method``: "consistent" (default): every link a physical body, every armature and
+    friction coefficient >= 0, at the least-squares cost plus ``prior_weight`` times the
+    distance to the prior (:mod:`rnea.jobs.consistent`); "ols": the plain minimum-norm
+    least squares (a link may come out inconsistent: the report says so; one whose spatial
+    inertia is not positive semi-definite fails the run, after writing the report).
+    Without ``friction``, the model's joint terms are taken as known and subtracted from
+    the measurements; with it they are identified too. ``only``: a link (name, 1-based
+    number, or True for the last) whose ten parameters alone are fitted, the rest held at
+    the model's (a tool or payload). ``holdout``: a share (0.3 or "30%") of each log's
+    rows, its last ones, held out of the fit and reported on; ``validate``: logs only
+    reported on. ``derive`` (:class:`rnea.jobs.differentiate.Derivation`): qd and qdd from
+    t and q. ``options`` (:class:`rnea.jobs.table.TableOptions`): the units and the range
+    of rows of the logs. ``warnings``: a list that gets the notes for stderr.
     """
     import contextlib
 
     from ..io.outputs import atomic_path
     from ..model import parse_yaml
     from ..model.yaml_writer import to_yaml
+    from . import consistent as cons
 
     refuse_floating(model, "identify")
     if not rcond > 0 or not rcond < 1:
         raise RneaError(f"--rcond must be in (0, 1), got {rcond!r}")
     if not tau or not tau.replace("_", "a").isalnum():
         raise RneaError(f"--tau: expected a column prefix (letters, digits, _), got {tau!r}")
+    if method not in ("consistent", "ols"):
+        raise RneaError(f"--method: expected consistent or ols, got {method!r}")
+    weight = cons.DEFAULT_PRIOR_WEIGHT if prior_weight is None else float(prior_weight)
+    if not (weight >= 0 and np.isfinite(weight)):
+        raise RneaError(f"--prior-weight must be a finite number >= 0, got {prior_weight!r}")
+    if method == "consistent":
+        cons._scipy()
+    share = None if holdout is None else parse_holdout(holdout)
+    only_link = None if only is None or only is False else _only_link(model, only)
     ftip = check_ftip(ftip)
+    sources = [source] if isinstance(source, str) or not hasattr(source, "__iter__") \
+        else list(source)
+    validate = [validate] if isinstance(validate, str) else list(validate or ())
+    if not sources:
+        raise RneaError("no log to identify from")
     files = [o for o in (dest, report) if o not in (None, "-")]
-    check_outputs(model, source, files)
+    for s in sources + validate:
+        check_outputs(model, s, files)
+    warnings = [] if warnings is None else warnings
     n = model.n
-    try:
-        table = InputTable(model, source, ("q", "qd", "qdd", tau), ("ftip",), columns=columns,
-                           ignore_extra=ignore_extra, options=options)
-    except TrajectoryError as exc:
-        if f" {tau}1" not in exc.message:
-            raise
-        hint = (f"(--tau PREFIX reads measured torques named PREFIX1..PREFIX{n}; --columns "
-                "maps the others)")
-        raise TrajectoryError(exc.message.replace("(map other names with --columns)", hint),
-                              exc.source, exc.where) from None
-    p = 13 * n if friction else 10 * n
-    acc = Accumulator(n, p)
-    try:
-        for rows in table:
-            f = ftip_for(rows, ftip)
-            for s in _blocks(rows["q"].shape[0]):
-                q, qd, qdd = rows["q"][s], rows["qd"][s], rows["qdd"][s]
-                Y = reg.regressor(model, q, qd, qdd, friction=friction, threads=threads)
-                t = rows[tau][s].copy()
-                if f is not None:
-                    t -= terms.tip_torques(model, q, f if f.ndim == 1 else f[s],
-                                           threads=threads)
-                if not friction and model.has_joint_terms:
-                    t -= model.armature * qdd + terms.friction_torques(model, qd)
-                acc.add(Y, t)
-    finally:
-        table.close()
     names = reg.parameter_names(model, friction)
     prior = reg.parameters(model, friction)
-    result = solve(acc, prior, names, rcond, table.source,
-                   parameter_scales(prior, n, friction))
-    warnings: list[str] = []
-    rep = report_text(model, result, table.source, friction, tau)
+    p = len(names)
+    support = joint_support(model, p)
+    reader = _Reader(model, tau, friction, ftip, columns, threads, ignore_extra, options,
+                     derive, warnings)
+    acc = Accumulator(n, p, support)
+    held = Accumulator(n, p, support) if share is not None else None
+    for s in sources:
+        if held is None:
+            reader.read(s, acc)
+        else:
+            count = reader.count(s)
+            reader.read(s, acc, cut=int(round(count * (1.0 - share))), rest=held)
+    if held is not None:
+        warnings.append(f"note: --holdout {100 * share:g}%: fitted on the first "
+                        f"{100 - 100 * share:g} % of each log's rows ({acc.rows} rows), held "
+                        f"out the last {100 * share:g} % ({held.rows} rows)")
+    val = None
+    if validate:
+        val = Accumulator(n, p, support)
+        fit_sources = list(reader.sources)
+        for s in validate:
+            reader.read(s, val)
+        reader.sources = fit_sources
+    if only_link is None:
+        free = np.arange(p)
+    else:
+        free = np.concatenate([np.arange(10 * only_link, 10 * only_link + 10),
+                               np.arange(10 * n, p)]).astype(int)
+    scales = parameter_scales(prior, n, friction)
+    result = solve(acc, prior, names, rcond, ", ".join(reader.sources), scales, free)
+    fit_info = {}
+    if method == "consistent":
+        R = acc.R
+        total = float(acc.tt.sum())
+        D = np.sqrt((R[:p, :p] ** 2).sum(axis=0))
+        D[D <= 1e-13 * D.max()] = D.max() if D.max() > 0 else 1.0
+        s_full = _fill_scales(scales, total, D)
+        if total > 0:
+            links = [only_link] if only_link is not None else list(range(n))
+            sol = cons.fit(R[:p, :p], R[:p, p], total, prior, s_full, links,
+                           term_bounds(names, n, free), weight=weight,
+                           starts=[result.parameters])
+            pi = sol.parameters
+            fit_info = {"evaluations": sol.evaluations, "start": sol.start,
+                        "cost": sol.cost, "data_cost": sol.data_cost,
+                        "ols_data_cost": cons.objective(R[:p, :p], R[:p, p], total,
+                                                        result.parameters, prior, s_full,
+                                                        weight)[1]}
+        else:  # every torque zero: nothing to fit, the prior made consistent
+            pi = prior.copy()
+            pi[:10 * n] = cons.project(prior[:10 * n].reshape(n, 10),
+                                       s_full[:10 * n].reshape(n, 10)).ravel()
+            pi[10 * n:] = np.maximum(pi[10 * n:], 0.0)
+        result.method = "consistent"
+        result.parameters = pi
+        result.base_values = combination_values(result.combinations, pi)
+        result.residual_rms = np.sqrt(acc.sse(pi) / acc.rows)
+    result.consistent = np.array([is_consistent(lo, hi)
+                                  for _, lo, hi in consistency(model, result.parameters)])
+    result.prior_residual_rms = np.sqrt(acc.sse(prior) / acc.rows)
+    if held is not None:
+        result.held_out = {"what": f"held out: the last {100 * share:g} % of each log's rows "
+                                   f"({held.rows} rows)",
+                           "identified": held.metrics(result.parameters),
+                           "prior": held.metrics(prior)}
+    if val is not None:
+        result.validation = {"what": f"validation logs {', '.join(map(str, validate))} "
+                                     f"({val.rows} rows)",
+                             "identified": val.metrics(result.parameters),
+                             "prior": val.metrics(prior)}
+    failure = None
+    written: list[str] = []
+    text = None
     try:
-        d = identified_description(model, result.parameters, friction, warnings)
+        d = identified_description(model, result.parameters, friction, written, names)
+        text = to_yaml(d)
+        parse_yaml(text, dest if dest != "-" else "<stdout>")  # what we write must load as is
     except RneaError as exc:
-        # No robot file can hold the result: one line, nothing written.
-        raise RneaError(f"{exc.message} ({result.rank} identifiable combinations of "
-                        f"{len(names)}, condition number {result.condition:.3g})",
-                        table.source) from None
-    text = to_yaml(d)
-    parse_yaml(text, dest if dest != "-" else "<stdout>")  # what we write must load as is
-    rep += "".join(f"warning: {w}\n" for w in warnings)
-    if report in (None, "-"):
+        failure = exc.message
+    data = report_data(model, result, reader.sources, friction, tau, weight, failure,
+                       written, fit_info)
+    result.report = data
+    rep = render_report(report or "report.txt", model, result, data, friction, tau)
+    if report is None:
         sys.stderr.write(rep)
-    with contextlib.ExitStack() as stack:  # both files, or neither
-        for path, content in ((dest, text), (report, rep)):
+    with contextlib.ExitStack() as stack:  # the robot and the report, or the report alone
+        outputs = [(report, rep)] + ([] if failure else [(dest, text)])
+        for path, content in outputs:
             if path in (None, "-"):
                 continue
             tmp = stack.enter_context(atomic_path(path))
             with open(tmp, "w", encoding="utf-8") as fh:
                 fh.write(content)
+    if failure:
+        where = f" (report: {report})" if report is not None else ""
+        raise RneaError(f"{failure}; {result.rank} identifiable combinations of "
+                        f"{len(free)}, condition number {result.condition:.3g}: no robot "
+                        f"written{where}", ", ".join(reader.sources))
     if dest == "-":
         sys.stdout.write(text)
     return result
 
 
-__all__ = ["Accumulator", "Identification", "identify", "parameters_table",
-           "regressor_table", "report_text", "solve"]
+__all__ = ["Accumulator", "Identification", "combination_values", "identify",
+           "parameters_table", "regressor_table", "report_data", "report_text", "solve"]
