@@ -398,6 +398,10 @@ def test_friction_option_on_the_commands(tmp_path):
         res = runner.invoke(cli, args)
         assert res.exit_code == 0, res.output
         assert res.stdout.splitlines()[0].split(",") == reg.parameter_names(model, True)
+    for value, names in (("false", reg.parameter_names(model)),
+                         ("true", reg.parameter_names(model, True))):  # as job files give it
+        res = runner.invoke(cli, ["parameters", "mr-3link", f"--friction={value}"])
+        assert res.stdout.splitlines()[0].split(",") == names
     res = runner.invoke(cli, ["parameters", "mr-3link", "--friction", "offset@2"])
     assert res.stdout.splitlines()[0].split(",")[30:] == ["2_offset"]
     res = runner.invoke(cli, ["parameters", "mr-3link", "--friction", "viscos"])

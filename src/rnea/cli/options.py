@@ -496,7 +496,7 @@ def _looks_like_friction(value) -> bool:
     if not isinstance(value, str):
         return True  # click's marker for a bare --friction
     first = value.replace(";", ",").replace("@", ",").split(",")[0].strip()
-    return (value.strip() == "" or first in FRICTION_TERMS
+    return (value.strip().lower() in ("", "true", "false") or first in FRICTION_TERMS
             or bool(difflib.get_close_matches(first, FRICTION_TERMS, n=1, cutoff=0.75)))
 
 
@@ -527,8 +527,11 @@ class _OptionalValue(click.Option):
 
 
 def _friction_value(ctx, param, value):
-    # Not given: no joint terms; bare --friction: today's set (True).
-    return False if value is None else True if value.strip() == "" else value
+    # Not given (or false, as a job file writes it): no joint terms; bare --friction (or
+    # true): today's set.
+    if value is None or value.strip().lower() == "false":
+        return False
+    return True if value.strip().lower() in ("", "true") else value
 
 
 def friction_option(help_text: str):
