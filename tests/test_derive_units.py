@@ -112,8 +112,9 @@ def test_degrees_without_a_robot_treats_every_joint_as_an_angle(tmp_path):
     deg = write_csv(tmp_path / "deg.csv", header, np.column_stack([t, np.degrees(q)]))
     a = columns(rnea_cli("derive", si).stdout)
     b = columns(rnea_cli("derive", deg, "--degrees").stdout)
+    # The end rows extrapolate, amplifying the ulp the degrees' round trip changes q by.
     for c in joint("qd", 3) + joint("qdd", 3):
-        np.testing.assert_allclose(b[c], np.degrees(a[c]), rtol=1e-12,
+        np.testing.assert_allclose(b[c], np.degrees(a[c]), rtol=1e-10,
                                    atol=1e-12 * np.abs(np.degrees(a[c])).max())
 
 

@@ -92,7 +92,7 @@ PILOT = 2.5
 #: The automatic window's half-width grid: from a few samples up to this, in seconds.
 MAX_HALF_WIDTH_S = 2.0
 #: Rows at which the pilot and the scale are evaluated (spread over the log).
-SAMPLE_ROWS = 3000
+SAMPLE_ROWS = 1000
 
 
 class Note(str):
@@ -428,6 +428,92 @@ def _segments(t, kept) -> list:
     return list(zip(bounds[:-1], bounds[1:])), med
 
 
+def _windows(tk, tr, h, p):
+    """The local fit's window about each time of ``tr`` (B,) among the sorted fit times
+    ``tk``: (a, b) the index range of the samples strictly inside, hr the half-width, lam
+    the weights' curvature (weights 1 - lam u^2, u = (t - tr) / hr).
+
+    The weights are centred on the row; near an end the half-width grows by what the window
+    lacks on that side, so that it still spans 2 h, and the weights flatten (lam from 1 to
+    0, uniform at the end row): an estimate there extrapolates, and even weights keep its
+    variance lowest (as the first window of savgol's mode="interp"). Where fewer than
+    p + 3 samples fall inside (sparse stamps), the half-width grows until they do."""
+    need = p + 3
+    edge = np.minimum(tr - tk[0], tk[-1] - tr)
+    hr = float(h) + np.maximum(float(h) - edge, 0.0)
+    whole = np.maximum(tr - tk[0], tk[-1] - tr) * 1.0001 + 1e-300
+    for _ in range(60):
+        wide = hr >= whole
+        hr = np.minimum(hr, whole)
+        a = np.searchsorted(tk, tr - hr, "right")
+        b = np.searchsorted(tk, tr + hr, "left")
+        short = (b - a) < need
+        if not short.any() or np.all(wide[short]):
+            break
+        hr = np.where(short & ~wide, hr * 1.25, hr)
+    return a, b, hr, np.clip(edge / h, 0.0, 1.0)
+
+
+def _moment_fit(tk, Yk, te, h, p, nus, step):
+    """{nu: (R, m)}: the local fit of :func:`_windows` at the sorted times ``te`` (R,) to
+    the samples (tk, Yk) (K,), (K, m), by prefix sums of moments: O(K) whatever the window.
+
+    The rows are grouped in blocks spanning at most h; with x = (t - c) / h about the
+    centre c of each block (|x| stays below about 2.5, so the binomial shifts lose little:
+    about 1e-9 of qdd), the sums over a window of x^j and x^j y are differences of prefix
+    sums; sum w u^k and sum w u^k y follow from u = (x - d) h / hr and w = 1 - lam u^2. The
+    fit's coefficients give the derivatives at the row (u = 0) directly. Blocks are done
+    many at a time (padded), so the work is a few array operations per group."""
+    R, m = te.shape[0], Yk.shape[1]
+    K = tk.shape[0]
+    out = {nu: np.empty((R, m)) for nu in nus}
+    nx, ny = 2 * p + 3, p + 3  # powers of x needed: w u^k up to k = 2p, w u^k y up to p
+    k = np.arange(nx)
+    binom = np.array([[math.comb(i, j) for j in range(nx)] for i in range(nx)], float)
+    expo = np.clip(k[:, None] - k[None, :], 0, None)
+    fact = [math.factorial(i) for i in range(p + 1)]
+    kk = np.arange(p + 1)
+    H = kk[:, None] + kk[None, :]
+    bid = np.floor((te - te[0]) / h).astype(np.int64)
+    starts = np.flatnonzero(np.r_[True, bid[1:] != bid[:-1]])
+    ends = np.r_[starts[1:], R]
+    per = max(1, int(4000 // max(1, int(3 * h / step))))
+    for g0 in range(0, starts.shape[0], per):
+        bs, be = starts[g0:g0 + per], ends[g0:g0 + per]
+        lo, hi = int(bs[0]), int(be[-1])
+        tr = te[lo:hi]
+        a, b, hr, lam = _windows(tk, tr, h, p)
+        gid = np.repeat(np.arange(bs.shape[0]), be - bs)
+        s0 = np.minimum.reduceat(a, bs - lo)
+        e0 = np.maximum.reduceat(b, bs - lo)
+        c = te[(bs + be - 1) // 2]
+        ref = np.clip((s0 + e0) // 2, 0, K - 1)
+        Ls = int((e0 - s0).max())
+        idx = np.minimum(s0[:, None] + np.arange(Ls), K - 1)
+        x = (tk[idx] - c[:, None]) / h
+        y = Yk[idx] - Yk[ref][:, None, :]  # smaller sums
+        X = x[..., None] ** k
+        PX = np.concatenate([np.zeros((X.shape[0], 1, nx)), np.cumsum(X, axis=1)], axis=1)
+        PY = np.cumsum(X[..., :ny, None] * y[:, :, None, :], axis=1)
+        PY = np.concatenate([np.zeros((X.shape[0], 1, ny, m)), PY], axis=1)
+        ia, ib = a - s0[gid], b - s0[gid]
+        Xs = PX[gid, ib] - PX[gid, ia]  # (B, nx)
+        Ys = PY[gid, ib] - PY[gid, ia]  # (B, ny, m)
+        d = (tr - c[gid]) / h
+        sc = h / hr
+        # u^k = sc^k sum_j C(k, j) (-d)^(k - j) x^j
+        T = (binom[None] * (-d[:, None, None]) ** expo[None]
+             * sc[:, None, None] ** k[None, :, None])
+        M = np.einsum("bkj,bj->bk", T, Xs)
+        Nm = np.einsum("bkj,bjm->bkm", T[:, :ny, :ny], Ys)
+        A = M[:, H] - lam[:, None, None] * M[:, H + 2]
+        rhs = Nm[:, :p + 1] - lam[:, None, None] * Nm[:, 2:p + 3]
+        beta = np.linalg.solve(A, rhs)  # (B, p + 1, m): y = sum beta_k u^k
+        for nu in nus:
+            out[nu][lo:hi] = beta[:, nu] * (fact[nu] / hr ** nu)[:, None]
+    return out
+
+
 def _kernels(tk, tr, h, p, nus):
     """Blocks of local-fit weights: for the evaluation times ``tr`` (R,), yields
     (slice of tr, idx (B, L) into the sorted fit times ``tk``, {nu: W (B, L)}) with
@@ -441,21 +527,7 @@ def _kernels(tk, tr, h, p, nus):
     fact = np.array([math.factorial(k) for k in range(p + 1)], float)
     for lo in range(0, R, B):
         trb = tr[lo:lo + B]
-        # The weights are centred on the row; near an end the half-width grows by what the
-        # window lacks on that side, so that it still spans 2 h (the end row keeps its full
-        # weight, as the first window of savgol's mode="interp").
-        edge = np.minimum(trb - tk[0], tk[-1] - trb)
-        hr = float(h) + np.maximum(float(h) - edge, 0.0)
-        for _ in range(60):
-            whole = np.maximum(trb - tk[0], tk[-1] - trb) * 1.0001 + 1e-300
-            wide = hr >= whole
-            hr = np.minimum(hr, whole)
-            a = np.searchsorted(tk, trb - hr, "right")
-            b = np.searchsorted(tk, trb + hr, "left")
-            short = (b - a) < need
-            if not short.any() or np.all(wide[short]):
-                break
-            hr = np.where(short & ~wide, hr * 1.25, hr)
+        a, b, hr, lam = _windows(tk, trb, h, p)
         c = trb
         count = b - a
         L = int(count.max())
@@ -463,10 +535,7 @@ def _kernels(tk, tr, h, p, nus):
         idx = np.minimum(a[:, None] + j, tk.shape[0] - 1)
         inside = j < count[:, None]
         U = (tk[idx] - c[:, None]) / hr[:, None]
-        # Towards an end the weights flatten (uniform at the end row): an estimate there
-        # extrapolates, and even weights keep its variance lowest.
-        lam = (np.clip(edge / h, 0.0, 1.0))[:, None]
-        w = np.where(inside, np.clip(1.0 - lam * U * U, 0.0, None), 0.0)
+        w = np.where(inside, np.clip(1.0 - lam[:, None] * U * U, 0.0, None), 0.0)
         # The normal matrix from the moments sum w u^k (a Hankel matrix), built by repeated
         # products: far cheaper than the (B, L, p + 1) powers.
         S = np.empty((trb.shape[0], 2 * p + 1))
@@ -495,13 +564,28 @@ def _kernels(tk, tr, h, p, nus):
 def _local_fit(t, Y, rows_fit, h, p, nus, rows_eval):
     """{nu: (R, m)} the nu-th derivatives at the rows ``rows_eval`` of the local fit of
     degree ``p`` and half-width ``h`` to Y at the rows ``rows_fit`` (one segment)."""
-    tk, Yk = t[rows_fit], Y[rows_fit]
-    out = {nu: np.empty((rows_eval.shape[0], Y.shape[1])) for nu in nus}
-    for sl, idx, W in _kernels(tk, t[rows_eval], h, p, nus):
-        Yb = Yk[idx]
+    tk = t[rows_fit]
+    steps = np.diff(tk)
+    step = float(np.median(steps[steps > 0])) if np.any(steps > 0) else h
+    te = t[rows_eval]
+    inner = (te - tk[0] >= h) & (tk[-1] - te >= h)
+    if (rows_eval.shape[0] == rows_fit.shape[0] and np.array_equal(rows_eval, rows_fit)
+            and steps.size and np.ptp(steps) <= UNIFORM_TOL * step and inner.sum() > 64):
+        # Uniform stamps, every row kept: inside, one kernel for every row, a correlation
+        # (the same fit, at the cost of a filter); the ends by moments.
+        out = _moment_fit(tk, Y[rows_fit], te[~inner], h, p, nus, step)
+        full = {nu: np.empty((te.shape[0], Y.shape[1])) for nu in nus}
+        Yk = Y[rows_fit]
+        first = int(np.argmax(inner))
         for nu in nus:
-            out[nu][sl] = np.einsum("bl,blm->bm", W[nu], Yb)
-    return out
+            W, x = _centre_kernel(step, h, p, nu)
+            half = W.shape[0] // 2
+            full[nu][~inner] = out[nu]
+            for j in range(Y.shape[1]):
+                c = np.correlate(Yk[:, j], W, "valid")  # c[i] is centred on row i + half
+                full[nu][inner, j] = c[first - half:first - half + int(inner.sum())]
+        return full
+    return _moment_fit(tk, Y[rows_fit], te, h, p, nus, step)
 
 
 def _noise_sigma_t(t, Y) -> np.ndarray | None:
@@ -516,8 +600,8 @@ def _noise_sigma_t(t, Y) -> np.ndarray | None:
     if K < 2 * NOISE_FIT:
         return None
     centres = np.arange(half, K - half)
-    if centres.shape[0] > 200_000:  # plenty for a median; the cost stays bounded
-        centres = centres[np.linspace(0, centres.shape[0] - 1, 200_000).astype(np.int64)]
+    if centres.shape[0] > 50_000:  # plenty for the average; the cost stays bounded
+        centres = centres[np.linspace(0, centres.shape[0] - 1, 50_000).astype(np.int64)]
     ratios = []
     for lo in range(0, centres.shape[0], 50_000):
         cs = centres[lo:lo + 50_000]
