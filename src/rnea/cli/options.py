@@ -555,3 +555,34 @@ effort_scale_option = click.option(
     help="Measured efforts to joint torques: tau = effort * scale per joint. SCALES: n "
          "comma-separated numbers, or NAME=VALUE pairs (the other joints keep the robot's), "
          "or 'robot' (the robot's transmission: ratio * torque_constant).")
+
+
+topic_option = click.option(
+    "--topic", default="/joint_states", show_default=True, metavar="TOPIC",
+    help="A ROS bag as LOG: the sensor_msgs/JointState topic read (effort as tau_meas).")
+
+
+def log_inputs(paths, model, topic: str = "/joint_states") -> list:
+    """The LOG arguments as the jobs read them: a ROS bag as a
+    :class:`rnea.io.bags.BagInput` of ``model``'s joints on ``topic``, a table as its path;
+    none: stdin."""
+    from rnea.io.reader import is_bag
+
+    out = []
+    for path in paths or ("-",):
+        if is_bag(path):
+            from rnea.io.bags import BagInput
+
+            path = BagInput(path, model.joint_names, topic)
+        out.append(path)
+    return out
+
+
+def log_options(f):
+    """The options of a command that reads measured logs as ``torques`` reads trajectories:
+    --ftip, --columns, --degrees, --time-unit, --start, --end, --every, --threads,
+    --ignore-extra, --debug."""
+    for option in reversed((ftip_option, columns_option) + UNITS_OPTIONS[:5]
+                           + (threads_option, ignore_extra_option, debug_option)):
+        f = option(f)
+    return f

@@ -3,21 +3,19 @@
 import click
 
 from .options import (
-    UNITS_OPTIONS,
     column_map,
-    columns_option,
-    debug_option,
     derivation,
     derive_options,
+    echo_said,
     edit_model,
     effort_scale_option,
-    ftip_option,
     handle_errors,
-    ignore_extra_option,
     load_model,
+    log_inputs,
+    log_options,
     robot_argument,
     table_choices,
-    threads_option,
+    topic_option,
 )
 
 
@@ -34,21 +32,10 @@ from .options import (
                    "prior's) torque, and the residual (needs rnea[plot]).")
 @click.option("--tau", "tau", default="tau_meas", show_default=True, metavar="PREFIX",
               help="The measured torques are the columns PREFIX1..PREFIXn.")
-@click.option("--topic", default="/joint_states", show_default=True, metavar="TOPIC",
-              help="A ROS bag as LOG: the sensor_msgs/JointState topic read (effort as "
-                   "tau_meas).")
+@topic_option
 @effort_scale_option
 @derive_options
-@ftip_option
-@columns_option
-@UNITS_OPTIONS[0]
-@UNITS_OPTIONS[1]
-@UNITS_OPTIONS[2]
-@UNITS_OPTIONS[3]
-@UNITS_OPTIONS[4]
-@threads_option
-@ignore_extra_option
-@debug_option
+@log_options
 @handle_errors
 def validate(robot, logs, prior, report, plot_dir, tau, topic, effort_scale, ftip, columns,
              threads, ignore_extra, debug, **derive):
@@ -64,26 +51,17 @@ def validate(robot, logs, prior, report, plot_dir, tau, topic, effort_scale, fti
     figures use every row.
     """
     from rnea import load_robot
-    from rnea.io.reader import is_bag
     from rnea.jobs.validate import summary_text
     from rnea.jobs.validate import validate as run
 
     model = load_model(robot)
     prior_model = edit_model(load_robot(prior)) if prior else None
-
-    def log(path):
-        if is_bag(path):
-            from rnea.io.bags import BagInput
-
-            return BagInput(path, model.joint_names, topic)
-        return path
-
     said = []
-    result = run(model, [log(p) for p in logs or ("-",)], prior=prior_model, tau=tau,
+    result = run(model, log_inputs(logs, model, topic), prior=prior_model, tau=tau,
                  columns=column_map(columns), derive=derivation(derive), ftip=ftip,
                  threads=threads, ignore_extra=ignore_extra, options=table_choices(),
                  effort_scale=effort_scale,
                  report=report, plot_dir=plot_dir, warnings=said)
-    for w in said:
-        click.echo(f"rnea: warning: {w}", err=True)
+    for source, w in said:
+        echo_said(source, [w])
     click.echo(summary_text(result), nl=False)

@@ -268,7 +268,9 @@ def validate(model: Model, sources, *, prior: Model | None = None, tau: str = "t
     ``plot_dir``: a directory for one PNG per joint (tau{i}.png: measured, predicted and
     residual). Both need matplotlib for the plots (the ``plot`` extra), drawn from at most
     ``plot_rows`` evenly spaced rows; the metrics use every row. ``warnings``: a list that
-    gets the derivation's noise warnings. Nothing is written unless the whole run succeeds.
+    gets (source, message) for what the derivation chose and warns about (its notes and
+    warnings, :func:`rnea.jobs.differentiate.derive`). Nothing is written unless the whole
+    run succeeds.
     """
     from ..kernel import dynamics
     from .torques import _with_derivatives
@@ -296,7 +298,7 @@ def validate(model: Model, sources, *, prior: Model | None = None, tau: str = "t
     rows_per, timed = [], True
     for src in sources:
         table = measured_torques(model, src, tau, columns, ignore_extra, options, derive)
-        said = [] if warnings is None else warnings
+        said = []
         count = 0
         try:
             timed &= table.time_name is not None
@@ -318,6 +320,8 @@ def validate(model: Model, sources, *, prior: Model | None = None, tau: str = "t
                 count += q.shape[0]
         finally:
             table.close()
+        if warnings is not None:
+            warnings.extend((table.source, w) for w in said)
         if count == 0:
             raise TrajectoryError("no data rows to validate on", table.source)
         rows_per.append(count)
