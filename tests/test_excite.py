@@ -136,3 +136,12 @@ def test_excite_errors_are_one_line(fails, monkeypatch):
     monkeypatch.setitem(sys.modules, "scipy.optimize", None)
     fails(["excite", "mr-3link", "-o", "OUT", "--q-limits=-1:1", "--qd-limits", "1"],
           "needs scipy", "rnea[derive]")
+
+
+def test_excite_friction_terms_add_their_columns(workdir):
+    """Viscous columns (qd_i) are independent of the rigid body's (quadratic in qd): three
+    more base parameters than mr-3link's 17."""
+    err = excite("mr-3link", "-o", "f.csv", "--q-limits=-1:1", "--qd-limits", "1",
+                 "--harmonics", "2", "--rate", "20", "--friction", "viscous")
+    assert "20 base parameters" in err
+    assert ex.structure(rnea.load_robot("mr-3link")).rank == 17

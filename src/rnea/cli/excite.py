@@ -3,7 +3,9 @@
 import click
 
 from .options import (
+    FRICTION_HELP,
     debug_option,
+    friction_option,
     handle_errors,
     load_model,
     output_option,
@@ -32,9 +34,8 @@ from .options import (
 @click.option("--qdd-limits", default=None, metavar="X[,...]",
               help="Largest |qdd| (rad/s^2, m/s^2), one or one per joint; default 10 (said "
                    "on stderr).")
-@click.option("--friction", is_flag=True,
-              help="Optimise the regressor with the joint terms' columns too (armature, "
-                   "viscous, Coulomb: as `rnea identify --friction` fits them).")
+@friction_option("Optimise the regressor with the joint terms' columns too (as `rnea "
+                 "identify --friction` fits them). " + FRICTION_HELP)
 @click.option("--seed", type=int, default=0, show_default=True,
               help="The random start of the optimisation (same seed, same table).")
 @precision_option

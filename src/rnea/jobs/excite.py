@@ -469,7 +469,8 @@ def excite(model: Model, *, harmonics: int = 5, f_base: float = 0.1,
     harmonics of ``f_base`` Hz, ``duration`` seconds (default one period, 1 / f_base; the
     series repeats) sampled at ``rate`` Hz (the rows t = 0, 1/rate, ... up to ``duration``),
     inside ``limits`` (:func:`joint_limits`), optimised from the random start of ``seed``;
-    ``friction``: the regressor with the joint terms' columns (as ``identify --friction``).
+    ``friction``: the regressor with the joint terms' columns (False, True or the terms, as
+    :func:`rnea.kernel.regressor.regressor` takes them; as ``identify --friction``).
     Deterministic for a given seed."""
     from ..kernel import regressor as reg  # noqa: F401  (the compiled core, loaded once)
     from .table import refuse_floating
