@@ -28,7 +28,8 @@ from floating_models import floating_tree_dict, random_base  # noqa: E402
 from tree_models import random_tree  # noqa: E402
 
 METHODS = [Derivation("savgol"), Derivation("savgol", 21, 4), Derivation("central"),
-           Derivation("spline"), Derivation("spline", "0.2s")]
+           Derivation("spline"), Derivation("spline", "0.2s"), Derivation("local", "0.05s"),
+           Derivation("local", 21, 4)]
 
 
 def hat(V):
@@ -155,7 +156,9 @@ def test_the_chart_derivatives_are_the_body_twist_and_its_derivative():
 
 
 @pytest.mark.parametrize("how,tol", [(Derivation("savgol", 7), 3e-3), (Derivation("central"), 3e-3),
-                                     (Derivation("spline"), 1e-6)], ids=str)
+                                     (Derivation("spline"), 1e-6),
+                                     (Derivation("local", "0.02s"), 3e-3), (Derivation(), 3e-3)],
+                         ids=str)
 def test_a_general_motion_converges_to_its_analytic_twist(how, tol):
     """exp(a(t) A) exp(b(t) B) sampled at 1 kHz: the derived V_b and dV_b/dt equal the
     analytic ones to the method's accuracy (away from the ends, where savgol evaluates an
@@ -169,6 +172,22 @@ def test_a_general_motion_converges_to_its_analytic_twist(how, tol):
     scale = np.abs(dV).max()
     assert np.abs(Vb[inner] - V[inner]).max() < tol * np.abs(V).max()
     assert np.abs(dVb[inner] - dV[inner]).max() < 10 * tol * scale
+
+
+def test_the_default_takes_jittered_stamps_and_repeated_poses():
+    """The local fit on +-10 % jittered stamps with a few stale poses (a row equal to the
+    one before): the analytic twist and its derivative, as on uniform stamps."""
+    rng = np.random.default_rng(6)
+    A, B = twist_of(rng), twist_of(rng)
+    t = (np.arange(1500) + rng.uniform(-0.1, 0.1, 1500)) * 1e-3
+    T, V, dV = two_screws(t, A, B)
+    pose = poses_of(T)
+    stale = np.arange(40, 1460, 37)
+    pose[stale] = pose[stale - 1]
+    Vb, dVb = derive_base(t, pose, Derivation())
+    inner = slice(30, -30)
+    assert np.abs(Vb[inner] - V[inner]).max() < 3e-3 * np.abs(V).max()
+    assert np.abs(dVb[inner] - dV[inner]).max() < 3e-2 * np.abs(dV).max()
 
 
 def test_the_quaternion_sign_does_not_matter():
