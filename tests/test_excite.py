@@ -103,7 +103,8 @@ def test_excite_same_seed_same_bytes(workdir):
     args = ["--q-limits=-1:1", "--qd-limits", "1", "--harmonics", "2", "--rate", "20"]
     excite("mr-3link", "-o", "a.csv", *args)
     excite("mr-3link", "-o", "b.csv", *args)
-    excite("mr-3link", "-o", "c.csv", *args, "--seed", "7")
+    err = excite("mr-3link", "-o", "c.csv", *args, "--seed", "7", "--duration", "7.5")
+    assert "not a whole number of periods" in err
     a, b, c = (Path(f).read_bytes() for f in ("a.csv", "b.csv", "c.csv"))
     assert a == b and a != c
 

@@ -464,14 +464,16 @@ def fit_inside(series: Fourier, x, t, limits: Limits):
 
 def excite(model: Model, *, harmonics: int = 5, f_base: float = 0.1,
            duration: float | None = None, rate: float = 100.0, limits: Limits | None = None,
-           friction: bool = False, seed: int = 0, maxiter: int = 150) -> Excitation:
+           friction: bool = False, seed: int = 0, maxiter: int = 150,
+           notes: list | None = None) -> Excitation:
     """An excitation trajectory for ``model`` (see the module docstring): ``harmonics``
     harmonics of ``f_base`` Hz, ``duration`` seconds (default one period, 1 / f_base; the
     series repeats) sampled at ``rate`` Hz (the rows t = 0, 1/rate, ... up to ``duration``),
     inside ``limits`` (:func:`joint_limits`), optimised from the random start of ``seed``;
     ``friction``: the regressor with the joint terms' columns (False, True or the terms, as
     :func:`rnea.kernel.regressor.regressor` takes them; as ``identify --friction``).
-    Deterministic for a given seed."""
+    Deterministic for a given seed. ``notes``: a list that gets a line when the table does
+    not end at rest (a ``duration`` that is not a whole number of periods)."""
     from ..kernel import regressor as reg  # noqa: F401  (the compiled core, loaded once)
     from .table import refuse_floating
 
@@ -490,6 +492,10 @@ def excite(model: Model, *, harmonics: int = 5, f_base: float = 0.1,
     if not (math.isfinite(duration) and duration > 0):
         raise RneaError(f"--duration: expected a positive number of seconds, got {duration!r}")
     rows = int(round(duration * rate)) + 1
+    periods = duration / period
+    if notes is not None and abs(periods - round(periods)) > 1e-9 * max(1.0, periods):
+        notes.append(f"--duration {duration:g} s is not a whole number of periods (1/"
+                     f"{f_base:g} Hz = {period:g} s): the table does not end at rest")
     if rows > 50_000_000:
         raise RneaError(f"--duration {duration:g} s at --rate {rate:g} Hz is {rows} rows: "
                         "too many")
