@@ -250,3 +250,24 @@ def test_validate_reads_a_bag_as_import_bag_writes_it(workdir):
     a = rnea_cli("validate", "ur5", "traj.csv", "--derive").stdout
     b = rnea_cli("validate", "ur5", bag, "--derive", "--topic", "/joint_states").stdout
     assert a.splitlines()[1:] == b.splitlines()[1:] and "100 rows" in b
+
+
+def test_validate_streams_many_chunks_and_bounds_the_plotted_rows(workdir, monkeypatch):
+    """Small read chunks: the figures are those of the whole arrays, and the plots keep at
+    most plot_rows evenly spaced rows."""
+    from rnea.io import reader
+    from rnea.jobs.validate import validate
+
+    monkeypatch.setattr(reader, "CHUNK_BYTES", 1 << 12)
+    model = rnea.load_robot("mr-3link")
+    t, q, qd, qdd = _motion(3, 3000, seed=12)
+    meas = rnea.inverse_dynamics(model, q, qd, qdd) * 0.9 - 0.2 * qd
+    _log("log.csv", t, q, qd, qdd, meas)
+    v = validate(model, "log.csv", plot_rows=500)
+    want = _direct(meas, rnea.inverse_dynamics(model, q, qd, qdd))
+    for k, w in want.items():
+        np.testing.assert_allclose(getattr(v.metrics, k), w, rtol=1e-9, err_msg=k)
+    rows = v.sample["row"]
+    assert 250 <= rows.size <= 500 and len(set(np.diff(rows))) == 1
+    np.testing.assert_array_equal(v.sample["t"], t[rows])
+    np.testing.assert_array_equal(v.sample["measured"], meas[rows])
