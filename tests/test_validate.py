@@ -271,3 +271,38 @@ def test_validate_streams_many_chunks_and_bounds_the_plotted_rows(workdir, monke
     assert 250 <= rows.size <= 500 and len(set(np.diff(rows))) == 1
     np.testing.assert_array_equal(v.sample["t"], t[rows])
     np.testing.assert_array_equal(v.sample["measured"], meas[rows])
+
+
+SHARED = Path(__file__).resolve().parents[2] / "shared"
+TIAGO = SHARED / "data" / "tiago-identification"
+#: FIGAROH's effort to joint torque, per joint (torso, arm_1 .. arm_7): ratio x k_motor.
+TIAGO_SCALE = "1,13.6,13.6,-8.7,-8.7,-20.5968,-20.5968,-20.5968"
+
+
+def test_validate_a_real_tiago_log(workdir):
+    """The real TIAGo log (three CSVs joined on t), derived and scaled: the URDF's arm_4
+    torque explains most of the measured one; the figures are those of `rnea torques`."""
+    if not TIAGO.is_dir():
+        pytest.skip("needs ../shared/data/tiago-identification")
+    files = [np.genfromtxt(TIAGO / f"tiago_{k}.csv", delimiter=",", names=True)
+             for k in ("position", "velocity", "effort")]
+    t = files[0]["t"]
+    assert all((f["t"] == t).all() for f in files)
+    joints = ["torso_lift_joint"] + [f"arm_{i}_joint" for i in range(1, 8)]
+    cols = {"t": t}
+    for name, f, key in (("q", 0, "position"), ("qd", 1, "velocity"), ("tau_meas", 2, "effort")):
+        for i, j in enumerate(joints):
+            cols[f"{name}{i + 1}"] = files[f][f"_{j}_{key}"]
+    write_csv("log.csv", list(cols), np.column_stack(list(cols.values())))
+    urdf = TIAGO / "tiago_48_schunk.urdf"
+    out = rnea_cli("validate", urdf, "--tip", "arm_tool_link", "--lock-off-chain", "log.csv", "--derive",
+                   "--effort-scale", TIAGO_SCALE, "--report", "r.json")
+    got = _metrics_of(json.loads(Path("r.json").read_text())["metrics"])
+    assert got["arm_4_joint"]["r2"] > 0.8 and "derived qdd from the measured qd" in out.stderr
+    rnea_cli("torques", urdf, "--tip", "arm_tool_link", "--lock-off-chain", "log.csv", "--derive",
+             "--ignore-extra", "-o", "tau.csv")
+    _, tau = read_csv("tau.csv")
+    scale = np.array(TIAGO_SCALE.split(","), dtype=float)
+    meas = np.column_stack([cols[f"tau_meas{i}"] for i in range(1, 9)]) * scale
+    want = _direct(meas, tau[:, 1:])
+    np.testing.assert_allclose([got[j]["rms"] for j in joints], want["rms"], rtol=1e-9)
