@@ -674,30 +674,31 @@ def _spread(segs, rows_per, limit=SAMPLE_ROWS):
     return take
 
 
-def choose_window(t, Q, segments, kept, sigma, p, nu, step, measured=False):
-    """The half-width h (s) of the local fit that balances, summed over the joints, the
-    squared bias b(h)^2 (q^(D))^2 against the noise g(h)^2 sigma^2 in the derived qdd, and
-    the gain g(h) there.
+def choose_window(t, Y, segments, kept, sigma, p, nu, step):
+    """The half-width h (s) of the local fit of degree ``p`` to Y (q, or measured qd) whose
+    ``nu``-th derivative is qdd, balancing, summed over the joints, the squared bias
+    b(h)^2 (Y^(P))^2 against the noise g(h)^2 sigma^2 in qdd; and the gain g(h) there.
 
     g and b are those of the fit on a uniform stencil of the median ``step``
-    (:func:`_gain_bias`); D is 4 for the default order (the bias of a cubic's second
-    derivative, or of a quadratic's first derivative of measured qd, is h^2 q^(4) times a
-    constant). The RMS of q^(D) over the log comes from a pilot fit of degree D + 1,
-    :data:`PILOT` times wider than the window it tunes (its own noise subtracted), and the
+    (:func:`_gain_bias`); P is the first power the fit does not reproduce (4 for a cubic's
+    second derivative of q, 3 for a quadratic's first derivative of qd: h^2 q^(4) times a
+    constant either way). The RMS of Y^(P) over the log comes from a pilot fit of degree
+    P + 1 to Y, :data:`PILOT` times wider than the window it tunes (its own noise
+    subtracted; where the pilot sees mostly its own noise, the window is widened), and the
     two are iterated to a fixed point from 0.1 s."""
     h_min = 4.0 * step
     longest = max(float(t[e - 1] - t[s]) for s, e in segments)
     h_max = max(h_min, min(MAX_HALF_WIDTH_S, 0.5 * longest))
     grid = h_min * 1.06 ** np.arange(int(np.log(h_max / h_min) / np.log(1.06)) + 2)
     grid = grid[grid <= h_max * 1.06]
-    g, b, P = _gain_bias(step, grid, p, nu)
-    D = P + (1 if measured else 0)
+    g, b, D = _gain_bias(step, grid, p, nu)
     s2 = float(np.sum(np.asarray(sigma) ** 2))
     fits = [np.flatnonzero(kept[s:e]) + s for s, e in segments]
     evals = _spread(segments, [np.arange(s, e) for s, e in segments])
-    sq = np.asarray(sigma_q(t, Q, fits) if measured else sigma) ** 2
+    sq = np.asarray(sigma) ** 2
+    Q = Y
     h = float(np.clip(0.1, grid[0], grid[-1]))
-    for _ in range(6):
+    for _ in range(12):
         hp = min(PILOT * h, 0.5 * longest * 1.0001)
         est = []
         for rows_fit, rows_eval in zip(fits, evals):
@@ -707,8 +708,14 @@ def choose_window(t, Q, segments, kept, sigma, p, nu, step, measured=False):
             break
         d2 = (np.concatenate(est) ** 2).mean(axis=0)
         gp, _, _ = _gain_bias(step, [hp], D + 1, D)
-        d2 = np.maximum(d2 - (gp[0] ** 2) * sq, 0.1 * d2)
-        mse = b ** 2 * float(d2.sum()) + g ** 2 * s2
+        noise = (gp[0] ** 2) * sq
+        signal = float(np.maximum(d2 - noise, 0.0).sum())
+        if signal < float(noise.sum()) and h < grid[-1]:
+            # The pilot sees mostly its own noise: q^(D) is too small to measure at this
+            # width, so the bias allows a wider window; look wider.
+            h = float(min(1.5 * h, grid[-1]))
+            continue
+        mse = b ** 2 * signal + g ** 2 * s2
         new = float(grid[int(np.argmin(mse))])
         if abs(new / h - 1) < 0.03:
             h = new
@@ -754,7 +761,7 @@ def _derive_local(t, Q, QD, how: Derivation, source, time_name) -> DerivedLog:
     sigma = sigma_q(t, Y, fits)
     auto = how.window is None
     if auto:
-        h, gain = choose_window(t, Q, segments, kept, sigma, p, nu, step, measured)
+        h, gain = choose_window(t, Y, segments, kept, sigma, p, nu, step)
     else:
         h = 0.5 * how.window.span(step)
         gain = float(_gain_bias(step, [h], p, nu)[0][0])
@@ -1206,13 +1213,11 @@ def derive_table(source, dest="-", how: Derivation | None = None, *, columns=Non
     new = {c: v for c, v in new.items() if v is not None}
     out_header = [h for h in header if h not in replaced] + list(new)
     data = {**cols, **new}
-    writer = TableWriter(dest, out_header, precision)
-    try:
+    from ..io.outputs import OutputSet
+
+    with OutputSet() as out:
+        writer = out.add(TableWriter(dest, out_header, precision))
         writer.write(np.column_stack([data[h] for h in out_header]))
-        writer.commit()
-    except BaseException:
-        writer.abort()
-        raise
     return N, replaced
 
 
