@@ -386,3 +386,26 @@ def test_float_millisecond_stamps_are_refused_unless_the_unit_is_given(tmp_path)
     # A short table of slow float stamps is seconds (a 2 s step is a plausible slow log).
     short = np.arange(50) * 2.0 + 0.5
     derive_log(short, np.sin(0.01 * short)[:, None], None, Derivation("central"))
+
+
+def test_the_issues_irregular_stamps_with_measured_velocities():
+    """Steps anywhere from 0.7 to 8.8 ms, 5 % stale rows (q and qd repeated), noise on q
+    and qd: from q and from the measured qd, torques within 2 % of the peak (measured at
+    1.2e-3 and 7e-4); the interpolating spline, which exited 0 with torques far off, is
+    refused."""
+    model = rnea.load_robot("panda")
+    rng = np.random.default_rng(3)
+    t = np.r_[0, np.cumsum(rng.uniform(0.7e-3, 8.8e-3, 3000))]
+    q, qd, qdd = multisine(t, model.n)
+    tau = rnea.inverse_dynamics(model, q, qd, qdd)
+    qm = q + rng.normal(0, SIGMA, q.shape)
+    qdm = qd + rng.normal(0, 1e-3, q.shape)
+    for r in np.flatnonzero(rng.random(t.shape[0]) < 0.05):
+        if r:
+            qm[r], qdm[r] = qm[r - 1], qdm[r - 1]
+    for measured in (None, qdm):
+        res = derive_log(t, qm, measured, Derivation(window="auto"))
+        assert relative_error(model, qm, res.qd, res.qdd, tau) < 0.02
+        assert "repeated samples" in res.notes[0]
+    with pytest.raises(RneaError, match="refusing to derive"):
+        derive_log(t, qm, None, Derivation("spline"))
