@@ -409,3 +409,18 @@ def test_the_issues_irregular_stamps_with_measured_velocities():
         assert "repeated samples" in res.notes[0]
     with pytest.raises(RneaError, match="refusing to derive"):
         derive_log(t, qm, None, Derivation("spline"))
+
+
+def test_a_fixed_local_window_is_checked_against_the_noise(tmp_path):
+    """--window on the default method: the same check as the other methods' (a warning
+    past 2 %, naming the option to leave out, in the command's words)."""
+    _, t, q, _ = issue_case()
+    res = derive_log(t, q, None, Derivation("local", "0.02s"))
+    (w,) = res.warnings
+    assert "with local over 0.02s" in w and "leave out window to have the window chosen" in w
+    assert derive_log(t, q, None, Derivation("local", "0.15s")).warnings == []
+    path = write_csv(tmp_path / "log.csv", ["t"] + [f"q{i}" for i in range(1, 7)],
+                     np.column_stack([t, q]))
+    r = invoke(["torques", "ur5", path, "--derive", "--derive-window", "20ms", "-o",
+                tmp_path / "tau.csv"])
+    assert r.exit_code == 0 and "leave out --derive-window to have" in r.stderr, r.stderr

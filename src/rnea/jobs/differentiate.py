@@ -921,7 +921,7 @@ def _noise_verdict(res, how, share, sig, j, signal, used, source, sigma, unit):
             fix = " (the table is too short for a window that smooths it out)"
     if fix is None:
         if how.method == "local":
-            fix = f"; without {how.flag('window')} the window is chosen for the noise"
+            fix = f"; leave out {how.flag('window')} to have the window chosen for the noise"
         else:
             fix = (f"; the default method chooses a window for this noise "
                    f"({how.opt('method', 'local')})")
