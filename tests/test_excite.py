@@ -103,8 +103,14 @@ def test_excite_same_seed_same_bytes(workdir):
     args = ["--q-limits=-1:1", "--qd-limits", "1", "--harmonics", "2", "--rate", "20"]
     excite("mr-3link", "-o", "a.csv", *args)
     excite("mr-3link", "-o", "b.csv", *args)
-    err = excite("mr-3link", "-o", "c.csv", *args, "--seed", "7", "--duration", "7.5")
+    err = excite("mr-3link", "-o", "c.csv", "--q-limits=-0.8765:0.8765", "--qd-limits",
+                 "0.9876", "--harmonics", "2", "--rate", "20", "--seed", "7", "--duration",
+                 "7.5", "--precision", "2")
     assert "not a whole number of periods" in err
+    # Two digits, and still inside limits that two digits do not write.
+    _, q, qd, _ = _table("c.csv", 3)
+    assert (np.abs(q) <= 0.8765).all() and (np.abs(qd) <= 0.9876).all()
+    assert np.abs(q).max() > 0.7
     a, b, c = (Path(f).read_bytes() for f in ("a.csv", "b.csv", "c.csv"))
     assert a == b and a != c
 

@@ -65,7 +65,8 @@ def excite(robot, output, harmonics, base_frequency, duration, rate, q_limits, q
     notes = []
     limits = joint_limits(model, q_limits, qd_limits, qdd_limits, urdf=urdf, notes=notes)
     result = run(model, harmonics=harmonics, f_base=base_frequency, duration=duration,
-                 rate=rate, limits=limits, friction=friction, seed=seed, notes=notes)
+                 rate=rate, limits=limits, friction=friction, seed=seed, notes=notes,
+                 precision=precision)
     write_excitation(result, output, precision)
     for note in notes:
         click.echo(f"rnea: note: {note}", err=True)

@@ -436,9 +436,10 @@ def random_start(series: Fourier, limits: Limits, rng, fill: float = 0.5):
     return series.pack(q0, a * s[:, None], b * s[:, None])
 
 
-def fit_inside(series: Fourier, x, t, limits: Limits):
+def fit_inside(series: Fourier, x, t, limits: Limits, margin: float = MARGIN):
     """The series with each joint's amplitudes scaled down (q0 kept) as far as needed for
-    q, qd, qdd at ``t`` to be within the limits."""
+    q, qd, qdd at ``t`` to be within the limits, with ``margin`` (relative) to spare: room
+    for the written digits' rounding."""
     q0, a, b = series.coefficients(x)
     if not ((limits.lower < q0) & (q0 < limits.upper)).all():
         q0 = np.clip(q0, limits.lower, limits.upper)
@@ -447,11 +448,13 @@ def fit_inside(series: Fourier, x, t, limits: Limits):
     x = series.pack(q0, a, b)
     for _ in range(5):
         up, down, v, acc = _peaks(series, x, t)
-        keep = 1.0 - MARGIN
+        keep = 1.0 - margin
+        # A written q is off by up to margin |q| <= margin max(|lower|, |upper|).
+        pad = margin * np.maximum(np.abs(limits.lower), np.abs(limits.upper))
         with np.errstate(divide="ignore", invalid="ignore"):
             s = np.minimum.reduce([
-                np.where(up > 0, keep * (limits.upper - q0) / up, np.inf),
-                np.where(down > 0, keep * (q0 - limits.lower) / down, np.inf),
+                np.where(up > 0, keep * (limits.upper - pad - q0) / up, np.inf),
+                np.where(down > 0, keep * (q0 - pad - limits.lower) / down, np.inf),
                 np.where(v > 0, keep * limits.qd / v, np.inf),
                 np.where(acc > 0, keep * limits.qdd / acc, np.inf)])
         if (s >= 1).all():
@@ -465,15 +468,17 @@ def fit_inside(series: Fourier, x, t, limits: Limits):
 def excite(model: Model, *, harmonics: int = 5, f_base: float = 0.1,
            duration: float | None = None, rate: float = 100.0, limits: Limits | None = None,
            friction: bool = False, seed: int = 0, maxiter: int = 150,
-           notes: list | None = None) -> Excitation:
+           notes: list | None = None, precision: int | None = None) -> Excitation:
     """An excitation trajectory for ``model`` (see the module docstring): ``harmonics``
     harmonics of ``f_base`` Hz, ``duration`` seconds (default one period, 1 / f_base; the
     series repeats) sampled at ``rate`` Hz (the rows t = 0, 1/rate, ... up to ``duration``),
     inside ``limits`` (:func:`joint_limits`), optimised from the random start of ``seed``;
     ``friction``: the regressor with the joint terms' columns (False, True or the terms, as
     :func:`rnea.kernel.regressor.regressor` takes them; as ``identify --friction``).
-    Deterministic for a given seed. ``notes``: a list that gets a line when the table does
-    not end at rest (a ``duration`` that is not a whole number of periods)."""
+    Deterministic for a given seed. ``precision``: the significant digits the rows will be
+    written with (None: exactly), kept inside the limits after rounding. ``notes``: a list
+    that gets a line when the table does not end at rest (a ``duration`` that is not a
+    whole number of periods)."""
     from ..kernel import regressor as reg  # noqa: F401  (the compiled core, loaded once)
     from .table import refuse_floating
 
@@ -541,11 +546,12 @@ def excite(model: Model, *, harmonics: int = 5, f_base: float = 0.1,
         with np.errstate(divide="ignore", invalid="ignore"):
             ratios = [np.clip(np.nan_to_num(p / bnd, nan=1.0), 0.05, 1.0)
                       for p, bnd in ((np.maximum(up, down), bq), (v, bv), (acc, ba))]
-    x = fit_inside(series, x, t_all, limits)
+    margin = MARGIN if precision is None else max(MARGIN, 10.0 ** (1 - precision))
+    x = fit_inside(series, x, t_all, limits, margin)
     q, qd, qdd = series.evaluate(x, t_all)
     cond = condition(model, q, qd, qdd, shape, friction)
     if not cond < start_cond:  # the optimiser found nothing better: keep the start
-        x = fit_inside(series, x0, t_all, limits)
+        x = fit_inside(series, x0, t_all, limits, margin)
         q, qd, qdd = series.evaluate(x, t_all)
         cond = condition(model, q, qd, qdd, shape, friction)
     q0, a, b = series.coefficients(x)
