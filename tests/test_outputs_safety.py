@@ -230,6 +230,34 @@ def test_files_a_model_pulls_in_are_inputs(fails):
     fails(["stats", "tau.csv", "--robot", "m.urdf", "-o", "m.urdf"], "m.urdf")
 
 
+ROBOT_COMMANDS = [
+    ["torques", "arm.yaml", "log.csv"],
+    ["simulate", "arm.yaml", "tau.csv", "--q0", "0,0"],
+    ["derive", "--robot", "arm.yaml", "log.csv"],
+    ["parameters", "arm.yaml"],
+    ["regressor", "arm.yaml", "log.csv"],
+    ["identify", "arm.yaml", "log.csv"],
+    ["stats", "tau.csv", "--robot", "arm.yaml"],
+    ["plot", "tau.csv", "--robot", "arm.yaml"],
+]
+
+
+@pytest.mark.parametrize("args", ROBOT_COMMANDS, ids=lambda a: a[0])
+def test_the_robot_file_is_an_input_of_every_command(fails, args):
+    measured()
+    Path("arm.yaml").write_bytes(rnea.model.builtin.builtin_path("planar-2r").read_bytes())
+    fails(args + ["-o", "arm.yaml"], "arm.yaml", "same as the input")
+
+
+def test_the_robot_file_is_an_input_of_import_bag(fails):
+    pytest.importorskip("rosbags")
+    from test_bags import messages, truth, write_bag
+
+    bag = str(write_bag("run.bag", messages(*truth(), messy=False), "ros1"))
+    Path("arm.yaml").write_bytes(rnea.model.builtin.builtin_path("ur5").read_bytes())
+    fails(["import-bag", bag, "--robot", "arm.yaml", "-o", "arm.yaml"], "arm.yaml")
+
+
 def test_a_robot_given_as_a_pipe_is_read_once_in_a_batch(workdir):
     for k in range(2):
         write_trajectory(f"logs/f{k}.csv", 20, seed=k, n=2)

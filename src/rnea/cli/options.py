@@ -84,7 +84,9 @@ def handle_errors(f):
     def wrapper(*args, **kwargs):
         ctx = click.get_current_context()
         try:
-            with warnings.catch_warnings(), _signals_raise():
+            from rnea.io.outputs import inputs_scope
+
+            with warnings.catch_warnings(), _signals_raise(), inputs_scope():
                 # NaN or infinity let through (--allow-nan), or an overflow, shows in the
                 # output table; numpy's "invalid value encountered" lines would only bury it.
                 warnings.filterwarnings("ignore", r".* encountered in ", RuntimeWarning)
@@ -138,8 +140,11 @@ def load_model(spec: str):
     """The robot ``spec`` as the running command's options make it: --tip, --lock, --base,
     --floating (a URDF's), then --gravity and --payload (any robot's)."""
     from rnea import load_robot
+    from rnea.io.outputs import note_input
 
     model = load_robot(spec, **urdf_choices())
+    if os.path.isfile(str(spec)):
+        note_input(spec)  # no output of the command may replace it, nor what it pulls in
     for w in model.warnings:
         click.echo(f"rnea: warning: {model.source}: {w}", err=True)
     return edit_model(model)

@@ -57,7 +57,7 @@ def run(ctx, job, record, dry_run, debug):
     import shlex
 
     from rnea import __version__
-    from rnea.io.outputs import OutputSet, check_distinct_paths
+    from rnea.io.outputs import OutputSet, check_distinct_paths, note_input
     from rnea.jobs import jobfile
 
     from .main import COMMANDS
@@ -79,6 +79,8 @@ def run(ctx, job, record, dry_run, debug):
     if dest is not None:
         check_distinct_paths([i for i in plan.inputs if not own or i != spec.source],
                              plan.outputs + [dest])
+    if not own:
+        note_input(spec.source)  # for the outputs named as the command runs (--out-dir)
     for line in jobfile.changed_inputs(spec, plan):
         click.echo(f"rnea: warning: {line}", err=True)
     if dry_run:

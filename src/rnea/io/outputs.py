@@ -274,6 +274,8 @@ class OutputSet:
 
     def add(self, writer):
         """Add ``writer`` (a :class:`rnea.io.writer.TableWriter`) to the set; returns it."""
+        if writer.dest != "-" and getattr(writer, "memory", None) is None:
+            _check_noted(writer.dest)
         self.writers.append(writer)
         return writer
 
@@ -417,6 +419,83 @@ def _inside(path: str, directory: str) -> bool:
     return real != d and os.path.commonpath([real, d]) == d
 
 
+class Inputs:
+    """The files a run reads, as files (:func:`file_identity`): ``inputs`` (paths, ``-``
+    for stdin) and what each consists of or pulls in (:func:`input_files`); ROS 2 bag
+    directories apart (no output may go inside one). :meth:`check` refuses an output that
+    is one of them."""
+
+    def __init__(self, inputs=()):
+        self.files, self.bag_dirs = {}, []
+        for p in inputs:
+            self.add(p)
+
+    def add(self, p):
+        from .reader import is_bag
+
+        if p is None:
+            return
+        if str(p) == "-":
+            key = stdin_identity()
+            if key is not None:
+                self.files[key] = ("<stdin>", None)
+            return
+        for f in input_files(p):
+            if os.path.isdir(f):
+                if is_bag(f):
+                    self.bag_dirs.append(f)
+                continue
+            self.files.setdefault(file_identity(f), (f, None if f == str(p) else str(p)))
+
+    def check(self, out, key=None):
+        """Refuse the output ``out`` if it is an input (``key``: its file_identity)."""
+        key = file_identity(out) if key is None else key
+        if key in self.files:
+            name, model = self.files[key]
+            what = ("stdin's file" if name == "<stdin>" else
+                    f"{shown(name)}, which {shown(model)} pulls in" if model else
+                    shown(name) if os.path.realpath(name) != os.path.realpath(out) else None)
+            raise RneaError("output path is the same as the input file"
+                            + (f" ({what})" if what else "")
+                            + "; choose another output name", shown(out))
+        for d in self.bag_dirs:
+            if _inside(str(out), d):
+                raise RneaError(f"output inside the input bag directory {shown(d)} (every "
+                                "file in it is part of the bag); choose another output name",
+                                shown(out))
+
+
+#: Per running command (innermost last): the inputs noted with :func:`note_input`.
+_noted: list = []
+
+
+@contextlib.contextmanager
+def inputs_scope():
+    """Inputs noted (:func:`note_input`) in the block are refused as the destination of
+    any output an :class:`OutputSet` makes in it (the command line runs each command in
+    one; an inner scope, a command under ``rnea run``, sees the outer one's too)."""
+    scope = Inputs()
+    if _noted:
+        scope.files, scope.bag_dirs = dict(_noted[-1].files), list(_noted[-1].bag_dirs)
+    _noted.append(scope)
+    try:
+        yield scope
+    finally:
+        _noted.remove(scope)
+
+
+def note_input(path):
+    """``path`` (and what it pulls in) is an input of the running command: no output of
+    it may replace it (see :func:`inputs_scope`; nothing outside one)."""
+    if _noted:
+        _noted[-1].add(path)
+
+
+def _check_noted(dest):
+    if _noted and not is_special(dest):
+        _noted[-1].check(dest)
+
+
 def check_distinct_paths(inputs, outputs):
     """No output may overwrite an input, and no two outputs of a run may be the same file
     (both compared as files, see :func:`file_identity`).
@@ -425,41 +504,13 @@ def check_distinct_paths(inputs, outputs):
     (:func:`input_files`) and, for a ROS 2 bag directory, every file in it (an output may
     not go inside it). An output that is a device or FIFO (/dev/null) is written in place:
     it replaces no file, and may take several outputs."""
-    from .reader import is_bag
-
-    real_in, bag_dirs = {}, []
-    for p in inputs:
-        if p is None:
-            continue
-        if str(p) == "-":
-            key = stdin_identity()
-            if key is not None:
-                real_in[key] = ("<stdin>", None)
-            continue
-        for f in input_files(p):
-            if os.path.isdir(f):
-                if is_bag(f):
-                    bag_dirs.append(f)
-                continue
-            real_in.setdefault(file_identity(f), (f, None if f == str(p) else str(p)))
+    ins = Inputs(inputs)
     seen = {}
     for out in outputs:
         if out is None or str(out) == "-" or is_special(out):
             continue
         key = file_identity(out)
-        if key in real_in:
-            name, model = real_in[key]
-            what = ("stdin's file" if name == "<stdin>" else
-                    f"{shown(name)}, which {shown(model)} pulls in" if model else
-                    shown(name) if os.path.realpath(name) != os.path.realpath(out) else None)
-            raise RneaError("output path is the same as the input file"
-                            + (f" ({what})" if what else "")
-                            + "; choose another output name", shown(out))
-        for d in bag_dirs:
-            if _inside(str(out), d):
-                raise RneaError(f"output inside the input bag directory {shown(d)} (every "
-                                "file in it is part of the bag); choose another output name",
-                                shown(out))
+        ins.check(out, key)
         if key in seen:
             also = "" if str(seen[key]) == str(out) else f" (also named {shown(seen[key])})"
             raise RneaError(f"two outputs of the run would be this one file{also}; choose "
