@@ -384,3 +384,34 @@ def test_commands_on_mutated_inputs(tmp_path, monkeypatch, name):
                           data.draw(st.sampled_from(targets)), args)
 
     run()
+
+
+# ---------------------------------------------------------------------------------------
+# Names that would reorder a terminal's text
+
+BIDI = "\u202a\u202b\u202c\u202d\u202e\u2066\u2067\u2068\u2069\u200e\u200f\u061c"
+
+
+def test_bidi_controls_in_names_are_escaped(workdir):
+    """A right-to-left override (or any bidi control) in a robot's, joint's or link's name
+    is shown escaped by check and explain, as in error messages."""
+    from conftest import assert_one_line_error, invoke
+
+    d = yaml.safe_load(builtin_path("mr-3link").read_text())
+    d["name"] = "arm\u202eevil"
+    for i, link in enumerate(d["links"]):
+        link["name"] = f"link{i}{BIDI[2 * i]}x"
+        link["joint"] = f"joint{i}{BIDI[2 * i + 1]}y"
+    (workdir / "bidi.yaml").write_text(yaml.safe_dump(d, allow_unicode=True))
+    for args in (["check", "bidi.yaml"], ["explain", "bidi.yaml", "--q", "0.1,0.2,0.3"],
+                 ["explain", "bidi.yaml", "--symbolic"]):
+        result = invoke(args)
+        assert result.exit_code == 0, result.output
+        assert not any(c in result.output for c in BIDI), (args, result.output)
+        assert "\\u202e" in result.stdout, args
+    assert "joint0\\u202ay" not in invoke(["check", "bidi.yaml"]).stdout  # joint0 has U+202B
+    assert "joint0\\u202by" in invoke(["check", "bidi.yaml"]).stdout
+    d["links"][0]["mass"] = "m\u2067"
+    (workdir / "bad\u202e.yaml").write_text(yaml.safe_dump(d, allow_unicode=True))
+    line = assert_one_line_error(invoke(["check", "bad\u202e.yaml"]), "bad\\u202e.yaml")
+    assert not any(c in line for c in BIDI)

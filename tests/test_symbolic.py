@@ -2,7 +2,8 @@
 
 References: the planar-2R closed form of the seed (NOTES.md; the difference must simplify
 to 0), and the numeric kernel (`rnea.inverse_dynamics`) at seeded random points for robots
-with 3-D rotations, a non-unit screw, S-form screws, a prismatic joint and joint terms.
+with 3-D rotations, a non-unit screw, S-form screws, a prismatic joint and joint terms, and
+for every built-in robot (the printed closed form, read back, gives the same torques).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import pytest
 
 import rnea
 from rnea.errors import RneaError
+from rnea.model.builtin import builtin_names
 
 sp = pytest.importorskip("sympy")
 from conftest import invoke, planar_2r_closed_form  # noqa: E402
@@ -130,3 +132,224 @@ def test_missing_sympy_is_one_line(monkeypatch, fails):
     with pytest.raises(RneaError, match=r"pip install 'rnea\[symbolic\]'"):
         symbolic.require_sympy()
     fails(["explain", "planar-2r", "--symbolic"], "need sympy", "rnea[symbolic]")
+
+
+def _texts_are_the_kernel(model, texts, values, seed, ftip=None, points=3):
+    """The printed torques ``texts`` (with the parameters' ``values``) at random states are
+    rnea.inverse_dynamics's torques."""
+    values = {str(k): v for k, v in values.items()}
+    rng = np.random.default_rng(seed)
+    for _ in range(points):
+        q, qd, qdd = rng.uniform(-2, 2, (3, model.n))
+        env = dict(values)
+        for i in range(model.n):
+            env[f"q{i + 1}"], env[f"qd{i + 1}"], env[f"qdd{i + 1}"] = q[i], qd[i], qdd[i]
+        want = rnea.inverse_dynamics(model, q, qd, qdd, ftip)
+        got = np.array([evaluate_text(t, env) for t in texts])
+        assert np.abs(got - want).max() <= 1e-9 * (1 + np.abs(want).max()), (got, want)
+
+
+def _evaluates_to_the_kernel(model, r, taus, seed, ftip=None):
+    _texts_are_the_kernel(model, [symbolic._text(sp, t) for t in taus], r.model.values, seed,
+                          ftip)
+
+
+def evaluate_text(text: str, env: dict) -> float:
+    """The value of a printed expression (sympy's text form: + - * / **, parentheses,
+    calls of sin, cos, tanh, sqrt) with the names in ``env``: a small reader of its own,
+    independent of sympy, and flat (Python's eval recurses once per term of a long sum)."""
+    import math
+    import re
+
+    tokens = re.findall(r"\d+\.?\d*(?:e[-+]?\d+)?|[A-Za-z_]\w*|\*\*|[-+*/()]", text)
+    assert "".join(tokens) == text.replace(" ", ""), "unexpected characters"
+    functions = {"sin": math.sin, "cos": math.cos, "tanh": math.tanh, "sqrt": math.sqrt}
+    pos = 0
+
+    def peek():
+        return tokens[pos] if pos < len(tokens) else None
+
+    def take():
+        nonlocal pos
+        pos += 1
+        return tokens[pos - 1]
+
+    def expr():
+        total = 0.0
+        sign = 1.0
+        while True:
+            while peek() in ("+", "-"):
+                sign *= -1.0 if take() == "-" else 1.0
+            total += sign * term()
+            if peek() not in ("+", "-"):
+                return total
+            sign = 1.0
+
+    def term():
+        value = power()
+        while peek() in ("*", "/"):
+            value = value * power() if take() == "*" else value / power()
+        return value
+
+    def power():
+        base = atom()
+        if peek() == "**":
+            take()
+            if peek() == "-":  # x**-1 never printed bare by sympy, but cheap to read
+                take()
+                return base ** -atom()
+            return base ** atom()
+        return base
+
+    def atom():
+        tok = take()
+        if tok == "(":
+            value = expr()
+            assert take() == ")"
+            return value
+        if tok == "-":
+            return -power()
+        if tok in functions:
+            assert take() == "("
+            value = functions[tok](expr())
+            assert take() == ")"
+            return value
+        if tok[0].isdigit():
+            return float(tok)
+        return env[tok]
+
+    value = expr()
+    assert pos == len(tokens)
+    return value
+
+
+def _printed_closed_form_is_the_kernel(robot, text, seed):
+    model = rnea.load_robot(robot)
+    lines = dict(ln.split(" = ", 1) for ln in text.splitlines() if ln.startswith("tau"))
+    assert list(lines) == [f"tau{i}" for i in range(1, model.n + 1)]
+    _texts_are_the_kernel(model, list(lines.values()), symbolic.load(robot).values, seed)
+
+
+# The 7-joint Pandas: 35 000 terms, some 15 s each; every other built-in about a second.
+@pytest.mark.parametrize("robot", [pytest.param(name, marks=pytest.mark.slow)
+                                   if name.startswith("panda") else name
+                                   for name in builtin_names()])
+def test_every_builtin_closed_form_is_the_kernel(robot, workdir):
+    """``rnea explain ROBOT --symbolic`` finishes on every built-in robot, and its printed
+    closed form, read back, is rnea's torque at random states."""
+    result = invoke(["explain", robot, "--symbolic"])
+    assert result.exit_code == 0, result.output
+    _printed_closed_form_is_the_kernel(robot, result.stdout, seed=len(robot))
+
+
+def test_the_text_reader_reads_what_sympy_prints():
+    x, y = sp.symbols("x y")
+    e = -2.5 * x**2 * sp.sin(y) / 3 + sp.cos(x + y) ** 3 - (x - y) * sp.tanh(x / 0.01) + 1e-20
+    env = {"x": 0.3, "y": -1.1}
+    assert evaluate_text(sp.sstr(e), env) == pytest.approx(float(e.subs(env)), rel=1e-14)
+
+
+@pytest.mark.parametrize("robot", ["ur5", "puma560", "mr-3link"])
+def test_float_closed_form_with_a_tip_wrench(robot):
+    model = rnea.load_robot(robot)
+    ftip = [0.5, -1, 2, 3, -4, 1]
+    r, taus = symbolic.torques(robot, ftip=ftip)
+    assert not r.exact
+    _evaluates_to_the_kernel(model, r, taus, seed=7, ftip=ftip)
+    # Grouped as M(q) qdd + velocity products + gravity: each term a coefficient of q
+    # times one qdd_j, one qd_j qd_k, or neither.
+    dynamic = set(r.qd) | set(r.qdd)
+    for t in taus:
+        for term in sp.Add.make_args(t):
+            outside = [f for f in sp.Mul.make_args(term) if f.free_symbols & dynamic]
+            assert sum(sp.degree(f, v) for f in outside for v in f.free_symbols) <= 2, term
+
+
+def test_ur5_closed_form_groups_and_drops_rounding():
+    """UR5 (the URDF's 1.570796325 for pi/2 leaves 5e-12 terms, rounding 1e-17 ones): the
+    grouped form keeps no term below the tolerance, and far fewer than the raw expansion."""
+    r, grouped = symbolic.torques("ur5")
+    for g, raw in zip(grouped, r._raw["tau"]):
+        floats = [abs(float(x)) for x in sp.preorder_traversal(g) if x.is_Float]
+        assert min(floats) >= symbolic.TOLERANCE * max(floats)
+        assert len(floats) < len(raw.terms) / 1.5
+        assert min(abs(c) for c in raw.terms.values()) < 1e-15 * max(floats)
+
+
+def test_progress_is_reported_to_the_end():
+    seen = []
+    symbolic.torques("ur5", progress=lambda done, total: seen.append((done, total)))
+    assert seen and all(t == seen[0][1] for _, t in seen)
+    assert [d for d, _ in seen] == sorted(d for d, _ in seen)
+    assert seen[-1][0] == seen[-1][1] == 4 * 6
+
+
+def test_bounds_are_one_line_errors(monkeypatch, fails):
+    with pytest.raises(RneaError, match=r"ur5: the closed form grows past 50 terms"):
+        symbolic.torques("ur5", max_terms=50)
+    with pytest.raises(RneaError, match=r"more than 0 s of CPU time.*serves up to about 7"):
+        symbolic.torques("ur5", seconds=0)
+    monkeypatch.setattr(symbolic, "MAX_TERMS", 200)
+    fails(["explain", "ur5", "--symbolic"], "ur5", "grows past 200 terms",
+          "docs/debugging.md")
+
+
+def _general_chain(path, n, seed=0):
+    """A chain whose joint axes are turned by random rotations (no axis along another)."""
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(seed)
+    T, links = np.eye(4), []
+    for _ in range(n):
+        step = np.eye(4)
+        step[:3, :3] = Rotation.random(random_state=int(rng.integers(1 << 30))).as_matrix()
+        step[:3, 3] = rng.uniform(-0.3, 0.3, 3)
+        T = T @ step
+        w, p = T[:3, 2], T[:3, 3]
+        links.append(f"  - M: {T.tolist()}\n    S: {np.r_[w, -np.cross(w, p)].tolist()}\n"
+                     "    mass: 1.0\n    inertia: [0.01, 0.02, 0.03]\n")
+    path.write_text(f"name: chain{n}\nlinks:\n" + "".join(links))
+
+
+def test_a_general_chain_is_refused_in_one_line(fails, workdir, monkeypatch):
+    """Beyond the sizes served the bound stops the run (a 9-joint chain; the bound lowered
+    to keep the test short)."""
+    monkeypatch.setattr(symbolic, "MAX_TERMS", 20_000)
+    _general_chain(workdir / "chain.yaml", 9)
+    fails(["explain", "chain.yaml", "--symbolic"], "chain.yaml", "grows past", "terms")
+
+
+def test_a_small_general_chain_matches_the_kernel(workdir):
+    _general_chain(workdir / "chain.yaml", 3, seed=3)
+    model = rnea.load_robot("chain.yaml")
+    r, taus = symbolic.torques("chain.yaml")
+    _evaluates_to_the_kernel(model, r, taus, seed=3)
+
+
+def test_float_joint_terms_asymmetric_coulomb_and_offset(workdir):
+    (workdir / "f.yaml").write_text("""
+name: f
+links:
+  - M: [[1, 0, 0, 0.3], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]
+    S: [0, 1, 0, 0, 0, 0]
+    mass: 1.2
+    inertia: [0.01, 0.02, 0.03]
+    armature: 0.05
+    viscous: 0.2
+    coulomb_pos: 0.4
+    coulomb_neg: 0.3
+    offset: -0.1
+  - M: [[1, 0, 0, 0.6], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]
+    S: [1, 0, 0, 0, 0, 0]
+    mass: 0.7
+    inertia: [0.01, 0.01, 0.02]
+    coulomb: 0.25
+""")
+    model = rnea.load_robot("f.yaml")
+    r, taus = symbolic.torques("f.yaml")
+    f = sp.lambdify((*r.q, *r.qd, *r.qdd), list(taus), "math")
+    rng = np.random.default_rng(5)
+    for _ in range(6):  # both signs of qd: both Coulomb branches
+        q, qd, qdd = rng.uniform(-2, 2, (3, 2))
+        assert np.allclose(f(*q, *qd, *qdd), rnea.inverse_dynamics(model, q, qd, qdd),
+                           rtol=1e-12, atol=1e-12)

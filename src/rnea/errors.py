@@ -9,13 +9,16 @@ from __future__ import annotations
 
 import re
 
-# C0 and C1 controls, DEL, and the Unicode line and paragraph separators.
-_CONTROL = re.compile("[\x00-\x1f\x7f-\x9f\u2028\u2029]")
+# C0 and C1 controls, DEL, the Unicode line and paragraph separators, and the bidirectional
+# controls (marks, embeddings, overrides, isolates), which reorder what follows them.
+_CONTROL = re.compile("[\x00-\x1f\x7f-\x9f\u2028\u2029\u200e\u200f\u061c"
+                      "\u202a-\u202e\u2066-\u2069]")
 
 
 def visible(text: str) -> str:
-    """``text`` with control characters escaped (\\n, \\x1b, ...): a name from a robot
-    file shown on a terminal can neither break a line nor send an escape sequence."""
+    """``text`` with control characters escaped (\\n, \\x1b, \\u202e, ...): a name from a
+    robot file shown on a terminal can neither break a line, nor send an escape sequence,
+    nor turn the text after it around (a right-to-left override)."""
     return _CONTROL.sub(lambda m: m.group().encode("unicode_escape").decode("ascii"), str(text))
 
 

@@ -49,8 +49,10 @@ def explain(robot, trajectory, row, q_text, qd_text, qdd_text, ftip, loads, prec
     command line (`rnea explain ROBOT --q 0.1,0.2 --qd 0,1 --qdd 1,0`). The numbers are
     those that `rnea torques --dump-dir` writes for that row.
 
-    With --symbolic (no TRAJ): the simplified closed-form torques of ROBOT, with its
-    `parameters:` kept as symbols.
+    With --symbolic (no TRAJ): the closed-form torques of ROBOT, grouped as M(q) qdd +
+    velocity products + gravity, with its `parameters:` kept as symbols (exact, simplified),
+    else in the model's floats. Bounded: past 100000 terms or 60 s of CPU time, a one-line
+    error (up to about 7 joints with axes along their frames' axes, 4 in general).
 
     A floating base: TRAJ's base columns give the base's pose, twist and derivative; the
     base is link 0 (its twist and acceleration start the forward pass) and its wrench
@@ -70,10 +72,13 @@ def explain(robot, trajectory, row, q_text, qd_text, qdd_text, ftip, loads, prec
         if model_edits():
             fail("--gravity and --payload are not handled by --symbolic yet")
         from rnea.explain import symbolic as sym
+        from rnea.io.progress import Progress
 
         sm = sym.load(robot, **urdf_choices())
-        r, taus = sym.torques(sm, ftip=ftip)
-        click.echo(sym.format_torques(r, taus, latex=latex), nl=False)
+        with Progress("rnea explain --symbolic") as bar:  # on a terminal, after a second
+            r, taus = sym.torques(sm, ftip=ftip, progress=bar.update)
+            text = sym.format_torques(r, taus, latex=latex)
+        click.echo(text, nl=False)
         return
     if latex:
         fail("--latex goes with --symbolic")

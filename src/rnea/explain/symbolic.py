@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import RneaError, RobotError
+from ..errors import RneaError, RobotError, visible
 from ..kernel import reference as kernel
 from ..model import expressions
 
@@ -175,6 +175,7 @@ class SymbolicModel:
     joint_terms: dict = None  # armature, viscous, coulomb, coulomb_velocity -> n expressions
     parent: tuple = None  # lambda(i) per link, 0-based, -1 the base (None: a chain)
     tip_link: int = None  # the link {n+1} is attached to (None: the last)
+    numeric: object = None  # the rnea.Model of the same description (its floats)
 
     @property
     def n(self) -> int:
@@ -229,7 +230,7 @@ def model_from_dict(d: dict, source=None) -> SymbolicModel:
     return SymbolicModel(numeric.name, tuple(M), tuple(A), tuple(G), M_tip, gravity, exprs,
                          values, numeric.joint_names, numeric.kinds,
                          {key: tuple(v) for key, v in terms.items()},
-                         tuple(int(p) for p in numeric.parent), numeric.tip_link)
+                         tuple(int(p) for p in numeric.parent), numeric.tip_link, numeric)
 
 
 def load(spec, *, tip=None, lock=False, base=None, floating=False) -> SymbolicModel:
@@ -283,28 +284,230 @@ def kernel_constants(sm: SymbolicModel):
     return C, k, A, G, Ttip
 
 
-_KERNEL = None
+# ---------------------------------------------------------------------------------------
+# The recursion on polynomials in sin, cos, q, qd, qdd
+
+#: Bounds of one closed form: terms in any quantity of the recursion, and CPU seconds.
+MAX_TERMS = 100_000
+MAX_SECONDS = 60.0
+#: In the float closed form, a term below this fraction of the largest term of its torque
+#: is dropped: it is below what the robot's float numbers resolve (rounding leaves 1e-17
+#: terms where exact arithmetic cancels, and a URDF's pi/2 written to 10 digits 5e-12).
+TOLERANCE = 1e-10
+SERVES = ("--symbolic serves up to about 7 joints with axes along their frames' axes (as "
+          "from DH parameters or most URDFs) and 4 in general (see docs/debugging.md)")
+#: Coefficients of at most this many terms are simplified with sympy (exact form only).
+SIMPLIFY_TERMS = 24
+
+_BITS = 16  # bits per exponent in a packed monomial
+_FIELDS = 5  # per joint j: sin(k_j q_j), cos(k_j q_j), q_j, qd_j, qdd_j
+_MASK = (1 << _BITS) - 1
+_CHECK_EVERY = 50_000  # term products between two looks at the clock
+
+
+class _Ring:
+    """Packed monomials of one run: an int with a field of _BITS per joint and variable.
+
+    The recursion's quantities are polynomials in s_j = sin(k_j q_j), c_j = cos(k_j q_j),
+    q_j, qd_j and qdd_j whose coefficients are floats (the model's numbers) or exact sympy
+    expressions of the parameters. Products replace c_j**2 by 1 - s_j**2, so that a
+    polynomial is unique and cancellations show as missing terms; nothing else is expanded
+    later (no sympy ``expand`` of a large expression).
+    """
+
+    def __init__(self, sp, n: int, exact: bool, name: str, max_terms: int, seconds: float,
+                 progress=None):
+        import time
+
+        self.sp, self.n, self.exact, self.name = sp, n, exact, name
+        self.max_terms, self.seconds, self.progress = max_terms, seconds, progress
+        self.c2 = [(2 << self.shift(j, 1), 2 << self.shift(j, 0)) for j in range(n)]
+        self.c2mask = sum(c for c, _ in self.c2)
+        self.dynamic = sum(_MASK << self.shift(j, f) for j in range(n) for f in (3, 4))
+        self.clock = time.process_time
+        self.start = self.clock()
+        self.work = 0
+        self.next_check = _CHECK_EVERY
+        self.stage = "starting"
+        self.done, self.total = 0, 4 * n
+
+    @staticmethod
+    def shift(j: int, f: int) -> int:
+        return (_FIELDS * j + f) * _BITS
+
+    def gen(self, j: int, f: int) -> Poly:
+        return Poly(self, {1 << self.shift(j, f): 1})
+
+    def step(self, stage: str):
+        """One step of the run done (progress) and the bounds checked."""
+        self.stage = stage
+        self.done += 1
+        self.check()
+
+    def tick(self, work: int):
+        self.work += work
+        if self.work >= self.next_check:
+            self.next_check = self.work + _CHECK_EVERY
+            self.check()
+
+    def check(self, terms: int = 0):
+        if terms > self.max_terms:
+            raise RneaError(f"the closed form grows past {self.max_terms} terms in one "
+                            f"quantity ({self.stage}): too large; {SERVES}", self.name)
+        if self.clock() - self.start > self.seconds:
+            raise RneaError(f"the closed form takes more than {self.seconds:g} s of CPU time "
+                            f"({self.stage}): too large; {SERVES}", self.name)
+        if self.progress is not None:
+            self.progress(self.done, self.total)
+
+    def multiply(self, c1, c2):
+        c = c1 * c2
+        if self.exact and (getattr(c1, "is_Add", False) or getattr(c2, "is_Add", False)):
+            c = self.sp.expand(c)
+        return c
+
+
+class Poly:
+    """A polynomial of a :class:`_Ring`: ``terms`` maps a packed monomial to its (non-zero)
+    coefficient. Supports what the kernel does with its values: +, -, * with polynomials
+    and scalars (floats or sympy)."""
+
+    __slots__ = ("ring", "terms")
+
+    def __init__(self, ring: _Ring, terms: dict):
+        self.ring = ring
+        self.terms = terms
+
+    def _of(self, x) -> dict:
+        if isinstance(x, Poly):
+            return x.terms
+        return {0: x} if x else {}
+
+    def __add__(self, other):
+        b = self._of(other)
+        if not b:
+            return self
+        a = self.terms
+        if len(a) < len(b):
+            a, b = b, a
+        out = dict(a)
+        for m, c in b.items():
+            v = out.get(m)
+            if v is None:
+                out[m] = c
+            else:
+                v = v + c
+                if v:
+                    out[m] = v
+                else:
+                    del out[m]
+        return Poly(self.ring, out)
+
+    __radd__ = __add__
+
+    def __neg__(self):
+        return Poly(self.ring, {m: -c for m, c in self.terms.items()})
+
+    def __sub__(self, other):
+        return self + (-other)
+
+    def __rsub__(self, other):
+        return (-self) + other
+
+    def __mul__(self, other):
+        ring = self.ring
+        if not isinstance(other, Poly):
+            if not other:
+                return Poly(ring, {})
+            if other == 1:
+                return self
+            return Poly(ring, {m: c for m, c in ((m, ring.multiply(c, other))
+                                                 for m, c in self.terms.items()) if c})
+        a, b = self.terms, other.terms
+        out = {}
+        mask, mul, limit, width = ring.c2mask, ring.multiply, ring.max_terms, len(b)
+        for m1, c1 in a.items():
+            ring.tick(width)  # the bounds hold within one large product too
+            if len(out) > limit:
+                ring.check(len(out))
+            for m2, c2 in b.items():
+                m, c = m1 + m2, mul(c1, c2)
+                if m & mask:  # some c_j**2 = 1 - s_j**2
+                    parts = [(m, c)]
+                    for c2bit, s2bit in ring.c2:
+                        if m & c2bit:
+                            parts = [x for mm, cc in parts
+                                     for x in ((mm - c2bit, cc), (mm - c2bit + s2bit, -cc))]
+                else:
+                    parts = ((m, c),)
+                for mm, cc in parts:
+                    v = out.get(mm)
+                    v = cc if v is None else v + cc
+                    if v:
+                        out[mm] = v
+                    else:
+                        out.pop(mm, None)
+        if len(out) > limit:
+            ring.check(len(out))
+        return Poly(ring, out)
+
+    __rmul__ = __mul__
+
+
+class _Convert:
+    """Polynomials of a :class:`_Ring` to sympy expressions in sin(k q), cos(k q), q, qd, qdd."""
+
+    def __init__(self, ring: _Ring, k, q, qd, qdd):
+        sp = ring.sp
+        self.ring, self.sp = ring, sp
+        self.vars = []
+        for j in range(ring.n):
+            kj = k[j] if ring.exact else float(k[j])
+            arg = q[j] if kj == 1 else (sp.Float(kj) if not ring.exact else kj) * q[j]
+            self.vars.append((sp.sin(arg), sp.cos(arg), q[j], qd[j], qdd[j]))
+        self.powers = {}
+
+    def coefficient(self, c):
+        return self.sp.Float(c) if isinstance(c, float) else self.sp.sympify(c)
+
+    def monomial(self, m: int) -> list:
+        factors = []
+        j = 0
+        while m:
+            for f in range(_FIELDS):
+                e = (m >> (f * _BITS)) & _MASK
+                if e:
+                    key = (j, f, e)
+                    x = self.powers.get(key)
+                    if x is None:
+                        x = self.powers[key] = self.vars[j][f] ** e
+                    factors.append(x)
+            m >>= _FIELDS * _BITS
+            j += 1
+        return factors
+
+    def __call__(self, x):
+        sp = self.sp
+        if not isinstance(x, Poly):
+            return sp.sympify(x)
+        return sp.Add(*[sp.Mul(self.coefficient(c), *self.monomial(m))
+                        for m, c in x.terms.items()])
 
 
 def _kernel():
-    """rnea.kernel loaded once more, with sin and cos taken from sympy."""
+    """rnea.kernel loaded once more, to run on :class:`Poly` values (its sin and cos are
+    set per run: see :func:`_recursion`)."""
     global _KERNEL
     if _KERNEL is None:
-        sp = require_sympy()
         spec = importlib.util.spec_from_file_location("rnea._kernel_symbolic", kernel.__file__)
         module = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(module)
-        # The kernel's functions look these names up in their module at call time; sines
-        # and cosines come from one function (a polynomial on floats).
-
-        def sincos_lanes(k, q, s, c, nl):
-            for r in range(nl):
-                s[r] = sp.sin(k * q[r])
-                c[r] = sp.cos(k * q[r])
-
-        module._sincos_lanes = sincos_lanes
+        module._backward_lanes_numeric = module._backward_lanes
         _KERNEL = module
     return _KERNEL
+
+
+_KERNEL = None
 
 
 def joint_symbols(sp, n: int) -> tuple:
@@ -313,49 +516,100 @@ def joint_symbols(sp, n: int) -> tuple:
                  for g in ("q", "qd", "qdd"))
 
 
-@dataclass(frozen=True)
 class SymbolicResult:
-    """The recursion's quantities as sympy expressions (unsimplified, as the kernel built them).
+    """The recursion's quantities as sympy expressions (unsimplified, as the kernel built them;
+    converted on first access).
 
     tau (n,); T (n, 12) T_{i,i-1} as [R | p] row-major; V, Vdot, F (n, 6); all object arrays.
-    q, qd, qdd: the joint symbols.
+    q, qd, qdd: the joint symbols. ``exact``: coefficients are exact sympy numbers and the
+    parameters' symbols (else floats, the numeric model's).
     """
 
-    model: SymbolicModel
-    tau: np.ndarray
-    T: np.ndarray
-    V: np.ndarray
-    Vdot: np.ndarray
-    F: np.ndarray
-    q: tuple
-    qd: tuple
-    qdd: tuple
+    def __init__(self, model, raw: dict, convert: _Convert, q, qd, qdd, exact: bool):
+        self.model, self.q, self.qd, self.qdd, self.exact = model, q, qd, qdd, exact
+        self._raw, self._convert, self._done = raw, convert, {}
+
+    def _get(self, key):
+        if key not in self._done:
+            raw = self._raw[key]
+            self._done[key] = np.vectorize(self._convert, otypes=[object])(raw)
+        return self._done[key]
+
+    tau = property(lambda self: self._get("tau"))
+    T = property(lambda self: self._get("T"))
+    V = property(lambda self: self._get("V"))
+    Vdot = property(lambda self: self._get("Vdot"))
+    F = property(lambda self: self._get("F"))
 
 
-def newton_euler(sm: SymbolicModel, ftip=None) -> SymbolicResult:
-    """Run :func:`rnea.kernel.newton_euler_row` on symbols. ``ftip``: 6 numbers or None."""
+def _recursion(sm: SymbolicModel, ftip, exact: bool, max_terms: int, seconds: float,
+               progress):
+    """(ring, raw quantities as Polys, converter, joint symbols) of the kernel's recursion."""
     sp = require_sympy()
     n = sm.n
+    source = (sm.numeric.source if sm.numeric is not None else None) or sm.name
+    ring = _Ring(sp, n, exact, source, max_terms, seconds, progress)
+    if exact:
+        C, k, A, G, Ttip = kernel_constants(sm)
+        vdot0 = [sp.Integer(0)] * 3 + list(-sm.gravity)
+        ex = Exact(sp, None, {})
+        ft = [sp.Integer(0)] * 6 if ftip is None else [ex.number(f) for f in ftip]
+    else:
+        kc = sm.numeric.kernel_constants
+        C, k, A, G, Ttip = (np.array(np.asarray(a).tolist(), dtype=object)
+                            for a in (kc.C, kc.k, kc.A, kc.G, kc.Ttip))
+        vdot0 = [0.0] * 3 + [-float(g) for g in sm.numeric.gravity]
+        ft = [0.0] * 6 if ftip is None else [float(f) for f in ftip]
     q, qd, qdd = joint_symbols(sp, n)
-    C, k, A, G, Ttip = kernel_constants(sm)
-    vdot0 = np.array([sp.Integer(0)] * 3 + list(-sm.gravity), dtype=object)
-    ex = Exact(sp, None, {})
-    ft = np.array([sp.Integer(0) if ftip is None else ex.number(f)
-                   for f in (ftip if ftip is not None else range(6))], dtype=object)
+    pq, pqd, pqdd = ([ring.gen(j, f) for j in range(n)] for f in (2, 3, 4))
+    module = _kernel()
+    position = {id(p): j for j, p in enumerate(pq)}
+
+    def sincos_lanes(k_, qj, s, c, nl):
+        j = position[id(qj[0])]
+        s[0], c[0] = ring.gen(j, 0), ring.gen(j, 1)
+        ring.step(f"forward pass, link {j + 1} of {n}")
+
+    def backward_lanes(inertia, Gi, a, i, *rest, **kw):
+        module._backward_lanes_numeric(inertia, Gi, a, i, *rest, **kw)
+        ring.step(f"backward pass, link {i} of {n}")
+
+    module._sincos_lanes = sincos_lanes
+    module._backward_lanes = backward_lanes
+    obj = lambda x: np.array(x, dtype=object)  # noqa: E731
     tau = np.empty(n, dtype=object)
     T = np.empty((n, 12), dtype=object)
     V = np.empty((n, 6), dtype=object)
     Vd = np.empty((n, 6), dtype=object)
     F = np.empty((n, 6), dtype=object)
-    _kernel().newton_euler_row(C, k, A, G, Ttip, sm.parent, sm.tip_link,
-                               np.array(q, dtype=object), np.array(qd, dtype=object),
-                               np.array(qdd, dtype=object), vdot0, ft, tau, T, V, Vd, F)
-    return SymbolicResult(sm, tau, T, V, Vd, F, q, qd, qdd)
+    module.newton_euler_row(C, k, A, G, Ttip, sm.parent, sm.tip_link, obj(pq), obj(pqd),
+                            obj(pqdd), obj(vdot0), obj(ft), tau, T, V, Vd, F)
+    raw = {"tau": tau, "T": T, "V": V, "Vdot": Vd, "F": F}
+    return ring, raw, _Convert(ring, k, q, qd, qdd), (q, qd, qdd), (pqd, pqdd)
+
+
+def newton_euler(sm: SymbolicModel, ftip=None, exact: bool | None = None) -> SymbolicResult:
+    """Run :func:`rnea.kernel.newton_euler_row` on symbols. ``ftip``: 6 numbers or None.
+    ``exact``: as for :func:`torques`."""
+    exact = _exact(sm, exact)
+    _, raw, convert, (q, qd, qdd), _ = _recursion(sm, ftip, exact, MAX_TERMS, MAX_SECONDS,
+                                                  None)
+    return SymbolicResult(sm, raw, convert, q, qd, qdd, exact)
+
+
+def _exact(sm: SymbolicModel, exact):
+    if exact is None:
+        return bool(sm.parameters) or sm.numeric is None
+    if not exact and sm.numeric is None:
+        raise RneaError("a float closed form needs the numeric model (load the robot with "
+                        "rnea.explain.symbolic.load)", sm.name)
+    return bool(exact)
 
 
 def simplify_torque(expr, qd, qdd):
     """A torque grouped as sum_j M_j(q) qdd_j + sum_jk c_jk(q) qd_j qd_k + g(q), each
-    coefficient simplified (the structure of the equations of motion)."""
+    coefficient simplified (the structure of the equations of motion). For small
+    expressions: it expands ``expr`` (:func:`torques` groups its polynomials instead)."""
     sp = require_sympy()
     expr = sp.expand(expr)
     terms = list(qdd) + [a * b for j, a in enumerate(qd) for b in qd[j:]]
@@ -368,7 +622,8 @@ def simplify_torque(expr, qd, qdd):
 
 def joint_terms(sm: SymbolicModel, qd, qdd) -> tuple:
     """armature qdd + viscous qd + coulomb tanh(qd / coulomb_velocity), per joint, as
-    :func:`rnea.inverse_dynamics` adds them to the rigid-body torque."""
+    :func:`rnea.inverse_dynamics` adds them to the rigid-body torque (the YAML's exact
+    values)."""
     sp = require_sympy()
     jt = sm.joint_terms
     if not jt:
@@ -378,18 +633,93 @@ def joint_terms(sm: SymbolicModel, qd, qdd) -> tuple:
                  for i in range(sm.n))
 
 
-def torques(spec_or_model, ftip=None, simplify: bool = True) -> tuple:
+def _float_joint_terms(sp, model, qd, pqd, pqdd) -> tuple:
+    """The numeric model's joint terms: (polynomial part armature qdd + viscous qd, the
+    Coulomb and offset part as sympy), per joint, as :func:`rnea.inverse_dynamics` adds them."""
+    n = model.n
+    if not model.has_joint_terms:
+        return [0] * n, [sp.Integer(0)] * n
+    poly, other = [], []
+    for i in range(n):
+        poly.append(pqdd[i] * float(model.armature[i]) + pqd[i] * float(model.viscous[i]))
+        cp, cn = float(model.coulomb_pos[i]), float(model.coulomb_neg[i])
+        tanh = sp.tanh(qd[i] / sp.Float(float(model.coulomb_velocity[i])))
+        if cp == cn:
+            coulomb = sp.Float(cp) * tanh if cp else sp.Integer(0)
+        else:
+            coulomb = sp.Piecewise((sp.Float(cp), qd[i] >= 0), (sp.Float(cn), True)) * tanh
+        offset = float(model.offset[i])
+        other.append(coulomb + (sp.Float(offset) if offset else 0))
+    return poly, other
+
+
+def _grouped(ring: _Ring, convert: _Convert, p, tolerance: float, simplify: bool):
+    """A torque's polynomial as sum over the monomials d of qd and qdd of coefficient(q) * d,
+    terms below ``tolerance`` of the largest dropped (float form), each coefficient
+    simplified when small (exact form)."""
+    sp = ring.sp
+    if not isinstance(p, Poly):
+        return sp.sympify(p)
+    floor = 0.0
+    if not ring.exact and tolerance > 0 and p.terms:
+        floor = tolerance * max(abs(c) for c in p.terms.values())
+    groups = {}
+    for m, c in p.terms.items():
+        if ring.exact or abs(c) >= floor:
+            groups.setdefault(m & ring.dynamic, {})[m - (m & ring.dynamic)] = c
+    out = []
+    for d in sorted(groups):
+        terms = groups[d]
+        coeff = convert(Poly(ring, terms))
+        if ring.exact and simplify:
+            ring.check()
+            coeff = sp.factor_terms(sp.simplify(coeff) if len(terms) <= SIMPLIFY_TERMS
+                                    else coeff)
+        out.append(coeff * sp.Mul(*convert.monomial(d)))
+    return sp.Add(*out)
+
+
+def torques(spec_or_model, ftip=None, simplify: bool = True, *, exact: bool | None = None,
+            tolerance: float = TOLERANCE, max_terms: int | None = None,
+            seconds: float | None = None, progress=None) -> tuple:
     """(SymbolicResult, tau) for a YAML path, built-in name or :class:`SymbolicModel`.
 
-    tau: n expressions, the rigid-body torque of the recursion plus the joint terms (what
-    ``rnea torques`` computes), simplified unless ``simplify`` is false.
+    tau: n sympy expressions, the rigid-body torque of the recursion plus the joint terms
+    (what ``rnea torques`` computes), grouped as sum_j M_j(q) qdd_j + sum_jk c_jk(q) qd_j
+    qd_k + g(q) (plus Coulomb friction) unless ``simplify`` is false (then as the kernel
+    built it, expanded).
+
+    ``exact``: coefficients in exact arithmetic with the YAML's ``parameters`` as symbols
+    (each small coefficient then simplified by sympy); False: the numeric model's floats,
+    terms below ``tolerance`` times the torque's largest dropped. None (the
+    default): exact when the robot has parameters. A run is bounded by ``max_terms`` (in any
+    quantity of the recursion; default :data:`MAX_TERMS`) and ``seconds`` of CPU time
+    (:data:`MAX_SECONDS`): past either, a one-line :class:`RneaError`. ``progress(done,
+    total)`` is called as the run goes.
     """
     sm = spec_or_model if isinstance(spec_or_model, SymbolicModel) else load(spec_or_model)
-    r = newton_euler(sm, ftip)
-    taus = tuple(t + j for t, j in zip(r.tau, joint_terms(sm, r.qd, r.qdd)))
-    if not simplify:
-        return r, taus
-    return r, tuple(simplify_torque(t, r.qd, r.qdd) for t in taus)
+    exact = _exact(sm, exact)
+    ring, raw, convert, (q, qd, qdd), (pqd, pqdd) = _recursion(
+        sm, ftip, exact, MAX_TERMS if max_terms is None else max_terms,
+        MAX_SECONDS if seconds is None else seconds, progress)
+    r = SymbolicResult(sm, raw, convert, q, qd, qdd, exact)
+    sp = ring.sp
+    if exact:
+        polys = list(raw["tau"])
+        extra = joint_terms(sm, qd, qdd)
+    else:
+        add, extra = _float_joint_terms(sp, sm.numeric, qd, pqd, pqdd)
+        polys = [t + a for t, a in zip(raw["tau"], add)]
+    taus = []
+    for i, (p, e) in enumerate(zip(polys, extra), start=1):
+        ring.stage = f"grouping tau{i}"
+        ring.check()
+        taus.append((_grouped(ring, convert, p, tolerance, simplify) if simplify
+                     else convert(p)) + e)
+        ring.step(f"tau{i} done")
+    ring.done = ring.total
+    ring.check()
+    return r, tuple(taus)
 
 
 def _latex_names(r: SymbolicResult) -> dict:
@@ -399,6 +729,17 @@ def _latex_names(r: SymbolicResult) -> dict:
         names[b] = f"\\dot{{q}}_{{{i}}}"
         names[c] = f"\\ddot{{q}}_{{{i}}}"
     return names
+
+
+def _text(sp, expr) -> str:
+    """sympy's text form, floats as Python writes them (the shortest form that reads back)."""
+    from sympy.printing.str import StrPrinter
+
+    class Printer(StrPrinter):
+        def _print_Float(self, e):
+            return repr(float(e))
+
+    return Printer().doprint(expr)
 
 
 def format_torques(r: SymbolicResult, taus, latex: bool = False) -> str:
@@ -413,15 +754,20 @@ def format_torques(r: SymbolicResult, taus, latex: bool = False) -> str:
     unit = {"revolute": ("rad", "rad/s", "rad/s^2", "N m"),
             "prismatic": ("m", "m/s", "m/s^2", "N"),
             "helical": ("rad", "rad/s", "rad/s^2", "N m")}
-    head = [f"{sm.name}: joint torques in closed form (the rnea kernel run on sympy symbols)"]
+    head = [f"{visible(sm.name)}: joint torques in closed form (the rnea kernel run on sympy "
+            "symbols)"]
     for i, kind in enumerate(sm.kinds, start=1):
         u = unit[kind]
-        head.append(f"  joint {i} ({sm.joint_names[i - 1]}, {kind}): q{i} [{u[0]}], "
+        head.append(f"  joint {i} ({visible(sm.joint_names[i - 1])}, {kind}): q{i} [{u[0]}], "
                     f"qd{i} [{u[1]}], qdd{i} [{u[2]}], tau{i} [{u[3]}]")
     if sm.parameters:
         shown = ", ".join(f"{name} = {sm.values[e]:g}" if e in sm.values else f"{name} = {e}"
                           for name, e in sm.parameters.items())
-        head.append(f"  parameters (kept as symbols; values in the YAML): {shown}")
-    head.append(f"  gravity in {{0}}: {list(sm.gravity)}; F_tip as given (default 0)")
-    body = [f"tau{i} = {sp.sstr(t)}" for i, t in enumerate(taus, start=1)]
+        head.append(f"  parameters (kept as symbols; values in the YAML): {visible(shown)}")
+    if not r.exact:
+        head.append(f"  numbers: the model's floats; terms below {TOLERANCE:g} of the "
+                    "torque's largest dropped")
+    g = list(sm.gravity) if r.exact else [float(x) for x in sm.numeric.gravity]
+    head.append(f"  gravity in {{0}}: {g}; F_tip as given (default 0)")
+    body = [f"tau{i} = {_text(sp, t)}" for i, t in enumerate(taus, start=1)]
     return "\n".join(head + [""] + body) + "\n"
