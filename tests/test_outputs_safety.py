@@ -230,6 +230,27 @@ def test_files_a_model_pulls_in_are_inputs(fails):
     fails(["stats", "tau.csv", "--robot", "m.urdf", "-o", "m.urdf"], "m.urdf")
 
 
+def test_the_files_a_model_pulls_in_are_listed_as_mujoco_and_urdf_resolve_them(workdir):
+    from rnea.model import mjcf, urdf
+
+    Path("sub").mkdir()
+    Path("m.xml").write_text('<mujoco><compiler meshdir="meshes" texturedir="tex"/>'
+                             '<include file="sub/a.xml"/><asset><mesh file="base.stl"/>'
+                             '<texture name="t" type="2d" file="wood.png"/></asset></mujoco>')
+    Path("sub/a.xml").write_text('<mujocoinclude><asset><hfield name="h" file="h.png"/>'
+                                 '</asset></mujocoinclude>')
+    here = os.getcwd()
+    assert sorted(mjcf.referenced_files("m.xml")) == sorted(
+        os.path.join(here, f) for f in ("sub/a.xml", "meshes/base.stl", "tex/wood.png",
+                                        "meshes/h.png"))
+    Path("r.urdf").write_text('<robot name="r"><link name="a"><visual><geometry>'
+                              '<mesh filename="package://p/x.stl"/></geometry></visual>'
+                              '<collision><geometry><mesh filename="file:///abs/y.stl"/>'
+                              '</geometry></collision><visual><geometry>'
+                              '<mesh filename="m/z.dae"/></geometry></visual></link></robot>')
+    assert urdf.referenced_files("r.urdf") == ["/abs/y.stl", os.path.join(here, "m/z.dae")]
+
+
 ROBOT_COMMANDS = [
     ["torques", "arm.yaml", "log.csv"],
     ["simulate", "arm.yaml", "tau.csv", "--q0", "0,0"],
