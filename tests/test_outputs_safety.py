@@ -389,3 +389,13 @@ def test_an_interrupted_parallel_batch_stops_at_once_and_commits_nothing(workdir
     # Both files were in progress: neither is put in place, nor any of its dumps.
     assert [f for d in ("out", "dump") if os.path.isdir(d)
             for _, _, fs in os.walk(d) for f in fs] == []
+
+
+def test_a_batch_job_records_into_the_output_directory_it_makes(workdir):
+    for k in range(2):
+        write_trajectory(f"logs/f{k}.csv", 10, seed=k, n=2)
+    Path("b.yaml").write_text("command: torques\nrobot: planar-2r\ninputs: [logs]\n"
+                              "out_dir: out\n")
+    ok(["run", "b.yaml"])
+    assert sorted(os.listdir("out")) == ["b.job.yaml", "f0.csv", "f1.csv"]
+    assert temporaries(workdir) == []
