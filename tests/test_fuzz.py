@@ -331,7 +331,8 @@ def check_mutated_run(data, work, originals: dict, target: str, args, ok=(0,),
                       warnings_allowed=False):
     """Write ``originals`` into the new directory ``work``, ``target`` mutated by
     :func:`mutated_bytes`, run ``args`` there: an exit status in ``ok``, or 1 with one
-    ``rnea: error:`` line on stderr (besides warning lines, with ``warnings_allowed``), no
+    ``rnea: error:`` line on stderr (besides warning, note and limit lines, with
+    ``warnings_allowed``), no
     traceback, and not a byte changed in ``work``."""
     import os
 
@@ -339,6 +340,7 @@ def check_mutated_run(data, work, originals: dict, target: str, args, ok=(0,),
 
     work.mkdir()
     for fname, content in originals.items():
+        (work / fname).parent.mkdir(parents=True, exist_ok=True)  # a bag directory's files
         (work / fname).write_bytes(data.draw(mutated_bytes(content)) if fname == target
                                    else content)
     before = snapshot(work)
@@ -353,7 +355,8 @@ def check_mutated_run(data, work, originals: dict, target: str, args, ok=(0,),
         return
     assert result.exit_code == 1, (result.exit_code, result.output)
     lines = [x for x in result.stderr.splitlines()
-             if not (warnings_allowed and x.startswith("rnea: warning"))]
+             if not (warnings_allowed and x.startswith(("rnea: warning", "rnea: note",
+                                                        "rnea: limit")))]
     assert len(lines) == 1 and lines[0].startswith("rnea: error: "), lines
     assert snapshot(work) == before
 
