@@ -289,6 +289,7 @@ CLI_COMMANDS = {
     "check": (["check", "robot.yaml"], ("robot.yaml",)),
     "explain": (["explain", "robot.yaml", "traj.csv", "--row", "2"], ("robot.yaml", "traj.csv")),
     "explain-symbolic": (["explain", "robot.yaml", "--symbolic"], ("robot.yaml",)),
+    "explain-symbolic-urdf": (["explain", "robot.urdf", "--symbolic"], ("robot.urdf",)),
     "derive": (["derive", "traj.csv", "--method", "central", "-o", "out.csv"], ("traj.csv",)),
     "import-urdf": (["import-urdf", "robot.urdf", "-o", "out.yaml"], ("robot.urdf",)),
 }
@@ -362,7 +363,7 @@ def check_mutated_run(data, work, originals: dict, target: str, args, ok=(0,),
 
 
 
-CLI_EXAMPLES = {"explain-symbolic": 12}  # sympy takes a while per robot
+CLI_EXAMPLES: dict = {}  # examples per command where 40 would take long
 
 
 @pytest.mark.parametrize("name", list(CLI_COMMANDS))
