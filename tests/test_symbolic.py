@@ -353,3 +353,23 @@ links:
         q, qd, qdd = rng.uniform(-2, 2, (3, 2))
         assert np.allclose(f(*q, *qd, *qdd), rnea.inverse_dynamics(model, q, qd, qdd),
                            rtol=1e-12, atol=1e-12)
+
+
+def test_cli_shows_progress_on_a_terminal(workdir, monkeypatch):
+    """explain --symbolic feeds the terminal progress bar (rnea.io.progress.Progress, shown
+    on a terminal after a second) from the run's steps, and closes it before printing."""
+    from rnea.io import progress
+
+    seen, closed = [], []
+
+    class Recording(progress.Progress):
+        def update(self, done, total):
+            seen.append((done, total))
+
+        def close(self):
+            closed.append(len(seen))
+
+    monkeypatch.setattr(progress, "Progress", Recording)
+    result = invoke(["explain", "mr-3link", "--symbolic"])
+    assert result.exit_code == 0, result.output
+    assert seen[-1] == (12, 12) and closed == [len(seen)]

@@ -1,15 +1,25 @@
-"""Closed-form joint torques: the kernel's recursion run on sympy expressions.
-
-The robot description is read a second time with every numeric field turned into a sympy
-expression: a declared parameter with a numeric value becomes a symbol (``L1``, ``m2``,
-``g``), a parameter declared as an expression stays that expression of the others, and
-literals become exact rationals (``0.8`` -> 4/5). Joint variables are the symbols
-``q1..qn``, ``qd1..qdn``, ``qdd1..qddn``.
+"""Closed-form joint torques: the kernel's recursion run on polynomials.
 
 The recursion is not re-implemented here: :mod:`rnea.kernel` is plain Python on scalars, so
-it is loaded once more with ``sin``/``cos`` bound to sympy's and run on object arrays of
-expressions. What this module adds is the model preparation of :mod:`rnea.model` and
-:func:`rnea.lie.exp_twist_coefficients` in exact arithmetic, and the simplification.
+it is loaded once more and run on :class:`Poly` values, sparse polynomials in
+s_j = sin(k_j q_j), c_j = cos(k_j q_j), q_j, qd_j and qdd_j with c_j**2 written 1 - s_j**2.
+Nothing is expanded by sympy: the torque comes out as a polynomial, and is grouped as
+sum_j M_j(q) qdd_j + sum_jk c_jk(q) qd_j qd_k + g(q) before it becomes a sympy expression.
+
+Two kinds of coefficients:
+
+- exact (a robot with ``parameters:``): the description read a second time with every
+  numeric field a sympy expression: a declared parameter with a numeric value becomes a
+  symbol (``L1``, ``m2``, ``g``), one declared as an expression stays that expression of the
+  others, and literals become exact rationals (``0.8`` -> 4/5); the model preparation of
+  :mod:`rnea.model` and :func:`rnea.lie.exp_twist_coefficients` is redone in exact
+  arithmetic, and small coefficients are simplified by sympy;
+- floats (any other robot): the numeric model's kernel constants, the numbers ``rnea
+  torques`` computes with; terms below :data:`TOLERANCE` of the torque's largest dropped.
+
+Joint variables are the symbols ``q1..qn``, ``qd1..qdn``, ``qdd1..qddn``. A run is bounded
+(:data:`MAX_TERMS`, :data:`MAX_SECONDS` of CPU time, checked within each product): past
+either, a one-line :class:`RneaError`.
 
 sympy is an optional extra (``pip install 'rnea[symbolic]'``), imported on first use.
 """
