@@ -31,7 +31,7 @@ from .options import (
 @click.option("--method", type=click.Choice(["consistent", "ols"]), default="consistent",
               show_default=True,
               help="consistent: every link a physical body (pseudo-inertia positive "
-                   "semi-definite), armature and friction >= 0 (needs scipy: rnea[identify]); "
+                   "semi-definite), armature and friction >= 0; "
                    "ols: plain least squares, which fails if a link comes out inconsistent.")
 @click.option("--prior-weight", type=float, default=None, metavar="W",
               help="consistent: the price of moving every parameter by its typical size, as "

@@ -1,19 +1,16 @@
-"""Physically consistent least squares: the identification's fit in log-Cholesky parameters.
+"""Physically consistent least squares: the identification's fit, as a small convex program.
 
 A link's ten inertial parameters pi = (m, h, I) (I about the link frame's origin, h = m c)
 are those of a real body (a non-negative mass density) exactly when its pseudo-inertia
 
     J(pi) = [[tr(I)/2 1 - I, h], [h^T, m]]      (4, 4; :func:`rnea.kernel.regressor.pseudo_inertia`)
 
-is positive semi-definite (Wensing, Kim and Slotine 2017). Writing J = U U^T with U upper
-triangular and an exponential on its diagonal (the log-Cholesky parameters of Rucker and
-Wensing 2022: U_aa = exp(theta_a), the six entries above the diagonal as they are) maps
-ten unconstrained numbers onto the positive-definite pseudo-inertias, smoothly and one to
-one; pi is linear in J (I = tr(S) 1 - S with S = J[:3, :3]).
+is positive semi-definite (Wensing, Kim and Slotine 2017); pi is linear in J
+(I = tr(S) 1 - S with S = J[:3, :3]), so the set of consistent parameters is convex.
 
-:func:`fit` minimises over those, and over the joint terms (``armature``, ``viscous``,
-``coulomb``, ``coulomb_pos``, ``coulomb_neg`` >= 0 as bounds, ``offset`` and any other
-term free)
+:func:`fit` minimises, over the links' parameters and the joint terms (``armature``,
+``viscous``, ``coulomb``, ``coulomb_pos``, ``coulomb_neg`` >= 0, ``offset`` and any other
+term free),
 
     f(pi) = ||R pi - z||^2 / ||tau||^2  +  w ||(pi - pi_0) / s||^2
 
@@ -22,11 +19,18 @@ independent of the number of rows), ||tau||^2 the measured torques' sum of squar
 parameter's typical size and pi_0 the prior: w (``--prior-weight``) is the price, as a share
 of the torques' sum of squares, of moving every parameter by its typical size. In a
 direction the data do not see only the second term acts, so the prior's value is kept.
-The problem is convex in pi (a quadratic over a convex set) but not in theta: it is solved
-exactly when the unconstrained optimum (a linear least-squares problem) is consistent, and
-otherwise by scipy's trust-region least squares from the prior (made consistent first if it
-is not, :func:`project`), from the plain least-squares fit and from the unconstrained
-optimum, each made consistent; the best kept.
+
+A quadratic over linear matrix inequalities (one 4x4 per link) and bounds: a small
+semidefinite program, solved here without a solver library. When the unconstrained optimum
+(linear least squares) is consistent it is the solution. Otherwise a barrier method
+(Boyd and Vandenberghe, ch. 11): Newton steps on t f(pi) - sum log det J_j - sum
+log(pi_i - lower_i) from a strictly consistent start, t raised 20-fold until the duality
+gap (4 per link + 1 per bound, over t) is below the tolerance: a few hundred Newton steps
+on a (p, p) system, whatever the row count, and the optimum to that gap (it is convex: no
+local minima). The log-Cholesky parameters (J = U U^T, exp on U's diagonal; Rucker and
+Wensing 2022) with trust-region least squares were tried first: from the prior they
+stopped far from the optimum where links lie on the boundary of the consistent set (a
+singular J is at theta -> -inf), as they do on real logs.
 """
 
 from __future__ import annotations
@@ -35,27 +39,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import RneaError
-
 #: Joint terms that no real joint has negative (lower bound 0 in the consistent fit).
 NONNEGATIVE_TERMS = ("armature", "viscous", "coulomb", "coulomb_pos", "coulomb_neg")
 #: Default weight of the distance to the prior (see the module docstring).
 DEFAULT_PRIOR_WEIGHT = 1e-10
 #: Smallest eigenvalue a projected pseudo-inertia keeps, relative to the link's scale.
 PROJECT_EPS = 1e-6
-
-# Entries of U above the diagonal, in theta[4:].
-_UPPER = ((0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))
-
-
-def _scipy():
-    try:
-        from scipy.optimize import least_squares
-    except ImportError:
-        raise RneaError("the consistent fit needs scipy, which is not installed: pip install "
-                        "'rnea[identify]' (or use --method ols)") from None
-    return least_squares
-
+#: The barrier method's start: this far inside the consistent set (in the link's scale).
+START_MARGIN = 1e-3
 
 def pseudo_inertias(pi: np.ndarray) -> np.ndarray:
     """J (L, 4, 4) of L links' parameters pi (L, 10)."""
@@ -79,57 +70,6 @@ def parameters_of(J: np.ndarray) -> np.ndarray:
     h = 0.5 * (J[:, :3, 3] + J[:, 3, :3])
     return np.column_stack([J[:, 3, 3], h, I[:, 0, 0], I[:, 0, 1], I[:, 1, 1], I[:, 0, 2],
                             I[:, 1, 2], I[:, 2, 2]])
-
-
-def _U(theta: np.ndarray) -> np.ndarray:
-    theta = theta.reshape(-1, 10)
-    U = np.zeros((theta.shape[0], 4, 4))
-    for a in range(4):
-        U[:, a, a] = np.exp(theta[:, a])
-    for k, (r, c) in enumerate(_UPPER):
-        U[:, r, c] = theta[:, 4 + k]
-    return U
-
-
-def from_log_cholesky(theta: np.ndarray) -> np.ndarray:
-    """pi (L, 10) of log-Cholesky parameters theta (L, 10): J = U U^T, U upper triangular,
-    U_aa = exp(theta_a) (a = 0..3), U's entries above the diagonal theta[4:] in the order
-    (0,1), (0,2), (0,3), (1,2), (1,3), (2,3). Always a physically consistent body."""
-    U = _U(np.asarray(theta, dtype=np.float64))
-    return parameters_of(U @ U.transpose(0, 2, 1))
-
-
-def log_cholesky(pi: np.ndarray) -> np.ndarray:
-    """theta (L, 10) of consistent parameters pi (L, 10) (pseudo-inertia positive
-    definite; :func:`project` first otherwise)."""
-    J = pseudo_inertias(pi)
-    # J = U U^T with U upper triangular: the Cholesky factor of J with its order reversed.
-    P = np.eye(4)[::-1]
-    try:
-        Lw = np.linalg.cholesky(P @ J @ P)
-    except np.linalg.LinAlgError:
-        raise RneaError("log_cholesky: a pseudo-inertia is not positive definite") from None
-    U = P @ Lw @ P
-    theta = np.empty((J.shape[0], 10))
-    for a in range(4):
-        theta[:, a] = np.log(U[:, a, a])
-    for k, (r, c) in enumerate(_UPPER):
-        theta[:, 4 + k] = U[:, r, c]
-    return theta
-
-
-def log_cholesky_jacobian(theta: np.ndarray) -> np.ndarray:
-    """d pi / d theta (L, 10, 10) of :func:`from_log_cholesky` (pi's index first)."""
-    theta = np.asarray(theta, dtype=np.float64).reshape(-1, 10)
-    U = _U(theta)
-    out = np.empty((theta.shape[0], 10, 10))
-    entries = [(a, a) for a in range(4)] + list(_UPPER)
-    for k, (r, c) in enumerate(entries):
-        E = np.zeros_like(U)
-        E[:, r, c] = U[:, r, c] if r == c else 1.0
-        dJ = E @ U.transpose(0, 2, 1)
-        out[:, :, k] = parameters_of(dJ + dJ.transpose(0, 2, 1))
-    return out
 
 
 def link_scales(pi: np.ndarray, scales: np.ndarray) -> np.ndarray:
@@ -169,6 +109,91 @@ def project(pi: np.ndarray, scales: np.ndarray, eps: float = PROJECT_EPS) -> np.
     return pi
 
 
+def _link_maps(scales_links: np.ndarray) -> np.ndarray:
+    """Per link, B (L, 10, 4, 4): the scaled pseudo-inertia K = D^-1/2 J D^-1/2 of x (the
+    link's ten parameters over their typical sizes) is sum_k x_k B_k (D :func:`link_scales`,
+    s the sizes)."""
+    L = scales_links.shape[0]
+    d = 1.0 / np.sqrt(np.diagonal(link_scales(None, scales_links), axis1=1, axis2=2))
+    B = np.empty((L, 10, 4, 4))
+    for k in range(10):
+        e = np.zeros((L, 10))
+        e[:, k] = scales_links[:, k]
+        B[:, k] = pseudo_inertias(e) * d[:, :, None] * d[:, None, :]
+    return B
+
+
+def _barrier(A, b, x0, B, bounded, lower, tolerance, max_newton=400):
+    """min ||A x - b||^2 subject to sum_k x[10 a + k] B[a, k] positive semi-definite for each
+    link a (x's first 10 L entries) and x[bounded] >= lower, by a barrier method from the
+    strictly feasible x0: Newton steps on t ||A x - b||^2 - sum log det K_a - sum log(x_i -
+    lower_i), t raised 20-fold each round until the duality gap m / t is below
+    ``tolerance``. Returns (x, Newton steps)."""
+    L = B.shape[0]
+    H0 = 2.0 * A.T @ A
+    g0 = 2.0 * A.T @ b
+    Bf = B.reshape(L, 10, 16)
+    m = 4 * L + len(bounded)
+
+    def barrier_value(x):
+        K = np.einsum("ak,akij->aij", x[:10 * L].reshape(L, 10), B)
+        try:
+            C = np.linalg.cholesky(K)
+        except np.linalg.LinAlgError:
+            return np.inf
+        gap = x[bounded] - lower
+        if (gap <= 0).any():
+            return np.inf
+        return (-2.0 * np.log(np.diagonal(C, axis1=1, axis2=2)).sum()
+                - np.log(gap).sum())
+
+    def f(x):
+        r = A @ x - b
+        return float(r @ r)
+
+    x = x0.copy()
+    t = m / max(f(x), 1e-300) if f(x) > 0 else 1.0
+    steps = 0
+    while True:
+        for _ in range(60):
+            K = np.einsum("ak,akij->aij", x[:10 * L].reshape(L, 10), B)
+            Ki = np.linalg.inv(K)
+            g = t * (H0 @ x - g0)
+            H = t * H0
+            # -log det K: gradient -tr(K^-1 B_k), Hessian tr(K^-1 B_k K^-1 B_l).
+            M = np.einsum("aij,akjl,alm->akim", Ki, B, Ki).reshape(L, 10, 16)
+            gb = -np.einsum("akij,aji->ak", B, Ki)
+            Hb = M @ Bf.transpose(0, 2, 1)
+            for a in range(L):
+                sl = slice(10 * a, 10 * a + 10)
+                g[sl] += gb[a]
+                H[sl, sl] += Hb[a]
+            gap = x[bounded] - lower
+            g[bounded] -= 1.0 / gap
+            H[bounded, bounded] += 1.0 / gap ** 2
+            try:
+                dx = -np.linalg.solve(H, g)
+            except np.linalg.LinAlgError:
+                dx = -np.linalg.lstsq(H, g, rcond=None)[0]
+            decrement = -float(g @ dx)
+            steps += 1
+            if not decrement > 1e-10 or steps > max_newton:
+                break
+            phi = t * f(x) + barrier_value(x)
+            alpha = 1.0
+            while alpha > 1e-12:
+                xn = x + alpha * dx
+                if t * f(xn) + barrier_value(xn) <= phi - 0.25 * alpha * decrement:
+                    break
+                alpha *= 0.5
+            else:
+                break
+            x = xn
+        if m / t < tolerance or steps > max_newton:
+            return x, steps
+        t *= 20.0
+
+
 @dataclass
 class ConsistentFit:
     """The result of :func:`fit`.
@@ -176,10 +201,9 @@ class ConsistentFit:
     parameters (p,)   pi: every free link consistent, every bounded term >= 0
     cost              f(pi) (see the module docstring)
     data_cost         its first term, ||R pi - z||^2 / ||tau||^2
-    evaluations       residual evaluations of the solver, over both starts
+    evaluations       the barrier method's Newton steps (0: none needed)
     start             "unconstrained" (the unconstrained optimum is consistent: it is the
-                      solution), else "prior" or "least squares": the start the kept
-                      solution came from
+                      solution) or "barrier" (the barrier method's)
     message           the solver's
     """
 
@@ -199,20 +223,19 @@ def objective(R, z, total, pi, prior, scales, weight) -> tuple[float, float]:
 
 def fit(R: np.ndarray, z: np.ndarray, total: float, prior: np.ndarray, scales: np.ndarray,
         links, terms=(), *, weight: float = DEFAULT_PRIOR_WEIGHT, starts=(),
-        tolerance: float = 1e-12) -> ConsistentFit:
+        tolerance: float = 1e-13) -> ConsistentFit:
     """Minimise f(pi) (module docstring) over the consistent parameters.
 
     R (p, p) upper triangular and z (p,) with R^T R = Y^T Y and R^T z = Y^T tau; ``total``
     ||tau||^2 (> 0); ``prior`` (p,) pi_0; ``scales`` (p,) each parameter's typical size
     (> 0); ``links``: the link indices j whose ten parameters pi[10 j: 10 j + 10] are
     fitted (always consistent); ``terms``: [(index into pi, lower bound or None)] of the
-    joint terms fitted; every other entry of pi stays at the prior's. ``starts``: more
-    starting points pi (p,) besides the prior (each made consistent first); with
-    ``weight`` 0 the first is taken as the unconstrained optimum (the least squares nearest
-    the prior, which the problem without a prior term does not single out). Returns the
-    best solution found (:class:`ConsistentFit`).
+    joint terms fitted; every other entry of pi stays at the prior's. ``starts``: with
+    ``weight`` 0, its first pi (p,) is taken as the unconstrained optimum (the least squares
+    nearest the prior, which the problem without a prior term does not single out).
+    ``tolerance``: the duality gap reached, in units of f. Returns
+    :class:`ConsistentFit`.
     """
-    least_squares = _scipy()
     R = np.asarray(R, dtype=np.float64)
     p = R.shape[0]
     prior = np.asarray(prior, dtype=np.float64)
@@ -222,48 +245,12 @@ def fit(R: np.ndarray, z: np.ndarray, total: float, prior: np.ndarray, scales: n
     link_cols = np.array([10 * j + k for j in links for k in range(10)], dtype=int)
     term_cols = np.array([i for i, _ in terms], dtype=int)
     L = len(links)
-    nx = 10 * L + len(terms)
-    if nx == 0:
+    if 10 * L + len(terms) == 0:
         cost, data = objective(R, z, total, prior, prior, scales, weight)
         return ConsistentFit(prior.copy(), cost, data, 0, "prior", "nothing to fit")
     c = 1.0 / np.sqrt(total)
     rw = np.sqrt(weight) / scales
-    lower = np.concatenate([np.full(10 * L, -np.inf),
-                            [-np.inf if lo is None else float(lo) for _, lo in terms]])
     link_scale = scales[link_cols].reshape(L, 10) if L else np.zeros((0, 10))
-
-    def unpack(x):
-        pi = prior.copy()
-        if L:
-            pi[link_cols] = from_log_cholesky(x[:10 * L]).ravel()
-        pi[term_cols] = x[10 * L:]
-        return pi
-
-    def residual(x):
-        pi = unpack(x)
-        return np.concatenate([c * (R @ pi - z), rw * (pi - prior)])
-
-    def jacobian(x):
-        dpi = np.zeros((p, nx))
-        if L:
-            blocks = log_cholesky_jacobian(x[:10 * L])
-            for a in range(L):
-                dpi[10 * links[a]:10 * links[a] + 10, 10 * a:10 * a + 10] = blocks[a]
-        dpi[term_cols, 10 * L + np.arange(len(terms))] = 1.0
-        return np.vstack([c * (R @ dpi), rw[:, None] * dpi])
-
-    def start_point(pi):
-        pi = np.asarray(pi, dtype=np.float64)
-        x = np.empty(nx)
-        if L:
-            x[:10 * L] = log_cholesky(project(pi[link_cols].reshape(L, 10), link_scale)).ravel()
-        t = pi[term_cols].copy()
-        for k, (_, lo) in enumerate(terms):
-            if lo is not None and not t[k] > lo:
-                t[k] = lo  # on the bound: trust-region reflective starts there
-        x[10 * L:] = t
-        return x
-
     # The problem without its constraints is linear least squares: where its solution is
     # consistent it is the constrained one too (the problem is convex).
     free = np.concatenate([link_cols, term_cols]).astype(int)
@@ -281,26 +268,60 @@ def fit(R: np.ndarray, z: np.ndarray, total: float, prior: np.ndarray, scales: n
         cost, data = objective(R, z, total, pi, prior, scales, weight)
         return ConsistentFit(pi, cost, data, 0, "unconstrained", "the unconstrained "
                              "optimum is consistent")
-    starts = list(starts) + [pi]
-    best, evaluations = None, 0
-    for name, pi_start in [("prior", prior)] + [("least squares", s) for s in starts]:
-        if not np.isfinite(pi_start).all():
-            continue
-        x0 = start_point(pi_start)
-        x0 = np.where(np.isfinite(lower) & (x0 <= lower), lower, x0)
-        with np.errstate(over="ignore", invalid="ignore"):  # a step too far: rejected
-            sol = least_squares(residual, x0, jac=jacobian, bounds=(lower, np.inf),
-                                method="trf", x_scale="jac", ftol=tolerance,
-                                xtol=tolerance, gtol=tolerance, max_nfev=200 + 20 * nx)
-        evaluations += sol.nfev
-        pi = unpack(sol.x)
-        cost, data = objective(R, z, total, pi, prior, scales, weight)
-        if best is None or cost < best.cost:
-            best = ConsistentFit(pi, cost, data, 0, name, sol.message)
-    best.evaluations = evaluations
-    return best
+    S = scales[free]
+    x = pi[free] / S
+    B = _link_maps(link_scale)
+    # A strictly feasible start: the unconstrained optimum, each link made consistent with
+    # a margin, each bounded term raised above its bound.
+    x[:10 * L] = project(pi[link_cols].reshape(L, 10), link_scale, START_MARGIN).ravel() \
+        / S[:10 * L]
+    bidx = np.array([10 * L + k for k, (_, lo) in enumerate(terms) if lo is not None],
+                    dtype=int)
+    blow = np.array([lo for _, lo in bounded], dtype=np.float64) / S[bidx]
+    x[bidx] = np.maximum(x[bidx], blow + START_MARGIN)
+    A = A * S
+    x, steps = _barrier(A, b, x, B, bidx, blow, tolerance)
+    x = _polish(A, b, x, B, bidx, blow)
+    pi = prior.copy()
+    pi[free] = x * S
+    cost, data = objective(R, z, total, pi, prior, scales, weight)
+    return ConsistentFit(pi, cost, data, steps, "barrier", f"{steps} Newton steps")
 
 
-__all__ = ["ConsistentFit", "DEFAULT_PRIOR_WEIGHT", "NONNEGATIVE_TERMS", "fit",
-           "from_log_cholesky", "log_cholesky", "log_cholesky_jacobian", "objective",
-           "project", "pseudo_inertias", "parameters_of"]
+def _polish(A, b, x, B, bounded, lower, inside=1e-7):
+    """The barrier's x with its inactive part made exact: the links and bounded terms
+    inside their sets re-solved by linear least squares with the others (those on or near
+    the boundary, by ``inside``, and those the re-solve pushes out) held, kept if the cost
+    does not rise. (The barrier leaves them off by about the gap over their curvature, which
+    the prior's small weight makes large in the directions only it sees.)"""
+    L = B.shape[0]
+
+    def margins(v):
+        K = np.einsum("ak,akij->aij", v[:10 * L].reshape(L, 10), B)
+        return np.linalg.eigvalsh(K)[:, 0] if L else np.zeros(0)
+
+    held_links = margins(x) <= inside
+    held_terms = x[bounded] - lower <= inside
+    base = np.sum((A @ x - b) ** 2)
+    for _ in range(L + len(bounded) + 1):
+        active = np.zeros(x.size, dtype=bool)
+        for a in np.flatnonzero(held_links):
+            active[10 * a:10 * a + 10] = True
+        active[bounded[held_terms]] = True
+        free = ~active
+        if not free.any():
+            return x
+        y = x.copy()
+        y[free] = np.linalg.lstsq(A[:, free], b - A[:, active] @ x[active], rcond=None)[0]
+        out_links = margins(y) < 0
+        out_terms = y[bounded] < lower
+        if not (out_links.any() or out_terms.any()):
+            return y if np.sum((A @ y - b) ** 2) <= base else x
+        held_links |= out_links
+        held_terms |= out_terms
+    return x
+
+
+__all__ = ["ConsistentFit", "DEFAULT_PRIOR_WEIGHT", "NONNEGATIVE_TERMS",
+           "consistency_margin", "fit", "objective", "parameters_of", "project",
+           "pseudo_inertias"]

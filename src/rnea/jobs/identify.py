@@ -29,8 +29,8 @@ norm (D, the column norms of Y) before any rank decision. Then:
 - ``method="consistent"`` (the default): the same least squares, with every link's
   pseudo-inertia positive semi-definite and the armature and friction coefficients >= 0,
   plus ``prior_weight`` times the distance to the prior in the same metric
-  (:mod:`rnea.jobs.consistent`: log-Cholesky parameters, trust-region least squares on the
-  small problem R, whatever the row count). Where the plain fit is consistent the two
+  (:mod:`rnea.jobs.consistent`: a small semidefinite program on R, whatever the row
+  count, solved by a barrier method). Where the plain fit is consistent the two
   agree (to the prior term's pull, about ``prior_weight`` over the direction's share of
   the torques).
 
@@ -637,8 +637,8 @@ def _term_text(names, n):
 def _method_text(d):
     if d["method"] == "ols":
         return "plain least squares, nearest the prior (--method ols)"
-    return (f"physically consistent least squares (log-Cholesky), prior weight "
-            f"{d['prior_weight']:g}")
+    return (f"physically consistent least squares (every pseudo-inertia positive "
+            f"semi-definite), prior weight {d['prior_weight']:g}")
 
 
 def report_sections(d: dict) -> list:
@@ -895,8 +895,6 @@ def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction=Fals
     weight = cons.DEFAULT_PRIOR_WEIGHT if prior_weight is None else float(prior_weight)
     if not (weight >= 0 and np.isfinite(weight)):
         raise RneaError(f"--prior-weight must be a finite number >= 0, got {prior_weight!r}")
-    if method == "consistent":
-        cons._scipy()
     share = None if holdout is None else parse_holdout(holdout)
     only_link = None if only is None or only is False else _only_link(model, only)
     ftip = check_ftip(ftip)
