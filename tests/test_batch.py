@@ -393,7 +393,7 @@ def test_a_batch_takes_units_ranges_names_and_model_edits(tmp_path):
             one = CliRunner().invoke(cli, ["torques", "ur5", str(src / f"log{k}.csv"),
                                            *extra], catch_exceptions=False)
             assert one.exit_code == 0, one.output
-            assert (out / f"log{k}.csv").read_text() == one.output
+            assert (out / f"log{k}.csv").read_text() == one.stdout
 
 
 def test_parts_of_a_cut_file_take_units_and_a_range_is_never_cut(tmp_path):
@@ -424,4 +424,4 @@ def test_parts_of_a_cut_file_take_units_and_a_range_is_never_cut(tmp_path):
                                        *(["--degrees"] if cut else
                                          ["--start", "0.5", "--every", "3"])],
                                  catch_exceptions=False)
-        assert (out / "big.csv").read_text() == one.output
+        assert (out / "big.csv").read_text() == one.stdout

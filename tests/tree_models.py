@@ -173,12 +173,25 @@ def _generated_chain_models():
     return out
 
 
+def _rigid(model):
+    """``model`` without the joint friction its URDF's <dynamics> gave it after the fixture
+    was made (the panda's and the double pendulum's): the fixture is of their rigid bodies
+    and armature."""
+    d = model.to_dict()
+    for link in d["links"]:
+        for key in ("viscous", "coulomb", "coulomb_velocity", "coulomb_pos", "coulomb_neg",
+                    "offset"):
+            link.pop(key, None)
+    return rnea.from_dict(d)
+
+
 def chain_bits_models():
     """(key, Model): the built-in robots and random chains, with and without joint terms
     and with general 6x6 inertias; the random chains' arrays read from CHAIN_MODELS."""
     # The built-ins the fixture has (a robot built in since has no pre-tree output).
     before = {k.split("/")[0] for k in np.load(CHAIN_BITS).files}
-    out = [(name, rnea.load_robot(name)) for name in rnea.builtin_names() if name in before]
+    out = [(name, _rigid(rnea.load_robot(name))) for name in rnea.builtin_names()
+           if name in before]
     saved = np.load(CHAIN_MODELS)
     keys = sorted({k.split(":")[0] for k in saved.files}, key=lambda k: (len(k), k))
     for key in keys:

@@ -1,5 +1,5 @@
 """Bounded reading of robot files (YAML or URDF): the text of a file, at most
-:data:`rnea.model.model.MAX_ROBOT_BYTES` of it, with read errors as one-line
+:data:`rnea.model.files.MAX_ROBOT_BYTES` of it, with read errors as one-line
 :class:`RobotError`.
 """
 
@@ -9,7 +9,9 @@ import os
 import stat
 
 from ..errors import RobotError
-from .model import MAX_ROBOT_BYTES
+
+#: Largest robot file (YAML, URDF or MJCF), bytes.
+MAX_ROBOT_BYTES = 64 * 2**20
 
 #: The text of each pipe read (a robot given as ``<(...)``), by (device, inode): a pipe
 #: can be read once, and the command may load the robot twice (to check it, then for its

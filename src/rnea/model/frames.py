@@ -20,8 +20,6 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..errors import RobotError
-
 #: Keys of one entry of the top-level ``frames`` list.
 FRAME_KEYS = ("name", "parent", "M")
 
@@ -33,60 +31,6 @@ class Frame(NamedTuple):
     name: str
     parent: int
     M: np.ndarray
-
-
-def checked_frames(frames, n: int, link_names, base_name: str, source) -> tuple:
-    """``frames`` (Frame or (name, parent, M) items) as a tuple of :class:`Frame`, each M
-    a read-only float array; bad parents, poses or names are one-line errors."""
-    from .model import check_se3
-
-    out, seen = [], set(link_names) | {base_name, "base"}
-    for k, item in enumerate(frames or ()):
-        name, parent, M = item
-        where = f"frames[{k}]"
-        name = str(name)
-        if name in seen:
-            what = "a link's or the base's" if name not in {f.name for f in out} else "another"
-            raise RobotError(f"frame name '{name}' is already {what} name", source, where)
-        seen.add(name)
-        if isinstance(parent, bool) or int(parent) != parent or not -1 <= parent < n:
-            raise RobotError(f"parent must be a link index -1..{n - 1}, got {parent!r}",
-                             source, where)
-        M = np.array(M, dtype=np.float64)
-        if M.shape != (4, 4) or not np.isfinite(M).all():
-            raise RobotError("M must be a finite 4x4 pose", source, f"{where}.M")
-        check_se3(M, source, f"{where}.M")
-        M.setflags(write=False)
-        out.append(Frame(name, int(parent), M))
-    return tuple(out)
-
-
-def parse_frames(raw, names, base_name: str, num, source) -> tuple:
-    """The YAML ``frames`` list as (name, parent index, M) triples (checked further by
-    :func:`checked_frames`)."""
-    from .model import _check_keys, _name
-
-    if raw is None:
-        return ()
-    if not isinstance(raw, list):
-        raise RobotError("expected a list of {name, parent, M}", source, "frames")
-    index = {name: i for i, name in enumerate(names)}
-    out = []
-    for k, entry in enumerate(raw):
-        where = f"frames[{k}]"
-        if not isinstance(entry, dict) or "name" not in entry or "M" not in entry:
-            raise RobotError("expected a mapping with name, parent and M", source, where)
-        _check_keys(entry, FRAME_KEYS, where, source)
-        parent = _name(entry.get("parent", "base"), source, f"{where}.parent")
-        if parent in ("base", base_name):
-            p = -1
-        elif parent in index:
-            p = index[parent]
-        else:
-            raise RobotError(f"unknown parent link '{parent}'", source, f"{where}.parent")
-        out.append((_name(entry["name"], source, f"{where}.name"), p,
-                    num.array(entry["M"], (4, 4), f"{where}.M")))
-    return tuple(out)
 
 
 def frames_to_yaml(model) -> list:
@@ -101,5 +45,4 @@ def find_frame(model, name: str) -> Frame | None:
     return next((f for f in model.frames if f.name == name), None)
 
 
-__all__ = ["FRAME_KEYS", "Frame", "checked_frames", "find_frame", "frames_to_yaml",
-           "parse_frames"]
+__all__ = ["FRAME_KEYS", "Frame", "find_frame", "frames_to_yaml"]

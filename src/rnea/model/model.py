@@ -39,7 +39,8 @@ import numpy as np
 
 from ..errors import RobotError
 from . import lie
-from .frames import checked_frames, frames_to_yaml, parse_frames
+from .files import MAX_ROBOT_BYTES, xml_root
+from .frames import FRAME_KEYS, Frame, frames_to_yaml
 
 
 class KernelConstants(NamedTuple):
@@ -86,8 +87,6 @@ DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
 DEFAULT_COULOMB_VELOCITY = 0.01
 
 # Bounds on a robot file, so that any input is refused or loaded in bounded time and memory.
-#: Largest robot file (YAML or URDF), bytes.
-MAX_ROBOT_BYTES = 64 * 2**20
 #: Most links (joints) in one robot.
 MAX_LINKS = 10_000
 #: Deepest nesting of YAML collections (a robot needs 4: links, a link, M, a row of M).
@@ -935,8 +934,6 @@ def load_yaml_data(text: str, source: str | None = None):
 
     if len(text) > MAX_ROBOT_BYTES:
         raise RobotError(f"the robot file is larger than {MAX_ROBOT_BYTES // 2**20} MiB", source)
-    from .files import xml_root
-
     root = xml_root(text)
     if root is not None:  # sniffed by its root element, whatever the file's name
         kind = {"robot": "a URDF, read from a file named *.urdf",
@@ -975,3 +972,54 @@ def parse_yaml(text: str, source: str | None = None) -> Model:
     """Parse YAML text into a :class:`Model` (PyYAML's safe loader; duplicate keys, aliases
     and the sizes beyond the bounds above refused)."""
     return from_dict(load_yaml_data(text, source), source)
+
+
+# Named frames (rnea.model.frames): read and checked here, beside the links' checks.
+def checked_frames(frames, n: int, link_names, base_name: str, source) -> tuple:
+    """``frames`` (Frame or (name, parent, M) items) as a tuple of :class:`Frame`, each M
+    a read-only float array; bad parents, poses or names are one-line errors."""
+    out, seen = [], set(link_names) | {base_name, "base"}
+    for k, item in enumerate(frames or ()):
+        name, parent, M = item
+        where = f"frames[{k}]"
+        name = str(name)
+        if name in seen:
+            what = "a link's or the base's" if name not in {f.name for f in out} else "another"
+            raise RobotError(f"frame name '{name}' is already {what} name", source, where)
+        seen.add(name)
+        if isinstance(parent, bool) or int(parent) != parent or not -1 <= parent < n:
+            raise RobotError(f"parent must be a link index -1..{n - 1}, got {parent!r}",
+                             source, where)
+        M = np.array(M, dtype=np.float64)
+        if M.shape != (4, 4) or not np.isfinite(M).all():
+            raise RobotError("M must be a finite 4x4 pose", source, f"{where}.M")
+        check_se3(M, source, f"{where}.M")
+        M.setflags(write=False)
+        out.append(Frame(name, int(parent), M))
+    return tuple(out)
+
+
+def parse_frames(raw, names, base_name: str, num, source) -> tuple:
+    """The YAML ``frames`` list as (name, parent index, M) triples (checked further by
+    :func:`checked_frames`)."""
+    if raw is None:
+        return ()
+    if not isinstance(raw, list):
+        raise RobotError("expected a list of {name, parent, M}", source, "frames")
+    index = {name: i for i, name in enumerate(names)}
+    out = []
+    for k, entry in enumerate(raw):
+        where = f"frames[{k}]"
+        if not isinstance(entry, dict) or "name" not in entry or "M" not in entry:
+            raise RobotError("expected a mapping with name, parent and M", source, where)
+        _check_keys(entry, FRAME_KEYS, where, source)
+        parent = _name(entry.get("parent", "base"), source, f"{where}.parent")
+        if parent in ("base", base_name):
+            p = -1
+        elif parent in index:
+            p = index[parent]
+        else:
+            raise RobotError(f"unknown parent link '{parent}'", source, f"{where}.parent")
+        out.append((_name(entry["name"], source, f"{where}.name"), p,
+                    num.array(entry["M"], (4, 4), f"{where}.M")))
+    return tuple(out)
