@@ -363,6 +363,7 @@ def _reduced(R: np.ndarray, free: np.ndarray, pi_fixed: np.ndarray) -> np.ndarra
 
 def _fill_scales(s, total, D):
     s = np.array(s, dtype=np.float64)
+    D = np.where(D > 0, D, D.max() if D.size and D.max() > 0 else 1.0)
     data_scale = np.sqrt(total) / D
     s[~(s > 0)] = data_scale[~(s > 0)]
     return s
