@@ -307,7 +307,7 @@ TOLERANCE = 1e-10
 SERVES = ("--symbolic serves up to about 7 joints with axes along their frames' axes (as "
           "from DH parameters or most URDFs) and 4 in general (see docs/debugging.md)")
 #: Coefficients of at most this many terms are simplified with sympy (exact form only).
-SIMPLIFY_TERMS = 24
+SIMPLIFY_TERMS = 8
 
 _BITS = 16  # bits per exponent in a packed monomial
 _FIELDS = 5  # per joint j: sin(k_j q_j), cos(k_j q_j), q_j, qd_j, qdd_j
