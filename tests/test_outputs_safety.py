@@ -153,6 +153,21 @@ def test_a_fifo_at_an_output_path_is_written_in_place(workdir, args, ext):
     assert temporaries(workdir) == []
 
 
+@pytest.mark.parametrize("ext", ["png", "pdf"])
+def test_a_figure_is_written_in_place_into_a_fifo(workdir, ext):
+    # matplotlib's PNG and PDF writers seek in the file they write: a FIFO cannot
+    setup_inputs()
+    fifo = f"figure.{ext}"
+    os.mkfifo(fifo)
+    finish = drain(fifo)
+    ok(["plot", "tau.csv", "-o", fifo])
+    data = finish()
+    assert stat.S_ISFIFO(os.stat(fifo).st_mode), "the FIFO was replaced by a file"
+    assert data.startswith(b"\x89PNG" if ext == "png" else b"%PDF")
+    assert data.rstrip().endswith(b"IEND\xaeB`\x82" if ext == "png" else b"%%EOF")
+    assert temporaries(workdir) == []
+
+
 # ---------------------------------------------------------------------------------------
 # No output is an input
 

@@ -257,13 +257,20 @@ def _check_dest(dest):
 
 
 def save(fig, dest):
-    """Write the figure atomically (a temporary file beside ``dest``, renamed on success)."""
+    """Write the figure atomically (a temporary file beside ``dest``, renamed on success).
+
+    The figure is rendered in memory first: the PNG and PDF writers seek in their file,
+    which a FIFO at ``dest`` (written in place) cannot do."""
+    import io
+
     from ..io.outputs import atomic_path
 
     _check_dest(dest)
     ext = str(dest).rsplit(".", 1)[-1].lower()
-    with atomic_path(dest, suffix=f".{ext}") as tmp:
-        fig.savefig(tmp, format=ext)
+    buf = io.BytesIO()
+    fig.savefig(buf, format=ext)
+    with atomic_path(dest, suffix=f".{ext}") as tmp, open(tmp, "wb") as f:
+        f.write(buf.getvalue())
 
 
 __all__ = ["plot_table", "select_columns", "Column", "save", "display_name"]
