@@ -175,3 +175,18 @@ def test_the_skip_list_is_used():
     named = {a for _, _, body in BLOCKS for _, line in body for args in _commands(line)
              for a in _inputs(args)}
     assert set(USER_FILES) <= named, set(USER_FILES) - named
+
+
+def test_the_reader_of_docs_lines():
+    """The documented exit status is read from the comment; an unknown input fails."""
+    line = "rnea stats tau.csv --robot ur5 --trajectory traj.csv --check-limits   # sizing, exit 3"
+    assert _expected_status(line) == 3 and _expected_status("rnea robots  # list") == 0
+    assert _commands("pip install . && rnea robots") == [["rnea", "robots"]]
+    assert _commands("cat traj.csv | rnea torques my_arm.yaml -") == [["|"]]
+    args = shlex.split("rnea torques ur5 in.csv -o out.csv --dump-dir d/ --load lf=foot")
+    assert _inputs(args) == ["in.csv"] and _made(args) == {"out.csv", "d"}
+    with pytest.raises(AssertionError, match="neither shipped"):
+        _skip_reason(["rnea", "torques", "ur5", "nowhere.csv"], set(), ROOT)
+    assert _skip_reason(["rnea", "torques", "ur5", "log.csv"], set(), ROOT).startswith("log")
+    assert _skip_reason(["rnea", "torques", "ur5", "examples/ur5_trajectory.csv"], set(),
+                        ROOT) is None
