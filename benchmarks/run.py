@@ -15,7 +15,7 @@ Pinocchio (pip package ``pin``), Modern Robotics (``modern_robotics``), polars, 
 The parts (``--only``): kernel, algorithms (M by the CRBA, forward dynamics by the ABA and
 a 10 s simulation, vs inverse dynamics and Pinocchio), trees (a 32-joint humanoid URDF),
 install (with --fresh-venv), first-use, e2e, formats, dumps, memory, startup, progress,
-regressor.
+regressor, identify (a consistent identification of a 7-joint arm's log).
 Modules: common (timing, launching, the Report), data (input files), references
 (Pinocchio, Modern Robotics, the I/O floor), kernel, algorithms, trees, end_to_end,
 first_use.
@@ -35,11 +35,11 @@ if __package__ in (None, ""):
     __package__ = "benchmarks"
 
 import rnea
-from benchmarks import algorithms, end_to_end, first_use, kernel, regressor, trees
+from benchmarks import algorithms, end_to_end, first_use, identify, kernel, regressor, trees
 from benchmarks.common import ROOT, CommandFailed, Report, have
 
 PARTS = ["kernel", "algorithms", "trees", "install", "first-use", "e2e", "formats", "dumps",
-         "memory", "startup", "progress", "regressor", "derivatives"]
+         "memory", "startup", "progress", "regressor", "derivatives", "identify"]
 
 
 def cpu_name():
@@ -106,6 +106,7 @@ def main(argv=None):
         ("progress", lambda: end_to_end.bench_progress(rep, model, a.data,
                                                        max(a.big_rows, 1_000_000))),
         ("regressor", lambda: regressor.bench_regressor(rep, model, a.rows // 10)),
+        ("identify", lambda: identify.bench_identify(rep, a.data, a.rows)),
     ]
     for name, step in steps:
         if name not in only:

@@ -196,7 +196,7 @@ def test_a_random_tree_streamed_in_small_chunks(tmp_path, monkeypatch):
     from rnea.io import reader
 
     monkeypatch.setattr(reader, "CHUNK_BYTES", 20_000)   # a few dozen rows per chunk
-    monkeypatch.setattr(ident, "BLOCK_ROWS", 7)
+    monkeypatch.setattr(ident, "FIT_BLOCK_ROWS", 7)
     pieces = ident.identify(prior, path, str(tmp_path / "b.yaml"), report=str(tmp_path / "r"))
     # The consistent fit puts link 2 on the boundary of the physical bodies, in a direction
     # only the prior term sees: the solver's stop leaves it to about 1e-4 there, the fitted
@@ -207,7 +207,7 @@ def test_a_random_tree_streamed_in_small_chunks(tmp_path, monkeypatch):
     assert pieces.rank == whole.rank and pieces.rows == whole.rows == 3001
     a, b = (ident.identify(prior, path, str(tmp_path / "c.yaml"), report=str(tmp_path / "r"),
                            method="ols") for _ in range(2))
-    monkeypatch.setattr(ident, "BLOCK_ROWS", 1024)
+    monkeypatch.setattr(ident, "FIT_BLOCK_ROWS", 4096)
     monkeypatch.setattr(reader, "CHUNK_BYTES", 1 << 24)
     c = ident.identify(prior, path, str(tmp_path / "c.yaml"), report=str(tmp_path / "r"),
                        method="ols")

@@ -66,6 +66,9 @@ from .table import (
 
 #: Rows of the regressor computed at once (memory: rows x n x 13 n float64).
 BLOCK_ROWS = 1024
+#: Rows folded into the identification's factors at once (larger blocks: fewer, faster QRs;
+#: memory rows x n x 13 n float64, 21 MB for 7 joints).
+FIT_BLOCK_ROWS = 4096
 #: Default relative singular-value threshold below which a direction is not identifiable.
 DEFAULT_RCOND = 1e-6
 
@@ -829,7 +832,9 @@ class _Reader:
             self.sources.append(table.source)
             for rows in _with_derivatives(table, self.derive, said):
                 f = ftip_for(rows, self.ftip)
-                for s in _blocks(rows["q"].shape[0]):
+                N = rows["q"].shape[0]
+                for s in (slice(a, min(a + FIT_BLOCK_ROWS, N))
+                          for a in range(0, N, FIT_BLOCK_ROWS)):
                     q, qd, qdd = rows["q"][s], rows["qd"][s], rows["qdd"][s]
                     Y = reg.regressor(model, q, qd, qdd, friction=self.friction,
                                       threads=self.threads)
