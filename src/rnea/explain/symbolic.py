@@ -27,6 +27,7 @@ sympy is an optional extra (``pip install 'rnea[symbolic]'``), imported on first
 from __future__ import annotations
 
 import importlib.util
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -670,12 +671,17 @@ def _grouped(ring: _Ring, convert: _Convert, p, tolerance: float, simplify: bool
     sp = ring.sp
     if not isinstance(p, Poly):
         return sp.sympify(p)
-    floor = 0.0
+    floor, digits = 0.0, None
     if not ring.exact and tolerance > 0 and p.terms:
-        floor = tolerance * max(abs(c) for c in p.terms.values())
+        largest = max(abs(c) for c in p.terms.values())
+        floor = tolerance * largest
+        # Rounded to 1e-13 of the largest: the sums' rounding, 0.0014469000000000287 where
+        # the robot says 0.0014469, is below that and would only lengthen the text.
+        digits = 13 - math.floor(math.log10(largest)) if largest > 0 else None
     groups = {}
     for m, c in p.terms.items():
         if ring.exact or abs(c) >= floor:
+            c = round(c, digits) if digits is not None else c
             groups.setdefault(m & ring.dynamic, {})[m - (m & ring.dynamic)] = c
     out = []
     for d in sorted(groups):
@@ -776,7 +782,7 @@ def format_torques(r: SymbolicResult, taus, latex: bool = False) -> str:
         head.append(f"  parameters (kept as symbols; values in the YAML): {visible(shown)}")
     if not r.exact:
         head.append(f"  numbers: the model's floats; terms below {TOLERANCE:g} of the "
-                    "torque's largest dropped")
+                    "torque's largest dropped, the others rounded to 1e-13 of it")
     g = list(sm.gravity) if r.exact else [float(x) for x in sm.numeric.gravity]
     head.append(f"  gravity in {{0}}: {g}; F_tip as given (default 0)")
     body = [f"tau{i} = {_text(sp, t)}" for i, t in enumerate(taus, start=1)]
