@@ -184,6 +184,21 @@ def test_an_output_inside_an_input_bag_directory_is_refused(fails):
     fails(["import-bag", bag, "--robot", "ur5", "-o", str(mcap)], mcap.name)
 
 
+def test_a_bag_directory_is_an_input_through_its_own_file_and_hard_links(fails):
+    pytest.importorskip("rosbags")
+    from test_bags import messages, truth, write_bag
+
+    bag = str(write_bag("run_mcap", messages(*truth(), messy=False), "mcap"))
+    mcap = next(Path(bag).glob("*.mcap"))
+    # BAG as the bag's .mcap file alone: its metadata.yaml is still part of the bag
+    fails(["import-bag", str(mcap), "--robot", "ur5", "-o", f"{bag}/metadata.yaml"],
+          "metadata.yaml", "bag directory")
+    os.link(f"{bag}/metadata.yaml", "meta-link.yaml")
+    os.link(mcap, "mcap-link.mcap")
+    for out in ("meta-link.yaml", "mcap-link.mcap"):
+        fails(["import-bag", bag, "--robot", "ur5", "-o", out], out, "same as the input")
+
+
 def test_a_job_cannot_write_over_its_own_job_file(fails):
     measured()
     Path("j.yaml").write_text("command: torques\nrobot: planar-2r\ninput: log.csv\n"

@@ -443,12 +443,29 @@ class Inputs:
         for f in input_files(p):
             if os.path.isdir(f):
                 if is_bag(f):
-                    self.bag_dirs.append(f)
+                    self._add_bag(f)
                 continue
             self.files.setdefault(file_identity(f), (f, None if f == str(p) else str(p)))
+            parent = os.path.dirname(os.path.abspath(f))
+            if is_bag(f) and os.path.isfile(os.path.join(parent, "metadata.yaml")):
+                self._add_bag(parent)  # one file of a ROS 2 bag directory, given alone
+
+    def _add_bag(self, d):
+        """The ROS 2 bag directory ``d``: no output inside it, and each of its files an
+        input as a file (a hard link to one elsewhere is that file)."""
+        self.bag_dirs.append(d)
+        with contextlib.suppress(OSError):
+            for entry in os.scandir(d):
+                if entry.is_file():
+                    self.files.setdefault(file_identity(entry.path), (entry.path, None))
 
     def check(self, out, key=None):
         """Refuse the output ``out`` if it is an input (``key``: its file_identity)."""
+        for d in self.bag_dirs:
+            if _inside(str(out), d):
+                raise RneaError(f"output inside the input bag directory {shown(d)} (every "
+                                "file in it is part of the bag); choose another output name",
+                                shown(out))
         key = file_identity(out) if key is None else key
         if key in self.files:
             name, model = self.files[key]
@@ -458,11 +475,6 @@ class Inputs:
             raise RneaError("output path is the same as the input file"
                             + (f" ({what})" if what else "")
                             + "; choose another output name", shown(out))
-        for d in self.bag_dirs:
-            if _inside(str(out), d):
-                raise RneaError(f"output inside the input bag directory {shown(d)} (every "
-                                "file in it is part of the bag); choose another output name",
-                                shown(out))
 
 
 #: Per running command (innermost last): the inputs noted with :func:`note_input`.
