@@ -446,7 +446,7 @@ class Inputs:
                     self._add_bag(f)
                 continue
             self.files.setdefault(file_identity(f), (f, None if f == str(p) else str(p)))
-            parent = os.path.dirname(os.path.abspath(f))
+            parent = os.path.dirname(f) or "."
             if is_bag(f) and os.path.isfile(os.path.join(parent, "metadata.yaml")):
                 self._add_bag(parent)  # one file of a ROS 2 bag directory, given alone
 
