@@ -419,3 +419,17 @@ def test_bidi_controls_in_names_are_escaped(workdir):
     (workdir / "bad\u202e.yaml").write_text(yaml.safe_dump(d, allow_unicode=True))
     line = assert_one_line_error(invoke(["check", "bad\u202e.yaml"]), "bad\\u202e.yaml")
     assert not any(c in line for c in BIDI)
+
+
+def test_bidi_controls_in_warnings_are_escaped(workdir):
+    """The warnings a command prints about a robot name its file (here with a U+202E in
+    the path) escaped too."""
+    from conftest import invoke
+
+    d = yaml.safe_load(builtin_path("mr-3link").read_text())
+    d["links"][0]["G"][2][2] = 0.05  # breaks the triangle inequality: a warning
+    (workdir / "w\u202e.yaml").write_text(yaml.safe_dump(d))
+    result = invoke(["explain", "w\u202e.yaml", "--q", "0,0,0"])
+    assert result.exit_code == 0, result.output
+    assert "rnea: warning: w\\u202e.yaml" in result.stderr, result.stderr
+    assert not any(c in result.output for c in BIDI)

@@ -13,7 +13,7 @@ import warnings
 
 import click
 
-from rnea.errors import RneaError, Terminated
+from rnea.errors import RneaError, Terminated, visible
 
 
 def fail(message: str, code: int = 1):
@@ -145,8 +145,8 @@ def load_model(spec: str):
     model = load_robot(spec, **urdf_choices())
     if os.path.isfile(str(spec)):
         note_input(spec)  # no output of the command may replace it, nor what it pulls in
-    for w in model.warnings:
-        click.echo(f"rnea: warning: {model.source}: {w}", err=True)
+    for w in model.warnings:  # names and paths escaped, as in errors
+        click.echo(f"rnea: warning: {visible(f'{model.source}: {w}')}", err=True)
     return edit_model(model)
 
 
@@ -487,8 +487,8 @@ def echo_said(source, said):
     from rnea.jobs.differentiate import Note
 
     for w in said:
-        click.echo(f"rnea: {'note' if isinstance(w, Note) else 'warning'}: {source}: {w}",
-                   err=True)
+        click.echo(f"rnea: {'note' if isinstance(w, Note) else 'warning'}: "
+                   f"{visible(f'{source}: {w}')}", err=True)
 
 
 def _looks_like_friction(value) -> bool:
