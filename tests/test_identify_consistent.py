@@ -287,8 +287,8 @@ def test_report_formats(tmp_path):
         res = run("identify", "planar-2r", path, "-o", tmp_path / "id.yaml", "--report",
                   tmp_path / f"r.{suffix}", "--holdout", "0.25")
         assert res.exit_code == 0, res.stderr
-        assert "rnea: note: --holdout 25%: fitted on the first 75 % of each log's rows" \
-            in res.stderr
+        assert f"rnea: note: {path}: --holdout 25%: fitted on the first 75 % of each log's " \
+            "rows (1501 rows), held out the last 25 % (500 rows)" in res.stderr
     html = (tmp_path / "r.html").read_text()
     assert html.startswith("<!DOCTYPE html>") and "http" not in html.split("</style>")[1]
     assert "Physical consistency" in html and "Held-out rows" in html
@@ -349,3 +349,47 @@ def test_tiago_real_log(tmp_path):
     np.testing.assert_allclose(reg.parameters(model, True),
                                [d["parameters"][k] for k in d["parameters"]], rtol=1e-12,
                                atol=1e-12)
+
+
+def test_friction_terms_and_effort_scale(tmp_path):
+    """--friction TERMS identifies those terms (asymmetric Coulomb >= 0, an offset of either
+    sign) and writes them into the robot; --effort-scale turns logged currents into
+    torques first."""
+    d = rnea.load_robot("mr-3link").to_dict()
+    values = [(0.3, 0.8, 0.5, -0.4), (0.2, 0.4, 0.9, 0.25), (0.5, 0.6, 0.3, 0.0)]
+    for link, (v, cp, cn, off) in zip(d["links"], values):
+        link.update(viscous=v, coulomb_pos=cp, coulomb_neg=cn, offset=off,
+                    coulomb_velocity=0.05)
+    truth = rnea.from_dict(d)
+    path, tau, *_ = measured_log(tmp_path / "log.csv", truth, rows=8001, seed=3, noise=0.002)
+    data = np.loadtxt(path, delimiter=",", skiprows=1)
+    header = open(path).readline().strip()
+    scale = np.array([2.0, -3.0, 4.0])
+    data[:, -3:] /= scale                      # what the drives log: currents
+    np.savetxt(path, data, delimiter=",", header=header, comments="")
+    prior_d = perturbed(truth, 4, spread=0.1).to_dict()
+    for link in prior_d["links"]:
+        for key in ("viscous", "coulomb_pos", "coulomb_neg", "offset"):
+            link.pop(key, None)
+        link["coulomb_velocity"] = 0.05
+    from rnea.model.yaml_writer import to_yaml
+
+    prior = tmp_path / "prior.yaml"
+    prior.write_text(to_yaml(prior_d))
+    out = tmp_path / "id.yaml"
+    res = run("identify", prior, path, "--friction", "viscous,coulomb_pos,coulomb_neg,offset",
+              "--effort-scale", "2,-3,4", "-o", out)
+    assert res.exit_code == 0, res.stderr
+    model = rnea.load_robot(str(out))
+    for i, (v, cp, cn, off) in enumerate(values):
+        assert model.viscous[i] == pytest.approx(v, rel=0.05, abs=0.02)
+        assert model.coulomb_pos[i] == pytest.approx(cp, rel=0.05, abs=0.02)
+        assert model.coulomb_neg[i] == pytest.approx(cn, rel=0.05, abs=0.02)
+        assert model.offset[i] == pytest.approx(off, abs=0.03)
+    assert model.offset[0] < 0                 # an offset is not held >= 0
+    # Without the scale the same log is far off (the torques are a third of the currents).
+    res = run("identify", prior, path, "--friction", "viscous,coulomb_pos,coulomb_neg,offset",
+              "-o", tmp_path / "raw.yaml", "--report", tmp_path / "raw.json")
+    assert res.exit_code == 0, res.stderr
+    raw = json.loads((tmp_path / "raw.json").read_text())
+    assert any("effort scale" in a for a in raw["advice"])

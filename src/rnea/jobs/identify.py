@@ -788,29 +788,22 @@ def _only_link(model: Model, only) -> int:
 
 class _Reader:
     """Reads logs block by block into accumulators: Y of each block and the torques to fit
-    (measured, less the tip's share and the joint terms not identified)."""
+    (measured, times the effort scale, less the tip's share and the joint terms not
+    identified)."""
 
     def __init__(self, model, tau, friction, ftip, columns, threads, ignore_extra, options,
-                 derive, warnings):
+                 derive, warnings, scale=None):
         self.model, self.tau, self.friction, self.ftip = model, tau, friction, ftip
         self.columns, self.threads, self.ignore_extra = columns, threads, ignore_extra
         self.options, self.derive, self.warnings = options, derive, warnings
+        self.scale = scale
         self.sources = []
 
-    def table(self, source, required=None):
-        n = self.model.n
-        req = required or ((("q",) if self.derive else ("q", "qd", "qdd")) + (self.tau,))
-        try:
-            return InputTable(self.model, source, req, ("ftip",), columns=self.columns,
-                              ignore_extra=self.ignore_extra, options=self.options,
-                              derive_hint=self.derive is None)
-        except TrajectoryError as exc:
-            if f" {self.tau}1" not in exc.message:
-                raise
-            hint = (f"(--tau PREFIX reads measured torques named PREFIX1..PREFIX{n}; "
-                    "--columns maps the others)")
-            raise TrajectoryError(exc.message.replace("(map other names with --columns)",
-                                                      hint), exc.source, exc.where) from None
+    def table(self, source):
+        from .validate import measured_torques
+
+        return measured_torques(self.model, source, self.tau, self.columns, self.ignore_extra,
+                                self.options, self.derive)
 
     def count(self, source) -> int:
         """The rows of ``source`` that :meth:`read` would use (after the range options)."""
@@ -830,6 +823,7 @@ class _Reader:
         said = []
         try:
             self.sources.append(table.source)
+            known = model.has_joint_terms
             for rows in _with_derivatives(table, self.derive, said):
                 f = ftip_for(rows, self.ftip)
                 N = rows["q"].shape[0]
@@ -839,12 +833,14 @@ class _Reader:
                     Y = reg.regressor(model, q, qd, qdd, friction=self.friction,
                                       threads=self.threads)
                     meas = rows[self.tau][s]
+                    if self.scale is not None:
+                        meas = meas * self.scale
                     t = meas.copy()
                     if f is not None:
                         t -= terms.tip_torques(model, q, f if f.ndim == 1 else f[s],
                                                threads=self.threads)
-                    if not self.friction and model.has_joint_terms:
-                        t -= model.armature * qdd + terms.friction_torques(model, qd)
+                    if known:
+                        t -= reg.known_joint_torques(model, qd, qdd, self.friction)
                     if cut is None:
                         into.add(Y, t, meas)
                         continue
@@ -854,7 +850,7 @@ class _Reader:
                     rest.add(Y[k:], t[k:], meas[k:])
         finally:
             table.close()
-        self.warnings += [f"{table.source}: {w}" for w in said]
+        self.warnings += [(table.source, w) for w in said]
 
 
 def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction=False,
@@ -862,7 +858,8 @@ def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction=Fals
              report=None, threads: int | None = None, ignore_extra: bool = False,
              options: TableOptions | None = None, method: str = "consistent",
              prior_weight: float | None = None, only=None, holdout=None, validate=(),
-             derive=None, warnings: list | None = None) -> Identification:
+             derive=None, effort_scale=None,
+             warnings: list | None = None) -> Identification:
     """``rnea identify``: fit the parameters of ``model`` to the measured torques
     ``{tau}1..{tau}n`` of ``source`` (one log or a list of them, each with q, qd, qdd, or q
     and t with ``derive``; ftip columns or ``ftip`` if the robot pushes on its
@@ -881,8 +878,13 @@ def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction=Fals
     the model's (a tool or payload). ``holdout``: a share (0.3 or "30%") of each log's
     rows, its last ones, held out of the fit and reported on; ``validate``: logs only
     reported on. ``derive`` (:class:`rnea.jobs.differentiate.Derivation`): qd and qdd from
-    t and q. ``options`` (:class:`rnea.jobs.table.TableOptions`): the units and the range
-    of rows of the logs. ``warnings``: a list that gets the notes for stderr.
+    t and q. ``effort_scale``: the measured columns are efforts (motor currents), times
+    this per joint are the torques (:func:`rnea.model.transmission.effort_scale`: "robot"
+    for the robot's transmissions, n numbers or NAME=VALUE pairs). ``friction``: False,
+    True or the joint terms to identify (:func:`rnea.kernel.regressor.friction_terms`),
+    the others the model's. ``options`` (:class:`rnea.jobs.table.TableOptions`): the units
+    and the range of rows of the logs. ``warnings``: a list that gets (source, line) pairs
+    for stderr (a :class:`rnea.jobs.differentiate.Note` is a note, else a warning).
     """
     import contextlib
 
@@ -918,8 +920,13 @@ def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction=Fals
     prior = reg.parameters(model, friction)
     p = len(names)
     support = joint_support(model, p)
+    scale = None
+    if effort_scale is not None:
+        from ..model.transmission import effort_scale as scales
+
+        scale = scales(model, effort_scale)
     reader = _Reader(model, tau, friction, ftip, columns, threads, ignore_extra, options,
-                     derive, warnings)
+                     derive, warnings, scale)
     acc = Accumulator(n, p, support)
     held = Accumulator(n, p, support) if share is not None else None
     for s in sources:
@@ -929,9 +936,12 @@ def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction=Fals
             count = reader.count(s)
             reader.read(s, acc, cut=int(round(count * (1.0 - share))), rest=held)
     if held is not None:
-        warnings.append(f"note: --holdout {100 * share:g}%: fitted on the first "
-                        f"{100 - 100 * share:g} % of each log's rows ({acc.rows} rows), held "
-                        f"out the last {100 * share:g} % ({held.rows} rows)")
+        from .differentiate import Note
+
+        warnings.append((", ".join(reader.sources), Note(
+            f"--holdout {100 * share:g}%: fitted on the first {100 - 100 * share:g} % of "
+            f"each log's rows ({acc.rows} rows), held out the last {100 * share:g} % "
+            f"({held.rows} rows)")))
     val = None
     if validate:
         val = Accumulator(n, p, support)
