@@ -212,6 +212,15 @@ def test_a_job_cannot_write_over_its_own_job_file(fails):
     fails(["run", "r.yaml", "--record", "out.csv"], "out.csv")
 
 
+def test_a_record_over_one_of_the_commands_dumps_is_refused(fails):
+    # the dumps are named as the command runs, inside --dump-dir: not in the job's outputs
+    measured()
+    os.mkdir("dd")
+    Path("d.yaml").write_text("command: torques\nrobot: planar-2r\ninput: log.csv\n"
+                              "output: out.csv\ndump_dir: dd\n")
+    fails(["run", "d.yaml", "--record", "dd/twists.csv"], "dd/twists.csv", "two outputs")
+
+
 def test_stdin_redirected_from_the_output_file_is_refused(workdir):
     measured()
     before = Path("log.csv").read_bytes()

@@ -111,9 +111,9 @@ def install(tmp: str, target: str) -> Installed:
         return Installed(target, None, False)
     if _exchange(tmp, target):
         return Installed(target, tmp, True)  # tmp now names the old file
-    aside = tmp + ".old"
+    aside: str | None = tmp + ".old"
     try:
-        os.link(target, aside)
+        os.link(target, tmp + ".old")
     except OSError:  # no hard links here: replaced, but not restorable
         aside = None
     try:
@@ -276,8 +276,30 @@ class OutputSet:
         """Add ``writer`` (a :class:`rnea.io.writer.TableWriter`) to the set; returns it."""
         if writer.dest != "-" and getattr(writer, "memory", None) is None:
             _check_noted(writer.dest)
+            self._check_unique(writer)
         self.writers.append(writer)
         return writer
+
+    def _check_unique(self, writer):
+        """Refuse a second output of the run at ``writer``'s file: this set's and those it
+        will commit with (a command's record under ``rnea run``, say) are one run."""
+        if writer.device:
+            return
+        sets = [self]
+        for s in reversed(_open_sets()):
+            if s is None:
+                break
+            if s is not self:
+                sets.append(s)
+        for s in sets:
+            for w in s.writers:
+                if (w.dest != "-" and getattr(w, "memory", None) is None and not w.device
+                        and w.target == writer.target):
+                    with contextlib.suppress(Exception):
+                        writer.abort()  # its temporary file
+                    also = "" if w.dest == writer.dest else f" (also named {shown(w.dest)})"
+                    raise RneaError(f"two outputs of the run would be this one file{also}; "
+                                    "choose distinct output names", shown(writer.dest))
 
     def path(self, dest, suffix: str = ".part") -> str:
         """The path to write the output ``dest`` to, whole: a new temporary file beside it
