@@ -373,3 +373,18 @@ def test_cli_shows_progress_on_a_terminal(workdir, monkeypatch):
     result = invoke(["explain", "mr-3link", "--symbolic"])
     assert result.exit_code == 0, result.output
     assert seen[-1] == (12, 12) and closed == [len(seen)]
+
+
+def test_a_random_tree_with_full_inertias_matches_the_kernel(workdir):
+    """A kinematic tree (branches, a tip on one of them, arbitrary axes, inertias off the
+    centre of mass frame's axes, prismatic joints): the float closed form is the kernel's."""
+    import yaml
+    from tree_models import random_tree
+
+    for seed in (11, 14):  # three roots; two children of one link; both kinds of joint
+        tree = random_tree(seed, 4)
+        (workdir / "tree.yaml").write_text(yaml.safe_dump(tree.to_dict()))
+        model = rnea.load_robot("tree.yaml")
+        assert not model.is_chain and set(model.kinds) == {"revolute", "prismatic"}
+        r, taus = symbolic.torques("tree.yaml", ftip=[0.1, -0.2, 0.3, 1, -2, 3])
+        _evaluates_to_the_kernel(model, r, taus, seed=seed, ftip=[0.1, -0.2, 0.3, 1, -2, 3])
