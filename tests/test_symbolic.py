@@ -388,3 +388,28 @@ def test_a_random_tree_with_full_inertias_matches_the_kernel(workdir):
         assert not model.is_chain and set(model.kinds) == {"revolute", "prismatic"}
         r, taus = symbolic.torques("tree.yaml", ftip=[0.1, -0.2, 0.3, 1, -2, 3])
         _evaluates_to_the_kernel(model, r, taus, seed=seed, ftip=[0.1, -0.2, 0.3, 1, -2, 3])
+
+
+def test_ur5_urdf_closed_form_matches_pinocchio(workdir):
+    """An independent reference: the closed form printed for the UR5 URDF, read back, is
+    Pinocchio's rnea on the same URDF (plus its damping, which rnea reads as viscous)."""
+    from pathlib import Path
+
+    pin = pytest.importorskip("pinocchio")
+    urdf = Path(__file__).resolve().parent / "data" / "urdf" / "ur5_robot.urdf"
+    result = invoke(["explain", urdf, "--symbolic"])
+    assert result.exit_code == 0, result.output
+    lines = dict(ln.split(" = ", 1) for ln in result.stdout.splitlines()
+                 if ln.startswith("tau"))
+    pm = pin.buildModelFromUrdf(str(urdf))
+    data = pm.createData()
+    model = rnea.load_robot(urdf)
+    assert pm.nv == model.n == len(lines) == 6
+    rng = np.random.default_rng(55)
+    for _ in range(4):
+        q, qd, qdd = rng.uniform(-2, 2, (3, 6))
+        env = {f"{g}{i + 1}": v[i] for g, v in (("q", q), ("qd", qd), ("qdd", qdd))
+               for i in range(6)}
+        want = pin.rnea(pm, data, q, qd, qdd) + model.viscous * qd
+        got = np.array([evaluate_text(lines[f"tau{i}"], env) for i in range(1, 7)])
+        assert np.abs(got - want).max() <= 1e-9 * np.abs(want).max(), (got, want)
