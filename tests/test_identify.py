@@ -214,13 +214,18 @@ def test_a_random_tree_streamed_in_small_chunks(tmp_path, monkeypatch):
     np.testing.assert_allclose(a.parameters, c.parameters, rtol=1e-9, atol=1e-12)
 
 
-def test_friction_identified_with_the_rigid_body(tmp_path):
+def ur5_with_friction():
+    """The UR5 with armature, viscous and Coulomb friction on every joint (seeded)."""
     d = rnea.load_robot("ur5").to_dict()
     rng = np.random.default_rng(6)
     for link in d["links"]:
         link.update(armature=rng.uniform(0.01, 0.2), viscous=rng.uniform(0.1, 1.0),
                     coulomb=rng.uniform(0.2, 2.0), coulomb_velocity=0.05)
-    truth = rnea.from_dict(d)
+    return rnea.from_dict(d)
+
+
+def test_friction_identified_with_the_rigid_body(tmp_path):
+    truth = ur5_with_friction()
     path, *_ = measured_log(tmp_path / "log.csv", truth, rows=8001, seed=2)
     prior_d = perturbed(truth, 3).to_dict()
     for link in prior_d["links"]:

@@ -20,6 +20,7 @@ from test_identify import (  # noqa: E402
     excitation,
     measured_log,
     perturbed,
+    ur5_with_friction,
 )
 
 import rnea  # noqa: E402
@@ -151,12 +152,7 @@ def arm_with_friction(tmp_path_factory):
     """A UR5 with armature, viscous and Coulomb friction, a log at 1 % noise, and a prior
     30 % off with no motor terms."""
     tmp = tmp_path_factory.mktemp("friction")
-    d = rnea.load_robot("ur5").to_dict()
-    rng = np.random.default_rng(6)
-    for link in d["links"]:
-        link.update(armature=rng.uniform(0.01, 0.2), viscous=rng.uniform(0.1, 1.0),
-                    coulomb=rng.uniform(0.2, 2.0), coulomb_velocity=0.05)
-    truth = rnea.from_dict(d)
+    truth = ur5_with_friction()
     path, tau, *_ = measured_log(tmp / "log.csv", truth, rows=30001, seed=2)
     prior_d = perturbed(truth, 3).to_dict()
     for link in prior_d["links"]:
