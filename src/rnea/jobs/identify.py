@@ -999,12 +999,16 @@ def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction=Fals
     failure = None
     written: list[str] = []
     text = None
-    try:
-        d = identified_description(model, result.parameters, friction, written, names)
-        text = to_yaml(d)
-        parse_yaml(text, dest if dest != "-" else "<stdout>")  # what we write must load as is
-    except RneaError as exc:
-        failure = exc.message
+    if not np.isfinite(result.parameters).all():
+        failure = ("the fit gave non-finite parameters (the log's torques or rates are "
+                   "too large or degenerate)")
+    else:
+        try:
+            d = identified_description(model, result.parameters, friction, written, names)
+            text = to_yaml(d)
+            parse_yaml(text, dest if dest != "-" else "<stdout>")  # it must load as is
+        except RneaError as exc:
+            failure = exc.message
     data = report_data(model, result, reader.sources, friction, tau, weight, failure,
                        written, fit_info)
     result.report = data
