@@ -100,3 +100,15 @@ def test_a_wheel_turning_many_times_is_no_sign_of_degrees(workdir):
     write_csv("deg.csv", t, *(np.degrees(x) for x in (q, qd, qdd)))
     result = invoke(["torques", "mr-3link", "deg.csv", "--ignore-extra", "-o", "tau.csv"])
     assert result.exit_code == 0 and "--degrees" in result.stderr
+
+
+def test_a_file_name_with_bidi_controls_is_escaped_in_the_warning(workdir):
+    """A warning names the table as errors do: a right-to-left override in the file's name
+    is shown as an escape, never sent to the terminal."""
+    import shutil
+
+    tables(workdir)
+    shutil.copy("deg.csv", "de\u202eg.csv")
+    r = invoke(["torques", "ur5", "de\u202eg.csv"])
+    assert r.exit_code == 0, r.stderr
+    assert "\u202e" not in r.stderr and "de\\u202eg.csv" in r.stderr

@@ -43,6 +43,7 @@ def import_bag(bag, topic, robot, output, merge_tolerance, absolute_time, precis
     stamps, gaps, rows left incomplete and joints the robot has not are each reported in
     one line on stderr.
     """
+    from rnea.errors import visible
     from rnea.io.bags import read_bag, write_table
     from rnea.io.outputs import check_distinct_paths
 
@@ -51,5 +52,5 @@ def import_bag(bag, topic, robot, output, merge_tolerance, absolute_time, precis
     table = read_bag(bag, model.joint_names, topic=topic, merge_tolerance=merge_tolerance,
                      allow_nonfinite=allow_nan, absolute=absolute_time)
     for line in table.notes:
-        click.echo(f"rnea: warning: {bag}: {line}", err=True)
+        click.echo(visible(f"rnea: warning: {bag}: {line}"), err=True)
     write_table(table, output, precision)

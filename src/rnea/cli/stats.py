@@ -59,6 +59,7 @@ def stats(table, robot, trajectory, output, intervals, check_limits, allow_nan, 
     A log of measured efforts (motor currents): --effort-scale robot (the robot's
     transmissions) or the scales, and the figures are of the joint torques.
     """
+    from rnea.errors import visible
     from rnea.io.outputs import check_distinct_paths
     from rnea.jobs import stats as job
 
@@ -81,8 +82,8 @@ def stats(table, robot, trajectory, output, intervals, check_limits, allow_nan, 
                 "--trajectory")
              + ")")
     if result.skipped:
-        click.echo(f"rnea: warning: {table}: {result.skipped} non-finite value(s) left out of "
-                   "the figures (--allow-nan)", err=True)
+        click.echo(visible(f"rnea: warning: {table}: {result.skipped} non-finite value(s) left "
+                           "out of the figures (--allow-nan)"), err=True)
     files = [] if output == "-" else [(output, result.columns)]
     if intervals is not None:
         files.append((intervals, job.intervals_columns(result.intervals)))

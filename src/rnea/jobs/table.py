@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import RneaError, TrajectoryError
+from ..errors import RneaError, TrajectoryError, visible
 from ..io.columns import ColumnMap
 from ..io.outputs import check_distinct_paths
 from ..io.reader import TableReader
@@ -300,7 +300,7 @@ class InputTable:
         else:
             import sys
 
-            print(f"rnea: warning: {self.source}: {text}", file=sys.stderr, flush=True)
+            print(visible(f"rnea: warning: {self.source}: {text}"), file=sys.stderr, flush=True)
 
     def close(self):
         self.reader.close()
