@@ -345,6 +345,16 @@ def test_a_bad_record_destination_leaves_every_output_unwritten(fails):
     assert not Path("out.csv").exists()
 
 
+def test_a_batch_jobs_record_in_a_directory_nobody_makes_writes_nothing(fails):
+    # a batch commits each file as it is done: the record is checked before it runs
+    measured()
+    Path("b.yaml").write_text("command: torques\nrobot: planar-2r\ninputs: [log.csv]\n"
+                              "out_dir: made\n")
+    fails(["run", "b.yaml", "--record", "made/sub/r.yaml"], "made/sub/r.yaml",
+          "does not exist")
+    assert not os.path.exists("made")
+
+
 def test_a_record_that_cannot_be_put_in_place_takes_back_the_outputs(workdir, monkeypatch):
     setup_inputs()
     Path("out.csv").write_text("old\n")

@@ -87,6 +87,8 @@ def run(ctx, job, record, dry_run, debug):
         click.echo(shlex.join(["rnea", spec.command] + plan.argv))
         click.echo(jobfile.resolved_text(spec, plan, dest or "job.yaml", __version__), nl=False)
         return
+    if dest is not None:
+        _check_record_directory(dest, plan)
     # The record describes the inputs as the run read them.
     text = jobfile.resolved_text(spec, plan, dest, __version__) if dest else None
     try:
@@ -120,6 +122,23 @@ def run(ctx, job, record, dry_run, debug):
                    "written (--record FILE writes one)", err=True)
     if code:
         ctx.exit(code)
+
+
+def _check_record_directory(dest, plan):
+    """The record's directory exists, or is the --out-dir the command makes: a batch
+    commits each file as it is done, so a record that cannot go in place must be refused
+    before the command runs."""
+    import os
+
+    from rnea.errors import RneaError
+    from rnea.io.reader import shown
+
+    directory = os.path.dirname(os.path.abspath(dest))
+    made = plan.values.get("out_dir")
+    if os.path.isdir(directory) or (isinstance(made, str)
+                                     and os.path.abspath(made) == directory):
+        return
+    raise RneaError(f"output directory does not exist: {shown(directory)}", dest)
 
 
 def _same(a, b) -> bool:
