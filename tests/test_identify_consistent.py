@@ -233,6 +233,14 @@ def test_payload_only(tmp_path):
     assert res.exit_code == 0, res.stderr
     np.testing.assert_array_equal(reg.parameters(rnea.load_robot(str(tmp_path / "b.yaml"))),
                                   got)
+    # A first guess of the tool (--payload) as the prior: the same identifiable values.
+    res = run("identify", "ur5", path, "--payload", "1.0:0,0,0.05", "--only", "-o",
+              tmp_path / "g.yaml")
+    assert res.exit_code == 0, res.stderr
+    guessed = reg.parameters(rnea.load_robot(str(tmp_path / "g.yaml")))
+    np.testing.assert_array_equal(guessed[:50], reg.parameters(base)[:50])
+    k = list(rep["parameters"]).index("6_m")
+    assert guessed[k] == pytest.approx(pt[k], rel=0.02)
     res = run("identify", "ur5", path, "--only", "gripper", "-o", tmp_path / "c.yaml")
     assert res.exit_code == 1 and "--only: no link 'gripper'" in res.stderr
     assert not (tmp_path / "c.yaml").exists()

@@ -33,15 +33,17 @@ from .options import (
 @click.option("--method", type=click.Choice(["consistent", "ols"]), default="consistent",
               show_default=True,
               help="consistent: every link a physical body (pseudo-inertia positive "
-                   "semi-definite), armature and friction >= 0; "
-                   "ols: plain least squares, which fails if a link comes out inconsistent.")
+                   "semi-definite), armature and friction >= 0; ols: plain least squares "
+                   "(the report says which links are not physical; it fails where a link's "
+                   "spatial inertia is not even positive semi-definite).")
 @click.option("--prior-weight", type=float, default=None, metavar="W",
               help="consistent: the price of moving every parameter by its typical size, as "
                    "a share of the measured torques' sum of squares (default 1e-10); larger "
                    "keeps the fit nearer ROBOT.")
 @click.option("--only", default=None, is_flag=False, flag_value="*", metavar="[LINK]",
               help="Identify only LINK's ten inertial parameters (a name or 1-based number; "
-                   "bare --only: the last link), the rest held at ROBOT's: a tool or payload.")
+                   "bare --only: the last link), the rest held at ROBOT's: a tool or payload "
+                   "(--payload MASS:X,Y,Z adds a first guess of it to the tip link).")
 @click.option("--holdout", default=None, metavar="SHARE",
               help="Hold the last SHARE (30% or 0.3) of each log's rows out of the fit and "
                    "report the identified and the prior robot's figures on them.")
