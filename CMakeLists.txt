@@ -14,7 +14,7 @@ find_package(nanobind CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 
 # NOMINSIZE: nanobind would build with -Os otherwise.
-nanobind_add_module(_core NOMINSIZE NB_STATIC
+nanobind_add_module(_core NOMINSIZE NB_STATIC NB_SUPPRESS_WARNINGS
   src/rnea/kernel/_core/module.cpp
   src/rnea/kernel/_core/drivers.cpp
   src/rnea/kernel/_core/csv.cpp
@@ -29,6 +29,15 @@ if(MSVC)
 else()
   target_compile_options(_core PRIVATE -O3 -ffp-contract=off -fno-fast-math
                          -fno-math-errno -fno-trapping-math)
+endif()
+
+# Warnings as errors for the core's own sources, for CI (.ci/run): off by default so that a
+# user's build never fails on a newer compiler's new warning. nanobind's headers come in as
+# SYSTEM includes (NB_SUPPRESS_WARNINGS above) and so do the vendored third_party ones.
+option(RNEA_WERROR "Compile the core's own sources with -Wall -Wextra -Werror" OFF)
+target_include_directories(_core SYSTEM PRIVATE src/rnea/kernel/_core/third_party)
+if(RNEA_WERROR AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(_core PRIVATE -Wall -Wextra -Werror)
 endif()
 
 install(TARGETS _core LIBRARY DESTINATION rnea/kernel)

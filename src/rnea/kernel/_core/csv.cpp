@@ -23,8 +23,8 @@
 #include <thread>
 #include <vector>
 
-#include "third_party/dragonbox/dragonbox.h"
-#include "third_party/fast_float/fast_float.h"
+#include <dragonbox/dragonbox.h>
+#include <fast_float/fast_float.h>
 
 namespace {
 

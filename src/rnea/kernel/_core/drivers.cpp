@@ -136,12 +136,15 @@ struct Scratch {
 
 // qdd = (M + diag(armature))^-1 (tau - ID(q, qd, 0, ftip, fext) - friction(qd)) by the ABA
 // on one lane; false (qdd untouched) where it fails. A floating base: tau and qdd
-// (n + 6,), the base first; pose and twist of the row, gravity g.
+// (n + 6,), the base first; pose and twist of the row, gravity g. A fixed base reads none
+// of the three: their defaults point at zeros, not at nothing, as GCC's -Warray-bounds
+// cannot tell that the base's branch is not taken.
+constexpr double NO_BASE[7] = {0, 0, 0, 0, 0, 0, 0};
 RNEA_INLINE bool forward_row(const Chain& m, const JointTerms& jt, const double* q,
                              const double* qd, const double* tau, const double* vdot0,
                              const double* ftip, const double* fext, double* qdd, Scratch& S,
-                             const double* pose = nullptr, const double* twist = nullptr,
-                             const double* g = nullptr) {
+                             const double* pose = NO_BASE, const double* twist = NO_BASE,
+                             const double* g = NO_BASE) {
     set_lane(m, S.A, 0, q, qd, tau, vdot0, ftip, fext, pose, twist, g);
     aba_lanes(m, jt, S.A, 1, fext != nullptr);
     return get_lane(m, S.A, 0, qdd);
