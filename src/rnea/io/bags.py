@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -170,7 +171,7 @@ def _read_messages(reader, conns, index, source, topic, allow_nonfinite, tick) -
     done = []      # finished blocks: tuples of arrays
     block = None
     r = _BLOCK
-    unknown = {}
+    unknown: dict[str, int] = {}
 
     def new_block():
         return (np.zeros(_BLOCK, np.int64), np.zeros(_BLOCK, np.int64),
@@ -187,7 +188,7 @@ def _read_messages(reader, conns, index, source, topic, allow_nonfinite, tick) -
         except Exception as exc:
             raise TrajectoryError(f"cannot decode the message ({exc})", source, where) from None
         names = list(m.name)
-        fields = {}
+        fields: dict[str, Any] = {}  # (k,) arrays, None where the message's field is empty
         for fname in ("position", "velocity", "effort"):
             a = np.asarray(getattr(m, fname), dtype=np.float64)
             if a.size and a.size != len(names):
@@ -216,6 +217,7 @@ def _read_messages(reader, conns, index, source, topic, allow_nonfinite, tick) -
             if block is not None:
                 done.append(block)
             block, r = new_block(), 0
+        assert block is not None  # made when r reached _BLOCK, as it starts
         stamp, recv, mask, P, V, E, hv, he = block
         stamp[r] = int(m.header.stamp.sec) * 1_000_000_000 + int(m.header.stamp.nanosec)
         recv[r] = int(t_ns)
@@ -235,7 +237,8 @@ def _read_messages(reader, conns, index, source, topic, allow_nonfinite, tick) -
     if not done:
         done = [tuple(x[:0] for x in new_block())]
     parts = [np.concatenate([b[i] for b in done]) for i in range(8)]
-    return _Messages(*parts, unknown)
+    stamp, received, mask, pos, vel, eff, has_vel, has_eff = parts
+    return _Messages(stamp, received, mask, pos, vel, eff, has_vel, has_eff, unknown)
 
 
 def _at(t_ns: int, t0: int, absolute: bool) -> str:
@@ -279,18 +282,22 @@ def _table(msgs: _Messages, joints, source, topic, tol_s, absolute) -> BagTable:
     # ns; a tolerance past int64's (inf, 1e300 s) merges every message, as the largest.
     tol = int(round(min(tol_s * 1e9, float(2**62))))
     # Merge into rows: one pass in time order.
-    row_t, Q, V, E = [], [], [], []
+    row_t: list[int] = []
+    Q: list[np.ndarray] = []
+    V: list[np.ndarray] = []
+    E: list[np.ndarray] = []
     filled = np.zeros(n, dtype=bool)
     q = np.full(n, np.nan)
     v = np.full(n, np.nan)
     e = np.full(n, np.nan)
     hv = np.zeros(n, dtype=bool)
     he = np.zeros(n, dtype=bool)
-    rows_first = []  # each row's first message (0-based, in the bag)
+    rows_first: list[int] = []  # each row's first message (0-based, in the bag)
     incomplete, first_incomplete = 0, None
-    dup, first_dup = 0, None
+    dup = 0
+    first_dup: tuple[int, int] | None = None
     cur_t = None
-    cur_stamps = {}  # joint -> stamp that filled it in the current row
+    cur_stamps: dict[int, int] = {}  # joint -> stamp that filled it in the current row
 
     def close_row():
         nonlocal incomplete, first_incomplete
@@ -339,10 +346,12 @@ def _table(msgs: _Messages, joints, source, topic, tol_s, absolute) -> BagTable:
         cur_stamps.update({int(i): tk for i in c})
     close_row()
     if dup:
+        assert first_dup is not None  # set with the first duplicate
         notes.append(f"{topic}: {dup} duplicate message(s) dropped (the same stamp for the "
                      f"same joints; first: message {first_dup[0]}, "
                      f"{_at(first_dup[1], t0, absolute)})")
     if incomplete:
+        assert first_incomplete is not None  # set with the first incomplete row
         ft, names = first_incomplete
         notes.append(f"{topic}: {incomplete} row(s) dropped that lack some joints after "
                      f"merging within {tol_s:g} s (first at {_at(ft, t0, absolute)}, missing "

@@ -54,7 +54,7 @@ class Load:
 
 def parse(specs) -> tuple[Load, ...]:
     """``NAME=LINK`` strings (``--load``, repeatable) as loads, names distinct."""
-    out = []
+    out: list[Load] = []
     for spec in specs or ():
         name, sep, link = (x.strip() for x in str(spec).partition("="))
         if not sep or not name or not link:
@@ -98,7 +98,7 @@ def resolve(loads, model) -> tuple[Load, ...]:
 def check_disjoint(loads, groups: dict, source):
     """A one-line error when a load's columns are also those of another group (the tip
     wrench ``ftip``, q, ...): ``groups`` {group: column names}, load groups ``NAME:f`` ..."""
-    owner = {}
+    owner: dict = {}
     for group, names in groups.items():
         for c in names:
             owner.setdefault(c, group)

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import sys
 import threading
+from typing import Any
 
 
 class Prefetch:
@@ -19,7 +20,7 @@ class Prefetch:
     def __init__(self, iterable, depth: int = 1):
         import queue
 
-        self._queue = queue.Queue(maxsize=depth)
+        self._queue: queue.Queue = queue.Queue(maxsize=depth)
         self._stop = False
         self._thread = threading.Thread(target=self._produce, args=(iterable,),
                                         name="rnea-reader", daemon=True)
@@ -90,7 +91,7 @@ class Progress:
             except (AttributeError, ValueError):
                 enabled = False
         self.enabled = bool(enabled)
-        self._bar = None
+        self._bar: Any = None  # a click progress bar, made once the delay has passed
 
     def update(self, done: int, total: int):
         if not self.enabled or total <= 0:

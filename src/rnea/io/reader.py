@@ -22,6 +22,7 @@ import sys
 import tempfile
 import zlib
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -121,9 +122,10 @@ def _open_text(path: str):
     except BaseException:
         raw.close()
         raise
+    stream: io.BufferedIOBase = raw
     if magic == b"\x1f\x8b":
-        raw = gzip.GzipFile(fileobj=raw, mode="rb")
-    return io.TextIOWrapper(raw, encoding="utf-8-sig", newline="")
+        stream = gzip.GzipFile(fileobj=raw, mode="rb")
+    return io.TextIOWrapper(stream, encoding="utf-8-sig", newline="")
 
 
 def shown(text) -> str:
@@ -235,7 +237,7 @@ class TableReader:
         self.source = display_name(source)
         self.allow_nonfinite = allow_nonfinite
         self._tmp = None
-        self._arrow = None
+        self._arrow: Any = None  # a pyarrow Table
         #: Angles in degrees (an OpenSim file's inDegrees=yes), for the jobs to convert.
         self.in_degrees = False
         self.opensim = False
@@ -335,6 +337,7 @@ class TableReader:
         self.close()
 
     def _read_header(self) -> list[str]:
+        assert self.path is not None  # a file's table
         if self.parquet:
             import pyarrow.parquet as pq
 
@@ -448,6 +451,7 @@ class TableReader:
         return parse
 
     def _pieces(self, size: int):
+        assert self.path is not None  # a CSV file's table
         """The bytes after the header line, in whole lines of about ``size`` bytes each.
 
         Lines end in LF, CRLF or CR (pieces are cut after any of them; the core's parser
@@ -529,6 +533,7 @@ class TableReader:
                 raise self._too_long(self._line_at(offset + start))
 
     def _line_at(self, pos: int):
+        assert self.path is not None  # a CSV file's table
         """The line number of the byte at ``pos`` of the (decompressed) file (error path)."""
         try:
             with open(self.path, "rb") as raw:

@@ -12,6 +12,7 @@ import contextlib
 import gzip
 import os
 import re
+from typing import Any
 
 import numpy as np
 
@@ -67,6 +68,9 @@ class MemoryOutput(str):
 
     Nothing touches the file system: no temporary file, no rename."""
 
+    blocks: list
+    header: list
+
     def __new__(cls, name: str = "<table>"):
         self = super().__new__(cls, name)
         self.blocks = []
@@ -106,15 +110,15 @@ class TableWriter:
         self._writer = None
         self._tmp = None
         self._stream = None
-        self._sinks = []
-        self._pending = []  # blocks of columns not yet written
+        self._sinks: list = []
+        self._pending: list = []  # blocks of columns not yet written
         self._pending_rows = 0
-        self._thread = None  # the writer's thread (file outputs), made on first use
+        self._thread: Any = None  # the writer's thread (file outputs), made on first use
         self._inflight = None  # the batch it is writing (a Future)
         self.parquet = self.memory is None and is_parquet(self.dest)
         #: An OpenSim .sto/.mot: held until the end, its header block needs the row count.
         self.opensim = self.memory is None and is_opensim(self.dest)
-        self._held = []
+        self._held: list = []
         self.gzip = not self.parquet and self.dest.lower().endswith(".gz")
         self._buf = None  # the CSV formatter's output buffer
         #: The file replaced on commit: a symbolic link's target (the link stays a link).

@@ -70,10 +70,13 @@ def id_derivatives(model: Model, q, qd, qdd, ftip=None, *, base=None, fext=None,
     elif not dynamics.use_compiled(compiled):
         out = _reference(model, q, qd, qdd, ftip, vdot0, fext, b)
     elif model.floating:
+        assert b is not None and model.base_G is not None  # a floating model has both
         _floating_core(*model.kernel_constants, model.base_G, q, qd, qdd, b.pose, b.twist,
-                       b.dtwist, b.g, np.zeros(6), ftip, fext, *joint, *out, workers)
+                       b.dtwist, b.g, np.zeros(6), ftip, fext, *joint, out[0], out[1], out[2],
+                       workers)
     else:
-        _core(*model.kernel_constants, q, qd, qdd, vdot0, ftip, fext, *joint, *out, workers)
+        _core(*model.kernel_constants, q, qd, qdd, vdot0, ftip, fext, *joint, out[0], out[1],
+              out[2], workers)
     if single:
         out = [x[0] for x in out]
     return Derivatives(*out)

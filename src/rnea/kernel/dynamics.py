@@ -28,12 +28,16 @@ the same numbers, the halves swapped.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import RneaError
 from ..model import Model
 from . import core
+
+if TYPE_CHECKING:
+    from .reference import Base
 
 
 def interpreted(name: str):
@@ -46,6 +50,7 @@ def interpreted(name: str):
     if full in sys.modules:
         return sys.modules[full]
     spec = importlib.util.find_spec(full)
+    assert spec is not None and spec.loader is not None  # a module of this package
     loader = importlib.util.LazyLoader(spec.loader)
     spec.loader = loader
     module = importlib.util.module_from_spec(spec)
@@ -234,7 +239,7 @@ def base_state(base) -> BaseState:
                     "(pose, twist[, dtwist])")
 
 
-def checked_base(model: Model, base, N: int, vdot0) -> _interpreted.Base | None:
+def checked_base(model: Model, base, N: int, vdot0) -> Base | None:
     """The kernel's :class:`rnea.kernel.Base` for a floating model (None for a fixed one,
     which takes no ``base``), checked: shapes, finite values, unit quaternions (1e-6)."""
     if not model.floating:

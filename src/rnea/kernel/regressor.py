@@ -412,8 +412,8 @@ def regressor(model: Model, q, qd, qdd, ftip=None, *, friction=False, gravity=Tr
             tau0 = np.zeros((N, off + n))
         elif model.floating:
             z = np.zeros_like(q)
-            b = dynamics.base_state(base)
-            still = dynamics.BaseState(b.pose, None, None)
+            state = dynamics.base_state(base)
+            still = dynamics.BaseState(state.pose, None, None)
             tau0 = dynamics.inverse_dynamics(model, q, z, z, ftip, base=still, gravity=False,
                                              threads=threads).reshape(N, off + n)
         else:

@@ -76,7 +76,7 @@ def parse_payload(text: str) -> tuple[float, np.ndarray]:
         p = np.array([float(s) for s in point.split(",")]) if sep else np.zeros(3)
     except ValueError:
         m, p = None, None
-    if m is None or p.shape != (3,) or not np.isfinite(p).all() or not np.isfinite(m) \
+    if m is None or p is None or p.shape != (3,) or not np.isfinite(p).all() or not np.isfinite(m) \
             or m < 0:
         raise RneaError(f"--payload: expected MASS or MASS:X,Y,Z (kg >= 0; m, in {{n+1}}), "
                         f"got '{text}'")

@@ -45,7 +45,7 @@ def parse(text: str, source=None, where=None) -> ast.AST:
         # ValueError: an integer literal beyond Python's digit limit.
         raise RobotError(f"not a number or an arithmetic expression: '{text}'",
                          source, where) from None
-    depth = {tree: 0}
+    depth: dict[ast.AST, int] = {tree: 0}
     for node in ast.walk(tree):  # breadth first: parents before children
         for child in ast.iter_child_nodes(node):
             depth[child] = depth[node] + 1

@@ -139,9 +139,10 @@ def import_mjcf(path, source: str | None = None, name: str | None = None) -> tup
                                  f"'{bname(root)}': rnea models one robot, a tree on one base "
                                  "(import it alone, or weld it)", source, f"body '{bname(b)}'")
     H = [np.eye(4) for _ in range(nb)]  # home frames, the root's at the identity if floating
-    owner = [0] * nb  # the link a body moves with: -1 the base (world or free body)
-    parts = {-1: []}  # (mass, com, inertia about it) in the owner's body frame
-    links = []
+    # The link a body moves with: -1 the base (world or free body), None welded to the world.
+    owner: list[int | None] = [0] * nb
+    parts: dict[int | None, list] = {-1: []}  # (mass, com, inertia about it) in owner's frame
+    links: list = []
     for b in range(1, nb):
         p = mm.body_parentid[b]
         if b != root:
@@ -210,15 +211,15 @@ def import_mjcf(path, source: str | None = None, name: str | None = None) -> tup
     file = Path(source).name
     # The model's name (<mujoco model="...">) is the first of MuJoCo's names.
     model_name = bytes(mm.names[:mm.names.find(b"\0")]).decode("utf-8", "replace")
-    d = {"name": name or model_name or Path(source).stem or "mjcf",
+    desc: dict = {"name": name or model_name or Path(source).stem or "mjcf",
          "description": f"{file}: {len(links)} joints" + (", floating base" if free else ""),
          "source": {"file": str(source), "format": "MJCF",
                     "qpos0": [float(x) for x in mm.qpos0]},
          "gravity": [float(x) for x in mm.opt.gravity], "links": out_links}
-    if free:
-        d["base"] = "floating"
-        d["base_link"] = {"name": bname(root), "G": base_G.tolist()}
-    return d, warnings
+    if free and base_G is not None:
+        desc["base"] = "floating"
+        desc["base_link"] = {"name": bname(root), "G": base_G.tolist()}
+    return desc, warnings
 
 
 def _effort_limit(mujoco, mm, j: int) -> float | None:
@@ -270,7 +271,8 @@ def referenced_files(path) -> list[str]:
     import xml.etree.ElementTree as ET
 
     top = os.path.dirname(os.path.abspath(path))
-    found, todo, dirs = [], [os.path.abspath(path)], {}
+    found: list[str] = []
+    todo, dirs = [os.path.abspath(path)], {}
     while todo and len(found) < 10000:
         name = todo.pop()
         try:
@@ -279,8 +281,9 @@ def referenced_files(path) -> list[str]:
             continue
         for el in root.iter("compiler"):
             for key in ("assetdir", "meshdir", "texturedir"):
-                if el.get(key) is not None:
-                    dirs[key] = el.get(key)
+                value = el.get(key)
+                if value is not None:
+                    dirs[key] = value
         for el in root.iter():
             f = el.get("file")
             if not f:

@@ -171,29 +171,31 @@ class Model:
     joint_names: tuple = ()
     source: str | None = None
     warnings: tuple = ()
-    armature: np.ndarray | None = None
-    viscous: np.ndarray | None = None
-    coulomb: np.ndarray | None = None
-    coulomb_velocity: np.ndarray | None = None
-    coulomb_pos: np.ndarray | None = None
-    coulomb_neg: np.ndarray | None = None
-    offset: np.ndarray | None = None
-    transmission_ratio: np.ndarray | None = None
-    torque_constant: np.ndarray | None = None
-    parent: np.ndarray | None = None
-    tip_link: int | None = None
+    # None, the default of these: __post_init__ fills it in (zeros, ones, the chain's
+    # parents...); the annotation is the filled-in type.
+    armature: np.ndarray = None  # type: ignore[assignment]
+    viscous: np.ndarray = None  # type: ignore[assignment]
+    coulomb: np.ndarray = None  # type: ignore[assignment]
+    coulomb_velocity: np.ndarray = None  # type: ignore[assignment]
+    coulomb_pos: np.ndarray = None  # type: ignore[assignment]
+    coulomb_neg: np.ndarray = None  # type: ignore[assignment]
+    offset: np.ndarray = None  # type: ignore[assignment]
+    transmission_ratio: np.ndarray = None  # type: ignore[assignment]
+    torque_constant: np.ndarray = None  # type: ignore[assignment]
+    parent: np.ndarray = None  # type: ignore[assignment]
+    tip_link: int = None  # type: ignore[assignment]
     floating: bool = False
     base_G: np.ndarray | None = None
     base_name: str = BASE
-    effort_limit: np.ndarray | None = None
-    velocity_limit: np.ndarray | None = None
+    effort_limit: np.ndarray = None  # type: ignore[assignment]
+    velocity_limit: np.ndarray = None  # type: ignore[assignment]
     frames: tuple = ()
     # Derived constants, filled in by __post_init__.
     children: tuple = field(init=False, repr=False)
     M_im1_i: np.ndarray = field(init=False, repr=False)
     T_tip_n: np.ndarray = field(init=False, repr=False)
     kinds: tuple = field(init=False)
-    kernel_constants: tuple = field(init=False, repr=False)
+    kernel_constants: KernelConstants = field(init=False, repr=False)
 
     def __post_init__(self):
         set_ = object.__setattr__
@@ -333,7 +335,7 @@ class Model:
         return bool((self.coulomb_pos != self.coulomb_neg).any())
 
     @property
-    def joint_terms(self) -> tuple:
+    def joint_terms(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(armature, viscous, coulomb, vscale) as the kernels take them: coulomb the
         (3, n) rows (coulomb_pos, coulomb_neg, offset), vscale the coulomb_velocity."""
         return (self.armature, self.viscous,
@@ -348,7 +350,8 @@ class Model:
 
     def total_mass(self) -> float:
         """The links' masses, and the floating base's."""
-        base = np.trace(self.base_G[3:, 3:]) / 3.0 if self.floating else 0.0
+        Gb = self.base_G
+        base = np.trace(Gb[3:, 3:]) / 3.0 if self.floating and Gb is not None else 0.0
         return float(base + sum(np.trace(self.G[i, 3:, 3:]) / 3.0 for i in range(self.n)))
 
     def to_dict(self) -> dict:
@@ -370,7 +373,7 @@ class Model:
             tip["link"] = self.link_names[self.tip_link]
         out = {"name": self.name, "description": self.description,
                "gravity": self.gravity.tolist(), "links": links, "tip": tip}
-        if self.floating:
+        if self.floating and self.base_G is not None:
             out["base"] = "floating"
             out["base_link"] = {"name": self.base_name, "G": self.base_G.tolist()}
         if self.frames:
@@ -382,7 +385,7 @@ def joint_terms_entry(model: Model, i: int) -> dict:
     """Link i's friction, armature and transmission keys of the YAML description, those
     that are not the defaults: ``coulomb`` for a symmetric joint, ``coulomb_pos`` and
     ``coulomb_neg`` for an asymmetric one."""
-    out = {}
+    out: dict = {}
     pos, neg = float(model.coulomb_pos[i]), float(model.coulomb_neg[i])
     values = {"armature": model.armature[i], "viscous": model.viscous[i]}
     if pos == neg:
@@ -758,12 +761,12 @@ def from_dict(d, source: str | None = None) -> Model:
     if tip is not None and "M" in tip:
         M_tip = num.array(tip["M"], (4, 4), "tip.M")
         check_se3(M_tip, source, "tip.M")
-    name = d.get("name")
-    if name is None and source:
-        name = Path(source).stem
-    name = _name(name, source, "name") if name is not None else None
+    robot_name = d.get("name")
+    if robot_name is None and source:
+        robot_name = Path(source).stem
+    robot_name = _name(robot_name, source, "name") if robot_name is not None else None
     description = _name(d.get("description") or "", source, "description")
-    return Model(M=M, A=A, G=G, M_tip=M_tip, gravity=gravity, name=str(name or "robot"),
+    return Model(M=M, A=A, G=G, M_tip=M_tip, gravity=gravity, name=str(robot_name or "robot"),
                  **terms, **limits,
                  description=description, link_names=tuple(names),
                  joint_names=tuple(joints), source=source, warnings=tuple(warnings),
@@ -855,7 +858,7 @@ def _first_alias_line(text: str, loader) -> int | None:
     try:
         while events.check_event():
             event = events.get_event()
-            if isinstance(event, yaml.AliasEvent):
+            if isinstance(event, yaml.AliasEvent) and event.start_mark is not None:
                 return event.start_mark.line + 1
     finally:
         events.dispose()
@@ -978,7 +981,8 @@ def parse_yaml(text: str, source: str | None = None) -> Model:
 def checked_frames(frames, n: int, link_names, base_name: str, source) -> tuple:
     """``frames`` (Frame or (name, parent, M) items) as a tuple of :class:`Frame`, each M
     a read-only float array; bad parents, poses or names are one-line errors."""
-    out, seen = [], set(link_names) | {base_name, "base"}
+    out: list[Frame] = []
+    seen = set(link_names) | {base_name, "base"}
     for k, item in enumerate(frames or ()):
         name, parent, M = item
         where = f"frames[{k}]"

@@ -75,8 +75,8 @@ class _Joint:
     origin: np.ndarray     # (4, 4) child frame at q = 0 in the parent frame
     axis: np.ndarray       # (3,) unit, in the child frame
     mimic: tuple | None    # (joint, multiplier, offset)
-    limits: dict = None    # effort_limit / velocity_limit from <limit>, where > 0
-    dynamics: dict = None  # viscous / coulomb from <dynamics damping friction>, where > 0
+    limits: dict | None = None    # effort_limit / velocity_limit from <limit>, where > 0
+    dynamics: dict | None = None  # viscous / coulomb from <dynamics damping friction>, where > 0
 
     def screw(self) -> np.ndarray:
         """The joint's screw (w, v) in the child link frame."""
@@ -271,7 +271,8 @@ def parse_urdf(text: str, source: str | None = None) -> URDF:
     if not links:
         p.fail("no <link> elements")
     joints = _named(p, root, "joint", lambda e: p.joint(e, links))
-    parent_joint, children = {}, {name: [] for name in links}
+    parent_joint: dict[str, _Joint] = {}
+    children: dict[str, list[_Joint]] = {name: [] for name in links}
     for j in joints.values():
         if j.child in parent_joint:
             p.fail(f"link '{j.child}' is already the child of joint '{parent_joint[j.child].name}'"
@@ -362,8 +363,9 @@ def _default_tip(urdf: URDF, base: str, below: list, lock: bool) -> str:
         if not down:
             break
         branch = down[0]
-    branch_movable = any(urdf.parent_joint[link].type in MOVABLE
-                         for link in _path(urdf, base, branch)[1:])
+    path = _path(urdf, base, branch)
+    assert path is not None  # branch is below base
+    branch_movable = any(urdf.parent_joint[link].type in MOVABLE for link in path[1:])
     if lock and branch_movable:
         return branch
     hint = (f", or --lock to end the chain at '{branch}' where they branch"
@@ -374,10 +376,10 @@ def _default_tip(urdf: URDF, base: str, below: list, lock: bool) -> str:
 
 def _lumped(parts) -> tuple[float, np.ndarray, np.ndarray]:
     """Total mass, COM and inertia about it of (mass, com, inertia) parts in one frame."""
-    m = sum(part[0] for part in parts)
+    m: float = sum(part[0] for part in parts)
     if m == 0.0:  # massless: only rotational inertia, which no shift changes
         return 0.0, np.zeros(3), sum((part[2] for part in parts), np.zeros((3, 3)))
-    c = sum(part[0] * part[1] for part in parts) / m
+    c = np.asarray(sum(part[0] * part[1] for part in parts) / m)
     I = np.zeros((3, 3))
     for mk, ck, Ik in parts:
         d = ck - c
@@ -392,7 +394,8 @@ def _preorder(urdf: URDF, base: str) -> list:
     joints in a map sorted by name, not in file order), so that rnea's joint i is
     Pinocchio's joint i.
     """
-    order, stack = [], [base]
+    order: list[_Joint] = []
+    stack = [base]
     while stack:
         item = stack.pop()
         if not isinstance(item, str):
@@ -573,7 +576,7 @@ def import_urdf_with_warnings(text: str, source: str | None = None, *,
         X[j.child] = X[j.parent] @ j.transform(q)
         body[j.child] = index[j.name] if j.name in is_body else body[j.parent]
     names = [None] + [j.child for j in bodies]  # body k's link; 0 the base
-    members = [[] for _ in names]               # the URDF links of each body, one pass
+    members: list[list[str]] = [[] for _ in names]  # the URDF links of each body, one pass
     for link, b in body.items():
         members[b].append(link)
         lk = urdf.links[link]
@@ -640,7 +643,9 @@ def import_urdf_with_warnings(text: str, source: str | None = None, *,
                      "com": _tidy(com)}
     # Gravity points along the root's -z; {0} is the base frame (the joints above it at 0).
     R_root_base = np.eye(3)
-    for link in _path(urdf, urdf.root, base)[1:]:
+    root_path = _path(urdf, urdf.root, base)
+    assert root_path is not None  # base is below the root
+    for link in root_path[1:]:
         R_root_base = R_root_base @ urdf.parent_joint[link].transform(0.0)[:3, :3]
     gravity = R_root_base.T @ np.array(DEFAULT_GRAVITY)
     file = Path(source).name if source else "<urdf>"
