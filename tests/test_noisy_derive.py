@@ -388,6 +388,18 @@ def test_float_millisecond_stamps_are_refused_unless_the_unit_is_given(tmp_path)
     derive_log(short, np.sin(0.01 * short)[:, None], None, Derivation("central"))
 
 
+def test_whole_ms_stamps_off_by_rounding_are_integer_stamps(tmp_path):
+    # seconds * 1000 in floating point: 70.00000000000001, a short table (not > 300 rows)
+    t = np.arange(200) * 0.01 * 1000.0
+    assert not np.all(t == np.round(t))
+    q = np.sin(np.outer(t * 1e-3, np.arange(1, 7)))
+    path = write_csv(tmp_path / "ms.csv", ["t"] + [f"q{i}" for i in range(1, 7)],
+                     np.column_stack([t, q]))
+    r = invoke(["torques", "ur5", path, "--derive", "-o", tmp_path / "o.csv"])
+    assert_one_line_error(r, "integer time stamps 10 apart", "give --time-unit ms")
+    assert not (tmp_path / "o.csv").exists()
+
+
 def test_the_issues_irregular_stamps_with_measured_velocities():
     """Steps anywhere from 0.7 to 8.8 ms, 5 % stale rows (q and qd repeated), noise on q
     and qd: from q and from the measured qd, torques within 2 % of the peak (measured at

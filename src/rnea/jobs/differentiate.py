@@ -263,7 +263,9 @@ def check_time_unit(t: np.ndarray, source=None, name: str = "t",
     step = float(np.median(steps))
     if step < UNIT_STEP:
         return
-    whole = bool(np.all(t == np.round(t)))
+    # Whole numbers up to rounding: seconds scaled by 1000 in floating point (0.07 * 1000 is
+    # 70.00000000000001) are whole milliseconds still.
+    whole = bool(np.all(np.abs(t - np.round(t)) <= 1e-9 * np.maximum(1.0, np.abs(t))))
     if not whole and t.shape[0] <= UNIT_ROWS:
         return
     unit, word = (("ms", "milliseconds") if step < 100 else
