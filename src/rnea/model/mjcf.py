@@ -211,11 +211,12 @@ def import_mjcf(path, source: str | None = None, name: str | None = None) -> tup
     file = Path(source).name
     # The model's name (<mujoco model="...">) is the first of MuJoCo's names.
     model_name = bytes(mm.names[:mm.names.find(b"\0")]).decode("utf-8", "replace")
-    desc: dict = {"name": name or model_name or Path(source).stem or "mjcf",
-         "description": f"{file}: {len(links)} joints" + (", floating base" if free else ""),
-         "source": {"file": str(source), "format": "MJCF",
-                    "qpos0": [float(x) for x in mm.qpos0]},
-         "gravity": [float(x) for x in mm.opt.gravity], "links": out_links}
+    desc: dict = {
+        "name": name or model_name or Path(source).stem or "mjcf",
+        "description": f"{file}: {len(links)} joints" + (", floating base" if free else ""),
+        "source": {"file": str(source), "format": "MJCF",
+                   "qpos0": [float(x) for x in mm.qpos0]},
+        "gravity": [float(x) for x in mm.opt.gravity], "links": out_links}
     if free and base_G is not None:
         desc["base"] = "floating"
         desc["base_link"] = {"name": bname(root), "G": base_G.tolist()}
