@@ -269,7 +269,7 @@ class OutputSet:
     that no output is an input with :func:`check_distinct_paths` first.
     """
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.writers: list = []  # of rnea.io.writer.TableWriter, or _Staged
 
     def add(self, writer):
