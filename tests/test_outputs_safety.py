@@ -400,6 +400,28 @@ def test_a_read_only_directory_is_named_by_the_users_path(workdir, monkeypatch, 
     assert snapshot(workdir) == before
 
 
+def test_a_batch_into_a_read_only_directory_names_each_output(workdir, monkeypatch):
+    setup_inputs()
+    os.mkdir("logs")
+    os.mkdir("ro")
+    for name in ("a.csv", "b.csv"):
+        Path(f"logs/{name}").write_bytes(Path("log.csv").read_bytes())
+    real = tempfile.mkstemp
+
+    def mkstemp(suffix=None, prefix=None, dir=None, text=False):
+        if prefix == ".rnea-":
+            raise OSError(errno.EROFS, "Read-only file system",
+                          os.path.join(dir, f".rnea-abcd1234{suffix}"))
+        return real(suffix, prefix, dir, text)
+
+    monkeypatch.setattr(tempfile, "mkstemp", mkstemp)
+    r = invoke(["torques", "planar-2r", "logs", "--out-dir", "ro", "-j", "1"])
+    assert r.exit_code == 1, r.output
+    errors = [x for x in r.stderr.splitlines() if x.startswith("rnea: error: ")]
+    assert errors == [f"rnea: error: ro/{n}: Read-only file system" for n in ("a.csv", "b.csv")]
+    assert os.listdir("ro") == []
+
+
 # ---------------------------------------------------------------------------------------
 # Interrupting a batch
 

@@ -324,6 +324,13 @@ def message(exc: BaseException, job: Job) -> str:
         return str(type(exc)(exc.message, source or job.name, exc.where))
     if isinstance(exc, MemoryError):
         return f"{job.name}: out of memory"
+    if isinstance(exc, OSError) and exc.strerror and exc.filename is not None:
+        # an output that cannot be written (a read-only or full disk): named as given
+        from ..io.reader import shown
+
+        path = str(exc.filename)
+        rel = os.path.relpath(path) if os.path.isabs(path) else path
+        return f"{shown(path if rel.startswith('..') else rel)}: {exc.strerror}"
     text = f"{job.name}: unexpected error ({type(exc).__name__}: {exc}); please report it"
     return " ".join(text.split())
 
