@@ -339,6 +339,15 @@ def test_fewer_torque_columns_than_joints_names_the_missing(fails, workdir):
           "missing torque columns tau5, tau6", "ur5 (6 joints")
 
 
+def test_torque_columns_after_a_missing_one_are_not_left_unread(fails, workdir):
+    # without a robot the joints are tau1..tauk: tau3.. past a missing tau2 would go unread
+    write_csv("gap.csv", ["t", "tau1", "tau3", "tau4"], [[0, 1, 3, 4]])
+    fails(["stats", "gap.csv", "-o", "OUT"], "gap.csv", "missing torque column tau2",
+          "tau3, tau4 after it")
+    r = invoke(["stats", "gap.csv", "--ignore-extra"])
+    assert r.exit_code == 0 and r.stdout.split()[5:6] == ["j1"] and "j2" not in r.stdout
+
+
 @pytest.mark.parametrize("robot, fragments", [
     ([], ("no limit to check", "--robot")),
     (["--robot", "mr-3link"], ("no limit to check", "mr-3link has no effort or velocity")),

@@ -171,6 +171,21 @@ def _count_joints(header, columns: ColumnMap) -> int:
         n += 1
 
 
+def _check_no_gap(header, columns: ColumnMap, n: int, source):
+    """Without a robot, torque columns past a missing one (tau1, tau3 without tau2) would be
+    left unread: an error naming the missing column."""
+    m = len(header) + 1
+    names = columns.group("tau", [f"j{i + 1}" for i in range(m)],
+                          [f"link{i + 1}" for i in range(m)])
+    later = [c for c in names[n + 1:] if c in header]
+    if later:
+        hint = f" (--ignore-extra reads {names[0]}..{names[n - 1]} alone)" if n else ""
+        raise TrajectoryError(
+            f"missing torque column {names[n]}: {', '.join(later[:6])}"
+            f"{', ...' if len(later) > 6 else ''} after it would be left unread{hint}",
+            source, "header")
+
+
 class _Aligned:
     """The qd rows (and t) of a second table, handed out in the row counts asked for."""
 
@@ -238,6 +253,8 @@ def stats(source, *, model: Model | None = None, trajectory=None,
             n = model.n
         else:
             n = _count_joints(header, columns)
+            if not ignore_extra:
+                _check_no_gap(header, columns, n, reader.source)
             joints = tuple(f"j{i + 1}" for i in range(n))
             links = tuple(f"link{i + 1}" for i in range(n))
         kinds = model.kinds if model is not None else ()
