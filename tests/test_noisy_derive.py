@@ -400,6 +400,22 @@ def test_whole_ms_stamps_off_by_rounding_are_integer_stamps(tmp_path):
     assert not (tmp_path / "o.csv").exists()
 
 
+@pytest.mark.parametrize("args, fragment", [
+    (["torques", "ur5", "{log}", "--derive", "--derive-window", "0.0001s"],
+     "--derive-window 0.0001s weighs 1 sample"),
+    (["derive", "{log}", "--derive", "all", "--window", "3"], "--window 3"),
+])
+def test_a_fixed_window_too_small_to_fit_is_an_error(tmp_path, args, fragment):
+    # the local fit's normal equations would be singular (a traceback)
+    model, t, q, _, _ = real_log("ur5", seconds=1.0, dt=1e-2, jitter=0.0, repeat=0,
+                                 same_stamp=0)
+    log = write_csv(tmp_path / "log.csv", ["t"] + [f"q{i}" for i in range(1, 7)],
+                    np.column_stack([t, q]))
+    r = invoke([a.replace("{log}", log) for a in args] + ["-o", tmp_path / "o.csv"])
+    assert_one_line_error(r, "log.csv", fragment, "a local fit of degree", "needs at least")
+    assert not (tmp_path / "o.csv").exists()
+
+
 def test_the_issues_irregular_stamps_with_measured_velocities():
     """Steps anywhere from 0.7 to 8.8 ms, 5 % stale rows (q and qd repeated), noise on q
     and qd: from q and from the measured qd, torques within 2 % of the peak (measured at

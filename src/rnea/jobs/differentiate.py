@@ -766,6 +766,14 @@ def _derive_local(t, Q, QD, how: Derivation, source, time_name) -> DerivedLog:
         h, gain = choose_window(t, Y, segments, kept, sigma, p, nu, step)
     else:
         h = 0.5 * how.window.span(step)
+        inside = 2 * int(np.ceil(h / step - 1e-9) - 1) + 1  # samples the fit weighs
+        if inside < p + 1:  # too few to fit the polynomial at all
+            m = (p + 1) // 2
+            raise TrajectoryError(
+                f"{how.opt('window', how.window)} weighs {max(inside, 1)} sample"
+                f"{'s' if inside > 1 else ''} of {step:.3g}s: a local fit of degree {p} "
+                f"needs at least {2 * m + 1} ({(2 * m + 1) * step:.3g}s)", source,
+                f"column {time_name}")
         gain = float(_gain_bias(step, [h], p, nu)[0][0])
     d1 = np.empty((N, n))
     d2 = np.empty((N, n))
