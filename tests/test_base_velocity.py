@@ -63,6 +63,17 @@ def test_mujoco_velocities_give_the_body_twists_output(workdir, command):
     assert not np.allclose(read_csv("c.csv")[1], a, rtol=1e-6, atol=1e-6)
 
 
+@pytest.mark.parametrize("command", ["gravity", "mass-matrix"])
+def test_commands_that_read_no_base_velocity_take_the_flag(workdir, command):
+    # they read the base's pose alone: the convention of its velocities changes nothing
+    robot = tables(workdir)
+    body = invoke([command, robot, "body.csv", "-o", "a.csv"])
+    assert body.exit_code == 0, body.output
+    mujoco = invoke([command, robot, "mujoco.csv", "-o", "b.csv", "--base-velocity", "mujoco"])
+    assert mujoco.exit_code == 0, mujoco.output
+    assert Path("a.csv").read_bytes() == Path("b.csv").read_bytes()
+
+
 @pytest.mark.parametrize("command", ["bias", "gravity", "derivatives"])
 def test_mujoco_velocities_on_a_fixed_base_are_an_error(fails, workdir, command):
     (workdir / "x.csv").write_text("q1,q2,q3,qd1,qd2,qd3,qdd1,qdd2,qdd3\n" + "0," * 8 + "0\n")

@@ -559,7 +559,7 @@ def base_for(table: InputTable, rows: Rows, velocity: str | None = None):
         raise TrajectoryError(f"base quaternion (base_qw, base_qx, base_qy, base_qz) has norm "
                               f"{norm[bad[0]]:.9g}, not 1 (to 1e-6)", table.source, where)
     twist, dtwist = rows["base_twist"], rows["base_dtwist"]
-    if velocity == "mujoco":
+    if velocity == "mujoco" and twist is not None:  # gravity, mass-matrix read no twist
         from ..io.loads import quaternion_matrix
 
         R = quaternion_matrix(pose[:, 3:])
@@ -569,7 +569,7 @@ def base_for(table: InputTable, rows: Rows, velocity: str | None = None):
             dv_b = np.einsum("nji,nj->ni", R, dtwist[:, 3:]) - np.cross(w, v_b)
             dtwist = np.concatenate([dtwist[:, :3], dv_b], axis=1)
         twist = np.concatenate([w, v_b], axis=1)
-    elif velocity != "body":
+    elif velocity not in BASE_VELOCITIES:
         raise RneaError(f"--base-velocity: expected one of {', '.join(BASE_VELOCITIES)}, "
                         f"got {velocity!r}")
     # A pose read only for the conversion is not handed on (the command takes none).
