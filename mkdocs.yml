@@ -16,6 +16,7 @@ nav:
       - Robot descriptions: robots.md
       - Trajectory tables and output: tables.md
       - "Real logs: ROS bags, job files, motor sizing": logs.md
+      - From a log to an identified robot: from-a-log.md
       - Errors and guarantees: guarantees.md
       - "M(q), c, g, loads, forward dynamics, simulation": dynamics.md
       - URDF and MJCF import: importers.md

@@ -54,6 +54,10 @@ USER_FILES = {
     "jobs/walk.yaml": "a user's job file",
     "dump/twists.csv": "the dump of a torques line in another block (or the user's run)",
     "dump/wrenches.csv": "the dump of a torques line in another block (or the user's run)",
+    "tiago_48_schunk.urdf": "the TIAGo URDF of FIGAROH's example (from-a-log.md's log)",
+    "tiago.yaml": "the import of tiago_48_schunk.urdf, which the user brings",
+    "log_d.csv": "from-a-log.md's TIAGo log with qdd derived (the log is not shipped)",
+    "identified.yaml": "the robot identified from from-a-log.md's TIAGo log",
 }
 #: Options whose value is a service, not a file.
 SERVICES = {"--scheduler": "needs a running dask scheduler on scheduler-host"}
