@@ -221,6 +221,16 @@ def test_a_record_over_one_of_the_commands_dumps_is_refused(fails):
     fails(["run", "d.yaml", "--record", "dd/twists.csv"], "dd/twists.csv", "two outputs")
 
 
+def test_a_record_over_a_file_of_an_input_directory_is_refused(fails):
+    measured()
+    os.mkdir("logs")
+    Path("logs/a.csv").write_bytes(Path("log.csv").read_bytes())
+    Path("b.yaml").write_text("command: torques\nrobot: planar-2r\ninputs: [logs]\n"
+                              "out_dir: out\n")
+    fails(["run", "b.yaml", "--record", "logs/a.csv"], "logs/a.csv", "same as the input")
+    assert not os.path.exists("out")
+
+
 def test_stdin_redirected_from_the_output_file_is_refused(workdir):
     measured()
     before = Path("log.csv").read_bytes()

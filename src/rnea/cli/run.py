@@ -77,8 +77,8 @@ def run(ctx, job, record, dry_run, debug):
     check_distinct_paths([i for i in plan.inputs if i != spec.source]
                          + ([] if own else [spec.source]), plan.outputs)
     if dest is not None:
-        check_distinct_paths([i for i in plan.inputs if not own or i != spec.source],
-                             plan.outputs + [dest])
+        check_distinct_paths([i for i in _batch_inputs(plan.inputs)
+                              if not own or i != spec.source], plan.outputs + [dest])
     if not own:
         note_input(spec.source)  # for the outputs named as the command runs (--out-dir)
     for line in jobfile.changed_inputs(spec, plan):
@@ -122,6 +122,21 @@ def run(ctx, job, record, dry_run, debug):
                    "written (--record FILE writes one)", err=True)
     if code:
         ctx.exit(code)
+
+
+def _batch_inputs(inputs) -> list:
+    """``inputs`` and the table files a batch reads from those that are directories: the
+    record may replace none of them."""
+    import os
+
+    from rnea.io.reader import is_bag
+    from rnea.jobs.plan import _walk
+
+    out = list(inputs)
+    for item in inputs:
+        if isinstance(item, str) and os.path.isdir(item) and not is_bag(item):
+            out += [os.path.join(item, rel) for rel in _walk(item, set())]
+    return out
 
 
 def _check_record_directory(dest, plan):
