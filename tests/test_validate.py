@@ -295,12 +295,12 @@ def test_validate_a_real_tiago_log(workdir):
             cols[f"{name}{i + 1}"] = files[f][f"_{j}_{key}"]
     write_csv("log.csv", list(cols), np.column_stack(list(cols.values())))
     urdf = TIAGO / "tiago_48_schunk.urdf"
-    out = rnea_cli("validate", urdf, "--tip", "arm_tool_link", "--lock-off-chain", "log.csv", "--derive",
+    chain = ["--tip", "arm_tool_link", "--lock-off-chain"]
+    out = rnea_cli("validate", urdf, *chain, "log.csv", "--derive",
                    "--effort-scale", TIAGO_SCALE, "--report", "r.json")
     got = _metrics_of(json.loads(Path("r.json").read_text())["metrics"])
     assert got["arm_4_joint"]["r2"] > 0.8 and "derived qdd from the measured qd" in out.stderr
-    rnea_cli("torques", urdf, "--tip", "arm_tool_link", "--lock-off-chain", "log.csv", "--derive",
-             "--ignore-extra", "-o", "tau.csv")
+    rnea_cli("torques", urdf, *chain, "log.csv", "--derive", "--ignore-extra", "-o", "tau.csv")
     _, tau = read_csv("tau.csv")
     scale = np.array(TIAGO_SCALE.split(","), dtype=float)
     meas = np.column_stack([cols[f"tau_meas{i}"] for i in range(1, 9)]) * scale
