@@ -397,3 +397,16 @@ def test_friction_terms_and_effort_scale(tmp_path):
     assert res.exit_code == 0, res.stderr
     raw = json.loads((tmp_path / "raw.json").read_text())
     assert any("effort scale" in a for a in raw["advice"])
+    # A robot whose links carry their transmissions scales its logs so by default.
+    for link, k in zip(prior_d["links"], scale):
+        link["transmission"] = {"ratio": float(2 * k), "torque_constant": 0.5}
+    geared = tmp_path / "geared.yaml"
+    geared.write_text(to_yaml(prior_d))
+    res = run("identify", geared, path, "--friction", "viscous,coulomb_pos,coulomb_neg,offset",
+              "-o", tmp_path / "geared-id.yaml")
+    assert res.exit_code == 0, res.stderr
+    assert "rnea: note:" in res.stderr and "transmissions" in res.stderr
+    again = rnea.load_robot(str(tmp_path / "geared-id.yaml"))
+    for key in ("viscous", "coulomb_pos", "coulomb_neg", "offset", "G"):
+        np.testing.assert_allclose(getattr(again, key), getattr(model, key), rtol=1e-9,
+                                   atol=1e-12)

@@ -880,7 +880,9 @@ def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction=Fals
     reported on. ``derive`` (:class:`rnea.jobs.differentiate.Derivation`): qd and qdd from
     t and q. ``effort_scale``: the measured columns are efforts (motor currents), times
     this per joint are the torques (:func:`rnea.model.transmission.effort_scale`: "robot"
-    for the robot's transmissions, n numbers or NAME=VALUE pairs). ``friction``: False,
+    for the robot's transmissions, n numbers or NAME=VALUE pairs; None: the robot's
+    transmissions when it has any, said in a note, else the columns are joint torques).
+    ``friction``: False,
     True or the joint terms to identify (:func:`rnea.kernel.regressor.friction_terms`),
     the others the model's. ``options`` (:class:`rnea.jobs.table.TableOptions`): the units
     and the range of rows of the logs. ``warnings``: a list that gets (source, line) pairs
@@ -925,6 +927,14 @@ def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction=Fals
         from ..model.transmission import effort_scale as scales
 
         scale = scales(model, effort_scale)
+    else:
+        from ..model.transmission import robot_scale, scale_note
+
+        scale = robot_scale(model)
+        if scale is not None:
+            from .differentiate import Note
+
+            warnings.append((", ".join(map(str, sources)), Note(scale_note(model, scale))))
     reader = _Reader(model, tau, friction, ftip, columns, threads, ignore_extra, options,
                      derive, warnings, scale)
     acc = Accumulator(n, p, support)

@@ -111,4 +111,19 @@ def effort_scale(model: Model | None, override=None, *, n: int | None = None) ->
     return np.array([_value(v, where) for v in values], dtype=np.float64)
 
 
-__all__ = ["effort_scale", "joint_index"]
+def robot_scale(model: Model) -> np.ndarray | None:
+    """The robot's own effort scale (n,) when any link has a ``transmission`` whose
+    ratio * torque_constant is not 1, else None: the measured columns of a robot with
+    transmissions are its efforts, scaled by default."""
+    base = effort_scale(model)
+    return base if bool(np.any(base != 1.0)) else None
+
+
+def scale_note(model: Model, scale: np.ndarray) -> str:
+    """The line saying which measured columns the robot's transmissions scale."""
+    joints = [f"{model.joint_names[i]} x{scale[i]:g}" for i in range(model.n) if scale[i] != 1.0]
+    return ("the measured efforts are scaled to joint torques by the robot's transmissions "
+            f"(ratio * torque_constant): {', '.join(joints)}; --effort-scale overrides it")
+
+
+__all__ = ["effort_scale", "joint_index", "robot_scale", "scale_note"]
