@@ -57,6 +57,7 @@ def run(ctx, job, record, dry_run, debug):
     import shlex
 
     from rnea import __version__
+    from rnea.errors import visible
     from rnea.io.outputs import OutputSet, check_distinct_paths, note_input
     from rnea.jobs import jobfile
 
@@ -82,7 +83,7 @@ def run(ctx, job, record, dry_run, debug):
     if not own:
         note_input(spec.source)  # for the outputs named as the command runs (--out-dir)
     for line in jobfile.changed_inputs(spec, plan):
-        click.echo(f"rnea: warning: {line}", err=True)
+        click.echo(visible(f"rnea: warning: {line}"), err=True)
     if dry_run:
         click.echo(shlex.join(["rnea", spec.command] + plan.argv))
         click.echo(jobfile.resolved_text(spec, plan, dest or "job.yaml", __version__), nl=False)
