@@ -662,18 +662,20 @@ HUGE = """<robot name="far"><link name="a"/>
  <axis xyz="0 0 1"/></joint></robot>"""
 
 
-def test_messages_name_the_urdf_not_the_internal_description(tmp_path):
-    """An origin 1e17 m away is a pose (the tidying of its digits once zeroed the last
-    row: "links[0].M: last row must be [0, 0, 0, 1]"); the importer's warnings name the
-    URDF's joint and link, never links[i]."""
+def test_messages_name_the_urdf_not_the_internal_description(workdir, fails):
+    """An origin 1e17 m away is refused in one line naming the URDF's joint and link (it
+    once read "links[0].M: last row must be [0, 0, 0, 1]", then loaded and lost the
+    torques' digits); the importer's warnings name the URDF's joint and link, never
+    links[i]."""
+    tmp_path = workdir
     far = tmp_path / "far.urdf"
     far.write_text(HUGE.replace("IXX", "0.1").replace("X", "1e17"))
-    model = rnea.load_robot(far)
-    qdd = np.array([[2.0], [-1.0]])
-    # A vertical axis through the link's centre of mass: tau = izz qdd, wherever it is.
-    assert np.allclose(rnea.inverse_dynamics(model, np.array([[0.3], [1.0]]),
-                                             np.array([[0.5], [2.0]]), qdd), 0.1 * qdd)
-    assert invoke("import-urdf", far).exit_code == 0
+    with pytest.raises(RobotError, match=r"joint 'ja' \(link 'b'\): its pose is 1e\+17 m "
+                                         r"from the base: at most 1e\+06 m"):
+        rnea.load_robot(far)
+    line = fails(["import-urdf", "far.urdf", "-o", "OUT"], "far.urdf: joint 'ja' (link 'b')",
+                 "at most 1e+06 m")
+    assert "links[" not in line
     odd = tmp_path / "odd.urdf"
     odd.write_text(HUGE.replace("IXX", "0.01").replace("X", "0"))
     (warning,) = rnea.load_robot(odd).warnings
@@ -681,6 +683,58 @@ def test_messages_name_the_urdf_not_the_internal_description(tmp_path):
     result = invoke("import-urdf", odd)
     assert "rnea: warning:" in result.stderr and "joint 'ja' (link 'b')" in result.stderr
     assert "links[" not in result.stderr
+
+
+@pytest.mark.parametrize("reach", [1e3, 1e5])
+def test_a_fixed_base_far_from_the_origin_keeps_its_torques(reach):
+    """A fixed base's torques do not depend on where it stands: the UR5 with its first
+    joint moved out to 1e5 m gives the unmoved robot's torques (to the digits the distance
+    costs); beyond MAX_REACH (1e6 m) the pose is refused, naming the joint."""
+    text = UR5.read_text()
+    home = 'xyz="0.0 0.0 0.089159"'
+    assert text.count(home) == 1
+    rng = np.random.default_rng(4)
+    q, qd, qdd = rng.uniform(-2, 2, (3, 20, 6))
+    near = model_from_urdf_text(text)
+    moved = model_from_urdf_text(text.replace(home, f'xyz="{reach} {-reach} {reach}"'))
+    want = rnea.inverse_dynamics(near, q, qd, qdd)
+    got = rnea.inverse_dynamics(moved, q, qd, qdd)
+    assert np.abs(got - want).max() < 1e-13 * reach * np.abs(want).max()
+    for far in ("2e6 0 0", "1e17 1e17 1e17"):
+        with pytest.raises(RobotError, match=r"ur5_robot.urdf: joint 'shoulder_pan_joint' "
+                                             r"\(link 'shoulder_link'\): its pose is .* m from "
+                                             r"the base: at most 1e\+06 m"):
+            model_from_urdf_text(text.replace(home, f'xyz="{far}"'), "ur5_robot.urdf")
+
+
+def test_far_poses_name_the_yaml_key_the_mjcf_body_and_the_fixed_link(workdir, fails):
+    """The reach bound holds for every way a pose is given: a YAML link's M, an MJCF body's
+    pos, a URDF fixed link's origin (a frame of its parent) and a centre of mass."""
+    Path("m.xml").write_text('<mujoco model="m"><worldbody><body name="b" pos="0 3e6 0">'
+                             '<joint name="h" type="hinge" axis="0 0 1"/><geom type="sphere" '
+                             'size="0.1" mass="1"/></body></worldbody></mujoco>')
+    fails(["check", "m.xml"], "m.xml: joint 'h' (body 'b'): its pose is 3e+06 m from the base")
+    d = {"links": [{"M": np.eye(4).tolist(), "A": [0, 0, 1, 0, 0, 0], "mass": 1.0,
+                    "inertia": [0.1, 0.1, 0.1]}]}
+    d["links"][0]["M"][2][3] = -5e6
+    Path("r.yaml").write_text(yaml.safe_dump(d))
+    fails(["check", "r.yaml"], "r.yaml: links[0].M: its pose is 5e+06 m from the base")
+    G = np.diag([0.1, 0.1, 0.1, 1.0, 1.0, 1.0])
+    G[:3, 3:] = [[0, 0, 0], [0, 0, -2e6], [0, 2e6, 0]]  # m [c]x, c = (2e6, 0, 0)
+    G[3:, :3] = G[:3, 3:].T
+    G[:3, :3] += 4e12 * np.diag([0, 1, 1])
+    d["links"][0]["M"][2][3] = 0.0
+    del d["links"][0]["mass"], d["links"][0]["inertia"]
+    d["links"][0]["G"] = G.tolist()
+    Path("g.yaml").write_text(yaml.safe_dump(d))
+    fails(["check", "g.yaml"], "g.yaml: links[0].G: its centre of mass is 2e+06 m from its "
+          "link frame")
+    fixed = HUGE.replace("IXX", "0.1").replace("X", "0").replace(
+        "</robot>", '<link name="c"/><joint name="jf" type="fixed"><parent link="b"/>'
+        '<child link="c"/><origin xyz="0 0 7e6"/></joint></robot>')
+    Path("f.urdf").write_text(fixed)
+    fails(["check", "f.urdf"], "f.urdf: link 'c': its pose is 7e+06 m from the link it is "
+          "fixed to")
 
 
 @needs_pinocchio

@@ -96,6 +96,10 @@ MAX_INTEGER_DIGITS = 320
 #: Deepest nesting of brackets or of "- " on one line, found by a scan of the text before
 #: libyaml parses it (libyaml recurses, and crashes the process beyond some 10^4 levels).
 MAX_TEXT_NESTING = 1000
+#: Farthest a link frame (or a frame, a tip, a centre of mass) may be from what it is given
+#: in, in metres: no robot is that big, and beyond it a pose's digits swamp the relative
+#: transforms the torques are made of (1e12 m already costs 0.01 N m on a UR5).
+MAX_REACH = 1e6
 
 
 def _frozen(a) -> np.ndarray:
@@ -544,8 +548,9 @@ class _Numbers:
         return np.array(walk(x, shape, where), dtype=np.float64)
 
 
-def check_se3(T: np.ndarray, source, where: str):
-    """Raise unless T is a rigid transform (orthonormal R with det +1, last row 0 0 0 1)."""
+def check_se3(T: np.ndarray, source, where: str, origin: str = "the base"):
+    """Raise unless T is a rigid transform (orthonormal R with det +1, last row 0 0 0 1)
+    whose translation is at most :data:`MAX_REACH` from ``origin``, the frame it is in."""
     last = np.abs(T[3] - [0.0, 0.0, 0.0, 1.0]).max()
     if last > 0.0:
         raise RobotError(f"last row must be [0, 0, 0, 1], is {T[3].tolist()}", source, where)
@@ -557,6 +562,16 @@ def check_se3(T: np.ndarray, source, where: str):
     det = np.linalg.det(R)
     if det < 0:
         raise RobotError(f"rotation part has determinant {det:.6g}: a reflection, not a rotation",
+                         source, where)
+    check_reach(T[:3, 3], source, where, "its pose is", origin)
+
+
+def check_reach(p, source, where: str, what: str, origin: str):
+    """Raise if the point ``p`` (m) is farther than :data:`MAX_REACH` from ``origin``."""
+    far = float(np.linalg.norm(p))
+    if far > MAX_REACH:
+        raise RobotError(f"{what} {far:.3g} m from {origin}: at most {MAX_REACH:g} m is "
+                         "taken (no robot is that big; beyond it the torques lose digits)",
                          source, where)
 
 
@@ -597,6 +612,9 @@ def _inertia(link: dict, i: int, num: _Numbers, warnings: list, where: str | Non
         if low < -1e-9 * max(1.0, np.abs(G).max()):
             raise RobotError(f"G is not positive semi-definite (smallest eigenvalue {low:.3g})",
                              num.source, f"{where}.G")
+        if G[3, 3] > 0:  # the off-diagonal block is m [c]x: |c| from its Frobenius norm
+            check_reach(np.linalg.norm(G[:3, 3:]) / (np.sqrt(2.0) * G[3, 3]), num.source,
+                        f"{where}.G", "its centre of mass is", "its link frame")
         if at_com:
             _rigid_body_warnings(G, f"{where}.G", warnings)
         return G
@@ -997,7 +1015,7 @@ def checked_frames(frames, n: int, link_names, base_name: str, source) -> tuple:
         M = np.array(M, dtype=np.float64)
         if M.shape != (4, 4) or not np.isfinite(M).all():
             raise RobotError("M must be a finite 4x4 pose", source, f"{where}.M")
-        check_se3(M, source, f"{where}.M")
+        check_se3(M, source, f"{where}.M", "the link it is fixed to")
         M.setflags(write=False)
         out.append(Frame(name, int(parent), M))
     return tuple(out)
