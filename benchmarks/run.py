@@ -15,10 +15,12 @@ Pinocchio (pip package ``pin``), Modern Robotics (``modern_robotics``), polars, 
 The parts (``--only``): kernel, algorithms (M by the CRBA, forward dynamics by the ABA and
 a 10 s simulation, vs inverse dynamics and Pinocchio), trees (a 32-joint humanoid URDF),
 install (with --fresh-venv), first-use, e2e, formats, dumps, memory, startup, progress,
-regressor, identify (a consistent identification of a 7-joint arm's log).
+regressor, identify (a consistent identification of a 7-joint arm's log), codegen (the
+kernel against the recursion generated as C by casadi for UR5, Panda and TALOS; needs the
+``bench`` extra and gcc).
 Modules: common (timing, launching, the Report), data (input files), references
 (Pinocchio, Modern Robotics, the I/O floor), kernel, algorithms, trees, end_to_end,
-first_use.
+first_use, codegen (the generated-code peer).
 """
 
 from __future__ import annotations
@@ -39,7 +41,7 @@ from benchmarks import algorithms, end_to_end, first_use, identify, kernel, regr
 from benchmarks.common import ROOT, CommandFailed, Report, have
 
 PARTS = ["kernel", "algorithms", "trees", "install", "first-use", "e2e", "formats", "dumps",
-         "memory", "startup", "progress", "regressor", "derivatives", "identify"]
+         "memory", "startup", "progress", "regressor", "derivatives", "identify", "codegen"]
 
 
 def cpu_name():
@@ -107,6 +109,8 @@ def main(argv=None):
                                                        max(a.big_rows, 1_000_000))),
         ("regressor", lambda: regressor.bench_regressor(rep, model, a.rows // 10)),
         ("identify", lambda: identify.bench_identify(rep, a.data, a.rows)),
+        ("codegen", lambda: __import__("benchmarks.codegen").codegen.bench_codegen(
+            rep, max(a.rows // 5, 1000))),
     ]
     for name, step in steps:
         if name not in only:

@@ -1,0 +1,424 @@
+"""The generated-code peer: the Newton-Euler recursion of one robot unrolled with its
+constants folded (what Pinocchio's CodeGen, casadi's C export and RobCoGen give), against
+rnea.inverse_dynamics at 1 thread on the same rows.
+
+For each robot (UR5, Panda, TALOS fixed and on a floating base, from example-robot-data's
+URDF), a casadi SX expression of the recursion of :mod:`rnea.kernel.reference` is built
+from the model's kernel constants (T_{i,lambda(i)} = C0 + sin(k q) C1 + cos(k q) C2 + q C3,
+A_i, G_i, the base's G_b), exported to C by casadi's CodeGenerator, compiled with
+``gcc -O3 -march=native -shared -fPIC`` in a temporary directory with a small C driver that
+calls it over arrays of rows and times the loop with clock_gettime (ns per row). Two
+variants: sin and cos inside the expression (libm's, one call each per joint), and
+"vectorised trig", where the driver computes sin and cos of all the joints of a block of
+rows ahead of the recursion, in one loop of straight-line arithmetic (the same Cody-Waite
+reduction and fdlibm polynomials as rnea's kernel, valid for |k q| <= 1e5) that gcc turns
+into SIMD code, and passes them to an SX function of (sin, cos, q, qd, qdd) (q is read only
+by prismatic joints). The joint terms rnea adds (armature, viscous and Coulomb friction)
+are in the expression too. Both are checked against rnea.inverse_dynamics, and against Pinocchio
+when it is installed, to 1e-12 relative before they are timed.
+
+Inverse dynamics only: M(q) and forward dynamics by generated code are not measured.
+casadi (the ``bench`` extra) and gcc are needed; the part is skipped with a note otherwise.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import shutil
+import subprocess
+
+import numpy as np
+
+import rnea
+from rnea.trajectory import sine_trajectory
+
+from .common import best_interleaved, have, scratch, section
+from .references import pinocchio_model
+from .trees import humanoid_urdf
+
+#: Relative agreement (to the largest |tau| of the rows) the generated code must reach.
+TOLERANCE = 1e-12
+#: Rows per block of the vectorised trig.
+BLOCK = 64
+
+# ---------------------------------------------------------------------------------------
+# The SX recursion
+
+
+def _ad(T, x):
+    """Ad_T (w, v) for T = [R | p] as 12 entries row-major: (R w, p x R w + R v)."""
+    a = [T[4 * r] * x[0] + T[4 * r + 1] * x[1] + T[4 * r + 2] * x[2] for r in range(3)]
+    b = [T[4 * r] * x[3] + T[4 * r + 1] * x[4] + T[4 * r + 2] * x[5] for r in range(3)]
+    p = T[3], T[7], T[11]
+    return [a[0], a[1], a[2], p[1] * a[2] - p[2] * a[1] + b[0],
+            p[2] * a[0] - p[0] * a[2] + b[1], p[0] * a[1] - p[1] * a[0] + b[2]]
+
+
+def _ad_transpose(T, F):
+    """Ad_T^T (m, f): (R^T (m - p x f), R^T f)."""
+    p = T[3], T[7], T[11]
+    m, f = F[:3], F[3:]
+    u = [m[0] - (p[1] * f[2] - p[2] * f[1]), m[1] - (p[2] * f[0] - p[0] * f[2]),
+         m[2] - (p[0] * f[1] - p[1] * f[0])]
+    return ([sum(T[4 * r + c] * u[r] for r in range(3)) for c in range(3)]
+            + [sum(T[4 * r + c] * f[r] for r in range(3)) for c in range(3)])
+
+
+def _cross(a, b):
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def _mul(G, x):
+    """G x for a constant 6x6 G; zero entries contribute nothing (folded)."""
+    return [sum((float(G[r, c]) * x[c] for c in range(6) if G[r, c] != 0.0), 0.0)
+            for r in range(6)]
+
+
+def _body(G, V, Vd, F):
+    """F + G Vd - ad_V^T (G V): a link's wrench from its motion and what acts on it."""
+    P = _mul(G, V)
+    g = _mul(G, Vd)
+    w, v = V[:3], V[3:]
+    top = [a + b for a, b in zip(_cross(w, P[:3]), _cross(v, P[3:]))]
+    bottom = _cross(w, P[3:])
+    return [F[e] + g[e] + (top + bottom)[e] for e in range(6)]
+
+
+def _rotation(pose):
+    """R_sb from the pose (x, y, z, qw, qx, qy, qz), the quaternion normalised."""
+    import casadi as ca
+
+    d = ca.sqrt(pose[3] ** 2 + pose[4] ** 2 + pose[5] ** 2 + pose[6] ** 2)
+    w, x, y, z = (pose[3 + e] / d for e in range(4))
+    return [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]]
+
+
+def _joint_terms(model, j, qd, qdd):
+    """armature qdd + viscous qd + (coulomb_pos if qd >= 0 else coulomb_neg)
+    tanh(qd / coulomb_velocity) + offset of joint j, zero terms left out."""
+    import casadi as ca
+
+    arm, visc = float(model.armature[j]), float(model.viscous[j])
+    cp, cn = float(model.coulomb_pos[j]), float(model.coulomb_neg[j])
+    off = float(model.offset[j])
+    out = 0.0
+    if arm:
+        out = out + arm * qdd
+    if visc:
+        out = out + visc * qd
+    if cp or cn:
+        c = cp if cp == cn else ca.if_else(qd >= 0, cp, cn)
+        out = out + c * ca.tanh(qd / float(model.coulomb_velocity[j]))
+    return out + off if off else out
+
+
+def inverse_dynamics_function(model: rnea.Model, trig: bool = False, name: str = "id"):
+    """A casadi Function of the torques of ``model`` (no tip wrench, no loads).
+
+    Inputs, each a column: q, qd, qdd (n,) and, for a floating base, the pose (7,: x, y, z,
+    qw, qx, qy, qz), the body twist and its derivative (6,: w, v in {b}); with ``trig``,
+    sin(k q) and cos(k q) (n,) first. Output: (nv,), for a floating base the base's
+    residual wrench (m, f) in {b} first, as rnea.inverse_dynamics.
+    """
+    import casadi as ca
+
+    kc = model.kernel_constants
+    n = model.n
+    q, qd, qdd = (ca.SX.sym(s, n) for s in ("q", "qd", "qdd"))
+    ins = [q, qd, qdd]
+    if trig:
+        S, Cs = ca.SX.sym("s", n), ca.SX.sym("c", n)
+        ins = [S, Cs] + ins
+    if model.floating:
+        pose, twist, dtwist = ca.SX.sym("pose", 7), ca.SX.sym("twist", 6), ca.SX.sym("dtwist", 6)
+        ins += [pose, twist, dtwist]
+        R = _rotation(pose)
+        g = [float(x) for x in model.gravity]
+        V0 = [twist[e] for e in range(6)]
+        Vd0 = [dtwist[e] for e in range(3)] + [
+            dtwist[3 + c] - sum(R[r][c] * g[r] for r in range(3)) for c in range(3)]
+    else:
+        V0 = [0.0] * 6
+        Vd0 = [float(x) for x in model.vdot0]
+    T, V, Vd = [None] * (n + 1), [V0] + [None] * n, [Vd0] + [None] * n
+    for j in range(n):
+        i, p = j + 1, int(kc.parent[j]) + 1
+        k = float(kc.k[j])
+        if k == 0.0:
+            s, c = 0.0, 1.0
+        elif trig:
+            s, c = S[j], Cs[j]
+        else:
+            s, c = ca.sin(k * q[j]), ca.cos(k * q[j])
+        Cj = kc.C[j]
+        T[i] = [float(Cj[0, e]) + s * float(Cj[1, e]) + c * float(Cj[2, e])
+                + q[j] * float(Cj[3, e]) for e in range(12)]
+        a = [float(x) for x in kc.A[j]]
+        Vi = [x + a[e] * qd[j] for e, x in enumerate(_ad(T[i], V[p]))]
+        w, v = Vi[:3], Vi[3:]
+        adw = _cross(w, a[:3])
+        adv = [x + y for x, y in zip(_cross(w, a[3:]), _cross(v, a[:3]))]
+        Vd[i] = [x + (adw + adv)[e] * qd[j] + a[e] * qdd[j]
+                 for e, x in enumerate(_ad(T[i], Vd[p]))]
+        V[i] = Vi
+    F = [[0.0] * 6 for _ in range(n + 1)]
+    tau = [None] * n
+    for i in range(n, 0, -1):
+        j, p = i - 1, int(kc.parent[i - 1]) + 1
+        Fi = _body(kc.G[j], V[i], Vd[i], F[i])
+        tau[j] = sum(Fi[e] * float(kc.A[j, e]) for e in range(6) if kc.A[j, e] != 0.0)
+        if p or model.floating:
+            F[p] = [x + y for x, y in zip(F[p], _ad_transpose(T[i], Fi))]
+    for j in range(n):  # the joint terms: armature and friction, as rnea adds them
+        tau[j] = tau[j] + _joint_terms(model, j, qd[j], qdd[j])
+    out = tau
+    if model.floating:
+        out = _body(np.asarray(model.base_G), V[0], Vd[0], F[0]) + tau
+    return ca.Function(name, ins, [ca.vertcat(*out)])
+
+
+# ---------------------------------------------------------------------------------------
+# The C driver
+
+_DRIVER = r"""
+#include <math.h>
+#include <stdlib.h>
+#include <time.h>
+#include "gen.c"
+
+#define BLOCK %(block)d
+
+/* S[e], C[e] = sin, cos of k[e] x[e] for e < m, by Cody-Waite reduction and fdlibm's
+   polynomials in straight-line code (the quadrant chosen by arithmetic): one SIMD loop. */
+static void sincos_block(long m, const double *restrict k, const double *restrict x,
+                         double *restrict S, double *restrict C) {
+    for (long e = 0; e < m; ++e) {
+        double a = k[e] * x[e];
+        /* n = a 2/pi rounded to the nearest integer (|a| < 2^51): libm's floor is a
+           call, which would keep the loop scalar */
+        double n = (a * 6.36619772367581382433e-01 + 6755399441055744.0) - 6755399441055744.0;
+        double r = a - n * 1.57079632673412561417e+00;
+        double w = n * 6.07710050630396597660e-11;
+        double y = r - w;
+        y = y - (n * 2.02226624879595063154e-21 - ((r - y) - w));
+        double z = y * y;
+        double sp = y + y * z * (-1.66666666666666324348e-01 + z * (8.33333333332248946124e-03
+            + z * (-1.98412698298579493134e-04 + z * (2.75573137070700676789e-06
+            + z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
+        double cp = 1.0 - 0.5 * z + z * z * (4.16666666666666019037e-02 + z * (
+            -1.38888888888741095749e-03 + z * (2.48015872894767294178e-05 + z * (
+            -2.75573143513906633035e-07 + z * (2.08757232129817482790e-09
+            + z * -1.13596475577881948265e-11)))));
+        int q = (int)n & 3;                              /* the quadrant */
+        double s = (q & 1) ? cp : sp;
+        double c = (q & 1) ? sp : cp;
+        S[e] = (q & 2) ? -s : s;
+        C[e] = ((q + 1) & 2) ? -c : c;
+    }
+}
+
+typedef int (*fn_t)(const casadi_real **, casadi_real **, casadi_int *, casadi_real *, int);
+typedef int (*work_t)(casadi_int *, casadi_int *, casadi_int *, casadi_int *);
+
+static double now(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
+/* Evaluates the function on rows 0..N-1 (input i of row r at in[i] + r width[i], the
+   output at out + r nout) and returns the wall time in ns per row. With trig, in[0] is q
+   (n wide) and sin(k q), cos(k q) are computed ahead, BLOCK rows at a time. */
+double run(long N, int nin, const double *const *in, const int *width, double *out,
+           int nout, int trig, int n, const double *k) {
+    fn_t f = trig ? id_trig : id;
+    work_t wf = trig ? id_trig_work : id_work;
+    casadi_int na, nr, niw, nw;
+    wf(&na, &nr, &niw, &nw);
+    const casadi_real **arg = malloc(sizeof(*arg) * (na + 2));
+    casadi_real **res = malloc(sizeof(*res) * (nr + 1));
+    casadi_int *iw = malloc(sizeof(*iw) * (niw + 1));
+    casadi_real *w = malloc(sizeof(*w) * (nw + 1));
+    double *S = malloc(sizeof(double) * BLOCK * n), *C = malloc(sizeof(double) * BLOCK * n);
+    double *kk = malloc(sizeof(double) * BLOCK * n);
+    for (int e = 0; e < BLOCK * n; ++e) kk[e] = k[e %% n];
+    int o = trig ? 2 : 0;
+    double t = now();
+    for (long r0 = 0; r0 < N; r0 += BLOCK) {
+        long nb = N - r0 < BLOCK ? N - r0 : BLOCK;
+        if (trig) {
+            sincos_block(nb * n, kk, in[0] + r0 * n, S, C);
+        }
+        for (long r = r0; r < r0 + nb; ++r) {
+            if (trig) {
+                arg[0] = S + (r - r0) * n;
+                arg[1] = C + (r - r0) * n;
+            }
+            for (int i = 0; i < nin; ++i) arg[o + i] = in[i] + r * width[i];
+            res[0] = out + r * nout;
+            f(arg, res, iw, w, 0);
+        }
+    }
+    t = now() - t;
+    free(arg); free(res); free(iw); free(w); free(S); free(C); free(kk);
+    return t * 1e9 / N;
+}
+"""
+
+
+class Compiled:
+    """The two variants of one robot's inverse dynamics, compiled into one shared library
+    in ``directory``."""
+
+    def __init__(self, model: rnea.Model, directory):
+        import casadi as ca
+
+        self.model = model
+        cg = ca.CodeGenerator("gen.c")
+        cg.add(inverse_dynamics_function(model, False, "id"))
+        cg.add(inverse_dynamics_function(model, True, "id_trig"))
+        cg.generate(str(directory) + os.sep)
+        (directory / "driver.c").write_text(_DRIVER % {"block": BLOCK})
+        lib = directory / "codegen.so"
+        subprocess.run(["gcc", "-O3", "-march=native", "-shared", "-fPIC", "-o", str(lib),
+                        str(directory / "driver.c"), "-lm"], check=True, cwd=directory,
+                       capture_output=True)
+        self.lines = sum(1 for _ in open(directory / "gen.c"))
+        self.lib = ctypes.CDLL(str(lib))
+        self.lib.run.restype = ctypes.c_double
+        self.lib.run.argtypes = [ctypes.c_long, ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p,
+                                 ctypes.c_void_p, ctypes.c_int, ctypes.c_int, ctypes.c_int,
+                                 ctypes.c_void_p]
+        self.k = np.ascontiguousarray(model.kernel_constants.k, dtype=np.float64)
+
+    def run(self, inputs, out, trig):
+        """ns per row of one pass over the rows; ``inputs`` C-contiguous (N, width) float64
+        arrays (q, qd, qdd[, pose, twist, dtwist]), ``out`` (N, nv) written."""
+        N = out.shape[0]
+        ptrs = (ctypes.c_void_p * len(inputs))(*[x.ctypes.data for x in inputs])
+        widths = (ctypes.c_int * len(inputs))(*[x.shape[1] for x in inputs])
+        return self.lib.run(N, len(inputs), ctypes.cast(ptrs, ctypes.c_void_p),
+                            ctypes.cast(widths, ctypes.c_void_p), out.ctypes.data,
+                            out.shape[1], int(trig), self.model.n, self.k.ctypes.data)
+
+
+def _rows(model, N, seed):
+    _, q, qd, qdd = sine_trajectory(model.n, N, seed=seed)
+    if not model.floating:
+        return [q, qd, qdd], None
+    rng = np.random.default_rng(seed)
+    quat = rng.standard_normal((N, 4))
+    quat /= np.linalg.norm(quat, axis=1, keepdims=True)
+    pose = np.c_[rng.uniform(-1, 1, (N, 3)), quat]
+    twist, dtwist = rng.normal(0, 1, (N, 6)), rng.normal(0, 2, (N, 6))
+    return [q, qd, qdd, pose, twist, dtwist], rnea.BaseState(pose, twist, dtwist)
+
+
+def _pinocchio_torques(model, path, inputs, rows):
+    """Pinocchio's torques of the first ``rows`` rows (as rnea's columns), or None."""
+    if not have("pinocchio"):
+        return None
+    import pinocchio as pin
+
+    if path is None:
+        pm = pinocchio_model(model)
+    elif model.floating:
+        pm = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+    else:
+        pm = pin.buildModelFromUrdf(str(path))
+    if pm is None:
+        return None
+    pd = pm.createData()
+    q, qd, qdd = (x[:rows] for x in inputs[:3])
+    # Pinocchio's rnea has no joint friction nor armature: rnea's are added to its torques.
+    terms = model.armature * qdd + rnea.friction_torques(model, qd)
+    if not model.floating:
+        return np.array([pin.rnea(pm, pd, q[r], qd[r], qdd[r]) for r in range(rows)]) + terms
+    pose, tw, dtw = (x[:rows] for x in inputs[3:])
+    out = []
+    for r in range(rows):
+        Q = np.r_[pose[r, :3], pose[r, 4:], pose[r, 3], q[r]]
+        t = pin.rnea(pm, pd, Q, np.r_[tw[r, 3:], tw[r, :3], qd[r]],
+                     np.r_[dtw[r, 3:], dtw[r, :3], qdd[r]])
+        out.append(np.r_[t[3:6], t[:3], t[6:] + terms[r]])  # (f, m) -> (m, f)
+    return np.array(out)
+
+
+def _robots():
+    """(label, model, URDF path or None) of the robots measured."""
+    out = [("UR5", rnea.load_robot("ur5"), None), ("Panda", rnea.load_robot("panda"), None)]
+    path = humanoid_urdf()
+    if path is not None:
+        out.append(("TALOS fixed", rnea.load_robot(path), path))
+        out.append(("TALOS floating", rnea.load_robot(path, floating=True), path))
+    return out
+
+
+def _ratio(ours, theirs):
+    return (f"rnea {theirs / ours:.2f}x faster" if ours <= theirs
+            else f"rnea {ours / theirs:.2f}x slower")
+
+
+def bench_codegen(rep, N):
+    if not have("casadi"):
+        rep.note("casadi is not installed (pip install casadi, the bench extra): no "
+                 "generated-code peer")
+        return
+    if shutil.which("gcc") is None:
+        rep.note("gcc is not on PATH: no generated-code peer")
+        return
+    section(f"codegen: casadi SX of the recursion exported to C, gcc -O3 -march=native, "
+            f"{N:,} rows, vs rnea.inverse_dynamics at 1 thread")
+    robots = _robots()
+    if len(robots) < 4:
+        rep.note("Pinocchio or example-robot-data's TALOS URDF is missing: UR5 and Panda only")
+    with scratch("rnea-codegen-") as tmp:
+        for label, model, path in robots:
+            d = tmp / label.replace(" ", "-")
+            d.mkdir()
+            _bench_robot(rep, label, model, path, d, N)
+    rep.note("codegen: inverse dynamics only (M(q) and forward dynamics are not generated)")
+
+
+def _bench_robot(rep, label, model, path, d, N):
+    """Compile, check and time the generated code of one robot (in directory d)."""
+    lib = Compiled(model, d)
+    inputs, base = _rows(model, N, seed=5)
+    inputs = [np.ascontiguousarray(x, dtype=np.float64) for x in inputs]
+    q, qd, qdd = inputs[:3]
+    tau = rnea.inverse_dynamics(model, q, qd, qdd, base=base, threads=1)
+    scale = np.abs(tau).max()
+    plain, trig = np.empty_like(tau), np.empty_like(tau)
+    lib.run(inputs, plain, False)
+    lib.run(inputs, trig, True)
+    err = {"generated": np.abs(plain - tau).max() / scale,
+           "generated, vectorised trig": np.abs(trig - tau).max() / scale}
+    pin_tau = _pinocchio_torques(model, path, inputs, 1000)
+    if pin_tau is not None:
+        err["generated vs Pinocchio"] = np.abs(plain[:1000] - pin_tau).max() / scale
+    bad = {k: v for k, v in err.items() if not v <= TOLERANCE}
+    if bad:
+        rep.add(f"codegen {label}", "failed", "", "", "", False)
+        rep.note(f"codegen {label}: disagrees with rnea "
+                 + ", ".join(f"{k} {v:.1e}" for k, v in bad.items()))
+        return
+    ns = {"plain": [], "trig": []}
+
+    def c_run(key, dest, trig_on):
+        ns[key].append(lib.run(inputs, dest, trig_on))
+
+    secs = best_interleaved({
+        "rnea": lambda: rnea.inverse_dynamics(model, q, qd, qdd, base=base, threads=1),
+        "plain": lambda: c_run("plain", plain, False),
+        "trig": lambda: c_run("trig", trig, True)}, 3)
+    ours = secs["rnea"] / N * 1e9
+    gen, vec = min(ns["plain"]), min(ns["trig"])
+    rep.add(f"kernel vs generated code (casadi C), {label} ({model.n} joints), 1 thread",
+            f"{ours:.0f} ns/row", f"{gen:.0f} ns/row", _ratio(ours, gen))
+    rep.add(f"kernel vs generated code with vectorised trig, {label}, 1 thread",
+            f"{ours:.0f} ns/row", f"{vec:.0f} ns/row", _ratio(ours, vec))
+    rep.note(f"codegen {label}: {lib.lines:,} lines of C; agrees with rnea to "
+             + ", ".join(f"{k} {v:.1e}" for k, v in err.items()) + " (relative)")
