@@ -195,3 +195,45 @@ def test_divergence_is_one_line_error(fails, workdir):
     write_csv("tau.csv", ["t", "tau1"], [[0.0, 1.0], [0.5, 1.0], [1.0, 1.0]])
     fails(["simulate", "stiff.yaml", "tau.csv", "--q0", "0", "--qd0", "1", "-o", "OUT"],
           "tau.csv", "diverged", "smaller dt")
+
+
+def test_float_millisecond_stamps_are_refused_unless_the_unit_is_given(workdir, fails):
+    """pandas writes ms stamps as floats (0.0, 2.0, ...): simulate refuses them as derive
+    does (a median step >= 0.5 over more than 300 rows), and --time-unit ms integrates them
+    as the same log in seconds; --time-unit s (or check_unit=False) takes them as given."""
+    rng = np.random.default_rng(3)
+    K = 320
+    tau = rng.normal(0, 1, (K, 3))
+    header = ["t", "tau1", "tau2", "tau3"]
+    write_csv("ms.csv", header, np.c_[2.0 * np.arange(K), tau])
+    write_csv("s.csv", header, np.c_[0.002 * np.arange(K), tau])
+    args = ["mr-3link", "--q0", "0.1,0,0"]
+    fails(["simulate", args[0], "ms.csv", *args[1:], "-o", "OUT"], "ms.csv: column t",
+          "looks like milliseconds", "--time-unit ms", "--time-unit s if they are seconds")
+    rnea_cli("simulate", args[0], "ms.csv", *args[1:], "--time-unit", "ms", "-o", "a.csv")
+    rnea_cli("simulate", args[0], "s.csv", *args[1:], "-o", "b.csv")
+    (ha, a), (hb, b) = read_csv("a.csv"), read_csv("b.csv")
+    assert ha == hb and np.array_equal(a[:, 0], 2.0 * np.arange(K))  # t written as given
+    assert np.allclose(a[:, 1:], b[:, 1:], rtol=1e-12, atol=1e-12)
+    rnea_cli("simulate", args[0], "ms.csv", *args[1:], "--time-unit", "s", "-o", "c.csv")
+    # 300 rows are too few to judge float stamps: taken as seconds, as derive does.
+    write_csv("short.csv", header, np.c_[2.0 * np.arange(300), tau[:300]])
+    rnea_cli("simulate", args[0], "short.csv", *args[1:], "-o", "d.csv")
+    import pandas as pd
+
+    frame = pd.DataFrame(np.c_[2.0 * np.arange(K), tau], columns=header)
+    model = rnea.load_robot("mr-3link")
+    with pytest.raises(rnea.RneaError, match=r"time_unit='ms' \(or check_unit=False"):
+        rnea.simulate_table(model, frame, [0.1, 0, 0])
+    got = rnea.simulate_table(model, frame, [0.1, 0, 0], time_unit="ms")
+    assert np.allclose(got.to_numpy()[:, 1:], b[:, 1:], rtol=1e-12, atol=1e-12)
+    assert len(rnea.simulate_table(model, frame, [0.1, 0, 0], check_unit=False)) == K
+
+
+def test_a_floating_base_refuses_millisecond_stamps_too(workdir, fails):
+    from test_floating_cli import floating_robot
+
+    _, robot = floating_robot(workdir, 6, 2)
+    write_csv("ms.csv", ["t", "tau1", "tau2"], np.c_[2.0 * np.arange(310), np.zeros((310, 2))])
+    fails(["simulate", robot, "ms.csv", "--q0", "0,0", "-o", "OUT"], "ms.csv: column t",
+          "--time-unit ms")

@@ -68,7 +68,9 @@ def simulate(robot, torques, q0, qd0, dt, base0, base_twist0, ftip, loads, outpu
     included. Writes t, q1..qn, qd1..qdn, qdd1..qddn at every stamp: a table `rnea torques`
     reads back into the same torques. A floating base: --base0 and --base-twist0 start it,
     optional base_mx..base_fz columns push it (default a free body), and the base's pose,
-    twist and twist derivative are written too (the whole table is read first).
+    twist and twist derivative are written too (the whole table is read first). Stamps
+    that look like milliseconds (a median step of 0.5 or more over more than 300 rows) are
+    refused unless --time-unit says the unit (--time-unit s: they are seconds).
     """
     from rnea.jobs.commands import simulate as run
 
@@ -78,6 +80,8 @@ def simulate(robot, torques, q0, qd0, dt, base0, base_twist0, ftip, loads, outpu
     b0 = None if base0 is None else _numbers(base0, "--base0", 7, model.name, "pose numbers")
     t0 = None if base_twist0 is None else _numbers(base_twist0, "--base-twist0", 6, model.name,
                                                    "twist components")
+    # An explicit --time-unit (even s) says what the stamps are: no guess to refuse.
+    given = click.get_current_context().meta.get("rnea.table", {}).get("time_unit")
     run(model, torques, output, q0=q0, qd0=qd0, dt=dt, ftip=ftip, columns=column_map(columns),
         precision=precision, ignore_extra=ignore_extra, loads=loads, base0=b0, twist0=t0,
-        options=table_choices())
+        options=table_choices(), check_unit=given is None)

@@ -237,7 +237,8 @@ def forward(model: Model, source, dest="-", *, ftip=None, columns: ColumnMap | N
 def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derived.DEFAULT_DT,
              ftip=None, columns: ColumnMap | None = None,
              precision: int | None = None, ignore_extra: bool = False, loads=(),
-             base0=None, twist0=None, options: TableOptions | None = None) -> int:
+             base0=None, twist0=None, options: TableOptions | None = None,
+             check_unit: bool = True, unit_names=("--time-unit {}", "--time-unit s")) -> int:
     """``rnea simulate``: integrate from (q0, qd0) at the first time stamp under the tau rows.
 
     A floating base: ``base0`` its initial pose (x, y, z, qw, qx, qy, qz; default the
@@ -250,15 +251,20 @@ def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derive
 
     ``options`` (:class:`rnea.jobs.table.TableOptions`): with ``degrees``, ``q0``, ``qd0``
     and the q, qd, qdd written are in degrees for revolute joints; the time column is
-    integrated in seconds (``time_unit``) and written as it is in the input.
+    integrated in seconds (``time_unit``) and written as it is in the input. With
+    ``check_unit`` and ``time_unit`` "s", stamps that look like ms, us or ns are refused as
+    ``rnea derive`` refuses them (:func:`_check_seconds`); ``unit_names``: how the message
+    names the unit option and the way to say seconds ("{}" takes the unit).
     """
     from ..io import loads as load_columns
 
+    options = options or TableOptions()
+    unit_names = unit_names if check_unit and options.time_unit == "s" else None
     if model.floating:
         return _simulate_floating(model, source, dest, q0=q0, qd0=qd0, dt=dt, ftip=ftip,
                                   columns=columns, precision=precision,
                                   ignore_extra=ignore_extra, loads=loads, base0=base0,
-                                  twist0=twist0, options=options)
+                                  twist0=twist0, options=options, unit_names=unit_names)
     if base0 is not None or twist0 is not None:
         raise TrajectoryError("--base0 and --base-twist0 are for a floating base; "
                               f"{model.name} has a fixed one")
@@ -266,7 +272,6 @@ def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derive
     dt = derived.check_dt(dt)
     q0 = kernel.checked_vector(model, "--q0", q0)
     qd0 = np.zeros(n) if qd0 is None else kernel.checked_vector(model, "--qd0", qd0)
-    options = options or TableOptions()
     ftip = check_ftip(ftip, flag=False)
     check_outputs(model, source, [dest])
     table = InputTable(model, source, ("tau",), ("ftip",), columns=columns,
@@ -275,6 +280,7 @@ def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derive
     total = 0
     steps = 0.0  # RK4 substeps so far, against derived.MAX_SIMULATE_STEPS
     load_groups = [g for g in table.names if ":" in g]
+    head = []  # the first stamps, until there are enough to judge their unit
     try:
         if table.time_name is None:
             raise TrajectoryError("simulate needs a time column (t or time, or map one with "
@@ -294,6 +300,10 @@ def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derive
                 if t.size == 0:
                     continue
                 _check_time(table, rows, t, None if last is None else last[0])
+                if unit_names is not None:
+                    head.append(t)
+                    if _check_seconds(table, np.concatenate(head), unit_names):
+                        unit_names, head = None, []
                 if last is None:
                     q_start, qd_start, skip = q0, qd0, 0
                 else:
@@ -347,7 +357,8 @@ def _from_degrees(model, on, *vectors):
 
 
 def _simulate_floating(model, source, dest, *, q0, qd0, dt, ftip, columns, precision,
-                       ignore_extra, loads, base0, twist0, options=None) -> int:
+                       ignore_extra, loads, base0, twist0, options=None,
+                       unit_names=None) -> int:
     """``rnea simulate`` on a floating base: the whole table read first (the pose is carried
     on SE(3) by :func:`rnea.kernel.terms.simulate`, which takes all the rows at once), then
     integrated; optional base_mx..base_fz columns are a wrench on {b} in {b} (default zero);
@@ -378,6 +389,8 @@ def _simulate_floating(model, source, dest, *, q0, qd0, dt, ftip, columns, preci
     file_rows = (np.concatenate([p.file_rows for p in parts])
                  if parts[0].file_rows is not None else None)
     _check_time(table, Rows(0, t, file_rows=file_rows), t, None)
+    if unit_names is not None:
+        _check_seconds(table, t, unit_names)
     tau = np.concatenate([p["tau"] for p in parts])
     if "base_wrench" in table.names:
         tau = np.concatenate([np.concatenate([p[BASE_WRENCH] for p in parts]), tau], axis=1)
@@ -465,6 +478,18 @@ def _simulate_moving_loads(model, loads, lg, t, tau, ft, q0, qd0, dt, vdot0):
     if not ok.all():
         return q, qd, qdd, 1, int(np.flatnonzero(~ok)[0]), float(t[np.flatnonzero(~ok)[0]])
     return q, qd, acc, 0, 0, 0.0
+
+
+def _check_seconds(table: InputTable, t: np.ndarray, unit_names) -> bool:
+    """Refuse the first stamps ``t`` of a simulation if they look like ms, us or ns (the
+    rule of ``rnea derive``: a median step of at least 0.5 over more than 300 rows), before
+    the rows are integrated; True once enough rows were judged."""
+    from .differentiate import UNIT_ROWS, check_time_unit
+
+    if t.size <= UNIT_ROWS:
+        return False
+    check_time_unit(t, table.source, table.time_name, *unit_names)
+    return True
 
 
 def _check_time(table: InputTable, rows: Rows, t: np.ndarray, before):

@@ -251,17 +251,20 @@ def simulate_table(model: Model, table, q0, qd0=None, *, dt: float = 1e-3, ftip=
                    loads=(), base0=None, twist0=None, columns=None, degrees: bool = False,
                    time_unit: str = "s", start: float | None = None,
                    end: float | None = None, every: int = 1, names: str = "index",
-                   ignore_extra: bool = False):
+                   ignore_extra: bool = False, check_unit: bool = True):
     """``rnea simulate`` on a table: t and tau1..taun in (each row held until the next
     stamp), integrated by RK4 from ``q0`` (n,), ``qd0`` (n,, default zero; in degrees with
     ``degrees=True``) with substeps of at most ``dt`` s; t, q1..qn, qd1..qdn, qdd1..qddn out
-    (a floating base: its pose, twist and twist derivative too, as the command)."""
+    (a floating base: its pose, twist and twist derivative too, as the command). Stamps in
+    seconds that look like ms (a median step >= 0.5 over more than 300 rows) are an error
+    unless ``time_unit`` is not "s" or ``check_unit=False``."""
     from .commands import simulate as job
 
     return _run(job, model, table, q0=q0, qd0=qd0, dt=dt, ftip=ftip, loads=loads,
                 base0=base0, twist0=twist0, columns=columns, degrees=degrees,
                 time_unit=time_unit, start=start, end=end, every=every, names=names,
-                ignore_extra=ignore_extra)
+                ignore_extra=ignore_extra, check_unit=check_unit,
+                unit_names=("time_unit='{}'", "check_unit=False"))
 
 
 __all__ = ["bias_table", "column_map", "forward_table", "gravity_table", "mass_matrix_table",
