@@ -40,6 +40,7 @@ COMMANDS = {
     "identify": "identify:identify",
     "validate": "validate:validate",
     "excite": "excite:excite",
+    "bench": "bench:bench",
 }
 
 
