@@ -432,6 +432,32 @@ def test_a_batch_into_a_read_only_directory_names_each_output(workdir, monkeypat
     assert os.listdir("ro") == []
 
 
+@pytest.mark.parametrize("args", [["-o", "ro/id.yaml"], ["-o", "id.yaml", "--report",
+                                                          "ro/r.md"]], ids=["o", "report"])
+def test_identify_checks_its_destinations_before_the_fit(workdir, monkeypatch, fails, args):
+    """A read-only destination of identify is one line before any log is read (it once
+    fitted, printed the whole report, then failed at the commit)."""
+    setup_inputs()
+    os.mkdir("ro")
+    real = tempfile.mkstemp
+
+    def mkstemp(suffix=None, prefix=None, dir=None, text=False):
+        if prefix == ".rnea-" and os.path.basename(dir) == "ro":
+            raise OSError(errno.EROFS, "Read-only file system",
+                          os.path.join(dir, f".rnea-abcd1234{suffix}"))
+        return real(suffix, prefix, dir, text)
+
+    monkeypatch.setattr(tempfile, "mkstemp", mkstemp)
+    from rnea.jobs import identify
+
+    def unread(*a, **k):
+        raise AssertionError("a log was read before the destinations were checked")
+
+    monkeypatch.setattr(identify._Reader, "read", unread)
+    line = fails(["identify", "planar-2r", "log.csv", *args], "Read-only file system")
+    assert line == f"rnea: error: {args[-1]}: Read-only file system"
+
+
 # ---------------------------------------------------------------------------------------
 # Interrupting a batch
 

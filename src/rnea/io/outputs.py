@@ -51,6 +51,15 @@ def check_destination(dest: str, target: str):
         raise RneaError("is a directory, expected an output file name", dest)
 
 
+def check_writable(dest):
+    """Fail now as the output ``dest`` would fail at its commit (its directory missing, a
+    directory at its name, a temporary file not creatable beside it: a read-only directory
+    or file system, named by the user's path), for a command that writes its outputs whole
+    after long work. ``None`` and "-" (stdout) pass."""
+    if dest not in (None, "-"):
+        _Staged(dest).abort()
+
+
 def is_special(path) -> bool:
     """``path`` exists and is neither a regular file nor a directory (a device, a FIFO, a
     socket): an output there is written in place."""

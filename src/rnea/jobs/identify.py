@@ -890,7 +890,7 @@ def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction=Fals
     """
     import contextlib
 
-    from ..io.outputs import atomic_path
+    from ..io.outputs import atomic_path, check_writable
     from ..model import parse_yaml
     from ..model.yaml_writer import to_yaml
     from . import consistent as cons
@@ -916,6 +916,8 @@ def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction=Fals
     files = [o for o in (dest, report) if o not in (None, "-")]
     for s in sources + validate:
         check_outputs(model, s, files)
+    for f in (report, dest):  # before the logs are read and fitted (in the commit's order)
+        check_writable(f)
     warnings = [] if warnings is None else warnings
     n = model.n
     names = reg.parameter_names(model, friction)
