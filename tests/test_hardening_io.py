@@ -586,3 +586,29 @@ def test_out_of_memory_names_the_input(workdir, monkeypatch):
     monkeypatch.setattr(reader.TableReader, "_pieces", oom)
     one_line(invoke(["torques", "planar-2r", "in.csv", "-o", "tau.csv"]), 1,
              "in.csv: out of memory")
+
+
+@pytest.mark.parametrize("where", ["table", "kernel"])
+def test_out_of_memory_after_the_reader_names_the_table(workdir, monkeypatch, where):
+    """Out of memory while the rows are made (jobs/table.py) or computed, after the reader
+    closed, names the table as the readers' own out-of-memory errors do."""
+    from conftest import assert_one_line_error
+
+    from rnea.jobs import table, torques
+
+    def no_memory(*args, **kwargs):
+        raise MemoryError
+
+    if where == "table":
+        monkeypatch.setattr(table, "Rows", no_memory)
+    else:
+        monkeypatch.setattr(torques.dynamics, "inverse_dynamics", no_memory)
+    Path("traj.csv").write_bytes((Path(__file__).parents[1] / "examples" /
+                                  "ur5_trajectory.csv").read_bytes())
+    r = invoke(["torques", "ur5", "traj.csv", "-o", "tau.csv"])
+    assert assert_one_line_error(r, "out of memory") == "rnea: error: traj.csv: out of memory"
+    assert not Path("tau.csv").exists()
+    if where == "table":  # every command's rows; stdin named as it is elsewhere
+        r = invoke(["gravity", "ur5", "-", "-o", "g.csv"], input=Path("traj.csv").read_text())
+        print(assert_one_line_error(r, "<stdin>: out of memory"))
+    assert reader.used_inputs is None and reader.open_inputs == []

@@ -59,10 +59,12 @@ def _signals_raise():
             signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
-def _where_inputs() -> str:
+def _where_inputs(used=()) -> str:
+    """"NAME: " of the inputs open now, else of those the command opened (``used``)."""
     from rnea.io.reader import open_inputs
 
-    return f"{', '.join(dict.fromkeys(open_inputs))}: " if open_inputs else ""
+    names = list(dict.fromkeys(open_inputs or used))
+    return f"{', '.join(names)}: " if names else ""
 
 
 def _debug_requested(ctx) -> bool:
@@ -82,7 +84,11 @@ def handle_errors(f):
 
     @functools.wraps(f)
     def wrapper(*args, **kwargs):
+        from rnea.io import reader
+
         ctx = click.get_current_context()
+        outer, used = reader.used_inputs, []
+        reader.used_inputs = used
         try:
             from rnea.io.outputs import inputs_scope
 
@@ -106,7 +112,7 @@ def handle_errors(f):
         except MemoryError:
             if _debug_requested(ctx):
                 raise
-            fail(f"{_where_inputs()}out of memory")
+            fail(f"{_where_inputs(used)}out of memory")
         except OSError as exc:
             # The system refused (disk full, permission denied while writing): still one line.
             if _debug_requested(ctx):
@@ -115,6 +121,8 @@ def handle_errors(f):
             if not place and exc.errno == errno.ENOSPC:  # only stdout writes unnamed
                 place = "<stdout>: "
             fail(f"{place}{exc.strerror or exc}")
+        finally:
+            reader.used_inputs = outer
 
     return wrapper
 

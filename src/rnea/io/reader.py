@@ -65,6 +65,9 @@ def is_opensim(path) -> bool:
 #: The inputs being read now (their display names), for a message that has no other
 #: place to name, such as running out of memory.
 open_inputs: list = []
+#: Every input a CLI command opened (closed ones too), while one runs (else None): an
+#: error after the reader closed (out of memory in the computation) still names its table.
+used_inputs: list | None = None
 
 
 def is_bag(path) -> bool:
@@ -246,6 +249,8 @@ class TableReader:
         #: CSV bytes per chunk (a job writing much per row does better with more).
         self.chunk_bytes = CHUNK_BYTES
         open_inputs.append(self.source)
+        if used_inputs is not None:
+            used_inputs.append(self.source)
         bag = getattr(source, "arrow_source", None)  # a ROS bag: rnea.io.bags.BagInput
         if bag is not None:
             try:
