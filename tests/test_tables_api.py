@@ -230,15 +230,17 @@ def test_tables_that_are_not_tables_of_reals_are_one_line_errors(make, fragment)
         rnea.torques(model, make(frame()))
 
 
-@pytest.mark.parametrize("threads", [1.5, "2", True, 0])
+@pytest.mark.parametrize("threads", [1.5, "2", True, 0, -3])
 def test_a_thread_count_is_a_whole_number(threads):
+    """The library names its argument (threads=), never the CLI's --threads."""
     model = rnea.load_robot("ur5")
     q = np.zeros((3, 6))
-    with pytest.raises(rnea.RneaError, match="threads"):
+    said = r"^threads must be a whole number >= 1 \(or None\), got "
+    with pytest.raises(rnea.RneaError, match=said):
         rnea.torques(model, frame(), threads=threads)
-    with pytest.raises(rnea.RneaError, match="threads"):
+    with pytest.raises(rnea.RneaError, match=said):
         rnea.inverse_dynamics(model, q, q, q, threads=threads)
-    with pytest.raises(rnea.RneaError, match="threads"):
+    with pytest.raises(rnea.RneaError, match=said):
         rnea.mass_matrix(model, q, threads=threads)
     np.testing.assert_array_equal(rnea.inverse_dynamics(model, q, q, q, threads=np.int64(2)),
                                   rnea.inverse_dynamics(model, q, q, q, threads=1))

@@ -72,7 +72,7 @@ def checked_threads(threads):
     if isinstance(threads, (bool, np.bool_)) or not isinstance(threads, (int, np.integer)):
         raise RneaError(f"threads must be a whole number >= 1 (or None), got {threads!r}")
     if threads < 1:
-        raise RneaError(f"--threads must be at least 1, got {threads}")
+        raise RneaError(f"threads must be a whole number >= 1 (or None), got {threads!r}")
     return int(threads)
 
 
