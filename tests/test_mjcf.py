@@ -184,6 +184,23 @@ def test_the_mjcf_robot_is_named_by_the_model_and_by_name(workdir):
     assert out.exit_code == 0 and yaml.safe_load(out.stdout)["name"] == "mine"
 
 
+def test_an_imported_description_counts_its_joints_in_words(workdir):
+    """One joint is "1 joint" in the MJCF's and the URDF's imported description."""
+    import yaml
+
+    Path("m.xml").write_text(BALL.replace('type="ball"', 'type="hinge"'))
+    out = invoke(["import-mjcf", "m.xml"])
+    assert out.exit_code == 0 and yaml.safe_load(out.stdout)["description"] == "m.xml: 1 joint"
+    Path("r.urdf").write_text('<robot name="r"><link name="a"/><link name="b"><inertial>'
+                              '<mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" '
+                              'iyz="0" izz="1"/></inertial></link><joint name="j" '
+                              'type="revolute"><parent link="a"/><child link="b"/>'
+                              '<axis xyz="0 0 1"/></joint></robot>')
+    out = invoke(["import-urdf", "r.urdf"])
+    assert out.exit_code == 0
+    assert yaml.safe_load(out.stdout)["description"].startswith("r from r.urdf: 1 joint, ")
+
+
 @pytest.mark.parametrize("head", ["\ufeff", "<!--" + "a long licence " * 300 + "-->\n",
                                   '\ufeff<?xml version="1.0"?>\n<!-- c -->\n'])
 def test_an_mjcf_is_sniffed_by_its_root_element(workdir, head):

@@ -213,7 +213,8 @@ def import_mjcf(path, source: str | None = None, name: str | None = None) -> tup
     model_name = bytes(mm.names[:mm.names.find(b"\0")]).decode("utf-8", "replace")
     desc: dict = {
         "name": name or model_name or Path(source).stem or "mjcf",
-        "description": f"{file}: {len(links)} joints" + (", floating base" if free else ""),
+        "description": f"{file}: {len(links)} joint{'s' * (len(links) != 1)}"
+                       + (", floating base" if free else ""),
         "source": {"file": str(source), "format": "MJCF",
                    "qpos0": [float(x) for x in mm.qpos0]},
         "gravity": [float(x) for x in mm.opt.gravity], "links": out_links}

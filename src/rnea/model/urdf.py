@@ -664,7 +664,8 @@ def import_urdf_with_warnings(text: str, source: str | None = None, *,
     friction = sum(1 for e in links if "viscous" in e or "coulomb" in e)
     out = {
         "name": name or urdf.name,
-        "description": f"{urdf.name} from {file}: {len(bodies)} joints, {shape}"
+        "description": f"{urdf.name} from {file}: {len(bodies)} "
+                       f"joint{'s' * (len(bodies) != 1)}, {shape}"
                        + (f", {len(locked)} locked" if locked else "")
                        + (", floating base" if floating else "")
                        + (f", friction from <dynamics> on {friction}" if friction else ""),
