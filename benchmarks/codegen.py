@@ -1,6 +1,7 @@
 """The generated-code peer: the Newton-Euler recursion of one robot unrolled with its
 constants folded (what Pinocchio's CodeGen, casadi's C export and RobCoGen give), against
-rnea.inverse_dynamics at 1 thread on the same rows.
+rnea.inverse_dynamics, rnea.mass_matrix and rnea.forward_dynamics at 1 thread on the same
+rows.
 
 For each robot (UR5, Panda, TALOS fixed and on a floating base, from example-robot-data's
 URDF), a casadi SX expression of the recursion of :mod:`rnea.kernel.reference` is built
@@ -13,11 +14,14 @@ variants: sin and cos inside the expression (libm's, one call each per joint), a
 rows ahead of the recursion, in one loop of straight-line arithmetic (the same Cody-Waite
 reduction and fdlibm polynomials as rnea's kernel, valid for |k q| <= 1e5) that gcc turns
 into SIMD code, and passes them to an SX function of (sin, cos, q, qd, qdd) (q is read only
-by prismatic joints). The joint terms rnea adds (armature, viscous and Coulomb friction)
-are in the expression too. Both are checked against rnea.inverse_dynamics, and against Pinocchio
-when it is installed, to 1e-12 relative before they are timed.
+by prismatic joints). M(q) is the Jacobian of the recursion in the accelerations (at rest,
+without gravity); forward dynamics an unrolled Cholesky solve of it against tau minus the
+recursion at zero acceleration (not an articulated-body algorithm). The joint terms rnea
+adds (armature, viscous and Coulomb friction) are in the expressions too. Both variants are
+checked against rnea (inverse dynamics also against Pinocchio when it is installed) to
+1e-12 relative before they are timed. M(q) is timed on fewer rows (its output is nv^2 a
+row; :data:`M_BYTES`).
 
-Inverse dynamics only: M(q) and forward dynamics by generated code are not measured.
 casadi (the ``bench`` extra) and gcc are needed; the part is skipped with a note otherwise.
 """
 
@@ -27,6 +31,7 @@ import ctypes
 import os
 import shutil
 import subprocess
+import time
 
 import numpy as np
 
@@ -39,6 +44,8 @@ from .trees import humanoid_urdf
 
 #: Relative agreement (to the largest |tau| of the rows) the generated code must reach.
 TOLERANCE = 1e-12
+#: Output bytes of the M(q) timings (nv^2 doubles a row): fewer rows than the others.
+M_BYTES = 64 << 20
 #: Rows per block of the vectorised trig.
 BLOCK = 64
 
@@ -96,17 +103,18 @@ def _rotation(pose):
             [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]]
 
 
-def _joint_terms(model, j, qd, qdd):
+def _joint_terms(model, j, qd, qdd, friction=True):
     """armature qdd + viscous qd + (coulomb_pos if qd >= 0 else coulomb_neg)
-    tanh(qd / coulomb_velocity) + offset of joint j, zero terms left out."""
+    tanh(qd / coulomb_velocity) + offset of joint j, zero terms left out (only the armature
+    without ``friction``)."""
     import casadi as ca
 
     arm, visc = float(model.armature[j]), float(model.viscous[j])
     cp, cn = float(model.coulomb_pos[j]), float(model.coulomb_neg[j])
     off = float(model.offset[j])
-    out = 0.0
-    if arm:
-        out = out + arm * qdd
+    out = arm * qdd if arm else 0.0
+    if not friction:
+        return out
     if visc:
         out = out + visc * qd
     if cp or cn:
@@ -115,54 +123,41 @@ def _joint_terms(model, j, qd, qdd):
     return out + off if off else out
 
 
-def inverse_dynamics_function(model: rnea.Model, trig: bool = False, name: str = "id"):
-    """A casadi Function of the torques of ``model`` (no tip wrench, no loads).
-
-    Inputs, each a column: q, qd, qdd (n,) and, for a floating base, the pose (7,: x, y, z,
-    qw, qx, qy, qz), the body twist and its derivative (6,: w, v in {b}); with ``trig``,
-    sin(k q) and cos(k q) (n,) first. Output: (nv,), for a floating base the base's
-    residual wrench (m, f) in {b} first, as rnea.inverse_dynamics.
-    """
+def _transforms(model, q, S=None, Cs=None):
+    """T_{i,lambda(i)} (12 entries each) of links 1..n (index 0 unused), from q or, given,
+    S = sin(k q) and Cs = cos(k q) (lists of n)."""
     import casadi as ca
 
     kc = model.kernel_constants
-    n = model.n
-    q, qd, qdd = (ca.SX.sym(s, n) for s in ("q", "qd", "qdd"))
-    ins = [q, qd, qdd]
-    if trig:
-        S, Cs = ca.SX.sym("s", n), ca.SX.sym("c", n)
-        ins = [S, Cs] + ins
-    if model.floating:
-        pose, twist, dtwist = ca.SX.sym("pose", 7), ca.SX.sym("twist", 6), ca.SX.sym("dtwist", 6)
-        ins += [pose, twist, dtwist]
-        R = _rotation(pose)
-        g = [float(x) for x in model.gravity]
-        V0 = [twist[e] for e in range(6)]
-        Vd0 = [dtwist[e] for e in range(3)] + [
-            dtwist[3 + c] - sum(R[r][c] * g[r] for r in range(3)) for c in range(3)]
-    else:
-        V0 = [0.0] * 6
-        Vd0 = [float(x) for x in model.vdot0]
-    T, V, Vd = [None] * (n + 1), [V0] + [None] * n, [Vd0] + [None] * n
-    for j in range(n):
-        i, p = j + 1, int(kc.parent[j]) + 1
+    T = [None]
+    for j in range(model.n):
         k = float(kc.k[j])
         if k == 0.0:
             s, c = 0.0, 1.0
-        elif trig:
+        elif S is not None:
             s, c = S[j], Cs[j]
         else:
             s, c = ca.sin(k * q[j]), ca.cos(k * q[j])
         Cj = kc.C[j]
-        T[i] = [float(Cj[0, e]) + s * float(Cj[1, e]) + c * float(Cj[2, e])
-                + q[j] * float(Cj[3, e]) for e in range(12)]
+        T.append([float(Cj[0, e]) + s * float(Cj[1, e]) + c * float(Cj[2, e])
+                  + q[j] * float(Cj[3, e]) for e in range(12)])
+    return T
+
+
+def _newton_euler(model, T, qd, qdd, V0, Vd0, friction=True):
+    """The recursion on the transforms T: (nv,) list, the base's residual wrench first for
+    a floating base (V0, Vd0 its twist and acceleration, gravity included), then the joint
+    torques with their joint terms."""
+    kc = model.kernel_constants
+    n = model.n
+    V, Vd = [V0] + [None] * n, [Vd0] + [None] * n
+    for j in range(n):
+        i, p = j + 1, int(kc.parent[j]) + 1
         a = [float(x) for x in kc.A[j]]
         Vi = [x + a[e] * qd[j] for e, x in enumerate(_ad(T[i], V[p]))]
         w, v = Vi[:3], Vi[3:]
-        adw = _cross(w, a[:3])
-        adv = [x + y for x, y in zip(_cross(w, a[3:]), _cross(v, a[:3]))]
-        Vd[i] = [x + (adw + adv)[e] * qd[j] + a[e] * qdd[j]
-                 for e, x in enumerate(_ad(T[i], Vd[p]))]
+        adA = _cross(w, a[:3]) + [x + y for x, y in zip(_cross(w, a[3:]), _cross(v, a[:3]))]
+        Vd[i] = [x + adA[e] * qd[j] + a[e] * qdd[j] for e, x in enumerate(_ad(T[i], Vd[p]))]
         V[i] = Vi
     F = [[0.0] * 6 for _ in range(n + 1)]
     tau = [None] * n
@@ -170,14 +165,114 @@ def inverse_dynamics_function(model: rnea.Model, trig: bool = False, name: str =
         j, p = i - 1, int(kc.parent[i - 1]) + 1
         Fi = _body(kc.G[j], V[i], Vd[i], F[i])
         tau[j] = sum(Fi[e] * float(kc.A[j, e]) for e in range(6) if kc.A[j, e] != 0.0)
+        tau[j] = tau[j] + _joint_terms(model, j, qd[j], qdd[j], friction)
         if p or model.floating:
             F[p] = [x + y for x, y in zip(F[p], _ad_transpose(T[i], Fi))]
-    for j in range(n):  # the joint terms: armature and friction, as rnea adds them
-        tau[j] = tau[j] + _joint_terms(model, j, qd[j], qdd[j])
-    out = tau
     if model.floating:
-        out = _body(np.asarray(model.base_G), V[0], Vd[0], F[0]) + tau
-    return ca.Function(name, ins, [ca.vertcat(*out)])
+        return _body(np.asarray(model.base_G), V[0], Vd[0], F[0]) + tau
+    return tau
+
+
+def _base_acceleration(model, R, dtwist):
+    """Vdot_0 = (dw_b, dv_b - R_sb^T g) (with R None, a fixed base: (0, -g))."""
+    g = [float(x) for x in model.gravity]
+    if R is None:
+        return [float(x) for x in model.vdot0]
+    return [dtwist[e] for e in range(3)] + [
+        dtwist[3 + c] - sum(R[r][c] * g[r] for r in range(3)) for c in range(3)]
+
+
+def _cholesky_solve(M, b):
+    """x = M^-1 b for a symmetric positive definite SX matrix M (unrolled; the structural
+    zeros of a tree's M fold away) and a list b."""
+    import casadi as ca
+
+    nv = len(b)
+    L = [[0.0] * nv for _ in range(nv)]
+    for j in range(nv):
+        d = M[j, j] - sum(L[j][k] * L[j][k] for k in range(j))
+        L[j][j] = ca.sqrt(d)
+        for i in range(j + 1, nv):
+            L[i][j] = (M[i, j] - sum(L[i][k] * L[j][k] for k in range(j))) / L[j][j]
+    y = [None] * nv
+    for i in range(nv):
+        y[i] = (b[i] - sum(L[i][k] * y[k] for k in range(i))) / L[i][i]
+    x = [None] * nv
+    for i in range(nv - 1, -1, -1):
+        x[i] = (y[i] - sum(L[k][i] * x[k] for k in range(i + 1, nv))) / L[i][i]
+    return x
+
+
+#: The inputs of each computation after q (and sin, cos with vectorised trig); a floating
+#: base's pose (and twist) follow.
+KINDS = {"id": ("qd", "qdd"), "m": (), "fd": ("qd", "tau")}
+
+
+def dynamics_function(model: rnea.Model, kind: str = "id", trig: bool = False,
+                      name: str | None = None):
+    """A casadi Function of ``model``'s inverse dynamics ("id"), mass matrix ("m") or
+    forward dynamics ("fd"), with no tip wrench and no loads.
+
+    Inputs, each a column: q (n,), then qd, qdd (id) or qd, tau (fd; tau (nv,), a floating
+    base's wrench first), then for a floating base (id and fd) the pose (7,: x, y, z, qw,
+    qx, qy, qz), the body twist (6,: w, v in {b}) and, for id, its derivative; with
+    ``trig``, sin(k q) and cos(k q) (n,) first. Output, as rnea computes it: the torques
+    (nv,: the base's residual wrench (m, f) in {b} first), M(q) (nv, nv) with the armature
+    on its diagonal (the base first), or (Vdot_b, qdd) (nv,).
+
+    M is the Jacobian of the recursion in the accelerations at rest without gravity (it is
+    linear in them); forward dynamics an unrolled Cholesky solve of M against tau minus the
+    recursion at zero acceleration.
+    """
+    import casadi as ca
+
+    n, nv = model.n, model.nv
+    q = ca.SX.sym("q", n)
+    syms = {x: ca.SX.sym(x, nv if x == "tau" else n) for x in KINDS[kind]}
+    ins = [q] + [syms[x] for x in KINDS[kind]]
+    S = Cs = None
+    if trig:
+        S, Cs = ca.SX.sym("s", n), ca.SX.sym("c", n)
+        ins = [S, Cs] + ins
+    R = pose = twist = dtwist = None
+    if model.floating and kind != "m":  # M in {b} is the same in every pose
+        pose, twist = ca.SX.sym("pose", 7), ca.SX.sym("twist", 6)
+        ins += [pose, twist]
+        R = _rotation(pose)
+        if kind == "id":
+            dtwist = ca.SX.sym("dtwist", 6)
+            ins.append(dtwist)
+
+    def listed(x):
+        return None if x is None else [x[e] for e in range(x.shape[0])]
+
+    T = _transforms(model, listed(q), listed(S), listed(Cs))
+    V0 = listed(twist) if twist is not None else [0.0] * 6
+    if kind == "id":
+        out = _newton_euler(model, T, listed(syms["qd"]), listed(syms["qdd"]), V0,
+                            _base_acceleration(model, R, listed(dtwist)))
+        result = ca.vertcat(*out)
+    else:
+        # M: the recursion at rest, without gravity, in the accelerations (base first).
+        acc = ca.SX.sym("acc", nv)
+        a = [acc[e] for e in range(nv)]
+        nb = nv - n
+        Vd0 = a[:6] if model.floating else [0.0] * 6
+        M = ca.densify(ca.jacobian(ca.vertcat(*_newton_euler(
+            model, T, [0.0] * n, a[nb:], [0.0] * 6, Vd0, friction=False)), acc))
+        if kind == "m":
+            result = M
+        else:
+            h = _newton_euler(model, T, listed(syms["qd"]), [0.0] * n, V0,
+                              _base_acceleration(model, R, [0.0] * 6))
+            tau = listed(syms["tau"])
+            result = ca.vertcat(*_cholesky_solve(M, [tau[e] - h[e] for e in range(nv)]))
+    return ca.Function(name or kind + ("_trig" if trig else ""), ins, [ca.densify(result)])
+
+
+def inverse_dynamics_function(model: rnea.Model, trig: bool = False, name: str = "id"):
+    """:func:`dynamics_function` of the torques."""
+    return dynamics_function(model, "id", trig, name)
 
 
 # ---------------------------------------------------------------------------------------
@@ -229,13 +324,19 @@ static double now(void) {
     return t.tv_sec + 1e-9 * t.tv_nsec;
 }
 
-/* Evaluates the function on rows 0..N-1 (input i of row r at in[i] + r width[i], the
+/* Evaluates function `which` on rows 0..N-1 (input i of row r at in[i] + r width[i], the
    output at out + r nout) and returns the wall time in ns per row. With trig, in[0] is q
    (n wide) and sin(k q), cos(k q) are computed ahead, BLOCK rows at a time. */
+static const fn_t FNS[6] = {id, id_trig, m, m_trig, fd, fd_trig};
+static const work_t WORK[6] = {id_work, id_trig_work, m_work, m_trig_work, fd_work,
+                               fd_trig_work};
+
+/* Function `which` (2 kind + trig; kinds 0 id, 1 m, 2 fd). */
 double run(long N, int nin, const double *const *in, const int *width, double *out,
-           int nout, int trig, int n, const double *k) {
-    fn_t f = trig ? id_trig : id;
-    work_t wf = trig ? id_trig_work : id_work;
+           int nout, int which, int n, const double *k) {
+    int trig = which & 1;
+    fn_t f = FNS[which];
+    work_t wf = WORK[which];
     casadi_int na, nr, niw, nw;
     wf(&na, &nr, &niw, &nw);
     const casadi_real **arg = malloc(sizeof(*arg) * (na + 2));
@@ -278,14 +379,17 @@ class Compiled:
 
         self.model = model
         cg = ca.CodeGenerator("gen.c")
-        cg.add(inverse_dynamics_function(model, False, "id"))
-        cg.add(inverse_dynamics_function(model, True, "id_trig"))
+        for kind in KINDS:
+            for trig in (False, True):
+                cg.add(dynamics_function(model, kind, trig))
         cg.generate(str(directory) + os.sep)
         (directory / "driver.c").write_text(_DRIVER % {"block": BLOCK})
         lib = directory / "codegen.so"
+        t = time.perf_counter()
         subprocess.run(["gcc", "-O3", "-march=native", "-shared", "-fPIC", "-o", str(lib),
                         str(directory / "driver.c"), "-lm"], check=True, cwd=directory,
                        capture_output=True)
+        self.compile_seconds = time.perf_counter() - t
         self.lines = sum(1 for _ in open(directory / "gen.c"))
         self.lib = ctypes.CDLL(str(lib))
         self.lib.run.restype = ctypes.c_double
@@ -294,15 +398,17 @@ class Compiled:
                                  ctypes.c_void_p]
         self.k = np.ascontiguousarray(model.kernel_constants.k, dtype=np.float64)
 
-    def run(self, inputs, out, trig):
-        """ns per row of one pass over the rows; ``inputs`` C-contiguous (N, width) float64
-        arrays (q, qd, qdd[, pose, twist, dtwist]), ``out`` (N, nv) written."""
+    def run(self, kind, inputs, out, trig):
+        """ns per row of one pass of ``kind`` ("id", "m", "fd") over the rows; ``inputs``
+        C-contiguous (N, width) float64 arrays, those of :func:`dynamics_function` without
+        sin and cos; ``out`` (N, ...) written."""
         N = out.shape[0]
         ptrs = (ctypes.c_void_p * len(inputs))(*[x.ctypes.data for x in inputs])
         widths = (ctypes.c_int * len(inputs))(*[x.shape[1] for x in inputs])
         return self.lib.run(N, len(inputs), ctypes.cast(ptrs, ctypes.c_void_p),
                             ctypes.cast(widths, ctypes.c_void_p), out.ctypes.data,
-                            out.shape[1], int(trig), self.model.n, self.k.ctypes.data)
+                            out[0].size, 2 * list(KINDS).index(kind) + int(trig),
+                            self.model.n, self.k.ctypes.data)
 
 
 def _rows(model, N, seed):
@@ -371,7 +477,7 @@ def bench_codegen(rep, N):
         rep.note("gcc is not on PATH: no generated-code peer")
         return
     section(f"codegen: casadi SX of the recursion exported to C, gcc -O3 -march=native, "
-            f"{N:,} rows, vs rnea.inverse_dynamics at 1 thread")
+            f"{N:,} rows, vs rnea at 1 thread")
     robots = _robots()
     if len(robots) < 4:
         rep.note("Pinocchio or example-robot-data's TALOS URDF is missing: UR5 and Panda only")
@@ -380,7 +486,8 @@ def bench_codegen(rep, N):
             d = tmp / label.replace(" ", "-")
             d.mkdir()
             _bench_robot(rep, label, model, path, d, N)
-    rep.note("codegen: inverse dynamics only (M(q) and forward dynamics are not generated)")
+    rep.note("codegen: the error figures are max |generated - rnea| / max |rnea| over the "
+             "rows (id also against Pinocchio's rnea on 1000 rows, with rnea's joint terms)")
 
 
 def _bench_robot(rep, label, model, path, d, N):
@@ -389,36 +496,50 @@ def _bench_robot(rep, label, model, path, d, N):
     inputs, base = _rows(model, N, seed=5)
     inputs = [np.ascontiguousarray(x, dtype=np.float64) for x in inputs]
     q, qd, qdd = inputs[:3]
+    extra = inputs[3:]  # a floating base's pose, twist, dtwist
     tau = rnea.inverse_dynamics(model, q, qd, qdd, base=base, threads=1)
-    scale = np.abs(tau).max()
-    plain, trig = np.empty_like(tau), np.empty_like(tau)
-    lib.run(inputs, plain, False)
-    lib.run(inputs, trig, True)
-    err = {"generated": np.abs(plain - tau).max() / scale,
-           "generated, vectorised trig": np.abs(trig - tau).max() / scale}
-    pin_tau = _pinocchio_torques(model, path, inputs, 1000)
-    if pin_tau is not None:
-        err["generated vs Pinocchio"] = np.abs(plain[:1000] - pin_tau).max() / scale
-    bad = {k: v for k, v in err.items() if not v <= TOLERANCE}
-    if bad:
-        rep.add(f"codegen {label}", "failed", "", "", "", False)
-        rep.note(f"codegen {label}: disagrees with rnea "
-                 + ", ".join(f"{k} {v:.1e}" for k, v in bad.items()))
-        return
-    ns = {"plain": [], "trig": []}
+    rows_m = max(100, min(N, M_BYTES // (model.nv * model.nv * 8)))
+    fd_base = rnea.BaseState(extra[0], extra[1]) if model.floating else None
+    cases = {
+        "kernel": ("id", [q, qd, qdd] + extra, lambda: rnea.inverse_dynamics(
+            model, q, qd, qdd, base=base, threads=1)),
+        "M(q)": ("m", [q[:rows_m]], lambda: rnea.mass_matrix(model, q[:rows_m], threads=1)),
+        "forward dynamics": ("fd", [q, qd, tau] + extra[:2], lambda: rnea.forward_dynamics(
+            model, q, qd, tau, base=fd_base, threads=1)),
+    }
+    notes = []
+    for what, (kind, ins, ours_fn) in cases.items():
+        ref = ours_fn()
+        rows = ref.shape[0]
+        scale = np.abs(ref).max()
+        plain, trig = np.empty_like(ref), np.empty_like(ref)
+        lib.run(kind, ins, plain, False)
+        lib.run(kind, ins, trig, True)
+        err = {"": np.abs(plain - ref).max() / scale,
+               "vectorised trig ": np.abs(trig - ref).max() / scale}
+        if kind == "id":
+            pin_tau = _pinocchio_torques(model, path, inputs, 1000)
+            if pin_tau is not None:
+                err["Pinocchio "] = np.abs(plain[:1000] - pin_tau).max() / scale
+        bad = {k: v for k, v in err.items() if not v <= TOLERANCE}
+        if bad:
+            rep.add(f"{what} vs generated code, {label}", "failed", "", "", "", False)
+            rep.note(f"codegen {label}, {kind}: disagrees with rnea: "
+                     + ", ".join(f"{k}{v:.1e}" for k, v in bad.items()))
+            continue
+        ns = {False: [], True: []}
 
-    def c_run(key, dest, trig_on):
-        ns[key].append(lib.run(inputs, dest, trig_on))
+        def c_run(trig_on, kind=kind, ins=ins, dest=plain, ns=ns):
+            ns[trig_on].append(lib.run(kind, ins, dest, trig_on))
 
-    secs = best_interleaved({
-        "rnea": lambda: rnea.inverse_dynamics(model, q, qd, qdd, base=base, threads=1),
-        "plain": lambda: c_run("plain", plain, False),
-        "trig": lambda: c_run("trig", trig, True)}, 3)
-    ours = secs["rnea"] / N * 1e9
-    gen, vec = min(ns["plain"]), min(ns["trig"])
-    rep.add(f"kernel vs generated code (casadi C), {label} ({model.n} joints), 1 thread",
-            f"{ours:.0f} ns/row", f"{gen:.0f} ns/row", _ratio(ours, gen))
-    rep.add(f"kernel vs generated code with vectorised trig, {label}, 1 thread",
-            f"{ours:.0f} ns/row", f"{vec:.0f} ns/row", _ratio(ours, vec))
-    rep.note(f"codegen {label}: {lib.lines:,} lines of C; agrees with rnea to "
-             + ", ".join(f"{k} {v:.1e}" for k, v in err.items()) + " (relative)")
+        secs = best_interleaved({"rnea": ours_fn, "plain": lambda: c_run(False),
+                                 "trig": lambda: c_run(True)}, 3)
+        ours = secs["rnea"] / rows * 1e9
+        gen, vec = min(ns[False]), min(ns[True])
+        rep.add(f"{what} vs generated code (casadi C), {label} ({model.n} joints), 1 thread",
+                f"{ours:.0f} ns/row", f"{gen:.0f} ns/row", _ratio(ours, gen))
+        rep.add(f"{what} vs generated code with vectorised trig, {label}, 1 thread",
+                f"{ours:.0f} ns/row", f"{vec:.0f} ns/row", _ratio(ours, vec))
+        notes.append(f"{kind} " + ", ".join(f"{k}{v:.0e}" for k, v in err.items()))
+    rep.note(f"codegen {label}: {lib.lines:,} lines of C, compiled in {lib.compile_seconds:.0f} "
+             f"s; agrees with rnea to (relative) " + "; ".join(notes))
