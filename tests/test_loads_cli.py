@@ -355,6 +355,28 @@ def test_a_load_named_like_the_tip_wrench_is_an_error(workdir):
     assert res.exit_code == 0, res.output
 
 
+@pytest.mark.parametrize("spec, first, second", [("ftip_fz=q1", "q1", "ftip_fz"),
+                                                 ("q2=q1", "q1", "q2"),
+                                                 ("tau=qd{i}", "qd1", "tau1")])
+def test_a_column_given_to_two_groups_is_an_error(workdir, fails, spec, first, second):
+    """-c ftip_fz=q1 once read q1 as a joint position and as the tip force (exit 0); a
+    column is one quantity, and the error names both (the library says columns=)."""
+    cols = (["t"] + [f"{g}{i}" for g in ("q", "qd", "qdd", "tau") for i in (1, 2)]
+            + [f"ftip_{c}" for c in ("mx", "my", "mz", "fx", "fy") if spec.startswith("f")])
+    write_csv("traj.csv", cols, np.random.default_rng(0).normal(size=(4, len(cols))))
+    command = "forward" if spec.startswith("tau") else "torques"
+    fails([command, "planar-2r", "traj.csv", "-c", spec, "--ignore-extra", "-o", "OUT"],
+          "traj.csv: header: column", f"is given as both {first} and {second}", "--columns")
+    if command == "torques":
+        import pandas as pd
+
+        frame = pd.read_csv("traj.csv")
+        key, value = spec.split("=")
+        with pytest.raises(rnea.RneaError, match=f"both {first} and {second}.*columns="):
+            rnea.torques(rnea.load_robot("planar-2r"), frame, columns={key: value},
+                         ignore_extra=True)
+
+
 TALOS = ROBOTS / "talos_data/robots/talos_reduced.urdf"
 
 

@@ -213,6 +213,7 @@ class InputTable:
                                       self.reader.source, "header")
             if not absent:
                 self.names[g] = names
+        self._check_one_use(model)
         if missing:
             hint = "map other names with --columns"
             if (self.derive_hint and "q" in self.names
@@ -244,6 +245,20 @@ class InputTable:
             check_extra_columns(self.columns, header, model.n, model.name, self.reader.source,
                                 [c for names in self.names.values() for c in names],
                                 floating=model.floating, library=self.library)
+
+    def _check_one_use(self, model):
+        """A column is one quantity: mapped to two (``--columns ftip_fz=q1``, ``q2=q1``),
+        it is a one-line error naming both, as a load's clash with the tip wrench is."""
+        std = ColumnMap()
+        first: dict = {}
+        for g, names in self.names.items():
+            for own, c in zip(std.group(g, model.joint_names, model.link_names), names):
+                other = first.setdefault(c, own)
+                if other != own:
+                    flag = "columns=" if self.library else "--columns"
+                    raise TrajectoryError(f"column {c} is given as both {other} and {own}: a "
+                                          f"column is read as one quantity (check {flag})",
+                                          self.reader.source, "header")
 
     @property
     def source(self) -> str:
