@@ -34,7 +34,7 @@ def floating_table(path, n=6, rows=5, seed=1, base=True):
 
 COMMANDS = [["torques", "ur5"], ["gravity", "ur5"], ["bias", "ur5"], ["mass-matrix", "ur5"],
             ["forward", "ur5"], ["tip-forces", "ur5"], ["derivatives", "ur5"],
-            ["regressor", "ur5"], ["stats", "--robot", "ur5"]]
+            ["regressor", "ur5"], ["stats", "--robot", "ur5"], ["derive", "--robot", "ur5"]]
 
 
 @pytest.mark.parametrize("command", COMMANDS, ids=lambda c: c[0])

@@ -1127,11 +1127,12 @@ def derive_table(source, dest="-", how: Derivation | None = None, *, columns=Non
                                   f"{', ...' if len(header) > 12 else ''} (map other names "
                                   "with --columns)", reader.source, "header")
         if joint_names is not None and not ignore_extra:
-            # q7 of a 6-joint robot would be copied but not differentiated.
+            # q7 of a 6-joint robot would be copied but not differentiated, and so would a
+            # floating base's pose on a fixed-base robot (floating False).
             from .table import check_extra_columns
 
             check_extra_columns(columns, header, len(qcols), robot_name or "the robot",
-                                reader.source, qcols)
+                                reader.source, qcols, floating=floating)
         missing = [c for c in qcols if c not in header]
         if missing:
             raise TrajectoryError(f"missing column{'s' if len(missing) > 1 else ''} "
