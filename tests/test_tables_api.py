@@ -248,7 +248,7 @@ def test_a_thread_count_is_a_whole_number(threads):
 
 @pytest.mark.parametrize("function, args", [
     ("inverse_dynamics", 3), ("mass_matrix", 1), ("gravity_torques", 1),
-    ("forward_dynamics", 3), ("newton_euler", 3)])
+    ("forward_dynamics", 3), ("newton_euler", 3), ("friction_torques", 1)])
 def test_complex_arrays_are_refused_not_cut_to_their_real_part(function, args):
     model = rnea.load_robot("ur5")
     z = np.full((2, 6), 0.3)

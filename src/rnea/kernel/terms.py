@@ -150,8 +150,9 @@ def friction_torques(model: Model, qd) -> np.ndarray:
         + offset
 
     (coulomb_pos = coulomb_neg = coulomb for a symmetric joint; see :class:`rnea.Model`).
+    Complex qd is an error, as for :func:`rnea.inverse_dynamics`.
     """
-    qd = np.asarray(qd, dtype=np.float64)
+    qd = dynamics.real_array("qd", qd)
     return _interpreted.joint_friction(model.viscous, model.coulomb_pos, model.coulomb_neg,
                                        model.offset, model.coulomb_velocity, qd)
 
