@@ -2,7 +2,7 @@
 
 import click
 
-from .options import handle_errors, load_model, robot_argument
+from .options import debug_option, handle_errors, load_model, robot_argument
 
 
 @click.command()
@@ -17,8 +17,9 @@ from .options import handle_errors, load_model, robot_argument
               show_default=True, metavar="S",
               help="Time budget of each figure: its calls repeat within S seconds, the "
                    "best is reported.")
+@debug_option
 @handle_errors
-def bench(robot, rows, threads, seconds):
+def bench(robot, rows, threads, seconds, debug):
     """Rows per second of ROBOT's dynamics on this machine, to size a batch job.
 
     Times inverse dynamics, the mass matrix M(q), forward dynamics and the derivatives of
