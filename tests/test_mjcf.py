@@ -213,8 +213,9 @@ def test_an_mjcf_is_sniffed_by_its_root_element(workdir, head):
 
 
 @pytest.mark.parametrize("text,fragment", [
+    # A URDF is read as one, whatever its name: its own error.
     ('<?xml version="1.0"?>\n<robot name="r"><link name="a"/></robot>',
-     "root element <robot>, not a YAML description: a URDF, read from a file named *.urdf"),
+     "no movable joint below the base link 'a'"),
     ("<!-- x -->\n<sdf version='1.6'/>", "root element <sdf>")])
 def test_other_xml_is_named_by_its_root_not_taken_for_yaml(workdir, text, fragment):
     Path("r.xml").write_text(text)

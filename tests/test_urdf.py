@@ -685,6 +685,32 @@ def test_messages_name_the_urdf_not_the_internal_description(workdir, fails):
     assert "links[" not in result.stderr
 
 
+@pytest.mark.parametrize("name", ["robot.xml", "robot"])
+def test_a_urdf_is_known_by_its_root_element_whatever_its_name(workdir, name):
+    """A URDF saved as robot.xml or with no suffix loads as the .urdf does (it was "an XML
+    file with root element <robot>, not a YAML description"): load_robot, a batch's
+    workers (rnea.jobs.plan), explain --symbolic (rnea.explain.symbolic)."""
+    Path(name).write_bytes(PENDULUM.read_bytes())
+    want = rnea.load_robot(PENDULUM)
+    got = rnea.load_robot(name)
+    q, qd, qdd = random_rows(2, N=20, seed=5)
+    np.testing.assert_array_equal(rnea.inverse_dynamics(got, q, qd, qdd),
+                                  rnea.inverse_dynamics(want, q, qd, qdd))
+    from rnea.jobs.plan import Robot
+
+    robot = Robot.load(name)
+    assert robot.urdf
+    np.testing.assert_array_equal(rnea.inverse_dynamics(robot.model(), q, qd, qdd),
+                                  rnea.inverse_dynamics(want, q, qd, qdd))
+    pytest.importorskip("sympy")
+    from rnea.explain import symbolic
+
+    assert symbolic.load(name).n == 2
+    out = invoke("explain", name, "--symbolic")
+    assert out.exit_code == 0, out.output
+    assert out.stdout == invoke("explain", PENDULUM, "--symbolic").stdout
+
+
 @pytest.mark.parametrize("reach", [1e3, 1e5])
 def test_a_fixed_base_far_from_the_origin_keeps_its_torques(reach):
     """A fixed base's torques do not depend on where it stands: the UR5 with its first

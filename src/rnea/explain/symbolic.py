@@ -256,19 +256,20 @@ def load(spec, *, tip=None, lock=False, base=None, floating=False) -> SymbolicMo
         from ..errors import RneaError
 
         raise RneaError("rnea explain does not handle a floating base yet (--floating)", source)
-    if path.suffix.lower() == ".urdf":
-        from ..model.urdf import import_urdf_file
-
-        return model_from_dict(import_urdf_file(path, **urdf_options(tip, lock, base)), source)
-    check_no_urdf_options(source, tip, lock, base)
-    from ..model.files import read_text
+    from ..model.files import read_text, robot_format
 
     text = read_text(path, source)
-    if path.suffix.lower() == ".xml":
-        from ..model.mjcf import import_mjcf, is_mjcf
+    kind = robot_format(path, text)
+    if kind == "urdf":
+        from ..model.urdf import import_urdf
 
-        if is_mjcf(text):
-            return model_from_dict(import_mjcf(path, source)[0], source)
+        return model_from_dict(import_urdf(text, source, **urdf_options(tip, lock, base)),
+                               source)
+    check_no_urdf_options(source, tip, lock, base)
+    if kind == "mjcf":
+        from ..model.mjcf import import_mjcf
+
+        return model_from_dict(import_mjcf(path, source)[0], source)
     from ..model.model import load_yaml_data
 
     return model_from_dict(load_yaml_data(text, source), source)

@@ -431,9 +431,10 @@ def input_files(path) -> list[str]:
     low = p.lower()
     try:
         if low.endswith(".xml") and os.path.isfile(p):
-            from ..model.mjcf import referenced_files
+            from ..model import mjcf, urdf
 
-            out += referenced_files(p)
+            # An MJCF, or a URDF saved as .xml (each lister finds nothing in the other).
+            out += mjcf.referenced_files(p) + urdf.referenced_files(p)
         elif low.endswith(".urdf") and os.path.isfile(p):
             from ..model.urdf import referenced_files
 

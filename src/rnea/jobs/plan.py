@@ -63,20 +63,20 @@ class Robot:
         """From a built-in name or a YAML/URDF path (errors as :func:`rnea.load_robot`)."""
         from ..model import load_robot, resolve
         from ..model.builtin import urdf_options
-        from ..model.files import read_text
+        from ..model.files import read_text, robot_format
 
         load_robot(spec, tip=tip, lock=lock, base=base, floating=floating)  # one-line errors
         path = resolve(spec)
-        if path.suffix.lower() == ".xml":
-            from ..model.mjcf import import_mjcf, is_mjcf
+        text = read_text(path, str(spec))
+        kind = robot_format(path, text)
+        if kind == "mjcf":
+            from ..model.mjcf import import_mjcf
             from ..model.yaml_writer import to_yaml
 
-            if is_mjcf(read_text(path, str(spec))):
-                # Workers parse text: an MJCF goes to them as its YAML description.
-                return cls(to_yaml(import_mjcf(path, str(spec))[0]), str(spec), False,
-                           str(path.resolve()))
-        return cls(read_text(path, str(spec)), str(spec),
-                   path.suffix.lower() == ".urdf", str(path.resolve()),
+            # Workers parse text: an MJCF goes to them as its YAML description.
+            return cls(to_yaml(import_mjcf(path, str(spec))[0]), str(spec), False,
+                       str(path.resolve()))
+        return cls(text, str(spec), kind == "urdf", str(path.resolve()),
                    tuple(sorted(urdf_options(tip, lock, base, floating).items())))
 
     def model(self):

@@ -56,6 +56,16 @@ def xml_root(text: str) -> str | None:
     return text[i + 1:j] or None
 
 
+def robot_format(path, text: str) -> str:
+    """What a robot file is, "urdf", "mjcf" or "yaml": by the root element of its text
+    (<robot>, <mujoco>) whatever its name (a URDF saved as robot.xml or with no suffix),
+    else a ``.urdf`` file is a URDF (its own parser says what is wrong) and the rest YAML."""
+    root = xml_root(text)
+    if root == "robot" or (root is None and str(path).lower().endswith(".urdf")):
+        return "urdf"
+    return "mjcf" if root == "mujoco" else "yaml"
+
+
 def read_text(path, source: str, what: str = "robot") -> str:
     """The UTF-8 text of a robot (or URDF) file, read errors as one-line RobotError; a
     pipe's text is read once (the same text again after)."""
