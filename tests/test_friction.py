@@ -415,3 +415,29 @@ def test_tiago_motor_currents_become_joint_torques(tmp_path):
     effort = np.array([[float(x) for x in line.split(",")[1:]] for line in lines[1:]])
     np.testing.assert_allclose(peaks, np.abs(effort * ratio * k).max(axis=0), rtol=1e-12)
     assert 20 < peaks[2] < 200  # the shoulder: tens of N m, not a current of a few A
+
+
+def test_joint_terms_that_are_zero_everywhere_change_no_bit():
+    """Inverse dynamics leaves out the joint terms that are zero on every joint (tanh is
+    the costly part): the torques are those of the whole formula, bit for bit."""
+    from rnea.kernel.reference import joint_friction
+
+    rng = np.random.default_rng(5)
+    qd = rng.normal(0, 2, (500, 4))
+    qd[0] = 0.0
+    v, c, vs = rng.uniform(0, 1, 4), rng.uniform(0, 1, 4), np.full(4, 0.01)
+    zero = np.zeros(4)
+    for cp, cn, off in ((zero, zero, zero), (c, zero, zero), (zero, zero, c), (c, c, zero)):
+        whole = v * qd + np.where(qd >= 0.0, cp, cn) * np.tanh(qd / vs) + off
+        assert np.array_equal(joint_friction(v, cp, cn, off, vs, qd), whole)
+    model = rnea.load_robot("panda")  # viscous friction from its URDF, nothing else
+    assert model.viscous.any() and not model.armature.any()
+    q, qdd = rng.uniform(-1, 1, (2, 300, 7))
+    qd = rng.uniform(-1, 1, (300, 7))
+    d = model.to_dict()
+    for link in d["links"]:
+        link.pop("viscous", None)
+    rigid = rnea.inverse_dynamics(rnea.from_dict(d), q, qd, qdd)
+    whole = rigid + (model.armature * qdd + (model.viscous * qd + 0.0 * np.tanh(qd / 0.01)
+                                             + 0.0))
+    assert np.array_equal(rnea.inverse_dynamics(model, q, qd, qdd), whole)

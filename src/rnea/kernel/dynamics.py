@@ -334,9 +334,12 @@ def inverse_dynamics(model: Model, q, qd=None, qdd=None, ftip=None, *, base=None
     tau = run(model, q, qd, qdd, ftip, vdot0, False, compiled, threads, fext, b)[0]
     if model.has_joint_terms:
         # The motor side of each joint, outside the recursion: one formula with the kernel's.
-        tau[:, model.nv - model.n:] += model.armature * qdd + _interpreted.joint_friction(
-            model.viscous, model.coulomb_pos, model.coulomb_neg, model.offset,
-            model.coulomb_velocity, qd)
+        joint = _interpreted.joint_friction(model.viscous, model.coulomb_pos,
+                                            model.coulomb_neg, model.offset,
+                                            model.coulomb_velocity, qd)
+        if model.armature.any():  # else an exact zero, left out
+            joint = model.armature * qdd + joint
+        tau[:, model.nv - model.n:] += joint
     return tau[0] if single else tau
 
 

@@ -680,8 +680,14 @@ def joint_friction(viscous, coulomb_pos, coulomb_neg, offset, vscale, qd):
         return (viscous * qd + (coulomb_pos if qd >= 0.0 else coulomb_neg) * tanh(qd / vscale)
                 + offset)
     qd = np.asarray(qd, dtype=np.float64)
-    return viscous * qd + np.where(qd >= 0.0, coulomb_pos, coulomb_neg) * np.tanh(
-        qd / vscale) + offset
+    # Terms that are zero on every joint are left out (most robots have viscous friction
+    # alone): adding an exact zero changes no value, and tanh is the costly part.
+    out = viscous * qd
+    if np.any(coulomb_pos) or np.any(coulomb_neg):
+        out = out + np.where(qd >= 0.0, coulomb_pos, coulomb_neg) * np.tanh(qd / vscale)
+    if np.any(offset):
+        out = out + offset
+    return out
 
 
 def friction_torque(viscous, coulomb, vscale, qd):
