@@ -31,6 +31,19 @@ def rnea_command(bin_dir: Path | None = None) -> list[str]:
 RNEA: list[str] = rnea_command()
 
 
+def rigid_bodies(model):
+    """``model`` without its joint terms (a URDF's <dynamics> damping and friction, armature):
+    what Pinocchio's rnea computes, for like-for-like timings and agreement figures."""
+    import rnea
+
+    d = model.to_dict()
+    for link in d["links"]:
+        for key in ("armature", "viscous", "coulomb", "coulomb_velocity", "coulomb_pos",
+                    "coulomb_neg", "offset", "transmission"):
+            link.pop(key, None)
+    return rnea.from_dict(d, model.name)
+
+
 def best(fn, repeat=3):
     """The shortest wall time of ``repeat`` calls of fn (seconds)."""
     times = []

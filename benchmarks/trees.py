@@ -14,7 +14,7 @@ import numpy as np
 import rnea
 from rnea.trajectory import sine_trajectory
 
-from .common import best, have, section
+from .common import best, have, rigid_bodies, section
 
 TARGET = 4.0
 #: A tree row may cost this much more than the same links as a chain, at most.
@@ -49,7 +49,7 @@ def bench_trees(rep, N, thread_counts):
         return
     import pinocchio as pin
 
-    model = rnea.load_robot(path)
+    model = rigid_bodies(rnea.load_robot(path))  # Pinocchio's rnea has no joint friction
     pm = pin.buildModelFromUrdf(str(path))
     section(f"trees: {N:,} in-memory rows of {model.name} ({model.n} joints, a tree), "
             f"threads {thread_counts}")
@@ -94,7 +94,7 @@ def bench_floating(rep, N, thread_counts):
         return
     import pinocchio as pin
 
-    model = rnea.load_robot(path, floating=True)
+    model = rigid_bodies(rnea.load_robot(path, floating=True))
     pm = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
     section(f"floating: {N:,} in-memory rows of {model.name} ({model.n} joints on a "
             f"floating base, nv {model.nv}), threads {thread_counts}")
