@@ -238,6 +238,19 @@ def test_validate_effort_scale_turns_currents_into_torques(workdir):
     for k in ("rms", "r2", "nrms"):
         np.testing.assert_allclose([j[k] for j in got["metrics"]["joints"]], want[k],
                                    rtol=1e-9)
+    # A robot whose links carry the transmissions scales the currents so by default.
+    d = model.to_dict()
+    for link, k in zip(d["links"], scale):
+        link["transmission"] = {"ratio": float(k), "torque_constant": 1.0}
+    from rnea.model.yaml_writer import to_yaml
+
+    Path("geared.yaml").write_text(to_yaml(d))
+    r = rnea_cli("validate", "geared.yaml", "currents.csv", "--report", "g.json")
+    assert "rnea: note:" in r.stderr and "transmissions" in r.stderr
+    geared = json.loads(Path("g.json").read_text())
+    for k in ("rms", "r2", "nrms"):
+        np.testing.assert_allclose([j[k] for j in geared["metrics"]["joints"]], want[k],
+                                   rtol=1e-9)
 
 
 def test_validate_reads_a_bag_as_import_bag_writes_it(workdir):

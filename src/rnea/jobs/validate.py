@@ -262,7 +262,8 @@ def validate(model: Model, sources, *, prior: Model | None = None, tau: str = "t
     the model's joint terms: armature, friction). ``effort_scale``: the measured columns
     are efforts (motor currents, say), tau = effort * scale per joint: "robot" (the robot's
     transmissions), n numbers or NAME=VALUE pairs as :func:`rnea.effort_scale` takes them;
-    None: they are joint torques.
+    None: the robot's transmissions when it has any (said in a note, as ``identify`` does),
+    else they are joint torques.
     ``options``: the units and range of the logs (:class:`rnea.jobs.table.TableOptions`).
     ``report``: a file (.html: one self-contained page with the plots, .md, .json);
     ``plot_dir``: a directory for one PNG per joint (tau{i}.png: measured, predicted and
@@ -290,6 +291,14 @@ def validate(model: Model, sources, *, prior: Model | None = None, tau: str = "t
         from ..model.transmission import effort_scale as scales
 
         sc = scales(model, effort_scale)
+    else:
+        from ..model.transmission import robot_scale, scale_note
+
+        sc = robot_scale(model)
+        if sc is not None and warnings is not None:
+            from .differentiate import Note
+
+            warnings.append((", ".join(map(str, sources)), Note(scale_note(model, sc))))
     outputs = [] if report in (None, "-") else [report]
     for src in sources:
         check_outputs(model, src, outputs)
