@@ -225,14 +225,14 @@ def test_more_joints_than_lanes():
 
 
 def test_threads_option_is_checked():
-    with pytest.raises(rnea.RneaError, match="at least 1"):
+    with pytest.raises(rnea.RneaError, match=r"threads must be a whole number >= 1"):
         dynamics.set_threads(0)
     try:
         assert dynamics.set_threads(10_000) >= 1  # more than the cores: capped, not an error
         assert kernel_api.worker_count(None) == dynamics.set_threads(None)
     finally:
         dynamics.set_threads(None)
-    with pytest.raises(rnea.RneaError, match="at least 1"):
+    with pytest.raises(rnea.RneaError, match=r"threads must be a whole number >= 1"):
         rnea.inverse_dynamics(rnea.load_robot("ur5"), np.zeros(6), np.zeros(6), np.zeros(6),
                               threads=0)
 

@@ -9,7 +9,7 @@ import os
 from pathlib import Path
 
 from ..errors import RobotError
-from .files import read_text
+from .files import read_text, robot_format
 from .model import Model, parse_yaml
 
 
@@ -72,16 +72,16 @@ def load_robot(spec, *, tip: str | None = None, lock=False, base: str | None = N
     path = resolve(spec)
     source = str(spec)
     text = read_text(path, source)
-    if path.suffix.lower() == ".urdf":
+    kind = robot_format(path, text)  # by the root element, whatever the file's name
+    if kind == "urdf":
         from .urdf import model_from_urdf_text
 
         return model_from_urdf_text(text, source, **urdf_options(tip, lock, base, floating))
     check_no_urdf_options(source, tip, lock, base, floating)
-    if path.suffix.lower() == ".xml":
-        from .mjcf import is_mjcf, model_from_mjcf
+    if kind == "mjcf":
+        from .mjcf import model_from_mjcf
 
-        if is_mjcf(text):
-            return model_from_mjcf(path, source)
+        return model_from_mjcf(path, source)
     return parse_yaml(text, source)
 
 

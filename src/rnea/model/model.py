@@ -991,12 +991,8 @@ def load_yaml_data(text: str, source: str | None = None):
 
 def parse_yaml(text: str, source: str | None = None) -> Model:
     """Parse YAML text into a :class:`Model` (PyYAML's safe loader; duplicate keys, aliases
-    and the sizes beyond the bounds above refused). A URDF's text (root element <robot>:
-    a URDF saved as robot.xml, or with no suffix) is imported as a ``.urdf`` file is."""
-    if xml_root(text) == "robot":
-        from .urdf import model_from_urdf_text
-
-        return model_from_urdf_text(text, source)
+    and the sizes beyond the bounds above refused). XML text is refused naming its root
+    element (:func:`rnea.load_robot` reads a URDF or an MJCF model by its root element)."""
     return from_dict(load_yaml_data(text, source), source)
 
 
