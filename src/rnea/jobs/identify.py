@@ -678,7 +678,8 @@ def report_sections(d: dict) -> list:
     out.append(Section("Base parameters", [Table(
         ["combination", "value", "standard error"],
         [[b["combination"], *_nan([b["value"], b["std"]])] for b in d["base"]], digits=6)]))
-    out.append(Section("Not identified (the prior's values)",
+    out.append(Section("Not identified (the prior's values in the directions the logs do not "
+                       "excite)",
                        [list(d["not_identified"]) or "none"]))
     if d["advice"] or d["warnings"]:
         out.append(Section("Advice", [list(d["advice"]) + [f"warning: {w}"
@@ -757,6 +758,30 @@ def identified_description(model: Model, pi: np.ndarray, friction, warnings: lis
         d["description"] = (f"{d['description']} (parameters identified by rnea identify)"
                             if d["description"] else "parameters identified by rnea identify")
     return d
+
+
+def identified_header(model: Model, sources) -> str:
+    """The comment that heads the identified robot's YAML: what it was fitted to, and its
+    frames (the prior's import header said each {i} was at its link's centre of mass)."""
+    import textwrap
+
+    from ..model.yaml_writer import _comment
+
+    logs = ", ".join(str(s) for s in sources) or "-"
+    note = (f"Identified by rnea identify: the parameters of {model.name} fitted to {logs}. "
+            f"Frames: {model.name}'s, unchanged ({{0}}, each {{i}}, {{n+1}}); each link's G "
+            "(6x6, rotational block first) is the identified spatial inertia in its {i}, "
+            "whose origin need not be at the identified centre of mass.")
+    return "".join(f"# {line}\n" for line in textwrap.wrap(_comment(note), 88))
+
+
+def _body(text: str) -> str:
+    """YAML ``text`` without its leading comment lines."""
+    lines = text.splitlines(keepends=True)
+    k = 0
+    while k < len(lines) and lines[k].startswith("#"):
+        k += 1
+    return "".join(lines[k:])
 
 
 def parse_holdout(text) -> float:
@@ -1017,7 +1042,7 @@ def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction=Fals
     else:
         try:
             d = identified_description(model, result.parameters, friction, written, names)
-            text = to_yaml(d)
+            text = identified_header(model, reader.sources) + _body(to_yaml(d))
             parse_yaml(text, dest if dest != "-" else "<stdout>")  # it must load as is
         except RneaError as exc:
             failure = exc.message
