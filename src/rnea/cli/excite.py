@@ -27,7 +27,7 @@ from .options import (
               help="Rows per second.")
 @click.option("--q-limits", default=None, metavar="LO:HI[,...]",
               help="Joint position range, one for every joint or one per joint (rad, m); "
-                   "default a URDF ROBOT's <limit> lower and upper.")
+                   "default the robot's position_limit (a URDF's <limit> lower and upper).")
 @click.option("--qd-limits", default=None, metavar="X[,...]",
               help="Largest |qd| (rad/s, m/s), one or one per joint; default the robot's "
                    "velocity limits.")
@@ -56,14 +56,11 @@ def excite(robot, output, harmonics, base_frequency, duration, rate, q_limits, q
     from rnea.jobs.excite import excite as run
     from rnea.jobs.excite import joint_limits, write_excitation
     from rnea.jobs.table import check_outputs
-    from rnea.model.builtin import resolve
 
     model = load_model(robot)
     check_outputs(model, "-", [output])
-    path = resolve(robot)
-    urdf = path if path.suffix.lower() == ".urdf" else None
     notes = []
-    limits = joint_limits(model, q_limits, qd_limits, qdd_limits, urdf=urdf, notes=notes)
+    limits = joint_limits(model, q_limits, qd_limits, qdd_limits, notes=notes)
     result = run(model, harmonics=harmonics, f_base=base_frequency, duration=duration,
                  rate=rate, limits=limits, friction=friction, seed=seed, notes=notes,
                  precision=precision)

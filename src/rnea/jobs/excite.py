@@ -133,8 +133,9 @@ def _per_joint(text, n: int, flag: str, pair: bool):
 
 def joint_limits(model: Model, q=None, qd=None, qdd=None, urdf=None, notes=None) -> Limits:
     """The limits of the excitation: each given one (``q`` "LO:HI[,...]" or (n, 2), ``qd``,
-    ``qdd`` "X[,...]" or (n,)), else the robot's (``urdf``: the URDF file's ``<limit>``
-    lower, upper and velocity; the model's ``velocity_limit``), else for qdd
+    ``qdd`` "X[,...]" or (n,)), else the robot's (its ``position_limit`` and
+    ``velocity_limit``, which a URDF's ``<limit lower upper velocity>`` become on import;
+    ``urdf``, a URDF file, fills in only what the model lacks), else for qdd
     :data:`DEFAULT_QDD_LIMIT` (said in ``notes``); a position or velocity limit known
     nowhere is an error naming its option."""
     n = model.n
@@ -146,14 +147,15 @@ def joint_limits(model: Model, q=None, qd=None, qdd=None, urdf=None, notes=None)
     if ql is None:
         ql = np.full((n, 2), np.nan)
         for j, name in enumerate(names):
-            lo, hi, _ = from_urdf.get(name, (None, None, None))
+            lo, hi = (float(x) for x in model.position_limit[j])
+            if not (math.isfinite(hi - lo) and hi > lo):  # none, or no range to move in
+                lo, hi, _ = from_urdf.get(name, (None, None, None))
             if lo is not None and hi is not None and hi > lo:
                 ql[j] = lo, hi
         missing = [names[j] for j in range(n) if np.isnan(ql[j]).any()]
         if missing:
-            where = ("its URDF gives none for " if urdf is not None else
-                     "a robot YAML holds none; ")
-            raise RneaError(f"no joint position limits known for {model.name} ({where}"
+            raise RneaError(f"no joint position limits known for {model.name} (no "
+                            "position_limit with lower < upper for "
                             f"{', '.join(missing[:4])}{', ...' if len(missing) > 4 else ''}): "
                             "give --q-limits LO:HI (every joint) or LO:HI,LO:HI,... (one "
                             "per joint)")

@@ -325,9 +325,10 @@ class DegreesCheck:
     """Whether a table's angles look like degrees read as radians, chunk by chunk.
 
     Angles and rates of the revolute (and helical) joints are taken as radians; a table
-    in degrees holds numbers some 57 times too large. Signs of that: a rate over
-    :data:`DEGREES_LIMIT_FACTOR` times its joint's velocity limit (where the robot has
-    one); angles over :data:`DEGREES_ANGLE` rad (many turns) on at least half the joints
+    in degrees holds numbers some 57 times too large. Signs of that: an angle farther
+    from 0 than :data:`DEGREES_LIMIT_FACTOR` times its joint's position limits (the larger
+    of |lower|, |upper|), or a rate over that many times its velocity limit (where the
+    robot has them); angles over :data:`DEGREES_ANGLE` rad (many turns) on at least half the joints
     that move (a wheel alone may turn as much); or every angle a whole
     number, the largest at least :data:`DEGREES_WHOLE` (0, 15, 30, 90, ...: degree steps).
     :meth:`add` and :meth:`finish` return the warning's text once, else None.
@@ -340,6 +341,13 @@ class DegreesCheck:
         limits = np.asarray(model.velocity_limit, dtype=np.float64)[self.angular] \
             if model.velocity_limit is not None else np.full(len(self.angular), np.inf)
         self.limits = limits
+        # The farthest from 0 each angular joint may go, inf without a range (or [0, 0]).
+        if getattr(model, "position_limit", None) is not None:
+            reach = np.abs(np.asarray(model.position_limit, dtype=np.float64)[self.angular])
+            reach = reach.max(axis=1) if reach.size else np.zeros(0)
+            self.reach = np.where(np.isfinite(reach) & (reach > 0), reach, np.inf)
+        else:
+            self.reach = np.full(len(self.angular), np.inf)
         self.whole = True  # every angle so far a whole number
         self.peak = np.zeros(len(self.angular))  # largest |q| so far per angular joint
         self.said = False
@@ -366,6 +374,12 @@ class DegreesCheck:
                 return self._say(f"{self.names['q'][self.angular[j]]} reaches "
                                  f"{self.peak[j]:.6g} rad ({self.peak[j] / (2 * np.pi):.3g} "
                                  "turns)")
+            over = np.flatnonzero(self.peak > DEGREES_LIMIT_FACTOR * self.reach)
+            if over.size:
+                k = int(over[np.argmax(self.peak[over] / self.reach[over])])
+                return self._say(f"{self.names['q'][self.angular[k]]} reaches "
+                                 f"{self.peak[k]:.6g} rad, {self.peak[k] / self.reach[k]:.3g} "
+                                 f"times its position limit {self.reach[k]:.6g} rad")
         if qd is not None and qd.shape[0] and np.isfinite(self.limits).any():
             with np.errstate(invalid="ignore"):
                 v = np.nanmax(np.where(np.isfinite(qd), np.abs(qd), 0)[:, self.angular], 0)
@@ -387,7 +401,8 @@ class DegreesCheck:
         return None
 
 
-#: A rate this many times its velocity limit suggests degrees (deg/s are 57 times rad/s).
+#: An angle or a rate this many times its position or velocity limit suggests degrees
+#: (degrees are 57 times radians).
 DEGREES_LIMIT_FACTOR = 3.0
 #: An angle over this many radians (three turns) suggests degrees.
 DEGREES_ANGLE = 6 * np.pi

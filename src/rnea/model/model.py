@@ -64,7 +64,8 @@ BASE_LINK_KEYS = ("name", "mass", "inertia", "com", "G")
 BASE_KINDS = ("fixed", "floating")
 LINK_KEYS = ("name", "joint", "parent", "M", "A", "S", "G", "mass", "inertia",
              "armature", "viscous", "coulomb", "coulomb_velocity", "effort_limit",
-             "velocity_limit", "coulomb_pos", "coulomb_neg", "offset", "transmission")
+             "velocity_limit", "coulomb_pos", "coulomb_neg", "offset", "transmission",
+             "position_limit")
 #: Joint terms outside the rigid-body recursion, per joint, that are >= 0 (see :class:`Model`).
 JOINT_TERM_KEYS = ("armature", "viscous", "coulomb")
 #: The asymmetric Coulomb magnitudes (qd > 0, qd < 0), >= 0, in place of ``coulomb``.
@@ -76,6 +77,9 @@ FRICTION_KEYS = JOINT_TERM_KEYS + ASYMMETRIC_COULOMB_KEYS + ("offset",)
 TRANSMISSION_KEYS = ("ratio", "torque_constant", "rotor_inertia")
 #: Per-joint limits (> 0; absent: none), for ``rnea stats`` (N m or N; rad/s or m/s).
 LIMIT_KEYS = ("effort_limit", "velocity_limit")
+#: A link's joint position range [lower, upper] (rad or m; absent: none), for ``rnea excite``
+#: and the degrees-read-as-radians warning.
+POSITION_LIMIT_KEY = "position_limit"
 TIP_KEYS = ("M", "name", "link")
 #: The name of {0} as a link's parent (so no link may be called so).
 BASE = "base"
@@ -156,6 +160,10 @@ class Model:
     dynamics, only checked by ``rnea stats``:
         effort_limit      largest |torque| (N m) or |force| (N) the actuator gives
         velocity_limit    largest |qd| (rad/s or m/s)
+    and the position range, (n, 2) rows [lower, upper] (rad or m), lower <= upper, both
+    finite, or [-inf, inf] where there is none (the default); the default q limits of
+    ``rnea excite`` and a sign of degrees read as radians:
+        position_limit
 
     Named frames fixed to the links (the URDF links merged by fixed joints, ...); a load
     or the tip may name one:
@@ -194,6 +202,7 @@ class Model:
     effort_limit: np.ndarray = None  # type: ignore[assignment]
     velocity_limit: np.ndarray = None  # type: ignore[assignment]
     frames: tuple = ()
+    position_limit: np.ndarray = None  # type: ignore[assignment]
     # Derived constants, filled in by __post_init__.
     children: tuple = field(init=False, repr=False)
     M_im1_i: np.ndarray = field(init=False, repr=False)
@@ -280,6 +289,7 @@ class Model:
                 raise RobotError(f"{key} must be > 0 (inf: no limit) per joint, got "
                                  f"{value.tolist()}", self.source)
             set_(self, key, _frozen(value))
+        set_(self, "position_limit", _position_limits(self.position_limit, n, self.source))
         set_(self, "floating", bool(self.floating))
         if self.floating:
             if self.base_G is None:
@@ -347,6 +357,11 @@ class Model:
                 self.coulomb_velocity)
 
     @property
+    def has_position_limits(self) -> bool:
+        """True when any joint has a position range (``position_limit``)."""
+        return bool(np.isfinite(self.position_limit).any())
+
+    @property
     def has_limits(self) -> bool:
         """True when any joint has a finite effort or velocity limit."""
         return bool(np.isfinite(self.effort_limit).any()
@@ -372,6 +387,8 @@ class Model:
             for key in LIMIT_KEYS:
                 if np.isfinite(getattr(self, key)[i]):
                     links[-1][key] = float(getattr(self, key)[i])
+            if np.isfinite(self.position_limit[i]).all():
+                links[-1][POSITION_LIMIT_KEY] = self.position_limit[i].tolist()
         tip = {"M": self.M_tip.tolist()}
         if self.tip_link != self.n - 1:
             tip["link"] = self.link_names[self.tip_link]
@@ -406,6 +423,27 @@ def joint_terms_entry(model: Model, i: int) -> dict:
     if ratio != 1.0 or kt != 1.0:
         out["transmission"] = {"ratio": ratio, "torque_constant": kt}
     return out
+
+
+def _position_limits(value, n: int, source) -> np.ndarray:
+    """The (n, 2) position ranges, frozen: each row [lower, upper] finite with lower <=
+    upper, or [-inf, inf] (no limit); None: no limit on any joint."""
+    if value is None:
+        out = np.tile([-np.inf, np.inf], (n, 1))
+    else:
+        out = np.array(value, dtype=np.float64)
+        if out.shape != (n, 2):
+            raise RobotError(f"position_limit must be {n} rows [lower, upper], got shape "
+                             f"{out.shape}", source)
+    finite = np.isfinite(out).all(axis=1)
+    none = (out[:, 0] == -np.inf) & (out[:, 1] == np.inf)
+    bad = np.flatnonzero(~(none | (finite & (out[:, 0] <= out[:, 1]))))
+    if bad.size:
+        i = int(bad[0])
+        raise RobotError(f"joint {i + 1}: position_limit must be [lower, upper], finite with "
+                         f"lower <= upper (or [-inf, inf]: no limit), got {out[i].tolist()}",
+                         source)
+    return _frozen(out)
 
 
 def _tree(parent, tip_link, n: int, source):
@@ -710,6 +748,7 @@ def from_dict(d, source: str | None = None) -> Model:
     terms["transmission_ratio"] = np.ones(n)
     terms["torque_constant"] = np.ones(n)
     limits = {key: np.full(n, np.inf) for key in LIMIT_KEYS}
+    position_limit = np.tile([-np.inf, np.inf], (n, 1))
     names, joints = [], []
     for i, link in enumerate(links):
         where = f"links[{i}]"
@@ -742,6 +781,16 @@ def from_dict(d, source: str | None = None) -> Model:
                 if not values[i] > 0:
                     raise RobotError(f"{key} must be > 0 (leave it out for no limit), is "
                                      f"{values[i]:g}", source, f"{where}.{key}")
+        if POSITION_LIMIT_KEY in link:
+            at = f"{where}.{POSITION_LIMIT_KEY}"
+            raw = link[POSITION_LIMIT_KEY]
+            if not isinstance(raw, (list, tuple)) or len(raw) != 2:
+                raise RobotError("expected [lower, upper] (rad or m; leave it out for no "
+                                 "limit)", source, at)
+            lo, hi = position_limit[i] = num.array(raw, (2,), at)
+            if lo > hi:
+                raise RobotError(f"lower {lo:g} is above upper {hi:g}: expected [lower, "
+                                 "upper]", source, at)
     for reserved in {BASE, base_name}:
         if reserved in names:
             i = names.index(reserved)
@@ -785,7 +834,7 @@ def from_dict(d, source: str | None = None) -> Model:
     robot_name = _name(robot_name, source, "name") if robot_name is not None else None
     description = _name(d.get("description") or "", source, "description")
     return Model(M=M, A=A, G=G, M_tip=M_tip, gravity=gravity, name=str(robot_name or "robot"),
-                 **terms, **limits,
+                 **terms, **limits, position_limit=position_limit,
                  description=description, link_names=tuple(names),
                  joint_names=tuple(joints), source=source, warnings=tuple(warnings),
                  parent=np.array(parent, dtype=np.int32), tip_link=tip_link,

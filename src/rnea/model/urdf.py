@@ -75,7 +75,8 @@ class _Joint:
     origin: np.ndarray     # (4, 4) child frame at q = 0 in the parent frame
     axis: np.ndarray       # (3,) unit, in the child frame
     mimic: tuple | None    # (joint, multiplier, offset)
-    limits: dict | None = None    # effort_limit / velocity_limit from <limit>, where > 0
+    # effort_limit / velocity_limit from <limit>, where > 0; position_limit [lower, upper]
+    limits: dict | None = None
     dynamics: dict | None = None  # viscous / coulomb from <dynamics damping friction>, where > 0
 
     def screw(self) -> np.ndarray:
@@ -208,6 +209,17 @@ class _Parser:
                 value = self.number(lim, attr, where, 0.0)
                 if value > 0:
                     limits[f"{attr}_limit"] = value
+            if jtype != "continuous":
+                # As Pinocchio reads them (lowerPositionLimit, upperPositionLimit), a missing
+                # attribute 0; lower = upper = 0 (an exporter's placeholder, as the 0 effort
+                # and velocity beside it) is no limit.
+                lower = self.number(lim, "lower", where, 0.0)
+                upper = self.number(lim, "upper", where, 0.0)
+                if lower > upper:
+                    self.fail(f"<limit lower=\"{lim.get('lower')}\" "
+                              f"upper=\"{lim.get('upper')}\">: lower is above upper", where)
+                if lower or upper:
+                    limits["position_limit"] = [lower, upper]
         dynamics = {}
         dyn = elem.find("dynamics")
         if dyn is not None and jtype in MOVABLE:

@@ -32,6 +32,7 @@ links:
               [0.006772, 0.019169, 0.009117]]
     effort_limit: 87
     velocity_limit: 2.175
+    position_limit: [-2.8973, 2.8973]
     viscous: 0.003
   - name: panda_link2
     joint: panda_joint2
@@ -46,6 +47,7 @@ links:
               [0.010254, 0.000704, 0.025995]]
     effort_limit: 87
     velocity_limit: 2.175
+    position_limit: [-1.7628, 1.7628]
     viscous: 0.003
   - name: panda_link3
     joint: panda_joint3
@@ -60,6 +62,7 @@ links:
               [-0.011396, -0.012805, 0.01083]]
     effort_limit: 87
     velocity_limit: 2.175
+    position_limit: [-2.8973, 2.8973]
     viscous: 0.003
   - name: panda_link4
     joint: panda_joint4
@@ -74,6 +77,7 @@ links:
               [-0.001332, 0.008641, 0.028323]]
     effort_limit: 87
     velocity_limit: 2.175
+    position_limit: [-3.0718, -0.0698]
     viscous: 0.003
   - name: panda_link5
     joint: panda_joint5
@@ -88,6 +92,7 @@ links:
               [-0.004037, 0.000229, 0.008627]]
     effort_limit: 12
     velocity_limit: 2.61
+    position_limit: [-2.8973, 2.8973]
     viscous: 0.003
   - name: panda_link6
     joint: panda_joint6
@@ -102,6 +107,7 @@ links:
               [-0.001158, 0.000341, 0.005433]]
     effort_limit: 12
     velocity_limit: 2.61
+    position_limit: [-0.0175, 3.7525]
     viscous: 0.003
   - name: panda_link7
     joint: panda_joint7
@@ -116,6 +122,7 @@ links:
               [-0.001196, -0.000741, 0.004815]]
     effort_limit: 12
     velocity_limit: 2.61
+    position_limit: [-2.8973, 2.8973]
     viscous: 0.003
 tip:
   name: panda_link8

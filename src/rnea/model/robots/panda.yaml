@@ -33,6 +33,7 @@ links:
               [0.006772, 0.019169, 0.009117]]
     effort_limit: 87
     velocity_limit: 2.175
+    position_limit: [-2.8973, 2.8973]
     viscous: 0.003
   - name: panda_link2
     joint: panda_joint2
@@ -47,6 +48,7 @@ links:
               [0.010254, 0.000704, 0.025995]]
     effort_limit: 87
     velocity_limit: 2.175
+    position_limit: [-1.7628, 1.7628]
     viscous: 0.003
   - name: panda_link3
     joint: panda_joint3
@@ -61,6 +63,7 @@ links:
               [-0.011396, -0.012805, 0.01083]]
     effort_limit: 87
     velocity_limit: 2.175
+    position_limit: [-2.8973, 2.8973]
     viscous: 0.003
   - name: panda_link4
     joint: panda_joint4
@@ -75,6 +78,7 @@ links:
               [-0.001332, 0.008641, 0.028323]]
     effort_limit: 87
     velocity_limit: 2.175
+    position_limit: [-3.0718, -0.0698]
     viscous: 0.003
   - name: panda_link5
     joint: panda_joint5
@@ -89,6 +93,7 @@ links:
               [-0.004037, 0.000229, 0.008627]]
     effort_limit: 12
     velocity_limit: 2.61
+    position_limit: [-2.8973, 2.8973]
     viscous: 0.003
   - name: panda_link6
     joint: panda_joint6
@@ -103,6 +108,7 @@ links:
               [-0.001158, 0.000341, 0.005433]]
     effort_limit: 12
     velocity_limit: 2.61
+    position_limit: [-0.0175, 3.7525]
     viscous: 0.003
   - name: panda_link7
     joint: panda_joint7
@@ -117,6 +123,7 @@ links:
               [-0.0007066957106145, -0.0010511053270467, 0.00667695555664096]]
     effort_limit: 12
     velocity_limit: 2.61
+    position_limit: [-2.8973, 2.8973]
     viscous: 0.003
 tip:
   name: panda_hand_tcp

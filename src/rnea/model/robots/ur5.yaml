@@ -32,6 +32,7 @@ links:
               [0, 0, 0.00666]]
     effort_limit: 150
     velocity_limit: 3.15
+    position_limit: [-6.28318530718, 6.28318530718]
   - name: upper_arm_link
     joint: shoulder_lift_joint
     M: [[4.897e-12, 0, 1, 0.28],
@@ -45,6 +46,7 @@ links:
               [0, 0, 0.0151074]]
     effort_limit: 150
     velocity_limit: 3.15
+    position_limit: [-6.28318530718, 6.28318530718]
   - name: forearm_link
     joint: elbow_joint
     M: [[4.897e-12, 0, 1, 0.675],
@@ -58,6 +60,7 @@ links:
               [0, 0, 0.004095]]
     effort_limit: 150
     velocity_limit: 3.15
+    position_limit: [-3.14159265359, 3.14159265359]
   - name: wrist_1_link
     joint: wrist_1_joint
     M: [[-1, 0, 9.793e-12, 0.81725],
@@ -71,6 +74,7 @@ links:
               [0, 0, 0.21942]]
     effort_limit: 28
     velocity_limit: 3.2
+    position_limit: [-6.28318530718, 6.28318530718]
   - name: wrist_2_link
     joint: wrist_2_joint
     M: [[-1, 0, 9.793e-12, 0.81725],
@@ -84,6 +88,7 @@ links:
               [0, 0, 0.21942]]
     effort_limit: 28
     velocity_limit: 3.2
+    position_limit: [-6.28318530718, 6.28318530718]
   - name: wrist_3_link
     joint: wrist_3_joint
     M: [[-1, 0, 9.793e-12, 0.817250000000927],
@@ -97,6 +102,7 @@ links:
               [0, 0, 0.033822]]
     effort_limit: 28
     velocity_limit: 3.2
+    position_limit: [-6.28318530718, 6.28318530718]
 tip:
   name: tool0
   M: [[-1, -9.793e-12, 0, 0.817250000000927],
