@@ -73,9 +73,25 @@ def _joint_terms(model) -> list[str]:
     line = f"joint friction: {', '.join(parts)} of {model.n} joints"
     if coulomb.any():
         line += f" (Coulomb smoothed as tanh(qd / {float(model.coulomb_velocity.max()):g}))"
-    if str(model.source or "").lower().endswith(".urdf"):
+    if _is_urdf(model.source):
         line += "; from the URDF's <dynamics damping friction>"
     return [line]
+
+
+def _is_urdf(source) -> bool:
+    """The robot file ``source`` is a URDF, by its root element (robot.urdf, robot.xml or
+    a name without suffix alike)."""
+    from rnea.errors import RneaError
+    from rnea.model.builtin import read_text, resolve
+    from rnea.model.files import robot_format
+
+    if not source:
+        return False
+    try:
+        path = resolve(source)
+        return robot_format(path, read_text(path, str(source))) == "urdf"
+    except RneaError:
+        return False
 
 
 def _outline(model, joints, links) -> list[str]:

@@ -1,0 +1,64 @@
+"""A URDF saved as robot.xml or with no suffix is a URDF wherever one is taken: its
+--tip, --lock, --base and --floating give exactly what they give on robot.urdf, and
+``rnea check`` says where its friction came from."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import invoke
+
+UR5 = Path(__file__).resolve().parent / "data" / "urdf" / "ur5_robot.urdf"
+PENDULUM = Path(__file__).resolve().parent / "data" / "urdf" / "double_pendulum.urdf"
+NAMES = ("robot.urdf", "robot.xml", "robot")
+
+
+def _table(path, n, floating=False, N=4, seed=0):
+    rng = np.random.default_rng(seed)
+    cols = [f"{g}{i + 1}" for g in ("q", "qd", "qdd") for i in range(n)]
+    base = []
+    if floating:
+        base = ([f"base_{c}" for c in ("x", "y", "z", "qw", "qx", "qy", "qz")]
+                + [f"base_{c}" for c in ("wx", "wy", "wz", "vx", "vy", "vz")]
+                + [f"base_d{c}" for c in ("wx", "wy", "wz", "vx", "vy", "vz")])
+    rows = []
+    for k in range(N):
+        b = []
+        if floating:
+            quat = rng.normal(size=4)
+            b = list(rng.normal(size=3)) + list(quat / np.linalg.norm(quat)) + \
+                list(rng.normal(size=12))
+        rows.append(",".join(repr(float(x)) for x in [0.01 * k, *b, *rng.normal(size=3 * n)]))
+    Path(path).write_text(",".join(["t", *base, *cols]) + "\n" + "\n".join(rows) + "\n")
+
+
+@pytest.mark.parametrize("options, n, floating", [
+    (["--tip", "wrist_3_link"], 6, False),
+    (["--tip", "forearm_link"], 6, False),
+    (["--lock", "wrist_3_joint"], 5, False),
+    (["--base", "shoulder_link", "--tip", "wrist_2_link"], 5, False),
+    (["--floating"], 6, True),
+])
+def test_urdf_options_work_on_a_urdf_named_xml_or_without_suffix(workdir, options, n,
+                                                                    floating):
+    for name in NAMES:
+        shutil.copy(UR5, name)
+    _table("traj.csv", n, floating)
+    outputs = []
+    for name in NAMES:
+        r = invoke(["torques", name, "traj.csv", *options, "-o", f"{name}.csv"])
+        assert r.exit_code == 0, (name, r.stderr)
+        outputs.append(Path(f"{name}.csv").read_bytes())
+    assert outputs[0] and outputs[1] == outputs[0] and outputs[2] == outputs[0]
+
+
+def test_check_says_friction_came_from_the_urdf_whatever_its_name(workdir):
+    for name in NAMES:
+        shutil.copy(PENDULUM, name)
+    for name in NAMES:
+        r = invoke(["check", name])
+        assert r.exit_code == 0, r.stderr
+        assert "from the URDF's <dynamics damping friction>" in r.stdout, (name, r.stdout)
