@@ -45,3 +45,26 @@ def test_the_identified_robots_header_and_the_reports_unidentified_list(tmp_path
     assert "## Not identified (the prior's values)\n" not in md
     assert "## Not identified (the prior's values in the directions the logs do not " \
            "excite)" in md
+
+
+def test_a_fit_that_cannot_be_written_names_the_link_and_the_weight(tmp_path):
+    """--prior-weight 0 leaves the directions the log does not excite free: on the real
+    TIAGo log a link's mass goes to about zero with its centre of mass 1e9 m away. The
+    failure names the link and the advice the weight."""
+    import json
+
+    import pytest
+    from test_identify_consistent import TIAGO, tiago_log
+
+    if not TIAGO.is_dir():
+        pytest.skip("needs ../shared/data/tiago-identification")
+    log = tiago_log(tmp_path / "tiago.csv")
+    args = ["identify", str(TIAGO / "tiago_48_schunk.urdf"), str(log), "--tip", "arm_7_link",
+            "--lock-off-chain", "--derive", "--derive-method", "spline", "--derive-window",
+            "0.1s", "--friction", "--prior-weight", "0", "-o", str(tmp_path / "id.yaml"),
+            "--report", str(tmp_path / "r.json")]
+    result = invoke(args)
+    assert result.exit_code == 1 and not (tmp_path / "id.yaml").exists()
+    d = json.loads((tmp_path / "r.json").read_text())
+    assert d["status"] == "failed" and "links[" in d["failure"], d["failure"]
+    assert any("--prior-weight" in a and "> 0" in a for a in d["advice"]), d["advice"]

@@ -547,6 +547,10 @@ def advice(d: dict, friction) -> list:
         out.append(f"the prior robot's {', '.join(prior_bad)} is not a physical body: its "
                    "unidentified directions were moved to the nearest consistent body; check "
                    "the robot file")
+    if d.get("failure") and d["prior_weight"] == 0:
+        out.append("--prior-weight 0 leaves the directions the log does not excite free (a "
+                   "link's mass may go to zero, its centre of mass anywhere): give a weight "
+                   "> 0 (the default 1e-10 keeps them at the prior's)")
     cond = d["condition"]
     if cond is not None and cond > 1e4:
         out.append(f"condition number {cond:.3g}: the log excites some combinations poorly "
@@ -1044,8 +1048,8 @@ def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction=Fals
             d = identified_description(model, result.parameters, friction, written, names)
             text = identified_header(model, reader.sources) + _body(to_yaml(d))
             parse_yaml(text, dest if dest != "-" else "<stdout>")  # it must load as is
-        except RneaError as exc:
-            failure = exc.message
+        except RneaError as exc:  # the place (links[k].G) in the robot it would write
+            failure = f"{exc.where}: {exc.message}" if exc.where else exc.message
     data = report_data(model, result, reader.sources, friction, tau, weight, failure,
                        written, fit_info)
     result.report = data
