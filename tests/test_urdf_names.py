@@ -62,3 +62,20 @@ def test_check_says_friction_came_from_the_urdf_whatever_its_name(workdir):
         r = invoke(["check", name])
         assert r.exit_code == 0, r.stderr
         assert "from the URDF's <dynamics damping friction>" in r.stdout, (name, r.stdout)
+
+
+def test_a_job_files_robot_path_without_suffix_is_a_urdf(workdir):
+    """``robot: robot`` in a job file is the file beside it (a URDF by its root element),
+    with the job's tip, as ``robot: robot.urdf`` is."""
+    Path("sub").mkdir()
+    _table("sub/traj.csv", 6)
+    for name in NAMES:
+        shutil.copy(UR5, Path("sub") / name)
+        Path(f"sub/{name}.job.yaml").write_text(
+            f"command: torques\nrobot: {name}\ninput: traj.csv\noutput: {name}.csv\n"
+            "tip: forearm_link\nlock: [wrist_3_joint]\nignore_extra: true\n")
+        r = invoke(["run", f"sub/{name}.job.yaml"])
+        assert r.exit_code == 0, (name, r.stderr)
+    out = [Path(f"sub/{name}.csv").read_bytes() for name in NAMES]
+    assert out[0] and out[1] == out[0] and out[2] == out[0]
+    assert out[0].splitlines()[0].count(b",") == 5  # t and the 5 joints left unlocked
