@@ -114,8 +114,11 @@ def test_ur5_recovered_on_its_identifiable_combinations(ur5_case):
     sigma = 0.01 * np.sqrt((tau ** 2).mean())
     np.testing.assert_allclose(result.residual_rms, sigma, rtol=0.05)
     # The identified robot predicts the noise-free torques to well within the noise.
+    # (the written robot's link frames are at the identified centres of mass: back in the
+    # prior's, its parameters are the fit's)
     model = rnea.load_robot(str(tmp / "id.yaml"))
-    np.testing.assert_allclose(reg.parameters(model), result.parameters, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(reg.parameters(model, frames=prior.M), result.parameters,
+                               rtol=0, atol=1e-12)
     err = rnea.inverse_dynamics(model, q, qd, qdd) - tau
     assert np.sqrt((err ** 2).mean()) < 0.1 * sigma
 
@@ -251,7 +254,8 @@ def test_friction_identified_with_the_rigid_body(tmp_path):
         assert result.parameters[k] == pytest.approx(pt[k], rel=0.03), name
     model = rnea.load_robot(str(tmp_path / "id.yaml"))
     np.testing.assert_allclose(model.coulomb_velocity, 0.05)
-    np.testing.assert_allclose(reg.parameters(model, True), result.parameters, atol=1e-12)
+    np.testing.assert_allclose(reg.parameters(model, True, frames=prior.M),
+                               result.parameters, atol=1e-12)
 
 
 # ---------------------------------------------------------------------------------------

@@ -167,8 +167,8 @@ def test_known_parameters_and_friction_recovered_to_one_percent(arm_with_frictio
     assert result.method == "consistent" and result.consistent.all()
     assert_recovered(result, reg.parameters(truth, True), tol=0.01)
     model = rnea.load_robot(str(tmp / "id.yaml"))
-    np.testing.assert_allclose(reg.parameters(model, True), result.parameters, rtol=0,
-                               atol=1e-12)
+    np.testing.assert_allclose(reg.parameters(model, True, frames=prior.M),
+                               result.parameters, rtol=0, atol=1e-12)
 
 
 def test_held_out_at_the_noise_floor_and_never_worse_than_the_plain_fit(arm_with_friction):
@@ -219,7 +219,7 @@ def test_payload_only(tmp_path):
     out = tmp_path / "id.yaml"
     res = run("identify", "ur5", path, "--only", "-o", out, "--report", tmp_path / "r.json")
     assert res.exit_code == 0, res.stderr
-    got = reg.parameters(rnea.load_robot(str(out)))
+    got = reg.parameters(rnea.load_robot(str(out)), frames=base.M)
     np.testing.assert_array_equal(got[:50], reg.parameters(base)[:50])
     rep = json.loads((tmp_path / "r.json").read_text())
     assert rep["fitted"] == sorted(f"6_{p}" for p in reg.INERTIAL_NAMES)
@@ -231,13 +231,13 @@ def test_payload_only(tmp_path):
     # The same by name, and a name that is not a link.
     res = run("identify", "ur5", path, "--only", "wrist_3_link", "-o", tmp_path / "b.yaml")
     assert res.exit_code == 0, res.stderr
-    np.testing.assert_array_equal(reg.parameters(rnea.load_robot(str(tmp_path / "b.yaml"))),
-                                  got)
+    np.testing.assert_array_equal(
+        reg.parameters(rnea.load_robot(str(tmp_path / "b.yaml")), frames=base.M), got)
     # A first guess of the tool (--payload) as the prior: the same identifiable values.
     res = run("identify", "ur5", path, "--payload", "1.0:0,0,0.05", "--only", "-o",
               tmp_path / "g.yaml")
     assert res.exit_code == 0, res.stderr
-    guessed = reg.parameters(rnea.load_robot(str(tmp_path / "g.yaml")))
+    guessed = reg.parameters(rnea.load_robot(str(tmp_path / "g.yaml")), frames=base.M)
     np.testing.assert_array_equal(guessed[:50], reg.parameters(base)[:50])
     k = list(rep["parameters"]).index("6_m")
     assert guessed[k] == pytest.approx(pt[k], rel=0.02)
@@ -267,7 +267,7 @@ def test_derived_rates_and_several_logs(tmp_path):
     res = run("identify", prior, only_q, "--derive", "--derive-method", "central", "-o",
               tmp_path / "d.yaml")
     assert res.exit_code == 0, res.stderr
-    derived = reg.parameters(rnea.load_robot(str(tmp_path / "d.yaml")))
+    derived = reg.parameters(rnea.load_robot(str(tmp_path / "d.yaml")), frames=truth.M)
     err = reg.regressor(truth, q, qd, qdd) @ derived - tau
     assert np.sqrt((err ** 2).mean()) < 2e-3 * np.sqrt((tau ** 2).mean())
     halves = []
@@ -350,9 +350,9 @@ def test_tiago_real_log(tmp_path):
     assert all(a < b for a, b in zip(ident_rms, prior_rms)), (ident_rms, prior_rms)
     model = rnea.load_robot(str(tmp_path / "id.yaml"))
     assert model.n == 8 and (model.viscous >= 0).all() and (model.coulomb >= 0).all()
-    np.testing.assert_allclose(reg.parameters(model, True),
-                               [d["parameters"][k] for k in d["parameters"]], rtol=1e-12,
-                               atol=1e-12)
+    np.testing.assert_allclose(reg.parameters(model, True), ident.written_parameters(
+        model, np.array([d["parameters"][k] for k in d["parameters"]])), rtol=1e-12,
+        atol=1e-12)
 
 
 def test_friction_terms_and_effort_scale(tmp_path):
@@ -410,3 +410,49 @@ def test_friction_terms_and_effort_scale(tmp_path):
     for key in ("viscous", "coulomb_pos", "coulomb_neg", "offset", "G"):
         np.testing.assert_allclose(getattr(again, key), getattr(model, key), rtol=1e-9,
                                    atol=1e-12)
+
+
+def per_joint_noise_log(path, model, rows, seed, share=0.01):
+    """A log of ``model`` whose torque noise on each joint is ``share`` of that joint's RMS
+    torque (a small-torque joint has small noise). Returns (path, sigma (n,))."""
+    t, q, qd, qdd = excitation(model.n, rows, seed)
+    tau = rnea.inverse_dynamics(model, q, qd, qdd)
+    sigma = share * np.sqrt((tau ** 2).mean(axis=0))
+    meas = tau + sigma * np.random.default_rng(seed + 1000).standard_normal(tau.shape)
+    n = model.n
+    header = (["t"] + [f"{g}{i}" for g in ("q", "qd", "qdd") for i in range(1, n + 1)]
+              + [f"tau_meas{i}" for i in range(1, n + 1)])
+    np.savetxt(path, np.column_stack([t, q, qd, qdd, meas]), delimiter=",",
+               header=",".join(header), comments="")
+    return str(path), sigma
+
+
+def test_joint_weights_bring_every_joint_to_its_noise_floor(tmp_path):
+    """Noise of 1 % of each joint's own RMS torque on the panda: unweighted, the wrist's
+    tiny torques weigh nothing and its held-out RMS stays about twice its noise; weighted by
+    joint (the default), every joint is within 10 % of its noise on the held-out rows."""
+    truth = rnea.load_robot("panda")
+    path, sigma = per_joint_noise_log(tmp_path / "log.csv", truth, 12001, 7)
+    prior = perturbed(truth, 6)
+    ratio = {}
+    for mode in ("joint", "none"):
+        result = ident.identify(prior, path, str(tmp_path / f"{mode}.yaml"), holdout="30%",
+                                weights=mode, report=str(tmp_path / f"{mode}.json"))
+        ratio[mode] = result.held_out["identified"].rms / sigma
+        d = json.loads((tmp_path / f"{mode}.json").read_text())
+        assert d["weights"]["mode"] == mode
+    assert (ratio["joint"] < 1.1).all(), ratio
+    assert ratio["none"].max() > 1.3, ratio   # the case the weights are for
+    assert result.weights is None
+    w = json.loads((tmp_path / "joint.json").read_text())["weights"]
+    # The weights: 1 over each joint's first-fit residual, relative (the lightest joint's
+    # residual is the smallest: its weight the largest).
+    assert np.argmax(w["weights"]) == np.argmin(w["sigma"]) == np.argmin(sigma)
+    np.testing.assert_allclose(np.array(w["weights"]) * w["sigma"],
+                               np.sqrt(np.mean(np.square(w["sigma"]))), rtol=1e-12)
+    # Alike noise on every joint: weights about 1, the unweighted fit's held-out figures.
+    same, *_ = measured_log(tmp_path / "same.csv", truth, rows=6001, seed=3)
+    a, b = (ident.identify(prior, same, str(tmp_path / "s.yaml"), holdout="30%", weights=m,
+                           report=str(tmp_path / "s.txt")) for m in ("joint", "none"))
+    np.testing.assert_allclose(a.held_out["identified"].rms, b.held_out["identified"].rms,
+                               rtol=0.02)

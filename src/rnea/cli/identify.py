@@ -40,6 +40,12 @@ from .options import (
               help="consistent: the price of moving every parameter by its typical size, as "
                    "a share of the measured torques' sum of squares (default 1e-10); larger "
                    "keeps the fit nearer ROBOT.")
+@click.option("--weights", type=click.Choice(["joint", "none"]), default="joint",
+              show_default=True,
+              help="joint: weighted least squares by joint, each joint's rows weighted by 1 "
+                   "over its residual RMS in a first plain fit (a joint of small torques "
+                   "counts at its own noise; the report gives the weights); none: "
+                   "unweighted.")
 @click.option("--only", default=None, is_flag=False, flag_value="*", metavar="[LINK]",
               help="Identify only LINK's ten inertial parameters (a name or 1-based number; "
                    "bare --only: the last link), the rest held at ROBOT's: a tool or payload "
@@ -61,8 +67,8 @@ from .options import (
 @derive_options
 @log_options
 @handle_errors
-def identify(robot, trajectory, output, tau, friction, method, prior_weight, only, holdout,
-             validate, report, rcond, topic, effort_scale, ftip, columns, threads,
+def identify(robot, trajectory, output, tau, friction, method, prior_weight, weights, only,
+             holdout, validate, report, rcond, topic, effort_scale, ftip, columns, threads,
              ignore_extra, debug, **derive):
     """Fit the inertial parameters of ROBOT to the torques measured along LOG (one or more
     logs: CSV, Parquet or ROS bags; - or nothing reads stdin).
@@ -78,7 +84,8 @@ def identify(robot, trajectory, output, tau, friction, method, prior_weight, onl
     residual RMS per joint, the parameters not identifiable from these logs, the
     identifiable combinations, each link's physical consistency, the held-out (--holdout)
     or validation (--validate) figures beside the prior's, and advice. The identified
-    robot is written as YAML, in ROBOT's frames, ready for every command.
+    robot is written as YAML, ready for every command: ROBOT's frames, each link's moved
+    to its identified centre of mass (the report's parameters are in ROBOT's frames).
     """
     from rnea.jobs.identify import identify as run
 
@@ -88,7 +95,8 @@ def identify(robot, trajectory, output, tau, friction, method, prior_weight, onl
         run(model, log_inputs(trajectory, model, topic), output, tau=tau, friction=friction,
             ftip=ftip, columns=column_map(columns), rcond=rcond, report=report,
             threads=threads, ignore_extra=ignore_extra, options=table_choices(),
-            method=method, prior_weight=prior_weight, only=only, holdout=holdout,
+            method=method, prior_weight=prior_weight, weights=weights, only=only,
+            holdout=holdout,
             validate=log_inputs(validate, model, topic) if validate else [],
             derive=derivation(derive), effort_scale=effort_scale, warnings=said)
     finally:

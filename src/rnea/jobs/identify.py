@@ -197,6 +197,7 @@ class Accumulator:
         self.mm = np.zeros(n)       # sum of its square
         self.Ys = np.zeros((n, p))  # column sums of Y_i
         self.rows = 0
+        self.weights = None  # (n,) per joint: its rows times this in R (None: all 1)
         self._R = None
 
     def add(self, Y: np.ndarray, tau: np.ndarray, measured: np.ndarray | None = None):
@@ -220,18 +221,29 @@ class Accumulator:
         self.rows += N
         self._R = None
 
+    def weigh(self, weights):
+        """Weight joint i's rows by ``weights[i]`` in :attr:`R` (and :meth:`weighted_sse`,
+        :attr:`weighted_total`) from now on; None: unweighted. The per-joint sums
+        (:meth:`sse`, :meth:`metrics`) stay unweighted."""
+        self.weights = None if weights is None else np.asarray(weights, dtype=np.float64)
+        self._R = None
+
+    @property
+    def _w(self) -> np.ndarray:
+        return np.ones(self.n) if self.weights is None else self.weights
+
     @property
     def R(self) -> np.ndarray:
-        """The triangular factor (p + 1, p + 1) of [Y | tau], rows stacked over joints:
-        R^T R = [Y | tau]^T [Y | tau]."""
+        """The triangular factor (p + 1, p + 1) of W [Y | tau], rows stacked over joints
+        (W the joint weights, :meth:`weigh`; 1 by default): R^T R = [Y | tau]^T W^2 [Y | tau]."""
         if self._R is None:
             p = self.p
             stack = np.zeros((sum(R.shape[0] for R in self.Ri), p + 1))
             r = 0
-            for R, cols in zip(self.Ri, self.support):
+            for R, cols, w in zip(self.Ri, self.support, self._w):
                 k = R.shape[0]
-                stack[r:r + k, cols] = R[:, :-1]
-                stack[r:r + k, p] = R[:, -1]
+                stack[r:r + k, cols] = w * R[:, :-1]
+                stack[r:r + k, p] = w * R[:, -1]
                 r += k
             self._R = (np.linalg.qr(stack, mode="r")[:p + 1] if stack.shape[0] >= p + 1
                        else np.vstack([stack, np.zeros((p + 1 - stack.shape[0], p + 1))]))
@@ -243,6 +255,15 @@ class Accumulator:
         for i, (R, cols) in enumerate(zip(self.Ri, self.support)):
             out[i] = np.sum((R[:, :-1] @ pi[cols] - R[:, -1]) ** 2)
         return out
+
+    def weighted_sse(self, pi: np.ndarray) -> np.ndarray:
+        """Per joint (n,), the sum over rows of (w_i (tau - Y pi))^2."""
+        return self._w ** 2 * self.sse(pi)
+
+    @property
+    def weighted_total(self) -> float:
+        """The weighted torques' sum of squares, sum_i w_i^2 sum tau_i^2."""
+        return float((self._w ** 2 * self.tt).sum())
 
     def metrics(self, pi: np.ndarray):
         """The agreement of Y pi (+ the known terms) with the measured torques, per joint
@@ -277,8 +298,8 @@ class Identification:
     combinations      per base parameter k, [(coefficient, index)], beta_k = sum of them
                       (the base parameter itself first, coefficient 1)
     base_values (r,)  the identified beta_k (of ``parameters``)
-    base_std (r,)     their standard errors, from the plain fit's residual (noise alike on
-                      every joint and row, independent)
+    base_std (r,)     their standard errors, from the plain fit's residual (of the problem
+                      weighted by joint, ``weights``; independent noise)
     unidentifiable    the indices of the free parameters outside the base set
     residual_rms (n,) per joint, RMS of tau_meas - (Y pi + known terms), N m or N
     torque_rms (n,)   per joint, RMS of the measured torque (less the known terms)
@@ -292,6 +313,11 @@ class Identification:
     validation        the same on the --validate logs, or None
     prior_residual_rms (n,) the prior's residual RMS on the rows fitted
     report            the report's content (:func:`report_data`), a dict
+    weights (n,)      the joint weights of the fit (--weights joint: sigma_ref / sigma_i,
+                      :func:`joint_weights`), or None (unweighted)
+    joint_sigma (n,)  the per-joint residual RMS of the first, unweighted plain fit they
+                      come from (N m or N), or None
+    weights_note      why the fit is unweighted under --weights joint, or None
     """
 
     parameters: np.ndarray
@@ -315,6 +341,9 @@ class Identification:
     validation: dict | None = None
     report: dict | None = None
     prior_residual_rms: np.ndarray | None = None
+    weights: np.ndarray | None = None
+    joint_sigma: np.ndarray | None = None
+    weights_note: str | None = None
 
 
 def _pivoted_qr_order(A: np.ndarray) -> np.ndarray:
@@ -401,7 +430,7 @@ def solve(acc: Accumulator, prior: np.ndarray, names, rcond: float = DEFAULT_RCO
     p0 = prior[free]
     rhs = z - R @ p0
     s = np.full(k, np.nan) if scales is None else np.asarray(scales, dtype=np.float64)[free]
-    s = _fill_scales(s, acc.tt.sum(), D)
+    s = _fill_scales(s, acc.weighted_total, D)
     # The least-squares solution nearest the prior in the metric of typical sizes:
     # delta = s y, y the minimum-norm solution of (R diag(s)) y = rhs on the r directions.
     Uw, Sw, Vtw = np.linalg.svd(R * s)
@@ -421,10 +450,11 @@ def solve(acc: Accumulator, prior: np.ndarray, names, rcond: float = DEFAULT_RCO
         combinations.append(terms_k)
     N = acc.rows
     res = acc.sse(pi)
-    # Standard errors: Var(c^T pi) = sigma^2 c^T (Y^T Y)^+ c for c in Y's row space, sigma^2
-    # the residual variance of the N n stacked equations (noise alike on every joint).
+    # Standard errors: Var(c^T pi) = sigma^2 c^T (Y^T W^2 Y)^+ c for c in Y's row space,
+    # sigma^2 the residual variance of the N n stacked weighted equations (the noise of
+    # joint i about sigma / w_i: alike on every joint when unweighted).
     dof = N * acc.n - r
-    sigma2 = res.sum() / dof if dof > 0 else np.nan
+    sigma2 = acc.weighted_sse(pi).sum() / dof if dof > 0 else np.nan
     C = np.zeros((r, k))
     where = {int(i): a for a, i in enumerate(free)}
     for b, combo in enumerate(combinations):
@@ -435,6 +465,33 @@ def solve(acc: Accumulator, prior: np.ndarray, names, rcond: float = DEFAULT_RCO
                           free[base], combinations, combination_values(combinations, pi),
                           std, np.sort(free[dep]), np.sqrt(res / N), np.sqrt(acc.tt / N), N,
                           "ols", free, pi.copy())
+
+
+#: The modes of --weights.
+WEIGHTS = ("joint", "none")
+#: A joint's weight is at most this many times the least-weighted joint's (a joint the
+#: model fits to round-off would otherwise turn into a constraint on the others).
+MAX_WEIGHT_RATIO = 1e3
+
+
+def joint_weights(acc: Accumulator, pi: np.ndarray, rank: int):
+    """Weighted least squares by joint (Gautier's WLS): from the residual of a first plain
+    fit ``pi`` (p,), each joint's noise sigma_i = RMS(tau_i - Y_i pi), and the weight w_i =
+    sigma_ref / sigma_i (sigma_ref the RMS of the sigma_i, so equal noise gives w = 1 and
+    the weighted cost is the unweighted one's size; sigma_i floored at
+    1 / ``MAX_WEIGHT_RATIO`` of the largest). Returns (weights (n,) or None, sigma (n,),
+    note): None with a note when the residual cannot tell the joints' noise apart (fewer
+    residual degrees of freedom than parameters, or a residual at round-off)."""
+    N, n = acc.rows, acc.n
+    sigma = np.sqrt(acc.sse(pi) / N) if N else np.zeros(n)
+    if N * n - rank < rank:
+        return None, sigma, (f"{N} rows are too few to tell each joint's noise from its "
+                             "residual: unweighted")
+    scale = np.sqrt(acc.tt.sum() / (N * n))
+    if not sigma.max() > 1e-9 * scale:
+        return None, sigma, "the first fit leaves no residual (noise-free torques): unweighted"
+    s = np.maximum(sigma, sigma.max() / MAX_WEIGHT_RATIO)
+    return np.sqrt((s ** 2).mean()) / s, sigma, None
 
 
 def combination_values(combinations, pi) -> np.ndarray:
@@ -529,6 +586,17 @@ def report_data(model: Model, result: Identification, sources, friction, prefix:
             "prior": what["prior"].as_dict(model.joint_names)}
     d["prior_residual_rms"] = (None if result.prior_residual_rms is None else
                                [_num(x) for x in result.prior_residual_rms])
+    d["weights"] = {
+        "mode": "none" if result.joint_sigma is None else "joint",
+        "sigma": None if result.joint_sigma is None else [_num(x) for x in result.joint_sigma],
+        "weights": None if result.weights is None else [_num(x) for x in result.weights],
+        "note": result.weights_note}
+    shifts = com_shifts(model, result.parameters) if np.isfinite(result.parameters).all() \
+        else [None] * n
+    d["frames"] = {
+        "moved": {model.link_names[j]: [_num(x) for x in c]
+                  for j, c in enumerate(shifts) if c is not None},
+        "kept": [model.link_names[j] for j in massless_links(model, result.parameters, shifts)]}
     d["advice"] = advice(d, friction)
     return d
 
@@ -626,11 +694,39 @@ def report_text(model: Model, result: Identification, source, friction, prefix: 
             for a, b in zip(h["identified"]["joints"], h["prior"]["joints"]):
                 lines.append(f"  {a['joint']}: {_f(a['rms'])} {_f(a['r2'])} {_f(a['nrms'])} | "
                              f"{_f(b['rms'])} {_f(b['r2'])} {_f(b['nrms'])}")
+    lines.append(weights_text(d))
+    if not d["failure"]:
+        lines.append(frames_text(d))
     if d["failure"]:
         lines.append(f"FAILED: {d['failure']}")
     lines += [f"advice: {a}" for a in d["advice"]]
     lines += [f"warning: {w}" for w in d["warnings"]]
     return "\n".join(lines) + "\n"
+
+
+def weights_text(d: dict) -> str:
+    """The report's line on the joint weights."""
+    w = d.get("weights") or {}
+    if w.get("mode") != "joint":
+        return "weights: none (every joint's rows alike, --weights none)"
+    if w.get("weights") is None:
+        return f"weights: none ({w.get('note')})"
+    return ("weights by joint (--weights joint: 1 over the joint's residual RMS in a first "
+            "plain fit, relative): " + ", ".join(
+                f"{j} {_f(x, 3)} (residual {_f(r, 3)})"
+                for j, x, r in zip(d["joints"], w["weights"], w["sigma"])))
+
+
+def frames_text(d: dict) -> str:
+    """The report's line on the written robot's frames."""
+    f = d.get("frames") or {}
+    kept = f.get("kept") or []
+    text = ("frames: the parameters here are in the prior's link frames; the written robot's "
+            "link frames are moved to the identified centres of mass (a translation, axes "
+            "kept)")
+    if kept:
+        text += (f"; {', '.join(kept)} (identified mass about zero) keep the prior's frame")
+    return text
 
 
 def _f(x, digits=4):
@@ -658,7 +754,10 @@ def report_sections(d: dict) -> list:
                f"Method: {_method_text(d)}.",
                f"Identifiable combinations: {d['rank']} of {len(d['fitted'])} fitted "
                f"({d['parameters_count']} parameters); condition number "
-               f"{cell(d['condition'])}."]
+               f"{cell(d['condition'])}.",
+               weights_text(d)[0].upper() + weights_text(d)[1:] + "."]
+    if not d["failure"]:
+        summary.append(frames_text(d)[0].upper() + frames_text(d)[1:] + ".")
     if d["failure"]:
         summary.insert(0, f"FAILED: {d['failure']}")
     out = [Section("Summary", summary)]
@@ -722,16 +821,71 @@ def render_report(path, model, result, data, friction, prefix) -> str:
                        prefix, data)
 
 
+#: A link whose identified mass is at most this share of the heaviest link's keeps its
+#: frame in the written robot (its centre of mass is not defined to any precision).
+MASSLESS_SHARE = 1e-9
+
+
+def com_shifts(model: Model, pi: np.ndarray) -> list:
+    """Per link j, the centre of mass c_j = h_j / m_j (3,) of the ten parameters ``pi[10 j:
+    10 j + 10]`` in its frame {j} (m), where the written robot puts {j}'s origin; None where
+    {j} stays: a mass of about zero (at most ``MASSLESS_SHARE`` of the heaviest link's, or
+    a centre beyond the reach a robot file takes) or a centre already at the origin."""
+    from ..model.model import MAX_REACH
+
+    n = model.n
+    masses = np.asarray(pi[:10 * n:10], dtype=np.float64)
+    heaviest = masses.max() if n and masses.max() > 0 else 0.0
+    out = []
+    for j in range(n):
+        m, h = float(pi[10 * j]), np.asarray(pi[10 * j + 1:10 * j + 4], dtype=np.float64)
+        if not h.any():
+            out.append(None)
+            continue
+        c = h / m if m > MASSLESS_SHARE * heaviest and m > 0 else None
+        out.append(c if c is not None and np.linalg.norm(c) < MAX_REACH else None)
+    return out
+
+
+def massless_links(model: Model, pi: np.ndarray, shifts=None) -> list:
+    """The indices of the links whose frame stays for want of a mass (:func:`com_shifts`)."""
+    shifts = com_shifts(model, pi) if shifts is None else shifts
+    return [j for j, c in enumerate(shifts) if c is None and np.any(pi[10 * j + 1:10 * j + 4])]
+
+
+def written_parameters(model: Model, pi: np.ndarray, shifts=None) -> np.ndarray:
+    """The parameters ``pi`` (p,) (in ``model``'s link frames) in the written robot's frames:
+    each link's ten about its centre of mass (:func:`com_shifts`; h = 0 there), the joint
+    terms as they are."""
+    shifts = com_shifts(model, pi) if shifts is None else shifts
+    out = np.array(pi, dtype=np.float64)
+    for j, c in enumerate(shifts):
+        if c is None:
+            continue
+        T = np.eye(4)
+        T[:3, 3] = -c  # {j} seen from the new origin
+        out[10 * j:10 * j + 10] = reg.transform_parameters(pi[10 * j:10 * j + 10], T)
+        out[10 * j + 1:10 * j + 4] = 0.0  # h - m c, round-off
+    return out
+
+
 def identified_description(model: Model, pi: np.ndarray, friction, warnings: list,
                            names=None) -> dict:
-    """The robot description of ``model`` with its parameters replaced by ``pi``: each
-    link's G from its ten (in its own frame, which stays where it was), and the joint terms
-    after them by name (``{i}_{term}``; a negative value where the term cannot be,
-    written as 0 with a line in ``warnings``)."""
+    """The robot description of ``model`` with its parameters replaced by ``pi`` (p,, in
+    ``model``'s link frames): each link's frame {j} translated to its identified centre of
+    mass c_j (:func:`com_shifts`; axes kept, a link of about zero mass keeps its frame), so
+    its home pose M_j becomes M_j T(c_j), its screw axis Ad_{T(-c_j)} A_j, its G the
+    block-diagonal inertia about c_j, and the named frames on it T(-c_j) M; the base, the
+    tip {n+1} and every pose in {0} stay. The joint terms after the ten per link by name
+    (``{i}_{term}``; a negative value where the term cannot be, written as 0 with a line in
+    ``warnings``). The torques are those of ``pi`` in ``model``'s frames."""
+    from ..model import lie
     from .consistent import NONNEGATIVE_TERMS
 
     d = model.to_dict()
     n = model.n
+    shifts = com_shifts(model, pi)
+    moved = written_parameters(model, pi, shifts)
     for j in range(n):
         G = reg.spatial_inertia(pi[10 * j:10 * j + 10])
         low = np.linalg.eigvalsh(G).min()
@@ -740,7 +894,19 @@ def identified_description(model: Model, pi: np.ndarray, friction, warnings: lis
                             f"is not positive semi-definite (smallest eigenvalue {low:.3g}): no "
                             "robot file can hold it; drop --method ols, excite the robot more "
                             "or raise --rcond")
-        d["links"][j]["G"] = G.tolist()
+        link = d["links"][j]
+        c = shifts[j]
+        if c is not None:
+            T = np.eye(4)
+            T[:3, 3] = c
+            link["M"] = (model.M[j] @ T).tolist()
+            T[:3, 3] = -c
+            link["A"] = (lie.adjoint(T) @ model.A[j]).tolist()
+            G = reg.spatial_inertia(moved[10 * j:10 * j + 10])
+            for f in d.get("frames") or ():
+                if f["parent"] == model.link_names[j]:
+                    f["M"] = (T @ np.asarray(f["M"])).tolist()
+        link["G"] = G.tolist()
     names = names if names is not None else reg.parameter_names(model, friction)
     for k in range(10 * n, len(pi)):
         joint, key = names[k].split("_", 1)
@@ -764,18 +930,22 @@ def identified_description(model: Model, pi: np.ndarray, friction, warnings: lis
     return d
 
 
-def identified_header(model: Model, sources) -> str:
+def identified_header(model: Model, sources, kept=()) -> str:
     """The comment that heads the identified robot's YAML: what it was fitted to, and its
-    frames (the prior's import header said each {i} was at its link's centre of mass)."""
+    frames (each link's moved to its identified centre of mass; ``kept`` the indices of
+    the links left where they were, :func:`massless_links`)."""
     import textwrap
 
     from ..model.yaml_writer import _comment
 
     logs = ", ".join(str(s) for s in sources) or "-"
+    stay = (f" (but {', '.join(model.link_names[j] for j in kept)}, of identified mass "
+            "about zero, whose frame is the prior's)" if kept else "")
     note = (f"Identified by rnea identify: the parameters of {model.name} fitted to {logs}. "
-            f"Frames: {model.name}'s, unchanged ({{0}}, each {{i}}, {{n+1}}); each link's G "
-            "(6x6, rotational block first) is the identified spatial inertia in its {i}, "
-            "whose origin need not be at the identified centre of mass.")
+            f"Frames: {{0}} and {{n+1}} are {model.name}'s; each link's {{i}} has "
+            f"{model.name}'s axes, its origin moved to the identified centre of mass{stay}, "
+            "so each G (6x6, rotational block first) is block-diagonal: the rotational "
+            "inertia about the centre of mass, and the mass.")
     return "".join(f"# {line}\n" for line in textwrap.wrap(_comment(note), 88))
 
 
@@ -887,7 +1057,7 @@ def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction=Fals
              report=None, threads: int | None = None, ignore_extra: bool = False,
              options: TableOptions | None = None, method: str = "consistent",
              prior_weight: float | None = None, only=None, holdout=None, validate=(),
-             derive=None, effort_scale=None,
+             derive=None, effort_scale=None, weights: str = "joint",
              warnings: list | None = None) -> Identification:
     """``rnea identify``: fit the parameters of ``model`` to the measured torques
     ``{tau}1..{tau}n`` of ``source`` (one log or a list of them, each with q, qd, qdd, or q
@@ -911,7 +1081,11 @@ def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction=Fals
     this per joint are the torques (:func:`rnea.model.transmission.effort_scale`: "robot"
     for the robot's transmissions, n numbers or NAME=VALUE pairs; None: the robot's
     transmissions when it has any, said in a note, else the columns are joint torques).
-    ``friction``: False,
+    ``weights``: "joint" (default): weighted least squares by joint, each joint's rows
+    weighted by 1 / its residual RMS in a first plain fit (:func:`joint_weights`; from the
+    factors already kept, no second pass over the logs), then every fit (plain and
+    consistent) on the weighted problem, so a joint of small torques counts at its own
+    noise; "none": unweighted. ``friction``: False,
     True or the joint terms to identify (:func:`rnea.kernel.regressor.friction_terms`),
     the others the model's. ``options`` (:class:`rnea.jobs.table.TableOptions`): the units
     and the range of rows of the logs. ``warnings``: a list that gets (source, line) pairs
@@ -931,6 +1105,8 @@ def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction=Fals
         raise RneaError(f"--tau: expected a column prefix (letters, digits, _), got {tau!r}")
     if method not in ("consistent", "ols"):
         raise RneaError(f"--method: expected consistent or ols, got {method!r}")
+    if weights not in WEIGHTS:
+        raise RneaError(f"--weights: expected {' or '.join(WEIGHTS)}, got {weights!r}")
     weight = cons.DEFAULT_PRIOR_WEIGHT if prior_weight is None else float(prior_weight)
     if not (weight >= 0 and np.isfinite(weight)):
         raise RneaError(f"--prior-weight must be a finite number >= 0, got {prior_weight!r}")
@@ -997,10 +1173,17 @@ def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction=Fals
                                np.arange(10 * n, p)]).astype(int)
     scales = parameter_scales(prior, n, friction)
     result = solve(acc, prior, names, rcond, ", ".join(reader.sources), scales, free)
+    w = sigma = w_note = None
+    if weights == "joint":
+        w, sigma, w_note = joint_weights(acc, result.parameters, result.rank)
+        if w is not None:
+            acc.weigh(w)
+            result = solve(acc, prior, names, rcond, ", ".join(reader.sources), scales, free)
+    result.weights, result.joint_sigma, result.weights_note = w, sigma, w_note
     fit_info = {}
     if method == "consistent":
         R = acc.R
-        total = float(acc.tt.sum())
+        total = acc.weighted_total
         D = np.sqrt((R[:p, :p] ** 2).sum(axis=0))
         D[D <= 1e-13 * D.max()] = D.max() if D.max() > 0 else 1.0
         s_full = _fill_scales(scales, total, D)
@@ -1046,7 +1229,9 @@ def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction=Fals
     else:
         try:
             d = identified_description(model, result.parameters, friction, written, names)
-            text = identified_header(model, reader.sources) + _body(to_yaml(d))
+            text = (identified_header(model, reader.sources,
+                                      massless_links(model, result.parameters))
+                    + _body(to_yaml(d)))
             parse_yaml(text, dest if dest != "-" else "<stdout>")  # it must load as is
         except RneaError as exc:  # the place (links[k].G) in the robot it would write
             failure = f"{exc.where}: {exc.message}" if exc.where else exc.message
@@ -1074,5 +1259,6 @@ def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction=Fals
     return result
 
 
-__all__ = ["Accumulator", "Identification", "combination_values", "identify",
-           "parameters_table", "regressor_table", "report_data", "report_text", "solve"]
+__all__ = ["Accumulator", "Identification", "com_shifts", "combination_values", "identify",
+           "joint_weights", "parameters_table", "regressor_table", "report_data",
+           "report_text", "solve", "written_parameters"]
