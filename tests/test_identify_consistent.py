@@ -456,3 +456,23 @@ def test_joint_weights_bring_every_joint_to_its_noise_floor(tmp_path):
                            report=str(tmp_path / "s.txt")) for m in ("joint", "none"))
     np.testing.assert_allclose(a.held_out["identified"].rms, b.held_out["identified"].rms,
                                rtol=0.02)
+
+
+def test_weights_option_and_report(tmp_path):
+    truth = rnea.load_robot("planar-2r")
+    path, _ = per_joint_noise_log(tmp_path / "log.csv", truth, 2001, 2)
+    res = run("identify", "planar-2r", path, "-o", tmp_path / "a.yaml")
+    assert res.exit_code == 0, res.stderr
+    assert "weights by joint (--weights joint" in res.stderr
+    assert "link frames are moved to the identified centres of mass" in res.stderr
+    res = run("identify", "planar-2r", path, "--weights", "none", "-o", tmp_path / "b.yaml")
+    assert res.exit_code == 0 and "weights: none (every joint's rows alike" in res.stderr
+    res = run("identify", "planar-2r", path, "--weights", "rows", "-o", tmp_path / "c.yaml")
+    assert res.exit_code == 2 and not (tmp_path / "c.yaml").exists()
+    # Noise-free torques: nothing to weigh by, and the report says so.
+    clean, *_ = measured_log(tmp_path / "clean.csv", truth, rows=2001, noise=0.0)
+    result = ident.identify(truth, clean, str(tmp_path / "d.yaml"), report=str(tmp_path / "r"))
+    assert result.weights is None and "noise-free" in result.weights_note
+    assert "weights: none (the first fit leaves no residual" in (tmp_path / "r").read_text()
+    with pytest.raises(rnea.RneaError, match="--weights: expected joint or none"):
+        ident.identify(truth, clean, str(tmp_path / "e.yaml"), weights="rows")
