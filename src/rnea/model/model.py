@@ -804,7 +804,7 @@ def from_dict(d, source: str | None = None) -> Model:
                 raise RobotError(f"duplicate {label} {x!r} (also links[{first}])", source,
                                  f"links[{again}].{'name' if label == 'link name' else 'joint'}")
     parent = _parents(links, names, source, base_name)
-    tip_link, at = n - 1, None
+    tip_link, tip_at = n - 1, None  # tip_at: {n+1}'s pose in {0} when a frame gives it
     frames = parse_frames(d.get("frames"), names, base_name, num, source)
     tip = d.get("tip")
     if tip is not None:
@@ -817,14 +817,14 @@ def from_dict(d, source: str | None = None) -> Model:
             name = _name(tip["link"], source, "tip.link")
             frame = next((f for f in frames if f[0] == name and f[1] >= 0), None)
             if frame is not None:  # a named frame: on its link, {n+1} there by default
-                tip_link, at = frame[1], M[frame[1]] @ frame[2]
+                tip_link, tip_at = frame[1], M[frame[1]] @ frame[2]
             elif name not in names:
                 close = difflib.get_close_matches(name, names, n=1, cutoff=0.5)
                 hint = f" (did you mean '{close[0]}'?)" if close else ""
                 raise RobotError(f"unknown link '{name}'{hint}", source, "tip.link")
             else:
                 tip_link = names.index(name)
-    M_tip = M[tip_link] if at is None else at  # without M, {n+1} is the tip link's frame
+    M_tip = M[tip_link] if tip_at is None else tip_at  # without M, {n+1} is the tip link's frame
     if tip is not None and "M" in tip:
         M_tip = num.array(tip["M"], (4, 4), "tip.M")
         check_se3(M_tip, source, "tip.M")

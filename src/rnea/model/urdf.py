@@ -201,7 +201,7 @@ class _Parser:
                 self.fail("<mimic> has no 'joint' attribute", where)
             mimic = (m.get("joint"), self.number(m, "multiplier", where, 1.0),
                      self.number(m, "offset", where, 0.0))
-        limits = {}
+        limits: dict[str, float | list[float]] = {}
         lim = elem.find("limit")
         if lim is not None and jtype in MOVABLE:
             # 0 (or a missing attribute) is "no limit", as in ROS tools.
