@@ -6,17 +6,14 @@ from .options import (
     FRICTION_HELP,
     column_map,
     derivation,
-    derive_options,
     echo_said,
-    effort_scale_option,
     friction_option,
     handle_errors,
     load_model,
     log_inputs,
-    log_options,
+    measured_log_options,
     robot_argument,
     table_choices,
-    topic_option,
 )
 
 
@@ -25,8 +22,6 @@ from .options import (
 @click.argument("trajectory", metavar="LOG...", nargs=-1)
 @click.option("-o", "--output", required=True, metavar="FILE",
               help="The identified robot, YAML (- for stdout).")
-@click.option("--tau", "tau", default="tau_meas", show_default=True, metavar="PREFIX",
-              help="The measured torques are the columns PREFIX1..PREFIXn.")
 @friction_option("Identify the joint terms too (bare: armature, viscous, Coulomb with the "
                  "robot's coulomb_velocity; or the TERMS given), >= 0 but offset; the others "
                  "are the robot's, known. " + FRICTION_HELP)
@@ -62,10 +57,7 @@ from .options import (
 @click.option("--rcond", type=float, default=1e-6, show_default=True, metavar="X",
               help="Directions whose singular value (of the column-scaled regressor) is below "
                    "X times the largest are not identifiable: they keep the prior.")
-@topic_option
-@effort_scale_option
-@derive_options
-@log_options
+@measured_log_options
 @handle_errors
 def identify(robot, trajectory, output, tau, friction, method, prior_weight, weights, only,
              holdout, validate, report, rcond, topic, effort_scale, ftip, columns, threads,

@@ -599,3 +599,18 @@ def log_options(f):
                            + (threads_option, ignore_extra_option, debug_option)):
         f = option(f)
     return f
+
+
+tau_option = click.option(
+    "--tau", "tau", default="tau_meas", show_default=True, metavar="PREFIX",
+    help="The measured torques are the columns PREFIX1..PREFIXn.")
+
+
+def measured_log_options(f):
+    """The options of a command that reads logs of measured torques (``identify``,
+    ``validate``): --tau, --topic, --effort-scale, the --derive options and
+    :func:`log_options`."""
+    for option in reversed((tau_option, topic_option, effort_scale_option, derive_options,
+                            log_options)):
+        f = option(f)
+    return f

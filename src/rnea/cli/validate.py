@@ -5,17 +5,14 @@ import click
 from .options import (
     column_map,
     derivation,
-    derive_options,
     echo_said,
     edit_model,
-    effort_scale_option,
     handle_errors,
     load_model,
     log_inputs,
-    log_options,
+    measured_log_options,
     robot_argument,
     table_choices,
-    topic_option,
 )
 
 
@@ -30,12 +27,7 @@ from .options import (
 @click.option("--plot", "plot_dir", default=None, metavar="DIR",
               help="Write DIR/tau1.png ... one per joint: measured, predicted (and the "
                    "prior's) torque, and the residual (needs rnea[plot]).")
-@click.option("--tau", "tau", default="tau_meas", show_default=True, metavar="PREFIX",
-              help="The measured torques are the columns PREFIX1..PREFIXn.")
-@topic_option
-@effort_scale_option
-@derive_options
-@log_options
+@measured_log_options
 @handle_errors
 def validate(robot, logs, prior, report, plot_dir, tau, topic, effort_scale, ftip, columns,
              threads, ignore_extra, debug, **derive):

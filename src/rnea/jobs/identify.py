@@ -1015,7 +1015,7 @@ class _Reader:
     def read(self, source, into, cut=None, rest=None):
         """Add ``source``'s rows to ``into``; with ``cut``, rows from index ``cut`` on go to
         ``rest`` instead."""
-        from .torques import _with_derivatives
+        from .torques import with_derivatives
 
         model = self.model
         table = self.table(source)
@@ -1023,7 +1023,7 @@ class _Reader:
         try:
             self.sources.append(table.source)
             known = model.has_joint_terms
-            for rows in _with_derivatives(table, self.derive, said):
+            for rows in with_derivatives(table, self.derive, said):
                 f = ftip_for(rows, self.ftip)
                 N = rows["q"].shape[0]
                 for s in (slice(a, min(a + FIT_BLOCK_ROWS, N))

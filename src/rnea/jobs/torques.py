@@ -54,7 +54,7 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
     core now, whatever the size of the job).
 
     ``derive`` (a :class:`rnea.jobs.differentiate.Derivation`): read only t and q, and take
-    qd and qdd from them (see :func:`_with_derivatives`); a floating base: also only the
+    qd and qdd from them (see :func:`with_derivatives`); a floating base: also only the
     pose, the body twist and its derivative derived from it on SE(3)
     (:func:`rnea.jobs.differentiate.derive_base`). ``warnings``: a list that gets the
     derivation's noise warning, if any (:func:`rnea.jobs.differentiate.noise_warning`).
@@ -108,7 +108,7 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
         table.reader.chunk_bytes = 4 * reader.CHUNK_BYTES
     # Read ahead: up to READ_AHEAD chunks wait, so the parser goes on while we compute and
     # write.
-    chunks = Prefetch(_with_derivatives(table, derive, warnings), depth=READ_AHEAD)
+    chunks = Prefetch(with_derivatives(table, derive, warnings), depth=READ_AHEAD)
     compiled = None  # the compiled core, for every chunk
     bar = Progress("rnea torques", progress)
     try:
@@ -206,7 +206,7 @@ def newton_euler_rows(model: Model, rows: Rows, ftip, threads, compiled, fext=No
     return SimpleNamespace(tau=tau, T=T, V=V, Vdot=Vd, F=F)
 
 
-def _with_derivatives(table: InputTable, derive, warnings=None):
+def with_derivatives(table: InputTable, derive, warnings=None):
     """The table's chunks, with qd and qdd derived when ``derive`` is given (see
     :func:`rnea.jobs.differentiate.derived_chunks`: measured qd used when present)."""
     if derive is None:
@@ -231,4 +231,4 @@ def _make_dump_dir(path) -> bool:
     return True
 
 
-__all__ = ["torques", "newton_euler_rows", "residual_line"]
+__all__ = ["torques", "newton_euler_rows", "residual_line", "with_derivatives"]

@@ -274,7 +274,7 @@ def validate(model: Model, sources, *, prior: Model | None = None, tau: str = "t
     run succeeds.
     """
     from ..kernel import dynamics
-    from .torques import _with_derivatives
+    from .torques import with_derivatives
 
     refuse_floating(model, "validate")
     _check_prior(model, prior)
@@ -311,7 +311,7 @@ def validate(model: Model, sources, *, prior: Model | None = None, tau: str = "t
         count = 0
         try:
             timed &= table.time_name is not None
-            for rows in _with_derivatives(table, derive, said):
+            for rows in with_derivatives(table, derive, said):
                 q, qd, qdd = rows["q"], rows["qd"], rows["qdd"]
                 if not q.shape[0]:
                     continue
