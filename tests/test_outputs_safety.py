@@ -506,3 +506,16 @@ def test_a_batch_job_records_into_the_output_directory_it_makes(workdir):
     ok(["run", "b.yaml"])
     assert sorted(os.listdir("out")) == ["b.job.yaml", "f0.csv", "f1.csv"]
     assert temporaries(workdir) == []
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="no /dev/full")
+@pytest.mark.parametrize("command", [
+    ["import-urdf", str(DATA / "urdf" / "double_pendulum.urdf")],
+    ["excite", "ur5", "--q-limits", "-3:3", "--duration", "2", "--harmonics", "2"],
+])
+def test_a_full_disk_behind_a_whole_file_output_names_it(command):
+    """A full disk behind an output written whole (a YAML, a table) names the user's file,
+    as the streamed tables do, not <stdout>."""
+    res = invoke(command + ["-o", "/dev/full"])
+    assert res.exit_code == 1, res.output
+    assert res.stderr.strip() == "rnea: error: /dev/full: No space left on device"

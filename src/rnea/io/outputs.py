@@ -38,7 +38,13 @@ def atomic_path(dest, suffix: str = ".part"):
     interrupt removes the temporary file and leaves an existing ``dest`` untouched.
     """
     with OutputSet() as out:
-        yield out.path(dest, suffix)
+        path = out.path(dest, suffix)
+        try:
+            yield path
+        except OSError as exc:  # a write to the temporary (or a device: dest itself)
+            if getattr(exc, "filename", None) not in (None, path):
+                raise
+            raise RneaError(exc.strerror or str(exc), dest) from None
 
 
 def check_destination(dest: str, target: str):
