@@ -112,3 +112,21 @@ def test_a_file_name_with_bidi_controls_is_escaped_in_the_warning(workdir):
     r = invoke(["torques", "ur5", "de\u202eg.csv"])
     assert r.exit_code == 0, r.stderr
     assert "\u202e" not in r.stderr and "de\\u202eg.csv" in r.stderr
+
+
+def test_the_peaks_per_column_are_those_of_the_plain_reduction():
+    """The degrees check's blocked column maxima equal numpy's plain ones exactly, on any
+    row count, with NaN and infinities left out."""
+    from rnea.jobs.table import _peaks
+
+    rng = np.random.default_rng(3)
+    for n in (1, 63, 64, 65, 1000, 4099):
+        for k in (1, 6):
+            x = rng.normal(0, 3, (n, k))
+            for bad in (None, np.nan, np.inf):
+                if bad is not None:
+                    x[n // 2, 0] = bad
+                a = np.abs(x)
+                with np.errstate(invalid="ignore"):
+                    want = np.nanmax(np.where(np.isfinite(a), a, 0), 0)
+                assert np.array_equal(_peaks(x), want)

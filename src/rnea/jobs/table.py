@@ -321,6 +321,32 @@ class InputTable:
         self.reader.close()
 
 
+def _column_reduce(x: np.ndarray, ufunc) -> np.ndarray:
+    """``ufunc.reduce`` (np.maximum, np.minimum) over the rows of each column of x (N, k),
+    exactly; 64 rows side by side at a time, which numpy reduces several times faster
+    than a column of a C-ordered array."""
+    x = np.ascontiguousarray(x)
+    n, k = x.shape
+    m = n - n % 64
+    parts = [ufunc.reduce(x[m:], axis=0)] if n > m else []
+    if m:
+        parts.append(ufunc.reduce(ufunc.reduce(x[:m].reshape(-1, 64 * k), axis=0)
+                                  .reshape(64, k), axis=0))
+    return ufunc.reduce(np.array(parts), axis=0)
+
+
+def _peaks(x: np.ndarray) -> np.ndarray:
+    """The largest |x| of each column (N, k), its NaN and infinite values left out (0 for a
+    column without a finite value): a max and a min per column, the general path only where
+    a column has a value that is not finite."""
+    with np.errstate(invalid="ignore"):
+        peak = np.maximum(_column_reduce(x, np.maximum), -_column_reduce(x, np.minimum))
+        if np.isfinite(peak).all():
+            return peak
+        a = np.abs(x)
+        return np.nanmax(np.where(np.isfinite(a), a, 0), 0)
+
+
 class DegreesCheck:
     """Whether a table's angles look like degrees read as radians, chunk by chunk.
 
@@ -352,6 +378,10 @@ class DegreesCheck:
         self.peak = np.zeros(len(self.angular))  # largest |q| so far per angular joint
         self.said = False
 
+    def _angular(self, x: np.ndarray) -> np.ndarray:
+        """The angular joints' columns of x (x itself when every joint is angular)."""
+        return x if len(self.angular) == x.shape[1] else x[:, self.angular]
+
     def _say(self, what: str) -> str:
         self.said = True
         return (f"{what}: the angles look like degrees, but are read as radians (give "
@@ -362,10 +392,12 @@ class DegreesCheck:
             return None
         q, qd = groups.get("q"), groups.get("qd")
         if q is not None and q.shape[0]:
-            a = np.abs(q[:, self.angular])
-            with np.errstate(invalid="ignore"):
-                self.peak = np.fmax(self.peak, np.nanmax(np.where(np.isfinite(a), a, 0), 0))
-                self.whole = self.whole and bool(np.all((a == np.round(a)) | ~np.isfinite(a)))
+            sub = self._angular(q)
+            self.peak = np.fmax(self.peak, _peaks(sub))
+            if self.whole:  # decided by the first chunk with a fraction in it
+                with np.errstate(invalid="ignore"):
+                    self.whole = all(bool(np.all((x == np.round(x)) | ~np.isfinite(x)))
+                                     for x in (sub[:1000], sub[1000:]))
             j = int(np.argmax(self.peak))
             turning = int((self.peak > DEGREES_ANGLE).sum())
             # Half the moving joints at least: a wheel or a continuous joint alone may turn
@@ -381,8 +413,7 @@ class DegreesCheck:
                                  f"{self.peak[k]:.6g} rad, {self.peak[k] / self.reach[k]:.3g} "
                                  f"times its position limit {self.reach[k]:.6g} rad")
         if qd is not None and qd.shape[0] and np.isfinite(self.limits).any():
-            with np.errstate(invalid="ignore"):
-                v = np.nanmax(np.where(np.isfinite(qd), np.abs(qd), 0)[:, self.angular], 0)
+            v = _peaks(self._angular(qd))
             over = np.flatnonzero(v > DEGREES_LIMIT_FACTOR * self.limits)
             if over.size:
                 k = int(over[np.argmax(v[over] / self.limits[over])])
