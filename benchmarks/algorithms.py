@@ -28,29 +28,50 @@ def bench_algorithms(rep, model, N, threads):
     rnea.mass_matrix(model, q[:1000])  # the first calls, outside the timings
     rnea.forward_dynamics(model, q[:1000], qd[:1000], tau[:1000])
     out = rnea.mass_matrix(model, q, threads=threads)
-    secs = best_interleaved({
-        "ID": lambda: rnea.inverse_dynamics(model, q, qd, qdd, threads=threads),
-        "M": lambda: rnea.mass_matrix(model, q, threads=threads),
-        "M out": lambda: rnea.mass_matrix(model, q, out=out, threads=threads),
-        "FD": lambda: rnea.forward_dynamics(model, q, qd, tau, threads=threads),
-    }, 7)
+    secs = best_interleaved(
+        {
+            "ID": lambda: rnea.inverse_dynamics(model, q, qd, qdd, threads=threads),
+            "M": lambda: rnea.mass_matrix(model, q, threads=threads),
+            "M out": lambda: rnea.mass_matrix(model, q, out=out, threads=threads),
+            "FD": lambda: rnea.forward_dynamics(model, q, qd, tau, threads=threads),
+        },
+        7,
+    )
     per = {k: v / N for k, v in secs.items()}
     rep.add("inverse dynamics (RNEA)", f"{per['ID'] * 1e9:.0f} ns/row")
-    rep.add("mass matrix (CRBA) vs inverse dynamics", f"{per['M'] * 1e9:.0f} ns/row",
-            f"{per['ID'] * 1e9:.0f} ns/row", f"{per['M'] / per['ID']:.2f}x the time",
-            f"<= {M_PER_ID}x", per["M"] / per["ID"] <= M_PER_ID)
-    rep.add("mass matrix (CRBA) into a reused out= array vs inverse dynamics",
-            f"{per['M out'] * 1e9:.0f} ns/row", f"{per['ID'] * 1e9:.0f} ns/row",
-            f"{per['M out'] / per['ID']:.2f}x the time", f"<= {M_PER_ID}x",
-            per["M out"] / per["ID"] <= M_PER_ID)
-    rep.note("a new M array each call also pays the system's zeroing of its pages on first "
-             f"touch ({model.nv * model.nv * 8} bytes a row, against {model.nv * 8} for tau)")
-    rep.add("forward dynamics (ABA) vs inverse dynamics", f"{per['FD'] * 1e9:.0f} ns/row",
-            f"{per['ID'] * 1e9:.0f} ns/row", f"{per['FD'] / per['ID']:.2f}x the time",
-            f"<= {FD_PER_ID}x", per["FD"] / per["ID"] <= FD_PER_ID)
+    rep.add(
+        "mass matrix (CRBA) vs inverse dynamics",
+        f"{per['M'] * 1e9:.0f} ns/row",
+        f"{per['ID'] * 1e9:.0f} ns/row",
+        f"{per['M'] / per['ID']:.2f}x the time",
+        f"<= {M_PER_ID}x",
+        per["M"] / per["ID"] <= M_PER_ID,
+    )
+    rep.add(
+        "mass matrix (CRBA) into a reused out= array vs inverse dynamics",
+        f"{per['M out'] * 1e9:.0f} ns/row",
+        f"{per['ID'] * 1e9:.0f} ns/row",
+        f"{per['M out'] / per['ID']:.2f}x the time",
+        f"<= {M_PER_ID}x",
+        per["M out"] / per["ID"] <= M_PER_ID,
+    )
+    rep.note(
+        "a new M array each call also pays the system's zeroing of its pages on first "
+        f"touch ({model.nv * model.nv * 8} bytes a row, against {model.nv * 8} for tau)"
+    )
+    rep.add(
+        "forward dynamics (ABA) vs inverse dynamics",
+        f"{per['FD'] * 1e9:.0f} ns/row",
+        f"{per['ID'] * 1e9:.0f} ns/row",
+        f"{per['FD'] / per['ID']:.2f}x the time",
+        f"<= {FD_PER_ID}x",
+        per["FD"] / per["ID"] <= FD_PER_ID,
+    )
     back = rnea.forward_dynamics(model, q, qd, tau, threads=threads)
-    rep.note(f"forward(inverse(q, qd, qdd)) gives back qdd to {np.abs(back - qdd).max():.1e} "
-             f"rad/s^2 on {N:,} rows")
+    rep.note(
+        f"forward(inverse(q, qd, qdd)) gives back qdd to {np.abs(back - qdd).max():.1e} "
+        f"rad/s^2 on {N:,} rows"
+    )
     _pinocchio(rep, model, q, qd, tau, per, threads)
     _simulate(rep, model)
 
@@ -71,8 +92,7 @@ def _pinocchio(rep, model, q, qd, tau, per, threads):
     Mq = rnea.mass_matrix(model, q[:1000])
     ref = np.array([pin.crba(pm, pd, q[r]).copy() for r in range(1000)])
     ref = np.triu(ref) + np.swapaxes(np.triu(ref, 1), 1, 2)  # crba fills the upper triangle
-    rep.note(f"rnea and Pinocchio mass matrices agree to {np.abs(ref - Mq).max():.1e} "
-             "on 1000 rows")
+    rep.note(f"rnea and Pinocchio mass matrices agree to {np.abs(ref - Mq).max():.1e} on 1000 rows")
 
     def crba_loop():
         for r in range(loop_rows):
@@ -84,22 +104,31 @@ def _pinocchio(rep, model, q, qd, tau, per, threads):
 
     csecs = best(crba_loop, 3) / loop_rows
     esecs = best(empty_loop, 3) / loop_rows
-    rep.add("mass matrix vs Pinocchio crba in a Python loop", f"{per['M'] * 1e9:.0f} ns/row",
-            f"{csecs * 1e9:.0f} ns/row (an empty call from the loop: {esecs * 1e9:.0f} ns)",
-            f"{csecs / per['M']:.1f}x faster ({(csecs - esecs) / per['M']:.1f}x without the "
-            "loop's own cost)")
+    rep.add(
+        "mass matrix vs Pinocchio crba in a Python loop",
+        f"{per['M'] * 1e9:.0f} ns/row",
+        f"{csecs * 1e9:.0f} ns/row (an empty call from the loop: {esecs * 1e9:.0f} ns)",
+        f"{csecs / per['M']:.1f}x faster ({(csecs - esecs) / per['M']:.1f}x without the "
+        "loop's own cost)",
+    )
     Q, V, T = (np.asfortranarray(x.T) for x in (q, qd, tau))
     out = np.empty((model.n, N), order="F")
     pool = pin.ModelPool(pm, threads)
     pin.abaInParallel(threads, pool, Q[:, :1000], V[:, :1000], T[:, :1000], out[:, :1000])
     asecs = best(lambda: pin.abaInParallel(threads, pool, Q, V, T, out), 5) / N
     fd = rnea.forward_dynamics(model, q, qd, tau, threads=threads)
-    rep.note(f"rnea and Pinocchio's abaInParallel agree to {np.abs(out.T - fd).max():.1e} "
-             f"rad/s^2 on {N:,} rows")
-    rep.add(f"forward dynamics vs Pinocchio abaInParallel, {threads} thread(s)",
-            f"{per['FD'] * 1e9:.0f} ns/row", f"{asecs * 1e9:.0f} ns/row",
-            f"{asecs / per['FD']:.2f}x faster", f">= {VS_PINOCCHIO:.0f}x",
-            asecs / per["FD"] >= VS_PINOCCHIO)
+    rep.note(
+        f"rnea and Pinocchio's abaInParallel agree to {np.abs(out.T - fd).max():.1e} "
+        f"rad/s^2 on {N:,} rows"
+    )
+    rep.add(
+        f"forward dynamics vs Pinocchio abaInParallel, {threads} thread(s)",
+        f"{per['FD'] * 1e9:.0f} ns/row",
+        f"{asecs * 1e9:.0f} ns/row",
+        f"{asecs / per['FD']:.2f}x faster",
+        f">= {VS_PINOCCHIO:.0f}x",
+        asecs / per["FD"] >= VS_PINOCCHIO,
+    )
 
 
 def _simulate(rep, model):
@@ -116,9 +145,12 @@ def _simulate(rep, model):
         cpu.append(time.process_time() - c)
     secs = min(cpu)
     back = rnea.inverse_dynamics(model, sim.q, sim.qd, sim.qdd)
-    rep.add("simulate 10 s at 1 kHz (RK4, dt 1 ms, 10001 stamps)",
-            f"{secs:.3f} s of compute ({wall:.3f} s wall)", "",
-            f"{4 * 10_000 / secs / 1e6:.2f} M ABA calls/s", f"< {SIMULATE_SECONDS} s",
-            secs < SIMULATE_SECONDS)
-    rep.note(f"the simulated motion gives back its torques to {np.abs(back - tau).max():.1e} "
-             "N m")
+    rep.add(
+        "simulate 10 s at 1 kHz (RK4, dt 1 ms, 10001 stamps)",
+        f"{secs:.3f} s of compute ({wall:.3f} s wall)",
+        "",
+        f"{4 * 10_000 / secs / 1e6:.2f} M ABA calls/s",
+        f"< {SIMULATE_SECONDS} s",
+        secs < SIMULATE_SECONDS,
+    )
+    rep.note(f"the simulated motion gives back its torques to {np.abs(back - tau).max():.1e} N m")

@@ -58,18 +58,28 @@ def _ad(T, x):
     a = [T[4 * r] * x[0] + T[4 * r + 1] * x[1] + T[4 * r + 2] * x[2] for r in range(3)]
     b = [T[4 * r] * x[3] + T[4 * r + 1] * x[4] + T[4 * r + 2] * x[5] for r in range(3)]
     p = T[3], T[7], T[11]
-    return [a[0], a[1], a[2], p[1] * a[2] - p[2] * a[1] + b[0],
-            p[2] * a[0] - p[0] * a[2] + b[1], p[0] * a[1] - p[1] * a[0] + b[2]]
+    return [
+        a[0],
+        a[1],
+        a[2],
+        p[1] * a[2] - p[2] * a[1] + b[0],
+        p[2] * a[0] - p[0] * a[2] + b[1],
+        p[0] * a[1] - p[1] * a[0] + b[2],
+    ]
 
 
 def _ad_transpose(T, F):
     """Ad_T^T (m, f): (R^T (m - p x f), R^T f)."""
     p = T[3], T[7], T[11]
     m, f = F[:3], F[3:]
-    u = [m[0] - (p[1] * f[2] - p[2] * f[1]), m[1] - (p[2] * f[0] - p[0] * f[2]),
-         m[2] - (p[0] * f[1] - p[1] * f[0])]
-    return ([sum(T[4 * r + c] * u[r] for r in range(3)) for c in range(3)]
-            + [sum(T[4 * r + c] * f[r] for r in range(3)) for c in range(3)])
+    u = [
+        m[0] - (p[1] * f[2] - p[2] * f[1]),
+        m[1] - (p[2] * f[0] - p[0] * f[2]),
+        m[2] - (p[0] * f[1] - p[1] * f[0]),
+    ]
+    return [sum(T[4 * r + c] * u[r] for r in range(3)) for c in range(3)] + [
+        sum(T[4 * r + c] * f[r] for r in range(3)) for c in range(3)
+    ]
 
 
 def _cross(a, b):
@@ -78,8 +88,7 @@ def _cross(a, b):
 
 def _mul(G, x):
     """G x for a constant 6x6 G; zero entries contribute nothing (folded)."""
-    return [sum((float(G[r, c]) * x[c] for c in range(6) if G[r, c] != 0.0), 0.0)
-            for r in range(6)]
+    return [sum((float(G[r, c]) * x[c] for c in range(6) if G[r, c] != 0.0), 0.0) for r in range(6)]
 
 
 def _body(G, V, Vd, F):
@@ -98,9 +107,11 @@ def _rotation(pose):
 
     d = ca.sqrt(pose[3] ** 2 + pose[4] ** 2 + pose[5] ** 2 + pose[6] ** 2)
     w, x, y, z = (pose[3 + e] / d for e in range(4))
-    return [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]]
+    return [
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ]
 
 
 def _joint_terms(model, j, qd, qdd, friction=True):
@@ -139,8 +150,12 @@ def _transforms(model, q, S=None, Cs=None):
         else:
             s, c = ca.sin(k * q[j]), ca.cos(k * q[j])
         Cj = kc.C[j]
-        T.append([float(Cj[0, e]) + s * float(Cj[1, e]) + c * float(Cj[2, e])
-                  + q[j] * float(Cj[3, e]) for e in range(12)])
+        T.append(
+            [
+                float(Cj[0, e]) + s * float(Cj[1, e]) + c * float(Cj[2, e]) + q[j] * float(Cj[3, e])
+                for e in range(12)
+            ]
+        )
     return T
 
 
@@ -179,7 +194,8 @@ def _base_acceleration(model, R, dtwist):
     if R is None:
         return [float(x) for x in model.vdot0]
     return [dtwist[e] for e in range(3)] + [
-        dtwist[3 + c] - sum(R[r][c] * g[r] for r in range(3)) for c in range(3)]
+        dtwist[3 + c] - sum(R[r][c] * g[r] for r in range(3)) for c in range(3)
+    ]
 
 
 def _cholesky_solve(M, b):
@@ -208,8 +224,9 @@ def _cholesky_solve(M, b):
 KINDS = {"id": ("qd", "qdd"), "m": (), "fd": ("qd", "tau")}
 
 
-def dynamics_function(model: rnea.Model, kind: str = "id", trig: bool = False,
-                      name: str | None = None):
+def dynamics_function(
+    model: rnea.Model, kind: str = "id", trig: bool = False, name: str | None = None
+):
     """A casadi Function of ``model``'s inverse dynamics ("id"), mass matrix ("m") or
     forward dynamics ("fd"), with no tip wrench and no loads.
 
@@ -233,7 +250,7 @@ def dynamics_function(model: rnea.Model, kind: str = "id", trig: bool = False,
     S = Cs = None
     if trig:
         S, Cs = ca.SX.sym("s", n), ca.SX.sym("c", n)
-        ins = [S, Cs] + ins
+        ins = [S, Cs, *ins]
     R = pose = twist = dtwist = None
     if model.floating and kind != "m":  # M in {b} is the same in every pose
         pose, twist = ca.SX.sym("pose", 7), ca.SX.sym("twist", 6)
@@ -249,8 +266,14 @@ def dynamics_function(model: rnea.Model, kind: str = "id", trig: bool = False,
     T = _transforms(model, listed(q), listed(S), listed(Cs))
     V0 = listed(twist) if twist is not None else [0.0] * 6
     if kind == "id":
-        out = _newton_euler(model, T, listed(syms["qd"]), listed(syms["qdd"]), V0,
-                            _base_acceleration(model, R, listed(dtwist)))
+        out = _newton_euler(
+            model,
+            T,
+            listed(syms["qd"]),
+            listed(syms["qdd"]),
+            V0,
+            _base_acceleration(model, R, listed(dtwist)),
+        )
         result = ca.vertcat(*out)
     else:
         # M: the recursion at rest, without gravity, in the accelerations (base first).
@@ -258,13 +281,20 @@ def dynamics_function(model: rnea.Model, kind: str = "id", trig: bool = False,
         a = [acc[e] for e in range(nv)]
         nb = nv - n
         Vd0 = a[:6] if model.floating else [0.0] * 6
-        M = ca.densify(ca.jacobian(ca.vertcat(*_newton_euler(
-            model, T, [0.0] * n, a[nb:], [0.0] * 6, Vd0, friction=False)), acc))
+        M = ca.densify(
+            ca.jacobian(
+                ca.vertcat(
+                    *_newton_euler(model, T, [0.0] * n, a[nb:], [0.0] * 6, Vd0, friction=False)
+                ),
+                acc,
+            )
+        )
         if kind == "m":
             result = M
         else:
-            h = _newton_euler(model, T, listed(syms["qd"]), [0.0] * n, V0,
-                              _base_acceleration(model, R, [0.0] * 6))
+            h = _newton_euler(
+                model, T, listed(syms["qd"]), [0.0] * n, V0, _base_acceleration(model, R, [0.0] * 6)
+            )
             tau = listed(syms["tau"])
             result = ca.vertcat(*_cholesky_solve(M, [tau[e] - h[e] for e in range(nv)]))
     return ca.Function(name or kind + ("_trig" if trig else ""), ins, [ca.densify(result)])
@@ -386,16 +416,38 @@ class Compiled:
         (directory / "driver.c").write_text(_DRIVER % {"block": BLOCK})
         lib = directory / "codegen.so"
         t = time.perf_counter()
-        subprocess.run(["gcc", "-O3", "-march=native", "-shared", "-fPIC", "-o", str(lib),
-                        str(directory / "driver.c"), "-lm"], check=True, cwd=directory,
-                       capture_output=True)
+        subprocess.run(
+            [
+                "gcc",
+                "-O3",
+                "-march=native",
+                "-shared",
+                "-fPIC",
+                "-o",
+                str(lib),
+                str(directory / "driver.c"),
+                "-lm",
+            ],
+            check=True,
+            cwd=directory,
+            capture_output=True,
+        )
         self.compile_seconds = time.perf_counter() - t
-        self.lines = sum(1 for _ in open(directory / "gen.c"))
+        with open(directory / "gen.c") as f:
+            self.lines = sum(1 for _ in f)
         self.lib = ctypes.CDLL(str(lib))
         self.lib.run.restype = ctypes.c_double
-        self.lib.run.argtypes = [ctypes.c_long, ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p,
-                                 ctypes.c_void_p, ctypes.c_int, ctypes.c_int, ctypes.c_int,
-                                 ctypes.c_void_p]
+        self.lib.run.argtypes = [
+            ctypes.c_long,
+            ctypes.c_int,
+            ctypes.c_void_p,
+            ctypes.c_void_p,
+            ctypes.c_void_p,
+            ctypes.c_int,
+            ctypes.c_int,
+            ctypes.c_int,
+            ctypes.c_void_p,
+        ]
         self.k = np.ascontiguousarray(model.kernel_constants.k, dtype=np.float64)
 
     def run(self, kind, inputs, out, trig):
@@ -405,10 +457,17 @@ class Compiled:
         N = out.shape[0]
         ptrs = (ctypes.c_void_p * len(inputs))(*[x.ctypes.data for x in inputs])
         widths = (ctypes.c_int * len(inputs))(*[x.shape[1] for x in inputs])
-        return self.lib.run(N, len(inputs), ctypes.cast(ptrs, ctypes.c_void_p),
-                            ctypes.cast(widths, ctypes.c_void_p), out.ctypes.data,
-                            out[0].size, 2 * list(KINDS).index(kind) + int(trig),
-                            self.model.n, self.k.ctypes.data)
+        return self.lib.run(
+            N,
+            len(inputs),
+            ctypes.cast(ptrs, ctypes.c_void_p),
+            ctypes.cast(widths, ctypes.c_void_p),
+            out.ctypes.data,
+            out[0].size,
+            2 * list(KINDS).index(kind) + int(trig),
+            self.model.n,
+            self.k.ctypes.data,
+        )
 
 
 def _rows(model, N, seed):
@@ -447,8 +506,9 @@ def _pinocchio_torques(model, path, inputs, rows):
     out = []
     for r in range(rows):
         Q = np.r_[pose[r, :3], pose[r, 4:], pose[r, 3], q[r]]
-        t = pin.rnea(pm, pd, Q, np.r_[tw[r, 3:], tw[r, :3], qd[r]],
-                     np.r_[dtw[r, 3:], dtw[r, :3], qdd[r]])
+        t = pin.rnea(
+            pm, pd, Q, np.r_[tw[r, 3:], tw[r, :3], qd[r]], np.r_[dtw[r, 3:], dtw[r, :3], qdd[r]]
+        )
         out.append(np.r_[t[3:6], t[:3], t[6:] + terms[r]])  # (f, m) -> (m, f)
     return np.array(out)
 
@@ -464,20 +524,26 @@ def _robots():
 
 
 def _ratio(ours, theirs):
-    return (f"rnea {theirs / ours:.2f}x faster" if ours <= theirs
-            else f"rnea {ours / theirs:.2f}x slower")
+    return (
+        f"rnea {theirs / ours:.2f}x faster"
+        if ours <= theirs
+        else f"rnea {ours / theirs:.2f}x slower"
+    )
 
 
 def bench_codegen(rep, N):
     if not have("casadi"):
-        rep.note("casadi is not installed (pip install casadi, the bench extra): no "
-                 "generated-code peer")
+        rep.note(
+            "casadi is not installed (pip install casadi, the bench extra): no generated-code peer"
+        )
         return
     if shutil.which("gcc") is None:
         rep.note("gcc is not on PATH: no generated-code peer")
         return
-    section(f"codegen: casadi SX of the recursion exported to C, gcc -O3 -march=native, "
-            f"{N:,} rows, vs rnea at 1 thread")
+    section(
+        f"codegen: casadi SX of the recursion exported to C, gcc -O3 -march=native, "
+        f"{N:,} rows, vs rnea at 1 thread"
+    )
     robots = _robots()
     if len(robots) < 4:
         rep.note("Pinocchio or example-robot-data's TALOS URDF is missing: UR5 and Panda only")
@@ -486,8 +552,10 @@ def bench_codegen(rep, N):
             d = tmp / label.replace(" ", "-")
             d.mkdir()
             _bench_robot(rep, label, model, path, d, N)
-    rep.note("codegen: the error figures are max |generated - rnea| / max |rnea| over the "
-             "rows (id also against Pinocchio's rnea on 1000 rows, with rnea's joint terms)")
+    rep.note(
+        "codegen: the error figures are max |generated - rnea| / max |rnea| over the "
+        "rows (id also against Pinocchio's rnea on 1000 rows, with rnea's joint terms)"
+    )
 
 
 def _bench_robot(rep, label, model, path, d, N):
@@ -501,11 +569,17 @@ def _bench_robot(rep, label, model, path, d, N):
     rows_m = max(100, min(N, M_BYTES // (model.nv * model.nv * 8)))
     fd_base = rnea.BaseState(extra[0], extra[1]) if model.floating else None
     cases = {
-        "kernel": ("id", [q, qd, qdd] + extra, lambda: rnea.inverse_dynamics(
-            model, q, qd, qdd, base=base, threads=1)),
+        "kernel": (
+            "id",
+            [q, qd, qdd, *extra],
+            lambda: rnea.inverse_dynamics(model, q, qd, qdd, base=base, threads=1),
+        ),
         "M(q)": ("m", [q[:rows_m]], lambda: rnea.mass_matrix(model, q[:rows_m], threads=1)),
-        "forward dynamics": ("fd", [q, qd, tau] + extra[:2], lambda: rnea.forward_dynamics(
-            model, q, qd, tau, base=fd_base, threads=1)),
+        "forward dynamics": (
+            "fd",
+            [q, qd, tau, *extra[:2]],
+            lambda: rnea.forward_dynamics(model, q, qd, tau, base=fd_base, threads=1),
+        ),
     }
     notes = []
     for what, (kind, ins, ours_fn) in cases.items():
@@ -515,8 +589,10 @@ def _bench_robot(rep, label, model, path, d, N):
         plain, trig = np.empty_like(ref), np.empty_like(ref)
         lib.run(kind, ins, plain, False)
         lib.run(kind, ins, trig, True)
-        err = {"": np.abs(plain - ref).max() / scale,
-               "vectorised trig ": np.abs(trig - ref).max() / scale}
+        err = {
+            "": np.abs(plain - ref).max() / scale,
+            "vectorised trig ": np.abs(trig - ref).max() / scale,
+        }
         if kind == "id":
             pin_tau = _pinocchio_torques(model, path, inputs, 1000)
             if pin_tau is not None:
@@ -524,22 +600,35 @@ def _bench_robot(rep, label, model, path, d, N):
         bad = {k: v for k, v in err.items() if not v <= TOLERANCE}
         if bad:
             rep.add(f"{what} vs generated code, {label}", "failed", "", "", "", False)
-            rep.note(f"codegen {label}, {kind}: disagrees with rnea: "
-                     + ", ".join(f"{k}{v:.1e}" for k, v in bad.items()))
+            rep.note(
+                f"codegen {label}, {kind}: disagrees with rnea: "
+                + ", ".join(f"{k}{v:.1e}" for k, v in bad.items())
+            )
             continue
         ns = {False: [], True: []}
 
         def c_run(trig_on, kind=kind, ins=ins, dest=plain, ns=ns):
             ns[trig_on].append(lib.run(kind, ins, dest, trig_on))
 
-        secs = best_interleaved({"rnea": ours_fn, "plain": lambda: c_run(False),
-                                 "trig": lambda: c_run(True)}, 3)
+        secs = best_interleaved(
+            {"rnea": ours_fn, "plain": lambda: c_run(False), "trig": lambda: c_run(True)}, 3
+        )
         ours = secs["rnea"] / rows * 1e9
         gen, vec = min(ns[False]), min(ns[True])
-        rep.add(f"{what} vs generated code (casadi C), {label} ({model.n} joints), 1 thread",
-                f"{ours:.0f} ns/row", f"{gen:.0f} ns/row", _ratio(ours, gen))
-        rep.add(f"{what} vs generated code with vectorised trig, {label}, 1 thread",
-                f"{ours:.0f} ns/row", f"{vec:.0f} ns/row", _ratio(ours, vec))
+        rep.add(
+            f"{what} vs generated code (casadi C), {label} ({model.n} joints), 1 thread",
+            f"{ours:.0f} ns/row",
+            f"{gen:.0f} ns/row",
+            _ratio(ours, gen),
+        )
+        rep.add(
+            f"{what} vs generated code with vectorised trig, {label}, 1 thread",
+            f"{ours:.0f} ns/row",
+            f"{vec:.0f} ns/row",
+            _ratio(ours, vec),
+        )
         notes.append(f"{kind} " + ", ".join(f"{k}{v:.0e}" for k, v in err.items()))
-    rep.note(f"codegen {label}: {lib.lines:,} lines of C, compiled in {lib.compile_seconds:.0f} "
-             f"s; agrees with rnea to (relative) " + "; ".join(notes))
+    rep.note(
+        f"codegen {label}: {lib.lines:,} lines of C, compiled in {lib.compile_seconds:.0f} "
+        f"s; agrees with rnea to (relative) " + "; ".join(notes)
+    )

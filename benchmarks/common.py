@@ -38,8 +38,16 @@ def rigid_bodies(model):
 
     d = model.to_dict()
     for link in d["links"]:
-        for key in ("armature", "viscous", "coulomb", "coulomb_velocity", "coulomb_pos",
-                    "coulomb_neg", "offset", "transmission"):
+        for key in (
+            "armature",
+            "viscous",
+            "coulomb",
+            "coulomb_velocity",
+            "coulomb_pos",
+            "coulomb_neg",
+            "offset",
+            "transmission",
+        ):
             link.pop(key, None)
     return rnea.from_dict(d, model.name)
 
@@ -91,9 +99,14 @@ def run_command(argv, repeat=1, env=None, check=True, cpu=False, cwd=None):
     argv = [str(a) for a in argv]
     runs, rss = [], 0.0
     for _ in range(repeat):
-        proc = subprocess.run([sys.executable, "-c", _LAUNCHER] + argv,
-                              stderr=subprocess.PIPE, text=True, env=env, cwd=cwd,
-                              check=False)
+        proc = subprocess.run(
+            [sys.executable, "-c", _LAUNCHER, *argv],
+            stderr=subprocess.PIPE,
+            text=True,
+            env=env,
+            cwd=cwd,
+            check=False,
+        )
         lines = proc.stderr.splitlines()
         if not lines or not lines[-1].startswith("@@"):
             raise CommandFailed(f"{' '.join(argv)}: the launcher failed: {proc.stderr[-500:]}")
@@ -113,8 +126,10 @@ def run_cli(args, repeat=1, env=None, check=True, cpu=False, rnea=None, cwd=None
 
 def run_python(code, repeat=5, python=None):
     """The best wall time of ``python -c CODE`` in a fresh interpreter."""
+
     def once():
         subprocess.run([python or sys.executable, "-c", code], check=True)
+
     return best(once, repeat)
 
 
@@ -150,19 +165,27 @@ class Report:
     def add(self, target, measured, reference="", ratio="", goal="", ok=None):
         mark = "" if ok is None else verdict(ok)
         self.rows.append((target, measured, reference, ratio, goal, mark))
-        print(f"  {target}: {measured}" + (f"  | ref {reference}" if reference else "")
-              + (f"  | {ratio}" if ratio else "") + (f"  | target {goal}" if goal else "")
-              + (f"  [{mark}]" if mark else ""), flush=True)
+        print(
+            f"  {target}: {measured}"
+            + (f"  | ref {reference}" if reference else "")
+            + (f"  | {ratio}" if ratio else "")
+            + (f"  | target {goal}" if goal else "")
+            + (f"  [{mark}]" if mark else ""),
+            flush=True,
+        )
 
     def note(self, text):
         self.notes.append(text)
         print(f"  note: {text}", flush=True)
 
     def markdown(self):
-        head = ("| figure | rnea | reference | ratio | target | met |\n"
-                "| --- | --- | --- | --- | --- | --- |\n")
-        body = "".join("| " + " | ".join(str(c).replace("|", "/") for c in r) + " |\n"
-                       for r in self.rows)
+        head = (
+            "| figure | rnea | reference | ratio | target | met |\n"
+            "| --- | --- | --- | --- | --- | --- |\n"
+        )
+        body = "".join(
+            "| " + " | ".join(str(c).replace("|", "/") for c in r) + " |\n" for r in self.rows
+        )
         notes = "".join(f"- {n}\n" for n in self.notes)
         return head + body + ("\n" + notes if notes else "")
 

@@ -26,8 +26,9 @@ def _csv_options(include_header=True):
     import pyarrow.csv as pc
 
     try:
-        return pc.WriteOptions(include_header=include_header, quoting_style="none",
-                               quoting_header="none")
+        return pc.WriteOptions(
+            include_header=include_header, quoting_style="none", quoting_header="none"
+        )
     except TypeError:
         return pc.WriteOptions(include_header=include_header, quoting_style="none")
 
@@ -55,6 +56,7 @@ def trajectory_file(model, data: Path, N: int, ext=".csv") -> Path:
         else:
             import pyarrow.csv as pc
             import pyarrow.parquet as pq
+
             pq.write_table(pc.read_csv(src), tmp)
         return _publish(tmp, path)
     import pyarrow.csv as pc
@@ -71,6 +73,7 @@ def trajectory_file(model, data: Path, N: int, ext=".csv") -> Path:
 
 def _arrow(names, X):
     import pyarrow as pa
+
     return pa.table({name: X[:, j] for j, name in enumerate(names)})
 
 
@@ -90,11 +93,14 @@ def forward_file(model, data: Path, N: int) -> Path:
     n = model.n
     t, q, qd, qdd = sine_trajectory(n, N)
     tau = rnea.inverse_dynamics(model, q, qd, qdd)
-    names = (["t"] + [f"q{i}" for i in range(1, n + 1)] + [f"qd{i}" for i in range(1, n + 1)]
-             + [f"tau{i}" for i in range(1, n + 1)])
+    names = (
+        ["t"]
+        + [f"q{i}" for i in range(1, n + 1)]
+        + [f"qd{i}" for i in range(1, n + 1)]
+        + [f"tau{i}" for i in range(1, n + 1)]
+    )
     tmp = _tmp(path)
-    pc.write_csv(_arrow(names, np.column_stack([t, q, qd, tau])), tmp,
-                 _csv_options())
+    pc.write_csv(_arrow(names, np.column_stack([t, q, qd, tau])), tmp, _csv_options())
     return _publish(tmp, path)
 
 
@@ -111,8 +117,7 @@ def torque_file(model, data: Path, N: int) -> Path:
     tau = rnea.inverse_dynamics(model, q, qd, qdd)
     names = ["t"] + [f"tau{i}" for i in range(1, n + 1)]
     tmp = _tmp(path)
-    pc.write_csv(_arrow(names, np.column_stack([t, tau])), tmp,
-                 _csv_options())
+    pc.write_csv(_arrow(names, np.column_stack([t, tau])), tmp, _csv_options())
     return _publish(tmp, path)
 
 
@@ -126,12 +131,13 @@ def read_columns(path: Path, prefix: str, limit: int | None = None) -> np.ndarra
     """The columns ``prefix1..prefixn`` of a CSV/.csv.gz/Parquet table, read with pyarrow."""
     if path.name.endswith(".parquet"):
         import pyarrow.parquet as pq
+
         table = pq.read_table(path)
     else:
         import pyarrow.csv as pc
+
         table = pc.read_csv(path)
-    names = [c for c in table.column_names
-             if c.startswith(prefix) and c[len(prefix):].isdigit()]
-    names.sort(key=lambda c: int(c[len(prefix):]))
+    names = [c for c in table.column_names if c.startswith(prefix) and c[len(prefix) :].isdigit()]
+    names.sort(key=lambda c: int(c[len(prefix) :]))
     X = np.column_stack([table.column(c).to_numpy() for c in names])
     return X[:limit] if limit else X

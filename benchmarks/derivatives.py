@@ -60,9 +60,17 @@ def bench_derivatives(rep, model, N, thread_counts):
     psecs = best(loop, 3) / rows
     esecs = best(empty_loop, 3) / rows
     one = ours[1] / N if 1 in ours else ours[min(ours)] / N
-    rep.add("id_derivatives vs Pinocchio computeRNEADerivatives in a Python loop, 1 thread",
-            f"{one * 1e9:.0f} ns/row", f"{psecs * 1e9:.0f} ns/row (empty call "
-            f"{esecs * 1e9:.0f} ns)", f"{psecs / one:.1f}x faster", "> 1x", psecs > one)
-    rep.add("id_derivatives vs Pinocchio minus its empty call, 1 thread",
-            f"{one * 1e9:.0f} ns/row", f"{(psecs - esecs) * 1e9:.0f} ns/row",
-            f"{(psecs - esecs) / one:.1f}x")
+    rep.add(
+        "id_derivatives vs Pinocchio computeRNEADerivatives in a Python loop, 1 thread",
+        f"{one * 1e9:.0f} ns/row",
+        f"{psecs * 1e9:.0f} ns/row (empty call {esecs * 1e9:.0f} ns)",
+        f"{psecs / one:.1f}x faster",
+        "> 1x",
+        psecs > one,
+    )
+    rep.add(
+        "id_derivatives vs Pinocchio minus its empty call, 1 thread",
+        f"{one * 1e9:.0f} ns/row",
+        f"{(psecs - esecs) * 1e9:.0f} ns/row",
+        f"{(psecs - esecs) / one:.1f}x",
+    )

@@ -25,8 +25,9 @@ def check_output(rep, model, tau_path: Path, N):
     if got.shape != want.shape:
         rep.note(f"{tau_path.name}: {got.shape} torques read back, {want.shape} expected")
     elif not np.array_equal(got, want):
-        rep.note(f"{tau_path.name} re-read differs from the kernel by "
-                 f"{np.abs(got - want).max():.2e}")
+        rep.note(
+            f"{tau_path.name} re-read differs from the kernel by {np.abs(got - want).max():.2e}"
+        )
     else:
         rep.note(f"{tau_path.name} re-reads to exactly the kernel's torques ({rows:,} rows)")
 
@@ -40,29 +41,41 @@ def bench_csv(rep, model, data_dir: Path, N, threads):
         ours, _, cpu = run_cli(args, repeat=3, cpu=True)
         # The floor writes an N x n table, as the old script's did (rnea also writes t).
         floor, how = io_floor(src, N, model.n)
-        rep.add(f"end to end, {N:,} rows, CSV", f"{ours:.2f} s", f"I/O floor {floor:.2f} s "
-                f"({how})", f"{ours / floor:.2f}x the floor", "<= 1.3x (goal 1.0x)",
-                ours / floor <= 1.3)
+        rep.add(
+            f"end to end, {N:,} rows, CSV",
+            f"{ours:.2f} s",
+            f"I/O floor {floor:.2f} s ({how})",
+            f"{ours / floor:.2f}x the floor",
+            "<= 1.3x (goal 1.0x)",
+            ours / floor <= 1.3,
+        )
         check_output(rep, model, out / "tau.csv", N)
         # The floor as a command: what any command line pays before it computes anything
         # (interpreter, imports), beside what rnea pays.
         if have("polars"):
-            code = ("import sys, numpy as np, polars as pl\n"
-                    "df = pl.read_csv(sys.argv[1])\n"
-                    "X = np.random.default_rng(0).standard_normal((df.height, 6)) * 50.0\n"
-                    "pl.DataFrame({f'c{j}': X[:, j] for j in range(6)}).write_csv(sys.argv[2])")
+            code = (
+                "import sys, numpy as np, polars as pl\n"
+                "df = pl.read_csv(sys.argv[1])\n"
+                "X = np.random.default_rng(0).standard_normal((df.height, 6)) * 50.0\n"
+                "pl.DataFrame({f'c{j}': X[:, j] for j in range(6)}).write_csv(sys.argv[2])"
+            )
             cmd = [sys.executable, "-c", code, src, out / "floor.csv"]
             run_command(cmd)
             pfloor, _, pcpu = run_command(cmd, repeat=3, cpu=True)
-            rep.add(f"end to end, {N:,} rows, vs the floor as a command",
-                    f"{ours:.2f} s, {cpu:.2f} CPU s",
-                    f"python -c 'read polars, write polars' {pfloor:.2f} s, {pcpu:.2f} CPU s",
-                    f"{ours / pfloor:.2f}x")
+            rep.add(
+                f"end to end, {N:,} rows, vs the floor as a command",
+                f"{ours:.2f} s, {cpu:.2f} CPU s",
+                f"python -c 'read polars, write polars' {pfloor:.2f} s, {pcpu:.2f} CPU s",
+                f"{ours / pfloor:.2f}x",
+            )
             # As for Parquet below: the in-process floor is warm; a command reads once.
             cold = cold_csv_floor(src, N, model.n, out / "cold.csv")
-            rep.add(f"end to end, {N:,} rows, vs polars cold", f"{ours:.2f} s",
-                    f"polars read + write, first calls of a new process {cold:.2f} s",
-                    f"{ours / cold:.2f}x")
+            rep.add(
+                f"end to end, {N:,} rows, vs polars cold",
+                f"{ours:.2f} s",
+                f"polars read + write, first calls of a new process {cold:.2f} s",
+                f"{ours / cold:.2f}x",
+            )
     return src
 
 
@@ -77,33 +90,50 @@ def bench_formats(rep, model, data_dir: Path, N, threads):
             if ext == ".parquet":
                 # The target's reference is pyarrow itself: read the file, write the table.
                 floor, how = io_floor(src, N, model.n + 1, only="pyarrow")
-                rep.add(f"parquet in and out, {N:,} rows", f"{ours:.2f} s",
-                        f"pyarrow {floor:.2f} s ({how})", f"{ours / floor:.2f}x", "<= 2x",
-                        ours / floor <= 2.0)
+                rep.add(
+                    f"parquet in and out, {N:,} rows",
+                    f"{ours:.2f} s",
+                    f"pyarrow {floor:.2f} s ({how})",
+                    f"{ours / floor:.2f}x",
+                    "<= 2x",
+                    ours / floor <= 2.0,
+                )
                 # The same floor as a command: the interpreter and pyarrow's import, which
                 # any command pays before its first byte, beside what rnea pays.
-                code = ("import sys, numpy as np, pyarrow as pa, pyarrow.parquet as pq\n"
-                        "t = pq.read_table(sys.argv[1])\n"
-                        "X = np.random.default_rng(0).standard_normal((t.num_rows, 7)) * 50.0\n"
-                        "pq.write_table(pa.table({f'c{j}': X[:, j] for j in range(7)}), "
-                        "sys.argv[2], use_dictionary=False)")
+                code = (
+                    "import sys, numpy as np, pyarrow as pa, pyarrow.parquet as pq\n"
+                    "t = pq.read_table(sys.argv[1])\n"
+                    "X = np.random.default_rng(0).standard_normal((t.num_rows, 7)) * 50.0\n"
+                    "pq.write_table(pa.table({f'c{j}': X[:, j] for j in range(7)}), "
+                    "sys.argv[2], use_dictionary=False)"
+                )
                 cmd = [sys.executable, "-c", code, src, out / "floor.parquet"]
                 run_command(cmd)
                 pfloor, _ = run_command(cmd, repeat=2)
-                rep.add(f"parquet in and out, {N:,} rows, vs the floor as a command",
-                        f"{ours:.2f} s", f"python -c 'read pyarrow, write pyarrow' "
-                        f"{pfloor:.2f} s", f"{ours / pfloor:.2f}x")
+                rep.add(
+                    f"parquet in and out, {N:,} rows, vs the floor as a command",
+                    f"{ours:.2f} s",
+                    f"python -c 'read pyarrow, write pyarrow' {pfloor:.2f} s",
+                    f"{ours / pfloor:.2f}x",
+                )
                 # The in-process floor above is warm (its best of three calls reuses
                 # pyarrow's pool and threads); a command reads the file once, cold. The
                 # same two calls, timed once in a new process, imports not counted:
                 cold = cold_parquet_floor(src, N, model.n + 1, out / "cold.parquet")
-                rep.add(f"parquet in and out, {N:,} rows, vs pyarrow cold",
-                        f"{ours:.2f} s", f"pyarrow read + write, first calls of a new "
-                        f"process {cold:.2f} s", f"{ours / cold:.2f}x")
+                rep.add(
+                    f"parquet in and out, {N:,} rows, vs pyarrow cold",
+                    f"{ours:.2f} s",
+                    f"pyarrow read + write, first calls of a new process {cold:.2f} s",
+                    f"{ours / cold:.2f}x",
+                )
             else:
                 floor, how = io_floor(src, N, model.n)
-                rep.add(f"csv.gz in and out, {N:,} rows", f"{ours:.2f} s",
-                        f"I/O floor {floor:.2f} s ({how})", f"{ours / floor:.2f}x the floor")
+                rep.add(
+                    f"csv.gz in and out, {N:,} rows",
+                    f"{ours:.2f} s",
+                    f"I/O floor {floor:.2f} s ({how})",
+                    f"{ours / floor:.2f}x the floor",
+                )
             check_output(rep, model, out / dest, N)
 
 
@@ -111,8 +141,17 @@ def bench_dumps(rep, model, data_dir: Path, N, threads):
     section(f"--dump-dir on {N:,} rows")
     src = data.trajectory_file(model, data_dir, N)
     with scratch() as out:
-        args = ["torques", model.name, src, "-o", out / "tau.csv", "--dump-dir", out / "d",
-                "--threads", threads]
+        args = [
+            "torques",
+            model.name,
+            src,
+            "-o",
+            out / "tau.csv",
+            "--dump-dir",
+            out / "d",
+            "--threads",
+            threads,
+        ]
         run_cli(args)
         ours, _ = run_cli(args, repeat=3)
         widths = {}
@@ -122,13 +161,16 @@ def bench_dumps(rep, model, data_dir: Path, N, threads):
     # The floor: read the input, write tau and every dump table (same shapes, floats), one
     # file each, with the fastest library.
     read, rname = read_floor(src)
-    write, wname = write_floor(N, [model.n + 1] + list(widths.values()))
+    write, wname = write_floor(N, [model.n + 1, *list(widths.values())])
     floor = read + write
-    rep.add(f"--dump-dir, {N:,} rows ({len(widths)} tables, "
-            f"{sum(widths.values())} columns)", f"{ours:.2f} s",
-            f"I/O floor {floor:.2f} s (read {rname} {read:.2f} s + write {wname} "
-            f"{write:.2f} s)", f"{ours / floor:.2f}x the floor", "<= 1.5x",
-            ours / floor <= 1.5)
+    rep.add(
+        f"--dump-dir, {N:,} rows ({len(widths)} tables, {sum(widths.values())} columns)",
+        f"{ours:.2f} s",
+        f"I/O floor {floor:.2f} s (read {rname} {read:.2f} s + write {wname} {write:.2f} s)",
+        f"{ours / floor:.2f}x the floor",
+        "<= 1.5x",
+        ours / floor <= 1.5,
+    )
 
 
 def bench_memory(rep, model, data_dir: Path, N1, N5, threads):
@@ -141,17 +183,25 @@ def bench_memory(rep, model, data_dir: Path, N1, N5, threads):
     rss1, rss5, secs = [], [], []
     with scratch() as out:
         for _ in range(3):
-            rss1.append(run_cli(["torques", model.name, small, "-o", out / "a.csv",
-                                 "--threads", threads])[1])
-            t5, r5 = run_cli(["torques", model.name, big, "-o", out / "b.csv",
-                              "--threads", threads])
+            rss1.append(
+                run_cli(["torques", model.name, small, "-o", out / "a.csv", "--threads", threads])[
+                    1
+                ]
+            )
+            t5, r5 = run_cli(
+                ["torques", model.name, big, "-o", out / "b.csv", "--threads", threads]
+            )
             rss5.append(r5)
             secs.append(t5)
     m1, m5 = float(np.median(rss1)), float(np.median(rss5))
-    rep.add(f"peak RSS, {N5:,} rows vs {N1:,} (median of 3)",
-            f"{m5:.0f} MB ({min(rss5):.0f}-{max(rss5):.0f})",
-            f"{m1:.0f} MB ({min(rss1):.0f}-{max(rss1):.0f})", f"{m5 / m1:.2f}x",
-            "<= 1.2x and < 500 MB", m5 / m1 <= 1.2 and max(rss5) < 500)
+    rep.add(
+        f"peak RSS, {N5:,} rows vs {N1:,} (median of 3)",
+        f"{m5:.0f} MB ({min(rss5):.0f}-{max(rss5):.0f})",
+        f"{m1:.0f} MB ({min(rss1):.0f}-{max(rss1):.0f})",
+        f"{m5 / m1:.2f}x",
+        "<= 1.2x and < 500 MB",
+        m5 / m1 <= 1.2 and max(rss5) < 500,
+    )
     secs5 = min(secs)
     rep.add(f"end to end, {N5:,} rows, CSV", f"{secs5:.2f} s ({N5 / secs5 / 1e6:.2f} M rows/s)")
 
@@ -168,22 +218,34 @@ def bench_startup(rep, model, data_dir: Path):
         ours, _ = run_cli(args, repeat=7)
     if have("pandas"):
         ref = run_python("import numpy, pandas", 7)
-        rep.add("start-up, 10 rows end to end", f"{ours:.3f} s",
-                f"python -c 'import numpy, pandas' {ref:.3f} s", f"{ours / ref:.2f}x",
-                "<= 0.5x", ours / ref <= 0.5)
+        rep.add(
+            "start-up, 10 rows end to end",
+            f"{ours:.3f} s",
+            f"python -c 'import numpy, pandas' {ref:.3f} s",
+            f"{ours / ref:.2f}x",
+            "<= 0.5x",
+            ours / ref <= 0.5,
+        )
     else:
         rep.add("start-up, 10 rows end to end", f"{ours:.3f} s")
         rep.note("pandas is not installed: no start-up reference")
-    code = (f"import sys, rnea, rnea.cli.main; print(' '.join(m for m in {HEAVY!r} "
-            "if m in sys.modules))")
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          check=False)
+    code = (
+        f"import sys, rnea, rnea.cli.main; print(' '.join(m for m in {HEAVY!r} "
+        "if m in sys.modules))"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False)
     if proc.returncode != 0:
         rep.note(f"`import rnea, rnea.cli.main` failed: {proc.stderr.strip()[-200:]}")
         return
     mods = proc.stdout.split()
-    rep.add("heavy modules imported by `import rnea, rnea.cli.main`", ", ".join(mods) or "none",
-            "", "", "none", not mods)
+    rep.add(
+        "heavy modules imported by `import rnea, rnea.cli.main`",
+        ", ".join(mods) or "none",
+        "",
+        "",
+        "none",
+        not mods,
+    )
 
 
 def bench_progress(rep, model, data_dir: Path, N):
@@ -193,7 +255,7 @@ def bench_progress(rep, model, data_dir: Path, N):
 
     src = data.trajectory_file(model, data_dir, N)
     with scratch() as out:
-        cmd = RNEA + ["torques", model.name, str(src), "-o", str(out / "tau.csv")]
+        cmd = [*RNEA, "torques", model.name, str(src), "-o", str(out / "tau.csv")]
         master, slave = pty.openpty()
         proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=slave)
         os.close(slave)
@@ -208,9 +270,15 @@ def bench_progress(rep, model, data_dir: Path, N):
             seen += chunk
         proc.wait()
         os.close(master)
-        quiet = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                               check=False).stderr
+        quiet = subprocess.run(
+            cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, check=False
+        ).stderr
     shown = b"rnea torques" in seen and b"%" in seen
-    rep.add(f"progress bar, {N:,} rows", f"terminal: {'shown' if shown else 'not shown'}; "
-            f"file: {len(quiet)} bytes on stderr", "", "", "shown; 0 bytes",
-            shown and not quiet)
+    rep.add(
+        f"progress bar, {N:,} rows",
+        f"terminal: {'shown' if shown else 'not shown'}; file: {len(quiet)} bytes on stderr",
+        "",
+        "",
+        "shown; 0 bytes",
+        shown and not quiet,
+    )

@@ -58,10 +58,13 @@ def log_file(truth, data: Path, N: int) -> tuple[Path, float]:
     n = truth.n
     t, q, qd, qdd = sine_trajectory(n, N, seed=4)
     tau = rnea.inverse_dynamics(truth, q, qd, qdd)
-    sigma = NOISE * float(np.sqrt((tau ** 2).mean()))
+    sigma = NOISE * float(np.sqrt((tau**2).mean()))
     tau += sigma * np.random.default_rng(6).standard_normal(tau.shape)
-    names = (["t"] + [f"{g}{i}" for g in ("q", "qd", "qdd") for i in range(1, n + 1)]
-             + [f"tau_meas{i}" for i in range(1, n + 1)])
+    names = (
+        ["t"]
+        + [f"{g}{i}" for g in ("q", "qd", "qdd") for i in range(1, n + 1)]
+        + [f"tau_meas{i}" for i in range(1, n + 1)]
+    )
     cols = np.column_stack([t, q, qd, qdd, tau])
     tmp = path.with_name(path.name + ".tmp")
     pc.write_csv(pa.table({k: cols[:, j] for j, k in enumerate(names)}), tmp)
@@ -77,20 +80,43 @@ def bench_identify(rep, data: Path, N: int):
         log, sigma = log_file(truth, data, N)
         report = tmp / "report.json"
         start = time.perf_counter()
-        run_cli(["identify", str(prior), str(log), "--friction", "--holdout", "30%", "-o",
-                 str(tmp / "id.yaml"), "--report", str(report)])
+        run_cli(
+            [
+                "identify",
+                str(prior),
+                str(log),
+                "--friction",
+                "--holdout",
+                "30%",
+                "-o",
+                str(tmp / "id.yaml"),
+                "--report",
+                str(report),
+            ]
+        )
         secs = time.perf_counter() - start
         d = json.loads(report.read_text())
     scale = N / 1_000_000
-    rep.add(f"identify {N:,} rows, 7 joints, consistent + friction (+ held-out pass)",
-            f"{secs:.1f} s", "", "", f"< {TARGET_SECONDS * scale:.0f} s",
-            secs < TARGET_SECONDS * scale)
+    rep.add(
+        f"identify {N:,} rows, 7 joints, consistent + friction (+ held-out pass)",
+        f"{secs:.1f} s",
+        "",
+        "",
+        f"< {TARGET_SECONDS * scale:.0f} s",
+        secs < TARGET_SECONDS * scale,
+    )
     held = np.array([j["rms"] for j in d["held_out"]["identified"]["joints"]])
     prior_rms = np.array([j["rms"] for j in d["held_out"]["prior"]["joints"]])
-    rep.add("identify: held-out RMS / noise (worst joint)", f"{held.max() / sigma:.3f}",
-            f"prior {prior_rms.min() / sigma:.1f} .. {prior_rms.max() / sigma:.1f}", "",
-            f"< {FLOOR_FACTOR}", held.max() < FLOOR_FACTOR * sigma
-            and bool((held < prior_rms).all()))
-    rep.note(f"identify: {d['rank']} identifiable combinations, condition number "
-             f"{d['condition']:.3g}, consistent fit: {d['fit'].get('start', '-')} "
-             f"({d['fit'].get('evaluations', 0)} Newton steps)")
+    rep.add(
+        "identify: held-out RMS / noise (worst joint)",
+        f"{held.max() / sigma:.3f}",
+        f"prior {prior_rms.min() / sigma:.1f} .. {prior_rms.max() / sigma:.1f}",
+        "",
+        f"< {FLOOR_FACTOR}",
+        held.max() < FLOOR_FACTOR * sigma and bool((held < prior_rms).all()),
+    )
+    rep.note(
+        f"identify: {d['rank']} identifiable combinations, condition number "
+        f"{d['condition']:.3g}, consistent fit: {d['fit'].get('start', '-')} "
+        f"({d['fit'].get('evaluations', 0)} Newton steps)"
+    )

@@ -40,8 +40,7 @@ def pinocchio_model(model):
         G = model.G[i]
         if np.abs(G[:3, 3:]).max() > 0:
             return None
-        pm.appendBodyToJoint(jid, pin.Inertia(G[3, 3], -J[:3, 3], G[:3, :3]),
-                             pin.SE3.Identity())
+        pm.appendBodyToJoint(jid, pin.Inertia(G[3, 3], -J[:3, 3], G[:3, :3]), pin.SE3.Identity())
         parent, prev = jid, home
     pm.gravity.linear = np.asarray(model.gravity)
     return pm
@@ -80,12 +79,17 @@ def readers(path: Path, only=None):
     import pyarrow.parquet as pq
 
     kind = _kind(path)
-    out = {"pyarrow": (lambda: pq.read_table(path)) if kind == "parquet"
-           else (lambda: pc.read_csv(path))}
+    out = {
+        "pyarrow": (lambda: pq.read_table(path))
+        if kind == "parquet"
+        else (lambda: pc.read_csv(path))
+    }
     if have("polars") and only in (None, "polars"):
         import polars as pl
-        out["polars"] = ((lambda: pl.read_parquet(path)) if kind == "parquet"
-                         else (lambda: pl.read_csv(path)))
+
+        out["polars"] = (
+            (lambda: pl.read_parquet(path)) if kind == "parquet" else (lambda: pl.read_csv(path))
+        )
     return {k: f for k, f in out.items() if only in (None, k)}
 
 
@@ -106,18 +110,22 @@ def writers(kind: str, X: np.ndarray, dest: Path, only=None):
         def pa_gz():
             with gzip.open(dest, "wb", compresslevel=from_level) as f:
                 pc.write_csv(table, f)
+
         out["pyarrow"] = pa_gz
     else:
         out["pyarrow"] = lambda: pc.write_csv(table, dest)
     if have("polars") and only in (None, "polars"):
         import polars as pl
+
         df = pl.DataFrame(cols)
         if kind == "parquet":
             out["polars"] = lambda: df.write_parquet(dest)
         elif kind == "gz":
+
             def pl_gz():
                 with gzip.open(dest, "wb", compresslevel=6) as f:
                     df.write_csv(f)
+
             out["polars"] = pl_gz
         else:
             out["polars"] = lambda: df.write_csv(dest)
@@ -183,8 +191,12 @@ print(time.perf_counter() - t0)
 def _cold(code: str, path: Path, N: int, ncols: int, dest: Path, repeat: int) -> float:
     runs = []
     for _ in range(repeat):
-        proc = subprocess.run([sys.executable, "-c", code, str(path), str(dest), str(N),
-                               str(ncols)], capture_output=True, text=True, check=True)
+        proc = subprocess.run(
+            [sys.executable, "-c", code, str(path), str(dest), str(N), str(ncols)],
+            capture_output=True,
+            text=True,
+            check=True,
+        )
         runs.append(float(proc.stdout.split()[-1]))
     return min(runs)
 

@@ -25,14 +25,26 @@ def bench_regressor(rep, model, N):
     def fit():
         acc = identify.Accumulator(model.n, 10 * model.n)
         for s in range(0, N, identify.BLOCK_ROWS):
-            acc.add(reg.regressor(model, q[s:s + identify.BLOCK_ROWS],
-                                  qd[s:s + identify.BLOCK_ROWS], qdd[s:s + identify.BLOCK_ROWS]),
-                    tau[s:s + identify.BLOCK_ROWS])
+            acc.add(
+                reg.regressor(
+                    model,
+                    q[s : s + identify.BLOCK_ROWS],
+                    qd[s : s + identify.BLOCK_ROWS],
+                    qdd[s : s + identify.BLOCK_ROWS],
+                ),
+                tau[s : s + identify.BLOCK_ROWS],
+            )
         return acc
 
     fsecs = best(fit, 3)
-    rep.add("identify's streamed fit (regressor + QR update)", f"{N / fsecs / 1e3:.0f} k rows/s",
-            "", "", "", True)
+    rep.add(
+        "identify's streamed fit (regressor + QR update)",
+        f"{N / fsecs / 1e3:.0f} k rows/s",
+        "",
+        "",
+        "",
+        True,
+    )
     if not have("pinocchio"):
         rep.add("regressor", f"{N / secs / 1e3:.0f} k rows/s", "", "", "", True)
         rep.note("Pinocchio is missing: no regressor comparison")
@@ -57,9 +69,14 @@ def bench_regressor(rep, model, N):
 
     psecs = best(pinocchio_rows, 3) * N / M
     ratio = psecs / secs
-    rep.add("regressor vs Pinocchio computeJointTorqueRegressor (row by row)",
-            f"{N / secs / 1e3:.0f} k rows/s", f"{N / psecs / 1e3:.0f} k rows/s",
-            f"{ratio:.2f}x faster", f">= {TARGET:.0f}x", ratio >= TARGET)
+    rep.add(
+        "regressor vs Pinocchio computeJointTorqueRegressor (row by row)",
+        f"{N / secs / 1e3:.0f} k rows/s",
+        f"{N / psecs / 1e3:.0f} k rows/s",
+        f"{ratio:.2f}x faster",
+        f">= {TARGET:.0f}x",
+        ratio >= TARGET,
+    )
 
 
 def _urdf_of(name):

@@ -40,15 +40,32 @@ import rnea
 from benchmarks import algorithms, end_to_end, first_use, identify, kernel, regressor, trees
 from benchmarks.common import ROOT, CommandFailed, Report, have
 
-PARTS = ["kernel", "algorithms", "trees", "install", "first-use", "e2e", "formats", "dumps",
-         "memory", "startup", "progress", "regressor", "derivatives", "identify", "codegen"]
+PARTS = [
+    "kernel",
+    "algorithms",
+    "trees",
+    "install",
+    "first-use",
+    "e2e",
+    "formats",
+    "dumps",
+    "memory",
+    "startup",
+    "progress",
+    "regressor",
+    "derivatives",
+    "identify",
+    "codegen",
+]
 
 
 def cpu_name():
     try:
         with open("/proc/cpuinfo") as f:
-            return next((line.split(":", 1)[1].strip() for line in f
-                         if line.startswith("model name")), platform.machine())
+            return next(
+                (line.split(":", 1)[1].strip() for line in f if line.startswith("model name")),
+                platform.machine(),
+            )
     except OSError:
         return platform.processor() or platform.machine()
 
@@ -59,16 +76,26 @@ def main(argv=None):
     p.add_argument("--rows", type=int, default=1_000_000)
     p.add_argument("--big-rows", type=int, default=5_000_000)
     p.add_argument("--dump-rows", type=int, default=200_000)
-    p.add_argument("--threads", type=int, default=os.cpu_count(),
-                   help="threads of the CLI runs; the kernel is measured at 1, 2 and this")
+    p.add_argument(
+        "--threads",
+        type=int,
+        default=os.cpu_count(),
+        help="threads of the CLI runs; the kernel is measured at 1, 2 and this",
+    )
     p.add_argument("--data", type=Path, default=ROOT / "bench-data")
     p.add_argument("--quick", action="store_true", help="small sizes (a smoke test)")
-    p.add_argument("--fresh-venv", action=argparse.BooleanOptionalAction, default=None,
-                   help="first use and install time in fresh venvs (default: on, off with "
-                        "--quick)")
-    p.add_argument("--isolated-build", action="store_true",
-                   help="with --fresh-venv, also time `pip install .` with build isolation "
-                        "(downloads the build dependencies)")
+    p.add_argument(
+        "--fresh-venv",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="first use and install time in fresh venvs (default: on, off with --quick)",
+    )
+    p.add_argument(
+        "--isolated-build",
+        action="store_true",
+        help="with --fresh-venv, also time `pip install .` with build isolation "
+        "(downloads the build dependencies)",
+    )
     p.add_argument("--only", nargs="*", default=None, choices=PARTS)
     p.add_argument("--markdown", type=Path, default=None, help="also write the table here")
     a = p.parse_args(argv)
@@ -84,33 +111,59 @@ def main(argv=None):
     threads = sorted({1, 2, a.threads})
     rep = Report()
     load = os.getloadavg()
-    print(f"rnea {rnea.__version__}, {model.name} ({model.n} joints), {os.cpu_count()} cores "
-          f"({cpu_name()}), CLI threads {a.threads}, load average {load[0]:.1f}")
+    print(
+        f"rnea {rnea.__version__}, {model.name} ({model.n} joints), {os.cpu_count()} cores "
+        f"({cpu_name()}), CLI threads {a.threads}, load average {load[0]:.1f}"
+    )
     steps = [
         ("kernel", lambda: kernel.bench_kernel(rep, model, a.rows, threads)),
-        ("algorithms", lambda: algorithms.bench_algorithms(
-            rep, model, 50_000 if a.quick else 200_000, a.threads)),
+        (
+            "algorithms",
+            lambda: algorithms.bench_algorithms(
+                rep, model, 50_000 if a.quick else 200_000, a.threads
+            ),
+        ),
         ("trees", lambda: trees.bench_trees(rep, a.rows // 5, threads)),
-        ("derivatives", lambda: __import__("benchmarks.derivatives").derivatives.bench_derivatives(rep, model, min(a.rows, 100_000), threads)),  # noqa: E501
+        (
+            "derivatives",
+            lambda: __import__("benchmarks.derivatives").derivatives.bench_derivatives(
+                rep, model, min(a.rows, 100_000), threads
+            ),
+        ),
         # first-use measures the install itself when it makes fresh venvs.
-        ("install", lambda: (first_use.bench_install(rep, a.isolated_build)
-                             if fresh and "first-use" not in only else None)),
-        ("first-use", lambda: first_use.bench_first_use(rep, model, a.data, sizes, fresh,
-                                                        a.isolated_build)),
+        (
+            "install",
+            lambda: (
+                first_use.bench_install(rep, a.isolated_build)
+                if fresh and "first-use" not in only
+                else None
+            ),
+        ),
+        (
+            "first-use",
+            lambda: first_use.bench_first_use(rep, model, a.data, sizes, fresh, a.isolated_build),
+        ),
         ("e2e", lambda: end_to_end.bench_csv(rep, model, a.data, a.rows, a.threads)),
         ("formats", lambda: end_to_end.bench_formats(rep, model, a.data, a.rows, a.threads)),
-        ("dumps", lambda: end_to_end.bench_dumps(rep, model, a.data, a.dump_rows,
-                                                 a.threads)),
-        ("memory", lambda: end_to_end.bench_memory(rep, model, a.data, a.rows, a.big_rows,
-                                                   a.threads)),
+        ("dumps", lambda: end_to_end.bench_dumps(rep, model, a.data, a.dump_rows, a.threads)),
+        (
+            "memory",
+            lambda: end_to_end.bench_memory(rep, model, a.data, a.rows, a.big_rows, a.threads),
+        ),
         ("startup", lambda: end_to_end.bench_startup(rep, model, a.data)),
         # A long run: the bar waits a second before it shows.
-        ("progress", lambda: end_to_end.bench_progress(rep, model, a.data,
-                                                       max(a.big_rows, 1_000_000))),
+        (
+            "progress",
+            lambda: end_to_end.bench_progress(rep, model, a.data, max(a.big_rows, 1_000_000)),
+        ),
         ("regressor", lambda: regressor.bench_regressor(rep, model, a.rows // 10)),
         ("identify", lambda: identify.bench_identify(rep, a.data, a.rows)),
-        ("codegen", lambda: __import__("benchmarks.codegen").codegen.bench_codegen(
-            rep, max(a.rows // 5, 1000))),
+        (
+            "codegen",
+            lambda: __import__("benchmarks.codegen").codegen.bench_codegen(
+                rep, max(a.rows // 5, 1000)
+            ),
+        ),
     ]
     for name, step in steps:
         if name not in only:
@@ -121,8 +174,10 @@ def main(argv=None):
             rep.add(name, "failed", "", "", "", False)
             rep.note(f"{name}: {str(e)[-400:]}")
     end = os.getloadavg()
-    rep.note(f"load average {load[0]:.1f} at the start, {end[0]:.1f} at the end, on "
-             f"{os.cpu_count()} cores; the ratios compare figures of this one run")
+    rep.note(
+        f"load average {load[0]:.1f} at the start, {end[0]:.1f} at the end, on "
+        f"{os.cpu_count()} cores; the ratios compare figures of this one run"
+    )
     if not have("polars"):
         rep.note("polars is not installed: the I/O floor is pyarrow's")
     print("\n" + rep.markdown())

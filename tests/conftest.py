@@ -32,12 +32,19 @@ def planar_2r_closed_form(q, qd, qdd, L1, L2, m1, m2, g, cos=np.cos, sin=np.sin)
     expressions (with cos, sin from sympy)."""
     (q1, q2), (d1, d2), (a1, a2) = q, qd, qdd
     c2, s2 = cos(q2), sin(q2)
-    tau1 = ((m1 * L1**2 + m2 * (L1**2 + 2 * L1 * L2 * c2 + L2**2)) * a1
-            + m2 * (L1 * L2 * c2 + L2**2) * a2
-            - m2 * L1 * L2 * s2 * (2 * d1 * d2 + d2**2)
-            + (m1 + m2) * g * L1 * cos(q1) + m2 * g * L2 * cos(q1 + q2))
-    tau2 = (m2 * (L1 * L2 * c2 + L2**2) * a1 + m2 * L2**2 * a2
-            + m2 * L1 * L2 * s2 * d1**2 + m2 * g * L2 * cos(q1 + q2))
+    tau1 = (
+        (m1 * L1**2 + m2 * (L1**2 + 2 * L1 * L2 * c2 + L2**2)) * a1
+        + m2 * (L1 * L2 * c2 + L2**2) * a2
+        - m2 * L1 * L2 * s2 * (2 * d1 * d2 + d2**2)
+        + (m1 + m2) * g * L1 * cos(q1)
+        + m2 * g * L2 * cos(q1 + q2)
+    )
+    tau2 = (
+        m2 * (L1 * L2 * c2 + L2**2) * a1
+        + m2 * L2**2 * a2
+        + m2 * L1 * L2 * s2 * d1**2
+        + m2 * g * L2 * cos(q1 + q2)
+    )
     return tau1, tau2
 
 
@@ -55,28 +62,32 @@ def snapshot(root) -> dict:
 
 def write_csv(path, header, rows) -> str:
     """A CSV table; numbers as their shortest round-trip text, strings as given."""
+
     def cell(x):
         return x if isinstance(x, str) else repr(float(x))
+
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(header)
-        w.writerows([[cell(x) for x in row] for row in
-                     (rows if isinstance(rows, list) else np.atleast_2d(rows))])
+        w.writerows(
+            [
+                [cell(x) for x in row]
+                for row in (rows if isinstance(rows, list) else np.atleast_2d(rows))
+            ]
+        )
     return str(path)
 
 
 def read_csv(path_or_text):
     """(header, float array (rows, columns)) of a CSV file, or of CSV text."""
-    text = (Path(path_or_text).read_text() if "\n" not in str(path_or_text)
-            else str(path_or_text))
+    text = Path(path_or_text).read_text() if "\n" not in str(path_or_text) else str(path_or_text)
     rows = list(csv.reader(io.StringIO(text)))
     return rows[0], np.array(rows[1:], dtype=float).reshape(len(rows) - 1, len(rows[0]))
 
 
 def rnea_cli(*args, input=None):
     """Run the CLI in-process and require success."""
-    result = CliRunner().invoke(cli, [str(a) for a in args], input=input,
-                                catch_exceptions=False)
+    result = CliRunner().invoke(cli, [str(a) for a in args], input=input, catch_exceptions=False)
     assert result.exit_code == 0, result.output
     return result
 
@@ -85,9 +96,10 @@ def invoke(args, input=None):
     """Run the CLI in-process; an exception other than SystemExit fails the test."""
     result = CliRunner().invoke(cli, [str(a) for a in args], input=input)
     if result.exception is not None and not isinstance(result.exception, SystemExit):
-        raise AssertionError(f"rnea {' '.join(map(str, args))} raised "
-                             f"{type(result.exception).__name__}: {result.exception}"
-                             ) from result.exception
+        raise AssertionError(
+            f"rnea {' '.join(map(str, args))} raised "
+            f"{type(result.exception).__name__}: {result.exception}"
+        ) from result.exception
     return result
 
 
@@ -167,12 +179,17 @@ class DyingRobot(Robot):
     def model(self):
         for k in range(self.deaths):
             try:
-                os.close(os.open(os.path.join(self.markers, f"death-{k}"),
-                                 os.O_CREAT | os.O_EXCL | os.O_WRONLY))
+                os.close(
+                    os.open(
+                        os.path.join(self.markers, f"death-{k}"),
+                        os.O_CREAT | os.O_EXCL | os.O_WRONLY,
+                    )
+                )
             except FileExistsError:
                 continue
             os._exit(1)
         return super().model()
+
 
 def write_trajectory(path, rows, seed, n=3):
     """A seeded trajectory table (t, q, qd, qdd) of the shared sine generator

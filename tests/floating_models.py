@@ -33,7 +33,7 @@ ROBOTS = _robots()
 
 #: Pinocchio's base velocity (v, w) index for each of ours (w, v), then the joints.
 def perm(n: int) -> np.ndarray:
-    return np.r_[3, 4, 5, 0, 1, 2, 6:6 + n]
+    return np.r_[3, 4, 5, 0, 1, 2, 6 : 6 + n]
 
 
 def find_urdf(*parts) -> Path | None:
@@ -70,16 +70,28 @@ def from_pinocchio(pm, name="robot") -> rnea.Model:
         A = lie.adjoint(_trans(-c)) @ screw_j
         G = lie.spatial_inertia(I.mass, np.array(I.inertia))
         par = pm.parents[j]
-        links.append({"name": pm.names[j] + "_body", "joint": pm.names[j], "M": M.tolist(),
-                      "A": A.tolist(), "G": G.tolist(),
-                      "parent": "base" if par == 1 else pm.names[par] + "_body"})
+        links.append(
+            {
+                "name": pm.names[j] + "_body",
+                "joint": pm.names[j],
+                "M": M.tolist(),
+                "A": A.tolist(),
+                "G": G.tolist(),
+                "parent": "base" if par == 1 else pm.names[par] + "_body",
+            }
+        )
     Ib = pm.inertias[1]
     Gc = lie.spatial_inertia(Ib.mass, np.array(Ib.inertia))
     Ad = lie.adjoint(_trans(-np.array(Ib.lever)))
-    return rnea.from_dict({"name": name, "gravity": np.array(pm.gravity.linear).tolist(),
-                           "base": "floating",
-                           "base_link": {"name": "root", "G": (Ad.T @ Gc @ Ad).tolist()},
-                           "links": links})
+    return rnea.from_dict(
+        {
+            "name": name,
+            "gravity": np.array(pm.gravity.linear).tolist(),
+            "base": "floating",
+            "base_link": {"name": "root", "G": (Ad.T @ Gc @ Ad).tolist()},
+            "links": links,
+        }
+    )
 
 
 def to_pin_q(pose, q):
@@ -114,8 +126,13 @@ def random_base(seed: int):
     rng = np.random.default_rng(seed + 1000)
     mass = rng.uniform(2.0, 15.0)
     box = rng.uniform(0.1, 0.6, 3)
-    principal = mass / 12.0 * np.array([box[1]**2 + box[2]**2, box[0]**2 + box[2]**2,
-                                        box[0]**2 + box[1]**2])
+    principal = (
+        mass
+        / 12.0
+        * np.array(
+            [box[1] ** 2 + box[2] ** 2, box[0] ** 2 + box[2] ** 2, box[0] ** 2 + box[1] ** 2]
+        )
+    )
     R = Rotation.random(random_state=rng).as_matrix()
     return mass, rng.uniform(-0.3, 0.3, 3), R @ np.diag(principal) @ R.T
 
@@ -125,8 +142,12 @@ def floating_tree_dict(tree, base) -> dict:
     mass, com, inertia = base
     d = tree.to_dict()
     d["base"] = "floating"
-    d["base_link"] = {"name": "trunk", "mass": float(mass), "inertia": inertia.tolist(),
-                      "com": com.tolist()}
+    d["base_link"] = {
+        "name": "trunk",
+        "mass": float(mass),
+        "inertia": inertia.tolist(),
+        "com": com.tolist(),
+    }
     return d
 
 
@@ -144,12 +165,18 @@ def floating_tree_pinocchio(tree, base):
     ids = {}
     for i in order:
         parent = root if tree.parent[i] < 0 else ids[tree.parent[i]]
-        joint = (pin.JointModelRevoluteUnaligned(tree.axis[i]) if tree.kinds[i] == "revolute"
-                 else pin.JointModelPrismaticUnaligned(tree.axis[i]))
+        joint = (
+            pin.JointModelRevoluteUnaligned(tree.axis[i])
+            if tree.kinds[i] == "revolute"
+            else pin.JointModelPrismaticUnaligned(tree.axis[i])
+        )
         jid = pm.addJoint(parent, joint, pin.SE3(tree.placement[i]), f"j{i}")
         ids[i] = jid
-        pm.appendBodyToJoint(jid, pin.Inertia(tree.mass[i], tree.com[i][:3, 3].copy(),
-                                              tree.inertia_in_joint(i)), pin.SE3.Identity())
+        pm.appendBodyToJoint(
+            jid,
+            pin.Inertia(tree.mass[i], tree.com[i][:3, 3].copy(), tree.inertia_in_joint(i)),
+            pin.SE3.Identity(),
+        )
     return pm, order
 
 
@@ -175,7 +202,8 @@ def from_mujoco(mm) -> rnea.Model:
     frame, at the identity at home; hinge angles count from qpos0."""
     import mujoco
 
-    assert mm.jnt_type[0] == mujoco.mjtJoint.mjJNT_FREE and mm.jnt_bodyid[0] == 1
+    assert mm.jnt_type[0] == mujoco.mjtJoint.mjJNT_FREE
+    assert mm.jnt_bodyid[0] == 1
     nb = mm.nbody
     H = [np.eye(4) for _ in range(nb)]  # home pose of each body frame, {b} = {s}
     owner = list(range(nb))  # the moving body (or the base, 1) a body is welded to
@@ -196,8 +224,7 @@ def from_mujoco(mm) -> rnea.Model:
             a, pj = mm.jnt_axis[j], mm.jnt_pos[j]
             link_of[b] = len(links)
             Gs[b] = np.zeros((6, 6))
-            links.append({"b": b, "A": np.r_[a, -np.cross(a, pj)],
-                          "parent": link_of[owner[p]]})
+            links.append({"b": b, "A": np.r_[a, -np.cross(a, pj)], "parent": link_of[owner[p]]})
         o = owner[b]
         T_oc = lie.inv_se3(H[o]) @ H[b] @ _mj_pose(mm.body_ipos[b], mm.body_iquat[b])
         Ad = lie.adjoint(lie.inv_se3(T_oc))
@@ -207,11 +234,25 @@ def from_mujoco(mm) -> rnea.Model:
     for link in links:
         b = link["b"]
         parent = "base" if link["parent"] < 0 else f"body{links[link['parent']]['b']}"
-        out.append({"name": f"body{b}", "joint": f"hinge{b}", "M": H[b].tolist(),
-                    "A": link["A"].tolist(), "G": Gs[b].tolist(), "parent": parent})
-    return rnea.from_dict({"name": "mujoco", "gravity": np.array(mm.opt.gravity).tolist(),
-                           "base": "floating", "base_link": {"name": "torso", "G": Gs[1].tolist()},
-                           "links": out})
+        out.append(
+            {
+                "name": f"body{b}",
+                "joint": f"hinge{b}",
+                "M": H[b].tolist(),
+                "A": link["A"].tolist(),
+                "G": Gs[b].tolist(),
+                "parent": parent,
+            }
+        )
+    return rnea.from_dict(
+        {
+            "name": "mujoco",
+            "gravity": np.array(mm.opt.gravity).tolist(),
+            "base": "floating",
+            "base_link": {"name": "torso", "G": Gs[1].tolist()},
+            "links": out,
+        }
+    )
 
 
 def rigid_ant():

@@ -40,8 +40,9 @@ class Chain:
         return self.M.shape[0]
 
     def model(self) -> rnea.Model:
-        return rnea.Model(M=self.M, A=self.A, G=self.G, M_tip=self.M_tip, gravity=self.gravity,
-                          name="random")
+        return rnea.Model(
+            M=self.M, A=self.A, G=self.G, M_tip=self.M_tip, gravity=self.gravity, name="random"
+        )
 
     def to_dict(self, screws: str = "S") -> dict:
         """A YAML description: screws as S (in {0}) or A (in {i}); G as a 6x6 list."""
@@ -50,8 +51,12 @@ class Chain:
             link = {"M": self.M[i].tolist(), "G": self.G[i].tolist()}
             link[screws] = (self.S if screws == "S" else self.A)[i].tolist()
             links.append(link)
-        return {"name": "random", "gravity": self.gravity.tolist(), "links": links,
-                "tip": {"M": self.M_tip.tolist()}}
+        return {
+            "name": "random",
+            "gravity": self.gravity.tolist(),
+            "links": links,
+            "tip": {"M": self.M_tip.tolist()},
+        }
 
 
 def random_se3(rng, scale: float = 1.0) -> np.ndarray:

@@ -36,10 +36,15 @@ def test_unknown_robot_lists_the_builtin_ones(fails, traj):
 
 
 def test_missing_files(fails, traj):
-    fails(["torques", "mr-3link", "nosuch.csv", "-o", "OUT"], "nosuch.csv", "cannot read",
-          "No such file")
-    fails(["torques", "robots/nosuch.yaml", traj, "-o", "OUT"], "robots/nosuch.yaml",
-          "no such file")
+    fails(
+        ["torques", "mr-3link", "nosuch.csv", "-o", "OUT"],
+        "nosuch.csv",
+        "cannot read",
+        "No such file",
+    )
+    fails(
+        ["torques", "robots/nosuch.yaml", traj, "-o", "OUT"], "robots/nosuch.yaml", "no such file"
+    )
     fails(["check", "nosuch.yaml"], "nosuch.yaml", "no such file")
 
 
@@ -49,8 +54,10 @@ def test_directory_as_input(fails, traj, workdir):
     fails(["torques", "adir/", traj, "-o", "OUT"], "adir", "is a directory")
 
 
-@pytest.mark.skipif(hasattr(os, "geteuid") and os.geteuid() == 0,
-                    reason="root reads files whatever their permissions")
+@pytest.mark.skipif(
+    hasattr(os, "geteuid") and os.geteuid() == 0,
+    reason="root reads files whatever their permissions",
+)
 def test_unreadable_files(fails, traj, workdir):
     Path("secret.csv").write_text(Path(traj).read_text())
     Path("secret.yaml").write_text(rnea.model.builtin_path("mr-3link").read_text())
@@ -76,8 +83,9 @@ def test_unreadable_file_message_without_permissions(fails, traj, monkeypatch):
         return real_open(file, *args, **kwargs)
 
     monkeypatch.setattr(builtins, "open", refusing_open)
-    fails(["torques", "mr-3link", traj, "-o", "OUT"], "traj.csv", "cannot read",
-          "Permission denied")
+    fails(
+        ["torques", "mr-3link", traj, "-o", "OUT"], "traj.csv", "cannot read", "Permission denied"
+    )
 
 
 def test_output_equal_to_input(fails, traj, workdir):
@@ -92,10 +100,16 @@ def test_output_equal_to_input(fails, traj, workdir):
 
 
 def test_output_directory_missing(fails, traj, workdir):
-    fails(["torques", "mr-3link", traj, "-o", "nodir/out.csv"], "nodir/out.csv",
-          "output directory does not exist")
-    fails(["torques", "mr-3link", traj, "-o", "OUT", "--dump-dir", "no/such/dir"],
-          "no/such/dir", "cannot create the dump directory")
+    fails(
+        ["torques", "mr-3link", traj, "-o", "nodir/out.csv"],
+        "nodir/out.csv",
+        "output directory does not exist",
+    )
+    fails(
+        ["torques", "mr-3link", traj, "-o", "OUT", "--dump-dir", "no/such/dir"],
+        "no/such/dir",
+        "cannot create the dump directory",
+    )
     (workdir / "outdir").mkdir()
     fails(["torques", "mr-3link", traj, "-o", "outdir"], "outdir", "is a directory")
 
@@ -105,17 +119,22 @@ def test_debug_shows_the_traceback(workdir, traj):
     plain = invoke(["torques", "bad.yaml", traj])
     assert_one_line_error(plain, "bad.yaml", "links")
     for flag in ("--debug", "-v"):
-        r = subprocess.run(RNEA + ["torques", "bad.yaml", traj, flag], capture_output=True,
-                           text=True, timeout=120)
+        r = subprocess.run(
+            [*RNEA, "torques", "bad.yaml", traj, flag], capture_output=True, text=True, timeout=120
+        )
         assert r.returncode != 0
         assert "Traceback (most recent call last)" in r.stderr
-        assert r.stderr.rstrip().splitlines()[-1].endswith(
-            "bad.yaml: links: expected a non-empty list of links")
+        assert (
+            r.stderr.rstrip()
+            .splitlines()[-1]
+            .endswith("bad.yaml: links: expected a non-empty list of links")
+        )
 
 
 def test_check_valid_robot(workdir):
     result = invoke(["check", "mr-3link"])
-    assert result.exit_code == 0 and result.stderr == ""
+    assert result.exit_code == 0
+    assert result.stderr == ""
     lines = result.stdout.splitlines()
     assert lines[0] == "mr-3link: valid, 3 joints (3 revolute)"
     assert lines[1].split() == ["j1", "revolute", "link1", "mass", "3.7", "kg"]
@@ -132,7 +151,8 @@ def test_check_names_every_joint_kind(workdir):
     result = invoke(["check", "mixed.yaml"])
     assert result.exit_code == 0, result.stderr
     assert result.stdout.splitlines()[0] == (
-        "random (mixed.yaml): valid, 4 joints (1 revolute, 2 prismatic, 1 helical)")
+        "random (mixed.yaml): valid, 4 joints (1 revolute, 2 prismatic, 1 helical)"
+    )
     kinds = [line.split()[1] for line in result.stdout.splitlines()[1:5]]
     assert kinds == ["revolute", "prismatic", "helical", "prismatic"]
     total = float(chain.G[:, 3, 3].sum())
@@ -167,10 +187,11 @@ def big_trajectory(tmp_path_factory):
 def test_closed_pipe_ends_quietly(big_trajectory, tmp_path):
     """`rnea torques ... | head -3`: head exits after 3 lines, rnea gets EPIPE, no traceback."""
     for stdin in (None, big_trajectory):
-        args = " ".join(RNEA + ["torques", "mr-3link", "-" if stdin else str(big_trajectory)])
+        args = " ".join([*RNEA, "torques", "mr-3link", "-" if stdin else str(big_trajectory)])
         cmd = f"{args} {'< ' + str(stdin) if stdin else ''} 2>{tmp_path}/err | head -3"
-        r = subprocess.run(["bash", "-o", "pipefail", "-c", cmd], capture_output=True,
-                           text=True, timeout=300)
+        r = subprocess.run(
+            ["bash", "-o", "pipefail", "-c", cmd], capture_output=True, text=True, timeout=300
+        )
         assert r.stdout.splitlines()[0] == "tau1,tau2,tau3"
         assert len(r.stdout.splitlines()) == 3
         err = (tmp_path / "err").read_text()
@@ -181,8 +202,12 @@ def test_closed_pipe_ends_quietly(big_trajectory, tmp_path):
 def test_ctrl_c_leaves_no_partial_file(big_trajectory, tmp_path):
     out = tmp_path / "out.csv"
     before = snapshot(tmp_path)
-    p = subprocess.Popen(RNEA + ["torques", "mr-3link", str(big_trajectory), "-o", str(out)],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=tmp_path)
+    p = subprocess.Popen(
+        [*RNEA, "torques", "mr-3link", str(big_trajectory), "-o", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        cwd=tmp_path,
+    )
     deadline = time.monotonic() + 120
     parts = []
     # Interrupt only once rows are being written to the temporary file beside the target.
@@ -193,7 +218,7 @@ def test_ctrl_c_leaves_no_partial_file(big_trajectory, tmp_path):
         time.sleep(0.002)
     assert p.poll() is None and parts, "the run ended before it could be interrupted"
     p.send_signal(signal.SIGINT)
-    stdout, stderr = p.communicate(timeout=120)
+    _stdout, stderr = p.communicate(timeout=120)
     assert p.returncode == 130
     assert stderr.decode().splitlines() == ["rnea: interrupted"]
     assert not out.exists()
@@ -204,8 +229,11 @@ def test_ctrl_c_leaves_no_partial_file(big_trajectory, tmp_path):
 def test_ctrl_c_keeps_an_existing_output(big_trajectory, tmp_path):
     out = tmp_path / "out.csv"
     out.write_bytes(b"t,tau1\n0,42\n")
-    p = subprocess.Popen(RNEA + ["torques", "mr-3link", str(big_trajectory), "-o", str(out)],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    p = subprocess.Popen(
+        [*RNEA, "torques", "mr-3link", str(big_trajectory), "-o", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and p.poll() is None:
         parts = glob.glob(str(tmp_path / ".rnea-*.part"))
@@ -219,8 +247,15 @@ def test_ctrl_c_keeps_an_existing_output(big_trajectory, tmp_path):
     assert glob.glob(str(tmp_path / ".rnea-*")) == []
 
 
-@pytest.mark.parametrize("typed, meant", [("torqes", "torques"), ("Torques", "torques"),
-                                          ("mass_matrix", "mass-matrix"), ("stat", "stats")])
+@pytest.mark.parametrize(
+    ("typed", "meant"),
+    [
+        ("torqes", "torques"),
+        ("Torques", "torques"),
+        ("mass_matrix", "mass-matrix"),
+        ("stat", "stats"),
+    ],
+)
 def test_a_mistyped_command_suggests_the_one_meant(typed, meant):
     """A usage error, as every unknown option or bad option value: exit 2 (click's), and
     the command meant named."""
@@ -230,10 +265,14 @@ def test_a_mistyped_command_suggests_the_one_meant(typed, meant):
     assert "Traceback" not in result.output
 
 
-@pytest.mark.parametrize("args", [["torques", "UR5", "x.csv"], ["robots", "show", "UR5"],
-                                  ["gravity", "ur-5", "x.csv"]])
+@pytest.mark.parametrize(
+    "args", [["torques", "UR5", "x.csv"], ["robots", "show", "UR5"], ["gravity", "ur-5", "x.csv"]]
+)
 def test_a_mistyped_robot_suggests_the_one_meant(fails, args):
-    fails(args, f"unknown robot '{args[-2] if args[0] != 'robots' else args[-1]}'",
-          "did you mean 'ur5'?")
+    fails(
+        args,
+        f"unknown robot '{args[-2] if args[0] != 'robots' else args[-1]}'",
+        "did you mean 'ur5'?",
+    )
     with pytest.raises(rnea.RobotError, match="did you mean 'ur5'"):
         rnea.load_robot("UR5")

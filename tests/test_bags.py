@@ -52,13 +52,28 @@ def messages(t, q, qd, tau, *, messy=True):
         k += 1
         if messy and 10 <= r < 20:
             for part, shift in ((order[:3], 0), (order[3:], 100_000)):
-                out.append((recv + shift, int(t[r]) + shift, [JOINTS[i] for i in part],
-                            q[r, part], qd[r, part], tau[r, part]))
+                out.append(
+                    (
+                        recv + shift,
+                        int(t[r]) + shift,
+                        [JOINTS[i] for i in part],
+                        q[r, part],
+                        qd[r, part],
+                        tau[r, part],
+                    )
+                )
             continue
         extra = ["gripper_joint"] if messy else []
-        out.append((recv, int(t[r]), names + extra, np.r_[q[r, order], [0.5] * len(extra)],
-                    np.r_[qd[r, order], [0.0] * len(extra)],
-                    np.r_[tau[r, order], [0.0] * len(extra)]))
+        out.append(
+            (
+                recv,
+                int(t[r]),
+                names + extra,
+                np.r_[q[r, order], [0.5] * len(extra)],
+                np.r_[qd[r, order], [0.0] * len(extra)],
+                np.r_[tau[r, order], [0.0] * len(extra)],
+            )
+        )
         if messy and r == 30:
             out.append((recv + 1000, *out[-1][1:]))
     return out
@@ -90,8 +105,13 @@ def write_bag(path, msgs, kind, stamps=True):
             header = dict(stamp=Time(sec=stamp // 10**9, nanosec=stamp % 10**9), frame_id="")
             if kind == "ros1":
                 header["seq"] = k
-            m = JS(header=H(**header), name=list(names), position=np.asarray(pos, float),
-                   velocity=np.asarray(vel, float), effort=np.asarray(eff, float))
+            m = JS(
+                header=H(**header),
+                name=list(names),
+                position=np.asarray(pos, float),
+                velocity=np.asarray(vel, float),
+                effort=np.asarray(eff, float),
+            )
             w.write(conn, recv, serialize(m, "sensor_msgs/msg/JointState"))
             if k == 3:
                 S = ts.types["std_msgs/msg/String"]
@@ -123,7 +143,8 @@ def test_import_bag_merges_sorts_and_reports(workdir, monkeypatch, kind, fmt):
     assert "1 gap(s) longer than 5 times the median step 0.002 s" in err
     assert "0.022 s long" in err
     assert "1 joint(s) the robot has not, left out: gripper_joint" in err
-    assert "no header stamp" not in err and "dropped that lack" not in err
+    assert "no header stamp" not in err
+    assert "dropped that lack" not in err
     assert len(err.splitlines()) == 4
     if fmt == "csv":
         header, data = read_csv("traj.csv")
@@ -134,8 +155,12 @@ def test_import_bag_merges_sorts_and_reports(workdir, monkeypatch, kind, fmt):
         tab = pq.read_table("traj.parquet")
         header = tab.column_names
         cols = {h: tab.column(h).to_numpy() for h in header}
-    assert header == (["t"] + [f"q{i}" for i in range(1, 7)] + [f"qd{i}" for i in range(1, 7)]
-                      + [f"tau_meas{i}" for i in range(1, 7)])
+    assert header == (
+        ["t"]
+        + [f"q{i}" for i in range(1, 7)]
+        + [f"qd{i}" for i in range(1, 7)]
+        + [f"tau_meas{i}" for i in range(1, 7)]
+    )
     t, q, qd, tau = expected_rows()
     assert len(cols["t"]) == 90
     np.testing.assert_allclose(cols["t"], t, rtol=0, atol=1e-12)
@@ -150,9 +175,10 @@ def test_zero_stamps_take_the_receive_time_and_absolute_time(workdir):
     bag = write_bag("zero.bag", msgs, "ros1", stamps=False)
     result = invoke(["import-bag", bag, "--robot", "ur5", "-o", "z.csv", "--absolute-time"])
     assert result.exit_code == 0, result.output
-    assert "100 of 100 messages have no header stamp (zero): the bag's receive time" in \
-        result.stderr
-    header, data = read_csv("z.csv")
+    assert (
+        "100 of 100 messages have no header stamp (zero): the bag's receive time" in result.stderr
+    )
+    _header, data = read_csv("z.csv")
     recv = np.array([m[0] for m in msgs]) * 1e-9
     np.testing.assert_allclose(data[:, 0], recv, rtol=1e-15)
 
@@ -171,58 +197,72 @@ def test_torques_reads_a_bag_as_import_bag_writes_it(workdir):
     assert invoke(["torques", "ur5", mcap, "--derive", "-o", "c.csv"]).exit_code == 0
     assert Path("c.csv").read_bytes() == Path("a.csv").read_bytes()
     write_bag("messy.bag", messages(*truth()), "ros1")
-    r4 = invoke(["torques", "ur5", "messy.bag", "--derive", "--derive-method", "central",
-                 "-o", "d.csv"])
+    r4 = invoke(
+        ["torques", "ur5", "messy.bag", "--derive", "--derive-method", "central", "-o", "d.csv"]
+    )
     assert r4.exit_code == 0, r4.output
     assert "rnea: warning: messy.bag: /joint_states: 1 duplicate" in r4.stderr
 
 
 def test_velocity_missing_in_some_rows_leaves_qd_out(workdir):
     msgs = messages(*truth(), messy=False)
-    recv, stamp, names, pos, vel, eff = msgs[5]
+    recv, stamp, names, pos, _vel, eff = msgs[5]
     msgs[5] = (recv, stamp, names, pos, [], eff)
     write_bag("v.bag", msgs, "ros1")
     result = invoke(["import-bag", "v.bag", "-r", "ur5", "-o", "v.csv"])
     assert result.exit_code == 0, result.output
     assert "velocity missing in 1 of 100 rows (first at t=0.01 s)" in result.stderr
     header, _ = read_csv("v.csv")
-    assert not any(h.startswith("qd") for h in header) and "tau_meas1" in header
+    assert not any(h.startswith("qd") for h in header)
+    assert "tau_meas1" in header
 
 
 def test_bag_errors(fails, workdir):
     t, q, qd, tau = truth()
     msgs = messages(t, q, qd, tau, messy=False)
     write_bag("ok.bag", msgs, "ros1")
-    fails(["import-bag", "ok.bag", "-r", "ur5", "--topic", "/js", "-o", "OUT"],
-          "ok.bag: no topic /js in the bag (JointState topics: /joint_states)")
-    fails(["import-bag", "ok.bag", "-r", "ur5", "--topic", "/other", "-o", "OUT"],
-          "carries std_msgs/msg/String")
+    fails(
+        ["import-bag", "ok.bag", "-r", "ur5", "--topic", "/js", "-o", "OUT"],
+        "ok.bag: no topic /js in the bag (JointState topics: /joint_states)",
+    )
+    fails(
+        ["import-bag", "ok.bag", "-r", "ur5", "--topic", "/other", "-o", "OUT"],
+        "carries std_msgs/msg/String",
+    )
     # A robot joint the bag never names.
     short = [(m[0], m[1], m[2][1:], m[3][1:], m[4][1:], m[5][1:]) for m in msgs]
     write_bag("short.bag", short, "ros1")
-    fails(["import-bag", "short.bag", "-r", "ur5", "-o", "OUT"],
-          f"short.bag: robot joint {JOINTS[3]} not in any message on /joint_states")
+    fails(
+        ["import-bag", "short.bag", "-r", "ur5", "-o", "OUT"],
+        f"short.bag: robot joint {JOINTS[3]} not in any message on /joint_states",
+    )
     # NaN: refused unless --allow-nan, as in tables.
     recv, stamp, names, pos, vel, eff = msgs[7]
     vel = np.array(vel, float)
     vel[2] = np.nan
     msgs[7] = (recv, stamp, names, pos, vel, eff)
     write_bag("nan.bag", msgs, "ros1")
-    fails(["import-bag", "nan.bag", "-r", "ur5", "-o", "OUT"],
-          "nan.bag: /joint_states message 8: velocity nan of joint", "--allow-nan")
+    fails(
+        ["import-bag", "nan.bag", "-r", "ur5", "-o", "OUT"],
+        "nan.bag: /joint_states message 8: velocity nan of joint",
+        "--allow-nan",
+    )
     result = invoke(["import-bag", "nan.bag", "-r", "ur5", "-o", "n.csv", "--allow-nan"])
     assert result.exit_code == 0, result.output
     Path("notabag.bag").write_bytes(b"hello")
-    fails(["import-bag", "notabag.bag", "-r", "ur5", "-o", "OUT"],
-          "notabag.bag: not a readable ROS bag")
-    fails(["torques", "ur5", "short.bag", "--derive", "-o", "OUT"],
-          "short.bag: robot joint")
+    fails(
+        ["import-bag", "notabag.bag", "-r", "ur5", "-o", "OUT"],
+        "notabag.bag: not a readable ROS bag",
+    )
+    fails(["torques", "ur5", "short.bag", "--derive", "-o", "OUT"], "short.bag: robot joint")
 
 
 def test_bags_are_not_for_batches(fails, workdir):
     write_bag("a.bag", messages(*truth(rows=10), messy=False), "ros1")
-    fails(["torques", "ur5", "a.bag", "--derive", "--out-dir", "out"],
-          "a.bag: a ROS bag is read as one TRAJ")
+    fails(
+        ["torques", "ur5", "a.bag", "--derive", "--out-dir", "out"],
+        "a.bag: a ROS bag is read as one TRAJ",
+    )
 
 
 def test_effort_in_some_messages_only_is_said_when_left_out(workdir):
@@ -233,21 +273,32 @@ def test_effort_in_some_messages_only_is_said_when_left_out(workdir):
     for r in range(len(t)):
         arm, wrist = [0, 1, 2], [3, 4, 5]
         recv = T0 + DT * r + 777_000
-        msgs.append((recv, int(t[r]), [JOINTS[i] for i in arm], q[r, arm], qd[r, arm],
-                     tau[r, arm]))
-        msgs.append((recv + 50_000, int(t[r]) + 50_000, [JOINTS[i] for i in wrist],
-                     q[r, wrist], qd[r, wrist], []))
+        msgs.append((recv, int(t[r]), [JOINTS[i] for i in arm], q[r, arm], qd[r, arm], tau[r, arm]))
+        msgs.append(
+            (
+                recv + 50_000,
+                int(t[r]) + 50_000,
+                [JOINTS[i] for i in wrist],
+                q[r, wrist],
+                qd[r, wrist],
+                [],
+            )
+        )
     write_bag("e.bag", msgs, "ros1")
     result = invoke(["import-bag", "e.bag", "-r", "ur5", "-o", "e.csv"])
     assert result.exit_code == 0, result.output
     line = [x for x in result.stderr.splitlines() if "effort" in x]
     assert len(line) == 1, result.stderr
-    assert line[0].startswith("rnea: warning: e.bag: /joint_states: effort in 40 of 80 "
-                              "messages only (never for wrist_1_joint, wrist_2_joint, "
-                              "wrist_3_joint)")
+    assert line[0].startswith(
+        "rnea: warning: e.bag: /joint_states: effort in 40 of 80 "
+        "messages only (never for wrist_1_joint, wrist_2_joint, "
+        "wrist_3_joint)"
+    )
     assert "tau_meas columns are left out" in line[0]
     header, data = read_csv("e.csv")
-    assert "tau_meas1" not in header and "qd6" in header and len(data) == 40
+    assert "tau_meas1" not in header
+    assert "qd6" in header
+    assert len(data) == 40
     np.testing.assert_array_equal(data[:, header.index("qd4")], qd[:, 3])
 
 
@@ -281,7 +332,8 @@ def test_import_bag_shows_progress_on_a_terminal(workdir, monkeypatch):
     monkeypatch.setattr(sys, "stderr", term)
     table = bags.read_bag("p.bag", JOINTS)
     assert table.rows == 30
-    assert "rnea import-bag" in term.getvalue() and term.getvalue().endswith("\r\x1b[2K")
+    assert "rnea import-bag" in term.getvalue()
+    assert term.getvalue().endswith("\r\x1b[2K")
     pipe = io.StringIO()
     monkeypatch.setattr(sys, "stderr", pipe)
     bags.read_bag("p.bag", JOINTS)

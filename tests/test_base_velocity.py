@@ -18,8 +18,8 @@ from rnea.io.columns import BASE_GROUPS
 from rnea.io.loads import quaternion_matrix
 
 sys.path.insert(0, str(Path(__file__).parent))
-from floating_models import floating_tree_dict, random_base, random_pose  # noqa: E402
-from tree_models import random_tree  # noqa: E402
+from floating_models import floating_tree_dict, random_base, random_pose
+from tree_models import random_tree
 
 
 def tables(workdir, n=3, N=12, seed=4):
@@ -77,8 +77,10 @@ def test_commands_that_read_no_base_velocity_take_the_flag(workdir, command):
 @pytest.mark.parametrize("command", ["bias", "gravity", "derivatives"])
 def test_mujoco_velocities_on_a_fixed_base_are_an_error(fails, workdir, command):
     (workdir / "x.csv").write_text("q1,q2,q3,qd1,qd2,qd3,qdd1,qdd2,qdd3\n" + "0," * 8 + "0\n")
-    fails([command, "mr-3link", "x.csv", "--base-velocity", "mujoco", "-o", "OUT"],
-          "--base-velocity is for a floating base")
+    fails(
+        [command, "mr-3link", "x.csv", "--base-velocity", "mujoco", "-o", "OUT"],
+        "--base-velocity is for a floating base",
+    )
 
 
 def test_the_table_options_check_the_name():

@@ -7,6 +7,7 @@ whether it runs serially, in worker processes, or with big files cut into parts.
 
 from __future__ import annotations
 
+import itertools
 import os
 import pty
 import shutil
@@ -31,7 +32,6 @@ from rnea.model import builtin_path
 
 CLI = [sys.executable, "-c", "from rnea.cli.main import main; main()"]
 ROBOT = "mr-3link"
-
 
 
 def corrupt(path, line, column, text="oops"):
@@ -62,8 +62,9 @@ def rnea(*args, cwd):
 def tree(root) -> dict:
     """Relative path -> bytes for every file below ``root`` (hidden ones included)."""
     root = Path(root)
-    return {str(p.relative_to(root)): p.read_bytes() for p in sorted(root.rglob("*"))
-            if p.is_file()}
+    return {
+        str(p.relative_to(root)): p.read_bytes() for p in sorted(root.rglob("*")) if p.is_file()
+    }
 
 
 @pytest.fixture
@@ -105,7 +106,12 @@ def test_plan_mirrors_a_directory_tree(logs):
     assert [j.name for j in jobs] == [os.path.join("logs", n) for n in EXPECTED]
     assert [os.path.relpath(j.dest, logs / "out") for j in jobs] == EXPECTED
     assert [os.path.relpath(j.dump_dir, logs / "dumps") for j in jobs] == [
-        "a", "b", "day1/c", "day1/deep/d", "day2/e"]
+        "a",
+        "b",
+        "day1/c",
+        "day1/deep/d",
+        "day2/e",
+    ]
     # Files given one by one go to the top of the output directory.
     jobs = jobs_plan.plan(["logs/day1/c.csv", "logs/a.csv"], "out")
     assert [os.path.relpath(j.dest, logs / "out") for j in jobs] == ["c.csv", "a.csv"]
@@ -130,10 +136,12 @@ def test_plan_refuses_collisions_and_overwriting_inputs(logs):
 
 def test_parallel_equals_serial_equals_single_file_runs(logs):
     ref = reference(logs, EXPECTED, dumps=True)
-    serial = rnea("torques", ROBOT, "logs", "--out-dir", "s", "--dump-dir", "sd", "-j", "1",
-                  cwd=logs)
-    parallel = rnea("torques", ROBOT, "logs", "--out-dir", "p", "--dump-dir", "pd", "-j", "2",
-                    cwd=logs)
+    serial = rnea(
+        "torques", ROBOT, "logs", "--out-dir", "s", "--dump-dir", "sd", "-j", "1", cwd=logs
+    )
+    parallel = rnea(
+        "torques", ROBOT, "logs", "--out-dir", "p", "--dump-dir", "pd", "-j", "2", cwd=logs
+    )
     for r in (serial, parallel):
         assert r.returncode == 0, r.stderr
         assert r.stdout == ""
@@ -142,33 +150,37 @@ def test_parallel_equals_serial_equals_single_file_runs(logs):
     assert tree(logs / "sd") == tree(logs / "pd") == tree(ref / "dumps")
     names = sorted(os.listdir(ref / "dumps/a"))
     assert set(DUMP_FILES) <= set(names)
-    assert sorted(tree(logs / "pd")) == sorted(f"{d}/{f}" for d in (
-        "a", "b", "day1/c", "day1/deep/d", "day2/e") for f in names)
+    assert sorted(tree(logs / "pd")) == sorted(
+        f"{d}/{f}" for d in ("a", "b", "day1/c", "day1/deep/d", "day2/e") for f in names
+    )
 
 
 def test_a_corrupt_file_among_good_ones(logs):
-    corrupt("logs/day1/c.csv", 88, 2)                     # line 88 = row 87, column q2
-    Path("logs/b.csv").write_text("t,q1,q2\n0,1,2\n")      # columns missing
+    corrupt("logs/day1/c.csv", 88, 2)  # line 88 = row 87, column q2
+    Path("logs/b.csv").write_text("t,q1,q2\n0,1,2\n")  # columns missing
     good = ["a.csv", "day1/deep/d.parquet", "day2/e.csv"]
     ref = reference(logs, good, dumps=True)
     for jobs in ("1", "2"):
         out, dumps = f"out{jobs}", f"dumps{jobs}"
-        r = rnea("torques", ROBOT, "logs", "--out-dir", out, "--dump-dir", dumps, "-j", jobs,
-                 cwd=logs)
+        r = rnea(
+            "torques", ROBOT, "logs", "--out-dir", out, "--dump-dir", dumps, "-j", jobs, cwd=logs
+        )
         assert r.returncode == 1
         assert "Traceback" not in r.stderr
         lines = r.stderr.splitlines()
         assert lines[0].startswith("rnea: error: logs/b.csv: header: missing columns q3, ")
-        assert lines[1] == ("rnea: error: logs/day1/c.csv: line 88 (row 87), column q2: "
-                            "expected a number, got 'oops'")
-        assert lines[2] == ("rnea: 3 files done (161 rows), 2 failed: logs/b.csv, "
-                            "logs/day1/c.csv")
+        assert lines[1] == (
+            "rnea: error: logs/day1/c.csv: line 88 (row 87), column q2: "
+            "expected a number, got 'oops'"
+        )
+        assert lines[2] == ("rnea: 3 files done (161 rows), 2 failed: logs/b.csv, logs/day1/c.csv")
         assert len(lines) == 3
         # The others are complete and right; the failed ones left nothing, not even a
         # temporary file or an empty dump directory.
         assert tree(out) == tree(ref / "out")
         assert tree(dumps) == tree(ref / "dumps")
-        assert not (logs / dumps / "b").exists() and not (logs / dumps / "day1/c").exists()
+        assert not (logs / dumps / "b").exists()
+        assert not (logs / dumps / "day1/c").exists()
 
 
 def test_a_missing_input_is_one_failure(logs):
@@ -176,7 +188,8 @@ def test_a_missing_input_is_one_failure(logs):
     assert r.returncode == 1
     assert r.stderr.splitlines() == [
         "rnea: error: nope.csv: cannot read: No such file or directory",
-        "rnea: 1 file done (120 rows), 1 failed: nope.csv"]
+        "rnea: 1 file done (120 rows), 1 failed: nope.csv",
+    ]
     assert tree(logs / "out") == tree(reference(logs, ["a.csv"]) / "out")
 
 
@@ -197,12 +210,14 @@ def test_rerun_skips_what_is_up_to_date_and_force_redoes_it(logs):
     robot = logs / "robot.yaml"
     shutil.copyfile(builtin_path(ROBOT), robot)
     set_mtime(robot, NOW - 400)
-    args = ("torques", str(robot), "logs", "--out-dir", "out", "--dump-dir", "dumps",
-            "-j", "1")
+    args = ("torques", str(robot), "logs", "--out-dir", "out", "--dump-dir", "dumps", "-j", "1")
     assert rnea(*args, cwd=logs).returncode == 0
     # Explicit times: the inputs at NOW - 300, their outputs newer, at NOW - 200.
-    outputs = [p for p in list((logs / "out").rglob("*")) + list((logs / "dumps").rglob("*"))
-               if p.is_file()]
+    outputs = [
+        p
+        for p in list((logs / "out").rglob("*")) + list((logs / "dumps").rglob("*"))
+        if p.is_file()
+    ]
     for p in (logs / "logs").rglob("*"):
         set_mtime(p, NOW - 300)
     for p in outputs:
@@ -216,8 +231,7 @@ def test_rerun_skips_what_is_up_to_date_and_force_redoes_it(logs):
     set_mtime(logs / "logs/day1/c.csv", NOW - 100)
     (logs / "dumps/b/twists.csv").unlink()
     r = rnea(*args, cwd=logs)
-    assert r.stderr == ("rnea: 2 files done (157 rows), 3 up to date (skipped; --force to "
-                        "redo)\n")
+    assert r.stderr == ("rnea: 2 files done (157 rows), 3 up to date (skipped; --force to redo)\n")
     assert mtime(logs / "out/day1/c.csv") >= NOW - 1
     assert mtime(logs / "out/b.csv") >= NOW - 1
     assert mtime(logs / "out/a.csv") == NOW - 200
@@ -248,31 +262,41 @@ def test_files_in_parts_join_to_the_whole(logs):
     parts = jobs_split.split(jobs[0], 1000)
     assert len(parts) > 5
     data = Path("logs/day1/c.csv").read_bytes()
-    assert parts[0].start == data.index(b"\n") + 1 and parts[-1].end == len(data)
-    assert all(a.end == b.start and data[a.end - 1:a.end] == b"\n"
-               for a, b in zip(parts, parts[1:]))
+    assert parts[0].start == data.index(b"\n") + 1
+    assert parts[-1].end == len(data)
+    assert all(
+        a.end == b.start and data[a.end - 1 : a.end] == b"\n" for a, b in itertools.pairwise(parts)
+    )
 
-    s = jobs_pool.run(ROBOT, ["logs/a.csv", "logs/day1/c.csv", "logs/day1/deep/d.parquet"],
-                  "out", dump_dir="dumps", jobs=1, split_bytes=1000)
+    s = jobs_pool.run(
+        ROBOT,
+        ["logs/a.csv", "logs/day1/c.csv", "logs/day1/deep/d.parquet"],
+        "out",
+        dump_dir="dumps",
+        jobs=1,
+        split_bytes=1000,
+    )
     assert [r.error for r in s.results] == [None] * 3
     assert [r.rows for r in s.results] == [120, 150, 40]
     got = tree(logs / "out")
     assert got.pop("d.parquet")
-    assert got == {"a.csv": (ref / "out/a.csv").read_bytes(),
-                   "c.csv": (ref / "out/day1/c.csv").read_bytes()}
+    assert got == {
+        "a.csv": (ref / "out/a.csv").read_bytes(),
+        "c.csv": (ref / "out/day1/c.csv").read_bytes(),
+    }
     assert tree(logs / "dumps/c") == tree(ref / "dumps/day1/c")
     assert not [p for p in (logs / "out").iterdir() if p.name.startswith(".")]
 
 
 @pytest.mark.parametrize("jobs", [1, 2])
 def test_an_error_in_a_part_names_the_whole_files_line(logs, jobs):
-    corrupt("logs/day1/c.csv", 131, 4, "")                # line 131 = row 130, qd1 empty
+    corrupt("logs/day1/c.csv", 131, 4, "")  # line 131 = row 130, qd1 empty
     whole = rnea("torques", ROBOT, "logs/day1/c.csv", "-o", "c.csv", cwd=logs)
     assert whole.returncode == 1
-    s = jobs_pool.run(ROBOT, ["logs/day1/c.csv", "logs/a.csv"], "out", jobs=jobs,
-                  split_bytes=700)
-    assert s.results[0].error == ("logs/day1/c.csv: line 131 (row 130), column qd1: "
-                                  "expected a number, the cell is empty")
+    s = jobs_pool.run(ROBOT, ["logs/day1/c.csv", "logs/a.csv"], "out", jobs=jobs, split_bytes=700)
+    assert s.results[0].error == (
+        "logs/day1/c.csv: line 131 (row 130), column qd1: expected a number, the cell is empty"
+    )
     assert whole.stderr == f"rnea: error: {s.results[0].error}\n"
     assert s.results[1].ok
     assert sorted(os.listdir(logs / "out")) == ["a.csv"]  # no stage or temporary left
@@ -280,15 +304,17 @@ def test_an_error_in_a_part_names_the_whole_files_line(logs, jobs):
 
 def test_one_trajectory_without_out_dir_is_unchanged(logs):
     r = rnea("torques", ROBOT, "logs/a.csv", cwd=logs)
-    assert r.returncode == 0 and r.stderr == ""
+    assert r.returncode == 0
+    assert r.stderr == ""
     assert r.stdout.encode() == (reference(logs, ["a.csv"]) / "out/a.csv").read_bytes()
     for args, message in [
-            (["logs/a.csv", "logs/b.csv"], "2 inputs given: several inputs need --out-dir"),
-            (["logs"], "logs: is a directory: give --out-dir DIR"),
-            (["logs/a.csv", "-j", "2"], "-j/--jobs, --force and --scheduler need --out-dir"),
-            (["logs/a.csv", "--out-dir", "o", "-o", "x.csv"], "-o/--output is for one TRAJ"),
-            (["--out-dir", "o"], "no input files"),
-            (["logs/a.csv", "--out-dir", "no/such/dir"], "cannot create the output directory")]:
+        (["logs/a.csv", "logs/b.csv"], "2 inputs given: several inputs need --out-dir"),
+        (["logs"], "logs: is a directory: give --out-dir DIR"),
+        (["logs/a.csv", "-j", "2"], "-j/--jobs, --force and --scheduler need --out-dir"),
+        (["logs/a.csv", "--out-dir", "o", "-o", "x.csv"], "-o/--output is for one TRAJ"),
+        (["--out-dir", "o"], "no input files"),
+        (["logs/a.csv", "--out-dir", "no/such/dir"], "cannot create the output directory"),
+    ]:
         r = rnea("torques", ROBOT, *args, cwd=logs)
         assert r.returncode == 1
         assert r.stderr.startswith("rnea: error: ") and message in r.stderr, r.stderr
@@ -298,8 +324,13 @@ def test_one_trajectory_without_out_dir_is_unchanged(logs):
 def test_progress_bar_only_on_a_terminal(logs):
     master, slave = pty.openpty()
     try:
-        p = subprocess.run(CLI + ["torques", ROBOT, "logs", "--out-dir", "out", "-j", "1"],
-                           cwd=logs, stdout=subprocess.PIPE, stderr=slave, timeout=120)
+        p = subprocess.run(
+            [*CLI, "torques", ROBOT, "logs", "--out-dir", "out", "-j", "1"],
+            cwd=logs,
+            stdout=subprocess.PIPE,
+            stderr=slave,
+            timeout=120,
+        )
         os.close(slave)
         slave = None
         chunks = []
@@ -317,14 +348,15 @@ def test_progress_bar_only_on_a_terminal(logs):
         os.close(master)
     shown = b"".join(chunks).decode()
     assert p.returncode == 0
-    assert "5/5" in shown and shown.rstrip().endswith("rnea: 5 files done (318 rows)")
+    assert "5/5" in shown
+    assert shown.rstrip().endswith("rnea: 5 files done (318 rows)")
 
 
 def test_small_files_are_grouped_for_dask_but_keep_every_slot_busy(logs, monkeypatch):
     for i in range(40):
         write_trajectory(f"many/f{i:02d}.csv", 3, i)
     jobs = jobs_plan.plan(["many"], "out")
-    assert [len(g) for g in jobs_dask.bundles(jobs, 2)] == [5] * 8       # 40 // (4 * 2)
+    assert [len(g) for g in jobs_dask.bundles(jobs, 2)] == [5] * 8  # 40 // (4 * 2)
     assert [len(g) for g in jobs_dask.bundles(jobs, 100)] == [1] * 40
     assert [j for g in jobs_dask.bundles(jobs, 1) for j in g] == jobs
     cap = 3 * os.path.getsize("many/f00.csv")
@@ -339,12 +371,19 @@ def test_derived_velocities_in_a_batch_equal_the_single_file_run(logs):
 
     single = rnea("torques", ROBOT, "logs/a.csv", "--derive", "-o", "single.csv", cwd=logs)
     assert single.returncode == 0, single.stderr
-    s = jobs_pool.run(ROBOT, ["logs/a.csv", "logs/day1/c.csv"], "out", jobs=2,
-                  options=jobs_plan.Options(derive=Derivation()), split_bytes=1000)
+    s = jobs_pool.run(
+        ROBOT,
+        ["logs/a.csv", "logs/day1/c.csv"],
+        "out",
+        jobs=2,
+        options=jobs_plan.Options(derive=Derivation()),
+        split_bytes=1000,
+    )
     assert [r.error for r in s.results] == [None, None]
     assert (logs / "out/a.csv").read_bytes() == (logs / "single.csv").read_bytes()
-    assert (logs / "out/a.csv").read_bytes() != (reference(logs, ["a.csv"]) / "out/a.csv"
-                                                 ).read_bytes()
+    assert (logs / "out/a.csv").read_bytes() != (
+        reference(logs, ["a.csv"]) / "out/a.csv"
+    ).read_bytes()
 
 
 def dying(markers, deaths):
@@ -365,7 +404,8 @@ def test_a_file_that_kills_every_worker_is_given_up(logs):
     s = jobs_pool.run(dying(logs / "markers", 99), ["logs/a.csv", "logs/b.csv"], "out", jobs=2)
     assert [r.error for r in s.results] == [
         f"logs/{f}: the worker process died {jobs_plan.ATTEMPTS} times (killed, or out of memory)"
-        for f in ("a.csv", "b.csv")]
+        for f in ("a.csv", "b.csv")
+    ]
     assert os.listdir(logs / "out") == []
 
 
@@ -382,16 +422,31 @@ def test_a_batch_takes_units_ranges_names_and_model_edits(tmp_path):
     for k in range(2):
         rows = np.column_stack([np.arange(300) * 2.0 + k, rng.normal(0, 40, (300, 18))])
         write_csv(src / f"log{k}.csv", header, rows)
-    for extra in (["--degrees", "--time-unit", "ms", "--names", "joints", "--gravity",
-                   "0,0,-3", "--payload", "2:0,0,0.1"],
-                  ["--time-unit", "ms", "--start", "0.1", "--end", "0.4", "--every", "3"]):
+    for extra in (
+        [
+            "--degrees",
+            "--time-unit",
+            "ms",
+            "--names",
+            "joints",
+            "--gravity",
+            "0,0,-3",
+            "--payload",
+            "2:0,0,0.1",
+        ],
+        ["--time-unit", "ms", "--start", "0.1", "--end", "0.4", "--every", "3"],
+    ):
         out = tmp_path / f"out{len(extra)}"
-        r = CliRunner().invoke(cli, ["torques", "ur5", str(src), "--out-dir", str(out),
-                                     "-j", "1", *extra], catch_exceptions=False)
+        r = CliRunner().invoke(
+            cli,
+            ["torques", "ur5", str(src), "--out-dir", str(out), "-j", "1", *extra],
+            catch_exceptions=False,
+        )
         assert r.exit_code == 0, r.output
         for k in range(2):
-            one = CliRunner().invoke(cli, ["torques", "ur5", str(src / f"log{k}.csv"),
-                                           *extra], catch_exceptions=False)
+            one = CliRunner().invoke(
+                cli, ["torques", "ur5", str(src / f"log{k}.csv"), *extra], catch_exceptions=False
+            )
             assert one.exit_code == 0, one.output
             assert (out / f"log{k}.csv").read_text() == one.stdout
 
@@ -411,17 +466,26 @@ def test_parts_of_a_cut_file_take_units_and_a_range_is_never_cut(tmp_path):
     rows = np.column_stack([np.arange(2000) * 0.001, rng.normal(0, 40, (2000, 18))])
     write_csv(src / "big.csv", header, rows)
     robot = jobs_plan.Robot.load("ur5")
-    for table, cut in ((TableOptions(degrees=True), True),
-                       (TableOptions(start=0.5, every=3), False)):
+    for table, cut in (
+        (TableOptions(degrees=True), True),
+        (TableOptions(start=0.5, every=3), False),
+    ):
         options = jobs_plan.Options(table=table)
         job = jobs_plan.Job("big.csv", str(src / "big.csv"), str(tmp_path / "o.csv"))
         assert jobs_split.splittable(job, 4096, options) is cut
         out = tmp_path / f"out-{cut}"
-        summary = jobs_pool.run(robot, [str(src)], str(out), options=options, jobs=1,
-                                split_bytes=4096)
+        summary = jobs_pool.run(
+            robot, [str(src)], str(out), options=options, jobs=1, split_bytes=4096
+        )
         assert not summary.failed
-        one = CliRunner().invoke(cli, ["torques", "ur5", str(src / "big.csv"),
-                                       *(["--degrees"] if cut else
-                                         ["--start", "0.5", "--every", "3"])],
-                                 catch_exceptions=False)
+        one = CliRunner().invoke(
+            cli,
+            [
+                "torques",
+                "ur5",
+                str(src / "big.csv"),
+                *(["--degrees"] if cut else ["--start", "0.5", "--every", "3"]),
+            ],
+            catch_exceptions=False,
+        )
         assert (out / "big.csv").read_text() == one.stdout

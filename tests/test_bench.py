@@ -27,7 +27,7 @@ def table_rows(text: str) -> list:
     for line in lines[1:]:
         cells = line.split()
         k = len(cells) - (len(HEADER) - 1)
-        rows.append([" ".join(cells[:k])] + cells[k:])
+        rows.append([" ".join(cells[:k]), *cells[k:]])
     return rows
 
 
@@ -43,12 +43,15 @@ def scratch_tmp(tmp_path, monkeypatch):
 @pytest.mark.parametrize("threads", [1, 2])
 def test_bench_table(workdir, scratch_tmp, threads):
     before = snapshot(workdir)
-    result = rnea_cli("bench", "planar-2r", "--rows", "30", "--seconds", "0.001",
-                      "--threads", threads)
+    result = rnea_cli(
+        "bench", "planar-2r", "--rows", "30", "--seconds", "0.001", "--threads", threads
+    )
     counts = sorted({1, threads})
     rows = table_rows(result.stdout)
     expected = [(k, t) for k in KERNELS for t in counts] + [
-        ("torques, CSV to CSV", threads), ("torques, Parquet to Parquet", threads)]
+        ("torques, CSV to CSV", threads),
+        ("torques, Parquet to Parquet", threads),
+    ]
     assert [(r[0], int(r[1])) for r in rows] == expected
     for name, t, n, rate, per_thread, us, mb in rows:
         assert int(n) == 30
@@ -59,7 +62,8 @@ def test_bench_table(workdir, scratch_tmp, threads):
             assert float(mb) > 0
         else:
             assert mb == "-"
-    assert "planar-2r (2 joints), " in result.stderr and " cores" in result.stderr
+    assert "planar-2r (2 joints), " in result.stderr
+    assert " cores" in result.stderr
     # Nothing written in the working directory; the temporary files are gone.
     assert snapshot(workdir) == before
     assert list(scratch_tmp.iterdir()) == []
@@ -86,15 +90,19 @@ def test_figure_arithmetic():
     assert f.mb_per_second == 300.0
     assert Figure("inverse dynamics", 1, 10, 1.0).mb_per_second is None
     text = format_table([f, Figure("inverse dynamics", 1, 1000, 0.002)])
-    assert table_rows(text) == [["torques, CSV to CSV", "4", "2000000", "4M", "1M", "0.25",
-                                 "300"],
-                                ["inverse dynamics", "1", "1000", "500k", "500k", "2", "-"]]
+    assert table_rows(text) == [
+        ["torques, CSV to CSV", "4", "2000000", "4M", "1M", "0.25", "300"],
+        ["inverse dynamics", "1", "1000", "500k", "500k", "2", "-"],
+    ]
 
 
 def test_bench_refuses(fails):
     model = rnea.load_robot("planar-2r")
-    for kwargs, fragment in (({"rows": 0}, "--rows"), ({"seconds": 0.0}, "--seconds"),
-                             ({"threads": 0}, "--threads")):
+    for kwargs, fragment in (
+        ({"rows": 0}, "--rows"),
+        ({"seconds": 0.0}, "--seconds"),
+        ({"threads": 0}, "--threads"),
+    ):
         with pytest.raises(RneaError, match=fragment):
             bench(model, **kwargs)
     fails(["bench", "no-such-robot"], "no-such-robot")

@@ -28,9 +28,13 @@ def _elements(path):
     root = ET.parse(path).getroot()
     for el in root:
         el.tail = None  # the white space after an element, which a deletion moves
-    return ({el.get("name"): ET.tostring(el) for el in root.iter("link")},
-            {el.get("name"): (el.find("child").get("link"), ET.tostring(el))
-             for el in root.iter("joint")})
+    return (
+        {el.get("name"): ET.tostring(el) for el in root.iter("link")},
+        {
+            el.get("name"): (el.find("child").get("link"), ET.tostring(el))
+            for el in root.iter("joint")
+        },
+    )
 
 
 def test_the_arm_only_urdf_is_panda_urdf_without_the_hand():
@@ -55,9 +59,11 @@ def test_panda_says_its_hand_mass_and_panda_arm_is_lighter_by_it():
     """The hand's mass in the description is the URDF's (hand and fingers), and what
     panda-arm lacks."""
     root = ET.parse(PANDA).getroot()
-    hand = sum(float(link.find("inertial/mass").get("value"))
-               for link in root.iter("link") if link.get("name") in HAND
-               and link.find("inertial/mass") is not None)
+    hand = sum(
+        float(link.find("inertial/mass").get("value"))
+        for link in root.iter("link")
+        if link.get("name") in HAND and link.find("inertial/mass") is not None
+    )
     with_hand, arm = rnea.load_robot("panda"), rnea.load_robot("panda-arm")
     assert with_hand.total_mass() - arm.total_mass() == pytest.approx(hand, abs=1e-9)
     assert f"Franka Hand ({hand:.2f} kg" in with_hand.description
@@ -84,5 +90,6 @@ def test_panda_arm_matches_pinocchio_on_the_arm_only_urdf():
     fid = pm.getFrameId("panda_link8")
     pin.framesForwardKinematics(pm, data, np.zeros(7))
     np.testing.assert_allclose(arm.M_tip, data.oMf[fid].homogeneous, atol=1e-12)
-    assert math.isclose(arm.total_mass(), sum(pm.inertias[i].mass for i in range(1, 8)),
-                        rel_tol=1e-12)
+    assert math.isclose(
+        arm.total_mass(), sum(pm.inertias[i].mass for i in range(1, 8)), rel_tol=1e-12
+    )

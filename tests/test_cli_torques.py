@@ -19,19 +19,18 @@ from rnea.jobs.table import dump_headers
 ROOT = Path(__file__).resolve().parent.parent
 
 
-
-
-
-
 def trajectory(model, N, seed, time=True):
     rng = np.random.default_rng(seed)
     q, qd, qdd = (rng.uniform(-2, 2, (N, model.n)) for _ in range(3))
     t = np.arange(N) * 0.01
-    header = ([f"q{i}" for i in range(1, model.n + 1)] + [f"qd{i}" for i in range(1, model.n + 1)]
-              + [f"qdd{i}" for i in range(1, model.n + 1)])
+    header = (
+        [f"q{i}" for i in range(1, model.n + 1)]
+        + [f"qd{i}" for i in range(1, model.n + 1)]
+        + [f"qdd{i}" for i in range(1, model.n + 1)]
+    )
     data = np.hstack([q, qd, qdd])
     if time:
-        header = ["t"] + header
+        header = ["t", *header]
         data = np.column_stack([t, data])
     return header, data, (t, q, qd, qdd)
 
@@ -60,13 +59,13 @@ def test_torques_file_to_file(tmp_path, mr3):
 
 
 def test_columns_in_any_order_extra_columns_and_time_name(tmp_path, mr3):
-    header, data, (t, q, qd, qdd) = trajectory(mr3, 10, seed=2, time=False)
+    header, data, (_t, q, qd, qdd) = trajectory(mr3, 10, seed=2, time=False)
     perm = np.random.default_rng(0).permutation(len(header))
     header = [header[j] for j in perm] + ["notes"]
     data = np.column_stack([data[:, perm], np.arange(10)])
     rows = [[repr(float(x)) for x in r[:-1]] + [f"x{int(r[-1])}"] for r in data]
-    header = ["time"] + header
-    rows = [[str(k)] + r for k, r in enumerate(rows)]
+    header = ["time", *header]
+    rows = [[str(k), *r] for k, r in enumerate(rows)]
     src = write_csv(tmp_path / "traj.csv", header, rows)
     res = run(["torques", "mr-3link", src])
     assert res.exit_code == 0, res.stderr
@@ -77,10 +76,13 @@ def test_columns_in_any_order_extra_columns_and_time_name(tmp_path, mr3):
 
 
 def test_integer_cells_give_float_torques(tmp_path):
-    src = write_csv(tmp_path / "t.csv", ["q1", "q2", "qd1", "qd2", "qdd1", "qdd2"],
-                    [[0, 0, 0, 0, 0, 0], [1, 2, 3, 4, 5, 6]])
+    src = write_csv(
+        tmp_path / "t.csv",
+        ["q1", "q2", "qd1", "qd2", "qdd1", "qdd2"],
+        [[0, 0, 0, 0, 0, 0], [1, 2, 3, 4, 5, 6]],
+    )
     res = run(["torques", "planar-2r", src])
-    head, got = read_csv(res.stdout)
+    _head, got = read_csv(res.stdout)
     model = rnea.load_robot("planar-2r")
     np.testing.assert_array_equal(got[1], rnea.inverse_dynamics(model, [1, 2], [3, 4], [5, 6]))
     # Exactly (m1 + m2) g L1 + m2 g (L1 + L2) at q = 0, written as a float.
@@ -106,14 +108,29 @@ def test_tip_wrench_columns_and_constant_option(tmp_path, mr3):
 
 def test_column_map_by_joint_name_template_and_single_rename(tmp_path):
     model = rnea.load_robot("ur5")
-    header, data, (t, q, qd, qdd) = trajectory(model, 5, seed=3)
+    _header, data, (_t, q, qd, qdd) = trajectory(model, 5, seed=3)
     names = model.joint_names
-    mapped = (["stamp"] + [f"{j}_pos" for j in names] + [f"vel_{i}" for i in range(6)]
-              + [f"qdd{i}" for i in range(1, 7)])
+    mapped = (
+        ["stamp"]
+        + [f"{j}_pos" for j in names]
+        + [f"vel_{i}" for i in range(6)]
+        + [f"qdd{i}" for i in range(1, 7)]
+    )
     mapped[-1] = "last_acc"
     src = write_csv(tmp_path / "log.csv", mapped, [[repr(float(x)) for x in r] for r in data])
-    res = run(["torques", "ur5", src, "--columns", "q={joint}_pos,qd=vel_{i0}",
-               "-c", "qdd6=last_acc", "-c", "t=stamp"])
+    res = run(
+        [
+            "torques",
+            "ur5",
+            src,
+            "--columns",
+            "q={joint}_pos,qd=vel_{i0}",
+            "-c",
+            "qdd6=last_acc",
+            "-c",
+            "t=stamp",
+        ]
+    )
     assert res.exit_code == 0, res.stderr
     head, got = read_csv(res.stdout)
     assert head[0] == "stamp"
@@ -137,12 +154,17 @@ def test_dump_dir_matches_library_and_torques(tmp_path, mr3):
     header, data, (t, q, qd, qdd) = trajectory(mr3, 20, seed=5)
     src = write_csv(tmp_path / "t.csv", header, [[repr(float(x)) for x in r] for r in data])
     dump = tmp_path / "dump"
-    res = run(["torques", "mr-3link", src, "-o", str(tmp_path / "tau.csv"),
-               "--dump-dir", str(dump)])
+    res = run(
+        ["torques", "mr-3link", src, "-o", str(tmp_path / "tau.csv"), "--dump-dir", str(dump)]
+    )
     assert res.exit_code == 0, res.stderr
     r = rnea.newton_euler(mr3, q, qd, qdd)
-    expect = {"twists.csv": r.V, "accelerations.csv": r.Vdot, "wrenches.csv": r.F,
-              "transforms.csv": r.T[:, :, :3, :]}
+    expect = {
+        "twists.csv": r.V,
+        "accelerations.csv": r.Vdot,
+        "wrenches.csv": r.F,
+        "transforms.csv": r.T[:, :, :3, :],
+    }
     headers = dump_headers(3)
     for name, arr in expect.items():
         head, got = read_csv(dump / name)
@@ -167,7 +189,9 @@ def test_robots_list_and_show():
     shown = run(["robots", "show", "planar-2r"]).stdout
     assert rnea.parse_yaml(shown).n == 2
     bad = CliRunner().invoke(cli, ["robots", "show", "nosuch"])
-    assert bad.exit_code == 1 and "built-in: " in bad.stderr and "planar-2r" in bad.stderr
+    assert bad.exit_code == 1
+    assert "built-in: " in bad.stderr
+    assert "planar-2r" in bad.stderr
 
 
 def test_every_builtin_robot_runs_its_example_trajectory(tmp_path):
@@ -177,8 +201,10 @@ def test_every_builtin_robot_runs_its_example_trajectory(tmp_path):
         res = run(["torques", name, str(example), "-o", str(tmp_path / f"{name}.csv")])
         assert res.exit_code == 0, res.stderr
         head, got = read_csv(tmp_path / f"{name}.csv")
-        assert head[0] == "t" and len(head) == rnea.load_robot(name).n + 1
-        assert np.isfinite(got).all() and len(got) > 10
+        assert head[0] == "t"
+        assert len(head) == rnea.load_robot(name).n + 1
+        assert np.isfinite(got).all()
+        assert len(got) > 10
 
 
 def test_bad_inputs_give_one_line(tmp_path):
@@ -186,33 +212,56 @@ def test_bad_inputs_give_one_line(tmp_path):
     bad_yaml.write_text("links:\n  - M: [[1, 0, 0, 0]]\n    A: [0, 0, 1, 0, 0, 0]\n    G: 1\n")
     res = CliRunner().invoke(cli, ["torques", str(bad_yaml), "-"], input="q1\n")
     assert res.exit_code == 1
-    assert res.stderr.count("\n") == 1 and "links[0].M" in res.stderr
-    src = write_csv(tmp_path / "t.csv", ["q1", "q2", "qd1", "qd2", "qdd1", "qdd2"],
-                    [[0, 0, 0, 0, 0, 0], [0, "abc", 0, 0, 0, 0]])
+    assert res.stderr.count("\n") == 1
+    assert "links[0].M" in res.stderr
+    src = write_csv(
+        tmp_path / "t.csv",
+        ["q1", "q2", "qd1", "qd2", "qdd1", "qdd2"],
+        [[0, 0, 0, 0, 0, 0], [0, "abc", 0, 0, 0, 0]],
+    )
     out = tmp_path / "tau.csv"
     res = CliRunner().invoke(cli, ["torques", "planar-2r", src, "-o", str(out)])
-    assert res.exit_code == 1 and not out.exists()
-    assert res.stderr.strip() == (f"rnea: error: {src}: line 3 (row 2), column q2: "
-                                  "expected a number, got 'abc'")
+    assert res.exit_code == 1
+    assert not out.exists()
+    assert res.stderr.strip() == (
+        f"rnea: error: {src}: line 3 (row 2), column q2: expected a number, got 'abc'"
+    )
     assert "Traceback" not in res.stderr
 
 
 def test_subprocess_stdin_to_stdout():
     model = rnea.load_robot("mr-3link")
-    header, data, (t, q, qd, qdd) = trajectory(model, 30, seed=7)
-    text = (",".join(header) + "\n"
-            + "\n".join(",".join(repr(float(x)) for x in r) for r in data) + "\n")
-    proc = subprocess.run([sys.executable, "-c", "from rnea.cli.main import main; main()",
-                           "torques", "mr-3link", "-"], input=text, capture_output=True,
-                          text=True, timeout=120)
+    header, data, (_t, q, qd, qdd) = trajectory(model, 30, seed=7)
+    text = (
+        ",".join(header)
+        + "\n"
+        + "\n".join(",".join(repr(float(x)) for x in r) for r in data)
+        + "\n"
+    )
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            "from rnea.cli.main import main; main()",
+            "torques",
+            "mr-3link",
+            "-",
+        ],
+        input=text,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 0, proc.stderr
     assert proc.stderr == ""
-    head, got = read_csv(proc.stdout)
+    _head, got = read_csv(proc.stdout)
     np.testing.assert_array_equal(got[:, 1:], rnea.inverse_dynamics(model, q, qd, qdd))
     # and the installed console script
-    proc2 = subprocess.run(["rnea", "torques", "mr-3link"], input=text, capture_output=True,
-                           text=True, timeout=120)
-    assert proc2.returncode == 0 and proc2.stdout == proc.stdout
+    proc2 = subprocess.run(
+        ["rnea", "torques", "mr-3link"], input=text, capture_output=True, text=True, timeout=120
+    )
+    assert proc2.returncode == 0
+    assert proc2.stdout == proc.stdout
 
 
 def test_an_existing_pipe_or_device_is_written_in_place(tmp_path):
@@ -223,7 +272,7 @@ def test_an_existing_pipe_or_device_is_written_in_place(tmp_path):
     import threading
 
     model = rnea.load_robot("mr-3link")
-    header, data, (t, q, qd, qdd) = trajectory(model, 200, seed=9)
+    header, data, (_t, q, qd, qdd) = trajectory(model, 200, seed=9)
     src = write_csv(tmp_path / "t.csv", header, data)
     fifo = tmp_path / "fifo"
     os.mkfifo(fifo)

@@ -61,10 +61,15 @@ def arrow_values(text: bytes, ncol: int) -> np.ndarray | None:
     """pyarrow's float64 reading of headerless CSV text, (ncol, rows); None if it refuses."""
     names = [f"c{j}" for j in range(ncol)]
     try:
-        t = pc.read_csv(pa.py_buffer(text), read_options=pc.ReadOptions(column_names=names),
-                        convert_options=pc.ConvertOptions(
-                            column_types={c: pa.float64() for c in names}, null_values=[],
-                            strings_can_be_null=False))
+        t = pc.read_csv(
+            pa.py_buffer(text),
+            read_options=pc.ReadOptions(column_names=names),
+            convert_options=pc.ConvertOptions(
+                column_types={c: pa.float64() for c in names},
+                null_values=[],
+                strings_can_be_null=False,
+            ),
+        )
     except pa.ArrowInvalid:
         return None
     return np.array([t.column(c).to_numpy() for c in names])
@@ -74,15 +79,34 @@ def awkward_floats(rng, n: int) -> np.ndarray:
     """Random bit patterns (every exponent, subnormals, NaNs of both signs, infinities),
     powers of ten and their neighbours at the layout's edges, integers, plain values."""
     bits = rng.integers(0, 2**63, n, dtype=np.uint64) | (
-        rng.integers(0, 2, n, dtype=np.uint64) << np.uint64(63))
+        rng.integers(0, 2, n, dtype=np.uint64) << np.uint64(63)
+    )
     tens = 10.0 ** np.arange(-30, 31)
     edges = np.concatenate([tens, np.nextafter(tens, 0), np.nextafter(tens, np.inf)])
-    return np.concatenate([
-        bits.view(np.float64), edges, -edges,
-        np.round(rng.standard_normal(n) * 10.0 ** rng.integers(0, 18, n)),
-        rng.standard_normal(n) * 10.0 ** rng.integers(-12, 20, n),
-        [0.0, -0.0, np.nan, -np.nan, np.inf, -np.inf, 5e-324, -5e-324,
-         2.2250738585072014e-308, 1.7976931348623157e308, 0.1, 0.3, 1 / 3]])
+    return np.concatenate(
+        [
+            bits.view(np.float64),
+            edges,
+            -edges,
+            np.round(rng.standard_normal(n) * 10.0 ** rng.integers(0, 18, n)),
+            rng.standard_normal(n) * 10.0 ** rng.integers(-12, 20, n),
+            [
+                0.0,
+                -0.0,
+                np.nan,
+                -np.nan,
+                np.inf,
+                -np.inf,
+                5e-324,
+                -5e-324,
+                2.2250738585072014e-308,
+                1.7976931348623157e308,
+                0.1,
+                0.3,
+                1 / 3,
+            ],
+        ]
+    )
 
 
 def formatted(lib, columns, precision=None, threads=1) -> bytes:
@@ -91,8 +115,9 @@ def formatted(lib, columns, precision=None, threads=1) -> bytes:
     return bytes(lib.format_rows(columns, 0, len(columns[0]), buf, threads, precision))
 
 
-needs_polars = pytest.mark.skipif(pl is None, reason="polars (the reference bytes) is not "
-                                  "installed")
+needs_polars = pytest.mark.skipif(
+    pl is None, reason="polars (the reference bytes) is not installed"
+)
 
 
 @needs_polars
@@ -124,13 +149,22 @@ def test_precision_option_of_a_job(tmp_path):
     """--precision N: the output bytes as before (format_columns' strings, by pyarrow)."""
     model = rnea.load_robot("ur5")
     X = write_trajectory(tmp_path / "traj.csv", model, 300)
-    run(["torques", "ur5", str(tmp_path / "traj.csv"), "-o", str(tmp_path / "tau.csv"),
-         "--precision", "5"])
+    run(
+        [
+            "torques",
+            "ur5",
+            str(tmp_path / "traj.csv"),
+            "-o",
+            str(tmp_path / "tau.csv"),
+            "--precision",
+            "5",
+        ]
+    )
     n = model.n
-    tau = rnea.inverse_dynamics(model, X[:, 1:1 + n], X[:, 1 + n:1 + 2 * n], X[:, 1 + 2 * n:])
+    tau = rnea.inverse_dynamics(model, X[:, 1 : 1 + n], X[:, 1 + n : 1 + 2 * n], X[:, 1 + 2 * n :])
     text = (tmp_path / "tau.csv").read_bytes()
     header = b"t," + ",".join(f"tau{i}" for i in range(1, n + 1)).encode() + b"\n"
-    assert text == header + pyarrow_text([X[:, 0]] + list(tau.T), 5)
+    assert text == header + pyarrow_text([X[:, 0], *list(tau.T)], 5)
 
 
 def test_numbers_written_read_back_exactly_in_the_fewest_digits(lib):
@@ -170,7 +204,7 @@ def test_the_formatter_writes_nothing_past_the_room_it_was_given(lib, threads):
 @needs_polars
 def test_rows_of_several_columns(lib):
     rng = np.random.default_rng(3)
-    cols = [rng.standard_normal(1000) * 10.0 ** k for k in (-7, 0, 3, 17)]
+    cols = [rng.standard_normal(1000) * 10.0**k for k in (-7, 0, 3, 17)]
     buf = io.BytesIO()
     pl.DataFrame({f"c{j}": c for j, c in enumerate(cols)}).write_csv(buf, include_header=False)
     assert formatted(lib, cols) == buf.getvalue()
@@ -197,11 +231,50 @@ def test_numbers_read_are_pyarrows_to_the_bit(lib):
 
 
 # Tokens of every kind a number cell may hold, good and bad.
-TOKENS = ["0", "1", "-1", "+1", "1.", ".5", "-.5", "1.5e3", "1E3", "1e+3", "1e-3", "1e", "e3",
-          "1.2.3", "--1", "-", ".", "", " 1", "1 ", "nan", "NaN", "-inf", "inf", "Infinity",
-          "1e400", "-1e400", "1e-400", "0x10", "1,5", '"1"', "007", "1_000", "１", "0.1f",
-          "123456789012345678901234567890", "0." + "0" * 30 + "1", "4.9e-324", "2e-324",
-          "1.7976931348623157e308", "1.7976931348623159e308", "\t1"]
+TOKENS = [
+    "0",
+    "1",
+    "-1",
+    "+1",
+    "1.",
+    ".5",
+    "-.5",
+    "1.5e3",
+    "1E3",
+    "1e+3",
+    "1e-3",
+    "1e",
+    "e3",
+    "1.2.3",
+    "--1",
+    "-",
+    ".",
+    "",
+    " 1",
+    "1 ",
+    "nan",
+    "NaN",
+    "-inf",
+    "inf",
+    "Infinity",
+    "1e400",
+    "-1e400",
+    "1e-400",
+    "0x10",
+    "1,5",
+    '"1"',
+    "007",
+    "1_000",
+    "１",
+    "0.1f",
+    "123456789012345678901234567890",
+    "0." + "0" * 30 + "1",
+    "4.9e-324",
+    "2e-324",
+    "1.7976931348623157e308",
+    "1.7976931348623159e308",
+    "\t1",
+]
 
 
 def test_token_fuzz_the_library_takes_only_what_pyarrow_reads_alike(lib):
@@ -213,9 +286,12 @@ def test_token_fuzz_the_library_takes_only_what_pyarrow_reads_alike(lib):
         ncol = int(rng.integers(1, 4))
         lines = []
         for _ in range(int(rng.integers(1, 4))):
-            cells = [TOKENS[int(rng.integers(len(TOKENS)))] if rng.random() < 0.6 else
-                     repr(float(rng.standard_normal() * 10.0 ** rng.integers(-8, 8)))
-                     for _ in range(ncol)]
+            cells = [
+                TOKENS[int(rng.integers(len(TOKENS)))]
+                if rng.random() < 0.6
+                else repr(float(rng.standard_normal() * 10.0 ** rng.integers(-8, 8)))
+                for _ in range(ncol)
+            ]
             lines.append(",".join(cells))
         end = ["\n", "\r\n"][int(rng.integers(2))]
         text = (end.join(lines) + (end if rng.random() < 0.7 else "")).encode()
@@ -230,16 +306,20 @@ def test_token_fuzz_the_library_takes_only_what_pyarrow_reads_alike(lib):
     assert taken > 300  # the fuzz did reach the library's side
 
 
-@pytest.mark.parametrize("text", [
-    b"1,2\n\n3,4\n",  # a blank line
-    b"1,2\r3,4\n",  # a bare CR
-    b"1,2\n3\n",  # a short line
-    b"1,2,3\n",  # a long line
-    b'1,"2"\n',  # quotes
-    b"1, 2\n",  # a space
-    b"1,nan\n",  # not finite
-    b"1,1e999\n",  # out of range
-], ids=["blank", "cr", "short", "long", "quoted", "space", "nan", "overflow"])
+@pytest.mark.parametrize(
+    "text",
+    [
+        b"1,2\n\n3,4\n",  # a blank line
+        b"1,2\r3,4\n",  # a bare CR
+        b"1,2\n3\n",  # a short line
+        b"1,2,3\n",  # a long line
+        b'1,"2"\n',  # quotes
+        b"1, 2\n",  # a space
+        b"1,nan\n",  # not finite
+        b"1,1e999\n",  # out of range
+    ],
+    ids=["blank", "cr", "short", "long", "quoted", "space", "nan", "overflow"],
+)
 def test_pieces_not_plain_are_handed_back(lib, text):
     assert lib.parse(text, 2, np.array([0, 1]), 2) is None
 
@@ -252,8 +332,18 @@ def test_skipped_fields_and_line_ends(lib):
     assert lib.parse(b"", 2, np.array([0, 1]), 2).shape == (2, 0)
 
 
-@pytest.mark.parametrize("text", [b"1,2\r3,4\n", b"1,2\n3,4\r", b"1,2\r", b"1\r,2\n",
-                                  b"\r1,2\n", b"1,2\r\r\n3,4\n", b"1,2\n\r3,4\n"])
+@pytest.mark.parametrize(
+    "text",
+    [
+        b"1,2\r3,4\n",
+        b"1,2\n3,4\r",
+        b"1,2\r",
+        b"1\r,2\n",
+        b"\r1,2\n",
+        b"1,2\r\r\n3,4\n",
+        b"1,2\n\r3,4\n",
+    ],
+)
 def test_a_lone_cr_anywhere_is_handed_back(lib, text):
     """The reader gives the plain parser its pieces as read and converts a lone CR (an old
     Mac line end) only for a piece the parser hands back: so the parser must hand back
@@ -292,8 +382,7 @@ def run(args):
     return result
 
 
-def test_a_job_with_pieces_not_plain_gives_the_bytes_of_the_plain_file(lib, tmp_path,
-                                                                       monkeypatch):
+def test_a_job_with_pieces_not_plain_gives_the_bytes_of_the_plain_file(lib, tmp_path, monkeypatch):
     """Plain pieces, and a piece with a quoted cell and one with a blank line (handed to
     pyarrow), in one file: every output byte as from the same numbers all plain, dumps
     included."""
@@ -302,7 +391,7 @@ def test_a_job_with_pieces_not_plain_gives_the_bytes_of_the_plain_file(lib, tmp_
     X = write_trajectory(tmp_path / "plain.csv", model, 3000)
     text = (tmp_path / "plain.csv").read_text().splitlines(keepends=True)
     cells = text[1500].split(",")
-    text[1500] = ",".join([cells[0], f'"{cells[1]}"'] + cells[2:])
+    text[1500] = ",".join([cells[0], f'"{cells[1]}"', *cells[2:]])
     text.insert(2500, "\n")
     (tmp_path / "mixed.csv").write_text("".join(text))
     calls = []
@@ -312,24 +401,37 @@ def test_a_job_with_pieces_not_plain_gives_the_bytes_of_the_plain_file(lib, tmp_
         got = parse(*a, **k)
         calls.append(got is not None)
         return got
+
     monkeypatch.setattr(core, "parse", counting)
     outs = {}
     for name in ("mixed", "plain"):
         calls.clear()
-        run(["torques", "ur5", str(tmp_path / f"{name}.csv"),
-             "-o", str(tmp_path / f"{name}-tau.csv"), "--dump-dir", str(tmp_path / f"dump-{name}")])
+        run(
+            [
+                "torques",
+                "ur5",
+                str(tmp_path / f"{name}.csv"),
+                "-o",
+                str(tmp_path / f"{name}-tau.csv"),
+                "--dump-dir",
+                str(tmp_path / f"dump-{name}"),
+            ]
+        )
         outs[name] = [(tmp_path / f"{name}-tau.csv").read_bytes()] + [
-            (tmp_path / f"dump-{name}" / f).read_bytes() for f in sorted(
-                os.listdir(tmp_path / f"dump-{name}"))]
+            (tmp_path / f"dump-{name}" / f).read_bytes()
+            for f in sorted(os.listdir(tmp_path / f"dump-{name}"))
+        ]
         if name == "mixed":
-            assert calls.count(False) == 2 and calls.count(True) >= 3
+            assert calls.count(False) == 2
+            assert calls.count(True) >= 3
         else:
             assert all(calls)
     assert outs["mixed"] == outs["plain"]
     tau = np.loadtxt(tmp_path / "mixed-tau.csv", delimiter=",", skiprows=1)[:, 1:]
     n = model.n
-    ref = rnea.inverse_dynamics(model, X[:, 1:1 + n], X[:, 1 + n:1 + 2 * n], X[:, 1 + 2 * n:],
-                                compiled=False)
+    ref = rnea.inverse_dynamics(
+        model, X[:, 1 : 1 + n], X[:, 1 + n : 1 + 2 * n], X[:, 1 + 2 * n :], compiled=False
+    )
     assert np.array_equal(tau, ref)
 
 
@@ -342,8 +444,9 @@ def test_errors_name_the_line_and_column(tmp_path, monkeypatch):
     lines = (tmp_path / "traj.csv").read_text().splitlines(keepends=True)
     lines[1700] = lines[1700].replace(lines[1700].split(",")[5], "oops", 1)
     (tmp_path / "traj.csv").write_text("".join(lines))
-    result = CliRunner().invoke(cli, ["torques", "mr-3link", str(tmp_path / "traj.csv"),
-                                      "-o", str(tmp_path / "out.csv")])
+    result = CliRunner().invoke(
+        cli, ["torques", "mr-3link", str(tmp_path / "traj.csv"), "-o", str(tmp_path / "out.csv")]
+    )
     assert result.exit_code != 0
     assert "line 1701" in result.output and "column qd2" in result.output, result.output
     assert not (tmp_path / "out.csv").exists()
@@ -353,12 +456,19 @@ def test_errors_name_the_line_and_column(tmp_path, monkeypatch):
 def test_a_csv_run_imports_neither_numba_pyarrow_nor_polars(tmp_path, precision):
     model = rnea.load_robot("ur5")
     write_trajectory(tmp_path / "traj.csv", model, 5000)
-    args = ["torques", "ur5", str(tmp_path / "traj.csv"), "-o", str(tmp_path / "tau.csv"),
-            *precision]
-    code = ("import sys; from rnea.cli.main import cli\n"
-            f"cli({args!r}, standalone_mode=False)\n"
-            "print([m for m in ('numba', 'pyarrow', 'polars', 'pandas') if m in sys.modules])")
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          check=True)
+    args = [
+        "torques",
+        "ur5",
+        str(tmp_path / "traj.csv"),
+        "-o",
+        str(tmp_path / "tau.csv"),
+        *precision,
+    ]
+    code = (
+        "import sys; from rnea.cli.main import cli\n"
+        f"cli({args!r}, standalone_mode=False)\n"
+        "print([m for m in ('numba', 'pyarrow', 'polars', 'pandas') if m in sys.modules])"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert done.stdout.split() == ["[]"], done.stderr
     assert len((tmp_path / "tau.csv").read_text().splitlines()) == 5001

@@ -26,8 +26,8 @@ from rnea.kernel import reference as kernel
 from rnea.kernel import terms as derived
 
 sys.path.insert(0, str(Path(__file__).parent))
-from random_chains import KINDS, random_chain  # noqa: E402
-from test_kernel import FIELDS, MODELS, rows  # noqa: E402
+from random_chains import KINDS, random_chain
+from test_kernel import FIELDS, MODELS, rows
 
 #: (seed, joints): a prismatic-only and a long chain among them; n = 1 too.
 CHAINS = [(1, 1), (2, 2), (3, 3), (4, 5), (5, 6), (6, 7), (7, 9)]
@@ -44,15 +44,32 @@ def chain_model(seed: int, n: int, joint_terms: bool) -> rnea.Model:
         # one joint with the offset alone (the core's branch without tanh).
         pos, neg = rng.uniform(0, 2.0, n), rng.uniform(0, 2.0, n)
         pos[0] = neg[0] = 0.0
-        return rnea.Model(M=ch.M, A=ch.A, G=ch.G, M_tip=ch.M_tip, gravity=ch.gravity,
-                          name="random", armature=rng.uniform(0, 0.2, n),
-                          viscous=rng.uniform(0, 0.5, n), coulomb_pos=pos, coulomb_neg=neg,
-                          offset=rng.normal(0, 1.0, n),
-                          coulomb_velocity=rng.uniform(0.01, 0.5, n))
-    return rnea.Model(M=ch.M, A=ch.A, G=ch.G, M_tip=ch.M_tip, gravity=ch.gravity,
-                      name="random", armature=rng.uniform(0, 0.2, n),
-                      viscous=rng.uniform(0, 0.5, n), coulomb=rng.uniform(0, 2.0, n),
-                      coulomb_velocity=rng.uniform(0.01, 0.5, n))
+        return rnea.Model(
+            M=ch.M,
+            A=ch.A,
+            G=ch.G,
+            M_tip=ch.M_tip,
+            gravity=ch.gravity,
+            name="random",
+            armature=rng.uniform(0, 0.2, n),
+            viscous=rng.uniform(0, 0.5, n),
+            coulomb_pos=pos,
+            coulomb_neg=neg,
+            offset=rng.normal(0, 1.0, n),
+            coulomb_velocity=rng.uniform(0.01, 0.5, n),
+        )
+    return rnea.Model(
+        M=ch.M,
+        A=ch.A,
+        G=ch.G,
+        M_tip=ch.M_tip,
+        gravity=ch.gravity,
+        name="random",
+        armature=rng.uniform(0, 0.2, n),
+        viscous=rng.uniform(0, 0.5, n),
+        coulomb=rng.uniform(0, 2.0, n),
+        coulomb_velocity=rng.uniform(0.01, 0.5, n),
+    )
 
 
 def chain_rows(model, N, seed):
@@ -66,14 +83,14 @@ def both(f):
     return f(True), f(False)
 
 
-@pytest.mark.parametrize("seed,n", CHAINS)
-@pytest.mark.parametrize("joint_terms", [False, True, "asymmetric"],
-                         ids=["rigid", "joint-terms", "asymmetric"])
+@pytest.mark.parametrize(("seed", "n"), CHAINS)
+@pytest.mark.parametrize(
+    "joint_terms", [False, True, "asymmetric"], ids=["rigid", "joint-terms", "asymmetric"]
+)
 def test_tau_and_dumps_are_the_reference_bits(seed, n, joint_terms):
     model = chain_model(seed, n, joint_terms)
     q, qd, qdd, ftip = chain_rows(model, 2 * kernel.LANES + 7, seed)
-    fast, ref = both(lambda c: rnea.newton_euler(model, q, qd, qdd, ftip, compiled=c,
-                                                 threads=2))
+    fast, ref = both(lambda c: rnea.newton_euler(model, q, qd, qdd, ftip, compiled=c, threads=2))
     for f in FIELDS:
         assert np.array_equal(getattr(fast, f), getattr(ref, f)), f
     for ft in (ftip, ftip[0], None):
@@ -83,9 +100,10 @@ def test_tau_and_dumps_are_the_reference_bits(seed, n, joint_terms):
     assert np.array_equal(a, b)
 
 
-@pytest.mark.parametrize("seed,n", CHAINS)
-@pytest.mark.parametrize("joint_terms", [False, True, "asymmetric"],
-                         ids=["rigid", "joint-terms", "asymmetric"])
+@pytest.mark.parametrize(("seed", "n"), CHAINS)
+@pytest.mark.parametrize(
+    "joint_terms", [False, True, "asymmetric"], ids=["rigid", "joint-terms", "asymmetric"]
+)
 def test_derived_quantities_are_the_reference_bits(seed, n, joint_terms):
     model = chain_model(seed, n, joint_terms)
     q, qd, qdd, ftip = chain_rows(model, kernel.LANES + 5, seed + 1)
@@ -93,24 +111,26 @@ def test_derived_quantities_are_the_reference_bits(seed, n, joint_terms):
     checks = {
         "mass_matrix": lambda c: rnea.mass_matrix(model, q, compiled=c, threads=2),
         "gravity": lambda c: rnea.gravity_torques(model, q, compiled=c),
-        "gravity vector": lambda c: rnea.gravity_torques(model, q, gravity=[1.0, -2.0, 3.0],
-                                                         compiled=c),
+        "gravity vector": lambda c: rnea.gravity_torques(
+            model, q, gravity=[1.0, -2.0, 3.0], compiled=c
+        ),
         "bias": lambda c: rnea.bias_torques(model, q, qd, compiled=c),
         "tip": lambda c: rnea.tip_torques(model, q, ftip, compiled=c),
         "tip one wrench": lambda c: rnea.tip_torques(model, q, ftip[0], compiled=c),
-        "forward": lambda c: rnea.forward_dynamics(model, q, qd, tau, ftip, compiled=c,
-                                                   threads=2),
-        "forward no gravity": lambda c: rnea.forward_dynamics(model, q, qd, tau, None,
-                                                              gravity=False, compiled=c),
+        "forward": lambda c: rnea.forward_dynamics(model, q, qd, tau, ftip, compiled=c, threads=2),
+        "forward no gravity": lambda c: rnea.forward_dynamics(
+            model, q, qd, tau, None, gravity=False, compiled=c
+        ),
     }
     for name, f in checks.items():
         a, b = both(f)
         assert np.array_equal(a, b), name
 
 
-@pytest.mark.parametrize("seed,n", CHAINS[:5])
-@pytest.mark.parametrize("joint_terms", [False, True, "asymmetric"],
-                         ids=["rigid", "joint-terms", "asymmetric"])
+@pytest.mark.parametrize(("seed", "n"), CHAINS[:5])
+@pytest.mark.parametrize(
+    "joint_terms", [False, True, "asymmetric"], ids=["rigid", "joint-terms", "asymmetric"]
+)
 def test_simulate_is_the_reference_bits(seed, n, joint_terms):
     model = chain_model(seed, n, joint_terms)
     rng = np.random.default_rng(seed)
@@ -118,8 +138,11 @@ def test_simulate_is_the_reference_bits(seed, n, joint_terms):
     tau = rng.normal(0, 2, (8, n))
     q0, qd0 = rng.uniform(-1, 1, n), rng.uniform(-1, 1, n)
     for ftip in (None, rng.normal(0, 1, (8, 6))):
-        a, b = both(lambda c, ftip=ftip: rnea.simulate(model, t, tau, q0, qd0, dt=0.003,
-                                                       ftip=ftip, compiled=c))
+        a, b = both(
+            lambda c, ftip=ftip: rnea.simulate(
+                model, t, tau, q0, qd0, dt=0.003, ftip=ftip, compiled=c
+            )
+        )
         for f in ("q", "qd", "qdd"):
             assert np.array_equal(getattr(a, f), getattr(b, f)), f
 
@@ -129,7 +152,8 @@ def simulate_both(model, t, tau, q0, dt):
     for compiled in (True, False):
         n = model.n
         q, qd, qdd, status, row, time = derived.simulate_block(
-            model, t, tau, np.zeros((1, 6)), q0, np.zeros(n), dt, model.vdot0, compiled)
+            model, t, tau, np.zeros((1, 6)), q0, np.zeros(n), dt, model.vdot0, compiled
+        )
         out.append((status, row, time, q[:row], qd[:row], qdd[:row]))
     return out
 
@@ -176,8 +200,10 @@ def test_more_joints_than_lanes_and_than_the_com_mask():
     past the 62nd take the full inertia product."""
     model = random_chain(5, kernel.LANES + 6).model()
     q, qd, qdd, ftip = chain_rows(model, 3, 5)
-    for f in (lambda c: rnea.mass_matrix(model, q, compiled=c),
-              lambda c: rnea.inverse_dynamics(model, q, qd, qdd, ftip, compiled=c)):
+    for f in (
+        lambda c: rnea.mass_matrix(model, q, compiled=c),
+        lambda c: rnea.inverse_dynamics(model, q, qd, qdd, ftip, compiled=c),
+    ):
         a, b = both(f)
         assert np.array_equal(a, b)
 
@@ -186,10 +212,13 @@ def test_threads_change_no_bit():
     model = chain_model(6, 7, True)
     q, qd, qdd, ftip = chain_rows(model, 2 * 4096 + 33, 6)
     tau = rnea.inverse_dynamics(model, q, qd, qdd, ftip)
-    for f in (lambda th: rnea.newton_euler(model, q, qd, qdd, ftip, threads=th).F,
-              lambda th: rnea.mass_matrix(model, q[:500], threads=th),
-              lambda th: rnea.forward_dynamics(model, q[:500], qd[:500], tau[:500],
-                                               ftip[:500], threads=th)):
+    for f in (
+        lambda th: rnea.newton_euler(model, q, qd, qdd, ftip, threads=th).F,
+        lambda th: rnea.mass_matrix(model, q[:500], threads=th),
+        lambda th: rnea.forward_dynamics(
+            model, q[:500], qd[:500], tau[:500], ftip[:500], threads=th
+        ),
+    ):
         one = f(1)
         for th in (2, 3, 16):
             assert np.array_equal(f(th), one)
@@ -218,11 +247,11 @@ def test_the_binding_refuses_memory_it_does_not_understand():
     refused(4, np.empty((3, 6)), "ftip must have shape")
     refused(5, np.empty((3, 6, 6)), "fext must have shape")
     refused(5, np.empty((10, 5, 6)), r"fext must be .* shape \(\*, 6, 6\)")
-    bad_parent = consts[:5] + (np.array([-1, 0, 2, 2, 3, 4], dtype=np.int32), consts[6])
+    bad_parent = (*consts[:5], np.array([-1, 0, 2, 2, 3, 4], dtype=np.int32), consts[6])
     with pytest.raises(ValueError, match="parent"):
         core.newton_euler(bad_parent, *ok[:-1], 1)
     with pytest.raises(ValueError, match="tip must be a link"):
-        core.newton_euler(consts[:6] + (6,), *ok[:-1], 1)
+        core.newton_euler((*consts[:6], 6), *ok[:-1], 1)
     with pytest.raises((ValueError, TypeError)):  # a read-only output
         ro = np.empty((10, 6))
         ro.flags.writeable = False
@@ -232,13 +261,27 @@ def test_the_binding_refuses_memory_it_does_not_understand():
     with pytest.raises(ValueError, match="Mq must be"):
         core.mass_matrix(consts, q, model.armature, np.empty((10, 6, 5)), 1)
     with pytest.raises(ValueError, match="ok must be"):
-        core.forward_dynamics(consts, q, qd, qdd, model.vdot0, ftip, None, model.armature,
-                              model.viscous, model.coulomb, model.coulomb_velocity,
-                              np.empty((10, 6)), np.ones(10, dtype=np.int64), 1)
+        core.forward_dynamics(
+            consts,
+            q,
+            qd,
+            qdd,
+            model.vdot0,
+            ftip,
+            None,
+            model.armature,
+            model.viscous,
+            model.coulomb,
+            model.coulomb_velocity,
+            np.empty((10, 6)),
+            np.ones(10, dtype=np.int64),
+            1,
+        )
     # No dump: the dump arrays are not looked at.
     stub = np.empty((1, 1, 1))
-    core.newton_euler(consts, q, qd, qdd, model.vdot0, ftip, None, tau, stub, stub, stub,
-                      stub, False, 1)
+    core.newton_euler(
+        consts, q, qd, qdd, model.vdot0, ftip, None, tau, stub, stub, stub, stub, False, 1
+    )
     # Read-only inputs (views of a parsed file) are taken as they are.
     q.flags.writeable = False
     core.newton_euler(consts, *ok[:-1], 1)
@@ -258,7 +301,10 @@ def test_every_instruction_set_gives_the_same_bits():
         return [getattr(ne, f) for f in FIELDS] + [
             rnea.mass_matrix(model, q, compiled=compiled),
             rnea.forward_dynamics(model, q, qd, tau, ftip, compiled=compiled),
-            sim.q, sim.qd, sim.qdd]
+            sim.q,
+            sim.qd,
+            sim.qdd,
+        ]
 
     ref = everything(False)
     chosen = _core.isa()
@@ -278,9 +324,11 @@ def test_the_core_is_an_extension_built_at_install():
     """An extension module next to the package, dispatched to an ISA of this CPU; nothing
     is left of numba or of a run-time build."""
     assert any(_core.__file__.endswith(s) for s in importlib.machinery.EXTENSION_SUFFIXES)
-    assert core.isa() in ("avx512f", "avx2", "default") and core.isa() in _core.isas()
+    assert core.isa() in ("avx512f", "avx2", "default")
+    assert core.isa() in _core.isas()
     assert core.LANES == kernel.LANES
-    assert not hasattr(dynamics, "warm_up") and not hasattr(dynamics, "kernel_for")
+    assert not hasattr(dynamics, "warm_up")
+    assert not hasattr(dynamics, "kernel_for")
     for gone in ("native", "textio"):
         with pytest.raises(ImportError):
             __import__(f"rnea.{gone}")
@@ -288,6 +336,9 @@ def test_the_core_is_an_extension_built_at_install():
 
 
 def test_every_joint_kind_is_covered():
-    kinds = {k for seed, n in CHAINS for k in random_chain(seed, n, ["prismatic"] * n
-                                                          if seed == 2 else None).kinds}
+    kinds = {
+        k
+        for seed, n in CHAINS
+        for k in random_chain(seed, n, ["prismatic"] * n if seed == 2 else None).kinds
+    }
     assert kinds == set(KINDS)

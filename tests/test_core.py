@@ -18,7 +18,7 @@ import rnea
 from rnea.model import lie
 
 sys.path.insert(0, str(Path(__file__).parent))
-from conftest import planar_2r_closed_form  # noqa: E402
+from conftest import planar_2r_closed_form
 
 DATA = Path(__file__).parent / "data"
 
@@ -39,7 +39,8 @@ def test_planar_2r_closed_form(compiled):
     q, qd, qdd = random_rows(2, 1000, seed=1)
     tau = rnea.inverse_dynamics(model, q, qd, qdd, compiled=compiled)
     ref = closed_form_2r(q, qd, qdd, L1=1.0, L2=0.8, m1=2.0, m2=1.5, g=9.81)
-    assert tau.dtype == np.float64 and tau.shape == (1000, 2)
+    assert tau.dtype == np.float64
+    assert tau.shape == (1000, 2)
     assert np.abs(tau - ref).max() < 1e-10
 
 
@@ -71,7 +72,7 @@ def test_mr_3link_inverse_dynamics_reference():
 
 def mr_lists(model):
     """The model in the `modern_robotics` package's form (Mlist, Glist, Slist)."""
-    Mlist = list(model.M_im1_i) + [lie.inv_se3(model.M[-1]) @ model.M_tip]
+    Mlist = [*list(model.M_im1_i), lie.inv_se3(model.M[-1]) @ model.M_tip]
     Slist = np.column_stack([lie.adjoint(model.M[i]) @ model.A[i] for i in range(model.n)])
     return Mlist, list(model.G), Slist
 
@@ -85,8 +86,12 @@ def test_against_modern_robotics_package(robot):
     ftip = rng.uniform(-5, 5, (1000, 6))
     tau = rnea.inverse_dynamics(model, q, qd, qdd, ftip)
     Mlist, Glist, Slist = mr_lists(model)
-    ref = np.array([mr.InverseDynamics(q[r], qd[r], qdd[r], model.gravity, ftip[r],
-                                       Mlist, Glist, Slist) for r in range(1000)])
+    ref = np.array(
+        [
+            mr.InverseDynamics(q[r], qd[r], qdd[r], model.gravity, ftip[r], Mlist, Glist, Slist)
+            for r in range(1000)
+        ]
+    )
     scale = np.abs(ref).max()
     assert np.abs(tau - ref).max() < 1e-9 * max(1.0, scale)
 
@@ -95,7 +100,8 @@ def test_single_row_and_batch_shapes_and_dtype():
     model = rnea.load_robot("mr-3link")
     q, qd, qdd = (np.array([[1, 2, 3]]),) * 3  # integers in: float torques out
     tau = rnea.inverse_dynamics(model, q, qd, qdd)
-    assert tau.dtype == np.float64 and tau.shape == (1, 3)
+    assert tau.dtype == np.float64
+    assert tau.shape == (1, 3)
     tau1 = rnea.inverse_dynamics(model, [1, 2, 3], [1, 2, 3], [1, 2, 3])
     assert tau1.shape == (3,)
     np.testing.assert_array_equal(tau1, tau[0])
@@ -121,13 +127,16 @@ def test_dumps_follow_the_recursion(compiled):
     q, qd, qdd = random_rows(model.n, 300, seed=4)
     ftip = np.asarray(ref["Ftip"])
     r = rnea.newton_euler(model, q, qd, qdd, ftip, compiled=compiled)
-    np.testing.assert_array_equal(r.tau, rnea.inverse_dynamics(model, q, qd, qdd, ftip,
-                                                               compiled=compiled))
+    np.testing.assert_array_equal(
+        r.tau, rnea.inverse_dynamics(model, q, qd, qdd, ftip, compiled=compiled)
+    )
+
     def hat(A):
         X = np.zeros((4, 4))
         X[:3, :3] = lie.skew(A[:3])
         X[:3, 3] = A[3:]
         return X
+
     for row in (0, 17, 299):
         V_prev, Vd_prev = np.zeros(6), model.vdot0
         for i in range(model.n):
@@ -170,8 +179,9 @@ def test_gravity_and_tip_wrench_arguments():
     assert np.abs(other - closed_form_2r(q, qd, qdd, 1.0, 0.8, 2.0, 1.5, g=3.0)).max() < 1e-12
     # A pure force pushing the tip along {3}'s +y needs tau = J^T F: (L1 c2 + L2, L2) * f.
     f = 2.5
-    tau = rnea.inverse_dynamics(model, q, np.zeros_like(q), np.zeros_like(q),
-                                [0, 0, 0, 0, f, 0], gravity=False)
+    tau = rnea.inverse_dynamics(
+        model, q, np.zeros_like(q), np.zeros_like(q), [0, 0, 0, 0, f, 0], gravity=False
+    )
     expect = np.column_stack([(1.0 * np.cos(q[:, 1]) + 0.8) * f, np.full(20, 0.8 * f)])
     assert np.abs(tau - expect).max() < 1e-12
 
@@ -186,14 +196,32 @@ def test_the_cores_joint_terms_take_the_symmetric_and_the_asymmetric_form():
     n = model.n
     rng = np.random.default_rng(40)
     q, qd, tau = random_rows(n, 9, seed=41)
-    arm, vis, c, vs = rng.uniform(0, 0.3, n), rng.uniform(0, 1, n), rng.uniform(0, 2, n), \
-        rng.uniform(0.05, 0.5, n)
+    arm, vis, c, vs = (
+        rng.uniform(0, 0.3, n),
+        rng.uniform(0, 1, n),
+        rng.uniform(0, 2, n),
+        rng.uniform(0.05, 0.5, n),
+    )
     ftip, vdot0 = np.zeros((1, 6)), model.vdot0
 
     def fd(coulomb):
         qdd, ok = np.empty((9, n)), np.ones(9, dtype=np.uint8)
-        core.forward_dynamics(model.kernel_constants, q, qd, tau, vdot0, ftip, None, arm, vis,
-                              np.ascontiguousarray(coulomb), vs, qdd, ok, 1)
+        core.forward_dynamics(
+            model.kernel_constants,
+            q,
+            qd,
+            tau,
+            vdot0,
+            ftip,
+            None,
+            arm,
+            vis,
+            np.ascontiguousarray(coulomb),
+            vs,
+            qdd,
+            ok,
+            1,
+        )
         assert ok.all()
         return qdd
 
@@ -201,16 +229,38 @@ def test_the_cores_joint_terms_take_the_symmetric_and_the_asymmetric_form():
     assert np.array_equal(fd(np.stack([c, c, np.zeros(n)])), same)
     # An offset is a torque taken off tau; asymmetric magnitudes pick their side of qd = 0.
     off = rng.normal(0, 1, n)
-    assert np.abs(fd(np.stack([c, c, off])) - rnea.forward_dynamics(
-        rnea.Model(M=model.M, A=model.A, G=model.G, M_tip=model.M_tip, gravity=model.gravity,
-                   armature=arm, viscous=vis, coulomb=c, coulomb_velocity=vs),
-        q, qd, tau - off)).max() < 1e-9
+    assert (
+        np.abs(
+            fd(np.stack([c, c, off]))
+            - rnea.forward_dynamics(
+                rnea.Model(
+                    M=model.M,
+                    A=model.A,
+                    G=model.G,
+                    M_tip=model.M_tip,
+                    gravity=model.gravity,
+                    armature=arm,
+                    viscous=vis,
+                    coulomb=c,
+                    coulomb_velocity=vs,
+                ),
+                q,
+                qd,
+                tau - off,
+            )
+        ).max()
+        < 1e-9
+    )
     neg = rng.uniform(0, 2, n)
     sign = np.where(qd >= 0, c, neg)
     expected = rnea.forward_dynamics(
-        rnea.Model(M=model.M, A=model.A, G=model.G, M_tip=model.M_tip, gravity=model.gravity,
-                   armature=arm),
-        q, qd, tau - vis * qd - sign * np.tanh(qd / vs))
+        rnea.Model(
+            M=model.M, A=model.A, G=model.G, M_tip=model.M_tip, gravity=model.gravity, armature=arm
+        ),
+        q,
+        qd,
+        tau - vis * qd - sign * np.tanh(qd / vs),
+    )
     assert np.abs(fd(np.stack([c, neg, np.zeros(n)])) - expected).max() < 1e-9
     with pytest.raises(ValueError, match="coulomb"):
         fd(np.stack([c, c]))

@@ -25,7 +25,7 @@ from rnea.kernel import reference
 from rnea.kernel import terms as derived
 
 sys.path.insert(0, str(Path(__file__).parent))
-from floating_models import (  # noqa: E402
+from floating_models import (
     find_urdf,
     floating_tree_dict,
     floating_tree_pinocchio,
@@ -37,8 +37,8 @@ from floating_models import (  # noqa: E402
     to_pin_q,
     to_pin_v,
 )
-from random_chains import random_chain  # noqa: E402
-from tree_models import random_tree  # noqa: E402
+from random_chains import random_chain
+from tree_models import random_tree
 
 EPS = np.finfo(float).eps
 
@@ -64,10 +64,18 @@ def chain_model(seed, n, terms=True):
     if not terms:
         return ch.model()
     rng = np.random.default_rng(seed + 100)
-    return rnea.Model(M=ch.M, A=ch.A, G=ch.G, M_tip=ch.M_tip, gravity=ch.gravity,
-                      name="chain", armature=rng.uniform(0, 0.2, n),
-                      viscous=rng.uniform(0, 0.5, n), coulomb=rng.uniform(0, 2.0, n),
-                      coulomb_velocity=rng.uniform(0.05, 0.5, n))
+    return rnea.Model(
+        M=ch.M,
+        A=ch.A,
+        G=ch.G,
+        M_tip=ch.M_tip,
+        gravity=ch.gravity,
+        name="chain",
+        armature=rng.uniform(0, 0.2, n),
+        viscous=rng.uniform(0, 0.5, n),
+        coulomb=rng.uniform(0, 2.0, n),
+        coulomb_velocity=rng.uniform(0.05, 0.5, n),
+    )
 
 
 def tree_model(seed, n, terms=True):
@@ -81,8 +89,17 @@ def floating_model(seed, n, terms=True):
 
 
 #: (kind, seed, n): chains, trees (deep and bushy by chance) and floating trees.
-MODELS = [("chain", 1, 1), ("chain", 2, 4), ("chain", 3, 7), ("tree", 4, 3), ("tree", 5, 8),
-          ("tree", 6, 13), ("floating", 7, 1), ("floating", 8, 5), ("floating", 9, 11)]
+MODELS = [
+    ("chain", 1, 1),
+    ("chain", 2, 4),
+    ("chain", 3, 7),
+    ("tree", 4, 3),
+    ("tree", 5, 8),
+    ("tree", 6, 13),
+    ("floating", 7, 1),
+    ("floating", 8, 5),
+    ("floating", 9, 11),
+]
 BUILD = {"chain": chain_model, "tree": tree_model, "floating": floating_model}
 
 
@@ -95,8 +112,9 @@ def case(kind, seed, n, N):
     fext = rng.normal(0, 4, (N, model.n + (1 if model.floating else 0), 6))
     base = None
     if model.floating:
-        base = rnea.BaseState(random_pose(rng, N), rng.normal(0, 1, (N, 6)),
-                              rng.normal(0, 2, (N, 6)))
+        base = rnea.BaseState(
+            random_pose(rng, N), rng.normal(0, 1, (N, 6)), rng.normal(0, 2, (N, 6))
+        )
     return model, q, qd, qdd, ftip, fext, base
 
 
@@ -109,7 +127,7 @@ def solve_tolerance(M) -> np.ndarray:
 # (a) The n + 1 recursions of the code before
 
 
-@pytest.mark.parametrize("kind,seed,n", MODELS)
+@pytest.mark.parametrize(("kind", "seed", "n"), MODELS)
 def test_crba_is_the_n_plus_one_recursions(kind, seed, n):
     model, q, *_ = case(kind, seed, n, 70)  # a whole lane block of 64 and a remainder
     Mq = rnea.mass_matrix(model, q, threads=2)
@@ -120,7 +138,9 @@ def test_crba_is_the_n_plus_one_recursions(kind, seed, n):
     assert np.array_equal(rnea.mass_matrix(model, q, compiled=False), Mq)
 
 
-@pytest.mark.parametrize("kind,seed,n", [("chain", 2, 4), ("tree", 5, 8), ("floating", 8, 5)])
+@pytest.mark.parametrize(
+    ("kind", "seed", "n"), [("chain", 2, 4), ("tree", 5, 8), ("floating", 8, 5)]
+)
 def test_crba_of_inertias_no_rigid_body_has(kind, seed, n):
     """The test models are rigid bodies (the CRBA carries 10 numbers per composite); a G
     whose mass block is not m 1 (accepted with a warning) takes the general 6x6 path,
@@ -146,9 +166,9 @@ def test_crba_of_inertias_no_rigid_body_has(kind, seed, n):
     assert np.array_equal(Mq, np.swapaxes(Mq, 1, 2))
 
 
-@pytest.mark.parametrize("kind,seed,n", MODELS)
+@pytest.mark.parametrize(("kind", "seed", "n"), MODELS)
 def test_aba_is_the_cholesky_solve_of_the_recursions(kind, seed, n):
-    model, q, qd, qdd, ftip, fext, base = case(kind, seed, n, 70)
+    model, q, qd, _qdd, ftip, fext, base = case(kind, seed, n, 70)
     rng = np.random.default_rng(seed)
     tau = rng.normal(0, 5, (70, model.nv))  # with a floating base: a wrench on it too
     if not model.floating:
@@ -161,52 +181,98 @@ def test_aba_is_the_cholesky_solve_of_the_recursions(kind, seed, n):
         ref = np.empty((70, model.nv))
         ok = np.empty(70, dtype=np.uint8)
         reference.forward_dynamics_rows(
-            *model.kernel_constants, q, qd, np.ascontiguousarray(tau), vdot0, ft_r, fe_r,
-            model.armature, model.viscous, model.coulomb, model.coulomb_velocity, ref, ok, 1,
-            model.base_G, b)
+            *model.kernel_constants,
+            q,
+            qd,
+            np.ascontiguousarray(tau),
+            vdot0,
+            ft_r,
+            fe_r,
+            model.armature,
+            model.viscous,
+            model.coulomb,
+            model.coulomb_velocity,
+            ref,
+            ok,
+            1,
+            model.base_G,
+            b,
+        )
         assert ok.all()
         tol = solve_tolerance(rnea.mass_matrix(model, q))
         err = np.abs(fd - ref).max(axis=1) / np.maximum(1.0, np.abs(ref).max(axis=1))
         assert (err <= tol).all(), (err.max(), tol.min())
-        assert np.array_equal(rnea.forward_dynamics(model, q, qd, tau, ft, fext=fe, base=base,
-                                                    compiled=False), fd)
+        assert np.array_equal(
+            rnea.forward_dynamics(model, q, qd, tau, ft, fext=fe, base=base, compiled=False), fd
+        )
 
 
-@pytest.mark.parametrize("kind,seed,n", [m for m in MODELS if m[2] <= 8])
+@pytest.mark.parametrize(("kind", "seed", "n"), [m for m in MODELS if m[2] <= 8])
 def test_simulate_by_the_aba_is_the_simulation_by_recursions(kind, seed, n):
     model, q, qd, _, ftip, fext, base = case(kind, seed, n, 6)
     rng = np.random.default_rng(seed + 3)
     t = np.cumsum(rng.uniform(0.002, 0.01, 6)) - 0.002
     tau = rng.normal(0, 2, (6, model.nv if model.floating else n))
-    sim = rnea.simulate(model, t, tau, q[0], qd[0], dt=0.003, ftip=ftip, fext=fext,
-                        base=None if base is None else rnea.BaseState(base.pose[0],
-                                                                      base.twist[0]))
-    interp = rnea.simulate(model, t, tau, q[0], qd[0], dt=0.003, ftip=ftip, fext=fext,
-                           base=None if base is None else rnea.BaseState(base.pose[0],
-                                                                         base.twist[0]),
-                           compiled=False)
+    sim = rnea.simulate(
+        model,
+        t,
+        tau,
+        q[0],
+        qd[0],
+        dt=0.003,
+        ftip=ftip,
+        fext=fext,
+        base=None if base is None else rnea.BaseState(base.pose[0], base.twist[0]),
+    )
+    interp = rnea.simulate(
+        model,
+        t,
+        tau,
+        q[0],
+        qd[0],
+        dt=0.003,
+        ftip=ftip,
+        fext=fext,
+        base=None if base is None else rnea.BaseState(base.pose[0], base.twist[0]),
+        compiled=False,
+    )
     for f in ("q", "qd", "qdd", "pose", "twist"):
         assert np.array_equal(getattr(sim, f), getattr(interp, f)), f
     joint = (model.armature, model.viscous, model.coulomb, model.coulomb_velocity)
     K = t.size
     if model.floating:
         full = derived._floating_tau(model, tau, K)
-        g = derived.dynamics.checked_base(model, rnea.BaseState(base.pose[0], base.twist[0]),
-                                          1, model.vdot0).g
+        g = derived.dynamics.checked_base(
+            model, rnea.BaseState(base.pose[0], base.twist[0]), 1, model.vdot0
+        ).g
         pose, twist = np.empty((K, 7)), np.empty((K, 6))
         qs, qds, acc = np.empty((K, n)), np.empty((K, n)), np.empty((K, n + 6))
         pose[0], twist[0], qs[0], qds[0] = base.pose[0], base.twist[0], q[0], qd[0]
         status, _, _ = reference.simulate_floating_rows(
-            *model.kernel_constants, model.base_G, t, full, ftip, fext, model.vdot0, g, *joint,
-            0.003, pose, twist, qs, qds, acc)
+            *model.kernel_constants,
+            model.base_G,
+            t,
+            full,
+            ftip,
+            fext,
+            model.vdot0,
+            g,
+            *joint,
+            0.003,
+            pose,
+            twist,
+            qs,
+            qds,
+            acc,
+        )
         assert status == 0
-        pairs = ((sim.pose, pose), (sim.twist, twist), (sim.q, qs), (sim.qd, qds),
-                 (sim.qdd, acc))
+        pairs = ((sim.pose, pose), (sim.twist, twist), (sim.q, qs), (sim.qd, qds), (sim.qdd, acc))
     else:
         qs, qds, qdds = np.empty((K, n)), np.empty((K, n)), np.empty((K, n))
         qs[0], qds[0] = q[0], qd[0]
-        status, _, _ = reference.simulate_rows(*model.kernel_constants, t, tau, ftip, fext,
-                                               model.vdot0, *joint, 0.003, qs, qds, qdds)
+        status, _, _ = reference.simulate_rows(
+            *model.kernel_constants, t, tau, ftip, fext, model.vdot0, *joint, 0.003, qs, qds, qdds
+        )
         assert status == 0
         pairs = ((sim.q, qs), (sim.qd, qds), (sim.qdd, qdds))
     for a, b in pairs:
@@ -233,7 +299,7 @@ def pin_loads(pm, pd, qp, fext, joint_of):
     return out
 
 
-@pytest.mark.parametrize("seed,n", [(21, 1), (22, 4), (23, 9), (24, 16)])
+@pytest.mark.parametrize(("seed", "n"), [(21, 1), (22, 4), (23, 9), (24, 16)])
 def test_fixed_trees_match_pinocchio_crba_and_aba(seed, n):
     tree = random_tree(seed, n)
     model = rnea.from_dict(with_joint_terms(tree.to_dict(), seed))
@@ -254,14 +320,15 @@ def test_fixed_trees_match_pinocchio_crba_and_aba(seed, n):
         Mp = np.empty((n, n))
         Mp[np.ix_(order, order)] = pin_mass(pm, pd, qp)
         assert rel(Mq[r], Mp) < 1e-10
-        a = pin.aba(pm, pd, qp, vp, (tau[r] - friction[r])[order],
-                    pin_loads(pm, pd, qp, fext[r], joint_of))
+        a = pin.aba(
+            pm, pd, qp, vp, (tau[r] - friction[r])[order], pin_loads(pm, pd, qp, fext[r], joint_of)
+        )
         ref = np.empty(n)
         ref[order] = a
         assert rel(fd[r], ref) < 1e-9
 
 
-@pytest.mark.parametrize("seed,n", [(31, 2), (32, 7), (33, 14)])
+@pytest.mark.parametrize(("seed", "n"), [(31, 2), (32, 7), (33, 14)])
 def test_floating_trees_match_pinocchio_crba_and_aba(seed, n):
     tree, bd = random_tree(seed, n), random_base(seed)
     model = rnea.from_dict(with_joint_terms(floating_tree_dict(tree, bd), seed))
@@ -288,17 +355,25 @@ def test_floating_trees_match_pinocchio_crba_and_aba(seed, n):
         assert rel(Mq[r], Mref) < 1e-10
         t = tau[r].copy()
         t[6:] -= friction[r]
-        a = pin.aba(pm, pd, qp, vp, np.r_[t[3:6], t[:3], t[6:][order]],
-                    pin_loads(pm, pd, qp, fext[r], joint_of))
+        a = pin.aba(
+            pm,
+            pd,
+            qp,
+            vp,
+            np.r_[t[3:6], t[:3], t[6:][order]],
+            pin_loads(pm, pd, qp, fext[r], joint_of),
+        )
         ref = np.empty(n + 6)
         ref[idx] = np.r_[a[3:6], a[:3], a[6:]]
         assert rel(fd[r], ref) < 1e-9
 
 
 #: A humanoid and two quadrupeds of example-robot-data.
-LEGGED = {"talos": ("talos_data", "robots", "talos_reduced.urdf"),
-          "solo12": ("solo_description", "robots", "solo12.urdf"),
-          "anymal": ("anymal_b_simple_description", "robots", "anymal.urdf")}
+LEGGED = {
+    "talos": ("talos_data", "robots", "talos_reduced.urdf"),
+    "solo12": ("solo_description", "robots", "solo12.urdf"),
+    "anymal": ("anymal_b_simple_description", "robots", "anymal.urdf"),
+}
 
 
 @pytest.mark.parametrize("name", sorted(LEGGED))
@@ -335,13 +410,14 @@ def test_legged_robots_match_pinocchio_crba_and_aba_with_armature(name):
 # (c) forward(inverse) = identity
 
 
-@pytest.mark.parametrize("kind,seed,n", MODELS)
+@pytest.mark.parametrize(("kind", "seed", "n"), MODELS)
 def test_forward_inverts_inverse_dynamics(kind, seed, n):
     model, q, qd, qdd, ftip, fext, base = case(kind, seed, n, 67)
     tau = rnea.inverse_dynamics(model, q, qd, qdd, ftip, base=base, fext=fext)
     for compiled in (True, False):
-        got = rnea.forward_dynamics(model, q, qd, tau, ftip, base=base, fext=fext,
-                                    compiled=compiled)
+        got = rnea.forward_dynamics(
+            model, q, qd, tau, ftip, base=base, fext=fext, compiled=compiled
+        )
         want = np.c_[base.dtwist, qdd] if model.floating else qdd
         tol = solve_tolerance(rnea.mass_matrix(model, q)) * 100  # tau's own rounding too
         err = np.abs(got - want).max(axis=1) / np.maximum(1.0, np.abs(want).max(axis=1))
@@ -378,19 +454,31 @@ def test_mass_matrix_into_out_overwrites_every_entry(kind, compiled):
     ref = rnea.mass_matrix(model, q, compiled=compiled)
     out = np.full((70, model.nv, model.nv), np.nan)
     got = rnea.mass_matrix(model, q, out=out, compiled=compiled)
-    assert got is out and np.array_equal(out, ref)
+    assert got is out
+    assert np.array_equal(out, ref)
     one = np.full((model.nv, model.nv), np.nan)
     assert rnea.mass_matrix(model, q[3], out=one, compiled=compiled) is one
     assert np.array_equal(one, ref[3])
 
 
-@pytest.mark.parametrize("bad", [
-    np.empty((70, 5, 5), np.float32), np.empty((69, 5, 5)), np.empty((70, 5, 6)),
-    np.empty((70, 5, 5, 1)), np.empty((5, 70, 5)).transpose(1, 0, 2), [[0.0]]])
+@pytest.mark.parametrize(
+    "bad",
+    [
+        np.empty((70, 5, 5), np.float32),
+        np.empty((69, 5, 5)),
+        np.empty((70, 5, 6)),
+        np.empty((70, 5, 5, 1)),
+        np.empty((5, 70, 5)).transpose(1, 0, 2),
+        [[0.0]],
+    ],
+)
 def test_mass_matrix_out_of_the_wrong_kind_is_refused(bad):
     model, q, *_ = case("chain", 13, 5, 70)
-    with pytest.raises(rnea.RneaError, match=r"out must be a writeable C-contiguous float64 "
-                       r"array of shape \(70, 5, 5\)"):
+    with pytest.raises(
+        rnea.RneaError,
+        match=r"out must be a writeable C-contiguous float64 "
+        r"array of shape \(70, 5, 5\)",
+    ):
         rnea.mass_matrix(model, q, out=bad)
     ro = np.empty((70, 5, 5))
     ro.flags.writeable = False
@@ -406,13 +494,16 @@ def test_a_joint_that_moves_nothing_fails_its_row_as_cholesky_did():
     q = np.zeros((70, 3))
     for compiled in (True, False):
         qdd, ok, _ = derived.forward_rows(model, q, q, q, None, True, 2, compiled)
-        assert not ok.any() and np.isnan(qdd).all()
+        assert not ok.any()
+        assert np.isnan(qdd).all()
     with pytest.raises(rnea.RneaError, match="not positive definite"):
         rnea.forward_dynamics(model, q[0], q[0], q[0])
-    armed = rnea.Model(M=ch.M, A=ch.A, G=G, M_tip=ch.M_tip, gravity=ch.gravity,
-                       armature=[0.0, 0.0, 0.1])
+    armed = rnea.Model(
+        M=ch.M, A=ch.A, G=G, M_tip=ch.M_tip, gravity=ch.gravity, armature=[0.0, 0.0, 0.1]
+    )
     qdd, ok, _ = derived.forward_rows(armed, q, q, q, None, True, 2, True)
-    assert ok.all() and np.isfinite(qdd).all()
+    assert ok.all()
+    assert np.isfinite(qdd).all()
 
 
 def test_a_base_without_inertia_fails_at_the_root():
@@ -426,14 +517,30 @@ def test_a_base_without_inertia_fails_at_the_root():
     q = np.zeros((3, 1))
     base = rnea.BaseState(np.tile([0, 0, 0, 1.0, 0, 0, 0], (3, 1)), np.zeros((3, 6)))
     for compiled in (True, False):
-        qdd, ok, _ = derived.forward_rows(model, q, q, np.zeros((3, 7)), None, True, 1,
-                                          compiled, None, base)
-        assert not ok.any() and np.isnan(qdd).all()
+        qdd, ok, _ = derived.forward_rows(
+            model, q, q, np.zeros((3, 7)), None, True, 1, compiled, None, base
+        )
+        assert not ok.any()
+        assert np.isnan(qdd).all()
     ref = np.empty((3, 7))
     ok = np.ones(3, dtype=np.uint8)
     b = derived.dynamics.checked_base(model, base, 3, model.vdot0)
-    reference.forward_dynamics_rows(*model.kernel_constants, q, q, np.zeros((3, 7)),
-                                    model.vdot0, np.zeros((1, 6)), None, model.armature,
-                                    model.viscous, model.coulomb, model.coulomb_velocity, ref,
-                                    ok, 1, model.base_G, b)
+    reference.forward_dynamics_rows(
+        *model.kernel_constants,
+        q,
+        q,
+        np.zeros((3, 7)),
+        model.vdot0,
+        np.zeros((1, 6)),
+        None,
+        model.armature,
+        model.viscous,
+        model.coulomb,
+        model.coulomb_velocity,
+        ref,
+        ok,
+        1,
+        model.base_G,
+        b,
+    )
     assert not ok.any()

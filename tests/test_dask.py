@@ -38,23 +38,27 @@ def ROWS(i):
 @pytest.fixture(scope="module")
 def scheduler():
     # Loopback only, every port (the HTTP ones too) chosen free by the system.
-    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                       host="127.0.0.1", dashboard_address="127.0.0.1:0",
-                                       worker_dashboard_address="127.0.0.1:0")
+    cluster = distributed.LocalCluster(
+        n_workers=2,
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
+        dashboard_address="127.0.0.1:0",
+        worker_dashboard_address="127.0.0.1:0",
+    )
     try:
         assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
-        assert all(w.startswith("tcp://127.0.0.1:")
-                   for w in cluster.scheduler_info["workers"])
+        assert all(w.startswith("tcp://127.0.0.1:") for w in cluster.scheduler_info["workers"])
         yield cluster.scheduler_address
     finally:
         cluster.close()
 
 
-
 def tree(root) -> dict:
     root = Path(root)
-    return {str(p.relative_to(root)): p.read_bytes() for p in sorted(root.rglob("*"))
-            if p.is_file()}
+    return {
+        str(p.relative_to(root)): p.read_bytes() for p in sorted(root.rglob("*")) if p.is_file()
+    }
 
 
 def run_cli(*args):
@@ -71,22 +75,33 @@ def logs(tmp_path, monkeypatch):
         write_trajectory(f"logs/{'sub/' if i % 3 == 0 else ''}f{i:02d}.csv", ROWS(i), i)
     text = Path("logs/f05.csv").read_text().splitlines(keepends=True)
     cells = text[40].split(",")
-    text[40] = ",".join([cells[0], "bad"] + cells[2:])      # line 41: t is fine, q1 is not
+    text[40] = ",".join([cells[0], "bad", *cells[2:]])  # line 41: t is fine, q1 is not
     Path("logs/f05.csv").write_text("".join(text))
     return tmp_path
 
 
 def test_cluster_outputs_equal_a_local_run(logs, scheduler):
-    local = run_cli("torques", ROBOT, "logs", "--out-dir", "local", "--dump-dir", "ldump",
-                    "-j", "1")
-    remote = run_cli("torques", ROBOT, "logs", "--out-dir", "remote", "--dump-dir", "rdump",
-                     "--scheduler", scheduler)
+    local = run_cli(
+        "torques", ROBOT, "logs", "--out-dir", "local", "--dump-dir", "ldump", "-j", "1"
+    )
+    remote = run_cli(
+        "torques",
+        ROBOT,
+        "logs",
+        "--out-dir",
+        "remote",
+        "--dump-dir",
+        "rdump",
+        "--scheduler",
+        scheduler,
+    )
     assert local.exit_code == remote.exit_code == 1
     assert remote.stderr == local.stderr
     assert remote.stderr.splitlines() == [
         "rnea: error: logs/f05.csv: line 41 (row 40), column q1: expected a number, got 'bad'",
         f"rnea: 19 files done ({sum(ROWS(i) for i in range(FILES) if i != 5)} rows), "
-        "1 failed: logs/f05.csv"]
+        "1 failed: logs/f05.csv",
+    ]
     assert len(jobs_dask.bundles(jobs_plan.plan(["logs"], "x"), 2)[0]) == 2
     assert len(tree("remote")) == 19
     assert tree("remote") == tree("local")
@@ -95,29 +110,47 @@ def test_cluster_outputs_equal_a_local_run(logs, scheduler):
     # A rerun against the cluster skips what is up to date; --force redoes it, identically.
     again = run_cli("torques", ROBOT, "logs", "--out-dir", "remote", "--scheduler", scheduler)
     assert "19 up to date" in again.stderr
-    forced = run_cli("torques", ROBOT, "logs", "--out-dir", "remote", "--dump-dir", "rdump",
-                     "--scheduler", scheduler, "--force")
+    forced = run_cli(
+        "torques",
+        ROBOT,
+        "logs",
+        "--out-dir",
+        "remote",
+        "--dump-dir",
+        "rdump",
+        "--scheduler",
+        scheduler,
+        "--force",
+    )
     assert forced.stderr.splitlines()[-1] == local.stderr.splitlines()[-1]
-    assert tree("remote") == tree("local") and tree("rdump") == tree("ldump")
+    assert tree("remote") == tree("local")
+    assert tree("rdump") == tree("ldump")
 
 
 def test_big_files_split_into_tasks_on_the_cluster(logs, scheduler):
     write_trajectory("big/a.csv", 190, 100)
     write_trajectory("big/b.csv", 170, 101)
     text = Path("big/b.csv").read_text().splitlines(keepends=True)
-    text[150] = ",".join(text[150].split(",")[:5]) + "\n"   # line 151: too few fields
+    text[150] = ",".join(text[150].split(",")[:5]) + "\n"  # line 151: too few fields
     Path("big/b.csv").write_text("".join(text))
     whole = run_cli("torques", ROBOT, "big/b.csv", "-o", "b.csv")
     local = run_cli("torques", ROBOT, "big/a.csv", "--out-dir", "local", "--dump-dir", "ld")
     assert local.exit_code == 0
     jobs = jobs_plan.plan(["big/a.csv"], "remote")
     assert len(jobs_split.split(jobs[0], 2000)) >= 10
-    s = jobs_pool.run(ROBOT, ["big/a.csv", "big/b.csv"], "remote", dump_dir="rd",
-                  scheduler=scheduler, split_bytes=2000)
-    assert s.results[0].ok and s.results[0].rows == 190
+    s = jobs_pool.run(
+        ROBOT,
+        ["big/a.csv", "big/b.csv"],
+        "remote",
+        dump_dir="rd",
+        scheduler=scheduler,
+        split_bytes=2000,
+    )
+    assert s.results[0].ok
+    assert s.results[0].rows == 190
     assert whole.stderr == f"rnea: error: {s.results[1].error}\n"
     assert "line 151: expected 10 fields like the header, got 5" in s.results[1].error
-    assert tree("remote") == tree("local")              # no b.csv, no stage left behind
+    assert tree("remote") == tree("local")  # no b.csv, no stage left behind
     assert tree("rd") == tree("ld")
     assert os.listdir("rd") == ["a"]
 
@@ -126,10 +159,19 @@ def test_an_unreachable_scheduler_is_one_line():
     with socket.socket() as s:  # a loopback port with nobody listening
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
-    with pytest.raises(RneaError, match=rf"^tcp://127.0.0.1:{port}: cannot reach the Dask "
-                                        "scheduler") as info:
-        jobs_dask.run_dask(jobs_plan.Robot.load(ROBOT), jobs_plan.Options(), [object()],
-                        f"tcp://127.0.0.1:{port}", print, timeout=1)
+    with pytest.raises(
+        RneaError,
+        match=rf"^tcp://127.0.0.1:{port}: cannot reach the Dask "
+        "scheduler",
+    ) as info:
+        jobs_dask.run_dask(
+            jobs_plan.Robot.load(ROBOT),
+            jobs_plan.Options(),
+            [object()],
+            f"tcp://127.0.0.1:{port}",
+            print,
+            timeout=1,
+        )
     assert "\n" not in str(info.value)
 
 
@@ -138,12 +180,13 @@ def test_a_task_whose_worker_dies_runs_again(logs, scheduler):
     assert local.exit_code == 0
     r = jobs_plan.Robot.load(ROBOT)
     Path("markers").mkdir()
-    robot = DyingRobot(r.text, r.source, r.urdf, r.path, markers=os.path.abspath("markers"),
-                       deaths=1)
+    robot = DyingRobot(
+        r.text, r.source, r.urdf, r.path, markers=os.path.abspath("markers"), deaths=1
+    )
     s = jobs_pool.run(robot, ["logs/f01.csv", "logs/f02.csv"], "remote", scheduler=scheduler)
-    assert Path("markers/death-0").exists()      # a worker did die ...
+    assert Path("markers/death-0").exists()  # a worker did die ...
     assert [x.error for x in s.results] == [None, None]
-    assert tree("remote") == tree("local")       # ... and its file was done again, elsewhere
+    assert tree("remote") == tree("local")  # ... and its file was done again, elsewhere
 
 
 def test_a_urdf_tree_with_locks_and_loads_on_the_cluster(tmp_path, monkeypatch, scheduler):
@@ -163,9 +206,11 @@ def test_a_urdf_tree_with_locks_and_loads_on_the_cluster(tmp_path, monkeypatch, 
     assert not model.is_chain
     n, link = model.n, model.link_names[-1]
     rng = np.random.default_rng(4)
-    header = ([f"{g}{i}" for g in ("q", "qd", "qdd") for i in range(1, n + 1)]
-              + [f"foot_{c}" for c in ("fx", "fy", "fz", "px", "py", "pz")]
-              + ["hand_fx", "hand_fy", "hand_fz"])
+    header = (
+        [f"{g}{i}" for g in ("q", "qd", "qdd") for i in range(1, n + 1)]
+        + [f"foot_{c}" for c in ("fx", "fy", "fz", "px", "py", "pz")]
+        + ["hand_fx", "hand_fy", "hand_fz"]
+    )
     Path("logs").mkdir()
     for k, rows in enumerate((30, 40, 3000)):
         write_csv(f"logs/f{k}.csv", header, rng.uniform(-1, 1, (rows, len(header))))
@@ -173,12 +218,17 @@ def test_a_urdf_tree_with_locks_and_loads_on_the_cluster(tmp_path, monkeypatch, 
     local = run_cli("torques", "tree.urdf", "logs", "--out-dir", "local", "-j", "1", *args)
     assert local.exit_code == 0, local.output
     remote = jobs_pool.run(
-        jobs_plan.Robot.load("tree.urdf", lock=[lock]), ["logs"], "remote",
+        jobs_plan.Robot.load("tree.urdf", lock=[lock]),
+        ["logs"],
+        "remote",
         options=jobs_plan.Options(loads=(f"foot={link}", f"hand={model.link_names[0]}")),
-        scheduler=scheduler, split_bytes=20000)
+        scheduler=scheduler,
+        split_bytes=20000,
+    )
     assert [r.error for r in remote.results] == [None] * 3
     assert tree("remote") == tree("local")
-    cli_remote = run_cli("torques", "tree.urdf", "logs", "--out-dir", "remote2",
-                         "--scheduler", scheduler, *args)
+    cli_remote = run_cli(
+        "torques", "tree.urdf", "logs", "--out-dir", "remote2", "--scheduler", scheduler, *args
+    )
     assert cli_remote.exit_code == 0, cli_remote.output
     assert tree("remote2") == tree("local")

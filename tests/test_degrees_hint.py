@@ -38,9 +38,14 @@ def tables(workdir):
     write_csv("deg-steps.csv", t, steps, 0 * q, 0 * q)
 
 
-@pytest.mark.parametrize("name, fragment", [
-    ("deg.csv", "turns"), ("deg-small.csv", "times its velocity limit"),
-    ("deg-steps.csv", "every angle is a whole number")])
+@pytest.mark.parametrize(
+    ("name", "fragment"),
+    [
+        ("deg.csv", "turns"),
+        ("deg-small.csv", "times its velocity limit"),
+        ("deg-steps.csv", "every angle is a whole number"),
+    ],
+)
 @pytest.mark.parametrize("command", ["torques", "gravity", "mass-matrix", "bias"])
 def test_degrees_read_as_radians_warn(workdir, name, fragment, command):
     tables(workdir)
@@ -51,10 +56,12 @@ def test_degrees_read_as_radians_warn(workdir, name, fragment, command):
     lines = result.stderr.splitlines()
     assert len(lines) == 1, result.stderr
     assert lines[0].startswith(f"rnea: warning: {name}: ")
-    assert fragment in lines[0] and "--degrees" in lines[0]
+    assert fragment in lines[0]
+    assert "--degrees" in lines[0]
     # With --degrees: no warning.
     again = invoke([command, "ur5", name, "-o", "out2.csv", "--degrees"])
-    assert again.exit_code == 0 and again.stderr == ""
+    assert again.exit_code == 0
+    assert again.stderr == ""
 
 
 def test_radians_and_degrees_given_are_quiet(workdir):
@@ -63,22 +70,34 @@ def test_radians_and_degrees_given_are_quiet(workdir):
         t, q, qd, qdd = sine(seed=seed, amplitude=(0.5, 2.5))
         write_csv("rad.csv", t, q, qd, qdd)
         result = invoke(["torques", "ur5", "rad.csv", "-o", "tau.csv"])
-        assert result.exit_code == 0 and result.stderr == ""
+        assert result.exit_code == 0
+        assert result.stderr == ""
     # The warned table's torques are the radian table's once --degrees is given.
     t, q, qd, qdd = sine()
     write_csv("rad.csv", t, q, qd, qdd)
     a = invoke(["torques", "ur5", "rad.csv"]).stdout
     b = invoke(["torques", "ur5", "deg.csv", "--degrees"]).stdout
-    np.testing.assert_allclose(np.loadtxt(a.splitlines()[1:], delimiter=","),
-                               np.loadtxt(b.splitlines()[1:], delimiter=","), rtol=1e-9,
-                               atol=1e-9)
+    np.testing.assert_allclose(
+        np.loadtxt(a.splitlines()[1:], delimiter=","),
+        np.loadtxt(b.splitlines()[1:], delimiter=","),
+        rtol=1e-9,
+        atol=1e-9,
+    )
 
 
 def test_the_library_warns_too(workdir):
     model = rnea.load_robot("ur5")
     t, q, qd, qdd = sine()
-    df = pd.DataFrame({"t": t, **{f"{g}{i + 1}": np.degrees(a[:, i]) for g, a in
-                                  (("q", q), ("qd", qd), ("qdd", qdd)) for i in range(6)}})
+    df = pd.DataFrame(
+        {
+            "t": t,
+            **{
+                f"{g}{i + 1}": np.degrees(a[:, i])
+                for g, a in (("q", q), ("qd", qd), ("qdd", qdd))
+                for i in range(6)
+            },
+        }
+    )
     with pytest.warns(UserWarning, match="give degrees=True"):
         rnea.torques(model, df)
     with warnings.catch_warnings():
@@ -93,13 +112,28 @@ def test_a_wheel_turning_many_times_is_no_sign_of_degrees(workdir):
     qd[:, 5] = 24 * np.pi / t[-1]
     qdd[:, 5] = 0.0
     write_csv("wheel.csv", t, q, qd, qdd)
-    result = invoke(["torques", "mr-3link", "wheel.csv", "--ignore-extra", "-c", "q3=q6",
-                     "-c", "qd3=qd6", "-c", "qdd3=qdd6", "-o", "tau.csv"])
+    result = invoke(
+        [
+            "torques",
+            "mr-3link",
+            "wheel.csv",
+            "--ignore-extra",
+            "-c",
+            "q3=q6",
+            "-c",
+            "qd3=qd6",
+            "-c",
+            "qdd3=qdd6",
+            "-o",
+            "tau.csv",
+        ]
+    )
     assert result.exit_code == 0 and result.stderr == "", result.stderr
     # The same table in degrees: every moving joint past 6 pi rad, the warning.
     write_csv("deg.csv", t, *(np.degrees(x) for x in (q, qd, qdd)))
     result = invoke(["torques", "mr-3link", "deg.csv", "--ignore-extra", "-o", "tau.csv"])
-    assert result.exit_code == 0 and "--degrees" in result.stderr
+    assert result.exit_code == 0
+    assert "--degrees" in result.stderr
 
 
 def test_a_file_name_with_bidi_controls_is_escaped_in_the_warning(workdir):
@@ -111,7 +145,8 @@ def test_a_file_name_with_bidi_controls_is_escaped_in_the_warning(workdir):
     shutil.copy("deg.csv", "de\u202eg.csv")
     r = invoke(["torques", "ur5", "de\u202eg.csv"])
     assert r.exit_code == 0, r.stderr
-    assert "\u202e" not in r.stderr and "de\\u202eg.csv" in r.stderr
+    assert "\u202e" not in r.stderr
+    assert "de\\u202eg.csv" in r.stderr
 
 
 def test_the_peaks_per_column_are_those_of_the_plain_reduction():

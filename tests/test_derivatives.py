@@ -19,7 +19,7 @@ from rnea.cli.main import cli
 from rnea.model.urdf import model_from_urdf_text
 
 sys.path.insert(0, str(Path(__file__).parent))
-from floating_models import (  # noqa: E402
+from floating_models import (
     floating_tree_dict,
     floating_tree_pinocchio,
     perm,
@@ -28,8 +28,8 @@ from floating_models import (  # noqa: E402
     to_pin_q,
     to_pin_v,
 )
-from random_chains import random_chain, se3_matrix  # noqa: E402
-from tree_models import random_tree  # noqa: E402
+from random_chains import random_chain, se3_matrix
+from tree_models import random_tree
 
 try:
     import pinocchio as pin
@@ -56,11 +56,20 @@ def with_terms(model, seed):
     of the order of the velocities, so that the sech^2 slope matters)."""
     rng = np.random.default_rng(seed)
     n = model.n
-    return rnea.Model(M=model.M, A=model.A, G=model.G, M_tip=model.M_tip,
-                      gravity=model.gravity, name="terms", parent=model.parent,
-                      tip_link=model.tip_link, armature=rng.uniform(0.01, 0.3, n),
-                      viscous=rng.uniform(0.0, 0.8, n), coulomb=rng.uniform(0.1, 2.0, n),
-                      coulomb_velocity=rng.uniform(0.3, 1.5, n))
+    return rnea.Model(
+        M=model.M,
+        A=model.A,
+        G=model.G,
+        M_tip=model.M_tip,
+        gravity=model.gravity,
+        name="terms",
+        parent=model.parent,
+        tip_link=model.tip_link,
+        armature=rng.uniform(0.01, 0.3, n),
+        viscous=rng.uniform(0.0, 0.8, n),
+        coulomb=rng.uniform(0.1, 2.0, n),
+        coulomb_velocity=rng.uniform(0.3, 1.5, n),
+    )
 
 
 # ---------------------------------------------------------------------------------------
@@ -79,7 +88,7 @@ def pin_q(pm, names, q):
     for k, name in enumerate(names):
         j = pm.joints[pm.getJointId(name)]
         if j.nq == 2:
-            out[j.idx_q:j.idx_q + 2] = math.cos(q[k]), math.sin(q[k])
+            out[j.idx_q : j.idx_q + 2] = math.cos(q[k]), math.sin(q[k])
         else:
             out[j.idx_q] = q[k]
         slots.append(j.idx_v)
@@ -102,8 +111,7 @@ def check_urdf_against_pinocchio(model, pm, seed):
 @needs_pinocchio
 def test_ur5_matches_pinocchio():
     path = URDF_DIR / "ur5_robot.urdf"
-    check_urdf_against_pinocchio(rnea.load_robot(str(path)), pin.buildModelFromUrdf(str(path)),
-                                 1)
+    check_urdf_against_pinocchio(rnea.load_robot(str(path)), pin.buildModelFromUrdf(str(path)), 1)
     # The built-in UR5 is the same robot.
     model = rnea.load_robot("ur5")
     q, qd, qdd = rows(6, 3, 2)
@@ -118,7 +126,8 @@ def test_panda_matches_pinocchio():
     model = model_from_urdf_text(path.read_text(), str(path), lock=True)
     # Pinocchio's derivatives have no joint friction (the URDF's <dynamics damping>, which
     # rnea imports as viscous): the rigid-body parts are compared.
-    assert model.viscous.any() and not model.coulomb.any()
+    assert model.viscous.any()
+    assert not model.coulomb.any()
     model = dataclasses.replace(model, viscous=np.zeros(model.n))
     pm = pin.buildModelFromUrdf(str(path))
     lock = [pm.getJointId(n) for n in list(pm.names)[1:] if n not in model.joint_names]
@@ -127,7 +136,7 @@ def test_panda_matches_pinocchio():
 
 
 @needs_pinocchio
-@pytest.mark.parametrize("seed, n", [(1, 1), (3, 4), (5, 7), (8, 12)])
+@pytest.mark.parametrize(("seed", "n"), [(1, 1), (3, 4), (5, 7), (8, 12)])
 def test_trees_match_pinocchio(seed, n):
     tree = random_tree(seed, n)
     model = tree.model()
@@ -144,7 +153,7 @@ def test_trees_match_pinocchio(seed, n):
 
 
 @needs_pinocchio
-@pytest.mark.parametrize("seed, n", [(2, 3), (6, 8)])
+@pytest.mark.parametrize(("seed", "n"), [(2, 3), (6, 8)])
 def test_floating_trees_match_pinocchio(seed, n):
     tree = random_tree(seed, n)
     base = random_base(seed)
@@ -160,9 +169,12 @@ def test_floating_trees_match_pinocchio(seed, n):
     P = perm(n)
     P[6:] = 6 + np.argsort(order)
     for r in range(N):
-        ref = pin_derivatives(pm, to_pin_q(pose[r], q[r, order]),
-                              to_pin_v(twist[r], qd[r, order]),
-                              to_pin_v(dtwist[r], qdd[r, order]))
+        ref = pin_derivatives(
+            pm,
+            to_pin_q(pose[r], q[r, order]),
+            to_pin_v(twist[r], qd[r, order]),
+            to_pin_v(dtwist[r], qdd[r, order]),
+        )
         for ours, theirs in zip(d, ref):
             assert rel(ours[r], theirs[np.ix_(P, P)]) < 1e-10
 
@@ -184,8 +196,12 @@ def central(f, x, h):
 def fixed_fd(model, q, qd, qdd, h=1e-6, **kw):
     def tau(a, b, c):
         return rnea.inverse_dynamics(model, a, b, c, **kw)
-    return (central(lambda x: tau(x, qd, qdd), q, h), central(lambda x: tau(q, x, qdd), qd, h),
-            central(lambda x: tau(q, qd, x), qdd, h))
+
+    return (
+        central(lambda x: tau(x, qd, qdd), q, h),
+        central(lambda x: tau(q, x, qdd), qd, h),
+        central(lambda x: tau(q, qd, x), qdd, h),
+    )
 
 
 CASES = [("chain", 11, 1), ("chain", 12, 3), ("chain", 13, 7), ("tree", 4, 6), ("tree", 9, 10)]
@@ -195,14 +211,21 @@ def case_model(kind, seed, n):
     return random_chain(seed, n).model() if kind == "chain" else random_tree(seed, n).model()
 
 
-@pytest.mark.parametrize("kind, seed, n", CASES)
+@pytest.mark.parametrize(("kind", "seed", "n"), CASES)
 def test_finite_differences_with_terms_tip_and_loads(kind, seed, n):
     model = with_terms(case_model(kind, seed, n), seed)
     rng = np.random.default_rng(seed)
     q, qd, qdd = rows(n, 3, seed + 5)
-    for kw in ({}, {"ftip": rng.normal(0, 5, 6)}, {"fext": rng.normal(0, 5, (n, 6))},
-               {"ftip": rng.normal(0, 5, 6), "fext": rng.normal(0, 5, (n, 6)),
-                "gravity": rng.normal(0, 5, 3)}):
+    for kw in (
+        {},
+        {"ftip": rng.normal(0, 5, 6)},
+        {"fext": rng.normal(0, 5, (n, 6))},
+        {
+            "ftip": rng.normal(0, 5, 6),
+            "fext": rng.normal(0, 5, (n, 6)),
+            "gravity": rng.normal(0, 5, 3),
+        },
+    ):
         d = rnea.id_derivatives(model, q, qd, qdd, **kw)
         for r in range(3):
             ref = fixed_fd(model, q[r], qd[r], qdd[r], **kw)
@@ -217,8 +240,10 @@ def test_friction_slope_on_the_diagonal():
     q, qd, qdd = rows(4, 5, 22)
     a = rnea.id_derivatives(model, q, qd, qdd)
     b = rnea.id_derivatives(base, q, qd, qdd)
-    slope = model.viscous + model.coulomb / model.coulomb_velocity / np.cosh(
-        qd / model.coulomb_velocity) ** 2
+    slope = (
+        model.viscous
+        + model.coulomb / model.coulomb_velocity / np.cosh(qd / model.coulomb_velocity) ** 2
+    )
     assert np.allclose(a.dtau_dqd - b.dtau_dqd, slope[:, :, None] * np.eye(4), atol=1e-12)
     assert np.allclose(a.dtau_dqdd - b.dtau_dqdd, np.diag(model.armature), atol=1e-12)
     assert np.allclose(a.dtau_dq, b.dtau_dq, atol=1e-12)
@@ -242,7 +267,8 @@ def test_rows_per_row_ftip_loads_threads_and_one_row():
         assert np.array_equal(a, b)
     for r in (0, 40, 66):
         one = rnea.id_derivatives(model, q[r], qd[r], qdd[r], ftip[r], fext=fext[r])
-        assert isinstance(one, rnea.Derivatives) and one.dtau_dq.shape == (n, n)
+        assert isinstance(one, rnea.Derivatives)
+        assert one.dtau_dq.shape == (n, n)
         for a, b in zip(one, d1):
             assert np.array_equal(a, b[r])
     ref = fixed_fd(model, q[66], qd[66], qdd[66], ftip=ftip[66], fext=fext[66])
@@ -251,7 +277,7 @@ def test_rows_per_row_ftip_loads_threads_and_one_row():
     assert empty.dtau_dq.shape == (0, n, n)
 
 
-@pytest.mark.parametrize("kind, seed, n", CASES)
+@pytest.mark.parametrize(("kind", "seed", "n"), CASES)
 def test_dtau_dqdd_is_the_mass_matrix(kind, seed, n):
     model = with_terms(case_model(kind, seed, n), seed + 1)
     q, qd, qdd = rows(n, 70, seed)
@@ -271,7 +297,7 @@ def matrix_pose(T):
     return np.r_[T[:3, 3], w, x, y, z]
 
 
-@pytest.mark.parametrize("seed, n", [(3, 2), (5, 6)])
+@pytest.mark.parametrize(("seed", "n"), [(3, 2), (5, 6)])
 def test_floating_finite_differences(seed, n):
     """The base's columns: a body twist right-multiplying the pose (held twist), the body
     twist, its derivative; with a tip wrench and loads on the base and the links."""
@@ -284,16 +310,31 @@ def test_floating_finite_differences(seed, n):
     d = rnea.id_derivatives(model, q, qd, qdd, base=rnea.BaseState(pose, tw, dtw), **kw)
 
     def tau(q_, qd_, qdd_, pose_=pose, tw_=tw, dtw_=dtw):
-        return rnea.inverse_dynamics(model, q_, qd_, qdd_, base=rnea.BaseState(pose_, tw_, dtw_),
-                                     **kw)
+        return rnea.inverse_dynamics(
+            model, q_, qd_, qdd_, base=rnea.BaseState(pose_, tw_, dtw_), **kw
+        )
+
     h = 1e-6
-    turn = central(lambda xi: tau(q, qd, qdd, matrix_pose(pose_matrix(pose) @ expm(
-        se3_matrix(xi)))), np.zeros(6), h)
+    turn = central(
+        lambda xi: tau(q, qd, qdd, matrix_pose(pose_matrix(pose) @ expm(se3_matrix(xi)))),
+        np.zeros(6),
+        h,
+    )
     ref_q = np.concatenate([turn, central(lambda x: tau(x, qd, qdd), q, h)], axis=1)
-    ref_qd = np.concatenate([central(lambda x: tau(q, qd, qdd, tw_=x), tw, h),
-                             central(lambda x: tau(q, x, qdd), qd, h)], axis=1)
-    ref_qdd = np.concatenate([central(lambda x: tau(q, qd, qdd, dtw_=x), dtw, h),
-                              central(lambda x: tau(q, qd, x), qdd, h)], axis=1)
+    ref_qd = np.concatenate(
+        [
+            central(lambda x: tau(q, qd, qdd, tw_=x), tw, h),
+            central(lambda x: tau(q, x, qdd), qd, h),
+        ],
+        axis=1,
+    )
+    ref_qdd = np.concatenate(
+        [
+            central(lambda x: tau(q, qd, qdd, dtw_=x), dtw, h),
+            central(lambda x: tau(q, qd, x), qdd, h),
+        ],
+        axis=1,
+    )
     for ours, theirs in zip(d, (ref_q, ref_qd, ref_qdd)):
         assert ours.shape == (n + 6, n + 6)
         assert rel(ours, theirs) < TOL
@@ -316,8 +357,11 @@ def test_errors():
 
 
 def write_csv(path, header, data):
-    path.write_text(",".join(header) + "\n" + "".join(
-        ",".join(repr(float(x)) for x in row) + "\n" for row in data))
+    path.write_text(
+        ",".join(header)
+        + "\n"
+        + "".join(",".join(repr(float(x)) for x in row) + "\n" for row in data)
+    )
     return str(path)
 
 
@@ -327,21 +371,23 @@ def test_command_columns_time_and_values(tmp_path):
     q, qd, qdd = rows(n, 70, 4)
     t = np.arange(70) * 0.01
     names = [f"{p}{i}" for p in ("q", "qd", "qdd") for i in range(1, n + 1)]
-    src = write_csv(tmp_path / "traj.csv", ["t"] + names, np.column_stack([t, q, qd, qdd]))
+    src = write_csv(tmp_path / "traj.csv", ["t", *names], np.column_stack([t, q, qd, qdd]))
     out = tmp_path / "d.csv"
     res = CliRunner().invoke(cli, ["derivatives", "mr-3link", src, "-o", str(out)])
     assert res.exit_code == 0, res.output
     lines = out.read_text().splitlines()
     header = lines[0].split(",")
     assert header[:3] == ["t", "dtau1_dq1", "dtau1_dq2"]
-    assert header[1:] == ([f"dtau{i}_dq{j}" for i in range(1, 4) for j in range(1, 4)]
-                          + [f"dtau{i}_dqd{j}" for i in range(1, 4) for j in range(1, 4)])
+    assert header[1:] == (
+        [f"dtau{i}_dq{j}" for i in range(1, 4) for j in range(1, 4)]
+        + [f"dtau{i}_dqd{j}" for i in range(1, 4) for j in range(1, 4)]
+    )
     table = np.loadtxt(out, delimiter=",", skiprows=1)
     assert table.shape == (70, 1 + 2 * n * n)
     d = rnea.id_derivatives(model, q, qd, qdd)
     assert np.array_equal(table[:, 0], t)
-    assert np.allclose(table[:, 1:1 + n * n], d.dtau_dq.reshape(70, -1), rtol=1e-15, atol=0)
-    assert np.allclose(table[:, 1 + n * n:], d.dtau_dqd.reshape(70, -1), rtol=1e-15, atol=0)
+    assert np.allclose(table[:, 1 : 1 + n * n], d.dtau_dq.reshape(70, -1), rtol=1e-15, atol=0)
+    assert np.allclose(table[:, 1 + n * n :], d.dtau_dqd.reshape(70, -1), rtol=1e-15, atol=0)
 
 
 def test_command_tip_wrench_option_and_precision(tmp_path):
@@ -350,8 +396,25 @@ def test_command_tip_wrench_option_and_precision(tmp_path):
     names = [f"{p}{i}" for p in ("q", "qd", "qdd") for i in (1, 2)]
     src = write_csv(tmp_path / "traj.csv", names, np.column_stack([q, qd, qdd]))
     out = tmp_path / "d.csv"
-    res = CliRunner().invoke(cli, ["derivatives", "planar-2r", src, "-o", str(out), "--ftip",
-                                   "0", "0", "1", "2", "3", "0", "--precision", "6"])
+    res = CliRunner().invoke(
+        cli,
+        [
+            "derivatives",
+            "planar-2r",
+            src,
+            "-o",
+            str(out),
+            "--ftip",
+            "0",
+            "0",
+            "1",
+            "2",
+            "3",
+            "0",
+            "--precision",
+            "6",
+        ],
+    )
     assert res.exit_code == 0, res.output
     assert out.read_text().splitlines()[0].split(",")[0] == "dtau1_dq1"  # no time column
     table = np.loadtxt(out, delimiter=",", skiprows=1)
@@ -361,19 +424,24 @@ def test_command_tip_wrench_option_and_precision(tmp_path):
 
 
 def test_command_bad_input_one_line_no_output(tmp_path):
-    src = write_csv(tmp_path / "t.csv", ["q1", "q2", "qd1", "qd2", "qdd1", "qdd2"],
-                    [[0, 0, 0, 0, 0, 0]])
+    src = write_csv(
+        tmp_path / "t.csv", ["q1", "q2", "qd1", "qd2", "qdd1", "qdd2"], [[0, 0, 0, 0, 0, 0]]
+    )
     text = Path(src).read_text() + "0,abc,0,0,0,0\n"
     Path(src).write_text(text)
     out = tmp_path / "d.csv"
     res = CliRunner().invoke(cli, ["derivatives", "planar-2r", src, "-o", str(out)])
-    assert res.exit_code == 1 and not out.exists()
-    assert res.stderr.strip() == (f"rnea: error: {src}: line 3 (row 2), column q2: "
-                                  "expected a number, got 'abc'")
+    assert res.exit_code == 1
+    assert not out.exists()
+    assert res.stderr.strip() == (
+        f"rnea: error: {src}: line 3 (row 2), column q2: expected a number, got 'abc'"
+    )
     missing = write_csv(tmp_path / "m.csv", ["q1", "q2", "qd1", "qd2"], [[0, 0, 0, 0]])
     res = CliRunner().invoke(cli, ["derivatives", "planar-2r", missing, "-o", str(out)])
-    assert res.exit_code == 1 and not out.exists()
-    assert res.stderr.count("\n") == 1 and "qdd1" in res.stderr
+    assert res.exit_code == 1
+    assert not out.exists()
+    assert res.stderr.count("\n") == 1
+    assert "qdd1" in res.stderr
     assert "Traceback" not in res.stderr
 
 
@@ -391,41 +459,53 @@ def test_command_floating_base_and_loads(tmp_path):
     pose, twist, dtwist = random_pose(rng, N), rng.normal(0, 1, (N, 6)), rng.normal(0, 1, (N, 6))
     q, qd, qdd = rows(n, N, 4)
     f, p = rng.normal(0, 5, (N, 3)), rng.uniform(-1, 1, (N, 3))
-    cols = {**{f"base_{c}": pose[:, k] for k, c in enumerate(["x", "y", "z", "qw", "qx", "qy",
-                                                             "qz"])},
-            **{f"base_{c}": twist[:, k] for k, c in enumerate(["wx", "wy", "wz", "vx", "vy",
-                                                              "vz"])},
-            **{f"base_d{c}": dtwist[:, k] for k, c in enumerate(["wx", "wy", "wz", "vx", "vy",
-                                                                "vz"])},
-            **{f"{x}{i + 1}": v[:, i] for x, v in (("q", q), ("qd", qd), ("qdd", qdd))
-               for i in range(n)},
-            **{f"w_f{c}": f[:, k] for k, c in enumerate("xyz")},
-            **{f"w_p{c}": p[:, k] for k, c in enumerate("xyz")}}
+    cols = {
+        **{f"base_{c}": pose[:, k] for k, c in enumerate(["x", "y", "z", "qw", "qx", "qy", "qz"])},
+        **{f"base_{c}": twist[:, k] for k, c in enumerate(["wx", "wy", "wz", "vx", "vy", "vz"])},
+        **{f"base_d{c}": dtwist[:, k] for k, c in enumerate(["wx", "wy", "wz", "vx", "vy", "vz"])},
+        **{
+            f"{x}{i + 1}": v[:, i]
+            for x, v in (("q", q), ("qd", qd), ("qdd", qdd))
+            for i in range(n)
+        },
+        **{f"w_f{c}": f[:, k] for k, c in enumerate("xyz")},
+        **{f"w_p{c}": p[:, k] for k, c in enumerate("xyz")},
+    }
     src = write_csv(tmp_path / "in.csv", list(cols), np.column_stack(list(cols.values())))
     out = tmp_path / "d.csv"
     link = model.link_names[1]
-    res = CliRunner().invoke(cli, ["derivatives", str(robot), src, "-o", str(out), "--load",
-                                   f"w={link}"])
+    res = CliRunner().invoke(
+        cli, ["derivatives", str(robot), src, "-o", str(out), "--load", f"w={link}"]
+    )
     assert res.exit_code == 0, res.output
     nv = n + 6
     header = out.read_text().splitlines()[0].split(",")
-    assert len(header) == 2 * nv * nv and header[0] == "dtau1_dq1"
-    assert header[nv * nv - 1] == f"dtau{nv}_dq{nv}" and header[-1] == f"dtau{nv}_dqd{nv}"
+    assert len(header) == 2 * nv * nv
+    assert header[0] == "dtau1_dq1"
+    assert header[nv * nv - 1] == f"dtau{nv}_dq{nv}"
+    assert header[-1] == f"dtau{nv}_dqd{nv}"
     fext = np.zeros((N, n + 1, 6))
     fext[:, 2] = np.c_[np.cross(p, f), f]
-    ref = rnea.id_derivatives(model, q, qd, qdd, base=rnea.BaseState(pose, twist, dtwist),
-                              fext=fext)
+    ref = rnea.id_derivatives(
+        model, q, qd, qdd, base=rnea.BaseState(pose, twist, dtwist), fext=fext
+    )
     table = np.loadtxt(out, delimiter=",", skiprows=1)
     assert rel(table, np.c_[ref.dtau_dq.reshape(N, -1), ref.dtau_dqd.reshape(N, -1)]) < 1e-14
     plain = rnea.id_derivatives(model, q, qd, qdd, base=rnea.BaseState(pose, twist, dtwist))
     assert rel(plain.dtau_dq, ref.dtau_dq) > 1e-6  # the load matters
     # the same load at the link's origin (no point columns): refused
-    moving = write_csv(tmp_path / "m.csv", [c for c in cols if not c.startswith("w_p")],
-                       np.column_stack([v for c, v in cols.items() if not c.startswith("w_p")]))
-    res = CliRunner().invoke(cli, ["derivatives", str(robot), moving, "-o", str(out),
-                                   "--load", f"w={link}"])
-    assert res.exit_code == 1 and res.stderr.count("\n") == 1
-    assert "w_px, w_py, w_pz" in res.stderr and "header" in res.stderr
+    moving = write_csv(
+        tmp_path / "m.csv",
+        [c for c in cols if not c.startswith("w_p")],
+        np.column_stack([v for c, v in cols.items() if not c.startswith("w_p")]),
+    )
+    res = CliRunner().invoke(
+        cli, ["derivatives", str(robot), moving, "-o", str(out), "--load", f"w={link}"]
+    )
+    assert res.exit_code == 1
+    assert res.stderr.count("\n") == 1
+    assert "w_px, w_py, w_pz" in res.stderr
+    assert "header" in res.stderr
 
 
 def test_general_inertias_and_many_links():
@@ -480,16 +560,18 @@ def test_command_blocks_of_a_chunk_with_tip_columns(tmp_path, monkeypatch):
     q, qd, qdd = rows(3, N, 8)
     ftip = np.random.default_rng(9).normal(0, 2, (N, 6))
     t = np.arange(N) * 0.5
-    names = ([f"{p}{i}" for p in ("q", "qd", "qdd") for i in (1, 2, 3)]
-             + [f"ftip_{c}" for c in ("mx", "my", "mz", "fx", "fy", "fz")])
-    src = write_csv(tmp_path / "in.csv", ["time"] + names, np.column_stack([t, q, qd, qdd, ftip]))
+    names = [f"{p}{i}" for p in ("q", "qd", "qdd") for i in (1, 2, 3)] + [
+        f"ftip_{c}" for c in ("mx", "my", "mz", "fx", "fy", "fz")
+    ]
+    src = write_csv(tmp_path / "in.csv", ["time", *names], np.column_stack([t, q, qd, qdd, ftip]))
     out = tmp_path / "d.parquet"
     res = CliRunner().invoke(cli, ["derivatives", "mr-3link", src, "-o", str(out)])
     assert res.exit_code == 0, res.output
     import pyarrow.parquet as pq
 
     tab = pq.read_table(out)
-    assert tab.column_names[0] == "time" and tab.num_rows == N
+    assert tab.column_names[0] == "time"
+    assert tab.num_rows == N
     got = np.column_stack([tab.column(c).to_numpy() for c in tab.column_names])
     d = rnea.id_derivatives(model, q, qd, qdd, ftip)
     assert np.array_equal(got[:, 0], t)
@@ -500,15 +582,19 @@ def test_command_blocks_of_a_chunk_with_tip_columns(tmp_path, monkeypatch):
 def test_python_reference_equals_the_compiled_core(floating):
     """compiled=False: the readable numpy propagation, to rounding."""
     tree = random_tree(5, 7)
-    model = (rnea.from_dict(floating_tree_dict(tree, random_base(5))) if floating
-             else with_terms(tree.model(), 5))
+    model = (
+        rnea.from_dict(floating_tree_dict(tree, random_base(5)))
+        if floating
+        else with_terms(tree.model(), 5)
+    )
     n, N = model.n, 9
     rng = np.random.default_rng(10)
     q, qd, qdd = rows(n, N, 11)
     kw = {"ftip": rng.normal(0, 2, 6), "fext": rng.normal(0, 2, (N, n + floating, 6))}
     if floating:
-        kw["base"] = rnea.BaseState(random_pose(rng, N), rng.normal(0, 1, (N, 6)),
-                                    rng.normal(0, 1, (N, 6)))
+        kw["base"] = rnea.BaseState(
+            random_pose(rng, N), rng.normal(0, 1, (N, 6)), rng.normal(0, 1, (N, 6))
+        )
     a = rnea.id_derivatives(model, q, qd, qdd, **kw)
     b = rnea.id_derivatives(model, q, qd, qdd, compiled=False, **kw)
     assert all(rel(x, y) < 1e-12 for x, y in zip(a, b))
@@ -522,12 +608,27 @@ def test_command_degrees_time_unit_and_every(tmp_path):
     q, qd, qdd = rows(2, N, 12)
     t = np.arange(N) * 10.0  # ms
     names = ["t"] + [f"{p}{i}" for p in ("q", "qd", "qdd") for i in (1, 2)]
-    src = write_csv(tmp_path / "in.csv", names, np.column_stack([t, np.degrees(q),
-                                                                 np.degrees(qd),
-                                                                 np.degrees(qdd)]))
+    src = write_csv(
+        tmp_path / "in.csv",
+        names,
+        np.column_stack([t, np.degrees(q), np.degrees(qd), np.degrees(qdd)]),
+    )
     out = tmp_path / "d.csv"
-    res = CliRunner().invoke(cli, ["derivatives", "planar-2r", src, "-o", str(out),
-                                   "--degrees", "--time-unit", "ms", "--every", "3"])
+    res = CliRunner().invoke(
+        cli,
+        [
+            "derivatives",
+            "planar-2r",
+            src,
+            "-o",
+            str(out),
+            "--degrees",
+            "--time-unit",
+            "ms",
+            "--every",
+            "3",
+        ],
+    )
     assert res.exit_code == 0, res.output
     table = np.loadtxt(out, delimiter=",", skiprows=1)
     keep = np.arange(0, N, 3)

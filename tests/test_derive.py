@@ -32,14 +32,21 @@ def errors(t, how, edge=EDGE):
     q, qd_true, qdd_true = sine(t)
     qd, qdd = derive(t, q, how)
     inner = slice(edge, len(t) - edge)
-    return (np.abs(qd - qd_true)[inner].max() / W,
-            np.abs(qdd - qdd_true)[inner].max() / W ** 2)
+    return (np.abs(qd - qd_true)[inner].max() / W, np.abs(qdd - qdd_true)[inner].max() / W**2)
 
 
-@pytest.mark.parametrize("how", [Derivation(), Derivation("savgol", "21", 4),
-                                 Derivation("savgol", "0.02s"), Derivation("spline"),
-                                 Derivation("spline", "50ms"), Derivation("central")],
-                         ids=str)
+@pytest.mark.parametrize(
+    "how",
+    [
+        Derivation(),
+        Derivation("savgol", "21", 4),
+        Derivation("savgol", "0.02s"),
+        Derivation("spline"),
+        Derivation("spline", "50ms"),
+        Derivation("central"),
+    ],
+    ids=str,
+)
 def test_sine_at_1khz_is_accurate(how):
     """Away from the ends: the default savgol window (0.1 s, 101 samples here) evaluates
     off-centre fits in its first and last half-window."""
@@ -61,7 +68,8 @@ def test_several_joints_at_once_and_window_in_seconds():
     q = np.column_stack([np.sin(W * t), 0.5 * np.cos(3 * t)])
     qd, qdd = derive(t, q, Derivation("savgol", "0.021s"))
     same = derive(t, q, Derivation("savgol", 21))
-    assert np.array_equal(qd, same[0]) and np.array_equal(qdd, same[1])
+    assert np.array_equal(qd, same[0])
+    assert np.array_equal(qdd, same[1])
     assert np.allclose(qd[EDGE:-EDGE, 1], -1.5 * np.sin(3 * t[EDGE:-EDGE]), atol=1e-8)
     assert Window.parse("20ms").samples(0.001) == 21
     assert Window.parse(15).samples(0.001) == 15
@@ -78,16 +86,23 @@ def test_savgol_smooths_noise_that_differences_amplify():
     assert smooth < noisy / 10
 
 
-@pytest.mark.parametrize("t, fragment", [
-    ([0.0, 0.1, 0.1, 0.3, 0.4], "row 3, column t: time is not strictly increasing: 0.1 after 0.1"),
-    ([0.0, 0.1, 0.05, 0.3, 0.4], "row 3, column t: time is not strictly increasing"),
-    ([0.0, 0.1, np.nan, 0.3, 0.4], "row 3, column t: time nan is not finite"),
-])
+@pytest.mark.parametrize(
+    ("t", "fragment"),
+    [
+        (
+            [0.0, 0.1, 0.1, 0.3, 0.4],
+            "row 3, column t: time is not strictly increasing: 0.1 after 0.1",
+        ),
+        ([0.0, 0.1, 0.05, 0.3, 0.4], "row 3, column t: time is not strictly increasing"),
+        ([0.0, 0.1, np.nan, 0.3, 0.4], "row 3, column t: time nan is not finite"),
+    ],
+)
 def test_bad_time_is_one_line(t, fragment):
     with pytest.raises(RneaError) as info:
         derive(np.array(t), np.zeros(5), Derivation("central"), "log.csv")
     assert str(info.value).startswith("log.csv: ")
-    assert fragment in str(info.value) and "\n" not in str(info.value)
+    assert fragment in str(info.value)
+    assert "\n" not in str(info.value)
 
 
 def test_bad_options():
@@ -130,20 +145,32 @@ def test_cli_derive_adds_columns(workdir):
     header, data = read(workdir / "out.csv")
     assert header == ["t", "q1", "q2", "temp", "qd1", "qd2", "qdd1", "qdd2"]
     qd, qdd = derive(t, np.column_stack([q1, q2]))
-    assert np.array_equal(data[:, 4:6], qd) and np.array_equal(data[:, 6:8], qdd)
+    assert np.array_equal(data[:, 4:6], qd)
+    assert np.array_equal(data[:, 6:8], qdd)
     assert np.array_equal(data[:, :4], read(workdir / "log.csv")[1])
     # Existing columns are replaced with --derive all, and said so; no time column needs --dt.
     write(workdir / "old.csv", ["q1", "qd1"], np.column_stack([q1, q1]))
-    result = invoke(["derive", "old.csv", "--dt", "0.001", "--method", "central",
-                     "--derive", "all", "-o", "out2.csv"])
+    result = invoke(
+        [
+            "derive",
+            "old.csv",
+            "--dt",
+            "0.001",
+            "--method",
+            "central",
+            "--derive",
+            "all",
+            "-o",
+            "out2.csv",
+        ]
+    )
     assert result.exit_code == 0, result.output
     assert "replaced the existing columns qd1" in result.stderr
     header, data = read(workdir / "out2.csv")
     assert header == ["q1", "qd1", "qdd1"]
     assert np.array_equal(data[:, 1], derive(np.arange(301) * 0.001, q1, Derivation("central"))[0])
     # By default measured qd columns are kept, and qdd is their derivative.
-    result = invoke(["derive", "old.csv", "--dt", "0.001", "--method", "central",
-                     "-o", "out3.csv"])
+    result = invoke(["derive", "old.csv", "--dt", "0.001", "--method", "central", "-o", "out3.csv"])
     assert result.exit_code == 0, result.output
     header, data = read(workdir / "out3.csv")
     assert header == ["q1", "qd1", "qdd1"]
@@ -153,36 +180,75 @@ def test_cli_derive_adds_columns(workdir):
 
 def test_cli_derive_with_column_map(workdir):
     t = np.arange(101) / 100.0
-    write(workdir / "log.csv", ["stamp", "j1_pos", "j2_pos"],
-          np.column_stack([t, np.sin(t), np.cos(t)]))
-    result = invoke(["derive", "log.csv", "--columns", "t=stamp,q=j{i}_pos,qd=j{i}_vel,"
-                     "qdd=j{i}_acc", "--method", "spline", "-o", "out.csv"])
+    write(
+        workdir / "log.csv",
+        ["stamp", "j1_pos", "j2_pos"],
+        np.column_stack([t, np.sin(t), np.cos(t)]),
+    )
+    result = invoke(
+        [
+            "derive",
+            "log.csv",
+            "--columns",
+            "t=stamp,q=j{i}_pos,qd=j{i}_vel,qdd=j{i}_acc",
+            "--method",
+            "spline",
+            "-o",
+            "out.csv",
+        ]
+    )
     assert result.exit_code == 0, result.output
     header, data = read(workdir / "out.csv")
     assert header[3:] == ["j1_vel", "j2_vel", "j1_acc", "j2_acc"]
     assert np.allclose(data[10:-10, 3], np.cos(t[10:-10]), atol=1e-6)
 
 
-@pytest.mark.parametrize("args, text, fragments", [
-    (["derive", "log.csv", "--method", "spline", "-o", "OUT"],
-     "t,q1\n0,1\n0.1,2\n0.1,3\n0.3,4\n0.4,5\n0.5,6\n0.6,7\n",
-     ["log.csv: row 3, column t: time is not strictly increasing", "spline needs distinct",
-      "the default method, local, takes repeated stamps"]),
-    (["derive", "log.csv", "-o", "OUT"], "t,q1\n0,1\n0.1,2\n0.05,3\n0.3,4\n",
-     ["log.csv: row 3, column t: time is not increasing"]),
-    (["derive", "log.csv", "-o", "OUT"], "t,q1\n0,1\n0.1,2\n0.1,3\n0.3,4\n",
-     ["log.csv: rows 1-4, column t: 3 distinct time stamps", "too few"]),
-    (["derive", "log.csv", "-o", "OUT"], "q1\n0\n1\n2\n", ["no time column", "--dt"]),
-    (["derive", "log.csv", "--dt", "0.1", "-o", "OUT"], "t,q1\n0,0\n1,1\n2,2\n",
-     ["--dt given", "'t'"]),
-    (["derive", "log.csv", "-o", "OUT"], "t,x\n0,0\n1,1\n2,2\n", ["no joint position columns"]),
-    (["derive", "log.csv", "--method", "central", "--window", "5", "-o", "OUT"],
-     "t,q1\n0,0\n1,1\n2,2\n", ["--window applies to local, savgol and spline"]),
-    (["torques", "planar-2r", "log.csv", "--derive", "-o", "OUT"], "q1,q2\n0,0\n1,1\n2,2\n",
-     ["log.csv: header: --derive needs a time column"]),
-    (["torques", "planar-2r", "log.csv", "--derive-window", "5", "-o", "OUT"],
-     "t,q1,q2\n0,0,0\n1,1,1\n2,2,2\n", ["need --derive"]),
-])
+@pytest.mark.parametrize(
+    ("args", "text", "fragments"),
+    [
+        (
+            ["derive", "log.csv", "--method", "spline", "-o", "OUT"],
+            "t,q1\n0,1\n0.1,2\n0.1,3\n0.3,4\n0.4,5\n0.5,6\n0.6,7\n",
+            [
+                "log.csv: row 3, column t: time is not strictly increasing",
+                "spline needs distinct",
+                "the default method, local, takes repeated stamps",
+            ],
+        ),
+        (
+            ["derive", "log.csv", "-o", "OUT"],
+            "t,q1\n0,1\n0.1,2\n0.05,3\n0.3,4\n",
+            ["log.csv: row 3, column t: time is not increasing"],
+        ),
+        (
+            ["derive", "log.csv", "-o", "OUT"],
+            "t,q1\n0,1\n0.1,2\n0.1,3\n0.3,4\n",
+            ["log.csv: rows 1-4, column t: 3 distinct time stamps", "too few"],
+        ),
+        (["derive", "log.csv", "-o", "OUT"], "q1\n0\n1\n2\n", ["no time column", "--dt"]),
+        (
+            ["derive", "log.csv", "--dt", "0.1", "-o", "OUT"],
+            "t,q1\n0,0\n1,1\n2,2\n",
+            ["--dt given", "'t'"],
+        ),
+        (["derive", "log.csv", "-o", "OUT"], "t,x\n0,0\n1,1\n2,2\n", ["no joint position columns"]),
+        (
+            ["derive", "log.csv", "--method", "central", "--window", "5", "-o", "OUT"],
+            "t,q1\n0,0\n1,1\n2,2\n",
+            ["--window applies to local, savgol and spline"],
+        ),
+        (
+            ["torques", "planar-2r", "log.csv", "--derive", "-o", "OUT"],
+            "q1,q2\n0,0\n1,1\n2,2\n",
+            ["log.csv: header: --derive needs a time column"],
+        ),
+        (
+            ["torques", "planar-2r", "log.csv", "--derive-window", "5", "-o", "OUT"],
+            "t,q1,q2\n0,0,0\n1,1,1\n2,2,2\n",
+            ["need --derive"],
+        ),
+    ],
+)
 def test_cli_errors_are_one_line(fails, workdir, args, text, fragments):
     (workdir / "log.csv").write_text(text)
     fails(args, *fragments)
@@ -194,8 +260,9 @@ def test_torques_derive_is_derive_then_torques(workdir, monkeypatch):
     write(workdir / "log.csv", ["t", "q1", "q2"], np.column_stack([t, q]))
     assert invoke(["derive", "log.csv", "-o", "full.csv"]).exit_code == 0
     assert invoke(["torques", "planar-2r", "full.csv", "-o", "a.csv"]).exit_code == 0
-    result = invoke(["torques", "planar-2r", "log.csv", "--derive", "-o", "b.csv",
-                     "--dump-dir", "dump"])
+    result = invoke(
+        ["torques", "planar-2r", "log.csv", "--derive", "-o", "b.csv", "--dump-dir", "dump"]
+    )
     assert result.exit_code == 0, result.output
     a, b = read(workdir / "a.csv")[1], read(workdir / "b.csv")[1]
     assert np.array_equal(a, b)
@@ -203,8 +270,11 @@ def test_torques_derive_is_derive_then_torques(workdir, monkeypatch):
     from rnea.io.reader import TableReader
 
     chunks = TableReader.chunks
-    monkeypatch.setattr(TableReader, "chunks",
-                        lambda self, wanted, chunk_bytes=2000: chunks(self, wanted, chunk_bytes))
+    monkeypatch.setattr(
+        TableReader,
+        "chunks",
+        lambda self, wanted, chunk_bytes=2000: chunks(self, wanted, chunk_bytes),
+    )
     assert invoke(["torques", "planar-2r", "log.csv", "--derive", "-o", "c.csv"]).exit_code == 0
     assert np.array_equal(read(workdir / "c.csv")[1], a)
     # And the torques are those of the analytic velocities and accelerations, to the

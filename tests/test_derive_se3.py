@@ -23,13 +23,19 @@ from rnea.jobs.differentiate import Derivation, derive, derive_base
 from rnea.model import lie
 
 sys.path.insert(0, str(Path(__file__).parent))
-from conftest import assert_one_line_error, invoke, read_csv, write_csv  # noqa: E402
-from floating_models import floating_tree_dict, random_base  # noqa: E402
-from tree_models import random_tree  # noqa: E402
+from conftest import assert_one_line_error, invoke, read_csv, write_csv
+from floating_models import floating_tree_dict, random_base
+from tree_models import random_tree
 
-METHODS = [Derivation("savgol"), Derivation("savgol", 21, 4), Derivation("central"),
-           Derivation("spline"), Derivation("spline", "0.2s"), Derivation("local", "0.05s"),
-           Derivation("local", 21, 4)]
+METHODS = [
+    Derivation("savgol"),
+    Derivation("savgol", 21, 4),
+    Derivation("central"),
+    Derivation("spline"),
+    Derivation("spline", "0.2s"),
+    Derivation("local", "0.05s"),
+    Derivation("local", 21, 4),
+]
 
 
 def hat(V):
@@ -97,7 +103,7 @@ def test_a_screw_at_a_varying_rate_is_the_scalar_derivative_times_the_screw(how)
     T0 = lie.exp_se3(twist_of(rng, 2.0))
     S = twist_of(rng)
     t = np.arange(300) * 0.004
-    theta = np.sin(2 * t) + 0.5 * t ** 2
+    theta = np.sin(2 * t) + 0.5 * t**2
     T = T0 @ lie.exp_se3(theta[:, None] * S)
     Vb, dVb = derive_base(t, poses_of(T), how)
     thd, thdd = derive(t, theta, how)
@@ -115,7 +121,7 @@ def two_screws(t, A, B):
     V_b = Ad_{exp(-b B)} A a' + B b',
     dV_b/dt = Ad_{exp(-b B)} A a'' - b' ad_B Ad_{exp(-b B)} A a' + B b''."""
     a, ad_, add = np.sin(1.3 * t), 1.3 * np.cos(1.3 * t), -1.69 * np.sin(1.3 * t)
-    b, bd, bdd = t ** 2 - 0.5 * t, 2 * t - 0.5, 2.0 + 0 * t
+    b, bd, bdd = t**2 - 0.5 * t, 2 * t - 0.5, 2.0 + 0 * t
     T = lie.exp_se3(a[:, None] * A) @ lie.exp_se3(b[:, None] * B)
     V = np.empty((t.size, 6))
     dV = np.empty((t.size, 6))
@@ -140,9 +146,13 @@ def test_the_chart_derivatives_are_the_body_twist_and_its_derivative():
             T, _, _ = two_screws(np.array([t0 - h, t0, t0 + h]), A, B)
             xi = lie.log_se3(lie.inv_se3_batch(T[1]) @ T)
             d1 = (xi[2] - xi[0]) / (2 * h)
-            d2 = (xi[2] - 2 * xi[1] + xi[0]) / h ** 2
-            errs.append((np.abs(d1 - V[0]).max() / np.abs(V[0]).max(),
-                         np.abs(d2 - dV[0]).max() / np.abs(dV[0]).max()))
+            d2 = (xi[2] - 2 * xi[1] + xi[0]) / h**2
+            errs.append(
+                (
+                    np.abs(d1 - V[0]).max() / np.abs(V[0]).max(),
+                    np.abs(d2 - dV[0]).max() / np.abs(dV[0]).max(),
+                )
+            )
         errs = np.array(errs)
         assert errs[-1].max() < 1e-4, errs
         ratios = errs[:-1] / errs[1:]
@@ -155,10 +165,17 @@ def test_the_chart_derivatives_are_the_body_twist_and_its_derivative():
     assert np.abs((q[2, 1:] - q[0, 1:]) / 2e-3 - V[1, :3]).max() > 1e-2
 
 
-@pytest.mark.parametrize("how,tol", [(Derivation("savgol", 7), 3e-3), (Derivation("central"), 3e-3),
-                                     (Derivation("spline"), 1e-6),
-                                     (Derivation("local", "0.02s"), 3e-3), (Derivation(), 3e-3)],
-                         ids=str)
+@pytest.mark.parametrize(
+    ("how", "tol"),
+    [
+        (Derivation("savgol", 7), 3e-3),
+        (Derivation("central"), 3e-3),
+        (Derivation("spline"), 1e-6),
+        (Derivation("local", "0.02s"), 3e-3),
+        (Derivation(), 3e-3),
+    ],
+    ids=str,
+)
 def test_a_general_motion_converges_to_its_analytic_twist(how, tol):
     """exp(a(t) A) exp(b(t) B) sampled at 1 kHz: the derived V_b and dV_b/dt equal the
     analytic ones to the method's accuracy (away from the ends, where savgol evaluates an
@@ -201,7 +218,8 @@ def test_the_quaternion_sign_does_not_matter():
     flipped[::3, 3:] *= -1
     for how in METHODS:
         a, b = derive_base(t, pose, how), derive_base(t, flipped, how)
-        assert np.abs(a[0] - b[0]).max() < 1e-12 and np.abs(a[1] - b[1]).max() < 1e-9
+        assert np.abs(a[0] - b[0]).max() < 1e-12
+        assert np.abs(a[1] - b[1]).max() < 1e-9
 
 
 # ---------------------------------------------------------------------------------------
@@ -221,13 +239,16 @@ def floating_case(tmp_path, seed=3, n=5, N=800, dt=2e-3):
     w, ph, amp = rng.uniform(0.5, 2, n), rng.uniform(0, 6, n), rng.uniform(0.3, 1, n)
     q = amp * np.sin(w * t[:, None] + ph)
     qd = amp * w * np.cos(w * t[:, None] + ph)
-    qdd = -amp * w ** 2 * np.sin(w * t[:, None] + ph)
+    qdd = -amp * w**2 * np.sin(w * t[:, None] + ph)
     return model, path, t, poses_of(T), q, V, dV, qd, qdd
 
 
 def pose_table(path, t, pose, q):
-    cols = {"t": t, **{f"q{i + 1}": q[:, i] for i in range(q.shape[1])},
-            **{c: pose[:, k] for k, c in enumerate(BASE_GROUPS["base_pose"])}}
+    cols = {
+        "t": t,
+        **{f"q{i + 1}": q[:, i] for i in range(q.shape[1])},
+        **{c: pose[:, k] for k, c in enumerate(BASE_GROUPS["base_pose"])},
+    }
     return write_csv(path, list(cols), np.column_stack(list(cols.values())))
 
 
@@ -263,20 +284,19 @@ def test_torques_derive_on_a_floating_base_equals_the_exact_twist(tmp_path):
 def test_savgol_derive_on_a_floating_base_is_close_to_the_exact_twist(tmp_path):
     """The default method too (a smoothing window: a looser tolerance), with the table's
     base twist columns absent and no --robot (the pose columns say it is a base)."""
-    model, path, t, pose, q, V, dV, qd, qdd = floating_case(tmp_path, seed=7, n=3)
+    _model, _path, t, pose, q, V, dV, _qd, _qdd = floating_case(tmp_path, seed=7, n=3)
     traj = pose_table(tmp_path / "in.csv", t, pose, q)
     r = invoke(["derive", traj, "-o", tmp_path / "d.csv"])
     assert r.exit_code == 0, r.output
     h, table = read_csv(tmp_path / "d.csv")
-    got = {g: table[:, [h.index(c) for c in BASE_GROUPS[g]]] for g in ("base_twist",
-                                                                      "base_dtwist")}
+    got = {g: table[:, [h.index(c) for c in BASE_GROUPS[g]]] for g in ("base_twist", "base_dtwist")}
     inner = slice(40, -40)
     assert np.abs(got["base_twist"][inner] - V[inner]).max() < 1e-3 * np.abs(V).max()
     assert np.abs(got["base_dtwist"][inner] - dV[inner]).max() < 1e-2 * np.abs(dV).max()
 
 
 def test_missing_pose_columns_are_named(tmp_path):
-    model, path, t, pose, q, *_ = floating_case(tmp_path, N=50)
+    _model, _path, t, pose, q, *_ = floating_case(tmp_path, N=50)
     cols = {"t": t, "q1": q[:, 0], "base_x": pose[:, 0], "base_qw": pose[:, 3]}
     traj = write_csv(tmp_path / "in.csv", list(cols), np.column_stack(list(cols.values())))
     r = invoke(["derive", traj, "-o", tmp_path / "o.csv"])
@@ -285,8 +305,9 @@ def test_missing_pose_columns_are_named(tmp_path):
 
 
 def test_base_velocity_mujoco_with_derive_is_refused(tmp_path):
-    model, path, t, pose, q, *_ = floating_case(tmp_path, N=50)
+    _model, path, t, pose, q, *_ = floating_case(tmp_path, N=50)
     traj = pose_table(tmp_path / "in.csv", t, pose, q)
-    r = invoke(["torques", path, traj, "--derive", "--base-velocity", "mujoco",
-                "-o", tmp_path / "o.csv"])
+    r = invoke(
+        ["torques", path, traj, "--derive", "--base-velocity", "mujoco", "-o", tmp_path / "o.csv"]
+    )
     assert_one_line_error(r, "--base-velocity mujoco", "--derive")

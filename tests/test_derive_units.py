@@ -71,12 +71,13 @@ def test_degrees_route_equals_the_radian_route(tmp_path, robot, method):
     path, model = robot
     n = model.n
     t, q = motion(n)
-    header = ["t"] + joint("q", n)
+    header = ["t", *joint("q", n)]
     si = write_csv(tmp_path / "si.csv", header, np.column_stack([t, q]))
     deg = write_csv(tmp_path / "deg.csv", header, np.column_stack([t, in_degrees(model, q)]))
     # The radians --degrees reads: q's round trip through degrees.
-    rt = write_csv(tmp_path / "rt.csv", header,
-                   np.column_stack([t, in_radians(model, in_degrees(model, q))]))
+    rt = write_csv(
+        tmp_path / "rt.csv", header, np.column_stack([t, in_radians(model, in_degrees(model, q))])
+    )
     rnea_cli("derive", si, "--robot", path, "-m", method, "-o", tmp_path / "a.csv")
     rnea_cli("derive", deg, "--robot", path, "-m", method, "--degrees", "-o", tmp_path / "b.csv")
     rnea_cli("derive", rt, "--robot", path, "-m", method, "-o", tmp_path / "c.csv")
@@ -87,12 +88,14 @@ def test_degrees_route_equals_the_radian_route(tmp_path, robot, method):
         ref = in_degrees(model, np.column_stack([a[k] for k in joint(g, n)]))
         got = np.column_stack([b[k] for k in joint(g, n)])
         # Exactly the radian route on those radians, written in degrees.
-        np.testing.assert_array_equal(got, in_degrees(model, np.column_stack(
-            [c[k] for k in joint(g, n)])))
+        np.testing.assert_array_equal(
+            got, in_degrees(model, np.column_stack([c[k] for k in joint(g, n)]))
+        )
         np.testing.assert_allclose(got, ref, rtol=tol, atol=tol * np.abs(ref).max())
         # The prismatic joint stays in m/s, m/s^2: not scaled by 180/pi.
-        np.testing.assert_allclose(got[:, 1], a[f"{g}2"], rtol=tol,
-                                   atol=tol * np.abs(a[f"{g}2"]).max())
+        np.testing.assert_allclose(
+            got[:, 1], a[f"{g}2"], rtol=tol, atol=tol * np.abs(a[f"{g}2"]).max()
+        )
     # derive --degrees | torques --degrees: the torques of the radian route.
     rnea_cli("torques", path, tmp_path / "a.csv", "-o", tmp_path / "ta.csv")
     rnea_cli("torques", path, tmp_path / "b.csv", "--degrees", "-o", tmp_path / "tb.csv")
@@ -107,15 +110,16 @@ def test_degrees_route_equals_the_radian_route(tmp_path, robot, method):
 
 def test_degrees_without_a_robot_treats_every_joint_as_an_angle(tmp_path):
     t, q = motion(3)
-    header = ["t"] + joint("q", 3)
+    header = ["t", *joint("q", 3)]
     si = write_csv(tmp_path / "si.csv", header, np.column_stack([t, q]))
     deg = write_csv(tmp_path / "deg.csv", header, np.column_stack([t, np.degrees(q)]))
     a = columns(rnea_cli("derive", si).stdout)
     b = columns(rnea_cli("derive", deg, "--degrees").stdout)
     # The end rows extrapolate, amplifying the ulp the degrees' round trip changes q by.
     for c in joint("qd", 3) + joint("qdd", 3):
-        np.testing.assert_allclose(b[c], np.degrees(a[c]), rtol=1e-10,
-                                   atol=1e-12 * np.abs(np.degrees(a[c])).max())
+        np.testing.assert_allclose(
+            b[c], np.degrees(a[c]), rtol=1e-10, atol=1e-12 * np.abs(np.degrees(a[c])).max()
+        )
 
 
 def test_range_and_every_select_rows_before_deriving(tmp_path):
@@ -126,15 +130,27 @@ def test_range_and_every_select_rows_before_deriving(tmp_path):
     range, without --every), they equal the full file's, bit for bit."""
     dt = 0.0078125  # exact in binary: the boundaries below are samples
     t, q = motion(3, K=200, dt=dt)
-    header = ["t"] + joint("q", 3)
+    header = ["t", *joint("q", 3)]
     src = write_csv(tmp_path / "x.csv", header, np.column_stack([t, q]))
     ms = write_csv(tmp_path / "ms.csv", header, np.column_stack([t * 1e3, q]))
     lo, hi = 40 * dt, 160 * dt
     for method in ("savgol", "spline", "central"):
         full = columns(rnea_cli("derive", src, "-m", method).stdout)
         for every in (1, 3):
-            got = columns(rnea_cli("derive", src, "-m", method, "--start", repr(lo), "--end",
-                                   repr(hi), "--every", every).stdout)
+            got = columns(
+                rnea_cli(
+                    "derive",
+                    src,
+                    "-m",
+                    method,
+                    "--start",
+                    repr(lo),
+                    "--end",
+                    repr(hi),
+                    "--every",
+                    every,
+                ).stdout
+            )
             rows = np.arange(40, 161)[::every]
             np.testing.assert_array_equal(got["t"], t[rows])
             for c in joint("q", 3):
@@ -151,17 +167,35 @@ def test_range_and_every_select_rows_before_deriving(tmp_path):
                 # The fit differs near the range's ends, not inside (1e-9 of the signal).
                 for c in joint("qdd", 3):
                     assert not np.array_equal(got[c][:3], full[c][rows][:3])
-                    np.testing.assert_allclose(got[c][15:-15], full[c][rows][15:-15],
-                                               rtol=0, atol=1e-9 * np.abs(full[c]).max())
+                    np.testing.assert_allclose(
+                        got[c][15:-15],
+                        full[c][rows][15:-15],
+                        rtol=0,
+                        atol=1e-9 * np.abs(full[c]).max(),
+                    )
         # --time-unit ms: the same rows, the time column copied in ms.
-        in_ms = columns(rnea_cli("derive", ms, "-m", method, "--time-unit", "ms", "--start",
-                                 repr(lo), "--end", repr(hi)).stdout)
-        ref = columns(rnea_cli("derive", src, "-m", method, "--start", repr(lo), "--end",
-                               repr(hi)).stdout)
+        in_ms = columns(
+            rnea_cli(
+                "derive",
+                ms,
+                "-m",
+                method,
+                "--time-unit",
+                "ms",
+                "--start",
+                repr(lo),
+                "--end",
+                repr(hi),
+            ).stdout
+        )
+        ref = columns(
+            rnea_cli("derive", src, "-m", method, "--start", repr(lo), "--end", repr(hi)).stdout
+        )
         np.testing.assert_array_equal(in_ms["t"], t[40:161] * 1e3)
         for c in joint("qd", 3) + joint("qdd", 3):
-            np.testing.assert_allclose(in_ms[c], ref[c], rtol=1e-9,
-                                       atol=1e-9 * np.abs(ref[c]).max())
+            np.testing.assert_allclose(
+                in_ms[c], ref[c], rtol=1e-9, atol=1e-9 * np.abs(ref[c]).max()
+            )
 
 
 def _same_torques(tmp_path, robot, traj, *opts, derive=()):
@@ -188,20 +222,26 @@ def _no_range(opts):
     return out
 
 
-@pytest.mark.parametrize("opts, derive", [
-    ((), ()),
-    (("--start", "0.1", "--end", "0.9"), ()),
-    (("--start", "0.1", "--every", "2"), ("--method", "spline")),
-    (("--end", "0.7", "--every", "3"), ("--method", "central")),
-    (("--time-unit", "ms", "--start", "0.2", "--end", "0.8"), ("--window", "31")),
-])
+@pytest.mark.parametrize(
+    ("opts", "derive"),
+    [
+        ((), ()),
+        (("--start", "0.1", "--end", "0.9"), ()),
+        (("--start", "0.1", "--every", "2"), ("--method", "spline")),
+        (("--end", "0.7", "--every", "3"), ("--method", "central")),
+        (("--time-unit", "ms", "--start", "0.2", "--end", "0.8"), ("--window", "31")),
+    ],
+)
 def test_derive_then_torques_equals_torques_derive(tmp_path, opts, derive):
     t, q = motion(6, K=240, dt=0.005)
     ms = "ms" in opts
-    traj = write_csv(tmp_path / "x.csv", ["t"] + joint("q", 6),
-                     np.column_stack([t * 1e3 if ms else t, q]))
+    traj = write_csv(
+        tmp_path / "x.csv", ["t", *joint("q", 6)], np.column_stack([t * 1e3 if ms else t, q])
+    )
     (ha, a), (hb, b) = _same_torques(tmp_path, "ur5", traj, *opts, derive=derive)
-    assert ha == hb and a.shape == b.shape and a.shape[0] > 10
+    assert ha == hb
+    assert a.shape == b.shape
+    assert a.shape[0] > 10
     np.testing.assert_array_equal(a, b)
 
 
@@ -210,35 +250,48 @@ def test_derive_then_torques_equals_torques_derive_in_degrees(tmp_path, robot):
     degrees, read back in radians: within a few ulps)."""
     path, model = robot
     t, q = motion(model.n)
-    traj = write_csv(tmp_path / "x.csv", ["t"] + joint("q", model.n),
-                     np.column_stack([t, in_degrees(model, q)]))
-    (ha, a), (hb, b) = _same_torques(tmp_path, path, traj, "--degrees", "--start", "0.3",
-                                     "--every", "2")
-    assert ha == hb and a.shape == b.shape
+    traj = write_csv(
+        tmp_path / "x.csv", ["t", *joint("q", model.n)], np.column_stack([t, in_degrees(model, q)])
+    )
+    (ha, a), (hb, b) = _same_torques(
+        tmp_path, path, traj, "--degrees", "--start", "0.3", "--every", "2"
+    )
+    assert ha == hb
+    assert a.shape == b.shape
     np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12 * np.abs(b).max())
 
 
 def test_floating_base_with_a_range(tmp_path):
-    model, path, t, pose, q, *_ = floating_case(tmp_path, N=300)
+    _model, path, t, pose, q, *_ = floating_case(tmp_path, N=300)
     traj = pose_table(tmp_path / "p.csv", t, pose, q)
-    (ha, a), (hb, b) = _same_torques(tmp_path, str(path), traj, "--start", "0.1", "--end",
-                                     "0.5", "--every", "2", "--degrees")
-    assert ha == hb and a.shape[0] == 101
+    (ha, a), (hb, b) = _same_torques(
+        tmp_path, str(path), traj, "--start", "0.1", "--end", "0.5", "--every", "2", "--degrees"
+    )
+    assert ha == hb
+    assert a.shape[0] == 101
     np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12 * np.abs(b).max())
-    (ha, a), (hb, b) = _same_torques(tmp_path, str(path), traj, "--start", "0.1", "--end",
-                                     "0.5", "--every", "2")
+    (ha, a), (hb, b) = _same_torques(
+        tmp_path, str(path), traj, "--start", "0.1", "--end", "0.5", "--every", "2"
+    )
     np.testing.assert_array_equal(a, b)
 
 
 def test_names_joints(tmp_path):
     model = rnea.load_robot("ur5")
     t, q = motion(6, K=40)
-    src = write_csv(tmp_path / "x.csv", ["t"] + joint("q", 6) + joint("qd", 6),
-                    np.column_stack([t, q, np.zeros_like(q)]))
+    src = write_csv(
+        tmp_path / "x.csv",
+        ["t", *joint("q", 6), *joint("qd", 6)],
+        np.column_stack([t, q, np.zeros_like(q)]),
+    )
     r = rnea_cli("derive", src, "--robot", "ur5", "--names", "joints", "--derive", "all")
     h = r.stdout.splitlines()[0].split(",")
-    assert h == (["t"] + joint("q", 6) + [f"qd_{j}" for j in model.joint_names]
-                 + [f"qdd_{j}" for j in model.joint_names])
+    assert h == (
+        ["t"]
+        + joint("q", 6)
+        + [f"qd_{j}" for j in model.joint_names]
+        + [f"qdd_{j}" for j in model.joint_names]
+    )
     assert "qd1" in r.stderr  # the old qd columns were replaced, and said so
     plain = columns(rnea_cli("derive", src, "--robot", "ur5", "--derive", "all").stdout)
     named = columns(r.stdout)
@@ -254,15 +307,21 @@ def test_errors(tmp_path):
         assert_one_line_error(r, "no_t.csv", "--start and --end need a time column")
     # --every needs no time column: every 2nd row, the step 2 dt.
     got = columns(rnea_cli("derive", no_t, "--dt", "0.01", "--every", "2").stdout)
-    ref = columns(rnea_cli("derive", write_csv(tmp_path / "h.csv", joint("q", 3), q[::2]),
-                           "--dt", "0.02").stdout)
+    ref = columns(
+        rnea_cli(
+            "derive", write_csv(tmp_path / "h.csv", joint("q", 3), q[::2]), "--dt", "0.02"
+        ).stdout
+    )
     for c in ref:
         np.testing.assert_array_equal(got[c], ref[c])
-    src = write_csv(tmp_path / "x.csv", ["t"] + joint("q", 3), np.column_stack([t, q]))
-    assert_one_line_error(invoke(["derive", src, "--names", "joints"]),
-                          "--names joints needs", "--robot")
-    assert_one_line_error(invoke(["derive", src, "--start", "0.5", "--end", "0.1"]),
-                          "--start 0.5 is after --end 0.1")
-    assert_one_line_error(invoke(["derive", src, "--start", "0.37"]), "x.csv",
-                          "need at least 3 rows")
+    src = write_csv(tmp_path / "x.csv", ["t", *joint("q", 3)], np.column_stack([t, q]))
+    assert_one_line_error(
+        invoke(["derive", src, "--names", "joints"]), "--names joints needs", "--robot"
+    )
+    assert_one_line_error(
+        invoke(["derive", src, "--start", "0.5", "--end", "0.1"]), "--start 0.5 is after --end 0.1"
+    )
+    assert_one_line_error(
+        invoke(["derive", src, "--start", "0.37"]), "x.csv", "need at least 3 rows"
+    )
     assert invoke(["derive", src, "--every", "0"]).exit_code == 2

@@ -12,6 +12,7 @@ fails the test (the docs must then name a shipped file, or the list say why).
 
 from __future__ import annotations
 
+import itertools
 import re
 import shlex
 import shutil
@@ -62,10 +63,21 @@ USER_FILES = {
 #: Options whose value is a service, not a file.
 SERVICES = {"--scheduler": "needs a running dask scheduler on scheduler-host"}
 
-OUTPUT_OPTIONS = {"-o", "--output", "--out-dir", "--dump-dir", "--report", "--intervals",
-                  "--plot", "--record"}
-FILE_LIKE = re.compile(r"(/|\.(csv|gz|yaml|yml|urdf|xml|parquet|mot|sto|bag|db3|mcap|json|"
-                       r"txt|png|pdf|svg|html|md)$)", re.I)
+OUTPUT_OPTIONS = {
+    "-o",
+    "--output",
+    "--out-dir",
+    "--dump-dir",
+    "--report",
+    "--intervals",
+    "--plot",
+    "--record",
+}
+FILE_LIKE = re.compile(
+    r"(/|\.(csv|gz|yaml|yml|urdf|xml|parquet|mot|sto|bag|db3|mcap|json|"
+    r"txt|png|pdf|svg|html|md)$)",
+    re.I,
+)
 
 
 def _blocks():
@@ -107,8 +119,11 @@ def _commands(line: str) -> list[list[str]]:
     """The rnea commands of a line (``pip install . && rnea ...`` keeps the rnea part); a
     pipeline or a redirection is returned whole, to be skipped."""
     parts = [shlex.split(p, comments=True) for p in line.split("&&")]
-    return [p for p in parts if p and p[0] == "rnea"] if all(
-        "|" not in p and ">" not in p and "<" not in p for p in parts) else [["|"]]
+    return (
+        [p for p in parts if p and p[0] == "rnea"]
+        if all("|" not in p and ">" not in p and "<" not in p for p in parts)
+        else [["|"]]
+    )
 
 
 def _inputs(args: list[str]) -> list[str]:
@@ -137,22 +152,23 @@ def _skip_reason(args, made: set, work: Path) -> str | None:
             continue
         if path in USER_FILES:
             return f"{path}: {USER_FILES[path]}"
-        raise AssertionError(f"{path!r} is neither shipped, made earlier in the block, nor "
-                             "a listed user's file: name a shipped file in the docs, or "
-                             "list it in USER_FILES with the reason")
+        raise AssertionError(
+            f"{path!r} is neither shipped, made earlier in the block, nor "
+            "a listed user's file: name a shipped file in the docs, or "
+            "list it in USER_FILES with the reason"
+        )
     return None
 
 
 def _made(args) -> set:
     out = set()
-    for flag, value in zip(args, args[1:]):
+    for flag, value in itertools.pairwise(args):
         if flag in OUTPUT_OPTIONS:
             out.add(value.rstrip("/"))
     return out
 
 
-@pytest.mark.parametrize("path, start, body", BLOCKS,
-                         ids=[f"{p}:{s}" for p, s, _ in BLOCKS])
+@pytest.mark.parametrize(("path", "start", "body"), BLOCKS, ids=[f"{p}:{s}" for p, s, _ in BLOCKS])
 def test_docs_block_runs(path, start, body, tmp_path, monkeypatch):
     shutil.copytree(ROOT / "examples", tmp_path / "examples")
     monkeypatch.chdir(tmp_path)
@@ -166,8 +182,11 @@ def test_docs_block_runs(path, start, body, tmp_path, monkeypatch):
                 continue
             result = invoke(args[1:])
             want = _expected_status(line)
-            assert result.exit_code == want, (f"{path}:{number}: {line}",
-                                              result.exit_code, result.output[-2000:])
+            assert result.exit_code == want, (
+                f"{path}:{number}: {line}",
+                result.exit_code,
+                result.output[-2000:],
+            )
             made |= _made(args)
             ran += 1
     if ran == 0:
@@ -176,21 +195,29 @@ def test_docs_block_runs(path, start, body, tmp_path, monkeypatch):
 
 def test_the_skip_list_is_used():
     """Every listed user's file is named by some docs line (the list stays short)."""
-    named = {a for _, _, body in BLOCKS for _, line in body for args in _commands(line)
-             for a in _inputs(args)}
+    named = {
+        a
+        for _, _, body in BLOCKS
+        for _, line in body
+        for args in _commands(line)
+        for a in _inputs(args)
+    }
     assert set(USER_FILES) <= named, set(USER_FILES) - named
 
 
 def test_the_reader_of_docs_lines():
     """The documented exit status is read from the comment; an unknown input fails."""
     line = "rnea stats tau.csv --robot ur5 --trajectory traj.csv --check-limits   # sizing, exit 3"
-    assert _expected_status(line) == 3 and _expected_status("rnea robots  # list") == 0
+    assert _expected_status(line) == 3
+    assert _expected_status("rnea robots  # list") == 0
     assert _commands("pip install . && rnea robots") == [["rnea", "robots"]]
     assert _commands("cat traj.csv | rnea torques my_arm.yaml -") == [["|"]]
     args = shlex.split("rnea torques ur5 in.csv -o out.csv --dump-dir d/ --load lf=foot")
-    assert _inputs(args) == ["in.csv"] and _made(args) == {"out.csv", "d"}
+    assert _inputs(args) == ["in.csv"]
+    assert _made(args) == {"out.csv", "d"}
     with pytest.raises(AssertionError, match="neither shipped"):
         _skip_reason(["rnea", "torques", "ur5", "nowhere.csv"], set(), ROOT)
     assert _skip_reason(["rnea", "torques", "ur5", "log.csv"], set(), ROOT).startswith("log")
-    assert _skip_reason(["rnea", "torques", "ur5", "examples/ur5_trajectory.csv"], set(),
-                        ROOT) is None
+    assert (
+        _skip_reason(["rnea", "torques", "ur5", "examples/ur5_trajectory.csv"], set(), ROOT) is None
+    )

@@ -24,20 +24,33 @@ def excite(*args):
     BLAS to one thread; in this process a threaded BLAS would wait for busy cores on its
     small calls). Returns its stderr."""
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1")
-    p = subprocess.run([sys.executable, "-c", CLI, "excite", *map(str, args)],
-                       capture_output=True, text=True, env=env)
+    p = subprocess.run(
+        [sys.executable, "-c", CLI, "excite", *map(str, args)],
+        capture_output=True,
+        text=True,
+        env=env,
+    )
     assert p.returncode == 0, p.stderr
     return p.stderr
 
 
-ARGS = ["--q-limits=-1.5:1.5,-2:1,-1:2", "--qd-limits", "1.5,2,2.5", "--qdd-limits", "4",
-        "--harmonics", "3", "--rate", "200"]
+ARGS = [
+    "--q-limits=-1.5:1.5,-2:1,-1:2",
+    "--qd-limits",
+    "1.5,2,2.5",
+    "--qdd-limits",
+    "4",
+    "--harmonics",
+    "3",
+    "--rate",
+    "200",
+]
 
 
 def _table(path, n):
     header, data = read_csv(path)
     assert header == ["t"] + [f"{c}{i}" for c in ("q", "qd", "qdd") for i in range(1, n + 1)]
-    return data[:, 0], data[:, 1:n + 1], data[:, n + 1:2 * n + 1], data[:, 2 * n + 1:]
+    return data[:, 0], data[:, 1 : n + 1], data[:, n + 1 : 2 * n + 1], data[:, 2 * n + 1 :]
 
 
 def _cond_from_regressor_table(path, model):
@@ -63,10 +76,14 @@ def run(tmp_path_factory):
 def test_excite_keeps_the_limits_and_its_rates_are_those_of_q(run):
     path, err = run
     t, q, qd, qdd = _table(path, 3)
-    assert t[0] == 0 and t[-1] == pytest.approx(10.0) and len(t) == 2001
+    assert t[0] == 0
+    assert t[-1] == pytest.approx(10.0)
+    assert len(t) == 2001
     lo, hi = np.array([-1.5, -2, -1]), np.array([1.5, 1, 2])
-    assert (q >= lo).all() and (q <= hi).all()
-    assert (np.abs(qd) <= [1.5, 2, 2.5]).all() and (np.abs(qdd) <= 4).all()
+    assert (q >= lo).all()
+    assert (q <= hi).all()
+    assert (np.abs(qd) <= [1.5, 2, 2.5]).all()
+    assert (np.abs(qdd) <= 4).all()
     # The limits are used, not left far away.
     assert (np.abs(qd) / [1.5, 2, 2.5]).max() > 0.5
     # qd and qdd are q's derivatives: central differences of the written rows.
@@ -95,7 +112,8 @@ def test_excite_beats_random_feasible_series_and_reports_the_true_condition(run,
         x = ex.random_start(series, limits, np.random.default_rng(100 + seed), fill=0.9)
         x = ex.fit_inside(series, x, t, limits)
         q, qd, qdd = series.evaluate(x, t)
-        assert (q >= limits.lower).all() and (np.abs(qd) <= limits.qd).all()
+        assert (q >= limits.lower).all()
+        assert (np.abs(qd) <= limits.qd).all()
         assert cond < ex.condition(model, q, qd, qdd, shape)
 
 
@@ -103,23 +121,41 @@ def test_excite_same_seed_same_bytes(workdir):
     args = ["--q-limits=-1:1", "--qd-limits", "1", "--harmonics", "2", "--rate", "20"]
     excite("mr-3link", "-o", "a.csv", *args)
     excite("mr-3link", "-o", "b.csv", *args)
-    err = excite("mr-3link", "-o", "c.csv", "--q-limits=-0.8765:0.8765", "--qd-limits",
-                 "0.9876", "--harmonics", "2", "--rate", "20", "--seed", "7", "--duration",
-                 "7.5", "--precision", "2")
+    err = excite(
+        "mr-3link",
+        "-o",
+        "c.csv",
+        "--q-limits=-0.8765:0.8765",
+        "--qd-limits",
+        "0.9876",
+        "--harmonics",
+        "2",
+        "--rate",
+        "20",
+        "--seed",
+        "7",
+        "--duration",
+        "7.5",
+        "--precision",
+        "2",
+    )
     assert "not a whole number of periods" in err
     # Two digits, and still inside limits that two digits do not write.
     _, q, qd, _ = _table("c.csv", 3)
-    assert (np.abs(q) <= 0.8765).all() and (np.abs(qd) <= 0.9876).all()
+    assert (np.abs(q) <= 0.8765).all()
+    assert (np.abs(qd) <= 0.9876).all()
     assert np.abs(q).max() > 0.7
     a, b, c = (Path(f).read_bytes() for f in ("a.csv", "b.csv", "c.csv"))
-    assert a == b and a != c
+    assert a == b
+    assert a != c
 
 
 def test_excite_takes_a_urdf_robots_limits(workdir):
     # The pendulum's URDF has lower = upper = 0: given a range, it is used.
     text = PENDULUM.read_text().replace('lower="0"', 'lower="-1.2"')
-    Path("p.urdf").write_text(text.replace('upper="0"', 'upper="0.8"').replace(
-        'velocity="0"', 'velocity="1.5"'))
+    Path("p.urdf").write_text(
+        text.replace('upper="0"', 'upper="0.8"').replace('velocity="0"', 'velocity="1.5"')
+    )
     excite("p.urdf", "-o", "p.csv", "--harmonics", "2", "--rate", "20")
     lim = ex.urdf_limits("p.urdf", ["joint1", "joint2"])
     assert lim == {"joint1": (-1.2, 0.8, 1.5), "joint2": (-1.2, 0.8, 1.5)}
@@ -127,7 +163,9 @@ def test_excite_takes_a_urdf_robots_limits(workdir):
     _, q, qd, _ = _table("p.csv", 2)
     for j, name in enumerate(("joint1", "joint2")):
         lo, hi, v = lim[name]
-        assert lo <= q[:, j].min() and q[:, j].max() <= hi and np.abs(qd[:, j]).max() <= v
+        assert lo <= q[:, j].min()
+        assert q[:, j].max() <= hi
+        assert np.abs(qd[:, j]).max() <= v
 
 
 def test_excite_errors_are_one_line(fails, monkeypatch):
@@ -135,20 +173,38 @@ def test_excite_errors_are_one_line(fails, monkeypatch):
     fails(["excite", "mr-3link", "-o", "OUT"], "no joint position limits", "--q-limits")
     fails(["excite", "mr-3link", "-o", "OUT", "--q-limits", "1:0"], "LO < HI")
     fails(["excite", "mr-3link", "-o", "OUT", "--q-limits=-1:1,0:1"], "3 of them")
-    fails(["excite", "mr-3link", "-o", "OUT", "--q-limits=-1:1"], "no joint velocity",
-          "--qd-limits")
+    fails(
+        ["excite", "mr-3link", "-o", "OUT", "--q-limits=-1:1"], "no joint velocity", "--qd-limits"
+    )
     fails(["excite", "mr-3link", "-o", "OUT", "--q-limits=-1:1", "--qd-limits", "0"], "> 0")
-    fails(["excite", "mr-3link", "-o", "OUT", "--q-limits=-1:1", "--qd-limits", "1",
-           "--rate", "0"], "--rate")
+    fails(
+        ["excite", "mr-3link", "-o", "OUT", "--q-limits=-1:1", "--qd-limits", "1", "--rate", "0"],
+        "--rate",
+    )
     monkeypatch.setitem(sys.modules, "scipy.optimize", None)
-    fails(["excite", "mr-3link", "-o", "OUT", "--q-limits=-1:1", "--qd-limits", "1"],
-          "needs scipy", "rnea[derive]")
+    fails(
+        ["excite", "mr-3link", "-o", "OUT", "--q-limits=-1:1", "--qd-limits", "1"],
+        "needs scipy",
+        "rnea[derive]",
+    )
 
 
 def test_excite_friction_terms_add_their_columns(workdir):
     """Viscous columns (qd_i) are independent of the rigid body's (quadratic in qd): three
     more base parameters than mr-3link's 17."""
-    err = excite("mr-3link", "-o", "f.csv", "--q-limits=-1:1", "--qd-limits", "1",
-                 "--harmonics", "2", "--rate", "20", "--friction", "viscous")
+    err = excite(
+        "mr-3link",
+        "-o",
+        "f.csv",
+        "--q-limits=-1:1",
+        "--qd-limits",
+        "1",
+        "--harmonics",
+        "2",
+        "--rate",
+        "20",
+        "--friction",
+        "viscous",
+    )
     assert "20 base parameters" in err
     assert ex.structure(rnea.load_robot("mr-3link")).rank == 17

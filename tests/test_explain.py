@@ -35,14 +35,17 @@ def parse_transforms(text, n):
     lines = text.splitlines()
     out = []
     for i in range(1, n + 1):
-        k = next(j for j, line in enumerate(lines)
-                 if line.strip().startswith(f"T_{{{i},{i - 1}}} ") and "exp" not in line)
+        k = next(
+            j
+            for j, line in enumerate(lines)
+            if line.strip().startswith(f"T_{{{i},{i - 1}}} ") and "exp" not in line
+        )
         rows = [lines[k].split()[-4:], lines[k + 1].split(), lines[k + 2].split()]
         out.append(np.array(rows, dtype=float))
     return out
 
 
-@pytest.mark.parametrize("robot, row", [("mr-3link", 7), ("planar-2r", 1), ("planar-2r", 12)])
+@pytest.mark.parametrize(("robot", "row"), [("mr-3link", 7), ("planar-2r", 1), ("planar-2r", 12)])
 def test_explain_numbers_equal_the_dump(workdir, robot, row):
     model = rnea.load_robot(robot)
     text = trajectory_text(model, rows=12, seed=3)
@@ -50,18 +53,22 @@ def test_explain_numbers_equal_the_dump(workdir, robot, row):
     lines = text.splitlines()
     rng = np.random.default_rng(5)
     lines[0] += ",ftip_mx,ftip_my,ftip_mz,ftip_fx,ftip_fy,ftip_fz"
-    lines[1:] = [ln + "," + ",".join(repr(float(x)) for x in rng.normal(size=6))
-                 for ln in lines[1:]]
+    lines[1:] = [
+        ln + "," + ",".join(repr(float(x)) for x in rng.normal(size=6)) for ln in lines[1:]
+    ]
     (workdir / "traj.csv").write_text("\n".join(lines) + "\n")
-    assert invoke(["torques", robot, "traj.csv", "-o", "tau.csv", "--dump-dir", "dump"]
-                  ).exit_code == 0
+    assert (
+        invoke(["torques", robot, "traj.csv", "-o", "tau.csv", "--dump-dir", "dump"]).exit_code == 0
+    )
     result = invoke(["explain", robot, "traj.csv", "--row", row, "--precision", 17])
     assert result.exit_code == 0, result.output
     out = result.stdout
     n = model.n
     k = row - 1
-    dumps = {name: read_csv(workdir / "dump" / f"{name}.csv")[1][k, 1:].reshape(n, -1)
-             for name in ("twists", "accelerations", "wrenches", "transforms")}
+    dumps = {
+        name: read_csv(workdir / "dump" / f"{name}.csv")[1][k, 1:].reshape(n, -1)
+        for name in ("twists", "accelerations", "wrenches", "transforms")
+    }
     blocks = parse_blocks(out)
     for i in range(1, n + 1):
         for label, dump in (("V", "twists"), ("Vdot", "accelerations"), ("F", "wrenches")):
@@ -92,7 +99,8 @@ def test_the_terms_add_up_in_the_library():
         r = rnea.newton_euler(model, q, qd, qdd, ftip)
         for s in ex.forward:
             j = s.i - 1
-            assert np.array_equal(s.V, r.V[j]) and np.array_equal(s.Vdot, r.Vdot[j])
+            assert np.array_equal(s.V, r.V[j])
+            assert np.array_equal(s.Vdot, r.Vdot[j])
             assert np.allclose(s.Ad_V + s.A_qd, s.V, rtol=1e-13, atol=1e-13)
             assert np.allclose(s.Ad_Vdot + s.bracket + s.A_qdd, s.Vdot, rtol=1e-13, atol=1e-12)
         assert np.array_equal(ex.forward[0].Ad_V, np.zeros(6))
@@ -117,15 +125,29 @@ def test_planar_2r_matches_the_seed_by_hand():
     assert np.allclose(f1.V, [0, 0, qd1, 0, L1 * qd1, 0])
     assert np.allclose(f1.Vdot, [0, 0, qdd1, g * np.sin(q1), g * np.cos(q1) + L1 * qdd1, 0])
     assert np.allclose(f2.V, [0, 0, qd1 + qd2, L1 * s2 * qd1, (L2 + L1 * c2) * qd1 + L2 * qd2, 0])
-    assert np.allclose(f2.Vdot, [
-        0, 0, qdd1 + qdd2,
-        g * s12 + L1 * c2 * qd1 * qd2 + L1 * s2 * qdd1,
-        g * c12 - L1 * s2 * qd1 * qd2 + (L2 + L1 * c2) * qdd1 + L2 * qdd2, 0])
+    assert np.allclose(
+        f2.Vdot,
+        [
+            0,
+            0,
+            qdd1 + qdd2,
+            g * s12 + L1 * c2 * qd1 * qd2 + L1 * s2 * qdd1,
+            g * c12 - L1 * s2 * qd1 * qd2 + (L2 + L1 * c2) * qdd1 + L2 * qdd2,
+            0,
+        ],
+    )
     b2 = ex.backward[0]
-    assert np.allclose(b2.F, [
-        0, 0, 0,
-        m2 * (g * s12 - L1 * c2 * qd1 ** 2 - L2 * (qd1 + qd2) ** 2 + L1 * s2 * qdd1),
-        m2 * (g * c12 + L1 * s2 * qd1 ** 2 + (L2 + L1 * c2) * qdd1 + L2 * qdd2), 0])
+    assert np.allclose(
+        b2.F,
+        [
+            0,
+            0,
+            0,
+            m2 * (g * s12 - L1 * c2 * qd1**2 - L2 * (qd1 + qd2) ** 2 + L1 * s2 * qdd1),
+            m2 * (g * c12 + L1 * s2 * qd1**2 + (L2 + L1 * c2) * qdd1 + L2 * qdd2),
+            0,
+        ],
+    )
 
 
 def test_inline_values_default_to_rest(workdir):
@@ -136,8 +158,24 @@ def test_inline_values_default_to_rest(workdir):
     assert float(last[0]) == pytest.approx(3.5 * 9.81 + 1.5 * 9.81 * 0.8, rel=1e-5)
     assert float(last[1]) == pytest.approx(1.5 * 9.81 * 0.8, rel=1e-5)
     assert "N m, N m" in result.stdout
-    result = invoke(["explain", "mr-3link", "--q", "0.1 0.2 0.3", "--qd", "1,2,3",
-                     "--qdd=-1,0,1", "--ftip", 1, 2, 3, 4, 5, 6])
+    result = invoke(
+        [
+            "explain",
+            "mr-3link",
+            "--q",
+            "0.1 0.2 0.3",
+            "--qd",
+            "1,2,3",
+            "--qdd=-1,0,1",
+            "--ftip",
+            1,
+            2,
+            3,
+            4,
+            5,
+            6,
+        ]
+    )
     assert result.exit_code == 0, result.output
     model = rnea.load_robot("mr-3link")
     tau = rnea.inverse_dynamics(model, [0.1, 0.2, 0.3], [1, 2, 3], [-1, 0, 1], [1, 2, 3, 4, 5, 6])
@@ -153,13 +191,14 @@ def test_layout_is_aligned_and_names_units():
         assert unit in text
     headers = [ln for ln in lines if ln.split()[:2] == ["wx", "wy"]]
     sums = [ln for ln in lines if ln.startswith("= ")]
-    assert headers and len(sums) == 3 * model.n
+    assert headers
+    assert len(sums) == 3 * model.n
     # Every number column ends under its header: the rows of a block are one width.
     width = len(headers[0].rstrip())
     for ln in lines:
         if ln[:2] in ("= ", "+ ") or re.match(r"^  (Ad_|A_\d)", ln):
             body = ln[:width] if ln.startswith("= ") else ln
-            assert len(body.rstrip()) == width and ln[width:width + 1] in ("", " "), ln
+            assert len(body.rstrip()) == width and ln[width : width + 1] in ("", " "), ln
     assert max(len(ln) for ln in lines) <= 130
 
 
@@ -183,19 +222,25 @@ links:
     assert float(result.stdout.rstrip().splitlines()[-1].split()[0]) == tau[0]
 
 
-@pytest.mark.parametrize("args, fragments", [
-    (["explain", "planar-2r", "traj.csv", "--row", 99], ["traj.csv", "--row 99", "5 data rows"]),
-    (["explain", "planar-2r", "traj.csv", "--row", 0], ["counts data rows from 1"]),
-    (["explain", "planar-2r", "traj.csv"], ["--row K"]),
-    (["explain", "planar-2r"], ["nothing to explain"]),
-    (["explain", "planar-2r", "--q", "1,2,3"], ["--q", "expected 2 numbers", "got 3"]),
-    (["explain", "planar-2r", "--q", "1,x"], ["--q", "expected 2 numbers"]),
-    (["explain", "planar-2r", "--qd", "1,2"], ["need --q"]),
-    (["explain", "planar-2r", "traj.csv", "--row", 1, "--q", "1,2"], ["not both"]),
-    (["explain", "planar-2r", "--q", "1,2", "--latex"], ["--latex goes with --symbolic"]),
-    (["explain", "planar-2r", "--symbolic", "traj.csv"], ["--symbolic takes no TRAJ"]),
-    (["explain", "planar-2r", "missing.csv", "--row", 1], ["missing.csv"]),
-])
+@pytest.mark.parametrize(
+    ("args", "fragments"),
+    [
+        (
+            ["explain", "planar-2r", "traj.csv", "--row", 99],
+            ["traj.csv", "--row 99", "5 data rows"],
+        ),
+        (["explain", "planar-2r", "traj.csv", "--row", 0], ["counts data rows from 1"]),
+        (["explain", "planar-2r", "traj.csv"], ["--row K"]),
+        (["explain", "planar-2r"], ["nothing to explain"]),
+        (["explain", "planar-2r", "--q", "1,2,3"], ["--q", "expected 2 numbers", "got 3"]),
+        (["explain", "planar-2r", "--q", "1,x"], ["--q", "expected 2 numbers"]),
+        (["explain", "planar-2r", "--qd", "1,2"], ["need --q"]),
+        (["explain", "planar-2r", "traj.csv", "--row", 1, "--q", "1,2"], ["not both"]),
+        (["explain", "planar-2r", "--q", "1,2", "--latex"], ["--latex goes with --symbolic"]),
+        (["explain", "planar-2r", "--symbolic", "traj.csv"], ["--symbolic takes no TRAJ"]),
+        (["explain", "planar-2r", "missing.csv", "--row", 1], ["missing.csv"]),
+    ],
+)
 def test_bad_requests_are_one_line(fails, workdir, args, fragments):
     (workdir / "traj.csv").write_text(trajectory_text(rnea.load_robot("planar-2r"), rows=5))
     fails(args, *fragments)
@@ -222,8 +267,7 @@ def floating_case(tmp_path, seed=4, n=5, N=3):
     path.write_text(yaml.safe_dump(d))
     model = rnea.load_robot(str(path))
     rng = np.random.default_rng(seed)
-    base = rnea.BaseState(random_pose(rng, N), rng.normal(0, 1, (N, 6)),
-                          rng.normal(0, 2, (N, 6)))
+    base = rnea.BaseState(random_pose(rng, N), rng.normal(0, 1, (N, 6)), rng.normal(0, 2, (N, 6)))
     q, qd, qdd = (rng.uniform(-1.5, 1.5, (N, n)) for _ in range(3))
     f = rng.normal(0, 5, (N, 3))
     extra = {f"g_f{c}": f[:, k] for k, c in enumerate("xyz")}
@@ -236,7 +280,7 @@ def test_explain_a_floating_base_equals_torques(tmp_path):
     output for that row at the printed precision, with a load on the base and one on a
     link; the printed terms add up (the base's Vdot_0 and its F_0 = residual among them),
     and the base's V_0 and F_0 equal the dump's link 0."""
-    model, robot, traj, base, q, qd, qdd = floating_case(tmp_path)
+    model, robot, traj, base, _q, _qd, _qdd = floating_case(tmp_path)
     loads = ["--load", f"g={model.base_name}"]
     out = tmp_path / "tau.csv"
     r = invoke(["torques", robot, traj, "-o", out, "--dump-dir", tmp_path / "d", *loads])
@@ -251,7 +295,7 @@ def test_explain_a_floating_base_equals_torques(tmp_path):
         lines = text.splitlines()
         k = lines.index(next(x for x in lines if x.startswith("Result")))
         assert lines[k + 1].split() == header[1:]
-        got = np.array([float(x) for x in lines[k + 2].split()[:len(header) - 1]])
+        got = np.array([float(x) for x in lines[k + 2].split()[: len(header) - 1]])
         assert np.allclose(got, tau[row - 1, 1:], rtol=1e-14, atol=1e-12), (got, tau[row - 1])
         blocks = parse_blocks(text)
         for name, (terms, total) in blocks.items():
@@ -271,7 +315,7 @@ def test_explain_a_floating_base_equals_torques(tmp_path):
 
 def test_explain_row_floating_in_the_library(tmp_path):
     """explain_row's tau (6 + n) is rnea.inverse_dynamics with the same base state."""
-    model, robot, traj, base, q, qd, qdd = floating_case(tmp_path, seed=6, n=7)
+    model, _robot, _traj, base, q, qd, qdd = floating_case(tmp_path, seed=6, n=7)
     for r in range(3):
         b = rnea.BaseState(base.pose[r], base.twist[r], base.dtwist[r])
         ex = explain_row(model, q[r], qd[r], qdd[r], base=b)
@@ -285,7 +329,6 @@ def test_explain_row_floating_in_the_library(tmp_path):
 def test_explain_floating_inline_or_symbolic_is_refused(tmp_path):
     from conftest import assert_one_line_error
 
-    model, robot, *_ = floating_case(tmp_path)
-    assert_one_line_error(invoke(["explain", robot, "--q", "0,0,0,0,0"]), "floating base",
-                          "--row")
+    _model, robot, *_ = floating_case(tmp_path)
+    assert_one_line_error(invoke(["explain", robot, "--q", "0,0,0,0,0"]), "floating base", "--row")
     assert_one_line_error(invoke(["explain", robot, "--symbolic"]), "floating base")

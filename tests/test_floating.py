@@ -46,10 +46,12 @@ pin = pytest.importorskip("pinocchio")
 
 TOL = 1e-9
 FIELDS = ("tau", "T", "V", "Vdot", "F")
-ROBOTS = {"solo12": ("solo_description", "robots", "solo12.urdf"),
-          "anymal": ("anymal_b_simple_description", "robots", "anymal.urdf"),
-          "talos": ("talos_data", "robots", "talos_reduced.urdf"),
-          "go1": ("go1_description", "urdf", "go1.urdf")}  # romeo: massless hand joints, M singular
+ROBOTS = {
+    "solo12": ("solo_description", "robots", "solo12.urdf"),
+    "anymal": ("anymal_b_simple_description", "robots", "anymal.urdf"),
+    "talos": ("talos_data", "robots", "talos_reduced.urdf"),
+    "go1": ("go1_description", "urdf", "go1.urdf"),
+}  # romeo: massless hand joints, M singular
 
 
 def rel(a, b) -> float:
@@ -98,7 +100,8 @@ def test_legged_robots_match_pinocchio(robot):
     name, pm, model = robot
     pd = pm.createData()
     n = model.n
-    assert model.floating and model.nv == pm.nv == n + 6
+    assert model.floating
+    assert model.nv == pm.nv == n + 6
     assert abs(model.total_mass() - pin.computeTotalMass(pm)) < 1e-12 * model.total_mass()
     N = 4
     base, q, qd, qdd = states(n, N, len(name))
@@ -112,8 +115,11 @@ def test_legged_robots_match_pinocchio(robot):
     fd = rnea.forward_dynamics(model, q, qd, np.c_[wrench, tau], base=base)
     P = perm(n)
     for r in range(N):
-        qp, vp, ap = (to_pin_q(base.pose[r], q[r]), to_pin_v(base.twist[r], qd[r]),
-                      to_pin_v(base.dtwist[r], qdd[r]))
+        qp, vp, ap = (
+            to_pin_q(base.pose[r], q[r]),
+            to_pin_v(base.twist[r], qd[r]),
+            to_pin_v(base.dtwist[r], qdd[r]),
+        )
         assert rel(out[r], from_pin_tau(pin.rnea(pm, pd, qp, vp, ap))) < TOL
         fe = pin_world_loads(pm, pd, qp, fext[r], range(1, n + 2))
         assert rel(loaded[r], from_pin_tau(pin.rnea(pm, pd, qp, vp, ap, fe))) < TOL
@@ -234,7 +240,7 @@ def test_ant_matches_mujoco_inverse():
 # Identities
 
 
-@pytest.mark.parametrize("seed,n", [(1, 1), (2, 4), (3, 9), (4, 15)])
+@pytest.mark.parametrize(("seed", "n"), [(1, 1), (2, 4), (3, 9), (4, 15)])
 def test_a_fixed_robot_described_as_floating_and_held_still(seed, n):
     """Base at the identity, at rest: the joint torques are the fixed robot's bit for bit
     (Vdot_0 = (0, -R^T g) = (0, -g) exactly), and the residual is the base reaction: the
@@ -269,7 +275,7 @@ def test_a_fixed_robot_described_as_floating_and_held_still(seed, n):
         assert rel(res[r], total) < 1e-12
 
 
-@pytest.mark.parametrize("seed,n", [(5, 3), (6, 8), (7, 14)])
+@pytest.mark.parametrize(("seed", "n"), [(5, 3), (6, 8), (7, 14)])
 def test_the_static_residual_is_the_weight(seed, n):
     """At rest, anywhere: the residual force is -m_total R_sb^T g (holding the weight up)
     and the moment c_b x f, c_b the centre of mass in {b} (Pinocchio's centerOfMass)."""
@@ -283,9 +289,12 @@ def test_the_static_residual_is_the_weight(seed, n):
         for r in range(5):
             qw, qx, qy, qz = poses[r, 3:]
             R = np.array(
-                [[1 - 2 * (qy**2 + qz**2), 2 * (qx * qy - qz * qw), 2 * (qx * qz + qy * qw)],
-                 [2 * (qx * qy + qz * qw), 1 - 2 * (qx**2 + qz**2), 2 * (qy * qz - qx * qw)],
-                 [2 * (qx * qz - qy * qw), 2 * (qy * qz + qx * qw), 1 - 2 * (qx**2 + qy**2)]])
+                [
+                    [1 - 2 * (qy**2 + qz**2), 2 * (qx * qy - qz * qw), 2 * (qx * qz + qy * qw)],
+                    [2 * (qx * qy + qz * qw), 1 - 2 * (qx**2 + qz**2), 2 * (qy * qz - qx * qw)],
+                    [2 * (qx * qz - qy * qw), 2 * (qy * qz + qx * qw), 1 - 2 * (qx**2 + qy**2)],
+                ]
+            )
             f = -model.total_mass() * R.T @ model.gravity
             weight = model.total_mass() * np.linalg.norm(model.gravity)
             assert np.abs(out[r, 3:6] - f).max() < 1e-12 * weight
@@ -294,7 +303,7 @@ def test_the_static_residual_is_the_weight(seed, n):
             assert np.abs(out[r, :3] - np.cross(c_b, f)).max() < 1e-11 * weight
 
 
-@pytest.mark.parametrize("seed,n", [(8, 5), (9, 12)])
+@pytest.mark.parametrize(("seed", "n"), [(8, 5), (9, 12)])
 def test_a_base_held_by_its_residual_needs_none(seed, n):
     """A consistent motion with its exact loads: the residual, moved to {s} and put on the
     base as a load (or on any link: a wrench in {s} reaches the base whole), leaves a
@@ -315,7 +324,7 @@ def test_a_base_held_by_its_residual_needs_none(seed, n):
             assert rel(held[:, 6:], out[:, 6:]) < 1e-12
 
 
-@pytest.mark.parametrize("seed,n", [(10, 2), (11, 7), (12, 13)])
+@pytest.mark.parametrize(("seed", "n"), [(10, 2), (11, 7), (12, 13)])
 def test_forward_dynamics_inverts_inverse_dynamics(seed, n):
     _, _, model, _, _ = tree_case(seed, n)
     d = model.to_dict()
@@ -331,8 +340,9 @@ def test_forward_dynamics_inverts_inverse_dynamics(seed, n):
     # tau (N, n) alone: no wrench on the base.
     out = rnea.inverse_dynamics(model, q, qd, qdd, base=bs)
     free = rnea.forward_dynamics(model, q, qd, out[:, 6:], base=bs)
-    again = rnea.inverse_dynamics(model, q, qd, qdd=free[:, 6:], base=rnea.BaseState(
-        bs.pose, bs.twist, free[:, :6]))
+    again = rnea.inverse_dynamics(
+        model, q, qd, qdd=free[:, 6:], base=rnea.BaseState(bs.pose, bs.twist, free[:, :6])
+    )
     assert np.abs(again[:, :6]).max() < 1e-9 * model.total_mass() * 9.81 * 10
     assert rel(again[:, 6:], out[:, 6:]) < 1e-9
 
@@ -352,7 +362,7 @@ def test_mass_matrix_is_symmetric_positive_definite_and_pose_free():
 # The compiled core is the reference, bit for bit
 
 
-@pytest.mark.parametrize("seed,n", [(21, 1), (22, 6), (23, 13)])
+@pytest.mark.parametrize(("seed", "n"), [(21, 1), (22, 6), (23, 13)])
 def test_compiled_is_the_reference_with_a_floating_base(seed, n):
     _, _, model, _, _ = tree_case(seed, n)
     d = model.to_dict()
@@ -369,8 +379,10 @@ def test_compiled_is_the_reference_with_a_floating_base(seed, n):
     ftip = rng.normal(0, 3, (N, 6))
     fext = rng.normal(0, 5, (N, n + 1, 6))
     for ft, fe in ((ftip, None), (ftip, fext), (ftip[0], fext[0]), (None, fext)):
-        a, b = (rnea.newton_euler(model, q, qd, qdd, ft, base=bs, fext=fe, compiled=c,
-                                  threads=2) for c in (True, False))
+        a, b = (
+            rnea.newton_euler(model, q, qd, qdd, ft, base=bs, fext=fe, compiled=c, threads=2)
+            for c in (True, False)
+        )
         for f in FIELDS:
             assert np.array_equal(getattr(a, f), getattr(b, f)), f
     tau = rnea.inverse_dynamics(model, q, qd, qdd, ftip, base=bs, fext=fext)
@@ -380,9 +392,17 @@ def test_compiled_is_the_reference_with_a_floating_base(seed, n):
         "gravity": lambda c: rnea.gravity_torques(model, q, base=bs, compiled=c),
         "bias": lambda c: rnea.bias_torques(model, q, qd, base=bs, compiled=c),
         "tip": lambda c: rnea.tip_torques(model, q, ftip, compiled=c),
-        "forward": lambda c: rnea.forward_dynamics(model, q[:30], qd[:30], tau[:30],
-                                                   ftip[:30], base=pose_twist,
-                                                   fext=fext[:30], compiled=c, threads=2),
+        "forward": lambda c: rnea.forward_dynamics(
+            model,
+            q[:30],
+            qd[:30],
+            tau[:30],
+            ftip[:30],
+            base=pose_twist,
+            fext=fext[:30],
+            compiled=c,
+            threads=2,
+        ),
     }
     for name, f in checks.items():
         assert np.array_equal(f(True), f(False)), name
@@ -409,7 +429,9 @@ def test_dumps_put_the_base_first():
     _, _, model, _, _ = tree_case(41, 4)
     bs, q, qd, qdd = states(4, 3, 2)
     r = rnea.newton_euler(model, q, qd, qdd, base=bs)
-    assert r.tau.shape == (3, 10) and r.T.shape == (3, 5, 4, 4) and r.F.shape == (3, 5, 6)
+    assert r.tau.shape == (3, 10)
+    assert r.T.shape == (3, 5, 4, 4)
+    assert r.F.shape == (3, 5, 6)
     assert np.array_equal(r.V[:, 0], bs.twist)
     assert np.array_equal(r.F[:, 0], r.tau[:, :6])
     x, y, z = bs.pose[0, :3]
@@ -438,7 +460,8 @@ def test_yaml_base_link_forms_agree_and_round_trip():
     assert np.allclose(with_G.base_G, with_com.base_G, rtol=0, atol=1e-14)
     assert not with_G.warnings  # a base's G off its centre of mass is expected
     again = rnea.from_dict(with_com.to_dict())
-    assert again.floating and again.base_name == "trunk"
+    assert again.floating
+    assert again.base_name == "trunk"
     assert np.array_equal(again.base_G, with_com.base_G)
     assert not again.base_G.flags.writeable
     # Links may name the base by the base link's name.
@@ -449,15 +472,19 @@ def test_yaml_base_link_forms_agree_and_round_trip():
     assert rnea.from_dict(d).parent.tolist() == with_com.parent.tolist()
     # A fixed model is unchanged: no new keys, nv = n.
     fixed = tree.model()
-    assert not fixed.floating and fixed.nv == fixed.n and fixed.base_G is None
-    assert "base" not in fixed.to_dict() and "base_link" not in fixed.to_dict()
+    assert not fixed.floating
+    assert fixed.nv == fixed.n
+    assert fixed.base_G is None
+    assert "base" not in fixed.to_dict()
+    assert "base_link" not in fixed.to_dict()
 
 
 def robot_error(d) -> str:
     with pytest.raises(RobotError) as info:
         rnea.from_dict(d, "robot.yaml")
     text = str(info.value)
-    assert "\n" not in text and text.startswith("robot.yaml: ")
+    assert "\n" not in text
+    assert text.startswith("robot.yaml: ")
     return text
 
 
@@ -466,7 +493,8 @@ def test_bad_base_descriptions_are_one_line_errors():
     base = random_base(52)
     d = floating_tree_dict(tree, base)
     d["base"] = "flying"
-    assert "base" in robot_error(d) and "floating" in robot_error(d)
+    assert "base" in robot_error(d)
+    assert "floating" in robot_error(d)
     d = floating_tree_dict(tree, base)
     d.pop("base_link")
     assert "base_link" in robot_error(d)
@@ -494,10 +522,12 @@ def test_bad_base_inputs_are_one_clear_error():
     pose[3, 3:] *= 1.00001
     with pytest.raises(RneaError, match="row 3 has norm 1.00001"):
         rnea.inverse_dynamics(model, q, qd, qdd, base=rnea.BaseState(pose))
-    for bad, what in ((rnea.BaseState(np.zeros((5, 6))), r"pose must have shape \(5, 7\)"),
-                      (rnea.BaseState(twist=np.zeros((4, 6))), r"twist must have shape \(5, 6\)"),
-                      ({"pose": bs.pose, "accel": 0}, "unknown keys"),
-                      (rnea.BaseState(dtwist=np.full(6, np.nan)), "dtwist is not finite in row 0")):
+    for bad, what in (
+        (rnea.BaseState(np.zeros((5, 6))), r"pose must have shape \(5, 7\)"),
+        (rnea.BaseState(twist=np.zeros((4, 6))), r"twist must have shape \(5, 6\)"),
+        ({"pose": bs.pose, "accel": 0}, "unknown keys"),
+        (rnea.BaseState(dtwist=np.full(6, np.nan)), "dtwist is not finite in row 0"),
+    ):
         with pytest.raises(RneaError, match=what):
             rnea.inverse_dynamics(model, q, qd, qdd, base=bad)
     with pytest.raises(RneaError, match=r"fext must have shape \(5, 5, 6\) or \(5, 6\)"):
@@ -508,9 +538,12 @@ def test_bad_base_inputs_are_one_clear_error():
         rnea.simulate(random_tree(53, 4).model(), [0.0, 0.01], np.zeros((2, 4)), q[0], base=bs)
     # A tuple (pose, twist, dtwist) and one row for all rows.
     a = rnea.inverse_dynamics(model, q, qd, qdd, base=(bs.pose[0], bs.twist[0], bs.dtwist[0]))
-    b = rnea.inverse_dynamics(model, q[0], qd[0], qdd[0], base=rnea.BaseState(
-        bs.pose[0], bs.twist[0], bs.dtwist[0]))
-    assert a.shape == (5, 10) and b.shape == (10,) and np.array_equal(a[0], b)
+    b = rnea.inverse_dynamics(
+        model, q[0], qd[0], qdd[0], base=rnea.BaseState(bs.pose[0], bs.twist[0], bs.dtwist[0])
+    )
+    assert a.shape == (5, 10)
+    assert b.shape == (10,)
+    assert np.array_equal(a[0], b)
 
 
 # ---------------------------------------------------------------------------------------
@@ -524,7 +557,7 @@ def sim_case(seed, n):
     return model, pm, order, start, rng.uniform(-1, 1, n), rng.normal(0, 1, n), rng
 
 
-@pytest.mark.parametrize("seed,n", [(61, 3), (62, 8)])
+@pytest.mark.parametrize(("seed", "n"), [(61, 3), (62, 8)])
 def test_a_free_robot_keeps_its_energy_and_its_centre_of_mass_falls_freely(seed, n):
     """No torques, no loads: without gravity the kinetic energy (1/2 u^T M u, u = (V_b,
     qd)) is constant; with gravity the centre of mass (Pinocchio's, from the simulated
@@ -532,8 +565,7 @@ def test_a_free_robot_keeps_its_energy_and_its_centre_of_mass_falls_freely(seed,
     model, pm, order, start, q0, qd0, _ = sim_case(seed, n)
     pd = pm.createData()
     t = np.linspace(0.0, 0.3, 7)
-    free = rnea.simulate(model, t, np.zeros((7, n)), q0, qd0, base=start, dt=0.005,
-                         gravity=False)
+    free = rnea.simulate(model, t, np.zeros((7, n)), q0, qd0, base=start, dt=0.005, gravity=False)
     u = np.c_[free.twist, free.qd]
     Mq = rnea.mass_matrix(model, free.q)
     energy = 0.5 * np.einsum("ri,rij,rj->r", u, Mq, u)
@@ -552,7 +584,7 @@ def test_a_free_robot_keeps_its_energy_and_its_centre_of_mass_falls_freely(seed,
     assert np.abs(np.linalg.norm(falling.pose[:, 3:], axis=1) - 1.0).max() < 1e-14
 
 
-@pytest.mark.parametrize("seed,n", [(63, 2), (64, 7)])
+@pytest.mark.parametrize(("seed", "n"), [(63, 2), (64, 7)])
 def test_simulated_motion_gives_back_its_torques_and_compiled_is_the_reference(seed, n):
     model, _, _, start, q0, qd0, rng = sim_case(seed, n)
     d = model.to_dict()
@@ -564,12 +596,25 @@ def test_simulated_motion_gives_back_its_torques_and_compiled_is_the_reference(s
     ftip = rng.normal(0, 3, (6, 6))
     fext = rng.normal(0, 3, (6, n + 1, 6))
     for fe in (None, fext, fext[0]):
-        a, b = (rnea.simulate(model, t, tau, q0, qd0, base=start, dt=0.003, ftip=ftip,
-                              fext=fe, compiled=c) for c in (True, False))
+        a, b = (
+            rnea.simulate(
+                model, t, tau, q0, qd0, base=start, dt=0.003, ftip=ftip, fext=fe, compiled=c
+            )
+            for c in (True, False)
+        )
         for f in ("q", "qd", "qdd", "pose", "twist"):
             assert np.array_equal(getattr(a, f), getattr(b, f)), f
     sim = a
-    again = rnea.inverse_dynamics(model, sim.q, sim.qd, sim.qdd[:, 6:], ftip, fext=fext[0],
-                                  base=rnea.BaseState(sim.pose, sim.twist, sim.qdd[:, :6]))
+    again = rnea.inverse_dynamics(
+        model,
+        sim.q,
+        sim.qd,
+        sim.qdd[:, 6:],
+        ftip,
+        fext=fext[0],
+        base=rnea.BaseState(sim.pose, sim.twist, sim.qdd[:, :6]),
+    )
     assert rel(again, tau) < 1e-9
-    assert sim.pose.shape == (6, 7) and sim.twist.shape == (6, 6) and sim.qdd.shape == (6, n + 6)
+    assert sim.pose.shape == (6, 7)
+    assert sim.twist.shape == (6, 6)
+    assert sim.qdd.shape == (6, n + 6)

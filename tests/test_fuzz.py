@@ -21,9 +21,17 @@ from rnea.errors import RneaError
 from rnea.jobs.torques import torques
 from rnea.model import builtin_path
 
-FUZZ = settings(derandomize=True, max_examples=100, deadline=None, database=None,
-                suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much,
-                                       HealthCheck.function_scoped_fixture])
+FUZZ = settings(
+    derandomize=True,
+    max_examples=100,
+    deadline=None,
+    database=None,
+    suppress_health_check=[
+        HealthCheck.too_slow,
+        HealthCheck.filter_too_much,
+        HealthCheck.function_scoped_fixture,
+    ],
+)
 
 BASE_TEXT = builtin_path("mr-3link").read_text()
 # planar-2r declares parameters and writes fields as expressions over them.
@@ -43,10 +51,13 @@ def parse_or_clean_error(text):
         clean(exc)
         return None
     # Whatever is accepted is a usable model.
-    assert np.isfinite(model.A).all() and np.isfinite(model.G).all()
-    assert np.isfinite(model.M).all() and np.isfinite(model.gravity).all()
-    tau = rnea.inverse_dynamics(model, np.zeros(model.n), np.zeros(model.n), np.zeros(model.n),
-                                compiled=False)
+    assert np.isfinite(model.A).all()
+    assert np.isfinite(model.G).all()
+    assert np.isfinite(model.M).all()
+    assert np.isfinite(model.gravity).all()
+    tau = rnea.inverse_dynamics(
+        model, np.zeros(model.n), np.zeros(model.n), np.zeros(model.n), compiled=False
+    )
     assert tau.shape == (model.n,)
     return model
 
@@ -55,30 +66,81 @@ def parse_or_clean_error(text):
 # Robot YAML
 
 scalars = st.one_of(
-    st.none(), st.booleans(), st.integers(-10**20, 10**20),
+    st.none(),
+    st.booleans(),
+    st.integers(-(10**20), 10**20),
     st.floats(allow_nan=True, allow_infinity=True),
     st.text(max_size=12),
-    st.sampled_from(["1 + ", "pi/2", "sqrt(-1)", "1/0", "9**9**9", "__import__('os')", "L1 * m1",
-                     "L1 +", "g ** 400", "log(0)", "-L2", "(L1", "m1 if 1 else 2", "L1.real",
-                     "M", "links", "", "nan", ".inf", "1e999", "0x10", "True", "{a: 1}"]),
+    st.sampled_from(
+        [
+            "1 + ",
+            "pi/2",
+            "sqrt(-1)",
+            "1/0",
+            "9**9**9",
+            "__import__('os')",
+            "L1 * m1",
+            "L1 +",
+            "g ** 400",
+            "log(0)",
+            "-L2",
+            "(L1",
+            "m1 if 1 else 2",
+            "L1.real",
+            "M",
+            "links",
+            "",
+            "nan",
+            ".inf",
+            "1e999",
+            "0x10",
+            "True",
+            "{a: 1}",
+        ]
+    ),
 )
-values = st.recursive(scalars, lambda inner: st.one_of(
-    st.lists(inner, max_size=7),
-    st.dictionaries(st.one_of(st.sampled_from(["M", "A", "S", "G", "mass", "inertia", "name",
-                                                "joint", "links", "gravity", "tip",
-                                                "parameters", "armature"]),
-                              st.text(max_size=6), st.integers(0, 3)), inner, max_size=4)),
-    max_leaves=12)
+values = st.recursive(
+    scalars,
+    lambda inner: st.one_of(
+        st.lists(inner, max_size=7),
+        st.dictionaries(
+            st.one_of(
+                st.sampled_from(
+                    [
+                        "M",
+                        "A",
+                        "S",
+                        "G",
+                        "mass",
+                        "inertia",
+                        "name",
+                        "joint",
+                        "links",
+                        "gravity",
+                        "tip",
+                        "parameters",
+                        "armature",
+                    ]
+                ),
+                st.text(max_size=6),
+                st.integers(0, 3),
+            ),
+            inner,
+            max_size=4,
+        ),
+    ),
+    max_leaves=12,
+)
 
 
 def _paths(node, prefix=()):
     yield prefix
     if isinstance(node, dict):
         for k, v in node.items():
-            yield from _paths(v, prefix + (k,))
+            yield from _paths(v, (*prefix, k))
     elif isinstance(node, list):
         for i, v in enumerate(node):
-            yield from _paths(v, prefix + (i,))
+            yield from _paths(v, (*prefix, i))
 
 
 @st.composite
@@ -99,8 +161,11 @@ def mutated_descriptions(draw):
             del parent[key]
         elif action == "add" and isinstance(parent, dict):
             parent[draw(st.text(min_size=1, max_size=8))] = draw(values)
-        elif action == "perturb" and isinstance(parent[key], (int, float)) \
-                and not isinstance(parent[key], bool):
+        elif (
+            action == "perturb"
+            and isinstance(parent[key], (int, float))
+            and not isinstance(parent[key], bool)
+        ):
             parent[key] = parent[key] + draw(st.floats(-2, 2))
     return d
 
@@ -124,9 +189,35 @@ def test_mutated_yaml_text(data):
     for _ in range(data.draw(st.integers(1, 4))):
         i = data.draw(st.integers(0, len(text)))
         j = data.draw(st.integers(i, min(len(text), i + 8)))
-        new = data.draw(st.one_of(st.text(max_size=4), st.sampled_from(
-            ["[", "]", "{", "}", ":", "- ", "\t", "!!python/object:os.system ", "&a ", "*a",
-             "'", '"', "#", "\n", "  ", "%YAML 1.1\n", "---\n", "? ", "|", ">"])))
+        new = data.draw(
+            st.one_of(
+                st.text(max_size=4),
+                st.sampled_from(
+                    [
+                        "[",
+                        "]",
+                        "{",
+                        "}",
+                        ":",
+                        "- ",
+                        "\t",
+                        "!!python/object:os.system ",
+                        "&a ",
+                        "*a",
+                        "'",
+                        '"',
+                        "#",
+                        "\n",
+                        "  ",
+                        "%YAML 1.1\n",
+                        "---\n",
+                        "? ",
+                        "|",
+                        ">",
+                    ]
+                ),
+            )
+        )
         text = text[:i] + new + text[j:]
     parse_or_clean_error(text)
 
@@ -149,8 +240,10 @@ def test_arbitrary_parsed_values(value):
 
 def test_yaml_bombs_are_refused_or_bounded():
     """Aliases nested a few levels deep (billion laughs) must not hang or crash."""
-    text = ("a: &a [x, x, x, x, x, x, x, x, x]\nb: &b [*a, *a, *a, *a, *a, *a, *a, *a, *a]\n"
-            "c: &c [*b, *b, *b, *b, *b, *b, *b, *b, *b]\nlinks: [*c, *c, *c]\n")
+    text = (
+        "a: &a [x, x, x, x, x, x, x, x, x]\nb: &b [*a, *a, *a, *a, *a, *a, *a, *a, *a]\n"
+        "c: &c [*b, *b, *b, *b, *b, *b, *b, *b, *b]\nlinks: [*c, *c, *c]\n"
+    )
     with pytest.raises(RneaError) as err:
         rnea.parse_yaml(text, "bomb.yaml")
     clean(err.value)
@@ -162,9 +255,39 @@ def test_yaml_bombs_are_refused_or_bounded():
 COLUMNS = ["t", "q1", "q2", "q3", "qd1", "qd2", "qd3", "qdd1", "qdd2", "qdd3"]
 cells = st.one_of(
     st.floats(allow_nan=False, allow_infinity=False, width=32).map(repr),
-    st.sampled_from(["", " ", "nan", "NaN", "inf", "-inf", "1e400", "x", "1,5", '"1"', '"',
-                     "'", "+1", "-.5", ".", "1e", "0x1", "1_0", "\t2\t", "１", "１.5", "\x00",
-                     "true", "null", "N/A", "-", "--1", "1e-400", "١"]),
+    st.sampled_from(
+        [
+            "",
+            " ",
+            "nan",
+            "NaN",
+            "inf",
+            "-inf",
+            "1e400",
+            "x",
+            "1,5",
+            '"1"',
+            '"',
+            "'",
+            "+1",
+            "-.5",
+            ".",
+            "1e",
+            "0x1",
+            "1_0",
+            "\t2\t",
+            "１",
+            "１.5",
+            "\x00",
+            "true",
+            "null",
+            "N/A",
+            "-",
+            "--1",
+            "1e-400",
+            "١",
+        ]
+    ),
     st.text(max_size=4),
 )
 
@@ -175,15 +298,18 @@ def csv_files(draw):
     if draw(st.booleans()):
         header = draw(st.permutations(header))
     if draw(st.integers(0, 4)) == 0:
-        header = draw(st.lists(st.sampled_from(COLUMNS + ["ftip_fx", "x", "", "q1 "]),
-                               max_size=12))
+        header = draw(st.lists(st.sampled_from([*COLUMNS, "ftip_fx", "x", "", "q1 "]), max_size=12))
     rows = []
     for _ in range(draw(st.integers(0, 6))):
         width = len(header) if draw(st.integers(0, 5)) else draw(st.integers(0, 12))
-        rows.append([draw(cells) if draw(st.integers(0, 3)) == 0 else
-                     repr(draw(st.floats(-10, 10))) for _ in range(width)])
+        rows.append(
+            [
+                draw(cells) if draw(st.integers(0, 3)) == 0 else repr(draw(st.floats(-10, 10)))
+                for _ in range(width)
+            ]
+        )
     eol = draw(st.sampled_from(["\n", "\r\n", "\r"]))
-    text = eol.join(",".join(r) for r in [header] + rows)
+    text = eol.join(",".join(r) for r in [header, *rows])
     if draw(st.booleans()):
         text += eol
     if draw(st.integers(0, 3)) == 0:
@@ -237,8 +363,18 @@ def run_bytes(tmp_path, data: bytes, gz_name: bool):
 
 def test_float_cells_that_parse_are_read_exactly(tmp_path):
     """The accepted spellings of numbers give the numbers Python's float() gives."""
-    spellings = ["1", "-2.5", "+3", ".5", "5.", "1e3", "1E-3", " 7 ", "-0",
-                 "1.7976931348623157e308"]
+    spellings = [
+        "1",
+        "-2.5",
+        "+3",
+        ".5",
+        "5.",
+        "1e3",
+        "1E-3",
+        " 7 ",
+        "-0",
+        "1.7976931348623157e308",
+    ]
     body = "\n".join(",".join([s] * 9) for s in spellings)
     path = tmp_path / "t.csv"
     path.write_text(",".join(COLUMNS[1:]) + "\n" + body + "\n")
@@ -254,38 +390,64 @@ def test_float_cells_that_parse_are_read_exactly(tmp_path):
 # The commands, end to end, on mutated inputs
 
 ROBOT_TEXT = builtin_path("planar-2r").read_text()
-URDF_TEXT = (__import__("pathlib").Path(__file__).parent / "data" / "urdf"
-             / "double_pendulum.urdf").read_text()
+URDF_TEXT = (
+    __import__("pathlib").Path(__file__).parent / "data" / "urdf" / "double_pendulum.urdf"
+).read_text()
 
 
 def _table_text() -> str:
     rng = np.random.default_rng(7)
     header = ["t"] + [f"{g}{i}" for g in ("q", "qd", "qdd", "tau") for i in (1, 2)]
     data = np.column_stack([np.arange(5) * 0.01, rng.uniform(-2, 2, (5, 8))])
-    return "\n".join([",".join(header)] + [",".join(repr(float(x)) for x in r)
-                                           for r in data]) + "\n"
+    return (
+        "\n".join([",".join(header)] + [",".join(repr(float(x)) for x in r) for r in data]) + "\n"
+    )
 
 
 TABLE_TEXT = _table_text()
 
 # command line, and the file it reads that the fuzz mutates
 CLI_COMMANDS = {
-    "torques": (["torques", "robot.yaml", "traj.csv", "-o", "out.csv", "--dump-dir", "dump"],
-                ("robot.yaml", "traj.csv")),
-    "mass-matrix": (["mass-matrix", "robot.yaml", "traj.csv", "-o", "out.csv"],
-                    ("robot.yaml", "traj.csv")),
+    "torques": (
+        ["torques", "robot.yaml", "traj.csv", "-o", "out.csv", "--dump-dir", "dump"],
+        ("robot.yaml", "traj.csv"),
+    ),
+    "mass-matrix": (
+        ["mass-matrix", "robot.yaml", "traj.csv", "-o", "out.csv"],
+        ("robot.yaml", "traj.csv"),
+    ),
     "gravity": (["gravity", "robot.yaml", "traj.csv", "-o", "out.csv"], ("traj.csv",)),
     "bias": (["bias", "robot.yaml", "traj.csv", "-o", "out.csv"], ("traj.csv",)),
-    "tip-forces": (["tip-forces", "robot.yaml", "traj.csv", "-o", "out.csv",
-                    "--ftip", "0", "0", "0", "1", "2", "3"], ("robot.yaml", "traj.csv")),
-    "forward": (["forward", "robot.yaml", "traj.csv", "-o", "out.csv"],
-                ("robot.yaml", "traj.csv")),
-    "simulate": (["simulate", "robot.yaml", "traj.csv", "-o", "out.csv", "--q0", "0.1,0.2",
-                  "--dt", "0.01"], ("robot.yaml", "traj.csv")),
-    "derivatives": (["derivatives", "robot.yaml", "traj.csv", "-o", "out.csv"],
-                    ("robot.yaml", "traj.csv")),
-    "regressor": (["regressor", "robot.yaml", "traj.csv", "-o", "out.csv"],
-                  ("robot.yaml", "traj.csv")),
+    "tip-forces": (
+        [
+            "tip-forces",
+            "robot.yaml",
+            "traj.csv",
+            "-o",
+            "out.csv",
+            "--ftip",
+            "0",
+            "0",
+            "0",
+            "1",
+            "2",
+            "3",
+        ],
+        ("robot.yaml", "traj.csv"),
+    ),
+    "forward": (["forward", "robot.yaml", "traj.csv", "-o", "out.csv"], ("robot.yaml", "traj.csv")),
+    "simulate": (
+        ["simulate", "robot.yaml", "traj.csv", "-o", "out.csv", "--q0", "0.1,0.2", "--dt", "0.01"],
+        ("robot.yaml", "traj.csv"),
+    ),
+    "derivatives": (
+        ["derivatives", "robot.yaml", "traj.csv", "-o", "out.csv"],
+        ("robot.yaml", "traj.csv"),
+    ),
+    "regressor": (
+        ["regressor", "robot.yaml", "traj.csv", "-o", "out.csv"],
+        ("robot.yaml", "traj.csv"),
+    ),
     "check": (["check", "robot.yaml"], ("robot.yaml",)),
     "explain": (["explain", "robot.yaml", "traj.csv", "--row", "2"], ("robot.yaml", "traj.csv")),
     "explain-symbolic": (["explain", "robot.yaml", "--symbolic"], ("robot.yaml",)),
@@ -293,20 +455,47 @@ CLI_COMMANDS = {
     "derive": (["derive", "traj.csv", "--method", "central", "-o", "out.csv"], ("traj.csv",)),
     "import-urdf": (["import-urdf", "robot.urdf", "-o", "out.yaml"], ("robot.urdf",)),
 }
-HUGE = [b"1e999", b"9" * 400, b"-1e308", b"nan", b"123456789", b"0", b"-0", b"1e-320",
-        b"99999999999999999999", b"inf"]
-INSERTS = [b"\r", b"\r\n", b"\x00", b"\x1b", b"\t", b"\x7f", b"\xff", b"\xc3", b"\x85",
-           b"\xe2\x80\xa8", b"\n", b",", b":", b"&a ", b"*a", b'"', b"<", b"&#10;"]
+HUGE = [
+    b"1e999",
+    b"9" * 400,
+    b"-1e308",
+    b"nan",
+    b"123456789",
+    b"0",
+    b"-0",
+    b"1e-320",
+    b"99999999999999999999",
+    b"inf",
+]
+INSERTS = [
+    b"\r",
+    b"\r\n",
+    b"\x00",
+    b"\x1b",
+    b"\t",
+    b"\x7f",
+    b"\xff",
+    b"\xc3",
+    b"\x85",
+    b"\xe2\x80\xa8",
+    b"\n",
+    b",",
+    b":",
+    b"&a ",
+    b"*a",
+    b'"',
+    b"<",
+    b"&#10;",
+]
 
 
 @st.composite
 def mutated_bytes(draw, data: bytes) -> bytes:
     for _ in range(draw(st.integers(1, 3))):
-        kind = draw(st.sampled_from(["flip", "truncate", "insert", "dup-line", "del-line",
-                                     "huge"]))
+        kind = draw(st.sampled_from(["flip", "truncate", "insert", "dup-line", "del-line", "huge"]))
         i = draw(st.integers(0, max(0, len(data) - 1)))
         if kind == "flip" and data:
-            data = data[:i] + bytes([data[i] ^ draw(st.integers(1, 255))]) + data[i + 1:]
+            data = data[:i] + bytes([data[i] ^ draw(st.integers(1, 255))]) + data[i + 1 :]
         elif kind == "truncate":
             data = data[:i]
         elif kind == "insert":
@@ -315,7 +504,7 @@ def mutated_bytes(draw, data: bytes) -> bytes:
         elif kind in ("dup-line", "del-line"):
             lines = data.split(b"\n")
             k = draw(st.integers(0, len(lines) - 1))
-            lines[k:k + 1] = [lines[k]] * (2 if kind == "dup-line" else 0)
+            lines[k : k + 1] = [lines[k]] * (2 if kind == "dup-line" else 0)
             data = b"\n".join(lines)
         elif kind == "huge":
             # A number (a run of digits) replaced by a huge or special one.
@@ -324,12 +513,13 @@ def mutated_bytes(draw, data: bytes) -> bytes:
             numbers = list(re.finditer(rb"-?\d+(\.\d+)?(e-?\d+)?", data))
             if numbers:
                 m = numbers[draw(st.integers(0, len(numbers) - 1))]
-                data = data[:m.start()] + draw(st.sampled_from(HUGE)) + data[m.end():]
+                data = data[: m.start()] + draw(st.sampled_from(HUGE)) + data[m.end() :]
     return data
 
 
-def check_mutated_run(data, work, originals: dict, target: str, args, ok=(0,),
-                      warnings_allowed=False):
+def check_mutated_run(
+    data, work, originals: dict, target: str, args, ok=(0,), warnings_allowed=False
+):
     """Write ``originals`` into the new directory ``work``, ``target`` mutated by
     :func:`mutated_bytes`, run ``args`` there: an exit status in ``ok``, or 1 with one
     ``rnea: error:`` line on stderr (besides warning, note and limit lines, with
@@ -342,8 +532,9 @@ def check_mutated_run(data, work, originals: dict, target: str, args, ok=(0,),
     work.mkdir()
     for fname, content in originals.items():
         (work / fname).parent.mkdir(parents=True, exist_ok=True)  # a bag directory's files
-        (work / fname).write_bytes(data.draw(mutated_bytes(content)) if fname == target
-                                   else content)
+        (work / fname).write_bytes(
+            data.draw(mutated_bytes(content)) if fname == target else content
+        )
     before = snapshot(work)
     cwd = os.getcwd()
     os.chdir(work)
@@ -355,12 +546,13 @@ def check_mutated_run(data, work, originals: dict, target: str, args, ok=(0,),
     if result.exit_code in ok:
         return
     assert result.exit_code == 1, (result.exit_code, result.output)
-    lines = [x for x in result.stderr.splitlines()
-             if not (warnings_allowed and x.startswith(("rnea: warning", "rnea: note",
-                                                        "rnea: limit")))]
+    lines = [
+        x
+        for x in result.stderr.splitlines()
+        if not (warnings_allowed and x.startswith(("rnea: warning", "rnea: note", "rnea: limit")))
+    ]
     assert len(lines) == 1 and lines[0].startswith("rnea: error: "), lines
     assert snapshot(work) == before
-
 
 
 CLI_EXAMPLES: dict = {}  # examples per command where 40 would take long
@@ -377,15 +569,23 @@ def test_commands_on_mutated_inputs(tmp_path, monkeypatch, name):
     # A mutated time stamp may ask for millions of RK4 steps: the limit, lowered, refuses.
     monkeypatch.setattr(derived, "MAX_SIMULATE_STEPS", 10**5)
     args, targets = CLI_COMMANDS[name]
-    originals = {"robot.yaml": ROBOT_TEXT.encode(), "traj.csv": TABLE_TEXT.encode(),
-                 "robot.urdf": URDF_TEXT.encode()}
+    originals = {
+        "robot.yaml": ROBOT_TEXT.encode(),
+        "traj.csv": TABLE_TEXT.encode(),
+        "robot.urdf": URDF_TEXT.encode(),
+    }
     counter = itertools.count()
 
     @settings(FUZZ, max_examples=CLI_EXAMPLES.get(name, 40))
     @given(st.data())
     def run(data):
-        check_mutated_run(data, tmp_path / f"case{next(counter)}", originals,
-                          data.draw(st.sampled_from(targets)), args)
+        check_mutated_run(
+            data,
+            tmp_path / f"case{next(counter)}",
+            originals,
+            data.draw(st.sampled_from(targets)),
+            args,
+        )
 
     run()
 
@@ -407,8 +607,11 @@ def test_bidi_controls_in_names_are_escaped(workdir):
         link["name"] = f"link{i}{BIDI[2 * i]}x"
         link["joint"] = f"joint{i}{BIDI[2 * i + 1]}y"
     (workdir / "bidi.yaml").write_text(yaml.safe_dump(d, allow_unicode=True))
-    for args in (["check", "bidi.yaml"], ["explain", "bidi.yaml", "--q", "0.1,0.2,0.3"],
-                 ["explain", "bidi.yaml", "--symbolic"]):
+    for args in (
+        ["check", "bidi.yaml"],
+        ["explain", "bidi.yaml", "--q", "0.1,0.2,0.3"],
+        ["explain", "bidi.yaml", "--symbolic"],
+    ):
         result = invoke(args)
         assert result.exit_code == 0, result.output
         assert not any(c in result.output for c in BIDI), (args, result.output)

@@ -11,13 +11,13 @@ from conftest import read_csv, write_csv
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from tree_models import random_tree  # noqa: E402
+from tree_models import random_tree
 
-import rnea  # noqa: E402
-from rnea.cli.main import cli  # noqa: E402
-from rnea.jobs import identify as ident  # noqa: E402
-from rnea.kernel import regressor as reg  # noqa: E402
-from rnea.model.yaml_writer import to_yaml  # noqa: E402
+import rnea
+from rnea.cli.main import cli
+from rnea.jobs import identify as ident
+from rnea.kernel import regressor as reg
+from rnea.model.yaml_writer import to_yaml
 
 
 def excitation(n, rows, seed, duration=60.0, amplitude=(0.2, 0.6), omega=(0.8, 4.0)):
@@ -40,12 +40,20 @@ def measured_log(path, model, rows=12001, seed=1, noise=0.01, prefix="tau_meas")
     t, q, qd, qdd = excitation(model.n, rows, seed)
     tau = rnea.inverse_dynamics(model, q, qd, qdd)
     rng = np.random.default_rng(seed + 1000)
-    meas = tau + noise * np.sqrt((tau ** 2).mean()) * rng.standard_normal(tau.shape)
+    meas = tau + noise * np.sqrt((tau**2).mean()) * rng.standard_normal(tau.shape)
     n = model.n
-    header = (["t"] + [f"{g}{i}" for g in ("q", "qd", "qdd") for i in range(1, n + 1)]
-              + [f"{prefix}{i}" for i in range(1, n + 1)])
-    np.savetxt(path, np.column_stack([t, q, qd, qdd, meas]), delimiter=",",
-               header=",".join(header), comments="")
+    header = (
+        ["t"]
+        + [f"{g}{i}" for g in ("q", "qd", "qdd") for i in range(1, n + 1)]
+        + [f"{prefix}{i}" for i in range(1, n + 1)]
+    )
+    np.savetxt(
+        path,
+        np.column_stack([t, q, qd, qdd, meas]),
+        delimiter=",",
+        header=",".join(header),
+        comments="",
+    )
     return str(path), tau, q, qd, qdd
 
 
@@ -63,8 +71,13 @@ def combination_values(result, pi):
 
 
 def unit_of(name):
-    return "m" if name.endswith("_m") else "mc" if "_mc" in name else (
-        "I" if "_I" in name else name.split("_")[1])
+    return (
+        "m"
+        if name.endswith("_m")
+        else "mc"
+        if "_mc" in name
+        else ("I" if "_I" in name else name.split("_")[1])
+    )
 
 
 def assert_recovered(result, truth, tol=0.01, errors=True):
@@ -74,11 +87,14 @@ def assert_recovered(result, truth, tol=0.01, errors=True):
     moments, zero with frames at the centres of mass, take sqrt(s_m s_I))."""
     true = combination_values(result, truth)
     units = [unit_of(n) for n in result.names]
-    s = {u: np.sqrt(np.mean([truth[i] ** 2 for i, v in enumerate(units) if v == u]))
-         for u in set(units)}
+    s = {
+        u: np.sqrt(np.mean([truth[i] ** 2 for i, v in enumerate(units) if v == u]))
+        for u in set(units)
+    }
     s["mc"] = max(s["mc"], np.sqrt(s["m"] * s["I"]))  # zero at the centres of mass
-    size = np.array([np.sqrt(sum((c * s[units[i]]) ** 2 for c, i in combo))
-                     for combo in result.combinations])
+    size = np.array(
+        [np.sqrt(sum((c * s[units[i]]) ** 2 for c, i in combo)) for combo in result.combinations]
+    )
     rel = np.abs(result.base_values - true) / np.maximum(np.abs(true), size)
     assert rel.max() < tol, (rel.max(), result.names[result.combinations[rel.argmax()][0][1]])
     if errors:  # (noise-free data: errors and standard errors are both round-off)
@@ -100,46 +116,49 @@ def ur5_case(tmp_path_factory):
     path, tau, q, qd, qdd = measured_log(tmp / "log.csv", truth)
     prior = perturbed(truth, 5)
     result = ident.identify(prior, path, str(tmp / "id.yaml"), report=str(tmp / "report.txt"))
-    ols = ident.identify(prior, path, str(tmp / "ols.yaml"), report=str(tmp / "ols.txt"),
-                         method="ols")
+    ols = ident.identify(
+        prior, path, str(tmp / "ols.yaml"), report=str(tmp / "ols.txt"), method="ols"
+    )
     return truth, prior, result, tmp, (tau, q, qd, qdd), ols
 
 
 def test_ur5_recovered_on_its_identifiable_combinations(ur5_case):
-    truth, prior, result, tmp, (tau, q, qd, qdd), ols = ur5_case
-    assert result.method == "consistent" and result.consistent.all()
+    truth, prior, result, tmp, (tau, q, qd, qdd), _ols = ur5_case
+    assert result.method == "consistent"
+    assert result.consistent.all()
     assert result.rank == 36  # the UR5's base parameters, without friction
     assert_recovered(result, reg.parameters(truth))
     # The residual is the noise: 1 % of the RMS torque.
-    sigma = 0.01 * np.sqrt((tau ** 2).mean())
+    sigma = 0.01 * np.sqrt((tau**2).mean())
     np.testing.assert_allclose(result.residual_rms, sigma, rtol=0.05)
     # The identified robot predicts the noise-free torques to well within the noise.
     # (the written robot's link frames are at the identified centres of mass: back in the
     # prior's, its parameters are the fit's)
     model = rnea.load_robot(str(tmp / "id.yaml"))
-    np.testing.assert_allclose(reg.parameters(model, frames=prior.M), result.parameters,
-                               rtol=0, atol=1e-12)
+    np.testing.assert_allclose(
+        reg.parameters(model, frames=prior.M), result.parameters, rtol=0, atol=1e-12
+    )
     err = rnea.inverse_dynamics(model, q, qd, qdd) - tau
-    assert np.sqrt((err ** 2).mean()) < 0.1 * sigma
+    assert np.sqrt((err**2).mean()) < 0.1 * sigma
 
 
 @pytest.mark.parametrize("method", ["ols", "consistent"])
 def test_unexcited_directions_keep_the_prior(ur5_case, method):
-    truth, prior, result, tmp, _, ols = ur5_case
+    _truth, prior, result, _tmp, _, ols = ur5_case
     result = ols if method == "ols" else result
     names = result.names
     un = {names[i] for i in result.unidentifiable}
     # Link 1 turns about the vertical: its mass and first moments move no torque.
     assert {"1_m", "1_mcx", "1_mcy", "1_mcz", "1_Ixx", "1_Iyy"} <= un
     pi0 = reg.parameters(prior)
-    for name in ("1_m", "1_mcx", "1_mcy", "1_mcz", "1_Ixx", "1_Ixy", "1_Iyy", "1_Ixz",
-                 "1_Iyz"):
+    for name in ("1_m", "1_mcx", "1_mcy", "1_mcz", "1_Ixx", "1_Ixy", "1_Iyy", "1_Ixz", "1_Iyz"):
         k = names.index(name)
         assert result.parameters[k] == pytest.approx(pi0[k], abs=1e-9)
     if method == "consistent":
         # The null directions are also where a link is made consistent (link 5 here, which
         # the plain fit leaves inconsistent): only the plain fit is orthogonal to them.
-        assert not ols.consistent.all() and result.consistent.all()
+        assert not ols.consistent.all()
+        assert result.consistent.all()
         return
     # The change from the prior is orthogonal (in the weighted metric) to every direction
     # the data do not see: the null vector of Y of each dependent parameter d, e_d minus
@@ -161,10 +180,16 @@ def test_unexcited_directions_keep_the_prior(ur5_case, method):
 def test_report_names_what_it_must(ur5_case):
     *_, tmp, _, _ = ur5_case
     text = (tmp / "report.txt").read_text()
-    for what in ("condition number", "residual RMS per joint", "shoulder_pan_joint",
-                 "not identifiable from this trajectory (24", "1_mcx",
-                 "identifiable only in combination", "physical consistency",
-                 "link 6 (wrist_3_link)"):
+    for what in (
+        "condition number",
+        "residual RMS per joint",
+        "shoulder_pan_joint",
+        "not identifiable from this trajectory (24",
+        "1_mcx",
+        "identifiable only in combination",
+        "physical consistency",
+        "link 6 (wrist_3_link)",
+    ):
         assert what in text, what
 
 
@@ -174,21 +199,27 @@ def test_random_trees_recovered_exactly_without_noise_and_within_errors_with(tmp
     prior = perturbed(truth, seed)
     pt = reg.parameters(truth)
     log = measured_log(tmp_path / "a.csv", truth, 4001, seed, noise=0.0)[0]
-    exact = ident.identify(prior, log, str(tmp_path / "a.yaml"), report=str(tmp_path / "r"),
-                           method="ols")
+    exact = ident.identify(
+        prior, log, str(tmp_path / "a.yaml"), report=str(tmp_path / "r"), method="ols"
+    )
     assert_recovered(exact, pt, tol=1e-9, errors=False)
     # The consistent fit: the same, but for the prior term's pull on the directions the
     # trajectory excites least (about the weight over their share of the torques).
     near = ident.identify(prior, log, str(tmp_path / "a.yaml"), report=str(tmp_path / "r"))
     assert_recovered(near, pt, tol=1e-3, errors=False)
-    exact0 = ident.identify(prior, log, str(tmp_path / "a.yaml"), report=str(tmp_path / "r"),
-                            prior_weight=0.0)
+    exact0 = ident.identify(
+        prior, log, str(tmp_path / "a.yaml"), report=str(tmp_path / "r"), prior_weight=0.0
+    )
     assert_recovered(exact0, pt, tol=1e-9, errors=False)
-    noisy = ident.identify(prior, measured_log(tmp_path / "b.csv", truth, 4001, seed)[0],
-                           str(tmp_path / "b.yaml"), report=str(tmp_path / "r"))
+    noisy = ident.identify(
+        prior,
+        measured_log(tmp_path / "b.csv", truth, 4001, seed)[0],
+        str(tmp_path / "b.yaml"),
+        report=str(tmp_path / "r"),
+    )
     assert noisy.rank == exact.rank
     z = assert_within_errors(noisy, pt)
-    assert np.sqrt(np.mean(z ** 2)) < 2.0  # errors of the size reported, not far smaller only
+    assert np.sqrt(np.mean(z**2)) < 2.0  # errors of the size reported, not far smaller only
 
 
 def test_a_random_tree_streamed_in_small_chunks(tmp_path, monkeypatch):
@@ -198,22 +229,32 @@ def test_a_random_tree_streamed_in_small_chunks(tmp_path, monkeypatch):
     whole = ident.identify(prior, path, str(tmp_path / "a.yaml"), report=str(tmp_path / "r"))
     from rnea.io import reader
 
-    monkeypatch.setattr(reader, "CHUNK_BYTES", 20_000)   # a few dozen rows per chunk
+    monkeypatch.setattr(reader, "CHUNK_BYTES", 20_000)  # a few dozen rows per chunk
     monkeypatch.setattr(ident, "FIT_BLOCK_ROWS", 7)
     pieces = ident.identify(prior, path, str(tmp_path / "b.yaml"), report=str(tmp_path / "r"))
     # The consistent fit puts link 2 on the boundary of the physical bodies, in a direction
     # only the prior term sees: the solver's stop leaves it to about 1e-4 there, the fitted
     # torques to round-off.
     Y = reg.regressor(prior, *excitation(5, 200, 9)[1:])
-    np.testing.assert_allclose(Y @ pieces.parameters, Y @ whole.parameters, rtol=0,
-                               atol=1e-7 * np.abs(Y @ whole.parameters).max())
-    assert pieces.rank == whole.rank and pieces.rows == whole.rows == 3001
-    a, b = (ident.identify(prior, path, str(tmp_path / "c.yaml"), report=str(tmp_path / "r"),
-                           method="ols") for _ in range(2))
+    np.testing.assert_allclose(
+        Y @ pieces.parameters,
+        Y @ whole.parameters,
+        rtol=0,
+        atol=1e-7 * np.abs(Y @ whole.parameters).max(),
+    )
+    assert pieces.rank == whole.rank
+    assert pieces.rows == whole.rows == 3001
+    a, _b = (
+        ident.identify(
+            prior, path, str(tmp_path / "c.yaml"), report=str(tmp_path / "r"), method="ols"
+        )
+        for _ in range(2)
+    )
     monkeypatch.setattr(ident, "FIT_BLOCK_ROWS", 4096)
     monkeypatch.setattr(reader, "CHUNK_BYTES", 1 << 24)
-    c = ident.identify(prior, path, str(tmp_path / "c.yaml"), report=str(tmp_path / "r"),
-                       method="ols")
+    c = ident.identify(
+        prior, path, str(tmp_path / "c.yaml"), report=str(tmp_path / "r"), method="ols"
+    )
     np.testing.assert_allclose(a.parameters, c.parameters, rtol=1e-9, atol=1e-12)
 
 
@@ -222,8 +263,12 @@ def ur5_with_friction():
     d = rnea.load_robot("ur5").to_dict()
     rng = np.random.default_rng(6)
     for link in d["links"]:
-        link.update(armature=rng.uniform(0.01, 0.2), viscous=rng.uniform(0.1, 1.0),
-                    coulomb=rng.uniform(0.2, 2.0), coulomb_velocity=0.05)
+        link.update(
+            armature=rng.uniform(0.01, 0.2),
+            viscous=rng.uniform(0.1, 1.0),
+            coulomb=rng.uniform(0.2, 2.0),
+            coulomb_velocity=0.05,
+        )
     return rnea.from_dict(d)
 
 
@@ -235,8 +280,9 @@ def test_friction_identified_with_the_rigid_body(tmp_path):
         link.update(armature=0.0, viscous=0.0, coulomb=0.0)  # nothing known of the motors
         link["coulomb_velocity"] = 0.05
     prior = rnea.from_dict(prior_d)
-    result = ident.identify(prior, path, str(tmp_path / "id.yaml"), friction=True,
-                            report=str(tmp_path / "r"))
+    result = ident.identify(
+        prior, path, str(tmp_path / "id.yaml"), friction=True, report=str(tmp_path / "r")
+    )
     pt = reg.parameters(truth, True)
     # Friction columns correlate with the inertial ones: larger errors at the same noise
     # (within the reported standard errors all the same).
@@ -246,7 +292,7 @@ def test_friction_identified_with_the_rigid_body(tmp_path):
     assert result.rank == 36 + 16
     un = {result.names[i] for i in result.unidentifiable}
     mixed = {result.names[i] for c in result.combinations if len(c) > 1 for _, i in c}
-    assert {"1_armature", "2_armature"} <= un | mixed   # which one leads is the pivot's
+    assert {"1_armature", "2_armature"} <= un | mixed  # which one leads is the pivot's
     alone = {result.names[c[0][1]] for c in result.combinations if len(c) == 1}
     assert {f"{i}_{p}" for i in range(1, 7) for p in ("viscous", "coulomb")} <= alone
     for name in [f"{i}_{p}" for i in range(1, 7) for p in ("viscous", "coulomb")]:
@@ -254,8 +300,9 @@ def test_friction_identified_with_the_rigid_body(tmp_path):
         assert result.parameters[k] == pytest.approx(pt[k], rel=0.03), name
     model = rnea.load_robot(str(tmp_path / "id.yaml"))
     np.testing.assert_allclose(model.coulomb_velocity, 0.05)
-    np.testing.assert_allclose(reg.parameters(model, True, frames=prior.M),
-                               result.parameters, atol=1e-12)
+    np.testing.assert_allclose(
+        reg.parameters(model, True, frames=prior.M), result.parameters, atol=1e-12
+    )
 
 
 # ---------------------------------------------------------------------------------------
@@ -269,14 +316,18 @@ def run(*args, input=None):
 def test_regressor_command_columns_time_and_values(tmp_path):
     model = rnea.load_robot("mr-3link")
     t, q, qd, qdd = excitation(3, 20, 3)
-    src = write_csv(tmp_path / "traj.csv", ["t"] + [f"{g}{i}" for g in ("q", "qd", "qdd")
-                                                    for i in (1, 2, 3)],
-                    np.column_stack([t, q, qd, qdd]))
+    src = write_csv(
+        tmp_path / "traj.csv",
+        ["t"] + [f"{g}{i}" for g in ("q", "qd", "qdd") for i in (1, 2, 3)],
+        np.column_stack([t, q, qd, qdd]),
+    )
     res = run("regressor", "mr-3link", src, "-o", tmp_path / "Y.csv")
     assert res.exit_code == 0, res.output
     header, data = read_csv(tmp_path / "Y.csv")
-    assert header[0] == "t" and len(header) == 1 + 3 * 30
-    assert header[1:3] == ["Y1_1_m", "Y1_1_mcx"] and header[-1] == "Y3_3_Izz"
+    assert header[0] == "t"
+    assert len(header) == 1 + 3 * 30
+    assert header[1:3] == ["Y1_1_m", "Y1_1_mcx"]
+    assert header[-1] == "Y3_3_Izz"
     assert header.index("Y2_3_mcx") == 1 + 30 + 20 + 1
     Y = data[:, 1:].reshape(20, 3, 30)
     np.testing.assert_array_equal(data[:, 0], t)
@@ -285,13 +336,20 @@ def test_regressor_command_columns_time_and_values(tmp_path):
     res = run("regressor", "mr-3link", src, "--friction", "--ftip", 1, 2, 3, 4, 5, 6)
     assert res.exit_code == 0, res.stderr
     header, data = read_csv(res.stdout)
-    assert len(header) == 1 + 3 * 39 + 3 and header[-4:] == ["Y3_3_coulomb", "tau_tip1",
-                                                             "tau_tip2", "tau_tip3"]
-    assert "Y2_2_armature" in header and "Y2_2_viscous" in header
+    assert len(header) == 1 + 3 * 39 + 3
+    assert header[-4:] == [
+        "Y3_3_coulomb",
+        "tau_tip1",
+        "tau_tip2",
+        "tau_tip3",
+    ]
+    assert "Y2_2_armature" in header
+    assert "Y2_2_viscous" in header
     pi = reg.parameters(model, True)
     tau = data[:, 1:-3].reshape(20, 3, 39) @ pi + data[:, -3:]
-    np.testing.assert_allclose(tau, rnea.inverse_dynamics(model, q, qd, qdd, np.arange(1, 7)),
-                               rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(
+        tau, rnea.inverse_dynamics(model, q, qd, qdd, np.arange(1, 7)), rtol=1e-12, atol=1e-12
+    )
 
 
 def test_parameters_command(tmp_path):
@@ -299,7 +357,8 @@ def test_parameters_command(tmp_path):
     assert res.exit_code == 0, res.output
     header, data = read_csv(tmp_path / "p.csv")
     model = rnea.load_robot("ur5")
-    assert header == reg.parameter_names(model) and header[12] == "2_mcy"
+    assert header == reg.parameter_names(model)
+    assert header[12] == "2_mcy"
     assert data.shape == (1, 60)
     np.testing.assert_array_equal(data[0], reg.parameters(model))
     res = run("parameters", "mr-3link", "--friction")
@@ -308,22 +367,25 @@ def test_parameters_command(tmp_path):
 
 def test_identify_command_yaml_round_trip(tmp_path):
     truth = rnea.load_robot("mr-3link")
-    path, tau, q, qd, qdd = measured_log(tmp_path / "log.csv", truth, rows=3001,
-                                         prefix="effort")
+    path, tau, _q, _qd, _qdd = measured_log(tmp_path / "log.csv", truth, rows=3001, prefix="effort")
     (tmp_path / "prior.yaml").write_text(to_yaml(perturbed(truth, 2).to_dict()))
     out = tmp_path / "identified.yaml"
     res = run("identify", tmp_path / "prior.yaml", path, "--tau", "effort", "-o", out)
     assert res.exit_code == 0, res.stderr
-    assert "condition number" in res.stderr and "not identifiable" in res.stderr
+    assert "condition number" in res.stderr
+    assert "not identifiable" in res.stderr
     model = rnea.load_robot(str(out))
     assert model.joint_names == truth.joint_names
     res = run("torques", out, path, "--ignore-extra", "-o", tmp_path / "tau.csv")
     assert res.exit_code == 0, res.stderr
     _, data = read_csv(tmp_path / "tau.csv")
-    sigma = 0.01 * np.sqrt((tau ** 2).mean())
+    sigma = 0.01 * np.sqrt((tau**2).mean())
     assert np.sqrt(((data[:, 1:] - tau) ** 2).mean()) < 0.2 * sigma
-    for command in (["gravity", out, path, "--ignore-extra"], ["parameters", out],
-                    ["mass-matrix", out, path, "--ignore-extra"]):
+    for command in (
+        ["gravity", out, path, "--ignore-extra"],
+        ["parameters", out],
+        ["mass-matrix", out, path, "--ignore-extra"],
+    ):
         assert run(*command).exit_code == 0, command
 
 
@@ -332,28 +394,45 @@ def test_identify_bad_inputs_one_line(tmp_path):
     path, *_ = measured_log(tmp_path / "log.csv", truth, rows=200)
     out = tmp_path / "id.yaml"
     res = run("identify", "planar-2r", path, "--tau", "torque", "-o", out)
-    assert res.exit_code == 1 and not out.exists()
-    assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr
-    assert res.stderr.startswith(f"rnea: error: {path}: header: missing columns torque1, "
-                                 "torque2")
-    res = run("identify", "planar-2r", path)                         # no -o
-    assert res.exit_code == 2 and "-o" in res.stderr
-    res = run("identify", "planar-2r", path, "-o", path)             # over its input
-    assert res.exit_code == 1 and res.stderr.count("\n") == 1
+    assert res.exit_code == 1
+    assert not out.exists()
+    assert res.stderr.count("\n") == 1
+    assert "Traceback" not in res.stderr
+    assert res.stderr.startswith(f"rnea: error: {path}: header: missing columns torque1, torque2")
+    res = run("identify", "planar-2r", path)  # no -o
+    assert res.exit_code == 2
+    assert "-o" in res.stderr
+    res = run("identify", "planar-2r", path, "-o", path)  # over its input
+    assert res.exit_code == 1
+    assert res.stderr.count("\n") == 1
     res = run("identify", "planar-2r", path, "-o", out, "--rcond", "2")
-    assert res.exit_code == 1 and "--rcond" in res.stderr and not out.exists()
-    empty = write_csv(tmp_path / "empty.csv", ["q1", "q2", "qd1", "qd2", "qdd1", "qdd2",
-                                               "tau_meas1", "tau_meas2"], [])
+    assert res.exit_code == 1
+    assert "--rcond" in res.stderr
+    assert not out.exists()
+    empty = write_csv(
+        tmp_path / "empty.csv",
+        ["q1", "q2", "qd1", "qd2", "qdd1", "qdd2", "tau_meas1", "tau_meas2"],
+        [],
+    )
     res = run("identify", "planar-2r", empty, "-o", out)
-    assert res.exit_code == 1 and "no data rows" in res.stderr and not out.exists()
-    at_rest = write_csv(tmp_path / "rest.csv", ["q1", "q2", "qd1", "qd2", "qdd1", "qdd2",
-                                                "tau_meas1", "tau_meas2"], np.zeros((5, 8)))
+    assert res.exit_code == 1
+    assert "no data rows" in res.stderr
+    assert not out.exists()
+    at_rest = write_csv(
+        tmp_path / "rest.csv",
+        ["q1", "q2", "qd1", "qd2", "qdd1", "qdd2", "tau_meas1", "tau_meas2"],
+        np.zeros((5, 8)),
+    )
     # Torques of zero at rest: no mass holds the arm up. The plain fit is one no robot
     # file can hold: it fails, with its report written (and advice), no robot.
-    res = run("identify", "planar-2r", at_rest, "-o", out, "--report", tmp_path / "rep",
-              "--method", "ols")
-    assert res.exit_code == 1 and res.stderr.count("\n") == 1 and not out.exists()
-    assert "is not positive semi-definite" in res.stderr and "condition number" in res.stderr
+    res = run(
+        "identify", "planar-2r", at_rest, "-o", out, "--report", tmp_path / "rep", "--method", "ols"
+    )
+    assert res.exit_code == 1
+    assert res.stderr.count("\n") == 1
+    assert not out.exists()
+    assert "is not positive semi-definite" in res.stderr
+    assert "condition number" in res.stderr
     text = (tmp_path / "rep").read_text()
     assert "FAILED: the identified inertia of link" in text
     assert "advice: link 1 (link1), link 2 (link2) not physically consistent" in text
@@ -364,7 +443,8 @@ def test_identify_bad_inputs_one_line(tmp_path):
     import json
 
     d = json.loads((tmp_path / "rep.json").read_text())
-    assert d["status"] == "ok" and all(x["consistent"] for x in d["links"])
+    assert d["status"] == "ok"
+    assert all(x["consistent"] for x in d["links"])
     model = rnea.load_robot(str(out))
     assert (np.linalg.eigvalsh(model.G) >= -1e-12).all()
 
@@ -383,26 +463,33 @@ def test_regressor_and_parameters_commands_on_a_floating_base(tmp_path):
     _, q, qd, qdd = excitation(2, N, 5)
     from rnea.io.columns import BASE_GROUPS
 
-    header = ([f"{g}{i}" for g in ("q", "qd", "qdd") for i in (1, 2)] + list(
-        BASE_GROUPS["base_pose"]) + list(BASE_GROUPS["base_twist"])
-        + list(BASE_GROUPS["base_dtwist"]))
-    src = write_csv(tmp_path / "t.csv", header, np.column_stack([q, qd, qdd, pose, twist,
-                                                                  dtwist]))
+    header = (
+        [f"{g}{i}" for g in ("q", "qd", "qdd") for i in (1, 2)]
+        + list(BASE_GROUPS["base_pose"])
+        + list(BASE_GROUPS["base_twist"])
+        + list(BASE_GROUPS["base_dtwist"])
+    )
+    src = write_csv(tmp_path / "t.csv", header, np.column_stack([q, qd, qdd, pose, twist, dtwist]))
     res = run("regressor", tmp_path / "f.yaml", src, "--ftip", 1, 0, 0, 0, 0, 2)
     assert res.exit_code == 0, res.stderr
     cols, data = read_csv(res.stdout)
-    assert cols[0] == "Ybase_mx_0_m" and cols[-8:-6] == ["tau_tip_base_mx", "tau_tip_base_my"]
-    assert cols[-1] == "tau_tip2" and len(cols) == 8 * 30 + 8
+    assert cols[0] == "Ybase_mx_0_m"
+    assert cols[-8:-6] == ["tau_tip_base_mx", "tau_tip_base_my"]
+    assert cols[-1] == "tau_tip2"
+    assert len(cols) == 8 * 30 + 8
     res = run("parameters", tmp_path / "f.yaml")
     assert res.exit_code == 0, res.stderr
     names, pi = read_csv(res.stdout)
-    assert names[:3] == ["0_m", "0_mcx", "0_mcy"] and pi[0, 1] == pytest.approx(0.3)
+    assert names[:3] == ["0_m", "0_mcx", "0_mcy"]
+    assert pi[0, 1] == pytest.approx(0.3)
     tau = data[:, :-8].reshape(N, 8, 30) @ pi[0] + data[:, -8:]
-    ref = rnea.inverse_dynamics(model, q, qd, qdd, [1, 0, 0, 0, 0, 2],
-                                base=rnea.BaseState(pose, twist, dtwist))
+    ref = rnea.inverse_dynamics(
+        model, q, qd, qdd, [1, 0, 0, 0, 0, 2], base=rnea.BaseState(pose, twist, dtwist)
+    )
     np.testing.assert_allclose(tau, ref, rtol=1e-12, atol=1e-11)
     res = run("identify", tmp_path / "f.yaml", src, "-o", tmp_path / "id.yaml")
-    assert res.exit_code == 1 and "floating base" in res.stderr
+    assert res.exit_code == 1
+    assert "floating base" in res.stderr
     assert res.stderr.count("\n") == 1
 
 
@@ -417,11 +504,25 @@ def test_commands_on_mutated_inputs(tmp_path, name):
     from test_fuzz import FUZZ, ROBOT_TEXT, TABLE_TEXT, check_mutated_run
 
     args, targets = {
-        "regressor": (["regressor", "robot.yaml", "traj.csv", "-o", "out.csv", "--friction"],
-                      ("robot.yaml", "traj.csv")),
+        "regressor": (
+            ["regressor", "robot.yaml", "traj.csv", "-o", "out.csv", "--friction"],
+            ("robot.yaml", "traj.csv"),
+        ),
         "parameters": (["parameters", "robot.yaml", "-o", "out.csv"], ("robot.yaml",)),
-        "identify": (["identify", "robot.yaml", "traj.csv", "--tau", "tau", "-o", "out.yaml",
-                      "--report", "rep.txt"], ("robot.yaml", "traj.csv")),
+        "identify": (
+            [
+                "identify",
+                "robot.yaml",
+                "traj.csv",
+                "--tau",
+                "tau",
+                "-o",
+                "out.yaml",
+                "--report",
+                "rep.txt",
+            ],
+            ("robot.yaml", "traj.csv"),
+        ),
     }[name]
     originals = {"robot.yaml": ROBOT_TEXT.encode(), "traj.csv": TABLE_TEXT.encode()}
     counter = itertools.count()
@@ -429,8 +530,13 @@ def test_commands_on_mutated_inputs(tmp_path, name):
     @settings(FUZZ, max_examples=25)
     @given(st.data())
     def run_case(data):
-        check_mutated_run(data, tmp_path / f"case{next(counter)}", originals,
-                          data.draw(st.sampled_from(targets)), args)
+        check_mutated_run(
+            data,
+            tmp_path / f"case{next(counter)}",
+            originals,
+            data.draw(st.sampled_from(targets)),
+            args,
+        )
 
     run_case()
 
@@ -442,12 +548,18 @@ def test_identify_from_a_urdf_robot_to_stdout(tmp_path):
     res = run("identify", urdf, path, "-o", "-")
     assert res.exit_code == 0, res.stderr
     model = rnea.parse_yaml(res.stdout, "identified.yaml")
-    assert model.joint_names == truth.joint_names and model.link_names == truth.link_names
+    assert model.joint_names == truth.joint_names
+    assert model.link_names == truth.link_names
     # Noise-free torques and a correct prior: the prior comes back, and so do the torques.
-    np.testing.assert_allclose(reg.parameters(model), reg.parameters(truth), rtol=0,
-                               atol=1e-9 * np.abs(reg.parameters(truth)).max())
-    np.testing.assert_allclose(rnea.inverse_dynamics(model, q, qd, qdd), tau, rtol=0,
-                               atol=1e-9 * np.abs(tau).max())
+    np.testing.assert_allclose(
+        reg.parameters(model),
+        reg.parameters(truth),
+        rtol=0,
+        atol=1e-9 * np.abs(reg.parameters(truth)).max(),
+    )
+    np.testing.assert_allclose(
+        rnea.inverse_dynamics(model, q, qd, qdd), tau, rtol=0, atol=1e-9 * np.abs(tau).max()
+    )
 
 
 def test_units_range_and_names_options(tmp_path):
@@ -455,17 +567,20 @@ def test_units_range_and_names_options(tmp_path):
     t, q, qd, qdd = excitation(6, 30, 8)
     cols = ["t"] + [f"{g}{i}" for g in ("q", "qd", "qdd") for i in range(1, 7)]
     rad = write_csv(tmp_path / "rad.csv", cols, np.column_stack([t, q, qd, qdd]))
-    deg = write_csv(tmp_path / "deg.csv", cols, np.column_stack([t, np.degrees(q),
-                                                                 np.degrees(qd),
-                                                                 np.degrees(qdd)]))
+    deg = write_csv(
+        tmp_path / "deg.csv",
+        cols,
+        np.column_stack([t, np.degrees(q), np.degrees(qd), np.degrees(qdd)]),
+    )
     a = read_csv(run("regressor", "ur5", rad).stdout)
-    b = read_csv(run("regressor", "ur5", deg, "--degrees", "--start", t[5], "--end",
-                     t[20]).stdout)
+    b = read_csv(run("regressor", "ur5", deg, "--degrees", "--start", t[5], "--end", t[20]).stdout)
     assert a[0] == b[0]
     np.testing.assert_allclose(b[1], a[1][5:21], rtol=1e-12, atol=1e-12)
-    header, _ = read_csv(run("regressor", "ur5", rad, "--names", "joints", "--ftip",
-                             *[0] * 6).stdout)
-    assert header[1] == "Yshoulder_pan_joint_1_m" and "Yelbow_joint_3_mcx" in header
+    header, _ = read_csv(
+        run("regressor", "ur5", rad, "--names", "joints", "--ftip", *[0] * 6).stdout
+    )
+    assert header[1] == "Yshoulder_pan_joint_1_m"
+    assert "Yelbow_joint_3_mcx" in header
     assert header[-1] == "tau_tip_wrist_3_joint"
     # identify reads a log in degrees over a range as it reads one in radians
     path, *_ = measured_log(tmp_path / "log.csv", model, rows=2001, noise=0.0)
@@ -474,10 +589,23 @@ def test_units_range_and_names_options(tmp_path):
     names = read_csv(path)[0]
     deg_log = write_csv(tmp_path / "log_deg.csv", names, data)
     r1 = run("identify", "ur5", path, "-o", tmp_path / "a.yaml", "--start", 10, "--every", 2)
-    r2 = run("identify", "ur5", deg_log, "-o", tmp_path / "b.yaml", "--degrees", "--start",
-             10, "--every", 2)
+    r2 = run(
+        "identify",
+        "ur5",
+        deg_log,
+        "-o",
+        tmp_path / "b.yaml",
+        "--degrees",
+        "--start",
+        10,
+        "--every",
+        2,
+    )
     assert r1.exit_code == 0 and r2.exit_code == 0, r2.stderr
     assert ": 834 rows," in r1.stderr  # t >= 10 of 0..60 s in 2001 rows, every other one
-    np.testing.assert_allclose(reg.parameters(rnea.load_robot(str(tmp_path / "b.yaml"))),
-                               reg.parameters(rnea.load_robot(str(tmp_path / "a.yaml"))),
-                               rtol=1e-8, atol=1e-10)
+    np.testing.assert_allclose(
+        reg.parameters(rnea.load_robot(str(tmp_path / "b.yaml"))),
+        reg.parameters(rnea.load_robot(str(tmp_path / "a.yaml"))),
+        rtol=1e-8,
+        atol=1e-10,
+    )

@@ -15,7 +15,7 @@ from click.testing import CliRunner
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from test_identify import (  # noqa: E402
+from test_identify import (
     assert_recovered,
     excitation,
     measured_log,
@@ -23,11 +23,11 @@ from test_identify import (  # noqa: E402
     ur5_with_friction,
 )
 
-import rnea  # noqa: E402
-from rnea.cli.main import cli  # noqa: E402
-from rnea.jobs import consistent as cons  # noqa: E402
-from rnea.jobs import identify as ident  # noqa: E402
-from rnea.kernel import regressor as reg  # noqa: E402
+import rnea
+from rnea.cli.main import cli
+from rnea.jobs import consistent as cons
+from rnea.jobs import identify as ident
+from rnea.kernel import regressor as reg
 
 SHARED = Path(__file__).resolve().parents[2] / "shared"
 TIAGO = SHARED / "data" / "tiago-identification"
@@ -44,7 +44,7 @@ def problem(model, rows, seed, noise, friction=False):
     Y = reg.regressor(model, q, qd, qdd, friction=friction)
     tau = Y @ reg.parameters(model, friction)
     rng = np.random.default_rng(seed)
-    tau = tau + noise * np.sqrt((tau ** 2).mean()) * rng.standard_normal(tau.shape)
+    tau = tau + noise * np.sqrt((tau**2).mean()) * rng.standard_normal(tau.shape)
     acc = ident.Accumulator(model.n, Y.shape[2], ident.joint_support(model, Y.shape[2]))
     acc.add(Y, tau)
     return acc, Y, tau
@@ -65,12 +65,14 @@ def test_pseudo_inertias_and_projection():
     good = cons.consistency_margin(pi, s) >= cons.PROJECT_EPS
     np.testing.assert_array_equal(projected[good], pi[good])
     bad = np.flatnonzero(~good)[0]
-    K = cons.pseudo_inertias(pi[bad:bad + 1])[0] / np.sqrt(np.outer([.5, .5, .5, 1],
-                                                                    [.5, .5, .5, 1]))
+    K = cons.pseudo_inertias(pi[bad : bad + 1])[0] / np.sqrt(
+        np.outer([0.5, 0.5, 0.5, 1], [0.5, 0.5, 0.5, 1])
+    )
     w = np.linalg.eigvalsh(K)
     dist = np.sqrt(np.sum(np.minimum(w - cons.PROJECT_EPS, 0) ** 2))
-    Kp = cons.pseudo_inertias(projected[bad:bad + 1])[0] / np.sqrt(
-        np.outer([.5, .5, .5, 1], [.5, .5, .5, 1]))
+    Kp = cons.pseudo_inertias(projected[bad : bad + 1])[0] / np.sqrt(
+        np.outer([0.5, 0.5, 0.5, 1], [0.5, 0.5, 0.5, 1])
+    )
     assert np.linalg.norm(Kp - K) == pytest.approx(dist, rel=1e-9)
 
 
@@ -79,14 +81,24 @@ def sdp_reference(R, z, total, prior, s, links, terms, weight):
     cp = pytest.importorskip("cvxpy")
     x = cp.Variable(len(prior))
     c = 1 / np.sqrt(total)
-    objective = (cp.sum_squares(c * (R @ x - z))
-                 + weight * cp.sum_squares(cp.multiply(1 / s, x - prior)))
+    objective = cp.sum_squares(c * (R @ x - z)) + weight * cp.sum_squares(
+        cp.multiply(1 / s, x - prior)
+    )
     constraints = []
     for j in links:
         m, hx, hy, hz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz = [x[10 * j + i] for i in range(10)]
         h = (Ixx + Iyy + Izz) / 2
-        constraints.append(cp.bmat([[h - Ixx, -Ixy, -Ixz, hx], [-Ixy, h - Iyy, -Iyz, hy],
-                                    [-Ixz, -Iyz, h - Izz, hz], [hx, hy, hz, m]]) >> 0)
+        constraints.append(
+            cp.bmat(
+                [
+                    [h - Ixx, -Ixy, -Ixz, hx],
+                    [-Ixy, h - Iyy, -Iyz, hy],
+                    [-Ixz, -Iyz, h - Izz, hz],
+                    [hx, hy, hz, m],
+                ]
+            )
+            >> 0
+        )
     constraints += [x[i] >= lo for i, lo in terms if lo is not None]
     free = {10 * j + k for j in links for k in range(10)} | {i for i, _ in terms}
     constraints += [x[i] == prior[i] for i in range(len(prior)) if i not in free]
@@ -105,29 +117,39 @@ def test_binding_constraints_agree_with_an_sdp_solver(seed):
     for link in d["links"]:
         link.update(viscous=0.05, coulomb=0.1)
     truth = rnea.from_dict(d)
-    acc, Y, tau = problem(truth, 60, seed, noise=0.3, friction=True)
+    acc, Y, _tau = problem(truth, 60, seed, noise=0.3, friction=True)
     prior = reg.parameters(perturbed(truth, seed), True)
     names = reg.parameter_names(truth, True)
     s = ident.parameter_scales(prior, 6, True)
     ols = ident.solve(acc, prior, names, scales=s)
-    assert not all(ident.is_consistent(lo, hi)
-                   for _, lo, hi in ident.consistency(truth, ols.parameters))
+    assert not all(
+        ident.is_consistent(lo, hi) for _, lo, hi in ident.consistency(truth, ols.parameters)
+    )
     R, total = acc.R, acc.tt.sum()
     D = np.sqrt((R[:-1, :-1] ** 2).sum(axis=0))
     s = ident._fill_scales(s, total, D)
     terms = ident.term_bounds(names, 6, range(len(names)))
-    fit = cons.fit(R[:-1, :-1], R[:-1, -1], total, prior, s, range(6), terms,
-                   weight=1e-6, starts=[ols.parameters])
+    fit = cons.fit(
+        R[:-1, :-1],
+        R[:-1, -1],
+        total,
+        prior,
+        s,
+        range(6),
+        terms,
+        weight=1e-6,
+        starts=[ols.parameters],
+    )
     x, best = sdp_reference(R[:-1, :-1], R[:-1, -1], total, prior, s, range(6), terms, 1e-6)
     assert fit.start == "barrier"
     assert fit.cost <= best * (1 + 1e-6) + 1e-12, (fit.cost, best)
     assert fit.cost >= best * (1 - 1e-4)  # the solver's own accuracy
-    assert all(ident.is_consistent(lo, hi)
-               for _, lo, hi in ident.consistency(truth, fit.parameters))
+    assert all(
+        ident.is_consistent(lo, hi) for _, lo, hi in ident.consistency(truth, fit.parameters)
+    )
     assert (fit.parameters[60:] >= 0).all()
     # The same torques as the SDP's solution (the problem is strictly convex with w > 0).
-    np.testing.assert_allclose(Y @ fit.parameters, Y @ x, rtol=0,
-                               atol=1e-3 * np.abs(Y @ x).max())
+    np.testing.assert_allclose(Y @ fit.parameters, Y @ x, rtol=0, atol=1e-3 * np.abs(Y @ x).max())
 
 
 def test_where_nothing_binds_it_is_regularised_least_squares():
@@ -138,10 +160,9 @@ def test_where_nothing_binds_it_is_regularised_least_squares():
     prior = reg.parameters(perturbed(truth, 4))
     s = ident.parameter_scales(prior, 3)
     w = 1e-4
-    fit = cons.fit(acc.R[:-1, :-1], acc.R[:-1, -1], acc.tt.sum(), prior, s, range(3),
-                   weight=w)
-    A = np.vstack([Y.reshape(-1, 30) / np.sqrt((tau ** 2).sum()), np.sqrt(w) * np.diag(1 / s)])
-    b = np.concatenate([tau.ravel() / np.sqrt((tau ** 2).sum()), np.sqrt(w) * prior / s])
+    fit = cons.fit(acc.R[:-1, :-1], acc.R[:-1, -1], acc.tt.sum(), prior, s, range(3), weight=w)
+    A = np.vstack([Y.reshape(-1, 30) / np.sqrt((tau**2).sum()), np.sqrt(w) * np.diag(1 / s)])
+    b = np.concatenate([tau.ravel() / np.sqrt((tau**2).sum()), np.sqrt(w) * prior / s])
     ref = np.linalg.lstsq(A, b, rcond=None)[0]
     assert fit.start == "unconstrained"
     np.testing.assert_allclose(fit.parameters, ref, rtol=1e-7, atol=1e-9)
@@ -161,22 +182,34 @@ def arm_with_friction(tmp_path_factory):
 
 
 def test_known_parameters_and_friction_recovered_to_one_percent(arm_with_friction):
-    truth, prior, path, tau, tmp = arm_with_friction
-    result = ident.identify(prior, path, str(tmp / "id.yaml"), friction=True,
-                            report=str(tmp / "r.json"))
-    assert result.method == "consistent" and result.consistent.all()
+    truth, prior, path, _tau, tmp = arm_with_friction
+    result = ident.identify(
+        prior, path, str(tmp / "id.yaml"), friction=True, report=str(tmp / "r.json")
+    )
+    assert result.method == "consistent"
+    assert result.consistent.all()
     assert_recovered(result, reg.parameters(truth, True), tol=0.01)
     model = rnea.load_robot(str(tmp / "id.yaml"))
-    np.testing.assert_allclose(reg.parameters(model, True, frames=prior.M),
-                               result.parameters, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(
+        reg.parameters(model, True, frames=prior.M), result.parameters, rtol=0, atol=1e-12
+    )
 
 
 def test_held_out_at_the_noise_floor_and_never_worse_than_the_plain_fit(arm_with_friction):
-    truth, prior, path, tau, tmp = arm_with_friction
-    sigma = 0.01 * np.sqrt((tau ** 2).mean())
-    runs = {m: ident.identify(prior, path, str(tmp / f"{m}.yaml"), friction=True,
-                              report=str(tmp / f"{m}.md"), holdout="30%", method=m)
-            for m in ("consistent", "ols")}
+    _truth, prior, path, tau, tmp = arm_with_friction
+    sigma = 0.01 * np.sqrt((tau**2).mean())
+    runs = {
+        m: ident.identify(
+            prior,
+            path,
+            str(tmp / f"{m}.yaml"),
+            friction=True,
+            report=str(tmp / f"{m}.md"),
+            holdout="30%",
+            method=m,
+        )
+        for m in ("consistent", "ols")
+    }
     held = {m: r.held_out["identified"].rms for m, r in runs.items()}
     prior_rms = runs["consistent"].held_out["prior"].rms
     assert (held["consistent"] < prior_rms).all()
@@ -185,24 +218,26 @@ def test_held_out_at_the_noise_floor_and_never_worse_than_the_plain_fit(arm_with
     assert runs["consistent"].held_out["identified"].rows == 9000
     assert runs["consistent"].rows == 21001
     text = (tmp / "consistent.md").read_text()
-    assert "## Held-out rows" in text and "prior RMS" in text
+    assert "## Held-out rows" in text
+    assert "prior RMS" in text
 
 
 @pytest.mark.parametrize("name", ["panda", "puma560"])
 def test_simulated_arms_identified_consistent_at_the_noise_floor(tmp_path, name):
     truth = rnea.load_robot(name)
-    path, tau, *_ = measured_log(tmp_path / "log.csv", truth, rows=6001, seed=7)
+    path, _tau, *_ = measured_log(tmp_path / "log.csv", truth, rows=6001, seed=7)
     val, tau_val, *_ = measured_log(tmp_path / "val.csv", truth, rows=3001, seed=8)
     prior = perturbed(truth, 9)
-    r = ident.identify(prior, path, str(tmp_path / "id.yaml"), report=str(tmp_path / "r.txt"),
-                       validate=[val])
+    r = ident.identify(
+        prior, path, str(tmp_path / "id.yaml"), report=str(tmp_path / "r.txt"), validate=[val]
+    )
     assert r.consistent.all()
     v = r.validation
     # Below the prior's on every joint, but for the Puma's wrist joints whose torques are
     # below the noise (both robots at the floor there, a hair apart).
     assert (v["identified"].rms < v["prior"].rms * 1.001).all()
     assert np.sum(v["identified"].rms ** 2) < 0.5 * np.sum(v["prior"].rms ** 2)
-    floor = 0.01 * np.sqrt((tau_val ** 2).mean())  # the validation log's noise
+    floor = 0.01 * np.sqrt((tau_val**2).mean())  # the validation log's noise
     assert (v["identified"].rms < 1.1 * floor).all(), v["identified"].rms / floor
     assert "validation logs" in (tmp_path / "r.txt").read_text()
 
@@ -232,17 +267,20 @@ def test_payload_only(tmp_path):
     res = run("identify", "ur5", path, "--only", "wrist_3_link", "-o", tmp_path / "b.yaml")
     assert res.exit_code == 0, res.stderr
     np.testing.assert_array_equal(
-        reg.parameters(rnea.load_robot(str(tmp_path / "b.yaml")), frames=base.M), got)
+        reg.parameters(rnea.load_robot(str(tmp_path / "b.yaml")), frames=base.M), got
+    )
     # A first guess of the tool (--payload) as the prior: the same identifiable values.
-    res = run("identify", "ur5", path, "--payload", "1.0:0,0,0.05", "--only", "-o",
-              tmp_path / "g.yaml")
+    res = run(
+        "identify", "ur5", path, "--payload", "1.0:0,0,0.05", "--only", "-o", tmp_path / "g.yaml"
+    )
     assert res.exit_code == 0, res.stderr
     guessed = reg.parameters(rnea.load_robot(str(tmp_path / "g.yaml")), frames=base.M)
     np.testing.assert_array_equal(guessed[:50], reg.parameters(base)[:50])
     k = list(rep["parameters"]).index("6_m")
     assert guessed[k] == pytest.approx(pt[k], rel=0.02)
     res = run("identify", "ur5", path, "--only", "gripper", "-o", tmp_path / "c.yaml")
-    assert res.exit_code == 1 and "--only: no link 'gripper'" in res.stderr
+    assert res.exit_code == 1
+    assert "--only: no link 'gripper'" in res.stderr
     assert not (tmp_path / "c.yaml").exists()
 
 
@@ -250,70 +288,106 @@ def test_derived_rates_and_several_logs(tmp_path):
     """--derive takes qd and qdd from t and q; two halves of a log give the fit of the whole
     (the streamed problem is the sum of its rows)."""
     truth = rnea.load_robot("mr-3link")
-    path, tau, q, qd, qdd = measured_log(tmp_path / "log.csv", truth, rows=4001, seed=5,
-                                         noise=0.0)
+    path, tau, q, qd, qdd = measured_log(tmp_path / "log.csv", truth, rows=4001, seed=5, noise=0.0)
     data = np.loadtxt(path, delimiter=",", skiprows=1)
     header = open(path).readline().strip().split(",")
-    keep = [0, 1, 2, 3] + list(range(10, 13))
+    keep = [0, 1, 2, 3, *list(range(10, 13))]
     only_q = tmp_path / "q.csv"
-    np.savetxt(only_q, data[:, keep], delimiter=",", header=",".join(header[i] for i in keep),
-               comments="")
+    np.savetxt(
+        only_q, data[:, keep], delimiter=",", header=",".join(header[i] for i in keep), comments=""
+    )
     prior = tmp_path / "prior.yaml"
     from rnea.model.yaml_writer import to_yaml
 
     prior.write_text(to_yaml(perturbed(truth, 2).to_dict()))
     res = run("identify", prior, only_q, "-o", tmp_path / "a.yaml")
-    assert res.exit_code == 1 and "--derive" in res.stderr
-    res = run("identify", prior, only_q, "--derive", "--derive-method", "central", "-o",
-              tmp_path / "d.yaml")
+    assert res.exit_code == 1
+    assert "--derive" in res.stderr
+    res = run(
+        "identify",
+        prior,
+        only_q,
+        "--derive",
+        "--derive-method",
+        "central",
+        "-o",
+        tmp_path / "d.yaml",
+    )
     assert res.exit_code == 0, res.stderr
     derived = reg.parameters(rnea.load_robot(str(tmp_path / "d.yaml")), frames=truth.M)
     err = reg.regressor(truth, q, qd, qdd) @ derived - tau
-    assert np.sqrt((err ** 2).mean()) < 2e-3 * np.sqrt((tau ** 2).mean())
+    assert np.sqrt((err**2).mean()) < 2e-3 * np.sqrt((tau**2).mean())
     halves = []
     for k, rows in enumerate((slice(0, 2000), slice(2000, None))):
         halves.append(tmp_path / f"h{k}.csv")
-        np.savetxt(halves[-1], data[rows], delimiter=",", header=",".join(header),
-                   comments="")
+        np.savetxt(halves[-1], data[rows], delimiter=",", header=",".join(header), comments="")
     for args, name in (([path], "whole"), (halves, "halves")):
         res = run("identify", prior, *args, "--method", "ols", "-o", tmp_path / f"{name}.yaml")
         assert res.exit_code == 0, res.stderr
     assert ": 4001 rows," in res.stderr
     np.testing.assert_allclose(
         reg.parameters(rnea.load_robot(str(tmp_path / "halves.yaml"))),
-        reg.parameters(rnea.load_robot(str(tmp_path / "whole.yaml"))), rtol=1e-8, atol=1e-10)
+        reg.parameters(rnea.load_robot(str(tmp_path / "whole.yaml"))),
+        rtol=1e-8,
+        atol=1e-10,
+    )
 
 
 def test_report_formats(tmp_path):
     truth = rnea.load_robot("planar-2r")
     path, *_ = measured_log(tmp_path / "log.csv", truth, rows=2001, seed=1)
     for suffix in ("md", "html", "json", "txt"):
-        res = run("identify", "planar-2r", path, "-o", tmp_path / "id.yaml", "--report",
-                  tmp_path / f"r.{suffix}", "--holdout", "0.25")
+        res = run(
+            "identify",
+            "planar-2r",
+            path,
+            "-o",
+            tmp_path / "id.yaml",
+            "--report",
+            tmp_path / f"r.{suffix}",
+            "--holdout",
+            "0.25",
+        )
         assert res.exit_code == 0, res.stderr
-        assert f"rnea: note: {path}: --holdout 25%: fitted on the first 75 % of each log's " \
+        assert (
+            f"rnea: note: {path}: --holdout 25%: fitted on the first 75 % of each log's "
             "rows (1501 rows), held out the last 25 % (500 rows)" in res.stderr
+        )
     html = (tmp_path / "r.html").read_text()
-    assert html.startswith("<!DOCTYPE html>") and "http" not in html.split("</style>")[1]
-    assert "Physical consistency" in html and "Held-out rows" in html
+    assert html.startswith("<!DOCTYPE html>")
+    assert "http" not in html.split("</style>")[1]
+    assert "Physical consistency" in html
+    assert "Held-out rows" in html
     assert "| joint | RMS | R^2 | nRMS | prior RMS |" in (tmp_path / "r.md").read_text()
     d = json.loads((tmp_path / "r.json").read_text())
-    for key in ("condition", "rank", "base", "residual_rms", "links", "not_identified",
-                "advice", "held_out", "parameters", "prior"):
+    for key in (
+        "condition",
+        "rank",
+        "base",
+        "residual_rms",
+        "links",
+        "not_identified",
+        "advice",
+        "held_out",
+        "parameters",
+        "prior",
+    ):
         assert key in d, key
     assert d["held_out"]["identified"]["rows"] == 500
     assert "held out: the last 25 %" in (tmp_path / "r.txt").read_text()
     res = run("identify", "planar-2r", path, "-o", tmp_path / "x.yaml", "--holdout", "130%")
-    assert res.exit_code == 1 and "--holdout" in res.stderr
-    res = run("identify", "planar-2r", path, "-o", tmp_path / "x.yaml", "--prior-weight",
-              "-1")
-    assert res.exit_code == 1 and "--prior-weight" in res.stderr
+    assert res.exit_code == 1
+    assert "--holdout" in res.stderr
+    res = run("identify", "planar-2r", path, "-o", tmp_path / "x.yaml", "--prior-weight", "-1")
+    assert res.exit_code == 1
+    assert "--prior-weight" in res.stderr
     assert not (tmp_path / "x.yaml").exists()
 
 
 def tiago_log(dest: Path) -> Path:
     """The TIAGo log's three CSVs joined by t, rows 921..6791 (as FIGAROH), efforts made
     joint torques (effort x k_motor x ratio, per the data's README)."""
+
     def load(name):
         with open(TIAGO / f"tiago_{name}.csv") as fh:
             rows = list(csv.reader(fh))
@@ -325,8 +399,13 @@ def tiago_log(dest: Path) -> Path:
     k = np.array([1, 0.136, 0.136, -0.087, -0.087, -0.0613, -0.0613, -0.0613])
     rows = slice(921, 6792)
     names = ["t"] + [f"q{i}" for i in range(1, 9)] + [f"tau_meas{i}" for i in range(1, 9)]
-    np.savetxt(dest, np.column_stack([P[rows], (E[:, 1:] * k * ratio)[rows]]),
-               delimiter=",", header=",".join(names), comments="")
+    np.savetxt(
+        dest,
+        np.column_stack([P[rows], (E[:, 1:] * k * ratio)[rows]]),
+        delimiter=",",
+        header=",".join(names),
+        comments="",
+    )
     return dest
 
 
@@ -337,22 +416,40 @@ def test_tiago_real_log(tmp_path):
     better than the URDF's parameters on every joint."""
     log = tiago_log(tmp_path / "tiago.csv")
     urdf = TIAGO / "tiago_48_schunk.urdf"
-    args = ["identify", urdf, log, "--tip", "arm_7_link", "--lock-off-chain", "--derive",
-            "--derive-method", "spline", "--derive-window", "0.1s", "--friction",
-            "--holdout", "30%"]
+    args = [
+        "identify",
+        urdf,
+        log,
+        "--tip",
+        "arm_7_link",
+        "--lock-off-chain",
+        "--derive",
+        "--derive-method",
+        "spline",
+        "--derive-window",
+        "0.1s",
+        "--friction",
+        "--holdout",
+        "30%",
+    ]
     res = run(*args, "-o", tmp_path / "id.yaml", "--report", tmp_path / "r.json")
     assert res.exit_code == 0, res.stderr
     d = json.loads((tmp_path / "r.json").read_text())
     assert all(x["consistent"] for x in d["links"])
-    assert not d["links"][1]["prior_consistent"]           # arm_1_link in the URDF
+    assert not d["links"][1]["prior_consistent"]  # arm_1_link in the URDF
     ident_rms = [j["rms"] for j in d["held_out"]["identified"]["joints"]]
     prior_rms = [j["rms"] for j in d["held_out"]["prior"]["joints"]]
     assert all(a < b for a, b in zip(ident_rms, prior_rms)), (ident_rms, prior_rms)
     model = rnea.load_robot(str(tmp_path / "id.yaml"))
-    assert model.n == 8 and (model.viscous >= 0).all() and (model.coulomb >= 0).all()
-    np.testing.assert_allclose(reg.parameters(model, True), ident.written_parameters(
-        model, np.array([d["parameters"][k] for k in d["parameters"]])), rtol=1e-12,
-        atol=1e-12)
+    assert model.n == 8
+    assert (model.viscous >= 0).all()
+    assert (model.coulomb >= 0).all()
+    np.testing.assert_allclose(
+        reg.parameters(model, True),
+        ident.written_parameters(model, np.array([d["parameters"][k] for k in d["parameters"]])),
+        rtol=1e-12,
+        atol=1e-12,
+    )
 
 
 def test_friction_terms_and_effort_scale(tmp_path):
@@ -362,14 +459,13 @@ def test_friction_terms_and_effort_scale(tmp_path):
     d = rnea.load_robot("mr-3link").to_dict()
     values = [(0.3, 0.8, 0.5, -0.4), (0.2, 0.4, 0.9, 0.25), (0.5, 0.6, 0.3, 0.0)]
     for link, (v, cp, cn, off) in zip(d["links"], values):
-        link.update(viscous=v, coulomb_pos=cp, coulomb_neg=cn, offset=off,
-                    coulomb_velocity=0.05)
+        link.update(viscous=v, coulomb_pos=cp, coulomb_neg=cn, offset=off, coulomb_velocity=0.05)
     truth = rnea.from_dict(d)
-    path, tau, *_ = measured_log(tmp_path / "log.csv", truth, rows=8001, seed=3, noise=0.002)
+    path, _tau, *_ = measured_log(tmp_path / "log.csv", truth, rows=8001, seed=3, noise=0.002)
     data = np.loadtxt(path, delimiter=",", skiprows=1)
     header = open(path).readline().strip()
     scale = np.array([2.0, -3.0, 4.0])
-    data[:, -3:] /= scale                      # what the drives log: currents
+    data[:, -3:] /= scale  # what the drives log: currents
     np.savetxt(path, data, delimiter=",", header=header, comments="")
     prior_d = perturbed(truth, 4, spread=0.1).to_dict()
     for link in prior_d["links"]:
@@ -381,8 +477,17 @@ def test_friction_terms_and_effort_scale(tmp_path):
     prior = tmp_path / "prior.yaml"
     prior.write_text(to_yaml(prior_d))
     out = tmp_path / "id.yaml"
-    res = run("identify", prior, path, "--friction", "viscous,coulomb_pos,coulomb_neg,offset",
-              "--effort-scale", "2,-3,4", "-o", out)
+    res = run(
+        "identify",
+        prior,
+        path,
+        "--friction",
+        "viscous,coulomb_pos,coulomb_neg,offset",
+        "--effort-scale",
+        "2,-3,4",
+        "-o",
+        out,
+    )
     assert res.exit_code == 0, res.stderr
     model = rnea.load_robot(str(out))
     for i, (v, cp, cn, off) in enumerate(values):
@@ -390,10 +495,19 @@ def test_friction_terms_and_effort_scale(tmp_path):
         assert model.coulomb_pos[i] == pytest.approx(cp, rel=0.05, abs=0.02)
         assert model.coulomb_neg[i] == pytest.approx(cn, rel=0.05, abs=0.02)
         assert model.offset[i] == pytest.approx(off, abs=0.03)
-    assert model.offset[0] < 0                 # an offset is not held >= 0
+    assert model.offset[0] < 0  # an offset is not held >= 0
     # Without the scale the same log is far off (the torques are a third of the currents).
-    res = run("identify", prior, path, "--friction", "viscous,coulomb_pos,coulomb_neg,offset",
-              "-o", tmp_path / "raw.yaml", "--report", tmp_path / "raw.json")
+    res = run(
+        "identify",
+        prior,
+        path,
+        "--friction",
+        "viscous,coulomb_pos,coulomb_neg,offset",
+        "-o",
+        tmp_path / "raw.yaml",
+        "--report",
+        tmp_path / "raw.json",
+    )
     assert res.exit_code == 0, res.stderr
     raw = json.loads((tmp_path / "raw.json").read_text())
     assert any("effort scale" in a for a in raw["advice"])
@@ -402,14 +516,21 @@ def test_friction_terms_and_effort_scale(tmp_path):
         link["transmission"] = {"ratio": float(2 * k), "torque_constant": 0.5}
     geared = tmp_path / "geared.yaml"
     geared.write_text(to_yaml(prior_d))
-    res = run("identify", geared, path, "--friction", "viscous,coulomb_pos,coulomb_neg,offset",
-              "-o", tmp_path / "geared-id.yaml")
+    res = run(
+        "identify",
+        geared,
+        path,
+        "--friction",
+        "viscous,coulomb_pos,coulomb_neg,offset",
+        "-o",
+        tmp_path / "geared-id.yaml",
+    )
     assert res.exit_code == 0, res.stderr
-    assert "rnea: note:" in res.stderr and "transmissions" in res.stderr
+    assert "rnea: note:" in res.stderr
+    assert "transmissions" in res.stderr
     again = rnea.load_robot(str(tmp_path / "geared-id.yaml"))
     for key in ("viscous", "coulomb_pos", "coulomb_neg", "offset", "G"):
-        np.testing.assert_allclose(getattr(again, key), getattr(model, key), rtol=1e-9,
-                                   atol=1e-12)
+        np.testing.assert_allclose(getattr(again, key), getattr(model, key), rtol=1e-9, atol=1e-12)
 
 
 def per_joint_noise_log(path, model, rows, seed, share=0.01):
@@ -417,13 +538,21 @@ def per_joint_noise_log(path, model, rows, seed, share=0.01):
     torque (a small-torque joint has small noise). Returns (path, sigma (n,))."""
     t, q, qd, qdd = excitation(model.n, rows, seed)
     tau = rnea.inverse_dynamics(model, q, qd, qdd)
-    sigma = share * np.sqrt((tau ** 2).mean(axis=0))
+    sigma = share * np.sqrt((tau**2).mean(axis=0))
     meas = tau + sigma * np.random.default_rng(seed + 1000).standard_normal(tau.shape)
     n = model.n
-    header = (["t"] + [f"{g}{i}" for g in ("q", "qd", "qdd") for i in range(1, n + 1)]
-              + [f"tau_meas{i}" for i in range(1, n + 1)])
-    np.savetxt(path, np.column_stack([t, q, qd, qdd, meas]), delimiter=",",
-               header=",".join(header), comments="")
+    header = (
+        ["t"]
+        + [f"{g}{i}" for g in ("q", "qd", "qdd") for i in range(1, n + 1)]
+        + [f"tau_meas{i}" for i in range(1, n + 1)]
+    )
+    np.savetxt(
+        path,
+        np.column_stack([t, q, qd, qdd, meas]),
+        delimiter=",",
+        header=",".join(header),
+        comments="",
+    )
     return str(path), sigma
 
 
@@ -436,26 +565,43 @@ def test_joint_weights_bring_every_joint_to_its_noise_floor(tmp_path):
     prior = perturbed(truth, 6)
     ratio = {}
     for mode in ("joint", "none"):
-        result = ident.identify(prior, path, str(tmp_path / f"{mode}.yaml"), holdout="30%",
-                                weights=mode, report=str(tmp_path / f"{mode}.json"))
+        result = ident.identify(
+            prior,
+            path,
+            str(tmp_path / f"{mode}.yaml"),
+            holdout="30%",
+            weights=mode,
+            report=str(tmp_path / f"{mode}.json"),
+        )
         ratio[mode] = result.held_out["identified"].rms / sigma
         d = json.loads((tmp_path / f"{mode}.json").read_text())
         assert d["weights"]["mode"] == mode
     assert (ratio["joint"] < 1.1).all(), ratio
-    assert ratio["none"].max() > 1.3, ratio   # the case the weights are for
+    assert ratio["none"].max() > 1.3, ratio  # the case the weights are for
     assert result.weights is None
     w = json.loads((tmp_path / "joint.json").read_text())["weights"]
     # The weights: 1 over each joint's first-fit residual, relative (the lightest joint's
     # residual is the smallest: its weight the largest).
     assert np.argmax(w["weights"]) == np.argmin(w["sigma"]) == np.argmin(sigma)
-    np.testing.assert_allclose(np.array(w["weights"]) * w["sigma"],
-                               np.sqrt(np.mean(np.square(w["sigma"]))), rtol=1e-12)
+    np.testing.assert_allclose(
+        np.array(w["weights"]) * w["sigma"], np.sqrt(np.mean(np.square(w["sigma"]))), rtol=1e-12
+    )
     # Alike noise on every joint: weights about 1, the unweighted fit's held-out figures.
     same, *_ = measured_log(tmp_path / "same.csv", truth, rows=6001, seed=3)
-    a, b = (ident.identify(prior, same, str(tmp_path / "s.yaml"), holdout="30%", weights=m,
-                           report=str(tmp_path / "s.txt")) for m in ("joint", "none"))
-    np.testing.assert_allclose(a.held_out["identified"].rms, b.held_out["identified"].rms,
-                               rtol=0.02)
+    a, b = (
+        ident.identify(
+            prior,
+            same,
+            str(tmp_path / "s.yaml"),
+            holdout="30%",
+            weights=m,
+            report=str(tmp_path / "s.txt"),
+        )
+        for m in ("joint", "none")
+    )
+    np.testing.assert_allclose(
+        a.held_out["identified"].rms, b.held_out["identified"].rms, rtol=0.02
+    )
 
 
 def test_weights_option_and_report(tmp_path):
@@ -466,13 +612,16 @@ def test_weights_option_and_report(tmp_path):
     assert "weights by joint (--weights joint" in res.stderr
     assert "link frames are moved to the identified centres of mass" in res.stderr
     res = run("identify", "planar-2r", path, "--weights", "none", "-o", tmp_path / "b.yaml")
-    assert res.exit_code == 0 and "weights: none (every joint's rows alike" in res.stderr
+    assert res.exit_code == 0
+    assert "weights: none (every joint's rows alike" in res.stderr
     res = run("identify", "planar-2r", path, "--weights", "rows", "-o", tmp_path / "c.yaml")
-    assert res.exit_code == 2 and not (tmp_path / "c.yaml").exists()
+    assert res.exit_code == 2
+    assert not (tmp_path / "c.yaml").exists()
     # Noise-free torques: nothing to weigh by, and the report says so.
     clean, *_ = measured_log(tmp_path / "clean.csv", truth, rows=2001, noise=0.0)
     result = ident.identify(truth, clean, str(tmp_path / "d.yaml"), report=str(tmp_path / "r"))
-    assert result.weights is None and "noise-free" in result.weights_note
+    assert result.weights is None
+    assert "noise-free" in result.weights_note
     assert "weights: none (the first fit leaves no residual" in (tmp_path / "r").read_text()
     with pytest.raises(rnea.RneaError, match="--weights: expected joint or none"):
         ident.identify(truth, clean, str(tmp_path / "e.yaml"), weights="rows")

@@ -34,8 +34,8 @@ from rnea.kernel import reference as kernel
 from rnea.model import lie
 
 sys.path.insert(0, str(Path(__file__).parent))
-from conftest import invoke  # noqa: E402
-from random_chains import random_chain  # noqa: E402
+from conftest import invoke
+from random_chains import random_chain
 
 TOL = 1e-12
 FIELDS = ("tau", "T", "V", "Vdot", "F")
@@ -60,8 +60,11 @@ def models():
     G = chain.G.copy()
     for i in (0, 2, 3):
         G[i] = general_inertia(rng, G[i])
-    out.append(rnea.Model(M=chain.M, A=chain.A, G=G, M_tip=chain.M_tip,
-                          gravity=chain.gravity, name="general-G"))
+    out.append(
+        rnea.Model(
+            M=chain.M, A=chain.A, G=G, M_tip=chain.M_tip, gravity=chain.gravity, name="general-G"
+        )
+    )
     return out
 
 
@@ -95,8 +98,9 @@ def test_compiled_equals_interpreted_with_dumps(model):
         f = getattr(rnea, name)
         assert np.array_equal(f(model, q[:50], compiled=True), f(model, q[:50], compiled=False))
     back = rnea.forward_dynamics(model, q[:50], qd[:50], tau[:50], compiled=True)
-    assert np.array_equal(back, rnea.forward_dynamics(model, q[:50], qd[:50], tau[:50],
-                                                      compiled=False))
+    assert np.array_equal(
+        back, rnea.forward_dynamics(model, q[:50], qd[:50], tau[:50], compiled=False)
+    )
 
 
 def test_short_inertia_product_equals_the_full_one():
@@ -124,8 +128,9 @@ def test_newton_euler_row_is_the_same_recursion():
     n = model.n
     for r in range(5):
         tau, T, V, Vd, F = (np.empty(s) for s in ((n,), (n, 12), (n, 6), (n, 6), (n, 6)))
-        kernel.newton_euler_row(*model.kernel_constants, q[r], qd[r], qdd[r], model.vdot0,
-                                ftip[r], tau, T, V, Vd, F)
+        kernel.newton_euler_row(
+            *model.kernel_constants, q[r], qd[r], qdd[r], model.vdot0, ftip[r], tau, T, V, Vd, F
+        )
         assert np.array_equal(tau, batch.tau[r])
         assert np.array_equal(F, batch.F[r])
 
@@ -151,24 +156,44 @@ def test_block_boundaries():
         part = rnea.inverse_dynamics(model, q[:N], qd[:N], qdd[:N])
         assert np.array_equal(part, whole[:N]), N
         if N < 300:
-            assert np.array_equal(rnea.inverse_dynamics(model, q[:N], qd[:N], qdd[:N],
-                                                        compiled=False), whole[:N]), N
-    assert np.array_equal(rnea.inverse_dynamics(model, q[-1], qd[-1], qdd[-1], compiled=True),
-                          whole[-1])
+            assert np.array_equal(
+                rnea.inverse_dynamics(model, q[:N], qd[:N], qdd[:N], compiled=False), whole[:N]
+            ), N
+    assert np.array_equal(
+        rnea.inverse_dynamics(model, q[-1], qd[-1], qdd[-1], compiled=True), whole[-1]
+    )
 
 
 def test_sincos_is_within_two_ulp_and_the_same_bits_interpreted():
     """The kernel's own sin and cos (a polynomial that vectorises) against libm's."""
     rng = np.random.default_rng(11)
     limit = kernel.SINCOS_LIMIT
-    x = np.concatenate([rng.uniform(-4, 4, 3000), rng.uniform(-limit, limit, 3000),
-                        [0.0, -0.0, 5e-324, np.pi / 4, np.pi / 2, -np.pi, limit, -limit,
-                         np.nextafter(limit, np.inf), 1e300, np.inf, -np.inf, np.nan]])
+    x = np.concatenate(
+        [
+            rng.uniform(-4, 4, 3000),
+            rng.uniform(-limit, limit, 3000),
+            [
+                0.0,
+                -0.0,
+                5e-324,
+                np.pi / 4,
+                np.pi / 2,
+                -np.pi,
+                limit,
+                -limit,
+                np.nextafter(limit, np.inf),
+                1e300,
+                np.inf,
+                -np.inf,
+                np.nan,
+            ],
+        ]
+    )
     out = {}
     s, c = np.empty_like(x), np.empty_like(x)
     for b in range(0, x.size, kernel.LANES):  # the kernel calls it on LANES at most
         nl = min(kernel.LANES, x.size - b)
-        kernel._sincos_lanes(1.0, x[b:b + nl], s[b:b + nl], c[b:b + nl], nl)
+        kernel._sincos_lanes(1.0, x[b : b + nl], s[b : b + nl], c[b : b + nl], nl)
     out["interpreted"] = s, c
     s, c = np.empty_like(x), np.empty_like(x)
     _core._sincos(x, s, c)  # the core's sincos.hpp, LANES at a time
@@ -183,15 +208,18 @@ def test_sincos_is_within_two_ulp_and_the_same_bits_interpreted():
     assert (np.abs(s - S)[inside] <= 2 * np.spacing(np.abs(S[inside]))).all()
     assert (np.abs(c - C)[inside] <= 2 * np.spacing(np.abs(C[inside]))).all()
     beyond = finite & ~inside  # libm's own values there
-    assert np.array_equal(s[beyond], S[beyond]) and np.array_equal(c[beyond], C[beyond])
-    assert np.isnan(s[~finite]).all() and np.isnan(c[~finite]).all()
+    assert np.array_equal(s[beyond], S[beyond])
+    assert np.array_equal(c[beyond], C[beyond])
+    assert np.isnan(s[~finite]).all()
+    assert np.isnan(c[~finite]).all()
     edge = 6000  # x = 0.0, -0.0, the smallest subnormal: exact
     assert (s[edge], c[edge], s[edge + 1], c[edge + 1]) == (0.0, 1.0, 0.0, 1.0)
     assert (s[edge + 2], c[edge + 2]) == (5e-324, 1.0)
 
 
-@pytest.mark.parametrize("N", [1, 3, kernel.LANES - 1, kernel.LANES, kernel.LANES + 1,
-                               3 * kernel.LANES + 5])
+@pytest.mark.parametrize(
+    "N", [1, 3, kernel.LANES - 1, kernel.LANES, kernel.LANES + 1, 3 * kernel.LANES + 5]
+)
 def test_rows_side_by_side_do_not_change_a_bit(N):
     """A row gives the same bits in a SIMD lane, in the scalar remainder loop, alone, and
     interpreted."""
@@ -214,8 +242,9 @@ def test_more_joints_than_lanes():
     q = rng.uniform(-1, 1, (2, n))
     M = rnea.mass_matrix(model, q, compiled=True)
     for r in range(2):
-        cols = rnea.inverse_dynamics(model, np.tile(q[r], (n, 1)), np.zeros((n, n)),
-                                     np.eye(n), gravity=False, compiled=False)
+        cols = rnea.inverse_dynamics(
+            model, np.tile(q[r], (n, 1)), np.zeros((n, n)), np.eye(n), gravity=False, compiled=False
+        )
         assert np.abs(M[r] - cols.T).max() <= 1e-12 * np.abs(cols).max()
     qdd = rng.uniform(-1, 1, (2, n))
     qd = rng.uniform(-1, 1, (2, n))
@@ -233,8 +262,9 @@ def test_threads_option_is_checked():
     finally:
         dynamics.set_threads(None)
     with pytest.raises(rnea.RneaError, match=r"threads must be a whole number >= 1"):
-        rnea.inverse_dynamics(rnea.load_robot("ur5"), np.zeros(6), np.zeros(6), np.zeros(6),
-                              threads=0)
+        rnea.inverse_dynamics(
+            rnea.load_robot("ur5"), np.zeros(6), np.zeros(6), np.zeros(6), threads=0
+        )
 
 
 # ---------------------------------------------------------------------------------------
@@ -246,7 +276,7 @@ def trajectory_file(path: Path, model, N, seed=0, time=True):
     cols = [f"{g}{i}" for g in ("q", "qd", "qdd") for i in range(1, model.n + 1)]
     data = np.column_stack([q, qd, qdd])
     if time:
-        cols = ["t"] + cols
+        cols = ["t", *cols]
         data = np.column_stack([np.arange(N) * 1e-3, data])
     with OutputSet() as out:
         out.add(TableWriter(path, cols)).write(data)
@@ -256,8 +286,10 @@ def trajectory_file(path: Path, model, N, seed=0, time=True):
 def read_table(path) -> tuple[list, np.ndarray]:
     with TableReader(path) as r:
         header = r.header
-        data = np.concatenate([np.column_stack([c.columns[h] for h in header])
-                               for c in r.chunks(header)] or [np.empty((0, len(header)))])
+        data = np.concatenate(
+            [np.column_stack([c.columns[h] for h in header]) for c in r.chunks(header)]
+            or [np.empty((0, len(header)))]
+        )
     return header, data
 
 
@@ -265,13 +297,32 @@ def nasty_floats(rng, N):
     """Finite doubles of every magnitude and sign from random bit patterns, plus the edge
     cases: signed zeros, subnormals, extremes, integers, short decimals."""
     bits = rng.integers(0, 2**63 - 1, N, dtype=np.int64) | (
-        rng.integers(0, 2, N, dtype=np.int64) << 63)
+        rng.integers(0, 2, N, dtype=np.int64) << 63
+    )
     x = bits.view(np.float64)
     x = np.where(np.isfinite(x), x, 1.5)
-    edge = np.array([0.0, -0.0, 5e-324, -5e-324, 2.2250738585072014e-308,
-                     1.7976931348623157e308, -1.7976931348623157e308, 1.0, -3.0, 0.1,
-                     1e15, 1e16, 123456789012345678.0, 1 / 3, 2.5e-7, 1e-5, 100.0])
-    x[:len(edge)] = edge
+    edge = np.array(
+        [
+            0.0,
+            -0.0,
+            5e-324,
+            -5e-324,
+            2.2250738585072014e-308,
+            1.7976931348623157e308,
+            -1.7976931348623157e308,
+            1.0,
+            -3.0,
+            0.1,
+            1e15,
+            1e16,
+            123456789012345678.0,
+            1 / 3,
+            2.5e-7,
+            1e-5,
+            100.0,
+        ]
+    )
+    x[: len(edge)] = edge
     return x
 
 
@@ -313,7 +364,7 @@ def test_batches_written_in_the_background_keep_their_order(tmp_path, monkeypatc
         ws = [out.add(TableWriter(p, list("abcd"))) for p in (many, tmp_path / f"2-{name}")]
         for b in range(0, len(X), 500):
             for w in ws:
-                w.write(X[b:b + 500])
+                w.write(X[b : b + 500])
     assert any(t.startswith("rnea-writer") for t in threads)
     want = read_table(one)[1]
     assert np.array_equal(want, X)
@@ -338,11 +389,10 @@ def test_an_error_in_the_writer_thread_leaves_nothing(tmp_path, monkeypatch):
 
     monkeypatch.setattr(TableWriter, "_write", failing)
     X = np.ones((10_000, 2))
-    with pytest.raises(OSError, match="No space"):
-        with OutputSet() as out:
-            w = out.add(TableWriter(tmp_path / "out.csv", ["a", "b"]))
-            for b in range(0, len(X), 600):
-                w.write(X[b:b + 600])
+    with pytest.raises(OSError, match="No space"), OutputSet() as out:
+        w = out.add(TableWriter(tmp_path / "out.csv", ["a", "b"]))
+        for b in range(0, len(X), 600):
+            w.write(X[b : b + 600])
     assert calls[2].startswith("rnea-writer")
     assert list(tmp_path.iterdir()) == []
 
@@ -354,8 +404,10 @@ def test_written_csv_text_is_plain(tmp_path):
         out.add(TableWriter(path, ["t", "tau1"])).write(np.array([[0.1, -2.5], [0.25, 1e-7]]))
     lines = path.read_text().splitlines()
     assert lines[0] == "t,tau1"
-    assert [[float(v) for v in line.split(",")] for line in lines[1:]] == [[0.1, -2.5],
-                                                                          [0.25, 1e-7]]
+    assert [[float(v) for v in line.split(",")] for line in lines[1:]] == [
+        [0.1, -2.5],
+        [0.25, 1e-7],
+    ]
     assert all(len(v) <= 6 for line in lines[1:] for v in line.split(","))
 
 
@@ -363,9 +415,13 @@ def test_chunks_cut_at_line_ends(tmp_path):
     """Reading in small pieces gives the same rows (and every row once) as in one piece."""
     model = rnea.load_robot("mr-3link")
     src = tmp_path / "traj.csv"
-    text = "\ufeff" + "t,q1,q2,q3\r\n" + "".join(
-        f"{r * 0.5},{r},{-r},{r / 3}\r\n" + ("\r\n" if r % 97 == 0 else "")
-        for r in range(5000))
+    text = (
+        "\ufeff"
+        + "t,q1,q2,q3\r\n"
+        + "".join(
+            f"{r * 0.5},{r},{-r},{r / 3}\r\n" + ("\r\n" if r % 97 == 0 else "") for r in range(5000)
+        )
+    )
     src.write_text(text, newline="")
     whole = read_table(src)[1]
     with TableReader(src) as r:
@@ -373,8 +429,9 @@ def test_chunks_cut_at_line_ends(tmp_path):
         assert r.progress == (src.stat().st_size, src.stat().st_size)
     assert len(pieces) > 50
     assert [p.start for p in pieces] == list(np.cumsum([0] + [p.rows for p in pieces])[:-1])
-    got = np.concatenate([np.column_stack([p.columns[h] for h in ("t", "q1", "q2", "q3")])
-                          for p in pieces])
+    got = np.concatenate(
+        [np.column_stack([p.columns[h] for h in ("t", "q1", "q2", "q3")]) for p in pieces]
+    )
     assert np.array_equal(got, whole)
     assert np.array_equal(got[:, 1], np.arange(5000))
     del model
@@ -393,9 +450,15 @@ def test_pipeline_chunk_boundaries_do_not_change_results(tmp_path, monkeypatch):
     assert np.array_equal(one[:, 1:], rnea.inverse_dynamics(model, q, qd, qdd))
 
 
-@pytest.mark.parametrize("src_name, dest_name", [
-    ("traj.parquet", "tau.parquet"), ("traj.csv.gz", "tau.csv.gz"),
-    ("traj.parquet", "tau.csv.gz"), ("traj.csv.gz", "tau.parquet")])
+@pytest.mark.parametrize(
+    ("src_name", "dest_name"),
+    [
+        ("traj.parquet", "tau.parquet"),
+        ("traj.csv.gz", "tau.csv.gz"),
+        ("traj.parquet", "tau.csv.gz"),
+        ("traj.csv.gz", "tau.parquet"),
+    ],
+)
 def test_parquet_and_gzip_in_and_out(tmp_path, src_name, dest_name):
     model = rnea.load_robot("ur5")
     q, qd, qdd = trajectory_file(tmp_path / src_name, model, 1500, seed=4)
@@ -414,14 +477,28 @@ def test_parquet_and_gzip_in_and_out(tmp_path, src_name, dest_name):
 def test_dumps_come_from_the_same_kernel(tmp_path):
     model = rnea.load_robot("ur5")
     q, qd, qdd = trajectory_file(tmp_path / "traj.csv", model, 700, seed=5)
-    res = invoke(["torques", "ur5", tmp_path / "traj.csv", "-o", tmp_path / "tau.csv",
-                  "--dump-dir", tmp_path / "d", "--threads", "2"])
+    res = invoke(
+        [
+            "torques",
+            "ur5",
+            tmp_path / "traj.csv",
+            "-o",
+            tmp_path / "tau.csv",
+            "--dump-dir",
+            tmp_path / "d",
+            "--threads",
+            "2",
+        ]
+    )
     assert res.exit_code == 0, res.stderr
     ref = rnea.newton_euler(model, q, qd, qdd, compiled=False)
     N = 700
-    want = {"twists.csv": ref.V.reshape(N, -1), "accelerations.csv": ref.Vdot.reshape(N, -1),
-            "wrenches.csv": ref.F.reshape(N, -1),
-            "transforms.csv": ref.T[:, :, :3, :].reshape(N, -1)}
+    want = {
+        "twists.csv": ref.V.reshape(N, -1),
+        "accelerations.csv": ref.Vdot.reshape(N, -1),
+        "wrenches.csv": ref.F.reshape(N, -1),
+        "transforms.csv": ref.T[:, :, :3, :].reshape(N, -1),
+    }
     for name, block in want.items():
         header, got = read_table(tmp_path / "d" / name)
         assert header[0] == "t"
@@ -491,18 +568,21 @@ def test_progress_bar_only_on_a_terminal(monkeypatch):
     bar.update(100, 100)
     bar.close()
     out = term.getvalue()
-    assert "rnea torques" in out and "100%" in out
+    assert "rnea torques" in out
+    assert "100%" in out
     assert out.endswith("\r\x1b[2K")  # erased: the prompt or an error line starts clean
     pipe = io.StringIO()
     monkeypatch.setattr(sys, "stderr", pipe)
     bar = Progress("rnea torques", delay=0.0)
     bar.update(50, 100)
     bar.close()
-    assert not bar.enabled and pipe.getvalue() == ""
+    assert not bar.enabled
+    assert pipe.getvalue() == ""
 
 
 def test_cli_is_silent_on_a_pipe(tmp_path):
     model = rnea.load_robot("ur5")
     trajectory_file(tmp_path / "traj.csv", model, 300)
     res = invoke(["torques", "ur5", tmp_path / "traj.csv", "-o", tmp_path / "tau.csv"])
-    assert res.exit_code == 0 and res.stderr == ""
+    assert res.exit_code == 0
+    assert res.stderr == ""

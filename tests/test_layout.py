@@ -26,19 +26,24 @@ def imports(mods: dict) -> dict:
         targets = set()
         for node in ast.walk(ast.parse(p.read_text(encoding="utf-8"))):
             if isinstance(node, ast.ImportFrom):
-                base = pkg.split(".")[:len(pkg.split(".")) - node.level + 1] if node.level else []
+                base = pkg.split(".")[: len(pkg.split(".")) - node.level + 1] if node.level else []
                 mod = ".".join(base + ([node.module] if node.module else []))
                 if mod.split(".")[0] == "rnea":
-                    targets |= {f"{mod}.{a.name}" if f"{mod}.{a.name}" in mods
-                                or f"{mod}.{a.name}" in EXTENSIONS else mod for a in node.names}
+                    targets |= {
+                        f"{mod}.{a.name}"
+                        if f"{mod}.{a.name}" in mods or f"{mod}.{a.name}" in EXTENSIONS
+                        else mod
+                        for a in node.names
+                    }
             elif isinstance(node, ast.Import):
                 targets |= {a.name for a in node.names if a.name.split(".")[0] == "rnea"}
         graph[m] = set()
         for t in targets:
             assert t in mods or t in EXTENSIONS, f"{m} imports {t}, which does not exist"
             parts = t.split(".")
-            graph[m] |= {".".join(parts[:i]) for i in range(2, len(parts) + 1)
-                         if ".".join(parts[:i]) in mods}
+            graph[m] |= {
+                ".".join(parts[:i]) for i in range(2, len(parts) + 1) if ".".join(parts[:i]) in mods
+            }
         graph[m] -= {m} | {q for q in graph[m] if m.startswith(q + ".")}
     return graph
 
@@ -51,9 +56,9 @@ def test_no_import_cycles():
         state[m] = "open"
         for t in sorted(graph[m]):
             if state.get(t) == "open":
-                cycles.append(path[path.index(t):] + [t])
+                cycles.append([*path[path.index(t) :], t])
             elif t not in state:
-                visit(t, path + [t])
+                visit(t, [*path, t])
         state[m] = "done"
 
     for m in sorted(graph):

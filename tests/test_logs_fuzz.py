@@ -16,11 +16,15 @@ from test_fuzz import FUZZ, TABLE_TEXT, check_mutated_run
 
 import rnea
 
-JOB = (b"command: stats\ninput: tau.csv\nrobot: ur5\noutput: s.csv\ncheck_limits: true\n"
-       b"columns: {t: t}\nintervals: iv.csv\n")
+JOB = (
+    b"command: stats\ninput: tau.csv\nrobot: ur5\noutput: s.csv\ncheck_limits: true\n"
+    b"columns: {t: t}\nintervals: iv.csv\n"
+)
 # A torques job: the robot, table, loads of options and the record, all from the file.
-TORQUES_JOB = (b"command: torques\nrobot: planar-2r\ninput: traj.csv\noutput: out.csv\n"
-               b"dump_dir: dump\nftip: [0, 0, 0, 1, 2, 3]\n")
+TORQUES_JOB = (
+    b"command: torques\nrobot: planar-2r\ninput: traj.csv\noutput: out.csv\n"
+    b"dump_dir: dump\nftip: [0, 0, 0, 1, 2, 3]\n"
+)
 
 MJCF = b"""<mujoco model="arm">
   <option gravity="0 0 -9.81"/>
@@ -43,8 +47,9 @@ def _tau_text() -> bytes:
     rng = np.random.default_rng(0)
     rows = np.column_stack([np.arange(12) * 0.01, rng.normal(0, 100, (12, 6))])
     head = "t," + ",".join(f"tau{i}" for i in range(1, 7))
-    return (head + "\n" + "\n".join(",".join(repr(float(x)) for x in r) for r in rows)
-            + "\n").encode()
+    return (
+        head + "\n" + "\n".join(",".join(repr(float(x)) for x in r) for r in rows) + "\n"
+    ).encode()
 
 
 def _mot_text() -> bytes:
@@ -52,8 +57,16 @@ def _mot_text() -> bytes:
     model = rnea.load_robot("ur5")
     t = np.arange(15) * 0.01
     q = 0.6 * np.sin(np.outer(t, np.arange(1, 7)) + 0.3)
-    lines = ["walk", "version=1", f"nRows={len(t)}", "nColumns=7", "inDegrees=yes", "",
-             "endheader", "\t".join(["time", *model.joint_names])]
+    lines = [
+        "walk",
+        "version=1",
+        f"nRows={len(t)}",
+        "nColumns=7",
+        "inDegrees=yes",
+        "",
+        "endheader",
+        "\t".join(["time", *model.joint_names]),
+    ]
     lines += ["\t".join(f"{x:.10g}" for x in [t[r], *np.degrees(q[r])]) for r in range(len(t))]
     return ("\n".join(lines) + "\n").encode()
 
@@ -67,8 +80,9 @@ def _identify_log() -> bytes:
     tau = rnea.inverse_dynamics(model, q, qd, qdd)
     head = "t,q1,q2,qd1,qd2,qdd1,qdd2,tau_meas1,tau_meas2"
     rows = np.column_stack([t, q, qd, qdd, tau])
-    return (head + "\n" + "\n".join(",".join(repr(float(x)) for x in r) for r in rows)
-            + "\n").encode()
+    return (
+        head + "\n" + "\n".join(",".join(repr(float(x)) for x in r) for r in rows) + "\n"
+    ).encode()
 
 
 def _bag_files(tmp_path, kind) -> dict:
@@ -89,29 +103,39 @@ CASES = {
     "run": (["run", "job.yaml"], "job.yaml", None),
     "run-torques": (["run", "torques-job.yaml"], "torques-job.yaml", None),
     "stats": (["stats", "tau.csv", "--robot", "ur5", "-o", "s.csv"], "tau.csv", None),
-    "import-bag": (["import-bag", "in.bag", "--robot", "ur5", "-o", "t.csv"], "in.bag",
-                   "ros1"),
-    "import-bag-mcap": (["import-bag", "inbag", "--robot", "ur5", "-o", "t.csv"], None,
-                        "mcap"),
-    "torques-bag-sqlite": (["torques", "ur5", "inbag", "--derive", "-o", "tau-out.csv"], None,
-                           "sqlite3"),
+    "import-bag": (["import-bag", "in.bag", "--robot", "ur5", "-o", "t.csv"], "in.bag", "ros1"),
+    "import-bag-mcap": (["import-bag", "inbag", "--robot", "ur5", "-o", "t.csv"], None, "mcap"),
+    "torques-bag-sqlite": (
+        ["torques", "ur5", "inbag", "--derive", "-o", "tau-out.csv"],
+        None,
+        "sqlite3",
+    ),
     "import-mjcf": (["import-mjcf", "arm.xml", "-o", "arm.yaml"], "arm.xml", None),
     "torques-mjcf": (["torques", "arm.xml", "traj.csv", "-o", "out.csv"], "arm.xml", None),
     "mot": (["torques", "ur5", "walk.mot", "--derive", "-o", "forces.sto"], "walk.mot", None),
-    "identify": (["identify", "planar-2r", "log.csv", "-o", "id.yaml", "--report", "r.txt"],
-                 "log.csv", None),
+    "identify": (
+        ["identify", "planar-2r", "log.csv", "-o", "id.yaml", "--report", "r.txt"],
+        "log.csv",
+        None,
+    ),
 }
 
 
 def _originals(tmp_path, name) -> dict:
-    args, target, bag = CASES[name]
+    _args, _target, bag = CASES[name]
     if bag:
         pytest.importorskip("rosbags")
     if "mjcf" in name:
         pytest.importorskip("mujoco")
-    originals = {"job.yaml": JOB, "torques-job.yaml": TORQUES_JOB, "tau.csv": _tau_text(),
-                 "arm.xml": MJCF, "traj.csv": TABLE_TEXT.encode(), "walk.mot": _mot_text(),
-                 "log.csv": _identify_log()}
+    originals = {
+        "job.yaml": JOB,
+        "torques-job.yaml": TORQUES_JOB,
+        "tau.csv": _tau_text(),
+        "arm.xml": MJCF,
+        "traj.csv": TABLE_TEXT.encode(),
+        "walk.mot": _mot_text(),
+        "log.csv": _identify_log(),
+    }
     if bag:
         originals.update(_bag_files(tmp_path, bag))
     return originals
@@ -132,7 +156,7 @@ def test_clean_inputs_run(tmp_path, monkeypatch, name):
 
 @pytest.mark.parametrize("name", list(CASES))
 def test_mutated_inputs(tmp_path, name):
-    args, target, bag = CASES[name]
+    args, target, _bag = CASES[name]
     originals = _originals(tmp_path, name)
     targets = [target] if target else [f for f in originals if f.startswith("inbag/")]
     counter = itertools.count()
@@ -140,8 +164,14 @@ def test_mutated_inputs(tmp_path, name):
     @settings(FUZZ, max_examples=25)
     @given(st.data())
     def run(data):
-        check_mutated_run(data, tmp_path / f"case{next(counter)}", originals,
-                          data.draw(st.sampled_from(targets)), args, ok=(0, 3),
-                          warnings_allowed=True)
+        check_mutated_run(
+            data,
+            tmp_path / f"case{next(counter)}",
+            originals,
+            data.draw(st.sampled_from(targets)),
+            args,
+            ok=(0, 3),
+            warnings_allowed=True,
+        )
 
     run()

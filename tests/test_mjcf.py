@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
-from conftest import assert_one_line_error, invoke, read_csv, write_csv  # noqa: E402
+from conftest import assert_one_line_error, invoke, read_csv, write_csv
 
 mujoco = pytest.importorskip("mujoco")
 gym = pytest.importorskip("gymnasium")
@@ -85,7 +85,8 @@ def test_springs_are_a_warning(tmp_path):
         pytest.skip("gymnasium's half_cheetah.xml is not installed")
     result = invoke(["import-mjcf", path, "-o", tmp_path / "c.yaml"])
     assert result.exit_code == 0
-    assert "rnea: warning:" in result.stderr and "stiffness 240" in result.stderr
+    assert "rnea: warning:" in result.stderr
+    assert "stiffness 240" in result.stderr
 
 
 BALL = """<mujoco><worldbody><body name="a"><joint name="j" type="ball"/>
@@ -96,8 +97,10 @@ TENDON = """<mujoco><worldbody><body name="a"><joint name="j" type="hinge"/>
 </mujoco>"""
 
 
-@pytest.mark.parametrize("text,fragment", [(BALL, "ball joints"), (TENDON, "tendon"),
-                                           ("<mujoco><bad", "MuJoCo cannot compile")])
+@pytest.mark.parametrize(
+    ("text", "fragment"),
+    [(BALL, "ball joints"), (TENDON, "tendon"), ("<mujoco><bad", "MuJoCo cannot compile")],
+)
 def test_unsupported_mjcf_is_a_one_line_error(tmp_path, text, fragment):
     path = tmp_path / "m.xml"
     path.write_text(text)
@@ -112,7 +115,8 @@ def test_mujoco_warnings_are_ours_and_leave_no_log_file(tmp_path, monkeypatch):
     (tmp_path / "w.xml").write_text(
         '<mujoco><compiler settotalmass="5"/><worldbody><body name="a">'
         '<joint name="j" type="hinge" axis="0 0 1"/><geom type="sphere" size="0.1"/>'
-        '</body></worldbody></mujoco>')
+        "</body></worldbody></mujoco>"
+    )
     from rnea.model import mjcf
 
     _, said = mjcf.import_mjcf(tmp_path / "w.xml")
@@ -156,14 +160,16 @@ def test_a_jointed_body_on_the_world_beside_a_free_body_is_refused(workdir):
     arm alone (no free body) is the fixed-base robot MuJoCo computes."""
     Path("beside.xml").write_text(BESIDE)
     for command in ("import-mjcf", "check"):
-        assert_one_line_error(invoke([command, "beside.xml"]), "beside.xml: body 'arm'",
-                              "beside the free body 'box'")
+        assert_one_line_error(
+            invoke([command, "beside.xml"]), "beside.xml: body 'arm'", "beside the free body 'box'"
+        )
     alone = BESIDE.replace('<freejoint name="root"/>', "")
     Path("alone.xml").write_text(alone)
     import rnea
 
     model = rnea.load_robot("alone.xml")
-    assert model.n == 1 and not model.floating
+    assert model.n == 1
+    assert not model.floating
     q, qd, qdd = np.array([[0.3]]), np.array([[-0.7]]), np.array([[1.1]])
     ref = _mj_inverse("alone.xml", q[0], qd[0], qdd[0])
     assert rel(rnea.inverse_dynamics(model, q, qd, qdd)[0], ref) < 1e-9
@@ -171,17 +177,20 @@ def test_a_jointed_body_on_the_world_beside_a_free_body_is_refused(workdir):
 
 def test_the_mjcf_robot_is_named_by_the_model_and_by_name(workdir):
     """<mujoco model="..."> names the robot (not the last tendon), --name overrides it."""
-    Path("m.xml").write_text(TENDON.replace(' stiffness="10"', "").replace(
-        "<mujoco>", '<mujoco model="sling">'))
+    Path("m.xml").write_text(
+        TENDON.replace(' stiffness="10"', "").replace("<mujoco>", '<mujoco model="sling">')
+    )
     import yaml
 
     import rnea
 
     assert rnea.load_robot("m.xml").name == "sling"
     out = invoke(["import-mjcf", "m.xml"])
-    assert out.exit_code == 0 and yaml.safe_load(out.stdout)["name"] == "sling"
+    assert out.exit_code == 0
+    assert yaml.safe_load(out.stdout)["name"] == "sling"
     out = invoke(["import-mjcf", "m.xml", "--name", "mine"])
-    assert out.exit_code == 0 and yaml.safe_load(out.stdout)["name"] == "mine"
+    assert out.exit_code == 0
+    assert yaml.safe_load(out.stdout)["name"] == "mine"
 
 
 def test_an_imported_description_counts_its_joints_in_words(workdir):
@@ -190,19 +199,28 @@ def test_an_imported_description_counts_its_joints_in_words(workdir):
 
     Path("m.xml").write_text(BALL.replace('type="ball"', 'type="hinge"'))
     out = invoke(["import-mjcf", "m.xml"])
-    assert out.exit_code == 0 and yaml.safe_load(out.stdout)["description"] == "m.xml: 1 joint"
-    Path("r.urdf").write_text('<robot name="r"><link name="a"/><link name="b"><inertial>'
-                              '<mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" '
-                              'iyz="0" izz="1"/></inertial></link><joint name="j" '
-                              'type="revolute"><parent link="a"/><child link="b"/>'
-                              '<axis xyz="0 0 1"/></joint></robot>')
+    assert out.exit_code == 0
+    assert yaml.safe_load(out.stdout)["description"] == "m.xml: 1 joint"
+    Path("r.urdf").write_text(
+        '<robot name="r"><link name="a"/><link name="b"><inertial>'
+        '<mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" '
+        'iyz="0" izz="1"/></inertial></link><joint name="j" '
+        'type="revolute"><parent link="a"/><child link="b"/>'
+        '<axis xyz="0 0 1"/></joint></robot>'
+    )
     out = invoke(["import-urdf", "r.urdf"])
     assert out.exit_code == 0
     assert yaml.safe_load(out.stdout)["description"].startswith("r from r.urdf: 1 joint, ")
 
 
-@pytest.mark.parametrize("head", ["\ufeff", "<!--" + "a long licence " * 300 + "-->\n",
-                                  '\ufeff<?xml version="1.0"?>\n<!-- c -->\n'])
+@pytest.mark.parametrize(
+    "head",
+    [
+        "\ufeff",
+        "<!--" + "a long licence " * 300 + "-->\n",
+        '\ufeff<?xml version="1.0"?>\n<!-- c -->\n',
+    ],
+)
 def test_an_mjcf_is_sniffed_by_its_root_element(workdir, head):
     """A byte-order mark, a comment over 2 KB or a declaration before <mujoco>: still an
     MJCF (it was parsed as YAML: "expected a mapping with a 'links' list")."""
@@ -212,11 +230,17 @@ def test_an_mjcf_is_sniffed_by_its_root_element(workdir, head):
     assert "1 joint (1 revolute)" in out.stdout
 
 
-@pytest.mark.parametrize("text,fragment", [
-    # A URDF is read as one, whatever its name: its own error.
-    ('<?xml version="1.0"?>\n<robot name="r"><link name="a"/></robot>',
-     "no movable joint below the base link 'a'"),
-    ("<!-- x -->\n<sdf version='1.6'/>", "root element <sdf>")])
+@pytest.mark.parametrize(
+    ("text", "fragment"),
+    [
+        # A URDF is read as one, whatever its name: its own error.
+        (
+            '<?xml version="1.0"?>\n<robot name="r"><link name="a"/></robot>',
+            "no movable joint below the base link 'a'",
+        ),
+        ("<!-- x -->\n<sdf version='1.6'/>", "root element <sdf>"),
+    ],
+)
 def test_other_xml_is_named_by_its_root_not_taken_for_yaml(workdir, text, fragment):
     Path("r.xml").write_text(text)
     line = assert_one_line_error(invoke(["check", "r.xml"]), "r.xml", fragment)

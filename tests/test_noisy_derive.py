@@ -18,7 +18,7 @@ from rnea.jobs.differentiate import Derivation, Note, _noise_sigma, derive, deri
 from rnea.trajectory import sine_trajectory
 
 sys.path.insert(0, str(Path(__file__).parent))
-from conftest import assert_one_line_error, invoke, read_csv, write_csv  # noqa: E402
+from conftest import assert_one_line_error, invoke, read_csv, write_csv
 
 pytest.importorskip("scipy")
 
@@ -57,7 +57,7 @@ def test_the_default_window_handles_the_issues_noisy_log(seed):
 
 def test_the_noise_is_estimated_from_the_fits_residual():
     """Within 10 % of the true sigma on every joint; on the clean log, far below it."""
-    _, t, q, _ = issue_case()
+    _, _t, q, _ = issue_case()
     est = _noise_sigma(q)
     assert np.all(np.abs(est / SIGMA - 1) < 0.1), est
     clean = sine_trajectory(6, 2500, dt=DT, seed=0)[1]
@@ -67,8 +67,7 @@ def test_the_noise_is_estimated_from_the_fits_residual():
     assert np.all(np.abs(_noise_sigma(q5) / (5 * SIGMA) - 1) < 0.1)
 
 
-@pytest.mark.parametrize("how", [Derivation("savgol", 11), Derivation("savgol", "0.05s")],
-                         ids=str)
+@pytest.mark.parametrize("how", [Derivation("savgol", 11), Derivation("savgol", "0.05s")], ids=str)
 def test_a_window_that_amplifies_the_noise_warns_with_one_that_does_not(how):
     """The warning names the noise, its share, and a window; derived with that window the
     torque error is below 1 N m inside the file, and no warning is given."""
@@ -95,7 +94,8 @@ def test_a_method_whose_noise_exceeds_the_signal_is_refused(how):
     _, t, q, _ = issue_case()
     with pytest.raises(RneaError, match="refusing to derive: noise of about") as info:
         derive(t, q, how)
-    assert "method='local'" in str(info.value) and "\n" not in str(info.value)
+    assert "method='local'" in str(info.value)
+    assert "\n" not in str(info.value)
     # On the same motion without noise they are fine, and say nothing.
     clean = sine_trajectory(6, 2500, dt=DT, seed=0)[1]
     said = []
@@ -104,11 +104,12 @@ def test_a_method_whose_noise_exceeds_the_signal_is_refused(how):
 
 
 def test_no_warning_without_noise_or_with_the_default():
-    model, t, q, tau = issue_case()
+    _model, t, q, _tau = issue_case()
     said = []
     derive(t, q, Derivation(), warnings=said)
     assert [w for w in said if not isinstance(w, Note)] == []
-    assert len(said) == 1 and "chosen for the noise" in said[0]
+    assert len(said) == 1
+    assert "chosen for the noise" in said[0]
     said = []
     clean = sine_trajectory(6, 2500, dt=DT, seed=0)[1]
     derive(t, clean, Derivation("savgol", 11), warnings=said)
@@ -121,39 +122,59 @@ def test_the_warning_on_the_command_line(tmp_path):
     names --derive-window); the output is written all the same. The default says what it
     chose in a note."""
     _, t, q, _ = issue_case()
-    path = write_csv(tmp_path / "log.csv", ["t"] + [f"q{i}" for i in range(1, 7)],
-                     np.column_stack([t, q]))
-    r = invoke(["derive", path, "--method", "savgol", "--window", "11", "-o",
-                tmp_path / "d.csv"])
+    path = write_csv(
+        tmp_path / "log.csv", ["t"] + [f"q{i}" for i in range(1, 7)], np.column_stack([t, q])
+    )
+    r = invoke(["derive", path, "--method", "savgol", "--window", "11", "-o", tmp_path / "d.csv"])
     assert r.exit_code == 0, r.output
     lines = r.stderr.splitlines()
-    assert len(lines) == 1 and lines[0].startswith(f"rnea: warning: {path}: noise of about")
+    assert len(lines) == 1
+    assert lines[0].startswith(f"rnea: warning: {path}: noise of about")
     assert "(--window 0." in lines[0]
     assert read_csv(tmp_path / "d.csv")[1].shape == (2500, 19)
-    r = invoke(["torques", "ur5", path, "--derive", "--derive-method", "savgol",
-                "--derive-window", "11", "-o", tmp_path / "tau.csv"])
+    r = invoke(
+        [
+            "torques",
+            "ur5",
+            path,
+            "--derive",
+            "--derive-method",
+            "savgol",
+            "--derive-window",
+            "11",
+            "-o",
+            tmp_path / "tau.csv",
+        ]
+    )
     assert r.exit_code == 0, r.output
-    assert "rnea: warning:" in r.stderr and "(--derive-window 0." in r.stderr
+    assert "rnea: warning:" in r.stderr
+    assert "(--derive-window 0." in r.stderr
     r = invoke(["torques", "ur5", path, "--derive", "-o", tmp_path / "tau.csv"])
     assert r.exit_code == 0 and "rnea: warning" not in r.stderr, r.stderr
     (line,) = r.stderr.splitlines()
     assert line.startswith(f"rnea: note: {path}: derived qd and qdd from q by local cubic")
-    assert re.search(r"window 0\.[0-9]+s \(about [0-9]+ samples of 0\.002s\), chosen for "
-                     r"the noise: noise about 0\.0001[0-9]? in q[1-6]", line), line
+    assert re.search(
+        r"window 0\.[0-9]+s \(about [0-9]+ samples of 0\.002s\), chosen for "
+        r"the noise: noise about 0\.0001[0-9]? in q[1-6]",
+        line,
+    ), line
 
 
-@pytest.mark.parametrize("scale,unit,word", [(1000, "ms", "milliseconds"),
-                                             (10 ** 6, "us", "microseconds"),
-                                             (10 ** 9, "ns", "nanoseconds")])
-def test_integer_stamps_in_ms_or_ns_are_an_error_suggesting_time_unit(tmp_path, scale, unit,
-                                                                      word):
+@pytest.mark.parametrize(
+    ("scale", "unit", "word"),
+    [(1000, "ms", "milliseconds"), (10**6, "us", "microseconds"), (10**9, "ns", "nanoseconds")],
+)
+def test_integer_stamps_in_ms_or_ns_are_an_error_suggesting_time_unit(tmp_path, scale, unit, word):
     t = np.arange(200) * 0.002
     q = np.sin(t)[:, None] * np.ones(6)
     stamps = np.round(t * scale + 1_700_000_000 * (scale > 1000) * 1000)
-    path = write_csv(tmp_path / "log.csv", ["t"] + [f"q{i}" for i in range(1, 7)],
-                     np.column_stack([stamps, q]))
-    for args in (["derive", path, "-o", tmp_path / "o.csv"],
-                 ["torques", "ur5", path, "--derive", "-o", tmp_path / "o.csv"]):
+    path = write_csv(
+        tmp_path / "log.csv", ["t"] + [f"q{i}" for i in range(1, 7)], np.column_stack([stamps, q])
+    )
+    for args in (
+        ["derive", path, "-o", tmp_path / "o.csv"],
+        ["torques", "ur5", path, "--derive", "-o", tmp_path / "o.csv"],
+    ):
         r = invoke(args)
         assert_one_line_error(r, "log.csv", f"looks like {word}", f"give --time-unit {unit}")
         assert not (tmp_path / "o.csv").exists()
@@ -189,24 +210,36 @@ def test_time_unit_ms_reads_the_same_log(tmp_path):
 # reference is a closed form: a multi-sine per joint (three harmonics, 0.2-0.8 Hz), whose
 # q, qd, qdd are exact at every stamp, through the robot's inverse dynamics.
 
+
 def multisine(t, n, seed=0):
     rng = np.random.default_rng(seed)
     w = 2 * np.pi * np.array([0.2, 0.45, 0.8])
     a = rng.uniform(0.15, 0.4, (n, 3))
     phase = rng.uniform(0, 2 * np.pi, (n, 3))
     arg = w * t[:, None, None] + phase
-    return ((a * np.sin(arg)).sum(-1), (a * w * np.cos(arg)).sum(-1),
-            (-a * w * w * np.sin(arg)).sum(-1))
+    return (
+        (a * np.sin(arg)).sum(-1),
+        (a * w * np.cos(arg)).sum(-1),
+        (-a * w * w * np.sin(arg)).sum(-1),
+    )
 
 
-def real_log(robot="panda", seconds=6.0, dt=1e-3, jitter=0.1, repeat=0.03, same_stamp=0.005,
-             sigma=SIGMA, seed=1):
+def real_log(
+    robot="panda",
+    seconds=6.0,
+    dt=1e-3,
+    jitter=0.1,
+    repeat=0.03,
+    same_stamp=0.005,
+    sigma=SIGMA,
+    seed=1,
+):
     """(model, t, measured q, exact qd, exact tau): stamps jittered by +-jitter of a step,
     a share ``repeat`` of the rows a stale copy of the row before (new stamp, same q) and
     ``same_stamp`` an exact duplicate row, Gaussian noise sigma on q."""
     model = rnea.load_robot(robot)
     rng = np.random.default_rng(seed)
-    N = int(round(seconds / dt))
+    N = round(seconds / dt)
     t = (np.arange(N) + rng.uniform(-jitter, jitter, N)) * dt
     q, qd, qdd = multisine(t, model.n)
     tau = rnea.inverse_dynamics(model, q, qd, qdd)
@@ -223,7 +256,7 @@ def real_log(robot="panda", seconds=6.0, dt=1e-3, jitter=0.1, repeat=0.03, same_
 def relative_error(model, q, qd, qdd, tau) -> float:
     """RMS over rows and joints of the torque error, over the largest |tau|."""
     e = rnea.inverse_dynamics(model, q, qd, qdd) - tau
-    return float(np.sqrt((e ** 2).mean()) / np.abs(tau).max())
+    return float(np.sqrt((e**2).mean()) / np.abs(tau).max())
 
 
 def test_the_default_derives_a_jittered_log_with_repeated_samples():
@@ -235,10 +268,12 @@ def test_the_default_derives_a_jittered_log_with_repeated_samples():
     res = derive_log(t, q)
     err = relative_error(model, q, res.qd, res.qdd, tau)
     assert err < 0.02 and err < 2e-3, err
-    assert 0.05 < res.window_s < 0.3 and res.method == "local"
+    assert 0.05 < res.window_s < 0.3
+    assert res.method == "local"
     assert (~res.kept).sum() > 100  # the stale rows were left out
     (note,) = res.notes
-    assert "repeated samples" in note and "chosen for the noise" in note
+    assert "repeated samples" in note
+    assert "chosen for the noise" in note
     with pytest.raises(RneaError, match="savgol needs"):
         derive_log(t, q, None, Derivation("savgol"))
     with pytest.raises(RneaError, match="spline needs distinct times"):
@@ -255,8 +290,7 @@ def test_on_the_same_log_uniform_the_default_is_no_worse_than_savgol():
     from rnea.jobs.differentiate import _savgol
 
     for seed in (2, 3):
-        model, t, q, _, tau = real_log(seconds=10.0, jitter=0, repeat=0, same_stamp=0,
-                                       seed=seed)
+        model, t, q, _, tau = real_log(seconds=10.0, jitter=0, repeat=0, same_stamp=0, seed=seed)
         t = np.arange(t.shape[0]) * 1e-3
         res = derive_log(t, q)
         new = relative_error(model, q, res.qd, res.qdd, tau)
@@ -267,22 +301,26 @@ def test_on_the_same_log_uniform_the_default_is_no_worse_than_savgol():
 def test_a_ros_bag_with_microsecond_jitter(tmp_path):
     """2 ms steps with +-20 us of jitter (a ROS bag's receive stamps): savgol refused them,
     naming a flag (--method) that torques does not have. The default derives them."""
-    model, t, q, _, tau = real_log("ur5", seconds=4.0, dt=2e-3, jitter=0.01, repeat=0,
-                                   same_stamp=0, seed=3)
+    model, t, q, _, tau = real_log(
+        "ur5", seconds=4.0, dt=2e-3, jitter=0.01, repeat=0, same_stamp=0, seed=3
+    )
     res = derive_log(t, q)
     assert relative_error(model, q, res.qd, res.qdd, tau) < 0.02
-    path = write_csv(tmp_path / "bag.csv", ["t"] + [f"q{i}" for i in range(1, 7)],
-                     np.column_stack([t, q]))
+    path = write_csv(
+        tmp_path / "bag.csv", ["t"] + [f"q{i}" for i in range(1, 7)], np.column_stack([t, q])
+    )
     r = invoke(["torques", "ur5", path, "--derive", "-o", tmp_path / "tau.csv"])
     assert r.exit_code == 0, r.output
     assert r.stderr.startswith(f"rnea: note: {path}: derived qd and qdd from q by local")
     tau_cli = read_csv(tmp_path / "tau.csv")[1][:, 1:]
     assert np.sqrt(((tau_cli - tau) ** 2).mean()) < 0.02 * np.abs(tau).max()
     # savgol on these stamps names the flags of the command it runs under.
-    r = invoke(["torques", "ur5", path, "--derive", "--derive-method", "savgol", "-o",
-                tmp_path / "x.csv"])
-    line = assert_one_line_error(r, "savgol needs uniformly sampled time",
-                                 "--derive-method local (the default)")
+    r = invoke(
+        ["torques", "ur5", path, "--derive", "--derive-method", "savgol", "-o", tmp_path / "x.csv"]
+    )
+    line = assert_one_line_error(
+        r, "savgol needs uniformly sampled time", "--derive-method local (the default)"
+    )
     assert "--method " not in line
     r = invoke(["derive", path, "--method", "savgol", "-o", tmp_path / "x.csv"])
     assert_one_line_error(r, "--method local (the default)")
@@ -297,7 +335,8 @@ def test_gaps_split_the_log_into_segments_derived_apart():
     t, q, tau = t[keep], q[keep], tau[keep]
     res = derive_log(t, q)
     assert len(res.segments) == 3
-    assert "2 gaps" in res.notes[0] and "3 segments derived apart" in res.notes[0]
+    assert "2 gaps" in res.notes[0]
+    assert "3 segments derived apart" in res.notes[0]
     assert relative_error(model, q, res.qd, res.qdd, tau) < 0.02
     # Apart: the second segment alone gives the same numbers.
     s, e = res.segments[1]
@@ -311,7 +350,8 @@ def test_measured_velocities_are_used_and_all_rederives_them(tmp_path):
     model, t, q, qd, tau = real_log("ur5", seconds=4.0, repeat=0, same_stamp=0, seed=5)
     qd_meas = qd + np.random.default_rng(6).normal(0, 2e-3, qd.shape)
     res = derive_log(t, q, qd_meas)
-    assert res.qd_source == "measured" and res.qd is qd_meas
+    assert res.qd_source == "measured"
+    assert res.qd is qd_meas
     assert relative_error(model, q, res.qd, res.qdd, tau) < 0.02
     assert "qdd from the measured qd by local quadratic fits" in res.notes[0]
     names = ["t"] + [f"{g}{i}" for g in ("q", "qd") for i in range(1, 7)]
@@ -332,15 +372,19 @@ def test_measured_velocities_are_used_and_all_rederives_them(tmp_path):
     b = invoke(["torques", "ur5", path, "--derive", "all", "-o", tmp_path / "b.csv"])
     assert a.exit_code == 0 and b.exit_code == 0, (a.output, b.output)
     ta, tb = read_csv(tmp_path / "a.csv")[1][:, 1:], read_csv(tmp_path / "b.csv")[1][:, 1:]
-    np.testing.assert_allclose(ta, rnea.inverse_dynamics(model, q, qd_meas, res.qdd),
-                               rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(
+        ta, rnea.inverse_dynamics(model, q, qd_meas, res.qdd), rtol=1e-9, atol=1e-9
+    )
     assert not np.allclose(ta, tb)
-    assert invoke(["torques", "ur5", path, "--derive", "qdd", "-o",
-                   tmp_path / "c.csv"]).exit_code == 0
+    assert (
+        invoke(["torques", "ur5", path, "--derive", "qdd", "-o", tmp_path / "c.csv"]).exit_code == 0
+    )
     q_only = write_csv(tmp_path / "q.csv", names[:7], np.column_stack([t, q]))
-    assert_one_line_error(invoke(["torques", "ur5", q_only, "--derive", "qdd", "-o",
-                                  tmp_path / "c.csv"]),
-                          "--derive qdd derives qdd from measured qd", "--derive all")
+    assert_one_line_error(
+        invoke(["torques", "ur5", q_only, "--derive", "qdd", "-o", tmp_path / "c.csv"]),
+        "--derive qdd derives qdd from measured qd",
+        "--derive all",
+    )
 
 
 def test_the_local_fit_is_a_weighted_polynomial_fit_on_the_stamps():
@@ -356,10 +400,11 @@ def test_the_local_fit_is_a_weighted_polynomial_fit_on_the_stamps():
     u = (t - t[r]) / 0.15
     inside = np.abs(u) < 1
     c = np.polyfit(t[inside] - t[r], y[inside], 3, w=np.sqrt(1 - u[inside] ** 2))
-    assert abs(res.qd[r, 0] - c[2]) < 1e-9 and abs(res.qdd[r, 0] - 2 * c[1]) < 1e-7
-    cubic = 1 - 2 * t + 0.5 * t ** 2 - 0.7 * t ** 3
+    assert abs(res.qd[r, 0] - c[2]) < 1e-9
+    assert abs(res.qdd[r, 0] - 2 * c[1]) < 1e-7
+    cubic = 1 - 2 * t + 0.5 * t**2 - 0.7 * t**3
     res = derive_log(t, cubic[:, None], None, Derivation("local", "0.1s"))
-    np.testing.assert_allclose(res.qd[:, 0], -2 + t - 2.1 * t ** 2, atol=1e-9)
+    np.testing.assert_allclose(res.qd[:, 0], -2 + t - 2.1 * t**2, atol=1e-9)
     np.testing.assert_allclose(res.qdd[:, 0], 1 - 4.2 * t, atol=1e-7)
 
 
@@ -367,22 +412,38 @@ def test_float_millisecond_stamps_are_refused_unless_the_unit_is_given(tmp_path)
     """pandas writes ms stamps as floats (0.0, 2.0, 4.0, ...): a median step of 0.5 or more
     with more than a few hundred rows is refused like integer stamps; --time-unit s takes
     them as seconds, --time-unit ms as milliseconds."""
-    model, t, q, _, _ = real_log("ur5", seconds=1.0, dt=2e-3, jitter=0.0, repeat=0,
-                                 same_stamp=0)
-    path = write_csv(tmp_path / "ms.csv", ["t"] + [f"q{i}" for i in range(1, 7)],
-                     np.column_stack([t * 1000.0 + 0.25, q]))
+    model, t, q, _, _ = real_log("ur5", seconds=1.0, dt=2e-3, jitter=0.0, repeat=0, same_stamp=0)
+    path = write_csv(
+        tmp_path / "ms.csv",
+        ["t"] + [f"q{i}" for i in range(1, 7)],
+        np.column_stack([t * 1000.0 + 0.25, q]),
+    )
     for args in (["derive", path], ["torques", "ur5", path, "--derive"]):
         r = invoke([*args, "-o", tmp_path / "o.csv"])
-        assert_one_line_error(r, "ms.csv", "time stamps 2 apart: t looks like milliseconds",
-                              "give --time-unit ms", "--time-unit s if they are seconds")
+        assert_one_line_error(
+            r,
+            "ms.csv",
+            "time stamps 2 apart: t looks like milliseconds",
+            "give --time-unit ms",
+            "--time-unit s if they are seconds",
+        )
         assert not (tmp_path / "o.csv").exists()
         assert invoke([*args, "--time-unit", "ms", "-o", tmp_path / "o.csv"]).exit_code == 0
         assert invoke([*args, "--time-unit", "s", "-o", tmp_path / "o.csv"]).exit_code == 0
         (tmp_path / "o.csv").unlink()
     with pytest.raises(RneaError, match=r"time_unit='ms' \(or derive=Derivation\(check_unit"):
-        rnea.torques(model, __import__("pandas").DataFrame(
-            dict(zip(["t"] + [f"q{i}" for i in range(1, 7)], np.column_stack(
-                [t * 1000.0 + 0.25, q]).T))), derive=True)
+        rnea.torques(
+            model,
+            __import__("pandas").DataFrame(
+                dict(
+                    zip(
+                        ["t"] + [f"q{i}" for i in range(1, 7)],
+                        np.column_stack([t * 1000.0 + 0.25, q]).T,
+                    )
+                )
+            ),
+            derive=True,
+        )
     # A short table of slow float stamps is seconds (a 2 s step is a plausible slow log).
     short = np.arange(50) * 2.0 + 0.5
     derive_log(short, np.sin(0.01 * short)[:, None], None, Derivation("central"))
@@ -393,24 +454,30 @@ def test_whole_ms_stamps_off_by_rounding_are_integer_stamps(tmp_path):
     t = np.arange(200) * 0.01 * 1000.0
     assert not np.all(t == np.round(t))
     q = np.sin(np.outer(t * 1e-3, np.arange(1, 7)))
-    path = write_csv(tmp_path / "ms.csv", ["t"] + [f"q{i}" for i in range(1, 7)],
-                     np.column_stack([t, q]))
+    path = write_csv(
+        tmp_path / "ms.csv", ["t"] + [f"q{i}" for i in range(1, 7)], np.column_stack([t, q])
+    )
     r = invoke(["torques", "ur5", path, "--derive", "-o", tmp_path / "o.csv"])
     assert_one_line_error(r, "integer time stamps 10 apart", "give --time-unit ms")
     assert not (tmp_path / "o.csv").exists()
 
 
-@pytest.mark.parametrize("args, fragment", [
-    (["torques", "ur5", "{log}", "--derive", "--derive-window", "0.0001s"],
-     "--derive-window 0.0001s weighs 1 sample"),
-    (["derive", "{log}", "--derive", "all", "--window", "3"], "--window 3"),
-])
+@pytest.mark.parametrize(
+    ("args", "fragment"),
+    [
+        (
+            ["torques", "ur5", "{log}", "--derive", "--derive-window", "0.0001s"],
+            "--derive-window 0.0001s weighs 1 sample",
+        ),
+        (["derive", "{log}", "--derive", "all", "--window", "3"], "--window 3"),
+    ],
+)
 def test_a_fixed_window_too_small_to_fit_is_an_error(tmp_path, args, fragment):
     # the local fit's normal equations would be singular (a traceback)
-    model, t, q, _, _ = real_log("ur5", seconds=1.0, dt=1e-2, jitter=0.0, repeat=0,
-                                 same_stamp=0)
-    log = write_csv(tmp_path / "log.csv", ["t"] + [f"q{i}" for i in range(1, 7)],
-                    np.column_stack([t, q]))
+    _model, t, q, _, _ = real_log("ur5", seconds=1.0, dt=1e-2, jitter=0.0, repeat=0, same_stamp=0)
+    log = write_csv(
+        tmp_path / "log.csv", ["t"] + [f"q{i}" for i in range(1, 7)], np.column_stack([t, q])
+    )
     r = invoke([a.replace("{log}", log) for a in args] + ["-o", tmp_path / "o.csv"])
     assert_one_line_error(r, "log.csv", fragment, "a local fit of degree", "needs at least")
     assert not (tmp_path / "o.csv").exists()
@@ -445,10 +512,13 @@ def test_a_fixed_local_window_is_checked_against_the_noise(tmp_path):
     _, t, q, _ = issue_case()
     res = derive_log(t, q, None, Derivation("local", "0.02s"))
     (w,) = res.warnings
-    assert "with local over 0.02s" in w and "leave out window to have the window chosen" in w
+    assert "with local over 0.02s" in w
+    assert "leave out window to have the window chosen" in w
     assert derive_log(t, q, None, Derivation("local", "0.15s")).warnings == []
-    path = write_csv(tmp_path / "log.csv", ["t"] + [f"q{i}" for i in range(1, 7)],
-                     np.column_stack([t, q]))
-    r = invoke(["torques", "ur5", path, "--derive", "--derive-window", "20ms", "-o",
-                tmp_path / "tau.csv"])
+    path = write_csv(
+        tmp_path / "log.csv", ["t"] + [f"q{i}" for i in range(1, 7)], np.column_stack([t, q])
+    )
+    r = invoke(
+        ["torques", "ur5", path, "--derive", "--derive-window", "20ms", "-o", tmp_path / "tau.csv"]
+    )
     assert r.exit_code == 0 and "leave out --derive-window to have" in r.stderr, r.stderr

@@ -22,10 +22,17 @@ def motion(n, K=120, dt=0.01):
 
 def write_mot(path, names, t, values, in_degrees, name="walk", sep="\t", n_rows=None):
     """An OpenSim coordinates file as its documentation lays it out."""
-    lines = [name, "version=1", f"nRows={len(t) if n_rows is None else n_rows}",
-             f"nColumns={len(names) + 1}", f"inDegrees={'yes' if in_degrees else 'no'}",
-             "", "Units are S.I. units (second, meters, Newtons, ...)", "endheader",
-             "\t".join(["time"] + list(names))]
+    lines = [
+        name,
+        "version=1",
+        f"nRows={len(t) if n_rows is None else n_rows}",
+        f"nColumns={len(names) + 1}",
+        f"inDegrees={'yes' if in_degrees else 'no'}",
+        "",
+        "Units are S.I. units (second, meters, Newtons, ...)",
+        "endheader",
+        "\t".join(["time", *list(names)]),
+    ]
     for r in range(len(t)):
         lines.append(sep.join(f"{x:.17g}" for x in [t[r], *values[r]]))
     path.write_text("\n".join(lines) + "\n")
@@ -37,7 +44,7 @@ def read_sto(path):
     lines = path.read_text().splitlines()
     end = lines.index("endheader")
     names = lines[end + 1].split("\t")
-    values = np.array([line.split("\t") for line in lines[end + 2:]], dtype=float)
+    values = np.array([line.split("\t") for line in lines[end + 2 :]], dtype=float)
     return lines[:end], names, values
 
 
@@ -50,8 +57,9 @@ def test_coordinates_in_degrees_give_the_csv_torques(tmp_path):
     vals = np.column_stack([np.degrees(q[:, order]), np.zeros(len(t))])
     mot = write_mot(tmp_path / "walk.mot", names, t, vals, in_degrees=True)
     rnea_cli("torques", "ur5", mot, "--derive", "-o", tmp_path / "forces.sto")
-    csv = write_csv(tmp_path / "walk.csv", ["t"] + [f"q{i}" for i in range(1, 7)],
-                    np.column_stack([t, q]))
+    csv = write_csv(
+        tmp_path / "walk.csv", ["t"] + [f"q{i}" for i in range(1, 7)], np.column_stack([t, q])
+    )
     rnea_cli("torques", "ur5", csv, "--derive", "-o", tmp_path / "forces.csv")
     head, cols, got = read_sto(tmp_path / "forces.sto")
     _, ref = read_csv(tmp_path / "forces.csv")
@@ -60,8 +68,14 @@ def test_coordinates_in_degrees_give_the_csv_torques(tmp_path):
     np.testing.assert_array_equal(got[:, 0], t)
     np.testing.assert_allclose(got[:, 1:], ref[:, 1:], rtol=1e-7, atol=1e-7)
     # The same file in radians, space-separated rows.
-    mot2 = write_mot(tmp_path / "rad.mot", names, t, np.column_stack(
-        [q[:, order], np.zeros(len(t))]), in_degrees=False, sep="   ")
+    mot2 = write_mot(
+        tmp_path / "rad.mot",
+        names,
+        t,
+        np.column_stack([q[:, order], np.zeros(len(t))]),
+        in_degrees=False,
+        sep="   ",
+    )
     r = rnea_cli("torques", "ur5", mot2, "--derive")
     np.testing.assert_allclose(read_csv(r.stdout)[1], ref, rtol=1e-9, atol=1e-9)
 
@@ -82,18 +96,28 @@ def test_sto_forces_read_back_and_prismatic_names(tmp_path):
     rnea_cli("torques", path, src, "-o", tmp_path / "f.sto")
     _, cols, tau = read_sto(tmp_path / "f.sto")
     assert cols == ["time", "hip_moment", "slide_force", "knee_moment"]
-    np.testing.assert_allclose(tau[:, 1:], rnea.inverse_dynamics(model, q, qd, qdd),
-                               rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(
+        tau[:, 1:], rnea.inverse_dynamics(model, q, qd, qdd), rtol=1e-12, atol=1e-12
+    )
     # Forces in, motion out (and back): simulate reads <joint>_moment / _force as tau.
     # --degrees: --q0 and --qd0 in degrees for the revolute joints too.
     deg = np.array([np.degrees(1.0), 1.0, np.degrees(1.0)])
-    rnea_cli("simulate", path, tmp_path / "f.sto", "--q0",
-             ",".join(map(repr, (q[0] * deg).tolist())), "--qd0",
-             ",".join(map(repr, (qd[0] * deg).tolist())), "--degrees", "-o",
-             tmp_path / "sim.mot")
+    rnea_cli(
+        "simulate",
+        path,
+        tmp_path / "f.sto",
+        "--q0",
+        ",".join(map(repr, (q[0] * deg).tolist())),
+        "--qd0",
+        ",".join(map(repr, (qd[0] * deg).tolist())),
+        "--degrees",
+        "-o",
+        tmp_path / "sim.mot",
+    )
     head, cols, sim = read_sto(tmp_path / "sim.mot")
     assert "inDegrees=yes" in head
-    assert cols[:4] == ["time", "hip", "slide", "knee"] and cols[4] == "hip_u"
+    assert cols[:4] == ["time", "hip", "slide", "knee"]
+    assert cols[4] == "hip_u"
     assert cols[-1] == "knee_dudt"
     # Read back: inDegrees=yes converts the angles, the prismatic column stays metres.
     r = rnea_cli("torques", path, tmp_path / "sim.mot")
@@ -108,21 +132,30 @@ def test_sto_forces_read_back_and_prismatic_names(tmp_path):
 UR5_MOT = "time\t" + "\t".join(rnea.load_robot("ur5").joint_names)
 
 
-@pytest.mark.parametrize("text, fragment", [
-    ("walk\nversion=1\ntime\tj1\n0\t1\n", "no 'endheader' line"),
-    (f"walk\nnRows=3\nendheader\n{UR5_MOT}\n0\t1\t2\t3\t4\t5\t6\n",
-     "nRows=3 in the header, but 1 data rows"),
-    ("walk\nnColumns=4\nendheader\ntime\tq\n0\t1\n", "nColumns=4 in the header, but 2"),
-    ("walk\ninDegrees=maybe\nendheader\ntime\tq\n0\t1\n", "inDegrees: expected yes or no"),
-    (f"walk\nendheader\n{UR5_MOT}\n0\tx\t2\t3\t4\t5\t6\n",
-     "line 4 (row 1), column shoulder_pan_joint: expected a number, got 'x'"),
-    (f"walk\nendheader\n{UR5_MOT}\n0 1 2 3 4 5 6\n\n0\t1\t2\t3\t4\t5\t6\t7\n",
-     "line 6: expected 7 values like the column names, got 8"),
-    # The numbers a CSV table takes, and no others ("1_0" is 10 to Python's float()).
-    (f"walk\nendheader\n{UR5_MOT}\n0\t1_0\t2\t3\t4\t5\t6\n", "expected a number, got '1_0'"),
-    (f"walk\nendheader\n{UR5_MOT}\n0\t\uff11\t2\t3\t4\t5\t6\n", "expected a number"),
-    ("walk\nendheader\n\n", "no column names after 'endheader'"),
-])
+@pytest.mark.parametrize(
+    ("text", "fragment"),
+    [
+        ("walk\nversion=1\ntime\tj1\n0\t1\n", "no 'endheader' line"),
+        (
+            f"walk\nnRows=3\nendheader\n{UR5_MOT}\n0\t1\t2\t3\t4\t5\t6\n",
+            "nRows=3 in the header, but 1 data rows",
+        ),
+        ("walk\nnColumns=4\nendheader\ntime\tq\n0\t1\n", "nColumns=4 in the header, but 2"),
+        ("walk\ninDegrees=maybe\nendheader\ntime\tq\n0\t1\n", "inDegrees: expected yes or no"),
+        (
+            f"walk\nendheader\n{UR5_MOT}\n0\tx\t2\t3\t4\t5\t6\n",
+            "line 4 (row 1), column shoulder_pan_joint: expected a number, got 'x'",
+        ),
+        (
+            f"walk\nendheader\n{UR5_MOT}\n0 1 2 3 4 5 6\n\n0\t1\t2\t3\t4\t5\t6\t7\n",
+            "line 6: expected 7 values like the column names, got 8",
+        ),
+        # The numbers a CSV table takes, and no others ("1_0" is 10 to Python's float()).
+        (f"walk\nendheader\n{UR5_MOT}\n0\t1_0\t2\t3\t4\t5\t6\n", "expected a number, got '1_0'"),
+        (f"walk\nendheader\n{UR5_MOT}\n0\t\uff11\t2\t3\t4\t5\t6\n", "expected a number"),
+        ("walk\nendheader\n\n", "no column names after 'endheader'"),
+    ],
+)
 def test_bad_files(tmp_path, workdir, text, fragment):
     (tmp_path / "bad.mot").write_text(text)
     r = invoke(["gravity", "ur5", str(tmp_path / "bad.mot")])
@@ -147,13 +180,14 @@ def test_a_large_file_is_streamed_in_bounded_memory(tmp_path):
         with TableReader(path) as reader:
             reader.chunk_bytes = 1 << 20
             total, last = 0, None
-            for chunk in reader.chunks(["time"] + names):
+            for chunk in reader.chunks(["time", *names]):
                 total += chunk.rows
                 last = chunk.columns[names[5]][-1]
         peak = tracemalloc.get_traced_memory()[1]
     finally:
         tracemalloc.stop()
-    assert total == rows and last == q[-1, 5]
+    assert total == rows
+    assert last == q[-1, 5]
     assert peak < 0.5 * size, (peak, size)
 
 
@@ -167,7 +201,8 @@ def test_white_space_and_line_ends_as_written(tmp_path, workdir):
     a = invoke(["gravity", "ur5", plain])
     b = invoke(["gravity", "ur5", str(tmp_path / "b.mot")])
     assert a.exit_code == 0 and b.exit_code == 0, b.output
-    assert a.stdout == b.stdout and len(a.stdout.splitlines()) == 31
+    assert a.stdout == b.stdout
+    assert len(a.stdout.splitlines()) == 31
 
 
 def test_out_of_memory_names_the_file(tmp_path, workdir, monkeypatch):

@@ -33,8 +33,12 @@ PLANAR = rnea.load_robot("planar-2r")
 
 
 def temporaries(root) -> list[str]:
-    return [os.path.join(d, f) for d, _, files in os.walk(root) for f in files
-            if f.startswith(".rnea-") or f.startswith("rnea-part-")]
+    return [
+        os.path.join(d, f)
+        for d, _, files in os.walk(root)
+        for f in files
+        if f.startswith(".rnea-") or f.startswith("rnea-part-")
+    ]
 
 
 def ok(args):
@@ -51,10 +55,20 @@ def measured(path="log.csv", rows=300, seed=0):
     t = np.arange(rows) * 0.01
     tau = rnea.inverse_dynamics(PLANAR, q, qd, qdd)
     header = ["t", "q1", "q2", "qd1", "qd2", "qdd1", "qdd2", "tau_meas1", "tau_meas2"]
-    np.savetxt(path, np.column_stack([t, q, qd, qdd, tau]), delimiter=",",
-               header=",".join(header), comments="")
-    np.savetxt("tau.csv", np.column_stack([t, tau, qd]), delimiter=",",
-               header="t,tau1,tau2,qd1,qd2", comments="")
+    np.savetxt(
+        path,
+        np.column_stack([t, q, qd, qdd, tau]),
+        delimiter=",",
+        header=",".join(header),
+        comments="",
+    )
+    np.savetxt(
+        "tau.csv",
+        np.column_stack([t, tau, qd]),
+        delimiter=",",
+        header="t,tau1,tau2,qd1,qd2",
+        comments="",
+    )
     return path
 
 
@@ -78,8 +92,9 @@ def setup_inputs():
     measured()
     Path("main.xml").write_text(MJCF)
     Path("arm.xml").write_text(MJCF_ARM)
-    Path("job.yaml").write_text("command: torques\nrobot: planar-2r\ninput: log.csv\n"
-                                "output: out.csv\n")
+    Path("job.yaml").write_text(
+        "command: torques\nrobot: planar-2r\ninput: log.csv\noutput: out.csv\n"
+    )
 
 
 #: (command line with {out} for the output, the output's extension). Every command that
@@ -95,12 +110,11 @@ WRITERS = [
     (["run", "job.yaml", "--record", "{out}"], "yaml"),
     (["torques", "planar-2r", "log.csv", "-o", "{out}"], "csv"),
 ]
-IDS = [" ".join(a[:1] + [x for x in a if x.startswith("-") and x != "-o"])
-       for a, _ in WRITERS]
+IDS = [" ".join(a[:1] + [x for x in a if x.startswith("-") and x != "-o"]) for a, _ in WRITERS]
 
 
 @pytest.mark.skipif(os.geteuid() != 0, reason="mknod needs root")
-@pytest.mark.parametrize("args, ext", WRITERS, ids=IDS)
+@pytest.mark.parametrize(("args", "ext"), WRITERS, ids=IDS)
 def test_a_device_at_an_output_path_stays_a_device(workdir, args, ext):
     setup_inputs()
     os.mkdir("x")
@@ -125,7 +139,7 @@ def drain(path):
         buf = b""
         while not buf.endswith(SENTINEL):
             buf += os.read(fd, 1 << 16)
-        got.append(buf[:-len(SENTINEL)])
+        got.append(buf[: -len(SENTINEL)])
 
     th = threading.Thread(target=read, daemon=True)
     th.start()
@@ -139,8 +153,11 @@ def drain(path):
     return finish
 
 
-@pytest.mark.parametrize("args, ext", [WRITERS[0], WRITERS[3], WRITERS[5], WRITERS[7]],
-                         ids=[IDS[0], IDS[3], IDS[5], IDS[7]])
+@pytest.mark.parametrize(
+    ("args", "ext"),
+    [WRITERS[0], WRITERS[3], WRITERS[5], WRITERS[7]],
+    ids=[IDS[0], IDS[3], IDS[5], IDS[7]],
+)
 def test_a_fifo_at_an_output_path_is_written_in_place(workdir, args, ext):
     setup_inputs()
     fifo = f"pipe.{ext}"
@@ -191,8 +208,11 @@ def test_a_bag_directory_is_an_input_through_its_own_file_and_hard_links(fails):
     bag = str(write_bag("run_mcap", messages(*truth(), messy=False), "mcap"))
     mcap = next(Path(bag).glob("*.mcap"))
     # BAG as the bag's .mcap file alone: its metadata.yaml is still part of the bag
-    fails(["import-bag", str(mcap), "--robot", "ur5", "-o", f"{bag}/metadata.yaml"],
-          "metadata.yaml", "bag directory")
+    fails(
+        ["import-bag", str(mcap), "--robot", "ur5", "-o", f"{bag}/metadata.yaml"],
+        "metadata.yaml",
+        "bag directory",
+    )
     os.link(f"{bag}/metadata.yaml", "meta-link.yaml")
     os.link(mcap, "mcap-link.mcap")
     for out in ("meta-link.yaml", "mcap-link.mcap"):
@@ -201,14 +221,16 @@ def test_a_bag_directory_is_an_input_through_its_own_file_and_hard_links(fails):
 
 def test_a_job_cannot_write_over_its_own_job_file(fails):
     measured()
-    Path("j.yaml").write_text("command: torques\nrobot: planar-2r\ninput: log.csv\n"
-                              "output: j.yaml\n")
+    Path("j.yaml").write_text(
+        "command: torques\nrobot: planar-2r\ninput: log.csv\noutput: j.yaml\n"
+    )
     fails(["run", "j.yaml"], "j.yaml", "input")
     Path("k.yaml").write_text("command: stats\ninput: tau.csv\nintervals: k.yaml\n")
     fails(["run", "k.yaml"], "k.yaml", "input")
     # The record may not be another output either.
-    Path("r.yaml").write_text("command: torques\nrobot: planar-2r\ninput: log.csv\n"
-                              "output: out.csv\n")
+    Path("r.yaml").write_text(
+        "command: torques\nrobot: planar-2r\ninput: log.csv\noutput: out.csv\n"
+    )
     fails(["run", "r.yaml", "--record", "out.csv"], "out.csv")
 
 
@@ -216,8 +238,9 @@ def test_a_record_over_one_of_the_commands_dumps_is_refused(fails):
     # the dumps are named as the command runs, inside --dump-dir: not in the job's outputs
     measured()
     os.mkdir("dd")
-    Path("d.yaml").write_text("command: torques\nrobot: planar-2r\ninput: log.csv\n"
-                              "output: out.csv\ndump_dir: dd\n")
+    Path("d.yaml").write_text(
+        "command: torques\nrobot: planar-2r\ninput: log.csv\noutput: out.csv\ndump_dir: dd\n"
+    )
     fails(["run", "d.yaml", "--record", "dd/twists.csv"], "dd/twists.csv", "two outputs")
 
 
@@ -225,8 +248,7 @@ def test_a_record_over_a_file_of_an_input_directory_is_refused(fails):
     measured()
     os.mkdir("logs")
     Path("logs/a.csv").write_bytes(Path("log.csv").read_bytes())
-    Path("b.yaml").write_text("command: torques\nrobot: planar-2r\ninputs: [logs]\n"
-                              "out_dir: out\n")
+    Path("b.yaml").write_text("command: torques\nrobot: planar-2r\ninputs: [logs]\nout_dir: out\n")
     fails(["run", "b.yaml", "--record", "logs/a.csv"], "logs/a.csv", "same as the input")
     assert not os.path.exists("out")
 
@@ -234,19 +256,23 @@ def test_a_record_over_a_file_of_an_input_directory_is_refused(fails):
 def test_stdin_redirected_from_the_output_file_is_refused(workdir):
     measured()
     before = Path("log.csv").read_bytes()
-    for args in (["torques", "planar-2r", "-", "-o", "log.csv"],
-                 ["stats", "-", "-o", "log.csv"]):
+    for args in (["torques", "planar-2r", "-", "-o", "log.csv"], ["stats", "-", "-o", "log.csv"]):
         with open("log.csv", "rb") as f:
             p = subprocess.run(RUN + args, stdin=f, capture_output=True, timeout=120)
         err = p.stderr.decode().splitlines()
         assert p.returncode == 1 and len(err) == 1, err
-        assert err[0].startswith("rnea: error: log.csv: output path is the same as the "
-                                 "input file (stdin's file)"), err
+        assert err[0].startswith(
+            "rnea: error: log.csv: output path is the same as the input file (stdin's file)"
+        ), err
         assert Path("log.csv").read_bytes() == before
     # Redirected from another file, and from /dev/null to /dev/null, it runs.
     with open("log.csv", "rb") as f:
-        p = subprocess.run(RUN + ["torques", "planar-2r", "-", "-o", "t.csv"], stdin=f,
-                           capture_output=True, timeout=120)
+        p = subprocess.run(
+            [*RUN, "torques", "planar-2r", "-", "-o", "t.csv"],
+            stdin=f,
+            capture_output=True,
+            timeout=120,
+        )
     assert p.returncode == 0, p.stderr
 
 
@@ -283,20 +309,26 @@ def test_the_files_a_model_pulls_in_are_listed_as_mujoco_and_urdf_resolve_them(w
     from rnea.model import mjcf, urdf
 
     Path("sub").mkdir()
-    Path("m.xml").write_text('<mujoco><compiler meshdir="meshes" texturedir="tex"/>'
-                             '<include file="sub/a.xml"/><asset><mesh file="base.stl"/>'
-                             '<texture name="t" type="2d" file="wood.png"/></asset></mujoco>')
-    Path("sub/a.xml").write_text('<mujocoinclude><asset><hfield name="h" file="h.png"/>'
-                                 '</asset></mujocoinclude>')
+    Path("m.xml").write_text(
+        '<mujoco><compiler meshdir="meshes" texturedir="tex"/>'
+        '<include file="sub/a.xml"/><asset><mesh file="base.stl"/>'
+        '<texture name="t" type="2d" file="wood.png"/></asset></mujoco>'
+    )
+    Path("sub/a.xml").write_text(
+        '<mujocoinclude><asset><hfield name="h" file="h.png"/></asset></mujocoinclude>'
+    )
     here = os.getcwd()
     assert sorted(mjcf.referenced_files("m.xml")) == sorted(
-        os.path.join(here, f) for f in ("sub/a.xml", "meshes/base.stl", "tex/wood.png",
-                                        "meshes/h.png"))
-    Path("r.urdf").write_text('<robot name="r"><link name="a"><visual><geometry>'
-                              '<mesh filename="package://p/x.stl"/></geometry></visual>'
-                              '<collision><geometry><mesh filename="file:///abs/y.stl"/>'
-                              '</geometry></collision><visual><geometry>'
-                              '<mesh filename="m/z.dae"/></geometry></visual></link></robot>')
+        os.path.join(here, f)
+        for f in ("sub/a.xml", "meshes/base.stl", "tex/wood.png", "meshes/h.png")
+    )
+    Path("r.urdf").write_text(
+        '<robot name="r"><link name="a"><visual><geometry>'
+        '<mesh filename="package://p/x.stl"/></geometry></visual>'
+        '<collision><geometry><mesh filename="file:///abs/y.stl"/>'
+        "</geometry></collision><visual><geometry>"
+        '<mesh filename="m/z.dae"/></geometry></visual></link></robot>'
+    )
     assert urdf.referenced_files("r.urdf") == ["/abs/y.stl", os.path.join(here, "m/z.dae")]
 
 
@@ -316,7 +348,7 @@ ROBOT_COMMANDS = [
 def test_the_robot_file_is_an_input_of_every_command(fails, args):
     measured()
     Path("arm.yaml").write_bytes(rnea.model.builtin.builtin_path("planar-2r").read_bytes())
-    fails(args + ["-o", "arm.yaml"], "arm.yaml", "same as the input")
+    fails([*args, "-o", "arm.yaml"], "arm.yaml", "same as the input")
 
 
 def test_the_robot_file_is_an_input_of_import_bag(fails):
@@ -333,8 +365,11 @@ def test_a_robot_given_as_a_pipe_is_read_once_in_a_batch(workdir):
         write_trajectory(f"logs/f{k}.csv", 20, seed=k, n=2)
     text = rnea.model.builtin.builtin_path("planar-2r").read_bytes()
     r, w = os.pipe()
-    p = subprocess.Popen(RUN + ["torques", f"/dev/fd/{r}", "logs", "--out-dir", "out",
-                                "-j", "1"], pass_fds=(r,), stderr=subprocess.PIPE)
+    p = subprocess.Popen(
+        [*RUN, "torques", f"/dev/fd/{r}", "logs", "--out-dir", "out", "-j", "1"],
+        pass_fds=(r,),
+        stderr=subprocess.PIPE,
+    )
     os.close(r)
     os.write(w, text)
     os.close(w)
@@ -358,10 +393,10 @@ def test_a_bad_record_destination_leaves_every_output_unwritten(fails):
 def test_a_batch_jobs_record_in_a_directory_nobody_makes_writes_nothing(fails):
     # a batch commits each file as it is done: the record is checked before it runs
     measured()
-    Path("b.yaml").write_text("command: torques\nrobot: planar-2r\ninputs: [log.csv]\n"
-                              "out_dir: made\n")
-    fails(["run", "b.yaml", "--record", "made/sub/r.yaml"], "made/sub/r.yaml",
-          "does not exist")
+    Path("b.yaml").write_text(
+        "command: torques\nrobot: planar-2r\ninputs: [log.csv]\nout_dir: made\n"
+    )
+    fails(["run", "b.yaml", "--record", "made/sub/r.yaml"], "made/sub/r.yaml", "does not exist")
     assert not os.path.exists("made")
 
 
@@ -377,8 +412,10 @@ def test_a_record_that_cannot_be_put_in_place_takes_back_the_outputs(workdir, mo
 
     monkeypatch.setattr(outputs, "install", install)
     r = invoke(["run", "job.yaml"])
-    assert r.exit_code == 1 and r.stderr.startswith("rnea: error: ")
-    assert "out.job.yaml: Input/output error" in r.stderr and ".rnea-" not in r.stderr
+    assert r.exit_code == 1
+    assert r.stderr.startswith("rnea: error: ")
+    assert "out.job.yaml: Input/output error" in r.stderr
+    assert ".rnea-" not in r.stderr
     assert Path("out.csv").read_text() == "old\n"
     assert not Path("out.job.yaml").exists()
     assert temporaries(workdir) == []
@@ -388,7 +425,7 @@ def test_a_record_that_cannot_be_put_in_place_takes_back_the_outputs(workdir, mo
 # Messages name the user's path
 
 
-@pytest.mark.parametrize("args, ext", WRITERS, ids=IDS)
+@pytest.mark.parametrize(("args", "ext"), WRITERS, ids=IDS)
 def test_a_read_only_directory_is_named_by_the_users_path(workdir, monkeypatch, args, ext):
     setup_inputs()
     os.mkdir("ro")
@@ -396,8 +433,9 @@ def test_a_read_only_directory_is_named_by_the_users_path(workdir, monkeypatch, 
 
     def mkstemp(suffix=None, prefix=None, dir=None, text=False):
         if prefix == ".rnea-":  # an output's temporary file, in a read-only file system
-            raise OSError(errno.EROFS, "Read-only file system",
-                          os.path.join(dir, f".rnea-abcd1234{suffix}"))
+            raise OSError(
+                errno.EROFS, "Read-only file system", os.path.join(dir, f".rnea-abcd1234{suffix}")
+            )
         return real(suffix, prefix, dir, text)
 
     monkeypatch.setattr(tempfile, "mkstemp", mkstemp)
@@ -420,8 +458,9 @@ def test_a_batch_into_a_read_only_directory_names_each_output(workdir, monkeypat
 
     def mkstemp(suffix=None, prefix=None, dir=None, text=False):
         if prefix == ".rnea-":
-            raise OSError(errno.EROFS, "Read-only file system",
-                          os.path.join(dir, f".rnea-abcd1234{suffix}"))
+            raise OSError(
+                errno.EROFS, "Read-only file system", os.path.join(dir, f".rnea-abcd1234{suffix}")
+            )
         return real(suffix, prefix, dir, text)
 
     monkeypatch.setattr(tempfile, "mkstemp", mkstemp)
@@ -432,8 +471,9 @@ def test_a_batch_into_a_read_only_directory_names_each_output(workdir, monkeypat
     assert os.listdir("ro") == []
 
 
-@pytest.mark.parametrize("args", [["-o", "ro/id.yaml"], ["-o", "id.yaml", "--report",
-                                                          "ro/r.md"]], ids=["o", "report"])
+@pytest.mark.parametrize(
+    "args", [["-o", "ro/id.yaml"], ["-o", "id.yaml", "--report", "ro/r.md"]], ids=["o", "report"]
+)
 def test_identify_checks_its_destinations_before_the_fit(workdir, monkeypatch, fails, args):
     """A read-only destination of identify is one line before any log is read (it once
     fitted, printed the whole report, then failed at the commit)."""
@@ -443,8 +483,9 @@ def test_identify_checks_its_destinations_before_the_fit(workdir, monkeypatch, f
 
     def mkstemp(suffix=None, prefix=None, dir=None, text=False):
         if prefix == ".rnea-" and os.path.basename(dir) == "ro":
-            raise OSError(errno.EROFS, "Read-only file system",
-                          os.path.join(dir, f".rnea-abcd1234{suffix}"))
+            raise OSError(
+                errno.EROFS, "Read-only file system", os.path.join(dir, f".rnea-abcd1234{suffix}")
+            )
         return real(suffix, prefix, dir, text)
 
     monkeypatch.setattr(tempfile, "mkstemp", mkstemp)
@@ -462,20 +503,23 @@ def test_identify_checks_its_destinations_before_the_fit(workdir, monkeypatch, f
 # Interrupting a batch
 
 
-@pytest.mark.parametrize("sig, group, code", [(signal.SIGINT, True, 130),
-                                              (signal.SIGTERM, False, 143)],
-                         ids=["ctrl-c", "sigterm"])
-def test_an_interrupted_parallel_batch_stops_at_once_and_commits_nothing(workdir, sig,
-                                                                         group, code):
+@pytest.mark.parametrize(
+    ("sig", "group", "code"),
+    [(signal.SIGINT, True, 130), (signal.SIGTERM, False, 143)],
+    ids=["ctrl-c", "sigterm"],
+)
+def test_an_interrupted_parallel_batch_stops_at_once_and_commits_nothing(workdir, sig, group, code):
     write_trajectory("logs/f0.csv", 40_000, seed=0, n=6)
     # f1 is a FIFO that never ends: a run that waits for the files in progress never
     # stops (the timeout below is only a guard against a hang).
     os.mkfifo("logs/f1.csv")
     feed = os.open("logs/f1.csv", os.O_RDWR)
     os.write(feed, Path("logs/f0.csv").read_bytes()[:20_000])
-    p = subprocess.Popen(RUN + ["torques", "ur5", "logs", "--out-dir", "out", "--dump-dir",
-                                "dump", "-j", "2"], stderr=subprocess.PIPE,
-                         start_new_session=True)
+    p = subprocess.Popen(
+        [*RUN, "torques", "ur5", "logs", "--out-dir", "out", "--dump-dir", "dump", "-j", "2"],
+        stderr=subprocess.PIPE,
+        start_new_session=True,
+    )
     try:
         for _ in range(6000):  # until a file is being written (bounded: 60 s)
             if p.poll() is not None or temporaries(workdir):
@@ -494,28 +538,31 @@ def test_an_interrupted_parallel_batch_stops_at_once_and_commits_nothing(workdir
     assert p.returncode == code, err
     assert temporaries(workdir) == []
     # Both files were in progress: neither is put in place, nor any of its dumps.
-    assert [f for d in ("out", "dump") if os.path.isdir(d)
-            for _, _, fs in os.walk(d) for f in fs] == []
+    assert [
+        f for d in ("out", "dump") if os.path.isdir(d) for _, _, fs in os.walk(d) for f in fs
+    ] == []
 
 
 def test_a_batch_job_records_into_the_output_directory_it_makes(workdir):
     for k in range(2):
         write_trajectory(f"logs/f{k}.csv", 10, seed=k, n=2)
-    Path("b.yaml").write_text("command: torques\nrobot: planar-2r\ninputs: [logs]\n"
-                              "out_dir: out\n")
+    Path("b.yaml").write_text("command: torques\nrobot: planar-2r\ninputs: [logs]\nout_dir: out\n")
     ok(["run", "b.yaml"])
     assert sorted(os.listdir("out")) == ["b.job.yaml", "f0.csv", "f1.csv"]
     assert temporaries(workdir) == []
 
 
 @pytest.mark.skipif(not os.path.exists("/dev/full"), reason="no /dev/full")
-@pytest.mark.parametrize("command", [
-    ["import-urdf", str(DATA / "urdf" / "double_pendulum.urdf")],
-    ["excite", "ur5", "--q-limits", "-3:3", "--duration", "2", "--harmonics", "2"],
-])
+@pytest.mark.parametrize(
+    "command",
+    [
+        ["import-urdf", str(DATA / "urdf" / "double_pendulum.urdf")],
+        ["excite", "ur5", "--q-limits", "-3:3", "--duration", "2", "--harmonics", "2"],
+    ],
+)
 def test_a_full_disk_behind_a_whole_file_output_names_it(command):
     """A full disk behind an output written whole (a YAML, a table) names the user's file,
     as the streamed tables do, not <stdout>."""
-    res = invoke(command + ["-o", "/dev/full"])
+    res = invoke([*command, "-o", "/dev/full"])
     assert res.exit_code == 1, res.output
     assert res.stderr.strip() == "rnea: error: /dev/full: No space left on device"

@@ -14,7 +14,7 @@ import rnea
 
 try:
     import pinocchio as pin
-except ImportError:     # test-only dependency (pip package `pin`)
+except ImportError:  # test-only dependency (pip package `pin`)
     pin = None
 
 UR5 = Path(__file__).parent / "data" / "urdf" / "ur5_robot.urdf"
@@ -39,8 +39,9 @@ def closed_form(q, qd, qdd, mp, p, g=G):
     return base + extra
 
 
-@pytest.mark.parametrize("mp, p", [(3.0, (0.0, 0.0, 0.0)), (0.7, (0.25, 0.0, 0.0)),
-                                   (1.9, (-0.1, 0.3, 0.0))])
+@pytest.mark.parametrize(
+    ("mp", "p"), [(3.0, (0.0, 0.0, 0.0)), (0.7, (0.25, 0.0, 0.0)), (1.9, (-0.1, 0.3, 0.0))]
+)
 def test_planar_2r_closed_form(mp, p):
     model = rnea.load_robot("planar-2r")
     q, qd, qdd = rows(2, seed=int(10 * mp))
@@ -51,23 +52,33 @@ def test_planar_2r_closed_form(mp, p):
     assert loaded.total_mass() == pytest.approx(model.total_mass() + mp)
     # The model itself is unchanged (immutable), and a zero payload changes nothing.
     assert model.G[1, 3, 3] == M2
-    np.testing.assert_allclose(rnea.inverse_dynamics(rnea.with_payload(model, 0.0), q, qd, qdd),
-                               rnea.inverse_dynamics(model, q, qd, qdd), rtol=1e-14, atol=1e-12)
+    np.testing.assert_allclose(
+        rnea.inverse_dynamics(rnea.with_payload(model, 0.0), q, qd, qdd),
+        rnea.inverse_dynamics(model, q, qd, qdd),
+        rtol=1e-14,
+        atol=1e-12,
+    )
 
 
 def test_gravity_closed_form_and_kernel_argument():
     model = rnea.load_robot("planar-2r")
     q, qd, qdd = rows(2, seed=3)
     moved = rnea.with_gravity(model, [0.0, -3.5, 0.0])
-    np.testing.assert_allclose(rnea.inverse_dynamics(moved, q, qd, qdd),
-                               closed_form(q, qd, qdd, 0.0, (0, 0, 0), g=3.5), rtol=1e-10,
-                               atol=1e-10)
+    np.testing.assert_allclose(
+        rnea.inverse_dynamics(moved, q, qd, qdd),
+        closed_form(q, qd, qdd, 0.0, (0, 0, 0), g=3.5),
+        rtol=1e-10,
+        atol=1e-10,
+    )
     ur5 = rnea.load_robot("ur5")
     g = np.array([1.0, -2.0, -8.0])
     q, qd, qdd = rows(6, seed=4)
-    np.testing.assert_allclose(rnea.inverse_dynamics(rnea.with_gravity(ur5, g), q, qd, qdd),
-                               rnea.inverse_dynamics(ur5, q, qd, qdd, gravity=g), rtol=1e-12,
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        rnea.inverse_dynamics(rnea.with_gravity(ur5, g), q, qd, qdd),
+        rnea.inverse_dynamics(ur5, q, qd, qdd, gravity=g),
+        rtol=1e-12,
+        atol=1e-12,
+    )
 
 
 @pytest.mark.skipif(pin is None, reason="needs Pinocchio (pip install pin)")
@@ -81,30 +92,32 @@ def test_ur5_urdf_against_pinocchio(tip):
     # p carried from the tip link's frame into the joint's frame.
     frame = pm.frames[pm.getFrameId(tip)]
     jid = frame.parentJoint
-    pm.inertias[jid] = pm.inertias[jid] + pin.Inertia(mp, frame.placement.act(p),
-                                                      np.zeros((3, 3)))
+    pm.inertias[jid] = pm.inertias[jid] + pin.Inertia(mp, frame.placement.act(p), np.zeros((3, 3)))
     data = pm.createData()
     q, qd, qdd = rows(6, N=20, seed=5)
     ref = np.array([pin.rnea(pm, data, *r) for r in zip(q, qd, qdd)])
-    np.testing.assert_allclose(rnea.inverse_dynamics(loaded, q, qd, qdd), ref, rtol=1e-9,
-                               atol=1e-9)
+    np.testing.assert_allclose(rnea.inverse_dynamics(loaded, q, qd, qdd), ref, rtol=1e-9, atol=1e-9)
 
 
 def test_command_line(tmp_path, workdir):
     q, qd, qdd = rows(6, N=7, seed=6)
     header = [f"{g}{i}" for g in ("q", "qd", "qdd") for i in range(1, 7)]
     src = write_csv(tmp_path / "x.csv", header, np.column_stack([q, qd, qdd]))
-    model = rnea.with_payload(rnea.with_gravity(rnea.load_robot("ur5"), [0, 0, -9.7]), 3.0,
-                              [0, 0, 0.1])
+    model = rnea.with_payload(
+        rnea.with_gravity(rnea.load_robot("ur5"), [0, 0, -9.7]), 3.0, [0, 0, 0.1]
+    )
     r = invoke(["torques", "ur5", src, "--payload", "3:0,0,0.1", "--gravity", "0,0,-9.7"])
     assert r.exit_code == 0, r.stderr
-    np.testing.assert_allclose(read_csv(r.stdout)[1], rnea.inverse_dynamics(model, q, qd, qdd),
-                               rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(
+        read_csv(r.stdout)[1], rnea.inverse_dynamics(model, q, qd, qdd), rtol=1e-12, atol=1e-12
+    )
     r = invoke(["gravity", "ur5", src, "--payload", "3"])
     ref = rnea.gravity_torques(rnea.with_payload(rnea.load_robot("ur5"), 3.0), q)
     np.testing.assert_allclose(read_csv(r.stdout)[1], ref, rtol=1e-12, atol=1e-12)
-    for args, fragment in ((["--payload", "-1"], "--payload: expected MASS"),
-                           (["--payload", "2:0,1"], "--payload: expected MASS"),
-                           (["--gravity", "0,0"], "--gravity: expected X,Y,Z"),
-                           (["--gravity", "a,b,c"], "--gravity: expected X,Y,Z")):
+    for args, fragment in (
+        (["--payload", "-1"], "--payload: expected MASS"),
+        (["--payload", "2:0,1"], "--payload: expected MASS"),
+        (["--gravity", "0,0"], "--gravity: expected X,Y,Z"),
+        (["--gravity", "a,b,c"], "--gravity: expected X,Y,Z"),
+    ):
         assert_one_line_error(invoke(["gravity", "ur5", src, *args]), fragment)

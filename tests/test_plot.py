@@ -10,10 +10,10 @@ import rnea
 from rnea.errors import RneaError
 
 pytest.importorskip("matplotlib")
-import matplotlib.image  # noqa: E402
-from conftest import invoke, trajectory_text  # noqa: E402
+import matplotlib.image
+from conftest import invoke, trajectory_text
 
-from rnea.explain.plot import Column, plot_table  # noqa: E402
+from rnea.explain.plot import Column, plot_table
 
 
 @pytest.fixture
@@ -38,7 +38,9 @@ def test_torque_file(tables):
     assert [ax.get_title(loc="left") for ax in fig.axes] == ["tau1 [N m]", "tau2 [N m]"]
     assert fig.axes[-1].get_xlabel() == "t [s]"
     h, w, channels = png_shape(tables / "tau.png")
-    assert h >= 400 and w >= 600 and channels in (3, 4)
+    assert h >= 400
+    assert w >= 600
+    assert channels in (3, 4)
     # One line per subplot, with every row of the file.
     assert all(len(ax.lines) == 1 and len(ax.lines[0].get_xdata()) == 40 for ax in fig.axes)
 
@@ -47,34 +49,42 @@ def test_dump_files_and_selection(tables):
     fig = plot_table("dump/twists.csv", "tw.png")
     assert len(fig.axes) == 12
     titles = [ax.get_title(loc="left") for ax in fig.axes]
-    assert "V1_wz [rad/s]" in titles and "V2_vx [m/s]" in titles
+    assert "V1_wz [rad/s]" in titles
+    assert "V2_vx [m/s]" in titles
     assert png_shape(tables / "tw.png")[1] > png_shape(tables / "tw.png")[0]  # 2 x 6 grid
     assert len(plot_table("dump/twists.csv", links="2").axes) == 6
     assert len(plot_table("dump/wrenches.csv", quantities="fx,fy,mz").axes) == 6
     assert len(plot_table("dump/wrenches.csv", links="1", quantities="F_fy").axes) == 1
     fig = plot_table("dump/accelerations.csv", select="Vdot2_vy,Vdot1_wz")
-    assert [ax.get_title(loc="left") for ax in fig.axes] == ["Vdot1_wz [rad/s^2]",
-                                                             "Vdot2_vy [m/s^2]"]
-    assert len(plot_table("traj.csv").axes) == 6          # q, qd, qdd for 2 joints
+    assert [ax.get_title(loc="left") for ax in fig.axes] == [
+        "Vdot1_wz [rad/s^2]",
+        "Vdot2_vy [m/s^2]",
+    ]
+    assert len(plot_table("traj.csv").axes) == 6  # q, qd, qdd for 2 joints
     assert len(plot_table("dump/transforms.csv").axes) == 24
 
 
 def test_cli_writes_the_png(tables):
-    result = invoke(["plot", "dump/wrenches.csv", "-o", "w.png", "--links", "1,2",
-                     "--quantities", "fx,fy"])
+    result = invoke(
+        ["plot", "dump/wrenches.csv", "-o", "w.png", "--links", "1,2", "--quantities", "fx,fy"]
+    )
     assert result.exit_code == 0, result.output
     assert "w.png (4 plots)" in result.stderr
     assert len(png_shape(tables / "w.png")) == 3
     result = invoke(["plot", "tau.csv", "-o", "tau.svg", "--robot", "planar-2r"])
-    assert result.exit_code == 0 and (tables / "tau.svg").read_text().lstrip().startswith("<?xml")
+    assert result.exit_code == 0
+    assert (tables / "tau.svg").read_text().lstrip().startswith("<?xml")
 
 
 def test_row_index_without_time_column(workdir):
     (workdir / "x.csv").write_text("tau1,ftip_fz,load\n1,2,3\n2,3,4\n3,5,6\n")
     fig = plot_table("x.csv")
     assert fig.axes[-1].get_xlabel() == "row"
-    assert [ax.get_title(loc="left") for ax in fig.axes] == ["tau1 [N m or N]", "ftip_fz [N]",
-                                                             "load"]
+    assert [ax.get_title(loc="left") for ax in fig.axes] == [
+        "tau1 [N m or N]",
+        "ftip_fz [N]",
+        "load",
+    ]
 
 
 def test_units_by_name():
@@ -92,14 +102,17 @@ def test_too_many_columns(workdir):
         plot_table("wide.csv")
 
 
-@pytest.mark.parametrize("args, fragments", [
-    (["plot", "tau.csv", "-o", "x.png", "--select", "tau9"], ["--select: no column tau9"]),
-    (["plot", "tau.csv", "-o", "x.png", "--links", "7"], ["no column left to plot"]),
-    (["plot", "tau.csv", "-o", "x.jpg"], ["x.jpg", "must end in .png"]),
-    (["plot", "tau.csv", "-o", "nodir/x.png"], ["output directory does not exist"]),
-    (["plot", "missing.csv", "-o", "x.png"], ["missing.csv"]),
-    (["plot", "tau.csv", "-o", "x.png", "--links", "a"], ["--links: expected numbers"]),
-])
+@pytest.mark.parametrize(
+    ("args", "fragments"),
+    [
+        (["plot", "tau.csv", "-o", "x.png", "--select", "tau9"], ["--select: no column tau9"]),
+        (["plot", "tau.csv", "-o", "x.png", "--links", "7"], ["no column left to plot"]),
+        (["plot", "tau.csv", "-o", "x.jpg"], ["x.jpg", "must end in .png"]),
+        (["plot", "tau.csv", "-o", "nodir/x.png"], ["output directory does not exist"]),
+        (["plot", "missing.csv", "-o", "x.png"], ["missing.csv"]),
+        (["plot", "tau.csv", "-o", "x.png", "--links", "a"], ["--links: expected numbers"]),
+    ],
+)
 def test_bad_requests_are_one_line(tables, fails, args, fragments):
     fails(args, *fragments)
 
@@ -115,7 +128,8 @@ def test_png_looked_at(tables):
     img = matplotlib.image.imread(tables / "w.png")[..., :3]
     dark = (img.mean(axis=2) < 0.5).mean()
     coloured = (img.std(axis=2) > 0.15).mean()
-    assert 0.005 < dark < 0.2 and coloured > 0.001
+    assert 0.005 < dark < 0.2
+    assert coloured > 0.001
 
 
 def test_time_column_by_columns_map_and_x(workdir):
@@ -124,8 +138,9 @@ def test_time_column_by_columns_map_and_x(workdir):
     import numpy as np
 
     t = np.linspace(2.0, 3.0, 30)
-    lines = ["stamp,tau1,tau2,q1"] + [",".join(repr(float(v)) for v in
-                                               (a, np.sin(a), np.cos(a), 2 * a)) for a in t]
+    lines = ["stamp,tau1,tau2,q1"] + [
+        ",".join(repr(float(v)) for v in (a, np.sin(a), np.cos(a), 2 * a)) for a in t
+    ]
     (workdir / "tau.csv").write_text("\n".join(lines) + "\n")
     fig = plot_table("tau.csv", columns=rnea.io.columns.ColumnMap(time="stamp"))
     assert len(fig.axes) == 3  # stamp is the x axis, not a subplot
@@ -139,12 +154,16 @@ def test_time_column_by_columns_map_and_x(workdir):
     assert {ax.get_xlabel() for ax in fig.axes} == {"q1 [rad or m]", ""}
     result = invoke(["plot", "tau.csv", "-c", "t=stamp", "-o", "a.png"])
     assert result.exit_code == 0, result.output
-    assert "(2 plots)" not in result.stderr and "(3 plots)" in result.stderr
+    assert "(2 plots)" not in result.stderr
+    assert "(3 plots)" in result.stderr
     assert invoke(["plot", "tau.csv", "--x", "q1", "-o", "b.png"]).exit_code == 0
 
 
 def test_x_and_time_columns_that_are_not_there(workdir, fails):
     (workdir / "tau.csv").write_text("stamp,tau1\n0,1\n1,2\n")
     fails(["plot", "tau.csv", "--x", "time", "-o", "OUT.png"], "tau.csv", "--x: no column 'time'")
-    fails(["plot", "tau.csv", "-c", "t=when", "-o", "OUT.png"], "tau.csv",
-          "time column 'when' (-c t=when) not in the header")
+    fails(
+        ["plot", "tau.csv", "-c", "t=when", "-o", "OUT.png"],
+        "tau.csv",
+        "time column 'when' (-c t=when) not in the header",
+    )

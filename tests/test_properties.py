@@ -17,8 +17,13 @@ from random_chains import body_jacobian_tip, chains, joint_values, potential_ene
 import rnea
 from rnea.model import lie
 
-PROPERTY = settings(derandomize=True, max_examples=20, deadline=None, database=None,
-                    suppress_health_check=[HealthCheck.too_slow])
+PROPERTY = settings(
+    derandomize=True,
+    max_examples=20,
+    deadline=None,
+    database=None,
+    suppress_health_check=[HealthCheck.too_slow],
+)
 seeds = st.integers(0, 2**32 - 1)
 
 
@@ -52,8 +57,9 @@ def test_tau_is_affine_in_qdd_with_a_symmetric_positive_definite_mass_matrix(cha
     tau = ID(model, q, qd, qdd)
     # Rounding only: the differences cancel |h|, so the scale includes it.
     scale = np.abs(M).max() + np.abs(h).max()
-    np.testing.assert_allclose(tau, M @ qdd + h, rtol=0,
-                               atol=1e-11 * scale * (1 + np.abs(qdd).sum()))
+    np.testing.assert_allclose(
+        tau, M @ qdd + h, rtol=0, atol=1e-11 * scale * (1 + np.abs(qdd).sum())
+    )
     np.testing.assert_allclose(M, M.T, rtol=0, atol=1e-11 * scale)
     eig = np.linalg.eigvalsh((M + M.T) / 2)
     assert eig.min() > 1e-9 * eig.max(), eig
@@ -74,9 +80,12 @@ def test_batch_equals_row_by_row(chain, seed):
     one_by_one = np.array([ID(model, q[r], qd[r], qdd[r], ftip[r]) for r in range(rows)])
     np.testing.assert_allclose(batch, one_by_one, rtol=1e-12, atol=1e-12)
     # A constant tip wrench (6,) is the same as that wrench repeated on every row.
-    np.testing.assert_allclose(ID(model, q, qd, qdd, ftip[0]),
-                               ID(model, q, qd, qdd, np.tile(ftip[0], (rows, 1))),
-                               rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(
+        ID(model, q, qd, qdd, ftip[0]),
+        ID(model, q, qd, qdd, np.tile(ftip[0], (rows, 1))),
+        rtol=1e-12,
+        atol=1e-12,
+    )
 
 
 @settings(PROPERTY, max_examples=4)
@@ -139,10 +148,21 @@ def test_gravity_torque_is_the_gradient_of_the_potential_energy(chain, seed):
     zero = np.zeros(model.n)
     tau_g = ID(model, q, zero, zero)
     step = 1e-3
-    grad = np.array([five_point(lambda x, j=j: potential_energy(chain, np.where(
-        np.arange(model.n) == j, x, q)), q[j], step) for j in range(model.n)])
-    P_scale = np.linalg.norm(chain.gravity) * chain.G[:, 3, 3].sum() * (
-        1 + np.abs(chain.M[:, :3, 3]).max() + np.abs(chain.S).max())
+    grad = np.array(
+        [
+            five_point(
+                lambda x, j=j: potential_energy(chain, np.where(np.arange(model.n) == j, x, q)),
+                q[j],
+                step,
+            )
+            for j in range(model.n)
+        ]
+    )
+    P_scale = (
+        np.linalg.norm(chain.gravity)
+        * chain.G[:, 3, 3].sum()
+        * (1 + np.abs(chain.M[:, :3, 3]).max() + np.abs(chain.S).max())
+    )
     tol = (step**4 * 100 + 1e-13 / step) * P_scale * model.n
     np.testing.assert_allclose(tau_g, grad, rtol=0, atol=tol)
 
@@ -185,8 +205,12 @@ def test_tip_wrench_adds_the_body_jacobian_transpose_times_ftip(chain, seed):
     np.testing.assert_allclose(difference, expected, rtol=0, atol=1e-11 * scale)
     # Statics alone: with no motion and no gravity, the torques are J_b^T F_tip exactly.
     zero = np.zeros(model.n)
-    np.testing.assert_allclose(ID(model, q, zero, zero, ftip, gravity=False), expected,
-                               rtol=0, atol=1e-11 * (1 + np.abs(expected).max()))
+    np.testing.assert_allclose(
+        ID(model, q, zero, zero, ftip, gravity=False),
+        expected,
+        rtol=0,
+        atol=1e-11 * (1 + np.abs(expected).max()),
+    )
 
 
 def test_random_chains_cover_every_joint_kind():

@@ -53,9 +53,11 @@ def test_energy_is_conserved_ur5():
     sim = rnea.simulate(model, t, np.zeros((t.size, 6)), q0, qd0, dt=1e-3)
     E, kinetic = energy(model, sim.q, sim.qd)
     drift = np.abs(E - E[0]).max() / abs(E[0])
-    print(f"ur5, 2 s, dt = 1 ms: E0 = {E[0]:.6g} J, kinetic up to {kinetic.max():.4g} J, "
-          f"max |E - E0| / |E0| = {drift:.3g}, joints moved up to "
-          f"{np.abs(sim.q - sim.q[0]).max():.3g} rad")
+    print(
+        f"ur5, 2 s, dt = 1 ms: E0 = {E[0]:.6g} J, kinetic up to {kinetic.max():.4g} J, "
+        f"max |E - E0| / |E0| = {drift:.3g}, joints moved up to "
+        f"{np.abs(sim.q - sim.q[0]).max():.3g} rad"
+    )
     assert kinetic.max() > 10 * kinetic[0]  # it really fell: energy changed hands
     assert drift < 1e-6
 
@@ -71,8 +73,12 @@ def test_energy_conserved_planar_2r_closed_form_energy():
     v1 = L1 * w1
     v2x = -L1 * np.sin(q1) * w1 - L2 * np.sin(q12) * w12
     v2y = L1 * np.cos(q1) * w1 + L2 * np.cos(q12) * w12
-    E = (0.5 * m1 * v1**2 + 0.5 * m2 * (v2x**2 + v2y**2)
-         + m1 * g * L1 * np.sin(q1) + m2 * g * (L1 * np.sin(q1) + L2 * np.sin(q12)))
+    E = (
+        0.5 * m1 * v1**2
+        + 0.5 * m2 * (v2x**2 + v2y**2)
+        + m1 * g * L1 * np.sin(q1)
+        + m2 * g * (L1 * np.sin(q1) + L2 * np.sin(q12))
+    )
     E_rnea, _ = energy(model, sim.q, sim.qd)
     assert np.abs(E_rnea - E).max() < 1e-10
     assert np.abs(E - E[0]).max() / abs(E[0]) < 1e-6
@@ -86,7 +92,7 @@ def torque_table(model, path, K=101, step=0.01, seed=30):
     base = rnea.gravity_torques(model, q0)
     amp, freq = rng.uniform(0.5, 2.0, model.n), rng.uniform(0.5, 3.0, model.n)
     tau = base + amp * np.sin(2 * np.pi * freq * t[:, None])
-    write_csv(path, ["t"] + joint("tau", model.n), np.column_stack([t, tau]))
+    write_csv(path, ["t", *joint("tau", model.n)], np.column_stack([t, tau]))
     return t, tau, q0
 
 
@@ -105,18 +111,31 @@ def test_simulated_trajectory_gives_back_its_torques(tmp_path, robot):
     model = rnea.load_robot(robot)
     n = model.n
     t, tau, q0 = torque_table(model, tmp_path / "tau.csv")
-    rnea_cli("simulate", robot, tmp_path / "tau.csv", "--q0", numbers(q0),
-             "--qd0", ",".join(["0.1"] * n), "--dt", "0.002", "-o", tmp_path / "sim.csv")
+    rnea_cli(
+        "simulate",
+        robot,
+        tmp_path / "tau.csv",
+        "--q0",
+        numbers(q0),
+        "--qd0",
+        ",".join(["0.1"] * n),
+        "--dt",
+        "0.002",
+        "-o",
+        tmp_path / "sim.csv",
+    )
     header, sim = read_csv(tmp_path / "sim.csv")
-    assert header == ["t"] + joint("q", n) + joint("qd", n) + joint("qdd", n)
+    assert header == ["t", *joint("q", n), *joint("qd", n), *joint("qdd", n)]
     assert (sim[:, 0] == t).all()
-    np.testing.assert_array_equal(sim[0, 1:n + 1], q0)
+    np.testing.assert_array_equal(sim[0, 1 : n + 1], q0)
     rnea_cli("torques", robot, tmp_path / "sim.csv", "-o", tmp_path / "back.csv")
     header, back = read_csv(tmp_path / "back.csv")
-    assert header == ["t"] + joint("tau", n)
+    assert header == ["t", *joint("tau", n)]
     err = np.abs(back[:, 1:] - tau).max()
-    print(f"{Path(robot).stem}: simulate -> torques, max |tau - input| = {err:.3g} "
-          f"(moved up to {np.abs(sim[:, 1:n + 1] - q0).max():.3g} rad)")
+    print(
+        f"{Path(robot).stem}: simulate -> torques, max |tau - input| = {err:.3g} "
+        f"(moved up to {np.abs(sim[:, 1 : n + 1] - q0).max():.3g} rad)"
+    )
     assert err < 1e-6
 
 
@@ -124,15 +143,26 @@ def test_zero_order_hold_closed_form():
     # A wheel (constant inertia, gravity along its axis): q is piecewise quadratic, which
     # RK4 integrates exactly whatever the substeps; stamps are not multiples of dt.
     I = 0.25
-    model = rnea.from_dict({"name": "wheel", "links": [
-        {"M": np.eye(4).tolist(), "A": [0, 0, 1, 0, 0, 0], "mass": 1.0,
-         "inertia": [1.0, 1.0, I]}]})
+    model = rnea.from_dict(
+        {
+            "name": "wheel",
+            "links": [
+                {
+                    "M": np.eye(4).tolist(),
+                    "A": [0, 0, 1, 0, 0, 0],
+                    "mass": 1.0,
+                    "inertia": [1.0, 1.0, I],
+                }
+            ],
+        }
+    )
     t = np.array([0.0, 0.0137, 0.05, 0.1003, 0.2])
     tau = np.array([[1.0], [-2.0], [0.5], [0.0], [3.0]])
     sim = rnea.simulate(model, t, tau, [0.2], [-1.0], dt=0.004)
     q, v = 0.2, -1.0
     for r in range(len(t)):
-        assert abs(sim.q[r, 0] - q) < 1e-14 and abs(sim.qd[r, 0] - v) < 1e-14
+        assert abs(sim.q[r, 0] - q) < 1e-14
+        assert abs(sim.qd[r, 0] - v) < 1e-14
         assert abs(sim.qdd[r, 0] - tau[r, 0] / I) < 1e-12
         if r + 1 < len(t):
             h, a = t[r + 1] - t[r], tau[r, 0] / I
@@ -152,9 +182,19 @@ def test_chunked_input_equals_one_block(tmp_path, monkeypatch):
             yield chunk
 
     monkeypatch.setattr(reader.TableReader, "chunks", small_chunks)
-    rnea_cli("simulate", "mr-3link", tmp_path / "tau.csv", "--q0", numbers(q0),
-             "--dt", "0.002", "-o", tmp_path / "sim.csv")
-    assert len(calls) > 3 and sum(calls) == 60
+    rnea_cli(
+        "simulate",
+        "mr-3link",
+        tmp_path / "tau.csv",
+        "--q0",
+        numbers(q0),
+        "--dt",
+        "0.002",
+        "-o",
+        tmp_path / "sim.csv",
+    )
+    assert len(calls) > 3
+    assert sum(calls) == 60
     _, sim = read_csv(tmp_path / "sim.csv")
     np.testing.assert_array_equal(sim[:, 1:], np.hstack([whole.q, whole.qd, whole.qdd]))
 
@@ -163,38 +203,66 @@ def test_stdout_and_time_column_name(tmp_path):
     write_csv(tmp_path / "tau.csv", ["time", "tau1", "tau2"], [[0, 0, 0], [0.01, 0, 0]])
     result = rnea_cli("simulate", "planar-2r", tmp_path / "tau.csv", "--q0", "-0.5,0.25")
     lines = result.stdout.splitlines()
-    assert lines[0] == "time,q1,q2,qd1,qd2,qdd1,qdd2" and len(lines) == 3
+    assert lines[0] == "time,q1,q2,qd1,qd2,qdd1,qdd2"
+    assert len(lines) == 3
     assert [float(x) for x in lines[1].split(",")[:5]] == [0, -0.5, 0.25, 0, 0]
 
 
 def test_cli_errors(fails, workdir):
-    write_csv("tau.csv", ["t", "tau1", "tau2", "tau3"], [[0, 0, 0, 0], [0.1, 0, 0, 0],
-                                                         [0.1, 0, 0, 0]])
-    fails(["simulate", "mr-3link", "tau.csv", "--q0", "0,0,0", "-o", "OUT"], "tau.csv",
-          "line 4 (row 3), column t", "time must increase strictly")
+    write_csv(
+        "tau.csv", ["t", "tau1", "tau2", "tau3"], [[0, 0, 0, 0], [0.1, 0, 0, 0], [0.1, 0, 0, 0]]
+    )
+    fails(
+        ["simulate", "mr-3link", "tau.csv", "--q0", "0,0,0", "-o", "OUT"],
+        "tau.csv",
+        "line 4 (row 3), column t",
+        "time must increase strictly",
+    )
     write_csv("notime.csv", ["tau1", "tau2", "tau3"], [[0, 0, 0]])
-    fails(["simulate", "mr-3link", "notime.csv", "--q0", "0,0,0", "-o", "OUT"], "notime.csv",
-          "header", "time column")
+    fails(
+        ["simulate", "mr-3link", "notime.csv", "--q0", "0,0,0", "-o", "OUT"],
+        "notime.csv",
+        "header",
+        "time column",
+    )
     write_csv("short.csv", ["t", "tau1", "tau2"], [[0, 0, 0]])
-    fails(["simulate", "mr-3link", "short.csv", "--q0", "0,0,0", "-o", "OUT"], "short.csv",
-          "tau3")
-    fails(["simulate", "mr-3link", "tau.csv", "--q0", "0,0", "-o", "OUT"], "--q0",
-          "expected 3 comma-separated numbers")
-    fails(["simulate", "mr-3link", "tau.csv", "--q0", "0,0,0", "--qd0", "a,b,c", "-o", "OUT"],
-          "--qd0")
-    fails(["simulate", "mr-3link", "tau.csv", "--q0", "0,0,0", "--dt", "0", "-o", "OUT"],
-          "dt must be a positive")
+    fails(["simulate", "mr-3link", "short.csv", "--q0", "0,0,0", "-o", "OUT"], "short.csv", "tau3")
+    fails(
+        ["simulate", "mr-3link", "tau.csv", "--q0", "0,0", "-o", "OUT"],
+        "--q0",
+        "expected 3 comma-separated numbers",
+    )
+    fails(
+        ["simulate", "mr-3link", "tau.csv", "--q0", "0,0,0", "--qd0", "a,b,c", "-o", "OUT"], "--qd0"
+    )
+    fails(
+        ["simulate", "mr-3link", "tau.csv", "--q0", "0,0,0", "--dt", "0", "-o", "OUT"],
+        "dt must be a positive",
+    )
 
 
 def test_divergence_is_one_line_error(fails, workdir):
     # Viscous friction far too stiff for the step: RK4 blows up, and says so.
-    d = {"name": "stiff", "links": [{"M": np.eye(4).tolist(), "A": [0, 0, 1, 0, 0, 0],
-                                     "mass": 1.0, "inertia": [1.0, 1.0, 0.01],
-                                     "viscous": 1e6}]}
+    d = {
+        "name": "stiff",
+        "links": [
+            {
+                "M": np.eye(4).tolist(),
+                "A": [0, 0, 1, 0, 0, 0],
+                "mass": 1.0,
+                "inertia": [1.0, 1.0, 0.01],
+                "viscous": 1e6,
+            }
+        ],
+    }
     Path("stiff.yaml").write_text(yaml.safe_dump(d))
     write_csv("tau.csv", ["t", "tau1"], [[0.0, 1.0], [0.5, 1.0], [1.0, 1.0]])
-    fails(["simulate", "stiff.yaml", "tau.csv", "--q0", "0", "--qd0", "1", "-o", "OUT"],
-          "tau.csv", "diverged", "smaller dt")
+    fails(
+        ["simulate", "stiff.yaml", "tau.csv", "--q0", "0", "--qd0", "1", "-o", "OUT"],
+        "tau.csv",
+        "diverged",
+        "smaller dt",
+    )
 
 
 def test_float_millisecond_stamps_are_refused_unless_the_unit_is_given(workdir, fails):
@@ -208,12 +276,18 @@ def test_float_millisecond_stamps_are_refused_unless_the_unit_is_given(workdir, 
     write_csv("ms.csv", header, np.c_[2.0 * np.arange(K), tau])
     write_csv("s.csv", header, np.c_[0.002 * np.arange(K), tau])
     args = ["mr-3link", "--q0", "0.1,0,0"]
-    fails(["simulate", args[0], "ms.csv", *args[1:], "-o", "OUT"], "ms.csv: column t",
-          "looks like milliseconds", "--time-unit ms", "--time-unit s if they are seconds")
+    fails(
+        ["simulate", args[0], "ms.csv", *args[1:], "-o", "OUT"],
+        "ms.csv: column t",
+        "looks like milliseconds",
+        "--time-unit ms",
+        "--time-unit s if they are seconds",
+    )
     rnea_cli("simulate", args[0], "ms.csv", *args[1:], "--time-unit", "ms", "-o", "a.csv")
     rnea_cli("simulate", args[0], "s.csv", *args[1:], "-o", "b.csv")
     (ha, a), (hb, b) = read_csv("a.csv"), read_csv("b.csv")
-    assert ha == hb and np.array_equal(a[:, 0], 2.0 * np.arange(K))  # t written as given
+    assert ha == hb
+    assert np.array_equal(a[:, 0], 2.0 * np.arange(K))
     assert np.allclose(a[:, 1:], b[:, 1:], rtol=1e-12, atol=1e-12)
     rnea_cli("simulate", args[0], "ms.csv", *args[1:], "--time-unit", "s", "-o", "c.csv")
     # 300 rows are too few to judge float stamps: taken as seconds, as derive does.
@@ -235,5 +309,8 @@ def test_a_floating_base_refuses_millisecond_stamps_too(workdir, fails):
 
     _, robot = floating_robot(workdir, 6, 2)
     write_csv("ms.csv", ["t", "tau1", "tau2"], np.c_[2.0 * np.arange(310), np.zeros((310, 2))])
-    fails(["simulate", robot, "ms.csv", "--q0", "0,0", "-o", "OUT"], "ms.csv: column t",
-          "--time-unit ms")
+    fails(
+        ["simulate", robot, "ms.csv", "--q0", "0,0", "-o", "OUT"],
+        "ms.csv: column t",
+        "--time-unit ms",
+    )

@@ -43,7 +43,7 @@ def numpy_runs(x, limit, t):
         e = k
         while e + 1 < len(x) and over[e + 1]:
             e += 1
-        seg = np.abs(x[k:e + 1])
+        seg = np.abs(x[k : e + 1])
         out.append((t[k], t[e], e - k + 1, seg.max(), t[k + int(np.argmax(seg))]))
         k = e + 1
     return out
@@ -76,9 +76,19 @@ def test_stats_equal_numpy_with_limits_and_intervals(tmp_path, monkeypatch, fmt,
         pq.write_table(pa.table({h: data[:, j] for j, h in enumerate(header)}), path)
     s = stats(str(path), model=model)
     c = s.columns
-    assert list(c) == ["joint", "peak_abs", "t_peak", "rms", "mean_abs", "peak_power",
-                       "rms_power", "effort_limit", "effort_margin", "velocity_limit",
-                       "velocity_margin"]
+    assert list(c) == [
+        "joint",
+        "peak_abs",
+        "t_peak",
+        "rms",
+        "mean_abs",
+        "peak_power",
+        "rms_power",
+        "effort_limit",
+        "effort_margin",
+        "velocity_limit",
+        "velocity_margin",
+    ]
     assert c["joint"] == list(model.joint_names)
     A = np.abs(tau)
     np.testing.assert_array_equal(c["peak_abs"], A.max(axis=0))
@@ -89,21 +99,23 @@ def test_stats_equal_numpy_with_limits_and_intervals(tmp_path, monkeypatch, fmt,
     np.testing.assert_array_equal(c["peak_power"], np.abs(P).max(axis=0))
     np.testing.assert_allclose(c["rms_power"], np.sqrt(np.mean(P**2, axis=0)), rtol=1e-13)
     np.testing.assert_array_equal(c["effort_limit"], [60.0, np.inf, 6.0])
-    np.testing.assert_array_equal(c["effort_margin"],
-                                  np.array([60.0, np.inf, 6.0]) - A.max(axis=0))
-    np.testing.assert_array_equal(c["velocity_margin"],
-                                  np.array([2.0, 3.5, np.inf]) - np.abs(qd).max(axis=0))
+    np.testing.assert_array_equal(c["effort_margin"], np.array([60.0, np.inf, 6.0]) - A.max(axis=0))
+    np.testing.assert_array_equal(
+        c["velocity_margin"], np.array([2.0, 3.5, np.inf]) - np.abs(qd).max(axis=0)
+    )
     expected = []
-    for kind, x, limits in (("effort", tau, (60.0, np.inf, 6.0)),
-                            ("velocity", qd, (2.0, 3.5, np.inf))):
+    for kind, x, limits in (
+        ("effort", tau, (60.0, np.inf, 6.0)),
+        ("velocity", qd, (2.0, 3.5, np.inf)),
+    ):
         for j in range(3):
             if np.isfinite(limits[j]):
-                expected += [(model.joint_names[j], kind, *r)
-                             for r in numpy_runs(x[:, j], limits[j], t)]
+                expected += [
+                    (model.joint_names[j], kind, *r) for r in numpy_runs(x[:, j], limits[j], t)
+                ]
     order = {n: i for i, n in enumerate(model.joint_names)}
     expected.sort(key=lambda e: (order[e[0]], e[1], e[2]))
-    got = [(iv.joint, iv.kind, iv.start, iv.end, iv.rows, iv.peak, iv.t_peak)
-           for iv in s.intervals]
+    got = [(iv.joint, iv.kind, iv.start, iv.end, iv.rows, iv.peak, iv.t_peak) for iv in s.intervals]
     assert len(expected) > 10  # the test table does cross the limits
     assert got == expected
 
@@ -133,36 +145,39 @@ def test_cli_torques_then_stats_with_trajectory(tmp_path):
     tau_path = tmp_path / "tau.csv"
     rnea_cli("torques", URDF, traj, "-o", tau_path)
     out, ivs = tmp_path / "stats.csv", tmp_path / "iv.csv"
-    args = ["stats", tau_path, "--robot", URDF, "--trajectory", traj, "-o", out,
-            "--intervals", ivs]
+    args = ["stats", tau_path, "--robot", URDF, "--trajectory", traj, "-o", out, "--intervals", ivs]
     result = invoke(args)
     assert result.exit_code == 0, result.output
     assert "rnea: limit: joint" in result.stderr
-    result = invoke(args + ["--check-limits"])
+    result = invoke([*args, "--check-limits"])
     assert result.exit_code == 3, result.output
     assert result.stdout == ""
     _, tau = read_csv(tau_path)
     tau = tau[:, 1:]
     qd_read = read_csv(traj)[1][:, 7:13]
     lines = out.read_text().splitlines()
-    assert lines[0] == ("joint,peak_abs,t_peak,rms,mean_abs,peak_power,rms_power,effort_limit,"
-                        "effort_margin,velocity_limit,velocity_margin")
+    assert lines[0] == (
+        "joint,peak_abs,t_peak,rms,mean_abs,peak_power,rms_power,effort_limit,"
+        "effort_margin,velocity_limit,velocity_margin"
+    )
     values = np.array([line.split(",")[1:] for line in lines[1:]], dtype=float)
     assert [line.split(",")[0] for line in lines[1:]] == list(
-        rnea.load_robot(str(URDF)).joint_names)
+        rnea.load_robot(str(URDF)).joint_names
+    )
     np.testing.assert_array_equal(values[:, 0], np.abs(tau).max(axis=0))
     np.testing.assert_allclose(values[:, 2], np.sqrt(np.mean(tau**2, axis=0)), rtol=1e-13)
     np.testing.assert_array_equal(values[:, 4], np.abs(tau * qd_read).max(axis=0))
     np.testing.assert_array_equal(values[:, 6], [150, 150, 150, 28, 28, 28])
-    np.testing.assert_array_equal(values[:, 9], np.array([3.15] * 3 + [3.2] * 3)
-                                  - np.abs(qd_read).max(axis=0))
+    np.testing.assert_array_equal(
+        values[:, 9], np.array([3.15] * 3 + [3.2] * 3) - np.abs(qd_read).max(axis=0)
+    )
     assert len(ivs.read_text().splitlines()) > 1
     # Within the limits: exit 0 with --check-limits, nothing on stderr, text on stdout.
     write_traj(traj, t, q / 3, qd / 3, qdd / 9)
     rnea_cli("torques", URDF, traj, "-o", tau_path)
-    result = invoke(["stats", tau_path, "--robot", URDF, "--trajectory", traj,
-                     "--check-limits"])
-    assert result.exit_code == 0 and result.stderr == ""
+    result = invoke(["stats", tau_path, "--robot", URDF, "--trajectory", traj, "--check-limits"])
+    assert result.exit_code == 0
+    assert result.stderr == ""
     assert result.stdout.splitlines()[0].split()[:3] == ["joint", "peak_abs", "t_peak"]
     assert len(result.stdout.splitlines()) == 7
 
@@ -174,8 +189,9 @@ def test_stats_errors(fails, tmp_path):
     write_csv("none.csv", ["t", "x"], [[0, 1]])
     fails(["stats", "none.csv"], "none.csv: header: no torque columns")
     fails(["stats", "tau.csv", "--trajectory", "short.csv"], "short.csv", "fewer rows")
-    fails(["stats", "tau.csv", "--trajectory", "other.csv"], "other.csv: row 2, column t",
-          "differs")
+    fails(
+        ["stats", "tau.csv", "--trajectory", "other.csv"], "other.csv: row 2, column t", "differs"
+    )
     fails(["stats", "tau.csv", "-o", "tau.csv"], "same as the input")
     fails(["stats", "tau.csv", "--robot", "mr-3link"], "tau.csv: header", "tau3")
 
@@ -222,15 +238,19 @@ def test_limits_yaml_round_trip(tmp_path):
     ur5 = rnea.load_robot("ur5")  # the built-in file, imported from the URDF, keeps them
     np.testing.assert_array_equal(ur5.effort_limit, [150, 150, 150, 28, 28, 28])
     plain = rnea.load_robot("mr-3link")
-    assert not plain.has_limits and np.isinf(plain.effort_limit).all()
+    assert not plain.has_limits
+    assert np.isinf(plain.effort_limit).all()
 
 
-@pytest.mark.parametrize("key, value, fragment", [
-    ("effort_limit", 0.0, "effort_limit must be > 0"),
-    ("velocity_limit", -2.0, "velocity_limit must be > 0"),
-    ("effort_limit", [1, 2], "expected a number"),
-    ("effort_limt", 1.0, "did you mean 'effort_limit'"),
-])
+@pytest.mark.parametrize(
+    ("key", "value", "fragment"),
+    [
+        ("effort_limit", 0.0, "effort_limit must be > 0"),
+        ("velocity_limit", -2.0, "velocity_limit must be > 0"),
+        ("effort_limit", [1, 2], "expected a number"),
+        ("effort_limt", 1.0, "did you mean 'effort_limit'"),
+    ],
+)
 def test_limit_yaml_errors(tmp_path, key, value, fragment):
     d = rnea.load_robot("mr-3link").to_dict()
     d["links"][1][key] = value
@@ -282,10 +302,16 @@ def test_stats_reads_columns_named_after_joints(tmp_path):
     model = rnea.load_robot("mr-3link")
     rng = np.random.default_rng(9)
     tau, qd = rng.normal(size=(30, 3)), rng.normal(size=(30, 3))
-    named = write_csv(tmp_path / "named.csv", [f"tau_{j}" for j in model.joint_names]
-                      + [f"qd_{j}" for j in model.joint_names], np.column_stack([tau, qd]))
-    plain = write_csv(tmp_path / "plain.csv", [f"tau{i}" for i in (1, 2, 3)]
-                      + [f"qd{i}" for i in (1, 2, 3)], np.column_stack([tau, qd]))
+    named = write_csv(
+        tmp_path / "named.csv",
+        [f"tau_{j}" for j in model.joint_names] + [f"qd_{j}" for j in model.joint_names],
+        np.column_stack([tau, qd]),
+    )
+    plain = write_csv(
+        tmp_path / "plain.csv",
+        [f"tau{i}" for i in (1, 2, 3)] + [f"qd{i}" for i in (1, 2, 3)],
+        np.column_stack([tau, qd]),
+    )
     assert stats(named, model=model).columns == stats(plain, model=model).columns
     assert "peak_power" in stats(named, model=model).columns
 
@@ -295,17 +321,18 @@ def test_allow_nan_leaves_non_finite_values_out(tmp_path, fails):
     tau, qd = rng.normal(size=(50, 2)), rng.normal(size=(50, 2))
     tau[[3, 17], 0] = np.nan
     qd[8, 1] = np.inf
-    path = write_csv(tmp_path / "tau.csv", ["tau1", "tau2", "qd1", "qd2"],
-                     np.column_stack([tau, qd]))
+    path = write_csv(
+        tmp_path / "tau.csv", ["tau1", "tau2", "qd1", "qd2"], np.column_stack([tau, qd])
+    )
     s = stats(path, allow_nonfinite=True)
     assert s.skipped == 3
     np.testing.assert_array_equal(s.columns["peak_abs"], np.nanmax(np.abs(tau), axis=0))
-    np.testing.assert_allclose(s.columns["rms"], np.sqrt(np.nanmean(tau**2, axis=0)),
-                               rtol=1e-13)
+    np.testing.assert_allclose(s.columns["rms"], np.sqrt(np.nanmean(tau**2, axis=0)), rtol=1e-13)
     P = tau * qd
     P[~np.isfinite(P)] = np.nan
-    np.testing.assert_allclose(s.columns["rms_power"], np.sqrt(np.nanmean(P**2, axis=0)),
-                               rtol=1e-13)
+    np.testing.assert_allclose(
+        s.columns["rms_power"], np.sqrt(np.nanmean(P**2, axis=0)), rtol=1e-13
+    )
     fails(["stats", path], "tau.csv: line 5 (row 4), column tau1", "not finite")
     result = invoke(["stats", path, "--allow-nan"])
     assert result.exit_code == 0
@@ -335,25 +362,38 @@ def test_stats_of_an_opensim_sto_from_torques(tmp_path):
 
 def test_fewer_torque_columns_than_joints_names_the_missing(fails, workdir):
     write_csv("tau4.csv", ["t"] + [f"tau{i + 1}" for i in range(4)], [[0, 1, 2, 3, 4]])
-    fails(["stats", "--robot", "ur5", "tau4.csv", "-o", "OUT"], "tau4.csv",
-          "missing torque columns tau5, tau6", "ur5 (6 joints")
+    fails(
+        ["stats", "--robot", "ur5", "tau4.csv", "-o", "OUT"],
+        "tau4.csv",
+        "missing torque columns tau5, tau6",
+        "ur5 (6 joints",
+    )
 
 
 def test_torque_columns_after_a_missing_one_are_not_left_unread(fails, workdir):
     # without a robot the joints are tau1..tauk: tau3.. past a missing tau2 would go unread
     write_csv("gap.csv", ["t", "tau1", "tau3", "tau4"], [[0, 1, 3, 4]])
-    fails(["stats", "gap.csv", "-o", "OUT"], "gap.csv", "missing torque column tau2",
-          "tau3, tau4 after it")
+    fails(
+        ["stats", "gap.csv", "-o", "OUT"],
+        "gap.csv",
+        "missing torque column tau2",
+        "tau3, tau4 after it",
+    )
     r = invoke(["stats", "gap.csv", "--ignore-extra"])
-    assert r.exit_code == 0 and r.stdout.split()[5:6] == ["j1"] and "j2" not in r.stdout
+    assert r.exit_code == 0
+    assert r.stdout.split()[5:6] == ["j1"]
+    assert "j2" not in r.stdout
 
 
-@pytest.mark.parametrize("robot, fragments", [
-    ([], ("no limit to check", "--robot")),
-    (["--robot", "mr-3link"], ("no limit to check", "mr-3link has no effort or velocity")),
-])
+@pytest.mark.parametrize(
+    ("robot", "fragments"),
+    [
+        ([], ("no limit to check", "--robot")),
+        (["--robot", "mr-3link"], ("no limit to check", "mr-3link has no effort or velocity")),
+    ],
+)
 def test_check_limits_with_no_limit_to_check_says_so(fails, workdir, robot, fragments):
     write_csv("tau.csv", ["t"] + [f"tau{i + 1}" for i in range(3)], [[0, 1, 2, 3]])
-    fails(["stats", "tau.csv", "--check-limits", "-o", "OUT"] + robot, *fragments)
+    fails(["stats", "tau.csv", "--check-limits", "-o", "OUT", *robot], *fragments)
     # Without --check-limits the figures are all there is to give: no error.
-    assert invoke(["stats", "tau.csv"] + robot).exit_code == 0
+    assert invoke(["stats", "tau.csv", *robot]).exit_code == 0

@@ -25,8 +25,9 @@ from rnea.explain import symbolic  # noqa: E402
 
 def closed_form(P, q, qd, qdd):
     """NOTES.md: the seed's tau_1, tau_2 (g > 0, gravity along -y), in sympy."""
-    return planar_2r_closed_form(q, qd, qdd, *(P[k] for k in ("L1", "L2", "m1", "m2", "g")),
-                                 cos=sp.cos, sin=sp.sin)
+    return planar_2r_closed_form(
+        q, qd, qdd, *(P[k] for k in ("L1", "L2", "m1", "m2", "g")), cos=sp.cos, sin=sp.sin
+    )
 
 
 def test_planar_2r_reproduces_the_seed_closed_form():
@@ -47,19 +48,27 @@ def test_planar_2r_reproduces_the_seed_closed_form():
 def test_cli_symbolic_text_and_latex(workdir):
     result = invoke(["explain", "planar-2r", "--symbolic"])
     assert result.exit_code == 0, result.output
-    lines = {ln.split(" = ", 1)[0]: ln.split(" = ", 1)[1]
-             for ln in result.stdout.splitlines() if ln.startswith("tau")}
+    lines = {
+        ln.split(" = ", 1)[0]: ln.split(" = ", 1)[1]
+        for ln in result.stdout.splitlines()
+        if ln.startswith("tau")
+    }
     assert set(lines) == {"tau1", "tau2"}
     r, _ = symbolic.torques(symbolic.load("planar-2r"), simplify=False)
     names = {str(s): s for s in (*r.q, *r.qd, *r.qdd, *r.model.parameters.values())}
     printed = [sp.sympify(lines[k], locals=names) for k in ("tau1", "tau2")]
     for mine, seed in zip(printed, closed_form(r.model.parameters, r.q, r.qd, r.qdd)):
         assert sp.simplify(mine - seed) == 0
-    assert "q1 [rad]" in result.stdout and "tau1 [N m]" in result.stdout
+    assert "q1 [rad]" in result.stdout
+    assert "tau1 [N m]" in result.stdout
     latex = invoke(["explain", "planar-2r", "--symbolic", "--latex"]).stdout
-    assert latex.startswith("\\begin{aligned}") and latex.rstrip().endswith("\\end{aligned}")
-    assert "\\tau_{1} &=" in latex and "\\tau_{2} &=" in latex
-    assert "\\ddot{q}_{1}" in latex and "\\dot{q}_{2}" in latex and "L_{1}" in latex
+    assert latex.startswith("\\begin{aligned}")
+    assert latex.rstrip().endswith("\\end{aligned}")
+    assert "\\tau_{1} &=" in latex
+    assert "\\tau_{2} &=" in latex
+    assert "\\ddot{q}_{1}" in latex
+    assert "\\dot{q}_{2}" in latex
+    assert "L_{1}" in latex
 
 
 def _numeric_check(spec, seed=0, points=3, ftip=None):
@@ -107,7 +116,8 @@ tip:
     sm = symbolic.load("rp.yaml")
     assert sm.kinds == ("revolute", "prismatic")
     a, m = sm.parameters["a"], sm.parameters["m"]
-    assert sm.parameters["m_tip"] == m / 3 and sm.parameters["c"] == sp.sqrt(2) / 2
+    assert sm.parameters["m_tip"] == m / 3
+    assert sm.parameters["c"] == sp.sqrt(2) / 2
     assert sm.M[1][0, 3] == a + sp.Rational(1, 5)
     _numeric_check("rp.yaml", seed=4, ftip=[0.1, 0.2, 0.3, 1, 2, 3])
 
@@ -150,8 +160,7 @@ def _texts_are_the_kernel(model, texts, values, seed, ftip=None, points=3):
 
 
 def _evaluates_to_the_kernel(model, r, taus, seed, ftip=None):
-    _texts_are_the_kernel(model, [symbolic._text(sp, t) for t in taus], r.model.values, seed,
-                          ftip)
+    _texts_are_the_kernel(model, [symbolic._text(sp, t) for t in taus], r.model.values, seed, ftip)
 
 
 def evaluate_text(text: str, env: dict) -> float:
@@ -231,9 +240,13 @@ def _printed_closed_form_is_the_kernel(robot, text, seed):
 
 
 # The 7-joint Pandas: 35 000 terms, some 15 s each; every other built-in about a second.
-@pytest.mark.parametrize("robot", [pytest.param(name, marks=pytest.mark.slow)
-                                   if name.startswith("panda") else name
-                                   for name in builtin_names()])
+@pytest.mark.parametrize(
+    "robot",
+    [
+        pytest.param(name, marks=pytest.mark.slow) if name.startswith("panda") else name
+        for name in builtin_names()
+    ],
+)
 def test_every_builtin_closed_form_is_the_kernel(robot, workdir):
     """``rnea explain ROBOT --symbolic`` finishes on every built-in robot, and its printed
     closed form, read back, is rnea's torque at random states."""
@@ -279,7 +292,8 @@ def test_ur5_closed_form_groups_and_drops_rounding():
 def test_progress_is_reported_to_the_end():
     seen = []
     symbolic.torques("ur5", progress=lambda done, total: seen.append((done, total)))
-    assert seen and all(t == seen[0][1] for _, t in seen)
+    assert seen
+    assert all(t == seen[0][1] for _, t in seen)
     assert [d for d, _ in seen] == sorted(d for d, _ in seen)
     assert seen[-1][0] == seen[-1][1] == 4 * 6
 
@@ -290,8 +304,7 @@ def test_bounds_are_one_line_errors(monkeypatch, fails):
     with pytest.raises(RneaError, match=r"more than 0 s of CPU time.*serves up to about 7"):
         symbolic.torques("ur5", seconds=0)
     monkeypatch.setattr(symbolic, "MAX_TERMS", 200)
-    fails(["explain", "ur5", "--symbolic"], "ur5", "grows past 200 terms",
-          "docs/debugging.md")
+    fails(["explain", "ur5", "--symbolic"], "ur5", "grows past 200 terms", "docs/debugging.md")
 
 
 def _general_chain(path, n, seed=0):
@@ -306,8 +319,10 @@ def _general_chain(path, n, seed=0):
         step[:3, 3] = rng.uniform(-0.3, 0.3, 3)
         T = T @ step
         w, p = T[:3, 2], T[:3, 3]
-        links.append(f"  - M: {T.tolist()}\n    S: {np.r_[w, -np.cross(w, p)].tolist()}\n"
-                     "    mass: 1.0\n    inertia: [0.01, 0.02, 0.03]\n")
+        links.append(
+            f"  - M: {T.tolist()}\n    S: {np.r_[w, -np.cross(w, p)].tolist()}\n"
+            "    mass: 1.0\n    inertia: [0.01, 0.02, 0.03]\n"
+        )
     path.write_text(f"name: chain{n}\nlinks:\n" + "".join(links))
 
 
@@ -351,8 +366,9 @@ links:
     rng = np.random.default_rng(5)
     for _ in range(6):  # both signs of qd: both Coulomb branches
         q, qd, qdd = rng.uniform(-2, 2, (3, 2))
-        assert np.allclose(f(*q, *qd, *qdd), rnea.inverse_dynamics(model, q, qd, qdd),
-                           rtol=1e-12, atol=1e-12)
+        assert np.allclose(
+            f(*q, *qd, *qdd), rnea.inverse_dynamics(model, q, qd, qdd), rtol=1e-12, atol=1e-12
+        )
 
 
 def test_cli_shows_progress_on_a_terminal(workdir, monkeypatch):
@@ -372,7 +388,8 @@ def test_cli_shows_progress_on_a_terminal(workdir, monkeypatch):
     monkeypatch.setattr(progress, "Progress", Recording)
     result = invoke(["explain", "mr-3link", "--symbolic"])
     assert result.exit_code == 0, result.output
-    assert seen[-1] == (12, 12) and closed == [len(seen)]
+    assert seen[-1] == (12, 12)
+    assert closed == [len(seen)]
 
 
 def test_a_random_tree_with_full_inertias_matches_the_kernel(workdir):
@@ -385,7 +402,8 @@ def test_a_random_tree_with_full_inertias_matches_the_kernel(workdir):
         tree = random_tree(seed, 4)
         (workdir / "tree.yaml").write_text(yaml.safe_dump(tree.to_dict()))
         model = rnea.load_robot("tree.yaml")
-        assert not model.is_chain and set(model.kinds) == {"revolute", "prismatic"}
+        assert not model.is_chain
+        assert set(model.kinds) == {"revolute", "prismatic"}
         r, taus = symbolic.torques("tree.yaml", ftip=[0.1, -0.2, 0.3, 1, -2, 3])
         _evaluates_to_the_kernel(model, r, taus, seed=seed, ftip=[0.1, -0.2, 0.3, 1, -2, 3])
 
@@ -399,8 +417,7 @@ def test_ur5_urdf_closed_form_matches_pinocchio(workdir):
     urdf = Path(__file__).resolve().parent / "data" / "urdf" / "ur5_robot.urdf"
     result = invoke(["explain", urdf, "--symbolic"])
     assert result.exit_code == 0, result.output
-    lines = dict(ln.split(" = ", 1) for ln in result.stdout.splitlines()
-                 if ln.startswith("tau"))
+    lines = dict(ln.split(" = ", 1) for ln in result.stdout.splitlines() if ln.startswith("tau"))
     pm = pin.buildModelFromUrdf(str(urdf))
     data = pm.createData()
     model = rnea.load_robot(urdf)
@@ -408,8 +425,9 @@ def test_ur5_urdf_closed_form_matches_pinocchio(workdir):
     rng = np.random.default_rng(55)
     for _ in range(4):
         q, qd, qdd = rng.uniform(-2, 2, (3, 6))
-        env = {f"{g}{i + 1}": v[i] for g, v in (("q", q), ("qd", qd), ("qdd", qdd))
-               for i in range(6)}
+        env = {
+            f"{g}{i + 1}": v[i] for g, v in (("q", q), ("qd", qd), ("qdd", qdd)) for i in range(6)
+        }
         want = pin.rnea(pm, data, q, qd, qdd) + model.viscous * qd
         got = np.array([evaluate_text(lines[f"tau{i}"], env) for i in range(1, 7)])
         assert np.abs(got - want).max() <= 1e-9 * np.abs(want).max(), (got, want)

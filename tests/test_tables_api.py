@@ -58,16 +58,20 @@ CASES = [
     ("mass_matrix_table", "mass-matrix", ("q",), {}, ()),
     ("gravity_table", "gravity", ("q",), {}, ()),
     ("bias_table", "bias", ("q", "qd"), {}, ()),
-    ("tip_forces_table", "tip-forces", ("q",), {"ftip": [0.1, -0.2, 0.3, 1.0, 2.0, -3.0]},
-     ("--ftip", "0.1", "-0.2", "0.3", "1.0", "2.0", "-3.0")),
+    (
+        "tip_forces_table",
+        "tip-forces",
+        ("q",),
+        {"ftip": [0.1, -0.2, 0.3, 1.0, 2.0, -3.0]},
+        ("--ftip", "0.1", "-0.2", "0.3", "1.0", "2.0", "-3.0"),
+    ),
     ("forward_table", "forward", ("q", "qd", "tau"), {}, ()),
 ]
 
 
-@pytest.mark.parametrize("function, command, groups, kwargs, flags", CASES)
+@pytest.mark.parametrize(("function", "command", "groups", "kwargs", "flags"), CASES)
 @pytest.mark.parametrize("robot", ["ur5", "mr-3link"])
-def test_each_command_equals_the_cli(tmp_path, function, command, groups, kwargs, flags,
-                                     robot):
+def test_each_command_equals_the_cli(tmp_path, function, command, groups, kwargs, flags, robot):
     model = rnea.load_robot(robot)
     df = frame(model.n, groups=groups, seed=len(function))
     out = getattr(rnea, function)(model, df, **kwargs)
@@ -81,8 +85,12 @@ def test_torques_against_the_array_function():
     model = rnea.load_robot("ur5")
     df = frame()
     out = rnea.torques(model, df)
-    tau = rnea.inverse_dynamics(model, df[joint("q", 6)].to_numpy(),
-                                df[joint("qd", 6)].to_numpy(), df[joint("qdd", 6)].to_numpy())
+    tau = rnea.inverse_dynamics(
+        model,
+        df[joint("q", 6)].to_numpy(),
+        df[joint("qd", 6)].to_numpy(),
+        df[joint("qdd", 6)].to_numpy(),
+    )
     np.testing.assert_allclose(out[joint("tau", 6)].to_numpy(), tau, rtol=1e-12, atol=1e-12)
     np.testing.assert_array_equal(out["t"].to_numpy(), df["t"].to_numpy())
 
@@ -93,8 +101,10 @@ def test_simulate_table(tmp_path):
     q0 = [0.1, -0.2, 0.3]
     out = rnea.simulate_table(model, df, q0, dt=2e-3)
     assert out.index.equals(df.index)
-    assert_same(out, cli_table(tmp_path, df, "simulate", "mr-3link", "--q0", "0.1,-0.2,0.3",
-                               "--dt", "0.002"))
+    assert_same(
+        out,
+        cli_table(tmp_path, df, "simulate", "mr-3link", "--q0", "0.1,-0.2,0.3", "--dt", "0.002"),
+    )
 
 
 def test_polars_pyarrow_and_dict_give_their_kind(tmp_path):
@@ -103,32 +113,38 @@ def test_polars_pyarrow_and_dict_give_their_kind(tmp_path):
     ref = rnea.torques(model, df)
     if pl is not None:
         out = rnea.torques(model, pl.from_pandas(df.reset_index(drop=True)))
-        assert isinstance(out, pl.DataFrame) and out.columns == list(ref.columns)
+        assert isinstance(out, pl.DataFrame)
+        assert out.columns == list(ref.columns)
         np.testing.assert_array_equal(out.to_numpy(), ref.to_numpy())
     tbl = pa.Table.from_pandas(df, preserve_index=False)
     out = rnea.torques(model, tbl)
-    assert isinstance(out, pa.Table) and out.column_names == list(ref.columns)
-    np.testing.assert_array_equal(np.column_stack([c.to_numpy() for c in out.columns]),
-                                  ref.to_numpy())
+    assert isinstance(out, pa.Table)
+    assert out.column_names == list(ref.columns)
+    np.testing.assert_array_equal(
+        np.column_stack([c.to_numpy() for c in out.columns]), ref.to_numpy()
+    )
     out = rnea.torques(model, {c: df[c].to_numpy() for c in df.columns})
-    assert isinstance(out, pa.Table) and out.num_rows == len(df)
+    assert isinstance(out, pa.Table)
+    assert out.num_rows == len(df)
 
     class Capsule:  # only the Arrow PyCapsule interface
         def __arrow_c_stream__(self, requested_schema=None):
             return tbl.__arrow_c_stream__(requested_schema)
 
     out = rnea.torques(model, Capsule())
-    assert isinstance(out, pa.Table) and out.num_rows == len(df)
+    assert isinstance(out, pa.Table)
+    assert out.num_rows == len(df)
 
 
 def test_columns_ranges_units_and_derive(tmp_path):
     model = rnea.load_robot("ur5")
     df = frame()
-    named = df.rename(columns={"t": "stamp", **{f"q{i + 1}": f"{j}_pos"
-                                                for i, j in enumerate(model.joint_names)}})
+    named = df.rename(
+        columns={"t": "stamp", **{f"q{i + 1}": f"{j}_pos" for i, j in enumerate(model.joint_names)}}
+    )
     spec = {"q": "{joint}_pos", "t": "stamp"}
     out = rnea.torques(model, named, columns=spec)
-    assert list(out.columns) == ["stamp"] + joint("tau", 6)
+    assert list(out.columns) == ["stamp", *joint("tau", 6)]
     np.testing.assert_array_equal(out.to_numpy()[:, 1:], rnea.torques(model, df).to_numpy()[:, 1:])
     same = rnea.torques(model, named, columns=["q={joint}_pos", "t=stamp"])
     np.testing.assert_array_equal(same.to_numpy(), out.to_numpy())
@@ -136,8 +152,23 @@ def test_columns_ranges_units_and_derive(tmp_path):
     part = rnea.torques(model, df, start=0.055, end=0.3, every=4, names="joints")
     keep = np.flatnonzero((df["t"] >= 0.055) & (df["t"] <= 0.3))[::4]
     assert part.index.equals(df.index[keep])
-    assert_same(part, cli_table(tmp_path, df, "torques", "ur5", "--start", "0.055", "--end",
-                                "0.3", "--every", "4", "--names", "joints"))
+    assert_same(
+        part,
+        cli_table(
+            tmp_path,
+            df,
+            "torques",
+            "ur5",
+            "--start",
+            "0.055",
+            "--end",
+            "0.3",
+            "--every",
+            "4",
+            "--names",
+            "joints",
+        ),
+    )
     # Degrees and milliseconds.
     deg = df.copy()
     deg["t"] *= 1000.0
@@ -145,12 +176,14 @@ def test_columns_ranges_units_and_derive(tmp_path):
         deg[joint(g, 6)] = np.degrees(deg[joint(g, 6)])
     out = rnea.torques(model, deg, degrees=True, time_unit="ms")
     np.testing.assert_array_equal(out["t"].to_numpy(), deg["t"].to_numpy())
-    np.testing.assert_allclose(out.to_numpy()[:, 1:], rnea.torques(model, df).to_numpy()[:, 1:],
-                               rtol=1e-10, atol=1e-10)
+    np.testing.assert_allclose(
+        out.to_numpy()[:, 1:], rnea.torques(model, df).to_numpy()[:, 1:], rtol=1e-10, atol=1e-10
+    )
     # --derive.
-    qonly = df[["t"] + joint("q", 6)]
-    qonly = qonly.assign(**{c: np.sin(np.arange(len(df)) * 0.05 * (k + 1))
-                            for k, c in enumerate(joint("q", 6))})
+    qonly = df[["t", *joint("q", 6)]]
+    qonly = qonly.assign(
+        **{c: np.sin(np.arange(len(df)) * 0.05 * (k + 1)) for k, c in enumerate(joint("q", 6))}
+    )
     out = rnea.torques(model, qonly, derive=True)
     assert_same(out, cli_table(tmp_path, qonly, "torques", "ur5", "--derive"))
 
@@ -166,7 +199,7 @@ def test_errors():
         rnea.torques(model, bad)
     assert np.isnan(rnea.torques(model, bad, allow_nonfinite=True).iloc[3, 1:]).any()
     with pytest.raises(rnea.RneaError, match="missing columns qd1"):
-        rnea.torques(model, df[["t"] + joint("q", 6)])
+        rnea.torques(model, df[["t", *joint("q", 6)]])
     with pytest.raises(rnea.RneaError, match="expected a table"):
         rnea.torques(model, df.to_numpy())
     with pytest.raises(rnea.RneaError, match="expected a robot model"):
@@ -177,11 +210,13 @@ def test_repr_and_load_robot():
     model = rnea.load_robot("ur5")
     text = repr(model)
     assert text == f"Model('ur5', 6 joints RRRRRR, {model.total_mass():.4g} kg)"
-    assert "\n" not in text and str(model) == text
+    assert "\n" not in text
+    assert str(model) == text
     urdf = DATA / "urdf" / "ur5_robot.urdf"
     full = rnea.load_robot(urdf)
     locked = rnea.load_robot(urdf, lock=["wrist_3_joint"])
-    assert locked.n == full.n - 1 and "wrist_3_joint" not in locked.joint_names
+    assert locked.n == full.n - 1
+    assert "wrist_3_joint" not in locked.joint_names
     short = rnea.load_robot(urdf, tip="forearm_link", lock=True)
     assert short.joint_names == full.joint_names[:3]
     assert repr(locked).startswith(f"Model({locked.name!r}, {locked.n} joints ")
@@ -208,22 +243,31 @@ def test_a_table_run_writes_no_file(tmp_path, monkeypatch):
         monkeypatch.setattr(tempfile, name, refuse)
     model = rnea.load_robot("ur5")
     rng = np.random.default_rng(5)
-    frame = pd.DataFrame({f"{g}{i}": rng.normal(size=40) for g in ("q", "qd", "qdd")
-                          for i in range(1, 7)})
+    frame = pd.DataFrame(
+        {f"{g}{i}": rng.normal(size=40) for g in ("q", "qd", "qdd") for i in range(1, 7)}
+    )
     out = rnea.torques(model, frame)
     assert out.shape == (40, 6)
-    assert not list(work.iterdir()) and not list(tmp.iterdir())
+    assert not list(work.iterdir())
+    assert not list(tmp.iterdir())
 
 
-@pytest.mark.parametrize("make, fragment", [
-    (lambda df: df["q1"], "got a pandas Series (one column)"),
-    (lambda df: pa.chunked_array([df["q1"].to_numpy()]), "cannot read the ChunkedArray"),
-    (lambda df: df.assign(q2=df["q2"] + 1e-3j), "column q2 holds complex numbers"),
-    (lambda df: {**{c: df[c].to_numpy() for c in df}, "q1": df["q1"].to_numpy() * 1j},
-     "column q1 holds complex numbers"),
-    (lambda df: {c: df[c].to_numpy() for c in df} | {"q1": [1j] * len(df)},
-     "column q1 holds complex numbers"),
-])
+@pytest.mark.parametrize(
+    ("make", "fragment"),
+    [
+        (lambda df: df["q1"], "got a pandas Series (one column)"),
+        (lambda df: pa.chunked_array([df["q1"].to_numpy()]), "cannot read the ChunkedArray"),
+        (lambda df: df.assign(q2=df["q2"] + 1e-3j), "column q2 holds complex numbers"),
+        (
+            lambda df: {**{c: df[c].to_numpy() for c in df}, "q1": df["q1"].to_numpy() * 1j},
+            "column q1 holds complex numbers",
+        ),
+        (
+            lambda df: {c: df[c].to_numpy() for c in df} | {"q1": [1j] * len(df)},
+            "column q1 holds complex numbers",
+        ),
+    ],
+)
 def test_tables_that_are_not_tables_of_reals_are_one_line_errors(make, fragment):
     model = rnea.load_robot("ur5")
     with pytest.raises(rnea.RneaError, match=re.escape(fragment)):
@@ -242,13 +286,23 @@ def test_a_thread_count_is_a_whole_number(threads):
         rnea.inverse_dynamics(model, q, q, q, threads=threads)
     with pytest.raises(rnea.RneaError, match=said):
         rnea.mass_matrix(model, q, threads=threads)
-    np.testing.assert_array_equal(rnea.inverse_dynamics(model, q, q, q, threads=np.int64(2)),
-                                  rnea.inverse_dynamics(model, q, q, q, threads=1))
+    np.testing.assert_array_equal(
+        rnea.inverse_dynamics(model, q, q, q, threads=np.int64(2)),
+        rnea.inverse_dynamics(model, q, q, q, threads=1),
+    )
 
 
-@pytest.mark.parametrize("function, args", [
-    ("inverse_dynamics", 3), ("mass_matrix", 1), ("gravity_torques", 1),
-    ("forward_dynamics", 3), ("newton_euler", 3), ("friction_torques", 1)])
+@pytest.mark.parametrize(
+    ("function", "args"),
+    [
+        ("inverse_dynamics", 3),
+        ("mass_matrix", 1),
+        ("gravity_torques", 1),
+        ("forward_dynamics", 3),
+        ("newton_euler", 3),
+        ("friction_torques", 1),
+    ],
+)
 def test_complex_arrays_are_refused_not_cut_to_their_real_part(function, args):
     model = rnea.load_robot("ur5")
     z = np.full((2, 6), 0.3)

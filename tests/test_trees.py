@@ -25,7 +25,7 @@ from rnea.kernel import reference as kernel
 from rnea.model import lie
 
 sys.path.insert(0, str(Path(__file__).parent))
-from tree_models import CHAIN_BITS, chain_bits_outputs, random_tree  # noqa: E402
+from tree_models import CHAIN_BITS, chain_bits_outputs, random_tree
 
 pin = pytest.importorskip("pinocchio")
 
@@ -95,6 +95,7 @@ class Pin:
         def call(*args):
             args = [self.to(a) if isinstance(a, np.ndarray) else a for a in args]
             return self.back(f(self.model, self.data, *args))
+
         return call
 
 
@@ -132,13 +133,15 @@ def test_chains_keep_the_bits_of_the_code_before_trees():
 def test_explicit_parents_are_the_same_chain_bit_for_bit(name):
     model = rnea.load_robot(name)
     d = model.to_dict()
-    assert all("parent" not in link for link in d["links"]) and "link" not in d["tip"]
+    assert all("parent" not in link for link in d["links"])
+    assert "link" not in d["tip"]
     plain = rnea.from_dict(d)
     for i, link in enumerate(d["links"]):
         link["parent"] = "base" if i == 0 else d["links"][i - 1]["name"]
     d["tip"]["link"] = d["links"][-1]["name"]
     explicit = rnea.from_dict(d)
-    assert explicit.is_chain and explicit.parent.tolist() == list(range(-1, model.n - 1))
+    assert explicit.is_chain
+    assert explicit.parent.tolist() == list(range(-1, model.n - 1))
     q, qd, qdd = rows(model.n, 70, 1)
     ftip = np.random.default_rng(2).normal(0, 3, (70, 6))
     for m in (plain, explicit):
@@ -164,7 +167,7 @@ def test_random_chain_with_parent_keys_is_bit_for_bit_the_same():
 # Trees against Pinocchio
 
 
-@pytest.mark.parametrize("seed,n", TREES)
+@pytest.mark.parametrize(("seed", "n"), TREES)
 def test_tree_dynamics_match_pinocchio(seed, n):
     tree = random_tree(seed, n)
     model = tree.model()
@@ -196,8 +199,7 @@ def test_random_trees_with_loads_match_pinocchio_and_the_reference(n, seed):
     fext = world_loads(rng, 3, n)
     ftip = rng.normal(0, 3, 6)
     tau = rnea.inverse_dynamics(model, q, qd, qdd, fext=fext)
-    assert np.array_equal(tau, rnea.inverse_dynamics(model, q, qd, qdd, fext=fext,
-                                                     compiled=False))
+    assert np.array_equal(tau, rnea.inverse_dynamics(model, q, qd, qdd, fext=fext, compiled=False))
     for r in range(3):
         assert rel(tau[r], p.rnea(q[r], qd[r], qdd[r], p.fext(q[r], fext[r]))) < TOL
     a = rnea.newton_euler(model, q, qd, qdd, ftip)
@@ -206,7 +208,7 @@ def test_random_trees_with_loads_match_pinocchio_and_the_reference(n, seed):
         assert np.array_equal(getattr(a, f), getattr(b, f)), f
 
 
-@pytest.mark.parametrize("seed,n", TREES)
+@pytest.mark.parametrize(("seed", "n"), TREES)
 def test_loads_match_pinocchio(seed, n):
     tree = random_tree(seed, n)
     model = tree.model()
@@ -247,13 +249,17 @@ def test_a_load_opposite_to_the_tip_wrench_is_the_tip_wrench():
         assert rel(b, a) < 1e-12
 
 
-@pytest.mark.parametrize("seed,n", [(41, 6), (42, 11), (43, 15)])
+@pytest.mark.parametrize(("seed", "n"), [(41, 6), (42, 11), (43, 15)])
 def test_tip_on_an_inner_link_is_the_frame_jacobian_transpose(seed, n):
     tree = random_tree(seed, n)
-    tree.tip_link = int(np.flatnonzero(np.bincount(tree.parent[tree.parent >= 0],
-                                                   minlength=n))[0]) if n > 1 else 0
+    tree.tip_link = (
+        int(np.flatnonzero(np.bincount(tree.parent[tree.parent >= 0], minlength=n))[0])
+        if n > 1
+        else 0
+    )
     model = tree.model()
-    assert model.tip_link == tree.tip_link and model.children[model.tip_link]
+    assert model.tip_link == tree.tip_link
+    assert model.children[model.tip_link]
     p = Pin(tree)
     q = rows(n, 5, seed)[0]
     ftip = np.random.default_rng(seed).normal(0, 3, (5, 6))
@@ -276,7 +282,7 @@ def test_tip_on_an_inner_link_is_the_frame_jacobian_transpose(seed, n):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("seed,n", [(51, 3), (52, 7), (53, 13)])
+@pytest.mark.parametrize(("seed", "n"), [(51, 3), (52, 7), (53, 13)])
 def test_compiled_is_the_reference_on_trees(seed, n):
     tree = random_tree(seed, n)
     d = tree.to_dict()
@@ -299,8 +305,11 @@ def test_compiled_is_the_reference_on_trees(seed, n):
         return f(True), f(False)
 
     for ft, fe in ((ftip, None), (ftip, fext), (ftip[0], fext[0]), (None, fext)):
-        a, b = both(lambda c, ft=ft, fe=fe: rnea.newton_euler(model, q, qd, qdd, ft, fext=fe,
-                                                              compiled=c, threads=2))
+        a, b = both(
+            lambda c, ft=ft, fe=fe: rnea.newton_euler(
+                model, q, qd, qdd, ft, fext=fe, compiled=c, threads=2
+            )
+        )
         for f in FIELDS:
             assert np.array_equal(getattr(a, f), getattr(b, f)), f
     tau = rnea.inverse_dynamics(model, q, qd, qdd, ftip, fext=fext)
@@ -309,10 +318,12 @@ def test_compiled_is_the_reference_on_trees(seed, n):
         "gravity": lambda c: rnea.gravity_torques(model, q, compiled=c),
         "bias": lambda c: rnea.bias_torques(model, q, qd, compiled=c),
         "tip": lambda c: rnea.tip_torques(model, q, ftip, compiled=c),
-        "forward": lambda c: rnea.forward_dynamics(model, q[:30], qd[:30], tau[:30],
-                                                   ftip[:30], fext=fext[:30], compiled=c),
-        "forward one load": lambda c: rnea.forward_dynamics(model, q[:9], qd[:9], tau[:9],
-                                                            fext=fext[0], compiled=c),
+        "forward": lambda c: rnea.forward_dynamics(
+            model, q[:30], qd[:30], tau[:30], ftip[:30], fext=fext[:30], compiled=c
+        ),
+        "forward one load": lambda c: rnea.forward_dynamics(
+            model, q[:9], qd[:9], tau[:9], fext=fext[0], compiled=c
+        ),
     }
     for name, f in checks.items():
         a, b = both(f)
@@ -320,8 +331,11 @@ def test_compiled_is_the_reference_on_trees(seed, n):
     t = np.cumsum(rng.uniform(0.002, 0.01, 6)) - 0.002
     tau_s = rng.normal(0, 2, (6, n))
     for fe in (None, fext[:6], fext[0]):
-        a, b = both(lambda c, fe=fe: rnea.simulate(model, t, tau_s, q[0], qd[0], dt=0.003,
-                                                   ftip=ftip[:6], fext=fe, compiled=c))
+        a, b = both(
+            lambda c, fe=fe: rnea.simulate(
+                model, t, tau_s, q[0], qd[0], dt=0.003, ftip=ftip[:6], fext=fe, compiled=c
+            )
+        )
         for f in ("q", "qd", "qdd"):
             assert np.array_equal(getattr(a, f), getattr(b, f)), f
 
@@ -351,8 +365,10 @@ def test_tree_round_trips_through_to_dict():
     assert again.parent.tolist() == model.parent.tolist()
     assert again.tip_link == model.tip_link
     q, qd, qdd = rows(12, 10, 5)
-    assert np.array_equal(rnea.inverse_dynamics(model, q, qd, qdd, np.ones(6)),
-                          rnea.inverse_dynamics(again, q, qd, qdd, np.ones(6)))
+    assert np.array_equal(
+        rnea.inverse_dynamics(model, q, qd, qdd, np.ones(6)),
+        rnea.inverse_dynamics(again, q, qd, qdd, np.ones(6)),
+    )
     assert not model.parent.flags.writeable
     with pytest.raises(AttributeError):
         model.parent = None
@@ -361,11 +377,19 @@ def test_tree_round_trips_through_to_dict():
 def test_model_from_arrays_with_parents():
     tree = random_tree(72, 4)
     m = tree.model()
-    direct = rnea.Model(M=m.M, A=m.A, G=m.G, M_tip=m.M_tip, gravity=m.gravity,
-                        parent=m.parent.tolist(), tip_link=m.tip_link)
+    direct = rnea.Model(
+        M=m.M,
+        A=m.A,
+        G=m.G,
+        M_tip=m.M_tip,
+        gravity=m.gravity,
+        parent=m.parent.tolist(),
+        tip_link=m.tip_link,
+    )
     q, qd, qdd = rows(4, 3, 6)
-    assert np.array_equal(rnea.inverse_dynamics(m, q, qd, qdd),
-                          rnea.inverse_dynamics(direct, q, qd, qdd))
+    assert np.array_equal(
+        rnea.inverse_dynamics(m, q, qd, qdd), rnea.inverse_dynamics(direct, q, qd, qdd)
+    )
     for bad in ([-1, 0, 3, 1], [-1, -2, 0, 0], [0, 0, 0, 0], [-1, 0]):
         with pytest.raises(RobotError, match="parent"):
             rnea.Model(M=m.M, A=m.A, G=m.G, M_tip=m.M_tip, gravity=m.gravity, parent=bad)
@@ -397,10 +421,16 @@ def test_symbolic_torques_on_a_tree():
     model = rnea.from_dict(d)
     sm = symbolic.model_from_dict(d)
     res = symbolic.newton_euler(sm)
-    q, qd, qdd = (np.array([0.3, -0.7, 1.1]), np.array([0.5, 0.2, -0.4]),
-                  np.array([1.0, -1.0, 0.5]))
-    subs = {s: v for syms, vals in ((res.q, q), (res.qd, qd), (res.qdd, qdd))
-            for s, v in zip(syms, vals)}
+    q, qd, qdd = (
+        np.array([0.3, -0.7, 1.1]),
+        np.array([0.5, 0.2, -0.4]),
+        np.array([1.0, -1.0, 0.5]),
+    )
+    subs = {
+        s: v
+        for syms, vals in ((res.q, q), (res.qd, qd), (res.qdd, qdd))
+        for s, v in zip(syms, vals)
+    }
     got = np.array([float(sp.N(t.subs(subs))) for t in res.tau])
     assert rel(got, rnea.inverse_dynamics(model, q, qd, qdd)) < 1e-9
 
@@ -418,7 +448,8 @@ def robot_error(d) -> str:
     with pytest.raises(RobotError) as info:
         rnea.from_dict(d, "robot.yaml")
     text = str(info.value)
-    assert "\n" not in text and text.startswith("robot.yaml: ")
+    assert "\n" not in text
+    assert text.startswith("robot.yaml: ")
     return text
 
 
@@ -426,7 +457,9 @@ def test_unknown_parent_names_the_place_and_suggests():
     d = chain_dict()
     d["links"][2]["parent"] = "b1_"
     text = robot_error(d)
-    assert "links[2].parent" in text and "'b1_'" in text and "did you mean 'b1'" in text
+    assert "links[2].parent" in text
+    assert "'b1_'" in text
+    assert "did you mean 'b1'" in text
 
 
 def test_forward_reference_is_refused():
@@ -434,7 +467,8 @@ def test_forward_reference_is_refused():
     d["links"][3]["parent"] = "base"
     d["links"][1]["parent"] = "b3"
     text = robot_error(d)
-    assert "links[1].parent" in text and "'b3' is links[3], after this link" in text
+    assert "links[1].parent" in text
+    assert "'b3' is links[3], after this link" in text
     d["links"][3].pop("parent")  # b3's parent is then b2, whose parent is b1: a cycle
     assert "cycle (b1 -> b3 -> b2 -> b1)" in robot_error(d)
 
@@ -443,29 +477,34 @@ def test_cycles_are_refused():
     d = chain_dict()
     d["links"][1]["parent"] = "b1"
     text = robot_error(d)
-    assert "links[1].parent" in text and "its own parent" in text
+    assert "links[1].parent" in text
+    assert "its own parent" in text
     d = chain_dict()
     d["links"][0]["parent"] = "b2"
     d["links"][2]["parent"] = "b1"  # b0 -> b2 -> b1 -> b0 (b1's default parent)
     text = robot_error(d)
-    assert "links[0].parent" in text and "cycle (b0 -> b2 -> b1 -> b0)" in text
+    assert "links[0].parent" in text
+    assert "cycle (b0 -> b2 -> b1 -> b0)" in text
 
 
 def test_a_link_named_base_is_refused():
     d = chain_dict()
     d["links"][1]["name"] = "base"
     text = robot_error(d)
-    assert "links[1].name" in text and "'base'" in text
+    assert "links[1].name" in text
+    assert "'base'" in text
 
 
 def test_unknown_tip_link_is_refused():
     d = chain_dict()
     d["tip"] = {"link": "b7"}
     text = robot_error(d)
-    assert "tip.link" in text and "'b7'" in text
+    assert "tip.link" in text
+    assert "'b7'" in text
     d["tip"] = {"link": "b1"}  # without M, {n+1} is the link's own frame
     m = rnea.from_dict(d)
-    assert m.tip_link == 1 and np.array_equal(m.M_tip, m.M[1])
+    assert m.tip_link == 1
+    assert np.array_equal(m.M_tip, m.M[1])
     d["links"][0]["parent"] = 3
     assert "links[0].parent" in robot_error(d)
 
@@ -474,8 +513,10 @@ def test_bad_loads_shape_is_one_clear_error():
     model = random_tree(92, 4).model()
     q, qd, qdd = rows(4, 5, 1)
     for bad in (np.zeros((5, 3, 6)), np.zeros((4, 6, 1)), np.zeros((2, 4, 6)), np.zeros(6)):
-        for f in (lambda bad=bad: rnea.inverse_dynamics(model, q, qd, qdd, fext=bad),
-                  lambda bad=bad: rnea.newton_euler(model, q, qd, qdd, fext=bad),
-                  lambda bad=bad: rnea.forward_dynamics(model, q, qd, qdd, fext=bad)):
+        for f in (
+            lambda bad=bad: rnea.inverse_dynamics(model, q, qd, qdd, fext=bad),
+            lambda bad=bad: rnea.newton_euler(model, q, qd, qdd, fext=bad),
+            lambda bad=bad: rnea.forward_dynamics(model, q, qd, qdd, fext=bad),
+        ):
             with pytest.raises(RneaError, match=r"fext must have shape \(5, 4, 6\) or \(4, 6\)"):
                 f()

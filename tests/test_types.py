@@ -13,8 +13,9 @@ KERNEL = Path(rnea.__file__).parent / "kernel"
 
 def _stub_signatures() -> dict[str, list[str]]:
     tree = ast.parse((KERNEL / "_core.pyi").read_text(encoding="utf-8"))
-    return {f.name: [a.arg for a in f.args.args] for f in tree.body
-            if isinstance(f, ast.FunctionDef)}
+    return {
+        f.name: [a.arg for a in f.args.args] for f in tree.body if isinstance(f, ast.FunctionDef)
+    }
 
 
 def _bound_signatures() -> dict[str, list[str]]:
@@ -34,5 +35,6 @@ def test_the_package_is_marked_typed():
 
 def test_the_core_stub_matches_the_bindings():
     bound = _bound_signatures()
-    assert "newton_euler" in bound and bound["newton_euler"][:2] == ["C", "k"]
+    assert "newton_euler" in bound
+    assert bound["newton_euler"][:2] == ["C", "k"]
     assert _stub_signatures() == bound

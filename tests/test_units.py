@@ -34,7 +34,7 @@ def motion(n, K=61, dt=0.01, seed=3):
     a, w, p = rng.uniform(0.2, 1.0, n), rng.uniform(1, 4, n), rng.uniform(0, 6, n)
     q = a * np.sin(w * t[:, None] + p)
     qd = a * w * np.cos(w * t[:, None] + p)
-    qdd = -a * w ** 2 * np.sin(w * t[:, None] + p)
+    qdd = -a * w**2 * np.sin(w * t[:, None] + p)
     return t, q, qd, qdd
 
 
@@ -50,26 +50,33 @@ def test_degrees_and_ms_equal_radians_and_seconds(tmp_path, robot):
     path, model = robot
     n = model.n
     t, q, qd, qdd = motion(n)
-    header = ["t"] + joint("q", n) + joint("qd", n) + joint("qdd", n)
+    header = ["t", *joint("q", n), *joint("qd", n), *joint("qdd", n)]
     si = write_csv(tmp_path / "si.csv", header, np.column_stack([t, q, qd, qdd]))
-    deg = write_csv(tmp_path / "deg.csv", header,
-                    np.column_stack([t * 1e3] + [in_degrees(model, x) for x in (q, qd, qdd)]))
+    deg = write_csv(
+        tmp_path / "deg.csv",
+        header,
+        np.column_stack([t * 1e3] + [in_degrees(model, x) for x in (q, qd, qdd)]),
+    )
     rnea_cli("torques", path, si, "-o", tmp_path / "a.csv")
     rnea_cli("torques", path, deg, "--degrees", "--time-unit", "ms", "-o", tmp_path / "b.csv")
     ha, a = read_csv(tmp_path / "a.csv")
     hb, b = read_csv(tmp_path / "b.csv")
-    assert ha == hb == ["t"] + joint("tau", n)
+    assert ha == hb == ["t", *joint("tau", n)]
     # The time column is copied as it is (ms); the torques are the SI run's.
     np.testing.assert_array_equal(b[:, 0], read_csv(deg)[1][:, 0])
     np.testing.assert_allclose(b[:, 1:], a[:, 1:], rtol=1e-11, atol=1e-11)
     # Against the library on radians, an independent route.
-    np.testing.assert_allclose(b[:, 1:], rnea.inverse_dynamics(model, q, qd, qdd),
-                               rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(
+        b[:, 1:], rnea.inverse_dynamics(model, q, qd, qdd), rtol=1e-9, atol=1e-9
+    )
     # forward: qdd out in degrees for the angular joints, m/s^2 for the prismatic one.
     tau = a[:, 1:]
-    fh = ["t"] + joint("q", n) + joint("qd", n) + joint("tau", n)
-    fdeg = write_csv(tmp_path / "fdeg.csv", fh, np.column_stack(
-        [t * 1e3, in_degrees(model, q), in_degrees(model, qd), tau]))
+    fh = ["t", *joint("q", n), *joint("qd", n), *joint("tau", n)]
+    fdeg = write_csv(
+        tmp_path / "fdeg.csv",
+        fh,
+        np.column_stack([t * 1e3, in_degrees(model, q), in_degrees(model, qd), tau]),
+    )
     rnea_cli("forward", path, fdeg, "--degrees", "--time-unit", "ms", "-o", tmp_path / "f.csv")
     _, f = read_csv(tmp_path / "f.csv")
     np.testing.assert_allclose(f[:, 1:], in_degrees(model, qdd), rtol=1e-7, atol=1e-7)
@@ -81,47 +88,70 @@ def test_simulate_in_degrees_and_ms(tmp_path, robot):
     n = model.n
     t = np.arange(21) * 0.005
     tau = np.random.default_rng(4).normal(0, 0.3, (t.size, n))
-    si = write_csv(tmp_path / "si.csv", ["t"] + joint("tau", n), np.column_stack([t, tau]))
-    ms = write_csv(tmp_path / "ms.csv", ["t"] + joint("tau", n), np.column_stack([t * 1e3, tau]))
+    si = write_csv(tmp_path / "si.csv", ["t", *joint("tau", n)], np.column_stack([t, tau]))
+    ms = write_csv(tmp_path / "ms.csv", ["t", *joint("tau", n)], np.column_stack([t * 1e3, tau]))
     q0 = np.array([0.1, 0.05, -0.2, 0.3])
     q0_deg = in_degrees(model, q0[None])[0]
-    rnea_cli("simulate", path, si, "--q0", ",".join(map(repr, q0.tolist())),
-             "-o", tmp_path / "a.csv")
-    rnea_cli("simulate", path, ms, "--q0", ",".join(map(repr, q0_deg.tolist())), "--degrees",
-             "--time-unit", "ms", "-o", tmp_path / "b.csv")
+    rnea_cli(
+        "simulate", path, si, "--q0", ",".join(map(repr, q0.tolist())), "-o", tmp_path / "a.csv"
+    )
+    rnea_cli(
+        "simulate",
+        path,
+        ms,
+        "--q0",
+        ",".join(map(repr, q0_deg.tolist())),
+        "--degrees",
+        "--time-unit",
+        "ms",
+        "-o",
+        tmp_path / "b.csv",
+    )
     _, a = read_csv(tmp_path / "a.csv")
     _, b = read_csv(tmp_path / "b.csv")
     np.testing.assert_array_equal(b[:, 0], t * 1e3)
     for k in range(3):
         cols = slice(1 + k * n, 1 + (k + 1) * n)
-        np.testing.assert_allclose(b[:, cols], in_degrees(model, a[:, cols]), rtol=1e-8,
-                                   atol=1e-9)
+        np.testing.assert_allclose(b[:, cols], in_degrees(model, a[:, cols]), rtol=1e-8, atol=1e-9)
 
 
 def test_range_and_every_are_the_rows_of_the_full_run(tmp_path):
     model = rnea.load_robot("ur5")
     t, q, qd, qdd = motion(6, K=200)
-    header = ["t"] + joint("q", 6) + joint("qd", 6) + joint("qdd", 6)
+    header = ["t", *joint("q", 6), *joint("qd", 6), *joint("qdd", 6)]
     src = write_csv(tmp_path / "x.csv", header, np.column_stack([t, q, qd, qdd]))
     for cmd in ("torques", "gravity", "mass-matrix", "bias"):
         rnea_cli(cmd, "ur5", src, "-o", tmp_path / "full.csv")
-        rnea_cli(cmd, "ur5", src, "--start", "0.305", "--end", "1.5", "--every", "7",
-                 "-o", tmp_path / "part.csv")
+        rnea_cli(
+            cmd,
+            "ur5",
+            src,
+            "--start",
+            "0.305",
+            "--end",
+            "1.5",
+            "--every",
+            "7",
+            "-o",
+            tmp_path / "part.csv",
+        )
         hf, full = read_csv(tmp_path / "full.csv")
         hp, part = read_csv(tmp_path / "part.csv")
         keep = np.flatnonzero((t >= 0.305) & (t <= 1.5))[::7]
-        assert hf == hp and len(keep) == part.shape[0] > 10
+        assert hf == hp
+        assert len(keep) == part.shape[0] > 10
         np.testing.assert_array_equal(part, full[keep])
     # --every alone, no time column needed.
     src2 = write_csv(tmp_path / "y.csv", joint("q", 6), q)
     rnea_cli("gravity", "ur5", src2, "--every", "3", "-o", tmp_path / "g.csv")
-    np.testing.assert_allclose(read_csv(tmp_path / "g.csv")[1],
-                               rnea.gravity_torques(model, q[::3]), rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(
+        read_csv(tmp_path / "g.csv")[1], rnea.gravity_torques(model, q[::3]), rtol=1e-12, atol=1e-12
+    )
 
 
 def test_time_unit_before_derive(tmp_path):
     t, q, _, _ = motion(6, K=150, dt=0.004)
-    header = ["t"] + joint("q", 6)
+    header = ["t", *joint("q", 6)]
     s = write_csv(tmp_path / "s.csv", header, np.column_stack([t, q]))
     ms = write_csv(tmp_path / "ms.csv", header, np.column_stack([t * 1e3, q]))
     rnea_cli("torques", "ur5", s, "--derive", "-o", tmp_path / "a.csv")
@@ -140,15 +170,21 @@ def test_time_unit_before_derive(tmp_path):
 def test_names_joints(tmp_path):
     model = rnea.load_robot("ur5")
     t, q, qd, qdd = motion(6, K=5)
-    src = write_csv(tmp_path / "x.csv", ["t"] + joint("q", 6) + joint("qd", 6)
-                    + joint("qdd", 6), np.column_stack([t, q, qd, qdd]))
+    src = write_csv(
+        tmp_path / "x.csv",
+        ["t", *joint("q", 6), *joint("qd", 6), *joint("qdd", 6)],
+        np.column_stack([t, q, qd, qdd]),
+    )
     out = rnea_cli("torques", "ur5", src, "--names", "joints").stdout
     assert out.splitlines()[0].split(",") == ["t"] + [f"tau_{j}" for j in model.joint_names]
     out = rnea_cli("bias", "ur5", src, "--names", "joints").stdout
     assert out.splitlines()[0].split(",")[1] == "c_shoulder_pan_joint"
     tau = rnea.inverse_dynamics(model, q, qd, qdd)
-    fsrc = write_csv(tmp_path / "f.csv", ["t"] + joint("q", 6) + joint("qd", 6)
-                     + joint("tau", 6), np.column_stack([t, q, qd, tau]))
+    fsrc = write_csv(
+        tmp_path / "f.csv",
+        ["t", *joint("q", 6), *joint("qd", 6), *joint("tau", 6)],
+        np.column_stack([t, q, qd, tau]),
+    )
     out = rnea_cli("forward", "ur5", fsrc, "--names", "joints").stdout
     assert out.splitlines()[0].split(",")[-1] == "qdd_wrist_3_joint"
 
@@ -162,14 +198,16 @@ def test_errors(tmp_path, workdir):
     assert_one_line_error(r, "--start 0.5 is after --end 0.1")
     r = invoke(["gravity", "ur5", noq, "--every", "0"])
     assert r.exit_code == 2  # click's own usage error
-    only_q = write_csv(tmp_path / "tq.csv", ["t"] + joint("q", 6), np.column_stack([t, q]))
+    only_q = write_csv(tmp_path / "tq.csv", ["t", *joint("q", 6)], np.column_stack([t, q]))
     r = invoke(["torques", "ur5", only_q])
     assert_one_line_error(r, "tq.csv", "missing columns qd1", "--derive")
     r = invoke(["forward", "ur5", only_q])  # forward has no --derive to suggest
     assert "--derive" not in assert_one_line_error(r, "tq.csv", "missing columns qd1")
-    seven = write_csv(tmp_path / "q7.csv", ["t"] + joint("q", 7) + joint("qd", 7)
-                      + joint("qdd", 7), np.column_stack([t, q, q[:, :1], qd, qd[:, :1], qdd,
-                                                          qdd[:, :1]]))
+    seven = write_csv(
+        tmp_path / "q7.csv",
+        ["t", *joint("q", 7), *joint("qd", 7), *joint("qdd", 7)],
+        np.column_stack([t, q, q[:, :1], qd, qd[:, :1], qdd, qdd[:, :1]]),
+    )
     r = invoke(["torques", "ur5", seven])
     line = assert_one_line_error(r, "q7.csv", "q7, qd7, qdd7", "--ignore-extra")
     assert "joints past the 6 of ur5" in line
@@ -177,8 +215,9 @@ def test_errors(tmp_path, workdir):
     # The time must increase: the error names the file's line, not the kept row's index.
     tt = t.copy()
     tt[6] = tt[5]
-    bad = write_csv(tmp_path / "bad.csv", ["t"] + joint("tau", 6),
-                    np.column_stack([tt, np.zeros((8, 6))]))
+    bad = write_csv(
+        tmp_path / "bad.csv", ["t", *joint("tau", 6)], np.column_stack([tt, np.zeros((8, 6))])
+    )
     r = invoke(["simulate", "ur5", bad, "--q0", "0,0,0,0,0,0", "--start", "0.02"])
     assert_one_line_error(r, "bad.csv", "line 8 (row 7)", "time must increase")
     r = invoke(["torques", "ur5", seven, "--time-unit", "min"])
@@ -193,23 +232,44 @@ def test_floating_simulate_in_degrees_ms_and_a_range(tmp_path):
     K = 14
     t = np.arange(K) * 0.01
     tau = np.random.default_rng(9).normal(0, 2, (K, 3))
-    si = write_csv(tmp_path / "si.csv", ["t"] + joint("tau", 3), np.column_stack([t, tau]))
-    ms = write_csv(tmp_path / "ms.csv", ["t"] + joint("tau", 3),
-                   np.column_stack([t * 1e3, tau]))
+    si = write_csv(tmp_path / "si.csv", ["t", *joint("tau", 3)], np.column_stack([t, tau]))
+    ms = write_csv(tmp_path / "ms.csv", ["t", *joint("tau", 3)], np.column_stack([t * 1e3, tau]))
     q0 = np.array([0.1, 0.2, -0.3])
-    rnea_cli("simulate", path, si, "--q0", ",".join(map(repr, q0.tolist())), "--start", "0.02",
-             "-o", tmp_path / "a.csv")
-    rnea_cli("simulate", path, ms, "--q0", ",".join(map(repr, in_degrees(model, q0[None])[0]
-                                                         .tolist())),
-             "--degrees", "--time-unit", "ms", "--start", "0.02", "-o", tmp_path / "b.csv")
+    rnea_cli(
+        "simulate",
+        path,
+        si,
+        "--q0",
+        ",".join(map(repr, q0.tolist())),
+        "--start",
+        "0.02",
+        "-o",
+        tmp_path / "a.csv",
+    )
+    rnea_cli(
+        "simulate",
+        path,
+        ms,
+        "--q0",
+        ",".join(map(repr, in_degrees(model, q0[None])[0].tolist())),
+        "--degrees",
+        "--time-unit",
+        "ms",
+        "--start",
+        "0.02",
+        "-o",
+        tmp_path / "b.csv",
+    )
     ha, a = read_csv(tmp_path / "a.csv")
     hb, b = read_csv(tmp_path / "b.csv")
-    assert ha == hb and a.shape[0] == K - 2
+    assert ha == hb
+    assert a.shape[0] == K - 2
     np.testing.assert_array_equal(b[:, 0], t[2:] * 1e3)
     ref = rnea.simulate(model, t[2:], tau[2:], q0)
     np.testing.assert_allclose(a[:, 14:17], ref.q, rtol=1e-12, atol=1e-12)
     for lo, hi in ((1, 14), (20, 26)):  # the base: SI
         np.testing.assert_allclose(b[:, lo:hi], a[:, lo:hi], rtol=1e-9, atol=1e-12)
     for lo in (14, 17, 26):  # q, qd, then qdd after the base's twist derivative
-        np.testing.assert_allclose(b[:, lo:lo + 3], in_degrees(model, a[:, lo:lo + 3]),
-                                   rtol=1e-8, atol=1e-9)
+        np.testing.assert_allclose(
+            b[:, lo : lo + 3], in_degrees(model, a[:, lo : lo + 3]), rtol=1e-8, atol=1e-9
+        )

@@ -25,24 +25,43 @@ def floating_table(path, n=6, rows=5, seed=1, base=True):
     if base:
         for c in BASE:
             cols[c] = rng.uniform(-1, 1, rows)
-        cols.update(base_qw=np.ones(rows), base_qx=np.zeros(rows), base_qy=np.zeros(rows),
-                    base_qz=np.zeros(rows))
+        cols.update(
+            base_qw=np.ones(rows),
+            base_qx=np.zeros(rows),
+            base_qy=np.zeros(rows),
+            base_qz=np.zeros(rows),
+        )
     names = list(cols)
     write_csv(path, names, np.column_stack([cols[c] for c in names]))
     return cols
 
 
-COMMANDS = [["torques", "ur5"], ["gravity", "ur5"], ["bias", "ur5"], ["mass-matrix", "ur5"],
-            ["forward", "ur5"], ["tip-forces", "ur5"], ["derivatives", "ur5"],
-            ["regressor", "ur5"], ["stats", "--robot", "ur5"], ["derive", "--robot", "ur5"]]
+COMMANDS = [
+    ["torques", "ur5"],
+    ["gravity", "ur5"],
+    ["bias", "ur5"],
+    ["mass-matrix", "ur5"],
+    ["forward", "ur5"],
+    ["tip-forces", "ur5"],
+    ["derivatives", "ur5"],
+    ["regressor", "ur5"],
+    ["stats", "--robot", "ur5"],
+    ["derive", "--robot", "ur5"],
+]
 
 
 @pytest.mark.parametrize("command", COMMANDS, ids=lambda c: c[0])
 def test_base_columns_on_a_fixed_base_are_an_error(fails, workdir, command):
     floating_table(workdir / "fb.csv")
-    line = fails(command + ["fb.csv"] + (["-o", "OUT"] if command[0] != "stats" else []),
-                 "fb.csv", "19 floating-base columns", "base_x", "ur5 has a fixed base",
-                 "--floating", "--ignore-extra")
+    line = fails(
+        command + ["fb.csv"] + (["-o", "OUT"] if command[0] != "stats" else []),
+        "fb.csv",
+        "19 floating-base columns",
+        "base_x",
+        "ur5 has a fixed base",
+        "--floating",
+        "--ignore-extra",
+    )
     assert "ignore_extra=True" not in line
 
 
@@ -51,7 +70,8 @@ def test_ignore_extra_reads_the_table_without_them(workdir):
     floating_table(workdir / "plain.csv", base=False)
     with_base = invoke(["torques", "ur5", "fb.csv", "--ignore-extra"])
     plain = invoke(["torques", "ur5", "plain.csv"])
-    assert with_base.exit_code == 0 and plain.exit_code == 0
+    assert with_base.exit_code == 0
+    assert plain.exit_code == 0
     assert with_base.stdout == plain.stdout
     assert invoke(["stats", "--robot", "ur5", "fb.csv", "--ignore-extra"]).exit_code == 0
 
@@ -73,7 +93,9 @@ def test_library_names_its_arguments(workdir):
     with pytest.raises(rnea.RneaError) as err:
         rnea.torques(model, df)
     text = str(err.value)
-    assert "floating=True" in text and "ignore_extra=True" in text and "--" not in text
+    assert "floating=True" in text
+    assert "ignore_extra=True" in text
+    assert "--" not in text
     out = rnea.torques(model, df, ignore_extra=True)
     plain = rnea.torques(model, df.drop(columns=BASE))
     pd.testing.assert_frame_equal(out, plain)

@@ -18,7 +18,7 @@ from rnea.model.yaml_writer import to_yaml
 
 try:
     import pinocchio as pin
-except ImportError:     # test-only dependency (pip package `pin`)
+except ImportError:  # test-only dependency (pip package `pin`)
     pin = None
 needs_pinocchio = pytest.mark.skipif(pin is None, reason="needs Pinocchio (pip install pin)")
 
@@ -37,8 +37,9 @@ def random_rows(n, N=1000, seed=0):
 def ours(model, q, qd, qdd, ftip=None):
     """The rigid-body torque (Pinocchio's rnea has no joint friction: the URDF's
     <dynamics> are compared on their own, in test_urdf_dynamics_are_pinocchios)."""
-    return (rnea.inverse_dynamics(model, q, qd, qdd, ftip, compiled=False)
-            - rnea.friction_torques(model, qd))
+    return rnea.inverse_dynamics(model, q, qd, qdd, ftip, compiled=False) - rnea.friction_torques(
+        model, qd
+    )
 
 
 def pinocchio_torques(pm, joint_names, q, qd, qdd):
@@ -54,7 +55,7 @@ def pinocchio_torques(pm, joint_names, q, qd, qdd):
         pq, pv, pa = pin.neutral(pm), np.zeros(pm.nv), np.zeros(pm.nv)
         for k, (iq, nq, iv) in enumerate(slots):
             if nq == 2:
-                pq[iq:iq + 2] = math.cos(q[r, k]), math.sin(q[r, k])
+                pq[iq : iq + 2] = math.cos(q[r, k]), math.sin(q[r, k])
             else:
                 pq[iq] = q[r, k]
             pv[iv], pa[iv] = qd[r, k], qdd[r, k]
@@ -83,7 +84,8 @@ def rel_err(a, b):
 @needs_pinocchio
 def test_ur5_matches_pinocchio_and_builtin():
     model = rnea.load_robot(str(UR5))
-    assert model.n == 6 and model.kinds == ("revolute",) * 6
+    assert model.n == 6
+    assert model.kinds == ("revolute",) * 6
     q, qd, qdd = random_rows(6, seed=1)
     tau = ours(model, q, qd, qdd)
     ref = pinocchio_torques(pin.buildModelFromUrdf(str(UR5)), model.joint_names, q, qd, qdd)
@@ -96,12 +98,13 @@ def test_ur5_matches_pinocchio_and_builtin():
 @needs_pinocchio
 def test_panda_locked_has_7_joints_and_matches_pinocchio_with_fingers_at_0():
     model = model_from_urdf_text(PANDA.read_text(), str(PANDA), lock=True)
-    assert model.n == 7 and model.joint_names == tuple(f"panda_joint{i}" for i in range(1, 8))
+    assert model.n == 7
+    assert model.joint_names == tuple(f"panda_joint{i}" for i in range(1, 8))
     q, qd, qdd = random_rows(7, seed=2)
     pm = locked_pinocchio(pin.buildModelFromUrdf(str(PANDA)), model.joint_names)
     ref = pinocchio_torques(pm, model.joint_names, q, qd, qdd)
     assert rel_err(ours(model, q, qd, qdd), ref) < 1e-9
-    builtin = rnea.load_robot("panda")   # same chain, tip frame at panda_hand_tcp
+    builtin = rnea.load_robot("panda")  # same chain, tip frame at panda_hand_tcp
     assert rel_err(ours(builtin, q, qd, qdd), ref) < 1e-9
 
 
@@ -118,6 +121,7 @@ def test_double_pendulum_matches_pinocchio():
 @pytest.mark.parametrize("name", ["ur5", "panda", "panda-arm", "double-pendulum"])
 def test_builtin_file_is_what_its_recorded_command_writes(name):
     from rnea.model import builtin_path
+
     path = builtin_path(name)
     d = yaml.safe_load(path.read_text())
     words = shlex.split(d["source"]["command"])
@@ -131,9 +135,11 @@ def test_builtin_file_is_what_its_recorded_command_writes(name):
         elif w in ("--tip", "--base", "--name"):
             opts[w[2:]] = next(it)
         else:
-            assert w == "-o" and next(it).endswith(f"robots/{name}.yaml")
-    regenerated = import_urdf_file(ROOT / words[2], lock=lock, command=d["source"]["command"],
-                                   **opts)
+            assert w == "-o"
+            assert next(it).endswith(f"robots/{name}.yaml")
+    regenerated = import_urdf_file(
+        ROOT / words[2], lock=lock, command=d["source"]["command"], **opts
+    )
     regenerated["source"]["file"] = words[2]
     regenerated["description"] = d["description"]  # by hand: what the robot includes
     assert to_yaml(regenerated) == path.read_text()
@@ -149,30 +155,37 @@ def _f(*xs):
 
 def _inertial(rng, mass=None, rotated=True):
     mass = rng.uniform(0.2, 3.0) if mass is None else mass
-    a, b, c = rng.uniform(0.05, 0.4, 3)       # box sides: a physical tensor
+    a, b, c = rng.uniform(0.05, 0.4, 3)  # box sides: a physical tensor
     I = mass / 12 * np.array([b * b + c * c, a * a + c * c, a * a + b * b])
     rpy = rng.uniform(-math.pi, math.pi, 3) if rotated else np.zeros(3)
-    if rotated:   # off-diagonal terms too, as tools write them
+    if rotated:  # off-diagonal terms too, as tools write them
         R = rpy_matrix(rng.uniform(-1, 1, 3))
         T = R @ np.diag(I) @ R.T
     else:
         T = np.diag(I)
     xyz = rng.uniform(-0.2, 0.2, 3)
-    return (f'<inertial><origin xyz="{_f(*xyz)}" rpy="{_f(*rpy)}"/><mass value="{_f(mass)}"/>'
-            f'<inertia ixx="{_f(T[0, 0])}" ixy="{_f(T[0, 1])}" ixz="{_f(T[0, 2])}" '
-            f'iyy="{_f(T[1, 1])}" iyz="{_f(T[1, 2])}" izz="{_f(T[2, 2])}"/></inertial>')
+    return (
+        f'<inertial><origin xyz="{_f(*xyz)}" rpy="{_f(*rpy)}"/><mass value="{_f(mass)}"/>'
+        f'<inertia ixx="{_f(T[0, 0])}" ixy="{_f(T[0, 1])}" ixz="{_f(T[0, 2])}" '
+        f'iyy="{_f(T[1, 1])}" iyz="{_f(T[1, 2])}" izz="{_f(T[2, 2])}"/></inertial>'
+    )
 
 
 def _joint(rng, name, jtype, parent, child, axis=None, extra=""):
     xyz, rpy = rng.uniform(-0.3, 0.3, 3), rng.uniform(-math.pi, math.pi, 3)
     if axis is None:
-        axis = rng.normal(size=3) * rng.uniform(0.5, 3.0)   # not unit: URDF axes are directions
+        axis = rng.normal(size=3) * rng.uniform(0.5, 3.0)  # not unit: URDF axes are directions
     ax = f'<axis xyz="{_f(*axis)}"/>' if jtype != "fixed" else ""
-    lim = '<limit lower="-1" upper="1" effort="1" velocity="1"/>' if jtype in (
-        "revolute", "prismatic") else ""
-    return (f'<joint name="{name}" type="{jtype}"><origin xyz="{_f(*xyz)}" '
-            f'rpy="{_f(*rpy)}"/><parent link="{parent}"/><child link="{child}"/>'
-            f'{ax}{lim}{extra}</joint>')
+    lim = (
+        '<limit lower="-1" upper="1" effort="1" velocity="1"/>'
+        if jtype in ("revolute", "prismatic")
+        else ""
+    )
+    return (
+        f'<joint name="{name}" type="{jtype}"><origin xyz="{_f(*xyz)}" '
+        f'rpy="{_f(*rpy)}"/><parent link="{parent}"/><child link="{child}"/>'
+        f"{ax}{lim}{extra}</joint>"
+    )
 
 
 def feature_urdf(seed=0, branch=False):
@@ -180,10 +193,19 @@ def feature_urdf(seed=0, branch=False):
     with fixed links hanging off l1 and l3, rotated inertials, rpy everywhere; ``branch`` adds
     a movable branch on l2 (a revolute arm carrying a mimic joint with an offset)."""
     rng = np.random.default_rng(seed)
-    links = {"world": "", "base": _inertial(rng), "l1": _inertial(rng), "mid": _inertial(rng),
-             "l2": _inertial(rng), "l3": _inertial(rng), "l4": _inertial(rng),
-             "tool": _inertial(rng), "side1": _inertial(rng), "side3": _inertial(rng),
-             "empty": ""}
+    links = {
+        "world": "",
+        "base": _inertial(rng),
+        "l1": _inertial(rng),
+        "mid": _inertial(rng),
+        "l2": _inertial(rng),
+        "l3": _inertial(rng),
+        "l4": _inertial(rng),
+        "tool": _inertial(rng),
+        "side1": _inertial(rng),
+        "side3": _inertial(rng),
+        "empty": "",
+    }
     joints = [
         _joint(rng, "world_fixed", "fixed", "world", "base"),
         _joint(rng, "j1", "revolute", "base", "l1"),
@@ -198,10 +220,18 @@ def feature_urdf(seed=0, branch=False):
     ]
     if branch:
         links.update({"b1": _inertial(rng), "b2": _inertial(rng), "b3": _inertial(rng)})
-        joints += [_joint(rng, "bj1", "revolute", "l2", "b1"),
-                   _joint(rng, "bj2", "continuous", "b1", "b2"),
-                   _joint(rng, "bj3", "prismatic", "b1", "b3",
-                          extra='<mimic joint="bj1" multiplier="2.0" offset="0.3"/>')]
+        joints += [
+            _joint(rng, "bj1", "revolute", "l2", "b1"),
+            _joint(rng, "bj2", "continuous", "b1", "b2"),
+            _joint(
+                rng,
+                "bj3",
+                "prismatic",
+                "b1",
+                "b3",
+                extra='<mimic joint="bj1" multiplier="2.0" offset="0.3"/>',
+            ),
+        ]
     body = "".join(f'<link name="{k}">{v}</link>' for k, v in links.items())
     return f'<?xml version="1.0"?><robot name="features">{body}{"".join(joints)}</robot>'
 
@@ -226,8 +256,11 @@ def test_locked_branch_and_mimic_match_pinocchio():
     text = feature_urdf(seed=5, branch=True)
     # The whole tree is imported; the mimic joint must be locked, and with the joint it
     # mimics (rnea's joints are independent).
-    with pytest.raises(RobotError, match=r"joint 'bj3': mimic joints are not supported .*"
-                                         r"--lock bj3"):
+    with pytest.raises(
+        RobotError,
+        match=r"joint 'bj3': mimic joints are not supported .*"
+        r"--lock bj3",
+    ):
         import_urdf(text, "b.urdf", tip="tool")
     with pytest.raises(RobotError, match=r"mimics the joint 'bj1'"):
         import_urdf(text, "b.urdf", tip="tool", lock=["bj3"])
@@ -237,16 +270,20 @@ def test_locked_branch_and_mimic_match_pinocchio():
     q, qd, qdd = random_rows(4, seed=6)
     # Pinocchio reads the mimic joint as an ordinary one: lock it at its offset, 0.3.
     pm = locked_pinocchio(pin.buildModelFromXML(text), model.joint_names, {"bj3": 0.3})
-    assert rel_err(ours(model, q, qd, qdd), pinocchio_torques(pm, model.joint_names, q, qd,
-                                                              qdd)) < 1e-9
+    assert (
+        rel_err(ours(model, q, qd, qdd), pinocchio_torques(pm, model.joint_names, q, qd, qdd))
+        < 1e-9
+    )
     # Locking bj1 and bj3 by name leaves a tree: bj2 hangs off l2, in Pinocchio's order.
     tree = rnea.from_dict(import_urdf(text, "b.urdf", tip="tool", lock=["bj1", "bj3"]), "b")
     assert tree.joint_names == ("j1", "j2", "bj2", "j3", "j4")
-    assert not tree.is_chain and tree.tip_link == 4
+    assert not tree.is_chain
+    assert tree.tip_link == 4
     q, qd, qdd = random_rows(5, seed=7)
     pm = locked_pinocchio(pin.buildModelFromXML(text), tree.joint_names, {"bj3": 0.3})
-    assert rel_err(ours(tree, q, qd, qdd), pinocchio_torques(pm, tree.joint_names, q, qd,
-                                                             qdd)) < 1e-9
+    assert (
+        rel_err(ours(tree, q, qd, qdd), pinocchio_torques(pm, tree.joint_names, q, qd, qdd)) < 1e-9
+    )
     # With lock=True and no --tip the chain ends where the movable branches part.
     assert import_urdf(text, "b.urdf", lock=True)["source"]["tip"] == "l2"
     with pytest.raises(RobotError, match=r"cannot lock 'bj9': no movable .*mean 'bj\d'"):
@@ -264,11 +301,12 @@ def test_random_trees_match_pinocchio(seed):
     chain_end, names = "root", []
     n = int(rng.integers(1, 7))
     for i in range(n):
-        for _ in range(int(rng.integers(0, 3))):           # fixed links on the chain
+        for _ in range(int(rng.integers(0, 3))):  # fixed links on the chain
             count += 1
             child = f"f{count}"
-            links.append(f'<link name="{child}">{_inertial(rng) if rng.random() < 0.7 else ""}'
-                         "</link>")
+            links.append(
+                f'<link name="{child}">{_inertial(rng) if rng.random() < 0.7 else ""}</link>'
+            )
             joints.append(_joint(rng, f"fj{count}", "fixed", chain_end, child))
             chain_end = child
         child = f"m{i}"
@@ -277,11 +315,11 @@ def test_random_trees_match_pinocchio(seed):
         joints.append(_joint(rng, f"j{i}", jtype, chain_end, child))
         names.append(f"j{i}")
         chain_end = child
-        if rng.random() < 0.5:                              # a fixed link off the chain
+        if rng.random() < 0.5:  # a fixed link off the chain
             count += 1
             links.append(f'<link name="s{count}">{_inertial(rng)}</link>')
             joints.append(_joint(rng, f"sj{count}", "fixed", child, f"s{count}"))
-    joints = [joints[k] for k in rng.permutation(len(joints))]   # document order is free
+    joints = [joints[k] for k in rng.permutation(len(joints))]  # document order is free
     text = f'<robot name="r{seed}">{"".join(links)}{"".join(joints)}</robot>'
     model = model_from_urdf_text(text, f"r{seed}.urdf")
     assert model.joint_names == tuple(names)
@@ -295,16 +333,20 @@ def test_axis_is_a_direction_and_rpy_is_fixed_axis_xyz():
 
     rng = np.random.default_rng(7)
     for rpy in rng.uniform(-math.pi, math.pi, (20, 3)):
-        assert np.allclose(rpy_matrix(rpy), Rotation.from_euler("xyz", rpy).as_matrix(),
-                           atol=1e-15)
+        assert np.allclose(rpy_matrix(rpy), Rotation.from_euler("xyz", rpy).as_matrix(), atol=1e-15)
     import re
 
     text = feature_urdf(seed=8)
-    scaled = re.sub(r'<axis xyz="([^"]*)"/>', lambda m: '<axis xyz="{}"/>'.format(" ".join(
-        repr(7.5 * float(x)) for x in m.group(1).split())), text)
+    scaled = re.sub(
+        r'<axis xyz="([^"]*)"/>',
+        lambda m: '<axis xyz="{}"/>'.format(
+            " ".join(repr(7.5 * float(x)) for x in m.group(1).split())
+        ),
+        text,
+    )
     assert scaled != text
     a, b = model_from_urdf_text(text, tip="tool"), model_from_urdf_text(scaled, tip="tool")
-    for A in a.A:   # unit screws: |w| = 1 (revolute) or |v| = 1 (prismatic)
+    for A in a.A:  # unit screws: |w| = 1 (revolute) or |v| = 1 (prismatic)
         assert np.isclose(np.linalg.norm(A[:3]) or np.linalg.norm(A[3:]), 1.0)
     assert np.allclose(a.A, b.A, rtol=0, atol=1e-15)
 
@@ -314,7 +356,8 @@ def test_tip_frame_and_tip_wrench():
     text = UR5.read_text()
     wrist = model_from_urdf_text(text)
     tool = model_from_urdf_text(text, tip="tool0")
-    assert wrist.M_tip is not None and not np.allclose(wrist.M_tip, tool.M_tip)
+    assert wrist.M_tip is not None
+    assert not np.allclose(wrist.M_tip, tool.M_tip)
     F_tool = np.array([0.3, -0.2, 0.5, 4.0, -7.0, 2.0])
     T_tool_wrist = rnea.model.lie.inv_se3(tool.M_tip) @ wrist.M_tip
     F_wrist = rnea.model.lie.adjoint(T_tool_wrist).T @ F_tool
@@ -341,13 +384,31 @@ def test_puma560_published_gravity_torques_and_dh_check():
     assert np.allclose(ours(model, qn, z, z), [0, 31.6399, 6.0351, 0, 0.0283, 0], atol=1e-4)
     assert np.allclose(ours(model, z, z, z), [0, 37.4837, 0.2489, 0, 0, 0], atol=1e-4)
     # Independently: a Pinocchio model built straight from the DH table in the file header.
-    dh = [(0, 0, math.pi / 2), (0, 0.4318, 0), (0.15005, 0.0203, -math.pi / 2),
-          (0.4318, 0, math.pi / 2), (0, 0, -math.pi / 2), (0, 0, 0)]
+    dh = [
+        (0, 0, math.pi / 2),
+        (0, 0.4318, 0),
+        (0.15005, 0.0203, -math.pi / 2),
+        (0.4318, 0, math.pi / 2),
+        (0, 0, -math.pi / 2),
+        (0, 0, 0),
+    ]
     mass = [0, 17.4, 4.8, 0.82, 0.34, 0.09]
-    com = [(0, 0, 0), (-0.3638, 0.006, 0.2275), (-0.0203, -0.0141, 0.07), (0, 0.019, 0),
-           (0, 0, 0), (0, 0, 0.032)]
-    inertia = [(0, 0.35, 0), (0.13, 0.524, 0.539), (0.066, 0.086, 0.0125),
-               (1.8e-3, 1.3e-3, 1.8e-3), (0.3e-3, 0.4e-3, 0.3e-3), (0.15e-3, 0.15e-3, 0.04e-3)]
+    com = [
+        (0, 0, 0),
+        (-0.3638, 0.006, 0.2275),
+        (-0.0203, -0.0141, 0.07),
+        (0, 0.019, 0),
+        (0, 0, 0),
+        (0, 0, 0.032),
+    ]
+    inertia = [
+        (0, 0.35, 0),
+        (0.13, 0.524, 0.539),
+        (0.066, 0.086, 0.0125),
+        (1.8e-3, 1.3e-3, 1.8e-3),
+        (0.3e-3, 0.4e-3, 0.3e-3),
+        (0.15e-3, 0.15e-3, 0.04e-3),
+    ]
     pm = pin.Model()
     parent, placement = 0, pin.SE3.Identity()
     for i, (d, a, alpha) in enumerate(dh):
@@ -355,13 +416,18 @@ def test_puma560_published_gravity_torques_and_dh_check():
         # The body of joint i is DH frame i = Rz(q) Tz(d) Tx(a) Rx(alpha) after the joint.
         X = pin.SE3(pin.utils.rotate("x", alpha), np.zeros(3))
         X = pin.SE3(np.eye(3), np.array([a, 0, d])) * X
-        Y = pin.Inertia(mass[i], X.rotation @ np.array(com[i], float) + X.translation,
-                        X.rotation @ np.diag(inertia[i]) @ X.rotation.T)
+        Y = pin.Inertia(
+            mass[i],
+            X.rotation @ np.array(com[i], float) + X.translation,
+            X.rotation @ np.diag(inertia[i]) @ X.rotation.T,
+        )
         pm.appendBodyToJoint(jid, Y, pin.SE3.Identity())
         parent, placement = jid, X
     q, qd, qdd = random_rows(6, seed=12)
-    assert rel_err(ours(model, q, qd, qdd),
-                   pinocchio_torques(pm, model.joint_names, q, qd, qdd)) < 1e-9
+    assert (
+        rel_err(ours(model, q, qd, qdd), pinocchio_torques(pm, model.joint_names, q, qd, qdd))
+        < 1e-9
+    )
 
 
 # ---------------------------------------------------------------------------------------
@@ -370,11 +436,12 @@ def test_puma560_published_gravity_torques_and_dh_check():
 
 def test_yaml_round_trips_floats_exactly():
     d = import_urdf(PENDULUM.read_text(), "p.urdf")
-    d["links"][0]["mass"] = 1e-05                # PyYAML reads "1e-05" as a string
-    d["links"][1]["inertia"][0][0] = 1.2345678901234567e+20
+    d["links"][0]["mass"] = 1e-05  # PyYAML reads "1e-05" as a string
+    d["links"][1]["inertia"][0][0] = 1.2345678901234567e20
     text = to_yaml(d)
     assert yaml.safe_load(text) == d
-    assert "1.0e-05" in text and "\t" not in text
+    assert "1.0e-05" in text
+    assert "\t" not in text
 
 
 def invoke(*args):
@@ -385,38 +452,57 @@ def test_cli_writes_loadable_yaml(tmp_path):
     out = tmp_path / "panda.yaml"
     res = invoke("import-urdf", PANDA, "--lock", "-o", out)
     assert res.exit_code == 0, res.stderr
-    assert res.stdout == "" and res.stderr == ""
+    assert res.stdout == ""
+    assert res.stderr == ""
     text = out.read_text()
     assert text.startswith("# Imported from the URDF ")
     assert f"# Command: rnea import-urdf {PANDA} --lock -o {out}" in text
     assert "axes parallel to the URDF frame" in text
     model = rnea.load_robot(str(out))
     direct = model_from_urdf_text(PANDA.read_text(), str(PANDA), lock=True)
-    assert model.n == 7 and model.joint_names == direct.joint_names
+    assert model.n == 7
+    assert model.joint_names == direct.joint_names
     for attr in ("M", "A", "G", "M_tip", "gravity"):
         assert np.array_equal(getattr(model, attr), getattr(direct, attr)), attr
     src = yaml.safe_load(text)["source"]
-    assert src["file"] == str(PANDA) and src["tip"] == "panda_hand"
-    assert src["chain"][0] == "panda_link0" and src["chain"][-1] == "panda_hand"
+    assert src["file"] == str(PANDA)
+    assert src["tip"] == "panda_hand"
+    assert src["chain"][0] == "panda_link0"
+    assert src["chain"][-1] == "panda_hand"
     assert src["locked"] == ["panda_finger_joint1", "panda_finger_joint2"]
     # stdout by default
     res = invoke("import-urdf", PENDULUM)
-    assert res.exit_code == 0 and yaml.safe_load(res.stdout)["links"][1]["joint"] == "joint2"
+    assert res.exit_code == 0
+    assert yaml.safe_load(res.stdout)["links"][1]["joint"] == "joint2"
 
 
 def test_torques_straight_from_urdf_with_joint_named_columns(tmp_path):
     model = rnea.load_robot(str(UR5))
     q, qd, qdd = random_rows(6, N=5, seed=13)
     names = model.joint_names
-    header = ([f"{j}_pos" for j in names] + [f"{j}_vel" for j in names]
-              + [f"{j}_acc" for j in names])
+    header = [f"{j}_pos" for j in names] + [f"{j}_vel" for j in names] + [f"{j}_acc" for j in names]
     traj = tmp_path / "log.csv"
     rows = np.hstack([q, qd, qdd])
-    traj.write_text(",".join(header) + "\n"
-                    + "\n".join(",".join(repr(float(x)) for x in r) for r in rows) + "\n")
+    traj.write_text(
+        ",".join(header)
+        + "\n"
+        + "\n".join(",".join(repr(float(x)) for x in r) for r in rows)
+        + "\n"
+    )
     out = tmp_path / "tau.csv"
-    res = invoke("torques", UR5, traj, "-c", "q={joint}_pos", "-c", "qd={joint}_vel",
-                 "-c", "qdd={joint}_acc", "-o", out)
+    res = invoke(
+        "torques",
+        UR5,
+        traj,
+        "-c",
+        "q={joint}_pos",
+        "-c",
+        "qd={joint}_vel",
+        "-c",
+        "qdd={joint}_acc",
+        "-o",
+        out,
+    )
     assert res.exit_code == 0, res.stderr
     got = np.loadtxt(out, delimiter=",", skiprows=1, ndmin=2)
     assert rel_err(got[:, -6:], ours(model, q, qd, qdd)) < 1e-12
@@ -438,50 +524,106 @@ ARM = """<robot name="arm">
 </robot>"""
 
 
-@pytest.mark.parametrize("text, args, expected", [
-    ("<robot><link name='a'>", [], r"bad\.urdf: line 1, column \d+: not valid XML"),
-    ("not xml at all", [], r"bad\.urdf: line 1, column 1: not valid XML"),
-    ("<robot name='x'/>", [], "no <link> elements"),
-    ("<sdf/>", [], "expected a <robot> element at the top, found <sdf>"),
-    (ARM.replace('<parent link="b"/>', '<parent link="q"/>'), [],
-     "joint 'jb': parent link 'q' is not defined"),
-    (ARM.replace('<parent link="a"/>', '<parent link="c"/>'), [],
-     "joint 'j[ab]': the joints form a cycle: (b -> c -> b|c -> b -> c)"),
-    (ARM.replace('<mass value="1"/>', '<mass value="0"/>'), [],
-     "link 'b': zero mass with a non-zero inertia tensor"),
-    (ARM.replace('<mass value="1"/>', '<mass value="-1"/>'), [], "link 'b': negative mass"),
-    (ARM.replace('iyy="0.1"', 'iyy="x"'), [], "link 'b': <inertia iyy=\"x\">: expected a finite"),
-    (ARM.replace('xyz="0 1 0"', 'xyz="0 1"'), [], "joint 'jb': <axis xyz=\"0 1\">: expected 3"),
-    (ARM.replace('xyz="0 1 0"', 'xyz="0 0 0"'), [], "joint 'jb': <axis xyz> is zero"),
-    (ARM, ["--tip", "a"], "no movable joint between the base link 'a' and the tip link 'a'"),
-    (ARM, ["--base", "b", "--tip", "a"], "--tip: the tip link 'a' is not reachable from the "
-                                         "base link 'b'"),
-    (ARM, ["--tip", "cc"], "--tip: no link named 'cc' \\(did you mean 'c'\\?\\)"),
-    (ARM, ["--lock", "jbb"], r"--lock: cannot lock 'jbb': no movable joint below the base link "
-                            r"'a' \(did you mean 'j[ab]'\?\)"),
-    (ARM, ["--tip", "c", "--lock", "ja", "--lock", "jb"],
-     "no movable joint between the base link 'a' and the tip link 'c' that is not locked"),
-    (ARM.replace('type="revolute"><parent link="b"',
-                 'type="revolute"><mimic joint="ja"/><parent link="b"'), [],
-     "joint 'jb': mimic joints are not supported .*lock it with --lock jb"),
-    (ARM.replace('type="revolute"><parent link="b"',
-                 'type="revolute"><mimic joint="ja"/><parent link="b"'),
-     ["--tip", "b", "--lock"], "joint 'jb': mimics the joint 'ja', which rnea cannot couple"),
-    (ARM.replace('name="jb" type="revolute"', 'name="jb" type="floating"'), [],
-     "joint 'jb': floating joints are not supported"),
-    (ARM.replace('name="jb" type="revolute"', 'name="jb" type="planar"'), [],
-     "joint 'jb': planar joints are not supported"),
-    (ARM.replace('name="jb" type="revolute"', 'name="jb" type="ball"'), [],
-     "joint 'jb': unknown joint type 'ball'"),
-    (ARM.replace('<link name="c"/>', '<link name="c"/><link name="d"/>').replace(
-        "</robot>", '<joint name="jc" type="prismatic"><parent link="a"/><child link="d"/>'
-                    '</joint></robot>'), ["--lock"],
-     "several candidate tips: d, c; choose one with --tip$"),
-    (ARM.replace('<child link="c"/>', '<child link="b"/>'), [],
-     "joint 'jb': link 'b' is already the child of joint 'ja'"),
-    (ARM.replace('<link name="c"/>', '<link name="c"/><link name="z"/>'), [],
-     r"several root links \(a, z\)"),
-])
+@pytest.mark.parametrize(
+    ("text", "args", "expected"),
+    [
+        ("<robot><link name='a'>", [], r"bad\.urdf: line 1, column \d+: not valid XML"),
+        ("not xml at all", [], r"bad\.urdf: line 1, column 1: not valid XML"),
+        ("<robot name='x'/>", [], "no <link> elements"),
+        ("<sdf/>", [], "expected a <robot> element at the top, found <sdf>"),
+        (
+            ARM.replace('<parent link="b"/>', '<parent link="q"/>'),
+            [],
+            "joint 'jb': parent link 'q' is not defined",
+        ),
+        (
+            ARM.replace('<parent link="a"/>', '<parent link="c"/>'),
+            [],
+            "joint 'j[ab]': the joints form a cycle: (b -> c -> b|c -> b -> c)",
+        ),
+        (
+            ARM.replace('<mass value="1"/>', '<mass value="0"/>'),
+            [],
+            "link 'b': zero mass with a non-zero inertia tensor",
+        ),
+        (ARM.replace('<mass value="1"/>', '<mass value="-1"/>'), [], "link 'b': negative mass"),
+        (
+            ARM.replace('iyy="0.1"', 'iyy="x"'),
+            [],
+            "link 'b': <inertia iyy=\"x\">: expected a finite",
+        ),
+        (ARM.replace('xyz="0 1 0"', 'xyz="0 1"'), [], "joint 'jb': <axis xyz=\"0 1\">: expected 3"),
+        (ARM.replace('xyz="0 1 0"', 'xyz="0 0 0"'), [], "joint 'jb': <axis xyz> is zero"),
+        (ARM, ["--tip", "a"], "no movable joint between the base link 'a' and the tip link 'a'"),
+        (
+            ARM,
+            ["--base", "b", "--tip", "a"],
+            "--tip: the tip link 'a' is not reachable from the base link 'b'",
+        ),
+        (ARM, ["--tip", "cc"], "--tip: no link named 'cc' \\(did you mean 'c'\\?\\)"),
+        (
+            ARM,
+            ["--lock", "jbb"],
+            r"--lock: cannot lock 'jbb': no movable joint below the base link "
+            r"'a' \(did you mean 'j[ab]'\?\)",
+        ),
+        (
+            ARM,
+            ["--tip", "c", "--lock", "ja", "--lock", "jb"],
+            "no movable joint between the base link 'a' and the tip link 'c' that is not locked",
+        ),
+        (
+            ARM.replace(
+                'type="revolute"><parent link="b"',
+                'type="revolute"><mimic joint="ja"/><parent link="b"',
+            ),
+            [],
+            "joint 'jb': mimic joints are not supported .*lock it with --lock jb",
+        ),
+        (
+            ARM.replace(
+                'type="revolute"><parent link="b"',
+                'type="revolute"><mimic joint="ja"/><parent link="b"',
+            ),
+            ["--tip", "b", "--lock"],
+            "joint 'jb': mimics the joint 'ja', which rnea cannot couple",
+        ),
+        (
+            ARM.replace('name="jb" type="revolute"', 'name="jb" type="floating"'),
+            [],
+            "joint 'jb': floating joints are not supported",
+        ),
+        (
+            ARM.replace('name="jb" type="revolute"', 'name="jb" type="planar"'),
+            [],
+            "joint 'jb': planar joints are not supported",
+        ),
+        (
+            ARM.replace('name="jb" type="revolute"', 'name="jb" type="ball"'),
+            [],
+            "joint 'jb': unknown joint type 'ball'",
+        ),
+        (
+            ARM.replace('<link name="c"/>', '<link name="c"/><link name="d"/>').replace(
+                "</robot>",
+                '<joint name="jc" type="prismatic"><parent link="a"/><child link="d"/>'
+                "</joint></robot>",
+            ),
+            ["--lock"],
+            "several candidate tips: d, c; choose one with --tip$",
+        ),
+        (
+            ARM.replace('<child link="c"/>', '<child link="b"/>'),
+            [],
+            "joint 'jb': link 'b' is already the child of joint 'ja'",
+        ),
+        (
+            ARM.replace('<link name="c"/>', '<link name="c"/><link name="z"/>'),
+            [],
+            r"several root links \(a, z\)",
+        ),
+    ],
+)
 def test_bad_urdf_one_line_error_and_no_output(tmp_path, text, args, expected):
     import re
 
@@ -492,15 +634,18 @@ def test_bad_urdf_one_line_error_and_no_output(tmp_path, text, args, expected):
     assert res.stderr.count("\n") == 1, res.stderr
     assert res.stderr.startswith(f"rnea: error: {src}: "), res.stderr
     assert re.search(expected, res.stderr), res.stderr
-    assert not out.exists() and list(tmp_path.iterdir()) == [src]
+    assert not out.exists()
+    assert list(tmp_path.iterdir()) == [src]
 
 
 def test_cli_missing_file_and_output_over_input(tmp_path):
     res = invoke("import-urdf", tmp_path / "nope.urdf")
-    assert res.exit_code == 1 and "nope.urdf: no such file" in res.stderr
+    assert res.exit_code == 1
+    assert "nope.urdf: no such file" in res.stderr
     src = _bad(tmp_path, ARM, "arm.urdf")
     res = invoke("import-urdf", src, "-o", src)
-    assert res.exit_code == 1 and "same as the input" in res.stderr
+    assert res.exit_code == 1
+    assert "same as the input" in res.stderr
     assert src.read_text() == ARM
 
 
@@ -512,8 +657,12 @@ def _erd(*parts) -> Path:
     """A file of example-robot-data (installed with Pinocchio's test extra), or a skip."""
     if pin is None:
         pytest.skip("needs Pinocchio (pip install pin)")
-    path = Path(pin.__file__).resolve().parents[4].joinpath(
-        "share", "example-robot-data", "robots", *parts)
+    path = (
+        Path(pin.__file__)
+        .resolve()
+        .parents[4]
+        .joinpath("share", "example-robot-data", "robots", *parts)
+    )
     if not path.exists():
         pytest.skip(f"example-robot-data's {parts[-1]} is not installed")
     return path
@@ -524,14 +673,21 @@ def _pinocchio_order(pm, model, values):
     return np.array([values[pm.joints[pm.getJointId(j)].idx_v] for j in model.joint_names])
 
 
-DYNAMICS = """<robot name="rub">
+DYNAMICS = (
+    """<robot name="rub">
   <link name="a"/>
-  <link name="b">""" + '<inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" \
-iyy="0.1" iyz="0" izz="0.1"/></inertial>' + """</link>
-  <link name="c">""" + '<inertial><mass value="2"/><inertia ixx="0.2" ixy="0" ixz="0" \
-iyy="0.2" iyz="0" izz="0.2"/></inertial>' + """</link>
-  <link name="d">""" + '<inertial><mass value="0.5"/><inertia ixx="0.01" ixy="0" ixz="0" \
-iyy="0.01" iyz="0" izz="0.01"/></inertial>' + """</link>
+  <link name="b">"""
+    + '<inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" \
+iyy="0.1" iyz="0" izz="0.1"/></inertial>'
+    + """</link>
+  <link name="c">"""
+    + '<inertial><mass value="2"/><inertia ixx="0.2" ixy="0" ixz="0" \
+iyy="0.2" iyz="0" izz="0.2"/></inertial>'
+    + """</link>
+  <link name="d">"""
+    + '<inertial><mass value="0.5"/><inertia ixx="0.01" ixy="0" ixz="0" \
+iyy="0.01" iyz="0" izz="0.01"/></inertial>'
+    + """</link>
   <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
     <limit effort="10" velocity="2" lower="-3" upper="3"/>
     <dynamics damping="0.7" friction="1.5"/></joint>
@@ -541,6 +697,7 @@ iyy="0.01" iyz="0" izz="0.01"/></inertial>' + """</link>
   <joint name="j3" type="continuous"><parent link="b"/><child link="d"/><axis xyz="0 1 0"/>
     <origin xyz="0.2 0 0"/><dynamics damping="0.05"/></joint>
 </robot>"""
+)
 
 
 @needs_pinocchio
@@ -560,32 +717,49 @@ def test_urdf_dynamics_are_pinocchios(which, tmp_path):
     assert model.n == pm.nv
     assert np.array_equal(model.viscous, _pinocchio_order(pm, model, pm.damping))
     assert np.array_equal(model.coulomb, _pinocchio_order(pm, model, pm.friction))
-    assert model.viscous.any() and model.coulomb.any()
+    assert model.viscous.any()
+    assert model.coulomb.any()
     q, qd, qdd = random_rows(model.n, N=20, seed=5)
     extra = model.viscous * qd + model.coulomb * np.tanh(qd / model.coulomb_velocity)
-    assert rel_err(rnea.inverse_dynamics(model, q, qd, qdd) - extra,
-                   pinocchio_torques(pm, model.joint_names, q, qd, qdd)) < 1e-9
+    assert (
+        rel_err(
+            rnea.inverse_dynamics(model, q, qd, qdd) - extra,
+            pinocchio_torques(pm, model.joint_names, q, qd, qdd),
+        )
+        < 1e-9
+    )
     # Written by import-urdf, and said by check.
     d = yaml.safe_load(invoke("import-urdf", path).stdout)
     assert [e.get("viscous", 0.0) for e in d["links"]] == model.viscous.tolist()
     out = invoke("check", path).stdout
-    assert "joint friction: viscous on" in out and "<dynamics damping friction>" in out
+    assert "joint friction: viscous on" in out
+    assert "<dynamics damping friction>" in out
 
 
 def test_a_star_over_the_link_bound_is_refused_before_any_link_is_parsed(monkeypatch):
     from rnea.model import urdf as urdf_module
 
     def star(n):
-        return ('<robot name="star"><link name="hub"/>' + "".join(
-            f'<link name="l{i}"/><joint name="j{i}" type="revolute"><parent link="hub"/>'
-            f'<child link="l{i}"/></joint>' for i in range(n)) + "</robot>")
+        return (
+            '<robot name="star"><link name="hub"/>'
+            + "".join(
+                f'<link name="l{i}"/><joint name="j{i}" type="revolute"><parent link="hub"/>'
+                f'<child link="l{i}"/></joint>'
+                for i in range(n)
+            )
+            + "</robot>"
+        )
 
     calls = []
     original = urdf_module._Parser.link
-    monkeypatch.setattr(urdf_module._Parser, "link",
-                        lambda self, e: calls.append(1) or original(self, e))
-    with pytest.raises(RobotError, match=r"star\.urdf: 20001 <link> elements: at most 10001 "
-                                         r"are allowed"):
+    monkeypatch.setattr(
+        urdf_module._Parser, "link", lambda self, e: calls.append(1) or original(self, e)
+    )
+    with pytest.raises(
+        RobotError,
+        match=r"star\.urdf: 20001 <link> elements: at most 10001 "
+        r"are allowed",
+    ):
         model_from_urdf_text(star(20000), "star.urdf")
     assert calls == []
     # 9000 links load (a load linear in the links: the lumping is one pass over them).
@@ -600,12 +774,16 @@ def test_a_long_chain_of_locked_mimic_joints_is_held_iteratively():
     parts = ['<robot name="m"><link name="l0"/>']
     for i in range(1, n + 1):
         mimic = f'<mimic joint="j{i - 1}" multiplier="1" offset="0.001"/>' if i > 1 else ""
-        parts.append(f'<link name="l{i}"><inertial><mass value="1"/><inertia ixx="0.01" '
-                     f'ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>'
-                     f'<joint name="j{i}" type="prismatic"><parent link="l{i - 1}"/>'
-                     f'<child link="l{i}"/><axis xyz="1 0 0"/>{mimic}</joint>')
-    parts.append('<link name="tipl"/><joint name="free" type="revolute"><parent link="l0"/>'
-                 '<child link="tipl"/><axis xyz="0 0 1"/></joint></robot>')
+        parts.append(
+            f'<link name="l{i}"><inertial><mass value="1"/><inertia ixx="0.01" '
+            f'ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>'
+            f'<joint name="j{i}" type="prismatic"><parent link="l{i - 1}"/>'
+            f'<child link="l{i}"/><axis xyz="1 0 0"/>{mimic}</joint>'
+        )
+    parts.append(
+        '<link name="tipl"/><joint name="free" type="revolute"><parent link="l0"/>'
+        '<child link="tipl"/><axis xyz="0 0 1"/></joint></robot>'
+    )
     text = "".join(parts)
     d = import_urdf(text, "m.urdf", lock="mimic")
     assert [e["joint"] for e in d["links"]] == ["free"]
@@ -623,11 +801,14 @@ def test_bolt_loads_with_its_massless_feet_merged_as_pinocchio_does():
     assert stray and any("FL_FOOT" in w for w in stray), model.warnings
     pm = pin.buildModelFromUrdf(str(path))
     q, qd, qdd = random_rows(model.n, N=30, seed=7)
-    assert rel_err(ours(model, q, qd, qdd),
-                   pinocchio_torques(pm, model.joint_names, q, qd, qdd)) < 1e-9
+    assert (
+        rel_err(ours(model, q, qd, qdd), pinocchio_torques(pm, model.joint_names, q, qd, qdd))
+        < 1e-9
+    )
     # The warning reaches the command line as a warning, and check --strict counts it.
     result = CliRunner().invoke(cli, ["check", str(path)])
-    assert result.exit_code == 0 and "FL_FOOT" in result.stderr + result.stdout
+    assert result.exit_code == 0
+    assert "FL_FOOT" in result.stderr + result.stdout
 
 
 @needs_pinocchio
@@ -636,12 +817,15 @@ def test_pr2_mimic_joints_one_error_and_lock_mimic():
     with pytest.raises(RobotError) as info:
         rnea.load_robot(path)
     message = str(info.value)
-    assert message.count("\n") == 0 and "--lock mimic" in message
+    assert message.count("\n") == 0
+    assert "--lock mimic" in message
     import xml.etree.ElementTree as ET
 
-    mimic = [j.get("name") for j in ET.parse(path).getroot().iter("joint")
-             if j.find("mimic") is not None]
-    assert len(mimic) == 10 and all(name in message for name in mimic)
+    mimic = [
+        j.get("name") for j in ET.parse(path).getroot().iter("joint") if j.find("mimic") is not None
+    ]
+    assert len(mimic) == 10
+    assert all(name in message for name in mimic)
     model = rnea.load_robot(path, lock=["mimic"])
     held = set(mimic) | {"l_gripper_l_finger_joint", "r_gripper_l_finger_joint"}
     pm = pin.buildModelFromUrdf(str(path))
@@ -649,8 +833,10 @@ def test_pr2_mimic_joints_one_error_and_lock_mimic():
     assert set(full) - set(model.joint_names) == held
     reduced = locked_pinocchio(pm, model.joint_names)
     q, qd, qdd = random_rows(model.n, N=5, seed=3)
-    assert rel_err(ours(model, q, qd, qdd),
-                   pinocchio_torques(reduced, model.joint_names, q, qd, qdd)) < 1e-9
+    assert (
+        rel_err(ours(model, q, qd, qdd), pinocchio_torques(reduced, model.joint_names, q, qd, qdd))
+        < 1e-9
+    )
     # On the command line, the same one word.
     assert invoke("check", path, "--lock", "mimic").exit_code == 0
 
@@ -670,18 +856,25 @@ def test_messages_name_the_urdf_not_the_internal_description(workdir, fails):
     tmp_path = workdir
     far = tmp_path / "far.urdf"
     far.write_text(HUGE.replace("IXX", "0.1").replace("X", "1e17"))
-    with pytest.raises(RobotError, match=r"joint 'ja' \(link 'b'\): its pose is 1e\+17 m "
-                                         r"from the base: at most 1e\+06 m"):
+    with pytest.raises(
+        RobotError,
+        match=r"joint 'ja' \(link 'b'\): its pose is 1e\+17 m "
+        r"from the base: at most 1e\+06 m",
+    ):
         rnea.load_robot(far)
-    line = fails(["import-urdf", "far.urdf", "-o", "OUT"], "far.urdf: joint 'ja' (link 'b')",
-                 "at most 1e+06 m")
+    line = fails(
+        ["import-urdf", "far.urdf", "-o", "OUT"],
+        "far.urdf: joint 'ja' (link 'b')",
+        "at most 1e+06 m",
+    )
     assert "links[" not in line
     odd = tmp_path / "odd.urdf"
     odd.write_text(HUGE.replace("IXX", "0.01").replace("X", "0"))
     (warning,) = rnea.load_robot(odd).warnings
     assert warning.startswith("joint 'ja' (link 'b'): principal moments")
     result = invoke("import-urdf", odd)
-    assert "rnea: warning:" in result.stderr and "joint 'ja' (link 'b')" in result.stderr
+    assert "rnea: warning:" in result.stderr
+    assert "joint 'ja' (link 'b')" in result.stderr
     assert "links[" not in result.stderr
 
 
@@ -694,14 +887,16 @@ def test_a_urdf_is_known_by_its_root_element_whatever_its_name(workdir, name):
     want = rnea.load_robot(PENDULUM)
     got = rnea.load_robot(name)
     q, qd, qdd = random_rows(2, N=20, seed=5)
-    np.testing.assert_array_equal(rnea.inverse_dynamics(got, q, qd, qdd),
-                                  rnea.inverse_dynamics(want, q, qd, qdd))
+    np.testing.assert_array_equal(
+        rnea.inverse_dynamics(got, q, qd, qdd), rnea.inverse_dynamics(want, q, qd, qdd)
+    )
     from rnea.jobs.plan import Robot
 
     robot = Robot.load(name)
     assert robot.urdf
-    np.testing.assert_array_equal(rnea.inverse_dynamics(robot.model(), q, qd, qdd),
-                                  rnea.inverse_dynamics(want, q, qd, qdd))
+    np.testing.assert_array_equal(
+        rnea.inverse_dynamics(robot.model(), q, qd, qdd), rnea.inverse_dynamics(want, q, qd, qdd)
+    )
     pytest.importorskip("sympy")
     from rnea.explain import symbolic
 
@@ -727,21 +922,34 @@ def test_a_fixed_base_far_from_the_origin_keeps_its_torques(reach):
     got = rnea.inverse_dynamics(moved, q, qd, qdd)
     assert np.abs(got - want).max() < 1e-13 * reach * np.abs(want).max()
     for far in ("2e6 0 0", "1e17 1e17 1e17"):
-        with pytest.raises(RobotError, match=r"ur5_robot.urdf: joint 'shoulder_pan_joint' "
-                                             r"\(link 'shoulder_link'\): its pose is .* m from "
-                                             r"the base: at most 1e\+06 m"):
+        with pytest.raises(
+            RobotError,
+            match=r"ur5_robot.urdf: joint 'shoulder_pan_joint' "
+            r"\(link 'shoulder_link'\): its pose is .* m from "
+            r"the base: at most 1e\+06 m",
+        ):
             model_from_urdf_text(text.replace(home, f'xyz="{far}"'), "ur5_robot.urdf")
 
 
 def test_far_poses_name_the_yaml_key_the_mjcf_body_and_the_fixed_link(workdir, fails):
     """The reach bound holds for every way a pose is given: a YAML link's M, an MJCF body's
     pos, a URDF fixed link's origin (a frame of its parent) and a centre of mass."""
-    Path("m.xml").write_text('<mujoco model="m"><worldbody><body name="b" pos="0 3e6 0">'
-                             '<joint name="h" type="hinge" axis="0 0 1"/><geom type="sphere" '
-                             'size="0.1" mass="1"/></body></worldbody></mujoco>')
+    Path("m.xml").write_text(
+        '<mujoco model="m"><worldbody><body name="b" pos="0 3e6 0">'
+        '<joint name="h" type="hinge" axis="0 0 1"/><geom type="sphere" '
+        'size="0.1" mass="1"/></body></worldbody></mujoco>'
+    )
     fails(["check", "m.xml"], "m.xml: joint 'h' (body 'b'): its pose is 3e+06 m from the base")
-    d = {"links": [{"M": np.eye(4).tolist(), "A": [0, 0, 1, 0, 0, 0], "mass": 1.0,
-                    "inertia": [0.1, 0.1, 0.1]}]}
+    d = {
+        "links": [
+            {
+                "M": np.eye(4).tolist(),
+                "A": [0, 0, 1, 0, 0, 0],
+                "mass": 1.0,
+                "inertia": [0.1, 0.1, 0.1],
+            }
+        ]
+    }
     d["links"][0]["M"][2][3] = -5e6
     Path("r.yaml").write_text(yaml.safe_dump(d))
     fails(["check", "r.yaml"], "r.yaml: links[0].M: its pose is 5e+06 m from the base")
@@ -753,14 +961,20 @@ def test_far_poses_name_the_yaml_key_the_mjcf_body_and_the_fixed_link(workdir, f
     del d["links"][0]["mass"], d["links"][0]["inertia"]
     d["links"][0]["G"] = G.tolist()
     Path("g.yaml").write_text(yaml.safe_dump(d))
-    fails(["check", "g.yaml"], "g.yaml: links[0].G: its centre of mass is 2e+06 m from its "
-          "link frame")
-    fixed = HUGE.replace("IXX", "0.1").replace("X", "0").replace(
-        "</robot>", '<link name="c"/><joint name="jf" type="fixed"><parent link="b"/>'
-        '<child link="c"/><origin xyz="0 0 7e6"/></joint></robot>')
+    fails(
+        ["check", "g.yaml"], "g.yaml: links[0].G: its centre of mass is 2e+06 m from its link frame"
+    )
+    fixed = (
+        HUGE.replace("IXX", "0.1")
+        .replace("X", "0")
+        .replace(
+            "</robot>",
+            '<link name="c"/><joint name="jf" type="fixed"><parent link="b"/>'
+            '<child link="c"/><origin xyz="0 0 7e6"/></joint></robot>',
+        )
+    )
     Path("f.urdf").write_text(fixed)
-    fails(["check", "f.urdf"], "f.urdf: link 'c': its pose is 7e+06 m from the link it is "
-          "fixed to")
+    fails(["check", "f.urdf"], "f.urdf: link 'c': its pose is 7e+06 m from the link it is fixed to")
 
 
 @needs_pinocchio
@@ -788,12 +1002,13 @@ def test_merged_links_are_named_frames_of_the_model():
     assert np.allclose(T, data.oMf[pm.getFrameId("left_sole_link")].homogeneous, atol=1e-12)
     again = rnea.from_dict(yaml.safe_load(to_yaml(model.to_dict())), "again")
     assert [f.name for f in again.frames] == [f.name for f in model.frames]
-    assert all(np.array_equal(a.M, b.M) and a.parent == b.parent
-               for a, b in zip(again.frames, model.frames))
+    assert all(
+        np.array_equal(a.M, b.M) and a.parent == b.parent
+        for a, b in zip(again.frames, model.frames)
+    )
     # A YAML tip may name the frame: {n+1} is then at it, on its link.
     d = model.to_dict()
     d["tip"] = {"link": "left_sole_link"}
     tipped = rnea.from_dict(d, "tipped")
     assert tipped.tip_link == sole.parent
-    assert np.allclose(tipped.M_tip, rnea.load_robot(path, tip="left_sole_link").M_tip,
-                       atol=1e-12)
+    assert np.allclose(tipped.M_tip, rnea.load_robot(path, tip="left_sole_link").M_tip, atol=1e-12)

@@ -21,29 +21,36 @@ def _table(path, n, floating=False, N=4, seed=0):
     cols = [f"{g}{i + 1}" for g in ("q", "qd", "qdd") for i in range(n)]
     base = []
     if floating:
-        base = ([f"base_{c}" for c in ("x", "y", "z", "qw", "qx", "qy", "qz")]
-                + [f"base_{c}" for c in ("wx", "wy", "wz", "vx", "vy", "vz")]
-                + [f"base_d{c}" for c in ("wx", "wy", "wz", "vx", "vy", "vz")])
+        base = (
+            [f"base_{c}" for c in ("x", "y", "z", "qw", "qx", "qy", "qz")]
+            + [f"base_{c}" for c in ("wx", "wy", "wz", "vx", "vy", "vz")]
+            + [f"base_d{c}" for c in ("wx", "wy", "wz", "vx", "vy", "vz")]
+        )
     rows = []
     for k in range(N):
         b = []
         if floating:
             quat = rng.normal(size=4)
-            b = list(rng.normal(size=3)) + list(quat / np.linalg.norm(quat)) + \
-                list(rng.normal(size=12))
+            b = (
+                list(rng.normal(size=3))
+                + list(quat / np.linalg.norm(quat))
+                + list(rng.normal(size=12))
+            )
         rows.append(",".join(repr(float(x)) for x in [0.01 * k, *b, *rng.normal(size=3 * n)]))
     Path(path).write_text(",".join(["t", *base, *cols]) + "\n" + "\n".join(rows) + "\n")
 
 
-@pytest.mark.parametrize("options, n, floating", [
-    (["--tip", "wrist_3_link"], 6, False),
-    (["--tip", "forearm_link"], 6, False),
-    (["--lock", "wrist_3_joint"], 5, False),
-    (["--base", "shoulder_link", "--tip", "wrist_2_link"], 5, False),
-    (["--floating"], 6, True),
-])
-def test_urdf_options_work_on_a_urdf_named_xml_or_without_suffix(workdir, options, n,
-                                                                    floating):
+@pytest.mark.parametrize(
+    ("options", "n", "floating"),
+    [
+        (["--tip", "wrist_3_link"], 6, False),
+        (["--tip", "forearm_link"], 6, False),
+        (["--lock", "wrist_3_joint"], 5, False),
+        (["--base", "shoulder_link", "--tip", "wrist_2_link"], 5, False),
+        (["--floating"], 6, True),
+    ],
+)
+def test_urdf_options_work_on_a_urdf_named_xml_or_without_suffix(workdir, options, n, floating):
     for name in NAMES:
         shutil.copy(UR5, name)
     _table("traj.csv", n, floating)
@@ -52,7 +59,9 @@ def test_urdf_options_work_on_a_urdf_named_xml_or_without_suffix(workdir, option
         r = invoke(["torques", name, "traj.csv", *options, "-o", f"{name}.csv"])
         assert r.exit_code == 0, (name, r.stderr)
         outputs.append(Path(f"{name}.csv").read_bytes())
-    assert outputs[0] and outputs[1] == outputs[0] and outputs[2] == outputs[0]
+    assert outputs[0]
+    assert outputs[1] == outputs[0]
+    assert outputs[2] == outputs[0]
 
 
 def test_check_says_friction_came_from_the_urdf_whatever_its_name(workdir):
@@ -73,9 +82,12 @@ def test_a_job_files_robot_path_without_suffix_is_a_urdf(workdir):
         shutil.copy(UR5, Path("sub") / name)
         Path(f"sub/{name}.job.yaml").write_text(
             f"command: torques\nrobot: {name}\ninput: traj.csv\noutput: {name}.csv\n"
-            "tip: forearm_link\nlock: [wrist_3_joint]\nignore_extra: true\n")
+            "tip: forearm_link\nlock: [wrist_3_joint]\nignore_extra: true\n"
+        )
         r = invoke(["run", f"sub/{name}.job.yaml"])
         assert r.exit_code == 0, (name, r.stderr)
     out = [Path(f"sub/{name}.csv").read_bytes() for name in NAMES]
-    assert out[0] and out[1] == out[0] and out[2] == out[0]
+    assert out[0]
+    assert out[1] == out[0]
+    assert out[2] == out[0]
     assert out[0].splitlines()[0].count(b",") == 5  # t and the 5 joints left unlocked

@@ -23,9 +23,16 @@ ROBOTS = Path(pin.__file__).resolve().parents[4] / "share" / "example-robot-data
 #: they mimic (rnea's joints are independent).
 BRANCHING = [
     ("allegro", "allegro_hand_description/urdf/allegro_right_hand.urdf", ()),
-    ("baxter", "baxter_description/urdf/baxter.urdf",
-     ("l_gripper_l_finger_joint", "l_gripper_r_finger_joint",
-      "r_gripper_l_finger_joint", "r_gripper_r_finger_joint")),
+    (
+        "baxter",
+        "baxter_description/urdf/baxter.urdf",
+        (
+            "l_gripper_l_finger_joint",
+            "l_gripper_r_finger_joint",
+            "r_gripper_l_finger_joint",
+            "r_gripper_r_finger_joint",
+        ),
+    ),
     ("talos", "talos_data/robots/talos_reduced.urdf", ()),
     ("romeo", "romeo_description/urdf/romeo_small.urdf", ()),
 ]
@@ -46,7 +53,7 @@ class Pinocchio:
             q0 = pin.neutral(pm)
             for name in lock:
                 j = urdf.joints[name]
-                if j.mimic:     # held at its offset, as rnea holds it
+                if j.mimic:  # held at its offset, as rnea holds it
                     q0[pm.joints[pm.getJointId(name)].idx_q] = j.mimic[2]
             pm = pin.buildReducedModel(pm, [pm.getJointId(n) for n in lock], q0)
         self.model, self.data = pm, pm.createData()
@@ -58,14 +65,18 @@ class Pinocchio:
         out = pin.neutral(self.model)
         for k, (iq, nq) in enumerate(self.slots):
             if nq == 2:
-                out[iq:iq + 2] = math.cos(row[k]), math.sin(row[k])
+                out[iq : iq + 2] = math.cos(row[k]), math.sin(row[k])
             else:
                 out[iq] = row[k]
         return out
 
     def rows(self, f, q, *args):
-        return np.array([f(self.model, self.data, self.q(q[r]), *(a[r] for a in args))
-                         for r in range(q.shape[0])])
+        return np.array(
+            [
+                f(self.model, self.data, self.q(q[r]), *(a[r] for a in args))
+                for r in range(q.shape[0])
+            ]
+        )
 
 
 def random_rows(n, N, seed):
@@ -83,8 +94,9 @@ def check_against_pinocchio(text, model, lock=(), N=40, seed=0):
     # Pinocchio's rnea and aba have no joint friction (the URDF's <dynamics>, which rnea
     # imports): the rigid-body parts are compared.
     friction = rnea.friction_torques(model, qd)
-    errors["tau"] = rel(rnea.inverse_dynamics(model, q, qd, qdd) - friction,
-                        P.rows(pin.rnea, q, qd, qdd))
+    errors["tau"] = rel(
+        rnea.inverse_dynamics(model, q, qd, qdd) - friction, P.rows(pin.rnea, q, qd, qdd)
+    )
     Mp = P.rows(lambda m, d, x: pin.crba(m, d, x).copy(), q)
     iu = np.triu_indices(n)
     errors["M"] = rel(rnea.mass_matrix(model, q)[:, iu[0], iu[1]], Mp[:, iu[0], iu[1]])
@@ -92,16 +104,18 @@ def check_against_pinocchio(text, model, lock=(), N=40, seed=0):
     nle = P.rows(pin.nonLinearEffects, q, qd) - P.rows(pin.computeGeneralizedGravity, q)
     errors["c"] = rel(rnea.bias_torques(model, q, qd), nle)
     tau = P.rows(pin.rnea, q, qd, qdd)
-    errors["aba"] = rel(rnea.forward_dynamics(model, q, qd, tau + friction),
-                        P.rows(pin.aba, q, qd, tau))
+    errors["aba"] = rel(
+        rnea.forward_dynamics(model, q, qd, tau + friction), P.rows(pin.aba, q, qd, tau)
+    )
     # The interpreted reference agrees too (it is what --symbolic and explain follow).
-    errors["tau_reference"] = rel(rnea.inverse_dynamics(model, q[:4], qd[:4], qdd[:4],
-                                                        compiled=False) - friction[:4],
-                                  P.rows(pin.rnea, q[:4], qd[:4], qdd[:4]))
+    errors["tau_reference"] = rel(
+        rnea.inverse_dynamics(model, q[:4], qd[:4], qdd[:4], compiled=False) - friction[:4],
+        P.rows(pin.rnea, q[:4], qd[:4], qdd[:4]),
+    )
     return errors
 
 
-@pytest.mark.parametrize("name,path,lock", BRANCHING, ids=[b[0] for b in BRANCHING])
+@pytest.mark.parametrize(("name", "path", "lock"), BRANCHING, ids=[b[0] for b in BRANCHING])
 def test_branching_robots_match_pinocchio(name, path, lock):
     text = (ROBOTS / path).read_text()
     model = rnea.load_robot(ROBOTS / path, lock=list(lock))
@@ -117,8 +131,14 @@ def test_mimic_joints_must_be_locked_with_what_they_mimic():
     with pytest.raises(RobotError, match="mimic joints are not supported.*--lock"):
         rnea.load_robot(path)
     with pytest.raises(RobotError, match="mimics the joint 'l_gripper_l_finger_joint'"):
-        rnea.load_robot(path, lock=["l_gripper_r_finger_joint", "r_gripper_l_finger_joint",
-                                    "r_gripper_r_finger_joint"])
+        rnea.load_robot(
+            path,
+            lock=[
+                "l_gripper_r_finger_joint",
+                "r_gripper_l_finger_joint",
+                "r_gripper_r_finger_joint",
+            ],
+        )
 
 
 def _inertial(rng):
@@ -129,12 +149,14 @@ def _inertial(rng):
     from rnea.model.urdf import rpy_matrix
 
     R = rpy_matrix(r)
-    T = R @ np.diag(I) @ R.T          # off-diagonal terms, as tools write them
+    T = R @ np.diag(I) @ R.T  # off-diagonal terms, as tools write them
     xyz, rpy = rng.uniform(-0.2, 0.2, 3), rng.uniform(-math.pi, math.pi, 3)
     f = lambda *xs: " ".join(repr(float(x)) for x in xs)  # noqa: E731
-    return (f'<inertial><origin xyz="{f(*xyz)}" rpy="{f(*rpy)}"/><mass value="{f(mass)}"/>'
-            f'<inertia ixx="{f(T[0, 0])}" ixy="{f(T[0, 1])}" ixz="{f(T[0, 2])}" '
-            f'iyy="{f(T[1, 1])}" iyz="{f(T[1, 2])}" izz="{f(T[2, 2])}"/></inertial>')
+    return (
+        f'<inertial><origin xyz="{f(*xyz)}" rpy="{f(*rpy)}"/><mass value="{f(mass)}"/>'
+        f'<inertia ixx="{f(T[0, 0])}" ixy="{f(T[0, 1])}" ixz="{f(T[0, 2])}" '
+        f'iyy="{f(T[1, 1])}" iyz="{f(T[1, 2])}" izz="{f(T[2, 2])}"/></inertial>'
+    )
 
 
 def random_tree_urdf(seed: int, links: int = 14) -> str:
@@ -157,12 +179,17 @@ def random_tree_urdf(seed: int, links: int = 14) -> str:
         body.append(f'<link name="{child}">{"" if empty else _inertial(rng)}</link>')
         axis = rng.normal(size=3)
         ax = f'<axis xyz="{f(*axis)}"/>' if jtype != "fixed" else ""
-        lim = ('<limit lower="-3" upper="3" effort="1" velocity="1"/>'
-               if jtype in ("revolute", "prismatic") else "")
+        lim = (
+            '<limit lower="-3" upper="3" effort="1" velocity="1"/>'
+            if jtype in ("revolute", "prismatic")
+            else ""
+        )
         xyz, rpy = rng.uniform(-0.3, 0.3, 3), rng.uniform(-math.pi, math.pi, 3)
-        joints.append(f'<joint name="j{labels[k - 1]:02d}" type="{jtype}"><origin '
-                      f'xyz="{f(*xyz)}" rpy="{f(*rpy)}"/><parent link="{parent}"/>'
-                      f'<child link="{child}"/>{ax}{lim}</joint>')
+        joints.append(
+            f'<joint name="j{labels[k - 1]:02d}" type="{jtype}"><origin '
+            f'xyz="{f(*xyz)}" rpy="{f(*rpy)}"/><parent link="{parent}"/>'
+            f'<child link="{child}"/>{ax}{lim}</joint>'
+        )
     joints = [joints[i] for i in rng.permutation(len(joints))]
     return f'<robot name="tree{seed}">{"".join(body)}{"".join(joints)}</robot>'
 
@@ -172,7 +199,7 @@ def test_random_urdf_trees_match_pinocchio(seed):
     text = random_tree_urdf(seed, links=8 + 2 * seed)
     try:
         model = model_from_urdf_text(text, f"tree{seed}.urdf")
-    except rnea.RobotError as exc:   # a draw with no movable joint at all
+    except rnea.RobotError as exc:  # a draw with no movable joint at all
         assert "no movable joint" in str(exc)
         pytest.skip("no movable joint")
     errors = check_against_pinocchio(text, model, seed=seed)

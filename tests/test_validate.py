@@ -25,9 +25,13 @@ def _direct(m, p):
     """The metrics straight from their definitions (whole arrays, no streaming)."""
     e = m - p
     ss_tot = ((m - m.mean(axis=0)) ** 2).sum(axis=0)
-    return dict(rms=np.sqrt((e ** 2).mean(axis=0)), max=np.abs(e).max(axis=0),
-                bias=e.mean(axis=0), r2=1 - (e ** 2).sum(axis=0) / ss_tot,
-                nrms=np.sqrt((e ** 2).mean(axis=0)) / np.sqrt((m ** 2).mean(axis=0)))
+    return dict(
+        rms=np.sqrt((e**2).mean(axis=0)),
+        max=np.abs(e).max(axis=0),
+        bias=e.mean(axis=0),
+        r2=1 - (e**2).sum(axis=0) / ss_tot,
+        nrms=np.sqrt((e**2).mean(axis=0)) / np.sqrt((m**2).mean(axis=0)),
+    )
 
 
 def test_metrics_match_their_definitions_streamed_in_any_blocks():
@@ -49,17 +53,22 @@ def test_metrics_match_their_definitions_streamed_in_any_blocks():
 def test_metrics_of_a_perfect_and_of_a_mean_prediction():
     m = np.sin(np.linspace(0, 6, 200))[:, None] * [1.0, 2.0]
     perfect = torque_metrics(m, m)
-    assert (perfect.rms == 0).all() and (perfect.r2 == 1).all() and (perfect.nrms == 0).all()
+    assert (perfect.rms == 0).all()
+    assert (perfect.r2 == 1).all()
+    assert (perfect.nrms == 0).all()
     mean = torque_metrics(m, np.broadcast_to(m.mean(axis=0), m.shape))
     np.testing.assert_allclose(mean.r2, 0.0, atol=1e-12)
     flat = torque_metrics(np.ones((5, 1)), np.zeros((5, 1)))
-    assert np.isnan(flat.r2[0]) and flat.nrms[0] == 1.0
+    assert np.isnan(flat.r2[0])
+    assert flat.nrms[0] == 1.0
     d = flat.as_dict(["j"])
-    assert d["joints"][0]["r2"] is None and d["joints"][0]["joint"] == "j"
+    assert d["joints"][0]["r2"] is None
+    assert d["joints"][0]["joint"] == "j"
 
 
 def _png():
     from rnea.explain.report import png_bytes
+
     plt = pytest.importorskip("matplotlib.pyplot")
     fig = plt.figure(figsize=(1, 1), dpi=20)
     return png_bytes(fig)
@@ -67,21 +76,34 @@ def _png():
 
 def test_html_report_is_self_contained():
     png = _png()
-    page = html_report("A <title>", [
-        Section("Figures", ["text & more", ["one", "two"],
-                            Table(["joint", "rms"], [["j1", 0.123456], ["j2", float("nan")]],
-                                  "per joint"),
-                            Figure(png, "a plot")]),
-        ("Second", ["x"])])
-    assert page.startswith("<!DOCTYPE html>") and "A &lt;title&gt;" in page
-    assert "text &amp; more" in page and "<li>two</li>" in page and ">0.1235<" in page
+    page = html_report(
+        "A <title>",
+        [
+            Section(
+                "Figures",
+                [
+                    "text & more",
+                    ["one", "two"],
+                    Table(["joint", "rms"], [["j1", 0.123456], ["j2", float("nan")]], "per joint"),
+                    Figure(png, "a plot"),
+                ],
+            ),
+            ("Second", ["x"]),
+        ],
+    )
+    assert page.startswith("<!DOCTYPE html>")
+    assert "A &lt;title&gt;" in page
+    assert "text &amp; more" in page
+    assert "<li>two</li>" in page
+    assert ">0.1235<" in page
     # Nothing fetched: no http(s) link, no external script or style sheet.
     assert not re.search(r"(src|href)=\"(?!data:)", page)
     assert "http" not in page
     data = re.search(r'src="data:image/png;base64,([^"]+)"', page).group(1)
     assert base64.b64decode(data) == png
     md = markdown_report("T", [Section("S", [Table(["a|b"], [[1]]), Figure(png, "c", "x.png")])])
-    assert "| a\\|b |" in md and "![c](x.png)" in md
+    assert "| a\\|b |" in md
+    assert "![c](x.png)" in md
 
 
 # ---------------------------------------------------------------------------------------
@@ -95,7 +117,7 @@ def _motion(n, N, seed, dt=0.004):
     t = np.arange(N) * dt
     w, ph, a = rng.uniform(0.5, 2.5, n), rng.uniform(0, 6, n), rng.uniform(0.3, 1.2, n)
     arg = np.outer(t, w) + ph
-    return t, a * np.sin(arg), a * w * np.cos(arg), -a * w ** 2 * np.sin(arg)
+    return t, a * np.sin(arg), a * w * np.cos(arg), -a * w**2 * np.sin(arg)
 
 
 def _pin_torques(q, qd, qdd):
@@ -112,7 +134,7 @@ def _log(path, t, q, qd, qdd, tau, derive=False):
         header += [f"qd{i}" for i in range(1, n + 1)] + [f"qdd{i}" for i in range(1, n + 1)]
         cols += [qd, qdd]
     header += [f"tau_meas{i}" for i in range(1, n + 1)]
-    return write_csv(path, header, np.column_stack(cols + [tau]))
+    return write_csv(path, header, np.column_stack([*cols, tau]))
 
 
 def _metrics_of(result):
@@ -131,17 +153,23 @@ def test_validate_figures_against_pinocchio_and_the_prior(workdir):
     heavy = with_payload(rnea.load_robot("ur5"), 2.0)
     Path("heavy.yaml").write_text(to_yaml(heavy.to_dict()))
     out = rnea_cli("validate", "ur5", "log.csv", "--prior", "heavy.yaml", "--report", "r.json")
-    assert "1500 rows" in out.stdout and "prior heavy.yaml" in out.stdout
+    assert "1500 rows" in out.stdout
+    assert "prior heavy.yaml" in out.stdout
     got = json.loads(Path("r.json").read_text())
-    assert got["robot"] == "ur5" and got["rows"] == [1500]
-    for key, g in (("metrics", _direct(meas, ref)),
-                   ("prior_metrics", _direct(meas, rnea.inverse_dynamics(heavy, q, qd, qdd)))):
+    assert got["robot"] == "ur5"
+    assert got["rows"] == [1500]
+    for key, g in (
+        ("metrics", _direct(meas, ref)),
+        ("prior_metrics", _direct(meas, rnea.inverse_dynamics(heavy, q, qd, qdd))),
+    ):
         rows = got[key]["joints"]
         for k, v in g.items():
             np.testing.assert_allclose([r[k] for r in rows], v, rtol=1e-6, err_msg=(key, k))
     # The robot that made the torques beats the heavier prior on the loaded joints.
-    assert all(a["rms"] < b["rms"] for a, b in
-               zip(got["metrics"]["joints"][:3], got["prior_metrics"]["joints"][:3]))
+    assert all(
+        a["rms"] < b["rms"]
+        for a, b in zip(got["metrics"]["joints"][:3], got["prior_metrics"]["joints"][:3])
+    )
 
 
 def test_validate_several_logs_a_range_and_mapped_columns(workdir):
@@ -153,27 +181,44 @@ def test_validate_several_logs_a_range_and_mapped_columns(workdir):
         meas = rnea.inverse_dynamics(model, q, qd, qdd) * 1.1 + 0.05
         _log(name, t, q, qd, qdd, meas)
         parts.append((t, q, qd, qdd, meas))
-    got = json.loads((rnea_cli("validate", "mr-3link", "a.csv", "b.csv", "--report", "r.json")
-                      and Path("r.json")).read_text())
+    got = json.loads(
+        (
+            rnea_cli("validate", "mr-3link", "a.csv", "b.csv", "--report", "r.json")
+            and Path("r.json")
+        ).read_text()
+    )
     meas = np.concatenate([p[4] for p in parts])
-    pred = rnea.inverse_dynamics(model, *(np.concatenate([p[k] for p in parts])
-                                          for k in (1, 2, 3)))
-    np.testing.assert_allclose([j["rms"] for j in got["metrics"]["joints"]],
-                               _direct(meas, pred)["rms"], rtol=1e-9)
+    pred = rnea.inverse_dynamics(model, *(np.concatenate([p[k] for p in parts]) for k in (1, 2, 3)))
+    np.testing.assert_allclose(
+        [j["rms"] for j in got["metrics"]["joints"]], _direct(meas, pred)["rms"], rtol=1e-9
+    )
     assert got["rows"] == [400, 400]
     # The same log with other column names, and a time range.
     header, data = read_csv("a.csv")
     renamed = [h.replace("tau_meas", "effort_") for h in header]
     write_csv("c.csv", renamed, data)
-    rnea_cli("validate", "mr-3link", "c.csv", "--tau", "effort_", "--start", "0.4",
-             "--end", "1.0", "--report", "c.json")
+    rnea_cli(
+        "validate",
+        "mr-3link",
+        "c.csv",
+        "--tau",
+        "effort_",
+        "--start",
+        "0.4",
+        "--end",
+        "1.0",
+        "--report",
+        "c.json",
+    )
     keep = (data[:, 0] >= 0.4) & (data[:, 0] <= 1.0)
     t, q, qd, qdd, m = (x[keep] for x in parts[0])
     got = json.loads(Path("c.json").read_text())
     assert got["rows"] == [int(keep.sum())]
-    np.testing.assert_allclose([j["r2"] for j in got["metrics"]["joints"]],
-                               _direct(m, rnea.inverse_dynamics(model, q, qd, qdd))["r2"],
-                               rtol=1e-9)
+    np.testing.assert_allclose(
+        [j["r2"] for j in got["metrics"]["joints"]],
+        _direct(m, rnea.inverse_dynamics(model, q, qd, qdd))["r2"],
+        rtol=1e-9,
+    )
 
 
 def test_validate_derive_is_torques_derive(workdir):
@@ -182,14 +227,32 @@ def test_validate_derive_is_torques_derive(workdir):
     t, q, qd, qdd = _motion(3, 600, seed=4, dt=0.002)
     meas = rnea.inverse_dynamics(model, q, qd, qdd)
     _log("log.csv", t, q, qd, qdd, meas, derive=True)
-    rnea_cli("validate", "mr-3link", "log.csv", "--derive", "--derive-window", "0.05s",
-             "--report", "r.json")
-    rnea_cli("torques", "mr-3link", "log.csv", "--derive", "--derive-window", "0.05s",
-             "--ignore-extra", "-o", "tau.csv")
+    rnea_cli(
+        "validate",
+        "mr-3link",
+        "log.csv",
+        "--derive",
+        "--derive-window",
+        "0.05s",
+        "--report",
+        "r.json",
+    )
+    rnea_cli(
+        "torques",
+        "mr-3link",
+        "log.csv",
+        "--derive",
+        "--derive-window",
+        "0.05s",
+        "--ignore-extra",
+        "-o",
+        "tau.csv",
+    )
     _, tau = read_csv("tau.csv")
     got = json.loads(Path("r.json").read_text())
-    np.testing.assert_allclose([j["rms"] for j in got["metrics"]["joints"]],
-                               _direct(meas, tau[:, 1:])["rms"], rtol=1e-9)
+    np.testing.assert_allclose(
+        [j["rms"] for j in got["metrics"]["joints"]], _direct(meas, tau[:, 1:])["rms"], rtol=1e-9
+    )
 
 
 def test_validate_html_report_and_plots(workdir):
@@ -197,14 +260,27 @@ def test_validate_html_report_and_plots(workdir):
     model = rnea.load_robot("planar-2r")
     t, q, qd, qdd = _motion(2, 300, seed=9)
     _log("log.csv", t, q, qd, qdd, rnea.inverse_dynamics(model, q, qd, qdd) + 0.01)
-    rnea_cli("validate", "planar-2r", "log.csv", "--prior", "planar-2r", "--report", "r.html",
-             "--plot", "plots", "--report", "r.html")
+    rnea_cli(
+        "validate",
+        "planar-2r",
+        "log.csv",
+        "--prior",
+        "planar-2r",
+        "--report",
+        "r.html",
+        "--plot",
+        "plots",
+        "--report",
+        "r.html",
+    )
     assert sorted(p.name for p in Path("plots").iterdir()) == ["tau1.png", "tau2.png"]
     page = Path("r.html").read_text()
     imgs = re.findall(r'src="data:image/png;base64,([^"]+)"', page)
-    assert [base64.b64decode(i) for i in imgs] == [Path("plots", f"tau{j}.png").read_bytes()
-                                                   for j in (1, 2)]
-    assert "http" not in page and "prior RMS" in page
+    assert [base64.b64decode(i) for i in imgs] == [
+        Path("plots", f"tau{j}.png").read_bytes() for j in (1, 2)
+    ]
+    assert "http" not in page
+    assert "prior RMS" in page
 
 
 def test_validate_bad_inputs_are_one_line_and_write_nothing(fails, workdir):
@@ -213,10 +289,16 @@ def test_validate_bad_inputs_are_one_line_and_write_nothing(fails, workdir):
     _log("log.csv", t, q, qd, qdd, rnea.inverse_dynamics(model, q, qd, qdd))
     header, data = read_csv("log.csv")
     write_csv("notau.csv", header[:10], data[:, :10])
-    fails(["validate", "mr-3link", "notau.csv", "--report", "r.json", "--plot", "p"],
-          "notau.csv", "tau_meas1", "--tau PREFIX")
-    fails(["validate", "mr-3link", "log.csv", "--prior", "ur5", "--report", "r.json"],
-          "ur5 has 6 joints")
+    fails(
+        ["validate", "mr-3link", "notau.csv", "--report", "r.json", "--plot", "p"],
+        "notau.csv",
+        "tau_meas1",
+        "--tau PREFIX",
+    )
+    fails(
+        ["validate", "mr-3link", "log.csv", "--prior", "ur5", "--report", "r.json"],
+        "ur5 has 6 joints",
+    )
     fails(["validate", "mr-3link", "log.csv", "--report", "r.txt"], ".html, .md or .json")
     fails(["validate", "mr-3link", "log.csv", "--derive-window", "0.1s"], "need --derive")
     fails(["validate", "mr-3link", "log.csv", "--plot", "no/such/dir"], "does not exist")
@@ -231,13 +313,13 @@ def test_validate_effort_scale_turns_currents_into_torques(workdir):
     meas = tau * 1.05 + 0.1
     scale = np.array([2.0, -3.0, 0.5])
     _log("currents.csv", t, q, qd, qdd, meas / scale)
-    rnea_cli("validate", "mr-3link", "currents.csv", "--effort-scale", "2,-3,0.5",
-             "--report", "r.json")
+    rnea_cli(
+        "validate", "mr-3link", "currents.csv", "--effort-scale", "2,-3,0.5", "--report", "r.json"
+    )
     got = json.loads(Path("r.json").read_text())
     want = _direct(meas, tau)
     for k in ("rms", "r2", "nrms"):
-        np.testing.assert_allclose([j[k] for j in got["metrics"]["joints"]], want[k],
-                                   rtol=1e-9)
+        np.testing.assert_allclose([j[k] for j in got["metrics"]["joints"]], want[k], rtol=1e-9)
     # A robot whose links carry the transmissions scales the currents so by default.
     d = model.to_dict()
     for link, k in zip(d["links"], scale):
@@ -246,11 +328,11 @@ def test_validate_effort_scale_turns_currents_into_torques(workdir):
 
     Path("geared.yaml").write_text(to_yaml(d))
     r = rnea_cli("validate", "geared.yaml", "currents.csv", "--report", "g.json")
-    assert "rnea: note:" in r.stderr and "transmissions" in r.stderr
+    assert "rnea: note:" in r.stderr
+    assert "transmissions" in r.stderr
     geared = json.loads(Path("g.json").read_text())
     for k in ("rms", "r2", "nrms"):
-        np.testing.assert_allclose([j[k] for j in geared["metrics"]["joints"]], want[k],
-                                   rtol=1e-9)
+        np.testing.assert_allclose([j[k] for j in geared["metrics"]["joints"]], want[k], rtol=1e-9)
 
 
 def test_validate_reads_a_bag_as_import_bag_writes_it(workdir):
@@ -262,7 +344,8 @@ def test_validate_reads_a_bag_as_import_bag_writes_it(workdir):
     rnea_cli("import-bag", bag, "-r", "ur5", "-o", "traj.csv")
     a = rnea_cli("validate", "ur5", "traj.csv", "--derive").stdout
     b = rnea_cli("validate", "ur5", bag, "--derive", "--topic", "/joint_states").stdout
-    assert a.splitlines()[1:] == b.splitlines()[1:] and "100 rows" in b
+    assert a.splitlines()[1:] == b.splitlines()[1:]
+    assert "100 rows" in b
 
 
 def test_validate_streams_many_chunks_and_bounds_the_plotted_rows(workdir, monkeypatch):
@@ -281,7 +364,8 @@ def test_validate_streams_many_chunks_and_bounds_the_plotted_rows(workdir, monke
     for k, w in want.items():
         np.testing.assert_allclose(getattr(v.metrics, k), w, rtol=1e-9, err_msg=k)
     rows = v.sample["row"]
-    assert 250 <= rows.size <= 500 and len(set(np.diff(rows))) == 1
+    assert 250 <= rows.size <= 500
+    assert len(set(np.diff(rows))) == 1
     np.testing.assert_array_equal(v.sample["t"], t[rows])
     np.testing.assert_array_equal(v.sample["measured"], meas[rows])
 
@@ -297,8 +381,10 @@ def test_validate_a_real_tiago_log(workdir):
     torque explains most of the measured one; the figures are those of `rnea torques`."""
     if not TIAGO.is_dir():
         pytest.skip("needs ../shared/data/tiago-identification")
-    files = [np.genfromtxt(TIAGO / f"tiago_{k}.csv", delimiter=",", names=True)
-             for k in ("position", "velocity", "effort")]
+    files = [
+        np.genfromtxt(TIAGO / f"tiago_{k}.csv", delimiter=",", names=True)
+        for k in ("position", "velocity", "effort")
+    ]
     t = files[0]["t"]
     assert all((f["t"] == t).all() for f in files)
     joints = ["torso_lift_joint"] + [f"arm_{i}_joint" for i in range(1, 8)]
@@ -309,10 +395,20 @@ def test_validate_a_real_tiago_log(workdir):
     write_csv("log.csv", list(cols), np.column_stack(list(cols.values())))
     urdf = TIAGO / "tiago_48_schunk.urdf"
     chain = ["--tip", "arm_tool_link", "--lock-off-chain"]
-    out = rnea_cli("validate", urdf, *chain, "log.csv", "--derive",
-                   "--effort-scale", TIAGO_SCALE, "--report", "r.json")
+    out = rnea_cli(
+        "validate",
+        urdf,
+        *chain,
+        "log.csv",
+        "--derive",
+        "--effort-scale",
+        TIAGO_SCALE,
+        "--report",
+        "r.json",
+    )
     got = _metrics_of(json.loads(Path("r.json").read_text())["metrics"])
-    assert got["arm_4_joint"]["r2"] > 0.8 and "derived qdd from the measured qd" in out.stderr
+    assert got["arm_4_joint"]["r2"] > 0.8
+    assert "derived qdd from the measured qd" in out.stderr
     rnea_cli("torques", urdf, *chain, "log.csv", "--derive", "--ignore-extra", "-o", "tau.csv")
     _, tau = read_csv("tau.csv")
     scale = np.array(TIAGO_SCALE.split(","), dtype=float)

@@ -27,15 +27,15 @@ CHAIN_MODELS = Path(__file__).parent / "data" / "chain_models.npz"
 
 @dataclass
 class Tree:
-    parent: np.ndarray    # (n,) int, -1 for the base
+    parent: np.ndarray  # (n,) int, -1 for the base
     placement: np.ndarray  # (n, 4, 4) joint frame i in its parent's joint frame (or {0})
-    axis: np.ndarray       # (n, 3) unit axis in the joint frame
-    kinds: tuple           # "revolute" or "prismatic"
-    mass: np.ndarray       # (n,)
-    com: np.ndarray        # (n, 4, 4) COM frame in the joint frame (rotated: principal axes)
+    axis: np.ndarray  # (n, 3) unit axis in the joint frame
+    kinds: tuple  # "revolute" or "prismatic"
+    mass: np.ndarray  # (n,)
+    com: np.ndarray  # (n, 4, 4) COM frame in the joint frame (rotated: principal axes)
     principal: np.ndarray  # (n, 3) principal moments about the COM frame's axes
     tip_link: int
-    tip: np.ndarray        # (4, 4) the tip frame in the tip link's joint frame
+    tip: np.ndarray  # (4, 4) the tip frame in the tip link's joint frame
     gravity: np.ndarray
 
     @property
@@ -61,19 +61,26 @@ class Tree:
         links = []
         for i in range(self.n):
             M = J[i] @ self.com[i]
-            screw_j = (np.concatenate([self.axis[i], np.zeros(3)]) if self.kinds[i] == "revolute"
-                       else np.concatenate([np.zeros(3), self.axis[i]]))
+            screw_j = (
+                np.concatenate([self.axis[i], np.zeros(3)])
+                if self.kinds[i] == "revolute"
+                else np.concatenate([np.zeros(3), self.axis[i]])
+            )
             A = lie.adjoint(lie.inv_se3(self.com[i])) @ screw_j  # the joint screw in {i}
             G = lie.spatial_inertia(self.mass[i], np.diag(self.principal[i]))
-            link = {"name": f"b{i}", "joint": f"j{i}", "M": M.tolist(), "A": A.tolist(),
-                    "G": G.tolist()}
+            link = {
+                "name": f"b{i}",
+                "joint": f"j{i}",
+                "M": M.tolist(),
+                "A": A.tolist(),
+                "G": G.tolist(),
+            }
             if parents:
                 link["parent"] = "base" if self.parent[i] < 0 else f"b{self.parent[i]}"
             links.append(link)
         d = {"name": "tree", "gravity": self.gravity.tolist(), "links": links}
         if tip:
-            d["tip"] = {"link": f"b{self.tip_link}",
-                        "M": (J[self.tip_link] @ self.tip).tolist()}
+            d["tip"] = {"link": f"b{self.tip_link}", "M": (J[self.tip_link] @ self.tip).tolist()}
         return d
 
     def model(self) -> rnea.Model:
@@ -101,15 +108,18 @@ class Tree:
         ids = {}
         for i in order:
             parent = 0 if self.parent[i] < 0 else ids[self.parent[i]]
-            joint = (pin.JointModelRevoluteUnaligned(self.axis[i]) if self.kinds[i] == "revolute"
-                     else pin.JointModelPrismaticUnaligned(self.axis[i]))
+            joint = (
+                pin.JointModelRevoluteUnaligned(self.axis[i])
+                if self.kinds[i] == "revolute"
+                else pin.JointModelPrismaticUnaligned(self.axis[i])
+            )
             jid = pm.addJoint(parent, joint, pin.SE3(self.placement[i]), f"j{i}")
             ids[i] = jid
-            inertia = pin.Inertia(self.mass[i], self.com[i][:3, 3].copy(),
-                                  self.inertia_in_joint(i))
+            inertia = pin.Inertia(self.mass[i], self.com[i][:3, 3].copy(), self.inertia_in_joint(i))
             pm.appendBodyToJoint(jid, inertia, pin.SE3.Identity())
-        fid = pm.addFrame(pin.Frame("tip", ids[self.tip_link], 0, pin.SE3(self.tip),
-                                    pin.FrameType.OP_FRAME))
+        fid = pm.addFrame(
+            pin.Frame("tip", ids[self.tip_link], 0, pin.SE3(self.tip), pin.FrameType.OP_FRAME)
+        )
         return pm, fid, order
 
 
@@ -131,14 +141,33 @@ def random_tree(seed: int, n: int, chain: bool = False) -> Tree:
     mass = rng.uniform(0.3, 4.0, n)
     com = np.array([_se3(rng, 0.3) for _ in range(n)])
     box = rng.uniform(0.05, 0.5, (n, 3))
-    principal = mass[:, None] / 12.0 * np.stack(
-        [box[:, 1]**2 + box[:, 2]**2, box[:, 0]**2 + box[:, 2]**2,
-         box[:, 0]**2 + box[:, 1]**2], axis=1)
+    principal = (
+        mass[:, None]
+        / 12.0
+        * np.stack(
+            [
+                box[:, 1] ** 2 + box[:, 2] ** 2,
+                box[:, 0] ** 2 + box[:, 2] ** 2,
+                box[:, 0] ** 2 + box[:, 1] ** 2,
+            ],
+            axis=1,
+        )
+    )
     tip_link = int(rng.integers(0, n))
     tip = _se3(rng, 0.4)
     g = rng.standard_normal(3)
-    return Tree(parent, placement, axis, kinds, mass, com, principal, tip_link, tip,
-                rng.uniform(1.0, 12.0) * g / np.linalg.norm(g))
+    return Tree(
+        parent,
+        placement,
+        axis,
+        kinds,
+        mass,
+        com,
+        principal,
+        tip_link,
+        tip,
+        rng.uniform(1.0, 12.0) * g / np.linalg.norm(g),
+    )
 
 
 # ---------------------------------------------------------------------------------------
@@ -157,8 +186,9 @@ def _generated_chain_models():
     out = []
     for seed, n in ((11, 1), (12, 3), (13, 6), (14, 9)):
         ch = random_chain(seed, n)
-        out.append((f"chain{seed}", dict(M=ch.M, A=ch.A, G=ch.G, M_tip=ch.M_tip,
-                                          gravity=ch.gravity)))
+        out.append(
+            (f"chain{seed}", dict(M=ch.M, A=ch.A, G=ch.G, M_tip=ch.M_tip, gravity=ch.gravity))
+        )
         rng = np.random.default_rng(seed)
         G = ch.G.copy()
         for i in range(0, n, 2):  # a frame off the centre of mass: the full product
@@ -166,10 +196,22 @@ def _generated_chain_models():
             T[:3, 3] = rng.uniform(-0.3, 0.3, 3)
             Ad = lie.adjoint(T)
             G[i] = Ad.T @ G[i] @ Ad
-        out.append((f"chain{seed}-terms", dict(
-            M=ch.M, A=ch.A, G=G, M_tip=ch.M_tip, gravity=ch.gravity,
-            armature=rng.uniform(0.01, 0.2, n), viscous=rng.uniform(0, 0.5, n),
-            coulomb=rng.uniform(0, 2.0, n), coulomb_velocity=rng.uniform(0.01, 0.5, n))))
+        out.append(
+            (
+                f"chain{seed}-terms",
+                dict(
+                    M=ch.M,
+                    A=ch.A,
+                    G=G,
+                    M_tip=ch.M_tip,
+                    gravity=ch.gravity,
+                    armature=rng.uniform(0.01, 0.2, n),
+                    viscous=rng.uniform(0, 0.5, n),
+                    coulomb=rng.uniform(0, 2.0, n),
+                    coulomb_velocity=rng.uniform(0.01, 0.5, n),
+                ),
+            )
+        )
     return out
 
 
@@ -179,8 +221,14 @@ def _rigid(model):
     and armature."""
     d = model.to_dict()
     for link in d["links"]:
-        for key in ("viscous", "coulomb", "coulomb_velocity", "coulomb_pos", "coulomb_neg",
-                    "offset"):
+        for key in (
+            "viscous",
+            "coulomb",
+            "coulomb_velocity",
+            "coulomb_pos",
+            "coulomb_neg",
+            "offset",
+        ):
             link.pop(key, None)
     return rnea.from_dict(d)
 
@@ -190,8 +238,7 @@ def chain_bits_models():
     and with general 6x6 inertias; the random chains' arrays read from CHAIN_MODELS."""
     # The built-ins the fixture has (a robot built in since has no pre-tree output).
     before = {k.split("/")[0] for k in np.load(CHAIN_BITS).files}
-    out = [(name, _rigid(rnea.load_robot(name))) for name in rnea.builtin_names()
-           if name in before]
+    out = [(name, _rigid(rnea.load_robot(name))) for name in rnea.builtin_names() if name in before]
     saved = np.load(CHAIN_MODELS)
     keys = sorted({k.split(":")[0] for k in saved.files}, key=lambda k: (len(k), k))
     for key in keys:
@@ -213,18 +260,28 @@ def chain_bits_outputs(compiled=True) -> dict:
         for f in ("tau", "T", "V", "Vdot", "F"):
             out[f"{key}/dump.{f}"] = getattr(r, f)
         out[f"{key}/tau"] = rnea.inverse_dynamics(model, q, qd, qdd, ftip, compiled=compiled)
-        out[f"{key}/tau.ftip0"] = rnea.inverse_dynamics(model, q, qd, qdd, ftip[0],
-                                                        compiled=compiled)
+        out[f"{key}/tau.ftip0"] = rnea.inverse_dynamics(
+            model, q, qd, qdd, ftip[0], compiled=compiled
+        )
         out[f"{key}/mass"] = rnea.mass_matrix(model, q[:7], compiled=compiled)
         out[f"{key}/gravity"] = rnea.gravity_torques(model, q, compiled=compiled)
         out[f"{key}/bias"] = rnea.bias_torques(model, q, qd, compiled=compiled)
         out[f"{key}/tip"] = rnea.tip_torques(model, q, ftip, compiled=compiled)
         tau = out[f"{key}/tau"]
-        out[f"{key}/forward"] = rnea.forward_dynamics(model, q[:20], qd[:20], tau[:20],
-                                                      ftip[:20], compiled=compiled)
+        out[f"{key}/forward"] = rnea.forward_dynamics(
+            model, q[:20], qd[:20], tau[:20], ftip[:20], compiled=compiled
+        )
         t = np.cumsum(rng.uniform(0.002, 0.01, 6)) - 0.002
-        sim = rnea.simulate(model, t, rng.normal(0, 2, (6, n)), q[0], qd[0], dt=0.003,
-                            ftip=ftip[:6], compiled=compiled)
+        sim = rnea.simulate(
+            model,
+            t,
+            rng.normal(0, 2, (6, n)),
+            q[0],
+            qd[0],
+            dt=0.003,
+            ftip=ftip[:6],
+            compiled=compiled,
+        )
         out[f"{key}/sim.q"] = sim.q
         out[f"{key}/sim.qd"] = sim.qd
         out[f"{key}/sim.qdd"] = sim.qdd
@@ -232,7 +289,12 @@ def chain_bits_outputs(compiled=True) -> dict:
 
 
 if __name__ == "__main__":  # regenerate the fixtures (models first, then their outputs)
-    np.savez_compressed(CHAIN_MODELS, **{f"{key}:{name}": np.asarray(a, dtype=np.float64)
-                                         for key, d in _generated_chain_models()
-                                         for name, a in d.items()})
+    np.savez_compressed(
+        CHAIN_MODELS,
+        **{
+            f"{key}:{name}": np.asarray(a, dtype=np.float64)
+            for key, d in _generated_chain_models()
+            for name, a in d.items()
+        },
+    )
     np.savez_compressed(CHAIN_BITS, **chain_bits_outputs())

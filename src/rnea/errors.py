@@ -11,8 +11,9 @@ import re
 
 # C0 and C1 controls, DEL, the Unicode line and paragraph separators, and the bidirectional
 # controls (marks, embeddings, overrides, isolates), which reorder what follows them.
-_CONTROL = re.compile("[\x00-\x1f\x7f-\x9f\u2028\u2029\u200e\u200f\u061c"
-                      "\u202a-\u202e\u2066-\u2069]")
+_CONTROL = re.compile(
+    "[\x00-\x1f\x7f-\x9f\u2028\u2029\u200e\u200f\u061c\u202a-\u202e\u2066-\u2069]"
+)
 
 
 def visible(text: str) -> str:

@@ -62,5 +62,5 @@ def write_csv(path, t, q, qd, qdd, *, append: bool = False) -> None:
             f.write(",".join(trajectory_header(q.shape[1])) + "\n")
         # Blocks bound the memory of the text while keeping Python's per-row overhead low.
         for lo in range(0, len(table), 65536):
-            block = table[lo:lo + 65536].tolist()
+            block = table[lo : lo + 65536].tolist()
             f.write("".join(",".join(map(repr, row)) + "\n" for row in block))

@@ -7,16 +7,30 @@ from .options import debug_option, handle_errors, load_model, robot_argument
 
 @click.command()
 @robot_argument
-@click.option("--rows", type=click.IntRange(min=1), default=100_000, show_default=True,
-              metavar="N",
-              help="Rows per call of each computation (fewer for M and the derivatives when "
-                   "their output would pass 256 MB), and rows of the end-to-end files.")
-@click.option("--threads", type=click.IntRange(min=1), default=None, metavar="N",
-              help="The thread count measured besides one thread (default: one per core).")
-@click.option("--seconds", type=click.FloatRange(min=0, min_open=True), default=1.0,
-              show_default=True, metavar="S",
-              help="Time budget of each figure: its calls repeat within S seconds, the "
-                   "best is reported.")
+@click.option(
+    "--rows",
+    type=click.IntRange(min=1),
+    default=100_000,
+    show_default=True,
+    metavar="N",
+    help="Rows per call of each computation (fewer for M and the derivatives when "
+    "their output would pass 256 MB), and rows of the end-to-end files.",
+)
+@click.option(
+    "--threads",
+    type=click.IntRange(min=1),
+    default=None,
+    metavar="N",
+    help="The thread count measured besides one thread (default: one per core).",
+)
+@click.option(
+    "--seconds",
+    type=click.FloatRange(min=0, min_open=True),
+    default=1.0,
+    show_default=True,
+    metavar="S",
+    help="Time budget of each figure: its calls repeat within S seconds, the best is reported.",
+)
 @debug_option
 @handle_errors
 def bench(robot, rows, threads, seconds, debug):
@@ -36,6 +50,5 @@ def bench(robot, rows, threads, seconds, debug):
     model = load_model(robot)
     click.echo(f"rnea: note: measuring {job.machine_line(model)}", err=True)
     with Progress("rnea bench") as bar:
-        figures = job.bench(model, rows=rows, threads=threads, seconds=seconds,
-                            progress=bar.update)
+        figures = job.bench(model, rows=rows, threads=threads, seconds=seconds, progress=bar.update)
     sys.stdout.write(job.format_table(figures))

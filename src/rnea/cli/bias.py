@@ -18,8 +18,7 @@ from .options import (
 @trajectory_argument
 @table_options
 @handle_errors
-def bias(robot, trajectory, output, columns, precision, allow_nan, threads,
-         ignore_extra, debug):
+def bias(robot, trajectory, output, columns, precision, allow_nan, threads, ignore_extra, debug):
     """Coriolis and centripetal torques c1..cn at (q, qd), without gravity, qdd = 0.
 
     Rigid body only: friction is not included (see `rnea torques --dump-dir`). Reads the
@@ -27,6 +26,14 @@ def bias(robot, trajectory, output, columns, precision, allow_nan, threads,
     """
     from rnea.jobs.commands import bias as run
 
-    run(load_model(robot), trajectory, output, columns=column_map(columns),
-        precision=precision, allow_nonfinite=allow_nan, threads=threads,
-        ignore_extra=ignore_extra, options=table_choices())
+    run(
+        load_model(robot),
+        trajectory,
+        output,
+        columns=column_map(columns),
+        precision=precision,
+        allow_nonfinite=allow_nan,
+        threads=threads,
+        ignore_extra=ignore_extra,
+        options=table_choices(),
+    )

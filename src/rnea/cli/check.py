@@ -18,8 +18,7 @@ from .options import (
 def summary(model) -> list[str]:
     """The lines ``rnea check`` prints for a valid model."""
     kinds = [model.kinds.count(k) for k in ("revolute", "prismatic", "helical")]
-    counts = ", ".join(f"{c} {k}" for c, k in zip(kinds, ("revolute", "prismatic", "helical"))
-                       if c)
+    counts = ", ".join(f"{c} {k}" for c, k in zip(kinds, ("revolute", "prismatic", "helical")) if c)
     title = model.name if model.source in (None, model.name) else f"{model.name} ({model.source})"
     lines = [visible(f"{title}: valid, {model.n} joint{'s' if model.n != 1 else ''} ({counts})")]
     # Names as shown: control characters escaped (a name can hold any character).
@@ -30,19 +29,27 @@ def summary(model) -> list[str]:
     if model.is_chain:
         for i in range(model.n):
             mass = model.G[i, 3:, 3:].trace() / 3.0
-            lines.append(f"  {joints[i]:<{width}}  {model.kinds[i]:<9}  "
-                         f"{links[i]:<{lwidth}}  mass {mass:.6g} kg")
+            lines.append(
+                f"  {joints[i]:<{width}}  {model.kinds[i]:<9}  "
+                f"{links[i]:<{lwidth}}  mass {mass:.6g} kg"
+            )
     else:
         lines += _outline(model, joints, links)
     if model.floating:
-        lines.append(visible(f"base: floating, link {model.base_name}, mass "
-                             f"{np.trace(model.base_G[3:, 3:]) / 3.0:.6g} kg"))
+        lines.append(
+            visible(
+                f"base: floating, link {model.base_name}, mass "
+                f"{np.trace(model.base_G[3:, 3:]) / 3.0:.6g} kg"
+            )
+        )
     lines += _joint_terms(model)
     if model.frames:
         shown = ", ".join(visible(f.name) for f in model.frames[:6])
         more = ", ..." if len(model.frames) > 6 else ""
-        lines.append(f"frames: {len(model.frames)} fixed to links ({shown}{more}); a load "
-                     "(--load NAME=FRAME) may act at one")
+        lines.append(
+            f"frames: {len(model.frames)} fixed to links ({shown}{more}); a load "
+            "(--load NAME=FRAME) may act at one"
+        )
     lines.append(f"total mass: {model.total_mass():.6g} kg")
     if model.description.strip():  # what the robot includes (a hand, a tool), as it says
         lines.append(visible(f"description: {' '.join(model.description.split())}"))
@@ -66,8 +73,9 @@ def _joint_terms(model) -> list[str]:
     counts["Coulomb"] = coulomb
     if getattr(model, "offset", None) is not None:
         counts["offset"] = model.offset
-    parts = [f"{key} on {int(np.count_nonzero(v))}" for key, v in counts.items()
-             if np.count_nonzero(v)]
+    parts = [
+        f"{key} on {int(np.count_nonzero(v))}" for key, v in counts.items() if np.count_nonzero(v)
+    ]
     if not parts:
         return []
     line = f"joint friction: {', '.join(parts)} of {model.n} joints"
@@ -97,8 +105,7 @@ def _is_urdf(source) -> bool:
 def _outline(model, joints, links) -> list[str]:
     """The tree: each link under its parent, indented, with its joint, kind and mass; the
     link carrying the tip frame {n+1} is marked."""
-    rows, stack = [], [(c, 1) for c in reversed(
-        [i for i in range(model.n) if model.parent[i] < 0])]
+    rows, stack = [], [(c, 1) for c in reversed([i for i in range(model.n) if model.parent[i] < 0])]
     while stack:
         i, depth = stack.pop()
         rows.append((i, depth))
@@ -110,8 +117,9 @@ def _outline(model, joints, links) -> list[str]:
     for (i, _), head in zip(rows, heads):
         mass = model.G[i, 3:, 3:].trace() / 3.0
         tip = "  (tip {n+1})" if i == model.tip_link else ""
-        out.append(f"  {head:<{hw}}  joint {joints[i]:<{jw}}  {model.kinds[i]:<9}  "
-                   f"mass {mass:.6g} kg{tip}")
+        out.append(
+            f"  {head:<{hw}}  joint {joints[i]:<{jw}}  {model.kinds[i]:<9}  mass {mass:.6g} kg{tip}"
+        )
     return out
 
 
@@ -133,5 +141,7 @@ def check(robot, strict, debug):
     for line in summary(model):
         click.echo(line)
     if strict and model.warnings:
-        fail(f"{robot}: {len(model.warnings)} warning{'s' if len(model.warnings) > 1 else ''} "
-             "(--strict)")
+        fail(
+            f"{robot}: {len(model.warnings)} warning{'s' if len(model.warnings) > 1 else ''} "
+            "(--strict)"
+        )

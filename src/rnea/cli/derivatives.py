@@ -22,8 +22,19 @@ from .options import (
 @load_option
 @table_options
 @handle_errors
-def derivatives(robot, trajectory, ftip, loads, output, columns, precision, allow_nan,
-                threads, ignore_extra, debug):
+def derivatives(
+    robot,
+    trajectory,
+    ftip,
+    loads,
+    output,
+    columns,
+    precision,
+    allow_nan,
+    threads,
+    ignore_extra,
+    debug,
+):
     """d tau / d q and d tau / d qd at each row (q, qd, qdd) of TRAJ.
 
     Columns dtau{i}_dq{j} for i = 1..n (outer), j = 1..n (inner), then dtau{i}_dqd{j}
@@ -36,6 +47,16 @@ def derivatives(robot, trajectory, ftip, loads, output, columns, precision, allo
     """
     from rnea.jobs.derivatives import derivatives as run
 
-    run(load_model(robot), trajectory, output, ftip=ftip, columns=column_map(columns),
-        precision=precision, allow_nonfinite=allow_nan, threads=threads,
-        ignore_extra=ignore_extra, loads=loads, options=table_choices())
+    run(
+        load_model(robot),
+        trajectory,
+        output,
+        ftip=ftip,
+        columns=column_map(columns),
+        precision=precision,
+        allow_nonfinite=allow_nan,
+        threads=threads,
+        ignore_extra=ignore_extra,
+        loads=loads,
+        options=table_choices(),
+    )

@@ -26,32 +26,65 @@ method_choice = click.Choice(["local", "savgol", "spline", "central"])
 
 @click.command()
 @trajectory_argument
-@click.option("--method", "-m", type=method_choice, default="local", show_default=True,
-              help="local: polynomial fits on the actual stamps (any stamps, repeated "
-                   "samples, gaps; a window chosen from the noise); savgol: Savitzky-Golay "
-                   "(uniform time); spline: quintic spline (any time steps); central: "
-                   "central differences (any, no smoothing).")
-@click.option("--window", "-w", default=None, metavar="N|Ts|auto",
-              help="Window: N samples (odd for savgol) or a time such as 0.02s or 20ms. "
-                   "Default auto: for local, chosen from the noise (said on stderr); savgol "
-                   "0.1s; spline: the knot spacing (default: interpolate every sample).")
-@click.option("--order", type=click.IntRange(min=2), default=3, show_default=True,
-              help="Polynomial order of the local or savgol fit (local fits measured qd "
-                   "with one less).")
-@click.option("--derive", "what", type=click.Choice(["qdd", "all"]), default=None,
-              help="What to derive. Default: qdd from the measured qd columns when the table "
-                   "has them all (they are copied as they are), else qd and qdd from q; "
-                   "qdd: from measured qd (they must be there); all: both from q (replacing "
-                   "qd columns).")
-@click.option("--dt", type=float, default=None, metavar="SECONDS",
-              help="Sampling step, for a table without a time column.")
-@click.option("--time-unit", type=click.Choice(["s", "ms", "us", "ns"]), default=None,
-              help="The time column's unit (converted to seconds for the derivatives and "
-                   "--start/--end; the column is copied as it is). Default s; integer "
-                   "stamps that look like ms or ns are an error.")
-@click.option("--robot", metavar="ROBOT", default=None,
-              help="Take the joints (and {joint} names for --columns) from ROBOT; default: "
-                   "every q1, q2, ... column.")
+@click.option(
+    "--method",
+    "-m",
+    type=method_choice,
+    default="local",
+    show_default=True,
+    help="local: polynomial fits on the actual stamps (any stamps, repeated "
+    "samples, gaps; a window chosen from the noise); savgol: Savitzky-Golay "
+    "(uniform time); spline: quintic spline (any time steps); central: "
+    "central differences (any, no smoothing).",
+)
+@click.option(
+    "--window",
+    "-w",
+    default=None,
+    metavar="N|Ts|auto",
+    help="Window: N samples (odd for savgol) or a time such as 0.02s or 20ms. "
+    "Default auto: for local, chosen from the noise (said on stderr); savgol "
+    "0.1s; spline: the knot spacing (default: interpolate every sample).",
+)
+@click.option(
+    "--order",
+    type=click.IntRange(min=2),
+    default=3,
+    show_default=True,
+    help="Polynomial order of the local or savgol fit (local fits measured qd with one less).",
+)
+@click.option(
+    "--derive",
+    "what",
+    type=click.Choice(["qdd", "all"]),
+    default=None,
+    help="What to derive. Default: qdd from the measured qd columns when the table "
+    "has them all (they are copied as they are), else qd and qdd from q; "
+    "qdd: from measured qd (they must be there); all: both from q (replacing "
+    "qd columns).",
+)
+@click.option(
+    "--dt",
+    type=float,
+    default=None,
+    metavar="SECONDS",
+    help="Sampling step, for a table without a time column.",
+)
+@click.option(
+    "--time-unit",
+    type=click.Choice(["s", "ms", "us", "ns"]),
+    default=None,
+    help="The time column's unit (converted to seconds for the derivatives and "
+    "--start/--end; the column is copied as it is). Default s; integer "
+    "stamps that look like ms or ns are an error.",
+)
+@click.option(
+    "--robot",
+    metavar="ROBOT",
+    default=None,
+    help="Take the joints (and {joint} names for --columns) from ROBOT; default: "
+    "every q1, q2, ... column.",
+)
 @urdf_options
 @functools.partial(units_options, time_unit=False)
 @output_option
@@ -61,8 +94,22 @@ method_choice = click.Choice(["local", "savgol", "spline", "central"])
 @ignore_extra_option
 @debug_option
 @handle_errors
-def derive(trajectory, method, window, order, what, dt, time_unit, robot, output, columns,
-           precision, allow_nan, ignore_extra, debug):
+def derive(
+    trajectory,
+    method,
+    window,
+    order,
+    what,
+    dt,
+    time_unit,
+    robot,
+    output,
+    columns,
+    precision,
+    allow_nan,
+    ignore_extra,
+    debug,
+):
     """Add qd1..qdn and qdd1..qddn to TRAJ, from its positions q1..qn and time column.
 
     Every column of TRAJ is copied (existing qdd columns are replaced; qd columns too with
@@ -86,14 +133,24 @@ def derive(trajectory, method, window, order, what, dt, time_unit, robot, output
     how = Derivation(method, window, order, what=what or "auto", names="derive")
     model = load_model(robot) if robot else None
     said = []
-    rows, replaced = derive_table(
-        trajectory, output, how, columns=column_map(columns),
+    _rows, replaced = derive_table(
+        trajectory,
+        output,
+        how,
+        columns=column_map(columns),
         joint_names=model.joint_names if model else None,
-        link_names=model.link_names if model else None, dt=dt, precision=precision,
-        allow_nonfinite=allow_nan, ignore_extra=ignore_extra,
+        link_names=model.link_names if model else None,
+        dt=dt,
+        precision=precision,
+        allow_nonfinite=allow_nan,
+        ignore_extra=ignore_extra,
         robot_name=model.name if model else None,
-        floating=model.floating if model else None, warnings=said, time_unit=time_unit,
-        options=table_choices(), kinds=model.kinds if model else None)
+        floating=model.floating if model else None,
+        warnings=said,
+        time_unit=time_unit,
+        options=table_choices(),
+        kinds=model.kinds if model else None,
+    )
     echo_said(trajectory, said)
     if replaced:
         click.echo(f"rnea: replaced the existing columns {', '.join(replaced)}", err=True)

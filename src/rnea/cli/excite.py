@@ -17,32 +17,80 @@ from .options import (
 @click.command()
 @robot_argument
 @output_option
-@click.option("--harmonics", type=click.IntRange(min=2), default=5, show_default=True,
-              metavar="H", help="Harmonics of the base frequency per joint.")
-@click.option("--base-frequency", type=float, default=0.1, show_default=True, metavar="HZ",
-              help="The series' base frequency; the trajectory repeats every 1/HZ s.")
-@click.option("--duration", type=float, default=None, metavar="SECONDS",
-              help="Length of the table (default one period, 1/HZ; longer repeats it).")
-@click.option("--rate", type=float, default=100.0, show_default=True, metavar="HZ",
-              help="Rows per second.")
-@click.option("--q-limits", default=None, metavar="LO:HI[,...]",
-              help="Joint position range, one for every joint or one per joint (rad, m); "
-                   "default the robot's position_limit (a URDF's <limit> lower and upper).")
-@click.option("--qd-limits", default=None, metavar="X[,...]",
-              help="Largest |qd| (rad/s, m/s), one or one per joint; default the robot's "
-                   "velocity limits.")
-@click.option("--qdd-limits", default=None, metavar="X[,...]",
-              help="Largest |qdd| (rad/s^2, m/s^2), one or one per joint; default 10 (said "
-                   "on stderr).")
-@friction_option("Optimise the regressor with the joint terms' columns too (as `rnea "
-                 "identify --friction` fits them). " + FRICTION_HELP)
-@click.option("--seed", type=int, default=0, show_default=True,
-              help="The random start of the optimisation (same seed, same table).")
+@click.option(
+    "--harmonics",
+    type=click.IntRange(min=2),
+    default=5,
+    show_default=True,
+    metavar="H",
+    help="Harmonics of the base frequency per joint.",
+)
+@click.option(
+    "--base-frequency",
+    type=float,
+    default=0.1,
+    show_default=True,
+    metavar="HZ",
+    help="The series' base frequency; the trajectory repeats every 1/HZ s.",
+)
+@click.option(
+    "--duration",
+    type=float,
+    default=None,
+    metavar="SECONDS",
+    help="Length of the table (default one period, 1/HZ; longer repeats it).",
+)
+@click.option(
+    "--rate", type=float, default=100.0, show_default=True, metavar="HZ", help="Rows per second."
+)
+@click.option(
+    "--q-limits",
+    default=None,
+    metavar="LO:HI[,...]",
+    help="Joint position range, one for every joint or one per joint (rad, m); "
+    "default the robot's position_limit (a URDF's <limit> lower and upper).",
+)
+@click.option(
+    "--qd-limits",
+    default=None,
+    metavar="X[,...]",
+    help="Largest |qd| (rad/s, m/s), one or one per joint; default the robot's velocity limits.",
+)
+@click.option(
+    "--qdd-limits",
+    default=None,
+    metavar="X[,...]",
+    help="Largest |qdd| (rad/s^2, m/s^2), one or one per joint; default 10 (said on stderr).",
+)
+@friction_option(
+    "Optimise the regressor with the joint terms' columns too (as `rnea "
+    "identify --friction` fits them). " + FRICTION_HELP
+)
+@click.option(
+    "--seed",
+    type=int,
+    default=0,
+    show_default=True,
+    help="The random start of the optimisation (same seed, same table).",
+)
 @precision_option
 @debug_option
 @handle_errors
-def excite(robot, output, harmonics, base_frequency, duration, rate, q_limits, qd_limits,
-           qdd_limits, friction, seed, precision, debug):
+def excite(
+    robot,
+    output,
+    harmonics,
+    base_frequency,
+    duration,
+    rate,
+    q_limits,
+    qd_limits,
+    qdd_limits,
+    friction,
+    seed,
+    precision,
+    debug,
+):
     """Write an excitation trajectory for ROBOT: t, q, qd, qdd (what `rnea torques` reads).
 
     Each joint follows a finite Fourier series (Swevers et al. 1997) of --harmonics
@@ -61,14 +109,26 @@ def excite(robot, output, harmonics, base_frequency, duration, rate, q_limits, q
     check_outputs(model, "-", [output])
     notes = []
     limits = joint_limits(model, q_limits, qd_limits, qdd_limits, notes=notes)
-    result = run(model, harmonics=harmonics, f_base=base_frequency, duration=duration,
-                 rate=rate, limits=limits, friction=friction, seed=seed, notes=notes,
-                 precision=precision)
+    result = run(
+        model,
+        harmonics=harmonics,
+        f_base=base_frequency,
+        duration=duration,
+        rate=rate,
+        limits=limits,
+        friction=friction,
+        seed=seed,
+        notes=notes,
+        precision=precision,
+    )
     write_excitation(result, output, precision)
     for note in notes:
         click.echo(f"rnea: note: {note}", err=True)
     span = result.t[-1] if result.t.size else 0.0
-    click.echo(f"rnea excite: {model.name}: {harmonics} harmonics of {base_frequency:g} Hz, "
-               f"{result.shape.rank} base parameters: condition number "
-               f"{result.condition:.4g} (the random start's {result.start_condition:.4g}); "
-               f"{result.t.size} rows, {span:g} s at {rate:g} Hz", err=True)
+    click.echo(
+        f"rnea excite: {model.name}: {harmonics} harmonics of {base_frequency:g} Hz, "
+        f"{result.shape.rank} base parameters: condition number "
+        f"{result.condition:.4g} (the random start's {result.start_condition:.4g}); "
+        f"{result.t.size} rows, {span:g} s at {rate:g} Hz",
+        err=True,
+    )

@@ -21,28 +21,72 @@ from .options import (
 @click.command()
 @robot_argument
 @click.argument("trajectory", metavar="[TRAJ]", required=False)
-@click.option("--row", "-r", type=int, default=None, metavar="K",
-              help="The data row of TRAJ to explain, counting from 1 (as in error messages).")
-@click.option("--q", "q_text", metavar="Q1,Q2,...", default=None,
-              help="Joint positions instead of a TRAJ row (rad or m), comma-separated.")
-@click.option("--qd", "qd_text", metavar="QD1,...", default=None,
-              help="Joint velocities (rad/s or m/s); default 0.")
-@click.option("--qdd", "qdd_text", metavar="QDD1,...", default=None,
-              help="Joint accelerations (rad/s^2 or m/s^2); default 0.")
+@click.option(
+    "--row",
+    "-r",
+    type=int,
+    default=None,
+    metavar="K",
+    help="The data row of TRAJ to explain, counting from 1 (as in error messages).",
+)
+@click.option(
+    "--q",
+    "q_text",
+    metavar="Q1,Q2,...",
+    default=None,
+    help="Joint positions instead of a TRAJ row (rad or m), comma-separated.",
+)
+@click.option(
+    "--qd",
+    "qd_text",
+    metavar="QD1,...",
+    default=None,
+    help="Joint velocities (rad/s or m/s); default 0.",
+)
+@click.option(
+    "--qdd",
+    "qdd_text",
+    metavar="QDD1,...",
+    default=None,
+    help="Joint accelerations (rad/s^2 or m/s^2); default 0.",
+)
 @ftip_option
 @load_option
-@click.option("--precision", type=click.IntRange(1, 17), default=6, show_default=True,
-              metavar="N", help="Significant digits printed (17: exactly the dumped values).")
-@click.option("--symbolic", is_flag=True,
-              help="Print the torques in closed form in q, qd, qdd and the YAML's parameters "
-                   "(needs sympy: pip install 'rnea[symbolic]').")
+@click.option(
+    "--precision",
+    type=click.IntRange(1, 17),
+    default=6,
+    show_default=True,
+    metavar="N",
+    help="Significant digits printed (17: exactly the dumped values).",
+)
+@click.option(
+    "--symbolic",
+    is_flag=True,
+    help="Print the torques in closed form in q, qd, qdd and the YAML's parameters "
+    "(needs sympy: pip install 'rnea[symbolic]').",
+)
 @click.option("--latex", is_flag=True, help="With --symbolic: print LaTeX (an aligned block).")
 @columns_option
 @ignore_extra_option
 @debug_option
 @handle_errors
-def explain(robot, trajectory, row, q_text, qd_text, qdd_text, ftip, loads, precision, symbolic,
-            latex, columns, ignore_extra, debug):
+def explain(
+    robot,
+    trajectory,
+    row,
+    q_text,
+    qd_text,
+    qdd_text,
+    ftip,
+    loads,
+    precision,
+    symbolic,
+    latex,
+    columns,
+    ignore_extra,
+    debug,
+):
     """Walk the Newton-Euler recursion for one row, every term of every equation shown.
 
     Either a row of a trajectory table (`rnea explain ROBOT TRAJ --row K`) or values on the
@@ -67,8 +111,10 @@ def explain(robot, trajectory, row, q_text, qd_text, qdd_text, ftip, loads, prec
         # The closed form is written for a fixed base.
         refuse_floating(load_model(robot), "explain --symbolic")
         if trajectory or row is not None or q_text or qd_text or qdd_text or loads:
-            fail("--symbolic takes no TRAJ, --row, --load or --q/--qd/--qdd: it prints the torques "
-                 "for all q, qd, qdd")
+            fail(
+                "--symbolic takes no TRAJ, --row, --load or --q/--qd/--qdd: it prints the torques "
+                "for all q, qd, qdd"
+            )
         if model_edits():
             fail("--gravity and --payload are not handled by --symbolic yet")
         from rnea.explain import symbolic as sym
@@ -91,8 +137,9 @@ def explain(robot, trajectory, row, q_text, qd_text, qdd_text, ftip, loads, prec
     if trajectory is not None:
         if row is None:
             fail("which row of TRAJ? give --row K (data rows count from 1)")
-        r = read_row(model, trajectory, row, column_map(columns), ignore_extra=ignore_extra,
-                     loads=loads)
+        r = read_row(
+            model, trajectory, row, column_map(columns), ignore_extra=ignore_extra, loads=loads
+        )
         q, qd, qdd = r.q, r.qd, r.qdd
         f = r.ftip if r.ftip is not None else ftip
         when = f", {r.time_name} = {r.t:g} s" if r.t is not None else ""
@@ -104,20 +151,23 @@ def explain(robot, trajectory, row, q_text, qd_text, qdd_text, ftip, loads, prec
         if q_text is None:
             fail("--qd/--qdd need --q too")
         if model.floating:
-            fail(f"{model.name} has a floating base: give a TRAJ row (--row K), which holds "
-                 "the base's pose, twist and its derivative")
+            fail(
+                f"{model.name} has a floating base: give a TRAJ row (--row K), which holds "
+                "the base's pose, twist and its derivative"
+            )
         zeros = ",".join(["0"] * model.n)
         q = parse_vector(q_text, model.n, "--q", model.name)
-        qd = parse_vector(qd_text if qd_text is not None else zeros, model.n, "--qd",
-                          model.name)
-        qdd = parse_vector(qdd_text if qdd_text is not None else zeros, model.n, "--qdd",
-                           model.name)
+        qd = parse_vector(qd_text if qd_text is not None else zeros, model.n, "--qd", model.name)
+        qdd = parse_vector(
+            qdd_text if qdd_text is not None else zeros, model.n, "--qdd", model.name
+        )
         if loads:
             fail("--load reads its columns from a TRAJ row (give TRAJ --row K)")
         f, terms, base = ftip, (), None
         title = f"rnea explain: {model.name} ({model.n} joints), q, qd, qdd as given"
     else:
-        fail("nothing to explain: give TRAJ --row K, or --q (with --qd, --qdd), "
-             "or --symbolic")
-    click.echo(format_explanation(explain_row(model, q, qd, qdd, f, terms, base), precision,
-                                  title), nl=False)
+        fail("nothing to explain: give TRAJ --row K, or --q (with --qd, --qdd), or --symbolic")
+    click.echo(
+        format_explanation(explain_row(model, q, qd, qdd, f, terms, base), precision, title),
+        nl=False,
+    )

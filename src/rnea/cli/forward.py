@@ -22,8 +22,19 @@ from .options import (
 @load_option
 @table_options
 @handle_errors
-def forward(robot, trajectory, ftip, loads, output, columns, precision, allow_nan, threads,
-            ignore_extra, debug):
+def forward(
+    robot,
+    trajectory,
+    ftip,
+    loads,
+    output,
+    columns,
+    precision,
+    allow_nan,
+    threads,
+    ignore_extra,
+    debug,
+):
     """Accelerations qdd1..qddn from the q, qd and tau1..taun columns of TRAJ.
 
     The inverse of `rnea torques`, friction and armature included:
@@ -33,7 +44,16 @@ def forward(robot, trajectory, ftip, loads, output, columns, precision, allow_na
     """
     from rnea.jobs.commands import forward as run
 
-    run(load_model(robot), trajectory, output, ftip=ftip, columns=column_map(columns),
-        precision=precision, allow_nonfinite=allow_nan, threads=threads,
-        ignore_extra=ignore_extra, loads=loads,
-        options=table_choices())
+    run(
+        load_model(robot),
+        trajectory,
+        output,
+        ftip=ftip,
+        columns=column_map(columns),
+        precision=precision,
+        allow_nonfinite=allow_nan,
+        threads=threads,
+        ignore_extra=ignore_extra,
+        loads=loads,
+        options=table_choices(),
+    )

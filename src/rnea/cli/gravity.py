@@ -18,14 +18,21 @@ from .options import (
 @trajectory_argument
 @table_options
 @handle_errors
-def gravity(robot, trajectory, output, columns, precision, allow_nan, threads,
-            ignore_extra, debug):
+def gravity(robot, trajectory, output, columns, precision, allow_nan, threads, ignore_extra, debug):
     """Gravity torques g1..gn: the torques that hold q still (qd = qdd = 0).
 
     Only the q columns of TRAJ are read; a time column is copied through.
     """
     from rnea.jobs.commands import gravity as run
 
-    run(load_model(robot), trajectory, output, columns=column_map(columns),
-        precision=precision, allow_nonfinite=allow_nan, threads=threads,
-        ignore_extra=ignore_extra, options=table_choices())
+    run(
+        load_model(robot),
+        trajectory,
+        output,
+        columns=column_map(columns),
+        precision=precision,
+        allow_nonfinite=allow_nan,
+        threads=threads,
+        ignore_extra=ignore_extra,
+        options=table_choices(),
+    )

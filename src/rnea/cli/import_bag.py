@@ -14,26 +14,51 @@ from .options import (
 
 @click.command("import-bag")
 @click.argument("bag", metavar="BAG")
-@click.option("--topic", default="/joint_states", show_default=True, metavar="TOPIC",
-              help="The sensor_msgs/JointState topic to read.")
-@click.option("--robot", "-r", required=True, metavar="ROBOT",
-              help="The robot whose joints (by name, in its order) become q1..qn.")
+@click.option(
+    "--topic",
+    default="/joint_states",
+    show_default=True,
+    metavar="TOPIC",
+    help="The sensor_msgs/JointState topic to read.",
+)
+@click.option(
+    "--robot",
+    "-r",
+    required=True,
+    metavar="ROBOT",
+    help="The robot whose joints (by name, in its order) become q1..qn.",
+)
 @urdf_options
-@click.option("-o", "--output", default="-", metavar="FILE", show_default=True,
-              help="Output table (.csv, .csv.gz or .parquet); - for stdout (CSV).")
-@click.option("--merge-tolerance", type=float, default=5e-4, show_default=True,
-              metavar="SECONDS",
-              help="Merge messages that carry subsets of the joints into one row when they "
-                   "lie within SECONDS of the row's first message.")
-@click.option("--absolute-time", is_flag=True,
-              help="Write t as the stamps' own time (s since 1970 for ROS time) instead of "
-                   "the time since the first row.")
+@click.option(
+    "-o",
+    "--output",
+    default="-",
+    metavar="FILE",
+    show_default=True,
+    help="Output table (.csv, .csv.gz or .parquet); - for stdout (CSV).",
+)
+@click.option(
+    "--merge-tolerance",
+    type=float,
+    default=5e-4,
+    show_default=True,
+    metavar="SECONDS",
+    help="Merge messages that carry subsets of the joints into one row when they "
+    "lie within SECONDS of the row's first message.",
+)
+@click.option(
+    "--absolute-time",
+    is_flag=True,
+    help="Write t as the stamps' own time (s since 1970 for ROS time) instead of "
+    "the time since the first row.",
+)
 @precision_option
 @allow_nan_option
 @debug_option
 @handle_errors
-def import_bag(bag, topic, robot, output, merge_tolerance, absolute_time, precision,
-               allow_nan, debug):
+def import_bag(
+    bag, topic, robot, output, merge_tolerance, absolute_time, precision, allow_nan, debug
+):
     """The joint states of BAG on TOPIC as a table: t, q1..qn, and qd1..qdn and
     tau_meas1..n when the bag has velocities and efforts.
 
@@ -49,8 +74,14 @@ def import_bag(bag, topic, robot, output, merge_tolerance, absolute_time, precis
 
     model = load_model(robot)
     check_distinct_paths([bag], [output])
-    table = read_bag(bag, model.joint_names, topic=topic, merge_tolerance=merge_tolerance,
-                     allow_nonfinite=allow_nan, absolute=absolute_time)
+    table = read_bag(
+        bag,
+        model.joint_names,
+        topic=topic,
+        merge_tolerance=merge_tolerance,
+        allow_nonfinite=allow_nan,
+        absolute=absolute_time,
+    )
     for line in table.notes:
         click.echo(visible(f"rnea: warning: {bag}: {line}"), err=True)
     write_table(table, output, precision)

@@ -8,8 +8,14 @@ from .options import debug_option, handle_errors, write_description
 @click.command("import-mjcf")
 @click.argument("mjcf", metavar="FILE.xml")
 @click.option("--name", default=None, help="The robot's name (default: the model's).")
-@click.option("-o", "--output", default="-", metavar="FILE", show_default=True,
-              help="YAML file to write; - for stdout.")
+@click.option(
+    "-o",
+    "--output",
+    default="-",
+    metavar="FILE",
+    show_default=True,
+    help="YAML file to write; - for stdout.",
+)
 @debug_option
 @handle_errors
 def import_mjcf(mjcf, name, output, debug):

@@ -12,22 +12,41 @@ from .options import debug_option, handle_errors, write_description
 @click.command("import-urdf")
 @click.argument("urdf", metavar="FILE.urdf")
 @click.option("--base", default=None, metavar="LINK", help="Base link {0} (default: the root).")
-@click.option("--tip", default=None, metavar="LINK",
-              help="Tip link, the frame {n+1} is fixed to it (default: the child of the last "
-                   "movable joint in Pinocchio's order: for a chain, its last joint).")
-@click.option("--lock", multiple=True, is_flag=False, flag_value="*", default=(),
-              metavar="JOINT",
-              help="Hold JOINT at 0 (a mimic joint at its offset) and lump what it carries into "
-                   "the link it hangs from; repeatable. --lock mimic holds every mimic joint "
-                   "and the joints they mimic. A bare --lock holds every joint off the "
-                   "chain base -> tip (fingers, ...): the robot is that chain.")
+@click.option(
+    "--tip",
+    default=None,
+    metavar="LINK",
+    help="Tip link, the frame {n+1} is fixed to it (default: the child of the last "
+    "movable joint in Pinocchio's order: for a chain, its last joint).",
+)
+@click.option(
+    "--lock",
+    multiple=True,
+    is_flag=False,
+    flag_value="*",
+    default=(),
+    metavar="JOINT",
+    help="Hold JOINT at 0 (a mimic joint at its offset) and lump what it carries into "
+    "the link it hangs from; repeatable. --lock mimic holds every mimic joint "
+    "and the joints they mimic. A bare --lock holds every joint off the "
+    "chain base -> tip (fingers, ...): the robot is that chain.",
+)
 @click.option("--lock-off-chain", is_flag=True, help="The same as a bare --lock.")
-@click.option("--floating", is_flag=True,
-              help="The root link is a free base {b} (base: floating): its URDF frame, its "
-                   "inertia with the links fixed to it merged.")
+@click.option(
+    "--floating",
+    is_flag=True,
+    help="The root link is a free base {b} (base: floating): its URDF frame, its "
+    "inertia with the links fixed to it merged.",
+)
 @click.option("--name", default=None, help="The robot's name (default: the URDF's).")
-@click.option("-o", "--output", default="-", metavar="FILE", show_default=True,
-              help="YAML file to write; - for stdout.")
+@click.option(
+    "-o",
+    "--output",
+    default="-",
+    metavar="FILE",
+    show_default=True,
+    help="YAML file to write; - for stdout.",
+)
 @debug_option
 @handle_errors
 def import_urdf(urdf, base, tip, lock, lock_off_chain, floating, name, output, debug):
@@ -58,9 +77,9 @@ def import_urdf(urdf, base, tip, lock, lock_off_chain, floating, name, output, d
     if output != "-":
         words += ["-o", output]
     lock = (True if not names else ("*", *names)) if off_chain else tuple(names)
-    d, warnings = import_urdf_file_with_warnings(urdf, base=base, tip=tip, lock=lock,
-                                                 name=name, command=shlex.join(words),
-                                                 floating=floating)
+    d, warnings = import_urdf_file_with_warnings(
+        urdf, base=base, tip=tip, lock=lock, name=name, command=shlex.join(words), floating=floating
+    )
     # Loaded once as written: its errors and warnings name the URDF's joints and links.
     for w in imported_model(d, warnings, urdf).warnings:
         click.echo(f"rnea: warning: {urdf}: {visible(w)}", err=True)

@@ -6,11 +6,12 @@ import os
 # OpenBLAS's idle worker threads spin on the cores the parser and the kernel need.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-import gc  # noqa: E402
-import importlib  # noqa: E402
-import sys  # noqa: E402
+import contextlib
+import gc
+import importlib
+import sys
 
-import click  # noqa: E402
+import click
 
 from rnea import __version__
 from rnea.io.stdio import buffer_stdout
@@ -64,9 +65,14 @@ class LazyGroup(click.Group):
             from rnea.model.builtin import closest
 
             guess = closest(name, COMMANDS)
-            ctx.fail(f"No such command '{name}'" + (
-                f": did you mean '{guess}'?" if guess else
-                f" (commands: {', '.join(sorted(COMMANDS))})"))
+            ctx.fail(
+                f"No such command '{name}'"
+                + (
+                    f": did you mean '{guess}'?"
+                    if guess
+                    else f" (commands: {', '.join(sorted(COMMANDS))})"
+                )
+            )
         return super().resolve_command(ctx, args)
 
 
@@ -106,8 +112,6 @@ def main():
         if not code:  # else the command has said it (what is left is what failed then)
             print(f"rnea: error: <stdout>: {exc.strerror or exc}", file=sys.stderr)
             code = 1
-    try:
+    with contextlib.suppress(OSError, ValueError):
         sys.stderr.flush()
-    except (OSError, ValueError):
-        pass
     os._exit(code or 0)

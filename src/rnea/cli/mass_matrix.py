@@ -18,8 +18,9 @@ from .options import (
 @trajectory_argument
 @table_options
 @handle_errors
-def mass_matrix(robot, trajectory, output, columns, precision, allow_nan, threads,
-                ignore_extra, debug):
+def mass_matrix(
+    robot, trajectory, output, columns, precision, allow_nan, threads, ignore_extra, debug
+):
     """Mass matrix M11, M12, ..., Mnn (row-major) at each row's q1..qn.
 
     Column j of M(q) is the torque for qdd = e_j at rest without gravity; the joints'
@@ -28,6 +29,14 @@ def mass_matrix(robot, trajectory, output, columns, precision, allow_nan, thread
     """
     from rnea.jobs.commands import mass_matrix as run
 
-    run(load_model(robot), trajectory, output, columns=column_map(columns),
-        precision=precision, allow_nonfinite=allow_nan, threads=threads,
-        ignore_extra=ignore_extra, options=table_choices())
+    run(
+        load_model(robot),
+        trajectory,
+        output,
+        columns=column_map(columns),
+        precision=precision,
+        allow_nonfinite=allow_nan,
+        threads=threads,
+        ignore_extra=ignore_extra,
+        options=table_choices(),
+    )

@@ -23,8 +23,9 @@ def fail(message: str, code: int = 1):
     file's header, cell or name) is shown as an escape, never sent raw to the terminal."""
     text = " ".join(str(message).split())
     if not text.isprintable():
-        text = "".join(ch if ch.isprintable() else ch.encode("unicode_escape").decode("ascii")
-                       for ch in text)
+        text = "".join(
+            ch if ch.isprintable() else ch.encode("unicode_escape").decode("ascii") for ch in text
+        )
     click.echo(f"rnea: error: {text}", err=True)
     sys.exit(code)
 
@@ -44,7 +45,7 @@ def _signals_raise():
 
     def handler(signum, frame):
         # A second signal during the clean-up must not cut it short.
-        for s in TERMINATING + (signal.SIGINT,):
+        for s in (*TERMINATING, signal.SIGINT):
             signal.signal(s, signal.SIG_IGN)
         raise Terminated(signum)
 
@@ -60,7 +61,7 @@ def _signals_raise():
 
 
 def _where_inputs(used=()) -> str:
-    """"NAME: " of the inputs open now, else of those the command opened (``used``)."""
+    """ "NAME: " of the inputs open now, else of those the command opened (``used``)."""
     from rnea.io.reader import open_inputs
 
     names = list(dict.fromkeys(open_inputs or used))
@@ -182,17 +183,28 @@ def _keep(key):
     def callback(ctx, param, value):
         ctx.meta.setdefault(key, {})[param.name] = value
         return value
+
     return callback
 
 
 _EDIT_OPTIONS = (
-    click.option("--gravity", default=None, metavar="X,Y,Z", expose_value=False,
-                 callback=_keep("rnea.edit"),
-                 help="Gravity in {0}, m/s^2, instead of the robot's (0,0,-9.81 for most)."),
-    click.option("--payload", default=None, metavar="MASS[:X,Y,Z]", expose_value=False,
-                 callback=_keep("rnea.edit"),
-                 help="Add a point mass MASS (kg) to the tip link, at (X,Y,Z) in the "
-                      "end-effector frame {n+1} (m; default its origin)."),
+    click.option(
+        "--gravity",
+        default=None,
+        metavar="X,Y,Z",
+        expose_value=False,
+        callback=_keep("rnea.edit"),
+        help="Gravity in {0}, m/s^2, instead of the robot's (0,0,-9.81 for most).",
+    ),
+    click.option(
+        "--payload",
+        default=None,
+        metavar="MASS[:X,Y,Z]",
+        expose_value=False,
+        callback=_keep("rnea.edit"),
+        help="Add a point mass MASS (kg) to the tip link, at (X,Y,Z) in the "
+        "end-effector frame {n+1} (m; default its origin).",
+    ),
 )
 
 
@@ -206,27 +218,61 @@ def table_choices():
     return TableOptions(**{k: v for k, v in given.items() if v is not None})
 
 
-_DEGREES = click.option("--degrees", is_flag=True, default=None, expose_value=False,
-                        callback=_keep("rnea.table"),
-                        help="Angles of revolute joints in degrees, rates in deg/s and deg/s^2 "
-                             "(in and out; prismatic joints in m, torques in N m as always).")
-_TIME_UNIT = click.option("--time-unit", "time_unit", type=click.Choice(["s", "ms", "us", "ns"]),
-                          default=None, expose_value=False, callback=_keep("rnea.table"),
-                          help="The time column's unit (default s): converted to seconds for "
-                               "--derive, --start/--end and simulate; written as it is.")
-_START = click.option("--start", type=float, default=None, metavar="T", expose_value=False,
-                      callback=_keep("rnea.table"),
-                      help="Only the rows with t >= T (seconds, after --time-unit).")
-_END = click.option("--end", type=float, default=None, metavar="T", expose_value=False,
-                    callback=_keep("rnea.table"),
-                    help="Only the rows with t <= T (seconds, after --time-unit).")
-_EVERY = click.option("--every", type=click.IntRange(min=1), default=None, metavar="K",
-                      expose_value=False, callback=_keep("rnea.table"),
-                      help="Only every K-th row (the first, the K+1-th, ...; after --start/--end).")
-_NAMES = click.option("--names", type=click.Choice(["index", "joints"]), default=None,
-                      expose_value=False, callback=_keep("rnea.table"),
-                      help="Per-joint output columns by index (tau1, default) or after the "
-                           "joints (tau_shoulder_pan_joint).")
+_DEGREES = click.option(
+    "--degrees",
+    is_flag=True,
+    default=None,
+    expose_value=False,
+    callback=_keep("rnea.table"),
+    help="Angles of revolute joints in degrees, rates in deg/s and deg/s^2 "
+    "(in and out; prismatic joints in m, torques in N m as always).",
+)
+_TIME_UNIT = click.option(
+    "--time-unit",
+    "time_unit",
+    type=click.Choice(["s", "ms", "us", "ns"]),
+    default=None,
+    expose_value=False,
+    callback=_keep("rnea.table"),
+    help="The time column's unit (default s): converted to seconds for "
+    "--derive, --start/--end and simulate; written as it is.",
+)
+_START = click.option(
+    "--start",
+    type=float,
+    default=None,
+    metavar="T",
+    expose_value=False,
+    callback=_keep("rnea.table"),
+    help="Only the rows with t >= T (seconds, after --time-unit).",
+)
+_END = click.option(
+    "--end",
+    type=float,
+    default=None,
+    metavar="T",
+    expose_value=False,
+    callback=_keep("rnea.table"),
+    help="Only the rows with t <= T (seconds, after --time-unit).",
+)
+_EVERY = click.option(
+    "--every",
+    type=click.IntRange(min=1),
+    default=None,
+    metavar="K",
+    expose_value=False,
+    callback=_keep("rnea.table"),
+    help="Only every K-th row (the first, the K+1-th, ...; after --start/--end).",
+)
+_NAMES = click.option(
+    "--names",
+    type=click.Choice(["index", "joints"]),
+    default=None,
+    expose_value=False,
+    callback=_keep("rnea.table"),
+    help="Per-joint output columns by index (tau1, default) or after the "
+    "joints (tau_shoulder_pan_joint).",
+)
 #: The options every table command reads its units, range and output names by.
 UNITS_OPTIONS = (_DEGREES, _TIME_UNIT, _START, _END, _EVERY, _NAMES)
 #: The same without --time-unit, for a command with its own (``rnea derive``).
@@ -241,8 +287,15 @@ def units_options(f, time_unit: bool = True):
     return f
 
 
-debug_option = click.option("--debug", "-v", "debug", is_flag=True,
-                            help="Show the full traceback on errors (for bug reports).")
+debug_option = click.option(
+    "--debug",
+    "-v",
+    "debug",
+    is_flag=True,
+    help="Show the full traceback on errors (for bug reports).",
+)
+
+
 def _keep_urdf_choice(ctx, param, value):
     choices = ctx.meta.setdefault("rnea.urdf", {})
     if param.name == "lock":
@@ -262,26 +315,53 @@ def _keep_urdf_choice(ctx, param, value):
 
 
 _URDF_OPTIONS = (
-    click.option("--tip", default=None, metavar="LINK", expose_value=False,
-                 callback=_keep_urdf_choice,
-                 help="URDF robot: the link the end-effector frame {n+1} is fixed to "
-                      "(default: the child of the last movable joint in Pinocchio's order)."),
-    click.option("--lock", multiple=True, is_flag=False, flag_value="*", default=(),
-                 metavar="JOINT", expose_value=False, callback=_keep_urdf_choice,
-                 help="URDF robot: hold JOINT at 0 and lump what it carries into its parent "
-                      "link (repeatable); --lock mimic holds every mimic joint and the "
-                      "joints they mimic; a bare --lock holds every joint off the chain "
-                      "base -> tip."),
-    click.option("--lock-off-chain", is_flag=True, expose_value=False,
-                 callback=_keep_urdf_choice,
-                 help="URDF robot: hold every joint off the chain base -> tip at 0 (the "
-                      "robot is that chain; as a bare --lock)."),
-    click.option("--base", default=None, metavar="LINK", expose_value=False,
-                 callback=_keep_urdf_choice,
-                 help="URDF robot: the base link {0} (default: the root)."),
-    click.option("--floating", is_flag=True, expose_value=False, callback=_keep_urdf_choice,
-                 help="URDF robot: the root link is a free (floating) base {b}, its pose and "
-                      "twist read from the base_* columns."),
+    click.option(
+        "--tip",
+        default=None,
+        metavar="LINK",
+        expose_value=False,
+        callback=_keep_urdf_choice,
+        help="URDF robot: the link the end-effector frame {n+1} is fixed to "
+        "(default: the child of the last movable joint in Pinocchio's order).",
+    ),
+    click.option(
+        "--lock",
+        multiple=True,
+        is_flag=False,
+        flag_value="*",
+        default=(),
+        metavar="JOINT",
+        expose_value=False,
+        callback=_keep_urdf_choice,
+        help="URDF robot: hold JOINT at 0 and lump what it carries into its parent "
+        "link (repeatable); --lock mimic holds every mimic joint and the "
+        "joints they mimic; a bare --lock holds every joint off the chain "
+        "base -> tip.",
+    ),
+    click.option(
+        "--lock-off-chain",
+        is_flag=True,
+        expose_value=False,
+        callback=_keep_urdf_choice,
+        help="URDF robot: hold every joint off the chain base -> tip at 0 (the "
+        "robot is that chain; as a bare --lock).",
+    ),
+    click.option(
+        "--base",
+        default=None,
+        metavar="LINK",
+        expose_value=False,
+        callback=_keep_urdf_choice,
+        help="URDF robot: the base link {0} (default: the root).",
+    ),
+    click.option(
+        "--floating",
+        is_flag=True,
+        expose_value=False,
+        callback=_keep_urdf_choice,
+        help="URDF robot: the root link is a free (floating) base {b}, its pose and "
+        "twist read from the base_* columns.",
+    ),
 )
 
 
@@ -298,54 +378,101 @@ def robot_argument(f):
     for option in reversed(_EDIT_OPTIONS):
         f = option(f)
     return click.argument("robot", metavar="ROBOT")(urdf_options(f))
+
+
 trajectory_argument = click.argument("trajectory", metavar="TRAJ", default="-")
-output_option = click.option("-o", "--output", default="-", metavar="FILE", show_default=True,
-                             help="Output table (.csv, .csv.gz, .parquet, or OpenSim's .sto "
-                                  "or .mot); - for stdout.")
+output_option = click.option(
+    "-o",
+    "--output",
+    default="-",
+    metavar="FILE",
+    show_default=True,
+    help="Output table (.csv, .csv.gz, .parquet, or OpenSim's .sto or .mot); - for stdout.",
+)
 columns_option = click.option(
-    "--columns", "-c", "columns", multiple=True, metavar="KEY=NAME",
+    "--columns",
+    "-c",
+    "columns",
+    multiple=True,
+    metavar="KEY=NAME",
     help="Map the file's column names: a template per group (q={joint}_pos, qd=vel_{i}, "
-         "ftip=wrench_{c}), one column (q3=elbow), or the time column (t=stamp). Repeatable.")
+    "ftip=wrench_{c}), one column (q3=elbow), or the time column (t=stamp). Repeatable.",
+)
 ftip_option = click.option(
-    "--ftip", nargs=6, type=float, default=None, metavar="MX MY MZ FX FY FZ",
+    "--ftip",
+    nargs=6,
+    type=float,
+    default=None,
+    metavar="MX MY MZ FX FY FZ",
     help="Constant wrench the end-effector applies TO the environment, in {n+1} (Modern "
-         "Robotics' sense; a --load acts ON the robot), used when the table has no ftip_* "
-         "columns.")
+    "Robotics' sense; a --load acts ON the robot), used when the table has no ftip_* "
+    "columns.",
+)
 load_option = click.option(
-    "--load", "loads", multiple=True, metavar="NAME=LINK",
+    "--load",
+    "loads",
+    multiple=True,
+    metavar="NAME=LINK",
     help="An external load NAME acting ON link LINK (a ground reaction pushes the foot up; "
-         "F_tip is the opposite: what the end-effector applies to the environment), read per "
-         "row from columns NAME_fx NAME_fy NAME_fz (N) and optionally NAME_mx NAME_my NAME_mz "
-         "(a free moment, N m) and NAME_px NAME_py NAME_pz (where the force acts, m; default "
-         "the link's origin {i} at that row's q), all in the world frame {0}. Repeatable; "
-         "loads on one link add.")
+    "F_tip is the opposite: what the end-effector applies to the environment), read per "
+    "row from columns NAME_fx NAME_fy NAME_fz (N) and optionally NAME_mx NAME_my NAME_mz "
+    "(a free moment, N m) and NAME_px NAME_py NAME_pz (where the force acts, m; default "
+    "the link's origin {i} at that row's q), all in the world frame {0}. Repeatable; "
+    "loads on one link add.",
+)
 precision_option = click.option(
-    "--precision", type=click.IntRange(1, 17), default=None, metavar="N",
-    help="Write N significant digits instead of the exact shortest round-trip form.")
-allow_nan_option = click.option("--allow-nan", is_flag=True,
-                                help="Let NaN and infinite input values through.")
-threads_option = click.option("--threads", type=click.IntRange(min=1), default=None,
-                              metavar="N", help="Threads for the kernel (default: all cores).")
+    "--precision",
+    type=click.IntRange(1, 17),
+    default=None,
+    metavar="N",
+    help="Write N significant digits instead of the exact shortest round-trip form.",
+)
+allow_nan_option = click.option(
+    "--allow-nan", is_flag=True, help="Let NaN and infinite input values through."
+)
+threads_option = click.option(
+    "--threads",
+    type=click.IntRange(min=1),
+    default=None,
+    metavar="N",
+    help="Threads for the kernel (default: all cores).",
+)
 
 
 _BASE_VELOCITY = click.option(
-    "--base-velocity", type=click.Choice(["body", "mujoco"]), default=None,
-    expose_value=False, callback=_keep("rnea.table"),
+    "--base-velocity",
+    type=click.Choice(["body", "mujoco"]),
+    default=None,
+    expose_value=False,
+    callback=_keep("rnea.table"),
     help="Floating base: base_w*, base_v* (and base_d*) are the body twist in {b} and its "
-         "derivative (body, the default), or a MuJoCo free joint's qvel and qacc: linear "
-         "velocity of the base origin in the world, angular in the body (mujoco).")
+    "derivative (body, the default), or a MuJoCo free joint's qvel and qacc: linear "
+    "velocity of the base origin in the world, angular in the body (mujoco).",
+)
 
 ignore_extra_option = click.option(
-    "--ignore-extra", is_flag=True,
+    "--ignore-extra",
+    is_flag=True,
     help="Read a table with columns for joints past the robot's (q7 for 6 joints), which is "
-         "otherwise an error.")
+    "otherwise an error.",
+)
 
 
 def table_options(f):
     """The options of every table-in, table-out command (with :data:`UNITS_OPTIONS`)."""
-    for option in reversed((output_option, columns_option, precision_option, allow_nan_option,
-                            threads_option, ignore_extra_option) + UNITS_OPTIONS
-                           + (_BASE_VELOCITY, debug_option)):
+    for option in reversed(
+        (
+            output_option,
+            columns_option,
+            precision_option,
+            allow_nan_option,
+            threads_option,
+            ignore_extra_option,
+            *UNITS_OPTIONS,
+            _BASE_VELOCITY,
+            debug_option,
+        )
+    ):
         f = option(f)
     return f
 
@@ -364,14 +491,13 @@ def write_description(d: dict, source: str, output: str):
     from rnea.model.yaml_writer import to_yaml
 
     text = to_yaml(d)
-    parse_yaml(text, source)    # what we write must load as is
+    parse_yaml(text, source)  # what we write must load as is
     if output == "-":
         click.echo(text, nl=False)
         return
     check_distinct_paths([source], [output])
-    with atomic_path(output) as tmp:
-        with open(tmp, "w", encoding="utf-8") as f:
-            f.write(text)
+    with atomic_path(output) as tmp, open(tmp, "w", encoding="utf-8") as f:
+        f.write(text)
 
 
 #: The parameters of ``rnea torques --derive`` that other log-reading commands share.
@@ -394,8 +520,9 @@ class OptionalValueOption(click.Option):
         super().add_to_parser(parser, ctx)
         from click import parser as click_parser
 
-        bare = getattr(click_parser, "FLAG_NEEDS_VALUE",
-                       getattr(click_parser, "_flag_needs_value", None))
+        bare = getattr(
+            click_parser, "FLAG_NEEDS_VALUE", getattr(click_parser, "_flag_needs_value", None)
+        )
         match = getattr(parser, "_match_long_opt", None)
         if bare is None or match is None:
             return  # another click: the option takes the next word, as click does
@@ -416,8 +543,11 @@ class OptionalValueOption(click.Option):
                 continue
 
             def process(value, state, _process=option.process):
-                if (isinstance(value, str) and value.lower() not in self.values
-                        and not (explicit and explicit[-1])):
+                if (
+                    isinstance(value, str)
+                    and value.lower() not in self.values
+                    and not (explicit and explicit[-1])
+                ):
                     state.rargs.insert(0, value)  # not ours: the next argument
                     value = bare
                 _process(value, state)
@@ -434,30 +564,50 @@ def _derive_value(ctx, param, value):
     if v == "false":  # a job file's derive: false
         return None
     if v not in DERIVE_VALUES:
-        raise click.BadParameter(f"expected {' or '.join(DERIVE_VALUES)} (or nothing), got "
-                                 f"{value!r}", ctx, param)
+        raise click.BadParameter(
+            f"expected {' or '.join(DERIVE_VALUES)} (or nothing), got {value!r}", ctx, param
+        )
     return v
 
 
 DERIVE_OPTIONS = (
-    click.option("--derive", cls=OptionalValueOption, values=DERIVE_VALUES, is_flag=False,
-                 flag_value="auto", default=None, callback=_derive_value,
-                 metavar="[qdd|all]",
-                 help="Take qdd (and qd) from the time column and q (as `rnea derive` does) "
-                      "instead of reading them. Bare or qdd: measured qd columns, when the "
-                      "table has them all, are used as they are and qdd is derived from them "
-                      "(qdd: they must be there); all: qd and qdd both from q."),
-    click.option("--derive-method", type=click.Choice(["local", "savgol", "spline",
-                                                       "central"]),
-                 default="local", show_default=True,
-                 help="With --derive: local (polynomial fits on the actual stamps, any "
-                      "stamps, a window chosen from the noise), savgol, spline or central; "
-                      "see `rnea derive`."),
-    click.option("--derive-window", default=None, metavar="N|Ts|auto",
-                 help="With --derive: window in samples or seconds (0.02s); default auto "
-                      "(local: chosen from the noise); see `rnea derive`."),
-    click.option("--derive-order", type=click.IntRange(min=2), default=3, show_default=True,
-                 help="With --derive: polynomial order of the local or savgol fit."),
+    click.option(
+        "--derive",
+        cls=OptionalValueOption,
+        values=DERIVE_VALUES,
+        is_flag=False,
+        flag_value="auto",
+        default=None,
+        callback=_derive_value,
+        metavar="[qdd|all]",
+        help="Take qdd (and qd) from the time column and q (as `rnea derive` does) "
+        "instead of reading them. Bare or qdd: measured qd columns, when the "
+        "table has them all, are used as they are and qdd is derived from them "
+        "(qdd: they must be there); all: qd and qdd both from q.",
+    ),
+    click.option(
+        "--derive-method",
+        type=click.Choice(["local", "savgol", "spline", "central"]),
+        default="local",
+        show_default=True,
+        help="With --derive: local (polynomial fits on the actual stamps, any "
+        "stamps, a window chosen from the noise), savgol, spline or central; "
+        "see `rnea derive`.",
+    ),
+    click.option(
+        "--derive-window",
+        default=None,
+        metavar="N|Ts|auto",
+        help="With --derive: window in samples or seconds (0.02s); default auto "
+        "(local: chosen from the noise); see `rnea derive`.",
+    ),
+    click.option(
+        "--derive-order",
+        type=click.IntRange(min=2),
+        default=3,
+        show_default=True,
+        help="With --derive: polynomial order of the local or savgol fit.",
+    ),
 )
 
 
@@ -480,11 +630,19 @@ def derivation(values: dict):
     if values.get("derive"):
         ctx = click.get_current_context(silent=True)
         given = ctx is not None and ctx.meta.get("rnea.table", {}).get("time_unit") is not None
-        return Derivation(values["derive_method"], values["derive_window"],
-                          values["derive_order"], what=values["derive"], names="torques",
-                          check_unit=not given)
-    if (values.get("derive_method", "local"), values.get("derive_window"),
-            values.get("derive_order", 3)) != ("local", None, 3):
+        return Derivation(
+            values["derive_method"],
+            values["derive_window"],
+            values["derive_order"],
+            what=values["derive"],
+            names="torques",
+            check_unit=not given,
+        )
+    if (
+        values.get("derive_method", "local"),
+        values.get("derive_window"),
+        values.get("derive_order", 3),
+    ) != ("local", None, 3):
         fail("--derive-method, --derive-window and --derive-order need --derive")
     return None
 
@@ -495,8 +653,10 @@ def echo_said(source, said):
     from rnea.jobs.differentiate import Note
 
     for w in said:
-        click.echo(f"rnea: {'note' if isinstance(w, Note) else 'warning'}: "
-                   f"{visible(f'{source}: {w}')}", err=True)
+        click.echo(
+            f"rnea: {'note' if isinstance(w, Note) else 'warning'}: {visible(f'{source}: {w}')}",
+            err=True,
+        )
 
 
 def _looks_like_friction(value) -> bool:
@@ -509,8 +669,11 @@ def _looks_like_friction(value) -> bool:
     if not isinstance(value, str):
         return True  # click's marker for a bare --friction
     first = value.replace(";", ",").replace("@", ",").split(",")[0].strip()
-    return (value.strip().lower() in ("", "true", "false") or first in FRICTION_TERMS
-            or bool(difflib.get_close_matches(first, FRICTION_TERMS, n=1, cutoff=0.75)))
+    return (
+        value.strip().lower() in ("", "true", "false")
+        or first in FRICTION_TERMS
+        or bool(difflib.get_close_matches(first, FRICTION_TERMS, n=1, cutoff=0.75))
+    )
 
 
 class _OptionalValue(click.Option):
@@ -552,27 +715,44 @@ def friction_option(help_text: str):
     with TERMS, the joint terms of :func:`rnea.kernel.regressor.parse_friction` (``viscous,
     coulomb,offset``; ``...@JOINT,JOINT``; groups separated by ``;``). The command gets
     False, True or the text, as :func:`rnea.regressor`'s ``friction`` takes it."""
-    return click.option("--friction", cls=_OptionalValue, takes=_looks_like_friction,
-                        is_flag=False, flag_value="", default=None, metavar="[TERMS]",
-                        callback=_friction_value, help=help_text)
+    return click.option(
+        "--friction",
+        cls=_OptionalValue,
+        takes=_looks_like_friction,
+        is_flag=False,
+        flag_value="",
+        default=None,
+        metavar="[TERMS]",
+        callback=_friction_value,
+        help=help_text,
+    )
 
 
 #: The terms, for the help texts of the commands that take --friction.
-FRICTION_HELP = ("TERMS: any of armature, viscous, coulomb (one magnitude both ways), "
-                 "coulomb_pos, coulomb_neg (qd > 0, qd < 0), offset, comma-separated "
-                 "(bare --friction: armature,viscous,coulomb); per joint as "
-                 "TERMS@JOINT,JOINT, groups separated by ';'.")
+FRICTION_HELP = (
+    "TERMS: any of armature, viscous, coulomb (one magnitude both ways), "
+    "coulomb_pos, coulomb_neg (qd > 0, qd < 0), offset, comma-separated "
+    "(bare --friction: armature,viscous,coulomb); per joint as "
+    "TERMS@JOINT,JOINT, groups separated by ';'."
+)
 
 effort_scale_option = click.option(
-    "--effort-scale", default=None, metavar="SCALES",
+    "--effort-scale",
+    default=None,
+    metavar="SCALES",
     help="Measured efforts to joint torques: tau = effort * scale per joint. SCALES: n "
-         "comma-separated numbers, or NAME=VALUE pairs (the other joints keep the robot's), "
-         "or 'robot' (the robot's transmission: ratio * torque_constant).")
+    "comma-separated numbers, or NAME=VALUE pairs (the other joints keep the robot's), "
+    "or 'robot' (the robot's transmission: ratio * torque_constant).",
+)
 
 
 topic_option = click.option(
-    "--topic", default="/joint_states", show_default=True, metavar="TOPIC",
-    help="A ROS bag as LOG: the sensor_msgs/JointState topic read (effort as tau_meas).")
+    "--topic",
+    default="/joint_states",
+    show_default=True,
+    metavar="TOPIC",
+    help="A ROS bag as LOG: the sensor_msgs/JointState topic read (effort as tau_meas).",
+)
 
 
 def log_inputs(paths, model, topic: str = "/joint_states") -> list:
@@ -595,22 +775,36 @@ def log_options(f):
     """The options of a command that reads measured logs as ``torques`` reads trajectories:
     --ftip, --columns, --degrees, --time-unit, --start, --end, --every, --threads,
     --ignore-extra, --debug."""
-    for option in reversed((ftip_option, columns_option) + UNITS_OPTIONS[:5]
-                           + (threads_option, ignore_extra_option, debug_option)):
+    for option in reversed(
+        (
+            ftip_option,
+            columns_option,
+            *UNITS_OPTIONS[:5],
+            threads_option,
+            ignore_extra_option,
+            debug_option,
+        )
+    ):
         f = option(f)
     return f
 
 
 tau_option = click.option(
-    "--tau", "tau", default="tau_meas", show_default=True, metavar="PREFIX",
-    help="The measured torques are the columns PREFIX1..PREFIXn.")
+    "--tau",
+    "tau",
+    default="tau_meas",
+    show_default=True,
+    metavar="PREFIX",
+    help="The measured torques are the columns PREFIX1..PREFIXn.",
+)
 
 
 def measured_log_options(f):
     """The options of a command that reads logs of measured torques (``identify``,
     ``validate``): --tau, --topic, --effort-scale, the --derive options and
     :func:`log_options`."""
-    for option in reversed((tau_option, topic_option, effort_scale_option, derive_options,
-                            log_options)):
+    for option in reversed(
+        (tau_option, topic_option, effort_scale_option, derive_options, log_options)
+    ):
         f = option(f)
     return f

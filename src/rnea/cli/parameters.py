@@ -16,9 +16,10 @@ from .options import (
 
 @click.command()
 @robot_argument
-@friction_option("Also the joint terms {i}_armature, {i}_viscous, {i}_coulomb (or those "
-                 "of TERMS), after the links' (the order of `rnea regressor --friction`). "
-                 + FRICTION_HELP)
+@friction_option(
+    "Also the joint terms {i}_armature, {i}_viscous, {i}_coulomb (or those "
+    "of TERMS), after the links' (the order of `rnea regressor --friction`). " + FRICTION_HELP
+)
 @output_option
 @precision_option
 @debug_option

@@ -14,23 +14,52 @@ from .options import (
 
 @click.command()
 @click.argument("table", metavar="FILE")
-@click.option("-o", "--output", required=True, metavar="FILE.png",
-              help="The picture to write (.png, .pdf or .svg).")
-@click.option("--links", "-l", metavar="1,2", default=None,
-              help="Only these links/joints (the number in V2_wx, tau2, q2).")
-@click.option("--quantities", "-q", metavar="NAMES", default=None,
-              help="Only these quantities or components, comma-separated: tau, q, qd, V, "
-                   "Vdot, F, T, or wz, fy, px, or both as V_wz.")
-@click.option("--select", "-s", metavar="COLUMNS", default=None,
-              help="Only these columns, by exact name, comma-separated.")
-@click.option("--robot", metavar="ROBOT", default=None,
-              help="The robot, to label joint columns in rad or m, N m or N by joint kind.")
+@click.option(
+    "-o",
+    "--output",
+    required=True,
+    metavar="FILE.png",
+    help="The picture to write (.png, .pdf or .svg).",
+)
+@click.option(
+    "--links",
+    "-l",
+    metavar="1,2",
+    default=None,
+    help="Only these links/joints (the number in V2_wx, tau2, q2).",
+)
+@click.option(
+    "--quantities",
+    "-q",
+    metavar="NAMES",
+    default=None,
+    help="Only these quantities or components, comma-separated: tau, q, qd, V, "
+    "Vdot, F, T, or wz, fy, px, or both as V_wz.",
+)
+@click.option(
+    "--select",
+    "-s",
+    metavar="COLUMNS",
+    default=None,
+    help="Only these columns, by exact name, comma-separated.",
+)
+@click.option(
+    "--robot",
+    metavar="ROBOT",
+    default=None,
+    help="The robot, to label joint columns in rad or m, N m or N by joint kind.",
+)
 @urdf_options
 @click.option("--title", default=None, help="Figure title (default: the file name).")
 @click.option("--dpi", type=click.IntRange(30, 600), default=100, show_default=True)
-@click.option("--x", "x", default=None, metavar="COLUMN",
-              help="Plot against COLUMN (default: the time column t or time, or the one "
-                   "-c t=NAME names; else the row number).")
+@click.option(
+    "--x",
+    "x",
+    default=None,
+    metavar="COLUMN",
+    help="Plot against COLUMN (default: the time column t or time, or the one "
+    "-c t=NAME names; else the row number).",
+)
 @columns_option
 @debug_option
 @handle_errors
@@ -47,6 +76,16 @@ def plot(table, output, links, quantities, select, robot, title, dpi, x, columns
 
     check_distinct_paths([p for p in (table, robot) if p], [output])
     kinds = load_model(robot).kinds if robot else None
-    fig = plot_table(table, output, links=links, quantities=quantities, select=select,
-                     title=title, kinds=kinds, dpi=dpi, x=x, columns=column_map(columns))
+    fig = plot_table(
+        table,
+        output,
+        links=links,
+        quantities=quantities,
+        select=select,
+        title=title,
+        kinds=kinds,
+        dpi=dpi,
+        x=x,
+        columns=column_map(columns),
+    )
     click.echo(f"rnea: wrote {output} ({len(fig.axes)} plots)", err=True)

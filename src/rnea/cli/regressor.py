@@ -19,15 +19,27 @@ from .options import (
 @click.command()
 @robot_argument
 @trajectory_argument
-@friction_option("Also the joint terms' columns: armature (qdd), viscous (qd), Coulomb "
-                 "(tanh(qd / coulomb_velocity), the robot's coulomb_velocity; coulomb_pos "
-                 "and coulomb_neg that on their side of qd = 0 only), offset (1). "
-                 + FRICTION_HELP)
+@friction_option(
+    "Also the joint terms' columns: armature (qdd), viscous (qd), Coulomb "
+    "(tanh(qd / coulomb_velocity), the robot's coulomb_velocity; coulomb_pos "
+    "and coulomb_neg that on their side of qd = 0 only), offset (1). " + FRICTION_HELP
+)
 @ftip_option
 @table_options
 @handle_errors
-def regressor(robot, trajectory, friction, ftip, output, columns, precision, allow_nan,
-              threads, ignore_extra, debug):
+def regressor(
+    robot,
+    trajectory,
+    friction,
+    ftip,
+    output,
+    columns,
+    precision,
+    allow_nan,
+    threads,
+    ignore_extra,
+    debug,
+):
     """The regressor Y with tau = Y pi (pi as `rnea parameters` writes it), row by row.
 
     Reads q, qd, qdd; writes columns Y{i}_{j}_{p} for joint i's torque and parameter p of
@@ -41,7 +53,16 @@ def regressor(robot, trajectory, friction, ftip, output, columns, precision, all
     """
     from rnea.jobs.identify import regressor_table
 
-    regressor_table(load_model(robot), trajectory, output, friction=friction, ftip=ftip,
-                    columns=column_map(columns), precision=precision,
-                    allow_nonfinite=allow_nan, threads=threads, ignore_extra=ignore_extra,
-                    options=table_choices())
+    regressor_table(
+        load_model(robot),
+        trajectory,
+        output,
+        friction=friction,
+        ftip=ftip,
+        columns=column_map(columns),
+        precision=precision,
+        allow_nonfinite=allow_nan,
+        threads=threads,
+        ignore_extra=ignore_extra,
+        options=table_choices(),
+    )

@@ -18,8 +18,7 @@ def robots(ctx, debug):
 
     for name in builtin_names():
         model = load_robot(name)
-        kinds = "".join({"revolute": "R", "prismatic": "P", "helical": "H"}[k]
-                        for k in model.kinds)
+        kinds = "".join({"revolute": "R", "prismatic": "P", "helical": "H"}[k] for k in model.kinds)
         summary = model.description.strip().splitlines()[0] if model.description else ""
         click.echo(f"{name:<18} {model.n} joints ({kinds})  {summary}")
 

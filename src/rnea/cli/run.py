@@ -22,22 +22,34 @@ def _param(p: click.Parameter):
     flag = option and bool(getattr(p, "is_bool_flag", False))  # click >= 8.2 leaves
     # flag_value unset until parsing, so the flag's own attribute decides
     return Param(
-        name=p.name, opts=tuple(p.opts), argument=not option, nargs=p.nargs,
-        multiple=option and p.multiple, flag=flag,
+        name=p.name,
+        opts=tuple(p.opts),
+        argument=not option,
+        nargs=p.nargs,
+        multiple=option and p.multiple,
+        flag=flag,
         secondary=(p.secondary_opts[0] if option and p.secondary_opts else None),
         path=isinstance(p.type, (click.Path, click.File)) or p.name in PATH_PARAMS,
         default=default,
-        optional_value=option and not p.is_flag and getattr(p, "_flag_needs_value", False))
+        optional_value=option and not p.is_flag and getattr(p, "_flag_needs_value", False),
+    )
 
 
 @click.command()
 @click.argument("job", metavar="JOB.yaml")
-@click.option("--record", default=None, metavar="FILE",
-              help="Write the resolved job to FILE (default: beside the output, named after "
-                   "it: out/torques.csv -> out/torques.job.yaml; with only --out-dir, there, "
-                   "named after the job file; with output to stdout, none).")
-@click.option("--dry-run", is_flag=True,
-              help="Print the command line the job runs and its resolved job; run nothing.")
+@click.option(
+    "--record",
+    default=None,
+    metavar="FILE",
+    help="Write the resolved job to FILE (default: beside the output, named after "
+    "it: out/torques.csv -> out/torques.job.yaml; with only --out-dir, there, "
+    "named after the job file; with output to stdout, none).",
+)
+@click.option(
+    "--dry-run",
+    is_flag=True,
+    help="Print the command line the job runs and its resolved job; run nothing.",
+)
 @debug_option
 @click.pass_context
 @handle_errors
@@ -75,17 +87,20 @@ def run(ctx, job, record, dry_run, debug):
     # The job file is an input of the run: no output may replace it, but its record may
     # (a resolved job run again refreshes itself).
     own = dest is not None and _same(dest, spec.source)
-    check_distinct_paths([i for i in plan.inputs if i != spec.source]
-                         + ([] if own else [spec.source]), plan.outputs)
+    check_distinct_paths(
+        [i for i in plan.inputs if i != spec.source] + ([] if own else [spec.source]), plan.outputs
+    )
     if dest is not None:
-        check_distinct_paths([i for i in _batch_inputs(plan.inputs)
-                              if not own or i != spec.source], plan.outputs + [dest])
+        check_distinct_paths(
+            [i for i in _batch_inputs(plan.inputs) if not own or i != spec.source],
+            [*plan.outputs, dest],
+        )
     if not own:
         note_input(spec.source)  # for the outputs named as the command runs (--out-dir)
     for line in jobfile.changed_inputs(spec, plan):
         click.echo(visible(f"rnea: warning: {line}"), err=True)
     if dry_run:
-        click.echo(shlex.join(["rnea", spec.command] + plan.argv))
+        click.echo(shlex.join(["rnea", spec.command, *plan.argv]))
         click.echo(jobfile.resolved_text(spec, plan, dest or "job.yaml", __version__), nl=False)
         return
     if dest is not None:
@@ -98,8 +113,9 @@ def run(ctx, job, record, dry_run, debug):
         key = exc.param.name if getattr(exc, "param", None) is not None else None
         from rnea.errors import RneaError
 
-        raise RneaError(f"rnea {spec.command}: {exc.format_message()}", spec.source,
-                        _key_line(spec, plan, key)) from None
+        raise RneaError(
+            f"rnea {spec.command}: {exc.format_message()}", spec.source, _key_line(spec, plan, key)
+        ) from None
     code = 0
     # One commit for the command's outputs and the record. The record's destination is
     # staged (checked, its temporary file made) before the command runs, unless its
@@ -119,8 +135,11 @@ def run(ctx, job, record, dry_run, debug):
             with open(staged or outputs.path(dest), "w", encoding="utf-8") as f:
                 f.write(text)
     if text is None and "output" in plan.values:
-        click.echo("rnea: note: the output went to stdout or a device: no resolved job "
-                   "written (--record FILE writes one)", err=True)
+        click.echo(
+            "rnea: note: the output went to stdout or a device: no resolved job "
+            "written (--record FILE writes one)",
+            err=True,
+        )
     if code:
         ctx.exit(code)
 
@@ -151,8 +170,7 @@ def _check_record_directory(dest, plan):
 
     directory = os.path.dirname(os.path.abspath(dest))
     made = plan.values.get("out_dir")
-    if os.path.isdir(directory) or (isinstance(made, str)
-                                     and os.path.abspath(made) == directory):
+    if os.path.isdir(directory) or (isinstance(made, str) and os.path.abspath(made) == directory):
         return
     raise RneaError(f"output directory does not exist: {shown(directory)}", dest)
 
@@ -167,7 +185,8 @@ def _key_line(spec, plan, name):
     if name is None:
         return None
     for key in spec.values:
-        if key.replace("-", "_") == name or (name in ("trajectory", "table") and key in
-                                             ("input", "inputs")):
+        if key.replace("-", "_") == name or (
+            name in ("trajectory", "table") and key in ("input", "inputs")
+        ):
             return spec.where(key)
     return None

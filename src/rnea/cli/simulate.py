@@ -29,25 +29,47 @@ def _numbers(text, option: str, n: int, robot: str, what: str = "joints"):
     except ValueError:
         values = None
     if values is None or len(values) != n:
-        raise RneaError(f"{option}: expected {n} comma-separated numbers for {robot} "
-                        f"({n} {what}), got '{text}'")
+        raise RneaError(
+            f"{option}: expected {n} comma-separated numbers for {robot} ({n} {what}), got '{text}'"
+        )
     return values
 
 
 @click.command()
 @robot_argument
 @click.argument("torques", metavar="TORQUES", default="-")
-@click.option("--q0", required=True, metavar="Q1,...,Qn",
-              help="Initial joint positions at the first time stamp (rad or m; degrees "
-                   "with --degrees).")
-@click.option("--qd0", default=None, metavar="V1,...,Vn",
-              help="Initial joint velocities (rad/s or m/s); default zero.")
-@click.option("--dt", type=float, default=1e-3, show_default=True, metavar="SECONDS",
-              help="Largest RK4 substep; each interval between stamps is split evenly.")
-@click.option("--base0", default=None, metavar="X,Y,Z,QW,QX,QY,QZ",
-              help="Floating base: its initial pose (default the identity).")
-@click.option("--base-twist0", default=None, metavar="WX,WY,WZ,VX,VY,VZ",
-              help="Floating base: its initial body twist in {b} (default zero).")
+@click.option(
+    "--q0",
+    required=True,
+    metavar="Q1,...,Qn",
+    help="Initial joint positions at the first time stamp (rad or m; degrees with --degrees).",
+)
+@click.option(
+    "--qd0",
+    default=None,
+    metavar="V1,...,Vn",
+    help="Initial joint velocities (rad/s or m/s); default zero.",
+)
+@click.option(
+    "--dt",
+    type=float,
+    default=1e-3,
+    show_default=True,
+    metavar="SECONDS",
+    help="Largest RK4 substep; each interval between stamps is split evenly.",
+)
+@click.option(
+    "--base0",
+    default=None,
+    metavar="X,Y,Z,QW,QX,QY,QZ",
+    help="Floating base: its initial pose (default the identity).",
+)
+@click.option(
+    "--base-twist0",
+    default=None,
+    metavar="WX,WY,WZ,VX,VY,VZ",
+    help="Floating base: its initial body twist in {b} (default zero).",
+)
 @ftip_option
 @load_option
 @output_option
@@ -57,8 +79,22 @@ def _numbers(text, option: str, n: int, robot: str, what: str = "joints"):
 @units_options
 @debug_option
 @handle_errors
-def simulate(robot, torques, q0, qd0, dt, base0, base_twist0, ftip, loads, output, columns,
-             precision, ignore_extra, debug):
+def simulate(
+    robot,
+    torques,
+    q0,
+    qd0,
+    dt,
+    base0,
+    base_twist0,
+    ftip,
+    loads,
+    output,
+    columns,
+    precision,
+    ignore_extra,
+    debug,
+):
     """Integrate (q, qd) from --q0/--qd0 under the torque rows of TORQUES.
 
     TORQUES has a time column t (or time) and tau1..taun; each row's torque (and tip
@@ -78,10 +114,27 @@ def simulate(robot, torques, q0, qd0, dt, base0, base_twist0, ftip, loads, outpu
     q0 = _numbers(q0, "--q0", model.n, model.name)
     qd0 = None if qd0 is None else _numbers(qd0, "--qd0", model.n, model.name)
     b0 = None if base0 is None else _numbers(base0, "--base0", 7, model.name, "pose numbers")
-    t0 = None if base_twist0 is None else _numbers(base_twist0, "--base-twist0", 6, model.name,
-                                                   "twist components")
+    t0 = (
+        None
+        if base_twist0 is None
+        else _numbers(base_twist0, "--base-twist0", 6, model.name, "twist components")
+    )
     # An explicit --time-unit (even s) says what the stamps are: no guess to refuse.
     given = click.get_current_context().meta.get("rnea.table", {}).get("time_unit")
-    run(model, torques, output, q0=q0, qd0=qd0, dt=dt, ftip=ftip, columns=column_map(columns),
-        precision=precision, ignore_extra=ignore_extra, loads=loads, base0=b0, twist0=t0,
-        options=table_choices(), check_unit=given is None)
+    run(
+        model,
+        torques,
+        output,
+        q0=q0,
+        qd0=qd0,
+        dt=dt,
+        ftip=ftip,
+        columns=column_map(columns),
+        precision=precision,
+        ignore_extra=ignore_extra,
+        loads=loads,
+        base0=b0,
+        twist0=t0,
+        options=table_choices(),
+        check_unit=given is None,
+    )

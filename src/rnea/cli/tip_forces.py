@@ -22,8 +22,19 @@ from .options import (
 @load_option
 @table_options
 @handle_errors
-def tip_forces(robot, trajectory, ftip, loads, output, columns, precision, allow_nan, threads,
-               ignore_extra, debug):
+def tip_forces(
+    robot,
+    trajectory,
+    ftip,
+    loads,
+    output,
+    columns,
+    precision,
+    allow_nan,
+    threads,
+    ignore_extra,
+    debug,
+):
     """Torques tau1..taun = J(q)^T F_tip for the end-effector to apply F_tip.
 
     F_tip (moment, force, in the end-effector frame {n+1}) comes from the columns
@@ -33,7 +44,16 @@ def tip_forces(robot, trajectory, ftip, loads, output, columns, precision, allow
     """
     from rnea.jobs.commands import tip_forces as run
 
-    run(load_model(robot), trajectory, output, ftip=ftip, columns=column_map(columns),
-        precision=precision, allow_nonfinite=allow_nan, threads=threads,
-        ignore_extra=ignore_extra, loads=loads,
-        options=table_choices())
+    run(
+        load_model(robot),
+        trajectory,
+        output,
+        ftip=ftip,
+        columns=column_map(columns),
+        precision=precision,
+        allow_nonfinite=allow_nan,
+        threads=threads,
+        ignore_extra=ignore_extra,
+        loads=loads,
+        options=table_choices(),
+    )

@@ -27,33 +27,78 @@ from .options import (
 @click.command()
 @robot_argument
 @click.argument("trajectory", metavar="TRAJ...", nargs=-1)
-@click.option("--dump-dir", type=click.Path(file_okay=False), default=None, metavar="DIR",
-              help="Also write twists.csv, accelerations.csv, wrenches.csv and transforms.csv "
-                   "(every link, every row), and joint_torques.csv (the rigid-body, armature "
-                   "and friction parts of each torque), to DIR.")
-@click.option("--out-dir", type=click.Path(file_okay=False), default=None, metavar="DIR",
-              help="Batch mode: write each TRAJ's table under DIR with the same name (a "
-                   "directory TRAJ is walked, its tree mirrored); with --dump-dir, a "
-                   "sub-directory per input there.")
-@click.option("-j", "--jobs", type=click.IntRange(min=1), default=None, metavar="N",
-              help="Batch mode: worker processes (default: one per core).")
-@click.option("--force", is_flag=True,
-              help="Batch mode: redo files whose outputs are newer than their input.")
-@click.option("--scheduler", default=None, metavar="tcp://HOST:PORT",
-              help="Batch mode: run on this Dask scheduler (needs rnea[dask]; workers must "
-                   "see the same paths).")
+@click.option(
+    "--dump-dir",
+    type=click.Path(file_okay=False),
+    default=None,
+    metavar="DIR",
+    help="Also write twists.csv, accelerations.csv, wrenches.csv and transforms.csv "
+    "(every link, every row), and joint_torques.csv (the rigid-body, armature "
+    "and friction parts of each torque), to DIR.",
+)
+@click.option(
+    "--out-dir",
+    type=click.Path(file_okay=False),
+    default=None,
+    metavar="DIR",
+    help="Batch mode: write each TRAJ's table under DIR with the same name (a "
+    "directory TRAJ is walked, its tree mirrored); with --dump-dir, a "
+    "sub-directory per input there.",
+)
+@click.option(
+    "-j",
+    "--jobs",
+    type=click.IntRange(min=1),
+    default=None,
+    metavar="N",
+    help="Batch mode: worker processes (default: one per core).",
+)
+@click.option(
+    "--force", is_flag=True, help="Batch mode: redo files whose outputs are newer than their input."
+)
+@click.option(
+    "--scheduler",
+    default=None,
+    metavar="tcp://HOST:PORT",
+    help="Batch mode: run on this Dask scheduler (needs rnea[dask]; workers must "
+    "see the same paths).",
+)
 @derive_options
-@click.option("--topic", default="/joint_states", show_default=True, metavar="TOPIC",
-              help="A ROS bag as TRAJ (.bag, .mcap, .db3 or a ROS 2 bag directory): the "
-                   "sensor_msgs/JointState topic read (as `rnea import-bag` does).")
+@click.option(
+    "--topic",
+    default="/joint_states",
+    show_default=True,
+    metavar="TOPIC",
+    help="A ROS bag as TRAJ (.bag, .mcap, .db3 or a ROS 2 bag directory): the "
+    "sensor_msgs/JointState topic read (as `rnea import-bag` does).",
+)
 @ftip_option
 @load_option
 @table_options
 @handle_errors
-def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive,
-            derive_method, derive_window, derive_order, topic, ftip, loads,
-            output, columns,
-            precision, allow_nan, threads, ignore_extra, debug):
+def torques(
+    robot,
+    trajectory,
+    dump_dir,
+    out_dir,
+    jobs,
+    force,
+    scheduler,
+    derive,
+    derive_method,
+    derive_window,
+    derive_order,
+    topic,
+    ftip,
+    loads,
+    output,
+    columns,
+    precision,
+    allow_nan,
+    threads,
+    ignore_extra,
+    debug,
+):
     """Joint torques tau1..taun for each row (q, qd, qdd) of TRAJ.
 
     ROBOT is a built-in robot's name (see `rnea robots`) or a YAML/URDF file. TRAJ is a CSV
@@ -65,13 +110,21 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
 
     model = load_model(robot)
     base_velocity = table_choices().base_velocity  # --base-velocity, as every table command
-    how = derivation(dict(derive=derive, derive_method=derive_method,
-                          derive_window=derive_window, derive_order=derive_order))
+    how = derivation(
+        dict(
+            derive=derive,
+            derive_method=derive_method,
+            derive_window=derive_window,
+            derive_order=derive_order,
+        )
+    )
     from rnea.io.reader import is_bag
 
     if (out_dir is not None or len(trajectory) > 1) and any(map(is_bag, trajectory)):
-        fail(f"{next(filter(is_bag, trajectory))}: a ROS bag is read as one TRAJ (with -o "
-             "FILE); for a batch, convert the bags with `rnea import-bag` first")
+        fail(
+            f"{next(filter(is_bag, trajectory))}: a ROS bag is read as one TRAJ (with -o "
+            "FILE); for a batch, convert the bags with `rnea import-bag` first"
+        )
     if out_dir is not None:
         if output != "-":
             fail("-o/--output is for one TRAJ; with --out-dir outputs are named after inputs")
@@ -84,35 +137,73 @@ def torques(robot, trajectory, dump_dir, out_dir, jobs, force, scheduler, derive
 
         if base_velocity != "body" and not model.floating:
             fail(f"--base-velocity is for a floating base; {model.name} has a fixed one")
-        options = Options(column_map(columns), ftip, precision, allow_nan, threads,
-                          how, ignore_extra, resolve(loads, model), base_velocity,
-                          table_choices())
-        robot = dataclasses.replace(Robot.load(robot, **urdf_choices()),
-                                    edits=tuple(sorted(model_edits().items())))
-        _report(run_batch(robot, trajectory, out_dir, dump_dir=dump_dir, options=options,
-                          jobs=jobs, force=force, scheduler=scheduler, progress=_progress()))
+        options = Options(
+            column_map(columns),
+            ftip,
+            precision,
+            allow_nan,
+            threads,
+            how,
+            ignore_extra,
+            resolve(loads, model),
+            base_velocity,
+            table_choices(),
+        )
+        robot = dataclasses.replace(
+            Robot.load(robot, **urdf_choices()), edits=tuple(sorted(model_edits().items()))
+        )
+        _report(
+            run_batch(
+                robot,
+                trajectory,
+                out_dir,
+                dump_dir=dump_dir,
+                options=options,
+                jobs=jobs,
+                force=force,
+                scheduler=scheduler,
+                progress=_progress(),
+            )
+        )
         return
     trajectory = trajectory or ("-",)
     if len(trajectory) == 1 and is_bag(trajectory[0]):
         from rnea.io.bags import BagInput
 
-        trajectory = (BagInput(trajectory[0], model.joint_names, topic,
-                               allow_nonfinite=allow_nan),)
+        trajectory = (BagInput(trajectory[0], model.joint_names, topic, allow_nonfinite=allow_nan),)
     if len(trajectory) > 1:
-        fail(f"{len(trajectory)} inputs given: several inputs need --out-dir DIR "
-             "(or one TRAJ with -o FILE)")
+        fail(
+            f"{len(trajectory)} inputs given: several inputs need --out-dir DIR "
+            "(or one TRAJ with -o FILE)"
+        )
     if trajectory[0] != "-" and os.path.isdir(trajectory[0]) and not is_bag(trajectory[0]):
-        fail(f"{trajectory[0]}: is a directory: give --out-dir DIR to process the files in "
-             "it, or a trajectory file")
+        fail(
+            f"{trajectory[0]}: is a directory: give --out-dir DIR to process the files in "
+            "it, or a trajectory file"
+        )
     if jobs or force or scheduler:
         fail("-j/--jobs, --force and --scheduler need --out-dir DIR")
     (trajectory,) = trajectory
     residual = {}
     said = []
-    run(model, trajectory, output, dump_dir=dump_dir, columns=column_map(columns), ftip=ftip,
-        precision=precision, allow_nonfinite=allow_nan, threads=threads, derive=how,
-        ignore_extra=ignore_extra, loads=loads, residual=residual, base_velocity=base_velocity,
-        warnings=said, options=table_choices())
+    run(
+        model,
+        trajectory,
+        output,
+        dump_dir=dump_dir,
+        columns=column_map(columns),
+        ftip=ftip,
+        precision=precision,
+        allow_nonfinite=allow_nan,
+        threads=threads,
+        derive=how,
+        ignore_extra=ignore_extra,
+        loads=loads,
+        residual=residual,
+        base_velocity=base_velocity,
+        warnings=said,
+        options=table_choices(),
+    )
     echo_said(trajectory, said)
     if residual:
         from rnea.jobs.torques import residual_line
@@ -128,11 +219,19 @@ def _progress():
 
     def advance(result, total):
         if not bars:
-            bars.append(click.progressbar(length=total, label="rnea", file=sys.stderr,
-                                          show_pos=True, item_show_func=lambda name: name))
+            bars.append(
+                click.progressbar(
+                    length=total,
+                    label="rnea",
+                    file=sys.stderr,
+                    show_pos=True,
+                    item_show_func=lambda name: name,
+                )
+            )
         bars[0].update(1, result.job.name)
         if bars[0].pos >= total:
             bars[0].render_finish()
+
     return advance
 
 

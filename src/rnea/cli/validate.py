@@ -19,18 +19,45 @@ from .options import (
 @click.command()
 @robot_argument
 @click.argument("logs", metavar="LOG...", nargs=-1)
-@click.option("--prior", default=None, metavar="ROBOT",
-              help="Also the figures of this robot (the one identified from, say) beside.")
-@click.option("--report", default=None, metavar="FILE",
-              help="Write a report: .html (one self-contained page with the plots and "
-                   "tables, opens with no network), .md or .json.")
-@click.option("--plot", "plot_dir", default=None, metavar="DIR",
-              help="Write DIR/tau1.png ... one per joint: measured, predicted (and the "
-                   "prior's) torque, and the residual (needs rnea[plot]).")
+@click.option(
+    "--prior",
+    default=None,
+    metavar="ROBOT",
+    help="Also the figures of this robot (the one identified from, say) beside.",
+)
+@click.option(
+    "--report",
+    default=None,
+    metavar="FILE",
+    help="Write a report: .html (one self-contained page with the plots and "
+    "tables, opens with no network), .md or .json.",
+)
+@click.option(
+    "--plot",
+    "plot_dir",
+    default=None,
+    metavar="DIR",
+    help="Write DIR/tau1.png ... one per joint: measured, predicted (and the "
+    "prior's) torque, and the residual (needs rnea[plot]).",
+)
 @measured_log_options
 @handle_errors
-def validate(robot, logs, prior, report, plot_dir, tau, topic, effort_scale, ftip, columns,
-             threads, ignore_extra, debug, **derive):
+def validate(
+    robot,
+    logs,
+    prior,
+    report,
+    plot_dir,
+    tau,
+    topic,
+    effort_scale,
+    ftip,
+    columns,
+    threads,
+    ignore_extra,
+    debug,
+    **derive,
+):
     """Compare the torques ROBOT predicts with those measured in each LOG.
 
     Each LOG (CSV, Parquet or a ROS bag; - or nothing reads stdin) has q, qd, qdd (or t and q with
@@ -49,11 +76,22 @@ def validate(robot, logs, prior, report, plot_dir, tau, topic, effort_scale, fti
     model = load_model(robot)
     prior_model = edit_model(load_robot(prior)) if prior else None
     said = []
-    result = run(model, log_inputs(logs, model, topic), prior=prior_model, tau=tau,
-                 columns=column_map(columns), derive=derivation(derive), ftip=ftip,
-                 threads=threads, ignore_extra=ignore_extra, options=table_choices(),
-                 effort_scale=effort_scale,
-                 report=report, plot_dir=plot_dir, warnings=said)
+    result = run(
+        model,
+        log_inputs(logs, model, topic),
+        prior=prior_model,
+        tau=tau,
+        columns=column_map(columns),
+        derive=derivation(derive),
+        ftip=ftip,
+        threads=threads,
+        ignore_extra=ignore_extra,
+        options=table_choices(),
+        effort_scale=effort_scale,
+        report=report,
+        plot_dir=plot_dir,
+        warnings=said,
+    )
     for source, w in said:
         echo_said(source, [w])
     click.echo(summary_text(result), nl=False)

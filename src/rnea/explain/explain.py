@@ -26,9 +26,11 @@ from ..model import Model, lie
 
 TWIST = ("wx", "wy", "wz", "vx", "vy", "vz")
 WRENCH = ("mx", "my", "mz", "fx", "fy", "fz")
-JOINT_UNITS = {"revolute": ("rad", "rad/s", "rad/s^2", "N m"),
-               "prismatic": ("m", "m/s", "m/s^2", "N"),
-               "helical": ("rad", "rad/s", "rad/s^2", "N m")}
+JOINT_UNITS = {
+    "revolute": ("rad", "rad/s", "rad/s^2", "N m"),
+    "prismatic": ("m", "m/s", "m/s^2", "N"),
+    "helical": ("rad", "rad/s", "rad/s^2", "N m"),
+}
 
 
 @dataclass(frozen=True)
@@ -36,18 +38,18 @@ class Forward:
     """Link i's forward step (i is 1-based). Vectors (6,) in {i}; T (4, 4)."""
 
     i: int
-    T: np.ndarray          # T_{i,p}, p = lambda(i)
+    T: np.ndarray  # T_{i,p}, p = lambda(i)
     A: np.ndarray
     V_prev: np.ndarray
-    Ad_V: np.ndarray       # Ad_{T_{i,i-1}} V_{i-1}
-    A_qd: np.ndarray       # A_i qd_i
+    Ad_V: np.ndarray  # Ad_{T_{i,i-1}} V_{i-1}
+    A_qd: np.ndarray  # A_i qd_i
     V: np.ndarray
     Vdot_prev: np.ndarray
-    Ad_Vdot: np.ndarray    # Ad_{T_{i,i-1}} Vdot_{i-1}
-    bracket: np.ndarray    # ad_{V_i} A_i qd_i
-    A_qdd: np.ndarray      # A_i qdd_i
+    Ad_Vdot: np.ndarray  # Ad_{T_{i,i-1}} Vdot_{i-1}
+    bracket: np.ndarray  # ad_{V_i} A_i qd_i
+    A_qdd: np.ndarray  # A_i qdd_i
     Vdot: np.ndarray
-    parent: int = 0        # lambda(i), 1-based, 0 the base
+    parent: int = 0  # lambda(i), 1-based, 0 the base
 
 
 @dataclass(frozen=True)
@@ -70,11 +72,11 @@ class Backward:
     ``load`` their sum. F = Ad_F + G_Vdot + coriolis + load."""
 
     i: int
-    parent: int            # lambda(i), 1-based, 0 the base
+    parent: int  # lambda(i), 1-based, 0 the base
     shares: tuple
     Ad_F: np.ndarray
-    G_Vdot: np.ndarray     # G_i Vdot_i
-    coriolis: np.ndarray   # -ad_{V_i}^T (G_i V_i)
+    G_Vdot: np.ndarray  # G_i Vdot_i
+    coriolis: np.ndarray  # -ad_{V_i}^T (G_i V_i)
     loads: tuple
     load: np.ndarray
     F: np.ndarray
@@ -105,12 +107,12 @@ class Explanation:
     qdd: np.ndarray
     ftip: np.ndarray
     vdot0: np.ndarray
-    forward: tuple            # link 1 first; each with parent = lambda(i) (0 the base)
-    backward: tuple   # in the order computed: link n first
-    tau_rb: np.ndarray   # F_i . A_i, the rigid-body torques (n,)
-    joint_terms: dict    # "armature", "viscous", "coulomb", "offset" -> (n,), when any
-    tau: np.ndarray      # what rnea torques writes: tau_rb plus the joint terms
-    loads: tuple = ()    # (name, fext row, wrench (6,) in {0} about its origin)
+    forward: tuple  # link 1 first; each with parent = lambda(i) (0 the base)
+    backward: tuple  # in the order computed: link n first
+    tau_rb: np.ndarray  # F_i . A_i, the rigid-body torques (n,)
+    joint_terms: dict  # "armature", "viscous", "coulomb", "offset" -> (n,), when any
+    tau: np.ndarray  # what rnea torques writes: tau_rb plus the joint terms
+    loads: tuple = ()  # (name, fext row, wrench (6,) in {0} about its origin)
     base: BaseMotion | None = None  # a floating base's motion (then tau is (6 + n,))
     base_backward: Backward | None = None  # its wrench balance: F_b, the residual
 
@@ -139,11 +141,15 @@ def explain_row(model: Model, q, qd, qdd, ftip=None, loads=(), base=None) -> Exp
     b = None
     if model.floating:
         bs = dynamics.base_state(base) if base is not None else dynamics.BaseState()
-        b = dynamics.BaseState(*(None if x is None else np.asarray(x, dtype=np.float64)
-                                 .reshape(-1) for x in (bs.pose, bs.twist, bs.dtwist)))
+        b = dynamics.BaseState(
+            *(
+                None if x is None else np.asarray(x, dtype=np.float64).reshape(-1)
+                for x in (bs.pose, bs.twist, bs.dtwist)
+            )
+        )
     r = dynamics.newton_euler(model, q, qd, qdd, ftip, fext=fext, base=b)
     T, V, Vd, F = (x[off:] for x in (r.T, r.V, r.Vdot, r.F))
-    tau_rb = r.tau[6 * off:]
+    tau_rb = r.tau[6 * off :]
     if model.floating:
         R_sb = lie.inv_se3(r.T[0])[:3, :3]
         g_term = np.r_[np.zeros(3), -R_sb.T @ np.asarray(model.gravity, dtype=float)]
@@ -162,9 +168,23 @@ def explain_row(model: Model, q, qd, qdd, ftip=None, loads=(), base=None) -> Exp
         p = parent[j]
         V_prev = V[p] if p >= 0 else V0
         Vd_prev = Vd[p] if p >= 0 else vdot0
-        forward.append(Forward(j + 1, T[j], A, V_prev, Ad @ V_prev, A * qd[j], V[j],
-                               Vd_prev, Ad @ Vd_prev, lie.ad(V[j]) @ A * qd[j], A * qdd[j],
-                               Vd[j], p + 1))
+        forward.append(
+            Forward(
+                j + 1,
+                T[j],
+                A,
+                V_prev,
+                Ad @ V_prev,
+                A * qd[j],
+                V[j],
+                Vd_prev,
+                Ad @ Vd_prev,
+                lie.ad(V[j]) @ A * qd[j],
+                A * qdd[j],
+                Vd[j],
+                p + 1,
+            )
+        )
     # T_{0,i}: the pose of {i} in {0} (in {s} for a floating base), composed along the
     # tree (for the loads' terms).
     T0 = []
@@ -173,29 +193,45 @@ def explain_row(model: Model, q, qd, qdd, ftip=None, loads=(), base=None) -> Exp
         T0.append(Ts0 @ Tpj if parent[j] < 0 else T0[parent[j]] @ Tpj)
     backward = []
     for j in range(n - 1, -1, -1):
-        shares = [Share(c + 1, T[c], F[c], lie.adjoint(T[c]).T @ F[c])
-                  for c in model.children[j]]
+        shares = [Share(c + 1, T[c], F[c], lie.adjoint(T[c]).T @ F[c]) for c in model.children[j]]
         if j == model.tip_link:
             T_tip = np.asarray(model.T_tip_n)
             shares.append(Share(n + 1, T_tip, ftip, lie.adjoint(T_tip).T @ ftip))
-        terms = tuple((name, -lie.adjoint(T0[j]).T @ w) for name, k, w in loads
-                      if k == j + off)
+        terms = tuple((name, -lie.adjoint(T0[j]).T @ w) for name, k, w in loads if k == j + off)
         G = model.G[j]
-        backward.append(Backward(j + 1, parent[j] + 1, tuple(shares),
-                                 sum((sh.Ad_F for sh in shares), np.zeros(6)), G @ Vd[j],
-                                 -lie.ad(V[j]).T @ (G @ V[j]), terms,
-                                 sum((t for _, t in terms), np.zeros(6)), F[j],
-                                 float(tau_rb[j])))
+        backward.append(
+            Backward(
+                j + 1,
+                parent[j] + 1,
+                tuple(shares),
+                sum((sh.Ad_F for sh in shares), np.zeros(6)),
+                G @ Vd[j],
+                -lie.ad(V[j]).T @ (G @ V[j]),
+                terms,
+                sum((t for _, t in terms), np.zeros(6)),
+                F[j],
+                float(tau_rb[j]),
+            )
+        )
     base_back = None
     if model.floating:
-        shares = [Share(c + 1, T[c], F[c], lie.adjoint(T[c]).T @ F[c])
-                  for c in range(n) if parent[c] < 0]
+        shares = [
+            Share(c + 1, T[c], F[c], lie.adjoint(T[c]).T @ F[c]) for c in range(n) if parent[c] < 0
+        ]
         terms = tuple((name, -lie.adjoint(Ts0).T @ w) for name, k, w in loads if k == 0)
         G = np.asarray(model.base_G, dtype=float)
-        base_back = Backward(0, -1, tuple(shares),
-                             sum((sh.Ad_F for sh in shares), np.zeros(6)), G @ r.Vdot[0],
-                             -lie.ad(r.V[0]).T @ (G @ r.V[0]), terms,
-                             sum((t for _, t in terms), np.zeros(6)), r.F[0], float("nan"))
+        base_back = Backward(
+            0,
+            -1,
+            tuple(shares),
+            sum((sh.Ad_F for sh in shares), np.zeros(6)),
+            G @ r.Vdot[0],
+            -lie.ad(r.V[0]).T @ (G @ r.V[0]),
+            terms,
+            sum((t for _, t in terms), np.zeros(6)),
+            r.F[0],
+            float("nan"),
+        )
     parts, tau = {}, r.tau
     if model.has_joint_terms:
         from ..kernel.terms import joint_torque_parts
@@ -203,10 +239,25 @@ def explain_row(model: Model, q, qd, qdd, ftip=None, loads=(), base=None) -> Exp
         parts = joint_torque_parts(model, qd, qdd)
         # The same sum, in the same order, as rnea.jobs.torques.torques.
         tau = r.tau.copy()
-        tau[6 * off:] += (parts["armature"]
-                         + ((parts["viscous"] + parts["coulomb"]) + parts["offset"]))
-    return Explanation(model, q, qd, qdd, ftip, vdot0, tuple(forward), tuple(backward),
-                       tau_rb, parts, tau, tuple(loads), bm, base_back)
+        tau[6 * off :] += parts["armature"] + (
+            (parts["viscous"] + parts["coulomb"]) + parts["offset"]
+        )
+    return Explanation(
+        model,
+        q,
+        qd,
+        qdd,
+        ftip,
+        vdot0,
+        tuple(forward),
+        tuple(backward),
+        tau_rb,
+        parts,
+        tau,
+        tuple(loads),
+        bm,
+        base_back,
+    )
 
 
 # ---------------------------------------------------------------------------------------
@@ -221,8 +272,9 @@ def parse_vector(text: str, n: int, what: str, model_name: str = "the robot") ->
     except ValueError:
         raise RneaError(f"{what}: expected {n} numbers separated by commas, got '{text}'") from None
     if len(values) != n:
-        raise RneaError(f"{what}: expected {n} numbers for {model_name} (one per joint), "
-                        f"got {len(values)}")
+        raise RneaError(
+            f"{what}: expected {n} numbers for {model_name} (one per joint), got {len(values)}"
+        )
     if not all(np.isfinite(values)):
         raise RneaError(f"{what}: values must be finite, got '{text}'")
     return np.array(values)
@@ -240,12 +292,19 @@ class Row:
     t: float | None
     source: str
     time_name: str | None
-    loads: tuple = ()      # (name, fext row, wrench (6,) in {0} about its origin)
-    base: object = None    # a floating base's rnea.BaseState of the row
+    loads: tuple = ()  # (name, fext row, wrench (6,) in {0} about its origin)
+    base: object = None  # a floating base's rnea.BaseState of the row
 
 
-def read_row(model: Model, source, row: int, columns: ColumnMap | None = None, *,
-             ignore_extra: bool = False, loads=()) -> Row:
+def read_row(
+    model: Model,
+    source,
+    row: int,
+    columns: ColumnMap | None = None,
+    *,
+    ignore_extra: bool = False,
+    loads=(),
+) -> Row:
     """Data row ``row`` (1-based, as in rnea's error messages) of a trajectory table, with
     the columns of ``loads`` (``NAME=LINK`` strings, see :mod:`rnea.io.loads`)."""
     from ..jobs.table import InputTable
@@ -254,8 +313,15 @@ def read_row(model: Model, source, row: int, columns: ColumnMap | None = None, *
         raise RneaError(f"--row counts data rows from 1, got {row}")
     from ..jobs.table import base_for, base_groups
 
-    table = InputTable(model, source, ("q", "qd", "qdd") + base_groups(model), ("ftip",),
-                       columns=columns, ignore_extra=ignore_extra, loads=loads)
+    table = InputTable(
+        model,
+        source,
+        ("q", "qd", "qdd", *base_groups(model)),
+        ("ftip",),
+        columns=columns,
+        ignore_extra=ignore_extra,
+        loads=loads,
+    )
     seen = 0
     try:
         for rows in table:
@@ -267,25 +333,41 @@ def read_row(model: Model, source, row: int, columns: ColumnMap | None = None, *
                 t = float(rows.t[k]) if rows.t is not None else None
                 from ..io import loads as load_columns
 
-                one = {g: v[k:k + 1] for g, v in rows.groups.items()}
+                one = {g: v[k : k + 1] for g, v in rows.groups.items()}
                 pose = one.get("base_pose")
                 terms = tuple(
-                    (ld.name, ld.index, load_columns.fext(
-                        model, (ld,), one, rows["q"][k:k + 1], pose)[0, ld.index])
-                    for ld in table.loads)
+                    (
+                        ld.name,
+                        ld.index,
+                        load_columns.fext(model, (ld,), one, rows["q"][k : k + 1], pose)[
+                            0, ld.index
+                        ],
+                    )
+                    for ld in table.loads
+                )
                 base = None
                 if model.floating:
                     from ..jobs.table import Rows
 
                     bs = base_for(table, Rows(rows.start + k, None, one))
                     base = dynamics.BaseState(bs.pose[0], bs.twist[0], bs.dtwist[0])
-                return Row(row, rows["q"][k].copy(), rows["qd"][k].copy(),
-                           rows["qdd"][k].copy(), ftip, t, table.source, table.time_name,
-                           terms, base)
+                return Row(
+                    row,
+                    rows["q"][k].copy(),
+                    rows["qd"][k].copy(),
+                    rows["qdd"][k].copy(),
+                    ftip,
+                    t,
+                    table.source,
+                    table.time_name,
+                    terms,
+                    base,
+                )
     finally:
         table.close()
-    raise TrajectoryError(f"--row {row} is past the end: the table has {seen} data rows",
-                          table.source)
+    raise TrajectoryError(
+        f"--row {row} is past the end: the table has {seen} data rows", table.source
+    )
 
 
 # ---------------------------------------------------------------------------------------
@@ -334,29 +416,38 @@ def format_explanation(ex: Explanation, precision: int = 6, title: str | None = 
     add = out.append
     add(visible(title or f"rnea explain: {m.name} ({n} joints)"))
     add("")
-    add("Units: twists V = (w [rad/s], v [m/s]); accelerations Vdot = (dw [rad/s^2], "
-        "dv [m/s^2]);")
-    add("       wrenches F = (m [N m], f [N]); T = [R | p] with p in m. Every vector is in "
-        "its link's frame {i},")
-    add("       at the link's centre of mass. Each block lists the terms of one equation; "
-        "its '=' line is their sum.")
+    add("Units: twists V = (w [rad/s], v [m/s]); accelerations Vdot = (dw [rad/s^2], dv [m/s^2]);")
+    add(
+        "       wrenches F = (m [N m], f [N]); T = [R | p] with p in m. Every vector is in "
+        "its link's frame {i},"
+    )
+    add(
+        "       at the link's centre of mass. Each block lists the terms of one equation; "
+        "its '=' line is their sum."
+    )
     add("")
     add("Joint inputs")
     w = L.w
     add(f"  {'joint':<{jw}}{'kind':<11}{'q':>{w}}{'qd':>{w}}{'qdd':>{w}}   units")
     for j in range(n):
         u = kinds[j]
-        add(f"  {joints[j]:<{jw}}{m.kinds[j]:<11}"
-            f"{L.cells([ex.q[j], ex.qd[j], ex.qdd[j]])}   {u[0]}, {u[1]}, {u[2]}")
+        add(
+            f"  {joints[j]:<{jw}}{m.kinds[j]:<11}"
+            f"{L.cells([ex.q[j], ex.qd[j], ex.qdd[j]])}   {u[0]}, {u[1]}, {u[2]}"
+        )
     add("")
     fb = ex.base
     if fb is None:
-        add(f"Base: V_0 = 0; gravity = ({', '.join(L.num(g) for g in m.gravity)}) m/s^2 in "
-            "{0}, entered as the base acceleration Vdot_0 = (0, -gravity)")
+        add(
+            f"Base: V_0 = 0; gravity = ({', '.join(L.num(g) for g in m.gravity)}) m/s^2 in "
+            "{0}, entered as the base acceleration Vdot_0 = (0, -gravity)"
+        )
     else:
-        add(f"Base: floating, link 0 = {{b}} ({visible(m.base_name)}); pose of {{b}} in {{s}}: "
+        add(
+            f"Base: floating, link 0 = {{b}} ({visible(m.base_name)}); pose of {{b}} in {{s}}: "
             f"p = ({', '.join(L.num(x) for x in fb.pose[:3])}) m, "
-            f"quaternion (qw, qx, qy, qz) = ({', '.join(L.num(x) for x in fb.pose[3:])})")
+            f"quaternion (qw, qx, qy, qz) = ({', '.join(L.num(x) for x in fb.pose[3:])})"
+        )
         add("  T_{b,s} = T_sb^-1, {s} seen from {b}:")
         add(L.header(("R", "", "", "p [m]")))
         for r in range(3):
@@ -367,19 +458,26 @@ def format_explanation(ex: Explanation, precision: int = 6, title: str | None = 
         add(L.line(" ", "dV_b/dt", fb.dV))
         add(L.line("+", "(0, -R_sb^T gravity)", fb.gravity))
         add(L.line("=", "Vdot_0", fb.Vdot, "rad/s^2, m/s^2"))
-        add(f"      gravity = ({', '.join(L.num(g) for g in m.gravity)}) m/s^2 in {{s}}, "
-            "entered as the base acceleration")
-    add(f"Tip:  F_{_sub(n + 1)} = F_tip = ({', '.join(L.num(f) for f in ex.ftip)}) "
+        add(
+            f"      gravity = ({', '.join(L.num(g) for g in m.gravity)}) m/s^2 in {{s}}, "
+            "entered as the base acceleration"
+        )
+    add(
+        f"Tip:  F_{_sub(n + 1)} = F_tip = ({', '.join(L.num(f) for f in ex.ftip)}) "
         f"[N m, N] in {{{n + 1}}}, the wrench the end-effector applies to the environment"
-        + ("" if m.tip_link == n - 1 else f", on link {m.tip_link + 1} "
-           f"({links[m.tip_link]})"))
+        + ("" if m.tip_link == n - 1 else f", on link {m.tip_link + 1} ({links[m.tip_link]})")
+    )
     for name, k, wrench in ex.loads:
         values = ", ".join(L.num(x) for x in wrench)
-        add(f"Load: {visible(name)} on link {k + 1} ({links[k]}): ({values}) [N m, N] in {{0}} "
-            "about its origin, acting ON the robot")
+        add(
+            f"Load: {visible(name)} on link {k + 1} ({links[k]}): ({values}) [N m, N] in {{0}} "
+            "about its origin, acting ON the robot"
+        )
     add("")
-    add("FORWARD: base to tip" + ("" if m.is_chain else
-                                   " (each link after its parent p = lambda(i); 0 the base)"))
+    add(
+        "FORWARD: base to tip"
+        + ("" if m.is_chain else " (each link after its parent p = lambda(i); 0 the base)")
+    )
 
     def name_of(k):
         if k == 0:
@@ -390,10 +488,14 @@ def format_explanation(ex: Explanation, precision: int = 6, title: str | None = 
         i, p = s.i, s.parent
         sub, prev = _sub(i), _sub(p)
         add("")
-        add(f"Link {i} ({links[i - 1]}, joint {visible(m.joint_names[i - 1])}, "
-            f"{m.kinds[i - 1]}; parent {p} ({name_of(p)}))")
-        add(f"  T_{{{i},{p}}} = exp(-[A_{sub}] q_{sub}) M_{{{p},{i}}}^-1, "
-            f"{{{p}}} seen from {{{i}}}:")
+        add(
+            f"Link {i} ({links[i - 1]}, joint {visible(m.joint_names[i - 1])}, "
+            f"{m.kinds[i - 1]}; parent {p} ({name_of(p)}))"
+        )
+        add(
+            f"  T_{{{i},{p}}} = exp(-[A_{sub}] q_{sub}) M_{{{p},{i}}}^-1, "
+            f"{{{p}}} seen from {{{i}}}:"
+        )
         add(L.header(("R", "", "", "p [m]")))
         for r in range(3):
             add(L.line(" ", "" if r else f"T_{{{i},{p}}}", s.T[r]))
@@ -409,8 +511,10 @@ def format_explanation(ex: Explanation, precision: int = 6, title: str | None = 
         add(L.line("+", f"A_{sub} qdd_{sub}", s.A_qdd))
         add(L.line("=", f"Vdot_{sub}", s.Vdot, "rad/s^2, m/s^2"))
     add("")
-    add("BACKWARD: tip to base" + ("" if m.is_chain else
-                                   " (each link sums the wrenches its children pass it)"))
+    add(
+        "BACKWARD: tip to base"
+        + ("" if m.is_chain else " (each link sums the wrenches its children pass it)")
+    )
     steps = list(ex.backward) + ([ex.base_backward] if ex.base_backward is not None else [])
     for s in steps:
         i = s.i
@@ -419,8 +523,10 @@ def format_explanation(ex: Explanation, precision: int = 6, title: str | None = 
         if i == 0:
             add(f"Base, link 0 ({name_of(0)}): the wrench the base's motion needs, in {{b}}")
         else:
-            add(f"Link {i} ({links[i - 1]}, joint {visible(m.joint_names[i - 1])}, "
-                f"{m.kinds[i - 1]}; parent {s.parent} ({name_of(s.parent)}))")
+            add(
+                f"Link {i} ({links[i - 1]}, joint {visible(m.joint_names[i - 1])}, "
+                f"{m.kinds[i - 1]}; parent {s.parent} ({name_of(s.parent)}))"
+            )
         for sh in s.shares:
             c = sh.c
             if c == n + 1:
@@ -439,15 +545,21 @@ def format_explanation(ex: Explanation, precision: int = 6, title: str | None = 
         for name, k, wrench in ex.loads:
             if k == i - 1 + off:
                 add(L.header(WRENCH))
-                add(L.line(" ", f"Fext {visible(name)}", wrench,
-                           "on the link, in {s} about its origin" if m.floating else
-                           "on the link, in {0} about its origin"))
+                add(
+                    L.line(
+                        " ",
+                        f"Fext {visible(name)}",
+                        wrench,
+                        "on the link, in {s} about its origin"
+                        if m.floating
+                        else "on the link, in {0} about its origin",
+                    )
+                )
         add("")
         add(L.header(WRENCH))
         first = True
         for sh in s.shares:
-            add(L.line(" " if first else "+", f"Ad_{{T_{{{sh.c},{i}}}}}^T F_{_sub(sh.c)}",
-                       sh.Ad_F))
+            add(L.line(" " if first else "+", f"Ad_{{T_{{{sh.c},{i}}}}}^T F_{_sub(sh.c)}", sh.Ad_F))
             first = False
         add(L.line(" " if first else "+", f"G_{sub} Vdot_{sub}", s.G_Vdot))
         add(L.line("+", f"-ad_{{V_{sub}}}^T (G_{sub} V_{sub})", s.coriolis))
@@ -456,33 +568,64 @@ def format_explanation(ex: Explanation, precision: int = 6, title: str | None = 
         if i == 0:
             add(L.line("=", "F_0", s.F, "N m, N: the residual"))
             add("")
-            add("  base_mx..base_fz = F_0: the wrench that would have to act on the base, in "
-                "{b} (about 0 when the motion is free and its loads are all given)")
+            add(
+                "  base_mx..base_fz = F_0: the wrench that would have to act on the base, in "
+                "{b} (about 0 when the motion is free and its loads are all given)"
+            )
             continue
         add(L.line("=", f"F_{sub}", s.F, "N m, N"))
         add("")
         add(f"  tau_{sub} = F_{sub} . A_{sub} = {L.num(s.tau)} {kinds[i - 1][3]}")
     if ex.joint_terms:
         add("")
-        add("JOINT TERMS (outside the recursion, from the YAML's armature, viscous, coulomb "
-            "(or coulomb_pos, coulomb_neg), offset):")
-        add("  tau_i = F_i . A_i + armature_i qdd_i + viscous_i qd_i "
-            "+ coulomb_i tanh(qd_i / coulomb_velocity_i) + offset_i")
+        add(
+            "JOINT TERMS (outside the recursion, from the YAML's armature, viscous, coulomb "
+            "(or coulomb_pos, coulomb_neg), offset):"
+        )
+        add(
+            "  tau_i = F_i . A_i + armature_i qdd_i + viscous_i qd_i "
+            "+ coulomb_i tanh(qd_i / coulomb_velocity_i) + offset_i"
+        )
         add("  (coulomb_i: coulomb_pos_i for qd_i >= 0, coulomb_neg_i below)")
-        add(f"  {'joint':<{jw}}" + "".join(f"{c:>{w}}" for c in
-                                          ("F_i . A_i", "armature", "viscous", "coulomb",
-                                           "offset", "tau_i")))
+        add(
+            f"  {'joint':<{jw}}"
+            + "".join(
+                f"{c:>{w}}"
+                for c in ("F_i . A_i", "armature", "viscous", "coulomb", "offset", "tau_i")
+            )
+        )
         for j in range(n):
-            add(f"  {joints[j]:<{jw}}" + L.cells(
-                [ex.tau_rb[j], ex.joint_terms["armature"][j], ex.joint_terms["viscous"][j],
-                 ex.joint_terms["coulomb"][j], ex.joint_terms["offset"][j], ex.tau[nb + j]])
-                + f"   {kinds[j][3]}")
+            add(
+                f"  {joints[j]:<{jw}}"
+                + L.cells(
+                    [
+                        ex.tau_rb[j],
+                        ex.joint_terms["armature"][j],
+                        ex.joint_terms["viscous"][j],
+                        ex.joint_terms["coulomb"][j],
+                        ex.joint_terms["offset"][j],
+                        ex.tau[nb + j],
+                    ]
+                )
+                + f"   {kinds[j][3]}"
+            )
     add("")
-    add("Result" + (" (as rnea torques writes it: the residual on the base, then the joints)"
-                    if m.floating else ""))
+    add(
+        "Result"
+        + (
+            " (as rnea torques writes it: the residual on the base, then the joints)"
+            if m.floating
+            else ""
+        )
+    )
     names = ([f"base_{c}" for c in WRENCH] if m.floating else []) + [
-        f"tau{j + 1}" for j in range(n)]
+        f"tau{j + 1}" for j in range(n)
+    ]
     add("  " + "".join(f"{c:>{w}}" for c in names))
-    add("  " + L.cells(ex.tau) + "   " + ", ".join(
-        (["N m"] * 3 + ["N"] * 3 if m.floating else []) + [k[3] for k in kinds]))
+    add(
+        "  "
+        + L.cells(ex.tau)
+        + "   "
+        + ", ".join((["N m"] * 3 + ["N"] * 3 if m.floating else []) + [k[3] for k in kinds])
+    )
     return "\n".join(out) + "\n"

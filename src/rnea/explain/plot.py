@@ -28,8 +28,12 @@ from ..io.reader import TableReader, display_name
 MAX_AXES = 48
 FORMATS = ("png", "pdf", "svg")
 _NAME = re.compile(r"^(?P<qty>[A-Za-z_]*?[A-Za-z])(?P<idx>[0-9]+)(?:_(?P<comp>[A-Za-z0-9]+))?$")
-_JOINT = {"q": ("rad", "m"), "qd": ("rad/s", "m/s"), "qdd": ("rad/s^2", "m/s^2"),
-          "tau": ("N m", "N")}
+_JOINT = {
+    "q": ("rad", "m"),
+    "qd": ("rad/s", "m/s"),
+    "qdd": ("rad/s^2", "m/s^2"),
+    "tau": ("N m", "N"),
+}
 _TWIST = {"V": ("rad/s", "m/s"), "Vdot": ("rad/s^2", "m/s^2"), "F": ("N m", "N")}
 
 
@@ -37,8 +41,9 @@ def require_matplotlib():
     try:
         import matplotlib  # noqa: F401  (only whether it is there)
     except ImportError:
-        raise RneaError("rnea plot needs matplotlib, which is not installed: "
-                        "pip install 'rnea[plot]'") from None
+        raise RneaError(
+            "rnea plot needs matplotlib, which is not installed: pip install 'rnea[plot]'"
+        ) from None
 
 
 @dataclass(frozen=True)
@@ -112,8 +117,10 @@ def select_columns(header, time_name=None, *, links=None, quantities=None, selec
     if chosen is not None:
         absent = [c for c in chosen if c not in header]
         if absent:
-            raise RneaError(f"--select: no column {', '.join(absent)} (the table has "
-                            f"{', '.join(header[:12])}{', ...' if len(header) > 12 else ''})")
+            raise RneaError(
+                f"--select: no column {', '.join(absent)} (the table has "
+                f"{', '.join(header[:12])}{', ...' if len(header) > 12 else ''})"
+            )
         names = [h for h in names if h in chosen]
     cols = [Column.parse(h) for h in names]
     idx = _int_list(links, "--links")
@@ -124,9 +131,11 @@ def select_columns(header, time_name=None, *, links=None, quantities=None, selec
         qs = set(qty)
         cols = [c for c in cols if c.qty in qs or c.comp in qs or c.key in qs or c.name in qs]
     if not cols:
-        raise RneaError("no column left to plot after --links/--quantities/--select "
-                        f"(the table has {', '.join(header[:12])}"
-                        f"{', ...' if len(header) > 12 else ''})")
+        raise RneaError(
+            "no column left to plot after --links/--quantities/--select "
+            f"(the table has {', '.join(header[:12])}"
+            f"{', ...' if len(header) > 12 else ''})"
+        )
     return cols
 
 
@@ -152,12 +161,22 @@ def read_columns(source, wanted, reader: TableReader | None = None) -> dict:
     ``reader`` (stdin or a pipe can be opened only once)."""
     with contextlib.nullcontext(reader) if reader is not None else TableReader(source) as r:
         blocks = [c.columns for c in r.chunks(list(wanted))]
-    return {w: np.concatenate([b[w] for b in blocks]) if blocks else np.empty(0)
-            for w in wanted}
+    return {w: np.concatenate([b[w] for b in blocks]) if blocks else np.empty(0) for w in wanted}
 
 
-def plot_table(source, dest=None, *, links=None, quantities=None, select=None, title=None,
-               kinds=None, dpi: int = 100, x: str | None = None, columns=None):
+def plot_table(
+    source,
+    dest=None,
+    *,
+    links=None,
+    quantities=None,
+    select=None,
+    title=None,
+    kinds=None,
+    dpi: int = 100,
+    x: str | None = None,
+    columns=None,
+):
     """Draw the table ``source`` and return the matplotlib Figure (saved to ``dest`` if given).
 
     ``kinds``: the robot's joint kinds ("revolute"/"prismatic"/...), to label q and tau in
@@ -180,14 +199,16 @@ def plot_table(source, dest=None, *, links=None, quantities=None, select=None, t
         header = reader.header
         source_name = reader.source
         time_name = _x_column(header, x, columns or ColumnMap(), source_name)
-        cols = select_columns(header, time_name, links=links, quantities=quantities,
-                              select=select)
+        cols = select_columns(header, time_name, links=links, quantities=quantities, select=select)
         if len(cols) > MAX_AXES:
-            raise RneaError(f"{len(cols)} columns selected: more than {MAX_AXES} subplots are "
-                            "not legible; choose some with --links 1,2 and/or --quantities "
-                            "wz,fy")
-        data = read_columns(source, ([time_name] if time_name else []) + [c.name for c in cols],
-                            reader)
+            raise RneaError(
+                f"{len(cols)} columns selected: more than {MAX_AXES} subplots are "
+                "not legible; choose some with --links 1,2 and/or --quantities "
+                "wz,fy"
+            )
+        data = read_columns(
+            source, ([time_name] if time_name else []) + [c.name for c in cols], reader
+        )
     rows = len(data[cols[0].name])
     xs = data[time_name] if time_name else np.arange(1, rows + 1)
     if not time_name:
@@ -233,13 +254,19 @@ def _x_column(header, x, columns, source) -> str | None:
     ``columns`` names it), else None (the row number)."""
     if x is not None:
         if x not in header:
-            raise RneaError(f"--x: no column '{x}' (the table has {', '.join(header[:12])}"
-                            f"{', ...' if len(header) > 12 else ''})", source)
+            raise RneaError(
+                f"--x: no column '{x}' (the table has {', '.join(header[:12])}"
+                f"{', ...' if len(header) > 12 else ''})",
+                source,
+            )
         return x
     if columns.time is not None and columns.time not in header:
-        raise RneaError(f"time column '{columns.time}' (-c t={columns.time}) not in the "
-                        f"header: {', '.join(header[:12])}"
-                        f"{', ...' if len(header) > 12 else ''}", source)
+        raise RneaError(
+            f"time column '{columns.time}' (-c t={columns.time}) not in the "
+            f"header: {', '.join(header[:12])}"
+            f"{', ...' if len(header) > 12 else ''}",
+            source,
+        )
     return columns.time_column(header)
 
 
@@ -247,8 +274,7 @@ def _check_dest(dest):
     dest = str(dest)
     ext = dest.rsplit(".", 1)[-1].lower() if "." in os.path.basename(dest) else ""
     if ext not in FORMATS:
-        raise RneaError(f"the output file must end in {', '.join('.' + f for f in FORMATS)}",
-                        dest)
+        raise RneaError(f"the output file must end in {', '.join('.' + f for f in FORMATS)}", dest)
     directory = os.path.dirname(os.path.abspath(dest))
     if not os.path.isdir(directory):
         raise RneaError(f"output directory does not exist: {directory}", dest)
@@ -273,4 +299,4 @@ def save(fig, dest):
         f.write(buf.getvalue())
 
 
-__all__ = ["plot_table", "select_columns", "Column", "save", "display_name"]
+__all__ = ["Column", "display_name", "plot_table", "save", "select_columns"]

@@ -90,7 +90,8 @@ def _html_table(t: Table) -> str:
         cells = []
         for v in row:
             num = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(
-                v, (bool, np.bool_))
+                v, (bool, np.bool_)
+            )
             cls = ' class="num"' if num else ""
             cells.append(f"<td{cls}>{html.escape(cell_text(v, t.digits))}</td>")
         out.append("<tr>" + "".join(cells) + "</tr>")
@@ -101,9 +102,17 @@ def _html_table(t: Table) -> str:
 def html_report(title: str, sections) -> str:
     """The report as one HTML page (text): no network, no other file (style inline, figures
     as base64 PNG). ``sections``: :class:`Section` or (title, body) pairs."""
-    parts = ["<!DOCTYPE html>", '<html lang="en">', "<head>", '<meta charset="utf-8">',
-             f"<title>{html.escape(title)}</title>", f"<style>{_STYLE}</style>", "</head>",
-             "<body>", f"<h1>{html.escape(title)}</h1>"]
+    parts = [
+        "<!DOCTYPE html>",
+        '<html lang="en">',
+        "<head>",
+        '<meta charset="utf-8">',
+        f"<title>{html.escape(title)}</title>",
+        f"<style>{_STYLE}</style>",
+        "</head>",
+        "<body>",
+        f"<h1>{html.escape(title)}</h1>",
+    ]
     for s in _sections(sections):
         parts.append(f"<h2>{html.escape(s.title)}</h2>")
         for item in s.body:
@@ -111,12 +120,15 @@ def html_report(title: str, sections) -> str:
                 parts.append(_html_table(item))
             elif isinstance(item, Figure):
                 data = base64.b64encode(item.png).decode("ascii")
-                parts.append(f'<figure><img alt="{html.escape(item.caption)}" '
-                             f'src="data:image/png;base64,{data}">'
-                             f"<figcaption>{html.escape(item.caption)}</figcaption></figure>")
+                parts.append(
+                    f'<figure><img alt="{html.escape(item.caption)}" '
+                    f'src="data:image/png;base64,{data}">'
+                    f"<figcaption>{html.escape(item.caption)}</figcaption></figure>"
+                )
             elif isinstance(item, (list, tuple)):
-                parts.append("<ul>" + "".join(f"<li>{html.escape(str(x))}</li>" for x in item)
-                             + "</ul>")
+                parts.append(
+                    "<ul>" + "".join(f"<li>{html.escape(str(x))}</li>" for x in item) + "</ul>"
+                )
             else:
                 parts.append(f"<p>{html.escape(str(item))}</p>")
     parts += ["</body>", "</html>", ""]
@@ -139,11 +151,12 @@ def markdown_report(title: str, sections) -> str:
                     out += [f"**{item.caption}**", ""]
                 out.append("| " + " | ".join(_md_cell(str(h)) for h in item.header) + " |")
                 out.append("|" + "|".join("---" for _ in item.header) + "|")
-                out += ["| " + " | ".join(_md_cell(cell_text(v, item.digits)) for v in row)
-                        + " |" for row in item.rows]
+                out += [
+                    "| " + " | ".join(_md_cell(cell_text(v, item.digits)) for v in row) + " |"
+                    for row in item.rows
+                ]
             elif isinstance(item, Figure):
-                out.append(f"![{item.caption}]({item.path})" if item.path else
-                           f"*{item.caption}*")
+                out.append(f"![{item.caption}]({item.path})" if item.path else f"*{item.caption}*")
             elif isinstance(item, (list, tuple)):
                 out += [f"- {x}" for x in item]
             else:
@@ -166,5 +179,4 @@ def png_bytes(fig) -> bytes:
     return buf.getvalue()
 
 
-__all__ = ["Figure", "Section", "Table", "cell_text", "html_report", "markdown_report",
-           "png_bytes"]
+__all__ = ["Figure", "Section", "Table", "cell_text", "html_report", "markdown_report", "png_bytes"]

@@ -42,8 +42,9 @@ def require_sympy():
     try:
         import sympy
     except ImportError:
-        raise RneaError("symbolic torques need sympy, which is not installed: "
-                        "pip install 'rnea[symbolic]'") from None
+        raise RneaError(
+            "symbolic torques need sympy, which is not installed: pip install 'rnea[symbolic]'"
+        ) from None
     return sympy
 
 
@@ -59,11 +60,21 @@ class Exact:
         self.source = source
         self.parameters = parameters
         self.constants = {"pi": sp.pi, "e": sp.E, "tau": 2 * sp.pi}
-        self.functions = {"sin": sp.sin, "cos": sp.cos, "tan": sp.tan, "sqrt": sp.sqrt,
-                          "asin": sp.asin, "acos": sp.acos, "atan": sp.atan,
-                          "atan2": sp.atan2, "exp": sp.exp, "log": sp.log, "abs": sp.Abs,
-                          "radians": lambda x: x * sp.pi / 180,
-                          "degrees": lambda x: x * 180 / sp.pi}
+        self.functions = {
+            "sin": sp.sin,
+            "cos": sp.cos,
+            "tan": sp.tan,
+            "sqrt": sp.sqrt,
+            "asin": sp.asin,
+            "acos": sp.acos,
+            "atan": sp.atan,
+            "atan2": sp.atan2,
+            "exp": sp.exp,
+            "log": sp.log,
+            "abs": sp.Abs,
+            "radians": lambda x: x * sp.pi / 180,
+            "degrees": lambda x: x * 180 / sp.pi,
+        }
 
     def number(self, value):
         # The decimal the user wrote, exactly: 0.1 is 1/10, not the nearest binary double.
@@ -83,15 +94,19 @@ class Exact:
                 raise expressions.unknown_name(id_, x, self.parameters, self.source, where)
 
             try:
-                return self.sp.sympify(expressions.fold(tree, self.number, name,
-                                                        self.functions.__getitem__))
+                return self.sp.sympify(
+                    expressions.fold(tree, self.number, name, self.functions.__getitem__)
+                )
             except (ArithmeticError, ValueError, TypeError) as exc:
                 raise RobotError(f"cannot evaluate '{x}': {exc}", self.source, where) from None
         return self.number(x)
 
     def matrix(self, x, rows: int, cols: int, where: str):
-        return self.sp.Matrix(rows, cols, [self.scalar(x[r][c], f"{where}[{r}][{c}]")
-                                           for r in range(rows) for c in range(cols)])
+        return self.sp.Matrix(
+            rows,
+            cols,
+            [self.scalar(x[r][c], f"{where}[{r}][{c}]") for r in range(rows) for c in range(cols)],
+        )
 
     def vector(self, x, n: int, where: str):
         return self.sp.Matrix(n, 1, [self.scalar(x[j], f"{where}[{j}]") for j in range(n)])
@@ -110,8 +125,7 @@ def parameter_symbols(sp, params: dict, source=None) -> tuple[dict, dict]:
         if isinstance(raw, str):
             exprs[name] = exact.scalar(raw, f"parameters.{name}")
         else:
-            sym = sp.Symbol(name, positive=True) if values[name] > 0 else sp.Symbol(name,
-                                                                                 real=True)
+            sym = sp.Symbol(name, positive=True) if values[name] > 0 else sp.Symbol(name, real=True)
             exprs[name] = sym
             numeric[sym] = values[name]
     return exprs, numeric
@@ -209,20 +223,19 @@ def model_from_dict(d: dict, source=None) -> SymbolicModel:
     M, A, G = [], [], []
     from ..model.model import DEFAULT_COULOMB_VELOCITY, JOINT_TERM_KEYS
 
-    defaults = {**{key: 0 for key in JOINT_TERM_KEYS},
-                "coulomb_velocity": DEFAULT_COULOMB_VELOCITY}
+    defaults = {**{key: 0 for key in JOINT_TERM_KEYS}, "coulomb_velocity": DEFAULT_COULOMB_VELOCITY}
     terms = {key: [] for key in defaults}
     for i, link in enumerate(d["links"]):
         where = f"links[{i}]"
         for key, default in defaults.items():
-            terms[key].append(ex.scalar(link[key], f"{where}.{key}") if key in link
-                              else ex.number(default))
+            terms[key].append(
+                ex.scalar(link[key], f"{where}.{key}") if key in link else ex.number(default)
+            )
         Mi = ex.matrix(link["M"], 4, 4, f"{where}.M")
         if "A" in link:
             Ai = ex.vector(link["A"], 6, f"{where}.A")
         else:
-            Ai = sp.simplify(_adjoint(sp, _inv_se3(sp, Mi)) * ex.vector(link["S"], 6,
-                                                                       f"{where}.S"))
+            Ai = sp.simplify(_adjoint(sp, _inv_se3(sp, Mi)) * ex.vector(link["S"], 6, f"{where}.S"))
         if "G" in link:
             Gi = ex.matrix(link["G"], 6, 6, f"{where}.G")
         else:
@@ -236,12 +249,27 @@ def model_from_dict(d: dict, source=None) -> SymbolicModel:
         A.append(Ai)
         G.append(Gi)
     tip = d.get("tip")
-    M_tip = (ex.matrix(tip["M"], 4, 4, "tip.M") if tip is not None and "M" in tip
-             else M[numeric.tip_link])
-    return SymbolicModel(numeric.name, tuple(M), tuple(A), tuple(G), M_tip, gravity, exprs,
-                         values, numeric.joint_names, numeric.kinds,
-                         {key: tuple(v) for key, v in terms.items()},
-                         tuple(int(p) for p in numeric.parent), numeric.tip_link, numeric)
+    M_tip = (
+        ex.matrix(tip["M"], 4, 4, "tip.M")
+        if tip is not None and "M" in tip
+        else M[numeric.tip_link]
+    )
+    return SymbolicModel(
+        numeric.name,
+        tuple(M),
+        tuple(A),
+        tuple(G),
+        M_tip,
+        gravity,
+        exprs,
+        values,
+        numeric.joint_names,
+        numeric.kinds,
+        {key: tuple(v) for key, v in terms.items()},
+        tuple(int(p) for p in numeric.parent),
+        numeric.tip_link,
+        numeric,
+    )
 
 
 def load(spec, *, tip=None, lock=False, base=None, floating=False) -> SymbolicModel:
@@ -263,8 +291,7 @@ def load(spec, *, tip=None, lock=False, base=None, floating=False) -> SymbolicMo
     if kind == "urdf":
         from ..model.urdf import import_urdf
 
-        return model_from_dict(import_urdf(text, source, **urdf_options(tip, lock, base)),
-                               source)
+        return model_from_dict(import_urdf(text, source, **urdf_options(tip, lock, base)), source)
     check_no_urdf_options(source, tip, lock, base)
     if kind == "mjcf":
         from ..model.mjcf import import_mjcf
@@ -306,8 +333,10 @@ MAX_SECONDS = 60.0
 #: is dropped: it is below what the robot's float numbers resolve (rounding leaves 1e-17
 #: terms where exact arithmetic cancels, and a URDF's pi/2 written to 10 digits 5e-12).
 TOLERANCE = 1e-10
-SERVES = ("--symbolic serves up to about 7 joints with axes along their frames' axes (as "
-          "from DH parameters or most URDFs) and 4 in general (see docs/debugging.md)")
+SERVES = (
+    "--symbolic serves up to about 7 joints with axes along their frames' axes (as "
+    "from DH parameters or most URDFs) and 4 in general (see docs/debugging.md)"
+)
 #: Coefficients of at most this many terms are simplified with sympy (exact form only).
 SIMPLIFY_TERMS = 8
 
@@ -327,8 +356,9 @@ class _Ring:
     later (no sympy ``expand`` of a large expression).
     """
 
-    def __init__(self, sp, n: int, exact: bool, name: str, max_terms: int, seconds: float,
-                 progress=None):
+    def __init__(
+        self, sp, n: int, exact: bool, name: str, max_terms: int, seconds: float, progress=None
+    ):
         import time
 
         self.sp, self.n, self.exact, self.name = sp, n, exact, name
@@ -364,11 +394,17 @@ class _Ring:
 
     def check(self, terms: int = 0):
         if terms > self.max_terms:
-            raise RneaError(f"the closed form grows past {self.max_terms} terms in one "
-                            f"quantity ({self.stage}): too large; {SERVES}", self.name)
+            raise RneaError(
+                f"the closed form grows past {self.max_terms} terms in one "
+                f"quantity ({self.stage}): too large; {SERVES}",
+                self.name,
+            )
         if self.clock() - self.start > self.seconds:
-            raise RneaError(f"the closed form takes more than {self.seconds:g} s of CPU time "
-                            f"({self.stage}): too large; {SERVES}", self.name)
+            raise RneaError(
+                f"the closed form takes more than {self.seconds:g} s of CPU time "
+                f"({self.stage}): too large; {SERVES}",
+                self.name,
+            )
         if self.progress is not None:
             self.progress(self.done, self.total)
 
@@ -433,8 +469,14 @@ class Poly:
                 return Poly(ring, {})
             if other == 1:
                 return self
-            return Poly(ring, {m: c for m, c in ((m, ring.multiply(c, other))
-                                                 for m, c in self.terms.items()) if c})
+            return Poly(
+                ring,
+                {
+                    m: c
+                    for m, c in ((m, ring.multiply(c, other)) for m, c in self.terms.items())
+                    if c
+                },
+            )
         a, b = self.terms, other.terms
         out = {}
         mask, mul, limit, width = ring.c2mask, ring.multiply, ring.max_terms, len(b)
@@ -448,8 +490,11 @@ class Poly:
                     parts = [(m, c)]
                     for c2bit, s2bit in ring.c2:
                         if m & c2bit:
-                            parts = [x for mm, cc in parts
-                                     for x in ((mm - c2bit, cc), (mm - c2bit + s2bit, -cc))]
+                            parts = [
+                                x
+                                for mm, cc in parts
+                                for x in ((mm - c2bit, cc), (mm - c2bit + s2bit, -cc))
+                            ]
                 else:
                     parts = ((m, c),)
                 for mm, cc in parts:
@@ -502,8 +547,7 @@ class _Convert:
         sp = self.sp
         if not isinstance(x, Poly):
             return sp.sympify(x)
-        return sp.Add(*[sp.Mul(self.coefficient(c), *self.monomial(m))
-                        for m, c in x.terms.items()])
+        return sp.Add(*[sp.Mul(self.coefficient(c), *self.monomial(m)) for m, c in x.terms.items()])
 
 
 def _kernel():
@@ -524,8 +568,9 @@ _KERNEL = None
 
 def joint_symbols(sp, n: int) -> tuple:
     """(q, qd, qdd): three tuples of n real symbols q1.., qd1.., qdd1.."""
-    return tuple(tuple(sp.Symbol(f"{g}{i}", real=True) for i in range(1, n + 1))
-                 for g in ("q", "qd", "qdd"))
+    return tuple(
+        tuple(sp.Symbol(f"{g}{i}", real=True) for i in range(1, n + 1)) for g in ("q", "qd", "qdd")
+    )
 
 
 class SymbolicResult:
@@ -554,8 +599,7 @@ class SymbolicResult:
     F = property(lambda self: self._get("F"))
 
 
-def _recursion(sm: SymbolicModel, ftip, exact: bool, max_terms: int, seconds: float,
-               progress):
+def _recursion(sm: SymbolicModel, ftip, exact: bool, max_terms: int, seconds: float, progress):
     """(ring, raw quantities as Polys, converter, joint symbols) of the kernel's recursion."""
     sp = require_sympy()
     n = sm.n
@@ -568,8 +612,10 @@ def _recursion(sm: SymbolicModel, ftip, exact: bool, max_terms: int, seconds: fl
         ft = [sp.Integer(0)] * 6 if ftip is None else [ex.number(f) for f in ftip]
     else:
         kc = sm.numeric.kernel_constants
-        C, k, A, G, Ttip = (np.array(np.asarray(a).tolist(), dtype=object)
-                            for a in (kc.C, kc.k, kc.A, kc.G, kc.Ttip))
+        C, k, A, G, Ttip = (
+            np.array(np.asarray(a).tolist(), dtype=object)
+            for a in (kc.C, kc.k, kc.A, kc.G, kc.Ttip)
+        )
         vdot0 = [0.0] * 3 + [-float(g) for g in sm.numeric.gravity]
         ft = [0.0] * 6 if ftip is None else [float(f) for f in ftip]
     q, qd, qdd = joint_symbols(sp, n)
@@ -594,8 +640,25 @@ def _recursion(sm: SymbolicModel, ftip, exact: bool, max_terms: int, seconds: fl
     V = np.empty((n, 6), dtype=object)
     Vd = np.empty((n, 6), dtype=object)
     F = np.empty((n, 6), dtype=object)
-    module.newton_euler_row(C, k, A, G, Ttip, sm.parent, sm.tip_link, obj(pq), obj(pqd),
-                            obj(pqdd), obj(vdot0), obj(ft), tau, T, V, Vd, F)
+    module.newton_euler_row(
+        C,
+        k,
+        A,
+        G,
+        Ttip,
+        sm.parent,
+        sm.tip_link,
+        obj(pq),
+        obj(pqd),
+        obj(pqdd),
+        obj(vdot0),
+        obj(ft),
+        tau,
+        T,
+        V,
+        Vd,
+        F,
+    )
     raw = {"tau": tau, "T": T, "V": V, "Vdot": Vd, "F": F}
     return ring, raw, _Convert(ring, k, q, qd, qdd), (q, qd, qdd), (pqd, pqdd)
 
@@ -604,8 +667,7 @@ def newton_euler(sm: SymbolicModel, ftip=None, exact: bool | None = None) -> Sym
     """Run :func:`rnea.kernel.newton_euler_row` on symbols. ``ftip``: 6 numbers or None.
     ``exact``: as for :func:`torques`."""
     exact = _exact(sm, exact)
-    _, raw, convert, (q, qd, qdd), _ = _recursion(sm, ftip, exact, MAX_TERMS, MAX_SECONDS,
-                                                  None)
+    _, raw, convert, (q, qd, qdd), _ = _recursion(sm, ftip, exact, MAX_TERMS, MAX_SECONDS, None)
     return SymbolicResult(sm, raw, convert, q, qd, qdd, exact)
 
 
@@ -613,8 +675,11 @@ def _exact(sm: SymbolicModel, exact):
     if exact is None:
         return bool(sm.parameters) or sm.numeric is None
     if not exact and sm.numeric is None:
-        raise RneaError("a float closed form needs the numeric model (load the robot with "
-                        "rnea.explain.symbolic.load)", sm.name)
+        raise RneaError(
+            "a float closed form needs the numeric model (load the robot with "
+            "rnea.explain.symbolic.load)",
+            sm.name,
+        )
     return bool(exact)
 
 
@@ -640,9 +705,12 @@ def joint_terms(sm: SymbolicModel, qd, qdd) -> tuple:
     jt = sm.joint_terms
     if not jt:
         return (sp.Integer(0),) * sm.n
-    return tuple(jt["armature"][i] * qdd[i] + jt["viscous"][i] * qd[i]
-                 + jt["coulomb"][i] * sp.tanh(qd[i] / jt["coulomb_velocity"][i])
-                 for i in range(sm.n))
+    return tuple(
+        jt["armature"][i] * qdd[i]
+        + jt["viscous"][i] * qd[i]
+        + jt["coulomb"][i] * sp.tanh(qd[i] / jt["coulomb_velocity"][i])
+        for i in range(sm.n)
+    )
 
 
 def _float_joint_terms(sp, model, qd, pqd, pqdd) -> tuple:
@@ -690,15 +758,22 @@ def _grouped(ring: _Ring, convert: _Convert, p, tolerance: float, simplify: bool
         coeff = convert(Poly(ring, terms))
         if ring.exact and simplify:
             ring.check()
-            coeff = sp.factor_terms(sp.simplify(coeff) if len(terms) <= SIMPLIFY_TERMS
-                                    else coeff)
+            coeff = sp.factor_terms(sp.simplify(coeff) if len(terms) <= SIMPLIFY_TERMS else coeff)
         out.append(coeff * sp.Mul(*convert.monomial(d)))
     return sp.Add(*out)
 
 
-def torques(spec_or_model, ftip=None, simplify: bool = True, *, exact: bool | None = None,
-            tolerance: float = TOLERANCE, max_terms: int | None = None,
-            seconds: float | None = None, progress=None) -> tuple:
+def torques(
+    spec_or_model,
+    ftip=None,
+    simplify: bool = True,
+    *,
+    exact: bool | None = None,
+    tolerance: float = TOLERANCE,
+    max_terms: int | None = None,
+    seconds: float | None = None,
+    progress=None,
+) -> tuple:
     """(SymbolicResult, tau) for a YAML path, built-in name or :class:`SymbolicModel`.
 
     tau: n sympy expressions, the rigid-body torque of the recursion plus the joint terms
@@ -717,8 +792,13 @@ def torques(spec_or_model, ftip=None, simplify: bool = True, *, exact: bool | No
     sm = spec_or_model if isinstance(spec_or_model, SymbolicModel) else load(spec_or_model)
     exact = _exact(sm, exact)
     ring, raw, convert, (q, qd, qdd), (pqd, pqdd) = _recursion(
-        sm, ftip, exact, MAX_TERMS if max_terms is None else max_terms,
-        MAX_SECONDS if seconds is None else seconds, progress)
+        sm,
+        ftip,
+        exact,
+        MAX_TERMS if max_terms is None else max_terms,
+        MAX_SECONDS if seconds is None else seconds,
+        progress,
+    )
     r = SymbolicResult(sm, raw, convert, q, qd, qdd, exact)
     sp = ring.sp
     if exact:
@@ -731,8 +811,9 @@ def torques(spec_or_model, ftip=None, simplify: bool = True, *, exact: bool | No
     for i, (p, e) in enumerate(zip(polys, extra), start=1):
         ring.stage = f"grouping tau{i}"
         ring.check()
-        taus.append((_grouped(ring, convert, p, tolerance, simplify) if simplify
-                     else convert(p)) + e)
+        taus.append(
+            (_grouped(ring, convert, p, tolerance, simplify) if simplify else convert(p)) + e
+        )
         ring.step(f"tau{i} done")
     ring.done = ring.total
     ring.check()
@@ -765,26 +846,37 @@ def format_torques(r: SymbolicResult, taus, latex: bool = False) -> str:
     sm = r.model
     if latex:
         names = _latex_names(r)
-        lines = [f"\\tau_{{{i}}} &= {sp.latex(t, symbol_names=names)}"
-                 for i, t in enumerate(taus, start=1)]
+        lines = [
+            f"\\tau_{{{i}}} &= {sp.latex(t, symbol_names=names)}"
+            for i, t in enumerate(taus, start=1)
+        ]
         return "\\begin{aligned}\n" + " \\\\\n".join(lines) + "\n\\end{aligned}\n"
-    unit = {"revolute": ("rad", "rad/s", "rad/s^2", "N m"),
-            "prismatic": ("m", "m/s", "m/s^2", "N"),
-            "helical": ("rad", "rad/s", "rad/s^2", "N m")}
-    head = [f"{visible(sm.name)}: joint torques in closed form (the rnea kernel run on sympy "
-            "symbols)"]
+    unit = {
+        "revolute": ("rad", "rad/s", "rad/s^2", "N m"),
+        "prismatic": ("m", "m/s", "m/s^2", "N"),
+        "helical": ("rad", "rad/s", "rad/s^2", "N m"),
+    }
+    head = [
+        f"{visible(sm.name)}: joint torques in closed form (the rnea kernel run on sympy symbols)"
+    ]
     for i, kind in enumerate(sm.kinds, start=1):
         u = unit[kind]
-        head.append(f"  joint {i} ({visible(sm.joint_names[i - 1])}, {kind}): q{i} [{u[0]}], "
-                    f"qd{i} [{u[1]}], qdd{i} [{u[2]}], tau{i} [{u[3]}]")
+        head.append(
+            f"  joint {i} ({visible(sm.joint_names[i - 1])}, {kind}): q{i} [{u[0]}], "
+            f"qd{i} [{u[1]}], qdd{i} [{u[2]}], tau{i} [{u[3]}]"
+        )
     if sm.parameters:
-        shown = ", ".join(f"{name} = {sm.values[e]:g}" if e in sm.values else f"{name} = {e}"
-                          for name, e in sm.parameters.items())
+        shown = ", ".join(
+            f"{name} = {sm.values[e]:g}" if e in sm.values else f"{name} = {e}"
+            for name, e in sm.parameters.items()
+        )
         head.append(f"  parameters (kept as symbols; values in the YAML): {visible(shown)}")
     if not r.exact:
-        head.append(f"  numbers: the model's floats; terms below {TOLERANCE:g} of the "
-                    "torque's largest dropped, the others rounded to 1e-13 of it")
+        head.append(
+            f"  numbers: the model's floats; terms below {TOLERANCE:g} of the "
+            "torque's largest dropped, the others rounded to 1e-13 of it"
+        )
     g = list(sm.gravity) if r.exact else [float(x) for x in sm.numeric.gravity]
     head.append(f"  gravity in {{0}}: {g}; F_tip as given (default 0)")
     body = [f"tau{i} = {_text(sp, t)}" for i, t in enumerate(taus, start=1)]
-    return "\n".join(head + [""] + body) + "\n"
+    return "\n".join([*head, "", *body]) + "\n"

@@ -27,6 +27,7 @@ first place.
 
 from __future__ import annotations
 
+import contextlib
 import os
 from dataclasses import dataclass, field
 from typing import Any
@@ -77,9 +78,16 @@ def _reader_path(path: str):
 PROGRESS_DELAY = 1.0
 
 
-def read_bag(path, joint_names, *, topic: str = DEFAULT_TOPIC,
-             merge_tolerance: float = DEFAULT_MERGE_TOLERANCE, allow_nonfinite: bool = False,
-             absolute: bool = False, progress: bool | None = None) -> BagTable:
+def read_bag(
+    path,
+    joint_names,
+    *,
+    topic: str = DEFAULT_TOPIC,
+    merge_tolerance: float = DEFAULT_MERGE_TOLERANCE,
+    allow_nonfinite: bool = False,
+    absolute: bool = False,
+    progress: bool | None = None,
+) -> BagTable:
     """The joint states on ``topic`` of the bag at ``path`` as a :class:`BagTable` for a
     robot with joints ``joint_names`` (see the module's docstring). ``merge_tolerance``
     (s, >= 0; inf merges every message until a joint repeats). ``progress``: a bar of
@@ -90,8 +98,9 @@ def read_bag(path, joint_names, *, topic: str = DEFAULT_TOPIC,
         from rosbags.highlevel import AnyReader
         from rosbags.typesys import Stores, get_typestore
     except ImportError:
-        raise TrajectoryError("reading ROS bags needs the rosbags library: pip install "
-                              "'rnea[ros]'", source) from None
+        raise TrajectoryError(
+            "reading ROS bags needs the rosbags library: pip install 'rnea[ros]'", source
+        ) from None
     if not os.path.exists(source):
         raise TrajectoryError("cannot read: No such file or directory", source)
     try:
@@ -103,22 +112,27 @@ def read_bag(path, joint_names, *, topic: str = DEFAULT_TOPIC,
     joints = list(joint_names)
     index = {name: i for i, name in enumerate(joints)}
     try:
-        reader = AnyReader([_reader_path(source)],
-                           default_typestore=get_typestore(Stores.ROS2_HUMBLE))
+        reader = AnyReader(
+            [_reader_path(source)], default_typestore=get_typestore(Stores.ROS2_HUMBLE)
+        )
         reader.open()
     except Exception as exc:  # rosbags' errors have no common base; all are "cannot read"
-        raise TrajectoryError(f"not a readable ROS bag ({' '.join(str(exc).split())})",
-                              source) from None
+        raise TrajectoryError(
+            f"not a readable ROS bag ({' '.join(str(exc).split())})", source
+        ) from None
     try:
         conns = [c for c in reader.connections if c.topic == topic]
         if not conns:
-            states = sorted({c.topic for c in reader.connections
-                             if c.msgtype == JOINT_STATE})
+            states = sorted({c.topic for c in reader.connections if c.msgtype == JOINT_STATE})
             others = sorted({c.topic for c in reader.connections})
-            hint = (f"JointState topics: {', '.join(states)}" if states else
-                    f"topics: {', '.join(others[:10]) or 'none'}")
-            raise TrajectoryError(f"no topic {topic} in the bag ({hint}); choose one with "
-                                  "--topic", source)
+            hint = (
+                f"JointState topics: {', '.join(states)}"
+                if states
+                else f"topics: {', '.join(others[:10]) or 'none'}"
+            )
+            raise TrajectoryError(
+                f"no topic {topic} in the bag ({hint}); choose one with --topic", source
+            )
         bad = [c.msgtype for c in conns if c.msgtype != JOINT_STATE]
         if bad:
             raise TrajectoryError(f"topic {topic} carries {bad[0]}, not {JOINT_STATE}", source)
@@ -127,13 +141,12 @@ def read_bag(path, joint_names, *, topic: str = DEFAULT_TOPIC,
         except (TrajectoryError, MemoryError):
             raise
         except Exception as exc:  # a damaged bag: rosbags' errors have no common base
-            raise TrajectoryError(f"cannot read the bag's messages ("
-                                  f"{' '.join(str(exc).split())[:200]})", source) from None
+            raise TrajectoryError(
+                f"cannot read the bag's messages ({' '.join(str(exc).split())[:200]})", source
+            ) from None
     finally:
-        try:
+        with contextlib.suppress(Exception):
             reader.close()
-        except Exception:
-            pass
     return _table(msgs, joints, source, topic, merge_tolerance, absolute)
 
 
@@ -141,42 +154,57 @@ def read_bag(path, joint_names, *, topic: str = DEFAULT_TOPIC,
 class _Messages:
     """The messages on the topic, one row each, dense: (m,) and (m, n) arrays."""
 
-    stamp: np.ndarray           # (m,) int64 ns, header stamps (0 where none)
-    received: np.ndarray        # (m,) int64 ns, bag receive times
-    mask: np.ndarray            # (m, n) bool: the message names robot joint i
-    pos: np.ndarray             # (m, n) float64 (where mask)
+    stamp: np.ndarray  # (m,) int64 ns, header stamps (0 where none)
+    received: np.ndarray  # (m,) int64 ns, bag receive times
+    mask: np.ndarray  # (m, n) bool: the message names robot joint i
+    pos: np.ndarray  # (m, n) float64 (where mask)
     vel: np.ndarray
     eff: np.ndarray
-    has_vel: np.ndarray         # (m,) bool: the velocity field is not empty
+    has_vel: np.ndarray  # (m,) bool: the velocity field is not empty
     has_eff: np.ndarray
-    unknown: dict               # name of a joint the robot has not -> first message
+    unknown: dict  # name of a joint the robot has not -> first message
 
 
 #: Messages per block of the dense arrays (grown a block at a time).
 _BLOCK = 8192
 
 
-def _messages(reader, conns, index, source, topic, allow_nonfinite,
-              progress: bool | None = None) -> _Messages:
+def _messages(
+    reader, conns, index, source, topic, allow_nonfinite, progress: bool | None = None
+) -> _Messages:
     from .progress import Progress
 
     with Progress("rnea import-bag", progress, delay=PROGRESS_DELAY) as bar:
         total = sum(int(getattr(c, "msgcount", 0) or 0) for c in conns)
-        return _read_messages(reader, conns, index, source, topic, allow_nonfinite,
-                              lambda k: bar.update(k, total) if k % 1024 == 0 else None)
+        return _read_messages(
+            reader,
+            conns,
+            index,
+            source,
+            topic,
+            allow_nonfinite,
+            lambda k: bar.update(k, total) if k % 1024 == 0 else None,
+        )
 
 
 def _read_messages(reader, conns, index, source, topic, allow_nonfinite, tick) -> _Messages:
     n = len(index)
-    done = []      # finished blocks: tuples of arrays
+    done = []  # finished blocks: tuples of arrays
     block = None
     r = _BLOCK
     unknown: dict[str, int] = {}
 
     def new_block():
-        return (np.zeros(_BLOCK, np.int64), np.zeros(_BLOCK, np.int64),
-                np.zeros((_BLOCK, n), bool), np.zeros((_BLOCK, n)), np.zeros((_BLOCK, n)),
-                np.zeros((_BLOCK, n)), np.zeros(_BLOCK, bool), np.zeros(_BLOCK, bool))
+        return (
+            np.zeros(_BLOCK, np.int64),
+            np.zeros(_BLOCK, np.int64),
+            np.zeros((_BLOCK, n), bool),
+            np.zeros((_BLOCK, n)),
+            np.zeros((_BLOCK, n)),
+            np.zeros((_BLOCK, n)),
+            np.zeros(_BLOCK, bool),
+            np.zeros(_BLOCK, bool),
+        )
 
     for k, (conn, t_ns, raw) in enumerate(reader.messages(connections=conns)):
         if k >= MAX_MESSAGES:
@@ -192,8 +220,9 @@ def _read_messages(reader, conns, index, source, topic, allow_nonfinite, tick) -
         for fname in ("position", "velocity", "effort"):
             a = np.asarray(getattr(m, fname), dtype=np.float64)
             if a.size and a.size != len(names):
-                raise TrajectoryError(f"{a.size} {fname} values for {len(names)} names",
-                                      source, where)
+                raise TrajectoryError(
+                    f"{a.size} {fname} values for {len(names)} names", source, where
+                )
             fields[fname] = a if a.size else None
         if fields["position"] is None and names:
             raise TrajectoryError("no position values for the names it lists", source, where)
@@ -212,7 +241,10 @@ def _read_messages(reader, conns, index, source, topic, allow_nonfinite, tick) -
                 j = int(sel[np.flatnonzero(~np.isfinite(a[sel]))[0]])
                 raise TrajectoryError(
                     f"{fname} {float(a[j])!r} of joint '{names[j]}' is not finite (use "
-                    "--allow-nan to let NaN and infinity through)", source, where)
+                    "--allow-nan to let NaN and infinity through)",
+                    source,
+                    where,
+                )
         if r == _BLOCK:
             if block is not None:
                 done.append(block)
@@ -254,33 +286,42 @@ def _table(msgs: _Messages, joints, source, topic, tol_s, absolute) -> BagTable:
     seen = msgs.mask.any(axis=0)
     if not seen.all():
         missing = [joints[i] for i in np.flatnonzero(~seen)]
-        raise TrajectoryError(f"robot joint{'s' if len(missing) > 1 else ''} "
-                              f"{', '.join(missing)} not in any message on {topic} (the bag "
-                              f"names {len(msgs.unknown)} other joints"
-                              + (f": {', '.join(list(msgs.unknown)[:8])}" if msgs.unknown
-                                 else "") + ")", source)
+        raise TrajectoryError(
+            f"robot joint{'s' if len(missing) > 1 else ''} "
+            f"{', '.join(missing)} not in any message on {topic} (the bag "
+            f"names {len(msgs.unknown)} other joints"
+            + (f": {', '.join(list(msgs.unknown)[:8])}" if msgs.unknown else "")
+            + ")",
+            source,
+        )
     if msgs.unknown:
         names = list(msgs.unknown)
-        notes.append(f"{topic}: {len(names)} joint(s) the robot has not, left out: "
-                     f"{', '.join(names[:8])}{', ...' if len(names) > 8 else ''}")
+        notes.append(
+            f"{topic}: {len(names)} joint(s) the robot has not, left out: "
+            f"{', '.join(names[:8])}{', ...' if len(names) > 8 else ''}"
+        )
     t = msgs.stamp.copy()
     zero = t == 0
     if zero.any():
         t[zero] = msgs.received[zero]
         first = int(np.flatnonzero(zero)[0]) + 1
-        notes.append(f"{topic}: {int(zero.sum())} of {m} messages have no header stamp "
-                     f"(zero): the bag's receive time is used for them (first: message "
-                     f"{first})")
+        notes.append(
+            f"{topic}: {int(zero.sum())} of {m} messages have no header stamp "
+            f"(zero): the bag's receive time is used for them (first: message "
+            f"{first})"
+        )
     back = np.flatnonzero(np.diff(t) < 0)
     if back.size:
         k = int(back[0]) + 1
-        notes.append(f"{topic}: {back.size} message(s) out of order by stamp, sorted (first: "
-                     f"message {k + 1}, {_at(int(t[k]), int(t.min()), absolute)}, after "
-                     f"{_at(int(t[k - 1]), int(t.min()), absolute)})")
+        notes.append(
+            f"{topic}: {back.size} message(s) out of order by stamp, sorted (first: "
+            f"message {k + 1}, {_at(int(t[k]), int(t.min()), absolute)}, after "
+            f"{_at(int(t[k - 1]), int(t.min()), absolute)})"
+        )
     order = np.argsort(t, kind="stable")
     t0 = int(t[order[0]])
     # ns; a tolerance past int64's (inf, 1e300 s) merges every message, as the largest.
-    tol = int(round(min(tol_s * 1e9, float(2**62))))
+    tol = round(min(tol_s * 1e9, float(2**62)))
     # Merge into rows: one pass in time order.
     row_t: list[int] = []
     Q: list[np.ndarray] = []
@@ -322,8 +363,7 @@ def _table(msgs: _Messages, joints, source, topic, tol_s, absolute) -> BagTable:
             continue
         if cur_t is not None and tk - cur_t <= tol and not filled[c].any():
             pass  # a subset of the same instant: merged into the current row
-        elif cur_t is not None and filled[c].all() and all(cur_stamps.get(int(i)) == tk
-                                                           for i in c):
+        elif cur_t is not None and filled[c].all() and all(cur_stamps.get(int(i)) == tk for i in c):
             dup += 1  # the same stamp for joints already filled: a duplicate
             if first_dup is None:
                 first_dup = (int(k) + 1, tk)
@@ -347,19 +387,26 @@ def _table(msgs: _Messages, joints, source, topic, tol_s, absolute) -> BagTable:
     close_row()
     if dup:
         assert first_dup is not None  # set with the first duplicate
-        notes.append(f"{topic}: {dup} duplicate message(s) dropped (the same stamp for the "
-                     f"same joints; first: message {first_dup[0]}, "
-                     f"{_at(first_dup[1], t0, absolute)})")
+        notes.append(
+            f"{topic}: {dup} duplicate message(s) dropped (the same stamp for the "
+            f"same joints; first: message {first_dup[0]}, "
+            f"{_at(first_dup[1], t0, absolute)})"
+        )
     if incomplete:
         assert first_incomplete is not None  # set with the first incomplete row
         ft, names = first_incomplete
-        notes.append(f"{topic}: {incomplete} row(s) dropped that lack some joints after "
-                     f"merging within {tol_s:g} s (first at {_at(ft, t0, absolute)}, missing "
-                     f"{', '.join(names[:4])}{', ...' if len(names) > 4 else ''}; see "
-                     "--merge-tolerance)")
+        notes.append(
+            f"{topic}: {incomplete} row(s) dropped that lack some joints after "
+            f"merging within {tol_s:g} s (first at {_at(ft, t0, absolute)}, missing "
+            f"{', '.join(names[:4])}{', ...' if len(names) > 4 else ''}; see "
+            "--merge-tolerance)"
+        )
     if not row_t:
-        raise TrajectoryError(f"no row of {topic} has every robot joint (merging messages "
-                              f"within {tol_s:g} s; see --merge-tolerance)", source)
+        raise TrajectoryError(
+            f"no row of {topic} has every robot joint (merging messages "
+            f"within {tol_s:g} s; see --merge-tolerance)",
+            source,
+        )
     T = np.array(row_t, dtype=np.int64)
     steps = np.diff(T)
     if steps.size >= 2:
@@ -368,18 +415,22 @@ def _table(msgs: _Messages, joints, source, topic, tol_s, absolute) -> BagTable:
         if gaps.size:
             g = int(gaps[0])
             big = int(np.argmax(steps))
-            notes.append(f"{topic}: {gaps.size} gap(s) longer than {GAP_FACTOR:g} times the "
-                         f"median step {med * 1e-9:.3g} s (first at "
-                         f"{_at(int(T[g]), t0, absolute)}, {steps[g] * 1e-9:.3g} s long; "
-                         f"longest {steps[big] * 1e-9:.3g} s at "
-                         f"{_at(int(T[big]), t0, absolute)})")
+            notes.append(
+                f"{topic}: {gaps.size} gap(s) longer than {GAP_FACTOR:g} times the "
+                f"median step {med * 1e-9:.3g} s (first at "
+                f"{_at(int(T[g]), t0, absolute)}, {steps[g] * 1e-9:.3g} s long; "
+                f"longest {steps[big] * 1e-9:.3g} s at "
+                f"{_at(int(T[big]), t0, absolute)})"
+            )
     rel = (T if absolute else T - t0).astype(np.float64) * 1e-9
     columns = {"t": rel}
     Qa = np.array(Q)
     for i in range(n):
         columns[f"q{i + 1}"] = np.ascontiguousarray(Qa[:, i])
-    for group, rows, what, carried in (("qd", V, "velocity", msgs.has_vel),
-                                       ("tau_meas", E, "effort", msgs.has_eff)):
+    for group, rows, what, carried in (
+        ("qd", V, "velocity", msgs.has_vel),
+        ("tau_meas", E, "effort", msgs.has_eff),
+    ):
         have = [r is not None for r in rows]
         if all(have):
             A = np.array(rows)
@@ -387,18 +438,25 @@ def _table(msgs: _Messages, joints, source, topic, tol_s, absolute) -> BagTable:
                 columns[f"{group}{i + 1}"] = np.ascontiguousarray(A[:, i])
         elif any(have):
             k = have.index(False)
-            notes.append(f"{topic}: {what} missing in {have.count(False)} of {len(have)} "
-                         f"rows (first at {_at(int(T[k]), t0, absolute)}): the "
-                         f"{group} columns are left out")
+            notes.append(
+                f"{topic}: {what} missing in {have.count(False)} of {len(have)} "
+                f"rows (first at {_at(int(T[k]), t0, absolute)}): the "
+                f"{group} columns are left out"
+            )
         elif carried.any():
             # Some messages carry the field, but no merged row has it for every joint.
             named = msgs.mask[carried].any(axis=0)
             never = [joints[i] for i in np.flatnonzero(~named)]
-            which = (f"never for {', '.join(never[:4])}{', ...' if len(never) > 4 else ''}"
-                     if never else "never for every joint of one row")
-            notes.append(f"{topic}: {what} in {int(carried.sum())} of {m} messages only "
-                         f"({which}): no row has it for every joint, the {group} columns "
-                         "are left out")
+            which = (
+                f"never for {', '.join(never[:4])}{', ...' if len(never) > 4 else ''}"
+                if never
+                else "never for every joint of one row"
+            )
+            notes.append(
+                f"{topic}: {what} in {int(carried.sum())} of {m} messages only "
+                f"({which}): no row has it for every joint, the {group} columns "
+                "are left out"
+            )
     return BagTable(columns, notes)
 
 
@@ -420,8 +478,14 @@ class BagInput(str):
     in memory, for the robot's ``joint_names``; the notes go to stderr as
     ``rnea: warning:`` lines."""
 
-    def __new__(cls, path, joint_names, topic=DEFAULT_TOPIC,
-                merge_tolerance=DEFAULT_MERGE_TOLERANCE, allow_nonfinite=False):
+    def __new__(
+        cls,
+        path,
+        joint_names,
+        topic=DEFAULT_TOPIC,
+        merge_tolerance=DEFAULT_MERGE_TOLERANCE,
+        allow_nonfinite=False,
+    ):
         self = super().__new__(cls, str(path))
         self.joint_names = tuple(joint_names)
         self.topic = topic
@@ -438,9 +502,13 @@ class BagInput(str):
 
         from .reader import ArrowSource
 
-        table = read_bag(str(self), self.joint_names, topic=self.topic,
-                         merge_tolerance=self.merge_tolerance,
-                         allow_nonfinite=self.allow_nonfinite)
+        table = read_bag(
+            str(self),
+            self.joint_names,
+            topic=self.topic,
+            merge_tolerance=self.merge_tolerance,
+            allow_nonfinite=self.allow_nonfinite,
+        )
         for line in table.notes:
             print(f"rnea: warning: {self}: {line}", file=sys.stderr)
         return ArrowSource(pa.table(table.columns), str(self))

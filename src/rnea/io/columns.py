@@ -47,8 +47,10 @@ def _template(key: str, value: str) -> str:
     expected = ", ".join("{" + a + "}" for a in sorted(allowed))
 
     def bad(why):
-        return RneaError(f"--columns: bad template for {key}, '{value}': {why} (use "
-                         f"{expected}; {{{{ and }}}} for literal braces)")
+        return RneaError(
+            f"--columns: bad template for {key}, '{value}': {why} (use "
+            f"{expected}; {{{{ and }}}} for literal braces)"
+        )
 
     try:
         parts = list(string.Formatter().parse(value))
@@ -63,8 +65,7 @@ def _template(key: str, value: str) -> str:
         if conversion is not None:
             raise bad(f"conversion !{conversion} is not allowed")
         if spec and not (name in ("i", "i0") and _INDEX_SPEC.match(spec)):
-            raise bad(f"format '{spec}' is not allowed (only a width for {{i}}, {{i0}}: "
-                      f"{{i:02}})")
+            raise bad(f"format '{spec}' is not allowed (only a width for {{i}}, {{i0}}: {{i:02}})")
         fields.add(name)
     if not fields:
         raise bad("no placeholder")
@@ -95,8 +96,10 @@ class ColumnMap:
                 elif _SINGLE.match(key):
                     renames[key] = value
                 else:
-                    raise RneaError(f"--columns: unknown key '{key}' (expected t, q, qd, qdd, "
-                                    "tau, ftip, or one column such as q3 or ftip_fz)")
+                    raise RneaError(
+                        f"--columns: unknown key '{key}' (expected t, q, qd, qdd, "
+                        "tau, ftip, or one column such as q3 or ftip_fz)"
+                    )
         return cls(templates, renames, time)
 
     def group(self, name: str, joint_names=(), link_names=()) -> list[str]:
@@ -113,9 +116,14 @@ class ColumnMap:
         else:
             tpl = self.templates.get(name)
             std = [f"{name}{i + 1}" for i in range(len(joint_names))]
-            names = ([tpl.format(i=i + 1, i0=i, joint=j, link=l)
-                      for i, (j, l) in enumerate(zip(joint_names, link_names))]
-                     if tpl else std)
+            names = (
+                [
+                    tpl.format(i=i + 1, i0=i, joint=j, link=l)
+                    for i, (j, l) in enumerate(zip(joint_names, link_names))
+                ]
+                if tpl
+                else std
+            )
         return [self.renames.get(s, c) for s, c in zip(std, names)]
 
     def extra(self, header, n: int, used=()) -> list[str]:

@@ -60,8 +60,10 @@ def parse(specs) -> tuple[Load, ...]:
         if not sep or not name or not link:
             raise RneaError(f"--load: expected NAME=LINK, got '{spec}'")
         if not _NAME.match(name):
-            raise RneaError(f"--load {spec}: a load's name is letters, digits, _ . - "
-                            "(it starts its column names, NAME_fx ...)")
+            raise RneaError(
+                f"--load {spec}: a load's name is letters, digits, _ . - "
+                "(it starts its column names, NAME_fx ...)"
+            )
         if any(ld.name == name for ld in out):
             raise RneaError(f"--load: the load name '{name}' is given twice")
         out.append(Load(name, link))
@@ -84,12 +86,16 @@ def resolve(loads, model) -> tuple[Load, ...]:
         if frame is None:
             close = difflib.get_close_matches(ld.link, names + list(frames), n=1)
             hint = f" (did you mean '{close[0]}'?)" if close else ""
-            raise RneaError(f"--load {ld.name}={ld.link}: {model.name} has no link "
-                            f"'{ld.link}'{hint} (nor a frame of that name); its links: "
-                            f"{', '.join(names[:8])}{', ...' if len(names) > 8 else ''}")
+            raise RneaError(
+                f"--load {ld.name}={ld.link}: {model.name} has no link "
+                f"'{ld.link}'{hint} (nor a frame of that name); its links: "
+                f"{', '.join(names[:8])}{', ...' if len(names) > 8 else ''}"
+            )
         if frame.parent < 0 and not model.floating:
-            raise RneaError(f"--load {ld.name}={ld.link}: the frame '{ld.link}' is fixed to "
-                            f"{model.name}'s fixed base: a load there moves no joint")
+            raise RneaError(
+                f"--load {ld.name}={ld.link}: the frame '{ld.link}' is fixed to "
+                f"{model.name}'s fixed base: a load there moves no joint"
+            )
         row = frame.parent + 1 if model.floating else frame.parent
         out.append(Load(ld.name, ld.link, row, tuple(float(x) for x in frame.M[:3, 3])))
     return tuple(out)
@@ -107,12 +113,20 @@ def check_disjoint(loads, groups: dict, source):
             for c in ld.columns(part):
                 other = owner.get(c)
                 if other is not None and not other.startswith(f"{ld.name}:"):
-                    what = ("the tip wrench (ftip)" if other == "ftip" else
-                            f"load '{other.split(':')[0]}'" if ":" in other else
-                            f"the {other} columns")
-                    raise TrajectoryError(f"load '{ld.name}': its column {c} is also {what}; "
-                                          "a column is read as one thing: rename the load "
-                                          "(--load OTHER=LINK)", source, "header")
+                    what = (
+                        "the tip wrench (ftip)"
+                        if other == "ftip"
+                        else f"load '{other.split(':')[0]}'"
+                        if ":" in other
+                        else f"the {other} columns"
+                    )
+                    raise TrajectoryError(
+                        f"load '{ld.name}': its column {c} is also {what}; "
+                        "a column is read as one thing: rename the load "
+                        "(--load OTHER=LINK)",
+                        source,
+                        "header",
+                    )
 
 
 def columns(loads, header, source, taken=None) -> dict:
@@ -128,17 +142,25 @@ def columns(loads, header, source, taken=None) -> dict:
         force = ld.columns(FORCE)
         absent = [c for c in force if c not in header]
         if absent:
-            raise TrajectoryError(f"load '{ld.name}' on {ld.link}: missing column"
-                                  f"{'s' if len(absent) > 1 else ''} {', '.join(absent)} "
-                                  "(the force, N, in {0})", source, "header")
+            raise TrajectoryError(
+                f"load '{ld.name}' on {ld.link}: missing column"
+                f"{'s' if len(absent) > 1 else ''} {', '.join(absent)} "
+                "(the force, N, in {0})",
+                source,
+                "header",
+            )
         out[f"{ld.name}:f"] = force
         for key, part, what in (("m", MOMENT, "a free moment"), ("p", POINT, "the point")):
             names = ld.columns(part)
             absent = [c for c in names if c not in header]
             if absent and len(absent) < len(names):
-                raise TrajectoryError(f"load '{ld.name}': columns for {what} incomplete: "
-                                      f"missing {', '.join(absent)} (give all three of "
-                                      f"{', '.join(names)} or none)", source, "header")
+                raise TrajectoryError(
+                    f"load '{ld.name}': columns for {what} incomplete: "
+                    f"missing {', '.join(absent)} (give all three of "
+                    f"{', '.join(names)} or none)",
+                    source,
+                    "header",
+                )
             if not absent:
                 out[f"{ld.name}:{key}"] = names
     return out
@@ -161,8 +183,9 @@ def link_poses(model, q, pose=None) -> tuple[np.ndarray, np.ndarray]:
     p0 = np.empty((N, n, 3))
     for i in range(n):
         s, c = np.sin(k[i] * q[:, i]), np.cos(k[i] * q[:, i])
-        T = (C[i, 0][None] + s[:, None] * C[i, 1] + c[:, None] * C[i, 2]
-             + q[:, i, None] * C[i, 3]).reshape(N, 3, 4)
+        T = (
+            C[i, 0][None] + s[:, None] * C[i, 1] + c[:, None] * C[i, 2] + q[:, i, None] * C[i, 3]
+        ).reshape(N, 3, 4)
         # T_{lambda,i} = T_{i,lambda}^-1: R^T, -R^T p.
         Rt = T[:, :, :3].transpose(0, 2, 1)
         pt = -np.einsum("nij,nj->ni", Rt, T[:, :, 3])
@@ -177,8 +200,10 @@ def link_poses(model, q, pose=None) -> tuple[np.ndarray, np.ndarray]:
     pose = np.asarray(pose, dtype=np.float64)
     Rb = quaternion_matrix(pose[:, 3:])
     world = pose[:, None, :3] + np.einsum("nij,nkj->nki", Rb, p0)
-    return (np.concatenate([Rb[:, None], Rb[:, None] @ R0], axis=1),
-            np.concatenate([pose[:, None, :3], world], axis=1))
+    return (
+        np.concatenate([Rb[:, None], Rb[:, None] @ R0], axis=1),
+        np.concatenate([pose[:, None, :3], world], axis=1),
+    )
 
 
 def quaternion_matrix(quat) -> np.ndarray:
@@ -186,11 +211,14 @@ def quaternion_matrix(quat) -> np.ndarray:
     normalises them."""
     quat = np.asarray(quat, dtype=np.float64)
     w, x, y, z = (quat / np.linalg.norm(quat, axis=1, keepdims=True)).T
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
-        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
-        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1)],
-        axis=1)
+    return np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
+            np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
+            np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
+        ],
+        axis=1,
+    )
 
 
 def fext(model, loads, groups, q, pose=None) -> np.ndarray:
@@ -224,5 +252,18 @@ def at_link_origin(loads, groups) -> bool:
     return any(groups.get(f"{ld.name}:p") is None for ld in loads)
 
 
-__all__ = ["FORCE", "Load", "MOMENT", "POINT", "at_link_origin", "check_disjoint", "columns",
-           "fext", "link_origins", "link_poses", "parse", "quaternion_matrix", "resolve"]
+__all__ = [
+    "FORCE",
+    "MOMENT",
+    "POINT",
+    "Load",
+    "at_link_origin",
+    "check_disjoint",
+    "columns",
+    "fext",
+    "link_origins",
+    "link_poses",
+    "parse",
+    "quaternion_matrix",
+    "resolve",
+]

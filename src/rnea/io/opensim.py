@@ -38,7 +38,7 @@ _PER_JOINT = re.compile(r"^(tau|g|c|q|qd|qdd)([1-9][0-9]*)$")
 
 
 def force_suffix(kind: str) -> str:
-    """"force" for a prismatic (translational) joint, "moment" for any other."""
+    """ "force" for a prismatic (translational) joint, "moment" for any other."""
     return "force" if kind == "prismatic" else "moment"
 
 
@@ -58,8 +58,10 @@ def opensim_names(model, header) -> list[str]:
         else:
             out.append({"q": name, "qd": f"{name}_u", "qdd": f"{name}_dudt"}[group])
     if len(set(out)) != len(out):
-        raise TrajectoryError("the OpenSim names of the output columns are not distinct "
-                              "(write .csv or .parquet instead)")
+        raise TrajectoryError(
+            "the OpenSim names of the output columns are not distinct "
+            "(write .csv or .parquet instead)"
+        )
     return out
 
 
@@ -67,11 +69,13 @@ def _header_value(key: str, value: str, source, line: int) -> int:
     try:
         n = int(value)
     except ValueError:
-        raise TrajectoryError(f"{key}: expected a whole number, got '{value[:40]}'", source,
-                              f"line {line}") from None
+        raise TrajectoryError(
+            f"{key}: expected a whole number, got '{value[:40]}'", source, f"line {line}"
+        ) from None
     if n < 0:
-        raise TrajectoryError(f"{key}: expected a whole number >= 0, got {n}", source,
-                              f"line {line}")
+        raise TrajectoryError(
+            f"{key}: expected a whole number >= 0, got {n}", source, f"line {line}"
+        )
     return n
 
 
@@ -101,22 +105,28 @@ def read_layout(path, source: str, max_line: int) -> Layout:
                 raw = f.readline(max_line + 1)
                 k += 1
                 if len(raw) > max_line:
-                    raise TrajectoryError(f"line longer than {max_line} bytes (the limit for "
-                                          "a header line)", source, f"line {k}")
+                    raise TrajectoryError(
+                        f"line longer than {max_line} bytes (the limit for a header line)",
+                        source,
+                        f"line {k}",
+                    )
                 if not raw:
                     if not ended:
-                        raise TrajectoryError("no 'endheader' line: not an OpenSim .mot/.sto "
-                                              "table", source)
+                        raise TrajectoryError(
+                            "no 'endheader' line: not an OpenSim .mot/.sto table", source
+                        )
                     raise TrajectoryError("no column names after 'endheader'", source)
                 try:
                     line = raw.decode("utf-8-sig" if k == 1 else "utf-8").strip()
                 except UnicodeDecodeError as exc:
-                    raise TrajectoryError(f"cannot read as UTF-8 text ({exc.reason})",
-                                          source, f"line {k}") from None
+                    raise TrajectoryError(
+                        f"cannot read as UTF-8 text ({exc.reason})", source, f"line {k}"
+                    ) from None
                 if ended:
                     if line:
-                        header = [c.strip() for c in (line.split("\t") if "\t" in line
-                                                      else line.split())]
+                        header = [
+                            c.strip() for c in (line.split("\t") if "\t" in line else line.split())
+                        ]
                     continue
                 if line.lower() == "endheader":
                     ended = True
@@ -127,8 +137,11 @@ def read_layout(path, source: str, max_line: int) -> Layout:
                 low = key.lower()
                 if low == "indegrees":
                     if value.lower() not in ("yes", "no"):
-                        raise TrajectoryError(f"inDegrees: expected yes or no, got "
-                                              f"'{value[:40]}'", source, f"line {k}")
+                        raise TrajectoryError(
+                            f"inDegrees: expected yes or no, got '{value[:40]}'",
+                            source,
+                            f"line {k}",
+                        )
                     in_degrees = value.lower() == "yes"
                 elif low in ("nrows", "datarows"):
                     n_rows = _header_value(key, value, source, k)
@@ -138,15 +151,18 @@ def read_layout(path, source: str, max_line: int) -> Layout:
     except OSError as exc:
         raise TrajectoryError(f"cannot read: {exc.strerror or exc}", source) from None
     if n_cols is not None and n_cols != len(header):
-        raise TrajectoryError(f"nColumns={n_cols} in the header, but {len(header)} column "
-                              "names", source, f"line {k}")
+        raise TrajectoryError(
+            f"nColumns={n_cols} in the header, but {len(header)} column names", source, f"line {k}"
+        )
     return Layout(header, in_degrees, n_rows, offset, k + 1)
 
 
 def header_block(name: str, rows: int, columns: int, in_degrees: bool) -> bytes:
     """The lines before the column names of an OpenSim table, ``endheader`` included."""
-    return (f"{name}\nversion=1\nnRows={rows}\nnColumns={columns}\n"
-            f"inDegrees={'yes' if in_degrees else 'no'}\nendheader\n").encode()
+    return (
+        f"{name}\nversion=1\nnRows={rows}\nnColumns={columns}\n"
+        f"inDegrees={'yes' if in_degrees else 'no'}\nendheader\n"
+    ).encode()
 
 
 __all__ = ["Layout", "force_suffix", "header_block", "opensim_names", "read_layout"]

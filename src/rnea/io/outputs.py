@@ -179,8 +179,7 @@ def _exchange(a: str, b: str) -> bool:
     one (its guard against empty files after a crash, for programs that do not fsync);
     an exchange is as atomic, is not flushed, and keeps the old file for a rollback."""
     fn = _renameat2() if sys.platform.startswith("linux") else None
-    return fn is not None and fn(-100, os.fsencode(a), -100, os.fsencode(b),
-                                 _RENAME_EXCHANGE) == 0
+    return fn is not None and fn(-100, os.fsencode(a), -100, os.fsencode(b), _RENAME_EXCHANGE) == 0
 
 
 def replace(tmp: str, dest: str):
@@ -308,13 +307,20 @@ class OutputSet:
                 sets.append(s)
         for s in sets:
             for w in s.writers:
-                if (w.dest != "-" and getattr(w, "memory", None) is None and not w.device
-                        and w.target == writer.target):
+                if (
+                    w.dest != "-"
+                    and getattr(w, "memory", None) is None
+                    and not w.device
+                    and w.target == writer.target
+                ):
                     with contextlib.suppress(Exception):
                         writer.abort()  # its temporary file
                     also = "" if w.dest == writer.dest else f" (also named {shown(w.dest)})"
-                    raise RneaError(f"two outputs of the run would be this one file{also}; "
-                                    "choose distinct output names", shown(writer.dest))
+                    raise RneaError(
+                        f"two outputs of the run would be this one file{also}; "
+                        "choose distinct output names",
+                        shown(writer.dest),
+                    )
 
     def path(self, dest, suffix: str = ".part") -> str:
         """The path to write the output ``dest`` to, whole: a new temporary file beside it
@@ -405,8 +411,9 @@ class OutputSet:
         files = [w.dest for w in self.writers if w.dest != "-" and not w.device]
         if files and any(w.dest == "-" for w in self.writers):
             names = ", ".join(shown(f) for f in files[:6]) + (", ..." if len(files) > 6 else "")
-            raise RneaError(f"the output pipe closed before the end; not written: {names}",
-                            "<stdout>") from None
+            raise RneaError(
+                f"the output pipe closed before the end; not written: {names}", "<stdout>"
+            ) from None
 
 
 def file_identity(path):
@@ -501,18 +508,29 @@ class Inputs:
         """Refuse the output ``out`` if it is an input (``key``: its file_identity)."""
         for d in self.bag_dirs:
             if _inside(str(out), d):
-                raise RneaError(f"output inside the input bag directory {shown(d)} (every "
-                                "file in it is part of the bag); choose another output name",
-                                shown(out))
+                raise RneaError(
+                    f"output inside the input bag directory {shown(d)} (every "
+                    "file in it is part of the bag); choose another output name",
+                    shown(out),
+                )
         key = file_identity(out) if key is None else key
         if key in self.files:
             name, model = self.files[key]
-            what = ("stdin's file" if name == "<stdin>" else
-                    f"{shown(name)}, which {shown(model)} pulls in" if model else
-                    shown(name) if os.path.realpath(name) != os.path.realpath(out) else None)
-            raise RneaError("output path is the same as the input file"
-                            + (f" ({what})" if what else "")
-                            + "; choose another output name", shown(out))
+            what = (
+                "stdin's file"
+                if name == "<stdin>"
+                else f"{shown(name)}, which {shown(model)} pulls in"
+                if model
+                else shown(name)
+                if os.path.realpath(name) != os.path.realpath(out)
+                else None
+            )
+            raise RneaError(
+                "output path is the same as the input file"
+                + (f" ({what})" if what else "")
+                + "; choose another output name",
+                shown(out),
+            )
 
 
 #: Per running command (innermost last): the inputs noted with :func:`note_input`.
@@ -563,8 +581,11 @@ def check_distinct_paths(inputs, outputs):
         ins.check(out, key)
         if key in seen:
             also = "" if str(seen[key]) == str(out) else f" (also named {shown(seen[key])})"
-            raise RneaError(f"two outputs of the run would be this one file{also}; choose "
-                            "distinct output names", shown(out))
+            raise RneaError(
+                f"two outputs of the run would be this one file{also}; choose "
+                "distinct output names",
+                shown(out),
+            )
         seen[key] = out
 
 

@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import sys
 import threading
 from typing import Any
@@ -22,8 +23,9 @@ class Prefetch:
 
         self._queue: queue.Queue = queue.Queue(maxsize=depth)
         self._stop = False
-        self._thread = threading.Thread(target=self._produce, args=(iterable,),
-                                        name="rnea-reader", daemon=True)
+        self._thread = threading.Thread(
+            target=self._produce, args=(iterable,), name="rnea-reader", daemon=True
+        )
         self._thread.start()
 
     def _produce(self, iterable):
@@ -57,10 +59,8 @@ class Prefetch:
 
         self._stop = True
         while self._thread.is_alive():  # unblock a pending put
-            try:
+            with contextlib.suppress(queue.Empty):
                 self._queue.get(timeout=0.05)
-            except queue.Empty:
-                pass
         self._thread.join()
 
     def __enter__(self):
@@ -101,8 +101,9 @@ class Progress:
                 return
             import click
 
-            self._bar = click.progressbar(length=total, label=self.label, file=sys.stderr,
-                                          show_eta=True, show_percent=True)
+            self._bar = click.progressbar(
+                length=total, label=self.label, file=sys.stderr, show_eta=True, show_percent=True
+            )
             self._bar.__enter__()
         self._bar.update(max(0, min(done, total) - self._bar.pos))
 

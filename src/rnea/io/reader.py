@@ -35,8 +35,8 @@ _NUMBER = re.compile(
     # One way to match each digit run (\d+\.?\d* would try every split of a long run of
     # digits: quadratic time on a long bad cell).
     r"^\s*[+-]?((\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?|nan|inf|infinity)\s*$",
-    re.IGNORECASE | re.ASCII)  # ASCII: the parser takes no other digits, such as '１'
-
+    re.IGNORECASE | re.ASCII,
+)  # ASCII: the parser takes no other digits, such as '１'
 
 
 def display_name(source) -> str:
@@ -101,8 +101,7 @@ def _spool(stream, prefix: str = "rnea-stdin-") -> str:
     re-reading it. The format is sniffed from the first bytes, not by opening it again."""
     magic = stream.read(4) or b""
     # pyarrow decides on decompression by the file name, so gzip gets a .gz name.
-    suffix = (".csv.gz" if magic[:2] == b"\x1f\x8b" else
-              ".parquet" if magic == b"PAR1" else ".csv")
+    suffix = ".csv.gz" if magic[:2] == b"\x1f\x8b" else ".parquet" if magic == b"PAR1" else ".csv"
     fd, path = tempfile.mkstemp(prefix=prefix, suffix=suffix)
     try:
         with os.fdopen(fd, "wb") as out:
@@ -119,7 +118,7 @@ def _spool_stdin() -> str:
 
 
 def _open_text(path: str):
-    raw = open(path, "rb")
+    raw = open(path, "rb")  # noqa: SIM115 (returned wrapped, closed by the caller)
     try:
         magic = raw.peek(2)[:2]
     except BaseException:
@@ -137,8 +136,9 @@ def shown(text) -> str:
     text = str(text)
     if text.isprintable():
         return text
-    return "".join(ch if ch.isprintable() else ch.encode("unicode_escape").decode("ascii")
-                   for ch in text)
+    return "".join(
+        ch if ch.isprintable() else ch.encode("unicode_escape").decode("ascii") for ch in text
+    )
 
 
 def _line_end(buf, lo: int, hi: int) -> int:
@@ -177,8 +177,11 @@ def _floats(col) -> np.ndarray:
     of a single chunk). pyarrow's own to_numpy imports pandas: a fifth of a second of
     start-up for nothing."""
     chunks = getattr(col, "chunks", None)
-    parts = [np.frombuffer(c.buffers()[1], dtype=np.float64, count=len(c), offset=c.offset * 8)
-             for c in (chunks if chunks is not None else [col]) if len(c)]
+    parts = [
+        np.frombuffer(c.buffers()[1], dtype=np.float64, count=len(c), offset=c.offset * 8)
+        for c in (chunks if chunks is not None else [col])
+        if len(c)
+    ]
     if len(parts) == 1:
         return parts[0]
     return np.concatenate(parts) if parts else np.empty(0)
@@ -279,8 +282,7 @@ class TableReader:
             else:
                 self.path = str(source)
                 if os.path.isdir(self.path):
-                    raise TrajectoryError("is a directory, expected a trajectory file",
-                                          self.source)
+                    raise TrajectoryError("is a directory, expected a trajectory file", self.source)
                 with open(self.path, "rb") as f:
                     # A pipe, a FIFO, /dev/stdin or <(...) can be read only once: it is
                     # copied as it is read, and the copy read as a file.
@@ -288,8 +290,9 @@ class TableReader:
                         self._tmp = self.path = _spool(f, "rnea-input-")
         except OSError as exc:
             self.close()
-            raise TrajectoryError(f"cannot read: {getattr(exc, 'strerror', None) or exc}",
-                                 self.source) from None
+            raise TrajectoryError(
+                f"cannot read: {getattr(exc, 'strerror', None) or exc}", self.source
+            ) from None
         except BaseException:
             self.close()
             raise
@@ -313,9 +316,12 @@ class TableReader:
         seen = set()
         for j, name in enumerate(self.header):
             if name in seen:
-                raise TrajectoryError(f"duplicate column name '{shown(name)}' (columns "
-                                      f"{self.header.index(name) + 1} and {j + 1})",
-                                      self.source, "header")
+                raise TrajectoryError(
+                    f"duplicate column name '{shown(name)}' (columns "
+                    f"{self.header.index(name) + 1} and {j + 1})",
+                    self.source,
+                    "header",
+                )
             seen.add(name)
 
     def rows_hint(self) -> int:
@@ -329,10 +335,8 @@ class TableReader:
         with contextlib.suppress(ValueError):
             open_inputs.remove(self.source)
         if self._tmp:
-            try:
+            with contextlib.suppress(OSError):
                 os.unlink(self._tmp)
-            except OSError:
-                pass
             self._tmp = None
 
     def __enter__(self):
@@ -349,37 +353,48 @@ class TableReader:
             try:
                 return [str(c) for c in pq.ParquetFile(self.path).schema_arrow.names]
             except Exception as exc:
-                raise TrajectoryError(f"not a readable Parquet file ({self._said(exc)})",
-                                      self.source) from None
+                raise TrajectoryError(
+                    f"not a readable Parquet file ({self._said(exc)})", self.source
+                ) from None
         with open(self.path, "rb") as f:
             gzipped = f.read(2) == b"\x1f\x8b"
         # pyarrow decompresses by the name, so name and content must agree.
         if gzipped and not self.path.lower().endswith(".gz"):
-            raise TrajectoryError("gzip-compressed, but the name does not end in .gz "
-                                  "(rename it to *.csv.gz, or pipe it to stdin)", self.source)
+            raise TrajectoryError(
+                "gzip-compressed, but the name does not end in .gz "
+                "(rename it to *.csv.gz, or pipe it to stdin)",
+                self.source,
+            )
         if not gzipped and self.path.lower().endswith(".gz") and os.path.getsize(self.path):
-            raise TrajectoryError("the name ends in .gz, but the file is not gzip-compressed",
-                                  self.source)
+            raise TrajectoryError(
+                "the name ends in .gz, but the file is not gzip-compressed", self.source
+            )
         try:
             with _open_text(self.path) as f:
                 # Bounded: a file of one endless line is refused, not read whole.
                 first = f.readline(MAX_LINE_BYTES + 1)
         except (OSError, EOFError, zlib.error) as exc:
-            raise TrajectoryError(f"cannot read: {getattr(exc, 'strerror', None) or exc}",
-                                 self.source) from None
+            raise TrajectoryError(
+                f"cannot read: {getattr(exc, 'strerror', None) or exc}", self.source
+            ) from None
         except UnicodeDecodeError as exc:
-            raise TrajectoryError(f"cannot read as UTF-8 CSV text ({exc.reason} at byte "
-                                  f"{exc.start})", self.source, "header") from None
+            raise TrajectoryError(
+                f"cannot read as UTF-8 CSV text ({exc.reason} at byte {exc.start})",
+                self.source,
+                "header",
+            ) from None
         if len(first.encode("utf-8", "surrogatepass")) > MAX_LINE_BYTES:
             raise self._too_long(1)
         if not first.strip():
-            raise TrajectoryError("empty input: expected a header row such as q1,...,qd1,...",
-                                  self.source)
+            raise TrajectoryError(
+                "empty input: expected a header row such as q1,...,qd1,...", self.source
+            )
         try:
             return [c.strip() for c in next(csv.reader([first.rstrip("\r\n")]))]
         except csv.Error as exc:
-            raise TrajectoryError(f"cannot parse the header ({exc})", self.source,
-                                  "line 1") from None
+            raise TrajectoryError(
+                f"cannot parse the header ({exc})", self.source, "line 1"
+            ) from None
 
     def _said(self, exc) -> str:
         """An inner exception's text for a message: the user's file name, never that of a
@@ -388,8 +403,11 @@ class TableReader:
         return text.replace(self._tmp, self.source) if self._tmp else text
 
     def _too_long(self, line) -> TrajectoryError:
-        return TrajectoryError(f"line longer than {MAX_LINE_BYTES} bytes (the limit for a "
-                               "header or a data line)", self.source, f"line {line}")
+        return TrajectoryError(
+            f"line longer than {MAX_LINE_BYTES} bytes (the limit for a header or a data line)",
+            self.source,
+            f"line {line}",
+        )
 
     def chunks(self, wanted: list[str], chunk_bytes: int | None = None):
         """Yield :class:`Chunk` objects with the ``wanted`` columns, in file order.
@@ -425,14 +443,15 @@ class TableReader:
                 yield chunk
                 start += chunk.rows
             if layout is not None and layout.rows is not None and layout.rows != start:
-                raise TrajectoryError(f"nRows={layout.rows} in the header, but {start} data "
-                                      "rows", self.source)
+                raise TrajectoryError(
+                    f"nRows={layout.rows} in the header, but {start} data rows", self.source
+                )
         except MemoryError:
-            raise TrajectoryError(f"out of memory (after data row {start})",
-                                  self.source) from None
+            raise TrajectoryError(f"out of memory (after data row {start})", self.source) from None
         except (OSError, EOFError, zlib.error) as exc:  # a truncated or corrupt gzip stream
-            raise TrajectoryError(f"cannot read (after data row {start}): {self._said(exc)}",
-                                  self.source) from None
+            raise TrajectoryError(
+                f"cannot read (after data row {start}): {self._said(exc)}", self.source
+            ) from None
 
     def _general_parser(self, wanted, chunk_bytes):
         """``parse(piece, start) -> (rows, columns)`` by pyarrow's multi-threaded parser,
@@ -440,19 +459,26 @@ class TableReader:
         import pyarrow as pa
         import pyarrow.csv as pc
 
-        read = pc.ReadOptions(column_names=self.header, use_threads=True,
-                              block_size=max(1 << 16, min(chunk_bytes // 4, 4 << 20)))
+        read = pc.ReadOptions(
+            column_names=self.header,
+            use_threads=True,
+            block_size=max(1 << 16, min(chunk_bytes // 4, 4 << 20)),
+        )
         convert = pc.ConvertOptions(
-            column_types={c: pa.float64() for c in wanted}, include_columns=list(wanted),
-            null_values=[], strings_can_be_null=False, quoted_strings_can_be_null=False)
+            column_types={c: pa.float64() for c in wanted},
+            include_columns=list(wanted),
+            null_values=[],
+            strings_can_be_null=False,
+            quoted_strings_can_be_null=False,
+        )
 
         def parse(piece, start):
             try:
-                table = pc.read_csv(pa.py_buffer(piece), read_options=read,
-                                    convert_options=convert)
+                table = pc.read_csv(pa.py_buffer(piece), read_options=read, convert_options=convert)
             except pa.ArrowInvalid as exc:
                 raise self._locate(wanted, start, str(exc)) from None
             return table.num_rows, {c: _floats(table.column(c)) for c in wanted}
+
         return parse
 
     def _pieces(self, size: int):
@@ -469,8 +495,7 @@ class TableReader:
         """
         with open(self.path, "rb") as raw:
             self.progress = (0, os.fstat(raw.fileno()).st_size)
-            f = gzip.GzipFile(fileobj=raw, mode="rb") if self.path.lower().endswith(
-                ".gz") else raw
+            f = gzip.GzipFile(fileobj=raw, mode="rb") if self.path.lower().endswith(".gz") else raw
             buf = bytearray(size)
             view = memoryview(buf)
             keep = 0  # bytes at the start of buf carried over: a line begun, not ended
@@ -512,7 +537,7 @@ class TableReader:
                     yield view[lo:cut]
                 if eof:
                     return
-                buf[:end - cut] = buf[cut:end]
+                buf[: end - cut] = buf[cut:end]
                 keep = end - cut
                 offset += cut
 
@@ -542,8 +567,11 @@ class TableReader:
         """The line number of the byte at ``pos`` of the (decompressed) file (error path)."""
         try:
             with open(self.path, "rb") as raw:
-                f = gzip.GzipFile(fileobj=raw, mode="rb") if self.path.lower().endswith(
-                    ".gz") else raw
+                f = (
+                    gzip.GzipFile(fileobj=raw, mode="rb")
+                    if self.path.lower().endswith(".gz")
+                    else raw
+                )
                 line, prev_cr = 1, False
                 while pos > 0:
                     data = f.read(min(pos, 16 << 20))
@@ -577,20 +605,26 @@ class TableReader:
                     try:
                         col = col.cast(pa.float64())
                     except (pa.ArrowInvalid, pa.ArrowNotImplementedError):
-                        raise TrajectoryError(f"expected numbers, column has type {col.type}",
-                                              self.source, f"column {c}") from None
+                        raise TrajectoryError(
+                            f"expected numbers, column has type {col.type}",
+                            self.source,
+                            f"column {c}",
+                        ) from None
                     if col.null_count:
-                        row = start + int(np.flatnonzero(col.is_null().to_numpy(
-                            zero_copy_only=False))[0]) + 1
-                        raise TrajectoryError("missing value", self.source,
-                                              f"row {row}, column {c}")
+                        row = (
+                            start
+                            + int(np.flatnonzero(col.is_null().to_numpy(zero_copy_only=False))[0])
+                            + 1
+                        )
+                        raise TrajectoryError(
+                            "missing value", self.source, f"row {row}, column {c}"
+                        )
                     cols[c] = _floats(col)
                 self.progress = (start + batch.num_rows, self.progress[1])
                 yield self._checked(start, batch.num_rows, cols)
                 start += batch.num_rows
         except (pa.ArrowInvalid, OSError) as exc:
-            raise TrajectoryError(f"cannot read Parquet ({self._said(exc)})",
-                                  self.source) from None
+            raise TrajectoryError(f"cannot read Parquet ({self._said(exc)})", self.source) from None
 
     def _checked(self, start: int, rows: int, cols: dict) -> Chunk:
         if not self.allow_nonfinite:
@@ -598,12 +632,18 @@ class TableReader:
                 bad = ~np.isfinite(a)
                 if bad.any():
                     r = int(np.flatnonzero(bad)[0])
-                    where = (f"row {start + r + 1}, column {name}" if self.parquet else
-                             f"line {self._line_of_row(start + r)} (row {start + r + 1}), "
-                             f"column {name}")
-                    raise TrajectoryError(f"value {float(a[r])!r} is not finite (use "
-                                          "--allow-nan to let NaN and infinity through)",
-                                          self.source, where)
+                    where = (
+                        f"row {start + r + 1}, column {name}"
+                        if self.parquet
+                        else f"line {self._line_of_row(start + r)} (row {start + r + 1}), "
+                        f"column {name}"
+                    )
+                    raise TrajectoryError(
+                        f"value {float(a[r])!r} is not finite (use "
+                        "--allow-nan to let NaN and infinity through)",
+                        self.source,
+                        where,
+                    )
         return Chunk(start, rows, cols)
 
     def _data_lines(self):
@@ -625,19 +665,25 @@ class TableReader:
                         r += 1
                     line = rows.line_num + 1
             except csv.Error as exc:
-                raise TrajectoryError(f"cannot parse CSV ({exc})", self.source,
-                                      f"line {rows.line_num}") from None
+                raise TrajectoryError(
+                    f"cannot parse CSV ({exc})", self.source, f"line {rows.line_num}"
+                ) from None
             except UnicodeDecodeError as exc:
-                raise TrajectoryError(f"cannot read as UTF-8 CSV text ({exc.reason})",
-                                      self.source, f"line {rows.line_num + 1}") from None
+                raise TrajectoryError(
+                    f"cannot read as UTF-8 CSV text ({exc.reason})",
+                    self.source,
+                    f"line {rows.line_num + 1}",
+                ) from None
 
     def _spaced_lines(self):
         """:meth:`_data_lines` of an OpenSim file: values between white space."""
         with open(self.path, "rb") as f:
             f.seek(self._layout.offset)
             r = 0
-            for line, raw in enumerate(io.TextIOWrapper(f, encoding="utf-8", errors="replace",
-                                                        newline=None), self._layout.line):
+            for line, raw in enumerate(
+                io.TextIOWrapper(f, encoding="utf-8", errors="replace", newline=None),
+                self._layout.line,
+            ):
                 fields = raw.split()
                 if fields:
                     yield r, line, fields
@@ -654,16 +700,23 @@ class TableReader:
             if r < start:
                 continue
             if len(fields) != width:
-                like = ("values like the column names" if self._layout is not None else
-                        "fields like the header")
-                return TrajectoryError(f"expected {width} {like}, got {len(fields)}",
-                                       self.source, f"line {line}")
+                like = (
+                    "values like the column names"
+                    if self._layout is not None
+                    else "fields like the header"
+                )
+                return TrajectoryError(
+                    f"expected {width} {like}, got {len(fields)}", self.source, f"line {line}"
+                )
             for c, j in index.items():
                 if not _NUMBER.match(fields[j]):
                     got = shown(fields[j].strip())
                     what = f"got '{got[:80]}'" if got else "the cell is empty"
-                    return TrajectoryError(f"expected a number, {what}", self.source,
-                                           f"line {line} (row {r + 1}), column {c}")
+                    return TrajectoryError(
+                        f"expected a number, {what}",
+                        self.source,
+                        f"line {line} (row {r + 1}), column {c}",
+                    )
         # Arrow quotes the offending bytes; keep the message printable and short.
         text = "".join(ch if ch.isprintable() else "?" for ch in arrow_message)
         return TrajectoryError(f"cannot parse CSV ({text[:200]})", self.source)

@@ -34,7 +34,11 @@ def buffer_stdout():
     out = sys.stdout
     if out is None or isinstance(getattr(out, "buffer", None), io.BufferedIOBase):
         return
-    sys.stdout = io.TextIOWrapper(stdout_buffer(), encoding=out.encoding, errors=out.errors,
-                                  newline=None if os.name == "nt" else "\n",
-                                  line_buffering=out.line_buffering,
-                                  write_through=True)
+    sys.stdout = io.TextIOWrapper(
+        stdout_buffer(),
+        encoding=out.encoding,
+        errors=out.errors,
+        newline=None if os.name == "nt" else "\n",
+        line_buffering=out.line_buffering,
+        write_through=True,
+    )

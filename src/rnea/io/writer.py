@@ -94,8 +94,9 @@ class TableWriter:
     existing device or pipe (``/dev/null``, a FIFO), rows are written as they come.
     """
 
-    def __init__(self, dest, header: list[str], precision: int | None = None, *,
-                 in_degrees: bool = False):
+    def __init__(
+        self, dest, header: list[str], precision: int | None = None, *, in_degrees: bool = False
+    ):
         #: An in-memory destination (:class:`MemoryOutput`), or None.
         self.memory = dest if isinstance(dest, MemoryOutput) else None
         self.dest = str(dest)
@@ -122,8 +123,9 @@ class TableWriter:
         self.gzip = not self.parquet and self.dest.lower().endswith(".gz")
         self._buf = None  # the CSV formatter's output buffer
         #: The file replaced on commit: a symbolic link's target (the link stays a link).
-        self.target = (os.path.realpath(self.dest) if self.dest != "-" and self.memory is None
-                       else self.dest)
+        self.target = (
+            os.path.realpath(self.dest) if self.dest != "-" and self.memory is None else self.dest
+        )
         if self.dest != "-" and self.memory is None:
             outputs.check_destination(self.dest, self.target)
         #: An existing device or pipe (/dev/null, a FIFO): written in place, as it can't
@@ -135,7 +137,7 @@ class TableWriter:
             self._stream = sink = stdio.stdout_buffer()
         else:
             if self.device:
-                sink = open(self.dest, "wb")
+                sink = open(self.dest, "wb")  # noqa: SIM115 (held until close())
             else:
                 fd, self._tmp = outputs.temporary(self.dest, self.target)
                 sink = os.fdopen(fd, "wb")
@@ -160,8 +162,12 @@ class TableWriter:
             import pyarrow as pa
             import pyarrow.parquet as pq
 
-            self._schema = pa.schema([(h, pa.float64() if c.dtype.kind == "f" else
-                                       pa.string()) for h, c in zip(self.header, columns)])
+            self._schema = pa.schema(
+                [
+                    (h, pa.float64() if c.dtype.kind == "f" else pa.string())
+                    for h, c in zip(self.header, columns)
+                ]
+            )
             # Dictionary pages do nothing for measured floats but cost a third of the time.
             self._writer = pq.ParquetWriter(sink, self._schema, use_dictionary=False)
         self._open_ = True
@@ -185,8 +191,7 @@ class TableWriter:
             return
         self._pending.append(columns)
         self._pending_rows += len(columns[0]) if columns else 0
-        batch = (WRITE_BATCH_VALUES if self.parquet
-                 else min(TEXT_BATCH_VALUES, WRITE_BATCH_VALUES))
+        batch = WRITE_BATCH_VALUES if self.parquet else min(TEXT_BATCH_VALUES, WRITE_BATCH_VALUES)
         if self._pending_rows * max(1, len(columns)) >= batch:
             self.flush(background=True)
 
@@ -267,8 +272,9 @@ class TableWriter:
         else:
             import pyarrow as pa
 
-            self._writer.write_table(pa.Table.from_arrays(
-                [_arrow(c) for c in columns], schema=self._schema))
+            self._writer.write_table(
+                pa.Table.from_arrays([_arrow(c) for c in columns], schema=self._schema)
+            )
         if self._stream is not None:
             self._stream.flush()
 
@@ -282,8 +288,7 @@ class TableWriter:
             self._buf = np.empty(room, np.uint8)
         for lo in range(0, rows, step):
             hi = min(rows, lo + step)
-            text = core.format_rows(columns, lo, hi, self._buf, core.threads(),
-                                    self.precision)
+            text = core.format_rows(columns, lo, hi, self._buf, core.threads(), self.precision)
             # An OpenSim table is tab-separated (numbers hold no commas).
             self._sink.write(bytes(text).replace(b",", b"\t") if self.opensim else text)
 
@@ -333,25 +338,18 @@ class TableWriter:
 
     def abort(self):
         self._pending = []
-        try:
-            self._wait()  # the thread may not hold the file while it is removed
-        except BaseException:
-            pass
+        # the thread may not hold the file while it is removed
+        with contextlib.suppress(BaseException):
+            self._wait()
         self._stop_thread()
         if self._writer is not None:
-            try:
+            with contextlib.suppress(Exception):
                 self._writer.close()
-            except Exception:
-                pass
             self._writer = None
         while self._sinks:
-            try:
+            with contextlib.suppress(Exception):
                 self._sinks.pop().close()
-            except Exception:
-                pass
         if self._tmp:
-            try:
+            with contextlib.suppress(OSError):
                 os.unlink(self._tmp)
-            except OSError:
-                pass
             self._tmp = None

@@ -71,8 +71,11 @@ def random_rows(model: Model, rows: int, seed: int = 0) -> dict:
     if model.velocity_limit is not None:
         limit = np.asarray(model.velocity_limit, dtype=np.float64)
         qd *= np.where(np.isfinite(limit) & (limit > 0), np.minimum(limit, 1.0), 1.0)
-    out = {"q": rng.uniform(-np.pi, np.pi, (rows, n)), "qd": qd,
-           "qdd": rng.standard_normal((rows, n))}
+    out = {
+        "q": rng.uniform(-np.pi, np.pi, (rows, n)),
+        "qd": qd,
+        "qdd": rng.standard_normal((rows, n)),
+    }
     if model.floating:
         quat = rng.standard_normal((rows, 4))
         quat /= np.linalg.norm(quat, axis=1, keepdims=True)
@@ -92,18 +95,33 @@ def _kernel_calls(model: Model, data: dict) -> dict:
     def base(m, dtwist=True):
         if not model.floating:
             return None
-        return rnea.BaseState(data["base_pose"][:m], data["base_twist"][:m],
-                              data["base_dtwist"][:m] if dtwist else None)
+        return rnea.BaseState(
+            data["base_pose"][:m],
+            data["base_twist"][:m],
+            data["base_dtwist"][:m] if dtwist else None,
+        )
 
     tau = rnea.inverse_dynamics(model, q, qd, qdd, base=base(len(q)))
     return {
-        "inverse dynamics": (lambda m, k: rnea.inverse_dynamics(
-            model, q[:m], qd[:m], qdd[:m], base=base(m), threads=k), nv * 8),
+        "inverse dynamics": (
+            lambda m, k: rnea.inverse_dynamics(
+                model, q[:m], qd[:m], qdd[:m], base=base(m), threads=k
+            ),
+            nv * 8,
+        ),
         "mass matrix": (lambda m, k: rnea.mass_matrix(model, q[:m], threads=k), nv * nv * 8),
-        "forward dynamics": (lambda m, k: rnea.forward_dynamics(
-            model, q[:m], qd[:m], tau[:m], base=base(m, False), threads=k), nv * 8),
-        "ID derivatives": (lambda m, k: rnea.id_derivatives(
-            model, q[:m], qd[:m], qdd[:m], base=base(m), threads=k), 3 * nv * nv * 8),
+        "forward dynamics": (
+            lambda m, k: rnea.forward_dynamics(
+                model, q[:m], qd[:m], tau[:m], base=base(m, False), threads=k
+            ),
+            nv * 8,
+        ),
+        "ID derivatives": (
+            lambda m, k: rnea.id_derivatives(
+                model, q[:m], qd[:m], qdd[:m], base=base(m), threads=k
+            ),
+            3 * nv * nv * 8,
+        ),
     }
 
 
@@ -150,8 +168,13 @@ def _write_table(path: str, cols: dict):
         pc.write_csv(table, path, pc.WriteOptions(quoting_style="none"))
 
 
-def bench(model: Model, rows: int = 100_000, threads: int | None = None,
-          seconds: float = 1.0, progress=None) -> list[Figure]:
+def bench(
+    model: Model,
+    rows: int = 100_000,
+    threads: int | None = None,
+    seconds: float = 1.0,
+    progress=None,
+) -> list[Figure]:
     """Time ``model``'s dynamics on this machine: a list of :class:`Figure`.
 
     ``rows``: rows per call of each kernel (fewer for M and the derivatives when their
@@ -182,8 +205,7 @@ def bench(model: Model, rows: int = 100_000, threads: int | None = None,
         m = max(1, min(rows, CALL_BYTES // row_bytes))
         call(min(m, WARM_ROWS), 1)  # first calls load the kernel
         for k in counts:
-            out.append(Figure(name, k, m, _best(lambda k=k, m=m, call=call: call(m, k),
-                                                seconds)))
+            out.append(Figure(name, k, m, _best(lambda k=k, m=m, call=call: call(m, k), seconds)))
             done += 1
             if progress is not None:
                 progress(done, total)
@@ -204,8 +226,12 @@ def _end_to_end(model, data, threads, seconds, progress, done, total) -> list[Fi
             dest = os.path.join(tmp, "torques" + ext)
             _write_table(src, cols)
             size = os.path.getsize(src)
-            secs = _best(lambda src=src, dest=dest: torques(model, src, dest, threads=threads,
-                                                            progress=False), seconds)
+            secs = _best(
+                lambda src=src, dest=dest: torques(
+                    model, src, dest, threads=threads, progress=False
+                ),
+                seconds,
+            )
             out.append(Figure(f"torques, {kind} to {kind}", threads, rows, secs, size))
             done += 1
             if progress is not None:
@@ -229,14 +255,26 @@ HEADER = ("figure", "threads", "rows", "rows/s", "rows/s/thread", "us/row", "MB/
 def format_table(figures: list[Figure]) -> str:
     """The figures as aligned text, one line each under :data:`HEADER`."""
     lines = [HEADER] + [
-        (f.name, str(f.threads), str(f.rows), _rate(f.rows_per_second), _rate(f.per_thread),
-         f"{f.seconds / f.rows * 1e6:.3g}",
-         "-" if f.mb_per_second is None else f"{f.mb_per_second:.3g}") for f in figures]
+        (
+            f.name,
+            str(f.threads),
+            str(f.rows),
+            _rate(f.rows_per_second),
+            _rate(f.per_thread),
+            f"{f.seconds / f.rows * 1e6:.3g}",
+            "-" if f.mb_per_second is None else f"{f.mb_per_second:.3g}",
+        )
+        for f in figures
+    ]
     widths = [max(len(line[c]) for line in lines) for c in range(len(HEADER))]
     return "".join(
-        "  ".join(cell.ljust(w) if c == 0 else cell.rjust(w)
-                  for c, (cell, w) in enumerate(zip(line, widths))).rstrip() + "\n"
-        for line in lines)
+        "  ".join(
+            cell.ljust(w) if c == 0 else cell.rjust(w)
+            for c, (cell, w) in enumerate(zip(line, widths))
+        ).rstrip()
+        + "\n"
+        for line in lines
+    )
 
 
 def machine_line(model: Model) -> str:
@@ -246,5 +284,7 @@ def machine_line(model: Model) -> str:
         load = f", load average {os.getloadavg()[0]:.2f}"
     except (AttributeError, OSError):  # not on Windows
         load = ""
-    return (f"{model.name} ({model.n} joints{', floating base' if model.floating else ''}), "
-            f"{cores} cores{load}, Python {sys.version.split()[0]}")
+    return (
+        f"{model.name} ({model.n} joints{', floating base' if model.floating else ''}), "
+        f"{cores} cores{load}, Python {sys.version.split()[0]}"
+    )

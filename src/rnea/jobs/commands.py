@@ -61,10 +61,26 @@ def _location(table: InputTable, row: int) -> str:
     return f"line {row + 2} (row {row + 1})"
 
 
-def _run_table(model: Model, source, dest, required, header, compute, *, columns=None,
-               precision=None, allow_nonfinite=False, check=None, ignore_extra=False,
-               loads=(), command="", floating_ok=False, optional=("ftip",),
-               options: TableOptions | None = None, degrees_out=None) -> int:
+def _run_table(
+    model: Model,
+    source,
+    dest,
+    required,
+    header,
+    compute,
+    *,
+    columns=None,
+    precision=None,
+    allow_nonfinite=False,
+    check=None,
+    ignore_extra=False,
+    loads=(),
+    command="",
+    floating_ok=False,
+    optional=("ftip",),
+    options: TableOptions | None = None,
+    degrees_out=None,
+) -> int:
     """Read ``required`` groups (and ftip if present), write ``header`` rows by ``compute``.
 
     ``compute(rows)`` returns (rows, len(header)); ``check(table)`` runs once the header is
@@ -74,17 +90,30 @@ def _run_table(model: Model, source, dest, required, header, compute, *, columns
     if not floating_ok:
         refuse_floating(model, command)
     check_outputs(model, source, [dest])
-    table = InputTable(model, source, required, optional, columns=columns,
-                       allow_nonfinite=allow_nonfinite, ignore_extra=ignore_extra,
-                       loads=loads, options=options)
+    table = InputTable(
+        model,
+        source,
+        required,
+        optional,
+        columns=columns,
+        allow_nonfinite=allow_nonfinite,
+        ignore_extra=ignore_extra,
+        loads=loads,
+        options=options,
+    )
     total = 0
     try:
         if check is not None:
             check(table)
         with OutputSet() as out:
-            writer = out.add(TableWriter(dest, output_header(model, header, dest, options,
-                                                             table.time_name), precision,
-                                         in_degrees=table.degrees and bool(degrees_out)))
+            writer = out.add(
+                TableWriter(
+                    dest,
+                    output_header(model, header, dest, options, table.time_name),
+                    precision,
+                    in_degrees=table.degrees and bool(degrees_out),
+                )
+            )
             for rows in table:
                 block = compute(table, rows)
                 if degrees_out is not None and table.degrees:
@@ -97,11 +126,18 @@ def _run_table(model: Model, source, dest, required, header, compute, *, columns
     return total
 
 
-def mass_matrix(model: Model, source, dest="-", *, columns: ColumnMap | None = None,
-                precision: int | None = None, allow_nonfinite: bool = False,
-                threads: int | None = None,
-                ignore_extra: bool = False,
-                options: TableOptions | None = None) -> int:
+def mass_matrix(
+    model: Model,
+    source,
+    dest="-",
+    *,
+    columns: ColumnMap | None = None,
+    precision: int | None = None,
+    allow_nonfinite: bool = False,
+    threads: int | None = None,
+    ignore_extra: bool = False,
+    options: TableOptions | None = None,
+) -> int:
     """``rnea mass-matrix``: q columns in; M11..Mnn (row-major, armature included) out; a
     floating base: the (n + 6)^2 entries, base first (:func:`mass_matrix_header`), which do
     not depend on the base's pose (M is in {b})."""
@@ -110,64 +146,126 @@ def mass_matrix(model: Model, source, dest="-", *, columns: ColumnMap | None = N
     def compute(table, rows):
         return derived.mass_matrix(model, rows["q"], threads=threads).reshape(-1, nv * nv)
 
-    return _run_table(model, source, dest, ("q",), mass_matrix_header(model.n, model.floating),
-                      compute, floating_ok=True,
-                      columns=columns, precision=precision, allow_nonfinite=allow_nonfinite,
-                      ignore_extra=ignore_extra, command="mass-matrix", options=options)
+    return _run_table(
+        model,
+        source,
+        dest,
+        ("q",),
+        mass_matrix_header(model.n, model.floating),
+        compute,
+        floating_ok=True,
+        columns=columns,
+        precision=precision,
+        allow_nonfinite=allow_nonfinite,
+        ignore_extra=ignore_extra,
+        command="mass-matrix",
+        options=options,
+    )
 
 
-def gravity(model: Model, source, dest="-", *, columns: ColumnMap | None = None,
-            precision: int | None = None, allow_nonfinite: bool = False,
-            threads: int | None = None,
-            ignore_extra: bool = False,
-                options: TableOptions | None = None) -> int:
+def gravity(
+    model: Model,
+    source,
+    dest="-",
+    *,
+    columns: ColumnMap | None = None,
+    precision: int | None = None,
+    allow_nonfinite: bool = False,
+    threads: int | None = None,
+    ignore_extra: bool = False,
+    options: TableOptions | None = None,
+) -> int:
     """``rnea gravity``: q columns in; g1..gn = ID(q, 0, 0) out. A floating base: its pose
     columns too, and base_mx..base_fz (the residual at rest, in {b}) before g1..gn."""
 
     def compute(table, rows):
-        return derived.gravity_torques(model, rows["q"], base=base_for(table, rows),
-                                       threads=threads)
+        return derived.gravity_torques(
+            model, rows["q"], base=base_for(table, rows), threads=threads
+        )
 
-    return _run_table(model, source, dest, ("q",) + base_groups(model, ("base_pose",)),
-                      _floating_header(model, "g"), compute, floating_ok=True,
-                      columns=columns, precision=precision, allow_nonfinite=allow_nonfinite,
-                      ignore_extra=ignore_extra, command="gravity", options=options)
+    return _run_table(
+        model,
+        source,
+        dest,
+        ("q", *base_groups(model, ("base_pose",))),
+        _floating_header(model, "g"),
+        compute,
+        floating_ok=True,
+        columns=columns,
+        precision=precision,
+        allow_nonfinite=allow_nonfinite,
+        ignore_extra=ignore_extra,
+        command="gravity",
+        options=options,
+    )
 
 
-def bias(model: Model, source, dest="-", *, columns: ColumnMap | None = None,
-         precision: int | None = None, allow_nonfinite: bool = False,
-         threads: int | None = None,
-         ignore_extra: bool = False,
-                options: TableOptions | None = None) -> int:
+def bias(
+    model: Model,
+    source,
+    dest="-",
+    *,
+    columns: ColumnMap | None = None,
+    precision: int | None = None,
+    allow_nonfinite: bool = False,
+    threads: int | None = None,
+    ignore_extra: bool = False,
+    options: TableOptions | None = None,
+) -> int:
     """``rnea bias``: q, qd columns in; c1..cn = ID(q, qd, 0) without gravity out. A floating
     base: its body twist columns too (base_w*, base_v*), and base_mx..base_fz before c1..cn
     (the base's acceleration zero)."""
 
     def compute(table, rows):
-        return derived.bias_torques(model, rows["q"], rows["qd"], base=base_for(table, rows),
-                                    threads=threads)
+        return derived.bias_torques(
+            model, rows["q"], rows["qd"], base=base_for(table, rows), threads=threads
+        )
 
-    return _run_table(model, source, dest, ("q", "qd") + base_groups(model, ("base_twist",)),
-                      _floating_header(model, "c"), compute, floating_ok=True,
-                      columns=columns, precision=precision, allow_nonfinite=allow_nonfinite,
-                      ignore_extra=ignore_extra, command="bias", options=options)
+    return _run_table(
+        model,
+        source,
+        dest,
+        ("q", "qd", *base_groups(model, ("base_twist",))),
+        _floating_header(model, "c"),
+        compute,
+        floating_ok=True,
+        columns=columns,
+        precision=precision,
+        allow_nonfinite=allow_nonfinite,
+        ignore_extra=ignore_extra,
+        command="bias",
+        options=options,
+    )
 
 
 def _require_ftip(ftip):
     def check(table):
         if "ftip" not in table.names and ftip is None and not table.loads:
             names = table.columns.group("ftip")
-            raise TrajectoryError(f"no tip wrench: expected columns {', '.join(names)} or the "
-                                  "option --ftip MX MY MZ FX FY FZ (or loads, --load)",
-                                  table.source, "header")
+            raise TrajectoryError(
+                f"no tip wrench: expected columns {', '.join(names)} or the "
+                "option --ftip MX MY MZ FX FY FZ (or loads, --load)",
+                table.source,
+                "header",
+            )
+
     return check
 
 
-def tip_forces(model: Model, source, dest="-", *, ftip=None,
-               columns: ColumnMap | None = None, precision: int | None = None,
-               allow_nonfinite: bool = False, threads: int | None = None,
-               ignore_extra: bool = False, loads=(),
-            options: TableOptions | None = None) -> int:
+def tip_forces(
+    model: Model,
+    source,
+    dest="-",
+    *,
+    ftip=None,
+    columns: ColumnMap | None = None,
+    precision: int | None = None,
+    allow_nonfinite: bool = False,
+    threads: int | None = None,
+    ignore_extra: bool = False,
+    loads=(),
+    options: TableOptions | None = None,
+) -> int:
     """``rnea tip-forces``: q and ftip columns (or a constant ``ftip``) in; tau = J^T F_tip
     out; with ``loads``, minus J_i^T Fext_i for each load (the static torques that hold
     them, gravity off).
@@ -187,22 +285,54 @@ def tip_forces(model: Model, source, dest="-", *, ftip=None,
         b = None
         if model.floating:  # at rest, gravity off: only the pose (placing the loads)
             b = kernel.checked_base(model, base_for(table, rows), q.shape[0], vdot0)
-        return kernel.run(model, q, qd, qdd, f, vdot0, False, None, threads,
-                          kernel.checked_loads(model, fe, q.shape[0]), b)[0]
+        return kernel.run(
+            model,
+            q,
+            qd,
+            qdd,
+            f,
+            vdot0,
+            False,
+            None,
+            threads,
+            kernel.checked_loads(model, fe, q.shape[0]),
+            b,
+        )[0]
 
     pose = base_groups(model, ("base_pose",)) if loads else ()
-    return _run_table(model, source, dest, ("q",) + pose, _floating_header(model, "tau"),
-                      compute, floating_ok=True,
-                      columns=columns, precision=precision, allow_nonfinite=allow_nonfinite,
-                      check=_require_ftip(ftip), ignore_extra=ignore_extra, loads=loads,
-                      command="tip-forces", options=options)
+    return _run_table(
+        model,
+        source,
+        dest,
+        ("q", *pose),
+        _floating_header(model, "tau"),
+        compute,
+        floating_ok=True,
+        columns=columns,
+        precision=precision,
+        allow_nonfinite=allow_nonfinite,
+        check=_require_ftip(ftip),
+        ignore_extra=ignore_extra,
+        loads=loads,
+        command="tip-forces",
+        options=options,
+    )
 
 
-def forward(model: Model, source, dest="-", *, ftip=None, columns: ColumnMap | None = None,
-            precision: int | None = None, allow_nonfinite: bool = False,
-            threads: int | None = None,
-            ignore_extra: bool = False, loads=(),
-            options: TableOptions | None = None) -> int:
+def forward(
+    model: Model,
+    source,
+    dest="-",
+    *,
+    ftip=None,
+    columns: ColumnMap | None = None,
+    precision: int | None = None,
+    allow_nonfinite: bool = False,
+    threads: int | None = None,
+    ignore_extra: bool = False,
+    loads=(),
+    options: TableOptions | None = None,
+) -> int:
     """``rnea forward``: q, qd, tau (and ftip, and --load) columns in; qdd1..qddn out,
     friction and armature included. A floating base: its pose and body twist columns too,
     and base_mx..base_fz (a wrench on {b} in {b}, default zero) if present; out
@@ -214,31 +344,67 @@ def forward(model: Model, source, dest="-", *, ftip=None, columns: ColumnMap | N
         tau = rows["tau"]
         if model.floating and rows[BASE_WRENCH] is not None:
             tau = np.concatenate([rows[BASE_WRENCH], tau], axis=1)
-        qdd, ok, q = kernel.forward_rows(model, rows["q"], rows["qd"], tau,
-                                           ftip_for(rows, ftip), True, threads, None, fe,
-                                      base_for(table, rows))
+        qdd, ok, q = kernel.forward_rows(
+            model,
+            rows["q"],
+            rows["qd"],
+            tau,
+            ftip_for(rows, ftip),
+            True,
+            threads,
+            None,
+            fe,
+            base_for(table, rows),
+        )
         bad = np.flatnonzero(~ok & np.isfinite(q).all(axis=1)) if not ok.all() else ()
         if len(bad):
-            raise TrajectoryError(derived.not_positive_definite(model, "this row"),
-                                  table.source, _location(table, rows.file_row(int(bad[0]))))
+            raise TrajectoryError(
+                derived.not_positive_definite(model, "this row"),
+                table.source,
+                _location(table, rows.file_row(int(bad[0]))),
+            )
         return qdd
 
     base_in = ("base_dwx", "base_dwy", "base_dwz", "base_dvx", "base_dvy", "base_dvz")
-    return _run_table(model, source, dest,
-                      ("q", "qd", "tau") + base_groups(model, ("base_pose", "base_twist")),
-                      _floating_header(model, "qdd", base_in), compute, floating_ok=True,
-                      optional=("ftip",) + ((BASE_WRENCH,) if model.floating else ()),
-                      columns=columns, precision=precision,
-                      allow_nonfinite=allow_nonfinite, ignore_extra=ignore_extra, loads=loads,
-                      command="forward", options=options,
-                      degrees_out=slice(6 if model.floating else 0, None))
+    return _run_table(
+        model,
+        source,
+        dest,
+        ("q", "qd", "tau", *base_groups(model, ("base_pose", "base_twist"))),
+        _floating_header(model, "qdd", base_in),
+        compute,
+        floating_ok=True,
+        optional=("ftip",) + ((BASE_WRENCH,) if model.floating else ()),
+        columns=columns,
+        precision=precision,
+        allow_nonfinite=allow_nonfinite,
+        ignore_extra=ignore_extra,
+        loads=loads,
+        command="forward",
+        options=options,
+        degrees_out=slice(6 if model.floating else 0, None),
+    )
 
 
-def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derived.DEFAULT_DT,
-             ftip=None, columns: ColumnMap | None = None,
-             precision: int | None = None, ignore_extra: bool = False, loads=(),
-             base0=None, twist0=None, options: TableOptions | None = None,
-             check_unit: bool = True, unit_names=("--time-unit {}", "--time-unit s")) -> int:
+def simulate(
+    model: Model,
+    source,
+    dest="-",
+    *,
+    q0,
+    qd0=None,
+    dt: float = derived.DEFAULT_DT,
+    ftip=None,
+    columns: ColumnMap | None = None,
+    precision: int | None = None,
+    ignore_extra: bool = False,
+    loads=(),
+    base0=None,
+    twist0=None,
+    options: TableOptions | None = None,
+    check_unit: bool = True,
+    unit_names=("--time-unit {}", "--time-unit s"),
+) -> int:
     """``rnea simulate``: integrate from (q0, qd0) at the first time stamp under the tau rows.
 
     A floating base: ``base0`` its initial pose (x, y, z, qw, qx, qy, qz; default the
@@ -261,21 +427,43 @@ def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derive
     options = options or TableOptions()
     unit_names = unit_names if check_unit and options.time_unit == "s" else None
     if model.floating:
-        return _simulate_floating(model, source, dest, q0=q0, qd0=qd0, dt=dt, ftip=ftip,
-                                  columns=columns, precision=precision,
-                                  ignore_extra=ignore_extra, loads=loads, base0=base0,
-                                  twist0=twist0, options=options, unit_names=unit_names)
+        return _simulate_floating(
+            model,
+            source,
+            dest,
+            q0=q0,
+            qd0=qd0,
+            dt=dt,
+            ftip=ftip,
+            columns=columns,
+            precision=precision,
+            ignore_extra=ignore_extra,
+            loads=loads,
+            base0=base0,
+            twist0=twist0,
+            options=options,
+            unit_names=unit_names,
+        )
     if base0 is not None or twist0 is not None:
-        raise TrajectoryError("--base0 and --base-twist0 are for a floating base; "
-                              f"{model.name} has a fixed one")
+        raise TrajectoryError(
+            f"--base0 and --base-twist0 are for a floating base; {model.name} has a fixed one"
+        )
     n = model.n
     dt = derived.check_dt(dt)
     q0 = kernel.checked_vector(model, "--q0", q0)
     qd0 = np.zeros(n) if qd0 is None else kernel.checked_vector(model, "--qd0", qd0)
     ftip = check_ftip(ftip, flag=False)
     check_outputs(model, source, [dest])
-    table = InputTable(model, source, ("tau",), ("ftip",), columns=columns,
-                       ignore_extra=ignore_extra, loads=loads, options=options)
+    table = InputTable(
+        model,
+        source,
+        ("tau",),
+        ("ftip",),
+        columns=columns,
+        ignore_extra=ignore_extra,
+        loads=loads,
+        options=options,
+    )
     q0, qd0 = _from_degrees(model, table.degrees, q0, qd0)
     total = 0
     steps = 0.0  # RK4 substeps so far, against derived.MAX_SIMULATE_STEPS
@@ -283,13 +471,22 @@ def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derive
     head = []  # the first stamps, until there are enough to judge their unit
     try:
         if table.time_name is None:
-            raise TrajectoryError("simulate needs a time column (t or time, or map one with "
-                                  "--columns t=NAME)", table.source, "header")
-        header = output_header(model, _joint_header("q", n) + _joint_header("qd", n)
-                               + _joint_header("qdd", n), dest, options, table.time_name)
+            raise TrajectoryError(
+                "simulate needs a time column (t or time, or map one with --columns t=NAME)",
+                table.source,
+                "header",
+            )
+        header = output_header(
+            model,
+            _joint_header("q", n) + _joint_header("qd", n) + _joint_header("qdd", n),
+            dest,
+            options,
+            table.time_name,
+        )
         vdot0 = model.vdot0
-        const_ftip = np.zeros((1, 6)) if ftip is None else np.asarray(
-            ftip, dtype=np.float64).reshape(1, 6)
+        const_ftip = (
+            np.zeros((1, 6)) if ftip is None else np.asarray(ftip, dtype=np.float64).reshape(1, 6)
+        )
         # The last row of a chunk starts the next one: its torque holds until the next stamp.
         last = None  # (t, tau, ftip row or None, q, qd, load rows)
         with OutputSet() as out:
@@ -318,31 +515,54 @@ def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derive
                 over = np.flatnonzero(done > derived.MAX_SIMULATE_STEPS)
                 if over.size:
                     r = rows.file_row(int(over[0]) + 1 - skip)
-                    raise TrajectoryError(derived.too_many_steps(float(done[-1]), dt),
-                                          table.source,
-                                          f"{_location(table, r)}, column {table.time_name}")
+                    raise TrajectoryError(
+                        derived.too_many_steps(float(done[-1]), dt),
+                        table.source,
+                        f"{_location(table, r)}, column {table.time_name}",
+                    )
                 steps = float(done[-1]) if done.size else steps
                 ft = np.ascontiguousarray(f) if f is not None else const_ftip
                 if table.loads and load_columns.at_link_origin(table.loads, lg):
                     q, qd, qdd, status, row, time = _simulate_moving_loads(
-                        model, table.loads, lg, t, tau, ft, q_start, qd_start, dt, vdot0)
+                        model, table.loads, lg, t, tau, ft, q_start, qd_start, dt, vdot0
+                    )
                 else:
                     fe = None
                     if table.loads:
                         fe = load_columns.fext(model, table.loads, lg, np.zeros((t.size, n)))
                     q, qd, qdd, status, row, time = derived.simulate_block(
-                        model, np.ascontiguousarray(t), np.ascontiguousarray(tau), ft,
-                        q_start, qd_start, dt, vdot0, None, fe)
+                        model,
+                        np.ascontiguousarray(t),
+                        np.ascontiguousarray(tau),
+                        ft,
+                        q_start,
+                        qd_start,
+                        dt,
+                        vdot0,
+                        None,
+                        fe,
+                    )
                 if status:
-                    raise TrajectoryError(derived.failure_message(model, status, time, dt),
-                                          table.source,
-                                          _location(table, rows.file_row(row - skip)))
+                    raise TrajectoryError(
+                        derived.failure_message(model, status, time, dt),
+                        table.source,
+                        _location(table, rows.file_row(row - skip)),
+                    )
                 deg = table.degrees
-                writer.write(np.column_stack([rows.t_out, *(to_degrees(model, x[skip:], deg)
-                                                            for x in (q, qd, qdd))]))
+                writer.write(
+                    np.column_stack(
+                        [rows.t_out, *(to_degrees(model, x[skip:], deg) for x in (q, qd, qdd))]
+                    )
+                )
                 total += t.size - skip
-                last = (t[-1], tau[-1], None if f is None else f[-1], q[-1], qd[-1],
-                        {g: v[-1:] for g, v in lg.items()})
+                last = (
+                    t[-1],
+                    tau[-1],
+                    None if f is None else f[-1],
+                    q[-1],
+                    qd[-1],
+                    {g: v[-1:] for g, v in lg.items()},
+                )
     finally:
         table.close()
     return total
@@ -351,14 +571,32 @@ def simulate(model: Model, source, dest="-", *, q0, qd0=None, dt: float = derive
 def _from_degrees(model, on, *vectors):
     """--q0, --qd0 given in degrees (revolute joints) with --degrees, in SI."""
     angular = [k in ("revolute", "helical") for k in model.kinds]
-    return tuple(v if v is None or not on else
-                 np.where(angular, np.radians(np.asarray(v, dtype=np.float64)), v)
-                 for v in vectors)
+    return tuple(
+        v
+        if v is None or not on
+        else np.where(angular, np.radians(np.asarray(v, dtype=np.float64)), v)
+        for v in vectors
+    )
 
 
-def _simulate_floating(model, source, dest, *, q0, qd0, dt, ftip, columns, precision,
-                       ignore_extra, loads, base0, twist0, options=None,
-                       unit_names=None) -> int:
+def _simulate_floating(
+    model,
+    source,
+    dest,
+    *,
+    q0,
+    qd0,
+    dt,
+    ftip,
+    columns,
+    precision,
+    ignore_extra,
+    loads,
+    base0,
+    twist0,
+    options=None,
+    unit_names=None,
+) -> int:
     """``rnea simulate`` on a floating base: the whole table read first (the pose is carried
     on SE(3) by :func:`rnea.kernel.terms.simulate`, which takes all the rows at once), then
     integrated; optional base_mx..base_fz columns are a wrench on {b} in {b} (default zero);
@@ -372,13 +610,24 @@ def _simulate_floating(model, source, dest, *, q0, qd0, dt, ftip, columns, preci
     n = model.n
     ftip = check_ftip(ftip, flag=False)
     check_outputs(model, source, [dest])
-    table = InputTable(model, source, ("tau",), ("ftip", BASE_WRENCH), columns=columns,
-                       ignore_extra=ignore_extra, loads=loads, options=options)
+    table = InputTable(
+        model,
+        source,
+        ("tau",),
+        ("ftip", BASE_WRENCH),
+        columns=columns,
+        ignore_extra=ignore_extra,
+        loads=loads,
+        options=options,
+    )
     q0, qd0 = _from_degrees(model, table.degrees, q0, qd0)
     try:
         if table.time_name is None:
-            raise TrajectoryError("simulate needs a time column (t or time, or map one with "
-                                  "--columns t=NAME)", table.source, "header")
+            raise TrajectoryError(
+                "simulate needs a time column (t or time, or map one with --columns t=NAME)",
+                table.source,
+                "header",
+            )
         parts = list(table)
     finally:
         table.close()
@@ -386,39 +635,60 @@ def _simulate_floating(model, source, dest, *, q0, qd0, dt, ftip, columns, preci
     t_out = np.concatenate([p.t_out for p in parts]) if parts else np.empty(0)
     if t.size == 0:
         raise TrajectoryError("no data rows", table.source)
-    file_rows = (np.concatenate([p.file_rows for p in parts])
-                 if parts[0].file_rows is not None else None)
+    file_rows = (
+        np.concatenate([p.file_rows for p in parts]) if parts[0].file_rows is not None else None
+    )
     _check_time(table, Rows(0, t, file_rows=file_rows), t, None)
     if unit_names is not None:
         _check_seconds(table, t, unit_names)
     tau = np.concatenate([p["tau"] for p in parts])
     if "base_wrench" in table.names:
         tau = np.concatenate([np.concatenate([p[BASE_WRENCH] for p in parts]), tau], axis=1)
-    f = (np.concatenate([p["ftip"] for p in parts]) if "ftip" in table.names else ftip)
-    base = BaseState(HOME_POSE if base0 is None else base0,
-                     np.zeros(6) if twist0 is None else twist0)
+    f = np.concatenate([p["ftip"] for p in parts]) if "ftip" in table.names else ftip
+    base = BaseState(
+        HOME_POSE if base0 is None else base0, np.zeros(6) if twist0 is None else twist0
+    )
     lg = {g: np.concatenate([p[g] for p in parts]) for g in table.names if ":" in g}
     if table.loads and load_columns.at_link_origin(table.loads, lg):
-        sim = _simulate_floating_moving_loads(model, table.loads, lg, t, tau, f, q0, qd0,
-                                              base, dt)
+        sim = _simulate_floating_moving_loads(model, table.loads, lg, t, tau, f, q0, qd0, base, dt)
     else:
         fe = None
         if table.loads:  # every load at its own point columns: the state does not move it
-            fe = load_columns.fext(model, table.loads, lg, np.zeros((t.size, n)),
-                                   np.tile(HOME_POSE, (t.size, 1)))
+            fe = load_columns.fext(
+                model, table.loads, lg, np.zeros((t.size, n)), np.tile(HOME_POSE, (t.size, 1))
+            )
         sim = derived.simulate(model, t, tau, q0, qd0, base=base, dt=dt, ftip=f, fext=fe)
-    header = output_header(model, list(BASE_GROUPS["base_pose"])
-                           + list(BASE_GROUPS["base_twist"]) + _joint_header("q", n)
-                           + _joint_header("qd", n) + list(BASE_GROUPS["base_dtwist"])
-                           + _joint_header("qdd", n), dest, options, table.time_name)
+    header = output_header(
+        model,
+        list(BASE_GROUPS["base_pose"])
+        + list(BASE_GROUPS["base_twist"])
+        + _joint_header("q", n)
+        + _joint_header("qd", n)
+        + list(BASE_GROUPS["base_dtwist"])
+        + _joint_header("qdd", n),
+        dest,
+        options,
+        table.time_name,
+    )
     deg = table.degrees
     with OutputSet() as out:
         writer = out.add(TableWriter(dest, header, precision, in_degrees=deg))
         qdd = np.array(sim.qdd)  # the base's twist derivative (6), then the joints'
         qdd[:, 6:] = to_degrees(model, qdd[:, 6:], deg)
-        writer.write(list(np.column_stack([t_out, sim.pose, sim.twist,
-                                           to_degrees(model, sim.q, deg),
-                                           to_degrees(model, sim.qd, deg), qdd]).T))
+        writer.write(
+            list(
+                np.column_stack(
+                    [
+                        t_out,
+                        sim.pose,
+                        sim.twist,
+                        to_degrees(model, sim.q, deg),
+                        to_degrees(model, sim.qd, deg),
+                        qdd,
+                    ]
+                ).T
+            )
+        )
     return t.size
 
 
@@ -439,12 +709,22 @@ def _simulate_floating_moving_loads(model, loads, lg, t, tau, f, q0, qd0, base, 
     q[0], qd[0] = q0, np.zeros(n) if qd0 is None else qd0
     f = None if f is None else np.asarray(f, dtype=np.float64)
     for r in range(K):
-        fe = load_columns.fext(model, loads, {g: v[r:r + 1] for g, v in lg.items()},
-                               q[r:r + 1], pose[r:r + 1])
+        fe = load_columns.fext(
+            model, loads, {g: v[r : r + 1] for g, v in lg.items()}, q[r : r + 1], pose[r : r + 1]
+        )
         span = slice(r, min(r + 2, K))
         fr = f[span] if f is not None and f.ndim == 2 else f
-        sim = derived.simulate(model, t[span], tau[span], q[r], qd[r],
-                               base=BaseState(pose[r], twist[r]), dt=dt, ftip=fr, fext=fe)
+        sim = derived.simulate(
+            model,
+            t[span],
+            tau[span],
+            q[r],
+            qd[r],
+            base=BaseState(pose[r], twist[r]),
+            dt=dt,
+            ftip=fr,
+            fext=fe,
+        )
         acc[r] = sim.qdd[0]
         if r + 1 < K:
             pose[r + 1], twist[r + 1] = sim.pose[1], sim.twist[1]
@@ -462,14 +742,24 @@ def _simulate_moving_loads(model, loads, lg, t, tau, ft, q0, qd0, dt, vdot0):
     q[0], qd[0] = q0, qd0
     fe = np.empty((K, n, 6))
     for r in range(K):
-        fe[r] = load_columns.fext(model, loads, {g: v[r:r + 1] for g, v in lg.items()},
-                                  q[r:r + 1])[0]
+        fe[r] = load_columns.fext(
+            model, loads, {g: v[r : r + 1] for g, v in lg.items()}, q[r : r + 1]
+        )[0]
         if r == K - 1:
             break
-        f = ft[r:r + 2] if ft.shape[0] > 1 else ft
+        f = ft[r : r + 2] if ft.shape[0] > 1 else ft
         qb, qdb, _, status, row, time = derived.simulate_block(
-            model, np.ascontiguousarray(t[r:r + 2]), np.ascontiguousarray(tau[r:r + 2]),
-            np.ascontiguousarray(f), q[r], qd[r], dt, vdot0, None, fe[r:r + 1].copy())
+            model,
+            np.ascontiguousarray(t[r : r + 2]),
+            np.ascontiguousarray(tau[r : r + 2]),
+            np.ascontiguousarray(f),
+            q[r],
+            qd[r],
+            dt,
+            vdot0,
+            None,
+            fe[r : r + 1].copy(),
+        )
         if status:
             return q, qd, qdd, status, r + row, time
         q[r + 1], qd[r + 1] = qb[1], qdb[1]
@@ -500,10 +790,19 @@ def _check_time(table: InputTable, rows: Rows, t: np.ndarray, before):
     if bad.size:
         r = int(bad[0]) + 1  # index into full
         row = rows.file_row(r - (0 if before is None else 1))
-        raise TrajectoryError(f"time must increase strictly, got {float(full[r])!r} after "
-                              f"{float(full[r - 1])!r}", table.source,
-                              f"{_location(table, row)}, column {table.time_name}")
+        raise TrajectoryError(
+            f"time must increase strictly, got {float(full[r])!r} after {float(full[r - 1])!r}",
+            table.source,
+            f"{_location(table, row)}, column {table.time_name}",
+        )
 
 
-__all__ = ["bias", "forward", "gravity", "mass_matrix", "mass_matrix_header", "simulate",
-           "tip_forces"]
+__all__ = [
+    "bias",
+    "forward",
+    "gravity",
+    "mass_matrix",
+    "mass_matrix_header",
+    "simulate",
+    "tip_forces",
+]

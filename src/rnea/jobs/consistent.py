@@ -48,6 +48,7 @@ PROJECT_EPS = 1e-6
 #: The barrier method's start: this far inside the consistent set (in the link's scale).
 START_MARGIN = 1e-3
 
+
 def pseudo_inertias(pi: np.ndarray) -> np.ndarray:
     """J (L, 4, 4) of L links' parameters pi (L, 10)."""
     pi = np.asarray(pi, dtype=np.float64).reshape(-1, 10)
@@ -68,8 +69,9 @@ def parameters_of(J: np.ndarray) -> np.ndarray:
     S = 0.5 * (J[:, :3, :3] + J[:, :3, :3].transpose(0, 2, 1))
     I = np.trace(S, axis1=1, axis2=2)[:, None, None] * np.eye(3) - S
     h = 0.5 * (J[:, :3, 3] + J[:, 3, :3])
-    return np.column_stack([J[:, 3, 3], h, I[:, 0, 0], I[:, 0, 1], I[:, 1, 1], I[:, 0, 2],
-                            I[:, 1, 2], I[:, 2, 2]])
+    return np.column_stack(
+        [J[:, 3, 3], h, I[:, 0, 0], I[:, 0, 1], I[:, 1, 1], I[:, 0, 2], I[:, 1, 2], I[:, 2, 2]]
+    )
 
 
 def link_scales(pi: np.ndarray, scales: np.ndarray) -> np.ndarray:
@@ -136,7 +138,7 @@ def _barrier(A, b, x0, B, bounded, lower, tolerance, max_newton=400):
     m = 4 * L + len(bounded)
 
     def barrier_value(x):
-        K = np.einsum("ak,akij->aij", x[:10 * L].reshape(L, 10), B)
+        K = np.einsum("ak,akij->aij", x[: 10 * L].reshape(L, 10), B)
         try:
             C = np.linalg.cholesky(K)
         except np.linalg.LinAlgError:
@@ -144,8 +146,7 @@ def _barrier(A, b, x0, B, bounded, lower, tolerance, max_newton=400):
         gap = x[bounded] - lower
         if (gap <= 0).any():
             return np.inf
-        return (-2.0 * np.log(np.diagonal(C, axis1=1, axis2=2)).sum()
-                - np.log(gap).sum())
+        return -2.0 * np.log(np.diagonal(C, axis1=1, axis2=2)).sum() - np.log(gap).sum()
 
     def f(x):
         r = A @ x - b
@@ -156,7 +157,7 @@ def _barrier(A, b, x0, B, bounded, lower, tolerance, max_newton=400):
     steps = 0
     while True:
         for _ in range(60):
-            K = np.einsum("ak,akij->aij", x[:10 * L].reshape(L, 10), B)
+            K = np.einsum("ak,akij->aij", x[: 10 * L].reshape(L, 10), B)
             Ki = np.linalg.inv(K)
             g = t * (H0 @ x - g0)
             H = t * H0
@@ -170,7 +171,7 @@ def _barrier(A, b, x0, B, bounded, lower, tolerance, max_newton=400):
                 H[sl, sl] += Hb[a]
             gap = x[bounded] - lower
             g[bounded] -= 1.0 / gap
-            H[bounded, bounded] += 1.0 / gap ** 2
+            H[bounded, bounded] += 1.0 / gap**2
             try:
                 dx = -np.linalg.solve(H, g)
             except np.linalg.LinAlgError:
@@ -221,9 +222,19 @@ def objective(R, z, total, pi, prior, scales, weight) -> tuple[float, float]:
     return data + float(weight * np.sum(((pi - prior) / scales) ** 2)), data
 
 
-def fit(R: np.ndarray, z: np.ndarray, total: float, prior: np.ndarray, scales: np.ndarray,
-        links, terms=(), *, weight: float = DEFAULT_PRIOR_WEIGHT, starts=(),
-        tolerance: float = 1e-13) -> ConsistentFit:
+def fit(
+    R: np.ndarray,
+    z: np.ndarray,
+    total: float,
+    prior: np.ndarray,
+    scales: np.ndarray,
+    links,
+    terms=(),
+    *,
+    weight: float = DEFAULT_PRIOR_WEIGHT,
+    starts=(),
+    tolerance: float = 1e-13,
+) -> ConsistentFit:
     """Minimise f(pi) (module docstring) over the consistent parameters.
 
     R (p, p) upper triangular and z (p,) with R^T R = Y^T Y and R^T z = Y^T tau; ``total``
@@ -263,20 +274,22 @@ def fit(R: np.ndarray, z: np.ndarray, total: float, prior: np.ndarray, scales: n
     else:  # no prior term: the caller's least squares nearest the prior
         pi[free] = np.asarray(starts[0], dtype=np.float64)[free]
     bounded = [(i, lo) for i, lo in terms if lo is not None]
-    if ((not L or consistency_margin(pi[link_cols], link_scale).min() >= 0)
-            and all(pi[i] >= lo for i, lo in bounded)):
+    if (not L or consistency_margin(pi[link_cols], link_scale).min() >= 0) and all(
+        pi[i] >= lo for i, lo in bounded
+    ):
         cost, data = objective(R, z, total, pi, prior, scales, weight)
-        return ConsistentFit(pi, cost, data, 0, "unconstrained", "the unconstrained "
-                             "optimum is consistent")
+        return ConsistentFit(
+            pi, cost, data, 0, "unconstrained", "the unconstrained optimum is consistent"
+        )
     S = scales[free]
     x = pi[free] / S
     B = _link_maps(link_scale)
     # A strictly feasible start: the unconstrained optimum, each link made consistent with
     # a margin, each bounded term raised above its bound.
-    x[:10 * L] = project(pi[link_cols].reshape(L, 10), link_scale, START_MARGIN).ravel() \
-        / S[:10 * L]
-    bidx = np.array([10 * L + k for k, (_, lo) in enumerate(terms) if lo is not None],
-                    dtype=int)
+    x[: 10 * L] = (
+        project(pi[link_cols].reshape(L, 10), link_scale, START_MARGIN).ravel() / S[: 10 * L]
+    )
+    bidx = np.array([10 * L + k for k, (_, lo) in enumerate(terms) if lo is not None], dtype=int)
     blow = np.array([lo for _, lo in bounded], dtype=np.float64) / S[bidx]
     x[bidx] = np.maximum(x[bidx], blow + START_MARGIN)
     A = A * S
@@ -297,7 +310,7 @@ def _polish(A, b, x, B, bounded, lower, inside=1e-7):
     L = B.shape[0]
 
     def margins(v):
-        K = np.einsum("ak,akij->aij", v[:10 * L].reshape(L, 10), B)
+        K = np.einsum("ak,akij->aij", v[: 10 * L].reshape(L, 10), B)
         return np.linalg.eigvalsh(K)[:, 0] if L else np.zeros(0)
 
     held_links = margins(x) <= inside
@@ -306,7 +319,7 @@ def _polish(A, b, x, B, bounded, lower, inside=1e-7):
     for _ in range(L + len(bounded) + 1):
         active = np.zeros(x.size, dtype=bool)
         for a in np.flatnonzero(held_links):
-            active[10 * a:10 * a + 10] = True
+            active[10 * a : 10 * a + 10] = True
         active[bounded[held_terms]] = True
         free = ~active
         if not free.any():
@@ -322,6 +335,14 @@ def _polish(A, b, x, B, bounded, lower, inside=1e-7):
     return x
 
 
-__all__ = ["ConsistentFit", "DEFAULT_PRIOR_WEIGHT", "NONNEGATIVE_TERMS",
-           "consistency_margin", "fit", "objective", "parameters_of", "project",
-           "pseudo_inertias"]
+__all__ = [
+    "DEFAULT_PRIOR_WEIGHT",
+    "NONNEGATIVE_TERMS",
+    "ConsistentFit",
+    "consistency_margin",
+    "fit",
+    "objective",
+    "parameters_of",
+    "project",
+    "pseudo_inertias",
+]

@@ -42,33 +42,40 @@ def run_dask(robot, options, units, scheduler, report, timeout=10):
     try:
         from distributed import Client, as_completed
     except ImportError:
-        raise RneaError("--scheduler needs Dask: pip install 'rnea[dask]' "
-                        "(dask[distributed])") from None
+        raise RneaError(
+            "--scheduler needs Dask: pip install 'rnea[dask]' (dask[distributed])"
+        ) from None
     try:
         client = Client(scheduler, timeout=timeout, set_as_default=False)
     except (OSError, TimeoutError, ValueError) as exc:
-        raise RneaError(f"cannot reach the Dask scheduler ({' '.join(str(exc).split())})",
-                        scheduler) from None
+        raise RneaError(
+            f"cannot reach the Dask scheduler ({' '.join(str(exc).split())})", scheduler
+        ) from None
     tag = uuid.uuid4().hex[:8]
     staged = []
     try:
-        slots = sum(w.get("nthreads", 1)
-                    for w in client.scheduler_info().get("workers", {}).values())
+        slots = sum(
+            w.get("nthreads", 1) for w in client.scheduler_info().get("workers", {}).values()
+        )
         finals = {}  # future -> the jobs whose results it brings
         whole = [u for u in units if not isinstance(u, Part)]
         for i, group in enumerate(bundles(whole, slots)):
-            fut = client.submit(bundle_task, robot, options, group, key=f"rnea-{tag}-{i}",
-                                pure=False)
+            fut = client.submit(
+                bundle_task, robot, options, group, key=f"rnea-{tag}-{i}", pure=False
+            )
             finals[fut] = group
         by_job = {}
         for u in units:
             if isinstance(u, Part):
                 by_job.setdefault(u.job, []).append(u)
         for j, (job, parts) in enumerate(by_job.items()):
-            futs = [client.submit(run_part, robot, options, p, key=f"rnea-{tag}-{j}-{p.index}",
-                                  pure=False) for p in parts]
-            fut = client.submit(join_parts, parts, futs, key=f"rnea-{tag}-{j}-join",
-                                pure=False)
+            futs = [
+                client.submit(
+                    run_part, robot, options, p, key=f"rnea-{tag}-{j}-{p.index}", pure=False
+                )
+                for p in parts
+            ]
+            fut = client.submit(join_parts, parts, futs, key=f"rnea-{tag}-{j}-join", pure=False)
             finals[fut] = [job]
             staged.append(parts[0].stage)
         for fut in as_completed(list(finals), loop=client.loop):
@@ -85,8 +92,10 @@ def run_dask(robot, options, units, scheduler, report, timeout=10):
             name = type(exc).__name__
             for job in jobs:
                 if name == "KilledWorker":
-                    message = (f"{job.name}: the Dask worker died {ATTEMPTS} times while "
-                               "processing it (killed, or out of memory)")
+                    message = (
+                        f"{job.name}: the Dask worker died {ATTEMPTS} times while "
+                        "processing it (killed, or out of memory)"
+                    )
                 else:
                     message = f"{job.name}: the Dask task failed ({name}: {exc})"
                 report(Result(job, error=" ".join(message.split())))

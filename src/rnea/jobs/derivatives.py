@@ -35,8 +35,9 @@ def derivatives_header(n: int, floating: bool = False) -> list[str]:
     wrench m_x..f_z; columns: w_x..v_z of the pose's body-twist perturbation for _dq, of its
     body twist for _dqd), then the joints."""
     nv = n + 6 if floating else n
-    return ([f"dtau{i}_dq{j}" for i in range(1, nv + 1) for j in range(1, nv + 1)]
-            + [f"dtau{i}_dqd{j}" for i in range(1, nv + 1) for j in range(1, nv + 1)])
+    return [f"dtau{i}_dq{j}" for i in range(1, nv + 1) for j in range(1, nv + 1)] + [
+        f"dtau{i}_dqd{j}" for i in range(1, nv + 1) for j in range(1, nv + 1)
+    ]
 
 
 #: Matrix entries (rows x nv^2) computed at once: bounds the memory of a chunk of a big
@@ -44,11 +45,20 @@ def derivatives_header(n: int, floating: bool = False) -> list[str]:
 BLOCK_ENTRIES = 1 << 20
 
 
-def derivatives(model: Model, source, dest="-", *, ftip=None,
-                columns: ColumnMap | None = None, precision: int | None = None,
-                allow_nonfinite: bool = False, threads: int | None = None,
-                ignore_extra: bool = False, loads=(),
-                options: TableOptions | None = None) -> int:
+def derivatives(
+    model: Model,
+    source,
+    dest="-",
+    *,
+    ftip=None,
+    columns: ColumnMap | None = None,
+    precision: int | None = None,
+    allow_nonfinite: bool = False,
+    threads: int | None = None,
+    ignore_extra: bool = False,
+    loads=(),
+    options: TableOptions | None = None,
+) -> int:
     """``rnea derivatives``: q, qd, qdd (and ftip, --load with point columns; a floating
     base's pose, twist and twist derivative) columns in; d tau / d q then d tau / d qd,
     row-major (:func:`derivatives_header`), friction included, out. The tip wrench (in
@@ -59,14 +69,23 @@ def derivatives(model: Model, source, dest="-", *, ftip=None,
     nv = model.nv
     step = max(LANES, BLOCK_ENTRIES // (nv * nv) // LANES * LANES)
     check_outputs(model, source, [dest])
-    table = InputTable(model, source, ("q", "qd", "qdd") + base_groups(model), ("ftip",),
-                       columns=columns, allow_nonfinite=allow_nonfinite,
-                       ignore_extra=ignore_extra, loads=loads, options=options)
+    table = InputTable(
+        model,
+        source,
+        ("q", "qd", "qdd", *base_groups(model)),
+        ("ftip",),
+        columns=columns,
+        allow_nonfinite=allow_nonfinite,
+        ignore_extra=ignore_extra,
+        loads=loads,
+        options=options,
+    )
     total = 0
     try:
         _fixed_points(table)
-        header = output_header(model, derivatives_header(model.n, model.floating), dest,
-                               options, table.time_name)
+        header = output_header(
+            model, derivatives_header(model.n, model.floating), dest, options, table.time_name
+        )
         with OutputSet() as out:
             writer = out.add(TableWriter(dest, header, precision))
             for rows in table:
@@ -74,16 +93,29 @@ def derivatives(model: Model, source, dest="-", *, ftip=None,
                 f = ftip_for(rows, ftip)
                 for a in range(0, rows["q"].shape[0], step):
                     b = a + step
-                    d = id_derivatives(model, rows["q"][a:b], rows["qd"][a:b],
-                                       rows["qdd"][a:b], _part(f, a, b),
-                                       base=_base_part(base, a, b), fext=_part(fext, a, b),
-                                       threads=threads)
+                    d = id_derivatives(
+                        model,
+                        rows["q"][a:b],
+                        rows["qd"][a:b],
+                        rows["qdd"][a:b],
+                        _part(f, a, b),
+                        base=_base_part(base, a, b),
+                        fext=_part(fext, a, b),
+                        threads=threads,
+                    )
                     k = d.dtau_dq.shape[0]
-                    part = Rows(rows.start + a, None, t_out=None if rows.t_out is None
-                                else rows.t_out[a:b])
-                    writer.write(with_time(part, np.concatenate(
-                        [d.dtau_dq.reshape(k, nv * nv), d.dtau_dqd.reshape(k, nv * nv)],
-                        axis=1)))
+                    part = Rows(
+                        rows.start + a, None, t_out=None if rows.t_out is None else rows.t_out[a:b]
+                    )
+                    writer.write(
+                        with_time(
+                            part,
+                            np.concatenate(
+                                [d.dtau_dq.reshape(k, nv * nv), d.dtau_dqd.reshape(k, nv * nv)],
+                                axis=1,
+                            ),
+                        )
+                    )
                     total += k
     finally:
         table.close()
@@ -104,8 +136,9 @@ def _base_part(base, a, b):
         return None
     from ..kernel.dynamics import BaseState
 
-    return BaseState(*(None if x is None else np.asarray(x)[a:b]
-                       for x in (base.pose, base.twist, base.dtwist)))
+    return BaseState(
+        *(None if x is None else np.asarray(x)[a:b] for x in (base.pose, base.twist, base.dtwist))
+    )
 
 
 def _fixed_points(table):
@@ -115,9 +148,12 @@ def _fixed_points(table):
     for ld in table.loads:
         if f"{ld.name}:p" not in table.names:
             names = ", ".join(ld.columns(("px", "py", "pz")))
-            raise TrajectoryError(f"--load {ld.name}: derivatives need the point the force acts "
-                                  f"at (columns {names}): at the link's origin it moves with q",
-                                  table.source, "header")
+            raise TrajectoryError(
+                f"--load {ld.name}: derivatives need the point the force acts "
+                f"at (columns {names}): at the link's origin it moves with q",
+                table.source,
+                "header",
+            )
 
 
 __all__ = ["derivatives", "derivatives_header"]

@@ -42,6 +42,7 @@ library's arguments (``method='spline'``), ``rnea derive``'s flags (``--method s
 
 from __future__ import annotations
 
+import itertools
 import math
 import re
 from dataclasses import dataclass, field, replace
@@ -103,14 +104,38 @@ class Note(str):
 #: How the messages name the derivation's options, per caller: (method, window, order,
 #: what, time unit, how to say the stamps are seconds); "{}" takes the value.
 NAMES = {
-    "library": ("method='{}'", "window='{}'", "order={}", "what='{}'", "time_unit='{}'",
-                "check_unit=False"),
-    "table": ("derive_method='{}'", "derive_window='{}'", "derive_order={}", "derive='{}'",
-              "time_unit='{}'", "derive=Derivation(check_unit=False)"),
-    "derive": ("--method {}", "--window {}", "--order {}", "--derive {}", "--time-unit {}",
-               "--time-unit s"),
-    "torques": ("--derive-method {}", "--derive-window {}", "--derive-order {}",
-                "--derive {}", "--time-unit {}", "--time-unit s"),
+    "library": (
+        "method='{}'",
+        "window='{}'",
+        "order={}",
+        "what='{}'",
+        "time_unit='{}'",
+        "check_unit=False",
+    ),
+    "table": (
+        "derive_method='{}'",
+        "derive_window='{}'",
+        "derive_order={}",
+        "derive='{}'",
+        "time_unit='{}'",
+        "derive=Derivation(check_unit=False)",
+    ),
+    "derive": (
+        "--method {}",
+        "--window {}",
+        "--order {}",
+        "--derive {}",
+        "--time-unit {}",
+        "--time-unit s",
+    ),
+    "torques": (
+        "--derive-method {}",
+        "--derive-window {}",
+        "--derive-order {}",
+        "--derive {}",
+        "--time-unit {}",
+        "--time-unit s",
+    ),
 }
 _KEYS = ("method", "window", "order", "what", "time_unit", "seconds")
 
@@ -136,13 +161,16 @@ class Window:
         flag = NAMES[names][1].split("{")[0].rstrip("='").rstrip()
         m = re.fullmatch(r"([0-9]*\.?[0-9]+(?:e[+-]?[0-9]+)?)\s*(ms|s)?", s)
         if not m:
-            raise RneaError(f"{flag}: expected a number of samples (21), a time (0.02s, "
-                            f"20ms) or auto, got '{text}'")
+            raise RneaError(
+                f"{flag}: expected a number of samples (21), a time (0.02s, "
+                f"20ms) or auto, got '{text}'"
+            )
         value = float(m.group(1))
         if m.group(2) is None:
             if value != int(value):
-                raise RneaError(f"{flag}: a number of samples must be whole, got '{text}' "
-                                "(add s for seconds)")
+                raise RneaError(
+                    f"{flag}: a number of samples must be whole, got '{text}' (add s for seconds)"
+                )
             return cls(int(value))
         return cls(value / 1000.0 if m.group(2) == "ms" else value, True)
 
@@ -150,7 +178,7 @@ class Window:
         """The window in samples for a step of ``dt`` seconds (a time becomes odd samples)."""
         if not self.seconds:
             return int(self.value)
-        return 2 * int(round(self.value / dt / 2.0)) + 1
+        return 2 * round(self.value / dt / 2.0) + 1
 
     def span(self, dt: float) -> float:
         """The window in seconds."""
@@ -179,23 +207,29 @@ class Derivation:
         if self.names not in NAMES:
             raise ValueError(f"names must be one of {', '.join(NAMES)}")
         if self.method not in METHODS:
-            raise RneaError(f"unknown derivation method {self.opt('method', self.method)} "
-                            f"(choose one of {', '.join(METHODS)})")
+            raise RneaError(
+                f"unknown derivation method {self.opt('method', self.method)} "
+                f"(choose one of {', '.join(METHODS)})"
+            )
         if self.what not in WHATS:
-            raise RneaError(f"{self.opt('what', self.what)}: expected one of "
-                            f"{', '.join(WHATS)}")
+            raise RneaError(f"{self.opt('what', self.what)}: expected one of {', '.join(WHATS)}")
         object.__setattr__(self, "window", Window.parse(self.window, self.names))
         if self.method == "central" and self.window is not None:
-            raise RneaError(f"{self.flag('window')} applies to local, savgol and spline; "
-                            "central differences use the neighbouring samples only")
+            raise RneaError(
+                f"{self.flag('window')} applies to local, savgol and spline; "
+                "central differences use the neighbouring samples only"
+            )
         if self.window is not None and self.window.value <= 0:
             raise RneaError(f"{self.flag('window')} must be positive, got {self.window}")
         if not isinstance(self.order, (int, np.integer)) or self.order < 2:
-            raise RneaError(f"{self.flag('order')} must be a whole number of at least 2 for "
-                            f"an acceleration, got {self.order!r}")
+            raise RneaError(
+                f"{self.flag('order')} must be a whole number of at least 2 for "
+                f"an acceleration, got {self.order!r}"
+            )
         if self.method == "local" and self.order > 7:
-            raise RneaError(f"{self.flag('order')} of the local fit must be at most 7, got "
-                            f"{self.order}")
+            raise RneaError(
+                f"{self.flag('order')} of the local fit must be at most 7, got {self.order}"
+            )
 
     def opt(self, key: str, value) -> str:
         """The option ``key`` with ``value``, in the caller's words."""
@@ -211,8 +245,9 @@ class Derivation:
         return f"{self.method}{w}, order {self.order}"
 
 
-def check_time(t: np.ndarray, source=None, name: str = "t", *, repeats: bool = False,
-               method: str | None = None) -> np.ndarray:
+def check_time(
+    t: np.ndarray, source=None, name: str = "t", *, repeats: bool = False, method: str | None = None
+) -> np.ndarray:
     """Raise a located one-line error unless ``t`` (N,) is finite and strictly increasing
     (``repeats``: non-decreasing, a stamp may repeat)."""
     t = np.asarray(t, dtype=np.float64)
@@ -221,8 +256,9 @@ def check_time(t: np.ndarray, source=None, name: str = "t", *, repeats: bool = F
     bad = np.flatnonzero(~np.isfinite(t))
     if bad.size:
         r = int(bad[0])
-        raise TrajectoryError(f"time {float(t[r])!r} is not finite", source,
-                              f"row {r + 1}, column {name}")
+        raise TrajectoryError(
+            f"time {float(t[r])!r} is not finite", source, f"row {r + 1}, column {name}"
+        )
     steps = np.diff(t)
     bad = np.flatnonzero(steps < 0 if repeats else steps <= 0)
     if bad.size:
@@ -230,11 +266,17 @@ def check_time(t: np.ndarray, source=None, name: str = "t", *, repeats: bool = F
         if repeats or steps[r - 1] < 0:
             why = "derivatives need ordered times"
         else:
-            why = (f"{method} needs distinct times; the default method, local, takes "
-                   "repeated stamps" if method else "derivatives need distinct, ordered times")
-        raise TrajectoryError(f"time is not {'increasing' if repeats else 'strictly increasing'}"
-                              f": {float(t[r])!r} after {float(t[r - 1])!r} ({why})", source,
-                              f"row {r + 1}, column {name}")
+            why = (
+                f"{method} needs distinct times; the default method, local, takes repeated stamps"
+                if method
+                else "derivatives need distinct, ordered times"
+            )
+        raise TrajectoryError(
+            f"time is not {'increasing' if repeats else 'strictly increasing'}"
+            f": {float(t[r])!r} after {float(t[r - 1])!r} ({why})",
+            source,
+            f"row {r + 1}, column {name}",
+        )
     return t
 
 
@@ -242,13 +284,20 @@ def _scipy(how: Derivation):
     try:
         import scipy  # noqa: F401  (only whether it is there)
     except ImportError:
-        raise RneaError(f"{how.opt('method', how.method)} needs scipy, which is not installed: "
-                        f"pip install 'rnea[derive]' (or use {how.opt('method', 'local')} or "
-                        f"{how.opt('method', 'central')}, which need only numpy)") from None
+        raise RneaError(
+            f"{how.opt('method', how.method)} needs scipy, which is not installed: "
+            f"pip install 'rnea[derive]' (or use {how.opt('method', 'local')} or "
+            f"{how.opt('method', 'central')}, which need only numpy)"
+        ) from None
 
 
-def check_time_unit(t: np.ndarray, source=None, name: str = "t",
-                    flag: str = "--time-unit {}", seconds: str = "--time-unit s"):
+def check_time_unit(
+    t: np.ndarray,
+    source=None,
+    name: str = "t",
+    flag: str = "--time-unit {}",
+    seconds: str = "--time-unit s",
+):
     """Refuse time stamps that look like ms, us or ns rather than seconds: a median step of
     at least :data:`UNIT_STEP` with integer stamps, or with more than :data:`UNIT_ROWS`
     rows (a derivative would be off by 1e3 to 1e9). ``flag``: the option that says the
@@ -268,12 +317,20 @@ def check_time_unit(t: np.ndarray, source=None, name: str = "t",
     whole = bool(np.all(np.abs(t - np.round(t)) <= 1e-9 * np.maximum(1.0, np.abs(t))))
     if not whole and t.shape[0] <= UNIT_ROWS:
         return
-    unit, word = (("ms", "milliseconds") if step < 100 else
-                  ("us", "microseconds") if step < 1e5 else ("ns", "nanoseconds"))
+    unit, word = (
+        ("ms", "milliseconds")
+        if step < 100
+        else ("us", "microseconds")
+        if step < 1e5
+        else ("ns", "nanoseconds")
+    )
     kind = "integer time stamps" if whole else "time stamps"
-    raise TrajectoryError(f"{kind} {step:g} apart: {name} looks like {word}; give "
-                          f"{flag.format(unit)} (or {seconds} if they are seconds)",
-                          source, f"column {name}")
+    raise TrajectoryError(
+        f"{kind} {step:g} apart: {name} looks like {word}; give "
+        f"{flag.format(unit)} (or {seconds} if they are seconds)",
+        source,
+        f"column {name}",
+    )
 
 
 # ---------------------------------------------------------------------------------------
@@ -310,9 +367,18 @@ class DerivedLog:
     warnings: list = field(default_factory=list)
 
 
-def derive(t, q, how: Derivation | None = None, source=None, time_name: str = "t", *,
-           qd=None, warnings: list | None = None, window_flag: str | None = None,
-           check_unit: bool = True):
+def derive(
+    t,
+    q,
+    how: Derivation | None = None,
+    source=None,
+    time_name: str = "t",
+    *,
+    qd=None,
+    warnings: list | None = None,
+    window_flag: str | None = None,
+    check_unit: bool = True,
+):
     """(qd, qdd), each shaped like ``q``, from positions ``q`` (N,) or (N, n) at times ``t``
     (N,), in the units of q per second and per second squared; with measured velocities
     ``qd`` (same shape) and ``how.what`` auto or qdd, qd is returned as given and qdd is
@@ -326,10 +392,15 @@ def derive(t, q, how: Derivation | None = None, source=None, time_name: str = "t
         how = replace(how, names="torques")
     q = np.asarray(q, dtype=np.float64)
     single = q.ndim == 1
-    res = derive_log(t, q[:, None] if single else q,
-                     None if qd is None else (np.asarray(qd, dtype=np.float64)[:, None]
-                                              if single else qd),
-                     how, source=source, time_name=time_name, check_unit=check_unit)
+    res = derive_log(
+        t,
+        q[:, None] if single else q,
+        None if qd is None else (np.asarray(qd, dtype=np.float64)[:, None] if single else qd),
+        how,
+        source=source,
+        time_name=time_name,
+        check_unit=check_unit,
+    )
     if warnings is not None:
         warnings.extend(res.warnings)
         warnings.extend(res.notes)
@@ -338,8 +409,16 @@ def derive(t, q, how: Derivation | None = None, source=None, time_name: str = "t
     return res.qd, res.qdd
 
 
-def derive_log(t, q, qd=None, how: Derivation | None = None, *, source=None,
-               time_name: str = "t", check_unit: bool = True) -> DerivedLog:
+def derive_log(
+    t,
+    q,
+    qd=None,
+    how: Derivation | None = None,
+    *,
+    source=None,
+    time_name: str = "t",
+    check_unit: bool = True,
+) -> DerivedLog:
     """The joint rates of a log: t (N,) in s, q (N, n), and optionally measured qd (N, n).
 
     ``how`` (:class:`Derivation`, default: the local fit with a window chosen from the
@@ -365,9 +444,12 @@ def derive_log(t, q, qd=None, how: Derivation | None = None, *, source=None,
         if QD.shape != Q.shape:
             raise RneaError(f"qd must be shaped like q {Q.shape}, got {QD.shape}", source)
     elif how.what == "qdd" and qd is None:
-        raise RneaError(f"{how.opt('what', 'qdd')} derives qdd from measured qd, but there "
-                        f"are no qd columns (use {how.opt('what', 'all')} to derive both "
-                        "from q)", source)
+        raise RneaError(
+            f"{how.opt('what', 'qdd')} derives qdd from measured qd, but there "
+            f"are no qd columns (use {how.opt('what', 'all')} to derive both "
+            "from q)",
+            source,
+        )
     N = t.shape[0]
     if N < 3:
         raise TrajectoryError(f"need at least 3 rows to differentiate, got {N}", source)
@@ -383,8 +465,16 @@ def derive_log(t, q, qd=None, how: Derivation | None = None, *, source=None,
         out = _savgol(t, Y, how, source, time_name, QD is not None)
     else:
         out = _spline(t, Y, how, source, QD is not None)
-    res = DerivedLog(t, Q, out[0], out[1], np.ones(N, bool), [(0, N)],
-                     "derived" if QD is None else "measured", how.method)
+    res = DerivedLog(
+        t,
+        Q,
+        out[0],
+        out[1],
+        np.ones(N, bool),
+        [(0, N)],
+        "derived" if QD is None else "measured",
+        how.method,
+    )
     if how.method == "savgol":
         dt = (t[-1] - t[0]) / (N - 1)
         res.window_samples = _savgol_samples(how, dt, N, source)
@@ -411,7 +501,7 @@ def _stale(t, Y) -> np.ndarray:
     starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
     for a, b in zip(starts, ends):
         if b - a <= STALE_RUN:
-            kept[a + 1:b + 1] = False
+            kept[a + 1 : b + 1] = False
     kept[1:][dup] = False
     return kept
 
@@ -427,7 +517,7 @@ def _segments(t, kept) -> list:
     med = float(np.median(pos))
     cut = rows[1:][steps > GAP_STEPS * med]
     bounds = [0, *cut.tolist(), t.shape[0]]
-    return list(zip(bounds[:-1], bounds[1:])), med
+    return list(itertools.pairwise(bounds)), med
 
 
 def _windows(tk, tr, h, p):
@@ -481,7 +571,7 @@ def _moment_fit(tk, Yk, te, h, p, nus, step):
     ends = np.r_[starts[1:], R]
     per = max(1, int(4000 // max(1, int(3 * h / step))))
     for g0 in range(0, starts.shape[0], per):
-        bs, be = starts[g0:g0 + per], ends[g0:g0 + per]
+        bs, be = starts[g0 : g0 + per], ends[g0 : g0 + per]
         lo, hi = int(bs[0]), int(be[-1])
         tr = te[lo:hi]
         a, b, hr, lam = _windows(tk, tr, h, p)
@@ -504,15 +594,14 @@ def _moment_fit(tk, Yk, te, h, p, nus, step):
         d = (tr - c[gid]) / h
         sc = h / hr
         # u^k = sc^k sum_j C(k, j) (-d)^(k - j) x^j
-        T = (binom[None] * (-d[:, None, None]) ** expo[None]
-             * sc[:, None, None] ** k[None, :, None])
+        T = binom[None] * (-d[:, None, None]) ** expo[None] * sc[:, None, None] ** k[None, :, None]
         M = np.einsum("bkj,bj->bk", T, Xs)
         Nm = np.einsum("bkj,bjm->bkm", T[:, :ny, :ny], Ys)
         A = M[:, H] - lam[:, None, None] * M[:, H + 2]
-        rhs = Nm[:, :p + 1] - lam[:, None, None] * Nm[:, 2:p + 3]
+        rhs = Nm[:, : p + 1] - lam[:, None, None] * Nm[:, 2 : p + 3]
         beta = np.linalg.solve(A, rhs)  # (B, p + 1, m): y = sum beta_k u^k
         for nu in nus:
-            out[nu][lo:hi] = beta[:, nu] * (fact[nu] / hr ** nu)[:, None]
+            out[nu][lo:hi] = beta[:, nu] * (fact[nu] / hr**nu)[:, None]
     return out
 
 
@@ -528,7 +617,7 @@ def _kernels(tk, tr, h, p, nus):
     B = max(32, min(R, 200_000 // max(est, need)))
     fact = np.array([math.factorial(k) for k in range(p + 1)], float)
     for lo in range(0, R, B):
-        trb = tr[lo:lo + B]
+        trb = tr[lo : lo + B]
         a, b, hr, lam = _windows(tk, trb, h, p)
         c = trb
         count = b - a
@@ -551,7 +640,7 @@ def _kernels(tk, tr, h, p, nus):
         E = np.zeros((trb.shape[0], p + 1, len(nus)))
         for i, nu in enumerate(nus):
             for k in range(nu, p + 1):
-                E[:, k, i] = fact[k] / fact[k - nu] * ur ** (k - nu) / hr ** nu
+                E[:, k, i] = fact[k] / fact[k - nu] * ur ** (k - nu) / hr**nu
         G = np.linalg.solve(A, E)
         Wk = {}
         for i, nu in enumerate(nus):
@@ -571,8 +660,13 @@ def _local_fit(t, Y, rows_fit, h, p, nus, rows_eval):
     step = float(np.median(steps[steps > 0])) if np.any(steps > 0) else h
     te = t[rows_eval]
     inner = (te - tk[0] >= h) & (tk[-1] - te >= h)
-    if (rows_eval.shape[0] == rows_fit.shape[0] and np.array_equal(rows_eval, rows_fit)
-            and steps.size and np.ptp(steps) <= UNIFORM_TOL * step and inner.sum() > 64):
+    if (
+        rows_eval.shape[0] == rows_fit.shape[0]
+        and np.array_equal(rows_eval, rows_fit)
+        and steps.size
+        and np.ptp(steps) <= UNIFORM_TOL * step
+        and inner.sum() > 64
+    ):
         # Uniform stamps, every row kept: inside, one kernel for every row, a correlation
         # (the same fit, at the cost of a filter); the ends by moments.
         out = _moment_fit(tk, Y[rows_fit], te[~inner], h, p, nus, step)
@@ -580,12 +674,12 @@ def _local_fit(t, Y, rows_fit, h, p, nus, rows_eval):
         Yk = Y[rows_fit]
         first = int(np.argmax(inner))
         for nu in nus:
-            W, x = _centre_kernel(step, h, p, nu)
+            W, _x = _centre_kernel(step, h, p, nu)
             half = W.shape[0] // 2
             full[nu][~inner] = out[nu]
             for j in range(Y.shape[1]):
                 c = np.correlate(Yk[:, j], W, "valid")  # c[i] is centred on row i + half
-                full[nu][inner, j] = c[first - half:first - half + int(inner.sum())]
+                full[nu][inner, j] = c[first - half : first - half + int(inner.sum())]
         return full
     return _moment_fit(tk, Y[rows_fit], te, h, p, nus, step)
 
@@ -606,7 +700,7 @@ def _noise_sigma_t(t, Y) -> np.ndarray | None:
         centres = centres[np.linspace(0, centres.shape[0] - 1, 50_000).astype(np.int64)]
     ratios = []
     for lo in range(0, centres.shape[0], 50_000):
-        cs = centres[lo:lo + 50_000]
+        cs = centres[lo : lo + 50_000]
         idx = cs[:, None] + np.arange(-half, half + 1)
         X = t[idx] - t[cs][:, None]
         scale = X[:, -1] - X[:, 0]
@@ -648,7 +742,7 @@ def _centre_kernel(dt, h, p, nu):
     P = u[:, None] ** np.arange(p + 1)
     A = (P * w[:, None]).T @ P
     e = np.zeros(p + 1)
-    e[nu] = math.factorial(nu) / h ** nu
+    e[nu] = math.factorial(nu) / h**nu
     return w * (P @ np.linalg.solve(A, e)), x
 
 
@@ -662,7 +756,7 @@ def _gain_bias(dt, hs, p, nu):
     for i, h in enumerate(hs):
         K, x = _centre_kernel(dt, h, p, nu)
         g[i] = np.sqrt(K @ K)
-        b[i] = abs(K @ (x ** P)) / math.factorial(P)
+        b[i] = abs(K @ (x**P)) / math.factorial(P)
     return g, b, P
 
 
@@ -671,7 +765,7 @@ def _spread(segs, rows_per, limit=SAMPLE_ROWS):
     total = sum(len(r) for r in rows_per)
     take = []
     for rows in rows_per:
-        k = max(1, int(round(limit * len(rows) / max(total, 1))))
+        k = max(1, round(limit * len(rows) / max(total, 1)))
         take.append(rows[np.linspace(0, len(rows) - 1, min(k, len(rows))).astype(np.int64)])
     return take
 
@@ -717,7 +811,7 @@ def choose_window(t, Y, segments, kept, sigma, p, nu, step):
             # width, so the bias allows a wider window; look wider.
             h = float(min(1.5 * h, grid[-1]))
             continue
-        mse = b ** 2 * signal + g ** 2 * s2
+        mse = b**2 * signal + g**2 * s2
         new = float(grid[int(np.argmin(mse))])
         if abs(new / h - 1) < 0.03:
             h = new
@@ -744,7 +838,10 @@ def _checked_segments(t, kept, segments, p, source, time_name) -> list:
             raise TrajectoryError(
                 f"{distinct} distinct time stamps{gaps} (t = {t[s]:.6g} to {t[e - 1]:.6g} s) "
                 f"are too few for a local fit of degree {p} (at least {p + 3}); leave them "
-                "out with --start/--end", source, f"rows {s + 1}-{e}, column {time_name}")
+                "out with --start/--end",
+                source,
+                f"rows {s + 1}-{e}, column {time_name}",
+            )
     return fits
 
 
@@ -772,8 +869,10 @@ def _derive_local(t, Q, QD, how: Derivation, source, time_name) -> DerivedLog:
             raise TrajectoryError(
                 f"{how.opt('window', how.window)} weighs {max(inside, 1)} sample"
                 f"{'s' if inside > 1 else ''} of {step:.3g}s: a local fit of degree {p} "
-                f"needs at least {2 * m + 1} ({(2 * m + 1) * step:.3g}s)", source,
-                f"column {time_name}")
+                f"needs at least {2 * m + 1} ({(2 * m + 1) * step:.3g}s)",
+                source,
+                f"column {time_name}",
+            )
         gain = float(_gain_bias(step, [h], p, nu)[0][0])
     d1 = np.empty((N, n))
     d2 = np.empty((N, n))
@@ -783,42 +882,61 @@ def _derive_local(t, Q, QD, how: Derivation, source, time_name) -> DerivedLog:
             d2[s:e] = est[1]
         else:
             d1[s:e], d2[s:e] = est[1], est[2]
-    res = DerivedLog(t, Q, QD if measured else d1, d2, kept, segments,
-                     "measured" if measured else "derived", "local", 2 * h,
-                     int(round(2 * h / step)) + 1, sigma)
+    res = DerivedLog(
+        t,
+        Q,
+        QD if measured else d1,
+        d2,
+        kept,
+        segments,
+        "measured" if measured else "derived",
+        "local",
+        2 * h,
+        round(2 * h / step) + 1,
+        sigma,
+    )
     scale = float(np.sqrt(np.mean(d2[np.isfinite(d2)] ** 2))) if np.isfinite(d2).any() else 0.0
     noise = gain * sigma
     share = float(noise.max() / scale) if scale > 0 else 0.0
     res.noise_share = share
-    what = ("qdd from the measured qd" if measured else "qd and qdd from q")
+    what = "qdd from the measured qd" if measured else "qd and qdd from q"
     unit = "in qd" if measured else "in q"
     j = int(np.argmax(sigma)) if sigma.size else 0
     chose = "chosen for the noise" if auto else "as given"
-    text = (f"derived {what} by local {_degree(p)} fits on the time stamps: window "
-            f"{2 * h:.3g}s (about {res.window_samples} samples of {step:.3g}s), {chose}: "
-            f"noise about {sigma[j]:.2g} {unit}{j + 1} (from a {NOISE_FIT}-sample fit's "
-            f"residual), predicted qdd noise {_pct(share)} its RMS ({scale:.3g})")
+    text = (
+        f"derived {what} by local {_degree(p)} fits on the time stamps: window "
+        f"{2 * h:.3g}s (about {res.window_samples} samples of {step:.3g}s), {chose}: "
+        f"noise about {sigma[j]:.2g} {unit}{j + 1} (from a {NOISE_FIT}-sample fit's "
+        f"residual), predicted qdd noise {_pct(share)} its RMS ({scale:.3g})"
+    )
     gaps = len(segments) - 1
     if gaps:
         bounds = [t[e] - t[e - 1] for _, e in segments[:-1]]
         k = int(np.argmax(bounds))
-        text += (f"; {gaps} gap{'s' if gaps > 1 else ''} (steps over {GAP_STEPS} times the "
-                 f"median, the longest {bounds[k]:.3g}s at t = {t[segments[k][1]]:.6g}): "
-                 f"{len(segments)} segments derived apart")
+        text += (
+            f"; {gaps} gap{'s' if gaps > 1 else ''} (steps over {GAP_STEPS} times the "
+            f"median, the longest {bounds[k]:.3g}s at t = {t[segments[k][1]]:.6g}): "
+            f"{len(segments)} segments derived apart"
+        )
     stale = int(N - kept.sum())
     if stale:
-        text += (f"; {stale} repeated sample{'s' if stale > 1 else ''} (a row equal to the "
-                 "one before) left out of the fits")
+        text += (
+            f"; {stale} repeated sample{'s' if stale > 1 else ''} (a row equal to the "
+            "one before) left out of the fits"
+        )
     if auto or gaps or stale:
         res.notes.append(Note(text))
     if share > NOISE_SHARE:
         if auto:
-            res.warnings.append(f"the log is noisy: even with the window that balances "
-                                f"noise and bias, the predicted qdd noise is {_pct(share)} "
-                                f"its RMS (noise about {sigma[j]:.2g} {unit}{j + 1})")
+            res.warnings.append(
+                f"the log is noisy: even with the window that balances "
+                f"noise and bias, the predicted qdd noise is {_pct(share)} "
+                f"its RMS (noise about {sigma[j]:.2g} {unit}{j + 1})"
+            )
         else:
-            _noise_verdict(res, how, share, sigma[j], j, scale, f"local over {2 * h:.3g}s",
-                           source, None, unit)
+            _noise_verdict(
+                res, how, share, sigma[j], j, scale, f"local over {2 * h:.3g}s", source, None, unit
+            )
     return res
 
 
@@ -849,17 +967,16 @@ def _unit_noise_gain(t, how: Derivation, measured: bool) -> float:
     else:
         dd = _spline(tt, noise, how, None, measured)[1]
     h = N // 8
-    return float(np.sqrt((dd[h:N - h] ** 2).mean()))
+    return float(np.sqrt((dd[h : N - h] ** 2).mean()))
 
 
 def _acceleration_scale(t, Q) -> float:
     """The RMS over rows and joints of q-double-dot from a local cubic over
     :data:`SCALE_WINDOW_S` (a smooth estimate: the scale the noise is compared with)."""
     rows = np.arange(t.shape[0])
-    ev = rows[np.linspace(0, rows.shape[0] - 1, min(rows.shape[0], SAMPLE_ROWS)).astype(
-        np.int64)]
+    ev = rows[np.linspace(0, rows.shape[0] - 1, min(rows.shape[0], SAMPLE_ROWS)).astype(np.int64)]
     qdd = _local_fit(t, Q, rows, 0.5 * SCALE_WINDOW_S, 3, (2,), ev)[2]
-    return float(np.sqrt((qdd ** 2).mean()))
+    return float(np.sqrt((qdd**2).mean()))
 
 
 def noise_check(res: DerivedLog, how: Derivation, Y, source=None):
@@ -899,14 +1016,26 @@ def noise_check(res: DerivedLog, how: Derivation, Y, source=None):
         used = f"savgol over {_savgol_samples(how, dt, N, None)} samples"
     else:
         used = how.method + ("" if how.window is None else f" with window {how.window}")
-    _noise_verdict(res, how, float(share[j]), float(sigma[j]), j, signal, used, source,
-                   sigma, "in qd" if measured else "in q")
+    _noise_verdict(
+        res,
+        how,
+        float(share[j]),
+        float(sigma[j]),
+        j,
+        signal,
+        used,
+        source,
+        sigma,
+        "in qd" if measured else "in q",
+    )
 
 
 def _noise_verdict(res, how, share, sig, j, signal, used, source, sigma, unit):
-    text = (f"noise of about {sig:.2g} {unit}{j + 1} (from a {NOISE_FIT}-sample fit's "
-            f"residual) gives qdd noise {_pct(share)} the RMS joint acceleration "
-            f"({signal:.3g}) with {used}")
+    text = (
+        f"noise of about {sig:.2g} {unit}{j + 1} (from a {NOISE_FIT}-sample fit's "
+        f"residual) gives qdd noise {_pct(share)} the RMS joint acceleration "
+        f"({signal:.3g}) with {used}"
+    )
     fix = None
     t = res.t
     N = t.shape[0]
@@ -920,11 +1049,14 @@ def _noise_verdict(res, how, share, sig, j, signal, used, source, sigma, unit):
         order = max(how.order, 2)
         w = order + 1 + order % 2
         while w <= N:
-            c = savgol_coeffs(w, order, deriv=1 if res.qd_source == "measured" else 2,
-                              delta=dt, use="dot")
+            c = savgol_coeffs(
+                w, order, deriv=1 if res.qd_source == "measured" else 2, delta=dt, use="dot"
+            )
             if np.linalg.norm(c) <= need:
-                fix = f"; a window of {w * dt:.3g}s would bring it to about " \
-                      f"{100 * NOISE_TARGET:.1g}% ({how.opt('window', f'{w * dt:.3g}s')})"
+                fix = (
+                    f"; a window of {w * dt:.3g}s would bring it to about "
+                    f"{100 * NOISE_TARGET:.1g}% ({how.opt('window', f'{w * dt:.3g}s')})"
+                )
                 break
             w += 2 if w < 51 else 2 * max(1, w // 20)
         if fix is None:
@@ -933,11 +1065,14 @@ def _noise_verdict(res, how, share, sig, j, signal, used, source, sigma, unit):
         if how.method == "local":
             fix = f"; leave out {how.flag('window')} to have the window chosen for the noise"
         else:
-            fix = (f"; the default method chooses a window for this noise "
-                   f"({how.opt('method', 'local')})")
+            fix = (
+                f"; the default method chooses a window for this noise "
+                f"({how.opt('method', 'local')})"
+            )
     if share > NOISE_REFUSE:
-        raise TrajectoryError(f"refusing to derive: {text}, so the result would be mostly "
-                              f"noise{fix}", source)
+        raise TrajectoryError(
+            f"refusing to derive: {text}, so the result would be mostly noise{fix}", source
+        )
     res.warnings.append(text + fix)
 
 
@@ -945,8 +1080,7 @@ def _noise_verdict(res, how, share, sig, j, signal, used, source, sigma, unit):
 # savgol and spline
 
 
-def uniform_step(t: np.ndarray, source=None, time_name="t",
-                 how: Derivation | None = None) -> float:
+def uniform_step(t: np.ndarray, source=None, time_name="t", how: Derivation | None = None) -> float:
     """The sampling step if ``t`` is uniform (to :data:`UNIFORM_TOL`), else a one-line error."""
     how = how or Derivation("savgol")
     steps = np.diff(t)
@@ -958,8 +1092,10 @@ def uniform_step(t: np.ndarray, source=None, time_name="t",
             f"savgol needs uniformly sampled time, but steps range from {steps.min():.6g} to "
             f"{steps.max():.6g} s (e.g. {float(t[r])!r} after {float(t[r - 1])!r}); use "
             f"{how.opt('method', 'local')} (the default), {how.opt('method', 'spline')} or "
-            f"{how.opt('method', 'central')}, which take any sampling", source,
-            f"row {r + 1}, column {time_name}")
+            f"{how.opt('method', 'central')}, which take any sampling",
+            source,
+            f"row {r + 1}, column {time_name}",
+        )
     return float(dt)
 
 
@@ -987,14 +1123,19 @@ def _savgol_samples(how: Derivation, dt: float, N: int, source) -> int:
     else:
         w = how.window.samples(dt)
     if w % 2 == 0:
-        raise RneaError(f"{how.flag('window')} for savgol must be an odd number of samples (a "
-                        f"window centred on each sample), got {w}")
+        raise RneaError(
+            f"{how.flag('window')} for savgol must be an odd number of samples (a "
+            f"window centred on each sample), got {w}"
+        )
     if w <= how.order:
-        raise RneaError(f"{how.flag('window')} ({w} samples) must be longer than "
-                        f"{how.flag('order')} ({how.order})")
+        raise RneaError(
+            f"{how.flag('window')} ({w} samples) must be longer than "
+            f"{how.flag('order')} ({how.order})"
+        )
     if w > N:
-        raise TrajectoryError(f"{how.flag('window')} ({w} samples) is longer than the table "
-                              f"({N} rows)", source)
+        raise TrajectoryError(
+            f"{how.flag('window')} ({w} samples) is longer than the table ({N} rows)", source
+        )
     return w
 
 
@@ -1005,22 +1146,24 @@ def _spline(t, Y, how: Derivation, source, first_only=False):
 
     k = SPLINE_DEGREE
     N = t.shape[0]
-    if N <= k:
+    if k >= N:
         raise TrajectoryError(f"a quintic spline needs at least {k + 1} rows, got {N}", source)
     if how.window is None:
         spl = make_interp_spline(t, Y, k=k, axis=0)
     else:
         dt = (t[-1] - t[0]) / (N - 1)
         span = how.window.span(dt)
-        pieces = max(1, int(math.floor((t[-1] - t[0]) / span)))
+        pieces = max(1, math.floor((t[-1] - t[0]) / span))
         interior = np.linspace(t[0], t[-1], pieces + 1)[1:-1]
         knots = np.r_[[t[0]] * (k + 1), interior, [t[-1]] * (k + 1)]
         try:
             spl = make_lsq_spline(t, Y, knots, k=k, axis=0)
         except (ValueError, np.linalg.LinAlgError):
-            raise TrajectoryError(f"{how.opt('window', how.window)} leaves some spline "
-                                  "pieces without enough samples; use a longer window",
-                                  source) from None
+            raise TrajectoryError(
+                f"{how.opt('window', how.window)} leaves some spline "
+                "pieces without enough samples; use a longer window",
+                source,
+            ) from None
     if first_only:
         return Y, spl.derivative(1)(t)
     return spl.derivative(1)(t), spl.derivative(2)(t)
@@ -1030,8 +1173,9 @@ def _spline(t, Y, how: Derivation, source, first_only=False):
 # A table in, the same table with qd and qdd columns out
 
 
-def joint_columns(header, columns=None, joint_names=None, link_names=None,
-                  group: str = "q") -> list[str]:
+def joint_columns(
+    header, columns=None, joint_names=None, link_names=None, group: str = "q"
+) -> list[str]:
     """The file's column names of ``group`` (q, qd, qdd) for each joint.
 
     With ``joint_names`` (a robot's), one per joint; without, as many joints as the header
@@ -1060,21 +1204,35 @@ def _base_pose_columns(header, floating, source) -> list[str]:
     if floating is False or (floating is None and len(absent) == len(names)):
         return []
     if absent:
-        raise TrajectoryError(f"base pose column{'s' if len(absent) > 1 else ''} "
-                              f"{', '.join(absent)} missing (a floating base's twist is "
-                              f"derived from all of {', '.join(names)})", source, "header")
+        raise TrajectoryError(
+            f"base pose column{'s' if len(absent) > 1 else ''} "
+            f"{', '.join(absent)} missing (a floating base's twist is "
+            f"derived from all of {', '.join(names)})",
+            source,
+            "header",
+        )
     return names
 
 
-def derive_table(source, dest="-", how: Derivation | None = None, *, columns=None,
-                 joint_names=None, link_names=None, dt: float | None = None,
-                 robot_name: str | None = None,
-                 precision=None, allow_nonfinite: bool = False,
-                 ignore_extra: bool = False,
-                 floating: bool | None = None,
-                 warnings: list | None = None,
-                 time_unit: str | None = None, options=None,
-                 kinds=None) -> tuple[int, list[str]]:
+def derive_table(
+    source,
+    dest="-",
+    how: Derivation | None = None,
+    *,
+    columns=None,
+    joint_names=None,
+    link_names=None,
+    dt: float | None = None,
+    robot_name: str | None = None,
+    precision=None,
+    allow_nonfinite: bool = False,
+    ignore_extra: bool = False,
+    floating: bool | None = None,
+    warnings: list | None = None,
+    time_unit: str | None = None,
+    options=None,
+    kinds=None,
+) -> tuple[int, list[str]]:
     """``rnea derive``: copy the table and add (or replace) the qd and qdd columns.
 
     A floating base (``floating`` true: the robot has one; None: the table has the seven
@@ -1122,39 +1280,58 @@ def derive_table(source, dest="-", how: Derivation | None = None, *, columns=Non
         qcols = joint_columns(header, columns, joint_names, link_names)
         if not qcols:
             first = columns.group("q", ("j1",), ("j1",))[0]
-            raise TrajectoryError(f"no joint position columns ({first}, ...) in the header: "
-                                  f"{', '.join(header[:12])}"
-                                  f"{', ...' if len(header) > 12 else ''} (map other names "
-                                  "with --columns)", reader.source, "header")
+            raise TrajectoryError(
+                f"no joint position columns ({first}, ...) in the header: "
+                f"{', '.join(header[:12])}"
+                f"{', ...' if len(header) > 12 else ''} (map other names "
+                "with --columns)",
+                reader.source,
+                "header",
+            )
         if joint_names is not None and not ignore_extra:
             # q7 of a 6-joint robot would be copied but not differentiated, and so would a
             # floating base's pose on a fixed-base robot (floating False).
             from .table import check_extra_columns
 
-            check_extra_columns(columns, header, len(qcols), robot_name or "the robot",
-                                reader.source, qcols, floating=floating)
+            check_extra_columns(
+                columns,
+                header,
+                len(qcols),
+                robot_name or "the robot",
+                reader.source,
+                qcols,
+                floating=floating,
+            )
         missing = [c for c in qcols if c not in header]
         if missing:
-            raise TrajectoryError(f"missing column{'s' if len(missing) > 1 else ''} "
-                                  f"{', '.join(missing)}", reader.source, "header")
+            raise TrajectoryError(
+                f"missing column{'s' if len(missing) > 1 else ''} {', '.join(missing)}",
+                reader.source,
+                "header",
+            )
         if columns.time is not None and columns.time not in header:
-            raise TrajectoryError(f"time column '{columns.time}' not in the header",
-                                  reader.source, "header")
+            raise TrajectoryError(
+                f"time column '{columns.time}' not in the header", reader.source, "header"
+            )
         pose_cols = _base_pose_columns(header, floating, reader.source)
         tname = columns.time_column(header)
         if tname is None and dt is None:
-            raise TrajectoryError("no time column (t or time): map one with --columns t=NAME, "
-                                  "or give the sampling step with --dt SECONDS",
-                                  reader.source, "header")
+            raise TrajectoryError(
+                "no time column (t or time): map one with --columns t=NAME, "
+                "or give the sampling step with --dt SECONDS",
+                reader.source,
+                "header",
+            )
         if tname is not None and dt is not None:
-            raise RneaError(f"--dt given but the table has a time column '{tname}'; "
-                            "use one or the other", reader.source)
+            raise RneaError(
+                f"--dt given but the table has a time column '{tname}'; use one or the other",
+                reader.source,
+            )
         blocks = [c.columns for c in reader.chunks(list(header))]
         source_name = reader.source
     finally:
         reader.close()
-    cols = {h: np.concatenate([b[h] for b in blocks]) if blocks else np.empty(0)
-            for h in header}
+    cols = {h: np.concatenate([b[h] for b in blocks]) if blocks else np.empty(0) for h in header}
     N = len(cols[header[0]])
     if dt is not None:
         if not (np.isfinite(dt) and dt > 0):
@@ -1166,12 +1343,16 @@ def derive_table(source, dest="-", how: Derivation | None = None, *, columns=Non
             from .table import TIME_UNITS
 
             if time_unit not in TIME_UNITS:
-                raise RneaError(f"--time-unit: expected one of {', '.join(TIME_UNITS)}, got "
-                                f"{time_unit!r}")
+                raise RneaError(
+                    f"--time-unit: expected one of {', '.join(TIME_UNITS)}, got {time_unit!r}"
+                )
             t = t * TIME_UNITS[time_unit]
     if (options.start is not None or options.end is not None) and tname is None:
-        raise TrajectoryError("--start and --end need a time column (t or time, or map one "
-                              "with --columns t=NAME)", source_name, "header")
+        raise TrajectoryError(
+            "--start and --end need a time column (t or time, or map one with --columns t=NAME)",
+            source_name,
+            "header",
+        )
     if options.filters:
         # The rows are selected first and derived alone, as torques --derive does.
         keep, _ = options.keep(N, t)
@@ -1179,22 +1360,35 @@ def derive_table(source, dest="-", how: Derivation | None = None, *, columns=Non
         t = t[keep]
         N = int(keep.sum())
     Q = np.column_stack([cols[c] for c in qcols]) if N else np.empty((0, len(qcols)))
-    js = tuple(joint_names) if joint_names is not None else tuple(
-        f"j{i}" for i in range(1, len(qcols) + 1))
+    js = (
+        tuple(joint_names)
+        if joint_names is not None
+        else tuple(f"j{i}" for i in range(1, len(qcols) + 1))
+    )
     ls = tuple(link_names) if link_names is not None else js
     qdcols = columns.group("qd", js, ls)
     QD = None
     if how.what != "all" and all(c in header for c in qdcols):
         QD = np.column_stack([cols[c] for c in qdcols]) if N else np.empty((0, len(qcols)))
-    angular = ([j for j, k in enumerate(kinds) if k in ANGULAR] if kinds is not None
-               else list(range(len(qcols))))
+    angular = (
+        [j for j, k in enumerate(kinds) if k in ANGULAR]
+        if kinds is not None
+        else list(range(len(qcols)))
+    )
     if options.degrees and angular:
         # In radians, as torques --derive --degrees derives (the same numbers and warning).
         Q[:, angular] = np.radians(Q[:, angular])
         if QD is not None:
             QD[:, angular] = np.radians(QD[:, angular])
-    res = derive_log(t, Q, QD, how, source=source_name, time_name=tname or "t",
-                     check_unit=dt is None and time_unit is None)
+    res = derive_log(
+        t,
+        Q,
+        QD,
+        how,
+        source=source_name,
+        time_name=tname or "t",
+        check_unit=dt is None and time_unit is None,
+    )
     if warnings is not None:
         warnings.extend(res.warnings + res.notes)
     qd, qdd = res.qd, res.qdd
@@ -1215,9 +1409,14 @@ def derive_table(source, dest="-", how: Derivation | None = None, *, columns=Non
                 named[c] = v
         new = named
     if pose_cols:
-        twist, dtwist = derive_base(t, np.column_stack([cols[c] for c in pose_cols]),
-                                    base_derivation(how, res), source_name, tname or "t",
-                                    check_unit=False)
+        twist, dtwist = derive_base(
+            t,
+            np.column_stack([cols[c] for c in pose_cols]),
+            base_derivation(how, res),
+            source_name,
+            tname or "t",
+            check_unit=False,
+        )
         new.update(zip(BASE_GROUPS["base_twist"], twist.T))
         new.update(zip(BASE_GROUPS["base_dtwist"], dtwist.T))
     replaced = [h for h in header if h in new]
@@ -1300,16 +1499,16 @@ def _spline_stencils(t, how: Derivation, source):
 
     k = SPLINE_DEGREE
     N = t.shape[0]
-    if N <= k:
+    if k >= N:
         raise TrajectoryError(f"a quintic spline needs at least {k + 1} rows, got {N}", source)
     if how.window is None:
         reach = SPLINE_REACH
     else:
         dt = (t[-1] - t[0]) / (N - 1)
         span = how.window.span(dt)
-        pieces = max(1, int(math.floor((t[-1] - t[0]) / span)))
+        pieces = max(1, math.floor((t[-1] - t[0]) / span))
         grid = np.linspace(t[0], t[-1], pieces + 1)
-        reach = int(math.ceil(3 * (grid[1] - grid[0]) / dt)) + k + 1
+        reach = math.ceil(3 * (grid[1] - grid[0]) / dt) + k + 1
     L = min(N, 2 * reach + 1)
     idx = np.clip(np.arange(N) - reach, 0, N - L)[:, None] + np.arange(L)
     W1 = np.empty((N, L))
@@ -1333,9 +1532,11 @@ def _spline_stencils(t, how: Derivation, source):
                 knots = np.r_[[ts[0]] * (k + 1), inner, [ts[-1]] * (k + 1)]
                 spl = make_lsq_spline(ts, eye, knots, k=k, axis=0)
         except (ValueError, np.linalg.LinAlgError):
-            raise TrajectoryError(f"{how.opt('window', how.window)} leaves some spline "
-                                  "pieces without enough samples; use a longer window",
-                                  source) from None
+            raise TrajectoryError(
+                f"{how.opt('window', how.window)} leaves some spline "
+                "pieces without enough samples; use a longer window",
+                source,
+            ) from None
         W1[r] = spl.derivative(1)(t[r])
         W2[r] = spl.derivative(2)(t[r])
         if key is not None:
@@ -1343,8 +1544,15 @@ def _spline_stencils(t, how: Derivation, source):
     return idx, W1, W2
 
 
-def derive_base(t, pose, how: Derivation | None = None, source=None, time_name: str = "t",
-                *, check_unit: bool = True):
+def derive_base(
+    t,
+    pose,
+    how: Derivation | None = None,
+    source=None,
+    time_name: str = "t",
+    *,
+    check_unit: bool = True,
+):
     """(V_b, dV_b/dt), each (N, 6), of a floating base from its pose samples ``pose`` (N, 7)
     (x, y, z in m and a unit quaternion qw, qx, qy, qz of T_sb) at times ``t`` (N,) in s.
 
@@ -1448,8 +1656,11 @@ def derived_chunks(table, how: Derivation, warnings: list | None = None):
     and the same as ``rnea derive`` followed by ``rnea torques``. ``warnings``: gets the
     derivation's warnings and, as :class:`Note`, what it chose."""
     if table.time_name is None:
-        raise TrajectoryError("--derive needs a time column (t or time; map another with "
-                              "--columns t=NAME)", table.source, "header")
+        raise TrajectoryError(
+            "--derive needs a time column (t or time; map another with --columns t=NAME)",
+            table.source,
+            "header",
+        )
     measured = add_measured_qd(table, how)
     floating = table.model.floating
     n = table.model.n
@@ -1462,14 +1673,16 @@ def derived_chunks(table, how: Derivation, warnings: list | None = None):
     # Stamps that look like ms or ns are refused, unless --time-unit said what they are
     # (t is then in seconds already).
     given = getattr(getattr(table, "options", None), "time_unit", "s") != "s"
-    res = derive_log(t, q, qd, how, source=table.source, time_name=table.time_name,
-                     check_unit=not given)
+    res = derive_log(
+        t, q, qd, how, source=table.source, time_name=table.time_name, check_unit=not given
+    )
     if warnings is not None:
         warnings.extend(res.warnings + res.notes)
     if floating:  # the base twist and its derivative from the pose, on SE(3)
         pose = np.concatenate([p[3] for p in parts]) if parts else np.empty((0, 7))
-        twist, dtwist = derive_base(t, pose, base_derivation(how, res), table.source,
-                                    table.time_name, check_unit=False)
+        twist, dtwist = derive_base(
+            t, pose, base_derivation(how, res), table.source, table.time_name, check_unit=False
+        )
     for rows in table:
         lo, hi = rows.start, rows.start + rows["q"].shape[0]
         rows.groups["qd"] = res.qd[lo:hi]

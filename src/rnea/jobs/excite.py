@@ -52,11 +52,12 @@ MARGIN = 1e-9
 
 def _scipy():
     try:
-        import scipy.linalg  # noqa: F401
+        import scipy.linalg
         import scipy.optimize  # noqa: F401
     except ImportError:
-        raise RneaError("rnea excite needs scipy, which is not installed: pip install "
-                        "'rnea[derive]'") from None
+        raise RneaError(
+            "rnea excite needs scipy, which is not installed: pip install 'rnea[derive]'"
+        ) from None
 
 
 @dataclass
@@ -115,11 +116,13 @@ def _per_joint(text, n: int, flag: str, pair: bool):
         try:
             vals = [tuple(float(x) for x in s.split(":")) for s in items]
         except ValueError:
-            raise RneaError(f"{flag}: expected {what} or one {what} per joint separated by "
-                            f"commas, got '{text}'") from None
+            raise RneaError(
+                f"{flag}: expected {what} or one {what} per joint separated by commas, got '{text}'"
+            ) from None
         if any(len(v) != (2 if pair else 1) for v in vals) or len(vals) not in (1, n):
-            raise RneaError(f"{flag}: expected {what} or {n} of them separated by commas, "
-                            f"got '{text}'")
+            raise RneaError(
+                f"{flag}: expected {what} or {n} of them separated by commas, got '{text}'"
+            )
         arr = np.array(vals * (n if len(vals) == 1 else 1), dtype=np.float64)
         arr = arr if pair else arr[:, 0]
     if not np.isfinite(arr).all():
@@ -154,11 +157,13 @@ def joint_limits(model: Model, q=None, qd=None, qdd=None, urdf=None, notes=None)
                 ql[j] = lo, hi
         missing = [names[j] for j in range(n) if np.isnan(ql[j]).any()]
         if missing:
-            raise RneaError(f"no joint position limits known for {model.name} (no "
-                            "position_limit with lower < upper for "
-                            f"{', '.join(missing[:4])}{', ...' if len(missing) > 4 else ''}): "
-                            "give --q-limits LO:HI (every joint) or LO:HI,LO:HI,... (one "
-                            "per joint)")
+            raise RneaError(
+                f"no joint position limits known for {model.name} (no "
+                "position_limit with lower < upper for "
+                f"{', '.join(missing[:4])}{', ...' if len(missing) > 4 else ''}): "
+                "give --q-limits LO:HI (every joint) or LO:HI,LO:HI,... (one "
+                "per joint)"
+            )
     if vl is None:
         vl = np.array(model.velocity_limit, dtype=np.float64, copy=True)
         for j, name in enumerate(names):
@@ -167,15 +172,19 @@ def joint_limits(model: Model, q=None, qd=None, qdd=None, urdf=None, notes=None)
                 vl[j] = v
         missing = [names[j] for j in range(n) if not np.isfinite(vl[j])]
         if missing:
-            raise RneaError(f"no joint velocity limits known for {model.name} (none for "
-                            f"{', '.join(missing[:4])}{', ...' if len(missing) > 4 else ''}): "
-                            "give --qd-limits X (every joint) or X1,X2,... (one per joint)")
+            raise RneaError(
+                f"no joint velocity limits known for {model.name} (none for "
+                f"{', '.join(missing[:4])}{', ...' if len(missing) > 4 else ''}): "
+                "give --qd-limits X (every joint) or X1,X2,... (one per joint)"
+            )
     if al is None:
         al = np.full(n, DEFAULT_QDD_LIMIT)
         if notes is not None:
-            notes.append(f"no acceleration limits known for {model.name}: |qdd| <= "
-                         f"{DEFAULT_QDD_LIMIT:g} rad/s^2 (m/s^2) per joint (--qdd-limits to "
-                         "choose)")
+            notes.append(
+                f"no acceleration limits known for {model.name}: |qdd| <= "
+                f"{DEFAULT_QDD_LIMIT:g} rad/s^2 (m/s^2) per joint (--qdd-limits to "
+                "choose)"
+            )
     return Limits(ql[:, 0].copy(), ql[:, 1].copy(), vl, al)
 
 
@@ -203,7 +212,7 @@ class Fourier:
         a = np.empty((self.n, H))
         b = np.empty((self.n, H))
         a[:, 1:], b[:, 1:] = x[:, 1:H], x[:, H:]
-        a[:, 0] = -a[:, 1:].sum(axis=1)                 # qd(0) = 0
+        a[:, 0] = -a[:, 1:].sum(axis=1)  # qd(0) = 0
         b[:, 0] = -(self.k[1:] * b[:, 1:]).sum(axis=1)  # qdd(0) = 0
         return q0, a, b
 
@@ -234,29 +243,28 @@ class Fourier:
         them (M, n) each."""
         S, C, c, s = self.basis(t)
         wk = self.w * self.k
-        ga = gq.T @ S + gqd.T @ c - gqdd.T @ (s * wk)     # (n, H)
+        ga = gq.T @ S + gqd.T @ c - gqdd.T @ (s * wk)  # (n, H)
         gb = -gq.T @ C + gqd.T @ s + gqdd.T @ (c * wk)
         g0 = gq.sum(axis=0)
         # a_1 = -sum a_k, b_1 = -sum k b_k.
-        gx = np.column_stack([g0, ga[:, 1:] - ga[:, :1],
-                              gb[:, 1:] - gb[:, :1] * self.k[1:]])
+        gx = np.column_stack([g0, ga[:, 1:] - ga[:, :1], gb[:, 1:] - gb[:, :1] * self.k[1:]])
         return gx.ravel()
 
     def bounds(self, x, eps: float = 1e-12):
         """The bounds on |q - q0|, |qd|, |qdd| per joint (n,) each, and their gradients in
         x ((n, size) each)."""
-        q0, a, b = self.coefficients(x)
+        _q0, a, b = self.coefficients(x)
         rho = np.sqrt(a * a + b * b + eps * eps)
         wk = self.w * self.k
         weights = (1.0 / wk, np.ones(self.H), wk)
         out, grads = [], []
         for wgt in weights:
             out.append(rho @ wgt)
-            da, db = wgt * a / rho, wgt * b / rho     # (n, H)
+            da, db = wgt * a / rho, wgt * b / rho  # (n, H)
             gx = np.zeros((self.n, self.n, self.per))
             for j in range(self.n):
-                gx[j, j, 1:self.H] = da[j, 1:] - da[j, 0]
-                gx[j, j, self.H:] = db[j, 1:] - db[j, 0] * self.k[1:]
+                gx[j, j, 1 : self.H] = da[j, 1:] - da[j, 0]
+                gx[j, j, self.H :] = db[j, 1:] - db[j, 0] * self.k[1:]
             grads.append(gx.reshape(self.n, self.size))
         return out, grads
 
@@ -275,8 +283,9 @@ class Structure:
     rank: int
 
 
-def structure(model: Model, friction: bool = False, seed: int = 0, rows: int = 400,
-              rcond: float = RCOND) -> Structure:
+def structure(
+    model: Model, friction: bool = False, seed: int = 0, rows: int = 400, rcond: float = RCOND
+) -> Structure:
     """The :class:`Structure` of the regressor, from ``rows`` random states: r the singular
     values of the column-scaled regressor above ``rcond`` times the largest (as ``rnea
     identify`` counts them)."""
@@ -304,8 +313,9 @@ def condition(model: Model, q, qd, qdd, shape: Structure, friction: bool = False
     gram = np.zeros((cols.size, cols.size))
     for lo in range(0, q.shape[0], 2048):
         s = slice(lo, lo + 2048)
-        W = reg.regressor(model, q[s], qd[s], qdd[s], friction=friction,
-                          threads=1)[:, :, cols].reshape(-1, cols.size)
+        W = reg.regressor(model, q[s], qd[s], qdd[s], friction=friction, threads=1)[
+            :, :, cols
+        ].reshape(-1, cols.size)
         gram += np.einsum("mi,mj->ij", W, W)
     d = np.sqrt(np.diag(gram))
     if not (d > 0).all():
@@ -319,8 +329,15 @@ class Objective:
     """log cond (:func:`condition`) of the regressor along the series at ``t``, and its
     gradient in the free parameters (cached per x)."""
 
-    def __init__(self, model: Model, series: Fourier, t, shape: Structure,
-                 friction: bool = False, step: float = 1e-5):
+    def __init__(
+        self,
+        model: Model,
+        series: Fourier,
+        t,
+        shape: Structure,
+        friction: bool = False,
+        step: float = 1e-5,
+    ):
         self.model, self.series, self.t = model, series, t
         self.base, self.rank = shape.columns, shape.rank
         self.friction, self.step = friction, step
@@ -329,8 +346,9 @@ class Objective:
     def _Y(self, q, qd, qdd):
         from ..kernel import regressor as reg
 
-        return reg.regressor(self.model, q, qd, qdd, friction=self.friction,
-                             threads=1)[:, :, self.base]
+        return reg.regressor(self.model, q, qd, qdd, friction=self.friction, threads=1)[
+            :, :, self.base
+        ]
 
     def __call__(self, x):
         self._compute(x)
@@ -345,7 +363,7 @@ class Objective:
             return
         s = self.series
         q, qd, qdd = s.evaluate(x, self.t)
-        Y = self._Y(q, qd, qdd)                     # (M, n, r)
+        Y = self._Y(q, qd, qdd)  # (M, n, r)
         M, n, r = Y.shape
         W = Y.reshape(M * n, r)
         d = np.linalg.norm(W, axis=0)
@@ -445,8 +463,9 @@ def fit_inside(series: Fourier, x, t, limits: Limits, margin: float = MARGIN):
     q0, a, b = series.coefficients(x)
     if not ((limits.lower < q0) & (q0 < limits.upper)).all():
         q0 = np.clip(q0, limits.lower, limits.upper)
-        q0 = np.where((q0 <= limits.lower) | (q0 >= limits.upper),
-                      0.5 * (limits.lower + limits.upper), q0)
+        q0 = np.where(
+            (q0 <= limits.lower) | (q0 >= limits.upper), 0.5 * (limits.lower + limits.upper), q0
+        )
     x = series.pack(q0, a, b)
     for _ in range(5):
         up, down, v, acc = _peaks(series, x, t)
@@ -454,11 +473,14 @@ def fit_inside(series: Fourier, x, t, limits: Limits, margin: float = MARGIN):
         # A written q is off by up to margin |q| <= margin max(|lower|, |upper|).
         pad = margin * np.maximum(np.abs(limits.lower), np.abs(limits.upper))
         with np.errstate(divide="ignore", invalid="ignore"):
-            s = np.minimum.reduce([
-                np.where(up > 0, keep * (limits.upper - pad - q0) / up, np.inf),
-                np.where(down > 0, keep * (q0 - pad - limits.lower) / down, np.inf),
-                np.where(v > 0, keep * limits.qd / v, np.inf),
-                np.where(acc > 0, keep * limits.qdd / acc, np.inf)])
+            s = np.minimum.reduce(
+                [
+                    np.where(up > 0, keep * (limits.upper - pad - q0) / up, np.inf),
+                    np.where(down > 0, keep * (q0 - pad - limits.lower) / down, np.inf),
+                    np.where(v > 0, keep * limits.qd / v, np.inf),
+                    np.where(acc > 0, keep * limits.qdd / acc, np.inf),
+                ]
+            )
         if (s >= 1).all():
             return x
         s = np.minimum(s, 1.0)
@@ -467,10 +489,20 @@ def fit_inside(series: Fourier, x, t, limits: Limits, margin: float = MARGIN):
     return x
 
 
-def excite(model: Model, *, harmonics: int = 5, f_base: float = 0.1,
-           duration: float | None = None, rate: float = 100.0, limits: Limits | None = None,
-           friction: bool = False, seed: int = 0, maxiter: int = 150,
-           notes: list | None = None, precision: int | None = None) -> Excitation:
+def excite(
+    model: Model,
+    *,
+    harmonics: int = 5,
+    f_base: float = 0.1,
+    duration: float | None = None,
+    rate: float = 100.0,
+    limits: Limits | None = None,
+    friction: bool = False,
+    seed: int = 0,
+    maxiter: int = 150,
+    notes: list | None = None,
+    precision: int | None = None,
+) -> Excitation:
     """An excitation trajectory for ``model`` (see the module docstring): ``harmonics``
     harmonics of ``f_base`` Hz, ``duration`` seconds (default one period, 1 / f_base; the
     series repeats) sampled at ``rate`` Hz (the rows t = 0, 1/rate, ... up to ``duration``),
@@ -489,8 +521,10 @@ def excite(model: Model, *, harmonics: int = 5, f_base: float = 0.1,
 
     refuse_floating(model, "excite")
     if not (isinstance(harmonics, (int, np.integer)) and harmonics >= 2):
-        raise RneaError(f"--harmonics: expected a whole number >= 2 (the trajectory starts "
-                        f"at rest), got {harmonics!r}")
+        raise RneaError(
+            f"--harmonics: expected a whole number >= 2 (the trajectory starts "
+            f"at rest), got {harmonics!r}"
+        )
     for flag, v in (("--base-frequency", f_base), ("--rate", rate)):
         if not (math.isfinite(v) and v > 0):
             raise RneaError(f"{flag}: expected a positive number, got {v!r}")
@@ -498,14 +532,15 @@ def excite(model: Model, *, harmonics: int = 5, f_base: float = 0.1,
     duration = period if duration is None else duration
     if not (math.isfinite(duration) and duration > 0):
         raise RneaError(f"--duration: expected a positive number of seconds, got {duration!r}")
-    rows = int(round(duration * rate)) + 1
+    rows = round(duration * rate) + 1
     periods = duration / period
     if notes is not None and abs(periods - round(periods)) > 1e-9 * max(1.0, periods):
-        notes.append(f"--duration {duration:g} s is not a whole number of periods (1/"
-                     f"{f_base:g} Hz = {period:g} s): the table does not end at rest")
+        notes.append(
+            f"--duration {duration:g} s is not a whole number of periods (1/"
+            f"{f_base:g} Hz = {period:g} s): the table does not end at rest"
+        )
     if rows > 50_000_000:
-        raise RneaError(f"--duration {duration:g} s at --rate {rate:g} Hz is {rows} rows: "
-                        "too many")
+        raise RneaError(f"--duration {duration:g} s at --rate {rate:g} Hz is {rows} rows: too many")
     if limits is None:
         raise RneaError("excite needs the joint limits (see joint_limits)")
     series = Fourier(model.n, int(harmonics), float(f_base))
@@ -523,31 +558,49 @@ def excite(model: Model, *, harmonics: int = 5, f_base: float = 0.1,
     x = x0
     ratios = [np.ones(model.n)] * 3
     for _ in range(ROUNDS):
+
         def cons(x, ratios=ratios):
             (bq, bv, ba), _ = series.bounds(x)
             q0 = series.coefficients(x)[0]
-            return np.concatenate([
-                limits.upper - q0 - ratios[0] * bq, q0 - limits.lower - ratios[0] * bq,
-                limits.qd - ratios[1] * bv, limits.qdd - ratios[2] * ba])
+            return np.concatenate(
+                [
+                    limits.upper - q0 - ratios[0] * bq,
+                    q0 - limits.lower - ratios[0] * bq,
+                    limits.qd - ratios[1] * bv,
+                    limits.qdd - ratios[2] * ba,
+                ]
+            )
 
         def cons_jac(x, ratios=ratios):
             _, (gq, gv, ga) = series.bounds(x)
             e0 = np.zeros((model.n, series.size))
             e0[np.arange(model.n), np.arange(model.n) * series.per] = 1.0
-            return np.vstack([-e0 - ratios[0][:, None] * gq, e0 - ratios[0][:, None] * gq,
-                              -ratios[1][:, None] * gv, -ratios[2][:, None] * ga])
+            return np.vstack(
+                [
+                    -e0 - ratios[0][:, None] * gq,
+                    e0 - ratios[0][:, None] * gq,
+                    -ratios[1][:, None] * gv,
+                    -ratios[2][:, None] * ga,
+                ]
+            )
 
         res = scipy.optimize.minimize(
-            obj, x, jac=obj.gradient, method="SLSQP",
+            obj,
+            x,
+            jac=obj.gradient,
+            method="SLSQP",
             constraints=[{"type": "ineq", "fun": cons, "jac": cons_jac}],
-            options={"maxiter": maxiter, "ftol": 1e-7})
+            options={"maxiter": maxiter, "ftol": 1e-7},
+        )
         if np.isfinite(res.x).all():
             x = res.x
         (bq, bv, ba), _ = series.bounds(x)
         up, down, v, acc = _peaks(series, x, t_chk)
         with np.errstate(divide="ignore", invalid="ignore"):
-            ratios = [np.clip(np.nan_to_num(p / bnd, nan=1.0), 0.05, 1.0)
-                      for p, bnd in ((np.maximum(up, down), bq), (v, bv), (acc, ba))]
+            ratios = [
+                np.clip(np.nan_to_num(p / bnd, nan=1.0), 0.05, 1.0)
+                for p, bnd in ((np.maximum(up, down), bq), (v, bv), (acc, ba))
+            ]
     margin = MARGIN if precision is None else max(MARGIN, 10.0 ** (1 - precision))
     x = fit_inside(series, x, t_all, limits, margin)
     q, qd, qdd = series.evaluate(x, t_all)
@@ -557,8 +610,9 @@ def excite(model: Model, *, harmonics: int = 5, f_base: float = 0.1,
         q, qd, qdd = series.evaluate(x, t_all)
         cond = condition(model, q, qd, qdd, shape, friction)
     q0, a, b = series.coefficients(x)
-    return Excitation(t_all, q, qd, qdd, q0, a, b, float(f_base), int(harmonics), cond,
-                      start_cond, shape, limits)
+    return Excitation(
+        t_all, q, qd, qdd, q0, a, b, float(f_base), int(harmonics), cond, start_cond, shape, limits
+    )
 
 
 def write_excitation(result: Excitation, dest, precision: int | None = None):
@@ -570,9 +624,20 @@ def write_excitation(result: Excitation, dest, precision: int | None = None):
     n = result.q.shape[1]
     with OutputSet() as out:
         w = out.add(TableWriter(dest, trajectory_header(n), precision))
-        w.write([result.t] + list(result.q.T) + list(result.qd.T) + list(result.qdd.T))
+        w.write([result.t, *list(result.q.T), *list(result.qd.T), *list(result.qdd.T)])
 
 
-__all__ = ["Excitation", "Fourier", "Limits", "Structure", "condition", "excite",
-           "fit_inside", "joint_limits", "random_start", "structure", "urdf_limits",
-           "write_excitation"]
+__all__ = [
+    "Excitation",
+    "Fourier",
+    "Limits",
+    "Structure",
+    "condition",
+    "excite",
+    "fit_inside",
+    "joint_limits",
+    "random_start",
+    "structure",
+    "urdf_limits",
+    "write_excitation",
+]

@@ -42,7 +42,7 @@ NAME = "<table>"
 
 
 def _kind(table) -> str:
-    """"pandas", "polars", "arrow" (a pyarrow Table or batch, a dict, a PyCapsule
+    """ "pandas", "polars", "arrow" (a pyarrow Table or batch, a dict, a PyCapsule
     exporter)."""
     module = type(table).__module__.split(".")[0]
     if module == "pandas" and hasattr(table, "columns") and hasattr(table, "index"):
@@ -59,20 +59,24 @@ def to_arrow(table):
 
     kind = _kind(table)
     if type(table).__module__.split(".")[0] == "pandas" and kind != "pandas":
-        raise RneaError(f"expected a table, got a pandas {type(table).__name__} (one column): "
-                        "give a DataFrame (series.to_frame(), or pd.DataFrame({...}))")
+        raise RneaError(
+            f"expected a table, got a pandas {type(table).__name__} (one column): "
+            "give a DataFrame (series.to_frame(), or pd.DataFrame({...}))"
+        )
     if kind == "pandas":
         frame = table.rename(columns=str)
         _refuse_complex({c: d for c, d in frame.dtypes.items()})
         try:
             arrow = pa.Table.from_pandas(frame, preserve_index=False)
         except (pa.ArrowException, ValueError, TypeError) as exc:
-            raise RneaError(f"{NAME}: cannot read the DataFrame's columns "
-                            f"({str(exc).splitlines()[0][:200]})") from None
+            raise RneaError(
+                f"{NAME}: cannot read the DataFrame's columns ({str(exc).splitlines()[0][:200]})"
+            ) from None
         # pandas' NaN arrives as a null: NaN it is (not finite, unless allowed).
-        cols = [pc.fill_null(c, float("nan"))
-                if pa.types.is_floating(c.type) and c.null_count else c
-                for c in arrow.columns]
+        cols = [
+            pc.fill_null(c, float("nan")) if pa.types.is_floating(c.type) and c.null_count else c
+            for c in arrow.columns
+        ]
         return pa.Table.from_arrays(cols, names=arrow.column_names), kind, table.index
     if kind == "polars":
         return table.to_arrow(), kind, None
@@ -91,20 +95,26 @@ def to_arrow(table):
         try:
             return pa.table(table), kind, None
         except (pa.ArrowException, ValueError, TypeError) as exc:
-            raise RneaError(f"{NAME}: cannot read the {type(table).__name__} as a table "
-                            f"({str(exc).splitlines()[0][:200]})") from None
-    raise RneaError(f"expected a table (pandas, polars or pyarrow; or a dict of columns), got "
-                    f"{type(table).__name__}; for arrays use rnea.inverse_dynamics and the "
-                    "other array functions")
+            raise RneaError(
+                f"{NAME}: cannot read the {type(table).__name__} as a table "
+                f"({str(exc).splitlines()[0][:200]})"
+            ) from None
+    raise RneaError(
+        f"expected a table (pandas, polars or pyarrow; or a dict of columns), got "
+        f"{type(table).__name__}; for arrays use rnea.inverse_dynamics and the "
+        "other array functions"
+    )
 
 
 def _refuse_complex(dtypes: dict):
     """Complex columns are an error (their imaginary part would be dropped)."""
     bad = [str(c) for c, d in dtypes.items() if getattr(d, "kind", "") == "c"]
     if bad:
-        raise RneaError(f"{NAME}: column{'s' if len(bad) > 1 else ''} {', '.join(bad[:6])} "
-                        f"hold{'' if len(bad) > 1 else 's'} complex numbers: give the real "
-                        "numbers")
+        raise RneaError(
+            f"{NAME}: column{'s' if len(bad) > 1 else ''} {', '.join(bad[:6])} "
+            f"hold{'' if len(bad) > 1 else 's'} complex numbers: give the real "
+            "numbers"
+        )
 
 
 def _back(arrow, kind: str, index):
@@ -151,31 +161,60 @@ def _kept_index(index, arrow, columns: ColumnMap | None, options: TableOptions):
     return index[keep]
 
 
-def _run(job, model: Model, table, *, columns=None, degrees=False, time_unit="s",
-         start=None, end=None, every=1, names="index", **kwargs):
+def _run(
+    job,
+    model: Model,
+    table,
+    *,
+    columns=None,
+    degrees=False,
+    time_unit="s",
+    start=None,
+    end=None,
+    every=1,
+    names="index",
+    **kwargs,
+):
     """``job(model, source, dest, ...)`` on ``table``; the result as the input's kind."""
     import pyarrow as pa
 
     if not isinstance(model, Model):
-        raise RneaError(f"expected a robot model (rnea.load_robot(...)) first, got "
-                        f"{type(model).__name__}")
+        raise RneaError(
+            f"expected a robot model (rnea.load_robot(...)) first, got {type(model).__name__}"
+        )
     arrow, kind, index = to_arrow(table)
     cmap = column_map(columns)
-    options = TableOptions(degrees=degrees, time_unit=time_unit, start=start, end=end,
-                           every=every, names=names)
+    options = TableOptions(
+        degrees=degrees, time_unit=time_unit, start=start, end=end, every=every, names=names
+    )
     dest = MemoryOutput(NAME)  # the job's output, held in memory: no file is written
     job(model, ArrowSource(arrow, NAME), dest, columns=cmap, options=options, **kwargs)
     out = pa.table(dict(zip(dest.header, dest.columns(len(dest.header)))))
     return _back(out, kind, _kept_index(index, arrow, cmap, options))
 
 
-def torques(model: Model, table, *, columns=None, ftip=None, loads=(), derive=False,
-            derive_method: str | None = None, derive_window=None,
-            derive_order: int | None = None,
-            base_velocity: str = "body", degrees: bool = False, time_unit: str = "s",
-            start: float | None = None, end: float | None = None, every: int = 1,
-            names: str = "index", allow_nonfinite: bool = False, ignore_extra: bool = False,
-            threads: int | None = None):
+def torques(
+    model: Model,
+    table,
+    *,
+    columns=None,
+    ftip=None,
+    loads=(),
+    derive=False,
+    derive_method: str | None = None,
+    derive_window=None,
+    derive_order: int | None = None,
+    base_velocity: str = "body",
+    degrees: bool = False,
+    time_unit: str = "s",
+    start: float | None = None,
+    end: float | None = None,
+    every: int = 1,
+    names: str = "index",
+    allow_nonfinite: bool = False,
+    ignore_extra: bool = False,
+    threads: int | None = None,
+):
     """``rnea torques`` on a table: q1..qn, qd1..qdn, qdd1..qddn (rad, rad/s, rad/s^2, or m
     for prismatic joints) in; t (when present), tau1..taun (N m or N) out; a floating base
     base_mx..base_fz first. ``derive``: take qdd (and qd) from t and q as ``--derive``
@@ -191,48 +230,109 @@ def torques(model: Model, table, *, columns=None, ftip=None, loads=(), derive=Fa
     if derive:
         from .differentiate import Derivation
 
-        derivation = derive if isinstance(derive, Derivation) else Derivation(
-            derive_method or "local", derive_window,
-            *(() if derive_order is None else (derive_order,)),
-            what="auto" if derive is True else derive, names="table")
+        derivation = (
+            derive
+            if isinstance(derive, Derivation)
+            else Derivation(
+                derive_method or "local",
+                derive_window,
+                *(() if derive_order is None else (derive_order,)),
+                what="auto" if derive is True else derive,
+                names="table",
+            )
+        )
     elif (derive_method, derive_window, derive_order) != (None, None, None):
         raise RneaError("derive_method, derive_window and derive_order need derive=True")
-    return _run(job, model, table, columns=columns, ftip=ftip, loads=loads,
-                derive=derivation, base_velocity=base_velocity, degrees=degrees,
-                time_unit=time_unit, start=start, end=end, every=every, names=names,
-                allow_nonfinite=allow_nonfinite, ignore_extra=ignore_extra, threads=threads,
-                progress=False)
+    return _run(
+        job,
+        model,
+        table,
+        columns=columns,
+        ftip=ftip,
+        loads=loads,
+        derive=derivation,
+        base_velocity=base_velocity,
+        degrees=degrees,
+        time_unit=time_unit,
+        start=start,
+        end=end,
+        every=every,
+        names=names,
+        allow_nonfinite=allow_nonfinite,
+        ignore_extra=ignore_extra,
+        threads=threads,
+        progress=False,
+    )
 
 
 def _common(name: str, command: str, what: str, extra: str = ""):
-    def run(model: Model, table, *, columns=None, degrees: bool = False,
-            time_unit: str = "s", start: float | None = None, end: float | None = None,
-            every: int = 1, names: str = "index", allow_nonfinite: bool = False,
-            ignore_extra: bool = False, threads: int | None = None, **kwargs):
+    def run(
+        model: Model,
+        table,
+        *,
+        columns=None,
+        degrees: bool = False,
+        time_unit: str = "s",
+        start: float | None = None,
+        end: float | None = None,
+        every: int = 1,
+        names: str = "index",
+        allow_nonfinite: bool = False,
+        ignore_extra: bool = False,
+        threads: int | None = None,
+        **kwargs,
+    ):
         from . import commands
 
-        return _run(getattr(commands, name), model, table, columns=columns, degrees=degrees,
-                    time_unit=time_unit, start=start, end=end, every=every, names=names,
-                    allow_nonfinite=allow_nonfinite, ignore_extra=ignore_extra,
-                    threads=threads, **kwargs)
+        return _run(
+            getattr(commands, name),
+            model,
+            table,
+            columns=columns,
+            degrees=degrees,
+            time_unit=time_unit,
+            start=start,
+            end=end,
+            every=every,
+            names=names,
+            allow_nonfinite=allow_nonfinite,
+            ignore_extra=ignore_extra,
+            threads=threads,
+            **kwargs,
+        )
+
     run.__name__ = run.__qualname__ = f"{name}_table"
-    run.__doc__ = (f"``rnea {command}`` on a table: {what}{extra} See the module docstring "
-                   "for the input kinds and the keywords (the CLI's options).")
+    run.__doc__ = (
+        f"``rnea {command}`` on a table: {what}{extra} See the module docstring "
+        "for the input kinds and the keywords (the CLI's options)."
+    )
     return run
 
 
 mass_matrix_table = _common(
-    "mass_matrix", "mass-matrix",
-    "q1..qn in; t (when present), M11, M12, ..., Mnn (row-major; kg m^2, ...) out.")
+    "mass_matrix",
+    "mass-matrix",
+    "q1..qn in; t (when present), M11, M12, ..., Mnn (row-major; kg m^2, ...) out.",
+)
 gravity_table = _common("gravity", "gravity", "q1..qn in; t (when present), g1..gn out.")
-bias_table = _common("bias", "bias", "q1..qn, qd1..qdn in; t (when present), c1..cn "
-                     "(Coriolis and centripetal, no gravity) out.")
-_tip_forces = _common("tip_forces", "tip-forces", "q1..qn and ftip_* columns (or ftip=) in; "
-                      "t (when present), tau1..taun = J^T F_tip out.",
-                      " Keywords also ftip (6,) and loads.")
-_forward = _common("forward", "forward", "q1..qn, qd1..qdn, tau1..taun in; t (when present), "
-                   "qdd1..qddn out (in degrees with degrees=True).",
-                   " Keywords also ftip (6,) and loads.")
+bias_table = _common(
+    "bias",
+    "bias",
+    "q1..qn, qd1..qdn in; t (when present), c1..cn (Coriolis and centripetal, no gravity) out.",
+)
+_tip_forces = _common(
+    "tip_forces",
+    "tip-forces",
+    "q1..qn and ftip_* columns (or ftip=) in; t (when present), tau1..taun = J^T F_tip out.",
+    " Keywords also ftip (6,) and loads.",
+)
+_forward = _common(
+    "forward",
+    "forward",
+    "q1..qn, qd1..qdn, tau1..taun in; t (when present), "
+    "qdd1..qddn out (in degrees with degrees=True).",
+    " Keywords also ftip (6,) and loads.",
+)
 
 
 def tip_forces_table(model: Model, table, *, ftip=None, loads=(), **options):
@@ -247,11 +347,27 @@ tip_forces_table.__doc__ = _tip_forces.__doc__
 forward_table.__doc__ = _forward.__doc__
 
 
-def simulate_table(model: Model, table, q0, qd0=None, *, dt: float = 1e-3, ftip=None,
-                   loads=(), base0=None, twist0=None, columns=None, degrees: bool = False,
-                   time_unit: str = "s", start: float | None = None,
-                   end: float | None = None, every: int = 1, names: str = "index",
-                   ignore_extra: bool = False, check_unit: bool = True):
+def simulate_table(
+    model: Model,
+    table,
+    q0,
+    qd0=None,
+    *,
+    dt: float = 1e-3,
+    ftip=None,
+    loads=(),
+    base0=None,
+    twist0=None,
+    columns=None,
+    degrees: bool = False,
+    time_unit: str = "s",
+    start: float | None = None,
+    end: float | None = None,
+    every: int = 1,
+    names: str = "index",
+    ignore_extra: bool = False,
+    check_unit: bool = True,
+):
     """``rnea simulate`` on a table: t and tau1..taun in (each row held until the next
     stamp), integrated by RK4 from ``q0`` (n,), ``qd0`` (n,, default zero; in degrees with
     ``degrees=True``) with substeps of at most ``dt`` s; t, q1..qn, qd1..qdn, qdd1..qddn out
@@ -260,12 +376,38 @@ def simulate_table(model: Model, table, q0, qd0=None, *, dt: float = 1e-3, ftip=
     unless ``time_unit`` is not "s" or ``check_unit=False``."""
     from .commands import simulate as job
 
-    return _run(job, model, table, q0=q0, qd0=qd0, dt=dt, ftip=ftip, loads=loads,
-                base0=base0, twist0=twist0, columns=columns, degrees=degrees,
-                time_unit=time_unit, start=start, end=end, every=every, names=names,
-                ignore_extra=ignore_extra, check_unit=check_unit,
-                unit_names=("time_unit='{}'", "check_unit=False"))
+    return _run(
+        job,
+        model,
+        table,
+        q0=q0,
+        qd0=qd0,
+        dt=dt,
+        ftip=ftip,
+        loads=loads,
+        base0=base0,
+        twist0=twist0,
+        columns=columns,
+        degrees=degrees,
+        time_unit=time_unit,
+        start=start,
+        end=end,
+        every=every,
+        names=names,
+        ignore_extra=ignore_extra,
+        check_unit=check_unit,
+        unit_names=("time_unit='{}'", "check_unit=False"),
+    )
 
 
-__all__ = ["bias_table", "column_map", "forward_table", "gravity_table", "mass_matrix_table",
-           "simulate_table", "tip_forces_table", "to_arrow", "torques"]
+__all__ = [
+    "bias_table",
+    "column_map",
+    "forward_table",
+    "gravity_table",
+    "mass_matrix_table",
+    "simulate_table",
+    "tip_forces_table",
+    "to_arrow",
+    "torques",
+]

@@ -78,10 +78,20 @@ def _blocks(N: int):
         yield slice(start, min(start + BLOCK_ROWS, N))
 
 
-def regressor_table(model: Model, source, dest="-", *, friction: bool = False, ftip=None,
-                    columns: ColumnMap | None = None, precision: int | None = None,
-                    allow_nonfinite: bool = False, threads: int | None = None,
-                    ignore_extra: bool = False, options: TableOptions | None = None) -> int:
+def regressor_table(
+    model: Model,
+    source,
+    dest="-",
+    *,
+    friction: bool = False,
+    ftip=None,
+    columns: ColumnMap | None = None,
+    precision: int | None = None,
+    allow_nonfinite: bool = False,
+    threads: int | None = None,
+    ignore_extra: bool = False,
+    options: TableOptions | None = None,
+) -> int:
     """``rnea regressor``: q, qd, qdd columns in; the time column (if any), then
     Y{i}_{j}_{p} (row-major over joint i and parameter {j}_{p}) out; with a tip wrench
     (ftip columns or ``ftip``), also tau_tip1..n = J^T F_tip, so that
@@ -97,37 +107,57 @@ def regressor_table(model: Model, source, dest="-", *, friction: bool = False, f
     ftip = check_ftip(ftip, allow_nonfinite)
     check_outputs(model, source, [dest])
     options = options or TableOptions()
-    table = InputTable(model, source, ("q", "qd", "qdd") + base_groups(model), ("ftip",),
-                       columns=columns, allow_nonfinite=allow_nonfinite,
-                       ignore_extra=ignore_extra, options=options)
+    table = InputTable(
+        model,
+        source,
+        ("q", "qd", "qdd", *base_groups(model)),
+        ("ftip",),
+        columns=columns,
+        allow_nonfinite=allow_nonfinite,
+        ignore_extra=ignore_extra,
+        options=options,
+    )
     n = model.n
     total = 0
     try:
         tip = "ftip" in table.names or ftip is not None
-        joint = (list(model.joint_names) if options.names == "joints" else
-                 [str(i + 1) for i in range(n)])
+        joint = (
+            list(model.joint_names) if options.names == "joints" else [str(i + 1) for i in range(n)]
+        )
         tip_names = ([f"tau_tip_{c}" for c in BASE_OUTPUT] if model.floating else []) + [
-            f"tau_tip{'_' if options.names == 'joints' else ''}{joint[i]}" for i in range(n)]
+            f"tau_tip{'_' if options.names == 'joints' else ''}{joint[i]}" for i in range(n)
+        ]
         names = reg.regressor_names(model, friction)
         if options.names == "joints":
             per_row = len(reg.parameter_names(model, friction))
             off = 6 * per_row if model.floating else 0
-            names = names[:off] + [f"Y{joint[k // per_row]}_{c.split('_', 1)[1]}"
-                                   for k, c in enumerate(names[off:])]
-        header = (([table.time_name] if table.time_name else []) + names
-                  + (tip_names if tip else []))
+            names = names[:off] + [
+                f"Y{joint[k // per_row]}_{c.split('_', 1)[1]}" for k, c in enumerate(names[off:])
+            ]
+        header = ([table.time_name] if table.time_name else []) + names + (tip_names if tip else [])
         with OutputSet() as out:
             writer = out.add(TableWriter(dest, header, precision))
             for rows in table:
                 f = ftip_for(rows, ftip)
                 base = base_for(table, rows)
                 for s in _blocks(rows["q"].shape[0]):
-                    b = None if base is None else BaseState(base.pose[s], base.twist[s],
-                                                             base.dtwist[s])
+                    b = (
+                        None
+                        if base is None
+                        else BaseState(base.pose[s], base.twist[s], base.dtwist[s])
+                    )
                     fs = None if f is None else (f if f.ndim == 1 else f[s])
-                    Y, tau0 = reg.regressor(model, rows["q"][s], rows["qd"][s], rows["qdd"][s],
-                                            fs, friction=friction, offset=True, base=b,
-                                            threads=threads)
+                    Y, tau0 = reg.regressor(
+                        model,
+                        rows["q"][s],
+                        rows["qd"][s],
+                        rows["qdd"][s],
+                        fs,
+                        friction=friction,
+                        offset=True,
+                        base=b,
+                        threads=threads,
+                    )
                     block = Y.reshape(Y.shape[0], -1)
                     if tip:
                         block = np.concatenate([block, tau0], axis=1)
@@ -139,8 +169,9 @@ def regressor_table(model: Model, source, dest="-", *, friction: bool = False, f
     return total
 
 
-def parameters_table(model: Model, dest="-", *, friction: bool = False,
-                     precision: int | None = None) -> np.ndarray:
+def parameters_table(
+    model: Model, dest="-", *, friction: bool = False, precision: int | None = None
+) -> np.ndarray:
     """``rnea parameters``: pi as a one-row table, columns ``{j}_{p}`` in the order of the
     regressor's (:func:`rnea.kernel.regressor.parameter_names`). Returns pi."""
     pi = reg.parameters(model, friction)
@@ -161,7 +192,7 @@ def joint_support(model: Model, p: int) -> list:
     of every link in the subtree of i, and every joint term of joint i (named ``{i+1}_...``
     after the 10 n inertial ones). The rest of row i of Y is zero."""
     n = model.n
-    inside = np.zeros((n, n), dtype=bool)   # inside[i, k]: link k in the subtree of i
+    inside = np.zeros((n, n), dtype=bool)  # inside[i, k]: link k in the subtree of i
     for k in range(n):
         i = k
         while i >= 0:
@@ -188,13 +219,14 @@ class Accumulator:
 
     def __init__(self, n: int, p: int, support=None):
         self.n, self.p = n, p
-        self.support = ([np.arange(p)] * n if support is None else
-                        [np.asarray(s, dtype=int) for s in support])
+        self.support = (
+            [np.arange(p)] * n if support is None else [np.asarray(s, dtype=int) for s in support]
+        )
         self.Ri = [np.zeros((s.size + 1, s.size + 1)) for s in self.support]
-        self.ts = np.zeros(n)       # sum of tau (as fitted)
-        self.tt = np.zeros(n)       # sum of tau^2 (as fitted)
-        self.ms = np.zeros(n)       # sum of the measured torque
-        self.mm = np.zeros(n)       # sum of its square
+        self.ts = np.zeros(n)  # sum of tau (as fitted)
+        self.tt = np.zeros(n)  # sum of tau^2 (as fitted)
+        self.ms = np.zeros(n)  # sum of the measured torque
+        self.mm = np.zeros(n)  # sum of its square
         self.Ys = np.zeros((n, p))  # column sums of Y_i
         self.rows = 0
         self.weights = None  # (n,) per joint: its rows times this in R (None: all 1)
@@ -215,9 +247,9 @@ class Accumulator:
             self.Ri[i] = np.linalg.qr(np.vstack([self.Ri[i], block]), mode="r")[:k]
             self.Ys[i, cols] += block[:, :-1].sum(axis=0)
         self.ts += tau.sum(axis=0)
-        self.tt += (tau ** 2).sum(axis=0)
+        self.tt += (tau**2).sum(axis=0)
         self.ms += measured.sum(axis=0)
-        self.mm += (measured ** 2).sum(axis=0)
+        self.mm += (measured**2).sum(axis=0)
         self.rows += N
         self._R = None
 
@@ -242,11 +274,14 @@ class Accumulator:
             r = 0
             for R, cols, w in zip(self.Ri, self.support, self._w):
                 k = R.shape[0]
-                stack[r:r + k, cols] = w * R[:, :-1]
-                stack[r:r + k, p] = w * R[:, -1]
+                stack[r : r + k, cols] = w * R[:, :-1]
+                stack[r : r + k, p] = w * R[:, -1]
                 r += k
-            self._R = (np.linalg.qr(stack, mode="r")[:p + 1] if stack.shape[0] >= p + 1
-                       else np.vstack([stack, np.zeros((p + 1 - stack.shape[0], p + 1))]))
+            self._R = (
+                np.linalg.qr(stack, mode="r")[: p + 1]
+                if stack.shape[0] >= p + 1
+                else np.vstack([stack, np.zeros((p + 1 - stack.shape[0], p + 1))])
+            )
         return self._R
 
     def sse(self, pi: np.ndarray) -> np.ndarray:
@@ -258,12 +293,12 @@ class Accumulator:
 
     def weighted_sse(self, pi: np.ndarray) -> np.ndarray:
         """Per joint (n,), the sum over rows of (w_i (tau - Y pi))^2."""
-        return self._w ** 2 * self.sse(pi)
+        return self._w**2 * self.sse(pi)
 
     @property
     def weighted_total(self) -> float:
         """The weighted torques' sum of squares, sum_i w_i^2 sum tau_i^2."""
-        return float((self._w ** 2 * self.tt).sum())
+        return float((self._w**2 * self.tt).sum())
 
     def metrics(self, pi: np.ndarray):
         """The agreement of Y pi (+ the known terms) with the measured torques, per joint
@@ -277,7 +312,7 @@ class Accumulator:
         sse = self.sse(pi)
         rms = np.sqrt(sse / N)
         mrms = np.sqrt(self.mm / N)
-        ss_tot = np.maximum(self.mm - self.ms ** 2 / N, 0.0)
+        ss_tot = np.maximum(self.mm - self.ms**2 / N, 0.0)
         with np.errstate(divide="ignore", invalid="ignore"):
             r2 = np.where(ss_tot > 0, 1.0 - sse / ss_tot, np.nan)
             nrms = np.where(mrms > 0, rms / mrms, np.nan)
@@ -373,7 +408,7 @@ def parameter_scales(prior: np.ndarray, n: int, friction=None) -> np.ndarray:
     its mass m, its inertia I = trace(I_o) / 3 and sqrt(m I) for the first moments (the
     prior's; a massless link takes the mean of the others, 1 if none); NaN for the joint
     terms after the 10 n inertial ones (:func:`solve` takes theirs from the data)."""
-    links = prior[:10 * n].reshape(n, 10)
+    links = prior[: 10 * n].reshape(n, 10)
     m = links[:, 0].copy()
     inertia = (links[:, 4] + links[:, 6] + links[:, 9]) / 3.0
     for x in (m, inertia):
@@ -390,7 +425,7 @@ def _reduced(R: np.ndarray, free: np.ndarray, pi_fixed: np.ndarray) -> np.ndarra
     p = R.shape[0] - 1
     fixed = np.setdiff1d(np.arange(p), free)
     rhs = R[:, p] - R[:, fixed] @ pi_fixed[fixed]
-    return np.linalg.qr(np.column_stack([R[:, free], rhs]), mode="r")[:free.size + 1]
+    return np.linalg.qr(np.column_stack([R[:, free], rhs]), mode="r")[: free.size + 1]
 
 
 def _fill_scales(s, total, D):
@@ -401,8 +436,15 @@ def _fill_scales(s, total, D):
     return s
 
 
-def solve(acc: Accumulator, prior: np.ndarray, names, rcond: float = DEFAULT_RCOND,
-          source=None, scales=None, free=None) -> Identification:
+def solve(
+    acc: Accumulator,
+    prior: np.ndarray,
+    names,
+    rcond: float = DEFAULT_RCOND,
+    source=None,
+    scales=None,
+    free=None,
+) -> Identification:
     """The minimum-norm least-squares fit around ``prior`` of the problem in ``acc`` (see
     the module docstring); ``scales`` (p,) the typical size of each parameter (NaN: from
     the data, the value that alone would explain the RMS torque), the weights of the norm;
@@ -418,15 +460,14 @@ def solve(acc: Accumulator, prior: np.ndarray, names, rcond: float = DEFAULT_RCO
     Rk = _reduced(Rfull, free, prior)
     k = free.size
     R, z = Rk[:k, :k], Rk[:k, k]
-    D = np.sqrt((R ** 2).sum(axis=0))
+    D = np.sqrt((R**2).sum(axis=0))
     # A column of round-off alone (a parameter that moves no torque) is no direction.
-    D[D <= 1e-13 * D.max()] = 1.0 if D.max() == 0 else D.max()
+    D[1e-13 * D.max() >= D] = 1.0 if D.max() == 0 else D.max()
     Rs = R / D
-    U, S, Vt = np.linalg.svd(Rs)
-    r = int((S > rcond * S[0]).sum()) if S[0] > 0 else 0
+    _U, S, Vt = np.linalg.svd(Rs)
+    r = int((rcond * S[0] < S).sum()) if S[0] > 0 else 0
     if r == 0:
-        raise TrajectoryError("the trajectory excites no parameter (the regressor is zero)",
-                              source)
+        raise TrajectoryError("the trajectory excites no parameter (the regressor is zero)", source)
     p0 = prior[free]
     rhs = z - R @ p0
     s = np.full(k, np.nan) if scales is None else np.asarray(scales, dtype=np.float64)[free]
@@ -461,10 +502,24 @@ def solve(acc: Accumulator, prior: np.ndarray, names, rcond: float = DEFAULT_RCO
         for c, i in combo:
             C[b, where[i]] = c
     std = np.sqrt(sigma2) * np.linalg.norm((Vt[:r] @ (C / D).T) / S[:r, None], axis=0)
-    return Identification(pi, prior, list(names), r, float(S[0] / S[r - 1]),
-                          free[base], combinations, combination_values(combinations, pi),
-                          std, np.sort(free[dep]), np.sqrt(res / N), np.sqrt(acc.tt / N), N,
-                          "ols", free, pi.copy())
+    return Identification(
+        pi,
+        prior,
+        list(names),
+        r,
+        float(S[0] / S[r - 1]),
+        free[base],
+        combinations,
+        combination_values(combinations, pi),
+        std,
+        np.sort(free[dep]),
+        np.sqrt(res / N),
+        np.sqrt(acc.tt / N),
+        N,
+        "ols",
+        free,
+        pi.copy(),
+    )
 
 
 #: The modes of --weights.
@@ -485,13 +540,16 @@ def joint_weights(acc: Accumulator, pi: np.ndarray, rank: int):
     N, n = acc.rows, acc.n
     sigma = np.sqrt(acc.sse(pi) / N) if N else np.zeros(n)
     if N * n - rank < rank:
-        return None, sigma, (f"{N} rows are too few to tell each joint's noise from its "
-                             "residual: unweighted")
+        return (
+            None,
+            sigma,
+            (f"{N} rows are too few to tell each joint's noise from its residual: unweighted"),
+        )
     scale = np.sqrt(acc.tt.sum() / (N * n))
     if not sigma.max() > 1e-9 * scale:
         return None, sigma, "the first fit leaves no residual (noise-free torques): unweighted"
     s = np.maximum(sigma, sigma.max() / MAX_WEIGHT_RATIO)
-    return np.sqrt((s ** 2).mean()) / s, sigma, None
+    return np.sqrt((s**2).mean()) / s, sigma, None
 
 
 def combination_values(combinations, pi) -> np.ndarray:
@@ -504,7 +562,7 @@ def consistency(model: Model, pi: np.ndarray) -> list:
     physically consistent): [(link index, eigmin, eigmax)]."""
     out = []
     for j in range(model.n):
-        e = np.linalg.eigvalsh(reg.pseudo_inertia(pi[10 * j:10 * j + 10]))
+        e = np.linalg.eigvalsh(reg.pseudo_inertia(pi[10 * j : 10 * j + 10]))
         out.append((j, float(e[0]), float(e[-1])))
     return out
 
@@ -543,8 +601,17 @@ def _num(x):
     return x if np.isfinite(x) else None
 
 
-def report_data(model: Model, result: Identification, sources, friction, prefix: str,
-                prior_weight=None, failure=None, warnings=(), fit_info=None) -> dict:
+def report_data(
+    model: Model,
+    result: Identification,
+    sources,
+    friction,
+    prefix: str,
+    prior_weight=None,
+    failure=None,
+    warnings=(),
+    fit_info=None,
+) -> dict:
     """The identification report's content, JSON-ready (what every format shows): the
     robot, logs and rows, the method, rank and condition number, the base parameters with
     their standard errors, the parameters not identified, per joint the residual (and the
@@ -554,49 +621,80 @@ def report_data(model: Model, result: Identification, sources, friction, prefix:
     n = model.n
     unit = ["N" if k == "prismatic" else "N m" for k in model.kinds]
     links = []
-    for (j, lo, hi), (_, plo, phi) in zip(consistency(model, result.parameters),
-                                          consistency(model, result.prior)):
-        links.append({"link": j + 1, "name": model.link_names[j],
-                      "consistent": is_consistent(lo, hi), "eigenvalues": [_num(lo), _num(hi)],
-                      "prior_consistent": is_consistent(plo, phi)})
+    for (j, lo, hi), (_, plo, phi) in zip(
+        consistency(model, result.parameters), consistency(model, result.prior)
+    ):
+        links.append(
+            {
+                "link": j + 1,
+                "name": model.link_names[j],
+                "consistent": is_consistent(lo, hi),
+                "eigenvalues": [_num(lo), _num(hi)],
+                "prior_consistent": is_consistent(plo, phi),
+            }
+        )
     free = set(range(len(names))) if result.free is None else {int(i) for i in result.free}
     d = {
-        "robot": model.name, "joints": list(model.joint_names), "units": unit,
-        "logs": [str(s) for s in sources], "rows": int(result.rows),
-        "torques": f"{prefix}1..{prefix}{n}", "method": result.method,
+        "robot": model.name,
+        "joints": list(model.joint_names),
+        "units": unit,
+        "logs": [str(s) for s in sources],
+        "rows": int(result.rows),
+        "torques": f"{prefix}1..{prefix}{n}",
+        "method": result.method,
         "prior_weight": None if result.method == "ols" else prior_weight,
-        "parameters_count": len(names), "fitted": sorted(names[i] for i in free),
-        "rank": int(result.rank), "condition": _num(result.condition),
+        "parameters_count": len(names),
+        "fitted": sorted(names[i] for i in free),
+        "rank": int(result.rank),
+        "condition": _num(result.condition),
         "residual_rms": [_num(x) for x in result.residual_rms],
         "torque_rms": [_num(x) for x in result.torque_rms],
-        "base": [{"combination": _combination_text(names, c), "value": _num(v),
-                  "std": _num(e), "alone": len(c) == 1}
-                 for c, v, e in zip(result.combinations, result.base_values,
-                                    result.base_std)],
+        "base": [
+            {
+                "combination": _combination_text(names, c),
+                "value": _num(v),
+                "std": _num(e),
+                "alone": len(c) == 1,
+            }
+            for c, v, e in zip(result.combinations, result.base_values, result.base_std)
+        ],
         "not_identified": [names[i] for i in result.unidentifiable],
         "links": links,
         "parameters": {names[i]: _num(result.parameters[i]) for i in range(len(names))},
         "prior": {names[i]: _num(result.prior[i]) for i in range(len(names))},
-        "status": "failed" if failure else "ok", "failure": failure,
-        "warnings": list(warnings), "fit": fit_info or {},
+        "status": "failed" if failure else "ok",
+        "failure": failure,
+        "warnings": list(warnings),
+        "fit": fit_info or {},
     }
     for key, what in (("held_out", result.held_out), ("validation", result.validation)):
-        d[key] = None if what is None else {
-            "what": what["what"], "identified": what["identified"].as_dict(model.joint_names),
-            "prior": what["prior"].as_dict(model.joint_names)}
-    d["prior_residual_rms"] = (None if result.prior_residual_rms is None else
-                               [_num(x) for x in result.prior_residual_rms])
+        d[key] = (
+            None
+            if what is None
+            else {
+                "what": what["what"],
+                "identified": what["identified"].as_dict(model.joint_names),
+                "prior": what["prior"].as_dict(model.joint_names),
+            }
+        )
+    d["prior_residual_rms"] = (
+        None if result.prior_residual_rms is None else [_num(x) for x in result.prior_residual_rms]
+    )
     d["weights"] = {
         "mode": "none" if result.joint_sigma is None else "joint",
         "sigma": None if result.joint_sigma is None else [_num(x) for x in result.joint_sigma],
         "weights": None if result.weights is None else [_num(x) for x in result.weights],
-        "note": result.weights_note}
-    shifts = com_shifts(model, result.parameters) if np.isfinite(result.parameters).all() \
-        else [None] * n
+        "note": result.weights_note,
+    }
+    shifts = (
+        com_shifts(model, result.parameters) if np.isfinite(result.parameters).all() else [None] * n
+    )
     d["frames"] = {
-        "moved": {model.link_names[j]: [_num(x) for x in c]
-                  for j, c in enumerate(shifts) if c is not None},
-        "kept": [model.link_names[j] for j in massless_links(model, result.parameters, shifts)]}
+        "moved": {
+            model.link_names[j]: [_num(x) for x in c] for j, c in enumerate(shifts) if c is not None
+        },
+        "kept": [model.link_names[j] for j in massless_links(model, result.parameters, shifts)],
+    }
     d["advice"] = advice(d, friction)
     return d
 
@@ -606,94 +704,127 @@ def advice(d: dict, friction) -> list:
     out = []
     bad = [f"link {x['link']} ({x['name']})" for x in d["links"] if not x["consistent"]]
     if bad:
-        out.append(f"{', '.join(bad)} not physically consistent: the plain least-squares fit "
-                   "(--method ols) follows the noise where the log excites little; drop "
-                   "--method ols (the default fit keeps every link a real body), or excite "
-                   "the robot more, or raise --rcond")
+        out.append(
+            f"{', '.join(bad)} not physically consistent: the plain least-squares fit "
+            "(--method ols) follows the noise where the log excites little; drop "
+            "--method ols (the default fit keeps every link a real body), or excite "
+            "the robot more, or raise --rcond"
+        )
     prior_bad = [f"link {x['link']}" for x in d["links"] if not x["prior_consistent"]]
     if prior_bad:
-        out.append(f"the prior robot's {', '.join(prior_bad)} is not a physical body: its "
-                   "unidentified directions were moved to the nearest consistent body; check "
-                   "the robot file")
+        out.append(
+            f"the prior robot's {', '.join(prior_bad)} is not a physical body: its "
+            "unidentified directions were moved to the nearest consistent body; check "
+            "the robot file"
+        )
     if d.get("failure") and d["prior_weight"] == 0:
-        out.append("--prior-weight 0 leaves the directions the log does not excite free (a "
-                   "link's mass may go to zero, its centre of mass anywhere): give a weight "
-                   "> 0 (the default 1e-10 keeps them at the prior's)")
+        out.append(
+            "--prior-weight 0 leaves the directions the log does not excite free (a "
+            "link's mass may go to zero, its centre of mass anywhere): give a weight "
+            "> 0 (the default 1e-10 keeps them at the prior's)"
+        )
     cond = d["condition"]
     if cond is not None and cond > 1e4:
-        out.append(f"condition number {cond:.3g}: the log excites some combinations poorly "
-                   "(large standard errors); a richer trajectory (more joints moving, faster, "
-                   "over more of the workspace) identifies more")
+        out.append(
+            f"condition number {cond:.3g}: the log excites some combinations poorly "
+            "(large standard errors); a richer trajectory (more joints moving, faster, "
+            "over more of the workspace) identifies more"
+        )
     for key, label in (("held_out", "held-out rows"), ("validation", "validation logs")):
         h = d.get(key)
         if not h:
             continue
         ident = [j["rms"] for j in h["identified"]["joints"]]
         prior = [j["rms"] for j in h["prior"]["joints"]]
-        worse = [d["joints"][i] for i in range(len(ident))
-                 if ident[i] is not None and prior[i] is not None and ident[i] > prior[i]]
+        worse = [
+            d["joints"][i]
+            for i in range(len(ident))
+            if ident[i] is not None and prior[i] is not None and ident[i] > prior[i]
+        ]
         if worse:
-            out.append(f"on the {label} the identified robot predicts {', '.join(worse)} worse "
-                       "than the prior: the fit follows what this log alone shows; raise "
-                       "--prior-weight, or fit on more varied logs")
-    big = [d["joints"][i] for i, (r, t) in enumerate(zip(d["residual_rms"], d["torque_rms"]))
-           if r is not None and t and r > 0.2 * t]
+            out.append(
+                f"on the {label} the identified robot predicts {', '.join(worse)} worse "
+                "than the prior: the fit follows what this log alone shows; raise "
+                "--prior-weight, or fit on more varied logs"
+            )
+    big = [
+        d["joints"][i]
+        for i, (r, t) in enumerate(zip(d["residual_rms"], d["torque_rms"]))
+        if r is not None and t and r > 0.2 * t
+    ]
     if big:
-        hint = ("the effort scale (currents, not torques: --effort-scale or the robot's "
-                "transmission), or a load at the tip (--only)")
+        hint = (
+            "the effort scale (currents, not torques: --effort-scale or the robot's "
+            "transmission), or a load at the tip (--only)"
+        )
         if not friction:
             hint = "friction (--friction), " + hint
-        out.append(f"residual above 20 % of the torque on {', '.join(big)}: the model misses "
-                   f"something ({hint}), or the derivatives are noisy (--derive-window)")
+        out.append(
+            f"residual above 20 % of the torque on {', '.join(big)}: the model misses "
+            f"something ({hint}), or the derivatives are noisy (--derive-window)"
+        )
     return out
 
 
-def report_text(model: Model, result: Identification, source, friction, prefix: str,
-                data: dict | None = None) -> str:
+def report_text(
+    model: Model, result: Identification, source, friction, prefix: str, data: dict | None = None
+) -> str:
     """The identification report as plain text (what ``rnea identify`` writes to stderr,
     and to a ``--report`` file that is not .md, .json or .html)."""
     d = data if data is not None else report_data(model, result, [source], friction, prefix)
     names = result.names
     n = model.n
     rows = f"{result.rows} rows"
-    lines = [f"rnea identify: {model.name} ({n} joints) from {', '.join(d['logs'])}: {rows}, "
-             f"torques {prefix}1..{prefix}{n}, {len(names)} parameters "
-             f"({_term_text(names, n)}); fitted {len(d['fitted'])}",
-             f"method: {_method_text(d)}",
-             f"identifiable combinations: {result.rank} of {len(d['fitted'])}; condition "
-             f"number (column-scaled regressor, identifiable part): {result.condition:.6g}"]
+    lines = [
+        f"rnea identify: {model.name} ({n} joints) from {', '.join(d['logs'])}: {rows}, "
+        f"torques {prefix}1..{prefix}{n}, {len(names)} parameters "
+        f"({_term_text(names, n)}); fitted {len(d['fitted'])}",
+        f"method: {_method_text(d)}",
+        f"identifiable combinations: {result.rank} of {len(d['fitted'])}; condition "
+        f"number (column-scaled regressor, identifiable part): {result.condition:.6g}",
+    ]
     unit = d["units"]
-    lines.append("residual RMS per joint: " + ", ".join(
-        f"{model.joint_names[i]} {result.residual_rms[i]:.4g} {unit[i]} "
-        f"({100 * result.residual_rms[i] / result.torque_rms[i]:.3g} %)"
-        if result.torque_rms[i] > 0 else f"{model.joint_names[i]} {result.residual_rms[i]:.4g}"
-        for i in range(n)))
+    lines.append(
+        "residual RMS per joint: "
+        + ", ".join(
+            f"{model.joint_names[i]} {result.residual_rms[i]:.4g} {unit[i]} "
+            f"({100 * result.residual_rms[i] / result.torque_rms[i]:.3g} %)"
+            if result.torque_rms[i] > 0
+            else f"{model.joint_names[i]} {result.residual_rms[i]:.4g}"
+            for i in range(n)
+        )
+    )
     un = d["not_identified"]
-    lines.append(f"not identifiable from this trajectory ({len(un)}; the prior's values in "
-                 f"the unexcited directions): {', '.join(un) if un else 'none'}")
+    lines.append(
+        f"not identifiable from this trajectory ({len(un)}; the prior's values in "
+        f"the unexcited directions): {', '.join(un) if un else 'none'}"
+    )
     alone = [b for b in d["base"] if b["alone"]]
     lines.append(f"identifiable alone ({len(alone)}; value +- standard error):")
-    lines += [f"  {b['combination']} = {_f(b['value'], 6)} +- {_f(b['std'], 2)}"
-              for b in alone]
+    lines += [f"  {b['combination']} = {_f(b['value'], 6)} +- {_f(b['std'], 2)}" for b in alone]
     mixed = [b for b in d["base"] if not b["alone"]]
     lines.append(f"identifiable only in combination ({len(mixed)}):")
-    lines += [f"  {b['combination']} = {_f(b['value'], 6)} +- {_f(b['std'], 2)}"
-              for b in mixed]
+    lines += [f"  {b['combination']} = {_f(b['value'], 6)} +- {_f(b['std'], 2)}" for b in mixed]
     lines.append("physical consistency (pseudo-inertia 4x4 positive semi-definite):")
     for x in d["links"]:
         lo, hi = x["eigenvalues"]
-        lines.append(f"  link {x['link']} ({x['name']}): "
-                     f"{'consistent' if x['consistent'] else 'NOT physically consistent'} "
-                     f"(pseudo-inertia eigenvalues {_f(lo)} .. {_f(hi)})"
-                     + ("" if x["prior_consistent"] else "; the prior's is not"))
+        lines.append(
+            f"  link {x['link']} ({x['name']}): "
+            f"{'consistent' if x['consistent'] else 'NOT physically consistent'} "
+            f"(pseudo-inertia eigenvalues {_f(lo)} .. {_f(hi)})"
+            + ("" if x["prior_consistent"] else "; the prior's is not")
+        )
     for key in ("held_out", "validation"):
         h = d.get(key)
         if h:
-            lines.append(f"{h['what']}: per joint RMS (N m or N), R^2, normalised RMS, "
-                         "identified | prior:")
+            lines.append(
+                f"{h['what']}: per joint RMS (N m or N), R^2, normalised RMS, identified | prior:"
+            )
             for a, b in zip(h["identified"]["joints"], h["prior"]["joints"]):
-                lines.append(f"  {a['joint']}: {_f(a['rms'])} {_f(a['r2'])} {_f(a['nrms'])} | "
-                             f"{_f(b['rms'])} {_f(b['r2'])} {_f(b['nrms'])}")
+                lines.append(
+                    f"  {a['joint']}: {_f(a['rms'])} {_f(a['r2'])} {_f(a['nrms'])} | "
+                    f"{_f(b['rms'])} {_f(b['r2'])} {_f(b['nrms'])}"
+                )
     lines.append(weights_text(d))
     if not d["failure"]:
         lines.append(frames_text(d))
@@ -711,21 +842,27 @@ def weights_text(d: dict) -> str:
         return "weights: none (every joint's rows alike, --weights none)"
     if w.get("weights") is None:
         return f"weights: none ({w.get('note')})"
-    return ("weights by joint (--weights joint: 1 over the joint's residual RMS in a first "
-            "plain fit, relative): " + ", ".join(
-                f"{j} {_f(x, 3)} (residual {_f(r, 3)})"
-                for j, x, r in zip(d["joints"], w["weights"], w["sigma"])))
+    return (
+        "weights by joint (--weights joint: 1 over the joint's residual RMS in a first "
+        "plain fit, relative): "
+        + ", ".join(
+            f"{j} {_f(x, 3)} (residual {_f(r, 3)})"
+            for j, x, r in zip(d["joints"], w["weights"], w["sigma"])
+        )
+    )
 
 
 def frames_text(d: dict) -> str:
     """The report's line on the written robot's frames."""
     f = d.get("frames") or {}
     kept = f.get("kept") or []
-    text = ("frames: the parameters here are in the prior's link frames; the written robot's "
-            "link frames are moved to the identified centres of mass (a translation, axes "
-            "kept)")
+    text = (
+        "frames: the parameters here are in the prior's link frames; the written robot's "
+        "link frames are moved to the identified centres of mass (a translation, axes "
+        "kept)"
+    )
     if kept:
-        text += (f"; {', '.join(kept)} (identified mass about zero) keep the prior's frame")
+        text += f"; {', '.join(kept)} (identified mass about zero) keep the prior's frame"
     return text
 
 
@@ -734,62 +871,134 @@ def _f(x, digits=4):
 
 
 def _term_text(names, n):
-    terms = list(dict.fromkeys(x.split("_", 1)[1] for x in names[10 * n:]))
+    terms = list(dict.fromkeys(x.split("_", 1)[1] for x in names[10 * n :]))
     return "10 per link" + (f", {', '.join(terms)} per joint" if terms else "")
 
 
 def _method_text(d):
     if d["method"] == "ols":
         return "plain least squares, nearest the prior (--method ols)"
-    return (f"physically consistent least squares (every pseudo-inertia positive "
-            f"semi-definite), prior weight {d['prior_weight']:g}")
+    return (
+        f"physically consistent least squares (every pseudo-inertia positive "
+        f"semi-definite), prior weight {d['prior_weight']:g}"
+    )
 
 
 def report_sections(d: dict) -> list:
     """The report as :class:`rnea.explain.report.Section` s (for HTML and Markdown)."""
     from ..explain.report import Section, Table
 
-    summary = [f"Robot {d['robot']}, {len(d['joints'])} joints; logs {', '.join(d['logs'])}: "
-               f"{d['rows']} rows, torques {d['torques']}.",
-               f"Method: {_method_text(d)}.",
-               f"Identifiable combinations: {d['rank']} of {len(d['fitted'])} fitted "
-               f"({d['parameters_count']} parameters); condition number "
-               f"{cell(d['condition'])}.",
-               weights_text(d)[0].upper() + weights_text(d)[1:] + "."]
+    summary = [
+        f"Robot {d['robot']}, {len(d['joints'])} joints; logs {', '.join(d['logs'])}: "
+        f"{d['rows']} rows, torques {d['torques']}.",
+        f"Method: {_method_text(d)}.",
+        f"Identifiable combinations: {d['rank']} of {len(d['fitted'])} fitted "
+        f"({d['parameters_count']} parameters); condition number "
+        f"{cell(d['condition'])}.",
+        weights_text(d)[0].upper() + weights_text(d)[1:] + ".",
+    ]
     if not d["failure"]:
         summary.append(frames_text(d)[0].upper() + frames_text(d)[1:] + ".")
     if d["failure"]:
         summary.insert(0, f"FAILED: {d['failure']}")
     out = [Section("Summary", summary)]
-    out.append(Section("Residual per joint", [Table(
-        ["joint", "residual RMS", "torque RMS", "unit"],
-        [[j, r, t, u] for j, r, t, u in zip(d["joints"], _nan(d["residual_rms"]),
-                                            _nan(d["torque_rms"]), d["units"])])]))
+    out.append(
+        Section(
+            "Residual per joint",
+            [
+                Table(
+                    ["joint", "residual RMS", "torque RMS", "unit"],
+                    [
+                        [j, r, t, u]
+                        for j, r, t, u in zip(
+                            d["joints"], _nan(d["residual_rms"]), _nan(d["torque_rms"]), d["units"]
+                        )
+                    ],
+                )
+            ],
+        )
+    )
     for key, title in (("held_out", "Held-out rows"), ("validation", "Validation logs")):
         h = d.get(key)
         if h:
-            rows = [[a["joint"], *_nan([a["rms"], a["r2"], a["nrms"], b["rms"], b["r2"],
-                                        b["nrms"]])]
-                    for a, b in zip(h["identified"]["joints"], h["prior"]["joints"])]
-            out.append(Section(title, [h["what"], Table(
-                ["joint", "RMS", "R^2", "nRMS", "prior RMS", "prior R^2", "prior nRMS"],
-                rows)]))
-    out.append(Section("Physical consistency", [Table(
-        ["link", "name", "consistent", "pseudo-inertia eigmin", "eigmax", "prior consistent"],
-        [[x["link"], x["name"], x["consistent"], x["eigenvalues"][0], x["eigenvalues"][1],
-          x["prior_consistent"]] for x in d["links"]])]))
-    out.append(Section("Base parameters", [Table(
-        ["combination", "value", "standard error"],
-        [[b["combination"], *_nan([b["value"], b["std"]])] for b in d["base"]], digits=6)]))
-    out.append(Section("Not identified (the prior's values in the directions the logs do not "
-                       "excite)",
-                       [list(d["not_identified"]) or "none"]))
+            rows = [
+                [a["joint"], *_nan([a["rms"], a["r2"], a["nrms"], b["rms"], b["r2"], b["nrms"]])]
+                for a, b in zip(h["identified"]["joints"], h["prior"]["joints"])
+            ]
+            out.append(
+                Section(
+                    title,
+                    [
+                        h["what"],
+                        Table(
+                            ["joint", "RMS", "R^2", "nRMS", "prior RMS", "prior R^2", "prior nRMS"],
+                            rows,
+                        ),
+                    ],
+                )
+            )
+    out.append(
+        Section(
+            "Physical consistency",
+            [
+                Table(
+                    [
+                        "link",
+                        "name",
+                        "consistent",
+                        "pseudo-inertia eigmin",
+                        "eigmax",
+                        "prior consistent",
+                    ],
+                    [
+                        [
+                            x["link"],
+                            x["name"],
+                            x["consistent"],
+                            x["eigenvalues"][0],
+                            x["eigenvalues"][1],
+                            x["prior_consistent"],
+                        ]
+                        for x in d["links"]
+                    ],
+                )
+            ],
+        )
+    )
+    out.append(
+        Section(
+            "Base parameters",
+            [
+                Table(
+                    ["combination", "value", "standard error"],
+                    [[b["combination"], *_nan([b["value"], b["std"]])] for b in d["base"]],
+                    digits=6,
+                )
+            ],
+        )
+    )
+    out.append(
+        Section(
+            "Not identified (the prior's values in the directions the logs do not excite)",
+            [list(d["not_identified"]) or "none"],
+        )
+    )
     if d["advice"] or d["warnings"]:
-        out.append(Section("Advice", [list(d["advice"]) + [f"warning: {w}"
-                                                          for w in d["warnings"]]]))
-    out.append(Section("Parameters", [Table(
-        ["parameter", "identified", "prior"],
-        [[k, *_nan([v, d["prior"][k]])] for k, v in d["parameters"].items()], digits=6)]))
+        out.append(
+            Section("Advice", [list(d["advice"]) + [f"warning: {w}" for w in d["warnings"]]])
+        )
+    out.append(
+        Section(
+            "Parameters",
+            [
+                Table(
+                    ["parameter", "identified", "prior"],
+                    [[k, *_nan([v, d["prior"][k]])] for k, v in d["parameters"].items()],
+                    digits=6,
+                )
+            ],
+        )
+    )
     return out
 
 
@@ -817,8 +1026,9 @@ def render_report(path, model, result, data, friction, prefix) -> str:
         from ..explain.report import html_report
 
         return html_report(title, report_sections(data))
-    return report_text(model, result, data["logs"][0] if data["logs"] else "", friction,
-                       prefix, data)
+    return report_text(
+        model, result, data["logs"][0] if data["logs"] else "", friction, prefix, data
+    )
 
 
 #: A link whose identified mass is at most this share of the heaviest link's keeps its
@@ -834,11 +1044,11 @@ def com_shifts(model: Model, pi: np.ndarray) -> list:
     from ..model.model import MAX_REACH
 
     n = model.n
-    masses = np.asarray(pi[:10 * n:10], dtype=np.float64)
+    masses = np.asarray(pi[: 10 * n : 10], dtype=np.float64)
     heaviest = masses.max() if n and masses.max() > 0 else 0.0
     out = []
     for j in range(n):
-        m, h = float(pi[10 * j]), np.asarray(pi[10 * j + 1:10 * j + 4], dtype=np.float64)
+        m, h = float(pi[10 * j]), np.asarray(pi[10 * j + 1 : 10 * j + 4], dtype=np.float64)
         if not h.any():
             out.append(None)
             continue
@@ -850,7 +1060,7 @@ def com_shifts(model: Model, pi: np.ndarray) -> list:
 def massless_links(model: Model, pi: np.ndarray, shifts=None) -> list:
     """The indices of the links whose frame stays for want of a mass (:func:`com_shifts`)."""
     shifts = com_shifts(model, pi) if shifts is None else shifts
-    return [j for j, c in enumerate(shifts) if c is None and np.any(pi[10 * j + 1:10 * j + 4])]
+    return [j for j, c in enumerate(shifts) if c is None and np.any(pi[10 * j + 1 : 10 * j + 4])]
 
 
 def written_parameters(model: Model, pi: np.ndarray, shifts=None) -> np.ndarray:
@@ -864,13 +1074,14 @@ def written_parameters(model: Model, pi: np.ndarray, shifts=None) -> np.ndarray:
             continue
         T = np.eye(4)
         T[:3, 3] = -c  # {j} seen from the new origin
-        out[10 * j:10 * j + 10] = reg.transform_parameters(pi[10 * j:10 * j + 10], T)
-        out[10 * j + 1:10 * j + 4] = 0.0  # h - m c, round-off
+        out[10 * j : 10 * j + 10] = reg.transform_parameters(pi[10 * j : 10 * j + 10], T)
+        out[10 * j + 1 : 10 * j + 4] = 0.0  # h - m c, round-off
     return out
 
 
-def identified_description(model: Model, pi: np.ndarray, friction, warnings: list,
-                           names=None) -> dict:
+def identified_description(
+    model: Model, pi: np.ndarray, friction, warnings: list, names=None
+) -> dict:
     """The robot description of ``model`` with its parameters replaced by ``pi`` (p,, in
     ``model``'s link frames): each link's frame {j} translated to its identified centre of
     mass c_j (:func:`com_shifts`; axes kept, a link of about zero mass keeps its frame), so
@@ -887,13 +1098,15 @@ def identified_description(model: Model, pi: np.ndarray, friction, warnings: lis
     shifts = com_shifts(model, pi)
     moved = written_parameters(model, pi, shifts)
     for j in range(n):
-        G = reg.spatial_inertia(pi[10 * j:10 * j + 10])
+        G = reg.spatial_inertia(pi[10 * j : 10 * j + 10])
         low = np.linalg.eigvalsh(G).min()
         if low < -1e-9 * max(1.0, np.abs(G).max()):
-            raise RneaError(f"the identified inertia of link {j + 1} ({model.link_names[j]}) "
-                            f"is not positive semi-definite (smallest eigenvalue {low:.3g}): no "
-                            "robot file can hold it; drop --method ols, excite the robot more "
-                            "or raise --rcond")
+            raise RneaError(
+                f"the identified inertia of link {j + 1} ({model.link_names[j]}) "
+                f"is not positive semi-definite (smallest eigenvalue {low:.3g}): no "
+                "robot file can hold it; drop --method ols, excite the robot more "
+                "or raise --rcond"
+            )
         link = d["links"][j]
         c = shifts[j]
         if c is not None:
@@ -902,7 +1115,7 @@ def identified_description(model: Model, pi: np.ndarray, friction, warnings: lis
             link["M"] = (model.M[j] @ T).tolist()
             T[:3, 3] = -c
             link["A"] = (lie.adjoint(T) @ model.A[j]).tolist()
-            G = reg.spatial_inertia(moved[10 * j:10 * j + 10])
+            G = reg.spatial_inertia(moved[10 * j : 10 * j + 10])
             for f in d.get("frames") or ():
                 if f["parent"] == model.link_names[j]:
                     f["M"] = (T @ np.asarray(f["M"])).tolist()
@@ -921,12 +1134,17 @@ def identified_description(model: Model, pi: np.ndarray, friction, warnings: lis
     if len(pi) > 10 * n:
         for i in range(n):
             link = d["links"][i]
-            if any(link.get(k) for k in ("coulomb", "coulomb_pos", "coulomb_neg")) and \
-                    model.coulomb_velocity[i] != 0.01:
+            if (
+                any(link.get(k) for k in ("coulomb", "coulomb_pos", "coulomb_neg"))
+                and model.coulomb_velocity[i] != 0.01
+            ):
                 link["coulomb_velocity"] = float(model.coulomb_velocity[i])
     if d.get("description") is not None:
-        d["description"] = (f"{d['description']} (parameters identified by rnea identify)"
-                            if d["description"] else "parameters identified by rnea identify")
+        d["description"] = (
+            f"{d['description']} (parameters identified by rnea identify)"
+            if d["description"]
+            else "parameters identified by rnea identify"
+        )
     return d
 
 
@@ -939,13 +1157,19 @@ def identified_header(model: Model, sources, kept=()) -> str:
     from ..model.yaml_writer import _comment
 
     logs = ", ".join(str(s) for s in sources) or "-"
-    stay = (f" (but {', '.join(model.link_names[j] for j in kept)}, of identified mass "
-            "about zero, whose frame is the prior's)" if kept else "")
-    note = (f"Identified by rnea identify: the parameters of {model.name} fitted to {logs}. "
-            f"Frames: {{0}} and {{n+1}} are {model.name}'s; each link's {{i}} has "
-            f"{model.name}'s axes, its origin moved to the identified centre of mass{stay}, "
-            "so each G (6x6, rotational block first) is block-diagonal: the rotational "
-            "inertia about the centre of mass, and the mass.")
+    stay = (
+        f" (but {', '.join(model.link_names[j] for j in kept)}, of identified mass "
+        "about zero, whose frame is the prior's)"
+        if kept
+        else ""
+    )
+    note = (
+        f"Identified by rnea identify: the parameters of {model.name} fitted to {logs}. "
+        f"Frames: {{0}} and {{n+1}} are {model.name}'s; each link's {{i}} has "
+        f"{model.name}'s axes, its origin moved to the identified centre of mass{stay}, "
+        "so each G (6x6, rotational block first) is block-diagonal: the rotational "
+        "inertia about the centre of mass, and the mass."
+    )
     return "".join(f"# {line}\n" for line in textwrap.wrap(_comment(note), 88))
 
 
@@ -966,8 +1190,9 @@ def parse_holdout(text) -> float:
     except ValueError:
         share = np.nan
     if not 0.0 < share < 1.0:
-        raise RneaError(f"--holdout: expected a share of the rows such as 30% or 0.3 (in "
-                        f"(0, 1)), got {text!r}")
+        raise RneaError(
+            f"--holdout: expected a share of the rows such as 30% or 0.3 (in (0, 1)), got {text!r}"
+        )
     return share
 
 
@@ -981,8 +1206,10 @@ def _only_link(model: Model, only) -> int:
         return model.link_names.index(text)
     if text.isdigit() and 1 <= int(text) <= model.n:
         return int(text) - 1
-    raise RneaError(f"--only: no link {text!r} in {model.name} (its links: "
-                    f"{', '.join(model.link_names)}; or a number 1..{model.n})")
+    raise RneaError(
+        f"--only: no link {text!r} in {model.name} (its links: "
+        f"{', '.join(model.link_names)}; or a number 1..{model.n})"
+    )
 
 
 class _Reader:
@@ -990,8 +1217,20 @@ class _Reader:
     (measured, times the effort scale, less the tip's share and the joint terms not
     identified)."""
 
-    def __init__(self, model, tau, friction, ftip, columns, threads, ignore_extra, options,
-                 derive, warnings, scale=None):
+    def __init__(
+        self,
+        model,
+        tau,
+        friction,
+        ftip,
+        columns,
+        threads,
+        ignore_extra,
+        options,
+        derive,
+        warnings,
+        scale=None,
+    ):
         self.model, self.tau, self.friction, self.ftip = model, tau, friction, ftip
         self.columns, self.threads, self.ignore_extra = columns, threads, ignore_extra
         self.options, self.derive, self.warnings = options, derive, warnings
@@ -1001,8 +1240,9 @@ class _Reader:
     def table(self, source):
         from .validate import measured_torques
 
-        return measured_torques(self.model, source, self.tau, self.columns, self.ignore_extra,
-                                self.options, self.derive)
+        return measured_torques(
+            self.model, source, self.tau, self.columns, self.ignore_extra, self.options, self.derive
+        )
 
     def count(self, source) -> int:
         """The rows of ``source`` that :meth:`read` would use (after the range options)."""
@@ -1026,18 +1266,21 @@ class _Reader:
             for rows in with_derivatives(table, self.derive, said):
                 f = ftip_for(rows, self.ftip)
                 N = rows["q"].shape[0]
-                for s in (slice(a, min(a + FIT_BLOCK_ROWS, N))
-                          for a in range(0, N, FIT_BLOCK_ROWS)):
+                for s in (
+                    slice(a, min(a + FIT_BLOCK_ROWS, N)) for a in range(0, N, FIT_BLOCK_ROWS)
+                ):
                     q, qd, qdd = rows["q"][s], rows["qd"][s], rows["qdd"][s]
-                    Y = reg.regressor(model, q, qd, qdd, friction=self.friction,
-                                      threads=self.threads)
+                    Y = reg.regressor(
+                        model, q, qd, qdd, friction=self.friction, threads=self.threads
+                    )
                     meas = rows[self.tau][s]
                     if self.scale is not None:
                         meas = meas * self.scale
                     t = meas.copy()
                     if f is not None:
-                        t -= terms.tip_torques(model, q, f if f.ndim == 1 else f[s],
-                                               threads=self.threads)
+                        t -= terms.tip_torques(
+                            model, q, f if f.ndim == 1 else f[s], threads=self.threads
+                        )
                     if known:
                         t -= reg.known_joint_torques(model, qd, qdd, self.friction)
                     if cut is None:
@@ -1052,13 +1295,30 @@ class _Reader:
         self.warnings += [(table.source, w) for w in said]
 
 
-def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction=False,
-             ftip=None, columns: ColumnMap | None = None, rcond: float = DEFAULT_RCOND,
-             report=None, threads: int | None = None, ignore_extra: bool = False,
-             options: TableOptions | None = None, method: str = "consistent",
-             prior_weight: float | None = None, only=None, holdout=None, validate=(),
-             derive=None, effort_scale=None, weights: str = "joint",
-             warnings: list | None = None) -> Identification:
+def identify(
+    model: Model,
+    source,
+    dest,
+    *,
+    tau: str = "tau_meas",
+    friction=False,
+    ftip=None,
+    columns: ColumnMap | None = None,
+    rcond: float = DEFAULT_RCOND,
+    report=None,
+    threads: int | None = None,
+    ignore_extra: bool = False,
+    options: TableOptions | None = None,
+    method: str = "consistent",
+    prior_weight: float | None = None,
+    only=None,
+    holdout=None,
+    validate=(),
+    derive=None,
+    effort_scale=None,
+    weights: str = "joint",
+    warnings: list | None = None,
+) -> Identification:
     """``rnea identify``: fit the parameters of ``model`` to the measured torques
     ``{tau}1..{tau}n`` of ``source`` (one log or a list of them, each with q, qd, qdd, or q
     and t with ``derive``; ftip columns or ``ftip`` if the robot pushes on its
@@ -1113,8 +1373,9 @@ def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction=Fals
     share = None if holdout is None else parse_holdout(holdout)
     only_link = None if only is None or only is False else _only_link(model, only)
     ftip = check_ftip(ftip)
-    sources = [source] if isinstance(source, str) or not hasattr(source, "__iter__") \
-        else list(source)
+    sources = (
+        [source] if isinstance(source, str) or not hasattr(source, "__iter__") else list(source)
+    )
     validate = [validate] if isinstance(validate, str) else list(validate or ())
     if not sources:
         raise RneaError("no log to identify from")
@@ -1142,8 +1403,9 @@ def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction=Fals
             from .differentiate import Note
 
             warnings.append((", ".join(map(str, sources)), Note(scale_note(model, scale))))
-    reader = _Reader(model, tau, friction, ftip, columns, threads, ignore_extra, options,
-                     derive, warnings, scale)
+    reader = _Reader(
+        model, tau, friction, ftip, columns, threads, ignore_extra, options, derive, warnings, scale
+    )
     acc = Accumulator(n, p, support)
     held = Accumulator(n, p, support) if share is not None else None
     for s in sources:
@@ -1151,14 +1413,20 @@ def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction=Fals
             reader.read(s, acc)
         else:
             count = reader.count(s)
-            reader.read(s, acc, cut=int(round(count * (1.0 - share))), rest=held)
+            reader.read(s, acc, cut=round(count * (1.0 - share)), rest=held)
     if held is not None:
         from .differentiate import Note
 
-        warnings.append((", ".join(reader.sources), Note(
-            f"--holdout {100 * share:g}%: fitted on the first {100 - 100 * share:g} % of "
-            f"each log's rows ({acc.rows} rows), held out the last {100 * share:g} % "
-            f"({held.rows} rows)")))
+        warnings.append(
+            (
+                ", ".join(reader.sources),
+                Note(
+                    f"--holdout {100 * share:g}%: fitted on the first {100 - 100 * share:g} % of "
+                    f"each log's rows ({acc.rows} rows), held out the last {100 * share:g} % "
+                    f"({held.rows} rows)"
+                ),
+            )
+        )
     val = None
     if validate:
         val = Accumulator(n, p, support)
@@ -1169,8 +1437,9 @@ def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction=Fals
     if only_link is None:
         free = np.arange(p)
     else:
-        free = np.concatenate([np.arange(10 * only_link, 10 * only_link + 10),
-                               np.arange(10 * n, p)]).astype(int)
+        free = np.concatenate(
+            [np.arange(10 * only_link, 10 * only_link + 10), np.arange(10 * n, p)]
+        ).astype(int)
     scales = parameter_scales(prior, n, friction)
     result = solve(acc, prior, names, rcond, ", ".join(reader.sources), scales, free)
     w = sigma = w_note = None
@@ -1185,58 +1454,77 @@ def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction=Fals
         R = acc.R
         total = acc.weighted_total
         D = np.sqrt((R[:p, :p] ** 2).sum(axis=0))
-        D[D <= 1e-13 * D.max()] = D.max() if D.max() > 0 else 1.0
+        D[1e-13 * D.max() >= D] = D.max() if D.max() > 0 else 1.0
         s_full = _fill_scales(scales, total, D)
         if total > 0:
             links = [only_link] if only_link is not None else list(range(n))
-            sol = cons.fit(R[:p, :p], R[:p, p], total, prior, s_full, links,
-                           term_bounds(names, n, free), weight=weight,
-                           starts=[result.parameters])
+            sol = cons.fit(
+                R[:p, :p],
+                R[:p, p],
+                total,
+                prior,
+                s_full,
+                links,
+                term_bounds(names, n, free),
+                weight=weight,
+                starts=[result.parameters],
+            )
             pi = sol.parameters
-            fit_info = {"evaluations": sol.evaluations, "start": sol.start,
-                        "cost": sol.cost, "data_cost": sol.data_cost,
-                        "ols_data_cost": cons.objective(R[:p, :p], R[:p, p], total,
-                                                        result.parameters, prior, s_full,
-                                                        weight)[1]}
+            fit_info = {
+                "evaluations": sol.evaluations,
+                "start": sol.start,
+                "cost": sol.cost,
+                "data_cost": sol.data_cost,
+                "ols_data_cost": cons.objective(
+                    R[:p, :p], R[:p, p], total, result.parameters, prior, s_full, weight
+                )[1],
+            }
         else:  # every torque zero: nothing to fit, the prior made consistent
             pi = prior.copy()
-            pi[:10 * n] = cons.project(prior[:10 * n].reshape(n, 10),
-                                       s_full[:10 * n].reshape(n, 10)).ravel()
-            pi[10 * n:] = np.maximum(pi[10 * n:], 0.0)
+            pi[: 10 * n] = cons.project(
+                prior[: 10 * n].reshape(n, 10), s_full[: 10 * n].reshape(n, 10)
+            ).ravel()
+            pi[10 * n :] = np.maximum(pi[10 * n :], 0.0)
         result.method = "consistent"
         result.parameters = pi
         result.base_values = combination_values(result.combinations, pi)
         result.residual_rms = np.sqrt(acc.sse(pi) / acc.rows)
-    result.consistent = np.array([is_consistent(lo, hi)
-                                  for _, lo, hi in consistency(model, result.parameters)])
+    result.consistent = np.array(
+        [is_consistent(lo, hi) for _, lo, hi in consistency(model, result.parameters)]
+    )
     result.prior_residual_rms = np.sqrt(acc.sse(prior) / acc.rows)
     if held is not None:
-        result.held_out = {"what": f"held out: the last {100 * share:g} % of each log's rows "
-                                   f"({held.rows} rows)",
-                           "identified": held.metrics(result.parameters),
-                           "prior": held.metrics(prior)}
+        result.held_out = {
+            "what": f"held out: the last {100 * share:g} % of each log's rows ({held.rows} rows)",
+            "identified": held.metrics(result.parameters),
+            "prior": held.metrics(prior),
+        }
     if val is not None:
-        result.validation = {"what": f"validation logs {', '.join(map(str, validate))} "
-                                     f"({val.rows} rows)",
-                             "identified": val.metrics(result.parameters),
-                             "prior": val.metrics(prior)}
+        result.validation = {
+            "what": f"validation logs {', '.join(map(str, validate))} ({val.rows} rows)",
+            "identified": val.metrics(result.parameters),
+            "prior": val.metrics(prior),
+        }
     failure = None
     written: list[str] = []
     text = None
     if not np.isfinite(result.parameters).all():
-        failure = ("the fit gave non-finite parameters (the log's torques or rates are "
-                   "too large or degenerate)")
+        failure = (
+            "the fit gave non-finite parameters (the log's torques or rates are "
+            "too large or degenerate)"
+        )
     else:
         try:
             d = identified_description(model, result.parameters, friction, written, names)
-            text = (identified_header(model, reader.sources,
-                                      massless_links(model, result.parameters))
-                    + _body(to_yaml(d)))
+            text = identified_header(
+                model, reader.sources, massless_links(model, result.parameters)
+            ) + _body(to_yaml(d))
             parse_yaml(text, dest if dest != "-" else "<stdout>")  # it must load as is
         except RneaError as exc:  # the place (links[k].G) in the robot it would write
             failure = f"{exc.where}: {exc.message}" if exc.where else exc.message
-    data = report_data(model, result, reader.sources, friction, tau, weight, failure,
-                       written, fit_info)
+    data = report_data(
+        model, result, reader.sources, friction, tau, weight, failure, written, fit_info
+    )
     result.report = data
     rep = render_report(report or "report.txt", model, result, data, friction, tau)
     if report is None:
@@ -1251,14 +1539,28 @@ def identify(model: Model, source, dest, *, tau: str = "tau_meas", friction=Fals
                 fh.write(content)
     if failure:
         where = f" (report: {report})" if report is not None else ""
-        raise RneaError(f"{failure}; {result.rank} identifiable combinations of "
-                        f"{len(free)}, condition number {result.condition:.3g}: no robot "
-                        f"written{where}", ", ".join(reader.sources))
+        raise RneaError(
+            f"{failure}; {result.rank} identifiable combinations of "
+            f"{len(free)}, condition number {result.condition:.3g}: no robot "
+            f"written{where}",
+            ", ".join(reader.sources),
+        )
     if dest == "-":
         sys.stdout.write(text)
     return result
 
 
-__all__ = ["Accumulator", "Identification", "com_shifts", "combination_values", "identify",
-           "joint_weights", "parameters_table", "regressor_table", "report_data",
-           "report_text", "solve", "written_parameters"]
+__all__ = [
+    "Accumulator",
+    "Identification",
+    "com_shifts",
+    "combination_values",
+    "identify",
+    "joint_weights",
+    "parameters_table",
+    "regressor_table",
+    "report_data",
+    "report_text",
+    "solve",
+    "written_parameters",
+]

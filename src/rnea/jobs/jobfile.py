@@ -44,8 +44,22 @@ RNEA_KEYS = ("version", "job")
 #: Aliases of the data argument (the command's argument that is not ``robot``).
 INPUT_KEYS = ("input", "inputs")
 #: Parameters whose values name files or directories, besides those of type click.Path.
-PATH_PARAMS = frozenset({"robot", "trajectory", "table", "torques", "urdf", "mjcf", "bag",
-                         "output", "out_dir", "dump_dir", "intervals", "record"})
+PATH_PARAMS = frozenset(
+    {
+        "robot",
+        "trajectory",
+        "table",
+        "torques",
+        "urdf",
+        "mjcf",
+        "bag",
+        "output",
+        "out_dir",
+        "dump_dir",
+        "intervals",
+        "record",
+    }
+)
 #: Of those, the ones a command writes.
 OUTPUT_PARAMS = frozenset({"output", "out_dir", "dump_dir", "intervals"})
 #: Largest job file, bytes.
@@ -116,12 +130,12 @@ def read_job(path: str, commands) -> Job:
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise RneaError(f"cannot read as UTF-8 ({exc.reason} at byte {exc.start})",
-                        source) from None
+        raise RneaError(
+            f"cannot read as UTF-8 ({exc.reason} at byte {exc.start})", source
+        ) from None
     data, lines = _load(text, source)
     if not isinstance(data, dict):
-        raise RneaError("expected a mapping with a 'command' key and the command's options",
-                        source)
+        raise RneaError("expected a mapping with a 'command' key and the command's options", source)
     for key in data:
         if not isinstance(key, str):
             raise RneaError(f"a key must be a name, got {key!r}", source, None)
@@ -131,12 +145,15 @@ def read_job(path: str, commands) -> Job:
     if not isinstance(command, str) or command not in commands:
         close = difflib.get_close_matches(str(command), sorted(commands), n=1, cutoff=0.5)
         hint = f" (did you mean '{close[0]}'?)" if close else ""
-        raise RneaError(f"unknown command '{command}'{hint}; expected one of: "
-                        f"{', '.join(sorted(commands))}", source,
-                        f"line {lines['command']}" if "command" in lines else None)
+        raise RneaError(
+            f"unknown command '{command}'{hint}; expected one of: {', '.join(sorted(commands))}",
+            source,
+            f"line {lines['command']}" if "command" in lines else None,
+        )
     if command == "run":
-        raise RneaError("a job file cannot run another job file", source,
-                        f"line {lines['command']}")
+        raise RneaError(
+            "a job file cannot run another job file", source, f"line {lines['command']}"
+        )
     job = Job(source, command, dict(data), lines, os.path.dirname(source))
     rnea = data.get("rnea")
     if rnea is not None:
@@ -204,7 +221,7 @@ def plan(job: Job, params: list) -> Plan:
     current directory from the job file's."""
     by_key = {}
     for p in params:
-        for k in p.keys():
+        for k in p.keys():  # noqa: SIM118 (Param.keys, not a dict)
             by_key.setdefault(k, p)
     data_arg = _data_argument(params)
     if data_arg is not None:
@@ -217,11 +234,13 @@ def plan(job: Job, params: list) -> Plan:
             continue
         p = by_key.get(key.replace("-", "_"))
         if p is None:
-            raise RneaError(_unknown(key, allowed) + f" (for rnea {job.command})", job.source,
-                            job.where(key))
+            raise RneaError(
+                _unknown(key, allowed) + f" (for rnea {job.command})", job.source, job.where(key)
+            )
         if p.name in seen_at:
-            raise RneaError(f"'{key}' and '{seen_at[p.name]}' are the same option", job.source,
-                            job.where(key))
+            raise RneaError(
+                f"'{key}' and '{seen_at[p.name]}' are the same option", job.source, job.where(key)
+            )
         seen_at[p.name] = key
         values[p.name] = _checked(value, p, job, key)
         given.add(p.name)
@@ -241,7 +260,7 @@ def plan(job: Job, params: list) -> Plan:
             v = values[p.name]
             positional += [_text(x) for x in v] if isinstance(v, list) else [_text(v)]
     if positional:
-        argv += ["--"] + positional
+        argv += ["--", *positional]
     inputs, outputs = [], []
     for p in params:
         if not p.path:
@@ -267,6 +286,7 @@ def _checked(value, p: Param, job: Job, key: str):
     """A job value checked against the parameter's shape (numbers stay numbers; the text
     of the command line is made by :func:`_option_argv`), or a one-line error naming the
     key's line."""
+
     def bad(what):
         raise RneaError(f"{key}: {what}", job.source, job.where(key))
 
@@ -311,8 +331,12 @@ def _text(v) -> str:
 def _looks_like_file(value: str, base: str) -> bool:
     """A robot value is a file (not a built-in name) when it exists as one, or has a
     directory part or a robot file's extension."""
-    return (os.path.exists(os.path.join(base, value)) or "/" in value or os.sep in value
-            or value.lower().endswith((".yaml", ".yml", ".urdf", ".xml")))
+    return (
+        os.path.exists(os.path.join(base, value))
+        or "/" in value
+        or os.sep in value
+        or value.lower().endswith((".yaml", ".yml", ".urdf", ".xml"))
+    )
 
 
 def _resolve_paths(value, p: Param, base: str, given: bool):
@@ -321,8 +345,12 @@ def _resolve_paths(value, p: Param, base: str, given: bool):
     items = value if isinstance(value, list) else [value]
     out = []
     for v in items:
-        if not isinstance(v, str) or v == "-" or os.path.isabs(v) or (
-                p.name == "robot" and not _looks_like_file(v, base)):
+        if (
+            not isinstance(v, str)
+            or v == "-"
+            or os.path.isabs(v)
+            or (p.name == "robot" and not _looks_like_file(v, base))
+        ):
             out.append(v)
         else:
             out.append(os.path.normpath(os.path.join(base, v)))
@@ -373,7 +401,7 @@ def record_path(plan_: Plan, job: Job, record: str | None) -> str | None:
 
 def _stem(name: str) -> str:
     if name.endswith(".job.yaml"):
-        return name[:-len(".job.yaml")]
+        return name[: -len(".job.yaml")]
     base, ext = os.path.splitext(name)
     if ext.lower() == ".gz":
         base = os.path.splitext(base)[0]
@@ -403,11 +431,15 @@ def changed_inputs(job: Job, plan_: Plan) -> list[str]:
         except OSError:
             out.append(f"{job.source}: files: {name}: recorded but not found now")
             continue
-        diffs = [f"{k} {rec.get(k)} -> {now.get(k)}" for k in ("size", "mtime")
-                 if k in rec and str(rec.get(k)) != str(now.get(k))]
+        diffs = [
+            f"{k} {rec.get(k)} -> {now.get(k)}"
+            for k in ("size", "mtime")
+            if k in rec and str(rec.get(k)) != str(now.get(k))
+        ]
         if diffs:
-            out.append(f"{job.source}: files: {name} changed since the recorded run "
-                       f"({'; '.join(diffs)})")
+            out.append(
+                f"{job.source}: files: {name} changed since the recorded run ({'; '.join(diffs)})"
+            )
     return out
 
 
@@ -428,8 +460,11 @@ def resolved_text(job: Job, plan_: Plan, dest: str, version: str) -> str:
     data_arg = _data_argument(plan_.params)
     for p in plan_.params:
         v = plan_.values[p.name]
-        if p.path and p.name in plan_.given and not (
-                p.name == "robot" and not _looks_like_file(str(v), "")):
+        if (
+            p.path
+            and p.name in plan_.given
+            and not (p.name == "robot" and not _looks_like_file(str(v), ""))
+        ):
             v = [rel(x) for x in v] if isinstance(v, list) else rel(v)
         key = p.name
         if p is data_arg:
@@ -442,7 +477,9 @@ def resolved_text(job: Job, plan_: Plan, dest: str, version: str) -> str:
     out["rnea"] = {"version": version, "job": rel(job.source)}
     out["files"] = files
     when = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
-    head = (f"# The resolved job: every option of rnea {job.command}, defaults filled in,\n"
-            f"# written by rnea {version} at {when}. Run it again with: rnea run "
-            f"{os.path.basename(dest)}\n")
+    head = (
+        f"# The resolved job: every option of rnea {job.command}, defaults filled in,\n"
+        f"# written by rnea {version} at {when}. Run it again with: rnea run "
+        f"{os.path.basename(dest)}\n"
+    )
     return head + yaml.safe_dump(out, sort_keys=False, allow_unicode=True, width=88)

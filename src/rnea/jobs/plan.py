@@ -55,8 +55,8 @@ class Robot:
     source: str
     urdf: bool = False
     path: str | None = None
-    urdf_options: tuple = ()   # (key, value) pairs: tip, lock, base for a URDF
-    edits: tuple = ()          # (key, text) pairs: --gravity, --payload (rnea.model.edit)
+    urdf_options: tuple = ()  # (key, value) pairs: tip, lock, base for a URDF
+    edits: tuple = ()  # (key, text) pairs: --gravity, --payload (rnea.model.edit)
 
     @classmethod
     def load(cls, spec, *, tip=None, lock=False, base=None, floating=False) -> Robot:
@@ -74,10 +74,16 @@ class Robot:
             from ..model.yaml_writer import to_yaml
 
             # Workers parse text: an MJCF goes to them as its YAML description.
-            return cls(to_yaml(import_mjcf(path, str(spec))[0]), str(spec), False,
-                       str(path.resolve()))
-        return cls(text, str(spec), kind == "urdf", str(path.resolve()),
-                   tuple(sorted(urdf_options(tip, lock, base, floating).items())))
+            return cls(
+                to_yaml(import_mjcf(path, str(spec))[0]), str(spec), False, str(path.resolve())
+            )
+        return cls(
+            text,
+            str(spec),
+            kind == "urdf",
+            str(path.resolve()),
+            tuple(sorted(urdf_options(tip, lock, base, floating).items())),
+        )
 
     def model(self):
         return _parse_robot(self.text, self.source, self.urdf, self.urdf_options, self.edits)
@@ -118,9 +124,9 @@ class Options:
     threads: int | None = None
     derive: object = None  # an rnea.jobs.differentiate.Derivation: qd, qdd from t and q
     ignore_extra: bool = False
-    loads: tuple = ()      # rnea.io.loads.Load, or NAME=LINK strings
+    loads: tuple = ()  # rnea.io.loads.Load, or NAME=LINK strings
     base_velocity: str = "body"  # a floating base's velocity columns: body or mujoco
-    table: object = None   # an rnea.jobs.table.TableOptions: units, range, output names
+    table: object = None  # an rnea.jobs.table.TableOptions: units, range, output names
 
 
 @dataclass(frozen=True)
@@ -137,8 +143,9 @@ class Job:
     dump_dir: str | None = None
 
     def outputs(self) -> list[str]:
-        return [self.dest] + ([os.path.join(self.dump_dir, f) for f in _dump_names()]
-                              if self.dump_dir else [])
+        return [self.dest] + (
+            [os.path.join(self.dump_dir, f) for f in _dump_names()] if self.dump_dir else []
+        )
 
 
 def _dump_names() -> tuple:
@@ -203,8 +210,9 @@ class Summary:
         if self.failed:
             shown = [r.job.name for r in self.failed[:names]]
             more = len(self.failed) - len(shown)
-            text += (f", {len(self.failed)} failed: {', '.join(shown)}"
-                     + (f" and {more} more" if more else ""))
+            text += f", {len(self.failed)} failed: {', '.join(shown)}" + (
+                f" and {more} more" if more else ""
+            )
         return text
 
 
@@ -228,12 +236,16 @@ def _walk(directory: str, exclude: set) -> list[str]:
 
     def unreadable(exc: OSError):
         # A sub-directory that cannot be listed would drop its tables without a word.
-        raise RneaError(f"cannot read the directory: {exc.strerror or exc}",
-                        shown(exc.filename or directory))
+        raise RneaError(
+            f"cannot read the directory: {exc.strerror or exc}", shown(exc.filename or directory)
+        )
 
     for root, dirs, files in os.walk(directory, onerror=unreadable):
-        dirs[:] = sorted(d for d in dirs if not d.startswith(".")
-                         and os.path.realpath(os.path.join(root, d)) not in exclude)
+        dirs[:] = sorted(
+            d
+            for d in dirs
+            if not d.startswith(".") and os.path.realpath(os.path.join(root, d)) not in exclude
+        )
         for f in sorted(files):
             if not f.startswith(".") and _table_stem(f) is not None:
                 found.append(os.path.relpath(os.path.join(root, f), directory))
@@ -277,11 +289,15 @@ def plan(inputs, out_dir, dump_dir=None) -> list[Job]:
         for out in job.outputs():
             real = file_identity(out)
             if real in sources:
-                raise RneaError("output would overwrite an input; choose another --out-dir "
-                                "or --dump-dir", out)
+                raise RneaError(
+                    "output would overwrite an input; choose another --out-dir or --dump-dir", out
+                )
             if real in seen:
-                raise RneaError(f"{seen[real]} and {name} would both be written to {out}; "
-                                "give them separate batches or rename one", out)
+                raise RneaError(
+                    f"{seen[real]} and {name} would both be written to {out}; "
+                    "give them separate batches or rename one",
+                    out,
+                )
             seen[real] = name
         jobs.append(job)
     return jobs
@@ -344,18 +360,42 @@ def run_file(robot: Robot, options: Options, job: Job) -> Result:
         if job.dump_dir:
             os.makedirs(os.path.dirname(job.dump_dir), exist_ok=True)
         residual = {}
-        rows = torques(robot.model(), job.source, job.dest, dump_dir=job.dump_dir,
-                       columns=options.columns, ftip=options.ftip,
-                       precision=options.precision, allow_nonfinite=options.allow_nonfinite,
-                       threads=options.threads, derive=options.derive,
-                       ignore_extra=options.ignore_extra, loads=options.loads,
-                       residual=residual, base_velocity=options.base_velocity,
-                       options=options.table)
+        rows = torques(
+            robot.model(),
+            job.source,
+            job.dest,
+            dump_dir=job.dump_dir,
+            columns=options.columns,
+            ftip=options.ftip,
+            precision=options.precision,
+            allow_nonfinite=options.allow_nonfinite,
+            threads=options.threads,
+            derive=options.derive,
+            ignore_extra=options.ignore_extra,
+            loads=options.loads,
+            residual=residual,
+            base_velocity=options.base_velocity,
+            options=options.table,
+        )
         return Result(job, rows, residual=residual or None)
     except Exception as exc:  # one bad file must not stop the batch
         return Result(job, error=message(exc, job))
 
 
-__all__ = ["ATTEMPTS", "BUNDLE_BYTES", "BUNDLE_FILES", "DASK_SPLIT_BYTES", "Job", "Options",
-           "Result", "Robot", "Summary", "TABLE_SUFFIXES", "make_out_dir", "message", "plan",
-           "run_file", "up_to_date"]
+__all__ = [
+    "ATTEMPTS",
+    "BUNDLE_BYTES",
+    "BUNDLE_FILES",
+    "DASK_SPLIT_BYTES",
+    "TABLE_SUFFIXES",
+    "Job",
+    "Options",
+    "Result",
+    "Robot",
+    "Summary",
+    "make_out_dir",
+    "message",
+    "plan",
+    "run_file",
+    "up_to_date",
+]

@@ -67,8 +67,9 @@ def _worker_init(threads: int):
 
 
 def _task(robot, options, unit):
-    return run_part(robot, options, unit) if isinstance(unit, Part) else run_file(
-        robot, options, unit)
+    return (
+        run_part(robot, options, unit) if isinstance(unit, Part) else run_file(robot, options, unit)
+    )
 
 
 def _pool_task(robot, options, unit):
@@ -137,8 +138,12 @@ def _run_pool(robot, options, units, jobs, threads, report):
     pending = list(units)
     for _attempt in range(1, ATTEMPTS + 1):
         died = []
-        with ProcessPoolExecutor(max_workers=min(jobs, len(pending)), mp_context=context,
-                                 initializer=_worker_init, initargs=(threads,)) as pool:
+        with ProcessPoolExecutor(
+            max_workers=min(jobs, len(pending)),
+            mp_context=context,
+            initializer=_worker_init,
+            initargs=(threads,),
+        ) as pool:
             futures = {pool.submit(_pool_task, robot, options, u): u for u in pending}
             try:
                 for fut in as_completed(futures):
@@ -160,15 +165,32 @@ def _run_pool(robot, options, units, jobs, threads, report):
             return
     for u in pending:
         job = u.job if isinstance(u, Part) else u
-        r = joiner.add(u, Result(job, error=f"{job.name}: the worker process died "
-                                            f"{ATTEMPTS} times (killed, or out of memory)"))
+        r = joiner.add(
+            u,
+            Result(
+                job,
+                error=f"{job.name}: the worker process died "
+                f"{ATTEMPTS} times (killed, or out of memory)",
+            ),
+        )
         if r is not None:
             report(r)
 
 
-def run(robot, inputs, out_dir, *, dump_dir=None, options: Options | None = None,
-        jobs: int | None = None, force: bool = False, scheduler: str | None = None,
-        split_bytes: int | None = None, progress=None, connect_timeout: float = 10) -> Summary:
+def run(
+    robot,
+    inputs,
+    out_dir,
+    *,
+    dump_dir=None,
+    options: Options | None = None,
+    jobs: int | None = None,
+    force: bool = False,
+    scheduler: str | None = None,
+    split_bytes: int | None = None,
+    progress=None,
+    connect_timeout: float = 10,
+) -> Summary:
     """``rnea torques`` over many inputs; see the module docstring.
 
     ``robot``: a :class:`Robot`, a built-in name or a robot file. ``jobs``: worker

@@ -5,6 +5,7 @@ parts' tables joined into the file's outputs, atomically (:func:`join_parts`).
 
 from __future__ import annotations
 
+import itertools
 import os
 import re
 import shutil
@@ -41,10 +42,13 @@ class Part:
 def splittable(job: Job, split_bytes: int | None, options: Options) -> bool:
     # Derivatives from q need the neighbouring rows: a file to derive is never cut.
     # So does a range or --every (counted from the file's first row).
-    if not split_bytes or options.derive is not None \
-            or (options.table is not None and options.table.filters) \
-            or not job.source.lower().endswith(".csv") \
-            or not job.dest.lower().endswith(".csv"):
+    if (
+        not split_bytes
+        or options.derive is not None
+        or (options.table is not None and options.table.filters)
+        or not job.source.lower().endswith(".csv")
+        or not job.dest.lower().endswith(".csv")
+    ):
         return False
     try:
         if os.path.getsize(job.source) <= split_bytes:
@@ -72,10 +76,15 @@ def split(job: Job, split_bytes: int) -> list[Part]:
                 break
             cuts.append(at)
     cuts.append(size)
-    stage = os.path.join(os.path.dirname(job.dest),
-                         f".rnea-parts-{os.path.basename(job.dest)}-{uuid.uuid4().hex[:12]}")
-    return [Part(job, i, a, b, header_end, stage)
-            for i, (a, b) in enumerate(zip(cuts, cuts[1:])) if b > a]
+    stage = os.path.join(
+        os.path.dirname(job.dest),
+        f".rnea-parts-{os.path.basename(job.dest)}-{uuid.uuid4().hex[:12]}",
+    )
+    return [
+        Part(job, i, a, b, header_end, stage)
+        for i, (a, b) in enumerate(itertools.pairwise(cuts))
+        if b > a
+    ]
 
 
 _LINE_ROW = re.compile(r"^line (\d+)(?: \(row (\d+)\))?(.*)$", re.S)
@@ -124,14 +133,24 @@ def run_part(robot: Robot, options: Options, part: Part) -> Result:
         os.makedirs(part.stage, exist_ok=True)
         residual = {}
         try:
-            rows = torques(robot.model(), tmp, part.dest, dump_dir=part.dump_dir,
-                           columns=options.columns, ftip=options.ftip,
-                           precision=options.precision,
-                           allow_nonfinite=options.allow_nonfinite, threads=options.threads,
-                           derive=options.derive, ignore_extra=options.ignore_extra,
-                           loads=options.loads, rows_hint=estimate_rows(job.source, parquet=False),
-                           residual=residual, base_velocity=options.base_velocity,
-                           options=options.table)
+            rows = torques(
+                robot.model(),
+                tmp,
+                part.dest,
+                dump_dir=part.dump_dir,
+                columns=options.columns,
+                ftip=options.ftip,
+                precision=options.precision,
+                allow_nonfinite=options.allow_nonfinite,
+                threads=options.threads,
+                derive=options.derive,
+                ignore_extra=options.ignore_extra,
+                loads=options.loads,
+                rows_hint=estimate_rows(job.source, parquet=False),
+                residual=residual,
+                base_velocity=options.base_velocity,
+                options=options.table,
+            )
         except RneaError as exc:
             if exc.source is not None and os.path.abspath(exc.source) == os.path.abspath(tmp):
                 exc = _relocate(exc, part)
@@ -159,8 +178,7 @@ def join_parts(parts: list[Part], results: list[Result]) -> Result:
             os.makedirs(job.dump_dir, exist_ok=True)
             # Whatever the pipeline wrote for the first part, it wrote for every part.
             for f in sorted(os.listdir(parts[0].dump_dir)):
-                pieces[os.path.join(job.dump_dir, f)] = [os.path.join(p.dump_dir, f)
-                                                         for p in parts]
+                pieces[os.path.join(job.dump_dir, f)] = [os.path.join(p.dump_dir, f) for p in parts]
         from ..io.outputs import OutputSet
 
         # All of the job's outputs or none (see rnea.io.outputs.OutputSet).

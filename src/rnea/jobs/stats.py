@@ -79,19 +79,27 @@ class Stats:
     def checked(self) -> bool:
         """Some limit was checked: a finite effort limit, or a finite velocity limit with
         qd to check it against."""
-        return any(np.isfinite(v).any() for k in ("effort_limit", "velocity_limit")
-                   for v in [np.asarray(self.columns.get(k, []), dtype=float)])
+        return any(
+            np.isfinite(v).any()
+            for k in ("effort_limit", "velocity_limit")
+            for v in [np.asarray(self.columns.get(k, []), dtype=float)]
+        )
 
     def text(self) -> str:
         """The table as aligned text (numbers to 6 significant digits)."""
         names = list(self.columns)
-        cells = [names] + [[_cell(self.columns[c][r]) for c in names]
-                           for r in range(len(self.columns["joint"]))]
+        cells = [names] + [
+            [_cell(self.columns[c][r]) for c in names] for r in range(len(self.columns["joint"]))
+        ]
         widths = [max(len(row[k]) for row in cells) for k in range(len(names))]
         lines = []
         for row in cells:
-            lines.append("  ".join(v.ljust(w) if k == 0 else v.rjust(w)
-                                   for k, (v, w) in enumerate(zip(row, widths))).rstrip())
+            lines.append(
+                "  ".join(
+                    v.ljust(w) if k == 0 else v.rjust(w)
+                    for k, (v, w) in enumerate(zip(row, widths))
+                ).rstrip()
+            )
         return "\n".join(lines) + "\n"
 
 
@@ -152,8 +160,12 @@ def _group(columns: ColumnMap, group: str, header, joint_names, link_names, kind
     if group not in columns.templates:
         candidates = [[f"{group}_{j}" for j in joint_names]]
         if group == "tau" and kinds:
-            candidates.append([f"{j}_{'force' if k == 'prismatic' else 'moment'}"
-                               for j, k in zip(joint_names, kinds)])
+            candidates.append(
+                [
+                    f"{j}_{'force' if k == 'prismatic' else 'moment'}"
+                    for j, k in zip(joint_names, kinds)
+                ]
+            )
         for named in candidates:
             if all(c in header for c in named):
                 return named
@@ -164,8 +176,9 @@ def _count_joints(header, columns: ColumnMap) -> int:
     """Joints of a table read without a robot: tau1..tauk all present, k as large as can be."""
     n = 0
     while True:
-        names = columns.group("tau", [f"j{i + 1}" for i in range(n + 1)],
-                              [f"link{i + 1}" for i in range(n + 1)])
+        names = columns.group(
+            "tau", [f"j{i + 1}" for i in range(n + 1)], [f"link{i + 1}" for i in range(n + 1)]
+        )
         if names[-1] not in header:
             return n
         n += 1
@@ -175,15 +188,18 @@ def _check_no_gap(header, columns: ColumnMap, n: int, source):
     """Without a robot, torque columns past a missing one (tau1, tau3 without tau2) would be
     left unread: an error naming the missing column."""
     m = len(header) + 1
-    names = columns.group("tau", [f"j{i + 1}" for i in range(m)],
-                          [f"link{i + 1}" for i in range(m)])
-    later = [c for c in names[n + 1:] if c in header]
+    names = columns.group(
+        "tau", [f"j{i + 1}" for i in range(m)], [f"link{i + 1}" for i in range(m)]
+    )
+    later = [c for c in names[n + 1 :] if c in header]
     if later:
         hint = f" (--ignore-extra reads {names[0]}..{names[n - 1]} alone)" if n else ""
         raise TrajectoryError(
             f"missing torque column {names[n]}: {', '.join(later[:6])}"
             f"{', ...' if len(later) > 6 else ''} after it would be left unread{hint}",
-            source, "header")
+            source,
+            "header",
+        )
 
 
 class _Aligned:
@@ -193,7 +209,7 @@ class _Aligned:
         self.reader, self.names, self.time_name = reader, names, time_name
         self.wanted = ([time_name] if time_name else []) + list(names)
         self.it = reader.chunks(self.wanted)
-        self.buf = []   # of (t or None, qd) blocks
+        self.buf = []  # of (t or None, qd) blocks
         self.have = 0
         self.taken = 0
 
@@ -201,11 +217,17 @@ class _Aligned:
         while self.have < rows:
             chunk = next(self.it, None)
             if chunk is None:
-                raise TrajectoryError(f"has fewer rows than the torques table (it ends after "
-                                      f"row {self.taken + self.have}); the two tables must "
-                                      "match row for row", self.reader.source)
-            qd = np.column_stack([chunk.columns[c] for c in self.names]) if chunk.rows else \
-                np.empty((0, len(self.names)))
+                raise TrajectoryError(
+                    f"has fewer rows than the torques table (it ends after "
+                    f"row {self.taken + self.have}); the two tables must "
+                    "match row for row",
+                    self.reader.source,
+                )
+            qd = (
+                np.column_stack([chunk.columns[c] for c in self.names])
+                if chunk.rows
+                else np.empty((0, len(self.names)))
+            )
             t = chunk.columns[self.time_name] if self.time_name else None
             self.buf.append((t, qd))
             self.have += chunk.rows
@@ -220,13 +242,23 @@ class _Aligned:
     def check_end(self):
         extra = self.have + sum(c.rows for c in self.it)
         if extra:
-            raise TrajectoryError(f"has {extra} more rows than the torques table ({self.taken});"
-                                  " the two tables must match row for row", self.reader.source)
+            raise TrajectoryError(
+                f"has {extra} more rows than the torques table ({self.taken});"
+                " the two tables must match row for row",
+                self.reader.source,
+            )
 
 
-def stats(source, *, model: Model | None = None, trajectory=None,
-          columns: ColumnMap | None = None, allow_nonfinite: bool = False,
-          ignore_extra: bool = False, effort_scale=None) -> Stats:
+def stats(
+    source,
+    *,
+    model: Model | None = None,
+    trajectory=None,
+    columns: ColumnMap | None = None,
+    allow_nonfinite: bool = False,
+    ignore_extra: bool = False,
+    effort_scale=None,
+) -> Stats:
     """Per-joint figures of the torques in table ``source`` (see the module's docstring).
 
     ``source``: a table with tau1..taun (or tau_<joint>, or with ``model`` OpenSim's
@@ -267,37 +299,60 @@ def stats(source, *, model: Model | None = None, trajectory=None,
                     f"missing torque column{'s' if len(missing) > 1 else ''} "
                     f"{', '.join(missing[:12])}{', ...' if len(missing) > 12 else ''} for "
                     f"{model.name} ({n} joints; the table has {len(want) - len(missing)} of "
-                    "them)", reader.source, "header")
+                    "them)",
+                    reader.source,
+                    "header",
+                )
         if tau is None:
             want = columns.group("tau", joints or ("j1",), links or ("link1",))
             raise TrajectoryError(
                 f"no torque columns: expected {', '.join(want[:3])}"
                 f"{', ...' if len(want) > 3 else ''} (the output of rnea torques; map other "
                 f"names with --columns tau=...); the header has: {', '.join(header[:12])}"
-                f"{', ...' if len(header) > 12 else ''}", reader.source, "header")
+                f"{', ...' if len(header) > 12 else ''}",
+                reader.source,
+                "header",
+            )
         if model is not None and not ignore_extra:
             from .table import check_extra_columns
 
             qd_here = _group(columns, "qd", header, joints, links)
-            check_extra_columns(columns, header, n, model.name, reader.source,
-                                tau + (qd_here or []), floating=model.floating)
+            check_extra_columns(
+                columns,
+                header,
+                n,
+                model.name,
+                reader.source,
+                tau + (qd_here or []),
+                floating=model.floating,
+            )
         time_name = columns.time_column(header)
         qd = _group(columns, "qd", header, joints, links)
         aligned = None
         if trajectory is not None:
             if qd is not None:
-                raise TrajectoryError("has qd columns already: give --trajectory only for a "
-                                      "torques table without them", reader.source, "header")
+                raise TrajectoryError(
+                    "has qd columns already: give --trajectory only for a "
+                    "torques table without them",
+                    reader.source,
+                    "header",
+                )
             other = TableReader(trajectory, allow_nonfinite=allow_nonfinite)
             others.append(other)
             qd = _group(columns, "qd", other.header, joints, links)
             if qd is None:
                 want = columns.group("qd", joints, links)
-                raise TrajectoryError(f"missing qd columns ({', '.join(want[:3])}, ...) for "
-                                      "the power", other.source, "header")
+                raise TrajectoryError(
+                    f"missing qd columns ({', '.join(want[:3])}, ...) for the power",
+                    other.source,
+                    "header",
+                )
             aligned = _Aligned(other, qd, columns.time_column(other.header))
-        wanted = list(dict.fromkeys(([time_name] if time_name else []) + tau
-                                    + (qd if aligned is None and qd else [])))
+        wanted = list(
+            dict.fromkeys(
+                ([time_name] if time_name else []) + tau + (qd if aligned is None and qd else [])
+            )
+        )
         has_qd = qd is not None
         scale = None
         if effort_scale is not None:
@@ -310,8 +365,11 @@ def stats(source, *, model: Model | None = None, trajectory=None,
             T = np.column_stack([cols[c] for c in tau]) if chunk.rows else np.empty((0, n))
             if scale is not None:
                 T = T * scale
-            t = cols[time_name] if time_name else np.arange(chunk.start,
-                                                            chunk.start + chunk.rows, 1.0)
+            t = (
+                cols[time_name]
+                if time_name
+                else np.arange(chunk.start, chunk.start + chunk.rows, 1.0)
+            )
             Qd = None
             if aligned is not None:
                 t2, Qd = aligned.take(chunk.rows)
@@ -322,10 +380,11 @@ def stats(source, *, model: Model | None = None, trajectory=None,
                         raise TrajectoryError(
                             f"time {t2[bad[0]]!r} differs from the torques table's "
                             f"{t[bad[0]]!r}: the two tables must match row for row",
-                            aligned.reader.source, f"row {r + 1}, column {aligned.time_name}")
+                            aligned.reader.source,
+                            f"row {r + 1}, column {aligned.time_name}",
+                        )
             elif has_qd:
-                Qd = np.column_stack([cols[c] for c in qd]) if chunk.rows else \
-                    np.empty((0, n))
+                Qd = np.column_stack([cols[c] for c in qd]) if chunk.rows else np.empty((0, n))
             acc.add(T, Qd, t)
         if aligned is not None:
             aligned.check_end()
@@ -387,8 +446,9 @@ class _Accumulator:
             okp = np.isfinite(P)
             self.count_power += okp.sum(axis=0)
             Pz = np.where(okp, P, 0.0)
-            self.peak_power = np.maximum(self.peak_power,
-                                         np.where(okp, np.abs(Pz), -np.inf).max(axis=0))
+            self.peak_power = np.maximum(
+                self.peak_power, np.where(okp, np.abs(Pz), -np.inf).max(axis=0)
+            )
             self.sum_sq_power += np.einsum("ij,ij->j", Pz, Pz)
             V = np.where(okv, np.abs(Qd), -np.inf)
             self.peak_qd = np.maximum(self.peak_qd, V.max(axis=0))
@@ -406,10 +466,13 @@ class _Accumulator:
         def peak(x):
             return np.where(np.isfinite(x), x, np.nan)
 
-        cols = {"joint": list(joints), "peak_abs": peak(self.peak).tolist(),
-                "t_peak": self.t_peak.tolist(),
-                "rms": np.sqrt(mean(self.sum_sq, self.count)).tolist(),
-                "mean_abs": mean(self.sum_abs, self.count).tolist()}
+        cols = {
+            "joint": list(joints),
+            "peak_abs": peak(self.peak).tolist(),
+            "t_peak": self.t_peak.tolist(),
+            "rms": np.sqrt(mean(self.sum_sq, self.count)).tolist(),
+            "mean_abs": mean(self.sum_abs, self.count).tolist(),
+        }
         if self.has_qd:
             cols["peak_power"] = peak(self.peak_power).tolist()
             cols["rms_power"] = np.sqrt(mean(self.sum_sq_power, self.count_power)).tolist()
@@ -423,12 +486,25 @@ class _Accumulator:
         for kind, runs in self.runs.items():
             limits = runs.limits
             for j, a, b, rows, peak, tp in runs.finish():
-                intervals.append(Interval(joints[j], kind, float(limits[j]), float(a),
-                                          float(b), int(rows), float(peak), float(tp)))
+                intervals.append(
+                    Interval(
+                        joints[j],
+                        kind,
+                        float(limits[j]),
+                        float(a),
+                        float(b),
+                        int(rows),
+                        float(peak),
+                        float(tp),
+                    )
+                )
         order = {name: i for i, name in enumerate(joints)}
         intervals.sort(key=lambda iv: (order[iv.joint], iv.kind, iv.start))
-        units = tuple(("N" if k == "prismatic" else "N m") for k in self.model.kinds) \
-            if self.model is not None else ("N m",) * self.n
+        units = (
+            tuple(("N" if k == "prismatic" else "N m") for k in self.model.kinds)
+            if self.model is not None
+            else ("N m",) * self.n
+        )
         return Stats(cols, intervals, self.rows, time, units, self.skipped)
 
 
@@ -437,10 +513,15 @@ def interval_line(iv: Interval, time: bool, unit: str) -> str:
     what = "|tau|" if iv.kind == "effort" else "|qd|"
     unit = unit if iv.kind == "effort" else ("m/s" if unit == "N" else "rad/s")
     at = "t" if time else "row"
-    span = (f"{at}={iv.start:.6g}" if iv.rows == 1 else
-            f"{at}={iv.start:.6g} to {iv.end:.6g} ({iv.rows} rows)")
-    return (f"joint {iv.joint}: {what} over its {iv.kind} limit {iv.limit:.6g} {unit} at "
-            f"{span}, peak {iv.peak:.6g} at {at}={iv.t_peak:.6g}")
+    span = (
+        f"{at}={iv.start:.6g}"
+        if iv.rows == 1
+        else f"{at}={iv.start:.6g} to {iv.end:.6g} ({iv.rows} rows)"
+    )
+    return (
+        f"joint {iv.joint}: {what} over its {iv.kind} limit {iv.limit:.6g} {unit} at "
+        f"{span}, peak {iv.peak:.6g} at {at}={iv.t_peak:.6g}"
+    )
 
 
 def write_tables(tables):
@@ -465,16 +546,26 @@ def _write(tmp: str, path: str, columns: dict):
         import pyarrow as pa
         import pyarrow.parquet as pq
 
-        types = {c: pa.string() if c in ("joint", "kind") else
-                 pa.int64() if c == "rows" else pa.float64() for c in names}
+        types = {
+            c: pa.string()
+            if c in ("joint", "kind")
+            else pa.int64()
+            if c == "rows"
+            else pa.float64()
+            for c in names
+        }
         pq.write_table(pa.table({c: pa.array(columns[c], types[c]) for c in names}), tmp)
         return
     with open(tmp, "w", newline="", encoding="utf-8") as f:
         w = csv.writer(f, lineterminator="\n")
         w.writerow(names)
         for r in range(rows):
-            w.writerow([v if isinstance(v, (str, int)) else repr(float(v))
-                        for v in (columns[c][r] for c in names)])
+            w.writerow(
+                [
+                    v if isinstance(v, (str, int)) else repr(float(v))
+                    for v in (columns[c][r] for c in names)
+                ]
+            )
 
 
 def intervals_columns(intervals) -> dict:

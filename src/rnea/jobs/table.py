@@ -24,7 +24,7 @@ READ_AHEAD = 4
 JOINT_TORQUES_FILE = "joint_torques.csv"
 JOINT_TORQUE_PARTS = ("rb", "armature", "viscous", "coulomb", "offset")
 #: Every file a dump directory gets.
-DUMP_DIR_FILES = DUMP_FILES + (JOINT_TORQUES_FILE,)
+DUMP_DIR_FILES = (*DUMP_FILES, JOINT_TORQUES_FILE)
 _TWIST = ("wx", "wy", "wz", "vx", "vy", "vz")
 _WRENCH = ("mx", "my", "mz", "fx", "fy", "fz")
 _TRANSFORM = ("R11", "R12", "R13", "px", "R21", "R22", "R23", "py", "R31", "R32", "R33", "pz")
@@ -79,13 +79,16 @@ class TableOptions:
 
     def __post_init__(self):
         if self.time_unit not in TIME_UNITS:
-            raise RneaError(f"--time-unit: expected one of {', '.join(TIME_UNITS)}, got "
-                            f"{self.time_unit!r}")
+            raise RneaError(
+                f"--time-unit: expected one of {', '.join(TIME_UNITS)}, got {self.time_unit!r}"
+            )
         if self.names not in NAMES:
             raise RneaError(f"--names: expected one of {', '.join(NAMES)}, got {self.names!r}")
         if self.base_velocity not in BASE_VELOCITIES:
-            raise RneaError(f"--base-velocity: expected one of {', '.join(BASE_VELOCITIES)}, "
-                            f"got {self.base_velocity!r}")
+            raise RneaError(
+                f"--base-velocity: expected one of {', '.join(BASE_VELOCITIES)}, "
+                f"got {self.base_velocity!r}"
+            )
         if not (isinstance(self.every, (int, np.integer)) and self.every >= 1):
             raise RneaError(f"--every: expected a whole number >= 1, got {self.every!r}")
         for flag, v in (("--start", self.start), ("--end", self.end)):
@@ -163,10 +166,20 @@ class InputTable:
     are read.
     """
 
-    def __init__(self, model: Model, source, required, optional=("ftip",), *,
-                 columns: ColumnMap | None = None, allow_nonfinite: bool = False,
-                 ignore_extra: bool = False, loads=(), options: TableOptions | None = None,
-                 derive_hint: bool = False):
+    def __init__(
+        self,
+        model: Model,
+        source,
+        required,
+        optional=("ftip",),
+        *,
+        columns: ColumnMap | None = None,
+        allow_nonfinite: bool = False,
+        ignore_extra: bool = False,
+        loads=(),
+        options: TableOptions | None = None,
+        derive_hint: bool = False,
+    ):
         from ..io import loads as load_columns
 
         self.model = model
@@ -179,13 +192,15 @@ class InputTable:
         self.library = is_library_table(source)
         velocity = self.options.base_velocity
         if velocity != "body" and not model.floating:
-            raise RneaError(f"--base-velocity is for a floating base; {model.name} has a "
-                            "fixed one")
+            raise RneaError(f"--base-velocity is for a floating base; {model.name} has a fixed one")
         #: The pose is read only to turn MuJoCo's velocities into body ones.
-        self.pose_for_velocity = (velocity == "mujoco" and "base_pose" not in required
-                                  and any(g in required for g in ("base_twist", "base_dtwist")))
+        self.pose_for_velocity = (
+            velocity == "mujoco"
+            and "base_pose" not in required
+            and any(g in required for g in ("base_twist", "base_dtwist"))
+        )
         if self.pose_for_velocity:
-            required = tuple(required) + ("base_pose",)
+            required = (*tuple(required), "base_pose")
         self.reader = TableReader(source, allow_nonfinite=allow_nonfinite)
         try:
             if self.reader.opensim:
@@ -208,43 +223,67 @@ class InputTable:
                 missing += absent
             elif absent and len(absent) < len(names):
                 what = "tip wrench" if g == "ftip" else "base wrench"
-                raise TrajectoryError(f"{what} columns incomplete: missing {', '.join(absent)}"
-                                      f" (give all six of {', '.join(names)} or none)",
-                                      self.reader.source, "header")
+                raise TrajectoryError(
+                    f"{what} columns incomplete: missing {', '.join(absent)}"
+                    f" (give all six of {', '.join(names)} or none)",
+                    self.reader.source,
+                    "header",
+                )
             if not absent:
                 self.names[g] = names
         self._check_one_use(model)
         if missing:
             hint = "map other names with --columns"
-            if (self.derive_hint and "q" in self.names
-                    and self.columns.time_column(header) is not None
-                    and not any(c in header for g in ("qd", "qdd")
-                                for c in self.columns.group(g, model.joint_names,
-                                                            model.link_names))):
+            if (
+                self.derive_hint
+                and "q" in self.names
+                and self.columns.time_column(header) is not None
+                and not any(
+                    c in header
+                    for g in ("qd", "qdd")
+                    for c in self.columns.group(g, model.joint_names, model.link_names)
+                )
+            ):
                 # Positions and time only: the rates can be derived from them.
                 hint = "only t and q: add --derive to take qd and qdd from them; or " + hint
             raise TrajectoryError(
                 f"missing column{'s' if len(missing) > 1 else ''} {', '.join(missing)} for "
                 f"{model.name} ({model.n} joints); the header has: "
                 f"{', '.join(header[:12])}{', ...' if len(header) > 12 else ''} "
-                f"({hint})", self.reader.source, "header")
+                f"({hint})",
+                self.reader.source,
+                "header",
+            )
         if self.columns.time is not None and self.columns.time not in header:
-            raise TrajectoryError(f"time column '{self.columns.time}' not in the header",
-                                  self.reader.source, "header")
+            raise TrajectoryError(
+                f"time column '{self.columns.time}' not in the header", self.reader.source, "header"
+            )
         self.time_name = self.columns.time_column(header)
         o = self.options
         if (o.start is not None or o.end is not None) and self.time_name is None:
-            raise TrajectoryError("--start and --end need a time column (t or time, or map "
-                                  "one with --columns t=NAME)", self.reader.source, "header")
+            raise TrajectoryError(
+                "--start and --end need a time column (t or time, or map "
+                "one with --columns t=NAME)",
+                self.reader.source,
+                "header",
+            )
         if self.loads:
             from ..io import loads as load_columns
 
-            self.names.update(load_columns.columns(self.loads, header, self.reader.source,
-                                                   self.names))
+            self.names.update(
+                load_columns.columns(self.loads, header, self.reader.source, self.names)
+            )
         if not self.ignore_extra:
-            check_extra_columns(self.columns, header, model.n, model.name, self.reader.source,
-                                [c for names in self.names.values() for c in names],
-                                floating=model.floating, library=self.library)
+            check_extra_columns(
+                self.columns,
+                header,
+                model.n,
+                model.name,
+                self.reader.source,
+                [c for names in self.names.values() for c in names],
+                floating=model.floating,
+                library=self.library,
+            )
 
     def _check_one_use(self, model):
         """A column is one quantity: mapped to two (``--columns ftip_fz=q1``, ``q2=q1``),
@@ -256,9 +295,12 @@ class InputTable:
                 other = first.setdefault(c, own)
                 if other != own:
                     flag = "columns=" if self.library else "--columns"
-                    raise TrajectoryError(f"column {c} is given as both {other} and {own}: a "
-                                          f"column is read as one quantity (check {flag})",
-                                          self.reader.source, "header")
+                    raise TrajectoryError(
+                        f"column {c} is given as both {other} and {own}: a "
+                        f"column is read as one quantity (check {flag})",
+                        self.reader.source,
+                        "header",
+                    )
 
     @property
     def source(self) -> str:
@@ -266,23 +308,33 @@ class InputTable:
 
     def __iter__(self):
         wanted = ([self.time_name] if self.time_name else []) + [
-            c for names in self.names.values() for c in names]
+            c for names in self.names.values() for c in names
+        ]
         # A column may serve two groups; read it once.
         wanted = list(dict.fromkeys(wanted))
         o = self.options
         scale = TIME_UNITS[o.time_unit]
         angular = [j for j, k in enumerate(self.model.kinds) if k in ANGULAR]
         kept = 0  # rows kept so far (after the range), for --every
-        out = 0   # rows handed on so far
-        looks = None if self.degrees or not angular else DegreesCheck(
-            self.model, self.names, "degrees=True" if self.library else "--degrees")
+        out = 0  # rows handed on so far
+        looks = (
+            None
+            if self.degrees or not angular
+            else DegreesCheck(
+                self.model, self.names, "degrees=True" if self.library else "--degrees"
+            )
+        )
         for chunk in self.reader.chunks(wanted):
             cols = chunk.columns
             t_in = cols[self.time_name] if self.time_name else None
             # Seconds: the column itself when it is in seconds (bit for bit).
             t = None if t_in is None else (t_in if scale == 1.0 else t_in * scale)
-            groups = {g: np.column_stack([cols[c] for c in names]) if chunk.rows else
-                      np.empty((0, len(names))) for g, names in self.names.items()}
+            groups = {
+                g: np.column_stack([cols[c] for c in names])
+                if chunk.rows
+                else np.empty((0, len(names)))
+                for g, names in self.names.items()
+            }
             if looks is not None:
                 self._warn(looks.add(groups))
             if self.degrees and angular:
@@ -296,8 +348,9 @@ class InputTable:
                 groups = {g: v[keep] for g, v in groups.items()}
                 if t is not None:
                     t, t_in = t[keep], t_in[keep]
-            rows = Rows(out if o.filters else chunk.start, t, groups, t_out=t_in,
-                        file_rows=file_rows)
+            rows = Rows(
+                out if o.filters else chunk.start, t, groups, t_out=t_in, file_rows=file_rows
+            )
             out += file_rows.size if file_rows is not None else chunk.rows
             yield rows
         if looks is not None:
@@ -330,8 +383,9 @@ def _column_reduce(x: np.ndarray, ufunc) -> np.ndarray:
     m = n - n % 64
     parts = [ufunc.reduce(x[m:], axis=0)] if n > m else []
     if m:
-        parts.append(ufunc.reduce(ufunc.reduce(x[:m].reshape(-1, 64 * k), axis=0)
-                                  .reshape(64, k), axis=0))
+        parts.append(
+            ufunc.reduce(ufunc.reduce(x[:m].reshape(-1, 64 * k), axis=0).reshape(64, k), axis=0)
+        )
     return ufunc.reduce(np.array(parts), axis=0)
 
 
@@ -364,8 +418,11 @@ class DegreesCheck:
         self.flag = flag
         self.angular = [j for j, k in enumerate(model.kinds) if k in ANGULAR]
         self.names = names
-        limits = np.asarray(model.velocity_limit, dtype=np.float64)[self.angular] \
-            if model.velocity_limit is not None else np.full(len(self.angular), np.inf)
+        limits = (
+            np.asarray(model.velocity_limit, dtype=np.float64)[self.angular]
+            if model.velocity_limit is not None
+            else np.full(len(self.angular), np.inf)
+        )
         self.limits = limits
         # The farthest from 0 each angular joint may go, inf without a range (or [0, 0]).
         if getattr(model, "position_limit", None) is not None:
@@ -384,8 +441,10 @@ class DegreesCheck:
 
     def _say(self, what: str) -> str:
         self.said = True
-        return (f"{what}: the angles look like degrees, but are read as radians (give "
-                f"{self.flag} if they are degrees)")
+        return (
+            f"{what}: the angles look like degrees, but are read as radians (give "
+            f"{self.flag} if they are degrees)"
+        )
 
     def add(self, groups: dict):
         if self.said:
@@ -396,30 +455,38 @@ class DegreesCheck:
             self.peak = np.fmax(self.peak, _peaks(sub))
             if self.whole:  # decided by the first chunk with a fraction in it
                 with np.errstate(invalid="ignore"):
-                    self.whole = all(bool(np.all((x == np.round(x)) | ~np.isfinite(x)))
-                                     for x in (sub[:1000], sub[1000:]))
+                    self.whole = all(
+                        bool(np.all((x == np.round(x)) | ~np.isfinite(x)))
+                        for x in (sub[:1000], sub[1000:])
+                    )
             j = int(np.argmax(self.peak))
             turning = int((self.peak > DEGREES_ANGLE).sum())
             # Half the moving joints at least: a wheel or a continuous joint alone may turn
             # many times; in degrees every joint that moves more than 19 degrees does.
             if turning and 2 * turning >= int((self.peak > 0).sum()):
-                return self._say(f"{self.names['q'][self.angular[j]]} reaches "
-                                 f"{self.peak[j]:.6g} rad ({self.peak[j] / (2 * np.pi):.3g} "
-                                 "turns)")
+                return self._say(
+                    f"{self.names['q'][self.angular[j]]} reaches "
+                    f"{self.peak[j]:.6g} rad ({self.peak[j] / (2 * np.pi):.3g} "
+                    "turns)"
+                )
             over = np.flatnonzero(self.peak > DEGREES_LIMIT_FACTOR * self.reach)
             if over.size:
                 k = int(over[np.argmax(self.peak[over] / self.reach[over])])
-                return self._say(f"{self.names['q'][self.angular[k]]} reaches "
-                                 f"{self.peak[k]:.6g} rad, {self.peak[k] / self.reach[k]:.3g} "
-                                 f"times its position limit {self.reach[k]:.6g} rad")
+                return self._say(
+                    f"{self.names['q'][self.angular[k]]} reaches "
+                    f"{self.peak[k]:.6g} rad, {self.peak[k] / self.reach[k]:.3g} "
+                    f"times its position limit {self.reach[k]:.6g} rad"
+                )
         if qd is not None and qd.shape[0] and np.isfinite(self.limits).any():
             v = _peaks(self._angular(qd))
             over = np.flatnonzero(v > DEGREES_LIMIT_FACTOR * self.limits)
             if over.size:
                 k = int(over[np.argmax(v[over] / self.limits[over])])
-                return self._say(f"{self.names['qd'][self.angular[k]]} reaches {v[k]:.6g} "
-                                 f"rad/s, {v[k] / self.limits[k]:.3g} times its velocity "
-                                 f"limit {self.limits[k]:.6g} rad/s")
+                return self._say(
+                    f"{self.names['qd'][self.angular[k]]} reaches {v[k]:.6g} "
+                    f"rad/s, {v[k] / self.limits[k]:.3g} times its velocity "
+                    f"limit {self.limits[k]:.6g} rad/s"
+                )
         return None
 
     def finish(self):
@@ -427,8 +494,10 @@ class DegreesCheck:
             return None
         j = int(np.argmax(self.peak))
         if self.peak[j] >= DEGREES_WHOLE:
-            return self._say(f"every angle is a whole number, up to {self.peak[j]:.6g} rad "
-                             f"({self.names['q'][self.angular[j]]})")
+            return self._say(
+                f"every angle is a whole number, up to {self.peak[j]:.6g} rad "
+                f"({self.names['q'][self.angular[j]]})"
+            )
         return None
 
 
@@ -457,8 +526,17 @@ def base_columns(header) -> list[str]:
     return [c for c in header if c in names]
 
 
-def check_extra_columns(columns: ColumnMap, header, n: int, robot: str, source, used=(), *,
-                        floating: bool | None = None, library: bool = False):
+def check_extra_columns(
+    columns: ColumnMap,
+    header,
+    n: int,
+    robot: str,
+    source,
+    used=(),
+    *,
+    floating: bool | None = None,
+    library: bool = False,
+):
     """Refuse joint columns past the ``n`` joints of ``robot`` (q7 for 6), and (when
     ``floating`` is False: a fixed-base robot) a floating base's columns: nothing is
     silently left unread. ``--ignore-extra`` (``ignore_extra=True``) reads such a table;
@@ -468,19 +546,25 @@ def check_extra_columns(columns: ColumnMap, header, n: int, robot: str, source, 
         base = base_columns(header)
         if base:
             shown = ", ".join(base[:4]) + (", ..." if len(base) > 4 else "")
-            how = ("load it with rnea.load_robot(..., floating=True)" if library else
-                   "give --floating")
+            how = (
+                "load it with rnea.load_robot(..., floating=True)" if library else "give --floating"
+            )
             raise TrajectoryError(
                 f"{len(base)} floating-base column{'s' if len(base) > 1 else ''} ({shown}) "
                 f"but {robot} has a fixed base: for a URDF robot with a free base, {how} "
-                f"({ignore} reads the table anyway, without them)", source, "header")
+                f"({ignore} reads the table anyway, without them)",
+                source,
+                "header",
+            )
     extra = columns.extra(header, n, used)
     if extra:
         shown = ", ".join(extra[:8]) + (", ..." if len(extra) > 8 else "")
         raise TrajectoryError(
             f"column{'s' if len(extra) > 1 else ''} {shown} for joints past the {n} of "
             f"{robot}: a table for another robot? ({ignore} reads it anyway)",
-            source, "header")
+            source,
+            "header",
+        )
 
 
 def check_ftip(ftip, allow_nonfinite: bool = False, *, flag: bool = True):
@@ -492,8 +576,10 @@ def check_ftip(ftip, allow_nonfinite: bool = False, *, flag: bool = True):
     if f.shape != (6,):
         raise RneaError(f"--ftip: expected 6 numbers (MX MY MZ FX FY FZ), got shape {f.shape}")
     if not allow_nonfinite and not np.isfinite(f).all():
-        raise RneaError(f"--ftip: values must be finite, got {f.tolist()}"
-                        + (" (--allow-nan lets NaN and infinity through)" if flag else ""))
+        raise RneaError(
+            f"--ftip: values must be finite, got {f.tolist()}"
+            + (" (--allow-nan lets NaN and infinity through)" if flag else "")
+        )
     return f
 
 
@@ -515,8 +601,13 @@ def with_time(rows: Rows, block: np.ndarray) -> list:
 _PER_JOINT = re.compile(r"^(tau|g|c|q|qd|qdd)([1-9][0-9]*)$")
 
 
-def output_header(model: Model, header, dest="-", options: TableOptions | None = None,
-                  time_name: str | None = None) -> list[str]:
+def output_header(
+    model: Model,
+    header,
+    dest="-",
+    options: TableOptions | None = None,
+    time_name: str | None = None,
+) -> list[str]:
     """A command's output column names as written to ``dest``: ``header`` (time column
     first when ``time_name``) with the per-joint columns (tau1, g1, c1, q1, qd1, qdd1)
     named after the joints with --names joints (tau_shoulder_pan_joint); for an OpenSim
@@ -530,11 +621,13 @@ def output_header(model: Model, header, dest="-", options: TableOptions | None =
 
         return (["time"] if time_name else []) + opensim_names(model, names)
     if options is not None and options.names == "joints":
+
         def rename(c):
             m = _PER_JOINT.match(c)
             if m and int(m.group(2)) <= model.n:
                 return f"{m.group(1)}_{model.joint_names[int(m.group(2)) - 1]}"
             return c
+
         names = [rename(c) for c in names]
     return ([time_name] if time_name else []) + names
 
@@ -566,16 +659,20 @@ def fext_for(table: InputTable, rows: Rows, q=None):
         return None
     from ..io import loads as load_columns
 
-    return load_columns.fext(table.model, table.loads, rows.groups,
-                             rows["q"] if q is None else q, rows["base_pose"])
+    return load_columns.fext(
+        table.model, table.loads, rows.groups, rows["q"] if q is None else q, rows["base_pose"]
+    )
 
 
 def refuse_floating(model: Model, command: str):
     """A one-line error for a command that does not handle a floating base (rather than an
     answer for a fixed one)."""
     if model.floating:
-        raise RneaError(f"rnea {command} does not handle a floating base yet ({model.name} "
-                        "has one); rnea torques does", model.source or None)
+        raise RneaError(
+            f"rnea {command} does not handle a floating base yet ({model.name} "
+            "has one); rnea torques does",
+            model.source or None,
+        )
 
 
 def base_groups(model: Model, which=None) -> tuple:
@@ -615,10 +712,13 @@ def base_for(table: InputTable, rows: Rows, velocity: str | None = None):
     if bad.size:
         r = rows.file_row(int(bad[0]))
         reader = table.reader
-        where = (f"row {r + 1}" if reader.parquet else
-                 f"line {reader._line_of_row(r)} (row {r + 1})")
-        raise TrajectoryError(f"base quaternion (base_qw, base_qx, base_qy, base_qz) has norm "
-                              f"{norm[bad[0]]:.9g}, not 1 (to 1e-6)", table.source, where)
+        where = f"row {r + 1}" if reader.parquet else f"line {reader._line_of_row(r)} (row {r + 1})"
+        raise TrajectoryError(
+            f"base quaternion (base_qw, base_qx, base_qy, base_qz) has norm "
+            f"{norm[bad[0]]:.9g}, not 1 (to 1e-6)",
+            table.source,
+            where,
+        )
     twist, dtwist = rows["base_twist"], rows["base_dtwist"]
     if velocity == "mujoco" and twist is not None:  # gravity, mass-matrix read no twist
         from ..io.loads import quaternion_matrix
@@ -631,8 +731,9 @@ def base_for(table: InputTable, rows: Rows, velocity: str | None = None):
             dtwist = np.concatenate([dtwist[:, :3], dv_b], axis=1)
         twist = np.concatenate([w, v_b], axis=1)
     elif velocity not in BASE_VELOCITIES:
-        raise RneaError(f"--base-velocity: expected one of {', '.join(BASE_VELOCITIES)}, "
-                        f"got {velocity!r}")
+        raise RneaError(
+            f"--base-velocity: expected one of {', '.join(BASE_VELOCITIES)}, got {velocity!r}"
+        )
     # A pose read only for the conversion is not handed on (the command takes none).
     return BaseState(None if table.pose_for_velocity else pose, twist, dtwist)
 
@@ -643,9 +744,29 @@ def ftip_for(rows: Rows, ftip_const):
     return ftip_const
 
 
-__all__ = ["ANGULAR", "BASE_VELOCITIES", "InputTable", "NAMES", "Rows", "TIME_UNITS",
-           "TableOptions", "opensim_columns", "output_header", "to_degrees", "base_for",
-           "base_groups", "dump_headers",
-           "DUMP_FILES", "DUMP_DIR_FILES", "JOINT_TORQUES_FILE", "JOINT_TORQUE_PARTS",
-           "check_extra_columns", "check_ftip", "check_outputs", "fext_for", "ftip_for",
-           "refuse_floating", "with_time"]
+__all__ = [
+    "ANGULAR",
+    "BASE_VELOCITIES",
+    "DUMP_DIR_FILES",
+    "DUMP_FILES",
+    "JOINT_TORQUES_FILE",
+    "JOINT_TORQUE_PARTS",
+    "NAMES",
+    "TIME_UNITS",
+    "InputTable",
+    "Rows",
+    "TableOptions",
+    "base_for",
+    "base_groups",
+    "check_extra_columns",
+    "check_ftip",
+    "check_outputs",
+    "dump_headers",
+    "fext_for",
+    "ftip_for",
+    "opensim_columns",
+    "output_header",
+    "refuse_floating",
+    "to_degrees",
+    "with_time",
+]

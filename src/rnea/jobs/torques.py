@@ -7,6 +7,7 @@ the end (nothing is left behind by a run that fails).
 
 from __future__ import annotations
 
+import contextlib
 import os
 
 import numpy as np
@@ -41,13 +42,27 @@ from .table import (
 )
 
 
-def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap | None = None,
-            ftip=None, precision: int | None = None, allow_nonfinite: bool = False,
-            threads: int | None = None, derive=None, progress: bool | None = None,
-            rows_hint: int | None = None, ignore_extra: bool = False, loads=(),
-            residual: dict | None = None, base_velocity: str = "body",
-            warnings: list | None = None,
-            options: TableOptions | None = None) -> int:
+def torques(
+    model: Model,
+    source,
+    dest="-",
+    *,
+    dump_dir=None,
+    columns: ColumnMap | None = None,
+    ftip=None,
+    precision: int | None = None,
+    allow_nonfinite: bool = False,
+    threads: int | None = None,
+    derive=None,
+    progress: bool | None = None,
+    rows_hint: int | None = None,
+    ignore_extra: bool = False,
+    loads=(),
+    residual: dict | None = None,
+    base_velocity: str = "body",
+    warnings: list | None = None,
+    options: TableOptions | None = None,
+) -> int:
     """``rnea torques``: read q, qd, qdd (and ftip columns), write t, tau1..taun.
 
     ``rows_hint``: accepted for the callers that pass it (every chunk runs the compiled
@@ -88,17 +103,26 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
     if base_velocity != "body" and not model.floating:
         raise RneaError(f"--base-velocity is for a floating base; {model.name} has a fixed one")
     ftip = check_ftip(ftip, allow_nonfinite)
-    outputs = [dest] + ([os.path.join(dump_dir, f) for f in DUMP_DIR_FILES]
-                        if dump_dir else [])
+    outputs = [dest] + ([os.path.join(dump_dir, f) for f in DUMP_DIR_FILES] if dump_dir else [])
     check_outputs(model, source, outputs)
     if derive is not None and base_velocity != "body":
-        raise RneaError("--base-velocity mujoco reads given base velocity columns; with "
-                        "--derive the base twist is derived from the pose instead")
-    table = InputTable(model, source, (("q",) if derive else ("q", "qd", "qdd"))
-                       + base_groups(model, ("base_pose",) if derive else None), ("ftip",),
-                       columns=columns, allow_nonfinite=allow_nonfinite,
-                       ignore_extra=ignore_extra, loads=loads, options=options,
-                       derive_hint=True)
+        raise RneaError(
+            "--base-velocity mujoco reads given base velocity columns; with "
+            "--derive the base twist is derived from the pose instead"
+        )
+    table = InputTable(
+        model,
+        source,
+        (("q",) if derive else ("q", "qd", "qdd"))
+        + base_groups(model, ("base_pose",) if derive else None),
+        ("ftip",),
+        columns=columns,
+        allow_nonfinite=allow_nonfinite,
+        ignore_extra=ignore_extra,
+        loads=loads,
+        options=options,
+        derive_hint=True,
+    )
     tcol = [table.time_name] if table.time_name else []
     total = 0
     made_dir = False
@@ -115,18 +139,32 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
         if dump_dir is not None:
             made_dir = _make_dump_dir(dump_dir)
         with OutputSet() as out:
-            tau_w = out.add(TableWriter(dest, output_header(
-                model, list(BASE_OUTPUT[:nb]) + [f"tau{i}" for i in range(1, n + 1)], dest,
-                options, table.time_name), precision))
+            tau_w = out.add(
+                TableWriter(
+                    dest,
+                    output_header(
+                        model,
+                        list(BASE_OUTPUT[:nb]) + [f"tau{i}" for i in range(1, n + 1)],
+                        dest,
+                        options,
+                        table.time_name,
+                    ),
+                    precision,
+                )
+            )
             dumps = {}
             if dump_dir is not None:
                 for fname, header in dump_headers(n, model.floating).items():
-                    dumps[fname] = out.add(TableWriter(os.path.join(dump_dir, fname),
-                                                       tcol + header, precision))
-                dumps[JOINT_TORQUES_FILE] = out.add(TableWriter(
-                    os.path.join(dump_dir, JOINT_TORQUES_FILE),
-                    tcol + [f"tau_{p}{i}" for p in JOINT_TORQUE_PARTS for i in range(1, n + 1)],
-                    precision))
+                    dumps[fname] = out.add(
+                        TableWriter(os.path.join(dump_dir, fname), tcol + header, precision)
+                    )
+                dumps[JOINT_TORQUES_FILE] = out.add(
+                    TableWriter(
+                        os.path.join(dump_dir, JOINT_TORQUES_FILE),
+                        tcol + [f"tau_{p}{i}" for p in JOINT_TORQUE_PARTS for i in range(1, n + 1)],
+                        precision,
+                    )
+                )
             for rows in chunks:
                 f = ftip_for(rows, ftip)
                 fe = fext_for(table, rows)
@@ -141,14 +179,29 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
                     # in the order inverse_dynamics adds them, so that tau is the same.
                     parts = joint_torque_parts(model, rows["qd"], rows["qdd"])
                     tau = r.tau.copy()
-                    tau[:, nb:] += (parts["armature"]
-                                     + ((parts["viscous"] + parts["coulomb"]) + parts["offset"]))
-                    dumps[JOINT_TORQUES_FILE].write(with_time(rows, np.column_stack(
-                        [r.tau[:, nb:]] + [parts[p] for p in JOINT_TORQUE_PARTS[1:]])))
+                    tau[:, nb:] += parts["armature"] + (
+                        (parts["viscous"] + parts["coulomb"]) + parts["offset"]
+                    )
+                    dumps[JOINT_TORQUES_FILE].write(
+                        with_time(
+                            rows,
+                            np.column_stack(
+                                [r.tau[:, nb:]] + [parts[p] for p in JOINT_TORQUE_PARTS[1:]]
+                            ),
+                        )
+                    )
                 else:
-                    tau = dynamics.inverse_dynamics(model, rows["q"], rows["qd"], rows["qdd"],
-                                                    f, fext=fe, threads=threads,
-                                                    compiled=compiled, base=base)
+                    tau = dynamics.inverse_dynamics(
+                        model,
+                        rows["q"],
+                        rows["qd"],
+                        rows["qdd"],
+                        f,
+                        fext=fe,
+                        threads=threads,
+                        compiled=compiled,
+                        base=base,
+                    )
                 if nb:
                     sums += [(tau[:, 3:6] ** 2).sum(), (tau[:, :3] ** 2).sum()]
                 tau_w.write(with_time(rows, tau))
@@ -156,10 +209,8 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
                 bar.update(*table.reader.progress)
     except BaseException:
         if made_dir:  # a failed run leaves nothing behind, not even an empty directory
-            try:
+            with contextlib.suppress(OSError):
                 os.rmdir(dump_dir)
-            except OSError:
-                pass
         raise
     finally:
         chunks.close()
@@ -167,8 +218,12 @@ def torques(model: Model, source, dest="-", *, dump_dir=None, columns: ColumnMap
         table.close()
     if residual is not None and model.floating:
         rms = np.sqrt(sums / max(total, 1))
-        residual.update(rms_force=float(rms[0]), rms_moment=float(rms[1]), rows=total,
-                        weight=float(model.total_mass() * np.linalg.norm(model.gravity)))
+        residual.update(
+            rms_force=float(rms[0]),
+            rms_moment=float(rms[1]),
+            rows=total,
+            weight=float(model.total_mass() * np.linalg.norm(model.gravity)),
+        )
     return total
 
 
@@ -180,27 +235,30 @@ def residual_line(stats: dict, name: str | None = None) -> str:
     w = stats["weight"]
     head = "rnea: residual: " + (f"{name}: " if name else "")
     if not w > 0:
-        return (f"{head}RMS force {stats['rms_force']:.3g} N, RMS moment "
-                f"{stats['rms_moment']:.3g} N m (no gravity: no weight to compare) {rows}")
-    return (f"{head}RMS force {100 * stats['rms_force'] / w:.3g}% of the weight, "
-            f"RMS moment {100 * stats['rms_moment'] / w:.3g}% of weight·m "
-            f"(weight {w:.4g} N) {rows}")
+        return (
+            f"{head}RMS force {stats['rms_force']:.3g} N, RMS moment "
+            f"{stats['rms_moment']:.3g} N m (no gravity: no weight to compare) {rows}"
+        )
+    return (
+        f"{head}RMS force {100 * stats['rms_force'] / w:.3g}% of the weight, "
+        f"RMS moment {100 * stats['rms_moment'] / w:.3g}% of weight·m "
+        f"(weight {w:.4g} N) {rows}"
+    )
 
 
-def newton_euler_rows(model: Model, rows: Rows, ftip, threads, compiled, fext=None,
-                      base=None):
+def newton_euler_rows(model: Model, rows: Rows, ftip, threads, compiled, fext=None, base=None):
     """:func:`rnea.kernel.dynamics.newton_euler` on a chunk, in the layout of the dump tables:
     T (N, 12 n) as [R | p] rows, V, Vdot, F (N, 6 n), link by link; each column a
     contiguous array (views of the kernel's output, no copies). A floating base: n + 1
     links, the base first, and tau (N, 6 + n)."""
     from types import SimpleNamespace
 
-    _, q, qd, qdd, ftip, vdot0 = kernel.prepare(model, rows["q"], rows["qd"], rows["qdd"],
-                                                   ftip, True)
+    _, q, qd, qdd, ftip, vdot0 = kernel.prepare(
+        model, rows["q"], rows["qd"], rows["qdd"], ftip, True
+    )
     fext = kernel.checked_loads(model, fext, q.shape[0])
     b = kernel.checked_base(model, base, q.shape[0], vdot0)
-    tau, T, V, Vd, F = kernel.run(model, q, qd, qdd, ftip, vdot0, True, compiled, threads,
-                                  fext, b)
+    tau, T, V, Vd, F = kernel.run(model, q, qd, qdd, ftip, vdot0, True, compiled, threads, fext, b)
     N = tau.shape[0]
     T, V, Vd, F = (x.reshape(-1, N).T for x in (T, V, Vd, F))
     return SimpleNamespace(tau=tau, T=T, V=V, Vdot=Vd, F=F)
@@ -231,4 +289,4 @@ def _make_dump_dir(path) -> bool:
     return True
 
 
-__all__ = ["torques", "newton_euler_rows", "residual_line", "with_derivatives"]
+__all__ = ["newton_euler_rows", "residual_line", "torques", "with_derivatives"]

@@ -68,9 +68,12 @@ class TorqueMetrics:
             return None if not np.isfinite(x) else x
 
         keys = ("rms", "max", "bias", "r2", "nrms", "measured_rms")
-        return {"rows": int(self.rows),
-                "joints": [{"joint": names[j], **{k: num(getattr(self, k)[j]) for k in keys}}
-                           for j in range(n)]}
+        return {
+            "rows": int(self.rows),
+            "joints": [
+                {"joint": names[j], **{k: num(getattr(self, k)[j]) for k in keys}} for j in range(n)
+            ],
+        }
 
 
 class MetricsAccumulator:
@@ -81,9 +84,9 @@ class MetricsAccumulator:
     def __init__(self, n: int):
         self.n = n
         self.rows = 0
-        self._m_mean = np.zeros(n)   # measured torque: mean, centred sum of squares
+        self._m_mean = np.zeros(n)  # measured torque: mean, centred sum of squares
         self._m_ss = np.zeros(n)
-        self._e_mean = np.zeros(n)   # residual: mean, centred sum of squares
+        self._e_mean = np.zeros(n)  # residual: mean, centred sum of squares
         self._e_ss = np.zeros(n)
         self._max = np.zeros(n)
         self._nan = np.zeros(n, dtype=bool)
@@ -104,8 +107,9 @@ class MetricsAccumulator:
         if m.ndim == 1:
             m, p = m[:, None], p[:, None]
         if m.shape != p.shape or m.shape[1] != self.n:
-            raise ValueError(f"measured {m.shape} and predicted {p.shape} must both be "
-                             f"(rows, {self.n})")
+            raise ValueError(
+                f"measured {m.shape} and predicted {p.shape} must both be (rows, {self.n})"
+            )
         if not m.shape[0]:
             return
         e = m - p
@@ -120,10 +124,9 @@ class MetricsAccumulator:
         N = self.rows
         if N == 0:
             nan = np.full(self.n, np.nan)
-            return TorqueMetrics(0, nan, nan.copy(), nan.copy(), nan.copy(), nan.copy(),
-                                 nan.copy())
-        sse = self._e_ss + N * self._e_mean ** 2          # sum of e^2
-        smm = self._m_ss + N * self._m_mean ** 2          # sum of tau_meas^2
+            return TorqueMetrics(0, nan, nan.copy(), nan.copy(), nan.copy(), nan.copy(), nan.copy())
+        sse = self._e_ss + N * self._e_mean**2  # sum of e^2
+        smm = self._m_ss + N * self._m_mean**2  # sum of tau_meas^2
         rms = np.sqrt(sse / N)
         mrms = np.sqrt(smm / N)
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -158,7 +161,7 @@ class Decimated:
         N = arrays[0].shape[0]
         idx = self.seen + np.arange(N)
         keep = idx % self.stride == 0
-        self.parts.append((idx[keep],) + tuple(a[keep] for a in arrays))
+        self.parts.append((idx[keep], *tuple(a[keep] for a in arrays)))
         self.seen += N
         while sum(p[0].size for p in self.parts) > self.limit:
             self.stride *= 2
@@ -196,12 +199,16 @@ class Validation:
 
     def as_dict(self) -> dict:
         """JSON-ready (without the sample)."""
-        return {"robot": self.robot, "prior": self.prior_robot,
-                "sources": [str(s) for s in self.sources],
-                "rows": [int(r) for r in self.rows_per_source],
-                "metrics": self.metrics.as_dict(self.joints),
-                "prior_metrics": (None if self.prior_metrics is None
-                                  else self.prior_metrics.as_dict(self.joints))}
+        return {
+            "robot": self.robot,
+            "prior": self.prior_robot,
+            "sources": [str(s) for s in self.sources],
+            "rows": [int(r) for r in self.rows_per_source],
+            "metrics": self.metrics.as_dict(self.joints),
+            "prior_metrics": (
+                None if self.prior_metrics is None else self.prior_metrics.as_dict(self.joints)
+            ),
+        }
 
 
 def _check_prior(model: Model, prior: Model | None):
@@ -209,8 +216,11 @@ def _check_prior(model: Model, prior: Model | None):
         return
     refuse_floating(prior, "validate")
     if prior.n != model.n:
-        raise RneaError(f"--prior {prior.name} has {prior.n} joints, {model.name} has "
-                        f"{model.n}: the prior must be the same robot", prior.source or None)
+        raise RneaError(
+            f"--prior {prior.name} has {prior.n} joints, {model.name} has "
+            f"{model.n}: the prior must be the same robot",
+            prior.source or None,
+        )
 
 
 def _label(model: Model) -> str:
@@ -223,8 +233,7 @@ def _report_format(report) -> str | None:
         return None
     ext = os.path.splitext(str(report))[1].lower()
     if ext not in REPORT_FORMATS:
-        raise RneaError(f"--report: expected a .html, .md or .json file name, got "
-                        f"'{report}'")
+        raise RneaError(f"--report: expected a .html, .md or .json file name, got '{report}'")
     return ext
 
 
@@ -234,24 +243,46 @@ def measured_torques(model: Model, source, tau: str, columns, ignore_extra, opti
     if not tau or not tau.replace("_", "a").isalnum():
         raise RneaError(f"--tau: expected a column prefix (letters, digits, _), got {tau!r}")
     try:
-        return InputTable(model, source, (("q",) if derive else ("q", "qd", "qdd")) + (tau,),
-                          ("ftip",), columns=columns, ignore_extra=ignore_extra,
-                          options=options, derive_hint=derive is None)
+        return InputTable(
+            model,
+            source,
+            (("q",) if derive else ("q", "qd", "qdd")) + (tau,),
+            ("ftip",),
+            columns=columns,
+            ignore_extra=ignore_extra,
+            options=options,
+            derive_hint=derive is None,
+        )
     except TrajectoryError as exc:
         if f" {tau}1" not in exc.message:
             raise
-        hint = (f"(--tau PREFIX reads measured torques named PREFIX1..PREFIX{model.n}; "
-                "--columns maps the others)")
-        raise TrajectoryError(exc.message.replace("(map other names with --columns)", hint),
-                              exc.source, exc.where) from None
+        hint = (
+            f"(--tau PREFIX reads measured torques named PREFIX1..PREFIX{model.n}; "
+            "--columns maps the others)"
+        )
+        raise TrajectoryError(
+            exc.message.replace("(map other names with --columns)", hint), exc.source, exc.where
+        ) from None
 
 
-def validate(model: Model, sources, *, prior: Model | None = None, tau: str = "tau_meas",
-             columns: ColumnMap | None = None, derive=None, ftip=None,
-             threads: int | None = None, ignore_extra: bool = False,
-             options: TableOptions | None = None, effort_scale=None, report=None,
-             plot_dir=None,
-             warnings: list | None = None, plot_rows: int = PLOT_ROWS) -> Validation:
+def validate(
+    model: Model,
+    sources,
+    *,
+    prior: Model | None = None,
+    tau: str = "tau_meas",
+    columns: ColumnMap | None = None,
+    derive=None,
+    ftip=None,
+    threads: int | None = None,
+    ignore_extra: bool = False,
+    options: TableOptions | None = None,
+    effort_scale=None,
+    report=None,
+    plot_dir=None,
+    warnings: list | None = None,
+    plot_rows: int = PLOT_ROWS,
+) -> Validation:
     """``rnea validate``: compare the torques ``model`` predicts along each log of
     ``sources`` (q, qd, qdd, or t and q with ``derive``, a
     :class:`rnea.jobs.differentiate.Derivation`; ftip columns or a constant ``ftip``) with the
@@ -282,7 +313,7 @@ def validate(model: Model, sources, *, prior: Model | None = None, tau: str = "t
     if not sources:
         raise RneaError("no log to validate on")
     fmt = _report_format(report)
-    if (fmt in (".html", ".htm") or plot_dir is not None):
+    if fmt in (".html", ".htm") or plot_dir is not None:
         require_matplotlib("rnea validate --plot and an HTML --report")
     ftip = check_ftip(ftip)
     n = model.n
@@ -319,8 +350,7 @@ def validate(model: Model, sources, *, prior: Model | None = None, tau: str = "t
                 meas = rows[tau] if sc is None else rows[tau] * sc
                 pred = dynamics.inverse_dynamics(model, q, qd, qdd, f, threads=threads)
                 acc.add(meas, pred)
-                arrays = [rows.t if rows.t is not None else np.full(q.shape[0], np.nan), meas,
-                          pred]
+                arrays = [rows.t if rows.t is not None else np.full(q.shape[0], np.nan), meas, pred]
                 if prior is not None:
                     p0 = dynamics.inverse_dynamics(prior, q, qd, qdd, f, threads=threads)
                     acc0.add(meas, p0)
@@ -335,13 +365,23 @@ def validate(model: Model, sources, *, prior: Model | None = None, tau: str = "t
             raise TrajectoryError("no data rows to validate on", table.source)
         rows_per.append(count)
     kept = sample.arrays()
-    result = Validation(_label(model), None if prior is None else _label(prior),
-                        [str(s) for s in sources], rows_per, list(model.joint_names),
-                        ["N" if k == "prismatic" else "N m" for k in model.kinds],
-                        acc.result(), None if acc0 is None else acc0.result(),
-                        {"row": kept[0], "t": kept[1] if timed and len(sources) == 1 else None,
-                         "measured": kept[2], "predicted": kept[3],
-                         "prior": kept[4] if prior is not None else None})
+    result = Validation(
+        _label(model),
+        None if prior is None else _label(prior),
+        [str(s) for s in sources],
+        rows_per,
+        list(model.joint_names),
+        ["N" if k == "prismatic" else "N m" for k in model.kinds],
+        acc.result(),
+        None if acc0 is None else acc0.result(),
+        {
+            "row": kept[0],
+            "t": kept[1] if timed and len(sources) == 1 else None,
+            "measured": kept[2],
+            "predicted": kept[3],
+            "prior": kept[4] if prior is not None else None,
+        },
+    )
     write_outputs(result, report, plot_dir)
     return result
 
@@ -354,8 +394,9 @@ def require_matplotlib(what: str):
     try:
         import matplotlib  # noqa: F401  (only whether it is there)
     except ImportError:
-        raise RneaError(f"{what} need matplotlib, which is not installed: "
-                        "pip install 'rnea[plot]'") from None
+        raise RneaError(
+            f"{what} need matplotlib, which is not installed: pip install 'rnea[plot]'"
+        ) from None
 
 
 def metrics_table(v: Validation):
@@ -383,13 +424,18 @@ def summary_text(v: Validation) -> str:
     t = metrics_table(v)
     total = sum(v.rows_per_source)
     files = ", ".join(v.sources) if len(v.sources) <= 3 else f"{len(v.sources)} logs"
-    lines = [f"rnea validate: {v.robot} on {files}: {total} rows"
-             + (f"; prior {v.prior_robot}" if v.prior_robot else "")]
+    lines = [
+        f"rnea validate: {v.robot} on {files}: {total} rows"
+        + (f"; prior {v.prior_robot}" if v.prior_robot else "")
+    ]
     cells = [[str(h) for h in t.header]] + [[cell_text(c, 4) for c in r] for r in t.rows]
     widths = [max(len(r[k]) for r in cells) for k in range(len(t.header))]
     for r in cells:
-        lines.append("  ".join(c.ljust(w) if k < 2 else c.rjust(w)
-                               for k, (c, w) in enumerate(zip(r, widths))).rstrip())
+        lines.append(
+            "  ".join(
+                c.ljust(w) if k < 2 else c.rjust(w) for k, (c, w) in enumerate(zip(r, widths))
+            ).rstrip()
+        )
     return "\n".join(lines) + "\n"
 
 
@@ -403,20 +449,32 @@ def joint_figure(v: Validation, j: int):
 
     s = v.sample
     x = s["t"] if s["t"] is not None else s["row"]
-    fig, (a, b) = plt.subplots(2, 1, figsize=(8, 4.6), dpi=90, sharex=True,
-                               gridspec_kw={"height_ratios": [2, 1]})
+    fig, (a, b) = plt.subplots(
+        2, 1, figsize=(8, 4.6), dpi=90, sharex=True, gridspec_kw={"height_ratios": [2, 1]}
+    )
     unit = v.units[j]
     a.plot(x, s["measured"][:, j], lw=1.6, color="0.65", label="measured")
     a.plot(x, s["predicted"][:, j], lw=0.9, color="C0", label=f"{v.robot}")
-    b.plot(x, s["measured"][:, j] - s["predicted"][:, j], lw=0.7, color="C0",
-           label=f"{v.robot}: RMS {v.metrics.rms[j]:.3g} {unit}")
+    b.plot(
+        x,
+        s["measured"][:, j] - s["predicted"][:, j],
+        lw=0.7,
+        color="C0",
+        label=f"{v.robot}: RMS {v.metrics.rms[j]:.3g} {unit}",
+    )
     if s["prior"] is not None:
-        a.plot(x, s["prior"][:, j], lw=0.8, color="C1", alpha=0.8,
-               label=f"prior {v.prior_robot}")
-        b.plot(x, s["measured"][:, j] - s["prior"][:, j], lw=0.6, color="C1", alpha=0.7,
-               label=f"prior: RMS {v.prior_metrics.rms[j]:.3g} {unit}")
-    a.set_title(f"{v.joints[j]}: R^2 {v.metrics.r2[j]:.3f}, NRMS {v.metrics.nrms[j]:.3f}",
-                fontsize=10)
+        a.plot(x, s["prior"][:, j], lw=0.8, color="C1", alpha=0.8, label=f"prior {v.prior_robot}")
+        b.plot(
+            x,
+            s["measured"][:, j] - s["prior"][:, j],
+            lw=0.6,
+            color="C1",
+            alpha=0.7,
+            label=f"prior: RMS {v.prior_metrics.rms[j]:.3g} {unit}",
+        )
+    a.set_title(
+        f"{v.joints[j]}: R^2 {v.metrics.r2[j]:.3f}, NRMS {v.metrics.nrms[j]:.3f}", fontsize=10
+    )
     a.set_ylabel(f"torque [{unit}]")
     b.set_ylabel(f"residual [{unit}]")
     b.axhline(0.0, color="0.6", lw=0.5)
@@ -441,21 +499,39 @@ def report_sections(v: Validation, pngs=None, paths=None) -> list:
     from ..explain.report import Figure, Section
 
     total = sum(v.rows_per_source)
-    facts = [f"robot: {v.robot}", f"rows: {total} from {len(v.sources)} log"
-             f"{'s' if len(v.sources) > 1 else ''}"]
+    facts = [
+        f"robot: {v.robot}",
+        f"rows: {total} from {len(v.sources)} log{'s' if len(v.sources) > 1 else ''}",
+    ]
     facts += [f"{s}: {r} rows" for s, r in zip(v.sources, v.rows_per_source)]
     if v.prior_robot:
         facts.append(f"prior: {v.prior_robot}")
-    sections = [Section("Data", [facts]),
-                Section("Per joint", [
-                    "residual = measured - predicted torque; R^2 = 1 - SS_res / SS_tot (1: "
-                    "perfect, 0: no better than the mean); NRMS = RMS of the residual / RMS "
-                    "of the measured torque.", metrics_table(v)])]
+    sections = [
+        Section("Data", [facts]),
+        Section(
+            "Per joint",
+            [
+                "residual = measured - predicted torque; R^2 = 1 - SS_res / SS_tot (1: "
+                "perfect, 0: no better than the mean); NRMS = RMS of the residual / RMS "
+                "of the measured torque.",
+                metrics_table(v),
+            ],
+        ),
+    ]
     if pngs:
-        sections.append(Section("Plots", [
-            Figure(png, f"{name}: measured, predicted and residual torque",
-                   None if paths is None else paths[j])
-            for j, (png, name) in enumerate(zip(pngs, v.joints))]))
+        sections.append(
+            Section(
+                "Plots",
+                [
+                    Figure(
+                        png,
+                        f"{name}: measured, predicted and residual torque",
+                        None if paths is None else paths[j],
+                    )
+                    for j, (png, name) in enumerate(zip(pngs, v.joints))
+                ],
+            )
+        )
     return sections
 
 
@@ -483,8 +559,9 @@ def write_outputs(v: Validation, report=None, plot_dir=None):
             rel = None
             if plot_dir is not None:
                 base = os.path.dirname(os.path.abspath(report))
-                rel = [os.path.relpath(os.path.join(os.path.abspath(plot_dir), f), base)
-                       for f in names]
+                rel = [
+                    os.path.relpath(os.path.join(os.path.abspath(plot_dir), f), base) for f in names
+                ]
             text = markdown_report(title, report_sections(v, pngs if rel else None, rel))
         else:
             text = html_report(title, report_sections(v, pngs))
@@ -493,8 +570,9 @@ def write_outputs(v: Validation, report=None, plot_dir=None):
     if plot_dir is not None and not os.path.isdir(plot_dir):
         parent = os.path.dirname(os.path.abspath(plot_dir))
         if not os.path.isdir(parent):
-            raise RneaError(f"cannot create the plot directory: {parent} does not exist",
-                            str(plot_dir))
+            raise RneaError(
+                f"cannot create the plot directory: {parent} does not exist", str(plot_dir)
+            )
         os.mkdir(plot_dir)
         made = True
     try:
@@ -511,6 +589,17 @@ def write_outputs(v: Validation, report=None, plot_dir=None):
         raise
 
 
-__all__ = ["Decimated", "MetricsAccumulator", "TorqueMetrics", "Validation", "figures",
-           "joint_figure", "metrics_table", "report_sections", "summary_text",
-           "torque_metrics", "validate", "write_outputs"]
+__all__ = [
+    "Decimated",
+    "MetricsAccumulator",
+    "TorqueMetrics",
+    "Validation",
+    "figures",
+    "joint_figure",
+    "metrics_table",
+    "report_sections",
+    "summary_text",
+    "torque_metrics",
+    "validate",
+    "write_outputs",
+]

@@ -14,5 +14,13 @@ that put arrays of rows in the kernel's layout, and the kernel run on such rows.
 from .dynamics import checked_base, checked_loads, checked_rows, prepare, run, worker_count
 from .terms import checked_vector, forward_rows
 
-__all__ = ["checked_base", "checked_loads", "checked_rows", "checked_vector", "forward_rows",
-           "prepare", "run", "worker_count"]
+__all__ = [
+    "checked_base",
+    "checked_loads",
+    "checked_rows",
+    "checked_vector",
+    "forward_rows",
+    "prepare",
+    "run",
+    "worker_count",
+]

@@ -85,8 +85,29 @@ def _solve6(I, y):
     return x
 
 
-def forward_row(C, k, A, G, pl, Ttip, q, qd, tau, vdot0, ftip, fext, armature, viscous,
-                coulomb, vscale, qdd, Mq=None, h=None, W=None, base=None):
+def forward_row(
+    C,
+    k,
+    A,
+    G,
+    pl,
+    Ttip,
+    q,
+    qd,
+    tau,
+    vdot0,
+    ftip,
+    fext,
+    armature,
+    viscous,
+    coulomb,
+    vscale,
+    qdd,
+    Mq=None,
+    h=None,
+    W=None,
+    base=None,
+):
     """qdd (nv,) by the ABA for one row; False (qdd untouched) where it fails.
 
     The arguments of :func:`rnea.kernel.reference._forward_row` (Mq and h unused; W a
@@ -132,12 +153,14 @@ def forward_row(C, k, A, G, pl, Ttip, q, qd, tau, vdot0, ftip, fext, armature, v
         w0, w1, w2 = x[0] + a[0] * qdi, x[1] + a[1] * qdi, x[2] + a[2] * qdi
         v0, v1, v2 = x[3] + a[3] * qdi, x[4] + a[4] * qdi, x[5] + a[5] * qdi
         V[i] = [w0, w1, w2, v0, v1, v2]
-        c[i] = [(w1 * a[2] - w2 * a[1]) * qdi,
-                (w2 * a[0] - w0 * a[2]) * qdi,
-                (w0 * a[1] - w1 * a[0]) * qdi,
-                (w1 * a[5] - w2 * a[4] + v1 * a[2] - v2 * a[1]) * qdi,
-                (w2 * a[3] - w0 * a[5] + v2 * a[0] - v0 * a[2]) * qdi,
-                (w0 * a[4] - w1 * a[3] + v0 * a[1] - v1 * a[0]) * qdi]
+        c[i] = [
+            (w1 * a[2] - w2 * a[1]) * qdi,
+            (w2 * a[0] - w0 * a[2]) * qdi,
+            (w0 * a[1] - w1 * a[0]) * qdi,
+            (w1 * a[5] - w2 * a[4] + v1 * a[2] - v2 * a[1]) * qdi,
+            (w2 * a[3] - w0 * a[5] + v2 * a[0] - v0 * a[2]) * qdi,
+            (w0 * a[4] - w1 * a[3] + v0 * a[1] - v1 * a[0]) * qdi,
+        ]
     IA = [None] * (n + 1)
     pA = [None] * (n + 1)
     for i in range(0 if floating else 1, n + 1):
@@ -155,11 +178,17 @@ def forward_row(C, k, A, G, pl, Ttip, q, qd, tau, vdot0, ftip, fext, armature, v
     for e in range(6):
         pA[pl.tip + 1][e] += tw[e]
     cp, cn, off = ref.coulomb_rows(coulomb)
-    u = [tau[o + j] - (viscous[j] * qd[j] + off[j] if cp[j] == 0.0 and cn[j] == 0.0 else
-                       ref.joint_friction(viscous[j], cp[j], cn[j], off[j], vscale[j], qd[j]))
-         for j in range(n)]  # as the core: no tanh without a Coulomb term
+    u = [
+        tau[o + j]
+        - (
+            viscous[j] * qd[j] + off[j]
+            if cp[j] == 0.0 and cn[j] == 0.0
+            else ref.joint_friction(viscous[j], cp[j], cn[j], off[j], vscale[j], qd[j])
+        )
+        for j in range(n)
+    ]  # as the core: no tanh without a Coulomb term
     for j in range(n):
-        if not q[j] - q[j] == 0.0:  # not finite
+        if q[j] - q[j] != 0.0:  # not finite
             return False
     # Pass 2: articulated inertias and bias wrenches, inward.
     U = [None] * n
@@ -168,13 +197,27 @@ def forward_row(C, k, A, G, pl, Ttip, q, qd, tau, vdot0, ftip, fext, armature, v
         j = i - 1
         p = parent[j] + 1
         a, I, pi = A[j], IA[i], pA[i]
-        Uj = [I[sym(x, 0)] * a[0] + I[sym(x, 1)] * a[1] + I[sym(x, 2)] * a[2]
-              + I[sym(x, 3)] * a[3] + I[sym(x, 4)] * a[4] + I[sym(x, 5)] * a[5]
-              for x in range(6)]
-        Dj = (a[0] * Uj[0] + a[1] * Uj[1] + a[2] * Uj[2] + a[3] * Uj[3] + a[4] * Uj[4]
-              + a[5] * Uj[5] + armature[j])
-        u[j] = u[j] - (a[0] * pi[0] + a[1] * pi[1] + a[2] * pi[2] + a[3] * pi[3]
-                       + a[4] * pi[4] + a[5] * pi[5])
+        Uj = [
+            I[sym(x, 0)] * a[0]
+            + I[sym(x, 1)] * a[1]
+            + I[sym(x, 2)] * a[2]
+            + I[sym(x, 3)] * a[3]
+            + I[sym(x, 4)] * a[4]
+            + I[sym(x, 5)] * a[5]
+            for x in range(6)
+        ]
+        Dj = (
+            a[0] * Uj[0]
+            + a[1] * Uj[1]
+            + a[2] * Uj[2]
+            + a[3] * Uj[3]
+            + a[4] * Uj[4]
+            + a[5] * Uj[5]
+            + armature[j]
+        )
+        u[j] = u[j] - (
+            a[0] * pi[0] + a[1] * pi[1] + a[2] * pi[2] + a[3] * pi[3] + a[4] * pi[4] + a[5] * pi[5]
+        )
         if not Dj > 0.0:
             return False
         Dinv = 1.0 / Dj  # one division; products by it (as the core)
@@ -187,10 +230,19 @@ def forward_row(C, k, A, G, pl, Ttip, q, qd, tau, vdot0, ftip, fext, armature, v
                     Ia[6 * x + y] = I[6 * x + y] - UD[x] * Uj[y]
             ud = u[j] * Dinv
             ci = c[i]
-            pa = [pi[x] + (Ia[sym(x, 0)] * ci[0] + Ia[sym(x, 1)] * ci[1]
-                           + Ia[sym(x, 2)] * ci[2] + Ia[sym(x, 3)] * ci[3]
-                           + Ia[sym(x, 4)] * ci[4] + Ia[sym(x, 5)] * ci[5]) + Uj[x] * ud
-                  for x in range(6)]
+            pa = [
+                pi[x]
+                + (
+                    Ia[sym(x, 0)] * ci[0]
+                    + Ia[sym(x, 1)] * ci[1]
+                    + Ia[sym(x, 2)] * ci[2]
+                    + Ia[sym(x, 3)] * ci[3]
+                    + Ia[sym(x, 4)] * ci[4]
+                    + Ia[sym(x, 5)] * ci[5]
+                )
+                + Uj[x] * ud
+                for x in range(6)
+            ]
             xo = congruence(T[i], 0, Ia)
             IA[p] = [IA[p][e] + xo[e] for e in range(36)]
             w = ref._ad_t_transpose(T[i], 0, *pa)
@@ -211,16 +263,36 @@ def forward_row(C, k, A, G, pl, Ttip, q, qd, tau, vdot0, ftip, fext, armature, v
         x = list(ref._ad_t(T[i], 0, *acc[parent[j] + 1]))
         for e in range(6):
             x[e] += c[i][e]
-        s = (Uj[0] * x[0] + Uj[1] * x[1] + Uj[2] * x[2] + Uj[3] * x[3] + Uj[4] * x[4]
-             + Uj[5] * x[5])
+        s = Uj[0] * x[0] + Uj[1] * x[1] + Uj[2] * x[2] + Uj[3] * x[3] + Uj[4] * x[4] + Uj[5] * x[5]
         qddi = (u[j] - s) * D[j]  # D holds 1 / D_i
         qdd[o + j] = qddi
         acc[i] = [x[e] + a[e] * qddi for e in range(6)]
     return True
 
 
-def forward_dynamics_rows(C, k, A, G, Ttip, parent, tip, q, qd, tau, vdot0, ftip, fext,
-                          armature, viscous, coulomb, vscale, qdd, ok, Gb=None, base=None):
+def forward_dynamics_rows(
+    C,
+    k,
+    A,
+    G,
+    Ttip,
+    parent,
+    tip,
+    q,
+    qd,
+    tau,
+    vdot0,
+    ftip,
+    fext,
+    armature,
+    viscous,
+    coulomb,
+    vscale,
+    qdd,
+    ok,
+    Gb=None,
+    base=None,
+):
     """:func:`rnea.kernel.reference.forward_dynamics_rows` by the ABA: qdd (N, nv), ok (N,)
     0 and qdd NaN where a row fails."""
     n = q.shape[1]
@@ -228,10 +300,29 @@ def forward_dynamics_rows(C, k, A, G, Ttip, parent, tip, q, qd, tau, vdot0, ftip
     pl = ref.plan(G, parent, tip, Gb)
     W = ref.workspace(n, 1, np.float64)
     for r in range(q.shape[0]):
-        good = forward_row(C, k, A, G, pl, Ttip, q[r], qd[r], tau[r], vdot0,
-                           ftip[r] if per_row_ftip else ftip[0], ref._row_loads(fext, r),
-                           armature, viscous, coulomb, vscale, qdd[r], None, None, W,
-                           None if Gb is None else (base.pose[r], base.twist[r], base.g))
+        good = forward_row(
+            C,
+            k,
+            A,
+            G,
+            pl,
+            Ttip,
+            q[r],
+            qd[r],
+            tau[r],
+            vdot0,
+            ftip[r] if per_row_ftip else ftip[0],
+            ref._row_loads(fext, r),
+            armature,
+            viscous,
+            coulomb,
+            vscale,
+            qdd[r],
+            None,
+            None,
+            W,
+            None if Gb is None else (base.pose[r], base.twist[r], base.g),
+        )
         ok[r] = 1 if good else 0
         if not good:
             qdd[r, :] = np.nan

@@ -57,12 +57,26 @@ def isa() -> str:
 # coulomb, vscale) are Model.joint_terms: coulomb (n,) the same both ways, or (3, n) the
 # rows coulomb_pos, coulomb_neg, offset.
 
-def newton_euler(constants: KernelConstants, q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd, F,
-                 dump: bool, threads: int):
+
+def newton_euler(
+    constants: KernelConstants,
+    q,
+    qd,
+    qdd,
+    vdot0,
+    ftip,
+    fext,
+    tau,
+    T,
+    V,
+    Vd,
+    F,
+    dump: bool,
+    threads: int,
+):
     """tau (N, n) and, with ``dump``, T (n, 12, N), V, Vd, F (n, 6, N): as
     :func:`rnea.kernel.newton_euler_span` over all rows."""
-    _core.newton_euler(*constants, q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd, F, dump,
-                       threads)
+    _core.newton_euler(*constants, q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd, F, dump, threads)
 
 
 def mass_matrix(constants: KernelConstants, q, armature, Mq, threads: int, Gb=None):
@@ -78,47 +92,205 @@ def mass_matrix(constants: KernelConstants, q, armature, Mq, threads: int, Gb=No
 _ZERO6 = np.zeros(6)
 
 
-def floating_newton_euler(constants: KernelConstants, Gb, q, qd, qdd, base, ftip, fext, tau, T, V,
-                          Vd, F, dump: bool, threads: int):
+def floating_newton_euler(
+    constants: KernelConstants,
+    Gb,
+    q,
+    qd,
+    qdd,
+    base,
+    ftip,
+    fext,
+    tau,
+    T,
+    V,
+    Vd,
+    F,
+    dump: bool,
+    threads: int,
+):
     """A floating base (Gb (6, 6) in {b}; ``base`` a :class:`rnea.kernel.Base`): tau
     (N, 6 + n) and the dumps (n + 1, ...), as :func:`rnea.kernel.newton_euler_span`."""
-    _core.floating_newton_euler(*constants, Gb, q, qd, qdd, base.pose, base.twist, base.dtwist,
-                                base.g, _ZERO6, ftip, fext, tau, T, V, Vd, F, dump, threads)
+    _core.floating_newton_euler(
+        *constants,
+        Gb,
+        q,
+        qd,
+        qdd,
+        base.pose,
+        base.twist,
+        base.dtwist,
+        base.g,
+        _ZERO6,
+        ftip,
+        fext,
+        tau,
+        T,
+        V,
+        Vd,
+        F,
+        dump,
+        threads,
+    )
 
 
-def floating_forward_dynamics(constants: KernelConstants, Gb, q, qd, tau, base, ftip, fext,
-                              armature, viscous, coulomb, vscale, qdd, ok, threads: int):
+def floating_forward_dynamics(
+    constants: KernelConstants,
+    Gb,
+    q,
+    qd,
+    tau,
+    base,
+    ftip,
+    fext,
+    armature,
+    viscous,
+    coulomb,
+    vscale,
+    qdd,
+    ok,
+    threads: int,
+):
     """(Vdot_b, qdd) (N, n + 6) from tau (N, n + 6), ok (N,) uint8: as
     :func:`rnea.kernel.aba.forward_dynamics_rows` (the ABA) with a floating base."""
-    _core.floating_forward_dynamics(*constants, Gb, q, qd, tau, base.pose, base.twist, base.g,
-                                    _ZERO6, ftip, fext, armature, viscous, coulomb, vscale, qdd,
-                                    ok, threads)
+    _core.floating_forward_dynamics(
+        *constants,
+        Gb,
+        q,
+        qd,
+        tau,
+        base.pose,
+        base.twist,
+        base.g,
+        _ZERO6,
+        ftip,
+        fext,
+        armature,
+        viscous,
+        coulomb,
+        vscale,
+        qdd,
+        ok,
+        threads,
+    )
 
 
-def forward_dynamics(constants: KernelConstants, q, qd, tau, vdot0, ftip, fext, armature, viscous,
-                     coulomb, vscale, qdd, ok, threads: int):
+def forward_dynamics(
+    constants: KernelConstants,
+    q,
+    qd,
+    tau,
+    vdot0,
+    ftip,
+    fext,
+    armature,
+    viscous,
+    coulomb,
+    vscale,
+    qdd,
+    ok,
+    threads: int,
+):
     """qdd (N, n), ok (N,) uint8: as :func:`rnea.kernel.aba.forward_dynamics_rows` (the ABA)."""
-    _core.forward_dynamics(*constants, q, qd, tau, vdot0, ftip, fext, armature, viscous,
-                           coulomb, vscale, qdd, ok, threads)
+    _core.forward_dynamics(
+        *constants,
+        q,
+        qd,
+        tau,
+        vdot0,
+        ftip,
+        fext,
+        armature,
+        viscous,
+        coulomb,
+        vscale,
+        qdd,
+        ok,
+        threads,
+    )
 
 
-def simulate(constants: KernelConstants, t, tau, ftip, fext, vdot0, armature, viscous, coulomb,
-             vscale, dt, q, qd, qdd):
+def simulate(
+    constants: KernelConstants,
+    t,
+    tau,
+    ftip,
+    fext,
+    vdot0,
+    armature,
+    viscous,
+    coulomb,
+    vscale,
+    dt,
+    q,
+    qd,
+    qdd,
+):
     """(status, row, time), filling q, qd, qdd (K, n): as :func:`rnea.kernel.aba.simulate_rows`."""
-    return _core.simulate(*constants, t, tau, ftip, fext, vdot0, armature, viscous, coulomb,
-                          vscale, float(dt), q, qd, qdd)
+    return _core.simulate(
+        *constants,
+        t,
+        tau,
+        ftip,
+        fext,
+        vdot0,
+        armature,
+        viscous,
+        coulomb,
+        vscale,
+        float(dt),
+        q,
+        qd,
+        qdd,
+    )
 
 
-def simulate_floating(constants: KernelConstants, Gb, t, tau, ftip, fext, vdot0, g, armature,
-                      viscous, coulomb, vscale, dt, pose, twist, q, qd, acc):
+def simulate_floating(
+    constants: KernelConstants,
+    Gb,
+    t,
+    tau,
+    ftip,
+    fext,
+    vdot0,
+    g,
+    armature,
+    viscous,
+    coulomb,
+    vscale,
+    dt,
+    pose,
+    twist,
+    q,
+    qd,
+    acc,
+):
     """(status, row, time), filling pose, twist, q, qd from row 1 and acc: as
     :func:`rnea.kernel.aba.simulate_floating_rows`."""
-    return _core.simulate_floating(*constants, Gb, t, tau, ftip, fext, vdot0, g, armature,
-                                   viscous, coulomb, vscale, float(dt), pose, twist, q, qd,
-                                   acc)
+    return _core.simulate_floating(
+        *constants,
+        Gb,
+        t,
+        tau,
+        ftip,
+        fext,
+        vdot0,
+        g,
+        armature,
+        viscous,
+        coulomb,
+        vscale,
+        float(dt),
+        pose,
+        twist,
+        q,
+        qd,
+        acc,
+    )
 
 
 # The CSV codec.
+
 
 def max_field(precision: int | None = None) -> int:
     """Bytes a value takes at most in :func:`format_rows`, with its separator."""
@@ -139,8 +311,9 @@ def parse(piece, ncol: int, slot: np.ndarray, nout: int, threads: int = 1):
     return out[:, :got]
 
 
-def format_rows(columns: list, lo: int, hi: int, buf: np.ndarray, threads: int = 1,
-                precision: int | None = None) -> memoryview:
+def format_rows(
+    columns: list, lo: int, hi: int, buf: np.ndarray, threads: int = 1, precision: int | None = None
+) -> memoryview:
     """Rows lo..hi-1 of the float64 columns (rows,) as CSV lines, in ``buf`` (uint8, of at
     least (hi - lo) * len(columns) * :func:`max_field` (precision) bytes): the shortest
     round trip in polars' layout, or ``precision`` significant digits as ``"%.{p}g"``;

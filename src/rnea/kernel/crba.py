@@ -44,15 +44,19 @@ def sym(a, b):
 
 def _mul3(a, b):
     """a b for 3x3 a, b (row-major, 9)."""
-    return [a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j] + a[3 * i + 2] * b[6 + j]
-            for i in range(3) for j in range(3)]
+    return [
+        a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j] + a[3 * i + 2] * b[6 + j]
+        for i in range(3)
+        for j in range(3)
+    ]
 
 
 def _rotate3(R, X):
     """R^T X R for 3x3 R, X (row-major, 9)."""
     Y = _mul3(X, R)
-    return [R[i] * Y[j] + R[3 + i] * Y[3 + j] + R[6 + i] * Y[6 + j]
-            for i in range(3) for j in range(3)]
+    return [
+        R[i] * Y[j] + R[3 + i] * Y[3 + j] + R[6 + i] * Y[6 + j] for i in range(3) for j in range(3)
+    ]
 
 
 def _times_cross(X, p0, p1, p2):
@@ -104,8 +108,11 @@ def congruence(T, r, I):
     A1 = [0.0] * 9
     for a in range(3):
         for b in range(3):  # the upper triangle, mirrored
-            A1[3 * a + b] = (A1[3 * b + a] if b < a else
-                             A[3 * a + b] + BP[3 * a + b] + BP[3 * b + a] - PCP[3 * a + b])
+            A1[3 * a + b] = (
+                A1[3 * b + a]
+                if b < a
+                else A[3 * a + b] + BP[3 * a + b] + BP[3 * b + a] - PCP[3 * a + b]
+            )
     B1 = [Bm[e] - PC[e] for e in range(9)]
     A2, B2, C2 = _rotate3_symmetric(R, A1), _rotate3(R, B1), _rotate3_symmetric(R, C)
     o = [0.0] * 36
@@ -157,8 +164,18 @@ def rigid_congruence(T, r, c):
     A1[5] = A1[7] = c[8] + (p1 * y2 + h1 * p2)
     A1[8] = (c[9] + (p2 * y2 + h2 * p2)) + s
     A2 = _rotate3_symmetric(R, A1)
-    return [m, R[0] * y0 + R[3] * y1 + R[6] * y2, R[1] * y0 + R[4] * y1 + R[7] * y2,
-            R[2] * y0 + R[5] * y1 + R[8] * y2, A2[0], A2[1], A2[2], A2[4], A2[5], A2[8]]
+    return [
+        m,
+        R[0] * y0 + R[3] * y1 + R[6] * y2,
+        R[1] * y0 + R[4] * y1 + R[7] * y2,
+        R[2] * y0 + R[5] * y1 + R[8] * y2,
+        A2[0],
+        A2[1],
+        A2[2],
+        A2[4],
+        A2[5],
+        A2[8],
+    ]
 
 
 def transforms(C, k, pl, W, nl=1):
@@ -206,26 +223,47 @@ def crba_row(C, k, A, G, pl, q, armature, Mq, W, rigid=False):
         row = o + j
         if rigid:  # F = I^c S = (Ibar S_w + h x S_v, m S_v - h x S_w)
             mc, h0, h1, h2, i00, i01, i02, i11, i12, i22 = I
-            F = [(i00 * a[0] + i01 * a[1] + i02 * a[2]) + (h1 * a[5] - h2 * a[4]),
-                 (i01 * a[0] + i11 * a[1] + i12 * a[2]) + (h2 * a[3] - h0 * a[5]),
-                 (i02 * a[0] + i12 * a[1] + i22 * a[2]) + (h0 * a[4] - h1 * a[3]),
-                 mc * a[3] - (h1 * a[2] - h2 * a[1]),
-                 mc * a[4] - (h2 * a[0] - h0 * a[2]),
-                 mc * a[5] - (h0 * a[1] - h1 * a[0])]
+            F = [
+                (i00 * a[0] + i01 * a[1] + i02 * a[2]) + (h1 * a[5] - h2 * a[4]),
+                (i01 * a[0] + i11 * a[1] + i12 * a[2]) + (h2 * a[3] - h0 * a[5]),
+                (i02 * a[0] + i12 * a[1] + i22 * a[2]) + (h0 * a[4] - h1 * a[3]),
+                mc * a[3] - (h1 * a[2] - h2 * a[1]),
+                mc * a[4] - (h2 * a[0] - h0 * a[2]),
+                mc * a[5] - (h0 * a[1] - h1 * a[0]),
+            ]
         else:
-            F = [I[sym(x, 0)] * a[0] + I[sym(x, 1)] * a[1] + I[sym(x, 2)] * a[2]
-                 + I[sym(x, 3)] * a[3] + I[sym(x, 4)] * a[4] + I[sym(x, 5)] * a[5]
-                 for x in range(6)]
-        Mq[row, row] = (a[0] * F[0] + a[1] * F[1] + a[2] * F[2] + a[3] * F[3] + a[4] * F[4]
-                        + a[5] * F[5] + armature[j])
+            F = [
+                I[sym(x, 0)] * a[0]
+                + I[sym(x, 1)] * a[1]
+                + I[sym(x, 2)] * a[2]
+                + I[sym(x, 3)] * a[3]
+                + I[sym(x, 4)] * a[4]
+                + I[sym(x, 5)] * a[5]
+                for x in range(6)
+            ]
+        Mq[row, row] = (
+            a[0] * F[0]
+            + a[1] * F[1]
+            + a[2] * F[2]
+            + a[3] * F[3]
+            + a[4] * F[4]
+            + a[5] * F[5]
+            + armature[j]
+        )
         root = j
         kk = j
         while parent[kk] >= 0:  # up the ancestors: F in the parent's frame
             pk = parent[kk]
             F = list(_ad_t_transpose(T[kk + 1], 0, *F))
             ak = A[pk]
-            v = (ak[0] * F[0] + ak[1] * F[1] + ak[2] * F[2] + ak[3] * F[3] + ak[4] * F[4]
-                 + ak[5] * F[5])
+            v = (
+                ak[0] * F[0]
+                + ak[1] * F[1]
+                + ak[2] * F[2]
+                + ak[3] * F[3]
+                + ak[4] * F[4]
+                + ak[5] * F[5]
+            )
             Mq[row, o + pk] = v
             Mq[o + pk, row] = v
             root = pk

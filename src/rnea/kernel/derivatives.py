@@ -46,9 +46,19 @@ class Derivatives(NamedTuple):
     dtau_dqdd: np.ndarray
 
 
-def id_derivatives(model: Model, q, qd, qdd, ftip=None, *, base=None, fext=None,
-                   gravity=True, threads: int | None = None,
-                   compiled: bool | None = None) -> Derivatives:
+def id_derivatives(
+    model: Model,
+    q,
+    qd,
+    qdd,
+    ftip=None,
+    *,
+    base=None,
+    fext=None,
+    gravity=True,
+    threads: int | None = None,
+    compiled: bool | None = None,
+) -> Derivatives:
     """d tau / d (q, qd, qdd) of :func:`rnea.inverse_dynamics` at each row: a
     :class:`Derivatives` of three (N, nv, nv) arrays, or (nv, nv) for one row.
 
@@ -70,13 +80,42 @@ def id_derivatives(model: Model, q, qd, qdd, ftip=None, *, base=None, fext=None,
     elif not dynamics.use_compiled(compiled):
         out = _reference(model, q, qd, qdd, ftip, vdot0, fext, b)
     elif model.floating:
-        assert b is not None and model.base_G is not None  # a floating model has both
-        _floating_core(*model.kernel_constants, model.base_G, q, qd, qdd, b.pose, b.twist,
-                       b.dtwist, b.g, np.zeros(6), ftip, fext, *joint, out[0], out[1], out[2],
-                       workers)
+        assert b is not None
+        assert model.base_G is not None
+        _floating_core(
+            *model.kernel_constants,
+            model.base_G,
+            q,
+            qd,
+            qdd,
+            b.pose,
+            b.twist,
+            b.dtwist,
+            b.g,
+            np.zeros(6),
+            ftip,
+            fext,
+            *joint,
+            out[0],
+            out[1],
+            out[2],
+            workers,
+        )
     else:
-        _core(*model.kernel_constants, q, qd, qdd, vdot0, ftip, fext, *joint, out[0], out[1],
-              out[2], workers)
+        _core(
+            *model.kernel_constants,
+            q,
+            qd,
+            qdd,
+            vdot0,
+            ftip,
+            fext,
+            *joint,
+            out[0],
+            out[1],
+            out[2],
+            workers,
+        )
     if single:
         out = [x[0] for x in out]
     return Derivatives(*out)
@@ -91,8 +130,14 @@ def id_derivatives(model: Model, q, qd, qdd, ftip=None, *, base=None, fext=None,
 def _skew(w):
     """[w] (N, 3, 3) for w (N, 3)."""
     z = np.zeros(w.shape[0])
-    return np.stack([np.stack([z, -w[:, 2], w[:, 1]], 1), np.stack([w[:, 2], z, -w[:, 0]], 1),
-                     np.stack([-w[:, 1], w[:, 0], z], 1)], 1)
+    return np.stack(
+        [
+            np.stack([z, -w[:, 2], w[:, 1]], 1),
+            np.stack([w[:, 2], z, -w[:, 0]], 1),
+            np.stack([-w[:, 1], w[:, 0], z], 1),
+        ],
+        1,
+    )
 
 
 def _Ad(T12):
@@ -115,7 +160,7 @@ def _ad(V):
 
 def _mv(A, x):
     """A x for each row: A (N, a, b) or (a, b), x (N, b) or (b,)."""
-    x = np.broadcast_to(x, (len(A) if np.ndim(A) == 3 else len(x),) + np.shape(x)[-1:])
+    x = np.broadcast_to(x, (len(A) if np.ndim(A) == 3 else len(x), *np.shape(x)[-1:]))
     return np.einsum("ab,nb->na" if np.ndim(A) == 2 else "nab,nb->na", A, x)
 
 
@@ -137,17 +182,19 @@ def _reference(model, q, qd, qdd, ftip, vdot0, fext, base):
     _, T12, V, Vd, F = dynamics.run(model, q, qd, qdd, ftip, vdot0, True, False, 1, fext, base)
     # Slots: 0 the base (zeros for a fixed one), s = i + 1 the link i; arrays (slot, N, k).
     pad = 0 if floating else 1
-    T12, V, Vd, F = (np.concatenate([np.zeros((pad, x.shape[1], N)), x]).transpose(0, 2, 1)
-                     for x in (T12, V, Vd, F))
+    T12, V, Vd, F = (
+        np.concatenate([np.zeros((pad, x.shape[1], N)), x]).transpose(0, 2, 1)
+        for x in (T12, V, Vd, F)
+    )
     Ad = [_Ad(T12[s]) for s in range(n + 1)]  # slot 0: Ad_{T_{b,s}} (unused when fixed)
-    G = [model.base_G if floating else np.zeros((6, 6))] + list(model.G)
+    G = [model.base_G if floating else np.zeros((6, 6)), *list(model.G)]
     ps = [0] + [int(p) + 1 for p in model.parent]
-    A = [np.zeros(6)] + list(model.A)
+    A = [np.zeros(6), *list(model.A)]
     # The loads in their links' frames: f_s = R f, m_s = R m + p x f_s for X_s = T_{s,0} =
     # [R | p] (X_0 = T_{b,s}, the identity for a fixed base).
     L = np.zeros((n + 1, N, 6))
     if fext is not None:
-        fe = np.broadcast_to(fext, (N,) + fext.shape[1:])
+        fe = np.broadcast_to(fext, (N, *fext.shape[1:]))
         X = [_homogeneous(T12[0]) if floating else np.broadcast_to(np.eye(4), (N, 4, 4))]
         for s in range(1, n + 1):
             X.append(_homogeneous(T12[s]) @ X[ps[s]])
@@ -171,8 +218,13 @@ def _reference(model, q, qd, qdd, ftip, vdot0, fext, base):
         for s in range(n, -1, -1):
             if s == 0 and not floating:
                 break
-            f = (dF[s] + _mv(G[s], dVd[s]) + _bil(dV[s], _mv(G[s], V[s]))
-                 + _bil(V[s], _mv(G[s], dV[s])) + _bil(Y[s], L[s]))
+            f = (
+                dF[s]
+                + _mv(G[s], dVd[s])
+                + _bil(dV[s], _mv(G[s], V[s]))
+                + _bil(V[s], _mv(G[s], dV[s]))
+                + _bil(Y[s], L[s])
+            )
             if s == 0:
                 out[:, :6] = f
                 break

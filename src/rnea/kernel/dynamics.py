@@ -50,7 +50,8 @@ def interpreted(name: str):
     if full in sys.modules:
         return sys.modules[full]
     spec = importlib.util.find_spec(full)
-    assert spec is not None and spec.loader is not None  # a module of this package
+    assert spec is not None
+    assert spec.loader is not None
     loader = importlib.util.LazyLoader(spec.loader)
     spec.loader = loader
     module = importlib.util.module_from_spec(spec)
@@ -82,17 +83,21 @@ def real_array(name: str, x) -> np.ndarray:
     try:
         a = np.asarray(x)
     except (TypeError, ValueError) as exc:
-        raise RneaError(f"{name}: expected real numbers ({str(exc).splitlines()[0][:120]})"
-                        ) from None
-    if np.iscomplexobj(a) or (a.dtype == object and any(isinstance(v, complex)
-                                                         for v in a.ravel()[:1000])):
-        raise RneaError(f"{name}: complex values are not taken (got {a.dtype}): give the "
-                        "real numbers")
+        raise RneaError(
+            f"{name}: expected real numbers ({str(exc).splitlines()[0][:120]})"
+        ) from None
+    if np.iscomplexobj(a) or (
+        a.dtype == object and any(isinstance(v, complex) for v in a.ravel()[:1000])
+    ):
+        raise RneaError(
+            f"{name}: complex values are not taken (got {a.dtype}): give the real numbers"
+        )
     try:
         return np.asarray(a, dtype=np.float64)
     except (TypeError, ValueError) as exc:
-        raise RneaError(f"{name}: expected real numbers, got {a.dtype} "
-                        f"({str(exc).splitlines()[0][:120]})") from None
+        raise RneaError(
+            f"{name}: expected real numbers, got {a.dtype} ({str(exc).splitlines()[0][:120]})"
+        ) from None
 
 
 def set_threads(threads: int | None) -> int:
@@ -162,8 +167,10 @@ def checked_rows(model: Model, name: str, x, N: int | None) -> np.ndarray:
     if a.ndim == 1:
         a = a[None, :]
     if a.ndim != 2 or a.shape[1] != model.n:
-        raise RneaError(f"{name} must have shape (N, {model.n}) or ({model.n},) for "
-                        f"{model.name}, got {np.shape(x)}")
+        raise RneaError(
+            f"{name} must have shape (N, {model.n}) or ({model.n},) for "
+            f"{model.name}, got {np.shape(x)}"
+        )
     if N is not None and a.shape[0] != N:
         raise RneaError(f"{name} has {a.shape[0]} rows, q has {N}")
     return np.ascontiguousarray(a)
@@ -206,8 +213,10 @@ def checked_loads(model: Model, fext, N: int):
         a = a[None]
     if a.ndim != 3 or a.shape[1:] != (n, 6) or a.shape[0] not in (1, N):
         what = "the base, then each link" if model.floating else "each link"
-        raise RneaError(f"fext must have shape ({N}, {n}, 6) or ({n}, 6) for {model.name} "
-                        f"(a wrench (m, f) on {what}, in {{0}}), got {np.shape(fext)}")
+        raise RneaError(
+            f"fext must have shape ({N}, {n}, 6) or ({n}, 6) for {model.name} "
+            f"(a wrench (m, f) on {what}, in {{0}}), got {np.shape(fext)}"
+        )
     return np.ascontiguousarray(a)
 
 
@@ -230,13 +239,16 @@ def base_state(base) -> BaseState:
     if isinstance(base, dict):
         unknown = set(base) - {"pose", "twist", "dtwist"}
         if unknown:
-            raise RneaError(f"base has unknown keys {sorted(unknown)}: expected pose, twist, "
-                            "dtwist")
+            raise RneaError(
+                f"base has unknown keys {sorted(unknown)}: expected pose, twist, dtwist"
+            )
         return BaseState(**base)
     if isinstance(base, (tuple, list)) and 1 <= len(base) <= 3:
         return BaseState(*base)
-    raise RneaError("base must be a BaseState, a dict of pose, twist, dtwist, or a tuple "
-                    "(pose, twist[, dtwist])")
+    raise RneaError(
+        "base must be a BaseState, a dict of pose, twist, dtwist, or a tuple "
+        "(pose, twist[, dtwist])"
+    )
 
 
 def checked_base(model: Model, base, N: int, vdot0) -> Base | None:
@@ -257,8 +269,10 @@ def checked_base(model: Model, base, N: int, vdot0) -> Base | None:
     norm = np.sqrt((pose[:, 3:] ** 2).sum(axis=1))
     bad = np.flatnonzero(np.abs(norm - 1.0) > 1e-6)
     if bad.size:
-        raise RneaError(f"base pose quaternion (qw, qx, qy, qz) of row {bad[0]} has norm "
-                        f"{norm[bad[0]]:.9g}, not 1 (to 1e-6)")
+        raise RneaError(
+            f"base pose quaternion (qw, qx, qy, qz) of row {bad[0]} has norm "
+            f"{norm[bad[0]]:.9g}, not 1 (to 1e-6)"
+        )
     return _interpreted.Base(pose, twist, dtwist, np.ascontiguousarray(-vdot0[3:]))
 
 
@@ -274,22 +288,59 @@ def run(model, q, qd, qdd, ftip, vdot0, dump, compiled, threads, fext=None, base
     tau = np.empty((N, model.nv))
     links = n + 1 if model.floating else n
     if dump:
-        T, V, Vd, F = np.empty((links, 12, N)), np.empty((links, 6, N)), \
-            np.empty((links, 6, N)), np.empty((links, 6, N))
+        T, V, Vd, F = (
+            np.empty((links, 12, N)),
+            np.empty((links, 6, N)),
+            np.empty((links, 6, N)),
+            np.empty((links, 6, N)),
+        )
     else:
         T = V = Vd = F = _NO_DUMP
     workers = worker_count(threads)  # checked even for no rows
     if not N:
         pass
     elif not use_compiled(compiled):
-        _interpreted.newton_euler_span(*model.kernel_constants, q, qd, qdd, vdot0, ftip, fext,
-                                       tau, T, V, Vd, F, dump, 0, N, model.base_G, base)
+        _interpreted.newton_euler_span(
+            *model.kernel_constants,
+            q,
+            qd,
+            qdd,
+            vdot0,
+            ftip,
+            fext,
+            tau,
+            T,
+            V,
+            Vd,
+            F,
+            dump,
+            0,
+            N,
+            model.base_G,
+            base,
+        )
     elif model.floating:
-        core.floating_newton_euler(model.kernel_constants, model.base_G, q, qd, qdd, base,
-                                   ftip, fext, tau, T, V, Vd, F, dump, workers)
+        core.floating_newton_euler(
+            model.kernel_constants,
+            model.base_G,
+            q,
+            qd,
+            qdd,
+            base,
+            ftip,
+            fext,
+            tau,
+            T,
+            V,
+            Vd,
+            F,
+            dump,
+            workers,
+        )
     else:
-        core.newton_euler(model.kernel_constants, q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd,
-                          F, dump, workers)
+        core.newton_euler(
+            model.kernel_constants, q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd, F, dump, workers
+        )
     return (tau, T, V, Vd, F) if dump else (tau, None, None, None, None)
 
 
@@ -302,16 +353,28 @@ def _refuse_table(q, qd, qdd):
     the function that takes tables, not numpy's or Python's TypeError."""
     module = type(q).__module__.split(".")[0]
     if module in ("pandas", "polars", "pyarrow") or hasattr(q, "__arrow_c_stream__"):
-        raise RneaError(f"inverse_dynamics takes arrays q, qd, qdd; for a table "
-                        f"({type(q).__name__}) with columns q1.., qd1.., qdd1.. use "
-                        "rnea.torques(model, table), which returns a table")
+        raise RneaError(
+            f"inverse_dynamics takes arrays q, qd, qdd; for a table "
+            f"({type(q).__name__}) with columns q1.., qd1.., qdd1.. use "
+            "rnea.torques(model, table), which returns a table"
+        )
     if qd is None or qdd is None:
         raise RneaError("inverse_dynamics needs q, qd and qdd (arrays (N, n) or (n,))")
 
 
-def inverse_dynamics(model: Model, q, qd=None, qdd=None, ftip=None, *, base=None, fext=None,
-                     gravity=True, threads: int | None = None,
-                     compiled: bool | None = None) -> np.ndarray:
+def inverse_dynamics(
+    model: Model,
+    q,
+    qd=None,
+    qdd=None,
+    ftip=None,
+    *,
+    base=None,
+    fext=None,
+    gravity=True,
+    threads: int | None = None,
+    compiled: bool | None = None,
+) -> np.ndarray:
     """Joint torques tau = ID(q, qd, qdd, F_tip, fext): (N, n) float64, or (n,) for one row.
 
     A floating base: (N, 6 + n), the residual wrench (m, f) on {b} in {b} first, then tau;
@@ -334,17 +397,33 @@ def inverse_dynamics(model: Model, q, qd=None, qdd=None, ftip=None, *, base=None
     tau = run(model, q, qd, qdd, ftip, vdot0, False, compiled, threads, fext, b)[0]
     if model.has_joint_terms:
         # The motor side of each joint, outside the recursion: one formula with the kernel's.
-        joint = _interpreted.joint_friction(model.viscous, model.coulomb_pos,
-                                            model.coulomb_neg, model.offset,
-                                            model.coulomb_velocity, qd)
+        joint = _interpreted.joint_friction(
+            model.viscous,
+            model.coulomb_pos,
+            model.coulomb_neg,
+            model.offset,
+            model.coulomb_velocity,
+            qd,
+        )
         if model.armature.any():  # else an exact zero, left out
             joint = model.armature * qdd + joint
-        tau[:, model.nv - model.n:] += joint
+        tau[:, model.nv - model.n :] += joint
     return tau[0] if single else tau
 
 
-def newton_euler(model: Model, q, qd, qdd, ftip=None, *, base=None, fext=None, gravity=True,
-                 threads: int | None = None, compiled: bool | None = None) -> NewtonEuler:
+def newton_euler(
+    model: Model,
+    q,
+    qd,
+    qdd,
+    ftip=None,
+    *,
+    base=None,
+    fext=None,
+    gravity=True,
+    threads: int | None = None,
+    compiled: bool | None = None,
+) -> NewtonEuler:
     """The torques and every intermediate quantity of the recursion (see :class:`NewtonEuler`).
 
     The same kernel as :func:`inverse_dynamics`, asked to keep what it computes per link.

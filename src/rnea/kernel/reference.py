@@ -127,7 +127,7 @@ class Plan(NamedTuple):
     first: list
     bare: list
     Gb: np.ndarray | None  # the base's inertia in {b}: None for a fixed base
-    base_com: bool         # Gb = diag(I, m 1): the short products
+    base_com: bool  # Gb = diag(I, m 1): the short products
 
 
 # sin and cos by Cody-Waite reduction by pi/2 in three parts and fdlibm's polynomials on
@@ -135,7 +135,7 @@ class Plan(NamedTuple):
 # one lane at a time). Within 2 ulp for |x| <= SINCOS_LIMIT; beyond it, and for inf and
 # NaN, libm's. The core's sincos.hpp does the same operations in the same order.
 SINCOS_LIMIT = 1e5
-_PIO2_1 = 1.57079632673412561417e+00  # pi/2 = _PIO2_1 + _PIO2_2 + _PIO2_2T
+_PIO2_1 = 1.57079632673412561417e00  # pi/2 = _PIO2_1 + _PIO2_2 + _PIO2_2T
 _PIO2_2 = 6.07710050630396597660e-11
 _PIO2_2T = 2.02226624879595063154e-21
 _INVPIO2 = 6.36619772367581382433e-01
@@ -149,14 +149,44 @@ def _sincos(x):
     y = r - w
     y = y - (n * _PIO2_2T - ((r - y) - w))
     z = y * y
-    sp = y + y * z * (-1.66666666666666324348e-01 + z * (
-        8.33333333332248946124e-03 + z * (-1.98412698298579493134e-04 + z * (
-            2.75573137070700676789e-06 + z * (-2.50507602534068634195e-08 + z *
-                                              1.58969099521155010221e-10)))))
-    cp = 1.0 - 0.5 * z + z * z * (4.16666666666666019037e-02 + z * (
-        -1.38888888888741095749e-03 + z * (2.48015872894767294178e-05 + z * (
-            -2.75573143513906633035e-07 + z * (2.08757232129817482790e-09 + z *
-                                               -1.13596475577881948265e-11)))))
+    sp = y + y * z * (
+        -1.66666666666666324348e-01
+        + z
+        * (
+            8.33333333332248946124e-03
+            + z
+            * (
+                -1.98412698298579493134e-04
+                + z
+                * (
+                    2.75573137070700676789e-06
+                    + z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)
+                )
+            )
+        )
+    )
+    cp = (
+        1.0
+        - 0.5 * z
+        + z
+        * z
+        * (
+            4.16666666666666019037e-02
+            + z
+            * (
+                -1.38888888888741095749e-03
+                + z
+                * (
+                    2.48015872894767294178e-05
+                    + z
+                    * (
+                        -2.75573143513906633035e-07
+                        + z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)
+                    )
+                )
+            )
+        )
+    )
     quadrant = int(n) & 3
     s = cp if quadrant & 1 else sp
     c = sp if quadrant & 1 else cp
@@ -192,10 +222,7 @@ def _ad_t(T, r, x0, x1, x2, y0, y1, y2):
     b1 = T[4, r] * y0 + T[5, r] * y1 + T[6, r] * y2
     b2 = T[8, r] * y0 + T[9, r] * y1 + T[10, r] * y2
     p0, p1, p2 = T[3, r], T[7, r], T[11, r]
-    return (a0, a1, a2,
-            p1 * a2 - p2 * a1 + b0,
-            p2 * a0 - p0 * a2 + b1,
-            p0 * a1 - p1 * a0 + b2)
+    return (a0, a1, a2, p1 * a2 - p2 * a1 + b0, p2 * a0 - p0 * a2 + b1, p0 * a1 - p1 * a0 + b2)
 
 
 def _ad_t_transpose(T, r, m0, m1, m2, f0, f1, f2):
@@ -204,12 +231,14 @@ def _ad_t_transpose(T, r, m0, m1, m2, f0, f1, f2):
     u0 = m0 - (p1 * f2 - p2 * f1)
     u1 = m1 - (p2 * f0 - p0 * f2)
     u2 = m2 - (p0 * f1 - p1 * f0)
-    return (T[0, r] * u0 + T[4, r] * u1 + T[8, r] * u2,
-            T[1, r] * u0 + T[5, r] * u1 + T[9, r] * u2,
-            T[2, r] * u0 + T[6, r] * u1 + T[10, r] * u2,
-            T[0, r] * f0 + T[4, r] * f1 + T[8, r] * f2,
-            T[1, r] * f0 + T[5, r] * f1 + T[9, r] * f2,
-            T[2, r] * f0 + T[6, r] * f1 + T[10, r] * f2)
+    return (
+        T[0, r] * u0 + T[4, r] * u1 + T[8, r] * u2,
+        T[1, r] * u0 + T[5, r] * u1 + T[9, r] * u2,
+        T[2, r] * u0 + T[6, r] * u1 + T[10, r] * u2,
+        T[0, r] * f0 + T[4, r] * f1 + T[8, r] * f2,
+        T[1, r] * f0 + T[5, r] * f1 + T[9, r] * f2,
+        T[2, r] * f0 + T[6, r] * f1 + T[10, r] * f2,
+    )
 
 
 def _get6(X, r):
@@ -219,20 +248,56 @@ def _get6(X, r):
 def _com_inertia(Gi, x0, x1, x2, y0, y1, y2):
     """G (x, y) for G = diag(I, m 1), the inertia of a frame at the centre of mass."""
     m = Gi[3, 3]
-    return (Gi[0, 0] * x0 + Gi[0, 1] * x1 + Gi[0, 2] * x2,
-            Gi[1, 0] * x0 + Gi[1, 1] * x1 + Gi[1, 2] * x2,
-            Gi[2, 0] * x0 + Gi[2, 1] * x1 + Gi[2, 2] * x2,
-            m * y0, m * y1, m * y2)
+    return (
+        Gi[0, 0] * x0 + Gi[0, 1] * x1 + Gi[0, 2] * x2,
+        Gi[1, 0] * x0 + Gi[1, 1] * x1 + Gi[1, 2] * x2,
+        Gi[2, 0] * x0 + Gi[2, 1] * x1 + Gi[2, 2] * x2,
+        m * y0,
+        m * y1,
+        m * y2,
+    )
 
 
 def _full_inertia(Gi, x0, x1, x2, y0, y1, y2):
     """G (x, y) for any 6x6 G."""
-    return (Gi[0, 0] * x0 + Gi[0, 1] * x1 + Gi[0, 2] * x2 + Gi[0, 3] * y0 + Gi[0, 4] * y1 + Gi[0, 5] * y2,
-            Gi[1, 0] * x0 + Gi[1, 1] * x1 + Gi[1, 2] * x2 + Gi[1, 3] * y0 + Gi[1, 4] * y1 + Gi[1, 5] * y2,
-            Gi[2, 0] * x0 + Gi[2, 1] * x1 + Gi[2, 2] * x2 + Gi[2, 3] * y0 + Gi[2, 4] * y1 + Gi[2, 5] * y2,
-            Gi[3, 0] * x0 + Gi[3, 1] * x1 + Gi[3, 2] * x2 + Gi[3, 3] * y0 + Gi[3, 4] * y1 + Gi[3, 5] * y2,
-            Gi[4, 0] * x0 + Gi[4, 1] * x1 + Gi[4, 2] * x2 + Gi[4, 3] * y0 + Gi[4, 4] * y1 + Gi[4, 5] * y2,
-            Gi[5, 0] * x0 + Gi[5, 1] * x1 + Gi[5, 2] * x2 + Gi[5, 3] * y0 + Gi[5, 4] * y1 + Gi[5, 5] * y2)
+    return (
+        Gi[0, 0] * x0
+        + Gi[0, 1] * x1
+        + Gi[0, 2] * x2
+        + Gi[0, 3] * y0
+        + Gi[0, 4] * y1
+        + Gi[0, 5] * y2,
+        Gi[1, 0] * x0
+        + Gi[1, 1] * x1
+        + Gi[1, 2] * x2
+        + Gi[1, 3] * y0
+        + Gi[1, 4] * y1
+        + Gi[1, 5] * y2,
+        Gi[2, 0] * x0
+        + Gi[2, 1] * x1
+        + Gi[2, 2] * x2
+        + Gi[2, 3] * y0
+        + Gi[2, 4] * y1
+        + Gi[2, 5] * y2,
+        Gi[3, 0] * x0
+        + Gi[3, 1] * x1
+        + Gi[3, 2] * x2
+        + Gi[3, 3] * y0
+        + Gi[3, 4] * y1
+        + Gi[3, 5] * y2,
+        Gi[4, 0] * x0
+        + Gi[4, 1] * x1
+        + Gi[4, 2] * x2
+        + Gi[4, 3] * y0
+        + Gi[4, 4] * y1
+        + Gi[4, 5] * y2,
+        Gi[5, 0] * x0
+        + Gi[5, 1] * x1
+        + Gi[5, 2] * x2
+        + Gi[5, 3] * y0
+        + Gi[5, 4] * y1
+        + Gi[5, 5] * y2,
+    )
 
 
 def _backward_lanes(inertia, Gi, a, i, p, assign, nl, T, V, Vd, F, tau, floating=False):
@@ -310,9 +375,11 @@ def _com_mask(G):
         com = Gi[4, 4] == m and Gi[5, 5] == m
         for a in range(3):
             for b in range(3):
-                if Gi[a, 3 + b] != 0.0 or Gi[3 + a, b] != 0.0:
-                    com = False
-                elif a != b and Gi[3 + a, 3 + b] != 0.0:
+                if (
+                    Gi[a, 3 + b] != 0.0
+                    or Gi[3 + a, b] != 0.0
+                    or (a != b and Gi[3 + a, 3 + b] != 0.0)
+                ):
                     com = False
         if com:
             mask |= 1 << i
@@ -358,8 +425,11 @@ def _compose(Ti, Xp, Xi, nl):
         for b in range(4):
             e = 4 * a + b
             for r in range(nl):
-                x = Ti[4 * a, r] * Xp[b, r] + Ti[4 * a + 1, r] * Xp[4 + b, r] + \
-                    Ti[4 * a + 2, r] * Xp[8 + b, r]
+                x = (
+                    Ti[4 * a, r] * Xp[b, r]
+                    + Ti[4 * a + 1, r] * Xp[4 + b, r]
+                    + Ti[4 * a + 2, r] * Xp[8 + b, r]
+                )
                 Xi[e, r] = x + Ti[e, r] if b == 3 else x
 
 
@@ -367,8 +437,9 @@ def _load_lanes(Xi, fe, Fi, nl):
     """Fi = -(the load fe (6, B), a wrench (m, f) about the origin of {0} in {0}, in {i}):
     with Xi = T_{i,0} = [R | p], f_i = R f, m_i = R m + p x f_i (Ad_{T_{0,i}}^T)."""
     for r in range(nl):
-        f0, f1, f2, m0, m1, m2 = _ad_t(Xi, r, fe[3, r], fe[4, r], fe[5, r],
-                                       fe[0, r], fe[1, r], fe[2, r])
+        f0, f1, f2, m0, m1, m2 = _ad_t(
+            Xi, r, fe[3, r], fe[4, r], fe[5, r], fe[0, r], fe[1, r], fe[2, r]
+        )
         Fi[0, r], Fi[1, r], Fi[2, r] = -m0, -m1, -m2
         Fi[3, r], Fi[4, r], Fi[5, r] = -f0, -f1, -f2
 
@@ -454,8 +525,21 @@ def _newton_euler(C, k, A, G, pl, loads, nl, q, qd, qdd, s, c, T, V, Vd, F, tau,
     for i in range(n, 0, -1):
         j = i - 1
         inertia = _com_inertia if com >> j & 1 else _full_inertia
-        _backward_lanes(inertia, G[j], A[j], i, parent[j] + 1, first[j] and not loads, nl, T,
-                        V, Vd, F, tau, floating)
+        _backward_lanes(
+            inertia,
+            G[j],
+            A[j],
+            i,
+            parent[j] + 1,
+            first[j] and not loads,
+            nl,
+            T,
+            V,
+            Vd,
+            F,
+            tau,
+            floating,
+        )
     if floating:  # the base last: its accumulator has all of the root links' shares
         _base_lanes(_com_inertia if pl.base_com else _full_inertia, pl.Gb, nl, V, Vd, F)
 
@@ -466,12 +550,21 @@ def workspace(n, B, dtype):
     The drivers take float64 and LANES; :func:`newton_euler_row` one lane of any dtype
     (object for sympy).
     """
-    return Workspace(np.empty((n, B), dtype), np.empty((n, B), dtype), np.empty((n, B), dtype),
-                     np.empty(B, dtype), np.empty(B, dtype), np.empty((n + 2, 12, B), dtype),
-                     np.empty((n + 2, 6, B), dtype), np.empty((n + 2, 6, B), dtype),
-                     np.empty((n + 2, 6, B), dtype), np.empty((n, B), dtype),
-                     np.empty((n + 1, 12, B), dtype), np.empty((n, 6, B), dtype),
-                     np.empty((6, B), dtype))
+    return Workspace(
+        np.empty((n, B), dtype),
+        np.empty((n, B), dtype),
+        np.empty((n, B), dtype),
+        np.empty(B, dtype),
+        np.empty(B, dtype),
+        np.empty((n + 2, 12, B), dtype),
+        np.empty((n + 2, 6, B), dtype),
+        np.empty((n + 2, 6, B), dtype),
+        np.empty((n + 2, 6, B), dtype),
+        np.empty((n, B), dtype),
+        np.empty((n + 1, 12, B), dtype),
+        np.empty((n, 6, B), dtype),
+        np.empty((6, B), dtype),
+    )
 
 
 def _set_ends(W, r, vdot0, ftip, Ttip):
@@ -540,8 +633,9 @@ def _run_lanes(C, k, A, G, pl, loads, W, nl):
     _newton_euler(C, k, A, G, pl, loads, nl, *W)
 
 
-def newton_euler_row(C, k, A, G, Ttip, parent, tip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F,
-                     fext=None):
+def newton_euler_row(
+    C, k, A, G, Ttip, parent, tip, q, qd, qdd, vdot0, ftip, tau, T, V, Vd, F, fext=None
+):
     """One row of the recursion on a fixed base. q, qd, qdd, tau: (n,); T: (n, 12); V, Vd,
     F: (n, 6); parent (n,) and tip as in :func:`plan` (None: a chain); fext None or (n, 6).
 
@@ -555,10 +649,10 @@ def newton_euler_row(C, k, A, G, Ttip, parent, tip, q, qd, qdd, vdot0, ftip, tau
         _set_loads(W, 0, fext)
     _run_lanes(C, k, A, G, plan(G, parent, tip), fext is not None, W, 1)
     tau[:] = W.tau[:, 0]
-    T[:] = W.T[1:n + 1, :, 0]
-    V[:] = W.V[1:n + 1, :, 0]
-    Vd[:] = W.Vd[1:n + 1, :, 0]
-    F[:] = W.F[1:n + 1, :, 0]
+    T[:] = W.T[1 : n + 1, :, 0]
+    V[:] = W.V[1 : n + 1, :, 0]
+    Vd[:] = W.Vd[1 : n + 1, :, 0]
+    F[:] = W.F[1 : n + 1, :, 0]
 
 
 class Base(NamedTuple):
@@ -572,8 +666,31 @@ class Base(NamedTuple):
     g: np.ndarray
 
 
-def newton_euler_span(C, k, A, G, Ttip, parent, tip, q, qd, qdd, vdot0, ftip, fext, tau, T, V,
-                      Vd, F, dump, lo, hi, Gb=None, base=None):
+def newton_euler_span(
+    C,
+    k,
+    A,
+    G,
+    Ttip,
+    parent,
+    tip,
+    q,
+    qd,
+    qdd,
+    vdot0,
+    ftip,
+    fext,
+    tau,
+    T,
+    V,
+    Vd,
+    F,
+    dump,
+    lo,
+    hi,
+    Gb=None,
+    base=None,
+):
     """Rows lo..hi-1, LANES at a time.
 
     q, qd, qdd (N, n); ftip (1, 6) for all rows or (N, 6); fext None (no loads) or
@@ -586,12 +703,56 @@ def newton_euler_span(C, k, A, G, Ttip, parent, tip, q, qd, qdd, vdot0, ftip, fe
     (N, 6 + n) gets the base's residual wrench (m, f) in {b} then the joint torques; the
     dumps have n + 1 links, 0 the base (T_{b,s}, V_b, Vdot_0, F_b).
     """
-    _span(C, k, A, G, Ttip, plan(G, parent, tip, Gb), q, qd, qdd, vdot0, ftip, fext, tau, T, V,
-          Vd, F, dump, lo, hi, workspace(q.shape[1], LANES, np.float64), base)
+    _span(
+        C,
+        k,
+        A,
+        G,
+        Ttip,
+        plan(G, parent, tip, Gb),
+        q,
+        qd,
+        qdd,
+        vdot0,
+        ftip,
+        fext,
+        tau,
+        T,
+        V,
+        Vd,
+        F,
+        dump,
+        lo,
+        hi,
+        workspace(q.shape[1], LANES, np.float64),
+        base,
+    )
 
 
-def _span(C, k, A, G, Ttip, pl, q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd, F, dump, lo,
-          hi, W, base=None):
+def _span(
+    C,
+    k,
+    A,
+    G,
+    Ttip,
+    pl,
+    q,
+    qd,
+    qdd,
+    vdot0,
+    ftip,
+    fext,
+    tau,
+    T,
+    V,
+    Vd,
+    F,
+    dump,
+    lo,
+    hi,
+    W,
+    base=None,
+):
     """:func:`newton_euler_span` on a given workspace W of LANES lanes; ``pl`` is
     ``plan(G, parent, tip, Gb)``."""
     n = q.shape[1]
@@ -677,8 +838,9 @@ def joint_friction(viscous, coulomb_pos, coulomb_neg, offset, vscale, qd):
     slope jumps from coulomb_neg / vscale to coulomb_pos / vscale there).
     """
     if isinstance(qd, float):  # numpy's float64 included
-        return (viscous * qd + (coulomb_pos if qd >= 0.0 else coulomb_neg) * tanh(qd / vscale)
-                + offset)
+        return (
+            viscous * qd + (coulomb_pos if qd >= 0.0 else coulomb_neg) * tanh(qd / vscale) + offset
+        )
     qd = np.asarray(qd, dtype=np.float64)
     # Terms that are zero on every joint are left out (most robots have viscous friction
     # alone): adding an exact zero changes no value, and tanh is the costly part.
@@ -698,8 +860,9 @@ def friction_torque(viscous, coulomb, vscale, qd):
     return joint_friction(viscous, coulomb, coulomb, 0.0, vscale, qd)
 
 
-def _mass_matrix_and_bias(C, k, A, G, pl, Ttip, q, qd, vdot0, ftip, fext, armature, Mq, h,
-                          bias, W, base=None):
+def _mass_matrix_and_bias(
+    C, k, A, G, pl, Ttip, q, qd, vdot0, ftip, fext, armature, Mq, h, bias, W, base=None
+):
     """Mq (n, n) = M(q) + diag(armature), and with ``bias`` h (n,) = ID(q, qd, 0, F_tip)
     (minus the loads fext (n, 6), or None).
 
@@ -792,8 +955,29 @@ def _cholesky_solve(Mq, b, x):
     return True
 
 
-def _forward_row(C, k, A, G, pl, Ttip, q, qd, tau, vdot0, ftip, fext, armature, viscous,
-                 coulomb, vscale, qdd, Mq, h, W, base=None):
+def _forward_row(
+    C,
+    k,
+    A,
+    G,
+    pl,
+    Ttip,
+    q,
+    qd,
+    tau,
+    vdot0,
+    ftip,
+    fext,
+    armature,
+    viscous,
+    coulomb,
+    vscale,
+    qdd,
+    Mq,
+    h,
+    W,
+    base=None,
+):
     """qdd (n,) = (M + diag(armature))^-1 (tau - ID(q, qd, 0, F_tip, fext) - friction(qd)).
 
     False (qdd untouched) if the matrix is not positive definite. Scratch: Mq (n, n), h (n,)
@@ -803,14 +987,18 @@ def _forward_row(C, k, A, G, pl, Ttip, q, qd, tau, vdot0, ftip, fext, armature, 
     """
     n = q.shape[0]
     o = 0 if pl.Gb is None else 6
-    _mass_matrix_and_bias(C, k, A, G, pl, Ttip, q, qd, vdot0, ftip, fext, armature, Mq, h,
-                          True, W, base)
+    _mass_matrix_and_bias(
+        C, k, A, G, pl, Ttip, q, qd, vdot0, ftip, fext, armature, Mq, h, True, W, base
+    )
     for a in range(o):
         h[a] = tau[a] - h[a]
     cp, cn, off = coulomb_rows(coulomb)
     for i in range(n):
-        h[o + i] = tau[o + i] - h[o + i] - joint_friction(viscous[i], cp[i], cn[i], off[i],
-                                                          vscale[i], qd[i])
+        h[o + i] = (
+            tau[o + i]
+            - h[o + i]
+            - joint_friction(viscous[i], cp[i], cn[i], off[i], vscale[i], qd[i])
+        )
     return _cholesky_solve(Mq, h, qdd)
 
 
@@ -830,14 +1018,51 @@ def mass_matrix_rows(C, k, A, G, Ttip, parent, tip, q, armature, Mq, nchunks, Gb
         h = np.empty(nv)
         zero6 = np.zeros(6)
         for r in range((b * N) // nchunks, ((b + 1) * N) // nchunks):
-            _mass_matrix_and_bias(C, k, A, G, pl, Ttip, q[r], q[r], zero6, zero6, None,
-                                  armature, Mq[r], h, False, W,
-                                  None if Gb is None else (home, zero6, zero6[:3]))
+            _mass_matrix_and_bias(
+                C,
+                k,
+                A,
+                G,
+                pl,
+                Ttip,
+                q[r],
+                q[r],
+                zero6,
+                zero6,
+                None,
+                armature,
+                Mq[r],
+                h,
+                False,
+                W,
+                None if Gb is None else (home, zero6, zero6[:3]),
+            )
 
 
-def forward_dynamics_rows(C, k, A, G, Ttip, parent, tip, q, qd, tau, vdot0, ftip, fext,
-                          armature, viscous, coulomb, vscale, qdd, ok, nchunks, Gb=None,
-                          base=None):
+def forward_dynamics_rows(
+    C,
+    k,
+    A,
+    G,
+    Ttip,
+    parent,
+    tip,
+    q,
+    qd,
+    tau,
+    vdot0,
+    ftip,
+    fext,
+    armature,
+    viscous,
+    coulomb,
+    vscale,
+    qdd,
+    ok,
+    nchunks,
+    Gb=None,
+    base=None,
+):
     """qdd[r] from (q[r], qd[r], tau[r], ftip[r] or ftip[0], fext[r] or fext[0] or no
     loads) for all rows; ok[r] = 0 and qdd[r] = NaN where the mass matrix is not positive
     definite. A floating base: Gb (6, 6), ``base`` a :class:`Base` (its dtwist unused);
@@ -852,10 +1077,29 @@ def forward_dynamics_rows(C, k, A, G, Ttip, parent, tip, q, qd, tau, vdot0, ftip
         Mq = np.empty((nv, nv))
         h = np.empty(nv)
         for r in range((b * N) // nchunks, ((b + 1) * N) // nchunks):
-            good = _forward_row(C, k, A, G, pl, Ttip, q[r], qd[r], tau[r], vdot0,
-                                ftip[r] if per_row_ftip else ftip[0], _row_loads(fext, r),
-                                armature, viscous, coulomb, vscale, qdd[r], Mq, h, W,
-                                None if Gb is None else (base.pose[r], base.twist[r], base.g))
+            good = _forward_row(
+                C,
+                k,
+                A,
+                G,
+                pl,
+                Ttip,
+                q[r],
+                qd[r],
+                tau[r],
+                vdot0,
+                ftip[r] if per_row_ftip else ftip[0],
+                _row_loads(fext, r),
+                armature,
+                viscous,
+                coulomb,
+                vscale,
+                qdd[r],
+                Mq,
+                h,
+                W,
+                None if Gb is None else (base.pose[r], base.twist[r], base.g),
+            )
             ok[r] = 1 if good else 0
             if not good:
                 for i in range(nv):
@@ -877,8 +1121,29 @@ def _failure(q, qd):
     return 1
 
 
-def simulate_rows(C, k, A, G, Ttip, parent, tip, t, tau, ftip, fext, vdot0, armature, viscous,
-                  coulomb, vscale, dt, q, qd, qdd, forward=None):
+def simulate_rows(
+    C,
+    k,
+    A,
+    G,
+    Ttip,
+    parent,
+    tip,
+    t,
+    tau,
+    ftip,
+    fext,
+    vdot0,
+    armature,
+    viscous,
+    coulomb,
+    vscale,
+    dt,
+    q,
+    qd,
+    qdd,
+    forward=None,
+):
     """Integrate (q, qd) from the state (q[0], qd[0]) at t[0] through the stamps t (K,).
 
     Between t[r] and t[r+1] the torque tau[r] (and the tip wrench ftip[r], or ftip[0] for
@@ -910,8 +1175,28 @@ def simulate_rows(C, k, A, G, Ttip, parent, tip, t, tau, ftip, fext, vdot0, arma
     for r in range(K):
         f = ftip[r] if per_row_ftip else ftip[0]
         fe = _row_loads(fext, r)
-        if not _forward_row(C, k, A, G, pl, Ttip, q[r], qd[r], tau[r], vdot0, f, fe, armature,
-                            viscous, coulomb, vscale, qdd[r], Mq, h, W):
+        if not _forward_row(
+            C,
+            k,
+            A,
+            G,
+            pl,
+            Ttip,
+            q[r],
+            qd[r],
+            tau[r],
+            vdot0,
+            f,
+            fe,
+            armature,
+            viscous,
+            coulomb,
+            vscale,
+            qdd[r],
+            Mq,
+            h,
+            W,
+        ):
             return 1, r, t[r]
         if r == K - 1:
             break
@@ -927,8 +1212,28 @@ def simulate_rows(C, k, A, G, Ttip, parent, tip, t, tau, ftip, fext, vdot0, arma
             a[i] = qdd[r, i]
         for s in range(m):
             tnow = t[r] + s * hs
-            if s > 0 and not _forward_row(C, k, A, G, pl, Ttip, cq, cv, tau[r], vdot0, f, fe,
-                                          armature, viscous, coulomb, vscale, a, Mq, h, W):
+            if s > 0 and not _forward_row(
+                C,
+                k,
+                A,
+                G,
+                pl,
+                Ttip,
+                cq,
+                cv,
+                tau[r],
+                vdot0,
+                f,
+                fe,
+                armature,
+                viscous,
+                coulomb,
+                vscale,
+                a,
+                Mq,
+                h,
+                W,
+            ):
                 return _failure(cq, cv), r, tnow
             # Classical RK4: slopes k1 at (cq, cv), k2 and k3 at half steps, k4 at a full
             # step; dq, dv gather k1 + 2 k2 + 2 k3, k4 is added last.
@@ -938,8 +1243,28 @@ def simulate_rows(C, k, A, G, Ttip, parent, tip, t, tau, ftip, fext, vdot0, arma
                 sq[i] = cq[i] + 0.5 * hs * cv[i]
                 sv[i] = cv[i] + 0.5 * hs * a[i]
             for stage in range(3):  # stages 2, 3 and 4
-                if not _forward_row(C, k, A, G, pl, Ttip, sq, sv, tau[r], vdot0, f, fe, armature,
-                                    viscous, coulomb, vscale, a, Mq, h, W):
+                if not _forward_row(
+                    C,
+                    k,
+                    A,
+                    G,
+                    pl,
+                    Ttip,
+                    sq,
+                    sv,
+                    tau[r],
+                    vdot0,
+                    f,
+                    fe,
+                    armature,
+                    viscous,
+                    coulomb,
+                    vscale,
+                    a,
+                    Mq,
+                    h,
+                    W,
+                ):
                     return _failure(sq, sv), r, tnow
                 if stage == 2:
                     break
@@ -972,9 +1297,17 @@ def simulate_rows(C, k, A, G, Ttip, parent, tip, t, tau, ftip, fext, vdot0, arma
 
 def _rotation(qw, qx, qy, qz):
     """R (row-major, 9) of the unit quaternion (qw, qx, qy, qz)."""
-    return (1.0 - 2.0 * (qy * qy + qz * qz), 2.0 * (qx * qy - qz * qw), 2.0 * (qx * qz + qy * qw),
-            2.0 * (qx * qy + qz * qw), 1.0 - 2.0 * (qx * qx + qz * qz), 2.0 * (qy * qz - qx * qw),
-            2.0 * (qx * qz - qy * qw), 2.0 * (qy * qz + qx * qw), 1.0 - 2.0 * (qx * qx + qy * qy))
+    return (
+        1.0 - 2.0 * (qy * qy + qz * qz),
+        2.0 * (qx * qy - qz * qw),
+        2.0 * (qx * qz + qy * qw),
+        2.0 * (qx * qy + qz * qw),
+        1.0 - 2.0 * (qx * qx + qz * qz),
+        2.0 * (qy * qz - qx * qw),
+        2.0 * (qx * qz - qy * qw),
+        2.0 * (qy * qz + qx * qw),
+        1.0 - 2.0 * (qx * qx + qy * qy),
+    )
 
 
 def _exp_pose(p0, xi, out):
@@ -1049,9 +1382,33 @@ def _position_rate(x, u, out):
         out[i] = u[i]
 
 
-def simulate_floating_rows(C, k, A, G, Ttip, parent, tip, Gb, t, tau, ftip, fext, vdot0, g,
-                           armature, viscous, coulomb, vscale, dt, pose, twist, q, qd, acc,
-                           forward=None):
+def simulate_floating_rows(
+    C,
+    k,
+    A,
+    G,
+    Ttip,
+    parent,
+    tip,
+    Gb,
+    t,
+    tau,
+    ftip,
+    fext,
+    vdot0,
+    g,
+    armature,
+    viscous,
+    coulomb,
+    vscale,
+    dt,
+    pose,
+    twist,
+    q,
+    qd,
+    acc,
+    forward=None,
+):
     """:func:`simulate_rows` with a floating base of inertia Gb (6, 6): the state is the
     base pose (K, 7), its body twist (K, 6) and q, qd (K, n), from row 0; tau (K, n+6) the
     wrench on the base then the joint torques, held per interval; acc (K, n+6) gets
@@ -1079,8 +1436,29 @@ def simulate_floating_rows(C, k, A, G, Ttip, parent, tip, Gb, t, tau, ftip, fext
     dv = np.empty(nv)
 
     def accel(p, x, u, out):
-        return _forward_row(C, k, A, G, pl, Ttip, x[6:], u[6:], tau[r], vdot0, f, fe, armature,
-                            viscous, coulomb, vscale, out, Mq, h, W, (p, u[:6], g))
+        return _forward_row(
+            C,
+            k,
+            A,
+            G,
+            pl,
+            Ttip,
+            x[6:],
+            u[6:],
+            tau[r],
+            vdot0,
+            f,
+            fe,
+            armature,
+            viscous,
+            coulomb,
+            vscale,
+            out,
+            Mq,
+            h,
+            W,
+            (p, u[:6], g),
+        )
 
     for r in range(K):
         f = ftip[r] if per_row_ftip else ftip[0]

@@ -80,12 +80,16 @@ def _term_list(items, where: str) -> frozenset:
         if t not in FRICTION_TERMS:
             close = difflib.get_close_matches(t, FRICTION_TERMS, n=1, cutoff=0.5)
             hint = f" (did you mean {close[0]}?)" if close else ""
-            raise RneaError(f"unknown friction term {t!r}{where}{hint}: the terms are "
-                            f"{', '.join(FRICTION_TERMS)}")
+            raise RneaError(
+                f"unknown friction term {t!r}{where}{hint}: the terms are "
+                f"{', '.join(FRICTION_TERMS)}"
+            )
         terms.add(t)
     if "coulomb" in terms and terms & {"coulomb_pos", "coulomb_neg"}:
-        raise RneaError(f"coulomb (one magnitude both ways) with coulomb_pos/coulomb_neg{where}:"
-                        " their columns add up to coulomb's; give one or the other")
+        raise RneaError(
+            f"coulomb (one magnitude both ways) with coulomb_pos/coulomb_neg{where}:"
+            " their columns add up to coulomb's; give one or the other"
+        )
     return frozenset(terms)
 
 
@@ -112,8 +116,9 @@ def parse_friction(text: str) -> dict:
             raise RneaError(f"--friction {text!r}: no joint after '@'")
         for j in targets:
             if j in out:
-                raise RneaError(f"--friction {text!r}: "
-                                f"{'every joint' if j == '*' else repr(j)} is given twice")
+                raise RneaError(
+                    f"--friction {text!r}: {'every joint' if j == '*' else repr(j)} is given twice"
+                )
             out[j] = selected
     return out
 
@@ -168,8 +173,9 @@ def regressor_names(model: Model, friction=False) -> list[str]:
     ``Y2_2_armature``); a floating base's rows first, ``Ybase_mx_{j}_{p}`` ..
     ``Ybase_fz_{j}_{p}`` (the residual wrench's components, as ``rnea torques`` names them)."""
     names = parameter_names(model, friction)
-    rows = ([f"base_{c}" for c in ("mx", "my", "mz", "fx", "fy", "fz")] if model.floating
-            else []) + [str(i + 1) for i in range(model.n)]
+    rows = (
+        [f"base_{c}" for c in ("mx", "my", "mz", "fx", "fy", "fz")] if model.floating else []
+    ) + [str(i + 1) for i in range(model.n)]
     return [f"Y{i}_{p}" for i in rows for p in names]
 
 
@@ -266,8 +272,12 @@ def parameters(model: Model, friction=False, frames=None) -> np.ndarray:
             Finv[:3, 3] = -F[:3, :3].T @ F[:3, 3]
             pi = transform_parameters(pi, Finv @ model.M[j])
         out.append(pi)
-    out.append(np.array([_joint_term_value(model, i, t)
-                         for i, t in _friction_columns(model, friction)], dtype=np.float64))
+    out.append(
+        np.array(
+            [_joint_term_value(model, i, t) for i, t in _friction_columns(model, friction)],
+            dtype=np.float64,
+        )
+    )
     return np.concatenate(out)
 
 
@@ -287,19 +297,29 @@ def known_joint_torques(model: Model, qd, qdd, friction=False) -> np.ndarray:
     has = {t: np.array([t in s for s in sel]) for t in FRICTION_TERMS}
     keep = {t: ~has[t] for t in ("armature", "viscous", "offset")}
     mean = 0.5 * (model.coulomb_pos + model.coulomb_neg)
-    pos = np.where(has["coulomb"], model.coulomb_pos - mean,
-                   np.where(has["coulomb_pos"], 0.0, model.coulomb_pos))
-    neg = np.where(has["coulomb"], model.coulomb_neg - mean,
-                   np.where(has["coulomb_neg"], 0.0, model.coulomb_neg))
-    return (np.where(keep["armature"], model.armature, 0.0) * qdd
-            + _interpreted.joint_friction(np.where(keep["viscous"], model.viscous, 0.0), pos,
-                                          neg, np.where(keep["offset"], model.offset, 0.0),
-                                          model.coulomb_velocity, qd))
+    pos = np.where(
+        has["coulomb"],
+        model.coulomb_pos - mean,
+        np.where(has["coulomb_pos"], 0.0, model.coulomb_pos),
+    )
+    neg = np.where(
+        has["coulomb"],
+        model.coulomb_neg - mean,
+        np.where(has["coulomb_neg"], 0.0, model.coulomb_neg),
+    )
+    return np.where(keep["armature"], model.armature, 0.0) * qdd + _interpreted.joint_friction(
+        np.where(keep["viscous"], model.viscous, 0.0),
+        pos,
+        neg,
+        np.where(keep["offset"], model.offset, 0.0),
+        model.coulomb_velocity,
+        qd,
+    )
 
 
 def _skews(x) -> np.ndarray:
     """[x] for rows x (N, 3): (N, 3, 3)."""
-    out = np.zeros(x.shape[:-1] + (3, 3))
+    out = np.zeros((*x.shape[:-1], 3, 3))
     out[..., 0, 1], out[..., 0, 2] = -x[..., 2], x[..., 1]
     out[..., 1, 0], out[..., 1, 2] = x[..., 2], -x[..., 0]
     out[..., 2, 0], out[..., 2, 1] = -x[..., 1], x[..., 0]
@@ -310,9 +330,9 @@ def _momentum_matrix(V) -> np.ndarray:
     """K(V) (N, 6, 10) with G V = K(V) pi for rows of twists V (N, 6)."""
     w, v = V[:, :3], V[:, 3:]
     K = np.zeros((V.shape[0], 6, 10))
-    K[:, 3:, 0] = v                  # m v
-    K[:, :3, 1:4] = -_skews(v)       # h x v
-    K[:, 3:, 1:4] = _skews(w)        # w x h
+    K[:, 3:, 0] = v  # m v
+    K[:, :3, 1:4] = -_skews(v)  # h x v
+    K[:, 3:, 1:4] = _skews(w)  # w x h
     for k, (r, c) in enumerate(_I_INDEX):  # I w
         K[:, r, 4 + k] = w[:, c]
         if r != c:
@@ -344,9 +364,9 @@ def _bodies(model, r, parent, fb, Y):
         i = k
         while True:
             if i < fb:
-                Y[:, :6, 10 * k:10 * k + 10] = X   # the base's whole wrench, in {b}
+                Y[:, :6, 10 * k : 10 * k + 10] = X  # the base's whole wrench, in {b}
             else:
-                Y[:, off + i - fb, 10 * k:10 * k + 10] = np.einsum("k,nkp->np", A[i - fb], X)
+                Y[:, off + i - fb, 10 * k : 10 * k + 10] = np.einsum("k,nkp->np", A[i - fb], X)
             if parent[i] < 0:
                 break
             # Ad_T^T with T = T_{i,lambda(i)} = (R, p): (R^T (m - p x f), R^T f).
@@ -356,9 +376,20 @@ def _bodies(model, r, parent, fb, Y):
             i = parent[i]
 
 
-def regressor(model: Model, q, qd, qdd, ftip=None, *, friction=False, gravity=True,
-              offset: bool = False, base=None, threads: int | None = None,
-              compiled: bool | None = None):
+def regressor(
+    model: Model,
+    q,
+    qd,
+    qdd,
+    ftip=None,
+    *,
+    friction=False,
+    gravity=True,
+    offset: bool = False,
+    base=None,
+    threads: int | None = None,
+    compiled: bool | None = None,
+):
     """Y (N, n, 10 n), or (N, n, 10 n + k) with ``friction``'s k joint terms (13 n with
     ``friction=True``; see :func:`friction_terms`), such that the torques of
     :func:`rnea.inverse_dynamics` are ``Y @ parameters(model, friction)`` +
@@ -383,8 +414,9 @@ def regressor(model: Model, q, qd, qdd, ftip=None, *, friction=False, gravity=Tr
     from . import core, dynamics, terms
 
     if ftip is not None and not offset:
-        raise RneaError("ftip enters only tau_0 = J^T F_tip, not Y: pass offset=True to get "
-                        "(Y, tau_0)")
+        raise RneaError(
+            "ftip enters only tau_0 = J^T F_tip, not Y: pass offset=True to get (Y, tau_0)"
+        )
     single, q, qd, qdd, zero_tip, vdot0 = dynamics.prepare(model, q, qd, qdd, None, gravity)
     N, n = q.shape
     # Slots of the recursion: the links, after the base (slot 0) on a floating model.
@@ -397,14 +429,29 @@ def regressor(model: Model, q, qd, qdd, ftip=None, *, friction=False, gravity=Tr
     Y = np.zeros((N, off + n, p))
     if N and dynamics.use_compiled(compiled):
         b = dynamics.checked_base(model, base, N, vdot0)
-        _, T, V, Vd, _ = dynamics.run(model, q, qd, qdd, zero_tip, vdot0, True, None, threads,
-                                      None, b)
-        core._core.regressor(T, V, Vd, model.A, np.array(parent, dtype=np.int32), fb, Y,
-                             dynamics.worker_count(threads))
+        _, T, V, Vd, _ = dynamics.run(
+            model, q, qd, qdd, zero_tip, vdot0, True, None, threads, None, b
+        )
+        core._core.regressor(
+            T,
+            V,
+            Vd,
+            model.A,
+            np.array(parent, dtype=np.int32),
+            fb,
+            Y,
+            dynamics.worker_count(threads),
+        )
     elif N:
-        _bodies(model, dynamics.newton_euler(model, q, qd, qdd, gravity=gravity,
-                                             threads=threads, base=base, compiled=False),
-                parent, fb, Y)
+        _bodies(
+            model,
+            dynamics.newton_euler(
+                model, q, qd, qdd, gravity=gravity, threads=threads, base=base, compiled=False
+            ),
+            parent,
+            fb,
+            Y,
+        )
     for c, (i, term) in enumerate(columns, start=10 * slots):
         Y[:, off + i, c] = _friction_column(model, i, term, qd[:, i], qdd[:, i])
     if offset:
@@ -414,8 +461,9 @@ def regressor(model: Model, q, qd, qdd, ftip=None, *, friction=False, gravity=Tr
             z = np.zeros_like(q)
             state = dynamics.base_state(base)
             still = dynamics.BaseState(state.pose, None, None)
-            tau0 = dynamics.inverse_dynamics(model, q, z, z, ftip, base=still, gravity=False,
-                                             threads=threads).reshape(N, off + n)
+            tau0 = dynamics.inverse_dynamics(
+                model, q, z, z, ftip, base=still, gravity=False, threads=threads
+            ).reshape(N, off + n)
         else:
             tau0 = np.asarray(terms.tip_torques(model, q, ftip, threads=threads)).reshape(N, n)
         return (Y[0], tau0[0]) if single else (Y, tau0)
@@ -438,7 +486,19 @@ def _friction_column(model: Model, i: int, term: str, qd, qdd):
     return s
 
 
-__all__ = ["FRICTION_TERMS", "INERTIAL_NAMES", "JOINT_TERM_NAMES", "friction_terms",
-           "inertial_parameters", "known_joint_torques", "parameter_names", "parse_friction",
-           "parameters", "pseudo_inertia", "regressor", "regressor_names", "spatial_inertia",
-           "transform_parameters"]
+__all__ = [
+    "FRICTION_TERMS",
+    "INERTIAL_NAMES",
+    "JOINT_TERM_NAMES",
+    "friction_terms",
+    "inertial_parameters",
+    "known_joint_torques",
+    "parameter_names",
+    "parameters",
+    "parse_friction",
+    "pseudo_inertia",
+    "regressor",
+    "regressor_names",
+    "spatial_inertia",
+    "transform_parameters",
+]

@@ -70,8 +70,14 @@ def _only(model, base, keep):
     return dynamics.BaseState(**{keep: getattr(b, keep)})
 
 
-def mass_matrix(model: Model, q, *, out: np.ndarray | None = None, threads: int | None = None,
-                compiled: bool | None = None) -> np.ndarray:
+def mass_matrix(
+    model: Model,
+    q,
+    *,
+    out: np.ndarray | None = None,
+    threads: int | None = None,
+    compiled: bool | None = None,
+) -> np.ndarray:
     """M(q) + diag(armature): (N, n, n), or (n, n) for one row; symmetric positive definite.
 
     Featherstone's composite-rigid-body algorithm (:mod:`rnea.kernel.crba`), zero off the
@@ -85,13 +91,24 @@ def mass_matrix(model: Model, q, *, out: np.ndarray | None = None, threads: int 
     shape = (nv, nv) if single else (N, nv, nv)
     if out is None:
         Mq = np.empty((N, nv, nv))
-    elif (not isinstance(out, np.ndarray) or out.dtype != np.float64
-          or out.shape != shape or not out.flags.c_contiguous or not out.flags.writeable):
-        got = (type(out).__name__ if not isinstance(out, np.ndarray) else
-               f"{out.dtype} {out.shape}" + ("" if out.flags.c_contiguous else ", not C-contiguous")
-               + ("" if out.flags.writeable else ", read-only"))
-        raise RneaError(f"out must be a writeable C-contiguous float64 array of shape {shape} "
-                        f"for {model.name}, got {got}")
+    elif (
+        not isinstance(out, np.ndarray)
+        or out.dtype != np.float64
+        or out.shape != shape
+        or not out.flags.c_contiguous
+        or not out.flags.writeable
+    ):
+        got = (
+            type(out).__name__
+            if not isinstance(out, np.ndarray)
+            else f"{out.dtype} {out.shape}"
+            + ("" if out.flags.c_contiguous else ", not C-contiguous")
+            + ("" if out.flags.writeable else ", read-only")
+        )
+        raise RneaError(
+            f"out must be a writeable C-contiguous float64 array of shape {shape} "
+            f"for {model.name}, got {got}"
+        )
     elif np.may_share_memory(out, q):
         raise RneaError("out must not share memory with q")
     else:
@@ -108,8 +125,15 @@ def mass_matrix(model: Model, q, *, out: np.ndarray | None = None, threads: int 
     return Mq[0] if single else Mq
 
 
-def gravity_torques(model: Model, q, *, base=None, gravity=True, threads: int | None = None,
-                    compiled: bool | None = None) -> np.ndarray:
+def gravity_torques(
+    model: Model,
+    q,
+    *,
+    base=None,
+    gravity=True,
+    threads: int | None = None,
+    compiled: bool | None = None,
+) -> np.ndarray:
     """g(q) = ID(q, 0, 0): (N, n) or (n,). ``gravity`` as in :func:`rnea.inverse_dynamics`.
     A floating base: (N, n+6) at the pose of ``base`` (its twists are not used)."""
     single, q = _q_rows(model, q)
@@ -118,18 +142,21 @@ def gravity_torques(model: Model, q, *, base=None, gravity=True, threads: int | 
     return tau[0] if single else tau
 
 
-def bias_torques(model: Model, q, qd, *, base=None, threads: int | None = None,
-                 compiled: bool | None = None) -> np.ndarray:
+def bias_torques(
+    model: Model, q, qd, *, base=None, threads: int | None = None, compiled: bool | None = None
+) -> np.ndarray:
     """c(q, qd) = ID(q, qd, 0) without gravity: Coriolis and centripetal torques, (N, n).
     A floating base: (N, n+6) with the twist of ``base`` (its pose and dtwist not used)."""
     single, q = _q_rows(model, q)
-    tau = _rigid(model, q, qd, np.zeros_like(q), None, False, threads, compiled,
-                 _only(model, base, "twist"))
+    tau = _rigid(
+        model, q, qd, np.zeros_like(q), None, False, threads, compiled, _only(model, base, "twist")
+    )
     return tau[0] if single else tau
 
 
-def tip_torques(model: Model, q, ftip, *, threads: int | None = None,
-                compiled: bool | None = None) -> np.ndarray:
+def tip_torques(
+    model: Model, q, ftip, *, threads: int | None = None, compiled: bool | None = None
+) -> np.ndarray:
     """J(q)^T F_tip = ID(q, 0, 0, F_tip) without gravity: (N, n) or (n,).
 
     The joint torques that let the end-effector apply the wrench ``ftip`` (m, f), in
@@ -153,8 +180,14 @@ def friction_torques(model: Model, qd) -> np.ndarray:
     Complex qd is an error, as for :func:`rnea.inverse_dynamics`.
     """
     qd = dynamics.real_array("qd", qd)
-    return _interpreted.joint_friction(model.viscous, model.coulomb_pos, model.coulomb_neg,
-                                       model.offset, model.coulomb_velocity, qd)
+    return _interpreted.joint_friction(
+        model.viscous,
+        model.coulomb_pos,
+        model.coulomb_neg,
+        model.offset,
+        model.coulomb_velocity,
+        qd,
+    )
 
 
 def joint_torque_parts(model: Model, qd, qdd) -> dict:
@@ -166,11 +199,14 @@ def joint_torque_parts(model: Model, qd, qdd) -> dict:
     """
     qd = np.asarray(qd, dtype=np.float64)
     qdd = np.asarray(qdd, dtype=np.float64)
-    return {"armature": model.armature * qdd,
-            "viscous": model.viscous * qd,
-            "coulomb": _interpreted.joint_friction(0.0, model.coulomb_pos, model.coulomb_neg,
-                                                   0.0, model.coulomb_velocity, qd),
-            "offset": np.broadcast_to(model.offset, np.shape(qd)).copy()}
+    return {
+        "armature": model.armature * qdd,
+        "viscous": model.viscous * qd,
+        "coulomb": _interpreted.joint_friction(
+            0.0, model.coulomb_pos, model.coulomb_neg, 0.0, model.coulomb_velocity, qd
+        ),
+        "offset": np.broadcast_to(model.offset, np.shape(qd)).copy(),
+    }
 
 
 def _floating_tau(model, tau, N):
@@ -181,9 +217,11 @@ def _floating_tau(model, tau, N):
     if a.ndim == 2 and a.shape[1] == model.n and a.shape[0] == N:
         return np.ascontiguousarray(np.concatenate([np.zeros((N, 6)), a], axis=1))
     if a.ndim != 2 or a.shape[1] != model.nv or a.shape[0] != N:
-        raise RneaError(f"tau must have shape ({N}, {model.n}) or ({N}, {model.nv}) (the "
-                        f"wrench (m, f) on the base first) for {model.name}, got "
-                        f"{np.shape(tau)}")
+        raise RneaError(
+            f"tau must have shape ({N}, {model.n}) or ({N}, {model.nv}) (the "
+            f"wrench (m, f) on the base first) for {model.name}, got "
+            f"{np.shape(tau)}"
+        )
     return np.ascontiguousarray(a)
 
 
@@ -209,25 +247,51 @@ def forward_rows(model, q, qd, tau, ftip, gravity, threads, compiled, fext=None,
         pass
     elif dynamics.use_compiled(compiled):
         if model.floating:
-            core.floating_forward_dynamics(model.kernel_constants, model.base_G, q, qd, tau, b,
-                                           ftip, fext, *joint, qdd, ok, workers)
+            core.floating_forward_dynamics(
+                model.kernel_constants,
+                model.base_G,
+                q,
+                qd,
+                tau,
+                b,
+                ftip,
+                fext,
+                *joint,
+                qdd,
+                ok,
+                workers,
+            )
         else:
-            core.forward_dynamics(model.kernel_constants, q, qd, tau, vdot0, ftip, fext,
-                                  *joint, qdd, ok, workers)
+            core.forward_dynamics(
+                model.kernel_constants, q, qd, tau, vdot0, ftip, fext, *joint, qdd, ok, workers
+            )
     else:
-        aba.forward_dynamics_rows(*model.kernel_constants, q, qd, tau, vdot0, ftip, fext,
-                                  *joint, qdd, ok, model.base_G, b)
+        aba.forward_dynamics_rows(
+            *model.kernel_constants, q, qd, tau, vdot0, ftip, fext, *joint, qdd, ok, model.base_G, b
+        )
     return qdd, ok.astype(bool), q
 
 
 def not_positive_definite(model: Model, what: str) -> str:
-    return (f"the mass matrix of {model.name} is not positive definite at {what} (a joint "
-            "that moves no mass and no inertia? give it an armature)")
+    return (
+        f"the mass matrix of {model.name} is not positive definite at {what} (a joint "
+        "that moves no mass and no inertia? give it an armature)"
+    )
 
 
-def forward_dynamics(model: Model, q, qd, tau, ftip=None, *, base=None, fext=None,
-                     gravity=True, threads: int | None = None,
-                     compiled: bool | None = None) -> np.ndarray:
+def forward_dynamics(
+    model: Model,
+    q,
+    qd,
+    tau,
+    ftip=None,
+    *,
+    base=None,
+    fext=None,
+    gravity=True,
+    threads: int | None = None,
+    compiled: bool | None = None,
+) -> np.ndarray:
     """qdd = (M + diag(armature))^-1 (tau - ID(q, qd, 0, F_tip, fext) - friction(qd)): (N, n),
     by Featherstone's articulated-body algorithm (:mod:`rnea.kernel.aba`).
 
@@ -245,8 +309,9 @@ def forward_dynamics(model: Model, q, qd, tau, ftip=None, *, base=None, fext=Non
     if not ok.all():  # a failed row with a finite q is an error; one with a NaN gives NaN
         bad = np.flatnonzero(~ok & np.isfinite(q).all(axis=1))
         if bad.size:
-            raise RneaError(not_positive_definite(model,
-                                                  f"row {bad[0]} (q = {q[bad[0]].tolist()})"))
+            raise RneaError(
+                not_positive_definite(model, f"row {bad[0]} (q = {q[bad[0]].tolist()})")
+            )
     return qdd[0] if single else qdd
 
 
@@ -284,8 +349,10 @@ def interval_substeps(t: np.ndarray, dt: float) -> np.ndarray:
 
 
 def too_many_steps(steps: float, dt: float) -> str:
-    return (f"the simulation needs {steps:.3g} RK4 substeps at dt = {dt:g} s, more than the "
-            f"limit of {MAX_SIMULATE_STEPS:.0e}: give a larger --dt, or split the run")
+    return (
+        f"the simulation needs {steps:.3g} RK4 substeps at dt = {dt:g} s, more than the "
+        f"limit of {MAX_SIMULATE_STEPS:.0e}: give a larger --dt, or split the run"
+    )
 
 
 def _substeps(t: np.ndarray, dt: float) -> float:
@@ -319,8 +386,9 @@ def simulate_block(model, t, tau, ftip, q0, qd0, dt, vdot0, compiled=None, fext=
         raise RneaError(too_many_steps(steps, dt))
     joint = model.joint_terms
     if not dynamics.use_compiled(compiled):  # interpreted: Python sees Ctrl-C on its own
-        status, row, time = aba.simulate_rows(*model.kernel_constants, t, tau, ftip, fext,
-                                              vdot0, *joint, dt, q, qd, qdd)
+        status, row, time = aba.simulate_rows(
+            *model.kernel_constants, t, tau, ftip, fext, vdot0, *joint, dt, q, qd, qdd
+        )
         return q, qd, qdd, int(status), int(row), float(time)
     # The compiled loop in pieces of about CALL_STEPS substeps, rows a..b each, the state at
     # row b starting the next piece; each interval is integrated as in one call.
@@ -329,11 +397,22 @@ def simulate_block(model, t, tau, ftip, q0, qd0, dt, vdot0, compiled=None, fext=
     while True:
         before = done[a - 1] if a else 0.0
         b = min(K - 1, max(a + 1, int(np.searchsorted(done, before + CALL_STEPS)) + 1))
-        f = ftip[a:b + 1] if ftip.shape[0] > 1 else ftip
-        fe = fext[a:b + 1] if fext is not None and fext.shape[0] > 1 else fext
+        f = ftip[a : b + 1] if ftip.shape[0] > 1 else ftip
+        fe = fext[a : b + 1] if fext is not None and fext.shape[0] > 1 else fext
         status, row, time = _interruptible(
-            core.simulate, model.kernel_constants, t[a:b + 1], tau[a:b + 1], f, fe, vdot0,
-            *joint, dt, q[a:b + 1], qd[a:b + 1], qdd[a:b + 1])
+            core.simulate,
+            model.kernel_constants,
+            t[a : b + 1],
+            tau[a : b + 1],
+            f,
+            fe,
+            vdot0,
+            *joint,
+            dt,
+            q[a : b + 1],
+            qd[a : b + 1],
+            qdd[a : b + 1],
+        )
         if status or b == K - 1:
             return q, qd, qdd, int(status), a + int(row), float(time)
         a = b
@@ -349,7 +428,7 @@ def _interruptible(function, *args):
     def run():
         try:
             result.append((True, function(*args)))
-        except BaseException as exc:  # noqa: BLE001 - handed to the caller
+        except BaseException as exc:
             result.append((False, exc))
 
     worker = threading.Thread(target=run, name="rnea-simulate", daemon=True)
@@ -365,9 +444,11 @@ def _interruptible(function, *args):
 def failure_message(model: Model, status: int, time: float, dt: float) -> str:
     if status == 1:
         return not_positive_definite(model, f"t = {time:g}")
-    return (f"the simulation diverged (the state is not finite) by t = {time:g}; try a "
-            f"smaller dt than {dt:g} s (large Coulomb friction over a small coulomb_velocity "
-            "makes the dynamics stiff)")
+    return (
+        f"the simulation diverged (the state is not finite) by t = {time:g}; try a "
+        f"smaller dt than {dt:g} s (large Coulomb friction over a small coulomb_velocity "
+        "makes the dynamics stiff)"
+    )
 
 
 def checked_vector(model: Model, name: str, x) -> np.ndarray:
@@ -382,8 +463,9 @@ def checked_vector(model: Model, name: str, x) -> np.ndarray:
 def _simulate_floating(model, t, tau, q0, qd0, base, dt, ftip, fext, gravity, compiled):
     K, n = t.size, model.n
     tau = _floating_tau(model, tau, K)
-    _, _, _, _, ftip, vdot0 = dynamics.prepare(model, tau[:, 6:], tau[:, 6:], tau[:, 6:],
-                                                ftip, gravity)
+    _, _, _, _, ftip, vdot0 = dynamics.prepare(
+        model, tau[:, 6:], tau[:, 6:], tau[:, 6:], ftip, gravity
+    )
     fext = dynamics.checked_loads(model, fext, K)
     b = dynamics.checked_base(model, base, 1, vdot0)
     pose, twist = np.empty((K, 7)), np.empty((K, 6))
@@ -395,18 +477,30 @@ def _simulate_floating(model, t, tau, q0, qd0, base, dt, ftip, fext, gravity, co
     joint = model.joint_terms
     args = (t, tau, ftip, fext, vdot0, b.g, *joint, dt, pose, twist, q, qd, acc)
     if dynamics.use_compiled(compiled):
-        status, _, time = _interruptible(core.simulate_floating, model.kernel_constants,
-                                         model.base_G, *args)
+        status, _, time = _interruptible(
+            core.simulate_floating, model.kernel_constants, model.base_G, *args
+        )
     else:
-        status, _, time = aba.simulate_floating_rows(*model.kernel_constants, model.base_G,
-                                                     *args)
+        status, _, time = aba.simulate_floating_rows(*model.kernel_constants, model.base_G, *args)
     if status:
         raise RneaError(failure_message(model, int(status), float(time), dt))
     return Simulation(t, q, qd, acc, pose, twist)
 
 
-def simulate(model: Model, t, tau, q0, qd0=None, *, base=None, dt: float = DEFAULT_DT,
-             ftip=None, fext=None, gravity=True, compiled: bool | None = None) -> Simulation:
+def simulate(
+    model: Model,
+    t,
+    tau,
+    q0,
+    qd0=None,
+    *,
+    base=None,
+    dt: float = DEFAULT_DT,
+    ftip=None,
+    fext=None,
+    gravity=True,
+    compiled: bool | None = None,
+) -> Simulation:
     """Integrate the forward dynamics under torques held between the time stamps.
 
     t (K,) strictly increasing, s; tau (K, n): tau[r] acts from t[r] to t[r+1] (zero-order
@@ -432,8 +526,7 @@ def simulate(model: Model, t, tau, q0, qd0=None, *, base=None, dt: float = DEFAU
     q0 = checked_vector(model, "q0", q0)
     qd0 = np.zeros(model.n) if qd0 is None else checked_vector(model, "qd0", qd0)
     if model.floating:
-        return _simulate_floating(model, t, tau, q0, qd0, base, dt, ftip, fext, gravity,
-                                  compiled)
+        return _simulate_floating(model, t, tau, q0, qd0, base, dt, ftip, fext, gravity, compiled)
     if base is not None:
         dynamics.checked_base(model, base, 1, model.vdot0)  # the error for a fixed base
     tau = dynamics.checked_rows(model, "tau", tau, None)
@@ -441,12 +534,23 @@ def simulate(model: Model, t, tau, q0, qd0=None, *, base=None, dt: float = DEFAU
         raise RneaError(f"tau has {tau.shape[0]} rows, t has {t.size}")
     _, _, tau, _, ftip, vdot0 = dynamics.prepare(model, tau, tau, tau, ftip, gravity)
     fext = dynamics.checked_loads(model, fext, t.size)
-    q, qd, qdd, status, _, time = simulate_block(model, t, tau, ftip, q0, qd0, dt, vdot0,
-                                                 compiled, fext)
+    q, qd, qdd, status, _, time = simulate_block(
+        model, t, tau, ftip, q0, qd0, dt, vdot0, compiled, fext
+    )
     if status:
         raise RneaError(failure_message(model, status, time, dt))
     return Simulation(t, q, qd, qdd)
 
 
-__all__ = ["DEFAULT_DT", "Simulation", "bias_torques", "forward_dynamics", "friction_torques",
-           "gravity_torques", "joint_torque_parts", "mass_matrix", "simulate", "tip_torques"]
+__all__ = [
+    "DEFAULT_DT",
+    "Simulation",
+    "bias_torques",
+    "forward_dynamics",
+    "friction_torques",
+    "gravity_torques",
+    "joint_torque_parts",
+    "mass_matrix",
+    "simulate",
+    "tip_torques",
+]

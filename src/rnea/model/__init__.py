@@ -11,5 +11,12 @@ files        bounded reading of robot files; builtin: robots by built-in name or
 from .builtin import builtin_names, builtin_path, load_robot, resolve
 from .model import Model, from_dict, parse_yaml
 
-__all__ = ["Model", "builtin_names", "builtin_path", "from_dict", "load_robot", "parse_yaml",
-           "resolve"]
+__all__ = [
+    "Model",
+    "builtin_names",
+    "builtin_path",
+    "from_dict",
+    "load_robot",
+    "parse_yaml",
+    "resolve",
+]

@@ -41,14 +41,20 @@ def builtin_path(name: str) -> Path:
     if name not in builtin_names() or not path.is_file():
         guess = closest(name, builtin_names())
         hint = f"did you mean '{guess}'? " if guess else ""
-        raise RobotError(f"unknown robot '{name}': not a file and not a built-in robot "
-                         f"({hint}built-in: {', '.join(builtin_names())})")
+        raise RobotError(
+            f"unknown robot '{name}': not a file and not a built-in robot "
+            f"({hint}built-in: {', '.join(builtin_names())})"
+        )
     return path
 
 
 def _looks_like_path(spec: str) -> bool:
-    return (os.sep in spec or "/" in spec
-            or spec.lower().endswith((".yaml", ".yml", ".urdf", ".xml")) or os.path.exists(spec))
+    return (
+        os.sep in spec
+        or "/" in spec
+        or spec.lower().endswith((".yaml", ".yml", ".urdf", ".xml"))
+        or os.path.exists(spec)
+    )
 
 
 def resolve(spec) -> Path:
@@ -59,8 +65,9 @@ def resolve(spec) -> Path:
     return builtin_path(spec)
 
 
-def load_robot(spec, *, tip: str | None = None, lock=False, base: str | None = None,
-               floating: bool = False) -> Model:
+def load_robot(
+    spec, *, tip: str | None = None, lock=False, base: str | None = None, floating: bool = False
+) -> Model:
     """A :class:`Model` from a YAML or URDF path or a built-in robot's name (e.g. ``"ur5"``).
 
     ``tip``, ``lock`` and ``base`` choose what a URDF becomes (see
@@ -98,14 +105,32 @@ def urdf_options(tip=None, lock=False, base=None, floating=False) -> dict:
 
 
 def check_no_urdf_options(source, tip=None, lock=False, base=None, floating=False):
-    given = [flag for flag, v in (("--tip", tip), ("--lock", lock), ("--base", base),
-                                  ("--floating", floating))
-             if v not in (None, False, (), [])]
+    given = [
+        flag
+        for flag, v in (
+            ("--tip", tip),
+            ("--lock", lock),
+            ("--base", base),
+            ("--floating", floating),
+        )
+        if v not in (None, False, (), [])
+    ]
     if given:
-        raise RobotError(f"{', '.join(given)} only appl{'ies' if len(given) == 1 else 'y'} "
-                         "to a URDF robot (this robot's description fixes its tree and tip "
-                         "already)", source)
+        raise RobotError(
+            f"{', '.join(given)} only appl{'ies' if len(given) == 1 else 'y'} "
+            "to a URDF robot (this robot's description fixes its tree and tip "
+            "already)",
+            source,
+        )
 
 
-__all__ = ["builtin_names", "builtin_path", "check_no_urdf_options", "closest", "load_robot",
-           "read_text", "resolve", "urdf_options"]
+__all__ = [
+    "builtin_names",
+    "builtin_path",
+    "check_no_urdf_options",
+    "closest",
+    "load_robot",
+    "read_text",
+    "resolve",
+    "urdf_options",
+]

@@ -19,8 +19,10 @@ def with_gravity(model: Model, gravity) -> Model:
     then (0, -gravity))."""
     g = np.asarray(gravity, dtype=np.float64)
     if g.shape != (3,) or not np.isfinite(g).all():
-        raise RneaError(f"--gravity: expected 3 finite numbers X,Y,Z (m/s^2), got "
-                        f"{np.asarray(gravity).tolist()}")
+        raise RneaError(
+            f"--gravity: expected 3 finite numbers X,Y,Z (m/s^2), got "
+            f"{np.asarray(gravity).tolist()}"
+        )
     return dataclasses.replace(model, gravity=g)
 
 
@@ -38,8 +40,10 @@ def with_payload(model: Model, mass: float, point=(0.0, 0.0, 0.0)) -> Model:
     if not (np.isfinite(m) and m >= 0):
         raise RneaError(f"--payload: the mass must be finite and >= 0 kg, got {mass!r}")
     if p.shape != (3,) or not np.isfinite(p).all():
-        raise RneaError(f"--payload: expected the point as 3 finite numbers x,y,z (m), got "
-                        f"{np.asarray(point).tolist()}")
+        raise RneaError(
+            f"--payload: expected the point as 3 finite numbers x,y,z (m), got "
+            f"{np.asarray(point).tolist()}"
+        )
     if model.n == 0:
         raise RneaError("--payload: the robot has no links to carry it")
     T_p_np1 = np.eye(4)
@@ -76,10 +80,17 @@ def parse_payload(text: str) -> tuple[float, np.ndarray]:
         p = np.array([float(s) for s in point.split(",")]) if sep else np.zeros(3)
     except ValueError:
         m, p = None, None
-    if m is None or p is None or p.shape != (3,) or not np.isfinite(p).all() or not np.isfinite(m) \
-            or m < 0:
-        raise RneaError(f"--payload: expected MASS or MASS:X,Y,Z (kg >= 0; m, in {{n+1}}), "
-                        f"got '{text}'")
+    if (
+        m is None
+        or p is None
+        or p.shape != (3,)
+        or not np.isfinite(p).all()
+        or not np.isfinite(m)
+        or m < 0
+    ):
+        raise RneaError(
+            f"--payload: expected MASS or MASS:X,Y,Z (kg >= 0; m, in {{n+1}}), got '{text}'"
+        )
     return m, p
 
 

@@ -15,12 +15,29 @@ import operator
 from ..errors import RobotError
 
 CONSTANTS = {"pi": math.pi, "e": math.e, "tau": math.tau}
-FUNCTIONS = {"sin": math.sin, "cos": math.cos, "tan": math.tan, "sqrt": math.sqrt,
-             "asin": math.asin, "acos": math.acos, "atan": math.atan, "atan2": math.atan2,
-             "exp": math.exp, "log": math.log, "abs": abs, "radians": math.radians,
-             "degrees": math.degrees}
-_BINARY = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
-           ast.Div: operator.truediv, ast.Pow: operator.pow, ast.Mod: operator.mod}
+FUNCTIONS = {
+    "sin": math.sin,
+    "cos": math.cos,
+    "tan": math.tan,
+    "sqrt": math.sqrt,
+    "asin": math.asin,
+    "acos": math.acos,
+    "atan": math.atan,
+    "atan2": math.atan2,
+    "exp": math.exp,
+    "log": math.log,
+    "abs": abs,
+    "radians": math.radians,
+    "degrees": math.degrees,
+}
+_BINARY = {
+    ast.Add: operator.add,
+    ast.Sub: operator.sub,
+    ast.Mult: operator.mul,
+    ast.Div: operator.truediv,
+    ast.Pow: operator.pow,
+    ast.Mod: operator.mod,
+}
 _UNARY = {ast.UAdd: operator.pos, ast.USub: operator.neg}
 
 # Bounds, so that no expression takes unbounded time, memory or recursion to evaluate.
@@ -37,36 +54,64 @@ MAX_EXACT_BITS = 4096
 def parse(text: str, source=None, where=None) -> ast.AST:
     """The syntax tree of an expression, after checking that it uses only allowed forms."""
     if len(text) > MAX_EXPRESSION_CHARS:
-        raise RobotError(f"expression of {len(text)} characters: at most "
-                         f"{MAX_EXPRESSION_CHARS} are allowed", source, where)
+        raise RobotError(
+            f"expression of {len(text)} characters: at most {MAX_EXPRESSION_CHARS} are allowed",
+            source,
+            where,
+        )
     try:
         tree = ast.parse(text.strip(), mode="eval")
     except (SyntaxError, ValueError, RecursionError, MemoryError):
         # ValueError: an integer literal beyond Python's digit limit.
-        raise RobotError(f"not a number or an arithmetic expression: '{text}'",
-                         source, where) from None
+        raise RobotError(
+            f"not a number or an arithmetic expression: '{text}'", source, where
+        ) from None
     depth: dict[ast.AST, int] = {tree: 0}
     for node in ast.walk(tree):  # breadth first: parents before children
         for child in ast.iter_child_nodes(node):
             depth[child] = depth[node] + 1
         if depth[node] > MAX_EXPRESSION_DEPTH:
-            raise RobotError(f"expression nested more than {MAX_EXPRESSION_DEPTH} levels deep: "
-                             f"'{text[:40]}...'", source, where)
-        if isinstance(node, ast.Constant) and isinstance(node.value, int) \
-                and not isinstance(node.value, bool) and node.value.bit_length() > 1100:
+            raise RobotError(
+                f"expression nested more than {MAX_EXPRESSION_DEPTH} levels deep: '{text[:40]}...'",
+                source,
+                where,
+            )
+        if (
+            isinstance(node, ast.Constant)
+            and isinstance(node.value, int)
+            and not isinstance(node.value, bool)
+            and node.value.bit_length() > 1100
+        ):
             raise RobotError(f"integer literal too large in '{text[:40]}...'", source, where)
-        ok = isinstance(node, (ast.Expression, ast.BinOp, ast.UnaryOp, ast.Name, ast.Load,
-                               ast.Call, ast.Constant, *_BINARY, *_UNARY))
-        if isinstance(node, ast.Constant) and (isinstance(node.value, bool)
-                                               or not isinstance(node.value, (int, float))):
+        ok = isinstance(
+            node,
+            (
+                ast.Expression,
+                ast.BinOp,
+                ast.UnaryOp,
+                ast.Name,
+                ast.Load,
+                ast.Call,
+                ast.Constant,
+                *_BINARY,
+                *_UNARY,
+            ),
+        )
+        if isinstance(node, ast.Constant) and (
+            isinstance(node.value, bool) or not isinstance(node.value, (int, float))
+        ):
             ok = False
-        if isinstance(node, ast.Call) and not (isinstance(node.func, ast.Name)
-                                               and node.func.id in FUNCTIONS
-                                               and not node.keywords):
+        if isinstance(node, ast.Call) and not (
+            isinstance(node.func, ast.Name) and node.func.id in FUNCTIONS and not node.keywords
+        ):
             ok = False
         if not ok:
-            raise RobotError(f"'{text}' is not allowed in an expression (only numbers, "
-                             "parameters, + - * / ** and math functions)", source, where)
+            raise RobotError(
+                f"'{text}' is not allowed in an expression (only numbers, "
+                "parameters, + - * / ** and math functions)",
+                source,
+                where,
+            )
     return tree
 
 
@@ -146,8 +191,7 @@ def evaluate(text: str, parameters: dict, source=None, where=None) -> float:
     except RobotError:
         raise
     except OverflowError:
-        raise RobotError(f"cannot evaluate '{text}': the value overflows", source,
-                         where) from None
+        raise RobotError(f"cannot evaluate '{text}': the value overflows", source, where) from None
     except (ArithmeticError, ValueError, TypeError) as exc:
         raise RobotError(f"cannot evaluate '{text}': {exc}", source, where) from None
 
@@ -158,8 +202,9 @@ def evaluate_parameters(params: dict, source=None) -> dict:
     for name, raw in params.items():
         where = f"parameters.{name}"
         if not isinstance(name, str) or not name.isidentifier() or name in CONSTANTS:
-            raise RobotError("a parameter name must be an identifier other than pi, e, tau",
-                             source, where)
+            raise RobotError(
+                "a parameter name must be an identifier other than pi, e, tau", source, where
+            )
         if isinstance(raw, bool) or not isinstance(raw, (int, float, str)):
             raise RobotError(f"expected a number or an expression, got {raw!r}", source, where)
         value = float(raw) if not isinstance(raw, str) else evaluate(raw, values, source, where)

@@ -38,8 +38,12 @@ def xml_root(text: str) -> str | None:
     while True:
         while i < n and text[i] in " \t\r\n":
             i += 1
-        for opener, closer in (("<?", "?>"), ("<!--", "-->"), ("<!DOCTYPE", ">"),
-                               ("<!doctype", ">")):
+        for opener, closer in (
+            ("<?", "?>"),
+            ("<!--", "-->"),
+            ("<!DOCTYPE", ">"),
+            ("<!doctype", ">"),
+        ):
             if text.startswith(opener, i):
                 end = text.find(closer, i + len(opener))
                 if end < 0:
@@ -53,7 +57,7 @@ def xml_root(text: str) -> str | None:
     j = i + 1
     while j < n and text[j] not in " \t\r\n/>":
         j += 1
-    return text[i + 1:j] or None
+    return text[i + 1 : j] or None
 
 
 def robot_format(path, text: str) -> str:
@@ -84,8 +88,9 @@ def _read_text(path, source: str, what: str) -> str:
             # One byte over the limit is enough to refuse, without reading a huge file.
             data = f.read(MAX_ROBOT_BYTES + 1)
         if len(data) > MAX_ROBOT_BYTES:
-            raise RobotError(f"the {what} file is larger than {MAX_ROBOT_BYTES // 2**20} MiB",
-                             source)
+            raise RobotError(
+                f"the {what} file is larger than {MAX_ROBOT_BYTES // 2**20} MiB", source
+            )
         # Universal newlines, as Path.read_text gives.
         return data.decode("utf-8").replace("\r\n", "\n").replace("\r", "\n")
     except FileNotFoundError:

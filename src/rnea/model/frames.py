@@ -35,9 +35,14 @@ class Frame(NamedTuple):
 
 def frames_to_yaml(model) -> list:
     """``model.frames`` as the YAML's ``frames`` list."""
-    return [{"name": f.name,
-             "parent": "base" if f.parent < 0 else model.link_names[f.parent],
-             "M": f.M.tolist()} for f in model.frames]
+    return [
+        {
+            "name": f.name,
+            "parent": "base" if f.parent < 0 else model.link_names[f.parent],
+            "M": f.M.tolist(),
+        }
+        for f in model.frames
+    ]
 
 
 def find_frame(model, name: str) -> Frame | None:

@@ -109,25 +109,30 @@ def _hat(w) -> np.ndarray:
     w = np.asarray(w, dtype=float)
     z = np.zeros(w.shape[:-1])
     w0, w1, w2 = w[..., 0], w[..., 1], w[..., 2]
-    return np.stack([np.stack([z, -w2, w1], -1), np.stack([w2, z, -w0], -1),
-                     np.stack([-w1, w0, z], -1)], axis=-2)
+    return np.stack(
+        [np.stack([z, -w2, w1], -1), np.stack([w2, z, -w0], -1), np.stack([-w1, w0, z], -1)],
+        axis=-2,
+    )
 
 
 def quaternion_matrices(quat) -> np.ndarray:
     """R (N, 3, 3) of unit quaternions (N, 4) in the order (qw, qx, qy, qz), normalised."""
     quat = np.asarray(quat, dtype=np.float64)
     w, x, y, z = np.moveaxis(quat / np.linalg.norm(quat, axis=-1, keepdims=True), -1, 0)
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
-        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
-        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1)],
-        axis=-2)
+    return np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
+            np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
+            np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
+        ],
+        axis=-2,
+    )
 
 
 def pose_matrices(pose) -> np.ndarray:
     """T_sb (N, 4, 4) of poses (N, 7): x, y, z (m), qw, qx, qy, qz."""
     pose = np.asarray(pose, dtype=np.float64)
-    T = np.zeros(pose.shape[:-1] + (4, 4))
+    T = np.zeros((*pose.shape[:-1], 4, 4))
     T[..., :3, :3] = quaternion_matrices(pose[..., 3:])
     T[..., :3, 3] = pose[..., :3]
     T[..., 3, 3] = 1.0
@@ -138,21 +143,29 @@ def matrix_quaternions(R) -> np.ndarray:
     """Unit quaternions (N, 4) (qw, qx, qy, qz), qw >= 0, of rotation matrices (N, 3, 3)."""
     R = np.asarray(R, dtype=np.float64)
     # Shepperd: the largest of the four squared components is computed first (no cancellation).
-    d = np.stack([R[..., 0, 0] + R[..., 1, 1] + R[..., 2, 2], R[..., 0, 0], R[..., 1, 1],
-                  R[..., 2, 2]], -1)
+    d = np.stack(
+        [R[..., 0, 0] + R[..., 1, 1] + R[..., 2, 2], R[..., 0, 0], R[..., 1, 1], R[..., 2, 2]], -1
+    )
     tr = d[..., 0]
-    sq = np.stack([1 + tr, 1 + 2 * d[..., 1] - tr, 1 + 2 * d[..., 2] - tr,
-                   1 + 2 * d[..., 3] - tr], -1)
+    sq = np.stack(
+        [1 + tr, 1 + 2 * d[..., 1] - tr, 1 + 2 * d[..., 2] - tr, 1 + 2 * d[..., 3] - tr], -1
+    )
     best = np.argmax(sq, axis=-1)
     s = np.sqrt(np.maximum(np.take_along_axis(sq, best[..., None], -1)[..., 0], 1e-300))
     a = {  # each component times 4 q_best, from the off-diagonal entries
-        "wx": R[..., 2, 1] - R[..., 1, 2], "wy": R[..., 0, 2] - R[..., 2, 0],
-        "wz": R[..., 1, 0] - R[..., 0, 1], "xy": R[..., 0, 1] + R[..., 1, 0],
-        "xz": R[..., 0, 2] + R[..., 2, 0], "yz": R[..., 1, 2] + R[..., 2, 1]}
-    rows = [np.stack([s * s, a["wx"], a["wy"], a["wz"]], -1),
-            np.stack([a["wx"], s * s, a["xy"], a["xz"]], -1),
-            np.stack([a["wy"], a["xy"], s * s, a["yz"]], -1),
-            np.stack([a["wz"], a["xz"], a["yz"], s * s], -1)]
+        "wx": R[..., 2, 1] - R[..., 1, 2],
+        "wy": R[..., 0, 2] - R[..., 2, 0],
+        "wz": R[..., 1, 0] - R[..., 0, 1],
+        "xy": R[..., 0, 1] + R[..., 1, 0],
+        "xz": R[..., 0, 2] + R[..., 2, 0],
+        "yz": R[..., 1, 2] + R[..., 2, 1],
+    }
+    rows = [
+        np.stack([s * s, a["wx"], a["wy"], a["wz"]], -1),
+        np.stack([a["wx"], s * s, a["xy"], a["xz"]], -1),
+        np.stack([a["wy"], a["xy"], s * s, a["yz"]], -1),
+        np.stack([a["wz"], a["xz"], a["yz"], s * s], -1),
+    ]
     q = np.choose(best[..., None], rows) / (2.0 * s[..., None])
     q = q / np.linalg.norm(q, axis=-1, keepdims=True)
     return np.where(q[..., :1] < 0, -q, q)
@@ -168,13 +181,12 @@ def exp_se3(V) -> np.ndarray:
     ts = np.where(small, 1.0, th)
     t4, t6 = th2 * th2, th2 * th2 * th2
     A = np.where(small, 1 - th2 / 6 + t4 / 120 - t6 / 5040, np.sin(ts) / ts)
-    B = np.where(small, 0.5 - th2 / 24 + t4 / 720 - t6 / 40320, (1 - np.cos(ts)) / ts ** 2)
-    C = np.where(small, 1 / 6 - th2 / 120 + t4 / 5040 - t6 / 362880,
-                 (ts - np.sin(ts)) / ts ** 3)
+    B = np.where(small, 0.5 - th2 / 24 + t4 / 720 - t6 / 40320, (1 - np.cos(ts)) / ts**2)
+    C = np.where(small, 1 / 6 - th2 / 120 + t4 / 5040 - t6 / 362880, (ts - np.sin(ts)) / ts**3)
     W = _hat(w)
     W2 = W @ W
     eye = np.eye(3)
-    T = np.zeros(V.shape[:-1] + (4, 4))
+    T = np.zeros((*V.shape[:-1], 4, 4))
     T[..., :3, :3] = eye + A[..., None, None] * W + B[..., None, None] * W2
     Vm = eye + B[..., None, None] * W + C[..., None, None] * W2
     T[..., :3, 3] = (Vm @ v[..., None])[..., 0]
@@ -190,8 +202,9 @@ def log_so3(R) -> np.ndarray:
     sn = np.linalg.norm(s, axis=-1)
     th = np.arctan2(sn, c)
     small = th < SERIES_BELOW
-    f = np.where(small, 1 + th ** 2 / 6 + 7 * th ** 4 / 360 + 31 * th ** 6 / 15120,
-                 th / np.where(small, 1.0, sn))
+    f = np.where(
+        small, 1 + th**2 / 6 + 7 * th**4 / 360 + 31 * th**6 / 15120, th / np.where(small, 1.0, sn)
+    )
     w = f[..., None] * s
     near_pi = c < -0.99  # sin(th) loses the axis there: take it from R + R^T
     if np.any(near_pi):
@@ -215,8 +228,11 @@ def log_se3(T) -> np.ndarray:
     small = th < SERIES_BELOW
     ts = np.where(small, 1.0, th)
     # V^-1 = I - [w]/2 + D [w]^2, D = (1 - th sin th / (2 (1 - cos th))) / th^2
-    D = np.where(small, 1 / 12 + th2 / 720 + th2 * th2 / 30240 + th2 ** 3 / 1209600,
-                 (1 - ts * np.sin(ts) / (2 * (1 - np.cos(ts)))) / ts ** 2)
+    D = np.where(
+        small,
+        1 / 12 + th2 / 720 + th2 * th2 / 30240 + th2**3 / 1209600,
+        (1 - ts * np.sin(ts) / (2 * (1 - np.cos(ts)))) / ts**2,
+    )
     W = _hat(w)
     Vinv = np.eye(3) - W / 2 + D[..., None, None] * (W @ W)
     v = (Vinv @ T[..., :3, 3][..., None])[..., 0]

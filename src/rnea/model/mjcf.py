@@ -30,11 +30,13 @@ from ..errors import RobotError
 from . import lie
 
 #: What the written YAML's header says about its frames.
-FRAMES_NOTE = ("Frames: each link's {i} has its origin at the centre of mass of its MuJoCo "
-               "body (with the bodies welded to it merged) and the body frame's axes; a "
-               "body's joints but the last are massless links at the body frame. A floating "
-               "base's {b} is its body's frame. q counts from the model's qpos0 (q = qpos - "
-               "qpos0, source.qpos0); gravity is MuJoCo's opt.gravity, in the world.")
+FRAMES_NOTE = (
+    "Frames: each link's {i} has its origin at the centre of mass of its MuJoCo "
+    "body (with the bodies welded to it merged) and the body frame's axes; a "
+    "body's joints but the last are massless links at the body frame. A floating "
+    "base's {b} is its body's frame. q counts from the model's qpos0 (q = qpos - "
+    "qpos0, source.qpos0); gravity is MuJoCo's opt.gravity, in the world."
+)
 
 
 def _pose(mujoco, pos, quat) -> np.ndarray:
@@ -55,8 +57,9 @@ def _compile(path, source):
     try:
         import mujoco
     except ImportError:
-        raise RobotError("reading MJCF needs the mujoco package: pip install 'rnea[mjcf]'",
-                         source) from None
+        raise RobotError(
+            "reading MJCF needs the mujoco package: pip install 'rnea[mjcf]'", source
+        ) from None
     # Without a handler of its own, MuJoCo appends its warnings to MUJOCO_LOG.TXT in the
     # working directory: a file the user did not ask for. They become rnea's warnings. The
     # handler stays for the process (MuJoCo may warn again later, e.g. from another model).
@@ -65,8 +68,9 @@ def _compile(path, source):
     try:
         model = mujoco.MjModel.from_xml_path(str(path))
     except Exception as exc:  # MuJoCo's compiler errors: one line
-        raise RobotError(f"MuJoCo cannot compile it: {' '.join(str(exc).split())}",
-                         source) from None
+        raise RobotError(
+            f"MuJoCo cannot compile it: {' '.join(str(exc).split())}", source
+        ) from None
     said = [f"MuJoCo: {' '.join(str(text).split())}" for text in _MUJOCO_SAID]
     del _MUJOCO_SAID[:]
     return mujoco, model, said
@@ -89,41 +93,60 @@ def import_mjcf(path, source: str | None = None, name: str | None = None) -> tup
         # A tendon with no spring, damper, friction or limit applies no force (gymnasium's
         # humanoid has two, for sensing): named in a warning. Any other is an error.
         tendon = mm.tendon(k).name or f"tendon{k}"
-        if (mm.tendon_stiffness[k] or mm.tendon_damping[k] or mm.tendon_frictionloss[k]
-                or mm.tendon_limited[k]):
-            raise RobotError(f"tendon '{tendon}' has a spring, damper, friction or limit: rnea "
-                             "models joints only", source, "tendon")
-        warnings.append(f"tendon '{tendon}': applies no force (no spring, damper, friction or "
-                        "limit); left out")
+        if (
+            mm.tendon_stiffness[k]
+            or mm.tendon_damping[k]
+            or mm.tendon_frictionloss[k]
+            or mm.tendon_limited[k]
+        ):
+            raise RobotError(
+                f"tendon '{tendon}' has a spring, damper, friction or limit: rnea "
+                "models joints only",
+                source,
+                "tendon",
+            )
+        warnings.append(
+            f"tendon '{tendon}': applies no force (no spring, damper, friction or limit); left out"
+        )
     if mm.neq:
-        raise RobotError(f"{mm.neq} equality constraint(s): rnea models open trees", source,
-                         "equality")
+        raise RobotError(
+            f"{mm.neq} equality constraint(s): rnea models open trees", source, "equality"
+        )
     for j in range(mm.njnt):
         if mm.jnt_type[j] == J.mjJNT_BALL:
             raise RobotError("ball joints are not supported", source, f"joint '{jname(j)}'")
-        if mm.jnt_type[j] == J.mjJNT_FREE and (mm.jnt_bodyid[j] == 0 or
-                                               mm.body_parentid[mm.jnt_bodyid[j]] != 0):
-            raise RobotError("a free joint is only supported on a child of the world (the "
-                             "floating base)", source, f"joint '{jname(j)}'")
+        if mm.jnt_type[j] == J.mjJNT_FREE and (
+            mm.jnt_bodyid[j] == 0 or mm.body_parentid[mm.jnt_bodyid[j]] != 0
+        ):
+            raise RobotError(
+                "a free joint is only supported on a child of the world (the floating base)",
+                source,
+                f"joint '{jname(j)}'",
+            )
         if mm.jnt_stiffness[j] != 0.0:
-            warnings.append(f"joint '{jname(j)}': its spring (stiffness {mm.jnt_stiffness[j]:g})"
-                            " is left out")
+            warnings.append(
+                f"joint '{jname(j)}': its spring (stiffness {mm.jnt_stiffness[j]:g}) is left out"
+            )
     for d in range(mm.nv):
         if mm.dof_frictionloss[d] != 0.0:
-            warnings.append(f"joint '{jname(mm.dof_jntid[d])}': friction loss "
-                            f"{mm.dof_frictionloss[d]:g} is left out")
+            warnings.append(
+                f"joint '{jname(mm.dof_jntid[d])}': friction loss "
+                f"{mm.dof_frictionloss[d]:g} is left out"
+            )
     free = [j for j in range(mm.njnt) if mm.jnt_type[j] == J.mjJNT_FREE]
     if len(free) > 1:
         raise RobotError(f"{len(free)} free joints: rnea models one robot on one base", source)
     root = mm.jnt_bodyid[free[0]] if free else 0
     if free:
         if mm.body_jntnum[root] != 1:
-            raise RobotError("the free joint's body has other joints too", source,
-                             f"body '{bname(root)}'")
+            raise RobotError(
+                "the free joint's body has other joints too", source, f"body '{bname(root)}'"
+            )
         d0 = mm.jnt_dofadr[free[0]]
-        if np.any(mm.dof_armature[d0:d0 + 6]) or np.any(mm.dof_damping[d0:d0 + 6]):
-            warnings.append(f"joint '{jname(free[0])}': armature and damping on the free "
-                            "joint are left out")
+        if np.any(mm.dof_armature[d0 : d0 + 6]) or np.any(mm.dof_damping[d0 : d0 + 6]):
+            warnings.append(
+                f"joint '{jname(free[0])}': armature and damping on the free joint are left out"
+            )
     from .urdf import _lumped
 
     nb = mm.nbody
@@ -135,9 +158,13 @@ def import_mjcf(path, source: str | None = None, name: str | None = None) -> tup
             p = mm.body_parentid[b]
             in_tree[b] = b == root or in_tree[p]
             if mm.body_jntnum[b] and not in_tree[b]:
-                raise RobotError(f"a jointed body on the world beside the free body "
-                                 f"'{bname(root)}': rnea models one robot, a tree on one base "
-                                 "(import it alone, or weld it)", source, f"body '{bname(b)}'")
+                raise RobotError(
+                    f"a jointed body on the world beside the free body "
+                    f"'{bname(root)}': rnea models one robot, a tree on one base "
+                    "(import it alone, or weld it)",
+                    source,
+                    f"body '{bname(b)}'",
+                )
     H = [np.eye(4) for _ in range(nb)]  # home frames, the root's at the identity if floating
     # The link a body moves with: -1 the base (world or free body), None welded to the world.
     owner: list[int | None] = [0] * nb
@@ -165,10 +192,13 @@ def import_mjcf(path, source: str | None = None, name: str | None = None) -> tup
                     A = np.r_[np.zeros(3), a]
                 d = mm.jnt_dofadr[j]
                 last = k == mm.body_jntnum[b] - 1
-                entry = {"name": bname(b) if last else f"{bname(b)}.{jname(j)}",
-                         "joint": jname(j),
-                         "parent": "base" if parent in (-1, None) else links[parent]["name"],
-                         "H": H[b], "A": A}
+                entry = {
+                    "name": bname(b) if last else f"{bname(b)}.{jname(j)}",
+                    "joint": jname(j),
+                    "parent": "base" if parent in (-1, None) else links[parent]["name"],
+                    "H": H[b],
+                    "A": A,
+                }
                 if mm.dof_armature[d]:
                     entry["armature"] = float(mm.dof_armature[d])
                 if mm.dof_damping[d]:
@@ -186,8 +216,9 @@ def import_mjcf(path, source: str | None = None, name: str | None = None) -> tup
         H_o = np.eye(4) if o == -1 else links[o]["H"]
         T_oc = lie.inv_se3(H_o) @ H[b] @ _pose(mujoco, mm.body_ipos[b], mm.body_iquat[b])
         R = T_oc[:3, :3]
-        parts[o].append((float(mm.body_mass[b]), T_oc[:3, 3].copy(),
-                         R @ np.diag(mm.body_inertia[b]) @ R.T))
+        parts[o].append(
+            (float(mm.body_mass[b]), T_oc[:3, 3].copy(), R @ np.diag(mm.body_inertia[b]) @ R.T)
+        )
     if not links:
         raise RobotError("no hinge or slide joint", source)
     out_links = []
@@ -210,14 +241,15 @@ def import_mjcf(path, source: str | None = None, name: str | None = None) -> tup
         base_G = Ad.T @ lie.spatial_inertia(mass, inertia) @ Ad
     file = Path(source).name
     # The model's name (<mujoco model="...">) is the first of MuJoCo's names.
-    model_name = bytes(mm.names[:mm.names.find(b"\0")]).decode("utf-8", "replace")
+    model_name = bytes(mm.names[: mm.names.find(b"\0")]).decode("utf-8", "replace")
     desc: dict = {
         "name": name or model_name or Path(source).stem or "mjcf",
         "description": f"{file}: {len(links)} joint{'s' * (len(links) != 1)}"
-                       + (", floating base" if free else ""),
-        "source": {"file": str(source), "format": "MJCF",
-                   "qpos0": [float(x) for x in mm.qpos0]},
-        "gravity": [float(x) for x in mm.opt.gravity], "links": out_links}
+        + (", floating base" if free else ""),
+        "source": {"file": str(source), "format": "MJCF", "qpos0": [float(x) for x in mm.qpos0]},
+        "gravity": [float(x) for x in mm.opt.gravity],
+        "links": out_links,
+    }
     if free and base_G is not None:
         desc["base"] = "floating"
         desc["base_link"] = {"name": bname(root), "G": base_G.tolist()}
@@ -235,14 +267,19 @@ def _effort_limit(mujoco, mm, j: int) -> float | None:
             continue
         any_ = True
         gear = abs(float(mm.actuator_gear[a, 0]))
-        motor = (mm.actuator_dyntype[a] == mujoco.mjtDyn.mjDYN_NONE
-                 and mm.actuator_gaintype[a] == mujoco.mjtGain.mjGAIN_FIXED
-                 and mm.actuator_biastype[a] == mujoco.mjtBias.mjBIAS_NONE)
+        motor = (
+            mm.actuator_dyntype[a] == mujoco.mjtDyn.mjDYN_NONE
+            and mm.actuator_gaintype[a] == mujoco.mjtGain.mjGAIN_FIXED
+            and mm.actuator_biastype[a] == mujoco.mjtBias.mjBIAS_NONE
+        )
         if mm.actuator_forcelimited[a]:
             total += gear * float(np.abs(mm.actuator_forcerange[a]).max())
         elif motor and mm.actuator_ctrllimited[a]:
-            total += gear * abs(float(mm.actuator_gainprm[a, 0])) * float(
-                np.abs(mm.actuator_ctrlrange[a]).max())
+            total += (
+                gear
+                * abs(float(mm.actuator_gainprm[a, 0]))
+                * float(np.abs(mm.actuator_ctrlrange[a]).max())
+            )
         else:
             return None
     return total if any_ and total > 0 else None
@@ -298,8 +335,9 @@ def referenced_files(path) -> list[str]:
                     found.append(p)
                     todo.append(p)
                 continue
-            sub = dirs.get("texturedir" if el.tag == "texture" else "meshdir",
-                           dirs.get("assetdir", ""))
+            sub = dirs.get(
+                "texturedir" if el.tag == "texture" else "meshdir", dirs.get("assetdir", "")
+            )
             found.append(os.path.join(top, sub, f))
     return list(dict.fromkeys(found))
 

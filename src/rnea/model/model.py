@@ -56,16 +56,44 @@ class KernelConstants(NamedTuple):
     tip: int
 
 
-TOP_KEYS = ("name", "description", "gravity", "links", "tip", "parameters", "source", "base",
-            "base_link", "frames")
+TOP_KEYS = (
+    "name",
+    "description",
+    "gravity",
+    "links",
+    "tip",
+    "parameters",
+    "source",
+    "base",
+    "base_link",
+    "frames",
+)
 #: Keys of the floating base's ``base_link`` mapping.
 BASE_LINK_KEYS = ("name", "mass", "inertia", "com", "G")
 #: Values of the top-level ``base`` key.
 BASE_KINDS = ("fixed", "floating")
-LINK_KEYS = ("name", "joint", "parent", "M", "A", "S", "G", "mass", "inertia",
-             "armature", "viscous", "coulomb", "coulomb_velocity", "effort_limit",
-             "velocity_limit", "coulomb_pos", "coulomb_neg", "offset", "transmission",
-             "position_limit")
+LINK_KEYS = (
+    "name",
+    "joint",
+    "parent",
+    "M",
+    "A",
+    "S",
+    "G",
+    "mass",
+    "inertia",
+    "armature",
+    "viscous",
+    "coulomb",
+    "coulomb_velocity",
+    "effort_limit",
+    "velocity_limit",
+    "coulomb_pos",
+    "coulomb_neg",
+    "offset",
+    "transmission",
+    "position_limit",
+)
 #: Joint terms outside the rigid-body recursion, per joint, that are >= 0 (see :class:`Model`).
 JOINT_TERM_KEYS = ("armature", "viscous", "coulomb")
 #: The asymmetric Coulomb magnitudes (qd > 0, qd < 0), >= 0, in place of ``coulomb``.
@@ -223,8 +251,11 @@ class Model:
             set_(self, "link_names", tuple(f"link{i + 1}" for i in range(n)))
         if not self.joint_names:
             set_(self, "joint_names", tuple(f"j{i + 1}" for i in range(n)))
-        set_(self, "frames", checked_frames(self.frames, n, self.link_names, self.base_name,
-                                            self.source))
+        set_(
+            self,
+            "frames",
+            checked_frames(self.frames, n, self.link_names, self.base_name, self.source),
+        )
         parent, tip_link = _tree(self.parent, self.tip_link, n, self.source)
         set_(self, "parent", parent)
         set_(self, "tip_link", tip_link)
@@ -256,57 +287,94 @@ class Model:
         set_(self, "M_im1_i", _frozen(M_im1_i))
         set_(self, "T_tip_n", _frozen(T_tip_n))
         set_(self, "kinds", tuple(kinds))
-        for key in FRICTION_KEYS + ("coulomb_velocity", "transmission_ratio",
-                                    "torque_constant"):
+        for key in (*FRICTION_KEYS, "coulomb_velocity", "transmission_ratio", "torque_constant"):
             value = getattr(self, key)
             if value is None and key in ASYMMETRIC_COULOMB_KEYS:
                 value = self.coulomb  # a symmetric joint: both magnitudes are coulomb
-            default = (DEFAULT_COULOMB_VELOCITY if key == "coulomb_velocity" else
-                       1.0 if key in ("transmission_ratio", "torque_constant") else 0.0)
-            value = np.full(n, default) if value is None else np.broadcast_to(
-                np.asarray(value, dtype=np.float64), (n,))
-            bound = {"coulomb_velocity": "> 0", "offset": "finite",
-                     "transmission_ratio": "non-zero", "torque_constant": "non-zero"}.get(
-                         key, ">= 0")
-            good = {"> 0": value > 0, ">= 0": value >= 0, "finite": True,
-                    "non-zero": value != 0}[bound]
+            default = (
+                DEFAULT_COULOMB_VELOCITY
+                if key == "coulomb_velocity"
+                else 1.0
+                if key in ("transmission_ratio", "torque_constant")
+                else 0.0
+            )
+            value = (
+                np.full(n, default)
+                if value is None
+                else np.broadcast_to(np.asarray(value, dtype=np.float64), (n,))
+            )
+            bound = {
+                "coulomb_velocity": "> 0",
+                "offset": "finite",
+                "transmission_ratio": "non-zero",
+                "torque_constant": "non-zero",
+            }.get(key, ">= 0")
+            good = {"> 0": value > 0, ">= 0": value >= 0, "finite": True, "non-zero": value != 0}[
+                bound
+            ]
             if not (np.isfinite(value).all() and np.all(good)):
-                raise RobotError(f"{key} must be finite{'' if bound == 'finite' else ' and '}"
-                                 f"{'' if bound == 'finite' else bound} per joint, got "
-                                 f"{value.tolist()}", self.source)
+                raise RobotError(
+                    f"{key} must be finite{'' if bound == 'finite' else ' and '}"
+                    f"{'' if bound == 'finite' else bound} per joint, got "
+                    f"{value.tolist()}",
+                    self.source,
+                )
             set_(self, key, _frozen(value))
-        both = (self.coulomb != 0) & ((self.coulomb_pos != self.coulomb)
-                                      | (self.coulomb_neg != self.coulomb))
+        both = (self.coulomb != 0) & (
+            (self.coulomb_pos != self.coulomb) | (self.coulomb_neg != self.coulomb)
+        )
         if both.any():
             i = int(np.flatnonzero(both)[0])
-            raise RobotError(f"joint {i + 1}: give coulomb (symmetric) or coulomb_pos and "
-                             "coulomb_neg, not both", self.source)
+            raise RobotError(
+                f"joint {i + 1}: give coulomb (symmetric) or coulomb_pos and coulomb_neg, not both",
+                self.source,
+            )
         for key in LIMIT_KEYS:
             value = getattr(self, key)
-            value = np.full(n, np.inf) if value is None else np.broadcast_to(
-                np.asarray(value, dtype=np.float64), (n,))
+            value = (
+                np.full(n, np.inf)
+                if value is None
+                else np.broadcast_to(np.asarray(value, dtype=np.float64), (n,))
+            )
             if np.isnan(value).any() or (value <= 0).any():
-                raise RobotError(f"{key} must be > 0 (inf: no limit) per joint, got "
-                                 f"{value.tolist()}", self.source)
+                raise RobotError(
+                    f"{key} must be > 0 (inf: no limit) per joint, got {value.tolist()}",
+                    self.source,
+                )
             set_(self, key, _frozen(value))
         set_(self, "position_limit", _position_limits(self.position_limit, n, self.source))
         set_(self, "floating", bool(self.floating))
         if self.floating:
             if self.base_G is None:
-                raise RobotError("a floating base needs its inertia (base_G, 6x6 in {b})",
-                                 self.source)
+                raise RobotError(
+                    "a floating base needs its inertia (base_G, 6x6 in {b})", self.source
+                )
             Gb = np.asarray(self.base_G, dtype=np.float64)
-            if Gb.shape != (6, 6) or not np.isfinite(Gb).all() or \
-                    np.abs(Gb - Gb.T).max() > 1e-9 * max(1.0, np.abs(Gb).max()):
-                raise RobotError(f"base_G must be a finite symmetric 6x6 matrix, got shape "
-                                 f"{Gb.shape}", self.source)
+            if (
+                Gb.shape != (6, 6)
+                or not np.isfinite(Gb).all()
+                or np.abs(Gb - Gb.T).max() > 1e-9 * max(1.0, np.abs(Gb).max())
+            ):
+                raise RobotError(
+                    f"base_G must be a finite symmetric 6x6 matrix, got shape {Gb.shape}",
+                    self.source,
+                )
             set_(self, "base_G", _frozen(Gb))
         elif self.base_G is not None:
-            raise RobotError("base_G is given but the base is fixed (floating=False)",
-                             self.source)
-        set_(self, "kernel_constants",
-             KernelConstants(_frozen(C), _frozen(k), self.A, self.G,
-                             _frozen(T_tip_n[:3].reshape(12)), self.parent, self.tip_link))
+            raise RobotError("base_G is given but the base is fixed (floating=False)", self.source)
+        set_(
+            self,
+            "kernel_constants",
+            KernelConstants(
+                _frozen(C),
+                _frozen(k),
+                self.A,
+                self.G,
+                _frozen(T_tip_n[:3].reshape(12)),
+                self.parent,
+                self.tip_link,
+            ),
+        )
 
     def __repr__(self) -> str:
         """One line: name, joints and their kinds (R revolute, P prismatic, H helical),
@@ -330,8 +398,9 @@ class Model:
     @property
     def is_chain(self) -> bool:
         """True when every link's parent is the previous one (and the tip on the last)."""
-        return (bool((self.parent == np.arange(-1, self.n - 1)).all())
-                and self.tip_link == self.n - 1)
+        return (
+            bool((self.parent == np.arange(-1, self.n - 1)).all()) and self.tip_link == self.n - 1
+        )
 
     @property
     def vdot0(self) -> np.ndarray:
@@ -352,9 +421,12 @@ class Model:
     def joint_terms(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(armature, viscous, coulomb, vscale) as the kernels take them: coulomb the
         (3, n) rows (coulomb_pos, coulomb_neg, offset), vscale the coulomb_velocity."""
-        return (self.armature, self.viscous,
-                _frozen(np.stack([self.coulomb_pos, self.coulomb_neg, self.offset])),
-                self.coulomb_velocity)
+        return (
+            self.armature,
+            self.viscous,
+            _frozen(np.stack([self.coulomb_pos, self.coulomb_neg, self.offset])),
+            self.coulomb_velocity,
+        )
 
     @property
     def has_position_limits(self) -> bool:
@@ -364,8 +436,7 @@ class Model:
     @property
     def has_limits(self) -> bool:
         """True when any joint has a finite effort or velocity limit."""
-        return bool(np.isfinite(self.effort_limit).any()
-                    or np.isfinite(self.velocity_limit).any())
+        return bool(np.isfinite(self.effort_limit).any() or np.isfinite(self.velocity_limit).any())
 
     def total_mass(self) -> float:
         """The links' masses, and the floating base's."""
@@ -377,12 +448,19 @@ class Model:
         """The YAML description of this model (M, A, G form), loadable by :func:`from_dict`."""
         links = []
         for i in range(self.n):
-            links.append({"name": self.link_names[i], "joint": self.joint_names[i],
-                          "M": self.M[i].tolist(), "A": self.A[i].tolist(),
-                          "G": self.G[i].tolist()})
+            links.append(
+                {
+                    "name": self.link_names[i],
+                    "joint": self.joint_names[i],
+                    "M": self.M[i].tolist(),
+                    "A": self.A[i].tolist(),
+                    "G": self.G[i].tolist(),
+                }
+            )
             if self.parent[i] != i - 1:  # only where it is not the default
-                links[-1]["parent"] = (BASE if self.parent[i] < 0
-                                       else self.link_names[self.parent[i]])
+                links[-1]["parent"] = (
+                    BASE if self.parent[i] < 0 else self.link_names[self.parent[i]]
+                )
             links[-1].update(joint_terms_entry(self, i))
             for key in LIMIT_KEYS:
                 if np.isfinite(getattr(self, key)[i]):
@@ -392,8 +470,13 @@ class Model:
         tip = {"M": self.M_tip.tolist()}
         if self.tip_link != self.n - 1:
             tip["link"] = self.link_names[self.tip_link]
-        out = {"name": self.name, "description": self.description,
-               "gravity": self.gravity.tolist(), "links": links, "tip": tip}
+        out = {
+            "name": self.name,
+            "description": self.description,
+            "gravity": self.gravity.tolist(),
+            "links": links,
+            "tip": tip,
+        }
         if self.floating and self.base_G is not None:
             out["base"] = "floating"
             out["base_link"] = {"name": self.base_name, "G": self.base_G.tolist()}
@@ -433,16 +516,19 @@ def _position_limits(value, n: int, source) -> np.ndarray:
     else:
         out = np.array(value, dtype=np.float64)
         if out.shape != (n, 2):
-            raise RobotError(f"position_limit must be {n} rows [lower, upper], got shape "
-                             f"{out.shape}", source)
+            raise RobotError(
+                f"position_limit must be {n} rows [lower, upper], got shape {out.shape}", source
+            )
     finite = np.isfinite(out).all(axis=1)
     none = (out[:, 0] == -np.inf) & (out[:, 1] == np.inf)
     bad = np.flatnonzero(~(none | (finite & (out[:, 0] <= out[:, 1]))))
     if bad.size:
         i = int(bad[0])
-        raise RobotError(f"joint {i + 1}: position_limit must be [lower, upper], finite with "
-                         f"lower <= upper (or [-inf, inf]: no limit), got {out[i].tolist()}",
-                         source)
+        raise RobotError(
+            f"joint {i + 1}: position_limit must be [lower, upper], finite with "
+            f"lower <= upper (or [-inf, inf]: no limit), got {out[i].tolist()}",
+            source,
+        )
     return _frozen(out)
 
 
@@ -453,22 +539,27 @@ def _tree(parent, tip_link, n: int, source):
         p = np.arange(-1, n - 1, dtype=np.int32)
     else:
         raw = np.asarray(parent)
-        if raw.shape != (n,) or not (np.issubdtype(raw.dtype, np.integer)
-                                     or (np.isfinite(raw).all() and (raw == np.round(raw)).all())):
-            raise RobotError(f"parent must be {n} integers (-1 for the base), got {raw.tolist()}",
-                             source)
+        if raw.shape != (n,) or not (
+            np.issubdtype(raw.dtype, np.integer)
+            or (np.isfinite(raw).all() and (raw == np.round(raw)).all())
+        ):
+            raise RobotError(
+                f"parent must be {n} integers (-1 for the base), got {raw.tolist()}", source
+            )
         p = raw.astype(np.int32)
         bad = np.flatnonzero((p < -1) | (p >= np.arange(n)))
         if bad.size:
             i = int(bad[0])
-            raise RobotError(f"parent[{i}] = {int(p[i])}: a link's parent must be -1 (the base) "
-                             f"or an earlier link, 0..{i - 1}", source)
+            raise RobotError(
+                f"parent[{i}] = {int(p[i])}: a link's parent must be -1 (the base) "
+                f"or an earlier link, 0..{i - 1}",
+                source,
+            )
     if tip_link is None:
         t = n - 1
     else:
         if isinstance(tip_link, bool) or int(tip_link) != tip_link or not 0 <= tip_link < n:
-            raise RobotError(f"tip_link must be a link index 0..{n - 1}, got {tip_link!r}",
-                             source)
+            raise RobotError(f"tip_link must be a link index 0..{n - 1}, got {tip_link!r}", source)
         t = int(tip_link)
     p = np.ascontiguousarray(p)
     p.setflags(write=False)
@@ -486,15 +577,19 @@ def _parents(links: list, names: list, source, base_name: str = BASE) -> list:
             continue
         where = f"links[{i}].parent"
         name = _name(link["parent"], source, where)
-        if name == BASE or name == base_name:
+        if name in (BASE, base_name):
             out.append(-1)
             continue
         j = index.get(name)
         if j is None:
-            close = difflib.get_close_matches(name, names[:i] + [BASE], n=1, cutoff=0.5)
+            close = difflib.get_close_matches(name, [*names[:i], BASE], n=1, cutoff=0.5)
             hint = f" (did you mean '{close[0]}'?)" if close else ""
-            raise RobotError(f"unknown parent link '{name}'{hint}; a parent is '{BASE}' or the "
-                             "name of an earlier link", source, where)
+            raise RobotError(
+                f"unknown parent link '{name}'{hint}; a parent is '{BASE}' or the "
+                "name of an earlier link",
+                source,
+                where,
+            )
         if j == i:
             raise RobotError(f"link '{name}' is its own parent (a cycle)", source, where)
         if j > i:
@@ -511,10 +606,14 @@ def _parents(links: list, names: list, source, base_name: str = BASE) -> list:
                     break  # a cycle among later links: reported where it is entered
                 seen.add(k)
                 path.append(up)
-            what = (f"a cycle ({' -> '.join([names[i]] + path)})" if k == i else
-                    f"'{name}' is links[{j}], after this link")
-            raise RobotError(f"{what}: a link's parent must come before it in the file",
-                             source, where)
+            what = (
+                f"a cycle ({' -> '.join([names[i], *path])})"
+                if k == i
+                else f"'{name}' is links[{j}], after this link"
+            )
+            raise RobotError(
+                f"{what}: a link's parent must come before it in the file", source, where
+            )
         out.append(j)
     return out
 
@@ -576,11 +675,11 @@ class _Numbers:
             if not dims:
                 return self.scalar(value, path)
             if not isinstance(value, (list, tuple)):
-                raise RobotError(f"expected a list of {dims[0]}, got {type(value).__name__}",
-                                 self.source, path)
+                raise RobotError(
+                    f"expected a list of {dims[0]}, got {type(value).__name__}", self.source, path
+                )
             if len(value) != dims[0]:
-                raise RobotError(f"expected {dims[0]} entries, got {len(value)}",
-                                 self.source, path)
+                raise RobotError(f"expected {dims[0]} entries, got {len(value)}", self.source, path)
             return [walk(v, dims[1:], f"{path}[{j}]") for j, v in enumerate(value)]
 
         return np.array(walk(x, shape, where), dtype=np.float64)
@@ -595,12 +694,17 @@ def check_se3(T: np.ndarray, source, where: str, origin: str = "the base"):
     R = T[:3, :3]
     err = np.abs(R.T @ R - np.eye(3)).max()
     if err > ROTATION_TOL:
-        raise RobotError(f"rotation part is not orthonormal (R^T R differs from I by {err:.3g}, "
-                         f"tolerance {ROTATION_TOL:g})", source, where)
+        raise RobotError(
+            f"rotation part is not orthonormal (R^T R differs from I by {err:.3g}, "
+            f"tolerance {ROTATION_TOL:g})",
+            source,
+            where,
+        )
     det = np.linalg.det(R)
     if det < 0:
-        raise RobotError(f"rotation part has determinant {det:.6g}: a reflection, not a rotation",
-                         source, where)
+        raise RobotError(
+            f"rotation part has determinant {det:.6g}: a reflection, not a rotation", source, where
+        )
     check_reach(T[:3, 3], source, where, "its pose is", origin)
 
 
@@ -608,9 +712,12 @@ def check_reach(p, source, where: str, what: str, origin: str):
     """Raise if the point ``p`` (m) is farther than :data:`MAX_REACH` from ``origin``."""
     far = float(np.linalg.norm(p))
     if far > MAX_REACH:
-        raise RobotError(f"{what} {far:.3g} m from {origin}: at most {MAX_REACH:g} m is "
-                         "taken (no robot is that big; beyond it the torques lose digits)",
-                         source, where)
+        raise RobotError(
+            f"{what} {far:.3g} m from {origin}: at most {MAX_REACH:g} m is "
+            "taken (no robot is that big; beyond it the torques lose digits)",
+            source,
+            where,
+        )
 
 
 def _rigid_body_warnings(G: np.ndarray, where: str, warnings: list):
@@ -618,19 +725,26 @@ def _rigid_body_warnings(G: np.ndarray, where: str, warnings: list):
     tol = 1e-9 * max(1.0, np.abs(G).max())
     m = np.trace(G[3:, 3:]) / 3.0
     if np.abs(G[3:, 3:] - m * np.eye(3)).max() > tol:
-        warnings.append(f"{where}: the lower-right block is not mass times the identity "
-                        "(no rigid body has this G)")
+        warnings.append(
+            f"{where}: the lower-right block is not mass times the identity "
+            "(no rigid body has this G)"
+        )
     elif np.abs(G[:3, 3:]).max() > tol:
-        warnings.append(f"{where}: the off-diagonal blocks are not zero: the frame is not at "
-                        "the centre of mass, as the description expects")
+        warnings.append(
+            f"{where}: the off-diagonal blocks are not zero: the frame is not at "
+            "the centre of mass, as the description expects"
+        )
     a, b, c = np.linalg.eigvalsh(G[:3, :3])
     if a + b < c * (1 - 1e-9):
-        warnings.append(f"{where}: principal moments {a:.4g}, {b:.4g}, {c:.4g} break the "
-                        "triangle inequality (no rigid body has them)")
+        warnings.append(
+            f"{where}: principal moments {a:.4g}, {b:.4g}, {c:.4g} break the "
+            "triangle inequality (no rigid body has them)"
+        )
 
 
-def _inertia(link: dict, i: int, num: _Numbers, warnings: list, where: str | None = None,
-             at_com: bool = True) -> np.ndarray:
+def _inertia(
+    link: dict, i: int, num: _Numbers, warnings: list, where: str | None = None, at_com: bool = True
+) -> np.ndarray:
     """G from a link's G, or mass and inertia. ``at_com`` False (the floating base): a G
     off the centre of mass is expected, and no warning."""
     where = where or f"links[{i}]"
@@ -644,15 +758,24 @@ def _inertia(link: dict, i: int, num: _Numbers, warnings: list, where: str | Non
         G = num.array(link["G"], (6, 6), f"{where}.G")
         asym = np.abs(G - G.T).max()
         if asym > 1e-9 * max(1.0, np.abs(G).max()):
-            raise RobotError(f"G is not symmetric (largest |G - G^T| is {asym:.3g})",
-                             num.source, f"{where}.G")
+            raise RobotError(
+                f"G is not symmetric (largest |G - G^T| is {asym:.3g})", num.source, f"{where}.G"
+            )
         low = np.linalg.eigvalsh(G).min()
         if low < -1e-9 * max(1.0, np.abs(G).max()):
-            raise RobotError(f"G is not positive semi-definite (smallest eigenvalue {low:.3g})",
-                             num.source, f"{where}.G")
+            raise RobotError(
+                f"G is not positive semi-definite (smallest eigenvalue {low:.3g})",
+                num.source,
+                f"{where}.G",
+            )
         if G[3, 3] > 0:  # the off-diagonal block is m [c]x: |c| from its Frobenius norm
-            check_reach(np.linalg.norm(G[:3, 3:]) / (np.sqrt(2.0) * G[3, 3]), num.source,
-                        f"{where}.G", "its centre of mass is", "its link frame")
+            check_reach(
+                np.linalg.norm(G[:3, 3:]) / (np.sqrt(2.0) * G[3, 3]),
+                num.source,
+                f"{where}.G",
+                "its centre of mass is",
+                "its link frame",
+            )
         if at_com:
             _rigid_body_warnings(G, f"{where}.G", warnings)
         return G
@@ -662,8 +785,11 @@ def _inertia(link: dict, i: int, num: _Numbers, warnings: list, where: str | Non
     if mass < 0:
         raise RobotError(f"mass must be >= 0, is {mass:g}", num.source, f"{where}.mass")
     raw = link.get("inertia", [0.0, 0.0, 0.0])
-    if isinstance(raw, (list, tuple)) and len(raw) == 3 and not any(
-            isinstance(r, (list, tuple)) for r in raw):
+    if (
+        isinstance(raw, (list, tuple))
+        and len(raw) == 3
+        and not any(isinstance(r, (list, tuple)) for r in raw)
+    ):
         I = np.diag(num.array(raw, (3,), f"{where}.inertia"))
     else:
         I = num.array(raw, (3, 3), f"{where}.inertia")
@@ -671,12 +797,17 @@ def _inertia(link: dict, i: int, num: _Numbers, warnings: list, where: str | Non
         raise RobotError("inertia is not symmetric", num.source, f"{where}.inertia")
     eig = np.linalg.eigvalsh(I)
     if eig.min() < -1e-12 * max(1.0, eig.max()):
-        raise RobotError(f"inertia is not positive semi-definite (smallest principal moment "
-                         f"{eig.min():.3g})", num.source, f"{where}.inertia")
+        raise RobotError(
+            f"inertia is not positive semi-definite (smallest principal moment {eig.min():.3g})",
+            num.source,
+            f"{where}.inertia",
+        )
     a, b, c = eig
     if a + b < c * (1 - 1e-9):
-        warnings.append(f"{where}.inertia: principal moments {a:.4g}, {b:.4g}, {c:.4g} break the "
-                        "triangle inequality (no rigid body has them)")
+        warnings.append(
+            f"{where}.inertia: principal moments {a:.4g}, {b:.4g}, {c:.4g} break the "
+            "triangle inequality (no rigid body has them)"
+        )
     return lie.spatial_inertia(mass, I)
 
 
@@ -691,22 +822,29 @@ def _floating_base(d: dict, num: _Numbers, warnings: list, source):
     """(floating, base_G, base_name) from the top-level ``base`` and ``base_link`` keys."""
     kind = d.get("base", "fixed")
     if not isinstance(kind, str) or kind not in BASE_KINDS:
-        raise RobotError(f"expected one of {', '.join(BASE_KINDS)}, got {kind!r}", source,
-                         "base")
+        raise RobotError(f"expected one of {', '.join(BASE_KINDS)}, got {kind!r}", source, "base")
     link = d.get("base_link")
     if kind == "fixed":
         if link is not None:
-            raise RobotError("base_link is given but the base is fixed: add 'base: floating'",
-                             source, "base_link")
+            raise RobotError(
+                "base_link is given but the base is fixed: add 'base: floating'",
+                source,
+                "base_link",
+            )
         return False, None, BASE
     if not isinstance(link, dict):
-        raise RobotError("a floating base needs base_link: a mapping with mass and inertia "
-                         "(and com), or G (6x6 in {b})", source, "base_link")
+        raise RobotError(
+            "a floating base needs base_link: a mapping with mass and inertia "
+            "(and com), or G (6x6 in {b})",
+            source,
+            "base_link",
+        )
     _check_keys(link, BASE_LINK_KEYS, "base_link", source)
     name = _name(link.get("name", BASE), source, "base_link.name")
     if "G" in link and "com" in link:
-        raise RobotError("give com with mass and inertia, not with G (G is already in {b})",
-                         source, "base_link")
+        raise RobotError(
+            "give com with mass and inertia, not with G (G is already in {b})", source, "base_link"
+        )
     Gc = _inertia(link, -1, num, warnings, "base_link", at_com=False)  # G: any, in {b}
     if "com" in link:
         com = num.array(link["com"], (3,), "base_link.com")
@@ -727,6 +865,7 @@ def from_dict(d, source: str | None = None) -> Model:
         raise RobotError("expected a mapping of name: value", source, "parameters")
     if params:
         from .expressions import evaluate_parameters
+
         params = evaluate_parameters(params, source)
     num = _Numbers(source, params)
     gravity = num.array(d.get("gravity", list(DEFAULT_GRAVITY)), (3,), "gravity")
@@ -762,8 +901,9 @@ def from_dict(d, source: str | None = None) -> Model:
         M[i] = num.array(link["M"], (4, 4), f"{where}.M")
         check_se3(M[i], source, f"{where}.M")
         if ("A" in link) == ("S" in link):
-            raise RobotError("give exactly one of A (screw in {i}) or S (screw in {0})",
-                             source, where)
+            raise RobotError(
+                "give exactly one of A (screw in {i}) or S (screw in {0})", source, where
+            )
         if "A" in link:
             A[i] = num.array(link["A"], (6,), f"{where}.A")
             key = "A"
@@ -779,30 +919,41 @@ def from_dict(d, source: str | None = None) -> Model:
             if key in link:
                 values[i] = num.scalar(link[key], f"{where}.{key}")
                 if not values[i] > 0:
-                    raise RobotError(f"{key} must be > 0 (leave it out for no limit), is "
-                                     f"{values[i]:g}", source, f"{where}.{key}")
+                    raise RobotError(
+                        f"{key} must be > 0 (leave it out for no limit), is {values[i]:g}",
+                        source,
+                        f"{where}.{key}",
+                    )
         if POSITION_LIMIT_KEY in link:
             at = f"{where}.{POSITION_LIMIT_KEY}"
             raw = link[POSITION_LIMIT_KEY]
             if not isinstance(raw, (list, tuple)) or len(raw) != 2:
-                raise RobotError("expected [lower, upper] (rad or m; leave it out for no "
-                                 "limit)", source, at)
+                raise RobotError(
+                    "expected [lower, upper] (rad or m; leave it out for no limit)", source, at
+                )
             lo, hi = position_limit[i] = num.array(raw, (2,), at)
             if lo > hi:
-                raise RobotError(f"lower {lo:g} is above upper {hi:g}: expected [lower, "
-                                 "upper]", source, at)
+                raise RobotError(
+                    f"lower {lo:g} is above upper {hi:g}: expected [lower, upper]", source, at
+                )
     for reserved in {BASE, base_name}:
         if reserved in names:
             i = names.index(reserved)
-            raise RobotError(f"a link may not be called '{reserved}': it names the base as a "
-                             "parent", source, f"links[{i}].name")
+            raise RobotError(
+                f"a link may not be called '{reserved}': it names the base as a parent",
+                source,
+                f"links[{i}].name",
+            )
     for label, seq in (("link name", names), ("joint name", joints)):
         first_at: dict[str, int] = {}  # a dict, not a scan of the list: linear in n
         for again, x in enumerate(seq):
             first = first_at.setdefault(x, again)
             if first != again:
-                raise RobotError(f"duplicate {label} {x!r} (also links[{first}])", source,
-                                 f"links[{again}].{'name' if label == 'link name' else 'joint'}")
+                raise RobotError(
+                    f"duplicate {label} {x!r} (also links[{first}])",
+                    source,
+                    f"links[{again}].{'name' if label == 'link name' else 'joint'}",
+                )
     parent = _parents(links, names, source, base_name)
     tip_link, tip_at = n - 1, None  # tip_at: {n+1}'s pose in {0} when a frame gives it
     frames = parse_frames(d.get("frames"), names, base_name, num, source)
@@ -811,8 +962,9 @@ def from_dict(d, source: str | None = None) -> Model:
         if isinstance(tip, dict):
             _check_keys(tip, TIP_KEYS, "tip", source)
         if not isinstance(tip, dict) or not ("M" in tip or "link" in tip):
-            raise RobotError("expected a mapping with M (4x4) and/or link (a link's name)",
-                             source, "tip")
+            raise RobotError(
+                "expected a mapping with M (4x4) and/or link (a link's name)", source, "tip"
+            )
         if "link" in tip:
             name = _name(tip["link"], source, "tip.link")
             frame = next((f for f in frames if f[0] == name and f[1] >= 0), None)
@@ -833,13 +985,28 @@ def from_dict(d, source: str | None = None) -> Model:
         robot_name = Path(source).stem
     robot_name = _name(robot_name, source, "name") if robot_name is not None else None
     description = _name(d.get("description") or "", source, "description")
-    return Model(M=M, A=A, G=G, M_tip=M_tip, gravity=gravity, name=str(robot_name or "robot"),
-                 **terms, **limits, position_limit=position_limit,
-                 description=description, link_names=tuple(names),
-                 joint_names=tuple(joints), source=source, warnings=tuple(warnings),
-                 parent=np.array(parent, dtype=np.int32), tip_link=tip_link,
-                 floating=floating, base_G=base_G, base_name=base_name,
-                 frames=frames)
+    return Model(
+        M=M,
+        A=A,
+        G=G,
+        M_tip=M_tip,
+        gravity=gravity,
+        name=str(robot_name or "robot"),
+        **terms,
+        **limits,
+        position_limit=position_limit,
+        description=description,
+        link_names=tuple(names),
+        joint_names=tuple(joints),
+        source=source,
+        warnings=tuple(warnings),
+        parent=np.array(parent, dtype=np.int32),
+        tip_link=tip_link,
+        floating=floating,
+        base_G=base_G,
+        base_name=base_name,
+        frames=frames,
+    )
 
 
 def _joint_terms(link: dict, i: int, terms: dict, num, source):
@@ -848,42 +1015,52 @@ def _joint_terms(link: dict, i: int, terms: dict, num, source):
     or ``coulomb_pos``/``coulomb_neg`` but not both; the rotor inertia added to the
     armature as ratio^2 rotor_inertia."""
     where = f"links[{i}]"
-    for key in FRICTION_KEYS + ("coulomb_velocity",):
+    for key in (*FRICTION_KEYS, "coulomb_velocity"):
         if key in link:
             value = terms[key][i] = num.scalar(link[key], f"{where}.{key}")
             bound = "> 0" if key == "coulomb_velocity" else ">= 0"
             ok = value > 0 if key == "coulomb_velocity" else value >= 0 or key == "offset"
             if not ok:
-                raise RobotError(f"{key} must be {bound}, is {value:g}", source,
-                                 f"{where}.{key}")
+                raise RobotError(f"{key} must be {bound}, is {value:g}", source, f"{where}.{key}")
     asymmetric = [key for key in ASYMMETRIC_COULOMB_KEYS if key in link]
     if asymmetric and "coulomb" in link:
-        raise RobotError(f"give coulomb (the same both ways) or coulomb_pos and coulomb_neg "
-                         f"(qd > 0, qd < 0), not both: {asymmetric[0]} with coulomb", source,
-                         f"{where}.{asymmetric[0]}")
+        raise RobotError(
+            f"give coulomb (the same both ways) or coulomb_pos and coulomb_neg "
+            f"(qd > 0, qd < 0), not both: {asymmetric[0]} with coulomb",
+            source,
+            f"{where}.{asymmetric[0]}",
+        )
     if not asymmetric:  # a symmetric joint: both magnitudes are coulomb
         terms["coulomb_pos"][i] = terms["coulomb_neg"][i] = terms["coulomb"][i]
     tr = link.get("transmission")
     if tr is None:
         return
     if not isinstance(tr, dict):
-        raise RobotError("expected a mapping with ratio and/or torque_constant (and "
-                         "rotor_inertia)", source, f"{where}.transmission")
+        raise RobotError(
+            "expected a mapping with ratio and/or torque_constant (and rotor_inertia)",
+            source,
+            f"{where}.transmission",
+        )
     _check_keys(tr, TRANSMISSION_KEYS, f"{where}.transmission", source)
     if not tr:
-        raise RobotError("expected ratio and/or torque_constant", source,
-                         f"{where}.transmission")
+        raise RobotError("expected ratio and/or torque_constant", source, f"{where}.transmission")
     for key, field_ in (("ratio", "transmission_ratio"), ("torque_constant", "torque_constant")):
         if key in tr:
             value = terms[field_][i] = num.scalar(tr[key], f"{where}.transmission.{key}")
             if value == 0:
-                raise RobotError(f"{key} must be non-zero (negative for a motor turning the "
-                                 "other way)", source, f"{where}.transmission.{key}")
+                raise RobotError(
+                    f"{key} must be non-zero (negative for a motor turning the other way)",
+                    source,
+                    f"{where}.transmission.{key}",
+                )
     if "rotor_inertia" in tr:
         J = num.scalar(tr["rotor_inertia"], f"{where}.transmission.rotor_inertia")
         if not J >= 0:
-            raise RobotError(f"rotor_inertia must be >= 0, is {J:g}", source,
-                             f"{where}.transmission.rotor_inertia")
+            raise RobotError(
+                f"rotor_inertia must be >= 0, is {J:g}",
+                source,
+                f"{where}.transmission.rotor_inertia",
+            )
         terms["armature"][i] += terms["transmission_ratio"][i] ** 2 * J
 
 
@@ -902,15 +1079,19 @@ def _strict_safe_loader():
                     continue  # not a key of the schema; from_dict names it
                 if key in seen:
                     raise yaml.constructor.ConstructorError(
-                        None, None, f"duplicate key '{key}'", key_node.start_mark)
+                        None, None, f"duplicate key '{key}'", key_node.start_mark
+                    )
                 seen.add(key)
             return super().construct_mapping(node, deep=deep)
 
         def construct_yaml_int(self, node):
             if sum(c.isalnum() for c in node.value) > MAX_INTEGER_DIGITS:
                 raise yaml.constructor.ConstructorError(
-                    None, None, f"an integer of more than {MAX_INTEGER_DIGITS} digits",
-                    node.start_mark)
+                    None,
+                    None,
+                    f"an integer of more than {MAX_INTEGER_DIGITS} digits",
+                    node.start_mark,
+                )
             return super().construct_yaml_int(node)
 
     Loader.add_constructor("tag:yaml.org,2002:int", Loader.construct_yaml_int)
@@ -949,17 +1130,26 @@ def _check_nodes(root, text: str, loader, source):
         node, depth = queue.popleft()
         if id(node) in seen:
             line = _first_alias_line(text, loader)
-            raise RobotError("YAML aliases (*name) are not allowed in a robot file; write the "
-                             "value out", source, f"line {line}" if line else None)
+            raise RobotError(
+                "YAML aliases (*name) are not allowed in a robot file; write the value out",
+                source,
+                f"line {line}" if line else None,
+            )
         seen.add(id(node))
         if isinstance(node, yaml.ScalarNode):
             continue
         if depth > MAX_YAML_DEPTH:
             mark = node.start_mark
-            raise RobotError(f"nested more than {MAX_YAML_DEPTH} levels deep", source,
-                             f"line {mark.line + 1}, column {mark.column + 1}")
-        children = (node.value if isinstance(node, yaml.SequenceNode)
-                    else [x for pair in node.value for x in pair])
+            raise RobotError(
+                f"nested more than {MAX_YAML_DEPTH} levels deep",
+                source,
+                f"line {mark.line + 1}, column {mark.column + 1}",
+            )
+        children = (
+            node.value
+            if isinstance(node, yaml.SequenceNode)
+            else [x for pair in node.value for x in pair]
+        )
         queue.extend((child, depth + 1) for child in children)
 
 
@@ -970,19 +1160,21 @@ def _check_text_nesting(text: str, source):
     """Refuse nesting libyaml could not take, in one linear pass over the text. Brackets in
     quotes and comments count too: only an absurd file has a thousand of them open."""
     raw = np.frombuffer(text.encode("utf-8", "surrogatepass"), dtype=np.uint8)
-    depth = np.cumsum(np.isin(raw, (ord("["), ord("{"))).astype(np.int32)
-                      - np.isin(raw, (ord("]"), ord("}"))))
+    depth = np.cumsum(
+        np.isin(raw, (ord("["), ord("{"))).astype(np.int32) - np.isin(raw, (ord("]"), ord("}")))
+    )
     over = np.flatnonzero(depth > MAX_TEXT_NESTING)
     at = None
     if over.size:
-        at = text.encode("utf-8", "surrogatepass")[:int(over[0])].count(b"\n")
+        at = text.encode("utf-8", "surrogatepass")[: int(over[0])].count(b"\n")
     else:
         m = _INDICATOR_RUN.search(text)
         if m:
             at = text.count("\n", 0, m.start())
     if at is not None:
-        raise RobotError(f"nested more than {MAX_TEXT_NESTING} levels deep", source,
-                         f"line {at + 1}")
+        raise RobotError(
+            f"nested more than {MAX_TEXT_NESTING} levels deep", source, f"line {at + 1}"
+        )
 
 
 def _check_link_count(root, source):
@@ -991,10 +1183,15 @@ def _check_link_count(root, source):
 
     if isinstance(root, yaml.MappingNode):
         for key, value in root.value:
-            if (isinstance(key, yaml.ScalarNode) and key.value == "links"
-                    and isinstance(value, yaml.SequenceNode) and len(value.value) > MAX_LINKS):
-                raise RobotError(f"{len(value.value)} links: at most {MAX_LINKS} are allowed",
-                                 source, "links")
+            if (
+                isinstance(key, yaml.ScalarNode)
+                and key.value == "links"
+                and isinstance(value, yaml.SequenceNode)
+                and len(value.value) > MAX_LINKS
+            ):
+                raise RobotError(
+                    f"{len(value.value)} links: at most {MAX_LINKS} are allowed", source, "links"
+                )
 
 
 def load_yaml_data(text: str, source: str | None = None):
@@ -1006,11 +1203,13 @@ def load_yaml_data(text: str, source: str | None = None):
         raise RobotError(f"the robot file is larger than {MAX_ROBOT_BYTES // 2**20} MiB", source)
     root = xml_root(text)
     if root is not None:  # sniffed by its root element, whatever the file's name
-        kind = {"robot": "a URDF, read from a file named *.urdf",
-                "mujoco": "an MJCF model, read from a file named *.xml"}.get(
-                    root, "expected a URDF (<robot>) or an MJCF model (<mujoco>)")
-        raise RobotError(f"an XML file with root element <{root}>, not a YAML description: "
-                         f"{kind}", source)
+        kind = {
+            "robot": "a URDF, read from a file named *.urdf",
+            "mujoco": "an MJCF model, read from a file named *.xml",
+        }.get(root, "expected a URDF (<robot>) or an MJCF model (<mujoco>)")
+        raise RobotError(
+            f"an XML file with root element <{root}>, not a YAML description: {kind}", source
+        )
     _check_text_nesting(text, source)
     Loader = _strict_safe_loader()
     try:
@@ -1060,8 +1259,9 @@ def checked_frames(frames, n: int, link_names, base_name: str, source) -> tuple:
             raise RobotError(f"frame name '{name}' is already {what} name", source, where)
         seen.add(name)
         if isinstance(parent, bool) or int(parent) != parent or not -1 <= parent < n:
-            raise RobotError(f"parent must be a link index -1..{n - 1}, got {parent!r}",
-                             source, where)
+            raise RobotError(
+                f"parent must be a link index -1..{n - 1}, got {parent!r}", source, where
+            )
         M = np.array(M, dtype=np.float64)
         if M.shape != (4, 4) or not np.isfinite(M).all():
             raise RobotError("M must be a finite 4x4 pose", source, f"{where}.M")
@@ -1092,6 +1292,11 @@ def parse_frames(raw, names, base_name: str, num, source) -> tuple:
             p = index[parent]
         else:
             raise RobotError(f"unknown parent link '{parent}'", source, f"{where}.parent")
-        out.append((_name(entry["name"], source, f"{where}.name"), p,
-                    num.array(entry["M"], (4, 4), f"{where}.M")))
+        out.append(
+            (
+                _name(entry["name"], source, f"{where}.name"),
+                p,
+                num.array(entry["M"], (4, 4), f"{where}.M"),
+            )
+        )
     return tuple(out)

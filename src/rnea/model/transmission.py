@@ -36,8 +36,11 @@ def joint_index(model: Model | None, key, n: int, where: str) -> int:
     names = model.joint_names if model is not None else ()
     close = difflib.get_close_matches(k, names, n=1, cutoff=0.5)
     hint = f" (did you mean {close[0]}?)" if close else ""
-    known = (f"{model.name}'s joints are {', '.join(names)} (or 1..{n})" if model is not None
-             else f"joints are numbered 1..{n}")
+    known = (
+        f"{model.name}'s joints are {', '.join(names)} (or 1..{n})"
+        if model is not None
+        else f"joints are numbered 1..{n}"
+    )
     raise RneaError(f"{where}: unknown joint {k!r}{hint}: {known}")
 
 
@@ -67,10 +70,7 @@ def effort_scale(model: Model | None, override=None, *, n: int | None = None) ->
         n = model.n
         base = np.asarray(model.transmission_ratio * model.torque_constant, dtype=np.float64)
     elif n is None:
-        if override is None or isinstance(override, (str, dict)):
-            count = None
-        else:
-            count = len(override)
+        count = None if override is None or isinstance(override, (str, dict)) else len(override)
         if count is None and isinstance(override, str) and "=" not in override:
             count = len([x for x in override.split(",") if x.strip()])
         if count is None:
@@ -88,12 +88,8 @@ def effort_scale(model: Model | None, override=None, *, n: int | None = None) ->
             raise RneaError(f"{where}: expected n numbers or NAME=VALUE pairs, got {override!r}")
         pairs = ["=" in x for x in items]
         if any(pairs) and not all(pairs):
-            raise RneaError(f"{where} {override!r}: give n numbers or NAME=VALUE pairs, not "
-                            "both")
-        if all(pairs):
-            override = dict(x.split("=", 1) for x in items)
-        else:
-            override = items
+            raise RneaError(f"{where} {override!r}: give n numbers or NAME=VALUE pairs, not both")
+        override = dict(x.split("=", 1) for x in items) if all(pairs) else items
     out = base.copy()
     if isinstance(override, dict):
         seen = set()
@@ -106,8 +102,10 @@ def effort_scale(model: Model | None, override=None, *, n: int | None = None) ->
         return out
     values = list(np.ravel(np.asarray(override, dtype=object)))
     if len(values) != n:
-        raise RneaError(f"{where}: {len(values)} scale(s) for {n} joint(s)"
-                        + (f" of {model.name}" if model is not None else ""))
+        raise RneaError(
+            f"{where}: {len(values)} scale(s) for {n} joint(s)"
+            + (f" of {model.name}" if model is not None else "")
+        )
     return np.array([_value(v, where) for v in values], dtype=np.float64)
 
 
@@ -122,8 +120,10 @@ def robot_scale(model: Model) -> np.ndarray | None:
 def scale_note(model: Model, scale: np.ndarray) -> str:
     """The line saying which measured columns the robot's transmissions scale."""
     joints = [f"{model.joint_names[i]} x{scale[i]:g}" for i in range(model.n) if scale[i] != 1.0]
-    return ("the measured efforts are scaled to joint torques by the robot's transmissions "
-            f"(ratio * torque_constant): {', '.join(joints)}; --effort-scale overrides it")
+    return (
+        "the measured efforts are scaled to joint torques by the robot's transmissions "
+        f"(ratio * torque_constant): {', '.join(joints)}; --effort-scale overrides it"
+    )
 
 
 __all__ = ["effort_scale", "joint_index", "robot_scale", "scale_note"]

@@ -50,15 +50,16 @@ FRAMES_NOTE = (
     "link i (the child link of joint i); so `inertia` is about that centre of mass, in those "
     "axes (each URDF inertial rotated as R I R^T and shifted by the parallel-axis theorem). "
     "A and M follow from the joint origins (xyz, rpy) and unit axes. {n+1} is the tip link's "
-    "frame.")
+    "frame."
+)
 
 
 @dataclass
 class _Link:
     name: str
     mass: float
-    com: np.ndarray        # (3,) in the link frame
-    inertia: np.ndarray    # (3, 3) about the COM, in the link frame's axes
+    com: np.ndarray  # (3,) in the link frame
+    inertia: np.ndarray  # (3, 3) about the COM, in the link frame's axes
 
     @property
     def stray_inertia(self) -> bool:
@@ -72,9 +73,9 @@ class _Joint:
     type: str
     parent: str
     child: str
-    origin: np.ndarray     # (4, 4) child frame at q = 0 in the parent frame
-    axis: np.ndarray       # (3,) unit, in the child frame
-    mimic: tuple | None    # (joint, multiplier, offset)
+    origin: np.ndarray  # (4, 4) child frame at q = 0 in the parent frame
+    axis: np.ndarray  # (3,) unit, in the child frame
+    mimic: tuple | None  # (joint, multiplier, offset)
     # effort_limit / velocity_limit from <limit>, where > 0; position_limit [lower, upper]
     limits: dict | None = None
     dynamics: dict | None = None  # viscous / coulomb from <dynamics damping friction>, where > 0
@@ -99,8 +100,14 @@ class _Joint:
 def rpy_matrix(rpy) -> np.ndarray:
     """URDF rpy: roll about x, then pitch about y, then yaw about z, all fixed axes."""
     r, p, y = rpy
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), \
-        math.sin(y)
+    cr, sr, cp, sp, cy, sy = (
+        math.cos(r),
+        math.sin(r),
+        math.cos(p),
+        math.sin(p),
+        math.cos(y),
+        math.sin(y),
+    )
     Rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
     Ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
     Rz = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
@@ -125,7 +132,7 @@ class _Parser:
         except ValueError:
             value = math.nan
         if not math.isfinite(value):
-            self.fail(f"<{elem.tag} {attr}=\"{raw}\">: expected a finite number", where)
+            self.fail(f'<{elem.tag} {attr}="{raw}">: expected a finite number', where)
         return value
 
     def vector(self, elem, attr, where, default=(0.0, 0.0, 0.0)) -> np.ndarray:
@@ -138,7 +145,7 @@ class _Parser:
         except ValueError:
             values = []
         if len(values) != 3 or not all(math.isfinite(v) for v in values):
-            self.fail(f"<{elem.tag} {attr}=\"{raw}\">: expected 3 numbers", where)
+            self.fail(f'<{elem.tag} {attr}="{raw}">: expected 3 numbers', where)
         return np.array(values)
 
     def origin(self, parent_elem, where) -> np.ndarray:
@@ -163,8 +170,9 @@ class _Parser:
         ie = inertial.find("inertia")
         if ie is None:
             self.fail("<inertial> has no <inertia>", where)
-        ixx, ixy, ixz, iyy, iyz, izz = (self.number(ie, a, where)
-                                        for a in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"))
+        ixx, ixy, ixz, iyy, iyz, izz = (
+            self.number(ie, a, where) for a in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+        )
         I = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
         T = self.origin(inertial, f"{where} <inertial>")
         R = T[:3, :3]
@@ -176,14 +184,16 @@ class _Parser:
         jtype = elem.get("type")
         if jtype is None:
             self.fail("no 'type' attribute", where)
-        if jtype not in MOVABLE + ("fixed",) + UNSUPPORTED:
-            self.fail(f"unknown joint type '{jtype}' (expected revolute, continuous, prismatic "
-                      "or fixed)", where)
+        if jtype not in (*MOVABLE, "fixed", *UNSUPPORTED):
+            self.fail(
+                f"unknown joint type '{jtype}' (expected revolute, continuous, prismatic or fixed)",
+                where,
+            )
         ends = {}
         for tag in ("parent", "child"):
             e = elem.find(tag)
             if e is None or e.get("link") is None:
-                self.fail(f"missing <{tag} link=\"...\"/>", where)
+                self.fail(f'missing <{tag} link="..."/>', where)
             if e.get("link") not in links:
                 self.fail(f"{tag} link '{e.get('link')}' is not defined", where)
             ends[tag] = e.get("link")
@@ -199,8 +209,11 @@ class _Parser:
         if m is not None:
             if m.get("joint") is None:
                 self.fail("<mimic> has no 'joint' attribute", where)
-            mimic = (m.get("joint"), self.number(m, "multiplier", where, 1.0),
-                     self.number(m, "offset", where, 0.0))
+            mimic = (
+                m.get("joint"),
+                self.number(m, "multiplier", where, 1.0),
+                self.number(m, "offset", where, 0.0),
+            )
         limits: dict[str, float | list[float]] = {}
         lim = elem.find("limit")
         if lim is not None and jtype in MOVABLE:
@@ -216,8 +229,11 @@ class _Parser:
                 lower = self.number(lim, "lower", where, 0.0)
                 upper = self.number(lim, "upper", where, 0.0)
                 if lower > upper:
-                    self.fail(f"<limit lower=\"{lim.get('lower')}\" "
-                              f"upper=\"{lim.get('upper')}\">: lower is above upper", where)
+                    self.fail(
+                        f'<limit lower="{lim.get("lower")}" '
+                        f'upper="{lim.get("upper")}">: lower is above upper',
+                        where,
+                    )
                 if lower or upper:
                     limits["position_limit"] = [lower, upper]
         dynamics = {}
@@ -228,12 +244,20 @@ class _Parser:
             for attr, key in (("damping", "viscous"), ("friction", "coulomb")):
                 value = self.number(dyn, attr, where, 0.0)
                 if value < 0:
-                    self.fail(f"<dynamics {attr}=\"{dyn.get(attr)}\">: expected a number >= 0",
-                              where)
+                    self.fail(f'<dynamics {attr}="{dyn.get(attr)}">: expected a number >= 0', where)
                 if value > 0:
                     dynamics[key] = value
-        return _Joint(name, jtype, ends["parent"], ends["child"], self.origin(elem, where),
-                      axis, mimic, limits, dynamics)
+        return _Joint(
+            name,
+            jtype,
+            ends["parent"],
+            ends["child"],
+            self.origin(elem, where),
+            axis,
+            mimic,
+            limits,
+            dynamics,
+        )
 
 
 @dataclass
@@ -243,8 +267,8 @@ class URDF:
     name: str
     links: dict
     joints: dict
-    parent_joint: dict     # child link -> joint
-    children: dict         # link -> [joints], document order
+    parent_joint: dict  # child link -> joint
+    children: dict  # link -> [joints], document order
     root: str
     source: str | None
 
@@ -277,8 +301,10 @@ def parse_urdf(text: str, source: str | None = None) -> URDF:
     for tag in ("link", "joint"):
         count, limit = sum(1 for _ in root.iterfind(tag)), MAX_LINKS + (tag == "link")
         if count > limit:
-            p.fail(f"{count} <{tag}> elements: at most {limit} are allowed (a robot has at "
-                   f"most {MAX_LINKS} joints)")
+            p.fail(
+                f"{count} <{tag}> elements: at most {limit} are allowed (a robot has at "
+                f"most {MAX_LINKS} joints)"
+            )
     links = _named(p, root, "link", p.link)
     if not links:
         p.fail("no <link> elements")
@@ -287,8 +313,11 @@ def parse_urdf(text: str, source: str | None = None) -> URDF:
     children: dict[str, list[_Joint]] = {name: [] for name in links}
     for j in joints.values():
         if j.child in parent_joint:
-            p.fail(f"link '{j.child}' is already the child of joint '{parent_joint[j.child].name}'"
-                   "; a URDF is a tree", f"joint '{j.name}'")
+            p.fail(
+                f"link '{j.child}' is already the child of joint '{parent_joint[j.child].name}'"
+                "; a URDF is a tree",
+                f"joint '{j.name}'",
+            )
         parent_joint[j.child] = j
         children[j.parent].append(j)
     roots = [name for name in links if name not in parent_joint]
@@ -304,13 +333,16 @@ def parse_urdf(text: str, source: str | None = None) -> URDF:
         while link not in path:
             path.append(link)
             link = parent_joint[link].parent
-        cycle = path[path.index(link):] + [link]
-        p.fail("the joints form a cycle: " + " -> ".join(reversed(cycle)),
-               f"joint '{parent_joint[cycle[0]].name}'")
+        cycle = [*path[path.index(link) :], link]
+        p.fail(
+            "the joints form a cycle: " + " -> ".join(reversed(cycle)),
+            f"joint '{parent_joint[cycle[0]].name}'",
+        )
     if len(roots) > 1:
         p.fail(f"several root links ({', '.join(roots)}); a URDF is one tree")
-    return URDF(root.get("name") or "robot", links, joints, parent_joint, children, roots[0],
-                source)
+    return URDF(
+        root.get("name") or "robot", links, joints, parent_joint, children, roots[0], source
+    )
 
 
 # ---------------------------------------------------------------------------------------
@@ -357,7 +389,7 @@ def _default_tip(urdf: URDF, base: str, below: list, lock: bool) -> str:
     if not movable:
         raise RobotError(f"no movable joint below the base link '{base}'", urdf.source)
     has_movable_below = set()
-    for j in reversed(below):   # children come after their parents in `below`
+    for j in reversed(below):  # children come after their parents in `below`
         if j.type in MOVABLE or j.child in has_movable_below:
             has_movable_below.add(j.parent)
     candidates = [j.child for j in movable if j.child not in has_movable_below]
@@ -370,8 +402,9 @@ def _default_tip(urdf: URDF, base: str, below: list, lock: bool) -> str:
         below_count[j.parent] = below_count.get(j.parent, 0) + below_count.get(j.child, 0)
     branch = base
     while True:
-        down = [j.child for j in urdf.children[branch]
-                if below_count.get(j.child, 0) == len(candidates)]
+        down = [
+            j.child for j in urdf.children[branch] if below_count.get(j.child, 0) == len(candidates)
+        ]
         if not down:
             break
         branch = down[0]
@@ -380,10 +413,10 @@ def _default_tip(urdf: URDF, base: str, below: list, lock: bool) -> str:
     branch_movable = any(urdf.parent_joint[link].type in MOVABLE for link in path[1:])
     if lock and branch_movable:
         return branch
-    hint = (f", or --lock to end the chain at '{branch}' where they branch"
-            if branch_movable else "")
-    raise RobotError(f"several candidate tips: {', '.join(candidates)}; choose one with "
-                     f"--tip{hint}", urdf.source)
+    hint = f", or --lock to end the chain at '{branch}' where they branch" if branch_movable else ""
+    raise RobotError(
+        f"several candidate tips: {', '.join(candidates)}; choose one with --tip{hint}", urdf.source
+    )
 
 
 def _lumped(parts) -> tuple[float, np.ndarray, np.ndarray]:
@@ -413,8 +446,9 @@ def _preorder(urdf: URDF, base: str) -> list:
         if not isinstance(item, str):
             order.append(item)
             item = item.child
-        stack.extend(sorted(urdf.children[item], key=lambda j: j.name.encode("utf-8"),
-                            reverse=True))
+        stack.extend(
+            sorted(urdf.children[item], key=lambda j: j.name.encode("utf-8"), reverse=True)
+        )
     return order
 
 
@@ -448,9 +482,17 @@ def _mimic_group(urdf: URDF, below: list) -> list:
     return [n for n in out if n in movable]
 
 
-def import_urdf(text: str, source: str | None = None, *, base: str | None = None,
-                tip: str | None = None, lock=False, name: str | None = None,
-                command: str | None = None, floating: bool = False) -> dict:
+def import_urdf(
+    text: str,
+    source: str | None = None,
+    *,
+    base: str | None = None,
+    tip: str | None = None,
+    lock=False,
+    name: str | None = None,
+    command: str | None = None,
+    floating: bool = False,
+) -> dict:
     """The rnea YAML description (a dict, see :data:`FRAMES_NOTE`) of a URDF's tree.
 
     Every movable joint below ``base`` (default: the root link) becomes a link, in
@@ -474,34 +516,48 @@ def import_urdf(text: str, source: str | None = None, *, base: str | None = None
     The importer's warnings (a massless merged link's stray inertia, ...) are those of
     :func:`import_urdf_with_warnings`; this function drops them.
     """
-    return import_urdf_with_warnings(text, source, base=base, tip=tip, lock=lock, name=name,
-                                     command=command, floating=floating)[0]
+    return import_urdf_with_warnings(
+        text, source, base=base, tip=tip, lock=lock, name=name, command=command, floating=floating
+    )[0]
 
 
-def import_urdf_with_warnings(text: str, source: str | None = None, *,
-                              base: str | None = None, tip: str | None = None, lock=False,
-                              name: str | None = None, command: str | None = None,
-                              floating: bool = False) -> tuple[dict, list]:
+def import_urdf_with_warnings(
+    text: str,
+    source: str | None = None,
+    *,
+    base: str | None = None,
+    tip: str | None = None,
+    lock=False,
+    name: str | None = None,
+    command: str | None = None,
+    floating: bool = False,
+) -> tuple[dict, list]:
     """(the description of :func:`import_urdf`, the importer's warnings as lines)."""
     urdf = parse_urdf(text, source)
     warnings: list[str] = []
     if floating and base not in (None, urdf.root):
-        raise RobotError(f"--floating makes the root link '{urdf.root}' the free base: "
-                         f"--base {base} cannot go with it", source, "--base")
+        raise RobotError(
+            f"--floating makes the root link '{urdf.root}' the free base: "
+            f"--base {base} cannot go with it",
+            source,
+            "--base",
+        )
     base = base or urdf.root
     _check_link(urdf, base, "--base")
     below = _subtree_joints(urdf, base)
     for j in below:
         if j.type in UNSUPPORTED:
-            raise RobotError(f"{j.type} joints are not supported (rnea models kinematic trees "
-                             "of revolute, continuous and prismatic joints)", source,
-                             f"joint '{j.name}'")
+            raise RobotError(
+                f"{j.type} joints are not supported (rnea models kinematic trees "
+                "of revolute, continuous and prismatic joints)",
+                source,
+                f"joint '{j.name}'",
+            )
     off_chain, named = _lock_request(lock)
     if LOCK_MIMIC in named and LOCK_MIMIC not in urdf.joints:
         group = _mimic_group(urdf, below)
         if not group:
-            warnings.append(f"--lock {LOCK_MIMIC}: no mimic joint below the base link "
-                            f"'{base}'")
+            warnings.append(f"--lock {LOCK_MIMIC}: no mimic joint below the base link '{base}'")
         named = list(dict.fromkeys([n for n in named if n != LOCK_MIMIC] + group))
     below_names = {j.name for j in below if j.type in MOVABLE}
     for jn in named:
@@ -510,8 +566,11 @@ def import_urdf_with_warnings(text: str, source: str | None = None, *,
 
             close = difflib.get_close_matches(jn, sorted(below_names), n=1)
             hint = f" (did you mean '{close[0]}'?)" if close else ""
-            what = ("a fixed joint" if jn in urdf.joints and urdf.joints[jn].type == "fixed"
-                    else f"no movable joint below the base link '{base}'")
+            what = (
+                "a fixed joint"
+                if jn in urdf.joints and urdf.joints[jn].type == "fixed"
+                else f"no movable joint below the base link '{base}'"
+            )
             raise RobotError(f"cannot lock '{jn}': {what}{hint}", source, "--lock")
     held = set(named)
     order = _preorder(urdf, base)
@@ -521,36 +580,54 @@ def import_urdf_with_warnings(text: str, source: str | None = None, *,
         else:
             free = [j for j in order if j.type in MOVABLE and j.name not in held]
             if not free:
-                raise RobotError(f"no movable joint below the base link '{base}'"
-                                 + (" that is not locked" if held else ""), source)
+                raise RobotError(
+                    f"no movable joint below the base link '{base}'"
+                    + (" that is not locked" if held else ""),
+                    source,
+                )
             tip = free[-1].child
     _check_link(urdf, tip, "--tip")
     path = _path(urdf, base, tip)
     if path is None:
-        raise RobotError(f"the tip link '{tip}' is not reachable from the base link '{base}' "
-                         f"(it is not below it in the tree)", source, "--tip")
+        raise RobotError(
+            f"the tip link '{tip}' is not reachable from the base link '{base}' "
+            f"(it is not below it in the tree)",
+            source,
+            "--tip",
+        )
     path_joints = {urdf.parent_joint[link].name for link in path[1:]}
     if off_chain:
-        bodies = [j for j in order if j.type in MOVABLE and j.name in path_joints
-                  and j.name not in held]
+        bodies = [
+            j for j in order if j.type in MOVABLE and j.name in path_joints and j.name not in held
+        ]
     else:
         bodies = [j for j in order if j.type in MOVABLE and j.name not in held]
     if not any(j.name in path_joints for j in bodies):
-        raise RobotError(f"no movable joint between the base link '{base}' and the tip link "
-                         f"'{tip}'" + (" that is not locked" if held else ""), source, "--tip")
+        raise RobotError(
+            f"no movable joint between the base link '{base}' and the tip link "
+            f"'{tip}'" + (" that is not locked" if held else ""),
+            source,
+            "--tip",
+        )
     is_body = {j.name for j in bodies}
     mimics = [j for j in bodies if j.mimic]
     if len(mimics) == 1:
         j = mimics[0]
-        raise RobotError(f"mimic joints are not supported (it mimics '{j.mimic[0]}'; "
-                         f"rnea's joints are independent): lock it with --lock {j.name} (or "
-                         f"--lock {LOCK_MIMIC}: every mimic joint and the joints they mimic)",
-                         source, f"joint '{j.name}'")
+        raise RobotError(
+            f"mimic joints are not supported (it mimics '{j.mimic[0]}'; "
+            f"rnea's joints are independent): lock it with --lock {j.name} (or "
+            f"--lock {LOCK_MIMIC}: every mimic joint and the joints they mimic)",
+            source,
+            f"joint '{j.name}'",
+        )
     if mimics:
-        raise RobotError(f"{len(mimics)} mimic joints are not supported (rnea's joints are "
-                         f"independent): {', '.join(j.name for j in mimics)}; lock them all "
-                         f"with --lock {LOCK_MIMIC} (every mimic joint and the joints they "
-                         "mimic)", source)
+        raise RobotError(
+            f"{len(mimics)} mimic joints are not supported (rnea's joints are "
+            f"independent): {', '.join(j.name for j in mimics)}; lock them all "
+            f"with --lock {LOCK_MIMIC} (every mimic joint and the joints they "
+            "mimic)",
+            source,
+        )
 
     values: dict = {}  # locked mimic joints' positions, by name
 
@@ -564,11 +641,16 @@ def import_urdf_with_warnings(text: str, source: str | None = None, *,
             walk.append(j)
             target = urdf.joints.get(j.mimic[0])
             if target is None:
-                raise RobotError(f"<mimic joint=\"{j.mimic[0]}\">: no such joint", source,
-                                 f"joint '{j.name}'")
+                raise RobotError(
+                    f'<mimic joint="{j.mimic[0]}">: no such joint', source, f"joint '{j.name}'"
+                )
             if target.name in is_body:
-                raise RobotError(f"mimics the joint '{target.name}', which rnea cannot "
-                                 "couple: lock both or neither", source, f"joint '{j.name}'")
+                raise RobotError(
+                    f"mimics the joint '{target.name}', which rnea cannot "
+                    "couple: lock both or neither",
+                    source,
+                    f"joint '{j.name}'",
+                )
             j = target
         value = values.get(j.name, 0.0)
         for k in reversed(walk):
@@ -592,19 +674,22 @@ def import_urdf_with_warnings(text: str, source: str | None = None, *,
     for link, b in body.items():
         members[b].append(link)
         lk = urdf.links[link]
-        if b and np.linalg.eigvalsh(lk.inertia).min() < -1e-12 * max(
-                1.0, np.abs(lk.inertia).max()):
-            raise RobotError("the inertia tensor is not positive semi-definite", source,
-                             f"link '{link}'")
+        if b and np.linalg.eigvalsh(lk.inertia).min() < -1e-12 * max(1.0, np.abs(lk.inertia).max()):
+            raise RobotError(
+                "the inertia tensor is not positive semi-definite", source, f"link '{link}'"
+            )
         if lk.stray_inertia:
             moving = link != base and urdf.parent_joint[link].name in is_body
             if moving:
-                raise RobotError("zero mass with a non-zero inertia tensor", source,
-                                 f"link '{link}'")
+                raise RobotError(
+                    "zero mass with a non-zero inertia tensor", source, f"link '{link}'"
+                )
             if b or floating:
                 into = names[b] if b else base
-                warnings.append(f"link '{link}': zero mass with a non-zero inertia tensor; "
-                                f"merged into '{into}' as given (its rotational inertia)")
+                warnings.append(
+                    f"link '{link}': zero mass with a non-zero inertia tensor; "
+                    f"merged into '{into}' as given (its rotational inertia)"
+                )
 
     links, frames_of = [], [np.eye(4)]  # frames_of[k]: the pose of {k} in {0}
     for k, j in enumerate(bodies, start=1):
@@ -612,7 +697,7 @@ def import_urdf_with_warnings(text: str, source: str | None = None, *,
         parts = []
         for link in members[k]:
             lk = urdf.links[link]
-            T = Xk_inv @ X[link]        # link frame in body k's frame
+            T = Xk_inv @ X[link]  # link frame in body k's frame
             R = T[:3, :3]
             parts.append((lk.mass, T[:3, :3] @ lk.com + T[:3, 3], R @ lk.inertia @ R.T))
         mass, com, inertia = _lumped(parts)
@@ -623,23 +708,30 @@ def import_urdf_with_warnings(text: str, source: str | None = None, *,
         A = lie.adjoint(lie.inv_se3(T_link_com)) @ j.screw()
         entry = {"name": j.child, "joint": j.name}
         parent = body[j.parent]
-        if parent != k - 1:     # only where it is not the default (chains keep their bytes)
+        if parent != k - 1:  # only where it is not the default (chains keep their bytes)
             entry["parent"] = bodies[parent - 1].child if parent else BASE
-        entry.update({"M": _tidy_pose(M), "A": _tidy(A), "mass": _tidy(mass),
-                      "inertia": _tidy(inertia)})
+        entry.update(
+            {"M": _tidy_pose(M), "A": _tidy(A), "mass": _tidy(mass), "inertia": _tidy(inertia)}
+        )
         entry.update(j.limits or {})  # a locked joint's limits go with it: it has no torque
         entry.update(j.dynamics or {})
         links.append(entry)
-    chain = all(body[j.parent] == k - 1 for k, j in enumerate(bodies, start=1)) \
-        and body[tip] == len(bodies)
+    chain = all(body[j.parent] == k - 1 for k, j in enumerate(bodies, start=1)) and body[
+        tip
+    ] == len(bodies)
     # Every merged link (fixed or locked) as a named frame of the body it is merged into.
     frames = []
     for link in X:
         if link in (base, BASE) or urdf.parent_joint[link].name in is_body:
             continue  # a body's own link, or a name that says the base already
         b = body[link]
-        frames.append({"name": link, "parent": names[b] if b else BASE,
-                       "M": _tidy_pose(lie.inv_se3(frames_of[b]) @ X[link])})
+        frames.append(
+            {
+                "name": link,
+                "parent": names[b] if b else BASE,
+                "M": _tidy_pose(lie.inv_se3(frames_of[b]) @ X[link]),
+            }
+        )
 
     base_link = None
     if floating:
@@ -651,8 +743,12 @@ def import_urdf_with_warnings(text: str, source: str | None = None, *,
             R = X[link][:3, :3]
             parts.append((lk.mass, R @ lk.com + X[link][:3, 3], R @ lk.inertia @ R.T))
         mass, com, inertia = _lumped(parts)
-        base_link = {"name": base, "mass": _tidy(mass), "inertia": _tidy(inertia),
-                     "com": _tidy(com)}
+        base_link = {
+            "name": base,
+            "mass": _tidy(mass),
+            "inertia": _tidy(inertia),
+            "com": _tidy(com),
+        }
     # Gravity points along the root's -z; {0} is the base frame (the joints above it at 0).
     R_root_base = np.eye(3)
     root_path = _path(urdf, urdf.root, base)
@@ -661,8 +757,13 @@ def import_urdf_with_warnings(text: str, source: str | None = None, *,
         R_root_base = R_root_base @ urdf.parent_joint[link].transform(0.0)[:3, :3]
     gravity = R_root_base.T @ np.array(DEFAULT_GRAVITY)
     file = Path(source).name if source else "<urdf>"
-    record = {"file": str(source) if source else "<urdf>", "robot": urdf.name, "base": base,
-              "tip": tip, ("chain" if chain else "tip_path"): path}
+    record = {
+        "file": str(source) if source else "<urdf>",
+        "robot": urdf.name,
+        "base": base,
+        "tip": tip,
+        ("chain" if chain else "tip_path"): path,
+    }
     if locked:
         record["locked"] = locked
     if floating:
@@ -677,10 +778,10 @@ def import_urdf_with_warnings(text: str, source: str | None = None, *,
     out = {
         "name": name or urdf.name,
         "description": f"{urdf.name} from {file}: {len(bodies)} "
-                       f"joint{'s' * (len(bodies) != 1)}, {shape}"
-                       + (f", {len(locked)} locked" if locked else "")
-                       + (", floating base" if floating else "")
-                       + (f", friction from <dynamics> on {friction}" if friction else ""),
+        f"joint{'s' * (len(bodies) != 1)}, {shape}"
+        + (f", {len(locked)} locked" if locked else "")
+        + (", floating base" if floating else "")
+        + (f", friction from <dynamics> on {friction}" if friction else ""),
         "source": record,
         "gravity": _tidy(gravity),
         "links": links,
@@ -736,8 +837,9 @@ def imported_model(d: dict, warnings, source, link: str = "link") -> Model:
         return f"{place}: {rest}" if place and sep else w
 
     # Model is frozen; its warnings are a plain tuple set once, here with the importer's.
-    object.__setattr__(model, "warnings",
-                       tuple(warnings) + tuple(located(w) for w in model.warnings))
+    object.__setattr__(
+        model, "warnings", tuple(warnings) + tuple(located(w) for w in model.warnings)
+    )
     return model
 
 
@@ -760,7 +862,7 @@ def import_urdf_file_with_warnings(path, **options) -> tuple[dict, list]:
 
 def _clean(x: float, tol: float = 0.0) -> float:
     """The shortest decimal within ``tol`` (at least 2 ulps) of x: no last-bit noise."""
-    x = float(x) + 0.0          # no -0.0
+    x = float(x) + 0.0  # no -0.0
     if x == 0.0 or not math.isfinite(x):
         return x
     tol = max(tol, 2 * math.ulp(x))
@@ -808,7 +910,7 @@ def referenced_files(path) -> list[str]:
     for el in root.iter("mesh"):
         f = el.get("filename") or ""
         if f.startswith("file://"):
-            f = f[len("file://"):]
+            f = f[len("file://") :]
         if f and "://" not in f:
             out.append(os.path.join(here, f))
     return list(dict.fromkeys(out))

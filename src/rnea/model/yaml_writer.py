@@ -38,12 +38,14 @@ def _scalar(x) -> str:
 
 # Characters a YAML double-quoted scalar may hold as they are: printable, and no line break
 # (YAML folds a raw NEL, LS or PS into a space) and no BOM.
-_YAML_RAW = re.compile("[^\x20-\x7e\xa0-\u2027\u202a-\ud7ff\ue000-\ufefe\uff00-\ufffd"
-                       "\U00010000-\U0010ffff]")
+_YAML_RAW = re.compile(
+    "[^\x20-\x7e\xa0-\u2027\u202a-\ud7ff\ue000-\ufefe\uff00-\ufffd\U00010000-\U0010ffff]"
+)
 
 
 def quoted(s: str) -> str:
     """``s`` as a YAML double-quoted scalar that reads back as ``s``, whatever it holds."""
+
     def escape(m):
         c = ord(m.group())
         return f"\\x{c:02x}" if c < 0x100 else f"\\u{c:04x}" if c < 0x10000 else f"\\U{c:08x}"
