@@ -113,7 +113,7 @@ def test_single_row_and_batch_shapes_and_dtype():
 
 def test_model_is_immutable():
     model = rnea.load_robot("mr-3link")
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="read-only"):
         model.M[0, 0, 0] = 2.0
     with pytest.raises(AttributeError):
         model.gravity = np.zeros(3)
@@ -264,3 +264,27 @@ def test_the_cores_joint_terms_take_the_symmetric_and_the_asymmetric_form():
     assert np.abs(fd(np.stack([c, neg, np.zeros(n)])) - expected).max() < 1e-9
     with pytest.raises(ValueError, match="coulomb"):
         fd(np.stack([c, c]))
+
+
+def test_one_thread_setting():
+    """set_threads is the one setting: the kernel's default count and the CSV codec's
+    share (half of it) both follow it; a pool worker's setting is the same one."""
+    from rnea import threads
+    from rnea.kernel import core, dynamics
+
+    try:
+        assert dynamics.set_threads(1) == 1 == threads.get()
+        assert dynamics.worker_count(None) == 1
+        assert core.threads() == threads.codec_threads() == 1
+        threads.set(4)
+        assert dynamics.worker_count(None) == min(4, threads.cores())
+        assert core.threads() == 2
+        assert dynamics.worker_count(3) == min(3, threads.cores())
+        for bad in (0, 1.5, "2", True, np.bool_(True), 2.0):
+            with pytest.raises(rnea.RneaError, match="threads must be a whole number"):
+                threads.set(bad)
+    finally:
+        threads.set(None)
+    assert threads.get() is None
+    assert core.threads() == max(1, threads.cores() // 2)
+    assert dynamics.worker_count(None) == threads.cores()

@@ -12,7 +12,7 @@ import signal
 from dataclasses import replace
 
 from ..io.outputs import separate
-from ..kernel.core import cores
+from ..threads import cores
 from .dask import run_dask
 from .plan import (
     ATTEMPTS,
@@ -54,10 +54,10 @@ def _worker_init(threads: int):
     # the kernel's threads are.
     import pyarrow
 
-    from ..kernel import core
+    from .. import threads as setting
 
     pyarrow.set_cpu_count(threads)
-    core.THREADS = threads
+    setting.set(threads)
     # Ctrl-C reaches the whole process group: the calling process alone handles it and
     # stops the workers (a worker leaving on its own would break the pool, which then
     # kills the others by SIGTERM in the middle of their clean-up).

@@ -6,16 +6,16 @@ the CSV number codec of the file jobs. Nothing is compiled, generated or cached 
 time; every call releases the GIL and runs on its own threads (std::thread).
 
 Threads: ``threads=None`` means the cores this process may run on (:func:`cores`),
-or the count given to :func:`rnea.dynamics.set_threads`.
+or the count given to :func:`rnea.threads.set` (:func:`rnea.kernel.dynamics.set_threads`).
 """
 
 from __future__ import annotations
 
-import os
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .. import threads as _threads
 from . import _core
 
 if TYPE_CHECKING:
@@ -24,25 +24,16 @@ if TYPE_CHECKING:
 #: Rows the kernel computes side by side (SIMD lanes), as :data:`rnea.kernel.LANES`.
 LANES = _core.LANES
 
-#: Threads the file jobs' CSV codec works beside: None, one per core this process may use
-#: (a batch's worker sets its share). See :func:`threads`.
-THREADS: int | None = None
-
 
 def cores() -> int:
-    """The cores this process may run on."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not on Linux
-        return os.cpu_count() or 1
+    """The cores this process may run on (:func:`rnea.threads.cores`)."""
+    return _threads.cores()
 
 
 def threads() -> int:
-    """Threads for one CSV parse or format call of a file job: half of :data:`THREADS`
-    (else of :func:`cores`), at least one. A job parses in its reader's thread and formats
-    in its writer's while the kernel computes: three stages side by side, which on every
-    core each would only take turns (and spend the difference switching)."""
-    return max(1, (THREADS if THREADS is not None else cores()) // 2)
+    """Threads for one CSV parse or format call of a file job
+    (:func:`rnea.threads.codec_threads`)."""
+    return _threads.codec_threads()
 
 
 def isa() -> str:

@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .. import threads as _threads
 from ..errors import RneaError
 from ..model import Model
 from . import core
@@ -62,19 +63,11 @@ def interpreted(name: str):
 
 _interpreted = interpreted("reference")
 
-_default_threads = None  # set_threads' count; None: every core
-
 
 def checked_threads(threads):
     """``threads`` as a whole number >= 1 (or None), else a one-line error: 1.5, "2" or
-    True are no thread counts."""
-    if threads is None:
-        return None
-    if isinstance(threads, (bool, np.bool_)) or not isinstance(threads, (int, np.integer)):
-        raise RneaError(f"threads must be a whole number >= 1 (or None), got {threads!r}")
-    if threads < 1:
-        raise RneaError(f"threads must be a whole number >= 1 (or None), got {threads!r}")
-    return int(threads)
+    True are no thread counts (:func:`rnea.threads.checked`)."""
+    return _threads.checked(threads)
 
 
 def real_array(name: str, x) -> np.ndarray:
@@ -102,22 +95,15 @@ def real_array(name: str, x) -> np.ndarray:
 
 def set_threads(threads: int | None) -> int:
     """Use ``threads`` threads for the compiled core when a call says none (None: all the
-    cores this process may use); returns the count calls will use, at most the cores."""
-    global _default_threads
-    _default_threads = checked_threads(threads)
-    return worker_count(None)
+    cores this process may use); returns the count calls will use, at most the cores.
+    The one setting of :mod:`rnea.threads`."""
+    return _threads.set(threads)
 
 
 def worker_count(threads: int | None) -> int:
     """The threads a compiled call runs on: ``threads`` (else set_threads', else all the
     cores), at most the cores this process may use."""
-    cores = core.cores()
-    threads = checked_threads(threads)
-    if threads is None:
-        threads = _default_threads
-        if threads is None:
-            return cores
-    return min(threads, cores)
+    return _threads.worker_count(threads)
 
 
 def use_compiled(compiled: bool | None) -> bool:
