@@ -49,7 +49,7 @@ def _signals_raise():
             signal.signal(s, signal.SIG_IGN)
         raise Terminated(signum)
 
-    handler.raises = True  # rnea.tables defers it around calls that must not be broken
+    handler.raises = True  # a handler that raises Terminated
     old = {s: signal.signal(s, handler) for s in TERMINATING}
     try:
         yield
@@ -80,7 +80,7 @@ def handle_errors(f):
     """Turn user errors into one line and exit 1; --debug shows the traceback instead.
 
     A closed stdout (``rnea torques ... | head``) ends quietly; Ctrl-C exits 130. Output
-    files are atomic (see rnea.tables), so neither leaves a partial file behind.
+    files are atomic (see rnea.io.outputs), so neither leaves a partial file behind.
     """
 
     @functools.wraps(f)

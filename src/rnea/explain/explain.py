@@ -1,8 +1,8 @@
 """One row of the recursion, term by term, as the seed walks it by hand.
 
 The quantities T_{i,i-1}, V_i, Vdot_i, F_i and tau_i come from the kernel
-(:func:`rnea.dynamics.newton_euler`, the numbers ``--dump-dir`` writes). The individual
-terms of each equation are then evaluated from those quantities with :mod:`rnea.lie`, so
+(:func:`rnea.kernel.dynamics.newton_euler`, the numbers ``--dump-dir`` writes). The individual
+terms of each equation are then evaluated from those quantities with :mod:`rnea.model.lie`, so
 that a reader sees what each term contributes and that the terms add up to the kernel's sum:
 
     V_i    = Ad_{T_{i,p}} V_p + A_i qd_i                      (p = lambda(i), the parent)

@@ -72,7 +72,7 @@ def torques(
     qd and qdd from them (see :func:`with_derivatives`); a floating base: also only the
     pose, the body twist and its derivative derived from it on SE(3)
     (:func:`rnea.jobs.differentiate.derive_base`). ``warnings``: a list that gets the
-    derivation's noise warning, if any (:func:`rnea.jobs.differentiate.noise_warning`).
+    derivation's noise warning, if any (:func:`rnea.jobs.differentiate.noise_check`).
 
     ``ftip`` is a constant tip wrench (6,) used when the table has no ftip columns (finite
     unless ``allow_nonfinite``). ``ignore_extra``: read a table with columns for joints past

@@ -108,7 +108,7 @@ def worker_count(threads: int | None) -> int:
 
 def use_compiled(compiled: bool | None) -> bool:
     """compiled=False: the Python reference kernel (:mod:`rnea.kernel`); True or None: the
-    compiled core (:mod:`rnea.core`), which gives the same bits."""
+    compiled core (:mod:`rnea.kernel.core`), which gives the same bits."""
     return compiled is None or bool(compiled)
 
 
@@ -238,7 +238,7 @@ def base_state(base) -> BaseState:
 
 
 def checked_base(model: Model, base, N: int, vdot0) -> Base | None:
-    """The kernel's :class:`rnea.kernel.Base` for a floating model (None for a fixed one,
+    """The kernel's :class:`rnea.kernel.reference.Base` for a floating model (None for a fixed one,
     which takes no ``base``), checked: shapes, finite values, unit quaternions (1e-6)."""
     if not model.floating:
         if base is not None:

@@ -22,7 +22,7 @@ Shapes as in :func:`rnea.inverse_dynamics`: q, qd, qdd, tau (N, n) or (n,) for o
 N m (revolute) or N (prismatic). M includes the armature (reflected rotor inertia) because
 that is the matrix that multiplies qdd in ``tau``; c, g and J^T F_tip are rigid-body terms.
 
-A floating base (see :mod:`rnea.dynamics`): nv = n + 6 coordinates, the base's body twist
+A floating base (see :mod:`rnea.kernel.dynamics`): nv = n + 6 coordinates, the base's body twist
 (w_b, v_b) in {b} first, so M is (N, n+6, n+6) (pose-independent), g, c and J^T F_tip are
 (N, n+6) with the base's residual wrench (m, f) first, at the base's pose (``base``: the
 pose for g, the twist for c), and forward dynamics takes tau (N, n) (no wrench on the base)
@@ -297,7 +297,7 @@ def forward_dynamics(
 
     The inverse of :func:`rnea.inverse_dynamics`: forward(inverse(q, qd, qdd)) = qdd (with
     the same ``ftip`` and loads ``fext``, (N, n, 6) or (n, 6) in {0}, see
-    :mod:`rnea.dynamics`).
+    :mod:`rnea.kernel.dynamics`).
     Raises :class:`RneaError` naming the first row whose mass matrix is not positive
     definite (rows with non-finite inputs give NaN instead).
 
@@ -370,7 +370,7 @@ def simulate_block(model, t, tau, ftip, q0, qd0, dt, vdot0, compiled=None, fext=
     """Integrate one block of rows; t (K,) strictly increasing, tau (K, n), ftip (1 or K, 6),
     fext None or (1 or K, n, 6).
 
-    Returns (q, qd, qdd, status, row, time) as :func:`rnea.kernel.simulate_rows` does.
+    Returns (q, qd, qdd, status, row, time) as :func:`rnea.kernel.reference.simulate_rows` does.
     """
     K, n = tau.shape
     q = np.empty((K, n))

@@ -639,7 +639,7 @@ class _Numbers:
     """Turns YAML values into float arrays, naming the field on failure.
 
     ``parameters`` is the mapping of named values a description may declare; a string field
-    is evaluated as an arithmetic expression over them by :mod:`rnea.expressions` when that
+    is evaluated as an arithmetic expression over them by :mod:`rnea.model.expressions` when that
     module is present.
     """
 
