@@ -2,7 +2,7 @@
 example-robot-data, 32 joints), rnea.inverse_dynamics vs Pinocchio's rneaInParallel built
 from the same URDF (joint i of one is joint i of the other), at each thread count; the
 cost of a row on that tree against the same links as a serial chain; and the same humanoid
-on a floating base (URDF --floating against Pinocchio's JointModelFreeFlyer, issue 17).
+on a floating base (URDF --floating against Pinocchio's JointModelFreeFlyer).
 """
 
 from __future__ import annotations

@@ -7,7 +7,7 @@ chain). Everything the kernel needs per row that does not depend on the row (M_{
 the affine coefficients of T_{i,lambda(i)}(q_i), T_{n+1,t} for the tip link t) is computed
 here.
 
-A floating base (issue 17). ``base: floating`` (default ``fixed``) makes the root link {b}
+A floating base. ``base: floating`` (default ``fixed``) makes the root link {b}
 a free body: its pose T_sb in the world {s} and its body twist V_b = (w_b, v_b) in {b}
 are inputs of every row, and inverse dynamics gives the residual wrench on it with the
 joint torques. Its inertia is declared at the top level, as a link's is::
