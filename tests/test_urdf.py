@@ -259,7 +259,7 @@ def test_locked_branch_and_mimic_match_pinocchio():
     with pytest.raises(
         RobotError,
         match=r"joint 'bj3': mimic joints are not supported .*"
-        r"--lock bj3",
+        r"`lock` bj3",
     ):
         import_urdf(text, "b.urdf", tip="tool")
     with pytest.raises(RobotError, match=r"mimics the joint 'bj1'"):
@@ -818,7 +818,7 @@ def test_pr2_mimic_joints_one_error_and_lock_mimic():
         rnea.load_robot(path)
     message = str(info.value)
     assert message.count("\n") == 0
-    assert "--lock mimic" in message
+    assert "`lock` mimic" in message  # the library names its argument, the CLI its flag
     import xml.etree.ElementTree as ET
 
     mimic = [

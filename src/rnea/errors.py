@@ -27,13 +27,24 @@ class RneaError(Exception):
     """A problem with the user's input, described in one line.
 
     ``source`` is the file (or ``<stdin>``) and ``where`` the place inside it, e.g.
-    ``"links[2].M"`` or ``"row 14, column qd3"``. Both are optional.
+    ``"links[2].M"`` or ``"row 14, column qd3"``. Both are optional. ``params``: the
+    library arguments the message (or ``where``) names, each written there in backquotes
+    (```start``` 3.0 is after ```end``` 2.0), so that a caller with other names for them
+    (the command line's flags) can reword the message (:meth:`reworded`).
     """
 
-    def __init__(self, message: str, source: str | None = None, where: str | None = None):
+    def __init__(
+        self,
+        message: str,
+        source: str | None = None,
+        where: str | None = None,
+        *,
+        params: tuple[str, ...] = (),
+    ):
         self.message = message
         self.source = source
         self.where = where
+        self.params = tuple(params)
         super().__init__(self._format())
 
     def _format(self) -> str:
@@ -44,7 +55,51 @@ class RneaError(Exception):
 
     def located(self, source: str | None = None, where: str | None = None) -> RneaError:
         """The same error with a source file and/or place filled in where they were missing."""
-        return type(self)(self.message, self.source or source, self.where or where)
+        return type(self)(
+            self.message, self.source or source, self.where or where, params=self.params
+        )
+
+    def naming(self, *params: str) -> RneaError:
+        """The same error, its message also naming the library arguments ``params``."""
+        return type(self)(self.message, self.source, self.where, params=(*self.params, *params))
+
+    def reworded(self, names) -> RneaError:
+        """The same error with each of its ``params`` replaced by ``names(param)`` (a
+        callable or a mapping; a name it does not know stays) in the message and place."""
+        if not self.params:
+            return self
+        return type(self)(
+            reword(self.message, self.params, names),
+            self.source,
+            reword(self.where, self.params, names) if self.where else self.where,
+        )
+
+
+def reword(text: str, params, names) -> str:
+    """``text`` with each argument name in ``params``, written there in backquotes,
+    replaced by ``names(param)`` or ``names[param]`` (left as it is when that gives None)."""
+    lookup = names if callable(names) else names.get
+    words = {p: lookup(p) for p in params}
+    words = {p: w for p, w in words.items() if w}
+    if not words:
+        return text
+    alternatives = "|".join(re.escape(p) for p in words)
+    return re.sub(rf"`({alternatives})`", lambda m: words[m.group(1)], text)
+
+
+class Worded(str):
+    """A warning's or note's text that names library arguments (``params``), reworded by a
+    caller with other names for them as :meth:`RneaError.reworded` does."""
+
+    params: tuple[str, ...] = ()
+
+    def __new__(cls, text: str, params: tuple[str, ...] = ()):
+        self = super().__new__(cls, text)
+        self.params = tuple(params) or getattr(text, "params", ())
+        return self
+
+    def reworded(self, names) -> str:
+        return type(self)(reword(self, self.params, names), self.params)
 
 
 class RobotError(RneaError):

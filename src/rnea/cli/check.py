@@ -10,6 +10,7 @@ from .options import (
     edit_model,
     fail,
     handle_errors,
+    in_flags,
     robot_argument,
     urdf_choices,
 )
@@ -56,7 +57,7 @@ def summary(model) -> list[str]:
     g = ", ".join(f"{x:g}" for x in model.gravity)
     lines.append(f"gravity: [{g}] m/s^2")
     if model.warnings:
-        lines += [f"warning: {visible(w)}" for w in model.warnings]
+        lines += [f"warning: {visible(in_flags(w))}" for w in model.warnings]
     else:
         lines.append("warnings: none")
     return lines

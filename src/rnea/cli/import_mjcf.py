@@ -2,7 +2,7 @@
 
 import click
 
-from .options import debug_option, handle_errors, write_description
+from .options import debug_option, handle_errors, in_flags, write_description
 
 
 @click.command("import-mjcf")
@@ -32,5 +32,5 @@ def import_mjcf(mjcf, name, output, debug):
     d, warnings = run(mjcf, name=name)
     # Loaded once as written: its errors and warnings name the MJCF's joints and bodies.
     for w in imported_model(d, warnings, mjcf, "body").warnings:
-        click.echo(f"rnea: warning: {mjcf}: {visible(w)}", err=True)
+        click.echo(f"rnea: warning: {mjcf}: {visible(in_flags(w))}", err=True)
     write_description(d, mjcf, output)

@@ -6,7 +6,7 @@ import click
 
 from rnea.errors import visible
 
-from .options import debug_option, handle_errors, write_description
+from .options import debug_option, handle_errors, in_flags, write_description
 
 
 @click.command("import-urdf")
@@ -82,5 +82,5 @@ def import_urdf(urdf, base, tip, lock, lock_off_chain, floating, name, output, d
     )
     # Loaded once as written: its errors and warnings name the URDF's joints and links.
     for w in imported_model(d, warnings, urdf).warnings:
-        click.echo(f"rnea: warning: {urdf}: {visible(w)}", err=True)
+        click.echo(f"rnea: warning: {urdf}: {visible(in_flags(w))}", err=True)
     write_description(d, urdf, output)

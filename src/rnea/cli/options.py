@@ -60,6 +60,35 @@ def _signals_raise():
             signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
+#: The library arguments whose command-line flag is not ``--`` + the name with dashes.
+FLAGS = {
+    "allow_nonfinite": "--allow-nan",
+    "loads": "--load",
+    "lock_mimic": "--lock mimic",
+    "q_limits": "--q-limits",
+}
+#: Per command, the arguments whose flag differs there (``rnea derive --window``).
+COMMAND_FLAGS: dict[str, dict[str, str]] = {}
+
+
+def flag(param: str, command: str | None = None) -> str:
+    """The command-line flag of the library argument ``param`` (``time_unit`` ->
+    ``--time-unit``), as ``command`` spells it."""
+    own = COMMAND_FLAGS.get(command or "", {})
+    return own.get(param) or FLAGS.get(param) or "--" + param.replace("_", "-")
+
+
+def in_flags(said, ctx=None):
+    """An error (:class:`RneaError`) or a warning's text as the command line says it: the
+    library arguments it names (its ``params``) become the running command's flags
+    (:data:`FLAGS`). Plain text stays as it is."""
+    if not hasattr(said, "reworded"):
+        return said
+    ctx = ctx or click.get_current_context(silent=True)
+    command = ctx.info_name if ctx is not None else None
+    return said.reworded(lambda p: flag(p, command))
+
+
 def _where_inputs(used=()) -> str:
     """ "NAME: " of the inputs open now, else of those the command opened (``used``)."""
     from rnea.io.reader import open_inputs
@@ -101,7 +130,7 @@ def handle_errors(f):
         except RneaError as exc:
             if _debug_requested(ctx):
                 raise
-            fail(str(exc))
+            fail(str(in_flags(exc, ctx)))
         except BrokenPipeError:
             _quiet_broken_pipe()
         except Terminated as exc:
@@ -155,7 +184,7 @@ def load_model(spec: str):
     if os.path.isfile(str(spec)):
         note_input(spec)  # no output of the command may replace it, nor what it pulls in
     for w in model.warnings:  # names and paths escaped, as in errors
-        click.echo(f"rnea: warning: {visible(f'{model.source}: {w}')}", err=True)
+        click.echo(f"rnea: warning: {visible(f'{model.source}: {in_flags(w)}')}", err=True)
     return edit_model(model)
 
 
@@ -653,8 +682,9 @@ def echo_said(source, said):
     from rnea.jobs.differentiate import Note
 
     for w in said:
+        text = in_flags(w)
         click.echo(
-            f"rnea: {'note' if isinstance(w, Note) else 'warning'}: {visible(f'{source}: {w}')}",
+            f"rnea: {'note' if isinstance(w, Note) else 'warning'}: {visible(f'{source}: {text}')}",
             err=True,
         )
 

@@ -49,7 +49,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..errors import RneaError, TrajectoryError
+from ..errors import RneaError, TrajectoryError, Worded
 from ..io.columns import BASE_GROUPS
 
 METHODS = ("local", "savgol", "spline", "central")
@@ -96,7 +96,7 @@ MAX_HALF_WIDTH_S = 2.0
 SAMPLE_ROWS = 1000
 
 
-class Note(str):
+class Note(Worded):
     """A line saying what rnea chose (the CLI prints ``rnea: note: ...``), in a list of
     warnings."""
 

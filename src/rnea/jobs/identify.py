@@ -1402,7 +1402,9 @@ def identify(
         if scale is not None:
             from .differentiate import Note
 
-            warnings.append((", ".join(map(str, sources)), Note(scale_note(model, scale))))
+            warnings.append(
+                (", ".join(map(str, sources)), Note(scale_note(model, scale), ("effort_scale",)))
+            )
     reader = _Reader(
         model, tau, friction, ftip, columns, threads, ignore_extra, options, derive, warnings, scale
     )

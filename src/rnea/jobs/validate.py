@@ -329,7 +329,9 @@ def validate(
         if sc is not None and warnings is not None:
             from .differentiate import Note
 
-            warnings.append((", ".join(map(str, sources)), Note(scale_note(model, sc))))
+            warnings.append(
+                (", ".join(map(str, sources)), Note(scale_note(model, sc), ("effort_scale",)))
+            )
     outputs = [] if report in (None, "-") else [report]
     for src in sources:
         check_outputs(model, src, outputs)

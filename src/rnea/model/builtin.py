@@ -108,10 +108,10 @@ def check_no_urdf_options(source, tip=None, lock=False, base=None, floating=Fals
     given = [
         flag
         for flag, v in (
-            ("--tip", tip),
-            ("--lock", lock),
-            ("--base", base),
-            ("--floating", floating),
+            ("`tip`", tip),
+            ("`lock`", lock),
+            ("`base`", base),
+            ("`floating`", floating),
         )
         if v not in (None, False, (), [])
     ]
@@ -121,6 +121,7 @@ def check_no_urdf_options(source, tip=None, lock=False, base=None, floating=Fals
             "to a URDF robot (this robot's description fixes its tree and tip "
             "already)",
             source,
+            params=tuple(g.strip("`") for g in given),
         )
 
 

@@ -1,6 +1,7 @@
 """Edits of a :class:`Model` (immutable: each returns a new one): another gravity
-(:func:`with_gravity`, the CLI's ``--gravity X,Y,Z``) and a point mass carried by the tip
-link (:func:`with_payload`, ``--payload MASS[:X,Y,Z]``).
+(:func:`with_gravity`; :func:`parse_gravity` reads ``X,Y,Z``) and a point mass carried by the
+tip link (:func:`with_payload`; :func:`parse_payload` reads ``MASS[:X,Y,Z]``). Errors name the
+edit (```gravity```, ```payload```) among their ``params``.
 """
 
 from __future__ import annotations
@@ -20,8 +21,9 @@ def with_gravity(model: Model, gravity) -> Model:
     g = np.asarray(gravity, dtype=np.float64)
     if g.shape != (3,) or not np.isfinite(g).all():
         raise RneaError(
-            f"--gravity: expected 3 finite numbers X,Y,Z (m/s^2), got "
-            f"{np.asarray(gravity).tolist()}"
+            f"`gravity`: expected 3 finite numbers X,Y,Z (m/s^2), got "
+            f"{np.asarray(gravity).tolist()}",
+            params=("gravity",),
         )
     return dataclasses.replace(model, gravity=g)
 
@@ -38,14 +40,17 @@ def with_payload(model: Model, mass: float, point=(0.0, 0.0, 0.0)) -> Model:
     m = float(mass)
     p = np.asarray(point, dtype=np.float64)
     if not (np.isfinite(m) and m >= 0):
-        raise RneaError(f"--payload: the mass must be finite and >= 0 kg, got {mass!r}")
+        raise RneaError(
+            f"`payload`: the mass must be finite and >= 0 kg, got {mass!r}", params=("payload",)
+        )
     if p.shape != (3,) or not np.isfinite(p).all():
         raise RneaError(
-            f"--payload: expected the point as 3 finite numbers x,y,z (m), got "
-            f"{np.asarray(point).tolist()}"
+            f"`payload`: expected the point as 3 finite numbers x,y,z (m), got "
+            f"{np.asarray(point).tolist()}",
+            params=("payload",),
         )
     if model.n == 0:
-        raise RneaError("--payload: the robot has no links to carry it")
+        raise RneaError("`payload`: the robot has no links to carry it", params=("payload",))
     T_p_np1 = np.eye(4)
     T_p_np1[:3, 3] = -p  # {n+1} seen from {p}: {p} is {n+1} moved by p
     T_pt = T_p_np1 @ model.T_tip_n
@@ -68,7 +73,10 @@ def parse_gravity(text: str) -> np.ndarray:
     except ValueError:
         g = None
     if g is None or g.shape != (3,) or not np.isfinite(g).all():
-        raise RneaError(f"--gravity: expected X,Y,Z (3 finite numbers, m/s^2), got '{text}'")
+        raise RneaError(
+            f"`gravity`: expected X,Y,Z (3 finite numbers, m/s^2), got '{text}'",
+            params=("gravity",),
+        )
     return g
 
 
@@ -89,7 +97,8 @@ def parse_payload(text: str) -> tuple[float, np.ndarray]:
         or m < 0
     ):
         raise RneaError(
-            f"--payload: expected MASS or MASS:X,Y,Z (kg >= 0; m, in {{n+1}}), got '{text}'"
+            f"`payload`: expected MASS or MASS:X,Y,Z (kg >= 0; m, in {{n+1}}), got '{text}'",
+            params=("payload",),
         )
     return m, p
 

@@ -66,6 +66,13 @@ def effort_scale(model: Model | None, override=None, *, n: int | None = None) ->
     (then 1 where nothing is given, and NAME must be a number). Raises :class:`RneaError`
     on a wrong count, an unknown joint, or a scale that is zero or not finite.
     """
+    try:
+        return _effort_scale(model, override, n)
+    except RneaError as exc:
+        raise exc.naming("effort_scale") from None
+
+
+def _effort_scale(model: Model | None, override, n: int | None) -> np.ndarray:
     if model is not None:
         n = model.n
         base = np.asarray(model.transmission_ratio * model.torque_constant, dtype=np.float64)
@@ -74,12 +81,12 @@ def effort_scale(model: Model | None, override=None, *, n: int | None = None) ->
         if count is None and isinstance(override, str) and "=" not in override:
             count = len([x for x in override.split(",") if x.strip()])
         if count is None:
-            raise RneaError("--effort-scale NAME=VALUE needs a robot for the joint names")
+            raise RneaError("`effort_scale` NAME=VALUE needs a robot for the joint names")
         n = count
         base = np.ones(n)
     else:
         base = np.ones(n)
-    where = "--effort-scale"
+    where = "`effort_scale`"
     if override is None or (isinstance(override, str) and override.strip() == "robot"):
         return base.copy()
     if isinstance(override, str):
@@ -122,7 +129,7 @@ def scale_note(model: Model, scale: np.ndarray) -> str:
     joints = [f"{model.joint_names[i]} x{scale[i]:g}" for i in range(model.n) if scale[i] != 1.0]
     return (
         "the measured efforts are scaled to joint torques by the robot's transmissions "
-        f"(ratio * torque_constant): {', '.join(joints)}; --effort-scale overrides it"
+        f"(ratio * torque_constant): {', '.join(joints)}; `effort_scale` overrides it"
     )
 
 

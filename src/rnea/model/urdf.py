@@ -37,7 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import RobotError
+from ..errors import RobotError, Worded
 from . import lie
 from .model import BASE, DEFAULT_GRAVITY, MAX_LINKS, Model, from_dict
 
@@ -380,7 +380,9 @@ def _check_link(urdf: URDF, name: str, what: str):
 
         close = difflib.get_close_matches(name, list(urdf.links), n=1)
         hint = f" (did you mean '{close[0]}'?)" if close else ""
-        raise RobotError(f"no link named '{name}'{hint}", urdf.source, what)
+        raise RobotError(
+            f"no link named '{name}'{hint}", urdf.source, what, params=(what.strip("`"),)
+        )
 
 
 def _default_tip(urdf: URDF, base: str, below: list, lock: bool) -> str:
@@ -413,9 +415,11 @@ def _default_tip(urdf: URDF, base: str, below: list, lock: bool) -> str:
     branch_movable = any(urdf.parent_joint[link].type in MOVABLE for link in path[1:])
     if lock and branch_movable:
         return branch
-    hint = f", or --lock to end the chain at '{branch}' where they branch" if branch_movable else ""
+    hint = f", or `lock` to end the chain at '{branch}' where they branch" if branch_movable else ""
     raise RobotError(
-        f"several candidate tips: {', '.join(candidates)}; choose one with --tip{hint}", urdf.source
+        f"several candidate tips: {', '.join(candidates)}; choose one with `tip`{hint}",
+        urdf.source,
+        params=("tip", "lock"),
     )
 
 
@@ -537,13 +541,14 @@ def import_urdf_with_warnings(
     warnings: list[str] = []
     if floating and base not in (None, urdf.root):
         raise RobotError(
-            f"--floating makes the root link '{urdf.root}' the free base: "
-            f"--base {base} cannot go with it",
+            f"`floating` makes the root link '{urdf.root}' the free base: "
+            f"`base` {base} cannot go with it",
             source,
-            "--base",
+            "`base`",
+            params=("floating", "base"),
         )
     base = base or urdf.root
-    _check_link(urdf, base, "--base")
+    _check_link(urdf, base, "`base`")
     below = _subtree_joints(urdf, base)
     for j in below:
         if j.type in UNSUPPORTED:
@@ -557,7 +562,11 @@ def import_urdf_with_warnings(
     if LOCK_MIMIC in named and LOCK_MIMIC not in urdf.joints:
         group = _mimic_group(urdf, below)
         if not group:
-            warnings.append(f"--lock {LOCK_MIMIC}: no mimic joint below the base link '{base}'")
+            warnings.append(
+                Worded(
+                    f"`lock` {LOCK_MIMIC}: no mimic joint below the base link '{base}'", ("lock",)
+                )
+            )
         named = list(dict.fromkeys([n for n in named if n != LOCK_MIMIC] + group))
     below_names = {j.name for j in below if j.type in MOVABLE}
     for jn in named:
@@ -571,7 +580,9 @@ def import_urdf_with_warnings(
                 if jn in urdf.joints and urdf.joints[jn].type == "fixed"
                 else f"no movable joint below the base link '{base}'"
             )
-            raise RobotError(f"cannot lock '{jn}': {what}{hint}", source, "--lock")
+            raise RobotError(
+                f"cannot lock '{jn}': {what}{hint}", source, "`lock`", params=("lock",)
+            )
     held = set(named)
     order = _preorder(urdf, base)
     if tip is None:
@@ -586,14 +597,15 @@ def import_urdf_with_warnings(
                     source,
                 )
             tip = free[-1].child
-    _check_link(urdf, tip, "--tip")
+    _check_link(urdf, tip, "`tip`")
     path = _path(urdf, base, tip)
     if path is None:
         raise RobotError(
             f"the tip link '{tip}' is not reachable from the base link '{base}' "
             f"(it is not below it in the tree)",
             source,
-            "--tip",
+            "`tip`",
+            params=("tip",),
         )
     path_joints = {urdf.parent_joint[link].name for link in path[1:]}
     if off_chain:
@@ -607,7 +619,8 @@ def import_urdf_with_warnings(
             f"no movable joint between the base link '{base}' and the tip link "
             f"'{tip}'" + (" that is not locked" if held else ""),
             source,
-            "--tip",
+            "`tip`",
+            params=("tip",),
         )
     is_body = {j.name for j in bodies}
     mimics = [j for j in bodies if j.mimic]
@@ -615,18 +628,20 @@ def import_urdf_with_warnings(
         j = mimics[0]
         raise RobotError(
             f"mimic joints are not supported (it mimics '{j.mimic[0]}'; "
-            f"rnea's joints are independent): lock it with --lock {j.name} (or "
-            f"--lock {LOCK_MIMIC}: every mimic joint and the joints they mimic)",
+            f"rnea's joints are independent): lock it with `lock` {j.name} (or "
+            f"`lock` {LOCK_MIMIC}: every mimic joint and the joints they mimic)",
             source,
             f"joint '{j.name}'",
+            params=("lock",),
         )
     if mimics:
         raise RobotError(
             f"{len(mimics)} mimic joints are not supported (rnea's joints are "
             f"independent): {', '.join(j.name for j in mimics)}; lock them all "
-            f"with --lock {LOCK_MIMIC} (every mimic joint and the joints they "
+            f"with `lock` {LOCK_MIMIC} (every mimic joint and the joints they "
             "mimic)",
             source,
+            params=("lock",),
         )
 
     values: dict = {}  # locked mimic joints' positions, by name
@@ -829,7 +844,9 @@ def imported_model(d: dict, warnings, source, link: str = "link") -> Model:
     try:
         model = from_dict(d, source)
     except RobotError as exc:
-        raise RobotError(exc.message, exc.source, _urdf_where(exc.where, d, link)) from None
+        raise RobotError(
+            exc.message, exc.source, _urdf_where(exc.where, d, link), params=exc.params
+        ) from None
 
     def located(w: str) -> str:
         head, sep, rest = w.partition(": ")
