@@ -18,7 +18,11 @@ def _robots_dir() -> Path:
 
 
 def builtin_names() -> list[str]:
-    """Names of the built-in robots, sorted."""
+    """Names of the built-in robots.
+
+    Returns:
+        The names ``load_robot`` takes, sorted (``"ur5"``, ``"panda"``, ...).
+    """
     return sorted(p.stem for p in _robots_dir().glob("*.yaml"))
 
 
@@ -70,11 +74,26 @@ def load_robot(
 ) -> Model:
     """A :class:`Model` from a YAML or URDF path or a built-in robot's name (e.g. ``"ur5"``).
 
-    ``tip``, ``lock`` and ``base`` choose what a URDF becomes (see
-    :func:`rnea.model.urdf.import_urdf`: the whole tree by default, ``tip`` the link {n+1}
-    is fixed to, ``lock`` joint names held at 0, or True for every joint off the chain
-    base -> tip), ``floating`` the root link a free base; they are an error for a YAML
-    robot, which has made those choices already.
+    ``tip``, ``lock``, ``base`` and ``floating`` choose what a URDF becomes (see
+    :func:`rnea.model.urdf.import_urdf`); they are an error for a YAML robot, which has
+    made those choices already.
+
+    Args:
+        spec: A path (YAML robot description, URDF or MJCF, known by its root element) or
+            the name of a built-in robot (:func:`builtin_names`).
+        tip: URDF only: the link the end-effector frame {n+1} is fixed to (default: the
+            whole tree's last link).
+        lock: URDF only: joint names held at 0, or True for every joint off the chain
+            base -> tip.
+        base: URDF only: the link that becomes the base {0}.
+        floating: URDF only: make the root link a free (floating) base.
+
+    Returns:
+        The validated, immutable robot model.
+
+    Raises:
+        RobotError: The file cannot be read or is not a valid robot, or a URDF option is
+            given for a YAML robot.
     """
     path = resolve(spec)
     source = str(spec)

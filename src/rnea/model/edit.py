@@ -16,8 +16,14 @@ from .model import Model
 
 
 def with_gravity(model: Model, gravity) -> Model:
-    """``model`` with gravity ``gravity`` (3,), m/s^2 in {0} (the base acceleration is
-    then (0, -gravity))."""
+    """``model`` with another gravity (the base acceleration is then (0, -gravity)).
+
+    Args:
+        model: The robot.
+        gravity: The gravity vector (3,), m/s^2, in {0}.
+
+    Returns:
+        A new model; ``model`` is unchanged."""
     g = np.asarray(gravity, dtype=np.float64)
     if g.shape != (3,) or not np.isfinite(g).all():
         raise RneaError(
@@ -29,14 +35,25 @@ def with_gravity(model: Model, gravity) -> Model:
 
 
 def with_payload(model: Model, mass: float, point=(0.0, 0.0, 0.0)) -> Model:
-    """``model`` whose tip link (the one {n+1} is fixed to) also carries a point mass
-    ``mass`` (kg) at ``point`` (3,), m in the end-effector frame {n+1}.
+    """``model`` whose tip link (the one {n+1} is fixed to) also carries a point mass.
 
     The point mass's spatial inertia, diag(0, 0, 0, m, m, m) in a frame {p} at the point,
     is expressed in the tip link's frame {t} as Ad_{T_pt}^T G_p Ad_{T_pt} (T_pt the pose of
     {t} in {p}) and added to G_t, which is then a general symmetric 6x6 matrix ({t} stays
     where it was, no longer at the combined centre of mass). The frames, the tip and the
-    name stay; the description says what was added."""
+    name stay; the description says what was added.
+
+    Args:
+        model: The robot.
+        mass: The payload's mass, kg, finite and >= 0.
+        point: Where it sits (3,), m, in the end-effector frame {n+1}.
+
+    Returns:
+        A new model; ``model`` is unchanged.
+
+    Raises:
+        RneaError: The mass or the point is not finite (or the mass is negative).
+    """
     m = float(mass)
     p = np.asarray(point, dtype=np.float64)
     if not (np.isfinite(m) and m >= 0):

@@ -856,7 +856,18 @@ def _floating_base(d: dict, num: _Numbers, warnings: list, source):
 
 
 def from_dict(d, source: str | None = None) -> Model:
-    """Build a :class:`Model` from a parsed YAML description (a dict)."""
+    """Build a :class:`Model` from a parsed YAML description.
+
+    Args:
+        d: The description as a dict (the keys of a robot YAML file).
+        source: The file it came from, named in error messages.
+
+    Returns:
+        The validated, immutable robot model.
+
+    Raises:
+        RobotError: A key is missing, unknown or holds an invalid value.
+    """
     if not isinstance(d, dict):
         raise RobotError("expected a mapping with a 'links' list at the top level", source)
     _check_keys(d, TOP_KEYS, "", source)
@@ -1240,7 +1251,17 @@ def load_yaml_data(text: str, source: str | None = None):
 def parse_yaml(text: str, source: str | None = None) -> Model:
     """Parse YAML text into a :class:`Model` (PyYAML's safe loader; duplicate keys, aliases
     and the sizes beyond the bounds above refused). XML text is refused naming its root
-    element (:func:`rnea.load_robot` reads a URDF or an MJCF model by its root element)."""
+    element (:func:`rnea.load_robot` reads a URDF or an MJCF model by its root element).
+
+    Args:
+        text: A robot description in YAML.
+        source: The file it came from, named in error messages.
+
+    Returns:
+        The validated, immutable robot model.
+
+    Raises:
+        RobotError: The text is not YAML, not a valid description, or XML."""
     return from_dict(load_yaml_data(text, source), source)
 
 

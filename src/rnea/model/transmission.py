@@ -63,8 +63,18 @@ def effort_scale(model: Model | None, override=None, *, n: int | None = None) ->
     (a sequence or the text "100,13.6,..."), or per joint NAME=VALUE pairs (a mapping, or
     the text "arm_1_joint=13.6,arm_2_joint=-8.7"; a joint is a name or a 1-based number;
     the joints not named keep the robot's scale). ``model`` may be None with ``n`` joints
-    (then 1 where nothing is given, and NAME must be a number). Raises :class:`RneaError`
-    on a wrong count, an unknown joint, or a scale that is zero or not finite.
+    (then 1 where nothing is given, and NAME must be a number).
+
+    Args:
+        model: The robot, or None (then ``n`` is required).
+        override: None or ``"robot"``, n numbers, or NAME=VALUE pairs (see above).
+        n: The joint count when ``model`` is None.
+
+    Returns:
+        The scale (n,), float64: N m (or N) of joint torque per unit of measured effort.
+
+    Raises:
+        RneaError: A wrong count, an unknown joint, or a scale that is zero or not finite.
     """
     try:
         return _effort_scale(model, override, n)
