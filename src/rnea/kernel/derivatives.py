@@ -67,6 +67,26 @@ def id_derivatives(
     dtwist enters like qdd); ``ftip``, ``fext`` (in {0}, each at its point) and gravity are
     held fixed. ``compiled=False``: the readable Python reference of the same propagation
     (numpy over the rows, slowly; equal to the compiled core to rounding, not bit for bit).
+
+    Args:
+        model: The robot.
+        q: Joint positions (N, n) or (n,) (rad or m).
+        qd: Joint velocities, like q (rad/s or m/s).
+        qdd: Joint accelerations, like q (rad/s^2 or m/s^2).
+        ftip: The end-effector's wrench on the environment in {n+1}, (6,) or (N, 6).
+        base: A floating base's motion (a :class:`rnea.BaseState`); its pose is perturbed
+            by a body twist.
+        fext: Loads on the links in {0}, (N, n, 6) or (n, 6).
+        gravity: True for the model's, False for none, or a 3-vector in {0} (m/s^2).
+        threads: Threads for the compiled core.
+        compiled: False runs the numpy reference instead.
+
+    Returns:
+        dtau_dq, dtau_dqd, dtau_dqdd (= M), each (N, nv, nv) or (nv, nv) for one row, nv =
+        n (n + 6 on a floating base, the base first).
+
+    Raises:
+        RneaError: As :func:`rnea.inverse_dynamics`.
     """
     single, q, qd, qdd, ftip, vdot0 = dynamics.prepare(model, q, qd, qdd, ftip, gravity)
     N, nv = q.shape[0], model.nv

@@ -371,10 +371,29 @@ def inverse_dynamics(
     :func:`rnea.friction_torques` (viscous, Coulomb both ways, offset; see
     :class:`rnea.model.Model`);
     :func:`newton_euler` gives the rigid-body torque alone.
-    ``fext``: loads on the links, (N, n, 6) or (n, 6), in {0} (see the module docstring).
-    ``gravity``: True for the model's, False for none, or a 3-vector in {0} (m/s^2).
-    ``threads``: threads for the compiled core (default all cores); ``compiled=False``
-    runs the Python reference kernel instead (the same bits, slowly).
+
+    Args:
+        model: The robot.
+        q: Joint positions (N, n) or (n,): rad for revolute and helical joints, m for
+            prismatic ones.
+        qd: Joint velocities, like q (rad/s or m/s).
+        qdd: Joint accelerations, like q (rad/s^2 or m/s^2).
+        ftip: The wrench (m, f) the end-effector applies to the environment, in {n+1}
+            (N m, N): (6,) for every row or (N, 6); default none.
+        base: A floating base's motion (a :class:`BaseState`); fixed base: None.
+        fext: Loads on the links, (N, n, 6) or (n, 6): the wrench (m, f) acting on link i,
+            in {0} about its origin (N m, N); default none.
+        gravity: True for the model's, False for none, or a 3-vector in {0} (m/s^2).
+        threads: Threads for the compiled core (default: the thread setting, else every
+            core).
+        compiled: False runs the Python reference kernel instead (slowly; for checks).
+
+    Returns:
+        tau (N, n) float64 (N m or N), or (n,) for one row; a floating base (N, 6 + n).
+
+    Raises:
+        RneaError: An array of the wrong shape or type (complex, say), a base on a fixed
+            robot, or a table (:func:`rnea.torques` takes tables).
     """
     _refuse_table(q, qd, qdd)
     single, q, qd, qdd, ftip, vdot0 = prepare(model, q, qd, qdd, ftip, gravity)
@@ -412,7 +431,26 @@ def newton_euler(
 ) -> NewtonEuler:
     """The torques and every intermediate quantity of the recursion (see :class:`NewtonEuler`).
 
-    The same kernel as :func:`inverse_dynamics`, asked to keep what it computes per link.
+    The same kernel as :func:`inverse_dynamics`, asked to keep what it computes per link;
+    the torques are the rigid-body ones (no armature or friction).
+
+    Args:
+        model: The robot.
+        q: Joint positions (N, n) or (n,) (rad or m).
+        qd: Joint velocities, like q.
+        qdd: Joint accelerations, like q.
+        ftip: The end-effector's wrench on the environment in {n+1}, (6,) or (N, 6).
+        base: A floating base's motion (a :class:`BaseState`).
+        fext: Loads on the links in {0}, (N, n, 6) or (n, 6).
+        gravity: True for the model's, False for none, or a 3-vector in {0} (m/s^2).
+        threads: Threads for the compiled core.
+        compiled: False runs the Python reference kernel instead.
+
+    Returns:
+        tau and T, V, Vdot, F per link, in the links' frames.
+
+    Raises:
+        RneaError: As :func:`inverse_dynamics`.
     """
     single, q, qd, qdd, ftip, vdot0 = prepare(model, q, qd, qdd, ftip, gravity)
     fext = checked_loads(model, fext, q.shape[0])

@@ -128,8 +128,19 @@ def friction_terms(model: Model, friction=False) -> tuple:
     :data:`FRICTION_TERMS`) for a ``friction`` selection: False or None (none), True
     (armature, viscous, coulomb), a collection of term names (every joint), a mapping
     {joint name or 1-based number: names} ("*": the joints not named) or the text of
-    ``--friction`` (:func:`parse_friction`). Raises :class:`RneaError` on an unknown term
-    or joint, and on coulomb with coulomb_pos/coulomb_neg on one joint."""
+    ``--friction`` (:func:`parse_friction`).
+
+    Args:
+        model: The robot.
+        friction: The selection (see above).
+
+    Returns:
+        n tuples of term names, one per joint.
+
+    Raises:
+        RneaError: An unknown term or joint, or coulomb with coulomb_pos/coulomb_neg on
+            one joint.
+    """
     from ..model.transmission import joint_index
 
     n = model.n
@@ -160,7 +171,15 @@ def parameter_names(model: Model, friction=False) -> list[str]:
     """The names of pi's entries: ``{j}_{p}`` (link j 1-based, ``3_mcx``), the 10 n inertial
     ones link by link (a floating base's first, as link 0: ``0_m``), then with ``friction``
     the joint terms ``{i}_{term}`` joint by joint (``friction=True``: ``{i}_armature``,
-    ``{i}_viscous``, ``{i}_coulomb``; see :func:`friction_terms`)."""
+    ``{i}_viscous``, ``{i}_coulomb``; see :func:`friction_terms`).
+
+    Args:
+        model: The robot.
+        friction: The joint terms (see :func:`friction_terms`).
+
+    Returns:
+        One name per entry of :func:`parameters` (model, friction).
+    """
     first = 0 if model.floating else 1
     names = [f"{j}_{p}" for j in range(first, model.n + 1) for p in INERTIAL_NAMES]
     names += [f"{i + 1}_{t}" for i, t in _friction_columns(model, friction)]
@@ -257,7 +276,20 @@ def parameters(model: Model, friction=False, frames=None) -> np.ndarray:
 
     ``frames`` (n, 4, 4): home poses in {0} of other frames, one per link; the inertial
     parameters are then expressed in those (:func:`transform_parameters` with
-    T = frames[j]^-1 M_j), e.g. Pinocchio's joint frames ``data.oMi[j + 1]`` at q = 0."""
+    T = frames[j]^-1 M_j), e.g. Pinocchio's joint frames ``data.oMi[j + 1]`` at q = 0.
+
+    Args:
+        model: The robot.
+        friction: The joint terms to append (see :func:`friction_terms`).
+        frames: Home poses (n, 4, 4) in {0} of the frames to express each link's
+            parameters in; default the link frames {j}.
+
+    Returns:
+        pi (10 n + k,) float64, in the order of :func:`parameter_names`.
+
+    Raises:
+        RneaError: An unknown friction term or joint, or frames of the wrong shape.
+    """
     out = [inertial_parameters(model.base_G)] if model.floating else []
     if frames is not None:
         frames = np.asarray(frames, dtype=np.float64)
@@ -288,7 +320,17 @@ def known_joint_torques(model: Model, qd, qdd, friction=False) -> np.ndarray:
     friction without ``friction``. With it, inverse_dynamics = Y @ parameters(model,
     friction) + known_joint_torques(model, qd, qdd, friction) (plus tau_0 with a tip
     wrench); a selected symmetric ``coulomb`` on an asymmetric joint leaves its
-    asymmetry (coulomb_pos - mean, coulomb_neg - mean) here."""
+    asymmetry (coulomb_pos - mean, coulomb_neg - mean) here.
+
+    Args:
+        model: The robot.
+        qd: Joint velocities (N, n) or (n,) (rad/s or m/s).
+        qdd: Joint accelerations, like qd (rad/s^2 or m/s^2).
+        friction: The joint terms in the regressor (see :func:`friction_terms`).
+
+    Returns:
+        The torques (N, n) or (n,) (N m or N).
+    """
     from .terms import _interpreted
 
     qd = np.asarray(qd, dtype=np.float64)
@@ -410,6 +452,27 @@ def regressor(
 
     ``threads`` as for :func:`rnea.inverse_dynamics`; ``compiled=False`` computes Y in numpy
     over rows from the Python reference kernel (the same numbers to round-off).
+
+    Args:
+        model: The robot.
+        q: Joint positions (N, n) or (n,) (rad or m).
+        qd: Joint velocities, like q (rad/s or m/s).
+        qdd: Joint accelerations, like q (rad/s^2 or m/s^2).
+        ftip: A tip wrench in {n+1}, (6,) or (N, 6); needs ``offset=True``.
+        friction: The joint terms in Y (see :func:`friction_terms`); False for none.
+        gravity: True for the model's, False for none, or a 3-vector in {0} (m/s^2).
+        offset: Also return tau_0 = J^T F_tip.
+        base: A floating base's motion (a :class:`rnea.BaseState`).
+        threads: Threads for the compiled core.
+        compiled: False computes Y in numpy.
+
+    Returns:
+        Y (N, nv, p), or (Y, tau_0) with ``offset``; p the length of
+        :func:`parameters` (model, friction).
+
+    Raises:
+        RneaError: Wrong inputs, an unknown friction term, or a tip wrench without
+            ``offset=True``.
     """
     from . import core, dynamics, terms
 

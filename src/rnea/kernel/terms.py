@@ -82,9 +82,25 @@ def mass_matrix(
 
     Featherstone's composite-rigid-body algorithm (:mod:`rnea.kernel.crba`), zero off the
     ancestor pairs of a tree. A floating base: (N, n+6, n+6), the base's body twist first.
-    ``out``: a C-contiguous float64 array of that shape to write into (and return), as
-    numpy's ``out=``: calls over many rows of the same size then reuse one block of memory
-    (a new (N, nv, nv) array costs the system's zeroing of its pages on first touch).
+
+    Args:
+        model: The robot.
+        q: Joint positions (N, n) or (n,) (rad or m); a floating base's M does not depend
+            on its pose.
+        out: A C-contiguous, writable float64 array of the result's shape to write into
+            (and return), as numpy's ``out=``: calls over many rows of the same size then
+            reuse one block of memory (a new (N, nv, nv) array costs the system's zeroing
+            of its pages on first touch).
+        threads: Threads for the compiled core.
+        compiled: False runs the Python reference instead.
+
+    Returns:
+        M (N, nv, nv) float64 (kg m^2, kg m or kg), nv = n (n + 6 on a floating base), or
+        (nv, nv) for one row; ``out`` when given.
+
+    Raises:
+        RneaError: A wrong q, or an ``out`` of the wrong dtype, shape or layout, read-only
+            or overlapping q.
     """
     single, q = _q_rows(model, q)
     N, nv = q.shape[0], model.nv
@@ -134,8 +150,18 @@ def gravity_torques(
     threads: int | None = None,
     compiled: bool | None = None,
 ) -> np.ndarray:
-    """g(q) = ID(q, 0, 0): (N, n) or (n,). ``gravity`` as in :func:`rnea.inverse_dynamics`.
-    A floating base: (N, n+6) at the pose of ``base`` (its twists are not used)."""
+    """The gravity torques g(q) = ID(q, 0, 0).
+
+    Args:
+        model: The robot.
+        q: Joint positions (N, n) or (n,) (rad or m).
+        base: A floating base's pose (a :class:`BaseState`; its twists are not used).
+        gravity: True for the model's, False for none, or a 3-vector in {0} (m/s^2).
+        threads: Threads for the compiled core.
+        compiled: False runs the Python reference instead.
+
+    Returns:
+        g (N, n) or (n,) (N m or N); a floating base (N, n+6), its wrench first."""
     single, q = _q_rows(model, q)
     z = np.zeros_like(q)
     tau = _rigid(model, q, z, z, None, gravity, threads, compiled, _only(model, base, "pose"))
@@ -145,8 +171,19 @@ def gravity_torques(
 def bias_torques(
     model: Model, q, qd, *, base=None, threads: int | None = None, compiled: bool | None = None
 ) -> np.ndarray:
-    """c(q, qd) = ID(q, qd, 0) without gravity: Coriolis and centripetal torques, (N, n).
-    A floating base: (N, n+6) with the twist of ``base`` (its pose and dtwist not used)."""
+    """c(q, qd) = ID(q, qd, 0) without gravity: the Coriolis and centripetal torques.
+
+    Args:
+        model: The robot.
+        q: Joint positions (N, n) or (n,) (rad or m).
+        qd: Joint velocities, like q (rad/s or m/s).
+        base: A floating base's twist (a :class:`BaseState`; its pose and dtwist are not
+            used).
+        threads: Threads for the compiled core.
+        compiled: False runs the Python reference instead.
+
+    Returns:
+        c (N, n) or (n,) (N m or N); a floating base (N, n+6), its wrench first."""
     single, q = _q_rows(model, q)
     tau = _rigid(
         model, q, qd, np.zeros_like(q), None, False, threads, compiled, _only(model, base, "twist")
@@ -161,6 +198,16 @@ def tip_torques(
 
     The joint torques that let the end-effector apply the wrench ``ftip`` (m, f), in
     {n+1}, to the environment (J the body Jacobian of {n+1}).
+
+    Args:
+        model: The robot.
+        q: Joint positions (N, n) or (n,) (rad or m).
+        ftip: The wrench (m, f) in {n+1} (N m, N), (6,) for every row or (N, 6).
+        threads: Threads for the compiled core.
+        compiled: False runs the Python reference instead.
+
+    Returns:
+        J^T F_tip (N, n) or (n,) (N m or N).
     """
     if ftip is None:
         raise RneaError("tip_torques needs a tip wrench ftip (6,) or (N, 6)")
@@ -177,7 +224,16 @@ def friction_torques(model: Model, qd) -> np.ndarray:
         + offset
 
     (coulomb_pos = coulomb_neg = coulomb for a symmetric joint; see :class:`rnea.Model`).
-    Complex qd is an error, as for :func:`rnea.inverse_dynamics`.
+
+    Args:
+        model: The robot (its joints' friction coefficients).
+        qd: Joint velocities (N, n) or (n,) (rad/s or m/s).
+
+    Returns:
+        The friction torques (N, n) or (n,) (N m or N).
+
+    Raises:
+        RneaError: qd of the wrong shape, or complex.
     """
     qd = dynamics.real_array("qd", qd)
     return _interpreted.joint_friction(
@@ -298,11 +354,27 @@ def forward_dynamics(
     The inverse of :func:`rnea.inverse_dynamics`: forward(inverse(q, qd, qdd)) = qdd (with
     the same ``ftip`` and loads ``fext``, (N, n, 6) or (n, 6) in {0}, see
     :mod:`rnea.kernel.dynamics`).
-    Raises :class:`RneaError` naming the first row whose mass matrix is not positive
-    definite (rows with non-finite inputs give NaN instead).
+    Rows with non-finite inputs give NaN.
 
-    A floating base: ``base`` its pose and twist (dtwist is not used), tau (N, n) or
-    (N, n+6), the result (N, n+6) = (Vdot_b, qdd) (see the module docstring).
+    Args:
+        model: The robot.
+        q: Joint positions (N, n) or (n,) (rad or m).
+        qd: Joint velocities, like q (rad/s or m/s).
+        tau: Joint torques (N, n) or (n,) (N m or N); a floating base also (N, n+6), the
+            wrench (m, f) on the base in {b} first (default zero: a free body).
+        ftip: The end-effector's wrench on the environment in {n+1}, (6,) or (N, 6).
+        base: A floating base's pose and twist (a :class:`BaseState`; dtwist not used).
+        fext: Loads on the links in {0}, (N, n, 6) or (n, 6).
+        gravity: True for the model's, False for none, or a 3-vector in {0} (m/s^2).
+        threads: Threads for the compiled core.
+        compiled: False runs the Python reference instead.
+
+    Returns:
+        qdd (N, n) or (n,) (rad/s^2 or m/s^2); a floating base (N, n+6) = (Vdot_b, qdd).
+
+    Raises:
+        RneaError: Wrong inputs, or a row whose mass matrix is not positive definite
+            (named).
     """
     single = np.ndim(q) == 1
     qdd, ok, q = forward_rows(model, q, qd, tau, ftip, gravity, threads, compiled, fext, base)
@@ -512,6 +584,26 @@ def simulate(
     unused), tau (K, n) or (K, n+6) (the wrench (m, f) on the base in {b} first, default
     zero: a free body), loads (K or 1, n+1, 6); the pose is integrated on SE(3) (RK4 in the
     exponential chart about each substep's start, see :mod:`rnea.kernel`).
+
+    Args:
+        model: The robot.
+        t: Time stamps (K,), s, strictly increasing.
+        tau: Joint torques (K, n) (N m or N), each held from t[r] to t[r+1].
+        q0: Joint positions at t[0], (n,) (rad or m).
+        qd0: Joint velocities at t[0], (n,); default zero.
+        base: A floating base's initial pose and twist (a :class:`BaseState`).
+        dt: The longest RK4 substep, s.
+        ftip: The end-effector's wrench on the environment in {n+1}, (6,) or (K, 6).
+        fext: Loads on the links in {0}, (n, 6) or (K, n, 6).
+        gravity: True for the model's, False for none, or a 3-vector in {0} (m/s^2).
+        compiled: False runs the Python reference instead.
+
+    Returns:
+        The trajectory at the time stamps (a :class:`Simulation`).
+
+    Raises:
+        RneaError: Wrong inputs, or a state where the mass matrix is not positive
+            definite or the motion stops being finite (the time is named).
     """
     dt = check_dt(dt)
     t = np.ascontiguousarray(np.asarray(t, dtype=np.float64))
