@@ -223,7 +223,42 @@ def torques(
     window chosen from the noise), ``derive_window`` as "0.02s" or a sample count,
     ``derive_order`` (see :func:`rnea.jobs.differentiate.derive_log`).
     ``ftip`` (6,): a constant tip wrench in {n+1}; ``loads``: NAME=LINK strings. See the
-    module docstring for the input kinds and the other keywords (the CLI's options)."""
+    module docstring for the input kinds and the other keywords (the CLI's options).
+
+    Args:
+        model: The robot.
+        table: A pandas, polars or pyarrow table (or any Arrow stream, or a dict of
+            columns) with the command's column names.
+        columns: Column names other than the command's, as a dict
+            (``{"q": "{joint}_pos", "t": "stamp"}``) or ``KEY=NAME`` strings.
+        ftip: A constant tip wrench (6,) in {n+1} (N m, N), for tables without ftip
+            columns.
+        loads: Loads as ``NAME=LINK`` strings (columns ``NAME_fx`` .. in {0}).
+        derive: False, True or "auto", "qdd" or "all" (or a
+            :class:`rnea.jobs.differentiate.Derivation`).
+        derive_method: The derivation method (default "local").
+        derive_window: The derivation window, "0.02s" or a sample count.
+        derive_order: The derivation's polynomial order.
+        base_velocity: A floating base's velocity columns: "body" (the body twist) or
+            "mujoco" (a free joint's qvel and qacc).
+        degrees: Angles in degrees (and deg/s, deg/s^2) instead of radians.
+        time_unit: The unit of the time column: "s", "ms", "us" or "ns".
+        start: The first time kept, s.
+        end: The last time kept, s.
+        every: Keep every k-th row.
+        names: Output columns by index (``"index"``: tau1..) or by joint name
+            (``"joints"``).
+        allow_nonfinite: Let NaN and infinities through instead of refusing them.
+        ignore_extra: Read a table with columns for joints past the robot's.
+        threads: Threads for the compiled core.
+
+    Returns:
+        The same kind of table as ``table``: t (when present), then tau1..taun (N m or N),
+        a floating base's base_mx..base_fz first; a pandas index is kept.
+
+    Raises:
+        RneaError: A missing or malformed column, or bad values (the message names them).
+    """
     from .torques import torques as job
 
     derivation = None
@@ -373,7 +408,38 @@ def simulate_table(
     ``degrees=True``) with substeps of at most ``dt`` s; t, q1..qn, qd1..qdn, qdd1..qddn out
     (a floating base: its pose, twist and twist derivative too, as the command). Stamps in
     seconds that look like ms (a median step >= 0.5 over more than 300 rows) are an error
-    unless ``time_unit`` is not "s" or ``check_unit=False``."""
+    unless ``time_unit`` is not "s" or ``check_unit=False``.
+
+    Args:
+        model: The robot.
+        table: A pandas, polars or pyarrow table (or a dict of columns) with t and
+            tau1..taun.
+        q0: The joint positions at the first stamp (n,).
+        qd0: The joint velocities at the first stamp (n,); default zero.
+        dt: The longest RK4 substep, s.
+        columns: Column names other than the command's, as a dict
+            (``{"q": "{joint}_pos", "t": "stamp"}``) or ``KEY=NAME`` strings.
+        ftip: A constant tip wrench (6,) in {n+1} (N m, N), for tables without ftip
+            columns.
+        loads: Loads as ``NAME=LINK`` strings (columns ``NAME_fx`` .. in {0}).
+        base0: A floating base's initial pose (7,): x, y, z, qw, qx, qy, qz.
+        twist0: A floating base's initial body twist (6,).
+        degrees: Angles in degrees (and deg/s, deg/s^2) instead of radians.
+        time_unit: The unit of the time column: "s", "ms", "us" or "ns".
+        start: The first time kept, s.
+        end: The last time kept, s.
+        every: Keep every k-th row.
+        names: Output columns by index (``"index"``: tau1..) or by joint name
+            (``"joints"``).
+        ignore_extra: Read a table with columns for joints past the robot's.
+        check_unit: Refuse second stamps that look like milliseconds.
+
+    Returns:
+        The same kind of table as ``table``: t, q1..qn, qd1..qdn, qdd1..qddn.
+
+    Raises:
+        RneaError: A malformed table, or a motion the integration cannot continue.
+    """
     from .commands import simulate as job
 
     return _run(

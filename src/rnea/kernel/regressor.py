@@ -190,7 +190,15 @@ def regressor_names(model: Model, friction=False) -> list[str]:
     """The columns of the flattened regressor, row-major: ``Y{i}_{j}_{p}`` for joint i's
     torque and parameter ``{j}_{p}`` of :func:`parameter_names` (``Y2_3_mcx``,
     ``Y2_2_armature``); a floating base's rows first, ``Ybase_mx_{j}_{p}`` ..
-    ``Ybase_fz_{j}_{p}`` (the residual wrench's components, as ``rnea torques`` names them)."""
+    ``Ybase_fz_{j}_{p}`` (the residual wrench's components, as ``rnea torques`` names them).
+
+    Args:
+        model: The robot.
+        friction: The joint terms (see :func:`friction_terms`).
+
+    Returns:
+        nv times len(:func:`parameter_names`) names.
+    """
     names = parameter_names(model, friction)
     rows = (
         [f"base_{c}" for c in ("mx", "my", "mz", "fx", "fy", "fz")] if model.floating else []
@@ -199,8 +207,15 @@ def regressor_names(model: Model, friction=False) -> list[str]:
 
 
 def inertial_parameters(G) -> np.ndarray:
-    """The ten parameters (10,) of a spatial inertia G (6, 6) in its own frame (see the
-    module docstring; the rigid-body projection of a general G)."""
+    """The ten parameters of a spatial inertia in its own frame (see the module docstring;
+    the rigid-body projection of a general G).
+
+    Args:
+        G: A spatial inertia (6, 6), rotational block first.
+
+    Returns:
+        pi (10,): m, mcx, mcy, mcz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz (kg, kg m, kg m^2).
+    """
     G = np.asarray(G, dtype=np.float64)
     d = np.diag(G[3:, 3:])
     # A rigid body's three are one mass: taken as it is (their mean could be off a bit).
@@ -224,7 +239,14 @@ def _skew(x) -> np.ndarray:
 
 
 def spatial_inertia(pi) -> np.ndarray:
-    """G (6, 6) from ten parameters: [[I, [h]], [[h]^T, m 1]], h = (mcx, mcy, mcz)."""
+    """G = [[I, [h]], [[h]^T, m 1]] from ten parameters, h = (mcx, mcy, mcz).
+
+    Args:
+        pi: The ten parameters (10,), in the order of :func:`inertial_parameters`.
+
+    Returns:
+        G (6, 6), rotational block first.
+    """
     pi = np.asarray(pi, dtype=np.float64)
     G = np.zeros((6, 6))
     G[:3, :3] = rotational_inertia(pi)
@@ -236,7 +258,15 @@ def spatial_inertia(pi) -> np.ndarray:
 
 def transform_parameters(pi, T) -> np.ndarray:
     """The ten parameters of a body in frame {a} from those in {b}, T = T_ab ({b} in {a}):
-    ``m' = m``, ``h' = R h + m p``, ``I' = R I R^T - m [p]^2 - [p][R h] - [R h][p]``."""
+    ``m' = m``, ``h' = R h + m p``, ``I' = R I R^T - m [p]^2 - [p][R h] - [R h][p]``.
+
+    Args:
+        pi: The ten parameters (10,) in {b}.
+        T: T_ab (4, 4), the pose of {b} in {a} (m).
+
+    Returns:
+        The ten parameters (10,) in {a}.
+    """
     pi = np.asarray(pi, dtype=np.float64)
     T = np.asarray(T, dtype=np.float64)
     R, p = T[:3, :3], T[:3, 3]
@@ -250,7 +280,14 @@ def transform_parameters(pi, T) -> np.ndarray:
 def pseudo_inertia(pi) -> np.ndarray:
     """The 4x4 pseudo-inertia [[tr(I)/2 1 - I, h], [h^T, m]] of ten parameters (I about the
     frame's origin): positive definite exactly when the parameters are those of a physical
-    body (a positive mass density; Wensing, Kim and Slotine 2017)."""
+    body (a positive mass density; Wensing, Kim and Slotine 2017).
+
+    Args:
+        pi: The ten parameters (10,).
+
+    Returns:
+        J (4, 4), kg m^2 in its top-left block, kg m and kg on its border.
+    """
     pi = np.asarray(pi, dtype=np.float64)
     I = rotational_inertia(pi)
     J = np.empty((4, 4))
