@@ -100,8 +100,15 @@ def _html_table(t: Table) -> str:
 
 
 def html_report(title: str, sections) -> str:
-    """The report as one HTML page (text): no network, no other file (style inline, figures
-    as base64 PNG). ``sections``: :class:`Section` or (title, body) pairs."""
+    """The report as one HTML page: no network, no other file (style inline, figures as
+    base64 PNG).
+
+    Args:
+        title: The page's title and first heading.
+        sections: :class:`Section` s or (title, body) pairs.
+
+    Returns:
+        The page's text."""
     parts = [
         "<!DOCTYPE html>",
         '<html lang="en">',
@@ -140,8 +147,15 @@ def _md_cell(text: str) -> str:
 
 
 def markdown_report(title: str, sections) -> str:
-    """The report as Markdown (text): tables as pipe tables, figures as image links to
-    their ``path`` (a figure without one: its caption, in italics)."""
+    """The report as Markdown: tables as pipe tables, figures as image links to their
+    ``path`` (a figure without one: its caption, in italics).
+
+    Args:
+        title: The first heading.
+        sections: :class:`Section` s or (title, body) pairs.
+
+    Returns:
+        The Markdown text."""
     out = [f"# {title}", ""]
     for s in _sections(sections):
         out += [f"## {s.title}", ""]

@@ -98,7 +98,18 @@ def consistency_margin(pi: np.ndarray, scales: np.ndarray) -> np.ndarray:
 def project(pi: np.ndarray, scales: np.ndarray, eps: float = PROJECT_EPS) -> np.ndarray:
     """The nearest consistent parameters (L, 10) to pi (L, 10): each pseudo-inertia's
     eigenvalues, in the metric of the link's size (:func:`link_scales`), raised to at least
-    ``eps`` (links that are already consistent by that margin are returned as they are)."""
+    ``eps`` (links that are already consistent by that margin are returned as they are).
+
+    Args:
+        pi: The parameters (L, 10) of L links.
+        scales: Each parameter's typical size (L, 10)
+            (:func:`rnea.jobs.identify.parameter_scales`), which sets the metric
+            (:func:`link_scales`).
+        eps: The smallest eigenvalue kept, relative to the link's reference
+            pseudo-inertia.
+
+    Returns:
+        The projected parameters (L, 10)."""
     pi = np.array(pi, dtype=np.float64).reshape(-1, 10)
     J = pseudo_inertias(pi)
     d = np.sqrt(np.diagonal(link_scales(pi, scales), axis1=1, axis2=2))
@@ -244,8 +255,22 @@ def fit(
     joint terms fitted; every other entry of pi stays at the prior's. ``starts``: with
     ``weight`` 0, its first pi (p,) is taken as the unconstrained optimum (the least squares
     nearest the prior, which the problem without a prior term does not single out).
-    ``tolerance``: the duality gap reached, in units of f. Returns
-    :class:`ConsistentFit`.
+    ``tolerance``: the duality gap reached, in units of f.
+
+    Args:
+        R: The upper triangular factor (p, p) of the weighted regressor, R^T R = Y^T Y.
+        z: R^T z = Y^T tau, (p,).
+        total: ||tau||^2, > 0.
+        prior: The prior parameters pi_0 (p,).
+        scales: Each parameter's typical size (p,), > 0.
+        links: The link indices j whose ten parameters are fitted.
+        terms: (index into pi, lower bound or None) of the joint terms fitted.
+        weight: The prior's weight in f.
+        starts: With ``weight`` 0, the unconstrained optimum to start from (p,).
+        tolerance: The duality gap to reach, in units of f.
+
+    Returns:
+        The fit (a :class:`ConsistentFit`).
     """
     R = np.asarray(R, dtype=np.float64)
     p = R.shape[0]

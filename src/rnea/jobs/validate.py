@@ -137,8 +137,15 @@ class MetricsAccumulator:
 
 
 def torque_metrics(measured, predicted) -> TorqueMetrics:
-    """Per-joint RMS, max, bias, R^2 and normalised RMS of ``measured - predicted`` (both
-    (rows, n), torques in N m or forces in N; see the module docstring)."""
+    """Per-joint RMS, max, bias, R^2 and normalised RMS of ``measured - predicted`` (see the
+    module docstring).
+
+    Args:
+        measured: The measured torques (rows, n), N m (or N for a prismatic joint).
+        predicted: The predicted torques, likewise.
+
+    Returns:
+        The figures per joint (a :class:`TorqueMetrics`)."""
     m = np.asarray(measured, dtype=np.float64)
     acc = MetricsAccumulator(1 if m.ndim == 1 else m.shape[1])
     acc.add(m, predicted)
