@@ -49,6 +49,9 @@ plugins:
           paths: [src]
           options:
             docstring_style: google
+            # Arrays are documented by their shapes in the text, not by annotations.
+            docstring_options:
+              warn_missing_types: false
             show_source: false
             show_root_heading: true
             show_root_full_path: false
