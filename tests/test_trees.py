@@ -399,7 +399,7 @@ def test_model_from_arrays_with_parents():
 
 @pytest.mark.slow
 def test_symbolic_torques_on_a_tree():
-    """rnea.symbolic runs the reference kernel on sympy: on a tree too."""
+    """rnea.explain.symbolic runs the reference kernel on sympy: on a tree too."""
     sp = pytest.importorskip("sympy")
     from rnea.explain import symbolic
 
