@@ -538,8 +538,7 @@ DERIVE_VALUES = ("qdd", "all")
 class OptionalValueOption(click.Option):
     """An option that may be given bare (``--derive``) or with one of ``values``
     (``--derive all``). A following word that is not one of them is left to the command
-    (``rnea torques ur5 --derive log.csv``: log.csv stays the TRAJ argument, as when
-    --derive was a flag)."""
+    (``rnea torques ur5 --derive log.csv``: log.csv stays the TRAJ argument)."""
 
     def __init__(self, *args, values=(), **kwargs):
         super().__init__(*args, **kwargs)
