@@ -1,18 +1,22 @@
-"""The compiled core (rnea._core, C++ built at install) against the Python reference kernel.
+"""The compiled core (rnea._core, C++ built at install) equals the Python reference.
 
-The core ports rnea/kernel.py operation for operation (no fused multiply-adds, the same sin
-and cos, libm's tanh), so every quantity must come out with the reference's bits, on random
-chains of every joint kind, with and without joint terms, in whole SIMD lanes and a
-remainder, on one thread and several. M(q), forward dynamics and simulate are the CRBA and
-the ABA on both sides (rnea/kernel/crba.py, aba.py; _core/algorithms.hpp), bit for bit too;
-tests/test_crba_aba.py checks them against n + 1 recursions, Pinocchio and inverse
-dynamics. The binding checks the memory it is given; nothing is compiled, cached or loaded
-at run time.
+Every "compiled equals reference" check is here. The core computes the reference's equations
+(rnea/kernel/reference.py, crba.py, aba.py over spatial.py) in its own order of operations,
+so every quantity equals the reference's to 1e-13 relative in the max norm, max |core -
+reference| / max(1, max |reference|) over each array (:func:`close`; the non-finite entries
+the same), on random chains of every joint kind, with and without joint terms, in whole SIMD
+lanes and a remainder, on one thread and several; a simulation (RK4 over a few rows,
+about twenty solves an interval) to 1e-12. Bit for bit are the core's own guarantees:
+across instruction sets, thread counts, lane positions and batch splits, and the sin and cos
+(the same polynomials on both sides). tests/test_crba_aba.py checks M(q) and forward
+dynamics against n + 1 recursions, Pinocchio and inverse dynamics. The binding checks the
+memory it is given; nothing is compiled, cached or loaded at run time.
 """
 
 from __future__ import annotations
 
 import importlib.machinery
+import math
 import sys
 from pathlib import Path
 
@@ -21,13 +25,19 @@ import pytest
 
 import rnea
 from rnea import kernel as kernel_api
-from rnea.kernel import _core, core, dynamics
+from rnea.kernel import _core, core, dynamics, spatial
 from rnea.kernel import reference as kernel
 from rnea.kernel import terms as derived
+from rnea.model import lie
 
 sys.path.insert(0, str(Path(__file__).parent))
 from random_chains import KINDS, random_chain
+from test_floating import states as floating_states
+from test_floating import tree_case as floating_tree_case
 from test_kernel import FIELDS, MODELS, rows
+from test_trees import rows as tree_rows
+from test_trees import world_loads
+from tree_models import random_tree
 
 #: (seed, joints): a prismatic-only and a long chain among them; n = 1 too.
 CHAINS = [(1, 1), (2, 2), (3, 3), (4, 5), (5, 6), (6, 7), (7, 9)]
@@ -78,6 +88,24 @@ def chain_rows(model, N, seed):
     return q, qd, qdd, rng.normal(0, 3, (N, 6))
 
 
+#: Compiled against reference: relative, in the max norm (see :func:`close`).
+REL = 1e-13
+
+
+def close(a, b, tol=REL) -> bool:
+    """max |a - b| / max(1, max |b|) <= tol over the finite entries, and a, b non-finite
+    (NaN, +-inf) at the same entries with the same values."""
+    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
+    if a.shape != b.shape:
+        return False
+    fa, fb = np.isfinite(a), np.isfinite(b)
+    if not np.array_equal(fa, fb) or not np.array_equal(a[~fa], b[~fb], equal_nan=True):
+        return False
+    if not fa.any():
+        return True
+    return bool(np.abs(a[fa] - b[fb]).max() <= tol * max(1.0, np.abs(b[fb]).max()))
+
+
 def both(f):
     """f(compiled) for the core (on 2 threads where f takes them) and the reference."""
     return f(True), f(False)
@@ -87,24 +115,24 @@ def both(f):
 @pytest.mark.parametrize(
     "joint_terms", [False, True, "asymmetric"], ids=["rigid", "joint-terms", "asymmetric"]
 )
-def test_tau_and_dumps_are_the_reference_bits(seed, n, joint_terms):
+def test_tau_and_dumps_are_the_reference(seed, n, joint_terms):
     model = chain_model(seed, n, joint_terms)
     q, qd, qdd, ftip = chain_rows(model, 2 * kernel.LANES + 7, seed)
     fast, ref = both(lambda c: rnea.newton_euler(model, q, qd, qdd, ftip, compiled=c, threads=2))
     for f in FIELDS:
-        assert np.array_equal(getattr(fast, f), getattr(ref, f)), f
+        assert close(getattr(fast, f), getattr(ref, f)), f
     for ft in (ftip, ftip[0], None):
         a, b = both(lambda c, ft=ft: rnea.inverse_dynamics(model, q, qd, qdd, ft, compiled=c))
-        assert np.array_equal(a, b)
+        assert close(a, b)
     a, b = both(lambda c: rnea.inverse_dynamics(model, q[3], qd[3], qdd[3], compiled=c))
-    assert np.array_equal(a, b)
+    assert close(a, b)
 
 
 @pytest.mark.parametrize(("seed", "n"), CHAINS)
 @pytest.mark.parametrize(
     "joint_terms", [False, True, "asymmetric"], ids=["rigid", "joint-terms", "asymmetric"]
 )
-def test_derived_quantities_are_the_reference_bits(seed, n, joint_terms):
+def test_derived_quantities_are_the_reference(seed, n, joint_terms):
     model = chain_model(seed, n, joint_terms)
     q, qd, qdd, ftip = chain_rows(model, kernel.LANES + 5, seed + 1)
     tau = rnea.inverse_dynamics(model, q, qd, qdd, ftip)
@@ -124,14 +152,91 @@ def test_derived_quantities_are_the_reference_bits(seed, n, joint_terms):
     }
     for name, f in checks.items():
         a, b = both(f)
-        assert np.array_equal(a, b), name
+        assert close(a, b), name
+
+
+@pytest.mark.parametrize("model", MODELS, ids=[m.name for m in MODELS])
+def test_builtin_robots_and_general_inertias_with_dumps(model):
+    """Built-in robots and a chain of COM and general inertias: every dumped quantity,
+    tau, M(q), gravity and forward dynamics."""
+    q, qd, qdd, ftip = rows(model, 400, seed=model.n)
+    fast, ref = both(lambda c: rnea.newton_euler(model, q, qd, qdd, ftip, compiled=c))
+    for f in FIELDS:
+        assert close(getattr(fast, f), getattr(ref, f)), f
+    tau, tau_ref = both(lambda c: rnea.inverse_dynamics(model, q, qd, qdd, ftip[0], compiled=c))
+    assert close(tau, tau_ref)
+    for name in ("mass_matrix", "gravity_torques"):
+        f = getattr(rnea, name)
+        assert close(f(model, q[:50], compiled=True), f(model, q[:50], compiled=False)), name
+    a, b = both(lambda c: rnea.forward_dynamics(model, q[:50], qd[:50], tau[:50], compiled=c))
+    assert close(a, b)
+
+
+@pytest.mark.parametrize("N", [1, 3, kernel.LANES - 1, kernel.LANES, kernel.LANES + 1, 200])
+def test_any_number_of_rows_is_the_reference(N):
+    """The core's rows in whole lanes, a remainder or alone equal the reference's (the
+    core's own lane and batch-split bits: test_kernel.py)."""
+    model = MODELS[-1]  # general and COM inertias, every joint kind
+    q, qd, qdd, ftip = rows(model, N, seed=N)
+    a, b = both(lambda c: rnea.newton_euler(model, q, qd, qdd, ftip, compiled=c))
+    for f in FIELDS:
+        assert close(getattr(a, f), getattr(b, f)), f
+
+
+def test_sincos_is_within_two_ulp_and_the_same_bits_in_the_reference():
+    """The kernel's own sin and cos (a polynomial that vectorises) against libm's, and the
+    reference's (rnea.kernel.spatial.sincos) the core's bits: the same operations."""
+    rng = np.random.default_rng(11)
+    limit = spatial.SINCOS_LIMIT
+    x = np.concatenate(
+        [
+            rng.uniform(-4, 4, 3000),
+            rng.uniform(-limit, limit, 3000),
+            [
+                0.0,
+                -0.0,
+                5e-324,
+                np.pi / 4,
+                np.pi / 2,
+                -np.pi,
+                limit,
+                -limit,
+                np.nextafter(limit, np.inf),
+                1e300,
+                np.inf,
+                -np.inf,
+                np.nan,
+            ],
+        ]
+    )
+    ref_s, ref_c = spatial.sincos(x)
+    s, c = np.empty_like(x), np.empty_like(x)
+    _core._sincos(x, s, c)  # the core's sincos.hpp, LANES at a time
+    assert np.array_equal(s, ref_s, equal_nan=True)
+    assert np.array_equal(c, ref_c, equal_nan=True)
+    finite = np.isfinite(x)
+    S = np.array([math.sin(v) if f else np.nan for v, f in zip(x, finite)])
+    C = np.array([math.cos(v) if f else np.nan for v, f in zip(x, finite)])
+    inside = np.abs(x) <= limit
+    assert (np.abs(s - S)[inside] <= 2 * np.spacing(np.abs(S[inside]))).all()
+    assert (np.abs(c - C)[inside] <= 2 * np.spacing(np.abs(C[inside]))).all()
+    beyond = finite & ~inside  # libm's own values there
+    assert np.array_equal(s[beyond], S[beyond])
+    assert np.array_equal(c[beyond], C[beyond])
+    assert np.isnan(s[~finite]).all()
+    assert np.isnan(c[~finite]).all()
+    edge = 6000  # x = 0.0, -0.0, the smallest subnormal: exact
+    assert (s[edge], c[edge], s[edge + 1], c[edge + 1]) == (0.0, 1.0, 0.0, 1.0)
+    assert (s[edge + 2], c[edge + 2]) == (5e-324, 1.0)
+    one = spatial.sincos(x[:5].reshape(5, 1))  # any shape, row by row the same bits
+    assert np.array_equal(one[0].ravel(), ref_s[:5])
 
 
 @pytest.mark.parametrize(("seed", "n"), CHAINS[:5])
 @pytest.mark.parametrize(
     "joint_terms", [False, True, "asymmetric"], ids=["rigid", "joint-terms", "asymmetric"]
 )
-def test_simulate_is_the_reference_bits(seed, n, joint_terms):
+def test_simulate_is_the_reference(seed, n, joint_terms):
     model = chain_model(seed, n, joint_terms)
     rng = np.random.default_rng(seed)
     t = np.cumsum(rng.uniform(0.002, 0.01, 8)) - 0.002
@@ -144,7 +249,108 @@ def test_simulate_is_the_reference_bits(seed, n, joint_terms):
             )
         )
         for f in ("q", "qd", "qdd"):
-            assert np.array_equal(getattr(a, f), getattr(b, f)), f
+            assert close(getattr(a, f), getattr(b, f), 1e-12), f
+
+
+@pytest.mark.parametrize(("seed", "n"), [(51, 3), (52, 7), (53, 13)])
+def test_compiled_is_the_reference_on_trees(seed, n):
+    tree = random_tree(seed, n)
+    d = tree.to_dict()
+    rng = np.random.default_rng(seed)
+    for i in range(0, n, 3):  # a frame off the centre of mass: the full 6x6 product
+        T = np.eye(4)
+        T[:3, 3] = rng.uniform(-0.3, 0.3, 3)
+        Ad = lie.adjoint(T)
+        d["links"][i]["G"] = (Ad.T @ np.array(d["links"][i]["G"]) @ Ad).tolist()
+        d["links"][i]["armature"] = 0.05
+        d["links"][i]["viscous"] = 0.2
+        d["links"][i]["coulomb"] = 0.5
+    model = rnea.from_dict(d)
+    N = 2 * kernel.LANES + 7
+    q, qd, qdd = tree_rows(n, N, seed + 1)
+    ftip = rng.normal(0, 3, (N, 6))
+    fext = world_loads(rng, N, n)
+
+    for ft, fe in ((ftip, None), (ftip, fext), (ftip[0], fext[0]), (None, fext)):
+        a, b = both(
+            lambda c, ft=ft, fe=fe: rnea.newton_euler(
+                model, q, qd, qdd, ft, fext=fe, compiled=c, threads=2
+            )
+        )
+        for f in FIELDS:
+            assert close(getattr(a, f), getattr(b, f)), f
+    tau = rnea.inverse_dynamics(model, q, qd, qdd, ftip, fext=fext)
+    checks = {
+        "mass": lambda c: rnea.mass_matrix(model, q[:20], compiled=c, threads=2),
+        "gravity": lambda c: rnea.gravity_torques(model, q, compiled=c),
+        "bias": lambda c: rnea.bias_torques(model, q, qd, compiled=c),
+        "tip": lambda c: rnea.tip_torques(model, q, ftip, compiled=c),
+        "forward": lambda c: rnea.forward_dynamics(
+            model, q[:30], qd[:30], tau[:30], ftip[:30], fext=fext[:30], compiled=c
+        ),
+        "forward one load": lambda c: rnea.forward_dynamics(
+            model, q[:9], qd[:9], tau[:9], fext=fext[0], compiled=c
+        ),
+    }
+    for name, f in checks.items():
+        a, b = both(f)
+        assert close(a, b), name
+    t = np.cumsum(rng.uniform(0.002, 0.01, 6)) - 0.002
+    tau_s = rng.normal(0, 2, (6, n))
+    for fe in (None, fext[:6], fext[0]):
+        a, b = both(
+            lambda c, fe=fe: rnea.simulate(
+                model, t, tau_s, q[0], qd[0], dt=0.003, ftip=ftip[:6], fext=fe, compiled=c
+            )
+        )
+        for f in ("q", "qd", "qdd"):
+            assert close(getattr(a, f), getattr(b, f), 1e-12), f
+
+
+@pytest.mark.parametrize(("seed", "n"), [(21, 1), (22, 6), (23, 13)])
+def test_compiled_is_the_reference_with_a_floating_base(seed, n):
+    _, _, model, _, _ = floating_tree_case(seed, n)
+    d = model.to_dict()
+    rng = np.random.default_rng(seed)
+    for i in range(0, n, 3):  # frames off the centre of mass: the full 6x6 product
+        T = np.eye(4)
+        T[:3, 3] = rng.uniform(-0.3, 0.3, 3)
+        Ad = lie.adjoint(T)
+        d["links"][i]["G"] = (Ad.T @ np.array(d["links"][i]["G"]) @ Ad).tolist()
+        d["links"][i]["armature"] = 0.05
+    model = rnea.from_dict(d)
+    N = 2 * kernel.LANES + 7
+    bs, q, qd, qdd = floating_states(n, N, seed)
+    ftip = rng.normal(0, 3, (N, 6))
+    fext = rng.normal(0, 5, (N, n + 1, 6))
+    for ft, fe in ((ftip, None), (ftip, fext), (ftip[0], fext[0]), (None, fext)):
+        a, b = (
+            rnea.newton_euler(model, q, qd, qdd, ft, base=bs, fext=fe, compiled=c, threads=2)
+            for c in (True, False)
+        )
+        for f in FIELDS:
+            assert close(getattr(a, f), getattr(b, f)), f
+    tau = rnea.inverse_dynamics(model, q, qd, qdd, ftip, base=bs, fext=fext)
+    pose_twist = rnea.BaseState(bs.pose[:30], bs.twist[:30])
+    checks = {
+        "mass": lambda c: rnea.mass_matrix(model, q[:20], compiled=c, threads=2),
+        "gravity": lambda c: rnea.gravity_torques(model, q, base=bs, compiled=c),
+        "bias": lambda c: rnea.bias_torques(model, q, qd, base=bs, compiled=c),
+        "tip": lambda c: rnea.tip_torques(model, q, ftip, compiled=c),
+        "forward": lambda c: rnea.forward_dynamics(
+            model,
+            q[:30],
+            qd[:30],
+            tau[:30],
+            ftip[:30],
+            base=pose_twist,
+            fext=fext[:30],
+            compiled=c,
+            threads=2,
+        ),
+    }
+    for name, f in checks.items():
+        assert close(f(True), f(False)), name
 
 
 def simulate_both(model, t, tau, q0, dt):
@@ -160,8 +366,8 @@ def simulate_both(model, t, tau, q0, dt):
 
 @pytest.mark.filterwarnings("ignore::RuntimeWarning")  # the reference diverging
 def test_simulate_failures_are_the_reference_ones():
-    """Status 1 (M not positive definite) and 2 (the state diverged): the same status, row,
-    time and states up to there."""
+    """Status 1 (M not positive definite) and 2 (the state diverged): the same status, row
+    and time, and the states up to there."""
     ch = random_chain(3, 3)
     G = ch.G.copy()
     G[-1] = 0.0  # the last joint moves nothing: M[n-1, n-1] = 0
@@ -176,11 +382,11 @@ def test_simulate_failures_are_the_reference_ones():
     for a, b in ((fast, ref), (fast2, ref2)):
         assert a[:3] == b[:3]
         for x, y in zip(a[3:], b[3:]):
-            assert np.array_equal(x, y, equal_nan=True)
+            assert close(x, y, 1e-12)
 
 
 @pytest.mark.filterwarnings("ignore::RuntimeWarning")  # the reference's numpy scalars
-def test_non_finite_inputs_give_the_reference_bits():
+def test_non_finite_inputs_give_the_reference():
     """NaN and infinite joint values, and angles beyond the polynomial sin/cos range."""
     model = MODELS[-1]
     q, qd, qdd, ftip = rows(model, 70, seed=3)
@@ -189,10 +395,10 @@ def test_non_finite_inputs_give_the_reference_bits():
     q[6] = -1e20
     a, b = both(lambda c: rnea.newton_euler(model, q, qd, qdd, ftip, compiled=c))
     for f in FIELDS:
-        assert np.array_equal(getattr(a, f), getattr(b, f), equal_nan=True), f
+        assert close(getattr(a, f), getattr(b, f)), f
     a, b = both(lambda c: kernel_api.forward_rows(model, q, qd, qdd, ftip, True, 1, c))
     for x, y in zip(a, b):  # qdd, ok, q
-        assert np.array_equal(x, y, equal_nan=True)
+        assert close(x, y)
 
 
 def test_more_joints_than_lanes_and_than_the_com_mask():
@@ -205,7 +411,7 @@ def test_more_joints_than_lanes_and_than_the_com_mask():
         lambda c: rnea.inverse_dynamics(model, q, qd, qdd, ftip, compiled=c),
     ):
         a, b = both(f)
-        assert np.array_equal(a, b)
+        assert close(a, b)
 
 
 def test_threads_change_no_bit():
@@ -252,9 +458,9 @@ def test_the_binding_refuses_memory_it_does_not_understand():
         core.newton_euler(bad_parent, *ok[:-1], 1)
     with pytest.raises(ValueError, match="tip must be a link"):
         core.newton_euler((*consts[:6], 6), *ok[:-1], 1)
+    ro = np.empty((10, 6))
+    ro.flags.writeable = False
     with pytest.raises((ValueError, TypeError)):  # a read-only output
-        ro = np.empty((10, 6))
-        ro.flags.writeable = False
         core.newton_euler(consts, q, qd, qdd, model.vdot0, ftip, None, ro, *dump, True, 1)
     with pytest.raises(ValueError, match="threads must be at least 1"):
         core.newton_euler(consts, *ok[:-1], 0)
@@ -289,7 +495,7 @@ def test_the_binding_refuses_memory_it_does_not_understand():
 
 def test_every_instruction_set_gives_the_same_bits():
     """The drivers built for AVX-512F, AVX2 and the baseline (those this CPU runs) give the
-    reference's bits, every quantity."""
+    same bits, every quantity, and the reference's numbers."""
     model = chain_model(6, 7, True)
     q, qd, qdd, ftip = chain_rows(model, 2 * kernel.LANES + 3, 9)
     tau = rnea.inverse_dynamics(model, q, qd, qdd, ftip, compiled=False)
@@ -309,12 +515,16 @@ def test_every_instruction_set_gives_the_same_bits():
     ref = everything(False)
     chosen = _core.isa()
     assert chosen == _core.isas()[-1]  # the best one the CPU runs
+    first = None
     try:
         for isa in _core.isas():
             assert _core._use_isa(isa)
             assert _core.isa() == isa
-            for a, b in zip(everything(True), ref):
+            got = everything(True)
+            first = got if first is None else first
+            for a, b, r in zip(got, first, ref):
                 assert np.array_equal(a, b), isa
+                assert close(a, r, 1e-12), isa
     finally:
         _core._use_isa(chosen)
     assert not _core._use_isa("no-such-isa")

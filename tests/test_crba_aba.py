@@ -1,15 +1,16 @@
 """The CRBA (M(q)) and the ABA (forward dynamics, simulate) of the compiled core and of
 rnea/kernel/crba.py, aba.py, against independent references:
 
-(a) the n + 1 Newton-Euler recursions and the Cholesky solve of rnea.kernel.reference (the
-    code before these algorithms), to 1e-12 relative (a solve: 1e-12 or 10 cond(M) eps,
+(a) the n + 1 Newton-Euler recursions and the Cholesky solve of tests/oracles.py (the
+    definitions), to 1e-12 relative (a solve: 1e-12 or 10 cond(M) eps,
     since two correct solves of M x = b differ by up to cond(M) eps);
 (b) Pinocchio's crba and aba on random trees (fixed and floating, with armature and loads)
     and on example-robot-data's humanoid and quadrupeds (URDF, free-flyer);
 (c) forward(inverse(q, qd, qdd)) = qdd on random chains, trees and floating trees with
     armature, viscous and Coulomb friction, tip wrenches and loads;
 and the tree's sparsity, failures (a D_i <= 0, a base whose articulated inertia is not
-positive definite) and interpreted = compiled bits. All seeded.
+positive definite). The compiled core against rnea/kernel/crba.py, aba.py: test_compiled.py.
+All seeded.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from rnea.kernel import reference
 from rnea.kernel import terms as derived
 
 sys.path.insert(0, str(Path(__file__).parent))
+import oracles
 from floating_models import (
     find_urdf,
     floating_tree_dict,
@@ -132,7 +134,7 @@ def test_crba_is_the_n_plus_one_recursions(kind, seed, n):
     model, q, *_ = case(kind, seed, n, 70)  # a whole lane block of 64 and a remainder
     Mq = rnea.mass_matrix(model, q, threads=2)
     ref = np.empty_like(Mq)
-    reference.mass_matrix_rows(*model.kernel_constants, q, model.armature, ref, 1, model.base_G)
+    oracles.mass_matrix_rows(*model.kernel_constants, q, model.armature, ref, 1, model.base_G)
     assert rel(Mq, ref) <= 1e-12
     assert np.array_equal(Mq, np.swapaxes(Mq, 1, 2))  # symmetric by construction
     assert np.array_equal(rnea.mass_matrix(model, q, compiled=False), Mq)
@@ -159,7 +161,7 @@ def test_crba_of_inertias_no_rigid_body_has(kind, seed, n):
     assert not crba.rigid_inertia(odd.base_G if kind == "floating" else odd.G[n // 2])
     Mq = rnea.mass_matrix(odd, q)
     ref = np.empty_like(Mq)
-    reference.mass_matrix_rows(*odd.kernel_constants, q, odd.armature, ref, 1, odd.base_G)
+    oracles.mass_matrix_rows(*odd.kernel_constants, q, odd.armature, ref, 1, odd.base_G)
     assert rel(Mq, ref) <= 1e-12
     assert rel(Mq, rnea.mass_matrix(model, q)) > 1e-6  # the change shows
     assert np.array_equal(rnea.mass_matrix(odd, q, compiled=False), Mq)
@@ -180,7 +182,7 @@ def test_aba_is_the_cholesky_solve_of_the_recursions(kind, seed, n):
         b = derived.dynamics.checked_base(model, base, 70, vdot0)
         ref = np.empty((70, model.nv))
         ok = np.empty(70, dtype=np.uint8)
-        reference.forward_dynamics_rows(
+        oracles.forward_dynamics_rows(
             *model.kernel_constants,
             q,
             qd,
@@ -264,6 +266,7 @@ def test_simulate_by_the_aba_is_the_simulation_by_recursions(kind, seed, n):
             qs,
             qds,
             acc,
+            forward=oracles.forward_row,
         )
         assert status == 0
         pairs = ((sim.pose, pose), (sim.twist, twist), (sim.q, qs), (sim.qd, qds), (sim.qdd, acc))
@@ -271,7 +274,18 @@ def test_simulate_by_the_aba_is_the_simulation_by_recursions(kind, seed, n):
         qs, qds, qdds = np.empty((K, n)), np.empty((K, n)), np.empty((K, n))
         qs[0], qds[0] = q[0], qd[0]
         status, _, _ = reference.simulate_rows(
-            *model.kernel_constants, t, tau, ftip, fext, model.vdot0, *joint, 0.003, qs, qds, qdds
+            *model.kernel_constants,
+            t,
+            tau,
+            ftip,
+            fext,
+            model.vdot0,
+            *joint,
+            0.003,
+            qs,
+            qds,
+            qdds,
+            forward=oracles.forward_row,
         )
         assert status == 0
         pairs = ((sim.q, qs), (sim.qd, qds), (sim.qdd, qdds))
@@ -525,7 +539,7 @@ def test_a_base_without_inertia_fails_at_the_root():
     ref = np.empty((3, 7))
     ok = np.ones(3, dtype=np.uint8)
     b = derived.dynamics.checked_base(model, base, 3, model.vdot0)
-    reference.forward_dynamics_rows(
+    oracles.forward_dynamics_rows(
         *model.kernel_constants,
         q,
         q,

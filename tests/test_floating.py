@@ -22,7 +22,6 @@ from hypothesis import strategies as st
 import rnea
 from rnea.errors import RneaError, RobotError
 from rnea.kernel import _core
-from rnea.kernel import reference as kernel
 from rnea.model import lie
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -359,53 +358,7 @@ def test_mass_matrix_is_symmetric_positive_definite_and_pose_free():
 
 
 # ---------------------------------------------------------------------------------------
-# The compiled core is the reference, bit for bit
-
-
-@pytest.mark.parametrize(("seed", "n"), [(21, 1), (22, 6), (23, 13)])
-def test_compiled_is_the_reference_with_a_floating_base(seed, n):
-    _, _, model, _, _ = tree_case(seed, n)
-    d = model.to_dict()
-    rng = np.random.default_rng(seed)
-    for i in range(0, n, 3):  # frames off the centre of mass: the full 6x6 product
-        T = np.eye(4)
-        T[:3, 3] = rng.uniform(-0.3, 0.3, 3)
-        Ad = lie.adjoint(T)
-        d["links"][i]["G"] = (Ad.T @ np.array(d["links"][i]["G"]) @ Ad).tolist()
-        d["links"][i]["armature"] = 0.05
-    model = rnea.from_dict(d)
-    N = 2 * kernel.LANES + 7
-    bs, q, qd, qdd = states(n, N, seed)
-    ftip = rng.normal(0, 3, (N, 6))
-    fext = rng.normal(0, 5, (N, n + 1, 6))
-    for ft, fe in ((ftip, None), (ftip, fext), (ftip[0], fext[0]), (None, fext)):
-        a, b = (
-            rnea.newton_euler(model, q, qd, qdd, ft, base=bs, fext=fe, compiled=c, threads=2)
-            for c in (True, False)
-        )
-        for f in FIELDS:
-            assert np.array_equal(getattr(a, f), getattr(b, f)), f
-    tau = rnea.inverse_dynamics(model, q, qd, qdd, ftip, base=bs, fext=fext)
-    pose_twist = rnea.BaseState(bs.pose[:30], bs.twist[:30])
-    checks = {
-        "mass": lambda c: rnea.mass_matrix(model, q[:20], compiled=c, threads=2),
-        "gravity": lambda c: rnea.gravity_torques(model, q, base=bs, compiled=c),
-        "bias": lambda c: rnea.bias_torques(model, q, qd, base=bs, compiled=c),
-        "tip": lambda c: rnea.tip_torques(model, q, ftip, compiled=c),
-        "forward": lambda c: rnea.forward_dynamics(
-            model,
-            q[:30],
-            qd[:30],
-            tau[:30],
-            ftip[:30],
-            base=pose_twist,
-            fext=fext[:30],
-            compiled=c,
-            threads=2,
-        ),
-    }
-    for name, f in checks.items():
-        assert np.array_equal(f(True), f(False)), name
+# The compiled core's bits across instruction sets (against the reference: test_compiled.py)
 
 
 def test_every_isa_gives_the_same_bits_with_a_floating_base():

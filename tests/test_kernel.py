@@ -1,19 +1,17 @@
-"""The fast path: the compiled core against the interpreted kernel, threads, chunking, and
-the table formats (Parquet, .csv.gz, exact CSV floats) of the streaming pipeline.
+"""The fast path: the compiled core's own bit-for-bit guarantees (threads, block
+boundaries, SIMD lanes and a remainder), the fast products for diag(I, m 1) inertias, which
+the general 6x6 product must agree with, and the table formats (Parquet, .csv.gz, exact CSV
+floats) of the streaming pipeline.
 
-The interpreted kernel (rnea/kernel.py) is the reference the C++ core ports operation for
-operation, so "compiled equals interpreted, bit for bit" checks the port, the SIMD lanes
-and the kernel's own sin and cos
-(and the fast paths for diag(I, m) inertias, which the general 6x6 product must agree
-with); the physics itself is checked against Modern Robotics and Pinocchio in the other
-test files. No timing is asserted here.
+The core against the Python reference (rnea/kernel/reference.py): test_compiled.py; the
+physics itself against Modern Robotics and Pinocchio in the other test files. No timing is
+asserted here.
 """
 
 from __future__ import annotations
 
 import gzip
 import io
-import math
 import sys
 import threading
 from pathlib import Path
@@ -29,7 +27,7 @@ from rnea.io.progress import Prefetch, Progress
 from rnea.io.reader import TableReader
 from rnea.io.writer import TableWriter
 from rnea.jobs.torques import torques
-from rnea.kernel import _core, dynamics
+from rnea.kernel import dynamics, spatial
 from rnea.kernel import reference as kernel
 from rnea.model import lie
 
@@ -82,36 +80,15 @@ def close(a, b):
     return np.abs(a - b).max() <= TOL * max(1.0, np.abs(b).max())
 
 
-@pytest.mark.parametrize("model", MODELS, ids=[m.name for m in MODELS])
-def test_compiled_equals_interpreted_with_dumps(model):
-    """Bit for bit: the compiled kernel does the interpreted one's operations in its order
-    (no fused multiply-adds, the same sin and cos)."""
-    q, qd, qdd, ftip = rows(model, 400, seed=model.n)
-    fast = rnea.newton_euler(model, q, qd, qdd, ftip, compiled=True)
-    ref = rnea.newton_euler(model, q, qd, qdd, ftip, compiled=False)
-    for f in FIELDS:
-        assert np.array_equal(getattr(fast, f), getattr(ref, f)), f
-    tau = rnea.inverse_dynamics(model, q, qd, qdd, ftip[0], compiled=True)
-    tau_ref = rnea.inverse_dynamics(model, q, qd, qdd, ftip[0], compiled=False)
-    assert np.array_equal(tau, tau_ref)
-    for name in ("mass_matrix", "gravity_torques"):
-        f = getattr(rnea, name)
-        assert np.array_equal(f(model, q[:50], compiled=True), f(model, q[:50], compiled=False))
-    back = rnea.forward_dynamics(model, q[:50], qd[:50], tau[:50], compiled=True)
-    assert np.array_equal(
-        back, rnea.forward_dynamics(model, q[:50], qd[:50], tau[:50], compiled=False)
-    )
-
-
 def test_short_inertia_product_equals_the_full_one():
     """A link whose G = diag(I, m 1) takes the short product; the same G given with an
     invisible 1e-300 off-block entry takes the full 6x6 product: the torques agree."""
     model = rnea.load_robot("ur5")
-    assert kernel._com_mask(model.G) == (1 << model.n) - 1
+    assert all(spatial.is_com_inertia(g) for g in model.G)
     G = model.G.copy()
     G[:, 0, 3] = G[:, 3, 0] = 1e-300
     full = rnea.Model(M=model.M, A=model.A, G=G, M_tip=model.M_tip, gravity=model.gravity)
-    assert kernel._com_mask(full.G) == 0
+    assert not any(spatial.is_com_inertia(g) for g in full.G)
     q, qd, qdd, ftip = rows(model, 300)
     for compiled in (False, True):
         a = rnea.newton_euler(model, q, qd, qdd, ftip, compiled=compiled)
@@ -148,89 +125,31 @@ def test_threads_give_identical_results():
 
 
 def test_block_boundaries():
-    """Row r's torque does not depend on how many rows surround it, whatever path runs."""
+    """Row r's torque does not depend on how many rows surround it (the compiled core; the
+    reference: test_compiled.py)."""
     model = rnea.load_robot("ur5")
     q, qd, qdd, _ = rows(model, 4096 + 1)
     whole = rnea.inverse_dynamics(model, q, qd, qdd, compiled=True, threads=2)
     for N in (1, 2, 199, 200, 4096):
         part = rnea.inverse_dynamics(model, q[:N], qd[:N], qdd[:N])
         assert np.array_equal(part, whole[:N]), N
-        if N < 300:
-            assert np.array_equal(
-                rnea.inverse_dynamics(model, q[:N], qd[:N], qdd[:N], compiled=False), whole[:N]
-            ), N
     assert np.array_equal(
         rnea.inverse_dynamics(model, q[-1], qd[-1], qdd[-1], compiled=True), whole[-1]
     )
-
-
-def test_sincos_is_within_two_ulp_and_the_same_bits_interpreted():
-    """The kernel's own sin and cos (a polynomial that vectorises) against libm's."""
-    rng = np.random.default_rng(11)
-    limit = kernel.SINCOS_LIMIT
-    x = np.concatenate(
-        [
-            rng.uniform(-4, 4, 3000),
-            rng.uniform(-limit, limit, 3000),
-            [
-                0.0,
-                -0.0,
-                5e-324,
-                np.pi / 4,
-                np.pi / 2,
-                -np.pi,
-                limit,
-                -limit,
-                np.nextafter(limit, np.inf),
-                1e300,
-                np.inf,
-                -np.inf,
-                np.nan,
-            ],
-        ]
-    )
-    out = {}
-    s, c = np.empty_like(x), np.empty_like(x)
-    for b in range(0, x.size, kernel.LANES):  # the kernel calls it on LANES at most
-        nl = min(kernel.LANES, x.size - b)
-        kernel._sincos_lanes(1.0, x[b : b + nl], s[b : b + nl], c[b : b + nl], nl)
-    out["interpreted"] = s, c
-    s, c = np.empty_like(x), np.empty_like(x)
-    _core._sincos(x, s, c)  # the core's sincos.hpp, LANES at a time
-    out["compiled"] = s, c
-    s, c = out["compiled"]
-    assert np.array_equal(s, out["interpreted"][0], equal_nan=True)
-    assert np.array_equal(c, out["interpreted"][1], equal_nan=True)
-    finite = np.isfinite(x)
-    S = np.array([math.sin(v) if f else np.nan for v, f in zip(x, finite)])
-    C = np.array([math.cos(v) if f else np.nan for v, f in zip(x, finite)])
-    inside = np.abs(x) <= limit
-    assert (np.abs(s - S)[inside] <= 2 * np.spacing(np.abs(S[inside]))).all()
-    assert (np.abs(c - C)[inside] <= 2 * np.spacing(np.abs(C[inside]))).all()
-    beyond = finite & ~inside  # libm's own values there
-    assert np.array_equal(s[beyond], S[beyond])
-    assert np.array_equal(c[beyond], C[beyond])
-    assert np.isnan(s[~finite]).all()
-    assert np.isnan(c[~finite]).all()
-    edge = 6000  # x = 0.0, -0.0, the smallest subnormal: exact
-    assert (s[edge], c[edge], s[edge + 1], c[edge + 1]) == (0.0, 1.0, 0.0, 1.0)
-    assert (s[edge + 2], c[edge + 2]) == (5e-324, 1.0)
 
 
 @pytest.mark.parametrize(
     "N", [1, 3, kernel.LANES - 1, kernel.LANES, kernel.LANES + 1, 3 * kernel.LANES + 5]
 )
 def test_rows_side_by_side_do_not_change_a_bit(N):
-    """A row gives the same bits in a SIMD lane, in the scalar remainder loop, alone, and
-    interpreted."""
+    """A row gives the same bits in a SIMD lane, in the scalar remainder loop and alone (the
+    core's guarantee; the reference to 1e-13: test_compiled.py)."""
     model = MODELS[-1]  # general and COM inertias, every joint kind
     q, qd, qdd, ftip = rows(model, 3 * kernel.LANES + 5, seed=N)
     whole = rnea.newton_euler(model, q, qd, qdd, ftip, compiled=True)
     part = rnea.newton_euler(model, q[-N:], qd[-N:], qdd[-N:], ftip[-N:], compiled=True)
-    ref = rnea.newton_euler(model, q[-N:], qd[-N:], qdd[-N:], ftip[-N:], compiled=False)
     for f in FIELDS:
         assert np.array_equal(getattr(part, f), getattr(whole, f)[-N:]), f
-        assert np.array_equal(getattr(ref, f), getattr(part, f)), f
 
 
 def test_more_joints_than_lanes():

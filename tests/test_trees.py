@@ -21,7 +21,6 @@ from hypothesis import strategies as st
 import rnea
 from rnea.errors import RneaError, RobotError
 from rnea.kernel import _core
-from rnea.kernel import reference as kernel
 from rnea.model import lie
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -107,8 +106,9 @@ class Pin:
 def test_chains_keep_the_bits_of_the_code_before_trees():
     """Every quantity (tau, dumps, M, g, c, J^T F, forward dynamics, simulate) on the
     built-in robots and random chains, compiled and interpreted, is the pre-tree output:
-    the Newton-Euler quantities bit for bit; M, forward dynamics and simulate to 1e-12
-    relative where the compiled core computes them by the CRBA and the ABA."""
+    the compiled Newton-Euler quantities bit for bit (the reference's to 1e-13 relative,
+    max |a - b| / max(1, max |b|): it is no bit-for-bit port); M, forward dynamics and
+    simulate to 1e-12 relative where the compiled core computes them by the CRBA and the ABA."""
     saved = np.load(CHAIN_BITS)
     # The fixture's M, forward and sim entries came from n + 1 recursions and a Cholesky
     # solve; the CRBA and the ABA (compiled and interpreted alike) are other operation
@@ -118,7 +118,16 @@ def test_chains_keep_the_bits_of_the_code_before_trees():
         now = chain_bits_outputs(compiled)
         assert sorted(now) == sorted(saved.files)
         exact = [k for k in saved.files if not k.endswith(algorithms)]
-        bad = [k for k in exact if not np.array_equal(saved[k], now[k], equal_nan=True)]
+        if compiled:
+            bad = [k for k in exact if not np.array_equal(saved[k], now[k], equal_nan=True)]
+        else:
+            bad = [
+                k
+                for k in exact
+                if not np.array_equal(np.isnan(saved[k]), np.isnan(now[k]))
+                or np.nan_to_num(np.abs(saved[k] - now[k])).max(initial=0.0)
+                > 1e-13 * max(1.0, np.nan_to_num(np.abs(saved[k])).max(initial=0.0))
+            ]
         assert not bad, (compiled, bad[:5])
         for k in set(saved.files) - set(exact):
             assert np.isfinite(saved[k]).all()
@@ -199,13 +208,14 @@ def test_random_trees_with_loads_match_pinocchio_and_the_reference(n, seed):
     fext = world_loads(rng, 3, n)
     ftip = rng.normal(0, 3, 6)
     tau = rnea.inverse_dynamics(model, q, qd, qdd, fext=fext)
-    assert np.array_equal(tau, rnea.inverse_dynamics(model, q, qd, qdd, fext=fext, compiled=False))
+    ref = rnea.inverse_dynamics(model, q, qd, qdd, fext=fext, compiled=False)
+    assert rel(tau, ref) <= 1e-13  # the compiled core equals the reference (test_compiled.py)
     for r in range(3):
         assert rel(tau[r], p.rnea(q[r], qd[r], qdd[r], p.fext(q[r], fext[r]))) < TOL
     a = rnea.newton_euler(model, q, qd, qdd, ftip)
     b = rnea.newton_euler(model, q, qd, qdd, ftip, compiled=False)
     for f in FIELDS:
-        assert np.array_equal(getattr(a, f), getattr(b, f)), f
+        assert rel(getattr(a, f), getattr(b, f)) <= 1e-13, f
 
 
 @pytest.mark.parametrize(("seed", "n"), TREES)
@@ -278,68 +288,10 @@ def test_tip_on_an_inner_link_is_the_frame_jacobian_transpose(seed, n):
 
 
 # ---------------------------------------------------------------------------------------
-# The compiled core is the reference on trees, bit for bit
+# The compiled core's bits across instruction sets on trees (the reference: test_compiled.py)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("seed", "n"), [(51, 3), (52, 7), (53, 13)])
-def test_compiled_is_the_reference_on_trees(seed, n):
-    tree = random_tree(seed, n)
-    d = tree.to_dict()
-    rng = np.random.default_rng(seed)
-    for i in range(0, n, 3):  # a frame off the centre of mass: the full 6x6 product
-        T = np.eye(4)
-        T[:3, 3] = rng.uniform(-0.3, 0.3, 3)
-        Ad = lie.adjoint(T)
-        d["links"][i]["G"] = (Ad.T @ np.array(d["links"][i]["G"]) @ Ad).tolist()
-        d["links"][i]["armature"] = 0.05
-        d["links"][i]["viscous"] = 0.2
-        d["links"][i]["coulomb"] = 0.5
-    model = rnea.from_dict(d)
-    N = 2 * kernel.LANES + 7
-    q, qd, qdd = rows(n, N, seed + 1)
-    ftip = rng.normal(0, 3, (N, 6))
-    fext = world_loads(rng, N, n)
-
-    def both(f):
-        return f(True), f(False)
-
-    for ft, fe in ((ftip, None), (ftip, fext), (ftip[0], fext[0]), (None, fext)):
-        a, b = both(
-            lambda c, ft=ft, fe=fe: rnea.newton_euler(
-                model, q, qd, qdd, ft, fext=fe, compiled=c, threads=2
-            )
-        )
-        for f in FIELDS:
-            assert np.array_equal(getattr(a, f), getattr(b, f)), f
-    tau = rnea.inverse_dynamics(model, q, qd, qdd, ftip, fext=fext)
-    checks = {
-        "mass": lambda c: rnea.mass_matrix(model, q[:20], compiled=c, threads=2),
-        "gravity": lambda c: rnea.gravity_torques(model, q, compiled=c),
-        "bias": lambda c: rnea.bias_torques(model, q, qd, compiled=c),
-        "tip": lambda c: rnea.tip_torques(model, q, ftip, compiled=c),
-        "forward": lambda c: rnea.forward_dynamics(
-            model, q[:30], qd[:30], tau[:30], ftip[:30], fext=fext[:30], compiled=c
-        ),
-        "forward one load": lambda c: rnea.forward_dynamics(
-            model, q[:9], qd[:9], tau[:9], fext=fext[0], compiled=c
-        ),
-    }
-    for name, f in checks.items():
-        a, b = both(f)
-        assert np.array_equal(a, b), name
-    t = np.cumsum(rng.uniform(0.002, 0.01, 6)) - 0.002
-    tau_s = rng.normal(0, 2, (6, n))
-    for fe in (None, fext[:6], fext[0]):
-        a, b = both(
-            lambda c, fe=fe: rnea.simulate(
-                model, t, tau_s, q[0], qd[0], dt=0.003, ftip=ftip[:6], fext=fe, compiled=c
-            )
-        )
-        for f in ("q", "qd", "qdd"):
-            assert np.array_equal(getattr(a, f), getattr(b, f)), f
-
-
 def test_every_isa_gives_the_same_bits_on_trees():
     tree = random_tree(61, 9)
     model = tree.model()

@@ -1,8 +1,10 @@
 """Closed-form joint torques: the kernel's recursion run on polynomials.
 
-The recursion is not re-implemented here: :mod:`rnea.kernel` is plain Python on scalars, so
-it is loaded once more and run on :class:`Poly` values, sparse polynomials in
-s_j = sin(k_j q_j), c_j = cos(k_j q_j), q_j, qd_j and qdd_j with c_j**2 written 1 - s_j**2.
+The recursion is not re-implemented here: the reference's passes
+(:func:`rnea.kernel.reference.forward_pass`, :func:`rnea.kernel.reference.backward_pass`)
+use + - * only, so they run on object arrays of :class:`Poly` values, sparse polynomials in
+s_j = sin(k_j q_j), c_j = cos(k_j q_j), q_j, qd_j and qdd_j with c_j**2 written 1 - s_j**2
+(the passes take this module's sin and cos, the polynomials' variables s_j and c_j).
 Nothing is expanded by sympy: the torque comes out as a polynomial, and is grouped as
 sum_j M_j(q) qdd_j + sum_jk c_jk(q) qd_j qd_k + g(q) before it becomes a sympy expression.
 
@@ -26,7 +28,6 @@ sympy is an optional extra (``pip install 'rnea[symbolic]'``), imported on first
 
 from __future__ import annotations
 
-import importlib.util
 import math
 from dataclasses import dataclass
 
@@ -550,22 +551,6 @@ class _Convert:
         return sp.Add(*[sp.Mul(self.coefficient(c), *self.monomial(m)) for m, c in x.terms.items()])
 
 
-def _kernel():
-    """rnea.kernel loaded once more, to run on :class:`Poly` values (its sin and cos are
-    set per run: see :func:`_recursion`)."""
-    global _KERNEL
-    if _KERNEL is None:
-        spec = importlib.util.spec_from_file_location("rnea._kernel_symbolic", kernel.__file__)
-        module = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(module)
-        module._backward_lanes_numeric = module._backward_lanes
-        _KERNEL = module
-    return _KERNEL
-
-
-_KERNEL = None
-
-
 def joint_symbols(sp, n: int) -> tuple:
     """(q, qd, qdd): three tuples of n real symbols q1.., qd1.., qdd1.."""
     return tuple(
@@ -620,52 +605,31 @@ def _recursion(sm: SymbolicModel, ftip, exact: bool, max_terms: int, seconds: fl
         ft = [0.0] * 6 if ftip is None else [float(f) for f in ftip]
     q, qd, qdd = joint_symbols(sp, n)
     pq, pqd, pqdd = ([ring.gen(j, f) for j in range(n)] for f in (2, 3, 4))
-    module = _kernel()
-    position = {id(p): j for j, p in enumerate(pq)}
+    one = lambda x: np.array([x], dtype=object)  # noqa: E731  (one row)
 
-    def sincos_lanes(k_, qj, s, c, nl):
-        j = position[id(qj[0])]
-        s[0], c[0] = ring.gen(j, 0), ring.gen(j, 1)
+    def sincos(j, qj):
+        s, c = one(ring.gen(j, 0)), one(ring.gen(j, 1))
         ring.step(f"forward pass, link {j + 1} of {n}")
+        return s, c
 
-    def backward_lanes(inertia, Gi, a, i, *rest, **kw):
-        module._backward_lanes_numeric(inertia, Gi, a, i, *rest, **kw)
+    def step(i):
         ring.step(f"backward pass, link {i} of {n}")
 
-    module._sincos_lanes = sincos_lanes
-    module._backward_lanes = backward_lanes
-    obj = lambda x: np.array(x, dtype=object)  # noqa: E731
-    tau = np.empty(n, dtype=object)
-    T = np.empty((n, 12), dtype=object)
-    V = np.empty((n, 6), dtype=object)
-    Vd = np.empty((n, 6), dtype=object)
-    F = np.empty((n, 6), dtype=object)
-    module.newton_euler_row(
-        C,
-        k,
-        A,
-        G,
-        Ttip,
-        sm.parent,
-        sm.tip_link,
-        obj(pq),
-        obj(pqd),
-        obj(pqdd),
-        obj(vdot0),
-        obj(ft),
-        tau,
-        T,
-        V,
-        Vd,
-        F,
+    pl = kernel.plan(G, sm.parent, sm.tip_link)
+    zero = np.full((1, 6), 0.0, dtype=object)
+    Ts, Vs, Vds = kernel.forward_pass(
+        C, k, A, pl.parent, one(pq), one(pqd), one(pqdd), zero, one(vdot0), sincos
     )
+    Fs, taus = kernel.backward_pass(A, G, pl, Ts, Vs, Vds, Ttip, one(ft), step=step)
+    tau = np.array([t[0] for t in taus], dtype=object)
+    T, V, Vd, F = (np.array([x[0] for x in slots[1:]], dtype=object) for slots in (Ts, Vs, Vds, Fs))
     raw = {"tau": tau, "T": T, "V": V, "Vdot": Vd, "F": F}
     return ring, raw, _Convert(ring, k, q, qd, qdd), (q, qd, qdd), (pqd, pqdd)
 
 
 def newton_euler(sm: SymbolicModel, ftip=None, exact: bool | None = None) -> SymbolicResult:
-    """Run :func:`rnea.kernel.newton_euler_row` on symbols. ``ftip``: 6 numbers or None.
-    ``exact``: as for :func:`torques`."""
+    """Run the reference's passes (:mod:`rnea.kernel.reference`) on symbols. ``ftip``: 6
+    numbers or None. ``exact``: as for :func:`torques`."""
     exact = _exact(sm, exact)
     _, raw, convert, (q, qd, qdd), _ = _recursion(sm, ftip, exact, MAX_TERMS, MAX_SECONDS, None)
     return SymbolicResult(sm, raw, convert, q, qd, qdd, exact)

@@ -25,7 +25,7 @@ gravity, (dw_b, dv_b - R_sb^T g), so Vdot_b = a_b - (0, -R_sb^T g).
 
 Contract: forward dynamics of :func:`rnea.forward_dynamics` for one row: the armature in
 D_i, viscous and Coulomb friction, the tip wrench, the loads fext (world frame, acting on
-the robot) and gravity as :func:`rnea.kernel.reference.forward_dynamics_rows` takes them
+the robot) and gravity as the n + 1 recursions of tests/oracles.py take them
 (M^-1 (tau - h) by n + 1 recursions and Cholesky: the independent check). A row fails
 (False; NaN from the drivers) where some D_i <= 0, the base's I^A_b is not positive
 definite, or q is not finite. The same operations in the same order as the compiled core's
@@ -39,13 +39,14 @@ from math import sqrt
 import numpy as np
 
 from . import reference as ref
+from . import spatial
 from .crba import congruence, sym, transforms
 
 
-def _bias(inertia, Gi, V, F):
+def _bias(Gi, com, V, F):
     """F (6,) += -ad_V^T (G V), the velocity-product wrench, for V (6,)."""
     w0, w1, w2, v0, v1, v2 = V
-    P0, P1, P2, P3, P4, P5 = inertia(Gi, w0, w1, w2, v0, v1, v2)
+    P0, P1, P2, P3, P4, P5 = spatial.inertia_times(Gi, np.asarray(V), com)
     F[0] += w1 * P2 - w2 * P1 + v1 * P5 - v2 * P4
     F[1] += w2 * P0 - w0 * P2 + v2 * P3 - v0 * P5
     F[2] += w0 * P1 - w1 * P0 + v0 * P4 - v1 * P3
@@ -103,53 +104,39 @@ def forward_row(
     coulomb,
     vscale,
     qdd,
-    Mq=None,
-    h=None,
-    W=None,
     base=None,
 ):
     """qdd (nv,) by the ABA for one row; False (qdd untouched) where it fails.
 
-    The arguments of :func:`rnea.kernel.reference._forward_row` (Mq and h unused; W a
-    workspace of at least one lane, made if None): q, qd (n,), tau (nv,) (a floating base:
-    the wrench (m, f) on {b} first; ``base`` = (pose (7,), twist (6,), g (3,)) of the row),
-    ftip (6,), fext None or (n, 6) ((n + 1, 6), the base's first).
+    ``pl`` = :func:`rnea.kernel.reference.plan` of the model; q, qd (n,), tau (nv,) (a
+    floating base: the wrench (m, f) on {b} first; ``base`` = (pose (7,), twist (6,), g (3,))
+    of the row), vdot0 (6,) = (0, -gravity) on a fixed base, ftip (6,) in {n+1}, fext None or
+    (n, 6) ((n + 1, 6), the base's first) in {0}; the joint terms as
+    :attr:`rnea.model.Model.joint_terms`.
     """
     n = q.shape[0]
     floating = pl.Gb is not None
     o = 6 if floating else 0
     loads = fext is not None
     parent = pl.parent
-    if W is None:
-        W = ref.workspace(n, 1, np.float64)
-    for j in range(n):
-        W.q[j, 0] = q[j]
-    ref._set_ends(W, 0, vdot0, ftip, Ttip)
-    zero6 = np.zeros(6)
     if floating:
         pose, twist, g = base
-        ref._set_base(W, 0, pose, twist, zero6, g)
+        V0, Vdot0, X0 = ref.base_state(pose, twist, np.zeros(6), g)
+    else:
+        V0, Vdot0, X0 = np.zeros(6), np.asarray(vdot0), None
+    T = transforms(C, k, q)
+    T.append(np.asarray(Ttip))
     if loads:
-        ref._set_loads(W, 0, fext, floating)
-    transforms(C, k, pl, W)
-    T, X = W.T, W.X
-    if loads:
-        for i in range(1, n + 1):
-            p = parent[i - 1] + 1
-            if p or floating:
-                ref._compose(T[i], X[p], X[i], 1)
-            else:
-                for e in range(12):
-                    X[i, e, 0] = T[i, e, 0]
+        X = ref.link_poses(T[: n + 1], parent, X0)
     # Pass 1: velocities, velocity-product accelerations c_i, I^A = I, p^A = the bias.
     V = [None] * (n + 1)
     c = [None] * (n + 1)
-    V[0] = [W.V[0, e, 0] for e in range(6)]
+    V[0] = [float(x) for x in V0]
     for i in range(1, n + 1):
         j = i - 1
         a = A[j]
         qdi = qd[j]
-        x = ref._ad_t(T[i], 0, *V[parent[j] + 1])
+        x = spatial.adjoint(T[i], np.array(V[parent[j] + 1]))
         w0, w1, w2 = x[0] + a[0] * qdi, x[1] + a[1] * qdi, x[2] + a[2] * qdi
         v0, v1, v2 = x[3] + a[3] * qdi, x[4] + a[4] * qdi, x[5] + a[5] * qdi
         V[i] = [w0, w1, w2, v0, v1, v2]
@@ -164,17 +151,17 @@ def forward_row(
     IA = [None] * (n + 1)
     pA = [None] * (n + 1)
     for i in range(0 if floating else 1, n + 1):
-        if loads:
-            ref._load_lanes(X[i], W.Fe[i - 1] if i else W.Fb, W.F[i], 1)
-            F = [W.F[i, e, 0] for e in range(6)]
+        if loads:  # -Ad_{T_{0,i}}^T Fext_i
+            fe = fext[i - 1 + o // 6] if i else fext[0]
+            F = [float(x) for x in -spatial.adjoint_inverse_transpose(X[i], fe)]
         else:
             F = [0.0] * 6
         Gi = G[i - 1] if i else pl.Gb
-        com = (pl.com >> (i - 1) & 1) if i else pl.base_com
-        _bias(ref._com_inertia if com else ref._full_inertia, Gi, V[i], F)
+        com = pl.com[i - 1] if i else pl.base_com
+        _bias(Gi, com, V[i], F)
         pA[i] = F
         IA[i] = [float(x) for x in np.asarray(Gi).ravel()]
-    tw = ref._ad_t_transpose(T[n + 1], 0, *[W.F[n + 1, e, 0] for e in range(6)])
+    tw = spatial.adjoint_transpose(T[n + 1], np.asarray(ftip))
     for e in range(6):
         pA[pl.tip + 1][e] += tw[e]
     cp, cn, off = ref.coulomb_rows(coulomb)
@@ -243,13 +230,13 @@ def forward_row(
                 + Uj[x] * ud
                 for x in range(6)
             ]
-            xo = congruence(T[i], 0, Ia)
+            xo = congruence(T[i], Ia)
             IA[p] = [IA[p][e] + xo[e] for e in range(36)]
-            w = ref._ad_t_transpose(T[i], 0, *pa)
+            w = spatial.adjoint_transpose(T[i], np.array(pa))
             pA[p] = [pA[p][e] + w[e] for e in range(6)]
     # Pass 3: accelerations, outward; a floating base's first.
     acc = [None] * (n + 1)
-    acc[0] = [W.Vd[0, e, 0] for e in range(6)]
+    acc[0] = [float(x) for x in Vdot0]
     if floating:
         x = _solve6(IA[0], [tau[e] - pA[0][e] for e in range(6)])
         if x is None:
@@ -260,7 +247,7 @@ def forward_row(
     for i in range(1, n + 1):
         j = i - 1
         a, Uj = A[j], U[j]
-        x = list(ref._ad_t(T[i], 0, *acc[parent[j] + 1]))
+        x = list(spatial.adjoint(T[i], np.array(acc[parent[j] + 1])))
         for e in range(6):
             x[e] += c[i][e]
         s = Uj[0] * x[0] + Uj[1] * x[1] + Uj[2] * x[2] + Uj[3] * x[3] + Uj[4] * x[4] + Uj[5] * x[5]
@@ -293,12 +280,10 @@ def forward_dynamics_rows(
     Gb=None,
     base=None,
 ):
-    """:func:`rnea.kernel.reference.forward_dynamics_rows` by the ABA: qdd (N, nv), ok (N,)
+    """Forward dynamics of all rows by the ABA: qdd (N, nv), ok (N,)
     0 and qdd NaN where a row fails."""
-    n = q.shape[1]
     per_row_ftip = ftip.shape[0] > 1
     pl = ref.plan(G, parent, tip, Gb)
-    W = ref.workspace(n, 1, np.float64)
     for r in range(q.shape[0]):
         good = forward_row(
             C,
@@ -312,15 +297,12 @@ def forward_dynamics_rows(
             tau[r],
             vdot0,
             ftip[r] if per_row_ftip else ftip[0],
-            ref._row_loads(fext, r),
+            None if fext is None else fext[r] if fext.shape[0] > 1 else fext[0],
             armature,
             viscous,
             coulomb,
             vscale,
             qdd[r],
-            None,
-            None,
-            W,
             None if Gb is None else (base.pose[r], base.twist[r], base.g),
         )
         ok[r] = 1 if good else 0

@@ -24,7 +24,7 @@ G takes the general 6x6 :func:`congruence`. Both are Featherstone's I^c_i.
 Contract: :func:`mass_matrix_rows` fills Mq (N, nv, nv) = M(q) + diag(armature) (zero
 armature on the base) for q (N, n); the same operations, in the same order, as the compiled
 core's crba_lanes (src/rnea/kernel/_core/algorithms.hpp), so the same bits. M(q) by n + 1
-recursions (:func:`rnea.kernel.reference.mass_matrix_rows`) is the independent check.
+recursions (tests/oracles.py) is the independent check.
 Cost O(n d) per row for a tree of depth d (O(n^2) on a chain), against O(n^2) for the
 recursions' n columns.
 """
@@ -33,7 +33,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .reference import _ad_t_transpose, _sincos_lanes, plan, workspace
+from . import spatial
+from .reference import plan
 
 
 def sym(a, b):
@@ -91,14 +92,14 @@ def _rotate3_symmetric(R, X):
     return o
 
 
-def congruence(T, r, I):
-    """X^T I X (36, row-major) for lane r of T = [R | p] (12, B), X = Ad_T, and a symmetric
+def congruence(T, I):
+    """X^T I X (36, row-major) for T = [R | p] (12,), X = Ad_T, and a symmetric
     I (36, row-major): with Ad_T = [[1, 0], [P, 1]] diag(R, R), P = [p]x, and
     I = [[A, B], [B^T, C]], [[1, -P], [0, 1]] I [[1, 0], [P, 1]] = [[A + BP + (BP)^T - PCP,
     B - PC], [., C]], then each 3x3 block Y becomes R^T Y R (the diagonal blocks exactly
     symmetric: A1 and C are)."""
-    R = [T[0, r], T[1, r], T[2, r], T[4, r], T[5, r], T[6, r], T[8, r], T[9, r], T[10, r]]
-    p0, p1, p2 = T[3, r], T[7, r], T[11, r]
+    R = [T[0], T[1], T[2], T[4], T[5], T[6], T[8], T[9], T[10]]
+    p0, p1, p2 = T[3], T[7], T[11]
     A = [I[sym(a, b)] for a in range(3) for b in range(3)]
     Bm = [I[6 * a + 3 + b] for a in range(3) for b in range(3)]
     C = [I[sym(3 + a, 3 + b)] for a in range(3) for b in range(3)]
@@ -145,14 +146,14 @@ def rigid_numbers(G) -> list:
     return [g[21], g[16], g[5], g[9], g[0], g[1], g[2], g[7], g[8], g[14]]
 
 
-def rigid_congruence(T, r, c):
-    """X^T I X as 10 numbers for lane r of T = [R | p] and a rigid I of numbers c: the mass
+def rigid_congruence(T, c):
+    """X^T I X as 10 numbers for T = [R | p] (12,) and a rigid I of numbers c: the mass
     stays, h' = R^T y with y = h - m p, and Ibar' = R^T A1 R where A1 = Ibar + HP + PH - m PP
     (H = [h]x, P = [p]x): entry (a, b) is Ibar_ab + p_a y_b + h_a p_b, plus
     m (p . p) - 2 (h . p) on the diagonal. These are :func:`congruence`'s blocks for this
     form (B - PC = [y]x, R^T [y]x R = [R^T y]x, R^T m 1 R = m 1)."""
-    R = [T[0, r], T[1, r], T[2, r], T[4, r], T[5, r], T[6, r], T[8, r], T[9, r], T[10, r]]
-    p0, p1, p2 = T[3, r], T[7, r], T[11, r]
+    R = [T[0], T[1], T[2], T[4], T[5], T[6], T[8], T[9], T[10]]
+    p0, p1, p2 = T[3], T[7], T[11]
     m, h0, h1, h2 = c[0], c[1], c[2], c[3]
     y0, y1, y2 = h0 - m * p0, h1 - m * p1, h2 - m * p2
     s = m * (p0 * p0 + p1 * p1 + p2 * p2) - 2.0 * (h0 * p0 + h1 * p1 + h2 * p2)
@@ -178,31 +179,25 @@ def rigid_congruence(T, r, c):
     ]
 
 
-def transforms(C, k, pl, W, nl=1):
-    """T[i] = T_{i,lambda(i)} (12, B) of every link on lanes 0..nl-1 of W (q set)."""
-    n = W.q.shape[0]
-    for i in range(1, n + 1):
-        j = i - 1
-        Cj, Ti = C[j], W.T[i]
-        _sincos_lanes(k[j], W.q[j], W.s, W.c, nl)
-        for e in range(12):
-            c0, c1, c2, c3 = Cj[0, e], Cj[1, e], Cj[2, e], Cj[3, e]
-            for r in range(nl):
-                Ti[e, r] = c0 + W.s[r] * c1 + W.c[r] * c2 + W.q[j, r] * c3
+def transforms(C, k, q):
+    """T_{i,lambda(i)} (12,) of every link for one row q (n,), a list by slot (slot 0, the
+    base, None): the forward pass's first equation (:func:`rnea.kernel.spatial.joint_transform`)."""
+    T = [None]
+    for j in range(q.shape[0]):
+        s, c = spatial.sincos(k[j] * q[j])
+        T.append(spatial.joint_transform(C[j], s, c, q[j]))
+    return T
 
 
-def crba_row(C, k, A, G, pl, q, armature, Mq, W, rigid=False):
-    """Mq (nv, nv) = M(q) + diag(armature) for one row q (n,); W a one-lane workspace;
+def crba_row(C, k, A, G, pl, q, armature, Mq, rigid=False):
+    """Mq (nv, nv) = M(q) + diag(armature) for one row q (n,);
     ``rigid``: every G (and Gb) passes :func:`rigid_inertia`, the composites are carried
     as 10 numbers (as the core does then)."""
     n = q.shape[0]
     floating = pl.Gb is not None
     o = 6 if floating else 0
     parent = pl.parent
-    for j in range(n):
-        W.q[j, 0] = q[j]
-    transforms(C, k, pl, W)
-    T = W.T
+    T = transforms(C, k, q)
     # I^c per slot (0 a floating base): 10 numbers (rigid) or 36 row-major (upper triangle).
     numbers = rigid_numbers if rigid else (lambda g: [float(x) for x in np.ravel(g)])
     push = rigid_congruence if rigid else congruence
@@ -214,7 +209,7 @@ def crba_row(C, k, A, G, pl, q, armature, Mq, W, rigid=False):
     for i in range(n, 0, -1):
         p = parent[i - 1] + 1
         if p or floating:
-            x = push(T[i], 0, Ic[i])
+            x = push(T[i], Ic[i])
             Ic[p] = [Ic[p][e] + x[e] for e in range(len(x))]
     Mq[:, :] = 0.0
     for j in range(n):
@@ -254,7 +249,7 @@ def crba_row(C, k, A, G, pl, q, armature, Mq, W, rigid=False):
         kk = j
         while parent[kk] >= 0:  # up the ancestors: F in the parent's frame
             pk = parent[kk]
-            F = list(_ad_t_transpose(T[kk + 1], 0, *F))
+            F = list(spatial.adjoint_transpose(T[kk + 1], np.array(F)))
             ak = A[pk]
             v = (
                 ak[0] * F[0]
@@ -269,7 +264,7 @@ def crba_row(C, k, A, G, pl, q, armature, Mq, W, rigid=False):
             root = pk
             kk = pk
         if floating:  # F in {b}: the base's block of column j
-            F = _ad_t_transpose(T[root + 1], 0, *F)
+            F = spatial.adjoint_transpose(T[root + 1], np.array(F))
             for e in range(6):
                 Mq[row, e] = F[e]
                 Mq[e, row] = F[e]
@@ -293,9 +288,7 @@ def crba_row(C, k, A, G, pl, q, armature, Mq, W, rigid=False):
 def mass_matrix_rows(C, k, A, G, Ttip, parent, tip, q, armature, Mq, Gb=None):
     """Mq[r] = M(q[r]) + diag(armature) for all rows q (N, n) by the CRBA; with a floating
     base of inertia Gb (6, 6) in {b}, Mq (N, n+6, n+6), the base's body twist first."""
-    n = q.shape[1]
     pl = plan(G, parent, tip, Gb)
     rigid = all(rigid_inertia(g) for g in G) and (Gb is None or rigid_inertia(Gb))
-    W = workspace(n, 1, np.float64)
     for r in range(q.shape[0]):
-        crba_row(C, k, A, G, pl, q[r], armature, Mq[r], W, rigid)
+        crba_row(C, k, A, G, pl, q[r], armature, Mq[r], rigid)
