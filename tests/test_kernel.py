@@ -308,10 +308,15 @@ def test_an_error_in_the_writer_thread_leaves_nothing(tmp_path, monkeypatch):
 
     monkeypatch.setattr(TableWriter, "_write", failing)
     X = np.ones((10_000, 2))
-    with pytest.raises(OSError, match="No space"), OutputSet() as out:
-        w = out.add(TableWriter(tmp_path / "out.csv", ["a", "b"]))
-        for b in range(0, len(X), 600):
-            w.write(X[b : b + 600])
+
+    def write_all():
+        with OutputSet() as out:
+            w = out.add(TableWriter(tmp_path / "out.csv", ["a", "b"]))
+            for b in range(0, len(X), 600):
+                w.write(X[b : b + 600])
+
+    with pytest.raises(OSError, match="No space"):
+        write_all()
     assert calls[2].startswith("rnea-writer")
     assert list(tmp_path.iterdir()) == []
 
@@ -446,11 +451,9 @@ def test_prefetch_passes_items_and_errors_in_order():
         yield 2
         raise rnea.TrajectoryError("bad row", "f.csv", "line 9")
 
-    with Prefetch(gen(), depth=1) as p:
-        got = []
-        with pytest.raises(rnea.TrajectoryError, match="line 9"):
-            for item in p:
-                got.append(item)
+    got = []
+    with Prefetch(gen(), depth=1) as p, pytest.raises(rnea.TrajectoryError, match="line 9"):
+        got.extend(p)
     assert got == [1, 2]
 
 
