@@ -288,3 +288,107 @@ def test_one_thread_setting():
     assert threads.get() is None
     assert core.threads() == max(1, threads.cores() // 2)
     assert dynamics.worker_count(None) == threads.cores()
+
+
+def _stub_methods(cls_name: str) -> dict[str, list[str]]:
+    import ast
+
+    import rnea.kernel
+
+    stub = Path(rnea.kernel.__file__).parent / "_core.pyi"
+    tree = ast.parse(stub.read_text(encoding="utf-8"))
+    (cls,) = [c for c in tree.body if isinstance(c, ast.ClassDef) and c.name == cls_name]
+    return {
+        f.name: [a.arg for a in f.args.args]
+        for f in cls.body
+        if isinstance(f, ast.FunctionDef) and not f.decorator_list
+    }
+
+
+def test_one_core_model_per_robot_with_one_entry_point_per_algorithm():
+    """The binding is a Model object made once per rnea Model (its constants checked
+    then), with one method per algorithm for either base; the stub names them as bound."""
+    import re
+
+    from rnea.kernel import _core, core
+
+    model = rnea.load_robot("ur5")
+    assert core.model(model) is core.model(model)
+    assert core.model(rnea.load_robot("ur5")) is not core.model(model)
+    cm = core.model(model)
+    assert (cm.n, cm.nv, cm.floating) == (6, 6, False)
+    methods = {
+        name: re.findall(r"[(,]\s*(\w+):", getattr(_core.Model, name).__nb_signature__[0][0])
+        for name in ("__init__", *(m for m in _stub_methods("Model") if m != "__init__"))
+    }
+    assert set(methods) - {"__init__"} == {
+        "newton_euler",
+        "mass_matrix",
+        "forward_dynamics",
+        "simulate",
+        "id_derivatives",
+        "regressor",
+    }
+    assert {k: ["self", *v] for k, v in methods.items()} == _stub_methods("Model")
+    assert not any(n.startswith("floating_") for n in dir(_core))
+    with pytest.raises(ValueError, match="tip must be a link"):
+        _core.Model(*model.kernel_constants[:6], 6)
+    with pytest.raises(ValueError, match="fixed base takes no pose"):
+        cm.forward_dynamics(
+            *(np.zeros((1, 6)),) * 3,
+            model.vdot0,
+            np.zeros((1, 6)),
+            None,
+            *model.joint_terms,
+            np.empty((1, 6)),
+            np.ones(1, np.uint8),
+            1,
+            g=np.zeros(3),
+        )
+
+
+def _every_algorithm(model, q, qd, qdd, base):
+    ne = rnea.newton_euler(model, q, qd, qdd, base=base, threads=2)
+    return [
+        ne.tau,
+        ne.F,
+        rnea.mass_matrix(model, q, threads=2),
+        rnea.forward_dynamics(model, q, qd, ne.tau, base=base, threads=2),
+        *rnea.id_derivatives(model, q, qd, qdd, base=base, threads=2),
+    ]
+
+
+@pytest.mark.parametrize("floating", [False, True])
+def test_kept_workspaces_give_the_bits_of_fresh_ones(floating):
+    """A core model's per-thread workspaces are reused across calls: every algorithm gives,
+    after other calls (with loads, on other row counts and thread counts), the bits it
+    gave on a core model made for it."""
+    from floating_models import floating_tree_dict, random_base, random_pose
+    from tree_models import random_tree
+
+    from rnea.kernel import core
+
+    rng = np.random.default_rng(77)
+    if floating:
+        model = rnea.from_dict(floating_tree_dict(random_tree(5, 5), random_base(5)))
+    else:
+        model = rnea.load_robot("panda")
+    n, N = model.n, 2 * core.LANES + 5
+    q, qd, qdd = (rng.uniform(-2, 2, (N, n)) for _ in range(3))
+    fext = rng.normal(size=(N, n + (1 if floating else 0), 6))
+    pose, twist = random_pose(rng, N), rng.normal(size=(N, 6))
+    bases = {
+        k: rnea.BaseState(pose[:k], twist[:k], 0.5 * twist[:k]) if floating else None
+        for k in (3, 9, N)
+    }
+    core._models.pop(model, None)
+    fresh = _every_algorithm(model, q, qd, qdd, bases[N])
+    for k, th in ((3, 1), (9, 2)):
+        b = bases[k]
+        rnea.newton_euler(model, 2 * q[:k], qd[:k], qdd[:k], fext=fext[:k], base=b)
+        rnea.id_derivatives(model, q[:k], qd[:k], qdd[:k], fext=fext[:k], base=b)
+        tau = rnea.inverse_dynamics(model, q[:k], qd[:k], qdd[:k], base=b)
+        rnea.forward_dynamics(model, q[:k], qd[:k], tau, fext=fext[:k], base=b, threads=th)
+    again = _every_algorithm(model, q, qd, qdd, bases[N])
+    for x, y in zip(fresh, again, strict=True):
+        assert np.array_equal(x, y, equal_nan=True)

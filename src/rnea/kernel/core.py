@@ -1,9 +1,12 @@
 """The compiled core, :mod:`rnea._core` (C++, built when rnea is installed), for Python.
 
-It holds the drivers of the Newton–Euler recursion of :mod:`rnea.kernel` (the readable
-reference, which the core follows operation for operation and matches bit for bit) and
-the CSV number codec of the file jobs. Nothing is compiled, generated or cached at run
-time; every call releases the GIL and runs on its own threads (std::thread).
+It holds the drivers of inverse dynamics (the Newton–Euler recursion), M (the CRBA),
+forward dynamics (the ABA), the simulation, the derivatives of inverse dynamics and the
+regressor, on a core model built once per rnea Model (:func:`model`); this module is the
+one route into the extension. The CSV number codec of the file jobs is
+:mod:`rnea.io.codec`. Nothing is compiled or generated at run time; every call releases
+the GIL and runs on its own threads (std::thread), each with a workspace the core model
+keeps for the next call.
 
 Threads: ``threads=None`` means the cores this process may run on (:func:`cores`),
 or the count given to :func:`rnea.threads.set` (:func:`rnea.kernel.dynamics.set_threads`).
@@ -11,15 +14,12 @@ or the count given to :func:`rnea.threads.set` (:func:`rnea.kernel.dynamics.set_
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+import weakref
 
 import numpy as np
 
 from .. import threads as _threads
 from . import _core
-
-if TYPE_CHECKING:
-    from ..model.model import KernelConstants
 
 #: Rows the kernel computes side by side (SIMD lanes), as :data:`rnea.kernel.LANES`.
 LANES = _core.LANES
@@ -42,132 +42,66 @@ def isa() -> str:
     return _core.isa()
 
 
-# The kernel drivers: the arguments of rnea.kernel's functions of the same purpose, with
-# ``constants`` = Model.kernel_constants (C, k, A, G, Ttip, parent, tip_link) and a thread
-# count; fext None (no loads) or (1 or N, n, 6). The joint terms (armature, viscous,
-# coulomb, vscale) are Model.joint_terms: coulomb (n,) the same both ways, or (3, n) the
-# rows coulomb_pos, coulomb_neg, offset.
+# The kernel drivers: one per algorithm, each on a core model (:func:`model`: an rnea
+# Model, or the KernelConstants tuple of a fixed base) with a thread count; fext None (no
+# loads) or (1 or N, b, 6). The joint terms (armature, viscous, coulomb, vscale) are
+# Model.joint_terms: coulomb (n,) the same both ways, or (3, n) the rows coulomb_pos,
+# coulomb_neg, offset. ``base``: a floating base's rnea.kernel.reference.Base (None for a
+# fixed base); the results then have nv = n + 6 columns, the base first.
+
+# The core model of each rnea Model (immutable), made on first use; weak, so that a model
+# and its copy of the constants go together.
+_models: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
-def newton_euler(
-    constants: KernelConstants,
-    q,
-    qd,
-    qdd,
-    vdot0,
-    ftip,
-    fext,
-    tau,
-    T,
-    V,
-    Vd,
-    F,
-    dump: bool,
-    threads: int,
-):
-    """tau (N, n) and, with ``dump``, T (n, 12, N), V, Vd, F (n, 6, N): as
-    :func:`rnea.kernel.newton_euler_span` over all rows."""
-    _core.newton_euler(*constants, q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd, F, dump, threads)
-
-
-def mass_matrix(constants: KernelConstants, q, armature, Mq, threads: int, Gb=None):
-    """Mq (N, n, n) = M(q) + diag(armature) by the CRBA, as
-    :func:`rnea.kernel.crba.mass_matrix_rows` (the same bits); with
-    a floating base of inertia Gb (6, 6) in {b}, (N, n+6, n+6), the base first."""
-    if Gb is None:
-        _core.mass_matrix(*constants, q, armature, Mq, threads)
-    else:
-        _core.floating_mass_matrix(*constants, Gb, q, armature, Mq, threads)
+def model(m) -> _core.Model:
+    """The core model of ``m``: an rnea Model (made once, then kept with it), a
+    KernelConstants tuple (a fixed base; made anew, checked), or a core model itself."""
+    if isinstance(m, _core.Model):
+        return m
+    if isinstance(m, tuple):
+        return _core.Model(*m)
+    got = _models.get(m)
+    if got is None:
+        got = _core.Model(*m.kernel_constants, m.base_G if m.floating else None)
+        _models[m] = got
+    return got
 
 
 _ZERO6 = np.zeros(6)
 
 
-def floating_newton_euler(
-    constants: KernelConstants,
-    Gb,
-    q,
-    qd,
-    qdd,
-    base,
-    ftip,
-    fext,
-    tau,
-    T,
-    V,
-    Vd,
-    F,
-    dump: bool,
-    threads: int,
+def _base(base, dtwist=True) -> dict:
+    """The floating base's keyword arguments of a core call ({} for a fixed base)."""
+    if base is None:
+        return {}
+    out = {"pose": base.pose, "twist": base.twist, "g": base.g}
+    if dtwist:
+        out["dtwist"] = base.dtwist
+    return out
+
+
+def newton_euler(
+    m, q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd, F, dump: bool, threads: int, base=None
 ):
-    """A floating base (Gb (6, 6) in {b}; ``base`` a :class:`rnea.kernel.Base`): tau
-    (N, 6 + n) and the dumps (n + 1, ...), as :func:`rnea.kernel.newton_euler_span`."""
-    _core.floating_newton_euler(
-        *constants,
-        Gb,
-        q,
-        qd,
-        qdd,
-        base.pose,
-        base.twist,
-        base.dtwist,
-        base.g,
-        _ZERO6,
-        ftip,
-        fext,
-        tau,
-        T,
-        V,
-        Vd,
-        F,
-        dump,
-        threads,
+    """tau (N, nv) and, with ``dump``, T (b, 12, N), V, Vd, F (b, 6, N) (b = n, or n + 1
+    with the base first): as :func:`rnea.kernel.reference.newton_euler_span` over all
+    rows."""
+    if base is not None:
+        vdot0 = _ZERO6  # the base's acceleration comes from its dtwist and g
+    model(m).newton_euler(
+        q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd, F, dump, threads, **_base(base)
     )
 
 
-def floating_forward_dynamics(
-    constants: KernelConstants,
-    Gb,
-    q,
-    qd,
-    tau,
-    base,
-    ftip,
-    fext,
-    armature,
-    viscous,
-    coulomb,
-    vscale,
-    qdd,
-    ok,
-    threads: int,
-):
-    """(Vdot_b, qdd) (N, n + 6) from tau (N, n + 6), ok (N,) uint8: as
-    :func:`rnea.kernel.aba.forward_dynamics_rows` (the ABA) with a floating base."""
-    _core.floating_forward_dynamics(
-        *constants,
-        Gb,
-        q,
-        qd,
-        tau,
-        base.pose,
-        base.twist,
-        base.g,
-        _ZERO6,
-        ftip,
-        fext,
-        armature,
-        viscous,
-        coulomb,
-        vscale,
-        qdd,
-        ok,
-        threads,
-    )
+def mass_matrix(m, q, armature, Mq, threads: int):
+    """Mq (N, nv, nv) = M(q) + diag(armature) by the CRBA, as
+    :func:`rnea.kernel.crba.mass_matrix_rows`; with a floating base, the base first."""
+    model(m).mass_matrix(q, armature, Mq, threads)
 
 
 def forward_dynamics(
-    constants: KernelConstants,
+    m,
     q,
     qd,
     tau,
@@ -181,10 +115,14 @@ def forward_dynamics(
     qdd,
     ok,
     threads: int,
+    base=None,
 ):
-    """qdd (N, n), ok (N,) uint8: as :func:`rnea.kernel.aba.forward_dynamics_rows` (the ABA)."""
-    _core.forward_dynamics(
-        *constants,
+    """qdd (N, nv) from tau (N, nv), ok (N,) uint8: as
+    :func:`rnea.kernel.aba.forward_dynamics_rows` (the ABA); with a floating base,
+    (Vdot_b, qdd)."""
+    if base is not None:
+        vdot0 = _ZERO6
+    model(m).forward_dynamics(
         q,
         qd,
         tau,
@@ -198,28 +136,17 @@ def forward_dynamics(
         qdd,
         ok,
         threads,
+        **_base(base, dtwist=False),
     )
 
 
 def simulate(
-    constants: KernelConstants,
-    t,
-    tau,
-    ftip,
-    fext,
-    vdot0,
-    armature,
-    viscous,
-    coulomb,
-    vscale,
-    dt,
-    q,
-    qd,
-    qdd,
+    m, t, tau, ftip, fext, vdot0, armature, viscous, coulomb, vscale, dt, q, qd, qdd, **floating
 ):
-    """(status, row, time), filling q, qd, qdd (K, n): as :func:`rnea.kernel.aba.simulate_rows`."""
-    return _core.simulate(
-        *constants,
+    """(status, row, time), filling q, qd from row 1 and qdd (K, nv): as
+    :func:`rnea.kernel.aba.simulate_rows`; a floating base (``pose``, ``twist`` (K, 7),
+    (K, 6) filled from row 1, gravity ``g``) as :func:`rnea.kernel.aba.simulate_floating_rows`."""
+    return model(m).simulate(
         t,
         tau,
         ftip,
@@ -233,81 +160,52 @@ def simulate(
         q,
         qd,
         qdd,
+        **floating,
     )
 
 
-def simulate_floating(
-    constants: KernelConstants,
-    Gb,
-    t,
-    tau,
+def id_derivatives(
+    m,
+    q,
+    qd,
+    qdd,
+    vdot0,
     ftip,
     fext,
-    vdot0,
-    g,
     armature,
     viscous,
     coulomb,
     vscale,
-    dt,
-    pose,
-    twist,
-    q,
-    qd,
-    acc,
+    dq,
+    dqd,
+    dqdd,
+    threads: int,
+    base=None,
 ):
-    """(status, row, time), filling pose, twist, q, qd from row 1 and acc: as
-    :func:`rnea.kernel.aba.simulate_floating_rows`."""
-    return _core.simulate_floating(
-        *constants,
-        Gb,
-        t,
-        tau,
+    """dq, dqd, dqdd (N, nv, nv), d tau / d (q, qd, qdd): as
+    :func:`rnea.kernel.derivatives.id_derivatives`."""
+    if base is not None:
+        vdot0 = _ZERO6
+    model(m).id_derivatives(
+        q,
+        qd,
+        qdd,
+        vdot0,
         ftip,
         fext,
-        vdot0,
-        g,
         armature,
         viscous,
         coulomb,
         vscale,
-        float(dt),
-        pose,
-        twist,
-        q,
-        qd,
-        acc,
+        dq,
+        dqd,
+        dqdd,
+        threads,
+        **_base(base),
     )
 
 
-# The CSV codec.
-
-
-def max_field(precision: int | None = None) -> int:
-    """Bytes a value takes at most in :func:`format_rows`, with its separator."""
-    return _core.csv_max_field(precision or 0)
-
-
-def parse(piece, ncol: int, slot: np.ndarray, nout: int, threads: int = 1):
-    """The data lines ``piece`` (bytes-like, whole lines) of a table of ``ncol`` fields as
-    an (nout, rows) float64 array, field j in row ``slot[j]`` (-1: skipped); None when the
-    piece is not plain (the caller then parses it in full)."""
-    data = np.frombuffer(memoryview(piece), dtype=np.uint8)
-    rows = _core.csv_lines(data)
-    out = np.empty((nout, rows))
-    slot = np.ascontiguousarray(slot, dtype=np.int32)
-    got = _core.csv_parse(data, ncol, slot, out, threads)
-    if got < 0:
-        return None
-    return out[:, :got]
-
-
-def format_rows(
-    columns: list, lo: int, hi: int, buf: np.ndarray, threads: int = 1, precision: int | None = None
-) -> memoryview:
-    """Rows lo..hi-1 of the float64 columns (rows,) as CSV lines, in ``buf`` (uint8, of at
-    least (hi - lo) * len(columns) * :func:`max_field` (precision) bytes): the shortest
-    round trip in polars' layout, or ``precision`` significant digits as ``"%.{p}g"``;
-    a view of what was written."""
-    n = _core.csv_format(columns, lo, hi, buf, threads, precision or 0)
-    return buf.data[:n]
+def regressor(m, T, V, Vd, Y, threads: int):
+    """The rigid bodies' columns of the regressor Y (N, nv, P) from :func:`newton_euler`'s
+    dump T, V, Vd: as :func:`rnea.kernel.regressor.regressor`."""
+    model(m).regressor(T, V, Vd, Y, threads)

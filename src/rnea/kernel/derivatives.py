@@ -25,9 +25,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..model import Model
-from . import dynamics
-from ._core import floating_id_derivatives as _floating_core
-from ._core import id_derivatives as _core
+from . import core, dynamics
 
 
 class Derivatives(NamedTuple):
@@ -99,43 +97,9 @@ def id_derivatives(
         pass
     elif not dynamics.use_compiled(compiled):
         out = _reference(model, q, qd, qdd, ftip, vdot0, fext, b)
-    elif model.floating:
-        assert b is not None
-        assert model.base_G is not None
-        _floating_core(
-            *model.kernel_constants,
-            model.base_G,
-            q,
-            qd,
-            qdd,
-            b.pose,
-            b.twist,
-            b.dtwist,
-            b.g,
-            np.zeros(6),
-            ftip,
-            fext,
-            *joint,
-            out[0],
-            out[1],
-            out[2],
-            workers,
-        )
     else:
-        _core(
-            *model.kernel_constants,
-            q,
-            qd,
-            qdd,
-            vdot0,
-            ftip,
-            fext,
-            *joint,
-            out[0],
-            out[1],
-            out[2],
-            workers,
-        )
+        base = b if model.floating else None
+        core.id_derivatives(model, q, qd, qdd, vdot0, ftip, fext, *joint, *out, workers, base)
     if single:
         out = [x[0] for x in out]
     return Derivatives(*out)

@@ -305,27 +305,9 @@ def run(model, q, qd, qdd, ftip, vdot0, dump, compiled, threads, fext=None, base
             model.base_G,
             base,
         )
-    elif model.floating:
-        core.floating_newton_euler(
-            model.kernel_constants,
-            model.base_G,
-            q,
-            qd,
-            qdd,
-            base,
-            ftip,
-            fext,
-            tau,
-            T,
-            V,
-            Vd,
-            F,
-            dump,
-            workers,
-        )
     else:
         core.newton_euler(
-            model.kernel_constants, q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd, F, dump, workers
+            model, q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd, F, dump, workers, base
         )
     return (tau, T, V, Vd, F) if dump else (tau, None, None, None, None)
 

@@ -532,16 +532,7 @@ def regressor(
         _, T, V, Vd, _ = dynamics.run(
             model, q, qd, qdd, zero_tip, vdot0, True, None, threads, None, b
         )
-        core._core.regressor(
-            T,
-            V,
-            Vd,
-            model.A,
-            np.array(parent, dtype=np.int32),
-            fb,
-            Y,
-            dynamics.worker_count(threads),
-        )
+        core.regressor(model, T, V, Vd, Y, dynamics.worker_count(threads))
     elif N:
         _bodies(
             model,

@@ -32,6 +32,7 @@ or (N, n+6) (the wrench (m, f) acting on {b}, in {b}, first) and gives (N, n+6):
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -133,7 +134,7 @@ def mass_matrix(
     if not N:
         pass
     elif dynamics.use_compiled(compiled):
-        core.mass_matrix(model.kernel_constants, q, model.armature, Mq, workers, model.base_G)
+        core.mass_matrix(model, q, model.armature, Mq, workers)
     else:
         crba.mass_matrix_rows(*model.kernel_constants, q, model.armature, Mq, model.base_G)
     if out is not None:
@@ -302,25 +303,20 @@ def forward_rows(model, q, qd, tau, ftip, gravity, threads, compiled, fext=None,
     if not N:
         pass
     elif dynamics.use_compiled(compiled):
-        if model.floating:
-            core.floating_forward_dynamics(
-                model.kernel_constants,
-                model.base_G,
-                q,
-                qd,
-                tau,
-                b,
-                ftip,
-                fext,
-                *joint,
-                qdd,
-                ok,
-                workers,
-            )
-        else:
-            core.forward_dynamics(
-                model.kernel_constants, q, qd, tau, vdot0, ftip, fext, *joint, qdd, ok, workers
-            )
+        core.forward_dynamics(
+            model,
+            q,
+            qd,
+            tau,
+            vdot0,
+            ftip,
+            fext,
+            *joint,
+            qdd,
+            ok,
+            workers,
+            b if model.floating else None,
+        )
     else:
         aba.forward_dynamics_rows(
             *model.kernel_constants, q, qd, tau, vdot0, ftip, fext, *joint, qdd, ok, model.base_G, b
@@ -473,7 +469,7 @@ def simulate_block(model, t, tau, ftip, q0, qd0, dt, vdot0, compiled=None, fext=
         fe = fext[a : b + 1] if fext is not None and fext.shape[0] > 1 else fext
         status, row, time = _interruptible(
             core.simulate,
-            model.kernel_constants,
+            model,
             t[a : b + 1],
             tau[a : b + 1],
             f,
@@ -547,12 +543,23 @@ def _simulate_floating(model, t, tau, q0, qd0, base, dt, ftip, fext, gravity, co
     if steps > MAX_SIMULATE_STEPS:
         raise RneaError(too_many_steps(steps, dt))
     joint = model.joint_terms
-    args = (t, tau, ftip, fext, vdot0, b.g, *joint, dt, pose, twist, q, qd, acc)
     if dynamics.use_compiled(compiled):
         status, _, time = _interruptible(
-            core.simulate_floating, model.kernel_constants, model.base_G, *args
+            functools.partial(core.simulate, pose=pose, twist=twist, g=b.g),
+            model,
+            t,
+            tau,
+            ftip,
+            fext,
+            vdot0,
+            *joint,
+            dt,
+            q,
+            qd,
+            acc,
         )
     else:
+        args = (t, tau, ftip, fext, vdot0, b.g, *joint, dt, pose, twist, q, qd, acc)
         status, _, time = aba.simulate_floating_rows(*model.kernel_constants, model.base_G, *args)
     if status:
         raise RneaError(failure_message(model, int(status), float(time), dt))

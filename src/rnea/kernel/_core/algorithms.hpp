@@ -8,8 +8,8 @@
 // 6-dof "joint" (section 9.3), its coordinates the body twist of {b} in {b}.
 //
 // Operation order is fixed (no reassociation, -ffp-contract=off), so every ISA gives the
-// same bits; the results differ from the n + 1 recursions of kernel.py (drivers.cpp before
-// these algorithms) by rounding only.
+// same bits; the results differ from the n + 1 recursions of the Newton-Euler kernel
+// (M column by column) by rounding only.
 #pragma once
 
 #include <cmath>
@@ -181,7 +181,7 @@ RNEA_INLINE void transforms_lanes(const Chain& m, Workspace& W, int nl, bool pos
         const int p = m.parent[j] + 1;
         double* Ti = W.Ti(i);
         sincos_lanes(m.k[j], W.q + j * B, W.s, W.c, nl);
-        transform_lanes(m.C + 48 * j, W.s, W.c, W.q + j * B, Ti, nl);
+        screw_transform_lanes(m.C + 48 * j, W.s, W.c, W.q + j * B, Ti, nl);
         if (poses) {
             if (p || floating)
                 compose_lanes(Ti, W.Xi(p), W.Xi(i), nl);
@@ -438,13 +438,10 @@ RNEA_INLINE void bias_lanes(const Inertia& G, const double* RNEA_RESTRICT Vi,
         RNEA_UNROLL
         for (int e = 0; e < 6; ++e) v[e] = Vi[e * B + r];
         G.apply(v, P);
-        const double w0 = v[0], w1 = v[1], w2 = v[2], v0 = v[3], v1 = v[4], v2 = v[5];
-        Fi[0 * B + r] += w1 * P[2] - w2 * P[1] + v1 * P[5] - v2 * P[4];
-        Fi[1 * B + r] += w2 * P[0] - w0 * P[2] + v2 * P[3] - v0 * P[5];
-        Fi[2 * B + r] += w0 * P[1] - w1 * P[0] + v0 * P[4] - v1 * P[3];
-        Fi[3 * B + r] += w1 * P[5] - w2 * P[4];
-        Fi[4 * B + r] += w2 * P[3] - w0 * P[5];
-        Fi[5 * B + r] += w0 * P[4] - w1 * P[3];
+        double t[6];
+        cross_force<false>(v, P, nullptr, t);
+        RNEA_UNROLL
+        for (int e = 0; e < 6; ++e) Fi[e * B + r] += t[e];
     }
 }
 
@@ -457,7 +454,7 @@ RNEA_INLINE void bias_link(const Inertia& G, const double* Vi, double* Fi, int n
 RNEA_INLINE void velocity_lanes(const double* RNEA_RESTRICT Ti, const double* RNEA_RESTRICT Vp,
                                 const double* RNEA_RESTRICT a, const double* RNEA_RESTRICT qd,
                                 double* RNEA_RESTRICT Vo, double* RNEA_RESTRICT co, int nl) {
-    const double a0 = a[0], a1 = a[1], a2 = a[2], a3 = a[3], a4 = a[4], a5 = a[5];
+    const double A[6] = {a[0], a[1], a[2], a[3], a[4], a[5]};
     RNEA_LANES
     for (int r = 0; r < nl; ++r) {
         const double qdi = qd[r];
@@ -465,20 +462,14 @@ RNEA_INLINE void velocity_lanes(const double* RNEA_RESTRICT Ti, const double* RN
         RNEA_UNROLL
         for (int e = 0; e < 6; ++e) x[e] = Vp[e * B + r];
         ad_t(Ti, r, x, o);
-        const double w0 = o[0] + a0 * qdi, w1 = o[1] + a1 * qdi, w2 = o[2] + a2 * qdi;
-        const double v0 = o[3] + a3 * qdi, v1 = o[4] + a4 * qdi, v2 = o[5] + a5 * qdi;
-        Vo[0 * B + r] = w0;
-        Vo[1 * B + r] = w1;
-        Vo[2 * B + r] = w2;
-        Vo[3 * B + r] = v0;
-        Vo[4 * B + r] = v1;
-        Vo[5 * B + r] = v2;
-        co[0 * B + r] = (w1 * a2 - w2 * a1) * qdi;
-        co[1 * B + r] = (w2 * a0 - w0 * a2) * qdi;
-        co[2 * B + r] = (w0 * a1 - w1 * a0) * qdi;
-        co[3 * B + r] = (w1 * a5 - w2 * a4 + v1 * a2 - v2 * a1) * qdi;
-        co[4 * B + r] = (w2 * a3 - w0 * a5 + v2 * a0 - v0 * a2) * qdi;
-        co[5 * B + r] = (w0 * a4 - w1 * a3 + v0 * a1 - v1 * a0) * qdi;
+        double V[6], c[6];
+        RNEA_UNROLL
+        for (int e = 0; e < 6; ++e) V[e] = o[e] + A[e] * qdi;
+        RNEA_UNROLL
+        for (int e = 0; e < 6; ++e) Vo[e * B + r] = V[e];
+        ad_v(V, A, c);
+        RNEA_UNROLL
+        for (int e = 0; e < 6; ++e) co[e * B + r] = c[e] * qdi;
     }
 }
 

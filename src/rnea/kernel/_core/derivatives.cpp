@@ -1,6 +1,6 @@
 // Analytic derivatives of inverse dynamics by forward-mode propagation (derivatives.hpp).
 //
-// With T_{i,p}(q_i + e) = exp(-[A_i] e) T_{i,p}(q_i) (kernel.hpp's transforms), the
+// With T_{i,p}(q_i + e) = exp(-[A_i] e) T_{i,p}(q_i) (spatial.hpp's screw transforms), the
 // recursion V_i = Ad_{T_i} V_p + A_i qd_i, Vdot_i = Ad_{T_i} Vdot_p + ad_{V_i} A_i qd_i +
 // A_i qdd_i, F_i = sum_c Ad_{T_c}^T F_c + G_i Vdot_i - ad_{V_i}^T G_i V_i - L_i (L_i the
 // load in {i}), tau_i = F_i . A_i differentiates, for a direction at joint j, into
@@ -18,11 +18,9 @@
 #include "derivatives.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstring>
-#include <string>
-#include <thread>
+#include <memory>
 #include <vector>
 
 namespace rnea {
@@ -64,26 +62,6 @@ RNEA_INLINE void put6(double* p, int r, const double* x) {
     for (int e = 0; e < 6; ++e) p[e * B + r] = x[e];
 }
 
-// ad_X a = (X_w x a_w, X_w x a_v + X_v x a_w).
-RNEA_INLINE void adx(const double* X, const double* a, double* o) {
-    o[0] = X[1] * a[2] - X[2] * a[1];
-    o[1] = X[2] * a[0] - X[0] * a[2];
-    o[2] = X[0] * a[1] - X[1] * a[0];
-    o[3] = X[1] * a[5] - X[2] * a[4] + X[4] * a[2] - X[5] * a[1];
-    o[4] = X[2] * a[3] - X[0] * a[5] + X[5] * a[0] - X[3] * a[2];
-    o[5] = X[0] * a[4] - X[1] * a[3] + X[3] * a[1] - X[4] * a[0];
-}
-
-// o += -ad_V^T P = (w x P_m + v x P_f, w x P_f).
-RNEA_INLINE void add_bil(const double* V, const double* P, double* o) {
-    o[0] += V[1] * P[2] - V[2] * P[1] + V[4] * P[5] - V[5] * P[4];
-    o[1] += V[2] * P[0] - V[0] * P[2] + V[5] * P[3] - V[3] * P[5];
-    o[2] += V[0] * P[1] - V[1] * P[0] + V[3] * P[4] - V[4] * P[3];
-    o[3] += V[1] * P[5] - V[2] * P[4];
-    o[4] += V[2] * P[3] - V[0] * P[5];
-    o[5] += V[0] * P[4] - V[1] * P[3];
-}
-
 enum Kind { KQ = 0, KQD = 1, KQDD = 2 };
 
 // The head of a joint direction at link slot s (parent slot ps).
@@ -100,18 +78,18 @@ RNEA_INLINE void head_joint(const Workspace& Wc, DWork& D, const double* a, int 
         double V[6], d[6], dd[6];
         if (KIND == KQ) {
             get6(Vs, r, V);
-            adx(V, A, d);
+            ad_v(V, A, d);
             double x[6], u[6];
             get6(Vdp, r, x);
             ad_t(Ts, r, x, u);
             const double w = qd[r];
             for (int e = 0; e < 6; ++e) u[e] += w * d[e];
-            adx(u, A, dd);
+            ad_v(u, A, dd);
             if (loads) put6(Y, r, A);
         } else if (KIND == KQD) {
             get6(Vs, r, V);
             for (int e = 0; e < 6; ++e) d[e] = A[e];
-            adx(V, A, dd);
+            ad_v(V, A, dd);
         } else {
             for (int e = 0; e < 6; ++e) {
                 d[e] = 0.0;
@@ -140,7 +118,7 @@ RNEA_INLINE void carry(Workspace& W, DWork& D, const double* a, int s, int ps,
             get6(dVp, r, x);
             ad_t(Ts, r, x, d);
             double c[6];
-            adx(d, A, c);
+            ad_v(d, A, c);
             const double w = qd[r];
             for (int e = 0; e < 6; ++e) dd[e] += w * c[e];
             put6(dV, r, d);
@@ -169,15 +147,15 @@ RNEA_INLINE void own_dF(const Inertia& G, const double* dF, const double* dVd, c
         get6(Vs, r, V);
         get6(dV, r, d);
         G.apply(V, P);
-        add_bil(d, P, f);
+        add_cross_force(d, P, f);
         G.apply(d, P);
-        add_bil(V, P, f);
+        add_cross_force(V, P, f);
     }
     if (TURN) {  // -dL = -ad_Y^T L = ad_Y^T (-L), D.L holding -L
         double y[6], l[6], t[6] = {0, 0, 0, 0, 0, 0};
         get6(Y, r, y);
         get6(L, r, l);
-        add_bil(y, l, t);
+        add_cross_force(y, l, t);
         for (int e = 0; e < 6; ++e) f[e] -= t[e];
     }
 }
@@ -205,7 +183,7 @@ RNEA_INLINE void back_sub(const Inertia& G, Workspace& W, DWork& D, const double
             if (HEADQ) {
                 double F[6];
                 get6(Fs, r, F);
-                add_bil(A, F, f);
+                add_cross_force(A, F, f);
             }
             double o[6];
             ad_t_transpose(Ts, r, f, o);
@@ -423,7 +401,7 @@ RNEA_INLINE void base_directions(const Chain& m, const Plan& P, Workspace& W, DW
     }
 }
 
-// Rows lo..hi-1, LANES at a time (as drivers.cpp's span_body loads them).
+// Rows lo..hi-1, LANES at a time (loaded as the inverse dynamics' are).
 RNEA_INLINE void derivatives_body(const Rows& a, const JointTerms& jt, const Plan& P,
                                   double* dq, double* dqd, double* dqdd, int64_t lo,
                                   int64_t hi, Workspace& W, DWork& D) {
@@ -474,46 +452,34 @@ using Body = void (*)(const Rows&, const JointTerms&, const Plan&, double*, doub
                                 int64_t hi, Workspace& W, DWork& D) {                       \
         derivatives_body(a, jt, P, dq, dqd, dqdd, lo, hi, W, D);                            \
     }
+RNEA_FOR_ISAS(RNEA_DERIVATIVES)
+#undef RNEA_DERIVATIVES
 
-RNEA_DERIVATIVES(default, )
-#if RNEA_ISA_SETS
-RNEA_DERIVATIVES(avx2, __attribute__((target("avx2"))))
-RNEA_DERIVATIVES(avx512f, __attribute__((target("avx512f"))))
-#endif
+#define RNEA_DERIVATIVES_ENTRY(SET, ATTR) derivatives_##SET,
+const Body TABLE[] = {RNEA_FOR_ISAS(RNEA_DERIVATIVES_ENTRY)};
+#undef RNEA_DERIVATIVES_ENTRY
 
-// The set drivers.cpp runs with (isa(): chosen at load, switched by the test hook).
-Body body_for_isa() {
-#if RNEA_ISA_SETS
-    const std::string name = isa();
-    if (name == "avx512f") return derivatives_avx512f;
-    if (name == "avx2") return derivatives_avx2;
-#endif
-    return derivatives_default;
-}
+// Rows per block handed to a thread, at most (a row's derivatives are n times its torques').
+constexpr int64_t BLOCK_ROWS = 1024;
 
 }  // namespace
 
+// One thread's workspaces: the recursion's and the directions'.
+struct DerivWork {
+    Workspace W;
+    DWork D;
+    explicit DerivWork(int n) : W(n), D(n) {}
+};
+
 void id_derivatives(const Rows& a, const JointTerms& jt, double* dq, double* dqd, double* dqdd,
-                    int threads) {
-    const Body body = body_for_isa();
+                    int threads, Workspaces& ws) {
+    const Body body = TABLE[isa_index()];
     const Plan P(a.m);
-    // Blocks of whole lanes handed out one at a time, as newton_euler does.
-    const int64_t want = (a.N + 4 * int64_t(threads) - 1) / (4 * int64_t(threads));
-    const int64_t rows =
-        std::max<int64_t>(LANES, std::min<int64_t>(1024, (want + LANES - 1) / LANES * LANES));
-    const int64_t blocks = (a.N + rows - 1) / rows;
-    threads = int(std::max<int64_t>(1, std::min<int64_t>(threads, blocks)));
-    std::atomic<int64_t> next{0};
-    auto work = [&]() {
-        Workspace W(a.m.n);
-        DWork D(a.m.n);
-        for (int64_t b; (b = next.fetch_add(1)) < blocks;)
-            body(a, jt, P, dq, dqd, dqdd, b * rows, std::min(a.N, (b + 1) * rows), W, D);
-    };
-    std::vector<std::thread> pool;
-    for (int k = 1; k < threads; ++k) pool.emplace_back(work);
-    work();
-    for (auto& th : pool) th.join();
+    parallel_blocks(
+        a.N, threads, BLOCK_ROWS, ws.deriv, [&] { return std::make_shared<DerivWork>(a.m.n); },
+        [&](DerivWork& w, int64_t lo, int64_t hi) {
+            body(a, jt, P, dq, dqd, dqdd, lo, hi, w.W, w.D);
+        });
 }
 
 }  // namespace rnea

@@ -1,4 +1,4 @@
-// Analytic derivatives of inverse dynamics (issue 18): d tau / d q, d tau / d qd and
+// Analytic derivatives of inverse dynamics: d tau / d q, d tau / d qd and
 // d tau / d qdd = M + diag(armature), by forward-mode propagation of directional
 // derivatives through the recursion of kernel.hpp, LANES rows side by side.
 //
@@ -16,6 +16,6 @@ namespace rnea {
 // (0..5 the base: a body-frame twist xi = (w, v) right-multiplying its pose for dq, the
 // components of its body twist for dqd, of its derivative for dqdd).
 void id_derivatives(const Rows& rows, const JointTerms& jt, double* dq, double* dqd,
-                    double* dqdd, int threads);
+                    double* dqdd, int threads, Workspaces& ws);
 
 }  // namespace rnea

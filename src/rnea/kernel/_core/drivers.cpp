@@ -1,6 +1,6 @@
-// Ports of kernel.py's drivers (and of crba.py's and aba.py's), operation for operation. The bodies (*_body) are inlined,
-// with the kernel (kernel.hpp), into one set of entry points per ISA (RNEA_ISA_SETS);
-// the best set the CPU runs is chosen once, when the module loads.
+// The drivers of drivers.hpp. The bodies (*_body) are inlined, with the algorithms
+// (kernel.hpp, algorithms.hpp), into one set of entry points per instruction set
+// (RNEA_FOR_ISAS); the best set the CPU runs is chosen once, when the module loads.
 #include "drivers.hpp"
 
 #include "algorithms.hpp"
@@ -17,17 +17,10 @@ namespace rnea {
 
 namespace {
 
-// Rows per block handed to a thread by newton_euler, at most; fewer (whole lanes) when
-// the call has too few rows to give each thread several blocks.
+// Rows per block handed to a thread, at most.
 constexpr int64_t BLOCK_ROWS = 4096;
 
-int64_t block_rows(int64_t N, int threads) {
-    const int64_t want = (N + 4 * int64_t(threads) - 1) / (4 * int64_t(threads));
-    const int64_t lanes = (want + LANES - 1) / LANES * LANES;
-    return std::max<int64_t>(LANES, std::min(BLOCK_ROWS, lanes));
-}
-
-// Rows lo..hi-1, LANES at a time (kernel.py's _span).
+// Rows lo..hi-1, LANES at a time.
 RNEA_INLINE void span_body(const Rows& a, double* tau, bool dump, double* T, double* V, double* Vd,
                       double* F, int64_t lo, int64_t hi, Workspace& W) {
     const int n = a.m.n;
@@ -125,14 +118,19 @@ RNEA_INLINE bool get_lane(const Chain& m, AlgoWork& A, int l, double* qdd) {
     return true;
 }
 
-// Scratch of one thread for the derived drivers; Ms (nv * nv, B) the CRBA's lane-major
-// M of a block where it is small enough to stay in cache (LANES_M), else empty.
+}  // namespace
+
+// Scratch of one thread for the CRBA, the ABA and the simulation; Ms (nv * nv, B) the
+// CRBA's lane-major M of a block where it is small enough to stay in cache (LANES_M),
+// else empty.
 constexpr int LANES_M = 144;
 struct Scratch {
     AlgoWork A;
     std::vector<double> Ms;
     Scratch(int n, int nv) : A(n), Ms(nv * nv <= LANES_M ? size_t(nv) * nv * LANES : 0) {}
 };
+
+namespace {
 
 // qdd = (M + diag(armature))^-1 (tau - ID(q, qd, 0, ftip, fext) - friction(qd)) by the ABA
 // on one lane; false (qdd untouched) where it fails. A floating base: tau and qdd
@@ -268,84 +266,8 @@ RNEA_INLINE SimResult simulate_body(const Rows& a, const JointTerms& jt, const d
     return {0, K, t[K - 1]};
 }
 
-// Simulation with a floating base (kernel.py's simulate_floating_rows): RK4 in the chart
-// T = T_c exp([xi]) about each substep's start.
-
-// R (row-major, 9) of the unit quaternion (qw, qx, qy, qz) (kernel.py's _rotation).
-RNEA_INLINE void quat_rotation(double qw, double qx, double qy, double qz, double* R) {
-    R[0] = 1.0 - 2.0 * (qy * qy + qz * qz);
-    R[1] = 2.0 * (qx * qy - qz * qw);
-    R[2] = 2.0 * (qx * qz + qy * qw);
-    R[3] = 2.0 * (qx * qy + qz * qw);
-    R[4] = 1.0 - 2.0 * (qx * qx + qz * qz);
-    R[5] = 2.0 * (qy * qz - qx * qw);
-    R[6] = 2.0 * (qx * qz - qy * qw);
-    R[7] = 2.0 * (qy * qz + qx * qw);
-    R[8] = 1.0 - 2.0 * (qx * qx + qy * qy);
-}
-
-// out (7,) = p0 exp([xi]), the quaternion renormalised (kernel.py's _exp_pose).
-RNEA_INLINE void exp_pose(const double* p0, const double* xi, double* out) {
-    const double w0 = xi[0], w1 = xi[1], w2 = xi[2], v0 = xi[3], v1 = xi[4], v2 = xi[5];
-    const double th2 = w0 * w0 + w1 * w1 + w2 * w2;
-    double s, c, a, b;
-    if (th2 < 1e-4) {
-        s = 0.5 - th2 / 48.0 + th2 * th2 / 3840.0;
-        c = 1.0 - th2 / 8.0 + th2 * th2 / 384.0;
-        a = 0.5 - th2 / 24.0 + th2 * th2 / 720.0;
-        b = 1.0 / 6.0 - th2 / 120.0 + th2 * th2 / 5040.0;
-    } else {
-        const double th = std::sqrt(th2);
-        s = std::sin(0.5 * th) / th;
-        c = std::cos(0.5 * th);
-        a = (1.0 - std::cos(th)) / th2;
-        b = (th - std::sin(th)) / (th2 * th);
-    }
-    const double c0 = w1 * v2 - w2 * v1, c1 = w2 * v0 - w0 * v2, c2 = w0 * v1 - w1 * v0;
-    const double d0 = w1 * c2 - w2 * c1, d1 = w2 * c0 - w0 * c2, d2 = w0 * c1 - w1 * c0;
-    const double e0 = v0 + a * c0 + b * d0, e1 = v1 + a * c1 + b * d1, e2 = v2 + a * c2 + b * d2;
-    const double qw = p0[3], qx = p0[4], qy = p0[5], qz = p0[6];
-    double R[9];
-    quat_rotation(qw, qx, qy, qz, R);
-    const double x = p0[0] + (R[0] * e0 + R[1] * e1 + R[2] * e2);
-    const double y = p0[1] + (R[3] * e0 + R[4] * e1 + R[5] * e2);
-    const double z = p0[2] + (R[6] * e0 + R[7] * e1 + R[8] * e2);
-    const double sw0 = s * w0, sw1 = s * w1, sw2 = s * w2;
-    const double nw = qw * c - (qx * sw0 + qy * sw1 + qz * sw2);
-    const double nx = qw * sw0 + c * qx + (qy * sw2 - qz * sw1);
-    const double ny = qw * sw1 + c * qy + (qz * sw0 - qx * sw2);
-    const double nz = qw * sw2 + c * qz + (qx * sw1 - qy * sw0);
-    const double d = std::sqrt(nw * nw + nx * nx + ny * ny + nz * nz);
-    out[0] = x;
-    out[1] = y;
-    out[2] = z;
-    out[3] = nw / d;
-    out[4] = nx / d;
-    out[5] = ny / d;
-    out[6] = nz / d;
-}
-
-// out (nv,) = (dexp^-1_{-xi} V_b, qd) for x = (xi, q), u = (V_b, qd) (kernel.py's
-// _position_rate).
-RNEA_INLINE void position_rate(const double* x, const double* u, double* out, int nv) {
-    const double w0 = x[0], w1 = x[1], w2 = x[2], v0 = x[3], v1 = x[4], v2 = x[5];
-    const double p0 = u[0], p1 = u[1], p2 = u[2], r0 = u[3], r1 = u[4], r2 = u[5];
-    const double a0 = w1 * p2 - w2 * p1, a1 = w2 * p0 - w0 * p2, a2 = w0 * p1 - w1 * p0;
-    const double a3 = (w1 * r2 - w2 * r1) + (v1 * p2 - v2 * p1);
-    const double a4 = (w2 * r0 - w0 * r2) + (v2 * p0 - v0 * p2);
-    const double a5 = (w0 * r1 - w1 * r0) + (v0 * p1 - v1 * p0);
-    const double b0 = w1 * a2 - w2 * a1, b1 = w2 * a0 - w0 * a2, b2 = w0 * a1 - w1 * a0;
-    const double b3 = (w1 * a5 - w2 * a4) + (v1 * a2 - v2 * a1);
-    const double b4 = (w2 * a3 - w0 * a5) + (v2 * a0 - v0 * a2);
-    const double b5 = (w0 * a4 - w1 * a3) + (v0 * a1 - v1 * a0);
-    out[0] = p0 + 0.5 * a0 + b0 / 12.0;
-    out[1] = p1 + 0.5 * a1 + b1 / 12.0;
-    out[2] = p2 + 0.5 * a2 + b2 / 12.0;
-    out[3] = r0 + 0.5 * a3 + b3 / 12.0;
-    out[4] = r1 + 0.5 * a4 + b4 / 12.0;
-    out[5] = r2 + 0.5 * a5 + b5 / 12.0;
-    for (int i = 6; i < nv; ++i) out[i] = u[i];
-}
+// Simulation with a floating base: RK4 in the chart T = T_c exp([xi]) about each
+// substep's start (exp_pose, position_rate of spatial.hpp).
 
 RNEA_INLINE SimResult simulate_floating_body(const Rows& a, const JointTerms& jt,
                                              const double* t, double dt, double* pose,
@@ -431,7 +353,15 @@ RNEA_INLINE SimResult simulate_floating_body(const Rows& a, const JointTerms& jt
     return {0, K, t[K - 1]};
 }
 
-// The entry points of one ISA, and the table of them.
+// The simulation, either base.
+RNEA_INLINE SimResult simulate_any(const Rows& a, const JointTerms& jt, const double* t,
+                                   double dt, double* pose, double* twist, double* q,
+                                   double* qd, double* qdd, Scratch& S) {
+    if (a.m.Gb != nullptr) return simulate_floating_body(a, jt, t, dt, pose, twist, q, qd, qdd, S);
+    return simulate_body(a, jt, t, dt, q, qd, qdd, S);
+}
+
+// The entry points of one instruction set, and the table of them (RNEA_FOR_ISAS' order).
 struct Drivers {
     const char* name;
     void (*span)(const Rows&, double*, bool, double*, double*, double*, double*, int64_t,
@@ -440,9 +370,7 @@ struct Drivers {
     void (*forward)(const Rows&, const JointTerms&, double*, uint8_t*, int64_t, int64_t,
                     Scratch&);
     SimResult (*simulate)(const Rows&, const JointTerms&, const double*, double, double*,
-                          double*, double*, Scratch&);
-    SimResult (*simulate_floating)(const Rows&, const JointTerms&, const double*, double,
-                                   double*, double*, double*, double*, double*, Scratch&);
+                          double*, double*, double*, double*, Scratch&);
 };
 
 #define RNEA_DRIVERS(SET, ATTR)                                                              \
@@ -459,122 +387,91 @@ struct Drivers {
         forward_body(a, jt, qdd, ok, lo, hi, S);                                             \
     }                                                                                        \
     ATTR SimResult simulate_##SET(const Rows& a, const JointTerms& jt, const double* t,      \
-                                  double dt, double* q, double* qd, double* qdd,             \
-                                  Scratch& S) {                                              \
-        return simulate_body(a, jt, t, dt, q, qd, qdd, S);                                   \
-    }                                                                                        \
-    ATTR SimResult simulate_floating_##SET(const Rows& a, const JointTerms& jt,              \
-                                           const double* t, double dt, double* pose,         \
-                                           double* twist, double* q, double* qd,             \
-                                           double* acc, Scratch& S) {                        \
-        return simulate_floating_body(a, jt, t, dt, pose, twist, q, qd, acc, S);             \
-    }                                                                                        \
-    const Drivers drivers_##SET = {#SET, span_##SET, mass_matrix_##SET, forward_##SET,       \
-                                   simulate_##SET, simulate_floating_##SET};
+                                  double dt, double* pose, double* twist, double* q,         \
+                                  double* qd, double* qdd, Scratch& S) {                     \
+        return simulate_any(a, jt, t, dt, pose, twist, q, qd, qdd, S);                       \
+    }
+RNEA_FOR_ISAS(RNEA_DRIVERS)
+#undef RNEA_DRIVERS
 
-RNEA_DRIVERS(default, )
-#if RNEA_ISA_SETS
-RNEA_DRIVERS(avx2, __attribute__((target("avx2"))))
-RNEA_DRIVERS(avx512f, __attribute__((target("avx512f"))))
-#endif
+#define RNEA_DRIVERS_ENTRY(SET, ATTR) \
+    Drivers{#SET, span_##SET, mass_matrix_##SET, forward_##SET, simulate_##SET},
+const Drivers TABLE[] = {RNEA_FOR_ISAS(RNEA_DRIVERS_ENTRY)};
+#undef RNEA_DRIVERS_ENTRY
+constexpr int ISAS = int(sizeof(TABLE) / sizeof(TABLE[0]));
 
-// The best set this CPU (and its OS: the checks include the saved register state) runs.
-const Drivers* best_drivers() {
+// Whether this CPU (and its OS: the checks include the saved register state) runs set i.
+bool cpu_runs(int i) {
+    const std::string name = TABLE[i].name;
+    if (name == "default") return true;
 #if RNEA_ISA_SETS
     __builtin_cpu_init();
-    if (__builtin_cpu_supports("avx512f")) return &drivers_avx512f;
-    if (__builtin_cpu_supports("avx2")) return &drivers_avx2;
+    if (name == "avx2") return __builtin_cpu_supports("avx2");
+    if (name == "avx512f") return __builtin_cpu_supports("avx512f");
 #endif
-    return &drivers_default;
+    return false;
 }
 
-const Drivers* active = best_drivers();
-
-// work(k) on threads k = 0..threads-1, k = 0 on the calling thread.
-template <class Work>
-void on_threads(int threads, Work work) {
-    std::vector<std::thread> pool;
-    pool.reserve(threads > 1 ? threads - 1 : 0);
-    for (int k = 1; k < threads; ++k) pool.emplace_back(work, k);
-    work(0);
-    for (auto& th : pool) th.join();
+int best_isa() {
+    for (int i = ISAS - 1; i > 0; --i)
+        if (cpu_runs(i)) return i;
+    return 0;
 }
+
+int active = best_isa();
 
 }  // namespace
 
+int isa_index() { return active; }
+
 void newton_euler(const Rows& a, double* tau, bool dump, double* T, double* V, double* Vd,
-                  double* F, int threads) {
-    const Drivers* d = active;
-    const int64_t rows = block_rows(a.N, threads);
-    const int64_t blocks = (a.N + rows - 1) / rows;
-    threads = int(std::max<int64_t>(1, std::min<int64_t>(threads, blocks)));
-    // Blocks are handed out one at a time, so that a thread slowed down (another process
-    // on its core, the reader thread of a streaming job) does not hold up the others.
-    std::atomic<int64_t> next{0};
-    on_threads(threads, [&](int) {
-        Workspace W(a.m.n);
-        for (int64_t b; (b = next.fetch_add(1)) < blocks;)
-            d->span(a, tau, dump, T, V, Vd, F, b * rows, std::min(a.N, (b + 1) * rows), W);
-    });
+                  double* F, int threads, Workspaces& ws) {
+    const Drivers& d = TABLE[active];
+    parallel_blocks(
+        a.N, threads, BLOCK_ROWS, ws.rnea, [&] { return std::make_shared<Workspace>(a.m.n); },
+        [&](Workspace& W, int64_t lo, int64_t hi) { d.span(a, tau, dump, T, V, Vd, F, lo, hi, W); });
 }
 
-void mass_matrix(const Rows& a, const double* armature, double* Mq, int threads) {
-    const Drivers* d = active;
-    threads = int(std::max<int64_t>(1, std::min<int64_t>(threads, a.N)));
-    on_threads(threads, [&](int k) {
-        Scratch S(a.m.n, a.nv());
-        d->mass_matrix(a, armature, Mq, a.N * k / threads, a.N * (k + 1) / threads, S);
-    });
+void mass_matrix(const Rows& a, const double* armature, double* Mq, int threads,
+                 Workspaces& ws) {
+    const Drivers& d = TABLE[active];
+    parallel_blocks(
+        a.N, threads, BLOCK_ROWS, ws.algo, [&] { return std::make_shared<Scratch>(a.m.n, a.nv()); },
+        [&](Scratch& S, int64_t lo, int64_t hi) { d.mass_matrix(a, armature, Mq, lo, hi, S); });
 }
 
 void forward_dynamics(const Rows& a, const JointTerms& jt, double* qdd, uint8_t* ok,
-                      int threads) {
-    const Drivers* d = active;
-    threads = int(std::max<int64_t>(1, std::min<int64_t>(threads, a.N)));
-    on_threads(threads, [&](int k) {
-        Scratch S(a.m.n, a.nv());
-        d->forward(a, jt, qdd, ok, a.N * k / threads, a.N * (k + 1) / threads, S);
-    });
+                      int threads, Workspaces& ws) {
+    const Drivers& d = TABLE[active];
+    parallel_blocks(
+        a.N, threads, BLOCK_ROWS, ws.algo, [&] { return std::make_shared<Scratch>(a.m.n, a.nv()); },
+        [&](Scratch& S, int64_t lo, int64_t hi) { d.forward(a, jt, qdd, ok, lo, hi, S); });
 }
 
-SimResult simulate(const Rows& a, const JointTerms& jt, const double* t, double dt, double* q,
-                   double* qd, double* qdd) {
-    Scratch S(a.m.n, a.nv());
-    return active->simulate(a, jt, t, dt, q, qd, qdd, S);
+SimResult simulate(const Rows& a, const JointTerms& jt, const double* t, double dt,
+                   double* pose, double* twist, double* q, double* qd, double* qdd,
+                   Workspaces& ws) {
+    std::shared_ptr<Scratch> S = ws.algo.take([&] { return std::make_shared<Scratch>(a.m.n, a.nv()); });
+    const SimResult res = TABLE[active].simulate(a, jt, t, dt, pose, twist, q, qd, qdd, *S);
+    ws.algo.give(std::move(S));
+    return res;
 }
 
-SimResult simulate_floating(const Rows& a, const JointTerms& jt, const double* t, double dt,
-                            double* pose, double* twist, double* q, double* qd, double* acc) {
-    Scratch S(a.m.n, a.nv());
-    return active->simulate_floating(a, jt, t, dt, pose, twist, q, qd, acc, S);
-}
-
-const char* isa() { return active->name; }
+const char* isa() { return TABLE[active].name; }
 
 std::vector<std::string> isas() {
-    std::vector<std::string> out{"default"};
-#if RNEA_ISA_SETS
-    __builtin_cpu_init();
-    if (__builtin_cpu_supports("avx2")) out.push_back("avx2");
-    if (__builtin_cpu_supports("avx512f")) out.push_back("avx512f");
-#endif
+    std::vector<std::string> out;
+    for (int i = 0; i < ISAS; ++i)
+        if (cpu_runs(i)) out.push_back(TABLE[i].name);
     return out;
 }
 
 bool use_isa(const std::string& name) {
-    for (const Drivers* d : {&drivers_default
-#if RNEA_ISA_SETS
-                             , &drivers_avx2, &drivers_avx512f
-#endif
-         }) {
-        if (name == d->name) {
-            for (const std::string& ok : isas())
-                if (ok == name) {
-                    active = d;
-                    return true;
-                }
+    for (int i = 0; i < ISAS; ++i)
+        if (name == TABLE[i].name && cpu_runs(i)) {
+            active = i;
+            return true;
         }
-    }
     return false;
 }
 

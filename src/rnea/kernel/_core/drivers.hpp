@@ -1,27 +1,82 @@
-// The drivers over trajectory rows: the spans of the recursion (tau and dumps) and the
-// quantities derived from it (crba.py's mass_matrix_rows, aba.py's forward_dynamics_rows,
-// simulate_rows), each split over threads. Shapes as in kernel.py; arrays C-contiguous.
+// The drivers over trajectory rows: inverse dynamics (tau and dumps), M by the CRBA,
+// forward dynamics by the ABA, the simulation, each split over threads by
+// parallel_blocks, each compiled for every instruction set of RNEA_FOR_ISAS. Shapes as
+// in rnea.kernel.core; arrays C-contiguous.
 #pragma once
 
 #include <cstdint>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
 #include "kernel.hpp"
+#include "parallel.hpp"
 
 namespace rnea {
 
+// Workspaces of type T kept across the calls of one model: a thread of a call takes one
+// (a kept one, else a new one), and gives it back when the call ends. Calls running side
+// by side (from Python threads) each get their own.
+template <class T>
+class Reuse {
+    std::mutex mu_;
+    std::vector<std::shared_ptr<T>> free_;
+
+   public:
+    template <class Make>
+    std::shared_ptr<T> take(Make make) {
+        {
+            std::lock_guard<std::mutex> hold(mu_);
+            if (!free_.empty()) {
+                std::shared_ptr<T> w = std::move(free_.back());
+                free_.pop_back();
+                return w;
+            }
+        }
+        return make();
+    }
+    void give(std::shared_ptr<T> w) {
+        std::lock_guard<std::mutex> hold(mu_);
+        free_.push_back(std::move(w));
+    }
+};
+
+// parallel_blocks with one workspace of `pool` per thread: work(T&, lo, hi).
+template <class T, class Make, class Work>
+void parallel_blocks(int64_t N, int threads, int64_t max_rows, Reuse<T>& pool, Make make,
+                     Work work) {
+    std::vector<std::shared_ptr<T>> held(size_t(std::max(threads, 1)));
+    parallel_blocks(N, threads, max_rows, [&](int k, int64_t lo, int64_t hi) {
+        if (!held[k]) held[k] = pool.take(make);
+        work(*held[k], lo, hi);
+    });
+    for (auto& w : held)
+        if (w) pool.give(std::move(w));
+}
+
+struct Scratch;  // the CRBA's and ABA's (drivers.cpp)
+struct DerivWork;  // the derivatives' (derivatives.cpp)
+
+// The per-thread workspaces of one model (its Data), reused across calls.
+struct Workspaces {
+    Reuse<Workspace> rnea;
+    Reuse<Scratch> algo;
+    Reuse<DerivWork> deriv;
+};
+
 struct Rows {
-    Chain m;
-    int64_t N;
-    const double* q;      // (N, n)
-    const double* qd;     // (N, n)
-    const double* qdd;    // (N, n) (tau for forward dynamics)
-    const double* vdot0;  // (6,)
-    const double* ftip;   // (nftip, 6), nftip 1 or N
-    int64_t nftip;
-    const double* fext;   // (nfext, n, 6), nfext 1 or N; nullptr (nfext 0): no loads
-    int64_t nfext;        // (nfext, n + 1, 6) with a floating base, row 0 the base's
+    explicit Rows(const Chain& c) : m(c) {}
+    const Chain& m;
+    int64_t N = 0;
+    const double* q = nullptr;      // (N, n)
+    const double* qd = nullptr;     // (N, n)
+    const double* qdd = nullptr;    // (N, n) (tau for forward dynamics)
+    const double* vdot0 = nullptr;  // (6,)
+    const double* ftip = nullptr;   // (nftip, 6), nftip 1 or N
+    int64_t nftip = 1;
+    const double* fext = nullptr;   // (nfext, n, 6), nfext 1 or N; nullptr (nfext 0): no loads
+    int64_t nfext = 0;              // (nfext, n + 1, 6) with a floating base, row 0 the base's
     // A floating base (m.Gb): pose (N, 7), twist and dtwist (N, 6), gravity g (3,) in {s}
     // (vdot0 unused); the outputs have nv = n + 6 columns, the base first.
     const double* pose = nullptr;
@@ -82,33 +137,33 @@ struct JointTerms {
     const double* offset;
 };
 
+// Each driver takes the model's workspaces ws (reused: no allocation per call).
 // tau (N, nv); with dump, T (b, 12, N) and V, Vd, F (b, 6, N), b = rows.bodies() (with a
 // floating base, link 0 the base: T_{b,s}, V_b, Vdot_0, F_b).
 void newton_euler(const Rows& rows, double* tau, bool dump, double* T, double* V, double* Vd,
-                  double* F, int threads);
+                  double* F, int threads, Workspaces& ws);
 // Mq (N, nv, nv) = M(q) + diag(armature), by the CRBA (algorithms.hpp).
-void mass_matrix(const Rows& rows, const double* armature, double* Mq, int threads);
+void mass_matrix(const Rows& rows, const double* armature, double* Mq, int threads,
+                 Workspaces& ws);
 // qdd (N, nv) from (q, qd, tau = rows.qdd (N, nv), ftip, fext) by the ABA; ok[r] = 0 and
 // qdd[r] = NaN where it fails (a D_i <= 0, a base's I^A not positive definite, q not
 // finite: where M is not positive definite).
 void forward_dynamics(const Rows& rows, const JointTerms& jt, double* qdd, uint8_t* ok,
-                      int threads);
+                      int threads, Workspaces& ws);
 
 struct SimResult {
     int status;
     int64_t row;
     double time;
 };
-// kernel.py's simulate_rows: rows.qdd is tau (K, n), rows.N = K; t (K,); q, qd, qdd (K, n)
-// with q[0], qd[0] the initial state.
+// RK4 from row 0 through t (K,) under tau = rows.qdd, rows.N = K; a fixed base: q, qd,
+// qdd (K, n), q[0], qd[0] the initial state. A floating base (rows.m.Gb set, rows.g
+// gravity): tau (K, n + 6), pose (K, 7), twist (K, 6), q, qd (K, n) with row 0 the
+// initial state, qdd the accelerations (K, n + 6), base first. As
+// rnea.kernel.aba.simulate_rows and simulate_floating_rows.
 SimResult simulate(const Rows& rows, const JointTerms& jt, const double* t, double dt,
-                   double* q, double* qd, double* qdd);
-// kernel.py's simulate_floating_rows (rows.m.Gb set): rows.qdd is tau (K, n + 6), rows.g
-// gravity; pose (K, 7), twist (K, 6), q, qd (K, n) with row 0 the initial state; acc
-// (K, n + 6).
-SimResult simulate_floating(const Rows& rows, const JointTerms& jt, const double* t,
-                            double dt, double* pose, double* twist, double* q, double* qd,
-                            double* acc);
+                   double* pose, double* twist, double* q, double* qd, double* qdd,
+                   Workspaces& ws);
 
 // The instruction set the drivers run with ("avx512f", "avx2" or "default": the build's
 // baseline, the only one off x86-64 GCC/Clang).

@@ -4,9 +4,8 @@
 // projected on each joint's screw there (regressor.py says the same in numpy).
 #include "regressor.hpp"
 
-#include <algorithm>
-#include <thread>
-#include <vector>
+#include "parallel.hpp"
+#include "spatial.hpp"
 
 namespace rnea {
 namespace {
@@ -15,23 +14,17 @@ namespace {
 constexpr int IR[6] = {0, 0, 1, 0, 1, 2};
 constexpr int IC[6] = {0, 1, 1, 2, 2, 2};
 
-inline void cross(const double* a, const double* b, double* out) {
-    out[0] = a[1] * b[2] - a[2] * b[1];
-    out[1] = a[2] * b[0] - a[0] * b[2];
-    out[2] = a[0] * b[1] - a[1] * b[0];
-}
-
 // K(V) (6 x 10, row-major) with G V = K(V) pi.
-void momentum(const double* w, const double* v, double K[6][10]) {
+inline void momentum(const double* w, const double* v, double K[6][10]) {
     for (int d = 0; d < 6; ++d)
         for (int c = 0; c < 10; ++c) K[d][c] = 0.0;
     for (int d = 0; d < 3; ++d) K[3 + d][0] = v[d];  // m v
     for (int a = 0; a < 3; ++a) {
         double e[3] = {0.0, 0.0, 0.0}, t[3];
         e[a] = 1.0;
-        cross(e, v, t);  // h x v
+        cross3(e, v, t);  // h x v
         for (int d = 0; d < 3; ++d) K[d][1 + a] = t[d];
-        cross(w, e, t);  // w x h
+        cross3(w, e, t);  // w x h
         for (int d = 0; d < 3; ++d) K[3 + d][1 + a] = t[d];
     }
     for (int k = 0; k < 6; ++k) {  // I w
@@ -40,7 +33,7 @@ void momentum(const double* w, const double* v, double K[6][10]) {
     }
 }
 
-void rows_span(const double* T, const double* V, const double* Vd, const double* A,
+RNEA_INLINE void rows_span(const double* T, const double* V, const double* Vd, const double* A,
                const int32_t* parent, int slots, int fb, int64_t N, int64_t P, double* Y,
                int64_t lo, int64_t hi) {
     const int off = 6 * fb;
@@ -63,9 +56,9 @@ void rows_span(const double* T, const double* V, const double* Vd, const double*
                 double top[3] = {KV[0][c], KV[1][c], KV[2][c]};
                 double bot[3] = {KV[3][c], KV[4][c], KV[5][c]};
                 double a[3], b[3], e[3];
-                cross(w, top, a);
-                cross(v, bot, b);
-                cross(w, bot, e);
+                cross3(w, top, a);
+                cross3(v, bot, b);
+                cross3(w, bot, e);
                 for (int d = 0; d < 3; ++d) {
                     X[d][c] += a[d] + b[d];
                     X[3 + d][c] += e[d];
@@ -87,22 +80,12 @@ void rows_span(const double* T, const double* V, const double* Vd, const double*
                 }
                 const int up = parent[i];
                 if (up < 0) break;
-                // Ad_T^T, T = T_{i,parent(i)} = [R | p]: (R^T (m - p x f), R^T f).
-                double R[3][3], p[3];
-                for (int a = 0; a < 3; ++a) {
-                    for (int b = 0; b < 3; ++b) R[a][b] = T[(int64_t(i) * 12 + 4 * a + b) * N + r];
-                    p[a] = T[(int64_t(i) * 12 + 4 * a + 3) * N + r];
-                }
+                // Ad_T^T, T = T_{i,parent(i)} (the dump's lanes: stride N).
                 for (int c = 0; c < 10; ++c) {
-                    double m[3] = {X[0][c], X[1][c], X[2][c]};
-                    double f[3] = {X[3][c], X[4][c], X[5][c]};
-                    double pf[3];
-                    cross(p, f, pf);
-                    for (int d = 0; d < 3; ++d) m[d] -= pf[d];
-                    for (int a = 0; a < 3; ++a) {
-                        X[a][c] = R[0][a] * m[0] + R[1][a] * m[1] + R[2][a] * m[2];
-                        X[3 + a][c] = R[0][a] * f[0] + R[1][a] * f[1] + R[2][a] * f[2];
-                    }
+                    const double x[6] = {X[0][c], X[1][c], X[2][c], X[3][c], X[4][c], X[5][c]};
+                    double o[6];
+                    ad_t_transpose(T + int64_t(i) * 12 * N, N, r, x, o);
+                    for (int d = 0; d < 6; ++d) X[d][c] = o[d];
                 }
                 i = up;
             }
@@ -110,25 +93,31 @@ void rows_span(const double* T, const double* V, const double* Vd, const double*
     }
 }
 
+using Body = void (*)(const double*, const double*, const double*, const double*,
+                      const int32_t*, int, int, int64_t, int64_t, double*, int64_t, int64_t);
+
+#define RNEA_REGRESSOR(SET, ATTR)                                                          \
+    ATTR void rows_##SET(const double* T, const double* V, const double* Vd, const double* A, \
+                         const int32_t* parent, int slots, int fb, int64_t N, int64_t P,     \
+                         double* Y, int64_t lo, int64_t hi) {                                \
+        rows_span(T, V, Vd, A, parent, slots, fb, N, P, Y, lo, hi);                          \
+    }
+RNEA_FOR_ISAS(RNEA_REGRESSOR)
+#undef RNEA_REGRESSOR
+
+#define RNEA_REGRESSOR_ENTRY(SET, ATTR) rows_##SET,
+const Body TABLE[] = {RNEA_FOR_ISAS(RNEA_REGRESSOR_ENTRY)};
+#undef RNEA_REGRESSOR_ENTRY
+
 }  // namespace
 
 void regressor_rows(const double* T, const double* V, const double* Vd, const double* A,
                     const int32_t* parent, int slots, int fb, int64_t N, int64_t P, double* Y,
                     int threads) {
-    threads = int(std::max<int64_t>(1, std::min<int64_t>(threads, N / 64)));
-    if (threads == 1) {
-        rows_span(T, V, Vd, A, parent, slots, fb, N, P, Y, 0, N);
-        return;
-    }
-    std::vector<std::thread> pool;
-    const int64_t step = (N + threads - 1) / threads;
-    for (int k = 1; k < threads; ++k) {
-        const int64_t lo = k * step, hi = std::min<int64_t>(N, lo + step);
-        if (lo < hi)
-            pool.emplace_back(rows_span, T, V, Vd, A, parent, slots, fb, N, P, Y, lo, hi);
-    }
-    rows_span(T, V, Vd, A, parent, slots, fb, N, P, Y, 0, std::min<int64_t>(N, step));
-    for (auto& t : pool) t.join();
+    const Body body = TABLE[isa_index()];
+    parallel_blocks(N, threads, 4096, [&](int, int64_t lo, int64_t hi) {
+        body(T, V, Vd, A, parent, slots, fb, N, P, Y, lo, hi);
+    });
 }
 
 }  // namespace rnea
