@@ -25,7 +25,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..model import Model
-from . import core, dynamics
+from . import core, dynamics, spatial
 
 
 class Derivatives(NamedTuple):
@@ -99,7 +99,7 @@ def id_derivatives(
         out = _reference(model, q, qd, qdd, ftip, vdot0, fext, b)
     else:
         base = b if model.floating else None
-        core.id_derivatives(model, q, qd, qdd, vdot0, ftip, fext, *joint, *out, workers, base)
+        core.id_derivatives(model, q, qd, qdd, vdot0, ftip, fext, *joint, *out, workers, base=base)
     if single:
         out = [x[0] for x in out]
     return Derivatives(*out)
@@ -111,37 +111,6 @@ def id_derivatives(
 # direction's subtree get zeros by themselves).
 
 
-def _skew(w):
-    """[w] (N, 3, 3) for w (N, 3)."""
-    z = np.zeros(w.shape[0])
-    return np.stack(
-        [
-            np.stack([z, -w[:, 2], w[:, 1]], 1),
-            np.stack([w[:, 2], z, -w[:, 0]], 1),
-            np.stack([-w[:, 1], w[:, 0], z], 1),
-        ],
-        1,
-    )
-
-
-def _Ad(T12):
-    """Ad_T (N, 6, 6) for T = [R | p] as 12 numbers a row (N, 12)."""
-    R, p = T12.reshape(-1, 3, 4)[:, :, :3], T12.reshape(-1, 3, 4)[:, :, 3]
-    out = np.zeros((T12.shape[0], 6, 6))
-    out[:, :3, :3] = R
-    out[:, 3:, 3:] = R
-    out[:, 3:, :3] = _skew(p) @ R
-    return out
-
-
-def _ad(V):
-    """ad_V (N, 6, 6) = [[w], 0; [v], [w]] for twists V (N, 6)."""
-    out = np.zeros((V.shape[0], 6, 6))
-    out[:, :3, :3] = out[:, 3:, 3:] = _skew(V[:, :3])
-    out[:, 3:, :3] = _skew(V[:, 3:])
-    return out
-
-
 def _mv(A, x):
     """A x for each row: A (N, a, b) or (a, b), x (N, b) or (b,)."""
     x = np.broadcast_to(x, (len(A) if np.ndim(A) == 3 else len(x), *np.shape(x)[-1:]))
@@ -150,16 +119,13 @@ def _mv(A, x):
 
 def _bil(x, P):
     """-ad_x^T P for each row: (w x P_m + v x P_f, w x P_f)."""
-    return -np.einsum("nba,nb->na", _ad(np.broadcast_to(x, P.shape)), P)
-
-
-def _homogeneous(T12):
-    N = T12.shape[0]
-    return np.concatenate([T12.reshape(N, 3, 4), np.tile([0.0, 0.0, 0.0, 1.0], (N, 1, 1))], 1)
+    return -spatial.ad_transpose(np.broadcast_to(x, P.shape), P)
 
 
 def _reference(model, q, qd, qdd, ftip, vdot0, fext, base):
     """[dq, dqd, dqdd] (N, nv, nv) as the compiled core computes them."""
+    from . import reference
+
     N, n = q.shape
     nv, o = model.nv, model.nv - n
     floating = model.floating
@@ -170,23 +136,18 @@ def _reference(model, q, qd, qdd, ftip, vdot0, fext, base):
         np.concatenate([np.zeros((pad, x.shape[1], N)), x]).transpose(0, 2, 1)
         for x in (T12, V, Vd, F)
     )
-    Ad = [_Ad(T12[s]) for s in range(n + 1)]  # slot 0: Ad_{T_{b,s}} (unused when fixed)
+    Ad = [spatial.adjoint_matrix(T12[s]) for s in range(n + 1)]  # slot 0: Ad_{T_{b,s}}
     G = [model.base_G if floating else np.zeros((6, 6)), *list(model.G)]
     ps = [0] + [int(p) + 1 for p in model.parent]
     A = [np.zeros(6), *list(model.A)]
-    # The loads in their links' frames: f_s = R f, m_s = R m + p x f_s for X_s = T_{s,0} =
-    # [R | p] (X_0 = T_{b,s}, the identity for a fixed base).
+    # The loads in their links' frames, Ad_{T_{0,s}}^T Fext_s with X_s = T_{s,0} composed along
+    # the tree (X_0 = T_{b,s} on a floating base).
     L = np.zeros((n + 1, N, 6))
     if fext is not None:
         fe = np.broadcast_to(fext, (N, *fext.shape[1:]))
-        X = [_homogeneous(T12[0]) if floating else np.broadcast_to(np.eye(4), (N, 4, 4))]
-        for s in range(1, n + 1):
-            X.append(_homogeneous(T12[s]) @ X[ps[s]])
+        X = reference.link_poses(list(T12), model.parent, T12[0] if floating else None)
         for s in range(pad, n + 1):
-            w = fe[:, s - pad]
-            R, p = X[s][:, :3, :3], X[s][:, :3, 3]
-            f = _mv(R, w[:, 3:])
-            L[s] = np.concatenate([_mv(R, w[:, :3]) + np.cross(p, f), f], axis=1)
+            L[s] = spatial.adjoint_inverse_transpose(X[s], fe[:, s - pad])
 
     def direction(head, dV0, dVd0, Y0, turns):
         """d tau (N, nv) of the direction that starts at slot ``head`` with dV, dVdot and Y
@@ -195,7 +156,7 @@ def _reference(model, q, qd, qdd, ftip, vdot0, fext, base):
         dV[head], dVd[head], Y[head] = dV0, dVd0, Y0
         for s in range(head + 1, n + 1):  # parents first: zeros outside the subtree
             dV[s] = _mv(Ad[s], dV[ps[s]])
-            dVd[s] = _mv(Ad[s], dVd[ps[s]]) + qd[:, s - 1, None] * _mv(_ad(dV[s]), A[s])
+            dVd[s] = _mv(Ad[s], dVd[ps[s]]) + qd[:, s - 1, None] * spatial.ad(dV[s], A[s])
             Y[s] = _mv(Ad[s], Y[ps[s]])
         out = np.zeros((N, nv))
         dF = np.zeros((n + 1, N, 6))
@@ -223,9 +184,9 @@ def _reference(model, q, qd, qdd, ftip, vdot0, fext, base):
     zero = np.zeros((N, 6))
     for j in range(n):
         s, a = j + 1, np.broadcast_to(model.A[j], (N, 6))
-        dv = _mv(_ad(V[s]), model.A[j])  # ad_{V_j} A_j
+        dv = spatial.ad(V[s], model.A[j])  # ad_{V_j} A_j
         u = _mv(Ad[s], Vd[ps[s]]) + qd[:, j, None] * dv
-        dq[:, :, o + j] = direction(s, dv, _mv(_ad(u), model.A[j]), a, True)
+        dq[:, :, o + j] = direction(s, dv, spatial.ad(u, model.A[j]), a, True)
         dqd[:, :, o + j] = direction(s, a, dv, zero, False)
         dqdd[:, :, o + j] = direction(s, zero, a, zero, False)
     if floating:  # the pose turned by xi = e_k: Vdot_0 gains (0, xi_w x R^T g)
