@@ -86,5 +86,5 @@ def test_mujoco_velocities_on_a_fixed_base_are_an_error(fails, workdir, command)
 def test_the_table_options_check_the_name():
     from rnea.jobs.table import TableOptions
 
-    with pytest.raises(rnea.RneaError, match="--base-velocity: expected one of body, mujoco"):
+    with pytest.raises(rnea.RneaError, match="`base_velocity`: expected one of body, mujoco"):
         TableOptions(base_velocity="world")

@@ -220,7 +220,7 @@ def test_repr_and_load_robot():
     short = rnea.load_robot(urdf, tip="forearm_link", lock=True)
     assert short.joint_names == full.joint_names[:3]
     assert repr(locked).startswith(f"Model({locked.name!r}, {locked.n} joints ")
-    with pytest.raises(rnea.RobotError, match="--tip"):
+    with pytest.raises(rnea.RobotError, match="`tip`"):
         rnea.load_robot("ur5", tip="tool0")
 
 

@@ -33,7 +33,7 @@ from .options import debug_option, handle_errors, load_model, robot_argument
 )
 @debug_option
 @handle_errors
-def bench(robot, rows, threads, seconds, debug):
+def bench(robot, rows, threads, seconds, debug, options):
     """Rows per second of ROBOT's dynamics on this machine, to size a batch job.
 
     Times inverse dynamics, the mass matrix M(q), forward dynamics and the derivatives of
@@ -47,7 +47,7 @@ def bench(robot, rows, threads, seconds, debug):
     from rnea.io.progress import Progress
     from rnea.jobs import bench as job
 
-    model = load_model(robot)
+    model = load_model(robot, options)
     click.echo(f"rnea: note: measuring {job.machine_line(model)}", err=True)
     with Progress("rnea bench") as bar:
         figures = job.bench(model, rows=rows, threads=threads, seconds=seconds, progress=bar.update)

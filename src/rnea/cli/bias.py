@@ -3,11 +3,9 @@
 import click
 
 from .options import (
-    column_map,
     handle_errors,
     load_model,
     robot_argument,
-    table_choices,
     table_options,
     trajectory_argument,
 )
@@ -18,7 +16,13 @@ from .options import (
 @trajectory_argument
 @table_options
 @handle_errors
-def bias(robot, trajectory, output, columns, precision, allow_nan, threads, ignore_extra, debug):
+def bias(
+    robot,
+    trajectory,
+    output,
+    debug,
+    options,
+):
     """Coriolis and centripetal torques c1..cn at (q, qd), without gravity, qdd = 0.
 
     Rigid body only: friction is not included (see `rnea torques --dump-dir`). Reads the
@@ -27,13 +31,8 @@ def bias(robot, trajectory, output, columns, precision, allow_nan, threads, igno
     from rnea.jobs.commands import bias as run
 
     run(
-        load_model(robot),
+        load_model(robot, options),
         trajectory,
         output,
-        columns=column_map(columns),
-        precision=precision,
-        allow_nonfinite=allow_nan,
-        threads=threads,
-        ignore_extra=ignore_extra,
-        options=table_choices(),
+        options=options,
     )

@@ -7,12 +7,10 @@ from rnea.errors import visible
 
 from .options import (
     debug_option,
-    edit_model,
     fail,
     handle_errors,
     in_flags,
     robot_argument,
-    urdf_choices,
 )
 
 
@@ -129,7 +127,7 @@ def _outline(model, joints, links) -> list[str]:
 @click.option("--strict", is_flag=True, help="Treat warnings as errors (exit status 1).")
 @debug_option
 @handle_errors
-def check(robot, strict, debug):
+def check(robot, strict, debug, options):
     """Validate ROBOT (a built-in name or a YAML/URDF file) and print a short summary:
     its joints and their kinds, the total mass and any warnings.
 
@@ -138,7 +136,7 @@ def check(robot, strict, debug):
     """
     from rnea import load_robot
 
-    model = edit_model(load_robot(robot, **urdf_choices()))
+    model = options.robot.edit(load_robot(robot, **options.robot.urdf))
     for line in summary(model):
         click.echo(line)
     if strict and model.warnings:

@@ -3,13 +3,11 @@
 import click
 
 from .options import (
-    column_map,
     ftip_option,
     handle_errors,
     load_model,
     load_option,
     robot_argument,
-    table_choices,
     table_options,
     trajectory_argument,
 )
@@ -28,12 +26,8 @@ def derivatives(
     ftip,
     loads,
     output,
-    columns,
-    precision,
-    allow_nan,
-    threads,
-    ignore_extra,
     debug,
+    options,
 ):
     """d tau / d q and d tau / d qd at each row (q, qd, qdd) of TRAJ.
 
@@ -48,15 +42,10 @@ def derivatives(
     from rnea.jobs.derivatives import derivatives as run
 
     run(
-        load_model(robot),
+        load_model(robot, options),
         trajectory,
         output,
         ftip=ftip,
-        columns=column_map(columns),
-        precision=precision,
-        allow_nonfinite=allow_nan,
-        threads=threads,
-        ignore_extra=ignore_extra,
         loads=loads,
-        options=table_choices(),
+        options=options,
     )

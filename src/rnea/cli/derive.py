@@ -6,7 +6,6 @@ import click
 
 from .options import (
     allow_nan_option,
-    column_map,
     columns_option,
     debug_option,
     echo_said,
@@ -15,7 +14,6 @@ from .options import (
     load_model,
     output_option,
     precision_option,
-    table_choices,
     trajectory_argument,
     units_options,
     urdf_options,
@@ -104,11 +102,8 @@ def derive(
     time_unit,
     robot,
     output,
-    columns,
-    precision,
-    allow_nan,
-    ignore_extra,
     debug,
+    options,
 ):
     """Add qd1..qdn and qdd1..qddn to TRAJ, from its positions q1..qn and time column.
 
@@ -131,24 +126,20 @@ def derive(
     from rnea.jobs.differentiate import Derivation, derive_table
 
     how = Derivation(method, window, order, what=what or "auto", names="derive")
-    model = load_model(robot) if robot else None
+    model = load_model(robot, options) if robot else None
     said = []
     _rows, replaced = derive_table(
         trajectory,
         output,
         how,
-        columns=column_map(columns),
         joint_names=model.joint_names if model else None,
         link_names=model.link_names if model else None,
         dt=dt,
-        precision=precision,
-        allow_nonfinite=allow_nan,
-        ignore_extra=ignore_extra,
         robot_name=model.name if model else None,
         floating=model.floating if model else None,
         warnings=said,
         time_unit=time_unit,
-        options=table_choices(),
+        options=options,
         kinds=model.kinds if model else None,
     )
     echo_said(trajectory, said)

@@ -88,8 +88,8 @@ def excite(
     qdd_limits,
     friction,
     seed,
-    precision,
     debug,
+    options,
 ):
     """Write an excitation trajectory for ROBOT: t, q, qd, qdd (what `rnea torques` reads).
 
@@ -105,7 +105,7 @@ def excite(
     from rnea.jobs.excite import joint_limits, write_excitation
     from rnea.jobs.table import check_outputs
 
-    model = load_model(robot)
+    model = load_model(robot, options)
     check_outputs(model, "-", [output])
     notes = []
     limits = joint_limits(model, q_limits, qd_limits, qdd_limits, notes=notes)
@@ -119,9 +119,9 @@ def excite(
         friction=friction,
         seed=seed,
         notes=notes,
-        precision=precision,
+        precision=options.precision,
     )
-    write_excitation(result, output, precision)
+    write_excitation(result, output, options.precision)
     for note in notes:
         click.echo(f"rnea: note: {note}", err=True)
     span = result.t[-1] if result.t.size else 0.0

@@ -3,7 +3,6 @@
 import click
 
 from .options import (
-    column_map,
     columns_option,
     debug_option,
     fail,
@@ -12,9 +11,7 @@ from .options import (
     ignore_extra_option,
     load_model,
     load_option,
-    model_edits,
     robot_argument,
-    urdf_choices,
 )
 
 
@@ -83,9 +80,8 @@ def explain(
     precision,
     symbolic,
     latex,
-    columns,
-    ignore_extra,
     debug,
+    options,
 ):
     """Walk the Newton-Euler recursion for one row, every term of every equation shown.
 
@@ -109,18 +105,18 @@ def explain(
         from rnea.jobs.table import refuse_floating
 
         # The closed form is written for a fixed base.
-        refuse_floating(load_model(robot), "explain --symbolic")
+        refuse_floating(load_model(robot, options), "explain --symbolic")
         if trajectory or row is not None or q_text or qd_text or qdd_text or loads:
             fail(
                 "--symbolic takes no TRAJ, --row, --load or --q/--qd/--qdd: it prints the torques "
                 "for all q, qd, qdd"
             )
-        if model_edits():
+        if options.robot.edits:
             fail("--gravity and --payload are not handled by --symbolic yet")
         from rnea.explain import symbolic as sym
         from rnea.io.progress import Progress
 
-        sm = sym.load(robot, **urdf_choices())
+        sm = sym.load(robot, **options.robot.urdf)
         with Progress("rnea explain --symbolic") as bar:  # on a terminal, after a second
             r, taus = sym.torques(sm, ftip=ftip, progress=bar.update)
             text = sym.format_torques(r, taus, latex=latex)
@@ -130,7 +126,7 @@ def explain(
         fail("--latex goes with --symbolic")
     from rnea.explain.explain import explain_row, format_explanation, parse_vector, read_row
 
-    model = load_model(robot)
+    model = load_model(robot, options)
     inline = q_text is not None or qd_text is not None or qdd_text is not None
     if trajectory is not None and inline:
         fail("give either TRAJ with --row K or --q/--qd/--qdd, not both")
@@ -138,7 +134,7 @@ def explain(
         if row is None:
             fail("which row of TRAJ? give --row K (data rows count from 1)")
         r = read_row(
-            model, trajectory, row, column_map(columns), ignore_extra=ignore_extra, loads=loads
+            model, trajectory, row, options.columns, ignore_extra=options.ignore_extra, loads=loads
         )
         q, qd, qdd = r.q, r.qd, r.qdd
         f = r.ftip if r.ftip is not None else ftip

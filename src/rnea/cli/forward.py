@@ -3,13 +3,11 @@
 import click
 
 from .options import (
-    column_map,
     ftip_option,
     handle_errors,
     load_model,
     load_option,
     robot_argument,
-    table_choices,
     table_options,
     trajectory_argument,
 )
@@ -28,12 +26,8 @@ def forward(
     ftip,
     loads,
     output,
-    columns,
-    precision,
-    allow_nan,
-    threads,
-    ignore_extra,
     debug,
+    options,
 ):
     """Accelerations qdd1..qddn from the q, qd and tau1..taun columns of TRAJ.
 
@@ -45,15 +39,10 @@ def forward(
     from rnea.jobs.commands import forward as run
 
     run(
-        load_model(robot),
+        load_model(robot, options),
         trajectory,
         output,
         ftip=ftip,
-        columns=column_map(columns),
-        precision=precision,
-        allow_nonfinite=allow_nan,
-        threads=threads,
-        ignore_extra=ignore_extra,
         loads=loads,
-        options=table_choices(),
+        options=options,
     )

@@ -3,11 +3,9 @@
 import click
 
 from .options import (
-    column_map,
     handle_errors,
     load_model,
     robot_argument,
-    table_choices,
     table_options,
     trajectory_argument,
 )
@@ -18,7 +16,13 @@ from .options import (
 @trajectory_argument
 @table_options
 @handle_errors
-def gravity(robot, trajectory, output, columns, precision, allow_nan, threads, ignore_extra, debug):
+def gravity(
+    robot,
+    trajectory,
+    output,
+    debug,
+    options,
+):
     """Gravity torques g1..gn: the torques that hold q still (qd = qdd = 0).
 
     Only the q columns of TRAJ are read; a time column is copied through.
@@ -26,13 +30,8 @@ def gravity(robot, trajectory, output, columns, precision, allow_nan, threads, i
     from rnea.jobs.commands import gravity as run
 
     run(
-        load_model(robot),
+        load_model(robot, options),
         trajectory,
         output,
-        columns=column_map(columns),
-        precision=precision,
-        allow_nonfinite=allow_nan,
-        threads=threads,
-        ignore_extra=ignore_extra,
-        options=table_choices(),
+        options=options,
     )

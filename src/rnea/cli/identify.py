@@ -4,7 +4,6 @@ import click
 
 from .options import (
     FRICTION_HELP,
-    column_map,
     derivation,
     echo_said,
     friction_option,
@@ -13,7 +12,6 @@ from .options import (
     log_inputs,
     measured_log_options,
     robot_argument,
-    table_choices,
 )
 
 
@@ -120,10 +118,8 @@ def identify(
     topic,
     effort_scale,
     ftip,
-    columns,
-    threads,
-    ignore_extra,
     debug,
+    options,
     **derive,
 ):
     """Fit the inertial parameters of ROBOT to the torques measured along LOG (one or more
@@ -145,7 +141,7 @@ def identify(
     """
     from rnea.jobs.identify import identify as run
 
-    model = load_model(robot)
+    model = load_model(robot, options)
     said = []
     try:
         run(
@@ -155,19 +151,16 @@ def identify(
             tau=tau,
             friction=friction,
             ftip=ftip,
-            columns=column_map(columns),
             rcond=rcond,
             report=report,
-            threads=threads,
-            ignore_extra=ignore_extra,
-            options=table_choices(),
+            options=options,
             method=method,
             prior_weight=prior_weight,
             weights=weights,
             only=only,
             holdout=holdout,
             validate=log_inputs(validate, model, topic) if validate else [],
-            derive=derivation(derive),
+            derive=derivation(derive, options),
             effort_scale=effort_scale,
             warnings=said,
         )

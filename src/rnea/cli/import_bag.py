@@ -57,7 +57,14 @@ from .options import (
 @debug_option
 @handle_errors
 def import_bag(
-    bag, topic, robot, output, merge_tolerance, absolute_time, precision, allow_nan, debug
+    bag,
+    topic,
+    robot,
+    output,
+    merge_tolerance,
+    absolute_time,
+    debug,
+    options,
 ):
     """The joint states of BAG on TOPIC as a table: t, q1..qn, and qd1..qdn and
     tau_meas1..n when the bag has velocities and efforts.
@@ -72,16 +79,16 @@ def import_bag(
     from rnea.io.bags import read_bag, write_table
     from rnea.io.outputs import check_distinct_paths
 
-    model = load_model(robot)
+    model = load_model(robot, options)
     check_distinct_paths([bag], [output])
     table = read_bag(
         bag,
         model.joint_names,
         topic=topic,
         merge_tolerance=merge_tolerance,
-        allow_nonfinite=allow_nan,
+        allow_nonfinite=options.allow_nonfinite,
         absolute=absolute_time,
     )
     for line in table.notes:
         click.echo(visible(f"rnea: warning: {bag}: {line}"), err=True)
-    write_table(table, output, precision)
+    write_table(table, output, options.precision)

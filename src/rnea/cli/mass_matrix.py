@@ -3,11 +3,9 @@
 import click
 
 from .options import (
-    column_map,
     handle_errors,
     load_model,
     robot_argument,
-    table_choices,
     table_options,
     trajectory_argument,
 )
@@ -19,7 +17,11 @@ from .options import (
 @table_options
 @handle_errors
 def mass_matrix(
-    robot, trajectory, output, columns, precision, allow_nan, threads, ignore_extra, debug
+    robot,
+    trajectory,
+    output,
+    debug,
+    options,
 ):
     """Mass matrix M11, M12, ..., Mnn (row-major) at each row's q1..qn.
 
@@ -30,13 +32,8 @@ def mass_matrix(
     from rnea.jobs.commands import mass_matrix as run
 
     run(
-        load_model(robot),
+        load_model(robot, options),
         trajectory,
         output,
-        columns=column_map(columns),
-        precision=precision,
-        allow_nonfinite=allow_nan,
-        threads=threads,
-        ignore_extra=ignore_extra,
-        options=table_choices(),
+        options=options,
     )

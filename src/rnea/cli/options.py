@@ -126,7 +126,7 @@ def handle_errors(f):
                 # NaN or infinity let through (--allow-nan), or an overflow, shows in the
                 # output table; numpy's "invalid value encountered" lines would only bury it.
                 warnings.filterwarnings("ignore", r".* encountered in ", RuntimeWarning)
-                return f(*args, **kwargs)
+                return f(*args, **gathered(ctx, kwargs))
         except RneaError as exc:
             if _debug_requested(ctx):
                 raise
@@ -167,138 +167,138 @@ def _quiet_broken_pipe():
     sys.exit(0)
 
 
-def urdf_choices() -> dict:
-    """The --tip, --lock, --base and --floating of the running command (see
-    :data:`robot_argument`)."""
-    ctx = click.get_current_context(silent=True)
-    return dict(ctx.meta.get("rnea.urdf", {})) if ctx is not None else {}
+class _Field(click.Option):
+    """An option that goes into the command's options object (:func:`gathered`), not to the
+    command as a parameter of its own: ``part`` "table" (a field of
+    :class:`rnea.jobs.table.TableOptions`), "carried" (one under another name,
+    :data:`_CARRIED`) or "robot" (of :class:`rnea.jobs.table.RobotOptions`)."""
+
+    def __init__(self, *args, part: str, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.part = part
 
 
-def load_model(spec: str):
-    """The robot ``spec`` as the running command's options make it: --tip, --lock, --base,
-    --floating (a URDF's), then --gravity and --payload (any robot's)."""
+def _field(part: str):
+    return functools.partial(click.option, cls=_Field, part=part)
+
+
+#: The shared options' parameters and the fields of the options object that carry them.
+_CARRIED = {
+    "columns": "columns",
+    "precision": "precision",
+    "threads": "threads",
+    "ignore_extra": "ignore_extra",
+    "allow_nan": "allow_nonfinite",
+}
+
+
+def gathered(ctx, kwargs: dict) -> dict:
+    """The command's keyword arguments with its :class:`_Field` options taken out and made
+    one :class:`rnea.jobs.table.TableOptions`, ``options`` (with the column map, precision,
+    threads and table checks the command was given, and the robot's loading choices)."""
+    fields = [p for p in ctx.command.params if isinstance(p, _Field)]
+    if not fields:
+        return kwargs
+    from rnea.jobs.table import RobotOptions, TableOptions
+
+    kwargs = dict(kwargs)
+    parts: dict = {"table": {}, "carried": {}, "robot": {}}
+    for p in fields:
+        parts[p.part][p.name] = kwargs.pop(p.name)
+    robot = parts["robot"]
+    given = tuple(robot.pop("lock", ()) or ())
+    named = [v for v in given if v != "*"]
+    # A bare --lock (or --lock-off-chain) locks every joint off the chain base -> tip.
+    bare = "*" in given or bool(robot.pop("lock_off_chain", False))
+    lock = (True if not named else ("*", *named)) if bare else tuple(named)
+    robot = {k: v for k, v in robot.items() if v is not None and v is not False}
+    table = {k: v for k, v in parts["table"].items() if v is not None}
+    carried = {
+        _CARRIED[name]: v for name, v in parts["carried"].items() if v is not None and v != ()
+    }
+    if "columns" in carried:
+        carried["columns"] = column_map(carried["columns"])
+    kwargs["options"] = TableOptions(
+        **table,
+        **carried,
+        time_unit_given="time_unit" in table,
+        robot=RobotOptions(**robot, lock=lock or False),
+    )
+    return kwargs
+
+
+def load_model(spec: str, options):
+    """The robot ``spec`` as the command's ``options`` make it (its ``robot``:
+    :class:`rnea.jobs.table.RobotOptions`): a URDF's tip, lock, base and floating base, then
+    any robot's gravity and payload; the robot file's warnings said on stderr."""
     from rnea import load_robot
     from rnea.io.outputs import note_input
 
-    model = load_robot(spec, **urdf_choices())
+    model = load_robot(spec, **options.robot.urdf)
     if os.path.isfile(str(spec)):
         note_input(spec)  # no output of the command may replace it, nor what it pulls in
     for w in model.warnings:  # names and paths escaped, as in errors
         click.echo(f"rnea: warning: {visible(f'{model.source}: {in_flags(w)}')}", err=True)
-    return edit_model(model)
-
-
-def model_edits() -> dict:
-    """The running command's --gravity and --payload that were given (text)."""
-    ctx = click.get_current_context(silent=True)
-    edits = dict(ctx.meta.get("rnea.edit", {})) if ctx is not None else {}
-    return {k: v for k, v in edits.items() if v is not None}
-
-
-def edit_model(model):
-    """``model`` with the running command's --gravity, then --payload, applied."""
-    edits = model_edits()
-    if edits:
-        from rnea.model.edit import parse_gravity, parse_payload, with_gravity, with_payload
-
-        if "gravity" in edits:
-            model = with_gravity(model, parse_gravity(edits["gravity"]))
-        if "payload" in edits:
-            model = with_payload(model, *parse_payload(edits["payload"]))
-    return model
-
-
-def _keep(key):
-    def callback(ctx, param, value):
-        ctx.meta.setdefault(key, {})[param.name] = value
-        return value
-
-    return callback
+    return options.robot.edit(model)
 
 
 _EDIT_OPTIONS = (
-    click.option(
+    _field("robot")(
         "--gravity",
         default=None,
         metavar="X,Y,Z",
-        expose_value=False,
-        callback=_keep("rnea.edit"),
         help="Gravity in {0}, m/s^2, instead of the robot's (0,0,-9.81 for most).",
     ),
-    click.option(
+    _field("robot")(
         "--payload",
         default=None,
         metavar="MASS[:X,Y,Z]",
-        expose_value=False,
-        callback=_keep("rnea.edit"),
         help="Add a point mass MASS (kg) to the tip link, at (X,Y,Z) in the "
         "end-effector frame {n+1} (m; default its origin).",
     ),
 )
 
 
-def table_choices():
-    """The running command's --degrees, --time-unit, --start, --end, --every and --names
-    as a :class:`rnea.jobs.table.TableOptions`."""
-    from rnea.jobs.table import TableOptions
-
-    ctx = click.get_current_context(silent=True)
-    given = dict(ctx.meta.get("rnea.table", {})) if ctx is not None else {}
-    return TableOptions(**{k: v for k, v in given.items() if v is not None})
-
-
-_DEGREES = click.option(
+_DEGREES = _field("table")(
     "--degrees",
     is_flag=True,
     default=None,
-    expose_value=False,
-    callback=_keep("rnea.table"),
     help="Angles of revolute joints in degrees, rates in deg/s and deg/s^2 "
     "(in and out; prismatic joints in m, torques in N m as always).",
 )
-_TIME_UNIT = click.option(
+_TIME_UNIT = _field("table")(
     "--time-unit",
     "time_unit",
     type=click.Choice(["s", "ms", "us", "ns"]),
     default=None,
-    expose_value=False,
-    callback=_keep("rnea.table"),
     help="The time column's unit (default s): converted to seconds for "
     "--derive, --start/--end and simulate; written as it is.",
 )
-_START = click.option(
+_START = _field("table")(
     "--start",
     type=float,
     default=None,
     metavar="T",
-    expose_value=False,
-    callback=_keep("rnea.table"),
     help="Only the rows with t >= T (seconds, after --time-unit).",
 )
-_END = click.option(
+_END = _field("table")(
     "--end",
     type=float,
     default=None,
     metavar="T",
-    expose_value=False,
-    callback=_keep("rnea.table"),
     help="Only the rows with t <= T (seconds, after --time-unit).",
 )
-_EVERY = click.option(
+_EVERY = _field("table")(
     "--every",
     type=click.IntRange(min=1),
     default=None,
     metavar="K",
-    expose_value=False,
-    callback=_keep("rnea.table"),
     help="Only every K-th row (the first, the K+1-th, ...; after --start/--end).",
 )
-_NAMES = click.option(
+_NAMES = _field("table")(
     "--names",
     type=click.Choice(["index", "joints"]),
     default=None,
-    expose_value=False,
-    callback=_keep("rnea.table"),
     help="Per-joint output columns by index (tau1, default) or after the "
     "joints (tau_shoulder_pan_joint).",
 )
@@ -309,8 +309,8 @@ RANGE_OPTIONS = (_DEGREES, _START, _END, _EVERY, _NAMES)
 
 
 def units_options(f, time_unit: bool = True):
-    """--degrees, --time-unit, --start, --end, --every and --names, kept for
-    :func:`table_choices` (``time_unit`` False: all but --time-unit)."""
+    """--degrees, --time-unit, --start, --end, --every and --names, for the command's
+    options object (:func:`gathered`; ``time_unit`` False: all but --time-unit)."""
     for option in reversed(UNITS_OPTIONS if time_unit else RANGE_OPTIONS):
         f = option(f)
     return f
@@ -325,69 +325,41 @@ debug_option = click.option(
 )
 
 
-def _keep_urdf_choice(ctx, param, value):
-    choices = ctx.meta.setdefault("rnea.urdf", {})
-    if param.name == "lock":
-        # A bare --lock (or --lock-off-chain) locks every joint off the chain base -> tip.
-        names = [v for v in value if v != "*"]
-        if "*" in value or choices.get("lock") is True:
-            choices["lock"] = True if not names else ("*", *names)
-        elif names:
-            choices["lock"] = tuple(names)
-    elif param.name == "lock_off_chain":
-        if value:
-            old = choices.get("lock")
-            choices["lock"] = True if not old or old is True else ("*", *old)
-    elif value is not None:
-        choices[param.name] = value
-    return value
-
-
 _URDF_OPTIONS = (
-    click.option(
+    _field("robot")(
         "--tip",
         default=None,
         metavar="LINK",
-        expose_value=False,
-        callback=_keep_urdf_choice,
         help="URDF robot: the link the end-effector frame {n+1} is fixed to "
         "(default: the child of the last movable joint in Pinocchio's order).",
     ),
-    click.option(
+    _field("robot")(
         "--lock",
         multiple=True,
         is_flag=False,
         flag_value="*",
         default=(),
         metavar="JOINT",
-        expose_value=False,
-        callback=_keep_urdf_choice,
         help="URDF robot: hold JOINT at 0 and lump what it carries into its parent "
         "link (repeatable); --lock mimic holds every mimic joint and the "
         "joints they mimic; a bare --lock holds every joint off the chain "
         "base -> tip.",
     ),
-    click.option(
+    _field("robot")(
         "--lock-off-chain",
         is_flag=True,
-        expose_value=False,
-        callback=_keep_urdf_choice,
         help="URDF robot: hold every joint off the chain base -> tip at 0 (the "
         "robot is that chain; as a bare --lock).",
     ),
-    click.option(
+    _field("robot")(
         "--base",
         default=None,
         metavar="LINK",
-        expose_value=False,
-        callback=_keep_urdf_choice,
         help="URDF robot: the base link {0} (default: the root).",
     ),
-    click.option(
+    _field("robot")(
         "--floating",
         is_flag=True,
-        expose_value=False,
-        callback=_keep_urdf_choice,
         help="URDF robot: the root link is a free (floating) base {b}, its pose and "
         "twist read from the base_* columns.",
     ),
@@ -395,7 +367,8 @@ _URDF_OPTIONS = (
 
 
 def urdf_options(f):
-    """--tip, --lock, --lock-off-chain, --base and --floating, kept for :func:`load_model`."""
+    """--tip, --lock, --lock-off-chain, --base and --floating, for the command's options
+    object (:func:`gathered`; :func:`load_model` loads by them)."""
     for option in reversed(_URDF_OPTIONS):
         f = option(f)
     return f
@@ -418,7 +391,7 @@ output_option = click.option(
     show_default=True,
     help="Output table (.csv, .csv.gz, .parquet, or OpenSim's .sto or .mot); - for stdout.",
 )
-columns_option = click.option(
+columns_option = _field("carried")(
     "--columns",
     "-c",
     "columns",
@@ -449,17 +422,17 @@ load_option = click.option(
     "the link's origin {i} at that row's q), all in the world frame {0}. Repeatable; "
     "loads on one link add.",
 )
-precision_option = click.option(
+precision_option = _field("carried")(
     "--precision",
     type=click.IntRange(1, 17),
     default=None,
     metavar="N",
     help="Write N significant digits instead of the exact shortest round-trip form.",
 )
-allow_nan_option = click.option(
+allow_nan_option = _field("carried")(
     "--allow-nan", is_flag=True, help="Let NaN and infinite input values through."
 )
-threads_option = click.option(
+threads_option = _field("carried")(
     "--threads",
     type=click.IntRange(min=1),
     default=None,
@@ -468,18 +441,16 @@ threads_option = click.option(
 )
 
 
-_BASE_VELOCITY = click.option(
+_BASE_VELOCITY = _field("table")(
     "--base-velocity",
     type=click.Choice(["body", "mujoco"]),
     default=None,
-    expose_value=False,
-    callback=_keep("rnea.table"),
     help="Floating base: base_w*, base_v* (and base_d*) are the body twist in {b} and its "
     "derivative (body, the default), or a MuJoCo free joint's qvel and qacc: linear "
     "velocity of the base origin in the world, angular in the body (mujoco).",
 )
 
-ignore_extra_option = click.option(
+ignore_extra_option = _field("carried")(
     "--ignore-extra",
     is_flag=True,
     help="Read a table with columns for joints past the robot's (q7 for 6 joints), which is "
@@ -648,16 +619,16 @@ def derive_options(f):
     return f
 
 
-def derivation(values: dict):
+def derivation(values: dict, options):
     """The :class:`rnea.jobs.differentiate.Derivation` of the :func:`derive_options` in
     ``values`` (the command's keyword arguments), or None without --derive (then the other
     derive options must be at their defaults). Its messages name these flags; an explicit
-    --time-unit (even s) turns off the check for stamps that look like ms."""
+    --time-unit (even s) in the command's ``options`` turns off the check for stamps that
+    look like ms."""
     from rnea.jobs.differentiate import Derivation
 
     if values.get("derive"):
-        ctx = click.get_current_context(silent=True)
-        given = ctx is not None and ctx.meta.get("rnea.table", {}).get("time_unit") is not None
+        given = options.time_unit_given
         return Derivation(
             values["derive_method"],
             values["derive_window"],

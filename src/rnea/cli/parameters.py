@@ -24,7 +24,13 @@ from .options import (
 @precision_option
 @debug_option
 @handle_errors
-def parameters(robot, friction, output, precision, debug):
+def parameters(
+    robot,
+    friction,
+    output,
+    debug,
+    options,
+):
     """The parameters pi of ROBOT, in the order of `rnea regressor`'s columns.
 
     Columns {j}_{p} (3_mcx) for link j and p in m, mcx, mcy, mcz, Ixx, Ixy, Iyy, Ixz, Iyz,
@@ -33,4 +39,6 @@ def parameters(robot, friction, output, precision, debug):
     """
     from rnea.jobs.identify import parameters_table
 
-    parameters_table(load_model(robot), output, friction=friction, precision=precision)
+    parameters_table(
+        load_model(robot, options), output, friction=friction, precision=options.precision
+    )

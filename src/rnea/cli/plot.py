@@ -3,7 +3,6 @@
 import click
 
 from .options import (
-    column_map,
     columns_option,
     debug_option,
     handle_errors,
@@ -63,7 +62,19 @@ from .options import (
 @columns_option
 @debug_option
 @handle_errors
-def plot(table, output, links, quantities, select, robot, title, dpi, x, columns, debug):
+def plot(
+    table,
+    output,
+    links,
+    quantities,
+    select,
+    robot,
+    title,
+    dpi,
+    x,
+    debug,
+    options,
+):
     """Plot every column of FILE (torques, a trajectory, or a --dump-dir table) against
     its time column t or time (or -c t=NAME, or --x COLUMN; else the row number), one
     subplot per column.
@@ -75,7 +86,7 @@ def plot(table, output, links, quantities, select, robot, title, dpi, x, columns
     from rnea.io.outputs import check_distinct_paths
 
     check_distinct_paths([p for p in (table, robot) if p], [output])
-    kinds = load_model(robot).kinds if robot else None
+    kinds = load_model(robot, options).kinds if robot else None
     fig = plot_table(
         table,
         output,
@@ -86,6 +97,6 @@ def plot(table, output, links, quantities, select, robot, title, dpi, x, columns
         kinds=kinds,
         dpi=dpi,
         x=x,
-        columns=column_map(columns),
+        columns=options.columns,
     )
     click.echo(f"rnea: wrote {output} ({len(fig.axes)} plots)", err=True)

@@ -4,13 +4,11 @@ import click
 
 from .options import (
     FRICTION_HELP,
-    column_map,
     friction_option,
     ftip_option,
     handle_errors,
     load_model,
     robot_argument,
-    table_choices,
     table_options,
     trajectory_argument,
 )
@@ -33,12 +31,8 @@ def regressor(
     friction,
     ftip,
     output,
-    columns,
-    precision,
-    allow_nan,
-    threads,
-    ignore_extra,
     debug,
+    options,
 ):
     """The regressor Y with tau = Y pi (pi as `rnea parameters` writes it), row by row.
 
@@ -54,15 +48,10 @@ def regressor(
     from rnea.jobs.identify import regressor_table
 
     regressor_table(
-        load_model(robot),
+        load_model(robot, options),
         trajectory,
         output,
         friction=friction,
         ftip=ftip,
-        columns=column_map(columns),
-        precision=precision,
-        allow_nonfinite=allow_nan,
-        threads=threads,
-        ignore_extra=ignore_extra,
-        options=table_choices(),
+        options=options,
     )

@@ -3,7 +3,6 @@
 import click
 
 from .options import (
-    column_map,
     columns_option,
     debug_option,
     ftip_option,
@@ -14,7 +13,6 @@ from .options import (
     output_option,
     precision_option,
     robot_argument,
-    table_choices,
     units_options,
 )
 
@@ -90,10 +88,8 @@ def simulate(
     ftip,
     loads,
     output,
-    columns,
-    precision,
-    ignore_extra,
     debug,
+    options,
 ):
     """Integrate (q, qd) from --q0/--qd0 under the torque rows of TORQUES.
 
@@ -110,7 +106,7 @@ def simulate(
     """
     from rnea.jobs.commands import simulate as run
 
-    model = load_model(robot)
+    model = load_model(robot, options)
     q0 = _numbers(q0, "--q0", model.n, model.name)
     qd0 = None if qd0 is None else _numbers(qd0, "--qd0", model.n, model.name)
     b0 = None if base0 is None else _numbers(base0, "--base0", 7, model.name, "pose numbers")
@@ -120,7 +116,6 @@ def simulate(
         else _numbers(base_twist0, "--base-twist0", 6, model.name, "twist components")
     )
     # An explicit --time-unit (even s) says what the stamps are: no guess to refuse.
-    given = click.get_current_context().meta.get("rnea.table", {}).get("time_unit")
     run(
         model,
         torques,
@@ -129,12 +124,9 @@ def simulate(
         qd0=qd0,
         dt=dt,
         ftip=ftip,
-        columns=column_map(columns),
-        precision=precision,
-        ignore_extra=ignore_extra,
         loads=loads,
         base0=b0,
         twist0=t0,
-        options=table_choices(),
-        check_unit=given is None,
+        options=options,
+        check_unit=not options.time_unit_given,
     )

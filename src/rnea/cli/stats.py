@@ -5,7 +5,6 @@ import sys
 import click
 
 from .options import (
-    column_map,
     columns_option,
     debug_option,
     effort_scale_option,
@@ -81,9 +80,8 @@ def stats(
     check_limits,
     allow_nan,
     effort_scale,
-    ignore_extra,
-    columns,
     debug,
+    options,
 ):
     """Peak, RMS and mean |torque| per joint of TABLE, with power and limit margins.
 
@@ -101,7 +99,7 @@ def stats(
 
     from .options import fail, load_model
 
-    model = load_model(robot) if robot is not None else None
+    model = load_model(robot, options) if robot is not None else None
     outs = [p for p in (output, intervals) if p not in (None, "-")]
     check_distinct_paths([p for p in (table, trajectory, robot) if p], outs)
     if intervals == "-":
@@ -110,9 +108,9 @@ def stats(
         table,
         model=model,
         trajectory=trajectory,
-        columns=column_map(columns),
+        columns=options.columns,
         allow_nonfinite=allow_nan,
-        ignore_extra=ignore_extra,
+        ignore_extra=options.ignore_extra,
         effort_scale=effort_scale,
     )
     if check_limits and not result.checked:

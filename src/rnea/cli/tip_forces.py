@@ -3,13 +3,11 @@
 import click
 
 from .options import (
-    column_map,
     ftip_option,
     handle_errors,
     load_model,
     load_option,
     robot_argument,
-    table_choices,
     table_options,
     trajectory_argument,
 )
@@ -28,12 +26,8 @@ def tip_forces(
     ftip,
     loads,
     output,
-    columns,
-    precision,
-    allow_nan,
-    threads,
-    ignore_extra,
     debug,
+    options,
 ):
     """Torques tau1..taun = J(q)^T F_tip for the end-effector to apply F_tip.
 
@@ -45,15 +39,10 @@ def tip_forces(
     from rnea.jobs.commands import tip_forces as run
 
     run(
-        load_model(robot),
+        load_model(robot, options),
         trajectory,
         output,
         ftip=ftip,
-        columns=column_map(columns),
-        precision=precision,
-        allow_nonfinite=allow_nan,
-        threads=threads,
-        ignore_extra=ignore_extra,
         loads=loads,
-        options=table_choices(),
+        options=options,
     )

@@ -7,20 +7,17 @@ import sys
 import click
 
 from .options import (
-    column_map,
     derivation,
     derive_options,
     echo_said,
     fail,
     ftip_option,
     handle_errors,
+    in_flags,
     load_model,
     load_option,
-    model_edits,
     robot_argument,
-    table_choices,
     table_options,
-    urdf_choices,
 )
 
 
@@ -92,12 +89,8 @@ def torques(
     ftip,
     loads,
     output,
-    columns,
-    precision,
-    allow_nan,
-    threads,
-    ignore_extra,
     debug,
+    options,
 ):
     """Joint torques tau1..taun for each row (q, qd, qdd) of TRAJ.
 
@@ -108,15 +101,16 @@ def torques(
     """
     from rnea.jobs.torques import torques as run
 
-    model = load_model(robot)
-    base_velocity = table_choices().base_velocity  # --base-velocity, as every table command
+    model = load_model(robot, options)
+    base_velocity = options.base_velocity  # --base-velocity, as every table command
     how = derivation(
         dict(
             derive=derive,
             derive_method=derive_method,
             derive_window=derive_window,
             derive_order=derive_order,
-        )
+        ),
+        options,
     )
     from rnea.io.reader import is_bag
 
@@ -132,25 +126,25 @@ def torques(
         from rnea.jobs.pool import run as run_batch
         from rnea.jobs.table import check_ftip
 
-        check_ftip(ftip, allow_nan)  # once, not once per file
+        check_ftip(ftip, options.allow_nonfinite)  # once, not once per file
         from rnea.io.loads import resolve
 
         if base_velocity != "body" and not model.floating:
             fail(f"--base-velocity is for a floating base; {model.name} has a fixed one")
-        options = Options(
-            column_map(columns),
+        batch = Options(
+            options.columns,
             ftip,
-            precision,
-            allow_nan,
-            threads,
+            options.precision,
+            options.allow_nonfinite,
+            options.threads,
             how,
-            ignore_extra,
+            options.ignore_extra,
             resolve(loads, model),
             base_velocity,
-            table_choices(),
+            options,
         )
         robot = dataclasses.replace(
-            Robot.load(robot, **urdf_choices()), edits=tuple(sorted(model_edits().items()))
+            Robot.load(robot, **options.robot.urdf), edits=options.robot.edits
         )
         _report(
             run_batch(
@@ -158,7 +152,7 @@ def torques(
                 trajectory,
                 out_dir,
                 dump_dir=dump_dir,
-                options=options,
+                options=batch,
                 jobs=jobs,
                 force=force,
                 scheduler=scheduler,
@@ -170,7 +164,11 @@ def torques(
     if len(trajectory) == 1 and is_bag(trajectory[0]):
         from rnea.io.bags import BagInput
 
-        trajectory = (BagInput(trajectory[0], model.joint_names, topic, allow_nonfinite=allow_nan),)
+        trajectory = (
+            BagInput(
+                trajectory[0], model.joint_names, topic, allow_nonfinite=options.allow_nonfinite
+            ),
+        )
     if len(trajectory) > 1:
         fail(
             f"{len(trajectory)} inputs given: several inputs need --out-dir DIR "
@@ -191,18 +189,13 @@ def torques(
         trajectory,
         output,
         dump_dir=dump_dir,
-        columns=column_map(columns),
         ftip=ftip,
-        precision=precision,
-        allow_nonfinite=allow_nan,
-        threads=threads,
         derive=how,
-        ignore_extra=ignore_extra,
         loads=loads,
         residual=residual,
         base_velocity=base_velocity,
         warnings=said,
-        options=table_choices(),
+        options=options,
     )
     echo_said(trajectory, said)
     if residual:
@@ -239,7 +232,7 @@ def _report(summary):
     """Each failure's one-line error, a floating base's residual line per file done, then
     the summary; exit 1 if any file failed."""
     for r in summary.failed:
-        click.echo(f"rnea: error: {r.error}", err=True)
+        click.echo(f"rnea: error: {in_flags(r.error)}", err=True)
     for line in summary.residual_lines():
         click.echo(line, err=True)
     click.echo(summary.line(), err=True)

@@ -3,16 +3,13 @@
 import click
 
 from .options import (
-    column_map,
     derivation,
     echo_said,
-    edit_model,
     handle_errors,
     load_model,
     log_inputs,
     measured_log_options,
     robot_argument,
-    table_choices,
 )
 
 
@@ -52,10 +49,8 @@ def validate(
     topic,
     effort_scale,
     ftip,
-    columns,
-    threads,
-    ignore_extra,
     debug,
+    options,
     **derive,
 ):
     """Compare the torques ROBOT predicts with those measured in each LOG.
@@ -73,20 +68,17 @@ def validate(
     from rnea.jobs.validate import summary_text
     from rnea.jobs.validate import validate as run
 
-    model = load_model(robot)
-    prior_model = edit_model(load_robot(prior)) if prior else None
+    model = load_model(robot, options)
+    prior_model = options.robot.edit(load_robot(prior)) if prior else None
     said = []
     result = run(
         model,
         log_inputs(logs, model, topic),
         prior=prior_model,
         tau=tau,
-        columns=column_map(columns),
-        derive=derivation(derive),
+        derive=derivation(derive, options),
         ftip=ftip,
-        threads=threads,
-        ignore_extra=ignore_extra,
-        options=table_choices(),
+        options=options,
         effort_scale=effort_scale,
         report=report,
         plot_dir=plot_dir,

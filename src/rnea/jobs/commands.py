@@ -30,6 +30,7 @@ from .table import (
     ftip_for,
     output_header,
     refuse_floating,
+    settled,
     to_degrees,
     with_time,
 )
@@ -69,23 +70,20 @@ def _run_table(
     header,
     compute,
     *,
-    columns=None,
-    precision=None,
-    allow_nonfinite=False,
+    options: TableOptions,
     check=None,
-    ignore_extra=False,
     loads=(),
     command="",
     floating_ok=False,
     optional=("ftip",),
-    options: TableOptions | None = None,
     degrees_out=None,
 ) -> int:
     """Read ``required`` groups (and ftip if present), write ``header`` rows by ``compute``.
 
     ``compute(rows)`` returns (rows, len(header)); ``check(table)`` runs once the header is
-    known. ``degrees_out``: the output columns (a slice) that are angles or rates, written
-    in degrees with --degrees. Returns the number of rows.
+    known. ``options``: the columns, checks, units and precision. ``degrees_out``: the
+    output columns (a slice) that are angles or rates, written in degrees with
+    ``options.degrees``. Returns the number of rows.
     """
     if not floating_ok:
         refuse_floating(model, command)
@@ -95,9 +93,9 @@ def _run_table(
         source,
         required,
         optional,
-        columns=columns,
-        allow_nonfinite=allow_nonfinite,
-        ignore_extra=ignore_extra,
+        columns=options.columns,
+        allow_nonfinite=options.allow_nonfinite,
+        ignore_extra=options.ignore_extra,
         loads=loads,
         options=options,
     )
@@ -110,7 +108,7 @@ def _run_table(
                 TableWriter(
                     dest,
                     output_header(model, header, dest, options, table.time_name),
-                    precision,
+                    options.precision,
                     in_degrees=table.degrees and bool(degrees_out),
                 )
             )
@@ -141,6 +139,15 @@ def mass_matrix(
     """``rnea mass-matrix``: q columns in; M11..Mnn (row-major, armature included) out; a
     floating base: the (n + 6)^2 entries, base first (:func:`mass_matrix_header`), which do
     not depend on the base's pose (M is in {b})."""
+    options = settled(
+        options,
+        columns=columns,
+        precision=precision,
+        allow_nonfinite=allow_nonfinite,
+        threads=threads,
+        ignore_extra=ignore_extra,
+    )
+    threads = options.threads
     nv = model.nv
 
     def compute(table, rows):
@@ -154,10 +161,6 @@ def mass_matrix(
         mass_matrix_header(model.n, model.floating),
         compute,
         floating_ok=True,
-        columns=columns,
-        precision=precision,
-        allow_nonfinite=allow_nonfinite,
-        ignore_extra=ignore_extra,
         command="mass-matrix",
         options=options,
     )
@@ -178,6 +181,16 @@ def gravity(
     """``rnea gravity``: q columns in; g1..gn = ID(q, 0, 0) out. A floating base: its pose
     columns too, and base_mx..base_fz (the residual at rest, in {b}) before g1..gn."""
 
+    options = settled(
+        options,
+        columns=columns,
+        precision=precision,
+        allow_nonfinite=allow_nonfinite,
+        threads=threads,
+        ignore_extra=ignore_extra,
+    )
+    threads = options.threads
+
     def compute(table, rows):
         return derived.gravity_torques(
             model, rows["q"], base=base_for(table, rows), threads=threads
@@ -191,10 +204,6 @@ def gravity(
         _floating_header(model, "g"),
         compute,
         floating_ok=True,
-        columns=columns,
-        precision=precision,
-        allow_nonfinite=allow_nonfinite,
-        ignore_extra=ignore_extra,
         command="gravity",
         options=options,
     )
@@ -216,6 +225,16 @@ def bias(
     base: its body twist columns too (base_w*, base_v*), and base_mx..base_fz before c1..cn
     (the base's acceleration zero)."""
 
+    options = settled(
+        options,
+        columns=columns,
+        precision=precision,
+        allow_nonfinite=allow_nonfinite,
+        threads=threads,
+        ignore_extra=ignore_extra,
+    )
+    threads = options.threads
+
     def compute(table, rows):
         return derived.bias_torques(
             model, rows["q"], rows["qd"], base=base_for(table, rows), threads=threads
@@ -229,10 +248,6 @@ def bias(
         _floating_header(model, "c"),
         compute,
         floating_ok=True,
-        columns=columns,
-        precision=precision,
-        allow_nonfinite=allow_nonfinite,
-        ignore_extra=ignore_extra,
         command="bias",
         options=options,
     )
@@ -273,7 +288,16 @@ def tip_forces(
     A floating base: the nv = 6 + n rows of J^T F_tip, base first (base_mx..base_fz: the
     tip wrench carried to {b}, in {b}, then tau1..taun); J^T F_tip does not depend on the
     base pose, which is read (base_x..base_qz) only with ``loads`` (they are in {s})."""
-    ftip = check_ftip(ftip, allow_nonfinite)
+    options = settled(
+        options,
+        columns=columns,
+        precision=precision,
+        allow_nonfinite=allow_nonfinite,
+        threads=threads,
+        ignore_extra=ignore_extra,
+    )
+    threads = options.threads
+    ftip = check_ftip(ftip, options.allow_nonfinite)
 
     def compute(table, rows):
         fe = fext_for(table, rows)
@@ -308,11 +332,7 @@ def tip_forces(
         _floating_header(model, "tau"),
         compute,
         floating_ok=True,
-        columns=columns,
-        precision=precision,
-        allow_nonfinite=allow_nonfinite,
         check=_require_ftip(ftip),
-        ignore_extra=ignore_extra,
         loads=loads,
         command="tip-forces",
         options=options,
@@ -337,7 +357,16 @@ def forward(
     friction and armature included. A floating base: its pose and body twist columns too,
     and base_mx..base_fz (a wrench on {b} in {b}, default zero) if present; out
     base_dwx..base_dvz (the derivative of the body twist) before qdd1..qddn."""
-    ftip = check_ftip(ftip, allow_nonfinite)
+    options = settled(
+        options,
+        columns=columns,
+        precision=precision,
+        allow_nonfinite=allow_nonfinite,
+        threads=threads,
+        ignore_extra=ignore_extra,
+    )
+    threads = options.threads
+    ftip = check_ftip(ftip, options.allow_nonfinite)
 
     def compute(table, rows):
         fe = fext_for(table, rows)
@@ -375,10 +404,6 @@ def forward(
         compute,
         floating_ok=True,
         optional=("ftip",) + ((BASE_WRENCH,) if model.floating else ()),
-        columns=columns,
-        precision=precision,
-        allow_nonfinite=allow_nonfinite,
-        ignore_extra=ignore_extra,
         loads=loads,
         command="forward",
         options=options,
@@ -424,7 +449,8 @@ def simulate(
     """
     from ..io import loads as load_columns
 
-    options = options or TableOptions()
+    options = settled(options, columns=columns, precision=precision, ignore_extra=ignore_extra)
+    columns, precision, ignore_extra = options.columns, options.precision, options.ignore_extra
     unit_names = unit_names if check_unit and options.time_unit == "s" else None
     if model.floating:
         return _simulate_floating(

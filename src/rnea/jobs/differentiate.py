@@ -1259,9 +1259,17 @@ def derive_table(
     ``time_unit`` is used when ``time_unit`` is None and it is not "s".
     Returns (rows written, names of the columns that were replaced).
     """
-    from .table import ANGULAR, TableOptions
+    from .table import ANGULAR, settled
 
-    options = options or TableOptions()
+    options = settled(
+        options,
+        columns=columns,
+        precision=precision,
+        allow_nonfinite=allow_nonfinite,
+        ignore_extra=ignore_extra,
+    )
+    columns, precision = options.columns, options.precision
+    allow_nonfinite, ignore_extra = options.allow_nonfinite, options.ignore_extra
     if time_unit is None and options.time_unit != "s":
         time_unit = options.time_unit
     if options.names == "joints" and joint_names is None:

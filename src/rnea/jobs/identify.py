@@ -62,6 +62,7 @@ from .table import (
     check_outputs,
     ftip_for,
     refuse_floating,
+    settled,
 )
 
 #: Rows of the regressor computed at once (memory: rows x n x 13 n float64).
@@ -104,9 +105,18 @@ def regressor_table(
     of rows."""
     from ..io.columns import BASE_OUTPUT
 
+    options = settled(
+        options,
+        columns=columns,
+        precision=precision,
+        allow_nonfinite=allow_nonfinite,
+        threads=threads,
+        ignore_extra=ignore_extra,
+    )
+    columns, precision, threads = options.columns, options.precision, options.threads
+    allow_nonfinite, ignore_extra = options.allow_nonfinite, options.ignore_extra
     ftip = check_ftip(ftip, allow_nonfinite)
     check_outputs(model, source, [dest])
-    options = options or TableOptions()
     table = InputTable(
         model,
         source,
@@ -1362,7 +1372,9 @@ def identify(
     if not rcond > 0 or not rcond < 1:
         raise RneaError(f"--rcond must be in (0, 1), got {rcond!r}")
     if not tau or not tau.replace("_", "a").isalnum():
-        raise RneaError(f"--tau: expected a column prefix (letters, digits, _), got {tau!r}")
+        raise RneaError(
+            f"`tau`: expected a column prefix (letters, digits, _), got {tau!r}", params=("tau",)
+        )
     if method not in ("consistent", "ols"):
         raise RneaError(f"--method: expected consistent or ols, got {method!r}")
     if weights not in WEIGHTS:
@@ -1385,6 +1397,8 @@ def identify(
     for f in (report, dest):  # before the logs are read and fitted (in the commit's order)
         check_writable(f)
     warnings = [] if warnings is None else warnings
+    options = settled(options, columns=columns, threads=threads, ignore_extra=ignore_extra)
+    columns, threads, ignore_extra = options.columns, options.threads, options.ignore_extra
     n = model.n
     names = reg.parameter_names(model, friction)
     prior = reg.parameters(model, friction)

@@ -29,7 +29,7 @@ import functools
 import os
 from dataclasses import dataclass, field
 
-from ..errors import RneaError
+from ..errors import RneaError, Worded
 from ..io.columns import ColumnMap
 
 #: File names a directory walk picks up (lower-cased comparison).
@@ -56,7 +56,7 @@ class Robot:
     urdf: bool = False
     path: str | None = None
     urdf_options: tuple = ()  # (key, value) pairs: tip, lock, base for a URDF
-    edits: tuple = ()  # (key, text) pairs: --gravity, --payload (rnea.model.edit)
+    edits: tuple = ()  # (key, text) pairs: gravity, payload (rnea.jobs.table.RobotOptions)
 
     @classmethod
     def load(cls, spec, *, tip=None, lock=False, base=None, floating=False) -> Robot:
@@ -91,16 +91,9 @@ class Robot:
 
 @functools.lru_cache(maxsize=8)
 def _parse_robot(text: str, source: str, urdf: bool, options: tuple = (), edits: tuple = ()):
-    model = _parse_description(text, source, urdf, options)
-    if edits:
-        from ..model.edit import parse_gravity, parse_payload, with_gravity, with_payload
+    from .table import edited
 
-        edits = dict(edits)
-        if "gravity" in edits:
-            model = with_gravity(model, parse_gravity(edits["gravity"]))
-        if "payload" in edits:
-            model = with_payload(model, *parse_payload(edits["payload"]))
-    return model
+    return edited(_parse_description(text, source, urdf, options), edits)
 
 
 def _parse_description(text: str, source: str, urdf: bool, options: tuple = ()):
@@ -332,12 +325,14 @@ def make_out_dir(path: str, what: str):
 
 
 def message(exc: BaseException, job: Job) -> str:
-    """One line for a failure, naming the input as the user wrote it."""
+    """One line for a failure, naming the input as the user wrote it (a
+    :class:`rnea.errors.Worded` with the error's ``params``, for a caller to reword)."""
     if isinstance(exc, RneaError):
         source = exc.source
         if source is not None and os.path.abspath(source) == job.source:
             source = job.name
-        return str(type(exc)(exc.message, source or job.name, exc.where))
+        line = str(type(exc)(exc.message, source or job.name, exc.where))
+        return Worded(line, exc.params) if exc.params else line
     if isinstance(exc, MemoryError):
         return f"{job.name}: out of memory"
     if isinstance(exc, OSError) and exc.strerror and exc.filename is not None:

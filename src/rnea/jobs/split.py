@@ -109,7 +109,7 @@ def _relocate(exc: RneaError, part: Part) -> RneaError:
         if m.group(2):
             where += f" (row {int(m.group(2)) + shift})"
         where += m.group(3)
-    return type(exc)(exc.message, part.job.source, where)
+    return type(exc)(exc.message, part.job.source, where, params=exc.params)
 
 
 def run_part(robot: Robot, options: Options, part: Part) -> Result:

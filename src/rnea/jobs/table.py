@@ -5,6 +5,7 @@ and the row helpers the jobs share (checks of ftip and outputs, time columns).
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import re
 from dataclasses import dataclass, field
@@ -52,9 +53,63 @@ ANGULAR = ("revolute", "helical")
 
 
 @dataclass(frozen=True)
+class RobotOptions:
+    """What a robot becomes when it is loaded: a URDF's ``tip``, ``lock``, ``base`` and
+    ``floating`` (as :func:`rnea.load_robot` takes them), then any robot's ``gravity``
+    (``X,Y,Z`` text, m/s^2) and ``payload`` (``MASS[:X,Y,Z]`` text; see
+    :mod:`rnea.model.edit`)."""
+
+    tip: str | None = None
+    lock: bool | tuple = False
+    base: str | None = None
+    floating: bool = False
+    gravity: str | None = None
+    payload: str | None = None
+
+    @property
+    def urdf(self) -> dict:
+        """The URDF choices that were given, as :func:`rnea.load_robot`'s keywords."""
+        from ..model.builtin import urdf_options
+
+        return urdf_options(self.tip, self.lock, self.base, self.floating)
+
+    @property
+    def edits(self) -> tuple:
+        """The edits that were given, as sorted (key, text) pairs (``gravity``, ``payload``)."""
+        given = {"gravity": self.gravity, "payload": self.payload}
+        return tuple(sorted((k, v) for k, v in given.items() if v is not None))
+
+    def load(self, spec) -> Model:
+        """The robot ``spec`` (a built-in name or a file) loaded with these choices and
+        edited: gravity first, then the payload."""
+        from ..model import load_robot
+
+        return self.edit(load_robot(spec, **self.urdf))
+
+    def edit(self, model: Model) -> Model:
+        """``model`` with ``gravity``, then ``payload``, applied (itself without edits)."""
+        return edited(model, self.edits)
+
+
+def edited(model: Model, edits) -> Model:
+    """``model`` with the (key, text) ``edits`` applied: ``gravity`` first, then ``payload``."""
+    edits = dict(edits)
+    if edits:
+        from ..model.edit import parse_gravity, parse_payload, with_gravity, with_payload
+
+        if "gravity" in edits:
+            model = with_gravity(model, parse_gravity(edits["gravity"]))
+        if "payload" in edits:
+            model = with_payload(model, *parse_payload(edits["payload"]))
+    return model
+
+
+@dataclass(frozen=True)
 class TableOptions:
-    """How a table command reads its input and names its output (the CLI's --degrees,
-    --time-unit, --start, --end, --every and --names).
+    """How a table command reads its input, computes and writes its output: units, range,
+    output names, and (for the jobs that take them) the column map, precision, threads,
+    the table checks and the robot's loading choices, one object from the command line to
+    the jobs.
 
     ``degrees``: the q, qd, qdd columns of revolute (and helical) joints are in degrees,
     deg/s and deg/s^2 (prismatic ones in m, m/s, m/s^2 as always; torques, forces and the
@@ -66,7 +121,15 @@ class TableOptions:
     column. ``every``: keep every K-th of those rows (the first, the K+1-th, ...). ``names``:
     "index" (tau1) or "joints" (tau_shoulder_pan_joint) for the per-joint output columns.
     ``base_velocity``: how a floating base's velocity columns are meant, "body" or
-    "mujoco" (--base-velocity; see :func:`base_for`).
+    "mujoco" (see :func:`base_for`).
+
+    ``columns``: the column map (:class:`rnea.io.columns.ColumnMap`, or None: the standard
+    names). ``precision``: significant digits written (None: the shortest round trip).
+    ``threads``: the kernel's threads (None: the process setting). ``ignore_extra``: read
+    a table with columns for joints past the robot's. ``allow_nonfinite``: let NaN and
+    infinity through. ``derive``: an :class:`rnea.jobs.differentiate.Derivation` (qd, qdd
+    from t and q) or None. ``robot``: how the robot is loaded (:class:`RobotOptions`). A job
+    function's own keyword argument of the same name, when given, wins over these.
     """
 
     degrees: bool = False
@@ -76,26 +139,50 @@ class TableOptions:
     every: int = 1
     names: str = "index"
     base_velocity: str = "body"
+    columns: ColumnMap | None = None
+    precision: int | None = None
+    threads: int | None = None
+    ignore_extra: bool = False
+    allow_nonfinite: bool = False
+    derive: object = None
+    robot: RobotOptions = field(default_factory=RobotOptions)
+    #: The time unit was given (even "s"): stamps that look like ms are then not refused.
+    time_unit_given: bool = False
+
+    def given(self, **kwargs) -> TableOptions:
+        """These options with the keyword arguments a job was called with (those not None
+        or False) in place of the fields of the same name."""
+        given = {k: v for k, v in kwargs.items() if v is not None and v is not False}
+        return dataclasses.replace(self, **given) if given else self
 
     def __post_init__(self):
         if self.time_unit not in TIME_UNITS:
             raise RneaError(
-                f"--time-unit: expected one of {', '.join(TIME_UNITS)}, got {self.time_unit!r}"
+                f"`time_unit`: expected one of {', '.join(TIME_UNITS)}, got {self.time_unit!r}",
+                params=("time_unit",),
             )
         if self.names not in NAMES:
-            raise RneaError(f"--names: expected one of {', '.join(NAMES)}, got {self.names!r}")
+            raise RneaError(
+                f"`names`: expected one of {', '.join(NAMES)}, got {self.names!r}",
+                params=("names",),
+            )
         if self.base_velocity not in BASE_VELOCITIES:
             raise RneaError(
-                f"--base-velocity: expected one of {', '.join(BASE_VELOCITIES)}, "
-                f"got {self.base_velocity!r}"
+                f"`base_velocity`: expected one of {', '.join(BASE_VELOCITIES)}, "
+                f"got {self.base_velocity!r}",
+                params=("base_velocity",),
             )
         if not (isinstance(self.every, (int, np.integer)) and self.every >= 1):
-            raise RneaError(f"--every: expected a whole number >= 1, got {self.every!r}")
-        for flag, v in (("--start", self.start), ("--end", self.end)):
+            raise RneaError(
+                f"`every`: expected a whole number >= 1, got {self.every!r}", params=("every",)
+            )
+        for name, v in (("start", self.start), ("end", self.end)):
             if v is not None and not np.isfinite(v):
-                raise RneaError(f"{flag}: expected a finite time, got {v!r}")
+                raise RneaError(f"`{name}`: expected a finite time, got {v!r}", params=(name,))
         if self.start is not None and self.end is not None and self.start > self.end:
-            raise RneaError(f"--start {self.start!r} is after --end {self.end!r}")
+            raise RneaError(
+                f"`start` {self.start!r} is after `end` {self.end!r}", params=("start", "end")
+            )
 
     @property
     def filters(self) -> bool:
@@ -115,6 +202,12 @@ class TableOptions:
         if self.every > 1:
             keep[idx[(kept + np.arange(idx.size)) % self.every != 0]] = False
         return keep, kept + idx.size
+
+
+def settled(options: TableOptions | None, **given) -> TableOptions:
+    """``options`` (None: the defaults) with a job's own keyword arguments ``given`` (those
+    not None or False) in place of the fields of the same name (:meth:`TableOptions.given`)."""
+    return (options or TableOptions()).given(**given)
 
 
 def to_degrees(model: Model, block: np.ndarray, on: bool) -> np.ndarray:
@@ -192,7 +285,10 @@ class InputTable:
         self.library = is_library_table(source)
         velocity = self.options.base_velocity
         if velocity != "body" and not model.floating:
-            raise RneaError(f"--base-velocity is for a floating base; {model.name} has a fixed one")
+            raise RneaError(
+                f"`base_velocity` is for a floating base; {model.name} has a fixed one",
+                params=("base_velocity",),
+            )
         #: The pose is read only to turn MuJoCo's velocities into body ones.
         self.pose_for_velocity = (
             velocity == "mujoco"
@@ -233,7 +329,7 @@ class InputTable:
                 self.names[g] = names
         self._check_one_use(model)
         if missing:
-            hint = "map other names with --columns"
+            hint = "map other names with `columns`"
             if (
                 self.derive_hint
                 and "q" in self.names
@@ -245,7 +341,7 @@ class InputTable:
                 )
             ):
                 # Positions and time only: the rates can be derived from them.
-                hint = "only t and q: add --derive to take qd and qdd from them; or " + hint
+                hint = "only t and q: add `derive` to take qd and qdd from them; or " + hint
             raise TrajectoryError(
                 f"missing column{'s' if len(missing) > 1 else ''} {', '.join(missing)} for "
                 f"{model.name} ({model.n} joints); the header has: "
@@ -253,6 +349,7 @@ class InputTable:
                 f"({hint})",
                 self.reader.source,
                 "header",
+                params=("columns", "derive"),
             )
         if self.columns.time is not None and self.columns.time not in header:
             raise TrajectoryError(
@@ -262,10 +359,11 @@ class InputTable:
         o = self.options
         if (o.start is not None or o.end is not None) and self.time_name is None:
             raise TrajectoryError(
-                "--start and --end need a time column (t or time, or map "
-                "one with --columns t=NAME)",
+                "`start` and `end` need a time column (t or time, or map "
+                "one with `columns` t=NAME)",
                 self.reader.source,
                 "header",
+                params=("start", "end", "columns"),
             )
         if self.loads:
             from ..io import loads as load_columns
@@ -294,12 +392,13 @@ class InputTable:
             for own, c in zip(std.group(g, model.joint_names, model.link_names), names):
                 other = first.setdefault(c, own)
                 if other != own:
-                    flag = "columns=" if self.library else "--columns"
+                    flag = "columns=" if self.library else "`columns`"
                     raise TrajectoryError(
                         f"column {c} is given as both {other} and {own}: a "
                         f"column is read as one quantity (check {flag})",
                         self.reader.source,
                         "header",
+                        params=("columns",),
                     )
 
     @property
@@ -539,15 +638,17 @@ def check_extra_columns(
 ):
     """Refuse joint columns past the ``n`` joints of ``robot`` (q7 for 6), and (when
     ``floating`` is False: a fixed-base robot) a floating base's columns: nothing is
-    silently left unread. ``--ignore-extra`` (``ignore_extra=True``) reads such a table;
-    ``library``: the message names the Python arguments instead of the flags."""
-    ignore = "ignore_extra=True" if library else "--ignore-extra"
+    silently left unread. ``ignore_extra=True`` reads such a table; ``library``: the
+    message names the Python arguments with their values (``ignore_extra=True``), else as
+    ``params`` a command line rewords."""
+    ignore = "ignore_extra=True" if library else "`ignore_extra`"
+    params = ("ignore_extra", "floating")
     if floating is False:
         base = base_columns(header)
         if base:
             shown = ", ".join(base[:4]) + (", ..." if len(base) > 4 else "")
             how = (
-                "load it with rnea.load_robot(..., floating=True)" if library else "give --floating"
+                "load it with rnea.load_robot(..., floating=True)" if library else "give `floating`"
             )
             raise TrajectoryError(
                 f"{len(base)} floating-base column{'s' if len(base) > 1 else ''} ({shown}) "
@@ -555,6 +656,7 @@ def check_extra_columns(
                 f"({ignore} reads the table anyway, without them)",
                 source,
                 "header",
+                params=params,
             )
     extra = columns.extra(header, n, used)
     if extra:
@@ -564,21 +666,26 @@ def check_extra_columns(
             f"{robot}: a table for another robot? ({ignore} reads it anyway)",
             source,
             "header",
+            params=params,
         )
 
 
 def check_ftip(ftip, allow_nonfinite: bool = False, *, flag: bool = True):
-    """The constant tip wrench (--ftip) as a (6,) array (or None), finite unless allowed;
-    ``flag``: the command has --allow-nan (the message then names it)."""
+    """The constant tip wrench ``ftip`` as a (6,) array (or None), finite unless allowed;
+    ``flag``: the caller can allow them (the message then names ``allow_nonfinite``)."""
     if ftip is None:
         return None
     f = np.asarray(ftip, dtype=np.float64)
     if f.shape != (6,):
-        raise RneaError(f"--ftip: expected 6 numbers (MX MY MZ FX FY FZ), got shape {f.shape}")
+        raise RneaError(
+            f"`ftip`: expected 6 numbers (MX MY MZ FX FY FZ), got shape {f.shape}",
+            params=("ftip",),
+        )
     if not allow_nonfinite and not np.isfinite(f).all():
         raise RneaError(
-            f"--ftip: values must be finite, got {f.tolist()}"
-            + (" (--allow-nan lets NaN and infinity through)" if flag else "")
+            f"`ftip`: values must be finite, got {f.tolist()}"
+            + (" (`allow_nonfinite` lets NaN and infinity through)" if flag else ""),
+            params=("ftip", "allow_nonfinite"),
         )
     return f
 
@@ -732,7 +839,8 @@ def base_for(table: InputTable, rows: Rows, velocity: str | None = None):
         twist = np.concatenate([w, v_b], axis=1)
     elif velocity not in BASE_VELOCITIES:
         raise RneaError(
-            f"--base-velocity: expected one of {', '.join(BASE_VELOCITIES)}, got {velocity!r}"
+            f"`base_velocity`: expected one of {', '.join(BASE_VELOCITIES)}, got {velocity!r}",
+            params=("base_velocity",),
         )
     # A pose read only for the conversion is not handed on (the command takes none).
     return BaseState(None if table.pose_for_velocity else pose, twist, dtwist)

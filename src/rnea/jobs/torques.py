@@ -38,6 +38,7 @@ from .table import (
     fext_for,
     ftip_for,
     output_header,
+    settled,
     with_time,
 )
 
@@ -99,16 +100,30 @@ def torques(
     """
     from ..io.columns import BASE_OUTPUT
 
+    options = settled(
+        options,
+        columns=columns,
+        precision=precision,
+        allow_nonfinite=allow_nonfinite,
+        threads=threads,
+        ignore_extra=ignore_extra,
+    )
+    columns, precision, threads = options.columns, options.precision, options.threads
+    allow_nonfinite, ignore_extra = options.allow_nonfinite, options.ignore_extra
     n = model.n
     if base_velocity != "body" and not model.floating:
-        raise RneaError(f"--base-velocity is for a floating base; {model.name} has a fixed one")
+        raise RneaError(
+            f"`base_velocity` is for a floating base; {model.name} has a fixed one",
+            params=("base_velocity",),
+        )
     ftip = check_ftip(ftip, allow_nonfinite)
     outputs = [dest] + ([os.path.join(dump_dir, f) for f in DUMP_DIR_FILES] if dump_dir else [])
     check_outputs(model, source, outputs)
     if derive is not None and base_velocity != "body":
         raise RneaError(
-            "--base-velocity mujoco reads given base velocity columns; with "
-            "--derive the base twist is derived from the pose instead"
+            "`base_velocity` mujoco reads given base velocity columns; with "
+            "`derive` the base twist is derived from the pose instead",
+            params=("base_velocity", "derive"),
         )
     table = InputTable(
         model,

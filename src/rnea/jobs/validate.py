@@ -28,7 +28,15 @@ import numpy as np
 from ..errors import RneaError, TrajectoryError
 from ..io.columns import ColumnMap
 from ..model import Model
-from .table import InputTable, TableOptions, check_ftip, check_outputs, ftip_for, refuse_floating
+from .table import (
+    InputTable,
+    TableOptions,
+    check_ftip,
+    check_outputs,
+    ftip_for,
+    refuse_floating,
+    settled,
+)
 
 #: Rows kept for the plots, at most (every k-th row, k doubling as the logs go on).
 PLOT_ROWS = 4000
@@ -248,7 +256,9 @@ def measured_torques(model: Model, source, tau: str, columns, ignore_extra, opti
     """The :class:`InputTable` of a log with q (qd, qdd unless ``derive``) and the measured
     torques ``{tau}1..{tau}n``; a missing torque column says how to name them."""
     if not tau or not tau.replace("_", "a").isalnum():
-        raise RneaError(f"--tau: expected a column prefix (letters, digits, _), got {tau!r}")
+        raise RneaError(
+            f"`tau`: expected a column prefix (letters, digits, _), got {tau!r}", params=("tau",)
+        )
     try:
         return InputTable(
             model,
@@ -264,11 +274,14 @@ def measured_torques(model: Model, source, tau: str, columns, ignore_extra, opti
         if f" {tau}1" not in exc.message:
             raise
         hint = (
-            f"(--tau PREFIX reads measured torques named PREFIX1..PREFIX{model.n}; "
-            "--columns maps the others)"
+            f"(`tau` PREFIX reads measured torques named PREFIX1..PREFIX{model.n}; "
+            "`columns` maps the others)"
         )
         raise TrajectoryError(
-            exc.message.replace("(map other names with --columns)", hint), exc.source, exc.where
+            exc.message.replace("(map other names with `columns`)", hint),
+            exc.source,
+            exc.where,
+            params=(*exc.params, "tau", "columns"),
         ) from None
 
 
@@ -314,6 +327,8 @@ def validate(
     from ..kernel import dynamics
     from .torques import with_derivatives
 
+    options = settled(options, columns=columns, threads=threads, ignore_extra=ignore_extra)
+    columns, threads, ignore_extra = options.columns, options.threads, options.ignore_extra
     refuse_floating(model, "validate")
     _check_prior(model, prior)
     sources = [sources] if isinstance(sources, (str, os.PathLike)) else list(sources)
