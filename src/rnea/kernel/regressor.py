@@ -60,6 +60,7 @@ import numpy as np
 
 from ..errors import RneaError
 from ..model import Model
+from . import spatial
 
 #: The ten inertial parameters of a link, in Pinocchio's order.
 INERTIAL_NAMES = ("m", "mcx", "mcy", "mcz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
@@ -233,11 +234,6 @@ def rotational_inertia(pi) -> np.ndarray:
     return I
 
 
-def _skew(x) -> np.ndarray:
-    x0, x1, x2 = x
-    return np.array([[0.0, -x2, x1], [x2, 0.0, -x0], [-x1, x0, 0.0]])
-
-
 def spatial_inertia(pi) -> np.ndarray:
     """G = [[I, [h]], [[h]^T, m 1]] from ten parameters, h = (mcx, mcy, mcz).
 
@@ -250,7 +246,7 @@ def spatial_inertia(pi) -> np.ndarray:
     pi = np.asarray(pi, dtype=np.float64)
     G = np.zeros((6, 6))
     G[:3, :3] = rotational_inertia(pi)
-    G[:3, 3:] = _skew(pi[1:4])
+    G[:3, 3:] = spatial.skew(pi[1:4])
     G[3:, :3] = G[:3, 3:].T
     G[3:, 3:] = pi[0] * np.eye(3)
     return G
@@ -271,7 +267,7 @@ def transform_parameters(pi, T) -> np.ndarray:
     T = np.asarray(T, dtype=np.float64)
     R, p = T[:3, :3], T[:3, 3]
     m, h = pi[0], R @ pi[1:4]
-    P, H = _skew(p), _skew(h)
+    P, H = spatial.skew(p), spatial.skew(h)
     I = R @ rotational_inertia(pi) @ R.T - m * P @ P - P @ H - H @ P
     hp = h + m * p
     return np.array([m, *hp] + [I[r, c] for r, c in _I_INDEX])
@@ -396,22 +392,13 @@ def known_joint_torques(model: Model, qd, qdd, friction=False) -> np.ndarray:
     )
 
 
-def _skews(x) -> np.ndarray:
-    """[x] for rows x (N, 3): (N, 3, 3)."""
-    out = np.zeros((*x.shape[:-1], 3, 3))
-    out[..., 0, 1], out[..., 0, 2] = -x[..., 2], x[..., 1]
-    out[..., 1, 0], out[..., 1, 2] = x[..., 2], -x[..., 0]
-    out[..., 2, 0], out[..., 2, 1] = -x[..., 1], x[..., 0]
-    return out
-
-
 def _momentum_matrix(V) -> np.ndarray:
     """K(V) (N, 6, 10) with G V = K(V) pi for rows of twists V (N, 6)."""
     w, v = V[:, :3], V[:, 3:]
     K = np.zeros((V.shape[0], 6, 10))
     K[:, 3:, 0] = v  # m v
-    K[:, :3, 1:4] = -_skews(v)  # h x v
-    K[:, 3:, 1:4] = _skews(w)  # w x h
+    K[:, :3, 1:4] = -spatial.skew(v)  # h x v
+    K[:, 3:, 1:4] = spatial.skew(w)  # w x h
     for k, (r, c) in enumerate(_I_INDEX):  # I w
         K[:, r, 4 + k] = w[:, c]
         if r != c:
@@ -421,13 +408,7 @@ def _momentum_matrix(V) -> np.ndarray:
 
 def _link_wrench_matrix(V, Vd) -> np.ndarray:
     """(N, 6, 10): F = G Vdot - ad_V^T G V as a matrix times pi."""
-    KV = _momentum_matrix(V)
-    W, Vs = _skews(V[:, :3]), _skews(V[:, 3:])
-    out = _momentum_matrix(Vd)
-    # ad_V^T = [[-[w], -[v]], [0, -[w]]]
-    out[:, :3] += W @ KV[:, :3] + Vs @ KV[:, 3:]
-    out[:, 3:] += W @ KV[:, 3:]
-    return out
+    return _momentum_matrix(Vd) - np.swapaxes(spatial.ad_matrix(V), 1, 2) @ _momentum_matrix(V)
 
 
 def _bodies(model, r, parent, fb, Y):
@@ -435,8 +416,9 @@ def _bodies(model, r, parent, fb, Y):
     :class:`rnea.NewtonEuler`), in numpy over rows (the reference of the compiled core's
     ``regressor``)."""
     A = model.A
-    R = r.T[:, :, :3, :3]
-    P = _skews(r.T[:, :, :3, 3])
+    N = r.T.shape[0]
+    # Ad_{T_{i,lambda(i)}}^T per slot: a wrench's columns from {i} into its parent's frame.
+    AdT = np.swapaxes(spatial.adjoint_matrix(r.T[:, :, :3, :].reshape(N, -1, 12)), 2, 3)
     off = 6 * fb
     for k in range(len(parent)):
         X = _link_wrench_matrix(r.V[:, k], r.Vdot[:, k])
@@ -448,10 +430,7 @@ def _bodies(model, r, parent, fb, Y):
                 Y[:, off + i - fb, 10 * k : 10 * k + 10] = np.einsum("k,nkp->np", A[i - fb], X)
             if parent[i] < 0:
                 break
-            # Ad_T^T with T = T_{i,lambda(i)} = (R, p): (R^T (m - p x f), R^T f).
-            Rt = R[:, i].transpose(0, 2, 1)
-            top = Rt @ (X[:, :3] - P[:, i] @ X[:, 3:])
-            X = np.concatenate([top, Rt @ X[:, 3:]], axis=1)
+            X = AdT[:, i] @ X
             i = parent[i]
 
 
