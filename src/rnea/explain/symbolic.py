@@ -14,7 +14,7 @@ Two kinds of coefficients:
   numeric field a sympy expression: a declared parameter with a numeric value becomes a
   symbol (``L1``, ``m2``, ``g``), one declared as an expression stays that expression of the
   others, and literals become exact rationals (``0.8`` -> 4/5); the model preparation of
-  :mod:`rnea.model` and :func:`rnea.lie.exp_twist_coefficients` is redone in exact
+  :mod:`rnea.model` and :func:`rnea.model.lie.exp_twist_coefficients` is redone in exact
   arithmetic, and small coefficients are simplified by sympy;
 - floats (any other robot): the numeric model's kernel constants, the numbers ``rnea
   torques`` computes with; terms below :data:`TOLERANCE` of the torque's largest dropped.
@@ -133,7 +133,7 @@ def parameter_symbols(sp, params: dict, source=None) -> tuple[dict, dict]:
 
 
 # ---------------------------------------------------------------------------------------
-# The model's constants in exact arithmetic (mirrors rnea.lie and rnea.model)
+# The model's constants in exact arithmetic (mirrors rnea.model.lie and rnea.model)
 
 
 def _skew(sp, w):
@@ -158,7 +158,8 @@ def _adjoint(sp, T):
 
 
 def _exp_twist_coefficients(sp, A):
-    """sympy form of :func:`rnea.lie.exp_twist_coefficients`: (k, [E0, E1, E2, E3], 3x4 each)."""
+    """sympy form of :func:`rnea.model.lie.exp_twist_coefficients`: (k, [E0, E1, E2, E3], 3x4
+    each)."""
     w, v = A[:3, 0], A[3:, 0]
     E = [sp.zeros(3, 4) for _ in range(4)]
     k = sp.simplify(sp.sqrt(w.dot(w)))

@@ -1,4 +1,4 @@
-"""The compiled core, :mod:`rnea._core` (C++, built when rnea is installed), for Python.
+"""The compiled core, :mod:`rnea.kernel._core` (C++, built when rnea is installed), for Python.
 
 It holds the drivers of inverse dynamics (the Newton–Euler recursion), M (the CRBA),
 forward dynamics (the ABA), the simulation, the derivatives of inverse dynamics and the
@@ -21,7 +21,7 @@ import numpy as np
 from .. import threads as _threads
 from . import _core
 
-#: Rows the kernel computes side by side (SIMD lanes), as :data:`rnea.kernel.LANES`.
+#: Rows the kernel computes side by side (SIMD lanes).
 LANES = _core.LANES
 
 
