@@ -5,7 +5,7 @@ import click
 from .options import (
     FRICTION_HELP,
     derivation,
-    echo_said,
+    echo_pairs,
     friction_option,
     handle_errors,
     load_model,
@@ -142,9 +142,8 @@ def identify(
     from rnea.jobs.identify import identify as run
 
     model = load_model(robot, options)
-    said = []
     try:
-        run(
+        result = run(
             model,
             log_inputs(trajectory, model, topic),
             output,
@@ -162,8 +161,8 @@ def identify(
             validate=log_inputs(validate, model, topic) if validate else [],
             derive=derivation(derive, options),
             effort_scale=effort_scale,
-            warnings=said,
         )
-    finally:
-        for source, w in said:
-            echo_said(source, [w])
+    except BaseException as exc:  # what it said before it failed, then the error
+        echo_pairs(getattr(exc, "warnings", ()))
+        raise
+    echo_pairs(result.warnings)

@@ -659,6 +659,12 @@ def echo_said(source, said):
         )
 
 
+def echo_pairs(pairs):
+    """Print a job's (source, warning or note) pairs, as :func:`echo_said` does."""
+    for source, w in pairs:
+        echo_said(source, [w])
+
+
 def _looks_like_friction(value) -> bool:
     """True when ``value``, the token after --friction, is a list of friction terms (or
     a near miss of one, to be reported) rather than the next argument (a robot, a file)."""

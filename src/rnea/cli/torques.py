@@ -182,9 +182,7 @@ def torques(
     if jobs or force or scheduler:
         fail("-j/--jobs, --force and --scheduler need --out-dir DIR")
     (trajectory,) = trajectory
-    residual = {}
-    said = []
-    run(
+    done = run(
         model,
         trajectory,
         output,
@@ -192,16 +190,14 @@ def torques(
         ftip=ftip,
         derive=how,
         loads=loads,
-        residual=residual,
         base_velocity=base_velocity,
-        warnings=said,
         options=options,
     )
-    echo_said(trajectory, said)
-    if residual:
+    echo_said(trajectory, done.warnings)
+    if done.residual:
         from rnea.jobs.torques import residual_line
 
-        click.echo(residual_line(residual), err=True)
+        click.echo(residual_line(done.residual), err=True)
 
 
 def _progress():

@@ -4,7 +4,7 @@ import click
 
 from .options import (
     derivation,
-    echo_said,
+    echo_pairs,
     handle_errors,
     load_model,
     log_inputs,
@@ -70,7 +70,6 @@ def validate(
 
     model = load_model(robot, options)
     prior_model = options.robot.edit(load_robot(prior)) if prior else None
-    said = []
     result = run(
         model,
         log_inputs(logs, model, topic),
@@ -82,8 +81,6 @@ def validate(
         effort_scale=effort_scale,
         report=report,
         plot_dir=plot_dir,
-        warnings=said,
     )
-    for source, w in said:
-        echo_said(source, [w])
+    echo_pairs(result.warnings)
     click.echo(summary_text(result), nl=False)

@@ -41,7 +41,7 @@ Each link's result is checked for physical consistency: the 4x4 pseudo-inertia
 from __future__ import annotations
 
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -62,6 +62,7 @@ from .table import (
     check_outputs,
     ftip_for,
     refuse_floating,
+    said_returned,
     settled,
 )
 
@@ -363,6 +364,8 @@ class Identification:
     joint_sigma (n,)  the per-joint residual RMS of the first, unweighted plain fit they
                       come from (N m or N), or None
     weights_note      why the fit is unweighted under --weights joint, or None
+    warnings          (source, line) pairs: what the run chose (as
+                      :class:`rnea.jobs.differentiate.Note`) and warns about (identify's)
     """
 
     parameters: np.ndarray
@@ -389,6 +392,7 @@ class Identification:
     weights: np.ndarray | None = None
     joint_sigma: np.ndarray | None = None
     weights_note: str | None = None
+    warnings: list = field(default_factory=list)
 
 
 def _pivoted_qr_order(A: np.ndarray) -> np.ndarray:
@@ -1305,6 +1309,7 @@ class _Reader:
         self.warnings += [(table.source, w) for w in said]
 
 
+@said_returned
 def identify(
     model: Model,
     source,

@@ -354,7 +354,6 @@ def run_file(robot: Robot, options: Options, job: Job) -> Result:
         os.makedirs(os.path.dirname(job.dest), exist_ok=True)
         if job.dump_dir:
             os.makedirs(os.path.dirname(job.dump_dir), exist_ok=True)
-        residual = {}
         rows = torques(
             robot.model(),
             job.source,
@@ -368,11 +367,10 @@ def run_file(robot: Robot, options: Options, job: Job) -> Result:
             derive=options.derive,
             ignore_extra=options.ignore_extra,
             loads=options.loads,
-            residual=residual,
             base_velocity=options.base_velocity,
             options=options.table,
         )
-        return Result(job, rows, residual=residual or None)
+        return Result(job, int(rows), residual=rows.residual)
     except Exception as exc:  # one bad file must not stop the batch
         return Result(job, error=message(exc, job))
 

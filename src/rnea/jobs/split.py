@@ -131,7 +131,6 @@ def run_part(robot: Robot, options: Options, part: Part) -> Result:
                 out.write(block)
                 left -= len(block)
         os.makedirs(part.stage, exist_ok=True)
-        residual = {}
         try:
             rows = torques(
                 robot.model(),
@@ -147,7 +146,6 @@ def run_part(robot: Robot, options: Options, part: Part) -> Result:
                 ignore_extra=options.ignore_extra,
                 loads=options.loads,
                 rows_hint=estimate_rows(job.source, parquet=False),
-                residual=residual,
                 base_velocity=options.base_velocity,
                 options=options.table,
             )
@@ -155,7 +153,7 @@ def run_part(robot: Robot, options: Options, part: Part) -> Result:
             if exc.source is not None and os.path.abspath(exc.source) == os.path.abspath(tmp):
                 exc = _relocate(exc, part)
             raise exc from None
-        return Result(job, rows, residual=residual or None)
+        return Result(job, int(rows), residual=rows.residual)
     except Exception as exc:
         return Result(job, error=message(exc, job))
     finally:

@@ -204,6 +204,31 @@ class TableOptions:
         return keep, kept + idx.size
 
 
+def said_returned(job):
+    """``job`` (a function taking ``warnings``, a list it appends (source, line) pairs to)
+    returning them: as its result's ``warnings``, or, when it raises (an
+    :class:`RneaError`, an interrupt), as the exception's ``warnings`` (what it said before
+    it failed, for a caller to print first). A ``warnings`` list given by the caller still
+    gets them too."""
+    import functools
+
+    @functools.wraps(job)
+    def returning(*args, warnings: list | None = None, **kwargs):
+        said: list = []
+        try:
+            result = job(*args, warnings=said, **kwargs)
+        except BaseException as exc:
+            exc.warnings = said  # type: ignore[attr-defined]
+            raise
+        finally:
+            if warnings is not None:
+                warnings.extend(said)
+        result.warnings = said
+        return result
+
+    return returning
+
+
 def settled(options: TableOptions | None, **given) -> TableOptions:
     """``options`` (None: the defaults) with a job's own keyword arguments ``given`` (those
     not None or False) in place of the fields of the same name (:meth:`TableOptions.given`)."""

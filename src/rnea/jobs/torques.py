@@ -43,6 +43,27 @@ from .table import (
 )
 
 
+class TorquesRun(int):
+    """What :func:`torques` returns: the number of rows processed (an ``int``), with
+    ``residual``, a floating base's RMS residual over the rows (a dict: ``rms_force`` N,
+    ``rms_moment`` N m, ``weight`` m_total |g| N, ``rows``; None for a fixed base; see
+    :func:`residual_line`), and ``warnings``, the derivation's noise warnings and, as
+    :class:`rnea.jobs.differentiate.Note`, what it chose (a list of lines)."""
+
+    residual: dict | None
+    warnings: list
+
+    def __new__(cls, rows: int, residual: dict | None = None, warnings=()):
+        self = super().__new__(cls, rows)
+        self.residual = residual
+        self.warnings = list(warnings)
+        return self
+
+    @property
+    def rows(self) -> int:
+        return int(self)
+
+
 def torques(
     model: Model,
     source,
@@ -63,7 +84,7 @@ def torques(
     base_velocity: str = "body",
     warnings: list | None = None,
     options: TableOptions | None = None,
-) -> int:
+) -> TorquesRun:
     """``rnea torques``: read q, qd, qdd (and ftip columns), write t, tau1..taun.
 
     ``rows_hint``: accepted for the callers that pass it (every chunk runs the compiled
@@ -72,8 +93,9 @@ def torques(
     ``derive`` (a :class:`rnea.jobs.differentiate.Derivation`): read only t and q, and take
     qd and qdd from them (see :func:`with_derivatives`); a floating base: also only the
     pose, the body twist and its derivative derived from it on SE(3)
-    (:func:`rnea.jobs.differentiate.derive_base`). ``warnings``: a list that gets the
-    derivation's noise warning, if any (:func:`rnea.jobs.differentiate.noise_check`).
+    (:func:`rnea.jobs.differentiate.derive_base`); the result's ``warnings`` has the
+    derivation's noise warning, if any (:func:`rnea.jobs.differentiate.noise_check`), and
+    what it chose (``warnings``, a list, also gets them, for older callers).
 
     ``ftip`` is a constant tip wrench (6,) used when the table has no ftip columns (finite
     unless ``allow_nonfinite``). ``ignore_extra``: read a table with columns for joints past
@@ -87,16 +109,18 @@ def torques(
     A floating base (``model.floating``): the table must also hold the columns of
     :data:`rnea.io.columns.BASE_GROUPS` (pose, body twist, its derivative), and the output
     has base_mx..base_fz, the residual wrench on {b} in {b}, before tau1..taun (the dump
-    tables get the base as link 0). ``residual``: a dict, filled with the RMS over the rows
-    of the residual force |f| (N) and moment |m| (N m), as ``rms_force``, ``rms_moment``,
-    and ``weight`` (m_total |g|, N) and ``rows``. ``base_velocity``: "body" (the columns
+    tables get the base as link 0); the result's ``residual`` is the RMS over the rows of
+    the residual force |f| (N) and moment |m| (N m), as ``rms_force``, ``rms_moment``, and
+    ``weight`` (m_total |g|, N) and ``rows`` (``residual``, a dict, is also filled with
+    them, for older callers). ``base_velocity``: "body" (the columns
     are the body twist and its derivative) or "mujoco" (a free joint's qvel and qacc, see
     :func:`rnea.jobs.table.base_for`). ``options``: units, range, --every and output names
     (:class:`rnea.jobs.table.TableOptions`); the time is converted to seconds before qd and
     qdd are derived.
 
     Chunk k+1 is read while chunk k is computed and chunk k-1 written (each in a thread of
-    its own). ``progress``: a bar on stderr (None: when stderr is a terminal).
+    its own). ``progress``: a bar on stderr (None: when stderr is a terminal). Returns a
+    :class:`TorquesRun`: the rows processed, the residual and the warnings.
     """
     from ..io.columns import BASE_OUTPUT
 
@@ -147,7 +171,8 @@ def torques(
         table.reader.chunk_bytes = 4 * reader.CHUNK_BYTES
     # Read ahead: up to READ_AHEAD chunks wait, so the parser goes on while we compute and
     # write.
-    chunks = Prefetch(with_derivatives(table, derive, warnings), depth=READ_AHEAD)
+    said: list = []
+    chunks = Prefetch(with_derivatives(table, derive, said), depth=READ_AHEAD)
     compiled = None  # the compiled core, for every chunk
     bar = Progress("rnea torques", progress)
     try:
@@ -231,15 +256,20 @@ def torques(
         chunks.close()
         bar.close()
         table.close()
-    if residual is not None and model.floating:
+    found = None
+    if model.floating:
         rms = np.sqrt(sums / max(total, 1))
-        residual.update(
+        found = dict(
             rms_force=float(rms[0]),
             rms_moment=float(rms[1]),
             rows=total,
             weight=float(model.total_mass() * np.linalg.norm(model.gravity)),
         )
-    return total
+        if residual is not None:
+            residual.update(found)
+    if warnings is not None:
+        warnings.extend(said)
+    return TorquesRun(total, found, said)
 
 
 def residual_line(stats: dict, name: str | None = None) -> str:
@@ -304,4 +334,4 @@ def _make_dump_dir(path) -> bool:
     return True
 
 
-__all__ = ["newton_euler_rows", "residual_line", "torques", "with_derivatives"]
+__all__ = ["TorquesRun", "newton_euler_rows", "residual_line", "torques", "with_derivatives"]

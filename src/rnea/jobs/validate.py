@@ -35,6 +35,7 @@ from .table import (
     check_outputs,
     ftip_for,
     refuse_floating,
+    said_returned,
     settled,
 )
 
@@ -200,6 +201,7 @@ class Validation:
     prior_metrics        the same for the prior robot (None without one)
     sample               the rows kept for the plots: dict of ``row`` (N,), ``t`` (N,) or
                          None, ``measured``, ``predicted``, ``prior`` (N, n; prior None)
+    warnings             (source, line) pairs: what the run chose (notes) and warns about
     """
 
     robot: str
@@ -211,6 +213,7 @@ class Validation:
     metrics: TorqueMetrics
     prior_metrics: TorqueMetrics | None
     sample: dict = field(default_factory=dict)
+    warnings: list = field(default_factory=list)
 
     def as_dict(self) -> dict:
         """JSON-ready (without the sample)."""
@@ -285,6 +288,7 @@ def measured_torques(model: Model, source, tau: str, columns, ignore_extra, opti
         ) from None
 
 
+@said_returned
 def validate(
     model: Model,
     sources,
