@@ -127,8 +127,7 @@ def derive(
 
     how = Derivation(method, window, order, what=what or "auto", names="derive")
     model = load_model(robot, options) if robot else None
-    said = []
-    _rows, replaced = derive_table(
+    derived = derive_table(
         trajectory,
         output,
         how,
@@ -137,11 +136,11 @@ def derive(
         dt=dt,
         robot_name=model.name if model else None,
         floating=model.floating if model else None,
-        warnings=said,
         time_unit=time_unit,
         options=options,
         kinds=model.kinds if model else None,
     )
-    echo_said(trajectory, said)
+    echo_said(trajectory, derived.warnings)
+    _rows, replaced = derived
     if replaced:
         click.echo(f"rnea: replaced the existing columns {', '.join(replaced)}", err=True)

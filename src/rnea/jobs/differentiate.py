@@ -1214,6 +1214,19 @@ def _base_pose_columns(header, floating, source) -> list[str]:
     return names
 
 
+class DerivedTable(tuple):
+    """What :func:`derive_table` returns: the pair (rows written, names of the columns that
+    were replaced), with ``warnings``, the derivation's noise warnings and, as
+    :class:`Note`, what it chose."""
+
+    warnings: list
+
+    def __new__(cls, pair, warnings=()):
+        self = super().__new__(cls, pair)
+        self.warnings = list(warnings)
+        return self
+
+
 def derive_table(
     source,
     dest="-",
@@ -1232,7 +1245,7 @@ def derive_table(
     time_unit: str | None = None,
     options=None,
     kinds=None,
-) -> tuple[int, list[str]]:
+) -> DerivedTable:
     """``rnea derive``: copy the table and add (or replace) the qd and qdd columns.
 
     A floating base (``floating`` true: the robot has one; None: the table has the seven
@@ -1240,8 +1253,9 @@ def derive_table(
     base_dwx..base_dvz are added too, derived from the pose on SE(3) (:func:`derive_base`).
 
     Joints as in :func:`joint_columns`; the time column is t or time (or the ``columns``
-    map's); without one, ``dt`` gives a uniform step in seconds. ``warnings``: a list that
-    gets the noise warnings and, as :class:`Note`, what was chosen. ``time_unit``: the time column's
+    map's); without one, ``dt`` gives a uniform step in seconds. The result's ``warnings``
+    are the noise warnings and, as :class:`Note`, what was chosen (``warnings``, a list,
+    also gets them, for older callers). ``time_unit``: the time column's
     unit (s, ms, us, ns; converted to seconds for the derivatives, the column copied as it
     is); None: seconds, and integer stamps that look like ms or ns are an error. Every
     column is copied (all must be numeric).
@@ -1397,8 +1411,9 @@ def derive_table(
         time_name=tname or "t",
         check_unit=dt is None and time_unit is None,
     )
+    said = res.warnings + res.notes
     if warnings is not None:
-        warnings.extend(res.warnings + res.notes)
+        warnings.extend(said)
     qd, qdd = res.qd, res.qdd
     if options.degrees and angular:
         qd = qd.copy()
@@ -1436,7 +1451,7 @@ def derive_table(
     with OutputSet() as out:
         writer = out.add(TableWriter(dest, out_header, precision))
         writer.write(np.column_stack([data[h] for h in out_header]))
-    return N, replaced
+    return DerivedTable((N, replaced), said)
 
 
 # ---------------------------------------------------------------------------------------
