@@ -17,27 +17,36 @@ find_package(Threads REQUIRED)
 nanobind_add_module(_core NOMINSIZE NB_STATIC NB_SUPPRESS_WARNINGS
   src/rnea/kernel/_core/module.cpp
   src/rnea/kernel/_core/drivers.cpp
-  src/rnea/kernel/_core/csv.cpp
   src/rnea/kernel/_core/derivatives.cpp
   src/rnea/kernel/_core/regressor.cpp)
 target_link_libraries(_core PRIVATE Threads::Threads)
 
+# The CSV number codec, rnea.io._csv: csv.cpp over the vendored fast_float and Dragonbox.
+nanobind_add_module(_csv NOMINSIZE NB_STATIC NB_SUPPRESS_WARNINGS
+  src/rnea/io/_csv/module.cpp
+  src/rnea/io/_csv/csv.cpp)
+target_link_libraries(_csv PRIVATE Threads::Threads)
+target_include_directories(_csv SYSTEM PRIVATE src/rnea/io/_csv/third_party)
+
 # Bit-exact with the Python reference kernel: IEEE operations in source order, no fused
 # multiply-adds, no fast-math; portable (no -march=native: ISA clones choose at run time).
-if(MSVC)
-  target_compile_options(_core PRIVATE /O2 /fp:precise)  # no contractions by default
-else()
-  target_compile_options(_core PRIVATE -O3 -ffp-contract=off -fno-fast-math
-                         -fno-math-errno -fno-trapping-math)
-endif()
+foreach(target IN ITEMS _core _csv)
+  if(MSVC)
+    target_compile_options(${target} PRIVATE /O2 /fp:precise)  # no contractions by default
+  else()
+    target_compile_options(${target} PRIVATE -O3 -ffp-contract=off -fno-fast-math
+                           -fno-math-errno -fno-trapping-math)
+  endif()
+endforeach()
 
-# Warnings as errors for the core's own sources, for CI (.ci/run): off by default so that a
+# Warnings as errors for rnea's own sources, for CI (.ci/run): off by default so that a
 # user's build never fails on a newer compiler's new warning. nanobind's headers come in as
 # SYSTEM includes (NB_SUPPRESS_WARNINGS above) and so do the vendored third_party ones.
-option(RNEA_WERROR "Compile the core's own sources with -Wall -Wextra -Werror" OFF)
-target_include_directories(_core SYSTEM PRIVATE src/rnea/kernel/_core/third_party)
+option(RNEA_WERROR "Compile rnea's own C++ sources with -Wall -Wextra -Werror" OFF)
 if(RNEA_WERROR AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(_core PRIVATE -Wall -Wextra -Werror)
+  target_compile_options(_csv PRIVATE -Wall -Wextra -Werror)
 endif()
 
 install(TARGETS _core LIBRARY DESTINATION rnea/kernel)
+install(TARGETS _csv LIBRARY DESTINATION rnea/io)

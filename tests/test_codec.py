@@ -1,5 +1,5 @@
-"""The CSV number codec of the compiled core (rnea.core over rnea._core, csv.cpp): CSV
-numbers in and out without pyarrow or polars.
+"""The CSV number codec (rnea.io.codec over rnea.io._csv, csv.cpp): CSV numbers in and
+out without pyarrow or polars.
 
 Its contract: every number it reads is the one pyarrow reads from the same text, every
 piece it does not take whole is left to pyarrow (so that what is an error, and its message,
@@ -23,8 +23,7 @@ from click.testing import CliRunner
 
 import rnea
 from rnea.cli.main import cli
-from rnea.io import reader, writer
-from rnea.kernel import core
+from rnea.io import codec, reader, writer
 
 try:  # the reference writer; the suite also runs without it (its byte tests skip)
     import polars as pl
@@ -33,17 +32,17 @@ except ImportError:
 
 
 class Codec:
-    """The codec's functions as the tests call them (rnea.core's, patchable)."""
+    """The codec's functions as the tests call them (rnea.io.codec's, patchable)."""
 
-    max_field = core.max_field()
+    max_field = codec.max_field()
 
     @staticmethod
     def parse(*args, **kwargs):
-        return core.parse(*args, **kwargs)
+        return codec.parse(*args, **kwargs)
 
     @staticmethod
     def format_rows(columns, lo, hi, buf, threads=1, precision=None):
-        return core.format_rows(columns, lo, hi, buf, threads, precision)
+        return codec.format_rows(columns, lo, hi, buf, threads, precision)
 
 
 @pytest.fixture
@@ -111,7 +110,7 @@ def awkward_floats(rng, n: int) -> np.ndarray:
 
 def formatted(lib, columns, precision=None, threads=1) -> bytes:
     columns = [np.ascontiguousarray(c, dtype=np.float64) for c in columns]
-    buf = np.empty(len(columns[0]) * len(columns) * core.max_field(precision), np.uint8)
+    buf = np.empty(len(columns[0]) * len(columns) * codec.max_field(precision), np.uint8)
     return bytes(lib.format_rows(columns, 0, len(columns[0]), buf, threads, precision))
 
 
@@ -128,7 +127,7 @@ def test_numbers_are_written_as_polars_writes_them(lib):
 
 
 def pyarrow_text(columns, precision) -> bytes:
-    """What rnea wrote for ``--precision`` before the core: writer.format_columns' strings
+    """What rnea wrote for ``--precision`` before the codec: writer.format_columns' strings
     through pyarrow's CSV writer, unquoted."""
     strings = writer.format_columns(list(columns), precision)
     table = pa.table({f"c{j}": pa.array(c) for j, c in enumerate(strings)})
@@ -395,14 +394,14 @@ def test_a_job_with_pieces_not_plain_gives_the_bytes_of_the_plain_file(lib, tmp_
     text.insert(2500, "\n")
     (tmp_path / "mixed.csv").write_text("".join(text))
     calls = []
-    parse = core.parse
+    parse = codec.parse
 
     def counting(*a, **k):
         got = parse(*a, **k)
         calls.append(got is not None)
         return got
 
-    monkeypatch.setattr(core, "parse", counting)
+    monkeypatch.setattr(codec, "parse", counting)
     outs = {}
     for name in ("mixed", "plain"):
         calls.clear()
@@ -429,9 +428,8 @@ def test_a_job_with_pieces_not_plain_gives_the_bytes_of_the_plain_file(lib, tmp_
     assert outs["mixed"] == outs["plain"]
     tau = np.loadtxt(tmp_path / "mixed-tau.csv", delimiter=",", skiprows=1)[:, 1:]
     n = model.n
-    ref = rnea.inverse_dynamics(
-        model, X[:, 1 : 1 + n], X[:, 1 + n : 1 + 2 * n], X[:, 1 + 2 * n :], compiled=False
-    )
+    # The torques of the very numbers written: the parser read every one of them exactly.
+    ref = rnea.inverse_dynamics(model, X[:, 1 : 1 + n], X[:, 1 + n : 1 + 2 * n], X[:, 1 + 2 * n :])
     assert np.array_equal(tau, ref)
 
 
@@ -448,7 +446,8 @@ def test_errors_name_the_line_and_column(tmp_path, monkeypatch):
         cli, ["torques", "mr-3link", str(tmp_path / "traj.csv"), "-o", str(tmp_path / "out.csv")]
     )
     assert result.exit_code != 0
-    assert "line 1701" in result.output and "column qd2" in result.output, result.output
+    assert "line 1701" in result.output, result.output
+    assert "column qd2" in result.output, result.output
     assert not (tmp_path / "out.csv").exists()
 
 
@@ -472,3 +471,14 @@ def test_a_csv_run_imports_neither_numba_pyarrow_nor_polars(tmp_path, precision)
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert done.stdout.split() == ["[]"], done.stderr
     assert len((tmp_path / "tau.csv").read_text().splitlines()) == 5001
+
+
+def test_the_io_layer_reads_and_writes_csv_without_the_kernel():
+    """The codec is rnea.io's own (rnea.io._csv): the readers and writers import nothing
+    of rnea.kernel, the layer above them."""
+    code = (
+        "import sys; import rnea.io.codec, rnea.io.reader, rnea.io.writer\n"
+        "print([m for m in sys.modules if m.startswith('rnea.kernel')])"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.split() == ["[]"], done.stderr

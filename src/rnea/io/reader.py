@@ -2,8 +2,8 @@
 
 Formats by file name: ``.csv`` (also ``.csv.gz``) and ``.parquet``; ``-`` is stdin (CSV,
 gzip detected by its magic bytes). Reading cuts the file at line ends into pieces of a few
-MB. A piece of plain numbers goes through the compiled core's CSV codec
-(:mod:`rnea.kernel.core`); any other piece through pyarrow's multi-threaded CSV parser,
+MB. A piece of plain numbers goes through the compiled CSV codec
+(:mod:`rnea.io.codec`); any other piece through pyarrow's multi-threaded CSV parser,
 which gives the same numbers. Every problem is raised as a one-line
 :class:`TrajectoryError` naming the file, the line and row, and the column.
 """
@@ -27,7 +27,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import TrajectoryError
-from ..kernel import core
+from ..threads import codec_threads
+from . import codec
 
 CHUNK_BYTES = 4 << 20  # CSV bytes per chunk: about 12k rows of an 18-column trajectory
 PARQUET_BATCH_ROWS = 65536
@@ -165,7 +166,7 @@ _LONE_CR = re.compile(rb"\r(?!\n)")
 def _lf_lines(piece):
     """piece (whole lines, bytes-like) with every line ending in LF or CRLF, the two the
     parsers cut at: a CR alone (old Mac files, or mixed) becomes LF, so that no row is
-    joined to the next. (The core's parser refuses a lone CR itself: only the pieces it
+    joined to the next. (The codec's parser refuses a lone CR itself: only the pieces it
     hands back come here.)"""
     if _LONE_CR.search(piece) is None:  # a literal first byte: found at memchr's speed
         return piece
@@ -413,7 +414,7 @@ class TableReader:
         """Yield :class:`Chunk` objects with the ``wanted`` columns, in file order.
 
         The file is cut at line ends into pieces of about ``chunk_bytes`` (default
-        :attr:`chunk_bytes`), and each piece is parsed on every core, by the core's codec
+        :attr:`chunk_bytes`), and each piece is parsed on every core, by the CSV codec
         when the piece is plain, else by pyarrow's parser: memory stays bounded by the
         piece size (pyarrow's streaming reader would parse on one core).
         ``progress`` is (bytes of the file consumed, its size) after each chunk.
@@ -425,7 +426,7 @@ class TableReader:
         slot = np.full(len(self.header), -1, dtype=np.int32)
         for k, c in enumerate(wanted):
             slot[self.header.index(c)] = k
-        threads = core.threads()
+        threads = codec_threads()
         general = None
         start = 0
         layout = self._layout
@@ -433,7 +434,7 @@ class TableReader:
             for piece in self._pieces(chunk_bytes):
                 if layout is not None:
                     piece = _spaced_to_csv(piece)
-                block = core.parse(piece, len(self.header), slot, len(wanted), threads)
+                block = codec.parse(piece, len(self.header), slot, len(wanted), threads)
                 if block is not None:
                     # Only finite numbers come through the plain parser: no check needed.
                     chunk = Chunk(start, block.shape[1], dict(zip(wanted, block)))
@@ -485,7 +486,7 @@ class TableReader:
         assert self.path is not None  # a CSV file's table
         """The bytes after the header line, in whole lines of about ``size`` bytes each.
 
-        Lines end in LF, CRLF or CR (pieces are cut after any of them; the core's parser
+        Lines end in LF, CRLF or CR (pieces are cut after any of them; the codec's parser
         takes LF and CRLF, and hands back a piece with a CR alone, which
         :func:`_lf_lines` then gives the general parser with LF instead). One
         buffer serves every piece: the caller has parsed a piece (into arrays of its own)

@@ -1,9 +1,9 @@
 """Writing result tables (:class:`TableWriter`), atomically, to CSV, CSV.gz or Parquet.
 
-CSV floats are formatted by the compiled core: in their shortest round-trip form, laid out
-as polars writes them, or to ``precision`` significant digits as ``"%.{precision}g"``;
-Parquet is pyarrow's. Results go to a temporary file beside the target, put in place
-(:mod:`rnea.io.outputs`) only when the whole run has succeeded.
+CSV floats are formatted by the compiled CSV codec (:mod:`rnea.io.codec`): in their
+shortest round-trip form, laid out as polars writes them, or to ``precision`` significant
+digits as ``"%.{precision}g"``; Parquet is pyarrow's. Results go to a temporary file beside
+the target, put in place (:mod:`rnea.io.outputs`) only when the whole run has succeeded.
 """
 
 from __future__ import annotations
@@ -16,8 +16,8 @@ from typing import Any
 
 import numpy as np
 
-from ..kernel import core
-from . import outputs, stdio
+from ..threads import codec_threads
+from . import codec, outputs, stdio
 from .reader import is_opensim, is_parquet
 
 
@@ -33,20 +33,20 @@ def _arrow(column: np.ndarray):
 
 #: level 6's 2.2 to 1, four times as fast.
 GZIP_LEVEL = 1
-#: What the core's formatter formats at a time, at most (then written).
+#: What the codec's formatter formats at a time, at most (then written).
 TEXT_BUFFER_BYTES = 4 << 20
 
 
 #: Numbers (rows x columns) a file output collects before it formats them: 32 MB of floats.
 WRITE_BATCH_VALUES = 1 << 22
-#: The same for CSV (the core's formatter), whose calls cost next to nothing: a batch is
+#: The same for CSV (the codec's formatter), whose calls cost next to nothing: a batch is
 #: then formatted while the next ones are computed, from the first chunks on.
 TEXT_BATCH_VALUES = 1 << 18
 
 
 def format_columns(block, precision: int | None):
     """Columns for the writer: float64 (written in shortest round-trip form) or strings
-    (``"%.{precision}g"``; the core's CSV formatter writes the same bytes from floats).
+    (``"%.{precision}g"``; the codec's CSV formatter writes the same bytes from floats).
 
     ``block``: (rows, k) array, or a list of k columns (rows,).
     """
@@ -181,7 +181,7 @@ class TableWriter:
         pyarrow's Parquet writer has a fixed cost. stdout gets each block as it
         comes.
         """
-        # CSV columns stay floats: the core formats them, to the precision too.
+        # CSV columns stay floats: the codec formats them, to the precision too.
         columns = format_columns(block, self.precision if self.parquet else None)
         if self.memory is not None:
             self.memory.blocks.append(columns)
@@ -199,7 +199,7 @@ class TableWriter:
         """Write the pending blocks as one; ``background``: in the writer's own thread.
 
         Formatting a batch takes a while, during which the caller
-        computes the next chunks and the other outputs write theirs (the core formats
+        computes the next chunks and the other outputs write theirs (the codec formats
         without the GIL). One batch at a time is in flight: its error, if any, is raised here or
         in :meth:`finish`, and memory stays bounded.
         """
@@ -281,14 +281,14 @@ class TableWriter:
     def _write_text(self, columns):
         """The columns as CSV lines by the core's formatter, some MB at a time."""
         rows, k = (len(columns[0]), len(columns)) if columns else (0, 0)
-        field = core.max_field(self.precision)
+        field = codec.max_field(self.precision)
         step = max(1, TEXT_BUFFER_BYTES // (max(k, 1) * field))
         room = min(step, rows) * k * field
         if self._buf is None or len(self._buf) < room:
             self._buf = np.empty(room, np.uint8)
         for lo in range(0, rows, step):
             hi = min(rows, lo + step)
-            text = core.format_rows(columns, lo, hi, self._buf, core.threads(), self.precision)
+            text = codec.format_rows(columns, lo, hi, self._buf, codec_threads(), self.precision)
             # An OpenSim table is tab-separated (numbers hold no commas).
             self._sink.write(bytes(text).replace(b",", b"\t") if self.opensim else text)
 

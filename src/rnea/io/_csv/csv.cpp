@@ -1,4 +1,5 @@
-// CSV numbers in and out for rnea's file jobs (bound in module.cpp; used by tables.py).
+// CSV numbers in and out for rnea's file jobs (bound in module.cpp as rnea.io._csv; used by
+// rnea.io.codec).
 //
 // The conversions are two well-kept libraries', vendored in third_party/ with their
 // licences: fast_float reads a number (correctly rounded, as std::from_chars), Dragonbox

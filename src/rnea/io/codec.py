@@ -1,0 +1,46 @@
+"""The CSV number codec of the file jobs, :mod:`rnea.io._csv` (C++, built when rnea is
+installed): CSV numbers in and out without pyarrow or polars.
+
+The parser takes the plain pieces only (every line of ``ncol`` decimal fields, no quotes,
+blanks or spaces) and answers None for any other, which the reader then hands to pyarrow,
+so that what is an error, and its message, stay pyarrow's and rnea's. Numbers are read
+correctly rounded (fast_float) and written as the shortest digits that read back to the
+same double, in polars' layout (Dragonbox), or to ``precision`` significant digits as
+``"%.{p}g"``. Every call releases the GIL; ``threads`` parts of a call run side by side.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import _csv
+
+
+def max_field(precision: int | None = None) -> int:
+    """Bytes a value takes at most in :func:`format_rows`, with its separator."""
+    return _csv.csv_max_field(precision or 0)
+
+
+def parse(piece, ncol: int, slot: np.ndarray, nout: int, threads: int = 1) -> np.ndarray | None:
+    """The data lines ``piece`` (bytes-like, whole lines) of a table of ``ncol`` fields as
+    an (nout, rows) float64 array, field j in row ``slot[j]`` (-1: skipped); None when the
+    piece is not plain (the caller then parses it in full)."""
+    data = np.frombuffer(memoryview(piece), dtype=np.uint8)
+    rows = _csv.csv_lines(data)
+    out = np.empty((nout, rows))
+    slot = np.ascontiguousarray(slot, dtype=np.int32)
+    got = _csv.csv_parse(data, ncol, slot, out, threads)
+    if got < 0:
+        return None
+    return out[:, :got]
+
+
+def format_rows(
+    columns: list, lo: int, hi: int, buf: np.ndarray, threads: int = 1, precision: int | None = None
+) -> memoryview:
+    """Rows lo..hi-1 of the float64 columns (rows,) as CSV lines, in ``buf`` (uint8, of at
+    least (hi - lo) * len(columns) * :func:`max_field` (precision) bytes): the shortest
+    round trip in polars' layout, or ``precision`` significant digits as ``"%.{p}g"``;
+    a view of what was written."""
+    n = _csv.csv_format(columns, lo, hi, buf, threads, precision or 0)
+    return buf.data[:n]
