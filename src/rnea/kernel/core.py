@@ -71,6 +71,12 @@ def model(m) -> _core.Model:
 _ZERO6 = np.zeros(6)
 
 
+def _ends(rows: tuple, base) -> tuple:
+    """The rows of a call with vdot0 (their fourth) zero under a floating base, whose
+    acceleration comes from its dtwist and gravity."""
+    return rows if base is None else (*rows[:3], _ZERO6, *rows[4:])
+
+
 def _base(base, dtwist=True) -> dict:
     """The floating base's keyword arguments of a core call ({} for a fixed base)."""
     if base is None:
@@ -81,17 +87,11 @@ def _base(base, dtwist=True) -> dict:
     return out
 
 
-def newton_euler(
-    m, q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd, F, dump: bool, threads: int, base=None
-):
-    """tau (N, nv) and, with ``dump``, T (b, 12, N), V, Vd, F (b, 6, N) (b = n, or n + 1
-    with the base first): as :func:`rnea.kernel.reference.newton_euler_span` over all
-    rows."""
-    if base is not None:
-        vdot0 = _ZERO6  # the base's acceleration comes from its dtwist and g
-    model(m).newton_euler(
-        q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd, F, dump, threads, **_base(base)
-    )
+def newton_euler(m, *rows, base=None):
+    """``rows`` = (q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd, F, dump, threads): tau
+    (N, nv) and, with ``dump``, T (b, 12, N), V, Vd, F (b, 6, N) (b = n, or n + 1 with
+    the base first), as :func:`rnea.kernel.reference.newton_euler_span` over all rows."""
+    model(m).newton_euler(*_ends(rows, base), **_base(base))
 
 
 def mass_matrix(m, q, armature, Mq, threads: int):
@@ -100,52 +100,20 @@ def mass_matrix(m, q, armature, Mq, threads: int):
     model(m).mass_matrix(q, armature, Mq, threads)
 
 
-def forward_dynamics(
-    m,
-    q,
-    qd,
-    tau,
-    vdot0,
-    ftip,
-    fext,
-    armature,
-    viscous,
-    coulomb,
-    vscale,
-    qdd,
-    ok,
-    threads: int,
-    base=None,
-):
-    """qdd (N, nv) from tau (N, nv), ok (N,) uint8: as
+def forward_dynamics(m, *rows, base=None):
+    """``rows`` = (q, qd, tau, vdot0, ftip, fext, armature, viscous, coulomb, vscale, qdd,
+    ok, threads): qdd (N, nv) from tau (N, nv), ok (N,) uint8, as
     :func:`rnea.kernel.aba.forward_dynamics_rows` (the ABA); with a floating base,
     (Vdot_b, qdd)."""
-    if base is not None:
-        vdot0 = _ZERO6
-    model(m).forward_dynamics(
-        q,
-        qd,
-        tau,
-        vdot0,
-        ftip,
-        fext,
-        armature,
-        viscous,
-        coulomb,
-        vscale,
-        qdd,
-        ok,
-        threads,
-        **_base(base, dtwist=False),
-    )
+    model(m).forward_dynamics(*_ends(rows, base), **_base(base, dtwist=False))
 
 
-def simulate(
-    m, t, tau, ftip, fext, vdot0, armature, viscous, coulomb, vscale, dt, q, qd, qdd, **floating
-):
-    """(status, row, time), filling q, qd from row 1 and qdd (K, nv): as
+def simulate(m, *rows, **floating):
+    """``rows`` = (t, tau, ftip, fext, vdot0, armature, viscous, coulomb, vscale, dt, q,
+    qd, qdd): (status, row, time), filling q, qd from row 1 and qdd (K, nv), as
     :func:`rnea.kernel.aba.simulate_rows`; a floating base (``pose``, ``twist`` (K, 7),
     (K, 6) filled from row 1, gravity ``g``) as :func:`rnea.kernel.aba.simulate_floating_rows`."""
+    t, tau, ftip, fext, vdot0, armature, viscous, coulomb, vscale, dt, *state = rows
     return model(m).simulate(
         t,
         tau,
@@ -157,52 +125,16 @@ def simulate(
         coulomb,
         vscale,
         float(dt),
-        q,
-        qd,
-        qdd,
+        *state,
         **floating,
     )
 
 
-def id_derivatives(
-    m,
-    q,
-    qd,
-    qdd,
-    vdot0,
-    ftip,
-    fext,
-    armature,
-    viscous,
-    coulomb,
-    vscale,
-    dq,
-    dqd,
-    dqdd,
-    threads: int,
-    base=None,
-):
-    """dq, dqd, dqdd (N, nv, nv), d tau / d (q, qd, qdd): as
+def id_derivatives(m, *rows, base=None):
+    """``rows`` = (q, qd, qdd, vdot0, ftip, fext, armature, viscous, coulomb, vscale, dq,
+    dqd, dqdd, threads): d tau / d (q, qd, qdd) (N, nv, nv) each, as
     :func:`rnea.kernel.derivatives.id_derivatives`."""
-    if base is not None:
-        vdot0 = _ZERO6
-    model(m).id_derivatives(
-        q,
-        qd,
-        qdd,
-        vdot0,
-        ftip,
-        fext,
-        armature,
-        viscous,
-        coulomb,
-        vscale,
-        dq,
-        dqd,
-        dqdd,
-        threads,
-        **_base(base),
-    )
+    model(m).id_derivatives(*_ends(rows, base), **_base(base))
 
 
 def regressor(m, T, V, Vd, Y, threads: int):

@@ -307,7 +307,7 @@ def run(model, q, qd, qdd, ftip, vdot0, dump, compiled, threads, fext=None, base
         )
     else:
         core.newton_euler(
-            model, q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd, F, dump, workers, base
+            model, q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd, F, dump, workers, base=base
         )
     return (tau, T, V, Vd, F) if dump else (tau, None, None, None, None)
 

@@ -315,7 +315,7 @@ def forward_rows(model, q, qd, tau, ftip, gravity, threads, compiled, fext=None,
             qdd,
             ok,
             workers,
-            b if model.floating else None,
+            base=b if model.floating else None,
         )
     else:
         aba.forward_dynamics_rows(

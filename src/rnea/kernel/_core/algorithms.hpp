@@ -295,7 +295,7 @@ struct LanesOut {
 // k of i: F = X^T F, M_ik = M_ki = S_k . F (zero off the ancestor pairs: the tree's
 // sparsity); with a floating base, F in {b} gives the base block's column, and
 // M_bb = I^c_b. With Chain::rigid the composites are rigid bodies' 10 numbers (set_rigid,
-// push_rigid), else 6x6 (set_inertia, push_inertia), as kernel/crba.py.
+// push_rigid), else 6x6 (set_inertia, push_inertia), as rnea.kernel.crba.
 template <class Out>
 RNEA_INLINE void crba_lanes(const Chain& m, const double* armature, AlgoWork& A, int nl,
                             Out out) {
@@ -624,19 +624,7 @@ RNEA_INLINE void aba_lanes(const Chain& m, const JointTerms& jt, AlgoWork& A, in
             bias_link(FullInertia(G), W.Vi(i), Fi, nl);
         set_inertia(G, A.Ii(i), nl);
     }
-    {
-        const double* Ft = W.Fi(n + 1);
-        const double* Tt = W.Ti(n + 1);
-        double* Fo = W.Fi(m.tip + 1);
-        for (int r = 0; r < nl; ++r) {
-            double x[6], o[6];
-            RNEA_UNROLL
-            for (int e = 0; e < 6; ++e) x[e] = Ft[e * B + r];
-            ad_t_transpose(Tt, r, x, o);
-            RNEA_UNROLL
-            for (int e = 0; e < 6; ++e) Fo[e * B + r] += o[e];
-        }
-    }
+    carry_wrench_lanes<true>(W.Ti(n + 1), W.Fi(n + 1), W.Fi(m.tip + 1), nl);
     for (int j = 0; j < n; ++j) {
         const double vis = jt.viscous[j], cp = jt.coulomb[j], cn = jt.coulomb_neg[j],
                      off = jt.offset ? jt.offset[j] : 0.0, vs = jt.vscale[j];

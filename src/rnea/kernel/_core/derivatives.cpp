@@ -177,17 +177,14 @@ RNEA_INLINE void back_sub(const Inertia& G, Workspace& W, DWork& D, const double
     for (int r = 0; r < nl; ++r) {
         double f[6];
         own_dF<Inertia, VEL, TURN>(G, dFs, dVd, Vs, dV, Y, L, r, f);
-        out[r * stride] = f[0] * A[0] + f[1] * A[1] + f[2] * A[2] + f[3] * A[3] +
-                          f[4] * A[4] + f[5] * A[5];
+        out[r * stride] = dot6(f, A);
         if (PUSH) {
             if (HEADQ) {
                 double F[6];
                 get6(Fs, r, F);
                 add_cross_force(A, F, f);
             }
-            double o[6];
-            ad_t_transpose(Ts, r, f, o);
-            for (int e = 0; e < 6; ++e) dFp[e * B + r] += o[e];
+            push_wrench(Ts, r, f, dFp);
         }
     }
 }
@@ -204,13 +201,8 @@ RNEA_INLINE void back_path(Workspace& W, DWork& D, const double* a, int s, int p
     for (int r = 0; r < nl; ++r) {
         double f[6];
         get6(dFs, r, f);
-        out[r * stride] = f[0] * A[0] + f[1] * A[1] + f[2] * A[2] + f[3] * A[3] +
-                          f[4] * A[4] + f[5] * A[5];
-        if (PUSH) {
-            double o[6];
-            ad_t_transpose(Ts, r, f, o);
-            for (int e = 0; e < 6; ++e) dFp[e * B + r] += o[e];
-        }
+        out[r * stride] = dot6(f, A);
+        if (PUSH) push_wrench(Ts, r, f, dFp);
     }
 }
 

@@ -1,11 +1,12 @@
-// The Newton-Euler recursion of kernel.py on lanes, on a kinematic tree: the same
-// equations, the same operation order (compiled with -ffp-contract=off: no fused
-// multiply-adds), so the same bits.
+// The Newton-Euler recursion (Modern Robotics section 8.3) on lanes, on a kinematic tree,
+// over the operators of spatial.hpp: rnea.kernel.reference's equations in a fixed
+// operation order (compiled with -ffp-contract=off: no fused multiply-adds), so the same
+// bits on every ISA, thread count, lane and batch split.
 //
 // Constants (C-contiguous, as Model.kernel_constants):
 //   C (n, 4, 12)  T_{i,p} = C[i,0] + sin(k_i q_i) C[i,1] + cos(k_i q_i) C[i,2] + q_i C[i,3]
 //   k (n,)  A (n, 6)  G (n, 6, 6)  Ttip (12,) float64; parent (n,) int32; tip: see
-//   kernel.py's module docstring.
+//   rnea.kernel.reference's module docstring.
 // Workspace of LANES lanes, structure of arrays (lane index fastest), slots as the links:
 //   q, qd, qdd, tau (n, B); s, c (B,); T (n+2, 12, B); V, Vd, F (n+2, 6, B);
 //   X (n+1, 12, B), Fe (n, 6, B) for the loads; Fb (6, B) the floating base's load.
@@ -32,15 +33,16 @@ struct Chain {
     const int32_t* parent;  // lambda(j), 0-based, -1 the base; parent[j] < j
     int n;
     int tip;                     // the link {n+1} is attached to
-    uint64_t com;                // bit i: G_i = diag(I, m 1) (kernel.py's _com_mask)
-    std::vector<uint8_t> first;  // kernel.py's plan: link j's push into its parent assigns
+    uint64_t com;                // bit i: G_i = diag(I, m 1) (rnea.kernel.reference.plan)
+    std::vector<uint8_t> first;  // the plan: link j's push into its parent assigns
     std::vector<int> bare;       // links nothing contributes to: accumulators start at 0
     const double* Gb = nullptr;  // a floating base's inertia (6, 6) in {b}; nullptr: fixed
     bool base_com = false;       // Gb = diag(I, m 1)
     bool rigid = false;          // every G (and Gb) a rigid body's: rigid_inertia()
 };
 
-// kernel.py's plan: first and bare from parent and tip (once per call).
+// The plan (rnea.kernel.reference.plan): first and bare from parent and tip (once per
+// model).
 // A floating base takes the root links' pushes as a link takes its children's.
 inline void tree_plan(Chain& m) {
     std::vector<uint8_t> has(m.n, 0);
@@ -185,7 +187,7 @@ struct Workspace {
         for (int e = 0; e < 6; ++e) Fb[e * LANES + r] = 0.0;
     }
 
-    // Lane r's floating base, after set_ends (kernel.py's _set_base): X[0] = T_{b,s} from
+    // Lane r's floating base, after set_ends: X[0] = T_{b,s} from
     // pose (x, y, z, qw, qx, qy, qz), the quaternion normalised; V_0 = twist (w_b, v_b);
     // Vdot_0 = (dw_b, dv_b - R_sb^T g), gravity g (3,) in {s} as the base's acceleration.
     void set_base(int r, const double* pose, const double* twist, const double* dtwist,
@@ -257,23 +259,18 @@ RNEA_INLINE void backward_lanes(const Inertia& G, const double* RNEA_RESTRICT a,
                                 const double* RNEA_RESTRICT Ti, const double* RNEA_RESTRICT Vi,
                                 const double* RNEA_RESTRICT Vdi, double* RNEA_RESTRICT Fi,
                                 double* RNEA_RESTRICT Fp, double* RNEA_RESTRICT tau, int nl) {
-    const double a0 = a[0], a1 = a[1], a2 = a[2], a3 = a[3], a4 = a[4], a5 = a[5];
+    const double A[6] = {a[0], a[1], a[2], a[3], a[4], a[5]};
     RNEA_LANES
     for (int r = 0; r < nl; ++r) {
-        double s[6], w[6];
-        for (int e = 0; e < 6; ++e) s[e] = Fi[e * B + r];
-        body_wrench(G, Vi, Vdi, r, s, w);
-        for (int e = 0; e < 6; ++e) Fi[e * B + r] = w[e];
-        tau[r] = w[0] * a0 + w[1] * a1 + w[2] * a2 + w[3] * a3 + w[4] * a4 + w[5] * a5;
-        if (PUSH != NO_PUSH) {
+        double w[6];
+        body_wrench_lane(G, Vi, Vdi, Fi, r, w);
+        tau[r] = dot6(w, A);
+        if (PUSH == ADD) {
+            push_wrench(Ti, r, w, Fp);
+        } else if (PUSH == ASSIGN) {
             double o[6];
             ad_t_transpose(Ti, r, w, o);
-            for (int e = 0; e < 6; ++e) {
-                if (PUSH == ASSIGN)
-                    Fp[e * B + r] = o[e];
-                else
-                    Fp[e * B + r] += o[e];
-            }
+            for (int e = 0; e < 6; ++e) Fp[e * B + r] = o[e];
         }
     }
 }
@@ -285,10 +282,8 @@ RNEA_INLINE void base_lanes(const Inertia& G, const double* RNEA_RESTRICT Vi,
                             const double* RNEA_RESTRICT Vdi, double* RNEA_RESTRICT Fi, int nl) {
     RNEA_LANES
     for (int r = 0; r < nl; ++r) {
-        double s[6], w[6];
-        for (int e = 0; e < 6; ++e) s[e] = Fi[e * B + r];
-        body_wrench(G, Vi, Vdi, r, s, w);
-        for (int e = 0; e < 6; ++e) Fi[e * B + r] = w[e];
+        double w[6];
+        body_wrench_lane(G, Vi, Vdi, Fi, r, w);
     }
 }
 
@@ -304,7 +299,7 @@ RNEA_INLINE void backward_link(const Inertia& G, const double* a, int push, Work
         backward_lanes<Inertia, NO_PUSH>(G, a, W.Ti(i), W.Vi(i), W.Vdi(i), W.Fi(i), Fp, tau, nl);
 }
 
-// The recursion on lanes 0..nl-1 of W (kernel.py's _newton_euler): reads q, qd, qdd,
+// The recursion on lanes 0..nl-1 of W (forward pass, then backward pass): reads q, qd, qdd,
 // T[n+1], V[0], Vd[0], F[n+1] and, with loads, Fe; writes T, V, Vd, F at slots 1..n, tau
 // (and X with loads). A floating base (m.Gb): reads X[0] too, writes F[0].
 RNEA_INLINE void newton_euler_lanes(const Chain& m, Workspace& W, int nl, bool loads) {
@@ -326,7 +321,7 @@ RNEA_INLINE void newton_euler_lanes(const Chain& m, Workspace& W, int nl, bool l
                     for (int r = 0; r < nl; ++r) W.Xi(i)[e * B + r] = Ti[e * B + r];
         }
     }
-    // Backward (see kernel.py): accumulators start as minus the loads, or with their first
+    // Backward: accumulators start as minus the loads, or with their first
     // contribution; links nothing contributes to start at zero.
     if (loads) {
         for (int j = 0; j < n; ++j) load_lanes(W.Xi(j + 1), W.Fej(j), W.Fi(j + 1), nl);
@@ -338,20 +333,10 @@ RNEA_INLINE void newton_euler_lanes(const Chain& m, Workspace& W, int nl, bool l
                 for (int r = 0; r < nl; ++r) f[e * B + r] = 0.0;
         }
     }
-    {
-        const double* Ft = W.Fi(n + 1);
-        const double* Tt = W.Ti(n + 1);
-        double* Fo = W.Fi(m.tip + 1);
-        for (int r = 0; r < nl; ++r) {
-            double x[6], o[6];
-            for (int e = 0; e < 6; ++e) x[e] = Ft[e * B + r];
-            ad_t_transpose(Tt, r, x, o);
-            if (loads)
-                for (int e = 0; e < 6; ++e) Fo[e * B + r] += o[e];
-            else
-                for (int e = 0; e < 6; ++e) Fo[e * B + r] = o[e];
-        }
-    }
+    if (loads)
+        carry_wrench_lanes<true>(W.Ti(n + 1), W.Fi(n + 1), W.Fi(m.tip + 1), nl);
+    else
+        carry_wrench_lanes<false>(W.Ti(n + 1), W.Fi(n + 1), W.Fi(m.tip + 1), nl);
     // The inertia product and the push are chosen per link, outside the loops over lanes.
     for (int i = n; i >= 1; --i) {
         const int j = i - 1;

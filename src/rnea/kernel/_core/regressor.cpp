@@ -1,7 +1,7 @@
 // The joint-torque regressor, row by row: each body's wrench F = G Vdot - ad_V^T G V is
 // K(Vdot) pi - ad_V^T K(V) pi with G V = K(V) pi (ten parameters, Pinocchio's order m, mc,
 // Ixx, Ixy, Iyy, Ixz, Iyz, Izz); its 6 x 10 matrix is carried to every ancestor by Ad^T and
-// projected on each joint's screw there (regressor.py says the same in numpy).
+// projected on each joint's screw there (rnea.kernel.regressor says the same in numpy).
 #include "regressor.hpp"
 
 #include "parallel.hpp"

@@ -1,5 +1,5 @@
 // The joint-torque regressor over trajectory rows (rnea.kernel.regressor): Y with
-// tau = Y pi, from the kernel's dump of the forward pass. Shapes as in regressor.py.
+// tau = Y pi, from the kernel's dump of the forward pass. Shapes as in rnea.kernel.regressor.
 #pragma once
 
 #include <cstdint>

@@ -1,5 +1,5 @@
-// sin and cos of kernel.py's _sincos, operation for operation: Cody-Waite reduction by pi/2
-// in three parts, fdlibm's polynomials on [-pi/4, pi/4], and libm's sin/cos beyond
+// sin and cos as rnea.kernel.spatial.sincos, operation for operation: Cody-Waite reduction
+// by pi/2 in three parts, fdlibm's polynomials on [-pi/4, pi/4], and libm's sin/cos beyond
 // SINCOS_LIMIT (the libm Python's math.sin calls). Straight-line arithmetic with selects,
 // so that the loop over lanes vectorises.
 #pragma once

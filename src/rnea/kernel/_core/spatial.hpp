@@ -119,6 +119,19 @@ RNEA_INLINE void cross_force(const double* V, const double* P, const double* s, 
     }
 }
 
+// a . b (6,), summed left to right: a wrench's power on a twist, tau_i = F_i . A_i.
+RNEA_INLINE double dot6(const double* a, const double* b) {
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5];
+}
+
+// Fp (6, B) += Ad_T^T f for lane r: a child's wrench pushed into its parent's.
+RNEA_INLINE void push_wrench(const double* RNEA_RESTRICT T, int r, const double* f,
+                             double* RNEA_RESTRICT Fp) {
+    double o[6];
+    ad_t_transpose(T, r, f, o);
+    for (int e = 0; e < 6; ++e) Fp[e * B + r] += o[e];
+}
+
 // o += -ad_V^T P.
 RNEA_INLINE void add_cross_force(const double* V, const double* P, double* o) {
     double t[6];
@@ -171,6 +184,35 @@ RNEA_INLINE void body_wrench(const Inertia& G, const double* RNEA_RESTRICT Vi,
     double t[6];
     cross_force<true>(v, P, g, t);
     for (int e = 0; e < 6; ++e) o[e] = s[e] + t[e];
+}
+
+// Fp (6, B) = Ad_T^T Fc (ADD: +=) on lanes 0..nl-1, T and Fc on lanes: the tip's wrench
+// F_{n+1} carried into the link that holds it.
+template <bool ADD>
+RNEA_INLINE void carry_wrench_lanes(const double* RNEA_RESTRICT T, const double* RNEA_RESTRICT Fc,
+                                    double* RNEA_RESTRICT Fp, int nl) {
+    for (int r = 0; r < nl; ++r) {
+        double x[6], o[6];
+        for (int e = 0; e < 6; ++e) x[e] = Fc[e * B + r];
+        ad_t_transpose(T, r, x, o);
+        for (int e = 0; e < 6; ++e) {
+            if (ADD)
+                Fp[e * B + r] += o[e];
+            else
+                Fp[e * B + r] = o[e];
+        }
+    }
+}
+
+// Lane r of Fi (6, B) becomes Fi + G Vdot - ad_V^T (G V) (body_wrench), also in w.
+template <class Inertia>
+RNEA_INLINE void body_wrench_lane(const Inertia& G, const double* RNEA_RESTRICT Vi,
+                                  const double* RNEA_RESTRICT Vdi, double* RNEA_RESTRICT Fi,
+                                  int r, double* w) {
+    double s[6];
+    for (int e = 0; e < 6; ++e) s[e] = Fi[e * B + r];
+    body_wrench(G, Vi, Vdi, r, s, w);
+    for (int e = 0; e < 6; ++e) Fi[e * B + r] = w[e];
 }
 
 // T_{i,p}(q) = C0 + sin(k q) C1 + cos(k q) C2 + q C3 on lanes 0..nl-1, s and c the sines
