@@ -312,7 +312,7 @@ def test_a_huge_merge_tolerance_merges_every_message(workdir, tolerance):
     assert huge.stdout == default.stdout
     from rnea.io.bags import read_bag
 
-    with pytest.raises(rnea.RneaError, match="--merge-tolerance must be >= 0 s"):
+    with pytest.raises(rnea.RneaError, match="`merge_tolerance` must be >= 0 s"):
         read_bag("m.bag", JOINTS, merge_tolerance="soon")
 
 

@@ -7,6 +7,7 @@ from .options import (
     debug_option,
     friction_option,
     handle_errors,
+    in_flags,
     load_model,
     output_option,
     precision_option,
@@ -107,8 +108,7 @@ def excite(
 
     model = load_model(robot, options)
     check_outputs(model, "-", [output])
-    notes = []
-    limits = joint_limits(model, q_limits, qd_limits, qdd_limits, notes=notes)
+    limits = joint_limits(model, q_limits, qd_limits, qdd_limits)
     result = run(
         model,
         harmonics=harmonics,
@@ -118,12 +118,11 @@ def excite(
         limits=limits,
         friction=friction,
         seed=seed,
-        notes=notes,
         precision=options.precision,
     )
     write_excitation(result, output, options.precision)
-    for note in notes:
-        click.echo(f"rnea: note: {note}", err=True)
+    for note in result.notes:
+        click.echo(f"rnea: note: {in_flags(note)}", err=True)
     span = result.t[-1] if result.t.size else 0.0
     click.echo(
         f"rnea excite: {model.name}: {harmonics} harmonics of {base_frequency:g} Hz, "

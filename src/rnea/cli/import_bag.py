@@ -6,6 +6,7 @@ from .options import (
     allow_nan_option,
     debug_option,
     handle_errors,
+    in_flags,
     load_model,
     precision_option,
     urdf_options,
@@ -90,5 +91,5 @@ def import_bag(
         absolute=absolute_time,
     )
     for line in table.notes:
-        click.echo(visible(f"rnea: warning: {bag}: {line}"), err=True)
+        click.echo(visible(f"rnea: warning: {bag}: {in_flags(line)}"), err=True)
     write_table(table, output, options.precision)

@@ -64,11 +64,12 @@ def _signals_raise():
 FLAGS = {
     "allow_nonfinite": "--allow-nan",
     "loads": "--load",
-    "lock_mimic": "--lock mimic",
-    "q_limits": "--q-limits",
+    "f_base": "--base-frequency",
 }
-#: Per command, the arguments whose flag differs there (``rnea derive --window``).
-COMMAND_FLAGS: dict[str, dict[str, str]] = {}
+#: Per command, the arguments whose flag differs there (``rnea excite --q-limits``).
+COMMAND_FLAGS: dict[str, dict[str, str]] = {
+    "excite": {"q": "--q-limits", "qd": "--qd-limits", "qdd": "--qdd-limits"},
+}
 
 
 def flag(param: str, command: str | None = None) -> str:

@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import TrajectoryError
+from ..errors import TrajectoryError, Worded
 from .reader import is_bag  # noqa: F401 - where the bag commands look for it
 
 #: The message type read.
@@ -108,7 +108,10 @@ def read_bag(
     except (TypeError, ValueError):
         merge_tolerance = float("nan")  # refused just below, by the same message
     if not merge_tolerance >= 0:
-        raise TrajectoryError(f"--merge-tolerance must be >= 0 s, got {merge_tolerance}")
+        raise TrajectoryError(
+            f"`merge_tolerance` must be >= 0 s, got {merge_tolerance}",
+            params=("merge_tolerance",),
+        )
     joints = list(joint_names)
     index = {name: i for i, name in enumerate(joints)}
     try:
@@ -131,7 +134,9 @@ def read_bag(
                 else f"topics: {', '.join(others[:10]) or 'none'}"
             )
             raise TrajectoryError(
-                f"no topic {topic} in the bag ({hint}); choose one with --topic", source
+                f"no topic {topic} in the bag ({hint}); choose one with `topic`",
+                source,
+                params=("topic",),
             )
         bad = [c.msgtype for c in conns if c.msgtype != JOINT_STATE]
         if bad:
@@ -241,9 +246,10 @@ def _read_messages(reader, conns, index, source, topic, allow_nonfinite, tick) -
                 j = int(sel[np.flatnonzero(~np.isfinite(a[sel]))[0]])
                 raise TrajectoryError(
                     f"{fname} {float(a[j])!r} of joint '{names[j]}' is not finite (use "
-                    "--allow-nan to let NaN and infinity through)",
+                    "`allow_nonfinite` to let NaN and infinity through)",
                     source,
                     where,
+                    params=("allow_nonfinite",),
                 )
         if r == _BLOCK:
             if block is not None:
@@ -396,16 +402,20 @@ def _table(msgs: _Messages, joints, source, topic, tol_s, absolute) -> BagTable:
         assert first_incomplete is not None  # set with the first incomplete row
         ft, names = first_incomplete
         notes.append(
-            f"{topic}: {incomplete} row(s) dropped that lack some joints after "
-            f"merging within {tol_s:g} s (first at {_at(ft, t0, absolute)}, missing "
-            f"{', '.join(names[:4])}{', ...' if len(names) > 4 else ''}; see "
-            "--merge-tolerance)"
+            Worded(
+                f"{topic}: {incomplete} row(s) dropped that lack some joints after "
+                f"merging within {tol_s:g} s (first at {_at(ft, t0, absolute)}, missing "
+                f"{', '.join(names[:4])}{', ...' if len(names) > 4 else ''}; see "
+                "`merge_tolerance`)",
+                ("merge_tolerance",),
+            )
         )
     if not row_t:
         raise TrajectoryError(
             f"no row of {topic} has every robot joint (merging messages "
-            f"within {tol_s:g} s; see --merge-tolerance)",
+            f"within {tol_s:g} s; see `merge_tolerance`)",
             source,
+            params=("merge_tolerance",),
         )
     T = np.array(row_t, dtype=np.int64)
     steps = np.diff(T)

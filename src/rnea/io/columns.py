@@ -48,8 +48,9 @@ def _template(key: str, value: str) -> str:
 
     def bad(why):
         return RneaError(
-            f"--columns: bad template for {key}, '{value}': {why} (use "
-            f"{expected}; {{{{ and }}}} for literal braces)"
+            f"`columns`: bad template for {key}, '{value}': {why} (use "
+            f"{expected}; {{{{ and }}}} for literal braces)",
+            params=("columns",),
         )
 
     try:
@@ -88,7 +89,9 @@ class ColumnMap:
             for item in filter(None, (s.strip() for s in spec.split(","))):
                 key, sep, value = (x.strip() for x in item.partition("="))
                 if not sep or not value:
-                    raise RneaError(f"--columns: expected KEY=NAME, got '{item}'")
+                    raise RneaError(
+                        f"`columns`: expected KEY=NAME, got '{item}'", params=("columns",)
+                    )
                 if key in ("t", "time"):
                     time = value
                 elif key in JOINT_GROUPS or key == "ftip":
@@ -97,8 +100,9 @@ class ColumnMap:
                     renames[key] = value
                 else:
                     raise RneaError(
-                        f"--columns: unknown key '{key}' (expected t, q, qd, qdd, "
-                        "tau, ftip, or one column such as q3 or ftip_fz)"
+                        f"`columns`: unknown key '{key}' (expected t, q, qd, qdd, "
+                        "tau, ftip, or one column such as q3 or ftip_fz)",
+                        params=("columns",),
                     )
         return cls(templates, renames, time)
 

@@ -1,4 +1,4 @@
-"""External loads read from table columns (``--load NAME=LINK``).
+"""External loads read from table columns (``loads``: ``NAME=LINK`` strings).
 
 A load NAME on link LINK is read, per row, from the columns ``NAME_fx NAME_fy NAME_fz`` (a
 force, N, required), ``NAME_mx NAME_my NAME_mz`` (a free moment, N m, optional) and
@@ -53,19 +53,27 @@ class Load:
 
 
 def parse(specs) -> tuple[Load, ...]:
-    """``NAME=LINK`` strings (``--load``, repeatable) as loads, names distinct."""
+    """``NAME=LINK`` strings (``loads``) as loads, names distinct; errors name ``loads``
+    among their ``params``."""
+    try:
+        return _parse(specs)
+    except RneaError as exc:
+        raise exc.naming("loads") from None
+
+
+def _parse(specs) -> tuple[Load, ...]:
     out: list[Load] = []
     for spec in specs or ():
         name, sep, link = (x.strip() for x in str(spec).partition("="))
         if not sep or not name or not link:
-            raise RneaError(f"--load: expected NAME=LINK, got '{spec}'")
+            raise RneaError(f"`loads`: expected NAME=LINK, got '{spec}'")
         if not _NAME.match(name):
             raise RneaError(
-                f"--load {spec}: a load's name is letters, digits, _ . - "
+                f"`loads` {spec}: a load's name is letters, digits, _ . - "
                 "(it starts its column names, NAME_fx ...)"
             )
         if any(ld.name == name for ld in out):
-            raise RneaError(f"--load: the load name '{name}' is given twice")
+            raise RneaError(f"`loads`: the load name '{name}' is given twice")
         out.append(Load(name, link))
     return tuple(out)
 
@@ -73,6 +81,13 @@ def parse(specs) -> tuple[Load, ...]:
 def resolve(loads, model) -> tuple[Load, ...]:
     """The loads with their links' indices in ``model`` (a frame's: those of the link it is
     fixed to, and its offset); an unknown name is an error with the closest one."""
+    try:
+        return _resolve(loads, model)
+    except RneaError as exc:
+        raise exc.naming("loads") from None
+
+
+def _resolve(loads, model) -> tuple[Load, ...]:
     loads = parse(loads) if loads and isinstance(next(iter(loads)), str) else tuple(loads or ())
     out = []
     names = ([model.base_name] if model.floating else []) + list(model.link_names)
@@ -87,13 +102,13 @@ def resolve(loads, model) -> tuple[Load, ...]:
             close = difflib.get_close_matches(ld.link, names + list(frames), n=1)
             hint = f" (did you mean '{close[0]}'?)" if close else ""
             raise RneaError(
-                f"--load {ld.name}={ld.link}: {model.name} has no link "
+                f"`loads` {ld.name}={ld.link}: {model.name} has no link "
                 f"'{ld.link}'{hint} (nor a frame of that name); its links: "
                 f"{', '.join(names[:8])}{', ...' if len(names) > 8 else ''}"
             )
         if frame.parent < 0 and not model.floating:
             raise RneaError(
-                f"--load {ld.name}={ld.link}: the frame '{ld.link}' is fixed to "
+                f"`loads` {ld.name}={ld.link}: the frame '{ld.link}' is fixed to "
                 f"{model.name}'s fixed base: a load there moves no joint"
             )
         row = frame.parent + 1 if model.floating else frame.parent
@@ -123,9 +138,10 @@ def check_disjoint(loads, groups: dict, source):
                     raise TrajectoryError(
                         f"load '{ld.name}': its column {c} is also {what}; "
                         "a column is read as one thing: rename the load "
-                        "(--load OTHER=LINK)",
+                        "(`loads` OTHER=LINK)",
                         source,
                         "header",
+                        params=("loads",),
                     )
 
 

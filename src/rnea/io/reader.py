@@ -641,9 +641,10 @@ class TableReader:
                     )
                     raise TrajectoryError(
                         f"value {float(a[r])!r} is not finite (use "
-                        "--allow-nan to let NaN and infinity through)",
+                        "`allow_nonfinite` to let NaN and infinity through)",
                         self.source,
                         where,
+                        params=("allow_nonfinite",),
                     )
         return Chunk(start, rows, cols)
 

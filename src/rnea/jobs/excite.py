@@ -31,11 +31,11 @@ limits exactly.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import RneaError
+from ..errors import RneaError, Worded
 from ..model import Model
 
 #: Instants per period at which the regressor's condition number is evaluated.
@@ -69,6 +69,8 @@ class Limits:
     upper: np.ndarray
     qd: np.ndarray
     qdd: np.ndarray
+    #: What was chosen for the joint (the default acceleration limit), as lines.
+    notes: list = field(default_factory=list)
 
 
 def urdf_limits(path, joint_names) -> dict:
@@ -102,9 +104,17 @@ def urdf_limits(path, joint_names) -> dict:
     return out
 
 
-def _per_joint(text, n: int, flag: str, pair: bool):
-    """``--q-limits LO:HI`` (every joint) or ``LO:HI,LO:HI,...`` (one per joint), and
-    ``--qd-limits X`` or ``X1,X2,...``: (n, 2) or (n,) floats."""
+def _per_joint(text, n: int, name: str, pair: bool):
+    """``q`` limits "LO:HI" (every joint) or "LO:HI,LO:HI,..." (one per joint), and ``qd``,
+    ``qdd`` limits "X" or "X1,X2,...": (n, 2) or (n,) floats; errors name the argument
+    ``name``."""
+    try:
+        return _joint_values(text, n, f"`{name}`", pair)
+    except RneaError as exc:
+        raise exc.naming(name) from None
+
+
+def _joint_values(text, n: int, flag: str, pair: bool):
     if text is None:
         return None
     if not isinstance(text, str):
@@ -139,13 +149,15 @@ def joint_limits(model: Model, q=None, qd=None, qdd=None, urdf=None, notes=None)
     ``qdd`` "X[,...]" or (n,)), else the robot's (its ``position_limit`` and
     ``velocity_limit``, which a URDF's ``<limit lower upper velocity>`` become on import;
     ``urdf``, a URDF file, fills in only what the model lacks), else for qdd
-    :data:`DEFAULT_QDD_LIMIT` (said in ``notes``); a position or velocity limit known
-    nowhere is an error naming its option."""
+    :data:`DEFAULT_QDD_LIMIT` (said in the result's ``notes``; a ``notes`` list, for older
+    callers, gets it too); a position or velocity limit known nowhere is an error naming
+    its argument."""
     n = model.n
     names = model.joint_names
-    ql = _per_joint(q, n, "--q-limits", True)
-    vl = _per_joint(qd, n, "--qd-limits", False)
-    al = _per_joint(qdd, n, "--qdd-limits", False)
+    ql = _per_joint(q, n, "q", True)
+    vl = _per_joint(qd, n, "qd", False)
+    al = _per_joint(qdd, n, "qdd", False)
+    said: list = []
     from_urdf = urdf_limits(urdf, names) if urdf is not None else {}
     if ql is None:
         ql = np.full((n, 2), np.nan)
@@ -161,8 +173,9 @@ def joint_limits(model: Model, q=None, qd=None, qdd=None, urdf=None, notes=None)
                 f"no joint position limits known for {model.name} (no "
                 "position_limit with lower < upper for "
                 f"{', '.join(missing[:4])}{', ...' if len(missing) > 4 else ''}): "
-                "give --q-limits LO:HI (every joint) or LO:HI,LO:HI,... (one "
-                "per joint)"
+                "give `q` LO:HI (every joint) or LO:HI,LO:HI,... (one "
+                "per joint)",
+                params=("q",),
             )
     if vl is None:
         vl = np.array(model.velocity_limit, dtype=np.float64, copy=True)
@@ -175,17 +188,21 @@ def joint_limits(model: Model, q=None, qd=None, qdd=None, urdf=None, notes=None)
             raise RneaError(
                 f"no joint velocity limits known for {model.name} (none for "
                 f"{', '.join(missing[:4])}{', ...' if len(missing) > 4 else ''}): "
-                "give --qd-limits X (every joint) or X1,X2,... (one per joint)"
+                "give `qd` X (every joint) or X1,X2,... (one per joint)",
+                params=("qd",),
             )
     if al is None:
         al = np.full(n, DEFAULT_QDD_LIMIT)
-        if notes is not None:
-            notes.append(
+        said.append(
+            Worded(
                 f"no acceleration limits known for {model.name}: |qdd| <= "
-                f"{DEFAULT_QDD_LIMIT:g} rad/s^2 (m/s^2) per joint (--qdd-limits to "
-                "choose)"
+                f"{DEFAULT_QDD_LIMIT:g} rad/s^2 (m/s^2) per joint (`qdd` to choose)",
+                ("qdd",),
             )
-    return Limits(ql[:, 0].copy(), ql[:, 1].copy(), vl, al)
+        )
+    if notes is not None:
+        notes.extend(said)
+    return Limits(ql[:, 0].copy(), ql[:, 1].copy(), vl, al, said)
 
 
 # ---------------------------------------------------------------------------------------
@@ -415,6 +432,8 @@ class Excitation:
     start_condition             the same for the random start the optimisation began at
     shape                       the regressor's :class:`Structure` (r = shape.rank)
     limits                      the :class:`Limits` kept
+    notes                       what was chosen (the limits' notes) and a table that
+                                does not end at rest, as lines
     """
 
     t: np.ndarray
@@ -430,6 +449,7 @@ class Excitation:
     start_condition: float
     shape: Structure
     limits: Limits
+    notes: list = field(default_factory=list)
 
 
 def _peaks(series: Fourier, x, t):
@@ -510,9 +530,10 @@ def excite(
     ``friction``: the regressor with the joint terms' columns (False, True or the terms, as
     :func:`rnea.kernel.regressor.regressor` takes them; as ``identify --friction``).
     Deterministic for a given seed. ``precision``: the significant digits the rows will be
-    written with (None: exactly), kept inside the limits after rounding. ``notes``: a list
-    that gets a line when the table does not end at rest (a ``duration`` that is not a
-    whole number of periods)."""
+    written with (None: exactly), kept inside the limits after rounding. The result's
+    ``notes`` are the limits' and a line when the table does not end at rest (a
+    ``duration`` that is not a whole number of periods; a ``notes`` list, for older
+    callers, gets that line too)."""
     from ..kernel import regressor as reg  # noqa: F401  (the compiled core, loaded once)
     from .table import refuse_floating
 
@@ -522,25 +543,37 @@ def excite(
     refuse_floating(model, "excite")
     if not (isinstance(harmonics, (int, np.integer)) and harmonics >= 2):
         raise RneaError(
-            f"--harmonics: expected a whole number >= 2 (the trajectory starts "
-            f"at rest), got {harmonics!r}"
+            f"`harmonics`: expected a whole number >= 2 (the trajectory starts "
+            f"at rest), got {harmonics!r}",
+            params=("harmonics",),
         )
-    for flag, v in (("--base-frequency", f_base), ("--rate", rate)):
+    for name, v in (("f_base", f_base), ("rate", rate)):
         if not (math.isfinite(v) and v > 0):
-            raise RneaError(f"{flag}: expected a positive number, got {v!r}")
+            raise RneaError(f"`{name}`: expected a positive number, got {v!r}", params=(name,))
     period = 1.0 / f_base
     duration = period if duration is None else duration
     if not (math.isfinite(duration) and duration > 0):
-        raise RneaError(f"--duration: expected a positive number of seconds, got {duration!r}")
+        raise RneaError(
+            f"`duration`: expected a positive number of seconds, got {duration!r}",
+            params=("duration",),
+        )
     rows = round(duration * rate) + 1
     periods = duration / period
-    if notes is not None and abs(periods - round(periods)) > 1e-9 * max(1.0, periods):
-        notes.append(
-            f"--duration {duration:g} s is not a whole number of periods (1/"
-            f"{f_base:g} Hz = {period:g} s): the table does not end at rest"
+    said = list(limits.notes) if limits is not None else []
+    if abs(periods - round(periods)) > 1e-9 * max(1.0, periods):
+        line = Worded(
+            f"`duration` {duration:g} s is not a whole number of periods (1/"
+            f"{f_base:g} Hz = {period:g} s): the table does not end at rest",
+            ("duration",),
         )
+        said.append(line)
+        if notes is not None:
+            notes.append(line)
     if rows > 50_000_000:
-        raise RneaError(f"--duration {duration:g} s at --rate {rate:g} Hz is {rows} rows: too many")
+        raise RneaError(
+            f"`duration` {duration:g} s at `rate` {rate:g} Hz is {rows} rows: too many",
+            params=("duration", "rate"),
+        )
     if limits is None:
         raise RneaError("excite needs the joint limits (see joint_limits)")
     series = Fourier(model.n, int(harmonics), float(f_base))
@@ -611,7 +644,20 @@ def excite(
         cond = condition(model, q, qd, qdd, shape, friction)
     q0, a, b = series.coefficients(x)
     return Excitation(
-        t_all, q, qd, qdd, q0, a, b, float(f_base), int(harmonics), cond, start_cond, shape, limits
+        t_all,
+        q,
+        qd,
+        qdd,
+        q0,
+        a,
+        b,
+        float(f_base),
+        int(harmonics),
+        cond,
+        start_cond,
+        shape,
+        limits,
+        said,
     )
 
 
