@@ -482,3 +482,22 @@ def test_the_io_layer_reads_and_writes_csv_without_the_kernel():
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert done.stdout.split() == ["[]"], done.stderr
+
+
+def test_the_codec_stub_names_the_bound_functions_and_parameters():
+    """io/_csv.pyi (for type checkers; shipped in the wheel) as nanobind binds the module."""
+    import ast
+    import re
+    from pathlib import Path
+
+    from rnea.io import _csv
+
+    stub = ast.parse((Path(codec.__file__).parent / "_csv.pyi").read_text(encoding="utf-8"))
+    stubbed = {f.name: [a.arg for a in f.args.args] for f in stub.body if hasattr(f, "args")}
+    bound = {
+        name: re.findall(r"[(,]\s*(\w+):", getattr(_csv, name).__nb_signature__[0][0])
+        for name in dir(_csv)
+        if hasattr(getattr(_csv, name), "__nb_signature__")
+    }
+    assert set(bound) == {"csv_lines", "csv_parse", "csv_max_field", "csv_format"}
+    assert stubbed == bound
