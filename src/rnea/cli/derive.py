@@ -5,6 +5,7 @@ import functools
 import click
 
 from .options import (
+    DERIVE_WORDS,
     allow_nan_option,
     columns_option,
     debug_option,
@@ -125,7 +126,7 @@ def derive(
     """
     from rnea.jobs.differentiate import Derivation, derive_table
 
-    how = Derivation(method, window, order, what=what or "auto", names="derive")
+    how = Derivation(method, window, order, what=what or "auto", names=DERIVE_WORDS["derive"])
     model = load_model(robot, options) if robot else None
     derived = derive_table(
         trajectory,

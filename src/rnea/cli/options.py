@@ -69,6 +69,7 @@ FLAGS = {
 #: Per command, the arguments whose flag differs there (``rnea excite --q-limits``).
 COMMAND_FLAGS: dict[str, dict[str, str]] = {
     "excite": {"q": "--q-limits", "qd": "--qd-limits", "qdd": "--qdd-limits"},
+    "derive": {"joint_names": "--robot ROBOT"},
 }
 
 
@@ -501,6 +502,30 @@ def write_description(d: dict, source: str, output: str):
         f.write(text)
 
 
+#: How the derivation's messages name its options (method, window, order, what, time
+#: unit, how to say the stamps are seconds), per command (see
+#: :class:`rnea.jobs.differentiate.Derivation`'s ``names``).
+DERIVE_WORDS = {
+    "derive": (
+        "--method {}",
+        "--window {}",
+        "--order {}",
+        "--derive {}",
+        "--time-unit {}",
+        "--time-unit s",
+    ),
+    "torques": (
+        "--derive-method {}",
+        "--derive-window {}",
+        "--derive-order {}",
+        "--derive {}",
+        "--time-unit {}",
+        "--time-unit s",
+    ),
+}
+#: How a check of the time unit names the option and the way to say seconds.
+TIME_UNIT_WORDS = DERIVE_WORDS["torques"][4:]
+
 #: The parameters of ``rnea torques --derive`` that other log-reading commands share.
 DERIVE_PARAMS = ("derive", "derive_method", "derive_window", "derive_order")
 #: The words ``--derive`` takes (bare: ``auto``, measured qd used when the table has them).
@@ -635,7 +660,7 @@ def derivation(values: dict, options):
             values["derive_window"],
             values["derive_order"],
             what=values["derive"],
-            names="torques",
+            names=DERIVE_WORDS["torques"],
             check_unit=not given,
         )
     if (

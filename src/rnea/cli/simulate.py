@@ -3,6 +3,7 @@
 import click
 
 from .options import (
+    TIME_UNIT_WORDS,
     columns_option,
     debug_option,
     ftip_option,
@@ -129,4 +130,5 @@ def simulate(
         twist0=t0,
         options=options,
         check_unit=not options.time_unit_given,
+        unit_names=TIME_UNIT_WORDS,
     )

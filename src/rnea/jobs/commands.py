@@ -428,7 +428,7 @@ def simulate(
     twist0=None,
     options: TableOptions | None = None,
     check_unit: bool = True,
-    unit_names=("--time-unit {}", "--time-unit s"),
+    unit_names=("time_unit='{}'", "check_unit=False"),
 ) -> int:
     """``rnea simulate``: integrate from (q0, qd0) at the first time stamp under the tau rows.
 

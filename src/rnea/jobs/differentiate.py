@@ -36,8 +36,9 @@ increasing (strictly, except for ``local``). scipy is imported only when ``savgo
 ``spline`` runs.
 
 Messages name the options in the words of the caller (``Derivation.names``): the
-library's arguments (``method='spline'``), ``rnea derive``'s flags (``--method spline``) or
-``rnea torques``'s (``--derive-method spline``).
+library's arguments (``method='spline'``), the table API's (``derive_method='spline'``) or
+a caller's own (the command line gives its flags); the other errors name the library
+arguments among their ``params``.
 """
 
 from __future__ import annotations
@@ -74,7 +75,7 @@ NOISE_TARGET = 0.005
 #: The window of the smooth fit whose q-double-dot RMS is the scale noise is compared with.
 SCALE_WINDOW_S = 0.2
 #: Time stamps whose median step is at least this are not seconds (a log in ms, us or ns):
-#: an error suggesting --time-unit, for integer stamps always, for other stamps when there
+#: an error suggesting the time unit, for integer stamps always, for other stamps when there
 #: are more than :data:`UNIT_ROWS` rows (pandas writes ms as floats: 0.0, 2.0, 4.0, ...).
 UNIT_STEP = 0.5
 UNIT_ROWS = 300
@@ -102,7 +103,8 @@ class Note(Worded):
 
 
 #: How the messages name the derivation's options, per caller: (method, window, order,
-#: what, time unit, how to say the stamps are seconds); "{}" takes the value.
+#: what, time unit, how to say the stamps are seconds); "{}" takes the value. A caller
+#: with words of its own (the command line's flags) gives :class:`Derivation` the tuple.
 NAMES = {
     "library": (
         "method='{}'",
@@ -120,24 +122,18 @@ NAMES = {
         "time_unit='{}'",
         "derive=Derivation(check_unit=False)",
     ),
-    "derive": (
-        "--method {}",
-        "--window {}",
-        "--order {}",
-        "--derive {}",
-        "--time-unit {}",
-        "--time-unit s",
-    ),
-    "torques": (
-        "--derive-method {}",
-        "--derive-window {}",
-        "--derive-order {}",
-        "--derive {}",
-        "--time-unit {}",
-        "--time-unit s",
-    ),
 }
 _KEYS = ("method", "window", "order", "what", "time_unit", "seconds")
+
+
+def _words(names) -> tuple:
+    """The six templates of ``names``: a key of :data:`NAMES`, or the tuple itself."""
+    if isinstance(names, str):
+        return NAMES[names]
+    words = tuple(names)
+    if len(words) != len(_KEYS):
+        raise ValueError(f"names: expected {len(_KEYS)} templates, got {len(words)}")
+    return words
 
 
 @dataclass(frozen=True)
@@ -158,7 +154,7 @@ class Window:
         s = str(text).strip().lower()
         if s == "auto":
             return None
-        flag = NAMES[names][1].split("{")[0].rstrip("='").rstrip()
+        flag = _words(names)[1].split("{")[0].rstrip("='").rstrip()
         m = re.fullmatch(r"([0-9]*\.?[0-9]+(?:e[+-]?[0-9]+)?)\s*(ms|s)?", s)
         if not m:
             raise RneaError(
@@ -192,7 +188,8 @@ class Window:
 class Derivation:
     """How to get qd and qdd: a method, its window (None: the method's default, for
     ``local`` chosen from the noise), the polynomial order, and what to derive (see
-    :data:`WHATS`). ``names``: how messages name the options (a key of :data:`NAMES`);
+    :data:`WHATS`). ``names``: how messages name the options (a key of :data:`NAMES`, or
+    six templates of the caller's own in their order there);
     ``check_unit``: refuse stamps that look like ms or ns (false when the caller was told
     their unit)."""
 
@@ -204,8 +201,9 @@ class Derivation:
     check_unit: bool = field(default=True, compare=False)
 
     def __post_init__(self):
-        if self.names not in NAMES:
+        if isinstance(self.names, str) and self.names not in NAMES:
             raise ValueError(f"names must be one of {', '.join(NAMES)}")
+        _words(self.names)
         if self.method not in METHODS:
             raise RneaError(
                 f"unknown derivation method {self.opt('method', self.method)} "
@@ -233,11 +231,11 @@ class Derivation:
 
     def opt(self, key: str, value) -> str:
         """The option ``key`` with ``value``, in the caller's words."""
-        return NAMES[self.names][_KEYS.index(key)].format(value)
+        return _words(self.names)[_KEYS.index(key)].format(value)
 
     def flag(self, key: str) -> str:
-        """The option ``key``'s name alone (``--derive-window``, ``window``)."""
-        text = NAMES[self.names][_KEYS.index(key)].split("{")[0]
+        """The option ``key``'s name alone (``window``, ``derive_window``)."""
+        text = _words(self.names)[_KEYS.index(key)].split("{")[0]
         return text.rstrip("='").rstrip()
 
     def __str__(self):
@@ -295,14 +293,14 @@ def check_time_unit(
     t: np.ndarray,
     source=None,
     name: str = "t",
-    flag: str = "--time-unit {}",
-    seconds: str = "--time-unit s",
+    flag: str = "time_unit='{}'",
+    seconds: str = "check_unit=False",
 ):
     """Refuse time stamps that look like ms, us or ns rather than seconds: a median step of
     at least :data:`UNIT_STEP` with integer stamps, or with more than :data:`UNIT_ROWS`
     rows (a derivative would be off by 1e3 to 1e9). ``flag``: the option that says the
-    unit, "{}" taking the value (``--time-unit {}``, ``time_unit='{}'``); ``seconds``: how
-    to say they are seconds."""
+    unit, "{}" taking the value (``time_unit='{}'``); ``seconds``: how to say they are
+    seconds."""
     if t.shape[0] < 2:
         return
     steps = np.diff(t)
@@ -385,11 +383,11 @@ def derive(
     derived from it. See :func:`derive_log` for the rest.
 
     ``warnings``: a list that gets the noise warnings and, as :class:`Note`, what was chosen.
-    ``window_flag`` is accepted for older callers (``--derive-window`` means
-    ``names="torques"``)."""
+    ``window_flag`` is accepted for older callers (``"--derive-window"`` means the table
+    API's words, ``names="table"``)."""
     how = how or Derivation()
     if window_flag == "--derive-window" and how.names == "library":
-        how = replace(how, names="torques")
+        how = replace(how, names="table")
     q = np.asarray(q, dtype=np.float64)
     single = q.ndim == 1
     res = derive_log(
@@ -432,7 +430,7 @@ def derive_log(
     local = how.method == "local"
     t = check_time(t, source, time_name, repeats=local, method=how.method)
     if check_unit and how.check_unit:
-        check_time_unit(t, source, time_name, how.opt("time_unit", "{}"), NAMES[how.names][5])
+        check_time_unit(t, source, time_name, how.opt("time_unit", "{}"), _words(how.names)[5])
     Q = np.asarray(q, dtype=np.float64)
     if Q.ndim != 2:
         raise RneaError(f"q must be (N, n), got shape {Q.shape}", source)
@@ -838,9 +836,10 @@ def _checked_segments(t, kept, segments, p, source, time_name) -> list:
             raise TrajectoryError(
                 f"{distinct} distinct time stamps{gaps} (t = {t[s]:.6g} to {t[e - 1]:.6g} s) "
                 f"are too few for a local fit of degree {p} (at least {p + 3}); leave them "
-                "out with --start/--end",
+                "out with `start`/`end`",
                 source,
                 f"rows {s + 1}-{e}, column {time_name}",
+                params=("start", "end"),
             )
     return fits
 
@@ -1287,7 +1286,10 @@ def derive_table(
     if time_unit is None and options.time_unit != "s":
         time_unit = options.time_unit
     if options.names == "joints" and joint_names is None:
-        raise RneaError("--names joints needs the joints' names: give --robot ROBOT")
+        raise RneaError(
+            "`names` joints needs the joints' names: give `joint_names`",
+            params=("names", "joint_names"),
+        )
     from ..io.columns import ColumnMap
     from ..io.outputs import check_distinct_paths
     from ..io.reader import TableReader
@@ -1306,9 +1308,10 @@ def derive_table(
                 f"no joint position columns ({first}, ...) in the header: "
                 f"{', '.join(header[:12])}"
                 f"{', ...' if len(header) > 12 else ''} (map other names "
-                "with --columns)",
+                "with `columns`)",
                 reader.source,
                 "header",
+                params=("columns",),
             )
         if joint_names is not None and not ignore_extra:
             # q7 of a 6-joint robot would be copied but not differentiated, and so would a
@@ -1339,15 +1342,17 @@ def derive_table(
         tname = columns.time_column(header)
         if tname is None and dt is None:
             raise TrajectoryError(
-                "no time column (t or time): map one with --columns t=NAME, "
-                "or give the sampling step with --dt SECONDS",
+                "no time column (t or time): map one with `columns` t=NAME, "
+                "or give the sampling step with `dt` SECONDS",
                 reader.source,
                 "header",
+                params=("columns", "dt"),
             )
         if tname is not None and dt is not None:
             raise RneaError(
-                f"--dt given but the table has a time column '{tname}'; use one or the other",
+                f"`dt` given but the table has a time column '{tname}'; use one or the other",
                 reader.source,
+                params=("dt",),
             )
         blocks = [c.columns for c in reader.chunks(list(header))]
         source_name = reader.source
@@ -1357,7 +1362,9 @@ def derive_table(
     N = len(cols[header[0]])
     if dt is not None:
         if not (np.isfinite(dt) and dt > 0):
-            raise RneaError(f"--dt must be a finite positive number of seconds, got {dt}")
+            raise RneaError(
+                f"`dt` must be a finite positive number of seconds, got {dt}", params=("dt",)
+            )
         t = np.arange(N) * dt
     else:
         t = cols[tname]
@@ -1366,14 +1373,16 @@ def derive_table(
 
             if time_unit not in TIME_UNITS:
                 raise RneaError(
-                    f"--time-unit: expected one of {', '.join(TIME_UNITS)}, got {time_unit!r}"
+                    f"`time_unit`: expected one of {', '.join(TIME_UNITS)}, got {time_unit!r}",
+                    params=("time_unit",),
                 )
             t = t * TIME_UNITS[time_unit]
     if (options.start is not None or options.end is not None) and tname is None:
         raise TrajectoryError(
-            "--start and --end need a time column (t or time, or map one with --columns t=NAME)",
+            "`start` and `end` need a time column (t or time, or map one with `columns` t=NAME)",
             source_name,
             "header",
+            params=("start", "end", "columns"),
         )
     if options.filters:
         # The rows are selected first and derived alone, as torques --derive does.
@@ -1592,7 +1601,7 @@ def derive_base(
     how = how or Derivation()
     t = check_time(t, source, time_name, repeats=how.method == "local", method=how.method)
     if check_unit and how.check_unit:
-        check_time_unit(t, source, time_name, how.opt("time_unit", "{}"), NAMES[how.names][5])
+        check_time_unit(t, source, time_name, how.opt("time_unit", "{}"), _words(how.names)[5])
     pose = np.asarray(pose, dtype=np.float64)
     if pose.ndim != 2 or pose.shape[1] != 7 or pose.shape[0] != t.shape[0]:
         raise RneaError(f"base pose must be ({t.shape[0]}, 7), got {pose.shape}", source)
@@ -1680,9 +1689,10 @@ def derived_chunks(table, how: Derivation, warnings: list | None = None):
     derivation's warnings and, as :class:`Note`, what it chose."""
     if table.time_name is None:
         raise TrajectoryError(
-            "--derive needs a time column (t or time; map another with --columns t=NAME)",
+            "`derive` needs a time column (t or time; map another with `columns` t=NAME)",
             table.source,
             "header",
+            params=("derive", "columns"),
         )
     measured = add_measured_qd(table, how)
     floating = table.model.floating
@@ -1693,7 +1703,7 @@ def derived_chunks(table, how: Derivation, warnings: list | None = None):
     qd = None
     if measured:
         qd = np.concatenate([p[2] for p in parts]) if parts else np.empty((0, n))
-    # Stamps that look like ms or ns are refused, unless --time-unit said what they are
+    # Stamps that look like ms or ns are refused, unless the time unit was said
     # (t is then in seconds already).
     given = getattr(getattr(table, "options", None), "time_unit", "s") != "s"
     res = derive_log(
