@@ -10,8 +10,16 @@ one is untouched, no temporary file is left).
 from __future__ import annotations
 
 import csv
+import fcntl
 import io
+import json
 import os
+import shutil
+import struct
+import subprocess
+import sys
+import termios
+import threading
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -21,6 +29,7 @@ from click.testing import CliRunner
 
 import rnea
 from rnea.cli.main import cli
+from rnea.io import codec
 from rnea.jobs.plan import Robot
 from rnea.trajectory import sine_trajectory, trajectory_header
 from rnea.trajectory import write_csv as write_csv_table
@@ -207,3 +216,152 @@ def write_trajectory(path, rows, seed, n=3):
     else:
         write_csv_table(path, t, q, qd, qdd)
     return path
+
+
+#: The CLI as a real process (signals, pipes, file descriptors), whatever is on PATH.
+RUN = [sys.executable, "-c", "from rnea.cli.main import main; main()"]
+
+#: The installed ``rnea`` command, as a shell pipeline runs it (the module where none is).
+RNEA = [sys.executable, "-m", "rnea.cli.main"] if shutil.which("rnea") is None else ["rnea"]
+
+
+def ok(args, input=None):
+    """Run the CLI in-process (:func:`invoke`) and require exit status 0."""
+    result = invoke([str(a) for a in args], input)
+    assert result.exit_code == 0, result.output
+    return result
+
+
+def temporaries(root) -> list:
+    """The temporary files and directories of rnea's (outputs in progress, spooled copies
+    of stdin or of a pipe) left anywhere under ``root``."""
+    markers = (".rnea-", "rnea-part-", "rnea-stdin", "rnea-input")
+    found = []
+    for dirpath, dirnames, filenames in os.walk(root):  # names only: a FIFO is never opened
+        for name in dirnames + filenames:
+            if any(m in name for m in markers):
+                found.append(os.path.relpath(os.path.join(dirpath, name), root))
+    return sorted(found)
+
+
+def wait_until(condition, process=None, deadline: float = 120.0) -> bool:
+    """Poll ``condition()`` until it holds (True) or, a guard against a hang only, until
+    ``process`` ends or ``deadline`` seconds pass (False). Between polls it waits on the
+    process (or an event nobody sets), so an ending process is seen at once."""
+    pause = threading.Event()
+    for _ in range(int(deadline / 0.005)):
+        if condition():
+            return True
+        if process is not None:
+            try:
+                process.wait(0.005)
+            except subprocess.TimeoutExpired:
+                continue
+            return bool(condition())
+        pause.wait(0.005)
+    return bool(condition())
+
+
+def pipe_bytes(f) -> int:
+    """The bytes waiting in the pipe ``f`` (a file object or descriptor of either end)."""
+    fd = f if isinstance(f, int) else f.fileno()
+    return struct.unpack("i", fcntl.ioctl(fd, termios.FIONREAD, b"\0\0\0\0"))[0]
+
+
+PLANAR = rnea.load_robot("planar-2r")
+
+#: The table commands that read a planar-2r trajectory (t, q, qd, qdd, and tau for forward).
+PLANAR_TABLE_COMMANDS = [
+    ["torques", "planar-2r"],
+    ["mass-matrix", "planar-2r"],
+    ["gravity", "planar-2r"],
+    ["bias", "planar-2r"],
+    ["tip-forces", "planar-2r", "--ftip", "0", "0", "0", "1", "2", "0"],
+    ["forward", "planar-2r"],
+    ["derive", "--robot", "planar-2r"],
+    ["derivatives", "planar-2r"],
+    ["regressor", "planar-2r"],
+]
+
+
+def planar_trajectory(rows=15, seed=0, eol="\n") -> str:
+    """t, q, qd, qdd and tau columns for planar-2r (every table command takes it), as CSV
+    text with lines ending in ``eol``."""
+    rng = np.random.default_rng(seed)
+    header = ["t", "q1", "q2", "qd1", "qd2", "qdd1", "qdd2", "tau1", "tau2"]
+    data = np.column_stack([np.arange(rows) * 0.01, rng.uniform(-2, 2, (rows, 8))])
+    lines = [",".join(header)] + [",".join(repr(float(x)) for x in row) for row in data]
+    return eol.join(lines) + eol
+
+
+@pytest.fixture(params=["core", "pyarrow"])
+def parser(request, monkeypatch):
+    """Both CSV paths: the compiled core's codec, and pyarrow (the core handing every piece
+    back, as it does with a piece that is not plain)."""
+    if request.param == "pyarrow":
+        monkeypatch.setattr(codec, "parse", lambda *args, **kwargs: None)
+    return request.param
+
+
+@pytest.fixture(scope="session")
+def big_trajectory(tmp_path_factory):
+    """150k rows of mr-3link (26 MB, two chunks): long enough that a pipe fills and a run
+    can be interrupted while it writes."""
+    model = rnea.load_robot("mr-3link")
+    block = trajectory_text(model, rows=1000, seed=1, time=False)
+    header, body = block.split("\n", 1)
+    path = tmp_path_factory.mktemp("big") / "big.csv"
+    with open(path, "w") as f:
+        f.write(header + "\n")
+        for _ in range(150):
+            f.write(body)
+    return path
+
+
+EYE = "[[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]"
+
+
+def one_link(mass="1.0", extra="") -> str:
+    """A robot file of one revolute link of ``mass`` (YAML text), ``extra`` before it."""
+    return (
+        f"{extra}links:\n  - M: {EYE}\n    A: [0, 0, 1, 0, 0, 0]\n    mass: {mass}\n"
+        "    inertia: [0.1, 0.1, 0.1]\n"
+    )
+
+
+def named_robot(workdir, joint_names, link_names=None, name="arm") -> str:
+    """arm.yaml in ``workdir``: a chain of revolute joints with these names (and links')."""
+    links = "".join(
+        f"  - M: [[1, 0, 0, {0.3 * (k + 1)}], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]\n"
+        f"    S: [0, 0, 1, 0, {-0.3 * (k + 1) * 0}, 0]\n    mass: 1.0\n"
+        f"    inertia: [0.01, 0.01, 0.01]\n    joint: {json.dumps(j)}\n"
+        + (f"    name: {json.dumps(link_names[k])}\n" if link_names else "")
+        for k, j in enumerate(joint_names)
+    )
+    (workdir / "arm.yaml").write_text(f"name: {json.dumps(name)}\nlinks:\n{links}")
+    return "arm.yaml"
+
+
+def hostile_urdf(names) -> str:
+    """A chain of len(names) revolute joints whose link and joint names end in ``names``,
+    every character other than a letter or digit written as an XML character reference."""
+
+    def attr(s):
+        return "".join(c if c.isalnum() else f"&#{ord(c)};" for c in s)
+
+    link_names = ["Lbase"] + [f"L{k + 1}{s}" for k, s in enumerate(names)]
+    inertial = (
+        '<inertial><mass value="1"/><inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" '
+        'ixz="0" iyz="0"/></inertial>'
+    )
+    parts = [f'<robot name="{attr("robot:#1 - x")}">']
+    parts += [f'<link name="{attr(name)}">{inertial}</link>' for name in link_names]
+    for k, s in enumerate(names):
+        parts.append(
+            f'<joint name="{attr(f"J{k}{s}")}" type="revolute">'
+            f'<parent link="{attr(link_names[k])}"/>'
+            f'<child link="{attr(link_names[k + 1])}"/><origin xyz="0 0 0.1"/>'
+            '<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" '
+            'velocity="1"/></joint>'
+        )
+    return "".join(parts) + "</robot>"

@@ -1,25 +1,17 @@
-"""Command-line mistakes, --debug, `rnea check`, and real processes: a closed pipe and Ctrl-C.
-
-The subprocess tests run the installed ``rnea`` the way a shell pipeline does.
+"""Command-line mistakes: unknown robots and commands, missing or unreadable files,
+option values that are not finite, malformed column templates; --debug and `rnea check`.
 """
 
 from __future__ import annotations
 
-import glob
 import os
-import shutil
-import signal
 import subprocess
-import sys
-import time
 from pathlib import Path
 
 import pytest
-from conftest import assert_one_line_error, invoke, snapshot, trajectory_text
+from conftest import RNEA, assert_one_line_error, invoke, trajectory_text, write_csv
 
 import rnea
-
-RNEA = [sys.executable, "-m", "rnea.cli.main"] if shutil.which("rnea") is None else ["rnea"]
 
 
 @pytest.fixture
@@ -169,84 +161,6 @@ def test_check_invalid_robot_status(workdir):
 # Real processes
 
 
-@pytest.fixture(scope="module")
-def big_trajectory(tmp_path_factory):
-    """150k rows (26 MB, two chunks): long enough that a pipe fills and a run can be
-    interrupted while it writes."""
-    model = rnea.load_robot("mr-3link")
-    block = trajectory_text(model, rows=1000, seed=1, time=False)
-    header, body = block.split("\n", 1)
-    path = tmp_path_factory.mktemp("big") / "big.csv"
-    with open(path, "w") as f:
-        f.write(header + "\n")
-        for _ in range(150):
-            f.write(body)
-    return path
-
-
-def test_closed_pipe_ends_quietly(big_trajectory, tmp_path):
-    """`rnea torques ... | head -3`: head exits after 3 lines, rnea gets EPIPE, no traceback."""
-    for stdin in (None, big_trajectory):
-        args = " ".join([*RNEA, "torques", "mr-3link", "-" if stdin else str(big_trajectory)])
-        cmd = f"{args} {'< ' + str(stdin) if stdin else ''} 2>{tmp_path}/err | head -3"
-        r = subprocess.run(
-            ["bash", "-o", "pipefail", "-c", cmd], capture_output=True, text=True, timeout=300
-        )
-        assert r.stdout.splitlines()[0] == "tau1,tau2,tau3"
-        assert len(r.stdout.splitlines()) == 3
-        err = (tmp_path / "err").read_text()
-        assert err == "", err
-        assert r.returncode == 0  # pipefail: rnea itself exited 0
-
-
-def test_ctrl_c_leaves_no_partial_file(big_trajectory, tmp_path):
-    out = tmp_path / "out.csv"
-    before = snapshot(tmp_path)
-    p = subprocess.Popen(
-        [*RNEA, "torques", "mr-3link", str(big_trajectory), "-o", str(out)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        cwd=tmp_path,
-    )
-    deadline = time.monotonic() + 120
-    parts = []
-    # Interrupt only once rows are being written to the temporary file beside the target.
-    while time.monotonic() < deadline and p.poll() is None:
-        parts = glob.glob(str(tmp_path / ".rnea-*.part"))
-        if parts and os.path.getsize(parts[0]) > 0:
-            break
-        time.sleep(0.002)
-    assert p.poll() is None and parts, "the run ended before it could be interrupted"
-    p.send_signal(signal.SIGINT)
-    _stdout, stderr = p.communicate(timeout=120)
-    assert p.returncode == 130
-    assert stderr.decode().splitlines() == ["rnea: interrupted"]
-    assert not out.exists()
-    assert glob.glob(str(tmp_path / ".rnea-*")) == []
-    assert snapshot(tmp_path) == before
-
-
-def test_ctrl_c_keeps_an_existing_output(big_trajectory, tmp_path):
-    out = tmp_path / "out.csv"
-    out.write_bytes(b"t,tau1\n0,42\n")
-    p = subprocess.Popen(
-        [*RNEA, "torques", "mr-3link", str(big_trajectory), "-o", str(out)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-    )
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and p.poll() is None:
-        parts = glob.glob(str(tmp_path / ".rnea-*.part"))
-        if parts and os.path.getsize(parts[0]) > 0:
-            break
-        time.sleep(0.002)
-    p.send_signal(signal.SIGINT)
-    p.communicate(timeout=120)
-    assert p.returncode == 130
-    assert out.read_bytes() == b"t,tau1\n0,42\n"
-    assert glob.glob(str(tmp_path / ".rnea-*")) == []
-
-
 @pytest.mark.parametrize(
     ("typed", "meant"),
     [
@@ -276,3 +190,69 @@ def test_a_mistyped_robot_suggests_the_one_meant(fails, args):
     )
     with pytest.raises(rnea.RobotError, match="did you mean 'ur5'"):
         rnea.load_robot("UR5")
+
+
+# ---------------------------------------------------------------------------------------
+# Non-finite option values
+
+
+NAN_FTIP = ["--ftip", "nan", 0, 0, 0, 0, 0]
+
+
+@pytest.mark.parametrize("command", [["torques"], ["tip-forces"], ["forward"]], ids=lambda c: c[0])
+def test_nonfinite_ftip_needs_allow_nan(fails, workdir, mr3, command):
+    text = trajectory_text(mr3, rows=2)
+    header, rest = text.split("\n", 1)
+    (workdir / "t.csv").write_text(
+        header + ",tau1,tau2,tau3\n" + "".join(r + ",1,2,3\n" for r in rest.splitlines())
+    )
+    fails(
+        [command[0], "mr-3link", "t.csv", "-o", "OUT", *NAN_FTIP], "--ftip", "finite", "--allow-nan"
+    )
+    result = invoke([command[0], "mr-3link", "t.csv", *NAN_FTIP, "--allow-nan"])
+    assert result.exit_code == 0
+    assert "NaN" in result.stdout
+
+
+def test_nonfinite_option_values_are_always_refused(fails, workdir):
+    write_csv(workdir / "tau.csv", ["t", "tau1", "tau2", "tau3"], [[0, 0, 0, 0], [0.1, 0, 0, 0]])
+    base = ["simulate", "mr-3link", "tau.csv", "-o", "OUT"]
+    fails([*base, "--q0", "0,0,0", "--ftip", "inf", 0, 0, 0, 0, 0], "--ftip", "finite")
+    fails([*base, "--q0", "nan,0,0"], "--q0", "finite")
+    fails([*base, "--q0", "0,0,0", "--qd0", "0,inf,0"], "--qd0", "finite")
+    fails([*base, "--q0", "0,0,0", "--dt", "nan"], "dt")
+    fails(["explain", "mr-3link", "--q", "0,0,0", *NAN_FTIP], "--ftip", "finite")
+    fails(["explain", "planar-2r", "--symbolic", *NAN_FTIP], "--ftip", "finite")
+
+
+# ---------------------------------------------------------------------------------------
+# Column templates
+
+
+@pytest.mark.parametrize(
+    ("spec", "fragment"),
+    [
+        ("q={i", "expected '}'"),
+        ("q={i:Z}", "format 'Z'"),
+        ("q={}", "empty placeholder"),
+        ("q={0}", "unknown placeholder {0}"),
+        ("q={foo}", "unknown placeholder {foo}"),
+        ("q={i!r}", "conversion !r"),
+        ("q={i!x}", "conversion"),
+        ("q=}", "Single '}'"),
+        ("q={i:>{i0}}", "format"),
+        ("ftip={c:d}", "format 'd'"),
+        ("q={i:1000000000}", "format"),
+        ("q={{i}}", "no placeholder"),
+        ("q={i.real}", "unknown placeholder"),
+        ("q={i[0]}", "unknown placeholder"),
+        ("qd={joint:%}", "format '%'"),
+    ],
+)
+def test_malformed_column_templates(fails, traj, spec, fragment):
+    fails(["gravity", "mr-3link", traj, "-c", spec, "-o", "OUT"], "--columns", fragment)
+
+
+def test_a_width_in_a_template_is_allowed(workdir):
+    write_csv(workdir / "p.csv", ["q01", "q02", "q03"], [[0, 0, 0]])
+    assert invoke(["gravity", "mr-3link", "p.csv", "-c", "q=q{i:02}"]).exit_code == 0

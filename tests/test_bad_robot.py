@@ -1,7 +1,9 @@
 """Bad robot descriptions: one line naming the file and the place, exit 1, nothing written.
 
 Each case is run through ``rnea torques ROBOT traj.csv -o OUT`` (with OUT new and OUT
-existing, see conftest.fails) and through ``rnea check ROBOT``.
+existing, see conftest.fails) and through ``rnea check ROBOT``. Numbers, expressions,
+nesting, aliases, link counts and file sizes beyond their bounds are refused before the
+work they would cost (YAML bombs are never expanded, powers never taken).
 """
 
 from __future__ import annotations
@@ -12,10 +14,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from conftest import assert_one_line_error, invoke, trajectory_text
+from conftest import EYE, assert_one_line_error, hostile_urdf, invoke, one_link, trajectory_text
 
 import rnea
-from rnea.model import builtin_path
+from rnea.errors import RobotError
+from rnea.model import builtin_path, expressions
+from rnea.model import files as robot_files
 
 BASE = yaml.safe_load(builtin_path("mr-3link").read_text())
 TRAJ = trajectory_text(rnea.load_robot("mr-3link"))
@@ -340,3 +344,159 @@ def test_unreadable_robot_file(workdir, fails, make, fragments):
     Path("traj.csv").write_text(TRAJ)
     fails(["torques", "nosuch.yaml", "traj.csv", "-o", "OUT"], *fragments)
     fails(["check", "nosuch.yaml"], *fragments)
+
+
+# ---------------------------------------------------------------------------------------
+# Numbers, expressions and nesting out of bounds
+
+
+@pytest.mark.parametrize(
+    ("mass", "fragments"),
+    [
+        ('"' + " + ".join(["1"] * 1500) + '"', ["links[0].mass", "at most 2000"]),
+        ('"' + "+".join(["1"] * 900) + '"', ["links[0].mass", "nested more than 200"]),
+        ("9" * 400, ["line 4, column 11", "more than 320 digits"]),
+        ("9" * 5000, ["line 4, column 11", "more than 320 digits"]),
+        ("9" * 310, ["links[0].mass", "finite"]),
+        ('"' + "9" * 400 + '"', ["links[0].mass", "too large"]),
+        ('"' + "9" * 5000 + '"', ["links[0].mass"]),
+        ('"(2**1000)**1000"', ["links[0].mass", "overflows"]),
+    ],
+    ids=[
+        "1500 terms",
+        "900 nested",
+        "400 digits",
+        "5000 digits",
+        "310 digits",
+        "400-digit literal",
+        "5000-digit literal",
+        "overflow",
+    ],
+)
+def test_numbers_and_expressions_out_of_bounds(fails, workdir, mass, fragments):
+    (workdir / "r.yaml").write_text(one_link(mass))
+    fails(["check", "r.yaml"], "r.yaml: ", *fragments)
+
+
+def test_nested_aliases_in_the_description(fails, workdir):
+    lines = ["a0: &a0 x"] + [f"a{i}: &a{i} [*a{i - 1}]" for i in range(1, 1000)]
+    (workdir / "r.yaml").write_text(one_link(extra="\n".join(lines) + "\n"))
+    fails(["check", "r.yaml"], "r.yaml: line 2: YAML aliases")
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "a: " + "[" * 100000 + "]" * 100000,
+        "a: " + "- " * 100000 + "x",
+        "a: " + "{a: " * 100000 + "}" * 100000,
+    ],
+)
+def test_nesting_that_would_crash_libyaml_is_refused_first(text):
+    """libyaml recurses while it composes: 10^5 levels crash the process (no exception)."""
+    with pytest.raises(RobotError, match=r"r\.yaml: line 1: nested more than 1000"):
+        rnea.parse_yaml(text, "r.yaml")
+
+
+def test_names_must_be_text(fails, workdir):
+    (workdir / "r.yaml").write_text(one_link().replace("    mass", "    name: [a, b]\n    mass"))
+    fails(["check", "r.yaml"], "r.yaml: links[0].name: expected a string, got list")
+    (workdir / "r.yaml").write_text("description: {a: 1}\n" + one_link())
+    fails(["check", "r.yaml"], "r.yaml: description: expected a string")
+
+
+def test_deep_nesting_is_refused(fails, workdir):
+    (workdir / "r.yaml").write_text(one_link(extra="description: " + "[" * 500 + "]" * 500 + "\n"))
+    fails(["check", "r.yaml"], "r.yaml: description: expected a string")
+    (workdir / "r.yaml").write_text(
+        one_link(extra="description: " + "[" * 1001 + "]" * 1001 + "\n")
+    )
+    fails(["check", "r.yaml"], "r.yaml: line 1: nested more than 1000")
+
+
+# ---------------------------------------------------------------------------------------
+# Bombs
+
+
+def test_billion_laughs_in_name_or_description(fails, workdir, monkeypatch):
+    """Refused on the node graph, before PyYAML builds a value from it: the 9**9 strings
+    of the expansion are never constructed (a counter stops a run that would)."""
+    constructed = []
+    construct = yaml.constructor.BaseConstructor.construct_object
+
+    def counted(self, node, deep=False):
+        constructed.append(node)
+        assert len(constructed) < 10**5, "the aliases are being expanded"
+        return construct(self, node, deep)
+
+    monkeypatch.setattr(yaml.constructor.BaseConstructor, "construct_object", counted)
+    bomb = 'a: &a ["lol","lol","lol","lol","lol","lol","lol","lol","lol"]\n' + "".join(
+        f"{c}: &{c} [{', '.join(['*' + p] * 9)}]\n" for p, c in zip("abcdefgh", "bcdefghi")
+    )
+    for key in ("name", "description"):
+        (workdir / "r.yaml").write_text(bomb + f"{key}: *i\n" + one_link())
+        fails(["check", "r.yaml"], "r.yaml: line 2", "aliases")
+        fails(["explain", "r.yaml", "--symbolic"], "r.yaml: line 2", "aliases")
+    assert len(constructed) < 1000
+
+
+def test_a_single_alias_is_refused(workdir):
+    text = one_link().replace("inertia: [0.1, 0.1, 0.1]", "inertia: &i [0.1, 0.1, 0.1]")
+    text += "tip: {M: *i}\n"
+    with pytest.raises(RobotError, match="line 6: YAML aliases"):
+        rnea.parse_yaml(text, "r.yaml")
+
+
+def test_many_links_are_refused_and_checks_are_linear():
+    # Refused before any link is looked at.
+    with pytest.raises(RobotError, match="10001 links: at most 10000"):
+        rnea.parse_yaml("links:\n" + "  - {}\n" * 10001, "big.yaml")
+    link = f"  - M: {EYE}\n    A: [0, 0, 1, 0, 0, 0]\n    mass: 1\n"
+    big = "links:\n" + "".join(link + f"    name: l{i}\n    joint: j{i}\n" for i in range(1500))
+    dup = big.replace("name: l1499\n", "name: l3\n")
+    with pytest.raises(
+        RobotError,
+        match=r"links\[1499\].name: duplicate link name 'l3' "
+        r"\(also links\[3\]\)",
+    ):
+        rnea.parse_yaml(dup, "big.yaml")
+
+
+def test_robot_file_size_is_limited(monkeypatch, fails, workdir):
+    monkeypatch.setattr(robot_files, "MAX_ROBOT_BYTES", 1000)
+    (workdir / "r.yaml").write_text(one_link() + "#" * 1000 + "\n")
+    fails(["check", "r.yaml"], "r.yaml: ", "larger than")
+    (workdir / "r.urdf").write_text(hostile_urdf(["a"]) + " " * 1000)
+    fails(["check", "r.urdf"], "r.urdf: ", "larger than")
+    fails(["import-urdf", "r.urdf", "-o", "OUT"], "r.urdf: ", "larger than")
+
+
+@pytest.mark.parametrize(
+    "mass", ['"1 + 0.5**(10**12)"', '"2**1001"', '"9**9**9"', '"1 + (1/3**100)**100"']
+)
+def test_exponents_are_bounded_numeric_and_symbolic(fails, workdir, mass):
+    """Refused by a bound checked before the power is taken (0.5**(10**12) is exact in
+    sympy: a terabit), which the message names."""
+    (workdir / "r.yaml").write_text(one_link(mass, extra="parameters: {m: 1.0}\n"))
+    if "3**100" in mass:
+        bound = f"the exact power has more than {expressions.MAX_EXACT_BITS} bits"
+    else:
+        bound = f"beyond the limit of {expressions.MAX_EXPONENT}"
+    if mass in ('"2**1001"',):  # finite as a float? no: overflows; yes: refused
+        fails(["check", "r.yaml"], "r.yaml: links[0].mass", bound)
+    fails(["explain", "r.yaml", "--symbolic"], "r.yaml: links[0].mass", bound)
+
+
+def test_exact_numbers_are_bounded_in_symbolic_evaluation():
+    from rnea.explain.symbolic import Exact, require_sympy
+
+    sp = require_sympy()
+    ex = Exact(sp, "r.yaml", {})
+    assert ex.scalar("2**10", "x") == 1024
+    with pytest.raises(RobotError, match=r"r\.yaml: x: .*bits"):
+        ex.scalar("(3**500 + 1)**9", "x")
+    with pytest.raises(RobotError, match=r"r\.yaml: x: .*bits"):
+        ex.scalar("(3**800+1)*(3**800+1)*(3**800+1)*(3**800+1)*(3**800+1)*(3**800+1)", "x")
+    with pytest.raises(RobotError, match="exponent"):
+        ex.scalar("x_**1001".replace("x_", "2"), "x")
+    assert expressions.MAX_EXPONENT == 1000

@@ -1,5 +1,7 @@
 """Bad trajectory tables: one line naming the file, the line/row and the column, exit 1, no
-output written; and the harmless variations (BOM, CRLF, spaces, gzip) accepted as they are.
+output written; and the harmless variations (BOM, CR, CRLF or mixed line ends, spaces,
+gzip) accepted as they are. Lines and fields beyond the limit, and compressed bombs, are
+refused in time and memory linear in what was read; out of memory names the table.
 """
 
 from __future__ import annotations
@@ -10,10 +12,18 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import invoke, snapshot, trajectory_text
+from conftest import (
+    PLANAR_TABLE_COMMANDS,
+    assert_one_line_error,
+    invoke,
+    ok,
+    planar_trajectory,
+    snapshot,
+    trajectory_text,
+)
 
 import rnea
-from rnea.io import writer
+from rnea.io import reader, writer
 
 GOOD = None  # the clean trajectory text for mr-3link, built once
 
@@ -314,3 +324,199 @@ def test_stdin_copy_is_removed(workdir, monkeypatch, tmp_path_factory):
     for text in ("", without_columns("q1"), with_cell(3, "q1", "x"), good_text()):
         invoke(["torques", "mr-3link", "-", "-o", "out.csv"], input=text)
     assert snapshot(spool) == {}
+
+
+# ---------------------------------------------------------------------------------------
+# Line ends: CR, LF, CRLF and mixed
+
+
+@pytest.mark.parametrize("command", PLANAR_TABLE_COMMANDS, ids=lambda c: c[0])
+def test_every_line_end_gives_every_row(workdir, parser, command):
+    Path("lf.csv").write_text(planar_trajectory(15))
+    ref = ok([*command, "lf.csv"]).stdout
+    assert ref.count("\n") == 16
+    text = planar_trajectory(15)
+    lines = text.splitlines()
+    variants = {
+        "cr": "\r".join(lines) + "\r",
+        "crlf": "\r\n".join(lines) + "\r\n",
+        "cr-header-lf-rows": lines[0] + "\r" + "\n".join(lines[1:]) + "\n",
+        "mixed": "".join(line + ("\r", "\n", "\r\n")[k % 3] for k, line in enumerate(lines)),
+        "cr-no-final": "\r".join(lines),
+    }
+    for name, body in variants.items():
+        Path(f"{name}.csv").write_bytes(body.encode())
+        assert ok([*command, f"{name}.csv"]).stdout == ref, name
+
+
+def test_cr_only_big_file_through_the_core_and_pyarrow(workdir, parser, monkeypatch):
+    monkeypatch.setattr(reader, "CHUNK_BYTES", 1 << 16)  # many pieces, cut at CRs
+    body = planar_trajectory(3000).replace("\n", "\r")
+    Path("cr.csv").write_bytes(body.encode())
+    Path("lf.csv").write_text(planar_trajectory(3000))
+    ok(["torques", "planar-2r", "cr.csv", "-o", "a.csv"])
+    ok(["torques", "planar-2r", "lf.csv", "-o", "b.csv"])
+    assert Path("a.csv").read_bytes() == Path("b.csv").read_bytes()
+    assert Path("a.csv").read_text().count("\n") == 3001
+
+
+def test_cr_100k_rows_read_whole(workdir):
+    Path("cr.csv").write_bytes(planar_trajectory(100_000).replace("\n", "\r").encode())
+    ok(["gravity", "planar-2r", "cr.csv", "-o", "g.csv"])
+    assert Path("g.csv").read_text().count("\n") == 100_001
+
+
+@pytest.mark.parametrize("eol", ["\r", "\r\n", "\n"])
+def test_line_numbers_stay_right_with_any_line_end(fails, parser, eol):
+    lines = planar_trajectory(6).splitlines()
+    lines[4] = lines[4].replace(lines[4].split(",")[3], "oops", 1)
+    Path("bad.csv").write_bytes((eol.join(lines) + eol).encode())
+    fails(["torques", "planar-2r", "bad.csv", "-o", "OUT"], "bad.csv", "line 5", "qd1", "oops")
+
+
+def test_a_quoted_cell_with_a_line_end_names_its_first_line(fails, parser):
+    lines = planar_trajectory(5).splitlines()
+    cells = lines[3].split(",")
+    cells[2] = '"1\n2"'
+    lines[3] = ",".join(cells)
+    Path("q.csv").write_text("\n".join(lines) + "\n")
+    fails(["torques", "planar-2r", "q.csv", "-o", "OUT"], "q.csv", "line 4", "q2")
+
+
+# ---------------------------------------------------------------------------------------
+# Long fields and lines, compressed bombs
+
+
+def test_a_header_field_over_128_kib_is_one_line(fails):
+    Path("h.csv").write_text("t," + "q" * 200_000 + "\n1,2\n")
+    fails(["torques", "planar-2r", "h.csv", "-o", "OUT"], "h.csv", "header", "missing")
+
+
+def test_a_cell_over_128_kib_is_one_line(fails, parser):
+    lines = planar_trajectory(4).splitlines()
+    cells = lines[2].split(",")
+    cells[1] = "9" * 200_000 + "x"
+    lines[2] = ",".join(cells)
+    Path("c.csv").write_text("\n".join(lines) + "\n")
+    fails(["torques", "planar-2r", "c.csv", "-o", "OUT"], "c.csv", "line 3", "q1")
+
+
+@pytest.mark.parametrize("where", ["header", "data"])
+def test_a_line_over_the_limit_names_the_file_and_line(fails, monkeypatch, parser, where):
+    monkeypatch.setattr(reader, "MAX_LINE_BYTES", 2000)
+    monkeypatch.setattr(reader, "CHUNK_BYTES", 1 << 12)
+    lines = planar_trajectory(40).splitlines()
+    if where == "header":
+        lines[0] += "," + "x" * 3000
+    else:
+        lines[30] = lines[30] + " " * 3000
+    Path("long.csv").write_text("\n".join(lines) + "\n")
+    fails(
+        ["torques", "planar-2r", "long.csv", "-o", "OUT"],
+        "long.csv",
+        "line 1:" if where == "header" else "line 31:",
+        "longer than 2000 bytes",
+    )
+
+
+class CountingGzip(gzip.GzipFile):
+    """A gzip reader that counts the bytes it decompresses (all instances together)."""
+
+    decompressed = 0
+
+    def read(self, size=-1):
+        data = super().read(size)
+        CountingGzip.decompressed += len(data)
+        return data
+
+    def read1(self, size=-1):
+        data = super().read1(size)
+        CountingGzip.decompressed += len(data)
+        return data
+
+
+def test_a_gzip_of_zeros_is_refused_after_a_few_lines_worth(fails, monkeypatch):
+    """64 MiB of zeros in a 64 kB gzip: refused at the line limit (1 MiB) having
+    decompressed a piece or two (4 MiB each), never the whole stream."""
+    Path("z.csv.gz").write_bytes(gzip.compress(b"q1,q2\n" + b"\0" * (64 << 20), 9))
+    monkeypatch.setattr(CountingGzip, "decompressed", 0)
+    monkeypatch.setattr(gzip, "GzipFile", CountingGzip)
+    fails(["gravity", "planar-2r", "z.csv.gz", "-o", "OUT"], "z.csv.gz", "line 2", "longer than")
+    assert 0 < CountingGzip.decompressed <= (64 << 20) // 4
+
+
+def test_an_endless_header_line_is_refused_quickly(fails):
+    Path("e.csv.gz").write_bytes(gzip.compress(b"q" * (64 << 20), 9))
+    fails(["gravity", "planar-2r", "e.csv.gz", "-o", "OUT"], "e.csv.gz", "line 1", "longer than")
+
+
+def test_a_long_line_is_read_in_linear_time(workdir, monkeypatch):
+    """A line just under the limit, in pieces of 1 kB: the buffer grows by doubling, so the
+    bytes scanned for line ends stay a small multiple of the file's (growing by a piece at
+    a time would scan the line a thousand times)."""
+    monkeypatch.setattr(reader, "CHUNK_BYTES", 1 << 10)  # the line spans a thousand reads
+    lines = planar_trajectory(5).splitlines()
+    lines[3] += " " * (reader.MAX_LINE_BYTES - len(lines[3]) - 10)
+    Path("l.csv").write_text("\n".join(lines) + "\n")
+    scanned = []
+    check = reader.TableReader._check_line_lengths
+
+    def counted(self, buf, lo, hi, offset):
+        scanned.append(hi - lo)
+        return check(self, buf, lo, hi, offset)
+
+    monkeypatch.setattr(reader.TableReader, "_check_line_lengths", counted)
+    ok(["gravity", "planar-2r", "l.csv", "-o", "g.csv"])
+    assert Path("g.csv").read_text().count("\n") == 6
+    assert 0 < sum(scanned) <= 4 * Path("l.csv").stat().st_size
+
+
+# ---------------------------------------------------------------------------------------
+# Messages: plain numbers, out of memory
+
+
+def test_a_time_message_shows_plain_numbers(fails):
+    text = "t,tau1,tau2\n0,1,1\n0.5,1,1\n0.5,1,1\n"
+    Path("s.csv").write_text(text)
+    line = fails(
+        ["simulate", "planar-2r", "s.csv", "--q0", "0,0", "-o", "OUT"], "s.csv", "0.5 after 0.5"
+    )
+    assert "np." not in line
+
+
+def test_out_of_memory_names_the_input(workdir, monkeypatch):
+    Path("in.csv").write_text(planar_trajectory(50))
+
+    def oom(*a, **k):
+        raise MemoryError
+
+    monkeypatch.setattr(reader.TableReader, "_pieces", oom)
+    assert_one_line_error(
+        invoke(["torques", "planar-2r", "in.csv", "-o", "tau.csv"]), "in.csv: out of memory"
+    )
+
+
+@pytest.mark.parametrize("where", ["table", "kernel"])
+def test_out_of_memory_after_the_reader_names_the_table(workdir, monkeypatch, where):
+    """Out of memory while the rows are made (jobs/table.py) or computed, after the reader
+    closed, names the table as the readers' own out-of-memory errors do."""
+    from rnea.jobs import table, torques
+
+    def no_memory(*args, **kwargs):
+        raise MemoryError
+
+    if where == "table":
+        monkeypatch.setattr(table, "Rows", no_memory)
+    else:
+        monkeypatch.setattr(torques.dynamics, "inverse_dynamics", no_memory)
+    Path("traj.csv").write_bytes(
+        (Path(__file__).parents[1] / "examples" / "ur5_trajectory.csv").read_bytes()
+    )
+    r = invoke(["torques", "ur5", "traj.csv", "-o", "tau.csv"])
+    assert assert_one_line_error(r, "out of memory") == "rnea: error: traj.csv: out of memory"
+    assert not Path("tau.csv").exists()
+    if where == "table":  # every command's rows; stdin named as it is elsewhere
+        r = invoke(["gravity", "ur5", "-", "-o", "g.csv"], input=Path("traj.csv").read_text())
+        print(assert_one_line_error(r, "<stdin>: out of memory"))
+    assert reader.used_inputs is None
+    assert reader.open_inputs == []

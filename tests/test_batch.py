@@ -2,7 +2,8 @@
 
 The reference for every output is the single-file run (`rnea torques ROBOT FILE -o OUT`),
 itself tested against closed forms elsewhere: a batch must reproduce it byte for byte,
-whether it runs serially, in worker processes, or with big files cut into parts.
+whether it runs serially, in worker processes, or with big files cut into parts, whatever
+the files' line ends; a directory it cannot read is an error, not a file skipped.
 """
 
 from __future__ import annotations
@@ -19,7 +20,14 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
-from conftest import DyingRobot, write_trajectory
+from conftest import (
+    DyingRobot,
+    assert_one_line_error,
+    invoke,
+    planar_trajectory,
+    snapshot,
+    write_trajectory,
+)
 
 from rnea.cli.main import cli
 from rnea.errors import RneaError
@@ -317,7 +325,8 @@ def test_one_trajectory_without_out_dir_is_unchanged(logs):
     ]:
         r = rnea("torques", ROBOT, *args, cwd=logs)
         assert r.returncode == 1
-        assert r.stderr.startswith("rnea: error: ") and message in r.stderr, r.stderr
+        assert r.stderr.startswith("rnea: error: "), r.stderr
+        assert message in r.stderr, r.stderr
         assert len(r.stderr.splitlines()) == 1
 
 
@@ -489,3 +498,47 @@ def test_parts_of_a_cut_file_take_units_and_a_range_is_never_cut(tmp_path):
             catch_exceptions=False,
         )
         assert (out / "big.csv").read_text() == one.stdout
+
+
+# ---------------------------------------------------------------------------------------
+# Line ends and unreadable directories
+
+
+def test_batch_reads_cr_files_whole(workdir):
+    from rnea.jobs import plan as jobs_plan
+    from rnea.jobs import pool as jobs_pool
+
+    Path("logs").mkdir()
+    Path("logs/a.csv").write_bytes(planar_trajectory(50).replace("\n", "\r").encode())
+    Path("logs/b.csv").write_bytes(planar_trajectory(50).replace("\n", "\r\n").encode())
+    summary = jobs_pool.run(
+        jobs_plan.Robot.load("planar-2r"),
+        ["logs"],
+        "out",
+        split_bytes=100,
+        options=jobs_plan.Options(),
+    )
+    assert all(r.ok for r in summary.results), summary
+    assert Path("out/a.csv").read_text().count("\n") == 51
+    assert Path("out/b.csv").read_text() == Path("out/a.csv").read_text()
+
+
+def test_a_batch_over_an_unreadable_directory_is_an_error(workdir, monkeypatch):
+    Path("logs/secret").mkdir(parents=True)
+    Path("logs/a.csv").write_text(planar_trajectory())
+    Path("logs/secret/b.csv").write_text(planar_trajectory())
+    real = os.scandir
+
+    def scandir(path="."):
+        if os.path.basename(str(path)) == "secret":
+            raise PermissionError(13, "Permission denied", str(path))
+        return real(path)
+
+    monkeypatch.setattr(os, "scandir", scandir)
+    before = snapshot(workdir)
+    assert_one_line_error(
+        invoke(["torques", "planar-2r", "logs", "--out-dir", "out"]),
+        "logs/secret",
+        "Permission denied",
+    )
+    assert snapshot(workdir) == before

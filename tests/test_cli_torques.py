@@ -1,8 +1,10 @@
 """`rnea torques` and `rnea robots` end to end: CliRunner and a real subprocess.
 
-Every test re-reads what the command wrote and compares it with the library's result.
+Every test re-reads what the command wrote and compares it with the library's result; a
+run with no home directory (nothing to cache in) works and prints nothing on stderr.
 """
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -10,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from click.testing import CliRunner
-from conftest import read_csv, write_csv
+from conftest import read_csv, trajectory_text, write_csv
 
 import rnea
 from rnea.cli.main import cli
@@ -290,3 +292,37 @@ def test_an_existing_pipe_or_device_is_written_in_place(tmp_path):
         assert res.stderr.strip() == "rnea: error: /dev/full: No space left on device"
         assert stat.S_ISCHR(os.stat("/dev/full").st_mode)
     assert sorted(tmp_path.iterdir()) == sorted([tmp_path / "t.csv", fifo])
+
+
+# ---------------------------------------------------------------------------------------
+# No home directory, no cache
+
+
+def test_no_home_and_no_cache_runs_cleanly(tmp_path):
+    """Once 'RuntimeError: cannot cache function' (numba, with HOME=/nonexistent): the
+    compiled core needs no cache, so such a run works and prints nothing on stderr."""
+    import subprocess
+    import sys
+
+    traj = tmp_path / "traj.csv"
+    traj.write_text(trajectory_text(rnea.load_robot("mr-3link"), rows=300))
+    env = {k: v for k, v in os.environ.items() if not k.startswith("XDG_")}
+    env["HOME"] = "/nonexistent"
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            "from rnea.cli.main import main; main()",
+            "torques",
+            "mr-3link",
+            str(traj),
+        ],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=tmp_path,
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stderr == ""
+    assert len(done.stdout.splitlines()) == 301

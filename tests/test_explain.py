@@ -2,7 +2,8 @@
 
 References: the dump tables of `rnea torques --dump-dir` for the same row (the numbers must
 be the same), the sums of the printed terms (they must give the printed V, Vdot, F), and the
-seed's hand-derived planar-2R expressions for V_2, Vdot_1 and F_2 (NOTES.md).
+seed's hand-derived planar-2R expressions for V_2, Vdot_1 and F_2 (NOTES.md). Its tables
+stay aligned whatever the joint names and the numbers' widths.
 """
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ import re
 
 import numpy as np
 import pytest
-from conftest import invoke, read_csv, trajectory_text
+from conftest import invoke, named_robot, read_csv, trajectory_text
 
 import rnea
 from rnea.explain.explain import explain_row, format_explanation
@@ -198,7 +199,8 @@ def test_layout_is_aligned_and_names_units():
     for ln in lines:
         if ln[:2] in ("= ", "+ ") or re.match(r"^  (Ad_|A_\d)", ln):
             body = ln[:width] if ln.startswith("= ") else ln
-            assert len(body.rstrip()) == width and ln[width : width + 1] in ("", " "), ln
+            assert len(body.rstrip()) == width, ln
+            assert ln[width : width + 1] in ("", " "), ln
     assert max(len(ln) for ln in lines) <= 130
 
 
@@ -332,3 +334,32 @@ def test_explain_floating_inline_or_symbolic_is_refused(tmp_path):
     _model, robot, *_ = floating_case(tmp_path)
     assert_one_line_error(invoke(["explain", robot, "--q", "0,0,0,0,0"]), "floating base", "--row")
     assert_one_line_error(invoke(["explain", robot, "--symbolic"]), "floating base")
+
+
+# ---------------------------------------------------------------------------------------
+# Aligned whatever the names
+
+
+def test_explain_joint_table_is_aligned_for_long_names(workdir):
+    names = ["shoulder_pan_joint_with_a_very_long_name", "j2", "elbow"]
+    robot = named_robot(workdir, names)
+    result = invoke(["explain", robot, "--q", "0.1,0.2,0.3"])
+    assert result.exit_code == 0, result.stderr
+    lines = result.stdout.splitlines()
+    start = lines.index("Joint inputs") + 1
+    table = lines[start : start + 4]
+    kind_at = table[0].index("kind")
+    for row in table[1:]:
+        assert row[kind_at - 1] == " ", row
+        assert row[kind_at:].split()[0] in ("revolute", "prismatic"), row
+    ends = {len(row.rsplit("   ", 1)[0]) for row in table[1:]}
+    assert len(ends) == 1
+
+
+def test_explain_numbers_never_touch(workdir):
+    robot = named_robot(workdir, ["a", "b", "c"])
+    small = ",".join(["-1.2345678e-100"] * 3)
+    result = invoke(["explain", robot, "--q", small, "--qd", small, "--qdd", small])
+    assert result.exit_code == 0
+    assert "-1.23457e-100 -1.23457e-100" in result.stdout
+    assert "e-100-" not in result.stdout

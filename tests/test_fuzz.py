@@ -40,7 +40,9 @@ BASES = [yaml.safe_load(builtin_path(name).read_text()) for name in ("mr-3link",
 
 def clean(exc: RneaError):
     text = str(exc)
-    assert text and "\n" not in text and "\r" not in text, repr(text)
+    assert text, repr(text)
+    assert "\n" not in text, repr(text)
+    assert "\r" not in text, repr(text)
     assert "Traceback" not in text
 
 
@@ -323,14 +325,18 @@ MODEL = rnea.load_robot("mr-3link")
 PLACES = ("line ", "header", "empty input", "gzip", ".gz", "cannot read")
 
 
+def refused(exc: RneaError, out) -> None:
+    """A clean error that names its place, or is about the file as a whole; no output."""
+    clean(exc)
+    assert any(k in str(exc) for k in PLACES), str(exc)
+    assert not out.exists()
+
+
 def run_pipeline(path, out):
     try:
         n = torques(MODEL, str(path), str(out))
     except RneaError as exc:
-        clean(exc)
-        # Every error names its place, or is about the file as a whole.
-        assert any(k in str(exc) for k in PLACES), str(exc)
-        assert not out.exists()
+        refused(exc, out)
         return None
     assert out.exists()
     lines = out.read_text().splitlines()
@@ -551,7 +557,8 @@ def check_mutated_run(
         for x in result.stderr.splitlines()
         if not (warnings_allowed and x.startswith(("rnea: warning", "rnea: note", "rnea: limit")))
     ]
-    assert len(lines) == 1 and lines[0].startswith("rnea: error: "), lines
+    assert len(lines) == 1, lines
+    assert lines[0].startswith("rnea: error: "), lines
     assert snapshot(work) == before
 
 
@@ -592,47 +599,3 @@ def test_commands_on_mutated_inputs(tmp_path, monkeypatch, name):
 
 # ---------------------------------------------------------------------------------------
 # Names that would reorder a terminal's text
-
-BIDI = "\u202a\u202b\u202c\u202d\u202e\u2066\u2067\u2068\u2069\u200e\u200f\u061c"
-
-
-def test_bidi_controls_in_names_are_escaped(workdir):
-    """A right-to-left override (or any bidi control) in a robot's, joint's or link's name
-    is shown escaped by check and explain, as in error messages."""
-    from conftest import assert_one_line_error, invoke
-
-    d = yaml.safe_load(builtin_path("mr-3link").read_text())
-    d["name"] = "arm\u202eevil"
-    for i, link in enumerate(d["links"]):
-        link["name"] = f"link{i}{BIDI[2 * i]}x"
-        link["joint"] = f"joint{i}{BIDI[2 * i + 1]}y"
-    (workdir / "bidi.yaml").write_text(yaml.safe_dump(d, allow_unicode=True))
-    for args in (
-        ["check", "bidi.yaml"],
-        ["explain", "bidi.yaml", "--q", "0.1,0.2,0.3"],
-        ["explain", "bidi.yaml", "--symbolic"],
-    ):
-        result = invoke(args)
-        assert result.exit_code == 0, result.output
-        assert not any(c in result.output for c in BIDI), (args, result.output)
-        assert "\\u202e" in result.stdout, args
-    assert "joint0\\u202ay" not in invoke(["check", "bidi.yaml"]).stdout  # joint0 has U+202B
-    assert "joint0\\u202by" in invoke(["check", "bidi.yaml"]).stdout
-    d["links"][0]["mass"] = "m\u2067"
-    (workdir / "bad\u202e.yaml").write_text(yaml.safe_dump(d, allow_unicode=True))
-    line = assert_one_line_error(invoke(["check", "bad\u202e.yaml"]), "bad\\u202e.yaml")
-    assert not any(c in line for c in BIDI)
-
-
-def test_bidi_controls_in_warnings_are_escaped(workdir):
-    """The warnings a command prints about a robot name its file (here with a U+202E in
-    the path) escaped too."""
-    from conftest import invoke
-
-    d = yaml.safe_load(builtin_path("mr-3link").read_text())
-    d["links"][0]["G"][2][2] = 0.05  # breaks the triangle inequality: a warning
-    (workdir / "w\u202e.yaml").write_text(yaml.safe_dump(d))
-    result = invoke(["explain", "w\u202e.yaml", "--q", "0,0,0"])
-    assert result.exit_code == 0, result.output
-    assert "rnea: warning: w\\u202e.yaml" in result.stderr, result.stderr
-    assert not any(c in result.output for c in BIDI)

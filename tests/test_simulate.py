@@ -1,5 +1,6 @@
 """`rnea simulate`: energy conservation, the round trip through `rnea torques`, zero-order
-hold against a closed form, chunked input, and the command-line contracts."""
+hold against a closed form, chunked input, and the command-line contracts; substep counts
+bounded before any work, the compiled loop in pieces with the same bits, interruptible."""
 
 from pathlib import Path
 
@@ -9,7 +10,9 @@ import yaml
 from conftest import read_csv, rnea_cli, write_csv
 
 import rnea
+from rnea.errors import RneaError
 from rnea.io import reader
+from rnea.kernel import terms as derived
 
 
 def numbers(values):
@@ -314,3 +317,77 @@ def test_a_floating_base_refuses_millisecond_stamps_too(workdir, fails):
         "ms.csv: column t",
         "--time-unit ms",
     )
+
+
+# ---------------------------------------------------------------------------------------
+# Substep counts: bounded, without overflow, interruptible
+
+
+@pytest.mark.parametrize(("dt", "stamps"), [("1e-300", "0.1"), ("1e-20", "0.1"), ("0.001", "1e9")])
+def test_simulate_refuses_step_counts_beyond_the_limit(fails, workdir, monkeypatch, dt, stamps):
+    """Refused before any step: the compiled loop is never called."""
+    calls = []
+    monkeypatch.setattr(derived, "_interruptible", lambda *args: calls.append(args))
+    write_csv(workdir / "tau.csv", ["t", "tau1", "tau2", "tau3"], [[0, 0, 0, 0], [stamps, 0, 0, 0]])
+    fails(
+        ["simulate", "mr-3link", "tau.csv", "--q0", "0,0,0", "--dt", dt, "-o", "OUT"],
+        "tau.csv: line 3 (row 2), column t",
+        "RK4 substeps",
+        "limit of 1e+08",
+        "--dt",
+    )
+    assert calls == []
+
+
+def test_simulate_library_refuses_too_many_steps(mr3):
+    with pytest.raises(RneaError, match="limit of 1e"):
+        derived.simulate(mr3, [0.0, 1.0], np.zeros((2, 3)), np.zeros(3), dt=1e-300)
+
+
+def test_the_step_limit_counts_across_chunks(monkeypatch, workdir, fails):
+    monkeypatch.setattr(derived, "MAX_SIMULATE_STEPS", 50)
+    from rnea.io import reader
+
+    monkeypatch.setattr(reader, "CHUNK_BYTES", 64)  # many chunks of a few rows
+    rows = [[0.01 * k, 0, 0, 0] for k in range(80)]
+    write_csv(workdir / "tau.csv", ["t", "tau1", "tau2", "tau3"], rows)
+    fails(
+        ["simulate", "mr-3link", "tau.csv", "--q0", "0,0,0", "--dt", "0.01", "-o", "OUT"],
+        "tau.csv: line 53 (row 52), column t",
+        "limit",
+    )
+
+
+def test_simulate_in_pieces_gives_the_same_bits(monkeypatch, mr3):
+    rng = np.random.default_rng(3)
+    t = np.cumsum(rng.uniform(0.001, 0.02, 60))
+    tau = rng.normal(size=(60, 3))
+    whole = derived.simulate(mr3, t, tau, np.zeros(3), dt=1e-3, compiled=True)
+    monkeypatch.setattr(derived, "CALL_STEPS", 5)
+    pieces = derived.simulate(mr3, t, tau, np.zeros(3), dt=1e-3, compiled=True)
+    for a, b in ((whole.q, pieces.q), (whole.qd, pieces.qd), (whole.qdd, pieces.qdd)):
+        assert np.array_equal(a, b)
+
+
+def test_simulate_compiled_call_is_interruptible(monkeypatch):
+    """The compiled loop runs in a worker the main thread waits on: an exception (Ctrl-C)
+    reaches the caller, and a worker's error is re-raised."""
+    calls = []
+
+    def work(x):
+        calls.append(x)
+        return x + 1
+
+    assert derived._interruptible(work, 1) == 2
+    assert calls == [1]
+
+    def boom():
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        derived._interruptible(boom)
+
+
+def test_substeps_do_not_overflow():
+    counts = derived.interval_substeps(np.array([0.0, 1.0, 2.0]), 1e-300)
+    assert np.all(counts >= 1e299)

@@ -1,6 +1,8 @@
-"""A URDF saved as robot.xml or with no suffix is a URDF wherever one is taken: its
---tip, --lock, --base and --floating give exactly what they give on robot.urdf, and
-``rnea check`` says where its friction came from."""
+"""Names in and of URDF files: a URDF saved as robot.xml or with no suffix is a URDF
+wherever one is taken (its --tip, --lock, --base and --floating give exactly what they
+give on robot.urdf, and ``rnea check`` says where its friction came from); link and joint
+names with any character, and a file name with line ends, round-trip through
+``import-urdf``'s YAML."""
 
 from __future__ import annotations
 
@@ -9,7 +11,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import invoke
+from conftest import hostile_urdf, invoke
+
+import rnea
+from rnea.model.urdf import import_urdf
+from rnea.model.yaml_writer import to_yaml
 
 UR5 = Path(__file__).resolve().parent / "data" / "urdf" / "ur5_robot.urdf"
 PENDULUM = Path(__file__).resolve().parent / "data" / "urdf" / "double_pendulum.urdf"
@@ -91,3 +97,57 @@ def test_a_job_files_robot_path_without_suffix_is_a_urdf(workdir):
     assert out[1] == out[0]
     assert out[2] == out[0]
     assert out[0].splitlines()[0].count(b",") == 5  # t and the 5 joints left unlocked
+
+
+# ---------------------------------------------------------------------------------------
+# Hostile link and joint names round-trip through the YAML
+
+
+HOSTILE = [
+    "new\nline",
+    "tab\there",
+    'dq"uote',
+    "sq'uote",
+    "colon: x",
+    "#hash",
+    "- lead",
+    "ünï ☃ 𝄞",
+    "back\\slash",
+    "yes",
+    "null",
+    "1e3",
+    "[x]",
+    "{a: 1}",
+    "&anchor",
+    "*ref",
+    "!tag",
+    "%pct",
+    "@at",
+    " pad ",
+    "cr\rhere",
+    "\u2028sep",
+    "\x85nel",
+]
+
+
+def test_import_urdf_yaml_round_trips_hostile_names(workdir):
+    names = HOSTILE
+    text = hostile_urdf(names)
+    d = import_urdf(text, "h.urdf")
+    model = rnea.parse_yaml(to_yaml(d), "h.yaml")
+    assert model.name == "robot:#1 - x"
+    assert list(model.joint_names) == [f"J{k}{s}" for k, s in enumerate(names)]
+    assert model.link_names == tuple(d_link["name"] for d_link in d["links"])
+
+
+def test_import_urdf_cli_with_a_hostile_file_name(workdir):
+    name = "we\nird\t#:name.urdf"
+    (workdir / name).write_text(hostile_urdf(["a\nb", "c\x85d"]))
+    result = invoke(["import-urdf", name, "-o", "out.yaml"])
+    assert result.exit_code == 0, result.stderr
+    model = rnea.load_robot("out.yaml")
+    assert model.joint_names == ("J0a\nb", "J1c\x85d")
+    for line in (workdir / "out.yaml").read_text().splitlines():
+        assert line.startswith(
+            ("#", " ", "name", "description", "gravity", "links", "tip", "source")
+        ), line

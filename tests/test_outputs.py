@@ -1,50 +1,42 @@
 """Outputs never destroy what is not theirs, on every command: a device or FIFO at an
 output path is written in place (never replaced by a file), no output may be an input
 (stdin's file, a bag directory's files, the files a model pulls in, the job file), every
-output of a run is one commit (``rnea run --record`` included), an interrupted batch
-commits nothing unfinished and leaves no temporary file, and messages name the user's
-path, never a temporary one.
+output of a run is one commit (``rnea run --record`` included: all or none), a failure
+leaves no temporary file, and messages name the user's path, never a temporary one.
+Outputs that are one file under two names collide; a replaced output keeps its mode and
+its symbolic link; a full disk names the output, not its temporary file.
 """
 
 from __future__ import annotations
 
 import errno
 import os
-import signal
 import stat
 import subprocess
-import sys
 import tempfile
 import threading
-import time
 from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import invoke, snapshot, write_trajectory
+from conftest import (
+    PLANAR,
+    PLANAR_TABLE_COMMANDS,
+    RUN,
+    assert_one_line_error,
+    invoke,
+    ok,
+    planar_trajectory,
+    snapshot,
+    temporaries,
+    write_trajectory,
+)
 
 import rnea
-from rnea.io import outputs
+from rnea.io import outputs, writer
 
-RUN = [sys.executable, "-c", "from rnea.cli.main import main; main()"]
 DATA = Path(__file__).resolve().parent / "data"
 URDF = DATA / "urdf" / "double_pendulum.urdf"
-PLANAR = rnea.load_robot("planar-2r")
-
-
-def temporaries(root) -> list[str]:
-    return [
-        os.path.join(d, f)
-        for d, _, files in os.walk(root)
-        for f in files
-        if f.startswith(".rnea-") or f.startswith("rnea-part-")
-    ]
-
-
-def ok(args):
-    r = invoke([str(a) for a in args])
-    assert r.exit_code == 0, r.output
-    return r
 
 
 def measured(path="log.csv", rows=300, seed=0):
@@ -260,7 +252,8 @@ def test_stdin_redirected_from_the_output_file_is_refused(workdir):
         with open("log.csv", "rb") as f:
             p = subprocess.run(RUN + args, stdin=f, capture_output=True, timeout=120)
         err = p.stderr.decode().splitlines()
-        assert p.returncode == 1 and len(err) == 1, err
+        assert p.returncode == 1, err
+        assert len(err) == 1, err
         assert err[0].startswith(
             "rnea: error: log.csv: output path is the same as the input file (stdin's file)"
         ), err
@@ -503,46 +496,6 @@ def test_identify_checks_its_destinations_before_the_fit(workdir, monkeypatch, f
 # Interrupting a batch
 
 
-@pytest.mark.parametrize(
-    ("sig", "group", "code"),
-    [(signal.SIGINT, True, 130), (signal.SIGTERM, False, 143)],
-    ids=["ctrl-c", "sigterm"],
-)
-def test_an_interrupted_parallel_batch_stops_at_once_and_commits_nothing(workdir, sig, group, code):
-    write_trajectory("logs/f0.csv", 40_000, seed=0, n=6)
-    # f1 is a FIFO that never ends: a run that waits for the files in progress never
-    # stops (the timeout below is only a guard against a hang).
-    os.mkfifo("logs/f1.csv")
-    feed = os.open("logs/f1.csv", os.O_RDWR)
-    os.write(feed, Path("logs/f0.csv").read_bytes()[:20_000])
-    p = subprocess.Popen(
-        [*RUN, "torques", "ur5", "logs", "--out-dir", "out", "--dump-dir", "dump", "-j", "2"],
-        stderr=subprocess.PIPE,
-        start_new_session=True,
-    )
-    try:
-        for _ in range(6000):  # until a file is being written (bounded: 60 s)
-            if p.poll() is not None or temporaries(workdir):
-                break
-            time.sleep(0.01)
-        assert p.poll() is None and temporaries(workdir), "no file in progress to interrupt"
-        if group:
-            os.killpg(p.pid, sig)  # Ctrl-C reaches the whole process group
-        else:
-            p.send_signal(sig)
-        err = p.communicate(timeout=60)[1].decode()
-    finally:
-        if p.poll() is None:
-            os.killpg(p.pid, signal.SIGKILL)
-        os.close(feed)
-    assert p.returncode == code, err
-    assert temporaries(workdir) == []
-    # Both files were in progress: neither is put in place, nor any of its dumps.
-    assert [
-        f for d in ("out", "dump") if os.path.isdir(d) for _, _, fs in os.walk(d) for f in fs
-    ] == []
-
-
 def test_a_batch_job_records_into_the_output_directory_it_makes(workdir):
     for k in range(2):
         write_trajectory(f"logs/f{k}.csv", 10, seed=k, n=2)
@@ -566,3 +519,181 @@ def test_a_full_disk_behind_a_whole_file_output_names_it(command):
     res = invoke([*command, "-o", "/dev/full"])
     assert res.exit_code == 1, res.output
     assert res.stderr.strip() == "rnea: error: /dev/full: No space left on device"
+
+
+# ---------------------------------------------------------------------------------------
+# Outputs that collide
+
+
+def test_an_output_inside_the_dump_dir_collides(fails):
+    Path("in.csv").write_text(planar_trajectory())
+    Path("D").mkdir()
+    fails(
+        ["torques", "planar-2r", "in.csv", "-o", "D/twists.csv", "--dump-dir", "D"],
+        "D/twists.csv",
+        "one file",
+    )
+    fails(
+        ["torques", "planar-2r", "in.csv", "-o", "D/../D/wrenches.csv", "--dump-dir", "D"],
+        "one file",
+    )
+
+
+@pytest.mark.parametrize("command", [*PLANAR_TABLE_COMMANDS, ["plot"]], ids=lambda c: c[0])
+@pytest.mark.parametrize("link", ["hard", "symbolic"])
+def test_an_output_that_is_the_input_under_another_name(fails, command, link):
+    Path("in.csv").write_text(planar_trajectory())
+    name = "alias.png" if command == ["plot"] else "alias.csv"
+    (os.link if link == "hard" else os.symlink)("in.csv", name)
+    fails([*command, "in.csv", "-o", name], "same as the input")
+
+
+def test_batch_outputs_that_are_inputs_by_hard_link(workdir):
+    Path("logs").mkdir()
+    Path("logs/a.csv").write_text(planar_trajectory())
+    Path("out").mkdir()
+    os.link("logs/a.csv", "out/a.csv")
+    before = snapshot(workdir)
+    r = invoke(["torques", "planar-2r", "logs/a.csv", "--out-dir", "out"])
+    assert_one_line_error(r, "overwrite an input")
+    assert snapshot(workdir) == before
+
+
+# ---------------------------------------------------------------------------------------
+# All outputs of a run, or none
+
+
+def _old_outputs():
+    Path("tau.csv").write_text("old tau\n")
+    Path("dr").mkdir()
+    for f in ("twists.csv", "accelerations.csv", "transforms.csv", "joint_torques.csv"):
+        Path("dr", f).write_text(f"old {f}\n")
+
+
+def test_a_directory_appearing_at_a_dump_leaves_every_output_as_it_was(workdir, monkeypatch):
+    Path("in.csv").write_text(planar_trajectory(50))
+    _old_outputs()
+    from rnea.jobs import torques as pipeline
+
+    real = pipeline.newton_euler_rows
+
+    def appear(*a, **k):
+        os.makedirs("dr/wrenches.csv", exist_ok=True)
+        return real(*a, **k)
+
+    monkeypatch.setattr(pipeline, "newton_euler_rows", appear)
+    r = invoke(["torques", "planar-2r", "in.csv", "-o", "tau.csv", "--dump-dir", "dr"])
+    assert_one_line_error(r, "dr/wrenches.csv", "directory")
+    assert Path("tau.csv").read_text() == "old tau\n"
+    assert Path("dr/twists.csv").read_text() == "old twists.csv\n"
+    assert Path("dr/accelerations.csv").read_text() == "old accelerations.csv\n"
+    assert temporaries(workdir) == []
+
+
+@pytest.mark.parametrize("exchange", [True, False])
+def test_a_rename_that_fails_rolls_back_the_others(workdir, monkeypatch, exchange):
+    Path("in.csv").write_text(planar_trajectory(50))
+    _old_outputs()
+    if not exchange:
+        monkeypatch.setattr(outputs, "_exchange", lambda a, b: False)
+    real = outputs.install
+    calls = []
+
+    def failing(tmp, target):
+        calls.append(target)
+        if len(calls) == 4:
+            raise PermissionError(13, "Permission denied", target)
+        return real(tmp, target)
+
+    monkeypatch.setattr(outputs, "install", failing)
+    before = snapshot(workdir)
+    r = invoke(["torques", "planar-2r", "in.csv", "-o", "tau.csv", "--dump-dir", "dr"])
+    line = assert_one_line_error(r, "Permission denied")
+    assert ".rnea-" not in line
+    assert snapshot(workdir) == before  # the three renamed are back, no temporary left
+
+
+def test_a_new_output_renamed_before_a_failure_is_removed(workdir, monkeypatch):
+    Path("in.csv").write_text(planar_trajectory(50))
+    real = outputs.install
+    calls = []
+
+    def failing(tmp, target):
+        calls.append(target)
+        if len(calls) == 2:
+            raise OSError(28, "No space left on device", target)
+        return real(tmp, target)
+
+    monkeypatch.setattr(outputs, "install", failing)
+    before = snapshot(workdir)
+    r = invoke(["torques", "planar-2r", "in.csv", "-o", "tau.csv", "--dump-dir", "dr"])
+    assert_one_line_error(r, "No space left")
+    assert snapshot(workdir) == before
+
+
+# ---------------------------------------------------------------------------------------
+# Modes, links and full disks
+
+
+@pytest.mark.parametrize("command", [*PLANAR_TABLE_COMMANDS, ["plot"]], ids=lambda c: c[0])
+def test_a_replaced_output_keeps_its_mode_and_its_link(workdir, command):
+    if command == ["plot"]:
+        pytest.importorskip("matplotlib")
+    Path("in.csv").write_text(planar_trajectory())
+    ext = "png" if command == ["plot"] else "csv"
+    Path("real").mkdir()
+    Path(f"real/out.{ext}").write_text("old\n")
+    os.chmod(f"real/out.{ext}", 0o640)
+    os.symlink(f"real/out.{ext}", f"link.{ext}")
+    ok([*command, "in.csv", "-o", f"link.{ext}"])
+    assert os.path.islink(f"link.{ext}")
+    assert Path(f"real/out.{ext}").read_bytes() != b"old\n"
+    assert stat.S_IMODE(os.stat(f"real/out.{ext}").st_mode) == 0o640
+    assert temporaries(workdir) == []
+    Path(f"plain.{ext}").write_text("old\n")
+    os.chmod(f"plain.{ext}", 0o600)
+    ok([*command, "in.csv", "-o", f"plain.{ext}"])
+    assert stat.S_IMODE(os.stat(f"plain.{ext}").st_mode) == 0o600
+
+
+def test_dump_tables_keep_their_modes(workdir):
+    Path("in.csv").write_text(planar_trajectory())
+    Path("dd").mkdir()
+    Path("dd/twists.csv").write_text("old\n")
+    os.chmod("dd/twists.csv", 0o604)
+    ok(["torques", "planar-2r", "in.csv", "--dump-dir", "dd", "-o", "t.csv"])
+    assert stat.S_IMODE(os.stat("dd/twists.csv").st_mode) == 0o604
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="no /dev/full")
+@pytest.mark.parametrize(
+    "command", [*PLANAR_TABLE_COMMANDS, ["robots"], ["check", "ur5"]], ids=lambda c: c[0]
+)
+def test_a_full_disk_on_stdout_is_one_line_naming_stdout(workdir, command):
+    Path("in.csv").write_text(planar_trajectory(2000))
+    args = command + (["in.csv"] if command in PLANAR_TABLE_COMMANDS else [])
+    with open("/dev/full", "wb") as full:
+        p = subprocess.run(RUN + args, stdout=full, stderr=subprocess.PIPE, timeout=120)
+    err = p.stderr.decode().splitlines()
+    assert p.returncode == 1, err
+    assert len(err) == 1, err
+    assert err[0].startswith("rnea: error: <stdout>: No space left"), err
+
+
+def test_a_full_disk_on_a_file_output_names_the_file_not_the_temporary(workdir, monkeypatch):
+    Path("in.csv").write_text(planar_trajectory(50))
+    real = writer.TableWriter._write_unnamed
+
+    def full(self, columns):
+        real(self, columns)
+        if self._tmp:
+            raise OSError(28, "No space left on device", self._tmp)
+
+    monkeypatch.setattr(writer.TableWriter, "_write_unnamed", full)
+    before = snapshot(workdir)
+    line = assert_one_line_error(
+        invoke(["torques", "planar-2r", "in.csv", "-o", "tau.csv"]),
+        "tau.csv: No space left on device",
+    )
+    assert ".rnea-" not in line
+    assert snapshot(workdir) == before
