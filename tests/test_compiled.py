@@ -106,6 +106,29 @@ def close(a, b, tol=REL) -> bool:
     return bool(np.abs(a[fa] - b[fb]).max() <= tol * max(1.0, np.abs(b[fb]).max()))
 
 
+def solve_tolerance(model, q, qd=None):
+    """Per row (N, 1): max(REL, 10 cond(M) eps), how far two correct solves of M x = b may
+    differ (forward dynamics; M(q) of the rows q (N, n), with the base's coordinates)."""
+    M = rnea.mass_matrix(model, q)
+    cond = np.linalg.cond(M) if len(M) else np.ones(0)
+    return np.maximum(REL, 10 * np.finfo(float).eps * cond)[:, None]
+
+
+def close_solve(a, b, tol) -> bool:
+    """:func:`close` row by row with a tolerance per row (N, 1), for solves."""
+    a, b = np.asarray(a), np.asarray(b)
+    if not np.array_equal(np.isfinite(a), np.isfinite(b)):
+        return False
+    d = np.where(np.isfinite(b), np.abs(a - b), 0.0).max(axis=1, keepdims=True)
+    size = np.where(np.isfinite(b), np.abs(b), 0.0).max(axis=1, keepdims=True)
+    return bool((d <= tol * np.maximum(1.0, size)).all())
+
+
+#: A simulation: RK4 over a few rows, about twenty solves an interval, each within its
+#: solve tolerance.
+SIM = 1e-10
+
+
 def both(f):
     """f(compiled) for the core (on 2 threads where f takes them) and the reference."""
     return f(True), f(False)
@@ -145,14 +168,20 @@ def test_derived_quantities_are_the_reference(seed, n, joint_terms):
         "bias": lambda c: rnea.bias_torques(model, q, qd, compiled=c),
         "tip": lambda c: rnea.tip_torques(model, q, ftip, compiled=c),
         "tip one wrench": lambda c: rnea.tip_torques(model, q, ftip[0], compiled=c),
+    }
+    for name, f in checks.items():
+        a, b = both(f)
+        assert close(a, b), name
+    solves = {
         "forward": lambda c: rnea.forward_dynamics(model, q, qd, tau, ftip, compiled=c, threads=2),
         "forward no gravity": lambda c: rnea.forward_dynamics(
             model, q, qd, tau, None, gravity=False, compiled=c
         ),
     }
-    for name, f in checks.items():
+    tol = solve_tolerance(model, q)
+    for name, f in solves.items():
         a, b = both(f)
-        assert close(a, b), name
+        assert close_solve(a, b, tol), name
 
 
 @pytest.mark.parametrize("model", MODELS, ids=[m.name for m in MODELS])
@@ -169,7 +198,7 @@ def test_builtin_robots_and_general_inertias_with_dumps(model):
         f = getattr(rnea, name)
         assert close(f(model, q[:50], compiled=True), f(model, q[:50], compiled=False)), name
     a, b = both(lambda c: rnea.forward_dynamics(model, q[:50], qd[:50], tau[:50], compiled=c))
-    assert close(a, b)
+    assert close_solve(a, b, solve_tolerance(model, q[:50]))
 
 
 @pytest.mark.parametrize("N", [1, 3, kernel.LANES - 1, kernel.LANES, kernel.LANES + 1, 200])
@@ -249,7 +278,7 @@ def test_simulate_is_the_reference(seed, n, joint_terms):
             )
         )
         for f in ("q", "qd", "qdd"):
-            assert close(getattr(a, f), getattr(b, f), 1e-12), f
+            assert close(getattr(a, f), getattr(b, f), SIM), f
 
 
 @pytest.mark.parametrize(("seed", "n"), [(51, 3), (52, 7), (53, 13)])
@@ -285,16 +314,20 @@ def test_compiled_is_the_reference_on_trees(seed, n):
         "gravity": lambda c: rnea.gravity_torques(model, q, compiled=c),
         "bias": lambda c: rnea.bias_torques(model, q, qd, compiled=c),
         "tip": lambda c: rnea.tip_torques(model, q, ftip, compiled=c),
-        "forward": lambda c: rnea.forward_dynamics(
-            model, q[:30], qd[:30], tau[:30], ftip[:30], fext=fext[:30], compiled=c
-        ),
-        "forward one load": lambda c: rnea.forward_dynamics(
-            model, q[:9], qd[:9], tau[:9], fext=fext[0], compiled=c
-        ),
     }
     for name, f in checks.items():
         a, b = both(f)
         assert close(a, b), name
+    a, b = both(
+        lambda c: rnea.forward_dynamics(
+            model, q[:30], qd[:30], tau[:30], ftip[:30], fext=fext[:30], compiled=c
+        )
+    )
+    assert close_solve(a, b, solve_tolerance(model, q[:30]))
+    a, b = both(
+        lambda c: rnea.forward_dynamics(model, q[:9], qd[:9], tau[:9], fext=fext[0], compiled=c)
+    )
+    assert close_solve(a, b, solve_tolerance(model, q[:9]))
     t = np.cumsum(rng.uniform(0.002, 0.01, 6)) - 0.002
     tau_s = rng.normal(0, 2, (6, n))
     for fe in (None, fext[:6], fext[0]):
@@ -304,7 +337,7 @@ def test_compiled_is_the_reference_on_trees(seed, n):
             )
         )
         for f in ("q", "qd", "qdd"):
-            assert close(getattr(a, f), getattr(b, f), 1e-12), f
+            assert close(getattr(a, f), getattr(b, f), SIM), f
 
 
 @pytest.mark.parametrize(("seed", "n"), [(21, 1), (22, 6), (23, 13)])
@@ -337,7 +370,11 @@ def test_compiled_is_the_reference_with_a_floating_base(seed, n):
         "gravity": lambda c: rnea.gravity_torques(model, q, base=bs, compiled=c),
         "bias": lambda c: rnea.bias_torques(model, q, qd, base=bs, compiled=c),
         "tip": lambda c: rnea.tip_torques(model, q, ftip, compiled=c),
-        "forward": lambda c: rnea.forward_dynamics(
+    }
+    for name, f in checks.items():
+        assert close(f(True), f(False)), name
+    a, b = (
+        rnea.forward_dynamics(
             model,
             q[:30],
             qd[:30],
@@ -347,10 +384,10 @@ def test_compiled_is_the_reference_with_a_floating_base(seed, n):
             fext=fext[:30],
             compiled=c,
             threads=2,
-        ),
-    }
-    for name, f in checks.items():
-        assert close(f(True), f(False)), name
+        )
+        for c in (True, False)
+    )
+    assert close_solve(a, b, solve_tolerance(model, q[:30]))
 
 
 def simulate_both(model, t, tau, q0, dt):
@@ -382,7 +419,7 @@ def test_simulate_failures_are_the_reference_ones():
     for a, b in ((fast, ref), (fast2, ref2)):
         assert a[:3] == b[:3]
         for x, y in zip(a[3:], b[3:]):
-            assert close(x, y, 1e-12)
+            assert close(x, y, SIM)
 
 
 @pytest.mark.filterwarnings("ignore::RuntimeWarning")  # the reference's numpy scalars
@@ -397,8 +434,11 @@ def test_non_finite_inputs_give_the_reference():
     for f in FIELDS:
         assert close(getattr(a, f), getattr(b, f)), f
     a, b = both(lambda c: kernel_api.forward_rows(model, q, qd, qdd, ftip, True, 1, c))
-    for x, y in zip(a, b):  # qdd, ok, q
-        assert close(x, y)
+    assert close(a[1], b[1])  # ok
+    assert close(a[2], b[2])  # q
+    good = np.isfinite(q).all(axis=1)
+    assert close_solve(a[0], b[0], np.ones((len(q), 1)))  # the failed rows: the same NaN
+    assert close_solve(a[0][good], b[0][good], solve_tolerance(model, q[good]))
 
 
 def test_more_joints_than_lanes_and_than_the_com_mask():
@@ -524,7 +564,7 @@ def test_every_instruction_set_gives_the_same_bits():
             first = got if first is None else first
             for a, b, r in zip(got, first, ref):
                 assert np.array_equal(a, b), isa
-                assert close(a, r, 1e-12), isa
+                assert close(a, r, SIM), isa
     finally:
         _core._use_isa(chosen)
     assert not _core._use_isa("no-such-isa")

@@ -137,7 +137,9 @@ def test_crba_is_the_n_plus_one_recursions(kind, seed, n):
     oracles.mass_matrix_rows(*model.kernel_constants, q, model.armature, ref, 1, model.base_G)
     assert rel(Mq, ref) <= 1e-12
     assert np.array_equal(Mq, np.swapaxes(Mq, 1, 2))  # symmetric by construction
-    assert np.array_equal(rnea.mass_matrix(model, q, compiled=False), Mq)
+    interp = rnea.mass_matrix(model, q, compiled=False)  # rnea/kernel/crba.py
+    assert rel(interp, ref) <= 1e-12
+    assert np.array_equal(interp, np.swapaxes(interp, 1, 2))
 
 
 @pytest.mark.parametrize(
@@ -164,7 +166,7 @@ def test_crba_of_inertias_no_rigid_body_has(kind, seed, n):
     oracles.mass_matrix_rows(*odd.kernel_constants, q, odd.armature, ref, 1, odd.base_G)
     assert rel(Mq, ref) <= 1e-12
     assert rel(Mq, rnea.mass_matrix(model, q)) > 1e-6  # the change shows
-    assert np.array_equal(rnea.mass_matrix(odd, q, compiled=False), Mq)
+    assert rel(rnea.mass_matrix(odd, q, compiled=False), ref) <= 1e-12
     assert np.array_equal(Mq, np.swapaxes(Mq, 1, 2))
 
 
@@ -204,9 +206,9 @@ def test_aba_is_the_cholesky_solve_of_the_recursions(kind, seed, n):
         tol = solve_tolerance(rnea.mass_matrix(model, q))
         err = np.abs(fd - ref).max(axis=1) / np.maximum(1.0, np.abs(ref).max(axis=1))
         assert (err <= tol).all(), (err.max(), tol.min())
-        assert np.array_equal(
-            rnea.forward_dynamics(model, q, qd, tau, ft, fext=fe, base=base, compiled=False), fd
-        )
+        interp = rnea.forward_dynamics(model, q, qd, tau, ft, fext=fe, base=base, compiled=False)
+        err = np.abs(interp - ref).max(axis=1) / np.maximum(1.0, np.abs(ref).max(axis=1))
+        assert (err <= tol).all(), (err.max(), tol.min())  # rnea/kernel/aba.py
 
 
 @pytest.mark.parametrize(("kind", "seed", "n"), [m for m in MODELS if m[2] <= 8])
@@ -238,8 +240,6 @@ def test_simulate_by_the_aba_is_the_simulation_by_recursions(kind, seed, n):
         base=None if base is None else rnea.BaseState(base.pose[0], base.twist[0]),
         compiled=False,
     )
-    for f in ("q", "qd", "qdd", "pose", "twist"):
-        assert np.array_equal(getattr(sim, f), getattr(interp, f)), f
     joint = (model.armature, model.viscous, model.coulomb, model.coulomb_velocity)
     K = t.size
     if model.floating:
@@ -269,7 +269,9 @@ def test_simulate_by_the_aba_is_the_simulation_by_recursions(kind, seed, n):
             forward=oracles.forward_row,
         )
         assert status == 0
-        pairs = ((sim.pose, pose), (sim.twist, twist), (sim.q, qs), (sim.qd, qds), (sim.qdd, acc))
+        pairs = [(s.pose, pose) for s in (sim, interp)] + [(s.twist, twist) for s in (sim, interp)]
+        pairs += [(s.q, qs) for s in (sim, interp)] + [(s.qd, qds) for s in (sim, interp)]
+        pairs += [(s.qdd, acc) for s in (sim, interp)]
     else:
         qs, qds, qdds = np.empty((K, n)), np.empty((K, n)), np.empty((K, n))
         qs[0], qds[0] = q[0], qd[0]
@@ -288,7 +290,8 @@ def test_simulate_by_the_aba_is_the_simulation_by_recursions(kind, seed, n):
             forward=oracles.forward_row,
         )
         assert status == 0
-        pairs = ((sim.q, qs), (sim.qd, qds), (sim.qdd, qdds))
+        pairs = [(s.q, qs) for s in (sim, interp)] + [(s.qd, qds) for s in (sim, interp)]
+        pairs += [(s.qdd, qdds) for s in (sim, interp)]
     for a, b in pairs:
         assert rel(a, b) <= 1e-11  # about 20 solves per interval, each within 1e-13
 

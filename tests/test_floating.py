@@ -555,8 +555,8 @@ def test_simulated_motion_gives_back_its_torques_and_compiled_is_the_reference(s
             )
             for c in (True, False)
         )
-        for f in ("q", "qd", "qdd", "pose", "twist"):
-            assert np.array_equal(getattr(a, f), getattr(b, f)), f
+        for f in ("q", "qd", "qdd", "pose", "twist"):  # solves in another order: to rounding
+            assert rel(getattr(a, f), getattr(b, f)) <= 1e-10, f
     sim = a
     again = rnea.inverse_dynamics(
         model,

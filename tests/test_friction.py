@@ -369,7 +369,8 @@ def test_forward_inverts_inverse_with_asymmetric_friction(name):
     tau = rnea.inverse_dynamics(model, q, qd, qdd)
     fast = rnea.forward_dynamics(model, q, qd, tau)
     assert np.abs(fast - qdd).max() < 1e-9
-    assert np.array_equal(fast, rnea.forward_dynamics(model, q, qd, tau, compiled=False))
+    interp = rnea.forward_dynamics(model, q, qd, tau, compiled=False)  # the Python ABA
+    assert np.abs(interp - qdd).max() < 1e-9
 
 
 def test_derivatives_with_asymmetric_friction_match_finite_differences():

@@ -25,8 +25,9 @@ row.
     sincos(x)                       (sin x, cos x), the compiled core's polynomials
     exp6(V)                         exp([V]) (4, 4): :func:`rnea.model.lie.exp_se3`
 
-and their matrices for the derivatives and the regressor (:func:`skew`,
-:func:`adjoint_matrix`, :func:`ad_matrix`).
+and their matrices for the CRBA, the ABA, the derivatives and the regressor (:func:`skew`,
+:func:`adjoint_matrix`, :func:`ad_matrix`, with :func:`matmul` and :func:`matvec`, whose sums
+run left to right row by row).
 """
 
 from __future__ import annotations
@@ -149,6 +150,29 @@ def dot(a, b):
     for e in range(1, 6):
         s = s + a[..., e] * b[..., e]
     return s
+
+
+def matmul(A, B):
+    """A B (..., a, c) for matrices A (..., a, b) and B (..., b, c), the inner sums taken left
+    to right element by element (no BLAS), so that a row's result does not depend on the rows
+    around it."""
+    out = A[..., :, 0, None] * B[..., None, 0, :]
+    for b in range(1, A.shape[-1]):
+        out = out + A[..., :, b, None] * B[..., None, b, :]
+    return out
+
+
+def matvec(M, x):
+    """M x (..., a) for matrices M (..., a, b) and vectors x (..., b), summed as :func:`matmul`."""
+    out = M[..., :, 0] * x[..., 0, None]
+    for b in range(1, M.shape[-1]):
+        out = out + M[..., :, b] * x[..., b, None]
+    return out
+
+
+def transpose(M):
+    """M^T (..., b, a) of matrices M (..., a, b)."""
+    return np.swapaxes(M, -1, -2)
 
 
 def compose(Ta, Tb):
@@ -281,7 +305,7 @@ def adjoint_matrix(T):
     R, p = M[..., :3], M[..., 3]
     out = np.zeros((*T.shape[:-1], 6, 6))
     out[..., :3, :3] = out[..., 3:, 3:] = R
-    out[..., 3:, :3] = skew(p) @ R
+    out[..., 3:, :3] = matmul(skew(p), R)
     return out
 
 
@@ -311,9 +335,12 @@ __all__ = [
     "inertia_times",
     "is_com_inertia",
     "joint_transform",
+    "matmul",
+    "matvec",
     "rotate",
     "rotate_back",
     "sincos",
     "skew",
     "translation",
+    "transpose",
 ]
