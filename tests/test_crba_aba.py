@@ -126,7 +126,7 @@ def solve_tolerance(M) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------------------------
-# (a) The n + 1 recursions of the code before
+# (a) The n + 1 recursions and the Cholesky solve (tests/oracles.py)
 
 
 @pytest.mark.parametrize(("kind", "seed", "n"), MODELS)
