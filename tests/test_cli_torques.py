@@ -299,8 +299,8 @@ def test_an_existing_pipe_or_device_is_written_in_place(tmp_path):
 
 
 def test_no_home_and_no_cache_runs_cleanly(tmp_path):
-    """Once 'RuntimeError: cannot cache function' (numba, with HOME=/nonexistent): the
-    compiled core needs no cache, so such a run works and prints nothing on stderr."""
+    """With HOME=/nonexistent and no XDG directories (nowhere to cache anything), a run
+    works and prints nothing on stderr: the compiled core needs no cache."""
     import subprocess
     import sys
 

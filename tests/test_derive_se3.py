@@ -1,4 +1,4 @@
-"""``rnea derive`` on a floating base (issue 17): the base body twist V_b and dV_b/dt from
+"""``rnea derive`` on a floating base: the base body twist V_b and dV_b/dt from
 the pose samples on SE(3), in the exponential chart about each sample.
 
 References: closed-form motions (a constant body twist, a screw at a varying rate, a

@@ -249,7 +249,7 @@ def test_bad_requests_are_one_line(fails, workdir, args, fragments):
 
 
 # ---------------------------------------------------------------------------------------
-# A floating base (issue 17): the base is link 0, its residual the first six "torques"
+# A floating base: the base is link 0, its residual the first six "torques"
 
 
 def floating_case(tmp_path, seed=4, n=5, N=3):

@@ -1,4 +1,4 @@
-"""Floating bases (issue 17, the kernel half).
+"""Floating bases in the library and the kernel.
 
 The residual wrench on the base, the joint torques, the (n+6) mass matrix and forward
 dynamics against Pinocchio's free-flyer on the legged robots and humanoids of

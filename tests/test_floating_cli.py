@@ -1,4 +1,4 @@
-"""Floating bases through the command line (issue 17, the CLI half): ``rnea torques`` with
+"""Floating bases through the command line: ``rnea torques`` with
 the base columns against :func:`rnea.inverse_dynamics` (columns in any order, loads on the
 base and on links, the dump tables), the residual line, and the one-line errors."""
 

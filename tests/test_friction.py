@@ -239,7 +239,7 @@ def test_asymmetric_keys_round_trip_and_form():
     again = rnea.from_dict(yaml.safe_load(to_yaml(model.to_dict())))
     for key in ASYMMETRIC:
         np.testing.assert_array_equal(getattr(again, key), getattr(model, key))
-    # A symmetric joint is written as coulomb, as before.
+    # A symmetric joint is written as one coulomb value.
     sym = rnea.from_dict(with_terms("mr-3link", TERMS))
     assert all("coulomb_pos" not in link and "coulomb" in link for link in sym.to_dict()["links"])
     np.testing.assert_array_equal(sym.coulomb_pos, sym.coulomb)

@@ -1,4 +1,4 @@
-"""External loads on the command line (``--load NAME=LINK``, issue 16) and tree robots
+"""External loads on the command line (``--load NAME=LINK``) and tree robots
 through every command: loads from table columns against Pinocchio's ``rnea(..., fext)``,
 the commands against the library, the one-line errors, batches on a URDF tree."""
 

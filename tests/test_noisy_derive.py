@@ -1,7 +1,7 @@
-"""Derivatives from noisy logs (issue 19): the default savgol window in time, the noise
-estimate from a fit's residual, the warning with a window that helps, and time stamps that
-are not seconds. The case is the issue's: a UR5 on a 500 Hz sine with 1e-4 rad of noise
-(seeded), where 11 samples gave torque errors of 56 N m."""
+"""Derivatives from noisy logs: the default savgol window in time, the noise estimate from
+a fit's residual, the warning with a window that helps, and time stamps that are not
+seconds. The main case: a UR5 on a 500 Hz sine with 1e-4 rad of noise (seeded), where 11
+samples give torque errors of 56 N m."""
 
 from __future__ import annotations
 
@@ -26,8 +26,8 @@ SIGMA = 1e-4
 DT = 0.002  # 500 Hz
 
 
-def issue_case(seed=1):
-    """(model, t, noisy q, exact torques) of the issue's log: UR5, 5 s at 500 Hz."""
+def noisy_ur5_log(seed=1):
+    """(model, t, noisy q, exact torques) of a noisy log: UR5, 5 s at 500 Hz."""
     model = rnea.load_robot("ur5")
     t, q, qd, qdd = sine_trajectory(6, 2500, dt=DT, seed=0)
     tau = rnea.inverse_dynamics(model, q, qd, qdd)
@@ -43,11 +43,11 @@ def torque_error(model, t, q, tau, how):
 
 
 @pytest.mark.parametrize("seed", [1, 2, 3])
-def test_the_default_window_handles_the_issues_noisy_log(seed):
-    """The issue measured 56 N m with 11 samples (peak torque 84 N m) and 1.1 N m with a
-    0.1 s window. The default (0.1 s of samples) keeps the error inside the file well below
-    that, and the 11-sample window reproduces the issue's figure."""
-    model, t, q, tau = issue_case(seed)
+def test_the_default_window_handles_a_noisy_500_hz_log(seed):
+    """11 samples give 56 N m (peak torque 84 N m), a 0.1 s window 1.1 N m. The default
+    (0.1 s of samples) keeps the error inside the file well below that, and the 11-sample
+    window reproduces the 56 N m."""
+    model, t, q, tau = noisy_ur5_log(seed)
     assert 60 < np.abs(tau).max() < 100
     whole, inside = torque_error(model, t, q, tau, Derivation())
     assert inside < 0.7 and whole < 1.6, (whole, inside)
@@ -57,7 +57,7 @@ def test_the_default_window_handles_the_issues_noisy_log(seed):
 
 def test_the_noise_is_estimated_from_the_fits_residual():
     """Within 10 % of the true sigma on every joint; on the clean log, far below it."""
-    _, _t, q, _ = issue_case()
+    _, _t, q, _ = noisy_ur5_log()
     est = _noise_sigma(q)
     assert np.all(np.abs(est / SIGMA - 1) < 0.1), est
     clean = sine_trajectory(6, 2500, dt=DT, seed=0)[1]
@@ -71,7 +71,7 @@ def test_the_noise_is_estimated_from_the_fits_residual():
 def test_a_window_that_amplifies_the_noise_warns_with_one_that_does_not(how):
     """The warning names the noise, its share, and a window; derived with that window the
     torque error is below 1 N m inside the file, and no warning is given."""
-    model, t, q, tau = issue_case()
+    model, t, q, tau = noisy_ur5_log()
     said = []
     derive(t, q, how, warnings=said)
     assert len(said) == 1, said
@@ -91,7 +91,7 @@ def test_a_method_whose_noise_exceeds_the_signal_is_refused(how):
     """Without a window, central differences and the interpolating spline put more noise
     into qdd than the motion has acceleration (the torques would be mostly noise): refused,
     naming the default method, which chooses a window for the noise."""
-    _, t, q, _ = issue_case()
+    _, t, q, _ = noisy_ur5_log()
     with pytest.raises(RneaError, match="refusing to derive: noise of about") as info:
         derive(t, q, how)
     assert "method='local'" in str(info.value)
@@ -104,7 +104,7 @@ def test_a_method_whose_noise_exceeds_the_signal_is_refused(how):
 
 
 def test_no_warning_without_noise_or_with_the_default():
-    _model, t, q, _tau = issue_case()
+    _model, t, q, _tau = noisy_ur5_log()
     said = []
     derive(t, q, Derivation(), warnings=said)
     assert [w for w in said if not isinstance(w, Note)] == []
@@ -121,7 +121,7 @@ def test_the_warning_on_the_command_line(tmp_path):
     """One line, rnea: warning: FILE: ..., from derive and from torques --derive (which
     names --derive-window); the output is written all the same. The default says what it
     chose in a note."""
-    _, t, q, _ = issue_case()
+    _, t, q, _ = noisy_ur5_log()
     path = write_csv(
         tmp_path / "log.csv", ["t"] + [f"q{i}" for i in range(1, 7)], np.column_stack([t, q])
     )
@@ -261,9 +261,8 @@ def relative_error(model, q, qd, qdd, tau) -> float:
 
 def test_the_default_derives_a_jittered_log_with_repeated_samples():
     """+-10 % stamp jitter, 3 % stale rows, exact duplicates, sigma = 1e-4 rad at 1 kHz:
-    the torques are within 2 % of the peak (RMS), measured at 8e-4. savgol refused these
-    stamps; the interpolating spline exited 0 with torques off by far more than the peak,
-    and is refused now."""
+    the torques are within 2 % of the peak (RMS), measured at 8e-4. The interpolating
+    spline, whose torques would be off by far more than the peak, is refused."""
     model, t, q, _, tau = real_log()
     res = derive_log(t, q)
     err = relative_error(model, q, res.qd, res.qdd, tau)
@@ -346,7 +345,7 @@ def test_gaps_split_the_log_into_segments_derived_apart():
 
 def test_measured_velocities_are_used_and_all_rederives_them(tmp_path):
     """With qd columns (noisy, as encoders give), qdd is derived from them and they are
-    kept; --derive all derives both from q as before."""
+    kept; --derive all derives both from q."""
     model, t, q, qd, tau = real_log("ur5", seconds=4.0, repeat=0, same_stamp=0, seed=5)
     qd_meas = qd + np.random.default_rng(6).normal(0, 2e-3, qd.shape)
     res = derive_log(t, q, qd_meas)
@@ -483,11 +482,10 @@ def test_a_fixed_window_too_small_to_fit_is_an_error(tmp_path, args, fragment):
     assert not (tmp_path / "o.csv").exists()
 
 
-def test_the_issues_irregular_stamps_with_measured_velocities():
+def test_irregular_stamps_with_stale_rows_and_measured_velocities():
     """Steps anywhere from 0.7 to 8.8 ms, 5 % stale rows (q and qd repeated), noise on q
     and qd: from q and from the measured qd, torques within 2 % of the peak (measured at
-    1.2e-3 and 7e-4); the interpolating spline, which exited 0 with torques far off, is
-    refused."""
+    1.2e-3 and 7e-4); the interpolating spline, whose torques are far off, is refused."""
     model = rnea.load_robot("panda")
     rng = np.random.default_rng(3)
     t = np.r_[0, np.cumsum(rng.uniform(0.7e-3, 8.8e-3, 3000))]
@@ -509,7 +507,7 @@ def test_the_issues_irregular_stamps_with_measured_velocities():
 def test_a_fixed_local_window_is_checked_against_the_noise(tmp_path):
     """--window on the default method: the same check as the other methods' (a warning
     past 2 %, naming the option to leave out, in the command's words)."""
-    _, t, q, _ = issue_case()
+    _, t, q, _ = noisy_ur5_log()
     res = derive_log(t, q, None, Derivation("local", "0.02s"))
     (w,) = res.warnings
     assert "with local over 0.02s" in w

@@ -1,4 +1,4 @@
-"""Kinematic trees and external loads on the links (issue 16, the kernel half).
+"""Kinematic trees and external loads on the links, in the library and the kernel.
 
 Random trees (random parents, revolute and prismatic joints about arbitrary axes, bodies
 with rotated full inertias off the joint frames) against Pinocchio, built independently

@@ -78,7 +78,7 @@ def rel_err(a, b):
 
 
 # ---------------------------------------------------------------------------------------
-# The three URDFs of the issue, against Pinocchio
+# Three URDFs (UR5, Panda, a double pendulum) against Pinocchio
 
 
 @needs_pinocchio

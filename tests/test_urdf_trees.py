@@ -1,4 +1,4 @@
-"""URDF trees (issue 16): branching robots from example-robot-data and random trees written
+"""URDF trees: branching robots from example-robot-data and random trees written
 as URDF, imported whole, against Pinocchio's own URDF parser and algorithms (rnea, crba,
 computeGeneralizedGravity, aba, rnea with fext); rnea's joint i must be Pinocchio's joint i.
 """
