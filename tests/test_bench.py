@@ -99,9 +99,9 @@ def test_figure_arithmetic():
 def test_bench_refuses(fails):
     model = rnea.load_robot("planar-2r")
     for kwargs, fragment in (
-        ({"rows": 0}, "--rows"),
-        ({"seconds": 0.0}, "--seconds"),
-        ({"threads": 0}, "--threads"),
+        ({"rows": 0}, "`rows`"),
+        ({"seconds": 0.0}, "`seconds`"),
+        ({"threads": 0}, "`threads`"),
     ):
         with pytest.raises(RneaError, match=fragment):
             bench(model, **kwargs)

@@ -70,6 +70,8 @@ FLAGS = {
 COMMAND_FLAGS: dict[str, dict[str, str]] = {
     "excite": {"q": "--q-limits", "qd": "--qd-limits", "qdd": "--qdd-limits"},
     "derive": {"joint_names": "--robot ROBOT"},
+    "simulate": {"twist0": "--base-twist0"},
+    "validate": {"plot_dir": "rnea validate --plot"},
 }
 
 

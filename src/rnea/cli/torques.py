@@ -231,6 +231,6 @@ def _report(summary):
         click.echo(f"rnea: error: {in_flags(r.error)}", err=True)
     for line in summary.residual_lines():
         click.echo(line, err=True)
-    click.echo(summary.line(), err=True)
+    click.echo(in_flags(summary.line()), err=True)
     if summary.failed:
         sys.exit(1)

@@ -312,7 +312,7 @@ def read_row(
     from ..jobs.table import InputTable
 
     if row < 1:
-        raise RneaError(f"--row counts data rows from 1, got {row}")
+        raise RneaError(f"`row` counts data rows from 1, got {row}", params=("row",))
     from ..jobs.table import base_for, base_groups
 
     table = InputTable(
@@ -368,7 +368,9 @@ def read_row(
     finally:
         table.close()
     raise TrajectoryError(
-        f"--row {row} is past the end: the table has {seen} data rows", table.source
+        f"`row` {row} is past the end: the table has {seen} data rows",
+        table.source,
+        params=("row",),
     )
 
 

@@ -93,7 +93,7 @@ def _int_list(text, what: str) -> set:
     out = set()
     for part in filter(None, (p.strip() for p in re.split(r"[,\s]+", str(text)))):
         if not part.isdigit():
-            raise RneaError(f"{what}: expected numbers such as 1,3, got '{text}'")
+            raise RneaError(f"`{what}`: expected numbers such as 1,3, got '{text}'", params=(what,))
         out.add(int(part))
     return out
 
@@ -118,12 +118,13 @@ def select_columns(header, time_name=None, *, links=None, quantities=None, selec
         absent = [c for c in chosen if c not in header]
         if absent:
             raise RneaError(
-                f"--select: no column {', '.join(absent)} (the table has "
-                f"{', '.join(header[:12])}{', ...' if len(header) > 12 else ''})"
+                f"`select`: no column {', '.join(absent)} (the table has "
+                f"{', '.join(header[:12])}{', ...' if len(header) > 12 else ''})",
+                params=("select",),
             )
         names = [h for h in names if h in chosen]
     cols = [Column.parse(h) for h in names]
-    idx = _int_list(links, "--links")
+    idx = _int_list(links, "links")
     if idx is not None:
         cols = [c for c in cols if c.idx in idx]
     qty = _name_list(quantities)
@@ -132,9 +133,10 @@ def select_columns(header, time_name=None, *, links=None, quantities=None, selec
         cols = [c for c in cols if c.qty in qs or c.comp in qs or c.key in qs or c.name in qs]
     if not cols:
         raise RneaError(
-            "no column left to plot after --links/--quantities/--select "
+            "no column left to plot after `links`/`quantities`/`select` "
             f"(the table has {', '.join(header[:12])}"
-            f"{', ...' if len(header) > 12 else ''})"
+            f"{', ...' if len(header) > 12 else ''})",
+            params=("links", "quantities", "select"),
         )
     return cols
 
@@ -203,8 +205,9 @@ def plot_table(
         if len(cols) > MAX_AXES:
             raise RneaError(
                 f"{len(cols)} columns selected: more than {MAX_AXES} subplots are "
-                "not legible; choose some with --links 1,2 and/or --quantities "
-                "wz,fy"
+                "not legible; choose some with `links` 1,2 and/or `quantities` "
+                "wz,fy",
+                params=("links", "quantities"),
             )
         data = read_columns(
             source, ([time_name] if time_name else []) + [c.name for c in cols], reader
@@ -255,9 +258,10 @@ def _x_column(header, x, columns, source) -> str | None:
     if x is not None:
         if x not in header:
             raise RneaError(
-                f"--x: no column '{x}' (the table has {', '.join(header[:12])}"
+                f"`x`: no column '{x}' (the table has {', '.join(header[:12])}"
                 f"{', ...' if len(header) > 12 else ''})",
                 source,
+                params=("x",),
             )
         return x
     if columns.time is not None and columns.time not in header:

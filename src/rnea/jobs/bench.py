@@ -188,13 +188,15 @@ def bench(
     which is removed afterwards.
     """
     if rows < 1:
-        raise RneaError(f"--rows: expected at least 1, got {rows}")
+        raise RneaError(f"`rows`: expected at least 1, got {rows}", params=("rows",))
     if not seconds > 0:
-        raise RneaError(f"--seconds: expected a positive duration, got {seconds}")
+        raise RneaError(
+            f"`seconds`: expected a positive duration, got {seconds}", params=("seconds",)
+        )
     cores = os.cpu_count() or 1
     threads = cores if threads is None else threads
     if threads < 1:
-        raise RneaError(f"--threads: expected at least 1, got {threads}")
+        raise RneaError(f"`threads`: expected at least 1, got {threads}", params=("threads",))
     counts = sorted({1, threads})
     data = random_rows(model, rows)
     calls = _kernel_calls(model, data)

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import kernel
-from ..errors import TrajectoryError
+from ..errors import RneaError, TrajectoryError
 from ..io.columns import BASE_OUTPUT, BASE_WRENCH, ColumnMap
 from ..io.outputs import OutputSet
 from ..io.writer import TableWriter
@@ -259,9 +259,10 @@ def _require_ftip(ftip):
             names = table.columns.group("ftip")
             raise TrajectoryError(
                 f"no tip wrench: expected columns {', '.join(names)} or the "
-                "option --ftip MX MY MZ FX FY FZ (or loads, --load)",
+                "option `ftip` MX MY MZ FX FY FZ (or loads, `loads`)",
                 table.source,
                 "header",
+                params=("ftip", "loads"),
             )
 
     return check
@@ -353,7 +354,7 @@ def forward(
     loads=(),
     options: TableOptions | None = None,
 ) -> int:
-    """``rnea forward``: q, qd, tau (and ftip, and --load) columns in; qdd1..qddn out,
+    """``rnea forward``: q, qd, tau (and ftip, and ``loads``) columns in; qdd1..qddn out,
     friction and armature included. A floating base: its pose and body twist columns too,
     and base_mx..base_fz (a wrench on {b} in {b}, default zero) if present; out
     base_dwx..base_dvz (the derivative of the body twist) before qdd1..qddn."""
@@ -472,12 +473,13 @@ def simulate(
         )
     if base0 is not None or twist0 is not None:
         raise TrajectoryError(
-            f"--base0 and --base-twist0 are for a floating base; {model.name} has a fixed one"
+            f"`base0` and `twist0` are for a floating base; {model.name} has a fixed one",
+            params=("base0", "twist0"),
         )
     n = model.n
     dt = derived.check_dt(dt)
-    q0 = kernel.checked_vector(model, "--q0", q0)
-    qd0 = np.zeros(n) if qd0 is None else kernel.checked_vector(model, "--qd0", qd0)
+    q0 = _checked_vector(model, "q0", q0)
+    qd0 = np.zeros(n) if qd0 is None else _checked_vector(model, "qd0", qd0)
     ftip = check_ftip(ftip, flag=False)
     check_outputs(model, source, [dest])
     table = InputTable(
@@ -498,9 +500,10 @@ def simulate(
     try:
         if table.time_name is None:
             raise TrajectoryError(
-                "simulate needs a time column (t or time, or map one with --columns t=NAME)",
+                "simulate needs a time column (t or time, or map one with `columns` t=NAME)",
                 table.source,
                 "header",
+                params=("columns",),
             )
         header = output_header(
             model,
@@ -594,8 +597,17 @@ def simulate(
     return total
 
 
+def _checked_vector(model, name: str, v):
+    """``v`` checked as one value per joint (:func:`rnea.kernel.checked_vector`), its
+    errors naming the argument ``name``."""
+    try:
+        return kernel.checked_vector(model, f"`{name}`", v)
+    except RneaError as exc:
+        raise exc.naming(name) from None
+
+
 def _from_degrees(model, on, *vectors):
-    """--q0, --qd0 given in degrees (revolute joints) with --degrees, in SI."""
+    """``q0``, ``qd0`` given in degrees (revolute joints) with ``degrees``, in SI."""
     angular = [k in ("revolute", "helical") for k in model.kinds]
     return tuple(
         v
@@ -650,9 +662,10 @@ def _simulate_floating(
     try:
         if table.time_name is None:
             raise TrajectoryError(
-                "simulate needs a time column (t or time, or map one with --columns t=NAME)",
+                "simulate needs a time column (t or time, or map one with `columns` t=NAME)",
                 table.source,
                 "header",
+                params=("columns",),
             )
         parts = list(table)
     finally:

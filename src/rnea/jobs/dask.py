@@ -43,7 +43,8 @@ def run_dask(robot, options, units, scheduler, report, timeout=10):
         from distributed import Client, as_completed
     except ImportError:
         raise RneaError(
-            "--scheduler needs Dask: pip install 'rnea[dask]' (dask[distributed])"
+            "`scheduler` needs Dask: pip install 'rnea[dask]' (dask[distributed])",
+            params=("scheduler",),
         ) from None
     try:
         client = Client(scheduler, timeout=timeout, set_as_default=False)

@@ -60,11 +60,11 @@ def derivatives(
     loads=(),
     options: TableOptions | None = None,
 ) -> int:
-    """``rnea derivatives``: q, qd, qdd (and ftip, --load with point columns; a floating
+    """``rnea derivatives``: q, qd, qdd (and ftip, ``loads`` with point columns; a floating
     base's pose, twist and twist derivative) columns in; d tau / d q then d tau / d qd,
     row-major (:func:`derivatives_header`), friction included, out. The tip wrench (in
     {n+1}) and the loads (in {0}, at their points) are held fixed. ``options``: the input's
-    units, range and rows as for every table command (with --degrees the inputs are read
+    units, range and rows as for every table command (with ``degrees`` the inputs are read
     in degrees; the derivatives are SI, per rad and rad/s). Returns the rows."""
     options = settled(
         options,
@@ -160,10 +160,11 @@ def _fixed_points(table):
         if f"{ld.name}:p" not in table.names:
             names = ", ".join(ld.columns(("px", "py", "pz")))
             raise TrajectoryError(
-                f"--load {ld.name}: derivatives need the point the force acts "
+                f"`loads` {ld.name}: derivatives need the point the force acts "
                 f"at (columns {names}): at the link's origin it moves with q",
                 table.source,
                 "header",
+                params=("loads",),
             )
 
 

@@ -1197,7 +1197,7 @@ def _body(text: str) -> str:
 
 
 def parse_holdout(text) -> float:
-    """--holdout: "30%" or 0.3 -> 0.3, a share in (0, 1)."""
+    """``holdout``: "30%" or 0.3 -> 0.3, a share in (0, 1)."""
     s = str(text).strip()
     try:
         share = float(s[:-1]) / 100.0 if s.endswith("%") else float(s)
@@ -1205,13 +1205,14 @@ def parse_holdout(text) -> float:
         share = np.nan
     if not 0.0 < share < 1.0:
         raise RneaError(
-            f"--holdout: expected a share of the rows such as 30% or 0.3 (in (0, 1)), got {text!r}"
+            f"`holdout`: expected a share of the rows such as 30% or 0.3 (in (0, 1)), got {text!r}",
+            params=("holdout",),
         )
     return share
 
 
 def _only_link(model: Model, only) -> int:
-    """--only's link index (0-based): a link name, its 1-based number, or True/"*"/"" for
+    """``only``'s link index (0-based): a link name, its 1-based number, or True/"*"/"" for
     the last link."""
     if only is True or only in ("*", "", "last", "tip"):
         return model.n - 1
@@ -1221,8 +1222,9 @@ def _only_link(model: Model, only) -> int:
     if text.isdigit() and 1 <= int(text) <= model.n:
         return int(text) - 1
     raise RneaError(
-        f"--only: no link {text!r} in {model.name} (its links: "
-        f"{', '.join(model.link_names)}; or a number 1..{model.n})"
+        f"`only`: no link {text!r} in {model.name} (its links: "
+        f"{', '.join(model.link_names)}; or a number 1..{model.n})",
+        params=("only",),
     )
 
 
@@ -1375,18 +1377,23 @@ def identify(
 
     refuse_floating(model, "identify")
     if not rcond > 0 or not rcond < 1:
-        raise RneaError(f"--rcond must be in (0, 1), got {rcond!r}")
+        raise RneaError(f"`rcond` must be in (0, 1), got {rcond!r}", params=("rcond",))
     if not tau or not tau.replace("_", "a").isalnum():
         raise RneaError(
             f"`tau`: expected a column prefix (letters, digits, _), got {tau!r}", params=("tau",)
         )
     if method not in ("consistent", "ols"):
-        raise RneaError(f"--method: expected consistent or ols, got {method!r}")
+        raise RneaError(f"`method`: expected consistent or ols, got {method!r}", params=("method",))
     if weights not in WEIGHTS:
-        raise RneaError(f"--weights: expected {' or '.join(WEIGHTS)}, got {weights!r}")
+        raise RneaError(
+            f"`weights`: expected {' or '.join(WEIGHTS)}, got {weights!r}", params=("weights",)
+        )
     weight = cons.DEFAULT_PRIOR_WEIGHT if prior_weight is None else float(prior_weight)
     if not (weight >= 0 and np.isfinite(weight)):
-        raise RneaError(f"--prior-weight must be a finite number >= 0, got {prior_weight!r}")
+        raise RneaError(
+            f"`prior_weight` must be a finite number >= 0, got {prior_weight!r}",
+            params=("prior_weight",),
+        )
     share = None if holdout is None else parse_holdout(holdout)
     only_link = None if only is None or only is False else _only_link(model, only)
     ftip = check_ftip(ftip)
@@ -1442,9 +1449,10 @@ def identify(
             (
                 ", ".join(reader.sources),
                 Note(
-                    f"--holdout {100 * share:g}%: fitted on the first {100 - 100 * share:g} % of "
+                    f"`holdout` {100 * share:g}%: fitted on the first {100 - 100 * share:g} % of "
                     f"each log's rows ({acc.rows} rows), held out the last {100 * share:g} % "
-                    f"({held.rows} rows)"
+                    f"({held.rows} rows)",
+                    ("holdout",),
                 ),
             )
         )

@@ -194,11 +194,12 @@ class Summary:
         return [residual_line(r.residual, r.job.name) for r in done]
 
     def line(self, names: int = 10) -> str:
-        """``rnea: 98 files done (1234 rows), 2 failed: a.csv, b.csv`` (no error text)."""
+        """``rnea: 98 files done (1234 rows), 2 failed: a.csv, b.csv`` (no error text; a
+        :class:`rnea.errors.Worded` naming ``force`` when files were skipped)."""
         done = len(self.done)
         parts = [f"{done} file{'' if done == 1 else 's'} done ({self.rows} rows)"]
         if self.skipped:
-            parts.append(f"{len(self.skipped)} up to date (skipped; --force to redo)")
+            parts.append(f"{len(self.skipped)} up to date (skipped; `force` to redo)")
         text = "rnea: " + ", ".join(parts)
         if self.failed:
             shown = [r.job.name for r in self.failed[:names]]
@@ -206,7 +207,7 @@ class Summary:
             text += f", {len(self.failed)} failed: {', '.join(shown)}" + (
                 f" and {more} more" if more else ""
             )
-        return text
+        return Worded(text, ("force",) if self.skipped else ())
 
 
 # ---------------------------------------------------------------------------------------
@@ -283,7 +284,9 @@ def plan(inputs, out_dir, dump_dir=None) -> list[Job]:
             real = file_identity(out)
             if real in sources:
                 raise RneaError(
-                    "output would overwrite an input; choose another --out-dir or --dump-dir", out
+                    "output would overwrite an input; choose another `out_dir` or `dump_dir`",
+                    out,
+                    params=("out_dir", "dump_dir"),
                 )
             if real in seen:
                 raise RneaError(

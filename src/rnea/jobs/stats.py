@@ -152,7 +152,7 @@ class _Runs:
 
 def _group(columns: ColumnMap, group: str, header, joint_names, link_names, kinds=()):
     """The names of ``group``'s columns in ``header`` for the joints, or None if absent;
-    the standard names (tau1), then those ``--names joints`` writes (tau_<joint>), then, for
+    the standard names (tau1), then those ``names="joints"`` writes (tau_<joint>), then, for
     tau with the joints' ``kinds``, OpenSim's (<joint>_moment, <joint>_force)."""
     names = columns.group(group, joint_names, link_names)
     if all(c in header for c in names):
@@ -193,12 +193,13 @@ def _check_no_gap(header, columns: ColumnMap, n: int, source):
     )
     later = [c for c in names[n + 1 :] if c in header]
     if later:
-        hint = f" (--ignore-extra reads {names[0]}..{names[n - 1]} alone)" if n else ""
+        hint = f" (`ignore_extra` reads {names[0]}..{names[n - 1]} alone)" if n else ""
         raise TrajectoryError(
             f"missing torque column {names[n]}: {', '.join(later[:6])}"
             f"{', ...' if len(later) > 6 else ''} after it would be left unread{hint}",
             source,
             "header",
+            params=("ignore_extra",),
         )
 
 
@@ -262,7 +263,7 @@ def stats(
     """Per-joint figures of the torques in table ``source`` (see the module's docstring).
 
     ``source``: a table with tau1..taun (or tau_<joint>, or with ``model`` OpenSim's
-    <joint>_moment / <joint>_force names; --columns maps apply), and
+    <joint>_moment / <joint>_force names; ``columns`` maps apply), and
     optionally qd1..qdn and a time column t. ``model``: names the joints (and fixes n) and
     brings the limits; without it n is the count of tau1, tau2, ... columns.
     ``trajectory``: a second table, row for row the same as ``source`` (the input of
@@ -308,10 +309,11 @@ def stats(
             raise TrajectoryError(
                 f"no torque columns: expected {', '.join(want[:3])}"
                 f"{', ...' if len(want) > 3 else ''} (the output of rnea torques; map other "
-                f"names with --columns tau=...); the header has: {', '.join(header[:12])}"
+                f"names with `columns` tau=...); the header has: {', '.join(header[:12])}"
                 f"{', ...' if len(header) > 12 else ''}",
                 reader.source,
                 "header",
+                params=("columns",),
             )
         if model is not None and not ignore_extra:
             from .table import check_extra_columns
@@ -332,10 +334,11 @@ def stats(
         if trajectory is not None:
             if qd is not None:
                 raise TrajectoryError(
-                    "has qd columns already: give --trajectory only for a "
+                    "has qd columns already: give `trajectory` only for a "
                     "torques table without them",
                     reader.source,
                     "header",
+                    params=("trajectory",),
                 )
             other = TableReader(trajectory, allow_nonfinite=allow_nonfinite)
             others.append(other)
@@ -423,7 +426,7 @@ class _Accumulator:
         if not T.shape[0]:
             return
         self.rows += T.shape[0]
-        # Non-finite values (let through by --allow-nan) are left out, joint by joint.
+        # Non-finite values (let through by allow_nonfinite) are left out, joint by joint.
         ok = np.isfinite(T)
         self.count += ok.sum(axis=0)
         self.skipped += int(T.size - ok.sum())

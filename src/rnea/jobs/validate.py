@@ -41,7 +41,7 @@ from .table import (
 
 #: Rows kept for the plots, at most (every k-th row, k doubling as the logs go on).
 PLOT_ROWS = 4000
-#: Report formats, by the suffix of --report.
+#: Report formats, by the suffix of the report's file name.
 REPORT_FORMATS = (".html", ".htm", ".md", ".json")
 
 
@@ -235,9 +235,10 @@ def _check_prior(model: Model, prior: Model | None):
     refuse_floating(prior, "validate")
     if prior.n != model.n:
         raise RneaError(
-            f"--prior {prior.name} has {prior.n} joints, {model.name} has "
+            f"`prior` {prior.name} has {prior.n} joints, {model.name} has "
             f"{model.n}: the prior must be the same robot",
             prior.source or None,
+            params=("prior",),
         )
 
 
@@ -251,7 +252,10 @@ def _report_format(report) -> str | None:
         return None
     ext = os.path.splitext(str(report))[1].lower()
     if ext not in REPORT_FORMATS:
-        raise RneaError(f"--report: expected a .html, .md or .json file name, got '{report}'")
+        raise RneaError(
+            f"`report`: expected a .html, .md or .json file name, got '{report}'",
+            params=("report",),
+        )
     return ext
 
 
@@ -340,7 +344,7 @@ def validate(
         raise RneaError("no log to validate on")
     fmt = _report_format(report)
     if fmt in (".html", ".htm") or plot_dir is not None:
-        require_matplotlib("rnea validate --plot and an HTML --report")
+        require_matplotlib("`plot_dir` and an HTML `report`", ("plot_dir", "report"))
     ftip = check_ftip(ftip)
     n = model.n
     sc = None
@@ -418,12 +422,14 @@ def validate(
 # Outputs: the text table, the plots, the report
 
 
-def require_matplotlib(what: str):
+def require_matplotlib(what: str, params: tuple = ()):
+    """An error unless matplotlib is there: ``what`` needs it (naming ``params``)."""
     try:
         import matplotlib  # noqa: F401  (only whether it is there)
     except ImportError:
         raise RneaError(
-            f"{what} need matplotlib, which is not installed: pip install 'rnea[plot]'"
+            f"{what} need matplotlib, which is not installed: pip install 'rnea[plot]'",
+            params=params,
         ) from None
 
 
