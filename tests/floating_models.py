@@ -61,7 +61,8 @@ def from_pinocchio(pm, name="robot") -> rnea.Model:
     links = []
     for j in range(2, pm.njoints):
         jm = pm.joints[j]
-        assert jm.nq == 1 and jm.nv == 1, jm.shortname()
+        assert jm.nq == 1, jm.shortname()
+        assert jm.nv == 1, jm.shortname()
         S = np.asarray(data.joints[j].S).reshape(6)  # (v, w) in the joint frame
         screw_j = np.r_[S[3:], S[:3]]
         I = pm.inertias[j]

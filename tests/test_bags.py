@@ -187,10 +187,12 @@ def test_torques_reads_a_bag_as_import_bag_writes_it(workdir):
     """rnea torques ur5 BAG --derive equals import-bag then torques on the table."""
     bag = write_bag("clean_mcap", messages(*truth(), messy=False), "mcap")
     r1 = invoke(["import-bag", bag, "-r", "ur5", "-o", "traj.csv"])
-    assert r1.exit_code == 0 and r1.stderr == "", r1.output
+    assert r1.exit_code == 0, r1.output
+    assert r1.stderr == "", r1.output
     r2 = invoke(["torques", "ur5", "traj.csv", "--derive", "-o", "a.csv"])
     r3 = invoke(["torques", "ur5", bag, "--derive", "--topic", "/joint_states", "-o", "b.csv"])
-    assert r2.exit_code == 0 and r3.exit_code == 0, (r2.output, r3.output)
+    assert r2.exit_code == 0, (r2.output, r3.output)
+    assert r3.exit_code == 0, (r2.output, r3.output)
     assert Path("a.csv").read_bytes() == Path("b.csv").read_bytes()
     # The .mcap file itself, and a messy bag's notes on stderr through torques.
     mcap = next(Path("clean_mcap").glob("*.mcap"))

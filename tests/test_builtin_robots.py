@@ -48,7 +48,8 @@ def test_every_builtin_robot_says_what_it_includes():
     out = rnea_cli("robots").stdout
     for name in builtin_names():
         d = rnea.load_robot(name).description
-        assert d and ("nothing attached" in d or "alone" in d or "+" in d), name
+        assert d, name
+        assert "nothing attached" in d or "alone" in d or "+" in d, name
         line = next(ln for ln in out.splitlines() if ln.split()[0] == name)
         assert d.splitlines()[0] in line
         assert f"description: {d}" in rnea_cli("check", name).stdout.splitlines()

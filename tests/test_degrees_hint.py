@@ -128,7 +128,8 @@ def test_a_wheel_turning_many_times_is_no_sign_of_degrees(workdir):
             "tau.csv",
         ]
     )
-    assert result.exit_code == 0 and result.stderr == "", result.stderr
+    assert result.exit_code == 0, result.stderr
+    assert result.stderr == "", result.stderr
     # The same table in degrees: every moving joint past 6 pi rad, the warning.
     write_csv("deg.csv", t, *(np.degrees(x) for x in (q, qd, qdd)))
     result = invoke(["torques", "mr-3link", "deg.csv", "--ignore-extra", "-o", "tau.csv"])

@@ -52,7 +52,8 @@ def test_sine_at_1khz_is_accurate(how):
     off-centre fits in its first and last half-window."""
     t = np.arange(2001) / 1000.0
     e_qd, e_qdd = errors(t, how, 51 if how.window is None else EDGE)
-    assert e_qd < 1e-4 and e_qdd < 1e-2, (e_qd, e_qdd)
+    assert e_qd < 1e-4, (e_qd, e_qdd)
+    assert e_qdd < 1e-2, (e_qd, e_qdd)
 
 
 @pytest.mark.parametrize("method", ["spline", "central"])
@@ -60,7 +61,8 @@ def test_jittered_time_stamps(method):
     rng = np.random.default_rng(7)
     t = (np.arange(2001) + rng.uniform(-0.3, 0.3, 2001)) / 1000.0
     e_qd, e_qdd = errors(t, Derivation(method))
-    assert e_qd < 1e-4 and e_qdd < 1e-2, (e_qd, e_qdd)
+    assert e_qd < 1e-4, (e_qd, e_qdd)
+    assert e_qdd < 1e-2, (e_qd, e_qdd)
 
 
 def test_several_joints_at_once_and_window_in_seconds():

@@ -156,7 +156,8 @@ def test_the_chart_derivatives_are_the_body_twist_and_its_derivative():
         errs = np.array(errs)
         assert errs[-1].max() < 1e-4, errs
         ratios = errs[:-1] / errs[1:]
-        assert (ratios > 3.5).all() and (ratios < 4.5).all(), ratios
+        assert (ratios > 3.5).all(), ratios
+        assert (ratios < 4.5).all(), ratios
     # The same curve component by component of the quaternion is not a twist: the claim is
     # not trivially true of any parametrisation.
     t = np.array([1.1 - 1e-3, 1.1, 1.1 + 1e-3])

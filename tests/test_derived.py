@@ -298,7 +298,7 @@ def test_not_positive_definite(fails, workdir):
     d = massless_tip_model()
     model = rnea.from_dict(d)
     with pytest.raises(
-        rnea.RneaError, match="row 0.*not positive definite|not positive definite at row 0"
+        rnea.RneaError, match=r"row 0.*not positive definite|not positive definite at row 0"
     ):
         rnea.forward_dynamics(model, [0.1, 0.2, 0.3], np.zeros(3), np.zeros(3))
     Path("massless.yaml").write_text(yaml.safe_dump(d))

@@ -473,7 +473,7 @@ def test_bad_base_inputs_are_one_clear_error():
         rnea.inverse_dynamics(fixed, q, qd, qdd, base=bs)
     pose = bs.pose.copy()
     pose[3, 3:] *= 1.00001
-    with pytest.raises(RneaError, match="row 3 has norm 1.00001"):
+    with pytest.raises(RneaError, match=r"row 3 has norm 1\.00001"):
         rnea.inverse_dynamics(model, q, qd, qdd, base=rnea.BaseState(pose))
     for bad, what in (
         (rnea.BaseState(np.zeros((5, 6))), r"pose must have shape \(5, 7\)"),

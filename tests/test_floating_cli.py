@@ -536,9 +536,8 @@ def test_a_batch_prints_each_files_residual_and_takes_base_velocity_mujoco(tmp_p
                 == read_csv(tmp_path / "one.csv")[1].tolist()
             )
             single = one.stderr.strip().replace("rnea: residual: ", "")
-            assert lines[k].startswith("rnea: residual: ") and lines[k].endswith(
-                f"f{k}.csv: {single}"
-            ), (lines[k], single)
+            assert lines[k].startswith("rnea: residual: "), (lines[k], single)
+            assert lines[k].endswith(f"f{k}.csv: {single}"), (lines[k], single)
     # mujoco and body readings differ (the option reaches the workers).
     assert (
         read_csv(tmp_path / "out0" / "f2.csv")[1].tolist()

@@ -80,7 +80,9 @@ def test_yaml_errors(tmp_path, key, value, fragment):
     with pytest.raises(rnea.RobotError) as info:
         rnea.load_robot(str(path))
     message = str(info.value)
-    assert "\n" not in message and "links[1]" in message and fragment in message, message
+    assert "\n" not in message, message
+    assert "links[1]" in message, message
+    assert fragment in message, message
 
 
 def test_inverse_dynamics_adds_the_joint_terms():
@@ -294,7 +296,9 @@ def test_asymmetric_and_transmission_yaml_errors(tmp_path, link, fragment, where
     with pytest.raises(rnea.RobotError) as info:
         rnea.load_robot(str(path))
     message = str(info.value)
-    assert "\n" not in message and where in message and fragment in message, message
+    assert "\n" not in message, message
+    assert where in message, message
+    assert fragment in message, message
 
 
 def test_negative_offset_and_model_arguments():

@@ -601,7 +601,8 @@ def test_units_range_and_names_options(tmp_path):
         "--every",
         2,
     )
-    assert r1.exit_code == 0 and r2.exit_code == 0, r2.stderr
+    assert r1.exit_code == 0, r2.stderr
+    assert r2.exit_code == 0, r2.stderr
     assert ": 834 rows," in r1.stderr  # t >= 10 of 0..60 s in 2001 rows, every other one
     np.testing.assert_allclose(
         reg.parameters(rnea.load_robot(str(tmp_path / "b.yaml"))),

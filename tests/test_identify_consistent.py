@@ -290,7 +290,8 @@ def test_derived_rates_and_several_logs(tmp_path):
     truth = rnea.load_robot("mr-3link")
     path, tau, q, qd, qdd = measured_log(tmp_path / "log.csv", truth, rows=4001, seed=5, noise=0.0)
     data = np.loadtxt(path, delimiter=",", skiprows=1)
-    header = open(path).readline().strip().split(",")
+    with open(path) as f:
+        header = f.readline().strip().split(",")
     keep = [0, 1, 2, 3, *list(range(10, 13))]
     only_q = tmp_path / "q.csv"
     np.savetxt(
@@ -463,7 +464,8 @@ def test_friction_terms_and_effort_scale(tmp_path):
     truth = rnea.from_dict(d)
     path, _tau, *_ = measured_log(tmp_path / "log.csv", truth, rows=8001, seed=3, noise=0.002)
     data = np.loadtxt(path, delimiter=",", skiprows=1)
-    header = open(path).readline().strip()
+    with open(path) as f:
+        header = f.readline().strip()
     scale = np.array([2.0, -3.0, 4.0])
     data[:, -3:] /= scale  # what the drives log: currents
     np.savetxt(path, data, delimiter=",", header=header, comments="")

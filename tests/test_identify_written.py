@@ -47,8 +47,10 @@ def test_the_identified_robots_header_and_the_reports_unidentified_list(tmp_path
     assert result.exit_code == 0, result.output
     head = [ln for ln in out.read_text().splitlines() if ln.startswith("#")]
     text = " ".join(head)
-    assert "rnea identify" in text and "log.csv" in text, head
-    assert "import-urdf" not in text and "origin at the centre of mass" not in text, head
+    assert "rnea identify" in text, head
+    assert "log.csv" in text, head
+    assert "import-urdf" not in text, head
+    assert "origin at the centre of mass" not in text, head
     # The file still loads to the parameters the report gives.
     assert rnea.load_robot(str(out)).n == 6
     md = rep.read_text()
@@ -92,7 +94,8 @@ def test_a_fit_that_cannot_be_written_names_the_link_and_the_weight(tmp_path):
     assert result.exit_code == 1
     assert not (tmp_path / "id.yaml").exists()
     d = json.loads((tmp_path / "r.json").read_text())
-    assert d["status"] == "failed" and "links[" in d["failure"], d["failure"]
+    assert d["status"] == "failed", d["failure"]
+    assert "links[" in d["failure"], d["failure"]
     assert any("--prior-weight" in a and "> 0" in a for a in d["advice"]), d["advice"]
 
 
@@ -138,7 +141,8 @@ def test_the_written_robots_frames_are_at_the_identified_centres_of_mass(tmp_pat
     model = rnea.load_robot(str(out))
     assert model.warnings == (), model.warnings
     check = invoke(["check", str(out)])
-    assert check.exit_code == 0 and "centre of mass" not in check.output, check.output
+    assert check.exit_code == 0, check.output
+    assert "centre of mass" not in check.output, check.output
     np.testing.assert_allclose(model.G[:, :3, 3:], 0.0, atol=1e-12)
     pi = result.parameters
     for j, c in enumerate(ident.com_shifts(prior, pi)):  # where each frame went

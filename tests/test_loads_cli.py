@@ -66,10 +66,8 @@ def pinocchio_fext(P, model, q, loads, values):
         for name, link, moment, point in loads:
             j = pm.getJointId(model.joint_names[model.link_names.index(link)])
             f = values[(name, "f")][r]
-            if point:
-                p = values[(name, "p")][r]
-            else:  # the origin of rnea's {i}: the body's centre of mass
-                p = data.oMi[j].act(pm.inertias[j].lever)
+            # Without a point, the origin of rnea's {i}: the body's centre of mass.
+            p = values[(name, "p")][r] if point else data.oMi[j].act(pm.inertias[j].lever)
             m = np.cross(p, f) + (values[(name, "m")][r] if moment else 0.0)
             fext[j] += data.oMi[j].actInv(pin.Force(f, m))
         out.append(fext)

@@ -50,7 +50,8 @@ def test_the_default_window_handles_a_noisy_500_hz_log(seed):
     model, t, q, tau = noisy_ur5_log(seed)
     assert 60 < np.abs(tau).max() < 100
     whole, inside = torque_error(model, t, q, tau, Derivation())
-    assert inside < 0.7 and whole < 1.6, (whole, inside)
+    assert inside < 0.7, (whole, inside)
+    assert whole < 1.6, (whole, inside)
     whole11, _ = torque_error(model, t, q, tau, Derivation("savgol", 11))
     assert whole11 > 30, whole11
 
@@ -76,9 +77,12 @@ def test_a_window_that_amplifies_the_noise_warns_with_one_that_does_not(how):
     derive(t, q, how, warnings=said)
     assert len(said) == 1, said
     m = re.search(r"window='([0-9.]+)s'", said[0])
-    assert m and "q-double" not in said[0] and "\n" not in said[0], said[0]
+    assert m, said[0]
+    assert "q-double" not in said[0], said[0]
+    assert "\n" not in said[0], said[0]
     sigma = re.search(r"noise of about ([0-9.e+-]+) in q[1-6] ", said[0])
-    assert sigma and abs(float(sigma.group(1)) / SIGMA - 1) < 0.1, said[0]
+    assert sigma, said[0]
+    assert abs(float(sigma.group(1)) / SIGMA - 1) < 0.1, said[0]
     better = Derivation("savgol", f"{m.group(1)}s")
     again = []
     derive(t, q, better, warnings=again)
@@ -150,7 +154,8 @@ def test_the_warning_on_the_command_line(tmp_path):
     assert "rnea: warning:" in r.stderr
     assert "(--derive-window 0." in r.stderr
     r = invoke(["torques", "ur5", path, "--derive", "-o", tmp_path / "tau.csv"])
-    assert r.exit_code == 0 and "rnea: warning" not in r.stderr, r.stderr
+    assert r.exit_code == 0, r.stderr
+    assert "rnea: warning" not in r.stderr, r.stderr
     (line,) = r.stderr.splitlines()
     assert line.startswith(f"rnea: note: {path}: derived qd and qdd from q by local cubic")
     assert re.search(
@@ -266,7 +271,8 @@ def test_the_default_derives_a_jittered_log_with_repeated_samples():
     model, t, q, _, tau = real_log()
     res = derive_log(t, q)
     err = relative_error(model, q, res.qd, res.qdd, tau)
-    assert err < 0.02 and err < 2e-3, err
+    assert err < 0.02, err
+    assert err < 2e-3, err
     assert 0.05 < res.window_s < 0.3
     assert res.method == "local"
     assert (~res.kept).sum() > 100  # the stale rows were left out
@@ -369,7 +375,8 @@ def test_measured_velocities_are_used_and_all_rederives_them(tmp_path):
     # reads log.csv as the trajectory.
     a = invoke(["torques", "ur5", "--derive", path, "-o", tmp_path / "a.csv"])
     b = invoke(["torques", "ur5", path, "--derive", "all", "-o", tmp_path / "b.csv"])
-    assert a.exit_code == 0 and b.exit_code == 0, (a.output, b.output)
+    assert a.exit_code == 0, (a.output, b.output)
+    assert b.exit_code == 0, (a.output, b.output)
     ta, tb = read_csv(tmp_path / "a.csv")[1][:, 1:], read_csv(tmp_path / "b.csv")[1][:, 1:]
     np.testing.assert_allclose(
         ta, rnea.inverse_dynamics(model, q, qd_meas, res.qdd), rtol=1e-9, atol=1e-9
@@ -519,4 +526,5 @@ def test_a_fixed_local_window_is_checked_against_the_noise(tmp_path):
     r = invoke(
         ["torques", "ur5", path, "--derive", "--derive-window", "20ms", "-o", tmp_path / "tau.csv"]
     )
-    assert r.exit_code == 0 and "leave out --derive-window to have" in r.stderr, r.stderr
+    assert r.exit_code == 0, r.stderr
+    assert "leave out --derive-window to have" in r.stderr, r.stderr

@@ -200,13 +200,14 @@ def test_white_space_and_line_ends_as_written(tmp_path, workdir):
     (tmp_path / "b.mot").write_text(text.replace("\r\n0.0", "\r\n\r\n  0.0", 1), newline="")
     a = invoke(["gravity", "ur5", plain])
     b = invoke(["gravity", "ur5", str(tmp_path / "b.mot")])
-    assert a.exit_code == 0 and b.exit_code == 0, b.output
+    assert a.exit_code == 0, b.output
+    assert b.exit_code == 0, b.output
     assert a.stdout == b.stdout
     assert len(a.stdout.splitlines()) == 31
 
 
 def test_out_of_memory_names_the_file(tmp_path, workdir, monkeypatch):
-    from rnea.io import reader as reader_module
+    from rnea.io import codec
 
     names = list(rnea.load_robot("ur5").joint_names)
     t, q = motion(6, K=20)
@@ -215,6 +216,6 @@ def test_out_of_memory_names_the_file(tmp_path, workdir, monkeypatch):
     def no_memory(*args):
         raise MemoryError
 
-    monkeypatch.setattr(reader_module.core, "parse", no_memory)
+    monkeypatch.setattr(codec, "parse", no_memory)
     r = invoke(["gravity", "ur5", path, "-o", "g.csv"])
     assert_one_line_error(r, "walk.mot", "out of memory")

@@ -236,4 +236,5 @@ def test_degrees_warning_from_positions_beyond_the_limits(workdir):
         link.pop("position_limit")
     Path("free.yaml").write_text(to_yaml(d))
     r = invoke(["torques", "free.yaml", "deg.csv", "-o", "d.csv"])
-    assert r.exit_code == 0 and r.stderr == "", r.stderr
+    assert r.exit_code == 0, r.stderr
+    assert r.stderr == "", r.stderr

@@ -259,7 +259,9 @@ def test_limit_yaml_errors(tmp_path, key, value, fragment):
     with pytest.raises(rnea.RobotError) as info:
         rnea.load_robot(str(path))
     message = str(info.value)
-    assert "\n" not in message and "links[1]" in message and fragment in message, message
+    assert "\n" not in message, message
+    assert "links[1]" in message, message
+    assert fragment in message, message
 
 
 MJCF_ACTUATED = """<mujoco>

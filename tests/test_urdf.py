@@ -798,7 +798,8 @@ def test_bolt_loads_with_its_massless_feet_merged_as_pinocchio_does():
     path = _erd("bolt_description", "robots", "bolt.urdf")
     model = rnea.load_robot(path)
     stray = [w for w in model.warnings if "zero mass with a non-zero inertia tensor" in w]
-    assert stray and any("FL_FOOT" in w for w in stray), model.warnings
+    assert stray, model.warnings
+    assert any("FL_FOOT" in w for w in stray), model.warnings
     pm = pin.buildModelFromUrdf(str(path))
     q, qd, qdd = random_rows(model.n, N=30, seed=7)
     assert (
@@ -987,7 +988,7 @@ def test_merged_links_are_named_frames_of_the_model():
 
     sole = find_frame(model, "left_sole_link")
     assert model.link_names[sole.parent] == "leg_left_6_link"
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="read-only"):
         sole.M[0, 0] = 2.0
     pm = pin.buildModelFromUrdf(str(path))
     data = pm.createData()

@@ -128,7 +128,7 @@ def test_mimic_joints_must_be_locked_with_what_they_mimic():
     from rnea.errors import RobotError
 
     path = ROBOTS / BRANCHING[1][1]
-    with pytest.raises(RobotError, match="mimic joints are not supported.*--lock"):
+    with pytest.raises(RobotError, match=r"mimic joints are not supported.*`lock` mimic"):
         rnea.load_robot(path)
     with pytest.raises(RobotError, match="mimics the joint 'l_gripper_l_finger_joint'"):
         rnea.load_robot(
@@ -200,7 +200,8 @@ def test_random_urdf_trees_match_pinocchio(seed):
     try:
         model = model_from_urdf_text(text, f"tree{seed}.urdf")
     except rnea.RobotError as exc:  # a draw with no movable joint at all
-        assert "no movable joint" in str(exc)
+        if "no movable joint" not in str(exc):
+            raise
         pytest.skip("no movable joint")
     errors = check_against_pinocchio(text, model, seed=seed)
     assert max(errors.values()) < TOL, errors
