@@ -1,4 +1,4 @@
-"""The compiled core (rnea._core, C++ built at install) equals the Python reference.
+"""The compiled core (rnea.kernel._core, C++ built at install) equals the Python reference.
 
 Every "compiled equals reference" check is here. The core computes the reference's equations
 (rnea/kernel/reference.py, crba.py, aba.py over spatial.py) in its own order of operations,
