@@ -1118,8 +1118,9 @@ def identified_description(
             raise RneaError(
                 f"the identified inertia of link {j + 1} ({model.link_names[j]}) "
                 f"is not positive semi-definite (smallest eigenvalue {low:.3g}): no "
-                "robot file can hold it; drop --method ols, excite the robot more "
-                "or raise --rcond"
+                "robot file can hold it; drop `method` ols, excite the robot more "
+                "or raise `rcond`",
+                params=("method", "rcond"),
             )
         link = d["links"][j]
         c = shifts[j]
