@@ -47,25 +47,9 @@ def mass_and_bias(C, k, A, G, pl, Ttip, q, qd, vdot0, ftip, fext, armature, base
 
 
 def forward_row(
-    C,
-    k,
-    A,
-    G,
-    pl,
-    Ttip,
-    q,
-    qd,
-    tau,
-    vdot0,
-    ftip,
-    fext,
-    armature,
-    viscous,
-    coulomb,
-    vscale,
-    qdd,
-    base=None,
-):
+    C, k, A, G, pl, Ttip, q, qd, tau, vdot0, ftip, fext, armature, viscous, coulomb, vscale,
+    qdd, base=None,
+):  # fmt: skip
     """qdd (nv,) = (M + diag(armature))^-1 (tau - h - friction(qd)), the arguments of
     :func:`rnea.kernel.aba.forward_row`; False (qdd untouched) where M is not positive
     definite or not finite."""
@@ -99,29 +83,9 @@ def mass_matrix_rows(C, k, A, G, Ttip, parent, tip, q, armature, Mq, nchunks=1, 
 
 
 def forward_dynamics_rows(
-    C,
-    k,
-    A,
-    G,
-    Ttip,
-    parent,
-    tip,
-    q,
-    qd,
-    tau,
-    vdot0,
-    ftip,
-    fext,
-    armature,
-    viscous,
-    coulomb,
-    vscale,
-    qdd,
-    ok,
-    nchunks=1,
-    Gb=None,
-    base=None,
-):
+    C, k, A, G, Ttip, parent, tip, q, qd, tau, vdot0, ftip, fext, armature, viscous, coulomb,
+    vscale, qdd, ok, nchunks=1, Gb=None, base=None,
+):  # fmt: skip
     """qdd[r] by :func:`forward_row` for all rows (ftip (1 or N, 6), fext None or (1 or N,
     n(+1), 6), ``base`` a :class:`rnea.kernel.reference.Base` on a floating base); ok[r] = 0
     and qdd[r] NaN where a row fails."""

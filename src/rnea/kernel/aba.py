@@ -164,25 +164,9 @@ def forward_dynamics(C, k, A, G, pl, Ttip, q, qd, tau, vdot0, ftip, fext, joint,
 
 
 def forward_row(
-    C,
-    k,
-    A,
-    G,
-    pl,
-    Ttip,
-    q,
-    qd,
-    tau,
-    vdot0,
-    ftip,
-    fext,
-    armature,
-    viscous,
-    coulomb,
-    vscale,
-    qdd,
-    base=None,
-):
+    C, k, A, G, pl, Ttip, q, qd, tau, vdot0, ftip, fext, armature, viscous, coulomb, vscale,
+    qdd, base=None,
+):  # fmt: skip
     """qdd (nv,) by the ABA for one row; False (qdd untouched) where it fails.
 
     ``pl`` = :func:`rnea.kernel.reference.plan` of the model; q, qd (n,), tau (nv,) (a
@@ -218,28 +202,9 @@ def forward_row(
 
 
 def forward_dynamics_rows(
-    C,
-    k,
-    A,
-    G,
-    Ttip,
-    parent,
-    tip,
-    q,
-    qd,
-    tau,
-    vdot0,
-    ftip,
-    fext,
-    armature,
-    viscous,
-    coulomb,
-    vscale,
-    qdd,
-    ok,
-    Gb=None,
-    base=None,
-):
+    C, k, A, G, Ttip, parent, tip, q, qd, tau, vdot0, ftip, fext, armature, viscous, coulomb,
+    vscale, qdd, ok, Gb=None, base=None,
+):  # fmt: skip
     """Forward dynamics of all rows by the ABA into qdd (N, nv) and ok (N,) (0 and qdd NaN
     where a row fails)."""
     if not q.shape[0]:

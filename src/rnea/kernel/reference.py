@@ -265,30 +265,9 @@ def newton_euler_row(
 
 
 def newton_euler_span(
-    C,
-    k,
-    A,
-    G,
-    Ttip,
-    parent,
-    tip,
-    q,
-    qd,
-    qdd,
-    vdot0,
-    ftip,
-    fext,
-    tau,
-    T,
-    V,
-    Vd,
-    F,
-    dump,
-    lo,
-    hi,
-    Gb=None,
-    base=None,
-):
+    C, k, A, G, Ttip, parent, tip, q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd, F, dump, lo,
+    hi, Gb=None, base=None,
+):  # fmt: skip
     """Rows lo..hi-1 of the recursion, written into the kernel's output layout.
 
     q, qd, qdd (N, n); ftip (1, 6) for all rows or (N, 6); fext None (no loads) or
@@ -401,35 +380,44 @@ def _aba_forward_row():
 
 def _failure(q, qd):
     """Why forward dynamics failed at (q, qd): 2 for a non-finite state, else 1 (M not PD)."""
-    for i in range(q.shape[0]):
-        if not (np.isfinite(q[i]) and np.isfinite(qd[i])):
-            return 2
-    return 1
+    return 1 if np.isfinite(q).all() and np.isfinite(qd).all() else 2
+
+
+def _substeps(t0, t1, dt):
+    """(m, h): equal RK4 substeps of at most dt from t0 to t1."""
+    # The factor keeps span = 10 dt from becoming 11 substeps through rounding.
+    m = max(1, int(np.ceil((t1 - t0) / dt * (1.0 - 1e-12))))
+    return m, (t1 - t0) / m
+
+
+def _rk4(x, v, a, h, rate, accel):
+    """One classical RK4 substep of x' = rate(x, v), v' = accel(x, v) from (x, v), with a
+    the acceleration there: (x, v) at its end, or (None, (sx, sv)) where accel fails.
+
+    The slopes k1 at (x, v), k2 and k3 at half steps, k4 at a full step; dx, dv gather
+    k1 + 2 k2 + 2 k3, k4 is added last. ``accel(sx, sv, out)`` fills out and returns False
+    where forward dynamics fails.
+    """
+    a = a.copy()
+    d = rate(x, v)
+    dx, dv = d.copy(), a.copy()
+    sx, sv = x + 0.5 * h * d, v + 0.5 * h * a
+    for stage in range(3):  # stages 2, 3 and 4
+        if not accel(sx, sv, a):
+            return None, (sx, sv)
+        d = rate(sx, sv)
+        if stage == 2:
+            break
+        step = 0.5 * h if stage == 0 else h
+        dx, dv = dx + 2.0 * d, dv + 2.0 * a
+        sx, sv = x + step * d, v + step * a
+    return x + h / 6.0 * (dx + d), v + h / 6.0 * (dv + a)
 
 
 def simulate_rows(
-    C,
-    k,
-    A,
-    G,
-    Ttip,
-    parent,
-    tip,
-    t,
-    tau,
-    ftip,
-    fext,
-    vdot0,
-    armature,
-    viscous,
-    coulomb,
-    vscale,
-    dt,
-    q,
-    qd,
-    qdd,
-    forward=None,
-):
+    C, k, A, G, Ttip, parent, tip, t, tau, ftip, fext, vdot0, armature, viscous, coulomb,
+    vscale, dt, q, qd, qdd, forward=None,
+):  # fmt: skip
     """Integrate (q, qd) from the state (q[0], qd[0]) at t[0] through the stamps t (K,).
 
     Between t[r] and t[r+1] the torque tau[r] (and the tip wrench ftip[r], or ftip[0] for
@@ -443,121 +431,31 @@ def simulate_rows(
     ``forward``: the forward dynamics of one row, with the arguments of
     :func:`rnea.kernel.aba.forward_row` (the default; the tests pass the n + 1 recursions).
     """
-    _forward_row = _aba_forward_row() if forward is None else forward
+    forward = _aba_forward_row() if forward is None else forward
     K = t.shape[0]
-    n = q.shape[1]
-    per_row_ftip = ftip.shape[0] > 1
     pl = plan(G, parent, tip)
-    cq = np.empty(n)  # state at the start of the substep
-    cv = np.empty(n)
-    sq = np.empty(n)  # state at the current stage
-    sv = np.empty(n)
-    a = np.empty(n)  # acceleration at the current stage
-    dq = np.empty(n)  # weighted sums of the stage slopes
-    dv = np.empty(n)
+    joint = (armature, viscous, coulomb, vscale)
     for r in range(K):
-        f = ftip[r] if per_row_ftip else ftip[0]
+        f = ftip[r] if ftip.shape[0] > 1 else ftip[0]
         fe = _row_loads(fext, r)
-        if not _forward_row(
-            C,
-            k,
-            A,
-            G,
-            pl,
-            Ttip,
-            q[r],
-            qd[r],
-            tau[r],
-            vdot0,
-            f,
-            fe,
-            armature,
-            viscous,
-            coulomb,
-            vscale,
-            qdd[r],
-        ):
+
+        def accel(x, v, out, r=r, f=f, fe=fe):
+            return forward(C, k, A, G, pl, Ttip, x, v, tau[r], vdot0, f, fe, *joint, out)
+
+        if not accel(q[r], qd[r], qdd[r]):
             return 1, r, t[r]
         if r == K - 1:
             break
-        span = t[r + 1] - t[r]
-        # The factor keeps span = 10 dt from becoming 11 substeps through rounding.
-        m = int(np.ceil(span / dt * (1.0 - 1e-12)))
-        if m < 1:
-            m = 1
-        hs = span / m
-        for i in range(n):
-            cq[i] = q[r, i]
-            cv[i] = qd[r, i]
-            a[i] = qdd[r, i]
+        m, h = _substeps(t[r], t[r + 1], dt)
+        x, v, a = q[r].copy(), qd[r].copy(), qdd[r].copy()
         for s in range(m):
-            tnow = t[r] + s * hs
-            if s > 0 and not _forward_row(
-                C,
-                k,
-                A,
-                G,
-                pl,
-                Ttip,
-                cq,
-                cv,
-                tau[r],
-                vdot0,
-                f,
-                fe,
-                armature,
-                viscous,
-                coulomb,
-                vscale,
-                a,
-            ):
-                return _failure(cq, cv), r, tnow
-            # Classical RK4: slopes k1 at (cq, cv), k2 and k3 at half steps, k4 at a full
-            # step; dq, dv gather k1 + 2 k2 + 2 k3, k4 is added last.
-            for i in range(n):
-                dq[i] = cv[i]
-                dv[i] = a[i]
-                sq[i] = cq[i] + 0.5 * hs * cv[i]
-                sv[i] = cv[i] + 0.5 * hs * a[i]
-            for stage in range(3):  # stages 2, 3 and 4
-                if not _forward_row(
-                    C,
-                    k,
-                    A,
-                    G,
-                    pl,
-                    Ttip,
-                    sq,
-                    sv,
-                    tau[r],
-                    vdot0,
-                    f,
-                    fe,
-                    armature,
-                    viscous,
-                    coulomb,
-                    vscale,
-                    a,
-                ):
-                    return _failure(sq, sv), r, tnow
-                if stage == 2:
-                    break
-                step = 0.5 * hs if stage == 0 else hs
-                for i in range(n):
-                    dq[i] += 2.0 * sv[i]
-                    dv[i] += 2.0 * a[i]
-                    sq[i] = cq[i] + step * sv[i]
-                    sv[i] = cv[i] + step * a[i]
-            for i in range(n):
-                cq[i] += hs / 6.0 * (dq[i] + sv[i])
-                cv[i] += hs / 6.0 * (dv[i] + a[i])
-        finite = True
-        for i in range(n):
-            q[r + 1, i] = cq[i]
-            qd[r + 1, i] = cv[i]
-            if not (np.isfinite(cq[i]) and np.isfinite(cv[i])):
-                finite = False
-        if not finite:
+            if s > 0 and not accel(x, v, a):
+                return _failure(x, v), r, t[r] + s * h
+            x, v = _rk4(x, v, a, h, lambda x, v: v, accel)
+            if x is None:
+                return _failure(*v), r, t[r] + s * h
+        q[r + 1], qd[r + 1] = x, v
+        if not (np.isfinite(x).all() and np.isfinite(v).all()):
             return 2, r + 1, t[r + 1]
     return 0, K, t[K - 1]
 
@@ -567,21 +465,6 @@ def simulate_rows(
 # chart T = T_c exp([xi]) about the pose T_c at its start (xi = 0 there): xi moves with
 # dexp^-1_{-xi}(V_b), the joints and all velocities as in simulate_rows, and the substep ends
 # with T_c exp([xi]) (Munthe-Kaas RK4: no component-wise quaternion integration).
-
-
-def _rotation(qw, qx, qy, qz):
-    """R (row-major, 9) of the unit quaternion (qw, qx, qy, qz)."""
-    return (
-        1.0 - 2.0 * (qy * qy + qz * qz),
-        2.0 * (qx * qy - qz * qw),
-        2.0 * (qx * qz + qy * qw),
-        2.0 * (qx * qy + qz * qw),
-        1.0 - 2.0 * (qx * qx + qz * qz),
-        2.0 * (qy * qz - qx * qw),
-        2.0 * (qx * qz - qy * qw),
-        2.0 * (qy * qz + qx * qw),
-        1.0 - 2.0 * (qx * qx + qy * qy),
-    )
 
 
 def _exp_pose(p0, xi, out):
@@ -611,7 +494,7 @@ def _exp_pose(p0, xi, out):
     e1 = v1 + a * c1 + b * d1
     e2 = v2 + a * c2 + b * d2
     qw, qx, qy, qz = p0[3], p0[4], p0[5], p0[6]
-    R = _rotation(qw, qx, qy, qz)
+    R = spatial.quaternion_rotation(qw, qx, qy, qz)
     x = p0[0] + (R[0] * e0 + R[1] * e1 + R[2] * e2)
     y = p0[1] + (R[3] * e0 + R[4] * e1 + R[5] * e2)
     z = p0[2] + (R[6] * e0 + R[7] * e1 + R[8] * e2)
@@ -657,143 +540,59 @@ def _position_rate(x, u, out):
 
 
 def simulate_floating_rows(
-    C,
-    k,
-    A,
-    G,
-    Ttip,
-    parent,
-    tip,
-    Gb,
-    t,
-    tau,
-    ftip,
-    fext,
-    vdot0,
-    g,
-    armature,
-    viscous,
-    coulomb,
-    vscale,
-    dt,
-    pose,
-    twist,
-    q,
-    qd,
-    acc,
-    forward=None,
-):
+    C, k, A, G, Ttip, parent, tip, Gb, t, tau, ftip, fext, vdot0, g, armature, viscous,
+    coulomb, vscale, dt, pose, twist, q, qd, acc, forward=None,
+):  # fmt: skip
     """:func:`simulate_rows` with a floating base of inertia Gb (6, 6): the state is the
     base pose (K, 7), its body twist (K, 6) and q, qd (K, n), from row 0; tau (K, n+6) the
     wrench on the base then the joint torques, held per interval; acc (K, n+6) gets
     (Vdot_b, qdd) at each stamp; g (3,) gravity in {s}. The pose moves on SE(3) (see
     above). Returns (status, row, time) as :func:`simulate_rows`; ``forward`` as there.
     """
-    _forward_row = _aba_forward_row() if forward is None else forward
+    forward = _aba_forward_row() if forward is None else forward
     K = t.shape[0]
     n = q.shape[1]
-    nv = n + 6
-    per_row_ftip = ftip.shape[0] > 1
     pl = plan(G, parent, tip, Gb)
-    cp = np.empty(7)  # pose at the start of the substep
-    sp = np.empty(7)  # pose at the current stage
-    cx = np.empty(nv)  # chart position (xi = 0, q) at the start of the substep
-    cv = np.empty(nv)  # velocity (V_b, qd) there
-    sx = np.empty(nv)  # position and velocity at the current stage
-    sv = np.empty(nv)
-    a = np.empty(nv)  # acceleration at the current stage
-    d = np.empty(nv)  # position rate at the current stage
-    dx = np.empty(nv)  # weighted sums of the stage slopes
-    dv = np.empty(nv)
+    joint = (armature, viscous, coulomb, vscale)
 
-    def accel(p, x, u, out):
-        return _forward_row(
-            C,
-            k,
-            A,
-            G,
-            pl,
-            Ttip,
-            x[6:],
-            u[6:],
-            tau[r],
-            vdot0,
-            f,
-            fe,
-            armature,
-            viscous,
-            coulomb,
-            vscale,
-            out,
-            (p, u[:6], g),
-        )
+    def rate(x, v):
+        d = np.empty(n + 6)
+        _position_rate(x, v, d)
+        return d
 
     for r in range(K):
-        f = ftip[r] if per_row_ftip else ftip[0]
+        f = ftip[r] if ftip.shape[0] > 1 else ftip[0]
         fe = _row_loads(fext, r)
-        for e in range(7):
-            cp[e] = pose[r, e]
-        for e in range(6):
-            cx[e] = 0.0
-            cv[e] = twist[r, e]
-        for i in range(n):
-            cx[6 + i] = q[r, i]
-            cv[6 + i] = qd[r, i]
-        if not accel(cp, cx, cv, acc[r]):
+        pc = pose[r].copy()  # the chart's pose T_c
+
+        def accel(x, v, out, r=r, f=f, fe=fe, pc=pc):
+            p = pc
+            if np.any(x[:6]):
+                p = np.empty(7)
+                _exp_pose(pc, x, p)  # T_c exp([xi])
+            b = (p, v[:6], g)
+            return forward(C, k, A, G, pl, Ttip, x[6:], v[6:], tau[r], vdot0, f, fe, *joint, out, b)
+
+        x = np.concatenate([np.zeros(6), q[r]])  # the chart position (xi = 0, q)
+        v = np.concatenate([twist[r], qd[r]])  # the velocity (V_b, qd)
+        if not accel(x, v, acc[r]):
             return 1, r, t[r]
         if r == K - 1:
             break
-        span = t[r + 1] - t[r]
-        m = int(np.ceil(span / dt * (1.0 - 1e-12)))  # as simulate_rows
-        if m < 1:
-            m = 1
-        hs = span / m
-        for i in range(nv):
-            a[i] = acc[r, i]
+        m, h = _substeps(t[r], t[r + 1], dt)
+        a = acc[r].copy()
         for s in range(m):
-            tnow = t[r] + s * hs
-            if s > 0 and not accel(cp, cx, cv, a):
-                return _failure(cx, cv), r, tnow
-            _position_rate(cx, cv, d)
-            for i in range(nv):
-                dx[i] = d[i]
-                dv[i] = a[i]
-                sx[i] = cx[i] + 0.5 * hs * d[i]
-                sv[i] = cv[i] + 0.5 * hs * a[i]
-            for stage in range(3):  # stages 2, 3 and 4
-                _exp_pose(cp, sx, sp)
-                if not accel(sp, sx, sv, a):
-                    return _failure(sx, sv), r, tnow
-                _position_rate(sx, sv, d)
-                if stage == 2:
-                    break
-                step = 0.5 * hs if stage == 0 else hs
-                for i in range(nv):
-                    dx[i] += 2.0 * d[i]
-                    dv[i] += 2.0 * a[i]
-                    sx[i] = cx[i] + step * d[i]
-                    sv[i] = cv[i] + step * a[i]
-            for i in range(nv):
-                cx[i] += hs / 6.0 * (dx[i] + d[i])
-                cv[i] += hs / 6.0 * (dv[i] + a[i])
-            _exp_pose(cp, cx, sp)  # the substep's end: T_c exp([xi]); xi back to 0
-            for e in range(7):
-                cp[e] = sp[e]
-            for e in range(6):
-                cx[e] = 0.0
-        finite = True
-        for e in range(7):
-            pose[r + 1, e] = cp[e]
-            if not np.isfinite(cp[e]):
-                finite = False
-        for e in range(6):
-            twist[r + 1, e] = cv[e]
-        for i in range(n):
-            q[r + 1, i] = cx[6 + i]
-            qd[r + 1, i] = cv[6 + i]
-        for i in range(nv):
-            if not (np.isfinite(cx[i]) and np.isfinite(cv[i])):
-                finite = False
-        if not finite:
+            if s > 0 and not accel(x, v, a):
+                return _failure(x, v), r, t[r] + s * h
+            x, v = _rk4(x, v, a, h, rate, accel)
+            if x is None:
+                return _failure(*v), r, t[r] + s * h
+            end = np.empty(7)
+            _exp_pose(pc, x, end)  # the substep's end: T_c exp([xi]); xi back to 0
+            pc[:] = end
+            x[:6] = 0.0
+        pose[r + 1], twist[r + 1] = pc, v[:6]
+        q[r + 1], qd[r + 1] = x[6:], v[6:]
+        if not (np.isfinite(pc).all() and np.isfinite(x).all() and np.isfinite(v).all()):
             return 2, r + 1, t[r + 1]
     return 0, K, t[K - 1]

@@ -198,14 +198,10 @@ def joint_transform(C, s, c, q):
     return C[0] + s * C[1] + c * C[2] + q * C[3]
 
 
-def base_transform(pose):
-    """T_bs (..., 12), the inverse of T_sb, of poses (..., 7) (x, y, z, qw, qx, qy, qz) of {b}
-    in {s}, the quaternion normalised."""
-    x, y, z = pose[..., 0], pose[..., 1], pose[..., 2]
-    qw, qx, qy, qz = pose[..., 3], pose[..., 4], pose[..., 5], pose[..., 6]
-    d = np.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
-    qw, qx, qy, qz = qw / d, qx / d, qy / d, qz / d
-    R = (
+def quaternion_rotation(qw, qx, qy, qz):
+    """R (9 components, row-major) of the unit quaternion (qw, qx, qy, qz) (each (...,) or
+    a scalar)."""
+    return (
         1.0 - 2.0 * (qy * qy + qz * qz),
         2.0 * (qx * qy - qz * qw),
         2.0 * (qx * qz + qy * qw),
@@ -216,6 +212,15 @@ def base_transform(pose):
         2.0 * (qy * qz + qx * qw),
         1.0 - 2.0 * (qx * qx + qy * qy),
     )
+
+
+def base_transform(pose):
+    """T_bs (..., 12), the inverse of T_sb, of poses (..., 7) (x, y, z, qw, qx, qy, qz) of {b}
+    in {s}, the quaternion normalised."""
+    x, y, z = pose[..., 0], pose[..., 1], pose[..., 2]
+    qw, qx, qy, qz = pose[..., 3], pose[..., 4], pose[..., 5], pose[..., 6]
+    d = np.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
+    R = quaternion_rotation(qw / d, qx / d, qy / d, qz / d)
     # T_bs = [R^T | -R^T p]
     T = [
         R[0], R[3], R[6], -(R[0] * x + R[3] * y + R[6] * z),
@@ -337,6 +342,7 @@ __all__ = [
     "joint_transform",
     "matmul",
     "matvec",
+    "quaternion_rotation",
     "rotate",
     "rotate_back",
     "sincos",
