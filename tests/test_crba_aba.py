@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 
 import rnea
-from rnea.kernel import reference
+from rnea.kernel import aba
 from rnea.kernel import terms as derived
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -250,7 +250,7 @@ def test_simulate_by_the_aba_is_the_simulation_by_recursions(kind, seed, n):
         pose, twist = np.empty((K, 7)), np.empty((K, 6))
         qs, qds, acc = np.empty((K, n)), np.empty((K, n)), np.empty((K, n + 6))
         pose[0], twist[0], qs[0], qds[0] = base.pose[0], base.twist[0], q[0], qd[0]
-        status, _, _ = reference.simulate_floating_rows(
+        status, _, _ = aba.simulate_floating_rows(
             *model.kernel_constants,
             model.base_G,
             t,
@@ -275,7 +275,7 @@ def test_simulate_by_the_aba_is_the_simulation_by_recursions(kind, seed, n):
     else:
         qs, qds, qdds = np.empty((K, n)), np.empty((K, n)), np.empty((K, n))
         qs[0], qds[0] = q[0], qd[0]
-        status, _, _ = reference.simulate_rows(
+        status, _, _ = aba.simulate_rows(
             *model.kernel_constants,
             t,
             tau,

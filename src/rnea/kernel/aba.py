@@ -31,10 +31,16 @@ Coulomb friction, the tip wrench, the loads fext (in {0}, acting on the robot) a
 as inverse dynamics takes them (M^-1 (tau - h) by n + 1 recursions and Cholesky,
 tests/oracles.py, is the independent check). A row fails (False; NaN from the drivers) where
 some D_i <= 0, the base's I^A_b is not positive definite, or q is not finite. The compiled
-core's aba (src/rnea/kernel/_core/algorithms.hpp) equals it to 1e-13 relative. O(n) per row.
+core's aba (src/rnea/kernel/_core/algorithms.hpp) equals it to 1e-13 relative (a solve: to
+10 cond(M) eps). O(n) per row.
+
+:func:`simulate_rows` and :func:`simulate_floating_rows` integrate it by classical RK4 (a
+floating base's pose on SE(3), Munthe-Kaas), the compiled core's simulate's reference.
 """
 
 from __future__ import annotations
+
+from math import cos, sin, sqrt
 
 import numpy as np
 
@@ -216,14 +222,235 @@ def forward_dynamics_rows(
     ok[...] = good
 
 
-def simulate_rows(*args):
-    """:func:`rnea.kernel.reference.simulate_rows` with the ABA."""
-    return ref.simulate_rows(*args, forward=forward_row)
+# ---------------------------------------------------------------------------------------
+# Simulation: RK4 over the ABA (or any forward dynamics of one row).
 
 
-def simulate_floating_rows(*args):
-    """:func:`rnea.kernel.reference.simulate_floating_rows` with the ABA."""
-    return ref.simulate_floating_rows(*args, forward=forward_row)
+def _row_loads(fext, r):
+    """Row r's loads (n, 6) of fext (1 or N, n, 6), or None."""
+    if fext is None:
+        return None
+    return fext[r] if fext.shape[0] > 1 else fext[0]
+
+
+def _failure(q, qd):
+    """Why forward dynamics failed at (q, qd): 2 for a non-finite state, else 1 (M not PD)."""
+    return 1 if np.isfinite(q).all() and np.isfinite(qd).all() else 2
+
+
+def _substeps(t0, t1, dt):
+    """(m, h): equal RK4 substeps of at most dt from t0 to t1."""
+    # The factor keeps span = 10 dt from becoming 11 substeps through rounding.
+    m = max(1, int(np.ceil((t1 - t0) / dt * (1.0 - 1e-12))))
+    return m, (t1 - t0) / m
+
+
+def _rk4(x, v, a, h, rate, accel):
+    """One classical RK4 substep of x' = rate(x, v), v' = accel(x, v) from (x, v), with a
+    the acceleration there: (x, v) at its end, or (None, (sx, sv)) where accel fails.
+
+    The slopes k1 at (x, v), k2 and k3 at half steps, k4 at a full step; dx, dv gather
+    k1 + 2 k2 + 2 k3, k4 is added last. ``accel(sx, sv, out)`` fills out and returns False
+    where forward dynamics fails.
+    """
+    a = a.copy()
+    d = rate(x, v)
+    dx, dv = d.copy(), a.copy()
+    sx, sv = x + 0.5 * h * d, v + 0.5 * h * a
+    for stage in range(3):  # stages 2, 3 and 4
+        if not accel(sx, sv, a):
+            return None, (sx, sv)
+        d = rate(sx, sv)
+        if stage == 2:
+            break
+        step = 0.5 * h if stage == 0 else h
+        dx, dv = dx + 2.0 * d, dv + 2.0 * a
+        sx, sv = x + step * d, v + step * a
+    return x + h / 6.0 * (dx + d), v + h / 6.0 * (dv + a)
+
+
+def simulate_rows(
+    C, k, A, G, Ttip, parent, tip, t, tau, ftip, fext, vdot0, armature, viscous, coulomb,
+    vscale, dt, q, qd, qdd, forward=None,
+):  # fmt: skip
+    """Integrate (q, qd) from the state (q[0], qd[0]) at t[0] through the stamps t (K,).
+
+    Between t[r] and t[r+1] the torque tau[r] (and the tip wrench ftip[r], or ftip[0] for
+    all, and the loads fext[r] or fext[0], or none for fext None) is held; classical RK4
+    with equal substeps of at most ``dt``. Fills q[1:], qd[1:] and qdd (K, n), qdd[r]
+    being the acceleration at t[r] under tau[r]. Returns
+    (status, row, time): (0, K, t[-1]) when done; (1, r, time) if the mass matrix is not
+    positive definite at ``time`` on the way from row r; (2, r, time) if the state is not
+    finite there (the integration diverged).
+
+    ``forward``: the forward dynamics of one row, with the arguments of
+    :func:`rnea.kernel.aba.forward_row` (the default; the tests pass the n + 1 recursions).
+    """
+    forward = forward_row if forward is None else forward
+    K = t.shape[0]
+    pl = ref.plan(G, parent, tip)
+    joint = (armature, viscous, coulomb, vscale)
+    for r in range(K):
+        f = ftip[r] if ftip.shape[0] > 1 else ftip[0]
+        fe = _row_loads(fext, r)
+
+        def accel(x, v, out, r=r, f=f, fe=fe):
+            return forward(C, k, A, G, pl, Ttip, x, v, tau[r], vdot0, f, fe, *joint, out)
+
+        if not accel(q[r], qd[r], qdd[r]):
+            return 1, r, t[r]
+        if r == K - 1:
+            break
+        m, h = _substeps(t[r], t[r + 1], dt)
+        x, v, a = q[r].copy(), qd[r].copy(), qdd[r].copy()
+        for s in range(m):
+            if s > 0 and not accel(x, v, a):
+                return _failure(x, v), r, t[r] + s * h
+            x, v = _rk4(x, v, a, h, lambda x, v: v, accel)
+            if x is None:
+                return _failure(*v), r, t[r] + s * h
+        q[r + 1], qd[r + 1] = x, v
+        if not (np.isfinite(x).all() and np.isfinite(v).all()):
+            return 2, r + 1, t[r + 1]
+    return 0, K, t[K - 1]
+
+
+# ---------------------------------------------------------------------------------------
+# Simulation with a floating base: the base pose on SE(3). Each RK4 substep works in the
+# chart T = T_c exp([xi]) about the pose T_c at its start (xi = 0 there): xi moves with
+# dexp^-1_{-xi}(V_b), the joints and all velocities as in simulate_rows, and the substep ends
+# with T_c exp([xi]) (Munthe-Kaas RK4: no component-wise quaternion integration).
+
+
+def _exp_pose(p0, xi, out):
+    """out (7,) = the pose p0 (7,) times exp([xi]), xi (6,) a body twist (w, v) times time;
+    the quaternion renormalised. Series below |w| = 1e-2, where the closed forms cancel."""
+    w0, w1, w2, v0, v1, v2 = xi[0], xi[1], xi[2], xi[3], xi[4], xi[5]
+    th2 = w0 * w0 + w1 * w1 + w2 * w2
+    if th2 < 1e-4:
+        s = 0.5 - th2 / 48.0 + th2 * th2 / 3840.0  # sin(th/2) / th
+        c = 1.0 - th2 / 8.0 + th2 * th2 / 384.0  # cos(th/2)
+        a = 0.5 - th2 / 24.0 + th2 * th2 / 720.0  # (1 - cos th) / th^2
+        b = 1.0 / 6.0 - th2 / 120.0 + th2 * th2 / 5040.0  # (th - sin th) / th^3
+    else:
+        th = sqrt(th2)
+        s = sin(0.5 * th) / th
+        c = cos(0.5 * th)
+        a = (1.0 - cos(th)) / th2
+        b = (th - sin(th)) / (th2 * th)
+    # The translation of exp([xi]): v + a w x v + b w x (w x v).
+    c0 = w1 * v2 - w2 * v1
+    c1 = w2 * v0 - w0 * v2
+    c2 = w0 * v1 - w1 * v0
+    d0 = w1 * c2 - w2 * c1
+    d1 = w2 * c0 - w0 * c2
+    d2 = w0 * c1 - w1 * c0
+    e0 = v0 + a * c0 + b * d0
+    e1 = v1 + a * c1 + b * d1
+    e2 = v2 + a * c2 + b * d2
+    qw, qx, qy, qz = p0[3], p0[4], p0[5], p0[6]
+    R = spatial.quaternion_rotation(qw, qx, qy, qz)
+    x = p0[0] + (R[0] * e0 + R[1] * e1 + R[2] * e2)
+    y = p0[1] + (R[3] * e0 + R[4] * e1 + R[5] * e2)
+    z = p0[2] + (R[6] * e0 + R[7] * e1 + R[8] * e2)
+    # q0 (x) (c, s w)
+    sw0, sw1, sw2 = s * w0, s * w1, s * w2
+    nw = qw * c - (qx * sw0 + qy * sw1 + qz * sw2)
+    nx = qw * sw0 + c * qx + (qy * sw2 - qz * sw1)
+    ny = qw * sw1 + c * qy + (qz * sw0 - qx * sw2)
+    nz = qw * sw2 + c * qz + (qx * sw1 - qy * sw0)
+    d = sqrt(nw * nw + nx * nx + ny * ny + nz * nz)
+    out[0], out[1], out[2] = x, y, z
+    out[3], out[4], out[5], out[6] = nw / d, nx / d, ny / d, nz / d
+
+
+def _position_rate(x, u, out):
+    """out (n+6,) = d/dt of the chart position x = (xi, q) at the velocity u = (V_b, qd):
+    (dexp^-1_{-xi} V_b, qd): for T = T_c exp([xi]) the body twist is V_b = dexp_{-xi}(dxi/dt),
+    so dxi/dt = V + [xi, V]/2 + [xi, [xi, V]]/12 + ..., the terms RK4 needs."""
+    w0, w1, w2, v0, v1, v2 = x[0], x[1], x[2], x[3], x[4], x[5]
+    p0, p1, p2, r0, r1, r2 = u[0], u[1], u[2], u[3], u[4], u[5]
+    # [xi, V] = (w x p, w x r + v x p)
+    a0 = w1 * p2 - w2 * p1
+    a1 = w2 * p0 - w0 * p2
+    a2 = w0 * p1 - w1 * p0
+    a3 = (w1 * r2 - w2 * r1) + (v1 * p2 - v2 * p1)
+    a4 = (w2 * r0 - w0 * r2) + (v2 * p0 - v0 * p2)
+    a5 = (w0 * r1 - w1 * r0) + (v0 * p1 - v1 * p0)
+    # [xi, [xi, V]]
+    b0 = w1 * a2 - w2 * a1
+    b1 = w2 * a0 - w0 * a2
+    b2 = w0 * a1 - w1 * a0
+    b3 = (w1 * a5 - w2 * a4) + (v1 * a2 - v2 * a1)
+    b4 = (w2 * a3 - w0 * a5) + (v2 * a0 - v0 * a2)
+    b5 = (w0 * a4 - w1 * a3) + (v0 * a1 - v1 * a0)
+    out[0] = p0 + 0.5 * a0 + b0 / 12.0
+    out[1] = p1 + 0.5 * a1 + b1 / 12.0
+    out[2] = p2 + 0.5 * a2 + b2 / 12.0
+    out[3] = r0 + 0.5 * a3 + b3 / 12.0
+    out[4] = r1 + 0.5 * a4 + b4 / 12.0
+    out[5] = r2 + 0.5 * a5 + b5 / 12.0
+    for i in range(6, x.shape[0]):
+        out[i] = u[i]
+
+
+def simulate_floating_rows(
+    C, k, A, G, Ttip, parent, tip, Gb, t, tau, ftip, fext, vdot0, g, armature, viscous,
+    coulomb, vscale, dt, pose, twist, q, qd, acc, forward=None,
+):  # fmt: skip
+    """:func:`simulate_rows` with a floating base of inertia Gb (6, 6): the state is the
+    base pose (K, 7), its body twist (K, 6) and q, qd (K, n), from row 0; tau (K, n+6) the
+    wrench on the base then the joint torques, held per interval; acc (K, n+6) gets
+    (Vdot_b, qdd) at each stamp; g (3,) gravity in {s}. The pose moves on SE(3) (see
+    above). Returns (status, row, time) as :func:`simulate_rows`; ``forward`` as there.
+    """
+    forward = forward_row if forward is None else forward
+    K = t.shape[0]
+    n = q.shape[1]
+    pl = ref.plan(G, parent, tip, Gb)
+    joint = (armature, viscous, coulomb, vscale)
+
+    def rate(x, v):
+        d = np.empty(n + 6)
+        _position_rate(x, v, d)
+        return d
+
+    for r in range(K):
+        f = ftip[r] if ftip.shape[0] > 1 else ftip[0]
+        fe = _row_loads(fext, r)
+        pc = pose[r].copy()  # the chart's pose T_c
+
+        def accel(x, v, out, r=r, f=f, fe=fe, pc=pc):
+            p = pc
+            if np.any(x[:6]):
+                p = np.empty(7)
+                _exp_pose(pc, x, p)  # T_c exp([xi])
+            b = (p, v[:6], g)
+            return forward(C, k, A, G, pl, Ttip, x[6:], v[6:], tau[r], vdot0, f, fe, *joint, out, b)
+
+        x = np.concatenate([np.zeros(6), q[r]])  # the chart position (xi = 0, q)
+        v = np.concatenate([twist[r], qd[r]])  # the velocity (V_b, qd)
+        if not accel(x, v, acc[r]):
+            return 1, r, t[r]
+        if r == K - 1:
+            break
+        m, h = _substeps(t[r], t[r + 1], dt)
+        a = acc[r].copy()
+        for s in range(m):
+            if s > 0 and not accel(x, v, a):
+                return _failure(x, v), r, t[r] + s * h
+            x, v = _rk4(x, v, a, h, rate, accel)
+            if x is None:
+                return _failure(*v), r, t[r] + s * h
+            end = np.empty(7)
+            _exp_pose(pc, x, end)  # the substep's end: T_c exp([xi]); xi back to 0
+            pc[:] = end
+            x[:6] = 0.0
+        pose[r + 1], twist[r + 1] = pc, v[:6]
+        q[r + 1], qd[r + 1] = x[6:], v[6:]
+        if not (np.isfinite(pc).all() and np.isfinite(x).all() and np.isfinite(v).all()):
+            return 2, r + 1, t[r + 1]
+    return 0, K, t[K - 1]
 
 
 __all__ = [

@@ -438,7 +438,7 @@ def simulate_block(model, t, tau, ftip, q0, qd0, dt, vdot0, compiled=None, fext=
     """Integrate one block of rows; t (K,) strictly increasing, tau (K, n), ftip (1 or K, 6),
     fext None or (1 or K, n, 6).
 
-    Returns (q, qd, qdd, status, row, time) as :func:`rnea.kernel.reference.simulate_rows` does.
+    Returns (q, qd, qdd, status, row, time) as :func:`rnea.kernel.aba.simulate_rows` does.
     """
     K, n = tau.shape
     q = np.empty((K, n))
