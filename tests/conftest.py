@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 from click.testing import CliRunner
 
 import rnea
@@ -112,6 +113,11 @@ def invoke(args, input=None):
     return result
 
 
+def run(*args, input=None):
+    """:func:`invoke` with the arguments spread: ``run("torques", "ur5", path)``."""
+    return invoke(list(args), input)
+
+
 def assert_one_line_error(result, *fragments) -> str:
     """The line on stderr, after checking the status, the form and the fragments."""
     assert result.exit_code == 1, (result.exit_code, result.stderr)
@@ -135,6 +141,55 @@ def trajectory_text(model, rows: int = 5, seed: int = 0, time: bool = True, eol=
         header, data = header[1:], data[:, 1:]
     lines = [",".join(header)] + [",".join(repr(float(x)) for x in row) for row in data]
     return eol.join(lines) + eol
+
+
+def joint(prefix, n) -> list:
+    """The column names prefix1..prefixn: ``joint("qd", 3)`` is qd1, qd2, qd3."""
+    return [f"{prefix}{i}" for i in range(1, n + 1)]
+
+
+def in_degrees(model, x) -> np.ndarray:
+    """Rows ``x`` (rows, n) of joint values with the angles (revolute and helical joints)
+    in degrees; prismatic joints' values as they are."""
+    out = np.array(x, dtype=float)
+    for j, k in enumerate(model.kinds):
+        if k in ("revolute", "helical"):
+            out[:, j] = np.degrees(out[:, j])
+    return out
+
+
+def in_radians(model, x) -> np.ndarray:
+    """The inverse of :func:`in_degrees`."""
+    out = np.array(x, dtype=float)
+    for j, k in enumerate(model.kinds):
+        if k in ("revolute", "helical"):
+            out[:, j] = np.radians(out[:, j])
+    return out
+
+
+def table_columns(path) -> dict:
+    """{column name: values} of a CSV table."""
+    header, values = read_csv(path)
+    return {c: values[:, i] for i, c in enumerate(header)}
+
+
+def chain_robot(directory, seed, kinds=("revolute", "prismatic", "revolute", "helical")):
+    """(file, model) of a random chain of the joint ``kinds``, written as chain.yaml."""
+    from random_chains import random_chain
+
+    path = Path(directory) / "chain.yaml"
+    path.write_text(yaml.safe_dump(random_chain(seed, len(kinds), kinds).to_dict()))
+    return str(path), rnea.load_robot(str(path))
+
+
+def robot_error(d) -> str:
+    """The one-line error of the robot description ``d`` (a dict) read as robot.yaml."""
+    with pytest.raises(rnea.RobotError) as info:
+        rnea.from_dict(d, "robot.yaml")
+    text = str(info.value)
+    assert "\n" not in text
+    assert text.startswith("robot.yaml: ")
+    return text
 
 
 @pytest.fixture

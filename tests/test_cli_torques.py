@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from click.testing import CliRunner
-from conftest import read_csv, trajectory_text, write_csv
+from conftest import invoke, read_csv, trajectory_text, write_csv
 
 import rnea
 from rnea.cli.main import cli
@@ -37,21 +37,11 @@ def trajectory(model, N, seed, time=True):
     return header, data, (t, q, qd, qdd)
 
 
-def run(args, input=None):
-    result = CliRunner().invoke(cli, args, input=input, catch_exceptions=False)
-    return result
-
-
-@pytest.fixture
-def mr3():
-    return rnea.load_robot("mr-3link")
-
-
 def test_torques_file_to_file(tmp_path, mr3):
     header, data, (t, q, qd, qdd) = trajectory(mr3, 50, seed=1)
     src = write_csv(tmp_path / "traj.csv", header, [[repr(float(x)) for x in r] for r in data])
     out = tmp_path / "tau.csv"
-    res = run(["torques", "mr-3link", src, "-o", str(out)])
+    res = invoke(["torques", "mr-3link", src, "-o", str(out)])
     assert res.exit_code == 0, res.output
     head, got = read_csv(out)
     assert head == ["t", "tau1", "tau2", "tau3"]
@@ -69,7 +59,7 @@ def test_columns_in_any_order_extra_columns_and_time_name(tmp_path, mr3):
     header = ["time", *header]
     rows = [[str(k), *r] for k, r in enumerate(rows)]
     src = write_csv(tmp_path / "traj.csv", header, rows)
-    res = run(["torques", "mr-3link", src])
+    res = invoke(["torques", "mr-3link", src])
     assert res.exit_code == 0, res.stderr
     head, got = read_csv(res.stdout)
     assert head == ["time", "tau1", "tau2", "tau3"]
@@ -83,7 +73,7 @@ def test_integer_cells_give_float_torques(tmp_path):
         ["q1", "q2", "qd1", "qd2", "qdd1", "qdd2"],
         [[0, 0, 0, 0, 0, 0], [1, 2, 3, 4, 5, 6]],
     )
-    res = run(["torques", "planar-2r", src])
+    res = invoke(["torques", "planar-2r", src])
     _head, got = read_csv(res.stdout)
     model = rnea.load_robot("planar-2r")
     np.testing.assert_array_equal(got[1], rnea.inverse_dynamics(model, [1, 2], [3, 4], [5, 6]))
@@ -99,12 +89,12 @@ def test_tip_wrench_columns_and_constant_option(tmp_path, mr3):
     values = ref["q"] + ref["qd"] + ref["qdd"]
     ftip_cols = ["ftip_mx", "ftip_my", "ftip_mz", "ftip_fx", "ftip_fy", "ftip_fz"]
     src = write_csv(tmp_path / "a.csv", base + ftip_cols, [values + ref["Ftip"]])
-    _, got = read_csv(run(["torques", "mr-3link", src]).stdout)
+    _, got = read_csv(invoke(["torques", "mr-3link", src]).stdout)
     assert np.abs(got[0] - ref["InverseDynamics"]).max() < 1e-8
     src2 = write_csv(tmp_path / "b.csv", base, [values])
-    _, got2 = read_csv(run(["torques", "mr-3link", src2, "--ftip", *["1"] * 6]).stdout)
+    _, got2 = read_csv(invoke(["torques", "mr-3link", src2, "--ftip", *["1"] * 6]).stdout)
     assert np.abs(got2[0] - ref["InverseDynamics"]).max() < 1e-8
-    _, no_tip = read_csv(run(["torques", "mr-3link", src2]).stdout)
+    _, no_tip = read_csv(invoke(["torques", "mr-3link", src2]).stdout)
     assert np.abs(no_tip[0] - got2[0]).max() > 0.1
 
 
@@ -120,7 +110,7 @@ def test_column_map_by_joint_name_template_and_single_rename(tmp_path):
     )
     mapped[-1] = "last_acc"
     src = write_csv(tmp_path / "log.csv", mapped, [[repr(float(x)) for x in r] for r in data])
-    res = run(
+    res = invoke(
         [
             "torques",
             "ur5",
@@ -142,8 +132,8 @@ def test_column_map_by_joint_name_template_and_single_rename(tmp_path):
 def test_precision_option(tmp_path, mr3):
     header, data, _ = trajectory(mr3, 3, seed=4)
     src = write_csv(tmp_path / "t.csv", header, [[repr(float(x)) for x in r] for r in data])
-    res = run(["torques", "mr-3link", src, "--precision", "4"])
-    exact = run(["torques", "mr-3link", src])
+    res = invoke(["torques", "mr-3link", src, "--precision", "4"])
+    exact = invoke(["torques", "mr-3link", src])
     _, a = read_csv(res.stdout)
     _, b = read_csv(exact.stdout)
     for line in res.stdout.splitlines()[1:]:
@@ -156,7 +146,7 @@ def test_dump_dir_matches_library_and_torques(tmp_path, mr3):
     header, data, (t, q, qd, qdd) = trajectory(mr3, 20, seed=5)
     src = write_csv(tmp_path / "t.csv", header, [[repr(float(x)) for x in r] for r in data])
     dump = tmp_path / "dump"
-    res = run(
+    res = invoke(
         ["torques", "mr-3link", src, "-o", str(tmp_path / "tau.csv"), "--dump-dir", str(dump)]
     )
     assert res.exit_code == 0, res.stderr
@@ -184,11 +174,11 @@ def test_dump_dir_matches_library_and_torques(tmp_path, mr3):
 
 
 def test_robots_list_and_show():
-    res = run(["robots"])
+    res = invoke(["robots"])
     assert res.exit_code == 0
     for name in ("planar-2r", "mr-3link", "ur5"):
         assert name in res.stdout
-    shown = run(["robots", "show", "planar-2r"]).stdout
+    shown = invoke(["robots", "show", "planar-2r"]).stdout
     assert rnea.parse_yaml(shown).n == 2
     bad = CliRunner().invoke(cli, ["robots", "show", "nosuch"])
     assert bad.exit_code == 1
@@ -200,7 +190,7 @@ def test_every_builtin_robot_runs_its_example_trajectory(tmp_path):
     for name in rnea.builtin_names():
         example = ROOT / "examples" / f"{name}_trajectory.csv"
         assert example.is_file(), f"no example trajectory for {name}"
-        res = run(["torques", name, str(example), "-o", str(tmp_path / f"{name}.csv")])
+        res = invoke(["torques", name, str(example), "-o", str(tmp_path / f"{name}.csv")])
         assert res.exit_code == 0, res.stderr
         head, got = read_csv(tmp_path / f"{name}.csv")
         assert head[0] == "t"
@@ -281,7 +271,7 @@ def test_an_existing_pipe_or_device_is_written_in_place(tmp_path):
     got = []
     reader = threading.Thread(target=lambda: got.append(fifo.read_text()))
     reader.start()
-    run(["torques", "mr-3link", src, "-o", str(fifo)])
+    invoke(["torques", "mr-3link", src, "-o", str(fifo)])
     reader.join(30)
     assert stat.S_ISFIFO(os.stat(fifo).st_mode)
     _, values = read_csv(got[0])

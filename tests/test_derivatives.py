@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from conftest import write_csv
 from scipy.linalg import expm
 from scipy.spatial.transform import Rotation
 
@@ -354,15 +355,6 @@ def test_errors():
 
 # ---------------------------------------------------------------------------------------
 # The command
-
-
-def write_csv(path, header, data):
-    path.write_text(
-        ",".join(header)
-        + "\n"
-        + "".join(",".join(repr(float(x)) for x in row) + "\n" for row in data)
-    )
-    return str(path)
 
 
 def test_command_columns_time_and_values(tmp_path):

@@ -7,27 +7,27 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import yaml
-from conftest import assert_one_line_error, invoke, read_csv, rnea_cli, write_csv
-from random_chains import random_chain
+from conftest import (
+    assert_one_line_error,
+    chain_robot,
+    in_degrees,
+    in_radians,
+    invoke,
+    joint,
+    read_csv,
+    rnea_cli,
+    table_columns,
+    write_csv,
+)
 from test_derive_se3 import floating_case, pose_table
 
 import rnea
-
-KINDS = ("revolute", "prismatic", "revolute", "helical")
-
-
-def joint(prefix, n):
-    return [f"{prefix}{i}" for i in range(1, n + 1)]
 
 
 @pytest.fixture
 def robot(tmp_path):
     """A random 4-joint chain with a prismatic and a helical joint (its file, its model)."""
-    chain = random_chain(17, 4, KINDS)
-    path = tmp_path / "chain.yaml"
-    path.write_text(yaml.safe_dump(chain.to_dict()))
-    return str(path), rnea.load_robot(str(path))
+    return chain_robot(tmp_path, 17)
 
 
 def motion(n, K=240, dt=0.005, seed=5):
@@ -35,27 +35,6 @@ def motion(n, K=240, dt=0.005, seed=5):
     t = np.arange(K) * dt
     a, w, p = rng.uniform(0.2, 1.0, n), rng.uniform(1, 4, n), rng.uniform(0, 6, n)
     return t, a * np.sin(w * t[:, None] + p)
-
-
-def in_degrees(model, x):
-    out = np.array(x, dtype=float)
-    for j, k in enumerate(model.kinds):
-        if k in ("revolute", "helical"):
-            out[:, j] = np.degrees(out[:, j])
-    return out
-
-
-def columns(path):
-    h, a = read_csv(path)
-    return {c: a[:, i] for i, c in enumerate(h)}
-
-
-def in_radians(model, x):
-    out = np.array(x, dtype=float)
-    for j, k in enumerate(model.kinds):
-        if k in ("revolute", "helical"):
-            out[:, j] = np.radians(out[:, j])
-    return out
 
 
 #: How close the degrees route comes to the radian route. The inputs differ by the round
@@ -81,7 +60,7 @@ def test_degrees_route_equals_the_radian_route(tmp_path, robot, method):
     rnea_cli("derive", si, "--robot", path, "-m", method, "-o", tmp_path / "a.csv")
     rnea_cli("derive", deg, "--robot", path, "-m", method, "--degrees", "-o", tmp_path / "b.csv")
     rnea_cli("derive", rt, "--robot", path, "-m", method, "-o", tmp_path / "c.csv")
-    a, b, c = (columns(tmp_path / f"{x}.csv") for x in "abc")
+    a, b, c = (table_columns(tmp_path / f"{x}.csv") for x in "abc")
     assert list(a) == list(b)
     tol = TOL[method]
     for g in ("qd", "qdd"):
@@ -113,8 +92,8 @@ def test_degrees_without_a_robot_treats_every_joint_as_an_angle(tmp_path):
     header = ["t", *joint("q", 3)]
     si = write_csv(tmp_path / "si.csv", header, np.column_stack([t, q]))
     deg = write_csv(tmp_path / "deg.csv", header, np.column_stack([t, np.degrees(q)]))
-    a = columns(rnea_cli("derive", si).stdout)
-    b = columns(rnea_cli("derive", deg, "--degrees").stdout)
+    a = table_columns(rnea_cli("derive", si).stdout)
+    b = table_columns(rnea_cli("derive", deg, "--degrees").stdout)
     # The end rows extrapolate, amplifying the ulp the degrees' round trip changes q by.
     for c in joint("qd", 3) + joint("qdd", 3):
         np.testing.assert_allclose(
@@ -135,9 +114,9 @@ def test_range_and_every_select_rows_before_deriving(tmp_path):
     ms = write_csv(tmp_path / "ms.csv", header, np.column_stack([t * 1e3, q]))
     lo, hi = 40 * dt, 160 * dt
     for method in ("savgol", "spline", "central"):
-        full = columns(rnea_cli("derive", src, "-m", method).stdout)
+        full = table_columns(rnea_cli("derive", src, "-m", method).stdout)
         for every in (1, 3):
-            got = columns(
+            got = table_columns(
                 rnea_cli(
                     "derive",
                     src,
@@ -156,7 +135,7 @@ def test_range_and_every_select_rows_before_deriving(tmp_path):
             for c in joint("q", 3):
                 np.testing.assert_array_equal(got[c], full[c][rows])
             sub = write_csv(tmp_path / "sub.csv", header, np.column_stack([t[rows], q[rows]]))
-            alone = columns(rnea_cli("derive", sub, "-m", method).stdout)
+            alone = table_columns(rnea_cli("derive", sub, "-m", method).stdout)
             for c in got:
                 np.testing.assert_array_equal(got[c], alone[c])
             if method == "central" and every == 1:
@@ -174,7 +153,7 @@ def test_range_and_every_select_rows_before_deriving(tmp_path):
                         atol=1e-9 * np.abs(full[c]).max(),
                     )
         # --time-unit ms: the same rows, the time column copied in ms.
-        in_ms = columns(
+        in_ms = table_columns(
             rnea_cli(
                 "derive",
                 ms,
@@ -188,7 +167,7 @@ def test_range_and_every_select_rows_before_deriving(tmp_path):
                 repr(hi),
             ).stdout
         )
-        ref = columns(
+        ref = table_columns(
             rnea_cli("derive", src, "-m", method, "--start", repr(lo), "--end", repr(hi)).stdout
         )
         np.testing.assert_array_equal(in_ms["t"], t[40:161] * 1e3)
@@ -293,8 +272,8 @@ def test_names_joints(tmp_path):
         + [f"qdd_{j}" for j in model.joint_names]
     )
     assert "qd1" in r.stderr  # the old qd columns were replaced, and said so
-    plain = columns(rnea_cli("derive", src, "--robot", "ur5", "--derive", "all").stdout)
-    named = columns(r.stdout)
+    plain = table_columns(rnea_cli("derive", src, "--robot", "ur5", "--derive", "all").stdout)
+    named = table_columns(r.stdout)
     for i, j in enumerate(model.joint_names, 1):
         np.testing.assert_array_equal(named[f"qdd_{j}"], plain[f"qdd{i}"])
 
@@ -306,8 +285,8 @@ def test_errors(tmp_path):
         r = invoke(["derive", no_t, "--dt", "0.01", opt, "0.1"])
         assert_one_line_error(r, "no_t.csv", "--start and --end need a time column")
     # --every needs no time column: every 2nd row, the step 2 dt.
-    got = columns(rnea_cli("derive", no_t, "--dt", "0.01", "--every", "2").stdout)
-    ref = columns(
+    got = table_columns(rnea_cli("derive", no_t, "--dt", "0.01", "--every", "2").stdout)
+    ref = table_columns(
         rnea_cli(
             "derive", write_csv(tmp_path / "h.csv", joint("q", 3), q[::2]), "--dt", "0.02"
         ).stdout

@@ -16,11 +16,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import robot_error
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import rnea
-from rnea.errors import RneaError, RobotError
+from rnea.errors import RneaError
 from rnea.kernel import _core
 from rnea.model import lie
 
@@ -430,15 +431,6 @@ def test_yaml_base_link_forms_agree_and_round_trip():
     assert fixed.base_G is None
     assert "base" not in fixed.to_dict()
     assert "base_link" not in fixed.to_dict()
-
-
-def robot_error(d) -> str:
-    with pytest.raises(RobotError) as info:
-        rnea.from_dict(d, "robot.yaml")
-    text = str(info.value)
-    assert "\n" not in text
-    assert text.startswith("robot.yaml: ")
-    return text
 
 
 def test_bad_base_descriptions_are_one_line_errors():

@@ -6,15 +6,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
-from conftest import read_csv, write_csv
+from conftest import read_csv, run, write_csv
 
 sys.path.insert(0, str(Path(__file__).parent))
 
 from tree_models import random_tree
 
 import rnea
-from rnea.cli.main import cli
 from rnea.jobs import identify as ident
 from rnea.kernel import regressor as reg
 from rnea.model.yaml_writer import to_yaml
@@ -307,10 +305,6 @@ def test_friction_identified_with_the_rigid_body(tmp_path):
 
 # ---------------------------------------------------------------------------------------
 # The commands
-
-
-def run(*args, input=None):
-    return CliRunner().invoke(cli, [str(a) for a in args], input=input)
 
 
 def test_regressor_command_columns_time_and_values(tmp_path):

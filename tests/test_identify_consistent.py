@@ -11,10 +11,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
 
 sys.path.insert(0, str(Path(__file__).parent))
 
+from conftest import run
 from test_identify import (
     assert_recovered,
     excitation,
@@ -24,17 +24,12 @@ from test_identify import (
 )
 
 import rnea
-from rnea.cli.main import cli
 from rnea.jobs import consistent as cons
 from rnea.jobs import identify as ident
 from rnea.kernel import regressor as reg
 
 SHARED = Path(__file__).resolve().parents[2] / "shared"
 TIAGO = SHARED / "data" / "tiago-identification"
-
-
-def run(*args):
-    return CliRunner().invoke(cli, [str(a) for a in args])
 
 
 def problem(model, rows, seed, noise, friction=False):
@@ -625,5 +620,5 @@ def test_weights_option_and_report(tmp_path):
     assert result.weights is None
     assert "noise-free" in result.weights_note
     assert "weights: none (the first fit leaves no residual" in (tmp_path / "r").read_text()
-    with pytest.raises(rnea.RneaError, match="--weights: expected joint or none"):
+    with pytest.raises(rnea.RneaError, match="`weights`: expected joint or none"):
         ident.identify(truth, clean, str(tmp_path / "e.yaml"), weights="rows")

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from conftest import read_csv, rnea_cli, write_csv
+from conftest import joint, read_csv, rnea_cli, write_csv
 
 import rnea
 from rnea.errors import RneaError
@@ -17,10 +17,6 @@ from rnea.kernel import terms as derived
 
 def numbers(values):
     return ",".join(repr(float(x)) for x in values)
-
-
-def joint(prefix, n):
-    return [f"{prefix}{i}" for i in range(1, n + 1)]
 
 
 def energy(model, q, qd):

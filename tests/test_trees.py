@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import robot_error
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -394,15 +395,6 @@ def test_symbolic_torques_on_a_tree():
 def chain_dict(n=3):
     d = random_tree(91, n, chain=True).to_dict(parents=False, tip=False)
     return d
-
-
-def robot_error(d) -> str:
-    with pytest.raises(RobotError) as info:
-        rnea.from_dict(d, "robot.yaml")
-    text = str(info.value)
-    assert "\n" not in text
-    assert text.startswith("robot.yaml: ")
-    return text
 
 
 def test_unknown_parent_names_the_place_and_suggests():

@@ -6,26 +6,24 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import yaml
-from conftest import assert_one_line_error, invoke, read_csv, rnea_cli, write_csv
-from random_chains import random_chain
+from conftest import (
+    assert_one_line_error,
+    chain_robot,
+    in_degrees,
+    invoke,
+    joint,
+    read_csv,
+    rnea_cli,
+    write_csv,
+)
 
 import rnea
-
-KINDS = ("revolute", "prismatic", "revolute", "helical")
-
-
-def joint(prefix, n):
-    return [f"{prefix}{i}" for i in range(1, n + 1)]
 
 
 @pytest.fixture
 def robot(tmp_path):
-    """A random 4-joint chain with a prismatic joint (its file, its model)."""
-    chain = random_chain(11, 4, KINDS)
-    path = tmp_path / "chain.yaml"
-    path.write_text(yaml.safe_dump(chain.to_dict()))
-    return str(path), rnea.load_robot(str(path))
+    """A random 4-joint chain with a prismatic and a helical joint (its file, its model)."""
+    return chain_robot(tmp_path, 11)
 
 
 def motion(n, K=61, dt=0.01, seed=3):
@@ -36,14 +34,6 @@ def motion(n, K=61, dt=0.01, seed=3):
     qd = a * w * np.cos(w * t[:, None] + p)
     qdd = -a * w**2 * np.sin(w * t[:, None] + p)
     return t, q, qd, qdd
-
-
-def in_degrees(model, x):
-    out = np.array(x)
-    for j, k in enumerate(model.kinds):
-        if k != "prismatic":
-            out[:, j] = np.degrees(out[:, j])
-    return out
 
 
 def test_degrees_and_ms_equal_radians_and_seconds(tmp_path, robot):
