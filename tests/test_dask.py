@@ -12,15 +12,13 @@ import socket
 from pathlib import Path
 
 import pytest
-from click.testing import CliRunner
 
 distributed = pytest.importorskip("distributed")
 pytestmark = pytest.mark.dask
 
 # E402: imported after the importorskip above, so that without Dask the module is skipped.
-from conftest import DyingRobot, write_trajectory  # noqa: E402
+from conftest import DyingRobot, run, write_trajectory  # noqa: E402
 
-from rnea.cli.main import cli  # noqa: E402
 from rnea.errors import RneaError  # noqa: E402
 from rnea.jobs import dask as jobs_dask  # noqa: E402
 from rnea.jobs import plan as jobs_plan  # noqa: E402
@@ -61,13 +59,6 @@ def tree(root) -> dict:
     }
 
 
-def run_cli(*args):
-    result = CliRunner().invoke(cli, [str(a) for a in args])
-    if result.exception is not None and not isinstance(result.exception, SystemExit):
-        raise result.exception
-    return result
-
-
 @pytest.fixture
 def logs(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
@@ -81,10 +72,8 @@ def logs(tmp_path, monkeypatch):
 
 
 def test_cluster_outputs_equal_a_local_run(logs, scheduler):
-    local = run_cli(
-        "torques", ROBOT, "logs", "--out-dir", "local", "--dump-dir", "ldump", "-j", "1"
-    )
-    remote = run_cli(
+    local = run("torques", ROBOT, "logs", "--out-dir", "local", "--dump-dir", "ldump", "-j", "1")
+    remote = run(
         "torques",
         ROBOT,
         "logs",
@@ -108,9 +97,9 @@ def test_cluster_outputs_equal_a_local_run(logs, scheduler):
     assert tree("rdump") == tree("ldump")
 
     # A rerun against the cluster skips what is up to date; --force redoes it, identically.
-    again = run_cli("torques", ROBOT, "logs", "--out-dir", "remote", "--scheduler", scheduler)
+    again = run("torques", ROBOT, "logs", "--out-dir", "remote", "--scheduler", scheduler)
     assert "19 up to date" in again.stderr
-    forced = run_cli(
+    forced = run(
         "torques",
         ROBOT,
         "logs",
@@ -133,8 +122,8 @@ def test_big_files_split_into_tasks_on_the_cluster(logs, scheduler):
     text = Path("big/b.csv").read_text().splitlines(keepends=True)
     text[150] = ",".join(text[150].split(",")[:5]) + "\n"  # line 151: too few fields
     Path("big/b.csv").write_text("".join(text))
-    whole = run_cli("torques", ROBOT, "big/b.csv", "-o", "b.csv")
-    local = run_cli("torques", ROBOT, "big/a.csv", "--out-dir", "local", "--dump-dir", "ld")
+    whole = run("torques", ROBOT, "big/b.csv", "-o", "b.csv")
+    local = run("torques", ROBOT, "big/a.csv", "--out-dir", "local", "--dump-dir", "ld")
     assert local.exit_code == 0
     jobs = jobs_plan.plan(["big/a.csv"], "remote")
     assert len(jobs_split.split(jobs[0], 2000)) >= 10
@@ -176,7 +165,7 @@ def test_an_unreachable_scheduler_is_one_line():
 
 
 def test_a_task_whose_worker_dies_runs_again(logs, scheduler):
-    local = run_cli("torques", ROBOT, "logs/f01.csv", "logs/f02.csv", "--out-dir", "local")
+    local = run("torques", ROBOT, "logs/f01.csv", "logs/f02.csv", "--out-dir", "local")
     assert local.exit_code == 0
     r = jobs_plan.Robot.load(ROBOT)
     Path("markers").mkdir()
@@ -215,7 +204,7 @@ def test_a_urdf_tree_with_locks_and_loads_on_the_cluster(tmp_path, monkeypatch, 
     for k, rows in enumerate((30, 40, 3000)):
         write_csv(f"logs/f{k}.csv", header, rng.uniform(-1, 1, (rows, len(header))))
     args = ["--lock", lock, "--load", f"foot={link}", "--load", f"hand={model.link_names[0]}"]
-    local = run_cli("torques", "tree.urdf", "logs", "--out-dir", "local", "-j", "1", *args)
+    local = run("torques", "tree.urdf", "logs", "--out-dir", "local", "-j", "1", *args)
     assert local.exit_code == 0, local.output
     remote = jobs_pool.run(
         jobs_plan.Robot.load("tree.urdf", lock=[lock]),
@@ -227,7 +216,7 @@ def test_a_urdf_tree_with_locks_and_loads_on_the_cluster(tmp_path, monkeypatch, 
     )
     assert [r.error for r in remote.results] == [None] * 3
     assert tree("remote") == tree("local")
-    cli_remote = run_cli(
+    cli_remote = run(
         "torques", "tree.urdf", "logs", "--out-dir", "remote2", "--scheduler", scheduler, *args
     )
     assert cli_remote.exit_code == 0, cli_remote.output

@@ -8,10 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from click.testing import CliRunner
+from conftest import run
 
 import rnea
-from rnea.cli.main import cli
 from rnea.errors import RobotError
 from rnea.model.urdf import import_urdf, import_urdf_file, model_from_urdf_text, rpy_matrix
 from rnea.model.yaml_writer import to_yaml
@@ -444,13 +443,9 @@ def test_yaml_round_trips_floats_exactly():
     assert "\t" not in text
 
 
-def invoke(*args):
-    return CliRunner().invoke(cli, [str(a) for a in args])
-
-
 def test_cli_writes_loadable_yaml(tmp_path):
     out = tmp_path / "panda.yaml"
-    res = invoke("import-urdf", PANDA, "--lock", "-o", out)
+    res = run("import-urdf", PANDA, "--lock", "-o", out)
     assert res.exit_code == 0, res.stderr
     assert res.stdout == ""
     assert res.stderr == ""
@@ -471,7 +466,7 @@ def test_cli_writes_loadable_yaml(tmp_path):
     assert src["chain"][-1] == "panda_hand"
     assert src["locked"] == ["panda_finger_joint1", "panda_finger_joint2"]
     # stdout by default
-    res = invoke("import-urdf", PENDULUM)
+    res = run("import-urdf", PENDULUM)
     assert res.exit_code == 0
     assert yaml.safe_load(res.stdout)["links"][1]["joint"] == "joint2"
 
@@ -490,7 +485,7 @@ def test_torques_straight_from_urdf_with_joint_named_columns(tmp_path):
         + "\n"
     )
     out = tmp_path / "tau.csv"
-    res = invoke(
+    res = run(
         "torques",
         UR5,
         traj,
@@ -629,7 +624,7 @@ def test_bad_urdf_one_line_error_and_no_output(tmp_path, text, args, expected):
 
     src = _bad(tmp_path, text)
     out = tmp_path / "out.yaml"
-    res = invoke("import-urdf", src, *args, "-o", out)
+    res = run("import-urdf", src, *args, "-o", out)
     assert res.exit_code == 1, res.stdout
     assert res.stderr.count("\n") == 1, res.stderr
     assert res.stderr.startswith(f"rnea: error: {src}: "), res.stderr
@@ -639,11 +634,11 @@ def test_bad_urdf_one_line_error_and_no_output(tmp_path, text, args, expected):
 
 
 def test_cli_missing_file_and_output_over_input(tmp_path):
-    res = invoke("import-urdf", tmp_path / "nope.urdf")
+    res = run("import-urdf", tmp_path / "nope.urdf")
     assert res.exit_code == 1
     assert "nope.urdf: no such file" in res.stderr
     src = _bad(tmp_path, ARM, "arm.urdf")
-    res = invoke("import-urdf", src, "-o", src)
+    res = run("import-urdf", src, "-o", src)
     assert res.exit_code == 1
     assert "same as the input" in res.stderr
     assert src.read_text() == ARM
@@ -729,9 +724,9 @@ def test_urdf_dynamics_are_pinocchios(which, tmp_path):
         < 1e-9
     )
     # Written by import-urdf, and said by check.
-    d = yaml.safe_load(invoke("import-urdf", path).stdout)
+    d = yaml.safe_load(run("import-urdf", path).stdout)
     assert [e.get("viscous", 0.0) for e in d["links"]] == model.viscous.tolist()
-    out = invoke("check", path).stdout
+    out = run("check", path).stdout
     assert "joint friction: viscous on" in out
     assert "<dynamics damping friction>" in out
 
@@ -807,7 +802,7 @@ def test_bolt_loads_with_its_massless_feet_merged_as_pinocchio_does():
         < 1e-9
     )
     # The warning reaches the command line as a warning, and check --strict counts it.
-    result = CliRunner().invoke(cli, ["check", str(path)])
+    result = run("check", path)
     assert result.exit_code == 0
     assert "FL_FOOT" in result.stderr + result.stdout
 
@@ -839,7 +834,7 @@ def test_pr2_mimic_joints_one_error_and_lock_mimic():
         < 1e-9
     )
     # On the command line, the same one word.
-    assert invoke("check", path, "--lock", "mimic").exit_code == 0
+    assert run("check", path, "--lock", "mimic").exit_code == 0
 
 
 HUGE = """<robot name="far"><link name="a"/>
@@ -873,7 +868,7 @@ def test_messages_name_the_urdf_not_the_internal_description(workdir, fails):
     odd.write_text(HUGE.replace("IXX", "0.01").replace("X", "0"))
     (warning,) = rnea.load_robot(odd).warnings
     assert warning.startswith("joint 'ja' (link 'b'): principal moments")
-    result = invoke("import-urdf", odd)
+    result = run("import-urdf", odd)
     assert "rnea: warning:" in result.stderr
     assert "joint 'ja' (link 'b')" in result.stderr
     assert "links[" not in result.stderr
@@ -902,9 +897,9 @@ def test_a_urdf_is_known_by_its_root_element_whatever_its_name(workdir, name):
     from rnea.explain import symbolic
 
     assert symbolic.load(name).n == 2
-    out = invoke("explain", name, "--symbolic")
+    out = run("explain", name, "--symbolic")
     assert out.exit_code == 0, out.output
-    assert out.stdout == invoke("explain", PENDULUM, "--symbolic").stdout
+    assert out.stdout == run("explain", PENDULUM, "--symbolic").stdout
 
 
 @pytest.mark.parametrize("reach", [1e3, 1e5])
