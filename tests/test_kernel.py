@@ -80,6 +80,75 @@ def close(a, b):
     return np.abs(a - b).max() <= TOL * max(1.0, np.abs(b).max())
 
 
+def random_transforms(rng, N):
+    """N random transforms (N, 4, 4) and their kernel form [R | p] (N, 12)."""
+    T = lie.exp_se3(rng.normal(0, 1.5, (N, 6)))
+    return T, T[:, :3, :].reshape(N, 12)
+
+
+def test_spatial_operators_are_the_books_matrices():
+    """rnea.kernel.spatial, row by row, against the 6x6 matrices of rnea.model.lie (Ad_T,
+    ad_V), 4x4 products and inverses, and exp(-[A] q) M^-1 of the joint's constants."""
+    rng = np.random.default_rng(27)
+    N = 40
+    T4, T = random_transforms(rng, N)
+    V, W, F = (rng.normal(0, 2, (N, 6)) for _ in range(3))
+    Ad = np.array([lie.adjoint(t) for t in T4])
+    ad = np.array([lie.ad(v) for v in V])
+    inv = np.array([lie.adjoint(lie.inv_se3(t)) for t in T4])
+    mv = lambda M, x: np.einsum("nab,nb->na", M, x)  # noqa: E731
+    assert close(spatial.adjoint(T, V), mv(Ad, V))
+    assert close(spatial.adjoint_transpose(T, F), mv(np.swapaxes(Ad, 1, 2), F))
+    assert close(spatial.adjoint_inverse_transpose(T, F), mv(np.swapaxes(inv, 1, 2), F))
+    assert close(spatial.ad(V, W), mv(ad, W))
+    assert close(spatial.ad_transpose(V, F), mv(np.swapaxes(ad, 1, 2), F))
+    assert close(spatial.adjoint_matrix(T), Ad)
+    assert close(spatial.ad_matrix(V), ad)
+    T4b, Tb = random_transforms(rng, N)
+    assert close(spatial.compose(T, Tb), (T4 @ T4b)[:, :3, :].reshape(N, 12))
+    A = rng.normal(0, 1, (N, 6, 6))
+    assert close(spatial.matmul(A, np.swapaxes(A, 1, 2)), A @ np.swapaxes(A, 1, 2))
+    assert close(spatial.matvec(A, V), mv(A, V))
+    G = rnea.load_robot("ur5").G[2]
+    assert spatial.is_com_inertia(G)
+    assert close(spatial.inertia_times(G, V, True), V @ G.T)
+    full = general_inertia(rng, G)
+    assert not spatial.is_com_inertia(full)
+    assert close(spatial.inertia_times(full, V), V @ full.T)
+    pose = np.concatenate([rng.normal(0, 1, (N, 3)), rng.normal(0, 1, (N, 4))], axis=1)
+    pose[:, 3:] /= np.linalg.norm(pose[:, 3:], axis=1, keepdims=True)
+    Tbs = np.array([lie.inv_se3(t) for t in lie.pose_matrices(pose)])
+    assert close(spatial.base_transform(pose), Tbs[:, :3, :].reshape(N, 12))
+    for screw in ([0, 0, 1, 0.3, 0, 0], [0, 0, 0, 0, 1, 0], [0, 2, 0, 0, 0, 0.5]):
+        k, E = lie.exp_twist_coefficients(screw)
+        q = rng.uniform(-3, 3, N)
+        s, c = spatial.sincos(k * q)
+        got = spatial.joint_transform(E.reshape(4, 12), s, c, q)
+        want = np.array([lie.exp_twist(np.negative(screw), x) for x in q])[:, :3, :]
+        assert close(got, want.reshape(N, 12))
+
+
+def test_spatial_operators_run_on_object_arrays():
+    """The passes' operators use + - * only: on Python objects (here fractions, exactly)
+    they give the floats' values."""
+    from fractions import Fraction
+
+    rng = np.random.default_rng(28)
+    _, T = random_transforms(rng, 3)
+    V, F = rng.normal(0, 1, (3, 6)), rng.normal(0, 1, (3, 6))
+    exact = lambda x: np.vectorize(Fraction, otypes=[object])(x)  # noqa: E731
+    for f, args in (
+        (spatial.adjoint, (T, V)),
+        (spatial.adjoint_transpose, (T, F)),
+        (spatial.ad, (V, F)),
+        (spatial.ad_transpose, (V, F)),
+        (spatial.compose, (T, T)),
+    ):
+        got = f(*(exact(a) for a in args))
+        assert got.dtype == object
+        assert close(got.astype(float), f(*args)), f.__name__
+
+
 def test_short_inertia_product_equals_the_full_one():
     """A link whose G = diag(I, m 1) takes the short product; the same G given with an
     invisible 1e-300 off-block entry takes the full 6x6 product: the torques agree."""
