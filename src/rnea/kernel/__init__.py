@@ -1,8 +1,10 @@
 """The kernel layer: the recursive Newton–Euler algorithm and what is derived from it.
 
-reference    the readable reference recursion, in Python on scalars
+spatial      the spatial algebra (Ad_T, ad_V, inertia products, sincos) under every algorithm
+reference    the reference recursion as the book writes it, numpy over rows
+crba, aba    M(q) and forward dynamics (and simulate) the same way
 core         the Python side of the compiled core, :mod:`rnea.kernel._core` (C++), which
-             gives the same bits as the reference
+             equals the reference to 1e-13 relative
 dynamics     inverse dynamics over trajectory rows (:func:`inverse_dynamics`,
              :func:`newton_euler`): the library's entry points to either
 terms        M(q), g, c, J^T f, friction, forward dynamics, simulation

@@ -107,8 +107,8 @@ def worker_count(threads: int | None) -> int:
 
 
 def use_compiled(compiled: bool | None) -> bool:
-    """compiled=False: the Python reference kernel (:mod:`rnea.kernel`); True or None: the
-    compiled core (:mod:`rnea.kernel.core`), which gives the same bits."""
+    """compiled=False: the Python reference (:mod:`rnea.kernel.reference`); True or None:
+    the compiled core (:mod:`rnea.kernel.core`), equal to it to 1e-13 relative."""
     return compiled is None or bool(compiled)
 
 
