@@ -590,22 +590,27 @@ def test_a_directory_appearing_at_a_dump_leaves_every_output_as_it_was(workdir, 
     assert temporaries(workdir) == []
 
 
+def install_fails_at(monkeypatch, k: int, code: int, text: str):
+    """Putting outputs in place fails at the k-th output with OSError(code, text)."""
+    real = outputs.install
+    calls = []
+
+    def failing(tmp, target):
+        calls.append(target)
+        if len(calls) == k:
+            raise OSError(code, text, target)
+        return real(tmp, target)
+
+    monkeypatch.setattr(outputs, "install", failing)
+
+
 @pytest.mark.parametrize("exchange", [True, False])
 def test_a_rename_that_fails_rolls_back_the_others(workdir, monkeypatch, exchange):
     Path("in.csv").write_text(planar_trajectory(50))
     _old_outputs()
     if not exchange:
         monkeypatch.setattr(outputs, "_exchange", lambda a, b: False)
-    real = outputs.install
-    calls = []
-
-    def failing(tmp, target):
-        calls.append(target)
-        if len(calls) == 4:
-            raise PermissionError(13, "Permission denied", target)
-        return real(tmp, target)
-
-    monkeypatch.setattr(outputs, "install", failing)
+    install_fails_at(monkeypatch, 4, errno.EACCES, "Permission denied")
     before = snapshot(workdir)
     r = invoke(["torques", "planar-2r", "in.csv", "-o", "tau.csv", "--dump-dir", "dr"])
     line = assert_one_line_error(r, "Permission denied")
@@ -615,16 +620,7 @@ def test_a_rename_that_fails_rolls_back_the_others(workdir, monkeypatch, exchang
 
 def test_a_new_output_renamed_before_a_failure_is_removed(workdir, monkeypatch):
     Path("in.csv").write_text(planar_trajectory(50))
-    real = outputs.install
-    calls = []
-
-    def failing(tmp, target):
-        calls.append(target)
-        if len(calls) == 2:
-            raise OSError(28, "No space left on device", target)
-        return real(tmp, target)
-
-    monkeypatch.setattr(outputs, "install", failing)
+    install_fails_at(monkeypatch, 2, errno.ENOSPC, "No space left on device")
     before = snapshot(workdir)
     r = invoke(["torques", "planar-2r", "in.csv", "-o", "tau.csv", "--dump-dir", "dr"])
     assert_one_line_error(r, "No space left")
