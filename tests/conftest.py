@@ -148,6 +148,16 @@ def joint(prefix, n) -> list:
     return [f"{prefix}{i}" for i in range(1, n + 1)]
 
 
+def write_log(path, t, q, qd, qdd, tau, prefix="tau_meas", fmt="%.18e") -> str:
+    """A log as ``rnea identify`` reads it, as CSV: t, q, qd, qdd of the n joints and the
+    measured torques prefix1..prefixn, numbers written with ``fmt``."""
+    n = np.shape(q)[1]
+    header = ["t", *joint("q", n), *joint("qd", n), *joint("qdd", n), *joint(prefix, n)]
+    data = np.column_stack([t, q, qd, qdd, tau])
+    np.savetxt(path, data, delimiter=",", header=",".join(header), comments="", fmt=fmt)
+    return str(path)
+
+
 def in_degrees(model, x) -> np.ndarray:
     """Rows ``x`` (rows, n) of joint values with the angles (revolute and helical joints)
     in degrees; prismatic joints' values as they are."""

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import read_csv, run, write_csv
+from conftest import read_csv, run, write_csv, write_log
 
 sys.path.insert(0, str(Path(__file__).parent))
 
@@ -39,20 +39,7 @@ def measured_log(path, model, rows=12001, seed=1, noise=0.01, prefix="tau_meas")
     tau = rnea.inverse_dynamics(model, q, qd, qdd)
     rng = np.random.default_rng(seed + 1000)
     meas = tau + noise * np.sqrt((tau**2).mean()) * rng.standard_normal(tau.shape)
-    n = model.n
-    header = (
-        ["t"]
-        + [f"{g}{i}" for g in ("q", "qd", "qdd") for i in range(1, n + 1)]
-        + [f"{prefix}{i}" for i in range(1, n + 1)]
-    )
-    np.savetxt(
-        path,
-        np.column_stack([t, q, qd, qdd, meas]),
-        delimiter=",",
-        header=",".join(header),
-        comments="",
-    )
-    return str(path), tau, q, qd, qdd
+    return write_log(path, t, q, qd, qdd, meas, prefix), tau, q, qd, qdd
 
 
 def perturbed(model, seed, spread=0.3):

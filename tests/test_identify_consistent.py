@@ -14,7 +14,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from conftest import run
+from conftest import run, write_log
 from test_identify import (
     assert_recovered,
     excitation,
@@ -537,20 +537,7 @@ def per_joint_noise_log(path, model, rows, seed, share=0.01):
     tau = rnea.inverse_dynamics(model, q, qd, qdd)
     sigma = share * np.sqrt((tau**2).mean(axis=0))
     meas = tau + sigma * np.random.default_rng(seed + 1000).standard_normal(tau.shape)
-    n = model.n
-    header = (
-        ["t"]
-        + [f"{g}{i}" for g in ("q", "qd", "qdd") for i in range(1, n + 1)]
-        + [f"tau_meas{i}" for i in range(1, n + 1)]
-    )
-    np.savetxt(
-        path,
-        np.column_stack([t, q, qd, qdd, meas]),
-        delimiter=",",
-        header=",".join(header),
-        comments="",
-    )
-    return str(path), sigma
+    return write_log(path, t, q, qd, qdd, meas), sigma
 
 
 def test_joint_weights_bring_every_joint_to_its_noise_floor(tmp_path):

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import invoke
+from conftest import invoke, write_log
 
 import rnea
 
@@ -24,19 +24,7 @@ def _log(path, rows=1500, seed=3):
     qdd = -a * w * w * np.sin(w * t[:, None] + p)
     tau = rnea.inverse_dynamics(model, q, qd, qdd)
     tau += 0.01 * np.sqrt((tau**2).mean()) * rng.standard_normal(tau.shape)
-    names = (
-        ["t"]
-        + [f"{g}{i}" for g in ("q", "qd", "qdd") for i in range(1, n + 1)]
-        + [f"tau_meas{i}" for i in range(1, n + 1)]
-    )
-    np.savetxt(
-        path,
-        np.column_stack([t, q, qd, qdd, tau]),
-        delimiter=",",
-        header=",".join(names),
-        comments="",
-        fmt="%.12g",
-    )
+    write_log(path, t, q, qd, qdd, tau, fmt="%.12g")
 
 
 def test_the_identified_robots_header_and_the_reports_unidentified_list(tmp_path):

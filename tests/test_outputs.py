@@ -29,6 +29,7 @@ from conftest import (
     planar_trajectory,
     snapshot,
     temporaries,
+    write_log,
     write_trajectory,
 )
 
@@ -46,14 +47,7 @@ def measured(path="log.csv", rows=300, seed=0):
     q, qd, qdd = (rng.uniform(-2, 2, (rows, 2)) for _ in range(3))
     t = np.arange(rows) * 0.01
     tau = rnea.inverse_dynamics(PLANAR, q, qd, qdd)
-    header = ["t", "q1", "q2", "qd1", "qd2", "qdd1", "qdd2", "tau_meas1", "tau_meas2"]
-    np.savetxt(
-        path,
-        np.column_stack([t, q, qd, qdd, tau]),
-        delimiter=",",
-        header=",".join(header),
-        comments="",
-    )
+    write_log(path, t, q, qd, qdd, tau)
     np.savetxt(
         "tau.csv",
         np.column_stack([t, tau, qd]),
