@@ -19,16 +19,6 @@
 #include "drivers.hpp"
 #include "kernel.hpp"
 
-// Before a fixed-size loop inside a loop over lanes: unrolled in full, so that the loop
-// over lanes is straight-line code and vectorises (GCC peels at most 16 iterations).
-#if defined(__clang__)
-#define RNEA_UNROLL _Pragma("unroll")
-#elif defined(__GNUC__)
-#define RNEA_UNROLL _Pragma("GCC unroll 64")
-#else
-#define RNEA_UNROLL
-#endif
-
 namespace rnea {
 
 // The 6x6 inertias (symmetric) are stored row-major in 36 slots, of which only the upper
@@ -155,8 +145,9 @@ struct AlgoWork {
     double *I, *U, *D, *u, *cv, *wb, *ok, *Fc;
     explicit AlgoWork(int n)
         : W(n), mem(size_t(LANES) * (36 * size_t(n + 1) + 8 * size_t(n) + 6 * size_t(n + 1) +
-                                     6 + 1 + 6)) {
-        double* p = mem.data();
+                                     6 + 1 + 6) +
+                    ALIGN_SPARE) {
+        double* p = cache_aligned(mem.data());
         auto take = [&p](size_t count) { double* r = p; p += count; return r; };
         I = take(size_t(n + 1) * 36 * LANES);
         U = take(size_t(n) * 6 * LANES);

@@ -44,9 +44,9 @@ struct Plan {
 struct DWork {
     std::vector<double> mem;
     double *dV, *dVd, *dF, *Y, *L;
-    explicit DWork(int n) : mem(size_t(5) * (n + 2) * 6 * LANES, 0.0) {
+    explicit DWork(int n) : mem(size_t(5) * (n + 2) * 6 * LANES + ALIGN_SPARE, 0.0) {
         const size_t s = size_t(n + 2) * 6 * LANES;
-        dV = mem.data();
+        dV = cache_aligned(mem.data());
         dVd = dV + s;
         dF = dVd + s;
         Y = dF + s;

@@ -126,8 +126,11 @@ RNEA_INLINE bool get_lane(const Chain& m, AlgoWork& A, int l, double* qdd) {
 constexpr int LANES_M = 144;
 struct Scratch {
     AlgoWork A;
-    std::vector<double> Ms;
-    Scratch(int n, int nv) : A(n), Ms(nv * nv <= LANES_M ? size_t(nv) * nv * LANES : 0) {}
+    std::vector<double> mem;
+    double* Ms;  // nullptr: M too large for the scratch
+    Scratch(int n, int nv)
+        : A(n), mem(nv * nv <= LANES_M ? size_t(nv) * nv * LANES + ALIGN_SPARE : 0),
+          Ms(mem.empty() ? nullptr : cache_aligned(mem.data())) {}
 };
 
 namespace {
@@ -161,10 +164,10 @@ RNEA_INLINE void mass_matrix_body(const Rows& a, const double* armature, double*
             for (int j = 0; j < n; ++j) S.A.W.q[j * B + r] = a.q[(b + r) * n + j];
             out[r] = Mq + (b + r) * e_n;
         }
-        if (S.Ms.empty()) {
+        if (S.Ms == nullptr) {
             crba_lanes(a.m, armature, S.A, nl, RowsOut{out});
         } else {
-            double* Ms = S.Ms.data();
+            double* Ms = S.Ms;
             crba_lanes(a.m, armature, S.A, nl, LanesOut{Ms});
             for (int r = 0; r < nl; ++r)
                 for (int64_t e = 0; e < e_n; ++e) out[r][e] = Ms[e * B + r];

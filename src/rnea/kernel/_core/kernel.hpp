@@ -70,6 +70,7 @@ inline bool rigid_inertia(const double* g) {
     const double m = g[3 * 6 + 3];
     bool ok = g[4 * 6 + 4] == m && g[5 * 6 + 5] == m && g[3 * 6 + 4] == 0.0 &&
               g[3 * 6 + 5] == 0.0 && g[4 * 6 + 5] == 0.0;
+    RNEA_UNROLL
     for (int a = 0; a < 3; ++a) {
         ok = ok && g[6 * a + 3 + a] == 0.0;
         for (int b = a + 1; b < 3; ++b) ok = ok && g[6 * a + 3 + b] == -g[6 * b + 3 + a];
@@ -90,6 +91,7 @@ inline uint64_t com_mask(const double* G, int n) {
         const double* g = G + 36 * i;
         const double m = g[3 * 6 + 3];
         bool com = g[4 * 6 + 4] == m && g[5 * 6 + 5] == m;
+        RNEA_UNROLL
         for (int a = 0; a < 3; ++a)
             for (int b = 0; b < 3; ++b) {
                 if (g[a * 6 + 3 + b] != 0.0 || g[(3 + a) * 6 + b] != 0.0)
@@ -110,8 +112,9 @@ struct Workspace {
 
     explicit Workspace(int n_)
         : n(n_),
-          mem(size_t(LANES) * (4 * n_ + 2 + 30 * (n_ + 2) + 12 * (n_ + 1) + 6 * n_ + 6)) {
-        double* p = mem.data();
+          mem(size_t(LANES) * (4 * n_ + 2 + 30 * (n_ + 2) + 12 * (n_ + 1) + 6 * n_ + 6) +
+              ALIGN_SPARE) {
+        double* p = cache_aligned(mem.data());
         auto take = [&p](size_t count) { double* r = p; p += count; return r; };
         q = take(size_t(n) * LANES);
         qd = take(size_t(n) * LANES);
@@ -137,6 +140,7 @@ struct Workspace {
     // Lane r's boundary values: V_0 = 0, Vdot_0 = vdot0, F_{n+1} = ftip, T_{n+1,n} = Ttip.
     void set_ends(int r, const double* vdot0, const double* ftip, const double* Ttip) {
         double *V0 = Vi(0), *Vd0 = Vdi(0), *Ft = Fi(n + 1), *Tt = Ti(n + 1);
+        RNEA_UNROLL
         for (int e = 0; e < 6; ++e) {
             V0[e * LANES + r] = 0.0;
             Vd0[e * LANES + r] = vdot0[e];
@@ -149,6 +153,7 @@ struct Workspace {
     // the constants written once per block, lane loops that vectorise.
     void set_block_ends(int nl, const double* vdot0, const double* Ttip) {
         double *V0 = Vi(0), *Vd0 = Vdi(0), *Tt = Ti(n + 1);
+        RNEA_UNROLL
         for (int e = 0; e < 6; ++e) {
             const double a = vdot0[e];
             for (int r = 0; r < nl; ++r) {
@@ -166,6 +171,7 @@ struct Workspace {
     void zero_loads(int r) {
         for (int j = 0; j < n; ++j) {
             double* f = Fej(j);
+            RNEA_UNROLL
             for (int e = 0; e < 6; ++e) f[e * LANES + r] = 0.0;
         }
     }
@@ -176,14 +182,17 @@ struct Workspace {
         const int o = floating ? 1 : 0;
         for (int j = 0; j < n; ++j) {
             double* f = Fej(j);
+            RNEA_UNROLL
             for (int e = 0; e < 6; ++e) f[e * LANES + r] = fext[(j + o) * 6 + e];
         }
         if (floating)
+            RNEA_UNROLL
             for (int e = 0; e < 6; ++e) Fb[e * LANES + r] = fext[e];
     }
 
     // The floating base's loads all zero (with zero_loads).
     void zero_base_load(int r) {
+        RNEA_UNROLL
         for (int e = 0; e < 6; ++e) Fb[e * LANES + r] = 0.0;
     }
 
@@ -217,7 +226,9 @@ struct Workspace {
         X0[3 * LANES + r] = -(R00 * x + R10 * y + R20 * z);
         X0[7 * LANES + r] = -(R01 * x + R11 * y + R21 * z);
         X0[11 * LANES + r] = -(R02 * x + R12 * y + R22 * z);
+        RNEA_UNROLL
         for (int e = 0; e < 6; ++e) V0[e * LANES + r] = twist[e];
+        RNEA_UNROLL
         for (int e = 0; e < 3; ++e) Vd0[e * LANES + r] = dtwist[e];
         Vd0[3 * LANES + r] = dtwist[3] - (R00 * g[0] + R10 * g[1] + R20 * g[2]);
         Vd0[4 * LANES + r] = dtwist[4] - (R01 * g[0] + R11 * g[1] + R21 * g[2]);
@@ -237,13 +248,18 @@ RNEA_INLINE void forward_lanes(const double* RNEA_RESTRICT Ti, const double* RNE
     for (int r = 0; r < nl; ++r) {
         const double qdi = qd[r], qddi = qdd[r];
         double x[6], o[6], V[6], c[6];
+        RNEA_UNROLL
         for (int e = 0; e < 6; ++e) x[e] = Vp[e * B + r];
         ad_t(Ti, r, x, o);
+        RNEA_UNROLL
         for (int e = 0; e < 6; ++e) V[e] = o[e] + A[e] * qdi;
+        RNEA_UNROLL
         for (int e = 0; e < 6; ++e) Vo[e * B + r] = V[e];
+        RNEA_UNROLL
         for (int e = 0; e < 6; ++e) x[e] = Vdp[e * B + r];
         ad_t(Ti, r, x, o);
         ad_v(V, A, c);
+        RNEA_UNROLL
         for (int e = 0; e < 6; ++e) Vdo[e * B + r] = o[e] + c[e] * qdi + A[e] * qddi;
     }
 }
@@ -270,6 +286,7 @@ RNEA_INLINE void backward_lanes(const Inertia& G, const double* RNEA_RESTRICT a,
         } else if (PUSH == ASSIGN) {
             double o[6];
             ad_t_transpose(Ti, r, w, o);
+            RNEA_UNROLL
             for (int e = 0; e < 6; ++e) Fp[e * B + r] = o[e];
         }
     }
@@ -329,6 +346,7 @@ RNEA_INLINE void newton_euler_lanes(const Chain& m, Workspace& W, int nl, bool l
     } else {
         for (int j : m.bare) {
             double* f = W.Fi(j + 1);
+            RNEA_UNROLL
             for (int e = 0; e < 6; ++e)
                 for (int r = 0; r < nl; ++r) f[e * B + r] = 0.0;
         }

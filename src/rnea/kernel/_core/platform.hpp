@@ -42,3 +42,13 @@
 #else
 #define RNEA_SCALAR_LIBM
 #endif
+
+// Before a fixed-size loop inside a loop over lanes: unrolled in full, so that the loop
+// over lanes is straight-line code and vectorises (GCC peels at most 16 iterations).
+#if defined(__clang__)
+#define RNEA_UNROLL _Pragma("unroll")
+#elif defined(__GNUC__)
+#define RNEA_UNROLL _Pragma("GCC unroll 64")
+#else
+#define RNEA_UNROLL
+#endif

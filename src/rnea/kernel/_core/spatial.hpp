@@ -14,6 +14,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 
 #include "platform.hpp"
@@ -26,6 +27,14 @@ namespace rnea {
 // the sets and pushed each other out (the one-lane calls of simulate most of all).
 constexpr int LANES = 72;
 constexpr int B = LANES;  // the lane stride of the workspaces
+
+// Doubles a workspace allocates beyond its size, and the first 64-byte boundary in its
+// memory: every lane row (LANES doubles, 9 cache lines) then starts on a cache line, so
+// that no vector load straddles two, whichever allocation a kept workspace got.
+constexpr size_t ALIGN_SPARE = 8;
+inline double* cache_aligned(double* p) {
+    return reinterpret_cast<double*>((reinterpret_cast<uintptr_t>(p) + 63) & ~uintptr_t(63));
+}
 
 // o = a x b (3,).
 RNEA_INLINE void cross3(const double* a, const double* b, double* o) {
@@ -129,6 +138,7 @@ RNEA_INLINE void push_wrench(const double* RNEA_RESTRICT T, int r, const double*
                              double* RNEA_RESTRICT Fp) {
     double o[6];
     ad_t_transpose(T, r, f, o);
+    RNEA_UNROLL
     for (int e = 0; e < 6; ++e) Fp[e * B + r] += o[e];
 }
 
@@ -136,6 +146,7 @@ RNEA_INLINE void push_wrench(const double* RNEA_RESTRICT T, int r, const double*
 RNEA_INLINE void add_cross_force(const double* V, const double* P, double* o) {
     double t[6];
     cross_force<false>(V, P, nullptr, t);
+    RNEA_UNROLL
     for (int e = 0; e < 6; ++e) o[e] += t[e];
 }
 
@@ -159,9 +170,11 @@ struct ComInertia {
 struct FullInertia {
     double g[36];
     explicit FullInertia(const double* G) {
+        RNEA_UNROLL
         for (int e = 0; e < 36; ++e) g[e] = G[e];
     }
     RNEA_INLINE_MEMBER void apply(const double* x, double* o) const {
+        RNEA_UNROLL
         for (int a = 0; a < 6; ++a) {
             const double* row = g + 6 * a;
             o[a] = row[0] * x[0] + row[1] * x[1] + row[2] * x[2] + row[3] * x[3] +
@@ -177,12 +190,15 @@ RNEA_INLINE void body_wrench(const Inertia& G, const double* RNEA_RESTRICT Vi,
                              const double* RNEA_RESTRICT Vdi, int r, const double* s,
                              double* o) {
     double v[6], P[6], x[6], g[6];
+    RNEA_UNROLL
     for (int e = 0; e < 6; ++e) v[e] = Vi[e * B + r];
     G.apply(v, P);
+    RNEA_UNROLL
     for (int e = 0; e < 6; ++e) x[e] = Vdi[e * B + r];
     G.apply(x, g);
     double t[6];
     cross_force<true>(v, P, g, t);
+    RNEA_UNROLL
     for (int e = 0; e < 6; ++e) o[e] = s[e] + t[e];
 }
 
@@ -193,8 +209,10 @@ RNEA_INLINE void carry_wrench_lanes(const double* RNEA_RESTRICT T, const double*
                                     double* RNEA_RESTRICT Fp, int nl) {
     for (int r = 0; r < nl; ++r) {
         double x[6], o[6];
+        RNEA_UNROLL
         for (int e = 0; e < 6; ++e) x[e] = Fc[e * B + r];
         ad_t_transpose(T, r, x, o);
+        RNEA_UNROLL
         for (int e = 0; e < 6; ++e) {
             if (ADD)
                 Fp[e * B + r] += o[e];
@@ -210,8 +228,10 @@ RNEA_INLINE void body_wrench_lane(const Inertia& G, const double* RNEA_RESTRICT 
                                   const double* RNEA_RESTRICT Vdi, double* RNEA_RESTRICT Fi,
                                   int r, double* w) {
     double s[6];
+    RNEA_UNROLL
     for (int e = 0; e < 6; ++e) s[e] = Fi[e * B + r];
     body_wrench(G, Vi, Vdi, r, s, w);
+    RNEA_UNROLL
     for (int e = 0; e < 6; ++e) Fi[e * B + r] = w[e];
 }
 
@@ -234,6 +254,7 @@ RNEA_INLINE void screw_transform_lanes(const double* RNEA_RESTRICT Cj,
 // Xi = Ti Xp on lanes 0..nl-1: (R_T R_X, R_T p_X + p_T).
 RNEA_INLINE void compose_lanes(const double* RNEA_RESTRICT Ti, const double* RNEA_RESTRICT Xp,
                                double* RNEA_RESTRICT Xi, int nl) {
+    RNEA_UNROLL
     for (int a = 0; a < 3; ++a)
         for (int b = 0; b < 4; ++b) {
             const int e = 4 * a + b;
