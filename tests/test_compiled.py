@@ -27,14 +27,19 @@ import rnea
 from rnea import kernel as kernel_api
 from rnea.kernel import _core, core, dynamics, spatial
 from rnea.kernel import reference as kernel
+from rnea.kernel import regressor as reg
 from rnea.kernel import terms as derived
 from rnea.model import lie
 
 sys.path.insert(0, str(Path(__file__).parent))
-from random_chains import KINDS, random_chain
+from floating_models import floating_tree_dict, random_base, random_pose
+from random_chains import KINDS, joint_values, random_chain
+from test_derivatives import rows as derivative_rows
+from test_derivatives import with_terms as derivative_terms
 from test_floating import states as floating_states
 from test_floating import tree_case as floating_tree_case
 from test_kernel import FIELDS, MODELS, rows
+from test_regressor import floating_case as regressor_floating_case
 from test_trees import rows as tree_rows
 from test_trees import world_loads
 from tree_models import random_tree
@@ -388,6 +393,48 @@ def test_compiled_is_the_reference_with_a_floating_base(seed, n):
         for c in (True, False)
     )
     assert close_solve(a, b, solve_tolerance(model, q[:30]))
+
+
+@pytest.mark.parametrize("floating", [False, True])
+def test_derivatives_are_the_reference(floating):
+    """id_derivatives: the numpy propagation of rnea/kernel/derivatives.py, to 1e-12."""
+    tree = random_tree(5, 7)
+    model = (
+        rnea.from_dict(floating_tree_dict(tree, random_base(5)))
+        if floating
+        else derivative_terms(tree.model(), 5)
+    )
+    n, N = model.n, 9
+    rng = np.random.default_rng(10)
+    q, qd, qdd = derivative_rows(n, N, 11)
+    kw = {"ftip": rng.normal(0, 2, 6), "fext": rng.normal(0, 2, (N, n + floating, 6))}
+    if floating:
+        kw["base"] = rnea.BaseState(
+            random_pose(rng, N), rng.normal(0, 1, (N, 6)), rng.normal(0, 1, (N, 6))
+        )
+    a = rnea.id_derivatives(model, q, qd, qdd, **kw)
+    b = rnea.id_derivatives(model, q, qd, qdd, compiled=False, **kw)
+    assert all(close(x, y, 1e-12) for x, y in zip(a, b))
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_regressor_is_the_reference(seed):
+    """Y: the numpy columns of rnea/kernel/regressor.py, to 1e-13 of Y's largest."""
+    tree = random_tree(60 + seed, 4 + seed)
+    model = tree.model()
+    q, qd, qdd = joint_values(seed, model.n, 70)
+    Yc = reg.regressor(model, q, qd, qdd, friction=True, threads=2)
+    Yp = reg.regressor(model, q, qd, qdd, friction=True, compiled=False)
+    np.testing.assert_allclose(Yc, Yp, rtol=0, atol=1e-13 * np.abs(Yp).max())
+    _, _, fm, bs, q, qd, qdd = regressor_floating_case(seed, 3, 5)
+    np.testing.assert_allclose(
+        reg.regressor(fm, q, qd, qdd, base=bs),
+        reg.regressor(fm, q, qd, qdd, base=bs, compiled=False),
+        rtol=0,
+        atol=1e-12,
+    )
+    z = np.zeros((0, model.n))
+    assert reg.regressor(model, z, z, z).shape == (0, model.n, 10 * model.n)
 
 
 def simulate_both(model, t, tau, q0, dt):

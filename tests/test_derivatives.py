@@ -570,28 +570,6 @@ def test_command_blocks_of_a_chunk_with_tip_columns(tmp_path, monkeypatch):
     assert np.array_equal(got[:, 1:], np.c_[d.dtau_dq.reshape(N, -1), d.dtau_dqd.reshape(N, -1)])
 
 
-@pytest.mark.parametrize("floating", [False, True])
-def test_python_reference_equals_the_compiled_core(floating):
-    """compiled=False: the readable numpy propagation, to rounding."""
-    tree = random_tree(5, 7)
-    model = (
-        rnea.from_dict(floating_tree_dict(tree, random_base(5)))
-        if floating
-        else with_terms(tree.model(), 5)
-    )
-    n, N = model.n, 9
-    rng = np.random.default_rng(10)
-    q, qd, qdd = rows(n, N, 11)
-    kw = {"ftip": rng.normal(0, 2, 6), "fext": rng.normal(0, 2, (N, n + floating, 6))}
-    if floating:
-        kw["base"] = rnea.BaseState(
-            random_pose(rng, N), rng.normal(0, 1, (N, 6)), rng.normal(0, 1, (N, 6))
-        )
-    a = rnea.id_derivatives(model, q, qd, qdd, **kw)
-    b = rnea.id_derivatives(model, q, qd, qdd, compiled=False, **kw)
-    assert all(rel(x, y) < 1e-12 for x, y in zip(a, b))
-
-
 def test_command_degrees_time_unit_and_every(tmp_path):
     """--degrees reads q, qd, qdd in degrees (the derivatives stay per rad); --every keeps
     every K-th row; --time-unit ms leaves the time column as it is in the input."""

@@ -283,25 +283,6 @@ def test_exports():
     assert rnea.parameter_names is reg.parameter_names
 
 
-@pytest.mark.parametrize("seed", range(3))
-def test_compiled_core_equals_the_numpy_reference(seed):
-    tree = random_tree(60 + seed, 4 + seed)
-    model = tree.model()
-    q, qd, qdd = joint_values(seed, model.n, 70)
-    Yc = reg.regressor(model, q, qd, qdd, friction=True, threads=2)
-    Yp = reg.regressor(model, q, qd, qdd, friction=True, compiled=False)
-    np.testing.assert_allclose(Yc, Yp, rtol=0, atol=1e-13 * np.abs(Yp).max())
-    _, _, fm, bs, q, qd, qdd = floating_case(seed, 3, 5)
-    np.testing.assert_allclose(
-        reg.regressor(fm, q, qd, qdd, base=bs),
-        reg.regressor(fm, q, qd, qdd, base=bs, compiled=False),
-        rtol=0,
-        atol=1e-12,
-    )
-    z = np.zeros((0, model.n))
-    assert reg.regressor(model, z, z, z).shape == (0, model.n, 10 * model.n)
-
-
 def test_a_rigid_bodys_mass_is_its_own_number():
     """The parameters of a rigid-body G give its mass exactly, not a mean of three."""
     model = rnea.load_robot("ur5")
