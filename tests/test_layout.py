@@ -123,6 +123,18 @@ def test_layers_import_only_downward():
     assert set(UPWARD) - used == set(), "upward imports gone: remove them from UPWARD"
 
 
+#: The kernel's algorithm modules (the Python references of the compiled core's drivers).
+ALGORITHMS = ("reference", "crba", "aba", "derivatives", "regressor")
+
+
+def test_every_algorithm_stands_on_the_spatial_layer():
+    graph = imports(modules())
+    kernel = [f"rnea.kernel.{a}" for a in ALGORITHMS]
+    assert [m for m in kernel if "rnea.kernel.spatial" not in graph[m]] == []
+    below = {m for m in graph["rnea.kernel.spatial"] if layer(m) == LAYERS.index("kernel")}
+    assert below <= {"rnea.kernel"}, "the spatial layer imports no other kernel module"
+
+
 def test_every_module_is_in_a_layer_or_the_base():
     assert [m for m in modules() if m != "rnea" and m not in BASE and layer(m) is None] == []
 
