@@ -1,12 +1,13 @@
 """The compiled core (rnea.kernel._core, C++ built at install) equals the Python reference.
 
 Every "compiled equals reference" check is here. The core computes the reference's equations
-(rnea/kernel/reference.py, crba.py, aba.py over spatial.py) in its own order of operations,
-so every quantity equals the reference's to 1e-13 relative in the max norm, max |core -
-reference| / max(1, max |reference|) over each array (:func:`close`; the non-finite entries
-the same), on random chains of every joint kind, with and without joint terms, in whole SIMD
-lanes and a remainder, on one thread and several; a simulation (RK4 over a few rows,
-about twenty solves an interval) to 1e-12. Bit for bit are the core's own guarantees:
+(rnea/kernel/reference.py, crba.py, aba.py over spatial.py; the numpy derivatives and
+regressor) in its own order of operations, so every quantity equals the reference's to 1e-13
+relative in the max norm, max |core - reference| / max(1, max |reference|) over each array
+(:func:`close`; the non-finite entries the same); the derivatives to 1e-12, forward dynamics
+(a solve) to 10 cond(M) eps, a simulation to 1e-10. On random chains and trees of every
+joint kind, fixed and floating, with and without joint terms and loads, in whole SIMD lanes
+and a remainder, on one thread and several. Bit for bit are the core's own guarantees:
 across instruction sets, thread counts, lane positions and batch splits, and the sin and cos
 (the same polynomials on both sides). tests/test_crba_aba.py checks M(q) and forward
 dynamics against n + 1 recursions, Pinocchio and inverse dynamics. The binding checks the
