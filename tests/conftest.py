@@ -192,6 +192,28 @@ def chain_robot(directory, seed, kinds=("revolute", "prismatic", "revolute", "he
     return str(path), rnea.load_robot(str(path))
 
 
+def link_error(directory, items: dict, robot="mr-3link") -> str:
+    """The one-line error of ``robot``'s file with ``items`` set on its links[1], loaded
+    as bad.yaml in ``directory``."""
+    d = rnea.load_robot(robot).to_dict()
+    d["links"][1].update(items)
+    path = Path(directory) / "bad.yaml"
+    path.write_text(yaml.safe_dump(d))
+    with pytest.raises(rnea.RobotError) as info:
+        rnea.load_robot(str(path))
+    message = str(info.value)
+    assert "\n" not in message, message
+    return message
+
+
+def file_tree(root) -> dict:
+    """Relative path -> bytes for every file below ``root`` (hidden ones included)."""
+    root = Path(root)
+    return {
+        str(p.relative_to(root)): p.read_bytes() for p in sorted(root.rglob("*")) if p.is_file()
+    }
+
+
 def robot_error(d) -> str:
     """The one-line error of the robot description ``d`` (a dict) read as robot.yaml."""
     with pytest.raises(rnea.RobotError) as info:

@@ -23,6 +23,7 @@ from click.testing import CliRunner
 from conftest import (
     DyingRobot,
     assert_one_line_error,
+    file_tree,
     invoke,
     planar_trajectory,
     snapshot,
@@ -65,14 +66,6 @@ def rnea(*args, cwd):
     if result.exception is not None and not isinstance(result.exception, SystemExit):
         raise result.exception
     return Ran(result.exit_code, result.stdout, result.stderr)
-
-
-def tree(root) -> dict:
-    """Relative path -> bytes for every file below ``root`` (hidden ones included)."""
-    root = Path(root)
-    return {
-        str(p.relative_to(root)): p.read_bytes() for p in sorted(root.rglob("*")) if p.is_file()
-    }
 
 
 @pytest.fixture
@@ -154,11 +147,11 @@ def test_parallel_equals_serial_equals_single_file_runs(logs):
         assert r.returncode == 0, r.stderr
         assert r.stdout == ""
         assert r.stderr == "rnea: 5 files done (318 rows)\n"
-    assert tree(logs / "s") == tree(logs / "p") == tree(ref / "out")
-    assert tree(logs / "sd") == tree(logs / "pd") == tree(ref / "dumps")
+    assert file_tree(logs / "s") == file_tree(logs / "p") == file_tree(ref / "out")
+    assert file_tree(logs / "sd") == file_tree(logs / "pd") == file_tree(ref / "dumps")
     names = sorted(os.listdir(ref / "dumps/a"))
     assert set(DUMP_FILES) <= set(names)
-    assert sorted(tree(logs / "pd")) == sorted(
+    assert sorted(file_tree(logs / "pd")) == sorted(
         f"{d}/{f}" for d in ("a", "b", "day1/c", "day1/deep/d", "day2/e") for f in names
     )
 
@@ -185,8 +178,8 @@ def test_a_corrupt_file_among_good_ones(logs):
         assert len(lines) == 3
         # The others are complete and right; the failed ones left nothing, not even a
         # temporary file or an empty dump directory.
-        assert tree(out) == tree(ref / "out")
-        assert tree(dumps) == tree(ref / "dumps")
+        assert file_tree(out) == file_tree(ref / "out")
+        assert file_tree(dumps) == file_tree(ref / "dumps")
         assert not (logs / dumps / "b").exists()
         assert not (logs / dumps / "day1/c").exists()
 
@@ -198,7 +191,7 @@ def test_a_missing_input_is_one_failure(logs):
         "rnea: error: nope.csv: cannot read: No such file or directory",
         "rnea: 1 file done (120 rows), 1 failed: nope.csv",
     ]
-    assert tree(logs / "out") == tree(reference(logs, ["a.csv"]) / "out")
+    assert file_tree(logs / "out") == file_tree(reference(logs, ["a.csv"]) / "out")
 
 
 NOW = int(time.time())  # later than the checkout of the built-in robot file
@@ -247,7 +240,7 @@ def test_rerun_skips_what_is_up_to_date_and_force_redoes_it(logs):
     r = rnea(*args, "--force", cwd=logs)
     assert r.stderr == "rnea: 5 files done (318 rows)\n"
     assert mtime(logs / "out/a.csv") >= NOW - 1
-    assert tree(logs / "out") == tree(reference(logs, EXPECTED) / "out")
+    assert file_tree(logs / "out") == file_tree(reference(logs, EXPECTED) / "out")
 
 
 def test_a_robot_file_newer_than_the_outputs_redoes_them(logs):
@@ -286,13 +279,13 @@ def test_files_in_parts_join_to_the_whole(logs):
     )
     assert [r.error for r in s.results] == [None] * 3
     assert [r.rows for r in s.results] == [120, 150, 40]
-    got = tree(logs / "out")
+    got = file_tree(logs / "out")
     assert got.pop("d.parquet")
     assert got == {
         "a.csv": (ref / "out/a.csv").read_bytes(),
         "c.csv": (ref / "out/day1/c.csv").read_bytes(),
     }
-    assert tree(logs / "dumps/c") == tree(ref / "dumps/day1/c")
+    assert file_tree(logs / "dumps/c") == file_tree(ref / "dumps/day1/c")
     assert not [p for p in (logs / "out").iterdir() if p.name.startswith(".")]
 
 
@@ -406,7 +399,7 @@ def test_a_worker_process_that_dies_is_replaced_and_its_file_redone(logs):
     s = jobs_pool.run(dying(logs / "markers", 1), ["logs"], "out", jobs=2)
     assert (logs / "markers/death-0").exists()
     assert [r.error for r in s.results] == [None] * 5
-    assert tree(logs / "out") == tree(ref / "out")
+    assert file_tree(logs / "out") == file_tree(ref / "out")
 
 
 def test_a_file_that_kills_every_worker_is_given_up(logs):

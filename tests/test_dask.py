@@ -17,7 +17,7 @@ distributed = pytest.importorskip("distributed")
 pytestmark = pytest.mark.dask
 
 # E402: imported after the importorskip above, so that without Dask the module is skipped.
-from conftest import DyingRobot, run, write_trajectory  # noqa: E402
+from conftest import DyingRobot, file_tree, run, write_trajectory  # noqa: E402
 
 from rnea.errors import RneaError  # noqa: E402
 from rnea.jobs import dask as jobs_dask  # noqa: E402
@@ -50,13 +50,6 @@ def scheduler():
         yield cluster.scheduler_address
     finally:
         cluster.close()
-
-
-def tree(root) -> dict:
-    root = Path(root)
-    return {
-        str(p.relative_to(root)): p.read_bytes() for p in sorted(root.rglob("*")) if p.is_file()
-    }
 
 
 @pytest.fixture
@@ -92,9 +85,9 @@ def test_cluster_outputs_equal_a_local_run(logs, scheduler):
         "1 failed: logs/f05.csv",
     ]
     assert len(jobs_dask.bundles(jobs_plan.plan(["logs"], "x"), 2)[0]) == 2
-    assert len(tree("remote")) == 19
-    assert tree("remote") == tree("local")
-    assert tree("rdump") == tree("ldump")
+    assert len(file_tree("remote")) == 19
+    assert file_tree("remote") == file_tree("local")
+    assert file_tree("rdump") == file_tree("ldump")
 
     # A rerun against the cluster skips what is up to date; --force redoes it, identically.
     again = run("torques", ROBOT, "logs", "--out-dir", "remote", "--scheduler", scheduler)
@@ -112,8 +105,8 @@ def test_cluster_outputs_equal_a_local_run(logs, scheduler):
         "--force",
     )
     assert forced.stderr.splitlines()[-1] == local.stderr.splitlines()[-1]
-    assert tree("remote") == tree("local")
-    assert tree("rdump") == tree("ldump")
+    assert file_tree("remote") == file_tree("local")
+    assert file_tree("rdump") == file_tree("ldump")
 
 
 def test_big_files_split_into_tasks_on_the_cluster(logs, scheduler):
@@ -139,8 +132,8 @@ def test_big_files_split_into_tasks_on_the_cluster(logs, scheduler):
     assert s.results[0].rows == 190
     assert whole.stderr == f"rnea: error: {s.results[1].error}\n"
     assert "line 151: expected 10 fields like the header, got 5" in s.results[1].error
-    assert tree("remote") == tree("local")  # no b.csv, no stage left behind
-    assert tree("rd") == tree("ld")
+    assert file_tree("remote") == file_tree("local")  # no b.csv, no stage left behind
+    assert file_tree("rd") == file_tree("ld")
     assert os.listdir("rd") == ["a"]
 
 
@@ -175,7 +168,7 @@ def test_a_task_whose_worker_dies_runs_again(logs, scheduler):
     s = jobs_pool.run(robot, ["logs/f01.csv", "logs/f02.csv"], "remote", scheduler=scheduler)
     assert Path("markers/death-0").exists()  # a worker did die ...
     assert [x.error for x in s.results] == [None, None]
-    assert tree("remote") == tree("local")  # ... and its file was done again, elsewhere
+    assert file_tree("remote") == file_tree("local")  # ... and its file was done again, elsewhere
 
 
 def test_a_urdf_tree_with_locks_and_loads_on_the_cluster(tmp_path, monkeypatch, scheduler):
@@ -215,9 +208,9 @@ def test_a_urdf_tree_with_locks_and_loads_on_the_cluster(tmp_path, monkeypatch, 
         split_bytes=20000,
     )
     assert [r.error for r in remote.results] == [None] * 3
-    assert tree("remote") == tree("local")
+    assert file_tree("remote") == file_tree("local")
     cli_remote = run(
         "torques", "tree.urdf", "logs", "--out-dir", "remote2", "--scheduler", scheduler, *args
     )
     assert cli_remote.exit_code == 0, cli_remote.output
-    assert tree("remote2") == tree("local")
+    assert file_tree("remote2") == file_tree("local")

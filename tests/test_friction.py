@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import yaml
 from click.testing import CliRunner
-from conftest import read_csv
+from conftest import link_error, read_csv
 
 import rnea
 from rnea.cli.main import cli
@@ -73,14 +73,7 @@ def test_yaml_keys_and_defaults():
     ],
 )
 def test_yaml_errors(tmp_path, key, value, fragment):
-    d = rnea.load_robot("mr-3link").to_dict()
-    d["links"][1][key] = value
-    path = tmp_path / "bad.yaml"
-    path.write_text(yaml.safe_dump(d))
-    with pytest.raises(rnea.RobotError) as info:
-        rnea.load_robot(str(path))
-    message = str(info.value)
-    assert "\n" not in message, message
+    message = link_error(tmp_path, {key: value})
     assert "links[1]" in message, message
     assert fragment in message, message
 
@@ -289,14 +282,7 @@ def test_asymmetric_keys_round_trip_and_form():
     ],
 )
 def test_asymmetric_and_transmission_yaml_errors(tmp_path, link, fragment, where):
-    d = rnea.load_robot("mr-3link").to_dict()
-    d["links"][1].update(link)
-    path = tmp_path / "bad.yaml"
-    path.write_text(yaml.safe_dump(d))
-    with pytest.raises(rnea.RobotError) as info:
-        rnea.load_robot(str(path))
-    message = str(info.value)
-    assert "\n" not in message, message
+    message = link_error(tmp_path, link)
     assert where in message, message
     assert fragment in message, message
 

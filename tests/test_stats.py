@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from conftest import invoke, read_csv, rnea_cli, write_csv
+from conftest import invoke, link_error, read_csv, rnea_cli, write_csv
 
 import rnea
 from rnea.io import reader as reader_module
@@ -252,14 +252,7 @@ def test_limits_yaml_round_trip(tmp_path):
     ],
 )
 def test_limit_yaml_errors(tmp_path, key, value, fragment):
-    d = rnea.load_robot("mr-3link").to_dict()
-    d["links"][1][key] = value
-    path = tmp_path / "bad.yaml"
-    path.write_text(yaml.safe_dump(d))
-    with pytest.raises(rnea.RobotError) as info:
-        rnea.load_robot(str(path))
-    message = str(info.value)
-    assert "\n" not in message, message
+    message = link_error(tmp_path, {key: value})
     assert "links[1]" in message, message
     assert fragment in message, message
 
