@@ -30,7 +30,7 @@ from .table import (
     ftip_for,
     output_header,
     refuse_floating,
-    settled,
+    takes_options,
     to_degrees,
     with_time,
 )
@@ -124,6 +124,7 @@ def _run_table(
     return total
 
 
+@takes_options
 def mass_matrix(
     model: Model,
     source,
@@ -139,15 +140,6 @@ def mass_matrix(
     """``rnea mass-matrix``: q columns in; M11..Mnn (row-major, armature included) out; a
     floating base: the (n + 6)^2 entries, base first (:func:`mass_matrix_header`), which do
     not depend on the base's pose (M is in {b})."""
-    options = settled(
-        options,
-        columns=columns,
-        precision=precision,
-        allow_nonfinite=allow_nonfinite,
-        threads=threads,
-        ignore_extra=ignore_extra,
-    )
-    threads = options.threads
     nv = model.nv
 
     def compute(table, rows):
@@ -166,6 +158,7 @@ def mass_matrix(
     )
 
 
+@takes_options
 def gravity(
     model: Model,
     source,
@@ -180,16 +173,6 @@ def gravity(
 ) -> int:
     """``rnea gravity``: q columns in; g1..gn = ID(q, 0, 0) out. A floating base: its pose
     columns too, and base_mx..base_fz (the residual at rest, in {b}) before g1..gn."""
-
-    options = settled(
-        options,
-        columns=columns,
-        precision=precision,
-        allow_nonfinite=allow_nonfinite,
-        threads=threads,
-        ignore_extra=ignore_extra,
-    )
-    threads = options.threads
 
     def compute(table, rows):
         return derived.gravity_torques(
@@ -209,6 +192,7 @@ def gravity(
     )
 
 
+@takes_options
 def bias(
     model: Model,
     source,
@@ -224,16 +208,6 @@ def bias(
     """``rnea bias``: q, qd columns in; c1..cn = ID(q, qd, 0) without gravity out. A floating
     base: its body twist columns too (base_w*, base_v*), and base_mx..base_fz before c1..cn
     (the base's acceleration zero)."""
-
-    options = settled(
-        options,
-        columns=columns,
-        precision=precision,
-        allow_nonfinite=allow_nonfinite,
-        threads=threads,
-        ignore_extra=ignore_extra,
-    )
-    threads = options.threads
 
     def compute(table, rows):
         return derived.bias_torques(
@@ -268,6 +242,7 @@ def _require_ftip(ftip):
     return check
 
 
+@takes_options
 def tip_forces(
     model: Model,
     source,
@@ -289,15 +264,6 @@ def tip_forces(
     A floating base: the nv = 6 + n rows of J^T F_tip, base first (base_mx..base_fz: the
     tip wrench carried to {b}, in {b}, then tau1..taun); J^T F_tip does not depend on the
     base pose, which is read (base_x..base_qz) only with ``loads`` (they are in {s})."""
-    options = settled(
-        options,
-        columns=columns,
-        precision=precision,
-        allow_nonfinite=allow_nonfinite,
-        threads=threads,
-        ignore_extra=ignore_extra,
-    )
-    threads = options.threads
     ftip = check_ftip(ftip, options.allow_nonfinite)
 
     def compute(table, rows):
@@ -340,6 +306,7 @@ def tip_forces(
     )
 
 
+@takes_options
 def forward(
     model: Model,
     source,
@@ -358,15 +325,6 @@ def forward(
     friction and armature included. A floating base: its pose and body twist columns too,
     and base_mx..base_fz (a wrench on {b} in {b}, default zero) if present; out
     base_dwx..base_dvz (the derivative of the body twist) before qdd1..qddn."""
-    options = settled(
-        options,
-        columns=columns,
-        precision=precision,
-        allow_nonfinite=allow_nonfinite,
-        threads=threads,
-        ignore_extra=ignore_extra,
-    )
-    threads = options.threads
     ftip = check_ftip(ftip, options.allow_nonfinite)
 
     def compute(table, rows):
@@ -412,6 +370,7 @@ def forward(
     )
 
 
+@takes_options
 def simulate(
     model: Model,
     source,
@@ -450,8 +409,6 @@ def simulate(
     """
     from ..io import loads as load_columns
 
-    options = settled(options, columns=columns, precision=precision, ignore_extra=ignore_extra)
-    columns, precision, ignore_extra = options.columns, options.precision, options.ignore_extra
     unit_names = unit_names if check_unit and options.time_unit == "s" else None
     if model.floating:
         return _simulate_floating(

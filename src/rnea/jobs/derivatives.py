@@ -25,7 +25,7 @@ from .table import (
     fext_for,
     ftip_for,
     output_header,
-    settled,
+    takes_options,
     with_time,
 )
 
@@ -46,6 +46,7 @@ def derivatives_header(n: int, floating: bool = False) -> list[str]:
 BLOCK_ENTRIES = 1 << 20
 
 
+@takes_options
 def derivatives(
     model: Model,
     source,
@@ -66,16 +67,6 @@ def derivatives(
     {n+1}) and the loads (in {0}, at their points) are held fixed. ``options``: the input's
     units, range and rows as for every table command (with ``degrees`` the inputs are read
     in degrees; the derivatives are SI, per rad and rad/s). Returns the rows."""
-    options = settled(
-        options,
-        columns=columns,
-        precision=precision,
-        allow_nonfinite=allow_nonfinite,
-        threads=threads,
-        ignore_extra=ignore_extra,
-    )
-    columns, precision, threads = options.columns, options.precision, options.threads
-    allow_nonfinite, ignore_extra = options.allow_nonfinite, options.ignore_extra
     ftip = check_ftip(ftip, allow_nonfinite)
     nv = model.nv
     step = max(LANES, BLOCK_ENTRIES // (nv * nv) // LANES * LANES)

@@ -52,6 +52,7 @@ import numpy as np
 
 from ..errors import RneaError, TrajectoryError, Worded
 from ..io.columns import BASE_GROUPS
+from .table import takes_options
 
 METHODS = ("local", "savgol", "spline", "central")
 DEFAULT_METHOD = "local"
@@ -1226,6 +1227,7 @@ class DerivedTable(tuple):
         return self
 
 
+@takes_options
 def derive_table(
     source,
     dest="-",
@@ -1272,17 +1274,8 @@ def derive_table(
     ``time_unit`` is used when ``time_unit`` is None and it is not "s".
     Returns (rows written, names of the columns that were replaced).
     """
-    from .table import ANGULAR, settled
+    from .table import ANGULAR
 
-    options = settled(
-        options,
-        columns=columns,
-        precision=precision,
-        allow_nonfinite=allow_nonfinite,
-        ignore_extra=ignore_extra,
-    )
-    columns, precision = options.columns, options.precision
-    allow_nonfinite, ignore_extra = options.allow_nonfinite, options.ignore_extra
     if time_unit is None and options.time_unit != "s":
         time_unit = options.time_unit
     if options.names == "joints" and joint_names is None:

@@ -63,7 +63,7 @@ from .table import (
     ftip_for,
     refuse_floating,
     said_returned,
-    settled,
+    takes_options,
 )
 
 #: Rows of the regressor computed at once (memory: rows x n x 13 n float64).
@@ -80,6 +80,7 @@ def _blocks(N: int):
         yield slice(start, min(start + BLOCK_ROWS, N))
 
 
+@takes_options
 def regressor_table(
     model: Model,
     source,
@@ -106,16 +107,6 @@ def regressor_table(
     of rows."""
     from ..io.columns import BASE_OUTPUT
 
-    options = settled(
-        options,
-        columns=columns,
-        precision=precision,
-        allow_nonfinite=allow_nonfinite,
-        threads=threads,
-        ignore_extra=ignore_extra,
-    )
-    columns, precision, threads = options.columns, options.precision, options.threads
-    allow_nonfinite, ignore_extra = options.allow_nonfinite, options.ignore_extra
     ftip = check_ftip(ftip, allow_nonfinite)
     check_outputs(model, source, [dest])
     table = InputTable(
@@ -1313,6 +1304,7 @@ class _Reader:
 
 
 @said_returned
+@takes_options
 def identify(
     model: Model,
     source,
@@ -1410,8 +1402,6 @@ def identify(
     for f in (report, dest):  # before the logs are read and fitted (in the commit's order)
         check_writable(f)
     warnings = [] if warnings is None else warnings
-    options = settled(options, columns=columns, threads=threads, ignore_extra=ignore_extra)
-    columns, threads, ignore_extra = options.columns, options.threads, options.ignore_extra
     n = model.n
     names = reg.parameter_names(model, friction)
     prior = reg.parameters(model, friction)

@@ -235,6 +235,29 @@ def settled(options: TableOptions | None, **given) -> TableOptions:
     return (options or TableOptions()).given(**given)
 
 
+#: The keyword arguments of a job that are also fields of :class:`TableOptions`.
+CARRIED = ("columns", "precision", "allow_nonfinite", "threads", "ignore_extra")
+
+
+def takes_options(job):
+    """``job`` (a function with an ``options`` keyword and some of :data:`CARRIED`) called
+    with one settled options object: its own keyword arguments that were given win over
+    the object's fields (:func:`settled`), and the job gets both the object and, in those
+    keywords, the values it settled on."""
+    import functools
+    import inspect
+
+    carried = [k for k in CARRIED if k in inspect.signature(job).parameters]
+
+    @functools.wraps(job)
+    def settling(*args, options: TableOptions | None = None, **kwargs):
+        options = settled(options, **{k: kwargs.get(k) for k in carried})
+        kwargs.update({k: getattr(options, k) for k in carried})
+        return job(*args, options=options, **kwargs)
+
+    return settling
+
+
 def to_degrees(model: Model, block: np.ndarray, on: bool) -> np.ndarray:
     """A (rows, n) block of joint angles or rates in SI, with the revolute (and helical)
     joints' columns in degrees when ``on`` (a copy; the block itself when not)."""

@@ -38,7 +38,7 @@ from .table import (
     fext_for,
     ftip_for,
     output_header,
-    settled,
+    takes_options,
     with_time,
 )
 
@@ -64,6 +64,7 @@ class TorquesRun(int):
         return int(self)
 
 
+@takes_options
 def torques(
     model: Model,
     source,
@@ -124,16 +125,6 @@ def torques(
     """
     from ..io.columns import BASE_OUTPUT
 
-    options = settled(
-        options,
-        columns=columns,
-        precision=precision,
-        allow_nonfinite=allow_nonfinite,
-        threads=threads,
-        ignore_extra=ignore_extra,
-    )
-    columns, precision, threads = options.columns, options.precision, options.threads
-    allow_nonfinite, ignore_extra = options.allow_nonfinite, options.ignore_extra
     n = model.n
     if base_velocity != "body" and not model.floating:
         raise RneaError(

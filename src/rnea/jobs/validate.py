@@ -36,7 +36,7 @@ from .table import (
     ftip_for,
     refuse_floating,
     said_returned,
-    settled,
+    takes_options,
 )
 
 #: Rows kept for the plots, at most (every k-th row, k doubling as the logs go on).
@@ -293,6 +293,7 @@ def measured_torques(model: Model, source, tau: str, columns, ignore_extra, opti
 
 
 @said_returned
+@takes_options
 def validate(
     model: Model,
     sources,
@@ -335,8 +336,6 @@ def validate(
     from ..kernel import dynamics
     from .torques import with_derivatives
 
-    options = settled(options, columns=columns, threads=threads, ignore_extra=ignore_extra)
-    columns, threads, ignore_extra = options.columns, options.threads, options.ignore_extra
     refuse_floating(model, "validate")
     _check_prior(model, prior)
     sources = [sources] if isinstance(sources, (str, os.PathLike)) else list(sources)
