@@ -146,8 +146,8 @@ def forward_pass(C, k, A, parent, q, qd, qdd, V0, Vdot0, sincos=None):
         j, p = i - 1, parent[i - 1] + 1
         s, c = sincos(j, q[:, j])
         A_i, qd_i, qdd_i = A[j], _column(qd, j), _column(qdd, j)
-        T[i] = spatial.joint_transform(C[j], s, c, q[:, j])
-        V[i] = spatial.adjoint(T[i], V[p]) + A_i * qd_i
+        T[i] = spatial.joint_transform(C[j], s, c, q[:, j])  # exp(-[A_i] q_i) M_{p,i}^-1
+        V[i] = spatial.adjoint(T[i], V[p]) + A_i * qd_i  # Ad_{T_{i,p}} V_p + A_i qd_i
         Vdot[i] = spatial.adjoint(T[i], Vdot[p]) + spatial.ad(V[i], A_i) * qd_i + A_i * qdd_i
     return T, V, Vdot
 
@@ -187,11 +187,11 @@ def backward_pass(A, G, pl, T, V, Vdot, Ttip, Ftip, Fext=None, X=None, step=None
     for i in range(n, 0, -1):
         j, p = i - 1, pl.parent[i - 1] + 1
         G_i, com = G[j], pl.com[j]
-        F[i] = _add(F[i], spatial.inertia_times(G_i, Vdot[i], com)) - spatial.ad_transpose(
-            V[i], spatial.inertia_times(G_i, V[i], com)
-        )
-        tau[j] = spatial.dot(F[i], A[j])
-        if p or floating:
+        GV_i = spatial.inertia_times(G_i, V[i], com)  # G_i V_i
+        GVdot_i = spatial.inertia_times(G_i, Vdot[i], com)  # G_i Vdot_i
+        F[i] = _add(F[i], GVdot_i) - spatial.ad_transpose(V[i], GV_i)  # + G Vdot - ad_V^T G V
+        tau[j] = spatial.dot(F[i], A[j])  # tau_i = F_i^T A_i
+        if p or floating:  # the parent's sum gains Ad_{T_{i,p}}^T F_i
             F[p] = _add(F[p], spatial.adjoint_transpose(T[i], F[i]))
         if step is not None:
             step(i)
@@ -202,9 +202,8 @@ def base_step(pl, V0, Vdot0, F0):
     """F_b (N, 6) = F0 (the root links' and the load's wrenches, or None) + G_b Vdot_0 -
     ad_{V_0}^T (G_b V_0): the residual wrench on a floating base, in {b}."""
     Gb, com = pl.Gb, pl.base_com
-    return _add(F0, spatial.inertia_times(Gb, Vdot0, com)) - spatial.ad_transpose(
-        V0, spatial.inertia_times(Gb, V0, com)
-    )
+    GV_b, GVdot_b = spatial.inertia_times(Gb, V0, com), spatial.inertia_times(Gb, Vdot0, com)
+    return _add(F0, GVdot_b) - spatial.ad_transpose(V0, GV_b)
 
 
 def newton_euler(C, k, A, G, pl, Ttip, q, qd, qdd, vdot0, ftip, fext=None, base=None):
