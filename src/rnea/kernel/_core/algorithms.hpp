@@ -72,16 +72,10 @@ RNEA_INLINE void cross_times(double p0, double p1, double p2, const double* X, d
 
 // o (3x3) = R^T X R for a symmetric X: the upper triangle, mirrored (exactly symmetric).
 RNEA_INLINE void rotate3_symmetric(const double* R, const double* X, double* o) {
-    double Y[9];  // X R
-    mul3(X, R, Y);
-    RNEA_UNROLL
-    for (int i = 0; i < 3; ++i) {
-        RNEA_UNROLL
-        for (int j = i; j < 3; ++j) {
-            o[3 * i + j] = R[i] * Y[j] + R[3 + i] * Y[3 + j] + R[6 + i] * Y[6 + j];
-            o[3 * j + i] = o[3 * i + j];
-        }
-    }
+    rotate3(R, X, o);
+    o[3] = o[1];
+    o[6] = o[2];
+    o[7] = o[5];
 }
 
 // o (6x6) = Ad_T^T I Ad_T for lane r of T = [R | p] and a symmetric I (6x6, row-major),
@@ -425,11 +419,9 @@ RNEA_INLINE void bias_lanes(const Inertia& G, const double* RNEA_RESTRICT Vi,
                             double* RNEA_RESTRICT Fi, int nl) {
     RNEA_LANES
     for (int r = 0; r < nl; ++r) {
-        double v[6], P[6];
-        RNEA_UNROLL
-        for (int e = 0; e < 6; ++e) v[e] = Vi[e * B + r];
+        double v[6], P[6], t[6];
+        get6(Vi, r, v);
         G.apply(v, P);
-        double t[6];
         cross_force<false>(v, P, nullptr, t);
         RNEA_UNROLL
         for (int e = 0; e < 6; ++e) Fi[e * B + r] += t[e];
@@ -675,8 +667,7 @@ RNEA_INLINE void aba_lanes(const Chain& m, const JointTerms& jt, AlgoWork& A, in
         RNEA_LANES
         for (int r = 0; r < nl; ++r) {
             double x[6], o[6];
-            RNEA_UNROLL
-            for (int e = 0; e < 6; ++e) x[e] = ap[e * B + r];
+            get6(ap, r, x);
             ad_t(Ti, r, x, o);
             RNEA_UNROLL
             for (int e = 0; e < 6; ++e) o[e] += c[e * B + r];

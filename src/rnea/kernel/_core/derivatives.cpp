@@ -55,12 +55,6 @@ struct DWork {
     static size_t at(int slot) { return size_t(slot) * 6 * LANES; }
 };
 
-RNEA_INLINE void get6(const double* p, int r, double* x) {
-    for (int e = 0; e < 6; ++e) x[e] = p[e * B + r];
-}
-RNEA_INLINE void put6(double* p, int r, const double* x) {
-    for (int e = 0; e < 6; ++e) p[e * B + r] = x[e];
-}
 
 enum Kind { KQ = 0, KQD = 1, KQDD = 2 };
 
@@ -193,16 +187,14 @@ RNEA_INLINE void back_sub(const Inertia& G, Workspace& W, DWork& D, const double
 template <bool PUSH>
 RNEA_INLINE void back_path(Workspace& W, DWork& D, const double* a, int s, int ps, double* out,
                            int64_t stride, int nl) {
-    const double* Ts = W.Ti(s);
     const double* dFs = D.dF + D.at(s);
-    double* dFp = D.dF + D.at(ps);
     const double A[6] = {a[0], a[1], a[2], a[3], a[4], a[5]};
     RNEA_LANES
     for (int r = 0; r < nl; ++r) {
         double f[6];
         get6(dFs, r, f);
         out[r * stride] = dot6(f, A);
-        if (PUSH) push_wrench(Ts, r, f, dFp);
+        if (PUSH) push_wrench(W.Ti(s), r, f, D.dF + D.at(ps));
     }
 }
 

@@ -36,6 +36,16 @@ inline double* cache_aligned(double* p) {
     return reinterpret_cast<double*>((reinterpret_cast<uintptr_t>(p) + 63) & ~uintptr_t(63));
 }
 
+// x (6,) = lane r of p (6, B); p's lane r = x.
+RNEA_INLINE void get6(const double* RNEA_RESTRICT p, int r, double* x) {
+    RNEA_UNROLL
+    for (int e = 0; e < 6; ++e) x[e] = p[e * B + r];
+}
+RNEA_INLINE void put6(double* RNEA_RESTRICT p, int r, const double* x) {
+    RNEA_UNROLL
+    for (int e = 0; e < 6; ++e) p[e * B + r] = x[e];
+}
+
 // o = a x b (3,).
 RNEA_INLINE void cross3(const double* a, const double* b, double* o) {
     o[0] = a[1] * b[2] - a[2] * b[1];
@@ -190,11 +200,9 @@ RNEA_INLINE void body_wrench(const Inertia& G, const double* RNEA_RESTRICT Vi,
                              const double* RNEA_RESTRICT Vdi, int r, const double* s,
                              double* o) {
     double v[6], P[6], x[6], g[6];
-    RNEA_UNROLL
-    for (int e = 0; e < 6; ++e) v[e] = Vi[e * B + r];
+    get6(Vi, r, v);
     G.apply(v, P);
-    RNEA_UNROLL
-    for (int e = 0; e < 6; ++e) x[e] = Vdi[e * B + r];
+    get6(Vdi, r, x);
     G.apply(x, g);
     double t[6];
     cross_force<true>(v, P, g, t);
@@ -209,8 +217,7 @@ RNEA_INLINE void carry_wrench_lanes(const double* RNEA_RESTRICT T, const double*
                                     double* RNEA_RESTRICT Fp, int nl) {
     for (int r = 0; r < nl; ++r) {
         double x[6], o[6];
-        RNEA_UNROLL
-        for (int e = 0; e < 6; ++e) x[e] = Fc[e * B + r];
+        get6(Fc, r, x);
         ad_t_transpose(T, r, x, o);
         RNEA_UNROLL
         for (int e = 0; e < 6; ++e) {
@@ -228,11 +235,9 @@ RNEA_INLINE void body_wrench_lane(const Inertia& G, const double* RNEA_RESTRICT 
                                   const double* RNEA_RESTRICT Vdi, double* RNEA_RESTRICT Fi,
                                   int r, double* w) {
     double s[6];
-    RNEA_UNROLL
-    for (int e = 0; e < 6; ++e) s[e] = Fi[e * B + r];
+    get6(Fi, r, s);
     body_wrench(G, Vi, Vdi, r, s, w);
-    RNEA_UNROLL
-    for (int e = 0; e < 6; ++e) Fi[e * B + r] = w[e];
+    put6(Fi, r, w);
 }
 
 // T_{i,p}(q) = C0 + sin(k q) C1 + cos(k q) C2 + q C3 on lanes 0..nl-1, s and c the sines
