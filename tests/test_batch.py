@@ -13,7 +13,6 @@ import os
 import pty
 import shutil
 import subprocess
-import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,6 +20,7 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 from conftest import (
+    RUN,
     DyingRobot,
     assert_one_line_error,
     file_tree,
@@ -39,7 +39,6 @@ from rnea.jobs import split as jobs_split
 from rnea.jobs.table import DUMP_FILES
 from rnea.model import builtin_path
 
-CLI = [sys.executable, "-c", "from rnea.cli.main import main; main()"]
 ROBOT = "mr-3link"
 
 
@@ -327,7 +326,7 @@ def test_progress_bar_only_on_a_terminal(logs):
     master, slave = pty.openpty()
     try:
         p = subprocess.run(
-            [*CLI, "torques", ROBOT, "logs", "--out-dir", "out", "-j", "1"],
+            [*RUN, "torques", ROBOT, "logs", "--out-dir", "out", "-j", "1"],
             cwd=logs,
             stdout=subprocess.PIPE,
             stderr=slave,

@@ -6,13 +6,12 @@ run with no home directory (nothing to cache in) works and prints nothing on std
 
 import os
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 from click.testing import CliRunner
-from conftest import invoke, read_csv, trajectory_text, write_csv
+from conftest import RUN, invoke, read_csv, trajectory_text, write_csv
 
 import rnea
 from rnea.cli.main import cli
@@ -232,9 +231,7 @@ def test_subprocess_stdin_to_stdout():
     )
     proc = subprocess.run(
         [
-            sys.executable,
-            "-c",
-            "from rnea.cli.main import main; main()",
+            *RUN,
             "torques",
             "mr-3link",
             "-",
@@ -292,7 +289,6 @@ def test_no_home_and_no_cache_runs_cleanly(tmp_path):
     """With HOME=/nonexistent and no XDG directories (nowhere to cache anything), a run
     works and prints nothing on stderr: the compiled core needs no cache."""
     import subprocess
-    import sys
 
     traj = tmp_path / "traj.csv"
     traj.write_text(trajectory_text(rnea.load_robot("mr-3link"), rows=300))
@@ -300,9 +296,7 @@ def test_no_home_and_no_cache_runs_cleanly(tmp_path):
     env["HOME"] = "/nonexistent"
     done = subprocess.run(
         [
-            sys.executable,
-            "-c",
-            "from rnea.cli.main import main; main()",
+            *RUN,
             "torques",
             "mr-3link",
             str(traj),

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import read_csv, rnea_cli
+from conftest import RUN, read_csv, rnea_cli
 
 import rnea
 from rnea.jobs import excite as ex
@@ -16,7 +16,6 @@ from rnea.jobs import excite as ex
 pytest.importorskip("scipy")
 
 PENDULUM = Path(__file__).resolve().parent / "data" / "urdf" / "double_pendulum.urdf"
-CLI = "from rnea.cli.main import main; main()"
 
 
 def excite(*args):
@@ -25,7 +24,7 @@ def excite(*args):
     small calls). Returns its stderr."""
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1")
     p = subprocess.run(
-        [sys.executable, "-c", CLI, "excite", *map(str, args)],
+        [*RUN, "excite", *map(str, args)],
         capture_output=True,
         text=True,
         env=env,

@@ -6,13 +6,12 @@ from __future__ import annotations
 
 import os
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
-from conftest import invoke, read_csv
+from conftest import RUN, invoke, read_csv
 
 import rnea
 from rnea.model.urdf import import_urdf_file
@@ -163,9 +162,7 @@ def test_excite_panda_uses_the_yamls_position_limits(workdir):
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1")
     p = subprocess.run(
         [
-            sys.executable,
-            "-c",
-            "from rnea.cli.main import main; main()",
+            *RUN,
             "excite",
             "panda",
             "-o",
