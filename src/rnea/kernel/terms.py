@@ -13,9 +13,9 @@ With ID(q, qd, qdd, F_tip) the recursion of :mod:`rnea.kernel` (gravity on unles
 and forward dynamics solves the last line for qdd; :func:`simulate` integrates it in time.
 ``rnea.inverse_dynamics`` is the last line evaluated directly. M(q) is computed by the
 composite-rigid-body algorithm (:mod:`rnea.kernel.crba`) and forward dynamics by the
-articulated-body algorithm (:mod:`rnea.kernel.aba`), compiled and interpreted alike (the
-same bits); they equal the definitions above up to rounding (the n + 1 recursions remain in
-:mod:`rnea.kernel.reference` as the tests' check).
+articulated-body algorithm (:mod:`rnea.kernel.aba`), compiled and interpreted alike (equal
+to 1e-13 relative); they equal the definitions above up to rounding (the n + 1 recursions
+are the tests' oracles, tests/oracles.py).
 
 Shapes as in :func:`rnea.inverse_dynamics`: q, qd, qdd, tau (N, n) or (n,) for one row
 (results then drop the row axis too); ftip (6,) for all rows or (N, 6). SI units; torques
