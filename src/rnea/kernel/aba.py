@@ -64,14 +64,14 @@ def velocity_pass(A, G, pl, T, qd, V0, Ttip, ftip, fext=None, X0=None):
     for i in range(1, n + 1):
         j, p = i - 1, pl.parent[i - 1] + 1
         S_i, qd_i = A[j], _per_row(qd, j)
-        V[i] = spatial.adjoint(T[i], V[p]) + S_i * qd_i
-        c[i] = spatial.ad(V[i], S_i) * qd_i
+        V[i] = spatial.adjoint(T[i], V[p]) + S_i * qd_i  # V_i = X_i V_p + S_i qd_i
+        c[i] = spatial.ad(V[i], S_i) * qd_i  # c_i = ad_{V_i} S_i qd_i
     X = None if fext is None else ref.link_poses(T, pl.parent, X0)
     IA, pA = [None] * (n + 1), [None] * (n + 1)
     for i in range(0 if floating else 1, n + 1):
         I_i, com = (G[i - 1], pl.com[i - 1]) if i else (pl.Gb, pl.base_com)
         IA[i] = np.broadcast_to(symmetric(I_i), (N, 6, 6))
-        pA[i] = -spatial.ad_transpose(V[i], spatial.inertia_times(I_i, V[i], com))
+        pA[i] = -spatial.ad_transpose(V[i], spatial.inertia_times(I_i, V[i], com))  # -ad^T I V
         if fext is not None:
             pA[i] = pA[i] - spatial.adjoint_inverse_transpose(X[i], fext[i])
     pA[pl.tip + 1] = pA[pl.tip + 1] + spatial.adjoint_transpose(Ttip, ftip)
@@ -89,16 +89,16 @@ def articulated_pass(A, pl, Xad, c, IA, pA, u, armature):
     for i in range(n, 0, -1):
         j, p = i - 1, pl.parent[i - 1] + 1
         S_i = A[j]
-        U[j] = spatial.matvec(IA[i], S_i)
-        D = spatial.dot(U[j], S_i) + armature[j]
-        u[j] = u[j] - spatial.dot(pA[i], S_i)
+        U[j] = spatial.matvec(IA[i], S_i)  # U_i = I^A_i S_i
+        D = spatial.dot(U[j], S_i) + armature[j]  # D_i = S_i^T U_i + armature_i
+        u[j] = u[j] - spatial.dot(pA[i], S_i)  # u_i = tau_i - friction_i - S_i^T p^A_i
         ok &= D > 0.0  # else the row fails
         Dinv[j] = 1.0 / np.where(D > 0.0, D, np.nan)
         if p or floating:
-            Ia = IA[i] - (U[j] * Dinv[j][:, None])[:, :, None] * U[j][:, None, :]
+            Ia = IA[i] - (U[j] * Dinv[j][:, None])[:, :, None] * U[j][:, None, :]  # - U U^T / D
             pa = pA[i] + spatial.matvec(Ia, c[i]) + U[j] * (u[j] * Dinv[j])[:, None]
-            IA[p] = IA[p] + congruence(Xad[i], Ia)
-            pA[p] = pA[p] + spatial.matvec(spatial.transpose(Xad[i]), pa)
+            IA[p] = IA[p] + congruence(Xad[i], Ia)  # += X_i^T I^a_i X_i
+            pA[p] = pA[p] + spatial.matvec(spatial.transpose(Xad[i]), pa)  # += X_i^T p^a_i
     return U, Dinv, u, ok
 
 
@@ -110,9 +110,9 @@ def acceleration_pass(A, pl, Xad, c, U, Dinv, u, a0):
     qdd = [None] * n
     for i in range(1, n + 1):
         j, p = i - 1, pl.parent[i - 1] + 1
-        a_i = spatial.matvec(Xad[i], a[p]) + c[i]
-        qdd[j] = (u[j] - spatial.dot(U[j], a_i)) * Dinv[j]
-        a[i] = a_i + A[j] * qdd[j][:, None]
+        a_i = spatial.matvec(Xad[i], a[p]) + c[i]  # a'_i = X_i a_p + c_i
+        qdd[j] = (u[j] - spatial.dot(U[j], a_i)) * Dinv[j]  # (u_i - U_i^T a'_i) / D_i
+        a[i] = a_i + A[j] * qdd[j][:, None]  # a_i = a'_i + S_i qdd_i
     return np.stack(qdd, axis=1) if n else np.empty((a0.shape[0], 0)), a
 
 
