@@ -3,8 +3,8 @@
 no temporary file or spooled copy of stdin left, a batch commits nothing unfinished.
 
 Each test runs rnea as a real process and signals it once the event it is about has been
-seen (a temporary file growing, the spooled copy of stdin filling); the timeouts only guard
-against a hang.
+seen (a temporary file growing, the spooled copy of stdin begun and rnea waiting for the
+rest); the timeouts only guard against a hang.
 """
 
 from __future__ import annotations
