@@ -5,13 +5,14 @@ return what they found (warnings, a floating base's residual) instead of filling
 from __future__ import annotations
 
 import re
+import subprocess
 from pathlib import Path
 
 import click
 import numpy as np
 import pytest
 from click.testing import CliRunner
-from conftest import invoke, read_csv, trajectory_text
+from conftest import RUN, invoke, read_csv, trajectory_text
 
 import rnea
 from rnea.cli import options as cli_options
@@ -96,6 +97,36 @@ def test_a_warning_of_the_library_is_reworded_on_the_cli(workdir):
     assert "warning: --lock mimic: no mimic joint below the base link 'body'" in result.output
 
 
+def test_a_warning_about_the_table_names_the_argument_and_the_cli_the_flag(workdir):
+    """Angles that look like degrees: an RneaWarning naming ``degrees`` to a Python caller,
+    the line with --degrees on the command line (in a worker process of a batch too)."""
+    from rnea.errors import RneaWarning
+    from rnea.jobs.commands import gravity
+
+    rows = ["t,q1,q2,qd1,qd2,qdd1,qdd2"] + [f"{0.01 * i},{30 * i},45,0,0,0,0" for i in range(70)]
+    Path("in").mkdir()
+    for name in ("a.csv", "b.csv"):
+        Path("in", name).write_text("\n".join(rows) + "\n")
+    with pytest.warns(RneaWarning, match="give `degrees` if they are degrees"):
+        gravity(rnea.load_robot("planar-2r"), "in/a.csv", "g.csv")
+    result = invoke(["gravity", "planar-2r", "in/a.csv", "-o", "h.csv"])
+    assert result.exit_code == 0, result.output
+    assert result.stderr.startswith("rnea: warning: in/a.csv: q1 reaches ")
+    assert result.stderr.endswith("(give --degrees if they are degrees)\n")
+    # Workers write to the process's stderr, which CliRunner does not capture: a real run.
+    batch = subprocess.run(
+        [*RUN, "torques", "planar-2r", "in", "--out-dir", "o", "-j", "2"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+    assert batch.returncode == 0, batch.stderr
+    warned = [line for line in batch.stderr.splitlines() if "give --degrees" in line]
+    assert len(warned) == 2, batch.stderr
+    assert all(line.startswith("rnea: warning: ") for line in warned)
+
+
 def test_no_flag_names_in_the_library_messages():
     """The library's raise statements and warnings below cli/ name no ``--flag`` (the
     kernel's own are the core's to reword; job files are command lines)."""
@@ -107,7 +138,9 @@ def test_no_flag_names_in_the_library_messages():
             if rel in allowed:
                 continue
             text = path.read_text(encoding="utf-8")
-            for m in re.finditer(r"(?:Error|Worded|Note)\((?:[^()]|\([^()]*\))*?\)", text, re.S):
+            for m in re.finditer(
+                r"(?:Error|Worded|Note|warn)\((?:[^()]|\([^()]*\))*?\)", text, re.S
+            ):
                 if re.search(r"[\"'][^\"']*(?<![\w-])--[a-z]", m.group()):
                     found.append(f"{rel}: {m.group()[:70]}")
     assert not found, found

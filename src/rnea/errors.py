@@ -102,6 +102,27 @@ class Worded(str):
         return type(self)(reword(self, self.params, names), self.params)
 
 
+class RneaWarning(UserWarning):
+    """A warning about a user's input, said while a job goes on (angles that look like
+    degrees, rows a ROS bag's reader dropped): its message is one line, ``"SOURCE: ..."``,
+    a :class:`Worded` when it names library arguments. The command line prints it as
+    ``rnea: warning: ...`` in its flags' words."""
+
+
+def warning_line(text, names) -> str:
+    """``rnea: warning: TEXT``, the library arguments ``text`` names (a :class:`Worded`'s
+    ``params``) in ``names``' words (a callable or a mapping), control characters escaped."""
+    params = getattr(text, "params", ())
+    return f"rnea: warning: {visible(reword(str(text), params, names) if params else text)}"
+
+
+def warn(text: str, params: tuple[str, ...] = (), stacklevel: int = 3):
+    """Issue ``text`` (naming the library arguments ``params``) as an :class:`RneaWarning`."""
+    import warnings
+
+    warnings.warn(RneaWarning(Worded(text, params)), stacklevel=stacklevel)
+
+
 class RobotError(RneaError):
     """The robot description is malformed or not physical."""
 

@@ -13,7 +13,7 @@ import warnings
 
 import click
 
-from rnea.errors import RneaError, Terminated, visible
+from rnea.errors import RneaError, RneaWarning, Terminated, visible, warning_line
 
 
 def fail(message: str, code: int = 1):
@@ -75,6 +75,10 @@ COMMAND_FLAGS: dict[str, dict[str, str]] = {
 }
 
 
+#: The library arguments the jobs' warnings (:class:`rnea.errors.RneaWarning`) may name.
+WARNED = ("degrees",)
+
+
 def flag(param: str, command: str | None = None) -> str:
     """The command-line flag of the library argument ``param`` (``time_unit`` ->
     ``--time-unit``), as ``command`` spells it."""
@@ -130,6 +134,8 @@ def handle_errors(f):
                 # NaN or infinity let through (--allow-nan), or an overflow, shows in the
                 # output table; numpy's "invalid value encountered" lines would only bury it.
                 warnings.filterwarnings("ignore", r".* encountered in ", RuntimeWarning)
+                warnings.simplefilter("always", RneaWarning)
+                warnings.showwarning = _show_warning(warnings.showwarning, ctx)
                 return f(*args, **gathered(ctx, kwargs))
         except RneaError as exc:
             if _debug_requested(ctx):
@@ -159,6 +165,21 @@ def handle_errors(f):
             reader.used_inputs = outer
 
     return wrapper
+
+
+def _show_warning(other, ctx):
+    """A ``warnings.showwarning`` that prints an :class:`RneaWarning` as one
+    ``rnea: warning:`` line in the command's words, and hands on any other."""
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        if not issubclass(category, RneaWarning):
+            return other(message, category, filename, lineno, file, line)
+        text = message.args[0] if message.args else str(message)
+        command = ctx.info_name if ctx is not None else None
+        click.echo(warning_line(text, lambda p: flag(p, command)), err=True)
+        sys.stderr.flush()
+
+    return show
 
 
 def _quiet_broken_pipe():

@@ -7,10 +7,12 @@ import sys
 import click
 
 from .options import (
+    WARNED,
     derivation,
     derive_options,
     echo_said,
     fail,
+    flag,
     ftip_option,
     handle_errors,
     in_flags,
@@ -142,6 +144,7 @@ def torques(
             resolve(loads, model),
             base_velocity,
             options,
+            words=tuple((p, flag(p)) for p in WARNED),
         )
         robot = dataclasses.replace(
             Robot.load(robot, **options.robot.urdf), edits=options.robot.edits

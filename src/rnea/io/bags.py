@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import TrajectoryError, Worded
+from ..errors import TrajectoryError, Worded, warn
 from .reader import is_bag  # noqa: F401 - where the bag commands look for it
 
 #: The message type read.
@@ -505,9 +505,7 @@ class BagInput(str):
 
     def arrow_source(self):
         """The bag as an in-memory table (:class:`rnea.io.reader.ArrowSource`); its notes
-        printed on stderr."""
-        import sys
-
+        issued as :class:`rnea.errors.RneaWarning` (the CLI prints them on stderr)."""
         import pyarrow as pa
 
         from .reader import ArrowSource
@@ -520,5 +518,5 @@ class BagInput(str):
             allow_nonfinite=self.allow_nonfinite,
         )
         for line in table.notes:
-            print(f"rnea: warning: {self}: {line}", file=sys.stderr)
+            warn(f"{self}: {line}", getattr(line, "params", ()))
         return ArrowSource(pa.table(table.columns), str(self))

@@ -120,6 +120,9 @@ class Options:
     loads: tuple = ()  # rnea.io.loads.Load, or NAME=LINK strings
     base_velocity: str = "body"  # a floating base's velocity columns: body or mujoco
     table: object = None  # an rnea.jobs.table.TableOptions: units, range, output names
+    #: How the caller names the library arguments its workers' warnings name: (argument,
+    #: word) pairs (the command line's flags).
+    words: tuple = ()
 
 
 @dataclass(frozen=True)

@@ -9,6 +9,7 @@ import contextlib
 import os
 import shutil
 import signal
+import sys
 from dataclasses import replace
 
 from ..io.outputs import separate
@@ -49,10 +50,26 @@ def _worker_signal(signum, frame):
 _STOP_SIGNALS = tuple(getattr(signal, n) for n in ("SIGTERM", "SIGHUP") if hasattr(signal, n))
 
 
-def _worker_init(threads: int):
+def _worker_init(threads: int, words=()):
     # The parsers and the formatter have threads of their own; share the cores out, as
     # the kernel's threads are.
+    import warnings
+
     import pyarrow
+
+    from ..errors import RneaWarning, warning_line
+
+    # A warning about an input (an RneaWarning) is one line on stderr, in the caller's
+    # words (``words``: (argument, word) pairs), as the calling process says it.
+    names, other = dict(words), warnings.showwarning
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        if not issubclass(category, RneaWarning):
+            return other(message, category, filename, lineno, file, line)
+        print(warning_line(message.args[0], names), file=sys.stderr, flush=True)
+
+    warnings.simplefilter("always", RneaWarning)
+    warnings.showwarning = show
 
     from .. import threads as setting
 
@@ -142,7 +159,7 @@ def _run_pool(robot, options, units, jobs, threads, report):
             max_workers=min(jobs, len(pending)),
             mp_context=context,
             initializer=_worker_init,
-            initargs=(threads,),
+            initargs=(threads, options.words),
         ) as pool:
             futures = {pool.submit(_pool_task, robot, options, u): u for u in pending}
             try:

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import RneaError, TrajectoryError, visible
+from ..errors import RneaError, TrajectoryError, warn
 from ..io.columns import ColumnMap
 from ..io.outputs import check_distinct_paths
 from ..io.reader import TableReader
@@ -468,7 +468,7 @@ class InputTable:
             None
             if self.degrees or not angular
             else DegreesCheck(
-                self.model, self.names, "degrees=True" if self.library else "--degrees"
+                self.model, self.names, "degrees=True" if self.library else "`degrees`"
             )
         )
         for chunk in self.reader.chunks(wanted):
@@ -504,8 +504,9 @@ class InputTable:
             self._warn(looks.finish())
 
     def _warn(self, text):
-        """One warning line about the table (stderr for the CLI; a Python warning for the
-        table API)."""
+        """One warning line about the table, a Python warning (for a table of the table
+        API a UserWarning in its words; else an :class:`rnea.errors.RneaWarning` naming
+        the library arguments, which the CLI prints as ``rnea: warning:``)."""
         if not text:
             return
         if self.library:
@@ -513,9 +514,7 @@ class InputTable:
 
             warnings.warn(f"{self.source}: {text}", UserWarning, stacklevel=3)
         else:
-            import sys
-
-            print(visible(f"rnea: warning: {self.source}: {text}"), file=sys.stderr, flush=True)
+            warn(f"{self.source}: {text}", ("degrees",), stacklevel=4)
 
     def close(self):
         self.reader.close()
@@ -561,7 +560,7 @@ class DegreesCheck:
     :meth:`add` and :meth:`finish` return the warning's text once, else None.
     """
 
-    def __init__(self, model: Model, names: dict, flag: str = "--degrees"):
+    def __init__(self, model: Model, names: dict, flag: str = "`degrees`"):
         self.flag = flag
         self.angular = [j for j, k in enumerate(model.kinds) if k in ANGULAR]
         self.names = names
