@@ -35,6 +35,5 @@ def test_the_package_is_marked_typed():
 
 def test_the_core_stub_matches_the_bindings():
     bound = _bound_signatures()
-    assert "newton_euler" in bound
-    assert bound["newton_euler"][:2] == ["C", "k"]
+    assert {"isa", "isas"} <= set(bound)  # the Model class's methods: tests/test_core.py
     assert _stub_signatures() == bound
