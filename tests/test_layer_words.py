@@ -265,3 +265,26 @@ def test_derive_table_returns_its_warnings(workdir):
     assert set(replaced) == {"qdd1", "qdd2"}  # the measured qd are kept
     assert done.warnings
     assert all(isinstance(w, str) for w in done.warnings)
+
+
+def test_identify_reports_in_the_callers_words(workdir):
+    """The report's advice and method lines name the arguments (in backquotes) for a Python
+    caller, and the flags for the command line (``words``)."""
+    from rnea.jobs.identify import identify
+    from rnea.trajectory import sine_trajectory
+
+    model = rnea.load_robot("planar-2r")
+    t, q, qd, qdd = sine_trajectory(2, 200, seed=1)
+    tau = rnea.inverse_dynamics(model, q, qd, qdd)
+    tau = tau + np.random.default_rng(0).normal(0, 1e-3, tau.shape)
+    header = ["t", "q1", "q2", "qd1", "qd2", "qdd1", "qdd2", "tau_meas1", "tau_meas2"]
+    rows = np.column_stack([t, q, qd, qdd, tau])
+    Path("log.csv").write_text(
+        ",".join(header) + "\n" + "\n".join(",".join(map(repr, map(float, r))) for r in rows)
+    )
+    identify(model, "log.csv", "a.yaml", report="a.md")
+    identify(model, "log.csv", "b.yaml", report="b.md", words=cli_options.flag)
+    a, b = Path("a.md").read_text(), Path("b.md").read_text()
+    assert "(`weights` joint: 1 over" in a
+    assert "(--weights joint: 1 over" in b
+    assert a.replace("`weights`", "--weights") == b

@@ -6,6 +6,7 @@ from .options import (
     FRICTION_HELP,
     derivation,
     echo_pairs,
+    flag,
     friction_option,
     handle_errors,
     load_model,
@@ -161,6 +162,7 @@ def identify(
             validate=log_inputs(validate, model, topic) if validate else [],
             derive=derivation(derive, options),
             effort_scale=effort_scale,
+            words=lambda p: flag(p, "identify"),
         )
     except BaseException as exc:  # what it said before it failed, then the error
         echo_pairs(getattr(exc, "warnings", ()))

@@ -45,7 +45,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import RneaError, TrajectoryError
+from ..errors import RneaError, TrajectoryError, reword
 from ..io.columns import ColumnMap
 from ..io.outputs import OutputSet
 from ..io.writer import TableWriter
@@ -346,15 +346,15 @@ class Identification:
     ols (p,)          the plain least-squares fit nearest the prior (minimum norm)
     consistent (L,)   per link, whether its pseudo-inertia is positive semi-definite
     held_out          {"what": text, "identified": TorqueMetrics, "prior": TorqueMetrics}
-                      on the rows held out (--holdout), or None
-    validation        the same on the --validate logs, or None
+                      on the rows held out (``holdout``), or None
+    validation        the same on the ``validate`` logs, or None
     prior_residual_rms (n,) the prior's residual RMS on the rows fitted
     report            the report's content (:func:`report_data`), a dict
-    weights (n,)      the joint weights of the fit (--weights joint: sigma_ref / sigma_i,
+    weights (n,)      the joint weights of the fit (``weights="joint"``: sigma_ref / sigma_i,
                       :func:`joint_weights`), or None (unweighted)
     joint_sigma (n,)  the per-joint residual RMS of the first, unweighted plain fit they
                       come from (N m or N), or None
-    weights_note      why the fit is unweighted under --weights joint, or None
+    weights_note      why the fit is unweighted under ``weights="joint"``, or None
     warnings          (source, line) pairs: what the run chose (as
                       :class:`rnea.jobs.differentiate.Note`) and warns about (identify's)
     """
@@ -527,7 +527,18 @@ def solve(
     )
 
 
-#: The modes of --weights.
+#: The arguments the report's advice and method lines may name (in backquotes).
+REPORT_PARAMS = (
+    "method",
+    "rcond",
+    "prior_weight",
+    "effort_scale",
+    "only",
+    "friction",
+    "derive_window",
+    "weights",
+)
+#: The modes of ``weights``.
 WEIGHTS = ("joint", "none")
 #: A joint's weight is at most this many times the least-weighted joint's (a joint the
 #: model fits to round-off would otherwise turn into a constraint on the others).
@@ -711,9 +722,9 @@ def advice(d: dict, friction) -> list:
     if bad:
         out.append(
             f"{', '.join(bad)} not physically consistent: the plain least-squares fit "
-            "(--method ols) follows the noise where the log excites little; drop "
-            "--method ols (the default fit keeps every link a real body), or excite "
-            "the robot more, or raise --rcond"
+            "(`method` ols) follows the noise where the log excites little; drop "
+            "`method` ols (the default fit keeps every link a real body), or excite "
+            "the robot more, or raise `rcond`"
         )
     prior_bad = [f"link {x['link']}" for x in d["links"] if not x["prior_consistent"]]
     if prior_bad:
@@ -724,7 +735,7 @@ def advice(d: dict, friction) -> list:
         )
     if d.get("failure") and d["prior_weight"] == 0:
         out.append(
-            "--prior-weight 0 leaves the directions the log does not excite free (a "
+            "`prior_weight` 0 leaves the directions the log does not excite free (a "
             "link's mass may go to zero, its centre of mass anywhere): give a weight "
             "> 0 (the default 1e-10 keeps them at the prior's)"
         )
@@ -750,7 +761,7 @@ def advice(d: dict, friction) -> list:
             out.append(
                 f"on the {label} the identified robot predicts {', '.join(worse)} worse "
                 "than the prior: the fit follows what this log alone shows; raise "
-                "--prior-weight, or fit on more varied logs"
+                "`prior_weight`, or fit on more varied logs"
             )
     big = [
         d["joints"][i]
@@ -759,14 +770,14 @@ def advice(d: dict, friction) -> list:
     ]
     if big:
         hint = (
-            "the effort scale (currents, not torques: --effort-scale or the robot's "
-            "transmission), or a load at the tip (--only)"
+            "the effort scale (currents, not torques: `effort_scale` or the robot's "
+            "transmission), or a load at the tip (`only`)"
         )
         if not friction:
-            hint = "friction (--friction), " + hint
+            hint = "friction (`friction`), " + hint
         out.append(
             f"residual above 20 % of the torque on {', '.join(big)}: the model misses "
-            f"something ({hint}), or the derivatives are noisy (--derive-window)"
+            f"something ({hint}), or the derivatives are noisy (`derive_window`)"
         )
     return out
 
@@ -844,11 +855,11 @@ def weights_text(d: dict) -> str:
     """The report's line on the joint weights."""
     w = d.get("weights") or {}
     if w.get("mode") != "joint":
-        return "weights: none (every joint's rows alike, --weights none)"
+        return "weights: none (every joint's rows alike, `weights` none)"
     if w.get("weights") is None:
         return f"weights: none ({w.get('note')})"
     return (
-        "weights by joint (--weights joint: 1 over the joint's residual RMS in a first "
+        "weights by joint (`weights` joint: 1 over the joint's residual RMS in a first "
         "plain fit, relative): "
         + ", ".join(
             f"{j} {_f(x, 3)} (residual {_f(r, 3)})"
@@ -882,7 +893,7 @@ def _term_text(names, n):
 
 def _method_text(d):
     if d["method"] == "ols":
-        return "plain least squares, nearest the prior (--method ols)"
+        return "plain least squares, nearest the prior (`method` ols)"
     return (
         f"physically consistent least squares (every pseudo-inertia positive "
         f"semi-definite), prior weight {d['prior_weight']:g}"
@@ -1328,6 +1339,7 @@ def identify(
     effort_scale=None,
     weights: str = "joint",
     warnings: list | None = None,
+    words=None,
 ) -> Identification:
     """``rnea identify``: fit the parameters of ``model`` to the measured torques
     ``{tau}1..{tau}n`` of ``source`` (one log or a list of them, each with q, qd, qdd, or q
@@ -1358,8 +1370,11 @@ def identify(
     noise; "none": unweighted. ``friction``: False,
     True or the joint terms to identify (:func:`rnea.kernel.regressor.friction_terms`),
     the others the model's. ``options`` (:class:`rnea.jobs.table.TableOptions`): the units
-    and the range of rows of the logs. ``warnings``: a list that gets (source, line) pairs
-    for stderr (a :class:`rnea.jobs.differentiate.Note` is a note, else a warning).
+    and the range of rows of the logs. The result's ``warnings`` are (source, line) pairs
+    for stderr (a :class:`rnea.jobs.differentiate.Note` is a note, else a warning); a
+    ``warnings`` list, for older callers, gets them too. ``words``: how the report names
+    the arguments its advice mentions (:data:`REPORT_PARAMS`; a mapping or a callable,
+    such as the command line's flags); None: as the arguments, in backquotes.
     """
     import contextlib
 
@@ -1547,6 +1562,8 @@ def identify(
     )
     result.report = data
     rep = render_report(report or "report.txt", model, result, data, friction, tau)
+    if words is not None:  # the arguments its advice names, in the caller's words
+        rep = reword(rep, REPORT_PARAMS, words)
     if report is None:
         sys.stderr.write(rep)
     with contextlib.ExitStack() as stack:  # the robot and the report, or the report alone
