@@ -1,8 +1,8 @@
 """One row of the recursion, term by term, as the seed walks it by hand.
 
 The quantities T_{i,i-1}, V_i, Vdot_i, F_i and tau_i come from the compiled core
-(:func:`rnea.kernel.dynamics.newton_euler`, the numbers ``--dump-dir`` writes), so that its
-torques are those of the torques CSV bit for bit (the Python reference equals the core to
+(:func:`rnea.kernel.dynamics.newton_euler`, the numbers of the torques job's dump), so that
+its torques are those of the torques CSV bit for bit (the Python reference equals the core to
 1e-13, not to the bit, and is not used here). The individual
 terms of each equation are then evaluated from those quantities with :mod:`rnea.model.lie`, so
 that a reader sees what each term contributes and that the terms add up to the kernel's sum:

@@ -14,7 +14,7 @@ A load acts ON the robot (a ground reaction pushes the foot up); the kernel take
 wrench (m, f) on link i about the origin of {0}: m = m_free + p x f. Several loads on one
 link add.
 
-A floating base (``model.floating``): the base link is named too (``--load foot=base``,
+A floating base (``model.floating``): the base link is named too (``foot=base``,
 by ``model.base_name``); a load's ``index`` is then its row of the kernel's fext, 0 the
 base and i the link i (1-based), and the link origins are composed from the row's base
 pose T_sb (the ``base_pose`` columns).

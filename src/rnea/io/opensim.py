@@ -17,7 +17,7 @@ named as the coordinate) and the rows (any white space between values is accepte
 numbers as in a CSV table). Read, such a file is streamed in chunks as a CSV table is
 (:class:`rnea.io.reader.TableReader`: memory bounded by a chunk), whose columns map
 onto the robot's joints by name (coordinates = joint names; see
-:func:`rnea.jobs.table.opensim_columns`); ``inDegrees=yes`` converts as ``--degrees`` does.
+:func:`rnea.jobs.table.opensim_columns`); ``inDegrees=yes`` converts as ``degrees=True`` does.
 
 Written, a table gets OpenSim's names (:func:`opensim_names`): the time column ``time``,
 generalized forces (tau, g, c) as ``<joint>_moment`` for a rotational coordinate and

@@ -27,7 +27,7 @@ from ..io.columns import BASE_GROUPS
 from ..model import Model
 
 #: Output bytes one call may allocate (M and the derivatives are nv^2 per row): the rows of
-#: a call are fewer for those when --rows would exceed it.
+#: a call are fewer for those when ``rows`` would exceed it.
 CALL_BYTES = 256 << 20
 #: Rows of the warm-up call of each figure.
 WARM_ROWS = 64

@@ -16,7 +16,7 @@ term free),
 
 where R^T R = Y^T Y and R^T z = Y^T tau are the streamed least-squares factor (the cost is
 independent of the number of rows), ||tau||^2 the measured torques' sum of squares, s each
-parameter's typical size and pi_0 the prior: w (``--prior-weight``) is the price, as a share
+parameter's typical size and pi_0 the prior: w (``prior_weight``) is the price, as a share
 of the torques' sum of squares, of moving every parameter by its typical size. In a
 direction the data do not see only the second term acts, so the prior's value is kept.
 

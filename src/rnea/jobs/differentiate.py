@@ -1266,13 +1266,15 @@ def derive_table(
     and their qd, qdd are written in deg/s, deg/s^2 (converted to radians, derived,
     converted back; prismatic joints and the floating base stay SI). ``start``, ``end``
     (s, after ``time_unit``; they need a time column) and ``every`` select the rows
-    *before* the derivation, as ``rnea torques --derive`` does: the rows written are
-    derived from the kept rows alone (a fit near the range's ends does not see the rows
-    outside it), so ``derive`` then ``torques`` gives the numbers of ``torques --derive``
+    *before* the derivation, as :func:`rnea.jobs.torques.torques` with ``derive`` does:
+    the rows written are derived from the kept rows alone (a fit near the range's ends
+    does not see the rows outside it), so ``derive`` then ``torques`` gives the numbers
+    of ``torques`` with ``derive``
     with the same options. ``names`` "joints" (needs ``joint_names``): the derived columns
     qd{i}, qdd{i} are named qd_{joint}, qdd_{joint} (copied columns keep their names). Its
     ``time_unit`` is used when ``time_unit`` is None and it is not "s".
-    Returns (rows written, names of the columns that were replaced).
+    Returns a :class:`DerivedTable`: (rows written, names of the columns that were
+    replaced), with the ``warnings``.
     """
     from .table import ANGULAR
 
@@ -1378,7 +1380,7 @@ def derive_table(
             params=("start", "end", "columns"),
         )
     if options.filters:
-        # The rows are selected first and derived alone, as torques --derive does.
+        # The rows are selected first and derived alone, as torques with derive does.
         keep, _ = options.keep(N, t)
         cols = {h: v[keep] for h, v in cols.items()}
         t = t[keep]
@@ -1400,7 +1402,7 @@ def derive_table(
         else list(range(len(qcols)))
     )
     if options.degrees and angular:
-        # In radians, as torques --derive --degrees derives (the same numbers and warning).
+        # In radians, as torques derives with derive and degrees (the same numbers, warning).
         Q[:, angular] = np.radians(Q[:, angular])
         if QD is not None:
             QD[:, angular] = np.radians(QD[:, angular])

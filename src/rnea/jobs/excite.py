@@ -528,7 +528,8 @@ def excite(
     series repeats) sampled at ``rate`` Hz (the rows t = 0, 1/rate, ... up to ``duration``),
     inside ``limits`` (:func:`joint_limits`), optimised from the random start of ``seed``;
     ``friction``: the regressor with the joint terms' columns (False, True or the terms, as
-    :func:`rnea.kernel.regressor.regressor` takes them; as ``identify --friction``).
+    :func:`rnea.kernel.regressor.regressor` takes them; as
+    :func:`rnea.jobs.identify.identify`'s ``friction``).
     Deterministic for a given seed. ``precision``: the significant digits the rows will be
     written with (None: exactly), kept inside the limits after rounding. The result's
     ``notes`` are the limits' and a line when the table does not end at rest (a

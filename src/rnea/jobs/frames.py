@@ -132,7 +132,8 @@ def _back(arrow, kind: str, index):
 
 def column_map(columns) -> ColumnMap | None:
     """``columns`` as a :class:`ColumnMap`: a dict ({"q": "{joint}_pos", "t": "stamp"}),
-    KEY=NAME strings (one, or a list, as ``--columns``), a ColumnMap, or None."""
+    KEY=NAME strings (one, or a list, as :meth:`rnea.io.columns.ColumnMap.parse` reads),
+    a ColumnMap, or None."""
     if columns is None or isinstance(columns, ColumnMap):
         return columns
     if isinstance(columns, str):
@@ -217,7 +218,7 @@ def torques(
 ):
     """``rnea torques`` on a table: q1..qn, qd1..qdn, qdd1..qddn (rad, rad/s, rad/s^2, or m
     for prismatic joints) in; t (when present), tau1..taun (N m or N) out; a floating base
-    base_mx..base_fz first. ``derive``: take qdd (and qd) from t and q as ``--derive``
+    base_mx..base_fz first. ``derive``: take qdd (and qd) from t and q as ``derive``
     does: True or "auto" (measured qd columns used when the table has them all), "qdd"
     (they must be there) or "all" (both from q); ``derive_method`` (default "local", a
     window chosen from the noise), ``derive_window`` as "0.02s" or a sample count,

@@ -786,7 +786,7 @@ def report_text(
     model: Model, result: Identification, source, friction, prefix: str, data: dict | None = None
 ) -> str:
     """The identification report as plain text (what ``rnea identify`` writes to stderr,
-    and to a ``--report`` file that is not .md, .json or .html)."""
+    and to a ``report`` file that is not .md, .json or .html)."""
     d = data if data is not None else report_data(model, result, [source], friction, prefix)
     names = result.names
     n = model.n

@@ -41,7 +41,7 @@ class Part:
 
 def splittable(job: Job, split_bytes: int | None, options: Options) -> bool:
     # Derivatives from q need the neighbouring rows: a file to derive is never cut.
-    # So does a range or --every (counted from the file's first row).
+    # So does a range or every (counted from the file's first row).
     if (
         not split_bytes
         or options.derive is not None

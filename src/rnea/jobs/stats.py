@@ -37,7 +37,7 @@ BASE_COLUMNS = ("joint", "peak_abs", "t_peak", "rms", "mean_abs")
 POWER_COLUMNS = ("peak_power", "rms_power")
 EFFORT_COLUMNS = ("effort_limit", "effort_margin")
 VELOCITY_COLUMNS = ("velocity_limit", "velocity_margin")
-#: Columns of the intervals table (``--intervals FILE``).
+#: Columns of the intervals table (:attr:`Stats.intervals`, written by ``rnea stats``).
 INTERVAL_COLUMNS = ("joint", "kind", "limit", "start", "end", "rows", "peak", "t_peak")
 
 

@@ -44,11 +44,11 @@ def dump_headers(n: int, floating: bool = False) -> dict:
     }
 
 
-#: --time-unit: the time column's unit, in seconds.
+#: ``time_unit``: the time column's unit, in seconds.
 TIME_UNITS = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "ns": 1e-9}
-#: --names: output columns by index (tau1) or after the joints (tau_shoulder_pan_joint).
+#: ``names``: output columns by index (tau1) or after the joints (tau_shoulder_pan_joint).
 NAMES = ("index", "joints")
-#: Joint kinds whose coordinate is an angle (--degrees converts them).
+#: Joint kinds whose coordinate is an angle (``degrees`` converts them).
 ANGULAR = ("revolute", "helical")
 
 
@@ -115,7 +115,7 @@ class TableOptions:
     deg/s and deg/s^2 (prismatic ones in m, m/s, m/s^2 as always; torques, forces and the
     floating base's columns stay SI); the angles and rates a command writes (forward's qdd,
     simulate's q, qd, qdd) are then in degrees too. ``time_unit``: the time column's unit
-    (s, ms, us, ns), converted to seconds for --derive and simulate; the time column is
+    (s, ms, us, ns), converted to seconds for ``derive`` and simulate; the time column is
     copied to the output as it is in the input. ``start``, ``end``: keep the rows with
     start <= t <= end, in seconds (after the ``time_unit`` conversion); they need a time
     column. ``every``: keep every K-th of those rows (the first, the K+1-th, ...). ``names``:
@@ -186,13 +186,13 @@ class TableOptions:
 
     @property
     def filters(self) -> bool:
-        """Rows are dropped (a range or --every)."""
+        """Rows are dropped (a range or ``every``)."""
         return self.start is not None or self.end is not None or self.every > 1
 
     def keep(self, rows: int, t, kept: int = 0):
         """(the rows to keep (rows,) bool, ``kept`` + the rows in the range): of ``rows``
         rows with times ``t`` (s; None without a time column), after ``kept`` rows in the
-        range before them (--every counts across chunks)."""
+        range before them (``every`` counts across chunks)."""
         keep = np.ones(rows, dtype=bool)
         if self.start is not None:
             keep &= t >= self.start
@@ -276,7 +276,7 @@ class Rows:
 
     ``t``: the time column in seconds; ``t_out`` as it is in the input (copied to the
     outputs). ``start``: the first row's index among the rows read (after a range or
-    --every); ``file_rows``: each row's data row in the file (0-based), None when no row was
+    ``every``); ``file_rows``: each row's data row in the file (0-based), None when no row was
     dropped (then ``start + r``)."""
 
     start: int
@@ -302,8 +302,8 @@ class InputTable:
 
     ``required``: groups that must be present (e.g. q, qd, qdd); ``optional``: groups used
     when present (ftip). A missing group is one error listing every missing column (which
-    suggests --derive, with ``derive_hint``, when the table has t and q but no qd, qdd).
-    ``options``: units, range and --every (:class:`TableOptions`), applied as the chunks
+    suggests ``derive``, with ``derive_hint``, when the table has t and q but no qd, qdd).
+    ``options``: units, range and ``every`` (:class:`TableOptions`), applied as the chunks
     are read.
     """
 
@@ -349,7 +349,7 @@ class InputTable:
         try:
             if self.reader.opensim:
                 self.columns = opensim_columns(self.columns, model)
-            #: q, qd, qdd of angular joints in degrees: --degrees, or inDegrees=yes.
+            #: q, qd, qdd of angular joints in degrees: ``degrees``, or inDegrees=yes.
             self.degrees = self.options.degrees or self.reader.in_degrees
             self._resolve(model, required, optional)
         except BaseException:
@@ -432,7 +432,7 @@ class InputTable:
             )
 
     def _check_one_use(self, model):
-        """A column is one quantity: mapped to two (``--columns ftip_fz=q1``, ``q2=q1``),
+        """A column is one quantity: mapped to two (``columns`` ``ftip_fz=q1``, ``q2=q1``),
         it is a one-line error naming both, as a load's clash with the tip wrench is."""
         std = ColumnMap()
         first: dict = {}
@@ -462,7 +462,7 @@ class InputTable:
         o = self.options
         scale = TIME_UNITS[o.time_unit]
         angular = [j for j, k in enumerate(self.model.kinds) if k in ANGULAR]
-        kept = 0  # rows kept so far (after the range), for --every
+        kept = 0  # rows kept so far (after the range), for every
         out = 0  # rows handed on so far
         looks = (
             None
@@ -764,7 +764,7 @@ def output_header(
 ) -> list[str]:
     """A command's output column names as written to ``dest``: ``header`` (time column
     first when ``time_name``) with the per-joint columns (tau1, g1, c1, q1, qd1, qdd1)
-    named after the joints with --names joints (tau_shoulder_pan_joint); for an OpenSim
+    named after the joints with ``names="joints"`` (tau_shoulder_pan_joint); for an OpenSim
     ``.sto``/``.mot`` output the time column is ``time`` and the columns are OpenSim's
     (see :func:`rnea.io.opensim.opensim_names`)."""
     from ..io.reader import is_opensim
@@ -790,7 +790,7 @@ def opensim_columns(columns: ColumnMap, model: Model) -> ColumnMap:
     """An OpenSim table's default names: q by coordinate (= joint) name (qd, qdd as
     ``<joint>_u``, ``<joint>_dudt``), tau as
     ``<joint>_moment`` / ``<joint>_force`` (what OpenSim's inverse dynamics writes), unless
-    --columns maps them otherwise."""
+    ``columns`` maps them otherwise."""
     from dataclasses import replace
 
     from ..io.opensim import force_suffix
@@ -807,7 +807,7 @@ def opensim_columns(columns: ColumnMap, model: Model) -> ColumnMap:
 
 
 def fext_for(table: InputTable, rows: Rows, q=None):
-    """The kernel's loads (rows, n, 6) for the table's --load columns at ``q`` (default the
+    """The kernel's loads (rows, n, 6) for the table's load columns at ``q`` (default the
     rows' q), or None without loads."""
     if not table.loads:
         return None
@@ -837,7 +837,7 @@ def base_groups(model: Model, which=None) -> tuple:
     return tuple(which if which is not None else BASE_GROUPS) if model.floating else ()
 
 
-#: How the base velocity columns are meant (--base-velocity).
+#: How the base velocity columns are meant (``base_velocity``).
 BASE_VELOCITIES = ("body", "mujoco")
 
 
@@ -845,7 +845,7 @@ def base_for(table: InputTable, rows: Rows, velocity: str | None = None):
     """The rows' :class:`rnea.BaseState` from the base columns (None for a fixed base); a
     quaternion whose norm is off 1 by more than 1e-6 is an error naming its line and row.
 
-    ``velocity`` (default the table's ``options.base_velocity``, --base-velocity)
+    ``velocity`` (default the table's ``options.base_velocity``)
     "body": base_w*, base_v* are the body twist (w_b, v_b) in {b}, base_d* its
     derivative. "mujoco": they are a free joint's qvel and qacc, base_v* the velocity of
     {b}'s origin in the world and base_w* the angular velocity in {b}, base_dv*, base_dw*
@@ -861,7 +861,7 @@ def base_for(table: InputTable, rows: Rows, velocity: str | None = None):
     if pose is None:  # a command that needs no pose (bias)
         return BaseState(None, rows["base_twist"], rows["base_dtwist"])
     norm = np.sqrt((pose[:, 3:] ** 2).sum(axis=1))
-    # NaN passes (--allow-nan): the kernel then gives NaN, as for any other column.
+    # NaN passes (allow_nonfinite): the kernel then gives NaN, as for any other column.
     bad = np.flatnonzero(np.abs(norm - 1.0) > 1e-6)
     if bad.size:
         r = rows.file_row(int(bad[0]))

@@ -115,7 +115,7 @@ def torques(
     ``weight`` (m_total |g|, N) and ``rows`` (``residual``, a dict, is also filled with
     them, for older callers). ``base_velocity``: "body" (the columns
     are the body twist and its derivative) or "mujoco" (a free joint's qvel and qacc, see
-    :func:`rnea.jobs.table.base_for`). ``options``: units, range, --every and output names
+    :func:`rnea.jobs.table.base_for`). ``options``: units, range, ``every`` and output names
     (:class:`rnea.jobs.table.TableOptions`); the time is converted to seconds before qd and
     qdd are derived.
 

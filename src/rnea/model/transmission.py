@@ -9,8 +9,8 @@ The robot YAML gives each link's ``transmission``::
       rotor_inertia: 1.2e-5   # kg m^2 on the motor side, optional: armature += ratio^2 J
 
 and joint torque = effort * ratio * torque_constant (:func:`effort_scale`); a joint without
-one logs its torque as it is (scale 1). ``--effort-scale`` overrides it (:func:`effort_scale`'s
-``override``).
+one logs its torque as it is (scale 1). A caller's ``override`` replaces it (:func:`effort_scale`'s
+``override``; the command line's effort-scale option).
 """
 
 from __future__ import annotations

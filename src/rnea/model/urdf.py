@@ -456,7 +456,7 @@ def _preorder(urdf: URDF, base: str) -> list:
     return order
 
 
-#: ``--lock mimic``: every mimic joint below the base, and the joints they mimic.
+#: ``lock=["mimic"]``: every mimic joint below the base, and the joints they mimic.
 LOCK_MIMIC = "mimic"
 
 
