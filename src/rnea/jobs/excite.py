@@ -151,7 +151,21 @@ def joint_limits(model: Model, q=None, qd=None, qdd=None, urdf=None, notes=None)
     ``urdf``, a URDF file, fills in only what the model lacks), else for qdd
     :data:`DEFAULT_QDD_LIMIT` (said in the result's ``notes``; a ``notes`` list, for older
     callers, gets it too); a position or velocity limit known nowhere is an error naming
-    its argument."""
+    its argument.
+
+    Args:
+        model: The robot.
+        q: Position ranges, "LO:HI[,...]" or (n, 2) (rad or m).
+        qd: Velocity limits, "X[,...]" or (n,) (rad/s or m/s).
+        qdd: Acceleration limits, "X[,...]" or (n,) (rad/s^2 or m/s^2).
+        urdf: A URDF file whose ``<limit>`` fills in what the model lacks.
+        notes: A list that also gets the notes.
+
+    Returns:
+        The limits per joint (a :class:`Limits`).
+
+    Raises:
+        RneaError: A malformed limit, or a position or velocity limit known nowhere."""
     n = model.n
     names = model.joint_names
     ql = _per_joint(q, n, "q", True)
@@ -534,7 +548,27 @@ def excite(
     written with (None: exactly), kept inside the limits after rounding. The result's
     ``notes`` are the limits' and a line when the table does not end at rest (a
     ``duration`` that is not a whole number of periods; a ``notes`` list, for older
-    callers, gets that line too)."""
+    callers, gets that line too).
+
+    Args:
+        model: The robot.
+        harmonics: The number of harmonics of the series.
+        f_base: The base frequency, Hz.
+        duration: The table's length, s (default one period, 1 / f_base).
+        rate: The sampling rate of the rows, Hz.
+        limits: The joint limits to stay inside (default :func:`joint_limits` (model)).
+        friction: The regressor's joint terms (False, True or the terms).
+        seed: The seed of the random start.
+        maxiter: The optimiser's iterations, at most.
+        notes: A list that also gets the notes.
+        precision: The significant digits the rows will be written with (None: exact).
+
+    Returns:
+        The trajectory and its figures (an :class:`Excitation`).
+
+    Raises:
+        RneaError: A floating base, an argument out of range, or no scipy (the error
+            names the extra to install)."""
     from ..kernel import regressor as reg  # noqa: F401  (the compiled core, loaded once)
     from .table import refuse_floating
 

@@ -332,6 +332,33 @@ def validate(
     gets (source, message) for what the derivation chose and warns about (its notes and
     warnings, :func:`rnea.jobs.differentiate.derive`). Nothing is written unless the whole
     run succeeds.
+
+    Args:
+        model: The robot whose predictions are judged.
+        sources: The logs (paths, ``-`` for stdin, or tables), each with q, qd, qdd (or t
+            and q with ``derive``) and the measured torque columns.
+        prior: A second robot to judge beside it (the prior of an identification).
+        tau: The measured columns' prefix: ``{tau}1..{tau}n``.
+        columns: Other column names (a :class:`rnea.io.columns.ColumnMap`).
+        derive: qd and qdd from t and q (a :class:`rnea.jobs.differentiate.Derivation`).
+        ftip: A constant tip wrench (6,) in {n+1}, for logs without ftip columns.
+        threads: Threads for the compiled core.
+        ignore_extra: Read logs with columns for joints past the robot's.
+        options: The logs' units and range (a :class:`rnea.jobs.table.TableOptions`).
+        effort_scale: The measured columns are efforts: "robot", n numbers or NAME=VALUE
+            pairs (see :func:`rnea.effort_scale`); None: the robot's transmissions.
+        report: A report file (.html, .md or .json), or None.
+        plot_dir: A directory for one PNG per joint, or None.
+        warnings: A list that also gets the (source, message) pairs.
+        plot_rows: The most rows the plots draw.
+
+    Returns:
+        The metrics per joint, the prior's, and what the run chose and warns about (a
+        :class:`Validation`).
+
+    Raises:
+        RneaError: A log that cannot be read or has no rows, or an output that cannot be
+            written (nothing is written then).
     """
     from ..kernel import dynamics
     from .torques import with_derivatives
