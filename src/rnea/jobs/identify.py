@@ -1375,6 +1375,40 @@ def identify(
     ``warnings`` list, for older callers, gets them too. ``words``: how the report names
     the arguments its advice mentions (:data:`REPORT_PARAMS`; a mapping or a callable,
     such as the command line's flags); None: as the arguments, in backquotes.
+
+    Args:
+        model: The prior robot, whose parameters are fitted.
+        source: One log or a list of them (paths, ``-`` for stdin, or tables).
+        dest: Where the identified robot's YAML goes.
+        tau: The measured columns' prefix: ``{tau}1..{tau}n``.
+        friction: The joint terms identified too (False, True or the terms).
+        ftip: A constant tip wrench (6,) in {n+1}, for logs without ftip columns.
+        columns: Other column names (a :class:`rnea.io.columns.ColumnMap`).
+        rcond: The relative singular value under which a direction counts as unexcited.
+        report: The report's file (.md, .json, .html, else text); None: text on stderr.
+        threads: Threads for the compiled core.
+        ignore_extra: Read logs with columns for joints past the robot's.
+        options: The logs' units and range (a :class:`rnea.jobs.table.TableOptions`).
+        method: "consistent" or "ols".
+        prior_weight: The weight of the distance to the prior (default
+            :data:`rnea.jobs.consistent.DEFAULT_PRIOR_WEIGHT`).
+        only: The one link fitted (name, 1-based number, or True for the last).
+        holdout: The share of each log's last rows held out (0.3 or "30%").
+        validate: Logs only reported on.
+        derive: qd and qdd from t and q (a :class:`rnea.jobs.differentiate.Derivation`).
+        effort_scale: The measured columns are efforts: "robot", n numbers or NAME=VALUE
+            pairs; None: the robot's transmissions.
+        weights: "joint" or "none".
+        warnings: A list that also gets the result's warnings.
+        words: How the report names the arguments its advice mentions.
+
+    Returns:
+        The identified parameters, their base set and figures (an
+        :class:`Identification`).
+
+    Raises:
+        RneaError: A log that cannot be read, a fit no robot file can hold, or an output
+            that cannot be written (the report is written first where it can be).
     """
     import contextlib
 
