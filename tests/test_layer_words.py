@@ -183,6 +183,31 @@ def test_the_cli_hands_the_jobs_one_options_object(workdir):
         assert not re.search(r"\.meta\b[.\[]", path.read_text(encoding="utf-8")), path
 
 
+def test_the_derivation_is_part_of_the_options_object():
+    from rnea.jobs.differentiate import Derivation
+
+    seen = []
+
+    @click.command()
+    @cli_options.derive_options
+    @cli_options.units_options
+    @cli_options.handle_errors
+    def probe(options):
+        seen.append(options)
+
+    for args, want in (
+        ([], None),
+        (["--derive", "--derive-window", "21"], Derivation("local", 21, 3, what="auto")),
+        (["--derive", "all", "--derive-method", "central"], Derivation("central", what="all")),
+    ):
+        result = CliRunner().invoke(probe, args, catch_exceptions=False)
+        assert result.exit_code == 0, result.output
+        assert seen.pop().derive == want
+    result = CliRunner().invoke(probe, ["--derive-order", "4"])
+    assert result.exit_code == 1
+    assert "--derive-method, --derive-window and --derive-order need --derive" in result.output
+
+
 def test_a_job_takes_its_settings_from_the_options_object(workdir):
     """The object's precision and column map reach the output: the same bytes as the
     keyword arguments give."""

@@ -4,7 +4,6 @@ import click
 
 from .options import (
     FRICTION_HELP,
-    derivation,
     echo_pairs,
     flag,
     friction_option,
@@ -121,7 +120,6 @@ def identify(
     ftip,
     debug,
     options,
-    **derive,
 ):
     """Fit the inertial parameters of ROBOT to the torques measured along LOG (one or more
     logs: CSV, Parquet or ROS bags; - or nothing reads stdin).
@@ -160,7 +158,6 @@ def identify(
             only=only,
             holdout=holdout,
             validate=log_inputs(validate, model, topic) if validate else [],
-            derive=derivation(derive, options),
             effort_scale=effort_scale,
             words=lambda p: flag(p, "identify"),
         )

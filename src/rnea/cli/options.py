@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import errno
 import functools
 import os
@@ -227,7 +228,7 @@ def gathered(ctx, kwargs: dict) -> dict:
     from rnea.jobs.table import RobotOptions, TableOptions
 
     kwargs = dict(kwargs)
-    parts: dict = {"table": {}, "carried": {}, "robot": {}}
+    parts: dict = {"table": {}, "carried": {}, "robot": {}, "derive": {}}
     for p in fields:
         parts[p.part][p.name] = kwargs.pop(p.name)
     robot = parts["robot"]
@@ -243,12 +244,15 @@ def gathered(ctx, kwargs: dict) -> dict:
     }
     if "columns" in carried:
         carried["columns"] = column_map(carried["columns"])
-    kwargs["options"] = TableOptions(
+    options = TableOptions(
         **table,
         **carried,
         time_unit_given="time_unit" in table,
         robot=RobotOptions(**robot, lock=lock or False),
     )
+    if parts["derive"]:
+        options = dataclasses.replace(options, derive=derivation(parts["derive"], options))
+    kwargs["options"] = options
     return kwargs
 
 
@@ -618,10 +622,15 @@ def _derive_value(ctx, param, value):
     return v
 
 
+class _OptionalField(_Field, OptionalValueOption):
+    """An option of the options object that may be given bare (``--derive``)."""
+
+
 DERIVE_OPTIONS = (
     click.option(
         "--derive",
-        cls=OptionalValueOption,
+        cls=_OptionalField,
+        part="derive",
         values=DERIVE_VALUES,
         is_flag=False,
         flag_value="auto",
@@ -633,7 +642,7 @@ DERIVE_OPTIONS = (
         "table has them all, are used as they are and qdd is derived from them "
         "(qdd: they must be there); all: qd and qdd both from q.",
     ),
-    click.option(
+    _field("derive")(
         "--derive-method",
         type=click.Choice(["local", "savgol", "spline", "central"]),
         default="local",
@@ -642,14 +651,14 @@ DERIVE_OPTIONS = (
         "stamps, a window chosen from the noise), savgol, spline or central; "
         "see `rnea derive`.",
     ),
-    click.option(
+    _field("derive")(
         "--derive-window",
         default=None,
         metavar="N|Ts|auto",
         help="With --derive: window in samples or seconds (0.02s); default auto "
         "(local: chosen from the noise); see `rnea derive`.",
     ),
-    click.option(
+    _field("derive")(
         "--derive-order",
         type=click.IntRange(min=2),
         default=3,
@@ -661,8 +670,8 @@ DERIVE_OPTIONS = (
 
 def derive_options(f):
     """--derive [qdd|all], --derive-method, --derive-window and --derive-order (those of
-    ``rnea torques``), for a command that reads logs; :func:`derivation` makes them a
-    :class:`rnea.jobs.differentiate.Derivation`."""
+    ``rnea torques``), for a command that reads logs; :func:`derivation` makes them the
+    options object's ``derive`` (a :class:`rnea.jobs.differentiate.Derivation`)."""
     for option in reversed(DERIVE_OPTIONS):
         f = option(f)
     return f

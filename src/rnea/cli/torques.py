@@ -8,7 +8,6 @@ import click
 
 from .options import (
     WARNED,
-    derivation,
     derive_options,
     echo_said,
     fail,
@@ -83,10 +82,6 @@ def torques(
     jobs,
     force,
     scheduler,
-    derive,
-    derive_method,
-    derive_window,
-    derive_order,
     topic,
     ftip,
     loads,
@@ -105,15 +100,7 @@ def torques(
 
     model = load_model(robot, options)
     base_velocity = options.base_velocity  # --base-velocity, as every table command
-    how = derivation(
-        dict(
-            derive=derive,
-            derive_method=derive_method,
-            derive_window=derive_window,
-            derive_order=derive_order,
-        ),
-        options,
-    )
+    how = options.derive  # --derive and its options (None without)
     from rnea.io.reader import is_bag
 
     if (out_dir is not None or len(trajectory) > 1) and any(map(is_bag, trajectory)):
@@ -191,7 +178,6 @@ def torques(
         output,
         dump_dir=dump_dir,
         ftip=ftip,
-        derive=how,
         loads=loads,
         base_velocity=base_velocity,
         options=options,

@@ -3,7 +3,6 @@
 import click
 
 from .options import (
-    derivation,
     echo_pairs,
     handle_errors,
     load_model,
@@ -51,7 +50,6 @@ def validate(
     ftip,
     debug,
     options,
-    **derive,
 ):
     """Compare the torques ROBOT predicts with those measured in each LOG.
 
@@ -75,7 +73,6 @@ def validate(
         log_inputs(logs, model, topic),
         prior=prior_model,
         tau=tau,
-        derive=derivation(derive, options),
         ftip=ftip,
         options=options,
         effort_scale=effort_scale,

@@ -66,7 +66,9 @@ def _worker_init(threads: int, words=()):
     def show(message, category, filename, lineno, file=None, line=None):
         if not issubclass(category, RneaWarning):
             return other(message, category, filename, lineno, file, line)
-        print(warning_line(message.args[0], names), file=sys.stderr, flush=True)
+        # One write per line: the workers share the one stderr.
+        sys.stderr.write(warning_line(message.args[0], names) + "\n")
+        sys.stderr.flush()
 
     warnings.simplefilter("always", RneaWarning)
     warnings.showwarning = show

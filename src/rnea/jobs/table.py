@@ -236,7 +236,7 @@ def settled(options: TableOptions | None, **given) -> TableOptions:
 
 
 #: The keyword arguments of a job that are also fields of :class:`TableOptions`.
-CARRIED = ("columns", "precision", "allow_nonfinite", "threads", "ignore_extra")
+CARRIED = ("columns", "precision", "allow_nonfinite", "threads", "ignore_extra", "derive")
 
 
 def takes_options(job):
