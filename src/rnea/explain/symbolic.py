@@ -285,7 +285,11 @@ def load(spec, *, tip=None, lock=False, base=None, floating=False) -> SymbolicMo
     if floating:  # the symbolic recursion is written for a fixed base
         from ..errors import RneaError
 
-        raise RneaError("rnea explain does not handle a floating base yet (--floating)", source)
+        raise RneaError(
+            "rnea explain does not handle a floating base yet (`floating`)",
+            source,
+            params=("floating",),
+        )
     from ..model.files import read_text, robot_format
 
     text = read_text(path, source)
@@ -336,7 +340,7 @@ MAX_SECONDS = 60.0
 #: terms where exact arithmetic cancels, and a URDF's pi/2 written to 10 digits 5e-12).
 TOLERANCE = 1e-10
 SERVES = (
-    "--symbolic serves up to about 7 joints with axes along their frames' axes (as "
+    "`symbolic` serves up to about 7 joints with axes along their frames' axes (as "
     "from DH parameters or most URDFs) and 4 in general (see docs/debugging.md)"
 )
 #: Coefficients of at most this many terms are simplified with sympy (exact form only).
@@ -400,12 +404,14 @@ class _Ring:
                 f"the closed form grows past {self.max_terms} terms in one "
                 f"quantity ({self.stage}): too large; {SERVES}",
                 self.name,
+                params=("symbolic",),
             )
         if self.clock() - self.start > self.seconds:
             raise RneaError(
                 f"the closed form takes more than {self.seconds:g} s of CPU time "
                 f"({self.stage}): too large; {SERVES}",
                 self.name,
+                params=("symbolic",),
             )
         if self.progress is not None:
             self.progress(self.done, self.total)

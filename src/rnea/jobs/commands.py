@@ -505,6 +505,7 @@ def simulate(
                         derived.too_many_steps(float(done[-1]), dt),
                         table.source,
                         f"{_location(table, r)}, column {table.time_name}",
+                        params=("dt",),
                     )
                 steps = float(done[-1]) if done.size else steps
                 ft = np.ascontiguousarray(f) if f is not None else const_ftip

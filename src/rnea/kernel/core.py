@@ -63,7 +63,9 @@ def model(m) -> _core.Model:
         return _core.Model(*m)
     got = _models.get(m)
     if got is None:
-        got = _core.Model(*m.kernel_constants, m.base_G if m.floating else None)
+        c = m.kernel_constants
+        Gb = m.base_G if m.floating else None
+        got = _core.Model(c.C, c.k, c.A, c.G, c.Ttip, c.parent, c.tip, Gb)
         _models[m] = got
     return got
 

@@ -29,8 +29,9 @@ joint, each joint's in the order of :data:`FRICTION_TERMS`, with the columns
 (v_i = coulomb_velocity_i fixed, the model's: the Coulomb terms are linear in their
 magnitudes because the smoothing velocity is not identified). ``friction=True`` is
 armature, viscous, coulomb on every joint; otherwise a collection of those names (every
-joint), a mapping {joint name: names} ("*" for the joints not named), or the text of
-``--friction`` (:func:`parse_friction`). The terms left out are held at the model's values:
+joint), a mapping {joint name: names} ("*" for the joints not named), or a selection
+text (:func:`parse_friction`, the CLI's ``--friction``). The terms left out are held at the
+model's values:
 :func:`known_joint_torques` is their torque, so that for every selection
 
     inverse_dynamics = Y @ parameters(model, friction) + known_joint_torques(model, ...)
@@ -95,8 +96,9 @@ def _term_list(items, where: str) -> frozenset:
 
 
 def parse_friction(text: str) -> dict:
-    """The joint terms of ``--friction TEXT`` as a mapping {joint: frozenset of terms},
-    "*" for every joint not named. ``TEXT`` is groups separated by ";", each
+    """The joint terms of a selection text (the CLI's ``--friction TEXT``) as a mapping
+    {joint: frozenset of terms}, "*" for every joint not named. ``TEXT`` is groups
+    separated by ";", each
     ``TERMS[@JOINTS]``, both comma lists: ``viscous,coulomb,offset`` (every joint),
     ``viscous;coulomb_pos,coulomb_neg,viscous@arm_1_joint,arm_2_joint`` (viscous on every
     joint, asymmetric Coulomb too on two). A joint is a joint name or a 1-based number. The
@@ -109,16 +111,23 @@ def parse_friction(text: str) -> dict:
         terms, at, joints = group.partition("@")
         names = [t for t in terms.split(",") if t.strip()]
         if not names:
-            raise RneaError(f"--friction {text!r}: a group without terms ({group.strip()!r})")
-        where = f" in --friction {text!r}"
-        selected = _term_list(names, where)
+            raise RneaError(
+                f"`friction` {text!r}: a group without terms ({group.strip()!r})",
+                params=("friction",),
+            )
+        where = f" in `friction` {text!r}"
+        try:
+            selected = _term_list(names, where)
+        except RneaError as exc:
+            raise exc.naming("friction") from None
         targets = [j.strip() for j in joints.split(",") if j.strip()] if at else ["*"]
         if at and not targets:
-            raise RneaError(f"--friction {text!r}: no joint after '@'")
+            raise RneaError(f"`friction` {text!r}: no joint after '@'", params=("friction",))
         for j in targets:
             if j in out:
                 raise RneaError(
-                    f"--friction {text!r}: {'every joint' if j == '*' else repr(j)} is given twice"
+                    f"`friction` {text!r}: {'every joint' if j == '*' else repr(j)} is given twice",
+                    params=("friction",),
                 )
             out[j] = selected
     return out
@@ -129,7 +138,7 @@ def friction_terms(model: Model, friction=False) -> tuple:
     :data:`FRICTION_TERMS`) for a ``friction`` selection: False or None (none), True
     (armature, viscous, coulomb), a collection of term names (every joint), a mapping
     {joint name or 1-based number: names} ("*": the joints not named) or the text of
-    ``--friction`` (:func:`parse_friction`).
+    a selection text (:func:`parse_friction`).
 
     Args:
         model: The robot.

@@ -419,7 +419,7 @@ def interval_substeps(t: np.ndarray, dt: float) -> np.ndarray:
 def too_many_steps(steps: float, dt: float) -> str:
     return (
         f"the simulation needs {steps:.3g} RK4 substeps at dt = {dt:g} s, more than the "
-        f"limit of {MAX_SIMULATE_STEPS:.0e}: give a larger --dt, or split the run"
+        f"limit of {MAX_SIMULATE_STEPS:.0e}: give a larger `dt`, or split the run"
     )
 
 
@@ -451,7 +451,7 @@ def simulate_block(model, t, tau, ftip, q0, qd0, dt, vdot0, compiled=None, fext=
     counts = interval_substeps(t, dt)
     steps = float(counts.sum())
     if steps > MAX_SIMULATE_STEPS:  # before any work, and before an int could overflow
-        raise RneaError(too_many_steps(steps, dt))
+        raise RneaError(too_many_steps(steps, dt), params=("dt",))
     joint = model.joint_terms
     if not dynamics.use_compiled(compiled):  # interpreted: Python sees Ctrl-C on its own
         status, row, time = aba.simulate_rows(
@@ -541,7 +541,7 @@ def _simulate_floating(model, t, tau, q0, qd0, base, dt, ftip, fext, gravity, co
     pose[0], twist[0], q[0], qd[0] = b.pose[0], b.twist[0], q0, qd0
     steps = _substeps(t, dt)
     if steps > MAX_SIMULATE_STEPS:
-        raise RneaError(too_many_steps(steps, dt))
+        raise RneaError(too_many_steps(steps, dt), params=("dt",))
     joint = model.joint_terms
     if dynamics.use_compiled(compiled):
         status, _, time = _interruptible(
