@@ -368,28 +368,9 @@ def _position_rate(x, u, out):
     """out (n+6,) = d/dt of the chart position x = (xi, q) at the velocity u = (V_b, qd):
     (dexp^-1_{-xi} V_b, qd): for T = T_c exp([xi]) the body twist is V_b = dexp_{-xi}(dxi/dt),
     so dxi/dt = V + [xi, V]/2 + [xi, [xi, V]]/12 + ..., the terms RK4 needs."""
-    w0, w1, w2, v0, v1, v2 = x[0], x[1], x[2], x[3], x[4], x[5]
-    p0, p1, p2, r0, r1, r2 = u[0], u[1], u[2], u[3], u[4], u[5]
-    # [xi, V] = (w x p, w x r + v x p)
-    a0 = w1 * p2 - w2 * p1
-    a1 = w2 * p0 - w0 * p2
-    a2 = w0 * p1 - w1 * p0
-    a3 = (w1 * r2 - w2 * r1) + (v1 * p2 - v2 * p1)
-    a4 = (w2 * r0 - w0 * r2) + (v2 * p0 - v0 * p2)
-    a5 = (w0 * r1 - w1 * r0) + (v0 * p1 - v1 * p0)
-    # [xi, [xi, V]]
-    b0 = w1 * a2 - w2 * a1
-    b1 = w2 * a0 - w0 * a2
-    b2 = w0 * a1 - w1 * a0
-    b3 = (w1 * a5 - w2 * a4) + (v1 * a2 - v2 * a1)
-    b4 = (w2 * a3 - w0 * a5) + (v2 * a0 - v0 * a2)
-    b5 = (w0 * a4 - w1 * a3) + (v0 * a1 - v1 * a0)
-    out[0] = p0 + 0.5 * a0 + b0 / 12.0
-    out[1] = p1 + 0.5 * a1 + b1 / 12.0
-    out[2] = p2 + 0.5 * a2 + b2 / 12.0
-    out[3] = r0 + 0.5 * a3 + b3 / 12.0
-    out[4] = r1 + 0.5 * a4 + b4 / 12.0
-    out[5] = r2 + 0.5 * a5 + b5 / 12.0
+    xi, V = np.asarray(x[:6], dtype=float), np.asarray(u[:6], dtype=float)
+    a = spatial.ad(xi, V)  # [xi, V]
+    out[:6] = V + 0.5 * a + spatial.ad(xi, a) / 12.0  # + [xi, [xi, V]] / 12
     for i in range(6, x.shape[0]):
         out[i] = u[i]
 
