@@ -8,6 +8,7 @@ the files' line ends; a directory it cannot read is an error, not a file skipped
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import os
 import pty
@@ -31,7 +32,7 @@ from conftest import (
 )
 
 from rnea.cli.main import cli
-from rnea.errors import RneaError
+from rnea.errors import RneaError, RneaWarning
 from rnea.jobs import dask as jobs_dask
 from rnea.jobs import plan as jobs_plan
 from rnea.jobs import pool as jobs_pool
@@ -475,9 +476,16 @@ def test_parts_of_a_cut_file_take_units_and_a_range_is_never_cut(tmp_path):
         job = jobs_plan.Job("big.csv", str(src / "big.csv"), str(tmp_path / "o.csv"))
         assert jobs_split.splittable(job, 4096, options) is cut
         out = tmp_path / f"out-{cut}"
-        summary = jobs_pool.run(
-            robot, [str(src)], str(out), options=options, jobs=1, split_bytes=4096
+        # radians of up to 170: the run says they look like degrees (and reads them as asked)
+        said = (
+            contextlib.nullcontext()
+            if table.degrees
+            else pytest.warns(RneaWarning, match="look like degrees")
         )
+        with said:
+            summary = jobs_pool.run(
+                robot, [str(src)], str(out), options=options, jobs=1, split_bytes=4096
+            )
         assert not summary.failed
         one = CliRunner().invoke(
             cli,
