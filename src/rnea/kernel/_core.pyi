@@ -21,16 +21,9 @@ class Model:
     """
 
     def __init__(
-        self,
-        C: _In,
-        k: _In,
-        A: _In,
-        G: _In,
-        Ttip: _In,
-        parent: _In,
-        tip: int,
+        self, C: _In, k: _In, A: _In, G: _In, Ttip: _In, parent: _In, tip: int,
         Gb: _In | None = None,
-    ) -> None: ...
+    ) -> None: ...  # fmt: skip
     @property
     def n(self) -> int: ...
     @property
@@ -38,25 +31,10 @@ class Model:
     @property
     def floating(self) -> bool: ...
     def newton_euler(
-        self,
-        q: _In,
-        qd: _In,
-        qdd: _In,
-        vdot0: _In,
-        ftip: _In,
-        fext: _In | None,
-        tau: _Out,
-        T: _Out,
-        V: _Out,
-        Vd: _Out,
-        F: _Out,
-        dump: bool,
-        threads: int,
-        pose: _In | None = None,
-        twist: _In | None = None,
-        dtwist: _In | None = None,
-        g: _In | None = None,
-    ) -> None:
+        self, q: _In, qd: _In, qdd: _In, vdot0: _In, ftip: _In, fext: _In | None, tau: _Out,
+        T: _Out, V: _Out, Vd: _Out, F: _Out, dump: bool, threads: int, pose: _In | None = None,
+        twist: _In | None = None, dtwist: _In | None = None, g: _In | None = None,
+    ) -> None:  # fmt: skip
         """tau (N, nv) = ID(q, qd, qdd, ftip, fext) for q, qd, qdd (N, n), ftip (1 or N, 6),
         fext (1 or N, b, 6) or None (b = n, or n + 1 with a floating base, 0 the base's);
         with dump, T (b, 12, N) and V, Vd, F (b, 6, N) too (else not touched). A
@@ -65,35 +43,17 @@ class Model:
         """
 
     def mass_matrix(
-        self,
-        q: _In,
-        armature: _In,
-        Mq: _Out,
-        threads: int,
-    ) -> None:
+        self, q: _In, armature: _In, Mq: _Out, threads: int,
+    ) -> None:  # fmt: skip
         """Mq (N, nv, nv) = M(q) + diag(armature) for q (N, n), by the CRBA (a floating
         base's body twist first).
         """
 
     def forward_dynamics(
-        self,
-        q: _In,
-        qd: _In,
-        tau: _In,
-        vdot0: _In,
-        ftip: _In,
-        fext: _In | None,
-        armature: _In,
-        viscous: _In,
-        coulomb: _In,
-        vscale: _In,
-        qdd: _Out,
-        ok: _Out,
-        threads: int,
-        pose: _In | None = None,
-        twist: _In | None = None,
-        g: _In | None = None,
-    ) -> None:
+        self, q: _In, qd: _In, tau: _In, vdot0: _In, ftip: _In, fext: _In | None, armature: _In,
+        viscous: _In, coulomb: _In, vscale: _In, qdd: _Out, ok: _Out, threads: int,
+        pose: _In | None = None, twist: _In | None = None, g: _In | None = None,
+    ) -> None:  # fmt: skip
         """qdd (N, nv) = (M + diag(armature))^-1 (tau - ID(q, qd, 0, ftip, fext) -
         friction(qd)) by the ABA from tau (N, nv); ok (N,) uint8 = 0 and qdd = NaN where
         a D_i <= 0 or q is not finite. A floating base: its pose (N, 7), twist (N, 6),
@@ -101,50 +61,21 @@ class Model:
         """
 
     def simulate(
-        self,
-        t: _In,
-        tau: _In,
-        ftip: _In,
-        fext: _In | None,
-        vdot0: _In,
-        armature: _In,
-        viscous: _In,
-        coulomb: _In,
-        vscale: _In,
-        dt: float,
-        q: _Out,
-        qd: _Out,
-        qdd: _Out,
-        pose: _Out | None = None,
-        twist: _Out | None = None,
-        g: _In | None = None,
-    ) -> tuple[int, int, float]:
+        self, t: _In, tau: _In, ftip: _In, fext: _In | None, vdot0: _In, armature: _In,
+        viscous: _In, coulomb: _In, vscale: _In, dt: float, q: _Out, qd: _Out, qdd: _Out,
+        pose: _Out | None = None, twist: _Out | None = None, g: _In | None = None,
+    ) -> tuple[int, int, float]:  # fmt: skip
         """RK4 from (q[0], qd[0]) at t[0] through t (K,) under tau (K, nv); fills q[1:],
         qd[1:], qdd (K, nv); a floating base also pose (K, 7), twist (K, 6) from row 1
         (row 0 the initial state), with gravity g (3,). Returns (status, row, time).
         """
 
     def id_derivatives(
-        self,
-        q: _In,
-        qd: _In,
-        qdd: _In,
-        vdot0: _In,
-        ftip: _In,
-        fext: _In | None,
-        armature: _In,
-        viscous: _In,
-        coulomb: _In,
-        vscale: _In,
-        dq: _Out,
-        dqd: _Out,
-        dqdd: _Out,
-        threads: int,
-        pose: _In | None = None,
-        twist: _In | None = None,
-        dtwist: _In | None = None,
+        self, q: _In, qd: _In, qdd: _In, vdot0: _In, ftip: _In, fext: _In | None, armature: _In,
+        viscous: _In, coulomb: _In, vscale: _In, dq: _Out, dqd: _Out, dqdd: _Out, threads: int,
+        pose: _In | None = None, twist: _In | None = None, dtwist: _In | None = None,
         g: _In | None = None,
-    ) -> None:
+    ) -> None:  # fmt: skip
         """dq, dqd, dqdd (N, nv, nv) = d tau_i / d (q_j, qd_j, qdd_j) of ID(q, qd, qdd, ftip,
         fext) + armature qdd + friction(qd), [row][i][j]. A floating base (its pose,
         twist, dtwist, g as newton_euler's): the base first (rows: its residual wrench
@@ -153,13 +84,8 @@ class Model:
         """
 
     def regressor(
-        self,
-        T: _In,
-        V: _In,
-        Vd: _In,
-        Y: _Out,
-        threads: int,
-    ) -> None:
+        self, T: _In, V: _In, Vd: _In, Y: _Out, threads: int,
+    ) -> None:  # fmt: skip
         """The rigid bodies' columns of the regressor Y (N, nv, P) from newton_euler's dump
         T (b, 12, N), V, Vd (b, 6, N) (b = n, or n + 1 with the base first); see
         rnea.kernel.regressor.

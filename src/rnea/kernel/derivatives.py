@@ -45,18 +45,9 @@ class Derivatives(NamedTuple):
 
 
 def id_derivatives(
-    model: Model,
-    q,
-    qd,
-    qdd,
-    ftip=None,
-    *,
-    base=None,
-    fext=None,
-    gravity=True,
-    threads: int | None = None,
-    compiled: bool | None = None,
-) -> Derivatives:
+    model: Model, q, qd, qdd, ftip=None, *, base=None, fext=None, gravity=True,
+    threads: int | None = None, compiled: bool | None = None,
+) -> Derivatives:  # fmt: skip
     """d tau / d (q, qd, qdd) of :func:`rnea.inverse_dynamics` at each row: a
     :class:`Derivatives` of three (N, nv, nv) arrays, or (nv, nv) for one row.
 

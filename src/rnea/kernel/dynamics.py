@@ -330,19 +330,19 @@ def _refuse_table(q, qd, qdd):
         raise RneaError("inverse_dynamics needs q, qd and qdd (arrays (N, n) or (n,))")
 
 
+def joint_friction(model: Model, qd: np.ndarray) -> np.ndarray:
+    """The friction torques (N, n) of ``model``'s joints at the velocities qd (N, n): viscous,
+    Coulomb (each way, smoothed) and the constant offset, on the motor side of each joint."""
+    return _interpreted.joint_friction(
+        model.viscous, model.coulomb_pos, model.coulomb_neg, model.offset,
+        model.coulomb_velocity, qd,
+    )  # fmt: skip
+
+
 def inverse_dynamics(
-    model: Model,
-    q,
-    qd=None,
-    qdd=None,
-    ftip=None,
-    *,
-    base=None,
-    fext=None,
-    gravity=True,
-    threads: int | None = None,
-    compiled: bool | None = None,
-) -> np.ndarray:
+    model: Model, q, qd=None, qdd=None, ftip=None, *, base=None, fext=None, gravity=True,
+    threads: int | None = None, compiled: bool | None = None,
+) -> np.ndarray:  # fmt: skip
     """Joint torques tau = ID(q, qd, qdd, F_tip, fext): (N, n) float64, or (n,) for one row.
 
     A floating base: (N, 6 + n), the residual wrench (m, f) on {b} in {b} first, then tau;
@@ -384,14 +384,7 @@ def inverse_dynamics(
     tau = run(model, q, qd, qdd, ftip, vdot0, False, compiled, threads, fext, b)[0]
     if model.has_joint_terms:
         # The motor side of each joint, outside the recursion: one formula with the kernel's.
-        joint = _interpreted.joint_friction(
-            model.viscous,
-            model.coulomb_pos,
-            model.coulomb_neg,
-            model.offset,
-            model.coulomb_velocity,
-            qd,
-        )
+        joint = joint_friction(model, qd)
         if model.armature.any():  # else an exact zero, left out
             joint = model.armature * qdd + joint
         tau[:, model.nv - model.n :] += joint
@@ -399,18 +392,9 @@ def inverse_dynamics(
 
 
 def newton_euler(
-    model: Model,
-    q,
-    qd,
-    qdd,
-    ftip=None,
-    *,
-    base=None,
-    fext=None,
-    gravity=True,
-    threads: int | None = None,
-    compiled: bool | None = None,
-) -> NewtonEuler:
+    model: Model, q, qd, qdd, ftip=None, *, base=None, fext=None, gravity=True,
+    threads: int | None = None, compiled: bool | None = None,
+) -> NewtonEuler:  # fmt: skip
     """The torques and every intermediate quantity of the recursion (see :class:`NewtonEuler`).
 
     The same kernel as :func:`inverse_dynamics`, asked to keep what it computes per link;

@@ -237,14 +237,7 @@ def friction_torques(model: Model, qd) -> np.ndarray:
         RneaError: qd of the wrong shape, or complex.
     """
     qd = dynamics.real_array("qd", qd)
-    return _interpreted.joint_friction(
-        model.viscous,
-        model.coulomb_pos,
-        model.coulomb_neg,
-        model.offset,
-        model.coulomb_velocity,
-        qd,
-    )
+    return dynamics.joint_friction(model, qd)
 
 
 def joint_torque_parts(model: Model, qd, qdd) -> dict:
@@ -332,18 +325,9 @@ def not_positive_definite(model: Model, what: str) -> str:
 
 
 def forward_dynamics(
-    model: Model,
-    q,
-    qd,
-    tau,
-    ftip=None,
-    *,
-    base=None,
-    fext=None,
-    gravity=True,
-    threads: int | None = None,
-    compiled: bool | None = None,
-) -> np.ndarray:
+    model: Model, q, qd, tau, ftip=None, *, base=None, fext=None, gravity=True,
+    threads: int | None = None, compiled: bool | None = None,
+) -> np.ndarray:  # fmt: skip
     """qdd = (M + diag(armature))^-1 (tau - ID(q, qd, 0, F_tip, fext) - friction(qd)): (N, n),
     by Featherstone's articulated-body algorithm (:mod:`rnea.kernel.aba`).
 
