@@ -201,156 +201,203 @@ RNEA_INLINE int failure(const double* q, const double* qd, int n) {
     return 1;
 }
 
-RNEA_INLINE SimResult simulate_body(const Rows& a, const JointTerms& jt, const double* t,
-                                    double dt, double* q, double* qd, double* qdd,
-                                    Scratch& S) {
-    const int64_t K = a.N;
-    const int n = a.m.n;
-    const double* tau = a.qdd;
-    std::vector<double> buf(7 * size_t(n));
-    double *cq = buf.data(), *cv = cq + n;  // state at the start of the substep
-    double *sq = cv + n, *sv = sq + n;      // state at the current stage
-    double* acc = sv + n;                   // acceleration at the current stage
-    double *dq = acc + n, *dv = dq + n;     // weighted sums of the stage slopes
-    for (int64_t r = 0; r < K; ++r) {
-        const double* f = a.ftip_row(r);
-        const double* fe = a.fext_row(r);
-        const double* taur = tau + r * n;
-        if (!forward_row(a.m, jt, q + r * n, qd + r * n, taur, a.vdot0, f, fe, qdd + r * n, S))
-            return {1, r, t[r]};
-        if (r == K - 1) break;
-        const double span = t[r + 1] - t[r];
-        // The factor keeps span = 10 dt from becoming 11 substeps through rounding.
-        int64_t m = int64_t(std::ceil(span / dt * (1.0 - 1e-12)));
-        if (m < 1) m = 1;
-        const double hs = span / double(m);
-        for (int i = 0; i < n; ++i) {
-            cq[i] = q[r * n + i];
-            cv[i] = qd[r * n + i];
-            acc[i] = qdd[r * n + i];
-        }
-        for (int64_t s = 0; s < m; ++s) {
-            const double tnow = t[r] + double(s) * hs;
-            if (s > 0 && !forward_row(a.m, jt, cq, cv, taur, a.vdot0, f, fe, acc, S))
-                return {failure(cq, cv, n), r, tnow};
-            // Classical RK4: k1 at (cq, cv), k2 and k3 at half steps, k4 at a full step;
-            // dq, dv gather k1 + 2 k2 + 2 k3, k4 is added last.
-            for (int i = 0; i < n; ++i) {
-                dq[i] = cv[i];
-                dv[i] = acc[i];
-                sq[i] = cq[i] + 0.5 * hs * cv[i];
-                sv[i] = cv[i] + 0.5 * hs * acc[i];
-            }
-            for (int stage = 0; stage < 3; ++stage) {  // stages 2, 3 and 4
-                if (!forward_row(a.m, jt, sq, sv, taur, a.vdot0, f, fe, acc, S))
-                    return {failure(sq, sv, n), r, tnow};
-                if (stage == 2) break;
-                const double step = stage == 0 ? 0.5 * hs : hs;
-                for (int i = 0; i < n; ++i) {
-                    dq[i] += 2.0 * sv[i];
-                    dv[i] += 2.0 * acc[i];
-                    sq[i] = cq[i] + step * sv[i];
-                    sv[i] = cv[i] + step * acc[i];
-                }
-            }
-            for (int i = 0; i < n; ++i) {
-                cq[i] += hs / 6.0 * (dq[i] + sv[i]);
-                cv[i] += hs / 6.0 * (dv[i] + acc[i]);
-            }
-        }
-        bool finite = true;
-        for (int i = 0; i < n; ++i) {
-            q[(r + 1) * n + i] = cq[i];
-            qd[(r + 1) * n + i] = cv[i];
-            if (!(std::isfinite(cq[i]) && std::isfinite(cv[i]))) finite = false;
-        }
-        if (!finite) return {2, r + 1, t[r + 1]};
-    }
-    return {0, K, t[K - 1]};
+// Substeps of at most dt over span, at least one. The factor keeps span = 10 dt from
+// becoming 11 substeps through rounding.
+RNEA_INLINE int64_t substeps(double span, double dt) {
+    const int64_t m = int64_t(std::ceil(span / dt * (1.0 - 1e-12)));
+    return m < 1 ? 1 : m;
 }
 
-// Simulation with a floating base: RK4 in the chart T = T_c exp([xi]) about each
-// substep's start (exp_pose, position_rate of spatial.hpp).
+// The ABA's accelerations under row r's inputs (forward_row). The simulation's callables
+// are structs with force-inlined calls: a lambda's call may stay out of line, compiled
+// once for the baseline instruction set whichever driver calls it (its ABA without AVX).
+struct RowAccel {
+    const Rows& a;
+    const JointTerms& jt;
+    const double* tau;   // the row's (nv,)
+    const double* ftip;  // the row's (6,)
+    const double* fext;  // the row's loads or nullptr
+    Scratch& S;
+    // A fixed base: qdd (n,) at (q, qd).
+    RNEA_INLINE_MEMBER bool operator()(const double* q, const double* qd, double* qdd) const {
+        return forward_row(a.m, jt, q, qd, tau, a.vdot0, ftip, fext, qdd, S);
+    }
+    // A floating base: acc (nv,) at the pose p (7,), chart position x = (xi, q) and
+    // velocity u = (V_b, qd).
+    RNEA_INLINE_MEMBER bool operator()(const double* p, const double* x, const double* u,
+                                       double* acc) const {
+        return forward_row(a.m, jt, x + 6, u + 6, tau, a.vdot0, ftip, fext, acc, S, p, u, a.g);
+    }
+};
 
-RNEA_INLINE SimResult simulate_floating_body(const Rows& a, const JointTerms& jt,
-                                             const double* t, double dt, double* pose,
-                                             double* twist, double* q, double* qd, double* acc,
-                                             Scratch& S) {
-    const int64_t K = a.N;
-    const int n = a.m.n, nv = n + 6;
-    const double* tau = a.qdd;
-    double cp[7], sp[7];  // pose at the start of the substep, at the current stage
-    std::vector<double> buf(8 * size_t(nv));
-    double *cx = buf.data(), *cv = cx + nv;  // chart position (xi, q), velocity (V_b, qd)
-    double *sx = cv + nv, *sv = sx + nv;     // at the current stage
-    double *ac = sv + nv, *d = ac + nv;      // acceleration, position rate at the stage
-    double *dx = d + nv, *dv = dx + nv;      // weighted sums of the stage slopes
-    for (int64_t r = 0; r < K; ++r) {
-        const double* f = a.ftip_row(r);
-        const double* fe = a.fext_row(r);
-        const double* taur = tau + r * nv;
-        auto accel = [&](const double* p, const double* x, const double* u, double* out) {
-            return forward_row(a.m, jt, x + 6, u + 6, taur, a.vdot0, f, fe, out, S, p, u, a.g);
-        };
+// The integrator's vectors (nv,) each: chart position x and velocity v at the substep's
+// start; sx, sv at the current stage; acc, d the acceleration and position rate there;
+// dx, dv the weighted sums of the stage slopes. Pointers only, the buffer apart: a struct
+// owning its vector made the simulation 3 % slower.
+struct Rk4 {
+    double *x, *v, *sx, *sv, *acc, *d, *dx, *dv;
+    // In buf (8 nv,).
+    explicit Rk4(double* buf, int nv)
+        : x(buf), v(x + nv), sx(v + nv), sv(sx + nv), acc(sv + nv), d(acc + nv), dx(d + nv),
+          dv(dx + nv) {}
+};
+
+// One classical RK4 substep of length hs of x' = base.rate(x, v), v' = the ABA at x
+// (base.stage), from (k.x, k.v) with k.acc the accelerations there: k.x, k.v advanced in
+// place. False where a stage's ABA fails, the stage's state then in (k.sx, k.sv). k1 at
+// (x, v), k2 and k3 at half steps, k4 at a full step; dx, dv gather k1 + 2 k2 + 2 k3,
+// k4 is added last.
+template <class Base>
+RNEA_INLINE bool rk4_substep(Base& base, const RowAccel& accel, int nv, double hs, Rk4& k) {
+    double *x = k.x, *v = k.v, *sx = k.sx, *sv = k.sv, *acc = k.acc;
+    double *dx = k.dx, *dv = k.dv;
+    const double* rate = base.rate(x, v, k.d);
+    for (int i = 0; i < nv; ++i) {
+        dx[i] = rate[i];
+        dv[i] = acc[i];
+        sx[i] = x[i] + 0.5 * hs * rate[i];
+        sv[i] = v[i] + 0.5 * hs * acc[i];
+    }
+    for (int stage = 0; stage < 3; ++stage) {  // stages 2, 3 and 4
+        if (!base.stage(accel, sx, sv, acc)) return false;
+        rate = base.rate(sx, sv, k.d);
+        if (stage == 2) break;
+        const double step = stage == 0 ? 0.5 * hs : hs;
+        for (int i = 0; i < nv; ++i) {
+            dx[i] += 2.0 * rate[i];
+            dv[i] += 2.0 * acc[i];
+            sx[i] = x[i] + step * rate[i];
+            sv[i] = v[i] + step * acc[i];
+        }
+    }
+    for (int i = 0; i < nv; ++i) {
+        x[i] += hs / 6.0 * (dx[i] + rate[i]);
+        v[i] += hs / 6.0 * (dv[i] + acc[i]);
+    }
+    return true;
+}
+
+// The two bases of simulate_rows: a stamp's state into the chart (load) and back (store:
+// false where not finite), the ABA at the chart's origin (start) and at a stage's point
+// (stage), the position rate (rate: a pointer to it, d (nv,) its room), the chart moved
+// to the substep's end (recentre).
+
+// A fixed base: the chart is (q, qd) (K, n) itself, q' = qd.
+struct FixedBase {
+    double* q;
+    double* qd;
+    int n;
+    RNEA_INLINE_MEMBER void load(int64_t r, double* x, double* v) const {
+        for (int i = 0; i < n; ++i) {
+            x[i] = q[r * n + i];
+            v[i] = qd[r * n + i];
+        }
+    }
+    RNEA_INLINE_MEMBER bool store(int64_t r, const double* x, const double* v) const {
+        for (int i = 0; i < n; ++i) {
+            q[r * n + i] = x[i];
+            qd[r * n + i] = v[i];
+        }
+        return true;
+    }
+    RNEA_INLINE_MEMBER bool start(const RowAccel& accel, const double* x, const double* v,
+                                  double* acc) const {
+        return accel(x, v, acc);
+    }
+    RNEA_INLINE_MEMBER bool stage(const RowAccel& accel, const double* x, const double* v,
+                                  double* acc) const {
+        return accel(x, v, acc);
+    }
+    RNEA_INLINE_MEMBER const double* rate(const double*, const double* v, double*) const {
+        return v;
+    }
+    RNEA_INLINE_MEMBER void recentre(double*) const {}
+};
+
+// A floating base: pose (K, 7), twist (K, 6), q, qd (K, n); the chart T = T_c exp([xi])
+// about each substep's start (exp_pose, position_rate of spatial.hpp), x = (xi, q),
+// v = (V_b, qd).
+struct FloatingBase {
+    double* pose;
+    double* twist;
+    double* q;
+    double* qd;
+    int n;
+    double cp[7] = {}, sp[7] = {};  // T_c, the pose at a stage
+    RNEA_INLINE_MEMBER void load(int64_t r, double* x, double* v) {
         for (int e = 0; e < 7; ++e) cp[e] = pose[r * 7 + e];
         for (int e = 0; e < 6; ++e) {
-            cx[e] = 0.0;
-            cv[e] = twist[r * 6 + e];
+            x[e] = 0.0;
+            v[e] = twist[r * 6 + e];
         }
         for (int i = 0; i < n; ++i) {
-            cx[6 + i] = q[r * n + i];
-            cv[6 + i] = qd[r * n + i];
+            x[6 + i] = q[r * n + i];
+            v[6 + i] = qd[r * n + i];
         }
-        if (!accel(cp, cx, cv, acc + r * nv)) return {1, r, t[r]};
-        if (r == K - 1) break;
-        const double span = t[r + 1] - t[r];
-        int64_t m = int64_t(std::ceil(span / dt * (1.0 - 1e-12)));
-        if (m < 1) m = 1;
-        const double hs = span / double(m);
-        for (int i = 0; i < nv; ++i) ac[i] = acc[r * nv + i];
-        for (int64_t s = 0; s < m; ++s) {
-            const double tnow = t[r] + double(s) * hs;
-            if (s > 0 && !accel(cp, cx, cv, ac)) return {failure(cx, cv, nv), r, tnow};
-            position_rate(cx, cv, d, nv);
-            for (int i = 0; i < nv; ++i) {
-                dx[i] = d[i];
-                dv[i] = ac[i];
-                sx[i] = cx[i] + 0.5 * hs * d[i];
-                sv[i] = cv[i] + 0.5 * hs * ac[i];
-            }
-            for (int stage = 0; stage < 3; ++stage) {
-                exp_pose(cp, sx, sp);
-                if (!accel(sp, sx, sv, ac)) return {failure(sx, sv, nv), r, tnow};
-                position_rate(sx, sv, d, nv);
-                if (stage == 2) break;
-                const double step = stage == 0 ? 0.5 * hs : hs;
-                for (int i = 0; i < nv; ++i) {
-                    dx[i] += 2.0 * d[i];
-                    dv[i] += 2.0 * ac[i];
-                    sx[i] = cx[i] + step * d[i];
-                    sv[i] = cv[i] + step * ac[i];
-                }
-            }
-            for (int i = 0; i < nv; ++i) {
-                cx[i] += hs / 6.0 * (dx[i] + d[i]);
-                cv[i] += hs / 6.0 * (dv[i] + ac[i]);
-            }
-            exp_pose(cp, cx, sp);  // the substep's end; xi back to 0
-            for (int e = 0; e < 7; ++e) cp[e] = sp[e];
-            for (int e = 0; e < 6; ++e) cx[e] = 0.0;
-        }
+    }
+    RNEA_INLINE_MEMBER bool store(int64_t r, const double* x, const double* v) const {
         bool finite = true;
         for (int e = 0; e < 7; ++e) {
-            pose[(r + 1) * 7 + e] = cp[e];
+            pose[r * 7 + e] = cp[e];
             if (!std::isfinite(cp[e])) finite = false;
         }
-        for (int e = 0; e < 6; ++e) twist[(r + 1) * 6 + e] = cv[e];
+        for (int e = 0; e < 6; ++e) twist[r * 6 + e] = v[e];
         for (int i = 0; i < n; ++i) {
-            q[(r + 1) * n + i] = cx[6 + i];
-            qd[(r + 1) * n + i] = cv[6 + i];
+            q[r * n + i] = x[6 + i];
+            qd[r * n + i] = v[6 + i];
         }
+        return finite;
+    }
+    RNEA_INLINE_MEMBER bool start(const RowAccel& accel, const double* x, const double* v,
+                                  double* acc) const {
+        return accel(cp, x, v, acc);
+    }
+    RNEA_INLINE_MEMBER bool stage(const RowAccel& accel, const double* x, const double* v,
+                                  double* acc) {
+        exp_pose(cp, x, sp);
+        return accel(sp, x, v, acc);
+    }
+    RNEA_INLINE_MEMBER const double* rate(const double* x, const double* v, double* d) const {
+        position_rate(x, v, d, n + 6);
+        return d;
+    }
+    RNEA_INLINE_MEMBER void recentre(double* x) {  // xi back to 0
+        exp_pose(cp, x, sp);
+        for (int e = 0; e < 7; ++e) cp[e] = sp[e];
+        for (int e = 0; e < 6; ++e) x[e] = 0.0;
+    }
+};
+
+// RK4 from stamp 0 through t (K,) under tau = a.qdd (K, nv), each stamp's span in
+// substeps of at most dt; acc (K, nv) the accelerations at the stamps. Status 0; 1 where
+// the ABA fails at a stamp (M not positive definite), or at a substep's finite state; 2
+// where the state stops being finite; the row and time where it stopped.
+template <class Base>
+RNEA_INLINE SimResult simulate_rows(const Rows& a, const JointTerms& jt, const double* t,
+                                    double dt, Base& base, double* acc, Scratch& S) {
+    const int64_t K = a.N;
+    const int nv = a.nv();
+    std::vector<double> buf(8 * size_t(nv));
+    Rk4 k(buf.data(), nv);
+    for (int64_t r = 0; r < K; ++r) {
+        const RowAccel accel{a, jt, a.qdd + r * nv, a.ftip_row(r), a.fext_row(r), S};
+        base.load(r, k.x, k.v);
+        if (!base.start(accel, k.x, k.v, acc + r * nv)) return {1, r, t[r]};
+        if (r == K - 1) break;
+        const double span = t[r + 1] - t[r];
+        const int64_t m = substeps(span, dt);
+        const double hs = span / double(m);
+        for (int i = 0; i < nv; ++i) k.acc[i] = acc[r * nv + i];
+        for (int64_t s = 0; s < m; ++s) {
+            const double tnow = t[r] + double(s) * hs;
+            if (s > 0 && !base.start(accel, k.x, k.v, k.acc))
+                return {failure(k.x, k.v, nv), r, tnow};
+            if (!rk4_substep(base, accel, nv, hs, k)) return {failure(k.sx, k.sv, nv), r, tnow};
+            base.recentre(k.x);
+        }
+        bool finite = base.store(r + 1, k.x, k.v);
         for (int i = 0; i < nv; ++i)
-            if (!(std::isfinite(cx[i]) && std::isfinite(cv[i]))) finite = false;
+            if (!(std::isfinite(k.x[i]) && std::isfinite(k.v[i]))) finite = false;
         if (!finite) return {2, r + 1, t[r + 1]};
     }
     return {0, K, t[K - 1]};
@@ -360,8 +407,12 @@ RNEA_INLINE SimResult simulate_floating_body(const Rows& a, const JointTerms& jt
 RNEA_INLINE SimResult simulate_any(const Rows& a, const JointTerms& jt, const double* t,
                                    double dt, double* pose, double* twist, double* q,
                                    double* qd, double* qdd, Scratch& S) {
-    if (a.m.Gb != nullptr) return simulate_floating_body(a, jt, t, dt, pose, twist, q, qd, qdd, S);
-    return simulate_body(a, jt, t, dt, q, qd, qdd, S);
+    if (a.m.Gb != nullptr) {
+        FloatingBase base{pose, twist, q, qd, a.m.n};
+        return simulate_rows(a, jt, t, dt, base, qdd, S);
+    }
+    FixedBase base{q, qd, a.m.n};
+    return simulate_rows(a, jt, t, dt, base, qdd, S);
 }
 
 // The entry points of one instruction set, and the table of them (RNEA_FOR_ISAS' order).
