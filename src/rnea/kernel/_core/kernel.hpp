@@ -25,11 +25,8 @@ namespace rnea {
 
 // The model: a tree (a chain when parent[j] = j - 1 and tip = n - 1).
 struct Chain {
-    const double* C;
-    const double* k;
-    const double* A;
-    const double* G;
-    const double* Ttip;
+    // Model.kernel_constants: C (n, 4, 12), k (n,), A (n, 6), G (n, 6, 6), Ttip (12,)
+    const double *C, *k, *A, *G, *Ttip;
     const int32_t* parent;  // lambda(j), 0-based, -1 the base; parent[j] < j
     int n;
     int tip;                     // the link {n+1} is attached to
