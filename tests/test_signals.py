@@ -9,6 +9,7 @@ rest); the timeouts only guard against a hang.
 
 from __future__ import annotations
 
+import contextlib
 import glob
 import os
 import signal
@@ -29,13 +30,13 @@ from conftest import (
 
 
 def reading_a_pipe(pid) -> bool:
-    """Whether process ``pid`` sleeps in a read of a pipe (Linux's /proc/PID/wchan; where
-    that cannot tell, True)."""
+    """Whether a thread of process ``pid`` sleeps in a read of a pipe (Linux's
+    /proc/PID/task/*/wchan; where that cannot tell, True)."""
     try:
-        where = Path(f"/proc/{pid}/wchan").read_text().strip()
+        where = [w.read_text().strip() for w in Path(f"/proc/{pid}/task").glob("*/wchan")]
     except OSError:
         return True
-    return where in ("", "0") or "pipe_read" in where
+    return not where or any(w in ("", "0") or "pipe_read" in w for w in where)
 
 
 def writing_a_part(directory, parts):
@@ -95,28 +96,68 @@ def test_ctrl_c_keeps_an_existing_output(big_trajectory, tmp_path):
 # SIGTERM and SIGHUP clean up like Ctrl-C
 
 
+#: The one line each signal leaves on stderr.
+SAID = {
+    signal.SIGTERM: "rnea: terminated by SIGTERM",
+    signal.SIGHUP: "rnea: terminated by SIGHUP",
+    signal.SIGINT: "rnea: interrupted",
+}
+
+
+def writer_of(fifo, process):
+    """The write end of ``fifo`` once ``process`` has opened it for reading (a write-only
+    open that does not block fails while there is no reader), so that the test never
+    blocks on a FIFO nobody reads."""
+    end = []
+
+    def opened():
+        with contextlib.suppress(OSError):  # ENXIO: no reader yet
+            end.append(os.open(fifo, os.O_WRONLY | os.O_NONBLOCK))
+        return bool(end)
+
+    assert wait_until(opened, process), "rnea never opened the FIFO"
+    os.set_blocking(end[0], True)
+    return os.fdopen(end[0], "wb")
+
+
+@pytest.mark.parametrize("route", ["stdin", "fifo"])
 @pytest.mark.parametrize(
     ("sig", "code"), [(signal.SIGTERM, 143), (signal.SIGHUP, 129), (signal.SIGINT, 130)]
 )
-def test_a_signal_while_stdin_is_spooled_leaves_nothing(workdir, sig, code):
+def test_a_signal_while_stdin_is_spooled_leaves_nothing(workdir, sig, code, route):
+    """The pipe (stdin, or a FIFO named as the input) stays open, rnea blocked reading it:
+    the signal alone must end the run, before the writer closes."""
     Path("tmp").mkdir()
     Path("tau.csv").write_text("old\n")
     env = dict(os.environ, TMPDIR=str(workdir / "tmp"))
+    source = "-" if route == "stdin" else "in.csv"
+    if route == "fifo":
+        os.mkfifo("in.csv")
     p = subprocess.Popen(
-        [*RUN, "torques", "planar-2r", "-", "-o", "tau.csv"],
+        [*RUN, "torques", "planar-2r", source, "-o", "tau.csv"],
         env=env,
-        stdin=subprocess.PIPE,
+        stdin=subprocess.PIPE if route == "stdin" else subprocess.DEVNULL,
         stderr=subprocess.PIPE,
     )
-    p.stdin.write(planar_trajectory(2000).encode())
-    p.stdin.flush()
-    # Signalled once the copy has begun and rnea, all that was sent read, waits for more.
-    assert wait_until(
-        lambda: os.listdir("tmp") and pipe_bytes(p.stdin) == 0 and reading_a_pipe(p.pid), p
-    ), "the spooled copy never appeared"
-    p.send_signal(sig)
-    assert p.wait(30) == code
-    p.stdin.close()
+    feed = p.stdin
+    try:
+        if route == "fifo":
+            feed = writer_of("in.csv", p)
+        feed.write(planar_trajectory(2000).encode())
+        feed.flush()
+        # Signalled once the copy has begun and rnea, all that was sent read, waits for more.
+        assert wait_until(
+            lambda: os.listdir("tmp") and pipe_bytes(feed) == 0 and reading_a_pipe(p.pid), p
+        ), "the spooled copy never appeared"
+        p.send_signal(sig)
+        # The writer closes only after rnea has ended (or this guard against a hang expired).
+        assert p.wait(30) == code
+    finally:
+        if p.poll() is None:
+            p.kill()
+        if feed is not None:
+            feed.close()
+    assert p.stderr.read().decode().splitlines() == [SAID[sig]]
     assert os.listdir("tmp") == []
     assert Path("tau.csv").read_text() == "old\n"
     assert temporaries(workdir) == []
