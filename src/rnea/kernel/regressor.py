@@ -373,7 +373,7 @@ def known_joint_torques(model: Model, qd, qdd, friction=False) -> np.ndarray:
     Returns:
         The torques (N, n) or (n,) (N m or N).
     """
-    from .terms import _interpreted
+    from .reference import joint_friction
 
     qd = np.asarray(qd, dtype=np.float64)
     qdd = np.asarray(qdd, dtype=np.float64)
@@ -391,7 +391,7 @@ def known_joint_torques(model: Model, qd, qdd, friction=False) -> np.ndarray:
         model.coulomb_neg - mean,
         np.where(has["coulomb_neg"], 0.0, model.coulomb_neg),
     )
-    return np.where(keep["armature"], model.armature, 0.0) * qdd + _interpreted.joint_friction(
+    return np.where(keep["armature"], model.armature, 0.0) * qdd + joint_friction(
         np.where(keep["viscous"], model.viscous, 0.0),
         pos,
         neg,
