@@ -150,12 +150,12 @@ def _batch_inputs(inputs) -> list:
     import os
 
     from rnea.io.reader import is_bag
-    from rnea.jobs.plan import _walk
+    from rnea.jobs.plan import walk_directory
 
     out = list(inputs)
     for item in inputs:
         if isinstance(item, str) and os.path.isdir(item) and not is_bag(item):
-            out += [os.path.join(item, rel) for rel in _walk(item, set())]
+            out += [os.path.join(item, rel) for rel in walk_directory(item, set())]
     return out
 
 

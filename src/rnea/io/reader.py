@@ -173,7 +173,7 @@ def _lf_lines(piece):
     return bytes(piece).replace(b"\r\n", b"\n").replace(b"\r", b"\n")
 
 
-def _floats(col) -> np.ndarray:
+def float_column(col) -> np.ndarray:
     """A float64 pyarrow Array or ChunkedArray without nulls as numpy (read-only; a view
     of a single chunk). pyarrow's own to_numpy imports pandas: a fifth of a second of
     start-up for nothing."""
@@ -478,7 +478,7 @@ class TableReader:
                 table = pc.read_csv(pa.py_buffer(piece), read_options=read, convert_options=convert)
             except pa.ArrowInvalid as exc:
                 raise self._locate(wanted, start, str(exc)) from None
-            return table.num_rows, {c: _floats(table.column(c)) for c in wanted}
+            return table.num_rows, {c: float_column(table.column(c)) for c in wanted}
 
         return parse
 
@@ -620,7 +620,7 @@ class TableReader:
                         raise TrajectoryError(
                             "missing value", self.source, f"row {row}, column {c}"
                         )
-                    cols[c] = _floats(col)
+                    cols[c] = float_column(col)
                 self.progress = (start + batch.num_rows, self.progress[1])
                 yield self._checked(start, batch.num_rows, cols)
                 start += batch.num_rows
@@ -636,7 +636,7 @@ class TableReader:
                     where = (
                         f"row {start + r + 1}, column {name}"
                         if self.parquet
-                        else f"line {self._line_of_row(start + r)} (row {start + r + 1}), "
+                        else f"line {self.line_of_row(start + r)} (row {start + r + 1}), "
                         f"column {name}"
                     )
                     raise TrajectoryError(
@@ -691,7 +691,8 @@ class TableReader:
                     yield r, line, fields
                     r += 1
 
-    def _line_of_row(self, row: int):
+    def line_of_row(self, row: int):
+        """The file's line number (1-based) of data row ``row`` (0-based), or "?"."""
         return next((line for r, line, _ in self._data_lines() if r == row), "?")
 
     def _locate(self, wanted, start: int, arrow_message: str) -> TrajectoryError:

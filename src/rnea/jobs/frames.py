@@ -148,14 +148,14 @@ def _kept_index(index, arrow, columns: ColumnMap | None, options: TableOptions):
     :meth:`TableOptions.keep`)."""
     if index is None or not options.filters:
         return index
-    from ..io.reader import _floats
+    from ..io.reader import float_column
 
     name = (columns or ColumnMap()).time_column(arrow.column_names)
     t = None
     if name is not None:
         import pyarrow as pa
 
-        t_in = _floats(arrow.column(name).cast(pa.float64()))
+        t_in = float_column(arrow.column(name).cast(pa.float64()))
         scale = TIME_UNITS[options.time_unit]
         t = t_in if scale == 1.0 else t_in * scale
     keep, _ = options.keep(arrow.num_rows, t)

@@ -1171,7 +1171,7 @@ def identified_header(model: Model, sources, kept=()) -> str:
     the links left where they were, :func:`massless_links`)."""
     import textwrap
 
-    from ..model.yaml_writer import _comment
+    from ..model.yaml_writer import comment_text
 
     logs = ", ".join(str(s) for s in sources) or "-"
     stay = (
@@ -1187,7 +1187,7 @@ def identified_header(model: Model, sources, kept=()) -> str:
         "so each G (6x6, rotational block first) is block-diagonal: the rotational "
         "inertia about the centre of mass, and the mass."
     )
-    return "".join(f"# {line}\n" for line in textwrap.wrap(_comment(note), 88))
+    return "".join(f"# {line}\n" for line in textwrap.wrap(comment_text(note), 88))
 
 
 def _body(text: str) -> str:

@@ -174,11 +174,11 @@ def _load(text: str, source: str):
     loader (no duplicate keys, no aliases, bounded nesting)."""
     import yaml
 
-    from ..model.model import _strict_safe_loader, load_yaml_data
+    from ..model.model import load_yaml_data, strict_safe_loader
 
     data = load_yaml_data(text, source)
     lines = {}
-    loader = _strict_safe_loader()(text)
+    loader = strict_safe_loader()(text)
     try:
         node = loader.get_single_node()
     finally:

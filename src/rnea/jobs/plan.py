@@ -225,7 +225,7 @@ def _table_stem(name: str) -> str | None:
     return None
 
 
-def _walk(directory: str, exclude: set) -> list[str]:
+def walk_directory(directory: str, exclude: set) -> list[str]:
     """Table files under ``directory``, relative to it, sorted; hidden entries are skipped."""
     found = []
 
@@ -267,7 +267,7 @@ def plan(inputs, out_dir, dump_dir=None) -> list[Job]:
         if item == "-":
             raise RneaError("stdin (-) cannot be part of a batch; give file names")
         if os.path.isdir(item):
-            for rel in _walk(item, exclude):
+            for rel in walk_directory(item, exclude):
                 pairs.append((os.path.join(item, rel), rel))
         else:
             pairs.append((item, os.path.basename(item)))

@@ -866,7 +866,7 @@ def base_for(table: InputTable, rows: Rows, velocity: str | None = None):
     if bad.size:
         r = rows.file_row(int(bad[0]))
         reader = table.reader
-        where = f"row {r + 1}" if reader.parquet else f"line {reader._line_of_row(r)} (row {r + 1})"
+        where = f"row {r + 1}" if reader.parquet else f"line {reader.line_of_row(r)} (row {r + 1})"
         raise TrajectoryError(
             f"base quaternion (base_qw, base_qx, base_qy, base_qz) has norm "
             f"{norm[bad[0]]:.9g}, not 1 (to 1e-6)",

@@ -147,7 +147,7 @@ def import_mjcf(path, source: str | None = None, name: str | None = None) -> tup
             warnings.append(
                 f"joint '{jname(free[0])}': armature and damping on the free joint are left out"
             )
-    from .urdf import _lumped
+    from .urdf import lumped_inertia
 
     nb = mm.nbody
     if free:
@@ -223,7 +223,7 @@ def import_mjcf(path, source: str | None = None, name: str | None = None) -> tup
         raise RobotError("no hinge or slide joint", source)
     out_links = []
     for k, entry in enumerate(links):
-        mass, com, inertia = _lumped(parts[k])
+        mass, com, inertia = lumped_inertia(parts[k])
         T = np.eye(4)
         T[:3, 3] = com  # {i} at the centre of mass, the body's axes
         e = {key: v for key, v in entry.items() if key not in ("H", "A")}
@@ -234,7 +234,7 @@ def import_mjcf(path, source: str | None = None, name: str | None = None) -> tup
         out_links.append(e)
     base_G = None
     if free:
-        mass, com, inertia = _lumped(parts[-1])
+        mass, com, inertia = lumped_inertia(parts[-1])
         T_cb = np.eye(4)
         T_cb[:3, 3] = -com
         Ad = lie.adjoint(T_cb)

@@ -1075,7 +1075,7 @@ def _joint_terms(link: dict, i: int, terms: dict, num, source):
         terms["armature"][i] += terms["transmission_ratio"][i] ** 2 * J
 
 
-def _strict_safe_loader():
+def strict_safe_loader():
     """yaml.SafeLoader that refuses duplicate keys (PyYAML silently keeps the last one) and
     integers of more than MAX_INTEGER_DIGITS digits (int() of 5000 digits raises ValueError)."""
     import yaml
@@ -1222,7 +1222,7 @@ def load_yaml_data(text: str, source: str | None = None):
             f"an XML file with root element <{root}>, not a YAML description: {kind}", source
         )
     _check_text_nesting(text, source)
-    Loader = _strict_safe_loader()
+    Loader = strict_safe_loader()
     try:
         loader = Loader(text)
         try:

@@ -423,7 +423,7 @@ def _default_tip(urdf: URDF, base: str, below: list, lock: bool) -> str:
     )
 
 
-def _lumped(parts) -> tuple[float, np.ndarray, np.ndarray]:
+def lumped_inertia(parts) -> tuple[float, np.ndarray, np.ndarray]:
     """Total mass, COM and inertia about it of (mass, com, inertia) parts in one frame."""
     m: float = sum(part[0] for part in parts)
     if m == 0.0:  # massless: only rotational inertia, which no shift changes
@@ -715,7 +715,7 @@ def import_urdf_with_warnings(
             T = Xk_inv @ X[link]  # link frame in body k's frame
             R = T[:3, :3]
             parts.append((lk.mass, T[:3, :3] @ lk.com + T[:3, 3], R @ lk.inertia @ R.T))
-        mass, com, inertia = _lumped(parts)
+        mass, com, inertia = lumped_inertia(parts)
         T_link_com = np.eye(4)
         T_link_com[:3, 3] = com
         M = X[j.child] @ T_link_com
@@ -757,7 +757,7 @@ def import_urdf_with_warnings(
             lk = urdf.links[link]
             R = X[link][:3, :3]
             parts.append((lk.mass, R @ lk.com + X[link][:3, 3], R @ lk.inertia @ R.T))
-        mass, com, inertia = _lumped(parts)
+        mass, com, inertia = lumped_inertia(parts)
         base_link = {
             "name": base,
             "mass": _tidy(mass),

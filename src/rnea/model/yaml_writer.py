@@ -54,7 +54,7 @@ def quoted(s: str) -> str:
     return '"' + _YAML_RAW.sub(escape, body) + '"'
 
 
-def _comment(s: str) -> str:
+def comment_text(s: str) -> str:
     """``s`` for a comment line: control characters and line breaks escaped."""
     return _YAML_RAW.sub(lambda m: m.group().encode("unicode_escape").decode("ascii"), s)
 
@@ -103,7 +103,7 @@ def to_yaml(d: dict) -> str:
     import textwrap
 
     src = d.get("source") or {}
-    file = _comment(str(src.get("file", "?")))
+    file = comment_text(str(src.get("file", "?")))
     if src.get("format") == "MJCF":
         from .mjcf import FRAMES_NOTE as MJCF_NOTE
 
@@ -113,7 +113,7 @@ def to_yaml(d: dict) -> str:
         return "\n".join(lines) + "\n"
     header = [f"Imported from the URDF {file} by rnea import-urdf."]
     if src.get("command"):
-        header.append(f"Command: {_comment(str(src['command']))}")
+        header.append(f"Command: {comment_text(str(src['command']))}")
     header.extend(textwrap.wrap(FRAMES_NOTE, 88))
     header.append("Gravity points along the root link's -z, expressed in {0}.")
     lines = [f"# {h}" for h in header] + _block(d, 0)
