@@ -609,3 +609,38 @@ def test_weights_option_and_report(tmp_path):
     assert "weights: none (the first fit leaves no residual" in (tmp_path / "r").read_text()
     with pytest.raises(rnea.RneaError, match="`weights`: expected joint or none"):
         ident.identify(truth, clean, str(tmp_path / "e.yaml"), weights="rows")
+
+
+def test_a_link_pinned_to_the_boundary_ends_the_barrier_with_a_consistent_robot(tmp_path):
+    """Four rows of a point-mass arm: the barrier drives a link's pseudo-inertia to the
+    edge of what float64 resolves (condition 1e16), where no Newton step is computable;
+    the fit stops at its last feasible point and the robot is written, consistent."""
+    from test_fuzz import ROBOT_TEXT
+
+    (tmp_path / "robot.yaml").write_text(ROBOT_TEXT)
+    rows = [
+        (0.01, 1.188277715008185, -0.1282601886251169, -0.7878702927227459,
+         -0.8862975515969067, -0.9805216493835016, -0.2196947764694137,
+         0.018193035831813198, 0.21398940829796986),
+        (0.02, 1.9820011337375707, 1.1706476768550123, 0.48871691776465065,
+         1.9558405907275396, -1.1387652070576042, -1.3591518645686218,
+         0.4501584170921231, -1.8242319681544665),
+        (0.03, -1.8572788849056154, 0.05955528108548114, -0.1351758986988436,
+         1.668671092771409, 0.5169050179640418, 0.05647058639805547,
+         -0.012506258425982963, -1.0099403118906767),
+        (0.04, -1.9528238978299766, -1.2303914240587575, 0.7681284835273567,
+         -1.1975731040520192, -0.5218547575911732, -1.9850630317916962,
+         1.3201909192069823, -1.3821556757542406),
+    ]  # fmt: skip
+    header = "t,q1,q2,qd1,qd2,qdd1,qdd2,tau1,tau2\n"
+    text = header + "".join(",".join(repr(v) for v in r) + "\n" for r in rows)
+    (tmp_path / "traj.csv").write_text(text)
+    out = tmp_path / "out.yaml"
+    res = run("identify", tmp_path / "robot.yaml", tmp_path / "traj.csv", "--tau", "tau",
+              "-o", out)  # fmt: skip
+    assert res.exit_code == 0, res.output
+    model = rnea.load_robot(str(out))
+    pi = reg.parameters(model)
+    for j in range(model.n):
+        J = reg.pseudo_inertia(pi[10 * j : 10 * j + 10])
+        assert np.linalg.eigvalsh(J).min() >= -1e-9 * np.abs(J).max()

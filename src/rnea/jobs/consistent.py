@@ -169,7 +169,12 @@ def _barrier(A, b, x0, B, bounded, lower, tolerance, max_newton=400):
     while True:
         for _ in range(60):
             K = np.einsum("ak,akij->aij", x[: 10 * L].reshape(L, 10), B)
-            Ki = np.linalg.inv(K)
+            try:
+                Ki = np.linalg.inv(K)
+            except np.linalg.LinAlgError:
+                # A link's J is singular to float64 (a data set that pins a link to the
+                # boundary): no Newton step is computable; x, the last accepted, is feasible.
+                return x, steps
             g = t * (H0 @ x - g0)
             H = t * H0
             # -log det K: gradient -tr(K^-1 B_k), Hessian tr(K^-1 B_k K^-1 B_l).
