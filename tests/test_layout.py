@@ -33,10 +33,7 @@ LAYERS = ("model", "kernel", "io", "jobs", "explain", "cli")
 BASE = ("rnea.errors", "rnea.threads", "rnea.trajectory")
 #: Upward imports the layout still has, each with its reason; a test fails once one is
 #: gone, so that the list cannot outlive its entries.
-UPWARD = {
-    ("rnea.jobs.identify", "rnea.explain.report"): "the identification report's pages",
-    ("rnea.jobs.validate", "rnea.explain.report"): "the validation report's pages",
-}
+UPWARD: dict[tuple[str, str], str] = {}
 
 
 def modules() -> dict:

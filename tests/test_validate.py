@@ -10,7 +10,7 @@ import pytest
 from conftest import read_csv, rnea_cli, write_csv
 
 import rnea
-from rnea.explain.report import Figure, Section, Table, html_report, markdown_report
+from rnea.io.report import Figure, Section, Table, html_report, markdown_report
 from rnea.jobs.validate import MetricsAccumulator, torque_metrics
 from rnea.model.edit import with_payload
 from rnea.model.yaml_writer import to_yaml
@@ -67,7 +67,7 @@ def test_metrics_of_a_perfect_and_of_a_mean_prediction():
 
 
 def _png():
-    from rnea.explain.report import png_bytes
+    from rnea.io.report import png_bytes
 
     plt = pytest.importorskip("matplotlib.pyplot")
     fig = plt.figure(figsize=(1, 1), dpi=20)

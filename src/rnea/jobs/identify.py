@@ -901,8 +901,8 @@ def _method_text(d):
 
 
 def report_sections(d: dict) -> list:
-    """The report as :class:`rnea.explain.report.Section` s (for HTML and Markdown)."""
-    from ..explain.report import Section, Table
+    """The report as :class:`rnea.io.report.Section` s (for HTML and Markdown)."""
+    from ..io.report import Section, Table
 
     summary = [
         f"Robot {d['robot']}, {len(d['joints'])} joints; logs {', '.join(d['logs'])}: "
@@ -1035,11 +1035,11 @@ def render_report(path, model, result, data, friction, prefix) -> str:
     if suffix == "json":
         return json.dumps(data, indent=1) + "\n"
     if suffix in ("md", "markdown"):
-        from ..explain.report import markdown_report
+        from ..io.report import markdown_report
 
         return markdown_report(title, report_sections(data))
     if suffix in ("html", "htm"):
-        from ..explain.report import html_report
+        from ..io.report import html_report
 
         return html_report(title, report_sections(data))
     return report_text(

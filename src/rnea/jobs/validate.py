@@ -460,9 +460,9 @@ def require_matplotlib(what: str, params: tuple = ()):
 
 
 def metrics_table(v: Validation):
-    """The per-joint table (a :class:`rnea.explain.report.Table`): the robot's figures, and
+    """The per-joint table (a :class:`rnea.io.report.Table`): the robot's figures, and
     the prior's beside them."""
-    from ..explain.report import Table
+    from ..io.report import Table
 
     header = ["joint", "unit", "measured RMS", "RMS", "max", "R^2", "NRMS"]
     if v.prior_metrics is not None:
@@ -479,7 +479,7 @@ def metrics_table(v: Validation):
 
 def summary_text(v: Validation) -> str:
     """What ``rnea validate`` prints: a line on the data, then the per-joint table."""
-    from ..explain.report import cell_text
+    from ..io.report import cell_text
 
     t = metrics_table(v)
     total = sum(v.rows_per_source)
@@ -548,15 +548,15 @@ def joint_figure(v: Validation, j: int):
 
 def figures(v: Validation) -> list[bytes]:
     """One PNG per joint (:func:`joint_figure`)."""
-    from ..explain.report import png_bytes
+    from ..io.report import png_bytes
 
     return [png_bytes(joint_figure(v, j)) for j in range(len(v.joints))]
 
 
 def report_sections(v: Validation, pngs=None, paths=None) -> list:
-    """The report's sections (:class:`rnea.explain.report.Section`); ``pngs``: the joints'
+    """The report's sections (:class:`rnea.io.report.Section`); ``pngs``: the joints'
     figures, ``paths``: where a Markdown report links them from."""
-    from ..explain.report import Figure, Section
+    from ..io.report import Figure, Section
 
     total = sum(v.rows_per_source)
     facts = [
@@ -600,8 +600,8 @@ def write_outputs(v: Validation, report=None, plot_dir=None):
     import contextlib
     import json
 
-    from ..explain.report import html_report, markdown_report
     from ..io.outputs import atomic_path
+    from ..io.report import html_report, markdown_report
 
     fmt = _report_format(report)
     if fmt is None and plot_dir is None:
