@@ -262,16 +262,18 @@ def checked_base(model: Model, base, N: int, vdot0) -> Base | None:
     return _interpreted.Base(pose, twist, dtwist, np.ascontiguousarray(-vdot0[3:]))
 
 
-def run(model, q, qd, qdd, ftip, vdot0, dump, compiled, threads, fext=None, base=None):
+def run(model, q, qd, qdd, ftip, vdot0, dump, compiled, threads, fext=None, base=None, tau=None):
     """The kernel on (N, n) C-contiguous rows; ftip (1 or N, 6); fext None or as
-    :func:`checked_loads` gives it; base as :func:`checked_base` gives it.
+    :func:`checked_loads` gives it; base as :func:`checked_base` gives it; tau None (a new
+    array) or the (N, nv) float64 C-contiguous array to write the torques into.
 
     Returns tau (N, n) and, with ``dump``, T (n, 12, N), V, Vd, F (n, 6, N): the kernel's
     own layout, one contiguous array per link and component (None without ``dump``). A
     floating base: tau (N, 6 + n), the dumps n + 1 links (0 the base).
     """
     N, n = q.shape
-    tau = np.empty((N, model.nv))
+    if tau is None:
+        tau = np.empty((N, model.nv))
     links = n + 1 if model.floating else n
     if dump:
         T, V, Vd, F = (
@@ -316,6 +318,34 @@ def run(model, q, qd, qdd, ftip, vdot0, dump, compiled, threads, fext=None, base
 _NO_DUMP = np.empty((1, 1, 1))
 
 
+def checked_out(model: Model, out, shape: tuple, **inputs) -> np.ndarray:
+    """``out`` when it can take a result of ``shape``: a writeable C-contiguous float64
+    ndarray of exactly that shape sharing no memory with any of ``inputs`` (name: array);
+    else a one-line RneaError naming ``out``."""
+    if (
+        not isinstance(out, np.ndarray)
+        or out.dtype != np.float64
+        or out.shape != shape
+        or not out.flags.c_contiguous
+        or not out.flags.writeable
+    ):
+        got = (
+            type(out).__name__
+            if not isinstance(out, np.ndarray)
+            else f"{out.dtype} {out.shape}"
+            + ("" if out.flags.c_contiguous else ", not C-contiguous")
+            + ("" if out.flags.writeable else ", read-only")
+        )
+        raise RneaError(
+            f"out must be a writeable C-contiguous float64 array of shape {shape} "
+            f"for {model.name}, got {got}"
+        )
+    for name, a in inputs.items():
+        if a is not None and np.may_share_memory(out, a):
+            raise RneaError(f"out must not share memory with {name}")
+    return out
+
+
 def _refuse_table(q, qd, qdd):
     """A table (pandas, polars, pyarrow) where arrays are expected: a one-line error naming
     the function that takes tables, not numpy's or Python's TypeError."""
@@ -341,7 +371,7 @@ def joint_friction(model: Model, qd: np.ndarray) -> np.ndarray:
 
 def inverse_dynamics(
     model: Model, q, qd=None, qdd=None, ftip=None, *, base=None, fext=None, gravity=True,
-    threads: int | None = None, compiled: bool | None = None,
+    threads: int | None = None, compiled: bool | None = None, out: np.ndarray | None = None,
 ) -> np.ndarray:  # fmt: skip
     """Joint torques tau = ID(q, qd, qdd, F_tip, fext): (N, n) float64, or (n,) for one row.
 
@@ -369,25 +399,41 @@ def inverse_dynamics(
         threads: Threads for the compiled core (default: the thread setting, else every
             core).
         compiled: False runs the Python reference kernel instead (slowly; for checks).
+        out: An array to write the torques into and return instead of a new one: float64,
+            C-contiguous, writeable, the result's shape ((N, nv), or (nv,) for one row q of
+            shape (n,)), sharing no memory with the inputs; the same bits as without it.
 
     Returns:
         tau (N, n) float64 (N m or N), or (n,) for one row; a floating base (N, 6 + n).
+        With ``out``, ``out`` itself, filled.
 
     Raises:
         RneaError: An array of the wrong shape or type (complex, say), a base on a fixed
-            robot, or a table (:func:`rnea.torques` takes tables).
+            robot, a table (:func:`rnea.torques` takes tables), or an ``out`` that cannot
+            take the result.
     """
     _refuse_table(q, qd, qdd)
     single, q, qd, qdd, ftip, vdot0 = prepare(model, q, qd, qdd, ftip, gravity)
-    fext = checked_loads(model, fext, q.shape[0])
-    b = checked_base(model, base, q.shape[0], vdot0)
-    tau = run(model, q, qd, qdd, ftip, vdot0, False, compiled, threads, fext, b)[0]
+    N = q.shape[0]
+    fext = checked_loads(model, fext, N)
+    b = checked_base(model, base, N, vdot0)
+    if out is not None:
+        shape = (model.nv,) if single else (N, model.nv)
+        ins = {"q": q, "qd": qd, "qdd": qdd, "ftip": ftip, "fext": fext}
+        if b is not None:
+            ins.update(base_pose=b.pose, base_twist=b.twist, base_dtwist=b.dtwist)
+        rows = checked_out(model, out, shape, **ins).reshape(N, model.nv)  # a view
+    else:
+        rows = None
+    tau = run(model, q, qd, qdd, ftip, vdot0, False, compiled, threads, fext, b, rows)[0]
     if model.has_joint_terms:
         # The motor side of each joint, outside the recursion: one formula with the kernel's.
         joint = joint_friction(model, qd)
         if model.armature.any():  # else an exact zero, left out
             joint = model.armature * qdd + joint
         tau[:, model.nv - model.n :] += joint
+    if out is not None:
+        return out
     return tau[0] if single else tau
 
 

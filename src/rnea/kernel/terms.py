@@ -108,28 +108,8 @@ def mass_matrix(
     shape = (nv, nv) if single else (N, nv, nv)
     if out is None:
         Mq = np.empty((N, nv, nv))
-    elif (
-        not isinstance(out, np.ndarray)
-        or out.dtype != np.float64
-        or out.shape != shape
-        or not out.flags.c_contiguous
-        or not out.flags.writeable
-    ):
-        got = (
-            type(out).__name__
-            if not isinstance(out, np.ndarray)
-            else f"{out.dtype} {out.shape}"
-            + ("" if out.flags.c_contiguous else ", not C-contiguous")
-            + ("" if out.flags.writeable else ", read-only")
-        )
-        raise RneaError(
-            f"out must be a writeable C-contiguous float64 array of shape {shape} "
-            f"for {model.name}, got {got}"
-        )
-    elif np.may_share_memory(out, q):
-        raise RneaError("out must not share memory with q")
     else:
-        Mq = out.reshape(N, nv, nv)
+        Mq = dynamics.checked_out(model, out, shape, q=q).reshape(N, nv, nv)
     workers = dynamics.worker_count(threads)
     if not N:
         pass
