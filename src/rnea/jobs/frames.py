@@ -66,18 +66,30 @@ def to_arrow(table):
     if kind == "pandas":
         frame = table.rename(columns=str)
         _refuse_complex({c: d for c, d in frame.dtypes.items()})
+        # A float64 column without NaN as an Arrow array over the DataFrame's own memory
+        # (no copy, no null scan); the others as pyarrow converts them.
+        direct = {}
+        plain = frame.columns.nlevels == 1 and frame.columns.is_unique
+        for k, dtype in enumerate(frame.dtypes if plain else ()):
+            if dtype == np.float64 and isinstance(dtype, np.dtype):
+                a = frame.iloc[:, k].to_numpy()
+                if a.ndim == 1 and a.flags.c_contiguous and not np.isnan(a).any():
+                    direct[k] = pa.array(a)
+        rest = [k for k in range(frame.shape[1]) if k not in direct]
         try:
-            arrow = pa.Table.from_pandas(frame, preserve_index=False)
+            arrow = pa.Table.from_pandas(frame.iloc[:, rest], preserve_index=False)
         except (pa.ArrowException, ValueError, TypeError) as exc:
             raise RneaError(
                 f"{NAME}: cannot read the DataFrame's columns ({str(exc).splitlines()[0][:200]})"
             ) from None
         # pandas' NaN arrives as a null: NaN it is (not finite, unless allowed).
-        cols = [
+        converted = iter(
             pc.fill_null(c, float("nan")) if pa.types.is_floating(c.type) and c.null_count else c
             for c in arrow.columns
-        ]
-        return pa.Table.from_arrays(cols, names=arrow.column_names), kind, table.index
+        )
+        cols = [direct[k] if k in direct else next(converted) for k in range(frame.shape[1])]
+        names = [str(c) for c in frame.columns]
+        return pa.Table.from_arrays(cols, names=names), kind, table.index
     if kind == "polars":
         return table.to_arrow(), kind, None
     if isinstance(table, pa.Table):
