@@ -50,7 +50,6 @@ def _signals_raise():
             signal.signal(s, signal.SIG_IGN)
         raise Terminated(signum)
 
-    handler.raises = True  # a handler that raises Terminated
     old = {s: signal.signal(s, handler) for s in TERMINATING}
     try:
         yield

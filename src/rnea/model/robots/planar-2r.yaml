@@ -1,7 +1,7 @@
 # The planar 2R arm of the worked Newton-Euler example (ME449 problem set 4): point masses
 # m1, m2 at the ends of links of lengths L1, L2, both joints about +z, gravity along -y.
 # Frames {i} sit at the point masses; the end-effector frame {3} coincides with {2}.
-# Closed form (tau_1, tau_2) in the README and in tests/test_closed_form.py.
+# Closed form (tau_1, tau_2) in docs/robots.md, checked in tests/conftest.py (planar_2r_closed_form).
 name: planar-2r
 description: "Planar 2R arm with point masses at the link ends (the seed's example), nothing attached"
 parameters:
