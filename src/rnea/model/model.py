@@ -39,6 +39,7 @@ import numpy as np
 
 from ..errors import RobotError
 from . import lie
+from .coordinates import Coordinates, parse_mimic
 from .files import MAX_ROBOT_BYTES, xml_root
 from .frames import FRAME_KEYS, Frame, frames_to_yaml
 
@@ -93,6 +94,7 @@ LINK_KEYS = (
     "offset",
     "transmission",
     "position_limit",
+    "mimic",
 )
 #: Joint terms outside the rigid-body recursion, per joint, that are >= 0 (see :class:`Model`).
 JOINT_TERM_KEYS = ("armature", "viscous", "coulomb")
@@ -231,6 +233,10 @@ class Model:
     velocity_limit: np.ndarray = None  # type: ignore[assignment]
     frames: tuple = ()
     position_limit: np.ndarray = None  # type: ignore[assignment]
+    # Mimic joints, rnea.model.coordinates.Mimic items (kernel indices), and the
+    # coordinates (None: built from mimic; trivial without mimic and ball joints).
+    mimic: tuple = ()
+    coordinates: Coordinates = None  # type: ignore[assignment]
     # Derived constants, filled in by __post_init__.
     children: tuple = field(init=False, repr=False)
     M_im1_i: np.ndarray = field(init=False, repr=False)
@@ -251,6 +257,14 @@ class Model:
             set_(self, "link_names", tuple(f"link{i + 1}" for i in range(n)))
         if not self.joint_names:
             set_(self, "joint_names", tuple(f"j{i + 1}" for i in range(n)))
+        set_(self, "mimic", tuple(self.mimic))
+        if self.coordinates is None:
+            coords = Coordinates.build(n, self.joint_names, self.mimic, (), self.source)
+            set_(self, "coordinates", coords)
+        elif self.coordinates.n != n:
+            raise RobotError(
+                f"coordinates of {self.coordinates.n} kernel joints for {n} joints", self.source
+            )
         set_(
             self,
             "frames",
@@ -467,6 +481,12 @@ class Model:
                     links[-1][key] = float(getattr(self, key)[i])
             if np.isfinite(self.position_limit[i]).all():
                 links[-1][POSITION_LIMIT_KEY] = self.position_limit[i].tolist()
+        for m in self.mimic:
+            links[m[0]]["mimic"] = {
+                "joint": self.joint_names[m[1]],
+                "multiplier": float(m[2]),
+                "offset": float(m[3]),
+            }
         tip = {"M": self.M_tip.tolist()}
         if self.tip_link != self.n - 1:
             tip["link"] = self.link_names[self.tip_link]
@@ -966,6 +986,7 @@ def from_dict(d, source: str | None = None) -> Model:
                     f"links[{again}].{'name' if label == 'link name' else 'joint'}",
                 )
     parent = _parents(links, names, source, base_name)
+    mimic = parse_mimic(links, joints, num, source)
     tip_link, tip_at = n - 1, None  # tip_at: {n+1}'s pose in {0} when a frame gives it
     frames = parse_frames(d.get("frames"), names, base_name, num, source)
     tip = d.get("tip")
@@ -1017,6 +1038,7 @@ def from_dict(d, source: str | None = None) -> Model:
         base_G=base_G,
         base_name=base_name,
         frames=frames,
+        mimic=mimic,
     )
 
 
