@@ -358,7 +358,8 @@ _URDF_OPTIONS = (
         "--tip",
         default=None,
         metavar="LINK",
-        help="URDF robot: the link the end-effector frame {n+1} is fixed to "
+        help="URDF robot: the link the end-effector frame {n+1} is fixed to, at its URDF "
+        "frame: any link, one merged by a fixed joint (a frame, such as a sole) too "
         "(default: the child of the last movable joint in Pinocchio's order).",
     ),
     _field("robot")(
@@ -443,12 +444,13 @@ load_option = click.option(
     "loads",
     multiple=True,
     metavar="NAME=LINK",
-    help="An external load NAME acting ON link LINK (a ground reaction pushes the foot up; "
+    help="An external load NAME acting ON link LINK, or on the link a frame LINK is fixed "
+    "to, at the frame's origin (a ground reaction pushes the foot up; "
     "F_tip is the opposite: what the end-effector applies to the environment), read per "
     "row from columns NAME_fx NAME_fy NAME_fz (N) and optionally NAME_mx NAME_my NAME_mz "
     "(a free moment, N m) and NAME_px NAME_py NAME_pz (where the force acts, m; default "
-    "the link's origin {i} at that row's q), all in the world frame {0}. Repeatable; "
-    "loads on one link add.",
+    "the link's origin {i}, or the frame's, at that row's q), all in the world frame {0}. "
+    "Repeatable; loads on one link add.",
 )
 precision_option = _field("carried")(
     "--precision",

@@ -10,8 +10,10 @@ merged into the link's). Each is a :class:`Frame` (name, parent, M):
   centre of mass; {0} or {b} for the base), constant.
 
 So the frame's pose in {0} is T_{0,parent}(q) M. In the YAML description they are the
-top-level ``frames`` list, each ``{name, parent, M}`` with ``parent`` a link's name or
-``base``. Names are distinct, and distinct from the links' and the base's.
+top-level ``frames`` list, each ``{name, parent, M}`` with ``parent`` a link's name,
+``base``, or an earlier frame's name (the frame is then fixed to that frame's link, M in
+that frame); ``link`` is the same key under another name (one of the two). Names are
+distinct, and distinct from the links' and the base's.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ from typing import NamedTuple
 import numpy as np
 
 #: Keys of one entry of the top-level ``frames`` list.
-FRAME_KEYS = ("name", "parent", "M")
+FRAME_KEYS = ("name", "parent", "link", "M")
 
 
 class Frame(NamedTuple):

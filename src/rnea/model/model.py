@@ -1328,18 +1328,31 @@ def parse_frames(raw, names, base_name: str, num, source) -> tuple:
         if not isinstance(entry, dict) or "name" not in entry or "M" not in entry:
             raise RobotError("expected a mapping with name, parent and M", source, where)
         _check_keys(entry, FRAME_KEYS, where, source)
-        parent = _name(entry.get("parent", "base"), source, f"{where}.parent")
+        if "parent" in entry and "link" in entry:
+            raise RobotError(
+                "give the link it is fixed to once: parent or link (the same key)",
+                source,
+                f"{where}.link",
+            )
+        key = "link" if "link" in entry else "parent"
+        parent = _name(entry.get(key, "base"), source, f"{where}.{key}")
+        M = num.array(entry["M"], (4, 4), f"{where}.M")
+        earlier = next((f for f in out if f[0] == parent), None)
         if parent in ("base", base_name):
             p = -1
         elif parent in index:
             p = index[parent]
+        elif earlier is not None:  # on an earlier frame: on its link, M composed
+            p, M = earlier[1], earlier[2] @ M
         else:
-            raise RobotError(f"unknown parent link '{parent}'", source, f"{where}.parent")
-        out.append(
-            (
-                _name(entry["name"], source, f"{where}.name"),
-                p,
-                num.array(entry["M"], (4, 4), f"{where}.M"),
+            known = [*names, *(f[0] for f in out)]
+            close = difflib.get_close_matches(parent, known, n=1, cutoff=0.5)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            raise RobotError(
+                f"unknown parent link '{parent}'{hint} (a link's name, base, or an "
+                "earlier frame's name)",
+                source,
+                f"{where}.{key}",
             )
-        )
+        out.append((_name(entry["name"], source, f"{where}.name"), p, M))
     return tuple(out)

@@ -385,6 +385,17 @@ def _check_link(urdf: URDF, name: str, what: str):
         )
 
 
+def _moving_joint(urdf: URDF, link: str) -> str | None:
+    """The nearest movable joint above ``link`` (itself moved by it, or fixed to a link
+    that is), or None (not a link, or fixed to the root)."""
+    while link in urdf.parent_joint:
+        j = urdf.parent_joint[link]
+        if j.type in MOVABLE:
+            return j.name
+        link = j.parent
+    return None
+
+
 def _default_tip(urdf: URDF, base: str, below: list, lock: bool) -> str:
     """The child link of the last movable joint, when the movable joints below base end in one."""
     movable = [j for j in below if j.type in MOVABLE]
@@ -580,6 +591,10 @@ def import_urdf_with_warnings(
                 if jn in urdf.joints and urdf.joints[jn].type == "fixed"
                 else f"no movable joint below the base link '{base}'"
             )
+            moved_by = _moving_joint(urdf, jn) if jn not in urdf.joints else None
+            if moved_by is not None:  # a link (or a frame): the joint that moves it
+                what = f"'{jn}' is a link; the joint that moves it is '{moved_by}'"
+                hint = ""
             raise RobotError(
                 f"cannot lock '{jn}': {what}{hint}", source, "`lock`", params=("lock",)
             )
