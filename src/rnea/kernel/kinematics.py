@@ -1,0 +1,511 @@
+"""Kinematics of frames: poses, Jacobians, twists and accelerations of any link or named
+frame, the centre of mass, the centroidal momentum and its matrix.
+
+A frame is named by a link's name, a :class:`rnea.Frame`'s name (``Model.frames``: a pose
+fixed to a link, such as a URDF link merged by a fixed joint) or the base (``base`` or the
+base link's name: {0} of a fixed base, {b} of a floating one). Poses are in {0} (the world
+{s} of a floating base).
+
+Twists are (w, v), angular first, in one of three references (``reference=``), as
+Pinocchio's ``ReferenceFrame``:
+
+    "local"    the frame's body twist, in the frame f (Pinocchio LOCAL)
+    "world"    the spatial twist in {0}: w, and v the velocity of the point of the body at
+               {0}'s origin (Pinocchio WORLD)
+    "aligned"  w and the velocity of f's origin, both in {0}'s axes (LOCAL_WORLD_ALIGNED)
+
+A frame's acceleration is the time derivative of its body twist (Pinocchio's spatial
+acceleration, ``getFrameAcceleration``): in "local" d/dt V_f; in "world" Ad_{T_0f} of it
+(the derivative of the spatial twist); in "aligned" its two halves rotated into {0}. It is
+not the classical acceleration of f's origin (that is dv + w x v of the local one).
+
+Jacobians: V = J qd, (6, nv) per frame and row, in the same three references. On a floating
+base nv = 6 + n, the base's body twist (w_b, v_b) in {b} first, as the rest of rnea orders
+it; ``base=`` gives the base's motion per row as :func:`rnea.inverse_dynamics` takes it
+(:class:`rnea.BaseState`: the pose for every function, the twist for velocities, its
+derivative for accelerations).
+
+The centroidal quantities are moment first, as rnea's wrenches: h_G = (k_G, l), the angular
+momentum about the centre of mass c (kg m^2/s, in {0}'s axes) and the linear momentum
+(kg m/s, in {0}); the centroidal momentum matrix A_G (6, nv) gives h_G = A_G qd (Pinocchio's
+``ccrba`` Ag and ``computeCentroidalMomentum`` hg hold the same numbers linear first).
+
+The link twists and accelerations come from the compiled core's recursion (its dumps,
+gravity off); the poses are composed along the tree on :mod:`rnea.kernel.spatial`'s
+operators, vectorised over the rows. Shapes: q, qd, qdd (N, n), or (n,) for one row
+(results then drop the row axis); ``frames`` a list of k names (a single name: the frame
+axis is dropped). For a model whose user coordinates differ from its kernel joints
+(``model.coordinates`` not trivial: mimic or ball joints) q, qd, qdd are the user's rows
+and Jacobians have the user's velocity columns (J P); ``kernel=True`` takes and gives the
+kernel's n joints instead.
+"""
+
+from __future__ import annotations
+
+import difflib
+from typing import NamedTuple
+
+import numpy as np
+
+from ..errors import RneaError
+from ..model import Model
+from ..model.lie import matrix_quaternions
+from . import dynamics, spatial
+
+#: The values of ``reference=``.
+REFERENCES = ("local", "world", "aligned")
+
+_IDENTITY = np.array([1.0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0])
+
+
+class CenterOfMass(NamedTuple):
+    """The centre of mass of the whole robot (the floating base included): c (N, 3) in {0}
+    (m), and cdot (N, 3) its velocity in {0} (m/s), None when no qd was given."""
+
+    c: np.ndarray
+    cdot: np.ndarray | None
+
+
+class _Frame(NamedTuple):
+    slot: int  # 0 the base, i = j + 1 for kernel joint j
+    M: np.ndarray | None  # (12,) the frame in {slot}, None: the slot's own frame
+
+
+def _inverse(T):
+    """T^-1 (..., 12) of T (..., 12): [R^T | -R^T p]."""
+    Rt = [T[..., 4 * (k % 3) + k // 3] for k in range(9)]  # R^T row-major
+    p = spatial.translation(T)
+    out = []
+    for r in range(3):
+        row = Rt[3 * r : 3 * r + 3]
+        out += [*row, -(row[0] * p[..., 0] + row[1] * p[..., 1] + row[2] * p[..., 2])]
+    return np.stack(np.broadcast_arrays(*out), axis=-1)
+
+
+def _as12(M) -> np.ndarray:
+    return np.ascontiguousarray(np.asarray(M, dtype=np.float64)[:3, :4].reshape(12))
+
+
+def frame_names(model: Model) -> list:
+    """Every name a frame may be given by: the links, the named frames, the base."""
+    names = [*model.link_names, *(f.name for f in model.frames), "base"]
+    if model.base_name not in names:
+        names.append(model.base_name)
+    return names
+
+
+def resolve_frames(model: Model, frames) -> list:
+    """The (slot, M) of each name (a link, a named frame, the base), or a one-line error
+    naming the unknown one with the closest name."""
+    out = []
+    links = {name: i for i, name in enumerate(model.link_names)}
+    named = {f.name: f for f in model.frames}
+    for name in frames:
+        if not isinstance(name, str):
+            raise RneaError(f"frames: expected names (links or frames), got {name!r}")
+        if name in links:
+            out.append(_Frame(links[name] + 1, None))
+        elif name in named:
+            f = named[name]
+            out.append(_Frame(f.parent + 1, _as12(f.M)))
+        elif name in ("base", model.base_name):
+            out.append(_Frame(0, None))
+        else:
+            close = difflib.get_close_matches(name, frame_names(model), n=1, cutoff=0.5)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            raise RneaError(
+                f"frame '{name}' is not a link, a frame or the base of {model.name}{hint}"
+            )
+    return out
+
+
+def _reference(reference: str) -> str:
+    if reference not in REFERENCES:
+        raise RneaError(f"reference must be one of {', '.join(REFERENCES)}, got {reference!r}")
+    return reference
+
+
+def _user_rows(model, q, qd, qdd, kernel):
+    """(single, q, qd, qdd, coordinates or None): rows (N, n) of the kernel joints (qd, qdd
+    zeros where None), and the model's non-trivial Coordinates the rows were mapped by."""
+    single = np.ndim(q) == 1
+    coords = getattr(model, "coordinates", None)
+    if kernel or coords is None or coords.trivial:
+        coords = None
+        q = dynamics.checked_rows(model, "q", q, None)
+    else:
+        q2 = dynamics.real_array("q", q)
+        q2 = q2[None] if q2.ndim == 1 else q2
+        N = q2.shape[0]
+
+        def user(name, x, width):
+            if x is None:
+                return None
+            a = dynamics.real_array(name, x)
+            a = a[None] if a.ndim == 1 else a
+            if a.ndim != 2 or a.shape != (N, width):
+                raise RneaError(
+                    f"{name} must have shape (N, {width}) or ({width},) for {model.name}, "
+                    f"got {np.shape(x)}"
+                )
+            return a
+
+        q2 = user("q", q, coords.nq)
+        q, qd, qdd = coords.kernel_rows(q2, user("qd", qd, coords.nv), user("qdd", qdd, coords.nv))
+        q = np.ascontiguousarray(q)
+    N = q.shape[0]
+    zeros = np.zeros((N, model.n))
+    qd = zeros if qd is None else dynamics.checked_rows(model, "qd", qd, N)
+    qdd = zeros if qdd is None else dynamics.checked_rows(model, "qdd", qdd, N)
+    return single, q, qd, qdd, coords
+
+
+class _State(NamedTuple):
+    """Per slot (0 the base, i = j + 1 for joint j): W T_{0,i} (N, 12) (slot 0: T_{s,b},
+    or None on a fixed base), V_i and Vdot_i (N, 6) in {i} (slot 0: None on a fixed base),
+    gravity off."""
+
+    W: list
+    V: list
+    Vdot: list
+    N: int
+
+
+def _state(model, q, qd, qdd, base, threads) -> _State:
+    N = q.shape[0]
+    vdot0 = np.zeros(6)
+    b = dynamics.checked_base(model, base, N, vdot0)
+    _, T12, V, Vd, _ = dynamics.run(
+        model, q, qd, qdd, np.zeros((1, 6)), vdot0, True, None, threads, None, b
+    )
+    o = 1 if model.floating else 0
+    n = model.n
+    Ts, Vs, Vds = [None] * (n + 1), [None] * (n + 1), [None] * (n + 1)
+    for i in range(1 - o, n + 1):  # the dumps' (links, 6 or 12, N) as (N, 6 or 12) views
+        Ts[i], Vs[i], Vds[i] = T12[i - 1 + o].T, V[i - 1 + o].T, Vd[i - 1 + o].T
+    W = [None if Ts[0] is None else _inverse(Ts[0])] + [None] * n
+    for i in range(1, n + 1):
+        p = int(model.parent[i - 1]) + 1
+        Tinv = _inverse(Ts[i])  # T_{lambda(i),i}
+        W[i] = Tinv if W[p] is None else spatial.compose(W[p], Tinv)
+    return _State(W, Vs, Vds, N)
+
+
+def _placement(st: _State, f: _Frame):
+    """T_{0,f} (N, 12)."""
+    W = st.W[f.slot]
+    if W is None:
+        W = np.broadcast_to(_IDENTITY, (st.N, 12))
+    return W if f.M is None else spatial.compose(W, f.M)
+
+
+def _ancestors(model, slot: int) -> list:
+    """The kernel joints (0-based) from the root to link ``slot`` (empty for the base)."""
+    out, j = [], slot - 1
+    while j >= 0:
+        out.append(j)
+        j = int(model.parent[j])
+    return out[::-1]
+
+
+def _shift(p):
+    """[1 | -p] (N, 12): the transform from {0} to the frame at p with {0}'s axes."""
+    T = np.zeros((p.shape[0], 12))
+    T[:, 0] = T[:, 5] = T[:, 10] = 1.0
+    T[:, 3], T[:, 7], T[:, 11] = -p[:, 0], -p[:, 1], -p[:, 2]
+    return T
+
+
+def _express(Tf, X, reference):
+    """Twists X (N, ..., 6) given in {0} (spatial, "world") in ``reference`` at the frame of
+    pose Tf (N, 12)."""
+    if reference == "world":
+        return X
+    extra = (None,) * (X.ndim - 2)
+    if reference == "aligned":
+        return spatial.adjoint(_shift(spatial.translation(Tf))[(slice(None), *extra)], X)
+    return spatial.adjoint(_inverse(Tf)[(slice(None), *extra)], X)
+
+
+def _from_local(Tf, X, reference):
+    """Body twists X (N, 6) in the frame of pose Tf (N, 12) in ``reference``."""
+    if reference == "local":
+        return X
+    if reference == "world":
+        return spatial.adjoint(Tf, X)
+    return np.concatenate([spatial.rotate(Tf, X[:, :3]), spatial.rotate(Tf, X[:, 3:])], axis=1)
+
+
+def _world_columns(model, st: _State) -> np.ndarray:
+    """(N, nk, 6): the kernel's velocity columns as spatial twists in {0} (nk = n, or 6 + n
+    with the base's first): Ad_{T_0,i} A_i."""
+    o = 6 if model.floating else 0
+    cols = np.zeros((st.N, o + model.n, 6))
+    if model.floating:
+        cols[:, :6] = spatial.adjoint(st.W[0][:, None], np.eye(6))
+    for j in range(model.n):
+        cols[:, o + j] = spatial.adjoint(st.W[j + 1], model.A[j])
+    return cols
+
+
+def _user_columns(model, J, coords):
+    """J (..., nk) on the kernel's velocity columns as J (..., nv) on the user's (J P)."""
+    if coords is None:
+        return J
+    o = 6 if model.floating else 0
+    Ju = J[..., o:] @ coords.P
+    return np.concatenate([J[..., :o], Ju], axis=-1) if o else Ju
+
+
+def _finish(x, single, one):
+    if one:
+        x = x[:, 0]
+    return x[0] if single else x
+
+
+def _frames_arg(frames):
+    if isinstance(frames, str):
+        return [frames], True
+    return list(frames), False
+
+
+def frame_placements(
+    model: Model, q, frames, *, base=None, threads: int | None = None, kernel: bool = False
+) -> np.ndarray:
+    """T_{0,f} (N, k, 4, 4): each frame's pose in {0} ({s} on a floating base), rotation
+    and translation (m), as Pinocchio's ``updateFramePlacements`` oMf.
+
+    Args:
+        model: The robot.
+        q: Positions (N, nq) or (nq,) (rad or m).
+        frames: k names (links, named frames, the base), or one name.
+        base: A floating base's motion (:class:`rnea.BaseState`; its pose is used).
+        threads: Threads for the compiled core.
+        kernel: q are the kernel joints' rows (N, n) (for a model with mimic or ball joints).
+
+    Raises:
+        RneaError: An unknown frame name, or an array of the wrong shape.
+    """
+    names, one = _frames_arg(frames)
+    specs = resolve_frames(model, names)
+    single, q, qd, qdd, _ = _user_rows(model, q, None, None, kernel)
+    st = _state(model, q, qd, qdd, base, threads)
+    out = np.zeros((st.N, len(specs), 4, 4))
+    for a, f in enumerate(specs):
+        out[:, a, :3, :] = _placement(st, f).reshape(st.N, 3, 4)
+    out[:, :, 3, 3] = 1.0
+    return _finish(out, single, one)
+
+
+def frame_poses(
+    model: Model, q, frames, *, base=None, threads: int | None = None, kernel: bool = False
+) -> np.ndarray:
+    """Each frame's pose in {0} as (N, k, 7) rows (x, y, z, qw, qx, qy, qz): the position
+    (m) and the unit quaternion of its rotation (qw >= 0), the order of a floating base's
+    pose. The arguments as :func:`frame_placements`."""
+    T = frame_placements(model, q, frames, base=base, threads=threads, kernel=kernel)
+    return np.concatenate([T[..., :3, 3], matrix_quaternions(T[..., :3, :3])], axis=-1)
+
+
+def frame_jacobians(
+    model: Model, q, frames, reference: str = "local", *, base=None,
+    threads: int | None = None, kernel: bool = False,
+) -> np.ndarray:  # fmt: skip
+    """J (N, k, 6, nv): each frame's twist (w, v) = J qd in ``reference`` (see the module:
+    "local" Pinocchio's LOCAL, "world" WORLD, "aligned" LOCAL_WORLD_ALIGNED), as
+    ``computeFrameJacobian``. Columns: the velocity coordinates (n; on a floating base the
+    base's body twist (w_b, v_b) in {b} first, then the joints); zero for the joints that
+    do not move the frame. Units: rad/s and m/s per rad/s or m/s.
+
+    The arguments as :func:`frame_placements`.
+    """
+    reference = _reference(reference)
+    names, one = _frames_arg(frames)
+    specs = resolve_frames(model, names)
+    single, q, qd, qdd, coords = _user_rows(model, q, None, None, kernel)
+    st = _state(model, q, qd, qdd, base, threads)
+    cols = _world_columns(model, st)
+    o = 6 if model.floating else 0
+    out = np.zeros((st.N, len(specs), cols.shape[1], 6))
+    for a, f in enumerate(specs):
+        Xw = np.zeros_like(cols)
+        idx = [o + j for j in _ancestors(model, f.slot)]
+        if model.floating:
+            idx = list(range(6)) + idx
+        Xw[:, idx] = cols[:, idx]
+        out[:, a] = _express(_placement(st, f), Xw, reference)
+    J = _user_columns(model, np.swapaxes(out, -1, -2), coords)
+    return _finish(np.ascontiguousarray(J), single, one)
+
+
+def frame_velocities(
+    model: Model, q, qd, frames, reference: str = "local", *, base=None,
+    threads: int | None = None, kernel: bool = False,
+) -> np.ndarray:  # fmt: skip
+    """V (N, k, 6): each frame's twist (w, v) (rad/s, m/s) in ``reference``, as
+    Pinocchio's ``getFrameVelocity``. qd (N, nv) or (nv,) like q; ``base``'s twist is the
+    floating base's. The other arguments as :func:`frame_placements`."""
+    return _motion(model, q, qd, None, frames, reference, base, threads, kernel, False)
+
+
+def frame_accelerations(
+    model: Model, q, qd, qdd, frames, reference: str = "local", *, base=None,
+    threads: int | None = None, kernel: bool = False,
+) -> np.ndarray:  # fmt: skip
+    """A (N, k, 6): each frame's spatial acceleration (dw, dv) (rad/s^2, m/s^2), the time
+    derivative of its body twist, in ``reference`` (see the module), as Pinocchio's
+    ``getFrameAcceleration``; gravity is not included. With qdd = 0 it is Jdot qd, so
+    that J qdd + A(q, qd, 0) = A(q, qd, qdd). ``base``'s twist and dtwist are the floating
+    base's. The other arguments as :func:`frame_velocities`."""
+    return _motion(model, q, qd, qdd, frames, reference, base, threads, kernel, True)
+
+
+def _motion(model, q, qd, qdd, frames, reference, base, threads, kernel, acceleration):
+    reference = _reference(reference)
+    names, one = _frames_arg(frames)
+    specs = resolve_frames(model, names)
+    if acceleration and qdd is None:
+        raise RneaError("frame_accelerations needs qdd (zeros give Jdot qd)")
+    single, q, qd, qdd, _ = _user_rows(model, q, qd, qdd, kernel)
+    st = _state(model, q, qd, qdd, base, threads)
+    source = st.Vdot if acceleration else st.V
+    out = np.zeros((st.N, len(specs), 6))
+    for a, f in enumerate(specs):
+        X = source[f.slot]
+        if X is None:  # a fixed base
+            continue
+        if f.M is not None:
+            X = spatial.adjoint(_inverse(f.M), X)
+        out[:, a] = _from_local(_placement(st, f), X, reference)
+    return _finish(out, single, one)
+
+
+# ---------------------------------------------------------------------------------------
+# The centre of mass and the centroidal momentum
+
+
+def _bodies(model):
+    """(slot, G (6, 6) in {slot}, m, c (3,) the centre of mass in {slot}) of every body with
+    mass: the links and a floating base's {b}."""
+    out = []
+    Gs = [(0, model.base_G)] if model.floating and model.base_G is not None else []
+    Gs += [(j + 1, model.G[j]) for j in range(model.n)]
+    for slot, G in Gs:
+        m = float(np.trace(G[3:, 3:]) / 3.0)
+        if m > 0:
+            S = -G[3:, :3] / m  # G's lower-left block is -m [c]
+            out.append((slot, G, m, np.array([S[2, 1], S[0, 2], S[1, 0]])))
+    return out
+
+
+def _total_mass(model, bodies) -> float:
+    mass = sum(b[2] for b in bodies)
+    if not mass > 0:
+        raise RneaError(f"{model.name} has no mass: its centre of mass is not defined")
+    return mass
+
+
+def _com(model, st, bodies):
+    mass = _total_mass(model, bodies)
+    c = np.zeros((st.N, 3))
+    for slot, _, m, cb in bodies:
+        W = st.W[slot]
+        c += m * (cb if W is None else spatial.rotate(W, cb) + spatial.translation(W))
+    return c / mass
+
+
+def center_of_mass(
+    model: Model, q, qd=None, *, base=None, threads: int | None = None, kernel: bool = False
+) -> CenterOfMass:
+    """The robot's centre of mass c (N, 3) in {0} (m) and, with qd, its velocity cdot (N, 3)
+    (m/s), as Pinocchio's ``centerOfMass`` (com[0], vcom[0]); a floating base's own mass
+    included. The arguments as :func:`frame_velocities`."""
+    single, q, qd_k, qdd, _ = _user_rows(model, q, qd, None, kernel)
+    st = _state(model, q, qd_k, qdd, base, threads)
+    bodies = _bodies(model)
+    c = _com(model, st, bodies)
+    cdot = None
+    if qd is not None:
+        cdot = np.zeros((st.N, 3))
+        for slot, _, m, cb in bodies:
+            V, W = st.V[slot], st.W[slot]
+            if V is None:
+                continue
+            cdot += m * spatial.rotate(W, V[:, 3:] + spatial.cross(V[:, :3], cb))
+        cdot /= _total_mass(model, bodies)
+    if single:
+        return CenterOfMass(c[0], None if cdot is None else cdot[0])
+    return CenterOfMass(c, cdot)
+
+
+def centroidal_momentum(
+    model: Model, q, qd, *, base=None, threads: int | None = None, kernel: bool = False
+) -> np.ndarray:
+    """h_G (N, 6) = (k_G, l): the angular momentum about the centre of mass (kg m^2/s) and
+    the linear momentum (kg m/s), in {0}'s axes; Pinocchio's ``computeCentroidalMomentum``
+    hg with its halves swapped. The arguments as :func:`frame_velocities`."""
+    single, q, qd, qdd, _ = _user_rows(model, q, qd, None, kernel)
+    st = _state(model, q, qd, qdd, base, threads)
+    bodies = _bodies(model)
+    h = np.zeros((st.N, 6))
+    for slot, G, _, _ in bodies:
+        if st.V[slot] is None:
+            continue
+        # the body's momentum G V in {i}, as a wrench about {0}'s origin
+        h += spatial.adjoint_inverse_transpose(st.W[slot], spatial.inertia_times(G, st.V[slot]))
+    c = _com(model, st, bodies)
+    h[:, :3] -= spatial.cross(c, h[:, 3:])
+    return h[0] if single else h
+
+
+def centroidal_map(
+    model: Model, q, *, base=None, threads: int | None = None, kernel: bool = False
+) -> np.ndarray:
+    """A_G (N, 6, nv), the centroidal momentum matrix: h_G = A_G qd (see
+    :func:`centroidal_momentum`; rows k_G then l), as Pinocchio's ``ccrba`` Ag with its row
+    halves swapped; columns as :func:`frame_jacobians`'. The arguments as
+    :func:`frame_placements`."""
+    single, q, qd, qdd, coords = _user_rows(model, q, None, None, kernel)
+    st = _state(model, q, qd, qdd, base, threads)
+    bodies = _bodies(model)
+    cols = _world_columns(model, st)  # (N, nk, 6) spatial twists in {0}
+    # h of every column about {0}'s origin: sum over the bodies it moves of G^0_i S^0_j,
+    # G^0_i = Ad_{T_i0}^T G_i Ad_{T_i0} the body's inertia in {0}.
+    G0 = [None] * (model.n + 1)
+    for slot, G, _, _ in bodies:
+        if st.W[slot] is not None:
+            X = spatial.adjoint_matrix(_inverse(st.W[slot]))
+            G0[slot] = spatial.transpose(X) @ G @ X
+    composite = list(G0)
+    for i in range(model.n, 0, -1):  # children first: the subtree's inertia
+        p = int(model.parent[i - 1]) + 1
+        if composite[i] is not None:
+            composite[p] = composite[i] if composite[p] is None else composite[p] + composite[i]
+    o = 6 if model.floating else 0
+    h = np.zeros_like(cols)
+    if model.floating and composite[0] is not None:
+        h[:, :6] = (composite[0] @ np.swapaxes(cols[:, :6], 1, 2)).swapaxes(1, 2)
+    for j in range(model.n):
+        if composite[j + 1] is not None:
+            h[:, o + j] = spatial.matvec(composite[j + 1], cols[:, o + j])
+    c = _com(model, st, bodies)
+    h[..., :3] -= spatial.cross(c[:, None], h[..., 3:])
+    A = _user_columns(model, np.swapaxes(h, 1, 2), coords)
+    A = np.ascontiguousarray(A)
+    return A[0] if single else A
+
+
+__all__ = [
+    "REFERENCES",
+    "CenterOfMass",
+    "center_of_mass",
+    "centroidal_map",
+    "centroidal_momentum",
+    "frame_accelerations",
+    "frame_jacobians",
+    "frame_names",
+    "frame_placements",
+    "frame_poses",
+    "frame_velocities",
+    "resolve_frames",
+]

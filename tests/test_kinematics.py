@@ -1,0 +1,372 @@
+"""Frame kinematics (rnea.kernel.kinematics) against Pinocchio, finite differences and
+physics identities: placements, Jacobians (LOCAL, WORLD, LOCAL_WORLD_ALIGNED), twists,
+spatial accelerations, the centre of mass and the centroidal momentum and its matrix.
+
+Pinocchio's twists and wrenches are linear first, ours angular first: rows [3, 4, 5, 0, 1,
+2] of one are the other's.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import rnea
+from rnea.model import lie
+
+try:
+    import pinocchio as pin
+except ImportError:  # pragma: no cover
+    pin = None
+
+needs_pinocchio = pytest.mark.skipif(pin is None, reason="needs Pinocchio (pip install pin)")
+
+SHARED = Path(__file__).resolve().parents[2] / "shared"
+SWAP = [3, 4, 5, 0, 1, 2]  # Pinocchio's (v, w) <-> our (w, v)
+TOL = 1e-12
+REFS = ("local", "world", "aligned")
+
+
+def _trans(p) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, 3] = p
+    return T
+
+
+def _pin_inertia(G):
+    """pin.Inertia of a spatial inertia G (6, 6) (rotational block first) in its frame."""
+    m = G[3, 3]
+    S = -G[3:, :3] / m  # [c]
+    c = np.array([S[2, 1], S[0, 2], S[1, 0]])
+    return pin.Inertia(m, c, G[:3, :3] + m * S @ S)
+
+
+class Twin:
+    """Pinocchio's model of an rnea Model, built from its M, A, G: joint k of ours is
+    Pinocchio's joint k + 1 (k + 2 under a free-flyer), its joint frame on the screw axis
+    with {i}'s axes; a frame ``L:<link>`` at each {i}, each named frame by its name, the
+    base as ``base``. Our q_k is Pinocchio's q / scale[k] (the screws are not unit)."""
+
+    def __init__(self, model: rnea.Model):
+        pm = pin.Model()
+        pm.gravity = pin.Motion(model.gravity, np.zeros(3))
+        self.model, self.floating = model, model.floating
+        o = 1 if model.floating else 0
+        root = 0
+        if model.floating:
+            root = pm.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "root")
+            pm.appendBodyToJoint(root, _pin_inertia(model.base_G), pin.SE3.Identity())
+        self.scale, X, home = [], [], []
+        for j in range(model.n):
+            w, v = model.A[j, :3], model.A[j, 3:]
+            s = np.linalg.norm(w)
+            if s < 1e-12:
+                s = np.linalg.norm(v)
+                joint, r = pin.JointModelPrismaticUnaligned(v / s), np.zeros(3)
+            else:
+                u, vv = w / s, v / s
+                h, r = u @ vv, np.cross(u, vv)  # pitch, a point on the axis
+                joint = (
+                    pin.JointModelRevoluteUnaligned(u)
+                    if abs(h) < 1e-14
+                    else pin.JointModelHelicalUnaligned(u, h)
+                )
+            X.append(_trans(r))  # the joint frame in {i}
+            home.append(model.M[j] @ X[j])
+            par = int(model.parent[j])
+            up = np.eye(4) if par < 0 else home[par]
+            jid = pm.addJoint(
+                root if par < 0 else par + 1 + o,
+                joint,
+                pin.SE3(lie.inv_se3(up) @ home[j]),
+                f"j{j}",
+            )
+            pm.appendBodyToJoint(
+                jid,
+                _pin_inertia(lie.adjoint(X[j]).T @ model.G[j] @ lie.adjoint(X[j])),
+                pin.SE3.Identity(),
+            )
+            self.scale.append(s)
+        self.scale = np.array(self.scale)
+
+        def add(name, parent, M):
+            jid = root if parent < 0 else parent + 1 + o
+            place = M if parent < 0 else lie.inv_se3(X[parent]) @ M
+            return pm.addFrame(pin.Frame(name, jid, 0, pin.SE3(place), pin.FrameType.OP_FRAME))
+
+        self.fid = {"base": add("base", -1, np.eye(4))}
+        self.fid[model.base_name] = self.fid["base"]
+        for j, name in enumerate(model.link_names):
+            self.fid[name] = add(f"L:{name}", j, np.eye(4))
+        for f in model.frames:
+            self.fid[f.name] = add(f.name, f.parent, f.M)
+        self.pm, self.data = pm, pm.createData()
+
+    def q(self, q, pose=None):
+        x = q * self.scale
+        return np.r_[pose[:3], pose[4:7], pose[3], x] if self.floating else x
+
+    def v(self, qd, twist=None):
+        x = qd * self.scale
+        return np.r_[twist[3:], twist[:3], x] if self.floating else x
+
+    def columns(self, J):
+        """Our (6, nv) of Pinocchio's Jacobian (6, nv)."""
+        J = J[SWAP]
+        if self.floating:
+            return np.c_[J[:, SWAP], J[:, 6:] * self.scale]
+        return J * self.scale
+
+
+def _motion(m):
+    return np.r_[m.angular, m.linear]
+
+
+def _rows(seed, model, N):
+    rng = np.random.default_rng(seed)
+    q, qd, qdd = (rng.uniform(-1.5, 1.5, (N, model.n)) for _ in range(3))
+    if not model.floating:
+        return q, qd, qdd, None
+    quat = rng.standard_normal((N, 4))
+    quat /= np.linalg.norm(quat, axis=1, keepdims=True)
+    pose = np.c_[rng.uniform(-1, 1, (N, 3)), quat]
+    base = rnea.BaseState(pose, rng.uniform(-1, 1, (N, 6)), rng.uniform(-1, 1, (N, 6)))
+    return q, qd, qdd, base
+
+
+def _base_row(base, r):
+    if base is None:
+        return None, None, None
+    return base.pose[r], base.twist[r], base.dtwist[r]
+
+
+def _compare(model, frames, seed=0, N=6):
+    """Every kinematic quantity of ``frames`` on ``model`` against Pinocchio on its twin."""
+    tw = Twin(model)
+    pm, data = tw.pm, tw.data
+    q, qd, qdd, base = _rows(seed, model, N)
+    T = rnea.frame_placements(model, q, frames, base=base)
+    poses = rnea.frame_poses(model, q, frames, base=base)
+    J = {r: rnea.frame_jacobians(model, q, frames, r, base=base) for r in REFS}
+    V = {r: rnea.frame_velocities(model, q, qd, frames, r, base=base) for r in REFS}
+    A = {r: rnea.frame_accelerations(model, q, qd, qdd, frames, r, base=base) for r in REFS}
+    com = rnea.center_of_mass(model, q, qd, base=base)
+    Ag = rnea.centroidal_map(model, q, base=base)
+    h = rnea.centroidal_momentum(model, q, qd, base=base)
+    pref = {
+        "local": pin.ReferenceFrame.LOCAL,
+        "world": pin.ReferenceFrame.WORLD,
+        "aligned": pin.ReferenceFrame.LOCAL_WORLD_ALIGNED,
+    }
+    for r in range(N):
+        pose, twist, dtwist = _base_row(base, r)
+        pq, pv, pa = tw.q(q[r], pose), tw.v(qd[r], twist), tw.v(qdd[r], dtwist)
+        pin.forwardKinematics(pm, data, pq, pv, pa)
+        pin.updateFramePlacements(pm, data)
+        pin.computeJointJacobians(pm, data, pq)
+        for k, name in enumerate(frames):
+            fid = tw.fid[name]
+            oMf = data.oMf[fid].homogeneous
+            np.testing.assert_allclose(T[r, k], oMf, rtol=0, atol=TOL)
+            Rq = lie.quaternion_matrices(poses[r, k, 3:][None])[0]
+            np.testing.assert_allclose(Rq, oMf[:3, :3], rtol=0, atol=TOL)
+            np.testing.assert_allclose(poses[r, k, :3], oMf[:3, 3], rtol=0, atol=TOL)
+            for ref in REFS:
+                Jp = pin.getFrameJacobian(pm, data, fid, pref[ref])
+                np.testing.assert_allclose(J[ref][r, k], tw.columns(Jp), rtol=0, atol=TOL)
+                Vp = _motion(pin.getFrameVelocity(pm, data, fid, pref[ref]))
+                np.testing.assert_allclose(V[ref][r, k], Vp, rtol=0, atol=TOL)
+                Ap = _motion(pin.getFrameAcceleration(pm, data, fid, pref[ref]))
+                np.testing.assert_allclose(A[ref][r, k], Ap, rtol=0, atol=TOL)
+        c = pin.centerOfMass(pm, data, pq, pv)
+        np.testing.assert_allclose(com.c[r], c, rtol=0, atol=TOL)
+        np.testing.assert_allclose(com.cdot[r], data.vcom[0], rtol=0, atol=TOL)
+        Agp = pin.ccrba(pm, data, pq, pv)
+        np.testing.assert_allclose(Ag[r], tw.columns(Agp), rtol=0, atol=TOL)
+        hg = pin.computeCentroidalMomentum(pm, data, pq, pv)
+        np.testing.assert_allclose(h[r], np.r_[hg.angular, hg.linear], rtol=0, atol=TOL)
+
+
+def _chain(kinds, seed):
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from random_chains import random_chain
+
+    return rnea.from_dict(random_chain(seed, len(kinds), kinds).to_dict())
+
+
+def _with_frames(model, seed):
+    """``model`` with a frame on every link and one on the base, at random poses."""
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(seed)
+    d = model.to_dict()
+    frames = []
+    parents = ["base", *model.link_names]
+    for k, parent in enumerate(parents):
+        M = np.eye(4)
+        M[:3, :3] = Rotation.random(random_state=rng).as_matrix()
+        M[:3, 3] = rng.uniform(-0.5, 0.5, 3)
+        frames.append({"name": f"f{k}", "parent": parent, "M": M.tolist()})
+    d["frames"] = frames
+    return rnea.from_dict(d)
+
+
+def _tree_models():
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from tree_models import random_tree
+
+    return random_tree
+
+
+@needs_pinocchio
+def test_fixed_chain_with_prismatic_and_helical_joints_matches_pinocchio():
+    model = _with_frames(_chain(("revolute", "prismatic", "helical", "revolute", "helical"), 3), 4)
+    names = [*model.link_names, *(f.name for f in model.frames), "base"]
+    _compare(model, names, seed=1)
+
+
+@needs_pinocchio
+def test_tree_matches_pinocchio():
+    tree = _tree_models()(21, 7)
+    model = _with_frames(tree.model(), 5)
+    names = [*model.link_names, *(f.name for f in model.frames)]
+    _compare(model, names, seed=2)
+
+
+@needs_pinocchio
+def test_floating_tree_matches_pinocchio():
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from floating_models import floating_tree_dict, random_base
+
+    tree = _tree_models()(31, 5)
+    model = _with_frames(rnea.from_dict(floating_tree_dict(tree, random_base(31))), 6)
+    names = ["trunk", *model.link_names, *(f.name for f in model.frames)]
+    _compare(model, names, seed=3)
+
+
+def _urdf(name):
+    path = SHARED / "urdf" / name
+    if not path.exists():
+        pytest.skip(f"needs {path}")
+    return path
+
+
+@needs_pinocchio
+@pytest.mark.parametrize("name", ["panda.urdf", "ur5_robot.urdf"])
+def test_urdf_fixed_links_are_pinocchios_frames(name):
+    """The frames a URDF's fixed links become are Pinocchio's frames of those links
+    (buildModelFromUrdf, the finger joints locked at 0 as ours)."""
+    path = _urdf(name)
+    model = rnea.load_robot(str(path), lock=["mimic"])
+    pm = pin.buildModelFromUrdf(str(path))
+    lock = [pm.getJointId(n) for n in list(pm.names)[1:] if n not in model.joint_names]
+    if lock:
+        pm = pin.buildReducedModel(pm, lock, pin.neutral(pm))
+    data = pm.createData()
+    names = [f.name for f in model.frames]
+    assert names
+    q, qd, qdd, _ = _rows(7, model, 5)
+    T = rnea.frame_placements(model, q, names)
+    J = {r: rnea.frame_jacobians(model, q, names, r) for r in REFS}
+    V = rnea.frame_velocities(model, q, qd, names, "world")
+    A = rnea.frame_accelerations(model, q, qd, qdd, names, "local")
+    idx = [pm.joints[pm.getJointId(n)].idx_q for n in model.joint_names]
+    pref = dict(
+        local=pin.ReferenceFrame.LOCAL,
+        world=pin.ReferenceFrame.WORLD,
+        aligned=pin.ReferenceFrame.LOCAL_WORLD_ALIGNED,
+    )
+    for r in range(len(q)):
+        pq, pv, pa = (np.zeros(pm.nq) for _ in range(3))
+        pq[idx], pv[idx], pa[idx] = q[r], qd[r], qdd[r]
+        pin.forwardKinematics(pm, data, pq, pv, pa)
+        pin.updateFramePlacements(pm, data)
+        pin.computeJointJacobians(pm, data, pq)
+        for k, f in enumerate(names):
+            fid = pm.getFrameId(f)
+            np.testing.assert_allclose(T[r, k], data.oMf[fid].homogeneous, rtol=0, atol=TOL)
+            for ref in REFS:
+                Jp = pin.getFrameJacobian(pm, data, fid, pref[ref])[SWAP][:, idx]
+                np.testing.assert_allclose(J[ref][r, k], Jp, rtol=0, atol=TOL)
+            Vp = _motion(pin.getFrameVelocity(pm, data, fid, pref["world"]))
+            np.testing.assert_allclose(V[r, k], Vp, rtol=0, atol=TOL)
+            Ap = _motion(pin.getFrameAcceleration(pm, data, fid, pref["local"]))
+            np.testing.assert_allclose(A[r, k], Ap, rtol=0, atol=TOL)
+
+
+def test_jacobian_and_acceleration_are_derivatives_of_the_placement():
+    """Central differences of T_0f(q + t qd) along the motion: J qd (world) is the spatial
+    twist [dT T^-1]; the derivative of the velocity along q(t) = q + t qd + t^2/2 qdd is
+    the world acceleration; J qdd + A(q, qd, 0) = A(q, qd, qdd)."""
+    model = _with_frames(_chain(("revolute", "helical", "prismatic", "revolute"), 8), 9)
+    names = [*model.link_names, *(f.name for f in model.frames)]
+    q, qd, qdd, _ = _rows(11, model, 4)
+    h = 1e-5
+
+    def path(t):
+        return q + t * qd + 0.5 * t * t * qdd
+
+    T = rnea.frame_placements(model, q, names)
+    dT = (
+        rnea.frame_placements(model, path(h), names) - rnea.frame_placements(model, path(-h), names)
+    ) / (2 * h)
+    S = dT @ lie.inv_se3_batch(T)  # [V] of the spatial twist
+    Vfd = np.concatenate(
+        [np.stack([S[..., 2, 1], S[..., 0, 2], S[..., 1, 0]], -1), S[..., :3, 3]], -1
+    )
+    J = rnea.frame_jacobians(model, q, names, "world")
+    V = rnea.frame_velocities(model, q, qd, names, "world")
+    np.testing.assert_allclose(np.einsum("nkij,nj->nki", J, qd), V, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(V, Vfd, rtol=0, atol=1e-8)
+
+    def vel(t):
+        return rnea.frame_velocities(model, path(t), qd + t * qdd, names, "world")
+
+    Afd = (vel(h) - vel(-h)) / (2 * h)
+    A = rnea.frame_accelerations(model, q, qd, qdd, names, "world")
+    np.testing.assert_allclose(A, Afd, rtol=0, atol=1e-7)
+    for ref in REFS:
+        Jr = rnea.frame_jacobians(model, q, names, ref)
+        A0 = rnea.frame_accelerations(model, q, qd, np.zeros_like(qdd), names, ref)
+        Ar = rnea.frame_accelerations(model, q, qd, qdd, names, ref)
+        np.testing.assert_allclose(np.einsum("nkij,nj->nki", Jr, qdd) + A0, Ar, rtol=0, atol=1e-12)
+
+
+def test_one_row_one_name_and_bad_names():
+    model = rnea.load_robot("panda")
+    q = np.linspace(-1, 1, model.n)
+    T = rnea.frame_placements(model, q, "panda_hand")
+    assert T.shape == (4, 4)
+    assert np.array_equal(T, rnea.frame_placements(model, q[None], ["panda_hand"])[0, 0])
+    assert rnea.frame_jacobians(model, q[None], ["panda_link3", "base"]).shape == (1, 2, 6, 7)
+    with pytest.raises(rnea.RneaError, match="did you mean 'panda_hand'"):
+        rnea.frame_placements(model, q, ["panda_hnd"])
+    with pytest.raises(rnea.RneaError, match="reference must be one of"):
+        rnea.frame_jacobians(model, q, ["panda_hand"], "LOCAL")
+    with pytest.raises(rnea.RneaError, match=r"q must have shape \(N, 7\)"):
+        rnea.frame_placements(model, q[:3], ["panda_hand"])
+
+
+def test_base_of_a_fixed_robot_is_still_and_momentum_is_the_sum_of_the_links():
+    """The base of a fixed robot: identity, zero twist; h_G = A_G qd; the linear momentum
+    is the mass times the velocity of the centre of mass (physics identities)."""
+    model = rnea.load_robot("ur5")
+    q, qd, _, _ = _rows(3, model, 5)
+    assert np.array_equal(
+        rnea.frame_placements(model, q, "base"), np.broadcast_to(np.eye(4), (5, 4, 4))
+    )
+    assert not rnea.frame_velocities(model, q, qd, "base").any()
+    h = rnea.centroidal_momentum(model, q, qd)
+    np.testing.assert_allclose(
+        h, np.einsum("nij,nj->ni", rnea.centroidal_map(model, q), qd), atol=1e-12
+    )
+    com = rnea.center_of_mass(model, q, qd)
+    np.testing.assert_allclose(h[:, 3:], model.total_mass() * com.cdot, atol=1e-12)
