@@ -96,6 +96,17 @@ if TYPE_CHECKING:  # the same names for type checkers and the API documentation
     )
     from .kernel.derivatives import Derivatives, id_derivatives
     from .kernel.dynamics import BaseState, NewtonEuler, inverse_dynamics, newton_euler
+    from .kernel.kinematics import (
+        CenterOfMass,
+        center_of_mass,
+        centroidal_map,
+        centroidal_momentum,
+        frame_accelerations,
+        frame_jacobians,
+        frame_placements,
+        frame_poses,
+        frame_velocities,
+    )
     from .kernel.regressor import (
         friction_terms,
         known_joint_torques,
@@ -138,6 +149,7 @@ def __dir__():
 
 __all__ = [
     "BaseState",
+    "CenterOfMass",
     "Derivatives",
     "Frame",
     "Model",
@@ -149,9 +161,17 @@ __all__ = [
     "bias_table",
     "bias_torques",
     "builtin_names",
+    "center_of_mass",
+    "centroidal_map",
+    "centroidal_momentum",
     "effort_scale",
     "forward_dynamics",
     "forward_table",
+    "frame_accelerations",
+    "frame_jacobians",
+    "frame_placements",
+    "frame_poses",
+    "frame_velocities",
     "friction_terms",
     "friction_torques",
     "from_dict",
