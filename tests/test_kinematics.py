@@ -215,6 +215,31 @@ def _with_frames(model, seed):
     return rnea.from_dict(d)
 
 
+def _off_com(model, seed):
+    """``model`` with each link's frame {i} moved off its centre of mass (a random pose T in
+    {i}): M T, Ad_T^-1 A, Ad_T^T G Ad_T, and the frames on it T^-1 M_f (the same robot)."""
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(seed)
+    d = model.to_dict()
+    T = []
+    for link in d["links"]:
+        X = np.eye(4)
+        X[:3, :3] = Rotation.random(random_state=rng).as_matrix()
+        X[:3, 3] = rng.uniform(-0.4, 0.4, 3)
+        T.append(X)
+        Ad = lie.adjoint(X)
+        link["M"] = (np.array(link["M"]) @ X).tolist()
+        link["A"] = (np.linalg.solve(Ad, np.array(link["A"]))).tolist()
+        link["G"] = (Ad.T @ np.array(link["G"]) @ Ad).tolist()
+        link.pop("S", None)
+    index = {name: i for i, name in enumerate(model.link_names)}
+    for f in d.get("frames", []):
+        if f["parent"] in index:
+            f["M"] = (lie.inv_se3(T[index[f["parent"]]]) @ np.array(f["M"])).tolist()
+    return rnea.from_dict(d)
+
+
 def _tree_models():
     import sys
 
@@ -234,7 +259,7 @@ def test_fixed_chain_with_prismatic_and_helical_joints_matches_pinocchio():
 @needs_pinocchio
 def test_tree_matches_pinocchio():
     tree = _tree_models()(21, 7)
-    model = _with_frames(tree.model(), 5)
+    model = _off_com(_with_frames(tree.model(), 5), 6)
     names = [*model.link_names, *(f.name for f in model.frames)]
     _compare(model, names, seed=2)
 
@@ -302,13 +327,92 @@ def test_urdf_fixed_links_are_pinocchios_frames(name):
             np.testing.assert_allclose(A[r, k], Ap, rtol=0, atol=TOL)
 
 
-def test_jacobian_and_acceleration_are_derivatives_of_the_placement():
+def _mimic_chain():
+    """A chain with a chain of mimics and offsets: j3 follows j0, j1 follows j3."""
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from random_chains import random_chain
+
+    d = random_chain(8, 5, ("revolute", "revolute", "prismatic", "helical", "revolute")).to_dict()
+    for i, link in enumerate(d["links"]):
+        link["joint"] = f"j{i}"
+    d["links"][3]["mimic"] = {"joint": "j0", "multiplier": -0.7, "offset": 0.3}
+    d["links"][1]["mimic"] = {"joint": "j3", "multiplier": 1.5, "offset": -0.2}
+    return rnea.from_dict(d)
+
+
+@needs_pinocchio
+def test_floating_urdf_feet_are_pinocchios_frames():
+    """solo12 on a free-flyer (example-robot-data): its feet, fixed links merged into the
+    lower legs, and the base, against Pinocchio's frames of the same names."""
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from floating_models import find_urdf
+
+    path = find_urdf("solo_description", "robots", "solo12.urdf")
+    if path is None:
+        pytest.skip("needs example-robot-data's solo12")
+    model = rnea.load_robot(str(path), floating=True)
+    pm = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+    data = pm.createData()
+    feet = [f.name for f in model.frames if f.name.endswith("FOOT")]
+    assert len(feet) == 4
+    names = [*feet, model.base_name]
+    q, qd, qdd, base = _rows(13, model, 4)
+    idx = [pm.joints[pm.getJointId(n)].idx_q - 1 for n in model.joint_names]  # in v
+    T = rnea.frame_placements(model, q, names, base=base)
+    J = rnea.frame_jacobians(model, q, names, "aligned", base=base)
+    A = rnea.frame_accelerations(model, q, qd, qdd, names, "world", base=base)
+    com = rnea.center_of_mass(model, q, qd, base=base)
+    h = rnea.centroidal_momentum(model, q, qd, base=base)
+    for r in range(len(q)):
+        pose, twist, dtwist = _base_row(base, r)
+        pq, pv, pa = np.zeros(pm.nq), np.zeros(pm.nv), np.zeros(pm.nv)
+        pq[:7] = np.r_[pose[:3], pose[4:7], pose[3]]
+        pv[:6], pa[:6] = np.r_[twist[3:], twist[:3]], np.r_[dtwist[3:], dtwist[:3]]
+        pq[[i + 1 for i in idx]], pv[idx], pa[idx] = q[r], qd[r], qdd[r]
+        pin.forwardKinematics(pm, data, pq, pv, pa)
+        pin.updateFramePlacements(pm, data)
+        pin.computeJointJacobians(pm, data, pq)
+        for k, f in enumerate(names):
+            fid = pm.getFrameId(f)
+            np.testing.assert_allclose(T[r, k], data.oMf[fid].homogeneous, rtol=0, atol=TOL)
+            Jp = pin.getFrameJacobian(pm, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+            Jp = Jp[SWAP][:, [*SWAP, *idx]]
+            np.testing.assert_allclose(J[r, k], Jp, rtol=0, atol=TOL)
+            Ap = _motion(pin.getFrameAcceleration(pm, data, fid, pin.ReferenceFrame.WORLD))
+            np.testing.assert_allclose(A[r, k], Ap, rtol=0, atol=TOL)
+        np.testing.assert_allclose(com.c[r], pin.centerOfMass(pm, data, pq, pv), atol=TOL)
+        np.testing.assert_allclose(com.cdot[r], data.vcom[0], rtol=0, atol=TOL)
+        hg = pin.computeCentroidalMomentum(pm, data, pq, pv)
+        np.testing.assert_allclose(h[r], np.r_[hg.angular, hg.linear], rtol=0, atol=TOL)
+
+
+@pytest.mark.parametrize("which", ["chain", "mimic"])
+def test_jacobian_and_acceleration_are_derivatives_of_the_placement(which):
     """Central differences of T_0f(q + t qd) along the motion: J qd (world) is the spatial
     twist [dT T^-1]; the derivative of the velocity along q(t) = q + t qd + t^2/2 qdd is
-    the world acceleration; J qdd + A(q, qd, 0) = A(q, qd, qdd)."""
-    model = _with_frames(_chain(("revolute", "helical", "prismatic", "revolute"), 8), 9)
+    the world acceleration; J qdd + A(q, qd, 0) = A(q, qd, qdd). With mimic joints, in the
+    independent coordinates (J has their columns)."""
+    if which == "mimic":
+        model = _with_frames(_mimic_chain(), 9)
+        assert not model.coordinates.trivial
+        rng = np.random.default_rng(12)
+        q, qd, qdd = (rng.uniform(-1.5, 1.5, (4, model.coordinates.nv)) for _ in range(3))
+        j3 = -0.7 * q[:, 0] + 0.3
+        q_k = np.c_[q[:, 0], 1.5 * j3 - 0.2, q[:, 1], j3, q[:, 2]]  # by hand
+        np.testing.assert_allclose(
+            rnea.frame_placements(model, q, model.link_names),
+            rnea.frame_placements(model, q_k, model.link_names, kernel=True),
+            rtol=0,
+            atol=1e-14,
+        )
+    else:
+        model = _with_frames(_chain(("revolute", "helical", "prismatic", "revolute"), 8), 9)
+        q, qd, qdd, _ = _rows(11, model, 4)
     names = [*model.link_names, *(f.name for f in model.frames)]
-    q, qd, qdd, _ = _rows(11, model, 4)
     h = 1e-5
 
     def path(t):
@@ -338,6 +442,12 @@ def test_jacobian_and_acceleration_are_derivatives_of_the_placement():
         A0 = rnea.frame_accelerations(model, q, qd, np.zeros_like(qdd), names, ref)
         Ar = rnea.frame_accelerations(model, q, qd, qdd, names, ref)
         np.testing.assert_allclose(np.einsum("nkij,nj->nki", Jr, qdd) + A0, Ar, rtol=0, atol=1e-12)
+    com = rnea.center_of_mass(model, q, qd)
+    dc = rnea.center_of_mass(model, path(h)).c - rnea.center_of_mass(model, path(-h)).c
+    np.testing.assert_allclose(com.cdot, dc / (2 * h), rtol=0, atol=1e-8)
+    Ag = rnea.centroidal_map(model, q)
+    h_G = rnea.centroidal_momentum(model, q, qd)
+    np.testing.assert_allclose(np.einsum("nij,nj->ni", Ag, qd), h_G, rtol=0, atol=1e-12)
 
 
 def test_one_row_one_name_and_bad_names():
