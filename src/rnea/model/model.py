@@ -42,6 +42,8 @@ from . import lie
 from .coordinates import Coordinates, parse_mimic
 from .files import MAX_ROBOT_BYTES, xml_root
 from .frames import FRAME_KEYS, Frame, frames_to_yaml
+from .joints import KIND_KEYS, check_kind, collapsed_links, expand, parse_kind, virtual_links
+from .joints import balls as ball_joints
 
 
 class KernelConstants(NamedTuple):
@@ -95,6 +97,7 @@ LINK_KEYS = (
     "transmission",
     "position_limit",
     "mimic",
+    *KIND_KEYS,
 )
 #: Joint terms outside the rigid-body recursion, per joint, that are >= 0 (see :class:`Model`).
 JOINT_TERM_KEYS = ("armature", "viscous", "coulomb")
@@ -166,6 +169,9 @@ class Model:
         base_name str       the base link's name ("base" by default)
         nv       int        coordinates of the velocity: n, or n + 6 with a floating base
                             (the base's body twist (w, v) first)
+        virtual  (n,) bool  True for a massless link a ball, universal or planar joint
+                            expands into (not a body of the robot; see rnea.model.joints)
+        expansions tuple    those joints, :class:`rnea.model.joints.Expansion` each
 
     Joint terms added to the rigid-body torque, per joint (n,), all >= 0 but the offset,
     default 0 (see :func:`rnea.friction_torques`):
@@ -237,11 +243,15 @@ class Model:
     # coordinates (None: built from mimic; trivial without mimic and ball joints).
     mimic: tuple = ()
     coordinates: Coordinates = None  # type: ignore[assignment]
+    # The ball, universal and planar joints, rnea.model.joints.Expansion items: each one's
+    # kernel joints (its virtual links first, then its own link).
+    expansions: tuple = ()
     # Derived constants, filled in by __post_init__.
     children: tuple = field(init=False, repr=False)
     M_im1_i: np.ndarray = field(init=False, repr=False)
     T_tip_n: np.ndarray = field(init=False, repr=False)
     kinds: tuple = field(init=False)
+    virtual: np.ndarray = field(init=False, repr=False)
     kernel_constants: KernelConstants = field(init=False, repr=False)
 
     def __post_init__(self):
@@ -258,8 +268,11 @@ class Model:
         if not self.joint_names:
             set_(self, "joint_names", tuple(f"j{i + 1}" for i in range(n)))
         set_(self, "mimic", tuple(self.mimic))
+        set_(self, "expansions", tuple(self.expansions))
+        set_(self, "virtual", virtual_links(n, self.expansions))
         if self.coordinates is None:
-            coords = Coordinates.build(n, self.joint_names, self.mimic, (), self.source)
+            balls = ball_joints(self.expansions)
+            coords = Coordinates.build(n, self.joint_names, self.mimic, balls, self.source)
             set_(self, "coordinates", coords)
         elif self.coordinates.n != n:
             raise RobotError(
@@ -487,6 +500,7 @@ class Model:
                 "multiplier": float(m[2]),
                 "offset": float(m[3]),
             }
+        links = collapsed_links(self, links)
         tip = {"M": self.M_tip.tolist()}
         if self.tip_link != self.n - 1:
             tip["link"] = self.link_names[self.tip_link]
@@ -920,6 +934,7 @@ def from_dict(d, source: str | None = None) -> Model:
     limits = {key: np.full(n, np.inf) for key in LIMIT_KEYS}
     position_limit = np.tile([-np.inf, np.inf], (n, 1))
     names, joints = [], []
+    kinds: list = []  # per link: None, or (kind, center, axes) of a joint that expands
     for i, link in enumerate(links):
         where = f"links[{i}]"
         if not isinstance(link, dict):
@@ -931,6 +946,12 @@ def from_dict(d, source: str | None = None) -> Model:
             raise RobotError("missing M (4x4 home pose of the link frame in {0})", source, where)
         M[i] = num.array(link["M"], (4, 4), f"{where}.M")
         check_se3(M[i], source, f"{where}.M")
+        kind, center, axes = parse_kind(link, where, num, source)
+        kinds.append(None if center is None else (kind, center, axes))
+        if center is not None:  # ball, universal, planar: expanded below
+            A[i] = 0.0
+            G[i] = _inertia(link, i, num, warnings)
+            continue
         if ("A" in link) == ("S" in link):
             raise RobotError(
                 "give exactly one of A (screw in {i}) or S (screw in {0})", source, where
@@ -944,6 +965,7 @@ def from_dict(d, source: str | None = None) -> Model:
             key = "S"
         if not np.any(A[i]):
             raise RobotError("the screw axis is zero", source, f"{where}.{key}")
+        check_kind(kind, A[i], source, f"{where}.type")
         G[i] = _inertia(link, i, num, warnings)
         _joint_terms(link, i, terms, num, source)
         for key, values in limits.items():
@@ -1012,6 +1034,13 @@ def from_dict(d, source: str | None = None) -> Model:
     if tip is not None and "M" in tip:
         M_tip = num.array(tip["M"], (4, 4), "tip.M")
         check_se3(M_tip, source, "tip.M")
+    # Ball, universal and planar joints into kernel joints (virtual links before each).
+    x = expand(kinds, M, A, G, terms, limits, position_limit, names, joints, parent, mimic,
+               frames, tip_link, source)  # fmt: skip
+    M, A, G, terms, limits, position_limit = x.M, x.A, x.G, x.terms, x.limits, x.position_limit
+    names, joints, parent, mimic, frames, tip_link = (
+        x.names, x.joints, x.parent, x.mimic, x.frames, x.tip_link
+    )  # fmt: skip
     robot_name = d.get("name")
     if robot_name is None and source:
         robot_name = Path(source).stem
@@ -1039,6 +1068,7 @@ def from_dict(d, source: str | None = None) -> Model:
         base_name=base_name,
         frames=frames,
         mimic=mimic,
+        expansions=x.expansions,
     )
 
 
