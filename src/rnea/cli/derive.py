@@ -127,19 +127,23 @@ def derive(
     from rnea.jobs.differentiate import Derivation, derive_table
 
     how = Derivation(method, window, order, what=what or "auto", names=DERIVE_WORDS["derive"])
+    from rnea.jobs.table import scalar_joints
+
     model = load_model(robot, options) if robot else None
+    # The columns of the independent joints (a mimic joint has none).
+    joints, links, kinds = scalar_joints(model, "derive") if model else (None, None, None)
     derived = derive_table(
         trajectory,
         output,
         how,
-        joint_names=model.joint_names if model else None,
-        link_names=model.link_names if model else None,
+        joint_names=joints,
+        link_names=links,
         dt=dt,
         robot_name=model.name if model else None,
         floating=model.floating if model else None,
         time_unit=time_unit,
         options=options,
-        kinds=model.kinds if model else None,
+        kinds=kinds,
     )
     echo_said(trajectory, derived.warnings)
     _rows, replaced = derived

@@ -104,9 +104,10 @@ def excite(
     """
     from rnea.jobs.excite import excite as run
     from rnea.jobs.excite import joint_limits, write_excitation
-    from rnea.jobs.table import check_outputs
+    from rnea.jobs.table import check_outputs, refuse_coordinates
 
     model = load_model(robot, options)
+    refuse_coordinates(model, "excite")
     check_outputs(model, "-", [output])
     limits = joint_limits(model, q_limits, qd_limits, qdd_limits)
     result = run(

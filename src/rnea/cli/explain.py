@@ -102,10 +102,11 @@ def explain(
 
     ftip = check_ftip(ftip, flag=False)
     if symbolic:
-        from rnea.jobs.table import refuse_floating
+        from rnea.jobs.table import refuse_coordinates, refuse_floating
 
-        # The closed form is written for a fixed base.
+        # The closed form is written for a fixed base, of independent joints.
         refuse_floating(load_model(robot, options), "explain --symbolic")
+        refuse_coordinates(load_model(robot, options), "explain --symbolic")
         if trajectory or row is not None or q_text or qd_text or qdd_text or loads:
             fail(
                 "--symbolic takes no TRAJ, --row, --load or --q/--qd/--qdd: it prints the torques "
@@ -125,8 +126,10 @@ def explain(
     if latex:
         fail("--latex goes with --symbolic")
     from rnea.explain.explain import explain_row, format_explanation, parse_vector, read_row
+    from rnea.jobs.table import refuse_coordinates
 
     model = load_model(robot, options)
+    refuse_coordinates(model, "explain")
     inline = q_text is not None or qd_text is not None or qdd_text is not None
     if trajectory is not None and inline:
         fail("give either TRAJ with --row K or --q/--qd/--qdd, not both")

@@ -79,12 +79,13 @@ def import_bag(
     from rnea.errors import visible
     from rnea.io.bags import read_bag, write_table
     from rnea.io.outputs import check_distinct_paths
+    from rnea.jobs.table import scalar_joints
 
     model = load_model(robot, options)
     check_distinct_paths([bag], [output])
     table = read_bag(
         bag,
-        model.joint_names,
+        scalar_joints(model, "import-bag")[0],  # a mimic joint has no column
         topic=topic,
         merge_tolerance=merge_tolerance,
         allow_nonfinite=options.allow_nonfinite,

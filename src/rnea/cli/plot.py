@@ -86,7 +86,9 @@ def plot(
     from rnea.io.outputs import check_distinct_paths
 
     check_distinct_paths([p for p in (table, robot) if p], [output])
-    kinds = load_model(robot, options).kinds if robot else None
+    from rnea.jobs.table import scalar_joints
+
+    kinds = scalar_joints(load_model(robot, options), "plot")[2] if robot else None
     fig = plot_table(
         table,
         output,

@@ -108,8 +108,17 @@ def simulate(
     from rnea.jobs.commands import simulate as run
 
     model = load_model(robot, options)
-    q0 = _numbers(q0, "--q0", model.n, model.name)
-    qd0 = None if qd0 is None else _numbers(qd0, "--qd0", model.n, model.name)
+    coords = model.coordinates
+    if coords.trivial:
+        q0 = _numbers(q0, "--q0", model.n, model.name)
+        qd0 = None if qd0 is None else _numbers(qd0, "--qd0", model.n, model.name)
+    else:  # the coordinates' (a ball: its quaternion, its angular velocity)
+        q0 = _numbers(q0, "--q0", coords.nq, model.name, "position coordinates")
+        qd0 = (
+            None
+            if qd0 is None
+            else _numbers(qd0, "--qd0", coords.nv, model.name, "velocity coordinates")
+        )
     b0 = None if base0 is None else _numbers(base0, "--base0", 7, model.name, "pose numbers")
     t0 = (
         None

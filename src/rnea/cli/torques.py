@@ -70,6 +70,12 @@ from .options import (
     help="A ROS bag as TRAJ (.bag, .mcap, .db3 or a ROS 2 bag directory): the "
     "sensor_msgs/JointState topic read (as `rnea import-bag` does).",
 )
+@click.option(
+    "--mimic-torques",
+    is_flag=True,
+    help="Also each mimic joint's own torque, a column tau_NAME per mimic joint (a "
+    "master's tau already includes its mimics').",
+)
 @ftip_option
 @load_option
 @table_options
@@ -83,6 +89,7 @@ def torques(
     force,
     scheduler,
     topic,
+    mimic_torques,
     ftip,
     loads,
     output,
@@ -94,7 +101,8 @@ def torques(
     ROBOT is a built-in robot's name (see `rnea robots`) or a YAML/URDF file. TRAJ is a CSV
     or Parquet table with columns q1..qn, qd1..qdn, qdd1..qddn (any order; a time column
     t or time is copied through); - or nothing reads stdin. Several TRAJs, or a directory,
-    need --out-dir.
+    need --out-dir. Mimic joints have no columns (their master's tau includes them); a ball
+    joint NAME has NAME_qw..qz, NAME_wx..wz, NAME_dwx..dwz in and NAME_mx..mz out.
     """
     from rnea.jobs.torques import torques as run
 
@@ -132,6 +140,7 @@ def torques(
             base_velocity,
             options,
             words=tuple((p, flag(p)) for p in WARNED),
+            mimic_torques=mimic_torques,
         )
         robot = dataclasses.replace(
             Robot.load(robot, **options.robot.urdf), edits=options.robot.edits
@@ -153,11 +162,11 @@ def torques(
     trajectory = trajectory or ("-",)
     if len(trajectory) == 1 and is_bag(trajectory[0]):
         from rnea.io.bags import BagInput
+        from rnea.jobs.table import scalar_joints
 
+        joints = scalar_joints(model, "torques")[0]  # a mimic joint has no column
         trajectory = (
-            BagInput(
-                trajectory[0], model.joint_names, topic, allow_nonfinite=options.allow_nonfinite
-            ),
+            BagInput(trajectory[0], joints, topic, allow_nonfinite=options.allow_nonfinite),
         )
     if len(trajectory) > 1:
         fail(
@@ -180,6 +189,7 @@ def torques(
         ftip=ftip,
         loads=loads,
         base_velocity=base_velocity,
+        mimic_torques=mimic_torques,
         options=options,
     )
     echo_said(trajectory, done.warnings)

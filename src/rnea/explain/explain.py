@@ -131,6 +131,9 @@ def explain_row(model: Model, q, qd, qdd, ftip=None, loads=(), base=None) -> Exp
     twist and acceleration start the forward pass, its wrench balance ends the backward
     pass, and the residual F_b (in {b}) comes first in ``tau`` (6 + n,), as in rnea
     torques."""
+    from ..jobs.table import refuse_coordinates
+
+    refuse_coordinates(model, "explain")
     q, qd, qdd = (np.asarray(x, dtype=np.float64).reshape(-1) for x in (q, qd, qdd))
     ftip = np.zeros(6) if ftip is None else np.asarray(ftip, dtype=np.float64).reshape(6)
     n = model.n
@@ -309,6 +312,9 @@ def read_row(
 ) -> Row:
     """Data row ``row`` (1-based, as in rnea's error messages) of a trajectory table, with
     the columns of ``loads`` (``NAME=LINK`` strings, see :mod:`rnea.io.loads`)."""
+    from ..jobs.table import refuse_coordinates
+
+    refuse_coordinates(model, "explain")
     from ..jobs.table import InputTable
 
     if row < 1:

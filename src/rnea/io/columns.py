@@ -8,6 +8,13 @@ Real logs name their columns otherwise; a :class:`ColumnMap` maps without editin
   name from the robot) or ``{link}``: ``q={joint}_pos`` or ``qd=vel_{i0}``;
   for ``ftip`` the placeholder is ``{c}`` (mx, my, mz, fx, fy, fz): ``ftip=wrench_{c}``;
 * a single column: ``q3=elbow_angle``; the time column: ``t=stamp``.
+
+A robot with mimic or ball joints (non-trivial ``Model.coordinates``) has columns for its
+independent joints only: joint i (1-based) counts those (a mimic joint has no column, a
+ball joint is one joint), ``{joint}`` and ``{link}`` name them, and a ball joint NAME has
+fixed names instead (:data:`BALL_COMPONENTS`: NAME_qw..NAME_qz, NAME_wx..NAME_wz,
+NAME_dwx..NAME_dwz, torques NAME_mx..NAME_mz), as a floating base's columns are fixed
+(:func:`joint_columns`, :func:`output_columns`).
 """
 
 from __future__ import annotations
@@ -33,6 +40,15 @@ BASE_GROUPS = {
 BASE_OUTPUT = tuple(f"base_{c}" for c in FTIP_COMPONENTS)
 #: The wrench (m, f) on {b} in {b} as an input (rnea forward): the group base_wrench.
 BASE_WRENCH = "base_wrench"
+#: A ball joint's columns per group, after its name (NAME_qw): its unit quaternion (MuJoCo's
+#: qpos order), the child's angular velocity relative to its parent in the child frame
+#: (MuJoCo's qvel) and its derivative, and the moment about the joint's centre.
+BALL_COMPONENTS = {
+    "q": ("qw", "qx", "qy", "qz"),
+    "qd": ("wx", "wy", "wz"),
+    "qdd": ("dwx", "dwy", "dwz"),
+    "tau": ("mx", "my", "mz"),
+}
 _SINGLE = re.compile(r"^(q|qd|qdd|tau)([1-9][0-9]*)$|^(ftip_(?:mx|my|mz|fx|fy|fz))$")
 
 
@@ -165,3 +181,56 @@ class ColumnMap:
         if self.time is not None:
             return self.time if self.time in header else None
         return next((c for c in TIME_COLUMNS if c in header), None)
+
+
+def _coordinates(model):
+    """``model``'s coordinates when they are not trivial (mimic or ball joints), else None."""
+    coords = getattr(model, "coordinates", None)
+    return None if coords is None or coords.trivial else coords
+
+
+def user_joints(model) -> tuple:
+    """(name, link name, kind "scalar" or "ball", kernel joint) of each joint a table row
+    holds: the model's joints for trivial coordinates, else the independent ones (a ball's
+    kernel joint and link: its last, the child's)."""
+    coords = _coordinates(model)
+    if coords is None:
+        return tuple(
+            zip(model.joint_names, model.link_names, ("scalar",) * model.n, range(model.n))
+        )
+    return tuple(
+        (j.name, model.link_names[j.kernel[-1]], j.kind, j.kernel[-1]) for j in coords.joints
+    )
+
+
+def joint_columns(columns: ColumnMap, group: str, model) -> list[str]:
+    """The file's column names of ``group`` for ``model``: :meth:`ColumnMap.group` with the
+    model's joints for trivial coordinates (and for the groups that are not joint
+    quantities), else one per independent scalar joint (its index i counting the
+    independent joints, a ball one of them) and a ball's :data:`BALL_COMPONENTS`."""
+    coords = _coordinates(model) if group in JOINT_GROUPS else None
+    if coords is None:
+        return columns.group(group, model.joint_names, model.link_names)
+    joints = user_joints(model)
+    names = columns.group(group, [j[0] for j in joints], [j[1] for j in joints])
+    out = []
+    for (name, _, kind, _), c in zip(joints, names):
+        out += [f"{name}_{x}" for x in BALL_COMPONENTS[group]] if kind == "ball" else [c]
+    return out
+
+
+def output_columns(model, prefix: str, group: str = "tau") -> list[str]:
+    """A command's per-joint output columns, ``prefix``1..``prefix``n (tau1, g1, qdd1): for
+    non-trivial coordinates ``prefix``{i} per independent scalar joint and, for a ball NAME,
+    NAME_{c} (``prefix`` == ``group``: NAME_mx, NAME_dwx) or ``prefix``_NAME_{c} (g_NAME_mx)
+    with the components c of ``group`` (:data:`BALL_COMPONENTS`)."""
+    if _coordinates(model) is None:
+        return [f"{prefix}{i}" for i in range(1, model.n + 1)]
+    out = []
+    for i, (name, _, kind, _) in enumerate(user_joints(model), 1):
+        if kind != "ball":
+            out.append(f"{prefix}{i}")
+        else:
+            head = f"{name}_" if prefix == group else f"{prefix}_{name}_"
+            out += [head + c for c in BALL_COMPONENTS[group]]
+    return out

@@ -187,6 +187,9 @@ def bench(
     file of ``rows`` random rows in a temporary directory, writing into the same directory,
     which is removed afterwards.
     """
+    from .table import refuse_coordinates
+
+    refuse_coordinates(model, "bench")
     if rows < 1:
         raise RneaError(f"`rows`: expected at least 1, got {rows}", params=("rows",))
     if not seconds > 0:

@@ -13,7 +13,7 @@ import numpy as np
 
 from .. import kernel
 from ..errors import RneaError, TrajectoryError
-from ..io.columns import BASE_OUTPUT, BASE_WRENCH, ColumnMap
+from ..io.columns import BASE_OUTPUT, BASE_WRENCH, ColumnMap, output_columns
 from ..io.outputs import OutputSet
 from ..io.writer import TableWriter
 from ..kernel import terms as derived
@@ -22,6 +22,7 @@ from .table import (
     InputTable,
     Rows,
     TableOptions,
+    angular_columns,
     base_for,
     base_groups,
     check_ftip,
@@ -29,6 +30,7 @@ from .table import (
     fext_for,
     ftip_for,
     output_header,
+    refuse_coordinates,
     refuse_floating,
     takes_options,
     to_degrees,
@@ -36,13 +38,17 @@ from .table import (
 )
 
 
-def mass_matrix_header(n: int, floating: bool = False) -> list[str]:
+def mass_matrix_header(n: int, floating: bool = False, separated: bool = False) -> list[str]:
     """M11, M12, ..., Mnn (row-major); M1_10 style from 10 joints on, to stay unambiguous.
     A floating base: (n + 6)^2 entries M1_1 .. M{n+6}_{n+6}, always with the separator,
-    indices 1..6 the base's (w_x, w_y, w_z, v_x, v_y, v_z) and 7..n+6 the joints."""
+    indices 1..6 the base's (w_x, w_y, w_z, v_x, v_y, v_z) and 7..n+6 the joints.
+
+    Mimic or ball joints: n is the velocity coordinates nv (a ball's w_x, w_y, w_z three
+    of them, a mimic joint none), indexed in their order; ``separated`` (a robot with a
+    ball joint) writes the separator always (M1_1), as an index is then no joint's."""
     if floating:
         return [f"M{i}_{j}" for i in range(1, n + 7) for j in range(1, n + 7)]
-    sep = "_" if n >= 10 else ""
+    sep = "_" if n >= 10 or separated else ""
     return [f"M{i}{sep}{j}" for i in range(1, n + 1) for j in range(1, n + 1)]
 
 
@@ -50,9 +56,10 @@ def _joint_header(prefix: str, n: int) -> list[str]:
     return [f"{prefix}{i}" for i in range(1, n + 1)]
 
 
-def _floating_header(model: Model, prefix: str, base=BASE_OUTPUT) -> list[str]:
-    """The base's columns (a floating model's) then prefix1..prefixn."""
-    return (list(base) if model.floating else []) + _joint_header(prefix, model.n)
+def _floating_header(model: Model, prefix: str, base=BASE_OUTPUT, group="tau") -> list[str]:
+    """The base's columns (a floating model's) then prefix1..prefixn (the coordinates'
+    columns of ``group``, :func:`rnea.io.columns.output_columns`)."""
+    return (list(base) if model.floating else []) + output_columns(model, prefix, group)
 
 
 def _location(table: InputTable, row: int) -> str:
@@ -77,13 +84,15 @@ def _run_table(
     floating_ok=False,
     optional=("ftip",),
     degrees_out=None,
+    degrees_group="q",
 ) -> int:
     """Read ``required`` groups (and ftip if present), write ``header`` rows by ``compute``.
 
     ``compute(rows)`` returns (rows, len(header)); ``check(table)`` runs once the header is
     known. ``options``: the columns, checks, units and precision. ``degrees_out``: the
-    output columns (a slice) that are angles or rates, written in degrees with
-    ``options.degrees``. Returns the number of rows.
+    output columns (a slice) that are angles or rates (of ``degrees_group``, q or qd: the
+    columns of a ball joint differ), written in degrees with ``options.degrees``. Returns
+    the number of rows.
     """
     if not floating_ok:
         refuse_floating(model, command)
@@ -116,7 +125,9 @@ def _run_table(
                 block = compute(table, rows)
                 if degrees_out is not None and table.degrees:
                     block = np.array(block)
-                    block[:, degrees_out] = to_degrees(model, block[:, degrees_out], True)
+                    block[:, degrees_out] = to_degrees(
+                        model, block[:, degrees_out], True, degrees_group
+                    )
                 writer.write(with_time(rows, block))
                 total += block.shape[0]
     finally:
@@ -139,8 +150,10 @@ def mass_matrix(
 ) -> int:
     """``rnea mass-matrix``: q columns in; M11..Mnn (row-major, armature included) out; a
     floating base: the (n + 6)^2 entries, base first (:func:`mass_matrix_header`), which do
-    not depend on the base's pose (M is in {b})."""
-    nv = model.nv
+    not depend on the base's pose (M is in {b}). Mimic or ball joints: the nv x nv matrix
+    of the velocity coordinates, P^T M P."""
+    coords = model.coordinates
+    nv = model.nv if coords.trivial else coords.nv + (6 if model.floating else 0)
 
     def compute(table, rows):
         return derived.mass_matrix(model, rows["q"], threads=threads).reshape(-1, nv * nv)
@@ -150,7 +163,9 @@ def mass_matrix(
         source,
         dest,
         ("q",),
-        mass_matrix_header(model.n, model.floating),
+        mass_matrix_header(
+            model.n if coords.trivial else coords.nv, model.floating, bool(coords.balls)
+        ),
         compute,
         floating_ok=True,
         command="mass-matrix",
@@ -271,12 +286,15 @@ def tip_forces(
         f = ftip_for(rows, ftip)
         if fe is None:
             return derived.tip_torques(model, rows["q"], f, threads=threads)
-        z = np.zeros_like(rows["q"])
-        _, q, qd, qdd, f, vdot0 = kernel.prepare(model, rows["q"], z, z, f, False)
+        # The loads are on kernel links: at the kernel joints' rows (q itself if trivial),
+        # then P^T for mimic or ball joints.
+        q_k = model.coordinates.kernel_rows(rows["q"])[0]
+        z = np.zeros_like(q_k)
+        _, q, qd, qdd, f, vdot0 = kernel.prepare(model, q_k, z, z, f, False)
         b = None
         if model.floating:  # at rest, gravity off: only the pose (placing the loads)
             b = kernel.checked_base(model, base_for(table, rows), q.shape[0], vdot0)
-        return kernel.run(
+        tau = kernel.run(
             model,
             q,
             qd,
@@ -289,6 +307,11 @@ def tip_forces(
             kernel.checked_loads(model, fe, q.shape[0]),
             b,
         )[0]
+        if model.coordinates.trivial:
+            return tau
+        from ..kernel import reduced
+
+        return reduced.forces(model, tau)
 
     pose = base_groups(model, ("base_pose",)) if loads else ()
     return _run_table(
@@ -359,7 +382,7 @@ def forward(
         source,
         dest,
         ("q", "qd", "tau", *base_groups(model, ("base_pose", "base_twist"))),
-        _floating_header(model, "qdd", base_in),
+        _floating_header(model, "qdd", base_in, "qdd"),
         compute,
         floating_ok=True,
         optional=("ftip",) + ((BASE_WRENCH,) if model.floating else ()),
@@ -367,6 +390,7 @@ def forward(
         command="forward",
         options=options,
         degrees_out=slice(6 if model.floating else 0, None),
+        degrees_group="qd",
     )
 
 
@@ -410,7 +434,7 @@ def simulate(
     from ..io import loads as load_columns
 
     unit_names = unit_names if check_unit and options.time_unit == "s" else None
-    if model.floating:
+    if model.floating or not model.coordinates.trivial:
         return _simulate_floating(
             model,
             source,
@@ -564,15 +588,17 @@ def _checked_vector(model, name: str, v):
         raise exc.naming(name) from None
 
 
-def _from_degrees(model, on, *vectors):
+def _from_degrees(model, on, q0, qd0):
     """``q0``, ``qd0`` given in degrees (revolute joints) with ``degrees``, in SI."""
-    angular = [k in ("revolute", "helical") for k in model.kinds]
-    return tuple(
-        v
-        if v is None or not on
-        else np.where(angular, np.radians(np.asarray(v, dtype=np.float64)), v)
-        for v in vectors
-    )
+    coords = model.coordinates
+    out = []
+    for v, group, size in ((q0, "q", coords.nq), (qd0, "qd", coords.nv)):
+        if on and v is not None and np.shape(v) == (size,):  # else the shape's error later
+            v = np.array(v, dtype=np.float64)
+            cols = angular_columns(model, group)[0]
+            v[cols] = np.radians(v[cols])
+        out.append(v)
+    return tuple(out)
 
 
 def _simulate_floating(
@@ -598,12 +624,23 @@ def _simulate_floating(
     integrated; optional base_mx..base_fz columns are a wrench on {b} in {b} (default zero);
     ``loads`` as for a fixed base (in {s}; at a link origin, taken at each interval's start).
     Out: t, the base pose, twist, q, qd, the base's twist derivative and qdd, named as
-    ``rnea torques`` reads them back."""
+    ``rnea torques`` reads them back.
+
+    Mimic or ball joints (a fixed base too) are simulated here, on their coordinates
+    (:func:`rnea.simulate`: a ball's quaternion integrated on the sphere), the base's
+    columns only with a floating base; loads at link origins (moving with q) are not taken
+    yet."""
     from ..io import loads as load_columns
     from ..io.columns import BASE_GROUPS
     from ..kernel.dynamics import HOME_POSE, BaseState
 
     n = model.n
+    floating = model.floating
+    if not floating and (base0 is not None or twist0 is not None):
+        raise TrajectoryError(
+            f"`base0` and `twist0` are for a floating base; {model.name} has a fixed one",
+            params=("base0", "twist0"),
+        )
     ftip = check_ftip(ftip, flag=False)
     check_outputs(model, source, [dest])
     table = InputTable(
@@ -647,40 +684,51 @@ def _simulate_floating(
     )
     lg = {g: np.concatenate([p[g] for p in parts]) for g in table.names if ":" in g}
     if table.loads and load_columns.at_link_origin(table.loads, lg):
+        refuse_coordinates(model, "simulate", "with loads at link origins")
         sim = _simulate_floating_moving_loads(model, table.loads, lg, t, tau, f, q0, qd0, base, dt)
     else:
         fe = None
         if table.loads:  # every load at its own point columns: the state does not move it
             fe = load_columns.fext(
-                model, table.loads, lg, np.zeros((t.size, n)), np.tile(HOME_POSE, (t.size, 1))
+                model,
+                table.loads,
+                lg,
+                np.zeros((t.size, n)),
+                np.tile(HOME_POSE, (t.size, 1)) if floating else None,
             )
-        sim = derived.simulate(model, t, tau, q0, qd0, base=base, dt=dt, ftip=f, fext=fe)
+        sim = derived.simulate(
+            model, t, tau, q0, qd0, base=base if floating else None, dt=dt, ftip=f, fext=fe
+        )
+
+    def base_cols(group):
+        return list(BASE_GROUPS[group]) if floating else []
+
     header = output_header(
         model,
-        list(BASE_GROUPS["base_pose"])
-        + list(BASE_GROUPS["base_twist"])
-        + _joint_header("q", n)
-        + _joint_header("qd", n)
-        + list(BASE_GROUPS["base_dtwist"])
-        + _joint_header("qdd", n),
+        base_cols("base_pose")
+        + base_cols("base_twist")
+        + output_columns(model, "q", "q")
+        + output_columns(model, "qd", "qd")
+        + base_cols("base_dtwist")
+        + output_columns(model, "qdd", "qdd"),
         dest,
         options,
         table.time_name,
     )
     deg = table.degrees
+    nb = 6 if floating else 0
     with OutputSet() as out:
         writer = out.add(TableWriter(dest, header, precision, in_degrees=deg))
         qdd = np.array(sim.qdd)  # the base's twist derivative (6), then the joints'
-        qdd[:, 6:] = to_degrees(model, qdd[:, 6:], deg)
+        qdd[:, nb:] = to_degrees(model, qdd[:, nb:], deg, "qd")
         writer.write(
             list(
                 np.column_stack(
-                    [
-                        t_out,
-                        sim.pose,
-                        sim.twist,
+                    [t_out]
+                    + ([sim.pose, sim.twist] if floating else [])
+                    + [
                         to_degrees(model, sim.q, deg),
-                        to_degrees(model, sim.qd, deg),
+                        to_degrees(model, sim.qd, deg, "qd"),
                         qdd,
                     ]
                 ).T

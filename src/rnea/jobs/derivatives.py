@@ -66,9 +66,14 @@ def derivatives(
     row-major (:func:`derivatives_header`), friction included, out. The tip wrench (in
     {n+1}) and the loads (in {0}, at their points) are held fixed. ``options``: the input's
     units, range and rows as for every table command (with ``degrees`` the inputs are read
-    in degrees; the derivatives are SI, per rad and rad/s). Returns the rows."""
+    in degrees; the derivatives are SI, per rad and rad/s). Returns the rows.
+
+    Mimic or ball joints: d tau_u / d q_u and d tau_u / d v of the coordinates (nv of
+    each, a ball's position perturbed in the tangent space at its quaternion, q (x) exp(d),
+    as :func:`rnea.id_derivatives` gives them), indexed over the velocity coordinates."""
     ftip = check_ftip(ftip, allow_nonfinite)
-    nv = model.nv
+    coords = model.coordinates
+    nv = model.nv if coords.trivial else coords.nv + (6 if model.floating else 0)
     step = max(LANES, BLOCK_ENTRIES // (nv * nv) // LANES * LANES)
     check_outputs(model, source, [dest])
     table = InputTable(
@@ -86,7 +91,11 @@ def derivatives(
     try:
         _fixed_points(table)
         header = output_header(
-            model, derivatives_header(model.n, model.floating), dest, options, table.time_name
+            model,
+            derivatives_header(model.n if coords.trivial else coords.nv, model.floating),
+            dest,
+            options,
+            table.time_name,
         )
         with OutputSet() as out:
             writer = out.add(TableWriter(dest, header, precision))

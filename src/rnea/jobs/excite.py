@@ -569,6 +569,9 @@ def excite(
     Raises:
         RneaError: A floating base, an argument out of range, or no scipy (the error
             names the extra to install)."""
+    from .table import refuse_coordinates
+
+    refuse_coordinates(model, "excite")
     from ..kernel import regressor as reg  # noqa: F401  (the compiled core, loaded once)
     from .table import refuse_floating
 

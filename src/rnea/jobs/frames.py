@@ -227,6 +227,7 @@ def torques(
     allow_nonfinite: bool = False,
     ignore_extra: bool = False,
     threads: int | None = None,
+    mimic_torques: bool = False,
 ):
     """``rnea torques`` on a table: q1..qn, qd1..qdn, qdd1..qddn (rad, rad/s, rad/s^2, or m
     for prismatic joints) in; t (when present), tau1..taun (N m or N) out; a floating base
@@ -264,10 +265,14 @@ def torques(
         allow_nonfinite: Let NaN and infinities through instead of refusing them.
         ignore_extra: Read a table with columns for joints past the robot's.
         threads: Threads for the compiled core.
+        mimic_torques: Also each mimic joint's own torque, a column tau_{name} per mimic
+            joint, after the others.
 
     Returns:
         The same kind of table as ``table``: t (when present), then tau1..taun (N m or N),
-        a floating base's base_mx..base_fz first; a pandas index is kept.
+        a floating base's base_mx..base_fz first; a pandas index is kept. Mimic or ball
+        joints: the independent joints' columns (a ball's NAME_mx..NAME_mz; see
+        :func:`rnea.io.columns.joint_columns`).
 
     Raises:
         RneaError: A missing or malformed column, or bad values (the message names them).
@@ -309,6 +314,7 @@ def torques(
         allow_nonfinite=allow_nonfinite,
         ignore_extra=ignore_extra,
         threads=threads,
+        mimic_torques=mimic_torques,
         progress=False,
     )
 

@@ -105,6 +105,9 @@ def regressor_table(
     are SI whatever they are); with ``names="joints"`` the torque's index i is its joint's
     name (``Yshoulder_pan_joint_3_mcx``, ``tau_tip_shoulder_pan_joint``). Returns the number
     of rows."""
+    from .table import refuse_coordinates
+
+    refuse_coordinates(model, "regressor")
     from ..io.columns import BASE_OUTPUT
 
     ftip = check_ftip(ftip, allow_nonfinite)
@@ -1410,6 +1413,9 @@ def identify(
         RneaError: A log that cannot be read, a fit no robot file can hold, or an output
             that cannot be written (the report is written first where it can be).
     """
+    from .table import refuse_coordinates
+
+    refuse_coordinates(model, "identify")
     import contextlib
 
     from ..io.outputs import atomic_path, check_writable

@@ -123,6 +123,8 @@ class Options:
     #: How the caller names the library arguments its workers' warnings name: (argument,
     #: word) pairs (the command line's flags).
     words: tuple = ()
+    #: Also each mimic joint's own torque (tau_{name} columns).
+    mimic_torques: bool = False
 
 
 @dataclass(frozen=True)
@@ -374,6 +376,7 @@ def run_file(robot: Robot, options: Options, job: Job) -> Result:
             ignore_extra=options.ignore_extra,
             loads=options.loads,
             base_velocity=options.base_velocity,
+            mimic_torques=options.mimic_torques,
             options=options.table,
         )
         return Result(job, int(rows), residual=rows.residual)

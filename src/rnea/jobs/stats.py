@@ -276,6 +276,10 @@ def stats(
     "robot" (the robot's transmissions), n numbers or NAME=VALUE pairs as
     :func:`rnea.effort_scale` takes them; None: the columns are joint torques.
     """
+    from .table import refuse_coordinates
+
+    if model is not None:
+        refuse_coordinates(model, "stats", "with `robot`", ("robot",))
     columns = columns or ColumnMap()
     reader = TableReader(source, allow_nonfinite=allow_nonfinite)
     others = []

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import RneaError, TrajectoryError, warn
-from ..io.columns import ColumnMap
+from ..io.columns import ColumnMap, joint_columns, user_joints
 from ..io.outputs import check_distinct_paths
 from ..io.reader import TableReader
 from ..model import Model
@@ -50,6 +50,17 @@ TIME_UNITS = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "ns": 1e-9}
 NAMES = ("index", "joints")
 #: Joint kinds whose coordinate is an angle (``degrees`` converts them).
 ANGULAR = ("revolute", "helical")
+#: How far from 1 a ball joint's quaternion's norm may be (as a floating base's).
+QUATERNION_TOLERANCE = 1e-6
+
+
+def joint_count(model: Model) -> str:
+    """ "6 joints", or for non-trivial coordinates "5 independent joints" (mimic joints
+    have no columns)."""
+    if model.coordinates.trivial:
+        return f"{model.n} joints"
+    n = len(user_joints(model))
+    return f"{n} independent joint{'s' if n != 1 else ''}"
 
 
 @dataclass(frozen=True)
@@ -258,16 +269,68 @@ def takes_options(job):
     return settling
 
 
-def to_degrees(model: Model, block: np.ndarray, on: bool) -> np.ndarray:
-    """A (rows, n) block of joint angles or rates in SI, with the revolute (and helical)
-    joints' columns in degrees when ``on`` (a copy; the block itself when not)."""
+def angular_columns(model: Model, group: str = "q") -> tuple[list, list]:
+    """(the columns of a ``group`` block (q, or qd and qdd) that are revolute or helical
+    joints' angles or rates, their kernel joints): the joints themselves for trivial
+    coordinates; else the independent scalar joints' columns (a ball's are SI always: a
+    quaternion, rad/s)."""
+    coords = model.coordinates
+    if coords.trivial:
+        cols = [j for j, kind in enumerate(model.kinds) if kind in ANGULAR]
+        return cols, cols
+    cols, kernel = [], []
+    for j in coords.joints:
+        if j.kind == "scalar" and model.kinds[j.kernel[0]] in ANGULAR:
+            cols.append(j.q0 if group == "q" else j.v0)
+            kernel.append(j.kernel[0])
+    return cols, kernel
+
+
+def to_degrees(model: Model, block: np.ndarray, on: bool, group: str = "q") -> np.ndarray:
+    """A (rows, n) block of joint angles (``group`` "q") or rates ("qd", "qdd") in SI,
+    with the revolute (and helical) joints' columns in degrees when ``on`` (a copy; the
+    block itself when not); for non-trivial coordinates a block of their columns (nq or nv,
+    :func:`angular_columns`)."""
     if not on:
         return block
     out = np.array(block, dtype=np.float64)
-    for j, kind in enumerate(model.kinds):
-        if kind in ANGULAR:
-            out[:, j] = np.degrees(out[:, j])
+    cols = angular_columns(model, group)[0]
+    out[:, cols] = np.degrees(out[:, cols])
     return out
+
+
+def scalar_joints(model: Model, command: str) -> tuple:
+    """(names, link names, kinds) of the joints a row of ``model`` holds, for a command that
+    reads one column per joint (``rnea derive``, a ROS bag's JointState): the model's own
+    for trivial coordinates, the independent joints of mimic joints; ball joints (four
+    position columns) are refused (:func:`refuse_coordinates`)."""
+    if model.coordinates.balls:
+        refuse_coordinates(model, command)
+    joints = user_joints(model)
+    return (
+        tuple(j[0] for j in joints),
+        tuple(j[1] for j in joints),
+        tuple(model.kinds[j[3]] for j in joints),
+    )
+
+
+def refuse_coordinates(model: Model, command: str, what: str = "", params=()):
+    """A one-line error for a command (or an option, ``what``, naming the arguments
+    ``params`` in backquotes) that does not take a robot's mimic or ball joints yet (rather
+    than an answer computed on its kernel joints)."""
+    coords = model.coordinates
+    if coords.trivial:
+        return
+    kinds = [k for k, on in (("ball", coords.balls), ("mimic", coords.mimics)) if on]
+    joints = [j.name for j in coords.balls] + [model.joint_names[m.joint] for m in coords.mimics]
+    shown = ", ".join(joints[:4]) + (", ..." if len(joints) > 4 else "")
+    raise RneaError(
+        f"rnea {command}{' ' + what if what else ''} does not take {'/'.join(kinds)} joints "
+        f"yet ({model.name} has {shown}); rnea torques, mass-matrix, gravity, bias, "
+        "tip-forces, forward and simulate do",
+        model.source or None,
+        params=tuple(params),
+    )
 
 
 @dataclass
@@ -361,7 +424,7 @@ class InputTable:
         self.names = {}
         missing = []
         for g in list(required) + list(optional):
-            names = self.columns.group(g, model.joint_names, model.link_names)
+            names = joint_columns(self.columns, g, model)
             absent = [c for c in names if c not in header]
             if g in required:
                 missing += absent
@@ -385,14 +448,14 @@ class InputTable:
                 and not any(
                     c in header
                     for g in ("qd", "qdd")
-                    for c in self.columns.group(g, model.joint_names, model.link_names)
+                    for c in joint_columns(self.columns, g, model)
                 )
             ):
                 # Positions and time only: the rates can be derived from them.
                 hint = "only t and q: add `derive` to take qd and qdd from them; or " + hint
             raise TrajectoryError(
                 f"missing column{'s' if len(missing) > 1 else ''} {', '.join(missing)} for "
-                f"{model.name} ({model.n} joints); the header has: "
+                f"{model.name} ({joint_count(model)}); the header has: "
                 f"{', '.join(header[:12])}{', ...' if len(header) > 12 else ''} "
                 f"({hint})",
                 self.reader.source,
@@ -423,12 +486,13 @@ class InputTable:
             check_extra_columns(
                 self.columns,
                 header,
-                model.n,
+                len(user_joints(model)),
                 model.name,
                 self.reader.source,
                 [c for names in self.names.values() for c in names],
                 floating=model.floating,
                 library=self.library,
+                mimic=bool(model.coordinates.mimics),
             )
 
     def _check_one_use(self, model):
@@ -437,7 +501,7 @@ class InputTable:
         std = ColumnMap()
         first: dict = {}
         for g, names in self.names.items():
-            for own, c in zip(std.group(g, model.joint_names, model.link_names), names):
+            for own, c in zip(joint_columns(std, g, model), names):
                 other = first.setdefault(c, own)
                 if other != own:
                     flag = "columns=" if self.library else "`columns`"
@@ -461,12 +525,13 @@ class InputTable:
         wanted = list(dict.fromkeys(wanted))
         o = self.options
         scale = TIME_UNITS[o.time_unit]
-        angular = [j for j, k in enumerate(self.model.kinds) if k in ANGULAR]
+        angular = {g: angular_columns(self.model, g)[0] for g in ("q", "qd", "qdd")}
+        balls = self.model.coordinates.balls if "q" in self.names else ()
         kept = 0  # rows kept so far (after the range), for every
         out = 0  # rows handed on so far
         looks = (
             None
-            if self.degrees or not angular
+            if self.degrees or not angular["q"]
             else DegreesCheck(
                 self.model, self.names, "degrees=True" if self.library else "`degrees`"
             )
@@ -484,10 +549,10 @@ class InputTable:
             }
             if looks is not None:
                 self._warn(looks.add(groups))
-            if self.degrees and angular:
+            if self.degrees and angular["q"]:
                 for g in ("q", "qd", "qdd"):
                     if g in groups:
-                        groups[g][:, angular] = np.radians(groups[g][:, angular])
+                        groups[g][:, angular[g]] = np.radians(groups[g][:, angular[g]])
             file_rows = None
             if o.filters:
                 keep, kept = o.keep(chunk.rows, t, kept)
@@ -499,9 +564,32 @@ class InputTable:
                 out if o.filters else chunk.start, t, groups, t_out=t_in, file_rows=file_rows
             )
             out += file_rows.size if file_rows is not None else chunk.rows
+            for b in balls:
+                self._check_quaternion(rows, b)
             yield rows
         if looks is not None:
             self._warn(looks.finish())
+
+    def _check_quaternion(self, rows: Rows, ball):
+        """A ball joint's quaternion columns (NAME_qw..NAME_qz) of norm off 1 by more than
+        :data:`QUATERNION_TOLERANCE` are an error naming the line and row (the rule of a
+        floating base's quaternion, :func:`base_for`); NaN passes (``allow_nonfinite``)."""
+        quat = rows["q"][:, ball.q0 : ball.q0 + 4]
+        norm = np.sqrt((quat**2).sum(axis=1))
+        bad = np.flatnonzero(np.abs(norm - 1.0) > QUATERNION_TOLERANCE)
+        if bad.size:
+            r = rows.file_row(int(bad[0]))
+            reader = self.reader
+            where = (
+                f"row {r + 1}" if reader.parquet else f"line {reader.line_of_row(r)} (row {r + 1})"
+            )
+            cols = ", ".join(self.names["q"][ball.q0 : ball.q0 + 4])
+            raise TrajectoryError(
+                f"ball joint {ball.name}'s quaternion ({cols}) has norm "
+                f"{norm[bad[0]]:.9g}, not 1 (to {QUATERNION_TOLERANCE:g})",
+                self.source,
+                where,
+            )
 
     def _warn(self, text):
         """One warning line about the table, a Python warning (for a table of the table
@@ -562,17 +650,20 @@ class DegreesCheck:
 
     def __init__(self, model: Model, names: dict, flag: str = "`degrees`"):
         self.flag = flag
-        self.angular = [j for j, k in enumerate(model.kinds) if k in ANGULAR]
+        # The angular joints' columns in q and in qd (they differ with ball joints), and
+        # their kernel joints (the limits').
+        self.angular, kernel = angular_columns(model, "q")
+        self.angular_v = angular_columns(model, "qd")[0]
         self.names = names
         limits = (
-            np.asarray(model.velocity_limit, dtype=np.float64)[self.angular]
+            np.asarray(model.velocity_limit, dtype=np.float64)[kernel]
             if model.velocity_limit is not None
             else np.full(len(self.angular), np.inf)
         )
         self.limits = limits
         # The farthest from 0 each angular joint may go, inf without a range (or [0, 0]).
         if getattr(model, "position_limit", None) is not None:
-            reach = np.abs(np.asarray(model.position_limit, dtype=np.float64)[self.angular])
+            reach = np.abs(np.asarray(model.position_limit, dtype=np.float64)[kernel])
             reach = reach.max(axis=1) if reach.size else np.zeros(0)
             self.reach = np.where(np.isfinite(reach) & (reach > 0), reach, np.inf)
         else:
@@ -581,9 +672,10 @@ class DegreesCheck:
         self.peak = np.zeros(len(self.angular))  # largest |q| so far per angular joint
         self.said = False
 
-    def _angular(self, x: np.ndarray) -> np.ndarray:
+    def _angular(self, x: np.ndarray, cols=None) -> np.ndarray:
         """The angular joints' columns of x (x itself when every joint is angular)."""
-        return x if len(self.angular) == x.shape[1] else x[:, self.angular]
+        cols = self.angular if cols is None else cols
+        return x if len(cols) == x.shape[1] else x[:, cols]
 
     def _say(self, what: str) -> str:
         self.said = True
@@ -624,12 +716,12 @@ class DegreesCheck:
                     f"times its position limit {self.reach[k]:.6g} rad"
                 )
         if qd is not None and qd.shape[0] and np.isfinite(self.limits).any():
-            v = _peaks(self._angular(qd))
+            v = _peaks(self._angular(qd, self.angular_v))
             over = np.flatnonzero(v > DEGREES_LIMIT_FACTOR * self.limits)
             if over.size:
                 k = int(over[np.argmax(v[over] / self.limits[over])])
                 return self._say(
-                    f"{self.names['qd'][self.angular[k]]} reaches {v[k]:.6g} "
+                    f"{self.names['qd'][self.angular_v[k]]} reaches {v[k]:.6g} "
                     f"rad/s, {v[k] / self.limits[k]:.3g} times its velocity "
                     f"limit {self.limits[k]:.6g} rad/s"
                 )
@@ -682,8 +774,10 @@ def check_extra_columns(
     *,
     floating: bool | None = None,
     library: bool = False,
+    mimic: bool = False,
 ):
-    """Refuse joint columns past the ``n`` joints of ``robot`` (q7 for 6), and (when
+    """Refuse joint columns past the ``n`` joints of ``robot`` (q7 for 6; ``mimic``: the
+    robot has mimic joints, which have no columns, the message says so), and (when
     ``floating`` is False: a fixed-base robot) a floating base's columns: nothing is
     silently left unread. ``ignore_extra=True`` reads such a table; ``library``: the
     message names the Python arguments with their values (``ignore_extra=True``), else as
@@ -708,9 +802,15 @@ def check_extra_columns(
     extra = columns.extra(header, n, used)
     if extra:
         shown = ", ".join(extra[:8]) + (", ..." if len(extra) > 8 else "")
+        why = (
+            "mimic joints have no columns: they follow their masters"
+            if mimic
+            else "a table for another robot?"
+        )
         raise TrajectoryError(
             f"column{'s' if len(extra) > 1 else ''} {shown} for joints past the {n} of "
-            f"{robot}: a table for another robot? ({ignore} reads it anyway)",
+            f"{robot}{' (independent joints)' if mimic else ''}: {why} ({ignore} reads it "
+            "anyway)",
             source,
             "header",
             params=params,
@@ -775,11 +875,12 @@ def output_header(
 
         return (["time"] if time_name else []) + opensim_names(model, names)
     if options is not None and options.names == "joints":
+        joints = [j[0] for j in user_joints(model)]
 
         def rename(c):
             m = _PER_JOINT.match(c)
-            if m and int(m.group(2)) <= model.n:
-                return f"{m.group(1)}_{model.joint_names[int(m.group(2)) - 1]}"
+            if m and int(m.group(2)) <= len(joints):
+                return f"{m.group(1)}_{joints[int(m.group(2)) - 1]}"
             return c
 
         names = [rename(c) for c in names]
@@ -801,8 +902,9 @@ def opensim_columns(columns: ColumnMap, model: Model) -> ColumnMap:
     templates.setdefault("qdd", "{joint}_dudt")
     renames = dict(columns.renames)
     if "tau" not in templates:
-        for i, j in enumerate(model.joint_names):
-            renames.setdefault(f"tau{i + 1}", f"{j}_{force_suffix(model.kinds[i])}")
+        for i, (j, _, kind, k) in enumerate(user_joints(model)):
+            if kind == "scalar":
+                renames.setdefault(f"tau{i + 1}", f"{j}_{force_suffix(model.kinds[k])}")
     return replace(columns, templates=templates, renames=renames)
 
 
@@ -813,9 +915,9 @@ def fext_for(table: InputTable, rows: Rows, q=None):
         return None
     from ..io import loads as load_columns
 
-    return load_columns.fext(
-        table.model, table.loads, rows.groups, rows["q"] if q is None else q, rows["base_pose"]
-    )
+    q = rows["q"] if q is None else q
+    q = table.model.coordinates.kernel_rows(q)[0]  # the kernel joints' (q itself if trivial)
+    return load_columns.fext(table.model, table.loads, rows.groups, q, rows["base_pose"])
 
 
 def refuse_floating(model: Model, command: str):
@@ -907,10 +1009,12 @@ __all__ = [
     "JOINT_TORQUES_FILE",
     "JOINT_TORQUE_PARTS",
     "NAMES",
+    "QUATERNION_TOLERANCE",
     "TIME_UNITS",
     "InputTable",
     "Rows",
     "TableOptions",
+    "angular_columns",
     "base_for",
     "base_groups",
     "check_extra_columns",
@@ -919,8 +1023,10 @@ __all__ = [
     "dump_headers",
     "fext_for",
     "ftip_for",
+    "joint_count",
     "opensim_columns",
     "output_header",
+    "refuse_coordinates",
     "refuse_floating",
     "to_degrees",
     "with_time",

@@ -15,7 +15,7 @@ import numpy as np
 from .. import kernel
 from ..errors import RneaError
 from ..io import reader
-from ..io.columns import ColumnMap
+from ..io.columns import ColumnMap, output_columns
 from ..io.outputs import OutputSet
 from ..io.progress import Prefetch, Progress
 from ..io.writer import TableWriter
@@ -38,6 +38,7 @@ from .table import (
     fext_for,
     ftip_for,
     output_header,
+    refuse_coordinates,
     takes_options,
     with_time,
 )
@@ -83,6 +84,7 @@ def torques(
     loads=(),
     residual: dict | None = None,
     base_velocity: str = "body",
+    mimic_torques: bool = False,
     warnings: list | None = None,
     options: TableOptions | None = None,
 ) -> TorquesRun:
@@ -107,6 +109,13 @@ def torques(
     + tau_offset, columns tau_rb1..n, tau_armature1..n, ...). Returns the number of rows
     processed.
 
+    Mimic and ball joints (non-trivial ``model.coordinates``): the table holds the
+    independent joints' columns (:func:`rnea.io.columns.joint_columns`) and the output
+    their generalised forces, tau_u = P^T tau_k (a master's torque includes its mimics';
+    a ball's moment NAME_mx..NAME_mz), as :func:`rnea.inverse_dynamics` gives them;
+    ``mimic_torques``: also each mimic joint's own torque, column tau_{its name}, after
+    the others (:func:`mimic_columns`). ``dump_dir`` does not take them yet.
+
     A floating base (``model.floating``): the table must also hold the columns of
     :data:`rnea.io.columns.BASE_GROUPS` (pose, body twist, its derivative), and the output
     has base_mx..base_fz, the residual wrench on {b} in {b}, before tau1..taun (the dump
@@ -126,6 +135,15 @@ def torques(
     from ..io.columns import BASE_OUTPUT
 
     n = model.n
+    trivial = model.coordinates.trivial
+    if mimic_torques and not model.coordinates.mimics:
+        raise RneaError(
+            f"`mimic_torques`: {model.name} has no mimic joints", params=("mimic_torques",)
+        )
+    if dump_dir is not None:
+        refuse_coordinates(model, "torques", "with `dump_dir`", ("dump_dir",))
+    if derive is not None and model.coordinates.balls:
+        refuse_coordinates(model, "torques", "with `derive` (a ball's quaternion)", ("derive",))
     if base_velocity != "body" and not model.floating:
         raise RneaError(
             f"`base_velocity` is for a floating base; {model.name} has a fixed one",
@@ -175,7 +193,9 @@ def torques(
                     dest,
                     output_header(
                         model,
-                        list(BASE_OUTPUT[:nb]) + [f"tau{i}" for i in range(1, n + 1)],
+                        list(BASE_OUTPUT[:nb])
+                        + output_columns(model, "tau")
+                        + (mimic_columns(model) if mimic_torques else []),
                         dest,
                         options,
                         table.time_name,
@@ -221,7 +241,7 @@ def torques(
                             ),
                         )
                     )
-                else:
+                elif trivial:
                     tau = dynamics.inverse_dynamics(
                         model,
                         rows["q"],
@@ -233,6 +253,13 @@ def torques(
                         compiled=compiled,
                         base=base,
                     )
+                else:  # the coordinates' tau_u = P^T tau_k, and the mimics' own
+                    tau = dynamics.inverse_dynamics(
+                        model, rows["q"], rows["qd"], rows["qdd"], f, fext=fe, threads=threads,
+                        base=base, mimic_torques=mimic_torques,
+                    )  # fmt: skip
+                    if mimic_torques:
+                        tau = np.concatenate(tau, axis=1)
                 if nb:
                     sums += [(tau[:, 3:6] ** 2).sum(), (tau[:, :3] ** 2).sum()]
                 tau_w.write(with_time(rows, tau))
@@ -261,6 +288,11 @@ def torques(
     if warnings is not None:
         warnings.extend(said)
     return TorquesRun(total, found, said)
+
+
+def mimic_columns(model: Model) -> list[str]:
+    """The columns ``mimic_torques`` adds: tau_{name} per mimic joint, in kernel order."""
+    return [f"tau_{model.joint_names[m.joint]}" for m in model.coordinates.mimics]
 
 
 def residual_line(stats: dict, name: str | None = None) -> str:
@@ -325,4 +357,11 @@ def _make_dump_dir(path) -> bool:
     return True
 
 
-__all__ = ["TorquesRun", "newton_euler_rows", "residual_line", "torques", "with_derivatives"]
+__all__ = [
+    "TorquesRun",
+    "mimic_columns",
+    "newton_euler_rows",
+    "residual_line",
+    "torques",
+    "with_derivatives",
+]

@@ -360,6 +360,9 @@ def validate(
         RneaError: A log that cannot be read or has no rows, or an output that cannot be
             written (nothing is written then).
     """
+    from .table import refuse_coordinates
+
+    refuse_coordinates(model, "validate")
     from ..kernel import dynamics
     from .torques import with_derivatives
 
