@@ -42,6 +42,7 @@ COMMANDS = {
     "validate": "validate:validate",
     "excite": "excite:excite",
     "bench": "bench:bench",
+    "kinematics": "kinematics:kinematics",
 }
 
 
