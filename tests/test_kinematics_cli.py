@@ -208,3 +208,35 @@ def test_bad_inputs_are_one_line(fails):
     )
     write_csv("q.csv", ["q1", "q2"], np.zeros((2, 2)))
     fails(["kinematics", "planar-2r", "q.csv", "--frames", link, "-o", "OUT"], "missing column")
+
+
+def test_kinematics_table_is_the_command_and_the_library(workdir):
+    """rnea.kinematics_table on a DataFrame: the command's table bit for bit, and the
+    library's frame_poses / frame_velocities / frame_jacobians rows."""
+    pd = pytest.importorskip("pandas")
+    model = rnea.load_robot("ur5")
+    src = Path(__file__).resolve().parents[1] / "examples" / "ur5_trajectory.csv"
+    df = pd.read_csv(src)
+    out = rnea.kinematics_table(
+        model, df, "tool0,wrist_2_link", reference="world", jacobian=True, names="joints"
+    )
+    res = invoke(["kinematics", "ur5", src, "--frames", "tool0,wrist_2_link", "--reference",
+                  "world", "--jacobian", "--names", "joints", "-o", "k.csv"])  # fmt: skip
+    assert res.exit_code == 0, res.stderr
+    header, values = read_csv("k.csv")
+    assert list(out.columns) == header
+    assert np.array_equal(out.to_numpy(), values)
+    n = model.n
+    q = df[[f"q{i}" for i in range(1, n + 1)]].to_numpy()
+    qd = df[[f"qd{i}" for i in range(1, n + 1)]].to_numpy()
+    pose = rnea.frame_poses(model, q, ["wrist_2_link"])[:, 0]
+    assert np.array_equal(
+        out[[f"wrist_2_link_{c}" for c in ("x", "y", "z", "qw", "qx", "qy", "qz")]], pose
+    )
+    V = rnea.frame_velocities(model, q, qd, ["tool0"], "world")[:, 0]
+    assert np.array_equal(out[[f"tool0_{c}" for c in TWIST]], V)
+    J = rnea.frame_jacobians(model, q, ["tool0"], "world")[:, 0]
+    cols = [f"J_tool0_{r}_{j}" for r in TWIST for j in model.joint_names]
+    assert np.array_equal(out[cols].to_numpy(), J.reshape(len(df), -1))
+    with pytest.raises(rnea.RneaError, match=r"frame 'tool1'.*did you mean 'tool0'"):
+        rnea.kinematics_table(model, df, ["tool1"])

@@ -79,6 +79,7 @@ _API = {
     "bias_table": "jobs.frames",
     "tip_forces_table": "jobs.frames",
     "forward_table": "jobs.frames",
+    "kinematics_table": "jobs.frames",
     "simulate_table": "jobs.frames",
 }
 _LAYERS = ("errors", "trajectory", "model", "kernel", "io", "jobs", "explain", "cli")
@@ -89,6 +90,7 @@ if TYPE_CHECKING:  # the same names for type checkers and the API documentation
         bias_table,
         forward_table,
         gravity_table,
+        kinematics_table,
         mass_matrix_table,
         simulate_table,
         tip_forces_table,
@@ -179,6 +181,7 @@ __all__ = [
     "gravity_torques",
     "id_derivatives",
     "inverse_dynamics",
+    "kinematics_table",
     "known_joint_torques",
     "load_robot",
     "mass_matrix",

@@ -401,6 +401,42 @@ tip_forces_table.__doc__ = _tip_forces.__doc__
 forward_table.__doc__ = _forward.__doc__
 
 
+def kinematics_table(
+    model: Model,
+    table,
+    frames,
+    *,
+    reference: str = "local",
+    jacobian: bool = False,
+    com: bool = False,
+    momentum: bool = False,
+    base_velocity: str = "body",
+    **options,
+):
+    """``rnea kinematics`` on a table: q, qd, qdd (a floating base's base_* columns too)
+    in; t (when present), then per frame A of ``frames`` A_x..A_qz (its pose in {0}),
+    A_wx..A_vz (its twist), A_dwx..A_dvz (its acceleration) in ``reference`` ("local",
+    "world" or "aligned"), ``jacobian``'s J_A_{r}_{j}, ``com``'s com_x..com_vz and
+    ``momentum``'s h_kx..h_lz out (:mod:`rnea.jobs.kinematics`). ``frames``: names of
+    links, named frames or the base (or one comma-separated string). The other keywords
+    as the other table functions' (``columns``, ``degrees``, ``names``, ...)."""
+    from .kinematics import kinematics as job
+
+    return _run(
+        job,
+        model,
+        table,
+        frames=frames,
+        reference=reference,
+        jacobian=jacobian,
+        com=com,
+        momentum=momentum,
+        base_velocity=base_velocity,
+        progress=False,
+        **options,
+    )
+
+
 def simulate_table(
     model: Model,
     table,
@@ -490,6 +526,7 @@ __all__ = [
     "column_map",
     "forward_table",
     "gravity_table",
+    "kinematics_table",
     "mass_matrix_table",
     "simulate_table",
     "tip_forces_table",
