@@ -42,6 +42,7 @@ from . import lie
 from .coordinates import Coordinates, parse_mimic
 from .files import MAX_ROBOT_BYTES, xml_root
 from .frames import FRAME_KEYS, Frame, frames_to_yaml
+from .loops import LOOP_TOP_KEYS, ClosedLoops, loops_to_yaml, parse_loops
 from .joints import KIND_KEYS, check_kind, collapsed_links, expand, parse_kind, virtual_links
 from .joints import balls as ball_joints
 
@@ -70,6 +71,7 @@ TOP_KEYS = (
     "base",
     "base_link",
     "frames",
+    *LOOP_TOP_KEYS,
 )
 #: Keys of the floating base's ``base_link`` mapping.
 BASE_LINK_KEYS = ("name", "mass", "inertia", "com", "G")
@@ -243,6 +245,8 @@ class Model:
     # coordinates (None: built from mimic; trivial without mimic and ball joints).
     mimic: tuple = ()
     coordinates: Coordinates = None  # type: ignore[assignment]
+    # Closed loops (rnea.model.loops.ClosedLoops), None for a tree.
+    loops: ClosedLoops | None = None
     # The ball, universal and planar joints, rnea.model.joints.Expansion items: each one's
     # kernel joints (its virtual links first, then its own link).
     expansions: tuple = ()
@@ -389,6 +393,9 @@ class Model:
             set_(self, "base_G", _frozen(Gb))
         elif self.base_G is not None:
             raise RobotError("base_G is given but the base is fixed (floating=False)", self.source)
+        if self.loops is not None and (self.floating or not self.coordinates.trivial):
+            what = "a floating base" if self.floating else "mimic or ball joints"
+            raise RobotError(f"closed loops on a robot with {what} are not supported", self.source)
         set_(
             self,
             "kernel_constants",
@@ -516,6 +523,8 @@ class Model:
             out["base_link"] = {"name": self.base_name, "G": self.base_G.tolist()}
         if self.frames:
             out["frames"] = frames_to_yaml(self)
+        if self.loops is not None:
+            out.update(loops_to_yaml(self))
         return out
 
 
@@ -1068,6 +1077,7 @@ def from_dict(d, source: str | None = None) -> Model:
         base_name=base_name,
         frames=frames,
         mimic=mimic,
+        loops=parse_loops(d, names, joints, parent, frames, num, source),
         expansions=x.expansions,
     )
 

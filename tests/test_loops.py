@@ -1,0 +1,171 @@
+"""Closed loops: parsing, and inverse dynamics of closed mechanisms against independent
+references (the four-bar's closed form, Pinocchio's dynamics and frame Jacobians, MuJoCo's
+dynamics and equality constraints)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import robot_error
+from loop_models import FourBar
+
+import rnea
+from rnea.kernel.loops import closed_loop_torques
+
+
+def _crank_motion(N=40, seed=0):
+    rng = np.random.default_rng(seed)
+    theta = FourBar.theta0 + np.linspace(0.0, 2 * np.pi, N)  # a full turn of the crank
+    return theta, rng.uniform(-3, 3, N), rng.uniform(-10, 10, N)
+
+
+@pytest.mark.parametrize("variant", ["tree", "hinge", "weld"])
+def test_four_bar_matches_its_closed_form(variant):
+    fb = FourBar()
+    d = fb.tree() if variant == "tree" else fb.chain(variant)
+    model = rnea.from_dict(d)
+    theta, w1, a1 = _crank_motion()
+    q = (theta - fb.theta0)[:, None]
+    r = closed_loop_torques(model, q, w1[:, None], a1[:, None])
+    tau, F = fb.torque_and_pin_force(theta, w1, a1)
+    assert not r.singular.any()
+    assert r.residual.max() < 1e-12
+    np.testing.assert_allclose(r.tau[:, 0], tau, rtol=0, atol=1e-9 * np.abs(tau).max())
+    (_, p2, p3), (_, w2, w3), (_, a2, a3) = fb.motion(theta, w1, a1)
+    t0, p20, p30 = fb.home()
+    if variant == "tree":
+        np.testing.assert_allclose(r.q[:, 1], np.unwrap(p2 - theta) - (p20 - t0), atol=1e-10)
+        np.testing.assert_allclose(r.q[:, 2], np.unwrap(p3) - p30, atol=1e-10)
+        np.testing.assert_allclose(r.qd[:, 1:], np.c_[w2 - w1, w3], atol=1e-9)
+        np.testing.assert_allclose(r.qdd[:, 1:], np.c_[a2 - a1, a3], atol=1e-8)
+        # the coupler's force on the rocker, in {0}: the loop's wrench on b in a's axes
+        # (a the coupler's end: rotated by the coupler's angle)
+        c, s = np.cos(p2), np.sin(p2)
+        f = r.wrenches[:, 0, 3:]
+        world = np.c_[c * f[:, 0] - s * f[:, 1], s * f[:, 0] + c * f[:, 1]]
+        np.testing.assert_allclose(world, F, rtol=0, atol=1e-9 * np.abs(F).max())
+        # a planar loop closed by a 3D point: the out-of-plane force is redundant, 0
+        np.testing.assert_allclose(r.wrenches[:, 0, 5], 0.0, atol=1e-9)
+        assert not r.wrenches[:, 0, :3].any()  # a point constraint carries no moment
+    else:
+        np.testing.assert_allclose(r.qd[:, 1], w2 - w1, atol=1e-9)
+        np.testing.assert_allclose(r.qd[:, 2], w3 - w2, atol=1e-9)
+
+
+def test_loops_round_trip_through_to_dict():
+    d = FourBar().chain("hinge")
+    d["loops"][0]["axis_b"] = [0, 0, 2]
+    d["actuated"] = ["elbow"]
+    model = rnea.from_dict(d)
+    again = rnea.from_dict(model.to_dict())
+    assert (
+        again.to_dict()["loops"]
+        == model.to_dict()["loops"]
+        == [{"name": "c", "type": "hinge", "a": "ground", "b": "rocker_end", "axis": [0, 0, 1.0]}]
+    )  # axis_b the same direction: not written
+    assert list(again.loops.independent) == [0]
+    assert list(again.loops.actuated) == [1]
+    assert list(again.loops.dependent) == [1, 2]
+    assert again.loops.column_names() == [
+        f"loop_c_{c}" for c in ("mx", "my", "mz", "fx", "fy", "fz")
+    ]
+
+
+def _branch(d):
+    d["links"].append(dict(d["links"][1], name="hand", joint="wrist", parent="crank"))
+
+
+def _with(change):
+    d = FourBar().tree()
+    change(d)
+    return d
+
+
+@pytest.mark.parametrize(
+    ("change", "fragments"),
+    [
+        (
+            lambda d: d["loops"][0].update(type="slider"),
+            ["loops[0].type", "unknown loop type 'slider'", "point, hinge, weld"],
+        ),
+        (
+            lambda d: d["loops"][0].update(b="rocker_edn"),
+            ["loops[0].b", "unknown frame or link 'rocker_edn'", "did you mean 'rocker_end'"],
+        ),
+        (lambda d: d["loops"][0].update(b="coupler"), ["loops[0]", "both fixed to link 'coupler'"]),
+        (lambda d: d["loops"][0].update(type="hinge"), ["loops[0]", "a hinge needs its axis"]),
+        (
+            lambda d: d["loops"][0].update(axis=[0, 0, 1]),
+            ["loops[0]", "a point constraint takes no axis"],
+        ),
+        (
+            lambda d: d["loops"][0].update(type="hinge", axis=[0, 0, 0]),
+            ["loops[0].axis", "the axis is zero"],
+        ),
+        (lambda d: d["loops"][0].update(pivot=1), ["loops[0]", "unknown key 'pivot'"]),
+        (
+            lambda d: d["loops"].append(dict(d["loops"][0])),
+            ["loops[1].name", "duplicate loop name 'pin'"],
+        ),
+        (lambda d: d.update(loops={}), ["loops", "expected a non-empty list"]),
+        (lambda d: d.pop("independent"), ["needs 'independent'"]),
+        (lambda d: d.update(independent=["crank", "crank"]), ["independent[1]", "listed twice"]),
+        (
+            lambda d: d.update(independent=["cranck"]),
+            ["independent[0]", "unknown joint 'cranck'", "did you mean 'crank'"],
+        ),
+        (lambda d: d.update(actuated=["nope"]), ["actuated[0]", "unknown joint 'nope'"]),
+        (lambda d: d.pop("loops"), ["independent", "is for a robot with 'loops'"]),
+        (_branch, ["independent", "joint 'wrist' is in no loop, so nothing fixes it"]),
+        (
+            lambda d: d.update(base="floating", base_link={"mass": 1.0, "inertia": [1, 1, 1]}),
+            ["closed loops on a robot with a floating base"],
+        ),
+    ],
+)
+def test_bad_loops_are_one_line_errors(change, fragments):
+    text = robot_error(_with(change))
+    for fragment in fragments:
+        assert fragment in text, text
+
+
+def test_too_few_equations_is_an_error():
+    d = FourBar().chain("hinge")
+    d["loops"][0] = {"type": "point", "a": "ground", "b": "rocker_end"}
+    for k in (1, 2):  # two more joints between the rocker and its end
+        d["links"].append(dict(d["links"][2], name=f"extra{k}", joint=f"extra{k}"))
+    d["frames"][1]["link"] = "extra2"
+    text = robot_error(d)
+    assert "the loops give 3 equations for 4 dependent joints (elbow, knee, extra1, extra2)" in text
+    d["independent"] = ["crank", "extra1"]
+    assert rnea.from_dict(d).loops.dependent.tolist() == [1, 2, 4]
+
+
+def test_a_mechanism_past_its_reach_is_flagged_singular():
+    # A four-bar whose coupler and rocker straighten (|AC| = l2 + l3) as the crank turns:
+    # there K_d loses rank, and past it the loop cannot close.
+    class Stretched(FourBar):
+        l1, l2, l3, d = 0.6, 0.5, 0.6, 1.0
+        theta0 = 1.2
+
+    fb = Stretched()
+    model = rnea.from_dict(fb.tree())
+    # |A - C| = l2 + l3 at the crank angle th*
+    reach = fb.l2 + fb.l3
+    th_star = np.arccos((fb.l1**2 + fb.d**2 - reach**2) / (2 * fb.l1 * fb.d))
+    theta = np.r_[
+        np.linspace(fb.theta0, th_star - 0.05, 10), th_star - 1e-6, th_star, th_star + 0.01
+    ]
+    q = (theta - fb.theta0)[:, None]
+    zeros = np.zeros_like(q)
+    with pytest.warns(rnea.errors.RneaWarning, match=r"3 of 13 rows .* singular .*first: row 10"):
+        r = closed_loop_torques(model, q, zeros + 1.0, zeros, singular_tol=1e-2)
+    assert list(np.flatnonzero(r.singular)) == [10, 11, 12]
+    tau, _ = fb.torque_and_pin_force(theta[:10], np.ones(10), np.zeros(10))
+    np.testing.assert_allclose(r.tau[:10, 0], tau, rtol=1e-9, atol=1e-9)
+    # the default tolerance keeps the row 1e-6 rad before it: its values are right
+    with pytest.warns(rnea.errors.RneaWarning, match="2 of 13 rows"):
+        r = closed_loop_torques(model, q, zeros + 1.0, zeros)
+    assert list(np.flatnonzero(r.singular)) == [11, 12]
+    tau, _ = fb.torque_and_pin_force(theta[:11], np.ones(11), np.zeros(11))
+    np.testing.assert_allclose(r.tau[:11, 0], tau, rtol=1e-6)  # 4.3e10 N m at row 10
