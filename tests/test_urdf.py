@@ -253,14 +253,19 @@ def test_features_match_pinocchio():
 @needs_pinocchio
 def test_locked_branch_and_mimic_match_pinocchio():
     text = feature_urdf(seed=5, branch=True)
-    # The whole tree is imported; the mimic joint must be locked, and with the joint it
-    # mimics (rnea's joints are independent).
-    with pytest.raises(
-        RobotError,
-        match=r"joint 'bj3': mimic joints are not supported .*"
-        r"`lock` bj3",
-    ):
-        import_urdf(text, "b.urdf", tip="tool")
+    # The whole tree is imported, the mimic joint following bj1 (Pinocchio's mimic=True);
+    # a mimic joint is locked with the joint it mimics or not at all.
+    mimic = rnea.from_dict(import_urdf(text, "b.urdf", tip="tool"), "b.urdf")
+    assert mimic.coordinates.names == ("j1", "j2", "bj1", "bj2", "j3", "j4")
+    q, qd, qdd = random_rows(6, seed=6)
+    pm = pin.buildModelFromXML(text, mimic=True)
+    assert (
+        rel_err(
+            ours(mimic, q, qd, qdd),
+            pinocchio_torques(pm, mimic.coordinates.names, q, qd, qdd),
+        )
+        < 1e-9
+    )
     with pytest.raises(RobotError, match=r"mimics the joint 'bj1'"):
         import_urdf(text, "b.urdf", tip="tool", lock=["bj3"])
     d = import_urdf(text, "b.urdf", tip="tool", lock=True)
@@ -570,10 +575,10 @@ ARM = """<robot name="arm">
         (
             ARM.replace(
                 'type="revolute"><parent link="b"',
-                'type="revolute"><mimic joint="ja"/><parent link="b"',
+                'type="revolute"><mimic joint="jz"/><parent link="b"',
             ),
             [],
-            "joint 'jb': mimic joints are not supported .*lock it with --lock jb",
+            """joint 'jb': <mimic joint="jz">: no such joint""",
         ),
         (
             ARM.replace(
@@ -808,20 +813,16 @@ def test_bolt_loads_with_its_massless_feet_merged_as_pinocchio_does():
 
 
 @needs_pinocchio
-def test_pr2_mimic_joints_one_error_and_lock_mimic():
+def test_pr2_mimic_joints_load_natively_and_lock_mimic_holds_them():
     path = _erd("pr2_description", "urdf", "pr2.urdf")
-    with pytest.raises(RobotError) as info:
-        rnea.load_robot(path)
-    message = str(info.value)
-    assert message.count("\n") == 0
-    assert "`lock` mimic" in message  # the library names its argument, the CLI its flag
     import xml.etree.ElementTree as ET
 
     mimic = [
         j.get("name") for j in ET.parse(path).getroot().iter("joint") if j.find("mimic") is not None
     ]
     assert len(mimic) == 10
-    assert all(name in message for name in mimic)
+    native = rnea.load_robot(path)  # the mimic joints follow their masters (tests/test_mimic.py)
+    assert set(native.joint_names) - set(native.coordinates.names) == set(mimic)
     model = rnea.load_robot(path, lock=["mimic"])
     held = set(mimic) | {"l_gripper_l_finger_joint", "r_gripper_l_finger_joint"}
     pm = pin.buildModelFromUrdf(str(path))

@@ -77,6 +77,13 @@ def id_derivatives(
     Raises:
         RneaError: As :func:`rnea.inverse_dynamics`.
     """
+    if not model.coordinates.trivial:
+        from . import reduced
+
+        return reduced.id_derivatives(
+            model, q, qd, qdd, ftip, base=base, fext=fext, gravity=gravity, threads=threads,
+            compiled=compiled,
+        )  # fmt: skip
     single, q, qd, qdd, ftip, vdot0 = dynamics.prepare(model, q, qd, qdd, ftip, gravity)
     N, nv = q.shape[0], model.nv
     fext = dynamics.checked_loads(model, fext, N)

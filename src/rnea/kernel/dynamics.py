@@ -139,6 +139,10 @@ class NewtonEuler:
     A floating base: tau (N, 6 + n), the residual wrench then the joint torques; T, V,
     Vdot, F have n + 1 links, 0 the base: T_{b,s}, V_b, Vdot_0 (with gravity) and the
     residual F_b, in {b}.
+
+    A model with mimic or ball joints (see :mod:`rnea.model.coordinates`): tau is that of
+    its coordinates, (N, nv) = P^T of the kernel joints' torques, which are
+    ``kernel_tau`` (N, n) (None otherwise); T, V, Vdot, F are the kernel links'.
     """
 
     tau: np.ndarray
@@ -146,6 +150,7 @@ class NewtonEuler:
     V: np.ndarray
     Vdot: np.ndarray
     F: np.ndarray
+    kernel_tau: np.ndarray | None = None
 
 
 def checked_rows(model: Model, name: str, x, N: int | None) -> np.ndarray:
@@ -372,6 +377,7 @@ def joint_friction(model: Model, qd: np.ndarray) -> np.ndarray:
 def inverse_dynamics(
     model: Model, q, qd=None, qdd=None, ftip=None, *, base=None, fext=None, gravity=True,
     threads: int | None = None, compiled: bool | None = None, out: np.ndarray | None = None,
+    mimic_torques: bool = False,
 ) -> np.ndarray:  # fmt: skip
     """Joint torques tau = ID(q, qd, qdd, F_tip, fext): (N, n) float64, or (n,) for one row.
 
@@ -402,16 +408,28 @@ def inverse_dynamics(
         out: An array to write the torques into and return instead of a new one: float64,
             C-contiguous, writeable, the result's shape ((N, nv), or (nv,) for one row q of
             shape (n,)), sharing no memory with the inputs; the same bits as without it.
+        mimic_torques: Also return each mimic joint's own torque (not the share P^T adds
+            to its master), (N, k) in the order of ``model.coordinates.mimics``.
 
     Returns:
         tau (N, n) float64 (N m or N), or (n,) for one row; a floating base (N, 6 + n).
-        With ``out``, ``out`` itself, filled.
+        With ``out``, ``out`` itself, filled. With ``mimic_torques``, (tau, tau_mimic).
+        A model with mimic or ball joints takes and gives rows of its coordinates (q
+        (N, nq), qd and qdd (N, nv); tau (N, nv) = P^T of the kernel joints', see
+        :mod:`rnea.kernel.reduced`).
 
     Raises:
         RneaError: An array of the wrong shape or type (complex, say), a base on a fixed
             robot, a table (:func:`rnea.torques` takes tables), or an ``out`` that cannot
             take the result.
     """
+    if mimic_torques or not model.coordinates.trivial:
+        from . import reduced
+
+        return reduced.inverse_dynamics(
+            model, q, qd, qdd, ftip, base=base, fext=fext, gravity=gravity, threads=threads,
+            compiled=compiled, out=out, mimic_torques=mimic_torques,
+        )  # fmt: skip
     _refuse_table(q, qd, qdd)
     single, q, qd, qdd, ftip, vdot0 = prepare(model, q, qd, qdd, ftip, gravity)
     N = q.shape[0]
@@ -464,6 +482,13 @@ def newton_euler(
     Raises:
         RneaError: As :func:`inverse_dynamics`.
     """
+    if not model.coordinates.trivial:
+        from . import reduced
+
+        return reduced.newton_euler(
+            model, q, qd, qdd, ftip, base=base, fext=fext, gravity=gravity, threads=threads,
+            compiled=compiled,
+        )  # fmt: skip
     single, q, qd, qdd, ftip, vdot0 = prepare(model, q, qd, qdd, ftip, gravity)
     fext = checked_loads(model, fext, q.shape[0])
     b = checked_base(model, base, q.shape[0], vdot0)

@@ -73,6 +73,13 @@ FRICTION_TERMS = ("armature", "viscous", "coulomb", "coulomb_pos", "coulomb_neg"
 _I_INDEX = ((0, 0), (0, 1), (1, 1), (0, 2), (1, 2), (2, 2))
 
 
+def _reduced():
+    """:mod:`rnea.kernel.reduced`: the regressor of mimic and ball joints' coordinates."""
+    from . import reduced
+
+    return reduced
+
+
 def _term_list(items, where: str) -> frozenset:
     import difflib
 
@@ -190,6 +197,8 @@ def parameter_names(model: Model, friction=False) -> list[str]:
     Returns:
         One name per entry of :func:`parameters` (model, friction).
     """
+    if not model.coordinates.trivial:
+        return _reduced().parameter_names(model, friction)
     first = 0 if model.floating else 1
     names = [f"{j}_{p}" for j in range(first, model.n + 1) for p in INERTIAL_NAMES]
     names += [f"{i + 1}_{t}" for i, t in _friction_columns(model, friction)]
@@ -210,9 +219,14 @@ def regressor_names(model: Model, friction=False) -> list[str]:
         nv times len(:func:`parameter_names`) names.
     """
     names = parameter_names(model, friction)
+    joints = (
+        [str(i + 1) for i in range(model.n)]
+        if model.coordinates.trivial
+        else _reduced().row_names(model)
+    )
     rows = (
         [f"base_{c}" for c in ("mx", "my", "mz", "fx", "fy", "fz")] if model.floating else []
-    ) + [str(i + 1) for i in range(model.n)]
+    ) + joints
     return [f"Y{i}_{p}" for i in rows for p in names]
 
 
@@ -332,6 +346,8 @@ def parameters(model: Model, friction=False, frames=None) -> np.ndarray:
     Raises:
         RneaError: An unknown friction term or joint, or frames of the wrong shape.
     """
+    if not model.coordinates.trivial:
+        return _reduced().parameters(model, friction, frames)
     out = [inertial_parameters(model.base_G)] if model.floating else []
     if frames is not None:
         frames = np.asarray(frames, dtype=np.float64)
@@ -373,6 +389,8 @@ def known_joint_torques(model: Model, qd, qdd, friction=False) -> np.ndarray:
     Returns:
         The torques (N, n) or (n,) (N m or N).
     """
+    if not model.coordinates.trivial:
+        return _reduced().known_joint_torques(model, qd, qdd, friction)
     from .reference import joint_friction
 
     qd = np.asarray(qd, dtype=np.float64)
@@ -505,6 +523,11 @@ def regressor(
         raise RneaError(
             "ftip enters only tau_0 = J^T F_tip, not Y: pass offset=True to get (Y, tau_0)"
         )
+    if not model.coordinates.trivial:
+        return _reduced().regressor(
+            model, q, qd, qdd, ftip, friction=friction, gravity=gravity, offset=offset,
+            base=base, threads=threads, compiled=compiled,
+        )  # fmt: skip
     single, q, qd, qdd, zero_tip, vdot0 = dynamics.prepare(model, q, qd, qdd, None, gravity)
     N, n = q.shape
     # Slots of the recursion: the links, after the base (slot 0) on a floating model.

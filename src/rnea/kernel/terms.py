@@ -52,6 +52,14 @@ _interpreted = interpreted("reference")
 DEFAULT_DT = 1e-3
 
 
+def _reduced():
+    """:mod:`rnea.kernel.reduced`, the algorithms on coordinates that are not the kernel
+    joints (mimic and ball joints); imported when such a model first comes."""
+    from . import reduced
+
+    return reduced
+
+
 def _q_rows(model: Model, q):
     return np.ndim(q) == 1, dynamics.checked_rows(model, "q", q, None)
 
@@ -103,6 +111,8 @@ def mass_matrix(
         RneaError: A wrong q, or an ``out`` of the wrong dtype, shape or layout, read-only
             or overlapping q.
     """
+    if not model.coordinates.trivial:
+        return _reduced().mass_matrix(model, q, out=out, threads=threads, compiled=compiled)
     single, q = _q_rows(model, q)
     N, nv = q.shape[0], model.nv
     shape = (nv, nv) if single else (N, nv, nv)
@@ -143,6 +153,10 @@ def gravity_torques(
 
     Returns:
         g (N, n) or (n,) (N m or N); a floating base (N, n+6), its wrench first."""
+    if not model.coordinates.trivial:
+        return _reduced().gravity_torques(
+            model, q, base=base, gravity=gravity, threads=threads, compiled=compiled
+        )
     single, q = _q_rows(model, q)
     z = np.zeros_like(q)
     tau = _rigid(model, q, z, z, None, gravity, threads, compiled, _only(model, base, "pose"))
@@ -165,6 +179,8 @@ def bias_torques(
 
     Returns:
         c (N, n) or (n,) (N m or N); a floating base (N, n+6), its wrench first."""
+    if not model.coordinates.trivial:
+        return _reduced().bias_torques(model, q, qd, base=base, threads=threads, compiled=compiled)
     single, q = _q_rows(model, q)
     tau = _rigid(
         model, q, qd, np.zeros_like(q), None, False, threads, compiled, _only(model, base, "twist")
@@ -192,6 +208,8 @@ def tip_torques(
     """
     if ftip is None:
         raise RneaError("tip_torques needs a tip wrench ftip (6,) or (N, 6)")
+    if not model.coordinates.trivial:
+        return _reduced().tip_torques(model, q, ftip, threads=threads, compiled=compiled)
     single, q = _q_rows(model, q)
     z = np.zeros_like(q)
     tau = _rigid(model, q, z, z, ftip, False, threads, compiled)
@@ -216,6 +234,8 @@ def friction_torques(model: Model, qd) -> np.ndarray:
     Raises:
         RneaError: qd of the wrong shape, or complex.
     """
+    if not model.coordinates.trivial:
+        return _reduced().friction_torques(model, qd)
     qd = dynamics.real_array("qd", qd)
     return dynamics.joint_friction(model, qd)
 
@@ -258,6 +278,9 @@ def _floating_tau(model, tau, N):
 def forward_rows(model, q, qd, tau, ftip, gravity, threads, compiled, fext=None, base=None):
     """Forward dynamics on (N, n) rows: (qdd, ok, q) with ok[r] False where M(q[r]) is not
     positive definite (qdd[r] is NaN there); (N, n+6) with a floating base."""
+    if not model.coordinates.trivial:
+        args = (ftip, gravity, threads, compiled, fext, base)
+        return _reduced().forward_rows(model, q, qd, tau, *args)
     q = dynamics.checked_rows(model, "q", q, None)
     if model.floating:
         full = _floating_tau(model, tau, q.shape[0])
@@ -336,6 +359,11 @@ def forward_dynamics(
         RneaError: Wrong inputs, or a row whose mass matrix is not positive definite
             (named).
     """
+    if not model.coordinates.trivial:
+        return _reduced().forward_dynamics(
+            model, q, qd, tau, ftip, base=base, fext=fext, gravity=gravity, threads=threads,
+            compiled=compiled,
+        )  # fmt: skip
     single = np.ndim(q) == 1
     qdd, ok, q = forward_rows(model, q, qd, tau, ftip, gravity, threads, compiled, fext, base)
     if not ok.all():  # a failed row with a finite q is an error; one with a NaN gives NaN
@@ -576,6 +604,11 @@ def simulate(
         RneaError: Wrong inputs, or a state where the mass matrix is not positive
             definite or the motion stops being finite (the time is named).
     """
+    if not model.coordinates.trivial:
+        return _reduced().simulate(
+            model, t, tau, q0, qd0, base=base, dt=dt, ftip=ftip, fext=fext, gravity=gravity,
+            compiled=compiled,
+        )  # fmt: skip
     dt = check_dt(dt)
     t = np.ascontiguousarray(np.asarray(t, dtype=np.float64))
     if t.ndim != 1:

@@ -92,9 +92,13 @@ class Coordinates:
         mimics   :class:`Mimic` per mimic joint, in kernel order, ``master`` resolved to
                  the independent joint at the end of its chain and the multiplier and
                  offset composed along it
-        source   (n,) int, read-only: the column of q and of v (scalar joints) each kernel
-                 joint's position comes from, -1 for a ball's kernel joints
-        scale, shift  (n,) read-only: q_k = scale q[source] + shift off the balls
+        source   (n,) int, read-only: the column of q each kernel joint's position comes
+                 from, -1 for a ball's kernel joints
+        vsource  (n,) int, read-only: likewise the column of v
+        scale, shift  (n,) read-only: q_k = scale q[source] + shift and qd_k = scale
+                 v[vsource] off the balls
+        carrier  (nv,) int, read-only: the kernel joint whose velocity each velocity
+                 coordinate is (P = 1 there)
     """
 
     n: int
@@ -110,6 +114,7 @@ class Coordinates:
     scale: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
     shift: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
     vsource: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
+    carrier: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
 
     @classmethod
     def identity(cls, n: int, joint_names=None) -> Coordinates:
@@ -234,8 +239,14 @@ class Coordinates:
         for ball in balls_out:
             for r in range(3):
                 P[ball.kernel[3 + r], ball.v0 + r] = 1.0
-        src.setflags(write=False)
-        vsrc.setflags(write=False)
+        carrier = np.empty(nv, dtype=np.intp)  # the kernel joint of each v column (P = 1)
+        for j in joints:
+            if j.kind == "ball":
+                carrier[j.v0 : j.v0 + 3] = j.kernel[3:]
+            else:
+                carrier[j.v0] = j.kernel[0]
+        for a in (src, vsrc, carrier):
+            a.setflags(write=False)
         return cls(
             n=n,
             nq=nq,
@@ -250,6 +261,7 @@ class Coordinates:
             scale=_frozen(scale),
             shift=_frozen(shift),
             vsource=vsrc,
+            carrier=carrier,
         )
 
     @property
@@ -291,32 +303,57 @@ class Coordinates:
         on = self.source >= 0
         q_k = np.zeros((N, self.n))
         q_k[:, on] = q[:, self.source[on]] * self.scale[on] + self.shift[on]
-        qd_k = None if qd is None else qd @ self.P.T
-        qdd_k = None if qdd is None else qdd @ self.P.T
+        qd_k = None if qd is None else self.kernel_velocities(qd)
+        qdd_k = None if qdd is None else self.kernel_accelerations(qd, qdd)
         if self.balls:
             from . import ball as _ball
 
             for b in self.balls:
-                kernel = list(b.kernel)
-                quat = q[:, b.q0 : b.q0 + 4]
-                w = np.zeros((N, 3)) if qd is None else qd[:, b.v0 : b.v0 + 3]
-                dw = np.zeros((N, 3)) if qdd is None else qdd[:, b.v0 : b.v0 + 3]
-                bq, bqd, bqdd = _ball.kernel_rows(quat, w, dw)
-                q_k[:, kernel] = bq
-                if qd_k is not None:
-                    qd_k[:, kernel] = bqd
-                if qdd_k is not None:
-                    qdd_k[:, kernel] = bqdd
+                q_k[:, list(b.kernel)] = _ball.kernel_rows(q[:, b.q0 : b.q0 + 4])[0]
         if single:
             return tuple(None if x is None else x[0] for x in (q_k, qd_k, qdd_k))
         return q_k, qd_k, qdd_k
 
+    def kernel_velocities(self, v) -> np.ndarray:
+        """P v: (N, nv) -> (N, n), the kernel joints' velocities (a ball's positioning joints
+        0); for accelerations without the balls' velocity products (see
+        :meth:`kernel_rows`)."""
+        v = np.asarray(v, dtype=np.float64)
+        if self.trivial:
+            return v
+        out = np.zeros((*v.shape[:-1], self.n))
+        on = self.vsource >= 0
+        out[..., on] = v[..., self.vsource[on]] * self.scale[on]
+        for b in self.balls:
+            out[..., list(b.kernel[3:])] = v[..., b.v0 : b.v0 + 3]
+        return out
+
+    def kernel_accelerations(self, qd, qdd) -> np.ndarray:
+        """The kernel joints' accelerations (N, n) of the coordinates' (N, nv) at the
+        velocities qd (N, nv) (None: 0): P qdd, less a ball's velocity product at its
+        velocity joints (see :mod:`rnea.model.ball`)."""
+        out = self.kernel_velocities(qdd)
+        if self.balls and qd is not None:
+            from . import ball as _ball
+
+            qd = np.asarray(qd, dtype=np.float64)
+            for b in self.balls:
+                w = qd[..., b.v0 : b.v0 + 3].reshape(-1, 3)
+                vp = _ball.velocity_product(w).reshape((*qd.shape[:-1], 3))
+                out[..., list(b.kernel[3:])] -= vp
+        return out
+
     def user_forces(self, tau_k):
-        """The coordinates' generalised forces tau_u = P^T tau_k: (N, n) -> (N, nv) (or
-        (n,) -> (nv,)). Trivial coordinates return ``tau_k`` itself."""
+        """The coordinates' generalised forces tau_u = P^T tau_k: (..., n) -> (..., nv)
+        (the last axis mapped). Trivial coordinates return ``tau_k`` itself."""
         if self.trivial:
             return tau_k
-        return np.asarray(tau_k) @ self.P
+        tau_k = np.asarray(tau_k, dtype=np.float64)
+        # P is a selection with a few weighted additions: gathered, not multiplied.
+        out = tau_k[..., self.carrier]
+        for m in self.mimics:
+            out[..., self.vsource[m.joint]] += m.multiplier * tau_k[..., m.joint]
+        return out
 
 
 def parse_mimic(links: list, joint_names: list, num, source) -> tuple:

@@ -12,8 +12,10 @@ its parent joint as its parent:
 * links attached through fixed joints are lumped into the body they are fixed to (wherever
   they sit: mid-chain, at a leaf, or hanging off a branch);
 * locked joints (``lock``: names, or True for every joint off the chain base -> tip) are
-  held at 0 (a mimic joint at its offset) and lumped like fixed joints; a mimic joint must
-  be locked, with the joint it mimics;
+  held at 0 (a mimic joint where its master's value puts it) and lumped like fixed joints;
+* a mimic joint (``<mimic joint multiplier offset>``) is a link with the YAML ``mimic`` key:
+  it follows its master (q = multiplier q_master + offset), which must move too (a mimic
+  joint and its master are locked both or neither);
 * everything fixed to the base, and everything not below it, never moves and is dropped.
 
 Frames of the result (see :data:`FRAMES_NOTE`): {0} is the base link's frame; {i} has its
@@ -638,26 +640,28 @@ def import_urdf_with_warnings(
             params=("tip",),
         )
     is_body = {j.name for j in bodies}
-    mimics = [j for j in bodies if j.mimic]
-    if len(mimics) == 1:
-        j = mimics[0]
-        raise RobotError(
-            f"mimic joints are not supported (it mimics '{j.mimic[0]}'; "
-            f"rnea's joints are independent): lock it with `lock` {j.name} (or "
-            f"`lock` {LOCK_MIMIC}: every mimic joint and the joints they mimic)",
-            source,
-            f"joint '{j.name}'",
-            params=("lock",),
-        )
-    if mimics:
-        raise RobotError(
-            f"{len(mimics)} mimic joints are not supported (rnea's joints are "
-            f"independent): {', '.join(j.name for j in mimics)}; lock them all "
-            f"with `lock` {LOCK_MIMIC} (every mimic joint and the joints they "
-            "mimic)",
-            source,
-            params=("lock",),
-        )
+    for j in bodies:  # a mimic joint follows a master that moves: a link of the model
+        if j.mimic is None:
+            continue
+        master = urdf.joints.get(j.mimic[0])
+        if master is None:
+            raise RobotError(
+                f'<mimic joint="{j.mimic[0]}">: no such joint', source, f"joint '{j.name}'"
+            )
+        if master.name not in is_body:
+            why = (
+                "a fixed joint"
+                if master.type not in MOVABLE
+                else "locked"
+                if master in below
+                else f"not below the base link '{base}'"
+            )
+            raise RobotError(
+                f"mimics the joint '{master.name}', which is {why}: lock both or neither",
+                source,
+                f"joint '{j.name}'",
+                params=("lock",),
+            )
 
     values: dict = {}  # locked mimic joints' positions, by name
 
@@ -743,6 +747,8 @@ def import_urdf_with_warnings(
         entry.update(
             {"M": _tidy_pose(M), "A": _tidy(A), "mass": _tidy(mass), "inertia": _tidy(inertia)}
         )
+        if j.mimic is not None:  # q = multiplier q_master + offset (rnea.model.coordinates)
+            entry["mimic"] = {"joint": j.mimic[0], "multiplier": j.mimic[1], "offset": j.mimic[2]}
         entry.update(j.limits or {})  # a locked joint's limits go with it: it has no torque
         entry.update(j.dynamics or {})
         links.append(entry)

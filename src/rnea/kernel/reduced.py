@@ -1,0 +1,565 @@
+"""The algorithms on a model's coordinates when they are not the kernel's joints.
+
+A model with mimic or ball joints (``not model.coordinates.trivial``, see
+:mod:`rnea.model.coordinates`) takes rows of its coordinates: q (N, nq), velocities and
+accelerations (N, nv). Each algorithm maps them to the kernel joints' rows
+(``coordinates.kernel_rows``), runs the kernel on them (the same model with trivial
+coordinates, :func:`kernel_model`) and maps the result back with the constant velocity map
+P (n, nv), qd_k = P v:
+
+    tau_u = P^T tau_k(q_k, qd_k, qdd_k)        inverse dynamics (Pinocchio's convention:
+                                               a master's torque includes its mimics')
+    M_u   = P^T M_k P                          the mass matrix (armature included)
+    g_u, c_u, (J^T F)_u, friction_u = P^T of the kernel's
+    qdd_u = M_u^-1 (tau_u - h_u)               forward dynamics, h_u = tau_u at qdd_u = 0
+                                               (Cholesky per row)
+    Y_u   = P^T Y_k                            the regressor (virtual links' columns dropped)
+
+A floating base's six rows and columns pass through unchanged (P is the identity on them).
+A mimic joint's armature and friction act on its own kernel joint, at its own velocity
+a qd_m, and reach the master through P^T: armature a^2 in M_u, friction a f(a qd_m).
+
+The public functions (:func:`rnea.inverse_dynamics`, :func:`rnea.mass_matrix`, ...) call
+these when the coordinates are not trivial; trivial coordinates never come here.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import weakref
+
+import numpy as np
+
+from ..errors import RneaError, RobotError
+from ..model import Model
+from ..model.coordinates import Coordinates
+from . import dynamics, terms
+
+_KERNEL_MODELS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def kernel_model(model: Model) -> Model:
+    """``model`` with trivial coordinates: its n kernel joints as independent joints (the
+    model the kernel runs; cached per model)."""
+    if model.coordinates.trivial:
+        return model
+    out = _KERNEL_MODELS.get(model)
+    if out is None:
+        out = dataclasses.replace(
+            model, mimic=(), coordinates=Coordinates.identity(model.n, model.joint_names)
+        )
+        _KERNEL_MODELS[model] = out
+    return out
+
+
+def refuse(model: Model, function: str):
+    """A one-line RobotError for a function that does not take mimic or ball joints yet
+    (rather than a wrong number); nothing for trivial coordinates."""
+    if not model.coordinates.trivial:
+        raise RobotError(f"{function} does not take mimic/ball joints yet ({model.name})")
+
+
+def _rows(model: Model, name: str, x, position: bool, N: int | None) -> np.ndarray:
+    """``x`` as (N, nq) (``position``) or (N, nv) float64 rows, or a one-line error naming
+    the coordinates."""
+    width = model.coordinates.nq if position else model.coordinates.nv
+    if x is None:
+        raise RneaError(f"{name} is missing: an array (N, {width}) or ({width},) is needed")
+    a = dynamics.real_array(name, x)
+    if a.ndim == 1:
+        a = a[None, :]
+    if a.ndim != 2 or a.shape[1] != width:
+        what, ball = ("position", 4) if position else ("velocity", 3)
+        raise RneaError(
+            f"{name} must have shape (N, {width}) or ({width},) for {model.name} (its "
+            f"{what} coordinates: mimic joints have none, a ball joint {ball}), got "
+            f"{np.shape(x)}"
+        )
+    if N is not None and a.shape[0] != N:
+        raise RneaError(f"{name} has {a.shape[0]} rows, q has {N}")
+    return np.ascontiguousarray(a)
+
+
+def _q(model: Model, q) -> np.ndarray:
+    return _rows(model, "q", q, True, None)
+
+
+def _v(model: Model, name: str, x, N) -> np.ndarray:
+    return _rows(model, name, x, False, N)
+
+
+def _offset(model: Model) -> int:
+    """Rows and columns of a floating base before the joints' (6, else 0)."""
+    return 6 if model.floating else 0
+
+
+def forces(model: Model, tau_k: np.ndarray) -> np.ndarray:
+    """P^T on the joints' part of (..., o + n) kernel forces (o = 6 with a floating base):
+    (..., o + nv)."""
+    o = _offset(model)
+    joints = model.coordinates.user_forces(tau_k[..., o:])
+    if not o:
+        return joints
+    return np.concatenate([tau_k[..., :o], joints], axis=-1)
+
+
+def full_map(model: Model) -> np.ndarray:
+    """P with a floating base's identity block first: (o + n, o + nv)."""
+    P, o = model.coordinates.P, _offset(model)
+    if not o:
+        return P
+    out = np.zeros((o + P.shape[0], o + P.shape[1]))
+    out[:o, :o] = np.eye(o)
+    out[o:, o:] = P
+    return out
+
+
+def congruence(model: Model, X: np.ndarray, right: np.ndarray | None = None) -> np.ndarray:
+    """P^T X P (or P^T X ``right``) for rows of square kernel matrices X (N, o+n, o+n)."""
+    Pf = full_map(model)
+    return np.einsum("ia,nij,jb->nab", Pf, X, Pf if right is None else right, optimize=True)
+
+
+def _kernel_inputs(model, q, qd, qdd, at_rest=False):
+    """(single, q_k, qd_k, qdd_k) of checked coordinate rows (qd, qdd may be None;
+    ``at_rest``: qdd = 0, whose kernel rows hold the balls' velocity products)."""
+    single = np.ndim(q) == 1
+    q = _q(model, q)
+    N = q.shape[0]
+    qd = None if qd is None else _v(model, "qd", qd, N)
+    qdd = _zero(model, N) if at_rest else None if qdd is None else _v(model, "qdd", qdd, N)
+    return (single, *model.coordinates.kernel_rows(q, qd, qdd))
+
+
+def _zero(model, N):
+    return np.zeros((N, model.coordinates.nv))
+
+
+def inverse_dynamics(
+    model, q, qd, qdd, ftip=None, *, base=None, fext=None, gravity=True, threads=None,
+    compiled=None, out=None, mimic_torques=False,
+):  # fmt: skip
+    """tau_u = P^T tau_k (see :func:`rnea.inverse_dynamics`), (N, o + nv); with
+    ``mimic_torques`` also (N, k) the mimic joints' own torques tau_k (in the order of
+    ``coordinates.mimics``), as the tuple (tau_u, tau_mimic)."""
+    dynamics._refuse_table(q, qd, qdd)
+    single, q_k, qd_k, qdd_k = _kernel_inputs(model, q, qd, qdd)
+    K = kernel_model(model)
+    tau_k = dynamics.inverse_dynamics(
+        K, q_k, qd_k, qdd_k, ftip, base=base, fext=fext, gravity=gravity, threads=threads,
+        compiled=compiled,
+    )  # fmt: skip
+    tau = forces(model, tau_k)
+    if out is not None:
+        shape = tau.shape[1:] if single else tau.shape
+        dynamics.checked_out(model, out, shape, q=q, qd=qd, qdd=qdd)[...] = (
+            tau[0] if single else tau
+        )
+        tau = out[None] if single else out
+    result = tau[0] if single else tau
+    if not mimic_torques:
+        return result
+    o = _offset(model)
+    own = tau_k[:, [o + m.joint for m in model.coordinates.mimics]]
+    return result, (own[0] if single else own)
+
+
+def newton_euler(model, q, qd, qdd, ftip=None, *, base=None, fext=None, gravity=True,
+                 threads=None, compiled=None):  # fmt: skip
+    """The recursion's quantities per kernel link, ``tau`` the coordinates' P^T tau_k and
+    ``kernel_tau`` the kernel joints' own (see :class:`rnea.NewtonEuler`)."""
+    single, q_k, qd_k, qdd_k = _kernel_inputs(model, q, qd, qdd)
+    r = dynamics.newton_euler(
+        kernel_model(model), q_k, qd_k, qdd_k, ftip, base=base, fext=fext, gravity=gravity,
+        threads=threads, compiled=compiled,
+    )  # fmt: skip
+    tau_k = r.tau[None] if single else r.tau
+    tau = forces(model, tau_k)
+    return dataclasses.replace(r, tau=tau[0] if single else tau, kernel_tau=r.tau)
+
+
+def mass_matrix(model, q, *, out=None, threads=None, compiled=None):
+    """M_u = P^T M_k P (armature included): (N, o + nv, o + nv)."""
+    single, q_k, _, _ = _kernel_inputs(model, q, None, None)
+    M_k = terms.mass_matrix(kernel_model(model), q_k, threads=threads, compiled=compiled)
+    M = congruence(model, M_k)
+    if out is not None:
+        shape = M.shape[1:] if single else M.shape
+        dynamics.checked_out(model, out, shape, q=q)[...] = M[0] if single else M
+        return out
+    return M[0] if single else M
+
+
+def gravity_torques(model, q, *, base=None, gravity=True, threads=None, compiled=None):
+    """g_u = P^T g_k(q_k): (N, o + nv)."""
+    single, q_k, _, _ = _kernel_inputs(model, q, None, None)
+    g = terms.gravity_torques(
+        kernel_model(model), q_k, base=base, gravity=gravity, threads=threads, compiled=compiled
+    )
+    return forces(model, g)[0] if single else forces(model, g)
+
+
+def bias_torques(model, q, qd, *, base=None, threads=None, compiled=None):
+    """c_u = P^T ID_k(q_k, qd_k, qdd_k(qdd = 0)) without gravity (a ball's velocity product
+    enters qdd_k): (N, o + nv)."""
+    single, q_k, qd_k, qdd_k = _kernel_inputs(model, q, qd, None, at_rest=True)
+    tau = terms._rigid(
+        kernel_model(model), q_k, qd_k, qdd_k, None, False, threads, compiled,
+        terms._only(model, base, "twist"),
+    )  # fmt: skip
+    tau = forces(model, tau)
+    return tau[0] if single else tau
+
+
+def tip_torques(model, q, ftip, *, threads=None, compiled=None):
+    """(J^T F_tip)_u = P^T (J^T F_tip)_k: (N, nv)."""
+    single, q_k, _, _ = _kernel_inputs(model, q, None, None)
+    tau = terms.tip_torques(kernel_model(model), q_k, ftip, threads=threads, compiled=compiled)
+    tau = forces(model, np.atleast_2d(tau))
+    return tau[0] if single else tau
+
+
+def friction_torques(model, qd):
+    """P^T friction_k(P qd): (N, nv) or (nv,)."""
+    qd = dynamics.real_array("qd", qd)
+    if qd.shape[-1:] != (model.coordinates.nv,):
+        raise RneaError(
+            f"qd must have shape (N, {model.coordinates.nv}) or ({model.coordinates.nv},) "
+            f"for {model.name}, got {qd.shape}"
+        )
+    qd_k = model.coordinates.kernel_velocities(qd)
+    return model.coordinates.user_forces(dynamics.joint_friction(model, qd_k))
+
+
+def _user_tau(model, tau, N):
+    """tau (N, nv), or (N, o + nv) with a floating base (a zero base wrench when absent)."""
+    nv, o = model.coordinates.nv, _offset(model)
+    a = dynamics.real_array("tau", tau)
+    if a.ndim == 1:
+        a = a[None, :]
+    if o and a.ndim == 2 and a.shape == (N, nv):
+        return np.concatenate([np.zeros((N, o)), a], axis=1)
+    if a.ndim != 2 or a.shape != (N, o + nv):
+        also = f" or ({N}, {o + nv}) (the base's wrench first)" if o else ""
+        raise RneaError(f"tau must have shape ({N}, {nv}){also} for {model.name}, got {a.shape}")
+    return a
+
+
+def forward_rows(model, q, qd, tau, ftip, gravity, threads, compiled, fext=None, base=None):
+    """(qdd (N, o + nv), ok (N,) bool, q): qdd = M_u^-1 (tau_u - h_u), NaN and ok False
+    where M_u is not positive definite (or the row is not finite)."""
+    q = _q(model, q)
+    N = q.shape[0]
+    qd = _v(model, "qd", qd, N)
+    tau = _user_tau(model, tau, N)
+    q_k, qd_k, qdd_k = model.coordinates.kernel_rows(q, qd, _zero(model, N))
+    K = kernel_model(model)
+    b = None
+    if model.floating:  # the bias at a zero base acceleration
+        state = dynamics.base_state(base)
+        b = dynamics.BaseState(state.pose, state.twist, None)
+    elif base is not None:
+        dynamics.checked_base(model, base, 1, model.vdot0)  # the error for a fixed base
+    h = forces(
+        model,
+        dynamics.inverse_dynamics(
+            K, q_k, qd_k, qdd_k, ftip, base=b, fext=fext, gravity=gravity, threads=threads,
+            compiled=compiled,
+        ).reshape(N, -1),
+    )  # fmt: skip
+    M = congruence(model, terms.mass_matrix(K, q_k, threads=threads, compiled=compiled))
+    return (*_solve(M, tau - h), q)
+
+
+def _solve(M, rhs):
+    """(x, ok): x = M^-1 rhs per row by Cholesky; NaN and ok False where M is not positive
+    definite or a row is not finite."""
+    N = rhs.shape[0]
+    x = np.full(rhs.shape, np.nan)
+    ok = np.isfinite(M).all(axis=(1, 2)) & np.isfinite(rhs).all(axis=1)
+    try:
+        L = np.linalg.cholesky(M[ok])
+    except np.linalg.LinAlgError:
+        L = None
+    if L is None:  # find the failing rows one by one
+        for r in np.flatnonzero(ok):
+            try:
+                Lr = np.linalg.cholesky(M[r])
+            except np.linalg.LinAlgError:
+                ok[r] = False
+                continue
+            x[r] = np.linalg.solve(Lr.T, np.linalg.solve(Lr, rhs[r]))
+        return x, ok
+    if N and ok.any():
+        y = np.linalg.solve(L, rhs[ok][..., None])
+        x[ok] = np.linalg.solve(np.swapaxes(L, 1, 2), y)[..., 0]
+    return x, ok
+
+
+def forward_dynamics(model, q, qd, tau, ftip=None, *, base=None, fext=None, gravity=True,
+                     threads=None, compiled=None):  # fmt: skip
+    """qdd_u = M_u^-1 (tau_u - h_u): (N, o + nv) (see :func:`rnea.forward_dynamics`)."""
+    single = np.ndim(q) == 1
+    qdd, ok, q = forward_rows(model, q, qd, tau, ftip, gravity, threads, compiled, fext, base)
+    if not ok.all():
+        bad = np.flatnonzero(~ok & np.isfinite(q).all(axis=1))
+        if bad.size:
+            raise RneaError(
+                terms.not_positive_definite(model, f"row {bad[0]} (q = {q[bad[0]].tolist()})")
+            )
+    return qdd[0] if single else qdd
+
+
+def id_derivatives(model, q, qd, qdd, ftip=None, *, base=None, fext=None, gravity=True,
+                   threads=None, compiled=None):  # fmt: skip
+    """d tau_u / d (q, v, vdot), each (N, o + nv, o + nv): P^T (d tau_k/d q_k) P etc.; a
+    ball's columns in its chart q (x) exp(delta) with the terms of
+    :func:`rnea.model.ball.chart_derivatives` (see :mod:`rnea.model.ball`)."""
+    from .derivatives import Derivatives
+    from .derivatives import id_derivatives as kernel_derivatives
+
+    single = np.ndim(q) == 1
+    q = _q(model, q)
+    N = q.shape[0]
+    qd, qdd = _v(model, "qd", qd, N), _v(model, "qdd", qdd, N)
+    q_k, qd_k, qdd_k = model.coordinates.kernel_rows(q, qd, qdd)
+    d = kernel_derivatives(
+        kernel_model(model), q_k, qd_k, qdd_k, ftip, base=base, fext=fext, gravity=gravity,
+        threads=threads, compiled=compiled,
+    )  # fmt: skip
+    dq_k, dqd_k, M_k = (np.asarray(x).reshape(N, *np.shape(x)[-2:]) for x in d)
+    Pf = full_map(model)
+    dq, dv = dq_k @ Pf, dqd_k @ Pf
+    balls = model.coordinates.balls
+    if balls:
+        from ..model import ball as _ball
+
+        o = _offset(model)
+        for b in balls:
+            w, dw = qd[:, b.v0 : b.v0 + 3], qdd[:, b.v0 : b.v0 + 3]
+            Dqd, Dqdd, Dw = _ball.chart_derivatives(w, dw)
+            rows = [o + k for k in b.kernel[3:]]
+            cols = slice(o + b.v0, o + b.v0 + 3)
+            dq[:, :, cols] += dqd_k[:, :, rows] @ Dqd + M_k[:, :, rows] @ Dqdd
+            dv[:, :, cols] += M_k[:, :, rows] @ Dw
+    PT = Pf.T
+    out = [PT @ dq, PT @ dv, PT @ M_k @ Pf]
+    if single:
+        out = [x[0] for x in out]
+    return Derivatives(*out)
+
+
+# ---------------------------------------------------------------------------------------
+# Simulation on the coordinates: RK4 on (q, v) with equal substeps, as terms.simulate. A
+# ball's quaternion moves in the chart q = q_c (x) exp(delta) about its value q_c at the
+# substep's start (delta' = J_r(delta)^-1 w; Munthe-Kaas), the scalars as themselves.
+
+
+def _dexp_inverse(phi: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """J_r(phi)^-1 w (3,): the chart rate of a rotation vector phi under the body rate w."""
+    theta2 = float(phi @ phi)
+    if theta2 < 1e-8:  # the series of the coefficient below
+        c = 1.0 / 12.0 + theta2 / 720.0
+    else:
+        theta = np.sqrt(theta2)
+        c = 1.0 / theta2 - (1.0 + np.cos(theta)) / (2.0 * theta * np.sin(theta))
+    pw = np.cross(phi, w)
+    return w + 0.5 * pw + c * np.cross(phi, pw)
+
+
+class _Chart:
+    """The coordinates about a point q_c: x (nv,) -> q, and the rate of x under v."""
+
+    def __init__(self, coordinates: Coordinates):
+        self.c = coordinates
+        self.scalar_q = np.array([j.q0 for j in coordinates.joints if j.kind == "scalar"], int)
+        self.scalar_v = np.array([j.v0 for j in coordinates.joints if j.kind == "scalar"], int)
+
+    def point(self, qc: np.ndarray, x: np.ndarray) -> np.ndarray:
+        q = qc.copy()
+        q[self.scalar_q] += x[self.scalar_v]
+        if self.c.balls:
+            from ..model import ball as _ball
+
+            for b in self.c.balls:
+                phi = x[b.v0 : b.v0 + 3]
+                q[b.q0 : b.q0 + 4] = _ball.integrate(qc[None, b.q0 : b.q0 + 4], phi[None], 1.0)[0]
+        return q
+
+    def rate(self, x: np.ndarray, v: np.ndarray) -> np.ndarray:
+        out = v.copy()
+        for b in self.c.balls:
+            s = slice(b.v0, b.v0 + 3)
+            out[s] = _dexp_inverse(x[s], v[s])
+        return out
+
+
+class _Stop(Exception):
+    """Forward dynamics failed in a substep: status 1 (M not positive definite) or 2 (the
+    state is not finite), as the kernel's simulation reports them."""
+
+    def __init__(self, status: int):
+        super().__init__(status)
+        self.status = status
+
+
+def _rk4_step(chart: _Chart, qc, v, a, h, accel):
+    """One classical RK4 substep from (qc, v), a the acceleration there, in the chart about
+    qc: (q, v) at its end."""
+    kx, dx, dv = chart.rate(np.zeros_like(v), v), None, a
+    x1, v1 = 0.5 * h * kx, v + 0.5 * h * a
+    dx = kx.copy()
+    for step, weight in ((0.5 * h, 2.0), (h, 2.0), (None, 1.0)):
+        a1 = accel(chart.point(qc, x1), v1)
+        k1 = chart.rate(x1, v1)
+        dx, dv = dx + weight * k1, dv + weight * a1
+        if step is not None:
+            x1, v1 = step * k1, v + step * a1
+    return chart.point(qc, h / 6.0 * dx), v + h / 6.0 * dv
+
+
+def simulate(model, t, tau, q0, qd0=None, *, base=None, dt=terms.DEFAULT_DT, ftip=None,
+             fext=None, gravity=True, compiled=None):  # fmt: skip
+    """Integrate the forward dynamics of the coordinates (see :func:`rnea.simulate`): q
+    (K, nq), qd and qdd (K, nv); a ball's quaternion stays on the unit sphere."""
+    if model.floating:
+        raise RobotError(
+            f"simulate does not take mimic/ball joints on a floating base yet ({model.name})"
+        )
+    if base is not None:
+        dynamics.checked_base(model, base, 1, model.vdot0)  # the error for a fixed base
+    dt = terms.check_dt(dt)
+    t = np.ascontiguousarray(np.asarray(t, dtype=np.float64))
+    if t.ndim != 1 or not np.isfinite(t).all():
+        raise RneaError(f"t must be finite, of shape (K,), got shape {t.shape}")
+    gaps = np.diff(t)
+    if (gaps <= 0).any():
+        r = int(np.flatnonzero(gaps <= 0)[0]) + 1
+        raise RneaError(f"t must increase strictly: t[{r}] = {t[r]:g} after {t[r - 1]:g}")
+    c = model.coordinates
+    K = t.size
+    q0 = _q(model, q0)
+    qd0 = _zero(model, 1) if qd0 is None else _v(model, "qd0", qd0, 1)
+    if q0.shape[0] != 1 or not (np.isfinite(q0).all() and np.isfinite(qd0).all()):
+        raise RneaError(f"q0 and qd0 must be one finite row ({c.nq},) and ({c.nv},)")
+    tau = _user_tau(model, tau, K)
+    ftip = None if ftip is None else np.broadcast_to(dynamics.real_array("ftip", ftip), (K, 6))
+    fext = dynamics.checked_loads(model, fext, K)
+    counts = terms.interval_substeps(t, dt)
+    steps = float(counts.sum()) if K > 1 else 0.0
+    if steps > terms.MAX_SIMULATE_STEPS:
+        raise RneaError(terms.too_many_steps(steps, dt), params=("dt",))
+    chart = _Chart(c)
+    q, qd, qdd = np.empty((K, c.nq)), np.empty((K, c.nv)), np.empty((K, c.nv))
+    q[0], qd[0] = q0[0], qd0[0]
+    for r in range(K):
+        args = (
+            None if ftip is None else ftip[r],
+            gravity, None, compiled,
+            None if fext is None else fext[r if fext.shape[0] > 1 else 0],
+        )  # fmt: skip
+
+        def accel(x, v, r=r, args=args):
+            a, ok, _ = forward_rows(model, x[None], v[None], tau[r : r + 1], *args)
+            if not ok[0]:
+                raise _Stop(1 if np.isfinite(x).all() and np.isfinite(v).all() else 2)
+            return a[0]
+
+        time = float(t[r])
+        try:
+            qdd[r] = accel(q[r], qd[r])
+            if r == K - 1:
+                break
+            h = (t[r + 1] - t[r]) / counts[r]
+            x, v, a = q[r], qd[r], qdd[r]
+            for s in range(int(counts[r])):
+                time = float(t[r] + s * h)
+                if s:
+                    a = accel(x, v)
+                x, v = _rk4_step(chart, x, v, a, h, accel)
+        except _Stop as stop:
+            raise RneaError(terms.failure_message(model, stop.status, time, dt)) from None
+        q[r + 1], qd[r + 1] = x, v
+        if not (np.isfinite(x).all() and np.isfinite(v).all()):
+            raise RneaError(terms.failure_message(model, 2, float(t[r + 1]), dt))
+    return terms.Simulation(t, q, qd, qdd)
+
+
+# ---------------------------------------------------------------------------------------
+# The regressor: Y_u = P^T Y_k, the virtual links' (massless) columns dropped.
+
+
+def _kept(model: Model, friction) -> np.ndarray:
+    """(p_k,) bool: the kernel regressor's columns that are parameters of the coordinates'
+    (all but the ten of each virtual link)."""
+    from . import regressor as _regressor
+
+    K = kernel_model(model)
+    p = len(_regressor.parameter_names(K, friction))
+    keep = np.ones(p, dtype=bool)
+    virtual = getattr(model, "virtual", None)
+    if virtual is not None:
+        first = 10 if model.floating else 0  # a floating base's ten come first
+        for j in np.flatnonzero(np.asarray(virtual, dtype=bool)):
+            keep[first + 10 * j : first + 10 * j + 10] = False
+    return keep
+
+
+def parameter_names(model: Model, friction=False) -> list:
+    """:func:`rnea.parameter_names` of the kernel links, the virtual ones left out."""
+    from . import regressor as _regressor
+
+    names = _regressor.parameter_names(kernel_model(model), friction)
+    return [x for x, k in zip(names, _kept(model, friction)) if k]
+
+
+def parameters(model: Model, friction=False, frames=None) -> np.ndarray:
+    """:func:`rnea.parameters` of the kernel links, the virtual ones left out."""
+    from . import regressor as _regressor
+
+    return _regressor.parameters(kernel_model(model), friction, frames)[_kept(model, friction)]
+
+
+def row_names(model: Model) -> list:
+    """The names of the coordinates' force rows: ``{i}`` for the i-th independent joint
+    (1-based; a ball joint counts as one), ``{name}_mx`` .. ``{name}_mz`` for a ball."""
+    out = []
+    for i, j in enumerate(model.coordinates.joints, start=1):
+        out += [f"{j.name}_{c}" for c in ("mx", "my", "mz")] if j.kind == "ball" else [str(i)]
+    return out
+
+
+def known_joint_torques(model: Model, qd, qdd, friction=False) -> np.ndarray:
+    """P^T of the kernel joints' :func:`rnea.known_joint_torques` at P qd and the kernel
+    accelerations of qdd: (N, nv) or (nv,)."""
+    from . import regressor as _regressor
+
+    c = model.coordinates
+    qd = dynamics.real_array("qd", qd)
+    qdd = dynamics.real_array("qdd", qdd)
+    known = _regressor.known_joint_torques(
+        kernel_model(model), c.kernel_velocities(qd), c.kernel_accelerations(qd, qdd), friction
+    )
+    return c.user_forces(known)
+
+
+def regressor(model, q, qd, qdd, ftip=None, *, friction=False, gravity=True, offset=False,
+              base=None, threads=None, compiled=None):  # fmt: skip
+    """Y_u (N, o + nv, p) = P^T Y_k without the virtual links' columns (and tau_0 =
+    P^T tau_0,k with ``offset``); see :func:`rnea.regressor`."""
+    from . import regressor as _regressor
+
+    single, q_k, qd_k, qdd_k = _kernel_inputs(model, q, qd, qdd)
+    got = _regressor.regressor(
+        kernel_model(model), q_k, qd_k, qdd_k, ftip, friction=friction, gravity=gravity,
+        offset=offset, base=base, threads=threads, compiled=compiled,
+    )  # fmt: skip
+    Y_k, tau0 = got if offset else (got, None)
+    Y_k = Y_k[None] if single else Y_k
+    Y = np.swapaxes(forces(model, np.swapaxes(Y_k, 1, 2)), 1, 2)
+    Y = np.ascontiguousarray(Y[:, :, _kept(model, friction)])
+    if single:
+        Y = Y[0]
+    if not offset:
+        return Y
+    return Y, forces(model, np.asarray(tau0))
