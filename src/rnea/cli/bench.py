@@ -46,8 +46,10 @@ def bench(robot, rows, threads, seconds, debug, options):
 
     from rnea.io.progress import Progress
     from rnea.jobs import bench as job
+    from rnea.jobs.table import refuse_coordinates
 
     model = load_model(robot, options)
+    refuse_coordinates(model, "bench")
     click.echo(f"rnea: note: measuring {job.machine_line(model)}", err=True)
     with Progress("rnea bench") as bar:
         figures = job.bench(model, rows=rows, threads=threads, seconds=seconds, progress=bar.update)

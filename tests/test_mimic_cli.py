@@ -1,0 +1,216 @@
+"""The table commands on a robot with mimic joints (tests/data/mimic-arm.yaml): the trajectory
+holds the independent joints' columns only, the outputs are the generalised forces of those
+coordinates (P^T of the kernel joints'), and ``--mimic-torques`` adds each mimic's own torque.
+
+The reference is the same arm without its ``mimic`` keys (five independent joints), run at
+the kernel rows written out by hand (q3 = -0.5 q2 + 0.02, q5 = 2 q3 - 0.1 = -q2 - 0.06), with
+P^T applied by hand; the commands that do not take mimic joints yet must refuse in one line,
+never compute on the kernel's five columns.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from conftest import invoke, read_csv, rnea_cli, write_csv
+
+import rnea
+
+ROBOT = Path(__file__).resolve().parent / "data" / "mimic-arm.yaml"
+#: qd_k = P v for the arm's five kernel joints and its three coordinates (j1, j2, j4).
+P = np.array([[1, 0, 0], [0, 1, 0], [0, -0.5, 0], [0, 0, 1], [0, -1.0, 0]])
+SHIFT = np.array([0, 0, 0.02, 0, -0.06])
+
+
+@pytest.fixture(scope="module")
+def model():
+    return rnea.load_robot(str(ROBOT))
+
+
+@pytest.fixture(scope="module")
+def plain():
+    """The arm without mimic keys: the kernel's five joints, each a coordinate."""
+    d = yaml.safe_load(ROBOT.read_text())
+    for link in d["links"]:
+        link.pop("mimic", None)
+    return rnea.model.from_dict(d)
+
+
+def rows(seed=0, N=7):
+    rng = np.random.default_rng(seed)
+    return rng.uniform(-1, 1, (N, 3)), rng.normal(size=(N, 3)), rng.normal(size=(N, 3))
+
+
+def kernel(q, qd, qdd):
+    return q @ P.T + SHIFT, qd @ P.T, qdd @ P.T
+
+
+def trajectory(path, q, qd, qdd, t=True):
+    N = q.shape[0]
+    head = (["t"] if t else []) + [f"{g}{i}" for g in ("q", "qd", "qdd") for i in (1, 2, 3)]
+    cols = ([0.01 * np.arange(N)] if t else []) + list(np.column_stack([q, qd, qdd]).T)
+    return write_csv(path, head, np.column_stack(cols))
+
+
+def test_the_coordinates_are_the_independent_joints(model):
+    c = model.coordinates
+    assert (model.n, c.nq, c.nv, c.names) == (5, 3, 3, ("j1", "j2", "j4"))
+    np.testing.assert_array_equal(c.P, P)
+
+
+def test_torques_are_the_reduced_forces_of_the_arm_without_mimics(workdir, model, plain):
+    q, qd, qdd = rows()
+    path = trajectory(workdir / "traj.csv", q, qd, qdd)
+    header, out = read_csv(rnea_cli("torques", ROBOT, path).stdout)
+    assert header == ["t", "tau1", "tau2", "tau3"]
+    tau_k = rnea.inverse_dynamics(plain, *kernel(q, qd, qdd))
+    np.testing.assert_allclose(out[:, 1:], tau_k @ P, rtol=0, atol=1e-12)
+    # The command is the library's function, bit for bit.
+    np.testing.assert_array_equal(out[:, 1:], rnea.inverse_dynamics(model, q, qd, qdd))
+
+
+def test_mimic_torques_are_the_mimics_own(workdir, model, plain):
+    q, qd, qdd = rows(1)
+    path = trajectory(workdir / "traj.csv", q, qd, qdd)
+    header, out = read_csv(rnea_cli("torques", ROBOT, path, "--mimic-torques").stdout)
+    assert header == ["t", "tau1", "tau2", "tau3", "tau_j3", "tau_j5"]
+    tau_k = rnea.inverse_dynamics(plain, *kernel(q, qd, qdd))
+    np.testing.assert_allclose(out[:, 4:], tau_k[:, [2, 4]], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(out[:, 1:4], tau_k @ P, rtol=0, atol=1e-12)
+    named = read_csv(
+        rnea_cli("torques", ROBOT, path, "--mimic-torques", "--names", "joints").stdout
+    )[0]
+    assert named == ["t", "tau_j1", "tau_j2", "tau_j4", "tau_j3", "tau_j5"]
+    # The table function gives the command's numbers.
+    pd = pytest.importorskip("pandas")
+    frame = pd.read_csv(path)
+    got = rnea.torques(model, frame, mimic_torques=True)
+    assert list(got.columns) == header
+    np.testing.assert_array_equal(got.to_numpy(), out)
+
+
+def test_mass_matrix_gravity_bias_tip_forces(workdir, model, plain):
+    q, qd, qdd = rows(2)
+    path = trajectory(workdir / "traj.csv", q, qd, qdd)
+    q_k, qd_k, _ = kernel(q, qd, qdd)
+    header, M = read_csv(rnea_cli("mass-matrix", ROBOT, path).stdout)
+    assert header == ["t"] + [f"M{i}{j}" for i in (1, 2, 3) for j in (1, 2, 3)]
+    ref = np.einsum("ia,nij,jb->nab", P, rnea.mass_matrix(plain, q_k), P)
+    np.testing.assert_allclose(M[:, 1:].reshape(-1, 3, 3), ref, rtol=0, atol=1e-12)
+    header, g = read_csv(rnea_cli("gravity", ROBOT, path).stdout)
+    assert header == ["t", "g1", "g2", "g3"]
+    np.testing.assert_allclose(g[:, 1:], rnea.gravity_torques(plain, q_k) @ P, atol=1e-12)
+    header, c = read_csv(rnea_cli("bias", ROBOT, path).stdout)
+    assert header == ["t", "c1", "c2", "c3"]
+    np.testing.assert_allclose(c[:, 1:], rnea.bias_torques(plain, q_k, qd_k) @ P, atol=1e-12)
+    f = [0.1, -0.2, 0.3, 1.0, 2.0, -3.0]
+    header, tt = read_csv(rnea_cli("tip-forces", ROBOT, path, "--ftip", *map(str, f)).stdout)
+    assert header == ["t", "tau1", "tau2", "tau3"]
+    np.testing.assert_allclose(tt[:, 1:], rnea.tip_torques(plain, q_k, f) @ P, atol=1e-12)
+
+
+def test_tip_forces_of_a_load_on_a_mimic_link(workdir, model, plain):
+    """A load on the mimic joint's link (finger) reaches the master through P^T."""
+    q, qd, qdd = rows(3, 4)
+    N = q.shape[0]
+    fz = np.linspace(1, 4, N)
+    head = ["t", "q1", "q2", "q3", "g_fx", "g_fy", "g_fz"]
+    body = np.column_stack([0.1 * np.arange(N), q, np.zeros((N, 2)), fz])
+    path = write_csv(workdir / "load.csv", head, body)
+    _, out = read_csv(rnea_cli("tip-forces", ROBOT, path, "--load", "g=finger").stdout)
+    # The static torques that hold the load: J_finger^T F at the kernel rows, then P^T.
+    q_k = kernel(q, qd, qdd)[0]
+    fext = np.zeros((N, 5, 6))
+    p = rnea.frame_placements(plain, q_k, ["finger"])[:, 0, :3, 3]  # the link's origin
+    fext[:, 2, 3:] = np.column_stack([np.zeros((N, 2)), fz])
+    fext[:, 2, :3] = np.cross(p, fext[:, 2, 3:])
+    z = np.zeros_like(q_k)
+    ref = -rnea.inverse_dynamics(plain, q_k, z, z, fext=fext, gravity=False) @ P
+    np.testing.assert_allclose(out[:, 1:], ref, rtol=0, atol=1e-12)
+
+
+def test_forward_and_simulate_invert_torques(workdir, model):
+    q, qd, qdd = rows(4)
+    tau = rnea.inverse_dynamics(model, q, qd, qdd)
+    N = q.shape[0]
+    head = ["t"] + [f"{g}{i}" for g in ("q", "qd", "tau") for i in (1, 2, 3)]
+    path = write_csv(workdir / "fw.csv", head, np.column_stack([0.01 * np.arange(N), q, qd, tau]))
+    header, out = read_csv(rnea_cli("forward", ROBOT, path).stdout)
+    assert header == ["t", "qdd1", "qdd2", "qdd3"]
+    np.testing.assert_allclose(out[:, 1:], qdd, rtol=0, atol=1e-9)
+    # simulate, then torques of what it wrote: the torques that drove it (ID(FD) = tau).
+    t = np.linspace(0, 0.2, 21)
+    u = np.column_stack([np.sin(3 * t), 0.5 * np.cos(2 * t), 0.2 + 0 * t])
+    sim_in = write_csv(workdir / "u.csv", ["t", "tau1", "tau2", "tau3"], np.column_stack([t, u]))
+    res = rnea_cli("simulate", ROBOT, sim_in, "--q0", "0.1,-0.2,0.3", "-o", "sim.csv")
+    assert res.stdout == ""
+    header, sim = read_csv(workdir / "sim.csv")
+    assert header == ["t"] + [f"{g}{i}" for g in ("q", "qd", "qdd") for i in (1, 2, 3)]
+    np.testing.assert_allclose(sim[0, 1:4], [0.1, -0.2, 0.3])
+    _, back = read_csv(rnea_cli("torques", ROBOT, "sim.csv").stdout)
+    np.testing.assert_allclose(back[:, 1:], u, rtol=0, atol=1e-9)
+
+
+def test_degrees_convert_the_independent_revolute_joints(workdir, model):
+    q, qd, qdd = rows(5)
+    rad = read_csv(rnea_cli("torques", ROBOT, trajectory(workdir / "r.csv", q, qd, qdd)).stdout)
+    path = trajectory(workdir / "d.csv", *(np.degrees(x) for x in (q, qd, qdd)))
+    deg = read_csv(rnea_cli("torques", ROBOT, path, "--degrees").stdout)
+    np.testing.assert_allclose(deg[1], rad[1], rtol=1e-12, atol=1e-12)
+
+
+def test_a_table_of_the_kernel_joints_is_refused(workdir, fails):
+    """q1..q5 (a column per kernel joint) is not read as the coordinates plus two extras."""
+    rng = np.random.default_rng(6)
+    head = ["t"] + [f"{g}{i}" for g in ("q", "qd", "qdd") for i in range(1, 6)]
+    write_csv("k.csv", head, rng.normal(size=(3, 16)))
+    fails(
+        ["torques", ROBOT, "k.csv", "-o", "OUT"],
+        "k.csv: header:",
+        "q4, q5",
+        "3 of mimic-arm (independent joints)",
+        "mimic joints have no columns",
+    )
+
+
+def test_mimic_torques_needs_mimic_joints(workdir, fails):
+    write_csv("p.csv", ["q1", "q2", "qd1", "qd2", "qdd1", "qdd2"], np.zeros((2, 6)))
+    fails(["torques", "planar-2r", "p.csv", "--mimic-torques", "-o", "OUT"], "has no mimic joints")
+
+
+@pytest.mark.parametrize(
+    "command",
+    [
+        ["identify", ROBOT, "TRAJ", "-o", "id.yaml"],
+        ["validate", ROBOT, "TRAJ"],
+        ["regressor", ROBOT, "TRAJ"],
+        ["explain", ROBOT, "TRAJ", "--row", "1"],
+        ["explain", ROBOT, "--q", "0,0,0"],
+        ["excite", ROBOT, "-o", "x.csv", "--q-limits", "-1:1"],
+        ["stats", "TRAJ", "--robot", ROBOT],
+        ["bench", ROBOT],
+        ["torques", ROBOT, "TRAJ", "--dump-dir", "dump"],
+    ],
+    ids=lambda c: " ".join(
+        str(x) for x in c[:1] + [a for a in c[2:] if str(a).startswith("--")][:1]
+    ),
+)
+def test_commands_without_mimic_support_refuse(workdir, fails, command):
+    q, qd, qdd = rows(7, 3)
+    trajectory(workdir / "traj.csv", q, qd, qdd)
+    args = ["traj.csv" if a == "TRAJ" else a for a in command]
+    fails(args, "does not take mimic joints yet", "mimic-arm has j3, j5")
+
+
+def test_derive_names_the_independent_joints(workdir, model):
+    t = np.linspace(0, 1, 101)
+    q = np.column_stack([np.sin(t), np.cos(t), t**2])
+    path = write_csv(workdir / "q.csv", ["t", "q1", "q2", "q3"], np.column_stack([t, q]))
+    res = invoke(["derive", path, "--robot", ROBOT, "--names", "joints"])
+    assert res.exit_code == 0, res.output
+    header = res.stdout.splitlines()[0].split(",")
+    assert header[:4] == ["t", "q1", "q2", "q3"]
+    assert header[4:] == [f"{g}_{j}" for g in ("qd", "qdd") for j in ("j1", "j2", "j4")]
