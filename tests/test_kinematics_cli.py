@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
+import yaml
 from conftest import invoke, read_csv, write_csv
 
 import rnea
@@ -240,3 +241,39 @@ def test_kinematics_table_is_the_command_and_the_library(workdir):
     assert np.array_equal(out[cols].to_numpy(), J.reshape(len(df), -1))
     with pytest.raises(rnea.RneaError, match=r"frame 'tool1'.*did you mean 'tool0'"):
         rnea.kinematics_table(model, df, ["tool1"])
+
+
+def test_ball_and_mimic_joints_have_the_users_columns(workdir):
+    """A ball joint's three velocity columns name the Jacobian's (NAME_wx..NAME_wz), a
+    mimic joint has none; the twist written is J v over the user's velocity columns, and
+    the frame moves as it does on the kernel rows the coordinates map to."""
+    d = rnea.load_robot("ur5").to_dict()
+    for k in ("A", "effort_limit", "velocity_limit", "position_limit"):
+        d["links"][3].pop(k, None)
+    d["links"][3]["type"] = "ball"
+    d["links"][2]["mimic"] = {"joint": "shoulder_lift_joint", "multiplier": -0.5, "offset": 0.2}
+    Path("r.yaml").write_text(yaml.safe_dump(d))
+    model = rnea.load_robot("r.yaml")
+    from rnea.io.columns import ColumnMap, joint_columns
+
+    cols = [c for g in ("q", "qd", "qdd") for c in joint_columns(ColumnMap(), g, model)]
+    rng = np.random.default_rng(5)
+    N = 6
+    data = rng.uniform(-1, 1, (N, len(cols)))
+    quat = [k for k, c in enumerate(cols) if c.startswith("wrist_1_joint_q")]
+    data[:, quat] /= np.linalg.norm(data[:, quat], axis=1, keepdims=True)
+    write_csv("r.csv", cols, data)
+    res = invoke(["kinematics", "r.yaml", "r.csv", "--frames", "tool0", "--jacobian",
+                  "--reference", "world", "-o", "k.csv"])  # fmt: skip
+    assert res.exit_code == 0, res.stderr
+    out = table("k.csv")
+    v_names = ["1", "2", "wrist_1_joint_wx", "wrist_1_joint_wy", "wrist_1_joint_wz", "4", "5"]
+    J = block(out, [f"J_tool0_{r}_{j}" for r in TWIST for j in v_names]).reshape(N, 6, -1)
+    speed = joint_columns(ColumnMap(), "qd", model)
+    v = data[:, [cols.index(c) for c in speed]]
+    assert rel(block(out, [f"tool0_{c}" for c in TWIST]), np.einsum("nij,nj->ni", J, v)) < 1e-12
+    q_k, qd_k, _ = model.coordinates.kernel_rows(
+        data[:, : model.coordinates.nq], v, np.zeros_like(v)
+    )
+    plain = rnea.frame_velocities(model, q_k, qd_k, ["tool0"], "world", kernel=True)[:, 0]
+    assert rel(block(out, [f"tool0_{c}" for c in TWIST]), plain) < 1e-12
