@@ -25,9 +25,14 @@ def check(robot, strict, debug, options):
     """
     from rnea import load_robot
     from rnea.jobs.check import summary
+    from rnea.model.dh_import import conversion_lines, read_table
 
     model = options.robot.edit(load_robot(robot, **options.robot.urdf))
-    for line in summary(model):
+    lines = summary(model)
+    table = read_table(robot)  # a YAML given by a DH table: what it became, after the title
+    if table is not None:
+        lines[1:1] = conversion_lines(model, table[1], len(table[0][table[1]]))
+    for line in lines:
         click.echo(in_flags(line))
     if strict and model.warnings:
         fail(

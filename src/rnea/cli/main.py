@@ -29,6 +29,7 @@ COMMANDS = {
     "check": "check:check",
     "import-urdf": "import_urdf:import_urdf",
     "import-mjcf": "import_mjcf:import_mjcf",
+    "import-dh": "import_dh:import_dh",
     "explain": "explain:explain",
     "plot": "plot:plot",
     "derive": "derive:derive",

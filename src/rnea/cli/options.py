@@ -513,14 +513,15 @@ def column_map(columns):
     return ColumnMap.parse(columns)
 
 
-def write_description(d: dict, source: str, output: str):
+def write_description(d: dict, source: str, output: str, text: str | None = None):
     """The robot description ``d``, imported from ``source``, as YAML to ``output`` (``-``:
-    stdout), atomically; checked first to load again as written."""
+    stdout), atomically; checked first to load again as written. ``text``: the YAML of
+    ``d`` when the importer writes its own (default: :func:`rnea.model.yaml_writer.to_yaml`)."""
     from rnea.io.outputs import atomic_path, check_distinct_paths
     from rnea.model import parse_yaml
     from rnea.model.yaml_writer import to_yaml
 
-    text = to_yaml(d)
+    text = to_yaml(d) if text is None else text
     parse_yaml(text, source)  # what we write must load as is
     if output == "-":
         click.echo(text, nl=False)

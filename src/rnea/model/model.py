@@ -72,6 +72,11 @@ TOP_KEYS = (
     "base_link",
     "frames",
     *LOOP_TOP_KEYS,
+    # A Denavit-Hartenberg table in place of links, and its base and tool (rnea.model.dh).
+    "dh",
+    "mdh",
+    "dh_base",
+    "dh_tool",
 )
 #: Keys of the floating base's ``base_link`` mapping.
 BASE_LINK_KEYS = ("name", "mass", "inertia", "com", "G")
@@ -922,6 +927,10 @@ def from_dict(d, source: str | None = None) -> Model:
 
         params = evaluate_parameters(params, source)
     num = _Numbers(source, params)
+    if any(key in d for key in ("dh", "mdh", "dh_base", "dh_tool")):
+        from .dh import from_table  # the table's rows become links, then this again
+
+        return from_table(d, num, from_dict, check_se3)
     gravity = num.array(d.get("gravity", list(DEFAULT_GRAVITY)), (3,), "gravity")
     warnings: list[str] = []
     floating, base_G, base_name = _floating_base(d, num, warnings, source)
