@@ -71,15 +71,37 @@ class _Frame(NamedTuple):
     M: np.ndarray | None  # (12,) the frame in {slot}, None: the slot's own frame
 
 
+def _soa(parts) -> np.ndarray:
+    """The components ``parts`` (each (...,) or a scalar) as one array (..., k) whose
+    components each lie contiguous in memory (a view of (k, ...)): the passes below read
+    one component of many rows at a time, which this layout makes fast."""
+    shape = np.broadcast_shapes(*(np.shape(x) for x in parts))
+    out = np.empty((len(parts), *shape))
+    for k, x in enumerate(parts):
+        out[k] = x
+    return np.moveaxis(out, 0, -1)
+
+
 def _inverse(T):
     """T^-1 (..., 12) of T (..., 12): [R^T | -R^T p]."""
     Rt = [T[..., 4 * (k % 3) + k // 3] for k in range(9)]  # R^T row-major
-    p = spatial.translation(T)
+    p = [T[..., 3], T[..., 7], T[..., 11]]
     out = []
     for r in range(3):
         row = Rt[3 * r : 3 * r + 3]
-        out += [*row, -(row[0] * p[..., 0] + row[1] * p[..., 1] + row[2] * p[..., 2])]
-    return np.stack(np.broadcast_arrays(*out), axis=-1)
+        out += [*row, -(row[0] * p[0] + row[1] * p[1] + row[2] * p[2])]
+    return _soa(out)
+
+
+def _compose(Ta, Tb):
+    """Ta Tb (..., 12), as :func:`rnea.kernel.spatial.compose`, in the layout of :func:`_soa`."""
+    out = []
+    for r in range(3):
+        a = [Ta[..., 4 * r + k] for k in range(4)]
+        for c in range(4):
+            x = a[0] * Tb[..., c] + a[1] * Tb[..., 4 + c] + a[2] * Tb[..., 8 + c]
+            out.append(x + a[3] if c == 3 else x)
+    return _soa(out)
 
 
 def _as12(M) -> np.ndarray:
@@ -187,7 +209,7 @@ def _state(model, q, qd, qdd, base, threads) -> _State:
     for i in range(1, n + 1):
         p = int(model.parent[i - 1]) + 1
         Tinv = _inverse(Ts[i])  # T_{lambda(i),i}
-        W[i] = Tinv if W[p] is None else spatial.compose(W[p], Tinv)
+        W[i] = Tinv if W[p] is None else _compose(W[p], Tinv)
     return _State(W, Vs, Vds, N)
 
 
@@ -196,7 +218,7 @@ def _placement(st: _State, f: _Frame):
     W = st.W[f.slot]
     if W is None:
         W = np.broadcast_to(_IDENTITY, (st.N, 12))
-    return W if f.M is None else spatial.compose(W, f.M)
+    return W if f.M is None else _compose(W, f.M)
 
 
 def _ancestors(model, slot: int) -> list:
@@ -208,12 +230,10 @@ def _ancestors(model, slot: int) -> list:
     return out[::-1]
 
 
-def _shift(p):
-    """[1 | -p] (N, 12): the transform from {0} to the frame at p with {0}'s axes."""
-    T = np.zeros((p.shape[0], 12))
-    T[:, 0] = T[:, 5] = T[:, 10] = 1.0
-    T[:, 3], T[:, 7], T[:, 11] = -p[:, 0], -p[:, 1], -p[:, 2]
-    return T
+def _shift(Tf):
+    """[1 | -p] (N, 12), p the origin of Tf (N, 12): from {0} to the frame at p with {0}'s
+    axes."""
+    return _soa([1.0, 0.0, 0.0, -Tf[:, 3], 0.0, 1.0, 0.0, -Tf[:, 7], 0.0, 0.0, 1.0, -Tf[:, 11]])
 
 
 def _express(Tf, X, reference):
@@ -223,7 +243,7 @@ def _express(Tf, X, reference):
         return X
     extra = (None,) * (X.ndim - 2)
     if reference == "aligned":
-        return spatial.adjoint(_shift(spatial.translation(Tf))[(slice(None), *extra)], X)
+        return spatial.adjoint(_shift(Tf)[(slice(None), *extra)], X)
     return spatial.adjoint(_inverse(Tf)[(slice(None), *extra)], X)
 
 
@@ -237,15 +257,37 @@ def _from_local(Tf, X, reference):
 
 
 def _world_columns(model, st: _State) -> np.ndarray:
-    """(N, nk, 6): the kernel's velocity columns as spatial twists in {0} (nk = n, or 6 + n
+    """(N, 6, nk): the kernel's velocity columns as spatial twists in {0} (nk = n, or 6 + n
     with the base's first): Ad_{T_0,i} A_i."""
     o = 6 if model.floating else 0
-    cols = np.zeros((st.N, o + model.n, 6))
+    cols = np.empty((st.N, 6, o + model.n))
     if model.floating:
-        cols[:, :6] = spatial.adjoint(st.W[0][:, None], np.eye(6))
+        cols[:, :, :6] = spatial.adjoint_matrix(st.W[0])
     for j in range(model.n):
-        cols[:, o + j] = spatial.adjoint(st.W[j + 1], model.A[j])
+        cols[:, :, o + j] = spatial.adjoint(st.W[j + 1], model.A[j])
     return cols
+
+
+def _columns_at(Tf, S, reference):
+    """Spatial twists S (N, 6, m) in {0} ("world") in ``reference`` at the frame of pose
+    Tf (N, 12)."""
+    if reference == "world":
+        return S
+    w, v = S[:, :3], S[:, 3:]
+    p = [Tf[:, 3, None], Tf[:, 7, None], Tf[:, 11, None]]
+    # the velocity of the body's point at f's origin: v + w x p
+    v = np.stack(
+        [
+            v[:, 0] + w[:, 1] * p[2] - w[:, 2] * p[1],
+            v[:, 1] + w[:, 2] * p[0] - w[:, 0] * p[2],
+            v[:, 2] + w[:, 0] * p[1] - w[:, 1] * p[0],
+        ],
+        axis=1,
+    )
+    if reference == "aligned":
+        return np.concatenate([w, v], axis=1)
+    Rt = np.swapaxes(Tf.reshape(-1, 3, 4)[:, :, :3], 1, 2)
+    return np.concatenate([Rt @ w, Rt @ v], axis=1)
 
 
 def _user_columns(model, J, coords):
@@ -326,16 +368,14 @@ def frame_jacobians(
     st = _state(model, q, qd, qdd, base, threads)
     cols = _world_columns(model, st)
     o = 6 if model.floating else 0
-    out = np.zeros((st.N, len(specs), cols.shape[1], 6))
+    out = np.zeros((st.N, len(specs), 6, cols.shape[2]))
     for a, f in enumerate(specs):
-        Xw = np.zeros_like(cols)
         idx = [o + j for j in _ancestors(model, f.slot)]
         if model.floating:
             idx = list(range(6)) + idx
-        Xw[:, idx] = cols[:, idx]
-        out[:, a] = _express(_placement(st, f), Xw, reference)
-    J = _user_columns(model, np.swapaxes(out, -1, -2), coords)
-    return _finish(np.ascontiguousarray(J), single, one)
+        if idx:
+            out[:, a][..., idx] = _columns_at(_placement(st, f), cols[..., idx], reference)
+    return _finish(_user_columns(model, out, coords), single, one)
 
 
 def frame_velocities(
@@ -468,30 +508,47 @@ def centroidal_map(
     single, q, qd, qdd, coords = _user_rows(model, q, None, None, kernel)
     st = _state(model, q, qd, qdd, base, threads)
     bodies = _bodies(model)
-    cols = _world_columns(model, st)  # (N, nk, 6) spatial twists in {0}
-    # h of every column about {0}'s origin: sum over the bodies it moves of G^0_i S^0_j,
-    # G^0_i = Ad_{T_i0}^T G_i Ad_{T_i0} the body's inertia in {0}.
-    G0 = [None] * (model.n + 1)
-    for slot, G, _, _ in bodies:
-        if st.W[slot] is not None:
-            X = spatial.adjoint_matrix(_inverse(st.W[slot]))
-            G0[slot] = spatial.transpose(X) @ G @ X
-    composite = list(G0)
-    for i in range(model.n, 0, -1):  # children first: the subtree's inertia
+    mass = _total_mass(model, bodies)
+    N, n = st.N, model.n
+    # Each body's inertia in {0} by its 10 parameters: mass m, first moment m c (3), and the
+    # rotational inertia about {0}'s origin I_o = R I_c R^T + m ([c]^T [c]) (3, 3); summed
+    # over each subtree (children first), the composite inertias.
+    m_sub = np.zeros(n + 1)
+    h_sub = np.zeros((n + 1, N, 3))
+    I_sub = np.zeros((n + 1, N, 3, 3))
+    for slot, G, m, cb in bodies:
+        W = st.W[slot]
+        if W is None:
+            continue
+        S = spatial.skew(cb)
+        R = W.reshape(N, 3, 4)[:, :, :3]
+        c = spatial.rotate(W, cb) + spatial.translation(W)
+        m_sub[slot] = m
+        h_sub[slot] = m * c
+        I_sub[slot] = (R @ (G[:3, :3] + m * S @ S)) @ np.swapaxes(R, 1, 2) - m * (
+            spatial.skew(c) @ spatial.skew(c)
+        )
+    for i in range(n, 0, -1):
         p = int(model.parent[i - 1]) + 1
-        if composite[i] is not None:
-            composite[p] = composite[i] if composite[p] is None else composite[p] + composite[i]
+        m_sub[p] += m_sub[i]
+        h_sub[p] += h_sub[i]
+        I_sub[p] += I_sub[i]
+    cols = _world_columns(model, st)  # (N, 6, nk) spatial twists in {0}
     o = 6 if model.floating else 0
-    h = np.zeros_like(cols)
-    if model.floating and composite[0] is not None:
-        h[:, :6] = (composite[0] @ np.swapaxes(cols[:, :6], 1, 2)).swapaxes(1, 2)
-    for j in range(model.n):
-        if composite[j + 1] is not None:
-            h[:, o + j] = spatial.matvec(composite[j + 1], cols[:, o + j])
-    c = _com(model, st, bodies)
-    h[..., :3] -= spatial.cross(c[:, None], h[..., 3:])
-    A = _user_columns(model, np.swapaxes(h, 1, 2), coords)
-    A = np.ascontiguousarray(A)
+    A = np.zeros_like(cols)
+    for k in range(cols.shape[2]):
+        slot = 0 if k < o else k - o + 1
+        w, v, hs = cols[:, :3, k], cols[:, 3:, k], h_sub[slot]
+        # the momentum of the subtree moving with the twist (w, v), about {0}'s origin
+        A[:, :3, k] = (I_sub[slot] @ w[..., None])[..., 0] + spatial.cross(hs, v)
+        A[:, 3:, k] = m_sub[slot] * v + spatial.cross(w, hs)
+    c = h_sub[0] / mass  # every body is in the subtree of slot 0
+    # about the centre of mass: k_G = k - c x l
+    l = A[:, 3:]
+    A[:, 0] -= c[:, 1, None] * l[:, 2] - c[:, 2, None] * l[:, 1]
+    A[:, 1] -= c[:, 2, None] * l[:, 0] - c[:, 0, None] * l[:, 2]
+    A[:, 2] -= c[:, 0, None] * l[:, 1] - c[:, 1, None] * l[:, 0]
+    A = _user_columns(model, A, coords)
     return A[0] if single else A
 
 
