@@ -221,3 +221,18 @@ def test_lock_given_a_link_names_the_joint_that_moves_it(fails):
         "cannot lock 'left_toe'",
         "the joint that moves it is 'left_knee'",
     )
+
+
+def test_identify_only_takes_a_frame_for_its_link(workdir):
+    """`identify --only tool0` (UR5's flange, a frame on wrist_3_link) fits wrist_3_link's
+    ten parameters: the same robot as `--only wrist_3_link`, and not that of another link."""
+    from test_identify import measured_log
+
+    path, *_ = measured_log("log.csv", rnea.load_robot("ur5"), rows=801, seed=4)
+    written = {}
+    for only in ("tool0", "wrist_3_link", "wrist_2_link"):
+        res = invoke(["identify", "ur5", path, "--only", only, "-o", f"{only}.yaml"])
+        assert res.exit_code == 0, res.stderr
+        written[only] = Path(f"{only}.yaml").read_text().split("\n", 3)[-1]
+    assert written["tool0"] == written["wrist_3_link"]
+    assert written["tool0"] != written["wrist_2_link"]

@@ -65,9 +65,10 @@ from .options import (
     is_flag=False,
     flag_value="*",
     metavar="[LINK]",
-    help="Identify only LINK's ten inertial parameters (a name or 1-based number; "
-    "bare --only: the last link), the rest held at ROBOT's: a tool or payload "
-    "(--payload MASS:X,Y,Z adds a first guess of it to the tip link).",
+    help="Identify only LINK's ten inertial parameters (a name, a frame's on the link "
+    "such as tool0, or a 1-based number; bare --only: the last link), the rest held at "
+    "ROBOT's: a tool or payload (--payload MASS:X,Y,Z adds a first guess of it to the "
+    "tip link).",
 )
 @click.option(
     "--holdout",

@@ -1218,18 +1218,21 @@ def parse_holdout(text) -> float:
 
 
 def _only_link(model: Model, only) -> int:
-    """``only``'s link index (0-based): a link name, its 1-based number, or True/"*"/"" for
-    the last link."""
+    """``only``'s link index (0-based): a link name, a named frame's (the link it is fixed
+    to: ``tool0``), its 1-based number, or True/"*"/"" for the last link."""
     if only is True or only in ("*", "", "last", "tip"):
         return model.n - 1
     text = str(only)
     if text in model.link_names:
         return model.link_names.index(text)
+    frame = next((f for f in model.frames if f.name == text and f.parent >= 0), None)
+    if frame is not None:
+        return frame.parent
     if text.isdigit() and 1 <= int(text) <= model.n:
         return int(text) - 1
     raise RneaError(
         f"`only`: no link {text!r} in {model.name} (its links: "
-        f"{', '.join(model.link_names)}; or a number 1..{model.n})",
+        f"{', '.join(model.link_names)}, or a frame on one; or a number 1..{model.n})",
         params=("only",),
     )
 
