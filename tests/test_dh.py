@@ -290,3 +290,19 @@ def test_right_angles_are_exact():
     """alpha = pi/2 gives an exact 0 and 1 in M (a table's right angle, not 6e-17 off)."""
     model = rnea.from_dict({"dh": [{"alpha": "pi/2", "a": 0.5, "mass": 1.0}]}, "one.yaml")
     assert model.M[0, :3, :3].tolist() == [[1, 0, 0], [0, 0, -1], [0, 1, 0]]
+
+
+def test_docs_example_is_the_toolbox_puma560():
+    """The table in docs/robots.md loads as the toolbox's Puma560 (the rigid links, joint
+    1's motor terms), {n+1} 0.1 m past the last DH frame."""
+    text = (Path(__file__).resolve().parents[1] / "docs" / "robots.md").read_text()
+    block = text.split("### DH tables", 1)[1].split("```yaml\n", 1)[1].split("```", 1)[0]
+    model = rnea.parse_yaml(block, "robots.md")
+    rigid = rnea.from_dict(description("puma560", False), "puma560.yaml")
+    motor = rnea.from_dict(description("puma560", True), "puma560.yaml")
+    np.testing.assert_allclose(model.M, rigid.M, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(model.A, rigid.A, rtol=0, atol=1e-12)
+    assert np.array_equal(model.G, rigid.G)
+    assert model.armature[0] == motor.armature[0]
+    assert model.position_limit[0].tolist() == DATA["puma560"]["dh"][0]["qlim"]
+    np.testing.assert_allclose(model.M_tip[:3, 3], rigid.M_tip[:3, 3] + [0, 0, 0.1], atol=1e-15)

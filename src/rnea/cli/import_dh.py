@@ -6,20 +6,19 @@ import click
 
 from rnea.errors import visible
 
-from .options import debug_option, handle_errors, in_flags, write_description
+from .options import (
+    debug_option,
+    description_output_option,
+    handle_errors,
+    in_flags,
+    write_description,
+)
 
 
 @click.command("import-dh")
 @click.argument("table", metavar="FILE.yaml")
 @click.option("--name", default=None, help="The robot's name (default: the file's).")
-@click.option(
-    "-o",
-    "--output",
-    default="-",
-    metavar="FILE",
-    show_default=True,
-    help="YAML file to write; - for stdout.",
-)
+@description_output_option
 @debug_option
 @handle_errors
 def import_dh(table, name, output, debug):

@@ -420,6 +420,15 @@ output_option = click.option(
     show_default=True,
     help="Output table (.csv, .csv.gz, .parquet, or OpenSim's .sto or .mot); - for stdout.",
 )
+#: -o of an import command: the robot YAML it writes.
+description_output_option = click.option(
+    "-o",
+    "--output",
+    default="-",
+    metavar="FILE",
+    show_default=True,
+    help="YAML file to write; - for stdout.",
+)
 columns_option = _field("carried")(
     "--columns",
     "-c",
