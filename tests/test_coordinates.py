@@ -1,7 +1,10 @@
 """The coordinates of a model (rnea.model.coordinates): trivial for today's robots, the map
-of mimic joints to kernel rows, chains and cycles of mimics, the YAML ``mimic`` key."""
+of mimic joints to kernel rows, chains and cycles of mimics, the YAML ``mimic`` key; and the
+algorithms on ball joints' coordinates (rnea.kernel.reduced) against MuJoCo."""
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -84,3 +87,161 @@ def test_bad_mimic_keys_are_one_line_errors(mimic, fragment):
     assert fragment in text
     assert "\n" not in text
     assert "arm.yaml" in text
+
+
+# ---------------------------------------------------------------------------------------
+# Ball joints: every algorithm on the quaternion coordinates, against MuJoCo (constraints
+# off), finite differences on the rotation manifold, the regressor identity and energy.
+
+DATA = Path(__file__).resolve().parent / "data"
+BALL_MODELS = ("ball_chain.xml", "ball_humanoid.xml")
+
+
+def _ball_rows(model, N, seed):
+    rng = np.random.default_rng(seed)
+    c = model.coordinates
+    q = rng.uniform(-1.0, 1.0, size=(N, c.nq))
+    for b in c.balls:
+        q[:, b.q0 : b.q0 + 4] /= np.linalg.norm(q[:, b.q0 : b.q0 + 4], axis=1, keepdims=True)
+    return q, rng.normal(size=(N, c.nv)), rng.normal(size=(N, c.nv))
+
+
+class MuJoCo:
+    """A MuJoCo model with constraints off and rnea's coordinate columns in its qpos/qvel."""
+
+    def __init__(self, path, model):
+        mujoco = pytest.importorskip("mujoco")
+        self.mj = mujoco
+        self.m = mujoco.MjModel.from_xml_path(str(path))
+        self.m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
+        self.d = mujoco.MjData(self.m)
+        qpos, dof = [], []
+        for j in model.coordinates.joints:
+            k = mujoco.mj_name2id(self.m, mujoco.mjtObj.mjOBJ_JOINT, j.name)
+            width = 4 if j.kind == "ball" else 1
+            qpos += range(self.m.jnt_qposadr[k], self.m.jnt_qposadr[k] + width)
+            dof += range(self.m.jnt_dofadr[k], self.m.jnt_dofadr[k] + width - (j.kind == "ball"))
+        self.qpos, self.dof = np.array(qpos), np.array(dof)
+
+    def set(self, q, v):
+        self.d.qpos[self.qpos] = q
+        self.d.qvel[self.dof] = v
+
+    def mass_matrix(self, q):
+        self.set(q, np.zeros(self.dof.size))
+        self.mj.mj_forward(self.m, self.d)
+        M = np.zeros((self.m.nv, self.m.nv))
+        self.mj.mj_fullM(self.m, self.d, M)
+        return M[np.ix_(self.dof, self.dof)]
+
+    def forward(self, q, v, tau):
+        self.set(q, v)
+        self.d.qfrc_applied[self.dof] = tau
+        self.mj.mj_forward(self.m, self.d)
+        return self.d.qacc[self.dof].copy()
+
+
+@pytest.mark.parametrize("name", BALL_MODELS)
+def test_ball_mass_matrix_and_forward_dynamics_match_mujoco(name):
+    model = rnea.load_robot(DATA / name)
+    assert model.coordinates.balls
+    mj = MuJoCo(DATA / name, model)
+    q, qd, tau = _ball_rows(model, 6, seed=11)
+    M = rnea.mass_matrix(model, q)
+    qdd = rnea.forward_dynamics(model, q, qd, tau)
+    for r in range(6):
+        np.testing.assert_allclose(M[r], mj.mass_matrix(q[r]), rtol=0, atol=1e-9)
+        want = mj.forward(q[r], qd[r], tau[r])
+        np.testing.assert_allclose(qdd[r], want, rtol=0, atol=1e-9 * max(1.0, np.abs(want).max()))
+    # The split of the torques: M qdd + c + g = tau (no joint terms on these models).
+    parts = np.einsum("nij,nj->ni", M, qdd) + rnea.bias_torques(model, q, qd)
+    parts += rnea.gravity_torques(model, q)
+    np.testing.assert_allclose(parts, tau, rtol=0, atol=1e-9)
+
+
+def _plus(model, q, dv):
+    """q (x) exp(dv) for the balls, q + dv for the scalar joints."""
+    from rnea.model import ball
+
+    q = q.copy()
+    for j in model.coordinates.joints:
+        if j.kind == "ball":
+            q[:, j.q0 : j.q0 + 4] = ball.integrate(q[:, j.q0 : j.q0 + 4], dv[:, j.v0 : j.v0 + 3], 1)
+        else:
+            q[:, j.q0] += dv[:, j.v0]
+    return q
+
+
+@pytest.mark.parametrize("name", BALL_MODELS)
+def test_ball_derivatives_match_differences_on_the_manifold(name):
+    model = rnea.load_robot(DATA / name)
+    q, qd, qdd = _ball_rows(model, 3, seed=12)
+    d = rnea.id_derivatives(model, q, qd, qdd)
+    nv = model.coordinates.nv
+    eps = 1e-6
+    dq, dqd = np.empty((3, nv, nv)), np.empty((3, nv, nv))
+    for k in range(nv):
+        e = np.zeros((3, nv))
+        e[:, k] = eps
+        up = rnea.inverse_dynamics(model, _plus(model, q, e), qd, qdd)
+        down = rnea.inverse_dynamics(model, _plus(model, q, -e), qd, qdd)
+        dq[:, :, k] = (up - down) / (2 * eps)
+        up = rnea.inverse_dynamics(model, q, qd + e, qdd)
+        dqd[:, :, k] = (up - rnea.inverse_dynamics(model, q, qd - e, qdd)) / (2 * eps)
+    scale = max(1.0, np.abs(dq).max())
+    np.testing.assert_allclose(d.dtau_dq, dq, rtol=0, atol=1e-7 * scale)
+    np.testing.assert_allclose(d.dtau_dqd, dqd, rtol=0, atol=1e-7 * max(1.0, np.abs(dqd).max()))
+    np.testing.assert_allclose(d.dtau_dqdd, rnea.mass_matrix(model, q), rtol=0, atol=1e-12)
+
+
+def test_ball_regressor_drops_the_virtual_links_and_gives_the_torques():
+    model = rnea.load_robot(DATA / "ball_humanoid.xml")
+    q, qd, qdd = _ball_rows(model, 4, seed=13)
+    Y = rnea.regressor(model, q, qd, qdd)
+    p = rnea.parameters(model)
+    names = rnea.parameter_names(model)
+    real = int((~np.asarray(model.virtual)).sum())
+    assert p.size == len(names) == 10 * real
+    assert Y.shape == (4, model.coordinates.nv, p.size)
+    tau = rnea.inverse_dynamics(model, q, qd, qdd)
+    np.testing.assert_allclose(Y @ p, tau, rtol=0, atol=1e-10 * np.abs(tau).max())
+    from rnea.kernel.regressor import regressor_names
+
+    rows = {x.split("_", 1)[0] for x in regressor_names(model)}
+    assert "Yneck" in rows  # a ball's rows: Yneck_mx_.., by name; a hinge's by number
+    assert "Y3" in rows
+
+
+def test_ball_simulation_keeps_energy_and_unit_quaternions():
+    """A free ball chain under gravity: the energy (1/2 v^T M v from the mass matrix, the
+    potential from the work of gravity, -g . sum m_i c_i) stays, the quaternions are unit, and
+    MuJoCo's own RK4 agrees."""
+    mujoco = pytest.importorskip("mujoco")
+    path = DATA / "ball_chain.xml"
+    model = rnea.load_robot(path)
+    c = model.coordinates
+    q0, qd0, _ = _ball_rows(model, 1, seed=14)
+    t = np.linspace(0.0, 0.3, 4)
+    sim = rnea.simulate(model, t, np.zeros((4, c.nv)), q0[0], qd0[0], dt=1e-3)
+    for b in c.balls:
+        np.testing.assert_allclose(np.linalg.norm(sim.q[:, b.q0 : b.q0 + 4], axis=1), 1, atol=1e-12)
+    mj = MuJoCo(path, model)
+    energy = []
+    for r in range(4):
+        mj.set(sim.q[r], sim.qd[r])
+        mujoco.mj_forward(mj.m, mj.d)
+        mujoco.mj_energyPos(mj.m, mj.d)
+        mujoco.mj_energyVel(mj.m, mj.d)
+        energy.append(mj.d.energy.sum())
+    kinetic = 0.5 * np.einsum("ni,nij,nj->n", sim.qd, rnea.mass_matrix(model, sim.q), sim.qd)
+    np.testing.assert_allclose(kinetic[-1], mj.d.energy[1], rtol=1e-9)
+    assert np.ptp(energy) < 1e-7 * max(1.0, np.abs(energy).max())
+    # MuJoCo's RK4 from the same state, the same step.
+    mj.m.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
+    mj.m.opt.timestep = 1e-3
+    mj.set(q0[0], qd0[0])
+    mj.d.time = 0.0
+    for _ in range(300):
+        mujoco.mj_step(mj.m, mj.d)
+    np.testing.assert_allclose(mj.d.qvel[mj.dof], sim.qd[-1], rtol=0, atol=1e-6)
+    np.testing.assert_allclose(mj.d.qpos[mj.qpos], sim.q[-1], rtol=0, atol=1e-6)

@@ -315,7 +315,7 @@ def id_derivatives(model, q, qd, qdd, ftip=None, *, base=None, fext=None, gravit
     """d tau_u / d (q, v, vdot), each (N, o + nv, o + nv): P^T (d tau_k/d q_k) P etc.; a
     ball's columns in its chart q (x) exp(delta) with the terms of
     :func:`rnea.model.ball.chart_derivatives` (see :mod:`rnea.model.ball`)."""
-    from .derivatives import Derivatives
+    from .derivatives import Derivatives, friction_derivative
     from .derivatives import id_derivatives as kernel_derivatives
 
     single = np.ndim(q) == 1
@@ -323,10 +323,9 @@ def id_derivatives(model, q, qd, qdd, ftip=None, *, base=None, fext=None, gravit
     N = q.shape[0]
     qd, qdd = _v(model, "qd", qd, N), _v(model, "qdd", qdd, N)
     q_k, qd_k, qdd_k = model.coordinates.kernel_rows(q, qd, qdd)
-    d = kernel_derivatives(
-        kernel_model(model), q_k, qd_k, qdd_k, ftip, base=base, fext=fext, gravity=gravity,
-        threads=threads, compiled=compiled,
-    )  # fmt: skip
+    options = {"base": base, "fext": fext, "gravity": gravity, "threads": threads}
+    options["compiled"] = compiled
+    d = kernel_derivatives(kernel_model(model), q_k, qd_k, qdd_k, ftip, **options)
     dq_k, dqd_k, M_k = (np.asarray(x).reshape(N, *np.shape(x)[-2:]) for x in d)
     Pf = full_map(model)
     dq, dv = dq_k @ Pf, dqd_k @ Pf
@@ -334,13 +333,23 @@ def id_derivatives(model, q, qd, qdd, ftip=None, *, base=None, fext=None, gravit
     if balls:
         from ..model import ball as _ball
 
-        o = _offset(model)
+        # The chart terms are the rigid body's: a ball's joint terms (armature, friction)
+        # act at its velocity joints' rates and accelerations, which the chart holds still.
+        K, o = kernel_model(model), _offset(model)
+        tau_k = dynamics.inverse_dynamics(K, q_k, qd_k, qdd_k, ftip, **options)
+        rigid = tau_k.reshape(N, -1)[:, o:] - K.armature * qdd_k
+        rigid -= dynamics.joint_friction(K, qd_k)
+        slope = friction_derivative(K, qd_k)
         for b in balls:
             w, dw = qd[:, b.v0 : b.v0 + 3], qdd[:, b.v0 : b.v0 + 3]
             Dqd, Dqdd, Dw = _ball.chart_derivatives(w, dw)
-            rows = [o + k for k in b.kernel[3:]]
+            v3 = list(b.kernel[3:])
+            rows = [o + k for k in v3]
             cols = slice(o + b.v0, o + b.v0 + 3)
             dq[:, :, cols] += dqd_k[:, :, rows] @ Dqd + M_k[:, :, rows] @ Dqdd
+            # Less the joint terms' share of those two, on the ball's own rows.
+            dq[:, rows, cols] -= slope[:, v3, None] * Dqd + K.armature[v3, None] * Dqdd
+            dq[:, rows, cols] += _ball.chart_moments(rigid[:, v3])
             dv[:, :, cols] += M_k[:, :, rows] @ Dw
     PT = Pf.T
     out = [PT @ dq, PT @ dv, PT @ M_k @ Pf]
