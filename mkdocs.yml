@@ -19,6 +19,7 @@ nav:
       - From a log to an identified robot: from-a-log.md
       - Errors and guarantees: guarantees.md
       - "M(q), c, g, loads, forward dynamics, simulation": dynamics.md
+      - "Kinematics: frames, centre of mass, momentum": kinematics.md
       - URDF and MJCF import: importers.md
       - Debugging and teaching: debugging.md
       - Many files and Dask: batches.md

@@ -230,23 +230,6 @@ def _ancestors(model, slot: int) -> list:
     return out[::-1]
 
 
-def _shift(Tf):
-    """[1 | -p] (N, 12), p the origin of Tf (N, 12): from {0} to the frame at p with {0}'s
-    axes."""
-    return _soa([1.0, 0.0, 0.0, -Tf[:, 3], 0.0, 1.0, 0.0, -Tf[:, 7], 0.0, 0.0, 1.0, -Tf[:, 11]])
-
-
-def _express(Tf, X, reference):
-    """Twists X (N, ..., 6) given in {0} (spatial, "world") in ``reference`` at the frame of
-    pose Tf (N, 12)."""
-    if reference == "world":
-        return X
-    extra = (None,) * (X.ndim - 2)
-    if reference == "aligned":
-        return spatial.adjoint(_shift(Tf)[(slice(None), *extra)], X)
-    return spatial.adjoint(_inverse(Tf)[(slice(None), *extra)], X)
-
-
 def _from_local(Tf, X, reference):
     """Body twists X (N, 6) in the frame of pose Tf (N, 12) in ``reference``."""
     if reference == "local":
