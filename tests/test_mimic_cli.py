@@ -214,3 +214,57 @@ def test_derive_names_the_independent_joints(workdir, model):
     header = res.stdout.splitlines()[0].split(",")
     assert header[:4] == ["t", "q1", "q2", "q3"]
     assert header[4:] == [f"{g}_{j}" for g in ("qd", "qdd") for j in ("j1", "j2", "j4")]
+
+
+def test_opensim_output_names_the_independent_joints(workdir):
+    q, qd, qdd = rows(8, 3)
+    rnea_cli("torques", ROBOT, trajectory(workdir / "traj.csv", q, qd, qdd), "-o", "tau.sto")
+    lines = (workdir / "tau.sto").read_text().splitlines()
+    assert lines[lines.index("endheader") + 1].split("\t") == [
+        "time",
+        "j1_moment",
+        "j2_moment",
+        "j4_moment",
+    ]
+
+
+def test_a_floating_base_with_mimic_joints(workdir, model):
+    """The base's columns come first, as without mimics; forward inverts torques."""
+    d = yaml.safe_load(ROBOT.read_text())
+    d.update(base="floating", base_link={"mass": 3.0, "inertia": [0.1, 0.2, 0.3]})
+    robot = workdir / "float.yaml"
+    robot.write_text(yaml.safe_dump(d))
+    m = rnea.load_robot(str(robot))
+    q, qd, qdd = rows(9, 4)
+    rng = np.random.default_rng(9)
+    quat = rng.normal(size=(4, 4))
+    quat /= np.linalg.norm(quat, axis=1, keepdims=True)
+    pose, twist, dtwist = (
+        np.column_stack([rng.normal(size=(4, 3)), quat]),
+        *rng.normal(size=(2, 4, 6)),
+    )
+    base = {}
+    for g, x in (("base_pose", pose), ("base_twist", twist), ("base_dtwist", dtwist)):
+        base.update(zip(rnea.io.columns.BASE_GROUPS[g], x.T))
+    cols = {
+        **base,
+        **{
+            f"{g}{i + 1}": x[:, i]
+            for g, x in (("q", q), ("qd", qd), ("qdd", qdd))
+            for i in range(3)
+        },
+    }
+    head = list(cols)
+    path = write_csv(workdir / "f.csv", head, np.column_stack([cols[c] for c in head]))
+    header, out = read_csv(rnea_cli("torques", robot, path, "--mimic-torques").stdout)
+    assert header == [*rnea.io.columns.BASE_OUTPUT, "tau1", "tau2", "tau3", "tau_j3", "tau_j5"]
+    tau, own = rnea.inverse_dynamics(
+        m, q, qd, qdd, base=rnea.BaseState(pose, twist, dtwist), mimic_torques=True
+    )
+    np.testing.assert_array_equal(out, np.column_stack([tau, own]))
+    given = {**cols, **dict(zip(header[:9], tau.T))}
+    head = [c for c in given if not c.startswith(("qdd", "base_d"))]
+    path = write_csv(workdir / "fw.csv", head, np.column_stack([given[c] for c in head]))
+    header, acc = read_csv(rnea_cli("forward", robot, path).stdout)
+    assert header[6:] == ["qdd1", "qdd2", "qdd3"]
+    np.testing.assert_allclose(acc, np.column_stack([dtwist, qdd]), rtol=0, atol=1e-9)

@@ -44,17 +44,21 @@ def force_suffix(kind: str) -> str:
 
 def opensim_names(model, header) -> list[str]:
     """``header``'s per-joint columns (tau1, g1, c1, q1, qd1, qdd1) named as OpenSim does
-    (see the module's docstring); other names as they are."""
+    (see the module's docstring); other names as they are. Mimic or ball joints: the index
+    counts the independent joints (:func:`rnea.io.columns.user_joints`)."""
+    from .columns import user_joints
+
+    joints = user_joints(model)
     out = []
     for c in header:
         m = _PER_JOINT.match(c)
-        if not m or int(m.group(2)) > model.n:
+        if not m or int(m.group(2)) > len(joints):
             out.append(c)
             continue
-        i = int(m.group(2)) - 1
-        name, group = model.joint_names[i], m.group(1)
+        name, _, _, k = joints[int(m.group(2)) - 1]
+        group = m.group(1)
         if group in _GENERALIZED_FORCES:
-            out.append(f"{name}_{force_suffix(model.kinds[i])}")
+            out.append(f"{name}_{force_suffix(model.kinds[k])}")
         else:
             out.append({"q": name, "qd": f"{name}_u", "qdd": f"{name}_dudt"}[group])
     if len(set(out)) != len(out):
