@@ -277,3 +277,33 @@ def test_ball_and_mimic_joints_have_the_users_columns(workdir):
     )
     plain = rnea.frame_velocities(model, q_k, qd_k, ["tool0"], "world", kernel=True)[:, 0]
     assert rel(block(out, [f"tool0_{c}" for c in TWIST]), plain) < 1e-12
+
+
+def test_chunks_and_blocks_give_the_rows_of_one_call(workdir, monkeypatch):
+    """Read from stdin in many chunks, each cut in blocks of a few rows: the same rows as
+    one library call on the whole table, in order, with the time column."""
+    from conftest import planar_trajectory
+
+    from rnea.io import reader
+    from rnea.jobs import kinematics as job
+
+    monkeypatch.setattr(reader, "CHUNK_BYTES", 1 << 12)
+    monkeypatch.setattr(job, "BLOCK_ENTRIES", 36 * 2 * 7)  # 7 rows a block
+    text = planar_trajectory(700)
+    model = rnea.load_robot("planar-2r")
+    link = model.link_names[-1]
+    res = invoke(["kinematics", "planar-2r", "-", "--frames", link, "--jacobian"], input=text)
+    assert res.exit_code == 0, res.stderr
+    out = table(res.stdout)
+    header, values = read_csv(text)
+    col = {c: values[:, i] for i, c in enumerate(header)}
+    q = block(col, ["q1", "q2"])
+    assert np.array_equal(out["t"], col["t"])
+    pose = rnea.frame_poses(model, q, link)
+    assert np.array_equal(
+        block(out, [f"{link}_{c}" for c in ("x", "y", "z", "qw", "qx", "qy", "qz")]), pose
+    )
+    J = rnea.frame_jacobians(model, q, link)
+    assert np.array_equal(
+        block(out, [f"J_{link}_{r}_{j}" for r in TWIST for j in (1, 2)]), J.reshape(-1, 12)
+    )
