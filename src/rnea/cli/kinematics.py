@@ -21,9 +21,9 @@ from .options import (
     "--frames",
     default=None,
     metavar="A,B,...",
-    help="The frames to report (required): links, named frames (a URDF link merged by a "
-    "fixed joint, a YAML frames entry) or base, comma-separated; `rnea check ROBOT` "
-    "lists them.",
+    help="The frames to report (required): links (a link's frame is its {i}, at its "
+    "centre of mass), named frames (a URDF link merged by a fixed joint, a YAML frames "
+    "entry) or base, comma-separated; `rnea check ROBOT` lists them.",
 )
 @click.option(
     "--reference",
