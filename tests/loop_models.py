@@ -11,7 +11,10 @@ from __future__ import annotations
 
 import numpy as np
 
+import rnea
+
 G_Y = 9.81
+RATIO = 0.1
 
 
 def _pose(x, y, angle) -> list:
@@ -194,3 +197,55 @@ class FourBar:
             d["frames"][1] = {"name": "rocker_end", "link": "stub", "M": _frame(0)}
             d["loops"] = [{"name": "c", "type": "weld", "a": "ground", "b": "rocker_end"}]
         return d
+
+
+def random_mechanism(seed: int, kind: str):
+    """A random spatial chain (revolute and prismatic joints about arbitrary axes) whose
+    last link is closed on the base by a ``kind`` loop, assembled at a random pose q* where
+    the dependent joints are well conditioned (the smallest singular value of the loop's
+    Jacobian in them over 0.3 of the largest): (description, tree (its Pinocchio twin:
+    tests/tree_models.Tree), q*, frame a's pose in its joint frame, frame b's in {0}, the
+    hinge axis in a)."""
+    from tree_models import random_tree
+
+    from rnea.model import lie
+
+    n = {"point": 4, "hinge": 6, "weld": 7}[kind]
+    tree = random_tree(seed, n, chain=True)
+    rng = np.random.default_rng(seed + 100)
+    for _ in range(1000):
+        q_star = rng.uniform(-1.0, 1.0, n)
+        Fa = np.eye(4)
+        Fa[:3, :3] = lie.exp_se3(np.r_[rng.standard_normal(3), 0, 0, 0])[:3, :3]
+        Fa[:3, 3] = rng.uniform(-0.3, 0.3, 3)
+        T = np.eye(4)
+        for i in range(n):
+            screw = (
+                np.r_[tree.axis[i], 0, 0, 0]
+                if tree.kinds[i] == "revolute"
+                else np.r_[0, 0, 0, tree.axis[i]]
+            )
+            T = T @ tree.placement[i] @ lie.exp_twist(screw, q_star[i])
+        Fb = T @ Fa  # b on the base where a is at q*
+        d = tree.to_dict(tip=False)
+        d["frames"] = [
+            {"name": "a", "link": f"b{n - 1}", "M": (lie.inv_se3(tree.com[n - 1]) @ Fa).tolist()},
+            {"name": "b", "link": "base", "M": Fb.tolist()},
+        ]
+        axis = rng.standard_normal(3)
+        axis /= np.linalg.norm(axis)
+        loop = {"name": "close", "type": kind, "a": "a", "b": "b"}
+        if kind == "hinge":
+            loop["axis"] = axis.tolist()
+        d["loops"] = [loop]
+        d["independent"] = ["j0"]
+        d["actuated"] = [f"j{n - 1}"]  # a dependent joint drives the mechanism
+        J = rnea.frame_jacobians(rnea.from_dict(d), q_star, "a", "aligned")[:, 1:]
+        rows = {"point": J[3:], "weld": J}.get(kind)
+        if kind == "hinge":
+            e = np.linalg.svd((Fa[:3, :3] @ axis)[None])[2][1:]  # across the axis, in {0}
+            rows = np.r_[e @ J[:3], J[3:]]
+        s = np.linalg.svd(rows, compute_uv=False)
+        if s[-1] > RATIO * s[0]:
+            return d, tree, q_star, Fa, Fb, axis
+    raise AssertionError("no well-conditioned pose")

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import robot_error
-from loop_models import FourBar
+from loop_models import FourBar, random_mechanism
 
 import rnea
 from rnea.kernel.loops import closed_loop_torques
@@ -169,3 +169,64 @@ def test_a_mechanism_past_its_reach_is_flagged_singular():
     assert list(np.flatnonzero(r.singular)) == [11, 12]
     tau, _ = fb.torque_and_pin_force(theta[:11], np.ones(11), np.zeros(11))
     np.testing.assert_allclose(r.tau[:11, 0], tau, rtol=1e-6)  # 4.3e10 N m at row 10
+
+
+# (Mechanisms whose dependent joints reach a fold within the motion are flagged singular,
+# rightly: hinge seed 1 is one.)
+@pytest.mark.parametrize(
+    ("kind", "seed"),
+    [("point", 1), ("point", 2), ("hinge", 2), ("hinge", 3), ("weld", 1), ("weld", 2)],
+)
+def test_spatial_loops_satisfy_pinocchios_kinematics_and_dynamics(kind, seed):
+    pin = pytest.importorskip("pinocchio")
+    d, tree, q_star, Fa, Fb, axis = random_mechanism(seed, kind)
+    model = rnea.from_dict(d)
+    t = np.linspace(0.0, 2.0, 25)
+    q = q_star[0] + 0.1 * np.sin(2 * t)
+    qd, qdd = 0.2 * np.cos(2 * t), -0.4 * np.sin(2 * t)
+    r = closed_loop_torques(model, q[:, None], qd[:, None], qdd[:, None], guess=q_star[1:])
+    assert not r.singular.any()
+    np.testing.assert_allclose(r.q[:, 0], q)
+    pm, _, order = tree.pinocchio()
+    assert order == list(range(model.n))
+    n = model.n
+    fa = pm.addFrame(pin.Frame("a", n, 0, pin.SE3(Fa), pin.FrameType.OP_FRAME))
+    fb = pm.addFrame(pin.Frame("b", 0, 0, pin.SE3(Fb), pin.FrameType.OP_FRAME))
+    data = pm.createData()
+    LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    for k in range(len(t)):
+        x, v, a = r.q[k], r.qd[k], r.qdd[k]
+        pin.forwardKinematics(pm, data, x, v, a)
+        pin.updateFramePlacements(pm, data)
+        Ta, Tb = data.oMf[fa], data.oMf[fb]
+        Va, Vb = (pin.getFrameVelocity(pm, data, f, LWA) for f in (fa, fb))
+        Aa, Ab = (pin.getFrameClassicalAcceleration(pm, data, f, LWA) for f in (fa, fb))
+        np.testing.assert_allclose(Ta.translation, Tb.translation, atol=1e-11)
+        np.testing.assert_allclose(Va.linear, Vb.linear, atol=1e-10)
+        np.testing.assert_allclose(Aa.linear, Ab.linear, atol=1e-9)
+        u = Ta.rotation @ axis
+        w, dw = Vb.angular - Va.angular, Ab.angular - Aa.angular
+        if kind == "weld":
+            np.testing.assert_allclose(Ta.rotation, Tb.rotation, atol=1e-11)
+            np.testing.assert_allclose(w, 0.0, atol=1e-10)
+            np.testing.assert_allclose(dw, 0.0, atol=1e-9)
+        elif kind == "hinge":
+            np.testing.assert_allclose(np.cross(u, Tb.rotation @ axis), 0.0, atol=1e-11)
+            np.testing.assert_allclose(np.cross(u, w), 0.0, atol=1e-10)
+            # w = s u: dw = ds u + s (w_a x u), across the axis
+            s = w @ u
+            across = dw - s * np.cross(Va.angular, u)
+            np.testing.assert_allclose(across - (across @ u) * u, 0.0, atol=1e-9)
+        # the equations of motion: M qdd + h = S_a^T tau_a + (J_b - J_a)^T F, F the loop's
+        # wrench on b (in a's axes: rotated into {0}; Pinocchio's order force first)
+        tau_tree = pin.rnea(pm, data, x, v, a)
+        pin.computeJointJacobians(pm, data, x)
+        Ja, Jb = (pin.getFrameJacobian(pm, data, f, LWA) for f in (fa, fb))
+        m, f = r.wrenches[k, 0, :3], r.wrenches[k, 0, 3:]
+        F = np.r_[Ta.rotation @ f, Ta.rotation @ m]
+        applied = (Jb - Ja).T @ F
+        applied[r.actuated] += r.tau[k]
+        scale = np.abs(tau_tree).max()
+        np.testing.assert_allclose(applied, tau_tree, rtol=0, atol=1e-9 * scale)
+        if kind == "hinge":
+            assert abs(m @ axis) < 1e-9 * scale  # no moment about the hinge's axis
