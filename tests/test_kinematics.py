@@ -205,7 +205,7 @@ def _with_frames(model, seed):
     rng = np.random.default_rng(seed)
     d = model.to_dict()
     frames = []
-    parents = ["base", *model.link_names]
+    parents = ["base", *(link["name"] for link in d["links"])]
     for k, parent in enumerate(parents):
         M = np.eye(4)
         M[:3, :3] = Rotation.random(random_state=rng).as_matrix()
@@ -448,6 +448,89 @@ def test_jacobian_and_acceleration_are_derivatives_of_the_placement(which):
     Ag = rnea.centroidal_map(model, q)
     h_G = rnea.centroidal_momentum(model, q, qd)
     np.testing.assert_allclose(np.einsum("nij,nj->ni", Ag, qd), h_G, rtol=0, atol=1e-12)
+
+
+def _quat_exp(phi):
+    """exp of rotation vectors (N, 3) as unit quaternions (N, 4) (qw, qx, qy, qz)."""
+    th = np.linalg.norm(phi, axis=1, keepdims=True)
+    u = np.where(th > 0, phi / np.where(th > 0, th, 1.0), 0.0)
+    return np.c_[np.cos(th / 2), np.sin(th / 2) * u]
+
+
+def _quat_mul(p, q):
+    w1, v1, w2, v2 = p[:, :1], p[:, 1:], q[:, :1], q[:, 1:]
+    return np.c_[w1 * w2 - (v1 * v2).sum(1, keepdims=True), w1 * v2 + w2 * v1 + np.cross(v1, v2)]
+
+
+def test_ball_joint_frames_move_with_the_quaternion_and_the_angular_velocity():
+    """A ball joint between two hinges: the user's q holds its quaternion, v its angular
+    velocity in the child frame. Along q(t) = (hinges q + t qd + t^2/2 qdd, quat (x)
+    exp(t w + t^2/2 dw)), the central differences of the poses are J v and those of the
+    twists the accelerations; the centroidal map gives the momentum."""
+    d = {
+        "name": "ball-arm",
+        "links": [
+            {"name": "l1", "joint": "j1", "M": np.eye(4).tolist(), "A": [0, 0, 1, 0, 0, 0],
+             "mass": 1.0, "inertia": [0.1, 0.2, 0.3]},
+            {"name": "l2", "joint": "sh", "type": "ball", "center": [0.05, 0, -0.2],
+             "M": [[0, -1, 0, 0.1], [1, 0, 0, 0], [0, 0, 1, 0.5], [0, 0, 0, 1]],
+             "mass": 2.0, "inertia": [0.1, 0.2, 0.3]},
+            {"name": "l3", "joint": "j3",
+             "M": [[1, 0, 0, 0.3], [0, 1, 0, 0], [0, 0, 1, 0.7], [0, 0, 0, 1]],
+             "A": [0, 1, 0, 0, 0, 0.2], "mass": 1.0, "inertia": [0.1, 0.2, 0.3]},
+        ],
+    }  # fmt: skip
+    model = _with_frames(rnea.from_dict(d), 3)
+    coords = model.coordinates
+    assert (coords.nq, coords.nv) == (6, 5)
+    rng = np.random.default_rng(5)
+    N, h = 4, 1e-5
+    quat = _quat_exp(rng.uniform(-2, 2, (N, 3)))
+    s, sd, sdd = (rng.uniform(-1.5, 1.5, (N, 2)) for _ in range(3))
+    w, dw = rng.uniform(-1.5, 1.5, (N, 3)), rng.uniform(-1.5, 1.5, (N, 3))
+
+    def rows(t):
+        qt = np.c_[s[:, 0] + t * sd[:, 0] + t * t / 2 * sdd[:, 0],
+                   _quat_mul(quat, _quat_exp(t * w + t * t / 2 * dw)),
+                   s[:, 1] + t * sd[:, 1] + t * t / 2 * sdd[:, 1]]  # fmt: skip
+        # the body angular velocity of quat (x) exp(phi(t)) is phi' - phi x phi' / 2 + O(t^2)
+        phi, dphi = t * w + t * t / 2 * dw, w + t * dw
+        vt = np.c_[
+            sd[:, 0] + t * sdd[:, 0], dphi - np.cross(phi, dphi) / 2, sd[:, 1] + t * sdd[:, 1]
+        ]
+        return qt, vt
+
+    q, v = rows(0.0)
+    vd = np.c_[sdd[:, 0], dw, sdd[:, 1]]
+    names = ["l1", "l2", "l3", *(f.name for f in model.frames)]
+    with pytest.raises(rnea.RneaError, match=r"virtual link .* name the joint's link 'l2'"):
+        rnea.frame_placements(model, q, ["l2_wy"])
+    T = rnea.frame_placements(model, q, names)
+    dT = (
+        rnea.frame_placements(model, rows(h)[0], names)
+        - rnea.frame_placements(model, rows(-h)[0], names)
+    ) / (2 * h)
+    S = dT @ lie.inv_se3_batch(T)
+    Vfd = np.concatenate(
+        [np.stack([S[..., 2, 1], S[..., 0, 2], S[..., 1, 0]], -1), S[..., :3, 3]], -1
+    )
+    J = rnea.frame_jacobians(model, q, names, "world")
+    assert J.shape == (N, len(names), 6, 5)
+    V = rnea.frame_velocities(model, q, v, names, "world")
+    np.testing.assert_allclose(np.einsum("nkij,nj->nki", J, v), V, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(V, Vfd, rtol=0, atol=1e-8)
+    Afd = (
+        rnea.frame_velocities(model, *rows(h), names, "world")
+        - rnea.frame_velocities(model, *rows(-h), names, "world")
+    ) / (2 * h)
+    A = rnea.frame_accelerations(model, q, v, vd, names, "world")
+    np.testing.assert_allclose(A, Afd, rtol=0, atol=1e-7)
+    np.testing.assert_allclose(
+        np.einsum("nij,nj->ni", rnea.centroidal_map(model, q), v),
+        rnea.centroidal_momentum(model, q, v),
+        rtol=0,
+        atol=1e-12,
+    )
 
 
 def test_one_row_one_name_and_bad_names():

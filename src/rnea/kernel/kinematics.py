@@ -108,9 +108,17 @@ def _as12(M) -> np.ndarray:
     return np.ascontiguousarray(np.asarray(M, dtype=np.float64)[:3, :4].reshape(12))
 
 
+def _virtual(model: Model) -> np.ndarray:
+    """(n,) bool: the massless links a ball, universal or planar joint expands into."""
+    virtual = getattr(model, "virtual", None)
+    return np.zeros(model.n, dtype=bool) if virtual is None else virtual
+
+
 def frame_names(model: Model) -> list:
     """Every name a frame may be given by: the links, the named frames, the base."""
-    names = [*model.link_names, *(f.name for f in model.frames), "base"]
+    virtual = _virtual(model)
+    links = [name for i, name in enumerate(model.link_names) if not virtual[i]]
+    names = [*links, *(f.name for f in model.frames), "base"]
     if model.base_name not in names:
         names.append(model.base_name)
     return names
@@ -118,13 +126,23 @@ def frame_names(model: Model) -> list:
 
 def resolve_frames(model: Model, frames) -> list:
     """The (slot, M) of each name (a link, a named frame, the base), or a one-line error
-    naming the unknown one with the closest name."""
+    naming the unknown one with the closest name (or, for a virtual link of a ball,
+    universal or planar joint, the joint's own link)."""
     out = []
     links = {name: i for i, name in enumerate(model.link_names)}
     named = {f.name: f for f in model.frames}
+    virtual = _virtual(model)
     for name in frames:
         if not isinstance(name, str):
             raise RneaError(f"frames: expected names (links or frames), got {name!r}")
+        if name in links and virtual[links[name]]:
+            # The links a ball, universal or planar joint adds before its own: their
+            # twists are parts of the joint's motion, not a body's.
+            body = next(model.link_names[i] for i in range(links[name], model.n) if not virtual[i])
+            raise RneaError(
+                f"frame '{name}' is a virtual link of a joint of {model.name}, not a body: "
+                f"name the joint's link '{body}' (or a frame on it)"
+            )
         if name in links:
             out.append(_Frame(links[name] + 1, None))
         elif name in named:
