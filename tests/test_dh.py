@@ -306,3 +306,27 @@ def test_docs_example_is_the_toolbox_puma560():
     assert model.armature[0] == motor.armature[0]
     assert model.position_limit[0].tolist() == DATA["puma560"]["dh"][0]["qlim"]
     np.testing.assert_allclose(model.M_tip[:3, 3], rigid.M_tip[:3, 3] + [0, 0, 0.1], atol=1e-15)
+
+
+def test_commands_take_a_table(workdir):
+    """A table is a robot to every command: torques as the library's, and explain
+    --symbolic's closed form (in numbers) that of the planar 2R arm."""
+    sp = pytest.importorskip("sympy")
+    Path("2r.yaml").write_text(yaml.safe_dump(planar_2r(False)))
+    q, qd, qdd = np.array([[0.3, -1.1], [0.7, 0.4], [-0.9, 1.6]])
+    Path("traj.csv").write_text(
+        "q1,q2,qd1,qd2,qdd1,qdd2\n" + ",".join(repr(float(x)) for x in (*q, *qd, *qdd)) + "\n"
+    )
+    out = ok(["torques", "2r.yaml", "traj.csv"]).stdout.splitlines()
+    assert out[0] == "tau1,tau2"
+    expected = planar_2r_closed_form(q, qd, qdd, 0.7, 0.45, 1.3, 0.8, 9.81)
+    np.testing.assert_allclose([float(x) for x in out[1].split(",")], expected, rtol=1e-12)
+    text = ok(["explain", "2r.yaml", "--symbolic"]).stdout
+    names = {f"{k}{j}": sp.Symbol(f"{k}{j}") for k in ("q", "qd", "qdd") for j in (1, 2)}
+    at = {
+        names[f"{k}{j + 1}"]: v[j] for k, v in (("q", q), ("qd", qd), ("qdd", qdd)) for j in (0, 1)
+    }
+    for j in (0, 1):
+        line = next(x for x in text.splitlines() if x.startswith(f"tau{j + 1} = "))
+        value = float(sp.sympify(line.split(" = ", 1)[1], locals=names).subs(at))
+        assert value == pytest.approx(expected[j], rel=1e-9)

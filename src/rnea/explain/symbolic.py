@@ -218,6 +218,10 @@ def model_from_dict(d: dict, source=None) -> SymbolicModel:
     from ..model.model import DEFAULT_GRAVITY, from_dict
 
     numeric = from_dict(d, source)
+    from ..model.dh import table_kind
+
+    if table_kind(d):  # a DH table: the links it converted to, in numbers
+        d = numeric.to_dict()
     sp = require_sympy()
     exprs, values = parameter_symbols(sp, d.get("parameters") or {}, source)
     ex = Exact(sp, source, exprs)
