@@ -120,6 +120,21 @@ class Twin:
         return J * self.scale
 
 
+def _pin_kinematics(pm, data, q, v, a):
+    """Pinocchio's frame placements, joint Jacobians, velocities and accelerations at a row."""
+    pin.forwardKinematics(pm, data, q, v, a)
+    pin.updateFramePlacements(pm, data)
+    pin.computeJointJacobians(pm, data, q)
+
+
+def _pin_reference(ref: str):
+    return {
+        "local": pin.ReferenceFrame.LOCAL,
+        "world": pin.ReferenceFrame.WORLD,
+        "aligned": pin.ReferenceFrame.LOCAL_WORLD_ALIGNED,
+    }[ref]
+
+
 def _motion(m):
     return np.r_[m.angular, m.linear]
 
@@ -155,17 +170,10 @@ def _compare(model, frames, seed=0, N=6):
     com = rnea.center_of_mass(model, q, qd, base=base)
     Ag = rnea.centroidal_map(model, q, base=base)
     h = rnea.centroidal_momentum(model, q, qd, base=base)
-    pref = {
-        "local": pin.ReferenceFrame.LOCAL,
-        "world": pin.ReferenceFrame.WORLD,
-        "aligned": pin.ReferenceFrame.LOCAL_WORLD_ALIGNED,
-    }
     for r in range(N):
         pose, twist, dtwist = _base_row(base, r)
         pq, pv, pa = tw.q(q[r], pose), tw.v(qd[r], twist), tw.v(qdd[r], dtwist)
-        pin.forwardKinematics(pm, data, pq, pv, pa)
-        pin.updateFramePlacements(pm, data)
-        pin.computeJointJacobians(pm, data, pq)
+        _pin_kinematics(pm, data, pq, pv, pa)
         for k, name in enumerate(frames):
             fid = tw.fid[name]
             oMf = data.oMf[fid].homogeneous
@@ -174,11 +182,11 @@ def _compare(model, frames, seed=0, N=6):
             np.testing.assert_allclose(Rq, oMf[:3, :3], rtol=0, atol=TOL)
             np.testing.assert_allclose(poses[r, k, :3], oMf[:3, 3], rtol=0, atol=TOL)
             for ref in REFS:
-                Jp = pin.getFrameJacobian(pm, data, fid, pref[ref])
+                Jp = pin.getFrameJacobian(pm, data, fid, _pin_reference(ref))
                 np.testing.assert_allclose(J[ref][r, k], tw.columns(Jp), rtol=0, atol=TOL)
-                Vp = _motion(pin.getFrameVelocity(pm, data, fid, pref[ref]))
+                Vp = _motion(pin.getFrameVelocity(pm, data, fid, _pin_reference(ref)))
                 np.testing.assert_allclose(V[ref][r, k], Vp, rtol=0, atol=TOL)
-                Ap = _motion(pin.getFrameAcceleration(pm, data, fid, pref[ref]))
+                Ap = _motion(pin.getFrameAcceleration(pm, data, fid, _pin_reference(ref)))
                 np.testing.assert_allclose(A[ref][r, k], Ap, rtol=0, atol=TOL)
         c = pin.centerOfMass(pm, data, pq, pv)
         np.testing.assert_allclose(com.c[r], c, rtol=0, atol=TOL)
@@ -304,26 +312,19 @@ def test_urdf_fixed_links_are_pinocchios_frames(name):
     V = rnea.frame_velocities(model, q, qd, names, "world")
     A = rnea.frame_accelerations(model, q, qd, qdd, names, "local")
     idx = [pm.joints[pm.getJointId(n)].idx_q for n in model.joint_names]
-    pref = dict(
-        local=pin.ReferenceFrame.LOCAL,
-        world=pin.ReferenceFrame.WORLD,
-        aligned=pin.ReferenceFrame.LOCAL_WORLD_ALIGNED,
-    )
     for r in range(len(q)):
         pq, pv, pa = (np.zeros(pm.nq) for _ in range(3))
         pq[idx], pv[idx], pa[idx] = q[r], qd[r], qdd[r]
-        pin.forwardKinematics(pm, data, pq, pv, pa)
-        pin.updateFramePlacements(pm, data)
-        pin.computeJointJacobians(pm, data, pq)
+        _pin_kinematics(pm, data, pq, pv, pa)
         for k, f in enumerate(names):
             fid = pm.getFrameId(f)
             np.testing.assert_allclose(T[r, k], data.oMf[fid].homogeneous, rtol=0, atol=TOL)
             for ref in REFS:
-                Jp = pin.getFrameJacobian(pm, data, fid, pref[ref])[SWAP][:, idx]
+                Jp = pin.getFrameJacobian(pm, data, fid, _pin_reference(ref))[SWAP][:, idx]
                 np.testing.assert_allclose(J[ref][r, k], Jp, rtol=0, atol=TOL)
-            Vp = _motion(pin.getFrameVelocity(pm, data, fid, pref["world"]))
+            Vp = _motion(pin.getFrameVelocity(pm, data, fid, _pin_reference("world")))
             np.testing.assert_allclose(V[r, k], Vp, rtol=0, atol=TOL)
-            Ap = _motion(pin.getFrameAcceleration(pm, data, fid, pref["local"]))
+            Ap = _motion(pin.getFrameAcceleration(pm, data, fid, _pin_reference("local")))
             np.testing.assert_allclose(A[r, k], Ap, rtol=0, atol=TOL)
 
 
@@ -373,9 +374,7 @@ def test_floating_urdf_feet_are_pinocchios_frames():
         pq[:7] = np.r_[pose[:3], pose[4:7], pose[3]]
         pv[:6], pa[:6] = np.r_[twist[3:], twist[:3]], np.r_[dtwist[3:], dtwist[:3]]
         pq[[i + 1 for i in idx]], pv[idx], pa[idx] = q[r], qd[r], qdd[r]
-        pin.forwardKinematics(pm, data, pq, pv, pa)
-        pin.updateFramePlacements(pm, data)
-        pin.computeJointJacobians(pm, data, pq)
+        _pin_kinematics(pm, data, pq, pv, pa)
         for k, f in enumerate(names):
             fid = pm.getFrameId(f)
             np.testing.assert_allclose(T[r, k], data.oMf[fid].homogeneous, rtol=0, atol=TOL)
