@@ -99,7 +99,16 @@ TENDON = """<mujoco><worldbody><body name="a"><joint name="j" type="hinge"/>
 
 @pytest.mark.parametrize(
     ("text", "fragment"),
-    [(BALL, "ball joints"), (TENDON, "tendon"), ("<mujoco><bad", "MuJoCo cannot compile")],
+    [
+        (
+            BALL.replace('type="ball"', 'type="hinge"').replace(
+                "</mujoco>", '<equality><joint joint1="j"/></equality></mujoco>'
+            ),
+            "holds the joint still",
+        ),
+        (TENDON, "tendon"),
+        ("<mujoco><bad", "MuJoCo cannot compile"),
+    ],
 )
 def test_unsupported_mjcf_is_a_one_line_error(tmp_path, text, fragment):
     path = tmp_path / "m.xml"

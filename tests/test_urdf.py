@@ -594,9 +594,11 @@ ARM = """<robot name="arm">
             "joint 'jb': floating joints are not supported",
         ),
         (
-            ARM.replace('name="jb" type="revolute"', 'name="jb" type="planar"'),
+            ARM.replace(
+                'name="jb" type="revolute">', 'name="jb" type="planar"><mimic joint="ja"/>'
+            ),
             [],
-            "joint 'jb': planar joints are not supported",
+            "joint 'jb': a planar joint cannot mimic a joint",
         ),
         (
             ARM.replace('name="jb" type="revolute"', 'name="jb" type="ball"'),

@@ -2,7 +2,9 @@
 package (the optional extra ``rnea[mjcf]``): the model is compiled by MuJoCo and its arrays
 read, so that defaults, classes and includes mean what MuJoCo says they mean.
 
-* bodies: hinge -> revolute, slide -> prismatic; a body with several joints becomes a chain
+* bodies: hinge -> revolute, slide -> prismatic, ball -> ``type: ball`` (its ``center`` the
+  joint's pos; its columns are qpos's quaternion and qvel's angular velocity, as MuJoCo's;
+  armature and damping on it are left out, a warning); a body with several joints becomes a chain
   of links at the body's frame, massless but the last (MuJoCo applies a body's joints in
   order, each about its axis as the previous ones moved it); a body without joints is
   welded to its parent, its inertia merged; bodies welded to the world are dropped (they
@@ -15,9 +17,18 @@ read, so that defaults, classes and includes mean what MuJoCo says they mean.
   a motor, |gear gain| max|ctrlrange| (control-limited); none if any of them is unlimited
   or another kind. MJCF has no velocity limit.
 
-Ball joints, tendons that apply a force and equality constraints are errors; force-free
-tendons (humanoid.xml has two), joint springs, friction loss, and
-armature or damping on a free joint are warnings (rnea leaves them out).
+* equality constraints: ``joint`` -> the follower's ``mimic`` key (multiplier polycoef[1],
+  offset polycoef[0]: both count q from qpos0; a quadratic or higher term, or no joint2, is
+  an error); ``connect`` -> a ``point`` loop and ``weld`` -> a ``weld`` loop (top-level
+  ``loops``, rnea.model.loops) between two frames written under ``frames``: a connect's
+  anchor on each body (MuJoCo's, at qpos0), a weld's anchor on body2 and that point on body1
+  with body2's axes there (the relpose), or the two sites' frames; the loops' ``actuated``
+  joints are those of the joint actuators. An inactive equality is left out (a warning);
+  any other kind is an error.
+
+Tendons that apply a force are errors; force-free tendons (humanoid.xml has two), joint
+springs, friction loss, a weld's torquescale, and armature or damping on a free joint are
+warnings (rnea leaves them out).
 """
 
 from __future__ import annotations
@@ -108,13 +119,22 @@ def import_mjcf(path, source: str | None = None, name: str | None = None) -> tup
         warnings.append(
             f"tendon '{tendon}': applies no force (no spring, damper, friction or limit); left out"
         )
-    if mm.neq:
-        raise RobotError(
-            f"{mm.neq} equality constraint(s): rnea models open trees", source, "equality"
-        )
+    equalities = _equalities(mujoco, mm, jname, warnings, source)
     for j in range(mm.njnt):
         if mm.jnt_type[j] == J.mjJNT_BALL:
-            raise RobotError("ball joints are not supported", source, f"joint '{jname(j)}'")
+            a = mm.jnt_qposadr[j]
+            if np.abs(mm.qpos0[a : a + 4] - [1.0, 0.0, 0.0, 0.0]).max() > 1e-12:
+                raise RobotError(
+                    "a ball joint's qpos0 must be the identity quaternion (rnea's "
+                    "quaternion columns are qpos)",
+                    source,
+                    f"joint '{jname(j)}'",
+                )
+            d = mm.jnt_dofadr[j]
+            if np.any(mm.dof_armature[d : d + 3]) or np.any(mm.dof_damping[d : d + 3]):
+                warnings.append(
+                    f"joint '{jname(j)}': armature and damping on a ball joint are left out"
+                )
         if mm.jnt_type[j] == J.mjJNT_FREE and (
             mm.jnt_bodyid[j] == 0 or mm.body_parentid[mm.jnt_bodyid[j]] != 0
         ):
@@ -170,6 +190,7 @@ def import_mjcf(path, source: str | None = None, name: str | None = None) -> tup
     owner: list[int | None] = [0] * nb
     parts: dict[int | None, list] = {-1: []}  # (mass, com, inertia about it) in owner's frame
     links: list = []
+    entry_of: dict[int, int] = {}  # MuJoCo joint -> its entry in links
     for b in range(1, nb):
         p = mm.body_parentid[b]
         if b != root:
@@ -188,6 +209,8 @@ def import_mjcf(path, source: str | None = None, name: str | None = None) -> tup
                 a, pj = np.asarray(mm.jnt_axis[j], float), np.asarray(mm.jnt_pos[j], float)
                 if mm.jnt_type[j] == J.mjJNT_HINGE:
                     A = np.r_[a, -np.cross(a, pj)]
+                elif mm.jnt_type[j] == J.mjJNT_BALL:
+                    A = None  # its centre, pj, goes to {i} below
                 else:
                     A = np.r_[np.zeros(3), a]
                 d = mm.jnt_dofadr[j]
@@ -199,6 +222,13 @@ def import_mjcf(path, source: str | None = None, name: str | None = None) -> tup
                     "H": H[b],
                     "A": A,
                 }
+                entry_of[j] = len(links)
+                if A is None:
+                    entry["center"] = pj
+                    links.append(entry)
+                    parts[len(links) - 1] = []
+                    parent = len(links) - 1
+                    continue
                 if mm.dof_armature[d]:
                     entry["armature"] = float(mm.dof_armature[d])
                 if mm.dof_damping[d]:
@@ -220,18 +250,40 @@ def import_mjcf(path, source: str | None = None, name: str | None = None) -> tup
             (float(mm.body_mass[b]), T_oc[:3, 3].copy(), R @ np.diag(mm.body_inertia[b]) @ R.T)
         )
     if not links:
-        raise RobotError("no hinge or slide joint", source)
+        raise RobotError("no hinge, slide or ball joint", source)
     out_links = []
     for k, entry in enumerate(links):
         mass, com, inertia = lumped_inertia(parts[k])
         T = np.eye(4)
         T[:3, 3] = com  # {i} at the centre of mass, the body's axes
-        e = {key: v for key, v in entry.items() if key not in ("H", "A")}
+        e = {key: v for key, v in entry.items() if key not in ("H", "A", "center")}
         e["M"] = (entry["H"] @ T).tolist()
-        e["A"] = (lie.adjoint(lie.inv_se3(T)) @ entry["A"]).tolist()
+        if entry["A"] is None:  # a ball joint about its centre, in {i}
+            e["type"] = "ball"
+            e["center"] = (entry["center"] - com).tolist()
+        else:
+            e["A"] = (lie.adjoint(lie.inv_se3(T)) @ entry["A"]).tolist()
         e["mass"] = mass
         e["inertia"] = inertia.tolist()
         out_links.append(e)
+    mimic, closures, actuated = equalities
+    for j, key in mimic.items():  # MuJoCo couples hinge and slide joints only
+        out_links[entry_of[j]]["mimic"] = key
+    frames, loops = [], []
+    for loop, kind, ends in closures:
+        pair = []
+        for side, (b, X) in zip("ab", ends):
+            o = owner[b]
+            if o is None or o == -1:  # the world, a body welded to it, or the free body
+                link, M_o = "base", np.eye(4)
+            else:
+                link, M_o = out_links[o]["name"], np.asarray(out_links[o]["M"])
+            frame = f"{loop}_{side}"
+            frames.append(
+                {"name": frame, "link": link, "M": (lie.inv_se3(M_o) @ H[b] @ X).tolist()}
+            )
+            pair.append(frame)
+        loops.append({"name": loop, "type": kind, "a": pair[0], "b": pair[1]})
     base_G = None
     if free:
         mass, com, inertia = lumped_inertia(parts[-1])
@@ -253,7 +305,93 @@ def import_mjcf(path, source: str | None = None, name: str | None = None) -> tup
     if free and base_G is not None:
         desc["base"] = "floating"
         desc["base_link"] = {"name": bname(root), "G": base_G.tolist()}
+    if loops:
+        if not actuated:
+            raise RobotError(
+                "closed loops (equality connect or weld) need the actuated joints: the "
+                "MJCF has no joint actuator to name them",
+                source,
+                "equality",
+            )
+        desc["frames"] = frames
+        desc["loops"] = loops
+        desc["actuated"] = actuated
     return desc, warnings
+
+
+def _equalities(mujoco, mm, jname, warnings: list, source):
+    """(mimic, closures, actuated) of the MJCF's active equality constraints: mimic[j] the
+    ``mimic`` key of joint j (a joint equality with a linear polycoef: q_j = polycoef[0] +
+    polycoef[1] q_master, q counting from qpos0 as rnea's does), closures (name, "point"
+    or "weld", ((body, X), (body, X))) each frame X (4, 4) in its MuJoCo body's frame,
+    and the names of the joints with a joint actuator (the loops' actuated joints)."""
+    E, O = mujoco.mjtEq, mujoco.mjtObj
+    mimic: dict = {}
+    closures: list = []
+    for e in range(mm.neq):
+        name = mm.equality(e).name or f"equality{e}"
+        where = f"equality '{name}'"
+        if not mm.eq_active0[e]:
+            warnings.append(f"{where}: inactive at the start (active=false); left out")
+            continue
+        kind, data = int(mm.eq_type[e]), np.asarray(mm.eq_data[e], dtype=np.float64)
+        o1, o2 = int(mm.eq_obj1id[e]), int(mm.eq_obj2id[e])
+        if kind == int(E.mjEQ_JOINT):
+            if o2 < 0:
+                raise RobotError(
+                    "a joint equality without joint2 holds the joint still: lock it "
+                    "instead (--lock) or give it a master joint",
+                    source,
+                    where,
+                )
+            if np.any(data[2:5]):
+                raise RobotError(
+                    "polycoef has quadratic or higher terms: a mimic joint is linear "
+                    "(q = polycoef[0] + polycoef[1] q_joint2)",
+                    source,
+                    where,
+                )
+            if o1 in mimic:
+                raise RobotError(f"joint '{jname(o1)}' follows two joints", source, where)
+            mimic[o1] = {"joint": jname(o2), "multiplier": float(data[1]), "offset": float(data[0])}
+        elif kind in (int(E.mjEQ_CONNECT), int(E.mjEQ_WELD)):
+            weld = kind == int(E.mjEQ_WELD)
+            if int(mm.eq_objtype[e]) == int(O.mjOBJ_SITE):
+                ends = [(int(mm.site_bodyid[s]), _site_pose(mujoco, mm, s, weld)) for s in (o1, o2)]
+            else:
+                # connect: the anchor in body1 (data[0:3]) and the same point in body2
+                # (data[3:6], MuJoCo's at qpos0); weld: body2's anchor (data[0:3]) and
+                # that point in body1 (data[3:6]) with body2's axes there (data[6:10]).
+                X1, X2 = np.eye(4), np.eye(4)
+                if weld:
+                    X1 = _pose(mujoco, data[3:6], data[6:10])
+                    X2[:3, 3] = data[0:3]
+                else:
+                    X1[:3, 3], X2[:3, 3] = data[0:3], data[3:6]
+                ends = [(o1, X1), (o2, X2)]
+            if weld and data[10] != 1.0:
+                warnings.append(
+                    f"{where}: torquescale {data[10]:g} is left out (a weld holds the frames "
+                    "together, force and moment alike)"
+                )
+            closures.append((name, "weld" if weld else "point", ends))
+        else:
+            raise RobotError(
+                "only joint, connect and weld equality constraints are supported", source, where
+            )
+    actuated = []
+    for a in range(mm.nu):
+        if mm.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT:
+            actuated.append(jname(int(mm.actuator_trnid[a, 0])))
+    return mimic, closures, list(dict.fromkeys(actuated))
+
+
+def _site_pose(mujoco, mm, s: int, full: bool) -> np.ndarray:
+    """Site s's frame in its body's frame (its position only when not ``full``)."""
+    X = _pose(mujoco, mm.site_pos[s], mm.site_quat[s])
+    if not full:
+        X[:3, :3] = np.eye(3)
+    return X
 
 
 def _effort_limit(mujoco, mm, j: int) -> float | None:

@@ -43,8 +43,10 @@ from ..errors import RobotError, Worded
 from . import lie
 from .model import BASE, DEFAULT_GRAVITY, MAX_LINKS, Model, from_dict
 
-MOVABLE = ("revolute", "continuous", "prismatic")
-UNSUPPORTED = ("floating", "planar")
+#: Joints that move; a planar joint (axis: the plane's normal) becomes a YAML link of
+#: ``type: planar`` (rnea.model.joints).
+MOVABLE = ("revolute", "continuous", "prismatic", "planar")
+UNSUPPORTED = ("floating",)
 
 FRAMES_NOTE = (
     "Frames: {0} is the base link's frame. Each {i} has its origin at the centre of mass of "
@@ -93,6 +95,32 @@ class _Joint:
         if self.type == "fixed" or q == 0.0:
             return self.origin
         return self.origin @ lie.exp_twist(self.screw(), q)
+
+
+def _planar_entry(entry: dict, j: _Joint, com, warnings: list, source) -> dict:
+    """A URDF planar joint's link as ``type: planar``: the plane through the joint origin
+    normal to its axis, two in-plane directions in {i} (whose axes are the child link's) and
+    the centre, the joint origin, in {i}; the joint's limits and dynamics left out (a
+    warning), a mimic refused."""
+    n = j.axis
+    # The in-plane x: the link's x (or y when x is along the normal) made normal to n.
+    x = np.eye(3)[0] if abs(n[0]) < 0.9 else np.eye(3)[1]
+    x = x - (x @ n) * n
+    x /= np.linalg.norm(x)
+    y = np.cross(n, x)
+    if j.mimic is not None:
+        raise RobotError("a planar joint cannot mimic a joint", source, f"joint '{j.name}'")
+    if j.limits or j.dynamics:
+        warnings.append(
+            f"joint '{j.name}': a planar joint's <limit> and <dynamics> are left out "
+            "(they are per scalar joint)"
+        )
+    out = {key: entry[key] for key in ("name", "joint")}
+    out["type"] = "planar"
+    out.update({key: v for key, v in entry.items() if key not in ("name", "joint", "A")})
+    out["center"] = _tidy(-np.asarray(com))
+    out["axes"] = [_tidy(x), _tidy(y)]
+    return out
 
 
 # ---------------------------------------------------------------------------------------
@@ -188,7 +216,8 @@ class _Parser:
             self.fail("no 'type' attribute", where)
         if jtype not in (*MOVABLE, "fixed", *UNSUPPORTED):
             self.fail(
-                f"unknown joint type '{jtype}' (expected revolute, continuous, prismatic or fixed)",
+                f"unknown joint type '{jtype}' (expected revolute, continuous, prismatic, "
+                "planar or fixed)",
                 where,
             )
         ends = {}
@@ -567,7 +596,7 @@ def import_urdf_with_warnings(
         if j.type in UNSUPPORTED:
             raise RobotError(
                 f"{j.type} joints are not supported (rnea models kinematic trees "
-                "of revolute, continuous and prismatic joints)",
+                "of revolute, continuous, prismatic and planar joints)",
                 source,
                 f"joint '{j.name}'",
             )
@@ -747,6 +776,9 @@ def import_urdf_with_warnings(
         entry.update(
             {"M": _tidy_pose(M), "A": _tidy(A), "mass": _tidy(mass), "inertia": _tidy(inertia)}
         )
+        if j.type == "planar":
+            links.append(_planar_entry(entry, j, com, warnings, source))
+            continue
         if j.mimic is not None:  # q = multiplier q_master + offset (rnea.model.coordinates)
             entry["mimic"] = {"joint": j.mimic[0], "multiplier": j.mimic[1], "offset": j.mimic[2]}
         entry.update(j.limits or {})  # a locked joint's limits go with it: it has no torque
