@@ -237,7 +237,7 @@ def test_a_quaternion_off_unit_is_refused_with_its_row(ball):
     bad = np.array(q)
     bad[2, 1:5] *= 1.001
     with pytest.raises(
-        RneaError, match=r"ball joint sh's quaternion .*norm 1.001.*not 1 \(to 1e-06\)"
+        RneaError, match=r"ball joint sh's quaternion .*norm 1.001.*not 1 \(to 1e-6\)"
     ) as e:
         rnea.torques(ball, _frame(bad, qd, qdd))
     assert "row 3" in str(e.value)

@@ -50,7 +50,8 @@ TIME_UNITS = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "ns": 1e-9}
 NAMES = ("index", "joints")
 #: Joint kinds whose coordinate is an angle (``degrees`` converts them).
 ANGULAR = ("revolute", "helical")
-#: How far from 1 a ball joint's quaternion's norm may be (as a floating base's).
+#: How far from 1 the norm of a quaternion in a table (a floating base's, a ball joint's)
+#: may be.
 QUATERNION_TOLERANCE = 1e-6
 
 
@@ -571,10 +572,16 @@ class InputTable:
             self._warn(looks.finish())
 
     def _check_quaternion(self, rows: Rows, ball):
-        """A ball joint's quaternion columns (NAME_qw..NAME_qz) of norm off 1 by more than
-        :data:`QUATERNION_TOLERANCE` are an error naming the line and row (the rule of a
-        floating base's quaternion, :func:`base_for`); NaN passes (``allow_nonfinite``)."""
+        """A ball joint's quaternion columns (NAME_qw..NAME_qz): :meth:`check_unit`."""
+        cols = ", ".join(self.names["q"][ball.q0 : ball.q0 + 4])
         quat = rows["q"][:, ball.q0 : ball.q0 + 4]
+        self.check_unit(rows, quat, f"ball joint {ball.name}'s quaternion ({cols})")
+
+    def check_unit(self, rows: Rows, quat: np.ndarray, what: str):
+        """Quaternions ``quat`` (rows, 4) of the chunk ``rows`` whose norm is off 1 by more
+        than :data:`QUATERNION_TOLERANCE`: an error naming the first one's line and row
+        (``what``: the columns, in the message). NaN passes (``allow_nonfinite``): the kernel
+        then gives NaN, as for any other column."""
         norm = np.sqrt((quat**2).sum(axis=1))
         bad = np.flatnonzero(np.abs(norm - 1.0) > QUATERNION_TOLERANCE)
         if bad.size:
@@ -583,12 +590,8 @@ class InputTable:
             where = (
                 f"row {r + 1}" if reader.parquet else f"line {reader.line_of_row(r)} (row {r + 1})"
             )
-            cols = ", ".join(self.names["q"][ball.q0 : ball.q0 + 4])
             raise TrajectoryError(
-                f"ball joint {ball.name}'s quaternion ({cols}) has norm "
-                f"{norm[bad[0]]:.9g}, not 1 (to {QUATERNION_TOLERANCE:g})",
-                self.source,
-                where,
+                f"{what} has norm {norm[bad[0]]:.9g}, not 1 (to 1e-6)", self.source, where
             )
 
     def _warn(self, text):
@@ -962,19 +965,7 @@ def base_for(table: InputTable, rows: Rows, velocity: str | None = None):
     pose = rows["base_pose"]
     if pose is None:  # a command that needs no pose (bias)
         return BaseState(None, rows["base_twist"], rows["base_dtwist"])
-    norm = np.sqrt((pose[:, 3:] ** 2).sum(axis=1))
-    # NaN passes (allow_nonfinite): the kernel then gives NaN, as for any other column.
-    bad = np.flatnonzero(np.abs(norm - 1.0) > 1e-6)
-    if bad.size:
-        r = rows.file_row(int(bad[0]))
-        reader = table.reader
-        where = f"row {r + 1}" if reader.parquet else f"line {reader.line_of_row(r)} (row {r + 1})"
-        raise TrajectoryError(
-            f"base quaternion (base_qw, base_qx, base_qy, base_qz) has norm "
-            f"{norm[bad[0]]:.9g}, not 1 (to 1e-6)",
-            table.source,
-            where,
-        )
+    table.check_unit(rows, pose[:, 3:], "base quaternion (base_qw, base_qx, base_qy, base_qz)")
     twist, dtwist = rows["base_twist"], rows["base_dtwist"]
     if velocity == "mujoco" and twist is not None:  # gravity, mass-matrix read no twist
         from ..io.loads import quaternion_matrix
