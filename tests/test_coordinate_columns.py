@@ -251,3 +251,19 @@ def test_a_ball_is_refused_where_it_is_not_taken(ball):
         rnea.torques(ball, _frame(q), derive=True)
     with pytest.raises(RneaError, match="rnea derive does not take ball joints yet"):
         scalar_joints(ball, "derive")
+
+
+def test_regressor_rows_of_a_ball(workdir, ball):
+    from rnea.jobs.identify import regressor_table
+
+    q, qd, qdd, *_ = _motion(6)
+    _frame(q, qd, qdd).to_csv(workdir / "traj.csv", index=False)
+    regressor_table(ball, str(workdir / "traj.csv"), str(workdir / "y.csv"))
+    out = pd.read_csv(workdir / "y.csv")
+    names = rnea.parameter_names(ball)
+    rows = ["1", "sh_mx", "sh_my", "sh_mz", "3"]
+    assert list(out.columns) == ["t"] + [f"Y{r}_{c}" for r in rows for c in names]
+    Y = out.to_numpy()[:, 1:].reshape(-1, 5, len(names))
+    # The rigid body's torques; the joint terms (the viscous friction) come on top.
+    tau = rnea.inverse_dynamics(ball, q, qd, qdd) - rnea.friction_torques(ball, qd)
+    np.testing.assert_allclose(Y @ rnea.parameters(ball), tau, rtol=0, atol=1e-11)

@@ -186,7 +186,6 @@ def test_mimic_torques_needs_mimic_joints(workdir, fails):
     [
         ["identify", ROBOT, "TRAJ", "-o", "id.yaml"],
         ["validate", ROBOT, "TRAJ"],
-        ["regressor", ROBOT, "TRAJ"],
         ["explain", ROBOT, "TRAJ", "--row", "1"],
         ["explain", ROBOT, "--q", "0,0,0"],
         ["excite", ROBOT, "-o", "x.csv", "--q-limits", "-1:1"],
@@ -268,3 +267,22 @@ def test_a_floating_base_with_mimic_joints(workdir, model):
     header, acc = read_csv(rnea_cli("forward", robot, path).stdout)
     assert header[6:] == ["qdd1", "qdd2", "qdd3"]
     np.testing.assert_allclose(acc, np.column_stack([dtwist, qdd]), rtol=0, atol=1e-9)
+
+
+def test_regressor_rows_are_the_coordinates(workdir, model):
+    q, qd, qdd = rows(10)
+    path = trajectory(workdir / "traj.csv", q, qd, qdd)
+    f = ["0.5", "0", "-1", "2", "0", "1"]
+    header, out = read_csv(rnea_cli("regressor", ROBOT, path, "--friction", "--ftip", *f).stdout)
+    names = rnea.parameter_names(model, friction=True)
+    p = len(names)
+    assert header[1 : 1 + 3 * p] == [f"Y{i}_{c}" for i in (1, 2, 3) for c in names]
+    assert header[1 + 3 * p :] == ["tau_tip1", "tau_tip2", "tau_tip3"]
+    Y = out[:, 1 : 1 + 3 * p].reshape(-1, 3, p)
+    # tau = Y pi + J^T F_tip: the torques of the arm under that tip wrench.
+    tau = rnea.inverse_dynamics(model, q, qd, qdd, np.array(f, dtype=float))
+    pi = rnea.parameters(model, friction=True)
+    np.testing.assert_allclose(Y @ pi + out[:, 1 + 3 * p :], tau, rtol=0, atol=1e-11)
+    named = read_csv(rnea_cli("regressor", ROBOT, path, "--names", "joints").stdout)[0]
+    assert named[1] == f"Yj1_{rnea.parameter_names(model)[0]}"
+    assert named[-1] == f"Yj4_{rnea.parameter_names(model)[-1]}"

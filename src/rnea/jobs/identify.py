@@ -104,10 +104,11 @@ def regressor_table(
     (:class:`rnea.jobs.table.TableOptions`): the units and range of the input (Y and tau_tip
     are SI whatever they are); with ``names="joints"`` the torque's index i is its joint's
     name (``Yshoulder_pan_joint_3_mcx``, ``tau_tip_shoulder_pan_joint``). Returns the number
-    of rows."""
-    from .table import refuse_coordinates
+    of rows.
 
-    refuse_coordinates(model, "regressor")
+    Mimic or ball joints: the rows of the coordinates' forces (P^T Y; :func:`rnea.regressor`),
+    i counting the independent joints, a ball NAME's three rows ``YNAME_mx_{j}_{p}`` ..
+    (``tau_tip_NAME_mx`` ..)."""
     from ..io.columns import BASE_OUTPUT
 
     ftip = check_ftip(ftip, allow_nonfinite)
@@ -133,7 +134,9 @@ def regressor_table(
             f"tau_tip{'_' if options.names == 'joints' else ''}{joint[i]}" for i in range(n)
         ]
         names = reg.regressor_names(model, friction)
-        if options.names == "joints":
+        if not model.coordinates.trivial:
+            names, tip_names = _coordinate_regressor_names(model, friction, options.names)
+        elif options.names == "joints":
             per_row = len(reg.parameter_names(model, friction))
             off = 6 * per_row if model.floating else 0
             names = names[:off] + [
@@ -172,6 +175,28 @@ def regressor_table(
     finally:
         table.close()
     return total
+
+
+def _coordinate_regressor_names(model: Model, friction, names: str) -> tuple[list, list]:
+    """(the regressor's columns, the tip torques') of mimic or ball coordinates: a row per
+    velocity coordinate, ``{i}`` (``names`` "joints": the joint's name) for a scalar joint,
+    ``{name}_mx`` .. ``{name}_mz`` for a ball; a floating base's ``base_mx`` .. first."""
+    from ..io.columns import BALL_COMPONENTS, BASE_OUTPUT, user_joints
+
+    rows, tips = [], []
+    for i, (name, _, kind, _) in enumerate(user_joints(model), 1):
+        if kind == "ball":
+            rows += [f"{name}_{c}" for c in BALL_COMPONENTS["tau"]]
+            tips += [f"_{name}_{c}" for c in BALL_COMPONENTS["tau"]]
+        else:
+            rows.append(name if names == "joints" else str(i))
+            tips.append(f"_{name}" if names == "joints" else str(i))
+    base = list(BASE_OUTPUT) if model.floating else []
+    parameters = reg.parameter_names(model, friction)
+    return (
+        [f"Y{r}_{p}" for r in base + rows for p in parameters],
+        [f"tau_tip_{c}" for c in base] + [f"tau_tip{t}" for t in tips],
+    )
 
 
 def parameters_table(
