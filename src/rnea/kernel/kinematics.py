@@ -104,6 +104,20 @@ def _compose(Ta, Tb):
     return _soa(out)
 
 
+def _compose_inverse(Ta, Tb):
+    """Ta Tb^-1 (..., 12) = [Ra Rb^T | pa - Ra Rb^T pb], in the layout of :func:`_soa`."""
+    R = []
+    for r in range(3):
+        a = [Ta[..., 4 * r + k] for k in range(3)]
+        R.append([a[0] * Tb[..., 4 * c] + a[1] * Tb[..., 4 * c + 1] + a[2] * Tb[..., 4 * c + 2]
+                  for c in range(3)])  # fmt: skip
+    pb = [Tb[..., 3], Tb[..., 7], Tb[..., 11]]
+    out = []
+    for r in range(3):
+        out += [*R[r], Ta[..., 4 * r + 3] - (R[r][0] * pb[0] + R[r][1] * pb[1] + R[r][2] * pb[2])]
+    return _soa(out)
+
+
 def _as12(M) -> np.ndarray:
     return np.ascontiguousarray(np.asarray(M, dtype=np.float64)[:3, :4].reshape(12))
 
@@ -226,8 +240,8 @@ def _state(model, q, qd, qdd, base, threads) -> _State:
     W = [None if Ts[0] is None else _inverse(Ts[0])] + [None] * n
     for i in range(1, n + 1):
         p = int(model.parent[i - 1]) + 1
-        Tinv = _inverse(Ts[i])  # T_{lambda(i),i}
-        W[i] = Tinv if W[p] is None else _compose(W[p], Tinv)
+        # T_{0,i} = T_{0,lambda(i)} T_{i,lambda(i)}^-1
+        W[i] = _inverse(Ts[i]) if W[p] is None else _compose_inverse(W[p], Ts[i])
     return _State(W, Vs, Vds, N)
 
 
@@ -522,13 +536,17 @@ def centroidal_map(
         if W is None:
             continue
         S = spatial.skew(cb)
-        R = W.reshape(N, 3, 4)[:, :, :3]
+        Ic = G[:3, :3] + m * S @ S  # about the centre of mass (G's block is about {i})
+        R = np.ascontiguousarray(W.reshape(N, 3, 4)[:, :, :3])
+        RI = (R.reshape(3 * N, 3) @ Ic).reshape(N, 3, 3)
         c = spatial.rotate(W, cb) + spatial.translation(W)
         m_sub[slot] = m
         h_sub[slot] = m * c
-        I_sub[slot] = (R @ (G[:3, :3] + m * S @ S)) @ np.swapaxes(R, 1, 2) - m * (
-            spatial.skew(c) @ spatial.skew(c)
+        # R Ic R^T + m (|c|^2 1 - c c^T)
+        I_sub[slot] = sum(RI[:, :, None, k] * R[:, None, :, k] for k in range(3)) - m * (
+            c[:, :, None] * c[:, None, :]
         )
+        I_sub[slot][:, [0, 1, 2], [0, 1, 2]] += m * (c * c).sum(1, keepdims=True)
     for i in range(n, 0, -1):
         p = int(model.parent[i - 1]) + 1
         m_sub[p] += m_sub[i]
@@ -541,7 +559,8 @@ def centroidal_map(
         slot = 0 if k < o else k - o + 1
         w, v, hs = cols[:, :3, k], cols[:, 3:, k], h_sub[slot]
         # the momentum of the subtree moving with the twist (w, v), about {0}'s origin
-        A[:, :3, k] = (I_sub[slot] @ w[..., None])[..., 0] + spatial.cross(hs, v)
+        Iw = sum(I_sub[slot][:, :, c] * w[:, c, None] for c in range(3))
+        A[:, :3, k] = Iw + spatial.cross(hs, v)
         A[:, 3:, k] = m_sub[slot] * v + spatial.cross(w, hs)
     c = h_sub[0] / mass  # every body is in the subtree of slot 0
     # about the centre of mass: k_G = k - c x l
