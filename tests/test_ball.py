@@ -72,6 +72,14 @@ def test_euler_product_exact_even_at_gimbal_lock():
     ang = ball.euler_xyz(R)
     back = np.array([_rx(a) @ _ry(b) @ _rz(g) for a, b, g in ang])
     assert np.abs(back - R).max() < 5e-15
+    # kernel_rows reads the angles off the quaternion itself: as exact, at lock too.
+    quats = np.concatenate([quat, lie.matrix_quaternions(np.array(locked))])
+    R = ball.rotation(quats)
+    ang = ball.kernel_rows(quats)[0][:, :3]
+    back = np.array([_rx(a) @ _ry(b) @ _rz(g) for a, b, g in ang])
+    assert np.abs(back - R).max() < 5e-15
+    # Away from lock the angles are unique: both routes give the same ones.
+    np.testing.assert_allclose(ang[:200], ball.euler_xyz(R[:200]), atol=1e-13)
 
 
 def test_kernel_rows_give_euler_equations_about_the_centre():

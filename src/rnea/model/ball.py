@@ -128,6 +128,39 @@ def velocity_product(w) -> np.ndarray:
     return np.stack([w[:, 1] * w[:, 2], -w[:, 0] * w[:, 2], w[:, 0] * w[:, 1]], axis=1)
 
 
+def _angles(quat: np.ndarray) -> np.ndarray:
+    """:func:`euler_xyz` of :func:`rotation`, straight from the quaternions (N, 4): the two
+    columns of R it reads, cos and sin of a and b from R's third column (a unit vector)
+    rather than from the angles."""
+    w, x, y, z = np.ascontiguousarray(quat.T)  # contiguous columns: the products vectorise
+    xx, yy, zz = x * x, y * y, z * z
+    n2 = w * w + xx + yy + zz
+    zero = n2 == 0
+    if zero.any():
+        w = np.where(zero, 1.0, w)
+        n2 = np.where(zero, 1.0, n2)
+    s = 2.0 / n2  # R = I + s (...) for an unnormalised quaternion
+    xz, wy = x * z, w * y
+    r02, r12, r22 = s * (xz + wy), s * (y * z - w * x), 1.0 - s * (xx + yy)
+    r00, r10, r20 = 1.0 - s * (yy + zz), s * (x * y + w * z), s * (xz - wy)
+    h = np.sqrt(r12 * r12 + r22 * r22)  # <= 1: no overflow for hypot to guard
+    out = np.empty((quat.shape[0], 3))
+    out[:, 0] = np.arctan2(-r12, r22)
+    out[:, 1] = np.arctan2(r02, h)
+    lock = h == 0.0  # b = +-pi/2 exactly: a is atan2(-0, 0) = 0 or pi, take its cos, sin
+    if lock.any():
+        safe = np.where(lock, 1.0, h)
+        ca = np.where(lock, np.cos(out[:, 0]), r22 / safe)
+        sa = np.where(lock, np.sin(out[:, 0]), -r12 / safe)
+    else:
+        inv = 1.0 / h
+        ca, sa = r22 * inv, -r12 * inv
+    m00 = h * r00 + r02 * (sa * r10 - ca * r20)
+    m10 = ca * r10 + sa * r20
+    out[:, 2] = np.arctan2(m10, m00)
+    return out
+
+
 def kernel_rows(quat, w=None, dw=None):
     """The 6 kernel joints' rows of a ball joint's coordinates.
 
@@ -142,14 +175,18 @@ def kernel_rows(quat, w=None, dw=None):
     """
     quat = _rows(quat, 4, "quat")
     N = quat.shape[0]
-    w = np.zeros((N, 3)) if w is None else _rows(w, 3, "w")
-    dw = np.zeros((N, 3)) if dw is None else _rows(dw, 3, "dw")
     q = np.zeros((N, 6))
-    q[:, :3] = euler_xyz(rotation(quat))
+    q[:, :3] = _angles(quat)
     qd = np.zeros((N, 6))
-    qd[:, 3:] = w
     qdd = np.zeros((N, 6))
-    qdd[:, 3:] = dw - velocity_product(w)
+    if w is not None:
+        w = _rows(w, 3, "w")
+        qd[:, 3:] = w
+        qdd[:, 3] = -w[:, 1] * w[:, 2]
+        qdd[:, 4] = w[:, 0] * w[:, 2]
+        qdd[:, 5] = -w[:, 0] * w[:, 1]
+    if dw is not None:
+        qdd[:, 3:] += _rows(dw, 3, "dw")
     return q, qd, qdd
 
 
