@@ -4,9 +4,12 @@ dynamics and equality constraints)."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
-from conftest import robot_error
+import yaml
+from conftest import robot_error, run, table_columns, write_csv
 from loop_models import FourBar, random_mechanism
 
 import rnea
@@ -230,3 +233,133 @@ def test_spatial_loops_satisfy_pinocchios_kinematics_and_dynamics(kind, seed):
         np.testing.assert_allclose(applied, tau_tree, rtol=0, atol=1e-9 * scale)
         if kind == "hinge":
             assert abs(m @ axis) < 1e-9 * scale  # no moment about the hinge's axis
+
+
+KNEE = Path(__file__).parent / "data" / "knee_loop.xml"
+
+
+def test_knee_linkage_mjcf_matches_mujocos_constrained_dynamics():
+    # The MJCF's equality connect closes the loop; its motors name the actuated (and so the
+    # independent) joints. The reference: MuJoCo's M, bias and equality rows of efc_J at
+    # the solved motion, tau_tree = M qdd + bias split as S_a^T tau + efc_J^T f.
+    mujoco = pytest.importorskip("mujoco")
+    model = rnea.load_robot(str(KNEE))
+    names = model.joint_names
+    assert [names[i] for i in model.loops.actuated] == ["hip", "front"]
+    assert [names[i] for i in model.loops.independent] == ["hip", "front"]
+    t = np.linspace(0.0, 3.0, 40)
+    q = np.c_[0.4 * np.sin(t), 0.25 * np.sin(1.5 * t)]  # the knee's reach: about 0.3 rad
+    qd = np.c_[0.4 * np.cos(t), 0.375 * np.cos(1.5 * t)]
+    qdd = np.c_[-0.4 * np.sin(t), -0.5625 * np.sin(1.5 * t)]
+    r = closed_loop_torques(model, q, qd, qdd)
+    assert not r.singular.any()
+    mm = mujoco.MjModel.from_xml_path(str(KNEE))
+    md = mujoco.MjData(mm)
+    adr = [mm.joint(name).dofadr[0] for name in names]
+    act = [adr[i] for i in r.actuated]
+    M = np.zeros((mm.nv, mm.nv))
+    for k in range(len(t)):
+        md.qpos[adr], md.qvel[adr] = r.q[k], r.qd[k]
+        mujoco.mj_forward(mm, md)
+        rows = md.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY
+        assert rows.sum() == 3
+        np.testing.assert_allclose(md.efc_pos[rows], 0.0, atol=1e-11)  # the loop is closed
+        Jc = md.efc_J.reshape(-1, mm.nv)[rows]
+        np.testing.assert_allclose(Jc @ md.qvel, 0.0, atol=1e-10)
+        mujoco.mj_fullM(mm, md, M)
+        qacc = np.zeros(mm.nv)
+        qacc[adr] = r.qdd[k]
+        tau_tree = M @ qacc + md.qfrc_bias
+        S = np.zeros((2, mm.nv))
+        S[[0, 1], act] = 1.0
+        x, *_ = np.linalg.lstsq(np.r_[S, Jc].T, tau_tree, rcond=1e-10)
+        np.testing.assert_allclose(np.r_[S, Jc].T @ x, tau_tree, atol=1e-9)  # consistent
+        np.testing.assert_allclose(r.tau[k], x[:2], rtol=0, atol=1e-9 * np.abs(tau_tree).max())
+        # MuJoCo's f acts on body1 (back) and -f on body2 (shank), in {0}; the loop's wrench
+        # is on b, the shank's point, in a's (the back link's) axes
+        Ra = md.xmat[mm.body("back").id].reshape(3, 3)
+        np.testing.assert_allclose(Ra @ r.wrenches[k, 0, 3:], -x[2:], atol=1e-8)
+
+
+FOUR_BAR = Path(__file__).parent / "data" / "four_bar_loop.yaml"
+
+
+class FileFourBar(FourBar):
+    """tests/data/four_bar_loop.yaml's four-bar."""
+
+    l1, l2, l3, d = 0.2, 1.0, 1.0, 0.6
+    m = (0.5, 2.0, 1.5)
+    com = (0.5, 0.5, 0.5)
+    theta0 = np.pi / 2
+
+
+def test_torques_command_on_a_four_bar_writes_the_crank_torque_and_the_pin_force(workdir):
+    fb = FileFourBar()
+    theta, w1, a1 = _crank_motion(30, seed=3)
+    t = np.linspace(0.0, 1.0, theta.size)
+    write_csv("traj.csv", ["t", "q1", "qd1", "qdd1"], np.c_[t, theta - fb.theta0, w1, a1])
+    result = run("torques", FOUR_BAR, "traj.csv", "-o", "tau.csv")
+    assert result.exit_code == 0, result.output
+    assert result.stderr == ""
+    out = table_columns("tau.csv")
+    assert list(out) == ["t", "tau_crank", "loop_pin_fx", "loop_pin_fy", "loop_pin_fz", "singular"]
+    tau, F = fb.torque_and_pin_force(theta, w1, a1)
+    np.testing.assert_allclose(out["tau_crank"], tau, rtol=0, atol=1e-9 * np.abs(tau).max())
+    np.testing.assert_array_equal(out["t"], t)
+    assert not out["singular"].any()
+    r = closed_loop_torques(
+        rnea.load_robot(str(FOUR_BAR)), (theta - fb.theta0)[:, None], w1[:, None], a1[:, None]
+    )
+    np.testing.assert_array_equal(out["loop_pin_fx"], r.wrenches[:, 0, 3])
+    (_, p2, _), _, _ = fb.motion(theta, w1, a1)
+    f = np.c_[out["loop_pin_fx"], out["loop_pin_fy"]]
+    world = np.c_[
+        np.cos(p2) * f[:, 0] - np.sin(p2) * f[:, 1], np.sin(p2) * f[:, 0] + np.cos(p2) * f[:, 1]
+    ]
+    np.testing.assert_allclose(world, F, rtol=0, atol=1e-9 * np.abs(F).max())
+    # the rocker driven instead: the same motion needs another torque, by virtual power
+    # tau_rocker w3 = tau_crank w1
+    result = run("torques", FOUR_BAR, "traj.csv", "--actuated", "rocker", "-o", "rocker.csv")
+    assert result.exit_code == 0, result.output
+    rocker = table_columns("rocker.csv")["tau_rocker"]
+    _, (_, _, w3), _ = fb.motion(theta, w1, a1)
+    np.testing.assert_allclose(rocker * w3, tau * w1, rtol=0, atol=1e-8 * np.abs(tau * w1).max())
+
+
+def test_torques_command_flags_rows_past_the_mechanisms_reach(workdir):
+    # the four-bar of the file with its rocker's pin 0.3 m from C: the loop closes only
+    # while |A - C| >= l2 - 0.3, the crank's q in [0.385, 2.72] rad
+    d = yaml.safe_load(FOUR_BAR.read_text())
+    d["frames"][1]["M"][0][3] = -0.2
+    Path("short.yaml").write_text(yaml.safe_dump(d))
+    q = np.r_[1.0, 1.1, 3.0, 1.1]
+    write_csv("traj.csv", ["q1", "qd1", "qdd1"], np.c_[q, 0 * q, 0 * q])
+    result = run("torques", "short.yaml", "traj.csv", "-o", "tau.csv")
+    assert result.exit_code == 0, result.output
+    assert result.stderr.splitlines() == [
+        "rnea: warning: traj.csv: 1 of 4 rows at or near a singular configuration of the "
+        "loops (first: row 3); their torques are not the mechanism's (column singular = 1)"
+    ]
+    assert table_columns("tau.csv")["singular"].tolist() == [0, 0, 1, 0]
+
+
+@pytest.mark.parametrize(
+    ("args", "fragments"),
+    [
+        (["--actuated", "nope"], ["--actuated: four-bar has no joint 'nope'"]),
+        (["--load", "a=crank"], ["--load is not for a robot with closed loops (four-bar)"]),
+        (["--dump-dir", "d"], ["--dump-dir is not for a robot with closed loops"]),
+        (["--columns", "q1=angle"], ["missing column angle"]),
+    ],
+)
+def test_torques_command_refuses_what_a_closed_loop_does_not_take(fails, args, fragments):
+    write_csv("traj.csv", ["q1", "qd1", "qdd1"], np.zeros((2, 3)))
+    fails(["torques", str(FOUR_BAR), "traj.csv", "-o", "OUT", *args], *fragments)
+
+
+def test_actuated_is_for_robots_with_loops(fails):
+    write_csv("traj.csv", ["q1", "qd1", "qdd1"], np.zeros((2, 3)))
+    fails(
+        ["torques", "planar-2r", "traj.csv", "--actuated", "j1"],
+        "--actuated is for a robot with closed loops; planar-2r has none",
+    )

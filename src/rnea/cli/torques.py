@@ -76,6 +76,14 @@ from .options import (
     help="Also each mimic joint's own torque, a column tau_NAME per mimic joint (a "
     "master's tau already includes its mimics').",
 )
+@click.option(
+    "--actuated",
+    default=None,
+    metavar="J1,J2,...",
+    help="A robot with closed loops (loops: in its YAML, or an MJCF's equality connect "
+    "and weld): the joints whose torques are written, tau_NAME each (default: its "
+    "actuated: list, else its independent joints).",
+)
 @ftip_option
 @load_option
 @table_options
@@ -90,6 +98,7 @@ def torques(
     scheduler,
     topic,
     mimic_torques,
+    actuated,
     ftip,
     loads,
     output,
@@ -107,6 +116,10 @@ def torques(
     from rnea.jobs.torques import torques as run
 
     model = load_model(robot, options)
+    if model.loops is not None or actuated is not None:
+        given = dict(out_dir=out_dir, dump_dir=dump_dir, ftip=ftip, loads=loads, jobs=jobs)
+        given.update(mimic_torques=mimic_torques, scheduler=scheduler)
+        return _closed_loops(model, trajectory, output, actuated, options, given)
     base_velocity = options.base_velocity  # --base-velocity, as every table command
     how = options.derive  # --derive and its options (None without)
     from rnea.io.reader import is_bag
@@ -197,6 +210,24 @@ def torques(
         from rnea.jobs.torques import residual_line
 
         click.echo(residual_line(done.residual), err=True)
+
+
+def _closed_loops(model, trajectory, output, actuated, options, given):
+    """A robot with closed loops: the independent joints' columns in, the actuated joints'
+    torques and the loop wrenches out (rnea.jobs.loops)."""
+    from rnea.jobs.loops import loop_torques
+
+    if model.loops is None:
+        fail(f"--actuated is for a robot with closed loops; {model.name} has none")
+    other = ("out_dir", "dump_dir", "ftip", "loads", "mimic_torques", "jobs", "scheduler")
+    taken = [k for k in other if given[k]] + (["derive"] if options.derive else [])
+    if taken:
+        fail(f"{flag(taken[0])} is not for a robot with closed loops ({model.name}) yet")
+    trajectory = trajectory or ("-",)
+    if len(trajectory) > 1:
+        fail("a robot with closed loops takes one TRAJ (with -o FILE)")
+    names = None if actuated is None else [a.strip() for a in actuated.split(",")]
+    loop_torques(model, trajectory[0], output, actuated=names, options=options)
 
 
 def _progress():

@@ -169,7 +169,8 @@ def _column_rank_low(A, tol) -> np.ndarray:
     return ~(s[:, -1] > tol * s[:, 0])
 
 
-def _indices(model: Model, actuated) -> np.ndarray:
+def actuated_indices(model: Model, actuated) -> np.ndarray:
+    """The actuated joints' indices: ``actuated`` (joint names) or the model's."""
     if actuated is None:
         return model.loops.actuated
     names = [actuated] if isinstance(actuated, str) else list(actuated)
@@ -352,7 +353,7 @@ def closed_loop_torques(
     q_i = _rows("q", q, None, ind.size)
     N = q_i.shape[0]
     qd_i, qdd_i = _rows("qd", qd, N, ind.size), _rows("qdd", qdd, N, ind.size)
-    act = _indices(model, actuated)
+    act = actuated_indices(model, actuated)
     qf, converged, residual = solve_positions(
         model, q_i, guess=guess, tol=tol, max_iterations=max_iterations
     )
@@ -427,6 +428,7 @@ __all__ = [
     "SINGULAR_TOL",
     "TOLERANCE",
     "ClosedLoopTorques",
+    "actuated_indices",
     "closed_loop_torques",
     "solve_positions",
 ]
