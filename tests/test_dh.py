@@ -330,3 +330,83 @@ def test_commands_take_a_table(workdir):
         line = next(x for x in text.splitlines() if x.startswith(f"tau{j + 1} = "))
         value = float(sp.sympify(line.split(" = ", 1)[1], locals=names).subs(at))
         assert value == pytest.approx(expected[j], rel=1e-9)
+
+
+def csv_text(rows: list[dict], columns: list[str]) -> str:
+    lines = [",".join(columns)]
+    for r in rows:
+        cells = (r.get(c) for c in columns)
+        text = ("" if x is None else x if isinstance(x, str) else repr(float(x)) for x in cells)
+        lines.append(",".join(text))
+    return "\n".join(lines) + "\n"
+
+
+def test_csv_tables(workdir):
+    """A CSV table (standard DH in degrees with a blank line; modified DH with products of
+    inertia) gives the same model as the YAML rows."""
+    columns = ["name", "a", "alpha", "d", "theta", "mass", "com_x", "com_y", "com_z"]
+    columns += ["Ixx", "Iyy", "Izz", "qlim_lower", "qlim_upper"]
+    rows = []
+    for r in DATA["puma560"]["dh"]:
+        I = np.diagonal(r["inertia"])
+        rows.append(
+            {"a": r["a"], "alpha": round(np.degrees(r["alpha"])), "d": r["d"], "mass": r["mass"]}
+            | dict(zip(("com_x", "com_y", "com_z"), r["com"]))
+            | dict(zip(("Ixx", "Iyy", "Izz"), I))
+            | dict(zip(("qlim_lower", "qlim_upper"), np.degrees(r["qlim"])))
+        )
+    text = csv_text(rows, columns).splitlines(True)
+    Path("puma.csv").write_text("".join([*text[:3], "\n", *text[3:]]))
+    ok(["import-dh", "puma.csv", "--degrees", "-o", "puma.yaml"])
+    model = rnea.load_robot("puma.yaml")
+    rigid = rnea.from_dict(description("puma560", False), "puma560.yaml")
+    np.testing.assert_allclose(model.M, rigid.M, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(model.A, rigid.A, rtol=0, atol=1e-15)
+    assert np.array_equal(model.G, rigid.G)
+    np.testing.assert_allclose(model.position_limit, rigid.position_limit, rtol=1e-15)
+
+    columns = ["type", "a", "alpha", "d", "theta", "mass", "com_x", "com_y", "com_z"]
+    columns += ["Ixx", "Iyy", "Izz", "Ixy", "Iyz", "Ixz", "Jm", "G", "B", "Tc_pos", "Tc_neg"]
+    rows = []
+    for r in DATA["random_mdh"]["mdh"]:
+        I = np.array(r["inertia"])
+        six = (I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[1, 2], I[0, 2])
+        rows.append(
+            {k: r[k] for k in ("type", "a", "alpha", "d", "theta", "mass", "Jm", "G", "B")}
+            | dict(zip(("com_x", "com_y", "com_z"), r["com"]))
+            | dict(zip(("Ixx", "Iyy", "Izz", "Ixy", "Iyz", "Ixz"), six))
+            | dict(zip(("Tc_pos", "Tc_neg"), r["Tc"]))
+        )
+    Path("arm.csv").write_text(csv_text(rows, columns))
+    ok(["import-dh", "arm.csv", "--modified", "-o", "arm.yaml"])
+    d = description("random_mdh", True)
+    d.pop("dh_base")
+    d.pop("dh_tool")
+    for r in d["mdh"]:
+        r.pop("qlim")
+    expected = rnea.from_dict(d, "arm.yaml")
+    got = rnea.load_robot("arm.yaml")
+    for key in ("M", "A", "G", "armature", "viscous", "coulomb_pos", "coulomb_neg"):
+        assert np.array_equal(getattr(got, key), getattr(expected, key)), key
+
+
+BAD_CSV = [
+    ("a,alpha,mass,wat\n0,0,1,2\n", [], "bad.csv: line 1, column 4: unknown column 'wat'"),
+    ("a,alpha,mass\n0,0,1\n\n0,ninety,1\n", [], "bad.csv: line 4, column alpha: unknown name"),
+    ("a,mass,com_x\n0,1,0\n0,1,x\n", [], "bad.csv: line 3, column com_x"),
+    ("a,mass\n0,1\n0\n", [], "bad.csv: line 3: 1 cells for 2 columns"),
+    ("a,mass,qlim_lower\n0,1,0\n", [], "bad.csv: line 1: give both qlim_lower and qlim_upper"),
+    ("a\n0.3\n", [], "bad.csv: line 2: missing mass"),
+    ("a,mass\n", [], "bad.csv: no rows after the header"),
+]
+
+
+@pytest.mark.parametrize(("text", "flags", "fragment"), BAD_CSV)
+def test_bad_csv_is_one_line_naming_the_cell(fails, text, flags, fragment):
+    Path("bad.csv").write_text(text)
+    fails(["import-dh", "bad.csv", *flags, "-o", "OUT"], fragment)
+
+
+def test_csv_flags_on_a_yaml_table(fails):
+    Path("arm.yaml").write_text(yaml.safe_dump({"dh": [{"a": 0.3, "mass": 1.0}]}))
+    fails(["import-dh", "arm.yaml", "--modified", "-o", "OUT"], "arm.yaml: --modified is for a CSV")

@@ -316,11 +316,12 @@ def _link_tail(link: dict) -> dict:
     return tail
 
 
-_LINKS_AT = re.compile(r"\blinks(?=\[|\.|$|\W)")
+_LINK_AT = re.compile(r"\blinks(?=\[\d+\])")
 
 
 def _renamed(text: str, key: str) -> str:
-    return _LINKS_AT.sub(key, text)
+    """``links[2]`` as ``dh[2]`` (the row it came from), and the place ``links`` as the table."""
+    return key if text == "links" else _LINK_AT.sub(key, text)
 
 
 def from_table(d: dict, num, build, check_pose):

@@ -53,24 +53,52 @@ def _inertia_form(link: dict) -> dict:
 
 
 def imported_description(
-    spec, source: str | None = None, *, name: str | None = None, command: str | None = None
+    spec,
+    source: str | None = None,
+    *,
+    name: str | None = None,
+    command: str | None = None,
+    modified: bool | None = None,
+    degrees: bool = False,
 ) -> tuple[dict, tuple]:
     """The rnea description (``links`` of M, A, mass and inertia; no table) of the robot
-    YAML at ``spec`` whose links are a ``dh:`` or ``mdh:`` table: the robot it loads as,
-    written out (see :func:`description_text`), and that robot's warnings (naming the
-    table's rows). ``name`` renames the robot; ``command`` is recorded in ``source``."""
+    YAML at ``spec`` whose links are a ``dh:`` or ``mdh:`` table, or of the CSV table at
+    ``spec`` (``*.csv``, see :func:`table_from_csv`; ``modified`` and ``degrees`` are for
+    it): the robot it loads as, written out (see :func:`description_text`), and that
+    robot's warnings (naming the table's rows). ``name`` renames the robot; ``command`` is
+    recorded in ``source``."""
     source = source or str(spec)
-    found = read_table(spec, source)
-    if found is None:
-        raise RobotError(
-            "no dh or mdh table: expected a robot YAML with dh: (standard DH) or mdh: "
-            "(modified DH) rows",
-            source,
-        )
-    d, key = found
     from .model import from_dict
 
-    model = from_dict(d, source)
+    if str(spec).lower().endswith(".csv"):
+        from .files import read_text
+
+        d, numbers = table_from_csv(read_text(spec, source, "table"), source, modified, degrees)
+        key = table_kind(d)
+        try:
+            model = from_dict(d, source)
+        except RobotError as exc:
+            where = _csv_place(exc.where, key, numbers)
+            raise type(exc)(exc.message, exc.source, where) from None
+        warnings = tuple(_csv_warning(w, key, numbers) for w in model.warnings)
+    else:
+        if modified is not None or degrees:
+            flag = "--degrees" if degrees else "--modified"
+            raise RobotError(
+                f"{flag} is for a CSV table; a YAML table says it with its key (dh: or mdh:) "
+                "and its angles with expressions (pi/2, radians(90))",
+                source,
+            )
+        found = read_table(spec, source)
+        if found is None:
+            raise RobotError(
+                "no dh or mdh table: expected a robot YAML with dh: (standard DH) or mdh: "
+                "(modified DH) rows, or a CSV table (FILE.csv)",
+                source,
+            )
+        d, key = found
+        model = from_dict(d, source)
+        warnings = model.warnings
     described = model.to_dict()
     described["links"] = [_inertia_form(link) for link in described["links"]]
     record = {"file": source, "format": CONVENTIONS[key]}
@@ -81,7 +109,105 @@ def imported_description(
         out["description"] = described["description"]
     out["source"] = record
     out.update((k, v) for k, v in described.items() if k not in ("name", "description"))
-    return out, model.warnings
+    return out, warnings
+
+
+#: The CSV columns of a row's keys that are lists: key -> its columns.
+CSV_LISTS = {
+    "com": ("com_x", "com_y", "com_z"),
+    "inertia": ("Ixx", "Iyy", "Izz", "Ixy", "Iyz", "Ixz"),
+    "Tc": ("Tc_pos", "Tc_neg"),
+    "qlim": ("qlim_lower", "qlim_upper"),
+}
+#: The CSV columns of a row's keys that are numbers or names.
+CSV_SCALARS = ("name", "joint", "type", "a", "alpha", "d", "theta", "mass", "Jm", "G", "B", "Tc")
+
+
+def table_from_csv(
+    text: str, source: str, modified: bool | None, degrees: bool
+) -> tuple[dict, list[int]]:
+    """The description of a DH table in CSV, and the line number of each row: a header
+    line, then one line per joint from the base out; columns (in any order; an empty cell
+    is the key's default) ``a, alpha, d, theta, type, mass``, ``com_x..com_z``, ``Ixx, Iyy,
+    Izz`` and optionally ``Ixy, Iyz, Ixz`` (about the centre of mass, in the DH frame's
+    axes), ``Jm, G, B``, ``Tc`` or ``Tc_pos, Tc_neg``, ``qlim_lower, qlim_upper``, ``name``,
+    ``joint``: the keys of a ``dh:`` row (see :mod:`rnea.model.dh`). A cell may be an
+    expression (``pi/2``). ``modified``: the rows are modified DH (``mdh:``); ``degrees``:
+    ``alpha``, ``theta`` and a revolute joint's ``qlim_*`` are in degrees."""
+    import csv
+    from pathlib import Path
+
+    lines = list(csv.reader(text.splitlines()))
+    header = [cell.strip() for cell in lines[0]] if lines else []
+    if not any(header):
+        raise RobotError("expected a header line of columns (a, alpha, d, theta, ...)", source)
+    known = CSV_SCALARS + tuple(c for cols in CSV_LISTS.values() for c in cols)
+    for j, column in enumerate(header):
+        where = f"line 1, column {j + 1}"
+        if column not in known:
+            raise RobotError(
+                f"unknown column '{column}' (columns: {', '.join(known)})", source, where
+            )
+        if header.index(column) != j:
+            raise RobotError(f"column '{column}' twice", source, where)
+    if "Tc" in header and ("Tc_pos" in header or "Tc_neg" in header):
+        raise RobotError("give Tc (the same both ways) or Tc_pos and Tc_neg", source, "line 1")
+    for pair in (CSV_LISTS["Tc"], CSV_LISTS["qlim"]):
+        if (pair[0] in header) != (pair[1] in header):
+            raise RobotError(f"give both {pair[0]} and {pair[1]}, or neither", source, "line 1")
+    rows, numbers = [], []
+    for number, cells in enumerate(lines[1:], start=2):
+        if not any(cell.strip() for cell in cells):
+            continue  # a blank line
+        if len(cells) != len(header):
+            raise RobotError(
+                f"{len(cells)} cells for {len(header)} columns", source, f"line {number}"
+            )
+        row = {c: v.strip() for c, v in zip(header, cells) if v.strip()}
+        if degrees:
+            revolute = row.get("type", "R") in ("R", "revolute")
+            for c in ("alpha", "theta", *(CSV_LISTS["qlim"] if revolute else ())):
+                if c in row:
+                    row[c] = f"radians({row[c]})"
+        for key, columns in CSV_LISTS.items():
+            if key == "inertia" and not any(c in row for c in columns[3:]):
+                columns = columns[:3]  # principal moments
+            if any(c in row for c in columns):
+                row[key] = [row.pop(c, "0") for c in columns]
+            for c in CSV_LISTS[key]:
+                row.pop(c, None)
+        rows.append(row)
+        numbers.append(number)
+    if not rows:
+        raise RobotError("no rows after the header: expected one line per joint", source)
+    return {"name": Path(source).stem, "mdh" if modified else "dh": rows}, numbers
+
+
+def _csv_place(where: str | None, key: str, numbers: list[int]) -> str | None:
+    """A row's place (``dh[2].com[1]``) as the CSV's (``line 4, column com_y``)."""
+    import re
+
+    m = re.fullmatch(rf"{key}\[(\d+)\](?:\.(\w+)(?:\[(\d+)\])?)?", where or "")
+    if m is None or int(m.group(1)) >= len(numbers):
+        return where
+    line = f"line {numbers[int(m.group(1))]}"
+    field, index = m.group(2), m.group(3)
+    if field is None:
+        return line
+    if field in CSV_LISTS and index is not None and int(index) < len(CSV_LISTS[field]):
+        field = CSV_LISTS[field][int(index)]
+    elif field in CSV_LISTS or field == "position_limit":
+        columns = CSV_LISTS["qlim" if field == "position_limit" else field]
+        return f"{line}, columns {', '.join(columns)}"
+    return f"{line}, column {field}"
+
+
+def _csv_warning(w, key: str, numbers: list[int]):
+    """A warning naming a row (``dh[2].inertia: ...``) as naming the CSV's line."""
+    if type(w) is not str:
+        return w
+    head, sep, rest = w.partition(": ")
+    return f"{_csv_place(head, key, numbers)}{sep}{rest}" if sep else w
 
 
 def description_text(d: dict) -> str:
