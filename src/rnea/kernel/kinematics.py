@@ -291,18 +291,20 @@ def _columns_at(Tf, S, reference):
     w, v = S[:, :3], S[:, 3:]
     p = [Tf[:, 3, None], Tf[:, 7, None], Tf[:, 11, None]]
     # the velocity of the body's point at f's origin: v + w x p
-    v = np.stack(
-        [
-            v[:, 0] + w[:, 1] * p[2] - w[:, 2] * p[1],
-            v[:, 1] + w[:, 2] * p[0] - w[:, 0] * p[2],
-            v[:, 2] + w[:, 0] * p[1] - w[:, 1] * p[0],
-        ],
-        axis=1,
-    )
-    if reference == "aligned":
-        return np.concatenate([w, v], axis=1)
-    Rt = np.swapaxes(Tf.reshape(-1, 3, 4)[:, :, :3], 1, 2)
-    return np.concatenate([Rt @ w, Rt @ v], axis=1)
+    vp = [
+        v[:, 0] + w[:, 1] * p[2] - w[:, 2] * p[1],
+        v[:, 1] + w[:, 2] * p[0] - w[:, 0] * p[2],
+        v[:, 2] + w[:, 0] * p[1] - w[:, 1] * p[0],
+    ]
+    out = np.empty_like(S)
+    for r in range(3):
+        if reference == "aligned":
+            out[:, r], out[:, 3 + r] = w[:, r], vp[r]
+            continue
+        R0, R1, R2 = Tf[:, r, None], Tf[:, 4 + r, None], Tf[:, 8 + r, None]  # row r of R^T
+        out[:, r] = R0 * w[:, 0] + R1 * w[:, 1] + R2 * w[:, 2]
+        out[:, 3 + r] = R0 * vp[0] + R1 * vp[1] + R2 * vp[2]
+    return out
 
 
 def _user_columns(model, J, coords):
