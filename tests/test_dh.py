@@ -410,3 +410,17 @@ def test_bad_csv_is_one_line_naming_the_cell(fails, text, flags, fragment):
 def test_csv_flags_on_a_yaml_table(fails):
     Path("arm.yaml").write_text(yaml.safe_dump({"dh": [{"a": 0.3, "mass": 1.0}]}))
     fails(["import-dh", "arm.yaml", "--modified", "-o", "OUT"], "arm.yaml: --modified is for a CSV")
+
+
+def test_mimic_row():
+    """A row's mimic passes to its link: q2 = 2 q1 + 0.1 on the 2R arm has the closed
+    form's torque tau1 + 2 tau2 (the generalised force of q1) there."""
+    d = planar_2r(False)
+    d["dh"][1]["mimic"] = {"joint": "j1", "multiplier": 2.0, "offset": 0.1}
+    model = rnea.from_dict(d, "2r.yaml")
+    q1, qd1, qdd1 = np.random.default_rng(3).uniform(-2, 2, (3, 5))
+    tau = rnea.inverse_dynamics(model, q1[:, None], qd1[:, None], qdd1[:, None])
+    t1, t2 = planar_2r_closed_form(
+        (q1, 2 * q1 + 0.1), (qd1, 2 * qd1), (qdd1, 2 * qdd1), 0.7, 0.45, 1.3, 0.8, 9.81
+    )
+    np.testing.assert_allclose(tau[:, 0], t1 + 2 * t2, rtol=1e-12, atol=1e-12)

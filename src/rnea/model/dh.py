@@ -26,7 +26,7 @@ rotor inertia, ``B`` the viscous friction, ``Tc`` the Coulomb friction (a number
 ``rne`` adds: armature G^2 Jm, viscous G^2 B, Coulomb |G| Tc+ and |G| |Tc-| (rnea smooths
 the Coulomb step as F tanh(qd / coulomb_velocity); the toolbox's is a step). ``qlim`` is
 the position range. ``name``, ``joint`` and rnea's joint keys (``armature``, ``viscous``,
-``coulomb``..., limits, ``transmission``) pass through to the link.
+``coulomb``..., limits, ``transmission``, ``mimic``) pass through to the link.
 
 Library: :func:`table_links` (the description with ``links`` in place of the table),
 :func:`from_table` (the model, what :func:`rnea.model.from_dict` gives a table); what
@@ -78,6 +78,7 @@ PASS_KEYS = (
     "velocity_limit",
     "position_limit",
     "transmission",
+    "mimic",
 )
 #: Joint types of a row: revolute or prismatic.
 ROW_TYPES = {"R": "R", "P": "P", "revolute": "R", "prismatic": "P"}
