@@ -124,12 +124,12 @@ def test_branching_robots_match_pinocchio(name, path, lock):
     assert max(errors.values()) < TOL, errors
 
 
-def test_mimic_joints_must_be_locked_with_what_they_mimic():
+def test_mimic_joints_are_locked_with_what_they_mimic_or_not_at_all():
     from rnea.errors import RobotError
 
     path = ROBOTS / BRANCHING[1][1]
-    with pytest.raises(RobotError, match=r"mimic joints are not supported.*`lock` mimic"):
-        rnea.load_robot(path)
+    model = rnea.load_robot(path)  # natively: the mimic joints follow (tests/test_mimic.py)
+    assert model.coordinates.mimics
     with pytest.raises(RobotError, match="mimics the joint 'l_gripper_l_finger_joint'"):
         rnea.load_robot(
             path,

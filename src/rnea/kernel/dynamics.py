@@ -423,6 +423,7 @@ def inverse_dynamics(
             robot, a table (:func:`rnea.torques` takes tables), or an ``out`` that cannot
             take the result.
     """
+    _refuse_table(q, qd, qdd)
     if mimic_torques or not model.coordinates.trivial:
         from . import reduced
 
@@ -430,7 +431,6 @@ def inverse_dynamics(
             model, q, qd, qdd, ftip, base=base, fext=fext, gravity=gravity, threads=threads,
             compiled=compiled, out=out, mimic_torques=mimic_torques,
         )  # fmt: skip
-    _refuse_table(q, qd, qdd)
     single, q, qd, qdd, ftip, vdot0 = prepare(model, q, qd, qdd, ftip, gravity)
     N = q.shape[0]
     fext = checked_loads(model, fext, N)

@@ -135,32 +135,68 @@ def _zero(model, N):
     return np.zeros((N, model.coordinates.nv))
 
 
+#: Kernel joint values (rows times n) per kernel call of :func:`inverse_dynamics`, per
+#: thread: the kernel rows of a block stay in cache and their memory is reused (fresh
+#: pages for all N rows cost more than the gather itself), and a call's own cost is spread
+#: over enough rows.
+BLOCK_VALUES = 2**15
+
+
+def _per_row(x, rows: slice, N: int):
+    """``x`` (an array or None) cut to ``rows`` when it has one entry per row."""
+    if x is None or np.ndim(x) < 2 or np.shape(x)[0] != N:
+        return x
+    return x[rows]
+
+
 def inverse_dynamics(
     model, q, qd, qdd, ftip=None, *, base=None, fext=None, gravity=True, threads=None,
     compiled=None, out=None, mimic_torques=False,
 ):  # fmt: skip
     """tau_u = P^T tau_k (see :func:`rnea.inverse_dynamics`), (N, o + nv); with
     ``mimic_torques`` also (N, k) the mimic joints' own torques tau_k (in the order of
-    ``coordinates.mimics``), as the tuple (tau_u, tau_mimic)."""
-    dynamics._refuse_table(q, qd, qdd)
-    single, q_k, qd_k, qdd_k = _kernel_inputs(model, q, qd, qdd)
-    K = kernel_model(model)
-    tau_k = dynamics.inverse_dynamics(
-        K, q_k, qd_k, qdd_k, ftip, base=base, fext=fext, gravity=gravity, threads=threads,
-        compiled=compiled,
-    )  # fmt: skip
-    tau = forces(model, tau_k)
-    if out is not None:
-        shape = tau.shape[1:] if single else tau.shape
-        dynamics.checked_out(model, out, shape, q=q, qd=qd, qdd=qdd)[...] = (
-            tau[0] if single else tau
-        )
-        tau = out[None] if single else out
-    result = tau[0] if single else tau
+    ``coordinates.mimics``), as the tuple (tau_u, tau_mimic). The rows go through the
+    kernel in blocks of about :data:`BLOCK_VALUES` kernel values per thread."""
+    single = np.ndim(q) == 1
+    q = _q(model, q)
+    N = q.shape[0]
+    qd, qdd = _v(model, "qd", qd, N), _v(model, "qdd", qdd, N)
+    c, o, K = model.coordinates, _offset(model), kernel_model(model)
+    # The loads and the base checked against all N rows, then cut per block.
+    ftip = None if ftip is None else dynamics.real_array("ftip", ftip)
+    if ftip is not None and (ftip.ndim not in (1, 2) or ftip.shape[-1] != 6 or (
+        ftip.ndim == 2 and ftip.shape[0] not in (1, N))):  # fmt: skip
+        raise RneaError(f"ftip must have shape (6,) or ({N}, 6), got {ftip.shape}")
+    fext = dynamics.checked_loads(K, fext, N)
+    if model.floating:
+        base = dynamics.base_state(base)
+        dynamics.checked_base(K, base, N, K.vdot0)
+    if out is None:
+        tau = np.empty((N, o + c.nv))
+    else:
+        shape = (o + c.nv,) if single else (N, o + c.nv)
+        ins = {"q": q, "qd": qd, "qdd": qdd, "ftip": ftip, "fext": fext}
+        tau = dynamics.checked_out(model, out, shape, **ins).reshape(N, o + c.nv)
+    own = np.empty((N, len(c.mimics))) if mimic_torques else None
+    mimic = [o + m.joint for m in c.mimics]
+    step = max(1, BLOCK_VALUES // model.n) * dynamics.worker_count(threads)
+    for a in range(0, N, step):
+        rows = slice(a, min(N, a + step))
+        b = base
+        if model.floating:
+            b = dynamics.BaseState(
+                *(_per_row(x, rows, N) for x in (base.pose, base.twist, base.dtwist))
+            )
+        tau_k = dynamics.inverse_dynamics(
+            K, *c.kernel_rows(q[rows], qd[rows], qdd[rows]), _per_row(ftip, rows, N), base=b,
+            fext=_per_row(fext, rows, N), gravity=gravity, threads=threads, compiled=compiled,
+        )  # fmt: skip
+        tau[rows] = forces(model, tau_k)
+        if own is not None:
+            own[rows] = tau_k[:, mimic]
+    result = out if out is not None else tau[0] if single else tau
     if not mimic_torques:
         return result
-    o = _offset(model)
-    own = tau_k[:, [o + m.joint for m in model.coordinates.mimics]]
     return result, (own[0] if single else own)
 
 
@@ -200,13 +236,18 @@ def gravity_torques(model, q, *, base=None, gravity=True, threads=None, compiled
 
 
 def bias_torques(model, q, qd, *, base=None, threads=None, compiled=None):
-    """c_u = P^T ID_k(q_k, qd_k, qdd_k(qdd = 0)) without gravity (a ball's velocity product
-    enters qdd_k): (N, o + nv)."""
+    """c_u = P^T ID_k(q_k, qd_k, qdd_k(qdd = 0)) of the rigid bodies, without gravity (a
+    ball's velocity product enters qdd_k): (N, o + nv)."""
     single, q_k, qd_k, qdd_k = _kernel_inputs(model, q, qd, None, at_rest=True)
-    tau = terms._rigid(
-        kernel_model(model), q_k, qd_k, qdd_k, None, False, threads, compiled,
-        terms._only(model, base, "twist"),
-    )  # fmt: skip
+    K = kernel_model(model)
+    if model.floating:  # the base's twist alone
+        base = dynamics.BaseState(twist=dynamics.base_state(base).twist)
+    tau = dynamics.inverse_dynamics(
+        K, q_k, qd_k, qdd_k, base=base, gravity=False, threads=threads, compiled=compiled
+    )
+    tau = np.atleast_2d(tau)
+    # Less the joint terms inverse dynamics adds (the bias is the rigid bodies').
+    tau[:, _offset(model) :] -= K.armature * qdd_k + dynamics.joint_friction(K, qd_k)
     tau = forces(model, tau)
     return tau[0] if single else tau
 

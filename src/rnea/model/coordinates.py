@@ -115,6 +115,7 @@ class Coordinates:
     shift: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
     vsource: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
     carrier: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
+    _gather: tuple = field(default=(), repr=False)
 
     @classmethod
     def identity(cls, n: int, joint_names=None) -> Coordinates:
@@ -245,8 +246,18 @@ class Coordinates:
                 carrier[j.v0 : j.v0 + 3] = j.kernel[3:]
             else:
                 carrier[j.v0] = j.kernel[0]
-        for a in (src, vsrc, carrier):
+        # Where each kernel joint's q and v are read (a ball's joints: 0, then overwritten,
+        # but its velocity columns for its velocity joints), and the velocities' factors
+        # (0 at a ball's positioning joints); None where none is needed.
+        qg, vg = np.maximum(src, 0), np.maximum(vsrc, 0)
+        vscale = scale.copy()
+        for ball in balls_out:
+            vg[list(ball.kernel[3:])] = np.arange(ball.v0, ball.v0 + 3)
+            vscale[list(ball.kernel[:3])] = 0.0
+        for a in (src, vsrc, carrier, qg, vg):
             a.setflags(write=False)
+        gather = (qg, vg, None if (vscale == 1).all() else _frozen(vscale))
+        gather += (bool((scale != 1).any()), bool((shift != 0).any()))
         return cls(
             n=n,
             nq=nq,
@@ -262,6 +273,7 @@ class Coordinates:
             shift=_frozen(shift),
             vsource=vsrc,
             carrier=carrier,
+            _gather=gather,
         )
 
     @property
@@ -299,10 +311,14 @@ class Coordinates:
         q = np.atleast_2d(np.asarray(q, dtype=np.float64))
         qd = None if qd is None else np.atleast_2d(np.asarray(qd, dtype=np.float64))
         qdd = None if qdd is None else np.atleast_2d(np.asarray(qdd, dtype=np.float64))
-        N = q.shape[0]
-        on = self.source >= 0
-        q_k = np.zeros((N, self.n))
-        q_k[:, on] = q[:, self.source[on]] * self.scale[on] + self.shift[on]
+        # A gather of columns, then one pass for the multipliers and one for the offsets
+        # (BLAS products with a 0/1 map are slower, a pass per mimic column too).
+        qg, _, _, scaled, shifted = self._gather
+        q_k = np.take(q, qg, axis=-1)
+        if scaled:
+            q_k *= self.scale
+        if shifted:
+            q_k += self.shift
         qd_k = None if qd is None else self.kernel_velocities(qd)
         qdd_k = None if qdd is None else self.kernel_accelerations(qd, qdd)
         if self.balls:
@@ -321,11 +337,10 @@ class Coordinates:
         v = np.asarray(v, dtype=np.float64)
         if self.trivial:
             return v
-        out = np.zeros((*v.shape[:-1], self.n))
-        on = self.vsource >= 0
-        out[..., on] = v[..., self.vsource[on]] * self.scale[on]
-        for b in self.balls:
-            out[..., list(b.kernel[3:])] = v[..., b.v0 : b.v0 + 3]
+        _, vg, vscale, _, _ = self._gather
+        out = np.take(v, vg, axis=-1)
+        if vscale is not None:
+            out *= vscale
         return out
 
     def kernel_accelerations(self, qd, qdd) -> np.ndarray:
@@ -349,9 +364,8 @@ class Coordinates:
         if self.trivial:
             return tau_k
         tau_k = np.asarray(tau_k, dtype=np.float64)
-        # P is a selection with a few weighted additions: gathered, not multiplied.
-        out = tau_k[..., self.carrier]
-        for m in self.mimics:
+        out = np.take(tau_k, self.carrier, axis=-1)
+        for m in self.mimics:  # the few weighted additions of P^T
             out[..., self.vsource[m.joint]] += m.multiplier * tau_k[..., m.joint]
         return out
 
