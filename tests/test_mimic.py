@@ -338,3 +338,32 @@ def test_yaml_of_an_imported_mimic_urdf_loads_the_same(workdir):
         rnea.inverse_dynamics(model, q, qd, qdd), rnea.inverse_dynamics(again, q, qd, qdd),
         rtol=1e-9,
     )  # fmt: skip
+
+
+def test_blocks_of_rows_give_the_torques_of_one_block(monkeypatch):
+    """Inverse dynamics runs the kernel in blocks of rows: per-row tip wrenches, loads and
+    base motions are cut with the rows, ``out`` and ``mimic_torques`` filled block by
+    block; the same bits as one block."""
+    from rnea.kernel import reduced
+
+    model = rnea.load_robot(CHAIN, floating=True)
+    N, n = 37, model.n
+    q, qd, qdd = _rows(model, N, seed=10)
+    rng = np.random.default_rng(11)
+    quat = rng.normal(size=(N, 4))
+    pose = np.concatenate(
+        [rng.normal(size=(N, 3)), quat / np.linalg.norm(quat, axis=1)[:, None]], 1
+    )
+    base = rnea.BaseState(pose, rng.normal(size=(N, 6)), rng.normal(size=(6,)))
+    ftip, fext = rng.normal(size=(N, 6)), rng.normal(size=(N, n + 1, 6))
+    args = (model, q, qd, qdd, ftip)
+    kw = {"base": base, "fext": fext, "mimic_torques": True, "threads": 1}
+    whole, own = rnea.inverse_dynamics(*args, **kw)
+    monkeypatch.setattr(reduced, "BLOCK_VALUES", 5 * n)  # blocks of 5 rows, the last of 2
+    out = np.empty_like(whole)
+    blocked, own_blocked = rnea.inverse_dynamics(*args, out=out, **kw)
+    assert blocked is out
+    np.testing.assert_array_equal(blocked, whole)
+    np.testing.assert_array_equal(own_blocked, own)
+    with pytest.raises(rnea.RneaError, match=r"ftip must have shape \(6,\) or \(37, 6\)"):
+        rnea.inverse_dynamics(model, q, qd, qdd, ftip[:5], base=base, fext=fext)
