@@ -10,6 +10,8 @@ J the XYZ body Jacobian (w = J(theta) theta_dot), so m = J^-T tau_hinges.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -267,3 +269,51 @@ def test_regressor_rows_of_a_ball(workdir, ball):
     # The rigid body's torques; the joint terms (the viscous friction) come on top.
     tau = rnea.inverse_dynamics(ball, q, qd, qdd) - rnea.friction_torques(ball, qd)
     np.testing.assert_allclose(Y @ rnea.parameters(ball), tau, rtol=0, atol=1e-11)
+
+
+def test_an_mjcf_ball_chain_through_the_command_line_against_mujoco(workdir):
+    """tests/data/ball_chain.xml (three balls, a hinge): torques, M and forward dynamics
+    of rows in MuJoCo's own qpos, qvel, qacc, as its mj_inverse, mj_fullM, mj_forward."""
+    mujoco = pytest.importorskip("mujoco")
+    from conftest import read_csv, rnea_cli, write_csv
+
+    path = str(Path(__file__).resolve().parent / "data" / "ball_chain.xml")
+    mm = mujoco.MjModel.from_xml_path(path)
+    mm.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONSTRAINT  # no contacts: ID alone
+    d = mujoco.MjData(mm)
+    rng = np.random.default_rng(7)
+    N = 6
+    qpos = np.zeros((N, mm.nq))
+    for b in range(3):
+        x = rng.normal(size=(N, 4))
+        qpos[:, 4 * b : 4 * b + 4] = x / np.linalg.norm(x, axis=1, keepdims=True)
+    qpos[:, 12] = rng.uniform(-1, 1, N)
+    qvel, qacc = rng.normal(size=(2, N, mm.nv))
+    tau, M, acc = np.empty((N, mm.nv)), np.empty((N, mm.nv, mm.nv)), np.empty((N, mm.nv))
+    for r in range(N):
+        d.qpos[:], d.qvel[:], d.qacc[:] = qpos[r], qvel[r], qacc[r]
+        mujoco.mj_inverse(mm, d)
+        tau[r] = d.qfrc_inverse
+        mujoco.mj_fullM(mm, d, M[r])
+        d.qfrc_applied[:] = tau[r] + 0.5  # a torque that is not the motion's, for forward
+        mujoco.mj_forward(mm, d)
+        acc[r] = d.qacc
+    m = rnea.load_robot(path)
+    std = ColumnMap()
+    q_names, qd_names = joint_columns(std, "q", m), joint_columns(std, "qd", m)
+    qdd_names, tau_names = joint_columns(std, "qdd", m), joint_columns(std, "tau", m)
+    assert q_names[:4] == ["s1_qw", "s1_qx", "s1_qy", "s1_qz"]
+    assert q_names[-1] == "q4"
+    write_csv("traj.csv", q_names + qd_names + qdd_names, np.column_stack([qpos, qvel, qacc]))
+    header, out = read_csv(rnea_cli("torques", path, "traj.csv").stdout)
+    assert header == tau_names == ["s1_mx", "s1_my", "s1_mz", "s2_mx", "s2_my", "s2_mz",
+                                   "s3_mx", "s3_my", "s3_mz", "tau4"]  # fmt: skip
+    np.testing.assert_allclose(out, tau, rtol=0, atol=1e-9)
+    header, out = read_csv(rnea_cli("mass-matrix", path, "traj.csv").stdout)
+    assert header[:2] == ["M1_1", "M1_2"]
+    assert header[-1] == "M10_10"
+    np.testing.assert_allclose(out.reshape(N, 10, 10), M, rtol=0, atol=1e-9)
+    write_csv("fw.csv", q_names + qd_names + tau_names, np.column_stack([qpos, qvel, tau + 0.5]))
+    header, out = read_csv(rnea_cli("forward", path, "fw.csv").stdout)
+    assert header == qdd_names
+    np.testing.assert_allclose(out, acc, rtol=0, atol=1e-9)
