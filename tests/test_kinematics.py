@@ -344,6 +344,56 @@ def _mimic_chain():
 
 
 @needs_pinocchio
+def test_panda_with_its_mimic_finger_matches_pinocchios_mimic_model():
+    """panda.urdf with its fingers (finger 2 mimics finger 1) against Pinocchio's model
+    with mimic joints (buildModelFromUrdf(..., mimic=True)): the links' frames (Pinocchio's
+    link frames moved to ours at home), Jacobians on the 8 independent coordinates, world
+    accelerations, the centre of mass and ccrba's Ag."""
+    path = _urdf("panda.urdf")
+    model = rnea.load_robot(str(path))
+    assert model.coordinates.nv == 8
+    try:
+        pm = pin.buildModelFromUrdf(str(path), mimic=True)
+    except TypeError:  # pragma: no cover
+        pytest.skip("needs Pinocchio >= 3.4 (mimic joints)")
+    names = ["panda_leftfinger", "panda_rightfinger", "panda_hand", "panda_link7"]
+    T0 = rnea.frame_placements(model, np.zeros(model.coordinates.nq), names)
+    data = pm.createData()
+    pin.framesForwardKinematics(pm, data, pin.neutral(pm))
+    fids = []
+    for k, name in enumerate(names):
+        f = pm.frames[pm.getFrameId(name)]
+        X = data.oMf[pm.getFrameId(name)].inverse().homogeneous @ T0[k]
+        frame = pin.Frame(f"rnea:{name}", f.parentJoint, 0, f.placement * pin.SE3(X), f.type)
+        fids.append(pm.addFrame(frame))
+    data = pm.createData()
+    idx = [pm.joints[pm.getJointId(n)].idx_v for n in model.coordinates.names]
+    rng = np.random.default_rng(17)
+    q, qd, qdd = (rng.uniform(-1, 1, (4, 8)) for _ in range(3))
+    q[:, 7] = rng.uniform(0, 0.04, 4)
+    T = rnea.frame_placements(model, q, names)
+    J = {r: rnea.frame_jacobians(model, q, names, r) for r in REFS}
+    A = rnea.frame_accelerations(model, q, qd, qdd, names, "world")
+    com = rnea.center_of_mass(model, q, qd)
+    Ag = rnea.centroidal_map(model, q)
+    for r in range(len(q)):
+        pq, pv, pa = np.zeros(pm.nq), np.zeros(pm.nv), np.zeros(pm.nv)
+        pq[idx], pv[idx], pa[idx] = q[r], qd[r], qdd[r]
+        _pin_kinematics(pm, data, pq, pv, pa)
+        for k, fid in enumerate(fids):
+            np.testing.assert_allclose(T[r, k], data.oMf[fid].homogeneous, rtol=0, atol=TOL)
+            for ref in REFS:
+                Jp = pin.getFrameJacobian(pm, data, fid, _pin_reference(ref))[SWAP][:, idx]
+                np.testing.assert_allclose(J[ref][r, k], Jp, rtol=0, atol=TOL)
+            Ap = _motion(pin.getFrameAcceleration(pm, data, fid, _pin_reference("world")))
+            np.testing.assert_allclose(A[r, k], Ap, rtol=0, atol=TOL)
+        np.testing.assert_allclose(com.c[r], pin.centerOfMass(pm, data, pq, pv), atol=TOL)
+        np.testing.assert_allclose(com.cdot[r], data.vcom[0], rtol=0, atol=TOL)
+        Agp = pin.ccrba(pm, data, pq, pv)[SWAP][:, idx]
+        np.testing.assert_allclose(Ag[r], Agp, rtol=0, atol=TOL)
+
+
+@needs_pinocchio
 def test_floating_urdf_feet_are_pinocchios_frames():
     """solo12 on a free-flyer (example-robot-data): its feet, fixed links merged into the
     lower legs, and the base, against Pinocchio's frames of the same names."""
