@@ -516,3 +516,27 @@ def test_simulate_a_ball_chain_keeps_its_energy():
         )
     # It moved: the test is not of a body at rest.
     assert np.abs(sim.q[-1] - sim.q[0]).max() > 0.1
+
+
+def test_ball_derivatives_and_regressor_match_mujoco():
+    """id_derivatives of the humanoid's coordinates against MuJoCo's mjd_inverseFD (its
+    position perturbation of a ball is q (x) exp(delta), rnea's chart), to its finite
+    differences' precision; the regressor's identity tau = Y parameters, the virtual
+    links' parameters left out."""
+    path = DATA / "ball_humanoid.xml"
+    model = rnea.load_robot(path)
+    mm, d = _mj(path)
+    qpos, qvel, qacc = _mj_states(mm, 3, seed=1)
+    q = _rnea_q(mm, qpos)
+    D = rnea.id_derivatives(model, q, qvel, qacc)
+    nv = mm.nv
+    for k in range(3):
+        d.qpos[:], d.qvel[:], d.qacc[:] = qpos[k], qvel[k], qacc[k]
+        ref = [np.zeros((nv, nv)) for _ in range(3)]
+        mujoco.mjd_inverseFD(mm, d, 1e-7, 1, *ref, None, None, None, None)
+        for ours, theirs in zip(D, ref):  # MuJoCo's rows are the perturbations
+            _close(ours[k], theirs.T, 1e-6)
+    Y = rnea.regressor(model, q, qvel, qacc)
+    params = rnea.parameters(model)
+    assert params.size == 10 * int((~model.virtual).sum())
+    _close(Y @ params, rnea.inverse_dynamics(model, q, qvel, qacc), 1e-12)
