@@ -249,3 +249,52 @@ def random_mechanism(seed: int, kind: str):
         if s[-1] > RATIO * s[0]:
             return d, tree, q_star, Fa, Fb, axis
     raise AssertionError("no well-conditioned pose")
+
+
+class Gripper:
+    """A parallel-jaw gripper: a crank (a disc about z at the palm's centre, the actuated
+    joint) drives two jaws sliding along x, at y = +h and y = -h, by a rod each from pins
+    at +r and -r on the crank (two slider-cranks, point-symmetric); each rod's end is
+    closed on its jaw's pin by a point loop. Planar, gravity off."""
+
+    r, L, h = 0.02, 0.06, 0.03
+    masses = (0.05, 0.01, 0.1)  # crank, each rod, each jaw (kg)
+
+    @property
+    def x0(self) -> float:
+        return self.r + np.sqrt(self.L**2 - self.h**2)
+
+    def jaw(self, theta):
+        """(x_a, dx_a/dtheta): jaw a's pin along x (jaw b's is -x_a)."""
+        y = self.h - self.r * np.sin(theta)
+        s = np.sqrt(self.L**2 - y**2)
+        return self.r * np.cos(theta) + s, -self.r * np.sin(theta) + y * self.r * np.cos(theta) / s
+
+    def description(self) -> dict:
+        r, L, h, x0 = self.r, self.L, self.h, self.x0
+        phi = np.arctan2(h, x0 - r)
+        mc, mr, mj = self.masses
+        links = [
+            {"name": "crank", "joint": "crank", "M": _pose(0, 0, 0), "A": [0, 0, 1, 0, 0, 0],
+             "mass": mc, "inertia": [1e-5, 1e-5, mc * r**2 / 2]},
+            rod("rod_a", "pin_a", (r, 0), phi, L, mr, "crank"),
+            {"name": "jaw_a", "joint": "slide_a", "parent": "base", "M": _pose(x0, h, 0),
+             "A": [0, 0, 0, 1, 0, 0], "mass": mj, "inertia": [1e-5, 1e-5, 1e-5]},
+            rod("rod_b", "pin_b", (-r, 0), phi + np.pi, L, mr, "crank"),
+            {"name": "jaw_b", "joint": "slide_b", "parent": "base", "M": _pose(-x0, -h, 0),
+             "A": [0, 0, 0, 1, 0, 0], "mass": mj, "inertia": [1e-5, 1e-5, 1e-5]},
+        ]  # fmt: skip
+        return {
+            "name": "gripper",
+            "gravity": [0, 0, 0],
+            "links": links,
+            "frames": [
+                {"name": "rod_a_end", "link": "rod_a", "M": _frame(L / 2)},
+                {"name": "rod_b_end", "link": "rod_b", "M": _frame(L / 2)},
+            ],
+            "loops": [
+                {"name": "a", "type": "point", "a": "rod_a_end", "b": "jaw_a"},
+                {"name": "b", "type": "point", "a": "rod_b_end", "b": "jaw_b"},
+            ],
+            "actuated": ["crank"],
+        }

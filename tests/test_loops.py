@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import yaml
 from conftest import robot_error, run, table_columns, write_csv
-from loop_models import FourBar, random_mechanism
+from loop_models import FourBar, Gripper, random_mechanism
 
 import rnea
 from rnea.kernel.loops import closed_loop_torques
@@ -362,4 +362,51 @@ def test_actuated_is_for_robots_with_loops(fails):
     fails(
         ["torques", "planar-2r", "traj.csv", "--actuated", "j1"],
         "--actuated is for a robot with closed loops; planar-2r has none",
+    )
+
+
+def test_parallel_jaw_gripper_grip_force_by_virtual_work():
+    g = Gripper()
+    model = rnea.from_dict(g.description())
+    assert [model.joint_names[i] for i in model.loops.dependent] == [
+        "pin_a", "slide_a", "pin_b", "slide_b"
+    ]  # fmt: skip
+    theta = np.linspace(-0.6, 0.9, 20)
+    x, dx = g.jaw(theta)
+    # the object pushes each jaw outwards with F at its pin (x_a, h) and (-x_a, -h)
+    F = 15.0
+    fext = np.zeros((theta.size, model.n, 6))
+    for i, sign in ((2, 1.0), (4, -1.0)):
+        p = np.c_[sign * x, np.full_like(x, sign * g.h), 0 * x]
+        f = np.c_[sign * F + 0 * x, 0 * x, 0 * x]
+        fext[:, i] = np.c_[np.cross(p, f), f]
+    zeros = np.zeros((theta.size, 1))
+    r = closed_loop_torques(model, theta[:, None], zeros, zeros, fext=fext)
+    assert not r.singular.any()
+    np.testing.assert_allclose(r.q[:, 2], x - g.x0, atol=1e-12)  # the jaws' slides
+    np.testing.assert_allclose(r.q[:, 4], -(x - g.x0), atol=1e-12)
+    # virtual work: tau dtheta + F dx_a - F dx_b = 0, x_b = -x_a
+    np.testing.assert_allclose(r.tau[:, 0], -2 * F * dx, rtol=1e-10)
+    # the two sides are the same by the half-turn symmetry: each rod's pin force, in the
+    # rod's own axes
+    np.testing.assert_allclose(r.wrenches[:, 0], r.wrenches[:, 1], atol=1e-10)
+
+
+def test_gripper_in_motion_keeps_its_power_balance():
+    # tau w = dE/dt: the loops do no work, so the crank's power is the kinetic energy's rate
+    g = Gripper()
+    model = rnea.from_dict(g.description())
+    t = np.linspace(0.0, 1.0, 2001)
+    theta = 0.6 * np.sin(3 * t)
+    w, a = 1.8 * np.cos(3 * t), -5.4 * np.sin(3 * t)
+    r = closed_loop_torques(model, theta[:, None], w[:, None], a[:, None])
+    assert not r.singular.any()
+    M = rnea.mass_matrix(model, r.q)
+    E = 0.5 * np.einsum("ni,nij,nj->n", r.qd, M, r.qd)
+    dE = np.gradient(E, t, edge_order=2)
+    power = r.tau[:, 0] * w
+    np.testing.assert_allclose(power[5:-5], dE[5:-5], rtol=0, atol=1e-5 * np.abs(power).max())
+    # and the dependent joints' rates are the derivatives of their positions
+    np.testing.assert_allclose(
+        np.gradient(r.q, t, axis=0, edge_order=2)[5:-5], r.qd[5:-5], atol=1e-4 * np.abs(r.qd).max()
     )

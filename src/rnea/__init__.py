@@ -65,6 +65,8 @@ _API = {
     "frame_placements": "kernel.kinematics",
     "frame_poses": "kernel.kinematics",
     "frame_velocities": "kernel.kinematics",
+    "ClosedLoopTorques": "kernel.loops",
+    "closed_loop_torques": "kernel.loops",
     "Derivatives": "kernel.derivatives",
     "id_derivatives": "kernel.derivatives",
     "parameter_names": "kernel.regressor",
@@ -109,6 +111,7 @@ if TYPE_CHECKING:  # the same names for type checkers and the API documentation
         frame_poses,
         frame_velocities,
     )
+    from .kernel.loops import ClosedLoopTorques, closed_loop_torques
     from .kernel.regressor import (
         friction_terms,
         known_joint_torques,
@@ -152,6 +155,7 @@ def __dir__():
 __all__ = [
     "BaseState",
     "CenterOfMass",
+    "ClosedLoopTorques",
     "Derivatives",
     "Frame",
     "Model",
@@ -166,6 +170,7 @@ __all__ = [
     "center_of_mass",
     "centroidal_map",
     "centroidal_momentum",
+    "closed_loop_torques",
     "effort_scale",
     "forward_dynamics",
     "forward_table",

@@ -313,7 +313,7 @@ def solve_positions(
 
 
 def closed_loop_torques(
-    model: Model, q, qd, qdd, *, actuated=None, gravity=True, guess=None,
+    model: Model, q, qd, qdd, ftip=None, *, fext=None, actuated=None, gravity=True, guess=None,
     tol: float = TOLERANCE, max_iterations: int = MAX_ITERATIONS,
     singular_tol: float = SINGULAR_TOL, threads: int | None = None,
 ) -> ClosedLoopTorques:  # fmt: skip
@@ -327,6 +327,10 @@ def closed_loop_torques(
         qdd: Their accelerations, like q.
         actuated: Joint names whose torques are solved for (default: the model's
             ``actuated``); the other joints are passive.
+        ftip: The wrench (m, f) the end-effector applies to the environment, in {n+1},
+            (6,) or (N, 6), as :func:`rnea.inverse_dynamics` takes it.
+        fext: Loads on the links, (N, n, 6) or (n, 6): the wrench (m, f) acting on link
+            i, in {0} about its origin, as :func:`rnea.inverse_dynamics` takes them.
         gravity: True for the model's, False for none, or a 3-vector in {0} (m/s^2).
         guess: The dependent joints' positions (n_d,) to start the first row's Newton
             iteration from (default: 0, the home pose); it picks the assembly mode.
@@ -390,7 +394,9 @@ def closed_loop_torques(
     x, bad = _lstsq(Kd, -(np.einsum("nij,nj->ni", Ki, qdd_i) + k))
     qddf[:, dep] = x
     singular |= bad > _CONSISTENT
-    tau_tree = inverse_dynamics(model, qf, qdf, qddf, gravity=gravity, threads=threads)
+    tau_tree = inverse_dynamics(
+        model, qf, qdf, qddf, ftip, fext=fext, gravity=gravity, threads=threads
+    )
     # the velocity map qd = G qd_i and the actuated torques from G^T tau_tree = (S_a G)^T tau_a
     G = np.zeros((N, model.n, ind.size))
     G[:, ind, np.arange(ind.size)] = 1.0
