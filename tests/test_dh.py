@@ -424,3 +424,75 @@ def test_mimic_row():
         (q1, 2 * q1 + 0.1), (qd1, 2 * qd1), (qdd1, 2 * qdd1), 0.7, 0.45, 1.3, 0.8, 9.81
     )
     np.testing.assert_allclose(tau[:, 0], t1 + 2 * t2, rtol=1e-12, atol=1e-12)
+
+
+def _paths(node, prefix=()):
+    yield prefix
+    if isinstance(node, dict):
+        for k, v in node.items():
+            yield from _paths(v, (*prefix, k))
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            yield from _paths(v, (*prefix, i))
+
+
+def test_mutated_tables_load_or_fail_in_one_line():
+    """Tables with parts replaced, removed or added (numbers, lists, mappings, the other
+    keys): a usable model or a one-line error."""
+    from hypothesis import given
+    from hypothesis import strategies as st
+    from test_fuzz import FUZZ, parse_or_clean_error, values
+
+    bases = [description(name, True) for name in ("puma560", "random_mdh")]
+    words = st.sampled_from(["dh", "mdh", "dh_base", "dh_tool", "links", "tip", "type", "Tc"])
+
+    @FUZZ
+    @given(st.data())
+    def run(data):
+        d = yaml.safe_load(yaml.safe_dump(data.draw(st.sampled_from(bases))))
+        for _ in range(data.draw(st.integers(1, 3))):
+            path = data.draw(st.sampled_from([p for p in _paths(d) if p]))
+            parent = d
+            for k in path[:-1]:
+                parent = parent[k]
+            action = data.draw(st.sampled_from(["replace", "delete", "add"]))
+            if action == "replace":
+                parent[path[-1]] = data.draw(values)
+            elif action == "delete":
+                del parent[path[-1]]
+            elif isinstance(parent, dict):
+                parent[data.draw(words)] = data.draw(values)
+        parse_or_clean_error(yaml.safe_dump(d, sort_keys=False))
+
+    run()
+
+
+@pytest.mark.parametrize(
+    ("args", "target"),
+    [(["check", "arm.yaml"], "arm.yaml"), (["import-dh", "arm.csv", "-o", "out.yaml"], "arm.csv")],
+)
+def test_mutated_files_on_the_command_line(tmp_path, args, target):
+    """check on a mutated table YAML, import-dh on a mutated CSV table: exit 0 or one
+    ``rnea: error:`` line (warnings aside), no traceback, no file changed."""
+    import itertools
+
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+    from test_fuzz import FUZZ, check_mutated_run
+
+    originals = {
+        "arm.yaml": PUMA_TEXT.encode(),
+        "arm.csv": b"name,a,alpha,d,mass,com_x,Ixx,Iyy,Izz,Jm,G,Tc_pos,Tc_neg\n"
+        b"s,0,pi/2,0.6,1,0.1,0.01,0.02,0.02,2e-4,-60,0.3,-0.4\n"
+        b"e,0.4,0,0,2.5,-0.2,0.01,0.05,0.05,,,,\n",
+    }
+    counter = itertools.count()
+
+    @settings(FUZZ, max_examples=40)
+    @given(st.data())
+    def run(data):
+        work = tmp_path / f"case{next(counter)}"
+        check_mutated_run(data, work, originals, target, args, warnings_allowed=True)
+
+    run()
+    assert next(counter) >= 40
