@@ -410,3 +410,16 @@ def test_gripper_in_motion_keeps_its_power_balance():
     np.testing.assert_allclose(
         np.gradient(r.q, t, axis=0, edge_order=2)[5:-5], r.qd[5:-5], atol=1e-4 * np.abs(r.qd).max()
     )
+
+
+def test_check_shows_the_loops_and_which_joints_are_read_solved_and_written():
+    result = run("check", FOUR_BAR)
+    assert result.exit_code == 0, result.output
+    lines = result.stdout.splitlines()
+    at = lines.index(
+        "loops: 1 closing the tree, 3 equations (pin: point coupler_end to rocker_end)"
+    )
+    assert lines[at + 1] == (
+        "  rnea torques reads the independent joints (crank), solves the dependent ones "
+        "(elbow, rocker) and writes the actuated ones (crank)"
+    )

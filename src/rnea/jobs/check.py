@@ -49,6 +49,10 @@ def summary(model: Model) -> list[str]:
                 ("loads",),
             )
         )
+    if model.loops is not None:
+        from .loops import loop_lines
+
+        lines += loop_lines(model)
     lines.append(f"total mass: {model.total_mass():.6g} kg")
     if model.description.strip():  # what the robot includes (a hand, a tool), as it says
         lines.append(visible(f"description: {' '.join(model.description.split())}"))

@@ -45,6 +45,27 @@ def reading_model(model: Model) -> Model:
     )
 
 
+def loop_lines(model: Model) -> list[str]:
+    """``rnea check``'s lines about a robot's closed loops."""
+    from ..errors import visible
+
+    closed = model.loops
+    names = model.joint_names
+
+    def joints(idx):
+        return ", ".join(names[i] for i in idx) or "none"
+
+    shown = "; ".join(f"{loop.name}: {loop.type} {loop.a} to {loop.b}" for loop in closed.loops)
+    return [
+        visible(f"loops: {len(closed.loops)} closing the tree, {closed.rows} equations ({shown})"),
+        visible(
+            f"  rnea torques reads the independent joints ({joints(closed.independent)}), "
+            f"solves the dependent ones ({joints(closed.dependent)}) and writes the "
+            f"actuated ones ({joints(closed.actuated)})"
+        ),
+    ]
+
+
 def loop_columns(model: Model, actuated=None) -> list[str]:
     """The output columns after the time: tau_{joint} per actuated joint, the loops'
     wrench components, and singular."""
@@ -140,4 +161,4 @@ def _block(model, wrenches, tau, singular):
     return np.column_stack(parts)
 
 
-__all__ = ["loop_columns", "loop_torques", "reading_model"]
+__all__ = ["loop_columns", "loop_lines", "loop_torques", "reading_model"]
