@@ -540,3 +540,59 @@ def test_ball_derivatives_and_regressor_match_mujoco():
     params = rnea.parameters(model)
     assert params.size == 10 * int((~model.virtual).sum())
     _close(Y @ params, rnea.inverse_dynamics(model, q, qvel, qacc), 1e-12)
+
+
+def test_ball_humanoid_on_a_free_joint_matches_mujoco(tmp_path):
+    """The humanoid on a free joint: a floating base with ball joints, the free joint's
+    qvel/qacc turned into the body twist and its rate (docs/tables.md), MuJoCo's force
+    (world) and torque (body) into the residual wrench in {b}."""
+    text = (DATA / "ball_humanoid.xml").read_text()
+    text = text.replace(
+        '<body name="torso" pos="0 0 1.2">', '<body name="torso" pos="0 0 1.2"><freejoint/>'
+    )
+    path = tmp_path / "free.xml"
+    path.write_text(text)
+    model = rnea.load_robot(path)
+    mm, d = _mj(path)
+    assert model.floating
+    qpos, qvel, qacc = _mj_states(mm, 8, seed=4)
+    qpos[:, 3:7] /= np.linalg.norm(qpos[:, 3:7], axis=1, keepdims=True)
+    tau, _, _ = _mj_rows(mm, d, qpos, qvel, qacc)
+    R = ball.rotation(qpos[:, 3:7])
+    w, v_b = qvel[:, 3:6], np.einsum("nji,nj->ni", R, qvel[:, :3])
+    dv_b = np.einsum("nji,nj->ni", R, qacc[:, :3]) - np.cross(w, v_b)
+    base = rnea.BaseState(qpos[:, :7], np.c_[w, v_b], np.c_[qacc[:, 3:6], dv_b])
+    ours = rnea.inverse_dynamics(
+        model, _rnea_q(mm, qpos)[:, 7:], qvel[:, 6:], qacc[:, 6:], base=base
+    )
+    ref = np.c_[tau[:, 3:6], np.einsum("nji,nj->ni", R, tau[:, :3]), tau[:, 6:]]
+    _close(ours, ref)
+
+
+def test_ball_chain_through_rnea_torques(tmp_path):
+    """``rnea torques`` on the MJCF ball chain: the ball columns by name (qpos quaternion,
+    qvel, qacc), the torques out as NAME_mx.. and tau4, MuJoCo's numbers."""
+    from conftest import invoke, read_csv, write_csv
+
+    path = DATA / "ball_chain.xml"
+    mm, d = _mj(path)
+    qpos, qvel, qacc = _mj_states(mm, 6, seed=8)
+    tau, _, _ = _mj_rows(mm, d, qpos, qvel, qacc)
+    header = ["t"]
+    for s in ("s1", "s2", "s3"):
+        header += [f"{s}_q{c}" for c in "wxyz"]
+    header += ["q4"]
+    for s in ("s1", "s2", "s3"):
+        header += [f"{s}_w{c}" for c in "xyz"]
+    header += ["qd4"]
+    for s in ("s1", "s2", "s3"):
+        header += [f"{s}_dw{c}" for c in "xyz"]
+    header += ["qdd4"]
+    data = np.column_stack([np.arange(6) * 0.01, qpos, qvel, qacc])
+    traj = write_csv(tmp_path / "in.csv", header, data)
+    result = invoke(["torques", path, traj, "-o", tmp_path / "out.csv"])
+    assert result.exit_code == 0, result.output
+    names, out = read_csv(tmp_path / "out.csv")
+    expected = ["t"] + [f"{s}_m{c}" for s in ("s1", "s2", "s3") for c in "xyz"] + ["tau4"]
+    assert list(names) == expected
+    _close(out[:, 1:], tau)
