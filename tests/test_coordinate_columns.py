@@ -317,3 +317,25 @@ def test_an_mjcf_ball_chain_through_the_command_line_against_mujoco(workdir):
     header, out = read_csv(rnea_cli("forward", path, "fw.csv").stdout)
     assert header == qdd_names
     np.testing.assert_allclose(out, acc, rtol=0, atol=1e-9)
+
+
+def test_dump_dir_of_a_ball(workdir, ball):
+    from rnea.jobs.torques import torques
+
+    q, qd, qdd, *_ = _motion(8)
+    _frame(q, qd, qdd).to_csv(workdir / "traj.csv", index=False)
+    torques(ball, str(workdir / "traj.csv"), str(workdir / "tau.csv"), dump_dir=str(workdir / "d"))
+    tau = pd.read_csv(workdir / "tau.csv")
+    np.testing.assert_array_equal(tau[TAU].to_numpy(), rnea.inverse_dynamics(ball, q, qd, qdd))
+    parts = pd.read_csv(workdir / "d" / "joint_torques.csv")
+    assert list(parts.columns[1:6]) == [
+        "tau_rb1",
+        "tau_rb_sh_mx",
+        "tau_rb_sh_my",
+        "tau_rb_sh_mz",
+        "tau_rb3",
+    ]
+    total = parts.to_numpy()[:, 1:].reshape(-1, 5, 5).sum(axis=1)
+    np.testing.assert_allclose(total, tau[TAU].to_numpy(), rtol=0, atol=1e-12)
+    V = pd.read_csv(workdir / "d" / "twists.csv")
+    assert V.columns[-1] == "V8_vz"  # the kernel's eight links

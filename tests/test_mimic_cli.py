@@ -191,7 +191,6 @@ def test_mimic_torques_needs_mimic_joints(workdir, fails):
         ["excite", ROBOT, "-o", "x.csv", "--q-limits", "-1:1"],
         ["stats", "TRAJ", "--robot", ROBOT],
         ["bench", ROBOT],
-        ["torques", ROBOT, "TRAJ", "--dump-dir", "dump"],
     ],
     ids=lambda c: " ".join(
         str(x) for x in c[:1] + [a for a in c[2:] if str(a).startswith("--")][:1]
@@ -286,3 +285,25 @@ def test_regressor_rows_are_the_coordinates(workdir, model):
     named = read_csv(rnea_cli("regressor", ROBOT, path, "--names", "joints").stdout)[0]
     assert named[1] == f"Yj1_{rnea.parameter_names(model)[0]}"
     assert named[-1] == f"Yj4_{rnea.parameter_names(model)[-1]}"
+
+
+def test_dump_dir_of_a_mimic_arm(workdir, model, plain):
+    """The kernel links' quantities (as the arm without mimics gives them at the kernel
+    rows) and the torque's parts as the coordinates' forces, adding up to tau."""
+    q, qd, qdd = rows(11)
+    path = trajectory(workdir / "traj.csv", q, qd, qdd)
+    plain_tau = rnea_cli("torques", ROBOT, path, "--mimic-torques").stdout
+    res = rnea_cli("torques", ROBOT, path, "--mimic-torques", "--dump-dir", "dump")
+    assert res.stdout == plain_tau  # the same bits with the dump
+    _, tau = read_csv(plain_tau)
+    header, V = read_csv(workdir / "dump" / "twists.csv")
+    assert header[1:7] == ["V1_wx", "V1_wy", "V1_wz", "V1_vx", "V1_vy", "V1_vz"]
+    assert header[-1] == "V5_vz"
+    r = rnea.newton_euler(plain, *kernel(q, qd, qdd))
+    np.testing.assert_allclose(V[:, 1:].reshape(-1, 5, 6), r.V, rtol=0, atol=1e-12)
+    header, parts = read_csv(workdir / "dump" / "joint_torques.csv")
+    assert header[1:4] == ["tau_rb1", "tau_rb2", "tau_rb3"]
+    assert header[-3:] == ["tau_offset1", "tau_offset2", "tau_offset3"]
+    np.testing.assert_allclose(parts[:, 1:4], r.tau @ P, rtol=0, atol=1e-12)
+    total = parts[:, 1:].reshape(-1, 5, 3).sum(axis=1)
+    np.testing.assert_allclose(total, tau[:, 1:4], rtol=0, atol=1e-12)

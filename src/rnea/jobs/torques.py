@@ -114,7 +114,10 @@ def torques(
     their generalised forces, tau_u = P^T tau_k (a master's torque includes its mimics';
     a ball's moment NAME_mx..NAME_mz), as :func:`rnea.inverse_dynamics` gives them;
     ``mimic_torques``: also each mimic joint's own torque, column tau_{its name}, after
-    the others (:func:`mimic_columns`). ``dump_dir`` does not take them yet.
+    the others (:func:`mimic_columns`). Their dump tables are the kernel links' (a ball's
+    virtual links among them, numbered as the kernel's), and joint_torques.csv has each
+    part as the coordinates' forces, P^T of the kernel joints' (tau_rb1, tau_rb_NAME_mx
+    for a ball, ...: they add up to tau).
 
     A floating base (``model.floating``): the table must also hold the columns of
     :data:`rnea.io.columns.BASE_GROUPS` (pose, body twist, its derivative), and the output
@@ -140,8 +143,6 @@ def torques(
         raise RneaError(
             f"`mimic_torques`: {model.name} has no mimic joints", params=("mimic_torques",)
         )
-    if dump_dir is not None:
-        refuse_coordinates(model, "torques", "with `dump_dir`", ("dump_dir",))
     if derive is not None and model.coordinates.balls:
         refuse_coordinates(model, "torques", "with `derive` (a ball's quaternion)", ("derive",))
     if base_velocity != "body" and not model.floating:
@@ -212,7 +213,10 @@ def torques(
                 dumps[JOINT_TORQUES_FILE] = out.add(
                     TableWriter(
                         os.path.join(dump_dir, JOINT_TORQUES_FILE),
-                        tcol + [f"tau_{p}{i}" for p in JOINT_TORQUE_PARTS for i in range(1, n + 1)],
+                        tcol
+                        + [
+                            c for p in JOINT_TORQUE_PARTS for c in output_columns(model, f"tau_{p}")
+                        ],
                         precision,
                     )
                 )
@@ -221,25 +225,31 @@ def torques(
                 fe = fext_for(table, rows)
                 base = base_for(table, rows, base_velocity)
                 if dumps:
-                    r = newton_euler_rows(model, rows, f, threads, compiled, fe, base)
+                    # Mimic or ball joints: the recursion on the kernel joints' rows.
+                    kernel_rows, K = (rows, model) if trivial else _kernel_rows(model, rows)
+                    r = newton_euler_rows(K, kernel_rows, f, threads, compiled, fe, base)
                     dumps["twists.csv"].write(with_time(rows, r.V))
                     dumps["accelerations.csv"].write(with_time(rows, r.Vdot))
                     dumps["wrenches.csv"].write(with_time(rows, r.F))
                     dumps["transforms.csv"].write(with_time(rows, r.T))
                     # newton_euler is the rigid body alone; the joint terms are added here,
                     # in the order inverse_dynamics adds them, so that tau is the same.
-                    parts = joint_torque_parts(model, rows["qd"], rows["qdd"])
+                    parts = joint_torque_parts(K, kernel_rows["qd"], kernel_rows["qdd"])
                     tau = r.tau.copy()
                     tau[:, nb:] += parts["armature"] + (
                         (parts["viscous"] + parts["coulomb"]) + parts["offset"]
                     )
+                    parts["rb"] = r.tau[:, nb:]
+                    if not trivial:  # each part as the coordinates' forces, P^T
+                        from ..kernel import reduced
+
+                        own = tau[:, [nb + m.joint for m in model.coordinates.mimics]]
+                        tau = reduced.forces(model, tau)
+                        parts = {p: model.coordinates.user_forces(x) for p, x in parts.items()}
+                        if mimic_torques:
+                            tau = np.concatenate([tau, own], axis=1)
                     dumps[JOINT_TORQUES_FILE].write(
-                        with_time(
-                            rows,
-                            np.column_stack(
-                                [r.tau[:, nb:]] + [parts[p] for p in JOINT_TORQUE_PARTS[1:]]
-                            ),
-                        )
+                        with_time(rows, np.column_stack([parts[p] for p in JOINT_TORQUE_PARTS]))
                     )
                 elif trivial:
                     tau = dynamics.inverse_dynamics(
@@ -288,6 +298,19 @@ def torques(
     if warnings is not None:
         warnings.extend(said)
     return TorquesRun(total, found, said)
+
+
+def _kernel_rows(model: Model, rows: Rows) -> tuple[Rows, Model]:
+    """(``rows`` with the kernel joints' q, qd, qdd in place of the coordinates', the model
+    with trivial coordinates the kernel runs)."""
+    from ..kernel import reduced
+
+    groups = dict(rows.groups)
+    groups.update(
+        zip(("q", "qd", "qdd"), model.coordinates.kernel_rows(rows["q"], rows["qd"], rows["qdd"]))
+    )
+    kernel = Rows(rows.start, rows.t, groups, rows.t_out, rows.file_rows)
+    return kernel, reduced.kernel_model(model)
 
 
 def mimic_columns(model: Model) -> list[str]:
