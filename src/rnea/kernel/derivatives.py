@@ -78,9 +78,7 @@ def id_derivatives(
         RneaError: As :func:`rnea.inverse_dynamics`.
     """
     if not model.coordinates.trivial:
-        from . import reduced
-
-        return reduced.id_derivatives(
+        return dynamics.reduced.id_derivatives(
             model, q, qd, qdd, ftip, base=base, fext=fext, gravity=gravity, threads=threads,
             compiled=compiled,
         )  # fmt: skip

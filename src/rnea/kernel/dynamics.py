@@ -62,6 +62,10 @@ def interpreted(name: str):
 
 
 _interpreted = interpreted("reference")
+#: The algorithms on coordinates that are not the kernel joints (mimic and ball joints,
+#: :mod:`rnea.kernel.reduced`), loaded when such a model first comes; they run this
+#: module's kernel on the kernel joints' rows.
+reduced = interpreted("reduced")
 
 
 def checked_threads(threads):
@@ -425,8 +429,6 @@ def inverse_dynamics(
     """
     _refuse_table(q, qd, qdd)
     if mimic_torques or not model.coordinates.trivial:
-        from . import reduced
-
         return reduced.inverse_dynamics(
             model, q, qd, qdd, ftip, base=base, fext=fext, gravity=gravity, threads=threads,
             compiled=compiled, out=out, mimic_torques=mimic_torques,
@@ -483,8 +485,6 @@ def newton_euler(
         RneaError: As :func:`inverse_dynamics`.
     """
     if not model.coordinates.trivial:
-        from . import reduced
-
         return reduced.newton_euler(
             model, q, qd, qdd, ftip, base=base, fext=fext, gravity=gravity, threads=threads,
             compiled=compiled,

@@ -75,7 +75,7 @@ _I_INDEX = ((0, 0), (0, 1), (1, 1), (0, 2), (1, 2), (2, 2))
 
 def _reduced():
     """:mod:`rnea.kernel.reduced`: the regressor of mimic and ball joints' coordinates."""
-    from . import reduced
+    from .dynamics import reduced
 
     return reduced
 

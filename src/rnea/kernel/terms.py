@@ -52,12 +52,8 @@ _interpreted = interpreted("reference")
 DEFAULT_DT = 1e-3
 
 
-def _reduced():
-    """:mod:`rnea.kernel.reduced`, the algorithms on coordinates that are not the kernel
-    joints (mimic and ball joints); imported when such a model first comes."""
-    from . import reduced
-
-    return reduced
+#: The algorithms on mimic and ball joints' coordinates (see :mod:`rnea.kernel.dynamics`).
+_reduced = dynamics.reduced
 
 
 def _q_rows(model: Model, q):
@@ -112,7 +108,7 @@ def mass_matrix(
             or overlapping q.
     """
     if not model.coordinates.trivial:
-        return _reduced().mass_matrix(model, q, out=out, threads=threads, compiled=compiled)
+        return _reduced.mass_matrix(model, q, out=out, threads=threads, compiled=compiled)
     single, q = _q_rows(model, q)
     N, nv = q.shape[0], model.nv
     shape = (nv, nv) if single else (N, nv, nv)
@@ -154,7 +150,7 @@ def gravity_torques(
     Returns:
         g (N, n) or (n,) (N m or N); a floating base (N, n+6), its wrench first."""
     if not model.coordinates.trivial:
-        return _reduced().gravity_torques(
+        return _reduced.gravity_torques(
             model, q, base=base, gravity=gravity, threads=threads, compiled=compiled
         )
     single, q = _q_rows(model, q)
@@ -180,7 +176,7 @@ def bias_torques(
     Returns:
         c (N, n) or (n,) (N m or N); a floating base (N, n+6), its wrench first."""
     if not model.coordinates.trivial:
-        return _reduced().bias_torques(model, q, qd, base=base, threads=threads, compiled=compiled)
+        return _reduced.bias_torques(model, q, qd, base=base, threads=threads, compiled=compiled)
     single, q = _q_rows(model, q)
     tau = _rigid(
         model, q, qd, np.zeros_like(q), None, False, threads, compiled, _only(model, base, "twist")
@@ -209,7 +205,7 @@ def tip_torques(
     if ftip is None:
         raise RneaError("tip_torques needs a tip wrench ftip (6,) or (N, 6)")
     if not model.coordinates.trivial:
-        return _reduced().tip_torques(model, q, ftip, threads=threads, compiled=compiled)
+        return _reduced.tip_torques(model, q, ftip, threads=threads, compiled=compiled)
     single, q = _q_rows(model, q)
     z = np.zeros_like(q)
     tau = _rigid(model, q, z, z, ftip, False, threads, compiled)
@@ -235,7 +231,7 @@ def friction_torques(model: Model, qd) -> np.ndarray:
         RneaError: qd of the wrong shape, or complex.
     """
     if not model.coordinates.trivial:
-        return _reduced().friction_torques(model, qd)
+        return _reduced.friction_torques(model, qd)
     qd = dynamics.real_array("qd", qd)
     return dynamics.joint_friction(model, qd)
 
@@ -280,7 +276,7 @@ def forward_rows(model, q, qd, tau, ftip, gravity, threads, compiled, fext=None,
     positive definite (qdd[r] is NaN there); (N, n+6) with a floating base."""
     if not model.coordinates.trivial:
         args = (ftip, gravity, threads, compiled, fext, base)
-        return _reduced().forward_rows(model, q, qd, tau, *args)
+        return _reduced.forward_rows(model, q, qd, tau, *args)
     q = dynamics.checked_rows(model, "q", q, None)
     if model.floating:
         full = _floating_tau(model, tau, q.shape[0])
@@ -360,7 +356,7 @@ def forward_dynamics(
             (named).
     """
     if not model.coordinates.trivial:
-        return _reduced().forward_dynamics(
+        return _reduced.forward_dynamics(
             model, q, qd, tau, ftip, base=base, fext=fext, gravity=gravity, threads=threads,
             compiled=compiled,
         )  # fmt: skip
@@ -605,7 +601,7 @@ def simulate(
             definite or the motion stops being finite (the time is named).
     """
     if not model.coordinates.trivial:
-        return _reduced().simulate(
+        return _reduced.simulate(
             model, t, tau, q0, qd0, base=base, dt=dt, ftip=ftip, fext=fext, gravity=gravity,
             compiled=compiled,
         )  # fmt: skip
