@@ -307,3 +307,30 @@ def test_dump_dir_of_a_mimic_arm(workdir, model, plain):
     np.testing.assert_allclose(parts[:, 1:4], r.tau @ P, rtol=0, atol=1e-12)
     total = parts[:, 1:].reshape(-1, 5, 3).sum(axis=1)
     np.testing.assert_allclose(total, tau[:, 1:4], rtol=0, atol=1e-12)
+
+
+def test_a_batch_and_a_job_file_take_mimic_torques(workdir):
+    (workdir / "logs").mkdir()
+    for k in range(2):
+        trajectory(workdir / "logs" / f"{k}.csv", *rows(12 + k, 3))
+    res = invoke(["torques", ROBOT, "logs", "--out-dir", "out", "--mimic-torques", "-j", "1"])
+    assert res.exit_code == 0, res.output
+    for k in range(2):
+        header, out = read_csv(workdir / "out" / f"{k}.csv")
+        assert header[-2:] == ["tau_j3", "tau_j5"]
+        one = read_csv(rnea_cli("torques", ROBOT, f"logs/{k}.csv", "--mimic-torques").stdout)
+        np.testing.assert_array_equal(out, one[1])
+    (workdir / "job.yaml").write_text(
+        yaml.safe_dump(
+            {
+                "command": "torques",
+                "robot": str(ROBOT),
+                "trajectory": ["logs/0.csv"],
+                "output": "job.csv",
+                "mimic_torques": True,
+            }
+        )
+    )
+    res = invoke(["run", "job.yaml"])
+    assert res.exit_code == 0, res.output
+    assert read_csv(workdir / "job.csv")[0][-2:] == ["tau_j3", "tau_j5"]
