@@ -596,3 +596,16 @@ def test_ball_chain_through_rnea_torques(tmp_path):
     expected = ["t"] + [f"{s}_m{c}" for s in ("s1", "s2", "s3") for c in "xyz"] + ["tau4"]
     assert list(names) == expected
     _close(out[:, 1:], tau)
+
+
+def test_check_names_the_ball_joints_and_marks_virtual_links():
+    from conftest import invoke
+
+    result = invoke(["check", DATA / "ball_chain.xml"])
+    assert result.exit_code == 0, result.output
+    lines = result.output.splitlines()
+    assert sum(line.endswith("(virtual)") for line in lines) == 15
+    assert "ball, universal and planar joints: 3 (s1 (ball on b1, 6 kernel joints)" in result.output
+    plain = invoke(["check", "ur5"]).output
+    assert "virtual" not in plain
+    assert "ball, universal" not in plain

@@ -27,10 +27,20 @@ def summary(model: Model) -> list[str]:
             mass = model.G[i, 3:, 3:].trace() / 3.0
             lines.append(
                 f"  {joints[i]:<{width}}  {model.kinds[i]:<9}  "
-                f"{links[i]:<{lwidth}}  mass {mass:.6g} kg"
+                f"{links[i]:<{lwidth}}  mass {mass:.6g} kg{_virtual(model, i)}"
             )
     else:
         lines += _outline(model, joints, links)
+    if model.expansions:
+        shown = ", ".join(
+            visible(f"{e.joint} ({e.kind} on {e.link}, {len(e.kernel)} kernel joints)")
+            for e in model.expansions[:6]
+        )
+        more = ", ..." if len(model.expansions) > 6 else ""
+        lines.append(
+            f"ball, universal and planar joints: {len(model.expansions)} ({shown}{more}), "
+            "each its kernel joints above"
+        )
     if model.floating:
         lines.append(
             visible(
@@ -122,9 +132,16 @@ def _outline(model, joints, links) -> list[str]:
         mass = model.G[i, 3:, 3:].trace() / 3.0
         tip = "  (tip {n+1})" if i == model.tip_link else ""
         out.append(
-            f"  {head:<{hw}}  joint {joints[i]:<{jw}}  {model.kinds[i]:<9}  mass {mass:.6g} kg{tip}"
+            f"  {head:<{hw}}  joint {joints[i]:<{jw}}  {model.kinds[i]:<9}  mass {mass:.6g} kg"
+            f"{tip}{_virtual(model, i)}"
         )
     return out
+
+
+def _virtual(model, i: int) -> str:
+    """ "  (virtual)" for a massless link a ball, universal or planar joint expands into."""
+    virtual = getattr(model, "virtual", None)
+    return "  (virtual)" if virtual is not None and virtual[i] else ""
 
 
 __all__ = ["summary"]
