@@ -339,3 +339,33 @@ def test_dump_dir_of_a_ball(workdir, ball):
     np.testing.assert_allclose(total, tau[TAU].to_numpy(), rtol=0, atol=1e-12)
     V = pd.read_csv(workdir / "d" / "twists.csv")
     assert V.columns[-1] == "V8_vz"  # the kernel's eight links
+
+
+def test_bad_ball_columns_on_the_command_line(workdir, fails):
+    pytest.importorskip("mujoco")
+    from conftest import write_csv
+
+    path = str(Path(__file__).resolve().parent / "data" / "ball_chain.xml")
+    m = rnea.load_robot(path)
+    names = [c for g in ("q", "qd", "qdd") for c in joint_columns(ColumnMap(), g, m)]
+    rows = np.zeros((3, len(names)))
+    rows[:, [0, 4, 8]] = 1.0  # three identity quaternions
+    write_csv("ok.csv", names, rows)
+    rows[1, 4:8] = [0.9, 0.1, 0, 0]  # norm 0.9055
+    write_csv("bad.csv", names, rows)
+    fails(
+        ["torques", path, "bad.csv", "-o", "OUT"],
+        "bad.csv: line 3 (row 2):",
+        "ball joint s2's quaternion (s2_qw, s2_qx, s2_qy, s2_qz) has norm 0.90553851",
+    )
+    drop = [c for c in names if c != "s2_qz"]
+    write_csv("short.csv", drop, np.zeros((2, len(drop))))
+    fails(
+        ["torques", path, "short.csv", "-o", "OUT"],
+        "short.csv: header: missing column s2_qz for ball_chain (4 independent joints)",
+    )
+    fails(
+        ["torques", path, "ok.csv", "--derive", "-o", "OUT"],
+        "does not take ball joints yet",
+        "--derive",
+    )
