@@ -426,22 +426,12 @@ def test_mimic_row():
     np.testing.assert_allclose(tau[:, 0], t1 + 2 * t2, rtol=1e-12, atol=1e-12)
 
 
-def _paths(node, prefix=()):
-    yield prefix
-    if isinstance(node, dict):
-        for k, v in node.items():
-            yield from _paths(v, (*prefix, k))
-    elif isinstance(node, list):
-        for i, v in enumerate(node):
-            yield from _paths(v, (*prefix, i))
-
-
 def test_mutated_tables_load_or_fail_in_one_line():
     """Tables with parts replaced, removed or added (numbers, lists, mappings, the other
     keys): a usable model or a one-line error."""
     from hypothesis import given
     from hypothesis import strategies as st
-    from test_fuzz import FUZZ, parse_or_clean_error, values
+    from test_fuzz import FUZZ, _paths, parse_or_clean_error, values
 
     bases = [description(name, True) for name in ("puma560", "random_mdh")]
     words = st.sampled_from(["dh", "mdh", "dh_base", "dh_tool", "links", "tip", "type", "Tc"])
