@@ -609,3 +609,35 @@ def test_check_names_the_ball_joints_and_marks_virtual_links():
     plain = invoke(["check", "ur5"]).output
     assert "virtual" not in plain
     assert "ball, universal" not in plain
+
+
+def test_frames_and_tip_on_a_ball_link_move_with_it():
+    """A named frame and the tip on ball links keep their link through the expansion: their
+    poses (rnea.frame_placements on the coordinates) are MuJoCo's body poses times the
+    frame's; the description written back (to_dict) reads to the same model."""
+    from rnea.model.mjcf import import_mjcf
+
+    desc, _ = import_mjcf(DATA / "ball_chain.xml")
+    X = lie.exp_se3(np.r_[0.2, -0.1, 0.3, 0.05, 0.02, -0.1])
+    desc["frames"] = [{"name": "pad", "link": "b2", "M": X.tolist()}]
+    desc["tip"] = {"link": "b3"}
+    model = rnea.from_dict(desc)
+    b2 = model.link_names.index("b2")
+    assert model.frames[0].parent == b2
+    assert model.link_names[model.tip_link] == "b3"
+    again = rnea.from_dict(model.to_dict())
+    assert again.to_dict() == model.to_dict()
+    assert [e.kind for e in again.expansions] == ["ball"] * 3
+    mm, d = _mj(DATA / "ball_chain.xml")
+    qpos, _, _ = _mj_states(mm, 5, seed=12)
+    T = rnea.frame_placements(model, qpos, ["pad", "b3"])
+    for k in range(5):
+        d.qpos[:] = qpos[k]
+        mujoco.mj_kinematics(mm, d)
+        for f, (body, extra) in enumerate((("b2", X), ("b3", np.eye(4)))):
+            B = np.eye(4)
+            B[:3, :3] = d.body(body).xmat.reshape(3, 3)
+            B[:3, 3] = d.body(body).xpos
+            C = np.eye(4)
+            C[:3, 3] = mm.body(body).ipos
+            np.testing.assert_allclose(T[k, f], B @ C @ extra, atol=1e-12)
