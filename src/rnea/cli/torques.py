@@ -111,7 +111,9 @@ def torques(
     or Parquet table with columns q1..qn, qd1..qdn, qdd1..qddn (any order; a time column
     t or time is copied through); - or nothing reads stdin. Several TRAJs, or a directory,
     need --out-dir. Mimic joints have no columns (their master's tau includes them); a ball
-    joint NAME has NAME_qw..qz, NAME_wx..wz, NAME_dwx..dwz in and NAME_mx..mz out.
+    joint NAME has NAME_qw..qz, NAME_wx..wz, NAME_dwx..dwz in and NAME_mx..mz out. A robot
+    with closed loops (loops: in its YAML) reads its independent joints' columns and writes
+    tau_NAME per actuated joint, each loop's wrench loop_NAME_.. and a singular column.
     """
     from rnea.jobs.torques import torques as run
 

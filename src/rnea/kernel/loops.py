@@ -58,12 +58,14 @@ class ClosedLoopTorques(NamedTuple):
     """What :func:`closed_loop_torques` returns, N rows.
 
     Attributes:
-        tau       (N, n_a) the actuated joints' torques (N m or N), in ``actuated`` order
-        wrenches  (N, L, 6) each loop's wrench (m, f) on b, in a's axes about a's origin
-        q, qd, qdd  (N, n) every joint's motion (the dependent joints solved)
-        singular  (N,) bool: the row's values are not the mechanism's (see the module)
-        residual  (N,) the largest |constraint residual| at the solved q (m, rad)
-        actuated  (n_a,) int: the actuated joints' indices
+        tau: (N, n_a) the actuated joints' torques (N m or N), in ``actuated`` order.
+        wrenches: (N, L, 6) each loop's wrench (m, f) on b, in a's axes about a's origin.
+        q: (N, n) every joint's position (the dependent joints solved).
+        qd: (N, n) every joint's velocity.
+        qdd: (N, n) every joint's acceleration.
+        singular: (N,) bool: the row's values are not the mechanism's (see the module).
+        residual: (N,) the largest constraint residual at the solved q (m, rad).
+        actuated: (n_a,) int, the actuated joints' indices.
     """
 
     tau: np.ndarray

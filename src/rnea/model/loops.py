@@ -46,13 +46,16 @@ class Loop:
     """One loop constraint between frames ``a`` and ``b``.
 
     Attributes:
-        name      its name (the ``loop_{name}_...`` columns)
-        type      "point", "hinge" or "weld"
-        a, b      the frames' names as given (a link, a named frame, or "base")
-        a_link, b_link  the 0-based index of the link each frame is fixed to (-1 the base)
-        a_M, b_M  (4, 4) each frame's pose in its link's frame {i} (constant)
-        axis      (3,) unit hinge axis in a's frame (None for point and weld)
-        axis_b    (3,) unit hinge axis in b's frame (None for point and weld)
+        name: Its name (the ``loop_{name}_...`` columns).
+        type: "point", "hinge" or "weld".
+        a: Frame a's name as given (a link, a named frame, or "base").
+        b: Frame b's name, likewise.
+        a_link: The 0-based index of the link frame a is fixed to (-1 the base).
+        b_link: The same for b.
+        a_M: (4, 4) frame a's pose in its link's frame {i} (constant).
+        b_M: (4, 4) frame b's pose in its link's frame.
+        axis: (3,) the unit hinge axis in a's frame (None for point and weld).
+        axis_b: (3,) the unit hinge axis in b's frame (None for point and weld).
     """
 
     name: str
@@ -99,10 +102,10 @@ class ClosedLoops:
     """``Model.loops``: the loop constraints and which joints are independent and actuated.
 
     Attributes:
-        loops        tuple of :class:`Loop`
-        independent  (n_i,) int, the independent joints' 0-based indices, in the file's order
-        actuated     (n_a,) int, the actuated joints' indices, in the file's order
-        dependent    (n_d,) int, the other joints (solved from the constraints), increasing
+        loops: Tuple of :class:`Loop`.
+        independent: (n_i,) int, the independent joints' 0-based indices, in the file's order.
+        actuated: (n_a,) int, the actuated joints' indices, in the file's order.
+        dependent: (n_d,) int, the other joints (solved from the constraints), increasing.
     """
 
     loops: tuple
