@@ -89,6 +89,33 @@ def test_bad_mimic_keys_are_one_line_errors(mimic, fragment):
     assert "arm.yaml" in text
 
 
+def test_a_master_may_come_after_its_mimic():
+    """shoulder_pan follows wrist_2 (a later joint): the kernel rows and the torques are the
+    plain arm's at the mimicked positions, the master's torque with the mimic's added."""
+    d = _ur5_with({"joint": "wrist_2_joint", "multiplier": 0.5, "offset": -0.2}, link=0)
+    model, arm = rnea.from_dict(d), rnea.load_robot("ur5")
+    c = model.coordinates
+    assert c.mimics == (Mimic(0, 4, 0.5, -0.2),)
+    rng = np.random.default_rng(3)
+    q, qd, qdd = (rng.normal(size=(4, 5)) for _ in range(3))
+    q_k, qd_k, qdd_k = c.kernel_rows(q, qd, qdd)
+    np.testing.assert_array_equal(q_k[:, 1:], q)
+    np.testing.assert_allclose(q_k[:, 0], 0.5 * q[:, 3] - 0.2)
+    full = rnea.inverse_dynamics(arm, q_k, qd_k, qdd_k)
+    tau = rnea.inverse_dynamics(model, q, qd, qdd)
+    np.testing.assert_allclose(tau[:, [0, 1, 2, 4]], full[:, [1, 2, 3, 5]], rtol=1e-13)
+    np.testing.assert_allclose(tau[:, 3], full[:, 4] + 0.5 * full[:, 0], rtol=1e-13)
+
+
+def test_a_floating_base_with_mimic_joints_is_not_simulated_yet():
+    d = _ur5_with({"joint": "shoulder_lift_joint"})
+    d["base"] = "floating"
+    d["base_link"] = {"mass": 4.0, "inertia": [0.1, 0.1, 0.1]}
+    model = rnea.from_dict(d)
+    with pytest.raises(RobotError, match="simulate does not take mimic/ball joints on a floating"):
+        rnea.simulate(model, [0.0, 0.1], np.zeros((2, 5)), np.zeros(5))
+
+
 # ---------------------------------------------------------------------------------------
 # Ball joints: every algorithm on the quaternion coordinates, against MuJoCo (constraints
 # off), finite differences on the rotation manifold, the regressor identity and energy.
@@ -235,7 +262,7 @@ def test_ball_simulation_keeps_energy_and_unit_quaternions():
         energy.append(mj.d.energy.sum())
     kinetic = 0.5 * np.einsum("ni,nij,nj->n", sim.qd, rnea.mass_matrix(model, sim.q), sim.qd)
     np.testing.assert_allclose(kinetic[-1], mj.d.energy[1], rtol=1e-9)
-    assert np.ptp(energy) < 1e-7 * max(1.0, np.abs(energy).max())
+    assert np.ptp(energy) < 5e-8 * max(1.0, np.abs(energy).max())
     # MuJoCo's RK4 from the same state, the same step.
     mj.m.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
     mj.m.opt.timestep = 1e-3
@@ -243,5 +270,5 @@ def test_ball_simulation_keeps_energy_and_unit_quaternions():
     mj.d.time = 0.0
     for _ in range(300):
         mujoco.mj_step(mj.m, mj.d)
-    np.testing.assert_allclose(mj.d.qvel[mj.dof], sim.qd[-1], rtol=0, atol=1e-6)
-    np.testing.assert_allclose(mj.d.qpos[mj.qpos], sim.q[-1], rtol=0, atol=1e-6)
+    np.testing.assert_allclose(mj.d.qvel[mj.dof], sim.qd[-1], rtol=0, atol=1e-10)
+    np.testing.assert_allclose(mj.d.qpos[mj.qpos], sim.q[-1], rtol=0, atol=1e-10)

@@ -81,7 +81,7 @@ def _frozen(a) -> np.ndarray:
 class Coordinates:
     """The coordinates of a robot with n kernel joints (see the module docstring).
 
-    Attributes:
+    Attributes (read-only arrays):
         n        kernel joints
         nq, nv   position and velocity coordinates (a floating base's not counted)
         names    the independent joints' names, in file order (mimic joints excluded)
