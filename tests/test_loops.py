@@ -423,3 +423,34 @@ def test_check_shows_the_loops_and_which_joints_are_read_solved_and_written():
         "  rnea torques reads the independent joints (crank), solves the dependent ones "
         "(elbow, rocker) and writes the actuated ones (crank)"
     )
+
+
+def test_a_table_with_every_joints_columns_is_refused_in_the_loops_words(fails):
+    write_csv(
+        "all.csv", [f"{g}{i}" for g in ("q", "qd", "qdd") for i in (1, 2, 3)], np.zeros((2, 9))
+    )
+    fails(
+        ["torques", str(FOUR_BAR), "all.csv", "-o", "OUT"],
+        "all.csv: header: columns q2, q3, qd2, qd3, qdd2, qdd3 for joints past the 1 independent",
+        "a column per independent joint (crank)",
+        "--ignore-extra reads it anyway",
+    )
+
+
+def test_loop_tables_take_templates_and_degrees(workdir):
+    theta = np.array([0.3, -0.2, 1.0])
+    deg = np.degrees(theta)
+    write_csv("log.csv", ["crank_pos", "crank_vel", "crank_acc"], np.c_[deg, deg / 2, -deg])
+    templates = "q={joint}_pos,qd={joint}_vel,qdd={joint}_acc"
+    result = run("torques", FOUR_BAR, "log.csv", "--columns", templates, "--degrees", "-o", "t.csv")
+    assert result.exit_code == 0, result.output
+    r = closed_loop_torques(
+        rnea.load_robot(str(FOUR_BAR)), theta[:, None], theta[:, None] / 2, -theta[:, None]
+    )
+    np.testing.assert_allclose(table_columns("t.csv")["tau_crank"], r.tau[:, 0], rtol=1e-12)
+    # one row, (n_i,) in: one row out
+    one = closed_loop_torques(rnea.load_robot(str(FOUR_BAR)), theta[:1], theta[:1] / 2, -theta[:1])
+    assert one.tau.shape == (1,)
+    assert one.wrenches.shape == (1, 6)
+    assert one.q.shape == (3,)
+    np.testing.assert_allclose(one.tau, r.tau[0], rtol=1e-12)

@@ -17,13 +17,20 @@ import warnings
 
 import numpy as np
 
-from ..errors import RneaError, RneaWarning, warn
+from ..errors import RneaError, RneaWarning, TrajectoryError, warn
 from ..io.columns import ColumnMap
 from ..io.outputs import OutputSet
 from ..io.writer import TableWriter
 from ..kernel.loops import actuated_indices, closed_loop_torques
 from ..model import Model
-from .table import InputTable, TableOptions, check_outputs, takes_options, with_time
+from .table import (
+    InputTable,
+    TableOptions,
+    check_extra_columns,
+    check_outputs,
+    takes_options,
+    with_time,
+)
 
 
 def reading_model(model: Model) -> Model:
@@ -108,9 +115,15 @@ def loop_torques(
         (),
         columns=columns,
         allow_nonfinite=allow_nonfinite,
-        ignore_extra=ignore_extra,
+        ignore_extra=True,  # checked below, in the loops' words
         options=options,
     )
+    if not ignore_extra:
+        try:
+            _check_extra(model, table)
+        except BaseException:
+            table.close()
+            raise
     names = [model.joint_names[i] for i in act]
     header = ([table.time_name] if table.time_name else []) + loop_columns(model, act)
     total, flagged, first = 0, 0, None
@@ -149,6 +162,32 @@ def loop_torques(
             "(column singular = 1)"
         )
     return total
+
+
+def _check_extra(model: Model, table: InputTable):
+    """Columns of the dependent joints (q2 of a four-bar driven at q1), or of a floating
+    base, in the table: a one-line error, as for any table with columns past its robot's."""
+    header = table.reader.header
+    used = [c for names in table.names.values() for c in names]
+    n = model.loops.independent.size
+    extra = table.columns.extra(header, n, used)
+    if extra:
+        names = ", ".join(model.joint_names[i] for i in model.loops.independent)
+        ignore = "ignore_extra=True" if table.library else "`ignore_extra`"
+        shown = ", ".join(extra[:8]) + (", ..." if len(extra) > 8 else "")
+        raise TrajectoryError(
+            f"column{'s' if len(extra) > 1 else ''} {shown} for joints past the {n} "
+            f"independent of {model.name}: a robot with closed loops has a column per "
+            f"independent joint ({names}), the others are solved from the loops ({ignore} "
+            "reads it anyway)",
+            table.source,
+            "header",
+            params=("ignore_extra",),
+        )
+    check_extra_columns(
+        table.columns, header, n, model.name, table.source, used, floating=False,
+        library=table.library,
+    )  # fmt: skip
 
 
 def _block(model, wrenches, tau, singular):
