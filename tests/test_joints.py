@@ -641,3 +641,31 @@ def test_frames_and_tip_on_a_ball_link_move_with_it():
             C = np.eye(4)
             C[:3, 3] = mm.body(body).ipos
             np.testing.assert_allclose(T[k, f], B @ C @ extra, atol=1e-12)
+
+
+def test_import_urdf_writes_the_planar_joint_back(tmp_path):
+    from conftest import invoke
+
+    urdf = tmp_path / "planar.urdf"
+    urdf.write_text(PLANAR_URDF)
+    out = tmp_path / "planar.yaml"
+    result = invoke(["import-urdf", urdf, "-o", out])
+    assert result.exit_code == 0, result.output
+    assert "planar joint's <limit>" not in result.stderr  # the planar joint has none
+    text = out.read_text()
+    assert "type: planar" in text
+    model, again = rnea.load_robot(urdf), rnea.load_robot(out)
+    rng = np.random.default_rng(3)
+    q, qd, qdd = (rng.normal(size=(5, 4)) for _ in range(3))
+    np.testing.assert_array_equal(
+        rnea.inverse_dynamics(again, q, qd, qdd), rnea.inverse_dynamics(model, q, qd, qdd)
+    )
+    limited = PLANAR_URDF.replace(
+        '<axis xyz="0 0 1"/></joint>',
+        '<axis xyz="0 0 1"/><limit effort="3" velocity="1"/></joint>',
+        1,
+    )
+    urdf.write_text(limited)
+    result = invoke(["import-urdf", urdf, "-o", out])
+    assert result.exit_code == 0, result.output
+    assert "joint 'plane': a planar joint's <limit> and <dynamics> are left out" in result.stderr
