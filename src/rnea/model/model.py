@@ -213,6 +213,11 @@ class Model:
         frames   tuple  :class:`rnea.Frame` (name, parent, M) each: parent the link's
                         0-based index (-1 the base), M (4, 4) the frame's constant pose in
                         the parent's frame {parent}
+
+    Closed loops (the YAML's ``loops``, ``independent``, ``actuated``; None for a tree):
+        loops    :class:`rnea.model.loops.ClosedLoops`, the loop constraints and the
+                 independent, dependent and actuated joints (:mod:`rnea.model.loops`);
+                 :func:`rnea.closed_loop_torques` solves the mechanism
     """
 
     M: np.ndarray
