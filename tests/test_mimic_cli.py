@@ -334,3 +334,17 @@ def test_a_batch_and_a_job_file_take_mimic_torques(workdir):
     res = invoke(["run", "job.yaml"])
     assert res.exit_code == 0, res.output
     assert read_csv(workdir / "job.csv")[0][-2:] == ["tau_j3", "tau_j5"]
+
+
+def test_derive_takes_the_measured_qd_of_the_independent_joints(workdir):
+    t = np.linspace(0, 1, 201)
+    q = np.column_stack([np.sin(2 * t), np.cos(t), t**2])
+    qd = np.column_stack([2 * np.cos(2 * t), -np.sin(t), 2 * t])
+    head = ["t", "q1", "q2", "q3", "qd1", "qd2", "qd3"]
+    path = write_csv(workdir / "log.csv", head, np.column_stack([t, q, qd]))
+    res = invoke(["torques", ROBOT, path, "--derive"])
+    assert res.exit_code == 0, res.output
+    assert "from the measured qd" in res.stderr
+    # The same as rnea derive --robot, then rnea torques.
+    rnea_cli("derive", path, "--robot", ROBOT, "-o", "derived.csv")
+    assert rnea_cli("torques", ROBOT, "derived.csv").stdout == res.stdout

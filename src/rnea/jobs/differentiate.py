@@ -1664,8 +1664,9 @@ def add_measured_qd(table, how: Derivation) -> bool:
     has all of them and ``how.what`` is not "all" (True); otherwise leave it (False)."""
     if how.what == "all" or "qd" in table.names:
         return "qd" in table.names and how.what != "all"
-    model = table.model
-    names = table.columns.group("qd", model.joint_names, model.link_names)
+    from ..io.columns import joint_columns
+
+    names = joint_columns(table.columns, "qd", table.model)  # the coordinates' (mimic joints')
     if all(c in table.reader.header for c in names):
         table.names["qd"] = names
         return True
@@ -1691,7 +1692,7 @@ def derived_chunks(table, how: Derivation, warnings: list | None = None):
         )
     measured = add_measured_qd(table, how)
     floating = table.model.floating
-    n = table.model.n
+    n = table.model.coordinates.nv  # the coordinates' (mimic joints have none)
     parts = [(rows.t, rows["q"], rows.groups.get("qd"), rows["base_pose"]) for rows in table]
     t = np.concatenate([p[0] for p in parts]) if parts else np.empty(0)
     q = np.concatenate([p[1] for p in parts]) if parts else np.empty((0, n))
