@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from floating_models import ROBOTS
 
 import rnea
 from rnea.errors import RobotError
@@ -47,16 +48,9 @@ def _resolved_text() -> str:
 
 def _pr2() -> Path:
     """example-robot-data's PR2 URDF (installed with Pinocchio), or a skip."""
-    if pin is None:
-        pytest.skip("needs Pinocchio (pip install pin)")
-    path = (
-        Path(pin.__file__)
-        .resolve()
-        .parents[4]
-        .joinpath("share", "example-robot-data", "robots", "pr2_description", "urdf", "pr2.urdf")
-    )
-    if not path.exists():
-        pytest.skip("example-robot-data's PR2 is not installed")
+    path = ROBOTS / "pr2_description" / "urdf" / "pr2.urdf"
+    if pin is None or not path.exists():
+        pytest.skip("needs Pinocchio and example-robot-data's PR2 (pip install pin)")
     return path
 
 

@@ -71,7 +71,8 @@ class UserJoint(NamedTuple):
 Ball = UserJoint
 
 
-def _frozen(a) -> np.ndarray:
+def frozen(a) -> np.ndarray:
+    """``a`` as a C-contiguous float64 array that cannot be written (a model's constants)."""
     a = np.ascontiguousarray(a, dtype=np.float64)
     a.setflags(write=False)
     return a
@@ -256,7 +257,7 @@ class Coordinates:
             vscale[list(ball.kernel[:3])] = 0.0
         for a in (src, vsrc, carrier, qg, vg):
             a.setflags(write=False)
-        gather = (qg, vg, None if (vscale == 1).all() else _frozen(vscale))
+        gather = (qg, vg, None if (vscale == 1).all() else frozen(vscale))
         gather += (bool((scale != 1).any()), bool((shift != 0).any()))
         return cls(
             n=n,
@@ -265,12 +266,12 @@ class Coordinates:
             names=tuple(j.name for j in joints),
             joints=tuple(joints),
             trivial=not resolved and not balls_out,
-            P=_frozen(P),
+            P=frozen(P),
             balls=balls_out,
             mimics=tuple(resolved[x] for x in sorted(resolved)),
             source=src,
-            scale=_frozen(scale),
-            shift=_frozen(shift),
+            scale=frozen(scale),
+            shift=frozen(shift),
             vsource=vsrc,
             carrier=carrier,
             _gather=gather,

@@ -40,11 +40,12 @@ import numpy as np
 from ..errors import RobotError
 from . import lie
 from .coordinates import Coordinates, parse_mimic
+from .coordinates import frozen as _frozen
 from .files import MAX_ROBOT_BYTES, xml_root
 from .frames import FRAME_KEYS, Frame, frames_to_yaml
-from .loops import LOOP_TOP_KEYS, ClosedLoops, loops_to_yaml, parse_loops
 from .joints import KIND_KEYS, check_kind, collapsed_links, expand, parse_kind, virtual_links
 from .joints import balls as ball_joints
+from .loops import LOOP_TOP_KEYS, ClosedLoops, loops_to_yaml, parse_loops
 
 
 class KernelConstants(NamedTuple):
@@ -144,12 +145,6 @@ MAX_TEXT_NESTING = 1000
 #: in, in metres: no robot is that big, and beyond it a pose's digits swamp the relative
 #: transforms the torques are made of (1e12 m already costs 0.01 N m on a UR5).
 MAX_REACH = 1e6
-
-
-def _frozen(a) -> np.ndarray:
-    a = np.ascontiguousarray(a, dtype=np.float64)
-    a.setflags(write=False)
-    return a
 
 
 @dataclass(frozen=True, eq=False)
