@@ -348,3 +348,19 @@ def test_derive_takes_the_measured_qd_of_the_independent_joints(workdir):
     # The same as rnea derive --robot, then rnea torques.
     rnea_cli("derive", path, "--robot", ROBOT, "-o", "derived.csv")
     assert rnea_cli("torques", ROBOT, "derived.csv").stdout == res.stdout
+
+
+def test_a_big_file_split_in_parts_keeps_the_mimic_torques(workdir):
+    """A batch computes a large CSV in parts: their header and rows are the whole file's."""
+    from rnea.jobs import pool
+    from rnea.jobs.plan import Options
+
+    (workdir / "logs").mkdir()
+    trajectory(workdir / "logs" / "big.csv", *rows(13, 60))
+    whole = rnea_cli("torques", ROBOT, "logs/big.csv", "--mimic-torques").stdout
+    s = pool.run(
+        str(ROBOT), ["logs/big.csv"], "out", options=Options(mimic_torques=True), jobs=1,
+        split_bytes=1000,
+    )  # fmt: skip
+    assert [r.error for r in s.results] == [None]
+    assert (workdir / "out" / "big.csv").read_text() == whole

@@ -147,6 +147,7 @@ def run_part(robot: Robot, options: Options, part: Part) -> Result:
                 loads=options.loads,
                 rows_hint=estimate_rows(job.source, parquet=False),
                 base_velocity=options.base_velocity,
+                mimic_torques=options.mimic_torques,
                 options=options.table,
             )
         except RneaError as exc:
