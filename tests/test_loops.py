@@ -121,6 +121,10 @@ def _with(change):
         (lambda d: d.pop("loops"), ["independent", "is for a robot with 'loops'"]),
         (_branch, ["independent", "joint 'wrist' is in no loop, so nothing fixes it"]),
         (
+            lambda d: d["links"][2].update(mimic={"joint": "crank"}),
+            ["closed loops on a robot with mimic or ball joints are not supported"],
+        ),
+        (
             lambda d: d.update(base="floating", base_link={"mass": 1.0, "inertia": [1, 1, 1]}),
             ["closed loops on a robot with a floating base"],
         ),
@@ -454,3 +458,22 @@ def test_loop_tables_take_templates_and_degrees(workdir):
     assert one.wrenches.shape == (1, 6)
     assert one.q.shape == (3,)
     np.testing.assert_allclose(one.tau, r.tau[0], rtol=1e-12)
+
+
+def test_a_hinge_axis_given_in_each_frame():
+    # the rocker's end frame turned a quarter about its x: the ground's z is its y there
+    fb = FourBar()
+    plain = rnea.from_dict(fb.chain("hinge"))
+    d = fb.chain("hinge")
+    M = np.array(d["frames"][1]["M"], dtype=float)
+    M[:3, :3] = M[:3, :3] @ np.array([[1, 0, 0], [0, 0, -1], [0, 1, 0]])
+    d["frames"][1]["M"] = M.tolist()
+    d["loops"][0]["axis_b"] = [0, 1, 0]
+    turned = rnea.from_dict(d)
+    theta, w1, a1 = _crank_motion(12, seed=5)
+    q = (theta - fb.theta0)[:, None]
+    r0 = closed_loop_torques(plain, q, w1[:, None], a1[:, None])
+    r1 = closed_loop_torques(turned, q, w1[:, None], a1[:, None])
+    assert not r1.singular.any()
+    np.testing.assert_allclose(r1.tau, r0.tau, rtol=1e-10, atol=1e-10)
+    np.testing.assert_allclose(r1.q, r0.q, atol=1e-10)
