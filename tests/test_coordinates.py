@@ -116,6 +116,15 @@ def test_a_floating_base_with_mimic_joints_is_not_simulated_yet():
         rnea.simulate(model, [0.0, 0.1], np.zeros((2, 5)), np.zeros(5))
 
 
+def test_functions_on_kernel_rows_refuse_mimic_coordinates():
+    from rnea.kernel.terms import joint_torque_parts
+
+    model = rnea.from_dict(_ur5_with({"joint": "shoulder_lift_joint"}), "arm.yaml")
+    with pytest.raises(RobotError, match="joint_torque_parts does not take mimic/ball joints"):
+        joint_torque_parts(model, np.zeros((1, 5)), np.zeros((1, 5)))
+    assert set(joint_torque_parts(rnea.load_robot("ur5"), np.zeros(6), np.zeros(6)))
+
+
 # ---------------------------------------------------------------------------------------
 # Ball joints: every algorithm on the quaternion coordinates, against MuJoCo (constraints
 # off), finite differences on the rotation manifold, the regressor identity and energy.

@@ -243,6 +243,8 @@ def joint_torque_parts(model: Model, qd, qdd) -> dict:
     Their sum (armature + (viscous + coulomb) + offset) is what
     :func:`rnea.inverse_dynamics` adds to the rigid-body torque.
     """
+    if not model.coordinates.trivial:  # its rows are the kernel joints'
+        _reduced.refuse(model, "joint_torque_parts")
     qd = np.asarray(qd, dtype=np.float64)
     qdd = np.asarray(qdd, dtype=np.float64)
     return {
