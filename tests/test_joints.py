@@ -64,7 +64,7 @@ def _close(actual, expected, tol=1e-9):
     np.testing.assert_allclose(actual, expected, rtol=0, atol=tol * scale)
 
 
-@pytest.mark.parametrize("name", ["ball_chain", "ball_humanoid"])
+@pytest.mark.parametrize("name", ["ball_chain", "ball_humanoid", "ball_after_hinge"])
 def test_ball_models_match_mujoco(name):
     """Inverse dynamics, the mass matrix and forward dynamics of MJCF models with ball
     joints (a pendulum chain of three balls; a humanoid-like tree with ball neck, shoulders,
