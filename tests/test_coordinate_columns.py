@@ -369,3 +369,17 @@ def test_bad_ball_columns_on_the_command_line(workdir, fails):
         "does not take ball joints yet",
         "--derive",
     )
+
+
+def test_simulate_refuses_a_start_quaternion_off_unit(workdir, fails):
+    pytest.importorskip("mujoco")
+    from conftest import write_csv
+
+    path = str(Path(__file__).resolve().parent / "data" / "ball_chain.xml")
+    names = ["t", *joint_columns(ColumnMap(), "tau", rnea.load_robot(path))]
+    write_csv("u.csv", names, np.column_stack([[0, 0.1], np.zeros((2, 10))]))
+    start = "1,0,0,0,0.9,0.1,0,0,1,0,0,0,0.3"
+    fails(
+        ["simulate", path, "u.csv", "--q0", start, "-o", "OUT"],
+        "--q0: ball joint s2's quaternion (numbers 5 to 8) has norm 0.905538514, not 1",
+    )

@@ -655,6 +655,7 @@ def _simulate_floating(
     )
     q0, qd0 = _from_degrees(model, table.degrees, q0, qd0)
     try:
+        _check_ball_start(model, q0)
         if table.time_name is None:
             raise TrajectoryError(
                 "simulate needs a time column (t or time, or map one with `columns` t=NAME)",
@@ -735,6 +736,24 @@ def _simulate_floating(
             )
         )
     return t.size
+
+
+def _check_ball_start(model: Model, q0):
+    """A ball joint's quaternion in ``q0`` whose norm is off 1 by more than the tables'
+    tolerance is an error naming ``q0`` (as a table's would be), not normalised silently."""
+    from .table import QUATERNION_TOLERANCE
+
+    if not model.coordinates.balls or np.shape(q0) != (model.coordinates.nq,):
+        return  # no ball; a q0 of the wrong shape is the simulation's error
+    q0 = np.asarray(q0, dtype=np.float64)
+    for b in model.coordinates.balls:
+        norm = float(np.linalg.norm(q0[b.q0 : b.q0 + 4]))
+        if not abs(norm - 1.0) <= QUATERNION_TOLERANCE:
+            raise RneaError(
+                f"`q0`: ball joint {b.name}'s quaternion (numbers {b.q0 + 1} to {b.q0 + 4}) has "
+                f"norm {norm:.9g}, not 1 (to 1e-6)",
+                params=("q0",),
+            )
 
 
 def _simulate_floating_moving_loads(model, loads, lg, t, tau, f, q0, qd0, base, dt):
