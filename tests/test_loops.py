@@ -477,3 +477,21 @@ def test_a_hinge_axis_given_in_each_frame():
     assert not r1.singular.any()
     np.testing.assert_allclose(r1.tau, r0.tau, rtol=1e-10, atol=1e-10)
     np.testing.assert_allclose(r1.q, r0.q, atol=1e-10)
+
+
+def test_a_row_of_nan_gives_nan_and_the_rows_after_it_are_solved(workdir):
+    model = rnea.load_robot(str(FOUR_BAR))
+    q = np.array([[0.1], [np.nan], [0.2], [0.3]])
+    qd = np.array([[0.0], [0.0], [np.inf], [0.0]])
+    zeros = np.zeros_like(qd)
+    r = closed_loop_torques(model, q, qd, zeros)
+    good = closed_loop_torques(model, q[[0, 3]], qd[[0, 3]], zeros[[0, 3]])
+    assert np.isnan(r.tau[1:3]).all()
+    np.testing.assert_allclose(r.tau[[0, 3]], good.tau, rtol=1e-12)
+    assert not r.singular.any()  # NaN in, NaN out: not a configuration of the loop
+    write_csv("nan.csv", ["q1", "qd1", "qdd1"], np.c_[q, qd, zeros])
+    result = run("torques", FOUR_BAR, "nan.csv", "--allow-nan", "-o", "tau.csv")
+    assert result.exit_code == 0, result.output
+    out = table_columns("tau.csv")
+    assert np.isnan(out["tau_crank"][1:3]).all()
+    np.testing.assert_allclose(out["tau_crank"][[0, 3]], good.tau[:, 0], rtol=1e-12)

@@ -142,20 +142,26 @@ def _relative(loops, T, X):
 
 def _pinv(A):
     """The minimum-norm pseudo-inverses (N, k, m) of A (N, m, k): singular values below
-    _RCOND times the largest are dropped (redundant rows)."""
+    _RCOND times the largest are dropped (redundant rows). A matrix with a NaN or an
+    infinity (a row of NaN given with ``allow_nonfinite``) gives NaN."""
+    bad = ~np.isfinite(A).all(axis=(1, 2))
+    if bad.any():
+        A = np.where(bad[:, None, None], 0.0, A)
     U, s, Vt = np.linalg.svd(A, full_matrices=False)
     big = s[:, :1] if s.shape[1] else np.zeros((A.shape[0], 1))
     keep = s > _RCOND * big
     inv = np.where(keep, 1.0 / np.where(keep, s, 1.0), 0.0)
-    return np.einsum("nji,nj,nkj->nik", Vt, inv, U)
+    out = np.einsum("nji,nj,nkj->nik", Vt, inv, U)
+    out[bad] = np.nan
+    return out
 
 
 def _lstsq(A, b):
     """Minimum-norm least-squares x (N, k) of A x = b for A (N, m, k), b (N, m), and the
-    relative residual |A x - b| / max(|b|, |A| |x|, tiny) per row."""
+    relative residual |A x - b| / max(|b|, |A|_F |x|, tiny) per row."""
     x = np.einsum("nij,nj->ni", _pinv(A), b)
     res = np.linalg.norm(np.einsum("nij,nj->ni", A, x) - b, axis=1)
-    size = np.linalg.norm(A, ord=2, axis=(1, 2)) if A.size else np.zeros(A.shape[0])
+    size = np.sqrt((A * A).sum(axis=(1, 2)))  # Frobenius: no SVD (NaN rows pass)
     scale = np.maximum(np.linalg.norm(b, axis=1), size * np.linalg.norm(x, axis=1))
     return x, res / np.maximum(scale, 1e-300)
 
@@ -167,8 +173,9 @@ def _column_rank_low(A, tol) -> np.ndarray:
         return np.zeros(A.shape[0], dtype=bool)
     if A.shape[1] < A.shape[2]:
         return np.ones(A.shape[0], dtype=bool)
-    s = np.linalg.svd(A, compute_uv=False)
-    return ~(s[:, -1] > tol * s[:, 0])
+    bad = ~np.isfinite(A).all(axis=(1, 2))
+    s = np.linalg.svd(np.where(bad[:, None, None], 0.0, A), compute_uv=False)
+    return ~(s[:, -1] > tol * s[:, 0]) | bad
 
 
 def actuated_indices(model: Model, actuated) -> np.ndarray:
@@ -417,6 +424,10 @@ def closed_loop_torques(
     for j, loop in enumerate(closed.loops):
         wrenches[:, j] = lam[:, at : at + loop.rows] @ loop.selection
         at += loop.rows
+    # A row given NaN or infinity (allow_nonfinite upstream) is NaN out, as for a tree,
+    # not a configuration of the mechanism.
+    singular &= np.isfinite(q_i).all(axis=1) & np.isfinite(qd_i).all(axis=1)
+    singular &= np.isfinite(qdd_i).all(axis=1)
     if singular.any():
         first = int(np.flatnonzero(singular)[0])
         warn(
