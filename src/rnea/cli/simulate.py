@@ -41,7 +41,9 @@ def _numbers(text, option: str, n: int, robot: str, what: str = "joints"):
     "--q0",
     required=True,
     metavar="Q1,...,Qn",
-    help="Initial joint positions at the first time stamp (rad or m; degrees with --degrees).",
+    help="Initial joint positions at the first time stamp (rad or m; degrees with --degrees); "
+    "of the independent joints: a mimic joint has none, a ball joint its unit quaternion "
+    "QW,QX,QY,QZ.",
 )
 @click.option(
     "--qd0",
