@@ -669,3 +669,18 @@ def test_import_urdf_writes_the_planar_joint_back(tmp_path):
     result = invoke(["import-urdf", urdf, "-o", out])
     assert result.exit_code == 0, result.output
     assert "joint 'plane': a planar joint's <limit> and <dynamics> are left out" in result.stderr
+
+
+def test_a_kernel_name_taken_by_another_link_is_a_one_line_error(fails):
+    import yaml
+
+    links = [
+        {"name": "l1", "joint": "sh", "type": "ball", "M": np.eye(4).tolist(), "mass": 1.0},
+        {"name": "l2", "joint": "sh_wx", "M": np.eye(4).tolist(), "A": [0, 0, 1, 0, 0, 0],
+         "mass": 1.0},
+    ]  # fmt: skip
+    Path("bad.yaml").write_text(yaml.safe_dump({"links": links}))
+    fails(["check", "bad.yaml"], "links[0]", "joint name 'sh_wx' is also links[1]'s", "ball")
+    links[1]["joint"], links[1]["name"] = "el", "l1_ry"
+    Path("bad.yaml").write_text(yaml.safe_dump({"links": links}))
+    fails(["check", "bad.yaml"], "links[0]", "link name 'l1_ry' is also links[1]'s")

@@ -244,14 +244,15 @@ def expand(specs, M, A, G, terms, limits, position_limit, names, joints, parent,
     for label, seq in (("link name", out_names), ("joint name", out_joints)):
         seen: dict[str, int] = {}
         for k, x in enumerate(seq):
-            if x in seen:
-                i = source_link[k]
+            if x in seen:  # the links' own names are distinct: one side is an expansion's
+                i, j = source_link[seen[x]], source_link[k]
+                e = i if specs[i] is not None else j
                 raise RobotError(
-                    f"duplicate {label} {x!r}: a {specs[i][0] if specs[i] else 'joint'} "
-                    f"joint's kernel joints are named {{joint}}_{{suffix}} and its virtual "
-                    "links {link}_{suffix} (docs/robots.md)",
+                    f"{label} {x!r} is also links[{i if e == j else j}]'s: a "
+                    f"{specs[e][0]} joint names its kernel joints {{joint}}_{{suffix}} and "
+                    "its virtual links {link}_{suffix} (docs/robots.md)",
                     source,
-                    f"links[{i}]",
+                    f"links[{e}]",
                 )
             seen[x] = k
     K = len(out_M)
