@@ -495,3 +495,21 @@ def test_a_row_of_nan_gives_nan_and_the_rows_after_it_are_solved(workdir):
     out = table_columns("tau.csv")
     assert np.isnan(out["tau_crank"][1:3]).all()
     np.testing.assert_allclose(out["tau_crank"][[0, 3]], good.tau[:, 0], rtol=1e-12)
+
+
+def test_rows_continued_past_a_nan_row_where_rows_are_solved_one_by_one():
+    # row 32 is one of those solved one after another (STRIDE); the rows after it are
+    # continued from the last row that closed
+    from rnea.kernel.loops import STRIDE
+
+    model = rnea.load_robot(str(FOUR_BAR))
+    q = np.linspace(0.0, 2.0, 3 * STRIDE)[:, None]
+    bad = q.copy()
+    bad[[STRIDE, 2 * STRIDE + 1]] = np.nan
+    zeros = np.zeros_like(q)
+    r = closed_loop_torques(model, bad, zeros, zeros)
+    good = closed_loop_torques(model, q, zeros, zeros)
+    ok = np.isfinite(bad[:, 0])
+    np.testing.assert_allclose(r.tau[ok], good.tau[ok], rtol=1e-9, atol=1e-12)
+    assert np.isnan(r.tau[~ok]).all()
+    assert not r.singular.any()

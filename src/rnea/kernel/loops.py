@@ -263,8 +263,8 @@ def solve_positions(
     solution moved along the constraints' tangent (the first from ``guess`` (n_d,),
     default 0: the home pose; it picks the assembly mode); the rows in between together,
     each from the last of those. A row whose dependent joints then moved otherwise than
-    the tangent from the row before it says (a jump to another assembly mode), or that did
-    not converge, is solved again from the row before it."""
+    the tangent from the last converged row before it says (a jump to another assembly
+    mode), or that did not converge, is solved again from that row."""
     closed = model.loops
     ind, dep = closed.independent, closed.dependent
     N = q_ind.shape[0]
@@ -280,42 +280,45 @@ def solve_positions(
     tangent = np.zeros((N, dep.size, ind.size))
 
     def solve(rows, start):
-        """Solve ``rows`` (indices) from the solved rows ``start``, moved along their
-        tangent."""
+        """Solve ``rows`` (indices) each from the solved row ``start`` (indices; -1: from
+        ``guess``), moved along its tangent."""
         block = q[rows]
-        if start is None:
-            block[:, dep] = x
-        else:
-            dq = q[rows][:, ind] - q[start][:, ind]
-            block[:, dep] = q[start][:, dep] + np.einsum("nij,nj->ni", tangent[start], dq)
+        fresh = start < 0
+        s = np.where(fresh, 0, start)
+        dq = q[rows][:, ind] - q[s][:, ind]
+        moved = q[s][:, dep] + np.einsum("nij,nj->ni", tangent[s], dq)
+        block[:, dep] = np.where(fresh[:, None], x, moved)
         converged[rows], residual[rows], tangent[rows] = _newton(model, block, tol, max_iterations)
         q[rows] = block
 
-    last = None  # the last converged anchor
+    def last_converged(rows):
+        """The last converged row before each of ``rows`` (-1: none)."""
+        seen = np.maximum.accumulate(np.where(converged, np.arange(N), -1))
+        return np.where(rows > 0, seen[np.maximum(rows - 1, 0)], -1)
+
     for i in range(0, N, STRIDE):
-        solve(np.array([i]), last)
-        if converged[i]:
-            last = np.array([i])
+        solve(np.array([i]), last_converged(np.array([i])))
     rest = np.flatnonzero(np.arange(N) % STRIDE)
     if rest.size:
-        solve(rest, rest - rest % STRIDE)
-    # The rows that jumped from the row before them, or did not converge, again from it.
-    dq_i = np.diff(q[:, ind], axis=0)
-    moved = np.diff(q[:, dep], axis=0)
-    said = np.einsum("nij,nj->ni", tangent[:-1], dq_i)
-    off = np.abs(moved - said).max(axis=1, initial=0.0)
-    jumped = off > 0.5 * np.abs(said).max(axis=1, initial=0.0) + 1e-6
-    queue = sorted(
-        set(np.flatnonzero(jumped & converged[:-1]) + 1) | set(np.flatnonzero(~converged))
-    )
+        anchors = rest - rest % STRIDE
+        solve(rest, np.where(converged[anchors], anchors, last_converged(anchors)))
+    # The rows that jumped from the last converged row before them, or did not converge,
+    # again from it, in order.
+    prev = last_converged(np.arange(N))
+    p = np.maximum(prev, 0)
+    said = np.einsum("nij,nj->ni", tangent[p], q[:, ind] - q[p][:, ind])
+    off = np.abs(q[:, dep] - q[p][:, dep] - said).max(axis=1, initial=0.0)
+    jumped = (prev >= 0) & (off > 0.5 * np.abs(said).max(axis=1, initial=0.0) + 1e-6)
+    queue = sorted(set(np.flatnonzero(jumped | ~converged)))
     done = set()
     while queue:
         i = queue.pop(0)
-        if i in done or i == 0 or not converged[i - 1]:
+        start = last_converged(np.array([i]))
+        if i in done or start[0] < 0:
             continue
         done.add(i)
         before = q[i].copy()
-        solve(np.array([i]), np.array([i - 1]))
+        solve(np.array([i]), start)
         if i + 1 < N and not np.array_equal(before, q[i]) and i + 1 not in queue:
             queue.insert(0, i + 1)  # its successor was continued from the old row
     return q, converged, residual
