@@ -107,22 +107,33 @@ def test_a_master_may_come_after_its_mimic():
     np.testing.assert_allclose(tau[:, 3], full[:, 4] + 0.5 * full[:, 0], rtol=1e-13)
 
 
-def test_a_floating_base_with_mimic_joints_is_not_simulated_yet():
-    d = _ur5_with({"joint": "shoulder_lift_joint"})
-    d["base"] = "floating"
-    d["base_link"] = {"mass": 4.0, "inertia": [0.1, 0.1, 0.1]}
+def test_a_floating_base_with_mimic_joints_keeps_its_kinetic_energy():
+    """Zero gravity and torque: the floating arm with a mimic joint coasts, its kinetic
+    energy 1/2 V^T M V constant (the base pose on SE(3), the joints in their chart)."""
+    d = _ur5_with({"joint": "shoulder_lift_joint", "multiplier": -0.8, "offset": 0.1})
+    d.update(base="floating", gravity=[0.0, 0.0, 0.0])
+    d["base_link"] = {"mass": 4.0, "inertia": [0.1, 0.2, 0.15]}
     model = rnea.from_dict(d)
-    with pytest.raises(RobotError, match="simulate does not take mimic/ball joints on a floating"):
-        rnea.simulate(model, [0.0, 0.1], np.zeros((2, 5)), np.zeros(5))
-
-
-def test_functions_on_kernel_rows_refuse_mimic_coordinates():
-    from rnea.kernel.terms import joint_torque_parts
-
-    model = rnea.from_dict(_ur5_with({"joint": "shoulder_lift_joint"}), "arm.yaml")
-    with pytest.raises(RobotError, match="joint_torque_parts does not take mimic/ball joints"):
-        joint_torque_parts(model, np.zeros((1, 5)), np.zeros((1, 5)))
-    assert set(joint_torque_parts(rnea.load_robot("ur5"), np.zeros(6), np.zeros(6)))
+    t = np.linspace(0.0, 0.4, 5)
+    pose0 = np.r_[0.1, -0.2, 0.3, 0.9, 0.1, -0.3, 0.2]
+    pose0[3:] /= np.linalg.norm(pose0[3:])
+    base = rnea.BaseState(pose0, [0.5, -0.3, 0.8, 0.2, 0.1, -0.4])
+    qd0 = np.array([1.0, -0.5, 0.7, 0.3, -1.2])
+    sim = rnea.simulate(model, t, np.zeros((5, 5)), np.full(5, 0.2), qd0, base=base, dt=1e-3)
+    assert sim.pose.shape == (5, 7)
+    assert sim.qdd.shape == (5, 11)
+    V = np.concatenate([sim.twist, sim.qd], axis=1)
+    energy = 0.5 * np.einsum("ni,nij,nj->n", V, rnea.mass_matrix(model, sim.q), V)
+    assert np.ptp(energy) < 1e-9 * energy.max()
+    assert np.abs(sim.pose[-1] - pose0).max() > 0.1  # it moved
+    back = rnea.inverse_dynamics(
+        model,
+        sim.q,
+        sim.qd,
+        sim.qdd[:, 6:],
+        base=rnea.BaseState(sim.pose, sim.twist, sim.qdd[:, :6]),
+    )
+    np.testing.assert_allclose(back, 0.0, atol=1e-9)  # a free body: no residual, no torque
 
 
 # ---------------------------------------------------------------------------------------
@@ -246,6 +257,42 @@ def test_ball_regressor_drops_the_virtual_links_and_gives_the_torques():
     rows = {x.split("_", 1)[0] for x in regressor_names(model)}
     assert "Yneck" in rows  # a ball's rows: Yneck_mx_.., by name; a hinge's by number
     assert "Y3" in rows
+
+
+def test_floating_ball_chain_simulates_as_mujocos_rk4(tmp_path):
+    """A free root with ball joints below: the base pose and twist, the quaternions and the
+    hinge after 0.2 s of free motion under gravity, against MuJoCo's RK4 from the same state
+    (its free joint's qvel is (v in {s}, w in {b}); ours the body twist (w, v) in {b})."""
+    mujoco = pytest.importorskip("mujoco")
+    text = (DATA / "ball_chain.xml").read_text()
+    text = text.replace('<joint name="s1" type="ball" pos="0.02 -0.01 0.03"/>', "<freejoint/>")
+    path = tmp_path / "free_balls.xml"
+    path.write_text(text)
+    model = rnea.load_robot(path)
+    assert model.floating
+    c = model.coordinates
+    q0, qd0, _ = _ball_rows(model, 1, seed=15)
+    pose0 = np.r_[0.1, 0.2, 1.0, 0.8, -0.2, 0.4, 0.1]
+    pose0[3:] /= np.linalg.norm(pose0[3:])
+    twist0 = np.array([0.4, -0.6, 0.3, 0.2, -0.1, 0.5])
+    t = np.linspace(0.0, 0.2, 3)
+    sim = rnea.simulate(
+        model, t, np.zeros((3, c.nv)), q0[0], qd0[0], base=rnea.BaseState(pose0, twist0), dt=1e-3
+    )
+    mj = MuJoCo(path, model)
+    mj.m.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
+    mj.m.opt.timestep = 1e-3
+    R0 = rnea.model.ball.rotation(pose0[None, 3:])[0]
+    mj.set(q0[0], qd0[0])
+    mj.d.qpos[:7] = pose0
+    mj.d.qvel[:6] = np.r_[R0 @ twist0[3:], twist0[:3]]
+    for _ in range(200):
+        mujoco.mj_step(mj.m, mj.d)
+    R = rnea.model.ball.rotation(mj.d.qpos[None, 3:7])[0]
+    np.testing.assert_allclose(sim.pose[-1], mj.d.qpos[:7], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(sim.twist[-1], np.r_[mj.d.qvel[3:6], R.T @ mj.d.qvel[:3]], atol=1e-9)
+    np.testing.assert_allclose(sim.q[-1], mj.d.qpos[mj.qpos], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(sim.qd[-1], mj.d.qvel[mj.dof], rtol=0, atol=1e-9)
 
 
 def test_ball_simulation_keeps_energy_and_unit_quaternions():

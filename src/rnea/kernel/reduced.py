@@ -31,9 +31,10 @@ import weakref
 import numpy as np
 
 from ..errors import RneaError, RobotError
-from ..model import Model
+from ..model import Model, lie
+from ..model import ball as _ball
 from ..model.coordinates import Coordinates
-from . import dynamics, terms
+from . import dynamics, spatial, terms
 
 _KERNEL_MODELS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
@@ -372,8 +373,6 @@ def id_derivatives(model, q, qd, qdd, ftip=None, *, base=None, fext=None, gravit
     dq, dv = dq_k @ Pf, dqd_k @ Pf
     balls = model.coordinates.balls
     if balls:
-        from ..model import ball as _ball
-
         # The chart terms are the rigid body's: a ball's joint terms (armature, friction)
         # act at its velocity joints' rates and accelerations, which the chart holds still.
         K, o = kernel_model(model), _offset(model)
@@ -418,29 +417,39 @@ def _dexp_inverse(phi: np.ndarray, w: np.ndarray) -> np.ndarray:
 
 
 class _Chart:
-    """The coordinates about a point q_c: x (nv,) -> q, and the rate of x under v."""
+    """The state about a point X_c, as a chart x (o + nv,) -> X, and the rate of x under the
+    velocity V. X = (a floating base's pose (7), then q (nq)); V = (its body twist (6), then
+    v (nv)); x = (xi, the joints' chart): the base's pose T_c exp([xi]) moves with
+    dexp^-1_{-xi}(V_b) (its series to the terms RK4 needs, as the kernel's floating base),
+    a ball's quaternion q_c (x) exp(delta) with J_r(delta)^-1 w, a scalar joint as itself."""
 
-    def __init__(self, coordinates: Coordinates):
+    def __init__(self, coordinates: Coordinates, floating: bool):
         self.c = coordinates
-        self.scalar_q = np.array([j.q0 for j in coordinates.joints if j.kind == "scalar"], int)
-        self.scalar_v = np.array([j.v0 for j in coordinates.joints if j.kind == "scalar"], int)
+        self.o, self.p = (6, 7) if floating else (0, 0)  # the base's share of x and of X
+        scalar = [j for j in coordinates.joints if j.kind == "scalar"]
+        self.scalar_q = self.p + np.array([j.q0 for j in scalar], dtype=int)
+        self.scalar_v = self.o + np.array([j.v0 for j in scalar], dtype=int)
 
-    def point(self, qc: np.ndarray, x: np.ndarray) -> np.ndarray:
-        q = qc.copy()
-        q[self.scalar_q] += x[self.scalar_v]
-        if self.c.balls:
-            from ..model import ball as _ball
-
-            for b in self.c.balls:
-                phi = x[b.v0 : b.v0 + 3]
-                q[b.q0 : b.q0 + 4] = _ball.integrate(qc[None, b.q0 : b.q0 + 4], phi[None], 1.0)[0]
-        return q
-
-    def rate(self, x: np.ndarray, v: np.ndarray) -> np.ndarray:
-        out = v.copy()
+    def point(self, Xc: np.ndarray, x: np.ndarray) -> np.ndarray:
+        X = Xc.copy()
+        X[self.scalar_q] += x[self.scalar_v]
         for b in self.c.balls:
-            s = slice(b.v0, b.v0 + 3)
-            out[s] = _dexp_inverse(x[s], v[s])
+            q0, v0 = self.p + b.q0, self.o + b.v0
+            X[q0 : q0 + 4] = _ball.integrate(Xc[None, q0 : q0 + 4], x[None, v0 : v0 + 3], 1.0)[0]
+        if self.o:
+            R = _ball.rotation(Xc[None, 3:7])[0]
+            X[:3] += R @ lie.exp_se3(x[:6])[:3, 3]
+            X[3:7] = _ball.integrate(Xc[None, 3:7], x[None, :3], 1.0)[0]
+        return X
+
+    def rate(self, x: np.ndarray, V: np.ndarray) -> np.ndarray:
+        out = V.copy()
+        for b in self.c.balls:
+            s = slice(self.o + b.v0, self.o + b.v0 + 3)
+            out[s] = _dexp_inverse(x[s], V[s])
+        if self.o:  # V + [xi, V] / 2 + [xi, [xi, V]] / 12
+            bracket = spatial.ad(x[:6], V[:6])
+            out[:6] = V[:6] + 0.5 * bracket + spatial.ad(x[:6], bracket) / 12.0
         return out
 
 
@@ -456,9 +465,9 @@ class _Stop(Exception):
 def _rk4_step(chart: _Chart, qc, v, a, h, accel):
     """One classical RK4 substep from (qc, v), a the acceleration there, in the chart about
     qc: (q, v) at its end."""
-    kx, dx, dv = chart.rate(np.zeros_like(v), v), None, a
+    kx = chart.rate(np.zeros_like(v), v)
     x1, v1 = 0.5 * h * kx, v + 0.5 * h * a
-    dx = kx.copy()
+    dx, dv = kx.copy(), a
     for step, weight in ((0.5 * h, 2.0), (h, 2.0), (None, 1.0)):
         a1 = accel(chart.point(qc, x1), v1)
         k1 = chart.rate(x1, v1)
@@ -471,13 +480,9 @@ def _rk4_step(chart: _Chart, qc, v, a, h, accel):
 def simulate(model, t, tau, q0, qd0=None, *, base=None, dt=terms.DEFAULT_DT, ftip=None,
              fext=None, gravity=True, compiled=None):  # fmt: skip
     """Integrate the forward dynamics of the coordinates (see :func:`rnea.simulate`): q
-    (K, nq), qd and qdd (K, nv); a ball's quaternion stays on the unit sphere."""
-    if model.floating:
-        raise RobotError(
-            f"simulate does not take mimic/ball joints on a floating base yet ({model.name})"
-        )
-    if base is not None:
-        dynamics.checked_base(model, base, 1, model.vdot0)  # the error for a fixed base
+    (K, nq), qd (K, nv) and qdd (K, o + nv); a ball's quaternion stays on the unit sphere,
+    and a floating base's pose (K, 7) moves on SE(3) (``base``: its initial pose and body
+    twist)."""
     dt = terms.check_dt(dt)
     t = np.ascontiguousarray(np.asarray(t, dtype=np.float64))
     if t.ndim != 1 or not np.isfinite(t).all():
@@ -486,12 +491,12 @@ def simulate(model, t, tau, q0, qd0=None, *, base=None, dt=terms.DEFAULT_DT, fti
     if (gaps <= 0).any():
         r = int(np.flatnonzero(gaps <= 0)[0]) + 1
         raise RneaError(f"t must increase strictly: t[{r}] = {t[r]:g} after {t[r - 1]:g}")
-    c = model.coordinates
-    K = t.size
+    c, o, K = model.coordinates, _offset(model), t.size
     q0 = _q(model, q0)
     qd0 = _zero(model, 1) if qd0 is None else _v(model, "qd0", qd0, 1)
     if q0.shape[0] != 1 or not (np.isfinite(q0).all() and np.isfinite(qd0).all()):
         raise RneaError(f"q0 and qd0 must be one finite row ({c.nq},) and ({c.nv},)")
+    b0 = dynamics.checked_base(model, base, 1, model.vdot0)  # None for a fixed base
     tau = _user_tau(model, tau, K)
     ftip = None if ftip is None else np.broadcast_to(dynamics.real_array("ftip", ftip), (K, 6))
     fext = dynamics.checked_loads(model, fext, K)
@@ -499,9 +504,12 @@ def simulate(model, t, tau, q0, qd0=None, *, base=None, dt=terms.DEFAULT_DT, fti
     steps = float(counts.sum()) if K > 1 else 0.0
     if steps > terms.MAX_SIMULATE_STEPS:
         raise RneaError(terms.too_many_steps(steps, dt), params=("dt",))
-    chart = _Chart(c)
-    q, qd, qdd = np.empty((K, c.nq)), np.empty((K, c.nv)), np.empty((K, c.nv))
-    q[0], qd[0] = q0[0], qd0[0]
+    chart = _Chart(c, model.floating)
+    p = chart.p
+    X, V, acc = np.empty((K, p + c.nq)), np.empty((K, o + c.nv)), np.empty((K, o + c.nv))
+    X[0, p:], V[0, o:] = q0[0], qd0[0]
+    if b0 is not None:
+        X[0, :7], V[0, :6] = b0.pose[0], b0.twist[0]
     for r in range(K):
         args = (
             None if ftip is None else ftip[r],
@@ -509,30 +517,33 @@ def simulate(model, t, tau, q0, qd0=None, *, base=None, dt=terms.DEFAULT_DT, fti
             None if fext is None else fext[r if fext.shape[0] > 1 else 0],
         )  # fmt: skip
 
-        def accel(x, v, r=r, args=args):
-            a, ok, _ = forward_rows(model, x[None], v[None], tau[r : r + 1], *args)
+        def accel(X, V, r=r, args=args):
+            b = dynamics.BaseState(X[:7], V[:6]) if o else None
+            a, ok, _ = forward_rows(model, X[None, p:], V[None, o:], tau[r : r + 1], *args, b)
             if not ok[0]:
-                raise _Stop(1 if np.isfinite(x).all() and np.isfinite(v).all() else 2)
+                raise _Stop(1 if np.isfinite(X).all() and np.isfinite(V).all() else 2)
             return a[0]
 
         time = float(t[r])
         try:
-            qdd[r] = accel(q[r], qd[r])
+            acc[r] = accel(X[r], V[r])
             if r == K - 1:
                 break
             h = (t[r + 1] - t[r]) / counts[r]
-            x, v, a = q[r], qd[r], qdd[r]
-            for s in range(int(counts[r])):
-                time = float(t[r] + s * h)
-                if s:
+            x, v, a = X[r], V[r], acc[r]
+            for step in range(int(counts[r])):
+                time = float(t[r] + step * h)
+                if step:
                     a = accel(x, v)
                 x, v = _rk4_step(chart, x, v, a, h, accel)
         except _Stop as stop:
             raise RneaError(terms.failure_message(model, stop.status, time, dt)) from None
-        q[r + 1], qd[r + 1] = x, v
+        X[r + 1], V[r + 1] = x, v
         if not (np.isfinite(x).all() and np.isfinite(v).all()):
             raise RneaError(terms.failure_message(model, 2, float(t[r + 1]), dt))
-    return terms.Simulation(t, q, qd, qdd)
+    if not o:
+        return terms.Simulation(t, X, V, acc)
+    return terms.Simulation(t, X[:, 7:], V[:, 6:], acc, X[:, :7], V[:, :6])
 
 
 # ---------------------------------------------------------------------------------------
