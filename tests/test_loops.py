@@ -513,3 +513,18 @@ def test_rows_continued_past_a_nan_row_where_rows_are_solved_one_by_one():
     np.testing.assert_allclose(r.tau[ok], good.tau[ok], rtol=1e-9, atol=1e-12)
     assert np.isnan(r.tau[~ok]).all()
     assert not r.singular.any()
+
+
+def test_derive_takes_the_independent_joints_rates_from_their_positions(workdir):
+    t = np.linspace(0.0, 2.0, 401)
+    q = 0.5 * np.sin(2 * t)
+    write_csv("pos.csv", ["t", "q1"], np.c_[t, q])
+    write_csv(
+        "full.csv", ["t", "q1", "qd1", "qdd1"], np.c_[t, q, np.cos(2 * t), -2 * np.sin(2 * t)]
+    )
+    derived = run("torques", FOUR_BAR, "pos.csv", "--derive", "-o", "d.csv")
+    assert derived.exit_code == 0, derived.output
+    assert derived.stderr.startswith("rnea: note: pos.csv: derived qd and qdd from q")
+    assert run("torques", FOUR_BAR, "full.csv", "-o", "f.csv").exit_code == 0
+    d, f = table_columns("d.csv")["tau_crank"], table_columns("f.csv")["tau_crank"]
+    np.testing.assert_allclose(d[10:-10], f[10:-10], rtol=0, atol=1e-4 * np.abs(f).max())

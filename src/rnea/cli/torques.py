@@ -222,14 +222,16 @@ def _closed_loops(model, trajectory, output, actuated, options, given):
     if model.loops is None:
         fail(f"--actuated is for a robot with closed loops; {model.name} has none")
     other = ("out_dir", "dump_dir", "ftip", "loads", "mimic_torques", "jobs", "scheduler")
-    taken = [k for k in other if given[k]] + (["derive"] if options.derive else [])
+    taken = [k for k in other if given[k]]
     if taken:
         fail(f"{flag(taken[0])} is not for a robot with closed loops ({model.name}) yet")
     trajectory = trajectory or ("-",)
     if len(trajectory) > 1:
         fail("a robot with closed loops takes one TRAJ (with -o FILE)")
     names = None if actuated is None else [a.strip() for a in actuated.split(",")]
-    loop_torques(model, trajectory[0], output, actuated=names, options=options)
+    said: list = []
+    loop_torques(model, trajectory[0], output, actuated=names, warnings=said, options=options)
+    echo_said(trajectory[0], said)
 
 
 def _progress():

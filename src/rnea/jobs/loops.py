@@ -13,7 +13,7 @@ warning naming the first such row).
 
 from __future__ import annotations
 
-import warnings
+from warnings import catch_warnings, simplefilter
 
 import numpy as np
 
@@ -31,6 +31,7 @@ from .table import (
     takes_options,
     with_time,
 )
+from .torques import with_derivatives
 
 
 def reading_model(model: Model) -> Model:
@@ -93,13 +94,17 @@ def loop_torques(
     allow_nonfinite: bool = False,
     ignore_extra: bool = False,
     threads: int | None = None,
+    derive=None,
+    warnings: list | None = None,
     options: TableOptions | None = None,
 ) -> int:
     """Read the independent joints' q, qd, qdd of ``source`` and write the actuated joints'
     torques, the loop wrenches and the singular flag per row to ``dest`` (see the module).
 
-    ``actuated``: joint names (default: the model's ``actuated``). The other arguments as
-    :func:`rnea.jobs.torques.torques`'. Returns the number of rows written.
+    ``actuated``: joint names (default: the model's ``actuated``). ``derive``: read only t
+    and the independent joints' q, and take qd and qdd from them (as ``rnea torques
+    --derive``); ``warnings`` (a list) gets what the derivation said and chose. The other
+    arguments as :func:`rnea.jobs.torques.torques`'. Returns the number of rows written.
 
     Raises:
         RneaError: A model without loops, a bad column or value, unknown actuated joints.
@@ -111,7 +116,7 @@ def loop_torques(
     table = InputTable(
         reading_model(model),
         source,
-        ("q", "qd", "qdd"),
+        ("q",) if derive else ("q", "qd", "qdd"),
         (),
         columns=columns,
         allow_nonfinite=allow_nonfinite,
@@ -132,11 +137,11 @@ def loop_torques(
     try:
         with OutputSet() as out:
             writer = out.add(TableWriter(dest, header, precision))
-            for rows in table:
+            for rows in with_derivatives(table, derive, warnings):
                 N = rows["q"].shape[0]
                 if N:
-                    with warnings.catch_warnings():  # said once for the table, below
-                        warnings.simplefilter("ignore", RneaWarning)
+                    with catch_warnings():  # said once for the table, below
+                        simplefilter("ignore", RneaWarning)
                         r = closed_loop_torques(
                             model, rows["q"], rows["qd"], rows["qdd"], actuated=names,
                             guess=guess, threads=threads,
