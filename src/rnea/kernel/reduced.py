@@ -379,7 +379,8 @@ def id_derivatives(model, q, qd, qdd, ftip=None, *, base=None, fext=None, gravit
         tau_k = dynamics.inverse_dynamics(K, q_k, qd_k, qdd_k, ftip, **options)
         rigid = tau_k.reshape(N, -1)[:, o:] - K.armature * qdd_k
         rigid -= dynamics.joint_friction(K, qd_k)
-        slope = friction_derivative(K, qd_k)
+        with np.errstate(over="ignore"):  # cosh^2 of a large qd / v_s: inf, a slope of 0
+            slope = friction_derivative(K, qd_k)
         for b in balls:
             w, dw = qd[:, b.v0 : b.v0 + 3], qdd[:, b.v0 : b.v0 + 3]
             Dqd, Dqdd, Dw = _ball.chart_derivatives(w, dw)
