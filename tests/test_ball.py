@@ -80,6 +80,13 @@ def test_euler_product_exact_even_at_gimbal_lock():
     assert np.abs(back - R).max() < 5e-15
     # Away from lock the angles are unique: both routes give the same ones.
     np.testing.assert_allclose(ang[:200], ball.euler_xyz(R[:200]), atol=1e-13)
+    # Several balls at once, (N, B, 4): each ball's own angles.
+    many = ball.angles(np.stack([quats, quats[::-1], 3.0 * quats], axis=1))
+    np.testing.assert_array_equal(many[:, 0], ang)
+    np.testing.assert_array_equal(many[:, 1], ang[::-1])
+    np.testing.assert_allclose(many[:200, 2], ang[:200], atol=1e-13)  # unnormalised
+    back = np.array([_rx(a) @ _ry(b) @ _rz(g) for a, b, g in many[:, 2]])
+    assert np.abs(back - R).max() < 5e-15
 
 
 def test_kernel_rows_give_euler_equations_about_the_centre():

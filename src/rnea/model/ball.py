@@ -128,11 +128,15 @@ def velocity_product(w) -> np.ndarray:
     return np.stack([w[:, 1] * w[:, 2], -w[:, 0] * w[:, 2], w[:, 0] * w[:, 1]], axis=1)
 
 
-def _angles(quat: np.ndarray) -> np.ndarray:
-    """:func:`euler_xyz` of :func:`rotation`, straight from the quaternions (N, 4): the two
-    columns of R it reads, cos and sin of a and b from R's third column (a unit vector)
-    rather than from the angles."""
-    w, x, y, z = np.ascontiguousarray(quat.T)  # contiguous columns: the products vectorise
+def angles(quat) -> np.ndarray:
+    """The positioning joints' angles (..., 3), (a, b, g) with R = Rx(a) Ry(b) Rz(g), of
+    quaternions (..., 4) (qw, qx, qy, qz; any norm but 0): :func:`euler_xyz` of
+    :func:`rotation`, straight from the quaternions (the two columns of R it reads; cos and
+    sin of a and b from R's third column, a unit vector, rather than from the angles).
+    Several balls' quaternions at once, (N, B, 4), cost about what one ball's do."""
+    quat = np.asarray(quat, dtype=np.float64)
+    # Contiguous components: the products vectorise.
+    w, x, y, z = np.ascontiguousarray(np.moveaxis(quat, -1, 0))
     xx, yy, zz = x * x, y * y, z * z
     n2 = w * w + xx + yy + zz
     zero = n2 == 0
@@ -144,20 +148,20 @@ def _angles(quat: np.ndarray) -> np.ndarray:
     r02, r12, r22 = s * (xz + wy), s * (y * z - w * x), 1.0 - s * (xx + yy)
     r00, r10, r20 = 1.0 - s * (yy + zz), s * (x * y + w * z), s * (xz - wy)
     h = np.sqrt(r12 * r12 + r22 * r22)  # <= 1: no overflow for hypot to guard
-    out = np.empty((quat.shape[0], 3))
-    out[:, 0] = np.arctan2(-r12, r22)
-    out[:, 1] = np.arctan2(r02, h)
+    out = np.empty((*quat.shape[:-1], 3))
+    out[..., 0] = np.arctan2(-r12, r22)
+    out[..., 1] = np.arctan2(r02, h)
     lock = h == 0.0  # b = +-pi/2 exactly: a is atan2(-0, 0) = 0 or pi, take its cos, sin
     if lock.any():
         safe = np.where(lock, 1.0, h)
-        ca = np.where(lock, np.cos(out[:, 0]), r22 / safe)
-        sa = np.where(lock, np.sin(out[:, 0]), -r12 / safe)
+        ca = np.where(lock, np.cos(out[..., 0]), r22 / safe)
+        sa = np.where(lock, np.sin(out[..., 0]), -r12 / safe)
     else:
         inv = 1.0 / h
         ca, sa = r22 * inv, -r12 * inv
     m00 = h * r00 + r02 * (sa * r10 - ca * r20)
     m10 = ca * r10 + sa * r20
-    out[:, 2] = np.arctan2(m10, m00)
+    out[..., 2] = np.arctan2(m10, m00)
     return out
 
 
@@ -176,7 +180,7 @@ def kernel_rows(quat, w=None, dw=None):
     quat = _rows(quat, 4, "quat")
     N = quat.shape[0]
     q = np.zeros((N, 6))
-    q[:, :3] = _angles(quat)
+    q[:, :3] = angles(quat)
     qd = np.zeros((N, 6))
     qdd = np.zeros((N, 6))
     if w is not None:
