@@ -328,3 +328,51 @@ def test_ball_simulation_keeps_energy_and_unit_quaternions():
         mujoco.mj_step(mj.m, mj.d)
     np.testing.assert_allclose(mj.d.qvel[mj.dof], sim.qd[-1], rtol=0, atol=1e-10)
     np.testing.assert_allclose(mj.d.qpos[mj.qpos], sim.q[-1], rtol=0, atol=1e-10)
+
+
+def test_floating_ball_chain_derivatives_regressor_and_reference(tmp_path):
+    """A free root over ball joints: d tau / d (pose, q) by differences on SE(3) x the
+    rotations (the base turned as T exp([xi]), xi in {b}), the regressor's identity with the
+    base's ten parameters first, and the Python reference kernel's torques."""
+    from rnea.model import ball, lie
+
+    text = (DATA / "ball_chain.xml").read_text()
+    text = text.replace('<joint name="s1" type="ball" pos="0.02 -0.01 0.03"/>', "<freejoint/>")
+    path = tmp_path / "free_balls.xml"
+    path.write_text(text)
+    model = rnea.load_robot(path)
+    nv = model.coordinates.nv
+    q, qd, qdd = _ball_rows(model, 2, seed=16)
+    rng = np.random.default_rng(17)
+    quat = rng.normal(size=(2, 4))
+    pose = np.concatenate(
+        [rng.normal(size=(2, 3)), quat / np.linalg.norm(quat, axis=1)[:, None]], 1
+    )
+    twist, dtwist = rng.normal(size=(2, 6)), rng.normal(size=(2, 6))
+
+    def tau(pose, q):
+        return rnea.inverse_dynamics(model, q, qd, qdd, base=rnea.BaseState(pose, twist, dtwist))
+
+    def turned(pose, xi):
+        T = lie.pose_matrices(pose) @ lie.exp_se3(xi)
+        out = np.concatenate([T[:, :3, 3], ball.integrate(pose[:, 3:], xi[:, :3], 1.0)], 1)
+        np.testing.assert_allclose(ball.rotation(out[:, 3:]), T[:, :3, :3], atol=1e-14)
+        return out
+
+    d = rnea.id_derivatives(model, q, qd, qdd, base=rnea.BaseState(pose, twist, dtwist))
+    eps = 1e-6
+    num = np.empty((2, 6 + nv, 6 + nv))
+    for k in range(6 + nv):
+        e = np.zeros((2, 6 + nv))
+        e[:, k] = eps
+        up = tau(turned(pose, e[:, :6]), _plus(model, q, e[:, 6:]))
+        down = tau(turned(pose, -e[:, :6]), _plus(model, q, -e[:, 6:]))
+        num[:, :, k] = (up - down) / (2 * eps)
+    np.testing.assert_allclose(d.dtau_dq, num, rtol=0, atol=1e-7 * np.abs(num).max())
+    base = rnea.BaseState(pose, twist, dtwist)
+    Y = rnea.regressor(model, q, qd, qdd, base=base)
+    p = rnea.parameters(model)
+    assert rnea.parameter_names(model)[0] == "0_m"
+    np.testing.assert_allclose(Y @ p, tau(pose, q), rtol=0, atol=1e-10 * np.abs(Y @ p).max())
+    slow = rnea.inverse_dynamics(model, q, qd, qdd, base=base, compiled=False)
+    np.testing.assert_allclose(slow, tau(pose, q), rtol=1e-12, atol=1e-12)
