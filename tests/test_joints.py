@@ -684,3 +684,24 @@ def test_a_kernel_name_taken_by_another_link_is_a_one_line_error(fails):
     links[1]["joint"], links[1]["name"] = "el", "l1_ry"
     Path("bad.yaml").write_text(yaml.safe_dump({"links": links}))
     fails(["check", "bad.yaml"], "links[0]", "link name 'l1_ry' is also links[1]'s")
+
+
+def test_mjcf_connect_to_the_world_is_a_loop_on_the_base(tmp_path):
+    """A connect whose body2 is left out (the world): frame b is on the base, at the
+    anchor's place at qpos0."""
+    from rnea.model.mjcf import import_mjcf
+
+    path = tmp_path / "loops.xml"
+    path.write_text(
+        LOOPS.replace(
+            'body1="coupler" body2="rocker" anchor="0.3 0 0"', 'body1="coupler" anchor="0.3 0 0"'
+        )
+    )
+    desc, _ = import_mjcf(path)
+    frames = {f["name"]: f for f in desc["frames"]}
+    assert (frames["pin_a"]["link"], frames["pin_b"]["link"]) == ("coupler", "base")
+    mm = mujoco.MjModel.from_xml_path(str(path))
+    d = mujoco.MjData(mm)
+    mujoco.mj_kinematics(mm, d)
+    anchor = d.body("coupler").xpos + d.body("coupler").xmat.reshape(3, 3) @ [0.3, 0, 0]
+    np.testing.assert_allclose(np.asarray(frames["pin_b"]["M"])[:3, 3], anchor, atol=1e-12)

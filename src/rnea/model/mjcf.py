@@ -273,7 +273,7 @@ def import_mjcf(path, source: str | None = None, name: str | None = None) -> tup
     for loop, kind, ends in closures:
         pair = []
         for side, (b, X) in zip("ab", ends):
-            o = owner[b]
+            o = None if b == 0 else owner[b]
             if o is None or o == -1:  # the world, a body welded to it, or the free body
                 link, M_o = "base", np.eye(4)
             else:
