@@ -165,7 +165,7 @@ def test_a_mechanism_past_its_reach_is_flagged_singular():
     ]
     q = (theta - fb.theta0)[:, None]
     zeros = np.zeros_like(q)
-    with pytest.warns(rnea.errors.RneaWarning, match=r"3 of 13 rows .* singular .*first: row 10"):
+    with pytest.warns(rnea.errors.RneaWarning, match=r"3 of 13 rows .* singular .*first: index 10"):
         r = closed_loop_torques(model, q, zeros + 1.0, zeros, singular_tol=1e-2)
     assert list(np.flatnonzero(r.singular)) == [10, 11, 12]
     tau, _ = fb.torque_and_pin_force(theta[:10], np.ones(10), np.zeros(10))

@@ -337,12 +337,12 @@ def closed_loop_torques(
             ``model.loops.independent`` (rad or m).
         qd: Their velocities, like q.
         qdd: Their accelerations, like q.
-        actuated: Joint names whose torques are solved for (default: the model's
-            ``actuated``); the other joints are passive.
         ftip: The wrench (m, f) the end-effector applies to the environment, in {n+1},
             (6,) or (N, 6), as :func:`rnea.inverse_dynamics` takes it.
         fext: Loads on the links, (N, n, 6) or (n, 6): the wrench (m, f) acting on link
             i, in {0} about its origin, as :func:`rnea.inverse_dynamics` takes them.
+        actuated: Joint names whose torques are solved for (default: the model's
+            ``actuated``); the other joints are passive.
         gravity: True for the model's, False for none, or a 3-vector in {0} (m/s^2).
         guess: The dependent joints' positions (n_d,) to start the first row's Newton
             iteration from (default: 0, the home pose); it picks the assembly mode.
@@ -435,7 +435,7 @@ def closed_loop_torques(
         first = int(np.flatnonzero(singular)[0])
         warn(
             f"{model.name}: {int(singular.sum())} of {N} rows at or near a singular "
-            f"configuration of the loops (first: row {first}); their torques are not the "
+            f"configuration of the loops (first: index {first}); their torques are not the "
             "mechanism's",
             stacklevel=2,
         )
