@@ -240,49 +240,68 @@ def test_spatial_loops_satisfy_pinocchios_kinematics_and_dynamics(kind, seed):
 
 
 KNEE = Path(__file__).parent / "data" / "knee_loop.xml"
+WELD = Path(__file__).parent / "data" / "four_bar_weld.xml"
 
 
-def test_knee_linkage_mjcf_matches_mujocos_constrained_dynamics():
-    # The MJCF's equality connect closes the loop; its motors name the actuated (and so the
-    # independent) joints. The reference: MuJoCo's M, bias and equality rows of efc_J at
-    # the solved motion, tau_tree = M qdd + bias split as S_a^T tau + efc_J^T f.
+def _check_against_mujoco(path, q, qd, qdd, body_a, rows):
+    """closed_loop_torques of the MJCF ``path`` against MuJoCo's M, bias and equality rows
+    of efc_J at the solved motion: tau_tree = M qdd + bias split as S_a^T tau + efc_J^T f
+    (least squares: the reference's own multipliers); and the loop's force on b, in {0},
+    is MuJoCo's on body2, -f (its first three rows: the anchors' positions in {0})."""
     mujoco = pytest.importorskip("mujoco")
-    model = rnea.load_robot(str(KNEE))
-    names = model.joint_names
-    assert [names[i] for i in model.loops.actuated] == ["hip", "front"]
-    assert [names[i] for i in model.loops.independent] == ["hip", "front"]
-    t = np.linspace(0.0, 3.0, 40)
-    q = np.c_[0.4 * np.sin(t), 0.25 * np.sin(1.5 * t)]  # the knee's reach: about 0.3 rad
-    qd = np.c_[0.4 * np.cos(t), 0.375 * np.cos(1.5 * t)]
-    qdd = np.c_[-0.4 * np.sin(t), -0.5625 * np.sin(1.5 * t)]
+    model = rnea.load_robot(str(path))
     r = closed_loop_torques(model, q, qd, qdd)
     assert not r.singular.any()
-    mm = mujoco.MjModel.from_xml_path(str(KNEE))
+    mm = mujoco.MjModel.from_xml_path(str(path))
     md = mujoco.MjData(mm)
-    adr = [mm.joint(name).dofadr[0] for name in names]
+    adr = [mm.joint(name).dofadr[0] for name in model.joint_names]
     act = [adr[i] for i in r.actuated]
     M = np.zeros((mm.nv, mm.nv))
-    for k in range(len(t)):
+    for k in range(q.shape[0]):
         md.qpos[adr], md.qvel[adr] = r.q[k], r.qd[k]
         mujoco.mj_forward(mm, md)
-        rows = md.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY
-        assert rows.sum() == 3
-        np.testing.assert_allclose(md.efc_pos[rows], 0.0, atol=1e-11)  # the loop is closed
-        Jc = md.efc_J.reshape(-1, mm.nv)[rows]
+        eq = md.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY
+        assert eq.sum() == rows
+        np.testing.assert_allclose(md.efc_pos[eq], 0.0, atol=1e-11)  # the loop is closed
+        Jc = md.efc_J.reshape(-1, mm.nv)[eq]
         np.testing.assert_allclose(Jc @ md.qvel, 0.0, atol=1e-10)
         mujoco.mj_fullM(mm, md, M)
         qacc = np.zeros(mm.nv)
         qacc[adr] = r.qdd[k]
         tau_tree = M @ qacc + md.qfrc_bias
-        S = np.zeros((2, mm.nv))
-        S[[0, 1], act] = 1.0
+        S = np.zeros((len(act), mm.nv))
+        S[np.arange(len(act)), act] = 1.0
         x, *_ = np.linalg.lstsq(np.r_[S, Jc].T, tau_tree, rcond=1e-10)
         np.testing.assert_allclose(np.r_[S, Jc].T @ x, tau_tree, atol=1e-9)  # consistent
-        np.testing.assert_allclose(r.tau[k], x[:2], rtol=0, atol=1e-9 * np.abs(tau_tree).max())
-        # MuJoCo's f acts on body1 (back) and -f on body2 (shank), in {0}; the loop's wrench
-        # is on b, the shank's point, in a's (the back link's) axes
-        Ra = md.xmat[mm.body("back").id].reshape(3, 3)
-        np.testing.assert_allclose(Ra @ r.wrenches[k, 0, 3:], -x[2:], atol=1e-8)
+        scale = np.abs(tau_tree).max()
+        np.testing.assert_allclose(r.tau[k], x[: len(act)], rtol=0, atol=1e-9 * scale)
+        Ra = md.xmat[mm.body(body_a).id].reshape(3, 3)
+        f = r.wrenches[k, 0, -3:]
+        np.testing.assert_allclose(Ra @ f, -x[len(act) : len(act) + 3], atol=1e-8 * max(1, scale))
+    return model, r
+
+
+def test_knee_linkage_mjcf_matches_mujocos_constrained_dynamics():
+    # The MJCF's equality connect closes the loop; its motors name the actuated (and so the
+    # independent) joints.
+    t = np.linspace(0.0, 3.0, 40)
+    q = np.c_[0.4 * np.sin(t), 0.25 * np.sin(1.5 * t)]  # the knee's reach: about 0.3 rad
+    qd = np.c_[0.4 * np.cos(t), 0.375 * np.cos(1.5 * t)]
+    qdd = np.c_[-0.4 * np.sin(t), -0.5625 * np.sin(1.5 * t)]
+    model, _ = _check_against_mujoco(KNEE, q, qd, qdd, "back", rows=3)
+    names = model.joint_names
+    assert [names[i] for i in model.loops.actuated] == ["hip", "front"]
+    assert [names[i] for i in model.loops.independent] == ["hip", "front"]
+
+
+def test_four_bar_welded_to_the_world_mjcf_matches_mujocos_constrained_dynamics():
+    # a weld: 6 rows, 3 of them redundant in the plane; the crank turns a full turn
+    t = np.linspace(0.0, 2 * np.pi, 60)
+    q, qd, qdd = np.c_[t], np.c_[1.0 + 0.5 * np.sin(t)], np.c_[0.5 * np.cos(t)]
+    model, r = _check_against_mujoco(WELD, q, qd, qdd, "stub", rows=6)
+    assert model.loops.loops[0].type == "weld"
+    assert [model.joint_names[i] for i in model.loops.dependent] == ["coupler", "rocker", "stub"]
+    np.testing.assert_allclose(r.wrenches[:, 0, [0, 2, 4]], 0.0, atol=1e-9)  # out of the plane
 
 
 FOUR_BAR = Path(__file__).parent / "data" / "four_bar_loop.yaml"
