@@ -115,10 +115,10 @@ def full_map(model: Model) -> np.ndarray:
     return out
 
 
-def congruence(model: Model, X: np.ndarray, right: np.ndarray | None = None) -> np.ndarray:
-    """P^T X P (or P^T X ``right``) for rows of square kernel matrices X (N, o+n, o+n)."""
+def congruence(model: Model, X: np.ndarray) -> np.ndarray:
+    """P^T X P for rows of square kernel matrices X (N, o + n, o + n): (N, o + nv, o + nv)."""
     Pf = full_map(model)
-    return np.einsum("ia,nij,jb->nab", Pf, X, Pf if right is None else right, optimize=True)
+    return np.einsum("ia,nij,jb->nab", Pf, X, Pf, optimize=True)
 
 
 def _kernel_inputs(model, q, qd, qdd, at_rest=False):
