@@ -39,23 +39,9 @@ SUFFIXES = {
     "universal": ("1", "2"),
     "planar": ("x", "y", "theta"),
 }
-#: Link keys a multi-degree-of-freedom joint does not take (per-joint terms and limits).
-SCALAR_ONLY_KEYS = (
-    "A",
-    "S",
-    "armature",
-    "viscous",
-    "coulomb",
-    "coulomb_velocity",
-    "coulomb_pos",
-    "coulomb_neg",
-    "offset",
-    "transmission",
-    "effort_limit",
-    "velocity_limit",
-    "position_limit",
-    "mimic",
-)
+#: The link keys a multi-degree-of-freedom joint takes (any other is a one-line error: a
+#: screw, joint terms, limits and mimic are a scalar joint's).
+MULTI_DOF_KEYS = ("name", "joint", "parent", "M", "G", "mass", "inertia", *KIND_KEYS)
 
 
 class Expansion(NamedTuple):
@@ -124,8 +110,8 @@ def parse_kind(link: dict, where: str, num, source):
                     f"a {kind} joint takes A or S, not '{key}'", source, f"{where}.{key}"
                 )
         return kind, None, None
-    for key in SCALAR_ONLY_KEYS:
-        if key in link:
+    for key in link:
+        if key not in MULTI_DOF_KEYS:
             what = {
                 "A": "its screws come from center and axes",
                 "S": "its screws come from center and axes",
