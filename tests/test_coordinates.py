@@ -89,6 +89,20 @@ def test_bad_mimic_keys_are_one_line_errors(mimic, fragment):
     assert "arm.yaml" in text
 
 
+def test_a_cycle_of_mimics_in_yaml_is_one_line(workdir, fails):
+    d = _ur5_with({"joint": "wrist_1_joint"})
+    d["links"][3]["mimic"] = {"joint": "elbow_joint", "multiplier": 2.0}
+    with pytest.raises(RobotError) as err:
+        rnea.from_dict(d, "arm.yaml")
+    assert "mimic joints form a cycle (elbow_joint -> wrist_1_joint -> elbow_joint)" in str(
+        err.value
+    )
+    import yaml
+
+    Path("arm.yaml").write_text(yaml.safe_dump(d))
+    fails(["check", "arm.yaml"], "arm.yaml", "cycle")
+
+
 def test_a_master_may_come_after_its_mimic():
     """shoulder_pan follows wrist_2 (a later joint): the kernel rows and the torques are the
     plain arm's at the mimicked positions, the master's torque with the mimic's added."""
