@@ -547,3 +547,33 @@ def test_derive_takes_the_independent_joints_rates_from_their_positions(workdir)
     assert run("torques", FOUR_BAR, "full.csv", "-o", "f.csv").exit_code == 0
     d, f = table_columns("d.csv")["tau_crank"], table_columns("f.csv")["tau_crank"]
     np.testing.assert_allclose(d[10:-10], f[10:-10], rtol=0, atol=1e-4 * np.abs(f).max())
+
+
+def test_a_tip_wrench_on_a_loop_costs_its_virtual_work(workdir):
+    # the four-bar's tip {n+1} is the rocker's frame (its centre of mass, 0.5 m from C):
+    # pushing the environment with f (in {n+1}) costs the crank (R f) . dc/dtheta more
+    fb = FileFourBar()
+    theta, w1, a1 = _crank_motion(20, seed=7)
+    f = np.array([0.0, 0.0, 0.0, 3.0, -2.0, 0.0])
+    write_csv("traj.csv", ["q1", "qd1", "qdd1"], np.c_[theta - fb.theta0, w1, a1])
+    plain = run("torques", FOUR_BAR, "traj.csv", "-o", "plain.csv")
+    pushed = run("torques", FOUR_BAR, "traj.csv", "--ftip", *map(str, f), "-o", "f.csv")
+    assert plain.exit_code == 0, plain.output
+    assert pushed.exit_code == 0, pushed.output
+    extra = table_columns("f.csv")["tau_crank"] - table_columns("plain.csv")["tau_crank"]
+    (_, _, p3), _, _ = fb.motion(theta, w1, a1)
+    _, (_, _, k3), _ = fb.motion(theta, np.ones_like(w1), np.zeros_like(w1))
+    dc = fb.com[2] * fb.l3 * k3 * 1j * np.exp(1j * p3)  # the rocker's centre per crank rad
+    push = (f[3] + 1j * f[4]) * np.exp(1j * p3)  # R f in {0}
+    np.testing.assert_allclose(extra, (push.conjugate() * dc).real, rtol=0, atol=1e-9)
+    # the same from ftip columns
+    cols = [f"ftip_{c}" for c in ("mx", "my", "mz", "fx", "fy", "fz")]
+    write_csv(
+        "with.csv",
+        ["q1", "qd1", "qdd1", *cols],
+        np.c_[theta - fb.theta0, w1, a1, np.tile(f, (20, 1))],
+    )
+    assert run("torques", FOUR_BAR, "with.csv", "-o", "c.csv").exit_code == 0
+    np.testing.assert_array_equal(
+        table_columns("c.csv")["tau_crank"], table_columns("f.csv")["tau_crank"]
+    )

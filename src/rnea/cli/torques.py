@@ -221,7 +221,7 @@ def _closed_loops(model, trajectory, output, actuated, options, given):
 
     if model.loops is None:
         fail(f"--actuated is for a robot with closed loops; {model.name} has none")
-    other = ("out_dir", "dump_dir", "ftip", "loads", "mimic_torques", "jobs", "scheduler")
+    other = ("out_dir", "dump_dir", "loads", "mimic_torques", "jobs", "scheduler")
     taken = [k for k in other if given[k]]
     if taken:
         fail(f"{flag(taken[0])} is not for a robot with closed loops ({model.name}) yet")
@@ -230,7 +230,10 @@ def _closed_loops(model, trajectory, output, actuated, options, given):
         fail("a robot with closed loops takes one TRAJ (with -o FILE)")
     names = None if actuated is None else [a.strip() for a in actuated.split(",")]
     said: list = []
-    loop_torques(model, trajectory[0], output, actuated=names, warnings=said, options=options)
+    loop_torques(
+        model, trajectory[0], output, actuated=names, ftip=given["ftip"], warnings=said,
+        options=options,
+    )  # fmt: skip
     echo_said(trajectory[0], said)
 
 

@@ -27,7 +27,9 @@ from .table import (
     InputTable,
     TableOptions,
     check_extra_columns,
+    check_ftip,
     check_outputs,
+    ftip_for,
     takes_options,
     with_time,
 )
@@ -89,6 +91,7 @@ def loop_torques(
     dest="-",
     *,
     actuated=None,
+    ftip=None,
     columns: ColumnMap | None = None,
     precision: int | None = None,
     allow_nonfinite: bool = False,
@@ -101,7 +104,9 @@ def loop_torques(
     """Read the independent joints' q, qd, qdd of ``source`` and write the actuated joints'
     torques, the loop wrenches and the singular flag per row to ``dest`` (see the module).
 
-    ``actuated``: joint names (default: the model's ``actuated``). ``derive``: read only t
+    ``actuated``: joint names (default: the model's ``actuated``). ``ftip``: a constant
+    tip wrench (6,) for a table without ftip columns (see :func:`rnea.jobs.torques.torques`).
+    ``derive``: read only t
     and the independent joints' q, and take qd and qdd from them (as ``rnea torques
     --derive``); ``warnings`` (a list) gets what the derivation said and chose. The other
     arguments as :func:`rnea.jobs.torques.torques`'. Returns the number of rows written.
@@ -112,12 +117,13 @@ def loop_torques(
     if model.loops is None:
         raise RneaError(f"{model.name} has no loops")
     act = actuated_indices(model, actuated)
+    ftip = check_ftip(ftip, allow_nonfinite)
     check_outputs(model, source, [dest])
     table = InputTable(
         reading_model(model),
         source,
         ("q",) if derive else ("q", "qd", "qdd"),
-        (),
+        ("ftip",),
         columns=columns,
         allow_nonfinite=allow_nonfinite,
         ignore_extra=True,  # checked below, in the loops' words
@@ -143,8 +149,8 @@ def loop_torques(
                     with catch_warnings():  # said once for the table, below
                         simplefilter("ignore", RneaWarning)
                         r = closed_loop_torques(
-                            model, rows["q"], rows["qd"], rows["qdd"], actuated=names,
-                            guess=guess, threads=threads,
+                            model, rows["q"], rows["qd"], rows["qdd"], ftip_for(rows, ftip),
+                            actuated=names, guess=guess, threads=threads,
                         )  # fmt: skip
                     good = np.flatnonzero(~r.singular)
                     if good.size:
