@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from floating_models import random_pose
 
 import rnea
 from rnea.errors import RobotError
@@ -358,10 +359,7 @@ def test_floating_ball_chain_derivatives_regressor_and_reference(tmp_path):
     nv = model.coordinates.nv
     q, qd, qdd = _ball_rows(model, 2, seed=16)
     rng = np.random.default_rng(17)
-    quat = rng.normal(size=(2, 4))
-    pose = np.concatenate(
-        [rng.normal(size=(2, 3)), quat / np.linalg.norm(quat, axis=1)[:, None]], 1
-    )
+    pose = random_pose(rng, 2)
     twist, dtwist = rng.normal(size=(2, 6)), rng.normal(size=(2, 6))
 
     def tau(pose, q):

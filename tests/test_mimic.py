@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from floating_models import ROBOTS
+from floating_models import ROBOTS, random_pose
 
 import rnea
 from rnea.errors import RobotError
@@ -181,10 +181,7 @@ def test_floating_base_with_mimic_joints_matches_pinocchio():
     ref = Pinocchio(pm, c.names, free=True)
     q, qd, qdd = _rows(model, 5, seed=3)
     rng = np.random.default_rng(4)
-    quat = rng.normal(size=(5, 4))
-    pose = np.concatenate(
-        [rng.normal(size=(5, 3)), quat / np.linalg.norm(quat, axis=1)[:, None]], 1
-    )
+    pose = random_pose(rng, 5)
     twist, dtwist = rng.normal(size=(5, 6)), rng.normal(size=(5, 6))
     base = rnea.BaseState(pose, twist, dtwist)
     tau = rnea.inverse_dynamics(model, q, qd, qdd, base=base)
@@ -344,10 +341,7 @@ def test_blocks_of_rows_give_the_torques_of_one_block(monkeypatch):
     N, n = 37, model.n
     q, qd, qdd = _rows(model, N, seed=10)
     rng = np.random.default_rng(11)
-    quat = rng.normal(size=(N, 4))
-    pose = np.concatenate(
-        [rng.normal(size=(N, 3)), quat / np.linalg.norm(quat, axis=1)[:, None]], 1
-    )
+    pose = random_pose(rng, N)
     base = rnea.BaseState(pose, rng.normal(size=(N, 6)), rng.normal(size=(6,)))
     ftip, fext = rng.normal(size=(N, 6)), rng.normal(size=(N, n + 1, 6))
     args = (model, q, qd, qdd, ftip)
