@@ -640,3 +640,125 @@ def test_every_joint_kind_is_covered():
         for k in random_chain(seed, n, ["prismatic"] * n if seed == 2 else None).kinds
     }
     assert kinds == set(KINDS)
+
+
+# Frame kinematics: the core's entry against rnea.kernel.kinematics' numpy equations on the
+# reference recursion (compiled=False).
+
+
+def _framed(model, seed):
+    """``model`` with a frame at a random pose on every link and on the base."""
+    rng = np.random.default_rng(seed)
+    d = model.to_dict()
+    frames = []
+    for k, parent in enumerate(["base", *(link["name"] for link in d["links"])]):
+        M = lie.exp_se3(rng.normal(0, 1, 6))
+        frames.append({"name": f"f{k}", "parent": parent, "M": M.tolist()})
+    d["frames"] = frames
+    return rnea.from_dict(d)
+
+
+def _kinematics_cases():
+    """(model, q, qd, qdd, base): a chain of every joint kind, a tree with links off their
+    centres of mass, a floating tree, a chain with mimic joints; rows in whole lanes and a
+    remainder."""
+    N = 2 * kernel.LANES + 7
+    out = []
+    chain = _framed(chain_model(6, 7, False), 1)
+    out.append((chain, *chain_rows(chain, N, 2)[:3], None))
+    tree = random_tree(52, 7).to_dict()
+    rng = np.random.default_rng(3)
+    for i in range(0, 7, 2):
+        Ad = lie.adjoint(lie.exp_se3(rng.normal(0, 0.3, 6)))
+        tree["links"][i]["G"] = (Ad.T @ np.array(tree["links"][i]["G"]) @ Ad).tolist()
+    tree = _framed(rnea.from_dict(tree), 4)
+    out.append((tree, *tree_rows(7, N, 5), None))
+    _, _, floating, _, _ = floating_tree_case(23, 6)
+    floating = _framed(floating, 6)
+    bs, q, qd, qdd = floating_states(6, N, 7)
+    out.append((floating, q, qd, qdd, bs))
+    d = random_chain(8, 5, ("revolute", "revolute", "prismatic", "helical", "revolute")).to_dict()
+    for i, link in enumerate(d["links"]):
+        link["joint"] = f"j{i}"
+    d["links"][3]["mimic"] = {"joint": "j0", "multiplier": -0.7, "offset": 0.3}
+    d["links"][1]["mimic"] = {"joint": "j3", "multiplier": 1.5, "offset": -0.2}
+    mimic = _framed(rnea.from_dict(d), 8)
+    nv = mimic.coordinates.nv
+    q, qd, qdd = (np.random.default_rng(9).uniform(-2, 2, (N, nv)) for _ in range(3))
+    out.append((mimic, q, qd, qdd, None))
+    return out
+
+
+def _kinematics_everything(model, q, qd, qdd, base, compiled, threads=2):
+    from rnea.kernel import kinematics as kin
+
+    frames = kin.frame_names(model)
+    common = {"base": base, "compiled": compiled, "threads": threads}
+    got = [
+        kin.frame_placements(model, q, frames, **common),
+        kin.center_of_mass(model, q, qd, **common).c,
+        kin.center_of_mass(model, q, qd, **common).cdot,
+        kin.center_of_mass(model, q, **common).c,
+        kin.centroidal_momentum(model, q, qd, **common),
+        kin.centroidal_map(model, q, **common),
+    ]
+    for ref in kin.REFERENCES:
+        got += [
+            kin.frame_jacobians(model, q, frames, ref, **common),
+            kin.frame_velocities(model, q, qd, frames, ref, **common),
+            kin.frame_accelerations(model, q, qd, qdd, frames, ref, **common),
+        ]
+    return got
+
+
+@pytest.mark.parametrize("case", range(4), ids=["chain", "tree", "floating", "mimic"])
+def test_frame_kinematics_are_the_reference(case):
+    model, q, qd, qdd, base = _kinematics_cases()[case]
+    ref = _kinematics_everything(model, q, qd, qdd, base, False)
+    got = _kinematics_everything(model, q, qd, qdd, base, True)
+    for k, (a, b) in enumerate(zip(got, ref)):
+        assert close(a, b), k
+    one = _kinematics_everything(model, q, qd, qdd, base, True, threads=1)
+    assert all(np.array_equal(a, b) for a, b in zip(one, got))  # threads change no bit
+    # One row as the rows' first.
+    from rnea.kernel import kinematics as kin
+
+    b0 = None if base is None else rnea.BaseState(base.pose[0], base.twist[0], base.dtwist[0])
+    J = kin.frame_jacobians(model, q[0], kin.frame_names(model)[0], "local", base=b0)
+    assert np.array_equal(J, got[6][0, 0])
+
+
+def test_frame_kinematics_are_the_same_bits_on_every_instruction_set():
+    model, q, qd, qdd, base = _kinematics_cases()[2]
+    chosen = _core.isa()
+    first = None
+    try:
+        for isa in _core.isas():
+            assert _core._use_isa(isa)
+            got = _kinematics_everything(model, q, qd, qdd, base, True)
+            first = got if first is None else first
+            assert all(np.array_equal(a, b) for a, b in zip(got, first)), isa
+    finally:
+        _core._use_isa(chosen)
+
+
+def test_the_kinematics_binding_refuses_what_it_does_not_understand():
+    model = rnea.load_robot("ur5")
+    cm = core.model(model)
+    q = np.zeros((4, 6))
+    slots, M = np.array([6], dtype=np.int32), np.eye(4)[:3].reshape(1, 12).copy()
+    cm.kinematics(q, slots=slots, M=M, T=np.empty((4, 1, 4, 4)))
+    with pytest.raises(ValueError, match=r"slots must be slots 0\.\.n"):
+        cm.kinematics(q, slots=np.array([7], dtype=np.int32), M=M)
+    with pytest.raises(ValueError, match="slots must be a C-contiguous int32"):
+        cm.kinematics(q, slots=slots.astype(np.int64), M=M)
+    with pytest.raises(ValueError, match=r"J must be .* shape \(4, 1, 6, 6\)"):
+        cm.kinematics(q, slots=slots, M=M, J=np.empty((4, 1, 6, 7)))
+    with pytest.raises(ValueError, match="reference must be 0, 1 or 2"):
+        cm.kinematics(q, slots=slots, M=M, reference=3)
+    with pytest.raises(ValueError, match="need bodies with mass"):
+        cm.kinematics(q, com=np.empty((4, 3)))
+    with pytest.raises(ValueError, match="fixed base takes no pose"):
+        cm.kinematics(q, pose=np.zeros((4, 7)))
+    with pytest.raises(ValueError, match="threads must be at least 1"):
+        cm.kinematics(q, threads=0)

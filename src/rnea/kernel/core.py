@@ -143,3 +143,15 @@ def regressor(m, T, V, Vd, Y, threads: int):
     """The rigid bodies' columns of the regressor Y (N, nv, P) from :func:`newton_euler`'s
     dump T, V, Vd: as :func:`rnea.kernel.regressor.regressor`."""
     model(m).regressor(T, V, Vd, Y, threads)
+
+
+def kinematics(m, q, *, threads: int, base=None, **arrays):
+    """Frame kinematics of rows q (N, n), gravity off, as :mod:`rnea.kernel.kinematics`:
+    ``arrays`` are the core's keyword arrays (qd, qdd; slots, M, reference for the frames;
+    body_slots, bodies, body_G, mass for the centroidal quantities) and its outputs T, J,
+    V, A, com, vcom, h, Ag (each written in place when given); ``base`` a floating base's
+    rnea.kernel.reference.Base (its pose, twist and dtwist)."""
+    floating = (
+        {} if base is None else {"pose": base.pose, "twist": base.twist, "dtwist": base.dtwist}
+    )
+    model(m).kinematics(q, threads=threads, **arrays, **floating)

@@ -43,6 +43,7 @@ kernel's n joints instead.
 from __future__ import annotations
 
 import difflib
+import weakref
 from typing import NamedTuple
 
 import numpy as np
@@ -50,7 +51,7 @@ import numpy as np
 from ..errors import RneaError
 from ..model import Model
 from ..model.lie import matrix_quaternions
-from . import dynamics, spatial
+from . import core, dynamics, spatial
 
 #: The values of ``reference=``.
 REFERENCES = ("local", "world", "aligned")
@@ -179,9 +180,10 @@ def _reference(reference: str) -> str:
     return reference
 
 
-def _user_rows(model, q, qd, qdd, kernel):
+def _user_rows(model, q, qd, qdd, kernel, zeros=True):
     """(single, q, qd, qdd, coordinates or None): rows (N, n) of the kernel joints (qd, qdd
-    zeros where None), and the model's non-trivial Coordinates the rows were mapped by."""
+    zeros where None, or None without ``zeros``), and the model's non-trivial Coordinates
+    the rows were mapped by."""
     single = np.ndim(q) == 1
     coords = getattr(model, "coordinates", None)
     if kernel or coords is None or coords.trivial:
@@ -208,9 +210,9 @@ def _user_rows(model, q, qd, qdd, kernel):
         q, qd, qdd = coords.kernel_rows(q2, user("qd", qd, coords.nv), user("qdd", qdd, coords.nv))
         q = np.ascontiguousarray(q)
     N = q.shape[0]
-    zeros = np.zeros((N, model.n))
-    qd = zeros if qd is None else dynamics.checked_rows(model, "qd", qd, N)
-    qdd = zeros if qdd is None else dynamics.checked_rows(model, "qdd", qdd, N)
+    zero = np.zeros((N, model.n)) if zeros else None
+    qd = zero if qd is None else dynamics.checked_rows(model, "qd", qd, N)
+    qdd = zero if qdd is None else dynamics.checked_rows(model, "qdd", qdd, N)
     return single, q, qd, qdd, coords
 
 
@@ -225,12 +227,12 @@ class _State(NamedTuple):
     N: int
 
 
-def _state(model, q, qd, qdd, base, threads) -> _State:
+def _state(model, q, qd, qdd, base, threads, compiled=True) -> _State:
     N = q.shape[0]
     vdot0 = np.zeros(6)
     b = dynamics.checked_base(model, base, N, vdot0)
     _, T12, V, Vd, _ = dynamics.run(
-        model, q, qd, qdd, np.zeros((1, 6)), vdot0, True, None, threads, None, b
+        model, q, qd, qdd, np.zeros((1, 6)), vdot0, True, compiled, threads, None, b
     )
     o = 1 if model.floating else 0
     n = model.n
@@ -243,6 +245,41 @@ def _state(model, q, qd, qdd, base, threads) -> _State:
         # T_{0,i} = T_{0,lambda(i)} T_{i,lambda(i)}^-1
         W[i] = _inverse(Ts[i]) if W[p] is None else _compose_inverse(W[p], Ts[i])
     return _State(W, Vs, Vds, N)
+
+
+#: The compiled core's outputs: name -> shape after the rows (k frames, nv columns).
+_OUTPUTS = {
+    "T": lambda k, nv: (k, 4, 4),
+    "J": lambda k, nv: (k, 6, nv),
+    "V": lambda k, nv: (k, 6),
+    "A": lambda k, nv: (k, 6),
+    "com": lambda k, nv: (3,),
+    "vcom": lambda k, nv: (3,),
+    "h": lambda k, nv: (6,),
+    "Ag": lambda k, nv: (6, nv),
+}
+
+
+def _compiled(model, q, qd, qdd, specs, reference, base, threads, *outputs) -> dict:
+    """The compiled core's frame kinematics of kernel rows q (N, n) (qd, qdd (N, n) or
+    None): the arrays ``outputs`` (names of :data:`_OUTPUTS`), each written by the core
+    in its final (row-major) layout."""
+    N = q.shape[0]
+    k = len(specs)
+    nv = model.n + 6 if model.floating else model.n
+    arrays = {name: np.empty((N, *_OUTPUTS[name](k, nv))) for name in outputs}
+    b = dynamics.checked_base(model, base, N, np.zeros(6))
+    extra = {}
+    if k:
+        extra["slots"] = np.array([f.slot for f in specs], dtype=np.int32)
+        extra["M"] = np.array([_IDENTITY if f.M is None else f.M for f in specs])
+        extra["reference"] = REFERENCES.index(reference)
+    if {"com", "vcom", "h", "Ag"} & set(outputs):
+        extra.update(_body_arrays(model))
+    workers = dynamics.worker_count(threads)  # checked even for no rows
+    if N:
+        core.kinematics(model, q, qd=qd, qdd=qdd, threads=workers, base=b, **extra, **arrays)
+    return arrays
 
 
 def _placement(st: _State, f: _Frame):
@@ -329,8 +366,9 @@ def _frames_arg(frames):
 
 
 def frame_placements(
-    model: Model, q, frames, *, base=None, threads: int | None = None, kernel: bool = False
-) -> np.ndarray:
+    model: Model, q, frames, *, base=None, threads: int | None = None, kernel: bool = False,
+    compiled: bool | None = None,
+) -> np.ndarray:  # fmt: skip
     """T_{0,f} (N, k, 4, 4): each frame's pose in {0} ({s} on a floating base), rotation
     and translation (m), as Pinocchio's ``updateFramePlacements`` oMf.
 
@@ -341,14 +379,20 @@ def frame_placements(
         base: A floating base's motion (:class:`rnea.BaseState`; its pose is used).
         threads: Threads for the compiled core.
         kernel: q are the kernel joints' rows (N, n) (for a model with mimic or ball joints).
+        compiled: False computes in numpy around the reference recursion instead (slowly;
+            for checks); True or None: the compiled core, equal to it to 1e-13 relative.
 
     Raises:
         RneaError: An unknown frame name, or an array of the wrong shape.
     """
     names, one = _frames_arg(frames)
     specs = resolve_frames(model, names)
+    if dynamics.use_compiled(compiled):
+        single, q, _, _, _ = _user_rows(model, q, None, None, kernel, zeros=False)
+        out = _compiled(model, q, None, None, specs, "local", base, threads, "T")["T"]
+        return _finish(out, single, one)
     single, q, qd, qdd, _ = _user_rows(model, q, None, None, kernel)
-    st = _state(model, q, qd, qdd, base, threads)
+    st = _state(model, q, qd, qdd, base, threads, False)
     out = np.zeros((st.N, len(specs), 4, 4))
     for a, f in enumerate(specs):
         out[:, a, :3, :] = _placement(st, f).reshape(st.N, 3, 4)
@@ -357,18 +401,21 @@ def frame_placements(
 
 
 def frame_poses(
-    model: Model, q, frames, *, base=None, threads: int | None = None, kernel: bool = False
-) -> np.ndarray:
+    model: Model, q, frames, *, base=None, threads: int | None = None, kernel: bool = False,
+    compiled: bool | None = None,
+) -> np.ndarray:  # fmt: skip
     """Each frame's pose in {0} as (N, k, 7) rows (x, y, z, qw, qx, qy, qz): the position
     (m) and the unit quaternion of its rotation (qw >= 0), the order of a floating base's
     pose. The arguments as :func:`frame_placements`."""
-    T = frame_placements(model, q, frames, base=base, threads=threads, kernel=kernel)
+    T = frame_placements(
+        model, q, frames, base=base, threads=threads, kernel=kernel, compiled=compiled
+    )
     return np.concatenate([T[..., :3, 3], matrix_quaternions(T[..., :3, :3])], axis=-1)
 
 
 def frame_jacobians(
     model: Model, q, frames, reference: str = "local", *, base=None,
-    threads: int | None = None, kernel: bool = False,
+    threads: int | None = None, kernel: bool = False, compiled: bool | None = None,
 ) -> np.ndarray:  # fmt: skip
     """J (N, k, 6, nv): each frame's twist (w, v) = J qd in ``reference`` (see the module:
     "local" Pinocchio's LOCAL, "world" WORLD, "aligned" LOCAL_WORLD_ALIGNED), as
@@ -381,8 +428,12 @@ def frame_jacobians(
     reference = _reference(reference)
     names, one = _frames_arg(frames)
     specs = resolve_frames(model, names)
+    if dynamics.use_compiled(compiled):
+        single, q, _, _, coords = _user_rows(model, q, None, None, kernel, zeros=False)
+        out = _compiled(model, q, None, None, specs, reference, base, threads, "J")["J"]
+        return _finish(_user_columns(model, out, coords), single, one)
     single, q, qd, qdd, coords = _user_rows(model, q, None, None, kernel)
-    st = _state(model, q, qd, qdd, base, threads)
+    st = _state(model, q, qd, qdd, base, threads, False)
     cols = _world_columns(model, st)
     o = 6 if model.floating else 0
     out = np.zeros((st.N, len(specs), 6, cols.shape[2]))
@@ -397,34 +448,39 @@ def frame_jacobians(
 
 def frame_velocities(
     model: Model, q, qd, frames, reference: str = "local", *, base=None,
-    threads: int | None = None, kernel: bool = False,
+    threads: int | None = None, kernel: bool = False, compiled: bool | None = None,
 ) -> np.ndarray:  # fmt: skip
     """V (N, k, 6): each frame's twist (w, v) (rad/s, m/s) in ``reference``, as
     Pinocchio's ``getFrameVelocity``. qd (N, nv) or (nv,) like q; ``base``'s twist is the
     floating base's. The other arguments as :func:`frame_placements`."""
-    return _motion(model, q, qd, None, frames, reference, base, threads, kernel, False)
+    return _motion(model, q, qd, None, frames, reference, base, threads, kernel, False, compiled)
 
 
 def frame_accelerations(
     model: Model, q, qd, qdd, frames, reference: str = "local", *, base=None,
-    threads: int | None = None, kernel: bool = False,
+    threads: int | None = None, kernel: bool = False, compiled: bool | None = None,
 ) -> np.ndarray:  # fmt: skip
     """A (N, k, 6): each frame's spatial acceleration (dw, dv) (rad/s^2, m/s^2), the time
     derivative of its body twist, in ``reference`` (see the module), as Pinocchio's
     ``getFrameAcceleration``; gravity is not included. With qdd = 0 it is Jdot qd, so
     that J qdd + A(q, qd, 0) = A(q, qd, qdd). ``base``'s twist and dtwist are the floating
     base's. The other arguments as :func:`frame_velocities`."""
-    return _motion(model, q, qd, qdd, frames, reference, base, threads, kernel, True)
+    return _motion(model, q, qd, qdd, frames, reference, base, threads, kernel, True, compiled)
 
 
-def _motion(model, q, qd, qdd, frames, reference, base, threads, kernel, acceleration):
+def _motion(model, q, qd, qdd, frames, reference, base, threads, kernel, acceleration, compiled):
     reference = _reference(reference)
     names, one = _frames_arg(frames)
     specs = resolve_frames(model, names)
     if acceleration and qdd is None:
         raise RneaError("frame_accelerations needs qdd (zeros give Jdot qd)")
+    if dynamics.use_compiled(compiled):
+        single, q, qd, qdd, _ = _user_rows(model, q, qd, qdd, kernel, zeros=False)
+        which = "A" if acceleration else "V"
+        out = _compiled(model, q, qd, qdd, specs, reference, base, threads, which)[which]
+        return _finish(out, single, one)
     single, q, qd, qdd, _ = _user_rows(model, q, qd, qdd, kernel)
-    st = _state(model, q, qd, qdd, base, threads)
+    st = _state(model, q, qd, qdd, base, threads, False)
     source = st.Vdot if acceleration else st.V
     out = np.zeros((st.N, len(specs), 6))
     for a, f in enumerate(specs):
@@ -455,6 +511,33 @@ def _bodies(model):
     return out
 
 
+# The compiled core's constants of each model's bodies (weak: they go with the model).
+_body_cache: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _body_arrays(model) -> dict:
+    """The core's body arguments: body_slots (nb,) int32, bodies (nb, 10) (m, c (3,) in
+    {slot}, the rotational inertia about c (xx, xy, xz, yy, yz, zz)), body_G (nb, 6, 6),
+    mass; a one-line error for a model without mass."""
+    got = _body_cache.get(model)
+    if got is None:
+        bodies = _bodies(model)
+        mass = _total_mass(model, bodies)
+        rows = []
+        for _, G, m, c in bodies:
+            S = spatial.skew(c)
+            Ic = G[:3, :3] + m * S @ S  # about the centre of mass
+            rows.append([m, *c, Ic[0, 0], Ic[0, 1], Ic[0, 2], Ic[1, 1], Ic[1, 2], Ic[2, 2]])
+        got = {
+            "body_slots": np.array([b[0] for b in bodies], dtype=np.int32),
+            "bodies": np.array(rows, dtype=np.float64).reshape(len(bodies), 10),
+            "body_G": np.ascontiguousarray([b[1] for b in bodies], dtype=np.float64),
+            "mass": float(mass),
+        }
+        _body_cache[model] = got
+    return got
+
+
 def _total_mass(model, bodies) -> float:
     mass = sum(b[2] for b in bodies)
     if not mass > 0:
@@ -472,13 +555,22 @@ def _com(model, st, bodies):
 
 
 def center_of_mass(
-    model: Model, q, qd=None, *, base=None, threads: int | None = None, kernel: bool = False
-) -> CenterOfMass:
+    model: Model, q, qd=None, *, base=None, threads: int | None = None, kernel: bool = False,
+    compiled: bool | None = None,
+) -> CenterOfMass:  # fmt: skip
     """The robot's centre of mass c (N, 3) in {0} (m) and, with qd, its velocity cdot (N, 3)
     (m/s), as Pinocchio's ``centerOfMass`` (com[0], vcom[0]); a floating base's own mass
     included. The arguments as :func:`frame_velocities`."""
+    if dynamics.use_compiled(compiled):
+        single, q, qd_k, _, _ = _user_rows(model, q, qd, None, kernel, zeros=False)
+        which = ("com",) if qd is None else ("com", "vcom")
+        got = _compiled(model, q, qd_k, None, [], "local", base, threads, *which)
+        c, cdot = got["com"], got.get("vcom")
+        if single:
+            return CenterOfMass(c[0], None if cdot is None else cdot[0])
+        return CenterOfMass(c, cdot)
     single, q, qd_k, qdd, _ = _user_rows(model, q, qd, None, kernel)
-    st = _state(model, q, qd_k, qdd, base, threads)
+    st = _state(model, q, qd_k, qdd, base, threads, False)
     bodies = _bodies(model)
     c = _com(model, st, bodies)
     cdot = None
@@ -496,13 +588,18 @@ def center_of_mass(
 
 
 def centroidal_momentum(
-    model: Model, q, qd, *, base=None, threads: int | None = None, kernel: bool = False
-) -> np.ndarray:
+    model: Model, q, qd, *, base=None, threads: int | None = None, kernel: bool = False,
+    compiled: bool | None = None,
+) -> np.ndarray:  # fmt: skip
     """h_G (N, 6) = (k_G, l): the angular momentum about the centre of mass (kg m^2/s) and
     the linear momentum (kg m/s), in {0}'s axes; Pinocchio's ``computeCentroidalMomentum``
     hg with its halves swapped. The arguments as :func:`frame_velocities`."""
+    if dynamics.use_compiled(compiled):
+        single, q, qd, _, _ = _user_rows(model, q, qd, None, kernel, zeros=False)
+        h = _compiled(model, q, qd, None, [], "local", base, threads, "h")["h"]
+        return h[0] if single else h
     single, q, qd, qdd, _ = _user_rows(model, q, qd, None, kernel)
-    st = _state(model, q, qd, qdd, base, threads)
+    st = _state(model, q, qd, qdd, base, threads, False)
     bodies = _bodies(model)
     h = np.zeros((st.N, 6))
     for slot, G, _, _ in bodies:
@@ -516,14 +613,20 @@ def centroidal_momentum(
 
 
 def centroidal_map(
-    model: Model, q, *, base=None, threads: int | None = None, kernel: bool = False
-) -> np.ndarray:
+    model: Model, q, *, base=None, threads: int | None = None, kernel: bool = False,
+    compiled: bool | None = None,
+) -> np.ndarray:  # fmt: skip
     """A_G (N, 6, nv), the centroidal momentum matrix: h_G = A_G qd (see
     :func:`centroidal_momentum`; rows k_G then l), as Pinocchio's ``ccrba`` Ag with its row
     halves swapped; columns as :func:`frame_jacobians`'. The arguments as
     :func:`frame_placements`."""
+    if dynamics.use_compiled(compiled):
+        single, q, _, _, coords = _user_rows(model, q, None, None, kernel, zeros=False)
+        A = _compiled(model, q, None, None, [], "local", base, threads, "Ag")["Ag"]
+        A = _user_columns(model, A, coords)
+        return A[0] if single else A
     single, q, qd, qdd, coords = _user_rows(model, q, None, None, kernel)
-    st = _state(model, q, qd, qdd, base, threads)
+    st = _state(model, q, qd, qdd, base, threads, False)
     bodies = _bodies(model)
     mass = _total_mass(model, bodies)
     N, n = st.N, model.n

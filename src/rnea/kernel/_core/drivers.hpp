@@ -57,12 +57,14 @@ void parallel_blocks(int64_t N, int threads, int64_t max_rows, Reuse<T>& pool, M
 
 struct Scratch;  // the CRBA's and ABA's (drivers.cpp)
 struct DerivWork;  // the derivatives' (derivatives.cpp)
+struct KinWork;  // the frame kinematics' (kinematics.cpp)
 
 // The per-thread workspaces of one model (its Data), reused across calls.
 struct Workspaces {
     Reuse<Workspace> rnea;
     Reuse<Scratch> algo;
     Reuse<DerivWork> deriv;
+    Reuse<KinWork> kin;
 };
 
 struct Rows {

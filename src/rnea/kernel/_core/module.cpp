@@ -22,6 +22,7 @@
 
 #include "drivers.hpp"
 #include "derivatives.hpp"
+#include "kinematics.hpp"
 #include "regressor.hpp"
 
 namespace nb = nanobind;
@@ -376,7 +377,103 @@ NB_MODULE(_core, m) {
              "T"_a, "V"_a, "Vd"_a, "Y"_a, "threads"_a,
              "The rigid bodies' columns of the regressor Y (N, nv, P) from newton_euler's dump\n"
              "T (b, 12, N), V, Vd (b, 6, N) (b = n, or n + 1 with the base first); see\n"
-             "rnea.kernel.regressor.");
+             "rnea.kernel.regressor.")
+        .def("kinematics",
+             [](CoreModel& M, In q, Opt qd, Opt qdd, Opt slots, Opt frame_M, int reference,
+                Opt body_slots, Opt bodies, Opt body_G, double mass, std::optional<Out> T,
+                std::optional<Out> J, std::optional<Out> V, std::optional<Out> A,
+                std::optional<Out> com, std::optional<Out> vcom, std::optional<Out> h,
+                std::optional<Out> Ag, int threads, Opt pose, Opt twist, Opt dtwist) {
+                 rnea::Rows r(M.chain());
+                 const int64_t N = row_count(q, "q"), n = M.n(), nv = M.nv();
+                 r.N = N;
+                 r.q = din(q, "q", {N, n});
+                 r.qd = qd ? din(*qd, "qd", {N, n}) : nullptr;
+                 r.qdd = qdd ? din(*qdd, "qdd", {N, n}) : nullptr;
+                 if (M.floating()) {
+                     if (!(pose && twist))
+                         throw std::invalid_argument("rnea._core: a floating base needs its pose, twist");
+                     r.pose = din(*pose, "pose", {N, 7});
+                     r.twist = din(*twist, "twist", {N, 6});
+                     r.dtwist = dtwist ? din(*dtwist, "dtwist", {N, 6}) : nullptr;
+                 } else if (pose || twist || dtwist) {
+                     throw std::invalid_argument("rnea._core: a fixed base takes no pose or twist");
+                 }
+                 // A slot: 0 the base, j + 1 kernel joint j's link.
+                 auto slot_array = [&](const Opt& a, const char* name, int64_t& count) {
+                     if (!a) {
+                         count = 0;
+                         return static_cast<const int32_t*>(nullptr);
+                     }
+                     count = a->ndim() == 1 ? int64_t(a->shape(0)) : -1;
+                     check<int32_t>(*a, name, {count});
+                     const int32_t* p = static_cast<const int32_t*>(a->data());
+                     for (int64_t e = 0; e < count; ++e)
+                         if (p[e] < 0 || p[e] > n)
+                             throw std::invalid_argument(std::string("rnea._core: ") + name +
+                                                         " must be slots 0..n");
+                     return p;
+                 };
+                 rnea::KinFrames f;
+                 int64_t k = 0, nbody = 0;
+                 f.slot = slot_array(slots, "slots", k);
+                 f.k = int(k);
+                 if (k) {
+                     if (!frame_M) throw std::invalid_argument("rnea._core: frames need M");
+                     f.M = din(*frame_M, "M", {k, 12});
+                 }
+                 if (reference < 0 || reference > 2)
+                     throw std::invalid_argument("rnea._core: reference must be 0, 1 or 2");
+                 f.reference = reference;
+                 rnea::KinBodies b;
+                 b.slot = slot_array(body_slots, "body_slots", nbody);
+                 b.nb = int(nbody);
+                 if (nbody) {
+                     if (!(bodies && body_G))
+                         throw std::invalid_argument("rnea._core: bodies need their constants");
+                     b.body = din(*bodies, "bodies", {nbody, 10});
+                     b.G = din(*body_G, "body_G", {nbody, 6, 6});
+                     for (int64_t e = 0; e < nbody; ++e)
+                         if (b.slot[e] == 0 && !M.floating())
+                             throw std::invalid_argument("rnea._core: a fixed base has no body");
+                 }
+                 b.mass = mass;
+                 rnea::KinOut o;
+                 auto out = [](const std::optional<Out>& a, const char* name,
+                               std::vector<int64_t> shape) {
+                     return a ? dout(*a, name, shape) : nullptr;
+                 };
+                 o.T = out(T, "T", {N, k, 4, 4});
+                 o.J = out(J, "J", {N, k, 6, nv});
+                 o.V = out(V, "V", {N, k, 6});
+                 o.A = out(A, "A", {N, k, 6});
+                 o.com = out(com, "com", {N, 3});
+                 o.vcom = out(vcom, "vcom", {N, 3});
+                 o.h = out(h, "h", {N, 6});
+                 o.Ag = out(Ag, "Ag", {N, 6, nv});
+                 if ((o.com || o.vcom || o.h || o.Ag) && !(nbody && mass > 0.0))
+                     throw std::invalid_argument("rnea._core: the centroidal outputs need bodies with mass");
+                 threads = threads_arg(threads);
+                 nb::gil_scoped_release release;
+                 rnea::kinematics(r, f, b, o, threads, M.workspaces());
+             },
+             "q"_a, "qd"_a.none() = nb::none(), "qdd"_a.none() = nb::none(),
+             "slots"_a.none() = nb::none(), "M"_a.none() = nb::none(), "reference"_a = 0,
+             "body_slots"_a.none() = nb::none(), "bodies"_a.none() = nb::none(),
+             "body_G"_a.none() = nb::none(), "mass"_a = 0.0, "T"_a.none() = nb::none(),
+             "J"_a.none() = nb::none(), "V"_a.none() = nb::none(), "A"_a.none() = nb::none(),
+             "com"_a.none() = nb::none(), "vcom"_a.none() = nb::none(),
+             "h"_a.none() = nb::none(), "Ag"_a.none() = nb::none(), "threads"_a = 1,
+             "pose"_a.none() = nb::none(), "twist"_a.none() = nb::none(),
+             "dtwist"_a.none() = nb::none(),
+             "Frame kinematics of rows q (N, n) (qd, qdd (N, n) or None: zeros), gravity off:\n"
+             "for k frames (slots (k,) int32, 0 the base, j + 1 kernel joint j's link; M (k, 12)\n"
+             "each frame's pose [R | p] in its slot), in reference 0 local, 1 world, 2 aligned:\n"
+             "T (N, k, 4, 4) T_{0,f}, J (N, k, 6, nv), V, A (N, k, 6) the twist and spatial\n"
+             "acceleration; for the bodies (body_slots (nb,) int32; bodies (nb, 10) m, c (3,),\n"
+             "the inertia about c (xx, xy, xz, yy, yz, zz) in the slot; body_G (nb, 6, 6); mass\n"
+             "their sum): com, vcom (N, 3), h (N, 6) = (k_G, l), Ag (N, 6, nv). Each output\n"
+             "None or written in place. A floating base: its pose (N, 7), twist, dtwist (N, 6).");
 
     m.def("_sincos",
           [](In x, Out s, Out c) {
