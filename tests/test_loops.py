@@ -577,3 +577,15 @@ def test_a_tip_wrench_on_a_loop_costs_its_virtual_work(workdir):
     np.testing.assert_array_equal(
         table_columns("c.csv")["tau_crank"], table_columns("f.csv")["tau_crank"]
     )
+
+
+def test_loop_torques_to_parquet_and_opensim(workdir):
+    write_csv("traj.csv", ["t", "q1", "qd1", "qdd1"], np.c_[np.arange(3.0), np.zeros((3, 3))])
+    for out in ("tau.parquet", "tau.sto"):
+        assert run("torques", FOUR_BAR, "traj.csv", "-o", out).exit_code == 0
+    import pyarrow.parquet as pq
+
+    names = ["tau_crank", "loop_pin_fx", "loop_pin_fy", "loop_pin_fz", "singular"]
+    assert pq.read_table("tau.parquet").schema.names == ["t", *names]
+    lines = Path("tau.sto").read_text().splitlines()
+    assert lines[lines.index("endheader") + 1].split("\t") == ["time", *names]

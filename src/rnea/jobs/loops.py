@@ -30,6 +30,7 @@ from .table import (
     check_ftip,
     check_outputs,
     ftip_for,
+    output_header,
     takes_options,
     with_time,
 )
@@ -136,7 +137,8 @@ def loop_torques(
             table.close()
             raise
     names = [model.joint_names[i] for i in act]
-    header = ([table.time_name] if table.time_name else []) + loop_columns(model, act)
+    # (an OpenSim output's time column is "time")
+    header = output_header(model, loop_columns(model, act), dest, options, table.time_name)
     total, flagged, first = 0, 0, None
     guess = None
     dep = model.loops.dependent
