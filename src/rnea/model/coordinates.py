@@ -117,6 +117,7 @@ class Coordinates:
     vsource: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
     carrier: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
     _gather: tuple = field(default=(), repr=False)
+    _balls: tuple = field(default=(), repr=False)
 
     @classmethod
     def identity(cls, n: int, joint_names=None) -> Coordinates:
@@ -257,6 +258,17 @@ class Coordinates:
             vscale[list(ball.kernel[:3])] = 0.0
         for a in (src, vsrc, carrier, qg, vg):
             a.setflags(write=False)
+        # The balls' quaternion columns, their positioning and velocity joints, and their
+        # velocity columns.
+        index = [
+            np.array([k for b in balls_out for k in part(b)], dtype=np.intp)
+            for part in (
+                lambda b: range(b.q0, b.q0 + 4),
+                lambda b: b.kernel[:3],
+                lambda b: b.kernel[3:],
+                lambda b: range(b.v0, b.v0 + 3),
+            )
+        ]
         gather = (qg, vg, None if (vscale == 1).all() else frozen(vscale))
         gather += (bool((scale != 1).any()), bool((shift != 0).any()))
         return cls(
@@ -275,6 +287,7 @@ class Coordinates:
             vsource=vsrc,
             carrier=carrier,
             _gather=gather,
+            _balls=tuple(index),
         )
 
     @property
@@ -322,11 +335,13 @@ class Coordinates:
             q_k += self.shift
         qd_k = None if qd is None else self.kernel_velocities(qd)
         qdd_k = None if qdd is None else self.kernel_accelerations(qd, qdd)
-        if self.balls:
+        if self.balls:  # every ball's angles in one pass, its velocity joints at 0
             from . import ball as _ball
 
-            for b in self.balls:
-                q_k[:, list(b.kernel)] = _ball.kernel_rows(q[:, b.q0 : b.q0 + 4])[0]
+            quat, positioning, velocity, _ = self._balls
+            angles = _ball.angles(np.take(q, quat, axis=1).reshape(q.shape[0], -1, 4))
+            q_k[:, positioning] = angles.reshape(q.shape[0], -1)
+            q_k[:, velocity] = 0.0
         if single:
             return tuple(None if x is None else x[0] for x in (q_k, qd_k, qdd_k))
         return q_k, qd_k, qdd_k
@@ -353,10 +368,9 @@ class Coordinates:
             from . import ball as _ball
 
             qd = np.asarray(qd, dtype=np.float64)
-            for b in self.balls:
-                w = qd[..., b.v0 : b.v0 + 3].reshape(-1, 3)
-                vp = _ball.velocity_product(w).reshape((*qd.shape[:-1], 3))
-                out[..., list(b.kernel[3:])] -= vp
+            _, _, velocity, w_columns = self._balls  # every ball at once
+            w = np.take(qd, w_columns, axis=-1).reshape(-1, 3)
+            out[..., velocity] -= _ball.velocity_product(w).reshape((*qd.shape[:-1], -1))
         return out
 
     def user_forces(self, tau_k):
