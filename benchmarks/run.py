@@ -15,7 +15,8 @@ Pinocchio (pip package ``pin``), Modern Robotics (``modern_robotics``), polars, 
 The parts (``--only``): kernel, algorithms (M by the CRBA, forward dynamics by the ABA and
 a 10 s simulation, vs inverse dynamics and Pinocchio), trees (a 32-joint humanoid URDF),
 install (with --fresh-venv), first-use, e2e, formats, dumps, memory, startup, progress,
-regressor, identify (a consistent identification of a 7-joint arm's log), codegen (the
+regressor, kinematics (frame Jacobians and the centroidal momentum matrix of panda vs
+inverse dynamics), identify (a consistent identification of a 7-joint arm's log), codegen (the
 kernel against the recursion generated as C by casadi for UR5, Panda and TALOS; needs the
 ``bench`` extra and gcc).
 Modules: common (timing, launching, the Report), data (input files), references
@@ -54,6 +55,7 @@ PARTS = [
     "progress",
     "regressor",
     "derivatives",
+    "kinematics",
     "identify",
     "codegen",
 ]
@@ -157,6 +159,12 @@ def main(argv=None):
             lambda: end_to_end.bench_progress(rep, model, a.data, max(a.big_rows, 1_000_000)),
         ),
         ("regressor", lambda: regressor.bench_regressor(rep, model, a.rows // 10)),
+        (
+            "kinematics",
+            lambda: __import__("benchmarks.kinematics").kinematics.bench_kinematics(
+                rep, min(a.rows, 100_000), threads
+            ),
+        ),
         ("identify", lambda: identify.bench_identify(rep, a.data, a.rows)),
         (
             "codegen",

@@ -211,7 +211,9 @@ RNEA_INLINE void local_to(const double* RNEA_RESTRICT F, int r, const double* x,
     }
 }
 
-// The rows of L (rows, B) of lanes 0..nl-1 to out + (b + r) * stride, rows numbers each.
+// The rows of L (rows, B) of lanes 0..nl-1 to out + r * stride, rows numbers each: one
+// contiguous run of stores per row. (Non-temporal stores were measured no faster for
+// results larger than the caches, where the writes are bound by memory bandwidth.)
 RNEA_INLINE void lanes_out(const double* RNEA_RESTRICT L, int rows, int nl, double* out,
                            int64_t stride) {
     for (int r = 0; r < nl; ++r) {
