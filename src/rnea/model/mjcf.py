@@ -339,8 +339,8 @@ def _equalities(mujoco, mm, jname, warnings: list, source):
         if kind == int(E.mjEQ_JOINT):
             if o2 < 0:
                 raise RobotError(
-                    "a joint equality without joint2 holds the joint still: lock it "
-                    "instead (--lock) or give it a master joint",
+                    "a joint equality without joint2 holds the joint still: remove the "
+                    "joint from its body instead, or give the equality a joint2",
                     source,
                     where,
                 )
