@@ -660,8 +660,8 @@ def _framed(model, seed):
 
 def _kinematics_cases():
     """(model, q, qd, qdd, base): a chain of every joint kind, a tree with links off their
-    centres of mass, a floating tree, a chain with mimic joints; rows in whole lanes and a
-    remainder."""
+    centres of mass, a floating tree, a chain with mimic joints, a ball joint on a floating
+    base; rows in whole lanes and a remainder."""
     N = 2 * kernel.LANES + 7
     out = []
     chain = _framed(chain_model(6, 7, False), 1)
@@ -686,6 +686,31 @@ def _kinematics_cases():
     nv = mimic.coordinates.nv
     q, qd, qdd = (np.random.default_rng(9).uniform(-2, 2, (N, nv)) for _ in range(3))
     out.append((mimic, q, qd, qdd, None))
+    # A ball joint between two hinges on a floating base: q (N, 6) (hinge, quaternion,
+    # hinge), v (N, 5) (hinge, angular velocity, hinge).
+    eye = np.eye(4).tolist()
+    ball = {
+        "name": "ball-arm", "base": "floating",
+        "base_link": {"mass": 3.0, "inertia": [0.2, 0.3, 0.4], "com": [0.1, 0, 0]},
+        "links": [
+            {"name": "l1", "joint": "j1", "M": eye, "A": [0, 0, 1, 0, 0, 0], "mass": 1.0,
+             "inertia": [0.1, 0.2, 0.3]},
+            {"name": "l2", "joint": "sh", "type": "ball", "center": [0.05, 0, -0.2],
+             "M": [[0, -1, 0, 0.1], [1, 0, 0, 0], [0, 0, 1, 0.5], [0, 0, 0, 1]], "mass": 2.0,
+             "inertia": [0.1, 0.2, 0.3]},
+            {"name": "l3", "joint": "j3",
+             "M": [[1, 0, 0, 0.3], [0, 1, 0, 0], [0, 0, 1, 0.7], [0, 0, 0, 1]],
+             "A": [0, 1, 0, 0, 0, 0.2], "mass": 1.0, "inertia": [0.1, 0.2, 0.3]},
+        ],
+    }  # fmt: skip
+    ball = _framed(rnea.from_dict(ball), 10)
+    rng = np.random.default_rng(11)
+    quat = rng.normal(0, 1, (N, 4))
+    quat /= np.linalg.norm(quat, axis=1, keepdims=True)
+    q = np.c_[rng.uniform(-2, 2, N), quat, rng.uniform(-2, 2, N)]
+    qd, qdd = (rng.uniform(-2, 2, (N, 5)) for _ in range(2))
+    bs, _, _, _ = floating_states(0, N, 12)
+    out.append((ball, q, qd, qdd, bs))
     return out
 
 
@@ -711,7 +736,7 @@ def _kinematics_everything(model, q, qd, qdd, base, compiled, threads=2):
     return got
 
 
-@pytest.mark.parametrize("case", range(4), ids=["chain", "tree", "floating", "mimic"])
+@pytest.mark.parametrize("case", range(5), ids=["chain", "tree", "floating", "mimic", "ball"])
 def test_frame_kinematics_are_the_reference(case):
     model, q, qd, qdd, base = _kinematics_cases()[case]
     ref = _kinematics_everything(model, q, qd, qdd, base, False)

@@ -95,7 +95,7 @@ class Model:
         self, q: _In, qd: _In | None = None, qdd: _In | None = None, slots: _In | None = None,
         M: _In | None = None, reference: int = 0, body_slots: _In | None = None,
         bodies: _In | None = None, body_G: _In | None = None, mass: float = 0.0,
-        T: _Out | None = None, J: _Out | None = None, V: _Out | None = None,
+        P: _In | None = None, T: _Out | None = None, J: _Out | None = None, V: _Out | None = None,
         A: _Out | None = None, com: _Out | None = None, vcom: _Out | None = None,
         h: _Out | None = None, Ag: _Out | None = None, threads: int = 1,
         pose: _In | None = None, twist: _In | None = None, dtwist: _In | None = None,
@@ -106,7 +106,8 @@ class Model:
         T (N, k, 4, 4) T_{0,f}, J (N, k, 6, nv), V, A (N, k, 6) the twist and spatial
         acceleration; for the bodies (body_slots (nb,) int32; bodies (nb, 10) m, c (3,),
         the inertia about c (xx, xy, xz, yy, yz, zz) in the slot; body_G (nb, 6, 6); mass
-        their sum): com, vcom (N, 3), h (N, 6) = (k_G, l), Ag (N, 6, nv). Each output
+        their sum): com, vcom (N, 3), h (N, 6) = (k_G, l), Ag (N, 6, nv). With P (n, nu),
+        qd = P u: J's and Ag's columns the nu of u (after a floating base's 6). Each output
         None or written in place. A floating base: its pose (N, 7), twist, dtwist (N, 6).
         """
 

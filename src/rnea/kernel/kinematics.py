@@ -30,9 +30,12 @@ momentum about the centre of mass c (kg m^2/s, in {0}'s axes) and the linear mom
 (kg m/s, in {0}); the centroidal momentum matrix A_G (6, nv) gives h_G = A_G qd (Pinocchio's
 ``ccrba`` Ag and ``computeCentroidalMomentum`` hg hold the same numbers linear first).
 
-The link twists and accelerations come from the compiled core's recursion (its dumps,
-gravity off); the poses are composed along the tree on :mod:`rnea.kernel.spatial`'s
-operators, vectorised over the rows. Shapes: q, qd, qdd (N, n), or (n,) for one row
+The compiled core computes everything in one pass per block of rows (its kinematics
+entry: the poses down the tree, the recursion's twists and accelerations without gravity,
+the joint screws in {0} as the Jacobians' columns, each result written in its final
+layout); ``compiled=False`` computes the same equations here in numpy, vectorised over the
+rows, around the reference recursion (:mod:`rnea.kernel.reference`): the reference the
+core is checked against. Shapes: q, qd, qdd (N, n), or (n,) for one row
 (results then drop the row axis); ``frames`` a list of k names (a single name: the frame
 axis is dropped). For a model whose user coordinates differ from its kernel joints
 (``model.coordinates`` not trivial: mimic or ball joints) q, qd, qdd are the user's rows
@@ -260,13 +263,14 @@ _OUTPUTS = {
 }
 
 
-def _compiled(model, q, qd, qdd, specs, reference, base, threads, *outputs) -> dict:
+def _compiled(model, q, qd, qdd, specs, reference, base, threads, *outputs, coords=None) -> dict:
     """The compiled core's frame kinematics of kernel rows q (N, n) (qd, qdd (N, n) or
     None): the arrays ``outputs`` (names of :data:`_OUTPUTS`), each written by the core
-    in its final (row-major) layout."""
+    in its final (row-major) layout; J's and Ag's columns the user's velocity coordinates
+    of ``coords`` (J P), else the kernel's."""
     N = q.shape[0]
     k = len(specs)
-    nv = model.n + 6 if model.floating else model.n
+    nv = (model.n if coords is None else coords.nv) + (6 if model.floating else 0)
     arrays = {name: np.empty((N, *_OUTPUTS[name](k, nv))) for name in outputs}
     b = dynamics.checked_base(model, base, N, np.zeros(6))
     extra = {}
@@ -276,9 +280,12 @@ def _compiled(model, q, qd, qdd, specs, reference, base, threads, *outputs) -> d
         extra["reference"] = REFERENCES.index(reference)
     if {"com", "vcom", "h", "Ag"} & set(outputs):
         extra.update(_body_arrays(model))
+    if coords is not None:
+        extra["P"] = np.ascontiguousarray(coords.P, dtype=np.float64)
     workers = dynamics.worker_count(threads)  # checked even for no rows
-    if N:
-        core.kinematics(model, q, qd=qd, qdd=qdd, threads=workers, base=b, **extra, **arrays)
+    filled = {name: x for name, x in arrays.items() if x.size}  # none for no rows or frames
+    if filled:
+        core.kinematics(model, q, qd=qd, qdd=qdd, threads=workers, base=b, **extra, **filled)
     return arrays
 
 
@@ -430,8 +437,8 @@ def frame_jacobians(
     specs = resolve_frames(model, names)
     if dynamics.use_compiled(compiled):
         single, q, _, _, coords = _user_rows(model, q, None, None, kernel, zeros=False)
-        out = _compiled(model, q, None, None, specs, reference, base, threads, "J")["J"]
-        return _finish(_user_columns(model, out, coords), single, one)
+        out = _compiled(model, q, None, None, specs, reference, base, threads, "J", coords=coords)
+        return _finish(out["J"], single, one)
     single, q, qd, qdd, coords = _user_rows(model, q, None, None, kernel)
     st = _state(model, q, qd, qdd, base, threads, False)
     cols = _world_columns(model, st)
@@ -622,8 +629,7 @@ def centroidal_map(
     :func:`frame_placements`."""
     if dynamics.use_compiled(compiled):
         single, q, _, _, coords = _user_rows(model, q, None, None, kernel, zeros=False)
-        A = _compiled(model, q, None, None, [], "local", base, threads, "Ag")["Ag"]
-        A = _user_columns(model, A, coords)
+        A = _compiled(model, q, None, None, [], "local", base, threads, "Ag", coords=coords)["Ag"]
         return A[0] if single else A
     single, q, qd, qdd, coords = _user_rows(model, q, None, None, kernel)
     st = _state(model, q, qd, qdd, base, threads, False)

@@ -21,13 +21,14 @@ namespace rnea {
 
 // One thread's scratch, lane-major: q, qd, qdd (n, B); s, c (B); per slot (0 the base)
 // T (n+1, 12, B) T_{i,p}, P (n+1, 12, B) T_{0,i}, V, Vd (n+1, 6, B); the columns S (nv,
-// 6, B); a frame's pose F (12, B); a result's rows L (6 nv or 12, B); the subtrees' first
-// moments hs (n+1, 3, B) and rotational inertias about {0}'s origin Is (n+1, 6, B).
+// 6, B); a frame's pose F (12, B); a result's rows L (6 nv or 12, B) and Lu (6 nv, B)
+// (on the user's columns, at most nv); the subtrees' first moments hs (n+1, 3, B) and
+// rotational inertias about {0}'s origin Is (n+1, 6, B).
 struct KinWork {
     std::vector<double> mem;
-    double *q, *qd, *qdd, *s, *c, *T, *P, *V, *Vd, *S, *F, *L, *hs, *Is;
+    double *q, *qd, *qdd, *s, *c, *T, *P, *V, *Vd, *S, *F, *L, *Lu, *hs, *Is;
     KinWork(int n, int nv)
-        : mem(size_t(LANES) * (3 * size_t(n) + 2 + 36 * size_t(n + 1) + 6 * size_t(nv) + 12 +
+        : mem(size_t(LANES) * (3 * size_t(n) + 2 + 36 * size_t(n + 1) + 12 * size_t(nv) + 12 +
                                std::max<size_t>(6 * size_t(nv), 12) + 9 * size_t(n + 1)) +
               ALIGN_SPARE) {
         double* p = cache_aligned(mem.data());
@@ -48,6 +49,7 @@ struct KinWork {
         S = take(6 * size_t(nv));
         F = take(12);
         L = take(std::max<size_t>(6 * size_t(nv), 12));
+        Lu = take(6 * size_t(nv));
         hs = take(3 * size_t(n + 1));
         Is = take(6 * size_t(n + 1));
     }
@@ -64,14 +66,19 @@ constexpr int64_t BLOCK_ROWS = 4096;
 constexpr double IDENTITY12[12] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
 
 // What a call computes, worked out once: per frame its slot, M, M^-1 and whether M is
-// the identity, and which of the nv columns move it (cols, k x nv); per body its
-// constants; the subtrees' masses (n+1).
+// the identity, and which of the nv kernel columns move it (cols, k x nv); each output
+// column cu of J and Ag (nvo of them: nv, or o + nu on the user's coordinates) as the sum
+// of kernel columns c with weights, the pairs start[cu] .. start[cu + 1] - 1 of (col,
+// weight), and per frame the same restricted to the columns that move it (fstart, fcol,
+// fweight); per body its constants; the subtrees' masses (n+1).
 struct Plan {
-    int n, nv, o, k, reference;
-    bool motion, accel, columns, bodies;
+    int n, nv, o, k, reference, nvo;
+    bool motion, accel, columns, bodies, mapped;
     std::vector<int32_t> slot;
     std::vector<double> M, Minv;
     std::vector<uint8_t> plain, cols;
+    std::vector<int> start, col, fstart, fcol;
+    std::vector<double> weight, fweight;
     KinBodies b;
     std::vector<double> msub;
 
@@ -104,6 +111,34 @@ struct Plan {
             if (o) std::fill(c, c + 6, uint8_t(1));
             for (int j = slot[a_] - 1; j >= 0; j = a.m.parent[j]) c[o + j] = 1;
         }
+        mapped = out.P != nullptr;
+        nvo = mapped ? o + out.nu : nv;
+        for (int cu = 0; cu < nvo; ++cu) {
+            start.push_back(int(col.size()));
+            if (!mapped || cu < o) {
+                col.push_back(cu);
+                weight.push_back(1.0);
+                continue;
+            }
+            for (int j = 0; j < n; ++j) {
+                const double x = out.P[size_t(j) * out.nu + (cu - o)];
+                if (x != 0.0) {
+                    col.push_back(o + j);
+                    weight.push_back(x);
+                }
+            }
+        }
+        start.push_back(int(col.size()));
+        for (int a_ = 0; a_ < k; ++a_)
+            for (int cu = 0; cu < nvo; ++cu) {
+                fstart.push_back(int(fcol.size()));
+                for (int e = start[cu]; e < start[cu + 1]; ++e)
+                    if (cols[size_t(a_) * nv + col[e]]) {
+                        fcol.push_back(col[e]);
+                        fweight.push_back(weight[e]);
+                    }
+            }
+        fstart.push_back(int(fcol.size()));
         msub.assign(size_t(n + 1), 0.0);
         for (int e = 0; e < b.nb; ++e) msub[b.slot[e]] = b.body[10 * e];
         for (int i = n; i >= 1; --i) msub[a.m.parent[i - 1] + 1] += msub[i];
@@ -222,27 +257,53 @@ RNEA_INLINE void lanes_out(const double* RNEA_RESTRICT L, int rows, int nl, doub
     }
 }
 
-// Frame a's Jacobian on lanes into L (6 nv, B), entry (e, c) at row e nv + c.
+// Frame a's Jacobian on lanes into L (6 nvo, B), entry (e, c) at row e nvo + c: each
+// output column the screws in {0} of the kernel columns that make it, weighted (one of
+// weight 1 on the kernel's own columns), brought to the frame's reference.
 template <int REF>
 RNEA_INLINE void jacobian_lanes(const Plan& p, int a, KinWork& w, const double* F, int nl) {
-    const uint8_t* cols = &p.cols[size_t(a) * p.nv];
-    const int nv = p.nv;
-    for (int c = 0; c < nv; ++c) {
-        double* L = w.L;
-        if (!cols[c]) {
+    const int nvo = p.nvo;
+    const int* fstart = &p.fstart[size_t(a) * nvo];
+    double* L = w.L;
+    for (int c = 0; c < nvo; ++c) {
+        const int first = fstart[c], last = fstart[c + 1];
+        if (first == last) {
             RNEA_UNROLL
             for (int e = 0; e < 6; ++e)
-                for (int r = 0; r < nl; ++r) L[(e * nv + c) * B + r] = 0.0;
+                for (int r = 0; r < nl; ++r) L[(e * nvo + c) * B + r] = 0.0;
             continue;
         }
-        const double* S = w.Sc(c);
+        const double* S = w.Sc(p.fcol[first]);
+        const double w0 = p.fweight[first];
+        if (last == first + 1 && w0 == 1.0) {
+            RNEA_LANES
+            for (int r = 0; r < nl; ++r) {
+                double x[6], y[6];
+                get6(S, r, x);
+                world_to<REF>(F, r, x, y);
+                RNEA_UNROLL
+                for (int e = 0; e < 6; ++e) L[(e * nvo + c) * B + r] = y[e];
+            }
+            continue;
+        }
+        double* X = w.Lu;  // (6, B): the column's twist in {0}, summed
+        RNEA_UNROLL
+        for (int e = 0; e < 6; ++e)
+            for (int r = 0; r < nl; ++r) X[e * B + r] = w0 * S[e * B + r];
+        for (int t = first + 1; t < last; ++t) {
+            const double* St = w.Sc(p.fcol[t]);
+            const double wt = p.fweight[t];
+            RNEA_UNROLL
+            for (int e = 0; e < 6; ++e)
+                for (int r = 0; r < nl; ++r) X[e * B + r] += wt * St[e * B + r];
+        }
         RNEA_LANES
         for (int r = 0; r < nl; ++r) {
             double x[6], y[6];
-            get6(S, r, x);
+            get6(X, r, x);
             world_to<REF>(F, r, x, y);
             RNEA_UNROLL
-            for (int e = 0; e < 6; ++e) L[(e * nv + c) * B + r] = y[e];
+            for (int e = 0; e < 6; ++e) L[(e * nvo + c) * B + r] = y[e];
         }
     }
 }
@@ -272,7 +333,7 @@ RNEA_INLINE void motion_lanes(const Plan& p, int a, const double* RNEA_RESTRICT 
 
 template <int REF>
 RNEA_INLINE void frames_lanes(const Plan& p, const KinOut& out, int64_t b, int nl, KinWork& w) {
-    const int k = p.k, nv = p.nv;
+    const int k = p.k, nv = p.nvo;
     for (int a = 0; a < k; ++a) {
         const int s = p.slot[a];
         const double* F = w.Pi(s);
@@ -447,7 +508,25 @@ RNEA_INLINE void centroidal_lanes(const Rows& a, const Plan& p, const KinOut& ou
             L[(5 * nv + col) * B + r] = l2;
         }
     }
-    lanes_out(L, 6 * nv, nl, out.Ag + b * 6 * int64_t(nv), 6 * int64_t(nv));
+    if (!p.mapped) {
+        lanes_out(L, 6 * nv, nl, out.Ag + b * 6 * int64_t(nv), 6 * int64_t(nv));
+        return;
+    }
+    const int nvo = p.nvo;  // the user's columns: weighted sums of the kernel's
+    double* Lu = w.Lu;
+    for (int cu = 0; cu < nvo; ++cu) {
+        const int first = p.start[cu], last = p.start[cu + 1];
+        for (int e = 0; e < 6; ++e) {
+            double* o = Lu + (e * nvo + cu) * B;
+            for (int r = 0; r < nl; ++r) o[r] = 0.0;
+            for (int t = first; t < last; ++t) {
+                const double* x = L + (e * nv + p.col[t]) * B;
+                const double wt = p.weight[t];
+                for (int r = 0; r < nl; ++r) o[r] += wt * x[r];
+            }
+        }
+    }
+    lanes_out(Lu, 6 * nvo, nl, out.Ag + b * 6 * int64_t(nvo), 6 * int64_t(nvo));
 }
 
 // Rows lo..hi-1, LANES at a time.

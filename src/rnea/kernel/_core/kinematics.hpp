@@ -35,11 +35,16 @@ struct KinBodies {
 };
 
 // The outputs, each nullptr when not asked for (row-major, N the rows, nv = n (+ 6)):
-//   T (N, k, 4, 4) T_{0,f};  J (N, k, 6, nv) twist = J qd in the reference;
+//   T (N, k, 4, 4) T_{0,f};  J (N, k, 6, nv) twist = J qd in the reference (nv the
+//   columns above);
 //   V, A (N, k, 6) twist and spatial acceleration (d/dt of the body twist) in it;
 //   com, vcom (N, 3) in {0};  h (N, 6) = (k_G, l) the centroidal momentum;
 //   Ag (N, 6, nv) the centroidal momentum matrix, h = Ag qd.
 struct KinOut {
+    // The velocity columns of J and Ag: nullptr, the kernel's nv; else the user's, o + nu
+    // (o = 6 for a floating base's twist, first) with qd_kernel = P v, P (n, nu).
+    const double* P = nullptr;
+    int nu = 0;
     double* T = nullptr;
     double* J = nullptr;
     double* V = nullptr;

@@ -380,7 +380,7 @@ NB_MODULE(_core, m) {
              "rnea.kernel.regressor.")
         .def("kinematics",
              [](CoreModel& M, In q, Opt qd, Opt qdd, Opt slots, Opt frame_M, int reference,
-                Opt body_slots, Opt bodies, Opt body_G, double mass, std::optional<Out> T,
+                Opt body_slots, Opt bodies, Opt body_G, double mass, Opt P, std::optional<Out> T,
                 std::optional<Out> J, std::optional<Out> V, std::optional<Out> A,
                 std::optional<Out> com, std::optional<Out> vcom, std::optional<Out> h,
                 std::optional<Out> Ag, int threads, Opt pose, Opt twist, Opt dtwist) {
@@ -439,18 +439,27 @@ NB_MODULE(_core, m) {
                  }
                  b.mass = mass;
                  rnea::KinOut o;
+                 int64_t cols = nv;  // J's and Ag's: the kernel's, or the user's through P
+                 if (P) {
+                     const int64_t nu = P->ndim() == 2 ? int64_t(P->shape(1)) : -1;
+                     o.P = din(*P, "P", {n, nu});
+                     if (nu < 1 || nu > n)
+                         throw std::invalid_argument("rnea._core: P must have 1 to n columns");
+                     o.nu = int(nu);
+                     cols = nv - n + nu;
+                 }
                  auto out = [](const std::optional<Out>& a, const char* name,
                                std::vector<int64_t> shape) {
                      return a ? dout(*a, name, shape) : nullptr;
                  };
                  o.T = out(T, "T", {N, k, 4, 4});
-                 o.J = out(J, "J", {N, k, 6, nv});
+                 o.J = out(J, "J", {N, k, 6, cols});
                  o.V = out(V, "V", {N, k, 6});
                  o.A = out(A, "A", {N, k, 6});
                  o.com = out(com, "com", {N, 3});
                  o.vcom = out(vcom, "vcom", {N, 3});
                  o.h = out(h, "h", {N, 6});
-                 o.Ag = out(Ag, "Ag", {N, 6, nv});
+                 o.Ag = out(Ag, "Ag", {N, 6, cols});
                  if ((o.com || o.vcom || o.h || o.Ag) && !(nbody && mass > 0.0))
                      throw std::invalid_argument("rnea._core: the centroidal outputs need bodies with mass");
                  threads = threads_arg(threads);
@@ -460,7 +469,8 @@ NB_MODULE(_core, m) {
              "q"_a, "qd"_a.none() = nb::none(), "qdd"_a.none() = nb::none(),
              "slots"_a.none() = nb::none(), "M"_a.none() = nb::none(), "reference"_a = 0,
              "body_slots"_a.none() = nb::none(), "bodies"_a.none() = nb::none(),
-             "body_G"_a.none() = nb::none(), "mass"_a = 0.0, "T"_a.none() = nb::none(),
+             "body_G"_a.none() = nb::none(), "mass"_a = 0.0, "P"_a.none() = nb::none(),
+             "T"_a.none() = nb::none(),
              "J"_a.none() = nb::none(), "V"_a.none() = nb::none(), "A"_a.none() = nb::none(),
              "com"_a.none() = nb::none(), "vcom"_a.none() = nb::none(),
              "h"_a.none() = nb::none(), "Ag"_a.none() = nb::none(), "threads"_a = 1,
@@ -472,7 +482,8 @@ NB_MODULE(_core, m) {
              "T (N, k, 4, 4) T_{0,f}, J (N, k, 6, nv), V, A (N, k, 6) the twist and spatial\n"
              "acceleration; for the bodies (body_slots (nb,) int32; bodies (nb, 10) m, c (3,),\n"
              "the inertia about c (xx, xy, xz, yy, yz, zz) in the slot; body_G (nb, 6, 6); mass\n"
-             "their sum): com, vcom (N, 3), h (N, 6) = (k_G, l), Ag (N, 6, nv). Each output\n"
+             "their sum): com, vcom (N, 3), h (N, 6) = (k_G, l), Ag (N, 6, nv). With P (n, nu),\n"
+             "qd = P u: J's and Ag's columns the nu of u (after a floating base's 6). Each output\n"
              "None or written in place. A floating base: its pose (N, 7), twist, dtwist (N, 6).");
 
     m.def("_sincos",
