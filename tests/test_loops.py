@@ -380,6 +380,37 @@ def test_torques_command_refuses_what_a_closed_loop_does_not_take(fails, args, f
     fails(["torques", str(FOUR_BAR), "traj.csv", "-o", "OUT", *args], *fragments)
 
 
+@pytest.mark.parametrize(
+    "command",
+    [
+        ["gravity"],
+        ["mass-matrix"],
+        ["bias"],
+        ["forward"],
+        ["derivatives"],
+        ["regressor"],
+        ["kinematics", "--frames", "crank"],
+    ],
+)
+def test_other_commands_refuse_a_closed_loop_rather_than_read_an_open_tree(fails, command):
+    # Every joint's columns present: read as an open tree they would give the tree's numbers.
+    names = [f"{g}{i}" for g in ("q", "qd", "qdd", "tau") for i in range(1, 4)]
+    write_csv("traj.csv", names, np.zeros((2, len(names))))
+    fails(
+        [command[0], str(FOUR_BAR), "traj.csv", "-o", "OUT", *command[1:]],
+        "four-bar has closed loops (pin): only rnea torques",
+    )
+
+
+def test_table_api_refuses_a_closed_loop():
+    import pandas as pd
+
+    model = rnea.load_robot(str(FOUR_BAR))
+    frame = pd.DataFrame({f"{g}{i}": [0.0] for g in ("q", "qd", "qdd") for i in (1, 2, 3)})
+    with pytest.raises(rnea.RneaError, match="has closed loops"):
+        rnea.mass_matrix_table(model, frame)
+
+
 def test_actuated_is_for_robots_with_loops(fails):
     write_csv("traj.csv", ["q1", "qd1", "qdd1"], np.zeros((2, 3)))
     fails(

@@ -387,6 +387,16 @@ class InputTable:
     ):
         from ..io import loads as load_columns
 
+        if model.loops is not None:
+            # Read as an open tree, a closed mechanism's torques, M or motion would be the
+            # tree's, not the mechanism's: only the loop solver reads such a robot.
+            raise RneaError(
+                f"{model.name} has closed loops ({', '.join(lp.name for lp in model.loops.loops)}"
+                "): only rnea torques "
+                "(rnea.closed_loop_torques) solves them yet; this command would read it as "
+                "an open tree",
+                model.source or None,
+            )
         self.model = model
         self.loads = load_columns.resolve(loads, model)
         self.columns = columns or ColumnMap()
