@@ -721,6 +721,7 @@ def _kinematics_everything(model, q, qd, qdd, base, compiled, threads=2):
     common = {"base": base, "compiled": compiled, "threads": threads}
     got = [
         kin.frame_placements(model, q, frames, **common),
+        kin.frame_poses(model, q, frames, **common),
         kin.center_of_mass(model, q, qd, **common).c,
         kin.center_of_mass(model, q, qd, **common).cdot,
         kin.center_of_mass(model, q, **common).c,
@@ -750,7 +751,7 @@ def test_frame_kinematics_are_the_reference(case):
 
     b0 = None if base is None else rnea.BaseState(base.pose[0], base.twist[0], base.dtwist[0])
     J = kin.frame_jacobians(model, q[0], kin.frame_names(model)[0], "local", base=b0)
-    assert np.array_equal(J, got[6][0, 0])
+    assert np.array_equal(J, got[7][0, 0])
 
 
 def test_frame_kinematics_are_the_same_bits_on_every_instruction_set():

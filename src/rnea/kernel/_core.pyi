@@ -95,20 +95,22 @@ class Model:
         self, q: _In, qd: _In | None = None, qdd: _In | None = None, slots: _In | None = None,
         M: _In | None = None, reference: int = 0, body_slots: _In | None = None,
         bodies: _In | None = None, body_G: _In | None = None, mass: float = 0.0,
-        P: _In | None = None, T: _Out | None = None, J: _Out | None = None, V: _Out | None = None,
-        A: _Out | None = None, com: _Out | None = None, vcom: _Out | None = None,
-        h: _Out | None = None, Ag: _Out | None = None, threads: int = 1,
+        P: _In | None = None, T: _Out | None = None, Q: _Out | None = None,
+        J: _Out | None = None, V: _Out | None = None, A: _Out | None = None,
+        com: _Out | None = None, vcom: _Out | None = None, h: _Out | None = None,
+        Ag: _Out | None = None, threads: int = 1,
         pose: _In | None = None, twist: _In | None = None, dtwist: _In | None = None,
     ) -> None:  # fmt: skip
         """Frame kinematics of rows q (N, n) (qd, qdd (N, n) or None: zeros), gravity off:
         for k frames (slots (k,) int32, 0 the base, j + 1 kernel joint j's link; M (k, 12)
         each frame's pose [R | p] in its slot), in reference 0 local, 1 world, 2 aligned:
-        T (N, k, 4, 4) T_{0,f}, J (N, k, 6, nv), V, A (N, k, 6) the twist and spatial
-        acceleration; for the bodies (body_slots (nb,) int32; bodies (nb, 10) m, c (3,),
-        the inertia about c (xx, xy, xz, yy, yz, zz) in the slot; body_G (nb, 6, 6); mass
-        their sum): com, vcom (N, 3), h (N, 6) = (k_G, l), Ag (N, 6, nv). With P (n, nu),
-        qd = P u: J's and Ag's columns the nu of u (after a floating base's 6). Each output
-        None or written in place. A floating base: its pose (N, 7), twist, dtwist (N, 6).
+        T (N, k, 4, 4) T_{0,f}, Q (N, k, 7) as (x, y, z, qw, qx, qy, qz) (qw >= 0),
+        J (N, k, 6, nv), V, A (N, k, 6) the twist and spatial acceleration; for the
+        bodies (body_slots (nb,) int32; bodies (nb, 10) m, c (3,), the inertia about c
+        (xx, xy, xz, yy, yz, zz) in the slot; body_G (nb, 6, 6); mass their sum): com,
+        vcom (N, 3), h (N, 6) = (k_G, l), Ag (N, 6, nv). With P (n, nu), qd = P u: J's
+        and Ag's columns the nu of u (after a floating base's 6). Each output None or
+        written in place. A floating base: its pose (N, 7), twist, dtwist (N, 6).
         """
 
 def isas() -> list[str]:

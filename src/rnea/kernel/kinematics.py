@@ -253,6 +253,7 @@ def _state(model, q, qd, qdd, base, threads, compiled=True) -> _State:
 #: The compiled core's outputs: name -> shape after the rows (k frames, nv columns).
 _OUTPUTS = {
     "T": lambda k, nv: (k, 4, 4),
+    "Q": lambda k, nv: (k, 7),
     "J": lambda k, nv: (k, 6, nv),
     "V": lambda k, nv: (k, 6),
     "A": lambda k, nv: (k, 6),
@@ -414,6 +415,12 @@ def frame_poses(
     """Each frame's pose in {0} as (N, k, 7) rows (x, y, z, qw, qx, qy, qz): the position
     (m) and the unit quaternion of its rotation (qw >= 0), the order of a floating base's
     pose. The arguments as :func:`frame_placements`."""
+    if dynamics.use_compiled(compiled):
+        names, one = _frames_arg(frames)
+        specs = resolve_frames(model, names)
+        single, q, _, _, _ = _user_rows(model, q, None, None, kernel, zeros=False)
+        out = _compiled(model, q, None, None, specs, "local", base, threads, "Q")["Q"]
+        return _finish(out, single, one)
     T = frame_placements(
         model, q, frames, base=base, threads=threads, kernel=kernel, compiled=compiled
     )

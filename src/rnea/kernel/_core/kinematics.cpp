@@ -21,15 +21,15 @@ namespace rnea {
 
 // One thread's scratch, lane-major: q, qd, qdd (n, B); s, c (B); per slot (0 the base)
 // T (n+1, 12, B) T_{i,p}, P (n+1, 12, B) T_{0,i}, V, Vd (n+1, 6, B); the columns S (nv,
-// 6, B); a frame's pose F (12, B); a result's rows L (6 nv or 12, B) and Lu (6 nv, B)
-// (on the user's columns, at most nv); the subtrees' first moments hs (n+1, 3, B) and
+// 6, B); a frame's pose F (12, B); a result's rows L and Lu (6 nv or 12, B) (Lu: on the
+// user's columns, at most nv; a pose as 7 numbers); the subtrees' first moments hs (n+1, 3, B) and
 // rotational inertias about {0}'s origin Is (n+1, 6, B).
 struct KinWork {
     std::vector<double> mem;
     double *q, *qd, *qdd, *s, *c, *T, *P, *V, *Vd, *S, *F, *L, *Lu, *hs, *Is;
     KinWork(int n, int nv)
-        : mem(size_t(LANES) * (3 * size_t(n) + 2 + 36 * size_t(n + 1) + 12 * size_t(nv) + 12 +
-                               std::max<size_t>(6 * size_t(nv), 12) + 9 * size_t(n + 1)) +
+        : mem(size_t(LANES) * (3 * size_t(n) + 2 + 36 * size_t(n + 1) + 6 * size_t(nv) + 12 +
+                               2 * std::max<size_t>(6 * size_t(nv), 12) + 9 * size_t(n + 1)) +
               ALIGN_SPARE) {
         double* p = cache_aligned(mem.data());
         auto take = [&p](size_t count) {
@@ -49,7 +49,7 @@ struct KinWork {
         S = take(6 * size_t(nv));
         F = take(12);
         L = take(std::max<size_t>(6 * size_t(nv), 12));
-        Lu = take(6 * size_t(nv));
+        Lu = take(std::max<size_t>(6 * size_t(nv), 12));
         hs = take(3 * size_t(n + 1));
         Is = take(6 * size_t(n + 1));
     }
@@ -257,6 +257,50 @@ RNEA_INLINE void lanes_out(const double* RNEA_RESTRICT L, int rows, int nl, doub
     }
 }
 
+// Lq (7, B) = lane r's pose F as (x, y, z, qw, qx, qy, qz), qw >= 0, on lanes 0..nl-1:
+// Shepperd's method as rnea.model.lie.matrix_quaternions (the largest of the four squared
+// components first, no cancellation; then normalised), its choices as selects so that
+// the loop over lanes vectorises.
+RNEA_INLINE void quaternion_lanes(const double* RNEA_RESTRICT F, int nl, double* RNEA_RESTRICT Lq) {
+    RNEA_LANES
+    for (int r = 0; r < nl; ++r) {
+        double R[9];
+        RNEA_UNROLL
+        for (int x = 0; x < 3; ++x) {
+            RNEA_UNROLL
+            for (int y = 0; y < 3; ++y) R[3 * x + y] = F[(4 * x + y) * B + r];
+        }
+        const double tr = R[0] + R[4] + R[8];
+        const double s0 = 1 + tr, s1 = 1 + 2 * R[0] - tr, s2 = 1 + 2 * R[4] - tr,
+                     s3 = 1 + 2 * R[8] - tr;
+        // argmax, the first of equal ones
+        const bool b1 = s1 > s0;
+        const double m01 = b1 ? s1 : s0;
+        const bool b2 = s2 > m01;
+        const double m012 = b2 ? s2 : m01;
+        const bool b3 = s3 > m012;
+        const double top = b3 ? s3 : m012;
+        const double s = std::sqrt(top > 1e-300 ? top : 1e-300);
+        const double wx = R[7] - R[5], wy = R[2] - R[6], wz = R[3] - R[1];
+        const double xy = R[1] + R[3], xz = R[2] + R[6], yz = R[5] + R[7];
+        const double ss = s * s;
+        const double d = 2.0 * s;
+        const double q0 = (b3 ? wz : b2 ? wy : b1 ? wx : ss) / d;
+        const double q1 = (b3 ? xz : b2 ? xy : b1 ? ss : wx) / d;
+        const double q2 = (b3 ? yz : b2 ? ss : b1 ? xy : wy) / d;
+        const double q3 = (b3 ? ss : b2 ? yz : b1 ? xz : wz) / d;
+        const double norm = std::sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3);
+        const double sign = q0 / norm < 0 ? -1.0 : 1.0;
+        Lq[0 * B + r] = F[3 * B + r];
+        Lq[1 * B + r] = F[7 * B + r];
+        Lq[2 * B + r] = F[11 * B + r];
+        Lq[3 * B + r] = sign * (q0 / norm);
+        Lq[4 * B + r] = sign * (q1 / norm);
+        Lq[5 * B + r] = sign * (q2 / norm);
+        Lq[6 * B + r] = sign * (q3 / norm);
+    }
+}
+
 // Frame a's Jacobian on lanes into L (6 nvo, B), entry (e, c) at row e nvo + c: each
 // output column the screws in {0} of the kernel columns that make it, weighted (one of
 // weight 1 on the kernel's own columns), brought to the frame's reference.
@@ -348,6 +392,10 @@ RNEA_INLINE void frames_lanes(const Plan& p, const KinOut& out, int64_t b, int n
                 dst[12] = dst[13] = dst[14] = 0.0;
                 dst[15] = 1.0;
             }
+        }
+        if (out.Q) {
+            quaternion_lanes(F, nl, w.Lu);
+            lanes_out(w.Lu, 7, nl, out.Q + (b * k + a) * 7, 7 * int64_t(k));
         }
         if (out.J) {
             jacobian_lanes<REF>(p, a, w, F, nl);

@@ -35,7 +35,8 @@ struct KinBodies {
 };
 
 // The outputs, each nullptr when not asked for (row-major, N the rows, nv = n (+ 6)):
-//   T (N, k, 4, 4) T_{0,f};  J (N, k, 6, nv) twist = J qd in the reference (nv the
+//   T (N, k, 4, 4) T_{0,f};  Q (N, k, 7) the same as (x, y, z, qw, qx, qy, qz), qw >= 0;
+//   J (N, k, 6, nv) twist = J qd in the reference (nv the
 //   columns above);
 //   V, A (N, k, 6) twist and spatial acceleration (d/dt of the body twist) in it;
 //   com, vcom (N, 3) in {0};  h (N, 6) = (k_G, l) the centroidal momentum;
@@ -46,6 +47,7 @@ struct KinOut {
     const double* P = nullptr;
     int nu = 0;
     double* T = nullptr;
+    double* Q = nullptr;
     double* J = nullptr;
     double* V = nullptr;
     double* A = nullptr;

@@ -381,7 +381,7 @@ NB_MODULE(_core, m) {
         .def("kinematics",
              [](CoreModel& M, In q, Opt qd, Opt qdd, Opt slots, Opt frame_M, int reference,
                 Opt body_slots, Opt bodies, Opt body_G, double mass, Opt P, std::optional<Out> T,
-                std::optional<Out> J, std::optional<Out> V, std::optional<Out> A,
+                std::optional<Out> Q, std::optional<Out> J, std::optional<Out> V, std::optional<Out> A,
                 std::optional<Out> com, std::optional<Out> vcom, std::optional<Out> h,
                 std::optional<Out> Ag, int threads, Opt pose, Opt twist, Opt dtwist) {
                  rnea::Rows r(M.chain());
@@ -453,6 +453,7 @@ NB_MODULE(_core, m) {
                      return a ? dout(*a, name, shape) : nullptr;
                  };
                  o.T = out(T, "T", {N, k, 4, 4});
+                 o.Q = out(Q, "Q", {N, k, 7});
                  o.J = out(J, "J", {N, k, 6, cols});
                  o.V = out(V, "V", {N, k, 6});
                  o.A = out(A, "A", {N, k, 6});
@@ -470,7 +471,7 @@ NB_MODULE(_core, m) {
              "slots"_a.none() = nb::none(), "M"_a.none() = nb::none(), "reference"_a = 0,
              "body_slots"_a.none() = nb::none(), "bodies"_a.none() = nb::none(),
              "body_G"_a.none() = nb::none(), "mass"_a = 0.0, "P"_a.none() = nb::none(),
-             "T"_a.none() = nb::none(),
+             "T"_a.none() = nb::none(), "Q"_a.none() = nb::none(),
              "J"_a.none() = nb::none(), "V"_a.none() = nb::none(), "A"_a.none() = nb::none(),
              "com"_a.none() = nb::none(), "vcom"_a.none() = nb::none(),
              "h"_a.none() = nb::none(), "Ag"_a.none() = nb::none(), "threads"_a = 1,
@@ -479,12 +480,13 @@ NB_MODULE(_core, m) {
              "Frame kinematics of rows q (N, n) (qd, qdd (N, n) or None: zeros), gravity off:\n"
              "for k frames (slots (k,) int32, 0 the base, j + 1 kernel joint j's link; M (k, 12)\n"
              "each frame's pose [R | p] in its slot), in reference 0 local, 1 world, 2 aligned:\n"
-             "T (N, k, 4, 4) T_{0,f}, J (N, k, 6, nv), V, A (N, k, 6) the twist and spatial\n"
-             "acceleration; for the bodies (body_slots (nb,) int32; bodies (nb, 10) m, c (3,),\n"
-             "the inertia about c (xx, xy, xz, yy, yz, zz) in the slot; body_G (nb, 6, 6); mass\n"
-             "their sum): com, vcom (N, 3), h (N, 6) = (k_G, l), Ag (N, 6, nv). With P (n, nu),\n"
-             "qd = P u: J's and Ag's columns the nu of u (after a floating base's 6). Each output\n"
-             "None or written in place. A floating base: its pose (N, 7), twist, dtwist (N, 6).");
+             "T (N, k, 4, 4) T_{0,f}, Q (N, k, 7) as (x, y, z, qw, qx, qy, qz) (qw >= 0),\n"
+             "J (N, k, 6, nv), V, A (N, k, 6) the twist and spatial acceleration; for the\n"
+             "bodies (body_slots (nb,) int32; bodies (nb, 10) m, c (3,), the inertia about c\n"
+             "(xx, xy, xz, yy, yz, zz) in the slot; body_G (nb, 6, 6); mass their sum): com,\n"
+             "vcom (N, 3), h (N, 6) = (k_G, l), Ag (N, 6, nv). With P (n, nu), qd = P u: J's\n"
+             "and Ag's columns the nu of u (after a floating base's 6). Each output None or\n"
+             "written in place. A floating base: its pose (N, 7), twist, dtwist (N, 6).");
 
     m.def("_sincos",
           [](In x, Out s, Out c) {
