@@ -13,8 +13,8 @@ import numpy as np
 import rnea
 from rnea.trajectory import sine_trajectory
 
-from .common import best, best_interleaved, have, section
-from .references import pinocchio_model
+from .common import best, best_interleaved, section
+from .references import pinocchio_reference
 
 #: Targets: M / ID and FD / ID per row (ratios of times), rnea vs Pinocchio's ABA, and the
 #: seconds of compute of the simulation.
@@ -77,12 +77,8 @@ def bench_algorithms(rep, model, N, threads):
 
 
 def _pinocchio(rep, model, q, qd, tau, per, threads):
-    if not have("pinocchio"):
-        rep.note("Pinocchio is not installed (pip install pin): no CRBA/ABA reference")
-        return
-    pm = pinocchio_model(model)
+    pm = pinocchio_reference(rep, model, "CRBA/ABA")
     if pm is None:
-        rep.note(f"{model.name} has joints Pinocchio's unaligned joints cannot express")
         return
     import pinocchio as pin
 

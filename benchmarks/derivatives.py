@@ -11,8 +11,8 @@ import numpy as np
 import rnea
 from rnea.trajectory import sine_trajectory
 
-from .common import best, have, section
-from .references import pinocchio_model
+from .common import best, section
+from .references import pinocchio_reference
 
 
 def bench_derivatives(rep, model, N, thread_counts):
@@ -24,12 +24,8 @@ def bench_derivatives(rep, model, N, thread_counts):
         secs = best(lambda k=k: rnea.id_derivatives(model, q, qd, qdd, threads=k), 3)
         ours[k] = secs
         rep.add(f"id_derivatives, {k} thread(s)", f"{secs / N * 1e9:.0f} ns/row")
-    if not have("pinocchio"):
-        rep.note("Pinocchio is not installed (pip install pin): no derivatives reference")
-        return
-    pm = pinocchio_model(model)
+    pm = pinocchio_reference(rep, model, "derivatives")
     if pm is None:
-        rep.note(f"{model.name} has joints Pinocchio's unaligned joints cannot express")
         return
     import pinocchio as pin
 

@@ -11,8 +11,8 @@ import numpy as np
 
 import rnea
 
-from .common import best, best_interleaved, have, section
-from .references import pinocchio_model
+from .common import best, best_interleaved, section
+from .references import pinocchio_reference
 
 ROBOT = "panda"
 FRAMES = ["panda_link3", "panda_link5", "panda_hand", "panda_hand_tcp"]
@@ -72,15 +72,11 @@ def _bench_rows(rep, model, q, qd, qdd, k):
 def _bench_pinocchio(rep, model, q):
     """Pinocchio's computeJointJacobians and four getJointJacobian (the frames' joints) per
     row in a Python loop (its only batch API), for scale."""
-    if not have("pinocchio"):
-        rep.note("Pinocchio is not installed (pip install pin): no frame Jacobian reference")
+    pm = pinocchio_reference(rep, model, "frame Jacobian")
+    if pm is None:
         return
     import pinocchio as pin
 
-    pm = pinocchio_model(model)
-    if pm is None:
-        rep.note(f"{model.name} has joints Pinocchio's unaligned joints cannot express")
-        return
     pd = pm.createData()
     joints = [3, 5, 7, 7]  # the joints of FRAMES' links
     rows = min(len(q), 5_000)

@@ -46,6 +46,18 @@ def pinocchio_model(model):
     return pm
 
 
+def pinocchio_reference(rep, model, what):
+    """The Pinocchio model of ``model`` for a benchmark's reference, or None with a note
+    saying why there is none (Pinocchio not installed, or joints it cannot express)."""
+    if not have("pinocchio"):
+        rep.note(f"Pinocchio is not installed (pip install pin): no {what} reference")
+        return None
+    pm = pinocchio_model(model)
+    if pm is None:
+        rep.note(f"{model.name} has joints Pinocchio's unaligned joints cannot express")
+    return pm
+
+
 def _adjoint(T):
     R, p = T[:3, :3], T[:3, 3]
     px = np.array([[0, -p[2], p[1]], [p[2], 0, -p[0]], [-p[1], p[0], 0]])

@@ -257,6 +257,15 @@ RNEA_INLINE void lanes_out(const double* RNEA_RESTRICT L, int rows, int nl, doub
     }
 }
 
+// R (3x3, row-major) = the rotation of lane r of a pose T = [R | p] on lanes.
+RNEA_INLINE void rotation_lane(const double* RNEA_RESTRICT T, int r, double* R) {
+    RNEA_UNROLL
+    for (int x = 0; x < 3; ++x) {
+        RNEA_UNROLL
+        for (int y = 0; y < 3; ++y) R[3 * x + y] = T[(4 * x + y) * B + r];
+    }
+}
+
 // Lq (7, B) = lane r's pose F as (x, y, z, qw, qx, qy, qz), qw >= 0, on lanes 0..nl-1:
 // Shepperd's method as rnea.model.lie.matrix_quaternions (the largest of the four squared
 // components first, no cancellation; then normalised), its choices as selects so that
@@ -265,11 +274,7 @@ RNEA_INLINE void quaternion_lanes(const double* RNEA_RESTRICT F, int nl, double*
     RNEA_LANES
     for (int r = 0; r < nl; ++r) {
         double R[9];
-        RNEA_UNROLL
-        for (int x = 0; x < 3; ++x) {
-            RNEA_UNROLL
-            for (int y = 0; y < 3; ++y) R[3 * x + y] = F[(4 * x + y) * B + r];
-        }
+        rotation_lane(F, r, R);
         const double tr = R[0] + R[4] + R[8];
         const double s0 = 1 + tr, s1 = 1 + 2 * R[0] - tr, s2 = 1 + 2 * R[4] - tr,
                      s3 = 1 + 2 * R[8] - tr;
@@ -319,32 +324,24 @@ RNEA_INLINE void jacobian_lanes(const Plan& p, int a, KinWork& w, const double* 
         }
         const double* S = w.Sc(p.fcol[first]);
         const double w0 = p.fweight[first];
-        if (last == first + 1 && w0 == 1.0) {
-            RNEA_LANES
-            for (int r = 0; r < nl; ++r) {
-                double x[6], y[6];
-                get6(S, r, x);
-                world_to<REF>(F, r, x, y);
-                RNEA_UNROLL
-                for (int e = 0; e < 6; ++e) L[(e * nvo + c) * B + r] = y[e];
-            }
-            continue;
-        }
-        double* X = w.Lu;  // (6, B): the column's twist in {0}, summed
-        RNEA_UNROLL
-        for (int e = 0; e < 6; ++e)
-            for (int r = 0; r < nl; ++r) X[e * B + r] = w0 * S[e * B + r];
-        for (int t = first + 1; t < last; ++t) {
-            const double* St = w.Sc(p.fcol[t]);
-            const double wt = p.fweight[t];
+        if (last > first + 1 || w0 != 1.0) {  // a weighted sum of kernel columns
+            double* X = w.Lu;                  // (6, B): the column's twist in {0}
             RNEA_UNROLL
             for (int e = 0; e < 6; ++e)
-                for (int r = 0; r < nl; ++r) X[e * B + r] += wt * St[e * B + r];
+                for (int r = 0; r < nl; ++r) X[e * B + r] = w0 * S[e * B + r];
+            for (int t = first + 1; t < last; ++t) {
+                const double* St = w.Sc(p.fcol[t]);
+                const double wt = p.fweight[t];
+                RNEA_UNROLL
+                for (int e = 0; e < 6; ++e)
+                    for (int r = 0; r < nl; ++r) X[e * B + r] += wt * St[e * B + r];
+            }
+            S = X;
         }
         RNEA_LANES
         for (int r = 0; r < nl; ++r) {
             double x[6], y[6];
-            get6(X, r, x);
+            get6(S, r, x);
             world_to<REF>(F, r, x, y);
             RNEA_UNROLL
             for (int e = 0; e < 6; ++e) L[(e * nvo + c) * B + r] = y[e];
@@ -433,11 +430,7 @@ RNEA_INLINE void centroidal_lanes(const Rows& a, const Plan& p, const KinOut& ou
         RNEA_LANES
         for (int r = 0; r < nl; ++r) {
             double R[9];
-            RNEA_UNROLL
-            for (int x = 0; x < 3; ++x) {
-                RNEA_UNROLL
-                for (int y = 0; y < 3; ++y) R[3 * x + y] = P[(4 * x + y) * B + r];
-            }
+            rotation_lane(P, r, R);
             const double pp[3] = {P[3 * B + r], P[7 * B + r], P[11 * B + r]};
             double c[3];
             RNEA_UNROLL
