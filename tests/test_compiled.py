@@ -788,3 +788,15 @@ def test_the_kinematics_binding_refuses_what_it_does_not_understand():
         cm.kinematics(q, pose=np.zeros((4, 7)))
     with pytest.raises(ValueError, match="threads must be at least 1"):
         cm.kinematics(q, threads=0)
+
+
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")  # the reference's numpy on NaN
+def test_frame_kinematics_of_non_finite_rows_are_the_reference():
+    model, q, qd, qdd, base = _kinematics_cases()[1]
+    q = q.copy()
+    q[3, 2], q[5, 0] = np.nan, np.inf
+    ref = _kinematics_everything(model, q, qd, qdd, base, False)
+    got = _kinematics_everything(model, q, qd, qdd, base, True)
+    assert not np.isfinite(got[1]).all()  # the poses (as quaternions) of those rows
+    for k, (a, b) in enumerate(zip(got, ref)):
+        assert close(a, b), k
