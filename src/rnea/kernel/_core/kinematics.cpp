@@ -7,8 +7,9 @@
 // {0}, S_j = Ad_{P_i} A_j (a floating base's: Ad_{P_0}'s columns), each carried to a
 // frame's reference; the centroidal momentum matrix's columns are the momenta of the
 // joints' subtrees (composite inertias about {0}'s origin) moving with S_j, about the
-// centre of mass. Results go to the caller's row-major arrays through a lane-major
-// scratch row (one contiguous store per row and frame).
+// centre of mass. Results go straight to the caller's row-major arrays (the Jacobians,
+// the twists), or through a lane-major scratch row (A_G, the poses: one contiguous store
+// per row).
 #include "kinematics.hpp"
 
 #include <algorithm>
@@ -306,20 +307,20 @@ RNEA_INLINE void quaternion_lanes(const double* RNEA_RESTRICT F, int nl, double*
     }
 }
 
-// Frame a's Jacobian on lanes into L (6 nvo, B), entry (e, c) at row e nvo + c: each
+// Frame a's Jacobian on lanes into its rows out + r * stride (6, nvo) of J: each
 // output column the screws in {0} of the kernel columns that make it, weighted (one of
 // weight 1 on the kernel's own columns), brought to the frame's reference.
 template <int REF>
-RNEA_INLINE void jacobian_lanes(const Plan& p, int a, KinWork& w, const double* F, int nl) {
+RNEA_INLINE void jacobian_lanes(const Plan& p, int a, KinWork& w, const double* F, int nl,
+                                double* RNEA_RESTRICT out, int64_t stride) {
     const int nvo = p.nvo;
     const int* fstart = &p.fstart[size_t(a) * nvo];
-    double* L = w.L;
     for (int c = 0; c < nvo; ++c) {
         const int first = fstart[c], last = fstart[c + 1];
         if (first == last) {
             RNEA_UNROLL
             for (int e = 0; e < 6; ++e)
-                for (int r = 0; r < nl; ++r) L[(e * nvo + c) * B + r] = 0.0;
+                for (int r = 0; r < nl; ++r) out[r * stride + e * nvo + c] = 0.0;
             continue;
         }
         const double* S = w.Sc(p.fcol[first]);
@@ -344,7 +345,7 @@ RNEA_INLINE void jacobian_lanes(const Plan& p, int a, KinWork& w, const double* 
             get6(S, r, x);
             world_to<REF>(F, r, x, y);
             RNEA_UNROLL
-            for (int e = 0; e < 6; ++e) L[(e * nvo + c) * B + r] = y[e];
+            for (int e = 0; e < 6; ++e) out[r * stride + e * nvo + c] = y[e];
         }
     }
 }
@@ -395,9 +396,8 @@ RNEA_INLINE void frames_lanes(const Plan& p, const KinOut& out, int64_t b, int n
             lanes_out(w.Lu, 7, nl, out.Q + (b * k + a) * 7, 7 * int64_t(k));
         }
         if (out.J) {
-            jacobian_lanes<REF>(p, a, w, F, nl);
-            lanes_out(w.L, 6 * nv, nl, out.J + (b * k + a) * 6 * int64_t(nv),
-                      int64_t(k) * 6 * nv);
+            jacobian_lanes<REF>(p, a, w, F, nl, out.J + (b * k + a) * 6 * int64_t(nv),
+                                int64_t(k) * 6 * nv);
         }
         if (out.V) motion_lanes<REF>(p, a, w.Vi(s), F, nl, out.V + (b * k + a) * 6);
         if (out.A) motion_lanes<REF>(p, a, w.Vdi(s), F, nl, out.A + (b * k + a) * 6);
