@@ -364,3 +364,16 @@ def test_a_big_file_split_in_parts_keeps_the_mimic_torques(workdir):
     )  # fmt: skip
     assert [r.error for r in s.results] == [None]
     assert (workdir / "out" / "big.csv").read_text() == whole
+
+
+def test_check_names_each_mimic_joint_its_rule_and_the_columns_a_row_holds():
+    urdf = Path(__file__).parent / "data" / "urdf" / "mimic_chain.urdf"
+    res = invoke(["check", urdf])
+    assert res.exit_code == 0, res.output
+    lines = res.output.splitlines()
+    assert any("joint j3" in x and x.endswith("(mimic of j2)") for x in lines)
+    assert not any("joint j2" in x and "mimic" in x for x in lines)
+    (line,) = [x for x in lines if x.startswith("mimic joints:")]
+    assert "j3 = 2 j2 + 0.3" in line
+    assert "k1 = 0.7 j4 + 0.05" in line
+    assert line.endswith("a row holds the 4 independent joints")

@@ -41,6 +41,19 @@ def summary(model: Model) -> list[str]:
             f"ball, universal and planar joints: {len(model.expansions)} ({shown}{more}), "
             "each its kernel joints above"
         )
+    mimics = model.coordinates.mimics
+    if mimics:
+        names = model.joint_names
+
+        def rule(m):
+            offset = f" {'+' if m.offset >= 0 else '-'} {abs(m.offset):g}" if m.offset else ""
+            return visible(f"{names[m.joint]} = {m.multiplier:g} {names[m.master]}{offset}")
+
+        shown = ", ".join(rule(m) for m in mimics[:4]) + (", ..." if len(mimics) > 4 else "")
+        lines.append(
+            f"mimic joints: {len(mimics)} ({shown}); a row holds the "
+            f"{len(model.coordinates.names)} independent joints"
+        )
     if model.floating:
         lines.append(
             visible(
@@ -139,9 +152,13 @@ def _outline(model, joints, links) -> list[str]:
 
 
 def _virtual(model, i: int) -> str:
-    """ "  (virtual)" for a massless link a ball, universal or planar joint expands into."""
+    """ "  (virtual)" for a massless link a ball, universal or planar joint expands into;
+    "  (mimic of J)" for a mimic joint (its master, resolved)."""
     virtual = getattr(model, "virtual", None)
-    return "  (virtual)" if virtual is not None and virtual[i] else ""
+    if virtual is not None and virtual[i]:
+        return "  (virtual)"
+    master = next((m.master for m in model.coordinates.mimics if m.joint == i), None)
+    return "" if master is None else f"  (mimic of {visible(model.joint_names[master])})"
 
 
 __all__ = ["summary"]
