@@ -16,12 +16,13 @@ The parts (``--only``): kernel, algorithms (M by the CRBA, forward dynamics by t
 a 10 s simulation, vs inverse dynamics and Pinocchio), trees (a 32-joint humanoid URDF),
 install (with --fresh-venv), first-use, e2e, formats, dumps, memory, startup, progress,
 regressor, kinematics (frame Jacobians and the centroidal momentum matrix of panda vs
-inverse dynamics), identify (a consistent identification of a 7-joint arm's log), codegen (the
+inverse dynamics), joints (mimic joints vs the same tree without them, ball joints vs three
+hinges each), identify (a consistent identification of a 7-joint arm's log), codegen (the
 kernel against the recursion generated as C by casadi for UR5, Panda and TALOS; needs the
 ``bench`` extra and gcc).
 Modules: common (timing, launching, the Report), data (input files), references
 (Pinocchio, Modern Robotics, the I/O floor), kernel, algorithms, trees, end_to_end,
-first_use, codegen (the generated-code peer).
+first_use, kinematics, joints, codegen (the generated-code peer).
 """
 
 from __future__ import annotations
@@ -56,6 +57,7 @@ PARTS = [
     "regressor",
     "derivatives",
     "kinematics",
+    "joints",
     "identify",
     "codegen",
 ]
@@ -164,6 +166,10 @@ def main(argv=None):
             lambda: __import__("benchmarks.kinematics").kinematics.bench_kinematics(
                 rep, min(a.rows, 100_000), threads
             ),
+        ),
+        (
+            "joints",
+            lambda: __import__("benchmarks.joints").joints.bench_joints(rep, min(a.rows, 10_000)),
         ),
         ("identify", lambda: identify.bench_identify(rep, a.data, a.rows)),
         (
