@@ -274,7 +274,7 @@ def _compiled(model, q, qd, qdd, specs, reference, base, threads, *outputs, coor
     nv = (model.n if coords is None else coords.nv) + (6 if model.floating else 0)
     arrays = {name: np.empty((N, *_OUTPUTS[name](k, nv))) for name in outputs}
     b = dynamics.checked_base(model, base, N, np.zeros(6))
-    extra = {}
+    extra: dict = {}
     if k:
         extra["slots"] = np.array([f.slot for f in specs], dtype=np.int32)
         extra["M"] = np.array([_IDENTITY if f.M is None else f.M for f in specs])
@@ -444,8 +444,8 @@ def frame_jacobians(
     specs = resolve_frames(model, names)
     if dynamics.use_compiled(compiled):
         single, q, _, _, coords = _user_rows(model, q, None, None, kernel, zeros=False)
-        out = _compiled(model, q, None, None, specs, reference, base, threads, "J", coords=coords)
-        return _finish(out["J"], single, one)
+        got = _compiled(model, q, None, None, specs, reference, base, threads, "J", coords=coords)
+        return _finish(got["J"], single, one)
     single, q, qd, qdd, coords = _user_rows(model, q, None, None, kernel)
     st = _state(model, q, qd, qdd, base, threads, False)
     cols = _world_columns(model, st)

@@ -38,6 +38,7 @@ import numpy as np
 
 from ..errors import RneaError, warn
 from ..model import Model
+from ..model.loops import ClosedLoops
 from . import kinematics
 from .dynamics import inverse_dynamics, real_array
 
@@ -76,6 +77,14 @@ class ClosedLoopTorques(NamedTuple):
     singular: np.ndarray
     residual: np.ndarray
     actuated: np.ndarray
+
+
+def _closed(model: Model) -> ClosedLoops:
+    """``model.loops``, which the callers have checked is not None."""
+    closed = model.loops
+    if closed is None:
+        raise RneaError(f"{model.name} has no loops")
+    return closed
 
 
 def _loop_frames(loops) -> list[str]:
@@ -180,8 +189,9 @@ def _column_rank_low(A, tol) -> np.ndarray:
 
 def actuated_indices(model: Model, actuated) -> np.ndarray:
     """The actuated joints' indices: ``actuated`` (joint names) or the model's."""
+    closed = _closed(model)
     if actuated is None:
-        return model.loops.actuated
+        return closed.actuated
     names = [actuated] if isinstance(actuated, str) else list(actuated)
     out = []
     for name in names:
@@ -265,7 +275,7 @@ def solve_positions(
     each from the last of those. A row whose dependent joints then moved otherwise than
     the tangent from the last converged row before it says (a jump to another assembly
     mode), or that did not converge, is solved again from that row."""
-    closed = model.loops
+    closed = _closed(model)
     ind, dep = closed.independent, closed.dependent
     N = q_ind.shape[0]
     q = np.zeros((N, model.n))
@@ -309,7 +319,7 @@ def solve_positions(
     said = np.einsum("nij,nj->ni", tangent[p], q[:, ind] - q[p][:, ind])
     off = np.abs(q[:, dep] - q[p][:, dep] - said).max(axis=1, initial=0.0)
     jumped = (prev >= 0) & (off > 0.5 * np.abs(said).max(axis=1, initial=0.0) + 1e-6)
-    queue = sorted(set(np.flatnonzero(jumped | ~converged)))
+    queue = sorted(int(i) for i in np.flatnonzero(jumped | ~converged))
     done = set()
     while queue:
         i = queue.pop(0)
@@ -441,7 +451,7 @@ def closed_loop_torques(
         )
     out = ClosedLoopTorques(tau_a, wrenches, qf, qdf, qddf, singular, residual, act)
     if single:
-        return ClosedLoopTorques(*(x[0] for x in out[:7]), act)
+        return ClosedLoopTorques(*(x[0] for x in out[:7]), act)  # type: ignore[call-arg]
     return out
 
 

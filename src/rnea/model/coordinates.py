@@ -111,11 +111,11 @@ class Coordinates:
     P: np.ndarray
     balls: tuple = ()
     mimics: tuple = ()
-    source: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
-    scale: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
-    shift: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
-    vsource: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
-    carrier: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
+    source: np.ndarray = field(default=None, repr=False)  # type: ignore[arg-type]
+    scale: np.ndarray = field(default=None, repr=False)  # type: ignore[arg-type]
+    shift: np.ndarray = field(default=None, repr=False)  # type: ignore[arg-type]
+    vsource: np.ndarray = field(default=None, repr=False)  # type: ignore[arg-type]
+    carrier: np.ndarray = field(default=None, repr=False)  # type: ignore[arg-type]
     _gather: tuple = field(default=(), repr=False)
     _balls: tuple = field(default=(), repr=False)
 
@@ -184,7 +184,9 @@ class Coordinates:
         # Resolve each chain of mimics iteratively (a chain may be longer than the recursion).
         resolved: dict[int, Mimic] = {}
         for j in sorted(direct):
-            walk, seen, k = [], set(), j
+            walk: list[int] = []
+            seen: set[int] = set()
+            k = j
             while k in direct and k not in resolved:
                 if k in seen:
                     cycle = " -> ".join(names[x] for x in [*walk, k])
@@ -202,13 +204,14 @@ class Coordinates:
                     f"joint '{names[walk[-1]]}'",
                 )
             if k in resolved:  # the rest of the chain is known
-                root, a, b = resolved[k].master, resolved[k].multiplier, resolved[k].offset
+                root = resolved[k].master
+                mult, off = resolved[k].multiplier, resolved[k].offset
             else:
-                root, a, b = k, 1.0, 0.0
-            for x in reversed(walk):  # q_x = m (a q_root + b) + o
+                root, mult, off = k, 1.0, 0.0
+            for x in reversed(walk):  # q_x = m (mult q_root + off) + o
                 d = direct[x]
-                a, b = d.multiplier * a, d.multiplier * b + d.offset
-                resolved[x] = Mimic(x, root, a, b)
+                mult, off = d.multiplier * mult, d.multiplier * off + d.offset
+                resolved[x] = Mimic(x, root, mult, off)
         # The independent joints in kernel (file) order; a ball at its first kernel joint.
         joints, q0, v0 = [], 0, 0
         col = {}  # kernel index of an independent scalar joint -> its column
@@ -243,11 +246,11 @@ class Coordinates:
             for r in range(3):
                 P[ball.kernel[3 + r], ball.v0 + r] = 1.0
         carrier = np.empty(nv, dtype=np.intp)  # the kernel joint of each v column (P = 1)
-        for j in joints:
-            if j.kind == "ball":
-                carrier[j.v0 : j.v0 + 3] = j.kernel[3:]
+        for uj in joints:
+            if uj.kind == "ball":
+                carrier[uj.v0 : uj.v0 + 3] = uj.kernel[3:]
             else:
-                carrier[j.v0] = j.kernel[0]
+                carrier[uj.v0] = uj.kernel[0]
         # Where each kernel joint's q and v are read (a ball's joints: 0, then overwritten,
         # but its velocity columns for its velocity joints), and the velocities' factors
         # (0 at a ball's positioning joints); None where none is needed.
@@ -256,8 +259,8 @@ class Coordinates:
         for ball in balls_out:
             vg[list(ball.kernel[3:])] = np.arange(ball.v0, ball.v0 + 3)
             vscale[list(ball.kernel[:3])] = 0.0
-        for a in (src, vsrc, carrier, qg, vg):
-            a.setflags(write=False)
+        for arr in (src, vsrc, carrier, qg, vg):
+            arr.setflags(write=False)
         # The balls' quaternion columns, their positioning and velocity joints, and their
         # velocity columns.
         index = [
@@ -269,7 +272,7 @@ class Coordinates:
                 lambda b: range(b.v0, b.v0 + 3),
             )
         ]
-        gather = (qg, vg, None if (vscale == 1).all() else frozen(vscale))
+        gather: tuple = (qg, vg, None if (vscale == 1).all() else frozen(vscale))
         gather += (bool((scale != 1).any()), bool((shift != 0).any()))
         return cls(
             n=n,

@@ -293,7 +293,7 @@ def table_links(d: dict, num, check_pose) -> dict:
         A[np.abs(A) < 1e-15 * max(1.0, np.abs(A).max())] = 0.0  # 0 * x rounding, not a screw
         links.append({**_link_head(link), "M": _plain(M), "A": _plain(A), **_link_tail(link)})
         T = T_next
-    out = {}
+    out: dict = {}
     for k, value in d.items():
         if k in TABLE_POSE_KEYS:
             continue

@@ -74,7 +74,7 @@ def imported_description(
         from .files import read_text
 
         d, numbers = table_from_csv(read_text(spec, source, "table"), source, modified, degrees)
-        key = table_kind(d)
+        key = table_kind(d) or ("mdh" if modified else "dh")
         try:
             model = from_dict(d, source)
         except RobotError as exc:
@@ -163,7 +163,7 @@ def table_from_csv(
             raise RobotError(
                 f"{len(cells)} cells for {len(header)} columns", source, f"line {number}"
             )
-        row = {c: v.strip() for c, v in zip(header, cells) if v.strip()}
+        row: dict = {c: v.strip() for c, v in zip(header, cells) if v.strip()}
         if degrees:
             revolute = row.get("type", "R") in ("R", "revolute")
             for c in ("alpha", "theta", *(CSV_LISTS["qlim"] if revolute else ())):

@@ -176,7 +176,12 @@ def expand(specs, M, A, G, terms, limits, position_limit, names, joints, parent,
     that collide with another link's or joint's, are one-line errors."""
     n = len(names)
     where: list[int] = []  # kernel index of each link (its last kernel joint)
-    out_M, out_A, out_G, out_names, out_joints, out_parent = [], [], [], [], [], []
+    out_M: list = []
+    out_A: list = []
+    out_G: list = []
+    out_names: list = []
+    out_joints: list = []
+    out_parent: list = []
     source_link: list[int] = []  # the link each kernel joint comes from
     expansions = []
     for i in range(n):
@@ -306,7 +311,7 @@ def collapsed_links(model, links: list) -> list:
         return links
     last = {e.kernel[-1]: e for e in model.expansions}
     user: dict[int, int] = {}  # kernel index of a link that stays -> its index in the file
-    out = []
+    out: list = []
     for i, entry in enumerate(links):
         if model.virtual[i]:
             continue

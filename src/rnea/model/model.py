@@ -33,7 +33,7 @@ import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -945,11 +945,11 @@ def from_dict(d, source: str | None = None) -> Model:
     M = np.empty((n, 4, 4))
     A = np.empty((n, 6))
     G = np.empty((n, 6, 6))
-    terms = {key: np.zeros(n) for key in FRICTION_KEYS}
+    terms: dict[str, Any] = {key: np.zeros(n) for key in FRICTION_KEYS}
     terms["coulomb_velocity"] = np.full(n, DEFAULT_COULOMB_VELOCITY)
     terms["transmission_ratio"] = np.ones(n)
     terms["torque_constant"] = np.ones(n)
-    limits = {key: np.full(n, np.inf) for key in LIMIT_KEYS}
+    limits: dict[str, Any] = {key: np.full(n, np.inf) for key in LIMIT_KEYS}
     position_limit = np.tile([-np.inf, np.inf], (n, 1))
     names, joints = [], []
     kinds: list = []  # per link: None, or (kind, center, axes) of a joint that expands
@@ -1053,11 +1053,12 @@ def from_dict(d, source: str | None = None) -> Model:
         M_tip = num.array(tip["M"], (4, 4), "tip.M")
         check_se3(M_tip, source, "tip.M")
     # Ball, universal and planar joints into kernel joints (virtual links before each).
-    x = expand(kinds, M, A, G, terms, limits, position_limit, names, joints, parent, mimic,
-               frames, tip_link, source)  # fmt: skip
-    M, A, G, terms, limits, position_limit = x.M, x.A, x.G, x.terms, x.limits, x.position_limit
+    ex = expand(kinds, M, A, G, terms, limits, position_limit, names, joints, parent, mimic,
+                frames, tip_link, source)  # fmt: skip
+    M, A, G, terms = ex.M, ex.A, ex.G, ex.terms
+    limits, position_limit = ex.limits, ex.position_limit
     names, joints, parent, mimic, frames, tip_link = (
-        x.names, x.joints, x.parent, x.mimic, x.frames, x.tip_link
+        ex.names, ex.joints, ex.parent, ex.mimic, ex.frames, ex.tip_link
     )  # fmt: skip
     robot_name = d.get("name")
     if robot_name is None and source:
@@ -1087,7 +1088,7 @@ def from_dict(d, source: str | None = None) -> Model:
         frames=frames,
         mimic=mimic,
         loops=parse_loops(d, names, joints, parent, frames, num, source),
-        expansions=x.expansions,
+        expansions=ex.expansions,
     )
 
 
@@ -1371,7 +1372,7 @@ def parse_frames(raw, names, base_name: str, num, source) -> tuple:
     if not isinstance(raw, list):
         raise RobotError("expected a list of {name, parent, M}", source, "frames")
     index = {name: i for i, name in enumerate(names)}
-    out = []
+    out: list[tuple] = []
     for k, entry in enumerate(raw):
         where = f"frames[{k}]"
         if not isinstance(entry, dict) or "name" not in entry or "M" not in entry:
