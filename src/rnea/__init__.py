@@ -58,6 +58,9 @@ _API = {
     "tip_torques": "kernel.terms",
     "CenterOfMass": "kernel.kinematics",
     "center_of_mass": "kernel.kinematics",
+    "Contact": "kernel.contacts",
+    "ContactResult": "kernel.contacts",
+    "contact_wrenches": "kernel.contacts",
     "centroidal_map": "kernel.kinematics",
     "centroidal_momentum": "kernel.kinematics",
     "frame_accelerations": "kernel.kinematics",
@@ -98,6 +101,7 @@ if TYPE_CHECKING:  # the same names for type checkers and the API documentation
         tip_forces_table,
         torques,
     )
+    from .kernel.contacts import Contact, ContactResult, contact_wrenches
     from .kernel.derivatives import Derivatives, id_derivatives
     from .kernel.dynamics import BaseState, NewtonEuler, inverse_dynamics, newton_euler
     from .kernel.kinematics import (
@@ -156,6 +160,8 @@ __all__ = [
     "BaseState",
     "CenterOfMass",
     "ClosedLoopTorques",
+    "Contact",
+    "ContactResult",
     "Derivatives",
     "Frame",
     "Model",
@@ -171,6 +177,7 @@ __all__ = [
     "centroidal_map",
     "centroidal_momentum",
     "closed_loop_torques",
+    "contact_wrenches",
     "effort_scale",
     "forward_dynamics",
     "forward_table",

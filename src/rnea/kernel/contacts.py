@@ -1,0 +1,419 @@
+"""Contact wrenches from a floating-base log: the wrenches the contacts must supply for the
+base's six equations of motion, and the joint torques with them.
+
+A floating base's residual (m, f) on {b} in {b} (what :func:`rnea.inverse_dynamics` gives
+before the joint torques) is the net wrench the environment must apply for the row's motion.
+Each active contact c adds unknowns x_c, its wrench ON the robot in {0}'s axes, the moment
+about the contact point p_c:
+
+    "free"     (m, f), 6 unknowns, a 6-D wrench without constraints (least squares)
+    "point"    f, 3 unknowns (m = 0); unilateral, inside a friction cone of ``mu`` about
+               the frame's z axis (the contact normal)
+    "surface"  (m, f), 6 unknowns; a rectangle ``sole`` (x0, x1, y0, y1) in the frame's
+               x, y axes: f_n >= 0, the centre of pressure inside it, |f_t| <= mu f_n
+
+The base's equations: sum_c Ad_{p_c -> b}^T x_c = r, r the residual moved to {0}'s axes
+about {b}'s origin, i.e. sum_c (m_c + (p_c - p_b) x f_c) = R_b m_r and sum_c f_c = R_b f_r.
+Solve per row: the minimum of sum_c w_c^2 |x_c|^2 among the wrenches that satisfy them (or,
+when none does, among those that minimise |A x - b|^2, the least squares); unique when
+the active contacts' columns have full rank (one free or surface contact; one point; three
+non-collinear points and more leave the internal forces to the norm). Constrained
+contacts (point, surface) with more than six unknowns active in a row go to the per-row QP
+(:mod:`rnea.kernel.contact_qp` when it is installed); otherwise the constraints are checked
+on the minimum-norm wrenches and a row that breaks one is flagged (``ok`` False).
+
+The torques are then those of :func:`rnea.inverse_dynamics` with the contact wrenches added
+to the loads (``fext``), and the remaining residual is its base part: zero (to rounding)
+where the contacts explain the motion.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from ..errors import RneaError
+from ..model import Model
+from . import dynamics, kinematics
+
+#: The contact models.
+KINDS = ("free", "point", "surface")
+#: The defaults of the activity test: a contact point at most this high above {0}'s
+#: z = 0 (m) and at most this fast in {0} (m/s) is in contact.
+HEIGHT = 0.02
+SPEED = 0.1
+#: The friction coefficient of point and surface contacts.
+MU = 0.7
+#: The remaining residual below which a row counts as explained: this share of the larger
+#: of the base residual's norm and the robot's weight (|.| of (m, f), N m and N).
+RTOL = 1e-8
+#: A constraint is taken as met within this share of the contact's force.
+CTOL = 1e-9
+
+_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_.-]*$")
+
+
+@dataclass(frozen=True)
+class Contact:
+    """A contact NAME on the link or named frame ``frame``, at ``point`` (3,) in that
+    frame's axes (m, default its origin); ``kind`` one of :data:`KINDS`; ``mu`` the friction
+    coefficient (point, surface); ``sole`` (x0, x1, y0, y1) the rectangle of a surface in
+    the frame's x, y axes (m), around ``point``'s x, y. The normal is the frame's z axis."""
+
+    name: str
+    frame: str
+    point: tuple = (0.0, 0.0, 0.0)
+    kind: str = "free"
+    mu: float = MU
+    sole: tuple | None = None
+
+    def __post_init__(self):
+        if not isinstance(self.name, str) or not _NAME.match(self.name):
+            raise RneaError(
+                f"`contacts`: a contact's name is letters, digits, _ . - (it starts its "
+                f"column names, NAME_fx ...), got {self.name!r}",
+                params=("contacts",),
+            )
+        if self.kind not in KINDS:
+            raise RneaError(
+                f"`contacts` {self.name}: kind must be one of {', '.join(KINDS)}, got "
+                f"{self.kind!r}",
+                params=("contacts",),
+            )
+        point = np.asarray(self.point, dtype=np.float64)
+        if point.shape != (3,) or not np.isfinite(point).all():
+            raise RneaError(
+                f"`contacts` {self.name}: the point is 3 finite numbers (m), got {self.point!r}",
+                params=("contacts",),
+            )
+        object.__setattr__(self, "point", tuple(float(x) for x in point))
+        if not (np.isfinite(self.mu) and self.mu >= 0):
+            raise RneaError(
+                f"`mu` of contact {self.name}: a friction coefficient is finite and >= 0, "
+                f"got {self.mu!r}",
+                params=("mu",),
+            )
+        object.__setattr__(self, "mu", float(self.mu))
+        if self.sole is not None:
+            sole = np.asarray(self.sole, dtype=np.float64)
+            if (
+                sole.shape != (4,)
+                or not np.isfinite(sole).all()
+                or not (sole[0] < sole[1] and sole[2] < sole[3])
+            ):
+                raise RneaError(
+                    f"`sole` of contact {self.name}: x0,x1,y0,y1 with x0 < x1 and y0 < y1 "
+                    f"(m), got {self.sole!r}",
+                    params=("sole",),
+                )
+            object.__setattr__(self, "sole", tuple(float(x) for x in sole))
+        if (self.kind == "surface") != (self.sole is not None):
+            raise RneaError(
+                f"`contacts` {self.name}: a surface contact has a sole (x0, x1, y0, y1) "
+                "and only it",
+                params=("contacts", "sole"),
+            )
+
+    @property
+    def size(self) -> int:
+        """The unknowns of the contact: 3 for a point, 6 otherwise."""
+        return 3 if self.kind == "point" else 6
+
+    def columns(self) -> list[str]:
+        """Its output columns: NAME_fx..fz, and NAME_mx..mz for a 6-D wrench."""
+        parts = ("fx", "fy", "fz") + (() if self.kind == "point" else ("mx", "my", "mz"))
+        return [f"{self.name}_{c}" for c in parts]
+
+    @classmethod
+    def parse(cls, spec: str, **kw) -> Contact:
+        """``NAME=FRAME[:x,y,z]`` (the point in the frame's axes, m) as a contact; ``kw``
+        the other fields (kind, mu, sole)."""
+        name, sep, rest = (x.strip() for x in str(spec).partition("="))
+        frame, colon, point = (x.strip() for x in rest.partition(":"))
+        if not sep or not name or not frame:
+            raise RneaError(
+                f"`contacts`: expected NAME=LINK[:x,y,z], got '{spec}'", params=("contacts",)
+            )
+        xyz = (0.0, 0.0, 0.0)
+        if colon:
+            try:
+                xyz = tuple(float(x) for x in point.split(","))
+            except ValueError:
+                xyz = ()
+            if len(xyz) != 3 or not all(np.isfinite(xyz)):
+                raise RneaError(
+                    f"`contacts` {spec}: the point after ':' is x,y,z, three numbers in the "
+                    f"frame's axes (m), got '{point}'",
+                    params=("contacts",),
+                )
+        return cls(name, frame, xyz, **kw)
+
+
+def as_contacts(contacts) -> tuple[Contact, ...]:
+    """Contacts or ``NAME=FRAME[:x,y,z]`` strings (free contacts) as a tuple of contacts,
+    names distinct."""
+    if isinstance(contacts, (str, Contact)):
+        contacts = [contacts]
+    out: list[Contact] = []
+    for c in contacts or ():
+        c = Contact.parse(c) if isinstance(c, str) else c
+        if not isinstance(c, Contact):
+            raise RneaError(
+                f"`contacts`: expected Contact or 'NAME=LINK[:x,y,z]', got {c!r}",
+                params=("contacts",),
+            )
+        if any(o.name == c.name for o in out):
+            raise RneaError(
+                f"`contacts`: the contact name '{c.name}' is given twice", params=("contacts",)
+            )
+        out.append(c)
+    return tuple(out)
+
+
+class ContactResult(NamedTuple):
+    """What :func:`contact_wrenches` gives, per row (N rows, k contacts):
+
+    wrenches (N, k, 6): each contact's wrench (m, f) ON the robot, in {0}'s axes, the
+        moment about the contact point (N m, N); zeros for an inactive contact, m = 0
+        for a point.
+    tau (N, nv - 6): the joint torques with those wrenches (as the model's coordinates).
+    residual (N, 6): the base residual (m, f) on {b} in {b} that remains (zero, to
+        rounding, where the contacts explain the motion).
+    ok (N,) bool: the contacts explain the row (the remaining residual within
+        :data:`RTOL`) with their constraints met.
+    active (N, k) bool: the contacts that were active.
+    points (N, k, 3): the contact points in {0} (m).
+    """
+
+    wrenches: np.ndarray
+    tau: np.ndarray
+    residual: np.ndarray
+    ok: np.ndarray
+    active: np.ndarray
+    points: np.ndarray
+
+
+def _skew(d) -> np.ndarray:
+    """[d]x (..., 3, 3)."""
+    z = np.zeros(d.shape[:-1])
+    x, y, w = d[..., 0], d[..., 1], d[..., 2]
+    return np.stack(
+        [np.stack([z, -w, y], -1), np.stack([w, z, -x], -1), np.stack([-y, x, z], -1)], -2
+    )
+
+
+def contact_wrenches(
+    model: Model, q, qd, qdd, *, base, contacts, ftip=None, fext=None, active=None,
+    weights=None, height: float = HEIGHT, speed: float = SPEED, threads: int | None = None,
+) -> ContactResult:  # fmt: skip
+    """The contact wrenches that, with the joint torques, explain each row's motion.
+
+    Args:
+        model: A floating-base robot.
+        q: Its joints' positions (N, nq) (the user's coordinates), or (nq,) for one row.
+        qd: Their velocities (N, nv - 6) or one row.
+        qdd: Their accelerations, like qd.
+        base: The base's motion (:class:`rnea.BaseState`: pose, body twist, derivative).
+        contacts: :class:`Contact` objects or ``NAME=FRAME[:x,y,z]`` strings (free).
+        ftip: The tip wrench, as :func:`rnea.inverse_dynamics` takes it.
+        fext: Measured loads (N, n + 1, 6) as :func:`rnea.inverse_dynamics` takes them (on
+            the kernel links, in {0} about its origin), applied besides the contacts.
+        active: (N, k) bool (or 0/1), which contacts touch; default from the contact
+            point's height and speed.
+        height: Without ``active``: a contact point at most this high above {0}'s z = 0
+            is in contact (m, default :data:`HEIGHT` 0.02) ...
+        speed: ... and at most this fast in {0} (m/s, default :data:`SPEED` 0.1).
+        weights: (k,) positive: contact c's wrench costs w_c^2 |x_c|^2 in the norm
+            minimised (default 1 each): a heavier contact carries less.
+        threads: Threads for the compiled core.
+
+    Returns:
+        A :class:`ContactResult` (one row: the row axis dropped).
+
+    Raises:
+        RneaError: A fixed base, an unknown frame (with the closest name), arrays of the
+            wrong shape, a weight not positive.
+    """
+    if not model.floating:
+        raise RneaError(
+            f"`contacts` are for a floating base: {model.name} has a fixed one (a contact "
+            "wrench on a fixed robot is a load: `loads`)",
+            params=("contacts",),
+        )
+    contacts = as_contacts(contacts)
+    k = len(contacts)
+    single = np.ndim(q) == 1
+    base = dynamics.base_state(base)
+    if single:  # the base's (7,) and (6,) parts are taken for every row
+        q, qd, qdd = (None if x is None else np.asarray(x)[None] for x in (q, qd, qdd))
+    try:
+        specs = kinematics.resolve_frames(model, [c.frame for c in contacts])
+    except RneaError as exc:
+        raise exc.naming("contacts") from None
+    specs.append(kinematics._Frame(0, None))  # the base, for its placement
+    _, qk, qdk, _, _ = kinematics._user_rows(model, q, qd, None, False, zeros=False)
+    N = qk.shape[0]
+    outputs = ("T",) if active is not None else ("T", "V")
+    got = kinematics._compiled(model, qk, qdk, None, specs, "aligned", base, threads, *outputs)
+    T = got["T"]
+    Rc, Rb, pb = T[:, :k, :3, :3], T[:, k, :3, :3], T[:, k, :3, 3]
+    point = np.array([c.point for c in contacts]).reshape(k, 3)
+    arm = np.einsum("nkij,kj->nki", Rc, point)  # the point from the frame's origin, in {0}
+    pc = T[:, :k, :3, 3] + arm
+    if active is None:
+        V = got["V"][:, :k]
+        vp = V[..., 3:] + np.cross(V[..., :3], arm)
+        act = (pc[..., 2] <= height) & (np.linalg.norm(vp, axis=-1) <= speed)
+    else:
+        act = np.asarray(active)
+        if single and act.ndim == 1:
+            act = act[None]
+        if act.shape != (N, k):
+            raise RneaError(
+                f"`active` must have shape ({N}, {k}) (rows, contacts), got {act.shape}",
+                params=("active",),
+            )
+        act = act.astype(bool)
+    w = np.ones(k) if weights is None else np.asarray(weights, dtype=np.float64).reshape(-1)
+    if w.shape != (k,) or not (np.isfinite(w) & (w > 0)).all():
+        raise RneaError(
+            f"`weights`: one positive finite weight per contact ({k}), got {weights!r}",
+            params=("weights",),
+        )
+    tau0 = dynamics.inverse_dynamics(model, q, qd, qdd, ftip, base=base, fext=fext, threads=threads)
+    r = tau0[:, :6]
+    b = np.concatenate(
+        [np.einsum("nij,nj->ni", Rb, r[:, :3]), np.einsum("nij,nj->ni", Rb, r[:, 3:])], axis=1
+    )
+    x = np.zeros((N, k, 6))
+    _solve(contacts, pc - pb[:, None], act, w, b, x)
+    # The kernel's loads: each wrench about {0}'s origin on the link its frame is fixed to.
+    loads = np.zeros((N, model.n + 1, 6)) if fext is None else np.array(fext, dtype=np.float64)
+    if loads.ndim == 2:
+        loads = np.broadcast_to(loads, (N, *loads.shape)).copy()
+    for c, f in enumerate(specs[:k]):
+        loads[:, f.slot, :3] += x[:, c, :3] + np.cross(pc[:, c], x[:, c, 3:])
+        loads[:, f.slot, 3:] += x[:, c, 3:]
+    tau = dynamics.inverse_dynamics(model, q, qd, qdd, ftip, base=base, fext=loads, threads=threads)
+    residual = tau[:, :6]
+    weight = model.total_mass() * float(np.linalg.norm(model.gravity))
+    scale = np.maximum(np.linalg.norm(r, axis=1), weight)
+    ok = np.linalg.norm(residual, axis=1) <= RTOL * np.where(scale > 0, scale, 1.0)
+    ok &= constraints_met(contacts, x, Rc, act)
+    result = ContactResult(x, tau[:, 6:], residual, ok, act, pc)
+    if single:
+        return ContactResult(*(a[0] for a in result))
+    return result
+
+
+def _solve(contacts, d, act, w, b, x):
+    """Fill x (N, k, 6) with the minimum-norm (least-squares) wrenches of each row, rows
+    grouped by their set of active contacts. ``d`` (N, k, 3): the points from {b}'s origin
+    in {0}; ``b`` (N, 6) the residual in {0}'s axes about {b}'s origin."""
+    k = len(contacts)
+    if k == 0 or not act.any():
+        return
+    code = act.astype(np.int64) @ (1 << np.arange(k, dtype=np.int64))
+    for pattern in np.unique(code):
+        if pattern == 0:
+            continue
+        rows = np.flatnonzero(code == pattern)
+        on = [c for c in range(k) if pattern >> c & 1]
+        A, cols = _columns(contacts, on, d[rows], w)
+        y = _min_norm(A, b[rows], [contacts[c].kind for c in on], d[rows][:, on], w[on])
+        o = 0
+        for c, part in zip(on, cols):
+            size = len(part)
+            x[rows[:, None], c, part] = y[:, o : o + size] / w[c]
+            o += size
+
+
+def _columns(contacts, on, d, w):
+    """A (R, 6, m): the base equations' columns of the active contacts ``on``, each
+    divided by its weight; and each contact's slots in x (0..5 for (m, f), 3..5 for f)."""
+    blocks, cols = [], []
+    R = d.shape[0]
+    eye = np.broadcast_to(np.eye(3), (R, 3, 3))
+    for c in on:
+        D = _skew(d[:, c])
+        force = np.concatenate([D, eye], axis=1)  # (R, 6, 3): m = d x f, f
+        if contacts[c].kind == "point":
+            blocks.append(force / w[c])
+            cols.append([3, 4, 5])
+        else:
+            moment = np.concatenate([eye, np.zeros((R, 3, 3))], axis=1)
+            blocks.append(np.concatenate([moment, force], axis=2) / w[c])
+            cols.append([0, 1, 2, 3, 4, 5])
+    return np.concatenate(blocks, axis=2), cols
+
+
+def _min_norm(A, b, kinds, d, w):
+    """y (R, m) = A^+ b for each row: A (R, 6, m) of full row rank when a 6-D contact or
+    three points are active (y = A^T (A A^T)^-1 b), of full column rank for one point
+    (the least squares), rank 5 for two points (their null space, the internal force along
+    the line between them, removed)."""
+    m = A.shape[2]
+    At = A.transpose(0, 2, 1)
+    if any(kd != "point" for kd in kinds) or m > 6:
+        try:
+            z = np.linalg.solve(A @ At, b[..., None])
+            return (At @ z)[..., 0]
+        except np.linalg.LinAlgError:  # collinear points: the pseudo-inverse
+            return (np.linalg.pinv(A) @ b[..., None])[..., 0]
+    H = At @ A
+    if m == 6:  # two points: y_null = (w1 e, -w2 e), e from one point to the other
+        e = d[:, 1] - d[:, 0]
+        nul = np.concatenate([w[0] * e, -w[1] * e], axis=1)
+        nul /= np.linalg.norm(nul, axis=1, keepdims=True) + 1e-300
+        s = np.trace(H, axis1=1, axis2=2)[:, None, None] / 6
+        H = H + s * nul[:, :, None] * nul[:, None, :]
+    return np.linalg.solve(H, (At @ b[..., None]))[..., 0]
+
+
+def constraints_met(contacts, x, Rc, act) -> np.ndarray:
+    """(N,) bool: every active point or surface contact's wrench x (N, k, 6) (in {0}'s
+    axes) within its constraints, in the contact frame (rotations Rc (N, k, 3, 3)): f_n
+    >= 0 and |f_t| <= mu f_n (the exact cone); a surface's centre of pressure inside its
+    sole (about the contact point) and |m_z| within the bound of Caron et al. (2015)."""
+    N = x.shape[0]
+    ok = np.ones(N, dtype=bool)
+    for c, ct in enumerate(contacts):
+        if ct.kind == "free":
+            continue
+        f = np.einsum("nji,nj->ni", Rc[:, c], x[:, c, 3:])
+        m = np.einsum("nji,nj->ni", Rc[:, c], x[:, c, :3])
+        tol = CTOL * np.linalg.norm(f, axis=1)
+        fn = f[:, 2]
+        good = (fn >= -tol) & (np.hypot(f[:, 0], f[:, 1]) <= ct.mu * fn + tol)
+        if ct.kind == "surface":
+            x0, x1, y0, y1 = ct.sole
+            # CoP (about the point): p_x = -m_y / f_n, p_y = m_x / f_n.
+            good &= (-m[:, 1] >= x0 * fn - tol) & (-m[:, 1] <= x1 * fn + tol)
+            good &= (m[:, 0] >= y0 * fn - tol) & (m[:, 0] <= y1 * fn + tol)
+            X, Y = (x1 - x0) / 2, (y1 - y0) / 2
+            good &= np.abs(m[:, 2]) <= ct.mu * (X + Y) * fn + tol
+        ok &= good | ~act[:, c]
+    return ok
+
+
+def share_active(active) -> np.ndarray:
+    """(k,) the share of rows in which each contact is active (0..1)."""
+    active = np.asarray(active, dtype=bool)
+    return active.mean(axis=0) if active.shape[0] else np.zeros(active.shape[1])
+
+
+__all__ = [
+    "HEIGHT",
+    "KINDS",
+    "MU",
+    "SPEED",
+    "Contact",
+    "ContactResult",
+    "as_contacts",
+    "constraints_met",
+    "contact_wrenches",
+    "share_active",
+]
