@@ -191,25 +191,35 @@ def test_unique_wrenches_and_torques_are_recovered(robot, frames, points, kinds)
 )  # fmt: skip
 def test_minimum_norm_wrenches_reproduce_the_motion(robot, frames, kinds, weights):
     """More unknowns than the base's six equations (or two points: the force along the
-    line between them is free): rnea's wrenches and torques reproduce Pinocchio's motion,
-    and they are the weighted minimum-norm solution (a least-squares solve of the base
-    equations built from Pinocchio's placements)."""
+    line between them is free): rnea's wrenches and torques reproduce Pinocchio's motion;
+    they are the weighted minimum-norm solution (a least-squares solve of the base
+    equations built from Pinocchio's placements) where that one lies inside the points'
+    cones (mu 5), and otherwise inside the cones and no larger than the true wrenches
+    (inside cones of mu 0.5: a feasible solution)."""
     tw = Pin(robot)
     points = [(0.0, 0.0, 0.0)] * len(frames)
     res, truth = _solve(tw, frames, points, kinds, seed=11 + len(frames), weights=weights)
-    if "point" not in kinds:  # the minimum norm may leave a point's cone (ok then False)
-        assert res.ok.all()
+    assert res.ok.all()
     assert np.abs(res.residual).max() < 1e-8
     _reproduces(tw, res, truth, frames, points)
     w = np.ones(len(frames)) if weights is None else np.asarray(weights)
+    point = np.array([kd == "point" for kd in kinds])
     for r in range(len(truth["a"])):
         # The base residual without contacts is what the contacts supply.
-        full = np.zeros(tw.pm.nv)
-        full[tw.iv] = res.tau[r]
         rp = pin.rnea(tw.pm, tw.data, truth["pq"][r], truth["pv"][r], truth["a"][r])
         b = np.r_[rp[3:6], rp[:3]]
         ref = _min_norm_reference(tw, truth["pq"][r], frames, points, kinds, b, w)
-        assert _rel(res.wrenches[r], ref) < 1e-8
+        pts, _, _ = tw.points(truth["pq"][r], frames, points)
+        local = np.array([R.T @ x[3:] for (_, R), x in zip(pts, ref)])
+        inside = local[:, 2] >= np.hypot(local[:, 0], local[:, 1]) / 5.0
+        if inside[point].all():
+            assert _rel(res.wrenches[r], ref) < 1e-8
+        else:
+            got = np.array([R.T @ x[3:] for (_, R), x in zip(pts, res.wrenches[r])])
+            fn = got[point, 2]
+            assert (np.abs(got[point, :2]) <= 5.0 * fn[:, None] + 1e-8 * 80).all()
+            norm = (w[:, None] ** 2 * res.wrenches[r] ** 2).sum()
+            assert norm <= (w[:, None] ** 2 * truth["W"][r] ** 2).sum() * (1 + 1e-9)
     if len(frames) == 2 and kinds == ["point", "point"]:
         # The truth differs from the minimum norm only by an internal force along the line.
         pts = [tw.points(truth["pq"][r], frames, points)[0] for r in range(len(truth["a"]))]
@@ -311,36 +321,33 @@ def test_measured_loads_and_one_row():
     np.testing.assert_allclose(one.wrenches, res0.wrenches[2], rtol=1e-12, atol=1e-12)
 
 
-def test_cone_check_flags_rows():
-    """A point contact's wrench outside its friction cone (here mu 0: any tangential
-    force) flags the row, though the base equations are met."""
+def test_friction_cone_flags_rows():
+    """A point contact whose only wrench that meets the base equations is outside its
+    friction cone (here mu 0: any tangential force) flags the row: the force stays in the
+    cone (normal to the foot) and a residual remains; with mu 0.6 (the truth's cone is
+    0.5) the rows are explained."""
     tw = Pin(QUAD)
-    pose, twist, dtwist, q, qd, qdd, _tau, _W, _pq, _pv, _a = _motion(
+    pose, twist, dtwist, q, qd, qdd, _tau, W, pq, _pv, _a = _motion(
         tw, 9, FEET[:1], [(0, 0, 0)], ["point"]
     )
     base = rnea.BaseState(pose, twist, dtwist)
     act = np.ones((6, 1), bool)
-    loose = rnea.contact_wrenches(
-        tw.model,
-        q,
-        qd,
-        qdd,
-        base=base,
-        contacts=[Contact("f", FEET[0], kind="point", mu=0.6)],
-        active=act,
-    )
-    tight = rnea.contact_wrenches(
-        tw.model,
-        q,
-        qd,
-        qdd,
-        base=base,
-        contacts=[Contact("f", FEET[0], kind="point", mu=0.0)],
-        active=act,
-    )
+
+    def solve(mu):
+        contact = Contact("f", FEET[0], kind="point", mu=mu)
+        return rnea.contact_wrenches(
+            tw.model, q, qd, qdd, base=base, contacts=[contact], active=act
+        )
+
+    loose, tight = solve(0.6), solve(0.0)
     assert loose.ok.all()
+    assert _rel(loose.wrenches, W) < 1e-8
     assert not tight.ok.any()
-    np.testing.assert_array_equal(loose.wrenches, tight.wrenches)
+    assert (np.linalg.norm(tight.residual, axis=1) > 1e-3).all()
+    for r in range(6):
+        ((_, R),) = tw.points(pq[r], FEET[:1], [(0, 0, 0)])[0]
+        local = R.T @ tight.wrenches[r, 0, 3:]
+        np.testing.assert_allclose(local[:2], 0, atol=1e-9 * abs(local[2]) + 1e-12)
 
 
 @pytest.mark.parametrize(

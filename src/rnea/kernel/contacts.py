@@ -289,7 +289,14 @@ def contact_wrenches(
         [np.einsum("nij,nj->ni", Rb, r[:, :3]), np.einsum("nij,nj->ni", Rb, r[:, 3:])], axis=1
     )
     x = np.zeros((N, k, 6))
-    _solve(contacts, pc - pb[:, None], act, w, b, x)
+    d = pc - pb[:, None]
+    qp_rows = _constrained_rows(contacts, act)
+    _solve(contacts, d, act & ~qp_rows[:, None], w, b, x)
+    qp_ok = np.ones(N, dtype=bool)
+    if qp_rows.any():
+        qp_ok[qp_rows] = _qp(
+            contacts, d[qp_rows], act[qp_rows], w, b[qp_rows], Rc[qp_rows], x, qp_rows, threads
+        )
     # The kernel's loads: each wrench about {0}'s origin on the link its frame is fixed to.
     loads = np.zeros((N, model.n + 1, 6)) if fext is None else np.array(fext, dtype=np.float64)
     if loads.ndim == 2:
@@ -302,7 +309,9 @@ def contact_wrenches(
     weight = model.total_mass() * float(np.linalg.norm(model.gravity))
     scale = np.maximum(np.linalg.norm(r, axis=1), weight)
     ok = np.linalg.norm(residual, axis=1) <= RTOL * np.where(scale > 0, scale, 1.0)
-    ok &= constraints_met(contacts, x, Rc, act)
+    ok &= qp_ok
+    if _contact_qp() is None:
+        ok &= constraints_met(contacts, x, Rc, act)
     result = ContactResult(x, tau[:, 6:], residual, ok, act, pc)
     if single:
         return ContactResult(*(a[0] for a in result))
@@ -329,6 +338,40 @@ def _solve(contacts, d, act, w, b, x):
             size = len(part)
             x[rows[:, None], c, part] = y[:, o : o + size] / w[c]
             o += size
+
+
+def _contact_qp():
+    """The per-row QP module, or None where it is not part of this installation."""
+    try:
+        from . import contact_qp
+    except ImportError:
+        return None
+    return contact_qp
+
+
+def _constrained_rows(contacts, act) -> np.ndarray:
+    """(N,) bool: the rows the QP solves, those with a point or surface contact active;
+    none without the QP module."""
+    if _contact_qp() is None:
+        return np.zeros(act.shape[0], dtype=bool)
+    constrained = np.array([c.kind != "free" for c in contacts], dtype=bool)
+    return act[:, constrained].any(axis=1)
+
+
+def _qp(contacts, d, act, w, b, Rc, x, rows, threads) -> np.ndarray:
+    """Solve ``rows`` by the QP (:func:`rnea.kernel.contact_qp.solve`: the weighted
+    minimum norm inside the cones, else the least residual), filling x; their ok."""
+    qp = _contact_qp()
+    on = list(range(len(contacts)))
+    A, cols = _columns(contacts, on, d, np.ones(len(contacts)))
+    weights = np.concatenate([np.full(len(c), w[i] ** 2) for i, c in enumerate(cols)])
+    blocks = [qp.Block(c.kind, c.mu, c.sole) for c in contacts]
+    got = qp.solve(A, b, blocks, weights, act, rotations=Rc, threads=threads)
+    o = 0
+    for c, part in enumerate(cols):
+        x[rows, c, part[0] : part[-1] + 1] = got.x[:, o : o + len(part)]
+        o += len(part)
+    return got.ok
 
 
 def _columns(contacts, on, d, w):
