@@ -86,6 +86,16 @@ from .options import (
 )
 @ftip_option
 @load_option
+@click.option(
+    "--external-loads",
+    type=click.Path(dir_okay=False),
+    default=None,
+    metavar="LOADS.xml",
+    help="An OpenSim ExternalLoads file: its ExternalForces (applied_to_body, "
+    "force/point_expressed_in_body, force/point/torque_identifier) and their datafile "
+    ".mot (ground reaction forces) as measured loads, taken at the rows' times "
+    "(interpolated linearly between the file's samples), added to any --load.",
+)
 @table_options
 @handle_errors
 def torques(
@@ -101,6 +111,7 @@ def torques(
     actuated,
     ftip,
     loads,
+    external_loads,
     output,
     debug,
     options,
@@ -120,6 +131,7 @@ def torques(
     model = load_model(robot, options)
     if model.loops is not None or actuated is not None:
         given = dict(out_dir=out_dir, dump_dir=dump_dir, ftip=ftip, loads=loads, jobs=jobs)
+        given["external_loads"] = external_loads
         given.update(mimic_torques=mimic_torques, scheduler=scheduler)
         return _closed_loops(model, trajectory, output, actuated, options, given)
     base_velocity = options.base_velocity  # --base-velocity, as every table command
@@ -132,6 +144,8 @@ def torques(
             "FILE); for a batch, convert the bags with `rnea import-bag` first"
         )
     if out_dir is not None:
+        if external_loads is not None:
+            fail("--external-loads is for one TRAJ (with -o FILE), not --out-dir batches yet")
         if output != "-":
             fail("-o/--output is for one TRAJ; with --out-dir outputs are named after inputs")
         from rnea.jobs.plan import Options, Robot
@@ -203,6 +217,7 @@ def torques(
         dump_dir=dump_dir,
         ftip=ftip,
         loads=loads,
+        external_loads=external_loads,
         base_velocity=base_velocity,
         mimic_torques=mimic_torques,
         options=options,
@@ -221,7 +236,8 @@ def _closed_loops(model, trajectory, output, actuated, options, given):
 
     if model.loops is None:
         fail(f"--actuated is for a robot with closed loops; {model.name} has none")
-    other = ("out_dir", "dump_dir", "loads", "mimic_torques", "jobs", "scheduler")
+    other = ("out_dir", "dump_dir", "loads", "external_loads", "mimic_torques", "jobs")
+    other += ("scheduler",)
     taken = [k for k in other if given[k]]
     if taken:
         fail(f"{flag(taken[0])} is not for a robot with closed loops ({model.name}) yet")

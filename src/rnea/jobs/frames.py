@@ -213,6 +213,7 @@ def torques(
     columns=None,
     ftip=None,
     loads=(),
+    external_loads=None,
     derive=False,
     derive_method: str | None = None,
     derive_window=None,
@@ -248,6 +249,9 @@ def torques(
         ftip: A constant tip wrench (6,) in {n+1} (N m, N), for tables without ftip
             columns.
         loads: Loads as ``NAME=LINK`` strings (columns ``NAME_fx`` .. in {0}).
+        external_loads: An OpenSim ExternalLoads file (path): its forces and their
+            datafile (.mot) as loads too, at the table's times (it needs a time column;
+            see :mod:`rnea.io.external_loads`).
         derive: False, True or "auto", "qdd" or "all" (or a
             :class:`rnea.jobs.differentiate.Derivation`).
         derive_method: The derivation method (default "local").
@@ -303,6 +307,7 @@ def torques(
         columns=columns,
         ftip=ftip,
         loads=loads,
+        external_loads=external_loads,
         derive=derivation,
         base_velocity=base_velocity,
         degrees=degrees,

@@ -82,6 +82,7 @@ def torques(
     rows_hint: int | None = None,
     ignore_extra: bool = False,
     loads=(),
+    external_loads=None,
     residual: dict | None = None,
     base_velocity: str = "body",
     mimic_torques: bool = False,
@@ -104,6 +105,9 @@ def torques(
     unless ``allow_nonfinite``). ``ignore_extra``: read a table with columns for joints past
     the robot's (q7 for 6 joints), which is otherwise an error. ``loads``: ``NAME=LINK``
     strings or :class:`rnea.io.loads.Load` (see :mod:`rnea.io.loads`), read per row.
+    ``external_loads``: an OpenSim ExternalLoads file (a path, or
+    :class:`rnea.io.external_loads.ExternalLoads`): its loads, at the rows' times, added to
+    them (the table needs a time column; a note in ``warnings`` says how the times met).
     With ``dump_dir``, also writes the per-link tables of :data:`DUMP_FILES` and
     :data:`JOINT_TORQUES_FILE` (tau = tau_rb + tau_armature + tau_viscous + tau_coulomb
     + tau_offset, columns tau_rb1..n, tau_armature1..n, ...). Returns the number of rows
@@ -186,6 +190,7 @@ def torques(
     compiled = None  # the compiled core, for every chunk
     bar = Progress("rnea torques", progress)
     try:
+        measured = _external_loads(model, external_loads, table)
         if dump_dir is not None:
             made_dir = _make_dump_dir(dump_dir)
         with OutputSet() as out:
@@ -223,6 +228,8 @@ def torques(
             for rows in chunks:
                 f = ftip_for(rows, ftip)
                 fe = fext_for(table, rows)
+                if measured is not None:
+                    fe = _add_external(measured, table, rows, fe)
                 base = base_for(table, rows, base_velocity)
                 if dumps:
                     # Mimic or ball joints: the recursion on the kernel joints' rows.
@@ -295,9 +302,57 @@ def torques(
         )
         if residual is not None:
             residual.update(found)
+    if measured is not None:
+        from .differentiate import Note
+
+        said.append(Note(measured.note()))
     if warnings is not None:
         warnings.extend(said)
     return TorquesRun(total, found, said)
+
+
+def _external_loads(model: Model, external_loads, table: InputTable):
+    """An :class:`rnea.io.external_loads.Alignment` of ``external_loads`` (a path or a
+    read file) on ``model`` (None without); a table without a time column is an error."""
+    if external_loads is None:
+        return None
+    from ..io import external_loads as opensim_loads
+
+    if isinstance(external_loads, (str, os.PathLike)):
+        external_loads = opensim_loads.read(external_loads)
+    bodies = opensim_loads.resolve(external_loads, model)
+    if not table.time_name:
+        raise RneaError(
+            "no time column: the loads of `external_loads` "
+            f"({os.path.basename(external_loads.source)}) are taken at the rows' times (a "
+            "column t or time)",
+            table.source,
+            "header",
+            params=("external_loads",),
+        )
+    align = opensim_loads.Alignment(external_loads)
+    align.bodies = bodies
+    return align
+
+
+def _add_external(measured, table: InputTable, rows: Rows, fe):
+    """``fe`` (None, or the kernel's loads of the chunk) plus the external loads of
+    ``measured`` (an Alignment) at the chunk's times and poses; counts the rows."""
+    from ..io import external_loads as opensim_loads
+
+    loads = measured.loads
+    reader = table.reader
+
+    def where(r):
+        k = rows.file_row(r)
+        return f"row {k + 1}" if reader.parquet else f"line {reader.line_of_row(k)} (row {k + 1})"
+
+    opensim_loads.check_times(loads, rows.t, table.source, where)
+    q = table.model.coordinates.kernel_rows(rows["q"])[0]
+    more = opensim_loads.fext(table.model, loads, measured.bodies, rows.t, q, rows["base_pose"])
+    measured.rows += rows.t.size
+    measured.exact += int(loads.on_samples(rows.t).sum())
+    return more if fe is None else fe + more
 
 
 def _kernel_rows(model: Model, rows: Rows) -> tuple[Rows, Model]:
