@@ -20,6 +20,8 @@ from conftest import invoke
 from conftest import read_csv as read_table
 
 BIPED = Path(__file__).parent / "data" / "gait_biped.yaml"
+#: The same walker with OpenSim's pelvis: six coordinates on a fixed base (pelvis_tx ...).
+BIPED_6DOF = Path(__file__).parent / "data" / "gait_biped_6dof.yaml"
 BASE = ["base_x", "base_y", "base_z", "base_qw", "base_qx", "base_qy", "base_qz"]
 TWIST = ["base_wx", "base_wy", "base_wz", "base_vx", "base_vy", "base_vz"]
 DTWIST = ["base_d" + c[5:] for c in TWIST]
@@ -110,11 +112,12 @@ def grf(t, seed):
 
 
 def true_fext(model, q, base, cols):
-    """The kernel's loads (N, n + 1, 6) of FORCES, each frame placed by the compiled frame
-    kinematics (rnea.frame_placements), not the loads' own link poses."""
+    """The kernel's loads (N, n + 1, 6) of FORCES (a fixed base: (N, n, 6)), each frame
+    placed by the compiled frame kinematics (rnea.frame_placements), not the loads' own
+    link poses."""
     N = q.shape[0]
-    fe = np.zeros((N, model.n + 1, 6))
-    names = ["pelvis", *model.link_names]
+    names = ([model.base_name] if model.floating else []) + list(model.link_names)
+    fe = np.zeros((N, len(names), 6))
     bodies = sorted({b for f in FORCES for b in f[1:4] if b != "ground"})
     T = dict(zip(bodies, np.moveaxis(rnea.frame_placements(model, q, bodies, base=base), 1, 0)))
     T["ground"] = np.broadcast_to(np.eye(4), (N, 4, 4))
@@ -141,28 +144,25 @@ def true_fext(model, q, base, cols):
     return fe
 
 
-def write_gait(directory, seed, N=60, grf_every=1, grf_rows=None, xml="loads.xml"):
-    """gait.mot, grf.mot and loads.xml in ``directory`` and the true (N, 6 + n) output
-    (base_mx..base_fz, tau): the ground reactions sampled every ``grf_every``-th of the
-    coordinates' steps (then linear between the samples, as rnea takes them)."""
-    model = rnea.load_robot(BIPED)
+def write_gait(directory, seed, N=60, grf_every=1, grf_rows=None, robot=BIPED):
+    """(model, the true (N, 6 + n) output: base_mx..base_fz, tau; a fixed base's tau):
+    gait.mot, grf.mot and loads.xml in ``directory``, the ground reactions sampled every
+    ``grf_every``-th of the coordinates' steps or at ``grf_rows`` (then linear between the
+    samples, as rnea takes them)."""
+    model = rnea.load_robot(robot)
     t, q, qd, qdd, pose, twist, dtwist = gait(model, N, seed)
-    header = ["time", *BASE, *TWIST, *DTWIST]
-    header += [*model.joint_names, *(j + "_u" for j in model.joint_names)]
+    base = [*BASE, *TWIST, *DTWIST] if model.floating else []
+    header = ["time", *base, *model.joint_names, *(j + "_u" for j in model.joint_names)]
     header += [j + "_dudt" for j in model.joint_names]
-    write_mot(
-        directory / "gait.mot",
-        "gait",
-        header,
-        np.hstack([t[:, None], pose, twist, dtwist, q, qd, qdd]),
-    )
+    motion = [pose, twist, dtwist] if model.floating else []
+    write_mot(directory / "gait.mot", "gait", header, np.hstack([t[:, None], *motion, q, qd, qdd]))
     step = (t[1] - t[0]) / grf_every
     tg = np.arange((N - 1) * grf_every + 1) * step + t[0] if grf_rows is None else grf_rows
     cols = grf(tg, seed)
     write_mot(directory / "grf.mot", "grf", ["time", *cols], np.column_stack([tg, *cols.values()]))
-    write_xml(directory / xml, "grf.mot")
+    write_xml(directory / "loads.xml", "grf.mot")
     at_t = {k: np.interp(t, tg, v) for k, v in cols.items()}
-    base = rnea.BaseState(pose, twist, dtwist)
+    base = rnea.BaseState(pose, twist, dtwist) if model.floating else None
     fe = true_fext(model, q, base, at_t)
     return model, rnea.inverse_dynamics(model, q, qd, qdd, base=base, fext=fe)
 
@@ -204,6 +204,28 @@ def test_gait_moments_and_pelvis_residuals(tmp_path, seed):
     # The loads matter: without them the residual is far from the loaded one.
     invoke(["torques", BIPED, tmp_path / "gait.mot", "-o", tmp_path / "bare.csv"])
     assert rel(np.column_stack([read_csv(tmp_path / "bare.csv")[c] for c in names]), truth) > 0.1
+
+
+def test_opensim_pelvis_coordinates(tmp_path):
+    """The walker with OpenSim's six pelvis coordinates, written as OpenSim's inverse
+    dynamics names its output (.sto): pelvis_tx_force ... pelvis_tilt_moment ..., each
+    joint's moment, to 1e-9."""
+    _, truth = write_gait(tmp_path, 6, robot=BIPED_6DOF)
+    out = tmp_path / "inverse_dynamics.sto"
+    r = invoke([
+        "torques", BIPED_6DOF, tmp_path / "gait.mot", "--external-loads", tmp_path / "loads.xml",
+        "-o", out,
+    ])  # fmt: skip
+    assert r.exit_code == 0, r.output
+    names, _, values = opensim_loads.read_table(out, "inverse_dynamics.sto")
+    assert names[:4] == [
+        "pelvis_tx_force",
+        "pelvis_ty_force",
+        "pelvis_tz_force",
+        "pelvis_tilt_moment",
+    ]
+    assert names[-1] == "lumbar_extension_moment"
+    assert rel(values, truth) < 1e-9
 
 
 def test_interpolated_between_samples(tmp_path):
