@@ -206,6 +206,29 @@ def test_gait_moments_and_pelvis_residuals(tmp_path, seed):
     assert rel(np.column_stack([read_csv(tmp_path / "bare.csv")[c] for c in names]), truth) > 0.1
 
 
+def test_with_load_columns(tmp_path):
+    """--external-loads with --load: both act (the inverse dynamics is linear in the
+    loads: the load's own share from the library added to the true torques)."""
+    model, truth = write_gait(tmp_path, 8, N=30)
+    names, t, data = opensim_loads.read_table(tmp_path / "gait.mot", "gait.mot")
+    push = np.random.default_rng(0).normal(size=(t.size, 3)) * 40.0
+    header = ["time", *names, "push_fx", "push_fy", "push_fz"]
+    write_mot(tmp_path / "gait.mot", "gait", header, np.column_stack([t, data, push]))
+    out = tmp_path / "o.csv"
+    args = ["torques", BIPED, tmp_path / "gait.mot", "--load", "push=torso"]
+    r = invoke([*args, "--external-loads", tmp_path / "loads.xml", "-o", out])
+    assert r.exit_code == 0, r.output
+    _, q, qd, qdd, pose, twist, dtwist = gait(model, t.size, 8)
+    base = rnea.BaseState(pose, twist, dtwist)
+    fe = np.zeros((t.size, model.n + 1, 6))
+    at = rnea.frame_placements(model, q, ["torso"], base=base)[:, 0, :3, 3]
+    fe[:, 1 + model.link_names.index("torso")] = np.hstack([np.cross(at, push), push])
+    share = rnea.inverse_dynamics(model, q, qd, qdd, base=base, fext=fe)
+    share -= rnea.inverse_dynamics(model, q, qd, qdd, base=base)
+    got = read_csv(out)
+    assert rel(np.column_stack([got[c] for c in got if c != "time"]), truth + share) < 1e-9
+
+
 def test_opensim_pelvis_coordinates(tmp_path):
     """The walker with OpenSim's six pelvis coordinates, written as OpenSim's inverse
     dynamics names its output (.sto): pelvis_tx_force ... pelvis_tilt_moment ..., each
@@ -293,6 +316,10 @@ def test_read_identifiers(tmp_path):
     np.testing.assert_array_equal(ld.values([0.0]), [[1, 2, 3, 4]])
 
 
+def edit(path, old, new):
+    path.write_text(path.read_text().replace(old, new))
+
+
 def one_force(directory, rows):
     """grf.mot of ``rows`` (time, a force) and loads.xml with that one force on calcn_r."""
     cols = ["time", "ground_force_vx", "ground_force_vy", "ground_force_vz"]
@@ -333,6 +360,8 @@ def force_xml(directory, body="calcn_r", fin="ground", fid="ground_force_v", pid
         (lambda d: one_force(d, [[0.0, 1, 2, float("nan")]]), ["grf.mot: line 8", "not finite"]),
         (lambda d: (d / "loads.xml").write_text("<ExternalLoads><objects/></ExternalLoads>"),
          ["loads.xml", "no <datafile>"]),
+        (lambda d: edit(d / "grf.mot", "nRows=5", "nRows=6"),
+         ["grf.mot", "nRows=6 in the header, but 5 data rows"]),
     ],
 )  # fmt: skip
 def test_errors(tmp_path, fails, change, fragments):

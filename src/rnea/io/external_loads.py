@@ -295,6 +295,10 @@ def read_table(path, source) -> tuple[list, np.ndarray, np.ndarray]:
         rows.append((line + k, values))
     if not rows:
         raise TrajectoryError("no data rows", source)
+    if layout.rows is not None and layout.rows != len(rows):
+        raise TrajectoryError(
+            f"nRows={layout.rows} in the header, but {len(rows)} data rows", source
+        )
     table = np.array([v for _, v in rows], dtype=np.float64)
     time = table[:, 0]
     steps = np.diff(time)
