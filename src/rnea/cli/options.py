@@ -64,6 +64,7 @@ def _signals_raise():
 FLAGS = {
     "allow_nonfinite": "--allow-nan",
     "loads": "--load",
+    "contacts": "--contact",
     "f_base": "--base-frequency",
 }
 #: Per command, the arguments whose flag differs there (``rnea excite --q-limits``).

@@ -96,6 +96,62 @@ from .options import (
     ".mot (ground reaction forces) as measured loads, taken at the rows' times "
     "(interpolated linearly between the file's samples), added to any --load.",
 )
+@click.option(
+    "--contact",
+    "contacts",
+    multiple=True,
+    metavar="NAME=LINK[:x,y,z]",
+    help="A floating base's contact NAME on link (or frame) LINK, at x,y,z in its frame "
+    "(m; default its origin): per row, the wrench it supplies so that the contacts explain "
+    "the base residual, written as NAME_fx..NAME_fz (NAME_mx..mz too unless a --point) in "
+    "{0} after base_mx..base_fz, then tau with those wrenches, residual_mx..residual_fz "
+    "and contact_ok. Free (a 6-D wrench) unless --point or --sole. Active per row from "
+    "columns NAME_active (0/1), else by --contact-height and --contact-speed. Repeatable.",
+)
+@click.option(
+    "--point",
+    multiple=True,
+    metavar="NAME[,NAME...]",
+    help="Make these contacts points: a force only, unilateral, inside the friction cone "
+    "--mu about the frame's z axis.",
+)
+@click.option(
+    "--mu",
+    multiple=True,
+    metavar="MU|NAME=MU",
+    help="The friction coefficient of the point and surface contacts (default 0.7), or of "
+    "one (NAME=MU). Repeatable.",
+)
+@click.option(
+    "--sole",
+    multiple=True,
+    metavar="NAME=x0,x1,y0,y1",
+    help="Make contact NAME a surface: a rectangle in its frame's x, y axes around the "
+    "contact point (m); its centre of pressure stays inside, its yaw moment within "
+    "friction. Repeatable.",
+)
+@click.option(
+    "--weights",
+    multiple=True,
+    metavar="NAME=W",
+    help="The weight of a contact's wrench in the norm minimised (default 1): a heavier "
+    "contact carries less. Repeatable.",
+)
+@click.option(
+    "--contact-height",
+    type=float,
+    default=None,
+    metavar="H",
+    help="Without NAME_active columns: a contact is active where its point is at most H "
+    "above z = 0 in {0} (m; default 0.02) ...",
+)
+@click.option(
+    "--contact-speed",
+    type=float,
+    default=None,
+    metavar="S",
+    help="... and at most S fast in {0} (m/s; default 0.1).",
+)
 @table_options
 @handle_errors
 def torques(
@@ -112,6 +168,13 @@ def torques(
     ftip,
     loads,
     external_loads,
+    contacts,
+    point,
+    mu,
+    sole,
+    weights,
+    contact_height,
+    contact_speed,
     output,
     debug,
     options,
@@ -126,12 +189,18 @@ def torques(
     with closed loops (loops: in its YAML) reads its independent joints' columns and writes
     tau_NAME per actuated joint, each loop's wrench loop_NAME_.. and a singular column.
     """
+    from rnea.jobs.contacts import setup
     from rnea.jobs.torques import torques as run
 
+    plan = setup(
+        contacts, point=point, mu=mu, sole=sole, weights=weights,
+        contact_height=contact_height, contact_speed=contact_speed,
+    )  # fmt: skip
     model = load_model(robot, options)
     if model.loops is not None or actuated is not None:
         given = dict(out_dir=out_dir, dump_dir=dump_dir, ftip=ftip, loads=loads, jobs=jobs)
         given["external_loads"] = external_loads
+        given["contacts"] = plan
         given.update(mimic_torques=mimic_torques, scheduler=scheduler)
         return _closed_loops(model, trajectory, output, actuated, options, given)
     base_velocity = options.base_velocity  # --base-velocity, as every table command
@@ -146,6 +215,8 @@ def torques(
     if out_dir is not None:
         if external_loads is not None:
             fail("--external-loads is for one TRAJ (with -o FILE), not --out-dir batches yet")
+        if plan is not None:
+            fail("--contact is for one TRAJ (with -o FILE), not --out-dir batches yet")
         if output != "-":
             fail("-o/--output is for one TRAJ; with --out-dir outputs are named after inputs")
         from rnea.jobs.plan import Options, Robot
@@ -218,6 +289,7 @@ def torques(
         ftip=ftip,
         loads=loads,
         external_loads=external_loads,
+        contacts=plan,
         base_velocity=base_velocity,
         mimic_torques=mimic_torques,
         options=options,
@@ -237,7 +309,7 @@ def _closed_loops(model, trajectory, output, actuated, options, given):
     if model.loops is None:
         fail(f"--actuated is for a robot with closed loops; {model.name} has none")
     other = ("out_dir", "dump_dir", "loads", "external_loads", "mimic_torques", "jobs")
-    other += ("scheduler",)
+    other += ("scheduler", "contacts")
     taken = [k for k in other if given[k]]
     if taken:
         fail(f"{flag(taken[0])} is not for a robot with closed loops ({model.name}) yet")

@@ -214,6 +214,7 @@ def torques(
     ftip=None,
     loads=(),
     external_loads=None,
+    contacts=None,
     derive=False,
     derive_method: str | None = None,
     derive_window=None,
@@ -252,6 +253,13 @@ def torques(
         external_loads: An OpenSim ExternalLoads file (path): its forces and their
             datafile (.mot) as loads too, at the table's times (it needs a time column;
             see :mod:`rnea.io.external_loads`).
+        contacts: A floating base's contacts: ``NAME=LINK[:x,y,z]`` strings (free 6-D
+            wrenches), :class:`rnea.Contact` objects, or a
+            :class:`rnea.jobs.contacts.ContactSetup` (``setup(contacts, point=, mu=,
+            sole=, weights=, contact_height=, contact_speed=)``, as the command line's
+            options); the output then has each contact's
+            wrench after base_mx..base_fz, tau with them, residual_mx..residual_fz and
+            contact_ok (see :mod:`rnea.jobs.contacts`; ``NAME_active`` columns are read).
         derive: False, True or "auto", "qdd" or "all" (or a
             :class:`rnea.jobs.differentiate.Derivation`).
         derive_method: The derivation method (default "local").
@@ -308,6 +316,7 @@ def torques(
         ftip=ftip,
         loads=loads,
         external_loads=external_loads,
+        contacts=contacts,
         derive=derivation,
         base_velocity=base_velocity,
         degrees=degrees,

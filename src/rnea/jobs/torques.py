@@ -83,6 +83,7 @@ def torques(
     ignore_extra: bool = False,
     loads=(),
     external_loads=None,
+    contacts=None,
     residual: dict | None = None,
     base_velocity: str = "body",
     mimic_torques: bool = False,
@@ -105,6 +106,10 @@ def torques(
     unless ``allow_nonfinite``). ``ignore_extra``: read a table with columns for joints past
     the robot's (q7 for 6 joints), which is otherwise an error. ``loads``: ``NAME=LINK``
     strings or :class:`rnea.io.loads.Load` (see :mod:`rnea.io.loads`), read per row.
+    ``contacts``: a floating base's contacts (``NAME=LINK[:x,y,z]`` strings,
+    :class:`rnea.Contact` objects or a :class:`rnea.jobs.contacts.ContactSetup`): the
+    output then has the contact wrenches after base_mx..base_fz, tau with them, the
+    remaining residual and contact_ok (see :mod:`rnea.jobs.contacts`).
     ``external_loads``: an OpenSim ExternalLoads file (a path, or
     :class:`rnea.io.external_loads.ExternalLoads`): its loads, at the rows' times, added to
     them (the table needs a time column; a note in ``warnings`` says how the times met).
@@ -176,6 +181,16 @@ def torques(
         options=options,
         derive_hint=True,
     )
+    plan = None
+    if contacts:
+        from . import contacts as contact_job
+
+        try:
+            plan = contact_job.setup(contacts)
+            contact_job.prepare(plan, model, table, dump_dir=dump_dir, mimic_torques=mimic_torques)
+        except BaseException:
+            table.close()
+            raise
     tcol = [table.time_name] if table.time_name else []
     total = 0
     made_dir = False
@@ -200,8 +215,10 @@ def torques(
                     output_header(
                         model,
                         list(BASE_OUTPUT[:nb])
+                        + ([] if plan is None else plan.wrench_columns())
                         + output_columns(model, "tau")
-                        + (mimic_columns(model) if mimic_torques else []),
+                        + (mimic_columns(model) if mimic_torques else [])
+                        + ([] if plan is None else plan.after_columns()),
                         dest,
                         options,
                         table.time_name,
@@ -258,6 +275,8 @@ def torques(
                     dumps[JOINT_TORQUES_FILE].write(
                         with_time(rows, np.column_stack([parts[p] for p in JOINT_TORQUE_PARTS]))
                     )
+                elif plan is not None:  # the contact wrenches, tau with them, what remains
+                    tau = contact_job.rows(plan, model, table, rows, f, fe, base, threads)
                 elif trivial:
                     tau = dynamics.inverse_dynamics(
                         model,
@@ -306,6 +325,8 @@ def torques(
         from .differentiate import Note
 
         said.append(Note(measured.note()))
+    if plan is not None:
+        said.extend(contact_job.notes(plan))
     if warnings is not None:
         warnings.extend(said)
     return TorquesRun(total, found, said)

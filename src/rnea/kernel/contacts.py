@@ -186,6 +186,8 @@ class ContactResult(NamedTuple):
         :data:`RTOL`) with their constraints met.
     active (N, k) bool: the contacts that were active.
     points (N, k, 3): the contact points in {0} (m).
+    required (N, 6): the base residual (m, f) on {b} in {b} before the contacts, what
+        they had to supply (the measured loads ``fext`` counted).
     """
 
     wrenches: np.ndarray
@@ -194,6 +196,7 @@ class ContactResult(NamedTuple):
     ok: np.ndarray
     active: np.ndarray
     points: np.ndarray
+    required: np.ndarray
 
 
 def _skew(d) -> np.ndarray:
@@ -312,7 +315,7 @@ def contact_wrenches(
     ok &= qp_ok
     if _contact_qp() is None:
         ok &= constraints_met(contacts, x, Rc, act)
-    result = ContactResult(x, tau[:, 6:], residual, ok, act, pc)
+    result = ContactResult(x, tau[:, 6:], residual, ok, act, pc, r)
     if single:
         return ContactResult(*(a[0] for a in result))
     return result
