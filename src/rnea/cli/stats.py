@@ -55,6 +55,15 @@ SHOWN_INTERVALS = 10
     "joint, kind, limit, start, end, rows, peak, t_peak.",
 )
 @click.option(
+    "--contact-figures",
+    default=None,
+    metavar="FILE",
+    help="A table with contact wrenches (rnea torques --contact): also write the "
+    "per-contact figures to FILE (.csv or .parquet): contact, peak_force, t_peak, "
+    "rms_force, peak_fx, peak_fy, peak_fz, peak_moment, in_contact (printed after the "
+    "joints' without -o).",
+)
+@click.option(
     "--check-limits",
     is_flag=True,
     help=f"Exit with status {LIMITS_EXCEEDED} when a limit is exceeded (the "
@@ -77,6 +86,7 @@ def stats(
     trajectory,
     output,
     intervals,
+    contact_figures,
     check_limits,
     allow_nan,
     effort_scale,
@@ -100,10 +110,12 @@ def stats(
     from .options import fail, load_model
 
     model = load_model(robot, options) if robot is not None else None
-    outs = [p for p in (output, intervals) if p not in (None, "-")]
+    outs = [p for p in (output, intervals, contact_figures) if p not in (None, "-")]
     check_distinct_paths([p for p in (table, trajectory, robot) if p], outs)
     if intervals == "-":
         fail("--intervals needs a file name")
+    if contact_figures == "-":
+        fail("--contact-figures needs a file name")
     result = job.stats(
         table,
         model=model,
@@ -137,6 +149,13 @@ def stats(
     files = [] if output == "-" else [(output, result.columns)]
     if intervals is not None:
         files.append((intervals, job.intervals_columns(result.intervals)))
+    if contact_figures is not None:
+        if result.contacts is None:
+            fail(
+                f"--contact-figures: {table} has no contact wrench columns "
+                "(NAME_fx NAME_fy NAME_fz)"
+            )
+        files.append((contact_figures, result.contacts))
     job.write_tables(files)
     if output == "-":
         click.echo(result.text(), nl=False)

@@ -15,6 +15,14 @@ sampled log):
   margin is a limit exceeded, and every interval of consecutive rows over a limit
   (|tau_i| > effort_limit or |qd_i| > velocity_limit) is listed in :attr:`Stats.intervals`.
 
+A torques table with contact wrenches (``rnea torques --contact``: ``NAME_fx NAME_fy
+NAME_fz``, and ``NAME_mx NAME_my NAME_mz`` for a surface or free contact) also gets, per
+contact, in :attr:`Stats.contacts`: ``peak_force`` max |f| (N) and ``t_peak`` its first
+time, ``rms_force``, ``peak_fx`` .. ``peak_fz`` max |f_x| .. (in {0}), ``peak_moment`` max
+|m| (N m; NaN for a point contact) and ``in_contact``, the share of rows with a non-zero
+wrench. Any group of three columns ``NAME_fx NAME_fy NAME_fz`` but ``base_``, ``residual_``
+and ``ftip_`` is taken as a contact.
+
 A table of measured efforts that are not joint torques (motor currents) is scaled to joint
 torques first by ``effort_scale`` (:func:`rnea.effort_scale`: the robot's transmissions, or
 given), and every figure is of the torques.
@@ -37,6 +45,13 @@ BASE_COLUMNS = ("joint", "peak_abs", "t_peak", "rms", "mean_abs")
 POWER_COLUMNS = ("peak_power", "rms_power")
 EFFORT_COLUMNS = ("effort_limit", "effort_margin")
 VELOCITY_COLUMNS = ("velocity_limit", "velocity_margin")
+#: Columns of the per-contact figures (:attr:`Stats.contacts`).
+CONTACT_COLUMNS = (
+    "contact", "peak_force", "t_peak", "rms_force", "peak_fx", "peak_fy", "peak_fz",
+    "peak_moment", "in_contact",
+)  # fmt: skip
+#: Wrench column groups of a torques table that are not contacts.
+NOT_CONTACTS = ("base", "residual", "ftip")
 #: Columns of the intervals table (:attr:`Stats.intervals`, written by ``rnea stats``).
 INTERVAL_COLUMNS = ("joint", "kind", "limit", "start", "end", "rows", "peak", "t_peak")
 
@@ -70,6 +85,9 @@ class Stats:
     units: tuple = ()
     #: Non-finite values left out (only with ``allow_nonfinite``).
     skipped: int = 0
+    #: Per contact (a torques table's contact wrenches): CONTACT_COLUMNS -> values; None
+    #: without contact columns.
+    contacts: dict | None = None
 
     @property
     def exceeded(self) -> bool:
@@ -86,21 +104,25 @@ class Stats:
         )
 
     def text(self) -> str:
-        """The table as aligned text (numbers to 6 significant digits)."""
-        names = list(self.columns)
-        cells = [names] + [
-            [_cell(self.columns[c][r]) for c in names] for r in range(len(self.columns["joint"]))
-        ]
-        widths = [max(len(row[k]) for row in cells) for k in range(len(names))]
-        lines = []
-        for row in cells:
-            lines.append(
-                "  ".join(
-                    v.ljust(w) if k == 0 else v.rjust(w)
-                    for k, (v, w) in enumerate(zip(row, widths))
-                ).rstrip()
-            )
-        return "\n".join(lines) + "\n"
+        """The table as aligned text (numbers to 6 significant digits); the contacts'
+        figures after it, when there are some."""
+        out = _aligned(self.columns, "joint")
+        return out if self.contacts is None else out + "\n" + _aligned(self.contacts, "contact")
+
+
+def _aligned(columns: dict, key: str) -> str:
+    """``columns`` (name -> values, the first ``key`` the row names) as aligned text."""
+    names = list(columns)
+    cells = [names] + [[_cell(columns[c][r]) for c in names] for r in range(len(columns[key]))]
+    widths = [max(len(row[k]) for row in cells) for k in range(len(names))]
+    lines = []
+    for row in cells:
+        lines.append(
+            "  ".join(
+                v.ljust(w) if k == 0 else v.rjust(w) for k, (v, w) in enumerate(zip(row, widths))
+            ).rstrip()
+        )
+    return "\n".join(lines) + "\n"
 
 
 def _cell(v) -> str:
@@ -355,9 +377,13 @@ def stats(
                     "header",
                 )
             aligned = _Aligned(other, qd, columns.time_column(other.header))
+        contacts = _Contacts.of(header, set(tau))
         wanted = list(
             dict.fromkeys(
-                ([time_name] if time_name else []) + tau + (qd if aligned is None and qd else [])
+                ([time_name] if time_name else [])
+                + tau
+                + (qd if aligned is None and qd else [])
+                + (contacts.columns() if contacts else [])
             )
         )
         has_qd = qd is not None
@@ -393,13 +419,101 @@ def stats(
             elif has_qd:
                 Qd = np.column_stack([cols[c] for c in qd]) if chunk.rows else np.empty((0, n))
             acc.add(T, Qd, t)
+            if contacts is not None:
+                contacts.add(cols, t)
         if aligned is not None:
             aligned.check_end()
     finally:
         reader.close()
         for o in others:
             o.close()
-    return acc.result(joints, time_name is not None)
+    result = acc.result(joints, time_name is not None)
+    if contacts is not None:
+        result.contacts = contacts.result()
+    return result
+
+
+class _Contacts:
+    """The per-contact figures (:data:`CONTACT_COLUMNS`) of a torques table's contact
+    wrench columns, over its chunks; non-finite rows left out, contact by contact."""
+
+    def __init__(self, names, moments):
+        self.names, self.moments = names, moments
+        k = len(names)
+        self.peak = np.full(k, -np.inf)
+        self.t_peak = np.full(k, np.nan)
+        self.sum_sq = np.zeros(k)
+        self.peak_xyz = np.full((k, 3), -np.inf)
+        self.peak_m = np.full(k, -np.inf)
+        self.touching = np.zeros(k, dtype=np.int64)
+        self.count = np.zeros(k, dtype=np.int64)
+
+    @classmethod
+    def of(cls, header, taken) -> _Contacts | None:
+        """The contacts of ``header`` (groups NAME_fx NAME_fy NAME_fz not in ``taken`` nor
+        :data:`NOT_CONTACTS`), or None."""
+        have = set(header)
+        names, moments = [], []
+        for c in header:
+            if not c.endswith("_fx"):
+                continue
+            name = c[:-3]
+            f = [f"{name}_f{x}" for x in "xyz"]
+            if name in NOT_CONTACTS or not have.issuperset(f) or taken.intersection(f):
+                continue
+            names.append(name)
+            moments.append(have.issuperset(f"{name}_m{x}" for x in "xyz"))
+        return cls(names, moments) if names else None
+
+    def columns(self) -> list:
+        out = []
+        for name, m in zip(self.names, self.moments):
+            out += [f"{name}_f{x}" for x in "xyz"] + ([f"{name}_m{x}" for x in "xyz"] if m else [])
+        return out
+
+    def add(self, cols, t):
+        for c, (name, has_m) in enumerate(zip(self.names, self.moments)):
+            f = np.column_stack([cols[f"{name}_f{x}"] for x in "xyz"])
+            m = np.column_stack([cols[f"{name}_m{x}"] for x in "xyz"]) if has_m else None
+            ok = np.isfinite(f).all(axis=1) & (True if m is None else np.isfinite(m).all(axis=1))
+            if not ok.any():
+                continue
+            f, tk = f[ok], t[ok]
+            norm = np.sqrt((f * f).sum(axis=1))
+            k = int(np.argmax(norm))
+            if norm[k] > self.peak[c]:  # strictly: the first occurrence keeps the time
+                self.peak[c], self.t_peak[c] = norm[k], tk[k]
+            self.sum_sq[c] += float((norm * norm).sum())
+            self.peak_xyz[c] = np.maximum(self.peak_xyz[c], np.abs(f).max(axis=0))
+            touching = norm > 0
+            if m is not None:
+                mn = np.sqrt((m[ok] ** 2).sum(axis=1))
+                self.peak_m[c] = max(self.peak_m[c], float(mn.max()))
+                touching |= mn > 0
+            self.touching[c] += int(touching.sum())
+            self.count[c] += int(ok.sum())
+
+    def result(self) -> dict:
+        def peak(x):
+            return np.where(np.isfinite(x), x, np.nan)
+
+        n = np.maximum(self.count, 1)
+        with np.errstate(invalid="ignore"):
+            rms = np.where(self.count > 0, np.sqrt(self.sum_sq / n), np.nan)
+            share = np.where(self.count > 0, self.touching / n, np.nan)
+        return {
+            "contact": list(self.names),
+            "peak_force": peak(self.peak).tolist(),
+            "t_peak": self.t_peak.tolist(),
+            "rms_force": rms.tolist(),
+            "peak_fx": peak(self.peak_xyz[:, 0]).tolist(),
+            "peak_fy": peak(self.peak_xyz[:, 1]).tolist(),
+            "peak_fz": peak(self.peak_xyz[:, 2]).tolist(),
+            "peak_moment": [
+                float(v) if has else float("nan") for v, has in zip(peak(self.peak_m), self.moments)
+            ],
+            "in_contact": share.tolist(),
+        }
 
 
 class _Accumulator:
@@ -555,7 +669,7 @@ def _write(tmp: str, path: str, columns: dict):
 
         types = {
             c: pa.string()
-            if c in ("joint", "kind")
+            if c in ("joint", "kind", "contact")
             else pa.int64()
             if c == "rows"
             else pa.float64()

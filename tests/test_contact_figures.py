@@ -1,0 +1,90 @@
+"""Contacts in the reports: ``rnea stats`` per-contact figures of a torques table with
+contact wrench columns (``NAME_fx..`` after the base residual), against numpy on the
+table's columns, across chunks."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+from conftest import invoke, write_csv
+
+from rnea.io import reader
+from rnea.jobs import stats as job
+
+WRENCH = ("mx", "my", "mz", "fx", "fy", "fz")
+
+
+def contact_table(path, N, seed):
+    """A torques table as rnea torques --contact writes it: t, base_*, a point contact lf
+    (force), a surface contact rs (force, moment), tau1..3, residual_*, contact_ok; each
+    contact off (all zero) on some rows. Returns {column: values}."""
+    rng = np.random.default_rng(seed)
+    cols = {"t": np.arange(N) * 0.002}
+    cols.update({f"base_{c}": rng.normal(size=N) for c in WRENCH})
+    for name, moment in (("lf", False), ("rs", True)):
+        on = rng.random(N) < 0.6
+        for c in ("fx", "fy", "fz") + (("mx", "my", "mz") if moment else ()):
+            cols[f"{name}_{c}"] = np.where(on, rng.normal(size=N) * 100.0, 0.0)
+    cols.update({f"tau{i}": rng.normal(size=N) * 10 for i in (1, 2, 3)})
+    cols.update({f"residual_{c}": np.zeros(N) for c in WRENCH})
+    cols["contact_ok"] = np.ones(N)
+    write_csv(path, list(cols), np.column_stack(list(cols.values())))
+    return cols
+
+
+def expected(cols, name, moment):
+    f = np.column_stack([cols[f"{name}_f{x}"] for x in "xyz"])
+    norm = np.linalg.norm(f, axis=1)
+    k = int(np.argmax(norm))
+    out = {
+        "peak_force": norm[k],
+        "t_peak": cols["t"][k],
+        "rms_force": np.sqrt(np.mean(norm**2)),
+        "peak_fx": np.abs(f[:, 0]).max(),
+        "peak_fy": np.abs(f[:, 1]).max(),
+        "peak_fz": np.abs(f[:, 2]).max(),
+        "in_contact": np.mean(norm > 0),
+    }
+    if moment:
+        m = np.column_stack([cols[f"{name}_m{x}"] for x in "xyz"])
+        out["peak_moment"] = np.linalg.norm(m, axis=1).max()
+    return out
+
+
+@pytest.mark.parametrize("chunk", [None, 1 << 12])
+def test_stats_per_contact(tmp_path, monkeypatch, chunk):
+    if chunk:
+        monkeypatch.setattr(reader, "CHUNK_BYTES", chunk)  # many chunks
+    cols = contact_table(tmp_path / "tau.csv", 3000, 1)
+    result = job.stats(str(tmp_path / "tau.csv"))
+    assert result.columns["joint"] == ["j1", "j2", "j3"]
+    c = result.contacts
+    assert c["contact"] == ["lf", "rs"]
+    assert np.isnan(c["peak_moment"][0])
+    for k, (name, moment) in enumerate((("lf", False), ("rs", True))):
+        for key, value in expected(cols, name, moment).items():
+            assert c[key][k] == pytest.approx(value, rel=1e-12), (name, key)
+
+
+def test_cli(tmp_path):
+    contact_table(tmp_path / "tau.csv", 50, 2)
+    r = invoke(["stats", tmp_path / "tau.csv"])
+    assert r.exit_code == 0, r.output
+    lines = r.stdout.splitlines()
+    at = lines.index("")
+    assert lines[at + 1].split()[:3] == ["contact", "peak_force", "t_peak"]
+    assert [x.split()[0] for x in lines[at + 2 :]] == ["lf", "rs"]
+    out = tmp_path / "contacts.csv"
+    r = invoke(["stats", tmp_path / "tau.csv", "-o", tmp_path / "j.csv", "--contact-figures", out])
+    assert r.exit_code == 0, r.output
+    assert out.read_text().splitlines()[0] == ",".join(job.CONTACT_COLUMNS)
+
+
+def test_cli_no_contacts(tmp_path, fails):
+    write_csv("tau.csv", ["t", "tau1"], np.array([[0.0, 1.0]]))
+    fails(["stats", "tau.csv", "--contact-figures", "OUT"], "tau.csv has no contact wrench columns")
