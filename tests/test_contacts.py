@@ -377,3 +377,59 @@ def test_fixed_base_is_refused():
         Contact("a", "b", kind="surface")
     with pytest.raises(rnea.RneaError, match="x0 < x1"):
         Contact("a", "b", kind="surface", sole=(0.1, 0.0, -1, 1))
+
+
+def _sole_wrench(rng, R, sole, inside=True):
+    """A sole's wrench (m about the point, f) in {0}: a force in the cone of mu 0.4, its
+    centre of pressure inside the rectangle ``sole`` (or outside it, along x), a small yaw
+    moment."""
+    x0, x1, y0, y1 = sole
+    fn = rng.uniform(100, 300)
+    f = np.r_[rng.uniform(-0.25, 0.25, 2) * fn, fn]
+    px = rng.uniform(x0 + 0.2 * (x1 - x0), x1 - 0.2 * (x1 - x0)) if inside else x1 + 0.05
+    py = rng.uniform(y0 + 0.2 * (y1 - y0), y1 - 0.2 * (y1 - y0))
+    m = np.cross([px, py, 0.0], f)
+    m[2] += rng.uniform(-0.01, 0.01) * fn * (x1 - x0)
+    return np.r_[R @ m, R @ f]
+
+
+@pytest.mark.parametrize("inside", [True, False])
+def test_sole_as_a_surface_contact(inside):
+    """A sole as a surface contact (its rectangle, mu 0.7): a wrench whose centre of
+    pressure is inside is the unique one and recovered with the torques; one whose centre
+    of pressure is outside flags every row (contact_ok False, a residual left) and the
+    wrench found keeps its centre of pressure on the rectangle."""
+    tw = Pin(BIPED)
+    sole = (-0.05, 0.12, -0.04, 0.05)
+    rng = np.random.default_rng(17)
+    m = tw.model
+    N = 5
+    rows = []
+    for _ in range(N):
+        quat = rng.standard_normal(4)
+        pose = np.r_[rng.uniform(-1, 1, 3), quat / np.linalg.norm(quat)]
+        twist, q, qd = rng.uniform(-1, 1, 6), rng.uniform(-1, 1, m.n), rng.uniform(-1, 1, m.n)
+        tau = rng.uniform(-5, 5, m.n)
+        pq, pv = tw.q(pose, q), tw.v(twist, qd)
+        ((_, R),) = tw.points(pq, SOLES[:1], [(0, 0, 0)])[0]
+        W = _sole_wrench(rng, R, sole, inside)
+        dtwist, qdd = tw.split(tw.aba(pq, pv, tau, SOLES[:1], [(0, 0, 0)], [W]))
+        rows.append((pose, twist, dtwist, q, qd, qdd, tau, W, R))
+    pose, twist, dtwist, q, qd, qdd, tau, W, R = (np.array(x) for x in zip(*rows))
+    contact = Contact("ls", SOLES[0], kind="surface", sole=sole)
+    res = rnea.contact_wrenches(
+        m, q, qd, qdd, base=(pose, twist, dtwist), contacts=[contact], active=np.ones((N, 1))
+    )
+    if inside:
+        assert res.ok.all()
+        assert _rel(res.wrenches[:, 0], W) < 1e-8
+        assert _rel(res.tau, tau) < 1e-8
+        return
+    assert not res.ok.any()
+    assert (np.linalg.norm(res.residual, axis=1) > 1e-3).all()
+    for r in range(N):
+        mm = R[r].T @ res.wrenches[r, 0, :3]
+        ff = R[r].T @ res.wrenches[r, 0, 3:]
+        cop = np.r_[-mm[1], mm[0]] / ff[2]
+        assert sole[0] - 1e-9 <= cop[0] <= sole[1] + 1e-9
+        assert sole[2] - 1e-9 <= cop[1] <= sole[3] + 1e-9

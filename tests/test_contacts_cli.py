@@ -137,3 +137,35 @@ def test_contact_on_a_fixed_base_is_one_line(fails):
         "--contact",
         "floating base",
     )
+
+
+def test_sole_and_weights_options_reach_the_library(sole_log):
+    """--sole makes a surface contact and --weights weighs one: the command's columns are
+    rnea.contact_wrenches' with the same Contact objects and weights."""
+    path, _, _ = sole_log
+    args = ["torques", str(BIPED), "--floating", path, "--contact", "ls=left_sole_link"]
+    args += ["--contact", "rs=right_sole_link:0.01,0,0", "--sole", "ls=-0.05,0.12,-0.04,0.05"]
+    args += ["--weights", "rs=3", "--mu", "0.5", "--contact-height", "100"]
+    ok([*args, "--contact-speed", "100", "-o", "out.csv"])
+    header, data = read_csv("out.csv")
+    model = rnea.load_robot(str(BIPED), floating=True)
+    cols = read_csv(path)
+    x = {c: cols[1][:, i] for i, c in enumerate(cols[0])}
+    g = {k: np.column_stack([x[c] for c in v]) for k, v in BASE_GROUPS.items()}
+    q = np.column_stack([x[f"q{i + 1}"] for i in range(model.n)])
+    qd = np.column_stack([x[f"qd{i + 1}"] for i in range(model.n)])
+    qdd = np.column_stack([x[f"qdd{i + 1}"] for i in range(model.n)])
+    contacts = [
+        rnea.Contact(
+            "ls", "left_sole_link", kind="surface", mu=0.5, sole=(-0.05, 0.12, -0.04, 0.05)
+        ),
+        rnea.Contact("rs", "right_sole_link", (0.01, 0, 0)),
+    ]
+    res = rnea.contact_wrenches(
+        model, q, qd, qdd, base=(g["base_pose"], g["base_twist"], g["base_dtwist"]),
+        contacts=contacts, weights=[1.0, 3.0], height=100, speed=100,
+    )  # fmt: skip
+    names = ["ls_fx", "ls_fy", "ls_fz", "ls_mx", "ls_my", "ls_mz", "rs_fx", "rs_fy", "rs_fz"]
+    want = np.column_stack([res.wrenches[:, 0, 3:], res.wrenches[:, 0, :3], res.wrenches[:, 1, 3:]])
+    np.testing.assert_allclose(_block(header, data, names), want, rtol=1e-15, atol=0)
+    np.testing.assert_array_equal(data[:, -1], res.ok)
