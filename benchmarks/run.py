@@ -17,12 +17,13 @@ a 10 s simulation, vs inverse dynamics and Pinocchio), trees (a 32-joint humanoi
 install (with --fresh-venv), first-use, e2e, formats, dumps, memory, startup, progress,
 regressor, kinematics (frame Jacobians and the centroidal momentum matrix of panda vs
 inverse dynamics), joints (mimic joints vs the same tree without them, ball joints vs three
-hinges each), identify (a consistent identification of a 7-joint arm's log), codegen (the
+hinges each), contacts-qp (the per-row contact QP of four point feet, beside per-row QP
+libraries), identify (a consistent identification of a 7-joint arm's log), codegen (the
 kernel against the recursion generated as C by casadi for UR5, Panda and TALOS; needs the
 ``bench`` extra and gcc).
 Modules: common (timing, launching, the Report), data (input files), references
 (Pinocchio, Modern Robotics, the I/O floor), kernel, algorithms, trees, end_to_end,
-first_use, kinematics, joints, codegen (the generated-code peer).
+first_use, kinematics, joints, contacts_qp, codegen (the generated-code peer).
 """
 
 from __future__ import annotations
@@ -58,6 +59,7 @@ PARTS = [
     "derivatives",
     "kinematics",
     "joints",
+    "contacts-qp",
     "identify",
     "codegen",
 ]
@@ -170,6 +172,12 @@ def main(argv=None):
         (
             "joints",
             lambda: __import__("benchmarks.joints").joints.bench_joints(rep, min(a.rows, 10_000)),
+        ),
+        (
+            "contacts-qp",
+            lambda: __import__("benchmarks.contacts_qp").contacts_qp.bench_contacts_qp(
+                rep, min(a.rows, 200_000), threads
+            ),
         ),
         ("identify", lambda: identify.bench_identify(rep, a.data, a.rows)),
         (
