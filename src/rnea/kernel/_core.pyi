@@ -14,6 +14,28 @@ _Out: TypeAlias = NDArray[Any]
 
 LANES: int
 
+class CoordinateMap:
+    """A map from rows of nu coordinates to a model's n kernel joints, copied and checked
+    once: kernel joint j reads column source[j] (n,) int32, q_k = scale[j] q + shift[j]
+    (shift (n,) or None: nothing added), qd_k and qdd_k scale[j] times theirs; carrier
+    (nu,) int32 the kernel joint that is each column (scale 1); the forces back by P^T
+    in a fixed order (carrier's, then the other joints in increasing order). The
+    kernel joints' terms (armature, viscous (n,), coulomb (3, n), vscale (n,), all or
+    None) added to tau_k first, as rnea.inverse_dynamics adds them.
+    """
+
+    def __init__(
+        self, source: _In, scale: _In, shift: _In | None, carrier: _In,
+        armature: _In | None = None, viscous: _In | None = None, coulomb: _In | None = None,
+        vscale: _In | None = None,
+    ) -> None: ...  # fmt: skip
+    @property
+    def n(self) -> int: ...
+    @property
+    def nu(self) -> int: ...
+    @property
+    def mimics(self) -> int: ...
+
 class Model:
     """One robot for the drivers: Model.kernel_constants (C, k, A, G, Ttip,
     parent, tip) and a floating base's inertia Gb (6, 6) in {b} or None,
@@ -34,12 +56,16 @@ class Model:
         self, q: _In, qd: _In, qdd: _In, vdot0: _In, ftip: _In, fext: _In | None, tau: _Out,
         T: _Out, V: _Out, Vd: _Out, F: _Out, dump: bool, threads: int, pose: _In | None = None,
         twist: _In | None = None, dtwist: _In | None = None, g: _In | None = None,
+        coordinates: CoordinateMap | None = None, own: _Out | None = None,
     ) -> None:  # fmt: skip
         """tau (N, nv) = ID(q, qd, qdd, ftip, fext) for q, qd, qdd (N, n), ftip (1 or N, 6),
         fext (1 or N, b, 6) or None (b = n, or n + 1 with a floating base, 0 the base's);
         with dump, T (b, 12, N) and V, Vd, F (b, 6, N) too (else not touched). A
         floating base: its pose (N, 7), twist, dtwist (N, 6) or None, gravity g (3,) in
-        {s}; tau's first 6 its residual wrench (m, f) on {b}.
+        {s}; tau's first 6 its residual wrench (m, f) on {b}. With coordinates (a
+        CoordinateMap of nu columns): q, qd, qdd (N, nu) the coordinates' rows, tau
+        (N, nv - n + nu) = P^T (tau_k + the map's joint terms), own (N, n - nu) or None
+        the other kernel joints' (the mimics') own tau_k.
         """
 
     def mass_matrix(

@@ -89,11 +89,39 @@ def _base(base, dtwist=True) -> dict:
     return out
 
 
-def newton_euler(m, *rows, base=None):
+def newton_euler(m, *rows, base=None, coordinates=None, own=None):
     """``rows`` = (q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd, F, dump, threads): tau
     (N, nv) and, with ``dump``, T (b, 12, N), V, Vd, F (b, 6, N) (b = n, or n + 1 with
-    the base first), as :func:`rnea.kernel.reference.newton_euler_span` over all rows."""
-    model(m).newton_euler(*_ends(rows, base), **_base(base))
+    the base first), as :func:`rnea.kernel.reference.newton_euler_span` over all rows.
+
+    ``coordinates``: a :func:`coordinate_map`; q, qd, qdd are then rows (N, nu) of the
+    coordinates, tau (N, o + nu) their forces P^T tau_k (the joint terms included), and
+    ``own`` (N, n - nu) or None the mimic joints' own torques."""
+    model(m).newton_euler(*_ends(rows, base), **_base(base), coordinates=coordinates, own=own)
+
+
+# The coordinate map of each rnea Model with mimic joints, made on first use (weak, as
+# _models).
+_maps: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def coordinate_map(m) -> _core.CoordinateMap:
+    """The core's map from rows of ``m``'s coordinates to its kernel joints (``m`` has mimic
+    joints and no ball joints; see :class:`rnea.model.coordinates.Coordinates`: source,
+    scale, shift, carrier), with the kernel joints' terms when ``m`` has any; made once."""
+    got = _maps.get(m)
+    if got is None:
+        c = m.coordinates
+        if c.balls or c.nq != c.nv:
+            raise ValueError("rnea.kernel.core: a coordinate map takes no ball joints")
+        # The shift only where one is not zero: the numpy map adds none then (a zero would
+        # turn a -0.0 into 0.0).
+        shift = c.shift if c.shift.any() else None
+        index = [np.ascontiguousarray(x, dtype=np.int32) for x in (c.source, c.carrier)]
+        terms = m.joint_terms if m.has_joint_terms else ()
+        got = _core.CoordinateMap(index[0], c.scale, shift, index[1], *terms)
+        _maps[m] = got
+    return got
 
 
 def mass_matrix(m, q, armature, Mq, threads: int):

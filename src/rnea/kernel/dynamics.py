@@ -185,6 +185,12 @@ def prepare(model, q, qd, qdd, ftip, gravity):
             ftip = ftip[None, :]
         if ftip.ndim != 2 or ftip.shape[1] != 6 or ftip.shape[0] not in (1, N):
             raise RneaError(f"ftip must have shape (6,) or ({N}, 6), got {ftip.shape}")
+    return single, q, qd, qdd, ftip, base_acceleration(model, gravity)
+
+
+def base_acceleration(model: Model, gravity) -> np.ndarray:
+    """The kernel's base acceleration vdot0 (6,) = (0, -g) for ``gravity``: True (or None)
+    the model's, False none, or a 3-vector in {0} (m/s^2)."""
     if gravity is True or gravity is None:
         vdot0 = model.vdot0
     elif gravity is False:
@@ -194,7 +200,7 @@ def prepare(model, q, qd, qdd, ftip, gravity):
         if g.shape != (3,):
             raise RneaError(f"gravity must be 3 numbers, got shape {g.shape}")
         vdot0 = np.concatenate([np.zeros(3), -g])
-    return single, q, qd, qdd, ftip, np.ascontiguousarray(vdot0)
+    return np.ascontiguousarray(vdot0)
 
 
 def checked_loads(model: Model, fext, N: int):

@@ -34,7 +34,7 @@ from ..errors import RneaError, RobotError
 from ..model import Model, lie
 from ..model import ball as _ball
 from ..model.coordinates import Coordinates
-from . import dynamics, spatial, terms
+from . import core, dynamics, spatial, terms
 
 _KERNEL_MODELS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
@@ -136,6 +136,9 @@ def _zero(model, N):
     return np.zeros((N, model.coordinates.nv))
 
 
+#: Stand-in for the core's dump arrays when there is no dump (not touched).
+_NO_DUMP = np.empty((1, 1, 1))
+
 #: Kernel joint values (rows times n) per kernel call of :func:`inverse_dynamics`, per
 #: thread: the kernel rows of a block stay in cache and their memory is reused (fresh
 #: pages for all N rows cost more than the gather itself), and a call's own cost is spread
@@ -156,7 +159,9 @@ def inverse_dynamics(
 ):  # fmt: skip
     """tau_u = P^T tau_k (see :func:`rnea.inverse_dynamics`), (N, o + nv); with
     ``mimic_torques`` also (N, k) the mimic joints' own torques tau_k (in the order of
-    ``coordinates.mimics``), as the tuple (tau_u, tau_mimic). The rows go through the
+    ``coordinates.mimics``), as the tuple (tau_u, tau_mimic). With mimic joints alone the
+    compiled core maps the rows itself (:func:`rnea.kernel.core.coordinate_map`: the same
+    bits as the map in numpy, but for a Coulomb term's tanh); else the rows go through the
     kernel in blocks of about :data:`BLOCK_VALUES` kernel values per thread."""
     single = np.ndim(q) == 1
     q = _q(model, q)
@@ -179,9 +184,20 @@ def inverse_dynamics(
         ins = {"q": q, "qd": qd, "qdd": qdd, "ftip": ftip, "fext": fext}
         tau = dynamics.checked_out(model, out, shape, **ins).reshape(N, o + c.nv)
     own = np.empty((N, len(c.mimics))) if mimic_torques else None
+    # Mimic joints alone: the compiled core maps the rows as it stages them (no kernel
+    # rows in numpy); else the kernel on blocks of kernel rows.
+    mapped = bool(c.mimics) and not c.balls and dynamics.use_compiled(compiled)
+    if mapped and N:
+        vdot0 = dynamics.base_acceleration(K, gravity)
+        tip = np.zeros((1, 6)) if ftip is None else np.ascontiguousarray(ftip.reshape(-1, 6))
+        core.newton_euler(
+            K, q, qd, qdd, vdot0, tip, fext, tau, *(_NO_DUMP,) * 4, False,
+            dynamics.worker_count(threads), base=dynamics.checked_base(K, base, N, vdot0),
+            coordinates=core.coordinate_map(model), own=own,
+        )  # fmt: skip
     mimic = [o + m.joint for m in c.mimics]
     step = max(1, BLOCK_VALUES // model.n) * dynamics.worker_count(threads)
-    for a in range(0, N, step):
+    for a in range(0, 0 if mapped else N, step):
         rows = slice(a, min(N, a + step))
         b = base
         if model.floating:

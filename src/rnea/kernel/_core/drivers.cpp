@@ -20,9 +20,44 @@ namespace {
 // Rows per block handed to a thread, at most.
 constexpr int64_t BLOCK_ROWS = 4096;
 
+// Lanes 0..nl-1 of the kernel torques W.tau as rows b.. of the user's coordinates (the
+// map c, see CoordMap): the joint terms added to tau_k first, then tau (N, o + c.nu) by
+// P^T and own (N, c.nmimic) or nullptr.
+RNEA_INLINE void store_mapped(const CoordMap& c, Workspace& W, int nl, int o, int64_t b,
+                              double* tau, double* own) {
+    const int n = c.n, cols = o + c.nu;
+    if (c.terms)
+        for (int j = 0; j < n; ++j) {
+            const double vis = c.jt.viscous[j], cp = c.jt.coulomb[j], cn = c.jt.coulomb_neg[j];
+            const double vs = c.jt.vscale[j], off = c.jt.offset[j], arm = c.jt.armature[j];
+            const double *qd = W.qd + j * B, *qdd = W.qdd + j * B;
+            double* t = W.tau + j * B;
+            for (int r = 0; r < nl; ++r) {
+                double f = vis * qd[r];
+                if (c.coulomb) f = f + (qd[r] >= 0.0 ? cp : cn) * std::tanh(qd[r] / vs);
+                if (c.offset) f = f + off;
+                if (c.armature) f = arm * qdd[r] + f;
+                t[r] = t[r] + f;
+            }
+        }
+    for (int r = 0; r < nl; ++r) {
+        double* out = tau + (b + r) * cols;
+        if (o)
+            for (int e = 0; e < 6; ++e) out[e] = W.Fi(0)[e * B + r];
+        for (int k = 0; k < c.nu; ++k) out[o + k] = W.tau[c.carrier[k] * B + r];
+        for (int i = 0; i < c.nmimic; ++i) {
+            const int j = c.mimic[i];
+            out[o + c.src[j]] += c.scale[j] * W.tau[j * B + r];
+        }
+        if (own != nullptr)
+            for (int i = 0; i < c.nmimic; ++i)
+                own[(b + r) * c.nmimic + i] = W.tau[c.mimic[i] * B + r];
+    }
+}
+
 // Rows lo..hi-1, LANES at a time.
 RNEA_INLINE void span_body(const Rows& a, double* tau, bool dump, double* T, double* V, double* Vd,
-                      double* F, int64_t lo, int64_t hi, Workspace& W) {
+                      double* F, int64_t lo, int64_t hi, Workspace& W, double* own) {
     const int n = a.m.n;
     const int64_t N = a.N;
     const bool loads = a.fext != nullptr;
@@ -34,11 +69,14 @@ RNEA_INLINE void span_body(const Rows& a, double* tau, bool dump, double* T, dou
         const int nl = int(std::min<int64_t>(LANES, hi - b));
         set_call_rows(a, W, b, nl);
         newton_euler_lanes(a.m, W, nl, loads);
-        for (int r = 0; r < nl; ++r) {
-            for (int j = 0; j < n; ++j) tau[(b + r) * nv + o + j] = W.tau[j * B + r];
-            if (floating)
-                for (int e = 0; e < 6; ++e) tau[(b + r) * nv + e] = W.Fi(0)[e * B + r];
-        }
+        if (a.map != nullptr)
+            store_mapped(*a.map, W, nl, o, b, tau, own);
+        else
+            for (int r = 0; r < nl; ++r) {
+                for (int j = 0; j < n; ++j) tau[(b + r) * nv + o + j] = W.tau[j * B + r];
+                if (floating)
+                    for (int e = 0; e < 6; ++e) tau[(b + r) * nv + e] = W.Fi(0)[e * B + r];
+            }
         if (dump) {
             for (int j = 0; j < links; ++j) {
                 const int i = j + first_slot;
@@ -419,7 +457,7 @@ RNEA_INLINE SimResult simulate_any(const Rows& a, const JointTerms& jt, const do
 struct Drivers {
     const char* name;
     void (*span)(const Rows&, double*, bool, double*, double*, double*, double*, int64_t,
-                 int64_t, Workspace&);
+                 int64_t, Workspace&, double*);
     void (*mass_matrix)(const Rows&, const double*, double*, int64_t, int64_t, Scratch&);
     void (*forward)(const Rows&, const JointTerms&, double*, uint8_t*, int64_t, int64_t,
                     Scratch&);
@@ -429,8 +467,9 @@ struct Drivers {
 
 #define RNEA_DRIVERS(SET, ATTR)                                                              \
     ATTR void span_##SET(const Rows& a, double* tau, bool dump, double* T, double* V,        \
-                         double* Vd, double* F, int64_t lo, int64_t hi, Workspace& W) {      \
-        span_body(a, tau, dump, T, V, Vd, F, lo, hi, W);                                     \
+                         double* Vd, double* F, int64_t lo, int64_t hi, Workspace& W,        \
+                         double* own) {                                                      \
+        span_body(a, tau, dump, T, V, Vd, F, lo, hi, W, own);                                \
     }                                                                                        \
     ATTR void mass_matrix_##SET(const Rows& a, const double* armature, double* Mq,           \
                                 int64_t lo, int64_t hi, Scratch& S) {                        \
@@ -479,11 +518,13 @@ int active = best_isa();
 int isa_index() { return active; }
 
 void newton_euler(const Rows& a, double* tau, bool dump, double* T, double* V, double* Vd,
-                  double* F, int threads, Workspaces& ws) {
+                  double* F, int threads, Workspaces& ws, double* own) {
     const Drivers& d = TABLE[active];
     parallel_blocks(
         a.N, threads, BLOCK_ROWS, ws.rnea, [&] { return std::make_shared<Workspace>(a.m.n); },
-        [&](Workspace& W, int64_t lo, int64_t hi) { d.span(a, tau, dump, T, V, Vd, F, lo, hi, W); });
+        [&](Workspace& W, int64_t lo, int64_t hi) {
+            d.span(a, tau, dump, T, V, Vd, F, lo, hi, W, own);
+        });
 }
 
 void mass_matrix(const Rows& a, const double* armature, double* Mq, int threads,

@@ -67,13 +67,18 @@ struct Workspaces {
     Reuse<KinWork> kin;
 };
 
+struct CoordMap;
+
 struct Rows {
     explicit Rows(const Chain& c) : m(c) {}
     const Chain& m;
     int64_t N = 0;
-    const double* q = nullptr;      // (N, n)
-    const double* qd = nullptr;     // (N, n)
-    const double* qdd = nullptr;    // (N, n) (tau for forward dynamics)
+    const double* q = nullptr;      // (N, n); (N, map->nu) with a map
+    const double* qd = nullptr;     // (N, n); (N, map->nu) with a map
+    const double* qdd = nullptr;    // (N, n) (tau for forward dynamics); (N, map->nu)
+    // Inverse dynamics only: the rows are of the user's coordinates, mapped to the kernel
+    // joints as they are staged and back as the torques are stored (nullptr: the kernel's).
+    const CoordMap* map = nullptr;
     const double* vdot0 = nullptr;  // (6,)
     const double* ftip = nullptr;   // (nftip, 6), nftip 1 or N
     int64_t nftip = 1;
@@ -96,38 +101,6 @@ struct Rows {
 
 inline constexpr double ZERO6[6] = {0, 0, 0, 0, 0, 0};
 
-// The inverse-dynamics inputs every row of a call shares (the ends, the loads when the
-// same for all rows) on all LANES lanes: once per call and thread.
-RNEA_INLINE void set_call_ends(const Rows& a, Workspace& W) {
-    const bool floating = a.m.Gb != nullptr;
-    for (int r = 0; r < LANES; ++r) {
-        W.set_ends(r, a.vdot0, a.ftip, a.m.Ttip);
-        if (a.fext != nullptr) W.set_loads(r, a.fext, floating);
-    }
-}
-
-// Rows b..b+nl-1 of q, qd, qdd, with the per-row tip wrench, loads and base state, into
-// lanes 0..nl-1 (after set_call_ends).
-RNEA_INLINE void set_call_rows(const Rows& a, Workspace& W, int64_t b, int nl) {
-    const int n = a.m.n;
-    const bool floating = a.m.Gb != nullptr;
-    double* Ftip = W.Fi(n + 1);
-    for (int r = 0; r < nl; ++r) {
-        const int64_t row = (b + r) * n;
-        for (int j = 0; j < n; ++j) {
-            W.q[j * B + r] = a.q[row + j];
-            W.qd[j * B + r] = a.qd[row + j];
-            W.qdd[j * B + r] = a.qdd[row + j];
-        }
-        if (a.nftip > 1)
-            for (int e = 0; e < 6; ++e) Ftip[e * B + r] = a.ftip[(b + r) * 6 + e];
-        if (a.fext != nullptr && a.nfext > 1) W.set_loads(r, a.fext_row(b + r), floating);
-        if (floating)
-            W.set_base(r, a.pose + (b + r) * 7, a.twist + (b + r) * 6,
-                       a.dtwist ? a.dtwist + (b + r) * 6 : ZERO6, a.g);
-    }
-}
-
 // Joint terms (n,): armature, viscous, the Coulomb magnitudes for qd >= 0 (coulomb) and
 // qd < 0 (coulomb_neg), the coulomb velocity, and a constant offset (nullptr: none).
 struct JointTerms {
@@ -139,11 +112,83 @@ struct JointTerms {
     const double* offset;
 };
 
+// The inverse-dynamics inputs every row of a call shares (the ends, the loads when the
+// same for all rows) on all LANES lanes: once per call and thread.
+RNEA_INLINE void set_call_ends(const Rows& a, Workspace& W) {
+    const bool floating = a.m.Gb != nullptr;
+    for (int r = 0; r < LANES; ++r) {
+        W.set_ends(r, a.vdot0, a.ftip, a.m.Ttip);
+        if (a.fext != nullptr) W.set_loads(r, a.fext, floating);
+    }
+}
+
+// A linear map from rows of nu user coordinates to the n kernel joints (mimic joints
+// following their masters, rnea.model.coordinates): kernel joint j reads column src[j],
+// q_k = scale[j] q_u (+ shift[j] where shift is not nullptr; else nothing is added, not
+// even a zero), qd_k = scale[j] qd_u, qdd_k = scale[j] qdd_u. The torques go back by P^T
+// in a fixed order: tau_u[c] = tau_k[carrier[c]] (the kernel joint that is column c,
+// scale 1), then tau_u[src[j]] += scale[j] tau_k[j] for the other kernel joints j
+// (mimic[0..nmimic-1], increasing). With joint terms (terms true), tau_k includes
+// viscous qd_k (+ Coulomb where coulomb) (+ offset where offset), then armature qdd_k
+// before that (where armature) first. Each step in the order of the numpy map around the
+// kernel (rnea.kernel.reduced, Coordinates.kernel_rows and user_forces, dynamics'
+// joint terms), so the bits are that map's, but for the Coulomb term's tanh (libm's here,
+// numpy's there).
+struct CoordMap {
+    int n = 0, nu = 0, nmimic = 0;
+    const int32_t* src = nullptr;      // (n,)
+    const double* scale = nullptr;     // (n,)
+    const double* shift = nullptr;     // (n,) or nullptr
+    const int32_t* carrier = nullptr;  // (nu,)
+    const int32_t* mimic = nullptr;    // (nmimic,) = the kernel joints not in carrier
+    bool terms = false, coulomb = false, offset = false, armature = false;
+    JointTerms jt{};                   // where terms: every pointer (n,)
+};
+
+// Rows b..b+nl-1 of q, qd, qdd, with the per-row tip wrench, loads and base state, into
+// lanes 0..nl-1 (after set_call_ends); through a.map where there is one.
+RNEA_INLINE void set_call_rows(const Rows& a, Workspace& W, int64_t b, int nl) {
+    const int n = a.m.n;
+    const bool floating = a.m.Gb != nullptr;
+    double* Ftip = W.Fi(n + 1);
+    for (int r = 0; r < nl; ++r) {
+        if (a.map == nullptr) {
+            const int64_t row = (b + r) * n;
+            for (int j = 0; j < n; ++j) {
+                W.q[j * B + r] = a.q[row + j];
+                W.qd[j * B + r] = a.qd[row + j];
+                W.qdd[j * B + r] = a.qdd[row + j];
+            }
+        } else {
+            const CoordMap& c = *a.map;
+            const int64_t row = (b + r) * c.nu;
+            const double *q = a.q + row, *qd = a.qd + row, *qdd = a.qdd + row;
+            for (int j = 0; j < n; ++j) {
+                const int s = c.src[j];
+                const double k = c.scale[j];
+                W.q[j * B + r] = k * q[s];
+                W.qd[j * B + r] = k * qd[s];
+                W.qdd[j * B + r] = k * qdd[s];
+            }
+            if (c.shift != nullptr)
+                for (int j = 0; j < n; ++j) W.q[j * B + r] = W.q[j * B + r] + c.shift[j];
+        }
+        if (a.nftip > 1)
+            for (int e = 0; e < 6; ++e) Ftip[e * B + r] = a.ftip[(b + r) * 6 + e];
+        if (a.fext != nullptr && a.nfext > 1) W.set_loads(r, a.fext_row(b + r), floating);
+        if (floating)
+            W.set_base(r, a.pose + (b + r) * 7, a.twist + (b + r) * 6,
+                       a.dtwist ? a.dtwist + (b + r) * 6 : ZERO6, a.g);
+    }
+}
+
 // Each driver takes the model's workspaces ws (reused: no allocation per call).
 // tau (N, nv); with dump, T (b, 12, N) and V, Vd, F (b, 6, N), b = rows.bodies() (with a
-// floating base, link 0 the base: T_{b,s}, V_b, Vdot_0, F_b).
+// floating base, link 0 the base: T_{b,s}, V_b, Vdot_0, F_b). With rows.map: tau
+// (N, nv - n + map->nu), the user's coordinates' forces, and own (N, map->nmimic) or
+// nullptr the mimic joints' own torques tau_k (the dumps the kernel links').
 void newton_euler(const Rows& rows, double* tau, bool dump, double* T, double* V, double* Vd,
-                  double* F, int threads, Workspaces& ws);
+                  double* F, int threads, Workspaces& ws, double* own = nullptr);
 // Mq (N, nv, nv) = M(q) + diag(armature), by the CRBA (algorithms.hpp).
 void mass_matrix(const Rows& rows, const double* armature, double* Mq, int threads,
                  Workspaces& ws);

@@ -142,6 +142,85 @@ class CoreModel {
 
 using Opt = std::optional<In>;
 
+// The map from rows of a robot's coordinates to its kernel joints (drivers.hpp's
+// CoordMap): the arrays of rnea.model.coordinates.Coordinates (source, scale, shift,
+// carrier) and the kernel joints' terms, copied and checked once.
+class CoordinateMap {
+   public:
+    CoordinateMap(const In& source, const In& scale, const Opt& shift, const In& carrier,
+                  const Opt& armature, const Opt& viscous, const Opt& coulomb,
+                  const Opt& vscale) {
+        if (source.ndim() != 1 || carrier.ndim() != 1)
+            throw std::invalid_argument("rnea._core: source and carrier must be 1-d");
+        const int64_t n = source.shape(0), nu = carrier.shape(0);
+        if (n < 1 || n > 100000 || nu < 1 || nu > n)
+            throw std::invalid_argument("rnea._core: a map needs 1 <= nu <= n columns");
+        src_ = copy<int32_t>(source, "source", {n});
+        carrier_ = copy<int32_t>(carrier, "carrier", {nu});
+        scale_ = copy<double>(scale, "scale", {n});
+        if (shift) shift_ = copy<double>(*shift, "shift", {n});
+        for (int64_t j = 0; j < n; ++j)
+            if (src_[j] < 0 || src_[j] >= nu)
+                throw std::invalid_argument("rnea._core: source[j] must be a column 0..nu-1");
+        std::vector<uint8_t> carries(size_t(n), 0);
+        for (int64_t k = 0; k < nu; ++k) {
+            const int32_t j = carrier_[k];
+            if (j < 0 || j >= n || carries[j] || src_[j] != k || scale_[j] != 1.0)
+                throw std::invalid_argument(
+                    "rnea._core: carrier[c] must be distinct kernel joints reading column c "
+                    "with scale 1");
+            carries[j] = 1;
+        }
+        for (int64_t j = 0; j < n; ++j)
+            if (!carries[j]) mimic_.push_back(int32_t(j));
+        const bool any = armature || viscous || coulomb || vscale;
+        if (any && !(armature && viscous && coulomb && vscale))
+            throw std::invalid_argument("rnea._core: joint terms need all four arrays");
+        if (any) {
+            arm_ = copy<double>(*armature, "armature", {n});
+            vis_ = copy<double>(*viscous, "viscous", {n});
+            coul_ = copy<double>(*coulomb, "coulomb", {3, n});
+            vs_ = copy<double>(*vscale, "vscale", {n});
+        }
+        c_.n = int(n);
+        c_.nu = int(nu);
+        c_.nmimic = int(mimic_.size());
+        c_.src = src_.data();
+        c_.scale = scale_.data();
+        c_.shift = shift ? shift_.data() : nullptr;
+        c_.carrier = carrier_.data();
+        c_.mimic = mimic_.data();
+        c_.terms = any;
+        if (any) {
+            const double* c = coul_.data();
+            c_.jt = {arm_.data(), vis_.data(), c, vs_.data(), c + n, c + 2 * n};
+            auto nonzero = [](const double* a, int64_t count) {
+                return std::any_of(a, a + count, [](double x) { return x != 0.0; });
+            };
+            c_.coulomb = nonzero(c, 2 * n);
+            c_.offset = nonzero(c + 2 * n, n);
+            c_.armature = nonzero(arm_.data(), n);
+        }
+    }
+    CoordinateMap(const CoordinateMap&) = delete;
+    CoordinateMap& operator=(const CoordinateMap&) = delete;
+
+    const rnea::CoordMap& map() const { return c_; }
+
+   private:
+    template <class T>
+    static std::vector<T> copy(const In& a, const char* name, std::vector<int64_t> shape) {
+        check<T>(a, name, shape);
+        const T* p = static_cast<const T*>(a.data());
+        int64_t count = 1;
+        for (int64_t d : shape) count *= d;
+        return std::vector<T>(p, p + count);
+    }
+    std::vector<int32_t> src_, carrier_, mimic_;
+    std::vector<double> scale_, shift_, arm_, vis_, coul_, vs_;
+    rnea::CoordMap c_;
+};
+
 // A floating base's rows (pose (N, 7), twist (N, 6), dtwist (N, 6) or None; gravity g
 // (3,) in {s}) into r: required with a floating base, refused with a fixed one. state
 // false: g only (a simulation's poses are its own outputs).
@@ -173,7 +252,8 @@ int64_t row_count(const In& q, const char* name) {
 void row_arrays(rnea::Rows& r, int64_t N, const In& q, const In& qd, const In& qdd,
                 const char* qdd_name, const In& vdot0, const In& ftip, const Opt& fext,
                 bool state = true, int64_t qdd_cols = -1) {
-    const int64_t n = r.m.n;
+    // The joints' columns: n, or the map's nu.
+    const int64_t n = r.map != nullptr ? r.map->nu : r.m.n;
     r.N = N;
     if (state) {
         r.q = din(q, "q", {N, n});
@@ -220,6 +300,25 @@ NB_MODULE(_core, m) {
     m.doc() = "rnea's compiled core: the Newton-Euler drivers";
     m.attr("LANES") = rnea::LANES;
 
+    nb::class_<CoordinateMap>(
+        m, "CoordinateMap",
+        "A map from rows of nu coordinates to a model's n kernel joints, copied and checked\n"
+        "once: kernel joint j reads column source[j] (n,) int32, q_k = scale[j] q + shift[j]\n"
+        "(shift (n,) or None: nothing added), qd_k and qdd_k scale[j] times theirs; carrier\n"
+        "(nu,) int32 the kernel joint that is each column (scale 1); the forces back by P^T\n"
+        "in a fixed order (carrier's, then the other joints in increasing order). The\n"
+        "kernel joints' terms (armature, viscous (n,), coulomb (3, n), vscale (n,), all or\n"
+        "None) added to tau_k first, as rnea.inverse_dynamics adds them.")
+        .def(nb::init<const In&, const In&, const Opt&, const In&, const Opt&, const Opt&,
+                      const Opt&, const Opt&>(),
+             "source"_a, "scale"_a, "shift"_a.none(), "carrier"_a,
+             "armature"_a.none() = nb::none(), "viscous"_a.none() = nb::none(),
+             "coulomb"_a.none() = nb::none(), "vscale"_a.none() = nb::none())
+        .def_prop_ro("n", [](const CoordinateMap& c) { return c.map().n; }, "Kernel joints.")
+        .def_prop_ro("nu", [](const CoordinateMap& c) { return c.map().nu; }, "Columns.")
+        .def_prop_ro("mimics", [](const CoordinateMap& c) { return c.map().nmimic; },
+                     "Kernel joints that are no column (n - nu).");
+
     nb::class_<CoreModel>(m, "Model",
                           "One robot for the drivers: Model.kernel_constants (C, k, A, G, Ttip,\n"
                           "parent, tip) and a floating base's inertia Gb (6, 6) in {b} or None,\n"
@@ -234,12 +333,22 @@ NB_MODULE(_core, m) {
         .def("newton_euler",
              [](CoreModel& M, In q, In qd, In qdd, In vdot0, In ftip, Opt fext, Out tau, Out T,
                 Out V, Out Vd, Out F, bool dump, int threads, Opt pose, Opt twist, Opt dtwist,
-                Opt g) {
+                Opt g, const CoordinateMap* coordinates, std::optional<Out> own) {
                  rnea::Rows r(M.chain());
+                 int64_t cols = M.nv();  // tau's: the kernel's, or the coordinates'
+                 if (coordinates != nullptr) {
+                     r.map = &coordinates->map();
+                     if (r.map->n != M.n())
+                         throw std::invalid_argument("rnea._core: the map is of another model");
+                     cols = M.nv() - M.n() + r.map->nu;
+                 } else if (own) {
+                     throw std::invalid_argument("rnea._core: own needs a coordinate map");
+                 }
                  row_arrays(r, row_count(q, "q"), q, qd, qdd, "qdd", vdot0, ftip, fext);
                  base_rows(M, r, pose, twist, dtwist, g);
                  const int64_t N = r.N, b = r.bodies();
-                 double* t = dout(tau, "tau", {N, M.nv()});
+                 double* t = dout(tau, "tau", {N, cols});
+                 double* po = own ? dout(*own, "own", {N, r.map->nmimic}) : nullptr;
                  double *pT = nullptr, *pV = nullptr, *pVd = nullptr, *pF = nullptr;
                  if (dump) {
                      pT = dout(T, "T", {b, 12, N});
@@ -249,17 +358,21 @@ NB_MODULE(_core, m) {
                  }
                  threads = threads_arg(threads);
                  nb::gil_scoped_release release;
-                 rnea::newton_euler(r, t, dump, pT, pV, pVd, pF, threads, M.workspaces());
+                 rnea::newton_euler(r, t, dump, pT, pV, pVd, pF, threads, M.workspaces(), po);
              },
              "q"_a, "qd"_a, "qdd"_a, "vdot0"_a, "ftip"_a, "fext"_a.none(), "tau"_a, "T"_a, "V"_a,
              "Vd"_a, "F"_a, "dump"_a, "threads"_a, "pose"_a.none() = nb::none(),
              "twist"_a.none() = nb::none(), "dtwist"_a.none() = nb::none(),
-             "g"_a.none() = nb::none(),
+             "g"_a.none() = nb::none(), "coordinates"_a.none() = nb::none(),
+             "own"_a.none() = nb::none(),
              "tau (N, nv) = ID(q, qd, qdd, ftip, fext) for q, qd, qdd (N, n), ftip (1 or N, 6),\n"
              "fext (1 or N, b, 6) or None (b = n, or n + 1 with a floating base, 0 the base's);\n"
              "with dump, T (b, 12, N) and V, Vd, F (b, 6, N) too (else not touched). A\n"
              "floating base: its pose (N, 7), twist, dtwist (N, 6) or None, gravity g (3,) in\n"
-             "{s}; tau's first 6 its residual wrench (m, f) on {b}.")
+             "{s}; tau's first 6 its residual wrench (m, f) on {b}. With coordinates (a\n"
+             "CoordinateMap of nu columns): q, qd, qdd (N, nu) the coordinates' rows, tau\n"
+             "(N, nv - n + nu) = P^T (tau_k + the map's joint terms), own (N, n - nu) or None\n"
+             "the other kernel joints' (the mimics') own tau_k.")
         .def("mass_matrix",
              [](CoreModel& M, In q, In armature, Out Mq, int threads) {
                  rnea::Rows r(M.chain());
