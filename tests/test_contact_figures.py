@@ -88,3 +88,24 @@ def test_cli(tmp_path):
 def test_cli_no_contacts(tmp_path, fails):
     write_csv("tau.csv", ["t", "tau1"], np.array([[0.0, 1.0]]))
     fails(["stats", "tau.csv", "--contact-figures", "OUT"], "tau.csv has no contact wrench columns")
+
+
+def test_plot_draws_contact_forces(tmp_path):
+    """rnea plot of a contacts table: one subplot per contact force (fx, fy, fz together,
+    N) and per contact moment (N m), the columns' values drawn."""
+    pytest.importorskip("matplotlib")
+    from rnea.explain.plot import plot_table
+
+    cols = contact_table(tmp_path / "tau.csv", 40, 3)
+    fig = plot_table(str(tmp_path / "tau.csv"))
+    axes = {ax.get_title(loc="left"): ax for ax in fig.axes}
+    assert {"lf_f [N]", "rs_f [N]", "rs_m [N m]"} <= set(axes)
+    assert not any(t.startswith(("lf_fx", "rs_mz")) for t in axes)
+    for title, name, part in (("lf_f [N]", "lf", "f"), ("rs_m [N m]", "rs", "m")):
+        lines = axes[title].get_lines()
+        assert [ln.get_label() for ln in lines] == [f"{part}{x}" for x in "xyz"]
+        for ln, x in zip(lines, "xyz"):
+            np.testing.assert_array_equal(ln.get_ydata(), cols[f"{name}_{part}{x}"])
+    fig = plot_table(str(tmp_path / "tau.csv"), select="lf_fz,tau1")
+    assert sorted(ax.get_title(loc="left") for ax in fig.axes)[1] == "tau1 [N m or N]"
+    assert len(fig.axes) == 2

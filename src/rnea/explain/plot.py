@@ -4,7 +4,10 @@ Works on any table rnea reads or writes: trajectories (q1, qd1, ...), torques (t
 the dump tables (V1_wx, Vdot2_vz, F3_fy, T1_px, ...), joint_torques.csv (tau_rb1, ...).
 Column names of the form ``<quantity><link or joint>[_<component>]`` are laid out as a grid,
 one row per link/joint and one column per quantity/component, labelled with their units;
-other columns follow, one subplot each.
+other columns follow, one subplot each, but for the contact wrenches of ``rnea torques
+--contact`` (``NAME_fx NAME_fy NAME_fz``, and ``NAME_mx..mz``; see
+:func:`rnea.jobs.stats.contact_columns`): a subplot of each contact's force, its three
+components together (N, in {0}), and one of its moment (N m).
 
 matplotlib is an optional extra (``pip install 'rnea[plot]'``), imported on first use and
 drawn with the Agg backend (no display needed).
@@ -202,6 +205,7 @@ def plot_table(
         source_name = reader.source
         time_name = _x_column(header, x, columns or ColumnMap(), source_name)
         cols = select_columns(header, time_name, links=links, quantities=quantities, select=select)
+        cols, groups = _contact_groups(header, cols)
         if len(cols) > MAX_AXES:
             raise RneaError(
                 f"{len(cols)} columns selected: more than {MAX_AXES} subplots are "
@@ -209,10 +213,9 @@ def plot_table(
                 "wz,fy",
                 params=("links", "quantities"),
             )
-        data = read_columns(
-            source, ([time_name] if time_name else []) + [c.name for c in cols], reader
-        )
-    rows = len(data[cols[0].name])
+        wanted = [m.name for c in cols for m in groups.get(c.name, [c])]
+        data = read_columns(source, ([time_name] if time_name else []) + wanted, reader)
+    rows = len(data[wanted[0]])
     xs = data[time_name] if time_name else np.arange(1, rows + 1)
     if not time_name:
         xlabel = "row"
@@ -233,8 +236,14 @@ def plot_table(
         r, k = place[c.name]
         ax = fig.add_subplot(grid[r, k], sharex=first)
         first = first or ax
-        ax.plot(xs, data[c.name], lw=1.0, color=f"C{(c.idx or 1) - 1}")
-        unit = c.unit(kinds)
+        if c.name in groups:  # a contact's force or moment: its components together
+            for j, m in enumerate(groups[c.name]):
+                ax.plot(xs, data[m.name], lw=1.0, color=f"C{j}", label=m.name[-2:])
+            ax.legend(fontsize=7, loc="upper right")
+            unit = "N" if c.name.endswith("_f") else "N m"
+        else:
+            ax.plot(xs, data[c.name], lw=1.0, color=f"C{(c.idx or 1) - 1}")
+            unit = c.unit(kinds)
         ax.set_title(f"{c.name} [{unit}]" if unit else c.name, fontsize=9, loc="left")
         ax.tick_params(labelsize=8)
         ax.grid(True, alpha=0.3)
@@ -250,6 +259,34 @@ def plot_table(
     if dest is not None:
         save(fig, dest)
     return fig
+
+
+def _contact_groups(header, cols):
+    """(``cols`` with each contact's selected force (moment) components replaced by one
+    column NAME_f (NAME_m) where the first of them was, {that name: the components})."""
+    from ..jobs.stats import contact_columns
+
+    contacts = contact_columns(header)
+    groups: dict = {}
+    out = []
+    for c in cols:
+        name, _, comp = c.name.rpartition("_")
+        # An indexed name (F2_fx of a dump table, foot1_fx) keeps its grid layout.
+        if (
+            c.idx is None
+            and name in contacts
+            and len(comp) == 2
+            and comp[0] in "fm"
+            and comp[1] in "xyz"
+        ):
+            key = f"{name}_{comp[0]}"
+            if key not in groups:
+                groups[key] = []
+                out.append(Column(key, key, None, None))
+            groups[key].append(c)
+            continue
+        out.append(c)
+    return out, groups
 
 
 def _x_column(header, x, columns, source) -> str | None:

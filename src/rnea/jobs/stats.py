@@ -433,6 +433,24 @@ def stats(
     return result
 
 
+def contact_columns(header, taken=()) -> dict:
+    """{contact name: has moment columns} of a torques table's ``header``: every group
+    NAME_fx NAME_fy NAME_fz (none of them in ``taken``, NAME not in :data:`NOT_CONTACTS`),
+    in header order; with NAME_mx NAME_my NAME_mz too, a surface or free contact."""
+    have = set(header)
+    taken = set(taken)
+    out = {}
+    for c in header:
+        if not c.endswith("_fx"):
+            continue
+        name = c[:-3]
+        f = [f"{name}_f{x}" for x in "xyz"]
+        if name in NOT_CONTACTS or not have.issuperset(f) or taken.intersection(f):
+            continue
+        out[name] = have.issuperset(f"{name}_m{x}" for x in "xyz")
+    return out
+
+
 class _Contacts:
     """The per-contact figures (:data:`CONTACT_COLUMNS`) of a torques table's contact
     wrench columns, over its chunks; non-finite rows left out, contact by contact."""
@@ -450,20 +468,9 @@ class _Contacts:
 
     @classmethod
     def of(cls, header, taken) -> _Contacts | None:
-        """The contacts of ``header`` (groups NAME_fx NAME_fy NAME_fz not in ``taken`` nor
-        :data:`NOT_CONTACTS`), or None."""
-        have = set(header)
-        names, moments = [], []
-        for c in header:
-            if not c.endswith("_fx"):
-                continue
-            name = c[:-3]
-            f = [f"{name}_f{x}" for x in "xyz"]
-            if name in NOT_CONTACTS or not have.issuperset(f) or taken.intersection(f):
-                continue
-            names.append(name)
-            moments.append(have.issuperset(f"{name}_m{x}" for x in "xyz"))
-        return cls(names, moments) if names else None
+        """The contacts of ``header`` (:func:`contact_columns`), or None."""
+        found = contact_columns(header, taken)
+        return cls(list(found), list(found.values())) if found else None
 
     def columns(self) -> list:
         out = []
