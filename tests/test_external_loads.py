@@ -380,3 +380,50 @@ def test_no_time_column(fails):
         "gait.mot: header: no time column",
         "--external-loads",
     )
+
+
+def test_measured_and_estimated_contacts(tmp_path):
+    """--external-loads with --contact: the right foot's ground reaction measured, the left
+    foot's wrench estimated (a free contact: unique). The motion is made by the forward
+    dynamics (ABA) from known torques and both feet's wrenches, the base free; rnea
+    recovers the left wrench and the torques, nothing left of the residual."""
+    model = rnea.load_robot(BIPED)
+    N, n = 25, model.n
+    t, q, qd, _, pose, twist, _ = gait(model, N, 11)
+    rng = np.random.default_rng(11)
+    tau = rng.normal(size=(N, n)) * 20.0
+    left = np.hstack([rng.normal(size=(N, 3)) * 10.0, rng.normal(size=(N, 3)) * 200.0])
+    cols = grf(t, 11)
+    write_mot(tmp_path / "grf.mot", "grf", ["time", *cols], np.column_stack([t, *cols.values()]))
+    write_xml(tmp_path / "loads.xml", "grf.mot", FORCES[:1])
+    base = rnea.BaseState(pose, twist)
+    T = rnea.frame_placements(model, q, ["calcn_r", "calcn_l"], base=base)
+    fr = np.stack([cols[f"ground_force_v{x}"] for x in "xyz"], 1)
+    pr = np.stack([cols[f"ground_force_p{x}"] for x in "xyz"], 1)
+    mr = np.stack([cols[f"ground_torque_{x}"] for x in "xyz"], 1)
+    fe = np.zeros((N, n + 1, 6))
+    fe[:, 1 + model.link_names.index("calcn_r")] = np.hstack([np.cross(pr, fr) + mr, fr])
+    pl = T[:, 1, :3, 3]
+    fe[:, 1 + model.link_names.index("calcn_l")] = np.hstack(
+        [left[:, :3] + np.cross(pl, left[:, 3:]), left[:, 3:]]
+    )
+    acc = rnea.forward_dynamics(
+        model, q, qd, np.hstack([np.zeros((N, 6)), tau]), base=base, fext=fe
+    )
+    header = ["time", *BASE, *TWIST, *DTWIST, *model.joint_names]
+    header += [j + "_u" for j in model.joint_names] + [j + "_dudt" for j in model.joint_names]
+    data = np.hstack([t[:, None], pose, twist, acc[:, :6], q, qd, acc[:, 6:]])
+    write_mot(tmp_path / "gait.mot", "gait", header, data)
+    out = tmp_path / "o.csv"
+    r = invoke([
+        "torques", BIPED, tmp_path / "gait.mot", "--external-loads", tmp_path / "loads.xml",
+        "--contact", "ls=calcn_l", "--contact-height", "1e9", "--contact-speed", "1e9",
+        "-o", out,
+    ])  # fmt: skip
+    assert r.exit_code == 0, r.output
+    got = read_csv(out)
+    wrench = np.column_stack([got[f"ls_{c}"] for c in ("mx", "my", "mz", "fx", "fy", "fz")])
+    assert rel(wrench, left) < 1e-8
+    assert rel(np.column_stack([got[f"tau{i}"] for i in range(1, n + 1)]), tau) < 1e-8
+    residual = np.column_stack([got[c] for c in got if c.startswith("residual_")])
+    assert np.abs(residual).max() < 1e-8 * np.abs(fe).max()
