@@ -40,18 +40,23 @@ RNEA_INLINE void store_mapped(const CoordMap& c, Workspace& W, int nl, int o, in
                 t[r] = t[r] + f;
             }
         }
-    for (int r = 0; r < nl; ++r) {
-        double* out = tau + (b + r) * cols;
-        if (o)
-            for (int e = 0; e < 6; ++e) out[e] = W.Fi(0)[e * B + r];
-        for (int k = 0; k < c.nu; ++k) out[o + k] = W.tau[c.carrier[k] * B + r];
-        for (int i = 0; i < c.nmimic; ++i) {
-            const int j = c.mimic[i];
-            out[o + c.src[j]] += c.scale[j] * W.tau[j * B + r];
-        }
+    // Column by column (its kernel joint's lanes read once); each entry's sum in the order
+    // above whatever the loops' order.
+    double* out = tau + b * cols;
+    if (o)
+        for (int e = 0; e < 6; ++e)
+            for (int r = 0; r < nl; ++r) out[r * cols + e] = W.Fi(0)[e * B + r];
+    for (int k = 0; k < c.nu; ++k) {
+        const double* t = W.tau + c.carrier[k] * B;
+        for (int r = 0; r < nl; ++r) out[r * cols + o + k] = t[r];
+    }
+    for (int i = 0; i < c.nmimic; ++i) {
+        const int j = c.mimic[i];
+        const double k = c.scale[j], *t = W.tau + j * B;
+        double* to = out + o + c.src[j];
+        for (int r = 0; r < nl; ++r) to[r * cols] += k * t[r];
         if (own != nullptr)
-            for (int i = 0; i < c.nmimic; ++i)
-                own[(b + r) * c.nmimic + i] = W.tau[c.mimic[i] * B + r];
+            for (int r = 0; r < nl; ++r) own[(b + r) * c.nmimic + i] = t[r];
     }
 }
 

@@ -151,6 +151,26 @@ RNEA_INLINE void set_call_rows(const Rows& a, Workspace& W, int64_t b, int nl) {
     const int n = a.m.n;
     const bool floating = a.m.Gb != nullptr;
     double* Ftip = W.Fi(n + 1);
+    if (a.map != nullptr) {  // joint by joint: its column, factor and shift read once
+        const CoordMap& c = *a.map;
+        const int64_t nu = c.nu;
+        for (int j = 0; j < n; ++j) {
+            const double k = c.scale[j];
+            const int64_t s = b * nu + c.src[j];
+            const double *q = a.q + s, *qd = a.qd + s, *qdd = a.qdd + s;
+            double *wq = W.q + j * B, *wqd = W.qd + j * B, *wqdd = W.qdd + j * B;
+            if (c.shift != nullptr) {
+                const double shift = c.shift[j];
+                for (int r = 0; r < nl; ++r) wq[r] = k * q[r * nu] + shift;
+            } else {
+                for (int r = 0; r < nl; ++r) wq[r] = k * q[r * nu];
+            }
+            for (int r = 0; r < nl; ++r) {
+                wqd[r] = k * qd[r * nu];
+                wqdd[r] = k * qdd[r * nu];
+            }
+        }
+    }
     for (int r = 0; r < nl; ++r) {
         if (a.map == nullptr) {
             const int64_t row = (b + r) * n;
@@ -159,19 +179,6 @@ RNEA_INLINE void set_call_rows(const Rows& a, Workspace& W, int64_t b, int nl) {
                 W.qd[j * B + r] = a.qd[row + j];
                 W.qdd[j * B + r] = a.qdd[row + j];
             }
-        } else {
-            const CoordMap& c = *a.map;
-            const int64_t row = (b + r) * c.nu;
-            const double *q = a.q + row, *qd = a.qd + row, *qdd = a.qdd + row;
-            for (int j = 0; j < n; ++j) {
-                const int s = c.src[j];
-                const double k = c.scale[j];
-                W.q[j * B + r] = k * q[s];
-                W.qd[j * B + r] = k * qd[s];
-                W.qdd[j * B + r] = k * qdd[s];
-            }
-            if (c.shift != nullptr)
-                for (int j = 0; j < n; ++j) W.q[j * B + r] = W.q[j * B + r] + c.shift[j];
         }
         if (a.nftip > 1)
             for (int e = 0; e < 6; ++e) Ftip[e * B + r] = a.ftip[(b + r) * 6 + e];
