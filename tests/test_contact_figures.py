@@ -12,7 +12,9 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
 from conftest import invoke, write_csv
+from test_external_loads import BASE, BIPED, DTWIST, TWIST, gait, write_mot
 
+import rnea
 from rnea.io import reader
 from rnea.jobs import stats as job
 
@@ -109,3 +111,65 @@ def test_plot_draws_contact_forces(tmp_path):
     fig = plot_table(str(tmp_path / "tau.csv"), select="lf_fz,tau1")
     assert sorted(ax.get_title(loc="left") for ax in fig.axes)[1] == "tau1 [N m or N]"
     assert len(fig.axes) == 2
+
+
+def test_explain_shows_each_contacts_wrench_and_share(workdir):
+    """rnea explain --contact on a walker's row: the motion made by ABA from known torques
+    and a known wrench on the left foot (a free contact: unique); the wrench shown is that
+    one, its share of the torques -J^T w (the foot's world Jacobian), and the result the
+    true torques with nothing left on the base."""
+    model = rnea.load_robot(BIPED)
+    N, n = 6, model.n
+    t, q, qd, _, pose, twist, _ = gait(model, N, 21)
+    rng = np.random.default_rng(21)
+    tau = rng.normal(size=(N, n)) * 20.0
+    w = np.hstack([rng.normal(size=(N, 3)) * 10.0, rng.normal(size=(N, 3)) * 200.0])
+    base = rnea.BaseState(pose, twist)
+    p = rnea.frame_placements(model, q, ["calcn_l"], base=base)[:, 0, :3, 3]
+    w0 = np.hstack([w[:, :3] + np.cross(p, w[:, 3:]), w[:, 3:]])  # about {0}'s origin
+    fe = np.zeros((N, n + 1, 6))
+    fe[:, 1 + model.link_names.index("calcn_l")] = w0
+    acc = rnea.forward_dynamics(
+        model, q, qd, np.hstack([np.zeros((N, 6)), tau]), base=base, fext=fe
+    )
+    header = ["time", *BASE, *TWIST, *DTWIST, *model.joint_names]
+    header += [j + "_u" for j in model.joint_names] + [j + "_dudt" for j in model.joint_names]
+    write_mot(
+        "walk.mot",
+        "walk",
+        header,
+        np.hstack([t[:, None], pose, twist, acc[:, :6], q, qd, acc[:, 6:]]),
+    )
+    k = 3
+    r = invoke(
+        ["explain", BIPED, "walk.mot", "--row", k + 1, "--contact", "ls=calcn_l", "--precision", 17]
+    )
+    assert r.exit_code == 0, r.output
+    lines = r.stdout.splitlines()
+    shown = next(ln for ln in lines if ln.split()[:2] == ["=", "w_ls"]).split()[2:8]
+    assert np.allclose(np.array(shown, float), w[k], rtol=1e-9, atol=1e-9 * np.abs(w[k]).max())
+    J = rnea.frame_jacobians(
+        model, q[k : k + 1], ["calcn_l"], "world", base=rnea.BaseState(pose[k : k + 1])
+    )
+    share = -J[0, 0].T @ w0[k]
+    got = next(ln for ln in lines if ln.split()[:1] == ["ls"] and len(ln.split()) == 7 + n)
+    assert np.allclose(
+        np.array(got.split()[1:], float), share, rtol=1e-9, atol=1e-8 * np.abs(share).max()
+    )
+    result = np.array(
+        lines[lines.index(next(ln for ln in lines if ln.startswith("Result"))) + 2].split()[
+            : 6 + n
+        ],
+        float,
+    )
+    assert np.abs(result[:6]).max() < 1e-8 * np.abs(w).max()
+    assert np.allclose(result[6:], tau[k], rtol=1e-9, atol=1e-9 * np.abs(tau).max())
+    assert "The contacts explain the row" in r.stdout
+
+
+def test_explain_contact_errors(fails):
+    traj = Path(__file__).resolve().parents[1] / "examples" / "ur5_trajectory.csv"
+    fails(["explain", "ur5", "--q", "0,0,0,0,0,0", "--contact", "a=wrist_3_link"],
+          "--contact is for a floating base's TRAJ row")  # fmt: skip
+    fails(["explain", "ur5", traj, "--row", "1", "--contact", "a=wrist_3_link"],
+          "--contact", "for a floating base")  # fmt: skip

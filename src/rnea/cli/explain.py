@@ -50,6 +50,18 @@ from .options import (
 @ftip_option
 @load_option
 @click.option(
+    "--contact",
+    "contacts",
+    multiple=True,
+    metavar="NAME=LINK[:x,y,z]",
+    help="A floating base's contact, as rnea torques takes it, solved for the row (every "
+    "contact active; --load columns measured): each one's wrench, its term on its link "
+    "and its share of every torque are shown. Repeatable.",
+)
+@click.option("--point", multiple=True, metavar="NAME[,NAME...]", help="As rnea torques.")
+@click.option("--sole", multiple=True, metavar="NAME=x0,x1,y0,y1", help="As rnea torques.")
+@click.option("--mu", multiple=True, metavar="MU|NAME=MU", help="As rnea torques.")
+@click.option(
     "--precision",
     type=click.IntRange(1, 17),
     default=6,
@@ -77,6 +89,10 @@ def explain(
     qdd_text,
     ftip,
     loads,
+    contacts,
+    point,
+    sole,
+    mu,
     precision,
     symbolic,
     latex,
@@ -107,7 +123,7 @@ def explain(
         # The closed form is written for a fixed base, of independent joints.
         refuse_floating(load_model(robot, options), "explain --symbolic")
         refuse_coordinates(load_model(robot, options), "explain --symbolic")
-        if trajectory or row is not None or q_text or qd_text or qdd_text or loads:
+        if trajectory or row is not None or q_text or qd_text or qdd_text or loads or contacts:
             fail(
                 "--symbolic takes no TRAJ, --row, --load or --q/--qd/--qdd: it prints the torques "
                 "for all q, qd, qdd"
@@ -162,11 +178,23 @@ def explain(
         )
         if loads:
             fail("--load reads its columns from a TRAJ row (give TRAJ --row K)")
+        if contacts:
+            fail("--contact is for a floating base's TRAJ row (give TRAJ --row K)")
         f, terms, base = ftip, (), None
         title = f"rnea explain: {model.name} ({model.n} joints), q, qd, qdd as given"
     else:
         fail("nothing to explain: give TRAJ --row K, or --q (with --qd, --qdd), or --symbolic")
-    click.echo(
-        format_explanation(explain_row(model, q, qd, qdd, f, terms, base), precision, title),
-        nl=False,
-    )
+    from rnea.jobs.contacts import setup
+
+    plan = setup(contacts, point=point, mu=mu, sole=sole)
+    if plan is None:
+        ex = explain_row(model, q, qd, qdd, f, terms, base)
+    else:
+        import dataclasses
+
+        from rnea.explain.explain import contact_loads
+
+        more, found, explained = contact_loads(model, q, qd, qdd, f, terms, base, plan.contacts)
+        ex = explain_row(model, q, qd, qdd, f, terms + more, base)
+        ex = dataclasses.replace(ex, contacts=found, contacts_ok=explained)
+    click.echo(format_explanation(ex, precision, title), nl=False)

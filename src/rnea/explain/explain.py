@@ -117,6 +117,60 @@ class Explanation:
     loads: tuple = ()  # (name, fext row, wrench (6,) in {0} about its origin)
     base: BaseMotion | None = None  # a floating base's motion (then tau is (6 + n,))
     base_backward: Backward | None = None  # its wrench balance: F_b, the residual
+    contacts: tuple = ()  # ContactTerm per contact solved for the row (see contact_loads)
+    contacts_ok: bool = True  # the contacts explain the row (their constraints met)
+
+
+@dataclass(frozen=True)
+class ContactTerm:
+    """A contact solved for one row: ``name``, ``frame``, ``kind``; ``point`` (3,) in {0}
+    (m); ``wrench`` (6,) (m about the point, f) ON the robot in {0}'s axes; ``share``
+    (6 + n,) its part of the result: base residual and joint torques with the contact
+    minus without it (-J_c^T wrench, J_c the point's Jacobian over (V_b, qd))."""
+
+    name: str
+    frame: str
+    kind: str
+    point: np.ndarray
+    wrench: np.ndarray
+    share: np.ndarray
+
+
+def contact_loads(model: Model, q, qd, qdd, ftip=None, loads=(), base=None, contacts=()):
+    """The contacts of a floating base solved for one row (all of them active), with the
+    row's ``loads`` (terms as :func:`explain_row` takes them) as measured: (the contacts
+    as load terms (name, fext row, wrench in {0} about its origin), for
+    :func:`explain_row`; the :class:`ContactTerm` of each; whether they explain the row).
+    ``contacts``: :class:`rnea.Contact` objects or ``NAME=LINK[:x,y,z]`` strings."""
+    from ..io import loads as load_columns
+    from ..kernel import contacts as kc
+
+    contacts = kc.as_contacts(contacts)
+    n = model.n
+    fe = np.zeros((1, n + 1, 6))
+    for _, k, w in loads:
+        fe[0, k] += w
+    one = None  # a fixed base: contact_wrenches says contacts are for a floating one
+    if base is not None:
+        one = dynamics.BaseState(
+            *(np.asarray(x)[None] for x in (base.pose, base.twist, base.dtwist))
+        )
+    rows = [np.asarray(x, dtype=np.float64)[None] for x in (q, qd, qdd)]
+    res = kc.contact_wrenches(
+        model, *rows, base=one, contacts=contacts, ftip=ftip, fext=fe,
+        active=np.ones((1, len(contacts)), dtype=bool),
+    )  # fmt: skip
+    rowsof = load_columns.resolve([load_columns.Load(c.name, c.frame) for c in contacts], model)
+    without = dynamics.inverse_dynamics(model, *rows, ftip, base=one, fext=fe)[0]
+    terms, out = [], []
+    for c, ld, w, p in zip(contacts, rowsof, res.wrenches[0], res.points[0]):
+        about0 = np.concatenate([w[:3] + np.cross(p, w[3:]), w[3:]])
+        one_load = fe.copy()
+        one_load[0, ld.index] += about0
+        share = dynamics.inverse_dynamics(model, *rows, ftip, base=one, fext=one_load)[0]
+        terms.append((c.name, ld.index, about0))
+        out.append(ContactTerm(c.name, c.frame, c.kind, p.copy(), w.copy(), share - without))
+    return tuple(terms), tuple(out), bool(res.ok[0])
 
 
 def explain_row(model: Model, q, qd, qdd, ftip=None, loads=(), base=None) -> Explanation:
@@ -405,6 +459,38 @@ class _Layout:
         return f"{text}   {unit}" if unit else text
 
 
+def _contacts_text(ex: Explanation, L: _Layout, add):
+    """The contacts' block: each one's wrench, then its share of the result."""
+    m = ex.model
+    add("")
+    add(
+        "CONTACTS (solved for this row, every one active, with the row's loads as measured; "
+        "each wrench ON the robot in {0}'s axes, the moment about its point):"
+    )
+    add(L.header(WRENCH))
+    for c in ex.contacts:
+        where = ", ".join(L.num(x) for x in c.point)
+        add(f"  {visible(c.name)}: {c.kind} on {visible(c.frame)}, at ({where}) m in {{0}}")
+        add(L.line("=", f"w_{visible(c.name)}", c.wrench, "N m, N"))
+    add("")
+    add(
+        "  Each contact's share of the result (with it minus without it, -J_c^T w_c; their "
+        "loads' terms are in the backward pass above):"
+    )
+    names = ([f"base_{c}" for c in WRENCH] if m.floating else []) + [
+        f"tau{j + 1}" for j in range(m.n)
+    ]
+    add("  " + " " * L.label + "".join(f"{c:>{L.w}}" for c in names))
+    for c in ex.contacts:
+        add(f"  {visible(c.name):<{L.label}}{L.cells(c.share)}")
+    add(
+        "  The contacts explain the row: the residual that remains is the Result's base_*"
+        if ex.contacts_ok
+        else "  NOT explained: the wrenches that would explain the row break a friction cone "
+        "or a sole, or the contacts cannot supply the base residual (the Result's base_*)"
+    )
+
+
 def _sub(i) -> str:
     return f"{{{i}}}" if isinstance(i, str) or i > 9 else str(i)
 
@@ -619,6 +705,8 @@ def format_explanation(ex: Explanation, precision: int = 6, title: str | None = 
                 )
                 + f"   {kinds[j][3]}"
             )
+    if ex.contacts:
+        _contacts_text(ex, L, add)
     add("")
     add(
         "Result"
