@@ -74,6 +74,16 @@ double* dout(const Out& a, const char* name, std::vector<int64_t> shape) {
     return static_cast<double*>(a.data());
 }
 
+// A checked copy of an array of that shape.
+template <class T>
+std::vector<T> copy(const In& a, const char* name, std::vector<int64_t> shape) {
+    check<T>(a, name, shape);
+    const T* p = static_cast<const T*>(a.data());
+    int64_t count = 1;
+    for (int64_t d : shape) count *= d;
+    return std::vector<T>(p, p + count);
+}
+
 // One robot as the drivers read it: the constants of Model.kernel_constants (and a
 // floating base's inertia Gb), copied and checked once, the tree's plan, and the
 // workspaces of the threads of its calls.
@@ -84,16 +94,16 @@ class CoreModel {
         if (parent.ndim() != 1) throw std::invalid_argument("rnea._core: parent must be 1-d");
         const int64_t n = parent.shape(0);
         if (n < 1 || n > 100000) throw std::invalid_argument("rnea._core: bad number of joints");
-        parent_ = copy<int32_t>(parent, n, "parent", {n});
+        parent_ = copy<int32_t>(parent, "parent", {n});
         for (int64_t j = 0; j < n; ++j)
             if (parent_[j] < -1 || parent_[j] >= j)
                 throw std::invalid_argument("rnea._core: parent[j] must be -1 or an earlier link");
         if (tip < 0 || tip >= n) throw std::invalid_argument("rnea._core: tip must be a link");
-        C_ = copy<double>(C, n * 48, "C", {n, 4, 12});
-        k_ = copy<double>(k, n, "k", {n});
-        A_ = copy<double>(A, n * 6, "A", {n, 6});
-        G_ = copy<double>(G, n * 36, "G", {n, 6, 6});
-        Ttip_ = copy<double>(Ttip, 12, "Ttip", {12});
+        C_ = copy<double>(C, "C", {n, 4, 12});
+        k_ = copy<double>(k, "k", {n});
+        A_ = copy<double>(A, "A", {n, 6});
+        G_ = copy<double>(G, "G", {n, 6, 6});
+        Ttip_ = copy<double>(Ttip, "Ttip", {12});
         c_.C = C_.data();
         c_.k = k_.data();
         c_.A = A_.data();
@@ -105,7 +115,7 @@ class CoreModel {
         c_.com = rnea::com_mask(c_.G, int(n));
         c_.rigid = rnea::rigid_inertias(c_.G, int(n));
         if (Gb) {
-            Gb_ = copy<double>(*Gb, 36, "Gb", {6, 6});
+            Gb_ = copy<double>(*Gb, "Gb", {6, 6});
             c_.Gb = Gb_.data();
             c_.base_com = rnea::com_mask(c_.Gb, 1) == 1;
             c_.rigid = c_.rigid && rnea::rigid_inertia(c_.Gb);
@@ -127,13 +137,6 @@ class CoreModel {
     const std::vector<int32_t>& slot_parent() const { return slot_parent_; }
 
    private:
-    template <class T>
-    static std::vector<T> copy(const In& a, int64_t count, const char* name,
-                               std::vector<int64_t> shape) {
-        check<T>(a, name, shape);
-        const T* p = static_cast<const T*>(a.data());
-        return std::vector<T>(p, p + count);
-    }
     std::vector<double> C_, k_, A_, G_, Ttip_, Gb_;
     std::vector<int32_t> parent_, slot_parent_;
     rnea::Chain c_;
@@ -208,14 +211,6 @@ class CoordinateMap {
     const rnea::CoordMap& map() const { return c_; }
 
    private:
-    template <class T>
-    static std::vector<T> copy(const In& a, const char* name, std::vector<int64_t> shape) {
-        check<T>(a, name, shape);
-        const T* p = static_cast<const T*>(a.data());
-        int64_t count = 1;
-        for (int64_t d : shape) count *= d;
-        return std::vector<T>(p, p + count);
-    }
     std::vector<int32_t> src_, carrier_, mimic_;
     std::vector<double> scale_, shift_, arm_, vis_, coul_, vs_;
     rnea::CoordMap c_;
