@@ -12,7 +12,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
 from conftest import invoke, write_csv
-from test_external_loads import BASE, BIPED, DTWIST, TWIST, gait, write_mot
+from test_external_loads import BIPED, Walk
 
 import rnea
 from rnea.io import reader
@@ -119,27 +119,10 @@ def test_explain_shows_each_contacts_wrench_and_share(workdir):
     one, its share of the torques -J^T w (the foot's world Jacobian), and the result the
     true torques with nothing left on the base."""
     model = rnea.load_robot(BIPED)
-    N, n = 6, model.n
-    t, q, qd, _, pose, twist, _ = gait(model, N, 21)
-    rng = np.random.default_rng(21)
-    tau = rng.normal(size=(N, n)) * 20.0
-    w = np.hstack([rng.normal(size=(N, 3)) * 10.0, rng.normal(size=(N, 3)) * 200.0])
-    base = rnea.BaseState(pose, twist)
-    p = rnea.frame_placements(model, q, ["calcn_l"], base=base)[:, 0, :3, 3]
-    w0 = np.hstack([w[:, :3] + np.cross(p, w[:, 3:]), w[:, 3:]])  # about {0}'s origin
-    fe = np.zeros((N, n + 1, 6))
-    fe[:, 1 + model.link_names.index("calcn_l")] = w0
-    acc = rnea.forward_dynamics(
-        model, q, qd, np.hstack([np.zeros((N, 6)), tau]), base=base, fext=fe
-    )
-    header = ["time", *BASE, *TWIST, *DTWIST, *model.joint_names]
-    header += [j + "_u" for j in model.joint_names] + [j + "_dudt" for j in model.joint_names]
-    write_mot(
-        "walk.mot",
-        "walk",
-        header,
-        np.hstack([t[:, None], pose, twist, acc[:, :6], q, qd, acc[:, 6:]]),
-    )
+    n = model.n
+    walk = Walk(model, 6, 21)
+    walk.write(Path("walk.mot"))
+    q, w, w0, tau = walk.q, walk.left, walk.left0, walk.tau
     k = 3
     r = invoke(
         ["explain", BIPED, "walk.mot", "--row", k + 1, "--contact", "ls=calcn_l", "--precision", 17]
@@ -149,7 +132,7 @@ def test_explain_shows_each_contacts_wrench_and_share(workdir):
     shown = next(ln for ln in lines if ln.split()[:2] == ["=", "w_ls"]).split()[2:8]
     assert np.allclose(np.array(shown, float), w[k], rtol=1e-9, atol=1e-9 * np.abs(w[k]).max())
     J = rnea.frame_jacobians(
-        model, q[k : k + 1], ["calcn_l"], "world", base=rnea.BaseState(pose[k : k + 1])
+        model, q[k : k + 1], ["calcn_l"], "world", base=rnea.BaseState(walk.pose[k : k + 1])
     )
     share = -J[0, 0].T @ w0[k]
     got = next(ln for ln in lines if ln.split()[:1] == ["ls"] and len(ln.split()) == 7 + n)

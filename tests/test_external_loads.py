@@ -167,6 +167,12 @@ def write_gait(directory, seed, N=60, grf_every=1, grf_rows=None, robot=BIPED):
     return model, rnea.inverse_dynamics(model, q, qd, qdd, base=base, fext=fe)
 
 
+def with_loads(robot, directory, out, *more):
+    """rnea torques ROBOT DIR/gait.mot --external-loads DIR/loads.xml -o OUT (and ``more``)."""
+    args = ["torques", robot, directory / "gait.mot", "--external-loads", directory / "loads.xml"]
+    return invoke([*args, *more, "-o", out])
+
+
 def read_csv(path) -> dict:
     header, values = read_table(path)
     return dict(zip(header, values.T))
@@ -182,17 +188,7 @@ def test_gait_moments_and_pelvis_residuals(tmp_path, seed):
     pelvis residuals of the true loads, to 1e-9, and the note on stderr."""
     model, truth = write_gait(tmp_path, seed)
     out = tmp_path / "out.csv"
-    r = invoke(
-        [
-            "torques",
-            BIPED,
-            tmp_path / "gait.mot",
-            "--external-loads",
-            tmp_path / "loads.xml",
-            "-o",
-            out,
-        ]
-    )
+    r = with_loads(BIPED, tmp_path, out)
     assert r.exit_code == 0, r.output
     got = read_csv(out)
     names = [*(f"base_{c}" for c in ("mx", "my", "mz", "fx", "fy", "fz"))]
@@ -215,8 +211,7 @@ def test_with_load_columns(tmp_path):
     header = ["time", *names, "push_fx", "push_fy", "push_fz"]
     write_mot(tmp_path / "gait.mot", "gait", header, np.column_stack([t, data, push]))
     out = tmp_path / "o.csv"
-    args = ["torques", BIPED, tmp_path / "gait.mot", "--load", "push=torso"]
-    r = invoke([*args, "--external-loads", tmp_path / "loads.xml", "-o", out])
+    r = with_loads(BIPED, tmp_path, out, "--load", "push=torso")
     assert r.exit_code == 0, r.output
     _, q, qd, qdd, pose, twist, dtwist = gait(model, t.size, 8)
     base = rnea.BaseState(pose, twist, dtwist)
@@ -235,10 +230,7 @@ def test_opensim_pelvis_coordinates(tmp_path):
     joint's moment, to 1e-9."""
     _, truth = write_gait(tmp_path, 6, robot=BIPED_6DOF)
     out = tmp_path / "inverse_dynamics.sto"
-    r = invoke([
-        "torques", BIPED_6DOF, tmp_path / "gait.mot", "--external-loads", tmp_path / "loads.xml",
-        "-o", out,
-    ])  # fmt: skip
+    r = with_loads(BIPED_6DOF, tmp_path, out)
     assert r.exit_code == 0, r.output
     names, _, values = opensim_loads.read_table(out, "inverse_dynamics.sto")
     assert names[:4] == [
@@ -257,17 +249,7 @@ def test_interpolated_between_samples(tmp_path):
     t = np.arange(40) * 0.01
     tg = np.arange(-1, 15) * 0.03  # every third row's time, and beyond both ends
     _, truth = write_gait(tmp_path, 5, N=40, grf_rows=tg)
-    r = invoke(
-        [
-            "torques",
-            BIPED,
-            tmp_path / "gait.mot",
-            "--external-loads",
-            tmp_path / "loads.xml",
-            "-o",
-            tmp_path / "o.csv",
-        ]
-    )
+    r = with_loads(BIPED, tmp_path, tmp_path / "o.csv")
     assert r.exit_code == 0, r.output
     got = read_csv(tmp_path / "o.csv")
     values = np.column_stack([got[c] for c in got if c != "time"])
@@ -382,48 +364,60 @@ def test_no_time_column(fails):
     )
 
 
+class Walk:
+    """A walk made by the forward dynamics (ABA): known torques ``tau`` (N, n) and a known
+    wrench ``left`` (N, 6) on the left foot (m about the foot frame's origin, f; ON the
+    robot, in {0}), the base free (no wrench on it); ``fe`` (N, n + 1, 6) the loads in
+    {0} about its origin, ``more`` added to them."""
+
+    def __init__(self, model, N, seed):
+        self.model = model
+        self.t, self.q, self.qd, _, self.pose, twist, _ = gait(model, N, seed)
+        rng = np.random.default_rng(seed)
+        self.tau = rng.normal(size=(N, model.n)) * 20.0
+        self.left = np.hstack([rng.normal(size=(N, 3)) * 10.0, rng.normal(size=(N, 3)) * 200.0])
+        self.base = rnea.BaseState(self.pose, twist)
+        p = rnea.frame_placements(model, self.q, ["calcn_l"], base=self.base)[:, 0, :3, 3]
+        self.left0 = np.hstack([self.left[:, :3] + np.cross(p, self.left[:, 3:]), self.left[:, 3:]])
+        self.fe = np.zeros((N, model.n + 1, 6))
+        self.fe[:, 1 + model.link_names.index("calcn_l")] = self.left0
+
+    def write(self, path):
+        """The walk's .mot: the motion ABA gives (the base's twist derivative and qdd)."""
+        m, N = self.model, self.t.size
+        tau = np.hstack([np.zeros((N, 6)), self.tau])
+        acc = rnea.forward_dynamics(m, self.q, self.qd, tau, base=self.base, fext=self.fe)
+        header = ["time", *BASE, *TWIST, *DTWIST, *m.joint_names]
+        header += [j + "_u" for j in m.joint_names] + [j + "_dudt" for j in m.joint_names]
+        motion = [self.pose, self.base.twist, acc[:, :6], self.q, self.qd, acc[:, 6:]]
+        write_mot(path, "walk", header, np.hstack([self.t[:, None], *motion]))
+
+
 def test_measured_and_estimated_contacts(tmp_path):
     """--external-loads with --contact: the right foot's ground reaction measured, the left
     foot's wrench estimated (a free contact: unique). The motion is made by the forward
     dynamics (ABA) from known torques and both feet's wrenches, the base free; rnea
     recovers the left wrench and the torques, nothing left of the residual."""
     model = rnea.load_robot(BIPED)
-    N, n = 25, model.n
-    t, q, qd, _, pose, twist, _ = gait(model, N, 11)
-    rng = np.random.default_rng(11)
-    tau = rng.normal(size=(N, n)) * 20.0
-    left = np.hstack([rng.normal(size=(N, 3)) * 10.0, rng.normal(size=(N, 3)) * 200.0])
-    cols = grf(t, 11)
-    write_mot(tmp_path / "grf.mot", "grf", ["time", *cols], np.column_stack([t, *cols.values()]))
+    walk = Walk(model, 25, 11)
+    cols = grf(walk.t, 11)
+    write_mot(
+        tmp_path / "grf.mot", "grf", ["time", *cols], np.column_stack([walk.t, *cols.values()])
+    )
     write_xml(tmp_path / "loads.xml", "grf.mot", FORCES[:1])
-    base = rnea.BaseState(pose, twist)
-    T = rnea.frame_placements(model, q, ["calcn_r", "calcn_l"], base=base)
-    fr = np.stack([cols[f"ground_force_v{x}"] for x in "xyz"], 1)
-    pr = np.stack([cols[f"ground_force_p{x}"] for x in "xyz"], 1)
-    mr = np.stack([cols[f"ground_torque_{x}"] for x in "xyz"], 1)
-    fe = np.zeros((N, n + 1, 6))
-    fe[:, 1 + model.link_names.index("calcn_r")] = np.hstack([np.cross(pr, fr) + mr, fr])
-    pl = T[:, 1, :3, 3]
-    fe[:, 1 + model.link_names.index("calcn_l")] = np.hstack(
-        [left[:, :3] + np.cross(pl, left[:, 3:]), left[:, 3:]]
+    fr, pr, mr = (
+        np.stack([cols[f"{prefix}{x}"] for x in "xyz"], 1)
+        for prefix in ("ground_force_v", "ground_force_p", "ground_torque_")
     )
-    acc = rnea.forward_dynamics(
-        model, q, qd, np.hstack([np.zeros((N, 6)), tau]), base=base, fext=fe
-    )
-    header = ["time", *BASE, *TWIST, *DTWIST, *model.joint_names]
-    header += [j + "_u" for j in model.joint_names] + [j + "_dudt" for j in model.joint_names]
-    data = np.hstack([t[:, None], pose, twist, acc[:, :6], q, qd, acc[:, 6:]])
-    write_mot(tmp_path / "gait.mot", "gait", header, data)
+    walk.fe[:, 1 + model.link_names.index("calcn_r")] = np.hstack([np.cross(pr, fr) + mr, fr])
+    walk.write(tmp_path / "gait.mot")
     out = tmp_path / "o.csv"
-    r = invoke([
-        "torques", BIPED, tmp_path / "gait.mot", "--external-loads", tmp_path / "loads.xml",
-        "--contact", "ls=calcn_l", "--contact-height", "1e9", "--contact-speed", "1e9",
-        "-o", out,
-    ])  # fmt: skip
+    more = ["--contact", "ls=calcn_l", "--contact-height", "1e9", "--contact-speed", "1e9"]
+    r = with_loads(BIPED, tmp_path, out, *more)
     assert r.exit_code == 0, r.output
     got = read_csv(out)
     wrench = np.column_stack([got[f"ls_{c}"] for c in ("mx", "my", "mz", "fx", "fy", "fz")])
-    assert rel(wrench, left) < 1e-8
-    assert rel(np.column_stack([got[f"tau{i}"] for i in range(1, n + 1)]), tau) < 1e-8
+    assert rel(wrench, walk.left) < 1e-8
+    assert rel(np.column_stack([got[f"tau{i}"] for i in range(1, model.n + 1)]), walk.tau) < 1e-8
     residual = np.column_stack([got[c] for c in got if c.startswith("residual_")])
-    assert np.abs(residual).max() < 1e-8 * np.abs(fe).max()
+    assert np.abs(residual).max() < 1e-8 * np.abs(walk.fe).max()
