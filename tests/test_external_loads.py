@@ -421,3 +421,19 @@ def test_measured_and_estimated_contacts(tmp_path):
     assert rel(np.column_stack([got[f"tau{i}"] for i in range(1, model.n + 1)]), walk.tau) < 1e-8
     residual = np.column_stack([got[c] for c in got if c.startswith("residual_")])
     assert np.abs(residual).max() < 1e-8 * np.abs(walk.fe).max()
+
+
+def test_job_file(tmp_path, monkeypatch):
+    """external_loads in a job file: a path relative to the job file's directory."""
+    job = tmp_path / "job"
+    job.mkdir()
+    _, truth = write_gait(job, 9, N=15)
+    (job / "walk.yaml").write_text(
+        f"command: torques\nrobot: {BIPED}\ninput: gait.mot\noutput: out.csv\n"
+        "external_loads: loads.xml\n"
+    )
+    monkeypatch.chdir(tmp_path)
+    r = invoke(["run", job / "walk.yaml"])
+    assert r.exit_code == 0, r.output
+    got = read_csv(job / "out.csv")
+    assert rel(np.column_stack([got[c] for c in got if c != "time"]), truth) < 1e-9
