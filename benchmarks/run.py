@@ -18,12 +18,13 @@ install (with --fresh-venv), first-use, e2e, formats, dumps, memory, startup, pr
 regressor, kinematics (frame Jacobians and the centroidal momentum matrix of panda vs
 inverse dynamics), joints (mimic joints vs the same tree without them, ball joints vs three
 hinges each), contacts-qp (the per-row contact QP of four point feet, beside per-row QP
-libraries), identify (a consistent identification of a 7-joint arm's log), codegen (the
+libraries), contacts (rnea torques --contact with free contacts beside torques with the
+base residual), identify (a consistent identification of a 7-joint arm's log), codegen (the
 kernel against the recursion generated as C by casadi for UR5, Panda and TALOS; needs the
 ``bench`` extra and gcc).
 Modules: common (timing, launching, the Report), data (input files), references
 (Pinocchio, Modern Robotics, the I/O floor), kernel, algorithms, trees, end_to_end,
-first_use, kinematics, joints, contacts_qp, codegen (the generated-code peer).
+first_use, kinematics, joints, contacts_qp, contacts, codegen (the generated-code peer).
 """
 
 from __future__ import annotations
@@ -60,6 +61,7 @@ PARTS = [
     "kinematics",
     "joints",
     "contacts-qp",
+    "contacts",
     "identify",
     "codegen",
 ]
@@ -176,6 +178,12 @@ def main(argv=None):
         (
             "contacts-qp",
             lambda: __import__("benchmarks.contacts_qp").contacts_qp.bench_contacts_qp(
+                rep, min(a.rows, 200_000), threads
+            ),
+        ),
+        (
+            "contacts",
+            lambda: __import__("benchmarks.contacts").contacts.bench_contacts(
                 rep, min(a.rows, 200_000), threads
             ),
         ),

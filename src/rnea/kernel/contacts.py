@@ -264,7 +264,8 @@ def contact_wrenches(
     T = got["T"]
     Rc, Rb, pb = T[:, :k, :3, :3], T[:, k, :3, :3], T[:, k, :3, 3]
     point = np.array([c.point for c in contacts]).reshape(k, 3)
-    arm = np.einsum("nkij,kj->nki", Rc, point)  # the point from the frame's origin, in {0}
+    # The point from the frame's origin, in {0} (none for points at the frames' origins).
+    arm = (Rc * point[None, :, None, :]).sum(axis=3) if point.any() else np.zeros((N, k, 3))
     pc = T[:, :k, :3, 3] + arm
     if active is None:
         V = got["V"][:, :k]
@@ -289,7 +290,7 @@ def contact_wrenches(
     tau0 = dynamics.inverse_dynamics(model, q, qd, qdd, ftip, base=base, fext=fext, threads=threads)
     r = tau0[:, :6]
     b = np.concatenate(
-        [np.einsum("nij,nj->ni", Rb, r[:, :3]), np.einsum("nij,nj->ni", Rb, r[:, 3:])], axis=1
+        [sum(Rb[:, :, j] * r[:, o + j, None] for j in range(3)) for o in (0, 3)], axis=1
     )
     x = np.zeros((N, k, 6))
     d = pc - pb[:, None]
@@ -328,6 +329,7 @@ def _solve(contacts, d, act, w, b, x):
     k = len(contacts)
     if k == 0 or not act.any():
         return
+    act = act & ~_full_rank(contacts, d, act, w, b, x)[:, None]
     code = act.astype(np.int64) @ (1 << np.arange(k, dtype=np.int64))
     for pattern in np.unique(code):
         if pattern == 0:
@@ -341,6 +343,68 @@ def _solve(contacts, d, act, w, b, x):
             size = len(part)
             x[rows[:, None], c, part] = y[:, o : o + size] / w[c]
             o += size
+
+
+def _full_rank(contacts, d, act, w, b, x) -> np.ndarray:
+    """Solve in closed form the rows whose active contacts' columns have full row rank (a
+    6-D contact, or three points not on a line), filling x; those rows (N,) bool.
+
+    x_c = A_c^T lam / w_c^2 with (sum_c A_c A_c^T / w_c^2) lam = b. The force rows' block
+    of that 6 x 6 matrix is s I (s = sum_c 1 / w_c^2), so its Schur complement leaves a
+    3 x 3 system for lam_m, solved by cofactors on every row at once:
+    (P - Q Q^T / s) lam_m = b_m - Q b_f / s, lam_f = (b_f - Q^T lam_m) / s, with
+    Q = [q]x, q = sum_c d_c / w_c^2 and
+    P = sum_6D I / w_c^2 + sum_c (|d_c|^2 I - d_c d_c^T) / w_c^2."""
+    six = np.array([c.kind != "point" for c in contacts], dtype=bool)
+    a = act / w**2  # (N, k): zero for an inactive contact
+    rows = act[:, six].any(axis=1) | (act[:, ~six].sum(axis=1) >= 3)
+    if not rows.any():
+        return rows
+    a, d, b = a[rows], d[rows], b[rows]
+    s = a.sum(axis=1)
+    # The few contacts one by one: elementwise passes over the rows, no batched products.
+    qv = np.zeros((len(s), 3))
+    dd = np.zeros((len(s), 6))  # the symmetric sum_c a_c d_c d_c^T: 00 01 02 11 12 22
+    diag = a[:, six].sum(axis=1)
+    for c in range(d.shape[1]):
+        ad = a[:, c, None] * d[:, c]
+        qv += ad
+        diag += (ad * d[:, c]).sum(axis=1)
+        dd += ad[:, [0, 0, 0, 1, 1, 2]] * d[:, c][:, [0, 1, 2, 1, 2, 2]]
+    diag -= (qv * qv).sum(axis=1) / s
+    qq = qv[:, [0, 0, 0, 1, 1, 2]] * qv[:, [0, 1, 2, 1, 2, 2]] / s[:, None]
+    m00, m01, m02, m11, m12, m22 = (qq - dd).T
+    m00, m11, m22 = m00 + diag, m11 + diag, m22 + diag
+    rhs = b[:, :3] - np.cross(qv, b[:, 3:]) / s[:, None]
+    c00, c01, c02 = m11 * m22 - m12 * m12, m02 * m12 - m01 * m22, m01 * m12 - m02 * m11
+    c11, c12, c22 = m00 * m22 - m02 * m02, m01 * m02 - m00 * m12, m00 * m11 - m01 * m01
+    det = m00 * c00 + m01 * c01 + m02 * c02
+    scale = (m00 + m11 + m22) / 3
+    good = np.abs(det) > 1e-10 * scale**3  # else points on a line: the pseudo-inverse
+    det = np.where(good, det, 1.0)
+    r0, r1, r2 = rhs.T
+    lam_m = (
+        np.stack(
+            [
+                c00 * r0 + c01 * r1 + c02 * r2,
+                c01 * r0 + c11 * r1 + c12 * r2,
+                c02 * r0 + c12 * r1 + c22 * r2,
+            ],
+            axis=1,
+        )
+        / det[:, None]
+    )
+    lam_f = (b[:, 3:] + np.cross(qv, lam_m)) / s[:, None]
+    idx = np.flatnonzero(rows)[good]
+    lam_m, lam_f, d = lam_m[good], lam_f[good], d[good]
+    inv = np.where(act[idx], 1.0 / w**2, 0.0)  # (R, k)
+    for c in range(len(contacts)):
+        f = inv[:, c, None] * (np.cross(lam_m, d[:, c]) + lam_f)
+        x[idx, c, 3:] = f
+        if six[c]:
+            x[idx, c, :3] = inv[:, c, None] * lam_m
+    rows[np.flatnonzero(rows)[~good]] = False
+    return rows
 
 
 def _contact_qp():
