@@ -60,7 +60,7 @@ from ..errors import RneaError
 SIZES = {"point": 3, "surface": 6, "free": 6}
 
 #: Rows a thread solves at a time (bounded scratch memory).
-CHUNK = 16384
+CHUNK = 4096
 
 
 class Block(NamedTuple):
@@ -354,8 +354,10 @@ def _chunk(A, b, blocks, cols, w, act, R, tol):
         fi = np.concatenate([np.arange(faces[c].start, faces[c].stop) for c in on])
         d = 1 / np.sqrt(w[ci])
         every = len(on) == k
-        Aw = (A[rows] if every else A[rows][:, :, ci]) * d
-        Gw = (G[rows] if every else G[rows][:, fi][:, :, ci]) * d
+        Aw = A[rows] if every else A[rows][:, :, ci]
+        Gw = G[rows] if every else G[rows][:, fi][:, :, ci]
+        if (d != 1).any():
+            Aw, Gw = Aw * d, Gw * d
         Rg = R[rows]
 
         def spans(sub, Rg=Rg, on=on, d=d):
@@ -456,7 +458,7 @@ def _ldp(E, h, maxit=None):
     hs = np.where(hs > 0, hs, 1.0)  # the largest violation: 1
     h = h / hs[:, None]
     Q = E @ E.transpose(0, 2, 1) + h[:, :, None] * h[:, None, :]
-    v = _nnls(Q, h, maxit or 4 * p + 10)
+    v = _nnls(Q, h, maxit or 4 * p + 10, start=h > 1e-12)
     Ev = np.einsum("npr,np->nr", E, v)
     denom = 1 - np.einsum("np,np->n", h, v)
     rnorm = np.sqrt(np.maximum(np.einsum("nr,nr->n", Ev, Ev) + denom**2, 0))
@@ -465,69 +467,70 @@ def _ldp(E, h, maxit=None):
     return t, feasible
 
 
-def _nnls(Q, c, maxit):
+def _nnls(Q, c, maxit, start=None):
     """argmin_v>=0 of v^T Q v / 2 - c^T v per row, Q (n, p, p) = M^T M, c = M^T e:
     Lawson and Hanson's active-set method, one step per row and pass, the rows that have
-    finished dropped from the later passes."""
+    finished dropped from the later passes. ``start`` (n, p) bool: a first guess of the
+    passive set (the violated faces), shrunk to where its least squares step is positive
+    before the method proper starts from it (a valid start: v > 0 minimising on its set)."""
     n, p, _ = Q.shape
+    out = np.zeros((n, p))
+    idx = np.arange(n)
     v = np.zeros((n, p))
-    P = np.zeros((n, p), bool)
+    P = np.zeros((n, p), bool) if start is None else start.copy()
+    warm = P.any(axis=1)
+    add = ~warm  # the last least-squares step was accepted: try to add a face
     banned = np.zeros((n, p), bool)
-    add = np.ones(n, bool)  # the last least-squares step was accepted: try to add a face
-    live = np.arange(n)
-    eye = np.eye(p, dtype=bool)
+    diag = np.arange(p)
     for _ in range(maxit):
-        if not len(live):
+        if not len(idx):
             break
-        vl, Pl, Ql, cl = v[live], P[live], Q[live], c[live]
-        al = add[live]
         # Outer step: the face with the largest gradient enters the passive set.
-        grad = cl - np.einsum("nij,nj->ni", Ql, vl)
-        cand = np.where(~Pl & ~banned[live] & (grad > 1e-10), grad, -np.inf)
+        grad = c - np.einsum("nij,nj->ni", Q, v)
+        cand = np.where(~P & ~banned & (grad > 1e-10), grad, -np.inf)
         j = cand.argmax(axis=1)
-        has = np.isfinite(cand[np.arange(len(live)), j])
-        finished = al & ~has
-        grow = al & has
-        Pl[grow, j[grow]] = True
+        has = cand[np.arange(len(idx)), j] > -np.inf
+        finished = add & ~has
+        if finished.any():
+            out[idx[finished]] = v[finished]
+            keep = ~finished
+            idx, v, P, banned, add, warm, Q, c, j, has = (
+                a[keep] for a in (idx, v, P, banned, add, warm, Q, c, j, has)
+            )
+            if not len(idx):
+                break
+        grow = add & has
+        P[grow, j[grow]] = True
         newj = np.where(grow, j, -1)
-        keep = ~finished
-        live_k = live[keep]
-        P[live] = Pl
-        live, vl, Pl, Ql, cl, newj = live_k, vl[keep], Pl[keep], Ql[keep], cl[keep], newj[keep]
-        if not len(live):
-            break
-        # The least squares step on the passive set.
-        both = Pl[:, :, None] & Pl[:, None, :]
-        # A ridge of 1e-13 keeps the step defined when rounding lets in a face whose
-        # column depends on the passive ones (Q is then singular on the passive set).
-        K = np.where(both, Ql, 0.0) + np.where(Pl[:, :, None] & eye, 1e-13, 0.0)
-        K += ~Pl[:, :, None] & eye
-        z = np.linalg.solve(K, np.where(Pl, cl, 0.0)[:, :, None])[:, :, 0]
-        z = np.where(Pl, z, 0.0)
-        bad = Pl & (z <= 0)
+        # The least squares step on the passive set. A ridge of 1e-13 keeps it defined
+        # when rounding lets in a face whose column depends on the passive ones.
+        K = np.where(P[:, :, None] & P[:, None, :], Q, 0.0)
+        K[:, diag, diag] += np.where(P, 1e-13, 1.0)
+        z = np.linalg.solve(K, np.where(P, c, 0.0)[:, :, None])[:, :, 0]
+        z = np.where(P, z, 0.0)
+        bad = P & (z <= 0)
         accept = ~bad.any(axis=1)
-        vnew = vl.copy()
-        vnew[accept] = z[accept]
-        rj = np.flatnonzero(~accept)
+        v[accept] = z[accept]
+        rj = np.flatnonzero(~accept & ~warm)
         if len(rj):
-            vb, zb, badb = vl[rj], z[rj], bad[rj]
+            vb, zb, badb, Pb = v[rj], z[rj], bad[rj], P[rj]
             ratio = np.where(badb, vb / np.where(badb, vb - zb, 1.0), np.inf)
             alpha = ratio.min(axis=1)
             vb = vb + alpha[:, None] * (zb - vb)
-            out = Pl[rj] & ((vb <= 1e-15) | (badb & (ratio <= alpha[:, None])))
-            vb[out] = 0.0
-            Pb = Pl[rj] & ~out
+            drop = Pb & ((vb <= 1e-15) | (badb & (ratio <= alpha[:, None])))
+            vb[drop] = 0.0
+            P[rj] = Pb & ~drop
+            v[rj] = vb
             # A face that entered and cannot stay (rounding) is not tried again until the
             # next accepted step.
             nj = newj[rj]
             stuck = (nj >= 0) & (alpha <= 0)
-            bj = banned[live[rj]]
-            bj[stuck, nj[stuck]] = True
-            banned[live[rj]] = bj
-            Pl[rj] = Pb
-            vnew[rj] = vb
-        banned[live[accept]] = False
-        v[live] = vnew
-        P[live] = Pl
-        add[live] = accept
-    return v
+            banned[rj[stuck], nj[stuck]] = True
+        rw = np.flatnonzero(~accept & warm)
+        if len(rw):  # the first guess shrinks; v stays 0
+            P[rw] &= z[rw] > 0
+        banned[accept] = False
+        warm &= ~accept
+        add = accept
+    out[idx] = v
+    return out
