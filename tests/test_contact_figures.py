@@ -12,7 +12,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
 from conftest import invoke, write_csv
-from test_external_loads import BIPED, Walk
+from test_external_loads import BIPED, Walk, measured_walk
 
 import rnea
 from rnea.io import reader
@@ -128,26 +128,44 @@ def test_explain_shows_each_contacts_wrench_and_share(workdir):
         ["explain", BIPED, "walk.mot", "--row", k + 1, "--contact", "ls=calcn_l", "--precision", 17]
     )
     assert r.exit_code == 0, r.output
-    lines = r.stdout.splitlines()
-    shown = next(ln for ln in lines if ln.split()[:2] == ["=", "w_ls"]).split()[2:8]
-    assert np.allclose(np.array(shown, float), w[k], rtol=1e-9, atol=1e-9 * np.abs(w[k]).max())
+    shown, result = explained(r.stdout, n)
+    assert np.allclose(shown, w[k], rtol=1e-9, atol=1e-9 * np.abs(w[k]).max())
     J = rnea.frame_jacobians(
         model, q[k : k + 1], ["calcn_l"], "world", base=rnea.BaseState(walk.pose[k : k + 1])
     )
     share = -J[0, 0].T @ w0[k]
+    lines = r.stdout.splitlines()
     got = next(ln for ln in lines if ln.split()[:1] == ["ls"] and len(ln.split()) == 7 + n)
     assert np.allclose(
         np.array(got.split()[1:], float), share, rtol=1e-9, atol=1e-8 * np.abs(share).max()
     )
-    result = np.array(
-        lines[lines.index(next(ln for ln in lines if ln.startswith("Result"))) + 2].split()[
-            : 6 + n
-        ],
-        float,
-    )
     assert np.abs(result[:6]).max() < 1e-8 * np.abs(w).max()
     assert np.allclose(result[6:], tau[k], rtol=1e-9, atol=1e-9 * np.abs(tau).max())
     assert "The contacts explain the row" in r.stdout
+
+
+def explained(stdout, n) -> tuple:
+    """(the wrench line's six numbers of contact ls, the Result's 6 + n numbers)."""
+    lines = stdout.splitlines()
+    shown = next(ln for ln in lines if ln.split()[:2] == ["=", "w_ls"]).split()[2:8]
+    at = next(k for k, ln in enumerate(lines) if ln.startswith("Result"))
+    return np.array(shown, float), np.array(lines[at + 2].split()[: 6 + n], float)
+
+
+def test_explain_measured_and_estimated(tmp_path):
+    """rnea explain --external-loads --contact: the right foot's measured ground reaction
+    shown as a load (its term on calcn_r), the left foot's wrench estimated: the true
+    one, the true torques, nothing left on the base."""
+    walk = measured_walk(tmp_path, 8, 31)
+    n, k = walk.model.n, 5
+    args = ["explain", BIPED, tmp_path / "gait.mot", "--row", k + 1, "--precision", 17]
+    r = invoke([*args, "--external-loads", tmp_path / "loads.xml", "--contact", "ls=calcn_l"])
+    assert r.exit_code == 0, r.output
+    assert "-Ad_{T_{0,4}}^T Fext right" in r.stdout  # calcn_r is link 4
+    wrench, result = explained(r.stdout, n)
+    assert np.allclose(wrench, walk.left[k], rtol=1e-9, atol=1e-9 * np.abs(walk.left).max())
+    assert np.abs(result[:6]).max() < 1e-8 * np.abs(walk.fe).max()
+    assert np.allclose(result[6:], walk.tau[k], rtol=1e-9, atol=1e-9 * np.abs(walk.tau).max())
 
 
 def test_explain_contact_errors(fails):

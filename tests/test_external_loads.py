@@ -393,24 +393,31 @@ class Walk:
         write_mot(path, "walk", header, np.hstack([self.t[:, None], *motion]))
 
 
+def measured_walk(directory, N, seed) -> Walk:
+    """A :class:`Walk` with a measured ground reaction on the right foot too (FORCES[0]):
+    gait.mot, grf.mot and loads.xml (that one force) in ``directory``."""
+    walk = Walk(rnea.load_robot(BIPED), N, seed)
+    cols = grf(walk.t, seed)
+    table = np.column_stack([walk.t, *cols.values()])
+    write_mot(directory / "grf.mot", "grf", ["time", *cols], table)
+    write_xml(directory / "loads.xml", "grf.mot", FORCES[:1])
+    fr, pr, mr = (
+        np.stack([cols[f"{prefix}{x}"] for x in "xyz"], 1)
+        for prefix in ("ground_force_v", "ground_force_p", "ground_torque_")
+    )
+    row = 1 + walk.model.link_names.index("calcn_r")
+    walk.fe[:, row] = np.hstack([np.cross(pr, fr) + mr, fr])
+    walk.write(directory / "gait.mot")
+    return walk
+
+
 def test_measured_and_estimated_contacts(tmp_path):
     """--external-loads with --contact: the right foot's ground reaction measured, the left
     foot's wrench estimated (a free contact: unique). The motion is made by the forward
     dynamics (ABA) from known torques and both feet's wrenches, the base free; rnea
     recovers the left wrench and the torques, nothing left of the residual."""
-    model = rnea.load_robot(BIPED)
-    walk = Walk(model, 25, 11)
-    cols = grf(walk.t, 11)
-    write_mot(
-        tmp_path / "grf.mot", "grf", ["time", *cols], np.column_stack([walk.t, *cols.values()])
-    )
-    write_xml(tmp_path / "loads.xml", "grf.mot", FORCES[:1])
-    fr, pr, mr = (
-        np.stack([cols[f"{prefix}{x}"] for x in "xyz"], 1)
-        for prefix in ("ground_force_v", "ground_force_p", "ground_torque_")
-    )
-    walk.fe[:, 1 + model.link_names.index("calcn_r")] = np.hstack([np.cross(pr, fr) + mr, fr])
-    walk.write(tmp_path / "gait.mot")
+    walk = measured_walk(tmp_path, 25, 11)
+    model = walk.model
     out = tmp_path / "o.csv"
     more = ["--contact", "ls=calcn_l", "--contact-height", "1e9", "--contact-speed", "1e9"]
     r = with_loads(BIPED, tmp_path, out, *more)

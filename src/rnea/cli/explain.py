@@ -58,6 +58,14 @@ from .options import (
     "contact active; --load columns measured): each one's wrench, its term on its link "
     "and its share of every torque are shown. Repeatable.",
 )
+@click.option(
+    "--external-loads",
+    type=click.Path(dir_okay=False),
+    default=None,
+    metavar="LOADS.xml",
+    help="An OpenSim ExternalLoads file, as rnea torques takes it: each ExternalForce at "
+    "the row's time is a load, shown with its term on its link.",
+)
 @click.option("--point", multiple=True, metavar="NAME[,NAME...]", help="As rnea torques.")
 @click.option("--sole", multiple=True, metavar="NAME=x0,x1,y0,y1", help="As rnea torques.")
 @click.option("--mu", multiple=True, metavar="MU|NAME=MU", help="As rnea torques.")
@@ -90,6 +98,7 @@ def explain(
     ftip,
     loads,
     contacts,
+    external_loads,
     point,
     sole,
     mu,
@@ -123,7 +132,8 @@ def explain(
         # The closed form is written for a fixed base, of independent joints.
         refuse_floating(load_model(robot, options), "explain --symbolic")
         refuse_coordinates(load_model(robot, options), "explain --symbolic")
-        if trajectory or row is not None or q_text or qd_text or qdd_text or loads or contacts:
+        given = (trajectory, row is not None, q_text, qd_text, qdd_text, loads, contacts)
+        if any(given) or external_loads:
             fail(
                 "--symbolic takes no TRAJ, --row, --load or --q/--qd/--qdd: it prints the torques "
                 "for all q, qd, qdd"
@@ -160,6 +170,10 @@ def explain(
         when = f", {r.time_name} = {r.t:g} s" if r.t is not None else ""
         title = f"rnea explain: {model.name} ({model.n} joints), row {row} of {r.source}{when}"
         terms, base = r.loads, r.base
+        if external_loads is not None:
+            from rnea.explain.explain import external_load_terms
+
+            terms = terms + external_load_terms(model, external_loads, r.t, q, base)
     elif inline:
         if row is not None:
             fail("--row needs a TRAJ file")
@@ -180,6 +194,8 @@ def explain(
             fail("--load reads its columns from a TRAJ row (give TRAJ --row K)")
         if contacts:
             fail("--contact is for a floating base's TRAJ row (give TRAJ --row K)")
+        if external_loads:
+            fail("--external-loads are taken at a TRAJ row's time (give TRAJ --row K)")
         f, terms, base = ftip, (), None
         title = f"rnea explain: {model.name} ({model.n} joints), q, qd, qdd as given"
     else:

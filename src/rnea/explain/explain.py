@@ -136,6 +136,37 @@ class ContactTerm:
     share: np.ndarray
 
 
+def external_load_terms(model: Model, external_loads, t, q, base=None) -> tuple:
+    """An OpenSim ExternalLoads file's forces (a path or a read
+    :class:`rnea.io.external_loads.ExternalLoads`) at time ``t`` (s) and the row's ``q``
+    (n,) and ``base``: load terms (ExternalForce name, fext row, wrench (6,) in {0} about
+    its origin), as :func:`explain_row` takes them. A time outside the datafile's is an
+    error."""
+    import dataclasses
+
+    from ..io import external_loads as opensim_loads
+
+    if not isinstance(external_loads, opensim_loads.ExternalLoads):
+        external_loads = opensim_loads.read(external_loads)
+    bodies = opensim_loads.resolve(external_loads, model)
+    if t is None:
+        raise RneaError(
+            "`external_loads` are taken at the row's time: the table has no time column",
+            params=("external_loads",),
+        )
+    times = np.array([t], dtype=np.float64)
+    opensim_loads.check_times(external_loads, times)
+    pose = None if base is None else np.asarray(base.pose, dtype=np.float64)[None]
+    q = np.asarray(q, dtype=np.float64)[None]
+    terms = []
+    for ef in external_loads.forces:
+        alone = dataclasses.replace(external_loads, forces=(ef,))
+        k = bodies[ef.body].fext
+        w = opensim_loads.fext(model, alone, bodies, times, q, pose)[0, k]
+        terms.append((ef.name, k, w))
+    return tuple(terms)
+
+
 def contact_loads(model: Model, q, qd, qdd, ftip=None, loads=(), base=None, contacts=()):
     """The contacts of a floating base solved for one row (all of them active), with the
     row's ``loads`` (terms as :func:`explain_row` takes them) as measured: (the contacts
