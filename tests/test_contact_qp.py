@@ -182,6 +182,26 @@ def test_friction_needed_hits_the_cone_and_beyond_it_projects():
     np.testing.assert_allclose(res.x[2], f - (n @ f) * n, atol=1e-5)
 
 
+def test_every_force_of_the_exact_cone_is_accepted():
+    """The pyramid circumscribes |f_t| <= mu f_n: a force on the exact cone's boundary, in
+    any tangential direction and a tilted contact frame, is feasible; one 1 % outside the
+    pyramid's side is not."""
+    rng = np.random.default_rng(21)
+    N = 200
+    R = np.stack([rotation(rng, 1.0) for _ in range(N)])[:, None]
+    ang = rng.uniform(0, 2 * np.pi, N)
+    fn = rng.uniform(1, 100, N)
+    local = np.stack([MU * fn * np.cos(ang), MU * fn * np.sin(ang), fn], 1)
+    f = np.einsum("nij,nj->ni", R[:, 0], local)
+    A = np.vstack([np.zeros((3, 3)), np.eye(3)])[None].repeat(N, 0)
+    b = np.concatenate([np.zeros((N, 3)), f], axis=1)
+    res = qp.solve(A, b, [("point", MU, None)], rotations=R)
+    assert res.ok.all()
+    out = np.stack([1.01 * MU * fn, np.zeros(N), fn], 1)
+    b_out = np.concatenate([np.zeros((N, 3)), np.einsum("nij,nj->ni", R[:, 0], out)], axis=1)
+    assert not qp.solve(A, b_out, [("point", MU, None)], rotations=R).ok.any()
+
+
 def test_friction_redistributes_between_feet():
     """Two level feet, a sideways push: the minimum-norm split would overload one foot's
     friction; the QP keeps both inside, one on its cone's side."""
