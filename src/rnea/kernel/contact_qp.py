@@ -179,22 +179,25 @@ def _skew(v):
     return np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]], dtype=float)
 
 
+def _per_contact(blocks, rotations, point, surface, free):
+    """The checked blocks, their columns, m, the rotations as an array, and per contact
+    point(mu), surface(mu, sole) or ``free`` by its kind."""
+    blocks = [block(b) for b in blocks]
+    cols = columns(blocks)
+    local = [
+        point(b.mu) if b.kind == "point" else surface(b.mu, b.sole) if b.kind == "surface" else free
+        for b in blocks
+    ]
+    return blocks, cols, cols[-1].stop if cols else 0, np.asarray(rotations, dtype=float), local
+
+
 def face_matrix(blocks, rotations) -> tuple[np.ndarray, list[slice]]:
     """(N, p, m) G with G x <= 0 the cones of all contacts in {0}'s axes, rotations (N, k, 3,
     3) each contact frame's axes in {0}; and the faces (rows of G) each contact owns."""
-    blocks = [block(b) for b in blocks]
-    cols = columns(blocks)
-    m = cols[-1].stop if cols else 0
-    R = np.asarray(rotations, dtype=float)
+    blocks, cols, m, R, local = _per_contact(
+        blocks, rotations, point_faces, surface_faces, np.zeros((0, 6))
+    )
     N = R.shape[0]
-    local = [
-        point_faces(b.mu)
-        if b.kind == "point"
-        else surface_faces(b.mu, b.sole)
-        if b.kind == "surface"
-        else np.zeros((0, 6))
-        for b in blocks
-    ]
     # Unit rows: the tolerance on a face is then a distance.
     local = [F / np.maximum(np.linalg.norm(F, axis=1, keepdims=True), 1e-300) for F in local]
     p = sum(len(F) for F in local)
@@ -226,19 +229,10 @@ def point_generators(mu: float) -> np.ndarray:
 def generator_matrix(blocks, rotations) -> np.ndarray:
     """(N, m, g) V with the cones = {V lam : lam >= 0} in {0}'s axes (a free contact's
     columns: +-e_i), rotations (N, k, 3, 3) as :func:`face_matrix`."""
-    blocks = [block(b) for b in blocks]
-    cols = columns(blocks)
-    m = cols[-1].stop if cols else 0
-    R = np.asarray(rotations, dtype=float)
+    blocks, cols, m, R, local = _per_contact(
+        blocks, rotations, point_generators, surface_generators, np.hstack([np.eye(6), -np.eye(6)])
+    )
     N = R.shape[0]
-    local = [
-        point_generators(b.mu)
-        if b.kind == "point"
-        else surface_generators(b.mu, b.sole)
-        if b.kind == "surface"
-        else np.hstack([np.eye(6), -np.eye(6)])
-        for b in blocks
-    ]
     V = np.zeros((N, m, sum(L.shape[1] for L in local)))
     start = 0
     for c, (L, col) in enumerate(zip(local, cols)):
