@@ -361,6 +361,16 @@ def test_non_finite_rows_are_nan_and_not_ok():
     assert res.ok[[0, 1, 3, 4]].all()
 
 
+def test_blocks_from_tuples_and_objects():
+    class Spec:
+        kind, mu, sole = "surface", 0.4, (0, 0.2, -0.1, 0.1)
+
+    assert qp.block(("point",)) == qp.Block("point", 0.7, None)
+    assert qp.block(("point", 0.5)) == qp.Block("point", 0.5, None)
+    assert qp.block(Spec()) == qp.Block("surface", 0.4, (0.0, 0.2, -0.1, 0.1))
+    assert [s.stop for s in qp.columns([("point",), Spec(), ("free",)])] == [3, 9, 15]
+
+
 @pytest.mark.parametrize(
     ("kw", "fragment"),
     [

@@ -84,17 +84,17 @@ class QPResult(NamedTuple):
 def block(spec) -> Block:
     """A :class:`Block` from a (kind, mu, sole) tuple or an object with those attributes,
     checked (one-line :class:`RneaError`)."""
-    if isinstance(spec, Block):
-        kind, mu, sole = spec
-    elif isinstance(spec, tuple):
-        kind, mu, sole = ((*tuple(spec), 0.7, None))[:3]
+    if isinstance(spec, tuple):  # a Block too
+        kind = spec[0] if spec else None
+        mu = spec[1] if len(spec) > 1 else 0.7
+        sole = spec[2] if len(spec) > 2 else None
     else:
         kind, mu, sole = spec.kind, getattr(spec, "mu", 0.7), getattr(spec, "sole", None)
     if kind not in SIZES:
         raise RneaError(f"contact kind must be one of {', '.join(SIZES)}, got {kind!r}")
     if kind == "free":
         return Block("free", float(mu) if isinstance(mu, Real) else 0.7, None)
-    if not isinstance(mu, Real) or not np.isfinite(mu) or mu < 0:
+    if not isinstance(mu, Real) or not np.isfinite(float(mu)) or mu < 0:
         raise RneaError(f"friction coefficient mu must be a number >= 0, got {mu!r}")
     if kind == "surface":
         s = np.asarray(sole if sole is not None else (), dtype=float).ravel()
@@ -103,7 +103,8 @@ def block(spec) -> Block:
                 "a surface contact's sole must be x0,x1,y0,y1 with x0 <= x1, y0 <= y1, "
                 f"got {sole!r}"
             )
-        return Block("surface", float(mu), tuple(float(v) for v in s))
+        x0, x1, y0, y1 = (float(v) for v in s)
+        return Block("surface", float(mu), (x0, x1, y0, y1))
     return Block("point", float(mu), None)
 
 
