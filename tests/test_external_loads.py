@@ -393,14 +393,20 @@ class Walk:
         write_mot(path, "walk", header, np.hstack([self.t[:, None], *motion]))
 
 
-def measured_walk(directory, N, seed) -> Walk:
+def measured_walk(directory, N, seed, left=False) -> Walk:
     """A :class:`Walk` with a measured ground reaction on the right foot too (FORCES[0]):
-    gait.mot, grf.mot and loads.xml (that one force) in ``directory``."""
+    gait.mot, grf.mot and loads.xml (that one force; ``left``: the left foot's wrench as
+    a second one, force and torque in ground at the foot's origin) in ``directory``."""
     walk = Walk(rnea.load_robot(BIPED), N, seed)
     cols = grf(walk.t, seed)
+    forces = FORCES[:1]
+    if left:
+        for k, c in enumerate(("lf_mx", "lf_my", "lf_mz", "lf_fx", "lf_fy", "lf_fz")):
+            cols[c] = walk.left[:, k]
+        forces = [*forces, ("left", "calcn_l", "ground", "ground", "lf_f", "", "lf_m")]
     table = np.column_stack([walk.t, *cols.values()])
     write_mot(directory / "grf.mot", "grf", ["time", *cols], table)
-    write_xml(directory / "loads.xml", "grf.mot", FORCES[:1])
+    write_xml(directory / "loads.xml", "grf.mot", forces)
     fr, pr, mr = (
         np.stack([cols[f"{prefix}{x}"] for x in "xyz"], 1)
         for prefix in ("ground_force_v", "ground_force_p", "ground_torque_")
@@ -409,6 +415,21 @@ def measured_walk(directory, N, seed) -> Walk:
     walk.fe[:, row] = np.hstack([np.cross(pr, fr) + mr, fr])
     walk.write(directory / "gait.mot")
     return walk
+
+
+def test_simulated_walk(tmp_path):
+    """A walk simulated by the forward dynamics (ABA) from known joint torques and both
+    feet's ground reactions, the pelvis free; both reactions as ExternalForces: rnea
+    torques gives back the simulation's joint torques and zero pelvis residuals, to 1e-9."""
+    walk = measured_walk(tmp_path, 30, 13, left=True)
+    r = with_loads(BIPED, tmp_path, tmp_path / "o.csv")
+    assert r.exit_code == 0, r.output
+    got = read_csv(tmp_path / "o.csv")
+    tau = np.column_stack([got[f"tau{i}"] for i in range(1, walk.model.n + 1)])
+    assert rel(tau, walk.tau) < 1e-9
+    residual = np.column_stack([got[f"base_{c}"] for c in ("mx", "my", "mz", "fx", "fy", "fz")])
+    assert np.abs(residual).max() < 1e-9 * np.abs(walk.fe).max()
+    assert "rnea: residual: RMS force" in r.stderr
 
 
 def test_measured_and_estimated_contacts(tmp_path):
