@@ -92,8 +92,7 @@ def reference(A, b, G, w=None, feasible=True):
 def kkt_residual(A, G, x, w=None):
     """The least ||2 W x + A^T mu + G_act^T lam|| over mu and lam >= 0 (lam only on the
     faces x is on): zero at a minimiser, by the KKT conditions."""
-    from scipy.optimize import lsq_linear
-
+    lsq_linear = pytest.importorskip("scipy.optimize").lsq_linear
     m = len(x)
     w = np.ones(m) if w is None else w
     g = 2 * w * x
@@ -251,8 +250,7 @@ def test_face_form_is_the_span_of_the_corner_forces():
     forces in the friction pyramid: each generator on the faces' side, each face tight on
     at least 5 generators (a facet of a 6-D cone), and random wrenches inside the faces are
     non-negative combinations of the generators (scipy's nnls), those outside are not."""
-    from scipy.optimize import nnls
-
+    nnls = pytest.importorskip("scipy.optimize").nnls
     rng = np.random.default_rng(3)
     for mu, sole in [(0.7, (-0.1, 0.15, -0.05, 0.06)), (0.4, (0.02, 0.3, -0.2, -0.1))]:
         F = qp.surface_faces(mu, sole)
