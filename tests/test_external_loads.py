@@ -284,6 +284,13 @@ def test_library(tmp_path):
     assert rel(np.column_stack([np.asarray(out[c]) for c in out.column_names[1:]]), truth) < 1e-9
 
 
+def test_large_datafile(tmp_path, monkeypatch):
+    write_gait(tmp_path, 1, N=5)
+    monkeypatch.setattr(opensim_loads, "MAX_DATA_BYTES", 100)
+    with pytest.raises(rnea.RneaError, match=r"grf.mot: larger than 0 MiB: .* read whole"):
+        opensim_loads.read(tmp_path / "loads.xml")
+
+
 def test_read_identifiers(tmp_path):
     """Columns found by prefix, in the file's order; a disabled force left out."""
     write_mot(tmp_path / "g.mot", "g", ["time", "a_vx", "a_vy", "a_vz", "b_z"], [[0, 1, 2, 3, 4]])

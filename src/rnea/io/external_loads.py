@@ -61,6 +61,8 @@ GROUND = "ground"
 MAX_XML_BYTES = 1 << 22
 #: Longest header line of the data file.
 MAX_LINE = 1 << 20
+#: Largest data file read (it is read whole: ground reactions of hours at 1 kHz fit).
+MAX_DATA_BYTES = 1 << 29
 #: A trajectory time this close to the data file's first or last time (s) is inside it.
 TIME_TOLERANCE = 1e-9
 
@@ -259,6 +261,12 @@ def read_table(path, source) -> tuple[list, np.ndarray, np.ndarray]:
     from .opensim import read_layout
 
     layout = read_layout(path, source, MAX_LINE)
+    if os.path.getsize(path) > MAX_DATA_BYTES:
+        raise TrajectoryError(
+            f"larger than {MAX_DATA_BYTES >> 20} MiB: an external loads table is read whole "
+            "(cut it to the trajectory's time span)",
+            source,
+        )
     names = layout.header
     if not names or names[0].lower() != "time":
         raise TrajectoryError(
