@@ -443,12 +443,13 @@ def _ldp(E, h, maxit=None):
     t = E^T v / (1 - h.v), and the constraints have no solution when M v = e.
     """
     p = E.shape[1]
-    norms = np.linalg.norm(E, axis=2)
+    norms = np.sqrt(np.einsum("npr,npr->np", E, E))
     # A face whose row is rounding (the null space cannot move it) is a row of zeros: it
     # holds (h <= 0) or makes the row infeasible (h > 0).
     zero = norms <= 1e-12 * norms.max(axis=1, keepdims=True)
-    E = np.where(zero[:, :, None], 0.0, E / np.where(zero, 1.0, norms)[:, :, None])
-    h = np.where(zero, h, h / np.where(zero, 1.0, norms))
+    scale = 1 / np.where(zero, 1.0, norms)
+    E = E * np.where(zero, 0.0, scale)[:, :, None]
+    h = h * scale
     hs = h.max(axis=1)
     hs = np.where(hs > 0, hs, 1.0)  # the largest violation: 1
     h = h / hs[:, None]
