@@ -472,3 +472,12 @@ def test_job_file(tmp_path, monkeypatch):
     assert r.exit_code == 0, r.output
     got = read_csv(job / "out.csv")
     assert rel(np.column_stack([got[c] for c in got if c != "time"]), truth) < 1e-9
+
+
+def test_not_taken_yet(fails):
+    """Batches and closed loops: one line, not loads silently dropped."""
+    write_gait(Path("."), 2, N=5)
+    args = ["gait.mot", "--external-loads", "loads.xml"]
+    fails(["torques", BIPED, *args, "--out-dir", "outs"], "--external-loads is for one TRAJ")
+    loop = Path(__file__).parent / "data" / "four_bar_loop.yaml"
+    fails(["torques", loop, *args, "-o", "OUT"], "--external-loads is not for a robot with closed")
