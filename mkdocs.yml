@@ -20,6 +20,7 @@ nav:
       - Errors and guarantees: guarantees.md
       - "M(q), c, g, loads, forward dynamics, simulation": dynamics.md
       - "Kinematics: frames, centre of mass, momentum": kinematics.md
+      - "Contacts: wrenches from a floating-base log": contacts.md
       - URDF and MJCF import: importers.md
       - Debugging and teaching: debugging.md
       - Many files and Dask: batches.md
