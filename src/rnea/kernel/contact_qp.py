@@ -28,10 +28,10 @@ in {0} per row; the normal n is R's third column, the tangents its first two):
       tau_max = +mu (X + Y) f_z - |Y f_x + mu tau_x| - |X f_y + mu tau_y|.
 * ``free``: no constraint (a 6-D wrench).
 
-b is in the range of the cones' image (the row is feasible) or not: a feasible row gets the
-exact minimiser (A x = b to rounding), an infeasible row (ok False) the wrenches that
-minimise ||A x - b||^2 + eps sum_j w_j x_j^2 inside the cones, eps = 1e-8 tr(A W^-1 A^T) / m
-(so the residual is the least the cones allow, to about 1e-8 of its scale).
+A row is feasible when b is in A K, the image of the cones: it gets the exact minimiser
+(A x = b to rounding). An infeasible row (ok False) gets the wrenches inside the cones that
+minimise ||A x - b||^2 + eps sum_j w_j x_j^2, eps = 1e-8 tr(A W^-1 A^T) / m (so the
+residual is the least the cones allow, to about 1e-8 of its scale).
 
 The solver is vectorised over the rows in numpy: with u = W^(1/2) x, the minimum-norm
 solution u0 of A W^(-1/2) u = b; the rows whose u0 lies in the cones are done (the common
@@ -39,10 +39,12 @@ case); for the others the least-distance problem min ||u - u0|| over the null sp
 inside the cones is solved as a non-negative least squares problem (Lawson and Hanson,
 "Solving Least Squares Problems", 1974, ch. 23) by Lawson and Hanson's active-set method,
 run on all those rows at once with masks (batched normal equations of at most p x p, p the
-number of cone faces of the row's active contacts). The method is exact (finite; no
-iteration tolerance), and a row it reports infeasible is solved again for the least
-residual. The documentation's "Contact solver" section compares it with per-row QP
-libraries.
+number of cone faces of the row's active contacts; the faces u0 violates are its first
+guess of the active set). The method is exact and finite (no iteration tolerance; a cap of
+4 p + 10 passes guards against rounding cycles), and a row it reports infeasible is solved
+again for the least residual, over the cones' edges (generators) as a non-negative least
+squares problem, so its wrenches are inside the cones exactly. docs/contacts.md ("Contact
+solver") compares it with per-row QP libraries.
 """
 
 from __future__ import annotations
