@@ -170,13 +170,7 @@ def setup(
 def prepare(plan: ContactSetup, model: Model, table, *, dump_dir=None, mimic_torques=False):
     """Check the contacts against the model and the table (one-line errors) and add the
     table's ``NAME_active`` columns to what it reads."""
-    if not model.floating:
-        raise RneaError(
-            f"`contacts` are for a floating base: {model.name} has a fixed one (a contact "
-            "wrench on a fixed robot is a load: `loads`)",
-            model.source or None,
-            params=("contacts",),
-        )
+    kc.refuse_fixed(model)
     from ..kernel.kinematics import resolve_frames
 
     for c in plan.contacts:

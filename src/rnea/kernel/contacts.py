@@ -199,6 +199,17 @@ class ContactResult(NamedTuple):
     required: np.ndarray
 
 
+def refuse_fixed(model: Model):
+    """A one-line error for contacts on a fixed-base robot."""
+    if not model.floating:
+        raise RneaError(
+            f"`contacts` are for a floating base: {model.name} has a fixed one (a contact "
+            "wrench on a fixed robot is a load: `loads`)",
+            model.source or None,
+            params=("contacts",),
+        )
+
+
 def _skew(d) -> np.ndarray:
     """[d]x (..., 3, 3)."""
     z = np.zeros(d.shape[:-1])
@@ -240,12 +251,7 @@ def contact_wrenches(
         RneaError: A fixed base, an unknown frame (with the closest name), arrays of the
             wrong shape, a weight not positive.
     """
-    if not model.floating:
-        raise RneaError(
-            f"`contacts` are for a floating base: {model.name} has a fixed one (a contact "
-            "wrench on a fixed robot is a load: `loads`)",
-            params=("contacts",),
-        )
+    refuse_fixed(model)
     contacts = as_contacts(contacts)
     k = len(contacts)
     single = np.ndim(q) == 1
@@ -509,12 +515,6 @@ def constraints_met(contacts, x, Rc, act) -> np.ndarray:
     return ok
 
 
-def share_active(active) -> np.ndarray:
-    """(k,) the share of rows in which each contact is active (0..1)."""
-    active = np.asarray(active, dtype=bool)
-    return active.mean(axis=0) if active.shape[0] else np.zeros(active.shape[1])
-
-
 __all__ = [
     "HEIGHT",
     "KINDS",
@@ -525,5 +525,5 @@ __all__ = [
     "as_contacts",
     "constraints_met",
     "contact_wrenches",
-    "share_active",
+    "refuse_fixed",
 ]
