@@ -43,7 +43,7 @@ class ContactSetup:
     height: float = kc.HEIGHT
     speed: float = kc.SPEED
     rows: int = 0
-    active_rows: np.ndarray | None = None
+    active_rows: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     failed: int = 0
     sums: np.ndarray = field(default_factory=lambda: np.zeros(2))
     weight: float = 0.0
@@ -156,8 +156,8 @@ def setup(
     w = None
     if weights:
         pairs = _pairs(weights, "W", "weights").items()
-        given = {known(k, "weights"): _number(v, "weights", k) for k, v in pairs}
-        w = tuple(given.get(n, 1.0) for n in names)
+        weight_of = {known(k, "weights"): _number(v, "weights", k) for k, v in pairs}
+        w = tuple(weight_of.get(n, 1.0) for n in names)
         if not all(x > 0 for x in w):
             raise RneaError("`weights`: a contact's weight is > 0", params=("weights",))
     h = kc.HEIGHT if contact_height is None else _number(contact_height, "contact_height", "")
@@ -242,10 +242,10 @@ def rows(plan: ContactSetup, model: Model, table, rows, ftip, fext, base, thread
     plan.rows += N
     plan.sums += [(res.residual[:, 3:] ** 2).sum(), (res.residual[:, :3] ** 2).sum()]
     plan.active_rows += res.active.sum(axis=0)
-    bad = np.flatnonzero(~res.ok)
-    if bad.size and plan.failed == 0:
-        plan.first_failed = f"row {rows.file_row(int(bad[0])) + 1}"
-    plan.failed += int(bad.size)
+    failed = np.flatnonzero(~res.ok)
+    if failed.size and plan.failed == 0:
+        plan.first_failed = f"row {rows.file_row(int(failed[0])) + 1}"
+    plan.failed += int(failed.size)
     return np.column_stack(parts)
 
 
@@ -273,7 +273,7 @@ def notes(plan: ContactSetup) -> list:
         if w > 0
         else f"RMS force {f:.3g} N, RMS moment {m:.3g} N m"
     )
-    out = [
+    out: list = [
         Note(
             f"{how}: rows in contact: {shares}; the residual the contacts leave: {left}",
             ("contact_height", "contact_speed"),

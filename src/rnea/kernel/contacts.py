@@ -137,7 +137,7 @@ class Contact:
             raise RneaError(
                 f"`contacts`: expected NAME=LINK[:x,y,z], got '{spec}'", params=("contacts",)
             )
-        xyz = (0.0, 0.0, 0.0)
+        xyz: tuple[float, ...] = (0.0, 0.0, 0.0)
         if colon:
             try:
                 xyz = tuple(float(x) for x in point.split(","))
