@@ -335,6 +335,7 @@ def _solve(contacts, d, act, w, b, x):
     k = len(contacts)
     if k == 0 or not act.any():
         return
+    act = act & ~_one_wrench(contacts, d, act, b, x)[:, None]
     act = act & ~_full_rank(contacts, d, act, w, b, x)[:, None]
     code = act.astype(np.int64) @ (1 << np.arange(k, dtype=np.int64))
     for pattern in np.unique(code):
@@ -349,6 +350,23 @@ def _solve(contacts, d, act, w, b, x):
             size = len(part)
             x[rows[:, None], c, part] = y[:, o : o + size] / w[c]
             o += size
+
+
+def _one_wrench(contacts, d, act, b, x) -> np.ndarray:
+    """Solve the rows where one 6-D contact alone is active (six unknowns, six equations:
+    f = b_f, m = b_m - d x f, whatever the weights), filling x; those rows (N,) bool."""
+    count = act.sum(axis=1)
+    done = np.zeros(act.shape[0], dtype=bool)
+    for c, ct in enumerate(contacts):
+        if ct.kind == "point":
+            continue
+        rows = np.flatnonzero(act[:, c] & (count == 1))
+        if rows.size:
+            f = b[rows, 3:]
+            x[rows, c, 3:] = f
+            x[rows, c, :3] = b[rows, :3] - np.cross(d[rows, c], f)
+            done[rows] = True
+    return done
 
 
 def _full_rank(contacts, d, act, w, b, x) -> np.ndarray:
