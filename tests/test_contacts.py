@@ -510,3 +510,38 @@ def test_mujoco_walker_contact_wrenches_and_torques():
     assert np.sqrt((terr**2).mean()) < 1e-9 * weight
     assert res.ok[rows].all()
     assert np.abs(res.wrenches[:, 0]).max() == 0  # the left foot never touches
+
+
+def test_mimic_joints_on_a_floating_base():
+    """A floating chain with mimic joints (the user's coordinates differ from the kernel's):
+    the motion from rnea's forward dynamics (ABA) with a known wrench on the last link and
+    known torques; contact_wrenches gives both back (one free contact: unique)."""
+    d = rnea.load_robot(str(DATA / "mimic_chain.urdf"), floating=True).to_dict()
+    d["base_link"] = {"name": "base", "mass": 2.0, "inertia": [0.1, 0.2, 0.3]}
+    model = rnea.from_dict(d, "heavy.yaml")
+    c = model.coordinates
+    assert not c.trivial
+    rng = np.random.default_rng(8)
+    N = 4
+    q, qd = rng.uniform(-1, 1, (N, c.nq)), rng.uniform(-1, 1, (N, c.nv))
+    quat = rng.standard_normal((N, 4))
+    pose = np.c_[rng.uniform(-1, 1, (N, 3)), quat / np.linalg.norm(quat, axis=1, keepdims=True)]
+    twist = rng.uniform(-1, 1, (N, 6))
+    tau = np.c_[np.zeros((N, 6)), rng.uniform(-3, 3, (N, c.nv))]
+    link = model.link_names[-1]
+    point = np.array([0.02, -0.01, 0.03])
+    T = rnea.frame_placements(model, q, link, base=rnea.BaseState(pose))
+    p = T[:, :3, 3] + T[:, :3, :3] @ point
+    W = rng.uniform(-5, 5, (N, 6))
+    fext = np.zeros((N, model.n + 1, 6))
+    fext[:, model.n, :3] = W[:, :3] + np.cross(p, W[:, 3:])
+    fext[:, model.n, 3:] = W[:, 3:]
+    acc = rnea.forward_dynamics(model, q, qd, tau, base=rnea.BaseState(pose, twist), fext=fext)
+    base = rnea.BaseState(pose, twist, acc[:, :6])
+    res = rnea.contact_wrenches(
+        model, q, qd, acc[:, 6:], base=base, contacts=[Contact("tip", link, tuple(point))],
+        active=np.ones((N, 1)),
+    )  # fmt: skip
+    assert res.ok.all()
+    assert _rel(res.wrenches[:, 0], W) < 1e-8
+    assert _rel(res.tau, tau[:, 6:]) < 1e-8
