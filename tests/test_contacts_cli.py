@@ -120,6 +120,7 @@ def test_active_columns_and_the_rows_not_explained(workdir):
         (["--contact", "fl=FL_foot", "--mu", "fl=0.5"], ["--mu fl", "free contact"]),
         (["--contact", "fl=FL_foot", "--weights", "fl=-1"], ["--weights", "> 0"]),
         (["--sole", "fl=0,1,0,1"], ["--sole is for contacts", "--contact"]),
+        (["--contact", "base=FL_foot"], ["--contact base", "base residual"]),
         (["--contact", "fl=FL_foot", "--contact", "fr=FR_foot"], ["fl_active", "fr_active"]),
     ],
 )

@@ -29,6 +29,8 @@ from ..model import Model
 #: The columns after tau: the remaining base residual and the row's verdict.
 RESIDUAL = tuple(f"residual_{c}" for c in ("mx", "my", "mz", "fx", "fy", "fz"))
 OK = "contact_ok"
+#: Contact names whose columns NAME_fx .. are other columns of the output.
+RESERVED = {"base": "base residual (base_mx ..)", "residual": "remaining residual"}
 _NUMBER = re.compile(r"^\s*([A-Za-z_][A-Za-z0-9_.-]*)\s*=\s*(.+)$")
 
 
@@ -107,6 +109,13 @@ def setup(
         return None
     base = kc.as_contacts(contacts)
     names = [c.name for c in base]
+    for name in names:
+        if name in RESERVED:
+            raise RneaError(
+                f"`contacts` {name}: its columns {name}_fx .. would be those of the "
+                f"{RESERVED[name]}: name the contact otherwise",
+                params=("contacts",),
+            )
 
     def known(name, param):
         if name not in names:
