@@ -14,13 +14,12 @@ about the contact point p_c:
 
 The base's equations: sum_c Ad_{p_c -> b}^T x_c = r, r the residual moved to {0}'s axes
 about {b}'s origin, i.e. sum_c (m_c + (p_c - p_b) x f_c) = R_b m_r and sum_c f_c = R_b f_r.
-Solve per row: the minimum of sum_c w_c^2 |x_c|^2 among the wrenches that satisfy them (or,
-when none does, among those that minimise |A x - b|^2, the least squares); unique when
-the active contacts' columns have full rank (one free or surface contact; one point; three
-non-collinear points and more leave the internal forces to the norm). Constrained
-contacts (point, surface) with more than six unknowns active in a row go to the per-row QP
-(:mod:`rnea.kernel.contact_qp` when it is installed); otherwise the constraints are checked
-on the minimum-norm wrenches and a row that breaks one is flagged (``ok`` False).
+Solve per row: the minimum of sum_c w_c^2 |x_c|^2 among the wrenches that satisfy them;
+unique for one free or surface contact alone, the internal forces left to the norm with
+more. Rows of free contacts alone are solved here in closed form; a row with a point or
+surface contact active goes to the per-row QP (:func:`rnea.kernel.contact_qp.solve`): the
+minimum norm inside the cones and soles, or, when no wrench there explains the row, the
+least residual inside them, and ``ok`` False.
 
 The torques are then those of :func:`rnea.inverse_dynamics` with the contact wrenches added
 to the loads (``fext``), and the remaining residual is its base part: zero (to rounding)
@@ -50,8 +49,6 @@ MU = 0.7
 #: The remaining residual below which a row counts as explained: this share of the larger
 #: of the base residual's norm and the robot's weight (|.| of (m, f), N m and N).
 RTOL = 1e-8
-#: A constraint is taken as met within this share of the contact's force.
-CTOL = 1e-9
 
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_.-]*$")
 
@@ -320,8 +317,6 @@ def contact_wrenches(
     scale = np.maximum(np.linalg.norm(r, axis=1), weight)
     ok = np.linalg.norm(residual, axis=1) <= RTOL * np.where(scale > 0, scale, 1.0)
     ok &= qp_ok
-    if _contact_qp() is None:
-        ok &= constraints_met(contacts, x, Rc, act)
     result = ContactResult(x, tau[:, 6:], residual, ok, act, pc, r)
     if single:
         return ContactResult(*(a[0] for a in result))
@@ -329,27 +324,15 @@ def contact_wrenches(
 
 
 def _solve(contacts, d, act, w, b, x):
-    """Fill x (N, k, 6) with the minimum-norm (least-squares) wrenches of each row, rows
-    grouped by their set of active contacts. ``d`` (N, k, 3): the points from {b}'s origin
-    in {0}; ``b`` (N, 6) the residual in {0}'s axes about {b}'s origin."""
-    k = len(contacts)
-    if k == 0 or not act.any():
+    """Fill x (N, k, 6) with the minimum-norm wrenches of the rows whose active contacts
+    are all free (6-D: their columns have full row rank). ``d`` (N, k, 3): the points from
+    {b}'s origin in {0}; ``b`` (N, 6) the residual in {0}'s axes about {b}'s origin."""
+    if not act.any():
         return
     act = act & ~_one_wrench(contacts, d, act, b, x)[:, None]
-    act = act & ~_full_rank(contacts, d, act, w, b, x)[:, None]
-    code = act.astype(np.int64) @ (1 << np.arange(k, dtype=np.int64))
-    for pattern in np.unique(code):
-        if pattern == 0:
-            continue
-        rows = np.flatnonzero(code == pattern)
-        on = [c for c in range(k) if pattern >> c & 1]
-        A, cols = _columns(contacts, on, d[rows], w)
-        y = _min_norm(A, b[rows], [contacts[c].kind for c in on], d[rows][:, on], w[on])
-        o = 0
-        for c, part in zip(on, cols):
-            size = len(part)
-            x[rows[:, None], c, part] = y[:, o : o + size] / w[c]
-            o += size
+    # 6-D contacts make the normal matrix positive definite: every row is solved (a row
+    # that were not would keep zero wrenches, its residual left and ok False).
+    _full_rank(contacts, d, act, w, b, x)
 
 
 def _one_wrench(contacts, d, act, b, x) -> np.ndarray:
@@ -431,20 +414,8 @@ def _full_rank(contacts, d, act, w, b, x) -> np.ndarray:
     return rows
 
 
-def _contact_qp():
-    """The per-row QP module, or None where it is not part of this installation."""
-    try:
-        from . import contact_qp
-    except ImportError:
-        return None
-    return contact_qp
-
-
 def _constrained_rows(contacts, act) -> np.ndarray:
-    """(N,) bool: the rows the QP solves, those with a point or surface contact active;
-    none without the QP module."""
-    if _contact_qp() is None:
-        return np.zeros(act.shape[0], dtype=bool)
+    """(N,) bool: the rows the QP solves, those with a point or surface contact active."""
     constrained = np.array([c.kind != "free" for c in contacts], dtype=bool)
     return act[:, constrained].any(axis=1)
 
@@ -452,7 +423,8 @@ def _constrained_rows(contacts, act) -> np.ndarray:
 def _qp(contacts, d, act, w, b, Rc, x, rows, threads) -> np.ndarray:
     """Solve ``rows`` by the QP (:func:`rnea.kernel.contact_qp.solve`: the weighted
     minimum norm inside the cones, else the least residual), filling x; their ok."""
-    qp = _contact_qp()
+    from . import contact_qp as qp
+
     on = list(range(len(contacts)))
     A, cols = _columns(contacts, on, d, np.ones(len(contacts)))
     weights = np.concatenate([np.full(len(c), w[i] ** 2) for i, c in enumerate(cols)])
@@ -484,55 +456,6 @@ def _columns(contacts, on, d, w):
     return np.concatenate(blocks, axis=2), cols
 
 
-def _min_norm(A, b, kinds, d, w):
-    """y (R, m) = A^+ b for each row: A (R, 6, m) of full row rank when a 6-D contact or
-    three points are active (y = A^T (A A^T)^-1 b), of full column rank for one point
-    (the least squares), rank 5 for two points (their null space, the internal force along
-    the line between them, removed)."""
-    m = A.shape[2]
-    At = A.transpose(0, 2, 1)
-    if any(kd != "point" for kd in kinds) or m > 6:
-        try:
-            z = np.linalg.solve(A @ At, b[..., None])
-            return (At @ z)[..., 0]
-        except np.linalg.LinAlgError:  # collinear points: the pseudo-inverse
-            return (np.linalg.pinv(A) @ b[..., None])[..., 0]
-    H = At @ A
-    if m == 6:  # two points: y_null = (w1 e, -w2 e), e from one point to the other
-        e = d[:, 1] - d[:, 0]
-        nul = np.concatenate([w[0] * e, -w[1] * e], axis=1)
-        nul /= np.linalg.norm(nul, axis=1, keepdims=True) + 1e-300
-        s = np.trace(H, axis1=1, axis2=2)[:, None, None] / 6
-        H = H + s * nul[:, :, None] * nul[:, None, :]
-    return np.linalg.solve(H, (At @ b[..., None]))[..., 0]
-
-
-def constraints_met(contacts, x, Rc, act) -> np.ndarray:
-    """(N,) bool: every active point or surface contact's wrench x (N, k, 6) (in {0}'s
-    axes) within its constraints, in the contact frame (rotations Rc (N, k, 3, 3)): f_n
-    >= 0 and |f_t| <= mu f_n (the exact cone); a surface's centre of pressure inside its
-    sole (about the contact point) and |m_z| within the bound of Caron et al. (2015)."""
-    N = x.shape[0]
-    ok = np.ones(N, dtype=bool)
-    for c, ct in enumerate(contacts):
-        if ct.kind == "free":
-            continue
-        f = np.einsum("nji,nj->ni", Rc[:, c], x[:, c, 3:])
-        m = np.einsum("nji,nj->ni", Rc[:, c], x[:, c, :3])
-        tol = CTOL * np.linalg.norm(f, axis=1)
-        fn = f[:, 2]
-        good = (fn >= -tol) & (np.hypot(f[:, 0], f[:, 1]) <= ct.mu * fn + tol)
-        if ct.kind == "surface":
-            x0, x1, y0, y1 = ct.sole
-            # CoP (about the point): p_x = -m_y / f_n, p_y = m_x / f_n.
-            good &= (-m[:, 1] >= x0 * fn - tol) & (-m[:, 1] <= x1 * fn + tol)
-            good &= (m[:, 0] >= y0 * fn - tol) & (m[:, 0] <= y1 * fn + tol)
-            X, Y = (x1 - x0) / 2, (y1 - y0) / 2
-            good &= np.abs(m[:, 2]) <= ct.mu * (X + Y) * fn + tol
-        ok &= good | ~act[:, c]
-    return ok
-
-
 __all__ = [
     "HEIGHT",
     "KINDS",
@@ -541,7 +464,6 @@ __all__ = [
     "Contact",
     "ContactResult",
     "as_contacts",
-    "constraints_met",
     "contact_wrenches",
     "refuse_fixed",
 ]
