@@ -175,5 +175,5 @@ def test_the_map_is_made_once_and_checked():
     other = core.model(rnea.load_robot("ur5"))
     with pytest.raises(ValueError, match="another model"):
         other.newton_euler(*rows, *ends, np.empty((N, nv)), *dump, False, 1, coordinates=cmap)
-    with pytest.raises(ValueError, match="no ball joints"):
-        core.coordinate_map(rnea.load_robot(str(CHAIN.parents[1] / "ball_chain.xml")))
+    ball = core.coordinate_map(rnea.load_robot(str(CHAIN.parents[1] / "ball_chain.xml")))
+    assert (ball.n, ball.nu, ball.mimics, ball.balls) == (19, 10, 0, 3)

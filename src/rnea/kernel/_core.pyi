@@ -21,13 +21,17 @@ class CoordinateMap:
     (nu,) int32 the kernel joint that is each column (scale 1); the forces back by P^T
     in a fixed order (carrier's, then the other joints in increasing order). The
     kernel joints' terms (armature, viscous (n,), coulomb (3, n), vscale (n,), all or
-    None) added to tau_k first, as rnea.inverse_dynamics adds them.
+    None) added to tau_k first, as rnea.inverse_dynamics adds them. Ball joints: balls
+    (nb, 8) int32, each its quaternion's first q column, its first v column and its 6
+    kernel joints (positioning first; source -1 there), the q rows nq columns wide
+    (-1: nu), vsource (n,) int32 each joint's v column (None: source).
     """
 
     def __init__(
         self, source: _In, scale: _In, shift: _In | None, carrier: _In,
         armature: _In | None = None, viscous: _In | None = None, coulomb: _In | None = None,
-        vscale: _In | None = None,
+        vscale: _In | None = None, vsource: _In | None = None, balls: _In | None = None,
+        nq: int = -1,
     ) -> None: ...  # fmt: skip
     @property
     def n(self) -> int: ...
@@ -35,6 +39,11 @@ class CoordinateMap:
     def nu(self) -> int: ...
     @property
     def mimics(self) -> int: ...
+    @property
+    def balls(self) -> int: ...
+    def ball_arguments(self, q: _In, Y: _Out, X: _Out) -> None:
+        """Y, X (3, N, nb) the arguments of the three atan2 of rnea.model.ball.angles of
+        each ball's quaternion in rows q (N, nq): angle k = arctan2(Y[k], X[k])."""
 
 class Model:
     """One robot for the drivers: Model.kernel_constants (C, k, A, G, Ttip,
@@ -57,6 +66,7 @@ class Model:
         T: _Out, V: _Out, Vd: _Out, F: _Out, dump: bool, threads: int, pose: _In | None = None,
         twist: _In | None = None, dtwist: _In | None = None, g: _In | None = None,
         coordinates: CoordinateMap | None = None, own: _Out | None = None,
+        angles: _In | None = None,
     ) -> None:  # fmt: skip
         """tau (N, nv) = ID(q, qd, qdd, ftip, fext) for q, qd, qdd (N, n), ftip (1 or N, 6),
         fext (1 or N, b, 6) or None (b = n, or n + 1 with a floating base, 0 the base's);
@@ -65,7 +75,8 @@ class Model:
         {s}; tau's first 6 its residual wrench (m, f) on {b}. With coordinates (a
         CoordinateMap of nu columns): q, qd, qdd (N, nu) the coordinates' rows, tau
         (N, nv - n + nu) = P^T (tau_k + the map's joint terms), own (N, n - nu) or None
-        the other kernel joints' (the mimics') own tau_k.
+        the other kernel joints' (the mimics') own tau_k; with balls, angles (N, nb, 3)
+        their positioning angles (CoordinateMap.ball_arguments).
         """
 
     def mass_matrix(

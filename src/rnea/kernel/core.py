@@ -94,10 +94,29 @@ def newton_euler(m, *rows, base=None, coordinates=None, own=None):
     (N, nv) and, with ``dump``, T (b, 12, N), V, Vd, F (b, 6, N) (b = n, or n + 1 with
     the base first), as :func:`rnea.kernel.reference.newton_euler_span` over all rows.
 
-    ``coordinates``: a :func:`coordinate_map`; q, qd, qdd are then rows (N, nu) of the
-    coordinates, tau (N, o + nu) their forces P^T tau_k (the joint terms included), and
-    ``own`` (N, n - nu) or None the mimic joints' own torques."""
-    model(m).newton_euler(*_ends(rows, base), **_base(base), coordinates=coordinates, own=own)
+    ``coordinates``: a :func:`coordinate_map`; q (N, nq), qd, qdd (N, nu) are then rows of
+    the coordinates, tau (N, o + nu) their forces P^T tau_k (the joint terms included), and
+    ``own`` (N, mimics) or None the mimic joints' own torques."""
+    angles = None
+    if coordinates is not None and coordinates.balls:
+        angles = ball_angles(coordinates, rows[0])
+    model(m).newton_euler(
+        *_ends(rows, base), **_base(base), coordinates=coordinates, own=own, angles=angles
+    )
+
+
+def ball_angles(coordinates: _core.CoordinateMap, q: np.ndarray) -> np.ndarray:
+    """The balls' positioning angles (N, balls, 3) of rows q (N, nq): the bits of
+    :func:`rnea.model.ball.angles` (its atan2 arguments from the core, numpy's arctan2 of
+    them on arrays of the same layout as there, so the same loop)."""
+    N = q.shape[0]
+    Y = np.empty((3, N, coordinates.balls))
+    X = np.empty_like(Y)
+    coordinates.ball_arguments(q, Y, X)
+    out = np.empty((N, coordinates.balls, 3))
+    for k in range(3):
+        out[..., k] = np.arctan2(Y[k], X[k])
+    return out
 
 
 # The coordinate map of each rnea Model with mimic joints, made on first use (weak, as
@@ -107,19 +126,24 @@ _maps: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 def coordinate_map(m) -> _core.CoordinateMap:
     """The core's map from rows of ``m``'s coordinates to its kernel joints (``m`` has mimic
-    joints and no ball joints; see :class:`rnea.model.coordinates.Coordinates`: source,
-    scale, shift, carrier), with the kernel joints' terms when ``m`` has any; made once."""
+    or ball joints; see :class:`rnea.model.coordinates.Coordinates`: source, vsource,
+    scale, shift, carrier, balls), with the kernel joints' terms when ``m`` has any; made
+    once. A ball's kernel joints are staged from its quaternion, w and dw as
+    :func:`rnea.model.ball.kernel_rows` (the recursion told which are still, which at 0)."""
     got = _maps.get(m)
     if got is None:
         c = m.coordinates
-        if c.balls or c.nq != c.nv:
-            raise ValueError("rnea.kernel.core: a coordinate map takes no ball joints")
         # The shift only where one is not zero: the numpy map adds none then (a zero would
         # turn a -0.0 into 0.0).
         shift = c.shift if c.shift.any() else None
-        index = [np.ascontiguousarray(x, dtype=np.int32) for x in (c.source, c.carrier)]
-        terms = m.joint_terms if m.has_joint_terms else ()
-        got = _core.CoordinateMap(index[0], c.scale, shift, index[1], *terms)
+        index = [np.ascontiguousarray(x, dtype=np.int32) for x in (c.source, c.carrier, c.vsource)]
+        balls = None
+        if c.balls:
+            balls = np.array([(b.q0, b.v0, *b.kernel) for b in c.balls], dtype=np.int32)
+        terms = m.joint_terms if m.has_joint_terms else (None,) * 4
+        got = _core.CoordinateMap(
+            index[0], c.scale, shift, index[1], *terms, vsource=index[2], balls=balls, nq=c.nq
+        )
         _maps[m] = got
     return got
 

@@ -159,10 +159,11 @@ def inverse_dynamics(
 ):  # fmt: skip
     """tau_u = P^T tau_k (see :func:`rnea.inverse_dynamics`), (N, o + nv); with
     ``mimic_torques`` also (N, k) the mimic joints' own torques tau_k (in the order of
-    ``coordinates.mimics``), as the tuple (tau_u, tau_mimic). With mimic joints alone the
-    compiled core maps the rows itself (:func:`rnea.kernel.core.coordinate_map`: the same
-    bits as the map in numpy, but for a Coulomb term's tanh); else the rows go through the
-    kernel in blocks of about :data:`BLOCK_VALUES` kernel values per thread."""
+    ``coordinates.mimics``), as the tuple (tau_u, tau_mimic). The compiled core maps the
+    rows itself, mimic and ball joints (:func:`rnea.kernel.core.coordinate_map`: the same
+    bits as the map in numpy, but for a Coulomb term's tanh); the Python kernel
+    (``compiled=False``) takes them in blocks of about :data:`BLOCK_VALUES` kernel values
+    per thread."""
     single = np.ndim(q) == 1
     q = _q(model, q)
     N = q.shape[0]
@@ -184,9 +185,9 @@ def inverse_dynamics(
         ins = {"q": q, "qd": qd, "qdd": qdd, "ftip": ftip, "fext": fext}
         tau = dynamics.checked_out(model, out, shape, **ins).reshape(N, o + c.nv)
     own = np.empty((N, len(c.mimics))) if mimic_torques else None
-    # Mimic joints alone: the compiled core maps the rows as it stages them (no kernel
-    # rows in numpy); else the kernel on blocks of kernel rows.
-    mapped = bool(c.mimics) and not c.balls and dynamics.use_compiled(compiled)
+    # The compiled core maps the rows as it stages them (no kernel rows in numpy); else
+    # the kernel on blocks of kernel rows.
+    mapped = dynamics.use_compiled(compiled)
     if mapped and N:
         vdot0 = dynamics.base_acceleration(K, gravity)
         tip = np.zeros((1, 6)) if ftip is None else np.ascontiguousarray(ftip.reshape(-1, 6))

@@ -53,7 +53,7 @@ RNEA_INLINE void store_mapped(const CoordMap& c, Workspace& W, int nl, int o, in
     for (int i = 0; i < c.nmimic; ++i) {
         const int j = c.mimic[i];
         const double k = c.scale[j], *t = W.tau + j * B;
-        double* to = out + o + c.src[j];
+        double* to = out + o + c.vsrc[j];
         for (int r = 0; r < nl; ++r) to[r * cols] += k * t[r];
         if (own != nullptr)
             for (int r = 0; r < nl; ++r) own[(b + r) * c.nmimic + i] = t[r];
@@ -73,7 +73,7 @@ RNEA_INLINE void span_body(const Rows& a, double* tau, bool dump, double* T, dou
     for (int64_t b = lo; b < hi; b += LANES) {
         const int nl = int(std::min<int64_t>(LANES, hi - b));
         set_call_rows(a, W, b, nl);
-        newton_euler_lanes(a.m, W, nl, loads);
+        newton_euler_lanes(a.m, W, nl, loads, a.map != nullptr ? a.map->flags : nullptr);
         if (a.map != nullptr)
             store_mapped(*a.map, W, nl, o, b, tau, own);
         else

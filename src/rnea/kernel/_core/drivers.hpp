@@ -4,6 +4,7 @@
 // in rnea.kernel.core; arrays C-contiguous.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -79,6 +80,7 @@ struct Rows {
     // Inverse dynamics only: the rows are of the user's coordinates, mapped to the kernel
     // joints as they are staged and back as the torques are stored (nullptr: the kernel's).
     const CoordMap* map = nullptr;
+    const double* angles = nullptr;  // (N, map->nball, 3) with a map of balls
     const double* vdot0 = nullptr;  // (6,)
     const double* ftip = nullptr;   // (nftip, 6), nftip 1 or N
     int64_t nftip = 1;
@@ -134,16 +136,88 @@ RNEA_INLINE void set_call_ends(const Rows& a, Workspace& W) {
 // kernel (rnea.kernel.reduced, Coordinates.kernel_rows and user_forces, dynamics'
 // joint terms), so the bits are that map's, but for the Coulomb term's tanh (libm's here,
 // numpy's there).
+//
+// Ball joints (rnea.model.ball): ball b's quaternion is q columns ball[8b]..+3, its w and
+// dw v columns ball[8b+1]..+2, its kernel joints ball[8b+2..8b+7] (positioning first);
+// those read no src (src[j] = -1): the positioning joints take the call's angles (Rows::
+// angles, ball.angles of the quaternions; qd = qdd = 0: STILL), the velocity joints q = 0, qd = w and qdd = dw less the
+// velocity product (ball.kernel_rows), and flags (n,) JointFlag say so to the recursion.
+// q rows then have nq columns, qd, qdd rows nu; the velocity joints are carriers.
 struct CoordMap {
-    int n = 0, nu = 0, nmimic = 0;
-    const int32_t* src = nullptr;      // (n,)
+    int n = 0, nu = 0, nq = 0, nmimic = 0, nball = 0;
+    const int32_t* src = nullptr;      // (n,) q column; -1 a ball's kernel joint
+    const int32_t* vsrc = nullptr;     // (n,) v column (where src >= 0)
     const double* scale = nullptr;     // (n,)
     const double* shift = nullptr;     // (n,) or nullptr
     const int32_t* carrier = nullptr;  // (nu,)
-    const int32_t* mimic = nullptr;    // (nmimic,) = the kernel joints not in carrier
+    const int32_t* mimic = nullptr;    // (nmimic,) = the kernel joints not in carrier, no ball's
+    const int32_t* ball = nullptr;     // (nball, 8)
+    const uint8_t* flags = nullptr;    // (n,) or nullptr (no balls)
     bool terms = false, coulomb = false, offset = false, armature = false;
     JointTerms jt{};                   // where terms: every pointer (n,)
 };
+
+// The arguments of the three atan2 of rnea.model.ball.angles for rows 0..N-1 of q (N, nq)
+// and every ball of c, operation for operation (the angles themselves are numpy's
+// arctan2 of them, so that they are the bits of ball.angles): Y, X (3, N, nball),
+// angle k of ball b in row r = atan2(Y[k, r, b], X[k, r, b]). As ball.angles, a row at
+// gimbal lock (h = 0) anywhere turns cos a, sin a into divisions by h in every row.
+inline void ball_arguments(const CoordMap& c, const double* q, int64_t N, double* Y,
+                           double* X) {
+    const int64_t nb = c.nball, plane = N * nb;
+    struct R {
+        double r02, r12, r22, r00, r10, r20, h;
+    };
+    auto rot = [&](int64_t r, int b) {
+        const double* u = q + r * c.nq + c.ball[8 * b];
+        double w = u[0];
+        const double x = u[1], y = u[2], z = u[3];
+        const double xx = x * x, yy = y * y, zz = z * z;
+        double n2 = w * w + xx + yy + zz;
+        if (n2 == 0.0) {
+            w = 1.0;
+            n2 = 1.0;
+        }
+        const double s = 2.0 / n2;
+        const double xz = x * z, wy = w * y;
+        R o;
+        o.r02 = s * (xz + wy);
+        o.r12 = s * (y * z - w * x);
+        o.r22 = 1.0 - s * (xx + yy);
+        o.r00 = 1.0 - s * (yy + zz);
+        o.r10 = s * (x * y + w * z);
+        o.r20 = s * (xz - wy);
+        o.h = std::sqrt(o.r12 * o.r12 + o.r22 * o.r22);
+        return o;
+    };
+    bool lock = false;
+    for (int64_t r = 0; r < N && !lock; ++r)
+        for (int b = 0; b < nb; ++b) lock = lock || rot(r, b).h == 0.0;
+    for (int64_t r = 0; r < N; ++r)
+        for (int b = 0; b < nb; ++b) {
+            const R o = rot(r, b);
+            double ca, sa;
+            if (!lock) {
+                const double inv = 1.0 / o.h;
+                ca = o.r22 * inv;
+                sa = -o.r12 * inv;
+            } else if (o.h == 0.0) {  // b = +-pi/2 exactly: a = atan2(+-0, +-0), 0 or pi
+                const double a = std::atan2(-o.r12, o.r22);
+                ca = std::cos(a);
+                sa = std::sin(a);
+            } else {
+                ca = o.r22 / o.h;
+                sa = -o.r12 / o.h;
+            }
+            const int64_t i = r * nb + b;
+            Y[i] = -o.r12;
+            X[i] = o.r22;
+            Y[plane + i] = o.r02;
+            X[plane + i] = o.h;
+            Y[2 * plane + i] = ca * o.r10 + sa * o.r20;
+            X[2 * plane + i] = o.h * o.r00 + o.r02 * (sa * o.r10 - ca * o.r20);
+        }
+}
 
 // Rows b..b+nl-1 of q, qd, qdd, with the per-row tip wrench, loads and base state, into
 // lanes 0..nl-1 (after set_call_ends); through a.map where there is one.
@@ -153,21 +227,51 @@ RNEA_INLINE void set_call_rows(const Rows& a, Workspace& W, int64_t b, int nl) {
     double* Ftip = W.Fi(n + 1);
     if (a.map != nullptr) {  // joint by joint: its column, factor and shift read once
         const CoordMap& c = *a.map;
-        const int64_t nu = c.nu;
+        const int64_t nu = c.nu, nq = c.nq;
         for (int j = 0; j < n; ++j) {
+            if (c.src[j] < 0) continue;  // a ball's: below
             const double k = c.scale[j];
-            const int64_t s = b * nu + c.src[j];
-            const double *q = a.q + s, *qd = a.qd + s, *qdd = a.qdd + s;
+            const double* q = a.q + b * nq + c.src[j];
+            const int64_t s = b * nu + c.vsrc[j];
+            const double *qd = a.qd + s, *qdd = a.qdd + s;
             double *wq = W.q + j * B, *wqd = W.qd + j * B, *wqdd = W.qdd + j * B;
             if (c.shift != nullptr) {
                 const double shift = c.shift[j];
-                for (int r = 0; r < nl; ++r) wq[r] = k * q[r * nu] + shift;
+                for (int r = 0; r < nl; ++r) wq[r] = k * q[r * nq] + shift;
             } else {
-                for (int r = 0; r < nl; ++r) wq[r] = k * q[r * nu];
+                for (int r = 0; r < nl; ++r) wq[r] = k * q[r * nq];
             }
             for (int r = 0; r < nl; ++r) {
                 wqd[r] = k * qd[r * nu];
                 wqdd[r] = k * qdd[r * nu];
+            }
+        }
+        for (int i = 0; i < c.nball; ++i) {
+            const int32_t* e = c.ball + 8 * i;
+            const int64_t s = b * nu + e[1];
+            const double *w = a.qd + s, *dw = a.qdd + s;
+            double* wq[6];
+            double *wqd[6], *wqdd[6];
+            for (int k = 0; k < 6; ++k) {
+                wq[k] = W.q + e[2 + k] * B;
+                wqd[k] = W.qd + e[2 + k] * B;
+                wqdd[k] = W.qdd + e[2 + k] * B;
+            }
+            const double* ang = a.angles + (b * c.nball + i) * 3;
+            for (int r = 0; r < nl; ++r) {
+                const double *wr = w + r * nu, *dr = dw + r * nu;
+                const double wx = wr[0], wy = wr[1], wz = wr[2];
+                for (int k = 0; k < 3; ++k) {
+                    wq[k][r] = ang[r * 3 * c.nball + k];
+                    wqd[k][r] = 0.0;
+                    wqdd[k][r] = 0.0;
+                    wq[3 + k][r] = 0.0;
+                    wqd[3 + k][r] = wr[k];
+                }
+                // dw - (w_y w_z, -w_x w_z, w_x w_y), as ball.velocity_product
+                wqdd[3][r] = dr[0] - wy * wz;
+                wqdd[4][r] = dr[1] - -wx * wz;
+                wqdd[5][r] = dr[2] - wx * wy;
             }
         }
     }

@@ -36,7 +36,37 @@ struct Chain {
     const double* Gb = nullptr;  // a floating base's inertia (6, 6) in {b}; nullptr: fixed
     bool base_com = false;       // Gb = diag(I, m 1)
     bool rigid = false;          // every G (and Gb) a rigid body's: rigid_inertia()
+    // Per joint, read only where a call's joint flags (JointFlag) let the recursion skip
+    // terms: massless[j] G_j = 0; T0 (n, 12) T_{i,p} at q = 0; ident[j] T0_j = identity.
+    std::vector<uint8_t> massless, ident;
+    std::vector<double> T0;
 };
+
+// What a call knows of a kernel joint by construction of its rows (a coordinate map's
+// balls): STILL qd = qdd = 0 (no velocity-product or rate terms), HOME q = 0 (T_{i,p} =
+// T0, no sines). Off (nullptr flags) for every other call.
+enum JointFlag : uint8_t { STILL = 1, HOME = 2 };
+
+// Chain::massless, T0 and ident from C and G (once per model; after C, k, G are set).
+inline void joint_constants(Chain& m) {
+    m.massless.assign(m.n, 0);
+    m.ident.assign(m.n, 0);
+    m.T0.assign(size_t(m.n) * 12, 0.0);
+    for (int j = 0; j < m.n; ++j) {
+        const double* g = m.G + 36 * j;
+        bool zero = true;
+        for (int e = 0; e < 36; ++e) zero = zero && g[e] == 0.0;
+        m.massless[j] = zero;
+        const double* Cj = m.C + 48 * j;
+        bool id = true;
+        for (int e = 0; e < 12; ++e) {  // screw_transform_lanes at s = 0, c = 1, q = 0
+            const double t = Cj[e] + 0.0 * Cj[12 + e] + 1.0 * Cj[24 + e] + 0.0 * Cj[36 + e];
+            m.T0[size_t(j) * 12 + e] = t;
+            id = id && t == ((e == 0 || e == 5 || e == 10) ? 1.0 : 0.0);
+        }
+        m.ident[j] = id;
+    }
+}
 
 // The plan (rnea.kernel.reference.plan): first and bare from parent and tip (once per
 // model).
@@ -261,6 +291,51 @@ RNEA_INLINE void forward_lanes(const double* RNEA_RESTRICT Ti, const double* RNE
     }
 }
 
+// forward_lanes of a STILL joint (qd = qdd = 0): V_i = Ad_{T_{i,p}} V_p,
+// Vdot_i = Ad_{T_{i,p}} Vdot_p.
+RNEA_INLINE void still_forward_lanes(const double* RNEA_RESTRICT Ti,
+                                     const double* RNEA_RESTRICT Vp,
+                                     const double* RNEA_RESTRICT Vdp, double* RNEA_RESTRICT Vo,
+                                     double* RNEA_RESTRICT Vdo, int nl) {
+    RNEA_LANES
+    for (int r = 0; r < nl; ++r) {
+        double x[6], o[6];
+        RNEA_UNROLL
+        for (int e = 0; e < 6; ++e) x[e] = Vp[e * B + r];
+        ad_t(Ti, r, x, o);
+        RNEA_UNROLL
+        for (int e = 0; e < 6; ++e) Vo[e * B + r] = o[e];
+        RNEA_UNROLL
+        for (int e = 0; e < 6; ++e) x[e] = Vdp[e * B + r];
+        ad_t(Ti, r, x, o);
+        RNEA_UNROLL
+        for (int e = 0; e < 6; ++e) Vdo[e * B + r] = o[e];
+    }
+}
+
+// forward_lanes of a joint whose T_{i,p} is the identity: V_i = V_p + A_i qd_i,
+// Vdot_i = Vdot_p + ad_{V_i} A_i qd_i + A_i qdd_i.
+RNEA_INLINE void ident_forward_lanes(const double* RNEA_RESTRICT Vp,
+                                     const double* RNEA_RESTRICT Vdp,
+                                     const double* RNEA_RESTRICT a,
+                                     const double* RNEA_RESTRICT qd,
+                                     const double* RNEA_RESTRICT qdd, double* RNEA_RESTRICT Vo,
+                                     double* RNEA_RESTRICT Vdo, int nl) {
+    const double A[6] = {a[0], a[1], a[2], a[3], a[4], a[5]};
+    RNEA_LANES
+    for (int r = 0; r < nl; ++r) {
+        const double qdi = qd[r], qddi = qdd[r];
+        double V[6], c[6];
+        RNEA_UNROLL
+        for (int e = 0; e < 6; ++e) V[e] = Vp[e * B + r] + A[e] * qdi;
+        RNEA_UNROLL
+        for (int e = 0; e < 6; ++e) Vo[e * B + r] = V[e];
+        ad_v(V, A, c);
+        RNEA_UNROLL
+        for (int e = 0; e < 6; ++e) Vdo[e * B + r] = Vdp[e * B + r] + c[e] * qdi + A[e] * qddi;
+    }
+}
+
 // What a finished link does with its share Ad_{T_{i,p}}^T F_i of its parent's wrench.
 enum Push { NO_PUSH = 0, ASSIGN = 1, ADD = 2 };
 
@@ -313,20 +388,106 @@ RNEA_INLINE void backward_link(const Inertia& G, const double* a, int push, Work
         backward_lanes<Inertia, NO_PUSH>(G, a, W.Ti(i), W.Vi(i), W.Vdi(i), W.Fi(i), Fp, tau, nl);
 }
 
+// backward_lanes with the link's flags: MASSLESS (G_i = 0: F_i is what was pushed into
+// it), IDENT (T_{i,p} the identity: its share is F_i itself).
+template <class Inertia, int PUSH, bool MASSLESS, bool IDENT>
+RNEA_INLINE void flagged_backward_lanes(const Inertia& G, const double* RNEA_RESTRICT a,
+                                        const double* RNEA_RESTRICT Ti,
+                                        const double* RNEA_RESTRICT Vi,
+                                        const double* RNEA_RESTRICT Vdi,
+                                        double* RNEA_RESTRICT Fi, double* RNEA_RESTRICT Fp,
+                                        double* RNEA_RESTRICT tau, int nl) {
+    const double A[6] = {a[0], a[1], a[2], a[3], a[4], a[5]};
+    RNEA_LANES
+    for (int r = 0; r < nl; ++r) {
+        double w[6];
+        if (MASSLESS)
+            get6(Fi, r, w);
+        else
+            body_wrench_lane(G, Vi, Vdi, Fi, r, w);
+        tau[r] = dot6(w, A);
+        if (IDENT) {
+            RNEA_UNROLL
+            for (int e = 0; e < 6; ++e) {
+                if (PUSH == ADD)
+                    Fp[e * B + r] += w[e];
+                else if (PUSH == ASSIGN)
+                    Fp[e * B + r] = w[e];
+            }
+        } else if (PUSH == ADD) {
+            push_wrench(Ti, r, w, Fp);
+        } else if (PUSH == ASSIGN) {
+            double o[6];
+            ad_t_transpose(Ti, r, w, o);
+            RNEA_UNROLL
+            for (int e = 0; e < 6; ++e) Fp[e * B + r] = o[e];
+        }
+    }
+}
+
+template <class Inertia, bool MASSLESS, bool IDENT>
+RNEA_INLINE void flagged_backward_push(const Inertia& G, const double* a, int push, Workspace& W,
+                                       int i, int p, double* tau, int nl) {
+    double* Fp = W.Fi(p);
+    if (push == ASSIGN)
+        flagged_backward_lanes<Inertia, ASSIGN, MASSLESS, IDENT>(G, a, W.Ti(i), W.Vi(i),
+                                                                 W.Vdi(i), W.Fi(i), Fp, tau, nl);
+    else if (push == ADD)
+        flagged_backward_lanes<Inertia, ADD, MASSLESS, IDENT>(G, a, W.Ti(i), W.Vi(i), W.Vdi(i),
+                                                              W.Fi(i), Fp, tau, nl);
+    else
+        flagged_backward_lanes<Inertia, NO_PUSH, MASSLESS, IDENT>(
+            G, a, W.Ti(i), W.Vi(i), W.Vdi(i), W.Fi(i), Fp, tau, nl);
+}
+
+// Link i's backward step under the call's joint flags (see newton_euler_lanes).
+template <class Inertia>
+RNEA_INLINE void flagged_backward_link(const Inertia& G, const double* a, int push,
+                                       bool massless, bool ident, Workspace& W, int i, int p,
+                                       double* tau, int nl) {
+    if (massless && ident)
+        flagged_backward_push<Inertia, true, true>(G, a, push, W, i, p, tau, nl);
+    else if (massless)
+        flagged_backward_push<Inertia, true, false>(G, a, push, W, i, p, tau, nl);
+    else if (ident)
+        flagged_backward_push<Inertia, false, true>(G, a, push, W, i, p, tau, nl);
+    else
+        backward_link(G, a, push, W, i, p, tau, nl);
+}
+
 // The recursion on lanes 0..nl-1 of W (forward pass, then backward pass): reads q, qd, qdd,
 // T[n+1], V[0], Vd[0], F[n+1] and, with loads, Fe; writes T, V, Vd, F at slots 1..n, tau
 // (and X with loads). A floating base (m.Gb): reads X[0] too, writes F[0].
-RNEA_INLINE void newton_euler_lanes(const Chain& m, Workspace& W, int nl, bool loads) {
+// flags (n,) JointFlag or nullptr: where the rows hold a joint still (STILL) or at q = 0
+// (HOME), and then on massless links, the terms that are zero by construction are skipped
+// (the same numbers but for the sign of a zero).
+RNEA_INLINE void newton_euler_lanes(const Chain& m, Workspace& W, int nl, bool loads,
+                                    const uint8_t* flags = nullptr) {
     const int n = m.n;
     const bool floating = m.Gb != nullptr;
     for (int i = 1; i <= n; ++i) {
         const int j = i - 1;
         const int p = m.parent[j] + 1;
         double* Ti = W.Ti(i);
-        sincos_lanes(m.k[j], W.q + j * B, W.s, W.c, nl);
-        screw_transform_lanes(m.C + 48 * j, W.s, W.c, W.q + j * B, Ti, nl);
-        forward_lanes(Ti, W.Vi(p), W.Vdi(p), m.A + 6 * j, W.qd + j * B, W.qdd + j * B,
-                      W.Vi(i), W.Vdi(i), nl);
+        const int f = flags != nullptr ? flags[j] : 0;
+        if (f & HOME) {
+            const double* t0 = m.T0.data() + 12 * j;
+            for (int e = 0; e < 12; ++e) {
+                const double x = t0[e];
+                for (int r = 0; r < nl; ++r) Ti[e * B + r] = x;
+            }
+        } else {
+            sincos_lanes(m.k[j], W.q + j * B, W.s, W.c, nl);
+            screw_transform_lanes(m.C + 48 * j, W.s, W.c, W.q + j * B, Ti, nl);
+        }
+        if (f & STILL)
+            still_forward_lanes(Ti, W.Vi(p), W.Vdi(p), W.Vi(i), W.Vdi(i), nl);
+        else if ((f & HOME) && m.ident[j])
+            ident_forward_lanes(W.Vi(p), W.Vdi(p), m.A + 6 * j, W.qd + j * B, W.qdd + j * B,
+                                W.Vi(i), W.Vdi(i), nl);
+        else
+            forward_lanes(Ti, W.Vi(p), W.Vdi(p), m.A + 6 * j, W.qd + j * B, W.qdd + j * B,
+                          W.Vi(i), W.Vdi(i), nl);
         if (loads) {  // T_{i,0} = T_{i,p} T_{p,0}: the link poses, only for the loads
             if (p || floating)  // X[0] = T_{b,s} for a floating base
                 compose_lanes(Ti, W.Xi(p), W.Xi(i), nl);
@@ -358,10 +519,19 @@ RNEA_INLINE void newton_euler_lanes(const Chain& m, Workspace& W, int nl, bool l
         const int p = m.parent[j] + 1;
         const int push = (p == 0 && !floating) ? NO_PUSH : (m.first[j] && !loads) ? ASSIGN : ADD;
         const double* Gj = m.G + 36 * j;
-        if (m.com >> j & 1)
+        if (flags != nullptr) {
+            const bool massless = m.massless[j], ident = (flags[j] & HOME) && m.ident[j];
+            if (m.com >> j & 1)
+                flagged_backward_link(ComInertia(Gj), m.A + 6 * j, push, massless, ident, W, i,
+                                      p, W.tau + j * B, nl);
+            else
+                flagged_backward_link(FullInertia(Gj), m.A + 6 * j, push, massless, ident, W,
+                                      i, p, W.tau + j * B, nl);
+        } else if (m.com >> j & 1) {
             backward_link(ComInertia(Gj), m.A + 6 * j, push, W, i, p, W.tau + j * B, nl);
-        else
+        } else {
             backward_link(FullInertia(Gj), m.A + 6 * j, push, W, i, p, W.tau + j * B, nl);
+        }
     }
     if (floating) {  // the base last: its accumulator has all of the root links' shares
         if (m.base_com)

@@ -121,6 +121,7 @@ class CoreModel {
             c_.rigid = c_.rigid && rnea::rigid_inertia(c_.Gb);
         }
         rnea::tree_plan(c_);
+        rnea::joint_constants(c_);
         // The regressor's slots: the links, after the base (slot 0) of a floating model.
         const int fb = floating() ? 1 : 0;
         if (fb) slot_parent_.push_back(-1);
@@ -152,30 +153,59 @@ class CoordinateMap {
    public:
     CoordinateMap(const In& source, const In& scale, const Opt& shift, const In& carrier,
                   const Opt& armature, const Opt& viscous, const Opt& coulomb,
-                  const Opt& vscale) {
+                  const Opt& vscale, const Opt& vsource, const Opt& balls, int nq) {
         if (source.ndim() != 1 || carrier.ndim() != 1)
             throw std::invalid_argument("rnea._core: source and carrier must be 1-d");
         const int64_t n = source.shape(0), nu = carrier.shape(0);
         if (n < 1 || n > 100000 || nu < 1 || nu > n)
             throw std::invalid_argument("rnea._core: a map needs 1 <= nu <= n columns");
+        if (nq < 0) nq = int(nu);
         src_ = copy<int32_t>(source, "source", {n});
+        vsrc_ = vsource ? copy<int32_t>(*vsource, "vsource", {n}) : src_;
         carrier_ = copy<int32_t>(carrier, "carrier", {nu});
         scale_ = copy<double>(scale, "scale", {n});
         if (shift) shift_ = copy<double>(*shift, "shift", {n});
+        // A ball's kernel joints: read no column, its velocity joints carry its columns.
+        std::vector<int32_t> ball_of(size_t(n), -1);
+        int64_t nball = 0;
+        if (balls) {
+            if (balls->ndim() != 2) throw std::invalid_argument("rnea._core: balls must be 2-d");
+            nball = balls->shape(0);
+            ball_ = copy<int32_t>(*balls, "balls", {nball, 8});
+            flags_.assign(size_t(n), 0);
+            for (int64_t b = 0; b < nball; ++b) {
+                const int32_t* e = ball_.data() + 8 * b;
+                if (e[0] < 0 || e[0] + 4 > nq || e[1] < 0 || e[1] + 3 > nu)
+                    throw std::invalid_argument("rnea._core: a ball's columns out of range");
+                for (int k = 0; k < 6; ++k) {
+                    const int32_t j = e[2 + k];
+                    if (j < 0 || j >= n || ball_of[j] >= 0 || src_[j] != -1)
+                        throw std::invalid_argument(
+                            "rnea._core: a ball's kernel joints must be distinct, with source -1");
+                    ball_of[j] = int32_t(k < 3 ? -2 : e[1] + k - 3);
+                    flags_[j] = k < 3 ? rnea::STILL : rnea::HOME;
+                }
+            }
+        }
         for (int64_t j = 0; j < n; ++j)
-            if (src_[j] < 0 || src_[j] >= nu)
+            if (ball_of[j] == -1 && (src_[j] < 0 || src_[j] >= nq || vsrc_[j] < 0 || vsrc_[j] >= nu))
                 throw std::invalid_argument("rnea._core: source[j] must be a column 0..nu-1");
         std::vector<uint8_t> carries(size_t(n), 0);
         for (int64_t k = 0; k < nu; ++k) {
             const int32_t j = carrier_[k];
-            if (j < 0 || j >= n || carries[j] || src_[j] != k || scale_[j] != 1.0)
+            const bool ok = j >= 0 && j < n && !carries[j] &&
+                            (ball_of[j] == -1 ? vsrc_[j] == k && scale_[j] == 1.0 : ball_of[j] == k);
+            if (!ok)
                 throw std::invalid_argument(
                     "rnea._core: carrier[c] must be distinct kernel joints reading column c "
                     "with scale 1");
             carries[j] = 1;
         }
         for (int64_t j = 0; j < n; ++j)
-            if (!carries[j]) mimic_.push_back(int32_t(j));
+            if (!carries[j] && ball_of[j] == -1) mimic_.push_back(int32_t(j));
+        for (int64_t j = 0; j < n; ++j)
+            if (ball_of[j] >= 0 && !carries[j])
+                throw std::invalid_argument("rnea._core: a ball's velocity joints carry its columns");
         const bool any = armature || viscous || coulomb || vscale;
         if (any && !(armature && viscous && coulomb && vscale))
             throw std::invalid_argument("rnea._core: joint terms need all four arrays");
@@ -187,7 +217,12 @@ class CoordinateMap {
         }
         c_.n = int(n);
         c_.nu = int(nu);
+        c_.nq = nq;
         c_.nmimic = int(mimic_.size());
+        c_.nball = int(nball);
+        c_.ball = ball_.data();
+        c_.flags = flags_.empty() ? nullptr : flags_.data();
+        c_.vsrc = vsrc_.data();
         c_.src = src_.data();
         c_.scale = scale_.data();
         c_.shift = shift ? shift_.data() : nullptr;
@@ -211,7 +246,8 @@ class CoordinateMap {
     const rnea::CoordMap& map() const { return c_; }
 
    private:
-    std::vector<int32_t> src_, carrier_, mimic_;
+    std::vector<int32_t> src_, vsrc_, carrier_, mimic_, ball_;
+    std::vector<uint8_t> flags_;
     std::vector<double> scale_, shift_, arm_, vis_, coul_, vs_;
     rnea::CoordMap c_;
 };
@@ -247,11 +283,12 @@ int64_t row_count(const In& q, const char* name) {
 void row_arrays(rnea::Rows& r, int64_t N, const In& q, const In& qd, const In& qdd,
                 const char* qdd_name, const In& vdot0, const In& ftip, const Opt& fext,
                 bool state = true, int64_t qdd_cols = -1) {
-    // The joints' columns: n, or the map's nu.
+    // The joints' columns: n, or the map's nu (nq for q).
     const int64_t n = r.map != nullptr ? r.map->nu : r.m.n;
+    const int64_t nq = r.map != nullptr ? r.map->nq : n;
     r.N = N;
     if (state) {
-        r.q = din(q, "q", {N, n});
+        r.q = din(q, "q", {N, nq});
         r.qd = din(qd, "qd", {N, n});
     }
     // qdd_cols: n by default; nv for the tau of a floating base (its wrench first).
@@ -303,16 +340,34 @@ NB_MODULE(_core, m) {
         "(nu,) int32 the kernel joint that is each column (scale 1); the forces back by P^T\n"
         "in a fixed order (carrier's, then the other joints in increasing order). The\n"
         "kernel joints' terms (armature, viscous (n,), coulomb (3, n), vscale (n,), all or\n"
-        "None) added to tau_k first, as rnea.inverse_dynamics adds them.")
+        "None) added to tau_k first, as rnea.inverse_dynamics adds them. Ball joints: balls\n"
+        "(nb, 8) int32, each its quaternion's first q column, its first v column and its 6\n"
+        "kernel joints (positioning first; source -1 there), the q rows nq columns wide\n"
+        "(-1: nu), vsource (n,) int32 each joint's v column (None: source).")
         .def(nb::init<const In&, const In&, const Opt&, const In&, const Opt&, const Opt&,
-                      const Opt&, const Opt&>(),
+                      const Opt&, const Opt&, const Opt&, const Opt&, int>(),
              "source"_a, "scale"_a, "shift"_a.none(), "carrier"_a,
              "armature"_a.none() = nb::none(), "viscous"_a.none() = nb::none(),
-             "coulomb"_a.none() = nb::none(), "vscale"_a.none() = nb::none())
+             "coulomb"_a.none() = nb::none(), "vscale"_a.none() = nb::none(),
+             "vsource"_a.none() = nb::none(), "balls"_a.none() = nb::none(), "nq"_a = -1)
         .def_prop_ro("n", [](const CoordinateMap& c) { return c.map().n; }, "Kernel joints.")
         .def_prop_ro("nu", [](const CoordinateMap& c) { return c.map().nu; }, "Columns.")
         .def_prop_ro("mimics", [](const CoordinateMap& c) { return c.map().nmimic; },
-                     "Kernel joints that are no column (n - nu).");
+                     "Mimic joints: kernel joints that are no column, no ball's.")
+        .def_prop_ro("balls", [](const CoordinateMap& c) { return c.map().nball; }, "Balls.")
+        .def(
+            "ball_arguments",
+            [](const CoordinateMap& c, In q, Out Y, Out X) {
+                const int64_t N = row_count(q, "q");
+                const double* pq = din(q, "q", {N, c.map().nq});
+                double* py = dout(Y, "Y", {3, N, c.map().nball});
+                double* px = dout(X, "X", {3, N, c.map().nball});
+                nb::gil_scoped_release release;
+                rnea::ball_arguments(c.map(), pq, N, py, px);
+            },
+            "q"_a, "Y"_a, "X"_a,
+            "Y, X (3, N, nb) the arguments of the three atan2 of rnea.model.ball.angles of\n"
+            "each ball's quaternion in rows q (N, nq): angle k = arctan2(Y[k], X[k]).");
 
     nb::class_<CoreModel>(m, "Model",
                           "One robot for the drivers: Model.kernel_constants (C, k, A, G, Ttip,\n"
@@ -328,13 +383,18 @@ NB_MODULE(_core, m) {
         .def("newton_euler",
              [](CoreModel& M, In q, In qd, In qdd, In vdot0, In ftip, Opt fext, Out tau, Out T,
                 Out V, Out Vd, Out F, bool dump, int threads, Opt pose, Opt twist, Opt dtwist,
-                Opt g, const CoordinateMap* coordinates, std::optional<Out> own) {
+                Opt g, const CoordinateMap* coordinates, std::optional<Out> own, Opt angles) {
                  rnea::Rows r(M.chain());
                  int64_t cols = M.nv();  // tau's: the kernel's, or the coordinates'
                  if (coordinates != nullptr) {
                      r.map = &coordinates->map();
                      if (r.map->n != M.n())
                          throw std::invalid_argument("rnea._core: the map is of another model");
+                     if (r.map->nball) {
+                         if (!angles)
+                             throw std::invalid_argument("rnea._core: a map of balls needs angles");
+                         r.angles = din(*angles, "angles", {row_count(q, "q"), r.map->nball, 3});
+                     }
                      cols = M.nv() - M.n() + r.map->nu;
                  } else if (own) {
                      throw std::invalid_argument("rnea._core: own needs a coordinate map");
@@ -359,7 +419,7 @@ NB_MODULE(_core, m) {
              "Vd"_a, "F"_a, "dump"_a, "threads"_a, "pose"_a.none() = nb::none(),
              "twist"_a.none() = nb::none(), "dtwist"_a.none() = nb::none(),
              "g"_a.none() = nb::none(), "coordinates"_a.none() = nb::none(),
-             "own"_a.none() = nb::none(),
+             "own"_a.none() = nb::none(), "angles"_a.none() = nb::none(),
              "tau (N, nv) = ID(q, qd, qdd, ftip, fext) for q, qd, qdd (N, n), ftip (1 or N, 6),\n"
              "fext (1 or N, b, 6) or None (b = n, or n + 1 with a floating base, 0 the base's);\n"
              "with dump, T (b, 12, N) and V, Vd, F (b, 6, N) too (else not touched). A\n"
@@ -367,7 +427,8 @@ NB_MODULE(_core, m) {
              "{s}; tau's first 6 its residual wrench (m, f) on {b}. With coordinates (a\n"
              "CoordinateMap of nu columns): q, qd, qdd (N, nu) the coordinates' rows, tau\n"
              "(N, nv - n + nu) = P^T (tau_k + the map's joint terms), own (N, n - nu) or None\n"
-             "the other kernel joints' (the mimics') own tau_k.")
+             "the other kernel joints' (the mimics') own tau_k; with balls, angles (N, nb, 3)\n"
+             "their positioning angles (CoordinateMap.ball_arguments).")
         .def("mass_matrix",
              [](CoreModel& M, In q, In armature, Out Mq, int threads) {
                  rnea::Rows r(M.chain());
