@@ -185,7 +185,7 @@ def read(path) -> ExternalLoads:
             source,
         )
     datafile = _text(top, "datafile")
-    if not _given(datafile):
+    if datafile is None or not _given(datafile):
         raise RneaError(
             "no <datafile>: the table of the loads' values (a .mot file) is needed", source
         )
@@ -220,7 +220,7 @@ def _force(element, k, header, source, datafile) -> ExternalForce:
     name = element.get("name") or f"force{k + 1}"
     where = f"ExternalForce {name}"
     body = _text(element, "applied_to_body")
-    if not _given(body):
+    if body is None or not _given(body):
         raise RneaError("no <applied_to_body>: the body the load acts on", source, where)
     force_in = _text(element, "force_expressed_in_body") or GROUND
     point_in = _text(element, "point_expressed_in_body") or GROUND
@@ -233,7 +233,7 @@ def _force(element, k, header, source, datafile) -> ExternalForce:
         raise RneaError(
             "<point_identifier> without <force_identifier>: a point for no force", source, where
         )
-    cols = {}
+    cols: dict[str, tuple | None] = {}
     for key, identifier in ids.items():
         if not _given(identifier):
             cols[key] = None
