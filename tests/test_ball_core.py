@@ -182,3 +182,20 @@ def test_the_map_checks_its_balls():
     dump = (np.empty((1, 1, 1)),) * 4
     with pytest.raises(ValueError, match="needs angles"):
         K.newton_euler(*rows, *ends, np.empty((N, 10)), *dump, False, 1, coordinates=cmap)
+
+
+def test_every_instruction_set_gives_the_same_bits():
+    """The atan2 arguments and the recursion on each instruction set the CPU runs, a
+    locked row included (the division branch)."""
+    from rnea.kernel import _core
+
+    model = rnea.load_robot(str(DATA / "ball_humanoid.xml"))
+    q, qd, qdd = _rows(model, 45, 13)
+    ref = _numpy_map(model, q, qd, qdd)
+    chosen = _core.isa()
+    try:
+        for isa in _core.isas():
+            assert _core._use_isa(isa)
+            np.testing.assert_array_equal(rnea.inverse_dynamics(model, q, qd, qdd), ref)
+    finally:
+        _core._use_isa(chosen)

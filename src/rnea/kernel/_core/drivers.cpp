@@ -73,7 +73,7 @@ RNEA_INLINE void span_body(const Rows& a, double* tau, bool dump, double* T, dou
     for (int64_t b = lo; b < hi; b += LANES) {
         const int nl = int(std::min<int64_t>(LANES, hi - b));
         set_call_rows(a, W, b, nl);
-        newton_euler_lanes(a.m, W, nl, loads, a.map != nullptr ? a.map->flags : nullptr);
+        newton_euler_lanes(a.m, W, nl, loads, a.map != nullptr ? a.map->flags : nullptr, dump);
         if (a.map != nullptr)
             store_mapped(*a.map, W, nl, o, b, tau, own);
         else
@@ -468,6 +468,7 @@ struct Drivers {
                     Scratch&);
     SimResult (*simulate)(const Rows&, const JointTerms&, const double*, double, double*,
                           double*, double*, double*, double*, Scratch&);
+    void (*ball_arguments)(const CoordMap&, const double*, int64_t, double*, double*);
 };
 
 #define RNEA_DRIVERS(SET, ATTR)                                                              \
@@ -488,12 +489,17 @@ struct Drivers {
                                   double dt, double* pose, double* twist, double* q,         \
                                   double* qd, double* qdd, Scratch& S) {                     \
         return simulate_any(a, jt, t, dt, pose, twist, q, qd, qdd, S);                       \
+    }                                                                                        \
+    ATTR void ball_arguments_##SET(const CoordMap& c, const double* q, int64_t N, double* Y, \
+                                   double* X) {                                              \
+        ball_arguments_body(c, q, N, Y, X);                                                  \
     }
 RNEA_FOR_ISAS(RNEA_DRIVERS)
 #undef RNEA_DRIVERS
 
 #define RNEA_DRIVERS_ENTRY(SET, ATTR) \
-    Drivers{#SET, span_##SET, mass_matrix_##SET, forward_##SET, simulate_##SET},
+    Drivers{#SET, span_##SET, mass_matrix_##SET, forward_##SET, simulate_##SET,      \
+            ball_arguments_##SET},
 const Drivers TABLE[] = {RNEA_FOR_ISAS(RNEA_DRIVERS_ENTRY)};
 #undef RNEA_DRIVERS_ENTRY
 constexpr int ISAS = int(sizeof(TABLE) / sizeof(TABLE[0]));
@@ -530,6 +536,10 @@ void newton_euler(const Rows& a, double* tau, bool dump, double* T, double* V, d
         [&](Workspace& W, int64_t lo, int64_t hi) {
             d.span(a, tau, dump, T, V, Vd, F, lo, hi, W, own);
         });
+}
+
+void ball_arguments(const CoordMap& c, const double* q, int64_t N, double* Y, double* X) {
+    TABLE[active].ball_arguments(c, q, N, Y, X);
 }
 
 void mass_matrix(const Rows& a, const double* armature, double* Mq, int threads,

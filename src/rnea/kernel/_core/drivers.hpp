@@ -162,61 +162,72 @@ struct CoordMap {
 // arctan2 of them, so that they are the bits of ball.angles): Y, X (3, N, nball),
 // angle k of ball b in row r = atan2(Y[k, r, b], X[k, r, b]). As ball.angles, a row at
 // gimbal lock (h = 0) anywhere turns cos a, sin a into divisions by h in every row.
-inline void ball_arguments(const CoordMap& c, const double* q, int64_t N, double* Y,
-                           double* X) {
-    const int64_t nb = c.nball, plane = N * nb;
-    struct R {
-        double r02, r12, r22, r00, r10, r20, h;
+// Ball b's row r: R's entries (r02, r12, r22, r00, r10, r20) and h, as ball.angles.
+RNEA_INLINE void ball_rotation(const double* e, double* o) {
+    double w = e[0];
+    const double qx = e[1], qy = e[2], qz = e[3];
+    const double xx = qx * qx, yy = qy * qy, zz = qz * qz;
+    double n2 = w * w + xx + yy + zz;
+    const bool zero = n2 == 0.0;
+    w = zero ? 1.0 : w;
+    n2 = zero ? 1.0 : n2;
+    const double s = 2.0 / n2;
+    const double xz = qx * qz, wy = w * qy;
+    o[0] = s * (xz + wy);
+    o[1] = s * (qy * qz - w * qx);
+    o[2] = 1.0 - s * (xx + yy);
+    o[3] = 1.0 - s * (yy + zz);
+    o[4] = s * (qx * qy + w * qz);
+    o[5] = s * (xz - wy);
+    o[6] = std::sqrt(o[1] * o[1] + o[2] * o[2]);
+}
+
+RNEA_INLINE void ball_arguments_body(const CoordMap& c, const double* q, int64_t N,
+                                     double* Y, double* X) {
+    const int64_t nb = c.nball, plane = N * nb, nq = c.nq;
+    // The rest of ball.angles's arguments from R's entries and cos a, sin a.
+    auto put = [&](const double* o, double ca, double sa, int64_t i) {
+        const double r02 = o[0], r12 = o[1], r22 = o[2], r00 = o[3], r10 = o[4], r20 = o[5];
+        const double h = o[6];
+        Y[i] = -r12;
+        X[i] = r22;
+        Y[plane + i] = r02;
+        X[plane + i] = h;
+        Y[2 * plane + i] = ca * r10 + sa * r20;
+        X[2 * plane + i] = h * r00 + r02 * (sa * r10 - ca * r20);
     };
-    auto rot = [&](int64_t r, int b) {
-        const double* u = q + r * c.nq + c.ball[8 * b];
-        double w = u[0];
-        const double x = u[1], y = u[2], z = u[3];
-        const double xx = x * x, yy = y * y, zz = z * z;
-        double n2 = w * w + xx + yy + zz;
-        if (n2 == 0.0) {
-            w = 1.0;
-            n2 = 1.0;
+    // cos a, sin a as r22 (1/h), -r12 (1/h) in every row (a locked row's rewritten below).
+    int64_t locked = 0;
+    for (int b = 0; b < nb; ++b) {
+        const double* u = q + c.ball[8 * b];
+        RNEA_LANES
+        for (int64_t r = 0; r < N; ++r) {
+            double o[7];
+            ball_rotation(u + r * nq, o);
+            locked += o[6] == 0.0;
+            const double inv = 1.0 / o[6];
+            put(o, o[2] * inv, -o[1] * inv, r * nb + b);
         }
-        const double s = 2.0 / n2;
-        const double xz = x * z, wy = w * y;
-        R o;
-        o.r02 = s * (xz + wy);
-        o.r12 = s * (y * z - w * x);
-        o.r22 = 1.0 - s * (xx + yy);
-        o.r00 = 1.0 - s * (yy + zz);
-        o.r10 = s * (x * y + w * z);
-        o.r20 = s * (xz - wy);
-        o.h = std::sqrt(o.r12 * o.r12 + o.r22 * o.r22);
-        return o;
-    };
-    bool lock = false;
-    for (int64_t r = 0; r < N && !lock; ++r)
-        for (int b = 0; b < nb; ++b) lock = lock || rot(r, b).h == 0.0;
-    for (int64_t r = 0; r < N; ++r)
-        for (int b = 0; b < nb; ++b) {
-            const R o = rot(r, b);
-            double ca, sa;
-            if (!lock) {
-                const double inv = 1.0 / o.h;
-                ca = o.r22 * inv;
-                sa = -o.r12 * inv;
-            } else if (o.h == 0.0) {  // b = +-pi/2 exactly: a = atan2(+-0, +-0), 0 or pi
-                const double a = std::atan2(-o.r12, o.r22);
+    }
+    if (!locked) return;
+    // As ball.angles: one locked row (h = 0) anywhere, divisions by h in every row, and
+    // the locked rows' from a = atan2(-r12, r22) (0 or pi).
+    for (int b = 0; b < nb; ++b) {
+        const double* u = q + c.ball[8 * b];
+        for (int64_t r = 0; r < N; ++r) {
+            double o[7], ca, sa;
+            ball_rotation(u + r * nq, o);
+            if (o[6] != 0.0) {
+                ca = o[2] / o[6];
+                sa = -o[1] / o[6];
+            } else {
+                const double a = std::atan2(-o[1], o[2]);
                 ca = std::cos(a);
                 sa = std::sin(a);
-            } else {
-                ca = o.r22 / o.h;
-                sa = -o.r12 / o.h;
             }
-            const int64_t i = r * nb + b;
-            Y[i] = -o.r12;
-            X[i] = o.r22;
-            Y[plane + i] = o.r02;
-            X[plane + i] = o.h;
-            Y[2 * plane + i] = ca * o.r10 + sa * o.r20;
-            X[2 * plane + i] = o.h * o.r00 + o.r02 * (sa * o.r10 - ca * o.r20);
+            put(o, ca, sa, r * nb + b);
         }
+    }
 }
 
 // Rows b..b+nl-1 of q, qd, qdd, with the per-row tip wrench, loads and base state, into
@@ -300,6 +311,8 @@ RNEA_INLINE void set_call_rows(const Rows& a, Workspace& W, int64_t b, int nl) {
 // nullptr the mimic joints' own torques tau_k (the dumps the kernel links').
 void newton_euler(const Rows& rows, double* tau, bool dump, double* T, double* V, double* Vd,
                   double* F, int threads, Workspaces& ws, double* own = nullptr);
+// ball_arguments_body on this CPU's instruction set (the same bits on every one).
+void ball_arguments(const CoordMap& c, const double* q, int64_t N, double* Y, double* X);
 // Mq (N, nv, nv) = M(q) + diag(armature), by the CRBA (algorithms.hpp).
 void mass_matrix(const Rows& rows, const double* armature, double* Mq, int threads,
                  Workspaces& ws);

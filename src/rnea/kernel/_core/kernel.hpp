@@ -460,9 +460,10 @@ RNEA_INLINE void flagged_backward_link(const Inertia& G, const double* a, int pu
 // (and X with loads). A floating base (m.Gb): reads X[0] too, writes F[0].
 // flags (n,) JointFlag or nullptr: where the rows hold a joint still (STILL) or at q = 0
 // (HOME), and then on massless links, the terms that are zero by construction are skipped
-// (the same numbers but for the sign of a zero).
+// (the same numbers but for the sign of a zero); poses false: T of a HOME joint whose T
+// is the identity is left unwritten where nothing reads it (no loads, no dump).
 RNEA_INLINE void newton_euler_lanes(const Chain& m, Workspace& W, int nl, bool loads,
-                                    const uint8_t* flags = nullptr) {
+                                    const uint8_t* flags = nullptr, bool poses = true) {
     const int n = m.n;
     const bool floating = m.Gb != nullptr;
     for (int i = 1; i <= n; ++i) {
@@ -470,7 +471,11 @@ RNEA_INLINE void newton_euler_lanes(const Chain& m, Workspace& W, int nl, bool l
         const int p = m.parent[j] + 1;
         double* Ti = W.Ti(i);
         const int f = flags != nullptr ? flags[j] : 0;
-        if (f & HOME) {
+        const bool ident = (f & HOME) && m.ident[j];
+        if (ident && !poses && !loads) {
+            // T = 1 read by no one: neither the recursion (ident_forward_lanes,
+            // flagged_backward_lanes) nor the loads' poses, nor a dump
+        } else if (f & HOME) {
             const double* t0 = m.T0.data() + 12 * j;
             for (int e = 0; e < 12; ++e) {
                 const double x = t0[e];
@@ -482,7 +487,7 @@ RNEA_INLINE void newton_euler_lanes(const Chain& m, Workspace& W, int nl, bool l
         }
         if (f & STILL)
             still_forward_lanes(Ti, W.Vi(p), W.Vdi(p), W.Vi(i), W.Vdi(i), nl);
-        else if ((f & HOME) && m.ident[j])
+        else if (ident)
             ident_forward_lanes(W.Vi(p), W.Vdi(p), m.A + 6 * j, W.qd + j * B, W.qdd + j * B,
                                 W.Vi(i), W.Vdi(i), nl);
         else
