@@ -186,8 +186,6 @@ def test_mimic_torques_needs_mimic_joints(workdir, fails):
     [
         ["identify", ROBOT, "TRAJ", "-o", "id.yaml"],
         ["validate", ROBOT, "TRAJ"],
-        ["explain", ROBOT, "TRAJ", "--row", "1"],
-        ["explain", ROBOT, "--q", "0,0,0"],
         ["excite", ROBOT, "-o", "x.csv", "--q-limits", "-1:1"],
         ["stats", "TRAJ", "--robot", ROBOT],
         ["bench", ROBOT],

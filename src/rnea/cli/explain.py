@@ -31,14 +31,17 @@ from .options import (
     "q_text",
     metavar="Q1,Q2,...",
     default=None,
-    help="Joint positions instead of a TRAJ row (rad or m), comma-separated.",
+    help="Joint positions instead of a TRAJ row (rad or m), comma-separated: the "
+    "independent joints' (a mimic joint has none), a ball joint's as its unit quaternion "
+    "qw,qx,qy,qz.",
 )
 @click.option(
     "--qd",
     "qd_text",
     metavar="QD1,...",
     default=None,
-    help="Joint velocities (rad/s or m/s); default 0.",
+    help="Joint velocities (rad/s or m/s); a ball joint's wx,wy,wz (the child's angular "
+    "velocity in the child frame); default 0.",
 )
 @click.option(
     "--qdd",
@@ -152,10 +155,13 @@ def explain(
     if latex:
         fail("--latex goes with --symbolic")
     from rnea.explain.explain import explain_row, format_explanation, parse_vector, read_row
-    from rnea.jobs.table import refuse_coordinates
+    from rnea.jobs.table import joint_count
 
     model = load_model(robot, options)
-    refuse_coordinates(model, "explain")
+    coords = model.coordinates
+    # The row's size: its coordinates (a mimic joint has none, a ball 4 positions and 3
+    # velocities), else one per joint.
+    joints = joint_count(model) + ("" if coords.trivial else f", {model.n} kernel joints")
     inline = q_text is not None or qd_text is not None or qdd_text is not None
     if trajectory is not None and inline:
         fail("give either TRAJ with --row K or --q/--qd/--qdd, not both")
@@ -168,7 +174,7 @@ def explain(
         q, qd, qdd = r.q, r.qd, r.qdd
         f = r.ftip if r.ftip is not None else ftip
         when = f", {r.time_name} = {r.t:g} s" if r.t is not None else ""
-        title = f"rnea explain: {model.name} ({model.n} joints), row {row} of {r.source}{when}"
+        title = f"rnea explain: {model.name} ({joints}), row {row} of {r.source}{when}"
         terms, base = r.loads, r.base
         if external_loads is not None:
             from rnea.explain.explain import external_load_terms
@@ -184,12 +190,28 @@ def explain(
                 f"{model.name} has a floating base: give a TRAJ row (--row K), which holds "
                 "the base's pose, twist and its derivative"
             )
-        zeros = ",".join(["0"] * model.n)
-        q = parse_vector(q_text, model.n, "--q", model.name)
-        qd = parse_vector(qd_text if qd_text is not None else zeros, model.n, "--qd", model.name)
+        nq, nv = (model.n, model.n) if coords.trivial else (coords.nq, coords.nv)
+        per = ("one per joint",) * 2
+        if not coords.trivial:
+            per = tuple(
+                f"one per independent joint{', a ball joint ' + b if coords.balls else ''}"
+                for b in ("its qw,qx,qy,qz", "its wx,wy,wz")
+            )
+        zeros = ",".join(["0"] * nv)
+        q = parse_vector(q_text, nq, "--q", model.name, per[0])
+        qd = parse_vector(qd_text if qd_text is not None else zeros, nv, "--qd", model.name, per[1])
         qdd = parse_vector(
-            qdd_text if qdd_text is not None else zeros, model.n, "--qdd", model.name
+            qdd_text if qdd_text is not None else zeros, nv, "--qdd", model.name, per[1]
         )
+        for b in coords.balls:
+            from rnea.jobs.table import QUATERNION_TOLERANCE
+
+            norm = float(sum(x * x for x in q[b.q0 : b.q0 + 4]) ** 0.5)
+            if not abs(norm - 1.0) <= QUATERNION_TOLERANCE:
+                fail(
+                    f"--q: ball joint {b.name}'s quaternion (numbers {b.q0 + 1}..{b.q0 + 4}) "
+                    f"has norm {norm:.9g}, not 1 (to 1e-6)"
+                )
         if loads:
             fail("--load reads its columns from a TRAJ row (give TRAJ --row K)")
         if contacts:
@@ -197,7 +219,7 @@ def explain(
         if external_loads:
             fail("--external-loads are taken at a TRAJ row's time (give TRAJ --row K)")
         f, terms, base = ftip, (), None
-        title = f"rnea explain: {model.name} ({model.n} joints), q, qd, qdd as given"
+        title = f"rnea explain: {model.name} ({joints}), q, qd, qdd as given"
     else:
         fail("nothing to explain: give TRAJ --row K, or --q (with --qd, --qdd), or --symbolic")
     from rnea.jobs.contacts import setup

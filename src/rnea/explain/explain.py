@@ -119,6 +119,40 @@ class Explanation:
     base_backward: Backward | None = None  # its wrench balance: F_b, the residual
     contacts: tuple = ()  # ContactTerm per contact solved for the row (see contact_loads)
     contacts_ok: bool = True  # the contacts explain the row (their constraints met)
+    coordinates: CoordinateTerms | None = None  # mimic or ball joints: the user's side
+
+
+@dataclass(frozen=True)
+class CoordinateShare:
+    """One velocity coordinate's generalised force, tau_u[column] = sum over the kernel
+    joints k of P[k, column] tau_k[k]: ``terms`` ((k 0-based, P[k, column], the product),
+    ...) in kernel order, ``tau`` their sum (what rnea torques writes in ``name``)."""
+
+    name: str  # the output column (tau2, NAME_mx)
+    joint: str  # the independent joint's name
+    unit: str
+    terms: tuple
+    tau: float
+
+
+@dataclass(frozen=True)
+class CoordinateTerms:
+    """A robot with mimic or ball joints: the row in its coordinates and their forces.
+
+    ``model`` the robot (the :class:`Explanation`'s own ``model`` is then its kernel model,
+    every kernel joint independent); ``q`` (nq,), ``qd``, ``qdd`` (nv,) the row as read (a
+    ball: its quaternion qw..qz, angular velocity and its derivative in the child frame);
+    ``columns`` the names of q, qd, qdd; ``shares`` one :class:`CoordinateShare` per
+    velocity coordinate; ``tau`` (o + nv,) what rnea torques writes: a floating base's
+    residual, then P^T of the kernel's torques."""
+
+    model: Model
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    columns: tuple  # (q names (nq), qd names (nv), qdd names (nv))
+    shares: tuple
+    tau: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -139,9 +173,9 @@ class ContactTerm:
 def external_load_terms(model: Model, external_loads, t, q, base=None) -> tuple:
     """An OpenSim ExternalLoads file's forces (a path or a read
     :class:`rnea.io.external_loads.ExternalLoads`) at time ``t`` (s) and the row's ``q``
-    (n,) and ``base``: load terms (ExternalForce name, fext row, wrench (6,) in {0} about
-    its origin), as :func:`explain_row` takes them. A time outside the datafile's is an
-    error."""
+    (n,; for mimic or ball joints its coordinates, nq) and ``base``: load terms
+    (ExternalForce name, fext row, wrench (6,) in {0} about its origin), as
+    :func:`explain_row` takes them. A time outside the datafile's is an error."""
     import dataclasses
 
     from ..io import external_loads as opensim_loads
@@ -157,7 +191,7 @@ def external_load_terms(model: Model, external_loads, t, q, base=None) -> tuple:
     times = np.array([t], dtype=np.float64)
     opensim_loads.check_times(external_loads, times)
     pose = None if base is None else np.asarray(base.pose, dtype=np.float64)[None]
-    q = np.asarray(q, dtype=np.float64)[None]
+    q = model.coordinates.kernel_rows(np.asarray(q, dtype=np.float64)[None])[0]
     terms = []
     for ef in external_loads.forces:
         alone = dataclasses.replace(external_loads, forces=(ef,))
@@ -177,6 +211,11 @@ def contact_loads(model: Model, q, qd, qdd, ftip=None, loads=(), base=None, cont
     from ..kernel import contacts as kc
 
     contacts = kc.as_contacts(contacts)
+    if not model.coordinates.trivial:  # the kernel's rows: the base's residual is the same
+        from ..kernel.reduced import kernel_model
+
+        q, qd, qdd = coordinate_rows(model, q, qd, qdd)
+        model = kernel_model(model)
     n = model.n
     fe = np.zeros((1, n + 1, 6))
     for _, k, w in loads:
@@ -215,10 +254,17 @@ def explain_row(model: Model, q, qd, qdd, ftip=None, loads=(), base=None) -> Exp
     (6,), its derivative (6,); default at rest at the identity). The base is link 0: its
     twist and acceleration start the forward pass, its wrench balance ends the backward
     pass, and the residual F_b (in {b}) comes first in ``tau`` (6 + n,), as in rnea
-    torques."""
-    from ..jobs.table import refuse_coordinates
+    torques.
 
-    refuse_coordinates(model, "explain")
+    A robot with mimic or ball joints (``model.coordinates`` not trivial): q (nq,), qd and
+    qdd (nv,) are its coordinates (see :mod:`rnea.model.coordinates`). The recursion is
+    the kernel's, on the kernel joints' rows (``model`` becomes its kernel model, every
+    kernel joint shown, a ball's and a universal joint's virtual links among them, ``tau``
+    the kernel joints' own torques), and ``coordinates`` holds the row as given and the
+    coordinates' forces tau_u = P^T tau_k term by term (:class:`CoordinateTerms`; its
+    ``tau`` is what rnea torques writes)."""
+    if not model.coordinates.trivial:
+        return _explain_coordinates(model, q, qd, qdd, ftip, loads, base)
     q, qd, qdd = (np.asarray(x, dtype=np.float64).reshape(-1) for x in (q, qd, qdd))
     ftip = np.zeros(6) if ftip is None else np.asarray(ftip, dtype=np.float64).reshape(6)
     n = model.n
@@ -350,21 +396,93 @@ def explain_row(model: Model, q, qd, qdd, ftip=None, loads=(), base=None) -> Exp
     )
 
 
+def coordinate_rows(model: Model, q, qd, qdd) -> tuple:
+    """The kernel joints' rows (q_k, qd_k, qdd_k), each (n,), of one row of ``model``'s
+    coordinates (q (nq,), qd and qdd (nv,); the rows themselves for trivial coordinates). A
+    row of the wrong width is a one-line error naming the coordinates."""
+    c = model.coordinates
+    q, qd, qdd = (np.asarray(x, dtype=np.float64).reshape(-1) for x in (q, qd, qdd))
+    if c.trivial:
+        return q, qd, qdd
+    for name, x, width in (("q", q, c.nq), ("qd", qd, c.nv), ("qdd", qdd, c.nv)):
+        if x.shape[0] != width:
+            raise RneaError(
+                f"{name} has {x.shape[0]} values, {model.name} has {width} "
+                f"({'position' if name == 'q' else 'velocity'} coordinates: mimic joints have "
+                f"none, a ball joint {4 if name == 'q' else 3})",
+                params=(name,),
+            )
+    return c.kernel_rows(q, qd, qdd)
+
+
+def _coordinate_units(model: Model) -> tuple:
+    """(units of q's columns (nq), of the velocity columns' (nv) force: N m or N)."""
+    from ..io.columns import user_joints
+
+    qu, fu = [], []
+    for _, _, kind, k in user_joints(model):
+        if kind == "ball":
+            qu += ["1"] * 4
+            fu += ["N m"] * 3
+        else:
+            u = JOINT_UNITS[model.kinds[k]]
+            qu.append(u[0])
+            fu.append(u[3])
+    return tuple(qu), tuple(fu)
+
+
+def _explain_coordinates(model: Model, q, qd, qdd, ftip, loads, base) -> Explanation:
+    """:func:`explain_row` of a robot with mimic or ball joints (see there)."""
+    import dataclasses
+
+    from ..io.columns import ColumnMap, joint_columns, output_columns
+    from ..kernel.reduced import forces, kernel_model
+
+    c = model.coordinates
+    rows = coordinate_rows(model, q, qd, qdd)
+    ex = explain_row(kernel_model(model), *rows, ftip, loads, base)
+    o = 6 if model.floating else 0
+    tau = forces(model, ex.tau[None])[0]
+    names = output_columns(model, "tau")
+    _, units = _coordinate_units(model)
+    # One line per velocity coordinate: the kernel joints with a non-zero P entry in its
+    # column (a master, its mimics; a ball's velocity joint alone).
+    owner = []
+    for uj in c.joints:
+        owner += [uj.name] * (3 if uj.kind == "ball" else 1)
+    shares = []
+    for v in range(c.nv):
+        ks = np.flatnonzero(c.P[:, v])
+        terms = tuple((int(k), float(c.P[k, v]), float(c.P[k, v] * ex.tau[o + k])) for k in ks)
+        shares.append(CoordinateShare(names[v], owner[v], units[v], terms, float(tau[o + v])))
+    cm = ColumnMap()
+    columns = tuple(tuple(joint_columns(cm, g, model)) for g in ("q", "qd", "qdd"))
+    user = CoordinateTerms(
+        model,
+        *(np.asarray(x, dtype=np.float64).reshape(-1).copy() for x in (q, qd, qdd)),
+        columns,
+        tuple(shares),
+        tau,
+    )
+    return dataclasses.replace(ex, coordinates=user)
+
+
 # ---------------------------------------------------------------------------------------
 # Inputs: a row of a trajectory table, or numbers on the command line
 
 
-def parse_vector(text: str, n: int, what: str, model_name: str = "the robot") -> np.ndarray:
-    """``"0.1, -0.2 0.3"`` -> array of n floats; a one-line error otherwise."""
+def parse_vector(
+    text: str, n: int, what: str, model_name: str = "the robot", per: str = "one per joint"
+) -> np.ndarray:
+    """``"0.1, -0.2 0.3"`` -> array of n floats; a one-line error otherwise (``per``: what
+    the n numbers are, in it)."""
     parts = [p for p in re.split(r"[,\s]+", text.strip()) if p]
     try:
         values = [float(p) for p in parts]
     except ValueError:
         raise RneaError(f"{what}: expected {n} numbers separated by commas, got '{text}'") from None
     if len(values) != n:
-        raise RneaError(
-            f"{what}: expected {n} numbers for {model_name} (one per joint), got {len(values)}"
-        )
+        raise RneaError(f"{what}: expected {n} numbers for {model_name} ({per}), got {len(values)}")
     if not all(np.isfinite(values)):
         raise RneaError(f"{what}: values must be finite, got '{text}'")
     return np.array(values)
@@ -396,10 +514,8 @@ def read_row(
     loads=(),
 ) -> Row:
     """Data row ``row`` (1-based, as in rnea's error messages) of a trajectory table, with
-    the columns of ``loads`` (``NAME=LINK`` strings, see :mod:`rnea.io.loads`)."""
-    from ..jobs.table import refuse_coordinates
-
-    refuse_coordinates(model, "explain")
+    the columns of ``loads`` (``NAME=LINK`` strings, see :mod:`rnea.io.loads`). A robot
+    with mimic or ball joints: q (nq,), qd, qdd (nv,) are its coordinates' columns."""
     from ..jobs.table import InputTable
 
     if row < 1:
@@ -428,13 +544,12 @@ def read_row(
 
                 one = {g: v[k : k + 1] for g, v in rows.groups.items()}
                 pose = one.get("base_pose")
+                q_k = model.coordinates.kernel_rows(rows["q"][k : k + 1])[0]
                 terms = tuple(
                     (
                         ld.name,
                         ld.index,
-                        load_columns.fext(model, (ld,), one, rows["q"][k : k + 1], pose)[
-                            0, ld.index
-                        ],
+                        load_columns.fext(model, (ld,), one, q_k, pose)[0, ld.index],
                     )
                     for ld in table.loads
                 )
@@ -541,6 +656,7 @@ def format_explanation(ex: Explanation, precision: int = 6, title: str | None = 
     nb = 6 if m.floating else 0  # the residual's entries before the joints' in ex.tau
     out = []
     add = out.append
+    cu = ex.coordinates
     add(visible(title or f"rnea explain: {m.name} ({n} joints)"))
     add("")
     add("Units: twists V = (w [rad/s], v [m/s]); accelerations Vdot = (dw [rad/s^2], dv [m/s^2]);")
@@ -553,14 +669,20 @@ def format_explanation(ex: Explanation, precision: int = 6, title: str | None = 
         "its '=' line is their sum."
     )
     add("")
-    add("Joint inputs")
     w = L.w
+    if cu is not None:
+        _coordinate_inputs(cu, L, add)
+        add("Kernel joint inputs (the recursion's: one per kernel joint, from the row above)")
+    else:
+        add("Joint inputs")
     add(f"  {'joint':<{jw}}{'kind':<11}{'q':>{w}}{'qd':>{w}}{'qdd':>{w}}   units")
+    origin = _kernel_origins(cu) if cu is not None else {}
     for j in range(n):
         u = kinds[j]
         add(
             f"  {joints[j]:<{jw}}{m.kinds[j]:<11}"
             f"{L.cells([ex.q[j], ex.qd[j], ex.qdd[j]])}   {u[0]}, {u[1]}, {u[2]}"
+            + (f"   {origin[j]}" if j in origin else "")
         )
     add("")
     fb = ex.base
@@ -606,6 +728,9 @@ def format_explanation(ex: Explanation, precision: int = 6, title: str | None = 
         + ("" if m.is_chain else " (each link after its parent p = lambda(i); 0 the base)")
     )
 
+    def virtual(i):
+        return ", a virtual link (massless)" if m.virtual[i - 1] else ""
+
     def name_of(k):
         if k == 0:
             return visible(m.base_name) if m.floating else "base"
@@ -617,7 +742,7 @@ def format_explanation(ex: Explanation, precision: int = 6, title: str | None = 
         add("")
         add(
             f"Link {i} ({links[i - 1]}, joint {visible(m.joint_names[i - 1])}, "
-            f"{m.kinds[i - 1]}; parent {p} ({name_of(p)}))"
+            f"{m.kinds[i - 1]}{virtual(i)}; parent {p} ({name_of(p)}))"
         )
         add(
             f"  T_{{{i},{p}}} = exp(-[A_{sub}] q_{sub}) M_{{{p},{i}}}^-1, "
@@ -652,7 +777,7 @@ def format_explanation(ex: Explanation, precision: int = 6, title: str | None = 
         else:
             add(
                 f"Link {i} ({links[i - 1]}, joint {visible(m.joint_names[i - 1])}, "
-                f"{m.kinds[i - 1]}; parent {s.parent} ({name_of(s.parent)}))"
+                f"{m.kinds[i - 1]}{virtual(i)}; parent {s.parent} ({name_of(s.parent)}))"
             )
         for sh in s.shares:
             c = sh.c
@@ -738,6 +863,9 @@ def format_explanation(ex: Explanation, precision: int = 6, title: str | None = 
             )
     if ex.contacts:
         _contacts_text(ex, L, add)
+    if cu is not None:
+        _coordinate_forces(ex, L, add)
+        return "\n".join(out) + "\n"
     add("")
     add(
         "Result"
@@ -758,3 +886,117 @@ def format_explanation(ex: Explanation, precision: int = 6, title: str | None = 
         + ", ".join((["N m"] * 3 + ["N"] * 3 if m.floating else []) + [k[3] for k in kinds])
     )
     return "\n".join(out) + "\n"
+
+
+def _coordinate_inputs(cu: CoordinateTerms, L: _Layout, add):
+    """The row as read, in the robot's coordinates' columns."""
+    um = cu.model
+    qu, _ = _coordinate_units(um)
+    c = um.coordinates
+    what = ["mimic joints have none"] if c.mimics else []
+    if c.balls:
+        what.append(
+            "a ball joint its quaternion qw..qz and the child's angular velocity in the child frame"
+        )
+    add(
+        f"Row (the coordinates of {visible(um.name)}: {c.nq} positions, {c.nv} velocities; "
+        f"{', '.join(what)})"
+    )
+    for group, values, unit in (
+        ("q", cu.q, qu),
+        ("qd", cu.qd, None),
+        ("qdd", cu.qdd, None),
+    ):
+        names = cu.columns[("q", "qd", "qdd").index(group)]
+        add("  " + "".join(f"{visible(x):>{L.w}}" for x in names))
+        units = unit if unit is not None else _rate_units(um, group)
+        add("  " + L.cells(values) + "   " + ", ".join(units))
+    add("")
+
+
+def _rate_units(model: Model, group: str) -> tuple:
+    """Units of the qd (``group`` "qd") or qdd columns of the coordinates."""
+    from ..io.columns import user_joints
+
+    k = 1 if group == "qd" else 2
+    out = []
+    for _, _, kind, j in user_joints(model):
+        if kind == "ball":
+            out += [("rad/s", "rad/s^2")[k - 1]] * 3
+        else:
+            out.append(JOINT_UNITS[model.kinds[j]][k])
+    return tuple(out)
+
+
+def _kernel_origins(cu: CoordinateTerms) -> dict:
+    """Kernel joint (0-based) -> where its q, qd, qdd come from, in the row's columns."""
+    um = cu.model
+    c = um.coordinates
+    qn, vn, an = cu.columns
+    out = {}
+    for uj in c.joints:
+        if uj.kind == "scalar":
+            out[uj.kernel[0]] = f"= {qn[uj.q0]}, {vn[uj.v0]}, {an[uj.v0]}"
+            continue
+        for r, axis in enumerate("xyz"):
+            out[uj.kernel[r]] = (
+                f"ball {uj.name}: R{axis} angle of its quaternion (R = Rx Ry Rz), at rest"
+            )
+            w = f"{vn[uj.v0 + r]}"
+            out[uj.kernel[3 + r]] = (
+                f"ball {uj.name}: angle 0, qd = {w}, qdd = {an[uj.v0 + r]} less the velocity "
+                "product"
+            )
+    for mm in c.mimics:
+        master = um.joint_names[c.carrier[c.vsource[mm.joint]]]
+        col = qn[c.source[mm.joint]]
+        sign = "-" if mm.offset < 0 else "+"
+        out[mm.joint] = (
+            f"mimic of {visible(master)}: q = {mm.multiplier:g} {col} {sign} "
+            f"{abs(mm.offset):g}, qd and qdd times {mm.multiplier:g}"
+        )
+    return out
+
+
+def _coordinate_forces(ex: Explanation, L: _Layout, add):
+    """The coordinates' forces tau_u = P^T tau_k, each a sum of kernel torques, then the
+    result as rnea torques writes it."""
+    cu = ex.coordinates
+    m = ex.model
+    o = 6 if m.floating else 0
+    add("")
+    add(
+        "COORDINATES: tau_u = P^T tau_k (qd_k = P qd_u): each independent joint's force is "
+        "its kernel joints' torques, a mimic's times its multiplier added to its master's, "
+        "a ball's three moments its velocity joints' (its positioning joints, at rest, carry "
+        "no coordinate)"
+    )
+    add("  tau_k, the kernel joints' own torques (the recursion's, with the joint terms):")
+    add("  " + "".join(f"{'tau_' + str(j + 1):>{L.w}}" for j in range(m.n)))
+    add("  " + L.cells(ex.tau[o:]))
+    for sh in cu.shares:
+        add("")
+        add(f"  {visible(sh.name)} ({visible(sh.joint)}):")
+        first = True
+        for k, a, term in sh.terms:
+            label = f"{a:g} tau_{k + 1} ({visible(m.joint_names[k])})"
+            add(L.line(" " if first else "+", f"  {label}", [term]))
+            first = False
+        add(L.line("=", f"  {visible(sh.name)}", [sh.tau], sh.unit))
+    add("")
+    add(
+        "Result"
+        + (
+            " (as rnea torques writes it: the residual on the base, then the coordinates)"
+            if m.floating
+            else " (as rnea torques writes it: the coordinates' forces)"
+        )
+    )
+    names = ([f"base_{c}" for c in WRENCH] if m.floating else []) + [s.name for s in cu.shares]
+    add("  " + "".join(f"{visible(c):>{L.w}}" for c in names))
+    add(
+        "  "
+        + L.cells(cu.tau)
+        + "   "
+        + ", ".join((["N m"] * 3 + ["N"] * 3 if m.floating else []) + [s.unit for s in cu.shares])
+    )

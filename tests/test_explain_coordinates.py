@@ -1,0 +1,170 @@
+"""rnea explain, bench and stats on robots with mimic and ball joints.
+
+References: the same arm without its mimic keys (tests/data/mimic-arm.yaml, every kernel
+joint a coordinate) at hand-mapped kernel rows, whose torques P^T must give the mimic arm's;
+rnea.inverse_dynamics on the row (itself checked against Pinocchio and MuJoCo in
+test_mimic.py and test_ball.py); the printed P^T lines, which must add up to the printed
+result.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from conftest import invoke, read_csv, write_csv
+
+import rnea
+from rnea.explain.explain import explain_row, format_explanation
+
+DATA = Path(__file__).resolve().parent / "data"
+ARM = DATA / "mimic-arm.yaml"
+BALLS = DATA / "ball_chain.xml"
+#: qd_k = P v for the arm's five kernel joints and its three coordinates (j1, j2, j4).
+P = np.array([[1, 0, 0], [0, 1, 0], [0, -0.5, 0], [0, 0, 1], [0, -1.0, 0]])
+SHIFT = np.array([0, 0, 0.02, 0, -0.06])
+
+
+@pytest.fixture(scope="module")
+def arm():
+    return rnea.load_robot(str(ARM))
+
+
+@pytest.fixture(scope="module")
+def plain():
+    d = yaml.safe_load(ARM.read_text())
+    for link in d["links"]:
+        link.pop("mimic", None)
+    return rnea.model.from_dict(d)
+
+
+@pytest.fixture(scope="module")
+def balls():
+    return rnea.load_robot(str(BALLS))
+
+
+def ball_rows(model, N, seed):
+    """N random rows of the ball chain's coordinates (unit quaternions)."""
+    rng = np.random.default_rng(seed)
+    c = model.coordinates
+    q = rng.uniform(-1, 1, (N, c.nq))
+    for b in c.balls:
+        q[:, b.q0 : b.q0 + 4] /= np.linalg.norm(q[:, b.q0 : b.q0 + 4], axis=1, keepdims=True)
+    return q, rng.normal(size=(N, c.nv)), rng.normal(size=(N, c.nv))
+
+
+def test_explained_mimic_torques_are_the_plain_arms_reduced(arm, plain):
+    rng = np.random.default_rng(11)
+    for _ in range(4):
+        q, qd, qdd = rng.uniform(-1, 1, 3), rng.normal(size=3), rng.normal(size=3)
+        ftip = rng.normal(size=6)
+        ex = explain_row(arm, q, qd, qdd, ftip)
+        # The recursion is the kernel's: the plain arm at the hand-mapped kernel rows.
+        tau_k = rnea.inverse_dynamics(plain, P @ q + SHIFT, P @ qd, P @ qdd, ftip)
+        np.testing.assert_allclose(ex.tau, tau_k, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(ex.coordinates.tau, P.T @ tau_k, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(
+            ex.coordinates.tau, rnea.inverse_dynamics(arm, q, qd, qdd, ftip), rtol=0, atol=1e-12
+        )
+        # Each coordinate's line: its kernel joints, P's entries, the products adding up.
+        for v, sh in enumerate(ex.coordinates.shares):
+            assert [k for k, _, _ in sh.terms] == list(np.flatnonzero(P[:, v]))
+            assert [a for _, a, _ in sh.terms] == list(P[P[:, v] != 0, v])
+            assert sum(t for _, _, t in sh.terms) == pytest.approx(sh.tau, abs=1e-12)
+        assert [sh.name for sh in ex.coordinates.shares] == ["tau1", "tau2", "tau3"]
+
+
+def test_explained_ball_moments_are_inverse_dynamics(balls):
+    q, qd, qdd = ball_rows(balls, 3, 4)
+    want = rnea.inverse_dynamics(balls, q, qd, qdd)
+    for r in range(3):
+        ex = explain_row(balls, q[r], qd[r], qdd[r])
+        np.testing.assert_allclose(ex.coordinates.tau, want[r], rtol=0, atol=1e-12)
+        names = [sh.name for sh in ex.coordinates.shares]
+        assert names[:3] == ["s1_mx", "s1_my", "s1_mz"]
+        assert names[-1] == "tau4"
+        # A ball's moment is its velocity joint's own torque (P = 1 there, 0 elsewhere).
+        for sh, k in zip(ex.coordinates.shares, balls.coordinates.carrier):
+            assert [(j, a) for j, a, _ in sh.terms] == [(k, 1.0)]
+        assert ex.model.virtual.sum() == 15
+
+
+def printed_sums(text):
+    """{column: (the printed terms of its P^T block, the printed sum)}."""
+    out, terms = {}, []
+    block = text[text.index("COORDINATES:") :]
+    for line in block.splitlines():
+        if re.match(r"^[ +]   -?[\d.e+-]+ tau_\d+ ", line):
+            terms.append(float(line.split()[-1]))
+        elif line.startswith("=   "):
+            out[line.split()[1]] = (terms, float(line.split()[2]))
+            terms = []
+    return out
+
+
+def result_line(text):
+    lines = text.splitlines()
+    k = next(i for i, ln in enumerate(lines) if ln.startswith("Result"))
+    return lines[k + 1].split(), [
+        float(x) for x in lines[k + 2].split()[: len(lines[k + 1].split())]
+    ]
+
+
+def test_explain_a_row_of_a_mimic_arm_is_rnea_torques(workdir, arm):
+    rng = np.random.default_rng(3)
+    N = 5
+    q, qd, qdd = rng.uniform(-1, 1, (N, 3)), rng.normal(size=(N, 3)), rng.normal(size=(N, 3))
+    head = ["t"] + [f"{g}{i}" for g in ("q", "qd", "qdd") for i in (1, 2, 3)]
+    write_csv(workdir / "traj.csv", head, np.column_stack([0.01 * np.arange(N), q, qd, qdd]))
+    r = invoke(["torques", str(ARM), "traj.csv", "-o", "tau.csv"])
+    assert r.exit_code == 0, r.output
+    _, tau = read_csv(workdir / "tau.csv")
+    r = invoke(["explain", str(ARM), "traj.csv", "--row", "4", "--precision", "17"])
+    assert r.exit_code == 0, r.output
+    text = r.stdout
+    assert "(3 independent joints, 5 kernel joints), row 4 of" in text
+    assert "mimic of j2: q = -0.5 q2 + 0.02" in text
+    names, values = result_line(text)
+    assert names == ["tau1", "tau2", "tau3"]
+    np.testing.assert_allclose(values, tau[3, 1:], rtol=0, atol=1e-12)
+    sums = printed_sums(text)
+    assert set(sums) == {"tau1", "tau2", "tau3"}
+    assert len(sums["tau2"][0]) == 3
+    for terms, total in sums.values():
+        assert sum(terms) == pytest.approx(total, abs=1e-12)
+
+
+def test_explain_a_ball_chain_given_on_the_command_line(balls):
+    q, qd, qdd = ball_rows(balls, 1, 8)
+    text = ",".join(repr(float(x)) for x in q[0])
+    args = ["explain", str(BALLS), "--q", text, "--qd", ",".join(map(repr, qd[0].tolist()))]
+    args += ["--qdd", ",".join(map(repr, qdd[0].tolist())), "--precision", "17"]
+    r = invoke(args)
+    assert r.exit_code == 0, r.output
+    names, values = result_line(r.stdout)
+    assert names[:3] == ["s1_mx", "s1_my", "s1_mz"]
+    want = rnea.inverse_dynamics(balls, q[0], qd[0], qdd[0])
+    np.testing.assert_allclose(values, want, rtol=0, atol=1e-12)
+    assert "a virtual link (massless)" in r.stdout
+    sums = printed_sums(r.stdout)
+    assert len(sums) == 10
+    for terms, total in sums.values():
+        assert sum(terms) == pytest.approx(total, abs=1e-12)
+
+
+def test_explain_inline_rows_of_coordinates_are_checked(workdir, fails):
+    fails(["explain", str(ARM), "--q", "0,0,0,0,0"], "--q: expected 3 numbers", "independent")
+    fails(["explain", str(BALLS), "--q", "1,0,0,0"], "expected 13 numbers", "qw,qx,qy,qz")
+    q = "1,0,0,0, 1,0,0,0, 2,0,0,0, 0.1"
+    fails(["explain", str(BALLS), "--q", q], "ball joint s3's quaternion", "norm 2")
+
+
+def test_the_format_of_a_trivial_robot_is_unchanged(plain):
+    """No coordinates block, the joints counted as before."""
+    text = format_explanation(explain_row(plain, [0.1] * 5, [0.2] * 5, [0.3] * 5))
+    assert "COORDINATES" not in text
+    assert "Kernel joint inputs" not in text
+    assert text.startswith("rnea explain: mimic-arm (5 joints)")
