@@ -248,11 +248,8 @@ def test_a_quaternion_off_unit_is_refused_with_its_row(ball):
 def test_a_ball_is_refused_where_it_is_not_taken(ball):
     from rnea.jobs.table import scalar_joints
 
-    q = _motion(5)[0]
-    with pytest.raises(RneaError, match="does not take ball joints yet"):
-        rnea.torques(ball, _frame(q), derive=True)
-    with pytest.raises(RneaError, match="rnea derive does not take ball joints yet"):
-        scalar_joints(ball, "derive")
+    with pytest.raises(RneaError, match="rnea plot does not take ball joints yet"):
+        scalar_joints(ball, "plot")
 
 
 def test_regressor_rows_of_a_ball(workdir, ball):
@@ -363,11 +360,6 @@ def test_bad_ball_columns_on_the_command_line(workdir, fails):
     fails(
         ["torques", path, "short.csv", "-o", "OUT"],
         "short.csv: header: missing column s2_qz for ball_chain (4 independent joints)",
-    )
-    fails(
-        ["torques", path, "ok.csv", "--derive", "-o", "OUT"],
-        "does not take ball joints yet",
-        "--derive",
     )
 
 

@@ -127,11 +127,14 @@ def derive(
     from rnea.jobs.differentiate import Derivation, derive_table
 
     how = Derivation(method, window, order, what=what or "auto", names=DERIVE_WORDS["derive"])
-    from rnea.jobs.table import scalar_joints
-
     model = load_model(robot, options) if robot else None
-    # The columns of the independent joints (a mimic joint has none).
-    joints, links, kinds = scalar_joints(model, "derive") if model else (None, None, None)
+    joints = links = kinds = None
+    if model is not None:
+        from rnea.io.columns import user_joints
+
+        # The columns of the independent joints (a mimic joint has none; a ball has its own).
+        joints, links, _kinds, kernel = zip(*user_joints(model)) if model.n else ((),) * 4
+        kinds = tuple(model.kinds[k] for k in kernel)
     derived = derive_table(
         trajectory,
         output,
@@ -144,6 +147,7 @@ def derive(
         time_unit=time_unit,
         options=options,
         kinds=kinds,
+        model=model,
     )
     echo_said(trajectory, derived.warnings)
     _rows, replaced = derived

@@ -1246,6 +1246,7 @@ def derive_table(
     time_unit: str | None = None,
     options=None,
     kinds=None,
+    model=None,
 ) -> DerivedTable:
     """``rnea derive``: copy the table and add (or replace) the qd and qdd columns.
 
@@ -1273,6 +1274,10 @@ def derive_table(
     with the same options. ``names`` "joints" (needs ``joint_names``): the derived columns
     qd{i}, qdd{i} are named qd_{joint}, qdd_{joint} (copied columns keep their names). Its
     ``time_unit`` is used when ``time_unit`` is None and it is not "s".
+    ``model``: a robot with ball joints (``joint_names``, ``link_names`` its independent
+    joints'): the columns are its coordinates' (:func:`rnea.io.columns.joint_columns`, a
+    ball's NAME_qw..NAME_qz in, NAME_wx..NAME_wz and NAME_dwx..NAME_dwz out, derived on
+    the rotations: :func:`derive_coordinates`); ignored for a robot without them.
     Returns a :class:`DerivedTable`: (rows written, names of the columns that were
     replaced), with the ``warnings``.
     """
@@ -1285,6 +1290,7 @@ def derive_table(
             "`names` joints needs the joints' names: give `joint_names`",
             params=("names", "joint_names"),
         )
+    from ..io import columns as colnames
     from ..io.columns import ColumnMap
     from ..io.outputs import check_distinct_paths
     from ..io.reader import TableReader
@@ -1292,11 +1298,16 @@ def derive_table(
 
     how = how or Derivation()
     columns = columns or ColumnMap()
+    # The columns of a ball robot's coordinates (a ball's named ones); else per joint.
+    balls = model is not None and bool(model.coordinates.balls)
     check_distinct_paths([source], [dest])
     reader = TableReader(source, allow_nonfinite=allow_nonfinite)
     try:
         header = reader.header
-        qcols = joint_columns(header, columns, joint_names, link_names)
+        if balls:
+            qcols = colnames.joint_columns(columns, "q", model)
+        else:
+            qcols = joint_columns(header, columns, joint_names, link_names)
         if not qcols:
             first = columns.group("q", ("j1",), ("j1",))[0]
             raise TrajectoryError(
@@ -1316,7 +1327,7 @@ def derive_table(
             check_extra_columns(
                 columns,
                 header,
-                len(qcols),
+                len(colnames.user_joints(model)) if balls else len(qcols),
                 robot_name or "the robot",
                 reader.source,
                 qcols,
@@ -1392,25 +1403,35 @@ def derive_table(
         else tuple(f"j{i}" for i in range(1, len(qcols) + 1))
     )
     ls = tuple(link_names) if link_names is not None else js
-    qdcols = columns.group("qd", js, ls)
+    if balls:
+        from .table import angular_columns
+
+        qdcols = colnames.joint_columns(columns, "qd", model)
+        qddcols = colnames.joint_columns(columns, "qdd", model)
+        angular, angular_v = angular_columns(model, "q")[0], angular_columns(model, "qd")[0]
+    else:
+        qdcols = columns.group("qd", js, ls)
+        qddcols = columns.group("qdd", js, ls)
+        angular = (
+            [j for j, k in enumerate(kinds) if k in ANGULAR]
+            if kinds is not None
+            else list(range(len(qcols)))
+        )
+        angular_v = angular
     QD = None
     if how.what != "all" and all(c in header for c in qdcols):
-        QD = np.column_stack([cols[c] for c in qdcols]) if N else np.empty((0, len(qcols)))
-    angular = (
-        [j for j, k in enumerate(kinds) if k in ANGULAR]
-        if kinds is not None
-        else list(range(len(qcols)))
-    )
+        QD = np.column_stack([cols[c] for c in qdcols]) if N else np.empty((0, len(qdcols)))
     if options.degrees and angular:
         # In radians, as torques derives with derive and degrees (the same numbers, warning).
         Q[:, angular] = np.radians(Q[:, angular])
         if QD is not None:
-            QD[:, angular] = np.radians(QD[:, angular])
-    res = derive_log(
+            QD[:, angular_v] = np.radians(QD[:, angular_v])
+    res = derive_coordinates(
         t,
         Q,
         QD,
         how,
+        model.coordinates if balls else None,
         source=source_name,
         time_name=tname or "t",
         check_unit=dt is None and time_unit is None,
@@ -1419,12 +1440,12 @@ def derive_table(
     if warnings is not None:
         warnings.extend(said)
     qd, qdd = res.qd, res.qdd
-    if options.degrees and angular:
+    if options.degrees and angular_v:
         qd = qd.copy()
-        qd[:, angular] = np.degrees(qd[:, angular])
-        qdd[:, angular] = np.degrees(qdd[:, angular])
+        qd[:, angular_v] = np.degrees(qd[:, angular_v])
+        qdd[:, angular_v] = np.degrees(qdd[:, angular_v])
     new = {} if QD is not None else dict(zip(qdcols, qd.T))
-    new.update(zip(columns.group("qdd", js, ls), qdd.T))
+    new.update(zip(qddcols, qdd.T))
     if options.names == "joints":
         named = {}
         for c, v in new.items():
@@ -1607,12 +1628,22 @@ def derive_base(
     Tinv = inv_se3_batch(T)
     if how.method == "local":
         return _derive_base_local(t, pose, T, Tinv, how, source, time_name)
+    return _chart_stencil(
+        t, lambda r, j: log_se3(Tinv[r][:, None] @ T[j]), 6, how, source, time_name
+    )
+
+
+def _chart_stencil(t, chart, d: int, how: Derivation, source, time_name):
+    """The first and second derivatives (N, d) at each row of the chart coordinates
+    ``chart(rows, samples)`` -> (B, L, d) (the samples (B, L) in the chart about each of
+    the rows (B,)) by the weights of a method other than local (:func:`_stencils`)."""
+    N = t.shape[0]
     idx, W1, W2 = _stencils(t, how, source, time_name)
-    V = np.empty((N, 6))
-    dV = np.empty((N, 6)) if W2 is not None else None
+    V = np.empty((N, d))
+    dV = np.empty((N, d)) if W2 is not None else None
     for lo in range(0, N, _CHART_BLOCK):
         hi = min(N, lo + _CHART_BLOCK)
-        xi = log_se3(Tinv[lo:hi, None] @ T[idx[lo:hi]])  # (rows, L, 6)
+        xi = chart(slice(lo, hi), idx[lo:hi])  # (rows, L, d)
         V[lo:hi] = np.einsum("rl,rlc->rc", W1[lo:hi], xi)
         if dV is not None:
             dV[lo:hi] = np.einsum("rl,rlc->rc", W2[lo:hi], xi)
@@ -1621,34 +1652,113 @@ def derive_base(
     return V, dV
 
 
+def _chart_local(t, chart, d: int, segments, fits, h: float, p: int):
+    """:func:`_chart_stencil` by the local fit of degree ``p`` and half-width ``h`` (s),
+    segment by segment, each fitted to its rows ``fits`` (the kept ones)."""
+    N = t.shape[0]
+    V = np.empty((N, d))
+    dV = np.empty((N, d))
+    for (s, e), rows in zip(segments, fits):
+        ev = np.arange(s, e)
+        for sl, idx, W in _kernels(t[rows], t[ev], h, p, (1, 2)):
+            r = ev[sl]
+            xi = chart(r, rows[idx])  # (B, L, d)
+            V[r] = np.einsum("rl,rlc->rc", W[1], xi)
+            dV[r] = np.einsum("rl,rlc->rc", W[2], xi)
+    return V, dV
+
+
 def _derive_base_local(t, pose, T, Tinv, how: Derivation, source, time_name):
     """:func:`derive_base` by the local fit: its weights about each row applied to the
     chart of that row, segment by segment, repeated poses left out of the fits."""
     from ..model.lie import log_se3
 
-    N = t.shape[0]
     kept = _stale(t, pose)
     segments, step = _segments(t, kept)
     p = how.order
     fits = _checked_segments(t, kept, segments, p, source, time_name)
     if how.window is None:
-        quat = pose[:, 3:].copy()
-        flip = np.r_[False, np.cumsum(np.einsum("ij,ij->i", quat[1:], quat[:-1]) < 0) % 2 == 1]
-        quat[flip] *= -1  # q and -q are one rotation: keep the path continuous
-        Y = np.column_stack([pose[:, :3], 2 * quat[:, 1:]])
+        Y = np.column_stack([pose[:, :3], _rotation_proxy(pose[:, 3:])])
         h, _ = choose_window(t, Y, segments, kept, sigma_q(t, Y, fits), p, 2, step)
     else:
         h = 0.5 * how.window.span(step)
-    V = np.empty((N, 6))
-    dV = np.empty((N, 6))
-    for (s, e), rows in zip(segments, fits):
-        ev = np.arange(s, e)
-        for sl, idx, W in _kernels(t[rows], t[ev], h, p, (1, 2)):
-            r = ev[sl]
-            xi = log_se3(Tinv[r][:, None] @ T[rows[idx]])  # (B, L, 6)
-            V[r] = np.einsum("rl,rlc->rc", W[1], xi)
-            dV[r] = np.einsum("rl,rlc->rc", W[2], xi)
-    return V, dV
+    return _chart_local(t, lambda r, j: log_se3(Tinv[r][:, None] @ T[j]), 6, segments, fits, h, p)
+
+
+def _rotation_proxy(quat) -> np.ndarray:
+    """(N, 3): twice the vector part of the quaternions (N, 4) with their signs made
+    continuous (q and -q are one rotation), the rotation vector to first order: the
+    columns a window is chosen from and whose noise is estimated."""
+    quat = np.array(quat, dtype=np.float64)
+    flip = np.r_[False, np.cumsum(np.einsum("ij,ij->i", quat[1:], quat[:-1]) < 0) % 2 == 1]
+    quat[flip] *= -1  # keep the path continuous
+    return 2 * quat[:, 1:]
+
+
+def derive_coordinates(
+    t,
+    q,
+    qd=None,
+    how: Derivation | None = None,
+    coordinates=None,
+    *,
+    source=None,
+    time_name: str = "t",
+    check_unit: bool = True,
+) -> DerivedLog:
+    """:func:`derive_log` of a robot's coordinates (``model.coordinates``): q (N, nq) with a
+    unit quaternion (qw, qx, qy, qz) per ball joint, measured qd (N, nv) optional; the
+    result's qd and qdd are (N, nv), a ball's the child's angular velocity in the child
+    frame (rad/s, MuJoCo's qvel) and its rate (rad/s^2).
+
+    A ball's quaternion is never differentiated component by component: about each row k,
+    the samples j of the window are expressed as rotation vectors phi_j = log(q_k^-1 q_j)
+    (:func:`rnea.model.ball.difference`), a curve through 0 at t_k, and the method's weights
+    are applied to it; with R(t) = R_k exp([phi(t)]), w = phi'(t_k) and dw/dt = phi''(t_k)
+    exactly (the SO(3) part of :func:`derive_base`'s argument). The window, the kept rows
+    and the segments are the scalar joints': they are chosen once for all the columns, a
+    ball's counted by :func:`_rotation_proxy` of its quaternions. With measured velocities a
+    ball's dw is the derivative of its w columns, as a scalar joint's qdd. Coordinates
+    without ball joints (None, trivial, mimic joints alone): :func:`derive_log` itself.
+    """
+    balls = coordinates.balls if coordinates is not None else ()
+    if not balls:
+        return derive_log(t, q, qd, how, source=source, time_name=time_name, check_unit=check_unit)
+    from ..model import ball as sphere
+
+    how = how or Derivation()
+    Q = np.asarray(q, dtype=np.float64)
+    if Q.ndim != 2 or Q.shape[1] != coordinates.nq:
+        raise RneaError(f"q must be (N, {coordinates.nq}), got shape {Q.shape}", source)
+    # One column per velocity coordinate: a scalar joint's q, a ball's rotation proxy.
+    Y = np.empty((Q.shape[0], coordinates.nv))
+    for j in coordinates.joints:
+        if j.kind == "ball":
+            Y[:, j.v0 : j.v0 + 3] = _rotation_proxy(Q[:, j.q0 : j.q0 + 4])
+        else:
+            Y[:, j.v0] = Q[:, j.q0]
+    res = derive_log(t, Y, qd, how, source=source, time_name=time_name, check_unit=check_unit)
+    res.q = Q
+    if res.qd_source == "measured":
+        return res
+    t = res.t
+    for b in balls:
+        quat = sphere.normalized(Q[:, b.q0 : b.q0 + 4])
+
+        def chart(r, j, quat=quat):
+            rows = quat[r]
+            L = j.shape[1]
+            phi = sphere.difference(np.repeat(rows, L, axis=0), quat[j.reshape(-1)])
+            return phi.reshape(rows.shape[0], L, 3)
+
+        if how.method == "local":
+            fits = [np.flatnonzero(res.kept[s:e]) + s for s, e in res.segments]
+            w, dw = _chart_local(t, chart, 3, res.segments, fits, 0.5 * res.window_s, how.order)
+        else:
+            w, dw = _chart_stencil(t, chart, 3, how, source, time_name)
+        res.qd[:, b.v0 : b.v0 + 3] = w
+        res.qdd[:, b.v0 : b.v0 + 3] = dw
+    return res
 
 
 def base_derivation(how: Derivation, res: DerivedLog) -> Derivation:
@@ -1695,15 +1805,23 @@ def derived_chunks(table, how: Derivation, warnings: list | None = None):
     n = table.model.coordinates.nv  # the coordinates' (mimic joints have none)
     parts = [(rows.t, rows["q"], rows.groups.get("qd"), rows["base_pose"]) for rows in table]
     t = np.concatenate([p[0] for p in parts]) if parts else np.empty(0)
-    q = np.concatenate([p[1] for p in parts]) if parts else np.empty((0, n))
+    nq = table.model.coordinates.nq
+    q = np.concatenate([p[1] for p in parts]) if parts else np.empty((0, nq))
     qd = None
     if measured:
         qd = np.concatenate([p[2] for p in parts]) if parts else np.empty((0, n))
     # Stamps that look like ms or ns are refused, unless the time unit was said
     # (t is then in seconds already).
     given = getattr(getattr(table, "options", None), "time_unit", "s") != "s"
-    res = derive_log(
-        t, q, qd, how, source=table.source, time_name=table.time_name, check_unit=not given
+    res = derive_coordinates(
+        t,
+        q,
+        qd,
+        how,
+        table.model.coordinates,
+        source=table.source,
+        time_name=table.time_name,
+        check_unit=not given,
     )
     if warnings is not None:
         warnings.extend(res.warnings + res.notes)

@@ -48,7 +48,6 @@ from .table import (
     base_groups,
     check_outputs,
     output_header,
-    refuse_coordinates,
     takes_options,
     with_time,
 )
@@ -165,8 +164,6 @@ def kinematics(
             params=("reference",),
         )
     frames = checked_frames(model, frames)
-    if derive is not None and model.coordinates.balls:
-        refuse_coordinates(model, "kinematics", "with `derive` (a ball's quaternion)")
     if derive is not None and base_velocity != "body":
         raise RneaError(
             "`base_velocity` mujoco reads given base velocity columns; with "

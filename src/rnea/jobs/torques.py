@@ -38,7 +38,6 @@ from .table import (
     fext_for,
     ftip_for,
     output_header,
-    refuse_coordinates,
     takes_options,
     with_time,
 )
@@ -152,8 +151,6 @@ def torques(
         raise RneaError(
             f"`mimic_torques`: {model.name} has no mimic joints", params=("mimic_torques",)
         )
-    if derive is not None and model.coordinates.balls:
-        refuse_coordinates(model, "torques", "with `derive` (a ball's quaternion)", ("derive",))
     if base_velocity != "body" and not model.floating:
         raise RneaError(
             f"`base_velocity` is for a floating base; {model.name} has a fixed one",
