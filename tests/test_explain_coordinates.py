@@ -168,3 +168,109 @@ def test_the_format_of_a_trivial_robot_is_unchanged(plain):
     assert "COORDINATES" not in text
     assert "Kernel joint inputs" not in text
     assert text.startswith("rnea explain: mimic-arm (5 joints)")
+
+
+def limited_arm(path):
+    """The mimic arm with an effort and a velocity limit on every kernel joint."""
+    d = yaml.safe_load(ARM.read_text())
+    for link, e, v in zip(d["links"], [5, 1.0, 0.8, 0.5, 0.3], [3, 1.5, 0.6, 2, 1.2]):
+        link.update(effort_limit=e, velocity_limit=v)
+    path.write_text(yaml.safe_dump(d))
+    return path
+
+
+def arm_table(workdir, N=40, seed=2):
+    rng = np.random.default_rng(seed)
+    q, qd, qdd = rng.uniform(-1, 1, (N, 3)), rng.normal(size=(N, 3)), rng.normal(size=(N, 3))
+    head = ["t"] + [f"{g}{i}" for g in ("q", "qd", "qdd") for i in (1, 2, 3)]
+    write_csv(workdir / "traj.csv", head, np.column_stack([0.01 * np.arange(N), q, qd, qdd]))
+    return q, qd, qdd
+
+
+def test_stats_of_a_mimic_arm_take_each_kernel_joints_own_torque(workdir, plain):
+    robot = limited_arm(workdir / "arm.yaml")
+    q, qd, qdd = arm_table(workdir)
+    r = invoke(["torques", robot, "traj.csv", "-o", "tau.csv", "--mimic-torques"])
+    assert r.exit_code == 0, r.output
+    r = invoke(["stats", "tau.csv", "--robot", robot, "--trajectory", "traj.csv", "-o", "s.csv"])
+    assert r.exit_code == 0, r.output
+    lines = (workdir / "s.csv").read_text().splitlines()
+    header = lines[0].split(",")
+    assert [ln.split(",")[0] for ln in lines[1:]] == ["j1", "j2", "j3", "j4", "j5"]
+    figures = np.array([[float(x) for x in ln.split(",")[1:]] for ln in lines[1:]])
+    header = header[1:]
+    # The reference: the arm without mimics at the kernel rows, each joint's own torque.
+    tau_k = rnea.inverse_dynamics(plain, q @ P.T + SHIFT, qd @ P.T, qdd @ P.T)
+    qd_k = qd @ P.T
+    col = {c: i for i, c in enumerate(header)}
+    np.testing.assert_allclose(
+        figures[:, col["peak_abs"]], np.abs(tau_k).max(axis=0), rtol=0, atol=1e-9
+    )
+    np.testing.assert_allclose(
+        figures[:, col["effort_margin"]],
+        [5, 1.0, 0.8, 0.5, 0.3] - np.abs(tau_k).max(axis=0),
+        rtol=0,
+        atol=1e-9,
+    )
+    np.testing.assert_allclose(
+        figures[:, col["velocity_margin"]],
+        [3, 1.5, 0.6, 2, 1.2] - np.abs(qd_k).max(axis=0),
+        rtol=0,
+        atol=1e-12,
+    )
+    np.testing.assert_allclose(
+        figures[:, col["peak_power"]], np.abs(tau_k * qd_k).max(axis=0), rtol=0, atol=1e-9
+    )
+
+
+def test_stats_of_generalised_forces_say_the_effort_limits_are_not_checked(workdir):
+    robot = limited_arm(workdir / "arm.yaml")
+    q, qd, qdd = arm_table(workdir, seed=5)
+    assert invoke(["torques", robot, "traj.csv", "-o", "tau.csv"]).exit_code == 0
+    r = invoke(["stats", "tau.csv", "--robot", robot, "--trajectory", "traj.csv"])
+    assert r.exit_code == 0, r.output
+    assert "effort limits of mimic-arm are not checked" in r.stderr
+    assert "--mimic-torques (tau_j3, tau_j5)" in r.stderr
+    lines = r.stdout.splitlines()
+    assert "effort_limit" not in lines[0]
+    assert [ln.split()[0] for ln in lines[1:]] == ["j1", "j2", "j4"]
+    # The independent joints' generalised forces and their own velocity limits.
+    tau = rnea.inverse_dynamics(rnea.load_robot(str(robot)), q, qd, qdd)
+    peaks = [float(ln.split()[1]) for ln in lines[1:]]
+    np.testing.assert_allclose(peaks, np.abs(tau).max(axis=0), rtol=1e-5)
+
+
+def test_bench_measures_the_coordinates(workdir, arm, balls, monkeypatch):
+    from rnea.jobs import bench as job
+
+    for model in (arm, balls):
+        data = job.random_rows(model, 30, seed=1)
+        c = model.coordinates
+        assert data["q"].shape == (30, c.nq)
+        assert data["qd"].shape == data["qdd"].shape == (30, c.nv)
+        for b in c.balls:
+            norm = np.linalg.norm(data["q"][:, b.q0 : b.q0 + 4], axis=1)
+            np.testing.assert_allclose(norm, 1.0, rtol=0, atol=1e-15)
+        # The end-to-end table is one rnea torques reads as the coordinates' rows.
+        cols = job._columns(model, data)
+        path = write_csv(workdir / "b.csv", list(cols), np.column_stack(list(cols.values())))
+        from rnea.jobs.torques import torques
+
+        torques(model, path, str(workdir / "bt.csv"), progress=False)
+        _, tau = read_csv(workdir / "bt.csv")
+        want = rnea.inverse_dynamics(model, data["q"], data["qd"], data["qdd"])
+        np.testing.assert_allclose(tau[:, 1:], want, rtol=0, atol=1e-9)
+    figures = job.bench(balls, rows=20, threads=1, seconds=1e-6)
+    assert [f.name for f in figures][:4] == list(job.KERNELS)
+    assert "ball_chain (4 independent joints, 19 kernel joints)" in job.machine_line(balls)
+
+
+def test_bench_rows_of_a_robot_without_mimics_are_unchanged():
+    from rnea.jobs import bench as job
+
+    model = rnea.load_robot("mr-3link")
+    rng = np.random.default_rng(0)
+    qd = rng.uniform(-1, 1, (9, 3))
+    data = job.random_rows(model, 9)
+    np.testing.assert_array_equal(data["qd"], qd)
+    np.testing.assert_array_equal(data["q"], rng.uniform(-np.pi, np.pi, (9, 3)))

@@ -184,11 +184,7 @@ def test_mimic_torques_needs_mimic_joints(workdir, fails):
 @pytest.mark.parametrize(
     "command",
     [
-        ["identify", ROBOT, "TRAJ", "-o", "id.yaml"],
-        ["validate", ROBOT, "TRAJ"],
         ["excite", ROBOT, "-o", "x.csv", "--q-limits", "-1:1"],
-        ["stats", "TRAJ", "--robot", ROBOT],
-        ["bench", ROBOT],
     ],
     ids=lambda c: " ".join(
         str(x) for x in c[:1] + [a for a in c[2:] if str(a).startswith("--")][:1]

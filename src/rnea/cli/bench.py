@@ -40,16 +40,15 @@ def bench(robot, rows, threads, seconds, debug, options):
     inverse dynamics on random rows, at one thread and at --threads, then `rnea torques` end
     to end, CSV to CSV and Parquet to Parquet (MB/s of input), on files of random rows in a
     temporary directory that is removed afterwards. Prints a table on stdout; what it was
-    measured on (cores, load average) on stderr.
+    measured on (cores, load average) on stderr. A robot with mimic or ball joints is
+    measured on its coordinates (the rows a trajectory of it holds).
     """
     import sys
 
     from rnea.io.progress import Progress
     from rnea.jobs import bench as job
-    from rnea.jobs.table import refuse_coordinates
 
     model = load_model(robot, options)
-    refuse_coordinates(model, "bench")
     click.echo(f"rnea: note: measuring {job.machine_line(model)}", err=True)
     with Progress("rnea bench") as bar:
         figures = job.bench(model, rows=rows, threads=threads, seconds=seconds, progress=bar.update)

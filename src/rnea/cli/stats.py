@@ -138,6 +138,8 @@ def stats(
             )
             + ")"
         )
+    if result.note:
+        click.echo(visible(f"rnea: note: {result.note}"), err=True)
     if result.skipped:
         click.echo(
             visible(

@@ -64,18 +64,27 @@ def random_rows(model: Model, rows: int, seed: int = 0) -> dict:
     """{"q", "qd", "qdd": (rows, n)} and, for a floating base, the BASE_GROUPS' (rows, 7),
     (rows, 6), (rows, 6) (unit quaternions), all float64. The rates stay within the robot's
     velocity limits where it has them (as a real trajectory does, so that the torques job
-    sees no rates that suggest degrees)."""
+    sees no rates that suggest degrees). A robot with mimic or ball joints: rows of its
+    coordinates, q (rows, nq) (a ball's four columns a unit quaternion), qd and qdd
+    (rows, nv), each velocity column within its own kernel joint's limit."""
     rng = np.random.default_rng(seed)
+    c = model.coordinates
     n = model.n
-    qd = rng.uniform(-1, 1, (rows, n))
+    nq, nv = (n, n) if c.trivial else (c.nq, c.nv)
+    qd = rng.uniform(-1, 1, (rows, nv))
     if model.velocity_limit is not None:
         limit = np.asarray(model.velocity_limit, dtype=np.float64)
+        if not c.trivial:
+            limit = limit[c.carrier]
         qd *= np.where(np.isfinite(limit) & (limit > 0), np.minimum(limit, 1.0), 1.0)
     out = {
-        "q": rng.uniform(-np.pi, np.pi, (rows, n)),
+        "q": rng.uniform(-np.pi, np.pi, (rows, nq)),
         "qd": qd,
-        "qdd": rng.standard_normal((rows, n)),
+        "qdd": rng.standard_normal((rows, nv)),
     }
+    for b in c.balls:
+        quat = out["q"][:, b.q0 : b.q0 + 4]
+        quat /= np.linalg.norm(quat, axis=1, keepdims=True)
     if model.floating:
         quat = rng.standard_normal((rows, 4))
         quat /= np.linalg.norm(quat, axis=1, keepdims=True)
@@ -90,7 +99,7 @@ def _kernel_calls(model: Model, data: dict) -> dict:
     import rnea
 
     q, qd, qdd = data["q"], data["qd"], data["qdd"]
-    nv = model.nv
+    nv = model.nv - model.n + qd.shape[1]  # a floating base's 6, then the coordinates'
 
     def base(m, dtwist=True):
         if not model.floating:
@@ -142,11 +151,17 @@ def _best(call, budget: float) -> float:
 
 def _columns(model: Model, data: dict) -> dict:
     """The table of ``data`` as ``rnea torques`` reads it: {column: (rows,) array}."""
+    from ..io.columns import ColumnMap, joint_columns
+
     rows = len(data["q"])
     cols = {"t": np.arange(rows) * 0.001}
     for group in ("q", "qd", "qdd"):
-        for j in range(model.n):
-            cols[f"{group}{j + 1}"] = data[group][:, j]
+        if model.coordinates.trivial:
+            for j in range(model.n):
+                cols[f"{group}{j + 1}"] = data[group][:, j]
+            continue
+        for j, name in enumerate(joint_columns(ColumnMap(), group, model)):
+            cols[name] = data[group][:, j]
     if model.floating:
         for group, names in BASE_GROUPS.items():
             for e, name in enumerate(names):
@@ -185,11 +200,9 @@ def bench(
 
     The end-to-end figures run :func:`rnea.jobs.torques.torques` on a CSV and a Parquet
     file of ``rows`` random rows in a temporary directory, writing into the same directory,
-    which is removed afterwards.
+    which is removed afterwards. A robot with mimic or ball joints is measured on its
+    coordinates: the rows are theirs, the calls the coordinates' (P^T of the kernel's).
     """
-    from .table import refuse_coordinates
-
-    refuse_coordinates(model, "bench")
     if rows < 1:
         raise RneaError(f"`rows`: expected at least 1, got {rows}", params=("rows",))
     if not seconds > 0:
@@ -289,7 +302,12 @@ def machine_line(model: Model) -> str:
         load = f", load average {os.getloadavg()[0]:.2f}"
     except (AttributeError, OSError):  # not on Windows
         load = ""
+    from .table import joint_count
+
+    joints = joint_count(model)
+    if not model.coordinates.trivial:
+        joints += f", {model.n} kernel joints"
     return (
-        f"{model.name} ({model.n} joints{', floating base' if model.floating else ''}), "
+        f"{model.name} ({joints}{', floating base' if model.floating else ''}), "
         f"{cores} cores{load}, Python {sys.version.split()[0]}"
     )

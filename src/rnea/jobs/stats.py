@@ -88,6 +88,8 @@ class Stats:
     #: Per contact (a torques table's contact wrenches): CONTACT_COLUMNS -> values; None
     #: without contact columns.
     contacts: dict | None = None
+    #: What the figures leave out, for the user (a mimic robot's effort limits), or "".
+    note: str = ""
 
     @property
     def exceeded(self) -> bool:
@@ -297,17 +299,40 @@ def stats(
     ``effort_scale``: the columns are measured efforts, tau = effort * scale per joint;
     "robot" (the robot's transmissions), n numbers or NAME=VALUE pairs as
     :func:`rnea.effort_scale` takes them; None: the columns are joint torques.
+
+    A robot with mimic joints: the table's columns are its independent joints' generalised
+    forces (tau1.., each master's including its mimics' shares, as rnea torques writes
+    them). With the mimic joints' own torques too (``tau_<mimic>``, rnea torques
+    ``--mimic-torques``), the figures are per kernel joint, each joint's OWN torque (a
+    master's: its column less its mimics' shares) against its own effort limit, and each
+    joint's own velocity (a mimic's: multiplier times its master's) against its own velocity
+    limit. Without them, the figures are per independent joint, the velocity limits
+    checked, the effort limits not (``Stats.note`` says so): a master's generalised force
+    is not the torque its own motor gives.
     """
     from .table import refuse_coordinates
 
-    if model is not None:
-        refuse_coordinates(model, "stats", "with `robot`", ("robot",))
+    mimic = None
+    if model is not None and not model.coordinates.trivial:
+        if model.coordinates.balls:
+            refuse_coordinates(model, "stats", "with `robot`", ("robot",))
+        if effort_scale is not None:
+            raise TrajectoryError(
+                f"`effort_scale` with the mimic joints of {model.name} is not handled yet "
+                "(a motor's effort is its own joint's, not the generalised force)",
+                model.source or None,
+                params=("effort_scale",),
+            )
+        mimic = _MimicView(model)
     columns = columns or ColumnMap()
     reader = TableReader(source, allow_nonfinite=allow_nonfinite)
     others = []
     try:
         header = reader.header
-        if model is not None:
+        if mimic is not None:
+            joints, links = mimic.names, mimic.links
+            n = len(joints)
+        elif model is not None:
             joints, links = model.joint_names, model.link_names
             n = model.n
         else:
@@ -316,8 +341,9 @@ def stats(
                 _check_no_gap(header, columns, n, reader.source)
             joints = tuple(f"j{i + 1}" for i in range(n))
             links = tuple(f"link{i + 1}" for i in range(n))
-        kinds = model.kinds if model is not None else ()
+        kinds = mimic.kinds if mimic is not None else model.kinds if model is not None else ()
         tau = _group(columns, "tau", header, joints, links, kinds) if n else None
+        own = mimic.own_columns(header) if mimic is not None else None
         if tau is None and model is not None:
             want = columns.group("tau", joints, links)
             missing = [c for c in want if c not in header]
@@ -351,8 +377,9 @@ def stats(
                 n,
                 model.name,
                 reader.source,
-                tau + (qd_here or []),
+                tau + (qd_here or []) + (own or []),
                 floating=model.floating,
+                mimic=mimic is not None,
             )
         time_name = columns.time_column(header)
         qd = _group(columns, "qd", header, joints, links)
@@ -382,6 +409,7 @@ def stats(
             dict.fromkeys(
                 ([time_name] if time_name else [])
                 + tau
+                + (own or [])
                 + (qd if aligned is None and qd else [])
                 + (contacts.columns() if contacts else [])
             )
@@ -392,10 +420,17 @@ def stats(
             from ..model.transmission import effort_scale as scales
 
             scale = scales(model, effort_scale, n=n)
-        acc = _Accumulator(n, has_qd, model)
+        if mimic is None:
+            acc = _Accumulator(n, has_qd, model)
+        elif own is None:  # the independent joints' forces: their velocity limits alone
+            acc = _Accumulator(n, has_qd, model, *mimic.independent_limits(), kinds)
+        else:
+            acc = _Accumulator(model.n, has_qd, model)
         for chunk in reader.chunks(wanted):
             cols = chunk.columns
             T = np.column_stack([cols[c] for c in tau]) if chunk.rows else np.empty((0, n))
+            if own is not None:
+                T = mimic.own_torques(T, [cols[c] for c in own], chunk.rows)
             if scale is not None:
                 T = T * scale
             t = (
@@ -418,6 +453,8 @@ def stats(
                         )
             elif has_qd:
                 Qd = np.column_stack([cols[c] for c in qd]) if chunk.rows else np.empty((0, n))
+            if own is not None and Qd is not None:
+                Qd = model.coordinates.kernel_velocities(Qd)
             acc.add(T, Qd, t)
             if contacts is not None:
                 contacts.add(cols, t)
@@ -427,10 +464,61 @@ def stats(
         reader.close()
         for o in others:
             o.close()
+    if own is not None:
+        joints = model.joint_names
     result = acc.result(joints, time_name is not None)
     if contacts is not None:
         result.contacts = contacts.result()
+    if mimic is not None and own is None and np.isfinite(model.effort_limit).any():
+        result.note = (
+            f"the effort limits of {model.name} are not checked: its columns are the "
+            "independent joints' generalised forces (a master's includes its mimics'), the "
+            "limits each joint's own torque's; a table of rnea torques --mimic-torques "
+            f"({', '.join(mimic.own_names[:3])}{', ...' if len(mimic.own_names) > 3 else ''}) "
+            "gives them"
+        )
     return result
+
+
+class _MimicView:
+    """A robot with mimic joints as stats reads it: its independent joints' columns, and
+    each kernel joint's own torque from them and the mimics' own torques."""
+
+    def __init__(self, model: Model):
+        from ..io.columns import user_joints
+
+        self.model = model
+        joints = user_joints(model)
+        self.names = tuple(j[0] for j in joints)
+        self.links = tuple(j[1] for j in joints)
+        self.kinds = tuple(model.kinds[j[3]] for j in joints)
+        c = model.coordinates
+        self.own_names = [f"tau_{model.joint_names[m.joint]}" for m in c.mimics]
+
+    def own_columns(self, header):
+        """The mimic joints' own torque columns (tau_<mimic>), or None when some is missing."""
+        have = set(header)
+        return self.own_names if all(c in have for c in self.own_names) else None
+
+    def independent_limits(self):
+        """(effort None: not checked, the independent joints' velocity limits (nv,))."""
+        m = self.model
+        velocity = None
+        if m.has_limits:
+            velocity = np.asarray(m.velocity_limit, dtype=np.float64)[m.coordinates.carrier]
+        return None, velocity
+
+    def own_torques(self, T, own, rows) -> np.ndarray:
+        """Each kernel joint's own torque (rows, n) of the generalised forces T (rows, nv)
+        and the mimics' own torques ``own`` (k arrays (rows,)): tau_u = P^T tau_k solved
+        for the independent joints' (their column less a tau_mimic per mimic)."""
+        c = self.model.coordinates
+        out = np.empty((rows, c.n))
+        out[:, c.carrier] = T
+        for m, x in zip(c.mimics, own):
+            out[:, m.joint] = x
+            out[:, c.carrier[c.vsource[m.joint]]] -= m.multiplier * x
+        return out
 
 
 def contact_columns(header, taken=()) -> dict:
@@ -524,7 +612,14 @@ class _Contacts:
 
 
 class _Accumulator:
-    def __init__(self, n: int, has_qd: bool, model: Model | None):
+    """The figures of n columns over the chunks; the limits and kinds the model's (or
+    ``effort``, ``velocity`` (n,) or None and ``kinds`` given: another view of its joints)."""
+
+    _MODEL = object()
+
+    def __init__(
+        self, n: int, has_qd: bool, model: Model | None, effort=_MODEL, velocity=_MODEL, kinds=None
+    ):
         self.n, self.has_qd = n, has_qd
         self.rows = 0
         self.peak = np.full(n, -np.inf)
@@ -541,6 +636,11 @@ class _Accumulator:
         has = model is not None and model.has_limits
         self.effort = model.effort_limit if has else None
         self.velocity = model.velocity_limit if has and has_qd else None
+        if effort is not self._MODEL:
+            self.effort = effort
+        if velocity is not self._MODEL:
+            self.velocity = velocity if has_qd else None
+        self.kinds = tuple(model.kinds) if kinds is None and model is not None else kinds
         self.runs = {}
         if self.effort is not None:
             self.runs["effort"] = _Runs(self.effort)
@@ -629,8 +729,8 @@ class _Accumulator:
         order = {name: i for i, name in enumerate(joints)}
         intervals.sort(key=lambda iv: (order[iv.joint], iv.kind, iv.start))
         units = (
-            tuple(("N" if k == "prismatic" else "N m") for k in self.model.kinds)
-            if self.model is not None
+            tuple(("N" if k == "prismatic" else "N m") for k in self.kinds)
+            if self.kinds is not None
             else ("N m",) * self.n
         )
         return Stats(cols, intervals, self.rows, time, units, self.skipped)
