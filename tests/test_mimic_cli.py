@@ -181,22 +181,6 @@ def test_mimic_torques_needs_mimic_joints(workdir, fails):
     fails(["torques", "planar-2r", "p.csv", "--mimic-torques", "-o", "OUT"], "has no mimic joints")
 
 
-@pytest.mark.parametrize(
-    "command",
-    [
-        ["excite", ROBOT, "-o", "x.csv", "--q-limits", "-1:1"],
-    ],
-    ids=lambda c: " ".join(
-        str(x) for x in c[:1] + [a for a in c[2:] if str(a).startswith("--")][:1]
-    ),
-)
-def test_commands_without_mimic_support_refuse(workdir, fails, command):
-    q, qd, qdd = rows(7, 3)
-    trajectory(workdir / "traj.csv", q, qd, qdd)
-    args = ["traj.csv" if a == "TRAJ" else a for a in command]
-    fails(args, "does not take mimic joints yet", "mimic-arm has j3, j5")
-
-
 def test_derive_names_the_independent_joints(workdir, model):
     t = np.linspace(0, 1, 101)
     q = np.column_stack([np.sin(t), np.cos(t), t**2])

@@ -101,13 +101,16 @@ def excite(
     regressor (column-scaled, largest over r-th singular value, r the base parameters: as
     `rnea identify` reports it). The condition number reached
     is printed on stderr. Needs scipy (rnea[derive]).
+
+    A robot with mimic joints: the series are its independent joints' (their columns, the
+    regressor of those coordinates); each mimic follows its master, and the limits taken
+    from the robot are narrowed so that it stays inside its own. Ball joints are refused.
     """
     from rnea.jobs.excite import excite as run
     from rnea.jobs.excite import joint_limits, write_excitation
-    from rnea.jobs.table import check_outputs, refuse_coordinates
+    from rnea.jobs.table import check_outputs
 
     model = load_model(robot, options)
-    refuse_coordinates(model, "excite")
     check_outputs(model, "-", [output])
     limits = joint_limits(model, q_limits, qd_limits, qdd_limits)
     result = run(

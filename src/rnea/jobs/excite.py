@@ -62,8 +62,9 @@ def _scipy():
 
 @dataclass
 class Limits:
-    """Per joint (n,): position range [lower, upper], largest |qd|, largest |qdd| (rad,
-    rad/s, rad/s^2; m for a prismatic joint)."""
+    """Per joint (n,; the independent joints of a robot with mimic joints): position
+    range [lower, upper], largest |qd|, largest |qdd| (rad, rad/s, rad/s^2; m for a
+    prismatic joint)."""
 
     lower: np.ndarray
     upper: np.ndarray
@@ -151,7 +152,9 @@ def joint_limits(model: Model, q=None, qd=None, qdd=None, urdf=None, notes=None)
     ``urdf``, a URDF file, fills in only what the model lacks), else for qdd
     :data:`DEFAULT_QDD_LIMIT` (said in the result's ``notes``; a ``notes`` list, for older
     callers, gets it too); a position or velocity limit known nowhere is an error naming
-    its argument.
+    its argument. A robot with mimic joints: the limits are its independent joints' (one
+    per coordinate, as ``q`` gives them), those taken from the robot narrowed so that each
+    mimic joint stays inside its own known limits too (said in the notes).
 
     Args:
         model: The robot.
@@ -166,21 +169,28 @@ def joint_limits(model: Model, q=None, qd=None, qdd=None, urdf=None, notes=None)
 
     Raises:
         RneaError: A malformed limit, or a position or velocity limit known nowhere."""
-    n = model.n
-    names = model.joint_names
+    refuse_balls(model)
+    coords = model.coordinates
+    # The kernel joint of each coordinate (the independent joints: mimic joints have none).
+    kernel = [j.kernel[0] for j in coords.joints] if not coords.trivial else range(model.n)
+    n = len(kernel)
+    names = [model.joint_names[k] for k in kernel]
     ql = _per_joint(q, n, "q", True)
     vl = _per_joint(qd, n, "qd", False)
     al = _per_joint(qdd, n, "qdd", False)
     said: list = []
-    from_urdf = urdf_limits(urdf, names) if urdf is not None else {}
+    from_urdf = urdf_limits(urdf, model.joint_names) if urdf is not None else {}
+    mimic_ranges = _mimic_limits(model, from_urdf) if coords.mimics else None
     if ql is None:
         ql = np.full((n, 2), np.nan)
         for j, name in enumerate(names):
-            lo, hi = (float(x) for x in model.position_limit[j])
+            lo, hi = (float(x) for x in model.position_limit[kernel[j]])
             if not (math.isfinite(hi - lo) and hi > lo):  # none, or no range to move in
                 lo, hi, _ = from_urdf.get(name, (None, None, None))
             if lo is not None and hi is not None and hi > lo:
                 ql[j] = lo, hi
+        if mimic_ranges is not None:
+            ql = _narrowed(ql, mimic_ranges[0], names, "position", said)
         missing = [names[j] for j in range(n) if np.isnan(ql[j]).any()]
         if missing:
             raise RneaError(
@@ -192,11 +202,13 @@ def joint_limits(model: Model, q=None, qd=None, qdd=None, urdf=None, notes=None)
                 params=("q",),
             )
     if vl is None:
-        vl = np.array(model.velocity_limit, dtype=np.float64, copy=True)
+        vl = np.array(model.velocity_limit, dtype=np.float64, copy=True)[list(kernel)]
         for j, name in enumerate(names):
             v = from_urdf.get(name, (None, None, None))[2]
             if v is not None and not np.isfinite(vl[j]):
                 vl[j] = v
+        if mimic_ranges is not None:
+            vl = _narrowed(vl, mimic_ranges[1], names, "velocity", said)
         missing = [names[j] for j in range(n) if not np.isfinite(vl[j])]
         if missing:
             raise RneaError(
@@ -217,6 +229,85 @@ def joint_limits(model: Model, q=None, qd=None, qdd=None, urdf=None, notes=None)
     if notes is not None:
         notes.extend(said)
     return Limits(ql[:, 0].copy(), ql[:, 1].copy(), vl, al, said)
+
+
+def refuse_balls(model: Model):
+    """A one-line error for a robot with ball joints: a Fourier series per coordinate
+    cannot keep a quaternion of unit norm, and the rotation's limits have no per-axis
+    form that a series of angles could follow."""
+    balls = [b.name for b in model.coordinates.balls]
+    if balls:
+        shown = ", ".join(balls[:4]) + (", ..." if len(balls) > 4 else "")
+        raise RneaError(
+            f"rnea excite does not take ball joints ({model.name} has {shown}): its "
+            "Fourier series are per scalar joint (a quaternion would leave the unit "
+            "sphere); excite a model with hinges in their place",
+            model.source or None,
+        )
+
+
+def _mimic_limits(model: Model, from_urdf: dict):
+    """The ranges each mimic joint's own limits allow its independent joint: (position
+    (nv, 2), velocity (nv,)) with -inf/inf where nothing narrows them, and the mimic
+    naming each bound, per coordinate. q_j = a q_m + b, qd_j = a qd_m."""
+    coords = model.coordinates
+    col = {j.kernel[0]: i for i, j in enumerate(coords.joints)}
+    nv = len(coords.joints)
+    pos = np.tile([-np.inf, np.inf], (nv, 1))
+    vel = np.full(nv, np.inf)
+    who: tuple[dict, dict] = ({}, {})
+    for m in coords.mimics:
+        i, a = col[m.master], m.multiplier
+        name = model.joint_names[m.joint]
+        lo, hi = (float(x) for x in model.position_limit[m.joint])
+        if not (math.isfinite(hi - lo) and hi > lo):
+            lo, hi, _ = from_urdf.get(name, (None, None, None))
+        if lo is not None and hi is not None and hi > lo and a != 0:
+            ends = sorted(((lo - m.offset) / a, (hi - m.offset) / a))
+            if ends[0] > pos[i, 0]:
+                pos[i, 0] = ends[0]
+                who[0][i] = name
+            if ends[1] < pos[i, 1]:
+                pos[i, 1] = ends[1]
+                who[0][i] = name
+        v = float(model.velocity_limit[m.joint])
+        if not math.isfinite(v):
+            v = from_urdf.get(name, (None, None, None))[2] or math.inf
+        if a != 0 and v / abs(a) < vel[i]:
+            vel[i] = v / abs(a)
+            who[1][i] = name
+    return (pos, who[0]), (vel, who[1])
+
+
+def _narrowed(limit, mimic, names, what: str, said: list):
+    """``limit`` ((n, 2) ranges or (n,) largest values, NaN or inf unknown) narrowed to
+    the mimics' (:func:`_mimic_limits`), each narrowing said in ``said``."""
+    allowed, who = mimic
+    out = np.array(limit, dtype=np.float64)
+    for i, name in who.items():
+        if out.ndim == 2:
+            lo, hi = out[i]
+            new = (allowed[i, 0] if np.isnan(lo) else max(lo, allowed[i, 0]),
+                   allowed[i, 1] if np.isnan(hi) else min(hi, allowed[i, 1]))  # fmt: skip
+            if not (math.isfinite(new[1] - new[0]) and new[1] > new[0]):
+                continue  # nothing left (or unbounded): the robot's own limit stands
+            changed = new != (lo, hi)
+            out[i] = new
+            shown = f"{new[0]:.6g}:{new[1]:.6g}"
+        else:
+            new = allowed[i] if not np.isfinite(out[i]) else min(out[i], allowed[i])
+            changed = new != out[i]
+            out[i] = new
+            shown = f"{new:.6g}"
+        if changed:
+            said.append(
+                Worded(
+                    f"{names[i]}'s {what} limit narrowed to {shown} so that its mimic "
+                    f"joint {name} stays inside its own",
+                    (),
+                )
+            )
+    return out
 
 
 # ---------------------------------------------------------------------------------------
@@ -323,10 +414,11 @@ def structure(
     from ..kernel import regressor as reg
 
     rng = np.random.default_rng(seed)
-    q = rng.uniform(-math.pi, math.pi, (rows, model.n))
-    qd, qdd = rng.normal(size=(2, rows, model.n))
+    nv = model.coordinates.nv  # the regressor of the coordinates (a mimic joint has none)
+    q = rng.uniform(-math.pi, math.pi, (rows, nv))
+    qd, qdd = rng.normal(size=(2, rows, nv))
     Y = reg.regressor(model, q, qd, qdd, friction=friction, threads=1)
-    W = Y.reshape(rows * model.n, -1)
+    W = Y.reshape(rows * nv, -1)
     d = np.linalg.norm(W, axis=0)
     cols = np.flatnonzero(d > 1e-13 * d.max())
     s = np.linalg.svd(W[:, cols] / d[cols], compute_uv=False)
@@ -569,9 +661,7 @@ def excite(
     Raises:
         RneaError: A floating base, an argument out of range, or no scipy (the error
             names the extra to install)."""
-    from .table import refuse_coordinates
-
-    refuse_coordinates(model, "excite")
+    refuse_balls(model)
     from ..kernel import regressor as reg  # noqa: F401  (the compiled core, loaded once)
     from .table import refuse_floating
 
@@ -614,7 +704,8 @@ def excite(
         )
     if limits is None:
         raise RneaError("excite needs the joint limits (see joint_limits)")
-    series = Fourier(model.n, int(harmonics), float(f_base))
+    nv = model.coordinates.nv  # the coordinates: a mimic joint follows its master
+    series = Fourier(nv, int(harmonics), float(f_base))
     rng = np.random.default_rng(seed)
     shape = structure(model, friction, seed=seed)
     span = min(duration, period)
@@ -627,7 +718,7 @@ def excite(
     q, qd, qdd = series.evaluate(x0, t_all)
     start_cond = condition(model, q, qd, qdd, shape, friction)
     x = x0
-    ratios = [np.ones(model.n)] * 3
+    ratios = [np.ones(nv)] * 3
     for _ in range(ROUNDS):
 
         def cons(x, ratios=ratios):
@@ -644,8 +735,8 @@ def excite(
 
         def cons_jac(x, ratios=ratios):
             _, (gq, gv, ga) = series.bounds(x)
-            e0 = np.zeros((model.n, series.size))
-            e0[np.arange(model.n), np.arange(model.n) * series.per] = 1.0
+            e0 = np.zeros((nv, series.size))
+            e0[np.arange(nv), np.arange(nv) * series.per] = 1.0
             return np.vstack(
                 [
                     -e0 - ratios[0][:, None] * gq,
