@@ -207,15 +207,23 @@ def joint_columns(columns: ColumnMap, group: str, model) -> list[str]:
     """The file's column names of ``group`` for ``model``: :meth:`ColumnMap.group` with the
     model's joints for trivial coordinates (and for the groups that are not joint
     quantities), else one per independent scalar joint (its index i counting the
-    independent joints, a ball one of them) and a ball's :data:`BALL_COMPONENTS`."""
-    coords = _coordinates(model) if group in JOINT_GROUPS else None
+    independent joints, a ball one of them) and a ball's :data:`BALL_COMPONENTS`. A group
+    that is a measured-torque prefix (``tau_meas``) is read as :func:`output_columns` writes
+    it: PREFIX{i}, a ball's PREFIX_NAME_mx .. PREFIX_NAME_mz."""
+    prefix = group not in JOINT_GROUPS and group not in ("ftip", BASE_WRENCH, *BASE_GROUPS)
+    coords = _coordinates(model) if group in JOINT_GROUPS or prefix else None
     if coords is None:
         return columns.group(group, model.joint_names, model.link_names)
     joints = user_joints(model)
     names = columns.group(group, [j[0] for j in joints], [j[1] for j in joints])
     out = []
     for (name, _, kind, _), c in zip(joints, names):
-        out += [f"{name}_{x}" for x in BALL_COMPONENTS[group]] if kind == "ball" else [c]
+        if kind != "ball":
+            out.append(c)
+        elif prefix:
+            out += [f"{group}_{name}_{x}" for x in BALL_COMPONENTS["tau"]]
+        else:
+            out += [f"{name}_{x}" for x in BALL_COMPONENTS[group]]
     return out
 
 

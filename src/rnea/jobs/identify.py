@@ -237,6 +237,55 @@ def joint_support(model: Model, p: int) -> list:
     return out
 
 
+def real_links(model: Model) -> np.ndarray:
+    """The kernel indices of the links that carry parameters, in pi's order: every link
+    but the massless virtual ones of a ball joint (all n for trivial coordinates)."""
+    virtual = getattr(model, "virtual", None)
+    if virtual is None:
+        return np.arange(model.n)
+    return np.flatnonzero(~np.asarray(virtual, dtype=bool))
+
+
+def coordinate_friction(model: Model, friction):
+    """``friction`` for mimic or ball joints: the joint terms of the independent scalar
+    joints only (the measured effort is the master's; a mimic's own terms, and a ball's,
+    stay the model's, known), as a {kernel joint name: terms} selection; ``friction`` as
+    it is for trivial coordinates."""
+    if model.coordinates.trivial or friction is None or friction is False:
+        return friction
+    from ..io.columns import user_joints
+
+    per = reg.friction_terms(model, friction)
+    own = {k for _, _, kind, k in user_joints(model) if kind != "ball"}
+    return {model.joint_names[k]: per[k] if k in own else () for k in range(model.n)}
+
+
+def coordinate_support(model: Model, names) -> list:
+    """:func:`joint_support` for mimic or ball joints: per force row a of the coordinates
+    (nv), the indices of pi (named ``names``, :func:`rnea.parameter_names`) that can move
+    it: the ten of every link in the subtree of a kernel joint k that row a drives (P[k, a]
+    != 0), and the joint terms of those k."""
+    from ..kernel.regressor import INERTIAL_NAMES
+
+    n = model.n
+    inside = np.zeros((n, n), dtype=bool)  # inside[i, k]: link k in the subtree of i
+    for k in range(n):
+        i = k
+        while i >= 0:
+            inside[i, k] = True
+            i = int(model.parent[i])
+    owner = [(int(x.split("_", 1)[0]) - 1, x.split("_", 1)[1] in INERTIAL_NAMES) for x in names]
+    out = []
+    for a in range(model.coordinates.nv):
+        driven = np.flatnonzero(model.coordinates.P[:, a])
+        links = inside[driven].any(axis=0)
+        cols = [
+            c for c, (k, inertial) in enumerate(owner) if (links[k] if inertial else k in driven)
+        ]
+        out.append(np.array(cols, dtype=int))
+    return out
+
+
 class Accumulator:
     """The least-squares problem tau = Y pi over every row seen, in flat memory.
 
@@ -605,9 +654,9 @@ def consistency(model: Model, pi: np.ndarray) -> list:
     """Per link, the smallest and largest eigenvalue of its pseudo-inertia (>= 0:
     physically consistent): [(link index, eigmin, eigmax)]."""
     out = []
-    for j in range(model.n):
-        e = np.linalg.eigvalsh(reg.pseudo_inertia(pi[10 * j : 10 * j + 10]))
-        out.append((j, float(e[0]), float(e[-1])))
+    for a, j in enumerate(real_links(model)):
+        e = np.linalg.eigvalsh(reg.pseudo_inertia(pi[10 * a : 10 * a + 10]))
+        out.append((int(j), float(e[0]), float(e[-1])))
     return out
 
 
@@ -661,9 +710,11 @@ def report_data(
     their standard errors, the parameters not identified, per joint the residual (and the
     held-out and validation figures beside the prior's), each link's consistency (prior and
     identified), the status and the advice that fits it."""
+    from .validate import force_rows
+
     names = result.names
-    n = model.n
-    unit = ["N" if k == "prismatic" else "N m" for k in model.kinds]
+    joints, unit = force_rows(model)
+    real = real_links(model)
     links = []
     for (j, lo, hi), (_, plo, phi) in zip(
         consistency(model, result.parameters), consistency(model, result.prior)
@@ -680,11 +731,11 @@ def report_data(
     free = set(range(len(names))) if result.free is None else {int(i) for i in result.free}
     d = {
         "robot": model.name,
-        "joints": list(model.joint_names),
+        "joints": joints,
         "units": unit,
         "logs": [str(s) for s in sources],
         "rows": int(result.rows),
-        "torques": f"{prefix}1..{prefix}{n}",
+        "torques": _torque_text(model, prefix),
         "method": result.method,
         "prior_weight": None if result.method == "ols" else prior_weight,
         "parameters_count": len(names),
@@ -717,8 +768,8 @@ def report_data(
             if what is None
             else {
                 "what": what["what"],
-                "identified": what["identified"].as_dict(model.joint_names),
-                "prior": what["prior"].as_dict(model.joint_names),
+                "identified": what["identified"].as_dict(joints),
+                "prior": what["prior"].as_dict(joints),
             }
         )
     d["prior_residual_rms"] = (
@@ -731,16 +782,32 @@ def report_data(
         "note": result.weights_note,
     }
     shifts = (
-        com_shifts(model, result.parameters) if np.isfinite(result.parameters).all() else [None] * n
+        com_shifts(model, result.parameters)
+        if np.isfinite(result.parameters).all()
+        else [None] * len(real)
     )
     d["frames"] = {
         "moved": {
-            model.link_names[j]: [_num(x) for x in c] for j, c in enumerate(shifts) if c is not None
+            model.link_names[real[a]]: [_num(x) for x in c]
+            for a, c in enumerate(shifts)
+            if c is not None
         },
-        "kept": [model.link_names[j] for j in massless_links(model, result.parameters, shifts)],
+        "kept": [
+            model.link_names[real[a]] for a in massless_links(model, result.parameters, shifts)
+        ],
     }
     d["advice"] = advice(d, friction)
     return d
+
+
+def _torque_text(model: Model, prefix: str) -> str:
+    """The measured columns, as the report names them: PREFIX1..PREFIXn, or each of them
+    for mimic or ball joints (:func:`rnea.io.columns.output_columns`)."""
+    if model.coordinates.trivial:
+        return f"{prefix}1..{prefix}{model.n}"
+    from ..io.columns import output_columns
+
+    return ", ".join(output_columns(model, prefix))
 
 
 def advice(d: dict, friction) -> list:
@@ -817,12 +884,12 @@ def report_text(
     and to a ``report`` file that is not .md, .json or .html)."""
     d = data if data is not None else report_data(model, result, [source], friction, prefix)
     names = result.names
-    n = model.n
+    n = len(d["joints"])
     rows = f"{result.rows} rows"
     lines = [
-        f"rnea identify: {model.name} ({n} joints) from {', '.join(d['logs'])}: {rows}, "
-        f"torques {prefix}1..{prefix}{n}, {len(names)} parameters "
-        f"({_term_text(names, n)}); fitted {len(d['fitted'])}",
+        f"rnea identify: {model.name} ({_joint_count(model)}) from {', '.join(d['logs'])}: "
+        f"{rows}, torques {d['torques']}, {len(names)} parameters "
+        f"({_term_text(names, len(real_links(model)))}); fitted {len(d['fitted'])}",
         f"method: {_method_text(d)}",
         f"identifiable combinations: {result.rank} of {len(d['fitted'])}; condition "
         f"number (column-scaled regressor, identifiable part): {result.condition:.6g}",
@@ -831,10 +898,10 @@ def report_text(
     lines.append(
         "residual RMS per joint: "
         + ", ".join(
-            f"{model.joint_names[i]} {result.residual_rms[i]:.4g} {unit[i]} "
+            f"{d['joints'][i]} {result.residual_rms[i]:.4g} {unit[i]} "
             f"({100 * result.residual_rms[i] / result.torque_rms[i]:.3g} %)"
             if result.torque_rms[i] > 0
-            else f"{model.joint_names[i]} {result.residual_rms[i]:.4g}"
+            else f"{d['joints'][i]} {result.residual_rms[i]:.4g}"
             for i in range(n)
         )
     )
@@ -908,6 +975,15 @@ def frames_text(d: dict) -> str:
     if kept:
         text += f"; {', '.join(kept)} (identified mass about zero) keep the prior's frame"
     return text
+
+
+def _joint_count(model: Model) -> str:
+    """``7 joints``; for mimic or ball joints also the independent ones."""
+    if model.coordinates.trivial:
+        return f"{model.n} joints"
+    from ..io.columns import user_joints
+
+    return f"{model.n} joints, {len(user_joints(model))} independent"
 
 
 def _f(x, digits=4):
@@ -1084,16 +1160,20 @@ def com_shifts(model: Model, pi: np.ndarray) -> list:
     """Per link j, the centre of mass c_j = h_j / m_j (3,) of the ten parameters ``pi[10 j:
     10 j + 10]`` in its frame {j} (m), where the written robot puts {j}'s origin; None where
     {j} stays: a mass of about zero (at most ``MASSLESS_SHARE`` of the heaviest link's, or
-    a centre beyond the reach a robot file takes) or a centre already at the origin."""
+    a centre beyond the reach a robot file takes) or a centre already at the origin. With
+    a ball joint's virtual links, j counts the links with parameters (:func:`real_links`);
+    the child of a ball keeps its frame (the ball's centre is its origin)."""
+    from ..io.columns import user_joints
     from ..model.model import MAX_REACH
 
-    n = model.n
+    n = len(real_links(model))
+    balls = {k for _, _, kind, k in user_joints(model) if kind == "ball"}
     masses = np.asarray(pi[: 10 * n : 10], dtype=np.float64)
     heaviest = masses.max() if n and masses.max() > 0 else 0.0
     out = []
-    for j in range(n):
+    for j, k in enumerate(real_links(model)):
         m, h = float(pi[10 * j]), np.asarray(pi[10 * j + 1 : 10 * j + 4], dtype=np.float64)
-        if not h.any():
+        if not h.any() or k in balls:
             out.append(None)
             continue
         c = h / m if m > MASSLESS_SHARE * heaviest and m > 0 else None
@@ -1138,11 +1218,13 @@ def identified_description(
     from .consistent import NONNEGATIVE_TERMS
 
     d = model.to_dict()
-    n = model.n
+    real = real_links(model)
+    n = len(real)
+    at = {int(k): a for a, k in enumerate(real)}  # kernel link -> its link in d
     shifts = com_shifts(model, pi)
     moved = written_parameters(model, pi, shifts)
-    for j in range(n):
-        G = reg.spatial_inertia(pi[10 * j : 10 * j + 10])
+    for a, j in enumerate(real):
+        G = reg.spatial_inertia(pi[10 * a : 10 * a + 10])
         low = np.linalg.eigvalsh(G).min()
         if low < -1e-9 * max(1.0, np.abs(G).max()):
             raise RneaError(
@@ -1152,15 +1234,15 @@ def identified_description(
                 "or raise `rcond`",
                 params=("method", "rcond"),
             )
-        link = d["links"][j]
-        c = shifts[j]
+        link = d["links"][a]
+        c = shifts[a]
         if c is not None:
             T = np.eye(4)
             T[:3, 3] = c
             link["M"] = (model.M[j] @ T).tolist()
             T[:3, 3] = -c
             link["A"] = (lie.adjoint(T) @ model.A[j]).tolist()
-            G = reg.spatial_inertia(moved[10 * j : 10 * j + 10])
+            G = reg.spatial_inertia(moved[10 * a : 10 * a + 10])
             for f in d.get("frames") or ():
                 if f["parent"] == model.link_names[j]:
                     f["M"] = (T @ np.asarray(f["M"])).tolist()
@@ -1168,7 +1250,7 @@ def identified_description(
     names = names if names is not None else reg.parameter_names(model, friction)
     for k in range(10 * n, len(pi)):
         joint, key = names[k].split("_", 1)
-        link = d["links"][int(joint) - 1]
+        link = d["links"][at[int(joint) - 1]]
         value = float(pi[k])
         if value < 0 and key in NONNEGATIVE_TERMS:
             warnings.append(f"{names[k]} identified as {value:.4g} < 0: written as 0")
@@ -1177,8 +1259,8 @@ def identified_description(
         if value:
             link[key] = value
     if len(pi) > 10 * n:
-        for i in range(n):
-            link = d["links"][i]
+        for a, i in enumerate(real):
+            link = d["links"][a]
             if (
                 any(link.get(k) for k in ("coulomb", "coulomb_pos", "coulomb_neg"))
                 and model.coulomb_velocity[i] != 0.01
@@ -1203,7 +1285,8 @@ def identified_header(model: Model, sources, kept=()) -> str:
 
     logs = ", ".join(str(s) for s in sources) or "-"
     stay = (
-        f" (but {', '.join(model.link_names[j] for j in kept)}, of identified mass "
+        f" (but {', '.join(model.link_names[real_links(model)[j]] for j in kept)}, of "
+        "identified mass "
         "about zero, whose frame is the prior's)"
         if kept
         else ""
@@ -1243,23 +1326,61 @@ def parse_holdout(text) -> float:
 
 
 def _only_link(model: Model, only) -> int:
-    """``only``'s link index (0-based): a link name, a named frame's (the link it is fixed
-    to: ``tool0``), its 1-based number, or True/"*"/"" for the last link."""
+    """``only``'s link, the position of its ten in pi (0-based; the link index for trivial
+    coordinates): a link name, a named frame's (the link it is fixed to: ``tool0``), its
+    1-based number, or True/"*"/"" for the last link."""
     if only is True or only in ("*", "", "last", "tip"):
-        return model.n - 1
+        return _real_position(model, model.n - 1, "last")
     text = str(only)
     if text in model.link_names:
-        return model.link_names.index(text)
+        return _real_position(model, model.link_names.index(text), text)
     frame = next((f for f in model.frames if f.name == text and f.parent >= 0), None)
     if frame is not None:
-        return frame.parent
+        return _real_position(model, frame.parent, text)
     if text.isdigit() and 1 <= int(text) <= model.n:
-        return int(text) - 1
+        return _real_position(model, int(text) - 1, text)
     raise RneaError(
         f"`only`: no link {text!r} in {model.name} (its links: "
         f"{', '.join(model.link_names)}, or a frame on one; or a number 1..{model.n})",
         params=("only",),
     )
+
+
+def _real_position(model: Model, k: int, text: str) -> int:
+    """Link k's position among the links with parameters (:func:`real_links`), or a
+    one-line error for a ball joint's massless virtual link."""
+    real = [int(x) for x in real_links(model)]
+    if k not in real:
+        raise RneaError(
+            f"`only`: {text!r} is a massless virtual link of a ball joint in {model.name} "
+            "(it has no parameters); name the ball's child link",
+            params=("only",),
+        )
+    return real.index(k)
+
+
+def _independent_friction(model: Model, friction, sources, warnings: list):
+    """:func:`coordinate_friction`, with a note on the joint terms held at the model's."""
+    from ..io.columns import user_joints
+    from .differentiate import Note
+
+    chosen = reg.friction_terms(model, friction)
+    kept = coordinate_friction(model, friction)
+    own = {k for _, _, kind, k in user_joints(model) if kind != "ball"}
+    held = [model.joint_names[k] for k in range(model.n) if chosen[k] and k not in own]
+    if held:
+        warnings.append(
+            (
+                ", ".join(map(str, sources)),
+                Note(
+                    "`friction`: the joint terms are identified per independent joint (the "
+                    "measured effort is the master's); those of "
+                    f"{', '.join(held)} (mimic or ball joints) stay the model's",
+                    ("friction",),
+                ),
+            )
+        )
+    return kept
 
 
 class _Reader:
@@ -1441,9 +1562,6 @@ def identify(
         RneaError: A log that cannot be read, a fit no robot file can hold, or an output
             that cannot be written (the report is written first where it can be).
     """
-    from .table import refuse_coordinates
-
-    refuse_coordinates(model, "identify")
     import contextlib
 
     from ..io.outputs import atomic_path, check_writable
@@ -1485,20 +1603,29 @@ def identify(
     for f in (report, dest):  # before the logs are read and fitted (in the commit's order)
         check_writable(f)
     warnings = [] if warnings is None else warnings
-    n = model.n
+    from .validate import force_rows, refuse_coordinate_scale
+
+    n = len(force_rows(model)[0])  # the measured columns: one per force row
+    L = len(real_links(model))  # the links with parameters
+    if not model.coordinates.trivial and friction is not None and friction is not False:
+        friction = _independent_friction(model, friction, sources, warnings)
     names = reg.parameter_names(model, friction)
     prior = reg.parameters(model, friction)
     p = len(names)
-    support = joint_support(model, p)
+    support = (
+        joint_support(model, p) if model.coordinates.trivial else coordinate_support(model, names)
+    )
     scale = None
     if effort_scale is not None:
         from ..model.transmission import effort_scale as scales
 
         scale = scales(model, effort_scale)
+        refuse_coordinate_scale(model, scale)
     else:
         from ..model.transmission import robot_scale, scale_note
 
         scale = robot_scale(model)
+        refuse_coordinate_scale(model, scale)
         if scale is not None:
             from .differentiate import Note
 
@@ -1541,9 +1668,9 @@ def identify(
         free = np.arange(p)
     else:
         free = np.concatenate(
-            [np.arange(10 * only_link, 10 * only_link + 10), np.arange(10 * n, p)]
+            [np.arange(10 * only_link, 10 * only_link + 10), np.arange(10 * L, p)]
         ).astype(int)
-    scales = parameter_scales(prior, n, friction)
+    scales = parameter_scales(prior, L, friction)
     result = solve(acc, prior, names, rcond, ", ".join(reader.sources), scales, free)
     w = sigma = w_note = None
     if weights == "joint":
@@ -1560,7 +1687,7 @@ def identify(
         D[1e-13 * D.max() >= D] = D.max() if D.max() > 0 else 1.0
         s_full = _fill_scales(scales, total, D)
         if total > 0:
-            links = [only_link] if only_link is not None else list(range(n))
+            links = [only_link] if only_link is not None else list(range(L))
             sol = cons.fit(
                 R[:p, :p],
                 R[:p, p],
@@ -1568,7 +1695,7 @@ def identify(
                 prior,
                 s_full,
                 links,
-                term_bounds(names, n, free),
+                term_bounds(names, L, free),
                 weight=weight,
                 starts=[result.parameters],
             )
@@ -1584,10 +1711,10 @@ def identify(
             }
         else:  # every torque zero: nothing to fit, the prior made consistent
             pi = prior.copy()
-            pi[: 10 * n] = cons.project(
-                prior[: 10 * n].reshape(n, 10), s_full[: 10 * n].reshape(n, 10)
+            pi[: 10 * L] = cons.project(
+                prior[: 10 * L].reshape(L, 10), s_full[: 10 * L].reshape(L, 10)
             ).ravel()
-            pi[10 * n :] = np.maximum(pi[10 * n :], 0.0)
+            pi[10 * L :] = np.maximum(pi[10 * L :], 0.0)
         result.method = "consistent"
         result.parameters = pi
         result.base_values = combination_values(result.combinations, pi)

@@ -229,16 +229,46 @@ class Validation:
         }
 
 
+def force_rows(model: Model) -> tuple[list, list]:
+    """(names, units) of the torque rows of ``model``'s coordinates, one per measured
+    column: the joints' names for trivial coordinates; else one per independent scalar
+    joint (its master's force, mimics' included) and a ball NAME's three, ``NAME_mx`` ..
+    ``NAME_mz`` (N m); N for a prismatic joint, else N m."""
+    from ..io.columns import BALL_COMPONENTS, user_joints
+
+    names, units = [], []
+    for name, _, kind, k in user_joints(model):
+        if kind == "ball":
+            names += [f"{name}_{c}" for c in BALL_COMPONENTS["tau"]]
+            units += ["N m"] * 3
+        else:
+            names.append(name)
+            units.append("N" if model.kinds[k] == "prismatic" else "N m")
+    return names, units
+
+
 def _check_prior(model: Model, prior: Model | None):
     if prior is None:
         return
     refuse_floating(prior, "validate")
-    if prior.n != model.n:
+    if prior.n != model.n or prior.coordinates.nv != model.coordinates.nv:
         raise RneaError(
             f"`prior` {prior.name} has {prior.n} joints, {model.name} has "
             f"{model.n}: the prior must be the same robot",
             prior.source or None,
             params=("prior",),
+        )
+
+
+def refuse_coordinate_scale(model: Model, scale):
+    """A one-line error for an effort scale (``effort_scale`` or the robot's
+    transmissions) on mimic or ball joints: it is per kernel joint, the measured columns
+    per independent joint."""
+    if scale is not None and not model.coordinates.trivial:
+        raise RneaError(
+            f"`effort_scale` (or the robot's transmissions) with mimic or ball joints "
+            f"({model.name}): give the measured columns as torques",
+            params=("effort_scale",),
         )
 
 
@@ -280,8 +310,9 @@ def measured_torques(model: Model, source, tau: str, columns, ignore_extra, opti
     except TrajectoryError as exc:
         if f" {tau}1" not in exc.message:
             raise
+        count = len(force_rows(model)[0])
         hint = (
-            f"(`tau` PREFIX reads measured torques named PREFIX1..PREFIX{model.n}; "
+            f"(`tau` PREFIX reads measured torques named PREFIX1..PREFIX{count}; "
             "`columns` maps the others)"
         )
         raise TrajectoryError(
@@ -360,9 +391,6 @@ def validate(
         RneaError: A log that cannot be read or has no rows, or an output that cannot be
             written (nothing is written then).
     """
-    from .table import refuse_coordinates
-
-    refuse_coordinates(model, "validate")
     from ..kernel import dynamics
     from .torques import with_derivatives
 
@@ -375,16 +403,19 @@ def validate(
     if fmt in (".html", ".htm") or plot_dir is not None:
         require_matplotlib("`plot_dir` and an HTML `report`", ("plot_dir", "report"))
     ftip = check_ftip(ftip)
-    n = model.n
+    joints, units = force_rows(model)
+    n = len(joints)
     sc = None
     if effort_scale is not None:
         from ..model.transmission import effort_scale as scales
 
         sc = scales(model, effort_scale)
+        refuse_coordinate_scale(model, sc)
     else:
         from ..model.transmission import robot_scale, scale_note
 
         sc = robot_scale(model)
+        refuse_coordinate_scale(model, sc)
         if sc is not None and warnings is not None:
             from .differentiate import Note
 
@@ -431,8 +462,8 @@ def validate(
         None if prior is None else _label(prior),
         [str(s) for s in sources],
         rows_per,
-        list(model.joint_names),
-        ["N" if k == "prismatic" else "N m" for k in model.kinds],
+        joints,
+        units,
         acc.result(),
         None if acc0 is None else acc0.result(),
         {
