@@ -274,3 +274,27 @@ def test_bench_rows_of_a_robot_without_mimics_are_unchanged():
     data = job.random_rows(model, 9)
     np.testing.assert_array_equal(data["qd"], qd)
     np.testing.assert_array_equal(data["q"], rng.uniform(-np.pi, np.pi, (9, 3)))
+
+
+def test_symbolic_torques_of_a_mimic_arm_are_its_generalised_forces(arm):
+    sp = pytest.importorskip("sympy")
+    from rnea.explain import symbolic as sym
+
+    r, taus = sym.torques(sym.load(str(ARM)))
+    form = sym.mimic_torques(r, taus)
+    assert form.names == ("j1", "j2", "j4")
+    assert form.rules[0].startswith("j3 (kernel joint 3): q = 0.02 - 0.5*q2")
+    args = [*form.q, *form.qd, *form.qdd]
+    f = sp.lambdify(args, list(form.tau), "numpy")
+    rng = np.random.default_rng(21)
+    for _ in range(5):
+        q, qd, qdd = rng.uniform(-2, 2, 3), rng.normal(size=3), rng.normal(size=3)
+        want = rnea.inverse_dynamics(arm, q, qd, qdd)
+        np.testing.assert_allclose(f(*q, *qd, *qdd), want, rtol=1e-9, atol=1e-9)
+    text = sym.format_torques(r, taus, mimic=form)
+    assert "mimic j5 (kernel joint 5): q = -1.0*q2" in text
+    assert len([ln for ln in text.splitlines() if ln.startswith("tau")]) == 3
+
+
+def test_symbolic_refuses_ball_joints_alone(workdir, fails):
+    fails(["explain", str(BALLS), "--symbolic"], "--symbolic does not take ball joints", "s1")

@@ -130,11 +130,17 @@ def explain(
 
     ftip = check_ftip(ftip, flag=False)
     if symbolic:
-        from rnea.jobs.table import refuse_coordinates, refuse_floating
+        from rnea.jobs.table import refuse_floating
 
-        # The closed form is written for a fixed base, of independent joints.
-        refuse_floating(load_model(robot, options), "explain --symbolic")
-        refuse_coordinates(load_model(robot, options), "explain --symbolic")
+        # The closed form is written for a fixed base; mimic joints are substituted.
+        numeric = load_model(robot, options)
+        refuse_floating(numeric, "explain --symbolic")
+        if numeric.coordinates.balls:
+            fail(
+                f"--symbolic does not take ball joints ({numeric.name} has "
+                f"{', '.join(b.name for b in numeric.coordinates.balls)}): explain a row "
+                "instead (--q with the quaternion)"
+            )
         given = (trajectory, row is not None, q_text, qd_text, qdd_text, loads, contacts)
         if any(given) or external_loads:
             fail(
@@ -149,7 +155,8 @@ def explain(
         sm = sym.load(robot, **options.robot.urdf)
         with Progress("rnea explain --symbolic") as bar:  # on a terminal, after a second
             r, taus = sym.torques(sm, ftip=ftip, progress=bar.update)
-            text = sym.format_torques(r, taus, latex=latex)
+            mimic = None if numeric.coordinates.trivial else sym.mimic_torques(r, taus)
+            text = sym.format_torques(r, taus, latex=latex, mimic=mimic)
         click.echo(text, nl=False)
         return
     if latex:

@@ -795,9 +795,73 @@ def torques(
     return r, tuple(taus)
 
 
-def _latex_names(r: SymbolicResult) -> dict:
+@dataclass(frozen=True)
+class MimicForm:
+    """The closed form of a robot with mimic joints in its independent coordinates.
+
+    ``q``, ``qd``, ``qdd``: the coordinates' symbols (q1.. counting the independent joints,
+    as the trajectory's columns); ``names``, ``kinds`` their joints'; ``rules`` one line per
+    mimic joint, its substitution q_j = a q_m + b; ``tau`` the coordinates' forces, each
+    sum_k P[k, i] tau_k with the kernel joints' symbols substituted."""
+
+    q: tuple
+    qd: tuple
+    qdd: tuple
+    names: tuple
+    kinds: tuple
+    rules: tuple
+    tau: tuple
+
+
+def mimic_torques(r: SymbolicResult, taus) -> MimicForm:
+    """The kernel joints' closed form ``taus`` (of :func:`torques`) as the independent
+    coordinates' generalised forces tau_u = P^T tau_k: each mimic joint's symbols replaced
+    by q_j = a q_m + b, qd_j = a qd_m, qdd_j = a qdd_m (a and b exact decimals in exact
+    form, floats otherwise), each force regrouped by the coordinates' qdd and qd
+    products. Ball joints have no such form (an error)."""
+    sp = require_sympy()
+    model = r.model.numeric
+    c = model.coordinates
+    if c.balls:
+        raise RneaError(
+            f"a closed form of {model.name}'s ball joints is not written "
+            f"({', '.join(b.name for b in c.balls)}): explain a row of them instead",
+            model.source or None,
+        )
+    number = (lambda x: sp.Rational(repr(float(x)))) if r.exact else sp.Float
+    q, qd, qdd = joint_symbols(sp, c.nv)
+    sub = {}
+    rules = []
+    for k in range(c.n):
+        v, a, b = int(c.vsource[k]), float(c.scale[k]), float(c.shift[k])
+        one = a == 1.0
+        sub[r.q[k]] = (q[v] if one else number(a) * q[v]) + (number(b) if b else 0)
+        sub[r.qd[k]] = qd[v] if one else number(a) * qd[v]
+        sub[r.qdd[k]] = qdd[v] if one else number(a) * qdd[v]
+    for m in c.mimics:
+        rules.append(
+            f"{model.joint_names[m.joint]} (kernel joint {m.joint + 1}): "
+            f"q = {_text(sp, sub[r.q[m.joint]])}, qd = {_text(sp, sub[r.qd[m.joint]])}, "
+            f"qdd = {_text(sp, sub[r.qdd[m.joint]])}"
+        )
+    products = list(qdd) + [a * b for j, a in enumerate(qd) for b in qd[j:]]
+    out = []
+    for v in range(c.nv):
+        total = sp.Add(
+            *[
+                (taus[k] if c.P[k, v] == 1 else number(c.P[k, v]) * taus[k]).xreplace(sub)
+                for k in np.flatnonzero(c.P[:, v])
+            ]
+        )
+        parts = sp.collect(sp.expand(total), products, evaluate=False)
+        out.append(sp.Add(*[coeff * term for term, coeff in parts.items()]))
+    kinds = tuple(model.kinds[c.carrier[v]] for v in range(c.nv))
+    return MimicForm(q, qd, qdd, tuple(c.names), kinds, tuple(rules), tuple(out))
+
+
+def _latex_names(q, qd, qdd) -> dict:
     names = {}
-    for i, (a, b, c) in enumerate(zip(r.q, r.qd, r.qdd), start=1):
+    for i, (a, b, c) in enumerate(zip(q, qd, qdd), start=1):
         names[a] = f"q_{{{i}}}"
         names[b] = f"\\dot{{q}}_{{{i}}}"
         names[c] = f"\\ddot{{q}}_{{{i}}}"
@@ -815,12 +879,16 @@ def _text(sp, expr) -> str:
     return Printer().doprint(expr)
 
 
-def format_torques(r: SymbolicResult, taus, latex: bool = False) -> str:
-    """The closed form as text (one ``tau_i = ...`` line per joint, sympy syntax) or LaTeX."""
+def format_torques(r: SymbolicResult, taus, latex: bool = False, mimic=None) -> str:
+    """The closed form as text (one ``tau_i = ...`` line per joint, sympy syntax) or LaTeX;
+    with ``mimic`` (a :class:`MimicForm`) the independent coordinates' forces instead."""
     sp = require_sympy()
     sm = r.model
+    symbols = (r.q, r.qd, r.qdd) if mimic is None else (mimic.q, mimic.qd, mimic.qdd)
+    if mimic is not None:
+        taus = mimic.tau
     if latex:
-        names = _latex_names(r)
+        names = _latex_names(*symbols)
         lines = [
             f"\\tau_{{{i}}} &= {sp.latex(t, symbol_names=names)}"
             for i, t in enumerate(taus, start=1)
@@ -834,12 +902,20 @@ def format_torques(r: SymbolicResult, taus, latex: bool = False) -> str:
     head = [
         f"{visible(sm.name)}: joint torques in closed form (the rnea kernel run on sympy symbols)"
     ]
-    for i, kind in enumerate(sm.kinds, start=1):
+    names, kinds = (sm.joint_names, sm.kinds) if mimic is None else (mimic.names, mimic.kinds)
+    if mimic is not None:
+        head[0] += (
+            ", in the independent joints' coordinates: tau_u = P^T tau_k, a master's "
+            "including its mimics'"
+        )
+    for i, kind in enumerate(kinds, start=1):
         u = unit[kind]
         head.append(
-            f"  joint {i} ({visible(sm.joint_names[i - 1])}, {kind}): q{i} [{u[0]}], "
+            f"  joint {i} ({visible(names[i - 1])}, {kind}): q{i} [{u[0]}], "
             f"qd{i} [{u[1]}], qdd{i} [{u[2]}], tau{i} [{u[3]}]"
         )
+    for rule in mimic.rules if mimic is not None else ():
+        head.append(f"  mimic {visible(rule)}")
     if sm.parameters:
         shown = ", ".join(
             f"{name} = {sm.values[e]:g}" if e in sm.values else f"{name} = {e}"
