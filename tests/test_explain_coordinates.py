@@ -298,3 +298,36 @@ def test_symbolic_torques_of_a_mimic_arm_are_its_generalised_forces(arm):
 
 def test_symbolic_refuses_ball_joints_alone(workdir, fails):
     fails(["explain", str(BALLS), "--symbolic"], "--symbolic does not take ball joints", "s1")
+
+
+def test_explain_a_floating_mimic_arm_with_a_load_on_a_mimic_link(workdir):
+    """The base's residual first, then the coordinates, as rnea torques writes them; the
+    load's point placed by the kernel rows (it sits on the mimic link `finger`)."""
+    import rnea.io.columns as names
+
+    d = yaml.safe_load(ARM.read_text())
+    d.update(base="floating", base_link={"mass": 3.0, "inertia": [0.1, 0.2, 0.3]})
+    (workdir / "float.yaml").write_text(yaml.safe_dump(d))
+    rng = np.random.default_rng(3)
+    N = 4
+    quat = rng.normal(size=(N, 4))
+    quat /= np.linalg.norm(quat, axis=1, keepdims=True)
+    groups = {
+        "base_pose": np.column_stack([rng.normal(size=(N, 3)), quat]),
+        "base_twist": rng.normal(size=(N, 6)),
+        "base_dtwist": rng.normal(size=(N, 6)),
+    }
+    cols = {c: x for g, v in groups.items() for c, x in zip(names.BASE_GROUPS[g], v.T)}
+    for g in ("q", "qd", "qdd"):
+        cols.update({f"{g}{i}": rng.uniform(-1, 1, N) for i in (1, 2, 3)})
+    cols.update({f"lf_f{x}": rng.normal(size=N) for x in "xyz"})
+    write_csv(workdir / "f.csv", list(cols), np.column_stack(list(cols.values())))
+    args = ["float.yaml", "f.csv", "--load", "lf=finger"]
+    r = invoke(["torques", *args, "-o", "tau.csv"])
+    assert r.exit_code == 0, r.output
+    header, tau = read_csv(workdir / "tau.csv")
+    r = invoke(["explain", *args, "--row", "3", "--precision", "17"])
+    assert r.exit_code == 0, r.output
+    shown, values = result_line(r.stdout)
+    assert shown == header
+    np.testing.assert_allclose(values, tau[2], rtol=0, atol=1e-12)
