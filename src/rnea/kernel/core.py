@@ -140,9 +140,10 @@ def coordinate_map(m) -> _core.CoordinateMap:
         balls = None
         if c.balls:
             balls = np.array([(b.q0, b.v0, *b.kernel) for b in c.balls], dtype=np.int32)
-        terms = m.joint_terms if m.has_joint_terms else (None,) * 4
+        names = ("armature", "viscous", "coulomb", "vscale")
+        terms = dict(zip(names, m.joint_terms)) if m.has_joint_terms else {}
         got = _core.CoordinateMap(
-            index[0], c.scale, shift, index[1], *terms, vsource=index[2], balls=balls, nq=c.nq
+            index[0], c.scale, shift, index[1], **terms, vsource=index[2], balls=balls, nq=c.nq
         )
         _maps[m] = got
     return got
