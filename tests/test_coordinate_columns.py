@@ -248,8 +248,8 @@ def test_a_quaternion_off_unit_is_refused_with_its_row(ball):
 def test_a_ball_is_refused_where_it_is_not_taken(ball):
     from rnea.jobs.table import scalar_joints
 
-    with pytest.raises(RneaError, match="rnea plot does not take ball joints yet"):
-        scalar_joints(ball, "plot")
+    with pytest.raises(RneaError, match="rnea torques does not take ball joints yet"):
+        scalar_joints(ball, "torques")  # a ROS bag's JointState
 
 
 def test_regressor_rows_of_a_ball(workdir, ball):

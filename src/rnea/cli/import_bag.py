@@ -75,13 +75,27 @@ def import_bag(
     stamp (the bag's receive time where a stamp is zero). Duplicates, out-of-order
     stamps, gaps, rows left incomplete and joints the robot has not are each reported in
     one line on stderr.
+
+    A ROBOT with mimic joints: the columns are its independent joints' (a mimic joint the
+    bag names is left out, said so). Ball joints are refused: a JointState message has no
+    quaternion.
     """
-    from rnea.errors import visible
+    from rnea.errors import RneaError, visible
     from rnea.io.bags import read_bag, write_table
     from rnea.io.outputs import check_distinct_paths
     from rnea.jobs.table import scalar_joints
 
     model = load_model(robot, options)
+    coords = model.coordinates
+    if coords.balls:
+        shown = ", ".join(b.name for b in coords.balls[:4]) + (
+            ", ..." if len(coords.balls) > 4 else ""
+        )
+        raise RneaError(
+            f"rnea import-bag does not take ball joints ({model.name} has {shown}): a "
+            "sensor_msgs/JointState holds one position per joint name, not a quaternion",
+            model.source or None,
+        )
     check_distinct_paths([bag], [output])
     table = read_bag(
         bag,
@@ -90,6 +104,7 @@ def import_bag(
         merge_tolerance=merge_tolerance,
         allow_nonfinite=options.allow_nonfinite,
         absolute=absolute_time,
+        followers=[model.joint_names[m.joint] for m in coords.mimics],
     )
     for line in table.notes:
         click.echo(visible(f"rnea: warning: {bag}: {in_flags(line)}"), err=True)

@@ -86,9 +86,13 @@ def plot(
     from rnea.io.outputs import check_distinct_paths
 
     check_distinct_paths([p for p in (table, robot) if p], [output])
-    from rnea.jobs.table import scalar_joints
+    kinds = None
+    if robot:
+        from rnea.io.columns import user_joints
 
-    kinds = scalar_joints(load_model(robot, options), "plot")[2] if robot else None
+        # Per joint column index i: the independent joints' kinds (a ball counts as one).
+        model = load_model(robot, options)
+        kinds = tuple(model.kinds[j[3]] for j in user_joints(model))
     fig = plot_table(
         table,
         output,

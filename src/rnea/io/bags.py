@@ -87,12 +87,15 @@ def read_bag(
     allow_nonfinite: bool = False,
     absolute: bool = False,
     progress: bool | None = None,
+    followers=(),
 ) -> BagTable:
     """The joint states on ``topic`` of the bag at ``path`` as a :class:`BagTable` for a
     robot with joints ``joint_names`` (see the module's docstring). ``merge_tolerance``
     (s, >= 0; inf merges every message until a joint repeats). ``progress``: a bar of
     the messages read on stderr once reading lasts :data:`PROGRESS_DELAY` s (None: when
-    stderr is a terminal)."""
+    stderr is a terminal). ``followers``: the robot's mimic joints (their motion follows
+    their masters', so they have no columns), left out of the table as such when the bag
+    names them rather than as joints the robot has not."""
     source = str(path)
     try:
         from rosbags.highlevel import AnyReader
@@ -152,7 +155,7 @@ def read_bag(
     finally:
         with contextlib.suppress(Exception):
             reader.close()
-    return _table(msgs, joints, source, topic, merge_tolerance, absolute)
+    return _table(msgs, joints, source, topic, merge_tolerance, absolute, tuple(followers))
 
 
 @dataclass
@@ -283,8 +286,15 @@ def _at(t_ns: int, t0: int, absolute: bool) -> str:
     return f"t={(t_ns if absolute else t_ns - t0) * 1e-9:.9g} s"
 
 
-def _table(msgs: _Messages, joints, source, topic, tol_s, absolute) -> BagTable:
+def _table(msgs: _Messages, joints, source, topic, tol_s, absolute, followers=()) -> BagTable:
     notes = []
+    mimics = [name for name in msgs.unknown if name in followers]
+    if mimics:
+        notes.append(
+            f"{topic}: {len(mimics)} mimic joint(s) left out (they follow their masters): "
+            f"{', '.join(mimics[:8])}{', ...' if len(mimics) > 8 else ''}"
+        )
+        msgs.unknown = {k: v for k, v in msgs.unknown.items() if k not in followers}
     n = len(joints)
     m = len(msgs.stamp)
     if m == 0:
