@@ -17,15 +17,15 @@ import pytest
 import yaml
 from conftest import invoke, read_csv, write_csv
 
+# The mimic arm, its velocity map P (n, nv) and its mimics' offsets (n,).
+from test_mimic_cli import ROBOT as ARM
+from test_mimic_cli import SHIFT, P
+
 import rnea
 from rnea.explain.explain import explain_row, format_explanation
 
 DATA = Path(__file__).resolve().parent / "data"
-ARM = DATA / "mimic-arm.yaml"
 BALLS = DATA / "ball_chain.xml"
-#: qd_k = P v for the arm's five kernel joints and its three coordinates (j1, j2, j4).
-P = np.array([[1, 0, 0], [0, 1, 0], [0, -0.5, 0], [0, 0, 1], [0, -1.0, 0]])
-SHIFT = np.array([0, 0, 0.02, 0, -0.06])
 
 
 @pytest.fixture(scope="module")
@@ -35,6 +35,7 @@ def arm():
 
 @pytest.fixture(scope="module")
 def plain():
+    """The arm without its mimic keys: every kernel joint a coordinate."""
     d = yaml.safe_load(ARM.read_text())
     for link in d["links"]:
         link.pop("mimic", None)
