@@ -95,6 +95,7 @@ def test_ball_rates_with_noise_and_a_gap():
     res = derive_coordinates(t, noisy, None, Derivation(), ONE_BALL)
     assert len(res.segments) == 2
     assert any("gap" in str(n) for n in res.notes)
+    assert "noise about 1e-05 in s's rotation (" in str(res.notes[0])  # named, not "q2"
     inner = np.r_[60:940, 1060:1940]
     assert np.abs(res.qd - w)[inner].max() < 5e-3
     assert np.sqrt(np.mean((res.qdd - dw)[inner] ** 2)) < 0.1 * np.sqrt(np.mean(dw**2))

@@ -417,6 +417,7 @@ def derive_log(
     source=None,
     time_name: str = "t",
     check_unit: bool = True,
+    labels: dict | None = None,
 ) -> DerivedLog:
     """The joint rates of a log: t (N,) in s, q (N, n), and optionally measured qd (N, n).
 
@@ -425,7 +426,9 @@ def derive_log(
     its derivative; ``how.what`` "all" (or no ``qd``) derives both from q; "qdd" without
     ``qd`` is an error. ``check_unit`` (and ``how.check_unit``): refuse stamps that look
     like ms or ns (:func:`check_time_unit`). Raises :class:`RneaError` on bad input or when
-    the noise the method puts into qdd is larger than qdd itself.
+    the noise the method puts into qdd is larger than qdd itself. ``labels``: how the
+    messages name column j, ``labels["in q"][j]`` and ``labels["in qd"][j]`` (default
+    ``in q{j+1}``, ``in qd{j+1}``).
     """
     how = how or Derivation()
     local = how.method == "local"
@@ -453,7 +456,7 @@ def derive_log(
     if N < 3:
         raise TrajectoryError(f"need at least 3 rows to differentiate, got {N}", source)
     if local:
-        return _derive_local(t, Q, QD, how, source, time_name)
+        return _derive_local(t, Q, QD, how, source, time_name, labels)
     if how.method in ("savgol", "spline"):
         _scipy(how)
     Y = Q if QD is None else QD
@@ -478,7 +481,7 @@ def derive_log(
         dt = (t[-1] - t[0]) / (N - 1)
         res.window_samples = _savgol_samples(how, dt, N, source)
         res.window_s = res.window_samples * dt
-    noise_check(res, how, Y, source)
+    noise_check(res, how, Y, source, labels)
     return res
 
 
@@ -845,7 +848,12 @@ def _checked_segments(t, kept, segments, p, source, time_name) -> list:
     return fits
 
 
-def _derive_local(t, Q, QD, how: Derivation, source, time_name) -> DerivedLog:
+def _column(unit: str, j: int, labels: dict | None) -> str:
+    """How messages name column j of a fit: ``in q{j+1}`` (``unit`` "in q"), or its label."""
+    return f"{unit}{j + 1}" if labels is None else labels[unit][j]
+
+
+def _derive_local(t, Q, QD, how: Derivation, source, time_name, labels=None) -> DerivedLog:
     N, n = Q.shape
     measured = QD is not None
     Y = QD if measured else Q
@@ -906,7 +914,7 @@ def _derive_local(t, Q, QD, how: Derivation, source, time_name) -> DerivedLog:
     text = (
         f"derived {what} by local {_degree(p)} fits on the time stamps: window "
         f"{2 * h:.3g}s (about {res.window_samples} samples of {step:.3g}s), {chose}: "
-        f"noise about {sigma[j]:.2g} {unit}{j + 1} (from a {NOISE_FIT}-sample fit's "
+        f"noise about {sigma[j]:.2g} {_column(unit, j, labels)} (from a {NOISE_FIT}-sample fit's "
         f"residual), predicted qdd noise {_pct(share)} its RMS ({scale:.3g})"
     )
     gaps = len(segments) - 1
@@ -931,11 +939,20 @@ def _derive_local(t, Q, QD, how: Derivation, source, time_name) -> DerivedLog:
             res.warnings.append(
                 f"the log is noisy: even with the window that balances "
                 f"noise and bias, the predicted qdd noise is {_pct(share)} "
-                f"its RMS (noise about {sigma[j]:.2g} {unit}{j + 1})"
+                f"its RMS (noise about {sigma[j]:.2g} {_column(unit, j, labels)})"
             )
         else:
             _noise_verdict(
-                res, how, share, sigma[j], j, scale, f"local over {2 * h:.3g}s", source, None, unit
+                res,
+                how,
+                share,
+                sigma[j],
+                j,
+                scale,
+                f"local over {2 * h:.3g}s",
+                source,
+                None,
+                _column(unit, j, labels),
             )
     return res
 
@@ -979,7 +996,7 @@ def _acceleration_scale(t, Q) -> float:
     return float(np.sqrt((qdd**2).mean()))
 
 
-def noise_check(res: DerivedLog, how: Derivation, Y, source=None):
+def noise_check(res: DerivedLog, how: Derivation, Y, source=None, labels=None):
     """Adds to ``res.warnings`` a line when the measurement noise amplified into qdd by a
     method with a fixed window (or none) is more than :data:`NOISE_SHARE` of qdd's RMS;
     raises when it is more than :data:`NOISE_REFUSE` (the result would be mostly noise).
@@ -1026,13 +1043,13 @@ def noise_check(res: DerivedLog, how: Derivation, Y, source=None):
         used,
         source,
         sigma,
-        "in qd" if measured else "in q",
+        _column("in qd" if measured else "in q", j, labels),
     )
 
 
 def _noise_verdict(res, how, share, sig, j, signal, used, source, sigma, unit):
     text = (
-        f"noise of about {sig:.2g} {unit}{j + 1} (from a {NOISE_FIT}-sample fit's "
+        f"noise of about {sig:.2g} {unit} (from a {NOISE_FIT}-sample fit's "
         f"residual) gives qdd noise {_pct(share)} the RMS joint acceleration "
         f"({signal:.3g}) with {used}"
     )
@@ -1732,12 +1749,26 @@ def derive_coordinates(
         raise RneaError(f"q must be (N, {coordinates.nq}), got shape {Q.shape}", source)
     # One column per velocity coordinate: a scalar joint's q, a ball's rotation proxy.
     Y = np.empty((Q.shape[0], coordinates.nv))
-    for j in coordinates.joints:
+    labels: dict = {"in q": [], "in qd": []}
+    for i, j in enumerate(coordinates.joints, 1):
         if j.kind == "ball":
             Y[:, j.v0 : j.v0 + 3] = _rotation_proxy(Q[:, j.q0 : j.q0 + 4])
+            labels["in q"] += [f"in {j.name}'s rotation ({c})" for c in "xyz"]
+            labels["in qd"] += [f"in {j.name}_w{c}" for c in "xyz"]
         else:
             Y[:, j.v0] = Q[:, j.q0]
-    res = derive_log(t, Y, qd, how, source=source, time_name=time_name, check_unit=check_unit)
+            labels["in q"].append(f"in q{i}")
+            labels["in qd"].append(f"in qd{i}")
+    res = derive_log(
+        t,
+        Y,
+        qd,
+        how,
+        source=source,
+        time_name=time_name,
+        check_unit=check_unit,
+        labels=labels,
+    )
     res.q = Q
     if res.qd_source == "measured":
         return res
