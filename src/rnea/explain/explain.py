@@ -962,6 +962,7 @@ def _coordinate_forces(ex: Explanation, L: _Layout, add):
     """The coordinates' forces tau_u = P^T tau_k, each a sum of kernel torques, then the
     result as rnea torques writes it."""
     cu = ex.coordinates
+    assert cu is not None  # called for a robot with mimic or ball joints only
     m = ex.model
     o = 6 if m.floating else 0
     add("")
