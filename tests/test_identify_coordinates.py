@@ -191,3 +191,39 @@ def test_cli_identify_and_validate_mimic(tmp_path):
     lines = [line.split() for line in r.stdout.splitlines()[2:]]
     assert [line[0] for line in lines] == ["j1", "j2", "j4"]
     assert all(float(line[-1]) < 1e-6 for line in lines), r.stdout  # NRMS
+
+
+def test_identify_refuses_a_virtual_link_and_an_effort_scale(workdir, fails):
+    prior = rnea.load_robot(str(BALL))
+    x = _rows(prior, 40, 41)
+    log = _log(workdir / "log.csv", prior, *x, rnea.inverse_dynamics(prior, *x))
+    fails(
+        ["identify", BALL, log, "-o", "OUT", "--only", "b1_rx"],
+        "'b1_rx' is a massless virtual link of a ball joint",
+    )
+    mimic = rnea.load_robot(str(MIMIC))
+    y = _rows(mimic, 40, 42)
+    log = _log(workdir / "m.csv", mimic, *y, rnea.inverse_dynamics(mimic, *y))
+    for command in (["identify", MIMIC, log, "-o", "OUT"], ["validate", MIMIC, log]):
+        fails([*command, "--effort-scale", "2,2,2,2,2"], "with mimic or ball joints (mimic-arm)")
+
+
+def test_identify_friction_that_differs_between_joints(tmp_path):
+    """A selection with other terms on one joint (viscous on all, asymmetric Coulomb on
+    joint 1): each joint's rows fitted over its own terms' columns, so the noise-free
+    torques give the true terms back."""
+    prior = rnea.load_robot("ur5")
+    d = _perturbed(prior, 51).to_dict()
+    for link in d["links"]:
+        link["viscous"] = 0.3
+    d["links"][0].update(coulomb_pos=0.5, coulomb_neg=0.2)
+    truth = from_dict(d)
+    x = _rows(prior, 300, 52)
+    fit = _log(tmp_path / "fit.csv", prior, *x, rnea.inverse_dynamics(truth, *x))
+    sel = "viscous;coulomb_pos,coulomb_neg,viscous@1"
+    result = identify(prior, fit, str(tmp_path / "id.yaml"), friction=sel, prior_weight=WEIGHT)
+    got = dict(zip(result.names, result.parameters))
+    assert got["1_coulomb_pos"] == pytest.approx(0.5, abs=1e-6)
+    assert got["1_coulomb_neg"] == pytest.approx(0.2, abs=1e-6)
+    for i in range(1, 7):
+        assert got[f"{i}_viscous"] == pytest.approx(0.3, abs=1e-6)

@@ -220,7 +220,8 @@ def parameters_table(
 def joint_support(model: Model, p: int) -> list:
     """Per joint i, the indices of pi (p,) that can move its torque (int arrays): the ten
     of every link in the subtree of i, and every joint term of joint i (named ``{i+1}_...``
-    after the 10 n inertial ones). The rest of row i of Y is zero."""
+    after the 10 n inertial ones, the same terms on every joint: else
+    :func:`coordinate_support`). The rest of row i of Y is zero."""
     n = model.n
     inside = np.zeros((n, n), dtype=bool)  # inside[i, k]: link k in the subtree of i
     for k in range(n):
@@ -261,10 +262,12 @@ def coordinate_friction(model: Model, friction):
 
 
 def coordinate_support(model: Model, names) -> list:
-    """:func:`joint_support` for mimic or ball joints: per force row a of the coordinates
-    (nv), the indices of pi (named ``names``, :func:`rnea.parameter_names`) that can move
-    it: the ten of every link in the subtree of a kernel joint k that row a drives (P[k, a]
-    != 0), and the joint terms of those k."""
+    """:func:`joint_support` by the parameters' names, for any joint terms (a selection
+    that differs between joints) and for mimic or ball joints: per force row a of the
+    coordinates (nv; the joints for trivial coordinates), the indices of pi (named
+    ``names``, :func:`rnea.parameter_names`) that can move it: the ten of every link in
+    the subtree of a kernel joint k that row a drives (P[k, a] != 0), and the joint terms
+    of those k."""
     from ..kernel.regressor import INERTIAL_NAMES
 
     n = model.n
@@ -1612,9 +1615,7 @@ def identify(
     names = reg.parameter_names(model, friction)
     prior = reg.parameters(model, friction)
     p = len(names)
-    support = (
-        joint_support(model, p) if model.coordinates.trivial else coordinate_support(model, names)
-    )
+    support = coordinate_support(model, names)
     scale = None
     if effort_scale is not None:
         from ..model.transmission import effort_scale as scales
