@@ -119,6 +119,11 @@ def derive(
     first) and its derivative base_dwx..base_dvz, derived from the poses on SE(3), in the
     exponential chart about each sample (never from the quaternion's components).
 
+    A --robot with ball joints: a ball NAME's quaternion NAME_qw..NAME_qz gives NAME_wx..
+    NAME_wz (the child's angular velocity in the child frame, MuJoCo's qvel) and
+    NAME_dwx..NAME_dwz, derived on the rotations (rotation vectors about each sample, with
+    the scalar joints' window); a mimic joint has no columns.
+
     --degrees: q of revolute and helical joints (of --robot; without one, every joint) in
     degrees, qd and qdd written in deg/s and deg/s^2. --start, --end and --every select the
     rows first, which are then derived alone (as torques --derive does); --names joints
