@@ -138,6 +138,9 @@ def identify(
     or validation (--validate) figures beside the prior's, and advice. The identified
     robot is written as YAML, ready for every command: ROBOT's frames, each link's moved
     to its identified centre of mass (the report's parameters are in ROBOT's frames).
+    Mimic and ball joints: a column per independent coordinate (tau_meas{i}, a ball's
+    tau_meas_NAME_mx..mz: a master's torque includes its mimics'), friction per
+    independent joint, and the written robot keeps its mimic keys and ball joints.
     """
     from rnea.jobs.identify import identify as run
 

@@ -60,7 +60,8 @@ def validate(
     and the normalised RMS (residual RMS / measured RMS), and the same for --prior beside
     them. --report writes them as a page (.html, with the plots), .md or .json; --plot DIR
     the plots as PNG. The plots are drawn from at most 4000 evenly spaced rows; the
-    figures use every row.
+    figures use every row. Mimic and ball joints: a column per independent coordinate
+    (tau_meas{i}, a ball's tau_meas_NAME_mx..mz), each compared on its own.
     """
     from rnea import load_robot
     from rnea.jobs.validate import summary_text

@@ -217,18 +217,25 @@ def parameters_table(
 # Identification
 
 
+def _subtrees(model: Model) -> np.ndarray:
+    """(n, n) bool: [i, k] when link k is in the subtree of joint i."""
+    n = model.n
+    inside = np.zeros((n, n), dtype=bool)
+    for k in range(n):
+        i = k
+        while i >= 0:
+            inside[i, k] = True
+            i = int(model.parent[i])
+    return inside
+
+
 def joint_support(model: Model, p: int) -> list:
     """Per joint i, the indices of pi (p,) that can move its torque (int arrays): the ten
     of every link in the subtree of i, and every joint term of joint i (named ``{i+1}_...``
     after the 10 n inertial ones, the same terms on every joint: else
     :func:`coordinate_support`). The rest of row i of Y is zero."""
     n = model.n
-    inside = np.zeros((n, n), dtype=bool)  # inside[i, k]: link k in the subtree of i
-    for k in range(n):
-        i = k
-        while i >= 0:
-            inside[i, k] = True
-            i = int(model.parent[i])
+    inside = _subtrees(model)
     per_joint = (p - 10 * n) // n if n else 0
     out = []
     for i in range(n):
@@ -270,13 +277,7 @@ def coordinate_support(model: Model, names) -> list:
     of those k."""
     from ..kernel.regressor import INERTIAL_NAMES
 
-    n = model.n
-    inside = np.zeros((n, n), dtype=bool)  # inside[i, k]: link k in the subtree of i
-    for k in range(n):
-        i = k
-        while i >= 0:
-            inside[i, k] = True
-            i = int(model.parent[i])
+    inside = _subtrees(model)
     owner = [(int(x.split("_", 1)[0]) - 1, x.split("_", 1)[1] in INERTIAL_NAMES) for x in names]
     out = []
     for a in range(model.coordinates.nv):
@@ -799,6 +800,8 @@ def report_data(
             model.link_names[real[a]] for a in massless_links(model, result.parameters, shifts)
         ],
     }
+    if not model.coordinates.trivial:  # the joints, beside the force rows of "joints"
+        d["joint_count"] = _joint_count(model)
     d["advice"] = advice(d, friction)
     return d
 
@@ -981,12 +984,17 @@ def frames_text(d: dict) -> str:
 
 
 def _joint_count(model: Model) -> str:
-    """``7 joints``; for mimic or ball joints also the independent ones."""
+    """``7 joints``; with mimic joints also the independent ones, with ball joints the
+    velocity coordinates."""
     if model.coordinates.trivial:
         return f"{model.n} joints"
     from ..io.columns import user_joints
 
-    return f"{model.n} joints, {len(user_joints(model))} independent"
+    c = model.coordinates
+    own = len(user_joints(model))
+    if c.mimics:
+        return f"{own + len(c.mimics)} joints, {own} independent"
+    return f"{own} joints, {c.nv} velocity coordinates"
 
 
 def _f(x, digits=4):
@@ -1011,8 +1019,9 @@ def report_sections(d: dict) -> list:
     """The report as :class:`rnea.io.report.Section` s (for HTML and Markdown)."""
     from ..io.report import Section, Table
 
+    joints = d.get("joint_count") or f"{len(d['joints'])} joints"
     summary = [
-        f"Robot {d['robot']}, {len(d['joints'])} joints; logs {', '.join(d['logs'])}: "
+        f"Robot {d['robot']}, {joints}; logs {', '.join(d['logs'])}: "
         f"{d['rows']} rows, torques {d['torques']}.",
         f"Method: {_method_text(d)}.",
         f"Identifiable combinations: {d['rank']} of {len(d['fitted'])} fitted "
