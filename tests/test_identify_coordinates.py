@@ -227,3 +227,22 @@ def test_identify_friction_that_differs_between_joints(tmp_path):
     assert got["1_coulomb_neg"] == pytest.approx(0.2, abs=1e-6)
     for i in range(1, 7):
         assert got[f"{i}_viscous"] == pytest.approx(0.3, abs=1e-6)
+
+
+def test_identify_urdf_chain_of_mimics(tmp_path):
+    """A URDF's chain of mimics with offsets (and a mimic on a branch): the written YAML
+    keeps every mimic rule and predicts held-out torques to round-off."""
+    prior = rnea.load_robot(str(DATA / "urdf" / "mimic_chain.urdf"))
+    truth = _perturbed(prior, 61)
+    x = _rows(prior, 300, 62)
+    fit = _log(tmp_path / "fit.csv", prior, *x, rnea.inverse_dynamics(truth, *x))
+    y = _rows(prior, 100, 63)
+    held = _log(tmp_path / "held.csv", prior, *y, rnea.inverse_dynamics(truth, *y))
+    identify(prior, fit, str(tmp_path / "id.yaml"), prior_weight=WEIGHT)
+    ident = rnea.load_robot(str(tmp_path / "id.yaml"))
+    rules = [link.get("mimic") for link in ident.to_dict()["links"]]
+    assert rules == [link.get("mimic") for link in prior.to_dict()["links"]]
+    assert sum(r is not None for r in rules) == 4
+    v = validate(ident, [held])
+    assert v.joints == [j.name for j in prior.coordinates.joints]
+    assert (v.metrics.nrms < 1e-6).all(), v.metrics.nrms
