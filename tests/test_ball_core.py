@@ -199,3 +199,31 @@ def test_every_instruction_set_gives_the_same_bits():
             np.testing.assert_array_equal(rnea.inverse_dynamics(model, q, qd, qdd), ref)
     finally:
         _core._use_isa(chosen)
+
+
+def test_balls_beside_a_mimic_joint_and_joint_terms():
+    """A mimic joint after a ball (its q and v columns differ), viscous friction on its
+    master and armature on it: the bits of the numpy map, the mimic's own torque too."""
+    frame = [[1, 0, 0, 0.2], [0, 1, 0, 0], [0, 0, 1, 0.3], [0, 0, 0, 1]]
+    model = rnea.from_dict({
+        "name": "mix", "links": [
+            {"name": "l1", "joint": "sh", "type": "ball", "center": [0.05, 0, -0.2],
+             "M": [[0, -1, 0, 0.1], [1, 0, 0, 0], [0, 0, 1, 0.5], [0, 0, 0, 1]], "mass": 2.0,
+             "inertia": [0.1, 0.2, 0.3]},
+            {"name": "l2", "joint": "j2", "M": frame, "A": [0, 1, 0, 0, 0, 0.2], "mass": 1.0,
+             "inertia": [0.1, 0.2, 0.3], "viscous": 0.3},
+            {"name": "l3", "joint": "j3", "M": frame, "A": [1, 0, 0, 0, 0, 0], "mass": 0.7,
+             "inertia": [0.1, 0.2, 0.3], "armature": 0.02,
+             "mimic": {"joint": "j2", "multiplier": -1.5, "offset": 0.2}},
+            {"name": "l4", "joint": "wr", "type": "ball", "M": frame, "mass": 0.4,
+             "inertia": [0.01, 0.02, 0.03]},
+        ],
+    }, "mix.yaml")  # fmt: skip
+    c = model.coordinates
+    assert (c.nq, c.nv, len(c.mimics), len(c.balls)) == (9, 7, 1, 2)
+    q, qd, qdd = _rows(model, 77, 21)
+    tau, own = rnea.inverse_dynamics(model, q, qd, qdd, mimic_torques=True)
+    tau_k = rnea.inverse_dynamics(reduced.kernel_model(model), *c.kernel_rows(q, qd, qdd))
+    np.testing.assert_array_equal(tau, reduced.forces(model, tau_k))
+    np.testing.assert_array_equal(own, tau_k[:, [m.joint for m in c.mimics]])
+    assert _close(tau, rnea.inverse_dynamics(model, q, qd, qdd, compiled=False))
