@@ -189,13 +189,16 @@ def torques(
     with closed loops (loops: in its YAML) reads its independent joints' columns and writes
     tau_NAME per actuated joint, each loop's wrench loop_NAME_.. and a singular column.
     """
-    from rnea.jobs.contacts import setup
     from rnea.jobs.torques import torques as run
 
-    plan = setup(
-        contacts, point=point, mu=mu, sole=sole, weights=weights,
-        contact_height=contact_height, contact_speed=contact_speed,
-    )  # fmt: skip
+    plan = None
+    if contacts or point or mu or sole or weights:
+        from rnea.jobs.contacts import setup  # the solver's modules only for contacts
+
+        plan = setup(
+            contacts, point=point, mu=mu, sole=sole, weights=weights,
+            contact_height=contact_height, contact_speed=contact_speed,
+        )  # fmt: skip
     model = load_model(robot, options)
     if model.loops is not None or actuated is not None:
         given = dict(out_dir=out_dir, dump_dir=dump_dir, ftip=ftip, loads=loads, jobs=jobs)
