@@ -11,6 +11,11 @@ read, so that defaults, classes and includes mean what MuJoCo says they mean.
   do not move);
 * a free joint on a child of the world makes the robot floating: {b} is that body's frame;
 * each link's ``joint`` is the MJCF joint's name; q counts from qpos0 (q = qpos - qpos0);
+* each named site is a frame (top-level ``frames``) of that name on its body's link (a
+  jointless body's site on the link it is welded to, the poses composed; a site on the
+  world or a body welded to it on the fixed base; one on the world of a floating robot is
+  left out, a warning); a site named like a link or another frame is ``NAME_site`` (a
+  warning); unnamed sites are left out;
 * dof_armature -> ``armature``, dof_damping -> ``viscous``, opt.gravity -> ``gravity``;
 * ``effort_limit``: the joint's ``actuatorfrcrange`` when limited, else the sum over the
   joint's actuators (joint transmission) of |gear| max|forcerange| (force-limited) or, for
@@ -284,6 +289,8 @@ def import_mjcf(path, source: str | None = None, name: str | None = None) -> tup
             )
             pair.append(frame)
         loops.append({"name": loop, "type": kind, "a": pair[0], "b": pair[1]})
+    taken = {"base", bname(root), *(e["name"] for e in out_links), *(f["name"] for f in frames)}
+    frames += _site_frames(mujoco, mm, owner, H, out_links, bool(free), taken, warnings)
     base_G = None
     if free:
         mass, com, inertia = lumped_inertia(parts[-1])
@@ -305,6 +312,8 @@ def import_mjcf(path, source: str | None = None, name: str | None = None) -> tup
     if free and base_G is not None:
         desc["base"] = "floating"
         desc["base_link"] = {"name": bname(root), "G": base_G.tolist()}
+    if frames:
+        desc["frames"] = frames
     if loops:
         if not actuated:
             raise RobotError(
@@ -313,7 +322,6 @@ def import_mjcf(path, source: str | None = None, name: str | None = None) -> tup
                 source,
                 "equality",
             )
-        desc["frames"] = frames
         desc["loops"] = loops
         desc["actuated"] = actuated
     return desc, warnings
@@ -384,6 +392,44 @@ def _equalities(mujoco, mm, jname, warnings: list, source):
         if mm.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT:
             actuated.append(jname(int(mm.actuator_trnid[a, 0])))
     return mimic, closures, list(dict.fromkeys(actuated))
+
+
+def _site_frames(mujoco, mm, owner, H, out_links, floating: bool, taken: set, warnings):
+    """The named sites as ``frames`` entries {name, link, M} (``link`` as the loops'
+    frames; the YAML's ``parent``): M (4, 4) the site's frame in its link's {i} (a body
+    welded to its parent moves with the parent's link: the poses composed), link ``base``
+    for a site on the world or a body welded to it (fixed base: M in {0}) or on the free
+    body or one welded to it (M in {b}). ``taken`` (the links', the base's and the
+    loops' frames' names) grows with each; a site named like one of them is renamed
+    ``<name>_site`` (a warning). Unnamed sites are left out, and so are world sites of a
+    floating robot (they do not move with it; a warning)."""
+    out = []
+    for s in range(mm.nsite):
+        name = mm.site(s).name
+        if not name:
+            continue
+        b = int(mm.site_bodyid[s])
+        o = None if b == 0 else owner[b]
+        if o is None and floating:
+            warnings.append(
+                f"site '{name}': on the world, not on the floating robot; left out of the frames"
+            )
+            continue
+        frame = name
+        k = 1
+        while frame in taken:
+            frame = f"{name}_site" if k == 1 else f"{name}_site{k}"
+            k += 1
+        if frame != name:
+            warnings.append(f"site '{name}': the name is taken (a link or frame); frame '{frame}'")
+        taken.add(frame)
+        if o is None or o == -1:  # {0} of a fixed base (H[0] the identity), {b} of a floating one
+            parent, M_o = "base", np.eye(4)
+        else:
+            parent, M_o = out_links[o]["name"], np.asarray(out_links[o]["M"])
+        X = H[b] @ _site_pose(mujoco, mm, s, True)
+        out.append({"name": frame, "link": parent, "M": (lie.inv_se3(M_o) @ X).tolist()})
+    return out
 
 
 def _site_pose(mujoco, mm, s: int, full: bool) -> np.ndarray:
