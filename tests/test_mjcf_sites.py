@@ -204,3 +204,44 @@ def test_a_contact_at_a_site_on_a_floating_robot(workdir):
     shift = np.cross(T[:, 1, :3, 3] - T[:, 0, :3, 3], f)
     np.testing.assert_allclose(site[:, moment], link[:, moment] + shift, rtol=0, atol=1e-9 * scale)
     assert np.abs(shift).max() > 1e-3
+
+
+LOOP = """<mujoco model="sites_and_loop">
+  <worldbody>
+    <body name="crank">
+      <joint name="crank" type="hinge" axis="0 1 0"/>
+      <geom type="capsule" fromto="0 0 0 0.1 0 0" size="0.01" mass="0.2"/>
+      <site name="crank" pos="0.05 0 0"/>
+      <site name="crank_site" pos="0.1 0 0"/>
+      <body name="coupler" pos="0.1 0 0">
+        <joint name="coupler" type="hinge" axis="0 1 0"/>
+        <geom type="capsule" fromto="0 0 0 0.3 0 0" size="0.01" mass="0.3"/>
+        <site name="pin_a" pos="0.3 0 0"/>
+      </body>
+    </body>
+    <body name="rocker" pos="0.3 0 0">
+      <joint name="rocker" type="hinge" axis="0 1 0"/>
+      <geom type="capsule" fromto="0 0 0 0 0 0.2" size="0.01" mass="0.25"/>
+    </body>
+  </worldbody>
+  <equality><connect name="pin" body1="coupler" body2="rocker" anchor="0.3 0 0"/></equality>
+  <actuator><motor joint="crank"/></actuator>
+</mujoco>
+"""
+
+
+def test_sites_named_like_links_or_loop_frames_are_renamed(tmp_path):
+    """Sites called like a link (crank, and then crank_site is taken by another site) or a
+    loop's frame (pin_a) get the next free NAME_site name; the loops keep their frames and
+    the robot loads with them all."""
+    from rnea.model.mjcf import import_mjcf
+
+    path = tmp_path / "loop.xml"
+    path.write_text(LOOP)
+    desc, warnings = import_mjcf(path)
+    names = [f["name"] for f in desc["frames"]]
+    assert names == ["pin_a", "pin_b", "crank_site2", "crank_site", "pin_a_site"]
+    assert desc["loops"] == [{"name": "pin", "type": "point", "a": "pin_a", "b": "pin_b"}]
+    assert sum("the name is taken" in w for w in warnings) == 2
+    model = rnea.load_robot(path)
+    assert [f.name for f in model.frames] == names

@@ -401,9 +401,11 @@ def _site_frames(mujoco, mm, owner, H, out_links, floating: bool, taken: set, wa
     for a site on the world or a body welded to it (fixed base: M in {0}) or on the free
     body or one welded to it (M in {b}). ``taken`` (the links', the base's and the
     loops' frames' names) grows with each; a site named like one of them is renamed
-    ``<name>_site`` (a warning). Unnamed sites are left out, and so are world sites of a
+    ``<name>_site`` (``<name>_site2``, ... past the names taken and the other sites'; a
+    warning). Unnamed sites are left out, and so are world sites of a
     floating robot (they do not move with it; a warning)."""
     out = []
+    own = {mm.site(s).name for s in range(mm.nsite)}  # a new name takes no other site's
     for s in range(mm.nsite):
         name = mm.site(s).name
         if not name:
@@ -417,7 +419,7 @@ def _site_frames(mujoco, mm, owner, H, out_links, floating: bool, taken: set, wa
             continue
         frame = name
         k = 1
-        while frame in taken:
+        while frame in taken or (frame != name and frame in own):
             frame = f"{name}_site" if k == 1 else f"{name}_site{k}"
             k += 1
         if frame != name:
