@@ -260,12 +260,18 @@ def contact_wrenches(
     except RneaError as exc:
         raise exc.naming("contacts") from None
     specs.append(kinematics._Frame(0, None))  # the base, for its placement
+    # On the kernel's own coordinates the wrenches' share of the torques is J^T x from the
+    # placements of the joints that carry the contacts; else a second inverse dynamics.
+    direct = getattr(model, "coordinates", None) is None or model.coordinates.trivial
+    carriers = sorted({j for f in specs[:k] for j in kinematics._ancestors(model, f.slot)})
+    if direct:
+        specs += [kinematics._Frame(j + 1, None) for j in carriers]
     _, qk, qdk, _, _ = kinematics._user_rows(model, q, qd, None, False, zeros=False)
     N = qk.shape[0]
     outputs = ("T",) if active is not None else ("T", "V")
     got = kinematics._compiled(model, qk, qdk, None, specs, "aligned", base, threads, *outputs)
     T = got["T"]
-    Rc, Rb, pb = T[:, :k, :3, :3], T[:, k, :3, :3], T[:, k, :3, 3]
+    Rc, pb = T[:, :k, :3, :3], T[:, k, :3, 3]
     point = np.array([c.point for c in contacts]).reshape(k, 3)
     # The point from the frame's origin, in {0} (none for points at the frames' origins).
     arm = (Rc * point[None, :, None, :]).sum(axis=3) if point.any() else np.zeros((N, k, 3))
@@ -291,10 +297,14 @@ def contact_wrenches(
             params=("weights",),
         )
     tau0 = dynamics.inverse_dynamics(model, q, qd, qdd, ftip, base=base, fext=fext, threads=threads)
-    r = tau0[:, :6]
-    b = np.concatenate(
-        [sum(Rb[:, :, j] * r[:, o + j, None] for j in range(3)) for o in (0, 3)], axis=1
-    )
+    r = tau0[:, :6].copy() if direct else tau0[:, :6]
+    # The base's and the carriers' placements as components of contiguous rows (3, 4, N):
+    # the passes below read one component of every row at a time.
+    placed = T[:, k:, :3, :].transpose(1, 2, 3, 0)
+    Rb0, rT = placed[0, :, :3], r.T
+    b = np.ascontiguousarray(
+        np.concatenate([_rotate(Rb0, rT[:3]), _rotate(Rb0, rT[3:])]).T
+    )  # fmt: skip
     x = np.zeros((N, k, 6))
     d = pc - pb[:, None]
     qp_rows = _constrained_rows(contacts, act)
@@ -304,14 +314,15 @@ def contact_wrenches(
         qp_ok[qp_rows] = _qp(
             contacts, d[qp_rows], act[qp_rows], w, b[qp_rows], Rc[qp_rows], x, qp_rows, threads
         )
-    # The kernel's loads: each wrench about {0}'s origin on the link its frame is fixed to.
-    loads = np.zeros((N, model.n + 1, 6)) if fext is None else np.array(fext, dtype=np.float64)
-    if loads.ndim == 2:
-        loads = np.broadcast_to(loads, (N, *loads.shape)).copy()
-    for c, f in enumerate(specs[:k]):
-        loads[:, f.slot, :3] += x[:, c, :3] + np.cross(pc[:, c], x[:, c, 3:])
-        loads[:, f.slot, 3:] += x[:, c, 3:]
-    tau = dynamics.inverse_dynamics(model, q, qd, qdd, ftip, base=base, fext=loads, threads=threads)
+    if direct:
+        tau = tau0
+        slot_of = {j: 1 + a for a, j in enumerate(carriers)}
+        _subtract_loads(model, tau, x, pc, specs[:k], placed, slot_of)
+    else:
+        tau = dynamics.inverse_dynamics(
+            model, q, qd, qdd, ftip, base=base, fext=_loads(model, fext, x, pc, specs[:k], N),
+            threads=threads,
+        )  # fmt: skip
     residual = tau[:, :6]
     weight = model.total_mass() * float(np.linalg.norm(model.gravity))
     scale = np.maximum(np.linalg.norm(r, axis=1), weight)
@@ -321,6 +332,56 @@ def contact_wrenches(
     if single:
         return ContactResult(*(a[0] for a in result))
     return result
+
+
+def _rotate(R, v) -> np.ndarray:
+    """R v (3, N) of R (3, 3, N) and v (3, N), components as rows."""
+    return R[:, 0] * v[0] + R[:, 1] * v[1] + R[:, 2] * v[2]
+
+
+def _rotate_back(R, v) -> np.ndarray:
+    """R^T v (3, N) of R (3, 3, N) and v (3, N)."""
+    return R[0] * v[0] + R[1] * v[1] + R[2] * v[2]
+
+
+def _subtract_loads(model, tau, x, pc, frames, placed, slot_of):
+    """tau (N, 6 + n) -= J^T x in place: the contact wrenches x (N, k, 6) ((m, f) in {0}'s
+    axes about the points pc (N, k, 3)) as loads on the links of ``frames``. ``placed``
+    (1 + a, 3, 4, N): the base's placement [R | p] in {0}, then those of the joints that
+    carry the contacts (joint j at ``slot_of[j]``). The base rows: the wrenches moved to
+    {b}'s origin and axes; joint j: its screw in {0} against each wrench it carries."""
+    X = np.ascontiguousarray(x.transpose(1, 2, 0))  # (k, 6, N)
+    pts = np.ascontiguousarray(pc.transpose(1, 2, 0))  # (k, 3, N)
+    Rb, pb = placed[0, :, :3], placed[0, :, 3]
+    moment = sum(X[c, :3] + np.cross(pts[c] - pb, X[c, 3:], axis=0) for c in range(len(X)))
+    tau[:, :3] -= _rotate_back(Rb, moment).T
+    tau[:, 3:6] -= _rotate_back(Rb, X[:, 3:].sum(axis=0)).T
+    for c, f in enumerate(frames):
+        m, force = X[c, :3], X[c, 3:]
+        for j in kinematics._ancestors(model, f.slot):
+            R, p = placed[slot_of[j], :, :3], placed[slot_of[j], :, 3]
+            # (w0, p x w0 + v0) . (m + pc x f, f) = w0 . (m + (pc - p) x f) + v0 . f
+            power = np.zeros(X.shape[2])
+            for screw, against in ((model.A[j, :3], None), (model.A[j, 3:], force)):
+                if not screw.any():
+                    continue
+                s0 = sum(R[:, i] * screw[i] for i in range(3) if screw[i])
+                if against is None:
+                    against = m + np.cross(pts[c] - p, force, axis=0)
+                power += (s0 * against).sum(axis=0)
+            tau[:, 6 + j] -= power
+
+
+def _loads(model, fext, x, pc, frames, N) -> np.ndarray:
+    """The kernel's loads (N, n + 1, 6): ``fext`` and each contact wrench about {0}'s
+    origin on the link its frame is fixed to."""
+    loads = np.zeros((N, model.n + 1, 6)) if fext is None else np.array(fext, dtype=np.float64)
+    if loads.ndim == 2:
+        loads = np.broadcast_to(loads, (N, *loads.shape)).copy()
+    for c, f in enumerate(frames):
+        loads[:, f.slot, :3] += x[:, c, :3] + np.cross(pc[:, c], x[:, c, 3:])
+        loads[:, f.slot, 3:] += x[:, c, 3:]
+    return loads
 
 
 def _solve(contacts, d, act, w, b, x):
