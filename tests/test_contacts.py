@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from mujoco_contacts import body_wrenches, check_right_sole, contact_loads
 
 import rnea
 from rnea.kernel.contacts import Contact
@@ -461,19 +462,7 @@ def _simulate_walker(steps=400):
         qpos, qvel = d.qpos.copy(), d.qvel.copy()
         d.ctrl[:] = kp * (ref - d.qpos[7:]) - kd * d.qvel[6:]
         mujoco.mj_step(mm, d)
-        W, count = np.zeros((2, 6)), np.zeros(2, int)
-        for i in range(d.ncon):
-            con = d.contact[i]
-            f6 = np.zeros(6)
-            mujoco.mj_contactForce(mm, d, i, f6)
-            frame = con.frame.reshape(3, 3)  # rows: the normal, then the tangents
-            f, t = frame.T @ f6[:3], frame.T @ f6[3:]
-            for k, body in enumerate(feet):
-                # The force acts on geom2 along the normal (from geom1 to geom2).
-                for geom, sign in ((con.geom1, -1.0), (con.geom2, 1.0)):
-                    if mm.geom_bodyid[geom] == body:
-                        W[k] += sign * np.r_[t + np.cross(con.pos, f), f]
-                        count[k] += 1
+        W, count = body_wrenches(contact_loads(mujoco, mm, d, feet), 2)
         rows.append((qpos, qvel, d.qacc.copy(), d.qfrc_actuator.copy(), W, count))
     return [np.array(x) for x in zip(*rows)]
 
@@ -484,31 +473,9 @@ def test_mujoco_walker_contact_wrenches_and_torques():
     contact wrench, and its joint torques are qfrc_actuator (the issue's margin is 2 % of
     the body weight RMS; they agree to rounding, 1e-9 of it, as MuJoCo's rows satisfy
     M qacc + c = qfrc_actuator + J^T f exactly)."""
-    from rnea.io.loads import quaternion_matrix
-
     qpos, qvel, qacc, actuator, W, count = _simulate_walker()
     model = rnea.load_robot(str(WALKER))
-    R = quaternion_matrix(qpos[:, 3:7])
-    w = qvel[:, 3:6]  # a free joint's qvel: the world velocity of the origin, w in {b}
-    v = np.einsum("nji,nj->ni", R, qvel[:, :3])
-    dv = np.einsum("nji,nj->ni", R, qacc[:, :3]) - np.cross(w, v)
-    base = rnea.BaseState(qpos[:, :7], np.c_[w, v], np.c_[qacc[:, 3:6], dv])
-    active = count > 0
-    res = rnea.contact_wrenches(
-        model, qpos[:, 7:], qvel[:, 6:], qacc[:, 6:], base=base,
-        contacts=["lf=left_foot", "rf=right_foot"], active=active,
-    )  # fmt: skip
-    rows = active[:, 1] & ~active[:, 0]
-    assert rows.sum() > 300
-    weight = model.total_mass() * np.linalg.norm(model.gravity)
-    mj = W[:, 1].copy()
-    mj[:, :3] -= np.cross(res.points[:, 1], mj[:, 3:])  # about rnea's contact point
-    err = res.wrenches[rows, 1] - mj[rows]
-    assert np.sqrt((err**2).sum(axis=1).mean()) < 1e-9 * weight
-    assert np.median(mj[rows, 5]) > 0.5 * weight  # the foot carries the robot
-    terr = res.tau[rows] - actuator[rows, 6:]
-    assert np.sqrt((terr**2).mean()) < 1e-9 * weight
-    assert res.ok[rows].all()
+    res = check_right_sole(model, qpos, qvel, qacc, actuator, W, count)
     assert np.abs(res.wrenches[:, 0]).max() == 0  # the left foot never touches
 
 
