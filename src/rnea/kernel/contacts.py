@@ -301,14 +301,16 @@ def contact_wrenches(
     # The base's and the carriers' placements as components of contiguous rows (3, 4, N):
     # the passes below read one component of every row at a time.
     placed = T[:, k:, :3, :].transpose(1, 2, 3, 0)
-    Rb0, rT = placed[0, :, :3], r.T
-    b = np.ascontiguousarray(
-        np.concatenate([_rotate(Rb0, rT[:3]), _rotate(Rb0, rT[3:])]).T
-    )  # fmt: skip
+    b = np.empty((N, 6))  # the residual in {0}'s axes
+    for s in _blocks(N):
+        Rb, rT = placed[0, :, :3, s], r[s].T
+        b[s, :3], b[s, 3:] = _rotate(Rb, rT[:3]).T, _rotate(Rb, rT[3:]).T
     x = np.zeros((N, k, 6))
     d = pc - pb[:, None]
     qp_rows = _constrained_rows(contacts, act)
-    _solve(contacts, d, act & ~qp_rows[:, None], w, b, x)
+    free = act & ~qp_rows[:, None]
+    for s in _blocks(N):  # row blocks: the per-row algebra's temporaries stay in cache
+        _solve(contacts, d[s], free[s], w, b[s], x[s])
     qp_ok = np.ones(N, dtype=bool)
     if qp_rows.any():
         qp_ok[qp_rows] = _qp(
@@ -317,7 +319,8 @@ def contact_wrenches(
     if direct:
         tau = tau0
         slot_of = {j: 1 + a for a, j in enumerate(carriers)}
-        _subtract_loads(model, tau, x, pc, specs[:k], placed, slot_of)
+        for s in _blocks(N):
+            _subtract_loads(model, tau[s], x[s], pc[s], specs[:k], placed[..., s], slot_of)
     else:
         tau = dynamics.inverse_dynamics(
             model, q, qd, qdd, ftip, base=base, fext=_loads(model, fext, x, pc, specs[:k], N),
@@ -332,6 +335,15 @@ def contact_wrenches(
     if single:
         return ContactResult(*(a[0] for a in result))
     return result
+
+
+#: Rows per block of the per-row algebra.
+BLOCK = 16384
+
+
+def _blocks(N: int):
+    """Slices of ``BLOCK`` rows covering N rows."""
+    return [slice(lo, lo + BLOCK) for lo in range(0, N, BLOCK)]
 
 
 def _rotate(R, v) -> np.ndarray:
