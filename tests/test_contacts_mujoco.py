@@ -193,3 +193,51 @@ def test_humanoid_on_two_soles():
     weight = _check_undetermined(mm, sim, forces, model, res, feet, rows)
     assert res.ok[rows].all()
     assert np.median(W[rows, :, 5].sum(axis=1)) > 0.9 * weight
+
+
+def test_cli_on_the_humanoid_log(workdir):
+    """``rnea torques --floating --contact`` on the humanoid's MuJoCo rows (a ball's
+    quaternion, rate and its derivative in its named columns; NAME_active columns): the
+    stance sole's wrench and the torques (a ball's NAME_mx..mz among them) are MuJoCo's
+    and the library's."""
+    from conftest import ok, read_csv
+
+    from rnea.io.columns import BASE_GROUPS, ColumnMap, joint_columns, output_columns
+
+    _mm, sim, _forces = _humanoid(left_up=True, steps=120)
+    qpos, qvel, qacc, actuator, W, count = sim
+    model = rnea.load_robot(str(HUMANOID))
+    header = ["t", *(c for g in BASE_GROUPS.values() for c in g)]
+    header += [c for g in ("q", "qd", "qdd") for c in joint_columns(ColumnMap(), g, model)]
+    header += ["lf_active", "rf_active"]
+    # MuJoCo's rows as they are: qvel, qacc of the free joint (linear first) as
+    # --base-velocity mujoco reads them.
+    twist, dtwist = np.c_[qvel[:, 3:6], qvel[:, :3]], np.c_[qacc[:, 3:6], qacc[:, :3]]
+    time = np.arange(len(qpos)) * 1e-3
+    data = np.column_stack(
+        [time, qpos[:, :7], twist, dtwist, qpos[:, 7:], qvel[:, 6:], qacc[:, 6:], count > 0]
+    )
+    lines = [",".join(header)] + [",".join(repr(float(x)) for x in row) for row in data]
+    Path("walk.csv").write_text("\n".join(lines) + "\n")
+    args = ["torques", str(HUMANOID), "walk.csv", "--base-velocity", "mujoco", "-o", "out.csv"]
+    ok([*args, "--contact", "lf=left_foot", "--contact", "rf=right_foot"])
+    out, got = read_csv("out.csv")
+    rows = (count[:, 1] > 0) & (count[:, 0] == 0)
+    assert rows.sum() > 60
+    weight = model.total_mass() * np.linalg.norm(model.gravity)
+    res = rnea.contact_wrenches(
+        model, qpos[:, 7:], qvel[:, 6:], qacc[:, 6:],
+        base=base_state(qpos, qvel, qacc), contacts=["lf=left_foot", "rf=right_foot"],
+        active=count > 0,
+    )  # fmt: skip
+    tau = got[:, [out.index(c) for c in output_columns(model, "tau")]]
+    np.testing.assert_allclose(tau, res.tau, atol=1e-9 * weight)
+    assert _rms(tau[rows] - actuator[rows, 6:]) < 1e-9 * weight
+    cols = [f"rf_{c}" for c in ("mx", "my", "mz", "fx", "fy", "fz")]
+    np.testing.assert_allclose(
+        got[:, [out.index(c) for c in cols]], res.wrenches[:, 1], atol=1e-9 * weight
+    )
+    mj = W[:, 1].copy()
+    mj[:, :3] -= np.cross(res.points[:, 1], mj[:, 3:])
+    assert _rms(got[rows][:, [out.index(c) for c in cols]] - mj[rows]) < 1e-9 * weight
+    assert (got[rows, out.index("contact_ok")] == 1).all()
