@@ -1,5 +1,5 @@
 """rnea excite on robots with mimic joints (the independent joints excited, the regressor
-of the coordinates) and its one-line refusal of ball joints.
+of the coordinates); ball joints in test_excite_ball.py.
 
 Reference: the same arm without its mimic keys (five independent joints), its regressor
 at the kernel rows mapped by hand (q_j = a q_m + b along the chain j2 -> j3 -> j5) and
@@ -119,10 +119,3 @@ def test_cli_excite_a_mimic_robot_then_torques(workdir):
     model = rnea.load_robot(str(ARM))
     want = rnea.inverse_dynamics(model, rows[:, 1:4], rows[:, 4:7], rows[:, 7:10])
     np.testing.assert_allclose(read_csv("tau.csv")[1][:, 1:], want, rtol=1e-9, atol=1e-9)
-
-
-def test_excite_refuses_ball_joints_in_one_line(workdir, fails):
-    robot = DATA / "ball_chain.xml"
-    fails(["excite", robot, "-o", "OUT", "--q-limits", "-1:1"], "does not take ball joints", "s1")
-    with pytest.raises(rnea.RneaError, match="ball_chain has s1, s2, s3"):
-        ex.joint_limits(rnea.load_robot(str(robot)), "-1:1", "1", "1")

@@ -63,6 +63,14 @@ from .options import (
     metavar="X[,...]",
     help="Largest |qdd| (rad/s^2, m/s^2), one or one per joint; default 10 (said on stderr).",
 )
+@click.option(
+    "--ball-limit",
+    type=float,
+    default=None,
+    metavar="RAD",
+    help="A ball joint's largest rotation |r| from its home orientation (0 < RAD < pi); "
+    "default 2 (said on stderr).",
+)
 @friction_option(
     "Optimise the regressor with the joint terms' columns too (as `rnea "
     "identify --friction` fits them). " + FRICTION_HELP
@@ -87,6 +95,7 @@ def excite(
     q_limits,
     qd_limits,
     qdd_limits,
+    ball_limit,
     friction,
     seed,
     debug,
@@ -104,7 +113,14 @@ def excite(
 
     A robot with mimic joints: the series are its independent joints' (their columns, the
     regressor of those coordinates); each mimic follows its master, and the limits taken
-    from the robot are narrowed so that it stays inside its own. Ball joints are refused.
+    from the robot are narrowed so that it stays inside its own.
+
+    A robot with ball joints: each ball turns as q = q_home (x) exp(r(t)), r a Fourier
+    series per component of the rotation vector (optimised with the others), |r| <=
+    --ball-limit; its columns are the quaternion {name}_qw..qz and the child's angular
+    velocity and acceleration in the child frame, {name}_wx..wz, {name}_dwx..dwz (exact).
+    A ball's --q-limits entry is not used; its --qd-limits and --qdd-limits entries bound
+    each component of r's rates (|w| <= |r'|).
     """
     from rnea.jobs.excite import excite as run
     from rnea.jobs.excite import joint_limits, write_excitation
@@ -112,7 +128,7 @@ def excite(
 
     model = load_model(robot, options)
     check_outputs(model, "-", [output])
-    limits = joint_limits(model, q_limits, qd_limits, qdd_limits)
+    limits = joint_limits(model, q_limits, qd_limits, qdd_limits, ball_limit=ball_limit)
     result = run(
         model,
         harmonics=harmonics,
@@ -124,7 +140,7 @@ def excite(
         seed=seed,
         precision=options.precision,
     )
-    write_excitation(result, output, options.precision)
+    write_excitation(result, output, options.precision, model)
     for note in result.notes:
         click.echo(f"rnea: note: {in_flags(note)}", err=True)
     span = result.t[-1] if result.t.size else 0.0

@@ -26,6 +26,11 @@ SLSQP (scipy) keeps them, each times the ratio of the trajectory's true peak to 
 at the previous solution (a few rounds, so the bounds tighten to the true peaks); at the end
 each joint's amplitudes are scaled down if needed so that the written rows are within the
 limits exactly.
+
+A ball joint turns as q = q_home (x) exp(r(t)), r (3,) a series of the same kind per
+component (three series coordinates, :func:`series_coordinates`), each component within
++-ball_limit / sqrt(3) so that |r| <= ball_limit < pi; its rows are the quaternion and
+the exact w = J_r(r) r_dot and dw (:func:`ball_motion`), the regressor that of those rows.
 """
 
 from __future__ import annotations
@@ -48,6 +53,9 @@ ROUNDS = 3
 DEFAULT_QDD_LIMIT = 10.0
 #: A fraction of each limit kept free (round-off of the written rows).
 MARGIN = 1e-9
+#: The largest rotation of a ball joint from its home orientation taken when none is
+#: given, |r| (rad): away from |r| = pi, where the rotation vector wraps round.
+DEFAULT_BALL_LIMIT = 2.0
 
 
 def _scipy():
@@ -145,7 +153,9 @@ def _joint_values(text, n: int, flag: str, pair: bool):
     return arr
 
 
-def joint_limits(model: Model, q=None, qd=None, qdd=None, urdf=None, notes=None) -> Limits:
+def joint_limits(
+    model: Model, q=None, qd=None, qdd=None, urdf=None, notes=None, ball_limit=None
+) -> Limits:
     """The limits of the excitation: each given one (``q`` "LO:HI[,...]" or (n, 2), ``qd``,
     ``qdd`` "X[,...]" or (n,)), else the robot's (its ``position_limit`` and
     ``velocity_limit``, which a URDF's ``<limit lower upper velocity>`` become on import;
@@ -154,7 +164,11 @@ def joint_limits(model: Model, q=None, qd=None, qdd=None, urdf=None, notes=None)
     callers, gets it too); a position or velocity limit known nowhere is an error naming
     its argument. A robot with mimic joints: the limits are its independent joints' (one
     per coordinate, as ``q`` gives them), those taken from the robot narrowed so that each
-    mimic joint stays inside its own known limits too (said in the notes).
+    mimic joint stays inside its own known limits too (said in the notes). A robot with
+    ball joints: the limits are per series coordinate (:func:`series_coordinates`; a
+    ball's ``q``, ``qd``, ``qdd`` entry, one per independent joint, is that of its three
+    rotation-vector components, its position range +-``ball_limit`` / sqrt(3) per
+    component so that |r| <= ``ball_limit``).
 
     Args:
         model: The robot.
@@ -163,14 +177,17 @@ def joint_limits(model: Model, q=None, qd=None, qdd=None, urdf=None, notes=None)
         qdd: Acceleration limits, "X[,...]" or (n,) (rad/s^2 or m/s^2).
         urdf: A URDF file whose ``<limit>`` fills in what the model lacks.
         notes: A list that also gets the notes.
+        ball_limit: The largest rotation |r| of a ball joint from its home (rad; default
+            :data:`DEFAULT_BALL_LIMIT`).
 
     Returns:
         The limits per joint (a :class:`Limits`).
 
     Raises:
         RneaError: A malformed limit, or a position or velocity limit known nowhere."""
-    refuse_balls(model)
     coords = model.coordinates
+    if coords.balls:
+        return _ball_limits(model, q, qd, qdd, urdf, notes, ball_limit)
     # The kernel joint of each coordinate (the independent joints: mimic joints have none).
     kernel = [j.kernel[0] for j in coords.joints] if not coords.trivial else range(model.n)
     n = len(kernel)
@@ -209,41 +226,109 @@ def joint_limits(model: Model, q=None, qd=None, qdd=None, urdf=None, notes=None)
                 vl[j] = v
         if mimic_ranges is not None:
             vl = _narrowed(vl, mimic_ranges[1], names, "velocity", said)
-        missing = [names[j] for j in range(n) if not np.isfinite(vl[j])]
-        if missing:
-            raise RneaError(
-                f"no joint velocity limits known for {model.name} (none for "
-                f"{', '.join(missing[:4])}{', ...' if len(missing) > 4 else ''}): "
-                "give `qd` X (every joint) or X1,X2,... (one per joint)",
-                params=("qd",),
-            )
+        _no_velocity_limit(model, [names[j] for j in range(n) if not np.isfinite(vl[j])])
     if al is None:
-        al = np.full(n, DEFAULT_QDD_LIMIT)
-        said.append(
-            Worded(
-                f"no acceleration limits known for {model.name}: |qdd| <= "
-                f"{DEFAULT_QDD_LIMIT:g} rad/s^2 (m/s^2) per joint (`qdd` to choose)",
-                ("qdd",),
-            )
-        )
+        al = _default_acceleration(model, n, said)
     if notes is not None:
         notes.extend(said)
     return Limits(ql[:, 0].copy(), ql[:, 1].copy(), vl, al, said)
 
 
-def refuse_balls(model: Model):
-    """A one-line error for a robot with ball joints: a Fourier series per coordinate
-    cannot keep a quaternion of unit norm, and the rotation's limits have no per-axis
-    form that a series of angles could follow."""
-    balls = [b.name for b in model.coordinates.balls]
-    if balls:
-        shown = ", ".join(balls[:4]) + (", ..." if len(balls) > 4 else "")
+def _no_velocity_limit(model: Model, missing: list, more: str = ""):
+    """The error of joints ``missing`` without a velocity limit (none: nothing)."""
+    if missing:
         raise RneaError(
-            f"rnea excite does not take ball joints ({model.name} has {shown}): its "
-            "Fourier series are per scalar joint (a quaternion would leave the unit "
-            "sphere); excite a model with hinges in their place",
-            model.source or None,
+            f"no joint velocity limits known for {model.name} (none for "
+            f"{', '.join(missing[:4])}{', ...' if len(missing) > 4 else ''}): "
+            f"give `qd` X (every joint) or X1,X2,... (one per joint{more})",
+            params=("qd",),
         )
+
+
+def _default_acceleration(model: Model, n: int, said: list) -> np.ndarray:
+    """:data:`DEFAULT_QDD_LIMIT` for ``n`` joints, said in ``said``."""
+    said.append(
+        Worded(
+            f"no acceleration limits known for {model.name}: |qdd| <= "
+            f"{DEFAULT_QDD_LIMIT:g} rad/s^2 (m/s^2) per joint (`qdd` to choose)",
+            ("qdd",),
+        )
+    )
+    return np.full(n, DEFAULT_QDD_LIMIT)
+
+
+def _ball_limits(model: Model, q, qd, qdd, urdf, notes, ball_limit) -> Limits:
+    """:func:`joint_limits` of a robot with ball joints: one entry of ``q``, ``qd``,
+    ``qdd`` per independent joint, expanded to the series coordinates (a ball's to its
+    three components, its position range from ``ball_limit``)."""
+    coords = model.coordinates
+    joints = coords.joints
+    n = len(joints)
+    limit = DEFAULT_BALL_LIMIT if ball_limit is None else ball_limit
+    if not (isinstance(limit, (int, float)) and math.isfinite(limit) and 0 < limit < math.pi):
+        raise RneaError(
+            f"`ball_limit`: expected a rotation in (0, pi) rad, got {limit!r}",
+            params=("ball_limit",),
+        )
+    ql = _per_joint(q, n, "q", True)
+    vl = _per_joint(qd, n, "qd", False)
+    al = _per_joint(qdd, n, "qdd", False)
+    said: list = []
+    from_urdf = urdf_limits(urdf, model.joint_names) if urdf is not None else {}
+    width = [3 if j.kind == "ball" else 1 for j in joints]
+    if ql is None:
+        ql = np.full((n, 2), np.nan)
+        for i, j in enumerate(joints):
+            if j.kind == "ball":
+                continue
+            k = j.kernel[0]
+            lo, hi = (float(x) for x in model.position_limit[k])
+            if not (math.isfinite(hi - lo) and hi > lo):
+                lo, hi, _ = from_urdf.get(model.joint_names[k], (None, None, None))
+            if lo is not None and hi is not None and hi > lo:
+                ql[i] = lo, hi
+        missing = [
+            j.name for i, j in enumerate(joints) if j.kind != "ball" and np.isnan(ql[i]).any()
+        ]
+        if missing:
+            raise RneaError(
+                f"no joint position limits known for {model.name} (no position_limit "
+                f"with lower < upper for {', '.join(missing[:4])}"
+                f"{', ...' if len(missing) > 4 else ''}): give `q` LO:HI (every joint) or "
+                "LO:HI,LO:HI,... (one per joint)",
+                params=("q",),
+            )
+    if vl is None:
+        vl = np.full(n, np.inf)
+        for i, j in enumerate(joints):
+            if j.kind == "ball":
+                continue  # no velocity limit of a ball is known: `qd` gives it
+            vl[i] = model.velocity_limit[j.kernel[0]]
+            v = from_urdf.get(j.name, (None, None, None))[2]
+            if v is not None and not np.isfinite(vl[i]):
+                vl[i] = v
+        _no_velocity_limit(
+            model,
+            [j.name for i, j in enumerate(joints) if not np.isfinite(vl[i])],
+            "; a ball's bounds each component of its rotation vector's rate",
+        )
+    if al is None:
+        al = _default_acceleration(model, n, said)
+    balls = ", ".join(b.name for b in coords.balls)
+    said.append(
+        Worded(
+            f"ball joints ({balls}): q = q_home (x) exp(r), each component of r within "
+            f"+-{limit / math.sqrt(3):.6g} rad so that |r| <= {limit:g} rad (`ball_limit` "
+            "to choose); the velocity and acceleration limits bound r's rates",
+            ("ball_limit",),
+        )
+    )
+    ball = np.array([j.kind == "ball" for j in joints])
+    ql[ball] = (-limit / math.sqrt(3), limit / math.sqrt(3))
+    if notes is not None:
+        notes.extend(said)
+    ql, vl, al = (np.repeat(x, width, axis=0) for x in (ql, vl, al))
+    return Limits(ql[:, 0].copy(), ql[:, 1].copy(), vl, al, said)
 
 
 def _mimic_limits(model: Model, from_urdf: dict):
@@ -392,6 +477,88 @@ class Fourier:
 
 
 # ---------------------------------------------------------------------------------------
+# Ball joints: a series of the rotation vector
+
+
+def _hat(v) -> np.ndarray:
+    """[v]x (N, 3, 3) of vectors v (N, 3)."""
+    out = np.zeros((v.shape[0], 3, 3))
+    out[:, 0, 1], out[:, 0, 2], out[:, 1, 2] = -v[:, 2], v[:, 1], -v[:, 0]
+    out[:, 1, 0], out[:, 2, 0], out[:, 2, 1] = v[:, 2], -v[:, 1], v[:, 0]
+    return out
+
+
+def ball_motion(r, rd, rdd):
+    """The ball's coordinates of the rotation vector r(t) (N, 3) and its rates rd, rdd (N,
+    3): the quaternion exp(r) (N, 4), the child's angular velocity w = J_r(r) rd (N, 3)
+    and dw = J_r(r) rdd + dJ_r/dt rd (N, 3), both in the child frame (rad/s, rad/s^2),
+    exactly. J_r = I - alpha K + beta K^2, K = [r]x, alpha = (1 - cos t) / t^2,
+    beta = (t - sin t) / t^3, t = |r|: the right Jacobian of SO(3), d/dt exp(r) =
+    exp(r) (x) (0, w) / 2 (the body-frame velocity of :func:`rnea.model.ball.integrate`
+    and :func:`rnea.model.ball.difference`, MuJoCo's qvel)."""
+    from ..model import ball
+
+    r, rd, rdd = (np.asarray(x, dtype=np.float64) for x in (r, rd, rdd))
+    th = np.linalg.norm(r, axis=1)
+    t2 = th * th
+    # Series below 0.02 rad, where the closed forms lose digits (error < 1e-12 there).
+    small = th < 0.02
+    ts = np.where(small, 1.0, th)
+    alpha = np.where(small, 0.5 - t2 / 24.0 + t2 * t2 / 720.0, (1.0 - np.cos(ts)) / ts**2)
+    beta = np.where(small, 1.0 / 6.0 - t2 / 120.0 + t2 * t2 / 5040.0, (ts - np.sin(ts)) / ts**3)
+    # d alpha / dt / t and d beta / dt / t, so that their rates are these times r . rd.
+    da = np.where(
+        small,
+        -1.0 / 12.0 + t2 / 180.0,
+        (ts * np.sin(ts) - 2.0 * (1.0 - np.cos(ts))) / ts**4,
+    )
+    db = np.where(
+        small,
+        -1.0 / 60.0 + t2 / 1260.0,
+        ((1.0 - np.cos(ts)) * ts - 3.0 * (ts - np.sin(ts))) / ts**5,
+    )
+    K, Kd = _hat(r), _hat(rd)
+    K2 = K @ K
+    J = np.eye(3) - alpha[:, None, None] * K + beta[:, None, None] * K2
+    rate = np.einsum("ni,ni->n", r, rd)[:, None, None]
+    Jd = (
+        -rate * da[:, None, None] * K
+        - alpha[:, None, None] * Kd
+        + rate * db[:, None, None] * K2
+        + beta[:, None, None] * (Kd @ K + K @ Kd)
+    )
+    w = np.einsum("nij,nj->ni", J, rd)
+    dw = np.einsum("nij,nj->ni", J, rdd) + np.einsum("nij,nj->ni", Jd, rd)
+    return ball.exp(r), w, dw
+
+
+def series_coordinates(model: Model):
+    """The coordinates the series run in: one per velocity coordinate of ``model`` (nv),
+    a scalar joint's its own and a ball's the three components of its rotation vector r,
+    q = q_home (x) exp(r) (q_home its home orientation, the identity quaternion)."""
+    return model.coordinates.nv
+
+
+def to_coordinates(model: Model, s, sd, sdd):
+    """The rows q (N, nq), qd, qdd (N, nv) of the series' values s, sd, sdd (N, nv)
+    (:func:`series_coordinates`): the same arrays for a robot without ball joints, else
+    each ball's quaternion, w and dw (:func:`ball_motion`)."""
+    coords = model.coordinates
+    if not coords.balls:
+        return s, sd, sdd
+    N = s.shape[0]
+    q = np.empty((N, coords.nq))
+    qd, qdd = np.array(sd, copy=True), np.array(sdd, copy=True)
+    for j in coords.joints:
+        v = slice(j.v0, j.v0 + 3)
+        if j.kind == "ball":
+            q[:, j.q0 : j.q0 + 4], qd[:, v], qdd[:, v] = ball_motion(s[:, v], sd[:, v], sdd[:, v])
+        else:
+            q[:, j.q0] = s[:, j.v0]
+    return q, qd, qdd
+
+
+# ---------------------------------------------------------------------------------------
 # The condition number and its gradient
 
 
@@ -417,7 +584,7 @@ def structure(
     nv = model.coordinates.nv  # the regressor of the coordinates (a mimic joint has none)
     q = rng.uniform(-math.pi, math.pi, (rows, nv))
     qd, qdd = rng.normal(size=(2, rows, nv))
-    Y = reg.regressor(model, q, qd, qdd, friction=friction, threads=1)
+    Y = reg.regressor(model, *to_coordinates(model, q, qd, qdd), friction=friction, threads=1)
     W = Y.reshape(rows * nv, -1)
     d = np.linalg.norm(W, axis=0)
     cols = np.flatnonzero(d > 1e-13 * d.max())
@@ -469,9 +636,8 @@ class Objective:
     def _Y(self, q, qd, qdd):
         from ..kernel import regressor as reg
 
-        return reg.regressor(self.model, q, qd, qdd, friction=self.friction, threads=1)[
-            :, :, self.base
-        ]
+        rows = to_coordinates(self.model, q, qd, qdd)
+        return reg.regressor(self.model, *rows, friction=self.friction, threads=1)[:, :, self.base]
 
     def __call__(self, x):
         self._compute(x)
@@ -530,8 +696,11 @@ class Objective:
 class Excitation:
     """The result of :func:`excite`.
 
-    t (N,), q, qd, qdd (N, n)   the rows written (s, rad, rad/s, rad/s^2)
-    q0 (n,), a, b (n, H)        the series' coefficients (see the module docstring)
+    t (N,), q, qd, qdd (N, n)   the rows written (s, rad, rad/s, rad/s^2); a robot's
+                                coordinates, q (N, nq) and qd, qdd (N, nv) (a ball's
+                                quaternion, w and dw in the child frame)
+    q0 (n,), a, b (n, H)        the series' coefficients (see the module docstring; a
+                                ball's are its rotation vector's, :func:`ball_motion`)
     f_base, harmonics           its base frequency (Hz) and number of harmonics
     condition                   the regressor's condition number over the rows (as
                                 identify reports it, :func:`condition`)
@@ -661,7 +830,6 @@ def excite(
     Raises:
         RneaError: A floating base, an argument out of range, or no scipy (the error
             names the extra to install)."""
-    refuse_balls(model)
     from ..kernel import regressor as reg  # noqa: F401  (the compiled core, loaded once)
     from .table import refuse_floating
 
@@ -704,7 +872,8 @@ def excite(
         )
     if limits is None:
         raise RneaError("excite needs the joint limits (see joint_limits)")
-    nv = model.coordinates.nv  # the coordinates: a mimic joint follows its master
+    # The coordinates: a mimic joint follows its master, a ball's rotation vector has 3.
+    nv = series_coordinates(model)
     series = Fourier(nv, int(harmonics), float(f_base))
     rng = np.random.default_rng(seed)
     shape = structure(model, friction, seed=seed)
@@ -715,7 +884,7 @@ def excite(
     obj = Objective(model, series, t_opt, shape, friction)
     x0 = random_start(series, limits, rng)
     t_all = np.arange(rows) / rate
-    q, qd, qdd = series.evaluate(x0, t_all)
+    q, qd, qdd = to_coordinates(model, *series.evaluate(x0, t_all))
     start_cond = condition(model, q, qd, qdd, shape, friction)
     x = x0
     ratios = [np.ones(nv)] * 3
@@ -765,11 +934,11 @@ def excite(
             ]
     margin = MARGIN if precision is None else max(MARGIN, 10.0 ** (1 - precision))
     x = fit_inside(series, x, t_all, limits, margin)
-    q, qd, qdd = series.evaluate(x, t_all)
+    q, qd, qdd = to_coordinates(model, *series.evaluate(x, t_all))
     cond = condition(model, q, qd, qdd, shape, friction)
     if not cond < start_cond:  # the optimiser found nothing better: keep the start
         x = fit_inside(series, x0, t_all, limits, margin)
-        q, qd, qdd = series.evaluate(x, t_all)
+        q, qd, qdd = to_coordinates(model, *series.evaluate(x, t_all))
         cond = condition(model, q, qd, qdd, shape, friction)
     q0, a, b = series.coefficients(x)
     return Excitation(
@@ -790,15 +959,24 @@ def excite(
     )
 
 
-def write_excitation(result: Excitation, dest, precision: int | None = None):
-    """The rows as a table: t, q1..qn, qd1..qdn, qdd1..qddn (what ``rnea torques`` reads)."""
+def write_excitation(result: Excitation, dest, precision: int | None = None, model=None):
+    """The rows as a table: t, q1..qn, qd1..qdn, qdd1..qddn (what ``rnea torques`` reads);
+    a ``model`` with ball joints: its coordinates' columns (a ball's {name}_qw..qz,
+    {name}_wx..wz, {name}_dwx..dwz)."""
     from ..io.outputs import OutputSet
     from ..io.writer import TableWriter
     from ..trajectory import trajectory_header
 
-    n = result.q.shape[1]
+    if model is not None and model.coordinates.balls:
+        from ..io.columns import ColumnMap, joint_columns
+
+        header = ["t"] + [
+            c for g in ("q", "qd", "qdd") for c in joint_columns(ColumnMap(), g, model)
+        ]
+    else:
+        header = trajectory_header(result.q.shape[1])
     with OutputSet() as out:
-        w = out.add(TableWriter(dest, trajectory_header(n), precision))
+        w = out.add(TableWriter(dest, header, precision))
         w.write([result.t, *list(result.q.T), *list(result.qd.T), *list(result.qdd.T)])
 
 
@@ -807,12 +985,15 @@ __all__ = [
     "Fourier",
     "Limits",
     "Structure",
+    "ball_motion",
     "condition",
     "excite",
     "fit_inside",
     "joint_limits",
     "random_start",
+    "series_coordinates",
     "structure",
+    "to_coordinates",
     "urdf_limits",
     "write_excitation",
 ]
