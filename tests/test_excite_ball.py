@@ -89,7 +89,7 @@ def test_excite_balls_writes_exact_velocities_and_lowers_the_condition():
     limits = ex.joint_limits(model, "-1:1", "1", "3", ball_limit=1.5)
     h = 1e-3
     res = ex.excite(
-        model, harmonics=2, f_base=0.5, duration=0.4, rate=1 / h, limits=limits, maxiter=5
+        model, harmonics=2, f_base=0.5, duration=0.4, rate=1 / h, limits=limits, maxiter=3
     )
     assert res.q.shape == (401, model.coordinates.nq)
     assert res.qd.shape == (401, 10)
@@ -144,6 +144,33 @@ def test_cli_excite_a_ball_robot_then_torques(workdir):
     assert tau_header == ["t", "sa_mx", "sa_my", "sa_mz", "tau2"]
     want = rnea.inverse_dynamics(model, q, qd, qdd)
     np.testing.assert_allclose(tau[:, 1:], want, rtol=1e-9, atol=1e-9)
+    home = np.tile([1.0, 0, 0, 0], (len(q), 1))
+    assert np.linalg.norm(ball.difference(home, q[:, :4]), axis=1).max() <= 1.2
+
+
+def test_excite_ball_velocities_are_mujocos_qvel(tmp_path):
+    # MuJoCo's own finite difference of the written quaternions (mj_differentiatePos, the
+    # qvel that takes one row to the next) against the written w, to the stencil's order.
+    mujoco = pytest.importorskip("mujoco")
+    mj = mujoco.MjModel.from_xml_string(SMALL)
+    (tmp_path / "ball_hinge.xml").write_text(SMALL)
+    model = rnea.load_robot(str(tmp_path / "ball_hinge.xml"))
+    limits = ex.joint_limits(model, "-1:1", "2", "5")
+    h = 1e-3
+    res = ex.excite(
+        model, harmonics=2, f_base=1.0, duration=0.2, rate=1 / h, limits=limits, maxiter=3
+    )
+    qpos = res.q  # MuJoCo's qpos order: the ball's quaternion, then the hinge
+    assert qpos.shape[1] == mj.nq
+
+    def qvel(k):
+        out = np.empty((len(qpos) - 4, mj.nv))
+        for i in range(2, len(qpos) - 2):
+            mujoco.mj_differentiatePos(mj, out[i - 2], h, qpos[i], qpos[i + k])
+        return out  # the chart's displacement to row i + k, over h
+
+    fd = (-qvel(2) + 8 * qvel(1) - 8 * qvel(-1) + qvel(-2)) / 12
+    np.testing.assert_allclose(fd, res.qd[2:-2], rtol=0, atol=1e-6)
 
 
 def test_excite_ball_limit_out_of_range_is_one_line(workdir, fails):
