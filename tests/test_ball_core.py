@@ -1,14 +1,13 @@
 """Inverse dynamics of a robot with ball joints maps its rows inside the compiled core
-(rnea.kernel.core.coordinate_map with balls): the positioning angles are numpy's arctan2 of
-the arguments the core computes as rnea.model.ball.angles does, the velocity joints' rows
-(w, dw less the velocity product) are staged into the lanes, and the recursion skips the
-terms that are zero by construction (still positioning joints, velocity joints at angle 0
-whose transform is the identity, massless virtual links). So the bits are those of the
-numpy map around the kernel (Coordinates.kernel_rows, the kernel, reduced.forces), with
-loads, tip wrenches, gravity vectors, a floating base and joint terms, on every thread
-count, lane position and batch split; with a Coulomb term 1e-13 relative (libm's tanh in
-the core, numpy's in the map). The Python reference kernel (compiled=False) is the
-independent check, to 1e-13 relative.
+(rnea.kernel.core.coordinate_map with balls): the positioning joints take sin and cos of
+their angles straight from the quaternion's rotation (no angles, no atan2), the velocity
+joints' rows (w, dw less the velocity product) are staged into the lanes, and the
+recursion skips the terms that are zero by construction (still positioning joints,
+velocity joints at angle 0 whose transform is the identity, massless virtual links). The
+numpy map around the kernel (Coordinates.kernel_rows, the kernel, reduced.forces) and the
+Python reference kernel (compiled=False) agree to 1e-13 relative, with loads, tip
+wrenches, gravity vectors, a floating base and joint terms; the core's bits are the same on
+every thread count, lane position, batch split and instruction set.
 """
 
 from __future__ import annotations
@@ -105,50 +104,53 @@ CASES = ["chain", "humanoid", "floating", "terms", "coulomb"]
 
 
 @pytest.mark.parametrize("name", CASES)
-def test_the_cores_ball_map_gives_the_bits_of_the_numpy_map(name):
+def test_the_cores_ball_map_agrees_with_the_numpy_map(name):
     model, kw = _case(name)
     assert core.coordinate_map(model).balls == len(model.coordinates.balls) > 0
     q, qd, qdd = _rows(model, 149, 3)
     ftip = kw.pop("ftip", None)
     tau = rnea.inverse_dynamics(model, q, qd, qdd, ftip, **kw)
-    ref = _numpy_map(model, q, qd, qdd, ftip, **kw)
-    if name == "coulomb":  # libm's tanh in the core, numpy's in the map
-        assert _close(tau, ref)
-    else:
-        np.testing.assert_array_equal(tau, ref)
+    # sin and cos from R in the core, of ball.angles's atan2 in the numpy map
+    assert _close(tau, _numpy_map(model, q, qd, qdd, ftip, **kw))
     # The independent check: the Python reference kernel on the numpy map.
     py = rnea.inverse_dynamics(model, q, qd, qdd, ftip, compiled=False, **kw)
     assert _close(tau, py)
 
 
-def test_the_angles_are_those_of_ball_angles():
-    """The core's atan2 arguments give ball.angles's bits, at gimbal lock and for a zero
-    quaternion too; without a locked row in the call, the same with one row at a time."""
+def test_the_sines_and_cosines_are_those_of_ball_angles():
+    """The core's sin and cos of the positioning angles: those of ball.angles to rounding
+    (at gimbal lock and for a zero quaternion too), unit pairs, and the product of the three
+    rotations is the quaternion's R; a row's values do not depend on the rows beside it."""
     from rnea.model import ball
 
     model = rnea.load_robot(str(DATA / "ball_humanoid.xml"))
     c = model.coordinates
     q, _, _ = _rows(model, 40, 5)
+    q[3, c.balls[1].q0 : c.balls[1].q0 + 4] = [1.0, 0.0, -1.0, 0.0]  # b = -pi/2
     cmap = core.coordinate_map(model)
     quats = np.stack([q[:, b.q0 : b.q0 + 4] for b in c.balls], axis=1)
-    np.testing.assert_array_equal(core.ball_angles(cmap, q), ball.angles(quats))
-    free = q[3:]
-    np.testing.assert_array_equal(
-        core.ball_angles(cmap, free), ball.angles(quats[3:])
-    )  # fmt: skip
-    R = ball.rotation(quats[1:2, 0])[0]
-    a, b, g = core.ball_angles(cmap, q)[1, 0]
-    Rx = np.array([[1, 0, 0], [0, np.cos(a), -np.sin(a)], [0, np.sin(a), np.cos(a)]])
-    Ry = np.array([[np.cos(b), 0, np.sin(b)], [0, 1, 0], [-np.sin(b), 0, np.cos(b)]])
-    Rz = np.array([[np.cos(g), -np.sin(g), 0], [np.sin(g), np.cos(g), 0], [0, 0, 1]])
+    S, C = core.ball_sincos(cmap, q)
+    angles = ball.angles(quats)
+    np.testing.assert_allclose(S, np.sin(angles), rtol=0, atol=1e-15)
+    np.testing.assert_allclose(C, np.cos(angles), rtol=0, atol=1e-15)
+    np.testing.assert_allclose(S * S + C * C, 1.0, rtol=0, atol=1e-15)
+    R = ball.rotation(quats.reshape(-1, 4)).reshape(*quats.shape[:2], 3, 3)
+    sa, sb, sg = np.moveaxis(S, -1, 0)
+    ca, cb, cg = np.moveaxis(C, -1, 0)
+    o, z = np.ones_like(sa), np.zeros_like(sa)
+    Rx = np.stack([o, z, z, z, ca, -sa, z, sa, ca], -1).reshape(*sa.shape, 3, 3)
+    Ry = np.stack([cb, z, sb, z, o, z, -sb, z, cb], -1).reshape(*sa.shape, 3, 3)
+    Rz = np.stack([cg, -sg, z, sg, cg, z, z, z, o], -1).reshape(*sa.shape, 3, 3)
     np.testing.assert_allclose(Rx @ Ry @ Rz, R, rtol=0, atol=1e-15)
+    for lo, hi in ((1, 2), (3, 4), (2, 9)):
+        part = core.ball_sincos(cmap, q[lo:hi])
+        np.testing.assert_array_equal(part[0], S[lo:hi])
+        np.testing.assert_array_equal(part[1], C[lo:hi])
 
 
 def test_bits_do_not_depend_on_threads_lanes_or_batches():
     model = rnea.load_robot(str(DATA / "ball_humanoid.xml"))
     q, qd, qdd = _rows(model, 67, 9)
-    # No locked row: a row's bits then do not depend on the rows beside it.
-    q[1:3] = q[5:7]
     one = rnea.inverse_dynamics(model, q, qd, qdd, threads=1)
     np.testing.assert_array_equal(rnea.inverse_dynamics(model, q, qd, qdd, threads=3), one)
     for lo, hi in ((0, 1), (5, 6), (13, 41), (66, 67)):
@@ -174,36 +176,33 @@ def test_the_map_checks_its_balls():
         _core.CoordinateMap(
             index[0], c.scale, None, index[1], vsource=index[2], balls=swapped, nq=13
         )
-    K = core.model(reduced.kernel_model(model))
-    cmap = core.coordinate_map(model)
-    N = 2
-    rows = (np.zeros((N, 13)), np.zeros((N, 10)), np.zeros((N, 10)))
-    ends = (model.vdot0, np.zeros((1, 6)), None)
-    dump = (np.empty((1, 1, 1)),) * 4
-    with pytest.raises(ValueError, match="needs angles"):
-        K.newton_euler(*rows, *ends, np.empty((N, 10)), *dump, False, 1, coordinates=cmap)
 
 
 def test_every_instruction_set_gives_the_same_bits():
-    """The atan2 arguments and the recursion on each instruction set the CPU runs, a
-    locked row included (the division branch)."""
+    """The sines and cosines and the recursion on each instruction set the CPU runs, a
+    locked row and a zero quaternion included (the second pass)."""
     from rnea.kernel import _core
 
     model = rnea.load_robot(str(DATA / "ball_humanoid.xml"))
     q, qd, qdd = _rows(model, 45, 13)
-    ref = _numpy_map(model, q, qd, qdd)
+    ref = rnea.inverse_dynamics(model, q, qd, qdd)
+    assert _close(ref, _numpy_map(model, q, qd, qdd))
+    cmap = core.coordinate_map(model)
+    S, C = core.ball_sincos(cmap, q)
     chosen = _core.isa()
     try:
         for isa in _core.isas():
             assert _core._use_isa(isa)
             np.testing.assert_array_equal(rnea.inverse_dynamics(model, q, qd, qdd), ref)
+            for a, b in zip(core.ball_sincos(cmap, q), (S, C)):
+                np.testing.assert_array_equal(a, b)
     finally:
         _core._use_isa(chosen)
 
 
 def test_balls_beside_a_mimic_joint_and_joint_terms():
     """A mimic joint after a ball (its q and v columns differ), viscous friction on its
-    master and armature on it: the bits of the numpy map, the mimic's own torque too."""
+    master and armature on it: the numpy map's to 1e-13, the mimic's own torque too."""
     frame = [[1, 0, 0, 0.2], [0, 1, 0, 0], [0, 0, 1, 0.3], [0, 0, 0, 1]]
     model = rnea.from_dict({
         "name": "mix", "links": [
@@ -224,6 +223,30 @@ def test_balls_beside_a_mimic_joint_and_joint_terms():
     q, qd, qdd = _rows(model, 77, 21)
     tau, own = rnea.inverse_dynamics(model, q, qd, qdd, mimic_torques=True)
     tau_k = rnea.inverse_dynamics(reduced.kernel_model(model), *c.kernel_rows(q, qd, qdd))
-    np.testing.assert_array_equal(tau, reduced.forces(model, tau_k))
-    np.testing.assert_array_equal(own, tau_k[:, [m.joint for m in c.mimics]])
+    assert _close(tau, reduced.forces(model, tau_k))
+    assert _close(own, tau_k[:, [m.joint for m in c.mimics]])
     assert _close(tau, rnea.inverse_dynamics(model, q, qd, qdd, compiled=False))
+
+
+@pytest.mark.parametrize("name", ["terms", "floating"])
+def test_newton_euler_maps_its_rows_as_inverse_dynamics(name):
+    """rnea.newton_euler (and so rnea torques --dump-dir) on ball joints: the core's map,
+    so its tau is inverse dynamics's of the rigid bodies bit for bit; every quantity the
+    Python reference kernel's on the numpy map to 1e-13."""
+    model, kw = _case(name)
+    q, qd, qdd = _rows(model, 149, 7)
+    r = rnea.newton_euler(model, q, qd, qdd, **kw)
+    rigid = rnea.from_dict(
+        {**model.to_dict(), "links": [
+            {k: v for k, v in link.items() if k not in ("armature", "viscous", "offset")}
+            for link in model.to_dict()["links"]
+        ]}, "rigid.yaml",
+    )  # fmt: skip
+    np.testing.assert_array_equal(r.tau, rnea.inverse_dynamics(rigid, q, qd, qdd, **kw))
+    np.testing.assert_array_equal(reduced.forces(model, r.kernel_tau), r.tau)
+    py = rnea.newton_euler(model, q, qd, qdd, compiled=False, **kw)
+    for field in ("tau", "kernel_tau", "T", "V", "Vdot", "F"):
+        assert _close(getattr(r, field), getattr(py, field)), field
+    if name == "terms":  # one row: (n,) kernel torques, that row's
+        one = rnea.newton_euler(model, q[5], qd[5], qdd[5], fext=kw["fext"][5], gravity=False)
+        np.testing.assert_array_equal(one.kernel_tau, r.kernel_tau[5])

@@ -169,9 +169,12 @@ def test_the_map_is_made_once_and_checked():
     with pytest.raises(ValueError, match="own must be"):
         cm.newton_euler(*rows, *ends, np.empty((N, nv)), *dump, False, 1, coordinates=cmap,
                         own=np.empty((N, 1)))  # fmt: skip
-    with pytest.raises(ValueError, match="own needs a coordinate map"):
+    with pytest.raises(ValueError, match="own and kernel_tau need a coordinate map"):
         cm.newton_euler(*(np.zeros((N, n)),) * 3, *ends, np.empty((N, n)), *dump, False, 1,
                         own=np.empty((N, 4)))  # fmt: skip
+    with pytest.raises(ValueError, match="own and kernel_tau need a coordinate map"):
+        cm.newton_euler(*(np.zeros((N, n)),) * 3, *ends, np.empty((N, n)), *dump, False, 1,
+                        kernel_tau=np.empty((N, n)))  # fmt: skip
     other = core.model(rnea.load_robot("ur5"))
     with pytest.raises(ValueError, match="another model"):
         other.newton_euler(*rows, *ends, np.empty((N, nv)), *dump, False, 1, coordinates=cmap)

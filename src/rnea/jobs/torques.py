@@ -246,29 +246,35 @@ def torques(
                     fe = _add_external(measured, table, rows, fe)
                 base = base_for(table, rows, base_velocity)
                 if dumps:
-                    # Mimic or ball joints: the recursion on the kernel joints' rows.
-                    kernel_rows, K = (rows, model) if trivial else _kernel_rows(model, rows)
-                    r = newton_euler_rows(K, kernel_rows, f, threads, compiled, fe, base)
+                    r = newton_euler_rows(model, rows, f, threads, compiled, fe, base)
                     dumps["twists.csv"].write(with_time(rows, r.V))
                     dumps["accelerations.csv"].write(with_time(rows, r.Vdot))
                     dumps["wrenches.csv"].write(with_time(rows, r.F))
                     dumps["transforms.csv"].write(with_time(rows, r.T))
-                    # newton_euler is the rigid body alone; the joint terms are added here,
-                    # in the order inverse_dynamics adds them, so that tau is the same.
-                    parts = joint_torque_parts(K, kernel_rows["qd"], kernel_rows["qdd"])
-                    tau = r.tau.copy()
-                    tau[:, nb:] += parts["armature"] + (
-                        (parts["viscous"] + parts["coulomb"]) + parts["offset"]
-                    )
-                    parts["rb"] = r.tau[:, nb:]
-                    if not trivial:  # each part as the coordinates' forces, P^T
-                        from ..kernel import reduced
-
-                        own = tau[:, [nb + m.joint for m in model.coordinates.mimics]]
-                        tau = reduced.forces(model, tau)
-                        parts = {p: model.coordinates.user_forces(x) for p, x in parts.items()}
+                    if trivial:
+                        # newton_euler is the rigid body alone; the joint terms are added
+                        # here, in the order inverse_dynamics adds them: the same tau.
+                        parts = joint_torque_parts(model, rows["qd"], rows["qdd"])
+                        tau = r.tau.copy()
+                        tau[:, nb:] += parts["armature"] + (
+                            (parts["viscous"] + parts["coulomb"]) + parts["offset"]
+                        )
+                    else:  # tau as without a dump; the parts as the coordinates' forces
+                        tau = dynamics.inverse_dynamics(
+                            model, rows["q"], rows["qd"], rows["qdd"], f, fext=fe,
+                            threads=threads, base=base, mimic_torques=mimic_torques,
+                            compiled=compiled,
+                        )  # fmt: skip
                         if mimic_torques:
-                            tau = np.concatenate([tau, own], axis=1)
+                            tau = np.concatenate(tau, axis=1)
+                        c = model.coordinates
+                        qd_k = c.kernel_velocities(rows["qd"])
+                        qdd_k = c.kernel_accelerations(rows["qd"], rows["qdd"])
+                        parts = {
+                            p: c.user_forces(x)
+                            for p, x in joint_torque_parts(r.kernel_model, qd_k, qdd_k).items()
+                        }
+                    parts["rb"] = r.tau[:, nb:]
                     dumps[JOINT_TORQUES_FILE].write(
                         with_time(rows, np.column_stack([parts[p] for p in JOINT_TORQUE_PARTS]))
                     )
@@ -373,19 +379,6 @@ def _add_external(measured, table: InputTable, rows: Rows, fe):
     return more if fe is None else fe + more
 
 
-def _kernel_rows(model: Model, rows: Rows) -> tuple[Rows, Model]:
-    """(``rows`` with the kernel joints' q, qd, qdd in place of the coordinates', the model
-    with trivial coordinates the kernel runs)."""
-    from ..kernel import reduced
-
-    groups = dict(rows.groups)
-    groups.update(
-        zip(("q", "qd", "qdd"), model.coordinates.kernel_rows(rows["q"], rows["qd"], rows["qdd"]))
-    )
-    kernel = Rows(rows.start, rows.t, groups, rows.t_out, rows.file_rows)
-    return kernel, reduced.kernel_model(model)
-
-
 def mimic_columns(model: Model) -> list[str]:
     """The columns ``mimic_torques`` adds: tau_{name} per mimic joint, in kernel order."""
     return [f"tau_{model.joint_names[m.joint]}" for m in model.coordinates.mimics]
@@ -414,18 +407,30 @@ def newton_euler_rows(model: Model, rows: Rows, ftip, threads, compiled, fext=No
     """:func:`rnea.kernel.dynamics.newton_euler` on a chunk, in the layout of the dump tables:
     T (N, 12 n) as [R | p] rows, V, Vdot, F (N, 6 n), link by link; each column a
     contiguous array (views of the kernel's output, no copies). A floating base: n + 1
-    links, the base first, and tau (N, 6 + n)."""
+    links, the base first, and tau (N, 6 + n). Mimic or ball joints: the kernel's n links
+    (``kernel_model`` the model they are of), tau the coordinates' P^T tau_k, the rows
+    mapped as inverse dynamics maps them (:func:`rnea.kernel.reduced.newton_euler_rows`)."""
     from types import SimpleNamespace
 
-    _, q, qd, qdd, ftip, vdot0 = kernel.prepare(
-        model, rows["q"], rows["qd"], rows["qdd"], ftip, True
-    )
-    fext = kernel.checked_loads(model, fext, q.shape[0])
-    b = kernel.checked_base(model, base, q.shape[0], vdot0)
-    tau, T, V, Vd, F = kernel.run(model, q, qd, qdd, ftip, vdot0, True, compiled, threads, fext, b)
+    from ..kernel import reduced
+
+    if model.coordinates.trivial:
+        _, q, qd, qdd, ftip, vdot0 = kernel.prepare(
+            model, rows["q"], rows["qd"], rows["qdd"], ftip, True
+        )
+        fext = kernel.checked_loads(model, fext, q.shape[0])
+        b = kernel.checked_base(model, base, q.shape[0], vdot0)
+        args = (ftip, vdot0, True, compiled, threads, fext, b)
+        tau, T, V, Vd, F = kernel.run(model, q, qd, qdd, *args)
+    else:
+        tau, _, T, V, Vd, F = reduced.newton_euler_rows(
+            model, rows["q"], rows["qd"], rows["qdd"], ftip, base=base, fext=fext,
+            threads=threads, compiled=compiled,
+        )  # fmt: skip
     N = tau.shape[0]
     T, V, Vd, F = (x.reshape(-1, N).T for x in (T, V, Vd, F))
-    return SimpleNamespace(tau=tau, T=T, V=V, Vdot=Vd, F=F)
+    K = reduced.kernel_model(model)
+    return SimpleNamespace(tau=tau, T=T, V=V, Vdot=Vd, F=F, kernel_model=K)
 
 
 def with_derivatives(table: InputTable, derive, warnings=None):

@@ -41,9 +41,10 @@ class CoordinateMap:
     def mimics(self) -> int: ...
     @property
     def balls(self) -> int: ...
-    def ball_arguments(self, q: _In, Y: _Out, X: _Out) -> None:
-        """Y, X (3, N, nb) the arguments of the three atan2 of rnea.model.ball.angles of
-        each ball's quaternion in rows q (N, nq): angle k = arctan2(Y[k], X[k])."""
+    def ball_sincos(self, q: _In, S: _Out, C: _Out) -> None:
+        """S, C (N, nb, 3) sin and cos of each ball's positioning angles (a, b, g),
+        R = Rx(a) Ry(b) Rz(g), of its quaternion in rows q (N, nq), as inverse dynamics
+        stages them (from R, no angles)."""
 
 class Model:
     """One robot for the drivers: Model.kernel_constants (C, k, A, G, Ttip,
@@ -66,7 +67,7 @@ class Model:
         T: _Out, V: _Out, Vd: _Out, F: _Out, dump: bool, threads: int, pose: _In | None = None,
         twist: _In | None = None, dtwist: _In | None = None, g: _In | None = None,
         coordinates: CoordinateMap | None = None, own: _Out | None = None,
-        angles: _In | None = None,
+        kernel_tau: _Out | None = None,
     ) -> None:  # fmt: skip
         """tau (N, nv) = ID(q, qd, qdd, ftip, fext) for q, qd, qdd (N, n), ftip (1 or N, 6),
         fext (1 or N, b, 6) or None (b = n, or n + 1 with a floating base, 0 the base's);
@@ -75,8 +76,9 @@ class Model:
         {s}; tau's first 6 its residual wrench (m, f) on {b}. With coordinates (a
         CoordinateMap of nu columns): q, qd, qdd (N, nu) the coordinates' rows, tau
         (N, nv - n + nu) = P^T (tau_k + the map's joint terms), own (N, n - nu) or None
-        the other kernel joints' (the mimics') own tau_k; with balls, angles (N, nb, 3)
-        their positioning angles (CoordinateMap.ball_arguments).
+        the other kernel joints' (the mimics') own tau_k; a ball's positioning joints
+        take sin and cos of their angles from its quaternion; kernel_tau (N, nv) or
+        None the kernel's own tau (no joint terms).
         """
 
     def mass_matrix(

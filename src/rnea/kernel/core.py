@@ -89,48 +89,48 @@ def _base(base, dtwist=True) -> dict:
     return out
 
 
-def newton_euler(m, *rows, base=None, coordinates=None, own=None):
+def newton_euler(m, *rows, base=None, coordinates=None, own=None, kernel_tau=None):
     """``rows`` = (q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd, F, dump, threads): tau
     (N, nv) and, with ``dump``, T (b, 12, N), V, Vd, F (b, 6, N) (b = n, or n + 1 with
     the base first), as :func:`rnea.kernel.reference.newton_euler_span` over all rows.
 
     ``coordinates``: a :func:`coordinate_map`; q (N, nq), qd, qdd (N, nu) are then rows of
     the coordinates, tau (N, o + nu) their forces P^T tau_k (the joint terms included), and
-    ``own`` (N, mimics) or None the mimic joints' own torques."""
-    angles = None
-    if coordinates is not None and coordinates.balls:
-        angles = ball_angles(coordinates, rows[0])
+    ``own`` (N, mimics) or None the mimic joints' own torques, ``kernel_tau`` (N, nv) or
+    None the kernel joints' own (without joint terms)."""
     model(m).newton_euler(
-        *_ends(rows, base), **_base(base), coordinates=coordinates, own=own, angles=angles
-    )
+        *_ends(rows, base), **_base(base), coordinates=coordinates, own=own,
+        kernel_tau=kernel_tau,
+    )  # fmt: skip
 
 
-def ball_angles(coordinates: _core.CoordinateMap, q: np.ndarray) -> np.ndarray:
-    """The balls' positioning angles (N, balls, 3) of rows q (N, nq): the bits of
-    :func:`rnea.model.ball.angles` (its atan2 arguments from the core, numpy's arctan2 of
-    them on arrays of the same layout as there, so the same loop)."""
-    N = q.shape[0]
-    Y = np.empty((3, N, coordinates.balls))
-    X = np.empty_like(Y)
-    coordinates.ball_arguments(q, Y, X)
-    out = np.empty((N, coordinates.balls, 3))
-    for k in range(3):
-        out[..., k] = np.arctan2(Y[k], X[k])
-    return out
+def ball_sincos(coordinates: _core.CoordinateMap, q: np.ndarray) -> tuple:
+    """(sin, cos) (N, balls, 3) of the balls' positioning angles (a, b, g) of rows q
+    (N, nq), as the core's inverse dynamics stages them: from each quaternion's rotation
+    R = Rx(a) Ry(b) Rz(g) directly (no atan2; :func:`rnea.model.ball.angles`'s angles to
+    rounding)."""
+    shape = (q.shape[0], coordinates.balls, 3)
+    S, C = np.empty(shape), np.empty(shape)
+    coordinates.ball_sincos(np.ascontiguousarray(q, dtype=np.float64), S, C)
+    return S, C
 
 
-# The coordinate map of each rnea Model with mimic joints, made on first use (weak, as
-# _models).
+# The coordinate maps of each rnea Model with mimic joints, with and without its joint
+# terms, made on first use (weak, as _models).
 _maps: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+_rigid_maps: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
-def coordinate_map(m) -> _core.CoordinateMap:
+def coordinate_map(m, terms: bool = True) -> _core.CoordinateMap:
     """The core's map from rows of ``m``'s coordinates to its kernel joints (``m`` has mimic
     or ball joints; see :class:`rnea.model.coordinates.Coordinates`: source, vsource,
-    scale, shift, carrier, balls), with the kernel joints' terms when ``m`` has any; made
-    once. A ball's kernel joints are staged from its quaternion, w and dw as
-    :func:`rnea.model.ball.kernel_rows` (the recursion told which are still, which at 0)."""
-    got = _maps.get(m)
+    scale, shift, carrier, balls), with the kernel joints' terms when ``m`` has any (and
+    ``terms``: else the rigid bodies alone); made once. A ball's kernel joints are staged
+    from its quaternion, w and dw as :func:`rnea.model.ball.kernel_rows` (the recursion
+    told which are still, which at 0)."""
+    terms = terms and m.has_joint_terms
+    cache = _maps if terms else _rigid_maps
+    got = cache.get(m)
     if got is None:
         c = m.coordinates
         # The shift only where one is not zero: the numpy map adds none then (a zero would
@@ -141,11 +141,12 @@ def coordinate_map(m) -> _core.CoordinateMap:
         if c.balls:
             balls = np.array([(b.q0, b.v0, *b.kernel) for b in c.balls], dtype=np.int32)
         names = ("armature", "viscous", "coulomb", "vscale")
-        terms = dict(zip(names, m.joint_terms)) if m.has_joint_terms else {}
+        joint_terms = dict(zip(names, m.joint_terms)) if terms else {}
         got = _core.CoordinateMap(
-            index[0], c.scale, shift, index[1], **terms, vsource=index[2], balls=balls, nq=c.nq
-        )
-        _maps[m] = got
+            index[0], c.scale, shift, index[1], **joint_terms, vsource=index[2], balls=balls,
+            nq=c.nq,
+        )  # fmt: skip
+        cache[m] = got
     return got
 
 

@@ -498,12 +498,19 @@ def newton_euler(
     single, q, qd, qdd, ftip, vdot0 = prepare(model, q, qd, qdd, ftip, gravity)
     fext = checked_loads(model, fext, q.shape[0])
     b = checked_base(model, base, q.shape[0], vdot0)
-    tau, T12, V, Vd, F = run(model, q, qd, qdd, ftip, vdot0, True, compiled, threads, fext, b)
-    N, n = q.shape[0], T12.shape[0]
+    dumps = run(model, q, qd, qdd, ftip, vdot0, True, compiled, threads, fext, b)
+    return dump_result(single, *dumps)
+
+
+def dump_result(single, tau, T12, V, Vd, F, kernel_tau=None) -> NewtonEuler:
+    """A :class:`NewtonEuler` of the kernel's dump layout (T12 (b, 12, N), V, Vd, F
+    (b, 6, N)): T (N, b, 4, 4), V, Vdot, F (N, b, 6); row 0 alone for a ``single`` row."""
+    N, n = tau.shape[0], T12.shape[0]
     T = np.zeros((N, n, 4, 4))
     T[:, :, :3, :] = T12.transpose(2, 0, 1).reshape(N, n, 3, 4)
     T[:, :, 3, 3] = 1.0
     V, Vd, F = (np.ascontiguousarray(x.transpose(2, 0, 1)) for x in (V, Vd, F))
     if single:
-        return NewtonEuler(tau[0], T[0], V[0], Vd[0], F[0])
-    return NewtonEuler(tau, T, V, Vd, F)
+        k = None if kernel_tau is None else kernel_tau[0]
+        return NewtonEuler(tau[0], T[0], V[0], Vd[0], F[0], k)
+    return NewtonEuler(tau, T, V, Vd, F, kernel_tau)

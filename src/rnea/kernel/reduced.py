@@ -170,14 +170,7 @@ def inverse_dynamics(
     qd, qdd = _v(model, "qd", qd, N), _v(model, "qdd", qdd, N)
     c, o, K = model.coordinates, _offset(model), kernel_model(model)
     # The loads and the base checked against all N rows, then cut per block.
-    ftip = None if ftip is None else dynamics.real_array("ftip", ftip)
-    if ftip is not None and (ftip.ndim not in (1, 2) or ftip.shape[-1] != 6 or (
-        ftip.ndim == 2 and ftip.shape[0] not in (1, N))):  # fmt: skip
-        raise RneaError(f"ftip must have shape (6,) or ({N}, 6), got {ftip.shape}")
-    fext = dynamics.checked_loads(K, fext, N)
-    if model.floating:
-        base = dynamics.base_state(base)
-        dynamics.checked_base(K, base, N, K.vdot0)
+    ftip, fext, base = _checked_ends(K, ftip, fext, base, N)
     if out is None:
         tau = np.empty((N, o + c.nv))
     else:
@@ -189,13 +182,7 @@ def inverse_dynamics(
     # the kernel on blocks of kernel rows.
     mapped = dynamics.use_compiled(compiled)
     if mapped and N:
-        vdot0 = dynamics.base_acceleration(K, gravity)
-        tip = np.zeros((1, 6)) if ftip is None else np.ascontiguousarray(ftip.reshape(-1, 6))
-        core.newton_euler(
-            K, q, qd, qdd, vdot0, tip, fext, tau, *(_NO_DUMP,) * 4, False,
-            dynamics.worker_count(threads), base=dynamics.checked_base(K, base, N, vdot0),
-            coordinates=core.coordinate_map(model), own=own,
-        )  # fmt: skip
+        _mapped_call(model, (q, qd, qdd), ftip, fext, base, gravity, threads, tau, own=own)
     mimic = [o + m.joint for m in c.mimics]
     step = max(1, BLOCK_VALUES // model.n) * dynamics.worker_count(threads)
     for a in range(0, 0 if mapped else N, step):
@@ -218,18 +205,76 @@ def inverse_dynamics(
     return result, (own[0] if single else own)
 
 
+def _checked_ends(K, ftip, fext, base, N):
+    """(ftip, fext, base) checked against N rows on the kernel model K: ftip None or
+    (6,) / (1 or N, 6), fext as :func:`rnea.kernel.dynamics.checked_loads`, base a
+    :class:`rnea.BaseState` (floating) or as given."""
+    ftip = None if ftip is None else dynamics.real_array("ftip", ftip)
+    if ftip is not None and (ftip.ndim not in (1, 2) or ftip.shape[-1] != 6 or (
+        ftip.ndim == 2 and ftip.shape[0] not in (1, N))):  # fmt: skip
+        raise RneaError(f"ftip must have shape (6,) or ({N}, 6), got {ftip.shape}")
+    fext = dynamics.checked_loads(K, fext, N)
+    if K.floating:
+        base = dynamics.base_state(base)
+        dynamics.checked_base(K, base, N, K.vdot0)
+    return ftip, fext, base
+
+
+def _mapped_call(model, rows, ftip, fext, base, gravity, threads, tau, dump=None, **kw):
+    """The compiled core on checked rows (q, qd, qdd) of the coordinates (N > 0), mapped
+    as it stages them (:func:`rnea.kernel.core.coordinate_map`): tau (N, o + nv) P^T of
+    the kernel's torques, with the joint terms unless ``dump``, a tuple of T, V, Vd, F
+    arrays in the core's layout to fill (then the rigid bodies alone); ``kw`` own,
+    kernel_tau as :func:`rnea.kernel.core.newton_euler` takes them."""
+    K, N = kernel_model(model), rows[0].shape[0]
+    vdot0 = dynamics.base_acceleration(K, gravity)
+    tip = np.zeros((1, 6)) if ftip is None else np.ascontiguousarray(ftip.reshape(-1, 6))
+    core.newton_euler(
+        K, *rows, vdot0, tip, fext, tau, *(dump or (_NO_DUMP,) * 4), dump is not None,
+        dynamics.worker_count(threads), base=dynamics.checked_base(K, base, N, vdot0),
+        coordinates=core.coordinate_map(model, terms=dump is None), **kw,
+    )  # fmt: skip
+
+
+def newton_euler_rows(model, q, qd, qdd, ftip=None, *, base=None, fext=None, gravity=True,
+                      threads=None, compiled=None):  # fmt: skip
+    """The recursion's rigid-body results on rows of the coordinates (N, nq), (N, nv), in
+    the kernel's dump layout: (tau (N, o + nv) = P^T tau_k, tau_k (N, o + n), T (b, 12, N),
+    V, Vd, F (b, 6, N)) over the b kernel links (with a floating base the base first). The
+    compiled core maps the rows as :func:`inverse_dynamics` does (the same transforms);
+    ``compiled=False`` the numpy map around the Python kernel."""
+    q = _q(model, q)
+    N = q.shape[0]
+    qd, qdd = _v(model, "qd", qd, N), _v(model, "qdd", qdd, N)
+    K, o = kernel_model(model), _offset(model)
+    if not (dynamics.use_compiled(compiled) and N):
+        q_k, qd_k, qdd_k = model.coordinates.kernel_rows(q, qd, qdd)
+        _, q_k, qd_k, qdd_k, tip, vdot0 = dynamics.prepare(K, q_k, qd_k, qdd_k, ftip, gravity)
+        fext = dynamics.checked_loads(K, fext, N)
+        b = dynamics.checked_base(K, base, N, vdot0)
+        tau_k, *dumps = dynamics.run(K, q_k, qd_k, qdd_k, tip, vdot0, True, compiled, threads,
+                                     fext, b)  # fmt: skip
+        return (forces(model, tau_k), tau_k, *dumps)
+    ftip, fext, base = _checked_ends(K, ftip, fext, base, N)
+    links = K.n + 1 if K.floating else K.n
+    dumps = tuple(np.empty((links, w, N)) for w in (12, 6, 6, 6))
+    tau, tau_k = np.empty((N, o + model.coordinates.nv)), np.empty((N, o + K.n))
+    _mapped_call(model, (q, qd, qdd), ftip, fext, base, gravity, threads, tau, dumps,
+                 kernel_tau=tau_k)  # fmt: skip
+    return (tau, tau_k, *dumps)
+
+
 def newton_euler(model, q, qd, qdd, ftip=None, *, base=None, fext=None, gravity=True,
                  threads=None, compiled=None):  # fmt: skip
     """The recursion's quantities per kernel link, ``tau`` the coordinates' P^T tau_k and
-    ``kernel_tau`` the kernel joints' own (see :class:`rnea.NewtonEuler`)."""
-    single, q_k, qd_k, qdd_k = _kernel_inputs(model, q, qd, qdd)
-    r = dynamics.newton_euler(
-        kernel_model(model), q_k, qd_k, qdd_k, ftip, base=base, fext=fext, gravity=gravity,
-        threads=threads, compiled=compiled,
+    ``kernel_tau`` the kernel joints' own (see :class:`rnea.NewtonEuler`), rigid bodies
+    alone; the compiled core maps the rows as :func:`inverse_dynamics` does."""
+    single = np.ndim(q) == 1
+    tau, tau_k, *dumps = newton_euler_rows(
+        model, q, qd, qdd, ftip, base=base, fext=fext, gravity=gravity, threads=threads,
+        compiled=compiled,
     )  # fmt: skip
-    tau_k = r.tau[None] if single else r.tau
-    tau = forces(model, tau_k)
-    return dataclasses.replace(r, tau=tau[0] if single else tau, kernel_tau=r.tau)
+    return dynamics.dump_result(single, tau, *dumps, kernel_tau=tau_k)
 
 
 def mass_matrix(model, q, *, out=None, threads=None, compiled=None):

@@ -74,14 +74,15 @@ RNEA_INLINE void span_body(const Rows& a, double* tau, bool dump, double* T, dou
         const int nl = int(std::min<int64_t>(LANES, hi - b));
         set_call_rows(a, W, b, nl);
         newton_euler_lanes(a.m, W, nl, loads, a.map != nullptr ? a.map->flags : nullptr, dump);
-        if (a.map != nullptr)
-            store_mapped(*a.map, W, nl, o, b, tau, own);
-        else
+        // The kernel's tau as it is, before a map adds its joint terms to it.
+        double* kernel = a.map == nullptr ? tau : a.kernel_tau;
+        if (kernel != nullptr)
             for (int r = 0; r < nl; ++r) {
-                for (int j = 0; j < n; ++j) tau[(b + r) * nv + o + j] = W.tau[j * B + r];
+                for (int j = 0; j < n; ++j) kernel[(b + r) * nv + o + j] = W.tau[j * B + r];
                 if (floating)
-                    for (int e = 0; e < 6; ++e) tau[(b + r) * nv + e] = W.Fi(0)[e * B + r];
+                    for (int e = 0; e < 6; ++e) kernel[(b + r) * nv + e] = W.Fi(0)[e * B + r];
             }
+        if (a.map != nullptr) store_mapped(*a.map, W, nl, o, b, tau, own);
         if (dump) {
             for (int j = 0; j < links; ++j) {
                 const int i = j + first_slot;
@@ -468,7 +469,7 @@ struct Drivers {
                     Scratch&);
     SimResult (*simulate)(const Rows&, const JointTerms&, const double*, double, double*,
                           double*, double*, double*, double*, Scratch&);
-    void (*ball_arguments)(const CoordMap&, const double*, int64_t, double*, double*);
+    void (*ball_sincos)(const CoordMap&, const double*, int64_t, double*, double*);
 };
 
 #define RNEA_DRIVERS(SET, ATTR)                                                              \
@@ -490,16 +491,16 @@ struct Drivers {
                                   double* qd, double* qdd, Scratch& S) {                     \
         return simulate_any(a, jt, t, dt, pose, twist, q, qd, qdd, S);                       \
     }                                                                                        \
-    ATTR void ball_arguments_##SET(const CoordMap& c, const double* q, int64_t N, double* Y, \
-                                   double* X) {                                              \
-        ball_arguments_body(c, q, N, Y, X);                                                  \
+    ATTR void ball_sincos_##SET(const CoordMap& c, const double* q, int64_t N, double* S,    \
+                                double* C) {                                                 \
+        ball_sincos_body(c, q, N, S, C);                                                     \
     }
 RNEA_FOR_ISAS(RNEA_DRIVERS)
 #undef RNEA_DRIVERS
 
 #define RNEA_DRIVERS_ENTRY(SET, ATTR) \
     Drivers{#SET, span_##SET, mass_matrix_##SET, forward_##SET, simulate_##SET,      \
-            ball_arguments_##SET},
+            ball_sincos_##SET},
 const Drivers TABLE[] = {RNEA_FOR_ISAS(RNEA_DRIVERS_ENTRY)};
 #undef RNEA_DRIVERS_ENTRY
 constexpr int ISAS = int(sizeof(TABLE) / sizeof(TABLE[0]));
@@ -538,8 +539,8 @@ void newton_euler(const Rows& a, double* tau, bool dump, double* T, double* V, d
         });
 }
 
-void ball_arguments(const CoordMap& c, const double* q, int64_t N, double* Y, double* X) {
-    TABLE[active].ball_arguments(c, q, N, Y, X);
+void ball_sincos(const CoordMap& c, const double* q, int64_t N, double* S, double* C) {
+    TABLE[active].ball_sincos(c, q, N, S, C);
 }
 
 void mass_matrix(const Rows& a, const double* armature, double* Mq, int threads,

@@ -80,7 +80,8 @@ struct Rows {
     // Inverse dynamics only: the rows are of the user's coordinates, mapped to the kernel
     // joints as they are staged and back as the torques are stored (nullptr: the kernel's).
     const CoordMap* map = nullptr;
-    const double* angles = nullptr;  // (N, map->nball, 3) with a map of balls
+    // With a map: the kernel's own rigid-body tau (N, nv) written too (nullptr: not).
+    double* kernel_tau = nullptr;
     const double* vdot0 = nullptr;  // (6,)
     const double* ftip = nullptr;   // (nftip, 6), nftip 1 or N
     int64_t nftip = 1;
@@ -139,8 +140,8 @@ RNEA_INLINE void set_call_ends(const Rows& a, Workspace& W) {
 //
 // Ball joints (rnea.model.ball): ball b's quaternion is q columns ball[8b]..+3, its w and
 // dw v columns ball[8b+1]..+2, its kernel joints ball[8b+2..8b+7] (positioning first);
-// those read no src (src[j] = -1): the positioning joints take the call's angles (Rows::
-// angles, ball.angles of the quaternions; qd = qdd = 0: STILL), the velocity joints q = 0, qd = w and qdd = dw less the
+// those read no src (src[j] = -1): the positioning joints take sin and cos of their angles
+// from the quaternion (ball_sincos; GIVEN, qd = qdd = 0: STILL), the velocity joints q = 0, qd = w and qdd = dw less the
 // velocity product (ball.kernel_rows), and flags (n,) JointFlag say so to the recursion.
 // q rows then have nq columns, qd, qdd rows nu; the velocity joints are carriers.
 struct CoordMap {
@@ -157,11 +158,6 @@ struct CoordMap {
     JointTerms jt{};                   // where terms: every pointer (n,)
 };
 
-// The arguments of the three atan2 of rnea.model.ball.angles for rows 0..N-1 of q (N, nq)
-// and every ball of c, operation for operation (the angles themselves are numpy's
-// arctan2 of them, so that they are the bits of ball.angles): Y, X (3, N, nball),
-// angle k of ball b in row r = atan2(Y[k, r, b], X[k, r, b]). As ball.angles, a row at
-// gimbal lock (h = 0) anywhere turns cos a, sin a into divisions by h in every row.
 // Ball b's row r: R's entries (r02, r12, r22, r00, r10, r20) and h, as ball.angles.
 RNEA_INLINE void ball_rotation(const double* e, double* o) {
     double w = e[0];
@@ -182,52 +178,78 @@ RNEA_INLINE void ball_rotation(const double* e, double* o) {
     o[6] = std::sqrt(o[1] * o[1] + o[2] * o[2]);
 }
 
-RNEA_INLINE void ball_arguments_body(const CoordMap& c, const double* q, int64_t N,
-                                     double* Y, double* X) {
-    const int64_t nb = c.nball, plane = N * nb, nq = c.nq;
-    // The rest of ball.angles's arguments from R's entries and cos a, sin a.
-    auto put = [&](const double* o, double ca, double sa, int64_t i) {
+// sin and cos of a ball's three positioning angles (a, b, g), R = Rx(a) Ry(b) Rz(g), for
+// nl rows of quaternions u (row r at u + r * nq), straight from R (no angles): those of
+// rnea.model.ball.angles's atan2 arguments, (cos a, sin a) = (r22, -r12) / h,
+// (sin b, cos b) = (r02, h), (sin g, cos g) = (m10, m00) / |(m10, m00)|; a row at gimbal
+// lock (h = 0), or with m10 = m00 = 0, takes sin and cos of ball.angles's atan2 instead.
+RNEA_INLINE void ball_sincos(const double* u, int64_t nq, double* const* sq, double* const* cq,
+                             int nl) {
+    int odd = 0;
+    RNEA_LANES
+    for (int r = 0; r < nl; ++r) {
+        double o[7];
+        ball_rotation(u + r * nq, o);
+        const double r02 = o[0], r12 = o[1], r22 = o[2], r00 = o[3], r10 = o[4], r20 = o[5];
+        const double h = o[6], inv = 1.0 / h;
+        const double ca = r22 * inv, sa = -r12 * inv;
+        const double m10 = ca * r10 + sa * r20, m00 = h * r00 + r02 * (sa * r10 - ca * r20);
+        const double hg = std::sqrt(m10 * m10 + m00 * m00), ig = 1.0 / hg;
+        odd += (h == 0.0) | (hg == 0.0);
+        cq[0][r] = ca;
+        sq[0][r] = sa;
+        sq[1][r] = r02;
+        cq[1][r] = h;
+        sq[2][r] = m10 * ig;
+        cq[2][r] = m00 * ig;
+    }
+    if (!odd) return;
+    for (int r = 0; r < nl; ++r) {
+        double o[7];
+        ball_rotation(u + r * nq, o);
         const double r02 = o[0], r12 = o[1], r22 = o[2], r00 = o[3], r10 = o[4], r20 = o[5];
         const double h = o[6];
-        Y[i] = -r12;
-        X[i] = r22;
-        Y[plane + i] = r02;
-        X[plane + i] = h;
-        Y[2 * plane + i] = ca * r10 + sa * r20;
-        X[2 * plane + i] = h * r00 + r02 * (sa * r10 - ca * r20);
-    };
-    // cos a, sin a as r22 (1/h), -r12 (1/h) in every row (a locked row's rewritten below).
-    int64_t locked = 0;
-    for (int b = 0; b < nb; ++b) {
-        const double* u = q + c.ball[8 * b];
-        RNEA_LANES
-        for (int64_t r = 0; r < N; ++r) {
-            double o[7];
-            ball_rotation(u + r * nq, o);
-            locked += o[6] == 0.0;
-            const double inv = 1.0 / o[6];
-            put(o, o[2] * inv, -o[1] * inv, r * nb + b);
+        double ca = cq[0][r], sa = sq[0][r];
+        if (h == 0.0) {
+            const double x = std::atan2(-r12, r22);
+            ca = std::cos(x);
+            sa = std::sin(x);
+            cq[0][r] = ca;
+            sq[0][r] = sa;
         }
-    }
-    if (!locked) return;
-    // As ball.angles: one locked row (h = 0) anywhere, divisions by h in every row, and
-    // the locked rows' from a = atan2(-r12, r22) (0 or pi).
-    for (int b = 0; b < nb; ++b) {
-        const double* u = q + c.ball[8 * b];
-        for (int64_t r = 0; r < N; ++r) {
-            double o[7], ca, sa;
-            ball_rotation(u + r * nq, o);
-            if (o[6] != 0.0) {
-                ca = o[2] / o[6];
-                sa = -o[1] / o[6];
+        const double m10 = ca * r10 + sa * r20, m00 = h * r00 + r02 * (sa * r10 - ca * r20);
+        const double hg = std::sqrt(m10 * m10 + m00 * m00);
+        if (h == 0.0 || hg == 0.0) {
+            const double x = std::atan2(m10, m00);
+            if (hg == 0.0) {
+                sq[2][r] = std::sin(x);
+                cq[2][r] = std::cos(x);
             } else {
-                const double a = std::atan2(-o[1], o[2]);
-                ca = std::cos(a);
-                sa = std::sin(a);
+                sq[2][r] = m10 / hg;
+                cq[2][r] = m00 / hg;
             }
-            put(o, ca, sa, r * nb + b);
         }
     }
+}
+
+// ball_sincos of every ball of c for rows 0..N-1 of q (N, nq): S, C (N, nball, 3) the
+// sines and cosines of the positioning angles, as the recursion stages them.
+RNEA_INLINE void ball_sincos_body(const CoordMap& c, const double* q, int64_t N, double* S,
+                                  double* C) {
+    double buf[6][LANES];
+    double* sq[3] = {buf[0], buf[1], buf[2]};
+    double* cq[3] = {buf[3], buf[4], buf[5]};
+    for (int i = 0; i < c.nball; ++i)
+        for (int64_t b = 0; b < N; b += LANES) {
+            const int nl = int(std::min<int64_t>(LANES, N - b));
+            ball_sincos(q + b * c.nq + c.ball[8 * i], c.nq, sq, cq, nl);
+            for (int r = 0; r < nl; ++r)
+                for (int k = 0; k < 3; ++k) {
+                    const int64_t o = ((b + r) * c.nball + i) * 3 + k;
+                    S[o] = sq[k][r];
+                    C[o] = cq[k][r];
+                }
+        }
 }
 
 // Rows b..b+nl-1 of q, qd, qdd, with the per-row tip wrench, loads and base state, into
@@ -260,20 +282,23 @@ RNEA_INLINE void set_call_rows(const Rows& a, Workspace& W, int64_t b, int nl) {
         for (int i = 0; i < c.nball; ++i) {
             const int32_t* e = c.ball + 8 * i;
             const int64_t s = b * nu + e[1];
-            const double *w = a.qd + s, *dw = a.qdd + s;
-            double* wq[6];
-            double *wqd[6], *wqdd[6];
+            const double *w = a.qd + s, *dw = a.qdd + s, *u = a.q + b * nq + e[0];
+            double *wq[6], *wqd[6], *wqdd[6], *sq[3], *cq[3];
             for (int k = 0; k < 6; ++k) {
                 wq[k] = W.q + e[2 + k] * B;
                 wqd[k] = W.qd + e[2 + k] * B;
                 wqdd[k] = W.qdd + e[2 + k] * B;
             }
-            const double* ang = a.angles + (b * c.nball + i) * 3;
+            for (int k = 0; k < 3; ++k) {
+                sq[k] = W.sq + e[2 + k] * B;
+                cq[k] = W.cq + e[2 + k] * B;
+            }
+            ball_sincos(u, nq, sq, cq, nl);
             for (int r = 0; r < nl; ++r) {
                 const double *wr = w + r * nu, *dr = dw + r * nu;
                 const double wx = wr[0], wy = wr[1], wz = wr[2];
                 for (int k = 0; k < 3; ++k) {
-                    wq[k][r] = ang[r * 3 * c.nball + k];
+                    wq[k][r] = 0.0;  // GIVEN: sq, cq (a revolute's transform has no q term)
                     wqd[k][r] = 0.0;
                     wqdd[k][r] = 0.0;
                     wq[3 + k][r] = 0.0;
@@ -311,8 +336,8 @@ RNEA_INLINE void set_call_rows(const Rows& a, Workspace& W, int64_t b, int nl) {
 // nullptr the mimic joints' own torques tau_k (the dumps the kernel links').
 void newton_euler(const Rows& rows, double* tau, bool dump, double* T, double* V, double* Vd,
                   double* F, int threads, Workspaces& ws, double* own = nullptr);
-// ball_arguments_body on this CPU's instruction set (the same bits on every one).
-void ball_arguments(const CoordMap& c, const double* q, int64_t N, double* Y, double* X);
+// ball_sincos_body on this CPU's instruction set (the same bits on every one).
+void ball_sincos(const CoordMap& c, const double* q, int64_t N, double* S, double* C);
 // Mq (N, nv, nv) = M(q) + diag(armature), by the CRBA (algorithms.hpp).
 void mass_matrix(const Rows& rows, const double* armature, double* Mq, int threads,
                  Workspaces& ws);

@@ -44,8 +44,9 @@ struct Chain {
 
 // What a call knows of a kernel joint by construction of its rows (a coordinate map's
 // balls): STILL qd = qdd = 0 (no velocity-product or rate terms), HOME q = 0 (T_{i,p} =
-// T0, no sines). Off (nullptr flags) for every other call.
-enum JointFlag : uint8_t { STILL = 1, HOME = 2 };
+// T0, no sines), GIVEN sin q and cos q staged in Workspace::sq, cq (k = 1; q itself not
+// read). Off (nullptr flags) for every other call.
+enum JointFlag : uint8_t { STILL = 1, HOME = 2, GIVEN = 4 };
 
 // Chain::massless, T0 and ident from C and G (once per model; after C, k, G are set).
 inline void joint_constants(Chain& m) {
@@ -136,10 +137,11 @@ struct Workspace {
     int n;
     std::vector<double> mem;
     double *q, *qd, *qdd, *tau, *s, *c, *T, *V, *Vd, *F, *X, *Fe, *Fb;
+    double *sq, *cq;  // (n, LANES) a GIVEN joint's sin q, cos q (staged with its rows)
 
     explicit Workspace(int n_)
         : n(n_),
-          mem(size_t(LANES) * (4 * n_ + 2 + 30 * (n_ + 2) + 12 * (n_ + 1) + 6 * n_ + 6) +
+          mem(size_t(LANES) * (6 * n_ + 2 + 30 * (n_ + 2) + 12 * (n_ + 1) + 6 * n_ + 6) +
               ALIGN_SPARE) {
         double* p = cache_aligned(mem.data());
         auto take = [&p](size_t count) { double* r = p; p += count; return r; };
@@ -156,6 +158,8 @@ struct Workspace {
         X = take(size_t(n + 1) * 12 * LANES);
         Fe = take(size_t(n) * 6 * LANES);
         Fb = take(6 * LANES);
+        sq = take(size_t(n) * LANES);
+        cq = take(size_t(n) * LANES);
     }
     double* Ti(int i) { return T + size_t(i) * 12 * LANES; }
     double* Vi(int i) { return V + size_t(i) * 6 * LANES; }
@@ -481,6 +485,8 @@ RNEA_INLINE void newton_euler_lanes(const Chain& m, Workspace& W, int nl, bool l
                 const double x = t0[e];
                 for (int r = 0; r < nl; ++r) Ti[e * B + r] = x;
             }
+        } else if (f & GIVEN) {
+            screw_transform_lanes(m.C + 48 * j, W.sq + j * B, W.cq + j * B, W.q + j * B, Ti, nl);
         } else {
             sincos_lanes(m.k[j], W.q + j * B, W.s, W.c, nl);
             screw_transform_lanes(m.C + 48 * j, W.s, W.c, W.q + j * B, Ti, nl);

@@ -183,7 +183,7 @@ class CoordinateMap {
                         throw std::invalid_argument(
                             "rnea._core: a ball's kernel joints must be distinct, with source -1");
                     ball_of[j] = int32_t(k < 3 ? -2 : e[1] + k - 3);
-                    flags_[j] = k < 3 ? rnea::STILL : rnea::HOME;
+                    flags_[j] = uint8_t(k < 3 ? rnea::STILL | rnea::GIVEN : rnea::HOME);
                 }
             }
         }
@@ -356,18 +356,19 @@ NB_MODULE(_core, m) {
                      "Mimic joints: kernel joints that are no column, no ball's.")
         .def_prop_ro("balls", [](const CoordinateMap& c) { return c.map().nball; }, "Balls.")
         .def(
-            "ball_arguments",
-            [](const CoordinateMap& c, In q, Out Y, Out X) {
+            "ball_sincos",
+            [](const CoordinateMap& c, In q, Out S, Out C) {
                 const int64_t N = row_count(q, "q");
                 const double* pq = din(q, "q", {N, c.map().nq});
-                double* py = dout(Y, "Y", {3, N, c.map().nball});
-                double* px = dout(X, "X", {3, N, c.map().nball});
+                double* ps = dout(S, "S", {N, c.map().nball, 3});
+                double* pc = dout(C, "C", {N, c.map().nball, 3});
                 nb::gil_scoped_release release;
-                rnea::ball_arguments(c.map(), pq, N, py, px);
+                rnea::ball_sincos(c.map(), pq, N, ps, pc);
             },
-            "q"_a, "Y"_a, "X"_a,
-            "Y, X (3, N, nb) the arguments of the three atan2 of rnea.model.ball.angles of\n"
-            "each ball's quaternion in rows q (N, nq): angle k = arctan2(Y[k], X[k]).");
+            "q"_a, "S"_a, "C"_a,
+            "S, C (N, nb, 3) sin and cos of each ball's positioning angles (a, b, g),\n"
+            "R = Rx(a) Ry(b) Rz(g), of its quaternion in rows q (N, nq), as inverse dynamics\n"
+            "stages them (from R, no angles).");
 
     nb::class_<CoreModel>(m, "Model",
                           "One robot for the drivers: Model.kernel_constants (C, k, A, G, Ttip,\n"
@@ -383,27 +384,30 @@ NB_MODULE(_core, m) {
         .def("newton_euler",
              [](CoreModel& M, In q, In qd, In qdd, In vdot0, In ftip, Opt fext, Out tau, Out T,
                 Out V, Out Vd, Out F, bool dump, int threads, Opt pose, Opt twist, Opt dtwist,
-                Opt g, const CoordinateMap* coordinates, std::optional<Out> own, Opt angles) {
+                Opt g, const CoordinateMap* coordinates, std::optional<Out> own,
+                std::optional<Out> kernel_tau) {
                  rnea::Rows r(M.chain());
                  int64_t cols = M.nv();  // tau's: the kernel's, or the coordinates'
                  if (coordinates != nullptr) {
                      r.map = &coordinates->map();
                      if (r.map->n != M.n())
                          throw std::invalid_argument("rnea._core: the map is of another model");
-                     if (r.map->nball) {
-                         if (!angles)
-                             throw std::invalid_argument("rnea._core: a map of balls needs angles");
-                         r.angles = din(*angles, "angles", {row_count(q, "q"), r.map->nball, 3});
-                     }
+                     if (r.map->flags != nullptr)  // GIVEN joints' sin and cos are of q itself
+                         for (int j = 0; j < M.n(); ++j)
+                             if ((r.map->flags[j] & rnea::GIVEN) && M.chain().k[j] != 1.0)
+                                 throw std::invalid_argument(
+                                     "rnea._core: a ball's positioning joint needs k = 1");
                      cols = M.nv() - M.n() + r.map->nu;
-                 } else if (own) {
-                     throw std::invalid_argument("rnea._core: own needs a coordinate map");
+                 } else if (own || kernel_tau) {
+                     throw std::invalid_argument(
+                         "rnea._core: own and kernel_tau need a coordinate map");
                  }
                  row_arrays(r, row_count(q, "q"), q, qd, qdd, "qdd", vdot0, ftip, fext);
                  base_rows(M, r, pose, twist, dtwist, g);
                  const int64_t N = r.N, b = r.bodies();
                  double* t = dout(tau, "tau", {N, cols});
                  double* po = own ? dout(*own, "own", {N, r.map->nmimic}) : nullptr;
+                 if (kernel_tau) r.kernel_tau = dout(*kernel_tau, "kernel_tau", {N, M.nv()});
                  double *pT = nullptr, *pV = nullptr, *pVd = nullptr, *pF = nullptr;
                  if (dump) {
                      pT = dout(T, "T", {b, 12, N});
@@ -419,7 +423,7 @@ NB_MODULE(_core, m) {
              "Vd"_a, "F"_a, "dump"_a, "threads"_a, "pose"_a.none() = nb::none(),
              "twist"_a.none() = nb::none(), "dtwist"_a.none() = nb::none(),
              "g"_a.none() = nb::none(), "coordinates"_a.none() = nb::none(),
-             "own"_a.none() = nb::none(), "angles"_a.none() = nb::none(),
+             "own"_a.none() = nb::none(), "kernel_tau"_a.none() = nb::none(),
              "tau (N, nv) = ID(q, qd, qdd, ftip, fext) for q, qd, qdd (N, n), ftip (1 or N, 6),\n"
              "fext (1 or N, b, 6) or None (b = n, or n + 1 with a floating base, 0 the base's);\n"
              "with dump, T (b, 12, N) and V, Vd, F (b, 6, N) too (else not touched). A\n"
@@ -427,8 +431,9 @@ NB_MODULE(_core, m) {
              "{s}; tau's first 6 its residual wrench (m, f) on {b}. With coordinates (a\n"
              "CoordinateMap of nu columns): q, qd, qdd (N, nu) the coordinates' rows, tau\n"
              "(N, nv - n + nu) = P^T (tau_k + the map's joint terms), own (N, n - nu) or None\n"
-             "the other kernel joints' (the mimics') own tau_k; with balls, angles (N, nb, 3)\n"
-             "their positioning angles (CoordinateMap.ball_arguments).")
+             "the other kernel joints' (the mimics') own tau_k; a ball's positioning joints\n"
+             "take sin and cos of their angles from its quaternion; kernel_tau (N, nv) or\n"
+             "None the kernel's own tau (no joint terms).")
         .def("mass_matrix",
              [](CoreModel& M, In q, In armature, Out Mq, int threads) {
                  rnea::Rows r(M.chain());
