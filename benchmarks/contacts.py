@@ -76,21 +76,24 @@ def bench_contacts(rep, N=200_000, threads=None):
     with scratch() as d:
         log = d / "quadruped.csv"
         _write(log, q, qd, qdd, base)
-        plain = ["torques", ROBOT, "--floating", log, "-o", d / "plain.csv"]
-        wall0 = run_cli(plain, repeat=3)[0]
-        for name, contacts in CASES.items():
-            args = ["torques", ROBOT, "--floating", log, "-o", d / "contacts.csv"]
-            for c in contacts:
-                args += ["--contact", c]
-            args += ["--contact-height", "1e9", "--contact-speed", "1e9"]
-            wall = run_cli(args, repeat=3)[0]
-            wall0 = min(wall0, run_cli(plain, repeat=1)[0])
-            ratio = wall / wall0
-            rep.add(
-                f"rnea torques --floating --contact, {name} (CSV in and out)",
-                f"{wall:.2f} s ({N / wall:,.0f} rows/s)",
-                f"{wall0:.2f} s without contacts",
-                f"{ratio:.2f}x",
-                "<= 1.5x",
-                ratio <= 1.5,
-            )
+        # CSV out: the contacts' 13 or 19 more columns are formatted and written too;
+        # Parquet out leaves the solve's own share.
+        for out, what in (("csv", "CSV in and out"), ("parquet", "CSV in, Parquet out")):
+            plain = ["torques", ROBOT, "--floating", log, "-o", d / f"plain.{out}"]
+            wall0 = run_cli(plain, repeat=3)[0]
+            for name, contacts in CASES.items():
+                args = ["torques", ROBOT, "--floating", log, "-o", d / f"contacts.{out}"]
+                for c in contacts:
+                    args += ["--contact", c]
+                args += ["--contact-height", "1e9", "--contact-speed", "1e9"]
+                wall = run_cli(args, repeat=3)[0]
+                wall0 = min(wall0, run_cli(plain, repeat=1)[0])
+                ratio = wall / wall0
+                rep.add(
+                    f"rnea torques --floating --contact, {name} ({what})",
+                    f"{wall:.2f} s ({N / wall:,.0f} rows/s)",
+                    f"{wall0:.2f} s without contacts",
+                    f"{ratio:.2f}x",
+                    "<= 1.5x",
+                    ratio <= 1.5,
+                )
