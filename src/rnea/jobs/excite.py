@@ -275,6 +275,8 @@ def _ball_limits(model: Model, q, qd, qdd, urdf, notes, ball_limit) -> Limits:
     al = _per_joint(qdd, n, "qdd", False)
     said: list = []
     from_urdf = urdf_limits(urdf, model.joint_names) if urdf is not None else {}
+    mimic_ranges = _mimic_limits(model, from_urdf) if coords.mimics else None
+    names = [j.name for j in joints]
     width = [3 if j.kind == "ball" else 1 for j in joints]
     if ql is None:
         ql = np.full((n, 2), np.nan)
@@ -287,6 +289,8 @@ def _ball_limits(model: Model, q, qd, qdd, urdf, notes, ball_limit) -> Limits:
                 lo, hi, _ = from_urdf.get(model.joint_names[k], (None, None, None))
             if lo is not None and hi is not None and hi > lo:
                 ql[i] = lo, hi
+        if mimic_ranges is not None:  # a mimic's master is a scalar joint
+            ql = _narrowed(ql, mimic_ranges[0], names, "position", said)
         missing = [
             j.name for i, j in enumerate(joints) if j.kind != "ball" and np.isnan(ql[i]).any()
         ]
@@ -307,6 +311,8 @@ def _ball_limits(model: Model, q, qd, qdd, urdf, notes, ball_limit) -> Limits:
             v = from_urdf.get(j.name, (None, None, None))[2]
             if v is not None and not np.isfinite(vl[i]):
                 vl[i] = v
+        if mimic_ranges is not None:
+            vl = _narrowed(vl, mimic_ranges[1], names, "velocity", said)
         _no_velocity_limit(
             model,
             [j.name for i, j in enumerate(joints) if not np.isfinite(vl[i])],
@@ -333,8 +339,9 @@ def _ball_limits(model: Model, q, qd, qdd, urdf, notes, ball_limit) -> Limits:
 
 def _mimic_limits(model: Model, from_urdf: dict):
     """The ranges each mimic joint's own limits allow its independent joint: (position
-    (nv, 2), velocity (nv,)) with -inf/inf where nothing narrows them, and the mimic
-    naming each bound, per coordinate. q_j = a q_m + b, qd_j = a qd_m."""
+    (J, 2), velocity (J,)) with -inf/inf where nothing narrows them, and the mimic naming
+    each bound, per independent joint (J of them, a ball one). q_j = a q_m + b,
+    qd_j = a qd_m."""
     coords = model.coordinates
     col = {j.kernel[0]: i for i, j in enumerate(coords.joints)}
     nv = len(coords.joints)
