@@ -214,13 +214,21 @@ def test_bad_yaml_frames(fails, entries, fragments):
     fails(["check", "b.yaml"], "b.yaml", *fragments)
 
 
-def test_lock_given_a_link_names_the_joint_that_moves_it(fails):
-    """--lock takes joints; a link or merged frame's name is one line naming the joint."""
-    fails(
-        ["torques", BIPED, "t.csv", "--lock", "left_toe"],
-        "cannot lock 'left_toe'",
-        "the joint that moves it is 'left_knee'",
-    )
+def test_lock_given_a_link_or_a_frame_locks_the_joint_that_moves_it():
+    """--lock takes joints; a link's or a merged frame's name locks the joint that moves
+    it, and says so: the same robot as locking that joint by name."""
+    by_joint = rnea.load_robot(str(BIPED), lock=["left_knee"])
+    for name in ("left_toe", "left_shank"):
+        by_frame = rnea.load_robot(str(BIPED), lock=[name])
+        assert by_frame.joint_names == by_joint.joint_names
+        np.testing.assert_array_equal(by_frame.G, by_joint.G)
+        np.testing.assert_array_equal(by_frame.M, by_joint.M)
+        said = [str(w) for w in by_frame.warnings]
+        assert any(f"{name}: a link, not a joint; locked 'left_knee'" in w for w in said)
+
+
+def test_lock_of_an_unknown_name_is_one_line(fails):
+    fails(["torques", BIPED, "t.csv", "--lock", "left_tow"], "cannot lock 'left_tow'")
 
 
 def test_identify_only_takes_a_frame_for_its_link(workdir):

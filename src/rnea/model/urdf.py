@@ -611,6 +611,17 @@ def import_urdf_with_warnings(
             )
         named = list(dict.fromkeys([n for n in named if n != LOCK_MIMIC] + group))
     below_names = {j.name for j in below if j.type in MOVABLE}
+    for k, jn in enumerate(named):
+        mover = _moving_joint(urdf, jn) if jn not in urdf.joints else None
+        if mover in below_names:  # a link or a frame: the joint that moves it is locked
+            warnings.append(
+                Worded(
+                    f"`lock` {jn}: a link, not a joint; locked '{mover}', the joint that moves it",
+                    ("lock",),
+                )
+            )
+            named[k] = mover
+    named = list(dict.fromkeys(named))
     for jn in named:
         if jn not in below_names:
             import difflib
