@@ -343,57 +343,9 @@ RNEA_INLINE void ident_forward_lanes(const double* RNEA_RESTRICT Vp,
 // What a finished link does with its share Ad_{T_{i,p}}^T F_i of its parent's wrench.
 enum Push { NO_PUSH = 0, ASSIGN = 1, ADD = 2 };
 
-// Lanes 0..nl-1 of link i, Modern Robotics (8.52), (8.53): F_i = Fi + G_i Vdot_i -
-// ad_{V_i}^T (G_i V_i), Fi holding what the children, the tip and the loads contribute;
-// tau_i = F_i . A_i; then Ad_{T_{i,p}}^T F_i assigned or added to the parent's Fp.
-template <class Inertia, int PUSH>
-RNEA_INLINE void backward_lanes(const Inertia& G, const double* RNEA_RESTRICT a,
-                                const double* RNEA_RESTRICT Ti, const double* RNEA_RESTRICT Vi,
-                                const double* RNEA_RESTRICT Vdi, double* RNEA_RESTRICT Fi,
-                                double* RNEA_RESTRICT Fp, double* RNEA_RESTRICT tau, int nl) {
-    const double A[6] = {a[0], a[1], a[2], a[3], a[4], a[5]};
-    RNEA_LANES
-    for (int r = 0; r < nl; ++r) {
-        double w[6];
-        body_wrench_lane(G, Vi, Vdi, Fi, r, w);
-        tau[r] = dot6(w, A);
-        if (PUSH == ADD) {
-            push_wrench(Ti, r, w, Fp);
-        } else if (PUSH == ASSIGN) {
-            double o[6];
-            ad_t_transpose(Ti, r, w, o);
-            RNEA_UNROLL
-            for (int e = 0; e < 6; ++e) Fp[e * B + r] = o[e];
-        }
-    }
-}
-
-// Lanes 0..nl-1 of a floating base: F_b = F[0] + G_b Vdot_0 - ad_{V_0}^T (G_b V_0), its
-// residual wrench in {b}.
-template <class Inertia>
-RNEA_INLINE void base_lanes(const Inertia& G, const double* RNEA_RESTRICT Vi,
-                            const double* RNEA_RESTRICT Vdi, double* RNEA_RESTRICT Fi, int nl) {
-    RNEA_LANES
-    for (int r = 0; r < nl; ++r) {
-        double w[6];
-        body_wrench_lane(G, Vi, Vdi, Fi, r, w);
-    }
-}
-
-template <class Inertia>
-RNEA_INLINE void backward_link(const Inertia& G, const double* a, int push, Workspace& W, int i,
-                               int p, double* tau, int nl) {
-    double* Fp = W.Fi(p);
-    if (push == ASSIGN)
-        backward_lanes<Inertia, ASSIGN>(G, a, W.Ti(i), W.Vi(i), W.Vdi(i), W.Fi(i), Fp, tau, nl);
-    else if (push == ADD)
-        backward_lanes<Inertia, ADD>(G, a, W.Ti(i), W.Vi(i), W.Vdi(i), W.Fi(i), Fp, tau, nl);
-    else
-        backward_lanes<Inertia, NO_PUSH>(G, a, W.Ti(i), W.Vi(i), W.Vdi(i), W.Fi(i), Fp, tau, nl);
-}
-
-// backward_lanes with the link's flags: MASSLESS (G_i = 0: F_i is what was pushed into
-// it), IDENT (T_{i,p} the identity: its share is F_i itself).
+// backward_lanes (below) with the link's flags: MASSLESS (G_i = 0: F_i is what was pushed
+// into it), IDENT (T_{i,p} the identity: its share is F_i itself); both false is the
+// unflagged link, the same operations in the same order.
 template <class Inertia, int PUSH, bool MASSLESS, bool IDENT>
 RNEA_INLINE void flagged_backward_lanes(const Inertia& G, const double* RNEA_RESTRICT a,
                                         const double* RNEA_RESTRICT Ti,
@@ -428,6 +380,42 @@ RNEA_INLINE void flagged_backward_lanes(const Inertia& G, const double* RNEA_RES
         }
     }
 }
+
+// Lanes 0..nl-1 of link i, Modern Robotics (8.52), (8.53): F_i = Fi + G_i Vdot_i -
+// ad_{V_i}^T (G_i V_i), Fi holding what the children, the tip and the loads contribute;
+// tau_i = F_i . A_i; then Ad_{T_{i,p}}^T F_i assigned or added to the parent's Fp.
+template <class Inertia, int PUSH>
+RNEA_INLINE void backward_lanes(const Inertia& G, const double* RNEA_RESTRICT a,
+                                const double* RNEA_RESTRICT Ti, const double* RNEA_RESTRICT Vi,
+                                const double* RNEA_RESTRICT Vdi, double* RNEA_RESTRICT Fi,
+                                double* RNEA_RESTRICT Fp, double* RNEA_RESTRICT tau, int nl) {
+    flagged_backward_lanes<Inertia, PUSH, false, false>(G, a, Ti, Vi, Vdi, Fi, Fp, tau, nl);
+}
+
+// Lanes 0..nl-1 of a floating base: F_b = F[0] + G_b Vdot_0 - ad_{V_0}^T (G_b V_0), its
+// residual wrench in {b}.
+template <class Inertia>
+RNEA_INLINE void base_lanes(const Inertia& G, const double* RNEA_RESTRICT Vi,
+                            const double* RNEA_RESTRICT Vdi, double* RNEA_RESTRICT Fi, int nl) {
+    RNEA_LANES
+    for (int r = 0; r < nl; ++r) {
+        double w[6];
+        body_wrench_lane(G, Vi, Vdi, Fi, r, w);
+    }
+}
+
+template <class Inertia>
+RNEA_INLINE void backward_link(const Inertia& G, const double* a, int push, Workspace& W, int i,
+                               int p, double* tau, int nl) {
+    double* Fp = W.Fi(p);
+    if (push == ASSIGN)
+        backward_lanes<Inertia, ASSIGN>(G, a, W.Ti(i), W.Vi(i), W.Vdi(i), W.Fi(i), Fp, tau, nl);
+    else if (push == ADD)
+        backward_lanes<Inertia, ADD>(G, a, W.Ti(i), W.Vi(i), W.Vdi(i), W.Fi(i), Fp, tau, nl);
+    else
+        backward_lanes<Inertia, NO_PUSH>(G, a, W.Ti(i), W.Vi(i), W.Vdi(i), W.Fi(i), Fp, tau, nl);
+}
+
 
 template <class Inertia, bool MASSLESS, bool IDENT>
 RNEA_INLINE void flagged_backward_push(const Inertia& G, const double* a, int push, Workspace& W,
