@@ -200,10 +200,10 @@ def refuse_fixed(model: Model):
     """A one-line error for contacts on a fixed-base robot."""
     if not model.floating:
         raise RneaError(
-            f"`contacts` are for a floating base: {model.name} has a fixed one (a contact "
+            f"`contacts` is for a floating base: {model.name} has a fixed one (a contact "
             "wrench on a fixed robot is a load: `loads`)",
             model.source or None,
-            params=("contacts",),
+            params=("contacts", "loads"),
         )
 
 
