@@ -4,6 +4,7 @@ import click
 
 from .options import (
     columns_option,
+    contact_model_options,
     debug_option,
     fail,
     ftip_option,
@@ -69,9 +70,7 @@ from .options import (
     help="An OpenSim ExternalLoads file, as rnea torques takes it: each ExternalForce at "
     "the row's time is a load, shown with its term on its link.",
 )
-@click.option("--point", multiple=True, metavar="NAME[,NAME...]", help="As rnea torques.")
-@click.option("--sole", multiple=True, metavar="NAME=x0,x1,y0,y1", help="As rnea torques.")
-@click.option("--mu", multiple=True, metavar="MU|NAME=MU", help="As rnea torques.")
+@contact_model_options
 @click.option(
     "--precision",
     type=click.IntRange(1, 17),

@@ -2,20 +2,19 @@
 
 import click
 
-from .options import debug_option, handle_errors, in_flags, write_description
+from .options import (
+    debug_option,
+    description_output_option,
+    handle_errors,
+    in_flags,
+    write_description,
+)
 
 
 @click.command("import-mjcf")
 @click.argument("mjcf", metavar="FILE.xml")
 @click.option("--name", default=None, help="The robot's name (default: the model's).")
-@click.option(
-    "-o",
-    "--output",
-    default="-",
-    metavar="FILE",
-    show_default=True,
-    help="YAML file to write; - for stdout.",
-)
+@description_output_option
 @debug_option
 @handle_errors
 def import_mjcf(mjcf, name, output, debug):

@@ -6,7 +6,13 @@ import click
 
 from rnea.errors import visible
 
-from .options import debug_option, handle_errors, in_flags, write_description
+from .options import (
+    debug_option,
+    description_output_option,
+    handle_errors,
+    in_flags,
+    write_description,
+)
 
 
 @click.command("import-urdf")
@@ -39,14 +45,7 @@ from .options import debug_option, handle_errors, in_flags, write_description
     "inertia with the links fixed to it merged.",
 )
 @click.option("--name", default=None, help="The robot's name (default: the URDF's).")
-@click.option(
-    "-o",
-    "--output",
-    default="-",
-    metavar="FILE",
-    show_default=True,
-    help="YAML file to write; - for stdout.",
-)
+@description_output_option
 @debug_option
 @handle_errors
 def import_urdf(urdf, base, tip, lock, lock_off_chain, floating, name, output, debug):

@@ -680,6 +680,41 @@ DERIVE_OPTIONS = (
 )
 
 
+#: How a contact of ``rnea torques`` / ``rnea explain`` (``--contact``) is modelled.
+CONTACT_MODEL_OPTIONS = (
+    click.option(
+        "--point",
+        multiple=True,
+        metavar="NAME[,NAME...]",
+        help="Make these contacts points: a force only, unilateral, inside the friction cone "
+        "--mu about the frame's z axis.",
+    ),
+    click.option(
+        "--mu",
+        multiple=True,
+        metavar="MU|NAME=MU",
+        help="The friction coefficient of the point and surface contacts (default 0.7), or "
+        "of one (NAME=MU). Repeatable.",
+    ),
+    click.option(
+        "--sole",
+        multiple=True,
+        metavar="NAME=x0,x1,y0,y1",
+        help="Make contact NAME a surface: a rectangle in its frame's x, y axes around the "
+        "contact point (m); its centre of pressure stays inside, its yaw moment within "
+        "friction. Repeatable.",
+    ),
+)
+
+
+def contact_model_options(f):
+    """--point, --mu and --sole: how each ``--contact`` is modelled (see
+    :func:`rnea.jobs.contacts.setup`)."""
+    for option in reversed(CONTACT_MODEL_OPTIONS):
+        f = option(f)
+    return f
+
+
 def derive_options(f):
     """--derive [qdd|all], --derive-method, --derive-window and --derive-order (those of
     ``rnea torques``), for a command that reads logs; :func:`derivation` makes them the

@@ -8,6 +8,7 @@ import click
 
 from .options import (
     WARNED,
+    contact_model_options,
     derive_options,
     echo_said,
     fail,
@@ -108,28 +109,7 @@ from .options import (
     "and contact_ok. Free (a 6-D wrench) unless --point or --sole. Active per row from "
     "columns NAME_active (0/1), else by --contact-height and --contact-speed. Repeatable.",
 )
-@click.option(
-    "--point",
-    multiple=True,
-    metavar="NAME[,NAME...]",
-    help="Make these contacts points: a force only, unilateral, inside the friction cone "
-    "--mu about the frame's z axis.",
-)
-@click.option(
-    "--mu",
-    multiple=True,
-    metavar="MU|NAME=MU",
-    help="The friction coefficient of the point and surface contacts (default 0.7), or of "
-    "one (NAME=MU). Repeatable.",
-)
-@click.option(
-    "--sole",
-    multiple=True,
-    metavar="NAME=x0,x1,y0,y1",
-    help="Make contact NAME a surface: a rectangle in its frame's x, y axes around the "
-    "contact point (m); its centre of pressure stays inside, its yaw moment within "
-    "friction. Repeatable.",
-)
+@contact_model_options
 @click.option(
     "--weights",
     multiple=True,
