@@ -186,12 +186,18 @@ def joint_limits(
     Raises:
         RneaError: A malformed limit, or a position or velocity limit known nowhere."""
     coords = model.coordinates
-    if coords.balls:
-        return _ball_limits(model, q, qd, qdd, urdf, notes, ball_limit)
-    # The kernel joint of each coordinate (the independent joints: mimic joints have none).
-    kernel = [j.kernel[0] for j in coords.joints] if not coords.trivial else range(model.n)
-    n = len(kernel)
-    names = [model.joint_names[k] for k in kernel]
+    joints = coords.joints  # the independent joints (mimic joints have none), a ball one
+    n = len(joints)
+    ball = np.array([j.kind == "ball" for j in joints], dtype=bool)
+    limit = DEFAULT_BALL_LIMIT if ball_limit is None else ball_limit
+    if ball.any() and not (
+        isinstance(limit, (int, float)) and math.isfinite(limit) and 0 < limit < math.pi
+    ):
+        raise RneaError(
+            f"`ball_limit`: expected a rotation in (0, pi) rad, got {limit!r}",
+            params=("ball_limit",),
+        )
+    names = [j.name for j in joints]
     ql = _per_joint(q, n, "q", True)
     vl = _per_joint(qd, n, "qd", False)
     al = _per_joint(qdd, n, "qdd", False)
@@ -200,15 +206,17 @@ def joint_limits(
     mimic_ranges = _mimic_limits(model, from_urdf) if coords.mimics else None
     if ql is None:
         ql = np.full((n, 2), np.nan)
-        for j, name in enumerate(names):
-            lo, hi = (float(x) for x in model.position_limit[kernel[j]])
+        for i, j in enumerate(joints):
+            if ball[i]:
+                continue  # a ball's range comes from ball_limit
+            lo, hi = (float(x) for x in model.position_limit[j.kernel[0]])
             if not (math.isfinite(hi - lo) and hi > lo):  # none, or no range to move in
-                lo, hi, _ = from_urdf.get(name, (None, None, None))
+                lo, hi, _ = from_urdf.get(j.name, (None, None, None))
             if lo is not None and hi is not None and hi > lo:
-                ql[j] = lo, hi
-        if mimic_ranges is not None:
+                ql[i] = lo, hi
+        if mimic_ranges is not None:  # a mimic's master is a scalar joint
             ql = _narrowed(ql, mimic_ranges[0], names, "position", said)
-        missing = [names[j] for j in range(n) if np.isnan(ql[j]).any()]
+        missing = [names[i] for i in range(n) if not ball[i] and np.isnan(ql[i]).any()]
         if missing:
             raise RneaError(
                 f"no joint position limits known for {model.name} (no "
@@ -219,16 +227,38 @@ def joint_limits(
                 params=("q",),
             )
     if vl is None:
-        vl = np.array(model.velocity_limit, dtype=np.float64, copy=True)[list(kernel)]
-        for j, name in enumerate(names):
-            v = from_urdf.get(name, (None, None, None))[2]
-            if v is not None and not np.isfinite(vl[j]):
-                vl[j] = v
+        vl = np.full(n, np.inf)
+        for i, j in enumerate(joints):
+            if ball[i]:
+                continue  # no velocity limit of a ball is known: `qd` gives it
+            vl[i] = model.velocity_limit[j.kernel[0]]
+            v = from_urdf.get(j.name, (None, None, None))[2]
+            if v is not None and not np.isfinite(vl[i]):
+                vl[i] = v
         if mimic_ranges is not None:
             vl = _narrowed(vl, mimic_ranges[1], names, "velocity", said)
-        _no_velocity_limit(model, [names[j] for j in range(n) if not np.isfinite(vl[j])])
+        _no_velocity_limit(
+            model,
+            [names[i] for i in range(n) if not np.isfinite(vl[i])],
+            "; a ball's bounds each component of its rotation vector's rate" if ball.any() else "",
+        )
     if al is None:
         al = _default_acceleration(model, n, said)
+    if ball.any():
+        balls = ", ".join(b.name for b in coords.balls)
+        said.append(
+            Worded(
+                f"ball joints ({balls}): q = q_home (x) exp(r), each component of r within "
+                f"+-{limit / math.sqrt(3):.6g} rad so that |r| <= {limit:g} rad "
+                "(`ball_limit` to choose); the velocity and acceleration limits bound r's "
+                "rates",
+                ("ball_limit",),
+            )
+        )
+        ql[ball] = (-limit / math.sqrt(3), limit / math.sqrt(3))
+        # The series coordinates: a ball's three components share its entry.
+        width = np.where(ball, 3, 1)
+        ql, vl, al = (np.repeat(x, width, axis=0) for x in (ql, vl, al))
     if notes is not None:
         notes.extend(said)
     return Limits(ql[:, 0].copy(), ql[:, 1].copy(), vl, al, said)
@@ -255,86 +285,6 @@ def _default_acceleration(model: Model, n: int, said: list) -> np.ndarray:
         )
     )
     return np.full(n, DEFAULT_QDD_LIMIT)
-
-
-def _ball_limits(model: Model, q, qd, qdd, urdf, notes, ball_limit) -> Limits:
-    """:func:`joint_limits` of a robot with ball joints: one entry of ``q``, ``qd``,
-    ``qdd`` per independent joint, expanded to the series coordinates (a ball's to its
-    three components, its position range from ``ball_limit``)."""
-    coords = model.coordinates
-    joints = coords.joints
-    n = len(joints)
-    limit = DEFAULT_BALL_LIMIT if ball_limit is None else ball_limit
-    if not (isinstance(limit, (int, float)) and math.isfinite(limit) and 0 < limit < math.pi):
-        raise RneaError(
-            f"`ball_limit`: expected a rotation in (0, pi) rad, got {limit!r}",
-            params=("ball_limit",),
-        )
-    ql = _per_joint(q, n, "q", True)
-    vl = _per_joint(qd, n, "qd", False)
-    al = _per_joint(qdd, n, "qdd", False)
-    said: list = []
-    from_urdf = urdf_limits(urdf, model.joint_names) if urdf is not None else {}
-    mimic_ranges = _mimic_limits(model, from_urdf) if coords.mimics else None
-    names = [j.name for j in joints]
-    width = [3 if j.kind == "ball" else 1 for j in joints]
-    if ql is None:
-        ql = np.full((n, 2), np.nan)
-        for i, j in enumerate(joints):
-            if j.kind == "ball":
-                continue
-            k = j.kernel[0]
-            lo, hi = (float(x) for x in model.position_limit[k])
-            if not (math.isfinite(hi - lo) and hi > lo):
-                lo, hi, _ = from_urdf.get(model.joint_names[k], (None, None, None))
-            if lo is not None and hi is not None and hi > lo:
-                ql[i] = lo, hi
-        if mimic_ranges is not None:  # a mimic's master is a scalar joint
-            ql = _narrowed(ql, mimic_ranges[0], names, "position", said)
-        missing = [
-            j.name for i, j in enumerate(joints) if j.kind != "ball" and np.isnan(ql[i]).any()
-        ]
-        if missing:
-            raise RneaError(
-                f"no joint position limits known for {model.name} (no position_limit "
-                f"with lower < upper for {', '.join(missing[:4])}"
-                f"{', ...' if len(missing) > 4 else ''}): give `q` LO:HI (every joint) or "
-                "LO:HI,LO:HI,... (one per joint)",
-                params=("q",),
-            )
-    if vl is None:
-        vl = np.full(n, np.inf)
-        for i, j in enumerate(joints):
-            if j.kind == "ball":
-                continue  # no velocity limit of a ball is known: `qd` gives it
-            vl[i] = model.velocity_limit[j.kernel[0]]
-            v = from_urdf.get(j.name, (None, None, None))[2]
-            if v is not None and not np.isfinite(vl[i]):
-                vl[i] = v
-        if mimic_ranges is not None:
-            vl = _narrowed(vl, mimic_ranges[1], names, "velocity", said)
-        _no_velocity_limit(
-            model,
-            [j.name for i, j in enumerate(joints) if not np.isfinite(vl[i])],
-            "; a ball's bounds each component of its rotation vector's rate",
-        )
-    if al is None:
-        al = _default_acceleration(model, n, said)
-    balls = ", ".join(b.name for b in coords.balls)
-    said.append(
-        Worded(
-            f"ball joints ({balls}): q = q_home (x) exp(r), each component of r within "
-            f"+-{limit / math.sqrt(3):.6g} rad so that |r| <= {limit:g} rad (`ball_limit` "
-            "to choose); the velocity and acceleration limits bound r's rates",
-            ("ball_limit",),
-        )
-    )
-    ball = np.array([j.kind == "ball" for j in joints])
-    ql[ball] = (-limit / math.sqrt(3), limit / math.sqrt(3))
-    if notes is not None:
-        notes.extend(said)
-    ql, vl, al = (np.repeat(x, width, axis=0) for x in (ql, vl, al))
-    return Limits(ql[:, 0].copy(), ql[:, 1].copy(), vl, al, said)
 
 
 def _mimic_limits(model: Model, from_urdf: dict):
