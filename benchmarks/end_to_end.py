@@ -1,6 +1,13 @@
 """End-to-end targets of the ``rnea torques`` command, each beside an I/O floor timed in
 the same run: CSV to CSV, Parquet and .csv.gz in and out, ``--dump-dir``, peak memory in
 the row count, and start-up on a tiny file (plus the progress bar's behaviour).
+
+The targets take the I/O at its floor, measured fairly (see docs/performance.md): the
+*marginal* cost of a command, its wall time on the N-row file less the same command on a
+10-row file of the same columns (start-up has a bound of its own; best of 3 each, the two
+interleaved), against a warm read of the same input (the fastest of pyarrow and polars,
+best of 3 in this process) plus a warm write of the very tables rnea wrote (read back,
+time column included, written by the fastest writer, best of 3).
 """
 
 from __future__ import annotations
@@ -8,13 +15,136 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from . import data
 from .common import RNEA, have, run_cli, run_command, run_python, scratch, section
-from .references import cold_csv_floor, cold_parquet_floor, io_floor, read_floor, write_floor
+from .references import (
+    cold_csv_floor,
+    cold_parquet_floor,
+    fastest,
+    io_floor,
+    read_floor,
+    readers,
+    write_floor,
+    writers,
+)
+
+#: Rows of the small file whose run is taken off the big one's.
+SMALL_ROWS = 10
+
+
+@dataclass
+class Marginal:
+    """Wall seconds of a command on the big file (``big``) and on the small one
+    (``small``), each the best of its runs; ``cost`` = big - small."""
+
+    big: float
+    small: float
+
+    @property
+    def cost(self) -> float:
+        return self.big - self.small
+
+    def __str__(self):
+        return f"{self.cost:.3f} s ({self.big:.3f} - {self.small:.3f} s on {SMALL_ROWS} rows)"
+
+
+def marginal(big_args, small_args, repeat=3) -> Marginal:
+    """The two commands run in turn, ``repeat`` rounds (after one warm-up each, which
+    also fills the file cache): the best of each."""
+    run_cli(big_args)
+    run_cli(small_args)
+    big, small = [], []
+    for _ in range(repeat):
+        big.append(run_cli(big_args)[0])
+        small.append(run_cli(small_args)[0])
+    return Marginal(min(big), min(small))
+
+
+def _kind(path: Path) -> str:
+    name = str(path)
+    return "parquet" if name.endswith(".parquet") else "gz" if name.endswith(".gz") else "csv"
+
+
+def _table_array(path: Path) -> np.ndarray:
+    """Every column of a float table written by rnea (the time too), as (rows, k)."""
+    if _kind(path) == "parquet":
+        import pyarrow.parquet as pq
+
+        table = pq.read_table(path)
+    else:
+        import pyarrow.csv as pc
+
+        table = pc.read_csv(path)
+    return np.column_stack([table.column(j).to_numpy() for j in range(table.num_columns)])
+
+
+@dataclass
+class Floor:
+    """The I/O floor of a command: ``read`` s by ``reader``, ``write`` s by ``writer``."""
+
+    read: float
+    reader: str
+    write: float
+    writer: str
+
+    @property
+    def seconds(self) -> float:
+        return self.read + self.write
+
+    def __str__(self):
+        return (
+            f"floor {self.seconds:.3f} s (read {self.reader} {self.read:.3f} s + write "
+            f"{self.writer} {self.write:.3f} s)"
+        )
+
+
+def rewrite_floor(outputs: list[Path], repeat=3) -> tuple[float, str]:
+    """(seconds, name) of the fastest writer writing again the tables rnea wrote to
+    ``outputs`` (read back whole, each to a file of its own format), all by one library.
+    For Parquet, pyarrow also as rnea writes (no dictionary pages), its fastest."""
+    tables = [(_table_array(p), _kind(p)) for p in outputs]
+    with scratch("rnea-floor-") as out:
+        per = []
+        for i, (X, kind) in enumerate(tables):
+            dest = out / f"w{i}{'.parquet' if kind == 'parquet' else '.csv'}"
+            fns = writers(kind, X, dest)
+            if kind == "parquet":
+                import pyarrow as pa
+                import pyarrow.parquet as pq
+
+                t = pa.table({f"c{j}": X[:, j] for j in range(X.shape[1])})
+                fns["pyarrow without dictionary"] = lambda t=t, d=dest: pq.write_table(
+                    t, d, use_dictionary=False
+                )
+            per.append(fns)
+        names = set.intersection(*(set(p) for p in per))
+        return fastest({k: (lambda k=k: [p[k]() for p in per]) for k in names}, repeat)
+
+
+def floor_of(src: Path, outputs: list[Path], repeat=3) -> Floor:
+    """A warm read of ``src`` (the fastest of pyarrow and polars) and a warm write of the
+    tables rnea wrote to ``outputs`` (:func:`rewrite_floor`)."""
+    r, rname = fastest(readers(src), repeat)
+    w, wname = rewrite_floor(outputs, repeat)
+    return Floor(r, rname, w, wname)
+
+
+def add_marginal(rep, figure, m: Marginal, floor: Floor, target: float, goal: float | None):
+    ratio = m.cost / floor.seconds
+    rep.add(
+        figure,
+        str(m),
+        str(floor),
+        f"{ratio:.2f}x the floor",
+        f"<= {target}x" + (f" (goal {goal}x)" if goal else ""),
+        ratio <= target,
+    )
+    return ratio
 
 
 def check_output(rep, model, tau_path: Path, N):
@@ -35,21 +165,31 @@ def check_output(rep, model, tau_path: Path, N):
 def bench_csv(rep, model, data_dir: Path, N, threads):
     section(f"end to end: rnea torques {model.name} traj.csv -o tau.csv, {N:,} rows")
     src = data.trajectory_file(model, data_dir, N)
+    small = data.trajectory_file(model, data_dir, SMALL_ROWS)
     with scratch() as out:
         args = ["torques", model.name, src, "-o", out / "tau.csv", "--threads", threads]
-        run_cli(args)  # warms the file cache
+        m = marginal(
+            args, ["torques", model.name, small, "-o", out / "small.csv", "--threads", threads]
+        )
+        add_marginal(
+            rep,
+            f"end to end, {N:,} rows, CSV to CSV, marginal",
+            m,
+            floor_of(src, [out / "tau.csv"]),
+            0.8,
+            0.6,
+        )
+        check_output(rep, model, out / "tau.csv", N)
         ours, _, cpu = run_cli(args, repeat=3, cpu=True)
-        # The floor writes an N x n table, as the old script's did (rnea also writes t).
+        # The old method, kept for comparison: the whole command against an N x n table's
+        # warm read and write (rnea also writes t), which start-up alone moves.
         floor, how = io_floor(src, N, model.n)
         rep.add(
-            f"end to end, {N:,} rows, CSV",
+            f"end to end, {N:,} rows, CSV (old method: whole command)",
             f"{ours:.2f} s",
             f"I/O floor {floor:.2f} s ({how})",
             f"{ours / floor:.2f}x the floor",
-            "<= 1.3x (goal 1.0x)",
-            ours / floor <= 1.3,
         )
-        check_output(rep, model, out / "tau.csv", N)
         # The floor as a command: what any command line pays before it computes anything
         # (interpreter, imports), beside what rnea pays.
         if have("polars"):
@@ -85,18 +225,29 @@ def bench_formats(rep, model, data_dir: Path, N, threads):
         for ext, dest in ((".parquet", "tau.parquet"), (".csv.gz", "tau.csv.gz")):
             src = data.trajectory_file(model, data_dir, N, ext)
             args = ["torques", model.name, src, "-o", out / dest, "--threads", threads]
-            run_cli(args)
-            ours, _ = run_cli(args, repeat=2)
             if ext == ".parquet":
-                # The target's reference is pyarrow itself: read the file, write the table.
+                small = data.trajectory_file(model, data_dir, SMALL_ROWS, ext)
+                m = marginal(
+                    args,
+                    ["torques", model.name, small, "-o", out / f"small{ext}", "--threads", threads],
+                )
+                add_marginal(
+                    rep,
+                    f"parquet to parquet, {N:,} rows, marginal",
+                    m,
+                    floor_of(src, [out / dest]),
+                    1.2,
+                    1.0,
+                )
+                ours = m.big
+                # The old method, kept for comparison: the whole command against pyarrow
+                # reading the file and writing an N x (n + 1) table, warm.
                 floor, how = io_floor(src, N, model.n + 1, only="pyarrow")
                 rep.add(
-                    f"parquet in and out, {N:,} rows",
+                    f"parquet in and out, {N:,} rows (old method: whole command)",
                     f"{ours:.2f} s",
                     f"pyarrow {floor:.2f} s ({how})",
                     f"{ours / floor:.2f}x",
-                    "<= 2x",
-                    ours / floor <= 2.0,
                 )
                 # The same floor as a command: the interpreter and pyarrow's import, which
                 # any command pays before its first byte, beside what rnea pays.
@@ -127,6 +278,8 @@ def bench_formats(rep, model, data_dir: Path, N, threads):
                     f"{ours / cold:.2f}x",
                 )
             else:
+                run_cli(args)
+                ours, _ = run_cli(args, repeat=2)
                 floor, how = io_floor(src, N, model.n)
                 rep.add(
                     f"csv.gz in and out, {N:,} rows",
@@ -140,36 +293,47 @@ def bench_formats(rep, model, data_dir: Path, N, threads):
 def bench_dumps(rep, model, data_dir: Path, N, threads):
     section(f"--dump-dir on {N:,} rows")
     src = data.trajectory_file(model, data_dir, N)
+    small = data.trajectory_file(model, data_dir, SMALL_ROWS)
     with scratch() as out:
-        args = [
-            "torques",
-            model.name,
-            src,
-            "-o",
-            out / "tau.csv",
-            "--dump-dir",
-            out / "d",
-            "--threads",
-            threads,
-        ]
-        run_cli(args)
-        ours, _ = run_cli(args, repeat=3)
+
+        def args(source, name):
+            return [
+                "torques",
+                model.name,
+                source,
+                "-o",
+                out / f"{name}.csv",
+                "--dump-dir",
+                out / name,
+                "--threads",
+                threads,
+            ]
+
+        m = marginal(args(src, "big"), args(small, "small"))
+        tables = [out / "big.csv", *sorted((out / "big").iterdir())]
         widths = {}
-        for p in sorted((out / "d").iterdir()):
+        for p in tables[1:]:
             with open(p) as f:
                 widths[p.name] = len(f.readline().split(","))
-    # The floor: read the input, write tau and every dump table (same shapes, floats), one
-    # file each, with the fastest library.
+        shape = f"{len(widths)} tables, {sum(widths.values())} columns"
+        add_marginal(
+            rep,
+            f"--dump-dir, {N:,} rows ({shape}), marginal",
+            m,
+            floor_of(src, tables),
+            1.0,
+            None,
+        )
+    # The old method, kept for comparison: the whole command against reading the input
+    # and writing random tables of the same shapes, tau and every dump table.
     read, rname = read_floor(src)
     write, wname = write_floor(N, [model.n + 1, *list(widths.values())])
     floor = read + write
     rep.add(
-        f"--dump-dir, {N:,} rows ({len(widths)} tables, {sum(widths.values())} columns)",
-        f"{ours:.2f} s",
+        f"--dump-dir, {N:,} rows (old method: whole command)",
+        f"{m.big:.2f} s",
         f"I/O floor {floor:.2f} s (read {rname} {read:.2f} s + write {wname} {write:.2f} s)",
-        f"{ours / floor:.2f}x the floor",
-        "<= 1.5x",
-        ours / floor <= 1.5,
+        f"{m.big / floor:.2f}x the floor",
     )
 
 
