@@ -152,6 +152,28 @@ class Model:
         written in place. A floating base: its pose (N, 7), twist, dtwist (N, 6).
         """
 
+    def contacts(
+        self, q: _In, qd: _In | None, pose: _In, twist: _In, dtwist: _In | None, slots: _In,
+        M: _In, kind: _In, point: _In, weight: _In, screw: _In | None, carries: _In | None,
+        height: float, speed: float, scale: float, rtol: float, find_active: bool,
+        solve: bool, apply: bool, tau: _Out, active: _Out, x: _Out, pc: _Out,
+        ok: _Out | None = None, qp: _Out | None = None, d: _Out | None = None,
+        b: _Out | None = None, R: _Out | None = None, threads: int = 1,
+    ) -> None:  # fmt: skip
+        """Contact wrenches of rows (rnea.kernel.contacts): frames slots (F,) int32, M (F, 12):
+        the k contacts', the base (slot 0), the a carriers' (j + 1, increasing); kind (k,)
+        int32 0 free 1 point 2 surface, point (k, 3), weight (k,), screw (a, 6), carries
+        (k, a) uint8. tau (N, nv) inverse dynamics' (less J^T x with apply), active (N, k)
+        uint8 (found with find_active), x (N, k, 6) (solved with solve), pc (N, k, 3); ok,
+        qp (N,) uint8; d (N, k, 3), b (N, 6), R (N, k, 9) for the QP. See contacts.hpp.
+        """
+
+def gather_columns(
+    N: int, columns: Sequence[_In], out: _Out, peak: _Out, bad: _Out, threads: int,
+) -> None:  # fmt: skip
+    """out (N, K) row-major = the K columns (1-d float64 arrays of N rows at any stride),
+    with their stats as newton_euler_columns scans them."""
+
 def isas() -> list[str]:
     """The instruction sets this CPU can run the drivers with."""
 

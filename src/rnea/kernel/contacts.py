@@ -36,7 +36,7 @@ import numpy as np
 
 from ..errors import RneaError
 from ..model import Model
-from . import dynamics, kinematics
+from . import core, dynamics, kinematics
 
 #: The contact models.
 KINDS = ("free", "point", "surface")
@@ -219,6 +219,7 @@ def _skew(d) -> np.ndarray:
 def contact_wrenches(
     model: Model, q, qd, qdd, *, base, contacts, ftip=None, fext=None, active=None,
     weights=None, height: float = HEIGHT, speed: float = SPEED, threads: int | None = None,
+    compiled: bool | None = None,
 ) -> ContactResult:  # fmt: skip
     """The contact wrenches that, with the joint torques, explain each row's motion.
 
@@ -240,6 +241,9 @@ def contact_wrenches(
         weights: (k,) positive: contact c's wrench costs w_c^2 |x_c|^2 in the norm
             minimised (default 1 each): a heavier contact carries less.
         threads: Threads for the compiled core.
+        compiled: False: the per-row algebra in numpy (the reference the compiled core's
+            is tested against); else in the compiled core (the same formulas, the same
+            numbers to rounding).
 
     Returns:
         A :class:`ContactResult` (one row: the row axis dropped).
@@ -268,19 +272,8 @@ def contact_wrenches(
         specs += [kinematics._Frame(j + 1, None) for j in carriers]
     _, qk, qdk, _, _ = kinematics._user_rows(model, q, qd, None, False, zeros=False)
     N = qk.shape[0]
-    outputs = ("T",) if active is not None else ("T", "V")
-    got = kinematics._compiled(model, qk, qdk, None, specs, "aligned", base, threads, *outputs)
-    T = got["T"]
-    Rc, pb = T[:, :k, :3, :3], T[:, k, :3, 3]
-    point = np.array([c.point for c in contacts]).reshape(k, 3)
-    # The point from the frame's origin, in {0} (none for points at the frames' origins).
-    arm = (Rc * point[None, :, None, :]).sum(axis=3) if point.any() else np.zeros((N, k, 3))
-    pc = T[:, :k, :3, 3] + arm
-    if active is None:
-        V = got["V"][:, :k]
-        vp = V[..., 3:] + np.cross(V[..., :3], arm)
-        act = (pc[..., 2] <= height) & (np.linalg.norm(vp, axis=-1) <= speed)
-    else:
+    act = None
+    if active is not None:
         act = np.asarray(active)
         if single and act.ndim == 1:
             act = act[None]
@@ -296,8 +289,70 @@ def contact_wrenches(
             f"`weights`: one positive finite weight per contact ({k}), got {weights!r}",
             params=("weights",),
         )
+    job = _Job(model, contacts, specs, carriers, direct, qk, qdk, base, w, height, speed, threads)
     tau0 = dynamics.inverse_dynamics(model, q, qd, qdd, ftip, base=base, fext=fext, threads=threads)
-    r = tau0[:, :6].copy() if direct else tau0[:, :6]
+    r = tau0[:, :6].copy()
+    solve = _reference if compiled is False else _compiled
+    x, tau, ok, act, pc = solve(job, act, tau0)
+    if not direct:
+        tau = dynamics.inverse_dynamics(
+            model, q, qd, qdd, ftip, base=base, fext=_loads(model, fext, x, pc, specs[:k], N),
+            threads=threads,
+        )  # fmt: skip
+        ok &= _explained(model, r, tau[:, :6])
+    result = ContactResult(x, tau[:, 6:], tau[:, :6], ok, act, pc, r)
+    if single:
+        return ContactResult(*(a[0] for a in result))
+    return result
+
+
+class _Job(NamedTuple):
+    """What both ways of solving a call read: the model, its contacts, the frames (the
+    contacts', the base's, the carriers' when ``direct``) and the kernel rows."""
+
+    model: Model
+    contacts: tuple
+    specs: list
+    carriers: list
+    direct: bool
+    qk: np.ndarray
+    qdk: np.ndarray | None
+    base: object
+    w: np.ndarray
+    height: float
+    speed: float
+    threads: int | None
+
+
+def _explained(model, r, residual) -> np.ndarray:
+    """(N,) bool: the remaining residual within :data:`RTOL` of the larger of the base
+    residual r (N, 6) and the robot's weight."""
+    weight = model.total_mass() * float(np.linalg.norm(model.gravity))
+    scale = np.maximum(np.linalg.norm(r, axis=1), weight)
+    return np.linalg.norm(residual, axis=1) <= RTOL * np.where(scale > 0, scale, 1.0)
+
+
+def _reference(job: _Job, act, tau0):
+    """The per-row algebra in numpy: (x, tau, ok, active, points); tau is tau0 less J^T x
+    when ``job.direct`` (else tau0, and ok only the QP's)."""
+    model, contacts, specs, w = job.model, job.contacts, job.specs, job.w
+    k = len(contacts)
+    N = job.qk.shape[0]
+    outputs = ("T",) if act is not None else ("T", "V")
+    got = kinematics._compiled(
+        model, job.qk, job.qdk, None, specs, "aligned", job.base, job.threads, *outputs
+    )
+    T = got["T"]
+    Rc, pb = T[:, :k, :3, :3], T[:, k, :3, 3]
+    point = np.array([c.point for c in contacts]).reshape(k, 3)
+    # The point from the frame's origin, in {0} (none for points at the frames' origins).
+    arm = (Rc * point[None, :, None, :]).sum(axis=3) if point.any() else np.zeros((N, k, 3))
+    pc = T[:, :k, :3, 3] + arm
+    if act is None:
+        V = got["V"][:, :k]
+        vp = V[..., 3:] + np.cross(V[..., :3], arm)
+        act = (pc[..., 2] <= job.height) & (np.linalg.norm(vp, axis=-1) <= job.speed)
+    r = tau0[:, :6].copy() if job.direct else tau0[:, :6]
     # The base's and the carriers' placements as components of contiguous rows (3, 4, N):
     # the passes below read one component of every row at a time.
     placed = T[:, k:, :3, :].transpose(1, 2, 3, 0)
@@ -311,30 +366,99 @@ def contact_wrenches(
     free = act & ~qp_rows[:, None]
     for s in _blocks(N):  # row blocks: the per-row algebra's temporaries stay in cache
         _solve(contacts, d[s], free[s], w, b[s], x[s])
-    qp_ok = np.ones(N, dtype=bool)
+    ok = np.ones(N, dtype=bool)
     if qp_rows.any():
-        qp_ok[qp_rows] = _qp(
-            contacts, d[qp_rows], act[qp_rows], w, b[qp_rows], Rc[qp_rows], x, qp_rows, threads
-        )
-    if direct:
-        tau = tau0
-        slot_of = {j: 1 + a for a, j in enumerate(carriers)}
+        ok[qp_rows] = _qp(
+            contacts, d[qp_rows], act[qp_rows], w, b[qp_rows], Rc[qp_rows], x, qp_rows,
+            job.threads,
+        )  # fmt: skip
+    tau = tau0
+    if job.direct:
+        slot_of = {j: 1 + a for a, j in enumerate(job.carriers)}
         for s in _blocks(N):
             _subtract_loads(model, tau[s], x[s], pc[s], specs[:k], placed[..., s], slot_of)
-    else:
-        tau = dynamics.inverse_dynamics(
-            model, q, qd, qdd, ftip, base=base, fext=_loads(model, fext, x, pc, specs[:k], N),
-            threads=threads,
+        ok &= _explained(model, r, tau[:, :6])
+    return x, tau, ok, act, pc
+
+
+def _compiled(job: _Job, act, tau0):
+    """The per-row algebra in the compiled core (``core.Model.contacts``): as
+    :func:`_reference`; the rows with a point or surface contact active go to the QP,
+    then back to the core for their J^T x."""
+    model, contacts, w = job.model, job.contacts, job.w
+    k = len(contacts)
+    N = job.qk.shape[0]
+    kind = np.array([KINDS.index(c.kind) for c in contacts], dtype=np.int32)
+    consts = _core_constants(job, kind)
+    active = np.empty((N, k), np.uint8) if act is None else act.astype(np.uint8)
+    x, pc = np.empty((N, k, 6)), np.empty((N, k, 3))
+    ok, qp = np.empty(N, np.uint8), np.zeros(N, np.uint8)
+    cones = bool(kind.any())
+    extra = {}
+    if cones:  # what the QP reads
+        extra = dict(d=np.empty((N, k, 3)), b=np.empty((N, 6)), R=np.empty((N, k, 9)))
+    tau = tau0 if job.direct else np.ascontiguousarray(tau0[:, :6])
+    rows = _core_rows(job, slice(None), act is None)
+    workers = dynamics.worker_count(job.threads)
+    if N:  # (a call without rows: nothing to check the shapes of a (0, nv) array by)
+        core.model(model).contacts(
+            *rows, *consts, act is None, True, job.direct, tau, active, x, pc, ok=ok, qp=qp,
+            threads=workers, **extra,
         )  # fmt: skip
-    residual = tau[:, :6]
+    act = active.view(bool)
+    ok = ok.view(bool) if job.direct else np.ones(N, dtype=bool)
+    at = np.flatnonzero(qp)
+    if at.size:
+        d, b, R = extra["d"][at], extra["b"][at], extra["R"][at].reshape(-1, k, 3, 3)
+        qp_ok = _qp(contacts, d, act[at], w, b, R, x, at, job.threads)
+        if job.direct:  # their J^T x, and whether the residual is explained
+            t, xs, ps, oks = tau0[at], x[at], np.empty((at.size, k, 3)), np.empty(at.size, np.uint8)
+            core.model(model).contacts(
+                *_core_rows(job, at, False), *consts, False, False, True, t, active[at], xs, ps,
+                ok=oks, threads=workers,
+            )  # fmt: skip
+            tau0[at] = t
+            qp_ok &= oks.view(bool)
+        ok[at] = qp_ok  # the core left these rows' ok unwritten
+    return x, tau0, ok, act, pc
+
+
+def _core_rows(job: _Job, rows, moving: bool) -> tuple:
+    """The core's row arguments (q, qd, pose, twist, dtwist) of ``rows`` (a slice or
+    indices); qd only when the activity test needs the twists (``moving``)."""
+    N, base = job.qk.shape[0], job.base
+    # inverse_dynamics has checked the base's rows: here only their (N, k) arrays.
+    parts = [
+        dynamics._base_part(name, getattr(base, name), width, N, default)[rows]
+        for name, width, default in (
+            ("pose", 7, dynamics.HOME_POSE), ("twist", 6, np.zeros(6)), ("dtwist", 6, np.zeros(6))
+        )
+    ]  # fmt: skip
+    q = np.ascontiguousarray(job.qk[rows])
+    qd = np.ascontiguousarray(job.qdk[rows]) if moving and job.qdk is not None else None
+    if moving and qd is None:
+        qd = np.zeros_like(q)
+    return (q, qd, *parts)
+
+
+def _core_constants(job: _Job, kind) -> tuple:
+    """The core's contact arguments (slots, M, kind, point, weight, screw, carries,
+    height, speed, the robot's weight, RTOL)."""
+    model, contacts, specs, k = job.model, job.contacts, job.specs, len(job.contacts)
+    slots = np.array([f.slot for f in specs], dtype=np.int32)
+    M = np.array([kinematics._IDENTITY if f.M is None else f.M for f in specs], dtype=np.float64)
+    point = np.array([c.point for c in contacts], dtype=np.float64).reshape(k, 3)
+    carriers = job.carriers if job.direct else []
+    screw = np.ascontiguousarray(model.A[carriers], dtype=np.float64) if carriers else None
+    carries = None
+    if carriers:
+        carries = np.array(
+            [[j in kinematics._ancestors(model, f.slot) for j in carriers] for f in specs[:k]],
+            dtype=np.uint8,
+        )
     weight = model.total_mass() * float(np.linalg.norm(model.gravity))
-    scale = np.maximum(np.linalg.norm(r, axis=1), weight)
-    ok = np.linalg.norm(residual, axis=1) <= RTOL * np.where(scale > 0, scale, 1.0)
-    ok &= qp_ok
-    result = ContactResult(x, tau[:, 6:], residual, ok, act, pc, r)
-    if single:
-        return ContactResult(*(a[0] for a in result))
-    return result
+    return (slots, M, kind, point, np.ascontiguousarray(job.w), screw, carries,
+            float(job.height), float(job.speed), weight, RTOL)  # fmt: skip
 
 
 #: Rows per block of the per-row algebra.

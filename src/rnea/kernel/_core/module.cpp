@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "drivers.hpp"
+#include "contacts.hpp"
 #include "derivatives.hpp"
 #include "kinematics.hpp"
 #include "regressor.hpp"
@@ -660,7 +661,81 @@ NB_MODULE(_core, m) {
              "(xx, xy, xz, yy, yz, zz) in the slot; body_G (nb, 6, 6); mass their sum): com,\n"
              "vcom (N, 3), h (N, 6) = (k_G, l), Ag (N, 6, nv). With P (n, nu), qd = P u: J's\n"
              "and Ag's columns the nu of u (after a floating base's 6). Each output None or\n"
-             "written in place. A floating base: its pose (N, 7), twist, dtwist (N, 6).");
+             "written in place. A floating base: its pose (N, 7), twist, dtwist (N, 6).")
+        .def("contacts",
+             [](CoreModel& M, In q, Opt qd, In pose, In twist, Opt dtwist, In slots, In frame_M,
+                In kind, In point, In weight, Opt screw, Opt carries, double height, double speed,
+                double scale, double rtol, bool find_active, bool solve, bool apply, Out tau,
+                Out active, Out x, Out pc, std::optional<Out> ok, std::optional<Out> qp,
+                std::optional<Out> d, std::optional<Out> b, std::optional<Out> R, int threads) {
+                 const int64_t N = row_count(q, "q"), n = M.n();
+                 const int64_t F = slots.ndim() == 1 ? int64_t(slots.shape(0)) : -1;
+                 const int64_t k = kind.ndim() == 1 ? int64_t(kind.shape(0)) : -1, a = F - k - 1;
+                 if (!M.floating() || k < 1 || a < 0 || (find_active && !qd) || (solve && !qp) ||
+                     (apply && !ok) || (a > 0 && !(screw && carries)))
+                     throw std::invalid_argument(
+                         "rnea._core: contacts need a floating base, k >= 1 contacts, the base's "
+                         "frame, qd to find the active ones, qp to solve, ok to apply, the carriers' screws");
+                 rnea::Rows r(M.chain());
+                 r.N = N;
+                 r.q = din(q, "q", {N, n});
+                 r.qd = qd ? din(*qd, "qd", {N, n}) : nullptr;
+                 r.pose = din(pose, "pose", {N, 7});
+                 r.twist = din(twist, "twist", {N, 6});
+                 r.dtwist = dtwist ? din(*dtwist, "dtwist", {N, 6}) : nullptr;
+                 auto u8 = [](const Out& arr, const char* name, std::vector<int64_t> shape) {
+                     check<uint8_t>(arr, name, shape);
+                     return static_cast<uint8_t*>(arr.data());
+                 };
+                 check<int32_t>(slots, "slots", {F});
+                 check<int32_t>(kind, "kind", {k});
+                 rnea::KinFrames f;
+                 f.k = int(F);
+                 f.slot = static_cast<const int32_t*>(slots.data());
+                 f.M = din(frame_M, "M", {F, 12});
+                 f.reference = 2;  // aligned: the twists at the frames' origins in {0}'s axes
+                 for (int64_t e = 0; e < F; ++e)
+                     if (f.slot[e] < 0 || f.slot[e] > n || (e == k && f.slot[e]) || (e > k && !f.slot[e]))
+                         throw std::invalid_argument("rnea._core: slots must be the contacts', 0, the carriers'");
+                 rnea::ContactSpec s;
+                 s.k = int(k);
+                 s.kind = static_cast<const int32_t*>(kind.data());
+                 for (int64_t e = 0; e < k; ++e)
+                     if (s.kind[e] < 0 || s.kind[e] > 2) throw std::invalid_argument("rnea._core: kind 0, 1 or 2");
+                 s.point = din(point, "point", {k, 3});
+                 s.weight = din(weight, "weight", {k});
+                 s.screw = a ? din(*screw, "screw", {a, 6}) : nullptr;
+                 if (a) check<uint8_t>(*carries, "carries", {k, a});
+                 s.carries = a ? static_cast<const uint8_t*>(carries->data()) : nullptr;
+                 s.height = height, s.speed = speed, s.scale = scale, s.rtol = rtol;
+                 rnea::ContactOut o;
+                 o.find_active = find_active, o.solve = solve, o.apply = apply;
+                 o.tau_cols = apply ? M.nv() : tau.ndim() == 2 ? std::max<int64_t>(6, tau.shape(1)) : -1;
+                 o.tau = dout(tau, "tau", {N, o.tau_cols});
+                 o.active = u8(active, "active", {N, k});
+                 o.x = dout(x, "x", {N, k, 6});
+                 o.pc = dout(pc, "pc", {N, k, 3});
+                 o.ok = ok ? u8(*ok, "ok", {N}) : nullptr;
+                 o.qp = qp ? u8(*qp, "qp", {N}) : nullptr;
+                 o.d = d ? dout(*d, "d", {N, k, 3}) : nullptr;
+                 o.b = b ? dout(*b, "b", {N, 6}) : nullptr;
+                 o.R = R ? dout(*R, "R", {N, k, 9}) : nullptr;
+                 threads = threads_arg(threads);
+                 nb::gil_scoped_release release;
+                 rnea::contact_rows(r, f, s, o, threads, M.workspaces());
+             },
+             "q"_a, "qd"_a.none(), "pose"_a, "twist"_a, "dtwist"_a.none(), "slots"_a, "M"_a,
+             "kind"_a, "point"_a, "weight"_a, "screw"_a.none(), "carries"_a.none(), "height"_a,
+             "speed"_a, "scale"_a, "rtol"_a, "find_active"_a, "solve"_a, "apply"_a, "tau"_a,
+             "active"_a, "x"_a, "pc"_a, "ok"_a.none() = nb::none(), "qp"_a.none() = nb::none(),
+             "d"_a.none() = nb::none(), "b"_a.none() = nb::none(), "R"_a.none() = nb::none(),
+             "threads"_a = 1,
+             "Contact wrenches of rows (rnea.kernel.contacts): frames slots (F,) int32, M (F, 12):\n"
+             "the k contacts', the base (slot 0), the a carriers' (j + 1, increasing); kind (k,)\n"
+             "int32 0 free 1 point 2 surface, point (k, 3), weight (k,), screw (a, 6), carries\n"
+             "(k, a) uint8. tau (N, nv) inverse dynamics' (less J^T x with apply), active (N, k)\n"
+             "uint8 (found with find_active), x (N, k, 6) (solved with solve), pc (N, k, 3); ok,\n"
+             "qp (N,) uint8; d (N, k, 3), b (N, 6), R (N, k, 9) for the QP. See contacts.hpp.");
 
     m.def("_sincos",
           [](In x, Out s, Out c) {
