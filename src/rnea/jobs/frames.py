@@ -31,7 +31,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import RneaError
-from ..io.columns import ColumnMap
+from ..io.columns import ColumnMap, output_columns
 from ..io.reader import ArrowSource
 from ..io.writer import MemoryOutput
 from ..model import Model
@@ -186,15 +186,32 @@ def _run(
     end=None,
     every=1,
     names="index",
+    direct: str | None = None,
     **kwargs,
 ):
-    """``job(model, source, dest, ...)`` on ``table``; the result as the input's kind."""
+    """``job(model, source, dest, ...)`` on ``table``; the result as the input's kind.
+    ``direct``: the table function's key in :data:`_DIRECT`, when its arguments let
+    :func:`_direct` run it (which it tries first)."""
     import pyarrow as pa
 
     if not isinstance(model, Model):
         raise RneaError(
             f"expected a robot model (rnea.load_robot(...)) first, got {type(model).__name__}"
         )
+    if direct is not None:
+        try:
+            given = TableOptions(
+                degrees=degrees, time_unit=time_unit, start=start, end=end, every=every,
+                names=names, columns=column_map(columns), threads=kwargs.get("threads"),
+                allow_nonfinite=bool(kwargs.get("allow_nonfinite")),
+                ignore_extra=bool(kwargs.get("ignore_extra")),
+            )  # fmt: skip
+        except Exception:  # the job's checks say what is wrong
+            given = None
+        if given is not None:
+            out = _direct(direct, model, table, options=given, ftip=kwargs.get("ftip"))
+            if out is not None:
+                return out
     arrow, kind, index = to_arrow(table)
     cmap = column_map(columns)
     options = TableOptions(
@@ -204,6 +221,231 @@ def _run(
     job(model, ArrowSource(arrow, NAME), dest, columns=cmap, options=options, **kwargs)
     out = pa.table(dict(zip(dest.header, dest.columns(len(dest.header)))))
     return _back(out, kind, _kept_index(index, arrow, cmap, options))
+
+
+class _Header:
+    """The column names of a table, all :class:`InputTable` reads before the rows."""
+
+    def __init__(self, names):
+        self.column_names = names
+
+
+def _segments(table, kind):
+    """(column names, rows, fetch) of a table whose columns can be read where they lie, or
+    None: ``fetch(wanted)`` gives the row segments [(start, stop, {name: (rows,) float64
+    view})] of the ``wanted`` columns, or None where one is not float64 without nulls
+    (the job then reads the table, and converts or refuses what it holds)."""
+    if kind == "pandas":
+        frame = table
+        if frame.columns.nlevels != 1 or not frame.columns.is_unique:
+            return None
+        dtypes = list(frame.dtypes)
+        # Columns to_arrow converts without a message (no complex, object or extension).
+        if not all(isinstance(d, np.dtype) and d.kind in "fiub" for d in dtypes):
+            return None
+        names = [str(c) for c in frame.columns]
+        N = frame.shape[0]
+        at = {c: k for k, c in enumerate(names)}
+        # One float64 block: a (rows, columns) view of it (no copy), else column by column.
+        whole = frame.to_numpy() if all(d == np.float64 for d in dtypes) else None
+
+        def fetch(wanted):
+            cols = {}
+            for c in wanted:
+                k = at[c]
+                if whole is not None:
+                    cols[c] = whole[:, k]
+                elif dtypes[k] == np.float64:
+                    cols[c] = frame.iloc[:, k].to_numpy()
+                else:
+                    return None
+            return [(0, N, cols)]
+
+        return names, N, fetch
+    arrow = to_arrow(table)[0]
+    names = [str(c) for c in arrow.column_names]
+
+    def fetch(wanted):
+        import pyarrow as pa
+
+        from ..io.reader import float_column
+
+        for c in wanted:
+            col = arrow.column(c)
+            if col.type != pa.float64() or col.null_count:
+                return None
+        if all(arrow.column(c).num_chunks == 1 for c in wanted):
+            return [(0, arrow.num_rows, {c: float_column(arrow.column(c)) for c in wanted})]
+        out, start = [], 0  # chunks that differ between columns: batches of the union's cuts
+        for batch in arrow.select(list(wanted)).to_batches():
+            stop = start + batch.num_rows
+            if batch.num_rows:
+                out.append((start, stop, {c: float_column(batch.column(c)) for c in wanted}))
+            start = stop
+        return out
+
+    return names, arrow.num_rows, fetch
+
+
+#: The table functions :func:`_direct` runs: (required groups, per-joint output prefix,
+#: the rates the kernel reads from columns, gravity).
+_DIRECT = {
+    "torques": (("q", "qd", "qdd"), "tau", ("qd", "qdd"), True),
+    "gravity": (("q",), "g", (), True),
+    "bias": (("q", "qd"), "c", ("qd",), False),
+    "tip_forces": (("q",), "tau", (), False),
+}
+
+
+def _direct(command: str, model: Model, table, *, options, ftip=None):
+    """The table function ``command`` (a key of :data:`_DIRECT`) on ``table`` with its
+    columns read where they lie by the compiled core (no copies of the inputs; their checks
+    in the same pass) and the output written straight into the columns of the table
+    returned: the job's numbers, bit for bit. None (the job then runs, and says what it
+    says) where that does not apply: a robot with mimic, ball or loop joints, a floating
+    base (but for torques), a range, ``every`` or degrees, columns that are not float64
+    without nulls, and any table the job would refuse or warn about (a value that is not
+    finite, angles that may be degrees, a base quaternion off 1)."""
+    from ..io.columns import BASE_OUTPUT
+    from ..kernel import core, dynamics
+    from .table import (
+        DEGREES_ANGLE,
+        DEGREES_LIMIT_FACTOR,
+        DegreesCheck,
+        InputTable,
+        base_groups,
+        check_ftip,
+        output_header,
+    )
+
+    required, prefix, rates, gravity = _DIRECT[command]
+    floating = model.floating
+    if (
+        not model.coordinates.trivial
+        or model.loops is not None
+        or options.filters
+        or options.degrees
+        or (floating and command != "torques")
+    ):
+        return None
+    try:
+        found = _segments(table, _kind(table))
+        if found is None:
+            return None
+        names, N, fetch = found
+        f = check_ftip(ftip, options.allow_nonfinite)
+        source = ArrowSource(_Header(names), NAME)
+        it = InputTable(
+            model,
+            source,
+            required + base_groups(model),
+            ("ftip",),
+            columns=options.columns,
+            allow_nonfinite=options.allow_nonfinite,
+            ignore_extra=options.ignore_extra,
+            options=options,
+        )
+        it.close()
+        threads = dynamics.worker_count(options.threads)
+    except Exception:  # the job says what is wrong, in its words
+        return None
+    if N == 0 or (command == "tip_forces" and f is None and "ftip" not in it.names):
+        return None
+    wanted = list(
+        dict.fromkeys(
+            ([it.time_name] if it.time_name else []) + [c for v in it.names.values() for c in v]
+        )
+    )
+    segments = fetch(wanted)
+    if segments is None:
+        return None
+    n, nv = model.n, model.nv
+    o = nv - n
+    head = 1 if it.time_name else 0
+    block = np.empty((head + nv, N))  # the output's columns, t first
+    vdot0 = model.vdot0 if gravity else np.zeros(6)
+    g = None
+    if floating:
+        vdot0, g = np.zeros(6), np.ascontiguousarray(-model.vdot0[3:])
+    used = [c for grp in ("q", *rates, "ftip", *base_groups(model)) for c in it.names.get(grp, ())]
+    extra = [c for c in wanted if c not in set(used)]
+    K = 3 * n + 6 + (19 if floating else 0) + len(extra)
+    peak, bad = np.zeros(K), np.zeros(K, dtype=np.int64)
+    for start, stop, cols in segments:
+        rows = stop - start
+        zero = np.broadcast_to(np.zeros(1), (rows,))
+
+        def group(grp, width=n, cols=cols, zero=zero):
+            if grp in it.names:
+                return [cols[c] for c in it.names[grp]]
+            return [zero] * width
+
+        tip = group("ftip", 6)
+        if "ftip" not in it.names and f is not None:
+            tip = [np.broadcast_to(f[e : e + 1], (rows,)) for e in range(6)]
+        inputs = group("q") + group("qd") + group("qdd") + tip
+        if command == "gravity" or command == "tip_forces":
+            inputs = group("q") + [zero] * (2 * n) + tip
+        elif command == "bias":
+            inputs = group("q") + group("qd") + [zero] * n + tip
+        if floating:
+            inputs += [x for b in base_groups(model) for x in group(b, 0)]
+        inputs += [cols[c] for c in extra]
+        if head:
+            block[0, start:stop] = cols[it.time_name]
+        tau = block[head:, start:stop].T  # (rows, nv), a view of the output's columns
+        core.newton_euler_columns(model, rows, inputs, vdot0, g, tau, peak, bad, threads)
+        if command == "torques" and model.has_joint_terms:
+            # The motor side of each joint, as inverse_dynamics adds it.
+            qd, qdd = (np.column_stack(group(grp)) for grp in ("qd", "qdd"))
+            joint = dynamics.joint_friction(model, qd)
+            if model.armature.any():
+                joint = model.armature * qdd + joint
+            tau[:, o:] += joint
+    if bad.any():
+        return None
+    if not it.degrees:
+        looks = DegreesCheck(model, it.names)
+        if looks.angular:
+            p = peak[looks.angular]
+            if (p > DEGREES_ANGLE).any() or (p > DEGREES_LIMIT_FACTOR * looks.reach).any():
+                return None
+            if "qd" in rates and np.isfinite(looks.limits).any():
+                v = peak[n + np.asarray(looks.angular_v, dtype=int)]
+                if (v > DEGREES_LIMIT_FACTOR * looks.limits).any():
+                    return None
+            first = segments[0][2]
+            x = np.column_stack([first[it.names["q"][j]][:1000] for j in looks.angular])
+            if np.all(x == np.round(x)):  # whole numbers: the job decides
+                return None
+    if floating:
+        for _, _, cols in segments:
+            w, x, y, z = (cols[c] for c in it.names["base_pose"][3:])
+            norm = np.sqrt(((w * w + x * x) + y * y) + z * z)
+            # Near the tolerance or past it: the job's own sum decides (and says so).
+            if (np.abs(norm - 1.0) > 0.5e-6).any():
+                return None
+    header = output_header(
+        model,
+        list(BASE_OUTPUT[:o]) + output_columns(model, prefix),
+        "-",
+        options,
+        it.time_name,
+    )
+    return _from_block(block, header, _kind(table), table)
+
+
+def _from_block(block, header, kind: str, table):
+    """A (columns, rows) block as a table of ``kind`` with ``header``, each row of the
+    block a column (no copy); a pandas table keeps the input's index."""
+    if kind == "pandas":
+        import pandas as pd
+
+        return pd.DataFrame(block.T, columns=header, index=table.index, copy=False)
+    import pyarrow as pa
+
+    out = pa.table(dict(zip(header, block)))
+    return _back(out, kind, None)
 
 
 def torques(
@@ -308,10 +550,12 @@ def torques(
         )
     elif (derive_method, derive_window, derive_order) != (None, None, None):
         raise RneaError("derive_method, derive_window and derive_order need derive=True")
+    plain = not (loads or external_loads is not None or contacts or mimic_torques)
     return _run(
         job,
         model,
         table,
+        direct="torques" if plain and derivation is None and base_velocity == "body" else None,
         columns=columns,
         ftip=ftip,
         loads=loads,
@@ -356,6 +600,7 @@ def _common(name: str, command: str, what: str, extra: str = ""):
             getattr(commands, name),
             model,
             table,
+            direct=name if name in _DIRECT and not kwargs.get("loads") else None,
             columns=columns,
             degrees=degrees,
             time_unit=time_unit,

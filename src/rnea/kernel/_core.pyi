@@ -5,6 +5,7 @@ gives the same names), the array types named: the bindings take C-contiguous arr
 the dtype and shape each docstring gives (read-only inputs, outputs written in place).
 """
 
+from collections.abc import Sequence
 from typing import Any, TypeAlias
 
 from numpy.typing import NDArray
@@ -81,6 +82,18 @@ class Model:
         None the kernel's own tau (no joint terms).
         """
 
+    def newton_euler_columns(
+        self, N: int, columns: Sequence[_In], vdot0: _In, g: _In | None, tau: _Out,
+        peak: _Out, bad: _Out, threads: int,
+    ) -> None:  # fmt: skip
+        """tau (N, nv) at any strides = ID(q, qd, qdd, ftip) of N rows of columns (each a
+        1-d float64 array of N rows at any stride, 0 for a constant): q1..qn, qd1..qdn,
+        qdd1..qddn, ftip (6) and with a floating base its pose (7), twist (6), dtwist
+        (6), gravity g (3,) in {s} (vdot0 zero); the columns after those only scanned.
+        peak (K,) and bad (K,) int64 accumulate each column's largest finite |x| and
+        its count of values that are not finite. The bits of newton_euler's tau.
+        """
+
     def mass_matrix(
         self, q: _In, armature: _In, Mq: _Out, threads: int,
     ) -> None:  # fmt: skip
@@ -154,7 +167,8 @@ class Model:
 
     def contacts(
         self, q: _In, qd: _In | None, pose: _In, twist: _In, dtwist: _In | None, slots: _In,
-        M: _In, kind: _In, point: _In, weight: _In, screw: _In | None, carries: _In | None,
+        M: _In, kind: _In, point: _In, weight: _In, screw: _In | None, joint: _In | None,
+        carries: _In | None,
         height: float, speed: float, scale: float, rtol: float, find_active: bool,
         solve: bool, apply: bool, tau: _Out, active: _Out, x: _Out, pc: _Out,
         ok: _Out | None = None, qp: _Out | None = None, d: _Out | None = None,
@@ -162,8 +176,10 @@ class Model:
     ) -> None:  # fmt: skip
         """Contact wrenches of rows (rnea.kernel.contacts): frames slots (F,) int32, M (F, 12):
         the k contacts', the base (slot 0), the a carriers' (j + 1, increasing); kind (k,)
-        int32 0 free 1 point 2 surface, point (k, 3), weight (k,), screw (a, 6), carries
-        (k, a) uint8. tau (N, nv) inverse dynamics' (less J^T x with apply), active (N, k)
+        int32 0 free 1 point 2 surface, point (k, 3), weight (k,), screw (a, 6), joint (a,)
+        int32 their columns of tau less 6, carries (k, a) uint8; the model may be the part
+        of a robot that carries the contacts. tau (N, 6 + n) the robot's inverse dynamics
+        (less J^T x with apply), active (N, k)
         uint8 (found with find_active), x (N, k, 6) (solved with solve), pc (N, k, 3); ok,
         qp (N,) uint8; d (N, k, 3), b (N, 6), R (N, k, 9) for the QP. See contacts.hpp.
         """

@@ -209,3 +209,22 @@ def kinematics(m, q, *, threads: int, base=None, **arrays):
         {} if base is None else {"pose": base.pose, "twist": base.twist, "dtwist": base.dtwist}
     )
     model(m).kinematics(q, threads=threads, **arrays, **floating)
+
+
+def newton_euler_columns(m, N: int, columns: list, vdot0, g, tau, peak, bad, threads: int):
+    """tau (N, nv) at any strides (a transposed (nv, N) block, say) = ID(q, qd, qdd, ftip)
+    of ``N`` rows given as ``columns``, each a 1-d float64 array of N rows at any stride (0:
+    one value for every row; read where it lies, no copy): q1..qn, qd1..qdn, qdd1..qddn,
+    ftip (6) and, with a floating base, its pose (7), twist (6), dtwist (6) (gravity ``g``
+    (3,) in {s}, ``vdot0`` then zero; else ``g`` None); any columns after those are only
+    scanned. ``peak`` (K,) float64, ``bad`` (K,) int64: each column's largest |x| maxed into
+    peak, bad made nonzero where a value is not finite (peak then not updated). The bits of
+    :func:`newton_euler`'s tau; a fixed-base or floating kernel model, no loads, no map."""
+    model(m).newton_euler_columns(N, columns, vdot0, g, tau, peak, bad, threads)
+
+
+def gather_columns(N: int, columns: list, out, peak, bad, threads: int):
+    """out (N, K) float64 C-contiguous = the K ``columns`` (1-d float64 arrays of N rows at
+    any stride) side by side, scanned into ``peak`` and ``bad`` as
+    :func:`newton_euler_columns` scans them."""
+    _core.gather_columns(N, columns, out, peak, bad, threads)

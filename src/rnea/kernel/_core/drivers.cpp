@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <string>
 #include <thread>
@@ -584,6 +585,201 @@ bool use_isa(const std::string& name) {
             return true;
         }
     return false;
+}
+
+// ---------------------------------------------------------------------------------------
+// Rows read from table columns where they lie (Columns): staged into the lanes and scanned
+// (finite values, peaks) in the same pass; tau stored at any row and column stride.
+
+namespace {
+
+struct ColumnCall {
+    const Chain& m;
+    const Columns& cols;
+    const double* vdot0;
+    const double* g;
+    double* tau;
+    int64_t rs, cs;
+};
+
+// A thread's scan of its columns over a span: per column SCAN running maxima of the bits
+// of |x| side by side (integer maxima, which vectorise: the bits of a non-negative double
+// order as its value, an infinity's above every finite value's and a NaN's above those);
+// reduced once at the span's end.
+constexpr int SCAN = 8;
+constexpr uint64_t ABS_BITS = 0x7fffffffffffffffULL, INF_BITS = 0x7ff0000000000000ULL;
+struct ColumnScan {
+    std::vector<uint64_t> pk;
+    explicit ColumnScan(int count) : pk(size_t(count) * SCAN, 0) {}
+    // Lanes x[0..nl-1] of column c.
+    RNEA_INLINE_MEMBER void add(int c, const double* x, int nl) {
+        uint64_t* p = pk.data() + size_t(c) * SCAN;
+        uint64_t m[SCAN];
+        for (int k = 0; k < SCAN; ++k) m[k] = p[k];
+        int r = 0;
+        for (; r + SCAN <= nl; r += SCAN)
+            for (int k = 0; k < SCAN; ++k) {
+                uint64_t u;
+                std::memcpy(&u, x + r + k, 8);
+                u &= ABS_BITS;
+                m[k] = u > m[k] ? u : m[k];
+            }
+        for (int k = 0; r < nl; ++r, ++k) {
+            uint64_t u;
+            std::memcpy(&u, x + r, 8);
+            u &= ABS_BITS;
+            m[k] = u > m[k] ? u : m[k];
+        }
+        for (int k = 0; k < SCAN; ++k) p[k] = m[k];
+    }
+};
+
+// Rows b..b+nl-1 of column c into lanes to[0..nl-1], scanned.
+RNEA_INLINE void stage_column(const Columns& cols, int c, int64_t b, int nl, double* to,
+                              ColumnScan& scan) {
+    const int64_t s = cols.stride[c];
+    const double* x = cols.ptr[c] + b * s;
+    if (s == 1) {
+        for (int r = 0; r < nl; ++r) to[r] = x[r];
+    } else if (s == 0) {  // a constant: one value to scan
+        for (int r = 0; r < nl; ++r) to[r] = x[0];
+        scan.add(c, to, 1);
+        return;
+    } else {
+        for (int r = 0; r < nl; ++r) to[r] = x[r * s];
+    }
+    scan.add(c, to, nl);
+}
+
+// Lanes t[0..nl-1] into rows b.. of column c of out (row stride rs, column stride cs).
+RNEA_INLINE void store_column(const double* t, int nl, double* out, int64_t b, int64_t c,
+                              int64_t rs, int64_t cs) {
+    double* o = out + b * rs + c * cs;
+    if (rs == 1) {
+        for (int r = 0; r < nl; ++r) o[r] = t[r];
+    } else {
+        for (int r = 0; r < nl; ++r) o[r * rs] = t[r];
+    }
+}
+
+// Rows lo..hi-1, LANES at a time, scanned into scan.
+RNEA_INLINE void columns_span_body(const ColumnCall& a, int64_t lo, int64_t hi, Workspace& W,
+                                   ColumnScan& scan) {
+    const Chain& m = a.m;
+    const int n = m.n;
+    const bool floating = m.Gb != nullptr;
+    const int o = floating ? 6 : 0;
+    const int used = 3 * n + 6 + (floating ? 19 : 0);
+    const Columns& cols = a.cols;
+    for (int r = 0; r < LANES; ++r) W.set_ends(r, a.vdot0, ZERO6, m.Ttip);
+    double base[19][LANES];
+    double scratch[LANES];
+    double* Ftip = W.Fi(n + 1);
+    for (int64_t b = lo; b < hi; b += LANES) {
+        const int nl = int(std::min<int64_t>(LANES, hi - b));
+        for (int j = 0; j < n; ++j) {
+            stage_column(cols, j, b, nl, W.q + j * B, scan);
+            stage_column(cols, n + j, b, nl, W.qd + j * B, scan);
+            stage_column(cols, 2 * n + j, b, nl, W.qdd + j * B, scan);
+        }
+        for (int e = 0; e < 6; ++e) stage_column(cols, 3 * n + e, b, nl, Ftip + e * B, scan);
+        if (floating) {
+            for (int e = 0; e < 19; ++e) stage_column(cols, 3 * n + 6 + e, b, nl, base[e], scan);
+            for (int r = 0; r < nl; ++r) {
+                double p[19];
+                for (int e = 0; e < 19; ++e) p[e] = base[e][r];
+                W.set_base(r, p, p + 7, p + 13, a.g);
+            }
+        }
+        for (int c = used; c < cols.count; ++c) stage_column(cols, c, b, nl, scratch, scan);
+        newton_euler_lanes(m, W, nl, false, nullptr, false);
+        for (int j = 0; j < n; ++j) store_column(W.tau + j * B, nl, a.tau, b, o + j, a.rs, a.cs);
+        if (floating)
+            for (int e = 0; e < 6; ++e) store_column(W.Fi(0) + e * B, nl, a.tau, b, e, a.rs, a.cs);
+    }
+}
+
+// Rows lo..hi-1 of the columns into out (N, count) row-major, scanned into scan.
+RNEA_INLINE void gather_span_body(const Columns& cols, double* out, int64_t lo, int64_t hi,
+                                  ColumnScan& scan) {
+    const int K = cols.count;
+    double lanes[LANES];
+    for (int64_t b = lo; b < hi; b += LANES) {
+        const int nl = int(std::min<int64_t>(LANES, hi - b));
+        for (int c = 0; c < K; ++c) {
+            stage_column(cols, c, b, nl, lanes, scan);
+            store_column(lanes, nl, out, b, c, K, 1);
+        }
+    }
+}
+
+#define RNEA_COLUMN_DRIVERS(SET, ATTR)                                                       \
+    ATTR void columns_span_##SET(const ColumnCall& a, int64_t lo, int64_t hi, Workspace& W, \
+                                 ColumnScan& scan) {                                        \
+        columns_span_body(a, lo, hi, W, scan);                                              \
+    }                                                                                        \
+    ATTR void gather_span_##SET(const Columns& cols, double* out, int64_t lo, int64_t hi,   \
+                                ColumnScan& scan) {                                         \
+        gather_span_body(cols, out, lo, hi, scan);                                          \
+    }
+RNEA_FOR_ISAS(RNEA_COLUMN_DRIVERS)
+#undef RNEA_COLUMN_DRIVERS
+
+struct ColumnDrivers {
+    void (*span)(const ColumnCall&, int64_t, int64_t, Workspace&, ColumnScan&);
+    void (*gather)(const Columns&, double*, int64_t, int64_t, ColumnScan&);
+};
+#define RNEA_COLUMN_ENTRY(SET, ATTR) ColumnDrivers{columns_span_##SET, gather_span_##SET},
+const ColumnDrivers COLUMN_TABLE[] = {RNEA_FOR_ISAS(RNEA_COLUMN_ENTRY)};
+#undef RNEA_COLUMN_ENTRY
+
+// A span's scan merged into the call's stats.
+struct StatsMerge {
+    const ColumnStats& into;
+    int count;
+    std::mutex mu;
+    void add(const ColumnScan& scan) {
+        std::lock_guard<std::mutex> hold(mu);
+        for (int c = 0; c < count; ++c) {
+            uint64_t m = 0;
+            for (int k = 0; k < SCAN; ++k) m = std::max(m, scan.pk[size_t(c) * SCAN + k]);
+            if (m >= INF_BITS) {
+                into.bad[c] += 1;
+                continue;
+            }
+            double p;
+            std::memcpy(&p, &m, 8);
+            into.peak[c] = p > into.peak[c] ? p : into.peak[c];
+        }
+    }
+};
+
+}  // namespace
+
+void newton_euler_columns(const Chain& m, int64_t N, const Columns& cols, const double* vdot0,
+                          const double* g, double* tau, int64_t rs, int64_t cs,
+                          const ColumnStats& stats, int threads, Workspaces& ws) {
+    const ColumnDrivers& d = COLUMN_TABLE[active];
+    const ColumnCall a{m, cols, vdot0, g, tau, rs, cs};
+    StatsMerge merge{stats, cols.count, {}};
+    parallel_blocks(
+        N, threads, BLOCK_ROWS, ws.rnea, [&] { return std::make_shared<Workspace>(m.n); },
+        [&](Workspace& W, int64_t lo, int64_t hi) {
+            ColumnScan scan(cols.count);
+            d.span(a, lo, hi, W, scan);
+            merge.add(scan);
+        });
+}
+
+void gather_columns(int64_t N, const Columns& cols, double* out, const ColumnStats& stats,
+                    int threads) {
+    const ColumnDrivers& d = COLUMN_TABLE[active];
+    StatsMerge merge{stats, cols.count, {}};
+    parallel_blocks(N, threads, BLOCK_ROWS, [&](int, int64_t lo, int64_t hi) {
+        ColumnScan scan(cols.count);
+        d.gather(cols, out, lo, hi, scan);
+        merge.add(scan);
+    });
 }
 
 }  // namespace rnea

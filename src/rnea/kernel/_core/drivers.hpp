@@ -369,4 +369,32 @@ const char* isa();
 std::vector<std::string> isas();
 bool use_isa(const std::string& name);
 
+// Rows of a table read where they lie, column by column: column c's row r is
+// ptr[c][r * stride[c]] (stride 0: one value for every row), count columns in all.
+struct Columns {
+    const double* const* ptr = nullptr;
+    const int64_t* stride = nullptr;
+    int count = 0;
+};
+
+// What a pass over columns saw, per column: bad[c] nonzero where a value is not finite,
+// else peak[c] the largest |x| (0 for no rows); accumulated into (max, +) by the call.
+struct ColumnStats {
+    double* peak = nullptr;
+    int64_t* bad = nullptr;
+};
+
+// tau = ID(q, qd, qdd, ftip) (no loads, the kernel's own joints) of N rows of columns:
+// q 0..n-1, qd n..2n-1, qdd 2n..3n-1, ftip 3n..3n+5 and, with a floating base (m.Gb),
+// its pose 3n+6..3n+12, twist 3n+13..3n+18, dtwist 3n+19..3n+24 (gravity g (3,) in {s};
+// vdot0 then zero); any columns after those are only scanned. Row r's column c of tau at
+// tau[r * rs + c * cs] (nv columns, the base first). stats: of every column (count). The
+// same numbers as newton_euler on the rows gathered row-major.
+void newton_euler_columns(const Chain& m, int64_t N, const Columns& cols, const double* vdot0,
+                          const double* g, double* tau, int64_t rs, int64_t cs,
+                          const ColumnStats& stats, int threads, Workspaces& ws);
+// The columns gathered into out (N, cols.count) row-major, with their stats.
+void gather_columns(int64_t N, const Columns& cols, double* out, const ColumnStats& stats,
+                    int threads);
+
 }  // namespace rnea

@@ -322,6 +322,31 @@ rnea::JointTerms joint_terms(int64_t n, const In& armature, const In& viscous, c
     return {arm, vis, c, vs, c, nullptr};
 }
 
+// A table's columns, each a 1-d float64 array of N rows at any stride (0: one value for
+// every row), read where they lie; pointers and strides (in elements) into ptr, stride.
+using Col = nb::ndarray<nb::ro, double, nb::ndim<1>, nb::device::cpu>;
+rnea::Columns columns_arg(const std::vector<Col>& cols, int64_t N, std::vector<const double*>& ptr,
+                          std::vector<int64_t>& stride) {
+    ptr.clear();
+    stride.clear();
+    for (const Col& c : cols) {
+        if (int64_t(c.shape(0)) != N)
+            throw std::invalid_argument("rnea._core: every column must have N rows");
+        ptr.push_back(static_cast<const double*>(c.data()));
+        stride.push_back(N > 1 ? int64_t(c.stride(0)) : 0);
+    }
+    return rnea::Columns{ptr.data(), stride.data(), int(cols.size())};
+}
+
+// The stats arrays of a column call: peak (K,) float64 and bad (K,) int64, C-contiguous.
+rnea::ColumnStats stats_arg(const Out& peak, const Out& bad, int64_t K) {
+    double* pk = dout(peak, "peak", {K});
+    bool ok = bad.dtype() == nb::dtype<int64_t>() && bad.ndim() == 1 && int64_t(bad.shape(0)) == K &&
+              (K < 2 || bad.stride(0) == 1);
+    if (!ok) throw std::invalid_argument("rnea._core: bad must be a C-contiguous int64 array (K,)");
+    return rnea::ColumnStats{pk, static_cast<int64_t*>(bad.data())};
+}
+
 int threads_arg(int threads) {
     if (threads < 1) throw std::invalid_argument("rnea._core: threads must be at least 1");
     return threads;
@@ -435,6 +460,42 @@ NB_MODULE(_core, m) {
              "the other kernel joints' (the mimics') own tau_k; a ball's positioning joints\n"
              "take sin and cos of their angles from its quaternion; kernel_tau (N, nv) or\n"
              "None the kernel's own tau (no joint terms).")
+        .def("newton_euler_columns",
+             [](CoreModel& M, int64_t N, const std::vector<Col>& cols, In vdot0, Opt g, Out tau,
+                Out peak, Out bad, int threads) {
+                 const int n = M.n();
+                 const int64_t used = 3 * n + 6 + (M.floating() ? 19 : 0);
+                 if (int64_t(cols.size()) < used)
+                     throw std::invalid_argument("rnea._core: too few columns for the model");
+                 std::vector<const double*> ptr;
+                 std::vector<int64_t> stride;
+                 const rnea::Columns c = columns_arg(cols, N, ptr, stride);
+                 const rnea::ColumnStats st = stats_arg(peak, bad, c.count);
+                 const double* v0 = din(vdot0, "vdot0", {6});
+                 const double* pg = nullptr;
+                 if (M.floating()) {
+                     if (!g) throw std::invalid_argument("rnea._core: a floating base needs g");
+                     pg = din(*g, "g", {3});
+                 } else if (g) {
+                     throw std::invalid_argument("rnea._core: a fixed base takes no g");
+                 }
+                 if (tau.dtype() != nb::dtype<double>() || tau.ndim() != 2 ||
+                     int64_t(tau.shape(0)) != N || int64_t(tau.shape(1)) != M.nv())
+                     throw std::invalid_argument("rnea._core: tau must be float64 (N, nv)");
+                 double* pt = static_cast<double*>(tau.data());
+                 threads = threads_arg(threads);
+                 nb::gil_scoped_release release;
+                 rnea::newton_euler_columns(M.chain(), N, c, v0, pg, pt, tau.stride(0),
+                                            tau.stride(1), st, threads, M.workspaces());
+             },
+             "N"_a, "columns"_a, "vdot0"_a, "g"_a.none(), "tau"_a, "peak"_a, "bad"_a,
+             "threads"_a,
+             "tau (N, nv) at any strides = ID(q, qd, qdd, ftip) of N rows of columns (each a\n"
+             "1-d float64 array of N rows at any stride, 0 for a constant): q1..qn, qd1..qdn,\n"
+             "qdd1..qddn, ftip (6) and with a floating base its pose (7), twist (6), dtwist\n"
+             "(6), gravity g (3,) in {s} (vdot0 zero); the columns after those only scanned.\n"
+             "peak (K,) and bad (K,) int64 accumulate each column's largest finite |x| and\n"
+             "its count of values that are not finite. The bits of newton_euler's tau.")
         .def("mass_matrix",
              [](CoreModel& M, In q, In armature, Out Mq, int threads) {
                  rnea::Rows r(M.chain());
@@ -664,7 +725,7 @@ NB_MODULE(_core, m) {
              "written in place. A floating base: its pose (N, 7), twist, dtwist (N, 6).")
         .def("contacts",
              [](CoreModel& M, In q, Opt qd, In pose, In twist, Opt dtwist, In slots, In frame_M,
-                In kind, In point, In weight, Opt screw, Opt carries, double height, double speed,
+                In kind, In point, In weight, Opt screw, Opt joint, Opt carries, double height, double speed,
                 double scale, double rtol, bool find_active, bool solve, bool apply, Out tau,
                 Out active, Out x, Out pc, std::optional<Out> ok, std::optional<Out> qp,
                 std::optional<Out> d, std::optional<Out> b, std::optional<Out> R, int threads) {
@@ -672,7 +733,7 @@ NB_MODULE(_core, m) {
                  const int64_t F = slots.ndim() == 1 ? int64_t(slots.shape(0)) : -1;
                  const int64_t k = kind.ndim() == 1 ? int64_t(kind.shape(0)) : -1, a = F - k - 1;
                  if (!M.floating() || k < 1 || a < 0 || (find_active && !qd) || (solve && !qp) ||
-                     (apply && !ok) || (a > 0 && !(screw && carries)))
+                     (apply && !ok) || (a > 0 && !(screw && joint && carries)))
                      throw std::invalid_argument(
                          "rnea._core: contacts need a floating base, k >= 1 contacts, the base's "
                          "frame, qd to find the active ones, qp to solve, ok to apply, the carriers' screws");
@@ -705,13 +766,18 @@ NB_MODULE(_core, m) {
                  s.point = din(point, "point", {k, 3});
                  s.weight = din(weight, "weight", {k});
                  s.screw = a ? din(*screw, "screw", {a, 6}) : nullptr;
+                 if (a) check<int32_t>(*joint, "joint", {a});
+                 s.joint = a ? static_cast<const int32_t*>(joint->data()) : nullptr;
                  if (a) check<uint8_t>(*carries, "carries", {k, a});
                  s.carries = a ? static_cast<const uint8_t*>(carries->data()) : nullptr;
                  s.height = height, s.speed = speed, s.scale = scale, s.rtol = rtol;
                  rnea::ContactOut o;
                  o.find_active = find_active, o.solve = solve, o.apply = apply;
-                 o.tau_cols = apply ? M.nv() : tau.ndim() == 2 ? std::max<int64_t>(6, tau.shape(1)) : -1;
+                 o.tau_cols = tau.ndim() == 2 ? std::max<int64_t>(6, tau.shape(1)) : -1;
                  o.tau = dout(tau, "tau", {N, o.tau_cols});
+                 for (int64_t e = 0; e < a; ++e)
+                     if (s.joint[e] < 0 || (apply && 6 + s.joint[e] >= o.tau_cols))
+                         throw std::invalid_argument("rnea._core: joint must be columns of tau, less 6");
                  o.active = u8(active, "active", {N, k});
                  o.x = dout(x, "x", {N, k, 6});
                  o.pc = dout(pc, "pc", {N, k, 3});
@@ -725,15 +791,17 @@ NB_MODULE(_core, m) {
                  rnea::contact_rows(r, f, s, o, threads, M.workspaces());
              },
              "q"_a, "qd"_a.none(), "pose"_a, "twist"_a, "dtwist"_a.none(), "slots"_a, "M"_a,
-             "kind"_a, "point"_a, "weight"_a, "screw"_a.none(), "carries"_a.none(), "height"_a,
+             "kind"_a, "point"_a, "weight"_a, "screw"_a.none(), "joint"_a.none(), "carries"_a.none(), "height"_a,
              "speed"_a, "scale"_a, "rtol"_a, "find_active"_a, "solve"_a, "apply"_a, "tau"_a,
              "active"_a, "x"_a, "pc"_a, "ok"_a.none() = nb::none(), "qp"_a.none() = nb::none(),
              "d"_a.none() = nb::none(), "b"_a.none() = nb::none(), "R"_a.none() = nb::none(),
              "threads"_a = 1,
              "Contact wrenches of rows (rnea.kernel.contacts): frames slots (F,) int32, M (F, 12):\n"
              "the k contacts', the base (slot 0), the a carriers' (j + 1, increasing); kind (k,)\n"
-             "int32 0 free 1 point 2 surface, point (k, 3), weight (k,), screw (a, 6), carries\n"
-             "(k, a) uint8. tau (N, nv) inverse dynamics' (less J^T x with apply), active (N, k)\n"
+             "int32 0 free 1 point 2 surface, point (k, 3), weight (k,), screw (a, 6), joint (a,)\n"
+             "int32 their columns of tau less 6, carries (k, a) uint8; the model may be the part\n"
+             "of a robot that carries the contacts. tau (N, 6 + n) the robot's inverse dynamics\n"
+             "(less J^T x with apply), active (N, k)\n"
              "uint8 (found with find_active), x (N, k, 6) (solved with solve), pc (N, k, 3); ok,\n"
              "qp (N,) uint8; d (N, k, 3), b (N, 6), R (N, k, 9) for the QP. See contacts.hpp.");
 
@@ -750,6 +818,20 @@ NB_MODULE(_core, m) {
           },
           "x"_a, "s"_a, "c"_a, "s, c (N,) = the kernel's sin x, cos x (a test hook).");
 
+    m.def("gather_columns",
+          [](int64_t N, const std::vector<Col>& cols, Out out, Out peak, Out bad, int threads) {
+              std::vector<const double*> ptr;
+              std::vector<int64_t> stride;
+              const rnea::Columns c = columns_arg(cols, N, ptr, stride);
+              const rnea::ColumnStats st = stats_arg(peak, bad, c.count);
+              double* po = dout(out, "out", {N, int64_t(c.count)});
+              threads = threads_arg(threads);
+              nb::gil_scoped_release release;
+              rnea::gather_columns(N, c, po, st, threads);
+          },
+          "N"_a, "columns"_a, "out"_a, "peak"_a, "bad"_a, "threads"_a,
+          "out (N, K) row-major = the K columns (1-d float64 arrays of N rows at any stride),\n"
+          "with their stats as newton_euler_columns scans them.");
     m.def("isas", &rnea::isas, "The instruction sets this CPU can run the drivers with.");
     m.def("_use_isa", &rnea::use_isa, "name"_a,
           "Run the drivers with this instruction set from now on (a test hook); False if the\n"
