@@ -294,29 +294,23 @@ _DIRECT = {
     "gravity": (("q",), "g", (), True),
     "bias": (("q", "qd"), "c", ("qd",), False),
     "tip_forces": (("q",), "tau", (), False),
+    "mass_matrix": (("q",), None, (), True),
+    "forward": (("q", "qd", "tau"), "qdd", ("qd", "tau"), True),
 }
 
 
 def _direct(command: str, model: Model, table, *, options, ftip=None):
     """The table function ``command`` (a key of :data:`_DIRECT`) on ``table`` with its
-    columns read where they lie by the compiled core (no copies of the inputs; their checks
-    in the same pass) and the output written straight into the columns of the table
-    returned: the job's numbers, bit for bit. None (the job then runs, and says what it
-    says) where that does not apply: a robot with mimic, ball or loop joints, a floating
-    base (but for torques), a range, ``every`` or degrees, columns that are not float64
-    without nulls, and any table the job would refuse or warn about (a value that is not
-    finite, angles that may be degrees, a base quaternion off 1)."""
-    from ..io.columns import BASE_OUTPUT
-    from ..kernel import core, dynamics
-    from .table import (
-        DEGREES_ANGLE,
-        DEGREES_LIMIT_FACTOR,
-        DegreesCheck,
-        InputTable,
-        base_groups,
-        check_ftip,
-        output_header,
-    )
+    columns read where they lie by the compiled core (no copies of the inputs, their checks
+    in the same pass; forward dynamics gathers them into rows in that pass) and the output
+    written straight into the columns of the table returned: the job's numbers, bit for
+    bit. None (the job then runs, and says what it says) where that does not apply: a
+    robot with mimic, ball or loop joints, a floating base (but for torques and M), a
+    range, ``every`` or degrees, columns that are not float64 without nulls, and any table
+    the job would refuse or warn about (a value that is not finite, angles that may be
+    degrees, a base quaternion off 1, a row whose M is not positive definite)."""
+    from ..kernel import dynamics
+    from .table import InputTable, base_groups, check_ftip, output_header
 
     required, prefix, rates, gravity = _DIRECT[command]
     floating = model.floating
@@ -325,20 +319,20 @@ def _direct(command: str, model: Model, table, *, options, ftip=None):
         or model.loops is not None
         or options.filters
         or options.degrees
-        or (floating and command != "torques")
+        or (floating and command not in ("torques", "mass_matrix"))
     ):
         return None
+    bases = base_groups(model) if command == "torques" else ()
     try:
         found = _segments(table, _kind(table))
         if found is None:
             return None
         names, N, fetch = found
         f = check_ftip(ftip, options.allow_nonfinite)
-        source = ArrowSource(_Header(names), NAME)
         it = InputTable(
             model,
-            source,
-            required + base_groups(model),
+            ArrowSource(_Header(names), NAME),
+            required + bases,
             ("ftip",),
             columns=options.columns,
             allow_nonfinite=options.allow_nonfinite,
@@ -359,17 +353,46 @@ def _direct(command: str, model: Model, table, *, options, ftip=None):
     segments = fetch(wanted)
     if segments is None:
         return None
-    n, nv = model.n, model.nv
-    o = nv - n
+    n = model.n
+    nv = model.nv
     head = 1 if it.time_name else 0
-    block = np.empty((head + nv, N))  # the output's columns, t first
+    width = nv * nv if command == "mass_matrix" else nv
+    block = np.empty((head + width, N))  # the output's columns, t first
+    used = [c for g in ("q", *rates, "ftip", *bases) for c in it.names.get(g, ())]
+    extra = [c for c in wanted if c not in set(used)]
+    run = _forward_columns if command == "forward" else _kernel_columns
+    peak, bad = run(command, model, it, segments, block[head:], extra, f, threads, gravity)
+    if bad.any() or not _plain(model, it, segments, peak, "qd" in rates, floating=bool(bases)):
+        return None
+    if head:
+        for start, stop, cols in segments:
+            block[0, start:stop] = cols[it.time_name]
+    if command == "mass_matrix":
+        from .commands import mass_matrix_header
+
+        header = mass_matrix_header(n, floating)
+    else:
+        from ..io.columns import BASE_OUTPUT
+
+        header = list(BASE_OUTPUT[: nv - n]) + output_columns(model, prefix)
+    header = output_header(model, header, "-", options, it.time_name)
+    return _from_block(block, header, _kind(table), table)
+
+
+def _kernel_columns(command, model, it, segments, out, extra, f, threads, gravity):
+    """The compiled core on each segment's columns, into ``out`` (the output's columns,
+    (width, N)): inverse dynamics for torques, gravity, bias and tip-forces (zeros for the
+    rates a command has none of), M for mass_matrix; (peak, bad) of the columns, q first
+    (then qd where the command reads it)."""
+    from ..kernel import core, dynamics
+    from .table import base_groups
+
+    n, floating = model.n, model.floating and command == "torques"
     vdot0 = model.vdot0 if gravity else np.zeros(6)
     g = None
     if floating:
         vdot0, g = np.zeros(6), np.ascontiguousarray(-model.vdot0[3:])
-    used = [c for grp in ("q", *rates, "ftip", *base_groups(model)) for c in it.names.get(grp, ())]
-    extra = [c for c in wanted if c not in set(used)]
-    K = 3 * n + 6 + (19 if floating else 0) + len(extra)
+    K = (n if command == "mass_matrix" else 3 * n + 6 + (19 if floating else 0)) + len(extra)
     peak, bad = np.zeros(K), np.zeros(K, dtype=np.int64)
     for start, stop, cols in segments:
         rows = stop - start
@@ -380,59 +403,98 @@ def _direct(command: str, model: Model, table, *, options, ftip=None):
                 return [cols[c] for c in it.names[grp]]
             return [zero] * width
 
+        view = out[:, start:stop].T  # (rows, width), a view of the output's columns
+        if command == "mass_matrix":
+            inputs = group("q") + [cols[c] for c in extra]
+            core.model(model).mass_matrix_columns(
+                rows, inputs, model.armature, view, peak, bad, threads
+            )
+            continue
         tip = group("ftip", 6)
         if "ftip" not in it.names and f is not None:
             tip = [np.broadcast_to(f[e : e + 1], (rows,)) for e in range(6)]
-        inputs = group("q") + group("qd") + group("qdd") + tip
-        if command == "gravity" or command == "tip_forces":
-            inputs = group("q") + [zero] * (2 * n) + tip
-        elif command == "bias":
-            inputs = group("q") + group("qd") + [zero] * n + tip
+        qd = group("qd") if command in ("torques", "bias") else [zero] * n
+        qdd = group("qdd") if command == "torques" else [zero] * n
+        inputs = group("q") + qd + qdd + tip
         if floating:
             inputs += [x for b in base_groups(model) for x in group(b, 0)]
         inputs += [cols[c] for c in extra]
-        if head:
-            block[0, start:stop] = cols[it.time_name]
-        tau = block[head:, start:stop].T  # (rows, nv), a view of the output's columns
-        core.newton_euler_columns(model, rows, inputs, vdot0, g, tau, peak, bad, threads)
+        core.newton_euler_columns(model, rows, inputs, vdot0, g, view, peak, bad, threads)
         if command == "torques" and model.has_joint_terms:
             # The motor side of each joint, as inverse_dynamics adds it.
-            qd, qdd = (np.column_stack(group(grp)) for grp in ("qd", "qdd"))
-            joint = dynamics.joint_friction(model, qd)
+            qd_rows, qdd_rows = np.column_stack(qd), np.column_stack(qdd)
+            joint = dynamics.joint_friction(model, qd_rows)
             if model.armature.any():
-                joint = model.armature * qdd + joint
-            tau[:, o:] += joint
+                joint = model.armature * qdd_rows + joint
+            view[:, model.nv - n :] += joint
+    return peak, bad
+
+
+def _forward_columns(command, model, it, segments, out, extra, f, threads, gravity):
+    """Forward dynamics (the job's call, on the rows the core gathers from the columns in
+    their scan) into ``out`` (nv, N); (peak, bad) of q, qd, tau, ftip and ``extra``, and
+    bad made nonzero where M is not positive definite (the job then says where)."""
+    from .. import kernel
+    from ..kernel import core
+
+    N = out.shape[1]
+    groups = [g for g in ("q", "qd", "tau", "ftip") if g in it.names]
+    width = {g: len(it.names[g]) for g in groups}
+    if extra:
+        groups.append("extra")
+        width["extra"] = len(extra)
+    rows = {g: np.empty((N, width[g])) for g in groups}
+    at = np.cumsum([0] + [width[g] for g in groups])
+    peak, bad = np.zeros(at[-1]), np.zeros(at[-1], dtype=np.int64)
+    for start, stop, cols in segments:
+        for k, g in enumerate(groups):
+            names = extra if g == "extra" else it.names[g]
+            core.gather_columns(
+                stop - start, [cols[c] for c in names], rows[g][start:stop],
+                peak[at[k] : at[k + 1]], bad[at[k] : at[k + 1]], threads,
+            )  # fmt: skip
     if bad.any():
-        return None
+        return peak, bad
+    tip = rows.get("ftip", f)
+    qdd, ok, _ = kernel.forward_rows(
+        model, rows["q"], rows["qd"], rows["tau"], tip, True, threads, None, None, None
+    )
+    if not ok.all():
+        bad[:] = 1
+    out[:] = qdd.T
+    return peak, bad
+
+
+def _plain(model, it, segments, peak, rates: bool, floating: bool) -> bool:
+    """Whether the job would read the table without a word: its angles cannot look like
+    degrees (:class:`rnea.jobs.table.DegreesCheck`, decided here only where no chunk's
+    figures could warn; the job decides the rest), and a floating base's quaternions are
+    unit ones well within the tolerance. ``peak``: the largest |x| of q's columns (and of
+    qd's after them, with ``rates``) over the table."""
+    from .table import DEGREES_ANGLE, DEGREES_LIMIT_FACTOR, DegreesCheck
+
     if not it.degrees:
         looks = DegreesCheck(model, it.names)
         if looks.angular:
             p = peak[looks.angular]
             if (p > DEGREES_ANGLE).any() or (p > DEGREES_LIMIT_FACTOR * looks.reach).any():
-                return None
-            if "qd" in rates and np.isfinite(looks.limits).any():
-                v = peak[n + np.asarray(looks.angular_v, dtype=int)]
+                return False
+            if rates and np.isfinite(looks.limits).any():
+                v = peak[model.n + np.asarray(looks.angular_v, dtype=int)]
                 if (v > DEGREES_LIMIT_FACTOR * looks.limits).any():
-                    return None
+                    return False
             first = segments[0][2]
             x = np.column_stack([first[it.names["q"][j]][:1000] for j in looks.angular])
             if np.all(x == np.round(x)):  # whole numbers: the job decides
-                return None
+                return False
     if floating:
         for _, _, cols in segments:
             w, x, y, z = (cols[c] for c in it.names["base_pose"][3:])
             norm = np.sqrt(((w * w + x * x) + y * y) + z * z)
             # Near the tolerance or past it: the job's own sum decides (and says so).
             if (np.abs(norm - 1.0) > 0.5e-6).any():
-                return None
-    header = output_header(
-        model,
-        list(BASE_OUTPUT[:o]) + output_columns(model, prefix),
-        "-",
-        options,
-        it.time_name,
-    )
-    return _from_block(block, header, _kind(table), table)
+                return False
+    return True
 
 
 def _from_block(block, header, kind: str, table):

@@ -94,6 +94,15 @@ class Model:
         its count of values that are not finite. The bits of newton_euler's tau.
         """
 
+    def mass_matrix_columns(
+        self, N: int, columns: Sequence[_In], armature: _In, Mq: _Out, peak: _Out, bad: _Out,
+        threads: int,
+    ) -> None:  # fmt: skip
+        """Mq (N, nv * nv) at any strides = M(q) + diag(armature), row-major entries, of N
+        rows of columns q1..qn (1-d float64 arrays of N rows at any stride; any after
+        them only scanned into peak and bad as newton_euler_columns scans them).
+        """
+
     def mass_matrix(
         self, q: _In, armature: _In, Mq: _Out, threads: int,
     ) -> None:  # fmt: skip

@@ -713,6 +713,35 @@ RNEA_INLINE void gather_span_body(const Columns& cols, double* out, int64_t lo, 
     }
 }
 
+// The CRBA's entry e of lane r into row b + r, column e of M (row stride rs, column
+// stride cs).
+struct ColumnsOut {
+    double* M;
+    int64_t b, rs, cs;
+    RNEA_INLINE_MEMBER void put(int r, int e, double v) const { M[(b + r) * rs + e * cs] = v; }
+};
+
+// M(q) + diag(armature) of rows lo..hi-1 of the columns q 0..n-1 (any after them only
+// scanned) into M (nv * nv columns, row-major entries), LANES rows at a time.
+RNEA_INLINE void mass_columns_body(const Chain& m, const Columns& cols, const double* armature,
+                                   double* M, int64_t rs, int64_t cs, int64_t lo, int64_t hi,
+                                   Scratch& S, ColumnScan& scan) {
+    const int n = m.n;
+    const int64_t nv = m.Gb != nullptr ? n + 6 : n;
+    double scratch[LANES];
+    for (int64_t b = lo; b < hi; b += LANES) {
+        const int nl = int(std::min<int64_t>(LANES, hi - b));
+        for (int j = 0; j < n; ++j) stage_column(cols, j, b, nl, S.A.W.q + j * B, scan);
+        for (int c = n; c < cols.count; ++c) stage_column(cols, c, b, nl, scratch, scan);
+        if (S.Ms == nullptr) {
+            crba_lanes(m, armature, S.A, nl, ColumnsOut{M, b, rs, cs});
+        } else {
+            crba_lanes(m, armature, S.A, nl, LanesOut{S.Ms});
+            for (int64_t e = 0; e < nv * nv; ++e) store_column(S.Ms + e * B, nl, M, b, e, rs, cs);
+        }
+    }
+}
+
 #define RNEA_COLUMN_DRIVERS(SET, ATTR)                                                       \
     ATTR void columns_span_##SET(const ColumnCall& a, int64_t lo, int64_t hi, Workspace& W, \
                                  ColumnScan& scan) {                                        \
@@ -721,6 +750,11 @@ RNEA_INLINE void gather_span_body(const Columns& cols, double* out, int64_t lo, 
     ATTR void gather_span_##SET(const Columns& cols, double* out, int64_t lo, int64_t hi,   \
                                 ColumnScan& scan) {                                         \
         gather_span_body(cols, out, lo, hi, scan);                                          \
+    }                                                                                        \
+    ATTR void mass_columns_##SET(const Chain& m, const Columns& cols, const double* armature, \
+                                 double* M, int64_t rs, int64_t cs, int64_t lo, int64_t hi, \
+                                 Scratch& S, ColumnScan& scan) {                            \
+        mass_columns_body(m, cols, armature, M, rs, cs, lo, hi, S, scan);                   \
     }
 RNEA_FOR_ISAS(RNEA_COLUMN_DRIVERS)
 #undef RNEA_COLUMN_DRIVERS
@@ -728,8 +762,11 @@ RNEA_FOR_ISAS(RNEA_COLUMN_DRIVERS)
 struct ColumnDrivers {
     void (*span)(const ColumnCall&, int64_t, int64_t, Workspace&, ColumnScan&);
     void (*gather)(const Columns&, double*, int64_t, int64_t, ColumnScan&);
+    void (*mass)(const Chain&, const Columns&, const double*, double*, int64_t, int64_t, int64_t,
+                 int64_t, Scratch&, ColumnScan&);
 };
-#define RNEA_COLUMN_ENTRY(SET, ATTR) ColumnDrivers{columns_span_##SET, gather_span_##SET},
+#define RNEA_COLUMN_ENTRY(SET, ATTR) \
+    ColumnDrivers{columns_span_##SET, gather_span_##SET, mass_columns_##SET},
 const ColumnDrivers COLUMN_TABLE[] = {RNEA_FOR_ISAS(RNEA_COLUMN_ENTRY)};
 #undef RNEA_COLUMN_ENTRY
 
@@ -780,6 +817,21 @@ void gather_columns(int64_t N, const Columns& cols, double* out, const ColumnSta
         d.gather(cols, out, lo, hi, scan);
         merge.add(scan);
     });
+}
+
+void mass_matrix_columns(const Chain& m, int64_t N, const Columns& cols, const double* armature,
+                         double* M, int64_t rs, int64_t cs, const ColumnStats& stats,
+                         int threads, Workspaces& ws) {
+    const ColumnDrivers& d = COLUMN_TABLE[active];
+    const int nv = m.Gb != nullptr ? m.n + 6 : m.n;
+    StatsMerge merge{stats, cols.count, {}};
+    parallel_blocks(
+        N, threads, BLOCK_ROWS, ws.algo, [&] { return std::make_shared<Scratch>(m.n, nv); },
+        [&](Scratch& S, int64_t lo, int64_t hi) {
+            ColumnScan scan(cols.count);
+            d.mass(m, cols, armature, M, rs, cs, lo, hi, S, scan);
+            merge.add(scan);
+        });
 }
 
 }  // namespace rnea

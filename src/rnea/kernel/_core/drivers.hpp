@@ -393,6 +393,11 @@ struct ColumnStats {
 void newton_euler_columns(const Chain& m, int64_t N, const Columns& cols, const double* vdot0,
                           const double* g, double* tau, int64_t rs, int64_t cs,
                           const ColumnStats& stats, int threads, Workspaces& ws);
+// M(q) + diag(armature) (nv * nv entries, row-major) of N rows of columns q 0..n-1 (any
+// after them only scanned): row r's entry e at M[r * rs + e * cs]; stats of every column.
+void mass_matrix_columns(const Chain& m, int64_t N, const Columns& cols, const double* armature,
+                         double* M, int64_t rs, int64_t cs, const ColumnStats& stats,
+                         int threads, Workspaces& ws);
 // The columns gathered into out (N, cols.count) row-major, with their stats.
 void gather_columns(int64_t N, const Columns& cols, double* out, const ColumnStats& stats,
                     int threads);

@@ -496,6 +496,30 @@ NB_MODULE(_core, m) {
              "(6), gravity g (3,) in {s} (vdot0 zero); the columns after those only scanned.\n"
              "peak (K,) and bad (K,) int64 accumulate each column's largest finite |x| and\n"
              "its count of values that are not finite. The bits of newton_euler's tau.")
+        .def("mass_matrix_columns",
+             [](CoreModel& M, int64_t N, const std::vector<Col>& cols, In armature, Out Mq,
+                Out peak, Out bad, int threads) {
+                 if (int64_t(cols.size()) < M.n())
+                     throw std::invalid_argument("rnea._core: too few columns for the model");
+                 std::vector<const double*> ptr;
+                 std::vector<int64_t> stride;
+                 const rnea::Columns c = columns_arg(cols, N, ptr, stride);
+                 const rnea::ColumnStats st = stats_arg(peak, bad, c.count);
+                 const double* arm = din(armature, "armature", {M.n()});
+                 const int64_t e = int64_t(M.nv()) * M.nv();
+                 if (Mq.dtype() != nb::dtype<double>() || Mq.ndim() != 2 ||
+                     int64_t(Mq.shape(0)) != N || int64_t(Mq.shape(1)) != e)
+                     throw std::invalid_argument("rnea._core: Mq must be float64 (N, nv * nv)");
+                 double* pm = static_cast<double*>(Mq.data());
+                 threads = threads_arg(threads);
+                 nb::gil_scoped_release release;
+                 rnea::mass_matrix_columns(M.chain(), N, c, arm, pm, Mq.stride(0), Mq.stride(1),
+                                           st, threads, M.workspaces());
+             },
+             "N"_a, "columns"_a, "armature"_a, "Mq"_a, "peak"_a, "bad"_a, "threads"_a,
+             "Mq (N, nv * nv) at any strides = M(q) + diag(armature), row-major entries, of N\n"
+             "rows of columns q1..qn (1-d float64 arrays of N rows at any stride; any after\n"
+             "them only scanned into peak and bad as newton_euler_columns scans them).")
         .def("mass_matrix",
              [](CoreModel& M, In q, In armature, Out Mq, int threads) {
                  rnea::Rows r(M.chain());

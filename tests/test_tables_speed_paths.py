@@ -1,0 +1,322 @@
+"""The table functions read a table's columns where they lie (rnea.jobs.frames._direct: the
+compiled core stages and checks them in one pass and writes into the output's columns):
+the same table out, bit for bit, as the job the command runs, for pandas, polars and
+pyarrow tables, any column order, strided and chunked columns, extra columns, a floating
+base and joint friction; and every table that path does not take (NaN, nulls, other
+dtypes, degrees, angles that look like degrees, a bad base quaternion, mimic joints) goes
+through the job, with the job's numbers, errors and warnings."""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pyarrow as pa
+import pytest
+
+import rnea
+from rnea.jobs import frames
+from rnea.trajectory import sine_trajectory
+
+try:
+    import polars as pl
+except ImportError:
+    pl = None
+
+URDF = Path(__file__).parent / "data" / "urdf"
+FTIP = np.array([0.3, -0.2, 0.1, 2.0, -1.0, 4.0])
+
+
+def trajectory(model, N=700, seed=4):
+    """{name: column} of t, q, qd, qdd and tau (the arrays' own inverse dynamics)."""
+    _, q, qd, qdd = sine_trajectory(model.n, N, seed=seed)
+    tau = rnea.inverse_dynamics(model, q, qd, qdd)
+    cols = {"t": np.arange(N) * 2e-3}
+    for g, x in (("q", q), ("qd", qd), ("qdd", qdd), ("tau", tau)):
+        cols.update({f"{g}{j + 1}": x[:, j].copy() for j in range(model.n)})
+    return cols
+
+
+def frame(cols, index=True):
+    df = pd.DataFrame(np.column_stack(list(cols.values())), columns=list(cols))
+    if index:
+        df.index = pd.Index(np.arange(len(df)) * 3 + 11, name="sample")
+    return df
+
+
+KINDS = {
+    "pandas": frame,
+    "pandas-columns": lambda cols: pd.DataFrame(cols),  # one block per column
+    "pyarrow": pa.table,
+    "pyarrow-chunked": lambda cols: pa.concat_tables(
+        [pa.table(cols).slice(0, 250), pa.table(cols).slice(250, 1), pa.table(cols).slice(251)]
+    ),
+    "dict": dict,
+}
+if pl is not None:
+    KINDS["polars"] = pl.DataFrame
+
+CALLS = {
+    "torques": (rnea.torques, {}),
+    "torques-ftip": (rnea.torques, {"ftip": FTIP, "threads": 1}),
+    "gravity": (rnea.gravity_table, {}),
+    "bias": (rnea.bias_table, {"names": "joints"}),
+    "tip_forces": (rnea.tip_forces_table, {"ftip": FTIP}),
+    "mass_matrix": (rnea.mass_matrix_table, {"threads": 2}),
+    "forward": (rnea.forward_table, {}),
+}
+
+
+@pytest.fixture
+def taken(monkeypatch):
+    """The results of frames._direct in this test (True: the direct path made the table)."""
+    seen = []
+    real = frames._direct
+
+    def spy(*args, **kwargs):
+        out = real(*args, **kwargs)
+        seen.append(out is not None)
+        return out
+
+    monkeypatch.setattr(frames, "_direct", spy)
+    return seen
+
+
+def by_job(fn, *args, **kwargs):
+    """``fn`` with the direct path off: the job reads the table (the reference)."""
+    real = frames._direct
+    frames._direct = lambda *a, **k: None
+    try:
+        return fn(*args, **kwargs)
+    finally:
+        frames._direct = real
+
+
+def assert_same(a, b):
+    assert type(a) is type(b)
+    if isinstance(a, pd.DataFrame):
+        pd.testing.assert_frame_equal(a, b, check_exact=True)
+        assert a.columns.dtype == b.columns.dtype
+        np.testing.assert_array_equal(a.to_numpy(), b.to_numpy())
+    elif pl is not None and isinstance(a, pl.DataFrame):
+        assert a.schema == b.schema
+        np.testing.assert_array_equal(a.to_numpy(), b.to_numpy())
+    else:
+        assert a.schema == b.schema
+        assert a.equals(b)
+
+
+def values(out, name):
+    if isinstance(out, pd.DataFrame):
+        return out[name].to_numpy()
+    return np.asarray(out[name])
+
+
+@pytest.mark.parametrize("kind", sorted(KINDS))
+@pytest.mark.parametrize("call", sorted(CALLS))
+def test_direct_is_the_job_bit_for_bit(kind, call, taken):
+    model = rnea.load_robot("ur5")
+    fn, kw = CALLS[call]
+    table = KINDS[kind](trajectory(model))
+    out = fn(model, table, **kw)
+    assert taken == [True]
+    assert_same(out, by_job(fn, model, table, **kw))
+
+
+def test_direct_against_the_array_functions(taken):
+    model = rnea.load_robot("panda")  # joint friction, added as inverse_dynamics adds it
+    cols = trajectory(model, 300)
+    q, qd, qdd, tau = (
+        np.column_stack([cols[f"{g}{j + 1}"] for j in range(7)]) for g in ("q", "qd", "qdd", "tau")
+    )
+    df = frame(cols)
+    out = rnea.torques(model, df)
+    np.testing.assert_array_equal(out[[f"tau{j + 1}" for j in range(7)]].to_numpy(), tau)
+    np.testing.assert_array_equal(out["t"].to_numpy(), cols["t"])
+    assert out.index.equals(df.index)
+    M = rnea.mass_matrix_table(model, df).to_numpy()[:, 1:]
+    np.testing.assert_array_equal(M, rnea.mass_matrix(model, q).reshape(len(q), -1))
+    g = rnea.gravity_table(model, df).to_numpy()[:, 1:]
+    np.testing.assert_array_equal(g, rnea.gravity_torques(model, q))
+    c = rnea.bias_table(model, df).to_numpy()[:, 1:]
+    np.testing.assert_array_equal(c, rnea.bias_torques(model, q, qd))
+    J = rnea.tip_forces_table(model, df, ftip=FTIP).to_numpy()[:, 1:]
+    np.testing.assert_array_equal(J, rnea.tip_torques(model, q, FTIP))
+    a = rnea.forward_table(model, df).to_numpy()[:, 1:]
+    np.testing.assert_array_equal(a, rnea.forward_dynamics(model, q, qd, tau))
+    np.testing.assert_allclose(a, qdd, atol=1e-8)  # forward inverts inverse dynamics
+    assert taken == [True] * 6
+
+
+def test_column_orders_strides_maps_and_extras(taken):
+    model = rnea.load_robot("ur5")
+    cols = trajectory(model, 500)
+    names = list(cols)
+    rng = np.random.default_rng(1)
+    shuffled = {c: cols[c] for c in rng.permutation(names)}
+    # A DataFrame over a row-major array: each column at a stride of the row's length.
+    rows = np.column_stack(list(shuffled.values()))
+    strided = pd.DataFrame(rows, columns=list(shuffled), copy=False)
+    assert not strided.iloc[:, 0].to_numpy().flags.c_contiguous or strided.shape[1] == 1
+    renamed = {
+        (
+            "stamp"
+            if c == "t"
+            else c.replace("qd", "v")
+            if c.startswith("qd") and not c.startswith("qdd")
+            else c
+        ): x
+        for c, x in cols.items()
+    }
+    extra = dict(cols, label=np.arange(500), note_x=np.full(500, np.nan))
+    sliced = pa.table(cols).slice(7, 400)  # an offset into every column's buffer
+    cases = [
+        (shuffled, {}),
+        (strided, {}),
+        (pd.DataFrame(renamed), {"columns": {"qd": "v{i}", "t": "stamp"}}),
+        (frame(extra), {}),
+        (sliced, {}),
+        (pd.DataFrame(cols).iloc[::2], {}),  # every other row: the job's rule on a copy
+    ]
+    for table, kw in cases:
+        out = rnea.torques(model, table, **kw)
+        assert_same(out, by_job(rnea.torques, model, table, **kw))
+    assert taken == [True] * len(cases)
+    ref = rnea.torques(model, pd.DataFrame(cols))
+    np.testing.assert_array_equal(values(rnea.torques(model, sliced), "tau3"), ref["tau3"][7:407])
+
+
+def test_a_floating_base_and_its_quaternion(taken):
+    model = rnea.load_robot(URDF / "ur5_robot.urdf", floating=True)
+    N = 400
+    cols = trajectory(rnea.load_robot("ur5"), N)
+    cols = {k: v for k, v in cols.items() if not k.startswith("tau")}
+    rng = np.random.default_rng(3)
+    quat = rng.normal(size=(N, 4))
+    quat /= np.linalg.norm(quat, axis=1)[:, None]
+    base = dict(zip(("x", "y", "z"), rng.normal(size=(3, N)))) | dict(
+        zip(("qw", "qx", "qy", "qz"), quat.T)
+    )
+    for c in ("wx", "wy", "wz", "vx", "vy", "vz"):
+        base[c], base["d" + c] = rng.normal(size=N), rng.normal(size=N)
+    cols |= {f"base_{k}": v for k, v in base.items()}
+    df = frame(cols)
+    for fn in (rnea.torques, rnea.mass_matrix_table):
+        assert_same(fn(model, df), by_job(fn, model, df))
+    assert taken == [True, True]
+    pose = np.column_stack([cols[f"base_{c}"] for c in ("x", "y", "z", "qw", "qx", "qy", "qz")])
+    twist = np.column_stack([cols[f"base_{c}"] for c in ("wx", "wy", "wz", "vx", "vy", "vz")])
+    dtwist = np.column_stack([cols[f"base_d{c}"] for c in ("wx", "wy", "wz", "vx", "vy", "vz")])
+    q, qd, qdd = (
+        np.column_stack([cols[f"{g}{j + 1}"] for j in range(6)]) for g in ("q", "qd", "qdd")
+    )
+    tau = rnea.inverse_dynamics(model, q, qd, qdd, base=rnea.BaseState(pose, twist, dtwist))
+    np.testing.assert_array_equal(rnea.torques(model, df).to_numpy()[:, 1:], tau)
+    # A quaternion off 1: the job's error, naming the row.
+    bad = df.copy()
+    bad.loc[bad.index[5], "base_qw"] += 1e-3
+    with pytest.raises(rnea.RneaError) as direct:
+        rnea.torques(model, bad)
+    with pytest.raises(rnea.RneaError) as job:
+        by_job(rnea.torques, model, bad)
+    assert str(direct.value) == str(job.value)
+    assert "row 6" in str(direct.value)
+
+
+def _same_failure(fn, model, table, **kw):
+    """``fn`` fails as the job fails: the same message."""
+    with pytest.raises(rnea.RneaError) as direct:
+        fn(model, table, **kw)
+    with pytest.raises(rnea.RneaError) as job:
+        by_job(fn, model, table, **kw)
+    assert str(direct.value) == str(job.value)
+    return str(direct.value)
+
+
+def test_tables_the_direct_path_leaves_to_the_job(taken):
+    model = rnea.load_robot("ur5")
+    cols = trajectory(model, 300)
+    df = frame(cols)
+    nan = df.copy()
+    nan.loc[nan.index[17], "qd2"] = np.nan
+    assert "not finite" in _same_failure(rnea.torques, model, nan)
+    assert "row 18" in _same_failure(rnea.forward_table, model, nan)
+    for fn in (rnea.torques, rnea.bias_table, rnea.forward_table):
+        assert_same(
+            fn(model, nan, allow_nonfinite=True), by_job(fn, model, nan, allow_nonfinite=True)
+        )
+    inf_t = df.copy()
+    inf_t.loc[inf_t.index[3], "t"] = np.inf  # the time column is checked too
+    assert "not finite" in _same_failure(rnea.gravity_table, model, inf_t)
+    nullable = df.astype({"q3": "Float64"})
+    nullable.loc[nullable.index[2], "q3"] = pd.NA
+    assert_same(
+        rnea.torques(model, nullable, allow_nonfinite=True),
+        by_job(rnea.torques, model, nullable, allow_nonfinite=True),
+    )
+    nulls = pa.table(cols).set_column(1, "q1", pa.array([None, *cols["q1"][1:]], pa.float64()))
+    assert "missing value" in _same_failure(rnea.mass_matrix_table, model, nulls)
+    ints = df.assign(q4=np.arange(300) % 3)  # an integer column the job converts
+    assert_same(rnea.torques(model, ints), by_job(rnea.torques, model, ints))
+    text = df.assign(label=["a"] * 300)  # a string column among the others
+    assert_same(rnea.torques(model, text), by_job(rnea.torques, model, text))
+    assert "q7" in _same_failure(rnea.torques, model, df.assign(q7=0.0))
+    assert_same(
+        rnea.torques(model, df.assign(q7=0.0), ignore_extra=True),
+        by_job(rnea.torques, model, df, ignore_extra=True),
+    )
+    assert "missing" in _same_failure(rnea.torques, model, df.drop(columns=["qdd2"]))
+    assert_same(
+        rnea.torques(model, df, degrees=True), by_job(rnea.torques, model, df, degrees=True)
+    )
+    assert_same(
+        rnea.forward_table(model, df, degrees=True),
+        by_job(rnea.forward_table, model, df, degrees=True),
+    )
+    assert_same(
+        rnea.torques(model, df, start=0.1, every=2),
+        by_job(rnea.torques, model, df, start=0.1, every=2),
+    )
+    empty = df.iloc[:0]
+    assert_same(rnea.torques(model, empty), by_job(rnea.torques, model, empty))
+    # Angles that look like degrees (whole numbers, past three turns, past 3x the limits):
+    # the job's warning, once, and its numbers.
+    degrees = df.copy()
+    for j in range(1, 7):
+        degrees[f"q{j}"] = np.round(np.degrees(df[f"q{j}"]))
+    fast = df.copy()
+    fast["qd2"] = df["qd2"] * 57.3
+    for table in (degrees, fast):
+        for fn in (rnea.torques, rnea.bias_table):
+            with pytest.warns(UserWarning, match="look like degrees") as direct:
+                out = fn(model, table)
+            with pytest.warns(UserWarning, match="look like degrees") as job:
+                ref = by_job(fn, model, table)
+            assert [str(w.message) for w in direct] == [str(w.message) for w in job]
+            assert_same(out, ref)
+    # The direct path took one: ignore_extra=True, which reads the table without q7.
+    assert taken.count(True) == 1
+
+
+def test_plain_tables_say_nothing(taken):
+    model = rnea.load_robot("ur5")
+    df = frame(trajectory(model, 300))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for fn, kw in CALLS.values():
+            fn(model, df, **kw)
+    assert taken == [True] * len(CALLS)
+
+
+def test_mimic_joints_go_through_the_job(taken):
+    model = rnea.load_robot(URDF / "mimic_chain.urdf")
+    nu = model.coordinates.nv
+    _, q, qd, qdd = sine_trajectory(nu, 200, seed=2)
+    cols = {
+        f"{g}{j + 1}": x[:, j] for g, x in (("q", q), ("qd", qd), ("qdd", qdd)) for j in range(nu)
+    }
+    out = rnea.torques(model, pd.DataFrame(cols))
+    np.testing.assert_array_equal(out.to_numpy(), rnea.inverse_dynamics(model, q, qd, qdd))
+    assert taken == [False]
