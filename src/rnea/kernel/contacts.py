@@ -29,6 +29,7 @@ where the contacts explain the motion.
 from __future__ import annotations
 
 import re
+import weakref
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -259,17 +260,7 @@ def contact_wrenches(
     base = dynamics.base_state(base)
     if single:  # the base's (7,) and (6,) parts are taken for every row
         q, qd, qdd = (None if x is None else np.asarray(x)[None] for x in (q, qd, qdd))
-    try:
-        specs = kinematics.resolve_frames(model, [c.frame for c in contacts])
-    except RneaError as exc:
-        raise exc.naming("contacts") from None
-    specs.append(kinematics._Frame(0, None))  # the base, for its placement
-    # On the kernel's own coordinates the wrenches' share of the torques is J^T x from the
-    # placements of the joints that carry the contacts; else a second inverse dynamics.
-    direct = getattr(model, "coordinates", None) is None or model.coordinates.trivial
-    carriers = sorted({j for f in specs[:k] for j in kinematics._ancestors(model, f.slot)})
-    if direct:
-        specs += [kinematics._Frame(j + 1, None) for j in carriers]
+    plan = _plan(model, contacts)
     _, qk, qdk, _, _ = kinematics._user_rows(model, q, qd, None, False, zeros=False)
     N = qk.shape[0]
     act = None
@@ -289,32 +280,70 @@ def contact_wrenches(
             f"`weights`: one positive finite weight per contact ({k}), got {weights!r}",
             params=("weights",),
         )
-    job = _Job(model, contacts, specs, carriers, direct, qk, qdk, base, w, height, speed, threads)
+    job = _Job(model, contacts, plan, qk, qdk, base, w, height, speed, threads)
     tau0 = dynamics.inverse_dynamics(model, q, qd, qdd, ftip, base=base, fext=fext, threads=threads)
     r = tau0[:, :6].copy()
     solve = _reference if compiled is False else _compiled
     x, tau, ok, act, pc = solve(job, act, tau0)
-    if not direct:
+    if not plan.direct:
+        loads = _loads(model, fext, x, pc, plan.specs[:k], N)
         tau = dynamics.inverse_dynamics(
-            model, q, qd, qdd, ftip, base=base, fext=_loads(model, fext, x, pc, specs[:k], N),
-            threads=threads,
-        )  # fmt: skip
-        ok &= _explained(model, r, tau[:, :6])
+            model, q, qd, qdd, ftip, base=base, fext=loads, threads=threads
+        )
+        ok &= _explained(plan.weight, r, tau[:, :6])
     result = ContactResult(x, tau[:, 6:], tau[:, :6], ok, act, pc, r)
     if single:
         return ContactResult(*(a[0] for a in result))
     return result
 
 
-class _Job(NamedTuple):
-    """What both ways of solving a call read: the model, its contacts, the frames (the
-    contacts', the base's, the carriers' when ``direct``) and the kernel rows."""
+class _Plan(NamedTuple):
+    """What a model's calls with the same contacts share: the frames (the contacts', the
+    base's, the carriers' when ``direct``), the kernel joints that carry the contacts
+    (root first), whether the model is on the kernel's own coordinates (``direct``: the
+    wrenches' share of the torques is J^T x from the carriers' placements; else a second
+    inverse dynamics), the robot's weight (N), and the compiled core's constants (built
+    on first use)."""
 
-    model: Model
-    contacts: tuple
     specs: list
     carriers: list
     direct: bool
+    weight: float
+    core: dict
+
+
+#: Per model, the plans of the contact sets it was called with (a job's chunks share one).
+_plans: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _plan(model: Model, contacts: tuple) -> _Plan:
+    """The :class:`_Plan` of ``contacts`` on ``model`` (made once, then kept with it)."""
+    per_model = _plans.setdefault(model, {})
+    got = per_model.get(contacts)
+    if got is not None:
+        return got
+    try:
+        specs = kinematics.resolve_frames(model, [c.frame for c in contacts])
+    except RneaError as exc:
+        raise exc.naming("contacts") from None
+    k = len(contacts)
+    specs.append(kinematics._Frame(0, None))  # the base, for its placement
+    direct = getattr(model, "coordinates", None) is None or model.coordinates.trivial
+    carriers = sorted({j for f in specs[:k] for j in kinematics._ancestors(model, f.slot)})
+    if direct:
+        specs += [kinematics._Frame(j + 1, None) for j in carriers]
+    weight = model.total_mass() * float(np.linalg.norm(model.gravity))
+    got = per_model[contacts] = _Plan(specs, carriers, direct, weight, {})
+    return got
+
+
+class _Job(NamedTuple):
+    """What both ways of solving a call read: the model, its contacts and their plan, and
+    the kernel rows."""
+
+    model: Model
+    contacts: tuple
+    plan: _Plan
     qk: np.ndarray
     qdk: np.ndarray | None
     base: object
@@ -324,18 +353,17 @@ class _Job(NamedTuple):
     threads: int | None
 
 
-def _explained(model, r, residual) -> np.ndarray:
+def _explained(weight, r, residual) -> np.ndarray:
     """(N,) bool: the remaining residual within :data:`RTOL` of the larger of the base
-    residual r (N, 6) and the robot's weight."""
-    weight = model.total_mass() * float(np.linalg.norm(model.gravity))
+    residual r (N, 6) and the robot's ``weight`` (N)."""
     scale = np.maximum(np.linalg.norm(r, axis=1), weight)
     return np.linalg.norm(residual, axis=1) <= RTOL * np.where(scale > 0, scale, 1.0)
 
 
 def _reference(job: _Job, act, tau0):
     """The per-row algebra in numpy: (x, tau, ok, active, points); tau is tau0 less J^T x
-    when ``job.direct`` (else tau0, and ok only the QP's)."""
-    model, contacts, specs, w = job.model, job.contacts, job.specs, job.w
+    when ``job.plan.direct`` (else tau0, and ok only the QP's)."""
+    model, contacts, specs, w = job.model, job.contacts, job.plan.specs, job.w
     k = len(contacts)
     N = job.qk.shape[0]
     outputs = ("T",) if act is not None else ("T", "V")
@@ -352,7 +380,7 @@ def _reference(job: _Job, act, tau0):
         V = got["V"][:, :k]
         vp = V[..., 3:] + np.cross(V[..., :3], arm)
         act = (pc[..., 2] <= job.height) & (np.linalg.norm(vp, axis=-1) <= job.speed)
-    r = tau0[:, :6].copy() if job.direct else tau0[:, :6]
+    r = tau0[:, :6].copy() if job.plan.direct else tau0[:, :6]
     # The base's and the carriers' placements as components of contiguous rows (3, 4, N):
     # the passes below read one component of every row at a time.
     placed = T[:, k:, :3, :].transpose(1, 2, 3, 0)
@@ -373,11 +401,11 @@ def _reference(job: _Job, act, tau0):
             job.threads,
         )  # fmt: skip
     tau = tau0
-    if job.direct:
-        slot_of = {j: 1 + a for a, j in enumerate(job.carriers)}
+    if job.plan.direct:
+        slot_of = {j: 1 + a for a, j in enumerate(job.plan.carriers)}
         for s in _blocks(N):
             _subtract_loads(model, tau[s], x[s], pc[s], specs[:k], placed[..., s], slot_of)
-        ok &= _explained(model, r, tau[:, :6])
+        ok &= _explained(job.plan.weight, r, tau[:, :6])
     return x, tau, ok, act, pc
 
 
@@ -385,37 +413,36 @@ def _compiled(job: _Job, act, tau0):
     """The per-row algebra in the compiled core (``core.Model.contacts``): as
     :func:`_reference`; the rows with a point or surface contact active go to the QP,
     then back to the core for their J^T x."""
-    model, contacts, w = job.model, job.contacts, job.w
+    contacts, w, direct = job.contacts, job.w, job.plan.direct
     k = len(contacts)
     N = job.qk.shape[0]
-    kind = np.array([KINDS.index(c.kind) for c in contacts], dtype=np.int32)
-    consts = _core_constants(job, kind)
+    chain, cols, consts = _core_plan(job.model, contacts, job.plan)
+    consts = (*consts[:4], np.ascontiguousarray(w), *consts[4:])
+    consts += (float(job.height), float(job.speed), job.plan.weight, RTOL)
     active = np.empty((N, k), np.uint8) if act is None else act.astype(np.uint8)
     x, pc = np.empty((N, k, 6)), np.empty((N, k, 3))
     ok, qp = np.empty(N, np.uint8), np.zeros(N, np.uint8)
-    cones = bool(kind.any())
     extra = {}
-    if cones:  # what the QP reads
+    if consts[2].any():  # a point or surface contact: what the QP reads
         extra = dict(d=np.empty((N, k, 3)), b=np.empty((N, 6)), R=np.empty((N, k, 9)))
-    tau = tau0 if job.direct else np.ascontiguousarray(tau0[:, :6])
-    rows = _core_rows(job, slice(None), act is None)
+    tau = tau0 if direct else np.ascontiguousarray(tau0[:, :6])
     workers = dynamics.worker_count(job.threads)
     if N:  # (a call without rows: nothing to check the shapes of a (0, nv) array by)
-        core.model(model).contacts(
-            *rows, *consts, act is None, True, job.direct, tau, active, x, pc, ok=ok, qp=qp,
-            threads=workers, **extra,
+        chain.contacts(
+            *_core_rows(job, slice(None), cols, act is None), *consts, act is None, True,
+            direct, tau, active, x, pc, ok=ok, qp=qp, threads=workers, **extra,
         )  # fmt: skip
     act = active.view(bool)
-    ok = ok.view(bool) if job.direct else np.ones(N, dtype=bool)
+    ok = ok.view(bool) if direct else np.ones(N, dtype=bool)
     at = np.flatnonzero(qp)
     if at.size:
         d, b, R = extra["d"][at], extra["b"][at], extra["R"][at].reshape(-1, k, 3, 3)
         qp_ok = _qp(contacts, d, act[at], w, b, R, x, at, job.threads)
-        if job.direct:  # their J^T x, and whether the residual is explained
+        if direct:  # their J^T x, and whether the residual is explained
             t, xs, ps, oks = tau0[at], x[at], np.empty((at.size, k, 3)), np.empty(at.size, np.uint8)
-            core.model(model).contacts(
-                *_core_rows(job, at, False), *consts, False, False, True, t, active[at], xs, ps,
-                ok=oks, threads=workers,
+            chain.contacts(
+                *_core_rows(job, at, cols, False), *consts, False, False, True, t, active[at],
+                xs, ps, ok=oks, threads=workers,
             )  # fmt: skip
             tau0[at] = t
             qp_ok &= oks.view(bool)
@@ -423,42 +450,66 @@ def _compiled(job: _Job, act, tau0):
     return x, tau0, ok, act, pc
 
 
-def _core_rows(job: _Job, rows, moving: bool) -> tuple:
-    """The core's row arguments (q, qd, pose, twist, dtwist) of ``rows`` (a slice or
-    indices); qd only when the activity test needs the twists (``moving``)."""
-    N, base = job.qk.shape[0], job.base
-    # inverse_dynamics has checked the base's rows: here only their (N, k) arrays.
-    parts = [
-        dynamics._base_part(name, getattr(base, name), width, N, default)[rows]
-        for name, width, default in (
-            ("pose", 7, dynamics.HOME_POSE), ("twist", 6, np.zeros(6)), ("dtwist", 6, np.zeros(6))
-        )
-    ]  # fmt: skip
-    q = np.ascontiguousarray(job.qk[rows])
-    qd = np.ascontiguousarray(job.qdk[rows]) if moving and job.qdk is not None else None
-    if moving and qd is None:
-        qd = np.zeros_like(q)
-    return (q, qd, *parts)
-
-
-def _core_constants(job: _Job, kind) -> tuple:
-    """The core's contact arguments (slots, M, kind, point, weight, screw, carries,
-    height, speed, the robot's weight, RTOL)."""
-    model, contacts, specs, k = job.model, job.contacts, job.specs, len(job.contacts)
-    slots = np.array([f.slot for f in specs], dtype=np.int32)
-    M = np.array([kinematics._IDENTITY if f.M is None else f.M for f in specs], dtype=np.float64)
-    point = np.array([c.point for c in contacts], dtype=np.float64).reshape(k, 3)
-    carriers = job.carriers if job.direct else []
-    screw = np.ascontiguousarray(model.A[carriers], dtype=np.float64) if carriers else None
-    carries = None
+def _core_plan(model, contacts, plan: _Plan) -> tuple:
+    """(core model, columns, constants) of a plan: the compiled core's model of the
+    carriers alone (the kernel joints from the base to the contacts, their constants as
+    the robot's: the same frame kinematics for fewer joints) and their columns of the
+    kernel rows (the robot's own model and None when no contact is on a moving link);
+    the core's contact arguments slots, M, kind, point, then (after the weights) screw,
+    joint, carries."""
+    if "chain" in plan.core:
+        return plan.core["chain"]
+    carriers, specs, k = plan.carriers, plan.specs, len(contacts)
+    chain, cols, slot_of = core.model(model), None, {0: 0}
     if carriers:
+        c = model.kernel_constants
+        index = {j: i for i, j in enumerate(carriers)}
+        parent = np.array([index.get(int(c.parent[j]), -1) for j in carriers], dtype=np.int32)
+        sub = (c.C[carriers], c.k[carriers], c.A[carriers], c.G[carriers], c.Ttip, parent, 0)
+        chain = core.model((*sub, model.base_G))
+        cols = np.array(carriers, dtype=np.intp)
+        slot_of.update({j + 1: i + 1 for i, j in enumerate(carriers)})
+    slots = np.array([slot_of[f.slot] for f in specs], dtype=np.int32)
+    M = np.array([kinematics._IDENTITY if f.M is None else f.M for f in specs], dtype=np.float64)
+    kind = np.array([KINDS.index(c.kind) for c in contacts], dtype=np.int32)
+    point = np.array([c.point for c in contacts], dtype=np.float64).reshape(k, 3)
+    screw = joint = carries = None
+    if carriers and plan.direct:
+        screw = np.ascontiguousarray(model.A[carriers], dtype=np.float64)
+        joint = np.array(carriers, dtype=np.int32)
         carries = np.array(
             [[j in kinematics._ancestors(model, f.slot) for j in carriers] for f in specs[:k]],
             dtype=np.uint8,
         )
-    weight = model.total_mass() * float(np.linalg.norm(model.gravity))
-    return (slots, M, kind, point, np.ascontiguousarray(job.w), screw, carries,
-            float(job.height), float(job.speed), weight, RTOL)  # fmt: skip
+    plan.core["chain"] = (chain, cols, (slots, M, kind, point, screw, joint, carries))
+    return plan.core["chain"]
+
+
+def _core_rows(job: _Job, rows, cols, moving: bool) -> tuple:
+    """The core's row arguments (q, qd, pose, twist, dtwist) of ``rows`` (a slice or
+    indices) on the chain's columns ``cols`` (None: all); qd only when the activity test
+    needs the twists (``moving``)."""
+    N, base = job.qk.shape[0], job.base
+
+    def base_rows(name, width, default):
+        # inverse_dynamics has checked the base's rows: here only their (N, k) arrays.
+        x = getattr(base, name)
+        if not (isinstance(x, np.ndarray) and x.shape == (N, width) and x.dtype == np.float64):
+            x = dynamics._base_part(name, x, width, N, default)
+        return np.ascontiguousarray(x[rows])
+
+    def chain_rows(x):
+        x = x[rows]
+        return np.ascontiguousarray(x if cols is None else x[:, cols])
+
+    q = chain_rows(job.qk)
+    qd = None
+    if moving:
+        qd = np.zeros_like(q) if job.qdk is None else chain_rows(job.qdk)
+    return (
+        q, qd, base_rows("pose", 7, dynamics.HOME_POSE), base_rows("twist", 6, np.zeros(6)),
+        base_rows("dtwist", 6, np.zeros(6)),
+    )  # fmt: skip
 
 
 #: Rows per block of the per-row algebra.

@@ -12,7 +12,7 @@ namespace rnea {
 namespace {
 
 // Rows per block: the poses of a few frames for these rows stay in L2.
-constexpr int64_t CONTACT_ROWS = 256;
+constexpr int64_t CONTACT_ROWS = 1024;
 
 inline void cross(const double* a, const double* b, double* o) {
     o[0] = a[1] * b[2] - a[2] * b[1];
@@ -167,7 +167,7 @@ void subtract_loads(const ContactSpec& s, const KinFrames& f, const double* T, c
                 }
                 power += s0[0] * against[0] + s0[1] * against[1] + s0[2] * against[2];
             }
-            tau[6 + f.slot[k + 1 + j] - 1] -= power;
+            tau[6 + s.joint[j]] -= power;
         }
     }
 }

@@ -14,16 +14,18 @@
 
 namespace rnea {
 
-// The contacts of a call. frames (kinematics.hpp's, any reference but "aligned" for the
-// twists): the k contacts' frames, then the base (slot 0, M the identity), then the a
-// joints that carry contacts (slot j + 1 for kernel joint j, M the identity), in
-// increasing j, a = frames.k - k - 1.
+// The contacts of a call. frames (kinematics.hpp's, reference "aligned"): the k contacts'
+// frames, then the base (slot 0, M the identity), then the a joints that carry contacts
+// (M the identity), a = frames.k - k - 1. The rows' chain may be the robot's or the part
+// of it that carries the contacts (its joints' constants, in the robot's order): joint
+// tells the column of tau of each carrier.
 struct ContactSpec {
     int k = 0;
     const int32_t* kind = nullptr;     // (k,) 0 free (6-D, no constraint), 1 point, 2 surface
     const double* point = nullptr;     // (k, 3) the contact point in its frame's axes (m)
     const double* weight = nullptr;    // (k,) w_c: the wrench costs w_c^2 |x_c|^2
     const double* screw = nullptr;     // (a, 6) each carrier's screw A_j in its link
+    const int32_t* joint = nullptr;    // (a,) each carrier's column of tau, less 6
     const uint8_t* carries = nullptr;  // (k, a) 1 where carrier j carries contact c
     double height = 0.0, speed = 0.0;  // the activity test (m, m/s)
     double scale = 0.0;                // the robot's weight (N): the floor of ok's scale
@@ -44,7 +46,7 @@ struct ContactSpec {
 struct ContactOut {
     bool find_active = false, solve = false, apply = false;
     double* tau = nullptr;
-    int64_t tau_cols = 0;  // tau's columns: 6 + n with apply, else any >= 6 (r only)
+    int64_t tau_cols = 0;  // tau's columns (>= 6; with apply 6 + the robot's n)
     uint8_t* active = nullptr;
     double* x = nullptr;
     double* pc = nullptr;
@@ -55,8 +57,8 @@ struct ContactOut {
     double* R = nullptr;
 };
 
-// rows: kernel q (N, n), qd (N, n) (for the activity test; else nullptr), a floating
-// base's pose, twist, dtwist; frames as ContactSpec says.
+// rows: the chain's q (N, n), qd (N, n) (for the activity test; else nullptr), a
+// floating base's pose, twist, dtwist; frames as ContactSpec says.
 void contact_rows(const Rows& rows, const KinFrames& frames, const ContactSpec& spec,
                   const ContactOut& out, int threads, Workspaces& ws);
 
