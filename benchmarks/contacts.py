@@ -48,7 +48,7 @@ def _write(path, q, qd, qdd, base):
     pc.write_csv(pa.table(dict(zip(names, data.T))), str(path))
 
 
-def bench_contacts(rep, N=200_000, threads=None):
+def bench_contacts(rep, N=200_000, threads=None, rounds=5):
     if isinstance(threads, (list, tuple)):  # run.py's thread counts: the largest
         threads = max(threads)
     section(f"contacts: contact wrenches beside torques with the base residual, {N:,} rows")
@@ -77,17 +77,22 @@ def bench_contacts(rep, N=200_000, threads=None):
         log = d / "quadruped.csv"
         _write(log, q, qd, qdd, base)
         # CSV out: the contacts' 13 or 19 more columns are formatted and written too;
-        # Parquet out leaves the solve's own share.
+        # Parquet out leaves the solve's own share. The runs with and without contacts
+        # take turns, round after round (best of each): they see the same machine.
         for out, what in (("csv", "CSV in and out"), ("parquet", "CSV in, Parquet out")):
-            plain = ["torques", ROBOT, "--floating", log, "-o", d / f"plain.{out}"]
-            wall0 = run_cli(plain, repeat=3)[0]
+            runs = {None: ["torques", ROBOT, "--floating", log, "-o", d / f"plain.{out}"]}
             for name, contacts in CASES.items():
                 args = ["torques", ROBOT, "--floating", log, "-o", d / f"contacts.{out}"]
                 for c in contacts:
                     args += ["--contact", c]
-                args += ["--contact-height", "1e9", "--contact-speed", "1e9"]
-                wall = run_cli(args, repeat=3)[0]
-                wall0 = min(wall0, run_cli(plain, repeat=1)[0])
+                runs[name] = [*args, "--contact-height", "1e9", "--contact-speed", "1e9"]
+            walls = {name: [] for name in runs}
+            for _ in range(rounds):
+                for name, args in runs.items():
+                    walls[name].append(run_cli(args, repeat=1)[0])
+            wall0 = min(walls[None])
+            for name in CASES:
+                wall = min(walls[name])
                 ratio = wall / wall0
                 rep.add(
                     f"rnea torques --floating --contact, {name} ({what})",
