@@ -387,6 +387,7 @@ def parser(request, monkeypatch):
     back, as it does with a piece that is not plain)."""
     if request.param == "pyarrow":
         monkeypatch.setattr(codec, "parse", lambda *args, **kwargs: None)
+        monkeypatch.setattr(codec, "parse_blocks", lambda *args, **kwargs: None)
     return request.param
 
 

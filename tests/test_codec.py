@@ -361,6 +361,50 @@ def test_threads_give_the_rows_of_one(lib):
         assert np.array_equal(lib.parse(text, 3, np.arange(3), 3, threads=threads), x)
 
 
+def test_row_blocks_hold_the_numbers_of_the_columns(lib):
+    """parse_blocks lays fields out row by row, several groups in one allocation: each
+    block C-contiguous and equal to the columns parse gives, on one thread or several."""
+    rng = np.random.default_rng(8)
+    x = awkward_floats(rng, 30_000)
+    x = x[np.isfinite(x)][: 6 * 40_000 // 6 * 6]
+    x = np.resize(x, (6, 40_000))
+    text = formatted(lib, list(x))
+    for threads in (1, 2, 3):
+        got = codec.parse_blocks(text, 6, [[4, 1], [0], [5, 3]], threads)
+        assert [b.shape for b in got] == [(40_000, 2), (40_000, 1), (40_000, 2)]
+        assert all(b.flags.c_contiguous for b in got)
+        for b, fields in zip(got, ([4, 1], [0], [5, 3])):
+            assert np.array_equal(b, x[fields].T)
+    assert codec.parse_blocks(b'1,"2"\n', 2, [[0, 1]]) is None
+    assert codec.parse_blocks(b"", 2, [[0, 1]])[0].shape == (0, 2)
+
+
+def test_columns_of_any_stride_are_formatted_in_place(lib):
+    """Strided columns (a row-major block's, reversed) give the bytes of their copies."""
+    rng = np.random.default_rng(9)
+    X = rng.standard_normal((5000, 4)) * 10.0 ** rng.integers(-8, 18, (5000, 4))
+    views = [*X.T, X[::-1, 2], X[::3, 1]]
+    rows = len(views[-1])
+    copies = [np.ascontiguousarray(v[:rows]) for v in views]
+    buf = np.empty(rows * len(views) * lib.max_field, np.uint8)
+    for threads in (1, 3):
+        text = bytes(lib.format_rows([v[:rows] for v in views], 0, rows, buf, threads))
+        assert text == formatted(lib, copies)
+
+
+def test_a_chunk_hands_out_its_parsed_blocks_once(tmp_path):
+    """The jobs' groups come straight from the parser; asked twice (two groups of the same
+    columns), the second is a copy, so that changing one in place leaves the other."""
+    path = tmp_path / "t.csv"
+    path.write_text("t,a,b\n0.0,1.0,2.0\n1.0,3.0,4.0\n")
+    with reader.TableReader(path) as r:
+        (chunk,) = r.chunks(["t", "a", "b"], groups=[["a", "b"], ["a", "b"]])
+    first, second = chunk.block(["a", "b"]), chunk.block(["a", "b"])
+    first *= 10
+    assert np.array_equal(second, [[1.0, 2.0], [3.0, 4.0]])
+    assert np.array_equal(chunk.columns["t"], [0.0, 1.0])
+
+
 def write_trajectory(path, model, rows, seed=0):
     rng = np.random.default_rng(seed)
     n = model.n
@@ -394,14 +438,18 @@ def test_a_job_with_pieces_not_plain_gives_the_bytes_of_the_plain_file(lib, tmp_
     text.insert(2500, "\n")
     (tmp_path / "mixed.csv").write_text("".join(text))
     calls = []
-    parse = codec.parse
 
-    def counting(*a, **k):
-        got = parse(*a, **k)
-        calls.append(got is not None)
-        return got
+    def counting(parse):
+        def counted(*a, **k):
+            got = parse(*a, **k)
+            calls.append(got is not None)
+            return got
 
-    monkeypatch.setattr(codec, "parse", counting)
+        return counted
+
+    # The jobs parse into row blocks (parse_blocks); other readers into columns (parse).
+    for name in ("parse", "parse_blocks"):
+        monkeypatch.setattr(codec, name, counting(getattr(codec, name)))
     outs = {}
     for name in ("mixed", "plain"):
         calls.clear()
@@ -499,5 +547,12 @@ def test_the_codec_stub_names_the_bound_functions_and_parameters():
         for name in dir(_csv)
         if hasattr(getattr(_csv, name), "__nb_signature__")
     }
-    assert set(bound) == {"csv_lines", "csv_parse", "csv_max_field", "csv_format"}
+    assert set(bound) == {
+        "csv_lines",
+        "csv_parse",
+        "csv_parse_into",
+        "csv_max_field",
+        "csv_format",
+        "keep_freed_memory",
+    }
     assert stubbed == bound

@@ -217,5 +217,6 @@ def test_out_of_memory_names_the_file(tmp_path, workdir, monkeypatch):
         raise MemoryError
 
     monkeypatch.setattr(codec, "parse", no_memory)
+    monkeypatch.setattr(codec, "parse_blocks", no_memory)
     r = invoke(["gravity", "ur5", path, "-o", "g.csv"])
     assert_one_line_error(r, "walk.mot", "out of memory")

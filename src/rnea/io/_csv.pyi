@@ -25,6 +25,21 @@ def csv_parse(buf: _In, ncol: int, slot: _In, out: _Out, threads: int) -> int:
     piece is not plain (quotes, spaces, blank lines, nan, ragged lines...).
     """
 
+def csv_parse_into(
+    buf: _In, ncol: int, offset: _In, step: _In, out: _Out, rows: int, threads: int
+) -> int:
+    """
+    Parse the rows = csv_lines(buf) whole data lines buf (uint8) of ncol fields into
+    out (float64, 1-D), field j of line r at out[offset[j] + r * step[j]] (int64;
+    offset -1: skipped); the rows parsed, or -1 when the piece is not plain.
+    """
+
+def keep_freed_memory(mmap_threshold: int, trim_threshold: int) -> bool:
+    """
+    glibc's malloc told to serve blocks below mmap_threshold bytes from its heap and
+    to keep up to trim_threshold bytes freed at its top (mallopt); False elsewhere.
+    """
+
 def csv_max_field(precision: int) -> int:
     """
     Bytes a value takes at most in csv_format, with its separator (precision 0: shortest).
@@ -34,7 +49,8 @@ def csv_format(
     columns: Sequence, lo: int, hi: int, out: _Out, threads: int, precision: int = 0
 ) -> int:
     """
-    Rows lo..hi-1 of the float64 columns as CSV lines (LF) into out (uint8, of at least
-    (hi - lo) * len(columns) * csv_max_field(precision) bytes); the bytes written.
-    precision 0: shortest round trip laid out as polars does; else %.<precision>g.
+    Rows lo..hi-1 of the float64 columns (1-D, any stride) as CSV lines (LF) into out
+    (uint8, of at least (hi - lo) * len(columns) * csv_max_field(precision) bytes); the
+    bytes written. precision 0: shortest round trip laid out as polars does; else
+    %.<precision>g.
     """

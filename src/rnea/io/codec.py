@@ -15,6 +15,23 @@ import numpy as np
 
 from . import _csv
 
+#: Blocks below this many bytes come from malloc's heap (glibc's largest such setting).
+HEAP_BLOCK_BYTES = 32 << 20
+#: Freed bytes malloc keeps at the top of its heap before it gives them back.
+HEAP_KEEP_BYTES = 256 << 20
+_kept = False
+
+
+def keep_freed_memory() -> None:
+    """Once per process: glibc's malloc keeps the memory a file job frees for its next
+    chunk, instead of handing each block of some MB back to the system and faulting in
+    fresh zeroed pages for the next (which costs more than parsing the numbers into
+    them). The peak stays the job's own; elsewhere than glibc, nothing changes."""
+    global _kept
+    if not _kept:
+        _kept = True
+        _csv.keep_freed_memory(HEAP_BLOCK_BYTES, HEAP_KEEP_BYTES)
+
 
 def max_field(precision: int | None = None) -> int:
     """Bytes a value takes at most in :func:`format_rows`, with its separator."""
@@ -35,11 +52,34 @@ def parse(piece, ncol: int, slot: np.ndarray, nout: int, threads: int = 1) -> np
     return out[:, :got]
 
 
+def parse_blocks(piece, ncol: int, fields: list, threads: int = 1) -> list | None:
+    """The data lines ``piece`` (bytes-like, whole lines) of a table of ``ncol`` fields as
+    row-major blocks, one per entry of ``fields`` (lists of field indices, each field in
+    one entry at most): block b is a C-contiguous (rows, len(fields[b])) float64 array, its
+    column k field fields[b][k]; the blocks share one allocation. None when the piece is
+    not plain (the caller then parses it in full)."""
+    data = np.frombuffer(memoryview(piece), dtype=np.uint8)
+    rows = _csv.csv_lines(data)
+    flat = np.empty(rows * sum(len(f) for f in fields))
+    offset = np.full(ncol, -1, dtype=np.int64)
+    step = np.ones(ncol, dtype=np.int64)
+    bounds, base = [], 0
+    for f in fields:
+        offset[f] = base + np.arange(len(f))
+        step[f] = len(f)
+        bounds.append((base, len(f)))
+        base += rows * len(f)
+    if _csv.csv_parse_into(data, ncol, offset, step, flat, rows, threads) < 0:
+        return None
+    return [flat[b : b + rows * w].reshape(rows, w) for b, w in bounds]
+
+
 def format_rows(
     columns: list, lo: int, hi: int, buf: np.ndarray, threads: int = 1, precision: int | None = None
 ) -> memoryview:
-    """Rows lo..hi-1 of the float64 columns (rows,) as CSV lines, in ``buf`` (uint8, of at
-    least (hi - lo) * len(columns) * :func:`max_field` (precision) bytes): the shortest
+    """Rows lo..hi-1 of the float64 columns (rows,), of any stride, as CSV lines, in
+    ``buf`` (uint8, of at least (hi - lo) * len(columns) * :func:`max_field` (precision)
+    bytes): the shortest
     round trip in polars' layout, or ``precision`` significant digits as ``"%.{p}g"``;
     a view of what was written."""
     n = _csv.csv_format(columns, lo, hi, buf, threads, precision or 0)

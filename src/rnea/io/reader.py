@@ -216,6 +216,42 @@ class Chunk:
     start: int
     rows: int
     columns: dict
+    #: {names (a tuple): (rows, len(names)) C-contiguous float64 block} of the groups the
+    #: parser laid out row by row (see :meth:`TableReader.chunks`); ``columns`` then holds
+    #: views of them.
+    blocks: dict | None = None
+
+    def block(self, names) -> np.ndarray:
+        """The columns ``names`` as one C-contiguous (rows, len(names)) float64 array: the
+        parser's own block when it laid them out so (handed out once: the caller may
+        change it in place), else a new one."""
+        got = self.blocks.pop(tuple(names), None) if self.blocks else None
+        if got is not None:
+            return got
+        if not self.rows:
+            return np.empty((0, len(names)))
+        return np.column_stack([self.columns[c] for c in names])
+
+
+def _row_layout(wanted: list, groups) -> list:
+    """The blocks a plain piece is parsed into (tuples of names): each of ``groups`` whose
+    columns are wanted, distinct and in no earlier block, then every other wanted column
+    alone."""
+    placed: set = set()
+    out = []
+    for names in groups or ():
+        names = tuple(names)
+        distinct = len(set(names)) == len(names) and placed.isdisjoint(names)
+        if names and distinct and all(c in wanted for c in names):
+            out.append(names)
+            placed.update(names)
+    return out + [(c,) for c in wanted if c not in placed]
+
+
+def _blocks_chunk(start: int, laid: list, blocks: list) -> Chunk:
+    rows = blocks[0].shape[0] if blocks else 0
+    columns = {c: b[:, k] for names, b in zip(laid, blocks) for k, c in enumerate(names)}
+    return Chunk(start, rows, columns, dict(zip(laid, blocks)))
 
 
 def estimate_rows(path, parquet: bool) -> int:
@@ -277,6 +313,7 @@ class TableReader:
                 self.close()
                 raise
             return
+        codec.keep_freed_memory()  # a file is read in chunks of fresh arrays
         try:
             if str(source) == "-":
                 self._tmp = self.path = _spool_stdin()
@@ -410,8 +447,12 @@ class TableReader:
             f"line {line}",
         )
 
-    def chunks(self, wanted: list[str], chunk_bytes: int | None = None):
+    def chunks(self, wanted: list[str], chunk_bytes: int | None = None, groups=None):
         """Yield :class:`Chunk` objects with the ``wanted`` columns, in file order.
+
+        ``groups``: lists of wanted names that the caller takes as (rows, k) arrays
+        (:meth:`Chunk.block`); a plain CSV piece is parsed straight into them (no copy),
+        each group whose columns no earlier group has.
 
         The file is cut at line ends into pieces of about ``chunk_bytes`` (default
         :attr:`chunk_bytes`), and each piece is parsed on every core, by the CSV codec
@@ -430,15 +471,24 @@ class TableReader:
         general = None
         start = 0
         layout = self._layout
+        laid = _row_layout(wanted, groups)
+        fields = [[self.header.index(c) for c in names] for names in laid]
         try:
             for piece in self._pieces(chunk_bytes):
                 if layout is not None:
                     piece = _spaced_to_csv(piece)
-                block = codec.parse(piece, len(self.header), slot, len(wanted), threads)
-                if block is not None:
-                    # Only finite numbers come through the plain parser: no check needed.
-                    chunk = Chunk(start, block.shape[1], dict(zip(wanted, block)))
+                # Only finite numbers come through the plain parser: no check needed.
+                if groups:
+                    got = codec.parse_blocks(piece, len(self.header), fields, threads)
+                    chunk = None if got is None else _blocks_chunk(start, laid, got)
                 else:
+                    block = codec.parse(piece, len(self.header), slot, len(wanted), threads)
+                    chunk = (
+                        None
+                        if block is None
+                        else Chunk(start, block.shape[1], dict(zip(wanted, block)))
+                    )
+                if chunk is None:
                     general = general or self._general_parser(wanted, chunk_bytes)
                     chunk = self._checked(start, *general(_lf_lines(piece), start))
                 yield chunk
@@ -596,7 +646,10 @@ class TableReader:
                 self.progress = (0, self._arrow.num_rows)
                 batches = self._arrow.select(list(wanted)).to_batches(PARQUET_BATCH_ROWS)
             else:
-                pf = pq.ParquetFile(self.path)
+                # Mapped, not read: the column chunks are then the page cache's pages,
+                # not a fresh buffer of the row group's size (whose first touch, in a new
+                # process, costs more than decoding it).
+                pf = pq.ParquetFile(self.path, memory_map=True)
                 self.progress = (0, pf.metadata.num_rows)
                 batches = pf.iter_batches(batch_size=PARQUET_BATCH_ROWS, columns=list(wanted))
             for batch in batches:

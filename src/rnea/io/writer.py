@@ -62,6 +62,15 @@ def format_columns(block, precision: int | None):
     return [np.char.mod(fmt, c) for c in cols]
 
 
+def float_views(block) -> list:
+    """``block`` ((rows, k) array, or a list of k columns (rows,)) as k float64 columns
+    without a copy where they are float64 already: views of any stride, which the CSV
+    formatter reads in place."""
+    if isinstance(block, (list, tuple)):
+        return [np.asarray(c, dtype=np.float64) for c in block]
+    return list(np.asarray(block, dtype=np.float64).T)
+
+
 class MemoryOutput(str):
     """A destination held in memory, for the Python table API: the name ``<table>``, and
     the column blocks as written (``blocks``, each a list of (rows,) float arrays).
@@ -179,15 +188,17 @@ class TableWriter:
         A file collects blocks up to about :data:`WRITE_BATCH_VALUES` numbers
         (:data:`TEXT_BATCH_VALUES` for CSV) before they are written: each call of
         pyarrow's Parquet writer has a fixed cost. stdout gets each block as it
-        comes.
+        comes. A CSV output holds the float64 arrays given (views, not copies) until they
+        are written: the caller hands over arrays it does not change afterwards.
         """
-        # CSV columns stay floats: the codec formats them, to the precision too.
-        columns = format_columns(block, self.precision if self.parquet else None)
         if self.memory is not None:
-            self.memory.blocks.append(columns)
+            self.memory.blocks.append(format_columns(block, None))
             return
+        # CSV columns stay floats, read in place by the codec (which formats them, to the
+        # precision too); Parquet's are contiguous arrays (or strings, to a precision).
+        columns = format_columns(block, self.precision) if self.parquet else float_views(block)
         if self.dest == "-":
-            self._write(columns)
+            self._write([columns])
             return
         self._pending.append(columns)
         self._pending_rows += len(columns[0]) if columns else 0
@@ -196,7 +207,7 @@ class TableWriter:
             self.flush(background=True)
 
     def flush(self, background: bool = False):
-        """Write the pending blocks as one; ``background``: in the writer's own thread.
+        """Write the pending blocks; ``background``: in the writer's own thread.
 
         Formatting a batch takes a while, during which the caller
         computes the next chunks and the other outputs write theirs (the codec formats
@@ -204,23 +215,17 @@ class TableWriter:
         in :meth:`finish`, and memory stays bounded.
         """
         pending, self._pending, self._pending_rows = self._pending, [], 0
-        if len(pending) == 1:
-            columns = pending[0]
-        elif pending:
-            columns = [np.concatenate([p[j] for p in pending]) for j in range(len(pending[0]))]
-        else:
-            columns = None
         self._wait()
-        if columns is None:
+        if not pending:
             return
         if background:
             if self._thread is None:
                 from concurrent.futures import ThreadPoolExecutor
 
                 self._thread = ThreadPoolExecutor(1, thread_name_prefix="rnea-writer")
-            self._inflight = self._thread.submit(self._write, columns)
+            self._inflight = self._thread.submit(self._write, pending)
         else:
-            self._write(columns)
+            self._write(pending)
 
     def _wait(self):
         """Wait for the batch in flight; its exception, if it had one, is raised here."""
@@ -257,23 +262,32 @@ class TableWriter:
                 raise BrokenPipeError(errno, os.strerror(errno)) from None
             raise OSError(errno, os.strerror(errno), name) from None
 
-    def _write(self, columns):
+    def _write(self, blocks):
         with self._naming_the_file():
-            self._write_unnamed(columns)
+            self._write_unnamed(blocks)
 
-    def _write_unnamed(self, columns):
+    def _write_unnamed(self, blocks):
+        """Write ``blocks`` (each a list of the columns) in turn: CSV lines, or one
+        Parquet row group of them all (its columns in chunks, not concatenated)."""
         if self.opensim and not self._open_:
-            self._held.append(columns)  # written whole by finish
+            self._held.extend(blocks)  # written whole by finish
             return
         if not self._open_:
-            self._open(columns)
+            self._open(blocks[0])
         if not self.parquet:
-            self._write_text(columns)
+            for columns in blocks:
+                self._write_text(columns)
         else:
             import pyarrow as pa
 
             self._writer.write_table(
-                pa.Table.from_arrays([_arrow(c) for c in columns], schema=self._schema)
+                pa.Table.from_batches(
+                    [
+                        pa.RecordBatch.from_arrays([_arrow(c) for c in b], schema=self._schema)
+                        for b in blocks
+                    ],
+                    schema=self._schema,
+                )
             )
         if self._stream is not None:
             self._stream.flush()

@@ -547,17 +547,12 @@ class InputTable:
                 self.model, self.names, "degrees=True" if self.library else "`degrees`"
             )
         )
-        for chunk in self.reader.chunks(wanted):
+        for chunk in self.reader.chunks(wanted, groups=list(self.names.values())):
             cols = chunk.columns
             t_in = cols[self.time_name] if self.time_name else None
             # Seconds: the column itself when it is in seconds (bit for bit).
             t = None if t_in is None else (t_in if scale == 1.0 else t_in * scale)
-            groups = {
-                g: np.column_stack([cols[c] for c in names])
-                if chunk.rows
-                else np.empty((0, len(names)))
-                for g, names in self.names.items()
-            }
+            groups = {g: chunk.block(names) for g, names in self.names.items()}
             if looks is not None:
                 self._warn(looks.add(groups))
             if self.degrees and angular["q"]:

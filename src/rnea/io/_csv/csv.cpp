@@ -29,18 +29,19 @@
 
 namespace {
 
-// One line's fields into out[slot[j] * stride + row]; returns the next line or nullptr.
-inline const char* parse_line(const char* p, const char* e, int32_t ncol, const int32_t* slot,
-                              double* out, int64_t stride, int64_t row) {
+// One line's fields into out[off[j] + row * step[j]] (off[j] < 0: the field skipped);
+// returns the next line or nullptr.
+inline const char* parse_line(const char* p, const char* e, int32_t ncol, const int64_t* off,
+                              const int64_t* step, double* out, int64_t row) {
     for (int32_t j = 0; j < ncol; ++j) {
-        if (slot[j] >= 0) {
+        if (off[j] >= 0) {
             const char* s = p;
             if (s < e && *s == '-') ++s;
             if (s >= e || !((*s >= '0' && *s <= '9') || *s == '.')) return nullptr;
             double v;
             auto r = fast_float::from_chars(p, e, v, fast_float::chars_format::general);
             if (r.ec != std::errc()) return nullptr;
-            out[slot[j] * stride + row] = v;
+            out[off[j] + row * step[j]] = v;
             p = r.ptr;
         } else {
             while (p < e && *p != ',' && *p != '\n' && *p != '\r') {
@@ -69,12 +70,12 @@ int64_t newlines(const char* p, const char* e) {
     return n;
 }
 
-int64_t parse_part(const char* p, const char* e, int32_t ncol, const int32_t* slot, double* out,
-                   int64_t stride, int64_t row, int64_t last) {
+int64_t parse_part(const char* p, const char* e, int32_t ncol, const int64_t* off,
+                   const int64_t* step, double* out, int64_t row, int64_t last) {
     while (p < e) {
         if (row >= last) return -1;
         if (*p == '\n' || *p == '\r') return -1;  // a blank line: the general parser's case
-        p = parse_line(p, e, ncol, slot, out, stride, row);
+        p = parse_line(p, e, ncol, off, step, out, row);
         if (p == nullptr) return -1;
         ++row;
     }
@@ -90,13 +91,12 @@ int64_t csv_lines(const char* buf, int64_t len) {
     return newlines(buf, buf + len) + (len && buf[len - 1] != '\n');
 }
 
-// Parse buf[0:len) (whole data lines; the last may lack its newline) into `out`, column
-// slot[j] of field j (slot -1: field skipped), out[slot * stride + row]; `stride` is the
-// number of lines, csv_lines(buf, len). Returns the number of rows (`stride`), or
-// -1 when the piece is not of the plain kind above. `threads` parts are parsed side by
-// side.
-int64_t csv_parse(const char* buf, int64_t len, int32_t ncol, const int32_t* slot,
-                          double* out, int64_t stride, int32_t threads) {
+// Parse buf[0:len) (whole data lines; the last may lack its newline) into `out`, field j
+// of line r at out[off[j] + r * step[j]] (off[j] < 0: field skipped); `rows` is the
+// number of lines, csv_lines(buf, len). Returns the number of rows (`rows`), or -1 when
+// the piece is not of the plain kind above. `threads` parts are parsed side by side.
+int64_t csv_parse_into(const char* buf, int64_t len, int32_t ncol, const int64_t* off,
+                       const int64_t* step, double* out, int64_t rows, int32_t threads) {
     const char* e = buf + len;
     if (threads < 1) threads = 1;
     if (len < (int64_t(1) << 20)) threads = 1;
@@ -113,10 +113,10 @@ int64_t csv_parse(const char* buf, int64_t len, int32_t ncol, const int32_t* slo
     std::vector<int64_t> first(threads + 1, 0), got(threads, 0);
     for (int32_t k = 0; k + 1 < threads; ++k)
         first[k + 1] = first[k] + newlines(cut[k], cut[k + 1]);
-    first[threads] = stride;
-    if (first[threads - 1] > stride) return -1;
+    first[threads] = rows;
+    if (first[threads - 1] > rows) return -1;
     auto work = [&](int32_t k) {
-        got[k] = parse_part(cut[k], cut[k + 1], ncol, slot, out, stride, first[k], first[k + 1]);
+        got[k] = parse_part(cut[k], cut[k + 1], ncol, off, step, out, first[k], first[k + 1]);
     };
     std::vector<std::thread> pool;
     for (int32_t k = 1; k < threads; ++k) pool.emplace_back(work, k);
@@ -125,6 +125,14 @@ int64_t csv_parse(const char* buf, int64_t len, int32_t ncol, const int32_t* slo
     for (int32_t k = 0; k < threads; ++k)
         if (got[k] != first[k + 1]) return -1;
     return first[threads];
+}
+
+// csv_parse_into with field j in row slot[j] of out (k, stride): out[slot[j] * stride + row].
+int64_t csv_parse(const char* buf, int64_t len, int32_t ncol, const int32_t* slot,
+                  double* out, int64_t stride, int32_t threads) {
+    std::vector<int64_t> off(ncol), step(ncol, 1);
+    for (int32_t j = 0; j < ncol; ++j) off[j] = slot[j] >= 0 ? int64_t(slot[j]) * stride : -1;
+    return csv_parse_into(buf, len, ncol, off.data(), step.data(), out, stride, threads);
 }
 
 }  // namespace rnea
@@ -266,14 +274,15 @@ int32_t csv_max_field(int32_t precision) {
     return precision > 0 ? std::max(kMaxField, precision + 10) : kMaxField;
 }
 
-// Rows lo..hi-1 of the `ncol` float64 columns cols[j] as CSV lines (LF) into out, which
+// Rows lo..hi-1 of the `ncol` float64 columns cols[j] (row r at cols[j][r * strides[j]])
+// as CSV lines (LF) into out, which
 // has room for (hi - lo) * ncol * csv_max_field(precision) bytes; returns the bytes
 // written. precision 0: the shortest round trip in polars' layout; else that many
 // significant digits (%g). `threads` parts of the rows are formatted side by side, each
 // where its rows would start if every value took the most room, and then moved up behind
 // the part before.
-int64_t csv_format(const double* const* cols, int32_t ncol, int64_t lo, int64_t hi, char* out,
-                   int32_t threads, int32_t precision) {
+int64_t csv_format(const double* const* cols, const int64_t* strides, int32_t ncol, int64_t lo,
+                   int64_t hi, char* out, int32_t threads, int32_t precision) {
     if (threads < 1 || (hi - lo) * ncol < (int64_t(1) << 16)) threads = 1;
     const int64_t width = int64_t(ncol) * csv_max_field(precision);
     std::vector<int64_t> size(threads, 0);
@@ -286,13 +295,14 @@ int64_t csv_format(const double* const* cols, int32_t ncol, int64_t lo, int64_t 
         const int64_t room = (b - lo) * width - kSlack;  // offsets into out
         for (int64_t r = a; r < b; ++r) {
             for (int32_t j = 0; j < ncol; ++j) {
+                const double v = cols[j][r * strides[j]];
                 if (precision > 0) {
-                    o = put_float_g(o, cols[j][r], precision);
+                    o = put_float_g(o, v, precision);
                 } else if (o - out <= room) {
-                    o = put_float(o, cols[j][r]);
+                    o = put_float(o, v);
                 } else {
                     char t[kMaxField + kSlack];
-                    const char* e = put_float(t, cols[j][r]);
+                    const char* e = put_float(t, v);
                     std::memcpy(o, t, e - t);
                     o += e - t;
                 }
