@@ -39,17 +39,18 @@ def _rows(model, N, rng, nq=None, nv=None):
 
 
 def _agree(model, q, qd, qdd, **kw):
-    """Both paths on the same call: every field the same to 1e-12 of its scale."""
+    """Both paths on the same call: every field the same to 1e-12 of its scale (the
+    remaining residual, rounding where the contacts explain the row, to 1e-12 of the
+    residual before the contacts)."""
     ref = rnea.contact_wrenches(model, q, qd, qdd, compiled=False, **kw)
     got = rnea.contact_wrenches(model, q, qd, qdd, **kw)
     for name, a, b in zip(ref._fields, ref, got):
         assert a.shape == b.shape, name
         if a.dtype == bool:
             assert (a == b).all(), name
-        else:
-            assert np.abs(a - b).max(initial=0.0) <= 1e-12 * max(np.abs(a).max(initial=0), 1.0), (
-                name
-            )
+            continue
+        scale = np.abs(ref.required if name == "residual" else a).max(initial=0.0)
+        assert np.abs(a - b).max(initial=0.0) <= 1e-12 * max(scale, 1.0), name
     return got
 
 

@@ -12,7 +12,7 @@ namespace rnea {
 namespace {
 
 // Rows per block: the poses of a few frames for these rows stay in L2.
-constexpr int64_t CONTACT_ROWS = 1024;
+constexpr int64_t CONTACT_ROWS = 256;
 
 inline void cross(const double* a, const double* b, double* o) {
     o[0] = a[1] * b[2] - a[2] * b[1];
@@ -39,9 +39,10 @@ inline void rotate_back(const double* T, const double* v, double* o) {
 
 // The minimum-norm wrenches x (k, 6) of one row whose active contacts have no
 // constraint: one 6-D contact alone, f = b_f, m = b_m - d x f; else the closed form of
-// contacts._full_rank (a 6-D contact, or three points not on a line), else zeros.
-void solve_row(const ContactSpec& s, const uint8_t* act, const double* d, const double* b,
-               double* x) {
+// contacts._full_rank (a 6-D contact, or three points not on a line), else zeros. inv_w2
+// (k,): 1 / w_c^2.
+void solve_row(const ContactSpec& s, const double* inv_w2, const uint8_t* act, const double* d,
+               const double* b, double* x) {
     const int k = s.k;
     std::fill(x, x + 6 * k, 0.0);
     int count = 0, six = 0, points = 0;
@@ -64,31 +65,32 @@ void solve_row(const ContactSpec& s, const uint8_t* act, const double* d, const 
         return;
     }
     if (!(six > 0 || points >= 3)) return;
+    // Products by reciprocals where numpy divides: the same numbers to rounding, a
+    // fraction of the divisions' time.
     double sum = 0.0, diag = 0.0, qv[3] = {0, 0, 0}, dd[6] = {0, 0, 0, 0, 0, 0};
     static constexpr int I[6] = {0, 0, 0, 1, 1, 2}, J[6] = {0, 1, 2, 1, 2, 2};
     for (int c = 0; c < k; ++c) {
-        const double w2 = s.weight[c] * s.weight[c];
-        const double a = act[c] ? 1.0 / w2 : 0.0;
+        const double a = act[c] ? inv_w2[c] : 0.0;
         sum += a;
         if (s.kind[c] != 1) diag += a;
     }
+    const double inv_sum = 1.0 / sum;
     for (int c = 0; c < k; ++c) {
-        const double w2 = s.weight[c] * s.weight[c];
-        const double a = act[c] ? 1.0 / w2 : 0.0;
+        const double a = act[c] ? inv_w2[c] : 0.0;
         const double* dc = d + 3 * c;
         const double ad[3] = {a * dc[0], a * dc[1], a * dc[2]};
         for (int e = 0; e < 3; ++e) qv[e] += ad[e];
         diag += ad[0] * dc[0] + ad[1] * dc[1] + ad[2] * dc[2];
         for (int e = 0; e < 6; ++e) dd[e] += ad[I[e]] * dc[J[e]];
     }
-    diag -= (qv[0] * qv[0] + qv[1] * qv[1] + qv[2] * qv[2]) / sum;
+    diag -= (qv[0] * qv[0] + qv[1] * qv[1] + qv[2] * qv[2]) * inv_sum;
     double m[6];
-    for (int e = 0; e < 6; ++e) m[e] = qv[I[e]] * qv[J[e]] / sum - dd[e];
+    for (int e = 0; e < 6; ++e) m[e] = qv[I[e]] * qv[J[e]] * inv_sum - dd[e];
     const double m00 = m[0] + diag, m01 = m[1], m02 = m[2], m11 = m[3] + diag, m12 = m[4],
                  m22 = m[5] + diag;
     double qb[3], rhs[3];
     cross(qv, b + 3, qb);
-    for (int e = 0; e < 3; ++e) rhs[e] = b[e] - qb[e] / sum;
+    for (int e = 0; e < 3; ++e) rhs[e] = b[e] - qb[e] * inv_sum;
     const double c00 = m11 * m22 - m12 * m12, c01 = m02 * m12 - m01 * m22,
                  c02 = m01 * m12 - m02 * m11;
     const double c11 = m00 * m22 - m02 * m02, c12 = m01 * m02 - m00 * m12,
@@ -96,15 +98,15 @@ void solve_row(const ContactSpec& s, const uint8_t* act, const double* d, const 
     const double det = m00 * c00 + m01 * c01 + m02 * c02;
     const double scale = (m00 + m11 + m22) / 3;
     if (!(std::fabs(det) > 1e-10 * (scale * scale * scale))) return;  // points on a line
-    const double lam_m[3] = {(c00 * rhs[0] + c01 * rhs[1] + c02 * rhs[2]) / det,
-                             (c01 * rhs[0] + c11 * rhs[1] + c12 * rhs[2]) / det,
-                             (c02 * rhs[0] + c12 * rhs[1] + c22 * rhs[2]) / det};
+    const double inv_det = 1.0 / det;
+    const double lam_m[3] = {(c00 * rhs[0] + c01 * rhs[1] + c02 * rhs[2]) * inv_det,
+                             (c01 * rhs[0] + c11 * rhs[1] + c12 * rhs[2]) * inv_det,
+                             (c02 * rhs[0] + c12 * rhs[1] + c22 * rhs[2]) * inv_det};
     double ql[3], lam_f[3];
     cross(qv, lam_m, ql);
-    for (int e = 0; e < 3; ++e) lam_f[e] = (b[3 + e] + ql[e]) / sum;
+    for (int e = 0; e < 3; ++e) lam_f[e] = (b[3 + e] + ql[e]) * inv_sum;
     for (int c = 0; c < k; ++c) {
-        const double w2 = s.weight[c] * s.weight[c];
-        const double inv = act[c] ? 1.0 / w2 : 0.0;
+        const double inv = act[c] ? inv_w2[c] : 0.0;
         double* xc = x + 6 * c;
         double ld[3];
         cross(lam_m, d + 3 * c, ld);
@@ -189,7 +191,8 @@ void block(const Rows& rows, const KinFrames& f, const ContactSpec& s, const Con
     o.T = buf.data();
     o.V = out.find_active ? buf.data() + size_t(N) * F * 16 : nullptr;
     kinematics(sub, f, KinBodies{}, o, 1, ws);
-    std::vector<double> d(size_t(3) * k), xs(size_t(6) * k);
+    std::vector<double> d(size_t(3) * k), xs(size_t(6) * k), inv_w2(static_cast<size_t>(k));
+    for (int c = 0; c < k; ++c) inv_w2[size_t(c)] = 1.0 / (s.weight[c] * s.weight[c]);
     bool any_point = false;
     for (int e = 0; e < 3 * k; ++e) any_point = any_point || s.point[e] != 0.0;
     for (int64_t i = 0; i < N; ++i) {
@@ -231,7 +234,7 @@ void block(const Rows& rows, const KinFrames& f, const ContactSpec& s, const Con
                 std::fill(x, x + 6 * k, 0.0);
                 continue;
             }
-            solve_row(s, act, d.data(), b, x);
+            solve_row(s, inv_w2.data(), act, d.data(), b, x);
         }
         if (out.apply) {
             const double r = norm6(tau);
