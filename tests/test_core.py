@@ -323,8 +323,11 @@ def test_one_core_model_per_robot_with_one_entry_point_per_algorithm():
     }
     assert set(methods) - {"__init__"} == {
         "newton_euler",
+        "newton_euler_columns",
         "mass_matrix",
+        "mass_matrix_columns",
         "forward_dynamics",
+        "forward_dynamics_columns",
         "simulate",
         "id_derivatives",
         "regressor",

@@ -66,6 +66,11 @@ CALLS = {
     "tip_forces": (rnea.tip_forces_table, {"ftip": FTIP}),
     "mass_matrix": (rnea.mass_matrix_table, {"threads": 2}),
     "forward": (rnea.forward_table, {}),
+    "kinematics": (rnea.kinematics_table, {"frames": ["wrist_3_link"]}),
+    "kinematics-all": (
+        rnea.kinematics_table,
+        {"frames": "wrist_3_link,base", "jacobian": True, "com": True, "reference": "world"},
+    ),
 }
 
 

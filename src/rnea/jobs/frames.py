@@ -209,7 +209,8 @@ def _run(
         except Exception:  # the job's checks say what is wrong
             given = None
         if given is not None:
-            out = _direct(direct, model, table, options=given, ftip=kwargs.get("ftip"))
+            own = {k: kwargs[k] for k in _DIRECT_KEYWORDS if k in kwargs}
+            out = _direct(direct, model, table, options=given, **own)
             if out is not None:
                 return out
     arrow, kind, index = to_arrow(table)
@@ -296,13 +297,18 @@ _DIRECT = {
     "tip_forces": (("q",), "tau", (), False),
     "mass_matrix": (("q",), None, (), True),
     "forward": (("q", "qd", "tau"), "qdd", ("qd", "tau"), True),
+    "kinematics": (("q", "qd", "qdd"), None, ("qd", "qdd"), True),
 }
 
 
-def _direct(command: str, model: Model, table, *, options, ftip=None):
+#: The keywords of a table function :func:`_direct` takes (the others only as options).
+_DIRECT_KEYWORDS = ("ftip", "frames", "reference", "jacobian", "com", "momentum")
+
+
+def _direct(command: str, model: Model, table, *, options, ftip=None, **kinematics):
     """The table function ``command`` (a key of :data:`_DIRECT`) on ``table`` with its
     columns read where they lie by the compiled core (no copies of the inputs, their checks
-    in the same pass; forward dynamics gathers them into rows in that pass) and the output
+    in the same pass) and the output
     written straight into the columns of the table returned: the job's numbers, bit for
     bit. None (the job then runs, and says what it says) where that does not apply: a
     robot with mimic, ball or loop joints, a floating base (but for torques and M), a
@@ -329,11 +335,13 @@ def _direct(command: str, model: Model, table, *, options, ftip=None):
             return None
         names, N, fetch = found
         f = check_ftip(ftip, options.allow_nonfinite)
+        if command == "kinematics":
+            kinematics, header = _kinematics_header(model, options, **kinematics)
         it = InputTable(
             model,
             ArrowSource(_Header(names), NAME),
             required + bases,
-            ("ftip",),
+            () if command == "kinematics" else ("ftip",),
             columns=options.columns,
             allow_nonfinite=options.allow_nonfinite,
             ignore_extra=options.ignore_extra,
@@ -356,17 +364,25 @@ def _direct(command: str, model: Model, table, *, options, ftip=None):
     n = model.n
     nv = model.nv
     head = 1 if it.time_name else 0
-    width = nv * nv if command == "mass_matrix" else nv
-    block = np.empty((head + width, N))  # the output's columns, t first
+    width = {"mass_matrix": nv * nv, "kinematics": len(header) if command == "kinematics" else 0}
+    block = np.empty((head + width.get(command, nv), N))  # the output's columns, t first
     used = [c for g in ("q", *rates, "ftip", *bases) for c in it.names.get(g, ())]
     extra = [c for c in wanted if c not in set(used)]
-    run = _forward_columns if command == "forward" else _kernel_columns
-    peak, bad = run(command, model, it, segments, block[head:], extra, f, threads, gravity)
+    if command == "kinematics":
+        peak, bad = _kinematics_columns(
+            model, it, segments, block[head:], extra, threads, **kinematics
+        )
+    else:
+        run = _forward_columns if command == "forward" else _kernel_columns
+        peak, bad = run(command, model, it, segments, block[head:], extra, f, threads, gravity)
     if bad.any() or not _plain(model, it, segments, peak, "qd" in rates, floating=bool(bases)):
         return None
     if head:
         for start, stop, cols in segments:
             block[0, start:stop] = cols[it.time_name]
+    if command == "kinematics":  # its columns are named as the command names them
+        header = output_header(model, header, "-", None, it.time_name)
+        return _from_block(block, header, _kind(table), table)
     if command == "mass_matrix":
         from .commands import mass_matrix_header
 
@@ -431,37 +447,85 @@ def _kernel_columns(command, model, it, segments, out, extra, f, threads, gravit
 
 
 def _forward_columns(command, model, it, segments, out, extra, f, threads, gravity):
-    """Forward dynamics (the job's call, on the rows the core gathers from the columns in
-    their scan) into ``out`` (nv, N); (peak, bad) of q, qd, tau, ftip and ``extra``, and
-    bad made nonzero where M is not positive definite (the job then says where)."""
-    from .. import kernel
+    """Forward dynamics by the core's ABA on each segment's columns, into ``out`` (n, N);
+    (peak, bad) of q, qd, tau, ftip and ``extra``, bad made nonzero where the ABA fails (M
+    not positive definite: the job then says where)."""
     from ..kernel import core
 
-    N = out.shape[1]
-    groups = [g for g in ("q", "qd", "tau", "ftip") if g in it.names]
-    width = {g: len(it.names[g]) for g in groups}
-    if extra:
-        groups.append("extra")
-        width["extra"] = len(extra)
-    rows = {g: np.empty((N, width[g])) for g in groups}
-    at = np.cumsum([0] + [width[g] for g in groups])
-    peak, bad = np.zeros(at[-1]), np.zeros(at[-1], dtype=np.int64)
+    n = model.n
+    K = 3 * n + 6 + len(extra)
+    peak, bad = np.zeros(K), np.zeros(K, dtype=np.int64)
+    ok = np.empty(out.shape[1], dtype=np.uint8)
     for start, stop, cols in segments:
-        for k, g in enumerate(groups):
-            names = extra if g == "extra" else it.names[g]
+        rows = stop - start
+        zero = np.broadcast_to(np.zeros(1), (rows,))
+        if "ftip" in it.names:
+            tip = [cols[c] for c in it.names["ftip"]]
+        elif f is not None:
+            tip = [np.broadcast_to(f[e : e + 1], (rows,)) for e in range(6)]
+        else:
+            tip = [zero] * 6
+        inputs = [cols[c] for g in ("q", "qd", "tau") for c in it.names[g]] + tip
+        inputs += [cols[c] for c in extra]
+        core.model(model).forward_dynamics_columns(
+            rows, inputs, model.vdot0, *model.joint_terms, out[:, start:stop].T,
+            ok[start:stop], peak, bad, threads,
+        )  # fmt: skip
+    if not ok.all():
+        bad[:] = 1
+    return peak, bad
+
+
+def _kinematics_header(model, options, frames, reference="local", **what) -> tuple:
+    """(the kinematics job's keywords, its output columns), checked as the job checks them
+    (anything it would refuse raises)."""
+    from ..kernel import kinematics as kin
+    from .kinematics import checked_frames, kinematics_header
+
+    if reference not in kin.REFERENCES:
+        raise ValueError(reference)
+    frames = checked_frames(model, frames)
+    header = kinematics_header(model, frames, names=options.names, **what)
+    if len(set(header)) != len(header):
+        raise ValueError("a column twice")
+    return dict(frames=frames, reference=reference, **what), header
+
+
+def _kinematics_columns(model, it, segments, out, extra, threads, **kinematics):
+    """The kinematics job's blocks on the rows the core gathers from the columns (and checks
+    in that pass), into ``out`` (columns, N); (peak, bad) of q, qd, qdd and ``extra``."""
+    from ..kernel import core
+    from .kinematics import BLOCK_ENTRIES, _block
+
+    n, N = model.n, out.shape[1]
+    groups = {g: np.empty((N, n)) for g in ("q", "qd", "qdd")}
+    K = 3 * n + len(extra)
+    peak, bad = np.zeros(K), np.zeros(K, dtype=np.int64)
+    rest = np.empty((N, len(extra)))
+    for start, stop, cols in segments:
+        for k, (g, rows) in enumerate(groups.items()):
             core.gather_columns(
-                stop - start, [cols[c] for c in names], rows[g][start:stop],
-                peak[at[k] : at[k + 1]], bad[at[k] : at[k + 1]], threads,
+                stop - start, [cols[c] for c in it.names[g]], rows[start:stop],
+                peak[k * n : (k + 1) * n], bad[k * n : (k + 1) * n], threads,
+            )  # fmt: skip
+        if extra:
+            core.gather_columns(
+                stop - start, [cols[c] for c in extra], rest[start:stop], peak[3 * n :],
+                bad[3 * n :], threads,
             )  # fmt: skip
     if bad.any():
         return peak, bad
-    tip = rows.get("ftip", f)
-    qdd, ok, _ = kernel.forward_rows(
-        model, rows["q"], rows["qd"], rows["tau"], tip, True, threads, None, None, None
-    )
-    if not ok.all():
-        bad[:] = 1
-    out[:] = qdd.T
+    frames, jacobian = kinematics["frames"], kinematics.get("jacobian", False)
+    # The job's blocks (their temporaries bounded as its are).
+    step = max(1, BLOCK_ENTRIES // max(1, 36 * model.n * len(frames) if jacobian else 1))
+    for a in range(0, N, step):
+        b = min(N, a + step)
+        block = _block(
+            model, groups["q"][a:b], groups["qd"][a:b], groups["qdd"][a:b], None, frames,
+            kinematics["reference"], jacobian, kinematics.get("com", False),
+            kinematics.get("momentum", False), threads,
+        )  # fmt: skip
+        out[:, a:b] = block.T
     return peak, bad
 
 
@@ -747,6 +811,7 @@ def kinematics_table(
         job,
         model,
         table,
+        direct="kinematics" if base_velocity == "body" else None,
         frames=frames,
         reference=reference,
         jacobian=jacobian,

@@ -103,6 +103,15 @@ class Model:
         them only scanned into peak and bad as newton_euler_columns scans them).
         """
 
+    def forward_dynamics_columns(
+        self, N: int, columns: Sequence[_In], vdot0: _In, armature: _In, viscous: _In,
+        coulomb: _In, vscale: _In, qdd: _Out, ok: _Out, peak: _Out, bad: _Out, threads: int,
+    ) -> None:  # fmt: skip
+        """qdd (N, n) at any strides and ok (N,) uint8 by the ABA, as forward_dynamics, of N
+        rows of columns q1..qn, qd1..qdn, tau1..taun, ftip (6) (1-d float64 arrays of N
+        rows at any stride; any after them only scanned into peak and bad), a fixed base.
+        """
+
     def mass_matrix(
         self, q: _In, armature: _In, Mq: _Out, threads: int,
     ) -> None:  # fmt: skip

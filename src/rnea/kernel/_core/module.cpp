@@ -520,6 +520,36 @@ NB_MODULE(_core, m) {
              "Mq (N, nv * nv) at any strides = M(q) + diag(armature), row-major entries, of N\n"
              "rows of columns q1..qn (1-d float64 arrays of N rows at any stride; any after\n"
              "them only scanned into peak and bad as newton_euler_columns scans them).")
+        .def("forward_dynamics_columns",
+             [](CoreModel& M, int64_t N, const std::vector<Col>& cols, In vdot0, In armature,
+                In viscous, In coulomb, In vscale, Out qdd, Out ok, Out peak, Out bad,
+                int threads) {
+                 if (M.floating())
+                     throw std::invalid_argument("rnea._core: columns of a fixed base only");
+                 if (int64_t(cols.size()) < 3 * M.n() + 6)
+                     throw std::invalid_argument("rnea._core: too few columns for the model");
+                 std::vector<const double*> ptr;
+                 std::vector<int64_t> stride;
+                 const rnea::Columns c = columns_arg(cols, N, ptr, stride);
+                 const rnea::ColumnStats st = stats_arg(peak, bad, c.count);
+                 const double* v0 = din(vdot0, "vdot0", {6});
+                 const rnea::JointTerms jt = joint_terms(M.n(), armature, viscous, coulomb, vscale);
+                 if (qdd.dtype() != nb::dtype<double>() || qdd.ndim() != 2 ||
+                     int64_t(qdd.shape(0)) != N || int64_t(qdd.shape(1)) != M.n())
+                     throw std::invalid_argument("rnea._core: qdd must be float64 (N, n)");
+                 check<uint8_t>(ok, "ok", {N});
+                 double* pq = static_cast<double*>(qdd.data());
+                 uint8_t* pok = static_cast<uint8_t*>(ok.data());
+                 threads = threads_arg(threads);
+                 nb::gil_scoped_release release;
+                 rnea::forward_dynamics_columns(M.chain(), N, c, jt, v0, pq, qdd.stride(0),
+                                                qdd.stride(1), pok, st, threads, M.workspaces());
+             },
+             "N"_a, "columns"_a, "vdot0"_a, "armature"_a, "viscous"_a, "coulomb"_a, "vscale"_a,
+             "qdd"_a, "ok"_a, "peak"_a, "bad"_a, "threads"_a,
+             "qdd (N, n) at any strides and ok (N,) uint8 by the ABA, as forward_dynamics, of N\n"
+             "rows of columns q1..qn, qd1..qdn, tau1..taun, ftip (6) (1-d float64 arrays of N\n"
+             "rows at any stride; any after them only scanned into peak and bad), a fixed base.")
         .def("mass_matrix",
              [](CoreModel& M, In q, In armature, Out Mq, int threads) {
                  rnea::Rows r(M.chain());
