@@ -116,11 +116,36 @@ void solve_row(const ContactSpec& s, const double* inv_w2, const uint8_t* act, c
     }
 }
 
+// The carriers' screws in {0} of one row: angular R_j a_j and linear R_j l_j (a_j, l_j
+// the halves of A_j, their zero components skipped, as contacts._subtract_loads sums them),
+// each part (a, 3) in wa, wl; a part of A_j that is zero is left unset (its use skipped).
+void world_screws(const ContactSpec& s, int a, const double* Tcarriers, double* wa, double* wl) {
+    for (int j = 0; j < a; ++j) {
+        const double* Tj = Tcarriers + 16 * j;
+        for (int part = 0; part < 2; ++part) {
+            const double* sc = s.screw + 6 * j + 3 * part;
+            double* s0 = (part == 0 ? wa : wl) + 3 * j;
+            bool first = true;
+            for (int i = 0; i < 3; ++i) {
+                if (sc[i] == 0.0) continue;
+                for (int e = 0; e < 3; ++e) {
+                    const double t = Tj[4 * e + i] * sc[i];
+                    s0[e] = first ? t : s0[e] + t;
+                }
+                first = false;
+            }
+        }
+    }
+}
+
+inline bool zero3(const double* v) { return v[0] == 0.0 && v[1] == 0.0 && v[2] == 0.0; }
+
 // tau (6 + n,) -= J^T x of one row: the base's rows the wrenches moved to {b}'s origin and
-// axes, joint j its screw in {0} against each wrench it carries (contacts._subtract_loads).
-void subtract_loads(const ContactSpec& s, const KinFrames& f, const double* T, const double* x,
-                    const double* pc, double* tau) {
-    const int k = s.k, a = f.k - k - 1;
+// axes, joint j its screw in {0} (wa, wl) against each wrench it carries
+// (contacts._subtract_loads).
+void subtract_loads(const ContactSpec& s, int a, const double* T, const double* wa,
+                    const double* wl, const double* x, const double* pc, double* tau) {
+    const int k = s.k;
     const double* Tb = T + 16 * k;
     const double pb[3] = {Tb[3], Tb[7], Tb[11]};
     double moment[3] = {0, 0, 0}, force[3] = {0, 0, 0};
@@ -146,52 +171,78 @@ void subtract_loads(const ContactSpec& s, const KinFrames& f, const double* T, c
             const double* Tj = T + 16 * (k + 1 + j);
             const double* A = s.screw + 6 * j;
             double power = 0.0;
-            for (int part = 0; part < 2; ++part) {
-                const double* sc = A + 3 * part;
-                if (sc[0] == 0.0 && sc[1] == 0.0 && sc[2] == 0.0) continue;
-                double s0[3];
-                bool first = true;
-                for (int i = 0; i < 3; ++i) {
-                    if (sc[i] == 0.0) continue;
-                    for (int e = 0; e < 3; ++e) {
-                        const double t = Tj[4 * e + i] * sc[i];
-                        s0[e] = first ? t : s0[e] + t;
-                    }
-                    first = false;
-                }
+            if (!zero3(A)) {
+                const double r[3] = {p[0] - Tj[3], p[1] - Tj[7], p[2] - Tj[11]};
                 double against[3];
-                if (part == 0) {
-                    const double r[3] = {p[0] - Tj[3], p[1] - Tj[7], p[2] - Tj[11]};
-                    cross(r, xc + 3, against);
-                    for (int e = 0; e < 3; ++e) against[e] = xc[e] + against[e];
-                } else {
-                    for (int e = 0; e < 3; ++e) against[e] = xc[3 + e];
-                }
+                cross(r, xc + 3, against);
+                for (int e = 0; e < 3; ++e) against[e] = xc[e] + against[e];
+                const double* s0 = wa + 3 * j;
                 power += s0[0] * against[0] + s0[1] * against[1] + s0[2] * against[2];
+            }
+            if (!zero3(A + 3)) {
+                const double* s0 = wl + 3 * j;
+                power += s0[0] * xc[3] + s0[1] * xc[4] + s0[2] * xc[5];
             }
             tau[6 + s.joint[j]] -= power;
         }
     }
 }
 
+// The speed in {0} of contact c's point p of one row, from the base's body twist (w, v)
+// and the joints that carry it: R_b v + (R_b w) x (p - p_b) + sum_j (R_j l_j qd_j +
+// (R_j a_j qd_j) x (p - p_j)); the twist the frame kinematics would give, at p.
+double point_speed(const ContactSpec& s, int a, int c, const double* T, const double* wa,
+                   const double* wl, const double* twist, const double* qd,
+                   const int32_t* column, const double* p) {
+    const int k = s.k;
+    const double* Tb = T + 16 * k;
+    double w[3], v[3], r[3], wr[3];
+    rotate(Tb, twist, w);
+    rotate(Tb, twist + 3, v);
+    for (int e = 0; e < 3; ++e) r[e] = p[e] - Tb[4 * e + 3];
+    cross(w, r, wr);
+    for (int e = 0; e < 3; ++e) v[e] += wr[e];
+    for (int j = 0; j < a; ++j) {
+        if (!s.carries[c * a + j]) continue;
+        const double* A = s.screw + 6 * j;
+        const double u = qd[column[j]];
+        if (!zero3(A + 3))
+            for (int e = 0; e < 3; ++e) v[e] += wl[3 * j + e] * u;
+        if (!zero3(A)) {
+            const double* Tj = T + 16 * (k + 1 + j);
+            const double wj[3] = {wa[3 * j] * u, wa[3 * j + 1] * u, wa[3 * j + 2] * u};
+            for (int e = 0; e < 3; ++e) r[e] = p[e] - Tj[4 * e + 3];
+            cross(wj, r, wr);
+            for (int e = 0; e < 3; ++e) v[e] += wr[e];
+        }
+    }
+    return norm3(v);
+}
+
 void block(const Rows& rows, const KinFrames& f, const ContactSpec& s, const ContactOut& out,
            Workspaces& ws, int64_t lo, int64_t hi, std::vector<double>& buf) {
-    const int k = s.k, F = f.k, n = rows.m.n;
+    const int k = s.k, F = f.k, n = rows.m.n, a = F - k - 1;
     const int64_t N = hi - lo;
-    buf.resize(size_t(N) * F * (16 + (out.find_active ? 6 : 0)));
+    // With the carriers' poses at hand the points' speeds come from their screws; else
+    // from the frames' twists (a second pass of the kinematics).
+    const bool twists = out.find_active && a == 0;
+    buf.resize(size_t(N) * F * (16 + (twists ? 6 : 0)));
     Rows sub(rows);
     sub.N = N;
     sub.q = rows.q + lo * n;
-    sub.qd = rows.qd && out.find_active ? rows.qd + lo * n : nullptr;
+    sub.qd = rows.qd && twists ? rows.qd + lo * n : nullptr;
     sub.qdd = nullptr;
     sub.pose = rows.pose + lo * 7;
     sub.twist = rows.twist + lo * 6;
     sub.dtwist = rows.dtwist ? rows.dtwist + lo * 6 : nullptr;
     KinOut o;
     o.T = buf.data();
-    o.V = out.find_active ? buf.data() + size_t(N) * F * 16 : nullptr;
+    o.V = twists ? buf.data() + size_t(N) * F * 16 : nullptr;
     kinematics(sub, f, KinBodies{}, o, 1, ws);
     std::vector<double> d(size_t(3) * k), xs(size_t(6) * k), inv_w2(static_cast<size_t>(k));
+    std::vector<double> wa(size_t(3) * a), wl(size_t(3) * a);
+    std::vector<int32_t> column(static_cast<size_t>(a));
+    for (int j = 0; j < a; ++j) column[size_t(j)] = f.slot[k + 1 + j] - 1;
     for (int c = 0; c < k; ++c) inv_w2[size_t(c)] = 1.0 / (s.weight[c] * s.weight[c]);
     bool any_point = false;
     for (int e = 0; e < 3 * k; ++e) any_point = any_point || s.point[e] != 0.0;
@@ -200,18 +251,25 @@ void block(const Rows& rows, const KinFrames& f, const ContactSpec& s, const Con
         const double* T = o.T + i * F * 16;
         double* pc = out.pc + row * k * 3;
         uint8_t* act = out.active + row * k;
+        if (a) world_screws(s, a, T + 16 * (k + 1), wa.data(), wl.data());
         for (int c = 0; c < k; ++c) {
             const double* Tc = T + 16 * c;
             double arm[3] = {0, 0, 0};
             if (any_point) rotate(Tc, s.point + 3 * c, arm);
             for (int e = 0; e < 3; ++e) pc[3 * c + e] = Tc[4 * e + 3] + arm[e];
-            if (out.find_active) {
+            if (!out.find_active) continue;
+            double speed;
+            if (twists) {
                 const double* V = o.V + (i * F + c) * 6;
-                double wa[3], vp[3];
-                cross(V, arm, wa);
-                for (int e = 0; e < 3; ++e) vp[e] = V[3 + e] + wa[e];
-                act[c] = uint8_t(pc[3 * c + 2] <= s.height && norm3(vp) <= s.speed);
+                double wa_[3], vp[3];
+                cross(V, arm, wa_);
+                for (int e = 0; e < 3; ++e) vp[e] = V[3 + e] + wa_[e];
+                speed = norm3(vp);
+            } else {
+                speed = point_speed(s, a, c, T, wa.data(), wl.data(), rows.twist + row * 6,
+                                    rows.qd + row * n, column.data(), pc + 3 * c);
             }
+            act[c] = uint8_t(pc[3 * c + 2] <= s.height && speed <= s.speed);
         }
         double* tau = out.tau + row * out.tau_cols;
         const double* Tb = T + 16 * k;
@@ -238,7 +296,7 @@ void block(const Rows& rows, const KinFrames& f, const ContactSpec& s, const Con
         }
         if (out.apply) {
             const double r = norm6(tau);
-            subtract_loads(s, f, T, x, pc, tau);
+            subtract_loads(s, a, T, wa.data(), wl.data(), x, pc, tau);
             const double scale = std::max(r, s.scale);
             out.ok[row] = uint8_t(norm6(tau) <= s.rtol * (scale > 0 ? scale : 1.0));
         }
