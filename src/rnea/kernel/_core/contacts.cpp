@@ -1,6 +1,6 @@
 // Contact wrenches over rows (contacts.hpp): rnea.kernel.contacts' numpy equations, row
-// by row, in its order of operations (the same numbers to rounding). The frames' poses
-// come from kinematics() on blocks of rows small enough to stay in cache.
+// by row (the same numbers to rounding). The frames' poses come from kinematics() on
+// blocks of rows small enough to stay in cache.
 #include "contacts.hpp"
 
 #include <algorithm>
@@ -282,7 +282,8 @@ void block(const Rows& rows, const KinFrames& f, const ContactSpec& s, const Con
         if (out.b) std::copy(b, b + 6, out.b + row * 6);
         if (out.R)
             for (int c = 0; c < k; ++c)
-                for (int e = 0; e < 9; ++e) out.R[(row * k + c) * 9 + e] = T[16 * c + 4 * (e / 3) + e % 3];
+                for (int e = 0; e < 9; ++e)
+                    out.R[(row * k + c) * 9 + e] = T[16 * c + 4 * (e / 3) + e % 3];
         double* x = out.x ? out.x + row * k * 6 : xs.data();
         if (out.solve) {
             bool qp = false;

@@ -2,10 +2,11 @@
 // frame kinematics of the contact frames, the base and the joints that carry the contacts
 // (kinematics.hpp, on blocks of rows that stay in cache), the contact points in {0}, which
 // contacts touch (the points' speeds from the carriers' screws and qd, or from the frames'
-// twists when there are none), the base residual in {0}'s axes, the closed-form minimum-norm wrenches of
-// the rows whose active contacts are all free, and the joint torques with them
-// (tau -= J^T x). The numpy code's formulas in its order of operations; the rows with a
-// point or surface contact active are left to the per-row QP (contact_qp.py).
+// twists when there are none), the base residual in {0}'s axes, the closed-form
+// minimum-norm wrenches of the rows whose active contacts are all free, and the joint
+// torques with them (tau -= J^T x). The numpy code's formulas (the same numbers to
+// rounding); the rows with a point or surface contact active are left to the per-row QP
+// (contact_qp.py).
 #pragma once
 
 #include <cstdint>
