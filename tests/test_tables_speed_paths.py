@@ -230,12 +230,12 @@ def test_a_floating_base_and_its_quaternion(taken):
     assert "row 6" in str(direct.value)
 
 
-def _same_failure(fn, model, table, **kw):
+def _same_failure(fn, model, table, *args, **kw):
     """``fn`` fails as the job fails: the same message."""
     with pytest.raises(rnea.RneaError) as direct:
-        fn(model, table, **kw)
+        fn(model, table, *args, **kw)
     with pytest.raises(rnea.RneaError) as job:
-        by_job(fn, model, table, **kw)
+        by_job(fn, model, table, *args, **kw)
     assert str(direct.value) == str(job.value)
     return str(direct.value)
 
@@ -325,3 +325,43 @@ def test_mimic_joints_go_through_the_job(taken):
     out = rnea.torques(model, pd.DataFrame(cols))
     np.testing.assert_array_equal(out.to_numpy(), rnea.inverse_dynamics(model, q, qd, qdd))
     assert taken == [False]
+
+
+@pytest.mark.parametrize("kind", sorted(KINDS))
+def test_simulate_is_the_job_bit_for_bit(kind, taken):
+    model = rnea.load_robot("ur5")
+    cols = trajectory(model, 400)
+    sim = {c: x for c, x in cols.items() if c == "t" or c.startswith("tau")}
+    table = KINDS[kind](sim)
+    q0, qd0 = (np.array([cols[f"{g}{j + 1}"][0] for j in range(6)]) for g in ("q", "qd"))
+    for kw in ({}, {"qd0": qd0, "dt": 5e-4, "ftip": FTIP}, {"names": "joints"}):
+        out = rnea.simulate_table(model, table, q0, **kw)
+        assert_same(out, by_job(rnea.simulate_table, model, table, q0, **kw))
+    assert taken == [True] * 3
+    # Integrating tau = ID(q, qd, qdd) from the start follows q (the arrays' simulate).
+    ref = rnea.simulate(
+        model, sim["t"], np.column_stack([sim[f"tau{j + 1}"] for j in range(6)]), q0, qd0
+    )
+    out = rnea.simulate_table(model, table, q0, qd0)
+    np.testing.assert_array_equal(values(out, "q4"), ref.q[:, 3])
+
+
+def test_simulations_the_job_refuses(taken):
+    model = rnea.load_robot("ur5")
+    cols = trajectory(model, 400)
+    sim = pd.DataFrame({c: x for c, x in cols.items() if c == "t" or c.startswith("tau")})
+    q0 = np.zeros(6)
+    back = sim.copy()
+    back.loc[back.index[9], "t"] = back["t"].iloc[8]  # time must increase
+    assert "increase" in _same_failure(rnea.simulate_table, model, back, q0)
+    ms = sim.assign(t=np.arange(400.0))  # milliseconds given as seconds
+    assert "ms" in _same_failure(rnea.simulate_table, model, ms, q0)
+    assert_same(
+        rnea.simulate_table(model, ms, q0, time_unit="ms"),
+        by_job(rnea.simulate_table, model, ms, q0, time_unit="ms"),
+    )
+    wild = sim.copy()
+    wild["tau2"] = 1e9  # a torque that throws the arm: the state stops being finite
+    assert "diverged" in _same_failure(rnea.simulate_table, model, wild, q0)
+    assert "q0" in _same_failure(rnea.simulate_table, model, sim, np.zeros(5))
+    assert taken.count(True) == 1  # time_unit="ms"

@@ -302,7 +302,10 @@ _DIRECT = {
 
 
 #: The keywords of a table function :func:`_direct` takes (the others only as options).
-_DIRECT_KEYWORDS = ("ftip", "frames", "reference", "jacobian", "com", "momentum")
+_DIRECT_KEYWORDS = (
+    *("ftip", "frames", "reference", "jacobian", "com", "momentum"),
+    *("q0", "qd0", "dt", "base0", "twist0", "check_unit"),
+)
 
 
 def _direct(command: str, model: Model, table, *, options, ftip=None, **kinematics):
@@ -318,6 +321,8 @@ def _direct(command: str, model: Model, table, *, options, ftip=None, **kinemati
     from ..kernel import dynamics
     from .table import InputTable, base_groups, check_ftip, output_header
 
+    if command == "simulate":
+        return _simulate_direct(model, table, options, ftip=ftip, **kinematics)
     required, prefix, rates, gravity = _DIRECT[command]
     floating = model.floating
     if (
@@ -527,6 +532,105 @@ def _kinematics_columns(model, it, segments, out, extra, threads, **kinematics):
         )  # fmt: skip
         out[:, a:b] = block.T
     return peak, bad
+
+
+def _simulate_direct(model, table, options, q0, qd0=None, dt=None, ftip=None, base0=None,
+                     twist0=None, check_unit=True):  # fmt: skip
+    """``rnea simulate`` on ``table`` by the job's own steps on the whole table at once
+    (the torque and tip-wrench columns gathered and checked by the core in one pass), or
+    None where the job is to run: a floating base, mimic or ball joints, loads, a range,
+    ``every`` or degrees, and any table or argument it would refuse (it then says why)."""
+    from ..io.reader import PARQUET_BATCH_ROWS
+    from ..kernel import core, dynamics
+    from ..kernel import terms as derived
+    from .commands import _check_seconds, _check_time, _checked_vector, _joint_header
+    from .table import InputTable, Rows, check_ftip, output_header
+
+    if (
+        model.floating
+        or not model.coordinates.trivial
+        or model.loops is not None
+        or options.filters
+        or options.degrees
+        or base0 is not None
+        or twist0 is not None
+    ):
+        return None
+    n = model.n
+    try:
+        found = _segments(table, _kind(table))
+        if found is None:
+            return None
+        names, N, fetch = found
+        dt = derived.check_dt(derived.DEFAULT_DT if dt is None else dt)
+        q0 = _checked_vector(model, "q0", q0)
+        qd0 = np.zeros(n) if qd0 is None else _checked_vector(model, "qd0", qd0)
+        f = check_ftip(ftip, flag=False)
+        it = InputTable(
+            model,
+            ArrowSource(_Header(names), NAME),
+            ("tau",),
+            ("ftip",),
+            columns=options.columns,
+            ignore_extra=options.ignore_extra,
+            options=options,
+        )
+        it.close()
+        threads = dynamics.worker_count(options.threads)
+    except Exception:
+        return None
+    if N == 0 or it.time_name is None or it.degrees:
+        return None
+    groups = {"t": [it.time_name], **{g: it.names[g] for g in ("tau", "ftip") if g in it.names}}
+    segments = fetch(list(dict.fromkeys(c for v in groups.values() for c in v)))
+    if segments is None:
+        return None
+    rows = {g: np.empty((N, len(v))) for g, v in groups.items()}
+    bad = np.zeros(1, dtype=np.int64)
+    cuts = []  # the job's chunks: each segment in pieces of PARQUET_BATCH_ROWS rows
+    for start, stop, cols in segments:
+        cuts += range(start, stop, PARQUET_BATCH_ROWS)
+        for g, v in groups.items():
+            peak, seen = np.zeros(len(v)), np.zeros(len(v), dtype=np.int64)
+            core.gather_columns(
+                stop - start, [cols[c] for c in v], rows[g][start:stop], peak, seen, threads
+            )
+            bad += seen.sum()
+    if bad.any():
+        return None
+    t_in = rows["t"][:, 0]
+    scale = TIME_UNITS[options.time_unit]
+    t = t_in if scale == 1.0 else t_in * scale  # seconds, as the job integrates them
+    chunk = Rows(0, t)
+    try:
+        _check_time(it, chunk, t, None)
+        if check_unit and options.time_unit == "s":
+            # The stamps the job judges: its first chunks, until there are enough.
+            ends = [*cuts[1:], N]
+            first = next((e for e in ends if e > 300), N)
+            _check_seconds(it, t[:first], ("time_unit='{}'", "check_unit=False"))
+        ft = (
+            rows["ftip"] if "ftip" in rows else (np.zeros((1, 6)) if f is None else f.reshape(1, 6))
+        )
+        q, qd, qdd, status, _, _ = derived.simulate_block(
+            model, t, rows["tau"], ft, q0, qd0, dt, model.vdot0, None, None
+        )
+    except Exception:
+        return None
+    if status:
+        return None
+    block = np.empty((1 + 3 * n, N))
+    block[0] = t_in
+    for k, x in enumerate((q, qd, qdd)):
+        block[1 + k * n : 1 + (k + 1) * n] = x.T
+    header = output_header(
+        model,
+        _joint_header("q", n) + _joint_header("qd", n) + _joint_header("qdd", n),
+        "-",
+        options,
+        it.time_name,
+    )
+    return _from_block(block, header, _kind(table), table)
 
 
 def _plain(model, it, segments, peak, rates: bool, floating: bool) -> bool:
@@ -887,6 +991,7 @@ def simulate_table(
         job,
         model,
         table,
+        direct=None if loads else "simulate",
         q0=q0,
         qd0=qd0,
         dt=dt,
