@@ -191,6 +191,7 @@ class Model:
         solve: bool, apply: bool, tau: _Out, active: _Out, x: _Out, pc: _Out,
         ok: _Out | None = None, qp: _Out | None = None, d: _Out | None = None,
         b: _Out | None = None, R: _Out | None = None, threads: int = 1,
+        qcol: _In | None = None,
     ) -> None:  # fmt: skip
         """Contact wrenches of rows (rnea.kernel.contacts): frames slots (F,) int32, M (F, 12):
         the k contacts', the base (slot 0), the a carriers' (j + 1, increasing); kind (k,)
@@ -199,7 +200,8 @@ class Model:
         of a robot that carries the contacts. tau (N, 6 + n) the robot's inverse dynamics
         (less J^T x with apply), active (N, k)
         uint8 (found with find_active), x (N, k, 6) (solved with solve), pc (N, k, 3); ok,
-        qp (N,) uint8; d (N, k, 3), b (N, 6), R (N, k, 9) for the QP. See contacts.hpp.
+        qp (N,) uint8; d (N, k, 3), b (N, 6), R (N, k, 9) for the QP; qcol (n,) int32 the
+        model's joints' columns of q, qd (None: q, qd (N, n)). See contacts.hpp.
         """
 
 def gather_columns(

@@ -429,8 +429,8 @@ def _compiled(job: _Job, act, tau0):
     workers = dynamics.worker_count(job.threads)
     if N:  # (a call without rows: nothing to check the shapes of a (0, nv) array by)
         chain.contacts(
-            *_core_rows(job, slice(None), cols, act is None), *consts, act is None, True,
-            direct, tau, active, x, pc, ok=ok, qp=qp, threads=workers, **extra,
+            *_core_rows(job, slice(None), act is None), *consts, act is None, True, direct,
+            tau, active, x, pc, ok=ok, qp=qp, threads=workers, qcol=cols, **extra,
         )  # fmt: skip
     act = active.view(bool)
     ok = ok.view(bool) if direct else np.ones(N, dtype=bool)
@@ -441,8 +441,8 @@ def _compiled(job: _Job, act, tau0):
         if direct:  # their J^T x, and whether the residual is explained
             t, xs, ps, oks = tau0[at], x[at], np.empty((at.size, k, 3)), np.empty(at.size, np.uint8)
             chain.contacts(
-                *_core_rows(job, at, cols, False), *consts, False, False, True, t, active[at],
-                xs, ps, ok=oks, threads=workers,
+                *_core_rows(job, at, False), *consts, False, False, True, t, active[at], xs, ps,
+                ok=oks, threads=workers, qcol=cols,
             )  # fmt: skip
             tau0[at] = t
             qp_ok &= oks.view(bool)
@@ -454,7 +454,7 @@ def _core_plan(model, contacts, plan: _Plan) -> tuple:
     """(core model, columns, constants) of a plan: the compiled core's model of the
     carriers alone (the kernel joints from the base to the contacts, their constants as
     the robot's: the same frame kinematics for fewer joints) and their columns of the
-    kernel rows (the robot's own model and None when no contact is on a moving link);
+    kernel rows (int32; the robot's own model and None when no contact is on a moving link);
     the core's contact arguments slots, M, kind, point, then (after the weights) screw,
     joint, carries."""
     if "chain" in plan.core:
@@ -467,7 +467,7 @@ def _core_plan(model, contacts, plan: _Plan) -> tuple:
         parent = np.array([index.get(int(c.parent[j]), -1) for j in carriers], dtype=np.int32)
         sub = (c.C[carriers], c.k[carriers], c.A[carriers], c.G[carriers], c.Ttip, parent, 0)
         chain = core.model((*sub, model.base_G))
-        cols = np.array(carriers, dtype=np.intp)
+        cols = np.array(carriers, dtype=np.int32)
         slot_of.update({j + 1: i + 1 for i, j in enumerate(carriers)})
     slots = np.array([slot_of[f.slot] for f in specs], dtype=np.int32)
     M = np.array([kinematics._IDENTITY if f.M is None else f.M for f in specs], dtype=np.float64)
@@ -485,10 +485,10 @@ def _core_plan(model, contacts, plan: _Plan) -> tuple:
     return plan.core["chain"]
 
 
-def _core_rows(job: _Job, rows, cols, moving: bool) -> tuple:
+def _core_rows(job: _Job, rows, moving: bool) -> tuple:
     """The core's row arguments (q, qd, pose, twist, dtwist) of ``rows`` (a slice or
-    indices) on the chain's columns ``cols`` (None: all); qd only when the activity test
-    needs the twists (``moving``)."""
+    indices): the kernel rows (the core takes the chain's columns); qd only when the
+    activity test needs the points' speeds (``moving``)."""
     N, base = job.qk.shape[0], job.base
 
     def base_rows(name, width, default):
@@ -498,14 +498,10 @@ def _core_rows(job: _Job, rows, cols, moving: bool) -> tuple:
             x = dynamics._base_part(name, x, width, N, default)
         return np.ascontiguousarray(x[rows])
 
-    def chain_rows(x):
-        x = x[rows]
-        return np.ascontiguousarray(x if cols is None else x[:, cols])
-
-    q = chain_rows(job.qk)
+    q = np.ascontiguousarray(job.qk[rows])
     qd = None
     if moving:
-        qd = np.zeros_like(q) if job.qdk is None else chain_rows(job.qdk)
+        qd = np.zeros_like(q) if job.qdk is None else np.ascontiguousarray(job.qdk[rows])
     return (
         q, qd, base_rows("pose", 7, dynamics.HOME_POSE), base_rows("twist", 6, np.zeros(6)),
         base_rows("dtwist", 6, np.zeros(6)),

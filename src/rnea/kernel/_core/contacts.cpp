@@ -227,10 +227,22 @@ void block(const Rows& rows, const KinFrames& f, const ContactSpec& s, const Con
     // from the frames' twists (a second pass of the kinematics).
     const bool twists = out.find_active && a == 0;
     buf.resize(size_t(N) * F * (16 + (twists ? 6 : 0)));
+    const int64_t width = s.qcol ? s.qwidth : n;  // the rows' columns
     Rows sub(rows);
     sub.N = N;
     sub.q = rows.q + lo * n;
     sub.qd = rows.qd && twists ? rows.qd + lo * n : nullptr;
+    std::vector<double> gathered;
+    if (s.qcol) {  // the chain's columns of the rows
+        gathered.resize(size_t(N) * n * (twists ? 2 : 1));
+        for (int64_t i = 0; i < N; ++i)
+            for (int j = 0; j < n; ++j) {
+                gathered[size_t(i * n + j)] = rows.q[(lo + i) * width + s.qcol[j]];
+                if (twists) gathered[size_t((N + i) * n + j)] = rows.qd[(lo + i) * width + s.qcol[j]];
+            }
+        sub.q = gathered.data();
+        sub.qd = twists ? gathered.data() + N * n : nullptr;
+    }
     sub.qdd = nullptr;
     sub.pose = rows.pose + lo * 7;
     sub.twist = rows.twist + lo * 6;
@@ -242,7 +254,10 @@ void block(const Rows& rows, const KinFrames& f, const ContactSpec& s, const Con
     std::vector<double> d(size_t(3) * k), xs(size_t(6) * k), inv_w2(static_cast<size_t>(k));
     std::vector<double> wa(size_t(3) * a), wl(size_t(3) * a);
     std::vector<int32_t> column(static_cast<size_t>(a));
-    for (int j = 0; j < a; ++j) column[size_t(j)] = f.slot[k + 1 + j] - 1;
+    for (int j = 0; j < a; ++j) {  // carrier j's column of the rows
+        const int32_t joint = f.slot[k + 1 + j] - 1;
+        column[size_t(j)] = s.qcol ? s.qcol[joint] : joint;
+    }
     for (int c = 0; c < k; ++c) inv_w2[size_t(c)] = 1.0 / (s.weight[c] * s.weight[c]);
     bool any_point = false;
     for (int e = 0; e < 3 * k; ++e) any_point = any_point || s.point[e] != 0.0;
@@ -267,7 +282,7 @@ void block(const Rows& rows, const KinFrames& f, const ContactSpec& s, const Con
                 speed = norm3(vp);
             } else {
                 speed = point_speed(s, a, c, T, wa.data(), wl.data(), rows.twist + row * 6,
-                                    rows.qd + row * n, column.data(), pc + 3 * c);
+                                    rows.qd + row * width, column.data(), pc + 3 * c);
             }
             act[c] = uint8_t(pc[3 * c + 2] <= s.height && speed <= s.speed);
         }

@@ -32,6 +32,10 @@ struct ContactSpec {
     double height = 0.0, speed = 0.0;  // the activity test (m, m/s)
     double scale = 0.0;                // the robot's weight (N): the floor of ok's scale
     double rtol = 0.0;                 // ok: |residual| <= rtol * max(|r|, scale)
+    // The rows' columns: nullptr, the chain's own (q, qd (N, n)); else q, qd (N, qwidth),
+    // the chain's joint j their column qcol[j].
+    const int32_t* qcol = nullptr;
+    int64_t qwidth = 0;
 };
 
 // What a call does and gives, row-major over the N rows (nullptr: not asked):
@@ -59,7 +63,7 @@ struct ContactOut {
     double* R = nullptr;
 };
 
-// rows: the chain's q (N, n), qd (N, n) (for the activity test; else nullptr), a
+// rows: q, qd (for the activity test; else nullptr) as ContactSpec's qcol says, a
 // floating base's pose, twist, dtwist; frames as ContactSpec says.
 void contact_rows(const Rows& rows, const KinFrames& frames, const ContactSpec& spec,
                   const ContactOut& out, int threads, Workspaces& ws);

@@ -782,8 +782,10 @@ NB_MODULE(_core, m) {
                 In kind, In point, In weight, Opt screw, Opt joint, Opt carries, double height, double speed,
                 double scale, double rtol, bool find_active, bool solve, bool apply, Out tau,
                 Out active, Out x, Out pc, std::optional<Out> ok, std::optional<Out> qp,
-                std::optional<Out> d, std::optional<Out> b, std::optional<Out> R, int threads) {
+                std::optional<Out> d, std::optional<Out> b, std::optional<Out> R, int threads,
+                Opt qcol) {
                  const int64_t N = row_count(q, "q"), n = M.n();
+                 const int64_t width = qcol ? int64_t(q.shape(1)) : n;
                  const int64_t F = slots.ndim() == 1 ? int64_t(slots.shape(0)) : -1;
                  const int64_t k = kind.ndim() == 1 ? int64_t(kind.shape(0)) : -1, a = F - k - 1;
                  if (!M.floating() || k < 1 || a < 0 || (find_active && !qd) || (solve && !qp) ||
@@ -793,8 +795,8 @@ NB_MODULE(_core, m) {
                          "frame, qd to find the active ones, qp to solve, ok to apply, the carriers' screws");
                  rnea::Rows r(M.chain());
                  r.N = N;
-                 r.q = din(q, "q", {N, n});
-                 r.qd = qd ? din(*qd, "qd", {N, n}) : nullptr;
+                 r.q = din(q, "q", {N, width});
+                 r.qd = qd ? din(*qd, "qd", {N, width}) : nullptr;
                  r.pose = din(pose, "pose", {N, 7});
                  r.twist = din(twist, "twist", {N, 6});
                  r.dtwist = dtwist ? din(*dtwist, "dtwist", {N, 6}) : nullptr;
@@ -825,6 +827,14 @@ NB_MODULE(_core, m) {
                  if (a) check<uint8_t>(*carries, "carries", {k, a});
                  s.carries = a ? static_cast<const uint8_t*>(carries->data()) : nullptr;
                  s.height = height, s.speed = speed, s.scale = scale, s.rtol = rtol;
+                 if (qcol) {
+                     check<int32_t>(*qcol, "qcol", {n});
+                     s.qcol = static_cast<const int32_t*>(qcol->data());
+                     s.qwidth = width;
+                     for (int64_t e = 0; e < n; ++e)
+                         if (s.qcol[e] < 0 || s.qcol[e] >= width)
+                             throw std::invalid_argument("rnea._core: qcol must be columns of q");
+                 }
                  rnea::ContactOut o;
                  o.find_active = find_active, o.solve = solve, o.apply = apply;
                  o.tau_cols = tau.ndim() == 2 ? std::max<int64_t>(6, tau.shape(1)) : -1;
@@ -849,7 +859,7 @@ NB_MODULE(_core, m) {
              "speed"_a, "scale"_a, "rtol"_a, "find_active"_a, "solve"_a, "apply"_a, "tau"_a,
              "active"_a, "x"_a, "pc"_a, "ok"_a.none() = nb::none(), "qp"_a.none() = nb::none(),
              "d"_a.none() = nb::none(), "b"_a.none() = nb::none(), "R"_a.none() = nb::none(),
-             "threads"_a = 1,
+             "threads"_a = 1, "qcol"_a.none() = nb::none(),
              "Contact wrenches of rows (rnea.kernel.contacts): frames slots (F,) int32, M (F, 12):\n"
              "the k contacts', the base (slot 0), the a carriers' (j + 1, increasing); kind (k,)\n"
              "int32 0 free 1 point 2 surface, point (k, 3), weight (k,), screw (a, 6), joint (a,)\n"
@@ -857,7 +867,8 @@ NB_MODULE(_core, m) {
              "of a robot that carries the contacts. tau (N, 6 + n) the robot's inverse dynamics\n"
              "(less J^T x with apply), active (N, k)\n"
              "uint8 (found with find_active), x (N, k, 6) (solved with solve), pc (N, k, 3); ok,\n"
-             "qp (N,) uint8; d (N, k, 3), b (N, 6), R (N, k, 9) for the QP. See contacts.hpp.");
+             "qp (N,) uint8; d (N, k, 3), b (N, 6), R (N, k, 9) for the QP; qcol (n,) int32 the\n"
+             "model's joints' columns of q, qd (None: q, qd (N, n)). See contacts.hpp.");
 
     m.def("_sincos",
           [](In x, Out s, Out c) {
