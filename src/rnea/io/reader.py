@@ -646,10 +646,7 @@ class TableReader:
                 self.progress = (0, self._arrow.num_rows)
                 batches = self._arrow.select(list(wanted)).to_batches(PARQUET_BATCH_ROWS)
             else:
-                # Mapped, not read: the column chunks are then the page cache's pages,
-                # not a fresh buffer of the row group's size (whose first touch, in a new
-                # process, costs more than decoding it).
-                pf = pq.ParquetFile(self.path, memory_map=True)
+                pf = pq.ParquetFile(self.path)
                 self.progress = (0, pf.metadata.num_rows)
                 batches = pf.iter_batches(batch_size=PARQUET_BATCH_ROWS, columns=list(wanted))
             for batch in batches:
