@@ -21,10 +21,12 @@ hinges each), contacts-qp (the per-row contact QP of four point feet, beside per
 libraries), contacts (rnea torques --contact with free contacts beside torques with the
 base residual), identify (a consistent identification of a 7-joint arm's log), codegen (the
 kernel against the recursion generated as C by casadi for UR5, Panda and TALOS; needs the
-``bench`` extra and gcc).
+``bench`` extra and gcc), tables (each table function on pandas, polars and pyarrow tables
+vs its array function, 1 and 2 threads; rnea.torques also on a floating humanoid).
 Modules: common (timing, launching, the Report), data (input files), references
 (Pinocchio, Modern Robotics, the I/O floor), kernel, algorithms, trees, end_to_end,
-first_use, kinematics, joints, contacts_qp, contacts, codegen (the generated-code peer).
+first_use, kinematics, joints, contacts_qp, contacts, codegen (the generated-code peer),
+tables.
 """
 
 from __future__ import annotations
@@ -64,6 +66,7 @@ PARTS = [
     "contacts",
     "identify",
     "codegen",
+    "tables",
 ]
 
 
@@ -192,6 +195,12 @@ def main(argv=None):
             "codegen",
             lambda: __import__("benchmarks.codegen").codegen.bench_codegen(
                 rep, max(a.rows // 5, 1000)
+            ),
+        ),
+        (
+            "tables",
+            lambda: __import__("benchmarks.tables").tables.bench_tables(
+                rep, min(a.rows, 100_000), [1, 2]
             ),
         ),
     ]

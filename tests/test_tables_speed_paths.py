@@ -67,6 +67,10 @@ CALLS = {
     "mass_matrix": (rnea.mass_matrix_table, {"threads": 2}),
     "forward": (rnea.forward_table, {}),
     "kinematics": (rnea.kinematics_table, {"frames": ["wrist_3_link"]}),
+    "kinematics-frames": (
+        rnea.kinematics_table,
+        {"frames": "forearm_link,base,wrist_3_link", "reference": "aligned"},
+    ),
     "kinematics-all": (
         rnea.kinematics_table,
         {"frames": "wrist_3_link,base", "jacobian": True, "com": True, "reference": "world"},

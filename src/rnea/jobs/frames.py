@@ -521,6 +521,21 @@ def _kinematics_columns(model, it, segments, out, extra, threads, **kinematics):
     if bad.any():
         return peak, bad
     frames, jacobian = kinematics["frames"], kinematics.get("jacobian", False)
+    if not (jacobian or kinematics.get("com") or kinematics.get("momentum")):
+        # Poses, twists and accelerations: one pass of the core for the three (the job's
+        # three functions compute each as this one call does), into the output's columns.
+        from ..kernel import kinematics as kin
+
+        specs = kin.resolve_frames(model, frames)
+        got = kin._compiled(
+            model, groups["q"], groups["qd"], groups["qdd"], specs, kinematics["reference"],
+            None, threads, "Q", "V", "A",
+        )  # fmt: skip
+        for a in range(len(frames)):
+            for k, (name, w) in enumerate((("Q", 7), ("V", 6), ("A", 6))):
+                at = 19 * a + (0, 7, 13)[k]
+                out[at : at + w] = got[name][:, a].T
+        return peak, bad
     # The job's blocks (their temporaries bounded as its are).
     step = max(1, BLOCK_ENTRIES // max(1, 36 * model.n * len(frames) if jacobian else 1))
     for a in range(0, N, step):
