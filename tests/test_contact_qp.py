@@ -1,8 +1,8 @@
 """The per-row contact QP (rnea.kernel.contact_qp.solve) against independent references: a
-conic solver (cvxpy with Clarabel) on random feasible and infeasible rows, the KKT
-conditions at its solution, closed forms (the minimum-norm solution, the projection onto a
-friction pyramid's face, a centre of pressure on the sole's edge) and the span form of
-Caron et al.'s contact wrench cone."""
+conic solver (cvxpy with Clarabel) on random feasible and infeasible rows with the exact
+friction cones (second-order cones), closed forms (the minimum-norm solution, the
+projection onto the exact cone, a centre of pressure on the sole's edge) and the span form
+of Caron et al.'s contact wrench cone."""
 
 from __future__ import annotations
 
@@ -61,92 +61,127 @@ def rows(N, seed, surfaces=0, disturb=0.0, angle=0.3):
             else:
                 # the moment about the contact point, carried to {0}'s origin: [I, [p]x; 0, I]
                 A[n, :, j : j + 6] = np.hstack([np.vstack([np.eye(3), np.zeros((3, 3))]), cols[c]])
-                gen = qp.surface_generators(mu, sole)
-                wl = gen @ rng.uniform(0, 20, gen.shape[1])
+                gen = qp.surface_rays(mu, sole)  # corner forces inside their exact cones
+                wl = gen @ rng.uniform(0, 10, gen.shape[1])
                 x.append(np.r_[R[n, c] @ wl[:3], R[n, c] @ wl[3:]])
                 j += 6
         b[n] = A[n] @ np.concatenate(x) + disturb * rng.normal(size=6)
     return A, b, R, blocks
 
 
-def reference(A, b, G, w=None, feasible=True):
-    """cvxpy (Clarabel) per row: min sum w x^2 s.t. A x = b, G x <= 0 (feasible=True), else
-    min ||A x - b||^2 s.t. G x <= 0; None where it fails."""
+def reference(A, b, R, blocks, w=None, feasible=True):
+    """cvxpy (Clarabel) per row: min sum w x^2 s.t. A x = b and x in the contacts' models
+    (feasible=True), else min ||A x - b||^2 over them; R (k, 3, 3) the contact frames. A
+    point's force in its exact cone (a second-order cone). A sole: for feasible rows Caron
+    et al.'s faces (the CWC) and its net force in the exact cone; for the least residual
+    the wrench of four corner forces, each in its exact cone. None where it fails."""
     cp = pytest.importorskip("cvxpy")
     m = A.shape[1]
     w = np.ones(m) if w is None else w
     x = cp.Variable(m)
+    cons = []
+    for c, s in enumerate(qp.columns(blocks)):
+        kind, mu, sole = qp.block(blocks[c])
+        if kind == "free":
+            continue
+        f = x[s] if kind == "point" else x[s.start + 3 : s.stop]
+        fl = R[c].T @ f
+        cons.append(cp.SOC(mu * fl[2], fl[:2]))
+        if kind == "surface" and feasible:
+            F = qp.surface_faces(mu, sole)
+            cons.append(F[:, :3] @ (R[c].T @ x[s.start : s.start + 3]) + F[:, 3:] @ fl <= 0)
+        elif kind == "surface":
+            x0, x1, y0, y1 = sole
+            ys = [cp.Variable(3) for _ in range(4)]
+            cons += [cp.SOC(mu * y[2], y[:2]) for y in ys]
+            corners = [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
+            moment = sum(skew(np.array([px, py, 0.0])) @ y for (px, py), y in zip(corners, ys))
+            cons += [R[c].T @ x[s.start : s.start + 3] == moment, fl == sum(ys)]
     if feasible:
-        prob = cp.Problem(
-            cp.Minimize(cp.sum(cp.multiply(w, cp.square(x)))), [A @ x == b, G @ x <= 0]
-        )
+        prob = cp.Problem(cp.Minimize(cp.sum(cp.multiply(w, cp.square(x)))), [A @ x == b, *cons])
     else:
-        prob = cp.Problem(cp.Minimize(cp.sum_squares(A @ x - b)), [G @ x <= 0])
+        prob = cp.Problem(cp.Minimize(cp.sum_squares(A @ x - b)), cons)
     try:
-        prob.solve(solver=cp.CLARABEL, tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12)
+        prob.solve(solver=cp.CLARABEL, tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-11)
     except cp.error.SolverError:
         return None
-    return x.value if prob.status == "optimal" else None
+    # Clarabel's "optimal_inaccurate" misses its 1e-12 tolerances, still well inside 1e-6
+    return x.value if prob.status in ("optimal", "optimal_inaccurate") else None
 
 
-def kkt_residual(A, G, x, w=None):
-    """The least ||2 W x + A^T mu + G_act^T lam|| over mu and lam >= 0 (lam only on the
-    faces x is on): zero at a minimiser, by the KKT conditions."""
-    lsq_linear = pytest.importorskip("scipy.optimize").lsq_linear
-    m = len(x)
-    w = np.ones(m) if w is None else w
-    g = 2 * w * x
-    act = G @ x >= -1e-7 * np.linalg.norm(x)
-    C = np.hstack([A.T, G[act].T])
-    lb = np.r_[np.full(6, -np.inf), np.zeros(act.sum())]
-    r = lsq_linear(C, -g, bounds=(lb, np.full(len(lb), np.inf)), tol=1e-14, lsmr_tol="auto")
-    return np.linalg.norm(C @ r.x + g) / np.linalg.norm(g), act.sum()
+def cone_gap(x, R, blocks):
+    """The largest |f_t| - mu f_n of the point forces and the soles' net forces in x, over
+    the row's |x|."""
+    out = -np.inf
+    for c, s in enumerate(qp.columns(blocks)):
+        kind, mu, _ = qp.block(blocks[c])
+        if kind == "free":
+            continue
+        fl = R[c].T @ (x[s] if kind == "point" else x[s.start + 3 : s.stop])
+        out = max(out, (np.hypot(fl[0], fl[1]) - mu * fl[2]) / np.linalg.norm(x))
+    return out
 
 
-def test_random_feasible_rows_match_a_conic_solver_and_meet_kkt():
-    """Tilted contact frames, some rows with the minimum-norm solution outside the cones."""
+def test_random_feasible_rows_match_a_conic_solver():
+    """Tilted contact frames, many rows with the minimum-norm solution outside the cones: the
+    same minimiser as the SOCP, every force inside its exact cone."""
     A, b, R, blocks = rows(60, seed=11, angle=0.5)
     res = qp.solve(A, b, blocks, rotations=R)
-    G, _ = qp.face_matrix(blocks, R)
     assert res.ok.all()
     constrained = 0
     for n in range(len(A)):
-        ref = reference(A[n], b[n], G[n])
+        ref = reference(A[n], b[n], R[n], blocks)
+        assert abs(res.x[n] @ res.x[n] - ref @ ref) <= 1e-6 * (ref @ ref)
         assert np.abs(res.x[n] - ref).max() <= 1e-6 * np.abs(ref).max()
-        kkt, active = kkt_residual(A[n], G[n], res.x[n])
-        assert kkt <= 1e-8
-        constrained += active > 0
-        assert (G[n] @ res.x[n]).max() <= 1e-9 * np.linalg.norm(res.x[n])
-    assert constrained >= 10  # the test exercises the active set
+        gap = cone_gap(res.x[n], R[n], blocks)
+        assert gap <= 1e-12
+        constrained += gap > -1e-9
+    assert constrained >= 10  # the test exercises the cones' boundary
     assert np.abs(res.residual).max() <= 1e-9 * np.abs(b).max()
 
 
 def test_infeasible_rows_least_residual_and_flagged():
     A, b, R, blocks = rows(40, seed=12, disturb=60.0)
     res = qp.solve(A, b, blocks, rotations=R)
-    G, _ = qp.face_matrix(blocks, R)
     assert (~res.ok).sum() >= 5
     for n in np.flatnonzero(~res.ok):
-        ref = reference(A[n], b[n], G[n], feasible=False)
+        assert reference(A[n], b[n], R[n], blocks) is None  # really infeasible
+        ref = reference(A[n], b[n], R[n], blocks, feasible=False)
         best = np.linalg.norm(A[n] @ ref - b[n])
         got = np.linalg.norm(res.residual[n])
-        assert best > 1e-3  # really infeasible
-        assert got <= best * (1 + 1e-6) + 1e-9
-        assert (G[n] @ res.x[n]).max() <= 1e-9 * np.linalg.norm(res.x[n])
+        assert best > 1e-3
+        assert abs(got - best) <= 1e-6 * best + 1e-9
+        assert cone_gap(res.x[n], R[n], blocks) <= 1e-12
         np.testing.assert_allclose(res.residual[n], b[n] - A[n] @ res.x[n], atol=1e-12)
-    # the feasible rows of the batch meet the equations
+    # the feasible rows of the batch meet the equations, as the SOCP says they can
     assert np.abs(res.residual[res.ok]).max() <= 1e-9 * np.abs(b).max()
+    for n in np.flatnonzero(res.ok)[:10]:
+        assert reference(A[n], b[n], R[n], blocks) is not None
 
 
-def test_surface_contacts_match_a_conic_solver():
-    A, b, R, blocks = rows(30, seed=13, surfaces=2, angle=0.4)
+@pytest.mark.parametrize("disturb", [0.0, 40.0])
+def test_surface_contacts_match_a_conic_solver(disturb):
+    """Two soles and two point feet: feasible rows as the SOCP of the soles' CWC with their
+    net forces in the exact cone, infeasible ones the least residual of corner forces in
+    their exact cones."""
+    A, b, R, blocks = rows(30, seed=13, surfaces=2, angle=0.4, disturb=disturb)
     res = qp.solve(A, b, blocks, rotations=R)
     G, _ = qp.face_matrix(blocks, R)
-    assert res.ok.all()
+    if not disturb:
+        assert res.ok.all()
+    assert (~res.ok).sum() >= (3 if disturb else 0)
     for n in range(len(A)):
-        ref = reference(A[n], b[n], G[n])
-        assert np.abs(res.x[n] - ref).max() <= 1e-6 * np.abs(ref).max()
-        assert kkt_residual(A[n], G[n], res.x[n])[0] <= 1e-8
+        assert cone_gap(res.x[n], R[n], blocks) <= 1e-12
+        assert (G[n] @ res.x[n]).max() <= 1e-9 * np.linalg.norm(res.x[n])
+        if res.ok[n]:
+            ref = reference(A[n], b[n], R[n], blocks)
+            assert abs(res.x[n] @ res.x[n] - ref @ ref) <= 1e-6 * (ref @ ref)
+            assert np.abs(res.x[n] - ref).max() <= 1e-5 * np.abs(ref).max()
+        else:
+            assert reference(A[n], b[n], R[n], blocks) is None
+            ref = reference(A[n], b[n], R[n], blocks, feasible=False)
+            best = np.linalg.norm(A[n] @ ref - b[n])
+            assert abs(np.linalg.norm(res.residual[n]) - best) <= 1e-6 * best + 1e-9
 
 
 def test_minimum_norm_when_no_face_is_active():
@@ -161,14 +196,16 @@ def test_minimum_norm_when_no_face_is_active():
 
 
 def test_friction_needed_hits_the_cone_and_beyond_it_projects():
-    """One point contact at the origin, so x = the force b asks for: on the pyramid's side it
-    is feasible; past it, the least residual is the projection onto that side."""
+    """One point contact at the origin, so x = the force b asks for: on the exact cone's
+    boundary (along a tangent axis, and along a diagonal) it is feasible; past it, the least
+    residual is the force's projection onto the cone (closed form)."""
     A = np.vstack([np.zeros((3, 3)), np.eye(3)])[None].repeat(3, 0)
     R = np.broadcast_to(np.eye(3), (3, 1, 3, 3))
+    diag = MU * 50.0 / np.sqrt(2)
     b = np.array(
         [
             [0, 0, 0, MU * 50.0, 0, 50.0],
-            [0, 0, 0, MU * 50.0, -MU * 50.0, 50.0],
+            [0, 0, 0, diag, -diag, 50.0],
             [0, 0, 0, 60.0, 5.0, 50.0],
         ]
     )
@@ -177,48 +214,55 @@ def test_friction_needed_hits_the_cone_and_beyond_it_projects():
     assert not res.ok[2]
     np.testing.assert_allclose(res.x[:2], b[:2, 3:], atol=1e-9)
     f = b[2, 3:]
-    n = np.array([1.0, 0.0, -MU]) / np.hypot(1, MU)
-    np.testing.assert_allclose(res.x[2], f - (n @ f) * n, atol=1e-5)
+    t = np.hypot(f[0], f[1])
+    fn = (MU * t + f[2]) / (1 + MU**2)  # the nearest point of the cone's boundary ray
+    expected = np.r_[MU * fn * f[:2] / t, fn]
+    np.testing.assert_allclose(res.x[2], expected, atol=1e-7)
 
 
-def test_every_force_of_the_exact_cone_is_accepted():
-    """The pyramid circumscribes |f_t| <= mu f_n: a force on the exact cone's boundary, in
-    any tangential direction and a tilted contact frame, is feasible; one 1 % outside the
-    pyramid's side is not."""
+def test_every_force_of_the_exact_cone_is_accepted_and_no_more():
+    """A force on the exact cone's boundary, in any tangential direction and a tilted contact
+    frame, is feasible; one 0.1 % past it (on the pyramid's diagonal the old four-sided
+    cone accepted up to sqrt(2) mu f_n) is not."""
     rng = np.random.default_rng(21)
     N = 200
     R = np.stack([rotation(rng, 1.0) for _ in range(N)])[:, None]
     ang = rng.uniform(0, 2 * np.pi, N)
     fn = rng.uniform(1, 100, N)
-    local = np.stack([MU * fn * np.cos(ang), MU * fn * np.sin(ang), fn], 1)
-    f = np.einsum("nij,nj->ni", R[:, 0], local)
     A = np.vstack([np.zeros((3, 3)), np.eye(3)])[None].repeat(N, 0)
-    b = np.concatenate([np.zeros((N, 3)), f], axis=1)
-    res = qp.solve(A, b, [("point", MU, None)], rotations=R)
-    assert res.ok.all()
-    out = np.stack([1.01 * MU * fn, np.zeros(N), fn], 1)
-    b_out = np.concatenate([np.zeros((N, 3)), np.einsum("nij,nj->ni", R[:, 0], out)], axis=1)
-    assert not qp.solve(A, b_out, [("point", MU, None)], rotations=R).ok.any()
+    blocks = [("point", MU, None)]
+    for scale, ok in ((1.0, True), (1.001, False)):
+        local = np.stack([scale * MU * fn * np.cos(ang), scale * MU * fn * np.sin(ang), fn], 1)
+        f = np.einsum("nij,nj->ni", R[:, 0], local)
+        b = np.concatenate([np.zeros((N, 3)), f], axis=1)
+        res = qp.solve(A, b, blocks, rotations=R)
+        assert (res.ok == ok).all()
+    diagonal = np.stack([MU * fn, MU * fn, fn], 1) * 0.99  # inside the pyramid
+    b = np.concatenate([np.zeros((N, 3)), np.einsum("nij,nj->ni", R[:, 0], diagonal)], axis=1)
+    res = qp.solve(A, b, blocks, rotations=R)
+    assert not res.ok.any()
+    for n in range(N):
+        assert cone_gap(res.x[n], R[n], blocks) <= 1e-12
 
 
 def test_friction_redistributes_between_feet():
     """Two level feet, a sideways push: the minimum-norm split would overload one foot's
-    friction; the QP keeps both inside, one on its cone's side."""
+    friction; the QP keeps both inside, one on its cone's boundary."""
     pts = np.array([[0.0, 0.3, 0.0], [0.0, -0.3, 0.0]])
     A = np.hstack(contact_columns(pts))[None]
     # weight 100 N with the centre of pressure near foot 1 (f_z 83 N and 17 N), and a 40 N
     # push along y, the line through the feet: only its split between them is free
     b = np.array([[0.2 * 100, 0.0, 0.0, 0.0, 40.0, 100.0]])
     R = np.broadcast_to(np.eye(3), (1, 2, 3, 3))
-    res = qp.solve(A, b, [("point", 0.5, None)] * 2, rotations=R)
+    blocks = [("point", 0.5, None)] * 2
+    res = qp.solve(A, b, blocks, rotations=R)
     f = res.x[0].reshape(2, 3)
     assert res.ok[0]
     free = np.linalg.pinv(A[0]) @ b[0]
     assert abs(free[4]) > 0.5 * free[5]  # the even split breaks foot 2's cone
-    assert np.isclose(abs(f[1, 1]), 0.5 * f[1, 2], rtol=1e-9)
-    assert (np.abs(f[:, :2]) <= 0.5 * f[:, 2:] * (1 + 1e-9)).all()
-    G, _ = qp.face_matrix([("point", 0.5, None)] * 2, R)
-    ref = reference(A[0], b[0], G[0])
+    assert np.isclose(np.hypot(f[1, 0], f[1, 1]), 0.5 * f[1, 2], rtol=1e-9)
+    assert (np.hypot(f[:, 0], f[:, 1]) <= 0.5 * f[:, 2] * (1 + 1e-12)).all()
+    ref = reference(A[0], b[0], R[0], blocks)
     np.testing.assert_allclose(res.x[0], ref, atol=1e-6)
 
 
@@ -307,10 +351,9 @@ def test_weights_move_the_load():
     w[0:3] = 10.0
     res = qp.solve(A, b, blocks, weights=w, rotations=R)
     plain = qp.solve(A, b, blocks, rotations=R)
-    G, _ = qp.face_matrix(blocks, R)
     assert (np.linalg.norm(res.x[:, :3], axis=1) < np.linalg.norm(plain.x[:, :3], axis=1)).all()
     for n in range(10):
-        ref = reference(A[n], b[n], G[n], w=w)
+        ref = reference(A[n], b[n], R[n], blocks, w=w)
         assert np.abs(res.x[n] - ref).max() <= 1e-6 * np.abs(ref).max()
 
 
@@ -330,9 +373,8 @@ def test_two_diagonal_feet_rank_deficient_but_consistent():
     assert np.linalg.matrix_rank(A2[0]) == 5
     assert res.ok.all()
     assert np.abs(res.residual).max() <= 1e-9 * np.abs(b2).max()
-    G, _ = qp.face_matrix([blocks[0], blocks[3]], R[:, [0, 3]])
     for n in range(20):
-        ref = reference(A2[n], b2[n], G[n])
+        ref = reference(A2[n], b2[n], R[n, [0, 3]], [blocks[0], blocks[3]])
         assert np.abs(res.x[n] - ref).max() <= 1e-6 * np.abs(ref).max()
 
 

@@ -10,41 +10,50 @@ about the contact point; all in {0}'s axes):
 K is the product of the contacts' cones, each in its contact frame (the frame's rotation R
 in {0} per row; the normal n is R's third column, the tangents its first two):
 
-* ``point``: the friction pyramid |f_t1| <= mu f_n, |f_t2| <= mu f_n (so f_n >= 0), with
-  f_t1, f_t2, f_n the force's components along R's columns. Four sides that circumscribe
-  the exact cone |f_t| <= mu f_n: a force inside the exact cone (or MuJoCo's pyramidal
-  cone |f_t1| + |f_t2| <= mu f_n) is always accepted, so a physically valid row is never
-  flagged; a tangential force up to sqrt(2) mu f_n along a diagonal is accepted too.
-* ``surface``: the contact wrench cone of a rectangular sole [x0, x1] x [y0, y1] in the
-  contact frame's x-y plane (coordinates from the contact point), Caron, Pham and Nakamura,
-  "Stability of surface contacts for humanoid robots: closed-form formulae of the Contact
-  Wrench Cone for rectangular support areas", ICRA 2015: the wrenches of forces at the four
-  corners, each in the friction pyramid above. In the sole's centre c, with half sides
-  X = (x1 - x0)/2, Y = (y1 - y0)/2 and the moment tau about c in the contact frame, its 16
-  faces are |f_x| <= mu f_z, |f_y| <= mu f_z; |tau_x| <= Y f_z, |tau_y| <= X f_z (the centre
-  of pressure inside the rectangle); and the yaw bound
+* ``point``: the exact (circular) friction cone |f_t| <= mu f_n, f_t = (f_t1, f_t2) and f_n
+  the force's components along R's columns.
+* ``surface``: a rectangular sole [x0, x1] x [y0, y1] in the contact frame's x-y plane
+  (coordinates from the contact point): the contact wrench cone (CWC) of Caron, Pham and
+  Nakamura, "Stability of surface contacts for humanoid robots: closed-form formulae of the
+  Contact Wrench Cone for rectangular support areas", ICRA 2015 (the wrenches of forces at
+  the four corners, each in the friction pyramid |f_x|, |f_y| <= mu f_z), with the net
+  force also in the exact cone |f_t| <= mu f_n. In the sole's centre c, with half sides
+  X = (x1 - x0)/2, Y = (y1 - y0)/2 and the moment tau about c in the contact frame, the CWC's
+  16 faces are |f_x| <= mu f_z, |f_y| <= mu f_z; |tau_x| <= Y f_z, |tau_y| <= X f_z (the
+  centre of pressure inside the rectangle); and the yaw bound
       tau_min <= tau_z <= tau_max,
       tau_min = -mu (X + Y) f_z + |Y f_x - mu tau_x| + |X f_y - mu tau_y|,
       tau_max = +mu (X + Y) f_z - |Y f_x + mu tau_x| - |X f_y + mu tau_y|.
+  Every wrench of forces on the sole inside their exact cones meets both (the pyramid
+  circumscribes the cone, and a sum of forces in a cone is in it); the yaw bound is the
+  pyramid's, pure yaw up to mu (X + Y) f_z where exact cones at the corners give
+  mu sqrt(X^2 + Y^2) f_z.
 * ``free``: no constraint (a 6-D wrench).
 
-A row is feasible when b is in A K, the image of the cones: it gets the exact minimiser
-(A x = b to rounding). An infeasible row (ok False) gets the wrenches inside the cones that
-minimise ||A x - b||^2 + eps sum_j w_j x_j^2, eps = 1e-8 tr(A W^-1 A^T) / m (so the
-residual is the least the cones allow, to about 1e-8 of its scale).
+A row is feasible when b is in A K: it gets the minimiser (A x = b to rounding). An
+infeasible row (ok False) gets wrenches inside the cones of the least ||A x - b||.
 
-The solver is vectorised over the rows in numpy: with u = W^(1/2) x, the minimum-norm
-solution u0 of A W^(-1/2) u = b; the rows whose u0 lies in the cones are done (the common
-case); for the others the least-distance problem min ||u - u0|| over the null space of A
-inside the cones is solved as a non-negative least squares problem (Lawson and Hanson,
-"Solving Least Squares Problems", 1974, ch. 23) by Lawson and Hanson's active-set method,
-run on all those rows at once with masks (batched normal equations of at most p x p, p the
-number of cone faces of the row's active contacts; the faces u0 violates are its first
-guess of the active set). The method is exact and finite (no iteration tolerance; a cap of
-4 p + 10 passes guards against rounding cycles), and a row it reports infeasible is solved
-again for the least residual, over the cones' edges (generators) as a non-negative least
-squares problem, so its wrenches are inside the cones exactly. docs/contacts.md ("Contact
-solver") compares it with per-row QP libraries.
+Rows of point and free contacts only (a quadruped's) are solved on the dual: with
+u = W^(1/2) x, the minimum-norm solution u0 = A_w^T lam0 of A_w u = b is the answer where it
+is inside the cones; elsewhere a semismooth Newton method maximises the concave dual
+lam.b - |Pi_K(A_w^T lam)|^2 / 2 over the six multipliers lam of the base's equations (Pi_K
+the projection onto the cones, closed form per cone, so u = Pi_K(A_w^T lam) is inside them
+by construction), a 6 x 6 system per row and step, on all those rows at once. A row whose
+Newton iteration does not meet A x = b is infeasible: proximal steps
+u_k+1 = argmin_{u in K} |A_w u - b|^2 + eps |u - u_k|^2 (the same Newton method with
+eps > 0) give its least residual.
+
+Rows with a sole: where the minimum-norm solution is outside the cones, the least-distance
+problem min ||u - u0|| over the null space of A inside the cones' faces is solved as a
+non-negative least-squares problem (Lawson and Hanson, "Solving Least Squares Problems",
+1974, ch. 23) by their active-set method, on all those rows at once with masks; the exact
+cones (points', soles' net forces) by outer approximation: each round adds the tangent
+plane of each cone the solution leaves, at the force's azimuth, and solves again from the
+last active set; what is left after the rounds (<= 1e-11 of |x|) is projected onto the
+cone. An infeasible row gets the least residual over the cones' edges (non-negative
+weights of the corners' pyramid edges of a sole and of rays on a point's exact cone, rays
+added where the gradient asks for one). docs/contacts.md ("Contact solver") compares the
+methods with per-row QP and SOCP libraries.
 """
 
 from __future__ import annotations
@@ -121,8 +130,9 @@ def columns(blocks) -> list[slice]:
 
 
 def point_faces(mu: float) -> np.ndarray:
-    """(p, 3) F with F f_l <= 0 the friction pyramid, f_l the force in the contact frame
-    (f_n >= 0 is one more face when mu = 0, which the four sides then do not imply)."""
+    """(p, 3) F with F f_l <= 0 the friction pyramid that circumscribes the exact cone, f_l
+    the force in the contact frame (f_n >= 0 is one more face when mu = 0, which the four
+    sides then do not imply): the first outer approximation of the rows with a sole."""
     F = [[1.0, 0.0, -mu], [-1.0, 0.0, -mu], [0.0, 1.0, -mu], [0.0, -1.0, -mu]]
     if mu == 0:
         F.append([0.0, 0.0, -1.0])
@@ -229,11 +239,38 @@ def point_generators(mu: float) -> np.ndarray:
     return np.array([[mu, mu, -mu, -mu], [mu, -mu, mu, -mu], [1.0, 1.0, 1.0, 1.0]])
 
 
-def generator_matrix(blocks, rotations) -> np.ndarray:
+def cone_rays(mu: float) -> np.ndarray:
+    """(3, 8) rays on the exact friction cone |f_t| <= mu f_n in the contact frame, every 45
+    degrees around the normal (the normal alone when mu = 0): an inscribed octagon."""
+    if mu == 0:
+        return np.array([[0.0], [0.0], [1.0]])
+    a = np.arange(8) * np.pi / 4
+    return np.stack([mu * np.cos(a), mu * np.sin(a), np.ones(8)])
+
+
+def surface_rays(mu: float, sole) -> np.ndarray:
+    """(6, 32) the wrenches (m_l, f_l) of :func:`cone_rays` at the sole's four corners:
+    forces inside their exact cones, spanning part of the sole's model (its CWC with the
+    net force in the exact cone)."""
+    x0, x1, y0, y1 = sole
+    rays = cone_rays(mu)
+    out = []
+    for px, py in ((x0, y0), (x1, y0), (x1, y1), (x0, y1)):
+        out.append(np.vstack([np.cross([px, py, 0.0], rays.T).T, rays]))
+    return np.hstack(out)
+
+
+def generator_matrix(blocks, rotations, *, exact: bool = False) -> np.ndarray:
     """(N, m, g) V with the cones = {V lam : lam >= 0} in {0}'s axes (a free contact's
-    columns: +-e_i), rotations (N, k, 3, 3) as :func:`face_matrix`."""
+    columns: +-e_i), rotations (N, k, 3, 3) as :func:`face_matrix`; with ``exact`` rays on
+    the exact cones instead of the pyramids' edges (:func:`cone_rays` for a point,
+    :func:`surface_rays` at a sole's corners)."""
     blocks, cols, m, R, local = _per_contact(
-        blocks, rotations, point_generators, surface_generators, np.hstack([np.eye(6), -np.eye(6)])
+        blocks,
+        rotations,
+        cone_rays if exact else point_generators,
+        surface_rays if exact else surface_generators,
+        np.hstack([np.eye(6), -np.eye(6)]),
     )
     N = R.shape[0]
     V = np.zeros((N, m, sum(L.shape[1] for L in local)))
@@ -348,21 +385,36 @@ def _chunk(A, b, blocks, cols, w, act, R, tol):
             ok[rows] = np.linalg.norm(b[rows], axis=1) == 0
             continue
         ci = np.concatenate([np.arange(cols[c].start, cols[c].stop) for c in on])
-        fi = np.concatenate([np.arange(faces[c].start, faces[c].stop) for c in on])
         d = 1 / np.sqrt(w[ci])
         every = len(on) == k
         Aw = A[rows] if every else A[rows][:, :, ci]
-        Gw = G[rows] if every else G[rows][:, fi][:, :, ci]
         if (d != 1).any():
-            Aw, Gw = Aw * d, Gw * d
+            Aw = Aw * d
         Rg = R[rows]
+        # The exact friction cones by their force columns in u: a point's force, a sole's
+        # net force.
+        cones, o = [], 0
+        for c in on:
+            if blocks[c].kind != "free":
+                f = o if blocks[c].kind == "point" else o + 3
+                cones.append(_Cone(np.arange(f, f + 3), Rg[:, c], blocks[c].mu, blocks[c].kind))
+            o += SIZES[blocks[c].kind]
+        if all(c.kind == "point" for c in cones) and all(np.ptp(d[c.cols]) == 0 for c in cones):
+            # the cones are the same in u (one weight per point contact)
+            u, ok[rows] = _points(Aw, b[rows], cones, tol)
+        else:
+            fi = np.concatenate([np.arange(faces[c].start, faces[c].stop) for c in on])
+            Gw = (G[rows] if every else G[rows][:, fi][:, :, ci]) * d
 
-        def spans(sub, Rg=Rg, on=on, d=d):
-            # the cones' generators of the rows sub, in the weighted variables u = x / d
-            V = generator_matrix([blocks[c] for c in on], Rg[sub][:, on])
-            return V / d[:, None]
+            def spans(sub, Rg=Rg, on=on, d=d):
+                # the cones' generators of the rows sub, in the weighted variables u = x / d
+                V = generator_matrix([blocks[c] for c in on], Rg[sub][:, on], exact=True)
+                return V / d[:, None]
 
-        u, ok[rows] = _rows(Aw, b[rows], Gw, spans, tol)
+            def rays(sub, Rg=Rg, on=on):
+                return _rays(blocks, on, Rg[sub])
+
+            u, ok[rows] = _rows(Aw, b[rows], Gw, spans, rays, cones, d, tol)
         if every:
             x[rows] = u * d
         else:
@@ -371,11 +423,24 @@ def _chunk(A, b, blocks, cols, w, act, R, tol):
     return x, ok
 
 
-def _rows(Aw, b, Gw, spans, tol):
-    """min ||u|| s.t. Aw u = b, Gw u <= 0 per row (the least residual where infeasible;
-    spans(rows) the cones' generators of those rows, (n, m, g))."""
-    n, _, m = Aw.shape
-    p = Gw.shape[1]
+class _Cone(NamedTuple):
+    """An exact friction cone of a pattern's rows: its force columns in u, the contact
+    frames (n, 3, 3) in {0}, mu, and the contact's kind."""
+
+    cols: np.ndarray
+    R: np.ndarray
+    mu: float
+    kind: str
+
+
+def _sub(cones, rows):
+    """The cones of the rows ``rows``."""
+    return [c._replace(R=c.R[rows]) for c in cones]
+
+
+def _minimum_norm(Aw, b):
+    """The minimum-norm solution u0 = Aw^T lam0 of Aw u = b per row: u0, lam0, the Gram
+    matrix (with its tiny Tikhonov term), its trace."""
     gram = Aw @ Aw.transpose(0, 2, 1)
     tr = np.trace(gram, axis1=1, axis2=2)
     # A tiny Tikhonov term keeps the solve defined when the contacts cannot produce some
@@ -384,31 +449,354 @@ def _rows(Aw, b, Gw, spans, tol):
     delta = 1e-13 * np.where(tr > 0, tr, 1.0)
     idx = np.arange(6)
     gram[:, idx, idx] += delta[:, None]
-    u = np.einsum("nji,nj->ni", Aw, np.linalg.solve(gram, b[:, :, None])[:, :, 0])
-    bnorm = np.linalg.norm(b, axis=1)
-    consistent = np.linalg.norm(np.einsum("nij,nj->ni", Aw, u) - b, axis=1) <= tol * bnorm
-    if p:
-        viol = np.einsum("npj,nj->np", Gw, u)
-        inside = viol.max(axis=1) <= tol * np.linalg.norm(u, axis=1)
+    lam = np.linalg.solve(gram, b[:, :, None])[:, :, 0]
+    return np.einsum("nji,nj->ni", Aw, lam), lam, gram, tr
+
+
+#: Newton steps of the dual: feasible rows (they take 3 to 8 on a quadruped's rows), each
+#: proximal step of the infeasible ones; and the proximal steps.
+NEWTON = 15
+PROX_NEWTON = 20
+PROX = 3
+
+
+def _points(Aw, b, cones, tol):
+    """min ||u|| s.t. Aw u = b, u in the exact cones (the least residual where
+    infeasible), for rows of point and free contacts: u0 where it is inside the cones,
+    else :func:`_dual`."""
+    n, _, m = Aw.shape
+    u, lam, _gram, tr = _minimum_norm(Aw, b)
+    bn = np.linalg.norm(b, axis=1)
+    ok = np.linalg.norm(np.einsum("nij,nj->ni", Aw, u) - b, axis=1) <= tol * bn
+    if not cones:  # free contacts only: the least squares, u0
+        return u, ok
+    gap, _cut = _cone_gap(u, cones, np.ones(m), np.arange(n), cuts=False)
+    todo = np.flatnonzero(gap.max(axis=1) > 0)
+    ok[todo] = False
+    if len(todo):
+        u[todo], ok[todo], _ = _dual(
+            Aw[todo], b[todo], lam[todo], _sub(cones, todo), 0.0, 0.1 * tol, NEWTON
+        )
+    rest = np.flatnonzero(~ok)
+    if len(rest):
+        # Proximal steps u_k+1 = argmin |Aw u - b|^2 + eps |u - u_k|^2 over the cones, eps
+        # = 1e-4 tr / m: each Newton solve is well conditioned, and the residual's error
+        # shrinks by about eps / (eps + sigma^2) per step, sigma^2 ~ tr / 6.
+        eps = 1e-4 * np.where(tr[rest] > 0, tr[rest], 1.0) / m
+        sub = _sub(cones, rest)
+        lr, ur = lam[rest], np.zeros((len(rest), m))
+        for _ in range(PROX):
+            ur, _conv, lr = _dual(Aw[rest], b[rest], lr, sub, eps, 1e-10, PROX_NEWTON, ur)
+        u[rest] = ur
+        r = np.linalg.norm(np.einsum("nij,nj->ni", Aw[rest], ur) - b[rest], axis=1)
+        ok[rest] = r <= tol * bn[rest]
+    return u, ok
+
+
+def _dual(Aw, b, lam, cones, eps, tol, maxit=50, center=None):
+    """Semismooth Newton on the dual of min ||u||^2/2 + ||Aw u - b||^2/(2 eps) (eps 0: s.t.
+    Aw u = b) over u in the exact cones (the other columns free), per row:
+
+        max_lam  D(lam) = lam.b - ||Pi(Aw^T lam)||^2/2 - eps ||lam||^2/2,   u = Pi(Aw^T lam),
+
+    Pi the projection onto the cones (closed form per second-order cone). D is concave with
+    a piecewise smooth gradient b - Aw u - eps lam and generalised Hessian -(Aw J Aw^T +
+    eps I), J the projection's Jacobian: a 6 x 6 Newton system per row, damped by a
+    backtracking line search on D (and, for eps 0, a Levenberg term that vanishes with the
+    gradient where J loses rank).
+
+    lam (n, 6) the start; eps (n,) or 0. Returns u (n, m) (in the cones by construction),
+    converged (n,) (||b - Aw u - eps lam|| <= tol ||b||) and lam.
+    """
+    n, _, m = Aw.shape
+    q = len(cones)
+    mu = np.array([c.mu for c in cones])
+    mu2 = 1 + mu * mu
+    free = np.ones(m, bool)
+    for c in cones:
+        free[c.cols] = False
+    free = np.flatnonzero(free)
+    # the base equations in the cones' local forces then the free columns: (n, 6, 3q + f)
+    Bt = np.concatenate([Aw[:, :, c.cols] @ c.R for c in cones] + [Aw[:, :, free]], axis=2)
+    nf = len(free)
+    eps = np.broadcast_to(np.asarray(eps, float), (n,))
+    if center is None:
+        c0 = np.zeros((n, Bt.shape[2]))
     else:
-        inside = np.ones(n, bool)
+        c0 = np.concatenate(
+            [np.einsum("nji,nj->ni", c.R, center[:, c.cols]) for c in cones] + [center[:, free]],
+            axis=1,
+        )
+    tr = np.einsum("nij,nij->n", Bt, Bt)
+    lev = 1e-12 * np.where(tr > 0, tr, 1.0)
+    bn = np.maximum(np.linalg.norm(b, axis=1), 1e-300)
+    i6 = np.arange(6)
+
+    def project(rows, lam):
+        """(z, |z_t|, s, inside, polar) of the cones' local forces z = B^T lam, and the
+        projection p (cones' local forces, then the free columns)."""
+        y = (lam[:, None, :] @ Bt[rows])[:, 0] + c0[rows]
+        z = y[:, : 3 * q].reshape(-1, q, 3)
+        t = np.hypot(z[..., 0], z[..., 1])
+        zn = z[..., 2]
+        inside = t <= mu * zn
+        polar = mu * t <= -zn
+        s = np.where(inside | polar, 0.0, (mu * t + zn) / mu2)
+        k = np.where(inside, 1.0, mu * s / np.where(t > 0, t, 1.0))
+        p = y.copy()
+        pz = p[:, : 3 * q].reshape(-1, q, 3)
+        pz[..., :2] *= k[..., None]
+        pz[..., 2] = np.where(inside, zn, s)
+        return z, t, s, inside, polar, p
+
+    def value(rows, lam, p):
+        """D and its gradient."""
+        Au = (Bt[rows] @ p[:, :, None])[:, :, 0]
+        e = eps[rows][:, None]
+        D = np.einsum("ni,ni->n", lam, b[rows] - e * lam / 2) - np.einsum("ni,ni->n", p, p) / 2
+        return D, b[rows] - Au - e * lam
+
+    lam = np.array(lam, dtype=float)
+    converged = np.zeros(n, bool)
+    live = np.arange(n)
+    z, t, s, inside, polar, p = project(live, lam)
+    D, grad = value(live, lam, p)
+    eye = np.eye(3)
+    for it in range(maxit + 1):
+        gn = np.linalg.norm(grad, axis=1)
+        done = gn <= tol * bn[live]
+        converged[live[done]] = True
+        if it == maxit or done.all():
+            break
+        if done.any():
+            keep = ~done
+            live, D, grad, gn = live[keep], D[keep], grad[keep], gn[keep]
+            z, t, s, inside, polar = z[keep], t[keep], s[keep], inside[keep], polar[keep]
+        # J = Y Y^T per cone: I inside, 0 in the polar cone, on the boundary
+        # a a^T / (1 + mu^2) + (mu s / |t|) e e^T, a = (mu th, 1) the boundary ray at the
+        # azimuth th, e = (-th_y, th_x, 0) around it
+        edge = ~inside & ~polar
+        tt = np.where(t > 0, t, 1.0)
+        th = z[..., :2] / tt[..., None]
+        ca = np.where(edge, 1 / np.sqrt(mu2), 0.0)
+        ce = np.sqrt(np.where(edge, mu * s / tt, 0.0))
+        Y = eye * inside[..., None, None]
+        Y[..., 0, 0] += mu * th[..., 0] * ca
+        Y[..., 1, 0] += mu * th[..., 1] * ca
+        Y[..., 2, 0] += ca
+        Y[..., 0, 1] -= th[..., 1] * ce
+        Y[..., 1, 1] += th[..., 0] * ce
+        Br = Bt[live]
+        nl = len(live)
+        BY = np.empty((nl, 6, 3 * q + nf))
+        BY[:, :, : 3 * q] = (
+            (Br[:, :, : 3 * q].reshape(nl, 6, q, 3).transpose(0, 2, 1, 3) @ Y)
+            .transpose(0, 2, 1, 3)
+            .reshape(nl, 6, 3 * q)
+        )
+        BY[:, :, 3 * q :] = Br[:, :, 3 * q :]
+        H = BY @ BY.transpose(0, 2, 1)
+        H[:, i6, i6] += np.where(eps[live] > 0, eps[live], lev[live] * (1 + 1e6 * gn / bn[live]))[
+            :, None
+        ]
+        step = np.linalg.solve(H, grad[:, :, None])[:, :, 0]
+        slope = np.einsum("ni,ni->n", grad, step)
+        alpha = np.ones(nl)
+        todo = np.arange(nl)
+        for _ls in range(30):
+            rows = live[todo]
+            cand = lam[rows] + alpha[todo, None] * step[todo]
+            cz, ct, cs, ci, cpo, cp = project(rows, cand)
+            cD, cg = value(rows, cand, cp)
+            # near the optimum D's increase is below its rounding: a step that halves the
+            # gradient is taken too
+            good = cD >= D[todo] + 1e-4 * alpha[todo] * slope[todo]
+            good |= np.einsum("ni,ni->n", cg, cg) <= 0.25 * gn[todo] ** 2
+            if good.all():
+                lam[rows] = cand
+                D[todo], grad[todo] = cD, cg
+                z[todo], t[todo], s[todo], inside[todo], polar[todo] = cz, ct, cs, ci, cpo
+                todo = todo[:0]
+                break
+            g = todo[good]
+            lam[live[g]] = cand[good]
+            D[g], grad[g] = cD[good], cg[good]
+            z[g], t[g], s[g], inside[g], polar[g] = (
+                cz[good],
+                ct[good],
+                cs[good],
+                ci[good],
+                cpo[good],
+            )
+            todo = todo[~good]
+            # the maximum of the parabola through D(0), D'(0) and D(alpha), within [0.1, 0.5]
+            at = alpha[todo]
+            curv = (cD[~good] - D[todo] - at * slope[todo]) / at**2
+            best = -slope[todo] / np.minimum(2 * curv, -1e-300)
+            alpha[todo] = np.clip(best, 0.1 * at, 0.5 * at)
+        if len(todo):  # stalled at rounding: these rows stop where they are
+            keep = np.setdiff1d(np.arange(nl), todo)
+            live, D, grad = live[keep], D[keep], grad[keep]
+            z, t, s, inside, polar = z[keep], t[keep], s[keep], inside[keep], polar[keep]
+            if not len(live):
+                break
+    *_, p = project(np.arange(n), lam)
+    u = np.zeros((n, m))
+    for j, c in enumerate(cones):
+        u[:, c.cols] = np.einsum("nij,nj->ni", c.R, p[:, 3 * j : 3 * j + 3])
+    u[:, free] = p[:, 3 * q :]
+    return u, converged, lam
+
+
+#: Outer-approximation rounds of the rows with a sole, and the exact cones' tolerance (of
+#: the row's |x|) before a point force is projected onto its cone.
+ROUNDS = 20
+CONE_TOL = 1e-11
+
+
+def _rows(Aw, b, Gw, spans, rays, cones, d, tol):
+    """min ||u|| s.t. Aw u = b, Gw u <= 0 and the exact cones per row (the least residual
+    where infeasible; spans(rows) the cones' generators of those rows, (n, m, g), on the
+    exact cones rays(rows), :func:`_rays`)."""
+    n, _, m = Aw.shape
+    u, _lam, gram, tr = _minimum_norm(Aw, b)
+    bn = np.linalg.norm(b, axis=1)
+    consistent = np.linalg.norm(np.einsum("nij,nj->ni", Aw, u) - b, axis=1) <= tol * bn
+    inside = _inside(u, Gw, cones, d, np.arange(n), tol)
     ok = consistent & inside
     todo = np.flatnonzero(consistent & ~inside)
     if len(todo):
         At = Aw[todo]
         PN = np.eye(m) - np.einsum("nji,njk->nik", At, np.linalg.solve(gram[todo], At))
-        E = -Gw[todo] @ PN
-        h = viol[todo]
-        t, feasible = _ldp(E, h)
-        un = u[todo] + np.einsum("nij,nj->ni", PN, t)
+        un, feasible = _refine(u[todo], PN, Gw[todo], cones, d, todo, tol)
+        un = _fit(un, cones, d, todo)
         good = feasible & _holds(Aw[todo], b[todo], Gw[todo], un, tol)
+        good &= _inside(un, Gw[todo], cones, d, todo, tol)
         u[todo[good]] = un[good]
         ok[todo[good]] = True
     rest = np.flatnonzero(~ok)
     if len(rest):
-        u[rest] = _least_residual(Aw[rest], b[rest], spans(rest), tr[rest])
+        ur = _least_residual(Aw[rest], b[rest], spans(rest), tr[rest], rays(rest), d)
+        u[rest] = _fit(ur, cones, d, rest)
         ok[rest] = _holds(Aw[rest], b[rest], Gw[rest], u[rest], tol)
+        ok[rest] &= _inside(u[rest], Gw[rest], cones, d, rest, tol)
     return u, ok
+
+
+def _inside(u, Gw, cones, d, sub, tol):
+    """The rows where u meets the faces and the exact cones to tol (of |u|, |x|)."""
+    good = np.ones(len(u), bool)
+    if Gw.shape[1]:
+        good = np.einsum("npj,nj->np", Gw, u).max(axis=1) <= tol * np.linalg.norm(u, axis=1)
+    if cones:
+        good &= _cone_gap(u, cones, d, sub, cuts=False)[0].max(axis=1) <= tol
+    return good
+
+
+def _cone_gap(u, cones, d, sub, cuts=True):
+    """(n, q) each exact cone's violation ||f_t|| - mu f_n over the row's ||x|| (x = d u),
+    and (n, q, m) the unit faces in u of the cones' tangent planes along the forces'
+    azimuths (the plane of the nearest boundary ray; f_n >= 0 where f_t = 0), or None
+    without ``cuts``."""
+    x = u * d
+    scale = np.maximum(np.linalg.norm(x, axis=1), 1e-300)
+    n, m = u.shape
+    gap = np.zeros((n, len(cones)))
+    cut = np.zeros((n, len(cones), m)) if cuts else None
+    for j, cone in enumerate(cones):
+        Rc = cone.R[sub]
+        f = np.einsum("nji,nj->ni", Rc, x[:, cone.cols])
+        ft = np.hypot(f[:, 0], f[:, 1])
+        gap[:, j] = (ft - cone.mu * f[:, 2]) / scale
+        if not cuts:
+            continue
+        side = ft > 0
+        inv = 1 / np.where(side, ft, 1.0)
+        nl = np.stack([f[:, 0] * inv, f[:, 1] * inv, np.where(side, -cone.mu, -1.0)], 1)
+        face = np.einsum("nij,nj->ni", Rc, nl) * d[cone.cols]
+        cut[:, j, cone.cols] = face / np.linalg.norm(face, axis=1, keepdims=True)
+    return gap, cut
+
+
+def _fit(u, cones, d, sub):
+    """u with each point force that leaves its exact cone projected onto it, and each
+    sole's net force that does its tangential part scaled onto it (the normal force kept),
+    in x = d u: the last rounding of the outer approximation."""
+    u = u.copy()
+    for cone in cones:
+        Rc = cone.R[sub]
+        f = np.einsum("nji,nj->ni", Rc, u[:, cone.cols] * d[cone.cols])
+        ft = np.hypot(f[:, 0], f[:, 1])
+        out = np.flatnonzero(ft > cone.mu * f[:, 2])
+        if not len(out):
+            continue
+        fo, to = f[out], ft[out]
+        if cone.kind == "point":
+            fn = np.maximum(cone.mu * to + fo[:, 2], 0.0) / (1 + cone.mu**2)
+        else:
+            fn = np.maximum(fo[:, 2], 0.0)
+        s = cone.mu * fn / to
+        fl = np.stack([fo[:, 0] * s, fo[:, 1] * s, fn], 1)
+        u[out[:, None], cone.cols] = np.einsum("nij,nj->ni", Rc[out], fl) / d[cone.cols]
+    return u
+
+
+def _refine(ub, P, G, cones, d, sub, tol):
+    """min ||t|| s.t. u = ub + P t meets the faces G u <= 0 and the exact cones, per row:
+    least-distance problems over the faces and the cones' tangent planes at the forces'
+    azimuths, each round adding the planes of the cones the last solution leaves and
+    starting from its active faces. u (n, m) and feasible (n,)."""
+    n = len(ub)
+    u = ub.copy()
+    feasible = np.ones(n, bool)
+    live = np.arange(n)
+    F, Pl, ul = G, P, ub
+    p0 = G.shape[1]
+    for r in range(ROUNDS + 1):
+        uw = u[live]
+        scale = np.linalg.norm(uw, axis=1)
+        fv = np.einsum("npj,nj->np", F, uw)
+        need = fv.max(axis=1, initial=-np.inf) > tol * scale
+        if cones:
+            gap, cut = _cone_gap(uw, cones, d, sub[live])
+            new = gap > CONE_TOL
+            need |= new.any(axis=1)
+        if r == ROUNDS or not need.any():
+            break
+        keep = np.flatnonzero(need)
+        live, F, Pl, ul, fv = live[keep], F[keep], Pl[keep], ul[keep], fv[keep]
+        uw, scale = uw[keep], scale[keep]
+        start = fv >= -1e-9 * scale[:, None]
+        if cones:
+            new, cut = new[keep], cut[keep]
+            # the cuts of earlier rounds that the solution no longer touches leave (the
+            # faces of the cones' own polyhedra stay)
+            tight = start[:, p0:]
+            if tight.shape[1]:
+                kk = max(int(tight.sum(axis=1).max()), 0)
+                order = np.argsort(~tight, axis=1, kind="stable")[:, :kk]
+                Fc = (
+                    np.take_along_axis(F[:, p0:], order[:, :, None], 1)
+                    * np.take_along_axis(tight, order, 1)[:, :, None]
+                )
+                F = np.concatenate([F[:, :p0], Fc], axis=1)
+                start = np.concatenate([start[:, :p0], np.take_along_axis(tight, order, 1)], axis=1)
+            cols = new.any(axis=0)
+            F = np.concatenate([F, cut[:, cols] * new[:, cols, None]], axis=1)
+            start = np.concatenate([start, new[:, cols]], axis=1)
+        if r == 0:
+            start = None
+        h = np.einsum("npj,nj->np", F, ul)
+        E = -F @ Pl
+        if start is None:
+            start = h > 1e-12
+        t, ok = _ldp(E, h, start=start)
+        u[live[ok]] = ul[ok] + np.einsum("nij,nj->ni", Pl[ok], t[ok])
+        feasible[live[~ok]] = False
+        live, F, Pl, ul = live[ok], F[ok], Pl[ok], ul[ok]
+        if not len(live):
+            break
+    return u, feasible
 
 
 def _holds(Aw, b, Gw, u, tol):
@@ -420,24 +808,99 @@ def _holds(Aw, b, Gw, u, tol):
     return good
 
 
-def _least_residual(Aw, b, V, tr):
+def _least_residual(Aw, b, V, tr, rays=(), d=None):
     """argmin ||Aw u - b||^2 + eps ||u||^2 over u = V lam, lam >= 0 (eps = 1e-8 tr / m):
-    a non-negative least squares problem in the generators' weights, so u is in the cones
-    exactly (a sum of their edges)."""
-    m = Aw.shape[2]
+    a non-negative least squares problem in the generators' weights, so u is in their cone
+    exactly. ``rays``: the exact cones V's columns are rays on (:class:`_Ray`, x = d u);
+    where the solution's gradient finds a better ray on one of them (at the azimuth of
+    -g_t), it joins V and the problem is solved again (column generation, the dual of the
+    feasible rows' cuts), up to ROUNDS times, until none improves by 1e-9 of |g|."""
+    n, _, m = Aw.shape
     eps = 1e-8 * np.where(tr > 0, tr, 1.0) / m
-    V = V / np.maximum(np.linalg.norm(V, axis=1, keepdims=True), 1e-300)
-    AV = Aw @ V
-    Q = AV.transpose(0, 2, 1) @ AV + eps[:, None, None] * (V.transpose(0, 2, 1) @ V)
-    c = np.einsum("nji,nj->ni", AV, b)
-    qs = np.maximum(np.einsum("nii->ni", Q).max(axis=1), 1e-300)
-    alpha = np.abs(c).max(axis=1) / qs
-    alpha = np.where(alpha > 0, alpha, 1.0)
-    lam = _nnls(Q / qs[:, None, None], c / (alpha * qs)[:, None], 4 * V.shape[2] + 10)
-    return np.einsum("nij,nj->ni", V, lam * alpha[:, None])
+    d = np.ones(m) if d is None else d
+    live = np.arange(n)
+    u = np.zeros((n, m))
+    for _ in range(ROUNDS + 1):
+        V = V / np.maximum(np.linalg.norm(V, axis=1, keepdims=True), 1e-300)
+        A_, b_ = Aw[live], b[live]
+        AV = A_ @ V
+        Q = AV.transpose(0, 2, 1) @ AV + eps[live, None, None] * (V.transpose(0, 2, 1) @ V)
+        c = np.einsum("nji,nj->ni", AV, b_)
+        qs = np.maximum(np.einsum("nii->ni", Q).max(axis=1), 1e-300)
+        alpha = np.abs(c).max(axis=1) / qs
+        alpha = np.where(alpha > 0, alpha, 1.0)
+        lam = _nnls(Q / qs[:, None, None], c / (alpha * qs)[:, None], 4 * V.shape[2] + 10)
+        uw = np.einsum("nij,nj->ni", V, lam * alpha[:, None])
+        u[live] = uw
+        if not rays:
+            break
+        g = np.einsum("nji,nj->ni", A_, np.einsum("nij,nj->ni", A_, uw) - b_)
+        g = (g + eps[live, None] * uw) / d  # the gradient in x
+        gsize = np.linalg.norm(g, axis=1)
+        new = np.zeros((len(live), len(rays), m))
+        need = np.zeros((len(live), len(rays)), bool)
+        for j, ray in enumerate(rays):
+            Rc = ray.R[live]
+            # a force f (contact frame) on the ray adds f.h to the objective's slope
+            h = np.einsum("nji,nj->ni", Rc, g[:, ray.cols[-3:]])
+            if ray.corner is not None:
+                gm = np.einsum("nji,nj->ni", Rc, g[:, ray.cols[:3]])
+                h += np.cross(gm, ray.corner)
+            ht = np.hypot(h[:, 0], h[:, 1])
+            need[:, j] = h[:, 2] - ray.mu * ht < -1e-9 * gsize
+            k = -ray.mu / np.where(ht > 0, ht, 1.0)
+            f = np.stack([h[:, 0] * k, h[:, 1] * k, np.ones(len(live))], 1)
+            new[:, j, ray.cols[-3:]] = np.einsum("nij,nj->ni", Rc, f)
+            if ray.corner is not None:
+                new[:, j, ray.cols[:3]] = np.einsum("nij,nj->ni", Rc, np.cross(ray.corner, f))
+        new /= d
+        more = need.any(axis=1)
+        if not more.any():
+            break
+        live, V, lam = live[more], V[more], lam[more]
+        # keep the generators in use (the others are not needed to reach this solution)
+        used = lam > 0
+        keep = max(int(used.sum(axis=1).max()), 1)
+        order = np.argsort(~used, axis=1, kind="stable")[:, :keep]
+        V = (
+            np.take_along_axis(V, order[:, None, :], 2)
+            * np.take_along_axis(used, order, 1)[:, None]
+        )
+        add = need[more].any(axis=0)
+        V = np.concatenate(
+            [V, (new[more][:, add] * need[more][:, add, None]).transpose(0, 2, 1)], 2
+        )
+    return u
 
 
-def _ldp(E, h, maxit=None):
+class _Ray(NamedTuple):
+    """An exact cone whose rays generate part of u: a point's force (cols its 3 columns,
+    corner None) or a sole's corner force (cols the sole's 6, corner its point (3,) in the
+    contact frame); R (n, 3, 3) the contact frames, mu."""
+
+    cols: np.ndarray
+    R: np.ndarray
+    mu: float
+    corner: np.ndarray | None
+
+
+def _rays(blocks, on, R):
+    """The :class:`_Ray` of the active contacts ``on`` (R (n, k, 3, 3)), by their columns
+    in u."""
+    out, o = [], 0
+    for c in on:
+        bl = blocks[c]
+        if bl.kind == "point":
+            out.append(_Ray(np.arange(o, o + 3), R[:, c], bl.mu, None))
+        elif bl.kind == "surface":
+            x0, x1, y0, y1 = bl.sole
+            for px, py in ((x0, y0), (x1, y0), (x1, y1), (x0, y1)):
+                out.append(_Ray(np.arange(o, o + 6), R[:, c], bl.mu, np.array([px, py, 0.0])))
+        o += SIZES[bl.kind]
+    return out
+
+
+def _ldp(E, h, maxit=None, start=None):
     """min ||t|| s.t. E t >= h per row (E (n, p, r), h (n, p)): t (n, r) and feasible (n,).
 
     Lawson and Hanson's reduction: the non-negative least squares problem
@@ -456,7 +919,8 @@ def _ldp(E, h, maxit=None):
     hs = np.where(hs > 0, hs, 1.0)  # the largest violation: 1
     h = h / hs[:, None]
     Q = E @ E.transpose(0, 2, 1) + h[:, :, None] * h[:, None, :]
-    v = _nnls(Q, h, maxit or 4 * p + 10, start=h > 1e-12)
+    first = h > 1e-12 if start is None else start & ~zero
+    v = _nnls(Q, h, maxit or 4 * p + 10, start=first)
     Ev = np.einsum("npr,np->nr", E, v)
     denom = 1 - np.einsum("np,np->n", h, v)
     rnorm = np.sqrt(np.maximum(np.einsum("nr,nr->n", Ev, Ev) + denom**2, 0))
