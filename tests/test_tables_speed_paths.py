@@ -369,3 +369,31 @@ def test_simulations_the_job_refuses(taken):
     assert "diverged" in _same_failure(rnea.simulate_table, model, wild, q0)
     assert "q0" in _same_failure(rnea.simulate_table, model, sim, np.zeros(5))
     assert taken.count(True) == 1  # time_unit="ms"
+
+
+def test_joint_terms_column_by_column_are_inverse_dynamics_bits(taken):
+    """Armature, viscous, Coulomb both ways and an offset on every joint, velocities through
+    zero and over many magnitudes: the torques table is inverse_dynamics' bits."""
+    d = rnea.load_robot("ur5").to_dict()
+    rng = np.random.default_rng(8)
+    for link in d["links"]:
+        link.update(
+            armature=float(rng.uniform(0.01, 0.2)), viscous=float(rng.uniform(0.1, 2)),
+            coulomb_pos=float(rng.uniform(0.1, 3)), coulomb_neg=float(rng.uniform(0.1, 3)),
+            coulomb_velocity=float(rng.uniform(0.01, 0.1)), offset=float(rng.normal()),
+        )  # fmt: skip
+    model = rnea.from_dict(d, "ur5-friction")
+    for N in (1, 13, 777):
+        cols = trajectory(model, N, seed=N)
+        for j in range(6):
+            scale = 10 ** rng.uniform(-5, 0, N) * rng.choice([-1.0, 1.0], N)
+            cols[f"qd{j + 1}"] = cols[f"qd{j + 1}"] * scale
+        q, qd, qdd = (
+            np.column_stack([cols[f"{g}{j + 1}"] for j in range(6)]) for g in ("q", "qd", "qdd")
+        )
+        tau = rnea.inverse_dynamics(model, q, qd, qdd)
+        for table in (frame(cols), pa.table(cols)):
+            out = rnea.torques(model, table)
+            got = np.column_stack([values(out, f"tau{j + 1}") for j in range(6)])
+            np.testing.assert_array_equal(got, tau)
+    assert taken == [True] * 6

@@ -405,7 +405,7 @@ def _kernel_columns(command, model, it, segments, out, extra, f, threads, gravit
     (width, N)): inverse dynamics for torques, gravity, bias and tip-forces (zeros for the
     rates a command has none of), M for mass_matrix; (peak, bad) of the columns, q first
     (then qd where the command reads it)."""
-    from ..kernel import core, dynamics
+    from ..kernel import core
     from .table import base_groups
 
     n, floating = model.n, model.floating and command == "torques"
@@ -442,13 +442,29 @@ def _kernel_columns(command, model, it, segments, out, extra, f, threads, gravit
         inputs += [cols[c] for c in extra]
         core.newton_euler_columns(model, rows, inputs, vdot0, g, view, peak, bad, threads)
         if command == "torques" and model.has_joint_terms:
-            # The motor side of each joint, as inverse_dynamics adds it.
-            qd_rows, qdd_rows = np.column_stack(qd), np.column_stack(qdd)
-            joint = dynamics.joint_friction(model, qd_rows)
-            if model.armature.any():
-                joint = model.armature * qdd_rows + joint
-            view[:, model.nv - n :] += joint
+            _joint_terms(model, qd, qdd, out[model.nv - n :, start:stop])
     return peak, bad
+
+
+def _joint_terms(model, qd, qdd, tau):
+    """The motor side of each joint added to its torque column, tau[j] (rows,) += armature
+    qdd_j + viscous qd_j + Coulomb + offset: column by column (qd, qdd lists of (rows,)
+    columns), each entry the operations of :func:`rnea.inverse_dynamics` in its order (the
+    same terms left out: those zero on every joint), so the same bits."""
+    coulomb = bool(np.any(model.coulomb_pos) or np.any(model.coulomb_neg))
+    offset, armature = bool(np.any(model.offset)), bool(model.armature.any())
+    for j in range(model.n):
+        f = model.viscous[j] * qd[j]
+        if coulomb:
+            x = qd[j]
+            f = f + np.where(x >= 0.0, model.coulomb_pos[j], model.coulomb_neg[j]) * np.tanh(
+                x / model.coulomb_velocity[j]
+            )
+        if offset:
+            f = f + model.offset[j]
+        if armature:
+            f = model.armature[j] * qdd[j] + f
+        tau[j] += f
 
 
 def _forward_columns(command, model, it, segments, out, extra, f, threads, gravity):
@@ -481,6 +497,19 @@ def _forward_columns(command, model, it, segments, out, extra, f, threads, gravi
     return peak, bad
 
 
+#: Rows a gather runs on one thread below (a thread costs more than the copy of fewer).
+GATHER_ROWS = 1 << 16
+
+
+def _gather(columns, out, peak, bad, threads: int):
+    """out (rows, k) = the k ``columns`` side by side, scanned into ``peak`` and ``bad``
+    (:func:`rnea.kernel.core.gather_columns`)."""
+    from ..kernel import core
+
+    rows = out.shape[0]
+    core.gather_columns(rows, columns, out, peak, bad, threads if rows >= GATHER_ROWS else 1)
+
+
 def _kinematics_header(model, options, frames, reference="local", **what) -> tuple:
     """(the kinematics job's keywords, its output columns), checked as the job checks them
     (anything it would refuse raises)."""
@@ -499,7 +528,6 @@ def _kinematics_header(model, options, frames, reference="local", **what) -> tup
 def _kinematics_columns(model, it, segments, out, extra, threads, **kinematics):
     """The kinematics job's blocks on the rows the core gathers from the columns (and checks
     in that pass), into ``out`` (columns, N); (peak, bad) of q, qd, qdd and ``extra``."""
-    from ..kernel import core
     from .kinematics import BLOCK_ENTRIES, _block
 
     n, N = model.n, out.shape[1]
@@ -509,15 +537,14 @@ def _kinematics_columns(model, it, segments, out, extra, threads, **kinematics):
     rest = np.empty((N, len(extra)))
     for start, stop, cols in segments:
         for k, (g, rows) in enumerate(groups.items()):
-            core.gather_columns(
-                stop - start, [cols[c] for c in it.names[g]], rows[start:stop],
+            _gather(
+                [cols[c] for c in it.names[g]], rows[start:stop],
                 peak[k * n : (k + 1) * n], bad[k * n : (k + 1) * n], threads,
             )  # fmt: skip
         if extra:
-            core.gather_columns(
-                stop - start, [cols[c] for c in extra], rest[start:stop], peak[3 * n :],
-                bad[3 * n :], threads,
-            )  # fmt: skip
+            _gather(
+                [cols[c] for c in extra], rest[start:stop], peak[3 * n :], bad[3 * n :], threads
+            )
     if bad.any():
         return peak, bad
     frames, jacobian = kinematics["frames"], kinematics.get("jacobian", False)
@@ -556,7 +583,7 @@ def _simulate_direct(model, table, options, q0, qd0=None, dt=None, ftip=None, ba
     None where the job is to run: a floating base, mimic or ball joints, loads, a range,
     ``every`` or degrees, and any table or argument it would refuse (it then says why)."""
     from ..io.reader import PARQUET_BATCH_ROWS
-    from ..kernel import core, dynamics
+    from ..kernel import dynamics
     from ..kernel import terms as derived
     from .commands import _check_seconds, _check_time, _checked_vector, _joint_header
     from .table import InputTable, Rows, check_ftip, output_header
@@ -607,9 +634,7 @@ def _simulate_direct(model, table, options, q0, qd0=None, dt=None, ftip=None, ba
         cuts += range(start, stop, PARQUET_BATCH_ROWS)
         for g, v in groups.items():
             peak, seen = np.zeros(len(v)), np.zeros(len(v), dtype=np.int64)
-            core.gather_columns(
-                stop - start, [cols[c] for c in v], rows[g][start:stop], peak, seen, threads
-            )
+            _gather([cols[c] for c in v], rows[g][start:stop], peak, seen, threads)
             bad += seen.sum()
     if bad.any():
         return None
