@@ -37,8 +37,11 @@ GZIP_LEVEL = 1
 TEXT_BUFFER_BYTES = 4 << 20
 
 
-#: Numbers (rows x columns) a file output collects before it formats them: 32 MB of floats.
-WRITE_BATCH_VALUES = 1 << 22
+#: Numbers (rows x columns) a file output collects before it writes them: 8 MB of floats,
+#: a Parquet row group (150k rows of t and 6 torques). Larger, the last batch (written
+#: after the last chunk is computed, by nothing overlapped) would cost more than the fixed
+#: cost per call of pyarrow's writer saves.
+WRITE_BATCH_VALUES = 1 << 20
 #: The same for CSV (the codec's formatter), whose calls cost next to nothing: a batch is
 #: then formatted while the next ones are computed, from the first chunks on.
 TEXT_BATCH_VALUES = 1 << 18
