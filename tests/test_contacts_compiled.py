@@ -124,6 +124,17 @@ def test_one_row_no_rows_and_threads(quadruped):
         assert np.array_equal(x, y), name  # rows are independent: the same bits
 
 
+def test_contacts_on_the_base_alone(quadruped):
+    """No contact on a moving link: the core runs on the robot's own model, the points'
+    speeds from the frames' twists."""
+    rng = np.random.default_rng(7)
+    N = 400
+    q, qd, qdd, base = _rows(quadruped, N, rng)
+    contacts = ["c=base:0.1,0,-0.1", Contact("p", "base", (-0.1, 0.05, -0.1), kind="point")]
+    got = _agree(quadruped, q, qd, qdd, base=base, contacts=contacts, height=0.0, speed=2.0)
+    assert 0.05 < got.active.mean() < 0.95
+
+
 @pytest.mark.parametrize("seed", [3, 11])
 def test_random_chains(tmp_path, seed):
     kinds = ("revolute", "prismatic", "helical", "revolute", "prismatic")
