@@ -12,8 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
-from random_chains import random_chain
+from test_contacts_direct import floating_chain
 
 import rnea
 from rnea.kernel.contacts import Contact
@@ -137,13 +136,7 @@ def test_contacts_on_the_base_alone(quadruped):
 
 @pytest.mark.parametrize("seed", [3, 11])
 def test_random_chains(tmp_path, seed):
-    kinds = ("revolute", "prismatic", "helical", "revolute", "prismatic")
-    d = random_chain(seed, len(kinds), kinds).to_dict()
-    d["base"] = "floating"
-    d["base_link"] = {"mass": 3.0, "com": [0.01, -0.02, 0.03], "inertia": [0.1, 0.12, 0.09]}
-    path = tmp_path / "chain.yaml"
-    path.write_text(yaml.safe_dump(d))
-    model = rnea.load_robot(str(path))
+    model = floating_chain(tmp_path, seed)
     rng = np.random.default_rng(seed)
     N = 300
     q, qd, qdd, base = _rows(model, N, rng)

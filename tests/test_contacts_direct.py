@@ -27,14 +27,19 @@ def _rows(model, N, rng):
     return *(rng.uniform(-1, 1, (N, model.n)) for _ in range(3)), base
 
 
-@pytest.mark.parametrize("seed", [3, 11])
-def test_torques_are_those_of_the_wrenches_as_loads(tmp_path, seed):
+def floating_chain(tmp_path, seed):
+    """A random chain of :data:`KINDS` joints on a floating base with mass."""
     d = random_chain(seed, len(KINDS), KINDS).to_dict()
     d["base"] = "floating"
     d["base_link"] = {"mass": 3.0, "com": [0.01, -0.02, 0.03], "inertia": [0.1, 0.12, 0.09]}
     path = tmp_path / "chain.yaml"
     path.write_text(yaml.safe_dump(d))
-    model = rnea.load_robot(str(path))
+    return rnea.load_robot(str(path))
+
+
+@pytest.mark.parametrize("seed", [3, 11])
+def test_torques_are_those_of_the_wrenches_as_loads(tmp_path, seed):
+    model = floating_chain(tmp_path, seed)
     rng = np.random.default_rng(seed)
     N = 40
     q, qd, qdd, base = _rows(model, N, rng)
