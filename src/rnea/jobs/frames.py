@@ -368,7 +368,11 @@ def _direct(command: str, model: Model, table, *, options, ftip=None, **kinemati
         return None
     n = model.n
     nv = model.nv
-    head = 1 if it.time_name else 0
+    kind = _kind(table)
+    # An Arrow table's time column, immutable, is the output's too (no copy); a pandas
+    # one is copied (the frames must not share memory), as are time columns in pieces.
+    shared = it.time_name is not None and kind != "pandas" and len(segments) == 1
+    head = 1 if it.time_name and not shared else 0
     width = {"mass_matrix": nv * nv, "kinematics": len(header) if command == "kinematics" else 0}
     block = np.empty((head + width.get(command, nv), N))  # the output's columns, t first
     used = [c for g in ("q", *rates, "ftip", *bases) for c in it.names.get(g, ())]
@@ -385,9 +389,10 @@ def _direct(command: str, model: Model, table, *, options, ftip=None, **kinemati
     if head:
         for start, stop, cols in segments:
             block[0, start:stop] = cols[it.time_name]
+    time = segments[0][2][it.time_name] if shared else None
     if command == "kinematics":  # its columns are named as the command names them
         header = output_header(model, header, "-", None, it.time_name)
-        return _from_block(block, header, _kind(table), table)
+        return _from_block(block, header, kind, table, time)
     if command == "mass_matrix":
         from .commands import mass_matrix_header
 
@@ -397,7 +402,7 @@ def _direct(command: str, model: Model, table, *, options, ftip=None, **kinemati
 
         header = list(BASE_OUTPUT[: nv - n]) + output_columns(model, prefix)
     header = output_header(model, header, "-", options, it.time_name)
-    return _from_block(block, header, _kind(table), table)
+    return _from_block(block, header, kind, table, time)
 
 
 def _kernel_columns(command, model, it, segments, out, extra, f, threads, gravity):
@@ -705,16 +710,18 @@ def _plain(model, it, segments, peak, rates: bool, floating: bool) -> bool:
     return True
 
 
-def _from_block(block, header, kind: str, table):
+def _from_block(block, header, kind: str, table, time=None):
     """A (columns, rows) block as a table of ``kind`` with ``header``, each row of the
-    block a column (no copy); a pandas table keeps the input's index."""
+    block a column (no copy); ``time`` (rows,) the first column when given (an Arrow
+    table's own, shared); a pandas table keeps the input's index."""
     if kind == "pandas":
         import pandas as pd
 
         return pd.DataFrame(block.T, columns=header, index=table.index, copy=False)
     import pyarrow as pa
 
-    out = pa.table(dict(zip(header, block)))
+    columns = ([] if time is None else [time]) + list(block)
+    out = pa.table(dict(zip(header, columns)))
     return _back(out, kind, None)
 
 
