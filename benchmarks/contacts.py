@@ -48,7 +48,7 @@ def _write(path, q, qd, qdd, base):
     pc.write_csv(pa.table(dict(zip(names, data.T))), str(path))
 
 
-def bench_contacts(rep, N=200_000, threads=None, rounds=5):
+def bench_contacts(rep, N=200_000, threads=None, rounds=6):
     if isinstance(threads, (list, tuple)):  # run.py's thread counts: the largest
         threads = max(threads)
     section(f"contacts: contact wrenches beside torques with the base residual, {N:,} rows")
@@ -78,7 +78,7 @@ def bench_contacts(rep, N=200_000, threads=None, rounds=5):
         _write(log, q, qd, qdd, base)
         # CSV out: the contacts' 13 or 19 more columns are formatted and written too;
         # Parquet out leaves the solve's own share. The runs with and without contacts
-        # take turns, round after round (best of each): they see the same machine.
+        # take turns, round after round (best of each of six): they see the same machine.
         for out, what in (("csv", "CSV in and out"), ("parquet", "CSV in, Parquet out")):
             runs = {None: ["torques", ROBOT, "--floating", log, "-o", d / f"plain.{out}"]}
             for name, contacts in CASES.items():
