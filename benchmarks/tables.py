@@ -10,20 +10,24 @@ example-robot-data is installed).
 
 The tables are built once, as a user's are (a DataFrame from one 2-D array, polars and
 pyarrow from the columns); the array calls get the prepared (N, n) arrays. Each pair is
-timed interleaved, best of ``ROUNDS``, in this one process.
+timed interleaved, best of ``ROUNDS``, in this one process; the ratio is of CPU time (the
+process's, every thread's), the wall-time ratio beside it (on a shared machine the wall
+time also counts the waits for a core another process holds).
 """
 
 from __future__ import annotations
+
+import time
 
 import numpy as np
 
 import rnea
 from rnea.trajectory import sine_trajectory
 
-from .common import best_interleaved, have, section
+from .common import have, section
 
 TARGET = 1.2
-ROUNDS = 9
+ROUNDS = 15
 FTIP = np.array([0.5, -0.3, 0.2, 3.0, -2.0, 5.0])
 
 
@@ -107,13 +111,29 @@ def pairs(model, a: dict, frame: str) -> dict:
     }
 
 
-def _row(rep, name, kind, k, N, secs, ref):
-    ratio = secs / ref
+def best_both(fns: dict, repeat: int) -> dict:
+    """{name: (shortest wall time, least CPU time of the process)} (s) over ``repeat``
+    rounds calling each of ``fns`` once per round, in turn. The CPU time (every thread's,
+    user and system) leaves out the time the process waits for a core another process
+    holds, which on a shared machine moves the wall time by tens of percent."""
+    wall = {k: [] for k in fns}
+    cpu = {k: [] for k in fns}
+    for _ in range(repeat):
+        for k, fn in fns.items():
+            t, c = time.perf_counter(), time.process_time()
+            fn()
+            cpu[k].append(time.process_time() - c)
+            wall[k].append(time.perf_counter() - t)
+    return {k: (min(wall[k]), min(cpu[k])) for k in fns}
+
+
+def _row(rep, name, kind, k, N, got, ref):
+    ratio = got[1] / ref[1]
     rep.add(
         f"{name} on a {kind} table vs its array function, {N:,} rows, {k} thread(s)",
-        f"{secs / N * 1e9:.0f} ns/row",
-        f"{ref / N * 1e9:.0f} ns/row",
-        f"{ratio:.2f}x",
+        f"{got[1] / N * 1e9:.0f} ns/row CPU ({got[0] / N * 1e9:.0f} wall)",
+        f"{ref[1] / N * 1e9:.0f} ns/row CPU ({ref[0] / N * 1e9:.0f} wall)",
+        f"{ratio:.2f}x (wall {got[0] / ref[0]:.2f}x)",
         f"<= {TARGET}x",
         ratio <= TARGET,
     )
@@ -126,9 +146,9 @@ def _bench(rep, name, array, table, tables, N, thread_counts):
         for kind, t in tables.items():
             table(t, k)
             fns[kind] = lambda t=t, k=k: table(t, k)
-        secs = best_interleaved(fns, ROUNDS)
+        got = best_both(fns, ROUNDS)
         for kind in tables:
-            _row(rep, name, kind, k, N, secs[kind], secs["array"])
+            _row(rep, name, kind, k, N, got[kind], got["array"])
 
 
 def bench_tables(rep, N: int, thread_counts):
@@ -154,7 +174,7 @@ def bench_tables(rep, N: int, thread_counts):
         K,
         [1],
     )
-    _bench_humanoid(rep, max(N // 2, 1000), thread_counts)
+    _bench_humanoid(rep, max(N // 5, 1000), thread_counts)
 
 
 def _bench_humanoid(rep, N: int, thread_counts):
