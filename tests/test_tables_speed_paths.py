@@ -397,3 +397,28 @@ def test_joint_terms_column_by_column_are_inverse_dynamics_bits(taken):
             got = np.column_stack([values(out, f"tau{j + 1}") for j in range(6)])
             np.testing.assert_array_equal(got, tau)
     assert taken == [True] * 6
+
+
+def test_every_instruction_set_reads_the_columns_alike(taken):
+    """The column drivers (staging, scan, stores) give the same bits on every instruction
+    set the CPU runs, and the job's."""
+    from rnea.kernel import _core
+
+    model = rnea.load_robot("panda")
+    cols = trajectory(model, 203)
+    df = frame(cols)
+    ref = {
+        name: by_job(fn, model, df, **kw) for name, (fn, kw) in CALLS.items() if "kin" not in name
+    }
+    chosen = _core.isa()
+    try:
+        for isa in _core.isas():
+            assert _core._use_isa(isa)
+            for name, out in ref.items():
+                fn, kw = CALLS[name]
+                kw = {k: v for k, v in kw.items() if k != "frames"}
+                assert_same(fn(model, df, **kw), out)
+    finally:
+        _core._use_isa(chosen)
+    assert all(taken)
+    assert "threads" in _same_failure(rnea.torques, model, df, threads=0)
