@@ -221,8 +221,8 @@ def prepare(plan: ContactSetup, model: Model, table, *, dump_dir=None, mimic_tor
 
 
 def rows(plan: ContactSetup, model: Model, table, rows, ftip, fext, base, threads) -> np.ndarray:
-    """The output block of one chunk: base residual (6), the contacts' columns, tau, the
-    remaining residual (6) and contact_ok."""
+    """The output block (N, columns) of one chunk: base residual (6), the contacts' columns,
+    tau, the remaining residual (6) and contact_ok."""
     q, qd, qdd = rows["q"], rows["qd"], rows["qdd"]
     N = q.shape[0]
     active = None
@@ -255,7 +255,14 @@ def rows(plan: ContactSetup, model: Model, table, rows, ftip, fext, base, thread
     if failed.size and plan.failed == 0:
         plan.first_failed = f"row {rows.file_row(int(failed[0])) + 1}"
     plan.failed += int(failed.size)
-    return np.column_stack(parts)
+    # Column-major (rows x columns, each column contiguous): the writer takes the columns
+    # as they lie, and joins those of several chunks by plain copies.
+    block = np.empty((sum(p.shape[1] for p in parts), N))
+    o = 0
+    for p in parts:
+        block[o : o + p.shape[1]] = p.T
+        o += p.shape[1]
+    return block.T
 
 
 def notes(plan: ContactSetup) -> list:
