@@ -422,3 +422,45 @@ def test_every_instruction_set_reads_the_columns_alike(taken):
         _core._use_isa(chosen)
     assert all(taken)
     assert "threads" in _same_failure(rnea.torques, model, df, threads=0)
+
+
+def test_tip_wrench_columns(taken):
+    """ftip_mx..ftip_fz columns: the tip wrench of each row where a command reads it, and
+    checked where it only reads them (gravity, mass-matrix): the job's bits and errors."""
+    model = rnea.load_robot("ur5")
+    cols = trajectory(model, 300)
+    rng = np.random.default_rng(5)
+    for c in ("mx", "my", "mz", "fx", "fy", "fz"):
+        cols[f"ftip_{c}"] = rng.normal(size=300)
+    for table in (frame(cols), pa.table(cols)):
+        for name in ("torques", "tip_forces", "forward", "gravity", "mass_matrix"):
+            fn, kw = CALLS[name]
+            assert_same(fn(model, table, **kw), by_job(fn, model, table, **kw))
+    assert taken == [True] * 10
+    q, qd, qdd = (
+        np.column_stack([cols[f"{g}{j + 1}"] for j in range(6)]) for g in ("q", "qd", "qdd")
+    )
+    ftip = np.column_stack([cols[f"ftip_{c}"] for c in ("mx", "my", "mz", "fx", "fy", "fz")])
+    out = rnea.torques(model, frame(cols))
+    np.testing.assert_array_equal(
+        out.to_numpy()[:, 1:], rnea.inverse_dynamics(model, q, qd, qdd, ftip)
+    )
+    bad = frame(cols)
+    bad.loc[bad.index[4], "ftip_fz"] = np.inf
+    assert "ftip_fz" in _same_failure(rnea.gravity_table, model, bad)
+
+
+def test_keywords_a_command_does_not_take_are_the_jobs_errors(taken):
+    model = rnea.load_robot("ur5")
+    df = frame(trajectory(model, 50))
+    for fn, kw in (
+        (rnea.gravity_table, {"ftip": FTIP}),
+        (rnea.mass_matrix_table, {"frames": ["base"]}),
+        (rnea.bias_table, {"no_such_option": 1}),
+    ):
+        with pytest.raises(TypeError) as direct:
+            fn(model, df, **kw)
+        with pytest.raises(TypeError) as job:
+            by_job(fn, model, df, **kw)
+        assert str(direct.value) == str(job.value)
+    assert not any(taken)

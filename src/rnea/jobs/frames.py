@@ -198,7 +198,7 @@ def _run(
         raise RneaError(
             f"expected a robot model (rnea.load_robot(...)) first, got {type(model).__name__}"
         )
-    if direct is not None:
+    if direct is not None and not set(kwargs) - _ACCEPTS[direct]:
         try:
             given = TableOptions(
                 degrees=degrees, time_unit=time_unit, start=start, end=end, every=every,
@@ -301,6 +301,23 @@ _DIRECT = {
 }
 
 
+#: The keywords each job of :data:`_DIRECT` takes (a call with any other goes to the job,
+#: which refuses it); those of :data:`_DIRECT_KEYWORDS` are handed to :func:`_direct`.
+_COMMON = {"allow_nonfinite", "ignore_extra", "threads"}
+_ACCEPTS = {
+    "torques": _COMMON
+    | {"ftip", "loads", "external_loads", "contacts", "derive", "base_velocity"}
+    | {"mimic_torques", "progress"},
+    "gravity": _COMMON,
+    "bias": _COMMON,
+    "mass_matrix": _COMMON,
+    "tip_forces": _COMMON | {"ftip", "loads"},
+    "forward": _COMMON | {"ftip", "loads"},
+    "kinematics": _COMMON
+    | {"frames", "reference", "jacobian", "com", "momentum", "base_velocity", "progress"},
+    "simulate": {"q0", "qd0", "dt", "ftip", "loads", "base0", "twist0", "ignore_extra"}
+    | {"check_unit", "unit_names"},
+}
 #: The keywords of a table function :func:`_direct` takes (the others only as options).
 _DIRECT_KEYWORDS = (
     *("ftip", "frames", "reference", "jacobian", "com", "momentum"),
@@ -375,7 +392,12 @@ def _direct(command: str, model: Model, table, *, options, ftip=None, **kinemati
     head = 1 if it.time_name and not shared else 0
     width = {"mass_matrix": nv * nv, "kinematics": len(header) if command == "kinematics" else 0}
     block = np.empty((head + width.get(command, nv), N))  # the output's columns, t first
-    used = [c for g in ("q", *rates, "ftip", *bases) for c in it.names.get(g, ())]
+    reads_tip = command in ("torques", "tip_forces", "forward")
+    used = [
+        c
+        for g in ("q", *rates, *(("ftip",) if reads_tip else ()), *bases)
+        for c in it.names.get(g, ())
+    ]
     extra = [c for c in wanted if c not in set(used)]
     if command == "kinematics":
         peak, bad = _kinematics_columns(
@@ -436,9 +458,11 @@ def _kernel_columns(command, model, it, segments, out, extra, f, threads, gravit
                 rows, inputs, model.armature, view, peak, bad, threads
             )
             continue
-        tip = group("ftip", 6)
-        if "ftip" not in it.names and f is not None:
-            tip = [np.broadcast_to(f[e : e + 1], (rows,)) for e in range(6)]
+        tip = [zero] * 6  # gravity and bias read no tip wrench (its columns only checked)
+        if command in ("torques", "tip_forces"):
+            tip = group("ftip", 6)
+            if "ftip" not in it.names and f is not None:
+                tip = [np.broadcast_to(f[e : e + 1], (rows,)) for e in range(6)]
         qd = group("qd") if command in ("torques", "bias") else [zero] * n
         qdd = group("qdd") if command == "torques" else [zero] * n
         inputs = group("q") + qd + qdd + tip
