@@ -1,13 +1,16 @@
 """The contact QP target (issue: "point feet on a quadruped, four in stance: at least
 200 000 rows/s on these 2 cores, a QP per row"): rnea.kernel.contact_qp.solve on a batch of
-quadruped stance rows, beside per-row QP libraries on a sample of the same rows (Clarabel,
-quadprog, DAQP, ProxSuite's dense batched solve_in_parallel; each skipped with a note when
-not installed), and the share of rows whose minimum-norm solution already lies in the cones.
+quadruped stance rows with the exact friction cones, beside per-row libraries on a sample of
+the same rows (Clarabel on the same SOCP; quadprog, DAQP and ProxSuite's dense batched
+solve_in_parallel on the QP of the four-sided pyramid that circumscribes the cones, which
+is all a QP solver can take; each skipped with a note when not installed), the share of rows
+whose minimum-norm solution already lies in the cones and the largest cone violation of the
+returned forces.
 
 The rows: four feet near the corners of a 0.6 m x 0.4 m stance 0.45 m under the base, each
 foot's normal tilted up to ~10 degrees from {0}'s z, the base tilted likewise; b = A x_true
 with x_true forces inside the exact friction cones (mu 0.7, normal forces 0..150 N), and a
-tenth of the rows with b moved off by a 20 N / 20 N m disturbance (mostly infeasible).
+tenth of the rows with b moved off by a 20 N / 20 N m disturbance (some infeasible).
 """
 
 from __future__ import annotations
@@ -89,32 +92,42 @@ def bench_contacts_qp(rep, N, thread_counts, sample=2000):
     minnorm = np.einsum(
         "nji,nj->ni", A, np.linalg.solve(A @ A.transpose(0, 2, 1), b[..., None])[..., 0]
     )
-    inside = (np.einsum("npj,nj->np", G, minnorm) <= 0).all(axis=1)
     rep.note(
-        f"contact QP rows: {inside.mean():.0%} minimum-norm inside the cones, "
-        f"{res.ok.mean():.0%} feasible"
+        f"contact QP rows: {(cone_gap(minnorm, R) <= 0).all(axis=1).mean():.0%} minimum-norm "
+        f"inside the exact cones, {res.ok.mean():.0%} feasible; the returned forces' largest "
+        f"(|f_t| - mu f_n) / |f|: {cone_gap(res.x, R).max():.1e} (the pyramid allows "
+        f"{(np.sqrt(2) - 1) * MU / np.sqrt(1 + 2 * MU**2):.3f})"
     )
     S = slice(0, min(sample, N))
     for name, fn in _references().items():
-        t = best(lambda fn=fn: fn(A[S], b[S], G[S]), 1)
+        t = best(lambda fn=fn: fn(A[S], b[S], G[S], R[S]), 1)
         rep.add(f"contact QP per row by {name}, {S.stop:,} rows", f"{S.stop / t:,.0f} rows/s")
 
 
+def cone_gap(x, R):
+    """(N, 4) (|f_t| - mu f_n) / |f| of each foot's force (0 for a zero force)."""
+    f = np.einsum("ncji,ncj->nci", R, x.reshape(len(x), 4, 3))
+    size = np.linalg.norm(f, axis=-1)
+    g = np.hypot(f[..., 0], f[..., 1]) - MU * f[..., 2]
+    return np.where(size > 0, g / np.where(size > 0, size, 1.0), 0.0)
+
+
 def _references():
-    """Per-row solvers of the same QP: minimise x.x s.t. A x = b, G x <= 0."""
+    """Per-row solvers: minimise x.x s.t. A x = b and the exact cones (Clarabel), or the
+    pyramid G x <= 0 (the QP solvers)."""
     out = {}
     if have("clarabel"):
-        out["Clarabel"] = _clarabel
+        out["Clarabel (SOCP, exact cones)"] = _clarabel
     if have("quadprog"):
-        out["quadprog"] = _quadprog
+        out["quadprog (pyramid QP)"] = _quadprog
     if have("daqp"):
-        out["DAQP"] = _daqp
+        out["DAQP (pyramid QP)"] = _daqp
     if have("proxsuite"):
-        out["ProxSuite solve_in_parallel"] = _proxsuite
+        out["ProxSuite solve_in_parallel (pyramid QP)"] = _proxsuite
     return out
 
 
-def _clarabel(A, b, G):
+def _clarabel(A, b, G, R):
     import clarabel
     from scipy import sparse
 
@@ -122,15 +135,20 @@ def _clarabel(A, b, G):
     P = sparse.identity(m, format="csc") * 2.0
     s = clarabel.DefaultSettings()
     s.verbose = False
+    # the second-order cone (mu f_n, f_t1, f_t2) of each foot: s = -M x with M = -[mu n; t1; t2]
+    cones = [clarabel.ZeroConeT(6)] + [clarabel.SecondOrderConeT(3)] * 4
     for n in range(len(A)):
-        Aq = sparse.csc_matrix(np.vstack([A[n], G[n]]))
-        cones = [clarabel.ZeroConeT(6), clarabel.NonnegativeConeT(G.shape[1])]
-        clarabel.DefaultSolver(
-            P, np.zeros(m), Aq, np.r_[b[n], np.zeros(G.shape[1])], cones, s
-        ).solve()
+        M = np.zeros((12, m))
+        for c in range(4):
+            Rc = R[n, c]
+            M[3 * c : 3 * c + 3, 3 * c : 3 * c + 3] = -np.vstack(
+                [MU * Rc[:, 2], Rc[:, 0], Rc[:, 1]]
+            )
+        Aq = sparse.csc_matrix(np.vstack([A[n], M]))
+        clarabel.DefaultSolver(P, np.zeros(m), Aq, np.r_[b[n], np.zeros(12)], cones, s).solve()
 
 
-def _quadprog(A, b, G):
+def _quadprog(A, b, G, R):
     import quadprog
 
     m = A.shape[2]
@@ -144,7 +162,7 @@ def _quadprog(A, b, G):
             quadprog.solve_qp(H, np.zeros(m), np.vstack([A[n], -G[n]]).T, c, 6)
 
 
-def _daqp(A, b, G):
+def _daqp(A, b, G, R):
     import daqp
 
     m = A.shape[2]
@@ -158,7 +176,7 @@ def _daqp(A, b, G):
         daqp.solve(H, np.zeros(m), C, upper, lower, sense)
 
 
-def _proxsuite(A, b, G):
+def _proxsuite(A, b, G, R):
     import proxsuite
 
     n_rows, _, m = A.shape

@@ -70,8 +70,10 @@ from ..errors import RneaError
 #: The contact kinds and the columns each owns in x.
 SIZES = {"point": 3, "surface": 6, "free": 6}
 
-#: Rows a thread solves at a time (bounded scratch memory).
-CHUNK = 4096
+#: Rows a thread solves at a time (bounded scratch memory), and rows with a sole at a time
+#: within them (their face matrices stay in cache).
+CHUNK = 32768
+SOLE_CHUNK = 4096
 
 
 class Block(NamedTuple):
@@ -371,14 +373,13 @@ def _chunk(A, b, blocks, cols, w, act, R, tol):
     ok = np.zeros(N, bool)
     finite = np.isfinite(A).all(axis=(1, 2)) & np.isfinite(b).all(axis=1)
     finite &= np.isfinite(R).all(axis=(1, 2, 3))
-    G, faces = face_matrix(blocks, R) if k else (np.zeros((N, 0, m)), [])
     code = (act.astype(np.int64) << np.arange(k, dtype=np.int64)).sum(axis=1)
     code[~finite] = -1
     uniform = bool(len(code)) and (code == code[0]).all()
     for pattern in [code[0]] if uniform else np.unique(code):
         if pattern < 0:
             continue
-        rows = slice(None) if uniform else np.flatnonzero(code == pattern)
+        rows = np.arange(N) if uniform else np.flatnonzero(code == pattern)
         on = [c for c in range(k) if pattern >> c & 1]
         if not on:
             x[rows] = 0.0
@@ -386,41 +387,52 @@ def _chunk(A, b, blocks, cols, w, act, R, tol):
             continue
         ci = np.concatenate([np.arange(cols[c].start, cols[c].stop) for c in on])
         d = 1 / np.sqrt(w[ci])
-        every = len(on) == k
-        Aw = A[rows] if every else A[rows][:, :, ci]
-        if (d != 1).any():
-            Aw = Aw * d
-        Rg = R[rows]
-        # The exact friction cones by their force columns in u: a point's force, a sole's
-        # net force.
-        cones, o = [], 0
-        for c in on:
-            if blocks[c].kind != "free":
-                f = o if blocks[c].kind == "point" else o + 3
-                cones.append(_Cone(np.arange(f, f + 3), Rg[:, c], blocks[c].mu, blocks[c].kind))
-            o += SIZES[blocks[c].kind]
-        if all(c.kind == "point" for c in cones) and all(np.ptp(d[c.cols]) == 0 for c in cones):
-            # the cones are the same in u (one weight per point contact)
-            u, ok[rows] = _points(Aw, b[rows], cones, tol)
-        else:
-            fi = np.concatenate([np.arange(faces[c].start, faces[c].stop) for c in on])
-            Gw = (G[rows] if every else G[rows][:, fi][:, :, ci]) * d
+        points = all(blocks[c].kind != "surface" for c in on)
+        # one weight per point contact: its cone is then the same in u
+        points &= all(np.ptp(d[o : o + 3]) == 0 for o in _force_columns(blocks, on))
+        # the rows with a sole in blocks that keep their face matrices in cache
+        for lo in range(0, len(rows), len(rows) if points else SOLE_CHUNK):
+            sub = rows[lo : lo + (len(rows) if points else SOLE_CHUNK)]
+            Aw = A[sub][:, :, ci] * d
+            Rg = R[sub]
+            # The exact friction cones by their force columns in u: a point's force, a
+            # sole's net force.
+            cones = [
+                _Cone(np.arange(o, o + 3), Rg[:, c], blocks[c].mu, blocks[c].kind)
+                for c, o in zip(
+                    [c for c in on if blocks[c].kind != "free"], _force_columns(blocks, on)
+                )
+            ]
+            if points:
+                u, ok[sub] = _points(Aw, b[sub], cones, tol)
+            else:
+                G, _faces = face_matrix([blocks[c] for c in on], Rg[:, on])
+                Gw = G * d
 
-            def spans(sub, Rg=Rg, on=on, d=d):
-                # the cones' generators of the rows sub, in the weighted variables u = x / d
-                V = generator_matrix([blocks[c] for c in on], Rg[sub][:, on], exact=True)
-                return V / d[:, None]
+                def spans(s, Rg=Rg, on=on, d=d):
+                    # the cones' generators of the rows s, in the weighted variables u = x / d
+                    V = generator_matrix([blocks[c] for c in on], Rg[s][:, on], exact=True)
+                    return V / d[:, None]
 
-            def rays(sub, Rg=Rg, on=on):
-                return _rays(blocks, on, Rg[sub])
+                def rays(s, Rg=Rg, on=on):
+                    return _rays(blocks, on, Rg[s])
 
-            u, ok[rows] = _rows(Aw, b[rows], Gw, spans, rays, cones, d, tol)
-        if every:
-            x[rows] = u * d
-        else:
-            x[rows] = 0.0
-            x[np.arange(N)[rows][:, None], ci] = u * d
+                u, ok[sub] = _rows(Aw, b[sub], Gw, spans, rays, cones, d, tol)
+            x[sub] = 0.0
+            x[sub[:, None], ci] = u * d
     return x, ok
+
+
+def _force_columns(blocks, on):
+    """The first of the three force columns in u of each active point and sole."""
+    out, o = [], 0
+    for c in on:
+        if blocks[c].kind == "point":
+            out.append(o)
+        elif blocks[c].kind == "surface":
+            out.append(o + 3)
+        o += SIZES[blocks[c].kind]
+    return out
 
 
 class _Cone(NamedTuple):
@@ -453,11 +465,12 @@ def _minimum_norm(Aw, b):
     return np.einsum("nji,nj->ni", Aw, lam), lam, gram, tr
 
 
-#: Newton steps of the dual: feasible rows (they take 3 to 8 on a quadruped's rows), each
-#: proximal step of the infeasible ones; and the proximal steps.
-NEWTON = 15
-PROX_NEWTON = 20
-PROX = 3
+#: Newton steps of the dual (then up to twice as many more while the gradient still halves
+#: at each): the exact solve (3 to 8 on a quadruped's rows) and each proximal step of the
+#: infeasible rows; and the proximal steps' eps (of tr(A_w A_w^T) / m).
+NEWTON = 12
+PROX_NEWTON = 15
+PROX = (1e-3, 1e-4, 1e-5, 1e-6, 1e-7)
 
 
 def _points(Aw, b, cones, tol):
@@ -479,14 +492,26 @@ def _points(Aw, b, cones, tol):
         )
     rest = np.flatnonzero(~ok)
     if len(rest):
-        # Proximal steps u_k+1 = argmin |Aw u - b|^2 + eps |u - u_k|^2 over the cones, eps
-        # = 1e-4 tr / m: each Newton solve is well conditioned, and the residual's error
-        # shrinks by about eps / (eps + sigma^2) per step, sigma^2 ~ tr / 6.
-        eps = 1e-4 * np.where(tr[rest] > 0, tr[rest], 1.0) / m
+        # Proximal steps u_k+1 = argmin |Aw u - b|^2 + eps_k |u - u_k|^2 over the cones, eps_k
+        # = PROX[k] tr / m: the first Newton solves are well conditioned, each later one
+        # starts near its end, and the residual's error shrinks by about
+        # eps_k / (eps_k + sigma^2) per step (sigma^2 the curvature along the cones' faces).
+        scale = np.where(tr[rest] > 0, tr[rest], 1.0) / m
         sub = _sub(cones, rest)
-        lr, ur = lam[rest], np.zeros((len(rest), m))
-        for _ in range(PROX):
-            ur, _conv, lr = _dual(Aw[rest], b[rest], lr, sub, eps, 1e-10, PROX_NEWTON, ur)
+        lr, ur, prev = lam[rest], np.zeros((len(rest), m)), None
+        for f in PROX:
+            if prev is not None:
+                lr = lr * (prev / f)  # lam = residual / eps
+            ur, _conv, lr = _dual(Aw[rest], b[rest], lr, sub, f * scale, 1e-10, PROX_NEWTON, ur)
+            prev = f
+        r = np.linalg.norm(np.einsum("nij,nj->ni", Aw[rest], ur) - b[rest], axis=1)
+        # a row the proximal steps nearly explain is feasible, or at the edge of it: the
+        # exact solve again, with more steps
+        again = np.flatnonzero(r <= 1e-3 * bn[rest])
+        if len(again):
+            ra = rest[again]
+            ua, conv, _ = _dual(Aw[ra], b[ra], lam[ra], _sub(cones, ra), 0.0, 0.1 * tol, 50)
+            ur[again[conv]] = ua[conv]
         u[rest] = ur
         r = np.linalg.norm(np.einsum("nij,nj->ni", Aw[rest], ur) - b[rest], axis=1)
         ok[rest] = r <= tol * bn[rest]
@@ -505,8 +530,9 @@ def _dual(Aw, b, lam, cones, eps, tol, maxit=50, center=None):
     backtracking line search on D (and, for eps 0, a Levenberg term that vanishes with the
     gradient where J loses rank).
 
-    lam (n, 6) the start; eps (n,) or 0. Returns u (n, m) (in the cones by construction),
-    converged (n,) (||b - Aw u - eps lam|| <= tol ||b||) and lam.
+    lam (n, 6) the start; eps (n,) or 0; maxit steps for every row, then up to 2 maxit more
+    for the rows whose gradient still halves per step. Returns u (n, m) (in the cones by
+    construction), converged (n,) (||b - Aw u - eps lam|| <= tol ||b||) and lam.
     """
     n, _, m = Aw.shape
     q = len(cones)
@@ -518,7 +544,8 @@ def _dual(Aw, b, lam, cones, eps, tol, maxit=50, center=None):
     free = np.flatnonzero(free)
     # the base equations in the cones' local forces then the free columns: (n, 6, 3q + f)
     Bt = np.concatenate([Aw[:, :, c.cols] @ c.R for c in cones] + [Aw[:, :, free]], axis=2)
-    nf = len(free)
+    BqT = Bt[:, :, : 3 * q].transpose(0, 2, 1).reshape(n, q, 3, 6).copy()
+    Hf = Bt[:, :, 3 * q :] @ Bt[:, :, 3 * q :].transpose(0, 2, 1)
     eps = np.broadcast_to(np.asarray(eps, float), (n,))
     if center is None:
         c0 = np.zeros((n, Bt.shape[2]))
@@ -562,11 +589,17 @@ def _dual(Aw, b, lam, cones, eps, tol, maxit=50, center=None):
     z, t, s, inside, polar, p = project(live, lam)
     D, grad = value(live, lam, p)
     eye = np.eye(3)
-    for it in range(maxit + 1):
+    last = np.full(n, np.inf)
+    for it in range(3 * maxit + 1):
         gn = np.linalg.norm(grad, axis=1)
         done = gn <= tol * bn[live]
         converged[live[done]] = True
-        if it == maxit or done.all():
+        if it >= maxit:
+            # past maxit only the rows still converging (the gradient at least halved by
+            # the last step: near a solution Newton's steps shrink it much faster) go on
+            done |= gn > 0.5 * last[live]
+        last[live] = gn
+        if it == 3 * maxit or done.all():
             break
         if done.any():
             keep = ~done
@@ -586,16 +619,9 @@ def _dual(Aw, b, lam, cones, eps, tol, maxit=50, center=None):
         Y[..., 2, 0] += ca
         Y[..., 0, 1] -= th[..., 1] * ce
         Y[..., 1, 1] += th[..., 0] * ce
-        Br = Bt[live]
         nl = len(live)
-        BY = np.empty((nl, 6, 3 * q + nf))
-        BY[:, :, : 3 * q] = (
-            (Br[:, :, : 3 * q].reshape(nl, 6, q, 3).transpose(0, 2, 1, 3) @ Y)
-            .transpose(0, 2, 1, 3)
-            .reshape(nl, 6, 3 * q)
-        )
-        BY[:, :, 3 * q :] = Br[:, :, 3 * q :]
-        H = BY @ BY.transpose(0, 2, 1)
+        X = (Y.transpose(0, 1, 3, 2) @ BqT[live]).reshape(nl, 3 * q, 6)  # (B Y)^T
+        H = X.transpose(0, 2, 1) @ X + Hf[live]
         H[:, i6, i6] += np.where(eps[live] > 0, eps[live], lev[live] * (1 + 1e6 * gn / bn[live]))[
             :, None
         ]
