@@ -247,8 +247,11 @@ def _segments(table, kind):
         names = [str(c) for c in frame.columns]
         N = frame.shape[0]
         at = {c: k for k, c in enumerate(names)}
-        # One float64 block: a (rows, columns) view of it (no copy), else column by column.
-        whole = frame.to_numpy() if all(d == np.float64 for d in dtypes) else None
+        # One float64 block: a (rows, columns) view of it (no copy), else column by column
+        # (a frame of several blocks would be copied whole by to_numpy).
+        blocks = getattr(getattr(frame, "_mgr", None), "nblocks", 1)
+        plain = blocks == 1 and all(d == np.float64 for d in dtypes)
+        whole = frame.to_numpy() if plain else None
 
         def fetch(wanted):
             cols = {}
