@@ -212,9 +212,20 @@ def test_a_floating_base_and_its_quaternion(taken):
         base[c], base["d" + c] = rng.normal(size=N), rng.normal(size=N)
     cols |= {f"base_{k}": v for k, v in base.items()}
     df = frame(cols)
-    for fn in (rnea.torques, rnea.mass_matrix_table):
-        assert_same(fn(model, df), by_job(fn, model, df))
-    assert taken == [True, True]
+    calls = [
+        (rnea.torques, {}),
+        (rnea.mass_matrix_table, {}),
+        (rnea.gravity_table, {}),
+        (rnea.bias_table, {"threads": 1}),
+        (rnea.tip_forces_table, {"ftip": FTIP}),
+    ]
+    for fn, kw in calls:
+        assert_same(fn(model, df, **kw), by_job(fn, model, df, **kw))
+    # Only the columns each reads: gravity the pose, bias the twist.
+    motion = [f"base_{d}{c}" for d in ("", "d") for c in ("wx", "wy", "wz", "vx", "vy", "vz")]
+    twistless = df.drop(columns=motion)
+    assert_same(rnea.gravity_table(model, twistless), by_job(rnea.gravity_table, model, twistless))
+    assert taken == [True] * 6
     pose = np.column_stack([cols[f"base_{c}"] for c in ("x", "y", "z", "qw", "qx", "qy", "qz")])
     twist = np.column_stack([cols[f"base_{c}"] for c in ("wx", "wy", "wz", "vx", "vy", "vz")])
     dtwist = np.column_stack([cols[f"base_d{c}"] for c in ("wx", "wy", "wz", "vx", "vy", "vz")])

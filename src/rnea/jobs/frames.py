@@ -304,6 +304,13 @@ _DIRECT = {
 }
 
 
+#: The floating base's column groups each job reads (none: at rest at the identity).
+_BASE_READS = {
+    "torques": ("base_pose", "base_twist", "base_dtwist"),
+    "gravity": ("base_pose",),
+    "bias": ("base_twist",),
+}
+
 #: The keywords each job of :data:`_DIRECT` takes (a call with any other goes to the job,
 #: which refuses it); those of :data:`_DIRECT_KEYWORDS` are handed to :func:`_direct`.
 _COMMON = {"allow_nonfinite", "ignore_extra", "threads"}
@@ -350,10 +357,12 @@ def _direct(command: str, model: Model, table, *, options, ftip=None, **kinemati
         or model.loops is not None
         or options.filters
         or options.degrees
-        or (floating and command not in ("torques", "mass_matrix"))
+        or (floating and command == "forward")
     ):
         return None
-    bases = base_groups(model) if command == "torques" else ()
+    # A floating base's columns as the job requires them (those it does not read are the
+    # base at rest at the identity).
+    bases = base_groups(model, _BASE_READS.get(command, ()))
     try:
         found = _segments(table, _kind(table))
         if found is None:
@@ -409,7 +418,8 @@ def _direct(command: str, model: Model, table, *, options, ftip=None, **kinemati
     else:
         run = _forward_columns if command == "forward" else _kernel_columns
         peak, bad = run(command, model, it, segments, block[head:], extra, f, threads, gravity)
-    if bad.any() or not _plain(model, it, segments, peak, "qd" in rates, floating=bool(bases)):
+    pose = "base_pose" in bases
+    if bad.any() or not _plain(model, it, segments, peak, "qd" in rates, floating=pose):
         return None
     if head:
         for start, stop, cols in segments:
@@ -436,13 +446,14 @@ def _kernel_columns(command, model, it, segments, out, extra, f, threads, gravit
     rates a command has none of), M for mass_matrix; (peak, bad) of the columns, q first
     (then qd where the command reads it)."""
     from ..kernel import core
+    from ..kernel.dynamics import HOME_POSE
     from .table import base_groups
 
-    n, floating = model.n, model.floating and command == "torques"
+    n, floating = model.n, model.floating
     vdot0 = model.vdot0 if gravity else np.zeros(6)
     g = None
-    if floating:
-        vdot0, g = np.zeros(6), np.ascontiguousarray(-model.vdot0[3:])
+    if floating:  # gravity as the base's acceleration, as inverse dynamics takes it
+        vdot0, g = np.zeros(6), np.ascontiguousarray(-vdot0[3:])
     K = (n if command == "mass_matrix" else 3 * n + 6 + (19 if floating else 0)) + len(extra)
     peak, bad = np.zeros(K), np.zeros(K, dtype=np.int64)
     for start, stop, cols in segments:
@@ -469,8 +480,11 @@ def _kernel_columns(command, model, it, segments, out, extra, f, threads, gravit
         qd = group("qd") if command in ("torques", "bias") else [zero] * n
         qdd = group("qdd") if command == "torques" else [zero] * n
         inputs = group("q") + qd + qdd + tip
-        if floating:
-            inputs += [x for b in base_groups(model) for x in group(b, 0)]
+        if floating and command != "mass_matrix":
+            home = [np.broadcast_to(np.array(HOME_POSE[e : e + 1]), (rows,)) for e in range(7)]
+            base = {"base_pose": home, "base_twist": [zero] * 6, "base_dtwist": [zero] * 6}
+            for b in base_groups(model):
+                inputs += group(b, 0) if b in it.names else base[b]
         inputs += [cols[c] for c in extra]
         core.newton_euler_columns(model, rows, inputs, vdot0, g, view, peak, bad, threads)
         if command == "torques" and model.has_joint_terms:
