@@ -111,7 +111,10 @@ def test_weights_within_a_foot_against_an_socp():
     w[7] = 0.5
     res = qp.solve(A, b, [("point", 0.6, None)] * 4, weights=w, rotations=R)
     assert res.ok.all()
-    assert gaps(res.x, R, 0.6).max() <= 1e-12
+    # the outer approximation's tolerance: 1e-9 of the row's |x|
+    f = np.einsum("ncji,ncj->nci", R, res.x.reshape(len(A), 4, 3))
+    gap = np.hypot(f[..., 0], f[..., 1]) - 0.6 * f[..., 2]
+    assert (gap <= 1e-9 * np.linalg.norm(res.x, axis=1)[:, None]).all()
     for n in range(len(A)):
         x = cp.Variable(12)
         cons = [A[n] @ x == b[n]]

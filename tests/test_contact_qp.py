@@ -171,7 +171,8 @@ def test_surface_contacts_match_a_conic_solver(disturb):
         assert res.ok.all()
     assert (~res.ok).sum() >= (3 if disturb else 0)
     for n in range(len(A)):
-        assert cone_gap(res.x[n], R[n], blocks) <= 1e-12
+        # rows with a sole: the exact cones by outer approximation, to 1e-9 of |x|
+        assert cone_gap(res.x[n], R[n], blocks) <= 1e-9
         assert (G[n] @ res.x[n]).max() <= 1e-9 * np.linalg.norm(res.x[n])
         if res.ok[n]:
             ref = reference(A[n], b[n], R[n], blocks)

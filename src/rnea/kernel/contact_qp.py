@@ -676,8 +676,8 @@ def _dual(Aw, b, lam, cones, eps, tol, maxit=50, center=None):
 
 #: Outer-approximation rounds of the rows with a sole, and the exact cones' tolerance (of
 #: the row's |x|) before a point force is projected onto its cone.
-ROUNDS = 20
-CONE_TOL = 1e-11
+ROUNDS = 30
+CONE_TOL = 1e-10
 
 
 def _rows(Aw, b, Gw, spans, rays, cones, d, tol):
@@ -695,7 +695,11 @@ def _rows(Aw, b, Gw, spans, rays, cones, d, tol):
         At = Aw[todo]
         PN = np.eye(m) - np.einsum("nji,njk->nik", At, np.linalg.solve(gram[todo], At))
         un, feasible = _refine(u[todo], PN, Gw[todo], cones, d, todo, tol)
+        # the forces onto their exact cones, then the base's equations met again by the
+        # least change (of the order of the cuts' CONE_TOL, well inside tol)
         un = _fit(un, cones, d, todo)
+        r = b[todo] - np.einsum("nij,nj->ni", At, un)
+        un += np.einsum("nji,nj->ni", At, np.linalg.solve(gram[todo], r[:, :, None])[:, :, 0])
         good = feasible & _holds(Aw[todo], b[todo], Gw[todo], un, tol)
         good &= _inside(un, Gw[todo], cones, d, todo, tol)
         u[todo[good]] = un[good]
@@ -770,19 +774,20 @@ def _fit(u, cones, d, sub):
 def _refine(ub, P, G, cones, d, sub, tol):
     """min ||t|| s.t. u = ub + P t meets the faces G u <= 0 and the exact cones, per row:
     least-distance problems over the faces and the cones' tangent planes at the forces'
-    azimuths, each round adding the planes of the cones the last solution leaves and
-    starting from its active faces. u (n, m) and feasible (n,)."""
+    azimuths, each round adding the planes of the cones the last solution leaves (by more
+    than CONE_TOL of |x|) and starting from its active faces; the planes of earlier rounds
+    whose multiplier is zero leave. u (n, m) and feasible (n,)."""
     n = len(ub)
     u = ub.copy()
     feasible = np.ones(n, bool)
     live = np.arange(n)
     F, Pl, ul = G, P, ub
     p0 = G.shape[1]
+    active = None  # the faces with a positive multiplier in the last solve
     for r in range(ROUNDS + 1):
         uw = u[live]
         scale = np.linalg.norm(uw, axis=1)
-        fv = np.einsum("npj,nj->np", F, uw)
-        need = fv.max(axis=1, initial=-np.inf) > tol * scale
+        need = np.einsum("npj,nj->np", F, uw).max(axis=1, initial=-np.inf) > tol * scale
         if cones:
             gap, cut = _cone_gap(uw, cones, d, sub[live])
             new = gap > CONE_TOL
@@ -790,36 +795,30 @@ def _refine(ub, P, G, cones, d, sub, tol):
         if r == ROUNDS or not need.any():
             break
         keep = np.flatnonzero(need)
-        live, F, Pl, ul, fv = live[keep], F[keep], Pl[keep], ul[keep], fv[keep]
-        uw, scale = uw[keep], scale[keep]
-        start = fv >= -1e-9 * scale[:, None]
+        live, F, Pl, ul = live[keep], F[keep], Pl[keep], ul[keep]
+        start = None if active is None else active[keep]
         if cones:
             new, cut = new[keep], cut[keep]
-            # the cuts of earlier rounds that the solution no longer touches leave (the
-            # faces of the cones' own polyhedra stay)
-            tight = start[:, p0:]
-            if tight.shape[1]:
-                kk = max(int(tight.sum(axis=1).max()), 0)
-                order = np.argsort(~tight, axis=1, kind="stable")[:, :kk]
-                Fc = (
-                    np.take_along_axis(F[:, p0:], order[:, :, None], 1)
-                    * np.take_along_axis(tight, order, 1)[:, :, None]
-                )
+            if start is not None and F.shape[1] > p0:
+                # the cuts of earlier rounds without a multiplier leave (the faces of the
+                # cones' own polyhedra stay)
+                held = start[:, p0:]
+                kk = int(held.sum(axis=1).max())
+                order = np.argsort(~held, axis=1, kind="stable")[:, :kk]
+                kept = np.take_along_axis(held, order, 1)
+                Fc = np.take_along_axis(F[:, p0:], order[:, :, None], 1) * kept[:, :, None]
                 F = np.concatenate([F[:, :p0], Fc], axis=1)
-                start = np.concatenate([start[:, :p0], np.take_along_axis(tight, order, 1)], axis=1)
+                start = np.concatenate([start[:, :p0], kept], axis=1)
             cols = new.any(axis=0)
             F = np.concatenate([F, cut[:, cols] * new[:, cols, None]], axis=1)
-            start = np.concatenate([start, new[:, cols]], axis=1)
-        if r == 0:
-            start = None
+            if start is not None:
+                start = np.concatenate([start, new[:, cols]], axis=1)
         h = np.einsum("npj,nj->np", F, ul)
         E = -F @ Pl
-        if start is None:
-            start = h > 1e-12
-        t, ok = _ldp(E, h, start=start)
+        t, ok, v = _ldp(E, h, start=start)
         u[live[ok]] = ul[ok] + np.einsum("nij,nj->ni", Pl[ok], t[ok])
         feasible[live[~ok]] = False
-        live, F, Pl, ul = live[ok], F[ok], Pl[ok], ul[ok]
+        live, F, Pl, ul, active = live[ok], F[ok], Pl[ok], ul[ok], v[ok] > 0
         if not len(live):
             break
     return u, feasible
@@ -927,7 +926,9 @@ def _rays(blocks, on, R):
 
 
 def _ldp(E, h, maxit=None, start=None):
-    """min ||t|| s.t. E t >= h per row (E (n, p, r), h (n, p)): t (n, r) and feasible (n,).
+    """min ||t|| s.t. E t >= h per row (E (n, p, r), h (n, p)): t (n, r), feasible (n,) and
+    the constraints' multipliers (scaled, n, p). ``start`` (n, p) bool: a first guess of
+    the constraints that hold with equality (default: those t = 0 violates).
 
     Lawson and Hanson's reduction: the non-negative least squares problem
     min ||M v - e||, v >= 0, with M = [E^T; h^T] and e = (0, ..., 0, 1); then
@@ -952,7 +953,7 @@ def _ldp(E, h, maxit=None, start=None):
     rnorm = np.sqrt(np.maximum(np.einsum("nr,nr->n", Ev, Ev) + denom**2, 0))
     feasible = (rnorm > 1e-8) & (denom > 0) & np.isfinite(v).all(axis=1)
     t = Ev / np.where(feasible, denom, 1.0)[:, None] * hs[:, None]
-    return t, feasible
+    return t, feasible, v
 
 
 def _nnls(Q, c, maxit, start=None):
