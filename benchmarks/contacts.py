@@ -87,16 +87,19 @@ def bench_contacts(rep, N=200_000, threads=None, rounds=6):
                     args += ["--contact", c]
                 runs[name] = [*args, "--contact-height", "1e9", "--contact-speed", "1e9"]
             walls = {name: [] for name in runs}
+            cpus = {name: [] for name in runs}  # every thread's, beside: the load shows less
             for _ in range(rounds):
                 for name, args in runs.items():
-                    walls[name].append(run_cli(args, repeat=1)[0])
-            wall0 = min(walls[None])
+                    wall, _, secs = run_cli(args, repeat=1, cpu=True)
+                    walls[name].append(wall)
+                    cpus[name].append(secs)
+            wall0, cpu0 = min(walls[None]), min(cpus[None])
             for name in CASES:
                 wall = min(walls[name])
                 ratio = wall / wall0
                 rep.add(
                     f"rnea torques --floating --contact, {name} ({what})",
-                    f"{wall:.2f} s ({N / wall:,.0f} rows/s)",
+                    f"{wall:.2f} s ({N / wall:,.0f} rows/s; CPU {min(cpus[name]) / cpu0:.2f}x)",
                     f"{wall0:.2f} s without contacts",
                     f"{ratio:.2f}x",
                     "<= 1.5x",
