@@ -274,12 +274,13 @@ def _segments(table, kind):
 
         from ..io.reader import float_column
 
-        for c in wanted:
-            col = arrow.column(c)
-            if col.type != pa.float64() or col.null_count:
-                return None
-        if all(arrow.column(c).num_chunks == 1 for c in wanted):
-            return [(0, arrow.num_rows, {c: float_column(arrow.column(c)) for c in wanted})]
+        at = {c: k for k, c in enumerate(names)}
+        cols = {c: arrow.column(at[c]) for c in wanted}
+        f64 = pa.float64()
+        if any(col.type != f64 or col.null_count for col in cols.values()):
+            return None
+        if all(col.num_chunks == 1 for col in cols.values()):
+            return [(0, arrow.num_rows, {c: float_column(col) for c, col in cols.items()})]
         out, start = [], 0  # chunks that differ between columns: batches of the union's cuts
         for batch in arrow.select(list(wanted)).to_batches():
             stop = start + batch.num_rows
