@@ -49,10 +49,11 @@ non-negative least-squares problem (Lawson and Hanson, "Solving Least Squares Pr
 1974, ch. 23) by their active-set method, on all those rows at once with masks; the exact
 cones (points', soles' net forces) by outer approximation: each round adds the tangent
 plane of each cone the solution leaves, at the force's azimuth, and solves again from the
-last active set; what is left after the rounds (<= 1e-11 of |x|) is projected onto the
-cone. An infeasible row gets the least residual over the cones' edges (non-negative
-weights of the corners' pyramid edges of a sole and of rays on a point's exact cone, rays
-added where the gradient asks for one). docs/contacts.md ("Contact solver") compares the
+last active set; what is left after the rounds (<= 1e-10 of |x|) is projected onto the
+cone and A x = b restored by the least change. An infeasible row gets the least residual
+over the cones' rays (non-negative weights of forces on the exact cones at a sole's
+corners and of a point's, rays added where the gradient asks for one: wrenches inside the
+sole's model). docs/contacts.md ("Contact solver") compares the
 methods with per-row QP and SOCP libraries.
 """
 
@@ -315,7 +316,10 @@ def solve(
         rotations: (N, k, 3, 3) each contact frame's axes in {0} (columns: tangents, then
             the normal); needed when a contact is a point or surface.
         threads: threads over blocks of rows (default rnea's thread setting).
-        tol: a row is ok when ||A x - b|| <= tol ||b|| and every cone face holds to tol.
+        tol: a row is ok when ||A x - b|| <= tol ||b|| and every cone face and exact cone
+            holds to tol (of |x|). Point forces are inside their exact cones to rounding in
+            rows of point and free contacts, to 1e-10 of |x| in rows with a sole (or with
+            weights that differ within a point's columns).
 
     Returns:
         :class:`QPResult` (x (N, m), ok (N,), residual (N, 6) = b - A x); a row with
