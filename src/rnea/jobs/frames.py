@@ -28,6 +28,8 @@ is NaN (an error unless ``allow_nonfinite``).
 
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 
 from ..errors import RneaError
@@ -305,6 +307,38 @@ _DIRECT = {
 }
 
 
+#: Each model's tables resolved from a header (:func:`_header_table`), kept with it.
+_HEADERS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _header_table(model, names, required, optional, options, nonfinite=True):
+    """The :class:`rnea.jobs.table.InputTable` of a table with the column ``names`` (its
+    groups' columns resolved, every header check made: anything wrong raises), closed; the
+    same resolution is kept for the next call with the same header and options (a model
+    and its options do not change)."""
+    from .table import InputTable
+
+    key = (tuple(names), required, optional, repr(options), nonfinite)
+    kept = _HEADERS.setdefault(model, {})
+    it = kept.get(key)
+    if it is None:
+        it = InputTable(
+            model,
+            ArrowSource(_Header(list(names)), NAME),
+            required,
+            optional,
+            columns=options.columns,
+            allow_nonfinite=options.allow_nonfinite and nonfinite,
+            ignore_extra=options.ignore_extra,
+            options=options,
+        )
+        it.close()
+        if len(kept) >= 32:  # a few tables' headers per model
+            kept.clear()
+        kept[key] = it
+    return it
+
+
 #: The floating base's column groups each job reads (none: at rest at the identity).
 _BASE_READS = {
     "torques": ("base_pose", "base_twist", "base_dtwist"),
@@ -347,7 +381,7 @@ def _direct(command: str, model: Model, table, *, options, ftip=None, **kinemati
     the job would refuse or warn about (a value that is not finite, angles that may be
     degrees, a base quaternion off 1, a row whose M is not positive definite)."""
     from ..kernel import dynamics
-    from .table import InputTable, base_groups, check_ftip, output_header
+    from .table import base_groups, check_ftip, output_header
 
     if command == "simulate":
         return _simulate_direct(model, table, options, ftip=ftip, **kinematics)
@@ -372,17 +406,8 @@ def _direct(command: str, model: Model, table, *, options, ftip=None, **kinemati
         f = check_ftip(ftip, options.allow_nonfinite)
         if command == "kinematics":
             kinematics, header = _kinematics_header(model, options, **kinematics)
-        it = InputTable(
-            model,
-            ArrowSource(_Header(names), NAME),
-            required + bases,
-            () if command == "kinematics" else ("ftip",),
-            columns=options.columns,
-            allow_nonfinite=options.allow_nonfinite,
-            ignore_extra=options.ignore_extra,
-            options=options,
-        )
-        it.close()
+        optional = () if command == "kinematics" else ("ftip",)
+        it = _header_table(model, names, required + bases, optional, options)
         threads = dynamics.worker_count(options.threads)
     except Exception:  # the job says what is wrong, in its words
         return None
@@ -633,7 +658,7 @@ def _simulate_direct(model, table, options, q0, qd0=None, dt=None, ftip=None, ba
     from ..kernel import dynamics
     from ..kernel import terms as derived
     from .commands import _check_seconds, _check_time, _checked_vector, _joint_header
-    from .table import InputTable, Rows, check_ftip, output_header
+    from .table import Rows, check_ftip, output_header
 
     if (
         model.floating
@@ -655,16 +680,7 @@ def _simulate_direct(model, table, options, q0, qd0=None, dt=None, ftip=None, ba
         q0 = _checked_vector(model, "q0", q0)
         qd0 = np.zeros(n) if qd0 is None else _checked_vector(model, "qd0", qd0)
         f = check_ftip(ftip, flag=False)
-        it = InputTable(
-            model,
-            ArrowSource(_Header(names), NAME),
-            ("tau",),
-            ("ftip",),
-            columns=options.columns,
-            ignore_extra=options.ignore_extra,
-            options=options,
-        )
-        it.close()
+        it = _header_table(model, names, ("tau",), ("ftip",), options, nonfinite=False)
         threads = dynamics.worker_count(options.threads)
     except Exception:
         return None
@@ -729,7 +745,7 @@ def _plain(model, it, segments, peak, rates: bool, floating: bool) -> bool:
     from .table import DEGREES_ANGLE, DEGREES_LIMIT_FACTOR, DegreesCheck
 
     if not it.degrees:
-        looks = DegreesCheck(model, it.names)
+        looks = it.looks = getattr(it, "looks", None) or DegreesCheck(model, it.names)
         if looks.angular:
             p = peak[looks.angular]
             if (p > DEGREES_ANGLE).any() or (p > DEGREES_LIMIT_FACTOR * looks.reach).any():
