@@ -4,10 +4,10 @@ the row count, and start-up on a tiny file (plus the progress bar's behaviour).
 
 The targets take the I/O at its floor, measured fairly (see docs/performance.md): the
 *marginal* cost of a command, its wall time on the N-row file less the same command on a
-10-row file of the same columns (start-up has a bound of its own; best of 3 each, the two
-interleaved), against a warm read of the same input (the fastest of pyarrow and polars,
-best of 3 in this process) plus a warm write of the very tables rnea wrote (read back,
-time column included, written by the fastest writer, best of 3).
+10-row file of the same columns (start-up has a bound of its own), against a warm read of
+the same input (the fastest of pyarrow and polars, in this process) plus a warm write of
+the very tables rnea wrote (read back, time column included, written by the fastest
+writer); the four timed in turn, :data:`ROUNDS` rounds, the best of each.
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -25,7 +26,6 @@ from .common import RNEA, have, run_cli, run_command, run_python, scratch, secti
 from .references import (
     cold_csv_floor,
     cold_parquet_floor,
-    fastest,
     io_floor,
     read_floor,
     readers,
@@ -35,6 +35,9 @@ from .references import (
 
 #: Rows of the small file whose run is taken off the big one's.
 SMALL_ROWS = 10
+#: Rounds of each timing (the best taken): on the shared 2-core machine the best of three
+#: still moved by a third between runs.
+ROUNDS = 5
 
 
 @dataclass
@@ -51,18 +54,6 @@ class Marginal:
 
     def __str__(self):
         return f"{self.cost:.3f} s ({self.big:.3f} - {self.small:.3f} s on {SMALL_ROWS} rows)"
-
-
-def marginal(big_args, small_args, repeat=3) -> Marginal:
-    """The two commands run in turn, ``repeat`` rounds (after one warm-up each, which
-    also fills the file cache): the best of each."""
-    run_cli(big_args)
-    run_cli(small_args)
-    big, small = [], []
-    for _ in range(repeat):
-        big.append(run_cli(big_args)[0])
-        small.append(run_cli(small_args)[0])
-    return Marginal(min(big), min(small))
 
 
 def _kind(path: Path) -> str:
@@ -103,35 +94,58 @@ class Floor:
         )
 
 
-def rewrite_floor(outputs: list[Path], repeat=3) -> tuple[float, str]:
-    """(seconds, name) of the fastest writer writing again the tables rnea wrote to
-    ``outputs`` (read back whole, each to a file of its own format), all by one library.
-    For Parquet, pyarrow also as rnea writes (no dictionary pages), its fastest."""
-    tables = [(_table_array(p), _kind(p)) for p in outputs]
+def _rewriters(outputs: list[Path], out: Path) -> dict:
+    """{library: function writing again, into ``out``, the tables rnea wrote to ``outputs``
+    (read back whole now, each to a file of its own format)}, each library writing them
+    all; for Parquet, pyarrow also as rnea writes (no dictionary pages), its fastest."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    per = []
+    for i, path in enumerate(outputs):
+        X, kind = _table_array(path), _kind(path)
+        dest = out / f"w{i}{'.parquet' if kind == 'parquet' else '.csv'}"
+        fns = writers(kind, X, dest)
+        if kind == "parquet":
+            t = pa.table({f"c{j}": X[:, j] for j in range(X.shape[1])})
+            fns["pyarrow without dictionary"] = lambda t=t, d=dest: pq.write_table(
+                t, d, use_dictionary=False
+            )
+        per.append(fns)
+    names = set.intersection(*(set(p) for p in per))
+    return {k: (lambda k=k: [p[k]() for p in per]) for k in sorted(names)}
+
+
+def _seconds(fn) -> float:
+    t = time.perf_counter()
+    fn()
+    return time.perf_counter() - t
+
+
+def measure(big_args, small_args, src: Path, outputs, rounds=ROUNDS) -> tuple[Marginal, Floor]:
+    """The command on the big file and on the small one, the floor's readers of ``src``
+    and its writers of the tables the big run wrote (``outputs()``: their paths, asked
+    after a warm-up run of each command, which also fills the file cache), all in turn
+    for ``rounds`` rounds: the best of each, so that the figures compared see the same
+    moments of a shared machine."""
+    run_cli(big_args)
+    run_cli(small_args)
+    reads = readers(src)
     with scratch("rnea-floor-") as out:
-        per = []
-        for i, (X, kind) in enumerate(tables):
-            dest = out / f"w{i}{'.parquet' if kind == 'parquet' else '.csv'}"
-            fns = writers(kind, X, dest)
-            if kind == "parquet":
-                import pyarrow as pa
-                import pyarrow.parquet as pq
-
-                t = pa.table({f"c{j}": X[:, j] for j in range(X.shape[1])})
-                fns["pyarrow without dictionary"] = lambda t=t, d=dest: pq.write_table(
-                    t, d, use_dictionary=False
-                )
-            per.append(fns)
-        names = set.intersection(*(set(p) for p in per))
-        return fastest({k: (lambda k=k: [p[k]() for p in per]) for k in names}, repeat)
-
-
-def floor_of(src: Path, outputs: list[Path], repeat=3) -> Floor:
-    """A warm read of ``src`` (the fastest of pyarrow and polars) and a warm write of the
-    tables rnea wrote to ``outputs`` (:func:`rewrite_floor`)."""
-    r, rname = fastest(readers(src), repeat)
-    w, wname = rewrite_floor(outputs, repeat)
-    return Floor(r, rname, w, wname)
+        writes = _rewriters(outputs(), out)
+        big, small = [], []
+        r: dict = {k: [] for k in reads}
+        w: dict = {k: [] for k in writes}
+        for _ in range(rounds):
+            big.append(run_cli(big_args)[0])
+            small.append(run_cli(small_args)[0])
+            for k, f in reads.items():
+                r[k].append(_seconds(f))
+            for k, f in writes.items():
+                w[k].append(_seconds(f))
+    rk = min(r, key=lambda k: min(r[k]))
+    wk = min(w, key=lambda k: min(w[k]))
+    return Marginal(min(big), min(small)), Floor(min(r[rk]), rk, min(w[wk]), wk)
 
 
 def add_marginal(rep, figure, m: Marginal, floor: Floor, target: float, goal: float | None):
@@ -168,17 +182,13 @@ def bench_csv(rep, model, data_dir: Path, N, threads):
     small = data.trajectory_file(model, data_dir, SMALL_ROWS)
     with scratch() as out:
         args = ["torques", model.name, src, "-o", out / "tau.csv", "--threads", threads]
-        m = marginal(
-            args, ["torques", model.name, small, "-o", out / "small.csv", "--threads", threads]
+        m, floor = measure(
+            args,
+            ["torques", model.name, small, "-o", out / "small.csv", "--threads", threads],
+            src,
+            lambda: [out / "tau.csv"],
         )
-        add_marginal(
-            rep,
-            f"end to end, {N:,} rows, CSV to CSV, marginal",
-            m,
-            floor_of(src, [out / "tau.csv"]),
-            0.8,
-            0.6,
-        )
+        add_marginal(rep, f"end to end, {N:,} rows, CSV to CSV, marginal", m, floor, 0.8, 0.6)
         check_output(rep, model, out / "tau.csv", N)
         ours, _, cpu = run_cli(args, repeat=3, cpu=True)
         # The old method, kept for comparison: the whole command against an N x n table's
@@ -227,18 +237,13 @@ def bench_formats(rep, model, data_dir: Path, N, threads):
             args = ["torques", model.name, src, "-o", out / dest, "--threads", threads]
             if ext == ".parquet":
                 small = data.trajectory_file(model, data_dir, SMALL_ROWS, ext)
-                m = marginal(
+                m, floor = measure(
                     args,
                     ["torques", model.name, small, "-o", out / f"small{ext}", "--threads", threads],
+                    src,
+                    lambda dest=dest: [out / dest],
                 )
-                add_marginal(
-                    rep,
-                    f"parquet to parquet, {N:,} rows, marginal",
-                    m,
-                    floor_of(src, [out / dest]),
-                    1.2,
-                    1.0,
-                )
+                add_marginal(rep, f"parquet to parquet, {N:,} rows, marginal", m, floor, 1.2, 1.0)
                 ours = m.big
                 # The old method, kept for comparison: the whole command against pyarrow
                 # reading the file and writing an N x (n + 1) table, warm.
@@ -309,21 +314,16 @@ def bench_dumps(rep, model, data_dir: Path, N, threads):
                 threads,
             ]
 
-        m = marginal(args(src, "big"), args(small, "small"))
-        tables = [out / "big.csv", *sorted((out / "big").iterdir())]
+        def tables():
+            return [out / "big.csv", *sorted((out / "big").iterdir())]
+
+        m, floor = measure(args(src, "big"), args(small, "small"), src, tables)
         widths = {}
-        for p in tables[1:]:
+        for p in tables()[1:]:
             with open(p) as f:
                 widths[p.name] = len(f.readline().split(","))
         shape = f"{len(widths)} tables, {sum(widths.values())} columns"
-        add_marginal(
-            rep,
-            f"--dump-dir, {N:,} rows ({shape}), marginal",
-            m,
-            floor_of(src, tables),
-            1.0,
-            None,
-        )
+        add_marginal(rep, f"--dump-dir, {N:,} rows ({shape}), marginal", m, floor, 1.0, None)
     # The old method, kept for comparison: the whole command against reading the input
     # and writing random tables of the same shapes, tau and every dump table.
     read, rname = read_floor(src)
