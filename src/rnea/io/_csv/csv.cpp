@@ -205,16 +205,20 @@ inline char* put_float(char* o, double v) {
         std::memcpy(o, "0.0", 3);
         return o + 3;
     }
-    // v = digits x 10^e10, the fewest digits (at most 17, no trailing zeros); s: the
-    // first of them, k: how many; exp: the decimal exponent of the first. They are
-    // written to buf, then copied to o in fixed sizes (as a loop of a variable length,
-    // the copy would be a call to memmove).
-    const auto dec = jkj::dragonbox::to_decimal(v, jkj::dragonbox::policy::sign::ignore);
+    // v = digits x 10^e10, the fewest digits (at most 17) and maybe zeros after them,
+    // which Dragonbox is told to leave (dropping them from the text costs less than its
+    // loop of divisions); s: the first digit, k: how many up to the last nonzero; exp: the
+    // decimal exponent of the first. They are written to buf, then copied to o in fixed
+    // sizes (as a loop of a variable length, the copy would be a call to memmove).
+    const auto dec = jkj::dragonbox::to_decimal(v, jkj::dragonbox::policy::sign::ignore,
+                                                jkj::dragonbox::policy::trailing_zero::ignore);
     char buf[48];
     std::memset(buf + 24, 0, 24);  // what the fixed-size copies read past the digits
     const char* s = put_digits(dec.significand, buf + 24);
-    const int k = int(buf + 24 - s);
-    const int exp = dec.exponent + k - 1;
+    const char* end = buf + 24;
+    while (end[-1] == '0') --end;  // stops at s: the first digit of v > 0 is not 0
+    const int k = int(end - s);
+    const int exp = dec.exponent + int(buf + 24 - s) - 1;
     if (exp >= 0 && exp < 16) {
         std::memcpy(o, s, 16);  // k <= 16 for an integer; else the exp + 1 before the point
         if (k <= exp + 1) {  // an integer: its digits, zeros, ".0"
