@@ -649,12 +649,13 @@ class TableReader:
                 pf = pq.ParquetFile(self.path)
                 self.progress = (0, pf.metadata.num_rows)
                 batches = pf.iter_batches(batch_size=PARQUET_BATCH_ROWS, columns=list(wanted))
+            f64 = pa.float64()
             for batch in batches:
                 cols = {}
                 for c in wanted:
                     col = batch.column(c)
                     try:
-                        col = col.cast(pa.float64())
+                        col = col if col.type == f64 else col.cast(f64)
                     except (pa.ArrowInvalid, pa.ArrowNotImplementedError):
                         raise TrajectoryError(
                             f"expected numbers, column has type {col.type}",
