@@ -225,7 +225,26 @@ def test_a_floating_base_and_its_quaternion(taken):
     motion = [f"base_{d}{c}" for d in ("", "d") for c in ("wx", "wy", "wz", "vx", "vy", "vz")]
     twistless = df.drop(columns=motion)
     assert_same(rnea.gravity_table(model, twistless), by_job(rnea.gravity_table, model, twistless))
-    assert taken == [True] * 6
+    # Forward dynamics: torques in, under the wrench on the base where the table has it.
+    pushed = df.assign(**{f"tau{j + 1}": rng.normal(size=N) for j in range(6)})
+    wrenched = pushed.assign(
+        **{f"base_{c}": rng.normal(size=N) for c in ("mx", "my", "mz", "fx", "fy", "fz")}
+    )
+    for table in (pushed, wrenched):
+        assert_same(rnea.forward_table(model, table), by_job(rnea.forward_table, model, table))
+    assert taken == [True] * 8
+    tau = np.column_stack(
+        [wrenched[c] for c in ("base_mx", "base_my", "base_mz", "base_fx", "base_fy", "base_fz")]
+        + [wrenched[f"tau{j + 1}"] for j in range(6)]
+    )
+    acc = rnea.forward_dynamics(
+        model,
+        q_of(wrenched, "q"),
+        q_of(wrenched, "qd"),
+        tau,
+        base=rnea.BaseState(pose_of(wrenched), twist_of(wrenched)),
+    )
+    np.testing.assert_array_equal(rnea.forward_table(model, wrenched).to_numpy()[:, 1:], acc)
     pose = np.column_stack([cols[f"base_{c}"] for c in ("x", "y", "z", "qw", "qx", "qy", "qz")])
     twist = np.column_stack([cols[f"base_{c}"] for c in ("wx", "wy", "wz", "vx", "vy", "vz")])
     dtwist = np.column_stack([cols[f"base_d{c}"] for c in ("wx", "wy", "wz", "vx", "vy", "vz")])
@@ -243,6 +262,18 @@ def test_a_floating_base_and_its_quaternion(taken):
         by_job(rnea.torques, model, bad)
     assert str(direct.value) == str(job.value)
     assert "row 6" in str(direct.value)
+
+
+def q_of(df, g, n=6):
+    return np.column_stack([df[f"{g}{j + 1}"] for j in range(n)])
+
+
+def pose_of(df):
+    return np.column_stack([df[f"base_{c}"] for c in ("x", "y", "z", "qw", "qx", "qy", "qz")])
+
+
+def twist_of(df):
+    return np.column_stack([df[f"base_{c}"] for c in ("wx", "wy", "wz", "vx", "vy", "vz")])
 
 
 def _same_failure(fn, model, table, *args, **kw):

@@ -33,7 +33,7 @@ import weakref
 import numpy as np
 
 from ..errors import RneaError
-from ..io.columns import ColumnMap, output_columns
+from ..io.columns import BASE_WRENCH, ColumnMap, output_columns
 from ..io.reader import ArrowSource
 from ..io.writer import MemoryOutput
 from ..model import Model
@@ -339,11 +339,15 @@ def _header_table(model, names, required, optional, options, nonfinite=True):
     return it
 
 
+#: forward's output columns of a floating base's acceleration (the body twist's derivative).
+_BASE_ACCELERATION = tuple(f"base_d{c}" for c in ("wx", "wy", "wz", "vx", "vy", "vz"))
+
 #: The floating base's column groups each job reads (none: at rest at the identity).
 _BASE_READS = {
     "torques": ("base_pose", "base_twist", "base_dtwist"),
     "gravity": ("base_pose",),
     "bias": ("base_twist",),
+    "forward": ("base_pose", "base_twist"),
 }
 
 #: The keywords each job of :data:`_DIRECT` takes (a call with any other goes to the job,
@@ -392,7 +396,6 @@ def _direct(command: str, model: Model, table, *, options, ftip=None, **kinemati
         or model.loops is not None
         or options.filters
         or options.degrees
-        or (floating and command == "forward")
     ):
         return None
     # A floating base's columns as the job requires them (those it does not read are the
@@ -407,6 +410,8 @@ def _direct(command: str, model: Model, table, *, options, ftip=None, **kinemati
         if command == "kinematics":
             kinematics, header = _kinematics_header(model, options, **kinematics)
         optional = () if command == "kinematics" else ("ftip",)
+        if command == "forward" and floating:  # the wrench on the base, when given
+            optional += (BASE_WRENCH,)
         it = _header_table(model, names, required + bases, optional, options)
         threads = dynamics.worker_count(options.threads)
     except Exception:  # the job says what is wrong, in its words
@@ -431,6 +436,8 @@ def _direct(command: str, model: Model, table, *, options, ftip=None, **kinemati
     width = {"mass_matrix": nv * nv, "kinematics": len(header) if command == "kinematics" else 0}
     block = np.empty((head + width.get(command, nv), N))  # the output's columns, t first
     reads_tip = command in ("torques", "tip_forces", "forward")
+    if command == "forward":
+        bases = (*bases, BASE_WRENCH)
     used = [
         c
         for g in ("q", *rates, *(("ftip",) if reads_tip else ()), *bases)
@@ -461,7 +468,10 @@ def _direct(command: str, model: Model, table, *, options, ftip=None, **kinemati
     else:
         from ..io.columns import BASE_OUTPUT
 
-        header = list(BASE_OUTPUT[: nv - n]) + output_columns(model, prefix)
+        if command == "forward":  # the base's twist derivative, then qdd
+            header = list(_BASE_ACCELERATION[: nv - n]) + output_columns(model, prefix, prefix)
+        else:
+            header = list(BASE_OUTPUT[: nv - n]) + output_columns(model, prefix)
     header = output_header(model, header, "-", options, it.time_name)
     return _from_block(block, header, kind, table, time)
 
@@ -540,13 +550,18 @@ def _joint_terms(model, qd, qdd, tau):
 
 
 def _forward_columns(command, model, it, segments, out, extra, f, threads, gravity):
-    """Forward dynamics by the core's ABA on each segment's columns, into ``out`` (n, N);
-    (peak, bad) of q, qd, tau, ftip and ``extra``, bad made nonzero where the ABA fails (M
-    not positive definite: the job then says where)."""
+    """Forward dynamics by the core's ABA on each segment's columns, into ``out`` (nv, N;
+    a floating base's acceleration first, under the wrench on it where the table has one,
+    else none); (peak, bad) of q, qd, tau, ftip, the base's and ``extra``, bad made
+    nonzero where the ABA fails (M not positive definite: the job then says where)."""
     from ..kernel import core
+    from .table import base_groups
 
-    n = model.n
-    K = 3 * n + 6 + len(extra)
+    n, floating = model.n, model.floating
+    vdot0, g = model.vdot0, None
+    if floating:  # gravity as the base's acceleration, as forward_dynamics takes it
+        vdot0, g = np.zeros(6), np.ascontiguousarray(-model.vdot0[3:])
+    K = 3 * n + 6 + (19 if floating else 0) + len(extra)
     peak, bad = np.zeros(K), np.zeros(K, dtype=np.int64)
     ok = np.empty(out.shape[1], dtype=np.uint8)
     for start, stop, cols in segments:
@@ -558,11 +573,14 @@ def _forward_columns(command, model, it, segments, out, extra, f, threads, gravi
             tip = [np.broadcast_to(f[e : e + 1], (rows,)) for e in range(6)]
         else:
             tip = [zero] * 6
-        inputs = [cols[c] for g in ("q", "qd", "tau") for c in it.names[g]] + tip
+        inputs = [cols[c] for g_ in ("q", "qd", "tau") for c in it.names[g_]] + tip
+        if floating:
+            for b in (*base_groups(model, ("base_pose", "base_twist")), BASE_WRENCH):
+                inputs += [cols[c] for c in it.names[b]] if b in it.names else [zero] * 6
         inputs += [cols[c] for c in extra]
         core.model(model).forward_dynamics_columns(
-            rows, inputs, model.vdot0, *model.joint_terms, out[:, start:stop].T,
-            ok[start:stop], peak, bad, threads,
+            rows, inputs, vdot0, *model.joint_terms, out[:, start:stop].T, ok[start:stop],
+            peak, bad, threads, g=g,
         )  # fmt: skip
     if not ok.all():
         bad[:] = 1

@@ -106,10 +106,13 @@ class Model:
     def forward_dynamics_columns(
         self, N: int, columns: Sequence[_In], vdot0: _In, armature: _In, viscous: _In,
         coulomb: _In, vscale: _In, qdd: _Out, ok: _Out, peak: _Out, bad: _Out, threads: int,
+        g: _In | None = None,
     ) -> None:  # fmt: skip
-        """qdd (N, n) at any strides and ok (N,) uint8 by the ABA, as forward_dynamics, of N
-        rows of columns q1..qn, qd1..qdn, tau1..taun, ftip (6) (1-d float64 arrays of N
-        rows at any stride; any after them only scanned into peak and bad), a fixed base.
+        """qdd (N, nv) at any strides and ok (N,) uint8 by the ABA, as forward_dynamics, of N
+        rows of columns q1..qn, qd1..qdn, tau1..taun, ftip (6) and with a floating base
+        its pose (7), twist (6) and the wrench on it (6), gravity g (3,) in {s} (vdot0
+        zero), the base's accelerations first (1-d float64 arrays of N rows at any
+        stride; any after them only scanned into peak and bad).
         """
 
     def mass_matrix(

@@ -743,18 +743,24 @@ RNEA_INLINE void mass_columns_body(const Chain& m, const Columns& cols, const do
 }
 
 // Forward dynamics by the ABA of rows lo..hi-1 of the columns q 0..n-1, qd n..2n-1, tau
-// 2n..3n-1, ftip 3n..3n+5 (any after them only scanned), a fixed base: qdd into row b + r,
-// column j of out (row stride rs, column stride cs), ok[row] 0 and qdd NaN where the ABA
-// fails; LANES rows at a time, as forward_body.
+// 2n..3n-1, ftip 3n..3n+5 and, with a floating base, its pose 3n+6..3n+12, twist
+// 3n+13..3n+18 and the wrench on it 3n+19..3n+24 (gravity g); any after them only
+// scanned. Row b + r's accelerations (nv, the base's first) into column c of out (row
+// stride rs, column stride cs), ok[row] 0 and the row NaN where the ABA fails; LANES rows
+// at a time, as forward_body.
 RNEA_INLINE void forward_columns_body(const Chain& m, const Columns& cols, const JointTerms& jt,
-                                      const double* vdot0, double* out, int64_t rs, int64_t cs,
-                                      uint8_t* ok, int64_t lo, int64_t hi, Scratch& S,
-                                      ColumnScan& scan) {
+                                      const double* vdot0, const double* g, double* out,
+                                      int64_t rs, int64_t cs, uint8_t* ok, int64_t lo,
+                                      int64_t hi, Scratch& S, ColumnScan& scan) {
     const int n = m.n;
+    const bool floating = m.Gb != nullptr;
+    const int o = floating ? 6 : 0, nv = n + o;
+    const int used = 3 * n + 6 + (floating ? 19 : 0);
     AlgoWork& A = S.A;
     Workspace& W = A.W;
     double* Ft = W.Fi(n + 1);
     double scratch[LANES];
+    double base[19][LANES];
     for (int64_t b = lo; b < hi; b += LANES) {
         const int nl = int(std::min<int64_t>(LANES, hi - b));
         W.set_block_ends(nl, vdot0, m.Ttip);
@@ -764,15 +770,25 @@ RNEA_INLINE void forward_columns_body(const Chain& m, const Columns& cols, const
             stage_column(cols, 2 * n + j, b, nl, W.tau + j * B, scan);
         }
         for (int e = 0; e < 6; ++e) stage_column(cols, 3 * n + e, b, nl, Ft + e * B, scan);
-        for (int c = 3 * n + 6; c < cols.count; ++c) stage_column(cols, c, b, nl, scratch, scan);
+        if (floating) {
+            for (int e = 0; e < 19; ++e) stage_column(cols, 3 * n + 6 + e, b, nl, base[e], scan);
+            for (int r = 0; r < nl; ++r) {
+                double p[13];
+                for (int e = 0; e < 13; ++e) p[e] = base[e][r];
+                W.set_base(r, p, p + 7, ZERO6, g);
+                for (int e = 0; e < 6; ++e) A.wb[e * B + r] = base[13 + e][r];
+            }
+        }
+        for (int c = used; c < cols.count; ++c) stage_column(cols, c, b, nl, scratch, scan);
         aba_lanes(m, jt, A, nl, false);
-        for (int j = 0; j < n; ++j) store_column(W.qdd + j * B, nl, out, b, j, rs, cs);
+        for (int e = 0; e < o; ++e) store_column(A.wb + e * B, nl, out, b, e, rs, cs);
+        for (int j = 0; j < n; ++j) store_column(W.qdd + j * B, nl, out, b, o + j, rs, cs);
         for (int r = 0; r < nl; ++r) {
             const bool good = A.ok[r] > 0.0;
             ok[b + r] = good ? 1 : 0;
             if (!good)
-                for (int j = 0; j < n; ++j)
-                    out[(b + r) * rs + j * cs] = std::numeric_limits<double>::quiet_NaN();
+                for (int c = 0; c < nv; ++c)
+                    out[(b + r) * rs + c * cs] = std::numeric_limits<double>::quiet_NaN();
         }
     }
 }
@@ -792,10 +808,10 @@ RNEA_INLINE void forward_columns_body(const Chain& m, const Columns& cols, const
         mass_columns_body(m, cols, armature, M, rs, cs, lo, hi, S, scan);                   \
     }                                                                                        \
     ATTR void forward_columns_##SET(const Chain& m, const Columns& cols, const JointTerms& jt, \
-                                    const double* vdot0, double* out, int64_t rs, int64_t cs, \
-                                    uint8_t* ok, int64_t lo, int64_t hi, Scratch& S,        \
-                                    ColumnScan& scan) {                                     \
-        forward_columns_body(m, cols, jt, vdot0, out, rs, cs, ok, lo, hi, S, scan);         \
+                                    const double* vdot0, const double* g, double* out,      \
+                                    int64_t rs, int64_t cs, uint8_t* ok, int64_t lo,        \
+                                    int64_t hi, Scratch& S, ColumnScan& scan) {             \
+        forward_columns_body(m, cols, jt, vdot0, g, out, rs, cs, ok, lo, hi, S, scan);      \
     }
 RNEA_FOR_ISAS(RNEA_COLUMN_DRIVERS)
 #undef RNEA_COLUMN_DRIVERS
@@ -805,8 +821,9 @@ struct ColumnDrivers {
     void (*gather)(const Columns&, double*, int64_t, int64_t, ColumnScan&);
     void (*mass)(const Chain&, const Columns&, const double*, double*, int64_t, int64_t, int64_t,
                  int64_t, Scratch&, ColumnScan&);
-    void (*forward)(const Chain&, const Columns&, const JointTerms&, const double*, double*,
-                    int64_t, int64_t, uint8_t*, int64_t, int64_t, Scratch&, ColumnScan&);
+    void (*forward)(const Chain&, const Columns&, const JointTerms&, const double*, const double*,
+                    double*, int64_t, int64_t, uint8_t*, int64_t, int64_t, Scratch&,
+                    ColumnScan&);
 };
 #define RNEA_COLUMN_ENTRY(SET, ATTR) \
     ColumnDrivers{columns_span_##SET, gather_span_##SET, mass_columns_##SET, forward_columns_##SET},
@@ -878,16 +895,17 @@ void mass_matrix_columns(const Chain& m, int64_t N, const Columns& cols, const d
 }
 
 void forward_dynamics_columns(const Chain& m, int64_t N, const Columns& cols,
-                              const JointTerms& jt, const double* vdot0, double* qdd, int64_t rs,
-                              int64_t cs, uint8_t* ok, const ColumnStats& stats, int threads,
-                              Workspaces& ws) {
+                              const JointTerms& jt, const double* vdot0, const double* g,
+                              double* qdd, int64_t rs, int64_t cs, uint8_t* ok,
+                              const ColumnStats& stats, int threads, Workspaces& ws) {
     const ColumnDrivers& d = COLUMN_TABLE[active];
+    const int nv = m.Gb != nullptr ? m.n + 6 : m.n;
     StatsMerge merge{stats, cols.count, {}};
     parallel_blocks(
-        N, threads, BLOCK_ROWS, ws.algo, [&] { return std::make_shared<Scratch>(m.n, m.n); },
+        N, threads, BLOCK_ROWS, ws.algo, [&] { return std::make_shared<Scratch>(m.n, nv); },
         [&](Scratch& S, int64_t lo, int64_t hi) {
             ColumnScan scan(cols.count);
-            d.forward(m, cols, jt, vdot0, qdd, rs, cs, ok, lo, hi, S, scan);
+            d.forward(m, cols, jt, vdot0, g, qdd, rs, cs, ok, lo, hi, S, scan);
             merge.add(scan);
         });
 }

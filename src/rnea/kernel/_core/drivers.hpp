@@ -398,13 +398,15 @@ void newton_euler_columns(const Chain& m, int64_t N, const Columns& cols, const 
 void mass_matrix_columns(const Chain& m, int64_t N, const Columns& cols, const double* armature,
                          double* M, int64_t rs, int64_t cs, const ColumnStats& stats,
                          int threads, Workspaces& ws);
-// qdd (N, n) by the ABA of N rows of columns q 0..n-1, qd n..2n-1, tau 2n..3n-1, ftip
-// 3n..3n+5 (any after them only scanned), a fixed base: row r's qdd[j] at
-// qdd[r * rs + j * cs]; ok[r] = 0 and the row NaN where the ABA fails (forward_dynamics).
+// qdd (N, nv) by the ABA of N rows of columns q 0..n-1, qd n..2n-1, tau 2n..3n-1, ftip
+// 3n..3n+5 and, with a floating base, its pose (7), twist (6) and the wrench on it (6)
+// after them (gravity g; vdot0 zero), any others only scanned: row r's column c at
+// qdd[r * rs + c * cs], the base's first; ok[r] = 0 and the row NaN where the ABA fails
+// (as forward_dynamics).
 void forward_dynamics_columns(const Chain& m, int64_t N, const Columns& cols,
-                              const JointTerms& jt, const double* vdot0, double* qdd, int64_t rs,
-                              int64_t cs, uint8_t* ok, const ColumnStats& stats, int threads,
-                              Workspaces& ws);
+                              const JointTerms& jt, const double* vdot0, const double* g,
+                              double* qdd, int64_t rs, int64_t cs, uint8_t* ok,
+                              const ColumnStats& stats, int threads, Workspaces& ws);
 // The columns gathered into out (N, cols.count) row-major, with their stats.
 void gather_columns(int64_t N, const Columns& cols, double* out, const ColumnStats& stats,
                     int threads);

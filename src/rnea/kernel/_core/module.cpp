@@ -523,33 +523,41 @@ NB_MODULE(_core, m) {
         .def("forward_dynamics_columns",
              [](CoreModel& M, int64_t N, const std::vector<Col>& cols, In vdot0, In armature,
                 In viscous, In coulomb, In vscale, Out qdd, Out ok, Out peak, Out bad,
-                int threads) {
-                 if (M.floating())
-                     throw std::invalid_argument("rnea._core: columns of a fixed base only");
-                 if (int64_t(cols.size()) < 3 * M.n() + 6)
+                int threads, Opt g) {
+                 const int64_t used = 3 * M.n() + 6 + (M.floating() ? 19 : 0);
+                 if (int64_t(cols.size()) < used)
                      throw std::invalid_argument("rnea._core: too few columns for the model");
                  std::vector<const double*> ptr;
                  std::vector<int64_t> stride;
                  const rnea::Columns c = columns_arg(cols, N, ptr, stride);
                  const rnea::ColumnStats st = stats_arg(peak, bad, c.count);
                  const double* v0 = din(vdot0, "vdot0", {6});
+                 const double* pg = nullptr;
+                 if (M.floating()) {
+                     if (!g) throw std::invalid_argument("rnea._core: a floating base needs g");
+                     pg = din(*g, "g", {3});
+                 } else if (g) {
+                     throw std::invalid_argument("rnea._core: a fixed base takes no g");
+                 }
                  const rnea::JointTerms jt = joint_terms(M.n(), armature, viscous, coulomb, vscale);
                  if (qdd.dtype() != nb::dtype<double>() || qdd.ndim() != 2 ||
-                     int64_t(qdd.shape(0)) != N || int64_t(qdd.shape(1)) != M.n())
-                     throw std::invalid_argument("rnea._core: qdd must be float64 (N, n)");
+                     int64_t(qdd.shape(0)) != N || int64_t(qdd.shape(1)) != M.nv())
+                     throw std::invalid_argument("rnea._core: qdd must be float64 (N, nv)");
                  check<uint8_t>(ok, "ok", {N});
                  double* pq = static_cast<double*>(qdd.data());
                  uint8_t* pok = static_cast<uint8_t*>(ok.data());
                  threads = threads_arg(threads);
                  nb::gil_scoped_release release;
-                 rnea::forward_dynamics_columns(M.chain(), N, c, jt, v0, pq, qdd.stride(0),
+                 rnea::forward_dynamics_columns(M.chain(), N, c, jt, v0, pg, pq, qdd.stride(0),
                                                 qdd.stride(1), pok, st, threads, M.workspaces());
              },
              "N"_a, "columns"_a, "vdot0"_a, "armature"_a, "viscous"_a, "coulomb"_a, "vscale"_a,
-             "qdd"_a, "ok"_a, "peak"_a, "bad"_a, "threads"_a,
-             "qdd (N, n) at any strides and ok (N,) uint8 by the ABA, as forward_dynamics, of N\n"
-             "rows of columns q1..qn, qd1..qdn, tau1..taun, ftip (6) (1-d float64 arrays of N\n"
-             "rows at any stride; any after them only scanned into peak and bad), a fixed base.")
+             "qdd"_a, "ok"_a, "peak"_a, "bad"_a, "threads"_a, "g"_a.none() = nb::none(),
+             "qdd (N, nv) at any strides and ok (N,) uint8 by the ABA, as forward_dynamics, of N\n"
+             "rows of columns q1..qn, qd1..qdn, tau1..taun, ftip (6) and with a floating base\n"
+             "its pose (7), twist (6) and the wrench on it (6), gravity g (3,) in {s} (vdot0\n"
+             "zero), the base's accelerations first (1-d float64 arrays of N rows at any\n"
+             "stride; any after them only scanned into peak and bad).")
         .def("mass_matrix",
              [](CoreModel& M, In q, In armature, Out Mq, int threads) {
                  rnea::Rows r(M.chain());
