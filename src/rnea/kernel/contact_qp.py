@@ -352,13 +352,18 @@ def solve(
         R = np.broadcast_to(np.eye(3), (N, k, 3, 3))
     x = np.zeros((N, m))
     ok = np.zeros(N, bool)
-    spans = [(s, min(s + CHUNK, N)) for s in range(0, N, CHUNK)]
+    # blocks of at most CHUNK rows, as many as a multiple of the threads (even shares)
+    count = _threads.worker_count(threads)
+    blocks_n = -(-N // CHUNK) if N else 0
+    blocks_n = -(-blocks_n // count) * count if blocks_n > 1 else blocks_n
+    size = -(-N // blocks_n) if blocks_n else CHUNK
+    spans = [(s, min(s + size, N)) for s in range(0, N, size)]
 
     def run(span):
         lo, hi = span
         x[lo:hi], ok[lo:hi] = _chunk(A[lo:hi], b[lo:hi], blocks, cols, w, act[lo:hi], R[lo:hi], tol)
 
-    workers = min(_threads.worker_count(threads), len(spans))
+    workers = min(count, len(spans))
     if workers > 1:
         with ThreadPoolExecutor(workers) as pool:
             list(pool.map(run, spans))
