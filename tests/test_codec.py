@@ -405,6 +405,45 @@ def test_a_chunk_hands_out_its_parsed_blocks_once(tmp_path):
     assert np.array_equal(chunk.columns["t"], [0.0, 1.0])
 
 
+def test_parquet_groups_are_copied_into_row_blocks_and_checked(tmp_path, fails):
+    """Parquet columns come to the jobs as row-major blocks (codec.interleave, which checks
+    the values as it copies them): the torques of the same numbers as from CSV, and a
+    value not finite named as before, the first column in the table's order, its first
+    row; with --allow-nan it goes through."""
+    import pyarrow.parquet as pq
+
+    model = rnea.load_robot("ur5")
+    X = write_trajectory(tmp_path / "traj.csv", model, 70_000, seed=4)
+    table = pc.read_csv(tmp_path / "traj.csv")
+    pq.write_table(table, tmp_path / "traj.parquet")
+    for src in ("traj.csv", "traj.parquet"):
+        run(["torques", "ur5", str(tmp_path / src), "-o", str(tmp_path / f"{src}.tau.csv")])
+    got = (tmp_path / "traj.parquet.tau.csv").read_bytes()
+    assert got == (tmp_path / "traj.csv.tau.csv").read_bytes()
+    n = model.n
+    tau = rnea.inverse_dynamics(model, X[:, 1 : 1 + n], X[:, 1 + n : 1 + 2 * n], X[:, 1 + 2 * n :])
+    assert np.array_equal(np.loadtxt(io.BytesIO(got), delimiter=",", skiprows=1)[:, 1:], tau)
+    cols = {c: table.column(c).to_numpy().copy() for c in table.column_names}
+    cols["qdd1"][66_000] = np.nan  # the second batch; an earlier row than q3's
+    cols["q3"][66_100] = np.inf
+    pq.write_table(pa.table(cols), tmp_path / "bad.parquet")
+    fails(
+        ["torques", "ur5", str(tmp_path / "bad.parquet"), "-o", "OUT"],
+        "row 66101, column q3",
+        "not finite",
+    )
+    run(
+        [
+            "torques",
+            "ur5",
+            str(tmp_path / "bad.parquet"),
+            "-o",
+            str(tmp_path / "nan.csv"),
+            "--allow-nan",
+        ]
+    )
+
+
 def write_trajectory(path, model, rows, seed=0):
     rng = np.random.default_rng(seed)
     n = model.n
@@ -554,5 +593,6 @@ def test_the_codec_stub_names_the_bound_functions_and_parameters():
         "csv_max_field",
         "csv_format",
         "keep_freed_memory",
+        "interleave",
     }
     assert stubbed == bound

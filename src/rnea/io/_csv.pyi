@@ -40,6 +40,12 @@ def keep_freed_memory(mmap_threshold: int, trim_threshold: int) -> bool:
     to keep up to trim_threshold bytes freed at its top (mallopt); False elsewhere.
     """
 
+def interleave(columns: Sequence, out: _Out) -> bool:
+    """
+    The float64 columns (1-D, any stride, at least out's rows) as the rows of out
+    (float64, C-contiguous (rows, len(columns))); True when every value is finite.
+    """
+
 def csv_max_field(precision: int) -> int:
     """
     Bytes a value takes at most in csv_format, with its separator (precision 0: shortest).

@@ -74,6 +74,12 @@ def parse_blocks(piece, ncol: int, fields: list, threads: int = 1) -> list | Non
     return [flat[b : b + rows * w].reshape(rows, w) for b, w in bounds]
 
 
+def interleave(columns: list, out: np.ndarray) -> bool:
+    """The float64 columns (rows,), of any stride, as the rows of ``out`` (a C-contiguous
+    (rows, len(columns)) float64 array); True when every value is finite."""
+    return _csv.interleave(columns, out)
+
+
 def format_rows(
     columns: list, lo: int, hi: int, buf: np.ndarray, threads: int = 1, precision: int | None = None
 ) -> memoryview:

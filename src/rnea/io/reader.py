@@ -461,7 +461,7 @@ class TableReader:
         ``progress`` is (bytes of the file consumed, its size) after each chunk.
         """
         if self.parquet:
-            yield from self._parquet_chunks(wanted)
+            yield from self._parquet_chunks(wanted, groups)
             return
         chunk_bytes = chunk_bytes or self.chunk_bytes
         slot = np.full(len(self.header), -1, dtype=np.int32)
@@ -636,10 +636,13 @@ class TableReader:
             return "?"
         return line
 
-    def _parquet_chunks(self, wanted):
+    def _parquet_chunks(self, wanted, groups=None):
         import pyarrow as pa
         import pyarrow.parquet as pq
 
+        # The groups of several columns, laid out row by row as the CSV parser does.
+        laid = [names for names in _row_layout(wanted, groups) if len(names) > 1]
+        alone = [c for c in wanted if not any(c in names for names in laid)]
         start = 0
         try:
             if self._arrow is not None:
@@ -673,10 +676,26 @@ class TableReader:
                         )
                     cols[c] = float_column(col)
                 self.progress = (start + batch.num_rows, self.progress[1])
-                yield self._checked(start, batch.num_rows, cols)
+                yield self._blocks(start, batch.num_rows, cols, laid, alone)
                 start += batch.num_rows
         except (pa.ArrowInvalid, OSError) as exc:
             raise TrajectoryError(f"cannot read Parquet ({self._said(exc)})", self.source) from None
+
+    def _blocks(self, start: int, rows: int, cols: dict, laid: list, alone: list) -> Chunk:
+        """:meth:`_checked`, with the groups ``laid`` (tuples of names) copied into
+        row-major blocks (:meth:`Chunk.block`) by the codec, which checks their values as
+        it copies them (a value not finite: :meth:`_checked` names the first)."""
+        if not laid:
+            return self._checked(start, rows, cols)
+        blocks, finite = {}, True
+        for names in laid:
+            blocks[names] = np.empty((rows, len(names)))
+            finite = codec.interleave([cols[c] for c in names], blocks[names]) and finite
+        if not self.allow_nonfinite and not (
+            finite and all(np.isfinite(cols[c]).all() for c in alone)
+        ):
+            self._checked(start, rows, cols)
+        return Chunk(start, rows, cols, blocks)
 
     def _checked(self, start: int, rows: int, cols: dict) -> Chunk:
         if not self.allow_nonfinite:

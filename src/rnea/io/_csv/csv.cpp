@@ -328,4 +328,22 @@ int64_t csv_format(const double* const* cols, const int64_t* strides, int32_t nc
     return n;
 }
 
+// The `k` float64 columns cols[j] (row r at cols[j][r * strides[j]]) as the rows of the
+// C-contiguous (rows, k) array out; true when every value is finite.
+bool interleave(const double* const* cols, const int64_t* strides, int32_t k, int64_t rows,
+                double* out) {
+    bool finite = true;
+    for (int64_t r = 0; r < rows; ++r) {
+        double* o = out + r * k;
+        for (int32_t j = 0; j < k; ++j) {
+            const double v = cols[j][r * strides[j]];
+            o[j] = v;
+            uint64_t b;
+            std::memcpy(&b, &v, 8);
+            finite &= (b >> 52 & 0x7ff) != 0x7ff;  // an exponent of all ones: NaN or inf
+        }
+    }
+    return finite;
+}
+
 }  // namespace rnea

@@ -14,4 +14,7 @@ int32_t csv_max_field(int32_t precision);
 int64_t csv_format(const double* const* cols, const int64_t* strides, int32_t ncol, int64_t lo,
                    int64_t hi, char* out, int32_t threads, int32_t precision);
 
+bool interleave(const double* const* cols, const int64_t* strides, int32_t k, int64_t rows,
+                double* out);
+
 }  // namespace rnea

@@ -133,6 +133,29 @@ NB_MODULE(_csv, m) {
           "glibc's malloc told to serve blocks below mmap_threshold bytes from its heap and\n"
           "to keep up to trim_threshold bytes freed at its top (mallopt); False elsewhere.");
 
+    m.def("interleave",
+          [](nb::sequence columns, Out out) {
+              check<double>(out, "out", 2);
+              const int64_t rows = int64_t(out.shape(0));
+              std::vector<In> keep;
+              std::vector<const double*> cols;
+              std::vector<int64_t> strides;
+              for (nb::handle h : columns) {
+                  In c = nb::cast<In>(h);
+                  strides.push_back(column_stride(c, rows));
+                  cols.push_back(static_cast<const double*>(c.data()));
+                  keep.push_back(c);
+              }
+              if (int64_t(cols.size()) != int64_t(out.shape(1)))
+                  throw std::invalid_argument("rnea.io._csv: out must have a column per column");
+              nb::gil_scoped_release release;
+              return rnea::interleave(cols.data(), strides.data(), int32_t(cols.size()), rows,
+                                      static_cast<double*>(out.data()));
+          },
+          "columns"_a, "out"_a,
+          "The float64 columns (1-D, any stride, at least out's rows) as the rows of out\n"
+          "(float64, C-contiguous (rows, len(columns))); True when every value is finite.");
+
     m.def("csv_max_field", &rnea::csv_max_field, "precision"_a,
           "Bytes a value takes at most in csv_format, with its separator (precision 0: shortest).");
 
