@@ -332,6 +332,7 @@ def test_one_core_model_per_robot_with_one_entry_point_per_algorithm():
         "id_derivatives",
         "regressor",
         "kinematics",
+        "contacts",
     }
     assert {k: ["self", *v] for k, v in methods.items()} == _stub_methods("Model")
     assert not any(n.startswith("floating_") for n in dir(_core))
