@@ -52,7 +52,7 @@ def mass_matrix_header(n: int, floating: bool = False, separated: bool = False) 
     return [f"M{i}{sep}{j}" for i in range(1, n + 1) for j in range(1, n + 1)]
 
 
-def _joint_header(prefix: str, n: int) -> list[str]:
+def joint_header(prefix: str, n: int) -> list[str]:
     return [f"{prefix}{i}" for i in range(1, n + 1)]
 
 
@@ -428,7 +428,7 @@ def simulate(
     and the q, qd, qdd written are in degrees for revolute joints; the time column is
     integrated in seconds (``time_unit``) and written as it is in the input. With
     ``check_unit`` and ``time_unit`` "s", stamps that look like ms, us or ns are refused as
-    ``rnea derive`` refuses them (:func:`_check_seconds`); ``unit_names``: how the message
+    ``rnea derive`` refuses them (:func:`check_simulation_seconds`); ``unit_names``: how the message
     names the unit option and the way to say seconds ("{}" takes the unit).
     """
     from ..io import loads as load_columns
@@ -459,8 +459,8 @@ def simulate(
         )
     n = model.n
     dt = derived.check_dt(dt)
-    q0 = _checked_vector(model, "q0", q0)
-    qd0 = np.zeros(n) if qd0 is None else _checked_vector(model, "qd0", qd0)
+    q0 = named_joint_vector(model, "q0", q0)
+    qd0 = np.zeros(n) if qd0 is None else named_joint_vector(model, "qd0", qd0)
     ftip = check_ftip(ftip, flag=False)
     check_outputs(model, source, [dest])
     table = InputTable(
@@ -488,7 +488,7 @@ def simulate(
             )
         header = output_header(
             model,
-            _joint_header("q", n) + _joint_header("qd", n) + _joint_header("qdd", n),
+            joint_header("q", n) + joint_header("qd", n) + joint_header("qdd", n),
             dest,
             options,
             table.time_name,
@@ -506,10 +506,10 @@ def simulate(
                 lg = {g: rows[g] for g in load_groups}
                 if t.size == 0:
                     continue
-                _check_time(table, rows, t, None if last is None else last[0])
+                check_increasing_time(table, rows, t, None if last is None else last[0])
                 if unit_names is not None:
                     head.append(t)
-                    if _check_seconds(table, np.concatenate(head), unit_names):
+                    if check_simulation_seconds(table, np.concatenate(head), unit_names):
                         unit_names, head = None, []
                 if last is None:
                     q_start, qd_start, skip = q0, qd0, 0
@@ -579,7 +579,7 @@ def simulate(
     return total
 
 
-def _checked_vector(model, name: str, v):
+def named_joint_vector(model, name: str, v):
     """``v`` checked as one value per joint (:func:`rnea.kernel.checked_vector`), its
     errors naming the argument ``name``."""
     try:
@@ -673,9 +673,9 @@ def _simulate_floating(
     file_rows = (
         np.concatenate([p.file_rows for p in parts]) if parts[0].file_rows is not None else None
     )
-    _check_time(table, Rows(0, t, file_rows=file_rows), t, None)
+    check_increasing_time(table, Rows(0, t, file_rows=file_rows), t, None)
     if unit_names is not None:
-        _check_seconds(table, t, unit_names)
+        check_simulation_seconds(table, t, unit_names)
     tau = np.concatenate([p["tau"] for p in parts])
     if "base_wrench" in table.names:
         tau = np.concatenate([np.concatenate([p[BASE_WRENCH] for p in parts]), tau], axis=1)
@@ -834,7 +834,7 @@ def _simulate_moving_loads(model, loads, lg, t, tau, ft, q0, qd0, dt, vdot0):
     return q, qd, acc, 0, 0, 0.0
 
 
-def _check_seconds(table: InputTable, t: np.ndarray, unit_names) -> bool:
+def check_simulation_seconds(table: InputTable, t: np.ndarray, unit_names) -> bool:
     """Refuse the first stamps ``t`` of a simulation if they look like ms, us or ns (the
     rule of ``rnea derive``: a median step of at least 0.5 over more than 300 rows), before
     the rows are integrated; True once enough rows were judged."""
@@ -846,7 +846,7 @@ def _check_seconds(table: InputTable, t: np.ndarray, unit_names) -> bool:
     return True
 
 
-def _check_time(table: InputTable, rows: Rows, t: np.ndarray, before):
+def check_increasing_time(table: InputTable, rows: Rows, t: np.ndarray, before):
     """Time stamps must increase strictly, across chunks too."""
     full = t if before is None else np.concatenate([[before], t])
     steps = np.diff(full)

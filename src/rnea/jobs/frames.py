@@ -618,7 +618,7 @@ def _kinematics_header(model, options, frames, reference="local", **what) -> tup
 def _kinematics_columns(model, it, segments, out, extra, threads, **kinematics):
     """The kinematics job's blocks on the rows the core gathers from the columns (and checks
     in that pass), into ``out`` (columns, N); (peak, bad) of q, qd, qdd and ``extra``."""
-    from .kinematics import BLOCK_ENTRIES, _block
+    from .kinematics import BLOCK_ENTRIES, kinematics_block
 
     n, N = model.n, out.shape[1]
     groups = {g: np.empty((N, n)) for g in ("q", "qd", "qdd")}
@@ -644,7 +644,7 @@ def _kinematics_columns(model, it, segments, out, extra, threads, **kinematics):
         from ..kernel import kinematics as kin
 
         specs = kin.resolve_frames(model, frames)
-        got = kin._compiled(
+        got = kin.compiled_outputs(
             model, groups["q"], groups["qd"], groups["qdd"], specs, kinematics["reference"],
             None, threads, "Q", "V", "A",
         )  # fmt: skip
@@ -657,7 +657,7 @@ def _kinematics_columns(model, it, segments, out, extra, threads, **kinematics):
     step = max(1, BLOCK_ENTRIES // max(1, 36 * model.n * len(frames) if jacobian else 1))
     for a in range(0, N, step):
         b = min(N, a + step)
-        block = _block(
+        block = kinematics_block(
             model, groups["q"][a:b], groups["qd"][a:b], groups["qdd"][a:b], None, frames,
             kinematics["reference"], jacobian, kinematics.get("com", False),
             kinematics.get("momentum", False), threads,
@@ -675,7 +675,12 @@ def _simulate_direct(model, table, options, q0, qd0=None, dt=None, ftip=None, ba
     from ..io.reader import PARQUET_BATCH_ROWS
     from ..kernel import dynamics
     from ..kernel import terms as derived
-    from .commands import _check_seconds, _check_time, _checked_vector, _joint_header
+    from .commands import (
+        check_increasing_time,
+        check_simulation_seconds,
+        joint_header,
+        named_joint_vector,
+    )
     from .table import Rows, check_ftip, output_header
 
     if (
@@ -695,8 +700,8 @@ def _simulate_direct(model, table, options, q0, qd0=None, dt=None, ftip=None, ba
             return None
         names, N, fetch = found
         dt = derived.check_dt(derived.DEFAULT_DT if dt is None else dt)
-        q0 = _checked_vector(model, "q0", q0)
-        qd0 = np.zeros(n) if qd0 is None else _checked_vector(model, "qd0", qd0)
+        q0 = named_joint_vector(model, "q0", q0)
+        qd0 = np.zeros(n) if qd0 is None else named_joint_vector(model, "qd0", qd0)
         f = check_ftip(ftip, flag=False)
         it = _header_table(model, names, ("tau",), ("ftip",), options, nonfinite=False)
         threads = dynamics.worker_count(options.threads)
@@ -724,12 +729,12 @@ def _simulate_direct(model, table, options, q0, qd0=None, dt=None, ftip=None, ba
     t = t_in if scale == 1.0 else t_in * scale  # seconds, as the job integrates them
     chunk = Rows(0, t)
     try:
-        _check_time(it, chunk, t, None)
+        check_increasing_time(it, chunk, t, None)
         if check_unit and options.time_unit == "s":
             # The stamps the job judges: its first chunks, until there are enough.
             ends = [*cuts[1:], N]
             first = next((e for e in ends if e > 300), N)
-            _check_seconds(it, t[:first], ("time_unit='{}'", "check_unit=False"))
+            check_simulation_seconds(it, t[:first], ("time_unit='{}'", "check_unit=False"))
         ft = (
             rows["ftip"] if "ftip" in rows else (np.zeros((1, 6)) if f is None else f.reshape(1, 6))
         )
@@ -746,7 +751,7 @@ def _simulate_direct(model, table, options, q0, qd0=None, dt=None, ftip=None, ba
         block[1 + k * n : 1 + (k + 1) * n] = x.T
     header = output_header(
         model,
-        _joint_header("q", n) + _joint_header("qd", n) + _joint_header("qdd", n),
+        joint_header("q", n) + joint_header("qd", n) + joint_header("qdd", n),
         "-",
         options,
         it.time_name,

@@ -214,7 +214,7 @@ def kinematics(
                 N = rows["q"].shape[0]
                 for a in range(0, N, step):
                     b = min(N, a + step)
-                    block = _block(
+                    block = kinematics_block(
                         model,
                         rows["q"][a:b],
                         rows["qd"][a:b],
@@ -252,7 +252,7 @@ def _rows_of(base, a, b):
     )
 
 
-def _block(model, q, qd, qdd, base, frames, reference, jacobian, com, momentum, threads):
+def kinematics_block(model, q, qd, qdd, base, frames, reference, jacobian, com, momentum, threads):
     """One block's output (rows, columns), in :func:`kinematics_header`'s order."""
     N = q.shape[0]
     args = dict(base=base, threads=threads)

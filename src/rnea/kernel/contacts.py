@@ -367,7 +367,7 @@ def _reference(job: _Job, act, tau0):
     k = len(contacts)
     N = job.qk.shape[0]
     outputs = ("T",) if act is not None else ("T", "V")
-    got = kinematics._compiled(
+    got = kinematics.compiled_outputs(
         model, job.qk, job.qdk, None, specs, "aligned", job.base, job.threads, *outputs
     )
     T = got["T"]

@@ -264,7 +264,9 @@ _OUTPUTS = {
 }
 
 
-def _compiled(model, q, qd, qdd, specs, reference, base, threads, *outputs, coords=None) -> dict:
+def compiled_outputs(
+    model, q, qd, qdd, specs, reference, base, threads, *outputs, coords=None
+) -> dict:
     """The compiled core's frame kinematics of kernel rows q (N, n) (qd, qdd (N, n) or
     None): the arrays ``outputs`` (names of :data:`_OUTPUTS`), each written by the core
     in its final (row-major) layout; J's and Ag's columns the user's velocity coordinates
@@ -397,7 +399,7 @@ def frame_placements(
     specs = resolve_frames(model, names)
     if dynamics.use_compiled(compiled):
         single, q, _, _, _ = _user_rows(model, q, None, None, kernel, zeros=False)
-        out = _compiled(model, q, None, None, specs, "local", base, threads, "T")["T"]
+        out = compiled_outputs(model, q, None, None, specs, "local", base, threads, "T")["T"]
         return _finish(out, single, one)
     single, q, qd, qdd, _ = _user_rows(model, q, None, None, kernel)
     st = _state(model, q, qd, qdd, base, threads, False)
@@ -419,7 +421,7 @@ def frame_poses(
         names, one = _frames_arg(frames)
         specs = resolve_frames(model, names)
         single, q, _, _, _ = _user_rows(model, q, None, None, kernel, zeros=False)
-        out = _compiled(model, q, None, None, specs, "local", base, threads, "Q")["Q"]
+        out = compiled_outputs(model, q, None, None, specs, "local", base, threads, "Q")["Q"]
         return _finish(out, single, one)
     T = frame_placements(
         model, q, frames, base=base, threads=threads, kernel=kernel, compiled=compiled
@@ -444,7 +446,9 @@ def frame_jacobians(
     specs = resolve_frames(model, names)
     if dynamics.use_compiled(compiled):
         single, q, _, _, coords = _user_rows(model, q, None, None, kernel, zeros=False)
-        got = _compiled(model, q, None, None, specs, reference, base, threads, "J", coords=coords)
+        got = compiled_outputs(
+            model, q, None, None, specs, reference, base, threads, "J", coords=coords
+        )
         return _finish(got["J"], single, one)
     single, q, qd, qdd, coords = _user_rows(model, q, None, None, kernel)
     st = _state(model, q, qd, qdd, base, threads, False)
@@ -491,7 +495,7 @@ def _motion(model, q, qd, qdd, frames, reference, base, threads, kernel, acceler
     if dynamics.use_compiled(compiled):
         single, q, qd, qdd, _ = _user_rows(model, q, qd, qdd, kernel, zeros=False)
         which = "A" if acceleration else "V"
-        out = _compiled(model, q, qd, qdd, specs, reference, base, threads, which)[which]
+        out = compiled_outputs(model, q, qd, qdd, specs, reference, base, threads, which)[which]
         return _finish(out, single, one)
     single, q, qd, qdd, _ = _user_rows(model, q, qd, qdd, kernel)
     st = _state(model, q, qd, qdd, base, threads, False)
@@ -578,7 +582,7 @@ def center_of_mass(
     if dynamics.use_compiled(compiled):
         single, q, qd_k, _, _ = _user_rows(model, q, qd, None, kernel, zeros=False)
         which = ("com",) if qd is None else ("com", "vcom")
-        got = _compiled(model, q, qd_k, None, [], "local", base, threads, *which)
+        got = compiled_outputs(model, q, qd_k, None, [], "local", base, threads, *which)
         c, cdot = got["com"], got.get("vcom")
         if single:
             return CenterOfMass(c[0], None if cdot is None else cdot[0])
@@ -610,7 +614,7 @@ def centroidal_momentum(
     hg with its halves swapped. The arguments as :func:`frame_velocities`."""
     if dynamics.use_compiled(compiled):
         single, q, qd, _, _ = _user_rows(model, q, qd, None, kernel, zeros=False)
-        h = _compiled(model, q, qd, None, [], "local", base, threads, "h")["h"]
+        h = compiled_outputs(model, q, qd, None, [], "local", base, threads, "h")["h"]
         return h[0] if single else h
     single, q, qd, qdd, _ = _user_rows(model, q, qd, None, kernel)
     st = _state(model, q, qd, qdd, base, threads, False)
@@ -636,7 +640,9 @@ def centroidal_map(
     :func:`frame_placements`."""
     if dynamics.use_compiled(compiled):
         single, q, _, _, coords = _user_rows(model, q, None, None, kernel, zeros=False)
-        A = _compiled(model, q, None, None, [], "local", base, threads, "Ag", coords=coords)["Ag"]
+        A = compiled_outputs(model, q, None, None, [], "local", base, threads, "Ag", coords=coords)[
+            "Ag"
+        ]
         return A[0] if single else A
     single, q, qd, qdd, coords = _user_rows(model, q, None, None, kernel)
     st = _state(model, q, qd, qdd, base, threads, False)
