@@ -207,6 +207,16 @@ class Model:
         model's joints' columns of q, qd (None: q, qd (N, n)). See contacts.hpp.
         """
 
+def contact_qp_points(
+    Aw: _In, b: _In, R: _In, cols: _In, mu: _In, tol: float, newton: int, prox_newton: int,
+    prox: _In, u: _Out, ok: _Out, threads: int = 1,
+) -> None:  # fmt: skip
+    """The contact QP of rows of point and free contacts (rnea.kernel.contact_qp): u (N, m)
+    the least |u| with Aw u = b (Aw (N, 6, m), b (N, 6)) and the q point forces
+    u[cols[c]:cols[c]+3] (cols (q,) int32) in their exact cones (R (N, q, 3, 3) the
+    contact frames, mu (q,)), the least residual where infeasible; ok (N,) uint8. See
+    contact_qp.hpp."""
+
 def gather_columns(
     N: int, columns: Sequence[_In], out: _Out, peak: _Out, bad: _Out, threads: int,
 ) -> None:  # fmt: skip

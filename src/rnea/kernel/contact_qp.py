@@ -67,6 +67,7 @@ import numpy as np
 
 from .. import threads as _threads
 from ..errors import RneaError
+from . import _core
 
 #: The contact kinds and the columns each owns in x.
 SIZES = {"point": 3, "surface": 6, "free": 6}
@@ -301,6 +302,7 @@ def solve(
     rotations=None,
     threads: int | None = None,
     tol: float = 1e-9,
+    compiled: bool | None = None,
 ) -> QPResult:
     """The smallest contact wrenches per row that meet the base's equations inside the cones.
 
@@ -320,6 +322,10 @@ def solve(
             holds to tol (of |x|). Point forces are inside their exact cones to rounding in
             rows of point and free contacts, to 1e-10 of |x| in rows with a sole (or with
             weights that differ within a point's columns).
+        compiled: False: the rows of point and free contacts by the numpy code (the
+            reference the compiled core is tested against); else by the compiled core
+            (``_core.contact_qp_points``: the same algorithm row by row, the same results
+            to rounding). Rows with a sole are solved in numpy either way.
 
     Returns:
         :class:`QPResult` (x (N, m), ok (N,), residual (N, 6) = b - A x); a row with
@@ -352,8 +358,13 @@ def solve(
         R = np.broadcast_to(np.eye(3), (N, k, 3, 3))
     x = np.zeros((N, m))
     ok = np.zeros(N, bool)
-    # blocks of at most CHUNK rows, as many as a multiple of the threads (even shares)
     count = _threads.worker_count(threads)
+    # without soles and with the compiled core, blocks of CHUNK rows in turn, each split
+    # over the core's threads; else blocks of at most CHUNK rows, as many as a multiple of
+    # the threads (even shares), on a pool of threads
+    inner = None if compiled is False else 1
+    if inner and all(bl.kind != "surface" for bl in blocks):
+        inner, count = count, 1
     blocks_n = -(-N // CHUNK) if N else 0
     blocks_n = -(-blocks_n // count) * count if blocks_n > 1 else blocks_n
     size = -(-N // blocks_n) if blocks_n else CHUNK
@@ -361,7 +372,9 @@ def solve(
 
     def run(span):
         lo, hi = span
-        x[lo:hi], ok[lo:hi] = _chunk(A[lo:hi], b[lo:hi], blocks, cols, w, act[lo:hi], R[lo:hi], tol)
+        x[lo:hi], ok[lo:hi] = _chunk(
+            A[lo:hi], b[lo:hi], blocks, cols, w, act[lo:hi], R[lo:hi], tol, inner
+        )
 
     workers = min(count, len(spans))
     if workers > 1:
@@ -374,8 +387,9 @@ def solve(
     return QPResult(x, ok, residual)
 
 
-def _chunk(A, b, blocks, cols, w, act, R, tol):
-    """x, ok of a block of rows: the rows grouped by their set of active contacts."""
+def _chunk(A, b, blocks, cols, w, act, R, tol, core=None):
+    """x, ok of a block of rows: the rows grouped by their set of active contacts; those
+    of point and free contacts by the compiled core on ``core`` threads (None: numpy)."""
     N, _, m = A.shape
     k = len(blocks)
     x = np.full((N, m), np.nan)
@@ -402,8 +416,10 @@ def _chunk(A, b, blocks, cols, w, act, R, tol):
         # the rows with a sole in blocks that keep their face matrices in cache
         for lo in range(0, len(rows), len(rows) if points else SOLE_CHUNK):
             sub = rows[lo : lo + (len(rows) if points else SOLE_CHUNK)]
-            Aw = A[sub][:, :, ci] * d
-            Rg = R[sub]
+            whole = uniform and points and len(ci) == m and (d == 1).all()
+            # every row and column, unweighted: A as it is (no copy)
+            Aw = A if whole else A[sub][:, :, ci] * d
+            Rg = R if whole else R[sub]
             # The exact friction cones by their force columns in u: a point's force, a
             # sole's net force.
             cones = [
@@ -412,7 +428,9 @@ def _chunk(A, b, blocks, cols, w, act, R, tol):
                     [c for c in on if blocks[c].kind != "free"], _force_columns(blocks, on)
                 )
             ]
-            if points:
+            if points and core:
+                u, ok[sub] = _points_core(Aw, b[sub], cones, tol, core)
+            elif points:
                 u, ok[sub] = _points(Aw, b[sub], cones, tol)
             else:
                 G, _faces = face_matrix([blocks[c] for c in on], Rg[:, on])
@@ -427,6 +445,9 @@ def _chunk(A, b, blocks, cols, w, act, R, tol):
                     return _rays(blocks, on, Rg[s])
 
                 u, ok[sub] = _rows(Aw, b[sub], Gw, spans, rays, cones, d, tol)
+            if whole:
+                x = u
+                continue
             x[sub] = 0.0
             x[sub[:, None], ci] = u * d
     return x, ok
@@ -525,6 +546,24 @@ def _points(Aw, b, cones, tol):
         r = np.linalg.norm(np.einsum("nij,nj->ni", Aw[rest], ur) - b[rest], axis=1)
         ok[rest] = r <= tol * bn[rest]
     return u, ok
+
+
+def _points_core(Aw, b, cones, tol, threads):
+    """:func:`_points` by the compiled core, on ``threads`` threads."""
+    n, _, m = Aw.shape
+    if cones:
+        R = np.ascontiguousarray(np.stack([c.R for c in cones], axis=1))
+    else:
+        R = np.zeros((n, 0, 3, 3))
+    cols = np.array([c.cols[0] for c in cones], dtype=np.int32)
+    mu = np.array([c.mu for c in cones], dtype=float)
+    u = np.empty((n, m))
+    ok = np.empty(n, np.uint8)
+    _core.contact_qp_points(
+        np.ascontiguousarray(Aw), np.ascontiguousarray(b), R, cols, mu, float(tol), NEWTON,
+        PROX_NEWTON, np.array(PROX), u, ok, threads,
+    )  # fmt: skip
+    return u, ok.view(bool)
 
 
 def _dual(Aw, b, lam, cones, eps, tol, maxit=50, center=None):

@@ -22,6 +22,7 @@
 
 #include "drivers.hpp"
 #include "contacts.hpp"
+#include "contact_qp.hpp"
 #include "derivatives.hpp"
 #include "kinematics.hpp"
 #include "regressor.hpp"
@@ -877,6 +878,45 @@ NB_MODULE(_core, m) {
              "uint8 (found with find_active), x (N, k, 6) (solved with solve), pc (N, k, 3); ok,\n"
              "qp (N,) uint8; d (N, k, 3), b (N, 6), R (N, k, 9) for the QP; qcol (n,) int32 the\n"
              "model's joints' columns of q, qd (None: q, qd (N, n)). See contacts.hpp.");
+
+    m.def("contact_qp_points",
+          [](const In& Aw, const In& b, const In& R, const In& cols, const In& mu, double tol,
+             int newton, int prox_newton, const In& prox, Out u, Out ok, int threads) {
+              if (Aw.ndim() != 3 || cols.ndim() != 1 || prox.ndim() != 1)
+                  throw std::invalid_argument("rnea._core: Aw must be (N, 6, m), cols (q,)");
+              if (Aw.shape(0) == 0) return;  // (an empty array's strides are not checked)
+              rnea::PointRows P;
+              P.N = int64_t(Aw.shape(0));
+              P.m = int(Aw.shape(2));
+              P.q = int(cols.shape(0));
+              P.Aw = din(Aw, "Aw", {P.N, 6, P.m});
+              P.b = din(b, "b", {P.N, 6});
+              P.R = P.q ? din(R, "R", {P.N, P.q, 3, 3}) : nullptr;  // no cones: unused
+              if (P.q) check<int32_t>(cols, "cols", {P.q});
+              P.cols = static_cast<const int32_t*>(cols.data());
+              for (int c = 0; c < P.q; ++c)
+                  if (P.cols[c] < 0 || P.cols[c] + 3 > P.m)
+                      throw std::invalid_argument("rnea._core: cols must be columns of u");
+              P.mu = P.q ? din(mu, "mu", {P.q}) : nullptr;
+              P.tol = tol;
+              P.newton = newton;
+              P.prox_newton = prox_newton;
+              P.nprox = int(prox.shape(0));
+              P.prox = din(prox, "prox", {P.nprox});
+              double* pu = dout(u, "u", {P.N, P.m});
+              check<uint8_t>(ok, "ok", {P.N});
+              uint8_t* pok = static_cast<uint8_t*>(ok.data());
+              threads = threads_arg(threads);
+              nb::gil_scoped_release release;
+              rnea::contact_qp_points(P, pu, pok, threads);
+          },
+          "Aw"_a, "b"_a, "R"_a, "cols"_a, "mu"_a, "tol"_a, "newton"_a, "prox_newton"_a,
+          "prox"_a, "u"_a, "ok"_a, "threads"_a = 1,
+          "The contact QP of rows of point and free contacts (rnea.kernel.contact_qp): u (N, m)\n"
+          "the least |u| with Aw u = b (Aw (N, 6, m), b (N, 6)) and the q point forces\n"
+          "u[cols[c]:cols[c]+3] (cols (q,) int32) in their exact cones (R (N, q, 3, 3) the\n"
+          "contact frames, mu (q,)), the least residual where infeasible; ok (N,) uint8. See\n"
+          "contact_qp.hpp.");
 
     m.def("_sincos",
           [](In x, Out s, Out c) {
