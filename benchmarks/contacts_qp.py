@@ -1,6 +1,7 @@
 """The contact QP target (issue: "point feet on a quadruped, four in stance: at least
 200 000 rows/s on these 2 cores, a QP per row"): rnea.kernel.contact_qp.solve on a batch of
-quadruped stance rows with the exact friction cones, beside per-row libraries on a sample of
+quadruped stance rows with the exact friction cones (the compiled core, and its numpy
+reference in turn with it), beside per-row libraries on a sample of
 the same rows (Clarabel on the same SOCP; quadprog, DAQP and ProxSuite's dense batched
 solve_in_parallel on the QP of the four-sided pyramid that circumscribes the cones, which
 is all a QP solver can take; each skipped with a note when not installed), the share of rows
@@ -19,7 +20,7 @@ import contextlib
 
 import numpy as np
 
-from .common import best, have, section
+from .common import best, best_interleaved, have, section
 
 MU = 0.7
 FEET = np.array([[0.3, 0.2, -0.45], [0.3, -0.2, -0.45], [-0.3, 0.2, -0.45], [-0.3, -0.2, -0.45]])
@@ -77,13 +78,22 @@ def bench_contacts_qp(rep, N, thread_counts, sample=2000):
     blocks = [("point", MU, None)] * 4
     res = None
     for k in thread_counts:
-        t = best(lambda k=k: contact_qp.solve(A, b, blocks, rotations=R, threads=k), 3)
-        rate = N / t
+        # the compiled core and the numpy reference (compiled=False) in turn, best of 3
+        t = best_interleaved(
+            {
+                c: lambda k=k, c=c: contact_qp.solve(
+                    A, b, blocks, rotations=R, threads=k, compiled=c
+                )
+                for c in (True, False)
+            },
+            3,
+        )
+        rate = N / t[True]
         rep.add(
             f"contact QP, four point feet, {N:,} rows, {k} thread(s)",
             f"{rate:,.0f} rows/s",
-            "",
-            "",
+            f"numpy (compiled=False) {N / t[False]:,.0f} rows/s",
+            f"{t[False] / t[True]:.1f}x",
             ">= 200 000 rows/s on 2 cores" if k == 2 else "",
             rate >= 200_000 if k == 2 else None,
         )
