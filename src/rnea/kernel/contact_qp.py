@@ -41,7 +41,9 @@ the projection onto the cones, closed form per cone, so u = Pi_K(A_w^T lam) is i
 by construction), a 6 x 6 system per row and step, on all those rows at once. A row whose
 Newton iteration does not meet A x = b is infeasible: proximal steps
 u_k+1 = argmin_{u in K} |A_w u - b|^2 + eps |u - u_k|^2 (the same Newton method with
-eps > 0) give its least residual.
+eps > 0) give its least residual. The compiled core (``_core/contact_qp.cpp``) takes these
+rows by default, the same steps row by row in a thread's scratch; ``compiled=False`` runs
+this numpy code, its tested reference.
 
 Rows with a sole: where the minimum-norm solution is outside the cones, the least-distance
 problem min ||u - u0|| over the null space of A inside the cones' faces is solved as a
