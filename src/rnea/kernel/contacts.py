@@ -244,7 +244,8 @@ def contact_wrenches(
         threads: Threads for the compiled core.
         compiled: False: the per-row algebra in numpy (the reference the compiled core's
             is tested against); else in the compiled core (the same formulas, the same
-            numbers to rounding).
+            numbers to rounding). Rows with cones go to :func:`rnea.kernel.contact_qp.solve`
+            either way (its own numpy reference is its ``compiled=False``).
 
     Returns:
         A :class:`ContactResult` (one row: the row axis dropped).
