@@ -275,7 +275,7 @@ def test_torques_derive_is_derive_then_torques(workdir, monkeypatch):
     monkeypatch.setattr(
         TableReader,
         "chunks",
-        lambda self, wanted, chunk_bytes=2000: chunks(self, wanted, chunk_bytes),
+        lambda self, wanted, chunk_bytes=2000, **kw: chunks(self, wanted, chunk_bytes, **kw),
     )
     assert invoke(["torques", "planar-2r", "log.csv", "--derive", "-o", "c.csv"]).exit_code == 0
     assert np.array_equal(read(workdir / "c.csv")[1], a)

@@ -175,8 +175,8 @@ def test_chunked_input_equals_one_block(tmp_path, monkeypatch):
     calls = []
     original = reader.TableReader.chunks
 
-    def small_chunks(self, wanted, chunk_bytes=None):
-        for chunk in original(self, wanted, 400):
+    def small_chunks(self, wanted, chunk_bytes=None, **kw):
+        for chunk in original(self, wanted, 400, **kw):
             calls.append(chunk.rows)
             yield chunk
 

@@ -29,8 +29,12 @@ import numpy as np
 from ..errors import TrajectoryError
 from ..threads import codec_threads
 from . import codec
+from .progress import Prefetch
 
 CHUNK_BYTES = 4 << 20  # CSV bytes per chunk: about 12k rows of an 18-column trajectory
+#: Buffers the CSV pieces take turns in: one being parsed, one read ahead waiting, one
+#: being read (see :meth:`TableReader._pieces`).
+PIECE_BUFFERS = 3
 PARQUET_BATCH_ROWS = 65536
 _NUMBER = re.compile(
     # One way to match each digit run (\d+\.?\d* would try every split of a long run of
@@ -473,8 +477,11 @@ class TableReader:
         layout = self._layout
         laid = _row_layout(wanted, groups)
         fields = [[self.header.index(c) for c in names] for names in laid]
+        # The file is read (and a .gz inflated) one piece ahead, in a thread of its own: the
+        # parse, the longest stage of a CSV job, then has this thread to itself.
+        pieces = Prefetch(self._pieces(chunk_bytes), depth=1)
         try:
-            for piece in self._pieces(chunk_bytes):
+            for piece in pieces:
                 if layout is not None:
                     piece = _spaced_to_csv(piece)
                 # Only finite numbers come through the plain parser: no check needed.
@@ -503,6 +510,8 @@ class TableReader:
             raise TrajectoryError(
                 f"cannot read (after data row {start}): {self._said(exc)}", self.source
             ) from None
+        finally:
+            pieces.close()
 
     def _general_parser(self, wanted, chunk_bytes):
         """``parse(piece, start) -> (rows, columns)`` by pyarrow's multi-threaded parser,
@@ -538,16 +547,19 @@ class TableReader:
 
         Lines end in LF, CRLF or CR (pieces are cut after any of them; the codec's parser
         takes LF and CRLF, and hands back a piece with a CR alone, which
-        :func:`_lf_lines` then gives the general parser with LF instead). One
-        buffer serves every piece: the caller has parsed a piece (into arrays of its own)
-        before it asks for the next, and fresh buffers would cost a page fault per 4 kB
-        read. A line longer than :data:`MAX_LINE_BYTES` is an error (memory and time stay
-        linear in the file).
+        :func:`_lf_lines` then gives the general parser with LF instead). The pieces
+        take turns in :data:`PIECE_BUFFERS` buffers, reused (fresh ones would cost a page
+        fault per 4 kB read): the caller has parsed a piece (into arrays of its own) before
+        it asks for the next, and :meth:`chunks` reads one piece ahead, so that a piece's
+        buffer is written again only once the two after it are out. A line longer than
+        :data:`MAX_LINE_BYTES` is an error (memory and time stay linear in the file).
         """
         with open(self.path, "rb") as raw:
             self.progress = (0, os.fstat(raw.fileno()).st_size)
             f = gzip.GzipFile(fileobj=raw, mode="rb") if self.path.lower().endswith(".gz") else raw
-            buf = bytearray(size)
+            slots = [bytearray(size)]  # the buffers, made as the file proves long enough
+            slot = 0
+            buf = slots[0]
             view = memoryview(buf)
             keep = 0  # bytes at the start of buf carried over: a line begun, not ended
             offset = 0  # bytes of the file before buf[0]
@@ -558,7 +570,7 @@ class TableReader:
                 header_done = True
             while True:
                 if len(buf) - keep < size // 2:  # a long line: room by doubling (linear)
-                    buf = buf[:keep] + bytearray(len(buf))
+                    buf = slots[slot] = buf[:keep] + bytearray(len(buf))
                     view = memoryview(buf)
                 end = keep
                 while end < len(buf):
@@ -588,7 +600,14 @@ class TableReader:
                     yield view[lo:cut]
                 if eof:
                     return
-                buf[: end - cut] = buf[cut:end]
+                slot = (slot + 1) % PIECE_BUFFERS
+                if slot == len(slots):
+                    slots.append(bytearray(len(buf)))
+                elif len(slots[slot]) < len(buf):
+                    slots[slot] = bytearray(len(buf))
+                slots[slot][: end - cut] = view[cut:end]
+                buf = slots[slot]
+                view = memoryview(buf)
                 keep = end - cut
                 offset += cut
 
