@@ -52,14 +52,24 @@ def parse(piece, ncol: int, slot: np.ndarray, nout: int, threads: int = 1) -> np
     return out[:, :got]
 
 
-def parse_blocks(piece, ncol: int, fields: list, threads: int = 1) -> list | None:
+def lines(piece) -> int:
+    """The lines of ``piece`` (bytes-like): its newlines, plus one for a last line without
+    its own."""
+    return _csv.csv_lines(np.frombuffer(memoryview(piece), dtype=np.uint8))
+
+
+def parse_blocks(
+    piece, ncol: int, fields: list, threads: int = 1, rows: int | None = None
+) -> list | None:
     """The data lines ``piece`` (bytes-like, whole lines) of a table of ``ncol`` fields as
     row-major blocks, one per entry of ``fields`` (lists of field indices, each field in
     one entry at most): block b is a C-contiguous (rows, len(fields[b])) float64 array, its
     column k field fields[b][k]; the blocks share one allocation. None when the piece is
-    not plain (the caller then parses it in full)."""
+    not plain (the caller then parses it in full). ``rows``: :func:`lines` of the piece, if
+    the caller has counted them."""
     data = np.frombuffer(memoryview(piece), dtype=np.uint8)
-    rows = _csv.csv_lines(data)
+    if rows is None:
+        rows = _csv.csv_lines(data)
     flat = np.empty(rows * sum(len(f) for f in fields))
     offset = np.full(ncol, -1, dtype=np.int64)
     step = np.ones(ncol, dtype=np.int64)

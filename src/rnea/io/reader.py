@@ -481,12 +481,12 @@ class TableReader:
         # parse, the longest stage of a CSV job, then has this thread to itself.
         pieces = Prefetch(self._pieces(chunk_bytes), depth=1)
         try:
-            for piece in pieces:
+            for piece, rows in pieces:
                 if layout is not None:
-                    piece = _spaced_to_csv(piece)
+                    piece, rows = _spaced_to_csv(piece), None
                 # Only finite numbers come through the plain parser: no check needed.
                 if groups:
-                    got = codec.parse_blocks(piece, len(self.header), fields, threads)
+                    got = codec.parse_blocks(piece, len(self.header), fields, threads, rows)
                     chunk = None if got is None else _blocks_chunk(start, laid, got)
                 else:
                     block = codec.parse(piece, len(self.header), slot, len(wanted), threads)
@@ -543,7 +543,8 @@ class TableReader:
 
     def _pieces(self, size: int):
         assert self.path is not None  # a CSV file's table
-        """The bytes after the header line, in whole lines of about ``size`` bytes each.
+        """The bytes after the header line, in whole lines of about ``size`` bytes each,
+        as (piece, its :func:`rnea.io.codec.lines`).
 
         Lines end in LF, CRLF or CR (pieces are cut after any of them; the codec's parser
         takes LF and CRLF, and hands back a piece with a CR alone, which
@@ -596,8 +597,9 @@ class TableReader:
                 self._check_line_lengths(buf, lo, end, offset)
                 self.progress = (raw.tell(), self.progress[1])
                 if cut > lo:
-                    # Parsed by the caller before it asks for more.
-                    yield view[lo:cut]
+                    # Parsed by the caller before it asks for more; its lines counted
+                    # here, off the parser's thread.
+                    yield view[lo:cut], codec.lines(view[lo:cut])
                 if eof:
                     return
                 slot = (slot + 1) % PIECE_BUFFERS
