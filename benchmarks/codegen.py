@@ -48,6 +48,10 @@ TOLERANCE = 1e-12
 M_BYTES = 64 << 20
 #: Rows per block of the vectorised trig.
 BLOCK = 64
+#: rnea's speed-up over the generated code with vectorised trig that each computation must
+#: reach at 1 thread (its goal in the target column): inverse dynamics 1.5x (goal 2x), M(q)
+#: and forward dynamics as fast.
+TARGETS = {"id": (1.5, 2.0), "m": (1.0, None), "fd": (1.0, None)}
 
 # ---------------------------------------------------------------------------------------
 # The SX recursion
@@ -409,9 +413,13 @@ class Compiled:
 
         self.model = model
         cg = ca.CodeGenerator("gen.c")
+        self.flops = {}  # kind: flops of the vectorised-trig variant's function
         for kind in KINDS:
             for trig in (False, True):
-                cg.add(dynamics_function(model, kind, trig))
+                f = dynamics_function(model, kind, trig)
+                cg.add(f)
+                if trig:
+                    self.flops[kind] = flops(f)
         cg.generate(str(directory) + os.sep)
         (directory / "driver.c").write_text(_DRIVER % {"block": BLOCK})
         lib = directory / "codegen.so"
@@ -468,6 +476,53 @@ class Compiled:
             self.model.n,
             self.k.ctypes.data,
         )
+
+
+#: casadi's arithmetic operations, each counted as one floating-point operation.
+_FLOP_OPS = (
+    "OP_ADD", "OP_SUB", "OP_MUL", "OP_DIV", "OP_NEG", "OP_SQRT", "OP_SQ", "OP_TWICE",
+    "OP_FABS", "OP_FMIN", "OP_FMAX", "OP_TANH", "OP_IF_ELSE_ZERO",
+)  # fmt: skip
+
+
+def flops(function) -> int:
+    """Floating-point operations one evaluation of a casadi SX Function performs: its
+    instructions that are arithmetic (constants folded, common subexpressions shared)."""
+    import casadi as ca
+
+    ops = {getattr(ca, name) for name in _FLOP_OPS if hasattr(ca, name)}
+    return sum(1 for k in range(function.n_instructions()) if function.instruction_id(k) in ops)
+
+
+#: Floating-point operations of one sin and cos pair by the driver's (and rnea's) vectorised
+#: reduction and polynomials (the quadrant's selects not counted).
+SINCOS_FLOPS = 40
+
+
+def peak_fp64():
+    """(flops per ns, description) of one core's nominal FP64 peak: the clock of
+    /proc/cpuinfo ("cpu MHz", the nominal one; turbo not counted) times the FP64 flops a
+    cycle of its widest vector ISA (fused multiply-adds counted as two): AVX-512 32 (two
+    512-bit FMA units; 16 on AMD's Zen 4, whose AVX-512 runs on 256-bit units, told from
+    Zen 5 by its lack of VP2INTERSECT), AVX2 with FMA 16, else 4 (SSE2). None off Linux."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            text = f.read()
+    except OSError:
+        return None
+    mhz = [float(x.split(":")[1]) for x in text.splitlines() if x.startswith("cpu MHz")]
+    flags = next((x.split(":")[1].split() for x in text.splitlines() if x.startswith("flags")), [])
+    if not mhz:
+        return None
+    zen4 = "AuthenticAMD" in text and "avx512_vp2intersect" not in flags
+    if "avx512f" in flags:
+        per, isa = (16, "AVX-512 on 256-bit units") if zen4 else (32, "AVX-512")
+    elif "avx2" in flags and "fma" in flags:
+        per, isa = 16, "AVX2+FMA"
+    else:
+        per, isa = 4, "SSE2"
+    ghz = max(mhz) / 1000
+    return ghz * per, f"{ghz:.2f} GHz x {per} FP64 flops/cycle ({isa})"
 
 
 def _rows(model, N, seed):
@@ -529,6 +584,12 @@ def _ratio(ours, theirs):
         if ours <= theirs
         else f"rnea {ours / theirs:.2f}x slower"
     )
+
+
+def _goal(kind):
+    need, goal = TARGETS[kind]
+    text = f"rnea >= {need:g}x faster" if need > 1 else "rnea at least as fast"
+    return text + (f" (goal {goal:g}x)" if goal else "")
 
 
 def bench_codegen(rep, N):
@@ -606,6 +667,7 @@ def _bench_robot(rep, label, model, path, d, N):
             )
             continue
         ns = {False: [], True: []}
+        kernel_flops = lib.flops[kind] + SINCOS_FLOPS * model.n
 
         def c_run(trig_on, kind=kind, ins=ins, dest=plain, ns=ns):
             ns[trig_on].append(lib.run(kind, ins, dest, trig_on))
@@ -626,8 +688,18 @@ def _bench_robot(rep, label, model, path, d, N):
             f"{ours:.0f} ns/row",
             f"{vec:.0f} ns/row",
             _ratio(ours, vec),
+            _goal(kind),
+            vec / ours >= TARGETS[kind][0],
         )
         notes.append(f"{kind} " + ", ".join(f"{k}{v:.0e}" for k, v in err.items()))
+        peak = peak_fp64()
+        if peak is not None:
+            per_ns, how = peak
+            notes.append(
+                f"{kind} {kernel_flops:,} flops/row (casadi's op count with vectorised trig): "
+                f"rnea {kernel_flops / ours / per_ns:.1%} of 1 core's FP64 peak, the "
+                f"generated code {kernel_flops / vec / per_ns:.1%} ({how})"
+            )
     rep.note(
         f"codegen {label}: {lib.lines:,} lines of C, compiled in {lib.compile_seconds:.0f} "
         f"s; agrees with rnea to (relative) " + "; ".join(notes)

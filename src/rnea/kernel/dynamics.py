@@ -384,6 +384,10 @@ def joint_friction(model: Model, qd: np.ndarray) -> np.ndarray:
     )  # fmt: skip
 
 
+#: Values (rows x joints) per block of the joint terms added in numpy.
+JOINT_TERMS_VALUES = 1 << 17
+
+
 def inverse_dynamics(
     model: Model, q, qd=None, qdd=None, ftip=None, *, base=None, fext=None, gravity=True,
     threads: int | None = None, compiled: bool | None = None, out: np.ndarray | None = None,
@@ -451,13 +455,33 @@ def inverse_dynamics(
         rows = checked_out(model, out, shape, **ins).reshape(N, model.nv)  # a view
     else:
         rows = None
-    tau = run(model, q, qd, qdd, ftip, vdot0, False, compiled, threads, fext, b, rows)[0]
-    if model.has_joint_terms:
-        # The motor side of each joint, outside the recursion: one formula with the kernel's.
-        joint = joint_friction(model, qd)
-        if model.armature.any():  # else an exact zero, left out
-            joint = model.armature * qdd + joint
-        tau[:, model.nv - model.n :] += joint
+    # Without a Coulomb term (whose tanh is numpy's below, libm's in the core) the compiled
+    # core adds the joint terms as it stores the torques: the coordinate map of
+    # core.coordinate_map, here the identity, does the operations below in their order.
+    fused = (
+        model.has_joint_terms
+        and N
+        and use_compiled(compiled)
+        and not (model.coulomb_pos.any() or model.coulomb_neg.any())
+    )
+    if fused:
+        tau = np.empty((N, model.nv)) if rows is None else rows
+        core.newton_euler(
+            model, q, qd, qdd, vdot0, ftip, fext, tau, *(_NO_DUMP,) * 4, False,
+            worker_count(threads), base=b, coordinates=core.coordinate_map(model),
+        )  # fmt: skip
+    else:
+        tau = run(model, q, qd, qdd, ftip, vdot0, False, compiled, threads, fext, b, rows)[0]
+    if model.has_joint_terms and not fused:
+        # The motor side of each joint, outside the recursion: one formula with the kernel's,
+        # on blocks of rows whose temporaries stay in cache.
+        step = max(1, JOINT_TERMS_VALUES // model.n)
+        for a in range(0, N, step):
+            r = slice(a, a + step)
+            joint = joint_friction(model, qd[r])
+            if model.armature.any():  # else an exact zero, left out
+                joint = model.armature * qdd[r] + joint
+            tau[r, model.nv - model.n :] += joint
     if out is not None:
         return out
     return tau[0] if single else tau

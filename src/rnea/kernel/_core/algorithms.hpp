@@ -270,7 +270,8 @@ struct RowsOut {
 };
 struct LanesOut {
     double* RNEA_RESTRICT M;
-    RNEA_INLINE_MEMBER void put(int r, int e, double v) const { M[e * B + r] = v; }
+    int S = B;  // the lane stride: B, or fewer lanes a block for a large M (drivers.cpp)
+    RNEA_INLINE_MEMBER void put(int r, int e, double v) const { M[e * S + r] = v; }
 };
 
 // CRBA (Featherstone table 6.2) on lanes 0..nl-1 of A.W (q set): row r's

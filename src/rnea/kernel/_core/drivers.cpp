@@ -76,12 +76,19 @@ RNEA_INLINE void span_body(const Rows& a, double* tau, bool dump, double* T, dou
         newton_euler_lanes(a.m, W, nl, loads, a.map != nullptr ? a.map->flags : nullptr, dump);
         // The kernel's tau as it is, before a map adds its joint terms to it.
         double* kernel = a.map == nullptr ? tau : a.kernel_tau;
-        if (kernel != nullptr)
-            for (int r = 0; r < nl; ++r) {
-                for (int j = 0; j < n; ++j) kernel[(b + r) * nv + o + j] = W.tau[j * B + r];
-                if (floating)
-                    for (int e = 0; e < 6; ++e) kernel[(b + r) * nv + e] = W.Fi(0)[e * B + r];
+        if (kernel != nullptr) {  // column by column: no pointer reloads
+            for (int j = 0; j < n; ++j) {
+                const double* RNEA_RESTRICT t = W.tau + j * B;
+                double* RNEA_RESTRICT to = kernel + b * nv + o + j;
+                for (int r = 0; r < nl; ++r) to[r * nv] = t[r];
             }
+            if (floating)
+                for (int e = 0; e < 6; ++e) {
+                    const double* RNEA_RESTRICT t = W.Fi(0) + e * B;
+                    double* RNEA_RESTRICT to = kernel + b * nv + e;
+                    for (int r = 0; r < nl; ++r) to[r * nv] = t[r];
+                }
+        }
         if (a.map != nullptr) store_mapped(*a.map, W, nl, o, b, tau, own);
         if (dump) {
             for (int j = 0; j < links; ++j) {
@@ -164,16 +171,32 @@ RNEA_INLINE bool get_lane(const Chain& m, AlgoWork& A, int l, double* qdd) {
 
 }  // namespace
 
-// Scratch of one thread for the CRBA, the ABA and the simulation; Ms (nv * nv, B) the
-// CRBA's lane-major M of a block where it is small enough to stay in cache (LANES_M),
-// else empty.
+// Scratch of one thread for the CRBA, the ABA and the simulation; Ms (nv * nv, lanes)
+// the CRBA's lane-major M of a block: LANES lanes where M is small (LANES_M entries);
+// M_LANES lanes at a time where LANES rows of M, nv^2 doubles apart, would start in few
+// of an L1 cache's 64 sets of 64-byte lines (rows 4 KiB apart meet in one: 32 joints' M
+// is 8 KiB), whose stores then push each other out; else none (rows written directly).
 constexpr int LANES_M = 144;
+constexpr int M_LANES = 8;
+inline bool m_rows_meet(int nv) {
+    const int64_t stride = int64_t(nv) * nv * 8;
+    bool seen[64] = {};
+    int sets = 0;
+    for (int r = 0; r < LANES; ++r) {
+        const int64_t set = (r * stride / 64) % 64;
+        sets += !seen[set];
+        seen[set] = true;
+    }
+    return sets < 16;
+}
 struct Scratch {
     AlgoWork A;
+    int lanes_m;  // Ms's lanes
     std::vector<double> mem;
-    double* Ms;  // nullptr: M too large for the scratch
+    double* Ms;  // nullptr: rows written directly
     Scratch(int n, int nv)
-        : A(n), mem(nv * nv <= LANES_M ? size_t(nv) * nv * LANES + ALIGN_SPARE : 0),
+        : A(n), lanes_m(nv * nv <= LANES_M ? LANES : m_rows_meet(nv) ? M_LANES : 0),
+          mem(lanes_m ? size_t(nv) * nv * lanes_m + ALIGN_SPARE : 0),
           Ms(mem.empty() ? nullptr : cache_aligned(mem.data())) {}
 };
 
@@ -202,8 +225,9 @@ RNEA_INLINE void mass_matrix_body(const Rows& a, const double* armature, double*
     const int64_t nv = a.nv();
     double* out[LANES];
     const int64_t e_n = nv * nv;
-    for (int64_t b = lo; b < hi; b += LANES) {
-        const int nl = int(std::min<int64_t>(LANES, hi - b));
+    const int step = S.Ms == nullptr ? LANES : S.lanes_m;
+    for (int64_t b = lo; b < hi; b += step) {
+        const int nl = int(std::min<int64_t>(step, hi - b));
         for (int r = 0; r < nl; ++r) {
             for (int j = 0; j < n; ++j) S.A.W.q[j * B + r] = a.q[(b + r) * n + j];
             out[r] = Mq + (b + r) * e_n;
@@ -212,9 +236,9 @@ RNEA_INLINE void mass_matrix_body(const Rows& a, const double* armature, double*
             crba_lanes(a.m, armature, S.A, nl, RowsOut{out});
         } else {
             double* Ms = S.Ms;
-            crba_lanes(a.m, armature, S.A, nl, LanesOut{Ms});
+            crba_lanes(a.m, armature, S.A, nl, LanesOut{Ms, step});
             for (int r = 0; r < nl; ++r)
-                for (int64_t e = 0; e < e_n; ++e) out[r][e] = Ms[e * B + r];
+                for (int64_t e = 0; e < e_n; ++e) out[r][e] = Ms[e * step + r];
         }
     }
 }

@@ -311,15 +311,19 @@ RNEA_INLINE void set_call_rows(const Rows& a, Workspace& W, int64_t b, int nl) {
             }
         }
     }
-    for (int r = 0; r < nl; ++r) {
-        if (a.map == nullptr) {
-            const int64_t row = (b + r) * n;
-            for (int j = 0; j < n; ++j) {
-                W.q[j * B + r] = a.q[row + j];
-                W.qd[j * B + r] = a.qd[row + j];
-                W.qdd[j * B + r] = a.qdd[row + j];
+    if (a.map == nullptr)
+        for (int j = 0; j < n; ++j) {  // joint by joint: lane stores, no pointer reloads
+            const double *RNEA_RESTRICT q = a.q + b * n + j, *RNEA_RESTRICT qd = a.qd + b * n + j,
+                         *RNEA_RESTRICT qdd = a.qdd + b * n + j;
+            double *RNEA_RESTRICT wq = W.q + j * B, *RNEA_RESTRICT wqd = W.qd + j * B,
+                   *RNEA_RESTRICT wqdd = W.qdd + j * B;
+            for (int r = 0; r < nl; ++r) {
+                wq[r] = q[r * n];
+                wqd[r] = qd[r * n];
+                wqdd[r] = qdd[r * n];
             }
         }
+    for (int r = 0; r < nl; ++r) {
         if (a.nftip > 1)
             for (int e = 0; e < 6; ++e) Ftip[e * B + r] = a.ftip[(b + r) * 6 + e];
         if (a.fext != nullptr && a.nfext > 1) W.set_loads(r, a.fext_row(b + r), floating);

@@ -40,6 +40,10 @@ struct Chain {
     // terms: massless[j] G_j = 0; T0 (n, 12) T_{i,p} at q = 0; ident[j] T0_j = identity.
     std::vector<uint8_t> massless, ident;
     std::vector<double> T0;
+    // Per joint, its kind (spatial.hpp, JOINT_KINDS: the exact zeros of A and T_{i,p});
+    // diag bit i: G_i = diag(I, m 1) with I diagonal (a subset of com). Empty kind: all 0.
+    std::vector<uint8_t> kind;
+    uint64_t diag = 0;
 };
 
 // What a call knows of a kernel joint by construction of its rows (a coordinate map's
@@ -48,8 +52,36 @@ struct Chain {
 // read). Off (nullptr flags) for every other call.
 enum JointFlag : uint8_t { STILL = 1, HOME = 2, GIVEN = 4 };
 
-// Chain::massless, T0 and ident from C and G (once per model; after C, k, G are set).
+// Joint j's kind (spatial.hpp): the last of 1..JOINT_KINDS-1 (the most zeros) whose zeros
+// A[j] and every term C[j, 0..3] of T_{i,p} have exactly, else 0.
+inline uint8_t joint_kind(const Chain& m, int j) {
+    const double *a = m.A + 6 * j, *Cj = m.C + 48 * j;
+    for (int K = JOINT_KINDS - 1; K >= 1; --K) {
+        bool ok = true;
+        for (int e = 0; e < 6; ++e) ok = ok && (a_nz(K, e) || a[e] == 0.0);
+        for (int row = 0; row < 3; ++row)
+            for (int col = 0; col < 3; ++col)
+                if (!t_nz(K, row, col))
+                    for (int t = 0; t < 4; ++t) ok = ok && Cj[12 * t + 4 * row + col] == 0.0;
+                else  // no q term in the rotation (fused_forward_lanes)
+                    ok = ok && Cj[36 + 4 * row + col] == 0.0;
+        if (ok) return uint8_t(K);
+    }
+    return 0;
+}
+
+// Chain::massless, T0, ident, kind and diag from C, A and G (once per model; after C, k,
+// A, G and com are set).
 inline void joint_constants(Chain& m) {
+    m.kind.assign(m.n, 0);
+    m.diag = 0;
+    for (int j = 0; j < m.n; ++j) {
+        m.kind[j] = joint_kind(m, j);
+        const double* g = m.G + 36 * j;
+        if ((m.com >> j & 1) && g[1] == 0.0 && g[2] == 0.0 && g[6] == 0.0 && g[8] == 0.0 &&
+            g[12] == 0.0 && g[13] == 0.0)
+            m.diag |= uint64_t(1) << j;
+    }
     m.massless.assign(m.n, 0);
     m.ident.assign(m.n, 0);
     m.T0.assign(size_t(m.n) * 12, 0.0);
@@ -267,9 +299,10 @@ struct Workspace {
     }
 };
 
-// V_i and Vdot_i on lanes 0..nl-1 (joint j = i - 1, screw a), Modern Robotics (8.50),
-// (8.51): V_i = Ad_{T_{i,p}} V_p + A_i qd_i,
-//         Vdot_i = Ad_{T_{i,p}} Vdot_p + ad_{V_i} A_i qd_i + A_i qdd_i.
+// V_i and Vdot_i on lanes 0..nl-1 (joint j = i - 1, screw a, of kind K), Modern Robotics
+// (8.50), (8.51): V_i = Ad_{T_{i,p}} V_p + A_i qd_i,
+//                 Vdot_i = Ad_{T_{i,p}} Vdot_p + ad_{V_i} A_i qd_i + A_i qdd_i.
+template <int K = 0>
 RNEA_INLINE void forward_lanes(const double* RNEA_RESTRICT Ti, const double* RNEA_RESTRICT Vp,
                                const double* RNEA_RESTRICT Vdp, const double* RNEA_RESTRICT a,
                                const double* RNEA_RESTRICT qd, const double* RNEA_RESTRICT qdd,
@@ -281,17 +314,100 @@ RNEA_INLINE void forward_lanes(const double* RNEA_RESTRICT Ti, const double* RNE
         double x[6], o[6], V[6], c[6];
         RNEA_UNROLL
         for (int e = 0; e < 6; ++e) x[e] = Vp[e * B + r];
-        ad_t(Ti, r, x, o);
+        ad_t_k<K>(Ti, r, x, o);
         RNEA_UNROLL
-        for (int e = 0; e < 6; ++e) V[e] = o[e] + A[e] * qdi;
+        for (int e = 0; e < 6; ++e) V[e] = total(plus({o[e], true}, a_nz(K, e), A[e] * qdi));
         RNEA_UNROLL
         for (int e = 0; e < 6; ++e) Vo[e * B + r] = V[e];
         RNEA_UNROLL
         for (int e = 0; e < 6; ++e) x[e] = Vdp[e * B + r];
-        ad_t(Ti, r, x, o);
-        ad_v(V, A, c);
+        ad_t_k<K>(Ti, r, x, o);
+        ad_v_k<K>(V, A, c);
         RNEA_UNROLL
-        for (int e = 0; e < 6; ++e) Vdo[e * B + r] = o[e] + c[e] * qdi + A[e] * qddi;
+        for (int e = 0; e < 6; ++e)
+            Vdo[e * B + r] = total(
+                plus(plus({o[e], true}, adv_nz(K, e), c[e] * qdi), a_nz(K, e), A[e] * qddi));
+    }
+}
+
+// sincos_lanes, screw_transform_lanes and forward_lanes<K> in one loop over lanes, for a
+// joint of kind K >= 1 (k, Cj its constants): T_{i,p} written to Ti, the sines and cosines
+// kept in registers. The transform's entries as the full sum C0 + s C1 + c C2 + q C3
+// without the kind's zero terms (its zeros s 0: NaN where q is not finite, as the sum),
+// the same numbers as screw_transform_lanes but for the sign of a zero. False (and
+// nothing to rely on written) where a lane's |k q| is past SINCOS_LIMIT or not finite.
+template <int K>
+RNEA_INLINE bool fused_forward_lanes(double k, const double* RNEA_RESTRICT Cj,
+                                     const double* RNEA_RESTRICT q,
+                                     const double* RNEA_RESTRICT Vp,
+                                     const double* RNEA_RESTRICT Vdp,
+                                     const double* RNEA_RESTRICT a,
+                                     const double* RNEA_RESTRICT qd,
+                                     const double* RNEA_RESTRICT qdd, double* RNEA_RESTRICT Ti,
+                                     double* RNEA_RESTRICT Vo, double* RNEA_RESTRICT Vdo,
+                                     int nl) {
+    const double A[6] = {a[0], a[1], a[2], a[3], a[4], a[5]};
+    double c0[12], c1[12], c2[12], c3[12];
+    RNEA_UNROLL
+    for (int e = 0; e < 12; ++e) {
+        c0[e] = Cj[e];
+        c1[e] = Cj[12 + e];
+        c2[e] = Cj[24 + e];
+        c3[e] = Cj[36 + e];
+    }
+    int64_t beyond = 0;
+    RNEA_LANES
+    for (int r = 0; r < nl; ++r) {
+        const double qi = q[r], qdi = qd[r], qddi = qdd[r];
+        const double xk = k * qi;
+        const bool in = std::fabs(xk) <= SINCOS_LIMIT;
+        beyond |= in ? 0 : 1;
+        double s, c;
+        sincos_reduced(in ? xk : 0.0, s, c);
+        const double z = s * 0.0;
+        double t[12];
+        RNEA_UNROLL
+        for (int e = 0; e < 12; ++e) {
+            if (e % 4 == 3)
+                t[e] = c0[e] + s * c1[e] + c * c2[e] + qi * c3[e];
+            else if (t_nz(K, e / 4, e % 4))
+                t[e] = c0[e] + s * c1[e] + c * c2[e];
+            else
+                t[e] = z;
+            Ti[e * B + r] = t[e];
+        }
+        double x[6], o[6], V[6], cv[6];
+        RNEA_UNROLL
+        for (int e = 0; e < 6; ++e) x[e] = Vp[e * B + r];
+        ad_t_vals<K>(t, x, o);
+        RNEA_UNROLL
+        for (int e = 0; e < 6; ++e) V[e] = total(plus({o[e], true}, a_nz(K, e), A[e] * qdi));
+        RNEA_UNROLL
+        for (int e = 0; e < 6; ++e) Vo[e * B + r] = V[e];
+        RNEA_UNROLL
+        for (int e = 0; e < 6; ++e) x[e] = Vdp[e * B + r];
+        ad_t_vals<K>(t, x, o);
+        ad_v_k<K>(V, A, cv);
+        RNEA_UNROLL
+        for (int e = 0; e < 6; ++e)
+            Vdo[e * B + r] = total(
+                plus(plus({o[e], true}, adv_nz(K, e), cv[e] * qdi), a_nz(K, e), A[e] * qddi));
+    }
+    return !beyond;
+}
+
+// fused_forward_lanes of a joint of kind k >= 1 (a run-time value): the kind's instance.
+template <int K = 1>
+RNEA_INLINE bool fused_kind(int kind, double k, const double* Cj, const double* q,
+                            const double* Vp, const double* Vdp, const double* a,
+                            const double* qd, const double* qdd, double* Ti, double* Vo,
+                            double* Vdo, int nl) {
+    if constexpr (K < JOINT_KINDS) {
+        if (kind == K)
+            return fused_forward_lanes<K>(k, Cj, q, Vp, Vdp, a, qd, qdd, Ti, Vo, Vdo, nl);
+        return fused_kind<K + 1>(kind, k, Cj, q, Vp, Vdp, a, qd, qdd, Ti, Vo, Vdo, nl);
+    } else {
+        return false;
     }
 }
 
@@ -346,7 +462,7 @@ enum Push { NO_PUSH = 0, ASSIGN = 1, ADD = 2 };
 // backward_lanes (below) with the link's flags: MASSLESS (G_i = 0: F_i is what was pushed
 // into it), IDENT (T_{i,p} the identity: its share is F_i itself); both false is the
 // unflagged link, the same operations in the same order.
-template <class Inertia, int PUSH, bool MASSLESS, bool IDENT>
+template <class Inertia, int PUSH, bool MASSLESS, bool IDENT, int K = 0>
 RNEA_INLINE void flagged_backward_lanes(const Inertia& G, const double* RNEA_RESTRICT a,
                                         const double* RNEA_RESTRICT Ti,
                                         const double* RNEA_RESTRICT Vi,
@@ -361,7 +477,7 @@ RNEA_INLINE void flagged_backward_lanes(const Inertia& G, const double* RNEA_RES
             get6(Fi, r, w);
         else
             body_wrench_lane(G, Vi, Vdi, Fi, r, w);
-        tau[r] = dot6(w, A);
+        tau[r] = dot6_k<K>(w, A);
         if (IDENT) {
             RNEA_UNROLL
             for (int e = 0; e < 6; ++e) {
@@ -370,13 +486,16 @@ RNEA_INLINE void flagged_backward_lanes(const Inertia& G, const double* RNEA_RES
                 else if (PUSH == ASSIGN)
                     Fp[e * B + r] = w[e];
             }
-        } else if (PUSH == ADD) {
-            push_wrench(Ti, r, w, Fp);
-        } else if (PUSH == ASSIGN) {
+        } else if (PUSH != NO_PUSH) {
             double o[6];
-            ad_t_transpose(Ti, r, w, o);
+            ad_t_transpose_k<K>(Ti, r, w, o);
             RNEA_UNROLL
-            for (int e = 0; e < 6; ++e) Fp[e * B + r] = o[e];
+            for (int e = 0; e < 6; ++e) {
+                if (PUSH == ADD)
+                    Fp[e * B + r] += o[e];
+                else
+                    Fp[e * B + r] = o[e];
+            }
         }
     }
 }
@@ -384,12 +503,12 @@ RNEA_INLINE void flagged_backward_lanes(const Inertia& G, const double* RNEA_RES
 // Lanes 0..nl-1 of link i, Modern Robotics (8.52), (8.53): F_i = Fi + G_i Vdot_i -
 // ad_{V_i}^T (G_i V_i), Fi holding what the children, the tip and the loads contribute;
 // tau_i = F_i . A_i; then Ad_{T_{i,p}}^T F_i assigned or added to the parent's Fp.
-template <class Inertia, int PUSH>
+template <class Inertia, int PUSH, int K = 0>
 RNEA_INLINE void backward_lanes(const Inertia& G, const double* RNEA_RESTRICT a,
                                 const double* RNEA_RESTRICT Ti, const double* RNEA_RESTRICT Vi,
                                 const double* RNEA_RESTRICT Vdi, double* RNEA_RESTRICT Fi,
                                 double* RNEA_RESTRICT Fp, double* RNEA_RESTRICT tau, int nl) {
-    flagged_backward_lanes<Inertia, PUSH, false, false>(G, a, Ti, Vi, Vdi, Fi, Fp, tau, nl);
+    flagged_backward_lanes<Inertia, PUSH, false, false, K>(G, a, Ti, Vi, Vdi, Fi, Fp, tau, nl);
 }
 
 // Lanes 0..nl-1 of a floating base: F_b = F[0] + G_b Vdot_0 - ad_{V_0}^T (G_b V_0), its
@@ -404,16 +523,47 @@ RNEA_INLINE void base_lanes(const Inertia& G, const double* RNEA_RESTRICT Vi,
     }
 }
 
-template <class Inertia>
+template <class Inertia, int K = 0>
 RNEA_INLINE void backward_link(const Inertia& G, const double* a, int push, Workspace& W, int i,
                                int p, double* tau, int nl) {
     double* Fp = W.Fi(p);
     if (push == ASSIGN)
-        backward_lanes<Inertia, ASSIGN>(G, a, W.Ti(i), W.Vi(i), W.Vdi(i), W.Fi(i), Fp, tau, nl);
+        backward_lanes<Inertia, ASSIGN, K>(G, a, W.Ti(i), W.Vi(i), W.Vdi(i), W.Fi(i), Fp, tau,
+                                           nl);
     else if (push == ADD)
-        backward_lanes<Inertia, ADD>(G, a, W.Ti(i), W.Vi(i), W.Vdi(i), W.Fi(i), Fp, tau, nl);
+        backward_lanes<Inertia, ADD, K>(G, a, W.Ti(i), W.Vi(i), W.Vdi(i), W.Fi(i), Fp, tau, nl);
     else
-        backward_lanes<Inertia, NO_PUSH>(G, a, W.Ti(i), W.Vi(i), W.Vdi(i), W.Fi(i), Fp, tau, nl);
+        backward_lanes<Inertia, NO_PUSH, K>(G, a, W.Ti(i), W.Vi(i), W.Vdi(i), W.Fi(i), Fp, tau,
+                                            nl);
+}
+
+// forward_lanes of a joint of kind k (a run-time value): the kind's instance.
+template <int K = 1>
+RNEA_INLINE void forward_kind(int k, const double* Ti, const double* Vp, const double* Vdp,
+                              const double* a, const double* qd, const double* qdd, double* Vo,
+                              double* Vdo, int nl) {
+    if constexpr (K < JOINT_KINDS) {
+        if (k == K)
+            forward_lanes<K>(Ti, Vp, Vdp, a, qd, qdd, Vo, Vdo, nl);
+        else
+            forward_kind<K + 1>(k, Ti, Vp, Vdp, a, qd, qdd, Vo, Vdo, nl);
+    } else {
+        forward_lanes<0>(Ti, Vp, Vdp, a, qd, qdd, Vo, Vdo, nl);
+    }
+}
+
+// backward_link of a joint of kind k (a run-time value): the kind's instance.
+template <class Inertia, int K = 1>
+RNEA_INLINE void backward_kind(int k, const Inertia& G, const double* a, int push, Workspace& W,
+                               int i, int p, double* tau, int nl) {
+    if constexpr (K < JOINT_KINDS) {
+        if (k == K)
+            backward_link<Inertia, K>(G, a, push, W, i, p, tau, nl);
+        else
+            backward_kind<Inertia, K + 1>(k, G, a, push, W, i, p, tau, nl);
+    } else {
+        backward_link<Inertia, 0>(G, a, push, W, i, p, tau, nl);
+    }
 }
 
 
@@ -458,13 +608,21 @@ RNEA_INLINE void newton_euler_lanes(const Chain& m, Workspace& W, int nl, bool l
                                     const uint8_t* flags = nullptr, bool poses = true) {
     const int n = m.n;
     const bool floating = m.Gb != nullptr;
+    const bool kinds = !m.kind.empty();
     for (int i = 1; i <= n; ++i) {
         const int j = i - 1;
         const int p = m.parent[j] + 1;
         double* Ti = W.Ti(i);
         const int f = flags != nullptr ? flags[j] : 0;
         const bool ident = (f & HOME) && m.ident[j];
-        if (ident && !poses && !loads) {
+        // T, V and Vdot in one pass where the joint has a kind (and no lane is past the
+        // polynomials' range), else T then V and Vdot.
+        const bool fused = f == 0 && kinds && m.kind[j] != 0 &&
+                           fused_kind(m.kind[j], m.k[j], m.C + 48 * j, W.q + j * B, W.Vi(p),
+                                      W.Vdi(p), m.A + 6 * j, W.qd + j * B, W.qdd + j * B, Ti,
+                                      W.Vi(i), W.Vdi(i), nl);
+        if (fused) {
+        } else if (ident && !poses && !loads) {
             // T = 1 read by no one: neither the recursion (ident_forward_lanes,
             // flagged_backward_lanes) nor the loads' poses, nor a dump
         } else if (f & HOME) {
@@ -479,11 +637,15 @@ RNEA_INLINE void newton_euler_lanes(const Chain& m, Workspace& W, int nl, bool l
             sincos_lanes(m.k[j], W.q + j * B, W.s, W.c, nl);
             screw_transform_lanes(m.C + 48 * j, W.s, W.c, W.q + j * B, Ti, nl);
         }
-        if (f & STILL)
+        if (fused) {
+        } else if (f & STILL)
             still_forward_lanes(Ti, W.Vi(p), W.Vdi(p), W.Vi(i), W.Vdi(i), nl);
         else if (ident)
             ident_forward_lanes(W.Vi(p), W.Vdi(p), m.A + 6 * j, W.qd + j * B, W.qdd + j * B,
                                 W.Vi(i), W.Vdi(i), nl);
+        else if (f == 0 && kinds)
+            forward_kind(m.kind[j], Ti, W.Vi(p), W.Vdi(p), m.A + 6 * j, W.qd + j * B,
+                         W.qdd + j * B, W.Vi(i), W.Vdi(i), nl);
         else
             forward_lanes(Ti, W.Vi(p), W.Vdi(p), m.A + 6 * j, W.qd + j * B, W.qdd + j * B,
                           W.Vi(i), W.Vdi(i), nl);
@@ -526,10 +688,15 @@ RNEA_INLINE void newton_euler_lanes(const Chain& m, Workspace& W, int nl, bool l
             else
                 flagged_backward_link(FullInertia(Gj), m.A + 6 * j, push, massless, ident, W,
                                       i, p, W.tau + j * B, nl);
-        } else if (m.com >> j & 1) {
-            backward_link(ComInertia(Gj), m.A + 6 * j, push, W, i, p, W.tau + j * B, nl);
         } else {
-            backward_link(FullInertia(Gj), m.A + 6 * j, push, W, i, p, W.tau + j * B, nl);
+            const int k = kinds ? m.kind[j] : 0;
+            if (m.diag >> j & 1)
+                backward_kind(k, DiagInertia(Gj), m.A + 6 * j, push, W, i, p, W.tau + j * B, nl);
+            else if (m.com >> j & 1)
+                backward_kind(k, ComInertia(Gj), m.A + 6 * j, push, W, i, p, W.tau + j * B, nl);
+            else
+                backward_kind(k, FullInertia(Gj), m.A + 6 * j, push, W, i, p, W.tau + j * B,
+                              nl);
         }
     }
     if (floating) {  // the base last: its accumulator has all of the root links' shares

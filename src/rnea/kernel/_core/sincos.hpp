@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 
 #include "platform.hpp"
 
@@ -47,11 +48,15 @@ RNEA_INLINE void sincos_reduced(double x, double& s_out, double& c_out) {
 // s[r], c[r] = sin(k q[r]), cos(k q[r]) for r < nl.
 RNEA_INLINE void sincos_lanes(double k, const double* RNEA_RESTRICT q, double* RNEA_RESTRICT s,
                               double* RNEA_RESTRICT c, int nl) {
+    int64_t beyond = 0;  // lanes past SINCOS_LIMIT (or not finite): rare, then fixed below
     RNEA_LANES
     for (int r = 0; r < nl; ++r) {
         const double x = k * q[r];
-        sincos_reduced(std::fabs(x) <= SINCOS_LIMIT ? x : 0.0, s[r], c[r]);
+        const bool in = std::fabs(x) <= SINCOS_LIMIT;
+        sincos_reduced(in ? x : 0.0, s[r], c[r]);
+        beyond |= in ? 0 : 1;
     }
+    if (!beyond) return;
     RNEA_SCALAR_LIBM
     for (int r = 0; r < nl; ++r) {  // a loop of its own: the one above stays branch-free
         const double x = k * q[r];

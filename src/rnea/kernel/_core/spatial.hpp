@@ -106,6 +106,145 @@ RNEA_INLINE void ad_t_transpose(const double* RNEA_RESTRICT T, int r, const doub
     ad_t_transpose(T, B, r, x, o);
 }
 
+// Joint kinds: which entries of a joint's screw A and transform T_{i,p} are exact zeros
+// whatever q, found once per model (kernel.hpp, joint_kind). Kind 0: none known, every
+// product taken. Kind 1 + 9 z + 3 a + c (a, c < 3, z < 2): A = (w_a e_a, v) with v_a = 0
+// (a revolute joint about axis a of its link's frame, wherever the frame's origin is),
+// v = 0 too where z = 1 (the axis through the origin), and T_{i,p}'s rotation zero in
+// row a but at column c and in column c but at row a (the home rotation takes axis a to
+// an axis of the parent's frame). The *_k operations below leave out the products by
+// those zeros: the same numbers as the full ones but for the sign of a zero result
+// (x + 0 = x, 0 - x = -x) and for non-finite inputs (0 inf).
+constexpr int JOINT_KINDS = 19;
+constexpr int kind_axis(int K) { return (K - 1) % 9 / 3; }
+constexpr bool t_nz(int K, int row, int col) {
+    return K == 0 || ((row == kind_axis(K)) == (col == (K - 1) % 3));
+}
+constexpr bool a_nz(int K, int e) {
+    return K == 0 || (e < 3 ? e == kind_axis(K) : K <= 9 && e - 3 != kind_axis(K));
+}
+// Component e of ad_V A has a term with a kept entry of A (ad_v's terms).
+constexpr bool adv_nz(int K, int e) {
+    return e == 0   ? a_nz(K, 2) || a_nz(K, 1)
+           : e == 1 ? a_nz(K, 0) || a_nz(K, 2)
+           : e == 2 ? a_nz(K, 1) || a_nz(K, 0)
+           : e == 3 ? a_nz(K, 5) || a_nz(K, 4) || a_nz(K, 2) || a_nz(K, 1)
+           : e == 4 ? a_nz(K, 3) || a_nz(K, 5) || a_nz(K, 0) || a_nz(K, 2)
+                    : a_nz(K, 4) || a_nz(K, 3) || a_nz(K, 1) || a_nz(K, 0);
+}
+
+// A sum left to right without its structurally zero terms (nz false, a constant once
+// inlined): the first kept term starts it, negated for a difference, as 0 + x and 0 - x.
+struct Sum {
+    double v;
+    bool any;
+};
+RNEA_INLINE Sum plus(Sum s, bool nz, double x) {
+    return !nz ? s : Sum{s.any ? s.v + x : x, true};
+}
+RNEA_INLINE Sum minus(Sum s, bool nz, double x) {
+    return !nz ? s : Sum{s.any ? s.v - x : -x, true};
+}
+RNEA_INLINE double total(Sum s) { return s.any ? s.v : 0.0; }
+
+// Row `row` of R (entries t0, t1, t2) times x, the kind's zeros left out.
+template <int K, int ROW>
+RNEA_INLINE double row_k(double t0, double t1, double t2, const double* x) {
+    Sum s{0.0, false};
+    s = plus(s, t_nz(K, ROW, 0), t0 * x[0]);
+    s = plus(s, t_nz(K, ROW, 1), t1 * x[1]);
+    s = plus(s, t_nz(K, ROW, 2), t2 * x[2]);
+    return total(s);
+}
+
+// Column `col` of R (entries t0, t4, t8) times x, the kind's zeros left out.
+template <int K, int COL>
+RNEA_INLINE double col_k(double t0, double t4, double t8, const double* x) {
+    Sum s{0.0, false};
+    s = plus(s, t_nz(K, 0, COL), t0 * x[0]);
+    s = plus(s, t_nz(K, 1, COL), t4 * x[1]);
+    s = plus(s, t_nz(K, 2, COL), t8 * x[2]);
+    return total(s);
+}
+
+// ad_t of a joint of kind K on one lane's T = [R | p] (t, 12 entries).
+template <int K>
+RNEA_INLINE void ad_t_vals(const double* t, const double* x, double* o) {
+    const double a0 = row_k<K, 0>(t[0], t[1], t[2], x), b0 = row_k<K, 0>(t[0], t[1], t[2], x + 3);
+    const double a1 = row_k<K, 1>(t[4], t[5], t[6], x), b1 = row_k<K, 1>(t[4], t[5], t[6], x + 3);
+    const double a2 = row_k<K, 2>(t[8], t[9], t[10], x),
+                 b2 = row_k<K, 2>(t[8], t[9], t[10], x + 3);
+    const double p0 = t[3], p1 = t[7], p2 = t[11];
+    o[0] = a0;
+    o[1] = a1;
+    o[2] = a2;
+    o[3] = p1 * a2 - p2 * a1 + b0;
+    o[4] = p2 * a0 - p0 * a2 + b1;
+    o[5] = p0 * a1 - p1 * a0 + b2;
+}
+
+// ad_t of a joint of kind K (lane r of T, stride B).
+template <int K>
+RNEA_INLINE void ad_t_k(const double* RNEA_RESTRICT T, int r, const double* x, double* o) {
+    if constexpr (K == 0) {
+        ad_t(T, B, r, x, o);
+    } else {
+        double t[12];
+        RNEA_UNROLL
+        for (int e = 0; e < 12; ++e) t[e] = e % 4 == 3 || t_nz(K, e / 4, e % 4) ? T[e * B + r] : 0.0;
+        ad_t_vals<K>(t, x, o);
+    }
+}
+
+// ad_t_transpose of a joint of kind K (lane r of T, stride B).
+template <int K>
+RNEA_INLINE void ad_t_transpose_k(const double* RNEA_RESTRICT T, int r, const double* x,
+                                  double* o) {
+    if constexpr (K == 0) {
+        ad_t_transpose(T, B, r, x, o);
+    } else {
+        const double f0 = x[3], f1 = x[4], f2 = x[5];
+        const double p0 = T[3 * B + r], p1 = T[7 * B + r], p2 = T[11 * B + r];
+        const double u[3] = {x[0] - (p1 * f2 - p2 * f1), x[1] - (p2 * f0 - p0 * f2),
+                             x[2] - (p0 * f1 - p1 * f0)};
+        const double t0 = T[0 * B + r], t1 = T[1 * B + r], t2 = T[2 * B + r];
+        const double t4 = T[4 * B + r], t5 = T[5 * B + r], t6 = T[6 * B + r];
+        const double t8 = T[8 * B + r], t9 = T[9 * B + r], t10 = T[10 * B + r];
+        o[0] = col_k<K, 0>(t0, t4, t8, u);
+        o[1] = col_k<K, 1>(t1, t5, t9, u);
+        o[2] = col_k<K, 2>(t2, t6, t10, u);
+        o[3] = col_k<K, 0>(t0, t4, t8, x + 3);
+        o[4] = col_k<K, 1>(t1, t5, t9, x + 3);
+        o[5] = col_k<K, 2>(t2, t6, t10, x + 3);
+    }
+}
+
+// ad_v(V, A) for the A of a joint of kind K (its zero entries left out).
+template <int K>
+RNEA_INLINE void ad_v_k(const double* V, const double* a, double* o) {
+    o[0] = total(minus(plus({0.0, false}, a_nz(K, 2), V[1] * a[2]), a_nz(K, 1), V[2] * a[1]));
+    o[1] = total(minus(plus({0.0, false}, a_nz(K, 0), V[2] * a[0]), a_nz(K, 2), V[0] * a[2]));
+    o[2] = total(minus(plus({0.0, false}, a_nz(K, 1), V[0] * a[1]), a_nz(K, 0), V[1] * a[0]));
+    o[3] = total(minus(plus(minus(plus({0.0, false}, a_nz(K, 5), V[1] * a[5]), a_nz(K, 4), V[2] * a[4]),
+                            a_nz(K, 2), V[4] * a[2]),
+                       a_nz(K, 1), V[5] * a[1]));
+    o[4] = total(minus(plus(minus(plus({0.0, false}, a_nz(K, 3), V[2] * a[3]), a_nz(K, 5), V[0] * a[5]),
+                            a_nz(K, 0), V[5] * a[0]),
+                       a_nz(K, 2), V[3] * a[2]));
+    o[5] = total(minus(plus(minus(plus({0.0, false}, a_nz(K, 4), V[0] * a[4]), a_nz(K, 3), V[1] * a[3]),
+                            a_nz(K, 1), V[3] * a[1]),
+                       a_nz(K, 0), V[4] * a[0]));
+}
+
+// a . A for the A of a joint of kind K, left to right, its zero entries left out.
+template <int K>
+RNEA_INLINE double dot6_k(const double* a, const double* A) {
+    Sum s{0.0, false};
+    RNEA_UNROLL
+    for (int e = 0; e < 6; ++e) s = plus(s, a_nz(K, e), a[e] * A[e]);
+    return total(s);
+}
+
 // o = ad_V a = [V] a (the twist cross product).
 RNEA_INLINE void ad_v(const double* V, const double* a, double* o) {
     o[0] = V[1] * a[2] - V[2] * a[1];
@@ -170,6 +309,20 @@ struct ComInertia {
         o[0] = g00 * x[0] + g01 * x[1] + g02 * x[2];
         o[1] = g10 * x[0] + g11 * x[1] + g12 * x[2];
         o[2] = g20 * x[0] + g21 * x[1] + g22 * x[2];
+        o[3] = m * x[3];
+        o[4] = m * x[4];
+        o[5] = m * x[5];
+    }
+};
+
+// G x for G = diag(I, m 1) with I diagonal (ComInertia without its zero products).
+struct DiagInertia {
+    double g00, g11, g22, m;
+    explicit DiagInertia(const double* G) : g00(G[0]), g11(G[7]), g22(G[14]), m(G[21]) {}
+    RNEA_INLINE_MEMBER void apply(const double* x, double* o) const {
+        o[0] = g00 * x[0];
+        o[1] = g11 * x[1];
+        o[2] = g22 * x[2];
         o[3] = m * x[3];
         o[4] = m * x[4];
         o[5] = m * x[5];
@@ -248,11 +401,42 @@ RNEA_INLINE void screw_transform_lanes(const double* RNEA_RESTRICT Cj,
                                        const double* RNEA_RESTRICT c,
                                        const double* RNEA_RESTRICT q, double* RNEA_RESTRICT Ti,
                                        int nl) {
+    // Entry by entry, the terms with a zero coefficient left out (x + 0 = x but for the
+    // sign of a zero): a revolute joint has no q term, and most entries lack a sine or a
+    // cosine term or both. A constant entry keeps s * 0, NaN where q is not finite, as in
+    // the full sum (s and c are NaN together).
     for (int e = 0; e < 12; ++e) {
         const double c0 = Cj[e], c1 = Cj[12 + e], c2 = Cj[24 + e], c3 = Cj[36 + e];
         double* RNEA_RESTRICT out = Ti + e * B;
-        RNEA_LANES
-        for (int r = 0; r < nl; ++r) out[r] = c0 + s[r] * c1 + c[r] * c2 + q[r] * c3;
+        if (c3 != 0.0) {
+            RNEA_LANES
+            for (int r = 0; r < nl; ++r) out[r] = c0 + s[r] * c1 + c[r] * c2 + q[r] * c3;
+        } else if (c1 == 0.0 && c2 == 0.0) {
+            RNEA_LANES
+            for (int r = 0; r < nl; ++r) out[r] = c0 + s[r] * 0.0;
+        } else if (c2 == 0.0) {
+            if (c0 == 0.0) {
+                RNEA_LANES
+                for (int r = 0; r < nl; ++r) out[r] = s[r] * c1;
+            } else {
+                RNEA_LANES
+                for (int r = 0; r < nl; ++r) out[r] = c0 + s[r] * c1;
+            }
+        } else if (c1 == 0.0) {
+            if (c0 == 0.0) {
+                RNEA_LANES
+                for (int r = 0; r < nl; ++r) out[r] = c[r] * c2;
+            } else {
+                RNEA_LANES
+                for (int r = 0; r < nl; ++r) out[r] = c0 + c[r] * c2;
+            }
+        } else if (c0 == 0.0) {
+            RNEA_LANES
+            for (int r = 0; r < nl; ++r) out[r] = s[r] * c1 + c[r] * c2;
+        } else {
+            RNEA_LANES
+            for (int r = 0; r < nl; ++r) out[r] = c0 + s[r] * c1 + c[r] * c2;
+        }
     }
 }
 
