@@ -274,6 +274,43 @@ struct LanesOut {
     RNEA_INLINE_MEMBER void put(int r, int e, double v) const { M[e * S + r] = v; }
 };
 
+// The CRBA's entries e1 and e2 (M_ik and M_ki) of lanes 0..nl-1: F (6, B) carried up by
+// X^T of the child joint k (Tk, of kind K: wrench_up without the kind's zero products),
+// then its power on the ancestor's screw a.
+template <int K, class Out>
+RNEA_INLINE void ancestor_lanes(const double* RNEA_RESTRICT Tk, double* RNEA_RESTRICT F,
+                                const double* RNEA_RESTRICT a, Out out, int e1, int e2,
+                                int nl) {
+    const double A[6] = {a[0], a[1], a[2], a[3], a[4], a[5]};
+    RNEA_LANES
+    for (int r = 0; r < nl; ++r) {
+        double x[6], f[6];
+        RNEA_UNROLL
+        for (int e = 0; e < 6; ++e) x[e] = F[e * B + r];
+        ad_t_transpose_k<K>(Tk, r, x, f);
+        RNEA_UNROLL
+        for (int e = 0; e < 6; ++e) F[e * B + r] = f[e];
+        const double v = A[0] * f[0] + A[1] * f[1] + A[2] * f[2] + A[3] * f[3] + A[4] * f[4] +
+                         A[5] * f[5];
+        out.put(r, e1, v);
+        out.put(r, e2, v);
+    }
+}
+
+// ancestor_lanes of a child joint of kind k (a run-time value): the kind's instance.
+template <class Out, int K = 0>
+RNEA_INLINE void ancestor_kind(int k, const double* Tk, double* F, const double* a, Out out,
+                               int e1, int e2, int nl) {
+    if constexpr (K + 1 < JOINT_KINDS) {
+        if (k == K)
+            ancestor_lanes<K>(Tk, F, a, out, e1, e2, nl);
+        else
+            ancestor_kind<Out, K + 1>(k, Tk, F, a, out, e1, e2, nl);
+    } else {
+        ancestor_lanes<K>(Tk, F, a, out, e1, e2, nl);
+    }
+}
+
 // CRBA (Featherstone table 6.2) on lanes 0..nl-1 of A.W (q set): row r's
 // M(q) + diag(armature) into out (RowsOut or LanesOut) (nv, nv), row-major, nv = n (+ 6 with a floating
 // base, its body twist first). Composite inertias I^c_i = G_i + sum over the children c
@@ -360,18 +397,9 @@ RNEA_INLINE void crba_lanes(const Chain& m, const double* armature, AlgoWork& A,
         }
         int root = j;
         for (int k = j; m.parent[k] >= 0; k = m.parent[k]) {  // the ancestors' entries
-            const double* Tk = W.Ti(k + 1);
             const int pk = m.parent[k];
-            const double* ak = m.A + 6 * pk;
-            RNEA_LANES
-            for (int r = 0; r < nl; ++r) {
-                double f[6];
-                wrench_up(Tk, F, r, f);
-                const double v = ak[0] * f[0] + ak[1] * f[1] + ak[2] * f[2] + ak[3] * f[3] +
-                                 ak[4] * f[4] + ak[5] * f[5];
-                out.put(r, row * nv + o + pk, v);
-                out.put(r, (o + pk) * nv + row, v);
-            }
+            ancestor_kind(m.kind.empty() ? 0 : m.kind[k], W.Ti(k + 1), F, m.A + 6 * pk, out,
+                          row * nv + o + pk, (o + pk) * nv + row, nl);
             root = pk;
         }
         if (floating) {  // F into {b}: the base's block of column j

@@ -237,8 +237,11 @@ RNEA_INLINE void mass_matrix_body(const Rows& a, const double* armature, double*
         } else {
             double* Ms = S.Ms;
             crba_lanes(a.m, armature, S.A, nl, LanesOut{Ms, step});
-            for (int r = 0; r < nl; ++r)
-                for (int64_t e = 0; e < e_n; ++e) out[r][e] = Ms[e * step + r];
+            for (int64_t e0 = 0; e0 < e_n; e0 += 8) {  // 8 entries at a time: cached reads
+                const int64_t e1 = std::min<int64_t>(e_n, e0 + 8);
+                for (int r = 0; r < nl; ++r)
+                    for (int64_t e = e0; e < e1; ++e) out[r][e] = Ms[e * step + r];
+            }
         }
     }
 }

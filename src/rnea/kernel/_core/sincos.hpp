@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 
 #include "platform.hpp"
 
@@ -16,6 +17,17 @@ constexpr double PIO2_1 = 1.57079632673412561417e+00;  // pi/2 = PIO2_1 + PIO2_2
 constexpr double PIO2_2 = 6.07710050630396597660e-11;
 constexpr double PIO2_2T = 2.02226624879595063154e-21;
 constexpr double INVPIO2 = 6.36619772367581382433e-01;
+
+RNEA_INLINE uint64_t bits_of(double x) {
+    uint64_t u;
+    std::memcpy(&u, &x, 8);
+    return u;
+}
+RNEA_INLINE double of_bits(uint64_t u) {
+    double x;
+    std::memcpy(&x, &u, 8);
+    return x;
+}
 
 // (sin x, cos x) for |x| <= SINCOS_LIMIT, branch-free.
 RNEA_INLINE void sincos_reduced(double x, double& s_out, double& c_out) {
@@ -33,16 +45,14 @@ RNEA_INLINE void sincos_reduced(double x, double& s_out, double& c_out) {
         -1.38888888888741095749e-03 + z * (2.48015872894767294178e-05 + z * (
             -2.75573143513906633035e-07 + z * (2.08757232129817482790e-09 + z *
                                                -1.13596475577881948265e-11)))));
-    // int(n) & 3 of the reference, in doubles (exact for |n| < 2^52): AVX2 has no
-    // double -> int64 conversion, and this keeps the loop vectorisable.
-    const double quadrant = n - 4.0 * std::floor(n * 0.25);
-    const double odd = quadrant - 2.0 * std::floor(quadrant * 0.5);
-    // Selects and multiplications by +-1 (exact, as the reference's negations), all in
-    // doubles: comparisons combined as bools would keep GCC from vectorising the loop.
-    const double s = (odd == 1.0 ? cp : sp) * (quadrant >= 2.0 ? -1.0 : 1.0);
-    const double c = (odd == 1.0 ? sp : cp) * (std::fabs(quadrant - 1.5) < 1.0 ? -1.0 : 1.0);
-    s_out = s;
-    c_out = c;
+    // int(n) & 3 of the reference from n + 1.5 2^52 (exact for |n| < 2^51: n mod 4 in the
+    // low bits of its mantissa), and the reference's negations as flips of the sign bit:
+    // integer operations on the lanes, no conversion (AVX2 has no double -> int64 one).
+    const uint64_t quadrant = bits_of(n + 6755399441055744.0);
+    const bool odd = quadrant & 1;
+    const double s = odd ? cp : sp, c = odd ? sp : cp;
+    s_out = of_bits(bits_of(s) ^ ((quadrant & 2) << 62));
+    c_out = of_bits(bits_of(c) ^ (((quadrant + 1) & 2) << 62));
 }
 
 // s[r], c[r] = sin(k q[r]), cos(k q[r]) for r < nl.
