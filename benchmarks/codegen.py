@@ -629,13 +629,21 @@ def _bench_robot(rep, label, model, path, d, N):
     tau = rnea.inverse_dynamics(model, q, qd, qdd, base=base, threads=1)
     rows_m = max(100, min(N, M_BYTES // (model.nv * model.nv * 8)))
     fd_base = rnea.BaseState(extra[0], extra[1]) if model.floating else None
+    # rnea writes into reused out= arrays where it takes one, as the generated code writes
+    # into its own (a fresh array's page faults are not the kernel's).
+    tau_out = np.empty_like(tau)
+    m_out = np.empty((rows_m, model.nv, model.nv))
     cases = {
         "kernel": (
             "id",
             [q, qd, qdd, *extra],
-            lambda: rnea.inverse_dynamics(model, q, qd, qdd, base=base, threads=1),
+            lambda: rnea.inverse_dynamics(model, q, qd, qdd, base=base, threads=1, out=tau_out),
         ),
-        "M(q)": ("m", [q[:rows_m]], lambda: rnea.mass_matrix(model, q[:rows_m], threads=1)),
+        "M(q)": (
+            "m",
+            [q[:rows_m]],
+            lambda: rnea.mass_matrix(model, q[:rows_m], threads=1, out=m_out),
+        ),
         "forward dynamics": (
             "fd",
             [q, qd, tau, *extra[:2]],
