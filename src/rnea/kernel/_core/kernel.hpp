@@ -299,6 +299,30 @@ struct Workspace {
     }
 };
 
+// forward_lanes on lane r, T_{i,p} given as t (12,), A the screw.
+template <int K>
+RNEA_INLINE void forward_lane(const double* t, const double* RNEA_RESTRICT Vp,
+                              const double* RNEA_RESTRICT Vdp, const double* A, double qdi,
+                              double qddi, double* RNEA_RESTRICT Vo, double* RNEA_RESTRICT Vdo,
+                              int r) {
+    double x[6], o[6], V[6], c[6];
+    RNEA_UNROLL
+    for (int e = 0; e < 6; ++e) x[e] = Vp[e * B + r];
+    ad_t_vals<K>(t, x, o);
+    RNEA_UNROLL
+    for (int e = 0; e < 6; ++e) V[e] = total(plus({o[e], true}, a_nz(K, e), A[e] * qdi));
+    RNEA_UNROLL
+    for (int e = 0; e < 6; ++e) Vo[e * B + r] = V[e];
+    RNEA_UNROLL
+    for (int e = 0; e < 6; ++e) x[e] = Vdp[e * B + r];
+    ad_t_vals<K>(t, x, o);
+    ad_v_k<K>(V, A, c);
+    RNEA_UNROLL
+    for (int e = 0; e < 6; ++e)
+        Vdo[e * B + r] = total(
+            plus(plus({o[e], true}, adv_nz(K, e), c[e] * qdi), a_nz(K, e), A[e] * qddi));
+}
+
 // V_i and Vdot_i on lanes 0..nl-1 (joint j = i - 1, screw a, of kind K), Modern Robotics
 // (8.50), (8.51): V_i = Ad_{T_{i,p}} V_p + A_i qd_i,
 //                 Vdot_i = Ad_{T_{i,p}} Vdot_p + ad_{V_i} A_i qd_i + A_i qdd_i.
@@ -310,23 +334,9 @@ RNEA_INLINE void forward_lanes(const double* RNEA_RESTRICT Ti, const double* RNE
     const double A[6] = {a[0], a[1], a[2], a[3], a[4], a[5]};
     RNEA_LANES
     for (int r = 0; r < nl; ++r) {
-        const double qdi = qd[r], qddi = qdd[r];
-        double x[6], o[6], V[6], c[6];
-        RNEA_UNROLL
-        for (int e = 0; e < 6; ++e) x[e] = Vp[e * B + r];
-        ad_t_k<K>(Ti, r, x, o);
-        RNEA_UNROLL
-        for (int e = 0; e < 6; ++e) V[e] = total(plus({o[e], true}, a_nz(K, e), A[e] * qdi));
-        RNEA_UNROLL
-        for (int e = 0; e < 6; ++e) Vo[e * B + r] = V[e];
-        RNEA_UNROLL
-        for (int e = 0; e < 6; ++e) x[e] = Vdp[e * B + r];
-        ad_t_k<K>(Ti, r, x, o);
-        ad_v_k<K>(V, A, c);
-        RNEA_UNROLL
-        for (int e = 0; e < 6; ++e)
-            Vdo[e * B + r] = total(
-                plus(plus({o[e], true}, adv_nz(K, e), c[e] * qdi), a_nz(K, e), A[e] * qddi));
+        double t[12];
+        load_t<K>(Ti, r, t);
+        forward_lane<K>(t, Vp, Vdp, A, qd[r], qdd[r], Vo, Vdo, r);
     }
 }
 
@@ -376,22 +386,7 @@ RNEA_INLINE bool fused_forward_lanes(double k, const double* RNEA_RESTRICT Cj,
                 t[e] = z;
             Ti[e * B + r] = t[e];
         }
-        double x[6], o[6], V[6], cv[6];
-        RNEA_UNROLL
-        for (int e = 0; e < 6; ++e) x[e] = Vp[e * B + r];
-        ad_t_vals<K>(t, x, o);
-        RNEA_UNROLL
-        for (int e = 0; e < 6; ++e) V[e] = total(plus({o[e], true}, a_nz(K, e), A[e] * qdi));
-        RNEA_UNROLL
-        for (int e = 0; e < 6; ++e) Vo[e * B + r] = V[e];
-        RNEA_UNROLL
-        for (int e = 0; e < 6; ++e) x[e] = Vdp[e * B + r];
-        ad_t_vals<K>(t, x, o);
-        ad_v_k<K>(V, A, cv);
-        RNEA_UNROLL
-        for (int e = 0; e < 6; ++e)
-            Vdo[e * B + r] = total(
-                plus(plus({o[e], true}, adv_nz(K, e), cv[e] * qdi), a_nz(K, e), A[e] * qddi));
+        forward_lane<K>(t, Vp, Vdp, A, qdi, qddi, Vo, Vdo, r);
     }
     return !beyond;
 }

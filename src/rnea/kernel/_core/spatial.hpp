@@ -53,33 +53,6 @@ RNEA_INLINE void cross3(const double* a, const double* b, double* o) {
     o[2] = a[0] * b[1] - a[1] * b[0];
 }
 
-// o = Ad_T x for lane r of T = [R | p] (component stride S): (R x_w, p x R x_w + R x_v).
-RNEA_INLINE void ad_t(const double* RNEA_RESTRICT T, int64_t S, int64_t r, const double* x,
-                      double* o) {
-    const double x0 = x[0], x1 = x[1], x2 = x[2], y0 = x[3], y1 = x[4], y2 = x[5];
-    const double t0 = T[0 * S + r], t1 = T[1 * S + r], t2 = T[2 * S + r];
-    const double t4 = T[4 * S + r], t5 = T[5 * S + r], t6 = T[6 * S + r];
-    const double t8 = T[8 * S + r], t9 = T[9 * S + r], t10 = T[10 * S + r];
-    const double a0 = t0 * x0 + t1 * x1 + t2 * x2;
-    const double a1 = t4 * x0 + t5 * x1 + t6 * x2;
-    const double a2 = t8 * x0 + t9 * x1 + t10 * x2;
-    const double b0 = t0 * y0 + t1 * y1 + t2 * y2;
-    const double b1 = t4 * y0 + t5 * y1 + t6 * y2;
-    const double b2 = t8 * y0 + t9 * y1 + t10 * y2;
-    const double p0 = T[3 * S + r], p1 = T[7 * S + r], p2 = T[11 * S + r];
-    o[0] = a0;
-    o[1] = a1;
-    o[2] = a2;
-    o[3] = p1 * a2 - p2 * a1 + b0;
-    o[4] = p2 * a0 - p0 * a2 + b1;
-    o[5] = p0 * a1 - p1 * a0 + b2;
-}
-
-// Ad_T x for lane r of a workspace's T (stride B).
-RNEA_INLINE void ad_t(const double* RNEA_RESTRICT T, int r, const double* x, double* o) {
-    ad_t(T, B, r, x, o);
-}
-
 // o = Ad_T^T x for lane r of T = [R | p] (component stride S), x = (m, f):
 // (R^T (m - p x f), R^T f).
 RNEA_INLINE void ad_t_transpose(const double* RNEA_RESTRICT T, int64_t S, int64_t r,
@@ -183,17 +156,25 @@ RNEA_INLINE void ad_t_vals(const double* t, const double* x, double* o) {
     o[5] = p0 * a1 - p1 * a0 + b2;
 }
 
-// ad_t of a joint of kind K (lane r of T, stride B).
+// t (12,) = lane r of T (stride B), the entries a joint of kind K has zero not read.
 template <int K>
-RNEA_INLINE void ad_t_k(const double* RNEA_RESTRICT T, int r, const double* x, double* o) {
-    if constexpr (K == 0) {
-        ad_t(T, B, r, x, o);
-    } else {
-        double t[12];
-        RNEA_UNROLL
-        for (int e = 0; e < 12; ++e) t[e] = e % 4 == 3 || t_nz(K, e / 4, e % 4) ? T[e * B + r] : 0.0;
-        ad_t_vals<K>(t, x, o);
-    }
+RNEA_INLINE void load_t(const double* RNEA_RESTRICT T, int r, double* t) {
+    RNEA_UNROLL
+    for (int e = 0; e < 12; ++e) t[e] = e % 4 == 3 || t_nz(K, e / 4, e % 4) ? T[e * B + r] : 0.0;
+}
+
+// o = Ad_T x for lane r of T = [R | p] (component stride S): (R x_w, p x R x_w + R x_v).
+RNEA_INLINE void ad_t(const double* RNEA_RESTRICT T, int64_t S, int64_t r, const double* x,
+                      double* o) {
+    double t[12];
+    RNEA_UNROLL
+    for (int e = 0; e < 12; ++e) t[e] = T[e * S + r];
+    ad_t_vals<0>(t, x, o);
+}
+
+// Ad_T x for lane r of a workspace's T (stride B).
+RNEA_INLINE void ad_t(const double* RNEA_RESTRICT T, int r, const double* x, double* o) {
+    ad_t(T, B, r, x, o);
 }
 
 // ad_t_transpose of a joint of kind K (lane r of T, stride B).
@@ -393,6 +374,18 @@ RNEA_INLINE void body_wrench_lane(const Inertia& G, const double* RNEA_RESTRICT 
     put6(Fi, r, w);
 }
 
+// out[r] = c0 + x[r] k on lanes 0..nl-1 (x[r] k alone where c0 = 0: 0 + y = y).
+RNEA_INLINE void affine_lanes(double c0, const double* RNEA_RESTRICT x, double k,
+                              double* RNEA_RESTRICT out, int nl) {
+    if (c0 == 0.0) {
+        RNEA_LANES
+        for (int r = 0; r < nl; ++r) out[r] = x[r] * k;
+    } else {
+        RNEA_LANES
+        for (int r = 0; r < nl; ++r) out[r] = c0 + x[r] * k;
+    }
+}
+
 // T_{i,p}(q) = C0 + sin(k q) C1 + cos(k q) C2 + q C3 on lanes 0..nl-1, s and c the sines
 // and cosines of k q (sincos_lanes): the exp of the joint's screw composed with the
 // link's home transform, in the form Model.kernel_constants gives.
@@ -415,21 +408,9 @@ RNEA_INLINE void screw_transform_lanes(const double* RNEA_RESTRICT Cj,
             RNEA_LANES
             for (int r = 0; r < nl; ++r) out[r] = c0 + s[r] * 0.0;
         } else if (c2 == 0.0) {
-            if (c0 == 0.0) {
-                RNEA_LANES
-                for (int r = 0; r < nl; ++r) out[r] = s[r] * c1;
-            } else {
-                RNEA_LANES
-                for (int r = 0; r < nl; ++r) out[r] = c0 + s[r] * c1;
-            }
+            affine_lanes(c0, s, c1, out, nl);
         } else if (c1 == 0.0) {
-            if (c0 == 0.0) {
-                RNEA_LANES
-                for (int r = 0; r < nl; ++r) out[r] = c[r] * c2;
-            } else {
-                RNEA_LANES
-                for (int r = 0; r < nl; ++r) out[r] = c0 + c[r] * c2;
-            }
+            affine_lanes(c0, c, c2, out, nl);
         } else if (c0 == 0.0) {
             RNEA_LANES
             for (int r = 0; r < nl; ++r) out[r] = s[r] * c1 + c[r] * c2;
