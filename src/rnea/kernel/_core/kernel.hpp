@@ -457,7 +457,7 @@ enum Push { NO_PUSH = 0, ASSIGN = 1, ADD = 2 };
 // backward_lanes (below) with the link's flags: MASSLESS (G_i = 0: F_i is what was pushed
 // into it), IDENT (T_{i,p} the identity: its share is F_i itself); both false is the
 // unflagged link, the same operations in the same order.
-template <class Inertia, int PUSH, bool MASSLESS, bool IDENT, int K = 0>
+template <class Inertia, int PUSH, bool MASSLESS, bool IDENT, int K = 0, bool KEEP = true>
 RNEA_INLINE void flagged_backward_lanes(const Inertia& G, const double* RNEA_RESTRICT a,
                                         const double* RNEA_RESTRICT Ti,
                                         const double* RNEA_RESTRICT Vi,
@@ -468,10 +468,15 @@ RNEA_INLINE void flagged_backward_lanes(const Inertia& G, const double* RNEA_RES
     RNEA_LANES
     for (int r = 0; r < nl; ++r) {
         double w[6];
-        if (MASSLESS)
+        if (MASSLESS) {
             get6(Fi, r, w);
-        else
+        } else if (KEEP) {
             body_wrench_lane(G, Vi, Vdi, Fi, r, w);
+        } else {  // F_i read by no one after its push
+            double s[6];
+            get6(Fi, r, s);
+            body_wrench(G, Vi, Vdi, r, s, w);
+        }
         tau[r] = dot6_k<K>(w, A);
         if (IDENT) {
             RNEA_UNROLL
@@ -498,12 +503,13 @@ RNEA_INLINE void flagged_backward_lanes(const Inertia& G, const double* RNEA_RES
 // Lanes 0..nl-1 of link i, Modern Robotics (8.52), (8.53): F_i = Fi + G_i Vdot_i -
 // ad_{V_i}^T (G_i V_i), Fi holding what the children, the tip and the loads contribute;
 // tau_i = F_i . A_i; then Ad_{T_{i,p}}^T F_i assigned or added to the parent's Fp.
-template <class Inertia, int PUSH, int K = 0>
+template <class Inertia, int PUSH, int K = 0, bool KEEP = true>
 RNEA_INLINE void backward_lanes(const Inertia& G, const double* RNEA_RESTRICT a,
                                 const double* RNEA_RESTRICT Ti, const double* RNEA_RESTRICT Vi,
                                 const double* RNEA_RESTRICT Vdi, double* RNEA_RESTRICT Fi,
                                 double* RNEA_RESTRICT Fp, double* RNEA_RESTRICT tau, int nl) {
-    flagged_backward_lanes<Inertia, PUSH, false, false, K>(G, a, Ti, Vi, Vdi, Fi, Fp, tau, nl);
+    flagged_backward_lanes<Inertia, PUSH, false, false, K, KEEP>(G, a, Ti, Vi, Vdi, Fi, Fp, tau,
+                                                                 nl);
 }
 
 // Lanes 0..nl-1 of a floating base: F_b = F[0] + G_b Vdot_0 - ad_{V_0}^T (G_b V_0), its
@@ -518,18 +524,19 @@ RNEA_INLINE void base_lanes(const Inertia& G, const double* RNEA_RESTRICT Vi,
     }
 }
 
-template <class Inertia, int K = 0>
+template <class Inertia, int K = 0, bool KEEP = true>
 RNEA_INLINE void backward_link(const Inertia& G, const double* a, int push, Workspace& W, int i,
                                int p, double* tau, int nl) {
     double* Fp = W.Fi(p);
     if (push == ASSIGN)
-        backward_lanes<Inertia, ASSIGN, K>(G, a, W.Ti(i), W.Vi(i), W.Vdi(i), W.Fi(i), Fp, tau,
-                                           nl);
+        backward_lanes<Inertia, ASSIGN, K, KEEP>(G, a, W.Ti(i), W.Vi(i), W.Vdi(i), W.Fi(i), Fp,
+                                                 tau, nl);
     else if (push == ADD)
-        backward_lanes<Inertia, ADD, K>(G, a, W.Ti(i), W.Vi(i), W.Vdi(i), W.Fi(i), Fp, tau, nl);
+        backward_lanes<Inertia, ADD, K, KEEP>(G, a, W.Ti(i), W.Vi(i), W.Vdi(i), W.Fi(i), Fp, tau,
+                                              nl);
     else
-        backward_lanes<Inertia, NO_PUSH, K>(G, a, W.Ti(i), W.Vi(i), W.Vdi(i), W.Fi(i), Fp, tau,
-                                            nl);
+        backward_lanes<Inertia, NO_PUSH, K, KEEP>(G, a, W.Ti(i), W.Vi(i), W.Vdi(i), W.Fi(i), Fp,
+                                                  tau, nl);
 }
 
 // forward_lanes of a joint of kind k (a run-time value): the kind's instance.
@@ -547,18 +554,28 @@ RNEA_INLINE void forward_kind(int k, const double* Ti, const double* Vp, const d
     }
 }
 
-// backward_link of a joint of kind k (a run-time value): the kind's instance.
-template <class Inertia, int K = 1>
+// backward_link of a joint of kind k (a run-time value): the kind's instance; KEEP false
+// leaves F_i unwritten (its push holds it; no dump reads it).
+template <class Inertia, bool KEEP, int K = 1>
 RNEA_INLINE void backward_kind(int k, const Inertia& G, const double* a, int push, Workspace& W,
                                int i, int p, double* tau, int nl) {
     if constexpr (K < JOINT_KINDS) {
         if (k == K)
-            backward_link<Inertia, K>(G, a, push, W, i, p, tau, nl);
+            backward_link<Inertia, K, KEEP>(G, a, push, W, i, p, tau, nl);
         else
-            backward_kind<Inertia, K + 1>(k, G, a, push, W, i, p, tau, nl);
+            backward_kind<Inertia, KEEP, K + 1>(k, G, a, push, W, i, p, tau, nl);
     } else {
-        backward_link<Inertia, 0>(G, a, push, W, i, p, tau, nl);
+        backward_link<Inertia, 0, KEEP>(G, a, push, W, i, p, tau, nl);
     }
+}
+
+template <class Inertia>
+RNEA_INLINE void backward_any(int k, bool keep, const Inertia& G, const double* a, int push,
+                              Workspace& W, int i, int p, double* tau, int nl) {
+    if (keep)
+        backward_kind<Inertia, true>(k, G, a, push, W, i, p, tau, nl);
+    else
+        backward_kind<Inertia, false>(k, G, a, push, W, i, p, tau, nl);
 }
 
 
@@ -598,7 +615,8 @@ RNEA_INLINE void flagged_backward_link(const Inertia& G, const double* a, int pu
 // flags (n,) JointFlag or nullptr: where the rows hold a joint still (STILL) or at q = 0
 // (HOME), and then on massless links, the terms that are zero by construction are skipped
 // (the same numbers but for the sign of a zero); poses false: T of a HOME joint whose T
-// is the identity is left unwritten where nothing reads it (no loads, no dump).
+// is the identity is left unwritten where nothing reads it (no loads, no dump), and
+// without flags F at slots 1..n holds only what the children pushed (no dump reads it).
 RNEA_INLINE void newton_euler_lanes(const Chain& m, Workspace& W, int nl, bool loads,
                                     const uint8_t* flags = nullptr, bool poses = true) {
     const int n = m.n;
@@ -685,13 +703,16 @@ RNEA_INLINE void newton_euler_lanes(const Chain& m, Workspace& W, int nl, bool l
                                       i, p, W.tau + j * B, nl);
         } else {
             const int k = kinds ? m.kind[j] : 0;
+            const bool keep = poses;  // F_i for a dump; else left as the children made it
             if (m.diag >> j & 1)
-                backward_kind(k, DiagInertia(Gj), m.A + 6 * j, push, W, i, p, W.tau + j * B, nl);
+                backward_any(k, keep, DiagInertia(Gj), m.A + 6 * j, push, W, i, p,
+                             W.tau + j * B, nl);
             else if (m.com >> j & 1)
-                backward_kind(k, ComInertia(Gj), m.A + 6 * j, push, W, i, p, W.tau + j * B, nl);
+                backward_any(k, keep, ComInertia(Gj), m.A + 6 * j, push, W, i, p, W.tau + j * B,
+                             nl);
             else
-                backward_kind(k, FullInertia(Gj), m.A + 6 * j, push, W, i, p, W.tau + j * B,
-                              nl);
+                backward_any(k, keep, FullInertia(Gj), m.A + 6 * j, push, W, i, p,
+                             W.tau + j * B, nl);
         }
     }
     if (floating) {  // the base last: its accumulator has all of the root links' shares
