@@ -596,3 +596,33 @@ def test_the_codec_stub_names_the_bound_functions_and_parameters():
         "interleave",
     }
     assert stubbed == bound
+
+
+def test_parquet_one_row_group_is_read_a_batch_at_a_time(tmp_path):
+    """A Parquet file of one large row group is read through a small buffer per column: at
+    its first chunk pyarrow holds some batches' worth, not also the row group's columns as
+    stored, whole (which pre-buffering reads before the first batch), and the chunks
+    still give every value."""
+    import pyarrow.parquet as pq
+
+    rows, names = 400_000, [f"c{j}" for j in range(19)]
+    X = np.random.default_rng(5).standard_normal((rows, len(names)))
+    table = pa.table(dict(zip(names, X.T)))
+    pq.write_table(
+        table,
+        tmp_path / "one.parquet",
+        row_group_size=rows,
+        use_dictionary=False,
+        compression="none",
+    )
+    del table
+    size = (tmp_path / "one.parquet").stat().st_size
+    assert pq.ParquetFile(tmp_path / "one.parquet").metadata.num_row_groups == 1
+    got, held = [], []
+    before = pa.total_allocated_bytes()
+    with reader.TableReader(str(tmp_path / "one.parquet")) as r:
+        for chunk in r.chunks(names):
+            held.append(pa.total_allocated_bytes() - before)
+            got.append(np.column_stack([chunk.columns[c] for c in names]))
+    assert held[0] < 0.8 * size, (held[0], size)  # pre-buffered: 1.2 times the file
+    assert np.array_equal(np.vstack(got), X)

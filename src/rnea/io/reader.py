@@ -36,6 +36,10 @@ CHUNK_BYTES = 4 << 20  # CSV bytes per chunk: about 12k rows of an 18-column tra
 #: being read (see :meth:`TableReader._pieces`).
 PIECE_BUFFERS = 3
 PARQUET_BATCH_ROWS = 65536
+#: A Parquet file is read through a buffer of this size per column, some pages at a time,
+#: rather than pre-buffered: a row group's columns would else be read whole, as stored,
+#: before its first batch is decoded (the whole file, for a file of one row group).
+PARQUET_BUFFER_BYTES = 1 << 20
 _NUMBER = re.compile(
     # One way to match each digit run (\d+\.?\d* would try every split of a long run of
     # digits: quadratic time on a long bad cell).
@@ -670,7 +674,7 @@ class TableReader:
                 self.progress = (0, self._arrow.num_rows)
                 batches = self._arrow.select(list(wanted)).to_batches(PARQUET_BATCH_ROWS)
             else:
-                pf = pq.ParquetFile(self.path)
+                pf = pq.ParquetFile(self.path, buffer_size=PARQUET_BUFFER_BYTES, pre_buffer=False)
                 self.progress = (0, pf.metadata.num_rows)
                 batches = pf.iter_batches(batch_size=PARQUET_BATCH_ROWS, columns=list(wanted))
             f64 = pa.float64()
