@@ -282,6 +282,15 @@ def bench_formats(rep, model, data_dir: Path, N, threads):
                     f"pyarrow read + write, first calls of a new process {cold:.2f} s",
                     f"{ours / cold:.2f}x",
                 )
+                # The marginal cost against that cold floor: both pay the first touch
+                # of their memory and the first calls of pyarrow's threads, which the warm
+                # floor of the target (its best of three in this process) does not.
+                rep.add(
+                    f"parquet to parquet, {N:,} rows, marginal, vs pyarrow cold",
+                    str(m),
+                    f"pyarrow read + write, first calls of a new process {cold:.3f} s",
+                    f"{m.cost / cold:.2f}x",
+                )
             else:
                 run_cli(args)
                 ours, _ = run_cli(args, repeat=2)
