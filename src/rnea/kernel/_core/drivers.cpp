@@ -74,19 +74,21 @@ RNEA_INLINE void span_body(const Rows& a, double* tau, bool dump, double* T, dou
     for (int64_t b = lo; b < hi; b += LANES) {
         const int nl = int(std::min<int64_t>(LANES, hi - b));
         set_call_rows(a, W, b, nl);
+        newton_euler_lanes(a.m, W, nl, loads, a.map != nullptr ? a.map->flags : nullptr, dump);
         // The kernel's tau as it is, before a map adds its joint terms to it.
         double* kernel = a.map == nullptr ? tau : a.kernel_tau;
-        const int64_t next = b + nl, ahead = std::min<int64_t>(LANES, hi - next);
-        if (a.map == nullptr && ahead > 0) {
-            prefetch(a.q + next * n, ahead * n, false);
-            prefetch(a.qd + next * n, ahead * n, false);
-            prefetch(a.qdd + next * n, ahead * n, false);
-            if (kernel != nullptr) prefetch(kernel + next * nv, ahead * nv, true);
-        }
-        newton_euler_lanes(a.m, W, nl, loads, a.map != nullptr ? a.map->flags : nullptr, dump);
-        if (kernel != nullptr) {
-            lanes_to_rows(W.tau, n, nl, kernel + b * nv + o, nv);
-            if (floating) lanes_to_rows(W.Fi(0), 6, nl, kernel + b * nv, nv);
+        if (kernel != nullptr) {  // column by column: no pointer reloads
+            for (int j = 0; j < n; ++j) {
+                const double* RNEA_RESTRICT t = W.tau + j * B;
+                double* RNEA_RESTRICT to = kernel + b * nv + o + j;
+                for (int r = 0; r < nl; ++r) to[r * nv] = t[r];
+            }
+            if (floating)
+                for (int e = 0; e < 6; ++e) {
+                    const double* RNEA_RESTRICT t = W.Fi(0) + e * B;
+                    double* RNEA_RESTRICT to = kernel + b * nv + e;
+                    for (int r = 0; r < nl; ++r) to[r * nv] = t[r];
+                }
         }
         if (a.map != nullptr) store_mapped(*a.map, W, nl, o, b, tau, own);
         if (dump) {

@@ -252,96 +252,6 @@ RNEA_INLINE void ball_sincos_body(const CoordMap& c, const double* q, int64_t N,
         }
 }
 
-// Copies between rows and lanes: rows r = 0..nl-1 of a row-major block (row stride ld,
-// columns 0..n-1) and lanes r of the n lane arrays at lanes + j * B. Four rows by four
-// columns at a time by in-register transposes (a column tile that overlaps the one before
-// when n is not a multiple of 4: the same values copied twice); plain copies elsewhere.
-#if defined(__GNUC__) || defined(__clang__)
-typedef double Quad __attribute__((vector_size(32), aligned(8)));
-
-// Rows a, b, c, d of a 4x4 tile as its columns, in place.
-RNEA_INLINE void transpose4(Quad& a, Quad& b, Quad& c, Quad& d) {
-    const Quad t0 = __builtin_shufflevector(a, b, 0, 4, 2, 6);
-    const Quad t1 = __builtin_shufflevector(a, b, 1, 5, 3, 7);
-    const Quad t2 = __builtin_shufflevector(c, d, 0, 4, 2, 6);
-    const Quad t3 = __builtin_shufflevector(c, d, 1, 5, 3, 7);
-    a = __builtin_shufflevector(t0, t2, 0, 1, 4, 5);
-    b = __builtin_shufflevector(t1, t3, 0, 1, 4, 5);
-    c = __builtin_shufflevector(t0, t2, 2, 3, 6, 7);
-    d = __builtin_shufflevector(t1, t3, 2, 3, 6, 7);
-}
-#define RNEA_QUADS 1
-#else
-#define RNEA_QUADS 0
-#endif
-
-RNEA_INLINE void rows_to_lanes(const double* RNEA_RESTRICT rows, int64_t ld, int n, int nl,
-                               double* RNEA_RESTRICT lanes) {
-    int r = 0;
-#if RNEA_QUADS
-    if (n >= 4)
-        for (; r + 4 <= nl; r += 4) {
-            const double* s = rows + r * ld;
-            for (int j = 0;; j += 4) {
-                if (j > n - 4) j = n - 4;
-                Quad a = *(const Quad*)(s + j), b = *(const Quad*)(s + ld + j),
-                     c = *(const Quad*)(s + 2 * ld + j), d = *(const Quad*)(s + 3 * ld + j);
-                transpose4(a, b, c, d);
-                double* t = lanes + j * B + r;
-                *(Quad*)t = a;
-                *(Quad*)(t + B) = b;
-                *(Quad*)(t + 2 * B) = c;
-                *(Quad*)(t + 3 * B) = d;
-                if (j == n - 4) break;
-            }
-        }
-#endif
-    for (; r < nl; ++r)
-        for (int j = 0; j < n; ++j) lanes[j * B + r] = rows[r * ld + j];
-}
-
-RNEA_INLINE void lanes_to_rows(const double* RNEA_RESTRICT lanes, int n, int nl,
-                               double* RNEA_RESTRICT rows, int64_t ld) {
-    int r = 0;
-#if RNEA_QUADS
-    if (n >= 4)
-        for (; r + 4 <= nl; r += 4) {
-            double* s = rows + r * ld;
-            for (int j = 0;; j += 4) {
-                if (j > n - 4) j = n - 4;
-                const double* t = lanes + j * B + r;
-                Quad a = *(const Quad*)t, b = *(const Quad*)(t + B), c = *(const Quad*)(t + 2 * B),
-                     d = *(const Quad*)(t + 3 * B);
-                transpose4(a, b, c, d);
-                *(Quad*)(s + j) = a;
-                *(Quad*)(s + ld + j) = b;
-                *(Quad*)(s + 2 * ld + j) = c;
-                *(Quad*)(s + 3 * ld + j) = d;
-                if (j == n - 4) break;
-            }
-        }
-#endif
-    for (; r < nl; ++r)
-        for (int j = 0; j < n; ++j) rows[r * ld + j] = lanes[j * B + r];
-}
-
-// The cache lines of count doubles from p requested ahead of their use (for writing with
-// write): the next block's rows come from memory while this block's are computed.
-RNEA_INLINE void prefetch(const double* p, int64_t count, bool write) {
-#if defined(__GNUC__) || defined(__clang__)
-    const char* c = reinterpret_cast<const char*>(p);
-    const char* e = reinterpret_cast<const char*>(p + count);
-    for (; c < e; c += 64) {
-        if (write)
-            __builtin_prefetch(c, 1, 3);
-        else
-            __builtin_prefetch(c, 0, 3);
-    }
-#else
-    (void)p, (void)count, (void)write;
-#endif
-}
-
 // Rows b..b+nl-1 of q, qd, qdd, with the per-row tip wrench, loads and base state, into
 // lanes 0..nl-1 (after set_call_ends); through a.map where there is one.
 RNEA_INLINE void set_call_rows(const Rows& a, Workspace& W, int64_t b, int nl) {
@@ -401,11 +311,18 @@ RNEA_INLINE void set_call_rows(const Rows& a, Workspace& W, int64_t b, int nl) {
             }
         }
     }
-    if (a.map == nullptr) {
-        rows_to_lanes(a.q + b * n, n, n, nl, W.q);
-        rows_to_lanes(a.qd + b * n, n, n, nl, W.qd);
-        rows_to_lanes(a.qdd + b * n, n, n, nl, W.qdd);
-    }
+    if (a.map == nullptr)
+        for (int j = 0; j < n; ++j) {  // joint by joint: lane stores, no pointer reloads
+            const double *RNEA_RESTRICT q = a.q + b * n + j, *RNEA_RESTRICT qd = a.qd + b * n + j,
+                         *RNEA_RESTRICT qdd = a.qdd + b * n + j;
+            double *RNEA_RESTRICT wq = W.q + j * B, *RNEA_RESTRICT wqd = W.qd + j * B,
+                   *RNEA_RESTRICT wqdd = W.qdd + j * B;
+            for (int r = 0; r < nl; ++r) {
+                wq[r] = q[r * n];
+                wqd[r] = qd[r * n];
+                wqdd[r] = qdd[r * n];
+            }
+        }
     for (int r = 0; r < nl; ++r) {
         if (a.nftip > 1)
             for (int e = 0; e < 6; ++e) Ftip[e * B + r] = a.ftip[(b + r) * 6 + e];
