@@ -689,6 +689,27 @@ RNEA_INLINE void store_column(const double* t, int nl, double* out, int64_t b, i
     }
 }
 
+// Rows b..b+nl-1 of the columns a row of inverse or forward dynamics reads: q 0..n-1 and
+// qd n..2n-1 into W's lanes, 2n..3n-1 (qdd or tau) into third, ftip 3n..3n+5 into the
+// tip's wrench; with a floating base its 19 (pose, twist, and dtwist or the wrench on it)
+// into base; the columns after those only scanned.
+RNEA_INLINE void stage_row_columns(const Columns& cols, int n, bool floating, int64_t b, int nl,
+                                   Workspace& W, double* third, double (*base)[LANES],
+                                   ColumnScan& scan) {
+    double* Ftip = W.Fi(n + 1);
+    for (int j = 0; j < n; ++j) {
+        stage_column(cols, j, b, nl, W.q + j * B, scan);
+        stage_column(cols, n + j, b, nl, W.qd + j * B, scan);
+        stage_column(cols, 2 * n + j, b, nl, third + j * B, scan);
+    }
+    for (int e = 0; e < 6; ++e) stage_column(cols, 3 * n + e, b, nl, Ftip + e * B, scan);
+    const int used = 3 * n + 6 + (floating ? 19 : 0);
+    if (floating)
+        for (int e = 0; e < 19; ++e) stage_column(cols, 3 * n + 6 + e, b, nl, base[e], scan);
+    double scratch[LANES];
+    for (int c = used; c < cols.count; ++c) stage_column(cols, c, b, nl, scratch, scan);
+}
+
 // Rows lo..hi-1, LANES at a time, scanned into scan.
 RNEA_INLINE void columns_span_body(const ColumnCall& a, int64_t lo, int64_t hi, Workspace& W,
                                    ColumnScan& scan) {
@@ -696,29 +717,19 @@ RNEA_INLINE void columns_span_body(const ColumnCall& a, int64_t lo, int64_t hi, 
     const int n = m.n;
     const bool floating = m.Gb != nullptr;
     const int o = floating ? 6 : 0;
-    const int used = 3 * n + 6 + (floating ? 19 : 0);
     const Columns& cols = a.cols;
     for (int r = 0; r < LANES; ++r) W.set_ends(r, a.vdot0, ZERO6, m.Ttip);
     double base[19][LANES];
-    double scratch[LANES];
-    double* Ftip = W.Fi(n + 1);
     for (int64_t b = lo; b < hi; b += LANES) {
         const int nl = int(std::min<int64_t>(LANES, hi - b));
-        for (int j = 0; j < n; ++j) {
-            stage_column(cols, j, b, nl, W.q + j * B, scan);
-            stage_column(cols, n + j, b, nl, W.qd + j * B, scan);
-            stage_column(cols, 2 * n + j, b, nl, W.qdd + j * B, scan);
-        }
-        for (int e = 0; e < 6; ++e) stage_column(cols, 3 * n + e, b, nl, Ftip + e * B, scan);
+        stage_row_columns(cols, n, floating, b, nl, W, W.qdd, base, scan);
         if (floating) {
-            for (int e = 0; e < 19; ++e) stage_column(cols, 3 * n + 6 + e, b, nl, base[e], scan);
             for (int r = 0; r < nl; ++r) {
                 double p[19];
                 for (int e = 0; e < 19; ++e) p[e] = base[e][r];
                 W.set_base(r, p, p + 7, p + 13, a.g);
             }
         }
-        for (int c = used; c < cols.count; ++c) stage_column(cols, c, b, nl, scratch, scan);
         newton_euler_lanes(m, W, nl, false, nullptr, false);
         for (int j = 0; j < n; ++j) store_column(W.tau + j * B, nl, a.tau, b, o + j, a.rs, a.cs);
         if (floating)
@@ -782,23 +793,14 @@ RNEA_INLINE void forward_columns_body(const Chain& m, const Columns& cols, const
     const int n = m.n;
     const bool floating = m.Gb != nullptr;
     const int o = floating ? 6 : 0, nv = n + o;
-    const int used = 3 * n + 6 + (floating ? 19 : 0);
     AlgoWork& A = S.A;
     Workspace& W = A.W;
-    double* Ft = W.Fi(n + 1);
-    double scratch[LANES];
     double base[19][LANES];
     for (int64_t b = lo; b < hi; b += LANES) {
         const int nl = int(std::min<int64_t>(LANES, hi - b));
         W.set_block_ends(nl, vdot0, m.Ttip);
-        for (int j = 0; j < n; ++j) {
-            stage_column(cols, j, b, nl, W.q + j * B, scan);
-            stage_column(cols, n + j, b, nl, W.qd + j * B, scan);
-            stage_column(cols, 2 * n + j, b, nl, W.tau + j * B, scan);
-        }
-        for (int e = 0; e < 6; ++e) stage_column(cols, 3 * n + e, b, nl, Ft + e * B, scan);
+        stage_row_columns(cols, n, floating, b, nl, W, W.tau, base, scan);
         if (floating) {
-            for (int e = 0; e < 19; ++e) stage_column(cols, 3 * n + 6 + e, b, nl, base[e], scan);
             for (int r = 0; r < nl; ++r) {
                 double p[13];
                 for (int e = 0; e < 13; ++e) p[e] = base[e][r];
@@ -806,7 +808,6 @@ RNEA_INLINE void forward_columns_body(const Chain& m, const Columns& cols, const
                 for (int e = 0; e < 6; ++e) A.wb[e * B + r] = base[13 + e][r];
             }
         }
-        for (int c = used; c < cols.count; ++c) stage_column(cols, c, b, nl, scratch, scan);
         aba_lanes(m, jt, A, nl, false);
         for (int e = 0; e < o; ++e) store_column(A.wb + e * B, nl, out, b, e, rs, cs);
         for (int j = 0; j < n; ++j) store_column(W.qdd + j * B, nl, out, b, o + j, rs, cs);

@@ -148,6 +148,17 @@ class CoreModel {
 
 using Opt = std::optional<In>;
 
+// The gravity (3,) in {s} a floating base's call takes (nullptr for a fixed base, which
+// takes none).
+const double* base_gravity(bool floating, const Opt& g) {
+    if (floating) {
+        if (!g) throw std::invalid_argument("rnea._core: a floating base needs g");
+        return din(*g, "g", {3});
+    }
+    if (g) throw std::invalid_argument("rnea._core: a fixed base takes no g");
+    return nullptr;
+}
+
 // The map from rows of a robot's coordinates to its kernel joints (drivers.hpp's
 // CoordMap): the arrays of rnea.model.coordinates.Coordinates (source, scale, shift,
 // carrier) and the kernel joints' terms, copied and checked once.
@@ -473,13 +484,7 @@ NB_MODULE(_core, m) {
                  const rnea::Columns c = columns_arg(cols, N, ptr, stride);
                  const rnea::ColumnStats st = stats_arg(peak, bad, c.count);
                  const double* v0 = din(vdot0, "vdot0", {6});
-                 const double* pg = nullptr;
-                 if (M.floating()) {
-                     if (!g) throw std::invalid_argument("rnea._core: a floating base needs g");
-                     pg = din(*g, "g", {3});
-                 } else if (g) {
-                     throw std::invalid_argument("rnea._core: a fixed base takes no g");
-                 }
+                 const double* pg = base_gravity(M.floating(), g);
                  if (tau.dtype() != nb::dtype<double>() || tau.ndim() != 2 ||
                      int64_t(tau.shape(0)) != N || int64_t(tau.shape(1)) != M.nv())
                      throw std::invalid_argument("rnea._core: tau must be float64 (N, nv)");
@@ -533,13 +538,7 @@ NB_MODULE(_core, m) {
                  const rnea::Columns c = columns_arg(cols, N, ptr, stride);
                  const rnea::ColumnStats st = stats_arg(peak, bad, c.count);
                  const double* v0 = din(vdot0, "vdot0", {6});
-                 const double* pg = nullptr;
-                 if (M.floating()) {
-                     if (!g) throw std::invalid_argument("rnea._core: a floating base needs g");
-                     pg = din(*g, "g", {3});
-                 } else if (g) {
-                     throw std::invalid_argument("rnea._core: a fixed base takes no g");
-                 }
+                 const double* pg = base_gravity(M.floating(), g);
                  const rnea::JointTerms jt = joint_terms(M.n(), armature, viscous, coulomb, vscale);
                  if (qdd.dtype() != nb::dtype<double>() || qdd.ndim() != 2 ||
                      int64_t(qdd.shape(0)) != N || int64_t(qdd.shape(1)) != M.nv())
