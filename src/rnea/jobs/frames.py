@@ -28,13 +28,14 @@ is NaN (an error unless ``allow_nonfinite``).
 
 from __future__ import annotations
 
+import contextlib
 import weakref
 
 import numpy as np
 
 from ..errors import RneaError
 from ..io.columns import BASE_WRENCH, ColumnMap, output_columns
-from ..io.reader import ArrowSource
+from ..io.reader import ArrowSource, float_column
 from ..io.writer import MemoryOutput
 from ..model import Model
 from .table import TIME_UNITS, TableOptions
@@ -162,8 +163,6 @@ def _kept_index(index, arrow, columns: ColumnMap | None, options: TableOptions):
     :meth:`TableOptions.keep`)."""
     if index is None or not options.filters:
         return index
-    from ..io.reader import float_column
-
     name = (columns or ColumnMap()).time_column(arrow.column_names)
     t = None
     if name is not None:
@@ -194,27 +193,22 @@ def _run(
     """``job(model, source, dest, ...)`` on ``table``; the result as the input's kind.
     ``direct``: the table function's key in :data:`_DIRECT`, when its arguments let
     :func:`_direct` run it (which it tries first)."""
-    import pyarrow as pa
-
     if not isinstance(model, Model):
         raise RneaError(
             f"expected a robot model (rnea.load_robot(...)) first, got {type(model).__name__}"
         )
     if direct is not None and not set(kwargs) - _ACCEPTS[direct]:
-        try:
-            given = TableOptions(
-                degrees=degrees, time_unit=time_unit, start=start, end=end, every=every,
-                names=names, columns=column_map(columns), threads=kwargs.get("threads"),
-                allow_nonfinite=bool(kwargs.get("allow_nonfinite")),
-                ignore_extra=bool(kwargs.get("ignore_extra")),
-            )  # fmt: skip
-        except Exception:  # the job's checks say what is wrong
-            given = None
+        given = _given_options(
+            degrees, time_unit, start, end, every, names, columns, kwargs.get("threads"),
+            bool(kwargs.get("allow_nonfinite")), bool(kwargs.get("ignore_extra")),
+        )  # fmt: skip
         if given is not None:
             own = {k: kwargs[k] for k in _DIRECT_KEYWORDS if k in kwargs}
             out = _direct(direct, model, table, options=given, **own)
             if out is not None:
                 return out
+    import pyarrow as pa
+
     arrow, kind, index = to_arrow(table)
     cmap = column_map(columns)
     options = TableOptions(
@@ -224,6 +218,42 @@ def _run(
     job(model, ArrowSource(arrow, NAME), dest, columns=cmap, options=options, **kwargs)
     out = pa.table(dict(zip(dest.header, dest.columns(len(dest.header)))))
     return _back(out, kind, _kept_index(index, arrow, cmap, options))
+
+
+#: The direct path's options by the arguments they were made from (the last few calls'),
+#: and each one's repr (a key of :func:`_header_table`'s).
+_GIVEN: dict = {}
+_REPRS: dict = {}
+
+
+def _given_options(degrees, time_unit, start, end, every, names, columns, threads,
+                   allow_nonfinite, ignore_extra):  # fmt: skip
+    """The :class:`TableOptions` of a direct call, or None where they are wrong (the job's
+    checks then say what is wrong); the same arguments without a column map give the same
+    object (the direct path does not change it)."""
+    args = (degrees, time_unit, start, end, every, names, threads, allow_nonfinite, ignore_extra)
+    key = tuple((x.__class__, x) for x in args)  # True is not 1, 2.0 not 2
+    try:
+        kept = _GIVEN.get(key) if columns is None else None
+    except TypeError:  # an argument that is not hashable: not kept
+        key, kept = None, None
+    if kept is not None:
+        return kept
+    try:
+        given = TableOptions(
+            degrees=degrees, time_unit=time_unit, start=start, end=end, every=every,
+            names=names, columns=column_map(columns), threads=threads,
+            allow_nonfinite=allow_nonfinite, ignore_extra=ignore_extra,
+        )  # fmt: skip
+    except Exception:
+        return None
+    if columns is None and key is not None:
+        if len(_GIVEN) >= 16:
+            _GIVEN.clear()
+            _REPRS.clear()
+        _GIVEN[key] = given
+        _REPRS[id(given)] = repr(given)
+    return given
 
 
 class _Header:
@@ -237,23 +267,30 @@ def _segments(table, kind):
     """(column names, rows, fetch) of a table whose columns can be read where they lie, or
     None: ``fetch(wanted)`` gives the row segments [(start, stop, {name: (rows,) float64
     view})] of the ``wanted`` columns, or None where one is not float64 without nulls
-    (the job then reads the table, and converts or refuses what it holds)."""
+    (the job then reads the table, and converts or refuses what it holds). The fewest
+    calls into the table's library: each costs tens of microseconds once the core's pass
+    has pushed the library's code and objects out of the caches."""
     if kind == "pandas":
         frame = table
         if frame.columns.nlevels != 1 or not frame.columns.is_unique:
             return None
-        dtypes = list(frame.dtypes)
-        # Columns to_arrow converts without a message (no complex, object or extension).
-        if not all(isinstance(d, np.dtype) and d.kind in "fiub" for d in dtypes):
-            return None
-        names = [str(c) for c in frame.columns]
+        mgr = getattr(frame, "_mgr", None)
+        # One float64 block: a (rows, columns) view of it (no copy), else column by column
+        # (a frame of several blocks would be copied whole by to_numpy). Two columns or
+        # more in one block: a numpy block (an extension array is a block of its own).
+        whole = frame.to_numpy() if getattr(mgr, "nblocks", 0) == 1 < frame.shape[1] else None
+        if whole is not None and whole.dtype == np.float64:
+            dtypes = None
+        else:
+            whole = None
+            # The blocks' dtypes (frame.dtypes builds a Series of them, slower by far).
+            dtypes = list(mgr.get_dtypes() if hasattr(mgr, "get_dtypes") else frame.dtypes)
+            # Columns to_arrow converts without a message (no complex, object or extension).
+            if not all(isinstance(d, np.dtype) and d.kind in "fiub" for d in dtypes):
+                return None
+        names = _index_names(frame.columns)
         N = frame.shape[0]
         at = {c: k for k, c in enumerate(names)}
-        # One float64 block: a (rows, columns) view of it (no copy), else column by column
-        # (a frame of several blocks would be copied whole by to_numpy).
-        blocks = getattr(getattr(frame, "_mgr", None), "nblocks", 1)
-        plain = blocks == 1 and all(d == np.float64 for d in dtypes)
-        whole = frame.to_numpy() if plain else None
 
         def fetch(wanted):
             cols = {}
@@ -268,13 +305,47 @@ def _segments(table, kind):
             return [(0, N, cols)]
 
         return names, N, fetch
+    if kind == "polars":
+        names = table.columns
+
+        def fetch(wanted):
+            try:  # a view of each column's one chunk, or an error (chunks, nulls, bools)
+                cols = {c: table.get_column(c).to_numpy(allow_copy=False) for c in wanted}
+            except Exception:  # read as Arrow: chunks by the union of their cuts
+                return _arrow_fetch(table.to_arrow(), names)(wanted)
+            if any(x.dtype != np.float64 for x in cols.values()):
+                return None
+            return [(0, table.height, cols)]
+
+        return names, table.height, fetch
     arrow = to_arrow(table)[0]
     names = [str(c) for c in arrow.column_names]
+    return names, arrow.num_rows, _arrow_fetch(arrow, names)
+
+
+#: The names of the pandas column Indexes seen last ({id: (weak reference, names)}).
+_INDEX_NAMES: dict = {}
+
+
+def _index_names(index) -> list:
+    """[str(c) for c in index], kept for the next call on the same Index (an Index does
+    not change; iterating one of pandas' string Index costs a microsecond a name)."""
+    kept = _INDEX_NAMES.get(id(index))
+    if kept is not None and kept[0]() is index:
+        return kept[1]
+    names = [str(c) for c in index]
+    if len(_INDEX_NAMES) >= 64:
+        _INDEX_NAMES.clear()
+    with contextlib.suppress(TypeError):  # an Index without weak references: not kept
+        _INDEX_NAMES[id(index)] = (weakref.ref(index), names)
+    return names
+
+
+def _arrow_fetch(arrow, names):
+    """:func:`_segments`' fetch of a pyarrow Table with the column ``names``."""
 
     def fetch(wanted):
         import pyarrow as pa
-
-        from ..io.reader import float_column
 
         at = {c: k for k, c in enumerate(names)}
         cols = {c: arrow.column(at[c]) for c in wanted}
@@ -282,7 +353,13 @@ def _segments(table, kind):
         if any(col.type != f64 or col.null_count for col in cols.values()):
             return None
         if all(col.num_chunks == 1 for col in cols.values()):
-            return [(0, arrow.num_rows, {c: float_column(col) for c, col in cols.items()})]
+            views = {}
+            for c, col in cols.items():
+                chunk = col.chunk(0)
+                views[c] = np.frombuffer(
+                    chunk.buffers()[1], dtype=np.float64, count=len(chunk), offset=chunk.offset * 8
+                )
+            return [(0, arrow.num_rows, views)]
         out, start = [], 0  # chunks that differ between columns: batches of the union's cuts
         for batch in arrow.select(list(wanted)).to_batches():
             stop = start + batch.num_rows
@@ -291,7 +368,7 @@ def _segments(table, kind):
             start = stop
         return out
 
-    return names, arrow.num_rows, fetch
+    return fetch
 
 
 #: The table functions :func:`_direct` runs: (required groups, per-joint output prefix,
@@ -318,7 +395,7 @@ def _header_table(model, names, required, optional, options, nonfinite=True):
     and its options do not change)."""
     from .table import InputTable
 
-    key = (tuple(names), required, optional, repr(options), nonfinite)
+    key = (tuple(names), required, optional, _REPRS.get(id(options)) or repr(options), nonfinite)
     kept = _HEADERS.setdefault(model, {})
     it = kept.get(key)
     if it is None:
@@ -385,12 +462,10 @@ def _direct(command: str, model: Model, table, *, options, ftip=None, **kinemati
     the job would refuse or warn about (a value that is not finite, angles that may be
     degrees, a base quaternion off 1, a row whose M is not positive definite)."""
     from ..kernel import dynamics
-    from .table import base_groups, check_ftip, output_header
+    from .table import check_ftip
 
     if command == "simulate":
         return _simulate_direct(model, table, options, ftip=ftip, **kinematics)
-    required, prefix, rates, gravity = _DIRECT[command]
-    floating = model.floating
     if (
         not model.coordinates.trivial
         or model.loops is not None
@@ -398,133 +473,243 @@ def _direct(command: str, model: Model, table, *, options, ftip=None, **kinemati
         or options.degrees
     ):
         return None
-    # A floating base's columns as the job requires them (those it does not read are the
-    # base at rest at the identity).
-    bases = base_groups(model, _BASE_READS.get(command, ()))
+    kind = _kind(table)
     try:
-        found = _segments(table, _kind(table))
+        found = _segments(table, kind)
         if found is None:
             return None
         names, N, fetch = found
         f = check_ftip(ftip, options.allow_nonfinite)
+        header = None
         if command == "kinematics":
             kinematics, header = _kinematics_header(model, options, **kinematics)
-        optional = () if command == "kinematics" else ("ftip",)
-        if command == "forward" and floating:  # the wrench on the base, when given
-            optional += (BASE_WRENCH,)
-        it = _header_table(model, names, required + bases, optional, options)
+        plan = _plan(command, model, names, options, f is not None, header)
         threads = dynamics.worker_count(options.threads)
     except Exception:  # the job says what is wrong, in its words
         return None
-    if N == 0 or (command == "tip_forces" and f is None and "ftip" not in it.names):
+    if N == 0 or plan is None:
         return None
-    wanted = list(
-        dict.fromkeys(
-            ([it.time_name] if it.time_name else []) + [c for v in it.names.values() for c in v]
-        )
-    )
-    segments = fetch(wanted)
+    segments = fetch(plan.wanted)
     if segments is None:
         return None
-    n = model.n
-    nv = model.nv
-    kind = _kind(table)
     # An Arrow table's time column, immutable, is the output's too (no copy); a pandas
     # one is copied (the frames must not share memory), as are time columns in pieces.
-    shared = it.time_name is not None and kind != "pandas" and len(segments) == 1
-    head = 1 if it.time_name and not shared else 0
-    width = {"mass_matrix": nv * nv, "kinematics": len(header) if command == "kinematics" else 0}
-    block = np.empty((head + width.get(command, nv), N))  # the output's columns, t first
-    reads_tip = command in ("torques", "tip_forces", "forward")
-    if command == "forward":
-        bases = (*bases, BASE_WRENCH)
-    used = [
-        c
-        for g in ("q", *rates, *(("ftip",) if reads_tip else ()), *bases)
-        for c in it.names.get(g, ())
-    ]
-    extra = [c for c in wanted if c not in set(used)]
+    time_name = plan.time_name
+    shared = time_name is not None and kind != "pandas" and len(segments) == 1
+    head = 1 if time_name and not shared else 0
+    block = np.empty((head + plan.width, N))  # the output's columns, t first
     if command == "kinematics":
         peak, bad = _kinematics_columns(
-            model, it, segments, block[head:], extra, threads, **kinematics
+            model, plan.it, segments, block[head:], plan.extra, threads, **kinematics
         )
+    elif command == "forward":
+        peak, bad = _forward_columns(plan, segments, block[head:], f, threads)
     else:
-        run = _forward_columns if command == "forward" else _kernel_columns
-        peak, bad = run(command, model, it, segments, block[head:], extra, f, threads, gravity)
-    pose = "base_pose" in bases
-    if bad.any() or not _plain(model, it, segments, peak, "qd" in rates, floating=pose):
+        peak, bad = _kernel_columns(plan, segments, block[head:], f, threads)
+    if bad.any() or not plan.plain(segments, peak):
         return None
     if head:
         for start, stop, cols in segments:
-            block[0, start:stop] = cols[it.time_name]
-    time = segments[0][2][it.time_name] if shared else None
-    if command == "kinematics":  # its columns are named as the command names them
-        header = output_header(model, header, "-", None, it.time_name)
-        return _from_block(block, header, kind, table, time)
-    if command == "mass_matrix":
-        from .commands import mass_matrix_header
-
-        header = mass_matrix_header(n, floating)
-    else:
-        from ..io.columns import BASE_OUTPUT
-
-        if command == "forward":  # the base's twist derivative, then qdd
-            header = list(_BASE_ACCELERATION[: nv - n]) + output_columns(model, prefix, prefix)
-        else:
-            header = list(BASE_OUTPUT[: nv - n]) + output_columns(model, prefix)
-    header = output_header(model, header, "-", options, it.time_name)
-    return _from_block(block, header, kind, table, time)
+            block[0, start:stop] = cols[time_name]
+    time = segments[0][2][time_name] if shared else None
+    return _from_block(block, plan, kind, table, time)
 
 
-def _kernel_columns(command, model, it, segments, out, extra, f, threads, gravity):
-    """The compiled core on each segment's columns, into ``out`` (the output's columns,
-    (width, N)): inverse dynamics for torques, gravity, bias and tip-forces (zeros for the
-    rates a command has none of), M for mass_matrix; (peak, bad) of the columns, q first
-    (then qd where the command reads it)."""
-    from ..kernel import core
-    from ..kernel.dynamics import HOME_POSE
+def _plan(command, model, names, options, tip_given: bool, header=None):
+    """The :class:`_Plan` of ``command`` on a table with the column ``names`` (kept with
+    the header's resolution), or None where the direct path does not apply; anything the
+    job would refuse in the header raises."""
     from .table import base_groups
 
-    n, floating = model.n, model.floating
-    vdot0 = model.vdot0 if gravity else np.zeros(6)
-    g = None
-    if floating:  # gravity as the base's acceleration, as inverse dynamics takes it
-        vdot0, g = np.zeros(6), np.ascontiguousarray(-vdot0[3:])
-    K = (n if command == "mass_matrix" else 3 * n + 6 + (19 if floating else 0)) + len(extra)
+    required, _, _, _ = _DIRECT[command]
+    bases = base_groups(model, _BASE_READS.get(command, ()))
+    optional = () if command == "kinematics" else ("ftip",)
+    if command == "forward" and model.floating:  # the wrench on the base, when given
+        optional += (BASE_WRENCH,)
+    it = _header_table(model, names, required + bases, optional, options)
+    plans = it.__dict__.setdefault("direct_plans", {})
+    key = (command, tip_given, None if header is None else tuple(header))
+    if key not in plans:
+        skip = command == "tip_forces" and not tip_given and "ftip" not in it.names
+        plans[key] = None if skip else _Plan(command, model, it, options, tip_given, header)
+    return plans[key]
+
+
+#: A constant column's entry of a :class:`_Plan`'s inputs: (buffer, index), "k" the plan's
+#: constants (0 first, then the floating base's pose at rest), "f" the call's tip wrench.
+_ZERO = ("k", 0)
+
+
+class _Plan:
+    """What the direct path of one table function on one header does, found once: the
+    columns it reads (``wanted``; those the core only scans, ``extra``), the core's input
+    columns in their order (``spec``: a column's name, or a constant), the gravity, the
+    thresholds of the degrees check and the output's columns. Made from the header's
+    :class:`rnea.jobs.table.InputTable` and kept with it (a model does not change)."""
+
+    def __init__(self, command, model, it, options, tip_given: bool, header=None):
+        from ..io.columns import BASE_OUTPUT
+        from ..kernel.dynamics import HOME_POSE
+        from .table import (
+            DEGREES_ANGLE,
+            DEGREES_LIMIT_FACTOR,
+            DegreesCheck,
+            base_groups,
+            output_header,
+        )
+
+        _, prefix, rates, gravity = _DIRECT[command]
+        n, nv, floating = model.n, model.nv, model.floating
+        self.command, self.model, self.it = command, model, it
+        time = self.time_name = it.time_name
+        self.wanted = list(
+            dict.fromkeys(([time] if time else []) + [c for v in it.names.values() for c in v])
+        )
+        bases = base_groups(model, _BASE_READS.get(command, ()))
+        reads_tip = command in ("torques", "tip_forces", "forward")
+        if command == "forward":
+            bases = (*bases, BASE_WRENCH)
+        used = {
+            c
+            for g in ("q", *rates, *(("ftip",) if reads_tip else ()), *bases)
+            for c in it.names.get(g, ())
+        }
+        self.extra = [c for c in self.wanted if c not in used]
+        self.consts = np.array([0.0, *HOME_POSE])
+
+        def group(grp, width=n):
+            return list(it.names[grp]) if grp in it.names else [_ZERO] * width
+
+        tip = [_ZERO] * 6  # gravity and bias read no tip wrench (its columns only checked)
+        if reads_tip:
+            tip = group("ftip", 6)
+            if "ftip" not in it.names and tip_given:
+                tip = [("f", e) for e in range(6)]
+        if command == "mass_matrix":
+            spec = group("q")
+        elif command == "forward":
+            spec = [c for g in ("q", "qd", "tau") for c in it.names[g]] + tip
+            if floating:
+                for b in (*base_groups(model, ("base_pose", "base_twist")), BASE_WRENCH):
+                    spec += group(b, 6)
+        elif command == "kinematics":
+            spec = []
+        else:
+            spec = group("q")
+            spec += group("qd") if command in ("torques", "bias") else [_ZERO] * n
+            spec += group("qdd") if command == "torques" else [_ZERO] * n
+            spec += tip
+            if floating:
+                home = [("k", 1 + e) for e in range(7)]
+                rest = {"base_pose": home, "base_twist": [_ZERO] * 6, "base_dtwist": [_ZERO] * 6}
+                for b in base_groups(model):
+                    spec += list(it.names[b]) if b in it.names else rest[b]
+        self.spec = spec + self.extra
+        self.joint_terms = command == "torques" and model.has_joint_terms
+        if command == "forward":
+            self.vdot0, self.g = model.vdot0, None
+            if floating:  # gravity as the base's acceleration, as forward_dynamics takes it
+                self.vdot0, self.g = np.zeros(6), np.ascontiguousarray(-model.vdot0[3:])
+            self.terms = model.joint_terms
+        else:
+            self.vdot0, self.g = (model.vdot0 if gravity else np.zeros(6)), None
+            if floating:  # gravity as the base's acceleration, as inverse dynamics takes it
+                self.vdot0, self.g = np.zeros(6), np.ascontiguousarray(-self.vdot0[3:])
+        # The degrees check (rnea.jobs.table.DegreesCheck) where no chunk's figures could
+        # warn: a column's peak over its threshold (q's angles; qd's where the robot has
+        # velocity limits) and angles all whole numbers in the first 1000 rows leave the
+        # decision to the job.
+        K = len(self.spec) if command != "kinematics" else 3 * n + len(self.extra)
+        self.limit = np.full(K, np.inf)
+        self.whole = []
+        if not it.degrees:
+            looks = DegreesCheck(model, it.names)
+            if looks.angular:
+                angular = np.asarray(looks.angular, dtype=int)
+                self.limit[angular] = np.minimum(DEGREES_ANGLE, DEGREES_LIMIT_FACTOR * looks.reach)
+                if "qd" in rates and np.isfinite(looks.limits).any():
+                    at = n + np.asarray(looks.angular_v, dtype=int)
+                    self.limit[at] = DEGREES_LIMIT_FACTOR * looks.limits
+                self.whole = [it.names["q"][j] for j in looks.angular]
+        # A floating base's quaternion columns, checked near the tolerance.
+        self.quaternion = it.names["base_pose"][3:] if "base_pose" in bases else None
+        if command == "kinematics":
+            names = output_header(model, header, "-", None, time)
+            self.width = len(header)
+        elif command == "mass_matrix":
+            from .commands import mass_matrix_header
+
+            names = output_header(model, mass_matrix_header(n, floating), "-", options, time)
+            self.width = nv * nv
+        else:
+            if command == "forward":  # the base's twist derivative, then qdd
+                names = list(_BASE_ACCELERATION[: nv - n]) + output_columns(model, prefix, prefix)
+            else:
+                names = list(BASE_OUTPUT[: nv - n]) + output_columns(model, prefix)
+            names = output_header(model, names, "-", options, time)
+            self.width = nv
+        self.header = names
+        self.columns = None  # the pandas Index of the header, made on first use
+
+    def inputs(self, cols: dict, rows: int, f) -> list:
+        """The core's input columns of a segment's ``cols`` ({name: (rows,) view}); a
+        constant as a column of stride 0 over its one value."""
+        bufs = {"k": self.consts, "f": f}
+        return [
+            cols[s]
+            if s.__class__ is str
+            else np.ndarray((rows,), np.float64, bufs[s[0]], 8 * s[1], (0,))
+            for s in self.spec
+        ]
+
+    def plain(self, segments, peak) -> bool:
+        """Whether the job would read the table without a word: its angles cannot look
+        like degrees (decided here only where no chunk's figures could warn; the job
+        decides the rest), and a floating base's quaternions are unit ones well within the
+        tolerance. ``peak``: the largest |x| of each input column over the table."""
+        if (peak > self.limit).any():
+            return False
+        if self.whole:
+            first = segments[0][2]
+            # Whole numbers in the first 1000 rows: the job decides. A fraction in the
+            # first row settles it.
+            if all(first[c][0].is_integer() for c in self.whole):
+                x = np.column_stack([first[c][:1000] for c in self.whole])
+                if np.all(x == np.round(x)):
+                    return False
+        if self.quaternion is not None:
+            for _, _, cols in segments:
+                w, x, y, z = (cols[c] for c in self.quaternion)
+                norm = np.sqrt(((w * w + x * x) + y * y) + z * z)
+                # Near the tolerance or past it: the job's own sum decides (and says so).
+                if (np.abs(norm - 1.0) > 0.5e-6).any():
+                    return False
+        return True
+
+
+def _kernel_columns(plan, segments, out, f, threads):
+    """The compiled core on each segment's columns, into ``out`` (the output's columns,
+    (width, N)): inverse dynamics for torques, gravity, bias and tip-forces (zeros for the
+    rates a command has none of), M for mass_matrix; (peak, bad) of the plan's input
+    columns."""
+    from ..kernel import core
+
+    model, n = plan.model, plan.model.n
+    K = len(plan.spec)
     peak, bad = np.zeros(K), np.zeros(K, dtype=np.int64)
+    f = None if f is None else np.ascontiguousarray(f)
     for start, stop, cols in segments:
         rows = stop - start
-        zero = np.broadcast_to(np.zeros(1), (rows,))
-
-        def group(grp, width=n, cols=cols, zero=zero):
-            if grp in it.names:
-                return [cols[c] for c in it.names[grp]]
-            return [zero] * width
-
         view = out[:, start:stop].T  # (rows, width), a view of the output's columns
-        if command == "mass_matrix":
-            inputs = group("q") + [cols[c] for c in extra]
+        inputs = plan.inputs(cols, rows, f)
+        if plan.command == "mass_matrix":
             core.model(model).mass_matrix_columns(
                 rows, inputs, model.armature, view, peak, bad, threads
             )
             continue
-        tip = [zero] * 6  # gravity and bias read no tip wrench (its columns only checked)
-        if command in ("torques", "tip_forces"):
-            tip = group("ftip", 6)
-            if "ftip" not in it.names and f is not None:
-                tip = [np.broadcast_to(f[e : e + 1], (rows,)) for e in range(6)]
-        qd = group("qd") if command in ("torques", "bias") else [zero] * n
-        qdd = group("qdd") if command == "torques" else [zero] * n
-        inputs = group("q") + qd + qdd + tip
-        if floating and command != "mass_matrix":
-            home = [np.broadcast_to(np.array(HOME_POSE[e : e + 1]), (rows,)) for e in range(7)]
-            base = {"base_pose": home, "base_twist": [zero] * 6, "base_dtwist": [zero] * 6}
-            for b in base_groups(model):
-                inputs += group(b, 0) if b in it.names else base[b]
-        inputs += [cols[c] for c in extra]
-        core.newton_euler_columns(model, rows, inputs, vdot0, g, view, peak, bad, threads)
-        if command == "torques" and model.has_joint_terms:
-            _joint_terms(model, qd, qdd, out[model.nv - n :, start:stop])
+        core.newton_euler_columns(model, rows, inputs, plan.vdot0, plan.g, view, peak, bad, threads)
+        if plan.joint_terms:
+            _joint_terms(model, inputs[n : 2 * n], inputs[2 * n : 3 * n], view.T[model.nv - n :])
     return peak, bad
 
 
@@ -549,38 +734,23 @@ def _joint_terms(model, qd, qdd, tau):
         tau[j] += f
 
 
-def _forward_columns(command, model, it, segments, out, extra, f, threads, gravity):
+def _forward_columns(plan, segments, out, f, threads):
     """Forward dynamics by the core's ABA on each segment's columns, into ``out`` (nv, N;
     a floating base's acceleration first, under the wrench on it where the table has one,
-    else none); (peak, bad) of q, qd, tau, ftip, the base's and ``extra``, bad made
-    nonzero where the ABA fails (M not positive definite: the job then says where)."""
+    else none); (peak, bad) of the plan's input columns (q, qd, tau, ftip, the base's and
+    the extra ones), bad made nonzero where the ABA fails (M not positive definite: the
+    job then says where)."""
     from ..kernel import core
-    from .table import base_groups
 
-    n, floating = model.n, model.floating
-    vdot0, g = model.vdot0, None
-    if floating:  # gravity as the base's acceleration, as forward_dynamics takes it
-        vdot0, g = np.zeros(6), np.ascontiguousarray(-model.vdot0[3:])
-    K = 3 * n + 6 + (19 if floating else 0) + len(extra)
+    K = len(plan.spec)
     peak, bad = np.zeros(K), np.zeros(K, dtype=np.int64)
     ok = np.empty(out.shape[1], dtype=np.uint8)
+    f = None if f is None else np.ascontiguousarray(f)
     for start, stop, cols in segments:
         rows = stop - start
-        zero = np.broadcast_to(np.zeros(1), (rows,))
-        if "ftip" in it.names:
-            tip = [cols[c] for c in it.names["ftip"]]
-        elif f is not None:
-            tip = [np.broadcast_to(f[e : e + 1], (rows,)) for e in range(6)]
-        else:
-            tip = [zero] * 6
-        inputs = [cols[c] for g_ in ("q", "qd", "tau") for c in it.names[g_]] + tip
-        if floating:
-            for b in (*base_groups(model, ("base_pose", "base_twist")), BASE_WRENCH):
-                inputs += [cols[c] for c in it.names[b]] if b in it.names else [zero] * 6
-        inputs += [cols[c] for c in extra]
-        core.model(model).forward_dynamics_columns(
-            rows, inputs, vdot0, *model.joint_terms, out[:, start:stop].T, ok[start:stop],
-            peak, bad, threads, g=g,
+        core.model(plan.model).forward_dynamics_columns(
+            rows, plan.inputs(cols, rows, f), plan.vdot0, *plan.terms, out[:, start:stop].T,
+            ok[start:stop], peak, bad, threads, g=plan.g,
         )  # fmt: skip
     if not ok.all():
         bad[:] = 1
@@ -759,51 +929,32 @@ def _simulate_direct(model, table, options, q0, qd0=None, dt=None, ftip=None, ba
     return _from_block(block, header, _kind(table), table)
 
 
-def _plain(model, it, segments, peak, rates: bool, floating: bool) -> bool:
-    """Whether the job would read the table without a word: its angles cannot look like
-    degrees (:class:`rnea.jobs.table.DegreesCheck`, decided here only where no chunk's
-    figures could warn; the job decides the rest), and a floating base's quaternions are
-    unit ones well within the tolerance. ``peak``: the largest |x| of q's columns (and of
-    qd's after them, with ``rates``) over the table."""
-    from .table import DEGREES_ANGLE, DEGREES_LIMIT_FACTOR, DegreesCheck
-
-    if not it.degrees:
-        looks = it.looks = getattr(it, "looks", None) or DegreesCheck(model, it.names)
-        if looks.angular:
-            p = peak[looks.angular]
-            if (p > DEGREES_ANGLE).any() or (p > DEGREES_LIMIT_FACTOR * looks.reach).any():
-                return False
-            if rates and np.isfinite(looks.limits).any():
-                v = peak[model.n + np.asarray(looks.angular_v, dtype=int)]
-                if (v > DEGREES_LIMIT_FACTOR * looks.limits).any():
-                    return False
-            first = segments[0][2]
-            x = np.column_stack([first[it.names["q"][j]][:1000] for j in looks.angular])
-            if np.all(x == np.round(x)):  # whole numbers: the job decides
-                return False
-    if floating:
-        for _, _, cols in segments:
-            w, x, y, z = (cols[c] for c in it.names["base_pose"][3:])
-            norm = np.sqrt(((w * w + x * x) + y * y) + z * z)
-            # Near the tolerance or past it: the job's own sum decides (and says so).
-            if (np.abs(norm - 1.0) > 0.5e-6).any():
-                return False
-    return True
-
-
 def _from_block(block, header, kind: str, table, time=None):
-    """A (columns, rows) block as a table of ``kind`` with ``header``, each row of the
-    block a column (no copy); ``time`` (rows,) the first column when given (an Arrow
-    table's own, shared); a pandas table keeps the input's index."""
+    """A (columns, rows) block as a table of ``kind`` with ``header`` (the column names, or
+    the :class:`_Plan` that has them), each row of the block a column (no copy); ``time``
+    (rows,) the first column when given (an Arrow table's own, shared); a pandas table
+    keeps the input's index."""
+    plan = header if isinstance(header, _Plan) else None
+    names = plan.header if plan is not None else header
     if kind == "pandas":
         import pandas as pd
 
-        return pd.DataFrame(block.T, columns=header, index=table.index, copy=False)
+        if plan is None:
+            columns = pd.Index(names)
+        else:  # the header's Index made once (from a list, the slowest part of a frame)
+            if plan.columns is None:
+                plan.columns = pd.Index(names)
+            columns = plan.columns.copy()  # the frame's own: its name may be set
+        return pd.DataFrame(block.T, columns=columns, index=table.index, copy=False)
+    if kind == "polars":
+        import polars as pl
+
+        series = [] if time is None else [pl.Series(names[0], time)]
+        series += [pl.Series(c, x) for c, x in zip(names[len(series) :], block)]
+        return pl.DataFrame(series)
     import pyarrow as pa
 
-    columns = ([] if time is None else [time]) + list(block)
-    out = pa.table(dict(zip(header, columns)))
-    return _back(out, kind, None)
+    return pa.Table.from_arrays(([] if time is None else [time]) + list(block), names=names)
 
 
 def torques(
