@@ -662,21 +662,32 @@ class TableReader:
         return line
 
     def _parquet_chunks(self, wanted, groups=None):
-        import pyarrow as pa
-        import pyarrow.parquet as pq
-
         # The groups of several columns, laid out row by row as the CSV parser does.
         laid = [names for names in _row_layout(wanted, groups) if len(names) > 1]
         alone = [c for c in wanted if not any(c in names for names in laid)]
+        for start, rows, cols in self.parquet_columns(wanted):
+            yield self._blocks(start, rows, cols, laid, alone)
+
+    def parquet_columns(self, wanted, batch_rows: int | None = None):
+        """The ``wanted`` columns of a Parquet file (or an in-memory table) in batches of
+        ``batch_rows``: (first data row, rows, {name: (rows,) float64}), each column a
+        read-only view of the batch pyarrow decoded (no copy when it is float64 already).
+        A column of another type is cast to float64; one that cannot be, or a missing
+        value, is an error naming its row and column. Values are not checked to be
+        finite (:meth:`chunks` checks them)."""
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        batch_rows = batch_rows or PARQUET_BATCH_ROWS
         start = 0
         try:
             if self._arrow is not None:
                 self.progress = (0, self._arrow.num_rows)
-                batches = self._arrow.select(list(wanted)).to_batches(PARQUET_BATCH_ROWS)
+                batches = self._arrow.select(list(wanted)).to_batches(batch_rows)
             else:
                 pf = pq.ParquetFile(self.path, buffer_size=PARQUET_BUFFER_BYTES, pre_buffer=False)
                 self.progress = (0, pf.metadata.num_rows)
-                batches = pf.iter_batches(batch_size=PARQUET_BATCH_ROWS, columns=list(wanted))
+                batches = pf.iter_batches(batch_size=batch_rows, columns=list(wanted))
             f64 = pa.float64()
             for batch in batches:
                 cols = {}
@@ -701,7 +712,7 @@ class TableReader:
                         )
                     cols[c] = float_column(col)
                 self.progress = (start + batch.num_rows, self.progress[1])
-                yield self._blocks(start, batch.num_rows, cols, laid, alone)
+                yield start, batch.num_rows, cols
                 start += batch.num_rows
         except (pa.ArrowInvalid, OSError) as exc:
             raise TrajectoryError(f"cannot read Parquet ({self._said(exc)})", self.source) from None
@@ -721,6 +732,12 @@ class TableReader:
         ):
             self._checked(start, rows, cols)
         return Chunk(start, rows, cols, blocks)
+
+    def check_finite(self, start: int, rows: int, cols: dict) -> None:
+        """The error :meth:`chunks` raises for the first value of ``cols`` ({name: (rows,)
+        array} of the data rows from ``start``, in the order read) that is not finite;
+        nothing with ``allow_nonfinite``."""
+        self._checked(start, rows, cols)
 
     def _checked(self, start: int, rows: int, cols: dict) -> Chunk:
         if not self.allow_nonfinite:

@@ -16,17 +16,21 @@ from .. import kernel
 from ..errors import RneaError
 from ..io import reader
 from ..io.columns import ColumnMap, output_columns
-from ..io.outputs import OutputSet
+from ..io.outputs import OutputSet, is_special
 from ..io.progress import Prefetch, Progress
-from ..io.writer import TableWriter
+from ..io.writer import MemoryOutput, TableWriter
 from ..kernel import dynamics
 from ..kernel.terms import joint_torque_parts
 from ..model import Model
 from .table import (
+    DEGREES_ANGLE,
+    DEGREES_LIMIT_FACTOR,
+    DEGREES_WHOLE,
     DUMP_DIR_FILES,
     JOINT_TORQUE_PARTS,
     JOINT_TORQUES_FILE,
     READ_AHEAD,
+    DegreesCheck,
     InputTable,
     Rows,
     TableOptions,
@@ -189,10 +193,36 @@ def torques(
             table.close()
             raise
     tcol = [table.time_name] if table.time_name else []
+    nb = 6 if model.floating else 0  # the base's columns before tau
+    header = output_header(
+        model,
+        list(BASE_OUTPUT[:nb])
+        + ([] if plan is None else plan.wrench_columns())
+        + output_columns(model, "tau")
+        + (mimic_columns(model) if mimic_torques else [])
+        + ([] if plan is None else plan.after_columns()),
+        dest,
+        options,
+        table.time_name,
+    )
+    if (
+        dump_dir is None
+        and plan is None
+        and external_loads is None
+        and derive is None
+        and _by_columns(model, table, dest)
+    ):
+        try:
+            done = _columns_torques(model, table, dest, header, ftip, precision, threads, progress)
+        except BaseException:
+            table.close()
+            raise
+        if done is not None:
+            table.close()
+            return done
     total = 0
     made_dir = False
     sums = np.zeros(2)  # sum over rows of |f|^2 and |m|^2 of the base residual
-    nb = 6 if model.floating else 0  # the base's columns before tau
     if dump_dir is not None:  # 30 numbers out per number in: fewer, larger writes
         table.reader.chunk_bytes = 4 * reader.CHUNK_BYTES
     # Read ahead: up to READ_AHEAD chunks wait, so the parser goes on while we compute and
@@ -206,23 +236,7 @@ def torques(
         if dump_dir is not None:
             made_dir = _make_dump_dir(dump_dir)
         with OutputSet() as out:
-            tau_w = out.add(
-                TableWriter(
-                    dest,
-                    output_header(
-                        model,
-                        list(BASE_OUTPUT[:nb])
-                        + ([] if plan is None else plan.wrench_columns())
-                        + output_columns(model, "tau")
-                        + (mimic_columns(model) if mimic_torques else [])
-                        + ([] if plan is None else plan.after_columns()),
-                        dest,
-                        options,
-                        table.time_name,
-                    ),
-                    precision,
-                )
-            )
+            tau_w = out.add(TableWriter(dest, header, precision))
             dumps = {}
             if dump_dir is not None:
                 for fname, header in dump_headers(n, model.floating).items():
@@ -333,6 +347,142 @@ def torques(
     if warnings is not None:
         warnings.extend(said)
     return TorquesRun(total, found, said)
+
+
+class _NotPlain(Exception):
+    """The table is one the general path reads with a word (a warning) or with loads: the
+    column path leaves it to that path."""
+
+
+def _by_columns(model: Model, table: InputTable, dest) -> bool:
+    """Whether a run may take the column path (:func:`_columns_torques`): a Parquet (or
+    in-memory) table of a fixed-base robot without mimic or ball joints, read whole, its
+    angles in radians, no loads; its output a file put in place at the end (on stdout, a
+    device or in memory the rows would be out before the path could give way)."""
+    reader_ = table.reader
+    return (
+        reader_.parquet
+        and model.coordinates.trivial
+        and not model.floating
+        and model.loops is None
+        and not table.loads
+        and not table.options.filters
+        and not table.degrees
+        and isinstance(dest, (str, os.PathLike))
+        and not isinstance(dest, MemoryOutput)
+        and str(dest) != "-"
+        and not is_special(dest)
+    )
+
+
+class _Looks:
+    """What :class:`rnea.jobs.table.DegreesCheck` would say of a table, from the largest
+    |x| of each column (``peak``, as the compiled core's column call accumulates it) and
+    the angles themselves until one has a fraction: :meth:`add` is False as soon as the
+    check might warn (a joint past three turns, or past 3 times its limit; whole-number
+    angles to the end): the column path then gives the table to the general path, which
+    says it."""
+
+    def __init__(self, model: Model, table: InputTable):
+        self.check = DegreesCheck(model, table.names)
+        self.q = [table.names["q"][j] for j in self.check.angular]
+        self.v = model.n + np.asarray(self.check.angular_v, dtype=int)  # qd's in peak
+        self.peak = np.zeros(len(self.q))
+        self.whole = bool(self.q)
+
+    def add(self, peak, cols) -> bool:
+        c = self.check
+        self.peak = np.fmax(self.peak, peak[c.angular])
+        if (self.peak > DEGREES_ANGLE).any() or (self.peak > DEGREES_LIMIT_FACTOR * c.reach).any():
+            return False
+        if (peak[self.v] > DEGREES_LIMIT_FACTOR * c.limits).any():
+            return False
+        with np.errstate(invalid="ignore"):
+            for name in self.q if self.whole else ():
+                x = cols[name]
+                self.whole = all(
+                    bool(np.all((y == np.round(y)) | ~np.isfinite(y))) for y in (x[:1000], x)
+                )
+                if not self.whole:
+                    break
+        return True
+
+    def finish(self) -> bool:
+        return not (self.whole and self.peak.size and self.peak.max() >= DEGREES_WHOLE)
+
+
+def _columns_torques(model, table, dest, header, ftip, precision, threads, progress):
+    """:func:`torques` of a table :func:`_by_columns` admits, read column by column: each
+    batch of Parquet columns goes to the compiled core where pyarrow decoded it (the core
+    checks them as it reads), the torques come out as columns, written without a copy
+    beside the time column as read; the same bits as the general path. None (nothing
+    written) where the general path would say something of the table (it then reads it,
+    and says it)."""
+    from ..kernel import core
+
+    reader_ = table.reader
+    names, tname, n = table.names, table.time_name, model.n
+    wanted = list(
+        dict.fromkeys(([tname] if tname else []) + [c for g in names.values() for c in g])
+    )
+    workers = dynamics.worker_count(threads)
+    vdot0 = np.ascontiguousarray(model.vdot0)
+    tip = None if ftip is None else np.ascontiguousarray(ftip, dtype=np.float64).reshape(6)
+    looks = _Looks(model, table)
+    total = 0
+    bar = Progress("rnea torques", progress)
+    batches = Prefetch(reader_.parquet_columns(wanted), depth=READ_AHEAD)
+    try:
+        with OutputSet() as out:
+            tau_w = out.add(TableWriter(dest, header, precision))
+            for start, rows, cols in batches:
+                if "ftip" in names:
+                    tips = [cols[c] for c in names["ftip"]]
+                else:  # a constant wrench (zero without one), a column of stride 0
+                    const = np.zeros(6) if tip is None else tip
+                    tips = [np.broadcast_to(const[e : e + 1], (rows,)) for e in range(6)]
+                inputs = [cols[c] for g in ("q", "qd", "qdd") for c in names[g]] + tips
+                inputs += [cols[tname]] if tname else []  # scanned only: finite or not
+                peak = np.zeros(len(inputs))
+                bad = np.zeros(len(inputs), dtype=np.int64)
+                tau = np.empty((model.nv, rows))  # the torques' columns
+                core.newton_euler_columns(
+                    model, rows, inputs, vdot0, None, tau.T, peak, bad, workers
+                )
+                if bad.any():
+                    # The first value not finite named as the reader names it; let through,
+                    # the peaks of its rows are not known: the general path reads the table.
+                    if not reader_.allow_nonfinite:
+                        reader_.check_finite(start, rows, cols)
+                    raise _NotPlain
+                if not looks.add(peak, cols):
+                    raise _NotPlain
+                if model.has_joint_terms:
+                    _add_joint_terms(model, inputs[n : 2 * n], inputs[2 * n : 3 * n], tau)
+                tau_w.write(([cols[tname]] if tname else []) + list(tau))
+                total += rows
+                bar.update(*reader_.progress)
+            if not looks.finish():
+                raise _NotPlain
+    except _NotPlain:
+        return None
+    finally:
+        batches.close()
+        bar.close()
+    return TorquesRun(total)
+
+
+def _add_joint_terms(model: Model, qd: list, qdd: list, tau: np.ndarray):
+    """tau (n, rows), the rigid-body torques' columns, plus the joints' own terms, by the
+    operations of :func:`rnea.inverse_dynamics` on the same (rows, n) blocks of qd and qdd
+    (``qd``, ``qdd``: their n columns), so the same bits."""
+    step = max(1, dynamics.JOINT_TERMS_VALUES // model.n)
+    for a in range(0, tau.shape[1], step):
+        r = slice(a, a + step)
+        joint = dynamics.joint_friction(model, np.column_stack([c[r] for c in qd]))
+        if model.armature.any():  # else an exact zero, left out
+            joint = model.armature * np.column_stack([c[r] for c in qdd]) + joint
+        tau[:, r] += joint.T
 
 
 def _external_loads(model: Model, external_loads, table: InputTable):
