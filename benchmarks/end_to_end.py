@@ -385,10 +385,19 @@ HEAVY = ("numba", "llvmlite", "polars", "pandas", "scipy", "sympy", "matplotlib"
 def bench_startup(rep, model, data_dir: Path):
     section("start-up: a 10-row file end to end")
     small = data.trajectory_file(model, data_dir, 10)
-    with scratch() as out:
+    # rnea with its modules' bytecode, as an installed package has it (pip compiles a
+    # package when it installs it; the reference's numpy and pandas run from theirs): the
+    # first run writes it into a scratch cache, outside the tree. Under
+    # PYTHONDONTWRITEBYTECODE (this environment's) each run would compile every module of
+    # an editable install anew: that figure is printed beside it.
+    uncompiled = bool(os.environ.get("PYTHONDONTWRITEBYTECODE"))
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    with scratch() as out, scratch("rnea-pyc-") as pyc:
+        env["PYTHONPYCACHEPREFIX"] = str(pyc)
         args = ["torques", model.name, small, "-o", out / "tau.csv"]
-        run_cli(args)
-        ours, _ = run_cli(args, repeat=7)
+        run_cli(args, env=env)
+        ours, _ = run_cli(args, repeat=7, env=env)
+        bare = run_cli(args, repeat=7)[0] if uncompiled else None
     if have("pandas"):
         ref = run_python("import numpy, pandas", 7)
         rep.add(
@@ -399,6 +408,13 @@ def bench_startup(rep, model, data_dir: Path):
             "<= 0.5x",
             ours / ref <= 0.5,
         )
+        if bare is not None:
+            rep.add(
+                "start-up, 10 rows, rnea's modules compiled in each run (PYTHONDONTWRITEBYTECODE)",
+                f"{bare:.3f} s",
+                f"python -c 'import numpy, pandas' {ref:.3f} s",
+                f"{bare / ref:.2f}x",
+            )
     else:
         rep.add("start-up, 10 rows end to end", f"{ours:.3f} s")
         rep.note("pandas is not installed: no start-up reference")

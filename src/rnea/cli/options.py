@@ -730,9 +730,9 @@ def derivation(values: dict, options):
     derive options must be at their defaults). Its messages name these flags; an explicit
     --time-unit (even s) in the command's ``options`` turns off the check for stamps that
     look like ms."""
-    from rnea.jobs.differentiate import Derivation
-
     if values.get("derive"):
+        from rnea.jobs.differentiate import Derivation
+
         given = options.time_unit_given
         return Derivation(
             values["derive_method"],
@@ -754,6 +754,8 @@ def derivation(values: dict, options):
 def echo_said(source, said):
     """Print a command's warnings (``rnea: warning: SOURCE: ...``) and notes (what rnea
     chose: ``rnea: note: SOURCE: ...``)."""
+    if not said:  # a plain run: no need of the derivation module's Note
+        return
     from rnea.jobs.differentiate import Note
 
     for w in said:
