@@ -540,7 +540,15 @@ def _plan(command, model, names, options, tip_given: bool, header=None):
 _ZERO = ("k", 0)
 
 
-class _Plan:
+class _Columns:
+    """An output's column names (``header``), and their pandas Index once made."""
+
+    def __init__(self, header):
+        self.header = header
+        self.columns = None
+
+
+class _Plan(_Columns):
     """What the direct path of one table function on one header does, found once: the
     columns it reads (``wanted``; those the core only scans, ``extra``), the core's input
     columns in their order (``spec``: a column's name, or a constant), the gravity, the
@@ -648,8 +656,7 @@ class _Plan:
                 names = list(BASE_OUTPUT[: nv - n]) + output_columns(model, prefix)
             names = output_header(model, names, "-", options, time)
             self.width = nv
-        self.header = names
-        self.columns = None  # the pandas Index of the header, made on first use
+        super().__init__(names)
 
     def inputs(self, cols: dict, rows: int, f) -> list:
         """The core's input columns of a segment's ``cols`` ({name: (rows,) view}); a
@@ -919,32 +926,29 @@ def _simulate_direct(model, table, options, q0, qd0=None, dt=None, ftip=None, ba
     block[0] = t_in
     for k, x in enumerate((q, qd, qdd)):
         block[1 + k * n : 1 + (k + 1) * n] = x.T
-    header = output_header(
-        model,
-        joint_header("q", n) + joint_header("qd", n) + joint_header("qdd", n),
-        "-",
-        options,
-        it.time_name,
-    )
-    return _from_block(block, header, _kind(table), table)
+    plans = it.__dict__.setdefault("direct_plans", {})
+    if "simulate" not in plans:
+        names = joint_header("q", n) + joint_header("qd", n) + joint_header("qdd", n)
+        plans["simulate"] = _Columns(output_header(model, names, "-", options, it.time_name))
+    return _from_block(block, plans["simulate"], _kind(table), table)
 
 
 def _from_block(block, header, kind: str, table, time=None):
     """A (columns, rows) block as a table of ``kind`` with ``header`` (the column names, or
-    the :class:`_Plan` that has them), each row of the block a column (no copy); ``time``
+    the :class:`_Columns` that has them), each row of the block a column (no copy); ``time``
     (rows,) the first column when given (an Arrow table's own, shared); a pandas table
     keeps the input's index."""
-    plan = header if isinstance(header, _Plan) else None
-    names = plan.header if plan is not None else header
+    kept = header if isinstance(header, _Columns) else None
+    names = kept.header if kept is not None else header
     if kind == "pandas":
         import pandas as pd
 
-        if plan is None:
+        if kept is None:
             columns = pd.Index(names)
         else:  # the header's Index made once (from a list, the slowest part of a frame)
-            if plan.columns is None:
-                plan.columns = pd.Index(names)
-            columns = plan.columns.copy()  # the frame's own: its name may be set
+            if kept.columns is None:
+                kept.columns = pd.Index(names)
+            columns = kept.columns.copy()  # the frame's own: its name may be set
         return pd.DataFrame(block.T, columns=columns, index=table.index, copy=False)
     if kind == "polars":
         import polars as pl
