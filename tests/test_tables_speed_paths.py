@@ -57,6 +57,10 @@ KINDS = {
 }
 if pl is not None:
     KINDS["polars"] = pl.DataFrame
+    KINDS["polars-chunked"] = lambda cols: pl.concat(
+        [pl.DataFrame(cols)[:250], pl.DataFrame(cols)[250:251], pl.DataFrame(cols)[251:]],
+        rechunk=False,
+    )
 
 CALLS = {
     "torques": (rnea.torques, {}),
@@ -506,3 +510,66 @@ def test_keywords_a_command_does_not_take_are_the_jobs_errors(taken):
             by_job(fn, model, df, **kw)
         assert str(direct.value) == str(job.value)
     assert not any(taken)
+
+
+@pytest.mark.skipif(pl is None, reason="polars is not installed")
+def test_polars_columns_are_read_where_they_lie(taken):
+    """A polars column of one chunk is read from polars' own buffer (no copy, no Arrow
+    table made), a chunked one by its chunks; a null is the job's error."""
+    model = rnea.load_robot("ur5")
+    cols = trajectory(model, 300)
+    df = pl.DataFrame(cols)
+    views = frames._segments(df, "polars")[2](["t", "q1", "qdd6"])
+    assert len(views) == 1
+    for name, view in views[0][2].items():
+        assert np.shares_memory(view, df.get_column(name).to_numpy())
+    chunked = KINDS["polars-chunked"](cols)
+    assert chunked.n_chunks() == 3
+    assert [(a, b) for a, b, _ in frames._segments(chunked, "polars")[2](["q1"])] == [
+        (0, 250),
+        (250, 251),
+        (251, 300),
+    ]
+    nulls = df.with_columns(q1=pl.when(pl.int_range(pl.len()) == 5).then(None).otherwise("q1"))
+    assert "missing value" in _same_failure(rnea.mass_matrix_table, model, nulls)
+    assert "missing value" in _same_failure(rnea.torques, model, nulls)
+    ints = df.with_columns(pl.col("q4").cast(pl.Int64))  # a column the job converts
+    assert_same(rnea.torques(model, ints), by_job(rnea.torques, model, ints))
+    assert taken.count(True) == 0
+
+
+def test_what_the_direct_path_keeps_between_calls_is_never_stale(taken):
+    """The header's plan, the options and a DataFrame's column names are kept for the
+    next call: a frame whose columns were renamed or replaced, another thread count, and
+    an output's Index changed by its user all give what a first call gives."""
+    model = rnea.load_robot("ur5")
+    cols = trajectory(model, 200)
+    df = frame(cols)
+    first = rnea.torques(model, df, threads=1)
+    first.columns.name = "changed by the user"
+    again = rnea.torques(model, df, threads=1)
+    assert again.columns.name is None
+    assert_same(again, by_job(rnea.torques, model, df, threads=1))
+    with pytest.raises(rnea.RneaError, match="threads must be a whole number"):
+        rnea.torques(model, df, threads=True)  # True is not the 1 of the call before
+    renamed = df.rename(columns={"qdd2": "acc2"})
+    assert "qdd2" in _same_failure(rnea.torques, model, renamed)
+    df.columns = [c.replace("qdd", "a") for c in df.columns]  # in place: a new Index
+    assert "qdd1" in _same_failure(rnea.torques, model, df)
+    df.columns = list(cols)
+    assert_same(rnea.torques(model, df), first.rename_axis(columns=None))
+
+
+def test_a_whole_first_row_is_not_whole_angles(taken):
+    """Angles that start at whole numbers (a trajectory from q = 0) but move on in
+    fractions are radians: the direct path takes them, with the job's bits."""
+    model = rnea.load_robot("ur5")
+    cols = trajectory(model, 300)
+    for j in range(1, 7):
+        cols[f"q{j}"][0] = 0.0
+    df = frame(cols)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        out = rnea.torques(model, df)
+    assert taken == [True]
+    assert_same(out, by_job(rnea.torques, model, df))
