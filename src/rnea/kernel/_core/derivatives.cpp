@@ -17,6 +17,8 @@
 // its twist's derivative enter as V_0 and Vdot_0 do.
 #include "derivatives.hpp"
 
+#include "lanes.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -386,9 +388,9 @@ RNEA_INLINE void base_directions(const Chain& m, const Plan& P, Workspace& W, DW
 }
 
 // Rows lo..hi-1, LANES at a time (loaded as the inverse dynamics' are).
-RNEA_INLINE void derivatives_body(const Rows& a, const JointTerms& jt, const Plan& P,
-                                  double* dq, double* dqd, double* dqdd, int64_t lo,
-                                  int64_t hi, Workspace& W, DWork& D) {
+RNEA_INLINE void derivatives_body(NeLanes lanes, const Rows& a, const JointTerms& jt,
+                                  const Plan& P, double* dq, double* dqd, double* dqdd,
+                                  int64_t lo, int64_t hi, Workspace& W, DWork& D) {
     const Chain& m = a.m;
     const int n = m.n;
     const bool loads = a.fext != nullptr;
@@ -399,7 +401,7 @@ RNEA_INLINE void derivatives_body(const Rows& a, const JointTerms& jt, const Pla
     for (int64_t b = lo; b < hi; b += LANES) {
         const int nl = int(std::min<int64_t>(LANES, hi - b));
         set_call_rows(a, W, b, nl);
-        newton_euler_lanes(m, W, nl, loads);
+        lanes(m, W, nl, loads, nullptr, true);
         // With loads, -L_i (the loads in {i}) as the recursion started its accumulators;
         // the poses X_i are there only with loads.
         if (loads) {
@@ -434,7 +436,7 @@ using Body = void (*)(const Rows&, const JointTerms&, const Plan&, double*, doub
     ATTR void derivatives_##SET(const Rows& a, const JointTerms& jt, const Plan& P,         \
                                 double* dq, double* dqd, double* dqdd, int64_t lo,          \
                                 int64_t hi, Workspace& W, DWork& D) {                       \
-        derivatives_body(a, jt, P, dq, dqd, dqdd, lo, hi, W, D);                            \
+        derivatives_body(newton_euler_lanes_##SET, a, jt, P, dq, dqd, dqdd, lo, hi, W, D);  \
     }
 RNEA_FOR_ISAS(RNEA_DERIVATIVES)
 #undef RNEA_DERIVATIVES

@@ -391,16 +391,17 @@ RNEA_INLINE bool fused_forward_lanes(double k, const double* RNEA_RESTRICT Cj,
     return !beyond;
 }
 
-// fused_forward_lanes of a joint of kind k >= 1 (a run-time value): the kind's instance.
-template <int K = 1>
+// fused_forward_lanes of a joint of kind k >= 1 (a run-time value): the kind's instance,
+// through Steps (see InlineSteps).
+template <class Steps, int K = 1>
 RNEA_INLINE bool fused_kind(int kind, double k, const double* Cj, const double* q,
                             const double* Vp, const double* Vdp, const double* a,
                             const double* qd, const double* qdd, double* Ti, double* Vo,
                             double* Vdo, int nl) {
     if constexpr (K < JOINT_KINDS) {
         if (kind == K)
-            return fused_forward_lanes<K>(k, Cj, q, Vp, Vdp, a, qd, qdd, Ti, Vo, Vdo, nl);
-        return fused_kind<K + 1>(kind, k, Cj, q, Vp, Vdp, a, qd, qdd, Ti, Vo, Vdo, nl);
+            return Steps::template fused<K>(k, Cj, q, Vp, Vdp, a, qd, qdd, Ti, Vo, Vdo, nl);
+        return fused_kind<Steps, K + 1>(kind, k, Cj, q, Vp, Vdp, a, qd, qdd, Ti, Vo, Vdo, nl);
     } else {
         return false;
     }
@@ -539,43 +540,68 @@ RNEA_INLINE void backward_link(const Inertia& G, const double* a, int push, Work
                                                   tau, nl);
 }
 
+// How newton_euler_lanes reaches the steps of a joint kind K: inlined (InlineSteps), or,
+// in a driver of one instruction set, through that set's out-of-line instances of the
+// same steps (lanes.cpp): the recursion's function then stays small enough to compile in
+// seconds, and a call per kind step and block of LANES rows costs nothing beside its work.
+struct InlineSteps {
+    template <int K>
+    RNEA_INLINE_MEMBER static bool fused(double k, const double* Cj, const double* q,
+                                         const double* Vp, const double* Vdp, const double* a,
+                                         const double* qd, const double* qdd, double* Ti,
+                                         double* Vo, double* Vdo, int nl) {
+        return fused_forward_lanes<K>(k, Cj, q, Vp, Vdp, a, qd, qdd, Ti, Vo, Vdo, nl);
+    }
+    template <int K>
+    RNEA_INLINE_MEMBER static void forward(const double* Ti, const double* Vp, const double* Vdp,
+                                           const double* a, const double* qd, const double* qdd,
+                                           double* Vo, double* Vdo, int nl) {
+        forward_lanes<K>(Ti, Vp, Vdp, a, qd, qdd, Vo, Vdo, nl);
+    }
+    template <class Inertia, int K, bool KEEP>
+    RNEA_INLINE_MEMBER static void backward(const Inertia& G, const double* a, int push,
+                                            Workspace& W, int i, int p, double* tau, int nl) {
+        backward_link<Inertia, K, KEEP>(G, a, push, W, i, p, tau, nl);
+    }
+};
+
 // forward_lanes of a joint of kind k (a run-time value): the kind's instance.
-template <int K = 1>
+template <class Steps, int K = 1>
 RNEA_INLINE void forward_kind(int k, const double* Ti, const double* Vp, const double* Vdp,
                               const double* a, const double* qd, const double* qdd, double* Vo,
                               double* Vdo, int nl) {
     if constexpr (K < JOINT_KINDS) {
         if (k == K)
-            forward_lanes<K>(Ti, Vp, Vdp, a, qd, qdd, Vo, Vdo, nl);
+            Steps::template forward<K>(Ti, Vp, Vdp, a, qd, qdd, Vo, Vdo, nl);
         else
-            forward_kind<K + 1>(k, Ti, Vp, Vdp, a, qd, qdd, Vo, Vdo, nl);
+            forward_kind<Steps, K + 1>(k, Ti, Vp, Vdp, a, qd, qdd, Vo, Vdo, nl);
     } else {
-        forward_lanes<0>(Ti, Vp, Vdp, a, qd, qdd, Vo, Vdo, nl);
+        Steps::template forward<0>(Ti, Vp, Vdp, a, qd, qdd, Vo, Vdo, nl);
     }
 }
 
 // backward_link of a joint of kind k (a run-time value): the kind's instance; KEEP false
 // leaves F_i unwritten (its push holds it; no dump reads it).
-template <class Inertia, bool KEEP, int K = 1>
+template <class Steps, class Inertia, bool KEEP, int K = 1>
 RNEA_INLINE void backward_kind(int k, const Inertia& G, const double* a, int push, Workspace& W,
                                int i, int p, double* tau, int nl) {
     if constexpr (K < JOINT_KINDS) {
         if (k == K)
-            backward_link<Inertia, K, KEEP>(G, a, push, W, i, p, tau, nl);
+            Steps::template backward<Inertia, K, KEEP>(G, a, push, W, i, p, tau, nl);
         else
-            backward_kind<Inertia, KEEP, K + 1>(k, G, a, push, W, i, p, tau, nl);
+            backward_kind<Steps, Inertia, KEEP, K + 1>(k, G, a, push, W, i, p, tau, nl);
     } else {
-        backward_link<Inertia, 0, KEEP>(G, a, push, W, i, p, tau, nl);
+        Steps::template backward<Inertia, 0, KEEP>(G, a, push, W, i, p, tau, nl);
     }
 }
 
-template <class Inertia>
+template <class Steps, class Inertia>
 RNEA_INLINE void backward_any(int k, bool keep, const Inertia& G, const double* a, int push,
                               Workspace& W, int i, int p, double* tau, int nl) {
     if (keep)
-        backward_kind<Inertia, true>(k, G, a, push, W, i, p, tau, nl);
+        backward_kind<Steps, Inertia, true>(k, G, a, push, W, i, p, tau, nl);
     else
-        backward_kind<Inertia, false>(k, G, a, push, W, i, p, tau, nl);
+        backward_kind<Steps, Inertia, false>(k, G, a, push, W, i, p, tau, nl);
 }
 
 
@@ -617,6 +643,8 @@ RNEA_INLINE void flagged_backward_link(const Inertia& G, const double* a, int pu
 // (the same numbers but for the sign of a zero); poses false: T of a HOME joint whose T
 // is the identity is left unwritten where nothing reads it (no loads, no dump), and
 // without flags F at slots 1..n holds only what the children pushed (no dump reads it).
+// Steps: how the joint kinds' steps are reached (InlineSteps).
+template <class Steps = InlineSteps>
 RNEA_INLINE void newton_euler_lanes(const Chain& m, Workspace& W, int nl, bool loads,
                                     const uint8_t* flags = nullptr, bool poses = true) {
     const int n = m.n;
@@ -631,7 +659,7 @@ RNEA_INLINE void newton_euler_lanes(const Chain& m, Workspace& W, int nl, bool l
         // T, V and Vdot in one pass where the joint has a kind (and no lane is past the
         // polynomials' range), else T then V and Vdot.
         const bool fused = f == 0 && kinds && m.kind[j] != 0 &&
-                           fused_kind(m.kind[j], m.k[j], m.C + 48 * j, W.q + j * B, W.Vi(p),
+                           fused_kind<Steps>(m.kind[j], m.k[j], m.C + 48 * j, W.q + j * B, W.Vi(p),
                                       W.Vdi(p), m.A + 6 * j, W.qd + j * B, W.qdd + j * B, Ti,
                                       W.Vi(i), W.Vdi(i), nl);
         if (fused) {
@@ -657,7 +685,7 @@ RNEA_INLINE void newton_euler_lanes(const Chain& m, Workspace& W, int nl, bool l
             ident_forward_lanes(W.Vi(p), W.Vdi(p), m.A + 6 * j, W.qd + j * B, W.qdd + j * B,
                                 W.Vi(i), W.Vdi(i), nl);
         else if (f == 0 && kinds)
-            forward_kind(m.kind[j], Ti, W.Vi(p), W.Vdi(p), m.A + 6 * j, W.qd + j * B,
+            forward_kind<Steps>(m.kind[j], Ti, W.Vi(p), W.Vdi(p), m.A + 6 * j, W.qd + j * B,
                          W.qdd + j * B, W.Vi(i), W.Vdi(i), nl);
         else
             forward_lanes(Ti, W.Vi(p), W.Vdi(p), m.A + 6 * j, W.qd + j * B, W.qdd + j * B,
@@ -705,13 +733,13 @@ RNEA_INLINE void newton_euler_lanes(const Chain& m, Workspace& W, int nl, bool l
             const int k = kinds ? m.kind[j] : 0;
             const bool keep = poses;  // F_i for a dump; else left as the children made it
             if (m.diag >> j & 1)
-                backward_any(k, keep, DiagInertia(Gj), m.A + 6 * j, push, W, i, p,
+                backward_any<Steps>(k, keep, DiagInertia(Gj), m.A + 6 * j, push, W, i, p,
                              W.tau + j * B, nl);
             else if (m.com >> j & 1)
-                backward_any(k, keep, ComInertia(Gj), m.A + 6 * j, push, W, i, p, W.tau + j * B,
+                backward_any<Steps>(k, keep, ComInertia(Gj), m.A + 6 * j, push, W, i, p, W.tau + j * B,
                              nl);
             else
-                backward_any(k, keep, FullInertia(Gj), m.A + 6 * j, push, W, i, p,
+                backward_any<Steps>(k, keep, FullInertia(Gj), m.A + 6 * j, push, W, i, p,
                              W.tau + j * B, nl);
         }
     }

@@ -47,14 +47,23 @@ void parallel_blocks(int64_t N, int threads, int64_t max_rows, Work work) {
 // The instruction sets every driver is built for, X(name, attribute) each: on x86-64
 // with GCC or Clang, AVX-512F, AVX2 and the baseline, chosen by CPUID when the module
 // loads (isa_index()); elsewhere (MSVC, ARM) the baseline alone. Index 0 is the baseline.
+// RNEA_ISA_k(X) is set k alone (empty where the build has no set k).
+#define RNEA_ISA_0(X) X(default, )
 #if RNEA_ISA_SETS
-#define RNEA_FOR_ISAS(X)                        \
-    X(default, )                                \
-    X(avx2, __attribute__((target("avx2")))) \
-    X(avx512f, __attribute__((target("avx512f"))))
+#define RNEA_ISA_1(X) X(avx2, __attribute__((target("avx2"))))
+#define RNEA_ISA_2(X) X(avx512f, __attribute__((target("avx512f"))))
 #else
-#define RNEA_FOR_ISAS(X) X(default, )
+#define RNEA_ISA_1(X)
+#define RNEA_ISA_2(X)
 #endif
+#define RNEA_FOR_ISAS(X) RNEA_ISA_0(X) RNEA_ISA_1(X) RNEA_ISA_2(X)
+
+// In a source compiled once per set (RNEA_ISA = 0, 1, 2: rnea_isa_sources in
+// CMakeLists.txt), X of that set alone: the sets' copies of the heavy code then compile
+// side by side.
+#define RNEA_ISA_JOIN(a, b) RNEA_ISA_JOIN2(a, b)
+#define RNEA_ISA_JOIN2(a, b) a##b
+#define RNEA_FOR_THIS_ISA(X) RNEA_ISA_JOIN(RNEA_ISA_, RNEA_ISA)(X)
 
 // The index into RNEA_FOR_ISAS of the set the drivers run with (drivers.cpp).
 int isa_index();

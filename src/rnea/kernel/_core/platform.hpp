@@ -19,6 +19,13 @@
 #define RNEA_ISA_SETS 0
 #endif
 
+// A function kept out of line (its own, small, function for the compiler).
+#if defined(_MSC_VER) && !defined(__clang__)
+#define RNEA_NOINLINE __declspec(noinline)
+#else
+#define RNEA_NOINLINE __attribute__((noinline))
+#endif
+
 #if defined(_MSC_VER) && !defined(__clang__)
 #define RNEA_INLINE_MEMBER __forceinline
 #else
