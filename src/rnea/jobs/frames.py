@@ -29,16 +29,18 @@ is NaN (an error unless ``allow_nonfinite``).
 from __future__ import annotations
 
 import contextlib
+import importlib
 import weakref
 
 import numpy as np
 
 from ..errors import RneaError
-from ..io.columns import BASE_WRENCH, ColumnMap, output_columns
+from ..io.columns import BASE_OUTPUT, BASE_WRENCH, ColumnMap, output_columns
 from ..io.reader import ArrowSource, float_column
 from ..io.writer import MemoryOutput
+from ..kernel import core, dynamics
 from ..model import Model
-from .table import TIME_UNITS, TableOptions
+from .table import TIME_UNITS, InputTable, TableOptions, base_groups, check_ftip, output_header
 
 #: What messages call a table in memory.
 NAME = "<table>"
@@ -393,10 +395,10 @@ def _header_table(model, names, required, optional, options, nonfinite=True):
     groups' columns resolved, every header check made: anything wrong raises), closed; the
     same resolution is kept for the next call with the same header and options (a model
     and its options do not change)."""
-    from .table import InputTable
-
     key = (tuple(names), required, optional, _REPRS.get(id(options)) or repr(options), nonfinite)
-    kept = _HEADERS.setdefault(model, {})
+    kept = _HEADERS.get(model)
+    if kept is None:
+        kept = _HEADERS[model] = {}
     it = kept.get(key)
     if it is None:
         it = InputTable(
@@ -461,9 +463,6 @@ def _direct(command: str, model: Model, table, *, options, ftip=None, **kinemati
     range, ``every`` or degrees, columns that are not float64 without nulls, and any table
     the job would refuse or warn about (a value that is not finite, angles that may be
     degrees, a base quaternion off 1, a row whose M is not positive definite)."""
-    from ..kernel import dynamics
-    from .table import check_ftip
-
     if command == "simulate":
         return _simulate_direct(model, table, options, ftip=ftip, **kinematics)
     if (
@@ -506,7 +505,7 @@ def _direct(command: str, model: Model, table, *, options, ftip=None, **kinemati
         peak, bad = _forward_columns(plan, segments, block[head:], f, threads)
     else:
         peak, bad = _kernel_columns(plan, segments, block[head:], f, threads)
-    if bad.any() or not plan.plain(segments, peak):
+    if any(bad.tolist()) or not plan.plain(segments, peak):
         return None
     if head:
         for start, stop, cols in segments:
@@ -519,10 +518,8 @@ def _plan(command, model, names, options, tip_given: bool, header=None):
     """The :class:`_Plan` of ``command`` on a table with the column ``names`` (kept with
     the header's resolution), or None where the direct path does not apply; anything the
     job would refuse in the header raises."""
-    from .table import base_groups
-
     required, _, _, _ = _DIRECT[command]
-    bases = base_groups(model, _BASE_READS.get(command, ()))
+    bases = base_groups(model, _BASE_READS.get(command, ())) if model.floating else ()
     optional = () if command == "kinematics" else ("ftip",)
     if command == "forward" and model.floating:  # the wrench on the base, when given
         optional += (BASE_WRENCH,)
@@ -556,15 +553,8 @@ class _Plan(_Columns):
     :class:`rnea.jobs.table.InputTable` and kept with it (a model does not change)."""
 
     def __init__(self, command, model, it, options, tip_given: bool, header=None):
-        from ..io.columns import BASE_OUTPUT
         from ..kernel.dynamics import HOME_POSE
-        from .table import (
-            DEGREES_ANGLE,
-            DEGREES_LIMIT_FACTOR,
-            DegreesCheck,
-            base_groups,
-            output_header,
-        )
+        from .table import DEGREES_ANGLE, DEGREES_LIMIT_FACTOR, DegreesCheck
 
         _, prefix, rates, gravity = _DIRECT[command]
         n, nv, floating = model.n, model.nv, model.floating
@@ -628,17 +618,19 @@ class _Plan(_Columns):
         # velocity limits) and angles all whole numbers in the first 1000 rows leave the
         # decision to the job.
         K = len(self.spec) if command != "kinematics" else 3 * n + len(self.extra)
-        self.limit = np.full(K, np.inf)
+        limit = np.full(K, np.inf)
         self.whole = []
         if not it.degrees:
             looks = DegreesCheck(model, it.names)
             if looks.angular:
                 angular = np.asarray(looks.angular, dtype=int)
-                self.limit[angular] = np.minimum(DEGREES_ANGLE, DEGREES_LIMIT_FACTOR * looks.reach)
+                limit[angular] = np.minimum(DEGREES_ANGLE, DEGREES_LIMIT_FACTOR * looks.reach)
                 if "qd" in rates and np.isfinite(looks.limits).any():
                     at = n + np.asarray(looks.angular_v, dtype=int)
-                    self.limit[at] = DEGREES_LIMIT_FACTOR * looks.limits
+                    limit[at] = DEGREES_LIMIT_FACTOR * looks.limits
                 self.whole = [it.names["q"][j] for j in looks.angular]
+        # (column, threshold) where one applies (a NaN limit: none, as NaN compares false).
+        self.limits = [(k, float(x)) for k, x in enumerate(limit) if x < np.inf]
         # A floating base's quaternion columns, checked near the tolerance.
         self.quaternion = it.names["base_pose"][3:] if "base_pose" in bases else None
         if command == "kinematics":
@@ -674,7 +666,8 @@ class _Plan(_Columns):
         like degrees (decided here only where no chunk's figures could warn; the job
         decides the rest), and a floating base's quaternions are unit ones well within the
         tolerance. ``peak``: the largest |x| of each input column over the table."""
-        if (peak > self.limit).any():
+        p = peak.tolist()  # a few entries: Python's comparisons beat numpy's set-up
+        if any(p[k] > x for k, x in self.limits):
             return False
         if self.whole:
             first = segments[0][2]
@@ -699,8 +692,6 @@ def _kernel_columns(plan, segments, out, f, threads):
     (width, N)): inverse dynamics for torques, gravity, bias and tip-forces (zeros for the
     rates a command has none of), M for mass_matrix; (peak, bad) of the plan's input
     columns."""
-    from ..kernel import core
-
     model, n = plan.model, plan.model.n
     K = len(plan.spec)
     peak, bad = np.zeros(K), np.zeros(K, dtype=np.int64)
@@ -747,8 +738,6 @@ def _forward_columns(plan, segments, out, f, threads):
     else none); (peak, bad) of the plan's input columns (q, qd, tau, ftip, the base's and
     the extra ones), bad made nonzero where the ABA fails (M not positive definite: the
     job then says where)."""
-    from ..kernel import core
-
     K = len(plan.spec)
     peak, bad = np.zeros(K), np.zeros(K, dtype=np.int64)
     ok = np.empty(out.shape[1], dtype=np.uint8)
@@ -771,8 +760,6 @@ GATHER_ROWS = 1 << 16
 def _gather(columns, out, peak, bad, threads: int):
     """out (rows, k) = the k ``columns`` side by side, scanned into ``peak`` and ``bad``
     (:func:`rnea.kernel.core.gather_columns`)."""
-    from ..kernel import core
-
     rows = out.shape[0]
     core.gather_columns(rows, columns, out, peak, bad, threads if rows >= GATHER_ROWS else 1)
 
@@ -850,7 +837,6 @@ def _simulate_direct(model, table, options, q0, qd0=None, dt=None, ftip=None, ba
     None where the job is to run: a floating base, mimic or ball joints, loads, a range,
     ``every`` or degrees, and any table or argument it would refuse (it then says why)."""
     from ..io.reader import PARQUET_BATCH_ROWS
-    from ..kernel import dynamics
     from ..kernel import terms as derived
     from .commands import (
         check_increasing_time,
@@ -858,7 +844,7 @@ def _simulate_direct(model, table, options, q0, qd0=None, dt=None, ftip=None, ba
         joint_header,
         named_joint_vector,
     )
-    from .table import Rows, check_ftip, output_header
+    from .table import Rows
 
     if (
         model.floating
@@ -1044,8 +1030,7 @@ def torques(
     Raises:
         RneaError: A missing or malformed column, or bad values (the message names them).
     """
-    from .torques import torques as job
-
+    job = _job("torques", "torques")
     derivation = None
     if derive:
         from .differentiate import Derivation
@@ -1090,7 +1075,19 @@ def torques(
     )
 
 
+def _job(module: str, name: str):
+    """The job ``name`` of :mod:`rnea.jobs` ``module``, imported when it runs (the direct
+    path runs none: an import statement costs tens of microseconds in a cold call)."""
+
+    def run(*args, **kwargs):
+        return getattr(importlib.import_module(f".{module}", __package__), name)(*args, **kwargs)
+
+    return run
+
+
 def _common(name: str, command: str, what: str, extra: str = ""):
+    job = _job("commands", name)
+
     def run(
         model: Model,
         table,
@@ -1107,10 +1104,8 @@ def _common(name: str, command: str, what: str, extra: str = ""):
         threads: int | None = None,
         **kwargs,
     ):
-        from . import commands
-
         return _run(
-            getattr(commands, name),
+            job,
             model,
             table,
             direct=name if name in _DIRECT and not kwargs.get("loads") else None,
@@ -1192,10 +1187,8 @@ def kinematics_table(
     ``momentum``'s h_kx..h_lz out (:mod:`rnea.jobs.kinematics`). ``frames``: names of
     links, named frames or the base (or one comma-separated string). The other keywords
     as the other table functions' (``columns``, ``degrees``, ``names``, ...)."""
-    from .kinematics import kinematics as job
-
     return _run(
-        job,
+        _job("kinematics", "kinematics"),
         model,
         table,
         direct="kinematics" if base_velocity == "body" else None,
@@ -1268,10 +1261,8 @@ def simulate_table(
     Raises:
         RneaError: A malformed table, or a motion the integration cannot continue.
     """
-    from .commands import simulate as job
-
     return _run(
-        job,
+        _job("commands", "simulate"),
         model,
         table,
         direct=None if loads else "simulate",
