@@ -36,10 +36,12 @@ CHUNK_BYTES = 4 << 20  # CSV bytes per chunk: about 12k rows of an 18-column tra
 #: being read (see :meth:`TableReader._pieces`).
 PIECE_BUFFERS = 3
 PARQUET_BATCH_ROWS = 65536
-#: A Parquet file is read through a buffer of this size per column, some pages at a time,
-#: rather than pre-buffered: a row group's columns would else be read whole, as stored,
-#: before its first batch is decoded (the whole file, for a file of one row group).
-PARQUET_BUFFER_BYTES = 1 << 20
+#: A Parquet file is read through a buffer of this size per column, rather than
+#: pre-buffered: a row group's columns would else be read whole, as stored, before its
+#: first batch is decoded (the whole file, for a file of one row group). Smaller than a
+#: page (pyarrow writes pages of 1 MB): the page headers come through it, each page's
+#: body is read straight into the page's own buffer, not copied out of this one.
+PARQUET_BUFFER_BYTES = 64 << 10
 _NUMBER = re.compile(
     # One way to match each digit run (\d+\.?\d* would try every split of a long run of
     # digits: quadratic time on a long bad cell).

@@ -152,7 +152,15 @@ class TableWriter:
                 sink = open(self.dest, "wb")  # noqa: SIM115 (held until close())
             else:
                 fd, self._tmp = outputs.temporary(self.dest, self.target)
-                sink = os.fdopen(fd, "wb")
+                if self.parquet:
+                    import pyarrow as pa
+
+                    # pyarrow's own file: its writer thread writes pages without the GIL
+                    # (a Python file takes it for every write).
+                    os.close(fd)
+                    sink = pa.OSFile(self._tmp, "wb")
+                else:
+                    sink = os.fdopen(fd, "wb")
             self._sinks.append(sink)
             if self.gzip:
                 # The name inside the gzip header is the target's, not the temporary's.

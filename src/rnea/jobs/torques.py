@@ -349,6 +349,10 @@ def torques(
     return TorquesRun(total, found, said)
 
 
+#: Batches of columns decoded ahead of the one computed (each some MB of fresh memory).
+COLUMN_READ_AHEAD = 2
+
+
 class _NotPlain(Exception):
     """The table is one the general path reads with a word (a warning) or with loads: the
     column path leaves it to that path."""
@@ -431,7 +435,7 @@ def _columns_torques(model, table, dest, header, ftip, precision, threads, progr
     looks = _Looks(model, table)
     total = 0
     bar = Progress("rnea torques", progress)
-    batches = Prefetch(reader_.parquet_columns(wanted), depth=READ_AHEAD)
+    batches = Prefetch(reader_.parquet_columns(wanted), depth=COLUMN_READ_AHEAD)
     try:
         with OutputSet() as out:
             tau_w = out.add(TableWriter(dest, header, precision))
