@@ -897,7 +897,13 @@ def _simulate_direct(model, table, options, q0, qd0=None, dt=None, ftip=None, ba
             # The stamps the job judges: its first chunks, until there are enough.
             ends = [*cuts[1:], N]
             first = next((e for e in ends if e > 300), N)
-            check_simulation_seconds(it, t[:first], ("time_unit='{}'", "check_unit=False"))
+            from .differentiate import UNIT_STEP
+
+            # The job's rule refuses a median step of UNIT_STEP or more; the steps are all
+            # positive here, so a span under half of them at UNIT_STEP each (a margin of 2
+            # for rounding) has a median below it: nothing to judge.
+            if t[first - 1] - t[0] >= 0.5 * UNIT_STEP * ((first - 1) // 2):
+                check_simulation_seconds(it, t[:first], ("time_unit='{}'", "check_unit=False"))
         ft = (
             rows["ftip"] if "ftip" in rows else (np.zeros((1, 6)) if f is None else f.reshape(1, 6))
         )
