@@ -27,7 +27,9 @@ from rnea.trajectory import sine_trajectory
 from .common import have, section
 
 TARGET = 1.2
-ROUNDS = 15
+#: Rounds of each pair: the best of 21 (15 moved a ratio by 0.05 between runs at load 6 on
+#: the 2 shared cores, the table calls' Python more than the array calls').
+ROUNDS = 21
 FTIP = np.array([0.5, -0.3, 0.2, 3.0, -2.0, 5.0])
 
 
