@@ -535,6 +535,9 @@ def test_polars_columns_are_read_where_they_lie(taken):
     assert "missing value" in _same_failure(rnea.torques, model, nulls)
     ints = df.with_columns(pl.col("q4").cast(pl.Int64))  # a column the job converts
     assert_same(rnea.torques(model, ints), by_job(rnea.torques, model, ints))
+    rows = pl.Series("q2", np.column_stack([cols["q2"], cols["q2"]]), pl.Array(pl.Float64, 2))
+    arrays = df.with_columns(rows)  # float64 views of two values a row: not a column of reals
+    assert _same_failure(rnea.torques, model, arrays)
     assert taken.count(True) == 0
 
 

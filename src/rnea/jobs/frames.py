@@ -315,8 +315,8 @@ def _segments(table, kind):
                 cols = {c: table.get_column(c).to_numpy(allow_copy=False) for c in wanted}
             except Exception:  # read as Arrow: chunks by the union of their cuts
                 return _arrow_fetch(table.to_arrow(), names)(wanted)
-            if any(x.dtype != np.float64 for x in cols.values()):
-                return None
+            if any(x.dtype != np.float64 or x.ndim != 1 for x in cols.values()):
+                return None  # other dtypes, arrays per row: the job says what they are
             return [(0, table.height, cols)]
 
         return names, table.height, fetch
