@@ -13,6 +13,7 @@ writer); the four timed in turn, :data:`ROUNDS` rounds, the best of each.
 from __future__ import annotations
 
 import os
+import resource
 import subprocess
 import sys
 import time
@@ -20,6 +21,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+import rnea
 
 from . import data
 from .common import RNEA, have, run_cli, run_command, run_python, scratch, section
@@ -43,10 +46,14 @@ ROUNDS = 5
 @dataclass
 class Marginal:
     """Wall seconds of a command on the big file (``big``) and on the small one
-    (``small``), each the best of its runs; ``cost`` = big - small."""
+    (``small``), each the best of its runs; ``cost`` = big - small. ``rss``: the big runs'
+    median peak RSS (MB); ``warm``: (wall, CPU seconds) of the same work called in the
+    benchmark's process, warm (best of the rounds), when measured."""
 
     big: float
     small: float
+    rss: float = 0.0
+    warm: tuple | None = None
 
     @property
     def cost(self) -> float:
@@ -76,12 +83,14 @@ def _table_array(path: Path) -> np.ndarray:
 
 @dataclass
 class Floor:
-    """The I/O floor of a command: ``read`` s by ``reader``, ``write`` s by ``writer``."""
+    """The I/O floor of a command: ``read`` s by ``reader``, ``write`` s by ``writer``;
+    ``cpu``: the CPU seconds (user + system, every thread) of those two calls."""
 
     read: float
     reader: str
     write: float
     writer: str
+    cpu: float = 0.0
 
     @property
     def seconds(self) -> float:
@@ -116,36 +125,53 @@ def _rewriters(outputs: list[Path], out: Path) -> dict:
     return {k: (lambda k=k: [p[k]() for p in per]) for k in sorted(names)}
 
 
-def _seconds(fn) -> float:
+def _seconds(fn) -> tuple[float, float]:
+    """(wall, CPU) seconds of ``fn()``, the CPU of every thread of this process."""
+    c = resource.getrusage(resource.RUSAGE_SELF)
     t = time.perf_counter()
     fn()
-    return time.perf_counter() - t
+    wall = time.perf_counter() - t
+    d = resource.getrusage(resource.RUSAGE_SELF)
+    return wall, (d.ru_utime - c.ru_utime) + (d.ru_stime - c.ru_stime)
 
 
-def measure(big_args, small_args, src: Path, outputs, rounds=ROUNDS) -> tuple[Marginal, Floor]:
+def measure(
+    big_args, small_args, src: Path, outputs, rounds=ROUNDS, warm=None
+) -> tuple[Marginal, Floor]:
     """The command on the big file and on the small one, the floor's readers of ``src``
     and its writers of the tables the big run wrote (``outputs()``: their paths, asked
     after a warm-up run of each command, which also fills the file cache), all in turn
     for ``rounds`` rounds: the best of each, so that the figures compared see the same
-    moments of a shared machine."""
+    moments of a shared machine. ``warm``: the command's work as a call in this process,
+    timed in the same rounds (after a first call), warm as the floor's calls are."""
     run_cli(big_args)
     run_cli(small_args)
     reads = readers(src)
+    if warm is not None:
+        warm()
     with scratch("rnea-floor-") as out:
         writes = _rewriters(outputs(), out)
-        big, small = [], []
+        big, small, rss, hot = [], [], [], []
         r: dict = {k: [] for k in reads}
         w: dict = {k: [] for k in writes}
         for _ in range(rounds):
-            big.append(run_cli(big_args)[0])
+            secs, mb = run_cli(big_args)
+            big.append(secs)
+            rss.append(mb)
             small.append(run_cli(small_args)[0])
             for k, f in reads.items():
                 r[k].append(_seconds(f))
             for k, f in writes.items():
                 w[k].append(_seconds(f))
+            if warm is not None:
+                hot.append(_seconds(warm))
     rk = min(r, key=lambda k: min(r[k]))
     wk = min(w, key=lambda k: min(w[k]))
-    return Marginal(min(big), min(small)), Floor(min(r[rk]), rk, min(w[wk]), wk)
+    read, write = min(r[rk]), min(w[wk])
+    return (
+        Marginal(min(big), min(small), float(np.median(rss)), min(hot) if hot else None),
+        Floor(read[0], rk, write[0], wk, read[1] + write[1]),
+    )
 
 
 def add_marginal(rep, figure, m: Marginal, floor: Floor, target: float, goal: float | None):
@@ -237,13 +263,19 @@ def bench_formats(rep, model, data_dir: Path, N, threads):
             args = ["torques", model.name, src, "-o", out / dest, "--threads", threads]
             if ext == ".parquet":
                 small = data.trajectory_file(model, data_dir, SMALL_ROWS, ext)
+                from rnea.jobs.torques import torques
+
                 m, floor = measure(
                     args,
                     ["torques", model.name, small, "-o", out / f"small{ext}", "--threads", threads],
                     src,
                     lambda dest=dest: [out / dest],
+                    warm=lambda src=src: torques(
+                        model, str(src), str(out / "warm.parquet"), threads=threads
+                    ),
                 )
                 add_marginal(rep, f"parquet to parquet, {N:,} rows, marginal", m, floor, 1.2, 1.0)
+                _parquet_bounds(rep, model, N, m, floor)
                 ours = m.big
                 # The old method, kept for comparison: the whole command against pyarrow
                 # reading the file and writing an N x (n + 1) table, warm.
@@ -302,6 +334,32 @@ def bench_formats(rep, model, data_dir: Path, N, threads):
                     f"{ours / floor:.2f}x the floor",
                 )
             check_output(rep, model, out / dest, N)
+
+
+def _parquet_bounds(rep, model, N, m: Marginal, floor: Floor):
+    """What the Parquet target compares, piece by piece: the same work warm in this
+    process beside the warm floor (both warm), the floor's CPU and the kernel's, the
+    best a command could do with both cores busy all along (the floor's CPU plus the
+    kernel's, over 2), and the command's peak memory."""
+    wall, cpu = m.warm
+    rep.add(
+        f"parquet to parquet, {N:,} rows, both warm (the job called in this process)",
+        f"{wall:.3f} s, {cpu:.3f} CPU s",
+        f"{floor}, {floor.cpu:.3f} CPU s",
+        f"{wall / floor.seconds:.2f}x the floor",
+    )
+    _, q, qd, qdd = data.sine_trajectory(model.n, N)
+    kernel = min(
+        _seconds(lambda: rnea.inverse_dynamics(model, q, qd, qdd, threads=1))[1] for _ in range(3)
+    )
+    best = (floor.cpu + kernel) / 2
+    rep.add(
+        f"parquet to parquet, {N:,} rows, at best on 2 cores",
+        f"(floor {floor.cpu:.3f} + kernel {kernel:.3f} CPU s) / 2 = {best:.3f} s",
+        f"floor {floor.seconds:.3f} s",
+        f"{best / floor.seconds:.2f}x the floor",
+    )
+    rep.add(f"parquet to parquet, {N:,} rows, peak RSS (median of {ROUNDS})", f"{m.rss:.0f} MB")
 
 
 def bench_dumps(rep, model, data_dir: Path, N, threads):
