@@ -36,11 +36,26 @@ import numpy as np
 
 from ..errors import RneaError
 from ..io.columns import BASE_OUTPUT, BASE_WRENCH, ColumnMap, output_columns
-from ..io.reader import ArrowSource, float_column
+from ..io.reader import PARQUET_BATCH_ROWS, ArrowSource, float_column
 from ..io.writer import MemoryOutput
 from ..kernel import core, dynamics
+from ..kernel import terms as derived
 from ..model import Model
-from .table import TIME_UNITS, InputTable, TableOptions, base_groups, check_ftip, output_header
+from .commands import (
+    check_increasing_time,
+    check_simulation_seconds,
+    joint_header,
+    named_joint_vector,
+)
+from .table import (
+    TIME_UNITS,
+    InputTable,
+    Rows,
+    TableOptions,
+    base_groups,
+    check_ftip,
+    output_header,
+)
 
 #: What messages call a table in memory.
 NAME = "<table>"
@@ -836,16 +851,6 @@ def _simulate_direct(model, table, options, q0, qd0=None, dt=None, ftip=None, ba
     (the torque and tip-wrench columns gathered and checked by the core in one pass), or
     None where the job is to run: a floating base, mimic or ball joints, loads, a range,
     ``every`` or degrees, and any table or argument it would refuse (it then says why)."""
-    from ..io.reader import PARQUET_BATCH_ROWS
-    from ..kernel import terms as derived
-    from .commands import (
-        check_increasing_time,
-        check_simulation_seconds,
-        joint_header,
-        named_joint_vector,
-    )
-    from .table import Rows
-
     if (
         model.floating
         or not model.coordinates.trivial
