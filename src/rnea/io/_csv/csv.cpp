@@ -6,7 +6,8 @@
 // finds the shortest digits that read back to the same double (as std::to_chars, Ryu and
 // polars do: the same digits); std::to_chars writes a number to a given precision. What
 // is here is the CSV around them: fields split at commas, lines at LF or CRLF, and the
-// layout polars gives a float.
+// layout polars gives a float; and, for the common short numbers, a reader of their
+// digits in SSE registers ahead of fast_float's own Eisel-Lemire step (the same bits).
 //
 // The parser takes only the plain case: every line has exactly `ncol` fields, each wanted
 // field is a decimal number ([-]digits[.digits][e[+-]digits], or starting with '.'), no
@@ -24,25 +25,166 @@
 #include <thread>
 #include <vector>
 
+#if defined(__x86_64__) || defined(_M_X64)
+#include <immintrin.h>
+#endif
+#if defined(_MSC_VER)
+#include <intrin.h>
+#endif
+
 #include <dragonbox/dragonbox.h>
 #include <fast_float/fast_float.h>
 
 namespace {
 
+// The trailing zero bits of x > 0.
+inline int trailing_zeros(unsigned x) {
+#if defined(__GNUC__) || defined(__clang__)
+    return __builtin_ctz(x);
+#elif defined(_MSC_VER)
+    unsigned long i;
+    _BitScanForward(&i, x);
+    return int(i);
+#else
+    int n = 0;
+    for (; !(x & 1); x >>= 1) ++n;
+    return n;
+#endif
+}
+
+// The SSE4.1 reader of short numbers, on x86-64 (chosen at run time).
+#if (defined(__x86_64__) || defined(_M_X64)) && \
+    (defined(__GNUC__) || defined(__clang__) || defined(_MSC_VER))
+#define RNEA_CSV_SSE41 1
+#if defined(__GNUC__) || defined(__clang__)
+#define RNEA_SSE41 __attribute__((target("sse4.1")))
+#else
+#define RNEA_SSE41
+#endif
+
+// The bytes short_number may read from p on.
+constexpr int64_t kNumberReach = 48;
+
+constexpr uint64_t kPow10[18] = {1ull,
+                                 10ull,
+                                 100ull,
+                                 1000ull,
+                                 10000ull,
+                                 100000ull,
+                                 1000000ull,
+                                 10000000ull,
+                                 100000000ull,
+                                 1000000000ull,
+                                 10000000000ull,
+                                 100000000000ull,
+                                 1000000000000ull,
+                                 10000000000000ull,
+                                 100000000000000ull,
+                                 1000000000000000ull,
+                                 10000000000000000ull,
+                                 100000000000000000ull};
+
+// kAlign.m[k]: a byte shuffle that moves the first k bytes of 16 to the end, zeros before.
+struct Align {
+    alignas(16) uint8_t m[17][16];
+};
+constexpr Align make_align() {
+    Align a{};
+    for (int k = 0; k <= 16; ++k)
+        for (int i = 0; i < 16; ++i) a.m[k][i] = i < 16 - k ? 0x80 : uint8_t(i - (16 - k));
+    return a;
+}
+constexpr Align kAlign = make_align();
+
+// A number of the common kind, [-]d[d].d...d with at most 17 digits after the point: its
+// value, the correctly rounded double (fast_float's Eisel-Lemire step, which gives
+// fast_float's bits), and the character after it; nullptr for any other (more digits
+// before or after the point, an exponent, a rare Eisel-Lemire case), which fast_float
+// then reads. Up to 16 digits after the point are found and converted at once in SSE
+// registers, without a branch on how many there are, and the value always takes the
+// Eisel-Lemire step, without Clinger's test of whether the digits fit a double's
+// mantissa: measured numbers pass or fail both at random, and each mispredicted branch
+// costs about as much as the conversion. Reads up to kNumberReach bytes from p.
+RNEA_SSE41 inline const char* short_number(const char* p, double& value) {
+    const bool negative = *p == '-';
+    p += negative;
+    uint64_t m = 0;
+    int whole = 0;
+    for (; whole < 3 && unsigned(uint8_t(p[whole])) - '0' <= 9; ++whole)
+        m = m * 10 + (unsigned(uint8_t(p[whole])) - '0');
+    if (whole == 0 || whole == 3) return nullptr;
+    p += whole;
+    int k = 0;
+    if (*p == '.') {
+        ++p;
+        const __m128i d = _mm_sub_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)),
+                                       _mm_set1_epi8('0'));
+        const __m128i digit = _mm_cmpeq_epi8(_mm_min_epu8(d, _mm_set1_epi8(9)), d);
+        const unsigned other = unsigned(_mm_movemask_epi8(digit)) ^ 0xFFFFu;
+        k = other ? trailing_zeros(other) : 16;
+        // The k digits to the end of the register (zeros before), then pairs, quads and
+        // the two eights, each step a multiply-add of neighbours.
+        const __m128i r = _mm_shuffle_epi8(
+            d, _mm_load_si128(reinterpret_cast<const __m128i*>(kAlign.m[k])));
+        const __m128i pairs = _mm_maddubs_epi16(r, _mm_set1_epi16(0x010A));
+        const __m128i quads = _mm_madd_epi16(pairs, _mm_set1_epi32(0x00010064));
+        const __m128i eights =
+            _mm_madd_epi16(_mm_packus_epi32(quads, quads), _mm_set1_epi32(0x00012710));
+        const uint64_t f = uint64_t(uint32_t(_mm_cvtsi128_si32(eights))) * 100000000u +
+                           uint32_t(_mm_extract_epi32(eights, 1));
+        m = m * kPow10[k] + f;
+        p += k;
+        if (k == 16 && unsigned(uint8_t(*p)) - '0' <= 9) {  // a 17th digit
+            m = m * 10 + (unsigned(uint8_t(*p)) - '0');
+            ++k;
+            ++p;
+        }
+    }
+    const unsigned next = unsigned(uint8_t(*p));
+    if (next - '0' <= 9 || (next | 0x20) == 'e') return nullptr;
+    // At most 2 + 17 digits: m < 10^19 < 2^64.
+    const fast_float::adjusted_mantissa am =
+        fast_float::compute_float<fast_float::binary_format<double>>(-k, m);
+    if (am.power2 < 0) return nullptr;
+    fast_float::to_float(negative, am, value);
+    return p;
+}
+
+// Whether this CPU has SSE4.1 (every x86-64 CPU since about 2008 has).
+bool have_sse41() {
+#if defined(__GNUC__) || defined(__clang__)
+    return __builtin_cpu_supports("sse4.1");
+#else
+    int info[4];
+    __cpuid(info, 1);
+    return (info[2] >> 19) & 1;
+#endif
+}
+#endif
+
 // One line's fields into out[off[j] + row * step[j]] (off[j] < 0: the field skipped);
-// returns the next line or nullptr.
+// returns the next line or nullptr. `fast`: short_number may be used.
 inline const char* parse_line(const char* p, const char* e, int32_t ncol, const int64_t* off,
-                              const int64_t* step, double* out, int64_t row) {
+                              const int64_t* step, double* out, int64_t row, bool fast) {
     for (int32_t j = 0; j < ncol; ++j) {
         if (off[j] >= 0) {
             const char* s = p;
             if (s < e && *s == '-') ++s;
             if (s >= e || !((*s >= '0' && *s <= '9') || *s == '.')) return nullptr;
             double v;
-            auto r = fast_float::from_chars(p, e, v, fast_float::chars_format::general);
-            if (r.ec != std::errc()) return nullptr;
+            const char* after = nullptr;
+#if RNEA_CSV_SSE41
+            if (fast && e - p >= kNumberReach) after = short_number(p, v);
+#else
+            (void)fast;
+#endif
+            if (after == nullptr) {
+                auto r = fast_float::from_chars(p, e, v, fast_float::chars_format::general);
+                if (r.ec != std::errc()) return nullptr;
+                after = r.ptr;
+            }
             out[off[j] + row * step[j]] = v;
-            p = r.ptr;
+            p = after;
         } else {
             while (p < e && *p != ',' && *p != '\n' && *p != '\r') {
                 if (*p == '"') return nullptr;
@@ -72,10 +214,15 @@ int64_t newlines(const char* p, const char* e) {
 
 int64_t parse_part(const char* p, const char* e, int32_t ncol, const int64_t* off,
                    const int64_t* step, double* out, int64_t row, int64_t last) {
+#if RNEA_CSV_SSE41
+    static const bool fast = have_sse41();
+#else
+    constexpr bool fast = false;
+#endif
     while (p < e) {
         if (row >= last) return -1;
         if (*p == '\n' || *p == '\r') return -1;  // a blank line: the general parser's case
-        p = parse_line(p, e, ncol, off, step, out, row);
+        p = parse_line(p, e, ncol, off, step, out, row, fast);
         if (p == nullptr) return -1;
         ++row;
     }
@@ -193,10 +340,10 @@ inline char* put_float(char* o, double v) {
         std::memcpy(o, "NaN", 3);
         return o + 3;
     }
-    if (std::signbit(v)) {
-        *o++ = '-';
-        v = -v;
-    }
+    // Without a branch: the signs of measured values are a coin toss to the predictor.
+    *o = '-';
+    o += std::signbit(v);
+    v = std::fabs(v);
     if (std::isinf(v)) {
         std::memcpy(o, "inf", 3);
         return o + 3;
