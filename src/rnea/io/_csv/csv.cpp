@@ -163,9 +163,10 @@ bool have_sse41() {
 #endif
 
 // One line's fields into out[off[j] + row * step[j]] (off[j] < 0: the field skipped);
-// returns the next line or nullptr. `fast`: short_number may be used.
+// returns the next line or nullptr. `Fast`: short_number reads the numbers it can.
+template <bool Fast>
 inline const char* parse_line(const char* p, const char* e, int32_t ncol, const int64_t* off,
-                              const int64_t* step, double* out, int64_t row, bool fast) {
+                              const int64_t* step, double* out, int64_t row) {
     for (int32_t j = 0; j < ncol; ++j) {
         if (off[j] >= 0) {
             const char* s = p;
@@ -174,9 +175,7 @@ inline const char* parse_line(const char* p, const char* e, int32_t ncol, const 
             double v;
             const char* after = nullptr;
 #if RNEA_CSV_SSE41
-            if (fast && e - p >= kNumberReach) after = short_number(p, v);
-#else
-            (void)fast;
+            if (Fast && e - p >= kNumberReach) after = short_number(p, v);
 #endif
             if (after == nullptr) {
                 auto r = fast_float::from_chars(p, e, v, fast_float::chars_format::general);
@@ -212,21 +211,40 @@ int64_t newlines(const char* p, const char* e) {
     return n;
 }
 
-int64_t parse_part(const char* p, const char* e, int32_t ncol, const int64_t* off,
-                   const int64_t* step, double* out, int64_t row, int64_t last) {
-#if RNEA_CSV_SSE41
-    static const bool fast = have_sse41();
-#else
-    constexpr bool fast = false;
-#endif
+template <bool Fast>
+inline int64_t parse_lines(const char* p, const char* e, int32_t ncol, const int64_t* off,
+                           const int64_t* step, double* out, int64_t row, int64_t last) {
     while (p < e) {
         if (row >= last) return -1;
         if (*p == '\n' || *p == '\r') return -1;  // a blank line: the general parser's case
-        p = parse_line(p, e, ncol, off, step, out, row, fast);
+        p = parse_line<Fast>(p, e, ncol, off, step, out, row);
         if (p == nullptr) return -1;
         ++row;
     }
     return row;
+}
+
+#if RNEA_CSV_SSE41
+// parse_lines with short_number, compiled for SSE4.1 as a whole: short_number inlined
+// into the loop (a call per number, its registers saved and restored, cost a third of
+// the parse).
+#if defined(__GNUC__) || defined(__clang__)
+__attribute__((flatten))
+#endif
+RNEA_SSE41 int64_t parse_lines_sse41(const char* p, const char* e, int32_t ncol,
+                                     const int64_t* off, const int64_t* step, double* out,
+                                     int64_t row, int64_t last) {
+    return parse_lines<true>(p, e, ncol, off, step, out, row, last);
+}
+#endif
+
+int64_t parse_part(const char* p, const char* e, int32_t ncol, const int64_t* off,
+                   const int64_t* step, double* out, int64_t row, int64_t last) {
+#if RNEA_CSV_SSE41
+    static const bool sse41 = have_sse41();
+    if (sse41) return parse_lines_sse41(p, e, ncol, off, step, out, row, last);
+#endif
+    return parse_lines<false>(p, e, ncol, off, step, out, row, last);
 }
 
 }  // namespace
