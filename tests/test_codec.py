@@ -229,6 +229,38 @@ def test_numbers_read_are_pyarrows_to_the_bit(lib):
     assert np.array_equal(got.view(np.uint64), arrow_values(text, 3).view(np.uint64))
 
 
+def short_decimals(rng, n: int) -> list:
+    """Decimal cells of every shape the codec's short-number reader takes or hands on:
+    signs, 1 to 9 digits before the point (leading zeros too), 0 to 20 after it (the
+    16 and 17 at its edges often), no point, and the shortest digits of values at every
+    magnitude the positional layout gives."""
+    digits = np.array(list("0123456789"))
+    cells = []
+    for _ in range(n):
+        sign = "-" if rng.random() < 0.5 else ""
+        whole = "".join(rng.choice(digits, int(rng.integers(1, 10))))
+        after = int(rng.choice([rng.integers(0, 21), 15, 16, 17, 18]))
+        frac = "".join(rng.choice(digits, after))
+        cells.append(sign + whole + ("." + frac if rng.random() < 0.95 else ""))
+    x = rng.standard_normal(n) * 10.0 ** rng.integers(-6, 9, n)
+    cells += [repr(float(v)) for v in x]
+    return cells
+
+
+def test_short_decimals_are_read_to_the_bit(lib):
+    """Every decimal shape the short-number reader may take, in pieces long enough for it
+    (it reads some bytes ahead): the parse is Python's correctly rounded float() of each
+    cell, bit for bit, and is not handed back."""
+    rng = np.random.default_rng(20261224)
+    cells = short_decimals(rng, 20_000)
+    cells = cells[: len(cells) // 4 * 4]
+    text = "\n".join(",".join(cells[i : i + 4]) for i in range(0, len(cells), 4)).encode()
+    got = lib.parse(text + b"\n", 4, np.arange(4), 4)
+    assert got is not None
+    want = np.array([float(c) for c in cells]).reshape(-1, 4).T
+    assert np.array_equal(got.view(np.uint64), want.view(np.uint64))
+
+
 # Tokens of every kind a number cell may hold, good and bad.
 TOKENS = [
     "0",
