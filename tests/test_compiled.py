@@ -17,6 +17,7 @@ memory it is given; nothing is compiled, cached or loaded at run time.
 from __future__ import annotations
 
 import importlib.machinery
+import itertools
 import math
 import sys
 from pathlib import Path
@@ -640,6 +641,65 @@ def test_every_joint_kind_is_covered():
         for k in random_chain(seed, n, ["prismatic"] * n if seed == 2 else None).kinds
     }
     assert kinds == set(KINDS)
+
+
+def _permuted_chain(seed: int, n: int) -> rnea.Model:
+    """A chain of revolute joints about axes of their links' frames whose home rotations
+    are signed permutations (each entry of T_{i,p}'s rotation +-sin, +-cos or a constant:
+    the core's rotation forms, the cosines on either diagonal), every third axis through
+    its link's origin."""
+    rng = np.random.default_rng(seed)
+    ch = random_chain(seed, n, ["revolute"] * n)
+    perms = [
+        np.eye(3)[list(p)] * np.array(s)[:, None]
+        for p in itertools.permutations(range(3))
+        for s in itertools.product((1.0, -1.0), repeat=3)
+    ]
+    perms = [R for R in perms if np.linalg.det(R) > 0]
+    M, A = ch.M.copy(), np.zeros((n, 6))
+    for i in range(n):
+        M[i, :3, :3] = perms[rng.integers(len(perms))]
+        A[i, rng.integers(3)] = rng.choice((1.0, -1.0))
+        A[i, 3:] = 0.0 if i % 3 == 0 else np.cross(rng.normal(0, 0.3, 3), A[i, :3])
+    return rnea.Model(M=M, A=A, G=ch.G, M_tip=ch.M_tip, gravity=ch.gravity, name="permuted")
+
+
+def _rotation_forms(model) -> set:
+    """The cosines' places in the rotations of T_{i,p}: "diagonal" or "anti" per joint whose
+    rotation block (rows and columns but the axis's) is +-cos on one diagonal and +-sin on
+    the other, from the kernel constants (C1 the sine's, C2 the cosine's coefficients)."""
+    C = model.kernel_constants.C.reshape(model.n, 4, 3, 4)
+    forms = set()
+    for j in range(model.n):
+        s, c = C[j, 1, :, :3], C[j, 2, :, :3]
+        block = np.abs(s) + np.abs(c) > 0
+        if block.sum() != 4:
+            continue
+        rows, cols = np.flatnonzero(block.any(1)), np.flatnonzero(block.any(0))
+        cos = np.abs(c[np.ix_(rows, cols)]) == 1.0
+        forms.add("diagonal" if cos[0, 0] and cos[1, 1] else "anti" if cos[0, 1] else "?")
+    return forms
+
+
+def test_signed_permutation_frames_are_the_reference_on_every_instruction_set():
+    """Rotations whose entries are +-sin, +-cos or constants (the core builds them without
+    the products by 0 and 1): the reference's numbers, the same bits on every set."""
+    chosen = _core.isa()
+    try:
+        for seed in (3, 4):
+            model = _permuted_chain(seed, 8)
+            assert _rotation_forms(model) == {"diagonal", "anti"}
+            q, qd, qdd, ftip = chain_rows(model, 2 * kernel.LANES + 5, seed)
+            ref = rnea.inverse_dynamics(model, q, qd, qdd, ftip, compiled=False)
+            first = None
+            for isa in _core.isas():
+                assert _core._use_isa(isa)
+                got = rnea.inverse_dynamics(model, q, qd, qdd, ftip)
+                assert close(got, ref), isa
+                first = got if first is None else first
+                assert np.array_equal(got, first), isa
+    finally:
+        _core._use_isa(chosen)
 
 
 # Frame kinematics: the core's entry against rnea.kernel.kinematics' numpy equations on the

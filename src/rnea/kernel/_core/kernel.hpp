@@ -44,6 +44,10 @@ struct Chain {
     // diag bit i: G_i = diag(I, m 1) with I diagonal (a subset of com). Empty kind: all 0.
     std::vector<uint8_t> kind;
     uint64_t diag = 0;
+    // Per joint of a kind, its rotation's form (joint_rotation): 0 any, 1 or 2 each entry
+    // of T_{i,p}'s rotation +-sin, +-cos or a constant, the cosines on the diagonal (1) or
+    // the anti-diagonal (2) of the rows and columns but the kind's; no q term in T_{i,p}.
+    std::vector<uint8_t> rot;
 };
 
 // What a call knows of a kernel joint by construction of its rows (a coordinate map's
@@ -70,13 +74,48 @@ inline uint8_t joint_kind(const Chain& m, int j) {
     return 0;
 }
 
-// Chain::massless, T0, ident, kind and diag from C, A and G (once per model; after C, k,
-// A, G and com are set).
+// Joint j's rotation form (Chain::rot) for its kind K >= 1: 1 or 2 where, in T_{i,p} =
+// C0 + s C1 + c C2 + q C3, C3 = 0, the kind's (axis row, column) entry of the rotation is
+// C0 alone, and each other nonzero rotation entry is +-s (C1 = +-1) or +-c (C2 = +-1)
+// alone, the cosines on the diagonal (1: rows and columns taken in increasing order) or
+// on the anti-diagonal (2) of that 2x2 block (the home rotation a signed permutation:
+// most robots' frames); else 0.
+inline uint8_t joint_rotation(const Chain& m, int j, int K) {
+    const double* Cj = m.C + 48 * j;
+    for (int e = 0; e < 12; ++e)
+        if (Cj[36 + e] != 0.0) return 0;
+    const int a = kind_axis(K), col = (K - 1) % 3;
+    bool diag = true, anti = true;
+    for (int row = 0; row < 3; ++row)
+        for (int c = 0; c < 3; ++c) {
+            const int e = 4 * row + c;
+            const double c0 = Cj[e], c1 = Cj[12 + e], c2 = Cj[24 + e];
+            if (!t_nz(K, row, c)) continue;
+            if (row == a) {  // the kind's axis entry (c == col): a constant
+                if (c1 != 0.0 || c2 != 0.0) return 0;
+                continue;
+            }
+            const bool sine = c0 == 0.0 && c2 == 0.0 && (c1 == 1.0 || c1 == -1.0);
+            const bool cosine = c0 == 0.0 && c1 == 0.0 && (c2 == 1.0 || c2 == -1.0);
+            if (!sine && !cosine) return 0;
+            // (row, c) on the block's diagonal: the first block row with the first block
+            // column, or the second with the second
+            const bool on_diag = (row == (a == 0 ? 1 : 0)) == (c == (col == 0 ? 1 : 0));
+            diag = diag && on_diag == cosine;
+            anti = anti && on_diag != cosine;
+        }
+    return diag ? 1 : anti ? 2 : 0;
+}
+
+// Chain::massless, T0, ident, kind, rot and diag from C, A and G (once per model; after
+// C, k, A, G and com are set).
 inline void joint_constants(Chain& m) {
     m.kind.assign(m.n, 0);
+    m.rot.assign(m.n, 0);
     m.diag = 0;
     for (int j = 0; j < m.n; ++j) {
         m.kind[j] = joint_kind(m, j);
+        if (m.kind[j] != 0) m.rot[j] = joint_rotation(m, j, m.kind[j]);
         const double* g = m.G + 36 * j;
         if ((m.com >> j & 1) && g[1] == 0.0 && g[2] == 0.0 && g[6] == 0.0 && g[8] == 0.0 &&
             g[12] == 0.0 && g[13] == 0.0)
@@ -346,7 +385,10 @@ RNEA_INLINE void forward_lanes(const double* RNEA_RESTRICT Ti, const double* RNE
 // without the kind's zero terms (its zeros s 0: NaN where q is not finite, as the sum),
 // the same numbers as screw_transform_lanes but for the sign of a zero. False (and
 // nothing to rely on written) where a lane's |k q| is past SINCOS_LIMIT or not finite.
-template <int K>
+// ROT (Chain::rot) 1 or 2: the rotation's entries as +-s, +-c or the constant alone
+// (s C1, c C2 with C1, C2 = +-1, C0: the same numbers but for the sign of a zero), the
+// translation's without its q term.
+template <int K, int ROT = 0>
 RNEA_INLINE bool fused_forward_lanes(double k, const double* RNEA_RESTRICT Cj,
                                      const double* RNEA_RESTRICT q,
                                      const double* RNEA_RESTRICT Vp,
@@ -378,12 +420,21 @@ RNEA_INLINE bool fused_forward_lanes(double k, const double* RNEA_RESTRICT Cj,
         double t[12];
         RNEA_UNROLL
         for (int e = 0; e < 12; ++e) {
-            if (e % 4 == 3)
-                t[e] = c0[e] + s * c1[e] + c * c2[e] + qi * c3[e];
-            else if (t_nz(K, e / 4, e % 4))
-                t[e] = c0[e] + s * c1[e] + c * c2[e];
-            else
+            const int row = e / 4, col = e % 4;
+            if (col == 3)
+                t[e] = ROT ? c0[e] + s * c1[e] + c * c2[e]
+                           : c0[e] + s * c1[e] + c * c2[e] + qi * c3[e];
+            else if (!t_nz(K, row, col))
                 t[e] = z;
+            else if (ROT == 0)
+                t[e] = c0[e] + s * c1[e] + c * c2[e];
+            else if (row == kind_axis(K))
+                t[e] = c0[e];
+            else  // the 2x2 block: cosines on its diagonal (ROT 1) or anti-diagonal (2)
+                t[e] = ((row == (kind_axis(K) == 0 ? 1 : 0)) ==
+                        (col == ((K - 1) % 3 == 0 ? 1 : 0))) == (ROT == 1)
+                           ? c * c2[e]
+                           : s * c1[e];
             Ti[e * B + r] = t[e];
         }
         forward_lane<K>(t, Vp, Vdp, A, qdi, qddi, Vo, Vdo, r);
@@ -391,17 +442,22 @@ RNEA_INLINE bool fused_forward_lanes(double k, const double* RNEA_RESTRICT Cj,
     return !beyond;
 }
 
-// fused_forward_lanes of a joint of kind k >= 1 (a run-time value): the kind's instance,
-// through Steps (see InlineSteps).
+// fused_forward_lanes of a joint of kind k >= 1 and rotation form rot (run-time values):
+// the instance, through Steps (see InlineSteps).
 template <class Steps, int K = 1>
-RNEA_INLINE bool fused_kind(int kind, double k, const double* Cj, const double* q,
+RNEA_INLINE bool fused_kind(int kind, int rot, double k, const double* Cj, const double* q,
                             const double* Vp, const double* Vdp, const double* a,
                             const double* qd, const double* qdd, double* Ti, double* Vo,
                             double* Vdo, int nl) {
     if constexpr (K < JOINT_KINDS) {
-        if (kind == K)
-            return Steps::template fused<K>(k, Cj, q, Vp, Vdp, a, qd, qdd, Ti, Vo, Vdo, nl);
-        return fused_kind<Steps, K + 1>(kind, k, Cj, q, Vp, Vdp, a, qd, qdd, Ti, Vo, Vdo, nl);
+        if (kind != K)
+            return fused_kind<Steps, K + 1>(kind, rot, k, Cj, q, Vp, Vdp, a, qd, qdd, Ti, Vo,
+                                            Vdo, nl);
+        if (rot == 1)
+            return Steps::template fused<K, 1>(k, Cj, q, Vp, Vdp, a, qd, qdd, Ti, Vo, Vdo, nl);
+        if (rot == 2)
+            return Steps::template fused<K, 2>(k, Cj, q, Vp, Vdp, a, qd, qdd, Ti, Vo, Vdo, nl);
+        return Steps::template fused<K, 0>(k, Cj, q, Vp, Vdp, a, qd, qdd, Ti, Vo, Vdo, nl);
     } else {
         return false;
     }
@@ -545,12 +601,12 @@ RNEA_INLINE void backward_link(const Inertia& G, const double* a, int push, Work
 // same steps (lanes.cpp): the recursion's function then stays small enough to compile in
 // seconds, and a call per kind step and block of LANES rows costs nothing beside its work.
 struct InlineSteps {
-    template <int K>
+    template <int K, int ROT>
     RNEA_INLINE_MEMBER static bool fused(double k, const double* Cj, const double* q,
                                          const double* Vp, const double* Vdp, const double* a,
                                          const double* qd, const double* qdd, double* Ti,
                                          double* Vo, double* Vdo, int nl) {
-        return fused_forward_lanes<K>(k, Cj, q, Vp, Vdp, a, qd, qdd, Ti, Vo, Vdo, nl);
+        return fused_forward_lanes<K, ROT>(k, Cj, q, Vp, Vdp, a, qd, qdd, Ti, Vo, Vdo, nl);
     }
     template <int K>
     RNEA_INLINE_MEMBER static void forward(const double* Ti, const double* Vp, const double* Vdp,
@@ -659,7 +715,8 @@ RNEA_INLINE void newton_euler_lanes(const Chain& m, Workspace& W, int nl, bool l
         // T, V and Vdot in one pass where the joint has a kind (and no lane is past the
         // polynomials' range), else T then V and Vdot.
         const bool fused = f == 0 && kinds && m.kind[j] != 0 &&
-                           fused_kind<Steps>(m.kind[j], m.k[j], m.C + 48 * j, W.q + j * B, W.Vi(p),
+                           fused_kind<Steps>(m.kind[j], m.rot.empty() ? 0 : m.rot[j], m.k[j],
+                                             m.C + 48 * j, W.q + j * B, W.Vi(p),
                                       W.Vdi(p), m.A + 6 * j, W.qd + j * B, W.qdd + j * B, Ti,
                                       W.Vi(i), W.Vdi(i), nl);
         if (fused) {

@@ -8,12 +8,12 @@ namespace rnea {
 #define RNEA_LANES_DEF(SET, ATTR)                                                            \
     namespace isa_##SET {                                                                    \
     namespace {                                                                              \
-    template <int K>                                                                         \
+    template <int K, int ROT>                                                                \
     ATTR RNEA_NOINLINE bool fused(double k, const double* Cj, const double* q,               \
                                   const double* Vp, const double* Vdp, const double* a,      \
                                   const double* qd, const double* qdd, double* Ti,           \
                                   double* Vo, double* Vdo, int nl) {                         \
-        return fused_forward_lanes<K>(k, Cj, q, Vp, Vdp, a, qd, qdd, Ti, Vo, Vdo, nl);       \
+        return fused_forward_lanes<K, ROT>(k, Cj, q, Vp, Vdp, a, qd, qdd, Ti, Vo, Vdo, nl);  \
     }                                                                                        \
     template <int K>                                                                         \
     ATTR RNEA_NOINLINE void forward(const double* Ti, const double* Vp, const double* Vdp,   \
@@ -27,13 +27,13 @@ namespace rnea {
         backward_link<Inertia, K, KEEP>(G, a, push, W, i, p, tau, nl);                       \
     }                                                                                        \
     struct Steps {                                                                           \
-        template <int K>                                                                     \
+        template <int K, int ROT>                                                            \
         RNEA_INLINE_MEMBER static bool fused(double k, const double* Cj, const double* q,    \
                                              const double* Vp, const double* Vdp,            \
                                              const double* a, const double* qd,              \
                                              const double* qdd, double* Ti, double* Vo,      \
                                              double* Vdo, int nl) {                          \
-            return isa_##SET::fused<K>(k, Cj, q, Vp, Vdp, a, qd, qdd, Ti, Vo, Vdo, nl);      \
+            return isa_##SET::fused<K, ROT>(k, Cj, q, Vp, Vdp, a, qd, qdd, Ti, Vo, Vdo, nl); \
         }                                                                                    \
         template <int K>                                                                     \
         RNEA_INLINE_MEMBER static void forward(const double* Ti, const double* Vp,           \
