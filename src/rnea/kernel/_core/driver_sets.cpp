@@ -18,6 +18,59 @@ namespace rnea {
 
 namespace {
 
+// Lanes 0..nl-1 of the count lane arrays at lanes + e * S (lane stride S) as rows 0..nl-1
+// of a row-major block (row stride ld, columns 0..count-1): four lanes by four arrays at a
+// time by in-register transposes (a last tile that overlaps the one before where count is
+// not a multiple of 4: the same values written twice), so that each row is written by
+// whole vectors, not one number at a time; plain copies for the lanes left over. Copies
+// only: the same bits.
+#if defined(__GNUC__) || defined(__clang__)
+typedef double Quad __attribute__((vector_size(32), aligned(8)));
+
+// Rows a, b, c, d of a 4x4 tile as its columns, in place.
+RNEA_INLINE void transpose4(Quad& a, Quad& b, Quad& c, Quad& d) {
+    const Quad t0 = __builtin_shufflevector(a, b, 0, 4, 2, 6);
+    const Quad t1 = __builtin_shufflevector(a, b, 1, 5, 3, 7);
+    const Quad t2 = __builtin_shufflevector(c, d, 0, 4, 2, 6);
+    const Quad t3 = __builtin_shufflevector(c, d, 1, 5, 3, 7);
+    a = __builtin_shufflevector(t0, t2, 0, 1, 4, 5);
+    b = __builtin_shufflevector(t1, t3, 0, 1, 4, 5);
+    c = __builtin_shufflevector(t0, t2, 2, 3, 6, 7);
+    d = __builtin_shufflevector(t1, t3, 2, 3, 6, 7);
+}
+#define RNEA_QUADS 1
+#else
+#define RNEA_QUADS 0
+#endif
+
+RNEA_INLINE void lanes_to_rows(const double* RNEA_RESTRICT lanes, int64_t S, int64_t count,
+                               int nl, double* RNEA_RESTRICT rows, int64_t ld) {
+    int r = 0;
+#if RNEA_QUADS
+    if (count >= 4)
+        for (; r + 4 <= nl; r += 4) {
+            double* o = rows + r * ld;
+            for (int64_t e = 0;; e += 4) {
+                if (e > count - 4) e = count - 4;
+                const double* t = lanes + e * S + r;
+                Quad a, b, c, d;
+                std::memcpy(&a, t, 32);
+                std::memcpy(&b, t + S, 32);
+                std::memcpy(&c, t + 2 * S, 32);
+                std::memcpy(&d, t + 3 * S, 32);
+                transpose4(a, b, c, d);
+                std::memcpy(o + e, &a, 32);
+                std::memcpy(o + ld + e, &b, 32);
+                std::memcpy(o + 2 * ld + e, &c, 32);
+                std::memcpy(o + 3 * ld + e, &d, 32);
+                if (e == count - 4) break;
+            }
+        }
+#endif
+    for (; r < nl; ++r)
+        for (int64_t e = 0; e < count; ++e) rows[r * ld + e] = lanes[e * S + r];
+}
+
 // Lanes 0..nl-1 of the kernel torques W.tau as rows b.. of the user's coordinates (the
 // map c, see CoordMap): the joint terms added to tau_k first, then tau (N, o + c.nu) by
 // P^T and own (N, c.nmimic) or nullptr.
@@ -75,7 +128,9 @@ RNEA_INLINE void span_body(NeLanes lanes, const Rows& a, double* tau, bool dump,
         lanes(a.m, W, nl, loads, a.map != nullptr ? a.map->flags : nullptr, dump);
         // The kernel's tau as it is, before a map adds its joint terms to it.
         double* kernel = a.map == nullptr ? tau : a.kernel_tau;
-        if (kernel != nullptr) {  // column by column: no pointer reloads
+        if (kernel != nullptr && !floating) {
+            lanes_to_rows(W.tau, B, n, nl, kernel + b * nv, nv);
+        } else if (kernel != nullptr) {  // column by column: no pointer reloads
             for (int j = 0; j < n; ++j) {
                 const double* RNEA_RESTRICT t = W.tau + j * B;
                 double* RNEA_RESTRICT to = kernel + b * nv + o + j;
@@ -202,13 +257,8 @@ RNEA_INLINE void mass_matrix_body(const Rows& a, const double* armature, double*
         if (S.Ms == nullptr) {
             crba_lanes(a.m, armature, S.A, nl, RowsOut{out});
         } else {
-            double* Ms = S.Ms;
-            crba_lanes(a.m, armature, S.A, nl, LanesOut{Ms, step});
-            for (int64_t e0 = 0; e0 < e_n; e0 += 8) {  // 8 entries at a time: cached reads
-                const int64_t e1 = std::min<int64_t>(e_n, e0 + 8);
-                for (int r = 0; r < nl; ++r)
-                    for (int64_t e = e0; e < e1; ++e) out[r][e] = Ms[e * step + r];
-            }
+            crba_lanes(a.m, armature, S.A, nl, LanesOut{S.Ms, step});
+            lanes_to_rows(S.Ms, step, e_n, nl, Mq + b * e_n, e_n);
         }
     }
 }

@@ -349,6 +349,7 @@ RNEA_INLINE void body_wrench(const Inertia& G, const double* RNEA_RESTRICT Vi,
 template <bool ADD>
 RNEA_INLINE void carry_wrench_lanes(const double* RNEA_RESTRICT T, const double* RNEA_RESTRICT Fc,
                                     double* RNEA_RESTRICT Fp, int nl) {
+    RNEA_LANES
     for (int r = 0; r < nl; ++r) {
         double x[6], o[6];
         get6(Fc, r, x);
