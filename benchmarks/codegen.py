@@ -36,6 +36,7 @@ import time
 import numpy as np
 
 import rnea
+from rnea.kernel import core
 from rnea.trajectory import sine_trajectory
 
 from .common import best_interleaved, have, scratch, section
@@ -631,13 +632,28 @@ def _bench_robot(rep, label, model, path, d, N):
     fd_base = rnea.BaseState(extra[0], extra[1]) if model.floating else None
     # rnea writes into reused out= arrays where it takes one, as the generated code writes
     # into its own (a fresh array's page faults are not the kernel's).
-    tau_out = np.empty_like(tau)
+    tau_out, tau_fma = np.empty_like(tau), np.empty_like(tau)
     m_out = np.empty((rows_m, model.nv, model.nv))
     cases = {
         "kernel": (
             "id",
             [q, qd, qdd, *extra],
             lambda: rnea.inverse_dynamics(model, q, qd, qdd, base=base, threads=1, out=tau_out),
+        ),
+        # The opt-in fused multiply-add build of the recursion, where this CPU has one (its
+        # bits are not the default's: docs/performance.md, "The same bits").
+        **(
+            {
+                f"kernel with fma=True ({core.fma_isa()})": (
+                    "id",
+                    [q, qd, qdd, *extra],
+                    lambda: rnea.inverse_dynamics(
+                        model, q, qd, qdd, base=base, threads=1, out=tau_fma, fma=True
+                    ),
+                )
+            }
+            if core.fma_isa()
+            else {}
         ),
         "M(q)": (
             "m",

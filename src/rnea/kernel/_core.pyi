@@ -68,7 +68,7 @@ class Model:
         T: _Out, V: _Out, Vd: _Out, F: _Out, dump: bool, threads: int, pose: _In | None = None,
         twist: _In | None = None, dtwist: _In | None = None, g: _In | None = None,
         coordinates: CoordinateMap | None = None, own: _Out | None = None,
-        kernel_tau: _Out | None = None,
+        kernel_tau: _Out | None = None, fma: bool = False,
     ) -> None:  # fmt: skip
         """tau (N, nv) = ID(q, qd, qdd, ftip, fext) for q, qd, qdd (N, n), ftip (1 or N, 6),
         fext (1 or N, b, 6) or None (b = n, or n + 1 with a floating base, 0 the base's);
@@ -242,3 +242,7 @@ def _use_isa(
 
 def isa() -> str:
     """The instruction set the drivers run with on this CPU."""
+
+def fma_isa() -> str:
+    """The fused multiply-add build inverse dynamics runs with on request (fma=True):
+    'avx512f_fma' or 'avx2_fma', '' where this build or CPU has none."""

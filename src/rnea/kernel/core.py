@@ -42,6 +42,12 @@ def isa() -> str:
     return _core.isa()
 
 
+def fma_isa() -> str:
+    """The fused multiply-add build of the recursion that ``fma=True`` runs on this CPU:
+    "avx512f_fma" or "avx2_fma"; "" where there is none (the exact recursion then runs)."""
+    return _core.fma_isa()
+
+
 # The kernel drivers: one per algorithm, each on a core model (:func:`model`: an rnea
 # Model, or the KernelConstants tuple of a fixed base) with a thread count; fext None (no
 # loads) or (1 or N, b, 6). The joint terms (armature, viscous, coulomb, vscale) are
@@ -89,7 +95,7 @@ def _base(base, dtwist=True) -> dict:
     return out
 
 
-def newton_euler(m, *rows, base=None, coordinates=None, own=None, kernel_tau=None):
+def newton_euler(m, *rows, base=None, coordinates=None, own=None, kernel_tau=None, fma=False):
     """``rows`` = (q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd, F, dump, threads): tau
     (N, nv) and, with ``dump``, T (b, 12, N), V, Vd, F (b, 6, N) (b = n, or n + 1 with
     the base first), as :func:`rnea.kernel.reference.newton_euler_span` over all rows.
@@ -97,10 +103,11 @@ def newton_euler(m, *rows, base=None, coordinates=None, own=None, kernel_tau=Non
     ``coordinates``: a :func:`coordinate_map`; q (N, nq), qd, qdd (N, nu) are then rows of
     the coordinates, tau (N, o + nu) their forces P^T tau_k (the joint terms included), and
     ``own`` (N, mimics) or None the mimic joints' own torques, ``kernel_tau`` (N, nv) or
-    None the kernel joints' own (without joint terms)."""
+    None the kernel joints' own (without joint terms). ``fma``: the fused multiply-add
+    build of the recursion where there is one (:func:`fma_isa`)."""
     model(m).newton_euler(
         *_ends(rows, base), **_base(base), coordinates=coordinates, own=own,
-        kernel_tau=kernel_tau,
+        kernel_tau=kernel_tau, fma=fma,
     )  # fmt: skip
 
 

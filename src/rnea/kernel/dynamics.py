@@ -277,10 +277,15 @@ def checked_base(model: Model, base, N: int, vdot0) -> Base | None:
     return _interpreted.Base(pose, twist, dtwist, np.ascontiguousarray(-vdot0[3:]))
 
 
-def run(model, q, qd, qdd, ftip, vdot0, dump, compiled, threads, fext=None, base=None, tau=None):
+def run(
+    model, q, qd, qdd, ftip, vdot0, dump, compiled, threads, fext=None, base=None, tau=None,
+    fma=False,
+):  # fmt: skip
     """The kernel on (N, n) C-contiguous rows; ftip (1 or N, 6); fext None or as
     :func:`checked_loads` gives it; base as :func:`checked_base` gives it; tau None (a new
-    array) or the (N, nv) float64 C-contiguous array to write the torques into.
+    array) or the (N, nv) float64 C-contiguous array to write the torques into; ``fma`` the
+    compiled core's fused multiply-add recursion where it has one (see
+    :func:`inverse_dynamics`).
 
     Returns tau (N, n) and, with ``dump``, T (n, 12, N), V, Vd, F (n, 6, N): the kernel's
     own layout, one contiguous array per link and component (None without ``dump``). A
@@ -324,8 +329,9 @@ def run(model, q, qd, qdd, ftip, vdot0, dump, compiled, threads, fext=None, base
         )
     else:
         core.newton_euler(
-            model, q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd, F, dump, workers, base=base
-        )
+            model, q, qd, qdd, vdot0, ftip, fext, tau, T, V, Vd, F, dump, workers, base=base,
+            fma=fma,
+        )  # fmt: skip
     return (tau, T, V, Vd, F) if dump else (tau, None, None, None, None)
 
 
@@ -391,7 +397,7 @@ JOINT_TERMS_VALUES = 1 << 17
 def inverse_dynamics(
     model: Model, q, qd=None, qdd=None, ftip=None, *, base=None, fext=None, gravity=True,
     threads: int | None = None, compiled: bool | None = None, out: np.ndarray | None = None,
-    mimic_torques: bool = False,
+    mimic_torques: bool = False, fma: bool = False,
 ) -> np.ndarray:  # fmt: skip
     """Joint torques tau = ID(q, qd, qdd, F_tip, fext): (N, n) float64, or (n,) for one row.
 
@@ -424,6 +430,12 @@ def inverse_dynamics(
             shape (n,)), sharing no memory with the inputs; the same bits as without it.
         mimic_torques: Also return each mimic joint's own torque (not the share P^T adds
             to its master), (N, k) in the order of ``model.coordinates.mimics``.
+        fma: Run the compiled recursion's fused multiply-add build where this CPU has one
+            (:func:`rnea.kernel.core.fma_isa`: AVX-512F, or AVX2 with FMA), for robots
+            without mimic or ball joints: faster, and within 1e-12 of each joint's
+            largest torque of the default's (1e-16 to 2e-13 on the tests' robots), but not
+            its bits (which are the same on every instruction set, thread count and batch,
+            as ``explain`` and the CLI give). Elsewhere the exact recursion runs.
 
     Returns:
         tau (N, n) float64 (N m or N), or (n,) for one row; a floating base (N, 6 + n).
@@ -468,10 +480,10 @@ def inverse_dynamics(
         tau = np.empty((N, model.nv)) if rows is None else rows
         core.newton_euler(
             model, q, qd, qdd, vdot0, ftip, fext, tau, *(_NO_DUMP,) * 4, False,
-            worker_count(threads), base=b, coordinates=core.coordinate_map(model),
+            worker_count(threads), base=b, coordinates=core.coordinate_map(model), fma=fma,
         )  # fmt: skip
     else:
-        tau = run(model, q, qd, qdd, ftip, vdot0, False, compiled, threads, fext, b, rows)[0]
+        tau = run(model, q, qd, qdd, ftip, vdot0, False, compiled, threads, fext, b, rows, fma)[0]
     if model.has_joint_terms and not fused:
         # The motor side of each joint, outside the recursion: one formula with the kernel's,
         # on blocks of rows whose temporaries stay in cache.

@@ -15,6 +15,19 @@ foreach(isa 0 1 2)
   rnea_compile_options(rnea_isa${isa})
   list(APPEND rnea_isa_objects $<TARGET_OBJECTS:rnea_isa${isa}>)
 endforeach()
+# The recursion's fused multiply-add builds (RNEA_ISA_3, RNEA_ISA_4 of parallel.hpp; empty
+# where the build has no instruction sets), with contractions on for lanes.cpp alone.
+foreach(isa 3 4)
+  add_library(rnea_isa${isa} OBJECT lanes.cpp)
+  target_compile_definitions(rnea_isa${isa} PRIVATE RNEA_ISA=${isa})
+  set_target_properties(rnea_isa${isa} PROPERTIES POSITION_INDEPENDENT_CODE ON
+                        CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  rnea_compile_options(rnea_isa${isa})
+  if(NOT MSVC)
+    target_compile_options(rnea_isa${isa} PRIVATE -ffp-contract=fast)
+  endif()
+  list(APPEND rnea_isa_objects $<TARGET_OBJECTS:rnea_isa${isa}>)
+endforeach()
 add_library(rnea_kernel STATIC drivers.cpp derivatives.cpp regressor.cpp kinematics.cpp
             contacts.cpp contact_qp.cpp ${rnea_isa_objects})
 set_target_properties(rnea_kernel PROPERTIES POSITION_INDEPENDENT_CODE ON

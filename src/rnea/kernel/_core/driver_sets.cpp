@@ -668,9 +668,11 @@ RNEA_INLINE void forward_columns_body(const Chain& m, const Columns& cols, const
 
 #define RNEA_DRIVERS(SET, ATTR)                                                              \
     namespace isa_##SET {                                                                     \
-    ATTR void span(const Rows& a, double* tau, bool dump, double* T, double* V, double* Vd,  \
-                   double* F, int64_t lo, int64_t hi, Workspace& W, double* own) {           \
-        span_body(newton_euler_lanes_##SET, a, tau, dump, T, V, Vd, F, lo, hi, W, own);      \
+    ATTR void span(NeLanes lanes, const Rows& a, double* tau, bool dump, double* T,          \
+                   double* V, double* Vd, double* F, int64_t lo, int64_t hi, Workspace& W,   \
+                   double* own) {                                                            \
+        span_body(lanes != nullptr ? lanes : newton_euler_lanes_##SET, a, tau, dump, T, V,  \
+                  Vd, F, lo, hi, W, own);                                                    \
     }                                                                                        \
     ATTR void mass_matrix(const Rows& a, const double* armature, double* Mq, int64_t lo,     \
                           int64_t hi, Scratch& S) {                                          \

@@ -9,6 +9,7 @@
 
 #include "algorithms.hpp"
 #include "drivers.hpp"
+#include "lanes.hpp"
 
 namespace rnea {
 
@@ -83,11 +84,13 @@ struct ColumnScan {
     }
 };
 
-// The entry points of instruction set SET: the bodies of driver_sets.cpp over rows lo..hi-1.
+// The entry points of instruction set SET: the bodies of driver_sets.cpp over rows lo..hi-1
+// (span: through lanes, nullptr for the set's own exact recursion).
 #define RNEA_DRIVER_DECLS(SET, ATTR)                                                         \
     namespace isa_##SET {                                                                     \
-    ATTR void span(const Rows& a, double* tau, bool dump, double* T, double* V, double* Vd,  \
-                   double* F, int64_t lo, int64_t hi, Workspace& W, double* own);            \
+    ATTR void span(NeLanes lanes, const Rows& a, double* tau, bool dump, double* T,          \
+                   double* V, double* Vd, double* F, int64_t lo, int64_t hi, Workspace& W,   \
+                   double* own);                                                             \
     ATTR void mass_matrix(const Rows& a, const double* armature, double* Mq, int64_t lo,     \
                           int64_t hi, Scratch& S);                                           \
     ATTR void forward(const Rows& a, const JointTerms& jt, double* qdd, uint8_t* ok,         \

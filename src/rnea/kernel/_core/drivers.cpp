@@ -20,8 +20,8 @@ constexpr int64_t BLOCK_ROWS = 4096;
 // The entry points of one instruction set, and the table of them (RNEA_FOR_ISAS' order).
 struct Drivers {
     const char* name;
-    void (*span)(const Rows&, double*, bool, double*, double*, double*, double*, int64_t,
-                 int64_t, Workspace&, double*);
+    void (*span)(NeLanes, const Rows&, double*, bool, double*, double*, double*, double*,
+                 int64_t, int64_t, Workspace&, double*);
     void (*mass_matrix)(const Rows&, const double*, double*, int64_t, int64_t, Scratch&);
     void (*forward)(const Rows&, const JointTerms&, double*, uint8_t*, int64_t, int64_t,
                     Scratch&);
@@ -62,13 +62,35 @@ int active = best_isa();
 
 int isa_index() { return active; }
 
+namespace {
+struct FmaBuild {
+    const char* name;
+    NeLanes lanes;
+};
+FmaBuild fma_build() {
+#if RNEA_ISA_SETS
+    const std::string name = TABLE[active].name;
+    if (name == "avx512f") return {"avx512f_fma", newton_euler_lanes_avx512f_fma};
+    __builtin_cpu_init();
+    if (name == "avx2" && __builtin_cpu_supports("fma"))
+        return {"avx2_fma", newton_euler_lanes_avx2_fma};
+#endif
+    return {"", nullptr};
+}
+}  // namespace
+
+NeLanes fma_lanes() { return fma_build().lanes; }
+
+const char* fma_isa() { return fma_build().name; }
+
 void newton_euler(const Rows& a, double* tau, bool dump, double* T, double* V, double* Vd,
                   double* F, int threads, Workspaces& ws, double* own) {
     const Drivers& d = TABLE[active];
+    const NeLanes lanes = a.fma ? fma_lanes() : nullptr;
     parallel_blocks(
         a.N, threads, BLOCK_ROWS, ws.rnea, [&] { return std::make_shared<Workspace>(a.m.n); },
         [&](Workspace& W, int64_t lo, int64_t hi) {
-            d.span(a, tau, dump, T, V, Vd, F, lo, hi, W, own);
+            d.span(lanes, a, tau, dump, T, V, Vd, F, lo, hi, W, own);
         });
 }
 

@@ -82,6 +82,9 @@ struct Rows {
     const CoordMap* map = nullptr;
     // With a map: the kernel's own rigid-body tau (N, nv) written too (nullptr: not).
     double* kernel_tau = nullptr;
+    // Inverse dynamics only: the recursion with fused multiply-adds where the CPU's set has
+    // a build of it (fma_lanes()), else the exact one; its last bits then differ.
+    bool fma = false;
     const double* vdot0 = nullptr;  // (6,)
     const double* ftip = nullptr;   // (nftip, 6), nftip 1 or N
     int64_t nftip = 1;
@@ -368,6 +371,9 @@ SimResult simulate(const Rows& rows, const JointTerms& jt, const double* t, doub
 // The instruction set the drivers run with ("avx512f", "avx2" or "default": the build's
 // baseline, the only one off x86-64 GCC/Clang).
 const char* isa();
+// The fused multiply-add build of the recursion inverse dynamics runs with when a call
+// asks for one (Rows::fma): "avx512f_fma" or "avx2_fma", "" where there is none.
+const char* fma_isa();
 // The sets this CPU can run, and a switch to one of them (false if it can't): for tests,
 // which check that every set gives the same bits. Not thread-safe against running calls.
 std::vector<std::string> isas();

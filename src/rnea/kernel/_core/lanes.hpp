@@ -19,6 +19,12 @@ using NeLanes = void (*)(const Chain& m, Workspace& W, int nl, bool loads, const
     ATTR void newton_euler_lanes_##SET(const Chain& m, Workspace& W, int nl, bool loads, \
                                        const uint8_t* flags, bool poses);
 RNEA_FOR_ISAS(RNEA_LANES_DECL)
+RNEA_ISA_3(RNEA_LANES_DECL)
+RNEA_ISA_4(RNEA_LANES_DECL)
 #undef RNEA_LANES_DECL
+
+// The fused multiply-add build of the recursion of the set drivers run with
+// (isa_index()), nullptr where this build or CPU has none (drivers.cpp).
+NeLanes fma_lanes();
 
 }  // namespace rnea

@@ -423,8 +423,9 @@ NB_MODULE(_core, m) {
              [](CoreModel& M, In q, In qd, In qdd, In vdot0, In ftip, Opt fext, Out tau, Out T,
                 Out V, Out Vd, Out F, bool dump, int threads, Opt pose, Opt twist, Opt dtwist,
                 Opt g, const CoordinateMap* coordinates, std::optional<Out> own,
-                std::optional<Out> kernel_tau) {
+                std::optional<Out> kernel_tau, bool fma) {
                  rnea::Rows r(M.chain());
+                 r.fma = fma;
                  int64_t cols = M.nv();  // tau's: the kernel's, or the coordinates'
                  if (coordinates != nullptr) {
                      r.map = &coordinates->map();
@@ -462,6 +463,7 @@ NB_MODULE(_core, m) {
              "twist"_a.none() = nb::none(), "dtwist"_a.none() = nb::none(),
              "g"_a.none() = nb::none(), "coordinates"_a.none() = nb::none(),
              "own"_a.none() = nb::none(), "kernel_tau"_a.none() = nb::none(),
+             "fma"_a = false,
              "tau (N, nv) = ID(q, qd, qdd, ftip, fext) for q, qd, qdd (N, n), ftip (1 or N, 6),\n"
              "fext (1 or N, b, 6) or None (b = n, or n + 1 with a floating base, 0 the base's);\n"
              "with dump, T (b, 12, N) and V, Vd, F (b, 6, N) too (else not touched). A\n"
@@ -471,7 +473,8 @@ NB_MODULE(_core, m) {
              "(N, nv - n + nu) = P^T (tau_k + the map's joint terms), own (N, n - nu) or None\n"
              "the other kernel joints' (the mimics') own tau_k; a ball's positioning joints\n"
              "take sin and cos of their angles from its quaternion; kernel_tau (N, nv) or\n"
-             "None the kernel's own tau (no joint terms).")
+             "None the kernel's own tau (no joint terms). fma: the recursion's fused\n"
+             "multiply-add build where this CPU's set has one (fma_isa()), else the exact one.")
         .def("newton_euler_columns",
              [](CoreModel& M, int64_t N, const std::vector<Col>& cols, In vdot0, Opt g, Out tau,
                 Out peak, Out bad, int threads) {
@@ -950,5 +953,8 @@ NB_MODULE(_core, m) {
           "CPU can't.");
 
     m.def("isa", &rnea::isa, "The instruction set the drivers run with on this CPU.");
+    m.def("fma_isa", &rnea::fma_isa,
+          "The fused multiply-add build inverse dynamics runs with on request (fma=True):\n"
+          "'avx512f_fma' or 'avx2_fma', '' where this build or CPU has none.");
 
 }

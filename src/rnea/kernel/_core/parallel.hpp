@@ -58,6 +58,17 @@ void parallel_blocks(int64_t N, int threads, int64_t max_rows, Work work) {
 #endif
 #define RNEA_FOR_ISAS(X) RNEA_ISA_0(X) RNEA_ISA_1(X) RNEA_ISA_2(X)
 
+// The recursion's fused multiply-add builds of sets 1 and 2 (lanes.cpp compiled with
+// contractions on), which inverse dynamics runs only when a call asks (Rows::fma): never
+// chosen by default, as their last bits differ from the exact sets'.
+#if RNEA_ISA_SETS
+#define RNEA_ISA_3(X) X(avx2_fma, __attribute__((target("avx2,fma"))))
+#define RNEA_ISA_4(X) X(avx512f_fma, __attribute__((target("avx512f"))))
+#else
+#define RNEA_ISA_3(X)
+#define RNEA_ISA_4(X)
+#endif
+
 // In a source compiled once per set (RNEA_ISA = 0, 1, 2: rnea_isa_sources in
 // CMakeLists.txt), X of that set alone: the sets' copies of the heavy code then compile
 // side by side.
