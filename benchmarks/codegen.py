@@ -715,12 +715,13 @@ def _bench_robot(rep, label, model, path, d, N):
             _goal(kind),
             vec / ours >= TARGETS[kind][0],
         )
-        notes.append(f"{kind} " + ", ".join(f"{k}{v:.0e}" for k, v in err.items()))
+        tag = f"{kind} with fma" if "fma" in what else kind
+        notes.append(f"{tag} " + ", ".join(f"{k}{v:.0e}" for k, v in err.items()))
         peak = peak_fp64()
         if peak is not None:
             per_ns, how = peak
             notes.append(
-                f"{kind} {kernel_flops:,} flops/row (casadi's op count with vectorised trig): "
+                f"{tag} {kernel_flops:,} flops/row (casadi's op count with vectorised trig): "
                 f"rnea {kernel_flops / ours / per_ns:.1%} of 1 core's FP64 peak, the "
                 f"generated code {kernel_flops / vec / per_ns:.1%} ({how})"
             )
