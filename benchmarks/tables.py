@@ -17,6 +17,7 @@ time also counts the waits for a core another process holds).
 
 from __future__ import annotations
 
+import statistics
 import time
 
 import numpy as np
@@ -114,10 +115,13 @@ def pairs(model, a: dict, frame: str) -> dict:
 
 
 def best_both(fns: dict, repeat: int) -> dict:
-    """{name: (shortest wall time, least CPU time of the process)} (s) over ``repeat``
+    """{name: (shortest wall time, median CPU time of the process)} (s) over ``repeat``
     rounds calling each of ``fns`` once per round, in turn. The CPU time (every thread's,
     user and system) leaves out the time the process waits for a core another process
-    holds, which on a shared machine moves the wall time by tens of percent."""
+    holds, which on a shared machine moves the wall time by tens of percent. Its median,
+    not its least: a call's worker threads that have just ended may not be counted yet
+    (Linux adds an ended thread's time to its process's a moment after a join returns),
+    so that the least CPU time of a few rounds can be about one thread's alone."""
     wall = {k: [] for k in fns}
     cpu = {k: [] for k in fns}
     for _ in range(repeat):
@@ -126,7 +130,7 @@ def best_both(fns: dict, repeat: int) -> dict:
             fn()
             cpu[k].append(time.process_time() - c)
             wall[k].append(time.perf_counter() - t)
-    return {k: (min(wall[k]), min(cpu[k])) for k in fns}
+    return {k: (min(wall[k]), statistics.median(cpu[k])) for k in fns}
 
 
 def _row(rep, name, kind, k, N, got, ref):
