@@ -207,19 +207,34 @@ void gather_columns(int64_t N, const Columns& cols, double* out, const ColumnSta
     });
 }
 
-void mass_matrix_columns(const Chain& m, int64_t N, const Columns& cols, const double* armature,
-                         double* M, int64_t rs, int64_t cs, const ColumnStats& stats,
-                         int threads, Workspaces& ws) {
-    const ColumnDrivers& d = COLUMN_TABLE[active];
+namespace {
+
+// body(S, lo, hi, scan) for blocks [lo, hi) of N rows of the columns on threads, each with
+// the CRBA's and ABA's scratch S and a scan of the span, merged into stats.
+template <class Body>
+void scanned_algo_blocks(const Chain& m, int64_t N, const Columns& cols,
+                         const ColumnStats& stats, int threads, Workspaces& ws, Body body) {
     const int nv = m.Gb != nullptr ? m.n + 6 : m.n;
     StatsMerge merge{stats, cols.count, {}};
     parallel_blocks(
         N, threads, BLOCK_ROWS, ws.algo, [&] { return std::make_shared<Scratch>(m.n, nv); },
         [&](Scratch& S, int64_t lo, int64_t hi) {
             ColumnScan scan(cols.count);
-            d.mass(m, cols, armature, M, rs, cs, lo, hi, S, scan);
+            body(S, lo, hi, scan);
             merge.add(scan);
         });
+}
+
+}  // namespace
+
+void mass_matrix_columns(const Chain& m, int64_t N, const Columns& cols, const double* armature,
+                         double* M, int64_t rs, int64_t cs, const ColumnStats& stats,
+                         int threads, Workspaces& ws) {
+    const ColumnDrivers& d = COLUMN_TABLE[active];
+    scanned_algo_blocks(m, N, cols, stats, threads, ws,
+                        [&](Scratch& S, int64_t lo, int64_t hi, ColumnScan& scan) {
+                            d.mass(m, cols, armature, M, rs, cs, lo, hi, S, scan);
+                        });
 }
 
 void forward_dynamics_columns(const Chain& m, int64_t N, const Columns& cols,
@@ -227,15 +242,10 @@ void forward_dynamics_columns(const Chain& m, int64_t N, const Columns& cols,
                               double* qdd, int64_t rs, int64_t cs, uint8_t* ok,
                               const ColumnStats& stats, int threads, Workspaces& ws) {
     const ColumnDrivers& d = COLUMN_TABLE[active];
-    const int nv = m.Gb != nullptr ? m.n + 6 : m.n;
-    StatsMerge merge{stats, cols.count, {}};
-    parallel_blocks(
-        N, threads, BLOCK_ROWS, ws.algo, [&] { return std::make_shared<Scratch>(m.n, nv); },
-        [&](Scratch& S, int64_t lo, int64_t hi) {
-            ColumnScan scan(cols.count);
-            d.forward(m, cols, jt, vdot0, g, qdd, rs, cs, ok, lo, hi, S, scan);
-            merge.add(scan);
-        });
+    scanned_algo_blocks(m, N, cols, stats, threads, ws,
+                        [&](Scratch& S, int64_t lo, int64_t hi, ColumnScan& scan) {
+                            d.forward(m, cols, jt, vdot0, g, qdd, rs, cs, ok, lo, hi, S, scan);
+                        });
 }
 
 }  // namespace rnea

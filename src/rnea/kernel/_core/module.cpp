@@ -334,29 +334,47 @@ rnea::JointTerms joint_terms(int64_t n, const In& armature, const In& viscous, c
     return {arm, vis, c, vs, c, nullptr};
 }
 
-// A table's columns, each a 1-d float64 array of N rows at any stride (0: one value for
-// every row), read where they lie; pointers and strides (in elements) into ptr, stride.
+// The arguments of a call on a table's columns: the columns (at least `used` of them),
+// each a 1-d float64 array of N rows at any stride (0: one value for every row), read
+// where they lie (the pointers and strides, in elements, kept here); the stats arrays
+// peak (K,) float64 and bad (K,) int64, C-contiguous.
 using Col = nb::ndarray<nb::ro, double, nb::ndim<1>, nb::device::cpu>;
-rnea::Columns columns_arg(const std::vector<Col>& cols, int64_t N, std::vector<const double*>& ptr,
-                          std::vector<int64_t>& stride) {
-    ptr.clear();
-    stride.clear();
-    for (const Col& c : cols) {
-        if (int64_t(c.shape(0)) != N)
-            throw std::invalid_argument("rnea._core: every column must have N rows");
-        ptr.push_back(static_cast<const double*>(c.data()));
-        stride.push_back(N > 1 ? int64_t(c.stride(0)) : 0);
+struct ColumnArgs {
+    std::vector<const double*> ptr;
+    std::vector<int64_t> stride;
+    rnea::Columns columns;
+    rnea::ColumnStats stats;
+    ColumnArgs(const std::vector<Col>& cols, int64_t N, int64_t used, const Out& peak,
+               const Out& bad) {
+        if (int64_t(cols.size()) < used)
+            throw std::invalid_argument("rnea._core: too few columns for the model");
+        for (const Col& c : cols) {
+            if (int64_t(c.shape(0)) != N)
+                throw std::invalid_argument("rnea._core: every column must have N rows");
+            ptr.push_back(static_cast<const double*>(c.data()));
+            stride.push_back(N > 1 ? int64_t(c.stride(0)) : 0);
+        }
+        columns = rnea::Columns{ptr.data(), stride.data(), int(cols.size())};
+        const int64_t K = columns.count;
+        double* pk = dout(peak, "peak", {K});
+        const bool ok = bad.dtype() == nb::dtype<int64_t>() && bad.ndim() == 1 &&
+                        int64_t(bad.shape(0)) == K && (K < 2 || bad.stride(0) == 1);
+        if (!ok)
+            throw std::invalid_argument("rnea._core: bad must be a C-contiguous int64 array (K,)");
+        stats = rnea::ColumnStats{pk, static_cast<int64_t*>(bad.data())};
     }
-    return rnea::Columns{ptr.data(), stride.data(), int(cols.size())};
-}
+    ColumnArgs(const ColumnArgs&) = delete;  // columns points into ptr and stride
+    ColumnArgs& operator=(const ColumnArgs&) = delete;
+};
 
-// The stats arrays of a column call: peak (K,) float64 and bad (K,) int64, C-contiguous.
-rnea::ColumnStats stats_arg(const Out& peak, const Out& bad, int64_t K) {
-    double* pk = dout(peak, "peak", {K});
-    bool ok = bad.dtype() == nb::dtype<int64_t>() && bad.ndim() == 1 && int64_t(bad.shape(0)) == K &&
-              (K < 2 || bad.stride(0) == 1);
-    if (!ok) throw std::invalid_argument("rnea._core: bad must be a C-contiguous int64 array (K,)");
-    return rnea::ColumnStats{pk, static_cast<int64_t*>(bad.data())};
+// The data of a column call's output o, float64 (N, k) at any strides (the shape as the
+// message names it, e.g. "(N, nv)").
+double* strided_out(const Out& o, const char* name, int64_t N, int64_t k, const char* shape) {
+    if (o.dtype() != nb::dtype<double>() || o.ndim() != 2 || int64_t(o.shape(0)) != N ||
+        int64_t(o.shape(1)) != k)
+        throw std::invalid_argument(std::string("rnea._core: ") + name + " must be float64 " +
+                                    shape);
+    return static_cast<double*>(o.data());
 }
 
 int threads_arg(int threads) {
@@ -478,24 +496,14 @@ NB_MODULE(_core, m) {
         .def("newton_euler_columns",
              [](CoreModel& M, int64_t N, const std::vector<Col>& cols, In vdot0, Opt g, Out tau,
                 Out peak, Out bad, int threads) {
-                 const int n = M.n();
-                 const int64_t used = 3 * n + 6 + (M.floating() ? 19 : 0);
-                 if (int64_t(cols.size()) < used)
-                     throw std::invalid_argument("rnea._core: too few columns for the model");
-                 std::vector<const double*> ptr;
-                 std::vector<int64_t> stride;
-                 const rnea::Columns c = columns_arg(cols, N, ptr, stride);
-                 const rnea::ColumnStats st = stats_arg(peak, bad, c.count);
+                 const ColumnArgs a(cols, N, 3 * M.n() + 6 + (M.floating() ? 19 : 0), peak, bad);
                  const double* v0 = din(vdot0, "vdot0", {6});
                  const double* pg = base_gravity(M.floating(), g);
-                 if (tau.dtype() != nb::dtype<double>() || tau.ndim() != 2 ||
-                     int64_t(tau.shape(0)) != N || int64_t(tau.shape(1)) != M.nv())
-                     throw std::invalid_argument("rnea._core: tau must be float64 (N, nv)");
-                 double* pt = static_cast<double*>(tau.data());
+                 double* pt = strided_out(tau, "tau", N, M.nv(), "(N, nv)");
                  threads = threads_arg(threads);
                  nb::gil_scoped_release release;
-                 rnea::newton_euler_columns(M.chain(), N, c, v0, pg, pt, tau.stride(0),
-                                            tau.stride(1), st, threads, M.workspaces());
+                 rnea::newton_euler_columns(M.chain(), N, a.columns, v0, pg, pt, tau.stride(0),
+                                            tau.stride(1), a.stats, threads, M.workspaces());
              },
              "N"_a, "columns"_a, "vdot0"_a, "g"_a.none(), "tau"_a, "peak"_a, "bad"_a,
              "threads"_a,
@@ -508,22 +516,14 @@ NB_MODULE(_core, m) {
         .def("mass_matrix_columns",
              [](CoreModel& M, int64_t N, const std::vector<Col>& cols, In armature, Out Mq,
                 Out peak, Out bad, int threads) {
-                 if (int64_t(cols.size()) < M.n())
-                     throw std::invalid_argument("rnea._core: too few columns for the model");
-                 std::vector<const double*> ptr;
-                 std::vector<int64_t> stride;
-                 const rnea::Columns c = columns_arg(cols, N, ptr, stride);
-                 const rnea::ColumnStats st = stats_arg(peak, bad, c.count);
+                 const ColumnArgs a(cols, N, M.n(), peak, bad);
                  const double* arm = din(armature, "armature", {M.n()});
-                 const int64_t e = int64_t(M.nv()) * M.nv();
-                 if (Mq.dtype() != nb::dtype<double>() || Mq.ndim() != 2 ||
-                     int64_t(Mq.shape(0)) != N || int64_t(Mq.shape(1)) != e)
-                     throw std::invalid_argument("rnea._core: Mq must be float64 (N, nv * nv)");
-                 double* pm = static_cast<double*>(Mq.data());
+                 double* pm =
+                     strided_out(Mq, "Mq", N, int64_t(M.nv()) * M.nv(), "(N, nv * nv)");
                  threads = threads_arg(threads);
                  nb::gil_scoped_release release;
-                 rnea::mass_matrix_columns(M.chain(), N, c, arm, pm, Mq.stride(0), Mq.stride(1),
-                                           st, threads, M.workspaces());
+                 rnea::mass_matrix_columns(M.chain(), N, a.columns, arm, pm, Mq.stride(0),
+                                           Mq.stride(1), a.stats, threads, M.workspaces());
              },
              "N"_a, "columns"_a, "armature"_a, "Mq"_a, "peak"_a, "bad"_a, "threads"_a,
              "Mq (N, nv * nv) at any strides = M(q) + diag(armature), row-major entries, of N\n"
@@ -533,26 +533,18 @@ NB_MODULE(_core, m) {
              [](CoreModel& M, int64_t N, const std::vector<Col>& cols, In vdot0, In armature,
                 In viscous, In coulomb, In vscale, Out qdd, Out ok, Out peak, Out bad,
                 int threads, Opt g) {
-                 const int64_t used = 3 * M.n() + 6 + (M.floating() ? 19 : 0);
-                 if (int64_t(cols.size()) < used)
-                     throw std::invalid_argument("rnea._core: too few columns for the model");
-                 std::vector<const double*> ptr;
-                 std::vector<int64_t> stride;
-                 const rnea::Columns c = columns_arg(cols, N, ptr, stride);
-                 const rnea::ColumnStats st = stats_arg(peak, bad, c.count);
+                 const ColumnArgs a(cols, N, 3 * M.n() + 6 + (M.floating() ? 19 : 0), peak, bad);
                  const double* v0 = din(vdot0, "vdot0", {6});
                  const double* pg = base_gravity(M.floating(), g);
                  const rnea::JointTerms jt = joint_terms(M.n(), armature, viscous, coulomb, vscale);
-                 if (qdd.dtype() != nb::dtype<double>() || qdd.ndim() != 2 ||
-                     int64_t(qdd.shape(0)) != N || int64_t(qdd.shape(1)) != M.nv())
-                     throw std::invalid_argument("rnea._core: qdd must be float64 (N, nv)");
+                 double* pq = strided_out(qdd, "qdd", N, M.nv(), "(N, nv)");
                  check<uint8_t>(ok, "ok", {N});
-                 double* pq = static_cast<double*>(qdd.data());
                  uint8_t* pok = static_cast<uint8_t*>(ok.data());
                  threads = threads_arg(threads);
                  nb::gil_scoped_release release;
-                 rnea::forward_dynamics_columns(M.chain(), N, c, jt, v0, pg, pq, qdd.stride(0),
-                                                qdd.stride(1), pok, st, threads, M.workspaces());
+                 rnea::forward_dynamics_columns(M.chain(), N, a.columns, jt, v0, pg, pq,
+                                                qdd.stride(0), qdd.stride(1), pok, a.stats,
+                                                threads, M.workspaces());
              },
              "N"_a, "columns"_a, "vdot0"_a, "armature"_a, "viscous"_a, "coulomb"_a, "vscale"_a,
              "qdd"_a, "ok"_a, "peak"_a, "bad"_a, "threads"_a, "g"_a.none() = nb::none(),
@@ -935,14 +927,11 @@ NB_MODULE(_core, m) {
 
     m.def("gather_columns",
           [](int64_t N, const std::vector<Col>& cols, Out out, Out peak, Out bad, int threads) {
-              std::vector<const double*> ptr;
-              std::vector<int64_t> stride;
-              const rnea::Columns c = columns_arg(cols, N, ptr, stride);
-              const rnea::ColumnStats st = stats_arg(peak, bad, c.count);
-              double* po = dout(out, "out", {N, int64_t(c.count)});
+              const ColumnArgs a(cols, N, 0, peak, bad);
+              double* po = dout(out, "out", {N, int64_t(a.columns.count)});
               threads = threads_arg(threads);
               nb::gil_scoped_release release;
-              rnea::gather_columns(N, c, po, st, threads);
+              rnea::gather_columns(N, a.columns, po, a.stats, threads);
           },
           "N"_a, "columns"_a, "out"_a, "peak"_a, "bad"_a, "threads"_a,
           "out (N, K) row-major = the K columns (1-d float64 arrays of N rows at any stride),\n"
