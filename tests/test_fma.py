@@ -104,3 +104,11 @@ def test_fma_with_a_floating_base_and_loads():
     reference = rnea.inverse_dynamics(model, q, qd, qdd, base=base, fext=fext, compiled=False)
     assert _within(fused, exact) <= TOLERANCE
     assert _within(fused, reference) <= TOLERANCE
+
+
+@pytest.mark.parametrize("value", ["yes", 1, None])
+def test_fma_takes_only_a_bool(value):
+    model = rnea.load_robot("ur5")
+    q = np.zeros((3, model.n))
+    with pytest.raises(rnea.RneaError, match="fma must be True or False"):
+        rnea.inverse_dynamics(model, q, q, q, fma=value)

@@ -450,6 +450,9 @@ def inverse_dynamics(
             take the result.
     """
     _refuse_table(q, qd, qdd)
+    if not isinstance(fma, (bool, np.bool_)):
+        raise RneaError(f"fma must be True or False, got {fma!r}")
+    fma = bool(fma)
     if mimic_torques or not model.coordinates.trivial:
         return reduced.inverse_dynamics(
             model, q, qd, qdd, ftip, base=base, fext=fext, gravity=gravity, threads=threads,
